@@ -1,0 +1,417 @@
+//! Programs to Rust tokens with `quote!`: the only module that builds Rust syntax. It emits one module per
+//! model: constants, the `Params` struct and parameter sets, and straight-line dynamics functions.
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::equations::Equations;
+use crate::expr::{Expr, Rational, Sym};
+use crate::kinematics::BodyKinematics;
+use crate::model::Model;
+use crate::program::{Cost, Leaf, Node, Program};
+use crate::simplify::{collect, simplify};
+
+/// The names the emitted code gives to the model's symbols.
+pub struct Names<'a> {
+    model: &'a Model,
+}
+
+impl Names<'_> {
+    fn coord(&self, i: usize) -> Ident {
+        format_ident!("{}", self.model.coordinates[i].name)
+    }
+
+    fn vel(&self, i: usize) -> Ident {
+        format_ident!("d{}", self.model.coordinates[i].name)
+    }
+
+    fn acc(&self, i: usize) -> Ident {
+        format_ident!("dd{}", self.model.coordinates[i].name)
+    }
+
+    fn sym(&self, s: Sym) -> TokenStream {
+        match s {
+            Sym::Param(i) => {
+                let n = format_ident!("{}", self.model.parameters[i].name);
+                quote!(p.#n)
+            }
+            Sym::Coord(i) => self.coord(i).into_token_stream(),
+            Sym::Vel(i) => self.vel(i).into_token_stream(),
+            Sym::Acc(i) => self.acc(i).into_token_stream(),
+            Sym::Input(i) => format_ident!("{}", self.model.torques[i].name).into_token_stream(),
+        }
+    }
+}
+
+use quote::ToTokens;
+
+/// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
+pub fn reserved_locals(coordinate: &str) -> [String; 4] {
+    [format!("d{coordinate}"), format!("dd{coordinate}"), format!("s_{coordinate}"), format!("c_{coordinate}")]
+}
+
+fn literal(r: Rational) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(r.abs().to_f64());
+    if r.is_negative() {
+        quote!((-#lit))
+    } else {
+        lit.into_token_stream()
+    }
+}
+
+/// Precedence of an emitted expression: 1 sum, 2 product, 3 atom.
+struct Emitter<'a> {
+    program: &'a Program,
+    names: &'a Names<'a>,
+    bound: Vec<Option<Ident>>,
+    angle_names: Vec<(Ident, Ident)>,
+}
+
+impl Emitter<'_> {
+    fn expr(&self, n: usize) -> (TokenStream, u8) {
+        if let Some(id) = &self.bound[n] {
+            return (id.to_token_stream(), 3);
+        }
+        self.inline(n)
+    }
+
+    fn at(&self, n: usize, min: u8) -> TokenStream {
+        let (t, p) = self.expr(n);
+        if p < min {
+            quote!((#t))
+        } else {
+            t
+        }
+    }
+
+    fn inline(&self, n: usize) -> (TokenStream, u8) {
+        match &self.program.nodes[n] {
+            Node::Leaf(Leaf::Sym(s)) => (self.names.sym(*s), 3),
+            Node::Leaf(Leaf::Sin(k)) => (self.angle_names[*k].0.to_token_stream(), 3),
+            Node::Leaf(Leaf::Cos(k)) => (self.angle_names[*k].1.to_token_stream(), 3),
+            Node::Num(r) => (literal(*r), 3),
+            Node::Add(ops) => {
+                let mut ops = ops.clone();
+                let mut out = TokenStream::new();
+                if let Some(pos) = ops.iter().position(|(neg, _)| !neg) {
+                    let first = ops.remove(pos);
+                    out.extend(self.at(first.1, 1));
+                } else {
+                    let first = ops.remove(0);
+                    let t = self.at(first.1, 3);
+                    out.extend(quote!(-#t));
+                }
+                for (neg, id) in ops {
+                    let t = self.at(id, 2);
+                    out.extend(if neg { quote!(- #t) } else { quote!(+ #t) });
+                }
+                (out, 1)
+            }
+            Node::Mul(a, b) => {
+                let (a, b) = (self.at(*a, 2), self.at(*b, 3));
+                (quote!(#a * #b), 2)
+            }
+            Node::Scale(r, a) => {
+                if *r == Rational::int(-1) {
+                    let a = self.at(*a, 3);
+                    (quote!(-#a), 2)
+                } else {
+                    let (l, a) = (literal(*r), self.at(*a, 3));
+                    (quote!(#l * #a), 2)
+                }
+            }
+            Node::Pow(a, k) => {
+                let a = self.at(*a, 3);
+                let mut out = a.clone();
+                for _ in 1..*k {
+                    out = quote!(#out * #a);
+                }
+                (out, 2)
+            }
+            Node::Recip(a) => {
+                let a = self.at(*a, 3);
+                (quote!(1.0 / #a), 2)
+            }
+        }
+    }
+}
+
+/// A straight-line function body computing `outputs`: the `let` bindings and the output tokens.
+pub struct Body {
+    pub lets: TokenStream,
+    pub outputs: Vec<TokenStream>,
+    pub cost: Cost,
+    pub reads: Vec<Sym>,
+}
+
+/// Turns expressions into a straight-line body with common subexpressions bound once.
+pub fn straight_line(model: &Model, outputs: &[Expr]) -> Body {
+    let collected: Vec<Expr> = outputs.iter().map(collect).collect();
+    let program = Program::new(&collected);
+    let names = Names { model };
+    let uses = program.uses();
+    let live = program.live();
+    let mut bound: Vec<Option<Ident>> = vec![None; program.nodes.len()];
+    let mut angle_names = Vec::new();
+    for (k, &arg) in program.angles.iter().enumerate() {
+        let (s, c) = match &program.nodes[arg] {
+            Node::Leaf(Leaf::Sym(Sym::Coord(i))) => {
+                let n = &model.coordinates[*i].name;
+                (format_ident!("s_{}", n), format_ident!("c_{}", n))
+            }
+            _ => (format_ident!("s_{}", k), format_ident!("c_{}", k)),
+        };
+        angle_names.push((s, c));
+    }
+    let mut emitter = Emitter { program: &program, names: &names, bound: bound.clone(), angle_names };
+    let mut lets = TokenStream::new();
+    let used_angles = program.used_angles();
+    let mut sin_used = vec![false; program.angles.len()];
+    let mut cos_used = vec![false; program.angles.len()];
+    for &n in &live {
+        match program.nodes[n] {
+            Node::Leaf(Leaf::Sin(k)) => sin_used[k] = true,
+            Node::Leaf(Leaf::Cos(k)) => cos_used[k] = true,
+            _ => {}
+        }
+    }
+    let mut next_temp = 0;
+    let mut emitted_angles = vec![false; program.angles.len()];
+    for &n in &live {
+        let node = &program.nodes[n];
+        let trivial = matches!(node, Node::Leaf(_) | Node::Num(_));
+        // Bases of powers are bound so that `x * x` does not compute `x` twice.
+        let pow_base = live.iter().any(|&m| matches!(program.nodes[m], Node::Pow(b, _) if b == n));
+        let angle_arg = program.angles.contains(&n);
+        if !trivial && (uses[n] > 1 || pow_base || angle_arg) {
+            let (t, _) = emitter.inline(n);
+            let id = Ident::new(&format!("t{next_temp}"), Span::call_site());
+            next_temp += 1;
+            lets.extend(quote!(let #id = #t;));
+            bound[n] = Some(id);
+            emitter.bound = bound.clone();
+        }
+        // Emit each used angle's sine and cosine right after its argument is available.
+        for &k in &used_angles {
+            if !emitted_angles[k] && program.angles[k] <= n {
+                emitted_angles[k] = true;
+                let (s, c) = &emitter.angle_names[k];
+                let (s, c) = (
+                    if sin_used[k] { s.to_token_stream() } else { quote!(_) },
+                    if cos_used[k] { c.to_token_stream() } else { quote!(_) },
+                );
+                let arg = emitter.at(program.angles[k], 1);
+                lets.extend(quote!(let (#s, #c) = crate::sin_cos(#arg);));
+            }
+        }
+    }
+    let outputs = program.outputs.iter().map(|&o| emitter.at(o, 1)).collect();
+    Body { lets, outputs, cost: program.cost(), reads: program.inputs() }
+}
+
+fn cost_doc(c: &Cost) -> String {
+    format!(
+        " Cost: {} additions, {} multiplications, {} divisions, {} sin_cos calls ({} operations).",
+        c.adds, c.muls, c.divs, c.trig, c.total()
+    )
+}
+
+/// The bindings of the arguments a body reads: coordinates, rates, accelerations and inputs. `args` names
+/// the function's arguments; an argument the body does not read is consumed with `let _ = ..;`.
+fn bindings(model: &Model, reads: &[Sym], args: &TokenStream) -> TokenStream {
+    let arg_text = args.to_string();
+    let takes = |name: &str| arg_text.split(',').any(|a| a.trim().starts_with(&format!("{name} :")));
+    let n = model.dof();
+    let names = Names { model };
+    let pattern = |f: &dyn Fn(usize) -> Option<Ident>, count: usize| -> TokenStream {
+        let items = (0..count).map(|i| match f(i) {
+            Some(id) => id.to_token_stream(),
+            None => quote!(_),
+        });
+        quote!([[#(#items),*]])
+    };
+    let mut out = TokenStream::new();
+    let has = |s: Sym| reads.contains(&s);
+    let mut bind = |arg: &str, count: usize, sym: &dyn Fn(usize) -> Sym, id: &dyn Fn(usize) -> Ident| {
+        let ident = format_ident!("{}", arg);
+        if (0..count).any(|i| has(sym(i))) {
+            let p = pattern(&|i| has(sym(i)).then(|| id(i)), count);
+            out.extend(quote!(let #p = #ident.data.0;));
+        } else if takes(arg) {
+            out.extend(quote!(let _ = #ident;));
+        }
+    };
+    bind("q", n, &Sym::Coord, &|i| names.coord(i));
+    bind("qd", n, &Sym::Vel, &|i| names.vel(i));
+    bind("qdd", n, &Sym::Acc, &|i| names.acc(i));
+    bind("tau", model.inputs(), &Sym::Input, &|i| format_ident!("{}", model.torques[i].name));
+    if !reads.iter().any(|s| matches!(s, Sym::Param(_))) {
+        out.extend(quote!(let _ = p;));
+    }
+    out
+}
+
+/// Column-major storage tokens for a rows × cols matrix whose entries are given row by row.
+fn storage(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
+    let columns = (0..cols).map(|c| {
+        let col = (0..rows).map(|r| entries[r * cols + c].clone());
+        quote!([#(#col),*])
+    });
+    quote!(nalgebra::ArrayStorage([#(#columns),*]))
+}
+
+/// One emitted function with its cost, for the report.
+pub struct Function {
+    pub name: &'static str,
+    pub cost: Cost,
+}
+
+fn is_identity(b: &[Vec<Expr>]) -> bool {
+    b.iter().enumerate().all(|(i, row)| row.len() == b.len() && row.iter().enumerate().all(|(j, e)| if i == j { e.is_one() } else { e.is_zero() }))
+}
+
+/// The whole module of a model, as tokens, and the cost of each function.
+pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenStream, Vec<Function>) {
+    let n = model.dof();
+    let nu = model.inputs();
+    let nv: usize = model.bodies.iter().map(|b| b.motion.lambda()).sum();
+    let mut functions = Vec::new();
+    let mut items = TokenStream::new();
+
+    let coord_names = model.coordinates.iter().map(|c| c.name.as_str());
+    let input_names = model.torques.iter().map(|t| t.name.as_str());
+    let body_names = model.bodies.iter().map(|b| b.name.as_str());
+    let nb = Literal::usize_unsuffixed(model.bodies.len());
+    let (n_lit, nu_lit, nv_lit) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(nu), Literal::usize_unsuffixed(nv));
+    items.extend(quote! {
+        /// The number of degrees of freedom: the length of `qd` and `qdd`.
+        pub const DOF: usize = #n_lit;
+        /// The number of coordinates in `q`.
+        pub const NQ: usize = #n_lit;
+        /// The number of inputs: the length of `tau`.
+        pub const NU: usize = #nu_lit;
+        /// The number of redundant velocities: the rows of the stacked coupling matrix (Σ λ_k).
+        pub const NV: usize = #nv_lit;
+        /// The coordinates of `q`, in order.
+        pub const COORDINATES: [&str; NQ] = [#(#coord_names),*];
+        /// The inputs of `tau`, in order.
+        pub const INPUTS: [&str; NU] = [#(#input_names),*];
+        /// The bodies, in the order of the coupling matrix's row blocks.
+        pub const BODIES: [&str; #nb] = [#(#body_names),*];
+    });
+
+    let fields = model.parameters.iter().map(|p| {
+        let id = format_ident!("{}", p.name);
+        let doc = format!(" {} [{}].", if p.meaning.is_empty() { &p.name } else { &p.meaning }, p.unit);
+        quote!(#[doc = #doc] pub #id: f64,)
+    });
+    items.extend(quote! {
+        /// The model's parameters, one field per declared parameter.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params { #(#fields)* }
+    });
+    let mut set_idents = Vec::new();
+    for s in &model.parameter_sets {
+        let id = format_ident!("{}", s.name.to_uppercase());
+        let values = model.parameters.iter().zip(&s.values).map(|(p, v)| {
+            let f = format_ident!("{}", p.name);
+            let lit = Literal::f64_unsuffixed(*v);
+            quote!(#f: #lit,)
+        });
+        let doc = format!(" Parameter set `{}`: {}.", s.name, s.description.trim_end_matches('.'));
+        items.extend(quote!(#[doc = #doc] pub const #id: Params = Params { #(#values)* };));
+        set_idents.push((s.name.clone(), id));
+    }
+    let ns = Literal::usize_unsuffixed(set_idents.len());
+    let sets = set_idents.iter().map(|(name, id)| quote!((#name, #id)));
+    items.extend(quote! {
+        /// Every declared parameter set, by name.
+        pub const PARAMETER_SETS: [(&str, Params); #ns] = [#(#sets),*];
+    });
+
+    let mut emit = |name: &'static str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        let body = straight_line(model, &outputs);
+        let doc = format!(" {doc}");
+        let cost = cost_doc(&body.cost);
+        let binds = bindings(model, &body.reads, &args);
+        let lets = body.lets;
+        let result = wrap(body.outputs);
+        let id = format_ident!("{}", name);
+        items.extend(quote! {
+            #[doc = #doc]
+            #[doc = ""]
+            #[doc = #cost]
+            #[inline]
+            pub fn #id(#args) -> #ret { #binds #lets #result }
+        });
+        functions.push(Function { name, cost: body.cost });
+    };
+
+    let q_arg = quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
+    let qd_arg = quote!(qd: &nalgebra::SVector<f64, DOF>);
+    let matrix = |rows: usize, cols: usize| move |o: Vec<TokenStream>| {
+        let s = storage(&o, rows, cols);
+        quote!(nalgebra::SMatrix::from_data(#s))
+    };
+    let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
+
+    emit("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
+        quote!(nalgebra::SMatrix<f64, DOF, DOF>), flat(&eqs.mass_matrix), &matrix(n, n));
+    emit("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
+        quote!(nalgebra::SVector<f64, DOF>), eqs.bias.clone(), &matrix(n, 1));
+    emit("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
+        quote!(nalgebra::SVector<f64, DOF>), eqs.gravity.clone(), &matrix(n, 1));
+    emit("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
+        quote!(nalgebra::SMatrix<f64, DOF, NU>), flat(&eqs.input_matrix), &matrix(n, nu));
+
+    // M q̈ + h + g, in one program so that shared terms are computed once.
+    let lhs: Vec<Expr> = simplify(
+        eqs.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Input(_)).then(Expr::zero)).neg()).collect(),
+    );
+    let qdd_arg = quote!(qdd: &nalgebra::SVector<f64, DOF>);
+    emit("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
+        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<f64, DOF>), lhs.clone(), &matrix(n, 1));
+    if is_identity(&eqs.input_matrix) {
+        emit("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
+            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<f64, NU>), lhs, &matrix(n, 1));
+    }
+
+    // The mass matrix and the right-hand side B τ − h − g of the forward dynamics, in one program.
+    let tau_arg = quote!(tau: &nalgebra::SVector<f64, NU>);
+    let rhs: Vec<Expr> = simplify(
+        eqs.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Acc(_)).then(Expr::zero))).collect(),
+    );
+    let mut both = flat(&eqs.mass_matrix);
+    both.extend(rhs);
+    let nn = n * n;
+    emit("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
+        quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SVector<f64, DOF>)), both,
+        &move |o: Vec<TokenStream>| {
+            let m = storage(&o[..nn], n, n);
+            let r = storage(&o[nn..], n, 1);
+            quote!((nalgebra::SMatrix::from_data(#m), nalgebra::SVector::from_data(#r)))
+        });
+    let forward = quote! {
+        /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.
+        ///
+        /// Returns [`crate::DynamicsError::NonFinite`] when an input or an intermediate is NaN or infinite,
+        /// and [`crate::DynamicsError::NotPositiveDefinite`] when M is not positive definite (for example for
+        /// non-physical parameters). It never panics.
+        #[inline]
+        pub fn forward_dynamics(#q_arg, #qd_arg, #tau_arg) -> Result<nalgebra::SVector<f64, DOF>, crate::DynamicsError> {
+            let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
+            crate::solve_spd(m, rhs)
+        }
+    };
+
+    let coupling: Vec<Expr> = kin.iter().flat_map(|k| k.coupling.iter().flatten().cloned()).collect();
+    emit("coupling_matrix", "The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).",
+        q_arg.clone(), quote!(nalgebra::SMatrix<f64, NV, DOF>), coupling, &matrix(nv, n));
+    emit("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
+        quote!(#q_arg, #qd_arg), quote!(f64), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+    emit("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
+        q_arg, quote!(f64), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+    items.extend(forward);
+
+    (items, functions)
+}

@@ -1,0 +1,447 @@
+//! The generator's own expression tree: exact rationals, the model's symbols, sums, products and powers.
+//!
+//! Every stage outside `cas.rs` speaks this type. It is small on purpose: it carries what the mechanics needs
+//! (polynomials in parameters, velocities and the sines and cosines of angles, with integer powers) and has a
+//! total order, so that sorting it gives output that does not depend on the CAS's internal symbol order.
+
+use std::cmp::Ordering;
+use std::fmt;
+
+/// An exact rational number with a positive denominator, always in lowest terms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Rational {
+    num: i128,
+    den: i128,
+}
+
+fn gcd(a: i128, b: i128) -> i128 {
+    let (mut a, mut b) = (a.abs(), b.abs());
+    while b != 0 {
+        let t = a % b;
+        a = b;
+        b = t;
+    }
+    a
+}
+
+impl Rational {
+    pub const ZERO: Rational = Rational { num: 0, den: 1 };
+    pub const ONE: Rational = Rational { num: 1, den: 1 };
+
+    /// Builds `num / den`; the denominator must not be zero.
+    pub fn new(num: i128, den: i128) -> Rational {
+        assert!(den != 0, "rational with a zero denominator");
+        let g = gcd(num, den).max(1);
+        let sign = if den < 0 { -1 } else { 1 };
+        Rational { num: sign * num / g, den: sign * den / g }
+    }
+
+    pub fn int(n: i128) -> Rational {
+        Rational { num: n, den: 1 }
+    }
+
+    pub fn num(self) -> i128 {
+        self.num
+    }
+
+    pub fn den(self) -> i128 {
+        self.den
+    }
+
+    pub fn is_zero(self) -> bool {
+        self.num == 0
+    }
+
+    pub fn is_one(self) -> bool {
+        self.num == 1 && self.den == 1
+    }
+
+    pub fn is_negative(self) -> bool {
+        self.num < 0
+    }
+
+    pub fn abs(self) -> Rational {
+        Rational { num: self.num.abs(), den: self.den }
+    }
+
+    pub fn to_f64(self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+
+    pub fn add(self, o: Rational) -> Rational {
+        Rational::new(self.num * o.den + o.num * self.den, self.den * o.den)
+    }
+
+    pub fn mul(self, o: Rational) -> Rational {
+        Rational::new(self.num * o.num, self.den * o.den)
+    }
+
+    pub fn neg(self) -> Rational {
+        Rational { num: -self.num, den: self.den }
+    }
+
+    /// The reciprocal; the number must not be zero.
+    pub fn recip(self) -> Rational {
+        Rational::new(self.den, self.num)
+    }
+
+    /// The greatest common divisor of two rationals (of numerators over the lcm of denominators), positive.
+    pub fn gcd(self, o: Rational) -> Rational {
+        let den = self.den / gcd(self.den, o.den) * o.den;
+        Rational::new(gcd(self.num, o.num), den)
+    }
+
+    /// Parses a decimal literal such as `0.00068`, `2` or `1e-3` exactly.
+    pub fn parse_decimal(text: &str) -> Option<Rational> {
+        let (mantissa, exponent) = match text.find(['e', 'E']) {
+            Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
+            None => (text, 0),
+        };
+        let (int_part, frac_part) = match mantissa.find('.') {
+            Some(i) => (&mantissa[..i], &mantissa[i + 1..]),
+            None => (mantissa, ""),
+        };
+        if int_part.is_empty() && frac_part.is_empty() {
+            return None;
+        }
+        if !int_part.chars().chain(frac_part.chars()).all(|c| c.is_ascii_digit()) {
+            return None;
+        }
+        let digits = format!("{int_part}{frac_part}");
+        let num: i128 = digits.parse().ok()?;
+        let scale = exponent - frac_part.len() as i32;
+        if scale.unsigned_abs() > 30 {
+            return None;
+        }
+        let pow = 10i128.checked_pow(scale.unsigned_abs())?;
+        Some(if scale >= 0 { Rational::new(num.checked_mul(pow)?, 1) } else { Rational::new(num, pow) })
+    }
+}
+
+impl Ord for Rational {
+    fn cmp(&self, o: &Self) -> Ordering {
+        (self.num * o.den).cmp(&(o.num * self.den))
+    }
+}
+
+impl PartialOrd for Rational {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+impl fmt::Display for Rational {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.den == 1 {
+            write!(f, "{}", self.num)
+        } else {
+            write!(f, "{}/{}", self.num, self.den)
+        }
+    }
+}
+
+/// A symbol of the model, by kind and declaration index. The derived order is the declaration order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Sym {
+    /// A declared parameter.
+    Param(usize),
+    /// A generalised coordinate (index into the model's coordinate list).
+    Coord(usize),
+    /// The time derivative of a coordinate.
+    Vel(usize),
+    /// The second time derivative of a coordinate.
+    Acc(usize),
+    /// An input (an actuator torque or force magnitude).
+    Input(usize),
+}
+
+/// An elementary function the generator knows how to differentiate, simplify and emit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Func {
+    Sin,
+    Cos,
+}
+
+/// An expression. Sums and products are n-ary; powers have integer exponents.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Expr {
+    Num(Rational),
+    Sym(Sym),
+    Fn(Func, Box<Expr>),
+    Pow(Box<Expr>, i64),
+    Mul(Vec<Expr>),
+    Add(Vec<Expr>),
+}
+
+impl Expr {
+    pub fn zero() -> Expr {
+        Expr::Num(Rational::ZERO)
+    }
+
+    pub fn one() -> Expr {
+        Expr::Num(Rational::ONE)
+    }
+
+    pub fn int(n: i128) -> Expr {
+        Expr::Num(Rational::int(n))
+    }
+
+    pub fn sym(s: Sym) -> Expr {
+        Expr::Sym(s)
+    }
+
+    pub fn is_zero(&self) -> bool {
+        matches!(self, Expr::Num(r) if r.is_zero())
+    }
+
+    pub fn is_one(&self) -> bool {
+        matches!(self, Expr::Num(r) if r.is_one())
+    }
+
+    /// The sum of `terms`, with numbers folded, zeros dropped and nested sums flattened.
+    pub fn sum(terms: impl IntoIterator<Item = Expr>) -> Expr {
+        let mut constant = Rational::ZERO;
+        let mut out = Vec::new();
+        for t in terms {
+            match t {
+                Expr::Num(r) => constant = constant.add(r),
+                Expr::Add(inner) => {
+                    for i in inner {
+                        match i {
+                            Expr::Num(r) => constant = constant.add(r),
+                            other => out.push(other),
+                        }
+                    }
+                }
+                other => out.push(other),
+            }
+        }
+        if !constant.is_zero() {
+            out.push(Expr::Num(constant));
+        }
+        match out.len() {
+            0 => Expr::zero(),
+            1 => out.pop().unwrap_or_else(Expr::zero),
+            _ => Expr::Add(out),
+        }
+    }
+
+    /// The product of `factors`, with numbers folded, ones dropped and nested products flattened.
+    pub fn product(factors: impl IntoIterator<Item = Expr>) -> Expr {
+        let mut constant = Rational::ONE;
+        let mut out = Vec::new();
+        for f in factors {
+            match f {
+                Expr::Num(r) => constant = constant.mul(r),
+                Expr::Mul(inner) => {
+                    for i in inner {
+                        match i {
+                            Expr::Num(r) => constant = constant.mul(r),
+                            other => out.push(other),
+                        }
+                    }
+                }
+                other => out.push(other),
+            }
+        }
+        if constant.is_zero() {
+            return Expr::zero();
+        }
+        if !constant.is_one() {
+            out.insert(0, Expr::Num(constant));
+        }
+        match out.len() {
+            0 => Expr::one(),
+            1 => out.pop().unwrap_or_else(Expr::one),
+            _ => Expr::Mul(out),
+        }
+    }
+
+    pub fn add(self, o: Expr) -> Expr {
+        Expr::sum([self, o])
+    }
+
+    pub fn sub(self, o: Expr) -> Expr {
+        Expr::sum([self, o.neg()])
+    }
+
+    pub fn mul(self, o: Expr) -> Expr {
+        Expr::product([self, o])
+    }
+
+    pub fn neg(self) -> Expr {
+        Expr::product([Expr::int(-1), self])
+    }
+
+    pub fn pow(self, n: i64) -> Expr {
+        match (self, n) {
+            (_, 0) => Expr::one(),
+            (e, 1) => e,
+            (Expr::Num(r), n) if n.abs() < 16 && !r.is_zero() => {
+                let mut acc = Rational::ONE;
+                for _ in 0..n.abs() {
+                    acc = acc.mul(r);
+                }
+                Expr::Num(if n < 0 { acc.recip() } else { acc })
+            }
+            (e, n) => Expr::Pow(Box::new(e), n),
+        }
+    }
+
+    pub fn sin(self) -> Expr {
+        if self.is_zero() {
+            return Expr::zero();
+        }
+        Expr::Fn(Func::Sin, Box::new(self))
+    }
+
+    pub fn cos(self) -> Expr {
+        if self.is_zero() {
+            return Expr::one();
+        }
+        Expr::Fn(Func::Cos, Box::new(self))
+    }
+
+    /// Calls `f` on every symbol in the expression.
+    pub fn visit_syms(&self, f: &mut impl FnMut(Sym)) {
+        match self {
+            Expr::Num(_) => {}
+            Expr::Sym(s) => f(*s),
+            Expr::Fn(_, a) | Expr::Pow(a, _) => a.visit_syms(f),
+            Expr::Mul(v) | Expr::Add(v) => v.iter().for_each(|e| e.visit_syms(f)),
+        }
+    }
+
+    /// Whether any symbol satisfies `pred`.
+    pub fn any_sym(&self, pred: impl Fn(Sym) -> bool) -> bool {
+        let mut found = false;
+        self.visit_syms(&mut |s| found |= pred(s));
+        found
+    }
+
+    /// Replaces every symbol for which `f` returns `Some`.
+    pub fn subst(&self, f: &impl Fn(Sym) -> Option<Expr>) -> Expr {
+        match self {
+            Expr::Num(_) => self.clone(),
+            Expr::Sym(s) => f(*s).unwrap_or_else(|| self.clone()),
+            Expr::Fn(func, a) => {
+                let a = a.subst(f);
+                match func {
+                    Func::Sin => a.sin(),
+                    Func::Cos => a.cos(),
+                }
+            }
+            Expr::Pow(a, n) => a.subst(f).pow(*n),
+            Expr::Mul(v) => Expr::product(v.iter().map(|e| e.subst(f))),
+            Expr::Add(v) => Expr::sum(v.iter().map(|e| e.subst(f))),
+        }
+    }
+
+    /// The terms of a sum (a non-sum is one term).
+    pub fn terms(&self) -> Vec<Expr> {
+        match self {
+            Expr::Add(v) => v.clone(),
+            e if e.is_zero() => Vec::new(),
+            e => vec![e.clone()],
+        }
+    }
+
+    /// Splits a term into its rational coefficient and its remaining factors.
+    pub fn split_coefficient(&self) -> (Rational, Vec<Expr>) {
+        match self {
+            Expr::Num(r) => (*r, Vec::new()),
+            Expr::Mul(v) => {
+                let mut c = Rational::ONE;
+                let mut rest = Vec::new();
+                for f in v {
+                    match f {
+                        Expr::Num(r) => c = c.mul(*r),
+                        other => rest.push(other.clone()),
+                    }
+                }
+                (c, rest)
+            }
+            other => (Rational::ONE, vec![other.clone()]),
+        }
+    }
+
+    /// Evaluates the expression numerically; `value` gives each symbol's value.
+    pub fn eval(&self, value: &impl Fn(Sym) -> f64) -> f64 {
+        match self {
+            Expr::Num(r) => r.to_f64(),
+            Expr::Sym(s) => value(*s),
+            Expr::Fn(Func::Sin, a) => a.eval(value).sin(),
+            Expr::Fn(Func::Cos, a) => a.eval(value).cos(),
+            Expr::Pow(a, n) => a.eval(value).powi(*n as i32),
+            Expr::Mul(v) => v.iter().map(|e| e.eval(value)).product(),
+            Expr::Add(v) => v.iter().map(|e| e.eval(value)).sum(),
+        }
+    }
+}
+
+/// Writes an expression in the CAS's input syntax, naming symbols with `name`.
+pub fn write_plain(e: &Expr, name: &impl Fn(Sym) -> String, out: &mut String) {
+    match e {
+        Expr::Num(r) => {
+            if r.den() == 1 {
+                out.push_str(&format!("({})", r.num()));
+            } else {
+                out.push_str(&format!("({}/{})", r.num(), r.den()));
+            }
+        }
+        Expr::Sym(s) => out.push_str(&name(*s)),
+        Expr::Fn(f, a) => {
+            out.push_str(match f {
+                Func::Sin => "sin(",
+                Func::Cos => "cos(",
+            });
+            write_plain(a, name, out);
+            out.push(')');
+        }
+        Expr::Pow(a, n) => {
+            out.push('(');
+            write_plain(a, name, out);
+            out.push_str(&format!(")^({n})"));
+        }
+        Expr::Mul(v) | Expr::Add(v) => {
+            let op = if matches!(e, Expr::Mul(_)) { "*" } else { "+" };
+            out.push('(');
+            for (i, t) in v.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(op);
+                }
+                write_plain(t, name, out);
+            }
+            out.push(')');
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_parse_exactly() {
+        assert_eq!(Rational::parse_decimal("0.00068"), Some(Rational::new(68, 100000)));
+        assert_eq!(Rational::parse_decimal("2"), Some(Rational::int(2)));
+        assert_eq!(Rational::parse_decimal("1.5e2"), Some(Rational::int(150)));
+        assert_eq!(Rational::parse_decimal("2.5e-1"), Some(Rational::new(1, 4)));
+        assert_eq!(Rational::parse_decimal("."), None);
+        assert_eq!(Rational::parse_decimal("1x"), None);
+    }
+
+    #[test]
+    fn sums_and_products_fold_numbers() {
+        let x = Expr::sym(Sym::Param(0));
+        assert_eq!(Expr::sum([Expr::int(1), x.clone(), Expr::int(-1)]), x);
+        assert_eq!(Expr::product([Expr::int(2), x.clone(), Expr::new_half()]), x);
+        assert!(Expr::product([Expr::zero(), x]).is_zero());
+    }
+
+    impl Expr {
+        fn new_half() -> Expr {
+            Expr::Num(Rational::new(1, 2))
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! Per body: the redundant velocities u_k = [v_G (frame 0); ω (body frame)], the coupling matrix
+//! C_k = ∂u_k/∂q̇ (Eq. 3 of the paper) and the redundant accelerations u̇_k = C_k q̈ + Ċ_k q̇ (Eq. 10).
+//!
+//! v_G is the time derivative of the declared centre-of-mass position; ω is read off Rᵀ Ṙ, the body-frame
+//! angular velocity tensor, or for a planar body is the rate of its angle. Where a model states a body's
+//! velocities directly (as the paper does in Sec. 4.1), they are checked against these derivatives.
+
+use crate::cas;
+use crate::diagnostics::ModelError;
+use crate::expr::{Expr, Sym};
+use crate::model::{Body, Model, Motion};
+use crate::simplify::{pretty, simplify};
+
+/// The kinematics of one body, every entry in canonical form.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyKinematics {
+    /// u_k: λ_k redundant velocities, linear in the rates.
+    pub velocities: Vec<Expr>,
+    /// C_k: λ_k × DOF.
+    pub coupling: Vec<Vec<Expr>>,
+    /// u̇_k = C_k q̈ + Ċ_k q̇.
+    pub accelerations: Vec<Expr>,
+}
+
+/// The time derivative of expressions in the coordinates (and rates): Σ_j ∂e/∂q_j q̇_j + ∂e/∂q̇_j q̈_j.
+pub fn time_derivative(model: &Model, exprs: Vec<Expr>) -> Vec<Expr> {
+    let n = model.dof();
+    let mut syms: Vec<Sym> = (0..n).map(Sym::Coord).collect();
+    syms.extend((0..n).map(Sym::Vel));
+    let jac = cas::jacobian(exprs, syms);
+    let rates: Vec<Expr> = (0..n).map(|j| Expr::sym(Sym::Vel(j))).chain((0..n).map(|j| Expr::sym(Sym::Acc(j)))).collect();
+    simplify(jac.into_iter().map(|row| Expr::sum(row.into_iter().zip(&rates).map(|(d, r)| d.mul(r.clone())))).collect())
+}
+
+fn derived_velocities(model: &Model, body: &Body) -> Vec<Expr> {
+    let linear = time_derivative(model, body.position.clone());
+    let angular = match body.motion {
+        Motion::Planar => time_derivative(model, vec![body.angle.clone().unwrap_or_else(Expr::zero)]),
+        Motion::Spatial => {
+            let r = &body.rotation;
+            let flat: Vec<Expr> = r.iter().flatten().cloned().collect();
+            let rd = time_derivative(model, flat);
+            // (Rᵀ Ṙ)[i][j] = Σ_k R[k][i] Ṙ[k][j]; ω = [(RᵀṘ)₂₁, (RᵀṘ)₀₂, (RᵀṘ)₁₀].
+            let w = |i: usize, j: usize| Expr::sum((0..3).map(|k| r[k][i].clone().mul(rd[3 * k + j].clone())));
+            simplify(vec![w(2, 1), w(0, 2), w(1, 0)])
+        }
+    };
+    linear.into_iter().chain(angular).collect()
+}
+
+/// The kinematics of every body, in declaration order, or an error where stated velocities are wrong.
+pub fn kinematics(model: &Model) -> Result<Vec<BodyKinematics>, ModelError> {
+    let n = model.dof();
+    let mut out = Vec::new();
+    for body in &model.bodies {
+        let derived = derived_velocities(model, body);
+        let velocities = match (&body.stated_velocity, &body.stated_angular_velocity) {
+            (None, None) => derived,
+            (lin, ang) => {
+                let dim = body.motion.dim();
+                let mut stated: Vec<Expr> = lin.clone().unwrap_or_else(|| derived[..dim].to_vec());
+                stated.extend(ang.clone().unwrap_or_else(|| derived[dim..].to_vec()));
+                let stated = simplify(stated);
+                for (k, (s, d)) in stated.iter().zip(&derived).enumerate() {
+                    if s != d {
+                        let what = if k < dim { "velocity" } else { "angular velocity" };
+                        let name = |x| model.sym_name(x);
+                        return Err(ModelError::new(
+                            format!("the stated {what} of body `{}` (component {}) is `{}`, but the derivative of its {} gives `{}`",
+                                body.name, k + 1 - if k < dim { 0 } else { dim }, pretty(s, &name), if k < dim { "position" } else { "orientation" }, pretty(d, &name)),
+                            Some(body.span.clone()),
+                        )
+                        .hint("fix the stated velocity or remove it and let the generator differentiate"));
+                    }
+                }
+                stated
+            }
+        };
+        let vel_syms: Vec<Sym> = (0..n).map(Sym::Vel).collect();
+        let coupling = cas::jacobian(velocities.clone(), vel_syms);
+        let coupling: Vec<Vec<Expr>> = coupling.into_iter().map(simplify).collect();
+        let accelerations = time_derivative(model, velocities.clone());
+        out.push(BodyKinematics { velocities, coupling, accelerations });
+    }
+    Ok(out)
+}

@@ -1,0 +1,88 @@
+//! The generator: model files in, equations of motion and Rust source out, with no file I/O.
+//!
+//! The data flows one way, one function per stage:
+//!
+//! ```text
+//! model text ──parse_model──▶ Model ──kinematics──▶ u_k, C_k, u̇_k ──efforts──▶ f_k
+//!     ──assemble──▶ Equations (Q = Cᵀ f split into M, h, g, B; energies)   [simplified, canonical]
+//!     ──emit::module──▶ straight-line programs (CSE) as tokens ──render──▶ formatted source
+//!     ──report──▶ the readable equations file
+//! ```
+//!
+//! Only [`cas`] names symbolica; every other module speaks [`expr::Expr`]. The `xtask` crate writes files.
+
+pub mod cas;
+pub mod diagnostics;
+pub mod efforts;
+pub mod emit;
+pub mod equations;
+pub mod expr;
+pub mod kinematics;
+pub mod model;
+pub mod program;
+pub mod render;
+pub mod report;
+pub mod simplify;
+pub mod syntax;
+
+use std::time::{Duration, Instant};
+
+pub use diagnostics::{ModelError, ModelErrors};
+pub use model::{parse_model, Model};
+
+/// The contents of the files generated for one model, with how long each stage took.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    pub name: String,
+    /// The Rust module, for `generated/src/models/<name>.rs`.
+    pub rust: String,
+    /// The equations file, for `generated/equations/<name>.md`.
+    pub equations: String,
+    /// (stage, duration), in pipeline order.
+    pub timings: Vec<(&'static str, Duration)>,
+    /// (function, operation count), in emission order.
+    pub costs: Vec<(&'static str, program::Cost)>,
+}
+
+/// Derives and emits one validated model. Errors found by the derivation name the model file.
+pub fn generate(model: &Model) -> Result<Generated, ModelError> {
+    let mut timings = Vec::new();
+    let mut clock = Instant::now();
+    let mut lap = |stage: &'static str, timings: &mut Vec<(&'static str, Duration)>| {
+        timings.push((stage, clock.elapsed()));
+        clock = Instant::now();
+    };
+    let kin = kinematics::kinematics(model)?;
+    lap("kinematics", &mut timings);
+    let efforts = efforts::efforts(model, &kin);
+    lap("efforts", &mut timings);
+    let eqs = equations::assemble(model, &kin, &efforts)?;
+    lap("equations", &mut timings);
+    let (items, functions) = emit::module(model, &kin, &eqs);
+    lap("emission", &mut timings);
+    let doc = vec![
+        format!("Dynamics of `{}`: {}", model.name, model.description),
+        String::new(),
+        format!("Generated from `{}`; the equations are in `generated/equations/{}.md`.", model.file, model.name),
+        "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
+    ];
+    let rust = render::rust_file(&model.file, &doc, items);
+    let equations = report::equations_file(model, &kin, &efforts, &eqs, &functions);
+    lap("rendering", &mut timings);
+    Ok(Generated {
+        name: model.name.clone(),
+        rust,
+        equations,
+        timings,
+        costs: functions.iter().map(|f| (f.name, f.cost)).collect(),
+    })
+}
+
+/// The `generated/src/models.rs` file listing every model module, in name order.
+pub fn models_index(names: &[String]) -> String {
+    let mut names = names.to_vec();
+    names.sort();
+    let mods = names.iter().map(|n| quote::format_ident!("{}", n));
+    let items = quote::quote! { #(pub mod #mods;)* };
+    render::rust_file("models/*.toml", &["The generated model modules, one per file in `models/`.".to_string()], items)
+}

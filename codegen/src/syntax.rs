@@ -1,0 +1,447 @@
+//! The expression language of model files: a tokenizer, a parser to a located syntax tree, and its evaluation
+//! to scalars, vectors and 3 × 3 matrices of [`Expr`].
+//!
+//! Grammar: `sum := product (('+'|'-') product)*`, `product := unary (('*'|'/') unary)*`,
+//! `unary := '-' unary | power`, `power := atom ('^' ('-')? integer)?`,
+//! `atom := number | name | name '(' args ')' | '(' sum ')' | '[' sum (',' sum)* ']'`.
+//! Functions: `sin`, `cos`, `Rx`, `Ry`, `Rz` (elementary rotation matrices) and `dot(q)` (the rate of a
+//! coordinate). Division is allowed by numbers only: model expressions are polynomials in their symbols.
+
+use crate::expr::{Expr, Rational};
+
+/// A byte range inside one expression string.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Span {
+    pub start: usize,
+    pub end: usize,
+}
+
+/// An error inside an expression string, with the range it concerns and an optional hint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SyntaxError {
+    pub span: Span,
+    pub message: String,
+    pub hint: Option<String>,
+}
+
+fn err<T>(span: Span, message: impl Into<String>) -> Result<T, SyntaxError> {
+    Err(SyntaxError { span, message: message.into(), hint: None })
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Tok {
+    Num(Rational),
+    Name(String),
+    Op(char),
+}
+
+fn tokenize(text: &str) -> Result<Vec<(Tok, Span)>, SyntaxError> {
+    let bytes = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i] as char;
+        if c.is_ascii_whitespace() {
+            i += 1;
+        } else if c.is_ascii_digit() || c == '.' {
+            let start = i;
+            while i < bytes.len() && ((bytes[i] as char).is_ascii_digit() || bytes[i] == b'.') {
+                i += 1;
+            }
+            if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+                let save = i;
+                i += 1;
+                if i < bytes.len() && (bytes[i] == b'-' || bytes[i] == b'+') {
+                    i += 1;
+                }
+                if i < bytes.len() && (bytes[i] as char).is_ascii_digit() {
+                    while i < bytes.len() && (bytes[i] as char).is_ascii_digit() {
+                        i += 1;
+                    }
+                } else {
+                    i = save;
+                }
+            }
+            let span = Span { start, end: i };
+            match Rational::parse_decimal(&text[start..i]) {
+                Some(r) => out.push((Tok::Num(r), span)),
+                None => return err(span, format!("`{}` is not a number", &text[start..i])),
+            }
+        } else if c.is_ascii_alphabetic() || c == '_' {
+            let start = i;
+            while i < bytes.len() && ((bytes[i] as char).is_ascii_alphanumeric() || bytes[i] == b'_') {
+                i += 1;
+            }
+            out.push((Tok::Name(text[start..i].to_string()), Span { start, end: i }));
+        } else if "+-*/^(),[]".contains(c) {
+            out.push((Tok::Op(c), Span { start: i, end: i + 1 }));
+            i += 1;
+        } else {
+            let len = text[i..].chars().next().map_or(1, char::len_utf8);
+            return err(Span { start: i, end: i + len }, format!("unexpected character `{}`", &text[i..i + len]));
+        }
+    }
+    Ok(out)
+}
+
+/// A located syntax tree.
+#[derive(Clone, Debug)]
+pub enum Ast {
+    Num(Rational, Span),
+    Name(String, Span),
+    Call(String, Span, Vec<Ast>),
+    List(Vec<Ast>, Span),
+    Neg(Box<Ast>, Span),
+    Bin(char, Box<Ast>, Box<Ast>, Span),
+    Pow(Box<Ast>, i64, Span),
+}
+
+impl Ast {
+    pub fn span(&self) -> Span {
+        match self {
+            Ast::Num(_, s) | Ast::Name(_, s) | Ast::Call(_, s, _) | Ast::List(_, s) => *s,
+            Ast::Neg(_, s) | Ast::Bin(_, _, _, s) | Ast::Pow(_, _, s) => *s,
+        }
+    }
+}
+
+struct Parser<'a> {
+    toks: &'a [(Tok, Span)],
+    pos: usize,
+    len: usize,
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> Option<&Tok> {
+        self.toks.get(self.pos).map(|t| &t.0)
+    }
+
+    fn here(&self) -> Span {
+        self.toks.get(self.pos).map_or(Span { start: self.len, end: self.len + 1 }, |t| t.1)
+    }
+
+    fn eat(&mut self, c: char) -> bool {
+        if self.peek() == Some(&Tok::Op(c)) {
+            self.pos += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn expect(&mut self, c: char) -> Result<Span, SyntaxError> {
+        let span = self.here();
+        if self.eat(c) {
+            Ok(span)
+        } else {
+            err(span, format!("expected `{c}`"))
+        }
+    }
+
+    fn sum(&mut self) -> Result<Ast, SyntaxError> {
+        let mut lhs = self.product()?;
+        loop {
+            let op = match self.peek() {
+                Some(Tok::Op(c @ ('+' | '-'))) => *c,
+                _ => return Ok(lhs),
+            };
+            self.pos += 1;
+            let rhs = self.product()?;
+            let span = Span { start: lhs.span().start, end: rhs.span().end };
+            lhs = Ast::Bin(op, Box::new(lhs), Box::new(rhs), span);
+        }
+    }
+
+    fn product(&mut self) -> Result<Ast, SyntaxError> {
+        let mut lhs = self.unary()?;
+        loop {
+            let op = match self.peek() {
+                Some(Tok::Op(c @ ('*' | '/'))) => *c,
+                _ => return Ok(lhs),
+            };
+            self.pos += 1;
+            let rhs = self.unary()?;
+            let span = Span { start: lhs.span().start, end: rhs.span().end };
+            lhs = Ast::Bin(op, Box::new(lhs), Box::new(rhs), span);
+        }
+    }
+
+    fn unary(&mut self) -> Result<Ast, SyntaxError> {
+        let start = self.here();
+        if self.eat('-') {
+            let inner = self.unary()?;
+            let span = Span { start: start.start, end: inner.span().end };
+            return Ok(Ast::Neg(Box::new(inner), span));
+        }
+        if self.eat('+') {
+            return self.unary();
+        }
+        self.power()
+    }
+
+    fn power(&mut self) -> Result<Ast, SyntaxError> {
+        let base = self.atom()?;
+        if !self.eat('^') {
+            return Ok(base);
+        }
+        let negative = self.eat('-');
+        let span = self.here();
+        match self.toks.get(self.pos) {
+            Some((Tok::Num(r), s)) if r.den() == 1 && r.num() <= 64 => {
+                self.pos += 1;
+                let n = if negative { -(r.num() as i64) } else { r.num() as i64 };
+                Ok(Ast::Pow(Box::new(base.clone()), n, Span { start: base.span().start, end: s.end }))
+            }
+            _ => err(span, "an exponent must be a small integer, such as `2` or `-1`"),
+        }
+    }
+
+    fn atom(&mut self) -> Result<Ast, SyntaxError> {
+        let span = self.here();
+        match self.toks.get(self.pos).cloned() {
+            Some((Tok::Num(r), s)) => {
+                self.pos += 1;
+                Ok(Ast::Num(r, s))
+            }
+            Some((Tok::Name(name), s)) => {
+                self.pos += 1;
+                if self.eat('(') {
+                    let mut args = vec![self.sum()?];
+                    while self.eat(',') {
+                        args.push(self.sum()?);
+                    }
+                    let close = self.expect(')')?;
+                    Ok(Ast::Call(name, Span { start: s.start, end: close.end }, args))
+                } else {
+                    Ok(Ast::Name(name, s))
+                }
+            }
+            Some((Tok::Op('('), _)) => {
+                self.pos += 1;
+                let inner = self.sum()?;
+                self.expect(')')?;
+                Ok(inner)
+            }
+            Some((Tok::Op('['), s)) => {
+                self.pos += 1;
+                let mut items = vec![self.sum()?];
+                while self.eat(',') {
+                    items.push(self.sum()?);
+                }
+                let close = self.expect(']')?;
+                Ok(Ast::List(items, Span { start: s.start, end: close.end }))
+            }
+            Some((Tok::Op(c), s)) => err(s, format!("expected a number, a name or `(`, found `{c}`")),
+            None => err(span, "the expression ends too early"),
+        }
+    }
+}
+
+/// Parses one expression string.
+pub fn parse(text: &str) -> Result<Ast, SyntaxError> {
+    let toks = tokenize(text)?;
+    if toks.is_empty() {
+        return err(Span { start: 0, end: text.len().max(1) }, "the expression is empty");
+    }
+    let mut p = Parser { toks: &toks, pos: 0, len: text.len() };
+    let ast = p.sum()?;
+    if p.pos < toks.len() {
+        return err(p.here(), "unexpected text after the end of the expression");
+    }
+    Ok(ast)
+}
+
+/// The value of an expression: a scalar, a column vector (2 or 3 long) or a 3 × 3 matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Scalar(Expr),
+    Vector(Vec<Expr>),
+    Matrix([[Expr; 3]; 3]),
+}
+
+impl Value {
+    pub fn kind(&self) -> String {
+        match self {
+            Value::Scalar(_) => "a scalar".to_string(),
+            Value::Vector(v) => format!("a {}-vector", v.len()),
+            Value::Matrix(_) => "a 3 × 3 matrix".to_string(),
+        }
+    }
+}
+
+/// What a name in an expression refers to.
+pub enum Resolved {
+    Symbol(Expr),
+    /// Not a declared name; the text is a hint such as "did you mean `q4`?".
+    Unknown(Option<String>),
+}
+
+/// Elementary rotation matrix about axis 0 (x), 1 (y) or 2 (z), by an angle with sine `s` and cosine `c`.
+pub fn rotation(axis: usize, angle: &Expr) -> [[Expr; 3]; 3] {
+    let (s, c) = (angle.clone().sin(), angle.clone().cos());
+    let (o, z) = (Expr::one(), Expr::zero());
+    match axis {
+        0 => [[o, z.clone(), z.clone()], [z.clone(), c.clone(), s.clone().neg()], [z, s, c]],
+        1 => [[c.clone(), z.clone(), s.clone()], [z.clone(), o, z.clone()], [s.neg(), z, c]],
+        _ => [[c.clone(), s.clone().neg(), z.clone()], [s, c, z.clone()], [z.clone(), z, o]],
+    }
+}
+
+/// The product of two 3 × 3 matrices.
+pub fn mat_mul(a: &[[Expr; 3]; 3], b: &[[Expr; 3]; 3]) -> [[Expr; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| Expr::sum((0..3).map(|k| a[i][k].clone().mul(b[k][j].clone())))))
+}
+
+/// The product of a 3 × 3 matrix and a 3-vector.
+pub fn mat_vec(a: &[[Expr; 3]; 3], v: &[Expr]) -> Vec<Expr> {
+    (0..3).map(|i| Expr::sum((0..3).map(|k| a[i][k].clone().mul(v[k].clone())))).collect()
+}
+
+/// Evaluates a syntax tree, resolving names with `resolve` and rates `dot(q)` with `rate`.
+pub fn eval(
+    ast: &Ast,
+    resolve: &impl Fn(&str) -> Resolved,
+    rate: &impl Fn(&Expr) -> Option<Expr>,
+) -> Result<Value, SyntaxError> {
+    let scalar = |a: &Ast| -> Result<Expr, SyntaxError> {
+        match eval(a, resolve, rate)? {
+            Value::Scalar(e) => Ok(e),
+            other => err(a.span(), format!("expected a scalar here, found {}", other.kind())),
+        }
+    };
+    match ast {
+        Ast::Num(r, _) => Ok(Value::Scalar(Expr::Num(*r))),
+        Ast::Name(name, span) => match resolve(name) {
+            Resolved::Symbol(e) => Ok(Value::Scalar(e)),
+            Resolved::Unknown(hint) => Err(SyntaxError {
+                span: *span,
+                message: format!("`{name}` is not a declared coordinate or parameter"),
+                hint,
+            }),
+        },
+        Ast::Call(name, span, args) => {
+            if args.len() != 1 {
+                return err(*span, format!("`{name}` takes one argument, found {}", args.len()));
+            }
+            match name.as_str() {
+                "sin" => Ok(Value::Scalar(scalar(&args[0])?.sin())),
+                "cos" => Ok(Value::Scalar(scalar(&args[0])?.cos())),
+                "Rx" | "Ry" | "Rz" => {
+                    let axis = match name.as_str() {
+                        "Rx" => 0,
+                        "Ry" => 1,
+                        _ => 2,
+                    };
+                    Ok(Value::Matrix(rotation(axis, &scalar(&args[0])?)))
+                }
+                "dot" => {
+                    let q = scalar(&args[0])?;
+                    match rate(&q) {
+                        Some(v) => Ok(Value::Scalar(v)),
+                        None => err(args[0].span(), "`dot(..)` takes a coordinate name, such as `dot(q1)`"),
+                    }
+                }
+                _ => Err(SyntaxError {
+                    span: *span,
+                    message: format!("unknown function `{name}`"),
+                    hint: Some("the functions are sin, cos, Rx, Ry, Rz and dot".to_string()),
+                }),
+            }
+        }
+        Ast::List(items, span) => {
+            if items.len() != 2 && items.len() != 3 {
+                return err(*span, format!("a vector has 2 or 3 components, found {}", items.len()));
+            }
+            Ok(Value::Vector(items.iter().map(scalar).collect::<Result<_, _>>()?))
+        }
+        Ast::Neg(inner, _) => Ok(match eval(inner, resolve, rate)? {
+            Value::Scalar(e) => Value::Scalar(e.neg()),
+            Value::Vector(v) => Value::Vector(v.into_iter().map(Expr::neg).collect()),
+            Value::Matrix(m) => Value::Matrix(m.map(|row| row.map(Expr::neg))),
+        }),
+        Ast::Pow(base, n, _) => Ok(Value::Scalar(scalar(base)?.pow(*n))),
+        Ast::Bin(op, a, b, span) => {
+            let (va, vb) = (eval(a, resolve, rate)?, eval(b, resolve, rate)?);
+            match (op, va, vb) {
+                ('+' | '-', Value::Scalar(x), Value::Scalar(y)) => {
+                    Ok(Value::Scalar(if *op == '+' { x.add(y) } else { x.sub(y) }))
+                }
+                ('+' | '-', Value::Vector(x), Value::Vector(y)) if x.len() == y.len() => Ok(Value::Vector(
+                    x.into_iter().zip(y).map(|(x, y)| if *op == '+' { x.add(y) } else { x.sub(y) }).collect(),
+                )),
+                ('*', Value::Scalar(x), Value::Scalar(y)) => Ok(Value::Scalar(x.mul(y))),
+                ('*', Value::Scalar(x), Value::Vector(v)) | ('*', Value::Vector(v), Value::Scalar(x)) => {
+                    Ok(Value::Vector(v.into_iter().map(|e| x.clone().mul(e)).collect()))
+                }
+                ('*', Value::Matrix(m), Value::Vector(v)) if v.len() == 3 => Ok(Value::Vector(mat_vec(&m, &v))),
+                ('*', Value::Matrix(m), Value::Matrix(n)) => Ok(Value::Matrix(mat_mul(&m, &n))),
+                ('/', x, Value::Scalar(Expr::Num(r))) if !r.is_zero() => {
+                    let k = Expr::Num(r.recip());
+                    Ok(match x {
+                        Value::Scalar(e) => Value::Scalar(e.mul(k)),
+                        Value::Vector(v) => Value::Vector(v.into_iter().map(|e| e.mul(k.clone())).collect()),
+                        Value::Matrix(m) => Value::Matrix(m.map(|row| row.map(|e| e.mul(k.clone())))),
+                    })
+                }
+                ('/', _, _) => Err(SyntaxError {
+                    span: *span,
+                    message: "division is allowed by a non-zero number only".to_string(),
+                    hint: Some("write `l1/2`, not `l1/l2`; declare a parameter for a ratio".to_string()),
+                }),
+                (op, x, y) => err(*span, format!("cannot apply `{op}` to {} and {}", x.kind(), y.kind())),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::expr::Sym;
+
+    fn resolve(name: &str) -> Resolved {
+        match name {
+            "q" => Resolved::Symbol(Expr::sym(Sym::Coord(0))),
+            "l" => Resolved::Symbol(Expr::sym(Sym::Param(0))),
+            _ => Resolved::Unknown(None),
+        }
+    }
+
+    fn rate(e: &Expr) -> Option<Expr> {
+        match e {
+            Expr::Sym(Sym::Coord(i)) => Some(Expr::sym(Sym::Vel(*i))),
+            _ => None,
+        }
+    }
+
+    fn value(text: &str) -> Result<Value, SyntaxError> {
+        eval(&parse(text)?, &resolve, &rate)
+    }
+
+    #[test]
+    fn rotation_times_vector_is_a_vector() {
+        match value("Rz(q)*[0, -l, 0]") {
+            Ok(Value::Vector(v)) => assert_eq!(v.len(), 3),
+            other => panic!("expected a vector, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn errors_point_at_the_offending_text() {
+        let e = value("l*cos(qq)").unwrap_err();
+        assert_eq!(e.span, Span { start: 6, end: 8 });
+        let e = parse("l*(q").unwrap_err();
+        assert_eq!(e.message, "expected `)`");
+        let e = value("l/l").unwrap_err();
+        assert!(e.message.contains("division"));
+        let e = value("[1, 2] * Rz(q)").unwrap_err();
+        assert!(e.message.contains("cannot apply"));
+    }
+
+    #[test]
+    fn powers_and_rates() {
+        assert!(matches!(value("l^2*dot(q)"), Ok(Value::Scalar(_))));
+        assert!(value("l^x").is_err());
+        assert!(value("dot(l)").is_err());
+    }
+}

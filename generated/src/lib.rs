@@ -1,0 +1,70 @@
+//! Generated, allocation-free rigid-body dynamics of the models in `models/`, for controllers to embed.
+//!
+//! Every model has a module (e.g. [`exo_parallel`]) with its `Params`, its parameter sets and straight-line
+//! functions of the equations of motion
+//!
+//! ```text
+//! M(q) q̈ + h(q, q̇) + g(q) = B(q) τ
+//! ```
+//!
+//! with the mass matrix M (`mass_matrix`), the velocity terms h (`bias`), the gravity terms g = ∂V/∂q on the
+//! left-hand side (`gravity`) and the input matrix B (`input_matrix`); `inverse_dynamics`,
+//! `forward_dynamics`, the stacked coupling matrix C = ∂u/∂q̇ of the modular modelling methodology
+//! (`coupling_matrix`) and the energies. Arguments are `p: &Params` and nalgebra static vectors; results are
+//! returned by value.
+//!
+//! This crate is `no_std`, allocates nothing and cannot panic. Non-finite inputs (NaN, ±∞) propagate through
+//! every function as IEEE arithmetic does, except `forward_dynamics`, which reports them as
+//! [`DynamicsError::NonFinite`].
+//!
+//! Everything under `src/models/` and `equations/` is written by `cargo xtask gen`; this file is not.
+#![no_std]
+
+pub mod models;
+pub use models::*;
+
+/// Why `forward_dynamics` could not return accelerations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DynamicsError {
+    /// The mass matrix is not positive definite at this state (non-physical parameters).
+    NotPositiveDefinite,
+    /// An input, or a value computed from the inputs, is NaN or infinite.
+    NonFinite,
+}
+
+impl core::fmt::Display for DynamicsError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            DynamicsError::NotPositiveDefinite => "the mass matrix is not positive definite",
+            DynamicsError::NonFinite => "an input or intermediate value is not finite",
+        })
+    }
+}
+
+/// The sine and cosine of an angle, in one call.
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// Solves `m x = rhs` for a symmetric positive definite `m` by Cholesky factorisation, without panicking.
+#[inline]
+pub(crate) fn solve_spd<const N: usize>(
+    m: nalgebra::SMatrix<f64, N, N>,
+    rhs: nalgebra::SVector<f64, N>,
+) -> Result<nalgebra::SVector<f64, N>, DynamicsError> {
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(DynamicsError::NonFinite);
+    }
+    match m.cholesky() {
+        Some(c) => {
+            let x = c.solve(&rhs);
+            if x.iter().all(|v| v.is_finite()) {
+                Ok(x)
+            } else {
+                Err(DynamicsError::NonFinite)
+            }
+        }
+        None => Err(DynamicsError::NotPositiveDefinite),
+    }
+}

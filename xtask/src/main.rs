@@ -1,0 +1,170 @@
+//! Project commands. `cargo xtask gen` regenerates `generated/` from `models/`; `cargo xtask gen --check`
+//! only compares and fails on any stale, missing or orphaned file. This is the only crate that writes files.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+const USAGE: &str = "usage: cargo xtask gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+        ["gen"] => gen(&workspace_root(), false),
+        ["gen", "--check"] => gen(&workspace_root(), true),
+        _ => {
+            eprintln!("{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// An advisory lock on `target/xtask-gen.lock`, held while the generator runs, so that a second `gen` waits
+/// instead of touching the CAS at the same time (its licence allows one process at a time).
+fn lock(root: &Path) -> Result<fs::File> {
+    let dir = root.join("target");
+    fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let path = dir.join("xtask-gen.lock");
+    let file = fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path)
+        .with_context(|| format!("cannot open the lock file {}", path.display()))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            eprintln!("waiting for another `cargo xtask gen` to finish (lock: {})", path.display());
+            file.lock().with_context(|| format!("cannot lock {}", path.display()))?;
+        }
+        Err(fs::TryLockError::Error(e)) => return Err(e).with_context(|| format!("cannot lock {}", path.display())),
+    }
+    Ok(file)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().context("a generated file has no parent folder")?;
+    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let tmp = dir.join(format!(".{}.tmp", path.file_name().and_then(|n| n.to_str()).unwrap_or("out")));
+    {
+        let mut f = fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path).with_context(|| format!("cannot replace {}", path.display()))
+}
+
+fn rel(root: &Path, p: &Path) -> String {
+    p.strip_prefix(root).unwrap_or(p).display().to_string()
+}
+
+/// Runs the generator over every model; returns whether everything is (now) up to date.
+fn gen(root: &Path, check: bool) -> Result<bool> {
+    let _lock = lock(root)?;
+    let started = Instant::now();
+    let models_dir = root.join("models");
+    let mut files: Vec<PathBuf> = fs::read_dir(&models_dir)
+        .with_context(|| format!("cannot read {}", models_dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        bail!("no model files in {}: add a `<name>.toml` there (see docs/model-format.md)", rel(root, &models_dir));
+    }
+
+    // Parse and derive every model before writing anything: one bad model leaves every file as it was.
+    let mut parsed = Vec::new();
+    let mut failed = false;
+    for path in &files {
+        let name = format!("models/{}", path.file_name().and_then(|n| n.to_str()).unwrap_or_default());
+        let text = fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
+        match codegen::parse_model(&name, &text) {
+            Ok(m) => parsed.push((m, text)),
+            Err(e) => {
+                eprint!("{e}");
+                failed = true;
+            }
+        }
+    }
+    if failed {
+        eprintln!("error: nothing was written; fix the model files above and run `cargo xtask gen` again");
+        return Ok(false);
+    }
+    let mut outputs: BTreeMap<PathBuf, String> = BTreeMap::new();
+    let mut names = Vec::new();
+    for (model, text) in &parsed {
+        let generated = match codegen::generate(model) {
+            Ok(g) => g,
+            Err(e) => {
+                eprint!("{}", codegen::ModelErrors { file: model.file.clone(), source: text.clone(), errors: vec![e] });
+                eprintln!("error: nothing was written; fix the model file above and run `cargo xtask gen` again");
+                return Ok(false);
+            }
+        };
+        let stages: Vec<String> =
+            generated.timings.iter().map(|(s, d)| format!("{s} {:.1} ms", d.as_secs_f64() * 1e3)).collect();
+        let ops: usize = generated.costs.iter().map(|(_, c)| c.total()).sum();
+        println!("{:<24} {} ({} operations in all functions)", generated.name, stages.join(", "), ops);
+        outputs.insert(root.join("generated/src/models").join(format!("{}.rs", generated.name)), generated.rust);
+        outputs.insert(root.join("generated/equations").join(format!("{}.md", generated.name)), generated.equations);
+        names.push(generated.name);
+    }
+    outputs.insert(root.join("generated/src/models.rs"), codegen::models_index(&names));
+
+    // Orphans: generated files that no model produces any more.
+    let mut orphans = Vec::new();
+    for (dir, ext) in [("generated/src/models", "rs"), ("generated/equations", "md")] {
+        if let Ok(entries) = fs::read_dir(root.join(dir)) {
+            for e in entries.flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == ext) && !outputs.contains_key(&p) {
+                    orphans.push(p);
+                }
+            }
+        }
+    }
+    orphans.sort();
+
+    let mut stale = Vec::new();
+    for (path, text) in &outputs {
+        if fs::read(path).ok().as_deref() != Some(text.as_bytes()) {
+            stale.push(path.clone());
+        }
+    }
+    if check {
+        for p in &stale {
+            eprintln!("stale: {} (run `cargo xtask gen`)", rel(root, p));
+        }
+        for p in &orphans {
+            eprintln!("orphaned: {} (no model produces it; run `cargo xtask gen` to remove it)", rel(root, p));
+        }
+        let ok = stale.is_empty() && orphans.is_empty();
+        println!("{}: {} files checked in {:.2} s", if ok { "up to date" } else { "out of date" }, outputs.len(), started.elapsed().as_secs_f64());
+        return Ok(ok);
+    }
+    for p in &stale {
+        write_atomic(p, outputs[p].as_bytes())?;
+        println!("wrote {}", rel(root, p));
+    }
+    for p in &orphans {
+        fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
+        println!("removed {}", rel(root, p));
+    }
+    println!("{} models, {} files written, {} unchanged, in {:.2} s", names.len(), stale.len(), outputs.len() - stale.len(), started.elapsed().as_secs_f64());
+    Ok(true)
+}
