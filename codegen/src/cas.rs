@@ -57,6 +57,7 @@ fn cas_name(s: Sym) -> String {
         Sym::Vel(i) => format!("zv{i}"),
         Sym::Acc(i) => format!("za{i}"),
         Sym::Input(i) => format!("zu{i}"),
+        Sym::Aux(i) => format!("zd{i}"),
     }
 }
 
@@ -69,6 +70,7 @@ fn from_cas_name(name: &str) -> Option<Sym> {
         "zv" => Sym::Vel(i),
         "za" => Sym::Acc(i),
         "zu" => Sym::Input(i),
+        "zd" => Sym::Aux(i),
         _ => return None,
     })
 }

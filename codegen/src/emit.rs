@@ -4,6 +4,7 @@
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
+use crate::closure::Closure;
 use crate::equations::Equations;
 use crate::expr::{Expr, Rational, Sym};
 use crate::kinematics::BodyKinematics;
@@ -21,12 +22,12 @@ impl Names<'_> {
         format_ident!("{}", self.model.coordinates[i].name)
     }
 
-    fn vel(&self, i: usize) -> Ident {
-        format_ident!("d{}", self.model.coordinates[i].name)
+    fn vel(&self, k: usize) -> Ident {
+        format_ident!("d{}", self.model.velocity_coordinate(k).name)
     }
 
-    fn acc(&self, i: usize) -> Ident {
-        format_ident!("dd{}", self.model.coordinates[i].name)
+    fn acc(&self, k: usize) -> Ident {
+        format_ident!("dd{}", self.model.velocity_coordinate(k).name)
     }
 
     fn sym(&self, s: Sym) -> TokenStream {
@@ -39,6 +40,7 @@ impl Names<'_> {
             Sym::Vel(i) => self.vel(i).into_token_stream(),
             Sym::Acc(i) => self.acc(i).into_token_stream(),
             Sym::Input(i) => format_ident!("{}", self.model.torques[i].name).into_token_stream(),
+            Sym::Aux(_) => panic!("loop determinants are substituted before emission"),
         }
     }
 }
@@ -144,9 +146,10 @@ pub struct Body {
     pub reads: Vec<Sym>,
 }
 
-/// Turns expressions into a straight-line body with common subexpressions bound once.
-pub fn straight_line(model: &Model, outputs: &[Expr]) -> Body {
-    let collected: Vec<Expr> = outputs.iter().map(collect).collect();
+/// Turns expressions into a straight-line body with common subexpressions bound once. The closure's
+/// auxiliary symbols are replaced by their (collected) definitions, which the CSE then computes once.
+pub fn straight_line(model: &Model, closure: &Closure, outputs: &[Expr]) -> Body {
+    let collected: Vec<Expr> = outputs.iter().map(|e| closure.expand_aux(&collect(e), &collect)).collect();
     let program = Program::new(&collected);
     let names = Names { model };
     let uses = program.uses();
@@ -219,6 +222,7 @@ fn cost_doc(c: &Cost) -> String {
 /// The bindings of the arguments a body reads: coordinates, rates, accelerations and inputs. `args` names
 /// the function's arguments; an argument the body does not read is consumed with `let _ = ..;`.
 fn bindings(model: &Model, reads: &[Sym], args: &TokenStream) -> TokenStream {
+    let nq = model.nq();
     let arg_text = args.to_string();
     let takes = |name: &str| arg_text.split(',').any(|a| a.trim().starts_with(&format!("{name} :")));
     let n = model.dof();
@@ -241,7 +245,7 @@ fn bindings(model: &Model, reads: &[Sym], args: &TokenStream) -> TokenStream {
             out.extend(quote!(let _ = #ident;));
         }
     };
-    bind("q", n, &Sym::Coord, &|i| names.coord(i));
+    bind("q", nq, &Sym::Coord, &|i| names.coord(i));
     bind("qd", n, &Sym::Vel, &|i| names.vel(i));
     bind("qdd", n, &Sym::Acc, &|i| names.acc(i));
     bind("tau", model.inputs(), &Sym::Input, &|i| format_ident!("{}", model.torques[i].name));
@@ -271,8 +275,11 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
 }
 
 /// The whole module of a model, as tokens, and the cost of each function.
-pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenStream, Vec<Function>) {
+pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations) -> (TokenStream, Vec<Function>) {
     let n = model.dof();
+    let nq = model.nq();
+    let dependent = model.dependent_coordinates();
+    let nc = dependent.len();
     let nu = model.inputs();
     let nv: usize = model.bodies.iter().map(|b| b.motion.lambda()).sum();
     let mut functions = Vec::new();
@@ -283,17 +290,26 @@ pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenS
     let body_names = model.bodies.iter().map(|b| b.name.as_str());
     let nb = Literal::usize_unsuffixed(model.bodies.len());
     let (n_lit, nu_lit, nv_lit) = (Literal::usize_unsuffixed(n), Literal::usize_unsuffixed(nu), Literal::usize_unsuffixed(nv));
+    let (nq_lit, nc_lit) = (Literal::usize_unsuffixed(nq), Literal::usize_unsuffixed(nc));
+    let dependent_names = dependent.iter().map(|&i| model.coordinates[i].name.as_str());
+    let independent_names = model.independent().into_iter().map(|i| model.coordinates[i].name.clone());
     items.extend(quote! {
         /// The number of degrees of freedom: the length of `qd` and `qdd`.
         pub const DOF: usize = #n_lit;
         /// The number of coordinates in `q`.
-        pub const NQ: usize = #n_lit;
+        pub const NQ: usize = #nq_lit;
+        /// The number of dependent coordinates, fixed by the loop-closure constraints.
+        pub const NC: usize = #nc_lit;
         /// The number of inputs: the length of `tau`.
         pub const NU: usize = #nu_lit;
         /// The number of redundant velocities: the rows of the stacked coupling matrix (Σ λ_k).
         pub const NV: usize = #nv_lit;
         /// The coordinates of `q`, in order.
         pub const COORDINATES: [&str; NQ] = [#(#coord_names),*];
+        /// The coordinates whose rates form `qd`, in order.
+        pub const VELOCITIES: [&str; DOF] = [#(#independent_names),*];
+        /// The dependent coordinates of `q`, in order.
+        pub const DEPENDENT: [&str; NC] = [#(#dependent_names),*];
         /// The inputs of `tau`, in order.
         pub const INPUTS: [&str; NU] = [#(#input_names),*];
         /// The bodies, in the order of the coupling matrix's row blocks.
@@ -330,7 +346,7 @@ pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenS
     });
 
     let mut emit = |name: &'static str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let body = straight_line(model, &outputs);
+        let body = straight_line(model, closure, &outputs);
         let doc = format!(" {doc}");
         let cost = cost_doc(&body.cost);
         let binds = bindings(model, &body.reads, &args);
@@ -348,6 +364,8 @@ pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenS
     };
 
     let q_arg = quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
+    let q_arg_plain = || quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
+    let (q_arg_c, qd_arg_c) = (q_arg.clone(), quote!(qd: &nalgebra::SVector<f64, DOF>));
     let qd_arg = quote!(qd: &nalgebra::SVector<f64, DOF>);
     let matrix = |rows: usize, cols: usize| move |o: Vec<TokenStream>| {
         let s = storage(&o, rows, cols);
@@ -411,7 +429,43 @@ pub fn module(model: &Model, kin: &[BodyKinematics], eqs: &Equations) -> (TokenS
         quote!(#q_arg, #qd_arg), quote!(f64), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
     emit("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
         q_arg, quote!(f64), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+    let mut closing = TokenStream::new();
+    if nc > 0 {
+        emit("constraint_residual", "The loop-closure residual Φ(q); zero on every assembled pose.", q_arg_plain(),
+            quote!(nalgebra::SVector<f64, NC>), closure.residual.clone(), &matrix(nc, 1));
+        emit("constraint_jacobian", "The Jacobian Φ_d = ∂Φ/∂q_d of the closure with respect to the dependent coordinates.",
+            q_arg_plain(), quote!(nalgebra::SMatrix<f64, NC, NC>), flat(&closure.jacobian_dependent), &matrix(nc, nc));
+        let rates: Vec<Expr> = dependent.iter().map(|&j| closure.rates[j].clone()).collect();
+        emit("dependent_velocities", "The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.",
+            quote!(#q_arg_c, #qd_arg_c), quote!(nalgebra::SVector<f64, NC>), rates, &matrix(nc, 1));
+        let dep_idx = dependent.iter().map(|&i| Literal::usize_unsuffixed(i));
+        let ind_idx = model.independent().into_iter().map(Literal::usize_unsuffixed);
+        closing.extend(quote! {
+            /// Closes the loops: keeps the independent coordinates `q_independent` and solves Φ(q) = 0 for the
+            /// dependent ones by Newton's method (at most 50 iterations), starting from `guess`.
+            ///
+            /// The iteration converges to the assembly branch of `guess`: pass the previous configuration when
+            /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
+            /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
+            /// finite. It never panics.
+            pub fn solve_closure(
+                p: &Params,
+                q_independent: &nalgebra::SVector<f64, DOF>,
+                guess: &nalgebra::SVector<f64, NQ>,
+            ) -> Result<nalgebra::SVector<f64, NQ>, crate::ClosureError> {
+                crate::close_loops(
+                    *guess,
+                    q_independent,
+                    &[#(#ind_idx),*],
+                    &[#(#dep_idx),*],
+                    |q| constraint_residual(p, q),
+                    |q, r| constraint_jacobian(p, q).lu().solve(r),
+                )
+            }
+        });
+    }
     items.extend(forward);
+    items.extend(closing);
 
     (items, functions)
 }

@@ -5,6 +5,8 @@
 //! velocities and positions, and the generator checks g = ∂V/∂q and T = ½ q̇ᵀ M q̇ before going on.
 
 use crate::cas;
+use crate::closure::Closure;
+use crate::kinematics::time_derivative;
 use crate::diagnostics::ModelError;
 use crate::efforts::applied;
 use crate::expr::{Expr, Rational, Sym};
@@ -36,7 +38,7 @@ fn zero_acc_inputs(e: &Expr) -> Expr {
 }
 
 /// Assembles and splits the equations; an error where a coordinate moves no mass.
-pub fn assemble(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr>]) -> Result<Equations, ModelError> {
+pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>]) -> Result<Equations, ModelError> {
     let n = model.dof();
     let contributions: Vec<Vec<Expr>> = kin
         .iter()
@@ -60,7 +62,7 @@ pub fn assemble(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr>]) ->
     for (i, row) in mass_matrix.iter().enumerate() {
         if row[i].is_zero() {
             return Err(ModelError::new(
-                format!("coordinate `{}` moves no mass: the mass matrix is singular (its entry M[{i}][{i}] is identically zero)", model.coordinates[i].name),
+                format!("coordinate `{}` moves no mass: the mass matrix is singular (its entry M[{i}][{i}] is identically zero)", model.velocity_coordinate(i).name),
                 None,
             )
             .hint("give mass or inertia to a body that this coordinate moves, or remove the coordinate"));
@@ -103,8 +105,10 @@ pub fn assemble(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr>]) ->
     let (kinetic_energy, potential_energy) = (energies[0].clone(), energies[1].clone());
 
     // The generator's own consistency checks: failures here are bugs in the generator, not in the model.
-    let coords: Vec<Sym> = (0..n).map(Sym::Coord).collect();
-    let grad = cas::jacobian(vec![potential_energy.clone()], coords).remove(0);
+    // The gradient along the constraint manifold: ∂V/∂q_i = ∂(dV/dt)/∂q̇_i.
+    let vdot = time_derivative(model, closure, vec![potential_energy.clone()]);
+    let vel: Vec<Sym> = (0..n).map(Sym::Vel).collect();
+    let grad = cas::jacobian(vdot, vel).remove(0);
     let diff = simplify(grad.into_iter().zip(&gravity).map(|(a, b)| a.sub(b.clone())).collect());
     assert!(diff.iter().all(Expr::is_zero), "g is not ∂V/∂q for model `{}`: {diff:?}", model.name);
     let qd: Vec<Expr> = (0..n).map(|i| Expr::sym(Sym::Vel(i))).collect();

@@ -153,6 +153,9 @@ pub enum Sym {
     Acc(usize),
     /// An input (an actuator torque or force magnitude).
     Input(usize),
+    /// The reciprocal D_k of the trigonometric part of the determinant of loop k's dependent Jacobian Φ_d;
+    /// its definition lives in the closure stage, and emitted code computes it once.
+    Aux(usize),
 }
 
 /// An elementary function the generator knows how to differentiate, simplify and emit.
@@ -284,6 +287,7 @@ impl Expr {
                 }
                 Expr::Num(if n < 0 { acc.recip() } else { acc })
             }
+            (Expr::Pow(b, m), n) => b.pow(m * n),
             (e, n) => Expr::Pow(Box::new(e), n),
         }
     }

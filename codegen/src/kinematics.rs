@@ -6,6 +6,7 @@
 //! velocities directly (as the paper does in Sec. 4.1), they are checked against these derivatives.
 
 use crate::cas;
+use crate::closure::Closure;
 use crate::diagnostics::ModelError;
 use crate::expr::{Expr, Sym};
 use crate::model::{Body, Model, Motion};
@@ -22,24 +23,33 @@ pub struct BodyKinematics {
     pub accelerations: Vec<Expr>,
 }
 
-/// The time derivative of expressions in the coordinates (and rates): Σ_j ∂e/∂q_j q̇_j + ∂e/∂q̇_j q̈_j.
-pub fn time_derivative(model: &Model, exprs: Vec<Expr>) -> Vec<Expr> {
-    let n = model.dof();
-    let mut syms: Vec<Sym> = (0..n).map(Sym::Coord).collect();
+/// The time derivative of expressions in the coordinates, the independent rates and the closure's
+/// auxiliary symbols: Σ_j ∂e/∂q_j q̇_j + Σ_k ∂e/∂q̇_k q̈_k + Σ_a ∂e/∂a ȧ, with the dependent rates q̇_j of the
+/// closure (in its ratios G) and the symbols' own rates.
+pub fn time_derivative(model: &Model, closure: &Closure, exprs: Vec<Expr>) -> Vec<Expr> {
+    let (nq, n) = (model.nq(), model.dof());
+    let mut rates: Vec<Expr> = closure.rates.clone();
+    rates.extend((0..n).map(|k| Expr::sym(Sym::Acc(k))));
+    let mut syms: Vec<Sym> = (0..nq).map(Sym::Coord).collect();
     syms.extend((0..n).map(Sym::Vel));
+    for (k, a) in closure.aux.iter().enumerate() {
+        if let Some(rate) = &a.rate {
+            rates.push(rate.clone());
+            syms.push(Sym::Aux(k));
+        }
+    }
     let jac = cas::jacobian(exprs, syms);
-    let rates: Vec<Expr> = (0..n).map(|j| Expr::sym(Sym::Vel(j))).chain((0..n).map(|j| Expr::sym(Sym::Acc(j)))).collect();
     simplify(jac.into_iter().map(|row| Expr::sum(row.into_iter().zip(&rates).map(|(d, r)| d.mul(r.clone())))).collect())
 }
 
-fn derived_velocities(model: &Model, body: &Body) -> Vec<Expr> {
-    let linear = time_derivative(model, body.position.clone());
+fn derived_velocities(model: &Model, closure: &Closure, body: &Body) -> Vec<Expr> {
+    let linear = time_derivative(model, closure, body.position.clone());
     let angular = match body.motion {
-        Motion::Planar => time_derivative(model, vec![body.angle.clone().unwrap_or_else(Expr::zero)]),
+        Motion::Planar => time_derivative(model, closure, vec![body.angle.clone().unwrap_or_else(Expr::zero)]),
         Motion::Spatial => {
             let r = &body.rotation;
             let flat: Vec<Expr> = r.iter().flatten().cloned().collect();
-            let rd = time_derivative(model, flat);
+            let rd = time_derivative(model, closure, flat);
             // (Rᵀ Ṙ)[i][j] = Σ_k R[k][i] Ṙ[k][j]; ω = [(RᵀṘ)₂₁, (RᵀṘ)₀₂, (RᵀṘ)₁₀].
             let w = |i: usize, j: usize| Expr::sum((0..3).map(|k| r[k][i].clone().mul(rd[3 * k + j].clone())));
             simplify(vec![w(2, 1), w(0, 2), w(1, 0)])
@@ -49,11 +59,11 @@ fn derived_velocities(model: &Model, body: &Body) -> Vec<Expr> {
 }
 
 /// The kinematics of every body, in declaration order, or an error where stated velocities are wrong.
-pub fn kinematics(model: &Model) -> Result<Vec<BodyKinematics>, ModelError> {
+pub fn kinematics(model: &Model, closure: &Closure) -> Result<Vec<BodyKinematics>, ModelError> {
     let n = model.dof();
     let mut out = Vec::new();
     for body in &model.bodies {
-        let derived = derived_velocities(model, body);
+        let derived = derived_velocities(model, closure, body);
         let velocities = match (&body.stated_velocity, &body.stated_angular_velocity) {
             (None, None) => derived,
             (lin, ang) => {
@@ -79,7 +89,7 @@ pub fn kinematics(model: &Model) -> Result<Vec<BodyKinematics>, ModelError> {
         let vel_syms: Vec<Sym> = (0..n).map(Sym::Vel).collect();
         let coupling = cas::jacobian(velocities.clone(), vel_syms);
         let coupling: Vec<Vec<Expr>> = coupling.into_iter().map(simplify).collect();
-        let accelerations = time_derivative(model, velocities.clone());
+        let accelerations = time_derivative(model, closure, velocities.clone());
         out.push(BodyKinematics { velocities, coupling, accelerations });
     }
     Ok(out)

@@ -12,6 +12,7 @@
 //! Only [`cas`] names symbolica; every other module speaks [`expr::Expr`]. The `xtask` crate writes files.
 
 pub mod cas;
+pub mod closure;
 pub mod diagnostics;
 pub mod efforts;
 pub mod emit;
@@ -52,13 +53,15 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let kin = kinematics::kinematics(model)?;
+    let closure = closure::closure(model)?;
+    lap("closure", &mut timings);
+    let kin = kinematics::kinematics(model, &closure)?;
     lap("kinematics", &mut timings);
     let efforts = efforts::efforts(model, &kin);
     lap("efforts", &mut timings);
-    let eqs = equations::assemble(model, &kin, &efforts)?;
+    let eqs = equations::assemble(model, &closure, &kin, &efforts)?;
     lap("equations", &mut timings);
-    let (items, functions) = emit::module(model, &kin, &eqs);
+    let (items, functions) = emit::module(model, &closure, &kin, &eqs);
     lap("emission", &mut timings);
     let doc = vec![
         format!("Dynamics of `{}`: {}", model.name, model.description),
@@ -67,7 +70,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, &kin, &efforts, &eqs, &functions);
+    let equations = report::equations_file(model, &closure, &kin, &efforts, &eqs, &functions);
     lap("rendering", &mut timings);
     Ok(Generated {
         name: model.name.clone(),

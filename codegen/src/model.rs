@@ -15,11 +15,29 @@ use crate::diagnostics::{nearest, ModelError, ModelErrors};
 use crate::expr::{Expr, Sym};
 use crate::syntax::{self, Resolved, Value};
 
-/// A generalised coordinate whose rate is one of the model's independent velocities.
+/// A generalised coordinate of `q`: independent (its rate is one of the velocities `qd`) or dependent,
+/// fixed by the model's loop-closure constraints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coordinate {
     pub name: String,
     pub meaning: String,
+    pub independent: bool,
+}
+
+/// Position-level loop-closure equations Φ(q) = lhs − rhs = 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    pub name: String,
+    pub residual: Vec<Expr>,
+    pub span: Range<usize>,
+}
+
+/// A declared assembled pose: a value for every coordinate the constraints use.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Assembly {
+    /// One value per coordinate of `q` (None where the pose does not give one).
+    pub values: Vec<Option<f64>>,
+    pub span: Range<usize>,
 }
 
 /// A coordinate given by an explicit relation in the independent ones, e.g. `q3 = q1`.
@@ -133,12 +151,34 @@ pub struct Model {
     pub bodies: Vec<Body>,
     pub torques: Vec<Torque>,
     pub forces: Vec<Force>,
+    pub constraints: Vec<Constraint>,
+    pub assembly: Option<Assembly>,
 }
 
 impl Model {
     /// The number of degrees of freedom (independent velocities).
     pub fn dof(&self) -> usize {
+        self.coordinates.iter().filter(|c| c.independent).count()
+    }
+
+    /// The number of coordinates in `q`.
+    pub fn nq(&self) -> usize {
         self.coordinates.len()
+    }
+
+    /// The coordinate index of every independent velocity, in order.
+    pub fn independent(&self) -> Vec<usize> {
+        (0..self.coordinates.len()).filter(|&i| self.coordinates[i].independent).collect()
+    }
+
+    /// The coordinate indices of the dependent coordinates, in order.
+    pub fn dependent_coordinates(&self) -> Vec<usize> {
+        (0..self.coordinates.len()).filter(|&i| !self.coordinates[i].independent).collect()
+    }
+
+    /// The coordinate whose rate is independent velocity `k`.
+    pub fn velocity_coordinate(&self, k: usize) -> &Coordinate {
+        &self.coordinates[self.independent()[k]]
     }
 
     /// The number of inputs (actuator torques).
@@ -151,9 +191,10 @@ impl Model {
         match s {
             Sym::Param(i) => self.parameters[i].name.clone(),
             Sym::Coord(i) => self.coordinates[i].name.clone(),
-            Sym::Vel(i) => format!("qd_{}", self.coordinates[i].name),
-            Sym::Acc(i) => format!("qdd_{}", self.coordinates[i].name),
+            Sym::Vel(i) => format!("qd_{}", self.velocity_coordinate(i).name),
+            Sym::Acc(i) => format!("qdd_{}", self.velocity_coordinate(i).name),
             Sym::Input(i) => self.torques[i].name.clone(),
+            Sym::Aux(i) => format!("D{}", i + 1),
         }
     }
 }
@@ -181,6 +222,17 @@ struct RawFile {
     torques: Vec<Spanned<RawTorque>>,
     #[serde(default)]
     forces: Vec<Spanned<RawForce>>,
+    #[serde(default)]
+    constraints: Vec<Spanned<RawConstraint>>,
+    assembly: Option<Spanned<BTreeMap<String, Spanned<f64>>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConstraint {
+    name: Spanned<String>,
+    lhs: SValue,
+    rhs: SValue,
 }
 
 #[derive(Deserialize)]
@@ -198,6 +250,8 @@ struct RawCoordinate {
     #[serde(default)]
     meaning: String,
     equals: Option<Spanned<String>>,
+    #[serde(default)]
+    dependent: bool,
 }
 
 #[derive(Deserialize)]
@@ -367,7 +421,9 @@ impl Ctx<'_> {
         };
         let rate = |e: &Expr| -> Option<Expr> {
             match (allow, e) {
-                (Allow::Velocity, Expr::Sym(Sym::Coord(i))) => Some(Expr::sym(Sym::Vel(*i))),
+                (Allow::Velocity, Expr::Sym(Sym::Coord(i))) if self.coordinates[*i].independent => {
+                    Some(Expr::sym(Sym::Vel(self.coordinates[..*i].iter().filter(|c| c.independent).count())))
+                }
                 _ => None,
             }
         };
@@ -413,6 +469,7 @@ impl Ctx<'_> {
     }
 
     /// A field that is a vector: one expression string giving a vector, or an array of scalar strings.
+    /// A `len` of 0 accepts any length.
     fn vector(&mut self, v: &SValue, len: usize, allow: Allow, what: &str) -> Option<Vec<Expr>> {
         let span = v.span();
         let out = match v.get_ref() {
@@ -453,7 +510,7 @@ impl Ctx<'_> {
                 return None;
             }
         };
-        if out.len() != len {
+        if len != 0 && out.len() != len {
             self.error(
                 ModelError::new(format!("{what} has {} components; it needs {len}", out.len()), Some(span))
                     .hint(if len == 2 { "a planar body lives in the x-y plane: give [x, y]" } else { "give [x, y, z]" }),
@@ -576,13 +633,19 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
     for c in &raw.coordinates {
         cx.check_name(&c.get_ref().name, "coordinate", &mut seen);
         let c = c.get_ref();
+        if c.equals.is_some() && c.dependent {
+            cx.error(
+                ModelError::new(format!("coordinate `{}` has both `equals` and `dependent = true`", c.name.get_ref()), Some(c.name.span()))
+                    .hint("use `equals` for an explicit relation, or `dependent = true` for a coordinate fixed by [[constraints]]"),
+            );
+        }
         if c.equals.is_none() {
-            cx.coordinates.push(Coordinate { name: c.name.get_ref().clone(), meaning: c.meaning.clone() });
+            cx.coordinates.push(Coordinate { name: c.name.get_ref().clone(), meaning: c.meaning.clone(), independent: !c.dependent });
         } else {
             cx.dependent.push((c.name.get_ref().clone(), None));
         }
     }
-    if cx.coordinates.is_empty() && cx.errors.is_empty() {
+    if !cx.coordinates.iter().any(|c| c.independent) && cx.errors.is_empty() {
         cx.error(
             ModelError::new("the model declares no independent coordinate", None)
                 .hint("add [[coordinates]] tables with a `name` (and no `equals`) for each degree of freedom"),
@@ -648,7 +711,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
                     } else if value < 0.0 && is_nonnegative_kind(&cx.parameters[i]) {
                         cx.error(
                             ModelError::new(format!("parameter `{key}` in set `{}` is negative, but it is a {}", s.name.get_ref(), cx.parameters[i].unit), Some(v.span()))
-                                .hint("masses, inertias and lengths must be zero or positive"),
+                                .hint("masses and moments of inertia must be zero or positive"),
                         );
                     }
                     values[i] = value;
@@ -866,6 +929,56 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
         }
     }
 
+    let mut constraints = Vec::new();
+    for c in &raw.constraints {
+        let span = c.span();
+        let c = c.get_ref();
+        cx.check_name(&c.name, "constraint", &mut seen);
+        let what = format!("constraint `{}`", c.name.get_ref());
+        let lhs = cx.vector(&c.lhs, 0, Allow::Configuration, &format!("the left-hand side of {what}"));
+        let rhs = cx.vector(&c.rhs, 0, Allow::Configuration, &format!("the right-hand side of {what}"));
+        if let (Some(l), Some(r)) = (&lhs, &rhs) {
+            if l.len() != r.len() {
+                cx.error(ModelError::new(format!("the two sides of {what} have {} and {} components", l.len(), r.len()), Some(c.rhs.span())).hint("both sides of a vector loop must be 2-vectors (planar) or 3-vectors"));
+            }
+        }
+        if let (Some(l), Some(r)) = (lhs, rhs) {
+            let residual = l.into_iter().zip(r).map(|(a, b)| a.sub(b)).collect();
+            constraints.push(Constraint { name: c.name.get_ref().clone(), residual, span });
+        }
+    }
+    let equations: usize = constraints.iter().map(|c| c.residual.len()).sum();
+    let dependent_count = cx.coordinates.iter().filter(|c| !c.independent).count();
+    if cx.errors.is_empty() && equations != dependent_count {
+        let span = raw.constraints.first().map(|c| c.span()).or_else(|| {
+            raw.coordinates.iter().find(|c| c.get_ref().dependent).map(|c| c.get_ref().name.span())
+        });
+        cx.error(
+            ModelError::new(format!("the model has {dependent_count} dependent coordinates but {equations} constraint equations"), span)
+                .hint("each coordinate with `dependent = true` needs one scalar closure equation; a planar loop gives two"),
+        );
+    }
+    let assembly = raw.assembly.as_ref().map(|a| {
+        let mut values = vec![None; cx.coordinates.len()];
+        for (key, v) in a.get_ref() {
+            match cx.coordinates.iter().position(|c| &c.name == key) {
+                Some(i) => values[i] = Some(*v.get_ref()),
+                None => {
+                    let hint = nearest(key, cx.coordinates.iter().map(|c| c.name.as_str())).map(|n| format!("did you mean `{n}`?"));
+                    let span = find_key(source, a.span(), key).unwrap_or(a.span());
+                    cx.error(ModelError::new(format!("the assembly pose names `{key}`, which is not a coordinate of q"), Some(span)).maybe_hint(hint));
+                }
+            }
+        }
+        Assembly { values, span: a.span() }
+    });
+    if !constraints.is_empty() && assembly.is_none() && cx.errors.is_empty() {
+        cx.error(
+            ModelError::new("a model with [[constraints]] needs an [assembly] pose", raw.constraints.first().map(|c| c.span()))
+                .hint("add an [assembly] table giving every coordinate a value at which the loop closes, e.g. q2 = 1.5707963267948966"),
+        );
+    }
+
     // Coordinates and inputs become local variables of the emitted code: keep them clear of its own names.
     let coordinate_names: Vec<String> = cx.coordinates.iter().map(|c| c.name.clone()).collect();
     let mut locals: Vec<String> = ["p", "q", "qd", "qdd", "tau", "m", "rhs"].iter().map(|s| s.to_string()).collect();
@@ -903,12 +1016,15 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
         bodies,
         torques,
         forces,
+        constraints,
+        assembly,
     })
 }
 
-/// Whether a parameter's unit says it can never be negative (a mass, an inertia or a length).
+/// Whether a parameter's unit says it can never be negative (a mass or a moment of inertia; lengths may be
+/// signed offsets).
 fn is_nonnegative_kind(p: &Parameter) -> bool {
-    matches!(p.unit.trim(), "kg" | "kg m^2" | "kg*m^2" | "m")
+    matches!(p.unit.trim(), "kg" | "kg m^2" | "kg*m^2" | "kg m2")
 }
 
 /// The span of `key` inside the inline table at `span`.

@@ -4,6 +4,7 @@
 
 use std::fmt::Write;
 
+use crate::closure::Closure;
 use crate::emit::Function;
 use crate::equations::Equations;
 use crate::expr::{Expr, Sym};
@@ -12,23 +13,24 @@ use crate::model::{Model, Motion};
 use crate::render::header;
 use crate::simplify::{collect, pretty};
 
-fn name_of(model: &Model) -> impl Fn(Sym) -> String + '_ {
+fn name_of<'a>(model: &'a Model, closure: &'a Closure) -> impl Fn(Sym) -> String + 'a {
     move |s| match s {
-        Sym::Vel(i) => format!("dot({})", model.coordinates[i].name),
-        Sym::Acc(i) => format!("ddot({})", model.coordinates[i].name),
+        Sym::Aux(k) => closure.aux[k].name.clone(),
+        Sym::Vel(i) => format!("dot({})", model.velocity_coordinate(i).name),
+        Sym::Acc(i) => format!("ddot({})", model.velocity_coordinate(i).name),
         other => model.sym_name(other),
     }
 }
 
-fn show(model: &Model, e: &Expr) -> String {
-    pretty(&collect(e), &name_of(model))
+fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
+    pretty(&collect(e), &name_of(model, closure))
 }
 
 /// The equations file of a model, as Markdown.
-pub fn equations_file(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, functions: &[Function]) -> String {
+pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, functions: &[Function]) -> String {
     let mut o = String::new();
     let n = model.dof();
-    let coord = |i: usize| model.coordinates[i].name.clone();
+    let coord = |i: usize| model.velocity_coordinate(i).name.clone();
     let _ = writeln!(o, "<!-- {} -->\n", header(&model.file));
     let _ = writeln!(o, "# `{}`\n\n{}\n", model.name, model.description);
     let _ = writeln!(o, "Equations of motion: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ, with Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).");
@@ -36,13 +38,38 @@ pub fn equations_file(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr
 
     let _ = writeln!(o, "## Coordinates\n\n| coordinate | kind | meaning |\n|---|---|---|");
     for c in &model.coordinates {
-        let _ = writeln!(o, "| `{}` | independent | {} |", c.name, c.meaning);
+        let kind = if c.independent { "independent" } else { "dependent: closed by the constraints" };
+        let _ = writeln!(o, "| `{}` | {kind} | {} |", c.name, c.meaning);
     }
     for d in &model.dependent {
-        let _ = writeln!(o, "| `{}` | dependent: `{} = {}` | {} |", d.name, d.name, show(model, &d.definition), d.meaning);
+        let _ = writeln!(o, "| `{}` | dependent: `{} = {}` | {} |", d.name, d.name, show(model, closure, &d.definition), d.meaning);
     }
     let inputs: Vec<String> = model.torques.iter().map(|t| format!("`{}` on `{}`", t.name, model.bodies[t.body].name)).collect();
-    let _ = writeln!(o, "\nDegrees of freedom: {n}. Inputs: {}.\n", if inputs.is_empty() { "none".to_string() } else { inputs.join(", ") });
+    let _ = writeln!(
+        o,
+        "\nDegrees of freedom: {n}; mobility from the constraints (Sec. 3.2): {} = {} coordinates − rank Φ_q. Inputs: {}.\n",
+        closure.mobility,
+        model.nq(),
+        if inputs.is_empty() { "none".to_string() } else { inputs.join(", ") }
+    );
+    if !model.constraints.is_empty() {
+        let _ = writeln!(o, "## Loop closure\n\n```text");
+        let mut row = 0;
+        for c in &model.constraints {
+            for _ in &c.residual {
+                let _ = writeln!(o, "Phi{} ({}) = {} = 0", row + 1, c.name, show(model, closure, &closure.residual[row]));
+                row += 1;
+            }
+        }
+        for (j, c) in model.coordinates.iter().enumerate().filter(|(_, c)| !c.independent) {
+            let _ = writeln!(o, "dot({}) = {}", c.name, show(model, closure, &closure.rates[j]));
+        }
+        for a in &closure.aux {
+            let _ = writeln!(o, "{} = {}", a.name, show(model, closure, &a.definition));
+        }
+        let _ = writeln!(o, "```\n");
+        let _ = writeln!(o, "G[d,i] = ∂dot(d)/∂dot(i) are the dependent velocity ratios (q̇_d = −Φ_d⁻¹ Φ_i q̇_i) and S[d,i,k] = ∂(dG[d,i]/dt)/∂dot(k). In the paper's notation, G[q3,q1] = (L1/L3) Δ3 and G[q2,q1] = (L1/L2) Δ2.\n");
+    }
 
     let _ = writeln!(o, "## Parameters\n\n| parameter | unit | meaning |\n|---|---|---|");
     for p in &model.parameters {
@@ -66,7 +93,7 @@ pub fn equations_file(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr
             let _ = writeln!(o);
         }
     }
-    let g: Vec<String> = model.gravity.iter().map(|e| show(model, e)).collect();
+    let g: Vec<String> = model.gravity.iter().map(|e| show(model, closure, e)).collect();
     let _ = writeln!(o, "\nGravity (frame 0): [{}].\n", g.join(", "));
 
     let _ = writeln!(o, "## Bodies\n");
@@ -78,18 +105,18 @@ pub fn equations_file(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr
             Motion::Spatial => "spatial",
         };
         let _ = writeln!(o, "### `{}` ({kind}, λ = {lambda}, rows u{}..u{})\n", b.name, row, row + lambda - 1);
-        let _ = writeln!(o, "Mass `{}`; centre of mass (frame 0) [{}].\n", show(model, &b.mass), b.position.iter().map(|e| show(model, e)).collect::<Vec<_>>().join(", "));
+        let _ = writeln!(o, "Mass `{}`; centre of mass (frame 0) [{}].\n", show(model, closure, &b.mass), b.position.iter().map(|e| show(model, closure, e)).collect::<Vec<_>>().join(", "));
         let _ = writeln!(o, "```text");
         for (i, u) in k.velocities.iter().enumerate() {
-            let _ = writeln!(o, "u{} = {}", row + i, show(model, u));
+            let _ = writeln!(o, "u{} = {}", row + i, show(model, closure, u));
         }
         for (i, c) in k.coupling.iter().enumerate() {
             for (j, e) in c.iter().enumerate() {
-                let _ = writeln!(o, "C[u{}, {}] = {}", row + i, coord(j), show(model, e));
+                let _ = writeln!(o, "C[u{}, {}] = {}", row + i, coord(j), show(model, closure, e));
             }
         }
         for (i, e) in f.iter().enumerate() {
-            let _ = writeln!(o, "f[u{}] = {}", row + i, show(model, e));
+            let _ = writeln!(o, "f[u{}] = {}", row + i, show(model, closure, e));
         }
         let _ = writeln!(o, "```\n");
         row += lambda;
@@ -98,27 +125,27 @@ pub fn equations_file(model: &Model, kin: &[BodyKinematics], efforts: &[Vec<Expr
     let _ = writeln!(o, "## Equations of motion\n\n```text");
     for i in 0..n {
         for j in 0..n {
-            let _ = writeln!(o, "M[{}, {}] = {}", coord(i), coord(j), show(model, &eqs.mass_matrix[i][j]));
+            let _ = writeln!(o, "M[{}, {}] = {}", coord(i), coord(j), show(model, closure, &eqs.mass_matrix[i][j]));
         }
     }
     for i in 0..n {
-        let _ = writeln!(o, "h[{}] = {}", coord(i), show(model, &eqs.bias[i]));
+        let _ = writeln!(o, "h[{}] = {}", coord(i), show(model, closure, &eqs.bias[i]));
     }
     for i in 0..n {
-        let _ = writeln!(o, "g[{}] = {}", coord(i), show(model, &eqs.gravity[i]));
+        let _ = writeln!(o, "g[{}] = {}", coord(i), show(model, closure, &eqs.gravity[i]));
     }
     for i in 0..n {
         for (j, t) in model.torques.iter().enumerate() {
-            let _ = writeln!(o, "B[{}, {}] = {}", coord(i), t.name, show(model, &eqs.input_matrix[i][j]));
+            let _ = writeln!(o, "B[{}, {}] = {}", coord(i), t.name, show(model, closure, &eqs.input_matrix[i][j]));
         }
     }
     let _ = writeln!(o, "```\n\n## Energies\n\n```text");
-    let _ = writeln!(o, "T = {}", show(model, &eqs.kinetic_energy));
-    let _ = writeln!(o, "V = {}", show(model, &eqs.potential_energy));
+    let _ = writeln!(o, "T = {}", show(model, closure, &eqs.kinetic_energy));
+    let _ = writeln!(o, "V = {}", show(model, closure, &eqs.potential_energy));
     let _ = writeln!(o, "```\n\n## Contribution of each body to Q = Cᵀ f\n\n```text");
     for (b, c) in model.bodies.iter().zip(&eqs.contributions) {
         for (i, e) in c.iter().enumerate() {
-            let _ = writeln!(o, "{}[{}] = {}", b.name, coord(i), show(model, e));
+            let _ = writeln!(o, "{}[{}] = {}", b.name, coord(i), show(model, closure, e));
         }
     }
     let _ = writeln!(o, "```\n\n## Cost of the generated functions\n\n| function | additions | multiplications | divisions | sin_cos | total |\n|---|---|---|---|---|---|");

@@ -112,6 +112,19 @@ fn factored(terms: &[Term]) -> Expr {
     Expr::product([Expr::Num(coeff), monomial(&shared), sum_of(&rest)])
 }
 
+/// Splits a canonical expression into its common factor (a number times a monomial in parameters) and the
+/// rest: `e = factor * rest`.
+pub fn factor_out(e: &Expr) -> (Expr, Expr) {
+    let terms = terms_of(e);
+    if terms.is_empty() {
+        return (Expr::one(), Expr::zero());
+    }
+    let (coeff, shared) = common_factor(&terms);
+    let shared: Vec<(Expr, i64)> = shared.into_iter().filter(|(a, _)| is_parametric(a)).collect();
+    let rest: Vec<Term> = terms.iter().map(|t| divide(t, coeff, &shared)).collect();
+    (Expr::Num(coeff).mul(monomial(&shared)), sum_of(&rest))
+}
+
 /// The collected form of a canonical expression (see the module documentation). It is equal to its input.
 pub fn collect(e: &Expr) -> Expr {
     let terms = terms_of(e);
@@ -152,12 +165,17 @@ pub fn pretty(e: &Expr, name: &impl Fn(Sym) -> String) -> String {
                 go(a, name, 0, out);
                 out.push(')');
             }
+            Expr::Pow(b, n) if *n < 0 => {
+                out.push_str("1/");
+                go(&b.as_ref().clone().pow(-n), name, 3, out);
+            }
             Expr::Pow(b, n) => {
                 go(b, name, 3, out);
                 out.push_str(&format!("^{n}"));
             }
-            Expr::Mul(v) => {
+            Expr::Mul(_) => {
                 let (c, rest) = e.split_coefficient();
+                let (den, num): (Vec<&Expr>, Vec<&Expr>) = rest.iter().partition(|f| matches!(f, Expr::Pow(_, n) if *n < 0));
                 let open = prec > 2;
                 if open {
                     out.push('(');
@@ -165,16 +183,47 @@ pub fn pretty(e: &Expr, name: &impl Fn(Sym) -> String) -> String {
                 if c.is_negative() {
                     out.push('-');
                 }
-                if !c.abs().is_one() {
-                    go(&Expr::Num(c.abs()), name, 2, out);
-                    out.push('*');
+                let a = c.abs();
+                let mut first = true;
+                if a.num() != 1 || (num.is_empty() && a.den() == 1) {
+                    out.push_str(&a.num().to_string());
+                    first = false;
                 }
-                let _ = v;
-                for (i, f) in rest.iter().enumerate() {
-                    if i > 0 {
+                for f in &num {
+                    if !first {
                         out.push('*');
                     }
                     go(f, name, 2, out);
+                    first = false;
+                }
+                if first {
+                    out.push('1');
+                }
+                let den: Vec<Expr> = den.iter().map(|f| match f {
+                    Expr::Pow(b, n) => b.as_ref().clone().pow(-n),
+                    other => (*other).clone(),
+                }).collect();
+                let den_count = den.len() + usize::from(a.den() != 1);
+                if den_count > 0 {
+                    out.push('/');
+                    if den_count > 1 {
+                        out.push('(');
+                    }
+                    let mut first = true;
+                    if a.den() != 1 {
+                        out.push_str(&a.den().to_string());
+                        first = false;
+                    }
+                    for f in &den {
+                        if !first {
+                            out.push('*');
+                        }
+                        go(f, name, if den_count > 1 { 2 } else { 3 }, out);
+                        first = false;
+                    }
+                    if den_count > 1 {
+                        out.push(')');
+                    }
                 }
                 if open {
                     out.push(')');

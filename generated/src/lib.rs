@@ -41,6 +41,71 @@ impl core::fmt::Display for DynamicsError {
     }
 }
 
+/// Why `solve_closure` could not close a model's loops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClosureError {
+    /// Newton's method did not reach |Φ| ≤ 1e-12 in 50 iterations (for example, no assembly exists there).
+    NotConverged,
+    /// The Jacobian Φ_d of the closure is singular at an iterate (a singular configuration of the loop).
+    Singular,
+    /// An input or an iterate is NaN or infinite.
+    NonFinite,
+}
+
+impl core::fmt::Display for ClosureError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ClosureError::NotConverged => "the loop-closure iteration did not converge",
+            ClosureError::Singular => "the closure Jacobian is singular",
+            ClosureError::NonFinite => "an input or iterate is not finite",
+        })
+    }
+}
+
+/// Newton's method on Φ(q) = 0 over the dependent coordinates, with the independent ones held at `fixed`.
+///
+/// `newton_step(q, r)` solves Φ_d(q) x = r. `independent` and `dependent` are the positions of those
+/// coordinates in `q`. Allocation-free and
+/// panic-free: positions out of range are skipped (they cannot occur in generated calls).
+pub(crate) fn close_loops<const NQ: usize, const DOF: usize, const NC: usize>(
+    guess: nalgebra::SVector<f64, NQ>,
+    fixed: &nalgebra::SVector<f64, DOF>,
+    independent: &[usize; DOF],
+    dependent: &[usize; NC],
+    residual: impl Fn(&nalgebra::SVector<f64, NQ>) -> nalgebra::SVector<f64, NC>,
+    newton_step: impl Fn(&nalgebra::SVector<f64, NQ>, &nalgebra::SVector<f64, NC>) -> Option<nalgebra::SVector<f64, NC>>,
+) -> Result<nalgebra::SVector<f64, NQ>, ClosureError> {
+    let mut q = guess;
+    for (&i, &v) in independent.iter().zip(fixed.iter()) {
+        if let Some(x) = q.get_mut(i) {
+            *x = v;
+        }
+    }
+    if !q.iter().all(|x| x.is_finite()) {
+        return Err(ClosureError::NonFinite);
+    }
+    for _ in 0..50 {
+        let r = residual(&q);
+        if !r.iter().all(|x| x.is_finite()) {
+            return Err(ClosureError::NonFinite);
+        }
+        let step = match newton_step(&q, &r) {
+            Some(s) if s.iter().all(|x| x.is_finite()) => s,
+            _ => return Err(ClosureError::Singular),
+        };
+        for (&i, d) in dependent.iter().zip(step.iter()) {
+            if let Some(x) = q.get_mut(i) {
+                *x -= d;
+            }
+        }
+        let small_step = step.iter().all(|d| d.abs() <= 1e-15 * (1.0 + q.amax()));
+        if small_step || r.amax() <= 1e-15 {
+            return if residual(&q).amax() <= 1e-12 { Ok(q) } else { Err(ClosureError::NotConverged) };
+        }
+    }
+    Err(ClosureError::NotConverged)
+}
+
 /// The sine and cosine of an angle, in one call.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {

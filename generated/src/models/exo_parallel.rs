@@ -7,12 +7,18 @@
 pub const DOF: usize = 2;
 /// The number of coordinates in `q`.
 pub const NQ: usize = 2;
+/// The number of dependent coordinates, fixed by the loop-closure constraints.
+pub const NC: usize = 0;
 /// The number of inputs: the length of `tau`.
 pub const NU: usize = 2;
 /// The number of redundant velocities: the rows of the stacked coupling matrix (Σ λ_k).
 pub const NV: usize = 12;
 /// The coordinates of `q`, in order.
 pub const COORDINATES: [&str; NQ] = ["q1", "q4"];
+/// The coordinates whose rates form `qd`, in order.
+pub const VELOCITIES: [&str; DOF] = ["q1", "q4"];
+/// The dependent coordinates of `q`, in order.
+pub const DEPENDENT: [&str; NC] = [];
 /// The inputs of `tau`, in order.
 pub const INPUTS: [&str; NU] = ["tau1", "tau4"];
 /// The bodies, in the order of the coupling matrix's row blocks.
@@ -106,7 +112,7 @@ pub fn mass_matrix(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0
+                p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0
                     + c_q4 * c_q4 * (p.i4z + t1 - p.i4y),
                 0.0,
             ],
@@ -191,7 +197,7 @@ pub fn generalized_forces(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
                     + c_q4 * c_q4 * ddq1 * t2
                     + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
@@ -223,7 +229,7 @@ pub fn inverse_dynamics(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
                     + c_q4 * c_q4 * ddq1 * t2
                     + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
@@ -255,7 +261,7 @@ pub fn mass_matrix_and_rhs(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0 + c_q4 * c_q4 * t2, 0.0],
+                [p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0 + c_q4 * c_q4 * t2, 0.0],
                 [0.0, t1 + p.i4x],
             ]),
         ),
@@ -334,7 +340,7 @@ pub fn kinetic_energy(
     let t2 = p.m4 * (p.l4 * p.l4);
     let (_, c_q4) = crate::sin_cos(q4);
     0.5
-        * (t0 * (p.i1 + p.i3 + p.i4y + p.m1 * t1 + p.m3 * t1) + dq4 * dq4 * (p.i4x + t2)
+        * (t0 * (p.i4y + p.m1 * t1 + p.m3 * t1 + p.i1 + p.i3) + dq4 * dq4 * (p.i4x + t2)
             + c_q4 * c_q4 * t0 * (t2 + p.i4z - p.i4y))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.

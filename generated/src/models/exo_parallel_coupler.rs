@@ -7,12 +7,18 @@
 pub const DOF: usize = 2;
 /// The number of coordinates in `q`.
 pub const NQ: usize = 2;
+/// The number of dependent coordinates, fixed by the loop-closure constraints.
+pub const NC: usize = 0;
 /// The number of inputs: the length of `tau`.
 pub const NU: usize = 2;
 /// The number of redundant velocities: the rows of the stacked coupling matrix (Σ λ_k).
 pub const NV: usize = 15;
 /// The coordinates of `q`, in order.
 pub const COORDINATES: [&str; NQ] = ["q1", "q4"];
+/// The coordinates whose rates form `qd`, in order.
+pub const VELOCITIES: [&str; DOF] = ["q1", "q4"];
+/// The dependent coordinates of `q`, in order.
+pub const DEPENDENT: [&str; NC] = [];
 /// The inputs of `tau`, in order.
 pub const INPUTS: [&str; NU] = ["tau1", "tau4"];
 /// The bodies, in the order of the coupling matrix's row blocks.
@@ -111,8 +117,8 @@ pub fn mass_matrix(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0
-                    + c_q4 * c_q4 * (t1 + p.i4z - p.i4y),
+                p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0
+                    + c_q4 * c_q4 * (p.i4z + t1 - p.i4y),
                 0.0,
             ],
             [0.0, t1 + p.i4x],
@@ -136,8 +142,8 @@ pub fn bias(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
-                t0 * (dq1 * dq1) * (t1 + p.i4z - p.i4y),
+                2.0 * (t0 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
+                t0 * (dq1 * dq1) * (p.i4z + t1 - p.i4y),
             ],
         ]),
     )
@@ -193,15 +199,15 @@ pub fn generalized_forces(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = t1 + p.i4z - p.i4y;
+    let t2 = p.i4z + t1 - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
                     + s_q1 * c_q4 * p.m4 * p.l4 * p.g + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -225,15 +231,15 @@ pub fn inverse_dynamics(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = t1 + p.i4z - p.i4y;
+    let t2 = p.i4z + t1 - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
                     + s_q1 * c_q4 * p.m4 * p.l4 * p.g + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -256,13 +262,13 @@ pub fn mass_matrix_and_rhs(
     let t0 = p.l1 * p.l1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = t1 + p.i4z - p.i4y;
+    let t2 = p.i4z + t1 - p.i4y;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q4 * c_q4;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i1 + p.i3 + p.i4y + p.m1 * t0 + p.m3 * t0 + c_q4 * c_q4 * t2, 0.0],
+                [p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0 + c_q4 * c_q4 * t2, 0.0],
                 [0.0, t1 + p.i4x],
             ]),
         ),
@@ -272,7 +278,7 @@ pub fn mass_matrix_and_rhs(
                     tau1 + 2.0 * (t3 * dq1 * dq4 * t2)
                         - c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
                         - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
-                    tau4 + t3 * (dq1 * dq1) * (p.i4y - t1 - p.i4z)
+                    tau4 + t3 * (dq1 * dq1) * (p.i4y - p.i4z - t1)
                         - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
                 ],
             ]),
@@ -348,7 +354,7 @@ pub fn kinetic_energy(
     let t2 = p.m4 * (p.l4 * p.l4);
     let (_, c_q4) = crate::sin_cos(q4);
     0.5
-        * (t0 * (p.i1 + p.i3 + p.i4y + p.m1 * t1 + p.m3 * t1) + dq4 * dq4 * (t2 + p.i4x)
+        * (t0 * (p.i4y + p.m1 * t1 + p.m3 * t1 + p.i1 + p.i3) + dq4 * dq4 * (p.i4x + t2)
             + c_q4 * c_q4 * t0 * (t2 + p.i4z - p.i4y))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
