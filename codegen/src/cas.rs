@@ -4,7 +4,7 @@
 //!
 //! Symbolica without a licence key runs in restricted mode: one thread per user, across processes. So every
 //! call here is sent to one long-lived worker thread of this process and waits for its answer; no other
-//! thread ever touches symbolica. Expressions cross the boundary as plain text in symbolica's syntax, with
+//! thread ever touches symbolica, and the worker holds a per-user file lock so that other processes wait. Expressions cross the boundary as plain text in symbolica's syntax, with
 //! the model's symbols renamed to `zpN`, `zqN`, `zvN`, `zaN`, `zuN` so that no user name can collide with a
 //! built-in (such as `pi` or `e`).
 
@@ -20,6 +20,26 @@ use crate::syntax::{self, Ast};
 
 type Job = Box<dyn FnOnce() + Send>;
 
+/// The per-user advisory lock that keeps a second process from touching the CAS while this one does.
+///
+/// Restricted mode allows one Symbolica thread per user across processes; a second one is aborted. So the
+/// worker takes this lock before its first CAS call and holds it until the process ends: another generator
+/// or test process waits here, with a message, instead of crashing.
+fn cross_process_lock() -> Option<std::fs::File> {
+    let user = std::env::var("USER").or_else(|_| std::env::var("LOGNAME")).unwrap_or_else(|_| "user".to_string());
+    let path = std::env::temp_dir().join(format!("mmm-codegen-symbolica-{user}.lock"));
+    let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).ok()?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            eprintln!("waiting for another process that uses the CAS to finish (lock: {})", path.display());
+            file.lock().ok()?;
+        }
+        Err(std::fs::TryLockError::Error(_)) => return None,
+    }
+    Some(file)
+}
+
 fn worker() -> &'static Mutex<Sender<Job>> {
     static WORKER: OnceLock<Mutex<Sender<Job>>> = OnceLock::new();
     WORKER.get_or_init(|| {
@@ -27,6 +47,7 @@ fn worker() -> &'static Mutex<Sender<Job>> {
         thread::Builder::new()
             .name("symbolica".into())
             .spawn(move || {
+                let _lock = cross_process_lock();
                 for job in rx {
                     job();
                 }

@@ -63,7 +63,7 @@ pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], effort
         if row[i].is_zero() {
             return Err(ModelError::new(
                 format!("coordinate `{}` moves no mass: the mass matrix is singular (its entry M[{i}][{i}] is identically zero)", model.velocity_coordinate(i).name),
-                None,
+                Some(model.velocity_coordinate(i).span.clone()),
             )
             .hint("give mass or inertia to a body that this coordinate moves, or remove the coordinate"));
         }

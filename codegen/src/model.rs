@@ -22,6 +22,8 @@ pub struct Coordinate {
     pub name: String,
     pub meaning: String,
     pub independent: bool,
+    /// Where the coordinate is declared, for errors found by later stages.
+    pub span: Range<usize>,
 }
 
 /// Position-level loop-closure equations Φ(q) = lhs − rhs = 0.
@@ -386,10 +388,10 @@ impl Ctx<'_> {
         let ast = match syntax::parse(text) {
             Ok(a) => a,
             Err(e) => {
-                self.error(
-                    ModelError::new(format!("in {what}: {}", e.message), Some(located(e.span)))
-                        .maybe_hint(e.hint),
-                );
+                let hint = e.hint.unwrap_or_else(|| {
+                    "check the brackets and operators here; docs/model-format.md describes the expression language".to_string()
+                });
+                self.error(ModelError::new(format!("in {what}: {}", e.message), Some(located(e.span))).hint(hint));
                 return None;
             }
         };
@@ -640,7 +642,12 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
             );
         }
         if c.equals.is_none() {
-            cx.coordinates.push(Coordinate { name: c.name.get_ref().clone(), meaning: c.meaning.clone(), independent: !c.dependent });
+            cx.coordinates.push(Coordinate {
+                name: c.name.get_ref().clone(),
+                meaning: c.meaning.clone(),
+                independent: !c.dependent,
+                span: c.name.span(),
+            });
         } else {
             cx.dependent.push((c.name.get_ref().clone(), None));
         }

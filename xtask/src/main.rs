@@ -14,13 +14,22 @@ fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
 }
 
-const USAGE: &str = "usage: cargo xtask gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write";
+const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let mut root = workspace_root();
+    if args.first().map(String::as_str) == Some("--root") {
+        if args.len() < 2 {
+            eprintln!("{USAGE}");
+            return ExitCode::from(2);
+        }
+        root = PathBuf::from(args.remove(1));
+        args.remove(0);
+    }
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
-        ["gen"] => gen(&workspace_root(), false),
-        ["gen", "--check"] => gen(&workspace_root(), true),
+        ["gen"] => gen(&root, false),
+        ["gen", "--check"] => gen(&root, true),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);
@@ -34,25 +43,6 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-/// An advisory lock on `target/xtask-gen.lock`, held while the generator runs, so that a second `gen` waits
-/// instead of touching the CAS at the same time (its licence allows one process at a time).
-fn lock(root: &Path) -> Result<fs::File> {
-    let dir = root.join("target");
-    fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let path = dir.join("xtask-gen.lock");
-    let file = fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path)
-        .with_context(|| format!("cannot open the lock file {}", path.display()))?;
-    match file.try_lock() {
-        Ok(()) => {}
-        Err(fs::TryLockError::WouldBlock) => {
-            eprintln!("waiting for another `cargo xtask gen` to finish (lock: {})", path.display());
-            file.lock().with_context(|| format!("cannot lock {}", path.display()))?;
-        }
-        Err(fs::TryLockError::Error(e)) => return Err(e).with_context(|| format!("cannot lock {}", path.display())),
-    }
-    Ok(file)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
@@ -74,7 +64,6 @@ fn rel(root: &Path, p: &Path) -> String {
 
 /// Runs the generator over every model; returns whether everything is (now) up to date.
 fn gen(root: &Path, check: bool) -> Result<bool> {
-    let _lock = lock(root)?;
     let started = Instant::now();
     let models_dir = root.join("models");
     let mut files: Vec<PathBuf> = fs::read_dir(&models_dir)
@@ -124,7 +113,10 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         outputs.insert(root.join("generated/equations").join(format!("{}.md", generated.name)), generated.equations);
         names.push(generated.name);
     }
-    outputs.insert(root.join("generated/src/models.rs"), codegen::models_index(&names));
+    // The index of modules is written last, so that an interrupted run never names a module file that is
+    // not there yet.
+    let index_path = root.join("generated/src/models.rs");
+    let index = codegen::models_index(&names);
 
     // Orphans: generated files that no model produces any more.
     let mut orphans = Vec::new();
@@ -132,7 +124,8 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         if let Ok(entries) = fs::read_dir(root.join(dir)) {
             for e in entries.flatten() {
                 let p = e.path();
-                if p.extension().is_some_and(|x| x == ext) && !outputs.contains_key(&p) {
+                let leftover = p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with('.') && n.ends_with(".tmp"));
+                if leftover || (p.extension().is_some_and(|x| x == ext) && !outputs.contains_key(&p)) {
                     orphans.push(p);
                 }
             }
@@ -146,7 +139,11 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
             stale.push(path.clone());
         }
     }
+    let index_stale = fs::read(&index_path).ok().as_deref() != Some(index.as_bytes());
     if check {
+        if index_stale {
+            stale.push(index_path.clone());
+        }
         for p in &stale {
             eprintln!("stale: {} (run `cargo xtask gen`)", rel(root, p));
         }
@@ -154,17 +151,22 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
             eprintln!("orphaned: {} (no model produces it; run `cargo xtask gen` to remove it)", rel(root, p));
         }
         let ok = stale.is_empty() && orphans.is_empty();
-        println!("{}: {} files checked in {:.2} s", if ok { "up to date" } else { "out of date" }, outputs.len(), started.elapsed().as_secs_f64());
+        println!("{}: {} files checked in {:.2} s", if ok { "up to date" } else { "out of date" }, outputs.len() + 1, started.elapsed().as_secs_f64());
         return Ok(ok);
     }
     for p in &stale {
         write_atomic(p, outputs[p].as_bytes())?;
         println!("wrote {}", rel(root, p));
     }
+    if index_stale {
+        write_atomic(&index_path, index.as_bytes())?;
+        println!("wrote {}", rel(root, &index_path));
+    }
     for p in &orphans {
         fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
         println!("removed {}", rel(root, p));
     }
-    println!("{} models, {} files written, {} unchanged, in {:.2} s", names.len(), stale.len(), outputs.len() - stale.len(), started.elapsed().as_secs_f64());
+    let written = stale.len() + usize::from(index_stale);
+    println!("{} models, {written} files written, {} unchanged, in {:.2} s", names.len(), outputs.len() + 1 - written, started.elapsed().as_secs_f64());
     Ok(true)
 }
