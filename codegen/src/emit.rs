@@ -266,8 +266,16 @@ fn storage(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
 
 /// One emitted function with its cost, for the report.
 pub struct Function {
-    pub name: &'static str,
+    pub name: String,
     pub cost: Cost,
+}
+
+/// `link_one` → `LinkOne`.
+fn camel(name: &str) -> String {
+    name.split('_').filter(|p| !p.is_empty()).map(|p| {
+        let mut c = p.chars();
+        c.next().map(|f| f.to_ascii_uppercase().to_string() + c.as_str()).unwrap_or_default()
+    }).collect()
 }
 
 fn is_identity(b: &[Vec<Expr>]) -> bool {
@@ -345,7 +353,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         pub const PARAMETER_SETS: [(&str, Params); #ns] = [#(#sets),*];
     });
 
-    let mut emit = |name: &'static str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+    let mut emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
         let body = straight_line(model, closure, &outputs);
         let doc = format!(" {doc}");
         let cost = cost_doc(&body.cost);
@@ -360,7 +368,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             #[inline]
             pub fn #id(#args) -> #ret { #binds #lets #result }
         });
-        functions.push(Function { name, cost: body.cost });
+        functions.push(Function { name: name.to_string(), cost: body.cost });
     };
 
     let q_arg = quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
@@ -428,7 +436,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     emit("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
         quote!(#q_arg, #qd_arg), quote!(f64), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
     emit("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
-        q_arg, quote!(f64), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+        q_arg.clone(), quote!(f64), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
     let mut closing = TokenStream::new();
     if nc > 0 {
         emit("constraint_residual", "The loop-closure residual Φ(q); zero on every assembled pose.", q_arg_plain(),
@@ -464,6 +472,38 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             }
         });
     }
+    // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.
+    let tau_arg2 = quote!(tau: &nalgebra::SVector<f64, NU>);
+    let qdd_arg2 = quote!(qdd: &nalgebra::SVector<f64, DOF>);
+    let mut arms = Vec::new();
+    let mut variants = Vec::new();
+    for (b, c) in model.bodies.iter().zip(&eqs.contributions) {
+        let fname = format!("contribution_{}", b.name);
+        let doc = format!("The contribution C_kᵀ f_k of body `{}` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).", b.name);
+        emit(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<f64, DOF>), c.clone(), &matrix(n, 1));
+        let variant = format_ident!("{}", camel(&b.name));
+        let f = format_ident!("{}", &fname);
+        let vdoc = format!(" Body `{}`.", b.name);
+        variants.push(quote!(#[doc = #vdoc] #variant));
+        arms.push(quote!(Body::#variant => #f(p, q, qd, qdd, tau)));
+    }
+    items.extend(quote! {
+        /// The bodies of the model, for [`body_contribution`].
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Body { #(#variants),* }
+
+        /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
+        /// bodies sum to Q, which is zero on a solution of the equations of motion.
+        pub fn body_contribution(
+            body: Body,
+            #q_arg,
+            #qd_arg,
+            #qdd_arg2,
+            #tau_arg2,
+        ) -> nalgebra::SVector<f64, DOF> {
+            match body { #(#arms),* }
+        }
+    });
     items.extend(forward);
     items.extend(closing);
 

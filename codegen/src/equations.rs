@@ -37,6 +37,32 @@ fn zero_acc_inputs(e: &Expr) -> Expr {
     e.subst(&|s| matches!(s, Sym::Acc(_) | Sym::Input(_)).then(Expr::zero))
 }
 
+/// The parts of Q = B τ − M q̈ − h − g (or of one body's share of it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Split {
+    pub mass_matrix: Vec<Vec<Expr>>,
+    pub bias: Vec<Expr>,
+    pub gravity: Vec<Expr>,
+    pub input_matrix: Vec<Vec<Expr>>,
+}
+
+/// Splits canonical generalised forces Q into M = −∂Q/∂q̈, B = ∂Q/∂τ, g = −Q at rest and h, the rest.
+pub fn split(model: &Model, generalized: &[Expr]) -> Split {
+    let n = model.dof();
+    let acc: Vec<Sym> = (0..n).map(Sym::Acc).collect();
+    let inputs: Vec<Sym> = (0..model.inputs()).map(Sym::Input).collect();
+    let mass_matrix: Vec<Vec<Expr>> =
+        cas::jacobian(generalized.to_vec(), acc).into_iter().map(|row| simplify(row.into_iter().map(Expr::neg).collect())).collect();
+    let input_matrix: Vec<Vec<Expr>> = if inputs.is_empty() {
+        vec![Vec::new(); n]
+    } else {
+        cas::jacobian(generalized.to_vec(), inputs).into_iter().map(simplify).collect()
+    };
+    let gravity = simplify(generalized.iter().map(|q| zero_rates(q).neg()).collect());
+    let bias = simplify(generalized.iter().zip(&gravity).map(|(q, g)| zero_acc_inputs(q).neg().sub(g.clone())).collect());
+    Split { mass_matrix, bias, gravity, input_matrix }
+}
+
 /// Assembles and splits the equations; an error where a coordinate moves no mass.
 pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>]) -> Result<Equations, ModelError> {
     let n = model.dof();
@@ -46,18 +72,7 @@ pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], effort
         .map(|(k, f)| simplify((0..n).map(|i| Expr::sum(k.coupling.iter().zip(f).map(|(row, fk)| row[i].clone().mul(fk.clone())))).collect()))
         .collect();
     let generalized = simplify((0..n).map(|i| Expr::sum(contributions.iter().map(|c| c[i].clone()))).collect());
-
-    let acc: Vec<Sym> = (0..n).map(Sym::Acc).collect();
-    let inputs: Vec<Sym> = (0..model.inputs()).map(Sym::Input).collect();
-    let mass_matrix: Vec<Vec<Expr>> =
-        cas::jacobian(generalized.clone(), acc).into_iter().map(|row| simplify(row.into_iter().map(Expr::neg).collect())).collect();
-    let input_matrix: Vec<Vec<Expr>> = if inputs.is_empty() {
-        vec![Vec::new(); n]
-    } else {
-        cas::jacobian(generalized.clone(), inputs).into_iter().map(simplify).collect()
-    };
-    let gravity = simplify(generalized.iter().map(|q| zero_rates(q).neg()).collect());
-    let bias = simplify(generalized.iter().zip(&gravity).map(|(q, g)| zero_acc_inputs(q).neg().sub(g.clone())).collect());
+    let Split { mass_matrix, bias, gravity, input_matrix } = split(model, &generalized);
 
     for (i, row) in mass_matrix.iter().enumerate() {
         if row[i].is_zero() {

@@ -14,6 +14,7 @@
 pub mod cas;
 pub mod closure;
 pub mod diagnostics;
+pub mod diff;
 pub mod efforts;
 pub mod emit;
 pub mod equations;
@@ -42,11 +43,21 @@ pub struct Generated {
     /// (stage, duration), in pipeline order.
     pub timings: Vec<(&'static str, Duration)>,
     /// (function, operation count), in emission order.
-    pub costs: Vec<(&'static str, program::Cost)>,
+    pub costs: Vec<(String, program::Cost)>,
 }
 
-/// Derives and emits one validated model. Errors found by the derivation name the model file.
-pub fn generate(model: &Model) -> Result<Generated, ModelError> {
+/// Everything the derivation of one model produces, before emission.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    pub closure: closure::Closure,
+    pub kinematics: Vec<kinematics::BodyKinematics>,
+    pub efforts: Vec<Vec<expr::Expr>>,
+    pub equations: equations::Equations,
+    pub timings: Vec<(&'static str, Duration)>,
+}
+
+/// Derives the equations of one validated model: closure, kinematics, efforts, Cᵀ f split into M, h, g, B.
+pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
     let mut timings = Vec::new();
     let mut clock = Instant::now();
     let mut lap = |stage: &'static str, timings: &mut Vec<(&'static str, Duration)>| {
@@ -55,12 +66,23 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
     };
     let closure = closure::closure(model)?;
     lap("closure", &mut timings);
-    let kin = kinematics::kinematics(model, &closure)?;
+    let kinematics = kinematics::kinematics(model, &closure)?;
     lap("kinematics", &mut timings);
-    let efforts = efforts::efforts(model, &kin);
+    let efforts = efforts::efforts(model, &kinematics);
     lap("efforts", &mut timings);
-    let eqs = equations::assemble(model, &closure, &kin, &efforts)?;
+    let equations = equations::assemble(model, &closure, &kinematics, &efforts)?;
     lap("equations", &mut timings);
+    Ok(Derivation { closure, kinematics, efforts, equations, timings })
+}
+
+/// Derives and emits one validated model. Errors found by the derivation name the model file.
+pub fn generate(model: &Model) -> Result<Generated, ModelError> {
+    let Derivation { closure, kinematics: kin, efforts, equations: eqs, mut timings } = derive(model)?;
+    let mut clock = Instant::now();
+    let mut lap = |stage: &'static str, timings: &mut Vec<(&'static str, Duration)>| {
+        timings.push((stage, clock.elapsed()));
+        clock = Instant::now();
+    };
     let (items, functions) = emit::module(model, &closure, &kin, &eqs);
     lap("emission", &mut timings);
     let doc = vec![
@@ -77,7 +99,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         rust,
         equations,
         timings,
-        costs: functions.iter().map(|f| (f.name, f.cost)).collect(),
+        costs: functions.iter().map(|f| (f.name.clone(), f.cost)).collect(),
     })
 }
 

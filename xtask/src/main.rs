@@ -14,7 +14,9 @@ fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
 }
 
-const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
+const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
+  diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
+  --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
 
 fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,6 +32,8 @@ fn main() -> ExitCode {
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["gen"] => gen(&root, false),
         ["gen", "--check"] => gen(&root, true),
+        ["diff", old, new] if *new != "--rev" => diff(&root, old, None, Some(new)),
+        ["diff", file, "--rev", rev] => diff(&root, file, Some(rev), None),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);
@@ -42,6 +46,59 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// Reads and validates one model file for `diff`; `text` replaces the file's contents when given.
+fn load(root: &Path, file: &str, text: Option<String>) -> Result<Option<codegen::Model>> {
+    let label = Path::new(file).strip_prefix(root).map(|p| p.display().to_string()).unwrap_or_else(|_| file.to_string());
+    let text = match text {
+        Some(t) => t,
+        None => fs::read_to_string(root.join(file)).or_else(|_| fs::read_to_string(file)).with_context(|| format!("cannot read {file}"))?,
+    };
+    match codegen::parse_model(&label, &text) {
+        Ok(m) => Ok(Some(m)),
+        Err(e) => {
+            eprint!("{e}");
+            Ok(None)
+        }
+    }
+}
+
+/// `cargo xtask diff`: what a design change did to the equations.
+fn diff(root: &Path, old: &str, rev: Option<&str>, new: Option<&str>) -> Result<bool> {
+    let old_text = match rev {
+        Some(rev) => {
+            let rel = Path::new(old).strip_prefix(root).map(Path::to_path_buf).unwrap_or_else(|_| PathBuf::from(old));
+            let out = std::process::Command::new("git")
+                .arg("-C").arg(root)
+                .arg("show").arg(format!("{rev}:{}", rel.display()))
+                .output()
+                .context("cannot run git")?;
+            if !out.status.success() {
+                bail!("git cannot show {} at {rev}: {}", rel.display(), String::from_utf8_lossy(&out.stderr).trim());
+            }
+            Some(String::from_utf8(out.stdout).context("the old model file is not UTF-8")?)
+        }
+        None => None,
+    };
+    let (Some(a), Some(b)) = (load(root, old, old_text)?, load(root, new.unwrap_or(old), None)?) else {
+        return Ok(false);
+    };
+    match codegen::diff::diff(&a, &b) {
+        Ok(report) => {
+            print!("{report}");
+            Ok(true)
+        }
+        Err(codegen::diff::DiffError::Old(e)) => {
+            eprintln!("error in the old model {}: {}", a.file, e.message);
+            Ok(false)
+        }
+        Err(codegen::diff::DiffError::New(e)) => {
+            eprintln!("error in the new model {}: {}", b.file, e.message);
+            Ok(false)
+        }
+        Err(codegen::diff::DiffError::Incompatible(why)) => bail!("{why}"),
     }
 }
 

@@ -606,6 +606,208 @@ pub fn dependent_velocities(
         ]),
     )
 }
+/// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
+#[inline]
+pub fn contribution_link1(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, _, _, _]] = q.data.0;
+    let _ = qd;
+    let [[ddq1, _]] = qdd.data.0;
+    let [[tau1, _]] = tau.data.0;
+    let (_, c_q1) = crate::sin_cos(q1);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [tau1 - ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+        ]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 19 additions, 87 multiplications, 3 divisions, 3 sin_cos calls (112 operations).
+#[inline]
+pub fn contribution_link3(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, q2, q3, _]] = q.data.0;
+    let [[dq1, _]] = qd.data.0;
+    let [[ddq1, _]] = qdd.data.0;
+    let _ = tau;
+    let t0 = 1.0 / p.l3;
+    let t1 = p.l1 * t0;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t2 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t3 = p.m3 * (p.l3 * p.l3) + p.i3;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = 1.0 / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = t6 * s_q3 * c_q2 * p.l1;
+    let t14 = c_q2 * c_q2;
+    let t15 = t9 * t14 * p.l1;
+    let t16 = t4 * c_q2 * c_q3 * p.l1;
+    let t17 = t10 * t14 * p.l1;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                -(t1 * t2
+                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t2 * t3 * t5
+                        + t1 * (dq1 * dq1) * t2 * t3
+                            * (t6 + t7 + t12 * t0 * t2 * t2 * t5
+                                + t13 * t8 * t2 * t2 * t11 + t15 * t8 * t2 * t2 * t11
+                                + t17 * t8 * t2 * t2 * t11 + t16 * t0 * t2 * t2 * t5
+                                - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11
+                                - t12 * t8 * t2 * t2 * t11 - t16 * t8 * t2 * t2 * t11
+                                - t13 * t0 * t2 * t2 * t5 - t15 * t0 * t2 * t2 * t5
+                                - t17 * t0 * t2 * t2 * t5)) * t5),
+                0.0,
+            ],
+        ]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 4 additions, 19 multiplications, 3 divisions, 3 sin_cos calls (29 operations).
+#[inline]
+pub fn contribution_coupler(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, q2, q3, _]] = q.data.0;
+    let _ = qd;
+    let _ = qdd;
+    let _ = tau;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                -(p.m2 * p.g
+                    * (c_q2 * p.l1 * p.l2 * (1.0 / p.l2) * t0
+                        * (s_q3 * c_q1 - s_q1 * c_q3)
+                        + 2.0
+                            * (c_q3 * p.l1 * p.l3 * (1.0 / p.l3) * t0
+                                * (s_q1 * c_q2 - s_q2 * c_q1)))),
+                0.0,
+            ],
+        ]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 29 additions, 121 multiplications, 3 divisions, 4 sin_cos calls (157 operations).
+#[inline]
+pub fn contribution_leg(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let [[_, tau4]] = tau.data.0;
+    let t0 = 1.0 / p.l3;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t2 = p.l1 * t0 * t1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t3 = s_q2 * c_q1;
+    let t4 = s_q1 * c_q2 - t3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = dq1 * dq1;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = 1.0 / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = t6 * s_q3 * c_q2 * p.l1;
+    let t14 = c_q2 * c_q2;
+    let t15 = t9 * t14 * p.l1;
+    let t16 = t3 * c_q2 * c_q3 * p.l1;
+    let t17 = t10 * t14 * p.l1;
+    let t18 = t6 + t7 + t12 * t0 * t1 * t1 * t4 + t13 * t8 * t1 * t1 * t11
+        + t15 * t8 * t1 * t1 * t11 + t17 * t8 * t1 * t1 * t11 + t16 * t0 * t1 * t1 * t4
+        - t6 * p.l1 * t8 * t1 * t11 - t7 * p.l1 * t8 * t1 * t11
+        - t12 * t8 * t1 * t1 * t11 - t16 * t8 * t1 * t1 * t11 - t13 * t0 * t1 * t1 * t4
+        - t15 * t0 * t1 * t1 * t4 - t17 * t0 * t1 * t1 * t4;
+    let t19 = c_q4 * c_q4;
+    let t20 = p.m4 * (p.l4 * p.l4);
+    let t21 = p.i4y - p.i4z - t20;
+    let t22 = s_q4 * c_q4;
+    let t23 = t2 * t4;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                t2
+                    * (t19 * ddq1 * p.l1 * t0 * t1 * t21 * t4
+                        + 2.0
+                            * (t22 * dq1 * dq4 * p.l1 * t0 * t1 * (p.i4z + t20 - p.i4y)
+                                * t4) + t19 * p.l1 * t0 * t5 * t1 * t21 * t18
+                        - ddq1 * p.l1 * p.i4y * t0 * t1 * t4
+                        - s_q3 * c_q4 * p.m4 * p.l4 * p.g
+                        - p.l1 * p.i4y * t0 * t5 * t1 * t18) * t4,
+                tau4 + t22 * t5 * (t23 * t23) * t21 - ddq4 * (t20 + p.i4x)
+                    - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+            ],
+        ]),
+    )
+}
+/// The bodies of the model, for [`body_contribution`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Body {
+    /// Body `link1`.
+    Link1,
+    /// Body `link3`.
+    Link3,
+    /// Body `coupler`.
+    Coupler,
+    /// Body `leg`.
+    Leg,
+}
+/// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
+/// bodies sum to Q, which is zero on a solution of the equations of motion.
+pub fn body_contribution(
+    body: Body,
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    match body {
+        Body::Link1 => contribution_link1(p, q, qd, qdd, tau),
+        Body::Link3 => contribution_link3(p, q, qd, qdd, tau),
+        Body::Coupler => contribution_coupler(p, q, qd, qdd, tau),
+        Body::Leg => contribution_leg(p, q, qd, qdd, tau),
+    }
+}
 /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.
 ///
 /// Returns [`crate::DynamicsError::NonFinite`] when an input or an intermediate is NaN or infinite,

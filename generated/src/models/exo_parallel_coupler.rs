@@ -367,6 +367,130 @@ pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
     let (_, c_q4) = crate::sin_cos(q4);
     p.g * (s_q1 * p.l1 * (p.m1 + p.m3 + 2.0 * p.m2) - c_q1 * c_q4 * p.m4 * p.l4)
 }
+/// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
+#[inline]
+pub fn contribution_link1(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, _]] = q.data.0;
+    let _ = qd;
+    let [[ddq1, _]] = qdd.data.0;
+    let [[tau1, _]] = tau.data.0;
+    let (_, c_q1) = crate::sin_cos(q1);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [tau1 - ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+        ]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations).
+#[inline]
+pub fn contribution_link3(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, _]] = q.data.0;
+    let _ = qd;
+    let [[ddq1, _]] = qdd.data.0;
+    let _ = tau;
+    let (_, c_q1) = crate::sin_cos(q1);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [-(ddq1 * (p.i3 + p.m3 * (p.l1 * p.l1)) + c_q1 * p.m3 * p.l1 * p.g), 0.0],
+        ]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 0 additions, 4 multiplications, 0 divisions, 1 sin_cos calls (5 operations).
+#[inline]
+pub fn contribution_coupler(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, _]] = q.data.0;
+    let _ = qd;
+    let _ = qdd;
+    let _ = tau;
+    let (_, c_q1) = crate::sin_cos(q1);
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([[(-2.0) * (c_q1 * p.l1 * p.m2 * p.g), 0.0]]),
+    )
+}
+/// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
+///
+/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations).
+#[inline]
+pub fn contribution_leg(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let [[_, tau4]] = tau.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = p.m4 * (p.l4 * p.l4);
+    let t1 = p.i4y - p.i4z - t0;
+    let t2 = s_q4 * c_q4;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                c_q4 * c_q4 * ddq1 * t1 + 2.0 * (t2 * dq1 * dq4 * (p.i4z + t0 - p.i4y))
+                    - ddq1 * p.i4y - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
+                tau4 + t2 * (dq1 * dq1) * t1 - ddq4 * (t0 + p.i4x)
+                    - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+            ],
+        ]),
+    )
+}
+/// The bodies of the model, for [`body_contribution`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Body {
+    /// Body `link1`.
+    Link1,
+    /// Body `link3`.
+    Link3,
+    /// Body `coupler`.
+    Coupler,
+    /// Body `leg`.
+    Leg,
+}
+/// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
+/// bodies sum to Q, which is zero on a solution of the equations of motion.
+pub fn body_contribution(
+    body: Body,
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> nalgebra::SVector<f64, DOF> {
+    match body {
+        Body::Link1 => contribution_link1(p, q, qd, qdd, tau),
+        Body::Link3 => contribution_link3(p, q, qd, qdd, tau),
+        Body::Coupler => contribution_coupler(p, q, qd, qdd, tau),
+        Body::Leg => contribution_leg(p, q, qd, qdd, tau),
+    }
+}
 /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.
 ///
 /// Returns [`crate::DynamicsError::NonFinite`] when an input or an intermediate is NaN or infinite,
