@@ -256,6 +256,20 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
                 aux[a].rate = Some(Expr::sum(terms));
             }
         }
+        // The rates of the S symbols, for gradients along the manifold (linearisation): differentiate each
+        // definition along q, through D1 and through the ratios G.
+        let first_s = aux.iter().position(|a| a.name.starts_with("S[")).unwrap_or(aux.len());
+        for s_index in first_s..aux.len() {
+            let def = aux[s_index].definition.clone();
+            let mut rate = along(&def, &rates);
+            let inner: Vec<(usize, Expr)> =
+                aux[..first_s].iter().enumerate().filter_map(|(k, a)| a.rate.clone().map(|r| (k, r))).collect();
+            let partials = cas::jacobian(vec![def], inner.iter().map(|(k, _)| Sym::Aux(*k)).collect()).remove(0);
+            for ((_, r), d) in inner.iter().zip(partials) {
+                rate = rate.add(d.mul(r.clone()));
+            }
+            aux[s_index].rate = Some(simplify(vec![rate]).remove(0));
+        }
     }
 
     // The assembly pose, for every parameter set, and the mobility there.

@@ -290,8 +290,8 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let nc = dependent.len();
     let nu = model.inputs();
     let nv: usize = model.bodies.iter().map(|b| b.motion.lambda()).sum();
-    let mut functions = Vec::new();
-    let mut items = TokenStream::new();
+    let functions = std::cell::RefCell::new(Vec::new());
+    let items = std::cell::RefCell::new(TokenStream::new());
 
     let coord_names = model.coordinates.iter().map(|c| c.name.as_str());
     let input_names = model.torques.iter().map(|t| t.name.as_str());
@@ -301,7 +301,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let (nq_lit, nc_lit) = (Literal::usize_unsuffixed(nq), Literal::usize_unsuffixed(nc));
     let dependent_names = dependent.iter().map(|&i| model.coordinates[i].name.as_str());
     let independent_names = model.independent().into_iter().map(|i| model.coordinates[i].name.clone());
-    items.extend(quote! {
+    items.borrow_mut().extend(quote! {
         /// The number of degrees of freedom: the length of `qd` and `qdd`.
         pub const DOF: usize = #n_lit;
         /// The number of coordinates in `q`.
@@ -329,7 +329,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         let doc = format!(" {} [{}].", if p.meaning.is_empty() { &p.name } else { &p.meaning }, p.unit);
         quote!(#[doc = #doc] pub #id: f64,)
     });
-    items.extend(quote! {
+    items.borrow_mut().extend(quote! {
         /// The model's parameters, one field per declared parameter.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Params { #(#fields)* }
@@ -343,17 +343,17 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             quote!(#f: #lit,)
         });
         let doc = format!(" Parameter set `{}`: {}.", s.name, s.description.trim_end_matches('.'));
-        items.extend(quote!(#[doc = #doc] pub const #id: Params = Params { #(#values)* };));
+        items.borrow_mut().extend(quote!(#[doc = #doc] pub const #id: Params = Params { #(#values)* };));
         set_idents.push((s.name.clone(), id));
     }
     let ns = Literal::usize_unsuffixed(set_idents.len());
     let sets = set_idents.iter().map(|(name, id)| quote!((#name, #id)));
-    items.extend(quote! {
+    items.borrow_mut().extend(quote! {
         /// Every declared parameter set, by name.
         pub const PARAMETER_SETS: [(&str, Params); #ns] = [#(#sets),*];
     });
 
-    let mut emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+    let emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
         let body = straight_line(model, closure, &outputs);
         let doc = format!(" {doc}");
         let cost = cost_doc(&body.cost);
@@ -361,14 +361,14 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         let lets = body.lets;
         let result = wrap(body.outputs);
         let id = format_ident!("{}", name);
-        items.extend(quote! {
+        items.borrow_mut().extend(quote! {
             #[doc = #doc]
             #[doc = ""]
             #[doc = #cost]
             #[inline]
             pub fn #id(#args) -> #ret { #binds #lets #result }
         });
-        functions.push(Function { name: name.to_string(), cost: body.cost });
+        functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost });
     };
 
     let q_arg = quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
@@ -472,6 +472,35 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             }
         });
     }
+    // The partial derivatives of Q for the linearisation of the forward dynamics.
+    let mut partials = flat(&eqs.mass_matrix);
+    partials.extend(flat(&eqs.dq_dcoordinates));
+    partials.extend(flat(&eqs.dq_dvelocities));
+    emit("linearisation_terms", "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.",
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>, tau: &nalgebra::SVector<f64, NU>),
+        quote!((nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>)), partials,
+        &move |o: Vec<TokenStream>| {
+            let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));
+            quote!((nalgebra::SMatrix::from_data(#a), nalgebra::SMatrix::from_data(#b), nalgebra::SMatrix::from_data(#c)))
+        });
+    items.borrow_mut().extend(quote! {
+        /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+        /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
+        /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+        pub fn forward_dynamics_jacobians(
+            #q_arg,
+            #qd_arg,
+            tau: &nalgebra::SVector<f64, NU>,
+        ) -> Result<
+            (nalgebra::SVector<f64, DOF>, nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>),
+            crate::DynamicsError,
+        > {
+            let qdd = forward_dynamics(p, q, qd, tau)?;
+            let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+            Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+        }
+    });
+
     // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.
     let tau_arg2 = quote!(tau: &nalgebra::SVector<f64, NU>);
     let qdd_arg2 = quote!(qdd: &nalgebra::SVector<f64, DOF>);
@@ -487,7 +516,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         variants.push(quote!(#[doc = #vdoc] #variant));
         arms.push(quote!(Body::#variant => #f(p, q, qd, qdd, tau)));
     }
-    items.extend(quote! {
+    items.borrow_mut().extend(quote! {
         /// The bodies of the model, for [`body_contribution`].
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
         pub enum Body { #(#variants),* }
@@ -504,8 +533,8 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             match body { #(#arms),* }
         }
     });
-    items.extend(forward);
-    items.extend(closing);
+    items.borrow_mut().extend(forward);
+    items.borrow_mut().extend(closing);
 
-    (items, functions)
+    (items.into_inner(), functions.into_inner())
 }

@@ -27,6 +27,9 @@ pub struct Equations {
     pub input_matrix: Vec<Vec<Expr>>,
     pub kinetic_energy: Expr,
     pub potential_energy: Expr,
+    /// ∂Q/∂q (along the manifold, with q̈ and τ held) and ∂Q/∂q̇, DOF × DOF each, for the linearisation.
+    pub dq_dcoordinates: Vec<Vec<Expr>>,
+    pub dq_dvelocities: Vec<Vec<Expr>>,
 }
 
 fn zero_rates(e: &Expr) -> Expr {
@@ -134,5 +137,19 @@ pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], effort
     let check = simplify(vec![half.mul(quad).sub(kinetic_energy.clone())]);
     assert!(check[0].is_zero(), "T is not ½ q̇ᵀ M q̇ for model `{}`: {:?}", model.name, check[0]);
 
-    Ok(Equations { generalized, contributions, mass_matrix, bias, gravity, input_matrix, kinetic_energy, potential_energy })
+    let dq_dcoordinates = crate::kinematics::gradient(model, closure, generalized.clone());
+    let dq_dvelocities: Vec<Vec<Expr>> =
+        cas::jacobian(generalized.clone(), (0..n).map(Sym::Vel).collect()).into_iter().map(simplify).collect();
+    Ok(Equations {
+        generalized,
+        contributions,
+        mass_matrix,
+        bias,
+        gravity,
+        input_matrix,
+        kinetic_energy,
+        potential_energy,
+        dq_dcoordinates,
+        dq_dvelocities,
+    })
 }

@@ -23,6 +23,29 @@ pub struct BodyKinematics {
     pub accelerations: Vec<Expr>,
 }
 
+/// The gradient of expressions along the constraint manifold with respect to the independent coordinates:
+/// `out[e][i] = ∂e/∂q_i`, with the dependent coordinates and the closure's intermediates following q_i.
+/// Rates in `e` are held fixed: only its configuration dependence is differentiated.
+pub fn gradient(model: &Model, closure: &Closure, exprs: Vec<Expr>) -> Vec<Vec<Expr>> {
+    let (nq, n) = (model.nq(), model.dof());
+    let mut rates: Vec<Expr> = closure.rates.clone();
+    let mut syms: Vec<Sym> = (0..nq).map(Sym::Coord).collect();
+    for (k, a) in closure.aux.iter().enumerate() {
+        if let Some(rate) = &a.rate {
+            rates.push(rate.clone());
+            syms.push(Sym::Aux(k));
+        }
+    }
+    // Rates are linear in the independent velocities: their coefficients ∂ẋ/∂q̇_i are the chain-rule factors.
+    let coefficients = cas::jacobian(rates, (0..n).map(Sym::Vel).collect());
+    let jac = cas::jacobian(exprs, syms);
+    let grads = jac
+        .into_iter()
+        .map(|row| (0..n).map(|i| Expr::sum(row.iter().zip(&coefficients).map(|(d, c)| d.clone().mul(c[i].clone())))).collect())
+        .collect::<Vec<Vec<Expr>>>();
+    grads.into_iter().map(simplify).collect()
+}
+
 /// The time derivative of expressions in the coordinates, the independent rates and the closure's
 /// auxiliary symbols: Σ_j ∂e/∂q_j q̇_j + Σ_k ∂e/∂q̇_k q̈_k + Σ_a ∂e/∂a ȧ, with the dependent rates q̇_j of the
 /// closure (in its ratios G) and the symbols' own rates.

@@ -41,6 +41,28 @@ impl core::fmt::Display for DynamicsError {
     }
 }
 
+/// Solves `m x = rhs` column by column for a symmetric positive definite `m`, without panicking.
+#[inline]
+pub(crate) fn solve_spd_columns<const N: usize, const C: usize>(
+    m: nalgebra::SMatrix<f64, N, N>,
+    rhs: nalgebra::SMatrix<f64, N, C>,
+) -> Result<nalgebra::SMatrix<f64, N, C>, DynamicsError> {
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(DynamicsError::NonFinite);
+    }
+    match m.cholesky() {
+        Some(c) => {
+            let x = c.solve(&rhs);
+            if x.iter().all(|v| v.is_finite()) {
+                Ok(x)
+            } else {
+                Err(DynamicsError::NonFinite)
+            }
+        }
+        None => Err(DynamicsError::NotPositiveDefinite),
+    }
+}
+
 /// Why `solve_closure` could not close a model's loops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ClosureError {

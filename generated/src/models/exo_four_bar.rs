@@ -606,6 +606,448 @@ pub fn dependent_velocities(
         ]),
     )
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 218 additions, 1658 multiplications, 5 divisions, 4 sin_cos calls (1885 operations).
+#[inline]
+pub fn linearisation_terms(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> (
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, _]] = qdd.data.0;
+    let _ = tau;
+    let t0 = 1.0 / p.l3;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = p.l1 * t0 * t2;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t4 = s_q1 * c_q2;
+    let t5 = s_q2 * c_q1;
+    let t6 = t4 - t5;
+    let t7 = t3 * t6;
+    let t8 = t7 * t7;
+    let t9 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t10 = c_q4 * c_q4;
+    let t11 = p.m4 * (p.l4 * p.l4);
+    let t12 = p.i4z + t11 - p.i4y;
+    let t13 = 1.0 / p.l2;
+    let t14 = s_q1 * s_q3;
+    let t15 = c_q1 * c_q3;
+    let t16 = t14 * p.l1;
+    let t17 = t15 * p.l1;
+    let t18 = t5 * p.l1;
+    let t19 = s_q1 * c_q3;
+    let t20 = s_q3 * c_q1;
+    let t21 = t20 - t19;
+    let t22 = s_q1 * s_q2;
+    let t23 = t22 * s_q3;
+    let t24 = t23 * c_q3;
+    let t25 = t24 * p.l1;
+    let t26 = c_q3 * c_q3;
+    let t27 = t4 * t26;
+    let t28 = t27 * p.l1;
+    let t29 = t5 * t26;
+    let t30 = t29 * p.l1;
+    let t31 = t20 * c_q2 * c_q3;
+    let t32 = t31 * p.l1;
+    let t33 = t16 * t0 * t2 * t6 + t17 * t0 * t2 * t6 + t18 * t13 * t2 * t2 * t21
+        + t32 * t13 * t2 * t2 * t21 + t25 * t0 * t2 * t2 * t6 + t28 * t0 * t2 * t2 * t6
+        + t30 * t0 * t2 * t2 * t6 - t14 - t15 - t18 * t0 * t2 * t2 * t6
+        - t25 * t13 * t2 * t2 * t21 - t28 * t13 * t2 * t2 * t21
+        - t30 * t13 * t2 * t2 * t21 - t32 * t0 * t2 * t2 * t6;
+    let t34 = p.m3 + 2.0 * p.m2;
+    let t35 = c_q1 * c_q2;
+    let t36 = t22 * p.l1;
+    let t37 = t35 * p.l1;
+    let t38 = t20 * p.l1;
+    let t39 = t23 * c_q2;
+    let t40 = t39 * p.l1;
+    let t41 = c_q2 * c_q2;
+    let t42 = t19 * t41;
+    let t43 = t42 * p.l1;
+    let t44 = t5 * c_q2 * c_q3;
+    let t45 = t44 * p.l1;
+    let t46 = t20 * t41;
+    let t47 = t46 * p.l1;
+    let t48 = t22 + t35 + t38 * t0 * t2 * t2 * t6 + t40 * t13 * t2 * t2 * t21
+        + t43 * t13 * t2 * t2 * t21 + t47 * t13 * t2 * t2 * t21 + t45 * t0 * t2 * t2 * t6
+        - t36 * t13 * t2 * t21 - t37 * t13 * t2 * t21 - t38 * t13 * t2 * t2 * t21
+        - t45 * t13 * t2 * t2 * t21 - t40 * t0 * t2 * t2 * t6 - t43 * t0 * t2 * t2 * t6
+        - t47 * t0 * t2 * t2 * t6;
+    let t49 = p.l1 * t13 * t2 * t21;
+    let t50 = t49 * t49;
+    let t51 = dq1 * dq1;
+    let t52 = t3 * t48;
+    let t53 = t52 * t52;
+    let t54 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
+    let t55 = p.i4y - p.i4z - t11;
+    let t56 = s_q4 * c_q4;
+    let t57 = t56 * dq1;
+    let t58 = t4 * p.l1;
+    let t59 = t58 * p.l1;
+    let t60 = t59 * t0 * t51;
+    let t61 = p.m3 * p.l3 + p.i3 * t0 + p.i4y * t0;
+    let t62 = t18 * p.l1;
+    let t63 = t62 * t0 * t51;
+    let t64 = t10 * t51;
+    let t65 = t60 * t50;
+    let t66 = t63 * t50;
+    let t67 = t4 * t10 * p.l1;
+    let t68 = t67 * p.l1;
+    let t69 = t68 * t0 * t0 * t51;
+    let t70 = t5 * t10 * p.l1;
+    let t71 = t70 * p.l1;
+    let t72 = t71 * t0 * t0 * t51;
+    let t73 = t16 * p.l1;
+    let t74 = 1.0 / (t1 * t1);
+    let t75 = t38 * p.l1 * p.l1;
+    let t76 = t17 * p.l1;
+    let t77 = t7 * t7 * t7;
+    let t78 = t69 * t50;
+    let t79 = t72 * t50;
+    let t80 = t22 * c_q2 * c_q3;
+    let t81 = t80 * p.l1;
+    let t82 = t81 * p.l1;
+    let t83 = t14 * t41;
+    let t84 = t83 * p.l1;
+    let t85 = t84 * p.l1;
+    let t86 = t14 * t10 * p.l1;
+    let t87 = t86 * p.l1;
+    let t88 = s_q2 * s_q3 * c_q1 * c_q2;
+    let t89 = t88 * p.l1;
+    let t90 = t89 * p.l1;
+    let t91 = t15 * t41;
+    let t92 = t91 * p.l1;
+    let t93 = t92 * p.l1;
+    let t94 = t40 * p.l1 * p.l1;
+    let t95 = t43 * p.l1 * p.l1;
+    let t96 = t45 * p.l1 * p.l1;
+    let t97 = t47 * p.l1 * p.l1;
+    let t98 = t20 * t10 * p.l1 * p.l1 * p.l1;
+    let t99 = t81 * t51;
+    let t100 = t84 * t51;
+    let t101 = t89 * t51;
+    let t102 = t92 * t51;
+    let t103 = 1.0 / (t1 * t1 * t1);
+    let t104 = t15 * t10 * p.l1;
+    let t105 = t104 * p.l1;
+    let t106 = t80 * t10 * p.l1;
+    let t107 = t106 * p.l1;
+    let t108 = t83 * t10 * p.l1;
+    let t109 = t108 * p.l1;
+    let t110 = t88 * t10 * p.l1;
+    let t111 = t110 * p.l1;
+    let t112 = t91 * t10 * p.l1;
+    let t113 = t112 * p.l1;
+    let t114 = t39 * t10 * p.l1 * p.l1 * p.l1;
+    let t115 = t42 * t10 * p.l1 * p.l1 * p.l1;
+    let t116 = t44 * t10 * p.l1 * p.l1 * p.l1;
+    let t117 = t46 * t10 * p.l1 * p.l1 * p.l1;
+    let t118 = t106 * t0 * t51;
+    let t119 = t108 * t0 * t51;
+    let t120 = t110 * t0 * t51;
+    let t121 = t112 * t0 * t51;
+    let t122 = t28 * p.l1;
+    let t123 = c_q2 * c_q2 * c_q2;
+    let t124 = s_q1 * t123;
+    let t125 = t124 * p.l1;
+    let t126 = t125 * p.l1;
+    let t127 = t5 * t41;
+    let t128 = t127 * p.l1;
+    let t129 = t128 * p.l1;
+    let t130 = t30 * p.l1;
+    let t131 = t32 * p.l1;
+    let t132 = t24 * t41;
+    let t133 = t132 * p.l1;
+    let t134 = t133 * p.l1;
+    let t135 = t27 * t10 * p.l1;
+    let t136 = t135 * p.l1;
+    let t137 = t124 * t26;
+    let t138 = t137 * p.l1;
+    let t139 = t138 * p.l1;
+    let t140 = t124 * t10 * p.l1;
+    let t141 = t140 * p.l1;
+    let t142 = t127 * t26;
+    let t143 = t142 * p.l1;
+    let t144 = t143 * p.l1;
+    let t145 = t127 * t10 * p.l1;
+    let t146 = t145 * p.l1;
+    let t147 = t29 * t10 * p.l1;
+    let t148 = t147 * p.l1;
+    let t149 = t31 * t10 * p.l1;
+    let t150 = t149 * p.l1;
+    let t151 = t20 * c_q3 * t123;
+    let t152 = t151 * p.l1;
+    let t153 = t152 * p.l1;
+    let t154 = t132 * t10 * p.l1;
+    let t155 = t154 * p.l1;
+    let t156 = t137 * t10 * p.l1;
+    let t157 = t156 * p.l1;
+    let t158 = t142 * t10 * p.l1;
+    let t159 = t158 * p.l1;
+    let t160 = t151 * t10 * p.l1;
+    let t161 = t160 * p.l1;
+    let t162 = t10 * dq1;
+    let t163 = t57 * t8;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [p.i1 + p.m1 * (p.l1 * p.l1) + t8 * t9 + t10 * t8 * t12, 0.0],
+                [0.0, t11 + p.i4x],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t50
+                        + s_q3 * p.l3 * p.g * t8 * t34
+                        + 2.0
+                            * (t10 * ddq1 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t55 * t48
+                                * t6)
+                        + 4.0
+                            * (t57 * dq4 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t12 * t48
+                                * t6) + t60 * t2 * t2 * t61 * t6 + t64 * t53 * t55
+                        + 2.0
+                            * (t62 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t21 * t61
+                                * t6)
+                        + t36 * p.l1 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t33 * t61
+                            * t6
+                        + t37 * p.l1 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t33 * t61
+                            * t6 + t65 * t2 * t2 * t61 * t6 + t69 * t2 * t2 * t12 * t6
+                        + t72 * t2 * t2 * t55 * t6
+                        + t75 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
+                        + 2.0 * (t16 * t51 * t8 * t74 * t61)
+                        + 2.0
+                            * (t68 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2 * t2 * t55
+                                * t21 * t6)
+                        + 2.0
+                            * (t71 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2 * t2 * t12
+                                * t21 * t6)
+                        + t22 * t10 * p.l1 * p.l1 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2
+                            * t2 * t12 * t33 * t6
+                        + t35 * t10 * p.l1 * p.l1 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2
+                            * t2 * t12 * t33 * t6
+                        + 2.0 * (t76 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        + 2.0 * (t73 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
+                        + t78 * t2 * t2 * t12 * t6 + t79 * t2 * t2 * t55 * t6
+                        + 2.0
+                            * (t85 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
+                                * t6)
+                        + 2.0
+                            * (t87 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
+                                * t21 * t6)
+                        + t96 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
+                        + t98 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t33 * t6
+                        + t94 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
+                        + t95 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
+                        + t97 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
+                        + t98 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t48 * t6
+                        + 2.0 * (t99 * t8 * t74 * t61)
+                        + 2.0 * (t86 * t0 * t51 * t8 * t74 * t12)
+                        + 2.0 * (t101 * t8 * t74 * t61) + 2.0 * (t102 * t8 * t74 * t61)
+                        + 4.0 * (t59 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 2.0 * (t66 * t103 * t2 * t61 * t6)
+                        + 2.0 * (t18 * t51 * t77 * t103 * t61)
+                        + 4.0 * (t85 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        + 2.0 * (t87 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
+                        + 2.0 * (t105 * t13 * t0 * t51 * t8 * t74 * t2 * t12 * t21)
+                        + 3.0 * (t82 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
+                        + 2.0 * (t87 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
+                        + 3.0 * (t90 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
+                        + 3.0 * (t93 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
+                        + t105 * t0 * t0 * t51 * t50 * t74 * t2 * t55 * t6
+                        + t99 * t77 * t74 * t61 + t101 * t77 * t74 * t61
+                        + t102 * t77 * t74 * t61 + t104 * t0 * t51 * t77 * t74 * t55
+                        + 2.0
+                            * (t107 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
+                                * t21 * t6)
+                        + 2.0
+                            * (t109 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12
+                                * t21 * t6)
+                        + 2.0
+                            * (t111 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
+                                * t21 * t6)
+                        + 2.0
+                            * (t113 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
+                                * t21 * t6)
+                        + t114 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
+                        + t115 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
+                        + t116 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t33 * t6
+                        + t117 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
+                        + t114 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
+                        + t115 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
+                        + t116 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t48 * t6
+                        + t117 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
+                        + 2.0 * (t118 * t8 * t74 * t12) + 2.0 * (t119 * t8 * t74 * t55)
+                        + 2.0 * (t120 * t8 * t74 * t12) + 2.0 * (t121 * t8 * t74 * t12)
+                        + 4.0 * (t68 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 4.0 * (t129 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 4.0 * (t130 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 4.0 * (t71 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
+                        + 2.0 * (t122 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        + 2.0 * (t78 * t103 * t2 * t55 * t6)
+                        + 2.0 * (t126 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        + 2.0 * (t79 * t103 * t2 * t12 * t6)
+                        + 4.0 * (t131 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        + 2.0 * (t28 * t51 * t77 * t103 * t61)
+                        + 2.0 * (t67 * t0 * t51 * t77 * t103 * t55)
+                        + 2.0 * (t125 * t51 * t77 * t103 * t61)
+                        + 2.0 * (t70 * t0 * t51 * t77 * t103 * t12)
+                        + 4.0 * (t32 * t51 * t77 * t103 * t61)
+                        + 4.0 * (t107 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
+                        + 4.0 * (t109 * t13 * t0 * t51 * t8 * t74 * t2 * t12 * t21)
+                        + 4.0 * (t111 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
+                        + 4.0 * (t113 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
+                        + 3.0 * (t107 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
+                        + 3.0 * (t109 * t0 * t0 * t51 * t50 * t74 * t2 * t55 * t6)
+                        + 3.0 * (t111 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
+                        + 3.0 * (t113 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
+                        + t118 * t77 * t74 * t12 + t119 * t77 * t74 * t55
+                        + t120 * t77 * t74 * t12 + t121 * t77 * t74 * t12
+                        + 8.0 * (t134 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 4.0 * (t136 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
+                        + 8.0 * (t139 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 4.0 * (t141 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
+                        + 4.0 * (t146 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 4.0 * (t148 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 8.0 * (t150 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
+                        + 8.0 * (t153 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        + 2.0 * (t136 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
+                        + 2.0 * (t141 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
+                        + 4.0 * (t144 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        + 2.0 * (t146 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
+                        + 2.0 * (t148 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
+                        + 4.0 * (t150 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
+                        + 2.0 * (t135 * t0 * t51 * t77 * t103 * t12)
+                        + 2.0 * (t140 * t0 * t51 * t77 * t103 * t12)
+                        + 4.0 * (t143 * t51 * t77 * t103 * t61)
+                        + 2.0 * (t145 * t0 * t51 * t77 * t103 * t55)
+                        + 2.0 * (t147 * t0 * t51 * t77 * t103 * t55)
+                        + 4.0 * (t149 * t0 * t51 * t77 * t103 * t12)
+                        + 8.0 * (t155 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 8.0 * (t157 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 8.0 * (t159 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
+                        + 8.0 * (t161 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
+                        + 4.0 * (t155 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
+                        + 4.0 * (t157 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
+                        + 4.0 * (t159 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
+                        + 4.0 * (t161 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
+                        + 4.0 * (t154 * t0 * t51 * t77 * t103 * t55)
+                        + 4.0 * (t156 * t0 * t51 * t77 * t103 * t55)
+                        + 4.0 * (t158 * t0 * t51 * t77 * t103 * t12)
+                        + 4.0 * (t160 * t0 * t51 * t77 * t103 * t55)
+                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t13 * t2 * t33
+                        - c_q3 * p.l1 * p.l3 * p.g * t0 * t2 * t34 * t48
+                        - 2.0 * (ddq1 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t9 * t48 * t6)
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t0 * t2 * t48
+                        - t51 * t53 * t9 - t54 * t8 - t63 * t2 * t2 * t61 * t6
+                        - 2.0
+                            * (t59 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t21 * t61
+                                * t6) - t66 * t2 * t2 * t61 * t6
+                        - 2.0
+                            * (t73 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
+                                * t6) - t75 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
+                        - 2.0 * (t73 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        - t76 * t0 * t51 * t50 * t74 * t2 * t61 * t6
+                        - t17 * t51 * t77 * t74 * t61
+                        - 2.0
+                            * (t82 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
+                                * t6)
+                        - 2.0
+                            * (t90 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
+                                * t6)
+                        - 2.0
+                            * (t93 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
+                                * t6)
+                        - t94 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
+                        - t95 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
+                        - t97 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
+                        - t96 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
+                        - 2.0 * (t100 * t8 * t74 * t61)
+                        - 4.0 * (t62 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        - 2.0 * (t65 * t103 * t2 * t61 * t6)
+                        - 2.0 * (t58 * t51 * t77 * t103 * t61)
+                        - 4.0 * (t82 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        - 4.0 * (t90 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        - 4.0 * (t93 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
+                        - 3.0 * (t85 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
+                        - t100 * t77 * t74 * t61
+                        - 4.0 * (t122 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        - 4.0 * (t126 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        - 8.0 * (t131 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        - 2.0 * (t129 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        - 2.0 * (t130 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        - 2.0 * (t128 * t51 * t77 * t103 * t61)
+                        - 2.0 * (t30 * t51 * t77 * t103 * t61)
+                        - 8.0 * (t144 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
+                        - 4.0 * (t134 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        - 4.0 * (t139 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        - 4.0 * (t153 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
+                        - 4.0 * (t133 * t51 * t77 * t103 * t61)
+                        - 4.0 * (t138 * t51 * t77 * t103 * t61)
+                        - 4.0 * (t152 * t51 * t77 * t103 * t61),
+                    s_q4 * p.l1 * t0 * t2
+                        * (s_q3 * p.m4 * p.l4 * p.g
+                            + 2.0 * (c_q4 * p.l1 * t0 * t51 * t2 * t55 * t48)) * t6,
+                ],
+                [
+                    t3
+                        * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
+                            + 2.0 * (dq1 * dq4 * p.l1 * t0 * t2 * t55 * t6)
+                            + 2.0 * (t56 * ddq1 * p.l1 * t0 * t2 * t12 * t6)
+                            + 4.0 * (t162 * dq4 * p.l1 * t0 * t2 * t12 * t6)
+                            + 2.0 * (t56 * p.l1 * t0 * t51 * t2 * t12 * t48)) * t6,
+                    t51 * t8 * t12 + 2.0 * (t64 * t8 * t55) - t54,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    2.0
+                        * (t3
+                            * (t162 * p.l1 * t0 * t2 * t55 * t48
+                                + t56 * dq4 * p.l1 * t0 * t2 * t12 * t6
+                                - dq1 * p.l1 * t0 * t2 * t9 * t48) * t6),
+                    2.0 * (t163 * t55),
+                ],
+                [2.0 * (t163 * t12), 0.0],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
+/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+pub fn forward_dynamics_jacobians(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<f64, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).

@@ -787,6 +787,1018 @@ pub fn dependent_velocities(
         ]),
     )
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 593 additions, 4100 multiplications, 5 divisions, 4 sin_cos calls (4702 operations).
+#[inline]
+pub fn linearisation_terms(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> (
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, _]] = qdd.data.0;
+    let _ = tau;
+    let t0 = 1.0 / p.l2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t1 = s_q3 * c_q2;
+    let t2 = s_q2 * c_q3;
+    let t3 = t1 - t2;
+    let t4 = 1.0 / t3;
+    let t5 = p.l1 * t0 * t4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.i2 + p.m2 * (p.l2 * p.l2);
+    let t12 = 1.0 / p.l3;
+    let t13 = p.l1 * t12 * t4;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = t13 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + 4.0 * (p.m2 * t19) + p.i3 + p.i4y;
+    let t21 = s_q2 * s_q3;
+    let t22 = t21 * p.l1;
+    let t23 = t22 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12;
+    let t24 = c_q2 * c_q3;
+    let t25 = t24 * p.l1;
+    let t26 = t25 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t27 = c_q4 * c_q4;
+    let t28 = p.m4 * (p.l4 * p.l4);
+    let t29 = t28 + p.i4z - p.i4y;
+    let t30 = s_q1 * s_q3;
+    let t31 = c_q1 * c_q3;
+    let t32 = t30 * p.l1;
+    let t33 = t31 * p.l1;
+    let t34 = t15 * p.l1;
+    let t35 = s_q1 * s_q2;
+    let t36 = t35 * s_q3;
+    let t37 = t36 * c_q3;
+    let t38 = t37 * p.l1;
+    let t39 = c_q3 * c_q3;
+    let t40 = t14 * t39;
+    let t41 = t40 * p.l1;
+    let t42 = t15 * t39;
+    let t43 = t42 * p.l1;
+    let t44 = t7 * c_q2;
+    let t45 = t44 * c_q3;
+    let t46 = t45 * p.l1;
+    let t47 = t32 * t12 * t4 * t16 + t33 * t12 * t4 * t16 + t34 * t0 * t4 * t4 * t8
+        + t46 * t0 * t4 * t4 * t8 + t38 * t12 * t4 * t4 * t16 + t41 * t12 * t4 * t4 * t16
+        + t43 * t12 * t4 * t4 * t16 - t30 - t31 - t34 * t12 * t4 * t4 * t16
+        - t38 * t0 * t4 * t4 * t8 - t41 * t0 * t4 * t4 * t8 - t43 * t0 * t4 * t4 * t8
+        - t46 * t12 * t4 * t4 * t16;
+    let t48 = p.m3 + 2.0 * p.m2;
+    let t49 = c_q1 * c_q2;
+    let t50 = t35 * p.l1;
+    let t51 = t49 * p.l1;
+    let t52 = t7 * p.l1;
+    let t53 = t36 * c_q2;
+    let t54 = t53 * p.l1;
+    let t55 = c_q2 * c_q2;
+    let t56 = t6 * t55;
+    let t57 = t56 * p.l1;
+    let t58 = t15 * c_q2;
+    let t59 = t58 * c_q3;
+    let t60 = t59 * p.l1;
+    let t61 = t7 * t55;
+    let t62 = t61 * p.l1;
+    let t63 = t35 + t49 + t52 * t12 * t4 * t4 * t16 + t54 * t0 * t4 * t4 * t8
+        + t57 * t0 * t4 * t4 * t8 + t62 * t0 * t4 * t4 * t8 + t60 * t12 * t4 * t4 * t16
+        - t50 * t0 * t4 * t8 - t51 * t0 * t4 * t8 - t52 * t0 * t4 * t4 * t8
+        - t60 * t0 * t4 * t4 * t8 - t54 * t12 * t4 * t4 * t16 - t57 * t12 * t4 * t4 * t16
+        - t62 * t12 * t4 * t4 * t16;
+    let t64 = ddq1 * p.l1 * p.l1;
+    let t65 = dq1 * dq1;
+    let t66 = t5 * t47;
+    let t67 = t13 * t63;
+    let t68 = t67 * t67;
+    let t69 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
+    let t70 = t21 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
+    let t71 = t24 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
+    let t72 = p.i4y - t28 - p.i4z;
+    let t73 = s_q4 * c_q4;
+    let t74 = t73 * dq1;
+    let t75 = t6 * p.l1;
+    let t76 = t75 * p.l1;
+    let t77 = t76 * t0 * t65;
+    let t78 = p.m2 * p.l2;
+    let t79 = p.i2 * t0;
+    let t80 = t78 + t79;
+    let t81 = t52 * p.l1;
+    let t82 = t81 * t0 * t65;
+    let t83 = t79 - t78;
+    let t84 = t14 * p.l1;
+    let t85 = t84 * p.l1;
+    let t86 = t85 * t12 * t65;
+    let t87 = p.m3 * p.l3;
+    let t88 = p.m2 * p.l3;
+    let t89 = 4.0 * t88;
+    let t90 = p.i3 * t12;
+    let t91 = p.i4y * t12;
+    let t92 = t87 + t89 + t90 + t91;
+    let t93 = t34 * p.l1;
+    let t94 = t93 * t12 * t65;
+    let t95 = 2.0 * t88;
+    let t96 = t87 + t90 + t91 + t95;
+    let t97 = t27 * t65;
+    let t98 = t2 * ddq1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t99 = t1 * ddq1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t100 = t85 * p.l1;
+    let t101 = t76 * p.l1;
+    let t102 = t93 * p.l1 * t0;
+    let t103 = t102 * t12 * t65;
+    let t104 = t81 * p.l1;
+    let t105 = t104 * t0 * t12 * t65;
+    let t106 = t32 * p.l1;
+    let t107 = t106 * p.l1;
+    let t108 = t107 * t0 * t12 * t65;
+    let t109 = t33 * p.l1;
+    let t110 = t109 * p.l1;
+    let t111 = t52 * p.m2 * p.l2 * t65;
+    let t112 = t50 * p.l1;
+    let t113 = t112 * p.l1;
+    let t114 = t113 * t0 * t12 * t65;
+    let t115 = t51 * p.l1;
+    let t116 = t115 * p.l1;
+    let t117 = t34 * p.m2 * p.l3 * t65;
+    let t118 = t2 * p.l1;
+    let t119 = t118 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0;
+    let t120 = t1 * p.l1;
+    let t121 = t120 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0;
+    let t122 = t118 * p.m2 * p.l2 * p.l3;
+    let t123 = t120 * p.m2 * p.l2 * p.l3;
+    let t124 = t77 * t18;
+    let t125 = t82 * t18;
+    let t126 = t54 * p.l1;
+    let t127 = t126 * p.m2 * p.l2;
+    let t128 = t127 * t0 * t65;
+    let t129 = t57 * p.l1;
+    let t130 = t60 * p.l1;
+    let t131 = t62 * p.l1;
+    let t132 = t86 * t10;
+    let t133 = t94 * t10;
+    let t134 = t9 * t9 * t9;
+    let t135 = t38 * p.l1;
+    let t136 = t135 * p.m2 * p.l3;
+    let t137 = t136 * t12 * t65;
+    let t138 = t41 * p.l1;
+    let t139 = t14 * t27 * p.l1;
+    let t140 = t139 * p.l1;
+    let t141 = t140 * t12 * t12 * t65;
+    let t142 = t43 * p.l1;
+    let t143 = t15 * t27 * p.l1;
+    let t144 = t143 * p.l1;
+    let t145 = t144 * t12 * t12 * t65;
+    let t146 = t46 * p.l1;
+    let t147 = t17 * t17 * t17;
+    let t148 = 1.0 / (t3 * t3);
+    let t149 = t78 - t79;
+    let t150 = t100 * p.m2 * p.l2 * t0;
+    let t151 = t101 * p.m2 * p.l3;
+    let t152 = t22 * p.m2 * p.l2 * p.l3;
+    let t153 = t25 * p.m2 * p.l2 * p.l3;
+    let t154 = t35 * c_q2;
+    let t155 = t154 * c_q3;
+    let t156 = t155 * p.l1;
+    let t157 = t156 * p.l1;
+    let t158 = t157 * p.l1;
+    let t159 = t30 * t55;
+    let t160 = t159 * p.l1;
+    let t161 = t160 * p.l1;
+    let t162 = t161 * p.l1;
+    let t163 = t21 * c_q1;
+    let t164 = t163 * c_q2;
+    let t165 = t164 * p.l1;
+    let t166 = t165 * p.l1;
+    let t167 = t166 * p.l1;
+    let t168 = t31 * t55;
+    let t169 = t168 * p.l1;
+    let t170 = t169 * p.l1;
+    let t171 = t170 * p.l1;
+    let t172 = t54 * p.m2 * p.l2 * t65;
+    let t173 = t57 * p.m2 * p.l2 * t65;
+    let t174 = t60 * p.m2 * p.l2 * t65;
+    let t175 = t62 * p.m2 * p.l2 * t65;
+    let t176 = t35 * t39 * p.l1;
+    let t177 = t176 * p.l1;
+    let t178 = t177 * p.l1;
+    let t179 = t30 * c_q2 * c_q3 * p.l1;
+    let t180 = t179 * p.l1;
+    let t181 = t180 * p.l1;
+    let t182 = t163 * c_q3;
+    let t183 = t182 * p.l1;
+    let t184 = t183 * p.l1;
+    let t185 = t184 * p.l1;
+    let t186 = t49 * t39 * p.l1;
+    let t187 = t186 * p.l1;
+    let t188 = t187 * p.l1;
+    let t189 = t38 * p.m2 * p.l3 * t65;
+    let t190 = t41 * p.m2 * p.l3 * t65;
+    let t191 = t43 * p.m2 * p.l3 * t65;
+    let t192 = t46 * p.m2 * p.l3 * t65;
+    let t193 = t87 + t90 + t91 + 6.0 * t88;
+    let t194 = t87 + t90 + t91;
+    let t195 = 3.0 * t78;
+    let t196 = t79 + t195;
+    let t197 = t79 - t195;
+    let t198 = 5.0 * t78;
+    let t199 = t141 * t10;
+    let t200 = t145 * t10;
+    let t201 = t172 * t134;
+    let t202 = t189 * t147;
+    let t203 = t35 * t55;
+    let t204 = t203 * p.l1;
+    let t205 = t204 * p.l1;
+    let t206 = t195 - t79;
+    let t207 = t30 * t39 * p.l1;
+    let t208 = t207 * p.l1;
+    let t209 = t30 * t27 * p.l1;
+    let t210 = t209 * p.l1;
+    let t211 = c_q2 * c_q2 * c_q2;
+    let t212 = c_q1 * t211;
+    let t213 = t212 * p.l1;
+    let t214 = t213 * p.l1;
+    let t215 = c_q3 * c_q3 * c_q3;
+    let t216 = c_q1 * t215 * p.l1;
+    let t217 = t216 * p.l1;
+    let t218 = t135 * p.l1 * t0;
+    let t219 = t138 * p.l1 * t0;
+    let t220 = s_q1 * t211;
+    let t221 = t220 * p.l1;
+    let t222 = t221 * p.l1;
+    let t223 = t222 * p.l1 * p.m2 * p.l2 * t0;
+    let t224 = t15 * t55;
+    let t225 = t224 * p.l1;
+    let t226 = t225 * p.l1;
+    let t227 = t226 * p.l1 * p.m2 * p.l2 * t0;
+    let t228 = t142 * p.l1 * t0;
+    let t229 = t146 * p.l1 * t0;
+    let t230 = t204 * p.m2 * p.l2 * t65;
+    let t231 = t176 * t65;
+    let t232 = t179 * t65;
+    let t233 = t183 * t65;
+    let t234 = t186 * t65;
+    let t235 = t213 * p.m2 * p.l2 * t65;
+    let t236 = t126 * p.l1;
+    let t237 = t129 * p.l1;
+    let t238 = s_q1 * t215 * p.l1;
+    let t239 = t238 * p.l1;
+    let t240 = t239 * p.l1 * p.m2 * p.l3;
+    let t241 = t130 * p.l1;
+    let t242 = t131 * p.l1;
+    let t243 = t7 * t39 * p.l1;
+    let t244 = t243 * p.l1;
+    let t245 = t244 * p.l1 * p.m2 * p.l3;
+    let t246 = t7 * t27 * p.l1 * p.l1 * p.l1;
+    let t247 = t156 * t65;
+    let t248 = t160 * t65;
+    let t249 = t207 * p.m2 * p.l3 * t65;
+    let t250 = t165 * t65;
+    let t251 = t169 * t65;
+    let t252 = t216 * p.m2 * p.l3 * t65;
+    let t253 = 1.0 / (t3 * t3 * t3);
+    let t254 = t87 + t90 + t91 + 7.0 * t88;
+    let t255 = t205 * p.m2 * p.l2;
+    let t256 = 3.0 * t79;
+    let t257 = t87 + t90 + t91 + 5.0 * t88;
+    let t258 = t208 * p.m2 * p.l3;
+    let t259 = t87 + t88 + t90 + t91;
+    let t260 = t214 * p.m2 * p.l2;
+    let t261 = t31 * t27 * p.l1;
+    let t262 = t261 * p.l1;
+    let t263 = t217 * p.m2 * p.l3;
+    let t264 = 3.0 * t87;
+    let t265 = 14.0 * t88;
+    let t266 = 3.0 * t90;
+    let t267 = 3.0 * t91;
+    let t268 = 2.0 * t78;
+    let t269 = t79 + t268;
+    let t270 = 4.0 * t78;
+    let t271 = t79 + t270;
+    let t272 = 10.0 * t88;
+    let t273 = t268 - t79;
+    let t274 = 8.0 * t88;
+    let t275 = 7.0 * t78;
+    let t276 = t155 * t27 * p.l1;
+    let t277 = t276 * p.l1;
+    let t278 = t154 * t215 * p.l1;
+    let t279 = t278 * p.l1;
+    let t280 = t203 * t39 * p.l1;
+    let t281 = t280 * p.l1;
+    let t282 = t159 * t39 * p.l1;
+    let t283 = t282 * p.l1;
+    let t284 = t159 * t27 * p.l1;
+    let t285 = t284 * p.l1;
+    let t286 = t30 * c_q3 * t211 * p.l1;
+    let t287 = t286 * p.l1;
+    let t288 = t164 * t39 * p.l1;
+    let t289 = t288 * p.l1;
+    let t290 = t164 * t27 * p.l1;
+    let t291 = t290 * p.l1;
+    let t292 = t182 * t55 * p.l1;
+    let t293 = t292 * p.l1;
+    let t294 = t168 * t27 * p.l1;
+    let t295 = t294 * p.l1;
+    let t296 = c_q1 * t55 * t215 * p.l1;
+    let t297 = t296 * p.l1;
+    let t298 = t212 * t39 * p.l1;
+    let t299 = t298 * p.l1;
+    let t300 = t37 * t55;
+    let t301 = t300 * p.l1;
+    let t302 = t301 * p.l1;
+    let t303 = t302 * p.l1 * p.m2 * p.l2 * t0;
+    let t304 = t220 * t39;
+    let t305 = t304 * p.l1;
+    let t306 = t305 * p.l1;
+    let t307 = t306 * p.l1 * p.m2 * p.l2 * t0;
+    let t308 = t224 * t39;
+    let t309 = t308 * p.l1;
+    let t310 = t309 * p.l1;
+    let t311 = t310 * p.l1 * p.m2 * p.l2 * t0;
+    let t312 = t7 * c_q3 * t211;
+    let t313 = t312 * p.l1;
+    let t314 = t313 * p.l1;
+    let t315 = t314 * p.l1 * p.m2 * p.l2 * t0;
+    let t316 = t280 * p.m2 * p.l2 * t65;
+    let t317 = t286 * p.m2 * p.l2 * t65;
+    let t318 = t292 * p.m2 * p.l2 * t65;
+    let t319 = t298 * p.m2 * p.l2 * t65;
+    let t320 = t53 * t39 * p.l1;
+    let t321 = t320 * p.l1;
+    let t322 = t321 * p.l1 * p.m2 * p.l3;
+    let t323 = t53 * t27 * p.l1 * p.l1 * p.l1;
+    let t324 = t56 * t27 * p.l1 * p.l1 * p.l1;
+    let t325 = s_q1 * t55 * t215 * p.l1;
+    let t326 = t325 * p.l1;
+    let t327 = t326 * p.l1 * p.m2 * p.l3;
+    let t328 = t59 * t27 * p.l1 * p.l1 * p.l1;
+    let t329 = t58 * t215 * p.l1;
+    let t330 = t329 * p.l1;
+    let t331 = t330 * p.l1 * p.m2 * p.l3;
+    let t332 = t61 * t39 * p.l1;
+    let t333 = t332 * p.l1;
+    let t334 = t333 * p.l1 * p.m2 * p.l3;
+    let t335 = t61 * t27 * p.l1 * p.l1 * p.l1;
+    let t336 = t276 * t12 * t65;
+    let t337 = t278 * p.m2 * p.l3 * t65;
+    let t338 = t282 * p.m2 * p.l3 * t65;
+    let t339 = t284 * t12 * t65;
+    let t340 = t288 * p.m2 * p.l3 * t65;
+    let t341 = t290 * t12 * t65;
+    let t342 = t294 * t12 * t65;
+    let t343 = t296 * p.m2 * p.l3 * t65;
+    let t344 = t87 + t90 + t91 + t272;
+    let t345 = t79 + t275;
+    let t346 = t79 - t268;
+    let t347 = t279 * p.m2 * p.l3;
+    let t348 = t281 * p.m2 * p.l2;
+    let t349 = t283 * p.m2 * p.l3;
+    let t350 = t287 * p.m2 * p.l2;
+    let t351 = t289 * p.m2 * p.l3;
+    let t352 = t293 * p.m2 * p.l2;
+    let t353 = t297 * p.m2 * p.l3;
+    let t354 = t299 * p.m2 * p.l2;
+    let t355 = t36 * t211;
+    let t356 = t355 * p.l1;
+    let t357 = t356 * p.l1 * p.m2 * p.l2;
+    let t358 = t36 * t215 * p.l1;
+    let t359 = t358 * p.l1 * p.m2 * p.l3;
+    let t360 = t40 * t27 * p.l1;
+    let t361 = t360 * p.l1;
+    let t362 = c_q3 * c_q3 * c_q3 * c_q3;
+    let t363 = t14 * t362 * p.l1;
+    let t364 = t363 * p.l1 * p.m2 * p.l3;
+    let t365 = t220 * t27 * p.l1;
+    let t366 = t365 * p.l1;
+    let t367 = c_q2 * c_q2 * c_q2 * c_q2;
+    let t368 = t6 * t367 * p.l1;
+    let t369 = t368 * p.l1 * p.m2 * p.l2;
+    let t370 = t224 * t27 * p.l1;
+    let t371 = t370 * p.l1;
+    let t372 = t15 * c_q3 * t211 * p.l1;
+    let t373 = t372 * p.l1 * p.m2 * p.l2;
+    let t374 = t42 * t27 * p.l1;
+    let t375 = t374 * p.l1;
+    let t376 = t15 * t362 * p.l1;
+    let t377 = t376 * p.l1 * p.m2 * p.l3;
+    let t378 = t45 * t27 * p.l1;
+    let t379 = t378 * p.l1;
+    let t380 = t44 * t215 * p.l1;
+    let t381 = t380 * p.l1 * p.m2 * p.l3;
+    let t382 = t270 - t79;
+    let t383 = t7 * t367;
+    let t384 = t383 * p.l1;
+    let t385 = t384 * p.l1 * p.m2 * p.l2;
+    let t386 = t87 + t90 + t91 - t88;
+    let t387 = t300 * t27 * p.l1;
+    let t388 = t387 * p.l1;
+    let t389 = t36 * t55 * t215 * p.l1;
+    let t390 = t389 * p.l1 * p.m2 * p.l3;
+    let t391 = t355 * t39 * p.l1;
+    let t392 = t391 * p.l1 * p.m2 * p.l2;
+    let t393 = t304 * t27 * p.l1;
+    let t394 = t393 * p.l1;
+    let t395 = t220 * t362 * p.l1;
+    let t396 = t395 * p.l1 * p.m2 * p.l3;
+    let t397 = s_q1 * t367 * t215 * p.l1;
+    let t398 = t397 * p.l1 * p.m2 * p.l2;
+    let t399 = t308 * t27 * p.l1;
+    let t400 = t399 * p.l1;
+    let t401 = t224 * t362 * p.l1;
+    let t402 = t401 * p.l1 * p.m2 * p.l3;
+    let t403 = t15 * t211 * t215 * p.l1;
+    let t404 = t403 * p.l1 * p.m2 * p.l2;
+    let t405 = t312 * t27 * p.l1;
+    let t406 = t405 * p.l1;
+    let t407 = t7 * t211 * t215 * p.l1;
+    let t408 = t407 * p.l1 * p.m2 * p.l3;
+    let t409 = t383 * t39 * p.l1;
+    let t410 = t409 * p.l1 * p.m2 * p.l2;
+    let t411 = t27 * dq1;
+    let t412 = dq1 * p.l1 * p.l1;
+    let t413 = t21 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
+    let t414 = t24 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
+    let t415 = t2 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t416 = t1 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t417 = t74 * t18;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.i1 + p.m1 * (p.l1 * p.l1) + t10 * t11 + t18 * t20
+                        + 4.0 * (t23 * t4 * t4 * t8 * t16)
+                        + 4.0 * (t26 * t4 * t4 * t8 * t16) + t27 * t18 * t29,
+                    0.0,
+                ],
+                [0.0, t28 + p.i4x],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t10
+                        + s_q3 * p.l3 * p.g * t18 * t48
+                        + 2.0
+                            * (t27 * ddq1 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t72 * t63
+                                * t16)
+                        + 4.0
+                            * (t74 * dq4 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t29 * t63
+                                * t16) + t82 * t4 * t4 * t83 * t8
+                        + t86 * t4 * t4 * t92 * t16 + t97 * t68 * t72
+                        + 4.0 * (t99 * t0 * t18 * t4 * t8)
+                        + 4.0 * (t98 * t12 * t10 * t4 * t16)
+                        + 2.0 * (t101 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t80 * t16)
+                        + 2.0 * (t103 * t4 * t4 * t4 * t8 * t92 * t16)
+                        + 2.0
+                            * (t107 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
+                                * t8) + 4.0 * (t111 * t10 * t4)
+                        + t114 * t4 * t4 * t4 * t47 * t92 * t16
+                        + t116 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t92 * t16
+                        + 6.0 * (t119 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t8 * t16)
+                        + 6.0 * (t121 * t12 * t12 * t65 * t4 * t4 * t4 * t8 * t63 * t16)
+                        + 4.0 * (t122 * t12 * t65 * t10 * t4 * t63)
+                        + 4.0 * (t123 * t0 * t65 * t18 * t4 * t47)
+                        + t125 * t4 * t4 * t8 * t80 + 2.0 * (t128 * t4 * t4 * t8)
+                        + 2.0 * (t129 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
+                        + 2.0 * (t131 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
+                        + t132 * t4 * t4 * t92 * t16 + t141 * t4 * t4 * t29 * t16
+                        + t145 * t4 * t4 * t72 * t16
+                        + 2.0 * (t146 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
+                        + 2.0 * (t117 * t147 * t4)
+                        + 2.0 * (t114 * t148 * t4 * t4 * t8 * t149 * t16)
+                        + 4.0
+                            * (t116 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4 * t4 * t8
+                                * t16)
+                        + 4.0
+                            * (t110 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4 * t4 * t8
+                                * t16) + t102 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t149
+                        + 2.0 * (t150 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        + t103 * t148 * t4 * t4 * t83 * t8 * t63
+                        + 2.0 * (t50 * t65 * t10 * t148 * t83)
+                        + 2.0 * (t151 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        + t105 * t148 * t4 * t4 * t47 * t96 * t16
+                        + 2.0 * (t32 * t65 * t18 * t148 * t96)
+                        + 2.0 * (t152 * t0 * t65 * t147 * t4 * t8)
+                        + 2.0 * (t153 * t0 * t65 * t147 * t4 * t8)
+                        + 2.0 * (t152 * t12 * t65 * t134 * t4 * t16)
+                        + 2.0 * (t153 * t12 * t65 * t134 * t4 * t16)
+                        + 2.0
+                            * (t140 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4 * t4 * t72
+                                * t8 * t16)
+                        + 2.0
+                            * (t144 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4 * t4 * t8
+                                * t29 * t16)
+                        + 2.0
+                            * (t158 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
+                                * t8)
+                        + 2.0
+                            * (t167 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
+                                * t8)
+                        + 2.0
+                            * (t171 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
+                                * t8) + 4.0 * (t174 * t10 * t4)
+                        + t35 * t27 * p.l1 * p.l1 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4
+                            * t4 * t47 * t29 * t16
+                        + t49 * t27 * p.l1 * p.l1 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4
+                            * t4 * t47 * t29 * t16
+                        + 2.0
+                            * (t178 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
+                                * t16) + 4.0 * (t189 * t18 * t4) + 4.0 * (t190 * t18 * t4)
+                        + 4.0 * (t191 * t18 * t4)
+                        + 2.0 * (t112 * t0 * t65 * t18 * t148 * t4 * t8 * t80)
+                        + t115 * t0 * t65 * t18 * t148 * t4 * t8 * t149
+                        + 2.0 * (t109 * t0 * t65 * t18 * t148 * t4 * t8 * t194)
+                        + 2.0 * (t106 * t12 * t65 * t10 * t148 * t4 * t92 * t16)
+                        + 2.0 * (t115 * t12 * t65 * t10 * t148 * t4 * t197 * t16)
+                        + 4.0 * (t50 * p.m2 * p.l2 * t65 * t134 * t148)
+                        + t51 * t65 * t134 * t148 * (t198 - t79)
+                        + 4.0 * (t32 * p.m2 * p.l3 * t65 * t147 * t148)
+                        + t33 * t65 * t147 * t148 * (t95 - t87 - t90 - t91)
+                        + t199 * t4 * t4 * t29 * t16 + t200 * t4 * t4 * t72 * t16
+                        + 2.0 * (t201 * t4) + 2.0 * (t173 * t134 * t4)
+                        + 2.0 * (t175 * t134 * t4) + 2.0 * (t192 * t147 * t4)
+                        + 2.0 * (t178 * t0 * t12 * t65 * t148 * t4 * t4 * t83 * t8 * t16)
+                        + 2.0
+                            * (t181 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t206 * t16)
+                        + 2.0 * (t162 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t96 * t16)
+                        + 2.0
+                            * (t210 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
+                                * t8 * t16)
+                        + t218 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t80
+                        + t219 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t196
+                        + 2.0 * (t223 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        + t228 * t0 * t65 * t148 * t4 * t4 * t83 * t47 * t8
+                        + t229 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t206
+                        + 2.0 * (t227 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        + t228 * t12 * t65 * t148 * t4 * t4 * t8 * t149 * t63
+                        + t229 * t12 * t65 * t148 * t4 * t4 * t197 * t8 * t63
+                        + 4.0 * (t230 * t10 * t148) + 2.0 * (t231 * t10 * t148 * t149)
+                        + 2.0 * (t232 * t10 * t148 * t197)
+                        + 2.0 * (t233 * t10 * t148 * t80)
+                        + 2.0 * (t234 * t10 * t148 * t196) + 4.0 * (t235 * t10 * t148)
+                        + t241 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t194 * t16
+                        + 2.0 * (t245 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        + t246 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t47 * t29 * t16
+                        + t236 * t12 * t12 * t65 * t148 * t4 * t4 * t92 * t63 * t16
+                        + t237 * t12 * t12 * t65 * t148 * t4 * t4 * t193 * t63 * t16
+                        + 2.0 * (t240 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        + t242 * t12 * t12 * t65 * t148 * t4 * t4 * t96 * t63 * t16
+                        + t246 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t63 * t16
+                        + 2.0 * (t247 * t18 * t148 * t194) + 4.0 * (t249 * t18 * t148)
+                        + 2.0 * (t209 * t12 * t65 * t18 * t148 * t29)
+                        + 2.0 * (t250 * t18 * t148 * t92)
+                        + 2.0 * (t251 * t18 * t148 * t193) + 4.0 * (t252 * t18 * t148)
+                        + 4.0 * (t85 * t0 * t65 * t18 * t253 * t4 * t8 * t92)
+                        + 2.0 * (t124 * t253 * t4 * t8 * t80)
+                        + 2.0 * (t125 * t253 * t4 * t8 * t149)
+                        + 2.0 * (t133 * t253 * t4 * t96 * t16)
+                        + 4.0 * (t81 * t12 * t65 * t10 * t253 * t4 * t83 * t16)
+                        + 2.0 * (t75 * t65 * t134 * t253 * t80)
+                        + 2.0 * (t52 * t65 * t134 * t253 * t149)
+                        + 2.0 * (t34 * t65 * t147 * t253 * t96)
+                        + t180 * t0 * t65 * t18 * t148 * t4 * t8 * (t198 + t256)
+                        + 4.0 * (t161 * t0 * t65 * t18 * t148 * t4 * t8 * t257)
+                        + 8.0 * (t258 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + 2.0 * (t210 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
+                        + t184 * t0 * t65 * t18 * t148 * t4 * t8 * (t78 + t256)
+                        + t187 * t0 * t65 * t18 * t148 * t4 * (t256 - t78) * t8
+                        + 2.0 * (t262 * t0 * t12 * t65 * t18 * t148 * t4 * t8 * t29)
+                        + 8.0 * (t263 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + t157 * t12 * t65 * t10 * t148 * t4
+                            * (t264 + t265 + t266 + t267) * t16
+                        + 8.0 * (t255 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + 4.0 * (t177 * t12 * t65 * t10 * t148 * t4 * t269 * t16)
+                        + 2.0 * (t210 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
+                        + t166 * t12 * t65 * t10 * t148 * t4
+                            * (t264 + t266 + t267 + t272) * t16
+                        + 4.0 * (t187 * t12 * t65 * t10 * t148 * t4 * t273 * t16)
+                        + t170 * t12 * t65 * t10 * t148 * t4
+                            * (t264 + t266 + t267 + t274) * t16
+                        + 8.0 * (t260 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + t262 * t12 * t12 * t65 * t10 * t148 * t4 * t72 * t16
+                        + t232 * t134 * t148 * (t79 + 11.0 * t78)
+                        + t233 * t134 * t148 * t83 + t234 * t134 * t148 * (t79 - t275)
+                        + t247 * t147 * t148 * (t87 + t90 + t91 + t265)
+                        + t250 * t147 * t148 * t96
+                        + t251 * t147 * t148 * (t87 + t90 + t91 - t89)
+                        + t261 * t12 * t65 * t147 * t148 * t72
+                        + 2.0
+                            * (t277 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
+                                * t8 * t16)
+                        + 8.0
+                            * (t281 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 8.0
+                            * (t283 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 2.0
+                            * (t285 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t8
+                                * t29 * t16)
+                        + 8.0
+                            * (t289 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 2.0
+                            * (t291 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
+                                * t8 * t16)
+                        + 8.0
+                            * (t293 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 2.0
+                            * (t295 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
+                                * t8 * t16)
+                        + 8.0
+                            * (t297 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 8.0
+                            * (t299 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        + 4.0 * (t311 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        + 4.0 * (t303 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        + 4.0 * (t307 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        + 4.0 * (t315 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        + 8.0 * (t317 * t10 * t148)
+                        + 4.0 * (t322 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        + t323 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
+                        + t324 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
+                        + 4.0 * (t327 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        + t328 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t47 * t29 * t16
+                        + 4.0 * (t331 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        + t335 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
+                        + t323 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
+                        + t324 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
+                        + t328 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t63 * t16
+                        + 4.0 * (t334 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        + t335 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
+                        + 2.0 * (t336 * t18 * t148 * t29) + 8.0 * (t337 * t18 * t148)
+                        + 2.0 * (t339 * t18 * t148 * t72)
+                        + 2.0 * (t341 * t18 * t148 * t29)
+                        + 2.0 * (t342 * t18 * t148 * t29)
+                        + 4.0 * (t140 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 4.0 * (t130 * t0 * t65 * t18 * t253 * t4 * t8 * t273)
+                        + 4.0 * (t226 * t0 * t65 * t18 * t253 * t4 * t8 * t96)
+                        + 4.0 * (t142 * t0 * t65 * t18 * t253 * t4 * t8 * t194)
+                        + 4.0 * (t144 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
+                        + 2.0 * (t131 * t0 * t65 * t18 * t253 * t4 * t197 * t8)
+                        + 2.0 * (t244 * t0 * t65 * t18 * t253 * t4 * t83 * t8)
+                        + 8.0 * (t127 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 4.0 * (t137 * t10 * t253 * t4 * t16)
+                        + 2.0 * (t138 * t12 * t65 * t10 * t253 * t4 * t344 * t16)
+                        + 2.0 * (t199 * t253 * t4 * t72 * t16)
+                        + 4.0 * (t129 * t12 * t65 * t10 * t253 * t4 * t345 * t16)
+                        + 2.0 * (t222 * t12 * t65 * t10 * t253 * t4 * t92 * t16)
+                        + 4.0 * (t239 * t12 * t65 * t10 * t253 * t4 * t80 * t16)
+                        + 8.0 * (t130 * t12 * t65 * t10 * t253 * t4 * t346 * t16)
+                        + 2.0 * (t200 * t253 * t4 * t29 * t16)
+                        + 4.0 * (t146 * t12 * t65 * t10 * t253 * t4 * t259 * t16)
+                        + 4.0 * (t131 * t12 * t65 * t10 * t253 * t4 * t206 * t16)
+                        + 4.0 * (t244 * t12 * t65 * t10 * t253 * t4 * t149 * t16)
+                        + 4.0 * (t60 * t65 * t134 * t253 * t273)
+                        + 2.0 * (t62 * t65 * t134 * t253 * t197)
+                        + 2.0 * (t243 * t65 * t134 * t253 * t83) + 4.0 * (t202 * t253)
+                        + 2.0 * (t41 * t65 * t147 * t253 * t344)
+                        + 2.0 * (t139 * t12 * t65 * t147 * t253 * t72)
+                        + 2.0 * (t221 * t65 * t147 * t253 * t92)
+                        + 2.0 * (t143 * t12 * t65 * t147 * t253 * t29)
+                        + 4.0 * (t46 * t65 * t147 * t253 * t259)
+                        + 4.0 * (t277 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
+                        + 16.0 * (t347 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + 4.0 * (t348 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + 4.0 * (t285 * t0 * t12 * t65 * t18 * t148 * t4 * t8 * t29)
+                        + 4.0 * (t291 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
+                        + 4.0 * (t352 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + 4.0 * (t295 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
+                        + 4.0 * (t354 * t0 * t65 * t18 * t148 * t4 * t8)
+                        + 3.0 * (t277 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
+                        + 4.0 * (t349 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + 3.0 * (t285 * t12 * t12 * t65 * t10 * t148 * t4 * t72 * t16)
+                        + 16.0 * (t350 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + 4.0 * (t351 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + 3.0 * (t291 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
+                        + 3.0 * (t295 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
+                        + 4.0 * (t353 * t12 * t65 * t10 * t148 * t4 * t16)
+                        + 12.0 * (t316 * t134 * t148) + 12.0 * (t318 * t134 * t148)
+                        + 12.0 * (t319 * t134 * t148) + t336 * t147 * t148 * t29
+                        + 12.0 * (t338 * t147 * t148) + t339 * t147 * t148 * t72
+                        + 12.0 * (t340 * t147 * t148) + t341 * t147 * t148 * t29
+                        + t342 * t147 * t148 * t29 + 12.0 * (t343 * t147 * t148)
+                        + 4.0 * (t321 * t0 * t65 * t18 * t253 * t4 * t8 * t269)
+                        + 8.0 * (t302 * t0 * t65 * t18 * t253 * t4 * t8 * t257)
+                        + 4.0 * (t357 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 8.0 * (t359 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 4.0 * (t361 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
+                        + 24.0 * (t364 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 4.0 * (t326 * t0 * t65 * t18 * t253 * t4 * t8 * t271)
+                        + 8.0 * (t306 * t0 * t65 * t18 * t253 * t4 * t8 * t254)
+                        + 4.0 * (t366 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
+                        + 12.0 * (t369 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 4.0 * (t330 * t0 * t65 * t18 * t253 * t4 * t346 * t8)
+                        + 8.0
+                            * (t310 * t0 * t65 * t18 * t253 * t4
+                                * (t88 - t87 - t90 - t91) * t8)
+                        + 4.0 * (t371 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 4.0 * (t375 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 8.0 * (t377 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 8.0 * (t379 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
+                        + 4.0 * (t333 * t0 * t65 * t18 * t253 * t4 * t8 * t382)
+                        + 8.0 * (t314 * t0 * t65 * t18 * t253 * t4 * t8 * t259)
+                        + 4.0 * (t385 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 2.0 * (t361 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
+                        + 2.0 * (t366 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
+                        + 8.0 * (t330 * t12 * t65 * t10 * t253 * t4 * t273 * t16)
+                        + 4.0 * (t310 * t12 * t65 * t10 * t253 * t4 * t386 * t16)
+                        + 2.0 * (t371 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
+                        + 24.0 * (t373 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 2.0 * (t375 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
+                        + 4.0 * (t379 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
+                        + 12.0 * (t381 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 8.0 * (t333 * t12 * t65 * t10 * t253 * t4 * (t79 - t270) * t16)
+                        + 4.0 * (t320 * t65 * t134 * t253 * t269)
+                        + 4.0 * (t356 * p.m2 * p.l2 * t65 * t134 * t253)
+                        + 4.0 * (t325 * t65 * t134 * t253 * t271)
+                        + 12.0 * (t368 * p.m2 * p.l2 * t65 * t134 * t253)
+                        + 4.0 * (t329 * t65 * t134 * t253 * t346)
+                        + 4.0 * (t332 * t65 * t134 * t253 * t382)
+                        + 4.0 * (t384 * p.m2 * p.l2 * t65 * t134 * t253)
+                        + 2.0 * (t360 * t12 * t65 * t147 * t253 * t29)
+                        + 2.0 * (t365 * t12 * t65 * t147 * t253 * t29)
+                        + 4.0 * (t309 * t65 * t147 * t253 * t386)
+                        + 2.0 * (t370 * t12 * t65 * t147 * t253 * t72)
+                        + 2.0 * (t374 * t12 * t65 * t147 * t253 * t72)
+                        + 4.0 * (t378 * t12 * t65 * t147 * t253 * t29)
+                        + 12.0 * (t380 * p.m2 * p.l3 * t65 * t147 * t253)
+                        + 8.0 * (t388 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 8.0 * (t394 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 8.0 * (t400 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
+                        + 16.0 * (t404 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 8.0 * (t406 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
+                        + 32.0 * (t408 * t0 * t65 * t18 * t253 * t4 * t8)
+                        + 4.0 * (t388 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
+                        + 16.0 * (t390 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 32.0 * (t392 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 4.0 * (t394 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
+                        + 16.0 * (t396 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 32.0 * (t398 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 4.0 * (t400 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
+                        + 16.0 * (t402 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 4.0 * (t406 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
+                        + 32.0 * (t410 * t12 * t65 * t10 * t253 * t4 * t16)
+                        + 16.0 * (t403 * p.m2 * p.l2 * t65 * t134 * t253)
+                        + 4.0 * (t387 * t12 * t65 * t147 * t253 * t72)
+                        + 16.0 * (t389 * p.m2 * p.l3 * t65 * t147 * t253)
+                        + 4.0 * (t393 * t12 * t65 * t147 * t253 * t72)
+                        + 16.0 * (t395 * p.m2 * p.l3 * t65 * t147 * t253)
+                        + 4.0 * (t399 * t12 * t65 * t147 * t253 * t29)
+                        + 16.0 * (t401 * p.m2 * p.l3 * t65 * t147 * t253)
+                        + 4.0 * (t405 * t12 * t65 * t147 * t253 * t72)
+                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t4 * t47
+                        - c_q3 * p.l1 * p.l3 * p.g * t12 * t4 * t48 * t63
+                        - 2.0 * (t64 * t0 * t0 * t4 * t4 * t11 * t47 * t8)
+                        - 2.0 * (t64 * t12 * t12 * t4 * t4 * t20 * t63 * t16)
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t12 * t4 * t63
+                        - t65 * (t66 * t66) * t11 - t65 * t68 * t20 - t69 * t18
+                        - 4.0 * (t70 * t8 * t63) - 4.0 * (t71 * t8 * t63)
+                        - 4.0 * (t70 * t47 * t16) - 4.0 * (t71 * t47 * t16)
+                        - t77 * t4 * t4 * t8 * t80 - t94 * t4 * t4 * t96 * t16
+                        - 4.0 * (t23 * t65 * t4 * t4 * t47 * t63)
+                        - 4.0 * (t26 * t65 * t4 * t4 * t47 * t63)
+                        - 4.0 * (t98 * t0 * t18 * t4 * t8)
+                        - 4.0 * (t99 * t12 * t10 * t4 * t16)
+                        - 2.0 * (t100 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t92 * t16)
+                        - 2.0 * (t105 * t4 * t4 * t4 * t8 * t80 * t16)
+                        - t108 * t4 * t4 * t4 * t8 * t80 * t63
+                        - t110 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t80 * t63
+                        - 2.0
+                            * (t113 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
+                                * t16) - 4.0 * (t117 * t18 * t4)
+                        - 6.0 * (t121 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t8 * t16)
+                        - 6.0 * (t119 * t12 * t12 * t65 * t4 * t4 * t4 * t8 * t63 * t16)
+                        - 4.0 * (t123 * t12 * t65 * t10 * t4 * t63)
+                        - 4.0 * (t122 * t0 * t65 * t18 * t4 * t47)
+                        - t124 * t4 * t4 * t8 * t80
+                        - 2.0 * (t130 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
+                        - t133 * t4 * t4 * t92 * t16 - 2.0 * (t111 * t134 * t4)
+                        - 2.0 * (t137 * t4 * t4 * t16)
+                        - 2.0 * (t138 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
+                        - 2.0 * (t142 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
+                        - 2.0 * (t108 * t148 * t4 * t4 * t8 * t96 * t16)
+                        - 2.0 * (t150 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        - 4.0 * (t51 * p.m2 * p.l2 * t65 * t10 * t148)
+                        - 2.0 * (t151 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        - t104 * t12 * t12 * t65 * t148 * t4 * t4 * t96 * t63 * t16
+                        - 4.0 * (t33 * p.m2 * p.l3 * t65 * t18 * t148)
+                        - 4.0 * (t21 * p.m2 * p.l2 * p.l3 * t65 * t10 * t18)
+                        - 4.0 * (t24 * p.m2 * p.l2 * p.l3 * t65 * t10 * t18)
+                        - 2.0
+                            * (t162 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
+                                * t8) - 4.0 * (t172 * t10 * t4) - 4.0 * (t173 * t10 * t4)
+                        - 4.0 * (t175 * t10 * t4)
+                        - 2.0
+                            * (t181 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
+                                * t16)
+                        - 2.0
+                            * (t185 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
+                                * t16)
+                        - 2.0
+                            * (t188 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
+                                * t16) - 4.0 * (t192 * t18 * t4)
+                        - 2.0 * (t106 * t0 * t65 * t18 * t148 * t4 * t8 * t193)
+                        - 2.0 * (t112 * t12 * t65 * t10 * t148 * t4 * t196 * t16)
+                        - t109 * t12 * t65 * t10 * t148 * t4 * t96 * t16
+                        - 2.0 * (t174 * t134 * t4) - 2.0 * (t202 * t4)
+                        - 2.0 * (t190 * t147 * t4) - 2.0 * (t191 * t147 * t4)
+                        - 2.0
+                            * (t158 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t194 * t16)
+                        - 4.0
+                            * (t205 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 4.0
+                            * (t208 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 2.0 * (t167 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t92 * t16)
+                        - 2.0 * (t185 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t80 * t16)
+                        - 2.0
+                            * (t188 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t196 * t16)
+                        - 2.0
+                            * (t171 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t193 * t16)
+                        - 4.0
+                            * (t214 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 4.0
+                            * (t217 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 2.0 * (t227 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        - t218 * t12 * t65 * t148 * t4 * t4 * t8 * t80 * t63
+                        - t219 * t12 * t65 * t148 * t4 * t4 * t8 * t196 * t63
+                        - 2.0 * (t223 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        - t236 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t92 * t16
+                        - t237 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t193 * t16
+                        - 2.0 * (t240 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        - t242 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t96 * t16
+                        - t241 * t12 * t12 * t65 * t148 * t4 * t4 * t194 * t63 * t16
+                        - 2.0 * (t245 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        - 2.0 * (t248 * t18 * t148 * t96)
+                        - 4.0 * (t93 * t0 * t65 * t18 * t253 * t4 * t8 * t96)
+                        - 2.0 * (t132 * t253 * t4 * t92 * t16)
+                        - 4.0 * (t76 * t12 * t65 * t10 * t253 * t4 * t80 * t16)
+                        - 2.0 * (t84 * t65 * t147 * t253 * t92)
+                        - 4.0 * (t157 * t0 * t65 * t18 * t148 * t4 * t8 * t254)
+                        - 2.0 * (t255 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 3.0 * (t177 * t0 * t65 * t18 * t148 * t4 * t8 * t80)
+                        - 4.0
+                            * (t166 * t0 * t65 * t18 * t148 * t4 * t8
+                                * (t87 + t90 + t91 + 3.0 * t88))
+                        - 4.0 * (t170 * t0 * t65 * t18 * t148 * t4 * t8 * t259)
+                        - 2.0 * (t260 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 4.0 * (t180 * t12 * t65 * t10 * t148 * t4 * t271 * t16)
+                        - 3.0 * (t161 * t12 * t65 * t10 * t148 * t4 * t92 * t16)
+                        - 2.0 * (t258 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 4.0 * (t184 * p.i2 * t0 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 2.0 * (t263 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 6.0 * (t230 * t134 * t148) - t231 * t134 * t148 * (t79 + t198)
+                        - 6.0 * (t235 * t134 * t148)
+                        - t248 * t147 * t148 * (t87 + t90 + t91 + t274)
+                        - 6.0 * (t249 * t147 * t148) - 6.0 * (t252 * t147 * t148)
+                        - 8.0
+                            * (t279 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 8.0
+                            * (t287 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
+                                * t4 * t8 * t16)
+                        - 4.0 * (t303 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        - 4.0 * (t307 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        - 4.0 * (t315 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
+                        - 4.0 * (t311 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
+                        - 8.0 * (t316 * t10 * t148) - 8.0 * (t318 * t10 * t148)
+                        - 8.0 * (t319 * t10 * t148)
+                        - 4.0 * (t334 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
+                        - 4.0 * (t322 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        - 4.0 * (t327 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        - 4.0 * (t331 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
+                        - 8.0 * (t338 * t18 * t148) - 8.0 * (t340 * t18 * t148)
+                        - 8.0 * (t343 * t18 * t148) - 4.0 * (t128 * t18 * t253 * t4 * t8)
+                        - 8.0 * (t136 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 4.0 * (t138 * t0 * t65 * t18 * t253 * t4 * t8 * t344)
+                        - 2.0 * (t129 * t0 * t65 * t18 * t253 * t4 * t8 * t345)
+                        - 4.0 * (t222 * t0 * t65 * t18 * t253 * t4 * t8 * t92)
+                        - 2.0 * (t239 * t0 * t65 * t18 * t253 * t4 * t8 * t80)
+                        - 8.0 * (t146 * t0 * t65 * t18 * t253 * t4 * t8 * t259)
+                        - 2.0 * (t226 * t12 * t65 * t10 * t253 * t4 * t96 * t16)
+                        - 2.0 * (t142 * t12 * t65 * t10 * t253 * t4 * t194 * t16)
+                        - 4.0 * (t201 * t253) - 2.0 * (t57 * t65 * t134 * t253 * t345)
+                        - 2.0 * (t238 * t65 * t134 * t253 * t80)
+                        - 2.0 * (t225 * t65 * t147 * t253 * t96)
+                        - 2.0 * (t43 * t65 * t147 * t253 * t194)
+                        - 16.0 * (t349 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 4.0 * (t350 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 16.0 * (t351 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 16.0 * (t353 * t0 * t65 * t18 * t148 * t4 * t8)
+                        - 4.0 * (t347 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 16.0 * (t348 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 16.0 * (t352 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 16.0 * (t354 * t12 * t65 * t10 * t148 * t4 * t16)
+                        - 12.0 * (t317 * t134 * t148) - 12.0 * (t337 * t147 * t148)
+                        - 12.0 * (t373 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 24.0 * (t381 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 8.0 * (t321 * t12 * t65 * t10 * t253 * t4 * t269 * t16)
+                        - 4.0 * (t302 * t12 * t65 * t10 * t253 * t4 * t257 * t16)
+                        - 8.0 * (t357 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 4.0 * (t359 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 12.0 * (t364 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 8.0 * (t326 * t12 * t65 * t10 * t253 * t4 * t271 * t16)
+                        - 4.0 * (t306 * t12 * t65 * t10 * t253 * t4 * t254 * t16)
+                        - 24.0 * (t369 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 4.0 * (t377 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 4.0 * (t314 * t12 * t65 * t10 * t253 * t4 * t259 * t16)
+                        - 8.0 * (t385 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 12.0 * (t372 * p.m2 * p.l2 * t65 * t134 * t253)
+                        - 4.0 * (t301 * t65 * t147 * t253 * t257)
+                        - 4.0 * (t358 * p.m2 * p.l3 * t65 * t147 * t253)
+                        - 12.0 * (t363 * p.m2 * p.l3 * t65 * t147 * t253)
+                        - 4.0 * (t305 * t65 * t147 * t253 * t254)
+                        - 4.0 * (t376 * p.m2 * p.l3 * t65 * t147 * t253)
+                        - 4.0 * (t313 * t65 * t147 * t253 * t259)
+                        - 32.0 * (t390 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 16.0 * (t392 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 32.0 * (t396 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 16.0 * (t398 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 32.0 * (t402 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 16.0 * (t410 * t0 * t65 * t18 * t253 * t4 * t8)
+                        - 32.0 * (t404 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 16.0 * (t408 * t12 * t65 * t10 * t253 * t4 * t16)
+                        - 16.0 * (t391 * p.m2 * p.l2 * t65 * t134 * t253)
+                        - 16.0 * (t397 * p.m2 * p.l2 * t65 * t134 * t253)
+                        - 16.0 * (t409 * p.m2 * p.l2 * t65 * t134 * t253)
+                        - 16.0 * (t407 * p.m2 * p.l3 * t65 * t147 * t253),
+                    s_q4 * p.l1 * t12 * t4
+                        * (s_q3 * p.m4 * p.l4 * p.g
+                            + 2.0 * (c_q4 * p.l1 * t12 * t65 * t4 * t72 * t63)) * t16,
+                ],
+                [
+                    t13
+                        * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
+                            + 2.0 * (dq1 * dq4 * p.l1 * t12 * t4 * t72 * t16)
+                            + 2.0 * (t73 * ddq1 * p.l1 * t12 * t4 * t29 * t16)
+                            + 4.0 * (t411 * dq4 * p.l1 * t12 * t4 * t29 * t16)
+                            + 2.0 * (t73 * p.l1 * t12 * t65 * t4 * t29 * t63)) * t16,
+                    t65 * t18 * t29 + 2.0 * (t97 * t18 * t72) - t69,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    2.0
+                        * (t411 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t72 * t63 * t16
+                            + t73 * dq4 * t18 * t29 + 2.0 * (t416 * t0 * t18 * t4 * t8)
+                            + 2.0 * (t415 * t12 * t10 * t4 * t16)
+                            - t412 * t0 * t0 * t4 * t4 * t11 * t47 * t8
+                            - t412 * t12 * t12 * t4 * t4 * t20 * t63 * t16
+                            - 2.0 * (t413 * t8 * t63) - 2.0 * (t414 * t8 * t63)
+                            - 2.0 * (t413 * t47 * t16) - 2.0 * (t414 * t47 * t16)
+                            - 2.0 * (t415 * t0 * t18 * t4 * t8)
+                            - 2.0 * (t416 * t12 * t10 * t4 * t16)),
+                    2.0 * (t417 * t72),
+                ],
+                [2.0 * (t417 * t29), 0.0],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
+/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+pub fn forward_dynamics_jacobians(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<f64, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).

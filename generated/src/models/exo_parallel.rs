@@ -353,6 +353,82 @@ pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
     let (_, c_q4) = crate::sin_cos(q4);
     p.g * (s_q1 * p.l1 * (p.m1 + p.m3) - c_q1 * c_q4 * p.m4 * p.l4)
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 17 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (61 operations).
+#[inline]
+pub fn linearisation_terms(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> (
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<f64, DOF, DOF>,
+) {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, _]] = qdd.data.0;
+    let _ = tau;
+    let t0 = p.l1 * p.l1;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t1 = c_q4 * c_q4;
+    let t2 = p.m4 * (p.l4 * p.l4);
+    let t3 = p.i4z + t2 - p.i4y;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t4 = c_q1 * c_q4 * p.m4 * p.l4;
+    let t5 = p.i4y - p.i4z - t2;
+    let t6 = s_q1 * s_q4 * p.m4 * p.l4 * p.g;
+    let t7 = s_q4 * c_q4;
+    let t8 = dq1 * dq1;
+    let t9 = t7 * dq1;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0 + t1 * t3, 0.0],
+                [0.0, t2 + p.i4x],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [p.g * (s_q1 * p.l1 * (p.m1 + p.m3) - t4), t6],
+                [
+                    2.0 * (dq1 * dq4 * t5) + t6 + 2.0 * (t7 * ddq1 * t3)
+                        + 4.0 * (t1 * dq1 * dq4 * t3),
+                    t8 * t3 + 2.0 * (t1 * t8 * t5) - t4 * p.g,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [2.0 * (t7 * dq4 * t3), 2.0 * (t9 * t5)],
+                [2.0 * (t9 * t3), 0.0],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
+/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+pub fn forward_dynamics_jacobians(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    tau: &nalgebra::SVector<f64, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<f64, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SMatrix<f64, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
