@@ -128,7 +128,7 @@ pub fn rank(mut a: Vec<Vec<f64>>) -> usize {
 }
 
 /// Solves a small dense system; None when it is singular.
-fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+pub(crate) fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for c in 0..n {
         let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
@@ -152,8 +152,31 @@ fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     Some(x)
 }
 
+/// Closes the loops numerically by Newton's method on the dependent coordinates, from `q`.
+pub(crate) fn close_numerically(residual: &[Expr], phi_d: &[Vec<Expr>], dependent: &[usize], params: &[f64], mut q: Vec<f64>) -> Option<Vec<f64>> {
+    for _ in 0..50 {
+        let r: Vec<f64> = residual.iter().map(|e| eval_at(e, params, &q)).collect();
+        if r.iter().all(|x| x.abs() < 1e-13) {
+            return Some(q);
+        }
+        let jd: Vec<Vec<f64>> = phi_d.iter().map(|row| row.iter().map(|e| eval_at(e, params, &q)).collect()).collect();
+        let step = solve(jd, r)?;
+        for (k, &i) in dependent.iter().enumerate() {
+            q[i] -= step[k];
+        }
+    }
+    None
+}
+
+impl Closure {
+    /// An assembled pose near `q`, for numeric checks of later stages.
+    pub fn assemble(&self, model: &Model, params: &[f64], q: Vec<f64>) -> Option<Vec<f64>> {
+        close_numerically(&self.residual, &self.jacobian_dependent, &model.dependent_coordinates(), params, q)
+    }
+}
+
 /// A small deterministic generator for the random assembled poses of the mobility check.
-fn next(state: &mut u64) -> f64 {
+pub(crate) fn next(state: &mut u64) -> f64 {
     *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
     let mut z = *state;
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -310,20 +333,7 @@ pub fn closure(model: &Model) -> Result<Closure, ModelError> {
                 for &i in &independent {
                     q[i] += 0.4 * (next(&mut state) - 0.5);
                 }
-                let mut closed = false;
-                for _ in 0..50 {
-                    let r: Vec<f64> = residual.iter().map(|e| eval_at(e, &set.values, &q)).collect();
-                    if r.iter().all(|x| x.abs() < 1e-13) {
-                        closed = true;
-                        break;
-                    }
-                    let jd: Vec<Vec<f64>> = phi_d.iter().map(|row| row.iter().map(|e| eval_at(e, &set.values, &q)).collect()).collect();
-                    let Some(step) = solve(jd, r) else { break };
-                    for (k, &i) in dependent.iter().enumerate() {
-                        q[i] -= step[k];
-                    }
-                }
-                if closed {
+                if let Some(q) = close_numerically(&residual, &phi_d, &dependent, &set.values, q) {
                     ranks.push(rank(full(&q)));
                 }
             }

@@ -10,6 +10,7 @@ use crate::expr::{Expr, Rational, Sym};
 use crate::kinematics::BodyKinematics;
 use crate::model::Model;
 use crate::program::{Cost, Leaf, Node, Program};
+use crate::regressor::Regressor;
 use crate::simplify::{collect, simplify};
 
 /// The names the emitted code gives to the model's symbols.
@@ -270,6 +271,12 @@ pub struct Function {
     pub cost: Cost,
 }
 
+/// A base parameter's readable definition, e.g. `i1 + i3 + l1^2*m1`.
+pub fn base_name(model: &Model, reg: &Regressor, b: &crate::regressor::BaseParameter) -> String {
+    let e = simplify(vec![Expr::sum(b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))))]).remove(0);
+    crate::simplify::pretty(&collect(&e), &|s| model.sym_name(s))
+}
+
 /// `link_one` → `LinkOne`.
 fn camel(name: &str) -> String {
     name.split('_').filter(|p| !p.is_empty()).map(|p| {
@@ -283,7 +290,7 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
 }
 
 /// The whole module of a model, as tokens, and the cost of each function.
-pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations) -> (TokenStream, Vec<Function>) {
+pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations, reg: &Regressor) -> (TokenStream, Vec<Function>) {
     let n = model.dof();
     let nq = model.nq();
     let dependent = model.dependent_coordinates();
@@ -391,9 +398,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         quote!(nalgebra::SMatrix<f64, DOF, NU>), flat(&eqs.input_matrix), &matrix(n, nu));
 
     // M q̈ + h + g, in one program so that shared terms are computed once.
-    let lhs: Vec<Expr> = simplify(
-        eqs.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Input(_)).then(Expr::zero)).neg()).collect(),
-    );
+    let lhs: Vec<Expr> = eqs.generalized_forces.clone();
     let qdd_arg = quote!(qdd: &nalgebra::SVector<f64, DOF>);
     emit("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
         quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<f64, DOF>), lhs.clone(), &matrix(n, 1));
@@ -500,6 +505,38 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
         }
     });
+
+    // The inertial-parameter regressor and the base parameters.
+    let nt = reg.theta.len();
+    let nb_base = reg.base.len();
+    let theta_names = reg.theta.iter().map(|&i| model.parameters[i].name.clone());
+    let theta_fields = reg.theta.iter().map(|&i| format_ident!("{}", model.parameters[i].name));
+    let base_names: Vec<String> = reg.base.iter().map(|b| base_name(model, reg, b)).collect();
+    let (nt_lit, nb_lit) = (Literal::usize_unsuffixed(nt), Literal::usize_unsuffixed(nb_base));
+    items.borrow_mut().extend(quote! {
+        /// The number of inertial parameters θ (the masses and inertias the model declares).
+        pub const NTHETA: usize = #nt_lit;
+        /// The inertial parameters θ, in order.
+        pub const THETA: [&str; NTHETA] = [#(#theta_names),*];
+        /// The number of base parameters: the combinations of θ the equations can identify.
+        pub const NBASE: usize = #nb_lit;
+        /// The base parameters, as combinations of θ (coefficients in the other parameters).
+        pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
+        /// The inertial parameters θ of a parameter set.
+        pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+            let _ = p;
+            nalgebra::SVector::from_data(nalgebra::ArrayStorage([[#(p.#theta_fields),*]]))
+        }
+    });
+    let ycols: Vec<Expr> = (0..n).flat_map(|i| reg.columns.iter().map(move |c| c[i].clone())).collect();
+    emit("regressor", "The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.",
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>), quote!(nalgebra::SMatrix<f64, DOF, NTHETA>), ycols, &matrix(n, nt));
+    let bcols: Vec<Expr> = (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect();
+    emit("base_regressor", "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.",
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>), quote!(nalgebra::SMatrix<f64, DOF, NBASE>), bcols, &matrix(n, nb_base));
+    let bvals: Vec<Expr> = reg.base.iter().map(|b| simplify(vec![Expr::sum(b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))))]).remove(0)).collect();
+    emit("base_parameters", "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
+        quote!(p: &Params), quote!(nalgebra::SVector<f64, NBASE>), bvals, &matrix(nb_base, 1));
 
     // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.
     let tau_arg2 = quote!(tau: &nalgebra::SVector<f64, NU>);

@@ -27,6 +27,8 @@ pub struct Equations {
     pub input_matrix: Vec<Vec<Expr>>,
     pub kinetic_energy: Expr,
     pub potential_energy: Expr,
+    /// M q̈ + h + g = B τ − Q, the generalised forces the inputs must supply.
+    pub generalized_forces: Vec<Expr>,
     /// ∂Q/∂q (along the manifold, with q̈ and τ held) and ∂Q/∂q̇, DOF × DOF each, for the linearisation.
     pub dq_dcoordinates: Vec<Vec<Expr>>,
     pub dq_dvelocities: Vec<Vec<Expr>>,
@@ -140,7 +142,10 @@ pub fn assemble(model: &Model, closure: &Closure, kin: &[BodyKinematics], effort
     let dq_dcoordinates = crate::kinematics::gradient(model, closure, generalized.clone());
     let dq_dvelocities: Vec<Vec<Expr>> =
         cas::jacobian(generalized.clone(), (0..n).map(Sym::Vel).collect()).into_iter().map(simplify).collect();
+    let generalized_forces =
+        simplify(generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Input(_)).then(Expr::zero)).neg()).collect());
     Ok(Equations {
+        generalized_forces,
         generalized,
         contributions,
         mass_matrix,

@@ -22,6 +22,7 @@ pub mod expr;
 pub mod kinematics;
 pub mod model;
 pub mod program;
+pub mod regressor;
 pub mod render;
 pub mod report;
 pub mod simplify;
@@ -53,6 +54,7 @@ pub struct Derivation {
     pub kinematics: Vec<kinematics::BodyKinematics>,
     pub efforts: Vec<Vec<expr::Expr>>,
     pub equations: equations::Equations,
+    pub regressor: regressor::Regressor,
     pub timings: Vec<(&'static str, Duration)>,
 }
 
@@ -72,18 +74,20 @@ pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
     lap("efforts", &mut timings);
     let equations = equations::assemble(model, &closure, &kinematics, &efforts)?;
     lap("equations", &mut timings);
-    Ok(Derivation { closure, kinematics, efforts, equations, timings })
+    let regressor = regressor::regressor(model, &closure, &equations.generalized_forces)?;
+    lap("regressor", &mut timings);
+    Ok(Derivation { closure, kinematics, efforts, equations, regressor, timings })
 }
 
 /// Derives and emits one validated model. Errors found by the derivation name the model file.
 pub fn generate(model: &Model) -> Result<Generated, ModelError> {
-    let Derivation { closure, kinematics: kin, efforts, equations: eqs, mut timings } = derive(model)?;
+    let Derivation { closure, kinematics: kin, efforts, equations: eqs, regressor, mut timings } = derive(model)?;
     let mut clock = Instant::now();
     let mut lap = |stage: &'static str, timings: &mut Vec<(&'static str, Duration)>| {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let (items, functions) = emit::module(model, &closure, &kin, &eqs);
+    let (items, functions) = emit::module(model, &closure, &kin, &eqs, &regressor);
     lap("emission", &mut timings);
     let doc = vec![
         format!("Dynamics of `{}`: {}", model.name, model.description),
@@ -92,7 +96,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, &closure, &kin, &efforts, &eqs, &functions);
+    let equations = report::equations_file(model, &closure, &kin, &efforts, &eqs, &regressor, &functions);
     lap("rendering", &mut timings);
     Ok(Generated {
         name: model.name.clone(),

@@ -6,6 +6,7 @@ use std::fmt::Write;
 
 use crate::closure::Closure;
 use crate::emit::Function;
+use crate::regressor::Regressor;
 use crate::equations::Equations;
 use crate::expr::{Expr, Sym};
 use crate::kinematics::BodyKinematics;
@@ -27,7 +28,7 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
 }
 
 /// The equations file of a model, as Markdown.
-pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, functions: &[Function]) -> String {
+pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, reg: &Regressor, functions: &[Function]) -> String {
     let mut o = String::new();
     let n = model.dof();
     let coord = |i: usize| model.velocity_coordinate(i).name.clone();
@@ -147,6 +148,16 @@ pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], 
         for (i, e) in c.iter().enumerate() {
             let _ = writeln!(o, "{}[{}] = {}", b.name, coord(i), show(model, closure, e));
         }
+    }
+    let _ = writeln!(o, "```\n\n## Inertial parameters and base parameters\n");
+    let theta: Vec<String> = reg.theta.iter().map(|&i| format!("`{}`", model.parameters[i].name)).collect();
+    let _ = writeln!(o, "M q̈ + h + g = Y(q, q̇, q̈) θ with θ = [{}]. Regrouped base parameters (columns of Y that are proportional merge; zero columns drop):\n", theta.join(", "));
+    let _ = writeln!(o, "```text");
+    for (k, b) in reg.base.iter().enumerate() {
+        let _ = writeln!(o, "theta_b{} = {}", k + 1, crate::emit::base_name(model, reg, b));
+    }
+    for &j in &reg.unidentifiable {
+        let _ = writeln!(o, "{} does not affect the equations (unidentifiable)", model.parameters[reg.theta[j]].name);
     }
     let _ = writeln!(o, "```\n\n## Cost of the generated functions\n\n| function | additions | multiplications | divisions | sin_cos | total |\n|---|---|---|---|---|---|");
     for f in functions {

@@ -1048,6 +1048,232 @@ pub fn forward_dynamics_jacobians(
     let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
     Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
 }
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 9;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "i1",
+    "m3",
+    "i3",
+    "m2",
+    "m4",
+    "i4x",
+    "i4y",
+    "i4z",
+];
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 7;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1 + m2",
+    "i1 - l1^2*m2",
+    "m3 + m2",
+    "i3 + i4z - m2*l3^2",
+    "m4",
+    "i4x",
+    "-i4z + i4y",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [p.m1, p.i1, p.m3, p.i3, p.m2, p.m4, p.i4x, p.i4y, p.i4z],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 32 additions, 177 multiplications, 3 divisions, 4 sin_cos calls (216 operations).
+#[inline]
+pub fn regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = ddq1 * p.l1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t1 = 1.0 / p.l3;
+    let t2 = p.l1 * p.l3 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t3 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
+    let t6 = dq1 * dq1;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = t7 * s_q3 * c_q2 * p.l1;
+    let t15 = c_q2 * c_q2;
+    let t16 = t10 * t15 * p.l1;
+    let t17 = t4 * c_q2 * c_q3 * p.l1;
+    let t18 = t11 * t15 * p.l1;
+    let t19 = t7 + t8 + t13 * t1 * t3 * t3 * t5 + t14 * t9 * t3 * t3 * t12
+        + t16 * t9 * t3 * t3 * t12 + t18 * t9 * t3 * t3 * t12 + t17 * t1 * t3 * t3 * t5
+        - t7 * p.l1 * t9 * t3 * t12 - t8 * p.l1 * t9 * t3 * t12
+        - t13 * t9 * t3 * t3 * t12 - t17 * t9 * t3 * t3 * t12 - t14 * t1 * t3 * t3 * t5
+        - t16 * t1 * t3 * t3 * t5 - t18 * t1 * t3 * t3 * t5;
+    let t20 = p.l1 * t1;
+    let t21 = t20 * t3;
+    let t22 = t0 * t1 * t3 * t5;
+    let t23 = t20 * t6 * t3 * t19;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t24 = c_q4 * p.l1;
+    let t25 = t24 * p.l4 * t1;
+    let t26 = c_q4 * ddq1 * p.l1;
+    let t27 = s_q4 * dq1 * dq4 * p.l1;
+    let t28 = c_q4 * c_q4;
+    let t29 = s_q4 * c_q4;
+    let t30 = t24 * t1;
+    let t31 = t21 * t5;
+    let t32 = t31 * t31;
+    let t33 = t29 * t6 * t32;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * (t0 + c_q1 * p.g), 0.0],
+            [ddq1, 0.0],
+            [
+                t2 * t3 * (c_q3 * p.g + t0 * p.l3 * t1 * t3 * t5 + t2 * t6 * t3 * t19)
+                    * t5,
+                0.0,
+            ],
+            [t21 * (t22 + t23) * t5, 0.0],
+            [
+                p.g
+                    * (c_q2 * p.l1 * p.l2 * t9 * t3 * t12
+                        + 2.0 * (c_q3 * p.l1 * p.l3 * t1 * t3 * t5)),
+                0.0,
+            ],
+            [
+                t25 * t3
+                    * (s_q3 * p.g + t26 * p.l4 * t1 * t3 * t5 + t25 * t6 * t3 * t19
+                        - 2.0 * (t27 * p.l4 * t1 * t3 * t5)) * t5,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t29 * p.l4 * t6 * t32),
+            ],
+            [0.0, ddq4],
+            [
+                t21
+                    * (t22 + t23 + 2.0 * (t29 * dq1 * dq4 * p.l1 * t1 * t3 * t5)
+                        - t28 * ddq1 * p.l1 * t1 * t3 * t5
+                        - t28 * p.l1 * t1 * t6 * t3 * t19) * t5,
+                -t33,
+            ],
+            [
+                t30 * t3
+                    * (t26 * t1 * t3 * t5 + t30 * t6 * t3 * t19
+                        - 2.0 * (t27 * t1 * t3 * t5)) * t5,
+                t33,
+            ],
+        ]),
+    )
+}
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 29 additions, 151 multiplications, 3 divisions, 4 sin_cos calls (187 operations).
+#[inline]
+pub fn base_regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = ddq1 * p.l1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t1 = 1.0 / p.l3;
+    let t2 = p.l1 * p.l3 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t3 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
+    let t6 = dq1 * dq1;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = t7 * s_q3 * c_q2 * p.l1;
+    let t15 = c_q2 * c_q2;
+    let t16 = t10 * t15 * p.l1;
+    let t17 = t4 * c_q2 * c_q3 * p.l1;
+    let t18 = t11 * t15 * p.l1;
+    let t19 = t7 + t8 + t13 * t1 * t3 * t3 * t5 + t14 * t9 * t3 * t3 * t12
+        + t16 * t9 * t3 * t3 * t12 + t18 * t9 * t3 * t3 * t12 + t17 * t1 * t3 * t3 * t5
+        - t7 * p.l1 * t9 * t3 * t12 - t8 * p.l1 * t9 * t3 * t12
+        - t13 * t9 * t3 * t3 * t12 - t17 * t9 * t3 * t3 * t12 - t14 * t1 * t3 * t3 * t5
+        - t16 * t1 * t3 * t3 * t5 - t18 * t1 * t3 * t3 * t5;
+    let t20 = p.l1 * t1;
+    let t21 = t20 * t3;
+    let t22 = t0 * t1 * t3 * t5;
+    let t23 = t20 * t6 * t3 * t19;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t24 = c_q4 * p.l1 * p.l4 * t1;
+    let t25 = c_q4 * c_q4;
+    let t26 = s_q4 * c_q4;
+    let t27 = t21 * t5;
+    let t28 = t27 * t27;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * (t0 + c_q1 * p.g), 0.0],
+            [ddq1, 0.0],
+            [
+                t2 * t3 * (c_q3 * p.g + t0 * p.l3 * t1 * t3 * t5 + t2 * t6 * t3 * t19)
+                    * t5,
+                0.0,
+            ],
+            [t21 * (t22 + t23) * t5, 0.0],
+            [
+                t24 * t3
+                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t1 * t3 * t5
+                        + t24 * t6 * t3 * t19
+                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t1 * t3 * t5)) * t5,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t26 * p.l4 * t6 * t28),
+            ],
+            [0.0, ddq4],
+            [
+                t21
+                    * (t22 + t23 + 2.0 * (t26 * dq1 * dq4 * p.l1 * t1 * t3 * t5)
+                        - t25 * ddq1 * p.l1 * t1 * t3 * t5
+                        - t25 * p.l1 * t1 * t6 * t3 * t19) * t5,
+                -(t26 * t6 * t28),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations).
+#[inline]
+pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1 + p.m2,
+                p.i1 - p.m2 * (p.l1 * p.l1),
+                p.m2 + p.m3,
+                p.i3 + p.i4z - p.m2 * (p.l3 * p.l3),
+                p.m4,
+                p.i4x,
+                p.i4y - p.i4z,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).

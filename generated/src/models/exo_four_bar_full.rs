@@ -1799,6 +1799,327 @@ pub fn forward_dynamics_jacobians(
     let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
     Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
 }
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 10;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "i1",
+    "m3",
+    "i3",
+    "m2",
+    "i2",
+    "m4",
+    "i4x",
+    "i4y",
+    "i4z",
+];
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 8;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1 + i2/l2^2",
+    "i1 + l1^2*i2/l2^2",
+    "m3 + i2/l2^2",
+    "i4z + i3 + i2*l3^2/l2^2",
+    "m2 - i2/l2^2",
+    "m4",
+    "i4x",
+    "-i4z + i4y",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [p.m1, p.i1, p.m3, p.i3, p.m2, p.i2, p.m4, p.i4x, p.i4y, p.i4z],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 60 additions, 361 multiplications, 3 divisions, 4 sin_cos calls (428 operations).
+#[inline]
+pub fn regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = ddq1 * p.l1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t1 = 1.0 / p.l3;
+    let t2 = p.l1 * p.l3 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t3 = s_q3 * c_q2;
+    let t4 = s_q2 * c_q3;
+    let t5 = 1.0 / (t3 - t4);
+    let t6 = s_q1 * c_q2;
+    let t7 = s_q2 * c_q1;
+    let t8 = t6 - t7;
+    let t9 = dq1 * dq1;
+    let t10 = s_q1 * s_q2;
+    let t11 = c_q1 * c_q2;
+    let t12 = 1.0 / p.l2;
+    let t13 = s_q1 * c_q3;
+    let t14 = s_q3 * c_q1;
+    let t15 = t14 - t13;
+    let t16 = t14 * p.l1;
+    let t17 = t10 * s_q3;
+    let t18 = t17 * c_q2 * p.l1;
+    let t19 = c_q2 * c_q2;
+    let t20 = t13 * t19 * p.l1;
+    let t21 = t7 * c_q2 * c_q3 * p.l1;
+    let t22 = t14 * t19 * p.l1;
+    let t23 = t10 + t11 + t16 * t1 * t5 * t5 * t8 + t18 * t12 * t5 * t5 * t15
+        + t20 * t12 * t5 * t5 * t15 + t22 * t12 * t5 * t5 * t15 + t21 * t1 * t5 * t5 * t8
+        - t10 * p.l1 * t12 * t5 * t15 - t11 * p.l1 * t12 * t5 * t15
+        - t16 * t12 * t5 * t5 * t15 - t21 * t12 * t5 * t5 * t15 - t18 * t1 * t5 * t5 * t8
+        - t20 * t1 * t5 * t5 * t8 - t22 * t1 * t5 * t5 * t8;
+    let t24 = p.l1 * t1;
+    let t25 = t24 * t5;
+    let t26 = t0 * t1 * t5 * t8;
+    let t27 = t24 * t9 * t5 * t23;
+    let t28 = p.l2 * p.l2;
+    let t29 = p.l1 * t12;
+    let t30 = t29 * t5 * t15;
+    let t31 = t30 * t30;
+    let t32 = p.l3 * p.l3;
+    let t33 = t25 * t8;
+    let t34 = t33 * t33;
+    let t35 = p.l1 * p.l1;
+    let t36 = s_q1 * s_q3;
+    let t37 = c_q1 * c_q3;
+    let t38 = t7 * p.l1;
+    let t39 = t17 * c_q3 * p.l1;
+    let t40 = c_q3 * c_q3;
+    let t41 = t6 * t40 * p.l1;
+    let t42 = t7 * t40 * p.l1;
+    let t43 = t14 * c_q2 * c_q3 * p.l1;
+    let t44 = t36 * p.l1 * t1 * t5 * t8 + t37 * p.l1 * t1 * t5 * t8
+        + t38 * t12 * t5 * t5 * t15 + t43 * t12 * t5 * t5 * t15 + t39 * t1 * t5 * t5 * t8
+        + t41 * t1 * t5 * t5 * t8 + t42 * t1 * t5 * t5 * t8 - t36 - t37
+        - t38 * t1 * t5 * t5 * t8 - t39 * t12 * t5 * t5 * t15 - t41 * t12 * t5 * t5 * t15
+        - t42 * t12 * t5 * t5 * t15 - t43 * t1 * t5 * t5 * t8;
+    let t45 = s_q2 * s_q3;
+    let t46 = c_q2 * c_q3;
+    let t47 = t45 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
+    let t48 = t46 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
+    let t49 = t4 * p.l1 * p.l2 * p.l3;
+    let t50 = t3 * p.l1 * p.l2 * p.l3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t51 = c_q4 * p.l1;
+    let t52 = t51 * p.l4 * t1;
+    let t53 = c_q4 * ddq1 * p.l1;
+    let t54 = s_q4 * dq1 * dq4 * p.l1;
+    let t55 = c_q4 * c_q4;
+    let t56 = s_q4 * c_q4;
+    let t57 = t51 * t1;
+    let t58 = t56 * t9 * t34;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * (t0 + c_q1 * p.g), 0.0],
+            [ddq1, 0.0],
+            [
+                t2 * t5 * (c_q3 * p.g + t0 * p.l3 * t1 * t5 * t8 + t2 * t9 * t5 * t23)
+                    * t8,
+                0.0,
+            ],
+            [t25 * (t26 + t27) * t8, 0.0],
+            [
+                c_q2 * p.l1 * p.l2 * p.g * t12 * t5 * t15
+                    + 2.0 * (c_q3 * p.l1 * p.l3 * p.g * t1 * t5 * t8) + ddq1 * t28 * t31
+                    + 4.0 * (ddq1 * t32 * t34)
+                    + t35 * t12 * t12 * t28 * t9 * t5 * t5 * t44 * t15
+                    + 4.0 * (t35 * t1 * t1 * t32 * t9 * t5 * t5 * t23 * t8)
+                    + 4.0
+                        * (t45 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
+                            * t15 * t8)
+                    + 4.0
+                        * (t46 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
+                            * t15 * t8) + 2.0 * (t47 * t15 * t23)
+                    + 2.0 * (t48 * t15 * t23) + 2.0 * (t47 * t44 * t8)
+                    + 2.0 * (t48 * t44 * t8) + 2.0 * (t49 * t12 * t9 * t34 * t5 * t15)
+                    + 2.0 * (t50 * t1 * t9 * t31 * t5 * t8)
+                    - 2.0 * (t50 * t12 * t9 * t34 * t5 * t15)
+                    - 2.0 * (t49 * t1 * t9 * t31 * t5 * t8),
+                0.0,
+            ],
+            [t30 * (t0 * t12 * t5 * t15 + t29 * t9 * t5 * t44), 0.0],
+            [
+                t52 * t5
+                    * (s_q3 * p.g + t53 * p.l4 * t1 * t5 * t8 + t52 * t9 * t5 * t23
+                        - 2.0 * (t54 * p.l4 * t1 * t5 * t8)) * t8,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t9 * t34),
+            ],
+            [0.0, ddq4],
+            [
+                t25
+                    * (t26 + t27 + 2.0 * (t56 * dq1 * dq4 * p.l1 * t1 * t5 * t8)
+                        - t55 * ddq1 * p.l1 * t1 * t5 * t8
+                        - t55 * p.l1 * t1 * t9 * t5 * t23) * t8,
+                -t58,
+            ],
+            [
+                t57 * t5
+                    * (t53 * t1 * t5 * t8 + t57 * t9 * t5 * t23
+                        - 2.0 * (t54 * t1 * t5 * t8)) * t8,
+                t58,
+            ],
+        ]),
+    )
+}
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 57 additions, 340 multiplications, 3 divisions, 4 sin_cos calls (404 operations).
+#[inline]
+pub fn base_regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = ddq1 * p.l1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t1 = 1.0 / p.l3;
+    let t2 = p.l1 * p.l3 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t3 = s_q3 * c_q2;
+    let t4 = s_q2 * c_q3;
+    let t5 = 1.0 / (t3 - t4);
+    let t6 = s_q1 * c_q2;
+    let t7 = s_q2 * c_q1;
+    let t8 = t6 - t7;
+    let t9 = dq1 * dq1;
+    let t10 = s_q1 * s_q2;
+    let t11 = c_q1 * c_q2;
+    let t12 = 1.0 / p.l2;
+    let t13 = s_q1 * c_q3;
+    let t14 = s_q3 * c_q1;
+    let t15 = t14 - t13;
+    let t16 = t14 * p.l1;
+    let t17 = t10 * s_q3;
+    let t18 = t17 * c_q2 * p.l1;
+    let t19 = c_q2 * c_q2;
+    let t20 = t13 * t19 * p.l1;
+    let t21 = t7 * c_q2 * c_q3 * p.l1;
+    let t22 = t14 * t19 * p.l1;
+    let t23 = t10 + t11 + t16 * t1 * t5 * t5 * t8 + t18 * t12 * t5 * t5 * t15
+        + t20 * t12 * t5 * t5 * t15 + t22 * t12 * t5 * t5 * t15 + t21 * t1 * t5 * t5 * t8
+        - t10 * p.l1 * t12 * t5 * t15 - t11 * p.l1 * t12 * t5 * t15
+        - t16 * t12 * t5 * t5 * t15 - t21 * t12 * t5 * t5 * t15 - t18 * t1 * t5 * t5 * t8
+        - t20 * t1 * t5 * t5 * t8 - t22 * t1 * t5 * t5 * t8;
+    let t24 = p.l1 * t1;
+    let t25 = t24 * t5;
+    let t26 = t0 * t1 * t5 * t8;
+    let t27 = t24 * t9 * t5 * t23;
+    let t28 = p.l2 * p.l2;
+    let t29 = p.l1 * t12 * t5 * t15;
+    let t30 = t29 * t29;
+    let t31 = p.l3 * p.l3;
+    let t32 = t25 * t8;
+    let t33 = t32 * t32;
+    let t34 = p.l1 * p.l1;
+    let t35 = s_q1 * s_q3;
+    let t36 = c_q1 * c_q3;
+    let t37 = t7 * p.l1;
+    let t38 = t17 * c_q3 * p.l1;
+    let t39 = c_q3 * c_q3;
+    let t40 = t6 * t39 * p.l1;
+    let t41 = t7 * t39 * p.l1;
+    let t42 = t14 * c_q2 * c_q3 * p.l1;
+    let t43 = t35 * p.l1 * t1 * t5 * t8 + t36 * p.l1 * t1 * t5 * t8
+        + t37 * t12 * t5 * t5 * t15 + t42 * t12 * t5 * t5 * t15 + t38 * t1 * t5 * t5 * t8
+        + t40 * t1 * t5 * t5 * t8 + t41 * t1 * t5 * t5 * t8 - t35 - t36
+        - t37 * t1 * t5 * t5 * t8 - t38 * t12 * t5 * t5 * t15 - t40 * t12 * t5 * t5 * t15
+        - t41 * t12 * t5 * t5 * t15 - t42 * t1 * t5 * t5 * t8;
+    let t44 = s_q2 * s_q3;
+    let t45 = c_q2 * c_q3;
+    let t46 = t44 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
+    let t47 = t45 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
+    let t48 = t4 * p.l1 * p.l2 * p.l3;
+    let t49 = t3 * p.l1 * p.l2 * p.l3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t50 = c_q4 * p.l1 * p.l4 * t1;
+    let t51 = c_q4 * c_q4;
+    let t52 = s_q4 * c_q4;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * (t0 + c_q1 * p.g), 0.0],
+            [ddq1, 0.0],
+            [
+                t2 * t5 * (c_q3 * p.g + t0 * p.l3 * t1 * t5 * t8 + t2 * t9 * t5 * t23)
+                    * t8,
+                0.0,
+            ],
+            [t25 * (t26 + t27) * t8, 0.0],
+            [
+                c_q2 * p.l1 * p.l2 * p.g * t12 * t5 * t15
+                    + 2.0 * (c_q3 * p.l1 * p.l3 * p.g * t1 * t5 * t8) + ddq1 * t28 * t30
+                    + 4.0 * (ddq1 * t31 * t33)
+                    + t34 * t12 * t12 * t28 * t9 * t5 * t5 * t43 * t15
+                    + 4.0 * (t34 * t1 * t1 * t31 * t9 * t5 * t5 * t23 * t8)
+                    + 4.0
+                        * (t44 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
+                            * t15 * t8)
+                    + 4.0
+                        * (t45 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
+                            * t15 * t8) + 2.0 * (t46 * t15 * t23)
+                    + 2.0 * (t47 * t15 * t23) + 2.0 * (t46 * t43 * t8)
+                    + 2.0 * (t47 * t43 * t8) + 2.0 * (t48 * t12 * t9 * t33 * t5 * t15)
+                    + 2.0 * (t49 * t1 * t9 * t30 * t5 * t8)
+                    - 2.0 * (t49 * t12 * t9 * t33 * t5 * t15)
+                    - 2.0 * (t48 * t1 * t9 * t30 * t5 * t8),
+                0.0,
+            ],
+            [
+                t50 * t5
+                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t1 * t5 * t8
+                        + t50 * t9 * t5 * t23
+                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t1 * t5 * t8)) * t8,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t9 * t33),
+            ],
+            [0.0, ddq4],
+            [
+                t25
+                    * (t26 + t27 + 2.0 * (t52 * dq1 * dq4 * p.l1 * t1 * t5 * t8)
+                        - t51 * ddq1 * p.l1 * t1 * t5 * t8
+                        - t51 * p.l1 * t1 * t9 * t5 * t23) * t8,
+                -(t52 * t9 * t33),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 7 additions, 7 multiplications, 1 divisions, 0 sin_cos calls (15 operations).
+#[inline]
+pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
+    let t0 = 1.0 / (p.l2 * p.l2);
+    let t1 = p.i2 * t0;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1 + t1,
+                p.i1 + p.i2 * (p.l1 * p.l1) * t0,
+                t1 + p.m3,
+                p.i4z + p.i3 + t1 * (p.l3 * p.l3),
+                p.m2 - t1,
+                p.m4,
+                p.i4x,
+                p.i4y - p.i4z,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).

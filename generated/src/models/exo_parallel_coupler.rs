@@ -443,6 +443,126 @@ pub fn forward_dynamics_jacobians(
     let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
     Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
 }
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 9;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "i1",
+    "m3",
+    "i3",
+    "m2",
+    "m4",
+    "i4x",
+    "i4y",
+    "i4z",
+];
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 5;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1 + m3 + 2*m2",
+    "i1 + i3 + i4z - 2*l1^2*m2",
+    "m4",
+    "i4x",
+    "i4y - i4z",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [p.m1, p.i1, p.m3, p.i3, p.m2, p.m4, p.i4x, p.i4y, p.i4z],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 8 additions, 31 multiplications, 0 divisions, 2 sin_cos calls (41 operations).
+#[inline]
+pub fn regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t0 = p.l1 * (ddq1 * p.l1 + c_q1 * p.g);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t1 = c_q4 * ddq1;
+    let t2 = s_q4 * dq1 * dq4;
+    let t3 = s_q4 * c_q4;
+    let t4 = dq1 * dq1;
+    let t5 = t3 * t4;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [t0, 0.0],
+            [ddq1, 0.0],
+            [t0, 0.0],
+            [ddq1, 0.0],
+            [2.0 * (c_q1 * p.l1 * p.g), 0.0],
+            [
+                c_q4 * p.l4 * (s_q1 * p.g + t1 * p.l4 - 2.0 * (t2 * p.l4)),
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t3 * p.l4 * t4),
+            ],
+            [0.0, ddq4],
+            [ddq1 + 2.0 * (t3 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -t5],
+            [c_q4 * (t1 - 2.0 * t2), t5],
+        ]),
+    )
+}
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations).
+#[inline]
+pub fn base_regressor(
+    p: &Params,
+    q: &nalgebra::SVector<f64, NQ>,
+    qd: &nalgebra::SVector<f64, DOF>,
+    qdd: &nalgebra::SVector<f64, DOF>,
+) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let [[ddq1, ddq4]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = s_q4 * c_q4;
+    let t1 = dq1 * dq1;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [p.l1 * (ddq1 * p.l1 + c_q1 * p.g), 0.0],
+            [ddq1, 0.0],
+            [
+                c_q4 * p.l4
+                    * (s_q1 * p.g + c_q4 * ddq1 * p.l4
+                        - 2.0 * (s_q4 * dq1 * dq4 * p.l4)),
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t0 * p.l4 * t1),
+            ],
+            [0.0, ddq4],
+            [ddq1 + 2.0 * (t0 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -(t0 * t1)],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations).
+#[inline]
+pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1 + p.m3 + 2.0 * p.m2,
+                p.i1 + p.i3 + p.i4z - 2.0 * (p.m2 * (p.l1 * p.l1)),
+                p.m4,
+                p.i4x,
+                p.i4y - p.i4z,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).

@@ -1,0 +1,83 @@
+//! The inertial-parameter regressor: M q̈ + h + g = Y θ = Y_b θ_b at random states, and the base parameters
+//! identified by least squares from simulated (noiseless) torques, as a user fitting a leg would do.
+
+use dynamics_tests::SplitMix64;
+use nalgebra::{DMatrix, DVector, SVector, Vector2, Vector4};
+
+/// Checks Y θ and Y_b θ_b against the generated inverse dynamics and identifies θ_b from the stacked rows.
+macro_rules! regressor_checks {
+    ($m:ident, $nq:expr, $state:expr) => {{
+        use generated::$m as m;
+        let mut rng = SplitMix64::new(21);
+        for (name, p) in m::PARAMETER_SETS {
+            let mut q: SVector<f64, $nq> = SVector::zeros();
+            let rows = 40;
+            let mut y = DMatrix::zeros(rows * m::DOF, m::NBASE);
+            let mut t = DVector::zeros(rows * m::DOF);
+            for r in 0..rows {
+                let (qq, qd, qdd): (SVector<f64, $nq>, Vector2<f64>, Vector2<f64>) = $state(&mut rng, &p, &q);
+                q = qq;
+                let forces = m::generalized_forces(&p, &q, &qd, &qdd);
+                let scale = 1.0 + forces.amax() * 10.0;
+                let full = m::regressor(&p, &q, &qd, &qdd) * m::theta(&p);
+                assert!((full - forces).amax() <= 1e-12 * scale, "{name}: Y θ = {full} but M qdd + h + g = {forces}");
+                let yb = m::base_regressor(&p, &q, &qd, &qdd);
+                let base = yb * m::base_parameters(&p);
+                assert!((base - forces).amax() <= 1e-12 * scale, "{name}: Y_b θ_b = {base} but M qdd + h + g = {forces}");
+                let tau = m::inverse_dynamics(&p, &q, &qd, &qdd);
+                for i in 0..m::DOF {
+                    for j in 0..m::NBASE {
+                        y[(r * m::DOF + i, j)] = yb[(i, j)];
+                    }
+                    t[r * m::DOF + i] = tau[i];
+                }
+            }
+            let svd = y.clone().svd(true, true);
+            let smax = svd.singular_values.max();
+            let rank = svd.singular_values.iter().filter(|s| **s > 1e-9 * smax).count();
+            assert_eq!(rank, m::NBASE, "{name}: the base regressor has rank {rank} < {}: a dependency is left", m::NBASE);
+            let estimate = svd.solve(&t, 1e-12 * smax).expect("least squares");
+            let truth = m::base_parameters(&p);
+            for j in 0..m::NBASE {
+                let err = (estimate[j] - truth[j]).abs();
+                assert!(err <= 1e-8 * (1.0 + truth[j].abs()), "{name}: {} identified as {} instead of {}", m::BASE_PARAMETERS[j], estimate[j], truth[j]);
+            }
+        }
+    }};
+}
+
+fn open_state<P>(rng: &mut SplitMix64, _p: &P, _q: &Vector2<f64>) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+    let q = Vector2::new(rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0));
+    (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
+}
+
+#[test]
+fn exo_parallel_regressor_and_identification() {
+    regressor_checks!(exo_parallel, 2, open_state);
+}
+
+#[test]
+fn exo_parallel_coupler_regressor_and_identification() {
+    regressor_checks!(exo_parallel_coupler, 2, open_state);
+}
+
+macro_rules! loop_state {
+    ($m:ident) => {
+        |rng: &mut SplitMix64, p: &generated::$m::Params, q: &Vector4<f64>| {
+            let guess = if q[1] == 0.0 { Vector4::new(0.0, core::f64::consts::FRAC_PI_2, 0.0, 0.0) } else { *q };
+            let qi = Vector2::new(rng.uniform(-0.8, 0.8), rng.uniform(-1.0, 1.0));
+            let q = generated::$m::solve_closure(p, &qi, &guess).expect("assembles");
+            (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
+        }
+    };
+}
+
+#[test]
+fn exo_four_bar_regressor_and_identification() {
+    regressor_checks!(exo_four_bar, 4, loop_state!(exo_four_bar));
+}
+
+#[test]
+fn exo_four_bar_full_regressor_and_identification() {
+    regressor_checks!(exo_four_bar_full, 4, loop_state!(exo_four_bar_full));
+}
