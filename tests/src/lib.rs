@@ -2,6 +2,11 @@
 
 use nalgebra::{SMatrix, SVector};
 
+/// The README, included so that its Rust examples are compiled and run as doctests of this crate and cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
+
 /// The number of random states each property is checked at, per parameter set.
 pub const STATES_PER_SET: usize = 200;
 
@@ -116,4 +121,42 @@ pub fn assert_vector_close<const N: usize>(
     for i in 0..N {
         assert_close(actual[i], expected[i], tol, scale[i], &format!("{what}, entry {i}"));
     }
+}
+
+/// Advances the state x of the ordinary differential equation dx/dt = f(x) by one step of the classic fourth-order
+/// Runge-Kutta method. The derivative is `FnMut` so that it may keep a warm start (a loop-closure guess) between calls.
+pub fn rk4_step<const D: usize>(
+    x: &SVector<f64, D>,
+    dt: f64,
+    mut f: impl FnMut(&SVector<f64, D>) -> SVector<f64, D>,
+) -> SVector<f64, D> {
+    let k1 = f(x);
+    let k2 = f(&(x + k1 * (dt / 2.0)));
+    let k3 = f(&(x + k2 * (dt / 2.0)));
+    let k4 = f(&(x + k3 * dt));
+    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+}
+
+/// Moves an assembled configuration `start` of a closed-loop model to the independent coordinates `target`, in equal
+/// steps of at most `max_step` (in the largest independent coordinate), warm-starting each loop closure from the
+/// previous configuration, so that the result stays on the assembly branch of `start`.
+///
+/// `independent` holds the positions of the independent coordinates in the full configuration, and
+/// `solve(q_independent, guess)` is a model's `solve_closure`; its first error is returned.
+pub fn track_closure<const NQ: usize, const DOF: usize, E>(
+    start: &SVector<f64, NQ>,
+    independent: &[usize; DOF],
+    target: &SVector<f64, DOF>,
+    max_step: f64,
+    solve: impl Fn(&SVector<f64, DOF>, &SVector<f64, NQ>) -> Result<SVector<f64, NQ>, E>,
+) -> Result<SVector<f64, NQ>, E> {
+    let from = SVector::<f64, DOF>::from_fn(|i, _| start[independent[i]]);
+    let distance = (target - from).amax();
+    let steps = ((distance / max_step).ceil() as usize).max(1);
+    let mut q = *start;
+    for k in 1..=steps {
+        let qi = if k == steps { *target } else { from + (target - from) * (k as f64 / steps as f64) };
+        q = solve(&qi, &q)?;
+    }
+    Ok(q)
 }
