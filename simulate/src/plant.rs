@@ -1,0 +1,227 @@
+//! One interface to every generated model, so that each simulation is written once.
+//!
+//! A [`Plant`] is a model with one parameter set and a current pose. The simulations set the pose from the
+//! independent coordinates (q1, q4); a closed-loop model solves its loop closure there, warm-started from the
+//! previous pose, so that the dependent angles (q2, q3) stay on the assembly branch of the start.
+
+use nalgebra::{Matrix2, SVector, Vector2};
+
+/// A model with one parameter set, evaluated at its current pose.
+pub trait Plant {
+    /// The model's name, as its module in the `generated` crate.
+    fn model(&self) -> &'static str;
+    /// The name of the parameter set.
+    fn set(&self) -> &'static str;
+    /// The names of the coordinates of the full pose, in the order of [`Plant::full_q`].
+    fn coordinates(&self) -> &'static [&'static str];
+    /// Moves to the pose with the independent coordinates `qi` = (q1, q4), closing any loop.
+    fn set_pose(&mut self, qi: &Vector2<f64>) -> Result<(), String>;
+    /// Returns to the initial guess of the loop closure (the model's assembly pose), for a fresh start.
+    fn reset(&mut self);
+    /// The full pose, every coordinate in [`Plant::coordinates`] order.
+    fn full_q(&self) -> Vec<f64>;
+    /// The torques τ = M q̈ + h + g at the current pose.
+    fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64>;
+    /// The accelerations of the unforced system (τ = 0) at the current pose.
+    fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String>;
+    /// The kinetic and the potential energy at the current pose.
+    fn energies(&self, qd: &Vector2<f64>) -> (f64, f64);
+    /// The gravity vector g(q) of the independent coordinates at the current pose.
+    fn gravity(&self) -> Vector2<f64>;
+    /// The mass matrix M(q) of the independent coordinates at the current pose.
+    fn mass_matrix(&self) -> Matrix2<f64>;
+    /// Replaces the gravitational acceleration of the parameter set (a diagnostic of the report).
+    fn set_gravity(&mut self, g: f64);
+    /// The ground link (dx, dy) of a four-bar, the offset of link 3's pivot from link 1's; `None` without one.
+    fn ground_link(&self) -> Option<(f64, f64)> {
+        None
+    }
+    /// Replaces the ground link of a four-bar (a diagnostic of the report: the paper does not state it).
+    fn set_ground_link(&mut self, _dx: f64, _dy: f64) -> Result<(), String> {
+        Err(format!("{} has no ground link", self.model()))
+    }
+}
+
+/// A plant of an open-chain model, whose pose is (q1, q4) itself.
+macro_rules! open_plant {
+    ($ty:ident, $module:ident) => {
+        /// An open-chain generated model with one parameter set.
+        pub struct $ty {
+            set: &'static str,
+            p: generated::$module::Params,
+            q: SVector<f64, 2>,
+        }
+
+        impl $ty {
+            /// Every parameter set of the model, one plant each.
+            pub fn all() -> Vec<Box<dyn Plant>> {
+                use generated::$module as m;
+                m::PARAMETER_SETS
+                    .iter()
+                    .map(|(set, p)| Box::new($ty { set, p: *p, q: SVector::zeros() }) as Box<dyn Plant>)
+                    .collect()
+            }
+        }
+
+        impl Plant for $ty {
+            fn model(&self) -> &'static str {
+                stringify!($module)
+            }
+            fn set(&self) -> &'static str {
+                self.set
+            }
+            fn coordinates(&self) -> &'static [&'static str] {
+                use generated::$module as m;
+                &m::COORDINATES
+            }
+            fn set_pose(&mut self, qi: &Vector2<f64>) -> Result<(), String> {
+                self.q = *qi;
+                Ok(())
+            }
+            fn reset(&mut self) {
+                self.q = SVector::zeros();
+            }
+            fn full_q(&self) -> Vec<f64> {
+                self.q.iter().copied().collect()
+            }
+            fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64> {
+                use generated::$module as m;
+                m::inverse_dynamics(&self.p, &self.q, qd, qdd)
+            }
+            fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String> {
+                use generated::$module as m;
+                m::forward_dynamics(&self.p, &self.q, qd, &Vector2::zeros()).map_err(|e| e.to_string())
+            }
+            fn energies(&self, qd: &Vector2<f64>) -> (f64, f64) {
+                use generated::$module as m;
+                (m::kinetic_energy(&self.p, &self.q, qd), m::potential_energy(&self.p, &self.q))
+            }
+            fn gravity(&self) -> Vector2<f64> {
+                use generated::$module as m;
+                m::gravity(&self.p, &self.q)
+            }
+            fn mass_matrix(&self) -> Matrix2<f64> {
+                use generated::$module as m;
+                m::mass_matrix(&self.p, &self.q)
+            }
+            fn set_gravity(&mut self, g: f64) {
+                self.p.g = g;
+            }
+        }
+    };
+}
+
+/// A plant of a closed-loop model with the full pose (q1, q2, q3, q4), q2 and q3 dependent.
+macro_rules! loop_plant {
+    ($ty:ident, $module:ident) => {
+        /// A closed-loop generated model with one parameter set and its current assembled pose.
+        pub struct $ty {
+            set: &'static str,
+            p: generated::$module::Params,
+            q: SVector<f64, 4>,
+            /// The assembled pose at q1 = q4 = 0, the start of every run.
+            home: SVector<f64, 4>,
+        }
+
+        impl $ty {
+            /// Every parameter set of the model, one plant each.
+            pub fn all() -> Vec<Box<dyn Plant>> {
+                use generated::$module as m;
+                m::PARAMETER_SETS
+                    .iter()
+                    .map(|(set, p)| Box::new($ty { set, p: *p, q: ASSEMBLY, home: ASSEMBLY }) as Box<dyn Plant>)
+                    .collect()
+            }
+        }
+
+        impl Plant for $ty {
+            fn model(&self) -> &'static str {
+                stringify!($module)
+            }
+            fn set(&self) -> &'static str {
+                self.set
+            }
+            fn coordinates(&self) -> &'static [&'static str] {
+                use generated::$module as m;
+                &m::COORDINATES
+            }
+            fn set_pose(&mut self, qi: &Vector2<f64>) -> Result<(), String> {
+                use generated::$module as m;
+                self.q = m::solve_closure(&self.p, qi, &self.q).map_err(|e| {
+                    format!("{} ({}): the loop does not close at q1 = {}, q4 = {}: {e}", self.model(), self.set, qi[0], qi[1])
+                })?;
+                Ok(())
+            }
+            fn reset(&mut self) {
+                self.q = self.home;
+            }
+            fn full_q(&self) -> Vec<f64> {
+                self.q.iter().copied().collect()
+            }
+            fn inverse_dynamics(&self, qd: &Vector2<f64>, qdd: &Vector2<f64>) -> Vector2<f64> {
+                use generated::$module as m;
+                m::inverse_dynamics(&self.p, &self.q, qd, qdd)
+            }
+            fn free_accelerations(&self, qd: &Vector2<f64>) -> Result<Vector2<f64>, String> {
+                use generated::$module as m;
+                m::forward_dynamics(&self.p, &self.q, qd, &Vector2::zeros()).map_err(|e| e.to_string())
+            }
+            fn energies(&self, qd: &Vector2<f64>) -> (f64, f64) {
+                use generated::$module as m;
+                (m::kinetic_energy(&self.p, &self.q, qd), m::potential_energy(&self.p, &self.q))
+            }
+            fn gravity(&self) -> Vector2<f64> {
+                use generated::$module as m;
+                m::gravity(&self.p, &self.q)
+            }
+            fn mass_matrix(&self) -> Matrix2<f64> {
+                use generated::$module as m;
+                m::mass_matrix(&self.p, &self.q)
+            }
+            fn set_gravity(&mut self, g: f64) {
+                self.p.g = g;
+            }
+            fn ground_link(&self) -> Option<(f64, f64)> {
+                Some((self.p.dx, self.p.dy))
+            }
+            fn set_ground_link(&mut self, dx: f64, dy: f64) -> Result<(), String> {
+                self.p.dx = dx;
+                self.p.dy = dy;
+                // The assembly pose of the shipped ground link is only a guess for another one; closing the loop
+                // at q1 = 0 from it finds the nearby assembly, which is then the start of every later run.
+                self.q = ASSEMBLY;
+                self.set_pose(&Vector2::zeros())?;
+                self.home = self.q;
+                Ok(())
+            }
+        }
+    };
+}
+
+/// The starting guess of the loop closure: the assembly pose declared in the four-bar model files, with
+/// links 1 and 3 along i0 and the coupler along j0, (q1, q2, q3, q4) = (0, π/2, 0, 0).
+const ASSEMBLY: SVector<f64, 4> = SVector::<f64, 4>::from_array_storage(nalgebra::ArrayStorage([[
+    0.0,
+    core::f64::consts::FRAC_PI_2,
+    0.0,
+    0.0,
+]]));
+
+open_plant!(ExoParallel, exo_parallel);
+open_plant!(ExoParallelCoupler, exo_parallel_coupler);
+loop_plant!(ExoFourBar, exo_four_bar);
+loop_plant!(ExoFourBarFull, exo_four_bar_full);
+
+/// The models of the paper that the study runs by default, in the order of the report.
+pub const MODELS: [&str; 4] = ["exo_parallel", "exo_parallel_coupler", "exo_four_bar", "exo_four_bar_full"];
+
+/// One plant per parameter set of the named model, or `None` for a name that is not a shipped model.
+pub fn plants(model: &str) -> Option<Vec<Box<dyn Plant>>> {
+    match model {
+        "exo_parallel" => Some(ExoParallel::all()),
+        "exo_parallel_coupler" => Some(ExoParallelCoupler::all()),
+        "exo_four_bar" => Some(ExoFourBar::all()),
+        "exo_four_bar_full" => Some(ExoFourBarFull::all()),
+        _ => None,
+    }
+}
