@@ -135,7 +135,7 @@ fn ast_to_expr(a: &Ast, text: &str) -> Expr {
 fn from_atom(a: &Atom) -> Expr {
     let text = format!("{a}");
     match syntax::parse(&text) {
-        Ok(ast) => ast_to_expr(&ast, &text),
+        Ok(ast) => ast_to_expr(&ast, &text).canonical_order(),
         Err(e) => panic!("cannot read the CAS's output `{text}`: {}", e.message),
     }
 }

@@ -250,6 +250,19 @@ impl Expr {
         if constant.is_zero() {
             return Expr::zero();
         }
+        // Powers of one base merge: l2 * l2^-1 = 1.
+        let mut merged: Vec<(Expr, i64)> = Vec::new();
+        for f in out {
+            let (base, n) = match f {
+                Expr::Pow(b, n) => (*b, n),
+                other => (other, 1),
+            };
+            match merged.iter_mut().find(|(b, _)| *b == base) {
+                Some(m) => m.1 += n,
+                None => merged.push((base, n)),
+            }
+        }
+        let mut out: Vec<Expr> = merged.into_iter().filter(|(_, n)| *n != 0).map(|(b, n)| b.pow(n)).collect();
         if !constant.is_one() {
             out.insert(0, Expr::Num(constant));
         }
@@ -304,6 +317,26 @@ impl Expr {
             return Expr::one();
         }
         Expr::Fn(Func::Cos, Box::new(self))
+    }
+
+    /// The same expression with the terms of every sum and the factors of every product in the generator's
+    /// own total order, so that output never depends on the CAS's internal symbol order.
+    pub fn canonical_order(self) -> Expr {
+        match self {
+            Expr::Fn(f, a) => Expr::Fn(f, Box::new(a.canonical_order())),
+            Expr::Pow(a, n) => Expr::Pow(Box::new(a.canonical_order()), n),
+            Expr::Mul(v) => {
+                let mut v: Vec<Expr> = v.into_iter().map(Expr::canonical_order).collect();
+                v.sort();
+                Expr::Mul(v)
+            }
+            Expr::Add(v) => {
+                let mut v: Vec<Expr> = v.into_iter().map(Expr::canonical_order).collect();
+                v.sort();
+                Expr::Add(v)
+            }
+            other => other,
+        }
     }
 
     /// Calls `f` on every symbol in the expression.

@@ -98,8 +98,11 @@ fn divide(t: &Term, coeff: Rational, shared: &[(Expr, i64)]) -> Term {
     Term { coeff: t.coeff.mul(coeff.recip()), factors: factors.into_iter().filter(|(_, n)| *n != 0).collect() }
 }
 
+/// The sum of terms, ordered by their symbols (not their coefficients), so that `i4z - i4y` keeps one order.
 fn sum_of(terms: &[Term]) -> Expr {
-    Expr::sum(terms.iter().map(|t| Expr::Num(t.coeff).mul(monomial(&t.factors))))
+    let mut sorted: Vec<&Term> = terms.iter().collect();
+    sorted.sort_by(|a, b| (&a.factors, a.coeff).cmp(&(&b.factors, b.coeff)));
+    Expr::sum(sorted.into_iter().map(|t| Expr::Num(t.coeff).mul(monomial(&t.factors))))
 }
 
 /// A sum with its common factor taken out: `c * m * (rest)`.

@@ -1,20 +1,27 @@
-//! Generation is a pure function of the model text: the same model, generated twice in one process and after
-//! another model has created its own CAS symbols, gives byte-identical files.
+//! Generation is a pure function of the model text: a model generated first in a fresh process, twice,
+//! and after other models have created their CAS symbols, gives the bytes that `cargo xtask gen` committed
+//! (which generates the models in file-name order, so in another order than here).
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
 
 fn model(name: &str) -> codegen::Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models").join(format!("{name}.toml"));
-    let text = fs::read_to_string(&path).expect("shipped model exists");
+    let text = fs::read_to_string(root().join("models").join(format!("{name}.toml"))).expect("shipped model exists");
     codegen::parse_model(&format!("models/{name}.toml"), &text).expect("shipped model is valid")
 }
 
 #[test]
-fn generating_twice_gives_identical_bytes() {
-    let a = codegen::generate(&model("exo_parallel")).expect("generates");
-    let _other = codegen::generate(&model("exo_parallel_coupler")).expect("generates");
-    let b = codegen::generate(&model("exo_parallel")).expect("generates");
-    assert_eq!(a.rust, b.rust);
-    assert_eq!(a.equations, b.equations);
+fn output_does_not_depend_on_what_was_generated_before() {
+    let order = ["exo_parallel_coupler", "exo_parallel", "exo_four_bar_full", "exo_four_bar", "exo_parallel_coupler"];
+    for name in order {
+        let g = codegen::generate(&model(name)).expect("generates");
+        let rust = fs::read_to_string(root().join(format!("generated/src/models/{name}.rs"))).expect("committed");
+        let equations = fs::read_to_string(root().join(format!("generated/equations/{name}.md"))).expect("committed");
+        assert!(g.rust == rust, "{name}.rs differs from the committed file; run `cargo xtask gen`");
+        assert!(g.equations == equations, "{name}.md differs from the committed file; run `cargo xtask gen`");
+    }
 }

@@ -131,8 +131,8 @@ pub fn mass_matrix(
     q: &nalgebra::SVector<f64, NQ>,
 ) -> nalgebra::SMatrix<f64, DOF, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = p.l1 * (1.0 / p.l3) * (1.0 / (s_q3 * c_q2 - s_q2 * c_q3))
         * (s_q1 * c_q2 - s_q2 * c_q1);
@@ -142,8 +142,8 @@ pub fn mass_matrix(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.i1 + p.m1 * (p.l1 * p.l1) + t1 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
-                    + c_q4 * c_q4 * t1 * (p.i4z + t2 - p.i4y),
+                p.m1 * (p.l1 * p.l1) + p.i1 + t1 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
+                    + c_q4 * c_q4 * t1 * (t2 + p.i4z - p.i4y),
                 0.0,
             ],
             [0.0, t2 + p.i4x],
@@ -152,7 +152,7 @@ pub fn mass_matrix(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 24 additions, 102 multiplications, 3 divisions, 4 sin_cos calls (133 operations).
+/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations).
 #[inline]
 pub fn bias(
     p: &Params,
@@ -162,51 +162,52 @@ pub fn bias(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = 1.0 / p.l3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = dq1 * p.l1 * t0 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = dq1 * p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
-    let t5 = s_q1 * s_q2;
-    let t6 = c_q1 * c_q2;
-    let t7 = 1.0 / p.l2;
-    let t8 = s_q1 * c_q3;
-    let t9 = s_q3 * c_q1;
-    let t10 = t9 - t8;
-    let t11 = t9 * p.l1;
-    let t12 = t5 * s_q3 * c_q2 * p.l1;
-    let t13 = c_q2 * c_q2;
-    let t14 = t8 * t13 * p.l1;
-    let t15 = t3 * c_q2 * c_q3 * p.l1;
-    let t16 = t9 * t13 * p.l1;
-    let t17 = t5 + t6 + t11 * t0 * t1 * t1 * t4 + t12 * t7 * t1 * t1 * t10
-        + t14 * t7 * t1 * t1 * t10 + t16 * t7 * t1 * t1 * t10 + t15 * t0 * t1 * t1 * t4
-        - t5 * p.l1 * t7 * t1 * t10 - t6 * p.l1 * t7 * t1 * t10
-        - t11 * t7 * t1 * t1 * t10 - t15 * t7 * t1 * t1 * t10 - t12 * t0 * t1 * t1 * t4
-        - t14 * t0 * t1 * t1 * t4 - t16 * t0 * t1 * t1 * t4;
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = 1.0 / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = 1.0 / (t1 * t1);
+    let t14 = t6 * s_q3 * c_q2 * p.l1;
+    let t15 = c_q2 * c_q2;
+    let t16 = t9 * t15 * p.l1;
+    let t17 = t4 * c_q2 * c_q3 * p.l1;
+    let t18 = t10 * t15 * p.l1;
+    let t19 = t6 + t7 + t12 * t0 * t13 * t5 + t14 * t8 * t13 * t11 + t16 * t8 * t13 * t11
+        + t18 * t8 * t13 * t11 + t17 * t0 * t13 * t5 - t6 * p.l1 * t8 * t2 * t11
+        - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11 - t17 * t8 * t13 * t11
+        - t14 * t0 * t13 * t5 - t16 * t0 * t13 * t5 - t18 * t0 * t13 * t5;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t18 = p.m4 * (p.l4 * p.l4);
-    let t19 = p.i4z + t18 - p.i4y;
-    let t20 = s_q4 * c_q4;
-    let t21 = p.l1 * t0 * t1 * t4;
+    let t20 = p.m4 * (p.l4 * p.l4);
+    let t21 = t20 + p.i4z - p.i4y;
+    let t22 = s_q4 * c_q4;
+    let t23 = p.l1 * t0 * t2 * t5;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t2 * t4
-                    * (t2 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y) * t17
-                        + c_q4 * c_q4 * dq1 * p.l1 * t0 * t1 * t19 * t17
+                t3 * t5
+                    * (t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y) * t19
+                        + c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21 * t19
                         + 2.0
-                            * (t20 * dq4 * p.l1 * t0 * t1 * (p.i4y - p.i4z - t18) * t4)),
-                t20 * (dq1 * dq1) * (t21 * t21) * t19,
+                            * (t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5)),
+                t22 * (dq1 * dq1) * (t23 * t23) * t21,
             ],
         ]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 33 multiplications, 3 divisions, 4 sin_cos calls (47 operations).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
 #[inline]
 pub fn gravity(
     p: &Params,
@@ -217,18 +218,16 @@ pub fn gravity(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = 1.0 / p.l3;
-    let t2 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 p.g
                     * (c_q1 * p.m1 * p.l1
-                        + c_q2 * p.l1 * p.m2 * p.l2 * (1.0 / p.l2) * t0
-                            * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + c_q3 * p.l1 * p.l3 * t1 * t0 * (p.m3 + 2.0 * p.m2) * t2
-                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t1 * t0 * t2),
+                        + c_q2 * p.l1 * p.m2 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
+                        + c_q3 * p.l1 * t0 * (p.m3 + 2.0 * p.m2) * t1
+                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (1.0 / p.l3) * t0 * t1),
                 s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -248,7 +247,7 @@ pub fn input_matrix(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 36 additions, 145 multiplications, 3 divisions, 4 sin_cos calls (188 operations).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
 #[inline]
 pub fn generalized_forces(
     p: &Params,
@@ -259,60 +258,64 @@ pub fn generalized_forces(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = s_q1 * c_q3;
-    let t3 = s_q3 * c_q1;
-    let t4 = t3 - t2;
-    let t5 = 1.0 / p.l3;
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = s_q1 * c_q3;
+    let t4 = s_q3 * c_q1;
+    let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
     let t7 = s_q1 * c_q2 - t6;
-    let t8 = p.l1 * t5 * t1 * t7;
-    let t9 = t8 * t8;
-    let t10 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let t8 = 1.0 / p.l3;
+    let t9 = p.l1 * t8 * t2 * t7;
+    let t10 = t9 * t9;
+    let t11 = p.l3 * p.l3;
+    let t12 = p.m3 * t11 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t11 = dq1 * dq1;
-    let t12 = s_q1 * s_q2;
-    let t13 = c_q1 * c_q2;
-    let t14 = t3 * p.l1;
-    let t15 = t12 * s_q3 * c_q2 * p.l1;
-    let t16 = c_q2 * c_q2;
-    let t17 = t2 * t16 * p.l1;
-    let t18 = t6 * c_q2 * c_q3 * p.l1;
-    let t19 = t3 * t16 * p.l1;
-    let t20 = t12 + t13 + t14 * t5 * t1 * t1 * t7 + t15 * t0 * t1 * t1 * t4
-        + t17 * t0 * t1 * t1 * t4 + t19 * t0 * t1 * t1 * t4 + t18 * t5 * t1 * t1 * t7
-        - t12 * p.l1 * t0 * t1 * t4 - t13 * p.l1 * t0 * t1 * t4 - t14 * t0 * t1 * t1 * t4
-        - t18 * t0 * t1 * t1 * t4 - t15 * t5 * t1 * t1 * t7 - t17 * t5 * t1 * t1 * t7
-        - t19 * t5 * t1 * t1 * t7;
-    let t21 = c_q4 * c_q4;
-    let t22 = p.m4 * (p.l4 * p.l4);
-    let t23 = p.i4z + t22 - p.i4y;
-    let t24 = s_q4 * c_q4;
+    let t13 = 1.0 / t11;
+    let t14 = dq1 * dq1;
+    let t15 = 1.0 / (t1 * t1);
+    let t16 = s_q1 * s_q2;
+    let t17 = c_q1 * c_q2;
+    let t18 = 1.0 / p.l2;
+    let t19 = t4 * p.l1;
+    let t20 = t16 * s_q3 * c_q2 * p.l1;
+    let t21 = c_q2 * c_q2;
+    let t22 = t3 * t21 * p.l1;
+    let t23 = t6 * c_q2 * c_q3 * p.l1;
+    let t24 = t4 * t21 * p.l1;
+    let t25 = t16 + t17 + t19 * t8 * t15 * t7 + t20 * t18 * t15 * t5
+        + t22 * t18 * t15 * t5 + t24 * t18 * t15 * t5 + t23 * t8 * t15 * t7
+        - t16 * p.l1 * t18 * t2 * t5 - t17 * p.l1 * t18 * t2 * t5 - t19 * t18 * t15 * t5
+        - t23 * t18 * t15 * t5 - t20 * t8 * t15 * t7 - t22 * t8 * t15 * t7
+        - t24 * t8 * t15 * t7;
+    let t26 = c_q4 * c_q4;
+    let t27 = p.m4 * (p.l4 * p.l4);
+    let t28 = t27 + p.i4z - p.i4y;
+    let t29 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t1 * t4
-                    + c_q3 * p.l1 * p.l3 * p.g * t5 * t1 * (p.m3 + 2.0 * p.m2) * t7
-                    + ddq1 * t9 * t10
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t5 * t1 * t7
-                    + p.l1 * p.l1 * t5 * t5 * t11 * t1 * t1 * t10 * t20 * t7
-                    + t21 * ddq1 * t9 * t23
-                    + 2.0 * (t24 * dq1 * dq4 * t9 * (p.i4y - p.i4z - t22))
-                    + t21 * p.l1 * p.l1 * t5 * t5 * t11 * t1 * t1 * t23 * t20 * t7,
-                ddq4 * (t22 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t24 * t11 * t9 * t23,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + 2.0 * p.m2) * t7
+                    + ddq1 * t10 * t12
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+                    + 2.0 * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
+                ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t29 * t14 * t10 * t28,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 36 additions, 145 multiplications, 3 divisions, 4 sin_cos calls (188 operations).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
 #[inline]
 pub fn inverse_dynamics(
     p: &Params,
@@ -323,60 +326,64 @@ pub fn inverse_dynamics(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = s_q1 * c_q3;
-    let t3 = s_q3 * c_q1;
-    let t4 = t3 - t2;
-    let t5 = 1.0 / p.l3;
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = s_q1 * c_q3;
+    let t4 = s_q3 * c_q1;
+    let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
     let t7 = s_q1 * c_q2 - t6;
-    let t8 = p.l1 * t5 * t1 * t7;
-    let t9 = t8 * t8;
-    let t10 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let t8 = 1.0 / p.l3;
+    let t9 = p.l1 * t8 * t2 * t7;
+    let t10 = t9 * t9;
+    let t11 = p.l3 * p.l3;
+    let t12 = p.m3 * t11 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t11 = dq1 * dq1;
-    let t12 = s_q1 * s_q2;
-    let t13 = c_q1 * c_q2;
-    let t14 = t3 * p.l1;
-    let t15 = t12 * s_q3 * c_q2 * p.l1;
-    let t16 = c_q2 * c_q2;
-    let t17 = t2 * t16 * p.l1;
-    let t18 = t6 * c_q2 * c_q3 * p.l1;
-    let t19 = t3 * t16 * p.l1;
-    let t20 = t12 + t13 + t14 * t5 * t1 * t1 * t7 + t15 * t0 * t1 * t1 * t4
-        + t17 * t0 * t1 * t1 * t4 + t19 * t0 * t1 * t1 * t4 + t18 * t5 * t1 * t1 * t7
-        - t12 * p.l1 * t0 * t1 * t4 - t13 * p.l1 * t0 * t1 * t4 - t14 * t0 * t1 * t1 * t4
-        - t18 * t0 * t1 * t1 * t4 - t15 * t5 * t1 * t1 * t7 - t17 * t5 * t1 * t1 * t7
-        - t19 * t5 * t1 * t1 * t7;
-    let t21 = c_q4 * c_q4;
-    let t22 = p.m4 * (p.l4 * p.l4);
-    let t23 = p.i4z + t22 - p.i4y;
-    let t24 = s_q4 * c_q4;
+    let t13 = 1.0 / t11;
+    let t14 = dq1 * dq1;
+    let t15 = 1.0 / (t1 * t1);
+    let t16 = s_q1 * s_q2;
+    let t17 = c_q1 * c_q2;
+    let t18 = 1.0 / p.l2;
+    let t19 = t4 * p.l1;
+    let t20 = t16 * s_q3 * c_q2 * p.l1;
+    let t21 = c_q2 * c_q2;
+    let t22 = t3 * t21 * p.l1;
+    let t23 = t6 * c_q2 * c_q3 * p.l1;
+    let t24 = t4 * t21 * p.l1;
+    let t25 = t16 + t17 + t19 * t8 * t15 * t7 + t20 * t18 * t15 * t5
+        + t22 * t18 * t15 * t5 + t24 * t18 * t15 * t5 + t23 * t8 * t15 * t7
+        - t16 * p.l1 * t18 * t2 * t5 - t17 * p.l1 * t18 * t2 * t5 - t19 * t18 * t15 * t5
+        - t23 * t18 * t15 * t5 - t20 * t8 * t15 * t7 - t22 * t8 * t15 * t7
+        - t24 * t8 * t15 * t7;
+    let t26 = c_q4 * c_q4;
+    let t27 = p.m4 * (p.l4 * p.l4);
+    let t28 = t27 + p.i4z - p.i4y;
+    let t29 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t1 * t4
-                    + c_q3 * p.l1 * p.l3 * p.g * t5 * t1 * (p.m3 + 2.0 * p.m2) * t7
-                    + ddq1 * t9 * t10
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t5 * t1 * t7
-                    + p.l1 * p.l1 * t5 * t5 * t11 * t1 * t1 * t10 * t20 * t7
-                    + t21 * ddq1 * t9 * t23
-                    + 2.0 * (t24 * dq1 * dq4 * t9 * (p.i4y - p.i4z - t22))
-                    + t21 * p.l1 * p.l1 * t5 * t5 * t11 * t1 * t1 * t23 * t20 * t7,
-                ddq4 * (t22 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t24 * t11 * t9 * t23,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + 2.0 * p.m2) * t7
+                    + ddq1 * t10 * t12
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
+                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
+                    + 2.0 * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
+                ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t29 * t14 * t10 * t28,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 36 additions, 141 multiplications, 3 divisions, 4 sin_cos calls (184 operations).
+/// Cost: 36 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (167 operations).
 #[inline]
 pub fn mass_matrix_and_rhs(
     p: &Params,
@@ -387,58 +394,62 @@ pub fn mass_matrix_and_rhs(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
-    let t0 = 1.0 / p.l3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
+    let t1 = 1.0 / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = 1.0 / t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t2 = s_q2 * c_q1;
-    let t3 = s_q1 * c_q2 - t2;
-    let t4 = p.l1 * t0 * t1 * t3;
-    let t5 = t4 * t4;
-    let t6 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
+    let t6 = p.l1 * t1 * t3 * t5;
+    let t7 = t6 * t6;
+    let t8 = p.l3 * p.l3;
+    let t9 = p.m3 * t8 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t7 = c_q4 * c_q4;
-    let t8 = p.m4 * (p.l4 * p.l4);
-    let t9 = p.i4z + t8 - p.i4y;
-    let t10 = 1.0 / p.l2;
-    let t11 = s_q1 * c_q3;
-    let t12 = s_q3 * c_q1;
-    let t13 = t12 - t11;
-    let t14 = dq1 * dq1;
-    let t15 = s_q1 * s_q2;
-    let t16 = c_q1 * c_q2;
-    let t17 = t12 * p.l1;
-    let t18 = t15 * s_q3 * c_q2 * p.l1;
-    let t19 = c_q2 * c_q2;
-    let t20 = t11 * t19 * p.l1;
-    let t21 = t2 * c_q2 * c_q3 * p.l1;
-    let t22 = t12 * t19 * p.l1;
-    let t23 = t15 + t16 + t17 * t0 * t1 * t1 * t3 + t18 * t10 * t1 * t1 * t13
-        + t20 * t10 * t1 * t1 * t13 + t22 * t10 * t1 * t1 * t13 + t21 * t0 * t1 * t1 * t3
-        - t15 * p.l1 * t10 * t1 * t13 - t16 * p.l1 * t10 * t1 * t13
-        - t17 * t10 * t1 * t1 * t13 - t21 * t10 * t1 * t1 * t13 - t18 * t0 * t1 * t1 * t3
-        - t20 * t0 * t1 * t1 * t3 - t22 * t0 * t1 * t1 * t3;
-    let t24 = s_q4 * c_q4;
-    let t25 = p.i4y - p.i4z - t8;
+    let t10 = c_q4 * c_q4;
+    let t11 = p.m4 * (p.l4 * p.l4);
+    let t12 = t11 + p.i4z - p.i4y;
+    let t13 = s_q1 * c_q3;
+    let t14 = s_q3 * c_q1;
+    let t15 = t14 - t13;
+    let t16 = 1.0 / t8;
+    let t17 = dq1 * dq1;
+    let t18 = 1.0 / (t2 * t2);
+    let t19 = s_q1 * s_q2;
+    let t20 = c_q1 * c_q2;
+    let t21 = 1.0 / p.l2;
+    let t22 = t14 * p.l1;
+    let t23 = t19 * s_q3 * c_q2 * p.l1;
+    let t24 = c_q2 * c_q2;
+    let t25 = t13 * t24 * p.l1;
+    let t26 = t4 * c_q2 * c_q3 * p.l1;
+    let t27 = t14 * t24 * p.l1;
+    let t28 = t19 + t20 + t22 * t1 * t18 * t5 + t23 * t21 * t18 * t15
+        + t25 * t21 * t18 * t15 + t27 * t21 * t18 * t15 + t26 * t1 * t18 * t5
+        - t19 * p.l1 * t21 * t3 * t15 - t20 * p.l1 * t21 * t3 * t15
+        - t22 * t21 * t18 * t15 - t26 * t21 * t18 * t15 - t23 * t1 * t18 * t5
+        - t25 * t1 * t18 * t5 - t27 * t1 * t18 * t5;
+    let t29 = s_q4 * c_q4;
+    let t30 = p.i4y - t11 - p.i4z;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i1 + p.m1 * (p.l1 * p.l1) + t5 * t6 + t7 * t5 * t9, 0.0],
-                [0.0, t8 + p.i4x],
+                [p.m1 * t0 + p.i1 + t7 * t9 + t10 * t7 * t12, 0.0],
+                [0.0, t11 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + 2.0 * (t24 * dq1 * dq4 * t5 * t9)
-                        + t7 * p.l1 * p.l1 * t0 * t0 * t14 * t1 * t1 * t25 * t23 * t3
-                        - c_q1 * p.m1 * p.l1 * p.g
-                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t10 * t1 * t13
-                        - c_q3 * p.l1 * p.l3 * p.g * t0 * t1 * (p.m3 + 2.0 * p.m2) * t3
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t0 * t1 * t3
-                        - p.l1 * p.l1 * t0 * t0 * t14 * t1 * t1 * t6 * t23 * t3,
-                    tau4 + t24 * t14 * t5 * t25 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    tau1 + 2.0 * (t29 * dq1 * dq4 * t7 * t12)
+                        + t10 * t0 * t16 * t17 * t18 * t30 * t28 * t5
+                        - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t3 * t15
+                        - c_q3 * p.l1 * p.g * t3 * (p.m3 + 2.0 * p.m2) * t5
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t5
+                        - t0 * t16 * t17 * t18 * t9 * t28 * t5,
+                    tau4 + t29 * t17 * t7 * t30 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -446,7 +457,7 @@ pub fn mass_matrix_and_rhs(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 61 multiplications, 3 divisions, 4 sin_cos calls (73 operations).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
 #[inline]
 pub fn coupling_matrix(
     p: &Params,
@@ -455,14 +466,13 @@ pub fn coupling_matrix(
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = 1.0 / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t3 = s_q3 * p.l1 * p.l3 * t0 * t1 * t2;
-    let t4 = c_q3 * p.l1 * p.l3 * t0 * t1 * t2;
-    let t5 = 1.0 / p.l2;
-    let t6 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t2 = s_q3 * p.l1 * t0 * t1;
+    let t3 = c_q3 * p.l1 * t0 * t1;
+    let t4 = 1.0 / p.l3;
+    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -470,18 +480,18 @@ pub fn coupling_matrix(
                 -(s_q1 * p.l1),
                 c_q1 * p.l1,
                 1.0,
-                -t3,
-                t4,
-                p.l1 * t0 * t1 * t2,
-                -(s_q2 * p.l1 * p.l2 * t5 * t1 * t6 + 2.0 * t3),
-                c_q2 * p.l1 * p.l2 * t5 * t1 * t6 + 2.0 * t4,
-                p.l1 * t5 * t1 * t6,
-                c_q3 * c_q4 * p.l1 * p.l4 * t0 * t1 * t2,
-                s_q3 * c_q4 * p.l1 * p.l4 * t0 * t1 * t2,
+                -t2,
+                t3,
+                p.l1 * t4 * t0 * t1,
+                -(s_q2 * p.l1 * t0 * t5 + 2.0 * t2),
+                c_q2 * p.l1 * t0 * t5 + 2.0 * t3,
+                p.l1 * (1.0 / p.l2) * t0 * t5,
+                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 0.0,
                 0.0,
-                s_q4 * p.l1 * t0 * t1 * t2,
-                c_q4 * p.l1 * t0 * t1 * t2,
+                s_q4 * p.l1 * t4 * t0 * t1,
+                c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
                 0.0,
@@ -516,15 +526,15 @@ pub fn kinetic_energy(
     let [[dq1, dq4]] = qd.data.0;
     let t0 = dq1 * dq1;
     let t1 = p.m4 * (p.l4 * p.l4);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t2 = p.l1 * (1.0 / p.l3) * (1.0 / (s_q3 * c_q2 - s_q2 * c_q3))
         * (s_q1 * c_q2 - s_q2 * c_q1);
     let t3 = t2 * t2;
     let (_, c_q4) = crate::sin_cos(q4);
     0.5
-        * (t0 * (p.m1 * (p.l1 * p.l1) + p.i1) + dq4 * dq4 * (p.i4x + t1)
+        * (t0 * (p.m1 * (p.l1 * p.l1) + p.i1) + dq4 * dq4 * (t1 + p.i4x)
             + t0 * t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
             + c_q4 * c_q4 * t0 * t3 * (t1 + p.i4z - p.i4y))
 }
@@ -593,8 +603,8 @@ pub fn dependent_velocities(
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let t0 = dq1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
@@ -608,7 +618,7 @@ pub fn dependent_velocities(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 218 additions, 1658 multiplications, 5 divisions, 4 sin_cos calls (1885 operations).
+/// Cost: 218 additions, 1413 multiplications, 8 divisions, 4 sin_cos calls (1643 operations).
 #[inline]
 pub fn linearisation_terms(
     p: &Params,
@@ -625,391 +635,351 @@ pub fn linearisation_terms(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let t0 = 1.0 / p.l3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
+    let t1 = 1.0 / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
-    let t3 = p.l1 * t0 * t2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = 1.0 / t2;
+    let t4 = p.l1 * t1 * t3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q1 * c_q2;
-    let t5 = s_q2 * c_q1;
-    let t6 = t4 - t5;
-    let t7 = t3 * t6;
-    let t8 = t7 * t7;
-    let t9 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let t5 = s_q1 * c_q2;
+    let t6 = s_q2 * c_q1;
+    let t7 = t5 - t6;
+    let t8 = t4 * t7;
+    let t9 = t8 * t8;
+    let t10 = p.l3 * p.l3;
+    let t11 = p.m3 * t10 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t10 = c_q4 * c_q4;
-    let t11 = p.m4 * (p.l4 * p.l4);
-    let t12 = p.i4z + t11 - p.i4y;
-    let t13 = 1.0 / p.l2;
-    let t14 = s_q1 * s_q3;
-    let t15 = c_q1 * c_q3;
-    let t16 = t14 * p.l1;
+    let t12 = c_q4 * c_q4;
+    let t13 = p.m4 * (p.l4 * p.l4);
+    let t14 = t13 + p.i4z - p.i4y;
+    let t15 = s_q1 * s_q3;
+    let t16 = c_q1 * c_q3;
     let t17 = t15 * p.l1;
-    let t18 = t5 * p.l1;
-    let t19 = s_q1 * c_q3;
-    let t20 = s_q3 * c_q1;
-    let t21 = t20 - t19;
-    let t22 = s_q1 * s_q2;
-    let t23 = t22 * s_q3;
-    let t24 = t23 * c_q3;
-    let t25 = t24 * p.l1;
-    let t26 = c_q3 * c_q3;
-    let t27 = t4 * t26;
+    let t18 = t16 * p.l1;
+    let t19 = t6 * p.l1;
+    let t20 = 1.0 / p.l2;
+    let t21 = 1.0 / (t2 * t2);
+    let t22 = s_q1 * c_q3;
+    let t23 = s_q3 * c_q1;
+    let t24 = t23 - t22;
+    let t25 = s_q1 * s_q2;
+    let t26 = t25 * s_q3;
+    let t27 = t26 * c_q3;
     let t28 = t27 * p.l1;
-    let t29 = t5 * t26;
-    let t30 = t29 * p.l1;
-    let t31 = t20 * c_q2 * c_q3;
-    let t32 = t31 * p.l1;
-    let t33 = t16 * t0 * t2 * t6 + t17 * t0 * t2 * t6 + t18 * t13 * t2 * t2 * t21
-        + t32 * t13 * t2 * t2 * t21 + t25 * t0 * t2 * t2 * t6 + t28 * t0 * t2 * t2 * t6
-        + t30 * t0 * t2 * t2 * t6 - t14 - t15 - t18 * t0 * t2 * t2 * t6
-        - t25 * t13 * t2 * t2 * t21 - t28 * t13 * t2 * t2 * t21
-        - t30 * t13 * t2 * t2 * t21 - t32 * t0 * t2 * t2 * t6;
-    let t34 = p.m3 + 2.0 * p.m2;
-    let t35 = c_q1 * c_q2;
-    let t36 = t22 * p.l1;
-    let t37 = t35 * p.l1;
-    let t38 = t20 * p.l1;
-    let t39 = t23 * c_q2;
-    let t40 = t39 * p.l1;
-    let t41 = c_q2 * c_q2;
-    let t42 = t19 * t41;
-    let t43 = t42 * p.l1;
-    let t44 = t5 * c_q2 * c_q3;
-    let t45 = t44 * p.l1;
-    let t46 = t20 * t41;
-    let t47 = t46 * p.l1;
-    let t48 = t22 + t35 + t38 * t0 * t2 * t2 * t6 + t40 * t13 * t2 * t2 * t21
-        + t43 * t13 * t2 * t2 * t21 + t47 * t13 * t2 * t2 * t21 + t45 * t0 * t2 * t2 * t6
-        - t36 * t13 * t2 * t21 - t37 * t13 * t2 * t21 - t38 * t13 * t2 * t2 * t21
-        - t45 * t13 * t2 * t2 * t21 - t40 * t0 * t2 * t2 * t6 - t43 * t0 * t2 * t2 * t6
-        - t47 * t0 * t2 * t2 * t6;
-    let t49 = p.l1 * t13 * t2 * t21;
-    let t50 = t49 * t49;
-    let t51 = dq1 * dq1;
-    let t52 = t3 * t48;
-    let t53 = t52 * t52;
-    let t54 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
-    let t55 = p.i4y - p.i4z - t11;
-    let t56 = s_q4 * c_q4;
-    let t57 = t56 * dq1;
-    let t58 = t4 * p.l1;
-    let t59 = t58 * p.l1;
-    let t60 = t59 * t0 * t51;
-    let t61 = p.m3 * p.l3 + p.i3 * t0 + p.i4y * t0;
-    let t62 = t18 * p.l1;
-    let t63 = t62 * t0 * t51;
-    let t64 = t10 * t51;
-    let t65 = t60 * t50;
-    let t66 = t63 * t50;
-    let t67 = t4 * t10 * p.l1;
-    let t68 = t67 * p.l1;
-    let t69 = t68 * t0 * t0 * t51;
-    let t70 = t5 * t10 * p.l1;
-    let t71 = t70 * p.l1;
-    let t72 = t71 * t0 * t0 * t51;
-    let t73 = t16 * p.l1;
-    let t74 = 1.0 / (t1 * t1);
-    let t75 = t38 * p.l1 * p.l1;
-    let t76 = t17 * p.l1;
-    let t77 = t7 * t7 * t7;
-    let t78 = t69 * t50;
-    let t79 = t72 * t50;
-    let t80 = t22 * c_q2 * c_q3;
-    let t81 = t80 * p.l1;
-    let t82 = t81 * p.l1;
-    let t83 = t14 * t41;
-    let t84 = t83 * p.l1;
-    let t85 = t84 * p.l1;
-    let t86 = t14 * t10 * p.l1;
-    let t87 = t86 * p.l1;
-    let t88 = s_q2 * s_q3 * c_q1 * c_q2;
-    let t89 = t88 * p.l1;
-    let t90 = t89 * p.l1;
-    let t91 = t15 * t41;
-    let t92 = t91 * p.l1;
-    let t93 = t92 * p.l1;
-    let t94 = t40 * p.l1 * p.l1;
-    let t95 = t43 * p.l1 * p.l1;
-    let t96 = t45 * p.l1 * p.l1;
-    let t97 = t47 * p.l1 * p.l1;
-    let t98 = t20 * t10 * p.l1 * p.l1 * p.l1;
-    let t99 = t81 * t51;
-    let t100 = t84 * t51;
-    let t101 = t89 * t51;
-    let t102 = t92 * t51;
-    let t103 = 1.0 / (t1 * t1 * t1);
-    let t104 = t15 * t10 * p.l1;
-    let t105 = t104 * p.l1;
-    let t106 = t80 * t10 * p.l1;
-    let t107 = t106 * p.l1;
-    let t108 = t83 * t10 * p.l1;
-    let t109 = t108 * p.l1;
-    let t110 = t88 * t10 * p.l1;
-    let t111 = t110 * p.l1;
-    let t112 = t91 * t10 * p.l1;
-    let t113 = t112 * p.l1;
-    let t114 = t39 * t10 * p.l1 * p.l1 * p.l1;
-    let t115 = t42 * t10 * p.l1 * p.l1 * p.l1;
-    let t116 = t44 * t10 * p.l1 * p.l1 * p.l1;
-    let t117 = t46 * t10 * p.l1 * p.l1 * p.l1;
-    let t118 = t106 * t0 * t51;
-    let t119 = t108 * t0 * t51;
-    let t120 = t110 * t0 * t51;
-    let t121 = t112 * t0 * t51;
-    let t122 = t28 * p.l1;
-    let t123 = c_q2 * c_q2 * c_q2;
-    let t124 = s_q1 * t123;
-    let t125 = t124 * p.l1;
-    let t126 = t125 * p.l1;
-    let t127 = t5 * t41;
-    let t128 = t127 * p.l1;
-    let t129 = t128 * p.l1;
-    let t130 = t30 * p.l1;
-    let t131 = t32 * p.l1;
-    let t132 = t24 * t41;
-    let t133 = t132 * p.l1;
-    let t134 = t133 * p.l1;
-    let t135 = t27 * t10 * p.l1;
-    let t136 = t135 * p.l1;
-    let t137 = t124 * t26;
-    let t138 = t137 * p.l1;
-    let t139 = t138 * p.l1;
-    let t140 = t124 * t10 * p.l1;
-    let t141 = t140 * p.l1;
-    let t142 = t127 * t26;
-    let t143 = t142 * p.l1;
-    let t144 = t143 * p.l1;
-    let t145 = t127 * t10 * p.l1;
-    let t146 = t145 * p.l1;
-    let t147 = t29 * t10 * p.l1;
-    let t148 = t147 * p.l1;
-    let t149 = t31 * t10 * p.l1;
-    let t150 = t149 * p.l1;
-    let t151 = t20 * c_q3 * t123;
-    let t152 = t151 * p.l1;
-    let t153 = t152 * p.l1;
-    let t154 = t132 * t10 * p.l1;
-    let t155 = t154 * p.l1;
-    let t156 = t137 * t10 * p.l1;
-    let t157 = t156 * p.l1;
-    let t158 = t142 * t10 * p.l1;
-    let t159 = t158 * p.l1;
-    let t160 = t151 * t10 * p.l1;
-    let t161 = t160 * p.l1;
-    let t162 = t10 * dq1;
-    let t163 = t57 * t8;
+    let t29 = c_q3 * c_q3;
+    let t30 = t5 * t29;
+    let t31 = t30 * p.l1;
+    let t32 = t6 * t29;
+    let t33 = t32 * p.l1;
+    let t34 = t23 * c_q2 * c_q3;
+    let t35 = t34 * p.l1;
+    let t36 = t17 * t1 * t3 * t7 + t18 * t1 * t3 * t7 + t19 * t20 * t21 * t24
+        + t35 * t20 * t21 * t24 + t28 * t1 * t21 * t7 + t31 * t1 * t21 * t7
+        + t33 * t1 * t21 * t7 - t15 - t16 - t19 * t1 * t21 * t7 - t28 * t20 * t21 * t24
+        - t31 * t20 * t21 * t24 - t33 * t20 * t21 * t24 - t35 * t1 * t21 * t7;
+    let t37 = p.m3 + 2.0 * p.m2;
+    let t38 = c_q1 * c_q2;
+    let t39 = t23 * p.l1;
+    let t40 = t26 * c_q2;
+    let t41 = t40 * p.l1;
+    let t42 = c_q2 * c_q2;
+    let t43 = t22 * t42;
+    let t44 = t43 * p.l1;
+    let t45 = t6 * c_q2 * c_q3;
+    let t46 = t45 * p.l1;
+    let t47 = t23 * t42;
+    let t48 = t47 * p.l1;
+    let t49 = t25 + t38 + t39 * t1 * t21 * t7 + t41 * t20 * t21 * t24
+        + t44 * t20 * t21 * t24 + t48 * t20 * t21 * t24 + t46 * t1 * t21 * t7
+        - t25 * p.l1 * t20 * t3 * t24 - t38 * p.l1 * t20 * t3 * t24
+        - t39 * t20 * t21 * t24 - t46 * t20 * t21 * t24 - t41 * t1 * t21 * t7
+        - t44 * t1 * t21 * t7 - t48 * t1 * t21 * t7;
+    let t50 = 1.0 / t10;
+    let t51 = p.l1 * t20 * t3 * t24;
+    let t52 = t51 * t51;
+    let t53 = dq1 * dq1;
+    let t54 = t4 * t49;
+    let t55 = t54 * t54;
+    let t56 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
+    let t57 = p.i4y - t13 - p.i4z;
+    let t58 = s_q4 * c_q4;
+    let t59 = t58 * dq1;
+    let t60 = t5 * t0;
+    let t61 = t60 * t1 * t53;
+    let t62 = p.m3 * p.l3 + p.i3 * t1 + p.i4y * t1;
+    let t63 = t6 * t0;
+    let t64 = t63 * t1 * t53;
+    let t65 = t12 * t53;
+    let t66 = p.l1 * p.l1 * p.l1;
+    let t67 = 1.0 / (t2 * t2 * t2);
+    let t68 = t61 * t52;
+    let t69 = t64 * t52;
+    let t70 = t5 * t12;
+    let t71 = t70 * t0;
+    let t72 = t71 * t50 * t53;
+    let t73 = t6 * t12;
+    let t74 = t73 * t0;
+    let t75 = t74 * t50 * t53;
+    let t76 = 1.0 / (t2 * t2 * t2 * t2);
+    let t77 = t23 * t66;
+    let t78 = t15 * t0;
+    let t79 = t16 * t0;
+    let t80 = t8 * t8 * t8;
+    let t81 = t72 * t52;
+    let t82 = t75 * t52;
+    let t83 = t25 * c_q2 * c_q3;
+    let t84 = t15 * t42;
+    let t85 = t15 * t12;
+    let t86 = s_q2 * s_q3 * c_q1 * c_q2;
+    let t87 = t16 * t42;
+    let t88 = t40 * t66;
+    let t89 = t43 * t66;
+    let t90 = t45 * t66;
+    let t91 = t47 * t66;
+    let t92 = t23 * t12 * t66;
+    let t93 = 1.0 / (p.l3 * p.l3 * p.l3);
+    let t94 = t83 * p.l1 * t53;
+    let t95 = t84 * p.l1 * t53;
+    let t96 = t86 * p.l1 * t53;
+    let t97 = t87 * p.l1 * t53;
+    let t98 = t83 * t0;
+    let t99 = t84 * t0;
+    let t100 = t85 * t0;
+    let t101 = t86 * t0;
+    let t102 = t87 * t0;
+    let t103 = t16 * t12;
+    let t104 = t103 * t0;
+    let t105 = t83 * t12;
+    let t106 = t84 * t12;
+    let t107 = t86 * t12;
+    let t108 = t87 * t12;
+    let t109 = t40 * t12 * t66;
+    let t110 = t43 * t12 * t66;
+    let t111 = t45 * t12 * t66;
+    let t112 = t47 * t12 * t66;
+    let t113 = t105 * p.l1 * t1 * t53;
+    let t114 = t106 * p.l1 * t1 * t53;
+    let t115 = t107 * p.l1 * t1 * t53;
+    let t116 = t108 * p.l1 * t1 * t53;
+    let t117 = t30 * t0;
+    let t118 = c_q2 * c_q2 * c_q2;
+    let t119 = s_q1 * t118;
+    let t120 = t119 * t0;
+    let t121 = t6 * t42;
+    let t122 = t121 * t0;
+    let t123 = t32 * t0;
+    let t124 = t34 * t0;
+    let t125 = t105 * t0;
+    let t126 = t106 * t0;
+    let t127 = t107 * t0;
+    let t128 = t108 * t0;
+    let t129 = t27 * t42;
+    let t130 = t129 * t0;
+    let t131 = t30 * t12;
+    let t132 = t131 * t0;
+    let t133 = t119 * t29;
+    let t134 = t133 * t0;
+    let t135 = t119 * t12;
+    let t136 = t135 * t0;
+    let t137 = t121 * t29;
+    let t138 = t137 * t0;
+    let t139 = t121 * t12;
+    let t140 = t139 * t0;
+    let t141 = t32 * t12;
+    let t142 = t141 * t0;
+    let t143 = t34 * t12;
+    let t144 = t143 * t0;
+    let t145 = t23 * c_q3 * t118;
+    let t146 = t145 * t0;
+    let t147 = t129 * t12;
+    let t148 = t147 * t0;
+    let t149 = t133 * t12;
+    let t150 = t149 * t0;
+    let t151 = t137 * t12;
+    let t152 = t151 * t0;
+    let t153 = t145 * t12;
+    let t154 = t153 * t0;
+    let t155 = t12 * dq1;
+    let t156 = t59 * t9;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i1 + p.m1 * (p.l1 * p.l1) + t8 * t9 + t10 * t8 * t12, 0.0],
-                [0.0, t11 + p.i4x],
+                [p.m1 * t0 + p.i1 + t9 * t11 + t12 * t9 * t14, 0.0],
+                [0.0, t13 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t50
-                        + s_q3 * p.l3 * p.g * t8 * t34
-                        + 2.0
-                            * (t10 * ddq1 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t55 * t48
-                                * t6)
-                        + 4.0
-                            * (t57 * dq4 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t12 * t48
-                                * t6) + t60 * t2 * t2 * t61 * t6 + t64 * t53 * t55
-                        + 2.0
-                            * (t62 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t21 * t61
-                                * t6)
-                        + t36 * p.l1 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t33 * t61
-                            * t6
-                        + t37 * p.l1 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t33 * t61
-                            * t6 + t65 * t2 * t2 * t61 * t6 + t69 * t2 * t2 * t12 * t6
-                        + t72 * t2 * t2 * t55 * t6
-                        + t75 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
-                        + 2.0 * (t16 * t51 * t8 * t74 * t61)
-                        + 2.0
-                            * (t68 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2 * t2 * t55
-                                * t21 * t6)
-                        + 2.0
-                            * (t71 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2 * t2 * t12
-                                * t21 * t6)
-                        + t22 * t10 * p.l1 * p.l1 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2
-                            * t2 * t12 * t33 * t6
-                        + t35 * t10 * p.l1 * p.l1 * p.l1 * t13 * t0 * t0 * t51 * t2 * t2
-                            * t2 * t12 * t33 * t6
-                        + 2.0 * (t76 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        + 2.0 * (t73 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
-                        + t78 * t2 * t2 * t12 * t6 + t79 * t2 * t2 * t55 * t6
-                        + 2.0
-                            * (t85 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
-                                * t6)
-                        + 2.0
-                            * (t87 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
-                                * t21 * t6)
-                        + t96 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
-                        + t98 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t33 * t6
-                        + t94 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
-                        + t95 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
-                        + t97 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
-                        + t98 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t48 * t6
-                        + 2.0 * (t99 * t8 * t74 * t61)
-                        + 2.0 * (t86 * t0 * t51 * t8 * t74 * t12)
-                        + 2.0 * (t101 * t8 * t74 * t61) + 2.0 * (t102 * t8 * t74 * t61)
-                        + 4.0 * (t59 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 2.0 * (t66 * t103 * t2 * t61 * t6)
-                        + 2.0 * (t18 * t51 * t77 * t103 * t61)
-                        + 4.0 * (t85 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        + 2.0 * (t87 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
-                        + 2.0 * (t105 * t13 * t0 * t51 * t8 * t74 * t2 * t12 * t21)
-                        + 3.0 * (t82 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
-                        + 2.0 * (t87 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
-                        + 3.0 * (t90 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
-                        + 3.0 * (t93 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
-                        + t105 * t0 * t0 * t51 * t50 * t74 * t2 * t55 * t6
-                        + t99 * t77 * t74 * t61 + t101 * t77 * t74 * t61
-                        + t102 * t77 * t74 * t61 + t104 * t0 * t51 * t77 * t74 * t55
-                        + 2.0
-                            * (t107 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
-                                * t21 * t6)
-                        + 2.0
-                            * (t109 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12
-                                * t21 * t6)
-                        + 2.0
-                            * (t111 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
-                                * t21 * t6)
-                        + 2.0
-                            * (t113 * p.l1 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55
-                                * t21 * t6)
-                        + t114 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
-                        + t115 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
-                        + t116 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t33 * t6
-                        + t117 * t13 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t33 * t6
-                        + t114 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
-                        + t115 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
-                        + t116 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t55 * t48 * t6
-                        + t117 * t0 * t0 * t0 * t51 * t74 * t2 * t2 * t12 * t48 * t6
-                        + 2.0 * (t118 * t8 * t74 * t12) + 2.0 * (t119 * t8 * t74 * t55)
-                        + 2.0 * (t120 * t8 * t74 * t12) + 2.0 * (t121 * t8 * t74 * t12)
-                        + 4.0 * (t68 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 4.0 * (t129 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 4.0 * (t130 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 4.0 * (t71 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
-                        + 2.0 * (t122 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        + 2.0 * (t78 * t103 * t2 * t55 * t6)
-                        + 2.0 * (t126 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        + 2.0 * (t79 * t103 * t2 * t12 * t6)
-                        + 4.0 * (t131 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        + 2.0 * (t28 * t51 * t77 * t103 * t61)
-                        + 2.0 * (t67 * t0 * t51 * t77 * t103 * t55)
-                        + 2.0 * (t125 * t51 * t77 * t103 * t61)
-                        + 2.0 * (t70 * t0 * t51 * t77 * t103 * t12)
-                        + 4.0 * (t32 * t51 * t77 * t103 * t61)
-                        + 4.0 * (t107 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
-                        + 4.0 * (t109 * t13 * t0 * t51 * t8 * t74 * t2 * t12 * t21)
-                        + 4.0 * (t111 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
-                        + 4.0 * (t113 * t13 * t0 * t51 * t8 * t74 * t2 * t55 * t21)
-                        + 3.0 * (t107 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
-                        + 3.0 * (t109 * t0 * t0 * t51 * t50 * t74 * t2 * t55 * t6)
-                        + 3.0 * (t111 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
-                        + 3.0 * (t113 * t0 * t0 * t51 * t50 * t74 * t2 * t12 * t6)
-                        + t118 * t77 * t74 * t12 + t119 * t77 * t74 * t55
-                        + t120 * t77 * t74 * t12 + t121 * t77 * t74 * t12
-                        + 8.0 * (t134 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 4.0 * (t136 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
-                        + 8.0 * (t139 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 4.0 * (t141 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
-                        + 4.0 * (t146 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 4.0 * (t148 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 8.0 * (t150 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
-                        + 8.0 * (t153 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        + 2.0 * (t136 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
-                        + 2.0 * (t141 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
-                        + 4.0 * (t144 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        + 2.0 * (t146 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
-                        + 2.0 * (t148 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
-                        + 4.0 * (t150 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
-                        + 2.0 * (t135 * t0 * t51 * t77 * t103 * t12)
-                        + 2.0 * (t140 * t0 * t51 * t77 * t103 * t12)
-                        + 4.0 * (t143 * t51 * t77 * t103 * t61)
-                        + 2.0 * (t145 * t0 * t51 * t77 * t103 * t55)
-                        + 2.0 * (t147 * t0 * t51 * t77 * t103 * t55)
-                        + 4.0 * (t149 * t0 * t51 * t77 * t103 * t12)
-                        + 8.0 * (t155 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 8.0 * (t157 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 8.0 * (t159 * t13 * t0 * t51 * t8 * t103 * t2 * t55 * t21)
-                        + 8.0 * (t161 * t13 * t0 * t51 * t8 * t103 * t2 * t12 * t21)
-                        + 4.0 * (t155 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
-                        + 4.0 * (t157 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
-                        + 4.0 * (t159 * t0 * t0 * t51 * t50 * t103 * t2 * t12 * t6)
-                        + 4.0 * (t161 * t0 * t0 * t51 * t50 * t103 * t2 * t55 * t6)
-                        + 4.0 * (t154 * t0 * t51 * t77 * t103 * t55)
-                        + 4.0 * (t156 * t0 * t51 * t77 * t103 * t55)
-                        + 4.0 * (t158 * t0 * t51 * t77 * t103 * t12)
-                        + 4.0 * (t160 * t0 * t51 * t77 * t103 * t55)
-                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t13 * t2 * t33
-                        - c_q3 * p.l1 * p.l3 * p.g * t0 * t2 * t34 * t48
-                        - 2.0 * (ddq1 * p.l1 * p.l1 * t0 * t0 * t2 * t2 * t9 * t48 * t6)
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t0 * t2 * t48
-                        - t51 * t53 * t9 - t54 * t8 - t63 * t2 * t2 * t61 * t6
-                        - 2.0
-                            * (t59 * p.l1 * t13 * t0 * t51 * t2 * t2 * t2 * t21 * t61
-                                * t6) - t66 * t2 * t2 * t61 * t6
-                        - 2.0
-                            * (t73 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
-                                * t6) - t75 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
-                        - 2.0 * (t73 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        - t76 * t0 * t51 * t50 * t74 * t2 * t61 * t6
-                        - t17 * t51 * t77 * t74 * t61
-                        - 2.0
-                            * (t82 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
-                                * t6)
-                        - 2.0
-                            * (t90 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
-                                * t6)
-                        - 2.0
-                            * (t93 * p.l1 * t13 * t0 * t51 * t74 * t2 * t2 * t21 * t61
-                                * t6)
-                        - t94 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
-                        - t95 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
-                        - t97 * t13 * t0 * t51 * t74 * t2 * t2 * t33 * t61 * t6
-                        - t96 * t0 * t0 * t51 * t74 * t2 * t2 * t61 * t48 * t6
-                        - 2.0 * (t100 * t8 * t74 * t61)
-                        - 4.0 * (t62 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        - 2.0 * (t65 * t103 * t2 * t61 * t6)
-                        - 2.0 * (t58 * t51 * t77 * t103 * t61)
-                        - 4.0 * (t82 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        - 4.0 * (t90 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        - 4.0 * (t93 * t13 * t51 * t8 * t74 * t2 * t21 * t61)
-                        - 3.0 * (t85 * t0 * t51 * t50 * t74 * t2 * t61 * t6)
-                        - t100 * t77 * t74 * t61
-                        - 4.0 * (t122 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        - 4.0 * (t126 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        - 8.0 * (t131 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        - 2.0 * (t129 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        - 2.0 * (t130 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        - 2.0 * (t128 * t51 * t77 * t103 * t61)
-                        - 2.0 * (t30 * t51 * t77 * t103 * t61)
-                        - 8.0 * (t144 * t13 * t51 * t8 * t103 * t2 * t21 * t61)
-                        - 4.0 * (t134 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        - 4.0 * (t139 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        - 4.0 * (t153 * t0 * t51 * t50 * t103 * t2 * t61 * t6)
-                        - 4.0 * (t133 * t51 * t77 * t103 * t61)
-                        - 4.0 * (t138 * t51 * t77 * t103 * t61)
-                        - 4.0 * (t152 * t51 * t77 * t103 * t61),
-                    s_q4 * p.l1 * t0 * t2
+                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t52
+                        + s_q3 * p.l3 * p.g * t9 * t37
+                        + 2.0 * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
+                        + 4.0 * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
+                        + t61 * t21 * t62 * t7 + t65 * t55 * t57
+                        + 2.0 * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+                        + t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
+                        + t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
+                        + t68 * t21 * t62 * t7 + t72 * t21 * t14 * t7
+                        + t75 * t21 * t57 * t7
+                        + t77 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+                        + 2.0 * (t17 * t53 * t9 * t21 * t62)
+                        + 2.0 * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7)
+                        + 2.0 * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
+                        + t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
+                        + t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
+                        + 2.0 * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
+                        + 2.0 * (t78 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + t81 * t21 * t14 * t7 + t82 * t21 * t57 * t7
+                        + 2.0 * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        + 2.0 * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + t90 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+                        + t92 * t20 * t50 * t53 * t76 * t36 * t14 * t7
+                        + t88 * t50 * t53 * t76 * t62 * t49 * t7
+                        + t89 * t50 * t53 * t76 * t62 * t49 * t7
+                        + t91 * t50 * t53 * t76 * t62 * t49 * t7
+                        + t92 * t93 * t53 * t76 * t57 * t49 * t7
+                        + 2.0 * (t94 * t9 * t21 * t62)
+                        + 2.0 * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
+                        + 2.0 * (t96 * t9 * t21 * t62) + 2.0 * (t97 * t9 * t21 * t62)
+                        + 4.0 * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 2.0 * (t69 * t76 * t62 * t7)
+                        + 2.0 * (t19 * t53 * t80 * t67 * t62)
+                        + 4.0 * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
+                        + 2.0 * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + 2.0 * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+                        + 3.0 * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + 2.0 * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + 3.0 * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + 3.0 * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + t104 * t50 * t53 * t52 * t67 * t57 * t7 + t94 * t80 * t21 * t62
+                        + t96 * t80 * t21 * t62 + t97 * t80 * t21 * t62
+                        + t103 * p.l1 * t1 * t53 * t80 * t21 * t57
+                        + 2.0 * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + 2.0 * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
+                        + 2.0 * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + 2.0 * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + t109 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+                        + t110 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+                        + t111 * t20 * t50 * t53 * t76 * t36 * t14 * t7
+                        + t112 * t20 * t50 * t53 * t76 * t57 * t36 * t7
+                        + t109 * t93 * t53 * t76 * t14 * t49 * t7
+                        + t110 * t93 * t53 * t76 * t14 * t49 * t7
+                        + t111 * t93 * t53 * t76 * t57 * t49 * t7
+                        + t112 * t93 * t53 * t76 * t14 * t49 * t7
+                        + 2.0 * (t113 * t9 * t21 * t14) + 2.0 * (t114 * t9 * t21 * t57)
+                        + 2.0 * (t115 * t9 * t21 * t14) + 2.0 * (t116 * t9 * t21 * t14)
+                        + 4.0 * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 4.0 * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 4.0 * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 4.0 * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + 2.0 * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + 2.0 * (t81 * t76 * t57 * t7)
+                        + 2.0 * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + 2.0 * (t82 * t76 * t14 * t7)
+                        + 4.0 * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + 2.0 * (t31 * t53 * t80 * t67 * t62)
+                        + 2.0 * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + 2.0 * (t119 * p.l1 * t53 * t80 * t67 * t62)
+                        + 2.0 * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + 4.0 * (t35 * t53 * t80 * t67 * t62)
+                        + 4.0 * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + 4.0 * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+                        + 4.0 * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + 4.0 * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + 3.0 * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + 3.0 * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
+                        + 3.0 * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + 3.0 * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + t113 * t80 * t21 * t14 + t114 * t80 * t21 * t57
+                        + t115 * t80 * t21 * t14 + t116 * t80 * t21 * t14
+                        + 8.0 * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 4.0 * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + 8.0 * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 4.0 * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + 4.0 * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 4.0 * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 8.0 * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + 8.0 * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + 2.0 * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + 2.0 * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + 4.0 * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + 2.0 * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + 2.0 * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + 4.0 * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + 2.0 * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + 2.0 * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + 4.0 * (t137 * p.l1 * t53 * t80 * t67 * t62)
+                        + 2.0 * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + 2.0 * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + 4.0 * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + 8.0 * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 8.0 * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 8.0 * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + 8.0 * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + 4.0 * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + 4.0 * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + 4.0 * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + 4.0 * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + 4.0 * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + 4.0 * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + 4.0 * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + 4.0 * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        - c_q2 * p.l1 * p.m2 * p.g * t3 * t36
+                        - c_q3 * p.l1 * p.g * t3 * t37 * t49
+                        - 2.0 * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t49
+                        - t53 * t55 * t11 - t56 * t9 - t64 * t21 * t62 * t7
+                        - 2.0 * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+                        - t69 * t21 * t62 * t7
+                        - 2.0 * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - t77 * t50 * t53 * t76 * t62 * t49 * t7
+                        - 2.0 * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - t79 * t1 * t53 * t52 * t67 * t62 * t7
+                        - t18 * t53 * t80 * t21 * t62
+                        - 2.0 * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - 2.0 * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - 2.0 * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - t88 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+                        - t89 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+                        - t91 * t20 * t1 * t53 * t76 * t36 * t62 * t7
+                        - t90 * t50 * t53 * t76 * t62 * t49 * t7
+                        - 2.0 * (t95 * t9 * t21 * t62)
+                        - 4.0 * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - 2.0 * (t68 * t76 * t62 * t7)
+                        - 2.0 * (t5 * p.l1 * t53 * t80 * t67 * t62)
+                        - 4.0 * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - 4.0 * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - 4.0 * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - 3.0 * (t99 * t1 * t53 * t52 * t67 * t62 * t7)
+                        - t95 * t80 * t21 * t62
+                        - 4.0 * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - 4.0 * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - 8.0 * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - 2.0 * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - 2.0 * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - 2.0 * (t121 * p.l1 * t53 * t80 * t67 * t62)
+                        - 2.0 * (t33 * t53 * t80 * t67 * t62)
+                        - 8.0 * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - 4.0 * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - 4.0 * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - 4.0 * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - 4.0 * (t129 * p.l1 * t53 * t80 * t67 * t62)
+                        - 4.0 * (t133 * p.l1 * t53 * t80 * t67 * t62)
+                        - 4.0 * (t145 * p.l1 * t53 * t80 * t67 * t62),
+                    s_q4 * p.l1 * t1 * t3
                         * (s_q3 * p.m4 * p.l4 * p.g
-                            + 2.0 * (c_q4 * p.l1 * t0 * t51 * t2 * t55 * t48)) * t6,
+                            + 2.0 * (c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49)) * t7,
                 ],
                 [
-                    t3
+                    t4
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
-                            + 2.0 * (dq1 * dq4 * p.l1 * t0 * t2 * t55 * t6)
-                            + 2.0 * (t56 * ddq1 * p.l1 * t0 * t2 * t12 * t6)
-                            + 4.0 * (t162 * dq4 * p.l1 * t0 * t2 * t12 * t6)
-                            + 2.0 * (t56 * p.l1 * t0 * t51 * t2 * t12 * t48)) * t6,
-                    t51 * t8 * t12 + 2.0 * (t64 * t8 * t55) - t54,
+                            + 2.0 * (dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7)
+                            + 2.0 * (t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7)
+                            + 4.0 * (t155 * dq4 * p.l1 * t1 * t3 * t14 * t7)
+                            + 2.0 * (t58 * p.l1 * t1 * t53 * t3 * t14 * t49)) * t7,
+                    t53 * t9 * t14 + 2.0 * (t65 * t9 * t57) - t56,
                 ],
             ]),
         ),
@@ -1017,13 +987,13 @@ pub fn linearisation_terms(
             nalgebra::ArrayStorage([
                 [
                     2.0
-                        * (t3
-                            * (t162 * p.l1 * t0 * t2 * t55 * t48
-                                + t56 * dq4 * p.l1 * t0 * t2 * t12 * t6
-                                - dq1 * p.l1 * t0 * t2 * t9 * t48) * t6),
-                    2.0 * (t163 * t55),
+                        * (t4
+                            * (t155 * p.l1 * t1 * t3 * t57 * t49
+                                + t58 * dq4 * p.l1 * t1 * t3 * t14 * t7
+                                - dq1 * p.l1 * t1 * t3 * t11 * t49) * t7),
+                    2.0 * (t156 * t57),
                 ],
-                [2.0 * (t163 * t12), 0.0],
+                [2.0 * (t156 * t14), 0.0],
             ]),
         ),
     )
@@ -1069,10 +1039,10 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
     "m1 + m2",
     "i1 - l1^2*m2",
     "m3 + m2",
-    "i3 + i4z - m2*l3^2",
+    "i3 - m2*l3^2 + i4z",
     "m4",
     "i4x",
-    "-i4z + i4y",
+    "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
 pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
@@ -1085,7 +1055,7 @@ pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 32 additions, 177 multiplications, 3 divisions, 4 sin_cos calls (216 operations).
+/// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations).
 #[inline]
 pub fn regressor(
     p: &Params,
@@ -1098,88 +1068,80 @@ pub fn regressor(
     let [[ddq1, ddq4]] = qdd.data.0;
     let t0 = ddq1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t1 = 1.0 / p.l3;
-    let t2 = p.l1 * p.l3 * t1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let t6 = dq1 * dq1;
-    let t7 = s_q1 * s_q2;
-    let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
-    let t10 = s_q1 * c_q3;
-    let t11 = s_q3 * c_q1;
-    let t12 = t11 - t10;
-    let t13 = t11 * p.l1;
-    let t14 = t7 * s_q3 * c_q2 * p.l1;
-    let t15 = c_q2 * c_q2;
-    let t16 = t10 * t15 * p.l1;
-    let t17 = t4 * c_q2 * c_q3 * p.l1;
-    let t18 = t11 * t15 * p.l1;
-    let t19 = t7 + t8 + t13 * t1 * t3 * t3 * t5 + t14 * t9 * t3 * t3 * t12
-        + t16 * t9 * t3 * t3 * t12 + t18 * t9 * t3 * t3 * t12 + t17 * t1 * t3 * t3 * t5
-        - t7 * p.l1 * t9 * t3 * t12 - t8 * p.l1 * t9 * t3 * t12
-        - t13 * t9 * t3 * t3 * t12 - t17 * t9 * t3 * t3 * t12 - t14 * t1 * t3 * t3 * t5
-        - t16 * t1 * t3 * t3 * t5 - t18 * t1 * t3 * t3 * t5;
-    let t20 = p.l1 * t1;
-    let t21 = t20 * t3;
-    let t22 = t0 * t1 * t3 * t5;
-    let t23 = t20 * t6 * t3 * t19;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = s_q2 * c_q1;
+    let t4 = s_q1 * c_q2 - t3;
+    let t5 = dq1 * dq1;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = 1.0 / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = 1.0 / (t1 * t1);
+    let t14 = 1.0 / p.l3;
+    let t15 = t6 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t9 * t16 * p.l1;
+    let t18 = t3 * c_q2 * c_q3 * p.l1;
+    let t19 = t10 * t16 * p.l1;
+    let t20 = t6 + t7 + t12 * t14 * t13 * t4 + t15 * t8 * t13 * t11
+        + t17 * t8 * t13 * t11 + t19 * t8 * t13 * t11 + t18 * t14 * t13 * t4
+        - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11
+        - t18 * t8 * t13 * t11 - t15 * t14 * t13 * t4 - t17 * t14 * t13 * t4
+        - t19 * t14 * t13 * t4;
+    let t21 = p.l1 * t14;
+    let t22 = t21 * t2;
+    let t23 = t0 * t14 * t2 * t4;
+    let t24 = t21 * t5 * t2 * t20;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t24 = c_q4 * p.l1;
-    let t25 = t24 * p.l4 * t1;
-    let t26 = c_q4 * ddq1 * p.l1;
-    let t27 = s_q4 * dq1 * dq4 * p.l1;
-    let t28 = c_q4 * c_q4;
-    let t29 = s_q4 * c_q4;
-    let t30 = t24 * t1;
-    let t31 = t21 * t5;
-    let t32 = t31 * t31;
-    let t33 = t29 * t6 * t32;
+    let t25 = c_q4 * p.l1;
+    let t26 = t25 * p.l4 * t14;
+    let t27 = c_q4 * ddq1 * p.l1;
+    let t28 = s_q4 * dq1 * dq4 * p.l1;
+    let t29 = c_q4 * c_q4;
+    let t30 = s_q4 * c_q4;
+    let t31 = t25 * t14;
+    let t32 = t22 * t4;
+    let t33 = t32 * t32;
+    let t34 = t30 * t5 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), 0.0],
             [ddq1, 0.0],
+            [p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4, 0.0],
+            [t22 * (t23 + t24) * t4, 0.0],
+            [p.g * (c_q2 * p.l1 * t2 * t11 + 2.0 * (c_q3 * p.l1 * t2 * t4)), 0.0],
             [
-                t2 * t3 * (c_q3 * p.g + t0 * p.l3 * t1 * t3 * t5 + t2 * t6 * t3 * t19)
-                    * t5,
-                0.0,
-            ],
-            [t21 * (t22 + t23) * t5, 0.0],
-            [
-                p.g
-                    * (c_q2 * p.l1 * p.l2 * t9 * t3 * t12
-                        + 2.0 * (c_q3 * p.l1 * p.l3 * t1 * t3 * t5)),
-                0.0,
-            ],
-            [
-                t25 * t3
-                    * (s_q3 * p.g + t26 * p.l4 * t1 * t3 * t5 + t25 * t6 * t3 * t19
-                        - 2.0 * (t27 * p.l4 * t1 * t3 * t5)) * t5,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t29 * p.l4 * t6 * t32),
+                t26 * t2
+                    * (s_q3 * p.g + t27 * p.l4 * t14 * t2 * t4 + t26 * t5 * t2 * t20
+                        - 2.0 * (t28 * p.l4 * t14 * t2 * t4)) * t4,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t30 * p.l4 * t5 * t33),
             ],
             [0.0, ddq4],
             [
-                t21
-                    * (t22 + t23 + 2.0 * (t29 * dq1 * dq4 * p.l1 * t1 * t3 * t5)
-                        - t28 * ddq1 * p.l1 * t1 * t3 * t5
-                        - t28 * p.l1 * t1 * t6 * t3 * t19) * t5,
-                -t33,
+                t22
+                    * (t23 + t24 + 2.0 * (t30 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
+                        - t29 * ddq1 * p.l1 * t14 * t2 * t4
+                        - t29 * p.l1 * t14 * t5 * t2 * t20) * t4,
+                -t34,
             ],
             [
-                t30 * t3
-                    * (t26 * t1 * t3 * t5 + t30 * t6 * t3 * t19
-                        - 2.0 * (t27 * t1 * t3 * t5)) * t5,
-                t33,
+                t31 * t2
+                    * (t27 * t14 * t2 * t4 + t31 * t5 * t2 * t20
+                        - 2.0 * (t28 * t14 * t2 * t4)) * t4,
+                t34,
             ],
         ]),
     )
 }
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 29 additions, 151 multiplications, 3 divisions, 4 sin_cos calls (187 operations).
+/// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations).
 #[inline]
 pub fn base_regressor(
     p: &Params,
@@ -1192,65 +1154,62 @@ pub fn base_regressor(
     let [[ddq1, ddq4]] = qdd.data.0;
     let t0 = ddq1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t1 = 1.0 / p.l3;
-    let t2 = p.l1 * p.l3 * t1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let t6 = dq1 * dq1;
-    let t7 = s_q1 * s_q2;
-    let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
-    let t10 = s_q1 * c_q3;
-    let t11 = s_q3 * c_q1;
-    let t12 = t11 - t10;
-    let t13 = t11 * p.l1;
-    let t14 = t7 * s_q3 * c_q2 * p.l1;
-    let t15 = c_q2 * c_q2;
-    let t16 = t10 * t15 * p.l1;
-    let t17 = t4 * c_q2 * c_q3 * p.l1;
-    let t18 = t11 * t15 * p.l1;
-    let t19 = t7 + t8 + t13 * t1 * t3 * t3 * t5 + t14 * t9 * t3 * t3 * t12
-        + t16 * t9 * t3 * t3 * t12 + t18 * t9 * t3 * t3 * t12 + t17 * t1 * t3 * t3 * t5
-        - t7 * p.l1 * t9 * t3 * t12 - t8 * p.l1 * t9 * t3 * t12
-        - t13 * t9 * t3 * t3 * t12 - t17 * t9 * t3 * t3 * t12 - t14 * t1 * t3 * t3 * t5
-        - t16 * t1 * t3 * t3 * t5 - t18 * t1 * t3 * t3 * t5;
-    let t20 = p.l1 * t1;
-    let t21 = t20 * t3;
-    let t22 = t0 * t1 * t3 * t5;
-    let t23 = t20 * t6 * t3 * t19;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = s_q2 * c_q1;
+    let t4 = s_q1 * c_q2 - t3;
+    let t5 = dq1 * dq1;
+    let t6 = s_q1 * s_q2;
+    let t7 = c_q1 * c_q2;
+    let t8 = 1.0 / p.l2;
+    let t9 = s_q1 * c_q3;
+    let t10 = s_q3 * c_q1;
+    let t11 = t10 - t9;
+    let t12 = t10 * p.l1;
+    let t13 = 1.0 / (t1 * t1);
+    let t14 = 1.0 / p.l3;
+    let t15 = t6 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t9 * t16 * p.l1;
+    let t18 = t3 * c_q2 * c_q3 * p.l1;
+    let t19 = t10 * t16 * p.l1;
+    let t20 = t6 + t7 + t12 * t14 * t13 * t4 + t15 * t8 * t13 * t11
+        + t17 * t8 * t13 * t11 + t19 * t8 * t13 * t11 + t18 * t14 * t13 * t4
+        - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11
+        - t18 * t8 * t13 * t11 - t15 * t14 * t13 * t4 - t17 * t14 * t13 * t4
+        - t19 * t14 * t13 * t4;
+    let t21 = p.l1 * t14;
+    let t22 = t21 * t2;
+    let t23 = t0 * t14 * t2 * t4;
+    let t24 = t21 * t5 * t2 * t20;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t24 = c_q4 * p.l1 * p.l4 * t1;
-    let t25 = c_q4 * c_q4;
-    let t26 = s_q4 * c_q4;
-    let t27 = t21 * t5;
-    let t28 = t27 * t27;
+    let t25 = c_q4 * p.l1 * p.l4 * t14;
+    let t26 = c_q4 * c_q4;
+    let t27 = s_q4 * c_q4;
+    let t28 = t22 * t4;
+    let t29 = t28 * t28;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), 0.0],
             [ddq1, 0.0],
+            [p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4, 0.0],
+            [t22 * (t23 + t24) * t4, 0.0],
             [
-                t2 * t3 * (c_q3 * p.g + t0 * p.l3 * t1 * t3 * t5 + t2 * t6 * t3 * t19)
-                    * t5,
-                0.0,
-            ],
-            [t21 * (t22 + t23) * t5, 0.0],
-            [
-                t24 * t3
-                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t1 * t3 * t5
-                        + t24 * t6 * t3 * t19
-                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t1 * t3 * t5)) * t5,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t26 * p.l4 * t6 * t28),
+                t25 * t2
+                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2 * t4
+                        + t25 * t5 * t2 * t20
+                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4)) * t4,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t27 * p.l4 * t5 * t29),
             ],
             [0.0, ddq4],
             [
-                t21
-                    * (t22 + t23 + 2.0 * (t26 * dq1 * dq4 * p.l1 * t1 * t3 * t5)
-                        - t25 * ddq1 * p.l1 * t1 * t3 * t5
-                        - t25 * p.l1 * t1 * t6 * t3 * t19) * t5,
-                -(t26 * t6 * t28),
+                t22
+                    * (t23 + t24 + 2.0 * (t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
+                        - t26 * ddq1 * p.l1 * t14 * t2 * t4
+                        - t26 * p.l1 * t14 * t5 * t2 * t20) * t4,
+                -(t27 * t5 * t29),
             ],
         ]),
     )
@@ -1292,13 +1251,13 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
         ]),
     )
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 87 multiplications, 3 divisions, 3 sin_cos calls (112 operations).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
 #[inline]
 pub fn contribution_link3(
     p: &Params,
@@ -1313,38 +1272,39 @@ pub fn contribution_link3(
     let _ = tau;
     let t0 = 1.0 / p.l3;
     let t1 = p.l1 * t0;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t3 = p.m3 * (p.l3 * p.l3) + p.i3;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = 1.0 / t2;
+    let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = t6 * s_q3 * c_q2 * p.l1;
-    let t14 = c_q2 * c_q2;
-    let t15 = t9 * t14 * p.l1;
-    let t16 = t4 * c_q2 * c_q3 * p.l1;
-    let t17 = t10 * t14 * p.l1;
+    let t5 = s_q2 * c_q1;
+    let t6 = s_q1 * c_q2 - t5;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = 1.0 / (t2 * t2);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t5 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t1 * t2
-                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t2 * t3 * t5
-                        + t1 * (dq1 * dq1) * t2 * t3
-                            * (t6 + t7 + t12 * t0 * t2 * t2 * t5
-                                + t13 * t8 * t2 * t2 * t11 + t15 * t8 * t2 * t2 * t11
-                                + t17 * t8 * t2 * t2 * t11 + t16 * t0 * t2 * t2 * t5
-                                - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11
-                                - t12 * t8 * t2 * t2 * t11 - t16 * t8 * t2 * t2 * t11
-                                - t13 * t0 * t2 * t2 * t5 - t15 * t0 * t2 * t2 * t5
-                                - t17 * t0 * t2 * t2 * t5)) * t5),
+                -(t1 * t3
+                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
+                        + t1 * (dq1 * dq1) * t3 * t4
+                            * (t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12
+                                + t17 * t9 * t14 * t12 + t19 * t9 * t14 * t12
+                                + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+                                - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
+                                - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
+                                - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
                 0.0,
             ],
         ]),
@@ -1352,7 +1312,7 @@ pub fn contribution_link3(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 4 additions, 19 multiplications, 3 divisions, 3 sin_cos calls (29 operations).
+/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations).
 #[inline]
 pub fn contribution_coupler(
     p: &Params,
@@ -1373,11 +1333,8 @@ pub fn contribution_coupler(
         nalgebra::ArrayStorage([
             [
                 -(p.m2 * p.g
-                    * (c_q2 * p.l1 * p.l2 * (1.0 / p.l2) * t0
-                        * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + 2.0
-                            * (c_q3 * p.l1 * p.l3 * (1.0 / p.l3) * t0
-                                * (s_q1 * c_q2 - s_q2 * c_q1)))),
+                    * (c_q2 * p.l1 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
+                        + 2.0 * (c_q3 * p.l1 * t0 * (s_q1 * c_q2 - s_q2 * c_q1)))),
                 0.0,
             ],
         ]),
@@ -1385,7 +1342,7 @@ pub fn contribution_coupler(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 121 multiplications, 3 divisions, 4 sin_cos calls (157 operations).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
 #[inline]
 pub fn contribution_leg(
     p: &Params,
@@ -1399,49 +1356,50 @@ pub fn contribution_leg(
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
     let t0 = 1.0 / p.l3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = p.l1 * t0 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t5 = dq1 * dq1;
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = t6 * s_q3 * c_q2 * p.l1;
-    let t14 = c_q2 * c_q2;
-    let t15 = t9 * t14 * p.l1;
-    let t16 = t3 * c_q2 * c_q3 * p.l1;
-    let t17 = t10 * t14 * p.l1;
-    let t18 = t6 + t7 + t12 * t0 * t1 * t1 * t4 + t13 * t8 * t1 * t1 * t11
-        + t15 * t8 * t1 * t1 * t11 + t17 * t8 * t1 * t1 * t11 + t16 * t0 * t1 * t1 * t4
-        - t6 * p.l1 * t8 * t1 * t11 - t7 * p.l1 * t8 * t1 * t11
-        - t12 * t8 * t1 * t1 * t11 - t16 * t8 * t1 * t1 * t11 - t13 * t0 * t1 * t1 * t4
-        - t15 * t0 * t1 * t1 * t4 - t17 * t0 * t1 * t1 * t4;
-    let t19 = c_q4 * c_q4;
-    let t20 = p.m4 * (p.l4 * p.l4);
-    let t21 = p.i4y - p.i4z - t20;
-    let t22 = s_q4 * c_q4;
-    let t23 = t2 * t4;
+    let t6 = dq1 * dq1;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = 1.0 / (t1 * t1);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t4 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t5 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t5 - t7 * p.l1 * t9 * t2 * t12
+        - t8 * p.l1 * t9 * t2 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t5 - t17 * t0 * t14 * t5 - t19 * t0 * t14 * t5;
+    let t21 = c_q4 * c_q4;
+    let t22 = p.m4 * (p.l4 * p.l4);
+    let t23 = p.i4y - t22 - p.i4z;
+    let t24 = s_q4 * c_q4;
+    let t25 = t3 * t5;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t2
-                    * (t19 * ddq1 * p.l1 * t0 * t1 * t21 * t4
+                t3
+                    * (t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5
                         + 2.0
-                            * (t22 * dq1 * dq4 * p.l1 * t0 * t1 * (p.i4z + t20 - p.i4y)
-                                * t4) + t19 * p.l1 * t0 * t5 * t1 * t21 * t18
-                        - ddq1 * p.l1 * p.i4y * t0 * t1 * t4
+                            * (t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
+                                * t5) + t21 * p.l1 * t0 * t6 * t2 * t23 * t20
+                        - ddq1 * p.l1 * p.i4y * t0 * t2 * t5
                         - s_q3 * c_q4 * p.m4 * p.l4 * p.g
-                        - p.l1 * p.i4y * t0 * t5 * t1 * t18) * t4,
-                tau4 + t22 * t5 * (t23 * t23) * t21 - ddq4 * (t20 + p.i4x)
+                        - p.l1 * p.i4y * t0 * t6 * t2 * t20) * t5,
+                tau4 + t24 * t6 * (t25 * t25) * t23 - ddq4 * (t22 + p.i4x)
                     - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),

@@ -129,47 +129,45 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 16 additions, 55 multiplications, 3 divisions, 4 sin_cos calls (78 operations).
+/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations).
 #[inline]
 pub fn mass_matrix(
     p: &Params,
     q: &nalgebra::SVector<f64, NQ>,
 ) -> nalgebra::SMatrix<f64, DOF, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let t0 = 1.0 / p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t2 = s_q3 * c_q1 - s_q1 * c_q3;
-    let t3 = p.l1 * t0 * t1 * t2;
-    let t4 = 1.0 / p.l3;
+    let t3 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t4 = p.l1 * (1.0 / p.l2) * t2 * t3;
     let t5 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t6 = p.l1 * t4 * t1 * t5;
+    let t6 = p.l1 * (1.0 / p.l3) * t2 * t5;
     let t7 = t6 * t6;
     let t8 = p.l3 * p.l3;
+    let t9 = 1.0 / (t1 * t1);
     let (_, c_q4) = crate::sin_cos(q4);
-    let t9 = p.m4 * (p.l4 * p.l4);
+    let t10 = p.m4 * (p.l4 * p.l4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.i1 + p.m1 * (p.l1 * p.l1) + t3 * t3 * (p.i2 + p.m2 * (p.l2 * p.l2))
-                    + t7 * (p.m3 * t8 + 4.0 * (p.m2 * t8) + p.i3 + p.i4y)
-                    + 4.0
-                        * (s_q2 * s_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t4 * t1
-                            * t1 * t2 * t5)
-                    + 4.0
-                        * (c_q2 * c_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t4 * t1
-                            * t1 * t2 * t5) + c_q4 * c_q4 * t7 * (t9 + p.i4z - p.i4y),
+                p.m1 * t0 + p.i1 + t4 * t4 * (p.m2 * (p.l2 * p.l2) + p.i2)
+                    + t7 * (p.m3 * t8 + p.i3 + 4.0 * (p.m2 * t8) + p.i4y)
+                    + 4.0 * (s_q2 * s_q3 * p.m2 * t0 * t9 * t3 * t5)
+                    + 4.0 * (c_q2 * c_q3 * p.m2 * t0 * t9 * t3 * t5)
+                    + c_q4 * c_q4 * t7 * (t10 + p.i4z - p.i4y),
                 0.0,
             ],
-            [0.0, t9 + p.i4x],
+            [0.0, t10 + p.i4x],
         ]),
     )
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 48 additions, 246 multiplications, 3 divisions, 4 sin_cos calls (301 operations).
+/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations).
 #[inline]
 pub fn bias(
     p: &Params,
@@ -178,84 +176,89 @@ pub fn bias(
 ) -> nalgebra::SVector<f64, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
-    let t0 = dq1 * p.l1 * p.l1;
-    let t1 = 1.0 / p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
+    let t1 = dq1 * t0;
+    let t2 = p.l2 * p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = s_q3 * c_q2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t3 = s_q2 * c_q3;
-    let t4 = 1.0 / (t2 - t3);
+    let t4 = s_q3 * c_q2;
+    let t5 = t4 - t3;
+    let t6 = 1.0 / (t5 * t5);
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t5 = s_q1 * s_q3;
-    let t6 = c_q1 * c_q3;
-    let t7 = 1.0 / p.l3;
-    let t8 = s_q1 * c_q2;
-    let t9 = s_q2 * c_q1;
-    let t10 = t8 - t9;
-    let t11 = t9 * p.l1;
-    let t12 = s_q1 * c_q3;
-    let t13 = s_q3 * c_q1;
-    let t14 = t13 - t12;
-    let t15 = s_q1 * s_q2;
-    let t16 = t15 * s_q3;
-    let t17 = t16 * c_q3 * p.l1;
-    let t18 = c_q3 * c_q3;
-    let t19 = t8 * t18 * p.l1;
-    let t20 = t9 * t18 * p.l1;
-    let t21 = t13 * c_q2 * c_q3 * p.l1;
-    let t22 = t5 * p.l1 * t7 * t4 * t10 + t6 * p.l1 * t7 * t4 * t10
-        + t11 * t1 * t4 * t4 * t14 + t21 * t1 * t4 * t4 * t14 + t17 * t7 * t4 * t4 * t10
-        + t19 * t7 * t4 * t4 * t10 + t20 * t7 * t4 * t4 * t10 - t5 - t6
-        - t11 * t7 * t4 * t4 * t10 - t17 * t1 * t4 * t4 * t14 - t19 * t1 * t4 * t4 * t14
-        - t20 * t1 * t4 * t4 * t14 - t21 * t7 * t4 * t4 * t10;
-    let t23 = p.l3 * p.l3;
-    let t24 = c_q1 * c_q2;
-    let t25 = t13 * p.l1;
-    let t26 = t16 * c_q2 * p.l1;
-    let t27 = c_q2 * c_q2;
-    let t28 = t12 * t27 * p.l1;
-    let t29 = t9 * c_q2 * c_q3 * p.l1;
-    let t30 = t13 * t27 * p.l1;
-    let t31 = t15 + t24 + t25 * t7 * t4 * t4 * t10 + t26 * t1 * t4 * t4 * t14
-        + t28 * t1 * t4 * t4 * t14 + t30 * t1 * t4 * t4 * t14 + t29 * t7 * t4 * t4 * t10
-        - t15 * p.l1 * t1 * t4 * t14 - t24 * p.l1 * t1 * t4 * t14
-        - t25 * t1 * t4 * t4 * t14 - t29 * t1 * t4 * t4 * t14 - t26 * t7 * t4 * t4 * t10
-        - t28 * t7 * t4 * t4 * t10 - t30 * t7 * t4 * t4 * t10;
-    let t32 = s_q2 * s_q3 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t1 * t7 * t4 * t4;
-    let t33 = c_q2 * c_q3 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t1 * t7 * t4 * t4;
+    let t7 = s_q1 * s_q3;
+    let t8 = c_q1 * c_q3;
+    let t9 = 1.0 / p.l3;
+    let t10 = 1.0 / t5;
+    let t11 = s_q1 * c_q2;
+    let t12 = s_q2 * c_q1;
+    let t13 = t11 - t12;
+    let t14 = t12 * p.l1;
+    let t15 = 1.0 / p.l2;
+    let t16 = s_q1 * c_q3;
+    let t17 = s_q3 * c_q1;
+    let t18 = t17 - t16;
+    let t19 = s_q1 * s_q2;
+    let t20 = t19 * s_q3;
+    let t21 = t20 * c_q3 * p.l1;
+    let t22 = c_q3 * c_q3;
+    let t23 = t11 * t22 * p.l1;
+    let t24 = t12 * t22 * p.l1;
+    let t25 = t17 * c_q2 * c_q3 * p.l1;
+    let t26 = t7 * p.l1 * t9 * t10 * t13 + t8 * p.l1 * t9 * t10 * t13
+        + t14 * t15 * t6 * t18 + t25 * t15 * t6 * t18 + t21 * t9 * t6 * t13
+        + t23 * t9 * t6 * t13 + t24 * t9 * t6 * t13 - t7 - t8 - t14 * t9 * t6 * t13
+        - t21 * t15 * t6 * t18 - t23 * t15 * t6 * t18 - t24 * t15 * t6 * t18
+        - t25 * t9 * t6 * t13;
+    let t27 = p.l3 * p.l3;
+    let t28 = 1.0 / t27;
+    let t29 = c_q1 * c_q2;
+    let t30 = t17 * p.l1;
+    let t31 = t20 * c_q2 * p.l1;
+    let t32 = c_q2 * c_q2;
+    let t33 = t16 * t32 * p.l1;
+    let t34 = t12 * c_q2 * c_q3 * p.l1;
+    let t35 = t17 * t32 * p.l1;
+    let t36 = t19 + t29 + t30 * t9 * t6 * t13 + t31 * t15 * t6 * t18
+        + t33 * t15 * t6 * t18 + t35 * t15 * t6 * t18 + t34 * t9 * t6 * t13
+        - t19 * p.l1 * t15 * t10 * t18 - t29 * p.l1 * t15 * t10 * t18
+        - t30 * t15 * t6 * t18 - t34 * t15 * t6 * t18 - t31 * t9 * t6 * t13
+        - t33 * t9 * t6 * t13 - t35 * t9 * t6 * t13;
+    let t37 = s_q2 * s_q3 * dq1 * p.m2 * t0 * t6;
+    let t38 = c_q2 * c_q3 * dq1 * p.m2 * t0 * t6;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t34 = p.m4 * (p.l4 * p.l4);
-    let t35 = t34 + p.i4z - p.i4y;
-    let t36 = s_q4 * c_q4;
-    let t37 = p.l1 * t7 * t4 * t10;
-    let t38 = t37 * t37;
-    let t39 = t3 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t40 = t2 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t41 = p.l1 * t1 * t4 * t14;
-    let t42 = t41 * t41;
+    let t39 = p.m4 * (p.l4 * p.l4);
+    let t40 = t39 + p.i4z - p.i4y;
+    let t41 = s_q4 * c_q4;
+    let t42 = p.l1 * t9 * t10 * t13;
+    let t43 = t42 * t42;
+    let t44 = t3 * dq1 * p.l1 * p.m2;
+    let t45 = t4 * dq1 * p.l1 * p.m2;
+    let t46 = p.l1 * t15 * t10 * t18;
+    let t47 = t46 * t46;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 dq1
-                    * (t0 * t1 * t1 * t4 * t4 * (p.i2 + p.m2 * (p.l2 * p.l2)) * t22 * t14
-                        + t0 * t7 * t7 * t4 * t4
-                            * (p.m3 * t23 + 4.0 * (p.m2 * t23) + p.i3 + p.i4y) * t31
-                            * t10 + 2.0 * (t32 * t14 * t31) + 2.0 * (t33 * t14 * t31)
-                        + 2.0 * (t32 * t22 * t10) + 2.0 * (t33 * t22 * t10)
-                        + c_q4 * c_q4 * dq1 * p.l1 * p.l1 * t7 * t7 * t4 * t4 * t35 * t31
-                            * t10 + 2.0 * (t36 * dq4 * t38 * (p.i4y - t34 - p.i4z))
-                        + 2.0 * (t39 * t1 * t38 * t4 * t14)
-                        + 2.0 * (t40 * t7 * t42 * t4 * t10)
-                        - 2.0 * (t40 * t1 * t38 * t4 * t14)
-                        - 2.0 * (t39 * t7 * t42 * t4 * t10)),
-                t36 * (dq1 * dq1) * t38 * t35,
+                    * (t1 * (1.0 / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
+                        + t1 * t28 * t6
+                            * (p.m3 * t27 + p.i3 + 4.0 * (p.m2 * t27) + p.i4y) * t36
+                            * t13 + 2.0 * (t37 * t18 * t36) + 2.0 * (t38 * t18 * t36)
+                        + 2.0 * (t37 * t26 * t13) + 2.0 * (t38 * t26 * t13)
+                        + c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36 * t13
+                        + 2.0 * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
+                        + 2.0 * (t44 * p.l3 * t43 * t10 * t18)
+                        + 2.0 * (t45 * p.l2 * t47 * t10 * t13)
+                        - 2.0 * (t45 * p.l3 * t43 * t10 * t18)
+                        - 2.0 * (t44 * p.l2 * t47 * t10 * t13)),
+                t41 * (dq1 * dq1) * t43 * t40,
             ],
         ]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 33 multiplications, 3 divisions, 4 sin_cos calls (47 operations).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
 #[inline]
 pub fn gravity(
     p: &Params,
@@ -266,18 +269,16 @@ pub fn gravity(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = 1.0 / p.l3;
-    let t2 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 p.g
                     * (c_q1 * p.m1 * p.l1
-                        + c_q2 * p.l1 * p.m2 * p.l2 * (1.0 / p.l2) * t0
-                            * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + c_q3 * p.l1 * p.l3 * t1 * t0 * (p.m3 + 2.0 * p.m2) * t2
-                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t1 * t0 * t2),
+                        + c_q2 * p.l1 * p.m2 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
+                        + c_q3 * p.l1 * t0 * (p.m3 + 2.0 * p.m2) * t1
+                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (1.0 / p.l3) * t0 * t1),
                 s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -297,7 +298,7 @@ pub fn input_matrix(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 63 additions, 316 multiplications, 3 divisions, 4 sin_cos calls (386 operations).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
 #[inline]
 pub fn generalized_forces(
     p: &Params,
@@ -308,100 +309,101 @@ pub fn generalized_forces(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2;
-    let t2 = s_q2 * c_q3;
-    let t3 = 1.0 / (t1 - t2);
-    let t4 = s_q1 * c_q3;
-    let t5 = s_q3 * c_q1;
-    let t6 = t5 - t4;
-    let t7 = 1.0 / p.l3;
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = 1.0 / t3;
+    let t5 = s_q1 * c_q3;
+    let t6 = s_q3 * c_q1;
+    let t7 = t6 - t5;
     let t8 = s_q1 * c_q2;
     let t9 = s_q2 * c_q1;
     let t10 = t8 - t9;
-    let t11 = p.l1 * t0 * t3 * t6;
-    let t12 = t11 * t11;
-    let t13 = p.i2 + p.m2 * (p.l2 * p.l2);
-    let t14 = p.l1 * t7 * t3 * t10;
-    let t15 = t14 * t14;
-    let t16 = p.l3 * p.l3;
-    let t17 = p.m3 * t16 + 4.0 * (p.m2 * t16) + p.i3 + p.i4y;
+    let t11 = 1.0 / p.l2;
+    let t12 = p.l1 * t11 * t4 * t7;
+    let t13 = t12 * t12;
+    let t14 = p.l2 * p.l2;
+    let t15 = p.m2 * t14 + p.i2;
+    let t16 = 1.0 / p.l3;
+    let t17 = p.l1 * t16 * t4 * t10;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t18 = p.l1 * p.l1;
-    let t19 = dq1 * dq1;
-    let t20 = s_q1 * s_q3;
-    let t21 = c_q1 * c_q3;
-    let t22 = t9 * p.l1;
-    let t23 = s_q1 * s_q2;
-    let t24 = t23 * s_q3;
-    let t25 = t24 * c_q3 * p.l1;
-    let t26 = c_q3 * c_q3;
-    let t27 = t8 * t26 * p.l1;
-    let t28 = t9 * t26 * p.l1;
-    let t29 = t5 * c_q2 * c_q3 * p.l1;
-    let t30 = t20 * p.l1 * t7 * t3 * t10 + t21 * p.l1 * t7 * t3 * t10
-        + t22 * t0 * t3 * t3 * t6 + t29 * t0 * t3 * t3 * t6 + t25 * t7 * t3 * t3 * t10
-        + t27 * t7 * t3 * t3 * t10 + t28 * t7 * t3 * t3 * t10 - t20 - t21
-        - t22 * t7 * t3 * t3 * t10 - t25 * t0 * t3 * t3 * t6 - t27 * t0 * t3 * t3 * t6
-        - t28 * t0 * t3 * t3 * t6 - t29 * t7 * t3 * t3 * t10;
-    let t31 = c_q1 * c_q2;
-    let t32 = t5 * p.l1;
-    let t33 = t24 * c_q2 * p.l1;
-    let t34 = c_q2 * c_q2;
-    let t35 = t4 * t34 * p.l1;
-    let t36 = t9 * c_q2 * c_q3 * p.l1;
-    let t37 = t5 * t34 * p.l1;
-    let t38 = t23 + t31 + t32 * t7 * t3 * t3 * t10 + t33 * t0 * t3 * t3 * t6
-        + t35 * t0 * t3 * t3 * t6 + t37 * t0 * t3 * t3 * t6 + t36 * t7 * t3 * t3 * t10
-        - t23 * p.l1 * t0 * t3 * t6 - t31 * p.l1 * t0 * t3 * t6 - t32 * t0 * t3 * t3 * t6
-        - t36 * t0 * t3 * t3 * t6 - t33 * t7 * t3 * t3 * t10 - t35 * t7 * t3 * t3 * t10
-        - t37 * t7 * t3 * t3 * t10;
-    let t39 = s_q2 * s_q3;
-    let t40 = c_q2 * c_q3;
-    let t41 = c_q4 * c_q4;
-    let t42 = p.m4 * (p.l4 * p.l4);
-    let t43 = t42 + p.i4z - p.i4y;
-    let t44 = s_q4 * c_q4;
-    let t45 = t39 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t19 * t3 * t3;
-    let t46 = t40 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t19 * t3 * t3;
-    let t47 = t2 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t48 = t1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t21 = dq1 * dq1;
+    let t22 = 1.0 / (t3 * t3);
+    let t23 = s_q1 * s_q3;
+    let t24 = c_q1 * c_q3;
+    let t25 = t9 * p.l1;
+    let t26 = s_q1 * s_q2;
+    let t27 = t26 * s_q3;
+    let t28 = t27 * c_q3 * p.l1;
+    let t29 = c_q3 * c_q3;
+    let t30 = t8 * t29 * p.l1;
+    let t31 = t9 * t29 * p.l1;
+    let t32 = t6 * c_q2 * c_q3 * p.l1;
+    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
+        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
+        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
+        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
+        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
+    let t34 = 1.0 / t19;
+    let t35 = c_q1 * c_q2;
+    let t36 = t6 * p.l1;
+    let t37 = t27 * c_q2 * p.l1;
+    let t38 = c_q2 * c_q2;
+    let t39 = t5 * t38 * p.l1;
+    let t40 = t9 * c_q2 * c_q3 * p.l1;
+    let t41 = t6 * t38 * p.l1;
+    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
+        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
+        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
+        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
+        - t41 * t16 * t22 * t10;
+    let t43 = s_q2 * s_q3;
+    let t44 = c_q2 * c_q3;
+    let t45 = c_q4 * c_q4;
+    let t46 = p.m4 * (p.l4 * p.l4);
+    let t47 = t46 + p.i4z - p.i4y;
+    let t48 = s_q4 * c_q4;
+    let t49 = t43 * p.m2 * t0 * t21 * t22;
+    let t50 = t44 * p.m2 * t0 * t21 * t22;
+    let t51 = t1 * p.l1 * p.m2;
+    let t52 = t2 * p.l1 * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t3 * t6
-                    + c_q3 * p.l1 * p.l3 * p.g * t7 * t3 * (p.m3 + 2.0 * p.m2) * t10
-                    + ddq1 * t12 * t13 + ddq1 * t15 * t17
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t7 * t3 * t10
-                    + t18 * t0 * t0 * t19 * t3 * t3 * t13 * t30 * t6
-                    + t18 * t7 * t7 * t19 * t3 * t3 * t17 * t38 * t10
-                    + 4.0
-                        * (t39 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10)
-                    + 4.0
-                        * (t40 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10) + t41 * ddq1 * t15 * t43
-                    + 2.0 * (t44 * dq1 * dq4 * t15 * (p.i4y - t42 - p.i4z))
-                    + 2.0 * (t45 * t6 * t38) + 2.0 * (t46 * t6 * t38)
-                    + 2.0 * (t45 * t30 * t10) + 2.0 * (t46 * t30 * t10)
-                    + t41 * p.l1 * p.l1 * t7 * t7 * t19 * t3 * t3 * t43 * t38 * t10
-                    + 2.0 * (t47 * t0 * t19 * t15 * t3 * t6)
-                    + 2.0 * (t48 * t7 * t19 * t12 * t3 * t10)
-                    - 2.0 * (t48 * t0 * t19 * t15 * t3 * t6)
-                    - 2.0 * (t47 * t7 * t19 * t12 * t3 * t10),
-                ddq4 * (t42 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t44 * t19 * t15 * t43,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
+                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + 2.0 * p.m2) * t10
+                    + ddq1 * t13 * t15 + ddq1 * t18 * t20
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
+                    + t0 * (1.0 / t14) * t21 * t22 * t33 * t7 * t15
+                    + t0 * t34 * t21 * t22 * t20 * t42 * t10
+                    + 4.0 * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + 4.0 * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + t45 * ddq1 * t18 * t47
+                    + 2.0 * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+                    + 2.0 * (t49 * t7 * t42) + 2.0 * (t50 * t7 * t42)
+                    + 2.0 * (t49 * t33 * t10) + 2.0 * (t50 * t33 * t10)
+                    + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
+                    + 2.0 * (t51 * p.l3 * t21 * t18 * t4 * t7)
+                    + 2.0 * (t52 * p.l2 * t21 * t13 * t4 * t10)
+                    - 2.0 * (t52 * p.l3 * t21 * t18 * t4 * t7)
+                    - 2.0 * (t51 * p.l2 * t21 * t13 * t4 * t10),
+                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t48 * t21 * t18 * t47,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 63 additions, 316 multiplications, 3 divisions, 4 sin_cos calls (386 operations).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
 #[inline]
 pub fn inverse_dynamics(
     p: &Params,
@@ -412,100 +414,101 @@ pub fn inverse_dynamics(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2;
-    let t2 = s_q2 * c_q3;
-    let t3 = 1.0 / (t1 - t2);
-    let t4 = s_q1 * c_q3;
-    let t5 = s_q3 * c_q1;
-    let t6 = t5 - t4;
-    let t7 = 1.0 / p.l3;
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = 1.0 / t3;
+    let t5 = s_q1 * c_q3;
+    let t6 = s_q3 * c_q1;
+    let t7 = t6 - t5;
     let t8 = s_q1 * c_q2;
     let t9 = s_q2 * c_q1;
     let t10 = t8 - t9;
-    let t11 = p.l1 * t0 * t3 * t6;
-    let t12 = t11 * t11;
-    let t13 = p.i2 + p.m2 * (p.l2 * p.l2);
-    let t14 = p.l1 * t7 * t3 * t10;
-    let t15 = t14 * t14;
-    let t16 = p.l3 * p.l3;
-    let t17 = p.m3 * t16 + 4.0 * (p.m2 * t16) + p.i3 + p.i4y;
+    let t11 = 1.0 / p.l2;
+    let t12 = p.l1 * t11 * t4 * t7;
+    let t13 = t12 * t12;
+    let t14 = p.l2 * p.l2;
+    let t15 = p.m2 * t14 + p.i2;
+    let t16 = 1.0 / p.l3;
+    let t17 = p.l1 * t16 * t4 * t10;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t18 = p.l1 * p.l1;
-    let t19 = dq1 * dq1;
-    let t20 = s_q1 * s_q3;
-    let t21 = c_q1 * c_q3;
-    let t22 = t9 * p.l1;
-    let t23 = s_q1 * s_q2;
-    let t24 = t23 * s_q3;
-    let t25 = t24 * c_q3 * p.l1;
-    let t26 = c_q3 * c_q3;
-    let t27 = t8 * t26 * p.l1;
-    let t28 = t9 * t26 * p.l1;
-    let t29 = t5 * c_q2 * c_q3 * p.l1;
-    let t30 = t20 * p.l1 * t7 * t3 * t10 + t21 * p.l1 * t7 * t3 * t10
-        + t22 * t0 * t3 * t3 * t6 + t29 * t0 * t3 * t3 * t6 + t25 * t7 * t3 * t3 * t10
-        + t27 * t7 * t3 * t3 * t10 + t28 * t7 * t3 * t3 * t10 - t20 - t21
-        - t22 * t7 * t3 * t3 * t10 - t25 * t0 * t3 * t3 * t6 - t27 * t0 * t3 * t3 * t6
-        - t28 * t0 * t3 * t3 * t6 - t29 * t7 * t3 * t3 * t10;
-    let t31 = c_q1 * c_q2;
-    let t32 = t5 * p.l1;
-    let t33 = t24 * c_q2 * p.l1;
-    let t34 = c_q2 * c_q2;
-    let t35 = t4 * t34 * p.l1;
-    let t36 = t9 * c_q2 * c_q3 * p.l1;
-    let t37 = t5 * t34 * p.l1;
-    let t38 = t23 + t31 + t32 * t7 * t3 * t3 * t10 + t33 * t0 * t3 * t3 * t6
-        + t35 * t0 * t3 * t3 * t6 + t37 * t0 * t3 * t3 * t6 + t36 * t7 * t3 * t3 * t10
-        - t23 * p.l1 * t0 * t3 * t6 - t31 * p.l1 * t0 * t3 * t6 - t32 * t0 * t3 * t3 * t6
-        - t36 * t0 * t3 * t3 * t6 - t33 * t7 * t3 * t3 * t10 - t35 * t7 * t3 * t3 * t10
-        - t37 * t7 * t3 * t3 * t10;
-    let t39 = s_q2 * s_q3;
-    let t40 = c_q2 * c_q3;
-    let t41 = c_q4 * c_q4;
-    let t42 = p.m4 * (p.l4 * p.l4);
-    let t43 = t42 + p.i4z - p.i4y;
-    let t44 = s_q4 * c_q4;
-    let t45 = t39 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t19 * t3 * t3;
-    let t46 = t40 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t19 * t3 * t3;
-    let t47 = t2 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t48 = t1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t21 = dq1 * dq1;
+    let t22 = 1.0 / (t3 * t3);
+    let t23 = s_q1 * s_q3;
+    let t24 = c_q1 * c_q3;
+    let t25 = t9 * p.l1;
+    let t26 = s_q1 * s_q2;
+    let t27 = t26 * s_q3;
+    let t28 = t27 * c_q3 * p.l1;
+    let t29 = c_q3 * c_q3;
+    let t30 = t8 * t29 * p.l1;
+    let t31 = t9 * t29 * p.l1;
+    let t32 = t6 * c_q2 * c_q3 * p.l1;
+    let t33 = t23 * p.l1 * t16 * t4 * t10 + t24 * p.l1 * t16 * t4 * t10
+        + t25 * t11 * t22 * t7 + t32 * t11 * t22 * t7 + t28 * t16 * t22 * t10
+        + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
+        - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
+        - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
+    let t34 = 1.0 / t19;
+    let t35 = c_q1 * c_q2;
+    let t36 = t6 * p.l1;
+    let t37 = t27 * c_q2 * p.l1;
+    let t38 = c_q2 * c_q2;
+    let t39 = t5 * t38 * p.l1;
+    let t40 = t9 * c_q2 * c_q3 * p.l1;
+    let t41 = t6 * t38 * p.l1;
+    let t42 = t26 + t35 + t36 * t16 * t22 * t10 + t37 * t11 * t22 * t7
+        + t39 * t11 * t22 * t7 + t41 * t11 * t22 * t7 + t40 * t16 * t22 * t10
+        - t26 * p.l1 * t11 * t4 * t7 - t35 * p.l1 * t11 * t4 * t7 - t36 * t11 * t22 * t7
+        - t40 * t11 * t22 * t7 - t37 * t16 * t22 * t10 - t39 * t16 * t22 * t10
+        - t41 * t16 * t22 * t10;
+    let t43 = s_q2 * s_q3;
+    let t44 = c_q2 * c_q3;
+    let t45 = c_q4 * c_q4;
+    let t46 = p.m4 * (p.l4 * p.l4);
+    let t47 = t46 + p.i4z - p.i4y;
+    let t48 = s_q4 * c_q4;
+    let t49 = t43 * p.m2 * t0 * t21 * t22;
+    let t50 = t44 * p.m2 * t0 * t21 * t22;
+    let t51 = t1 * p.l1 * p.m2;
+    let t52 = t2 * p.l1 * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t3 * t6
-                    + c_q3 * p.l1 * p.l3 * p.g * t7 * t3 * (p.m3 + 2.0 * p.m2) * t10
-                    + ddq1 * t12 * t13 + ddq1 * t15 * t17
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t7 * t3 * t10
-                    + t18 * t0 * t0 * t19 * t3 * t3 * t13 * t30 * t6
-                    + t18 * t7 * t7 * t19 * t3 * t3 * t17 * t38 * t10
-                    + 4.0
-                        * (t39 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10)
-                    + 4.0
-                        * (t40 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10) + t41 * ddq1 * t15 * t43
-                    + 2.0 * (t44 * dq1 * dq4 * t15 * (p.i4y - t42 - p.i4z))
-                    + 2.0 * (t45 * t6 * t38) + 2.0 * (t46 * t6 * t38)
-                    + 2.0 * (t45 * t30 * t10) + 2.0 * (t46 * t30 * t10)
-                    + t41 * p.l1 * p.l1 * t7 * t7 * t19 * t3 * t3 * t43 * t38 * t10
-                    + 2.0 * (t47 * t0 * t19 * t15 * t3 * t6)
-                    + 2.0 * (t48 * t7 * t19 * t12 * t3 * t10)
-                    - 2.0 * (t48 * t0 * t19 * t15 * t3 * t6)
-                    - 2.0 * (t47 * t7 * t19 * t12 * t3 * t10),
-                ddq4 * (t42 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t44 * t19 * t15 * t43,
+                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
+                    + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
+                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + 2.0 * p.m2) * t10
+                    + ddq1 * t13 * t15 + ddq1 * t18 * t20
+                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
+                    + t0 * (1.0 / t14) * t21 * t22 * t33 * t7 * t15
+                    + t0 * t34 * t21 * t22 * t20 * t42 * t10
+                    + 4.0 * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + 4.0 * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + t45 * ddq1 * t18 * t47
+                    + 2.0 * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+                    + 2.0 * (t49 * t7 * t42) + 2.0 * (t50 * t7 * t42)
+                    + 2.0 * (t49 * t33 * t10) + 2.0 * (t50 * t33 * t10)
+                    + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
+                    + 2.0 * (t51 * p.l3 * t21 * t18 * t4 * t7)
+                    + 2.0 * (t52 * p.l2 * t21 * t13 * t4 * t10)
+                    - 2.0 * (t52 * p.l3 * t21 * t18 * t4 * t7)
+                    - 2.0 * (t51 * p.l2 * t21 * t13 * t4 * t10),
+                ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
+                    + t48 * t21 * t18 * t47,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 63 additions, 295 multiplications, 3 divisions, 4 sin_cos calls (365 operations).
+/// Cost: 63 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (319 operations).
 #[inline]
 pub fn mass_matrix_and_rhs(
     p: &Params,
@@ -516,98 +519,101 @@ pub fn mass_matrix_and_rhs(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
-    let t0 = 1.0 / p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
+    let t1 = 1.0 / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = s_q3 * c_q2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q2 * c_q3;
-    let t3 = 1.0 / (t1 - t2);
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = 1.0 / t4;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q1 * c_q3;
-    let t5 = s_q3 * c_q1;
-    let t6 = t5 - t4;
-    let t7 = p.l1 * t0 * t3 * t6;
-    let t8 = t7 * t7;
-    let t9 = p.i2 + p.m2 * (p.l2 * p.l2);
-    let t10 = 1.0 / p.l3;
-    let t11 = s_q1 * c_q2;
-    let t12 = s_q2 * c_q1;
-    let t13 = t11 - t12;
-    let t14 = p.l1 * t10 * t3 * t13;
-    let t15 = t14 * t14;
-    let t16 = p.l3 * p.l3;
-    let t17 = p.m3 * t16 + 4.0 * (p.m2 * t16) + p.i3 + p.i4y;
-    let t18 = s_q2 * s_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t10;
-    let t19 = c_q2 * c_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t10;
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = p.l1 * t1 * t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.l2 * p.l2;
+    let t12 = p.m2 * t11 + p.i2;
+    let t13 = 1.0 / p.l3;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = p.l1 * t13 * t5 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
+    let t21 = s_q2 * s_q3 * p.m2 * t0;
+    let t22 = 1.0 / (t4 * t4);
+    let t23 = c_q2 * c_q3 * p.m2 * t0;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t20 = c_q4 * c_q4;
-    let t21 = p.m4 * (p.l4 * p.l4);
-    let t22 = t21 + p.i4z - p.i4y;
-    let t23 = p.l1 * p.l1;
-    let t24 = dq1 * dq1;
-    let t25 = s_q1 * s_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = t12 * p.l1;
-    let t28 = s_q1 * s_q2;
-    let t29 = t28 * s_q3;
-    let t30 = t29 * c_q3 * p.l1;
-    let t31 = c_q3 * c_q3;
-    let t32 = t11 * t31 * p.l1;
-    let t33 = t12 * t31 * p.l1;
-    let t34 = t5 * c_q2 * c_q3 * p.l1;
-    let t35 = t25 * p.l1 * t10 * t3 * t13 + t26 * p.l1 * t10 * t3 * t13
-        + t27 * t0 * t3 * t3 * t6 + t34 * t0 * t3 * t3 * t6 + t30 * t10 * t3 * t3 * t13
-        + t32 * t10 * t3 * t3 * t13 + t33 * t10 * t3 * t3 * t13 - t25 - t26
-        - t27 * t10 * t3 * t3 * t13 - t30 * t0 * t3 * t3 * t6 - t32 * t0 * t3 * t3 * t6
-        - t33 * t0 * t3 * t3 * t6 - t34 * t10 * t3 * t3 * t13;
-    let t36 = c_q1 * c_q2;
-    let t37 = t5 * p.l1;
-    let t38 = t29 * c_q2 * p.l1;
-    let t39 = c_q2 * c_q2;
-    let t40 = t4 * t39 * p.l1;
-    let t41 = t12 * c_q2 * c_q3 * p.l1;
-    let t42 = t5 * t39 * p.l1;
-    let t43 = t28 + t36 + t37 * t10 * t3 * t3 * t13 + t38 * t0 * t3 * t3 * t6
-        + t40 * t0 * t3 * t3 * t6 + t42 * t0 * t3 * t3 * t6 + t41 * t10 * t3 * t3 * t13
-        - t28 * p.l1 * t0 * t3 * t6 - t36 * p.l1 * t0 * t3 * t6 - t37 * t0 * t3 * t3 * t6
-        - t41 * t0 * t3 * t3 * t6 - t38 * t10 * t3 * t3 * t13 - t40 * t10 * t3 * t3 * t13
-        - t42 * t10 * t3 * t3 * t13;
-    let t44 = s_q4 * c_q4;
-    let t45 = t18 * t24 * t3 * t3;
-    let t46 = t19 * t24 * t3 * t3;
-    let t47 = p.i4y - t21 - p.i4z;
-    let t48 = t2 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t49 = t1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t24 = c_q4 * c_q4;
+    let t25 = p.m4 * (p.l4 * p.l4);
+    let t26 = t25 + p.i4z - p.i4y;
+    let t27 = dq1 * dq1;
+    let t28 = s_q1 * s_q3;
+    let t29 = c_q1 * c_q3;
+    let t30 = t15 * p.l1;
+    let t31 = s_q1 * s_q2;
+    let t32 = t31 * s_q3;
+    let t33 = t32 * c_q3 * p.l1;
+    let t34 = c_q3 * c_q3;
+    let t35 = t14 * t34 * p.l1;
+    let t36 = t15 * t34 * p.l1;
+    let t37 = t7 * c_q2 * c_q3 * p.l1;
+    let t38 = t28 * p.l1 * t13 * t5 * t16 + t29 * p.l1 * t13 * t5 * t16
+        + t30 * t1 * t22 * t8 + t37 * t1 * t22 * t8 + t33 * t13 * t22 * t16
+        + t35 * t13 * t22 * t16 + t36 * t13 * t22 * t16 - t28 - t29
+        - t30 * t13 * t22 * t16 - t33 * t1 * t22 * t8 - t35 * t1 * t22 * t8
+        - t36 * t1 * t22 * t8 - t37 * t13 * t22 * t16;
+    let t39 = 1.0 / t19;
+    let t40 = c_q1 * c_q2;
+    let t41 = t7 * p.l1;
+    let t42 = t32 * c_q2 * p.l1;
+    let t43 = c_q2 * c_q2;
+    let t44 = t6 * t43 * p.l1;
+    let t45 = t15 * c_q2 * c_q3 * p.l1;
+    let t46 = t7 * t43 * p.l1;
+    let t47 = t31 + t40 + t41 * t13 * t22 * t16 + t42 * t1 * t22 * t8
+        + t44 * t1 * t22 * t8 + t46 * t1 * t22 * t8 + t45 * t13 * t22 * t16
+        - t31 * p.l1 * t1 * t5 * t8 - t40 * p.l1 * t1 * t5 * t8 - t41 * t1 * t22 * t8
+        - t45 * t1 * t22 * t8 - t42 * t13 * t22 * t16 - t44 * t13 * t22 * t16
+        - t46 * t13 * t22 * t16;
+    let t48 = s_q4 * c_q4;
+    let t49 = t21 * t27 * t22;
+    let t50 = t23 * t27 * t22;
+    let t51 = p.i4y - t25 - p.i4z;
+    let t52 = t2 * p.l1 * p.m2;
+    let t53 = t3 * p.l1 * p.m2;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.i1 + p.m1 * (p.l1 * p.l1) + t8 * t9 + t15 * t17
-                        + 4.0 * (t18 * t3 * t3 * t6 * t13)
-                        + 4.0 * (t19 * t3 * t3 * t6 * t13) + t20 * t15 * t22,
+                    p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
+                        + 4.0 * (t21 * t22 * t8 * t16) + 4.0 * (t23 * t22 * t8 * t16)
+                        + t24 * t18 * t26,
                     0.0,
                 ],
-                [0.0, t21 + p.i4x],
+                [0.0, t25 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + 2.0 * (t44 * dq1 * dq4 * t15 * t22)
-                        + t20 * p.l1 * p.l1 * t10 * t10 * t24 * t3 * t3 * t47 * t43 * t13
-                        + 2.0 * (t49 * t0 * t24 * t15 * t3 * t6)
-                        + 2.0 * (t48 * t10 * t24 * t8 * t3 * t13)
-                        - c_q1 * p.m1 * p.l1 * p.g
-                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t3 * t6
-                        - c_q3 * p.l1 * p.l3 * p.g * t10 * t3 * (p.m3 + 2.0 * p.m2) * t13
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t10 * t3 * t13
-                        - t23 * t0 * t0 * t24 * t3 * t3 * t9 * t35 * t6
-                        - t23 * t10 * t10 * t24 * t3 * t3 * t17 * t43 * t13
-                        - 2.0 * (t45 * t6 * t43) - 2.0 * (t46 * t6 * t43)
-                        - 2.0 * (t45 * t35 * t13) - 2.0 * (t46 * t35 * t13)
-                        - 2.0 * (t48 * t0 * t24 * t15 * t3 * t6)
-                        - 2.0 * (t49 * t10 * t24 * t8 * t3 * t13),
-                    tau4 + t44 * t24 * t15 * t47 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    tau1 + 2.0 * (t48 * dq1 * dq4 * t18 * t26)
+                        + t24 * t0 * t39 * t27 * t22 * t51 * t47 * t16
+                        + 2.0 * (t53 * p.l3 * t27 * t18 * t5 * t8)
+                        + 2.0 * (t52 * p.l2 * t27 * t10 * t5 * t16)
+                        - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t5 * t8
+                        - c_q3 * p.l1 * p.g * t5 * (p.m3 + 2.0 * p.m2) * t16
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t13 * t5 * t16
+                        - t0 * (1.0 / t11) * t27 * t22 * t38 * t8 * t12
+                        - t0 * t39 * t27 * t22 * t20 * t47 * t16 - 2.0 * (t49 * t8 * t47)
+                        - 2.0 * (t50 * t8 * t47) - 2.0 * (t49 * t38 * t16)
+                        - 2.0 * (t50 * t38 * t16)
+                        - 2.0 * (t52 * p.l3 * t27 * t18 * t5 * t8)
+                        - 2.0 * (t53 * p.l2 * t27 * t10 * t5 * t16),
+                    tau4 + t48 * t27 * t18 * t51 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -615,7 +621,7 @@ pub fn mass_matrix_and_rhs(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 61 multiplications, 3 divisions, 4 sin_cos calls (73 operations).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
 #[inline]
 pub fn coupling_matrix(
     p: &Params,
@@ -624,14 +630,13 @@ pub fn coupling_matrix(
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = 1.0 / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t3 = s_q3 * p.l1 * p.l3 * t0 * t1 * t2;
-    let t4 = c_q3 * p.l1 * p.l3 * t0 * t1 * t2;
-    let t5 = 1.0 / p.l2;
-    let t6 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
+    let t2 = s_q3 * p.l1 * t0 * t1;
+    let t3 = c_q3 * p.l1 * t0 * t1;
+    let t4 = 1.0 / p.l3;
+    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -639,18 +644,18 @@ pub fn coupling_matrix(
                 -(s_q1 * p.l1),
                 c_q1 * p.l1,
                 1.0,
-                -t3,
-                t4,
-                p.l1 * t0 * t1 * t2,
-                -(s_q2 * p.l1 * p.l2 * t5 * t1 * t6 + 2.0 * t3),
-                c_q2 * p.l1 * p.l2 * t5 * t1 * t6 + 2.0 * t4,
-                p.l1 * t5 * t1 * t6,
-                c_q3 * c_q4 * p.l1 * p.l4 * t0 * t1 * t2,
-                s_q3 * c_q4 * p.l1 * p.l4 * t0 * t1 * t2,
+                -t2,
+                t3,
+                p.l1 * t4 * t0 * t1,
+                -(s_q2 * p.l1 * t0 * t5 + 2.0 * t2),
+                c_q2 * p.l1 * t0 * t5 + 2.0 * t3,
+                p.l1 * (1.0 / p.l2) * t0 * t5,
+                c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
+                s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 0.0,
                 0.0,
-                s_q4 * p.l1 * t0 * t1 * t2,
-                c_q4 * p.l1 * t0 * t1 * t2,
+                s_q4 * p.l1 * t4 * t0 * t1,
+                c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
                 0.0,
@@ -674,7 +679,7 @@ pub fn coupling_matrix(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 17 additions, 65 multiplications, 3 divisions, 4 sin_cos calls (89 operations).
+/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations).
 #[inline]
 pub fn kinetic_energy(
     p: &Params,
@@ -684,30 +689,28 @@ pub fn kinetic_energy(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = dq1 * dq1;
-    let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = 1.0 / p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = p.l1 * p.l1;
+    let t2 = p.m4 * (p.l4 * p.l4);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t3 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t4 = 1.0 / t3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q3 * c_q1 - s_q1 * c_q3;
-    let t5 = p.l1 * t2 * t3 * t4;
-    let t6 = 1.0 / p.l3;
+    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
+    let t6 = p.l1 * (1.0 / p.l2) * t4 * t5;
     let t7 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t8 = p.l1 * t6 * t3 * t7;
+    let t8 = p.l1 * (1.0 / p.l3) * t4 * t7;
     let t9 = t8 * t8;
     let t10 = p.l3 * p.l3;
+    let t11 = 1.0 / (t3 * t3);
     let (_, c_q4) = crate::sin_cos(q4);
     0.5
-        * (t0 * (p.m1 * (p.l1 * p.l1) + p.i1) + dq4 * dq4 * (t1 + p.i4x)
-            + t0 * (t5 * t5) * (p.i2 + p.m2 * (p.l2 * p.l2))
-            + t0 * t9 * (p.m3 * t10 + 4.0 * (p.m2 * t10) + p.i3 + p.i4y)
-            + 4.0
-                * (s_q2 * s_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t2 * t6 * t0 * t3
-                    * t3 * t4 * t7)
-            + 4.0
-                * (c_q2 * c_q3 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t2 * t6 * t0 * t3
-                    * t3 * t4 * t7) + c_q4 * c_q4 * t0 * t9 * (t1 + p.i4z - p.i4y))
+        * (t0 * (p.m1 * t1 + p.i1) + dq4 * dq4 * (t2 + p.i4x)
+            + t0 * (t6 * t6) * (p.m2 * (p.l2 * p.l2) + p.i2)
+            + t0 * t9 * (p.m3 * t10 + p.i3 + 4.0 * (p.m2 * t10) + p.i4y)
+            + 4.0 * (s_q2 * s_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+            + 4.0 * (c_q2 * c_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+            + c_q4 * c_q4 * t0 * t9 * (t2 + p.i4z - p.i4y))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -774,8 +777,8 @@ pub fn dependent_velocities(
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let t0 = dq1 * p.l1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
@@ -789,7 +792,7 @@ pub fn dependent_velocities(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 593 additions, 4100 multiplications, 5 divisions, 4 sin_cos calls (4702 operations).
+/// Cost: 593 additions, 3444 multiplications, 9 divisions, 4 sin_cos calls (4050 operations).
 #[inline]
 pub fn linearisation_terms(
     p: &Params,
@@ -806,956 +809,846 @@ pub fn linearisation_terms(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let t0 = 1.0 / p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = p.l1 * p.l1;
+    let t1 = 1.0 / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = s_q3 * c_q2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q2 * c_q3;
-    let t3 = t1 - t2;
-    let t4 = 1.0 / t3;
-    let t5 = p.l1 * t0 * t4;
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = 1.0 / t4;
+    let t6 = p.l1 * t1 * t5;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t6 = s_q1 * c_q3;
-    let t7 = s_q3 * c_q1;
-    let t8 = t7 - t6;
-    let t9 = t5 * t8;
-    let t10 = t9 * t9;
-    let t11 = p.i2 + p.m2 * (p.l2 * p.l2);
-    let t12 = 1.0 / p.l3;
-    let t13 = p.l1 * t12 * t4;
-    let t14 = s_q1 * c_q2;
-    let t15 = s_q2 * c_q1;
-    let t16 = t14 - t15;
-    let t17 = t13 * t16;
-    let t18 = t17 * t17;
-    let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + 4.0 * (p.m2 * t19) + p.i3 + p.i4y;
-    let t21 = s_q2 * s_q3;
-    let t22 = t21 * p.l1;
-    let t23 = t22 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12;
-    let t24 = c_q2 * c_q3;
-    let t25 = t24 * p.l1;
-    let t26 = t25 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12;
+    let t7 = s_q1 * c_q3;
+    let t8 = s_q3 * c_q1;
+    let t9 = t8 - t7;
+    let t10 = t6 * t9;
+    let t11 = t10 * t10;
+    let t12 = p.l2 * p.l2;
+    let t13 = p.m2 * t12 + p.i2;
+    let t14 = 1.0 / p.l3;
+    let t15 = p.l1 * t14 * t5;
+    let t16 = s_q1 * c_q2;
+    let t17 = s_q2 * c_q1;
+    let t18 = t16 - t17;
+    let t19 = t15 * t18;
+    let t20 = t19 * t19;
+    let t21 = p.l3 * p.l3;
+    let t22 = p.m3 * t21 + p.i3 + 4.0 * (p.m2 * t21) + p.i4y;
+    let t23 = s_q2 * s_q3;
+    let t24 = t23 * p.m2;
+    let t25 = t24 * t0;
+    let t26 = 1.0 / (t4 * t4);
+    let t27 = c_q2 * c_q3;
+    let t28 = t27 * p.m2;
+    let t29 = t28 * t0;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t27 = c_q4 * c_q4;
-    let t28 = p.m4 * (p.l4 * p.l4);
-    let t29 = t28 + p.i4z - p.i4y;
-    let t30 = s_q1 * s_q3;
-    let t31 = c_q1 * c_q3;
-    let t32 = t30 * p.l1;
-    let t33 = t31 * p.l1;
-    let t34 = t15 * p.l1;
-    let t35 = s_q1 * s_q2;
-    let t36 = t35 * s_q3;
-    let t37 = t36 * c_q3;
-    let t38 = t37 * p.l1;
-    let t39 = c_q3 * c_q3;
-    let t40 = t14 * t39;
+    let t30 = c_q4 * c_q4;
+    let t31 = p.m4 * (p.l4 * p.l4);
+    let t32 = t31 + p.i4z - p.i4y;
+    let t33 = s_q1 * s_q3;
+    let t34 = c_q1 * c_q3;
+    let t35 = t33 * p.l1;
+    let t36 = t34 * p.l1;
+    let t37 = t17 * p.l1;
+    let t38 = s_q1 * s_q2;
+    let t39 = t38 * s_q3;
+    let t40 = t39 * c_q3;
     let t41 = t40 * p.l1;
-    let t42 = t15 * t39;
-    let t43 = t42 * p.l1;
-    let t44 = t7 * c_q2;
-    let t45 = t44 * c_q3;
+    let t42 = c_q3 * c_q3;
+    let t43 = t16 * t42;
+    let t44 = t43 * p.l1;
+    let t45 = t17 * t42;
     let t46 = t45 * p.l1;
-    let t47 = t32 * t12 * t4 * t16 + t33 * t12 * t4 * t16 + t34 * t0 * t4 * t4 * t8
-        + t46 * t0 * t4 * t4 * t8 + t38 * t12 * t4 * t4 * t16 + t41 * t12 * t4 * t4 * t16
-        + t43 * t12 * t4 * t4 * t16 - t30 - t31 - t34 * t12 * t4 * t4 * t16
-        - t38 * t0 * t4 * t4 * t8 - t41 * t0 * t4 * t4 * t8 - t43 * t0 * t4 * t4 * t8
-        - t46 * t12 * t4 * t4 * t16;
-    let t48 = p.m3 + 2.0 * p.m2;
-    let t49 = c_q1 * c_q2;
-    let t50 = t35 * p.l1;
-    let t51 = t49 * p.l1;
-    let t52 = t7 * p.l1;
-    let t53 = t36 * c_q2;
-    let t54 = t53 * p.l1;
-    let t55 = c_q2 * c_q2;
-    let t56 = t6 * t55;
+    let t47 = t8 * c_q2;
+    let t48 = t47 * c_q3;
+    let t49 = t48 * p.l1;
+    let t50 = t35 * t14 * t5 * t18 + t36 * t14 * t5 * t18 + t37 * t1 * t26 * t9
+        + t49 * t1 * t26 * t9 + t41 * t14 * t26 * t18 + t44 * t14 * t26 * t18
+        + t46 * t14 * t26 * t18 - t33 - t34 - t37 * t14 * t26 * t18 - t41 * t1 * t26 * t9
+        - t44 * t1 * t26 * t9 - t46 * t1 * t26 * t9 - t49 * t14 * t26 * t18;
+    let t51 = p.m3 + 2.0 * p.m2;
+    let t52 = c_q1 * c_q2;
+    let t53 = t38 * p.l1;
+    let t54 = t52 * p.l1;
+    let t55 = t8 * p.l1;
+    let t56 = t39 * c_q2;
     let t57 = t56 * p.l1;
-    let t58 = t15 * c_q2;
-    let t59 = t58 * c_q3;
+    let t58 = c_q2 * c_q2;
+    let t59 = t7 * t58;
     let t60 = t59 * p.l1;
-    let t61 = t7 * t55;
-    let t62 = t61 * p.l1;
-    let t63 = t35 + t49 + t52 * t12 * t4 * t4 * t16 + t54 * t0 * t4 * t4 * t8
-        + t57 * t0 * t4 * t4 * t8 + t62 * t0 * t4 * t4 * t8 + t60 * t12 * t4 * t4 * t16
-        - t50 * t0 * t4 * t8 - t51 * t0 * t4 * t8 - t52 * t0 * t4 * t4 * t8
-        - t60 * t0 * t4 * t4 * t8 - t54 * t12 * t4 * t4 * t16 - t57 * t12 * t4 * t4 * t16
-        - t62 * t12 * t4 * t4 * t16;
-    let t64 = ddq1 * p.l1 * p.l1;
-    let t65 = dq1 * dq1;
-    let t66 = t5 * t47;
-    let t67 = t13 * t63;
-    let t68 = t67 * t67;
-    let t69 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
-    let t70 = t21 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
-    let t71 = t24 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
-    let t72 = p.i4y - t28 - p.i4z;
-    let t73 = s_q4 * c_q4;
-    let t74 = t73 * dq1;
-    let t75 = t6 * p.l1;
-    let t76 = t75 * p.l1;
-    let t77 = t76 * t0 * t65;
-    let t78 = p.m2 * p.l2;
-    let t79 = p.i2 * t0;
-    let t80 = t78 + t79;
-    let t81 = t52 * p.l1;
-    let t82 = t81 * t0 * t65;
-    let t83 = t79 - t78;
-    let t84 = t14 * p.l1;
-    let t85 = t84 * p.l1;
-    let t86 = t85 * t12 * t65;
-    let t87 = p.m3 * p.l3;
-    let t88 = p.m2 * p.l3;
-    let t89 = 4.0 * t88;
-    let t90 = p.i3 * t12;
-    let t91 = p.i4y * t12;
-    let t92 = t87 + t89 + t90 + t91;
-    let t93 = t34 * p.l1;
-    let t94 = t93 * t12 * t65;
-    let t95 = 2.0 * t88;
-    let t96 = t87 + t90 + t91 + t95;
-    let t97 = t27 * t65;
-    let t98 = t2 * ddq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t99 = t1 * ddq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t100 = t85 * p.l1;
-    let t101 = t76 * p.l1;
-    let t102 = t93 * p.l1 * t0;
-    let t103 = t102 * t12 * t65;
-    let t104 = t81 * p.l1;
-    let t105 = t104 * t0 * t12 * t65;
-    let t106 = t32 * p.l1;
-    let t107 = t106 * p.l1;
-    let t108 = t107 * t0 * t12 * t65;
-    let t109 = t33 * p.l1;
-    let t110 = t109 * p.l1;
-    let t111 = t52 * p.m2 * p.l2 * t65;
-    let t112 = t50 * p.l1;
-    let t113 = t112 * p.l1;
-    let t114 = t113 * t0 * t12 * t65;
-    let t115 = t51 * p.l1;
-    let t116 = t115 * p.l1;
-    let t117 = t34 * p.m2 * p.l3 * t65;
-    let t118 = t2 * p.l1;
-    let t119 = t118 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0;
-    let t120 = t1 * p.l1;
-    let t121 = t120 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0;
-    let t122 = t118 * p.m2 * p.l2 * p.l3;
-    let t123 = t120 * p.m2 * p.l2 * p.l3;
-    let t124 = t77 * t18;
-    let t125 = t82 * t18;
-    let t126 = t54 * p.l1;
-    let t127 = t126 * p.m2 * p.l2;
-    let t128 = t127 * t0 * t65;
-    let t129 = t57 * p.l1;
-    let t130 = t60 * p.l1;
-    let t131 = t62 * p.l1;
-    let t132 = t86 * t10;
-    let t133 = t94 * t10;
-    let t134 = t9 * t9 * t9;
-    let t135 = t38 * p.l1;
-    let t136 = t135 * p.m2 * p.l3;
-    let t137 = t136 * t12 * t65;
-    let t138 = t41 * p.l1;
-    let t139 = t14 * t27 * p.l1;
-    let t140 = t139 * p.l1;
-    let t141 = t140 * t12 * t12 * t65;
-    let t142 = t43 * p.l1;
-    let t143 = t15 * t27 * p.l1;
-    let t144 = t143 * p.l1;
-    let t145 = t144 * t12 * t12 * t65;
-    let t146 = t46 * p.l1;
-    let t147 = t17 * t17 * t17;
-    let t148 = 1.0 / (t3 * t3);
-    let t149 = t78 - t79;
-    let t150 = t100 * p.m2 * p.l2 * t0;
-    let t151 = t101 * p.m2 * p.l3;
-    let t152 = t22 * p.m2 * p.l2 * p.l3;
-    let t153 = t25 * p.m2 * p.l2 * p.l3;
-    let t154 = t35 * c_q2;
-    let t155 = t154 * c_q3;
-    let t156 = t155 * p.l1;
-    let t157 = t156 * p.l1;
-    let t158 = t157 * p.l1;
-    let t159 = t30 * t55;
-    let t160 = t159 * p.l1;
-    let t161 = t160 * p.l1;
-    let t162 = t161 * p.l1;
-    let t163 = t21 * c_q1;
-    let t164 = t163 * c_q2;
-    let t165 = t164 * p.l1;
-    let t166 = t165 * p.l1;
-    let t167 = t166 * p.l1;
-    let t168 = t31 * t55;
-    let t169 = t168 * p.l1;
-    let t170 = t169 * p.l1;
-    let t171 = t170 * p.l1;
-    let t172 = t54 * p.m2 * p.l2 * t65;
-    let t173 = t57 * p.m2 * p.l2 * t65;
-    let t174 = t60 * p.m2 * p.l2 * t65;
-    let t175 = t62 * p.m2 * p.l2 * t65;
-    let t176 = t35 * t39 * p.l1;
-    let t177 = t176 * p.l1;
-    let t178 = t177 * p.l1;
-    let t179 = t30 * c_q2 * c_q3 * p.l1;
-    let t180 = t179 * p.l1;
-    let t181 = t180 * p.l1;
-    let t182 = t163 * c_q3;
-    let t183 = t182 * p.l1;
-    let t184 = t183 * p.l1;
-    let t185 = t184 * p.l1;
-    let t186 = t49 * t39 * p.l1;
-    let t187 = t186 * p.l1;
-    let t188 = t187 * p.l1;
-    let t189 = t38 * p.m2 * p.l3 * t65;
-    let t190 = t41 * p.m2 * p.l3 * t65;
-    let t191 = t43 * p.m2 * p.l3 * t65;
-    let t192 = t46 * p.m2 * p.l3 * t65;
-    let t193 = t87 + t90 + t91 + 6.0 * t88;
-    let t194 = t87 + t90 + t91;
-    let t195 = 3.0 * t78;
-    let t196 = t79 + t195;
-    let t197 = t79 - t195;
-    let t198 = 5.0 * t78;
-    let t199 = t141 * t10;
-    let t200 = t145 * t10;
-    let t201 = t172 * t134;
-    let t202 = t189 * t147;
-    let t203 = t35 * t55;
-    let t204 = t203 * p.l1;
-    let t205 = t204 * p.l1;
-    let t206 = t195 - t79;
-    let t207 = t30 * t39 * p.l1;
-    let t208 = t207 * p.l1;
-    let t209 = t30 * t27 * p.l1;
-    let t210 = t209 * p.l1;
-    let t211 = c_q2 * c_q2 * c_q2;
-    let t212 = c_q1 * t211;
-    let t213 = t212 * p.l1;
-    let t214 = t213 * p.l1;
-    let t215 = c_q3 * c_q3 * c_q3;
-    let t216 = c_q1 * t215 * p.l1;
-    let t217 = t216 * p.l1;
-    let t218 = t135 * p.l1 * t0;
-    let t219 = t138 * p.l1 * t0;
-    let t220 = s_q1 * t211;
-    let t221 = t220 * p.l1;
-    let t222 = t221 * p.l1;
-    let t223 = t222 * p.l1 * p.m2 * p.l2 * t0;
-    let t224 = t15 * t55;
-    let t225 = t224 * p.l1;
-    let t226 = t225 * p.l1;
-    let t227 = t226 * p.l1 * p.m2 * p.l2 * t0;
-    let t228 = t142 * p.l1 * t0;
-    let t229 = t146 * p.l1 * t0;
-    let t230 = t204 * p.m2 * p.l2 * t65;
-    let t231 = t176 * t65;
-    let t232 = t179 * t65;
-    let t233 = t183 * t65;
-    let t234 = t186 * t65;
-    let t235 = t213 * p.m2 * p.l2 * t65;
-    let t236 = t126 * p.l1;
-    let t237 = t129 * p.l1;
-    let t238 = s_q1 * t215 * p.l1;
-    let t239 = t238 * p.l1;
-    let t240 = t239 * p.l1 * p.m2 * p.l3;
-    let t241 = t130 * p.l1;
-    let t242 = t131 * p.l1;
-    let t243 = t7 * t39 * p.l1;
-    let t244 = t243 * p.l1;
-    let t245 = t244 * p.l1 * p.m2 * p.l3;
-    let t246 = t7 * t27 * p.l1 * p.l1 * p.l1;
-    let t247 = t156 * t65;
-    let t248 = t160 * t65;
-    let t249 = t207 * p.m2 * p.l3 * t65;
-    let t250 = t165 * t65;
-    let t251 = t169 * t65;
-    let t252 = t216 * p.m2 * p.l3 * t65;
-    let t253 = 1.0 / (t3 * t3 * t3);
-    let t254 = t87 + t90 + t91 + 7.0 * t88;
-    let t255 = t205 * p.m2 * p.l2;
-    let t256 = 3.0 * t79;
-    let t257 = t87 + t90 + t91 + 5.0 * t88;
-    let t258 = t208 * p.m2 * p.l3;
-    let t259 = t87 + t88 + t90 + t91;
-    let t260 = t214 * p.m2 * p.l2;
-    let t261 = t31 * t27 * p.l1;
-    let t262 = t261 * p.l1;
-    let t263 = t217 * p.m2 * p.l3;
-    let t264 = 3.0 * t87;
-    let t265 = 14.0 * t88;
-    let t266 = 3.0 * t90;
-    let t267 = 3.0 * t91;
-    let t268 = 2.0 * t78;
-    let t269 = t79 + t268;
-    let t270 = 4.0 * t78;
-    let t271 = t79 + t270;
-    let t272 = 10.0 * t88;
-    let t273 = t268 - t79;
-    let t274 = 8.0 * t88;
-    let t275 = 7.0 * t78;
-    let t276 = t155 * t27 * p.l1;
-    let t277 = t276 * p.l1;
-    let t278 = t154 * t215 * p.l1;
-    let t279 = t278 * p.l1;
-    let t280 = t203 * t39 * p.l1;
-    let t281 = t280 * p.l1;
-    let t282 = t159 * t39 * p.l1;
-    let t283 = t282 * p.l1;
-    let t284 = t159 * t27 * p.l1;
-    let t285 = t284 * p.l1;
-    let t286 = t30 * c_q3 * t211 * p.l1;
-    let t287 = t286 * p.l1;
-    let t288 = t164 * t39 * p.l1;
-    let t289 = t288 * p.l1;
-    let t290 = t164 * t27 * p.l1;
-    let t291 = t290 * p.l1;
-    let t292 = t182 * t55 * p.l1;
-    let t293 = t292 * p.l1;
-    let t294 = t168 * t27 * p.l1;
-    let t295 = t294 * p.l1;
-    let t296 = c_q1 * t55 * t215 * p.l1;
-    let t297 = t296 * p.l1;
-    let t298 = t212 * t39 * p.l1;
-    let t299 = t298 * p.l1;
-    let t300 = t37 * t55;
-    let t301 = t300 * p.l1;
-    let t302 = t301 * p.l1;
-    let t303 = t302 * p.l1 * p.m2 * p.l2 * t0;
-    let t304 = t220 * t39;
-    let t305 = t304 * p.l1;
-    let t306 = t305 * p.l1;
-    let t307 = t306 * p.l1 * p.m2 * p.l2 * t0;
-    let t308 = t224 * t39;
-    let t309 = t308 * p.l1;
-    let t310 = t309 * p.l1;
-    let t311 = t310 * p.l1 * p.m2 * p.l2 * t0;
-    let t312 = t7 * c_q3 * t211;
-    let t313 = t312 * p.l1;
-    let t314 = t313 * p.l1;
-    let t315 = t314 * p.l1 * p.m2 * p.l2 * t0;
-    let t316 = t280 * p.m2 * p.l2 * t65;
-    let t317 = t286 * p.m2 * p.l2 * t65;
-    let t318 = t292 * p.m2 * p.l2 * t65;
-    let t319 = t298 * p.m2 * p.l2 * t65;
-    let t320 = t53 * t39 * p.l1;
-    let t321 = t320 * p.l1;
-    let t322 = t321 * p.l1 * p.m2 * p.l3;
-    let t323 = t53 * t27 * p.l1 * p.l1 * p.l1;
-    let t324 = t56 * t27 * p.l1 * p.l1 * p.l1;
-    let t325 = s_q1 * t55 * t215 * p.l1;
-    let t326 = t325 * p.l1;
-    let t327 = t326 * p.l1 * p.m2 * p.l3;
-    let t328 = t59 * t27 * p.l1 * p.l1 * p.l1;
-    let t329 = t58 * t215 * p.l1;
-    let t330 = t329 * p.l1;
-    let t331 = t330 * p.l1 * p.m2 * p.l3;
-    let t332 = t61 * t39 * p.l1;
-    let t333 = t332 * p.l1;
-    let t334 = t333 * p.l1 * p.m2 * p.l3;
-    let t335 = t61 * t27 * p.l1 * p.l1 * p.l1;
-    let t336 = t276 * t12 * t65;
-    let t337 = t278 * p.m2 * p.l3 * t65;
-    let t338 = t282 * p.m2 * p.l3 * t65;
-    let t339 = t284 * t12 * t65;
-    let t340 = t288 * p.m2 * p.l3 * t65;
-    let t341 = t290 * t12 * t65;
-    let t342 = t294 * t12 * t65;
-    let t343 = t296 * p.m2 * p.l3 * t65;
-    let t344 = t87 + t90 + t91 + t272;
-    let t345 = t79 + t275;
-    let t346 = t79 - t268;
-    let t347 = t279 * p.m2 * p.l3;
-    let t348 = t281 * p.m2 * p.l2;
-    let t349 = t283 * p.m2 * p.l3;
-    let t350 = t287 * p.m2 * p.l2;
-    let t351 = t289 * p.m2 * p.l3;
-    let t352 = t293 * p.m2 * p.l2;
-    let t353 = t297 * p.m2 * p.l3;
-    let t354 = t299 * p.m2 * p.l2;
-    let t355 = t36 * t211;
-    let t356 = t355 * p.l1;
-    let t357 = t356 * p.l1 * p.m2 * p.l2;
-    let t358 = t36 * t215 * p.l1;
-    let t359 = t358 * p.l1 * p.m2 * p.l3;
-    let t360 = t40 * t27 * p.l1;
-    let t361 = t360 * p.l1;
-    let t362 = c_q3 * c_q3 * c_q3 * c_q3;
-    let t363 = t14 * t362 * p.l1;
-    let t364 = t363 * p.l1 * p.m2 * p.l3;
-    let t365 = t220 * t27 * p.l1;
-    let t366 = t365 * p.l1;
-    let t367 = c_q2 * c_q2 * c_q2 * c_q2;
-    let t368 = t6 * t367 * p.l1;
-    let t369 = t368 * p.l1 * p.m2 * p.l2;
-    let t370 = t224 * t27 * p.l1;
-    let t371 = t370 * p.l1;
-    let t372 = t15 * c_q3 * t211 * p.l1;
-    let t373 = t372 * p.l1 * p.m2 * p.l2;
-    let t374 = t42 * t27 * p.l1;
-    let t375 = t374 * p.l1;
-    let t376 = t15 * t362 * p.l1;
-    let t377 = t376 * p.l1 * p.m2 * p.l3;
-    let t378 = t45 * t27 * p.l1;
-    let t379 = t378 * p.l1;
-    let t380 = t44 * t215 * p.l1;
-    let t381 = t380 * p.l1 * p.m2 * p.l3;
-    let t382 = t270 - t79;
-    let t383 = t7 * t367;
-    let t384 = t383 * p.l1;
-    let t385 = t384 * p.l1 * p.m2 * p.l2;
-    let t386 = t87 + t90 + t91 - t88;
-    let t387 = t300 * t27 * p.l1;
-    let t388 = t387 * p.l1;
-    let t389 = t36 * t55 * t215 * p.l1;
-    let t390 = t389 * p.l1 * p.m2 * p.l3;
-    let t391 = t355 * t39 * p.l1;
-    let t392 = t391 * p.l1 * p.m2 * p.l2;
-    let t393 = t304 * t27 * p.l1;
-    let t394 = t393 * p.l1;
-    let t395 = t220 * t362 * p.l1;
-    let t396 = t395 * p.l1 * p.m2 * p.l3;
-    let t397 = s_q1 * t367 * t215 * p.l1;
-    let t398 = t397 * p.l1 * p.m2 * p.l2;
-    let t399 = t308 * t27 * p.l1;
-    let t400 = t399 * p.l1;
-    let t401 = t224 * t362 * p.l1;
-    let t402 = t401 * p.l1 * p.m2 * p.l3;
-    let t403 = t15 * t211 * t215 * p.l1;
-    let t404 = t403 * p.l1 * p.m2 * p.l2;
-    let t405 = t312 * t27 * p.l1;
-    let t406 = t405 * p.l1;
-    let t407 = t7 * t211 * t215 * p.l1;
-    let t408 = t407 * p.l1 * p.m2 * p.l3;
-    let t409 = t383 * t39 * p.l1;
-    let t410 = t409 * p.l1 * p.m2 * p.l2;
-    let t411 = t27 * dq1;
-    let t412 = dq1 * p.l1 * p.l1;
-    let t413 = t21 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
-    let t414 = t24 * dq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t12 * t4 * t4;
-    let t415 = t2 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t416 = t1 * dq1 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t417 = t74 * t18;
+    let t61 = t17 * c_q2;
+    let t62 = t61 * c_q3;
+    let t63 = t62 * p.l1;
+    let t64 = t8 * t58;
+    let t65 = t64 * p.l1;
+    let t66 = t38 + t52 + t55 * t14 * t26 * t18 + t57 * t1 * t26 * t9
+        + t60 * t1 * t26 * t9 + t65 * t1 * t26 * t9 + t63 * t14 * t26 * t18
+        - t53 * t1 * t5 * t9 - t54 * t1 * t5 * t9 - t55 * t1 * t26 * t9
+        - t63 * t1 * t26 * t9 - t57 * t14 * t26 * t18 - t60 * t14 * t26 * t18
+        - t65 * t14 * t26 * t18;
+    let t67 = ddq1 * t0;
+    let t68 = 1.0 / t12;
+    let t69 = 1.0 / t21;
+    let t70 = dq1 * dq1;
+    let t71 = t6 * t50;
+    let t72 = t15 * t66;
+    let t73 = t72 * t72;
+    let t74 = c_q3 * c_q4 * p.m4 * p.l4 * p.g;
+    let t75 = t23 * ddq1 * p.m2 * t0 * t26;
+    let t76 = t27 * ddq1 * p.m2 * t0 * t26;
+    let t77 = p.i4y - t31 - p.i4z;
+    let t78 = s_q4 * c_q4;
+    let t79 = t78 * dq1;
+    let t80 = t7 * t0;
+    let t81 = t80 * t1 * t70;
+    let t82 = p.m2 * p.l2;
+    let t83 = p.i2 * t1;
+    let t84 = t82 + t83;
+    let t85 = t8 * t0;
+    let t86 = t85 * t1 * t70;
+    let t87 = t83 - t82;
+    let t88 = t16 * t0;
+    let t89 = t88 * t14 * t70;
+    let t90 = p.m3 * p.l3;
+    let t91 = p.i3 * t14;
+    let t92 = p.m2 * p.l3;
+    let t93 = 4.0 * t92;
+    let t94 = p.i4y * t14;
+    let t95 = t90 + t91 + t93 + t94;
+    let t96 = t17 * t0;
+    let t97 = t96 * t14 * t70;
+    let t98 = 2.0 * t92;
+    let t99 = t90 + t91 + t94 + t98;
+    let t100 = t30 * t70;
+    let t101 = t2 * ddq1 * p.l1 * p.m2;
+    let t102 = t3 * ddq1 * p.l1 * p.m2;
+    let t103 = p.l1 * p.l1 * p.l1;
+    let t104 = 1.0 / (t4 * t4 * t4);
+    let t105 = t17 * t103;
+    let t106 = t105 * t1 * t14 * t70;
+    let t107 = t8 * t103;
+    let t108 = t107 * t1 * t14 * t70;
+    let t109 = t33 * t103 * t1 * t14 * t70;
+    let t110 = t55 * p.m2 * p.l2 * t70;
+    let t111 = t38 * t103 * t1 * t14 * t70;
+    let t112 = t37 * p.m2 * p.l3 * t70;
+    let t113 = t2 * p.m2 * t103;
+    let t114 = t3 * p.m2 * t103;
+    let t115 = t2 * p.l1 * p.m2;
+    let t116 = t3 * p.l1 * p.m2;
+    let t117 = t81 * t20;
+    let t118 = t86 * t20;
+    let t119 = t56 * p.m2;
+    let t120 = t119 * t0 * t70;
+    let t121 = t89 * t11;
+    let t122 = t97 * t11;
+    let t123 = t10 * t10 * t10;
+    let t124 = t40 * p.m2;
+    let t125 = t124 * t0 * t70;
+    let t126 = t16 * t30;
+    let t127 = t126 * t0;
+    let t128 = t127 * t69 * t70;
+    let t129 = t17 * t30;
+    let t130 = t129 * t0;
+    let t131 = t130 * t69 * t70;
+    let t132 = t19 * t19 * t19;
+    let t133 = 1.0 / (t4 * t4 * t4 * t4);
+    let t134 = t82 - t83;
+    let t135 = t16 * p.m2 * t103;
+    let t136 = t7 * p.m2 * t103;
+    let t137 = t23 * p.l1 * p.m2;
+    let t138 = t27 * p.l1 * p.m2;
+    let t139 = t38 * c_q2;
+    let t140 = t139 * c_q3;
+    let t141 = t33 * t58;
+    let t142 = t23 * c_q1;
+    let t143 = t142 * c_q2;
+    let t144 = t34 * t58;
+    let t145 = t57 * p.m2 * p.l2 * t70;
+    let t146 = t60 * p.m2 * p.l2 * t70;
+    let t147 = t63 * p.m2 * p.l2 * t70;
+    let t148 = t65 * p.m2 * p.l2 * t70;
+    let t149 = t38 * t42;
+    let t150 = t33 * c_q2 * c_q3;
+    let t151 = t142 * c_q3;
+    let t152 = t52 * t42;
+    let t153 = t41 * p.m2 * p.l3 * t70;
+    let t154 = t44 * p.m2 * p.l3 * t70;
+    let t155 = t46 * p.m2 * p.l3 * t70;
+    let t156 = t49 * p.m2 * p.l3 * t70;
+    let t157 = t38 * t0;
+    let t158 = t33 * t0;
+    let t159 = t90 + t91 + t94 + 6.0 * t92;
+    let t160 = t52 * t0;
+    let t161 = t34 * t0;
+    let t162 = t90 + t91 + t94;
+    let t163 = 3.0 * t82;
+    let t164 = t83 + t163;
+    let t165 = t83 - t163;
+    let t166 = 5.0 * t82;
+    let t167 = t128 * t11;
+    let t168 = t131 * t11;
+    let t169 = t145 * t123;
+    let t170 = t153 * t132;
+    let t171 = t38 * t58;
+    let t172 = t171 * p.m2;
+    let t173 = t163 - t83;
+    let t174 = t33 * t42;
+    let t175 = t174 * p.m2;
+    let t176 = t33 * t30;
+    let t177 = c_q2 * c_q2 * c_q2;
+    let t178 = c_q1 * t177;
+    let t179 = t178 * p.m2;
+    let t180 = c_q3 * c_q3 * c_q3;
+    let t181 = c_q1 * t180;
+    let t182 = t181 * p.m2;
+    let t183 = t40 * t103;
+    let t184 = t43 * t103;
+    let t185 = s_q1 * t177;
+    let t186 = t185 * p.m2 * t103;
+    let t187 = t17 * t58;
+    let t188 = t187 * p.m2 * t103;
+    let t189 = t45 * t103;
+    let t190 = t48 * t103;
+    let t191 = t171 * p.l1 * p.m2 * p.l2 * t70;
+    let t192 = t149 * p.l1 * t70;
+    let t193 = t150 * p.l1 * t70;
+    let t194 = t151 * p.l1 * t70;
+    let t195 = t152 * p.l1 * t70;
+    let t196 = t178 * p.l1 * p.m2 * p.l2 * t70;
+    let t197 = t56 * t103;
+    let t198 = t59 * t103;
+    let t199 = s_q1 * t180;
+    let t200 = t199 * p.m2 * t103;
+    let t201 = t62 * t103;
+    let t202 = t64 * t103;
+    let t203 = t8 * t42;
+    let t204 = t203 * p.m2 * t103;
+    let t205 = t8 * t30 * t103;
+    let t206 = 1.0 / (p.l3 * p.l3 * p.l3);
+    let t207 = t140 * p.l1 * t70;
+    let t208 = t141 * p.l1 * t70;
+    let t209 = t174 * p.l1 * p.m2 * p.l3 * t70;
+    let t210 = t143 * p.l1 * t70;
+    let t211 = t144 * p.l1 * t70;
+    let t212 = t181 * p.l1 * p.m2 * p.l3 * t70;
+    let t213 = t140 * t0;
+    let t214 = t90 + t91 + t94 + 7.0 * t92;
+    let t215 = t149 * t0;
+    let t216 = t150 * t0;
+    let t217 = 3.0 * t83;
+    let t218 = t141 * t0;
+    let t219 = t90 + t91 + t94 + 5.0 * t92;
+    let t220 = t176 * t0;
+    let t221 = t143 * t0;
+    let t222 = t152 * t0;
+    let t223 = t144 * t0;
+    let t224 = t90 + t91 + t92 + t94;
+    let t225 = t34 * t30;
+    let t226 = t225 * t0;
+    let t227 = 3.0 * t90;
+    let t228 = 3.0 * t91;
+    let t229 = 14.0 * t92;
+    let t230 = 3.0 * t94;
+    let t231 = 2.0 * t82;
+    let t232 = t83 + t231;
+    let t233 = 4.0 * t82;
+    let t234 = t83 + t233;
+    let t235 = 10.0 * t92;
+    let t236 = t231 - t83;
+    let t237 = 8.0 * t92;
+    let t238 = 7.0 * t82;
+    let t239 = t140 * t30;
+    let t240 = t139 * t180;
+    let t241 = t240 * p.m2;
+    let t242 = t171 * t42;
+    let t243 = t242 * p.m2;
+    let t244 = t141 * t42;
+    let t245 = t244 * p.m2;
+    let t246 = t141 * t30;
+    let t247 = t33 * c_q3 * t177;
+    let t248 = t247 * p.m2;
+    let t249 = t143 * t42;
+    let t250 = t249 * p.m2;
+    let t251 = t143 * t30;
+    let t252 = t151 * t58;
+    let t253 = t252 * p.m2;
+    let t254 = t144 * t30;
+    let t255 = c_q1 * t58 * t180;
+    let t256 = t255 * p.m2;
+    let t257 = t178 * t42;
+    let t258 = t257 * p.m2;
+    let t259 = t40 * t58;
+    let t260 = t259 * p.m2 * t103;
+    let t261 = t185 * t42;
+    let t262 = t261 * p.m2 * t103;
+    let t263 = t187 * t42;
+    let t264 = t263 * p.m2 * t103;
+    let t265 = t8 * c_q3 * t177;
+    let t266 = t265 * p.m2 * t103;
+    let t267 = t242 * p.l1 * p.m2 * p.l2 * t70;
+    let t268 = t247 * p.l1 * p.m2 * p.l2 * t70;
+    let t269 = t252 * p.l1 * p.m2 * p.l2 * t70;
+    let t270 = t257 * p.l1 * p.m2 * p.l2 * t70;
+    let t271 = t56 * t42;
+    let t272 = t271 * p.m2 * t103;
+    let t273 = t56 * t30 * t103;
+    let t274 = t59 * t30 * t103;
+    let t275 = s_q1 * t58 * t180;
+    let t276 = t275 * p.m2 * t103;
+    let t277 = t62 * t30 * t103;
+    let t278 = t61 * t180;
+    let t279 = t278 * p.m2 * t103;
+    let t280 = t64 * t42;
+    let t281 = t280 * p.m2 * t103;
+    let t282 = t64 * t30 * t103;
+    let t283 = t239 * p.l1 * t14 * t70;
+    let t284 = t240 * p.l1 * p.m2 * p.l3 * t70;
+    let t285 = t244 * p.l1 * p.m2 * p.l3 * t70;
+    let t286 = t246 * p.l1 * t14 * t70;
+    let t287 = t249 * p.l1 * p.m2 * p.l3 * t70;
+    let t288 = t251 * p.l1 * t14 * t70;
+    let t289 = t254 * p.l1 * t14 * t70;
+    let t290 = t255 * p.l1 * p.m2 * p.l3 * t70;
+    let t291 = t43 * t0;
+    let t292 = t90 + t91 + t94 + t235;
+    let t293 = t59 * t0;
+    let t294 = t83 + t238;
+    let t295 = t185 * t0;
+    let t296 = t199 * t0;
+    let t297 = t62 * t0;
+    let t298 = t187 * t0;
+    let t299 = t45 * t0;
+    let t300 = t48 * t0;
+    let t301 = t64 * t0;
+    let t302 = t203 * t0;
+    let t303 = t83 - t231;
+    let t304 = t239 * t0;
+    let t305 = t246 * t0;
+    let t306 = t251 * t0;
+    let t307 = t254 * t0;
+    let t308 = t271 * t0;
+    let t309 = t259 * t0;
+    let t310 = t39 * t177;
+    let t311 = t310 * p.m2;
+    let t312 = t39 * t180;
+    let t313 = t312 * p.m2;
+    let t314 = t43 * t30;
+    let t315 = t314 * t0;
+    let t316 = c_q3 * c_q3 * c_q3 * c_q3;
+    let t317 = t16 * t316;
+    let t318 = t317 * p.m2;
+    let t319 = t275 * t0;
+    let t320 = t261 * t0;
+    let t321 = t185 * t30;
+    let t322 = t321 * t0;
+    let t323 = c_q2 * c_q2 * c_q2 * c_q2;
+    let t324 = t7 * t323;
+    let t325 = t324 * p.m2;
+    let t326 = t278 * t0;
+    let t327 = t263 * t0;
+    let t328 = t187 * t30;
+    let t329 = t328 * t0;
+    let t330 = t17 * c_q3 * t177;
+    let t331 = t330 * p.m2;
+    let t332 = t45 * t30;
+    let t333 = t332 * t0;
+    let t334 = t17 * t316;
+    let t335 = t334 * p.m2;
+    let t336 = t48 * t30;
+    let t337 = t336 * t0;
+    let t338 = t47 * t180;
+    let t339 = t338 * p.m2;
+    let t340 = t280 * t0;
+    let t341 = t233 - t83;
+    let t342 = t265 * t0;
+    let t343 = t8 * t323;
+    let t344 = t343 * p.m2;
+    let t345 = t90 + t91 + t94 - t92;
+    let t346 = t259 * t30;
+    let t347 = t346 * t0;
+    let t348 = t39 * t58 * t180;
+    let t349 = t348 * p.m2;
+    let t350 = t310 * t42;
+    let t351 = t350 * p.m2;
+    let t352 = t261 * t30;
+    let t353 = t352 * t0;
+    let t354 = t185 * t316;
+    let t355 = t354 * p.m2;
+    let t356 = s_q1 * t323 * t180;
+    let t357 = t356 * p.m2;
+    let t358 = t263 * t30;
+    let t359 = t358 * t0;
+    let t360 = t187 * t316;
+    let t361 = t360 * p.m2;
+    let t362 = t17 * t177 * t180;
+    let t363 = t362 * p.m2;
+    let t364 = t265 * t30;
+    let t365 = t364 * t0;
+    let t366 = t8 * t177 * t180;
+    let t367 = t366 * p.m2;
+    let t368 = t343 * t42;
+    let t369 = t368 * p.m2;
+    let t370 = t30 * dq1;
+    let t371 = dq1 * t0;
+    let t372 = t23 * dq1 * p.m2 * t0 * t26;
+    let t373 = t27 * dq1 * p.m2 * t0 * t26;
+    let t374 = t2 * dq1 * p.l1 * p.m2;
+    let t375 = t3 * dq1 * p.l1 * p.m2;
+    let t376 = t79 * t20;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.i1 + p.m1 * (p.l1 * p.l1) + t10 * t11 + t18 * t20
-                        + 4.0 * (t23 * t4 * t4 * t8 * t16)
-                        + 4.0 * (t26 * t4 * t4 * t8 * t16) + t27 * t18 * t29,
+                    p.m1 * t0 + p.i1 + t11 * t13 + t20 * t22
+                        + 4.0 * (t25 * t26 * t9 * t18) + 4.0 * (t29 * t26 * t9 * t18)
+                        + t30 * t20 * t32,
                     0.0,
                 ],
-                [0.0, t28 + p.i4x],
+                [0.0, t31 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t10
-                        + s_q3 * p.l3 * p.g * t18 * t48
-                        + 2.0
-                            * (t27 * ddq1 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t72 * t63
-                                * t16)
-                        + 4.0
-                            * (t74 * dq4 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t29 * t63
-                                * t16) + t82 * t4 * t4 * t83 * t8
-                        + t86 * t4 * t4 * t92 * t16 + t97 * t68 * t72
-                        + 4.0 * (t99 * t0 * t18 * t4 * t8)
-                        + 4.0 * (t98 * t12 * t10 * t4 * t16)
-                        + 2.0 * (t101 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t80 * t16)
-                        + 2.0 * (t103 * t4 * t4 * t4 * t8 * t92 * t16)
-                        + 2.0
-                            * (t107 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
-                                * t8) + 4.0 * (t111 * t10 * t4)
-                        + t114 * t4 * t4 * t4 * t47 * t92 * t16
-                        + t116 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t92 * t16
-                        + 6.0 * (t119 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t8 * t16)
-                        + 6.0 * (t121 * t12 * t12 * t65 * t4 * t4 * t4 * t8 * t63 * t16)
-                        + 4.0 * (t122 * t12 * t65 * t10 * t4 * t63)
-                        + 4.0 * (t123 * t0 * t65 * t18 * t4 * t47)
-                        + t125 * t4 * t4 * t8 * t80 + 2.0 * (t128 * t4 * t4 * t8)
-                        + 2.0 * (t129 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
-                        + 2.0 * (t131 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
-                        + t132 * t4 * t4 * t92 * t16 + t141 * t4 * t4 * t29 * t16
-                        + t145 * t4 * t4 * t72 * t16
-                        + 2.0 * (t146 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
-                        + 2.0 * (t117 * t147 * t4)
-                        + 2.0 * (t114 * t148 * t4 * t4 * t8 * t149 * t16)
-                        + 4.0
-                            * (t116 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4 * t4 * t8
-                                * t16)
-                        + 4.0
-                            * (t110 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4 * t4 * t8
-                                * t16) + t102 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t149
-                        + 2.0 * (t150 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        + t103 * t148 * t4 * t4 * t83 * t8 * t63
-                        + 2.0 * (t50 * t65 * t10 * t148 * t83)
-                        + 2.0 * (t151 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        + t105 * t148 * t4 * t4 * t47 * t96 * t16
-                        + 2.0 * (t32 * t65 * t18 * t148 * t96)
-                        + 2.0 * (t152 * t0 * t65 * t147 * t4 * t8)
-                        + 2.0 * (t153 * t0 * t65 * t147 * t4 * t8)
-                        + 2.0 * (t152 * t12 * t65 * t134 * t4 * t16)
-                        + 2.0 * (t153 * t12 * t65 * t134 * t4 * t16)
-                        + 2.0
-                            * (t140 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4 * t4 * t72
-                                * t8 * t16)
-                        + 2.0
-                            * (t144 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4 * t4 * t8
-                                * t29 * t16)
-                        + 2.0
-                            * (t158 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
-                                * t8)
-                        + 2.0
-                            * (t167 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
-                                * t8)
-                        + 2.0
-                            * (t171 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
-                                * t8) + 4.0 * (t174 * t10 * t4)
-                        + t35 * t27 * p.l1 * p.l1 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4
-                            * t4 * t47 * t29 * t16
-                        + t49 * t27 * p.l1 * p.l1 * p.l1 * t0 * t12 * t12 * t65 * t4 * t4
-                            * t4 * t47 * t29 * t16
-                        + 2.0
-                            * (t178 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
-                                * t16) + 4.0 * (t189 * t18 * t4) + 4.0 * (t190 * t18 * t4)
-                        + 4.0 * (t191 * t18 * t4)
-                        + 2.0 * (t112 * t0 * t65 * t18 * t148 * t4 * t8 * t80)
-                        + t115 * t0 * t65 * t18 * t148 * t4 * t8 * t149
-                        + 2.0 * (t109 * t0 * t65 * t18 * t148 * t4 * t8 * t194)
-                        + 2.0 * (t106 * t12 * t65 * t10 * t148 * t4 * t92 * t16)
-                        + 2.0 * (t115 * t12 * t65 * t10 * t148 * t4 * t197 * t16)
-                        + 4.0 * (t50 * p.m2 * p.l2 * t65 * t134 * t148)
-                        + t51 * t65 * t134 * t148 * (t198 - t79)
-                        + 4.0 * (t32 * p.m2 * p.l3 * t65 * t147 * t148)
-                        + t33 * t65 * t147 * t148 * (t95 - t87 - t90 - t91)
-                        + t199 * t4 * t4 * t29 * t16 + t200 * t4 * t4 * t72 * t16
-                        + 2.0 * (t201 * t4) + 2.0 * (t173 * t134 * t4)
-                        + 2.0 * (t175 * t134 * t4) + 2.0 * (t192 * t147 * t4)
-                        + 2.0 * (t178 * t0 * t12 * t65 * t148 * t4 * t4 * t83 * t8 * t16)
-                        + 2.0
-                            * (t181 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t206 * t16)
-                        + 2.0 * (t162 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t96 * t16)
-                        + 2.0
-                            * (t210 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
-                                * t8 * t16)
-                        + t218 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t80
-                        + t219 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t196
-                        + 2.0 * (t223 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        + t228 * t0 * t65 * t148 * t4 * t4 * t83 * t47 * t8
-                        + t229 * t0 * t65 * t148 * t4 * t4 * t47 * t8 * t206
-                        + 2.0 * (t227 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        + t228 * t12 * t65 * t148 * t4 * t4 * t8 * t149 * t63
-                        + t229 * t12 * t65 * t148 * t4 * t4 * t197 * t8 * t63
-                        + 4.0 * (t230 * t10 * t148) + 2.0 * (t231 * t10 * t148 * t149)
-                        + 2.0 * (t232 * t10 * t148 * t197)
-                        + 2.0 * (t233 * t10 * t148 * t80)
-                        + 2.0 * (t234 * t10 * t148 * t196) + 4.0 * (t235 * t10 * t148)
-                        + t241 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t194 * t16
-                        + 2.0 * (t245 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        + t246 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t47 * t29 * t16
-                        + t236 * t12 * t12 * t65 * t148 * t4 * t4 * t92 * t63 * t16
-                        + t237 * t12 * t12 * t65 * t148 * t4 * t4 * t193 * t63 * t16
-                        + 2.0 * (t240 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        + t242 * t12 * t12 * t65 * t148 * t4 * t4 * t96 * t63 * t16
-                        + t246 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t63 * t16
-                        + 2.0 * (t247 * t18 * t148 * t194) + 4.0 * (t249 * t18 * t148)
-                        + 2.0 * (t209 * t12 * t65 * t18 * t148 * t29)
-                        + 2.0 * (t250 * t18 * t148 * t92)
-                        + 2.0 * (t251 * t18 * t148 * t193) + 4.0 * (t252 * t18 * t148)
-                        + 4.0 * (t85 * t0 * t65 * t18 * t253 * t4 * t8 * t92)
-                        + 2.0 * (t124 * t253 * t4 * t8 * t80)
-                        + 2.0 * (t125 * t253 * t4 * t8 * t149)
-                        + 2.0 * (t133 * t253 * t4 * t96 * t16)
-                        + 4.0 * (t81 * t12 * t65 * t10 * t253 * t4 * t83 * t16)
-                        + 2.0 * (t75 * t65 * t134 * t253 * t80)
-                        + 2.0 * (t52 * t65 * t134 * t253 * t149)
-                        + 2.0 * (t34 * t65 * t147 * t253 * t96)
-                        + t180 * t0 * t65 * t18 * t148 * t4 * t8 * (t198 + t256)
-                        + 4.0 * (t161 * t0 * t65 * t18 * t148 * t4 * t8 * t257)
-                        + 8.0 * (t258 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + 2.0 * (t210 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
-                        + t184 * t0 * t65 * t18 * t148 * t4 * t8 * (t78 + t256)
-                        + t187 * t0 * t65 * t18 * t148 * t4 * (t256 - t78) * t8
-                        + 2.0 * (t262 * t0 * t12 * t65 * t18 * t148 * t4 * t8 * t29)
-                        + 8.0 * (t263 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + t157 * t12 * t65 * t10 * t148 * t4
-                            * (t264 + t265 + t266 + t267) * t16
-                        + 8.0 * (t255 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + 4.0 * (t177 * t12 * t65 * t10 * t148 * t4 * t269 * t16)
-                        + 2.0 * (t210 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
-                        + t166 * t12 * t65 * t10 * t148 * t4
-                            * (t264 + t266 + t267 + t272) * t16
-                        + 4.0 * (t187 * t12 * t65 * t10 * t148 * t4 * t273 * t16)
-                        + t170 * t12 * t65 * t10 * t148 * t4
-                            * (t264 + t266 + t267 + t274) * t16
-                        + 8.0 * (t260 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + t262 * t12 * t12 * t65 * t10 * t148 * t4 * t72 * t16
-                        + t232 * t134 * t148 * (t79 + 11.0 * t78)
-                        + t233 * t134 * t148 * t83 + t234 * t134 * t148 * (t79 - t275)
-                        + t247 * t147 * t148 * (t87 + t90 + t91 + t265)
-                        + t250 * t147 * t148 * t96
-                        + t251 * t147 * t148 * (t87 + t90 + t91 - t89)
-                        + t261 * t12 * t65 * t147 * t148 * t72
-                        + 2.0
-                            * (t277 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
-                                * t8 * t16)
+                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t11
+                        + s_q3 * p.l3 * p.g * t20 * t51
+                        + 2.0 * (t30 * ddq1 * t0 * t69 * t26 * t77 * t66 * t18)
+                        + 4.0 * (t79 * dq4 * t0 * t69 * t26 * t32 * t66 * t18)
+                        + t86 * t26 * t87 * t9 + t89 * t26 * t95 * t18 + t100 * t73 * t77
+                        + 4.0 * (t102 * p.l3 * t20 * t5 * t9)
+                        + 4.0 * (t101 * p.l2 * t11 * t5 * t18)
+                        + 2.0 * (t7 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t18)
+                        + 2.0 * (t106 * t104 * t9 * t95 * t18)
+                        + 2.0 * (t33 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + 4.0 * (t110 * t11 * t5) + t111 * t104 * t50 * t95 * t18
+                        + t52 * t103 * t1 * t14 * t70 * t104 * t50 * t95 * t18
+                        + 6.0 * (t113 * t1 * t70 * t104 * t50 * t9 * t18)
+                        + 6.0 * (t114 * t14 * t70 * t104 * t9 * t66 * t18)
+                        + 4.0 * (t115 * p.l2 * t70 * t11 * t5 * t66)
+                        + 4.0 * (t116 * p.l3 * t70 * t20 * t5 * t50)
+                        + t118 * t26 * t9 * t84 + 2.0 * (t120 * t26 * t9)
+                        + 2.0 * (t59 * p.m2 * t0 * t70 * t26 * t9)
+                        + 2.0 * (t64 * p.m2 * t0 * t70 * t26 * t9)
+                        + t121 * t26 * t95 * t18 + t128 * t26 * t32 * t18
+                        + t131 * t26 * t77 * t18
+                        + 2.0 * (t48 * p.m2 * t0 * t70 * t26 * t18)
+                        + 2.0 * (t112 * t132 * t5)
+                        + 2.0 * (t111 * t133 * t9 * t134 * t18)
+                        + 4.0 * (t52 * p.m2 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + 4.0 * (t34 * p.m2 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + t105 * t68 * t70 * t133 * t50 * t9 * t134
+                        + 2.0 * (t135 * t14 * t70 * t133 * t9 * t66)
+                        + t106 * t133 * t87 * t9 * t66
+                        + 2.0 * (t53 * t70 * t11 * t26 * t87)
+                        + 2.0 * (t136 * t1 * t70 * t133 * t50 * t18)
+                        + t108 * t133 * t50 * t99 * t18
+                        + 2.0 * (t35 * t70 * t20 * t26 * t99)
+                        + 2.0 * (t137 * p.l3 * t70 * t132 * t5 * t9)
+                        + 2.0 * (t138 * p.l3 * t70 * t132 * t5 * t9)
+                        + 2.0 * (t137 * p.l2 * t70 * t123 * t5 * t18)
+                        + 2.0 * (t138 * p.l2 * t70 * t123 * t5 * t18)
+                        + 2.0 * (t126 * t103 * t1 * t69 * t70 * t104 * t77 * t9 * t18)
+                        + 2.0 * (t129 * t103 * t1 * t69 * t70 * t104 * t9 * t32 * t18)
+                        + 2.0 * (t140 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + 2.0 * (t143 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + 2.0 * (t144 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + 4.0 * (t147 * t11 * t5)
+                        + t38 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
+                        + t52 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
+                        + 2.0 * (t149 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        + 4.0 * (t153 * t20 * t5) + 4.0 * (t154 * t20 * t5)
+                        + 4.0 * (t155 * t20 * t5)
+                        + 2.0 * (t157 * t1 * t70 * t20 * t104 * t9 * t84)
+                        + t160 * t1 * t70 * t20 * t104 * t9 * t134
+                        + 2.0 * (t161 * t1 * t70 * t20 * t104 * t9 * t162)
+                        + 2.0 * (t158 * t14 * t70 * t11 * t104 * t95 * t18)
+                        + 2.0 * (t160 * t14 * t70 * t11 * t104 * t165 * t18)
+                        + 4.0 * (t53 * p.m2 * p.l2 * t70 * t123 * t26)
+                        + t54 * t70 * t123 * t26 * (t166 - t83)
+                        + 4.0 * (t35 * p.m2 * p.l3 * t70 * t132 * t26)
+                        + t36 * t70 * t132 * t26 * (t98 - t90 - t91 - t94)
+                        + t167 * t26 * t32 * t18 + t168 * t26 * t77 * t18
+                        + 2.0 * (t169 * t5) + 2.0 * (t146 * t123 * t5)
+                        + 2.0 * (t148 * t123 * t5) + 2.0 * (t156 * t132 * t5)
+                        + 2.0 * (t149 * t103 * t1 * t14 * t70 * t133 * t87 * t9 * t18)
+                        + 2.0 * (t150 * t103 * t1 * t14 * t70 * t133 * t9 * t173 * t18)
+                        + 2.0 * (t141 * t103 * t1 * t14 * t70 * t133 * t9 * t99 * t18)
+                        + 2.0 * (t176 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + t183 * t68 * t70 * t133 * t50 * t9 * t84
+                        + t184 * t68 * t70 * t133 * t50 * t9 * t164
+                        + 2.0 * (t186 * t1 * t70 * t133 * t50 * t9)
+                        + t189 * t68 * t70 * t133 * t87 * t50 * t9
+                        + t190 * t68 * t70 * t133 * t50 * t9 * t173
+                        + 2.0 * (t188 * t14 * t70 * t133 * t9 * t66)
+                        + t189 * t1 * t14 * t70 * t133 * t9 * t134 * t66
+                        + t190 * t1 * t14 * t70 * t133 * t165 * t9 * t66
+                        + 4.0 * (t191 * t11 * t26) + 2.0 * (t192 * t11 * t26 * t134)
+                        + 2.0 * (t193 * t11 * t26 * t165)
+                        + 2.0 * (t194 * t11 * t26 * t84)
+                        + 2.0 * (t195 * t11 * t26 * t164) + 4.0 * (t196 * t11 * t26)
+                        + t201 * t1 * t14 * t70 * t133 * t50 * t162 * t18
+                        + 2.0 * (t204 * t1 * t70 * t133 * t50 * t18)
+                        + t205 * t1 * t69 * t70 * t133 * t50 * t32 * t18
+                        + t197 * t69 * t70 * t133 * t95 * t66 * t18
+                        + t198 * t69 * t70 * t133 * t159 * t66 * t18
+                        + 2.0 * (t200 * t14 * t70 * t133 * t66 * t18)
+                        + t202 * t69 * t70 * t133 * t99 * t66 * t18
+                        + t205 * t206 * t70 * t133 * t77 * t66 * t18
+                        + 2.0 * (t207 * t20 * t26 * t162) + 4.0 * (t209 * t20 * t26)
+                        + 2.0 * (t176 * p.l1 * t14 * t70 * t20 * t26 * t32)
+                        + 2.0 * (t210 * t20 * t26 * t95)
+                        + 2.0 * (t211 * t20 * t26 * t159) + 4.0 * (t212 * t20 * t26)
+                        + 4.0 * (t88 * t1 * t70 * t20 * t133 * t9 * t95)
+                        + 2.0 * (t117 * t133 * t9 * t84)
+                        + 2.0 * (t118 * t133 * t9 * t134)
+                        + 2.0 * (t122 * t133 * t99 * t18)
+                        + 4.0 * (t85 * t14 * t70 * t11 * t133 * t87 * t18)
+                        + 2.0 * (t7 * p.l1 * t70 * t123 * t104 * t84)
+                        + 2.0 * (t55 * t70 * t123 * t104 * t134)
+                        + 2.0 * (t37 * t70 * t132 * t104 * t99)
+                        + t216 * t1 * t70 * t20 * t104 * t9 * (t166 + t217)
+                        + 4.0 * (t218 * t1 * t70 * t20 * t104 * t9 * t219)
+                        + 8.0 * (t175 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + 2.0 * (t220 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + t151 * t0 * t1 * t70 * t20 * t104 * t9 * (t82 + t217)
+                        + t222 * t1 * t70 * t20 * t104 * (t217 - t82) * t9
+                        + 2.0 * (t226 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+                        + 8.0 * (t182 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + t213 * t14 * t70 * t11 * t104 * (t227 + t228 + t229 + t230)
+                            * t18
+                        + 8.0 * (t172 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + 4.0 * (t215 * t14 * t70 * t11 * t104 * t232 * t18)
+                        + 2.0 * (t220 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + t221 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t235)
+                            * t18 + 4.0 * (t222 * t14 * t70 * t11 * t104 * t236 * t18)
+                        + t223 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t237)
+                            * t18
+                        + 8.0 * (t179 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + t226 * t69 * t70 * t11 * t104 * t77 * t18
+                        + t193 * t123 * t26 * (t83 + 11.0 * t82)
+                        + t194 * t123 * t26 * t87 + t195 * t123 * t26 * (t83 - t238)
+                        + t207 * t132 * t26 * (t90 + t91 + t94 + t229)
+                        + t210 * t132 * t26 * t99
+                        + t211 * t132 * t26 * (t90 + t91 + t94 - t93)
+                        + t225 * p.l1 * t14 * t70 * t132 * t26 * t77
+                        + 2.0 * (t239 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + 8.0 * (t243 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + 8.0 * (t245 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + 2.0 * (t246 * t103 * t1 * t69 * t70 * t133 * t9 * t32 * t18)
+                        + 8.0 * (t250 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + 2.0 * (t251 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + 8.0 * (t253 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + 2.0 * (t254 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + 8.0 * (t256 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + 8.0 * (t258 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + 4.0 * (t264 * t1 * t70 * t133 * t50 * t9)
+                        + 4.0 * (t260 * t14 * t70 * t133 * t9 * t66)
+                        + 4.0 * (t262 * t14 * t70 * t133 * t9 * t66)
+                        + 4.0 * (t266 * t14 * t70 * t133 * t9 * t66)
+                        + 8.0 * (t268 * t11 * t26)
+                        + 4.0 * (t272 * t1 * t70 * t133 * t50 * t18)
+                        + t273 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+                        + t274 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+                        + 4.0 * (t276 * t1 * t70 * t133 * t50 * t18)
+                        + t277 * t1 * t69 * t70 * t133 * t50 * t32 * t18
+                        + 4.0 * (t279 * t1 * t70 * t133 * t50 * t18)
+                        + t282 * t1 * t69 * t70 * t133 * t77 * t50 * t18
+                        + t273 * t206 * t70 * t133 * t32 * t66 * t18
+                        + t274 * t206 * t70 * t133 * t32 * t66 * t18
+                        + t277 * t206 * t70 * t133 * t77 * t66 * t18
+                        + 4.0 * (t281 * t14 * t70 * t133 * t66 * t18)
+                        + t282 * t206 * t70 * t133 * t32 * t66 * t18
+                        + 2.0 * (t283 * t20 * t26 * t32) + 8.0 * (t284 * t20 * t26)
+                        + 2.0 * (t286 * t20 * t26 * t77) + 2.0 * (t288 * t20 * t26 * t32)
+                        + 2.0 * (t289 * t20 * t26 * t32)
+                        + 4.0 * (t127 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 4.0 * (t297 * t1 * t70 * t20 * t133 * t9 * t236)
+                        + 4.0 * (t298 * t1 * t70 * t20 * t133 * t9 * t99)
+                        + 4.0 * (t299 * t1 * t70 * t20 * t133 * t9 * t162)
+                        + 4.0 * (t130 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + 2.0 * (t301 * t1 * t70 * t20 * t133 * t165 * t9)
+                        + 2.0 * (t302 * t1 * t70 * t20 * t133 * t87 * t9)
+                        + 8.0 * (t119 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + 4.0 * (t125 * t11 * t133 * t18)
+                        + 2.0 * (t291 * t14 * t70 * t11 * t133 * t292 * t18)
+                        + 2.0 * (t167 * t133 * t77 * t18)
+                        + 4.0 * (t293 * t14 * t70 * t11 * t133 * t294 * t18)
+                        + 2.0 * (t295 * t14 * t70 * t11 * t133 * t95 * t18)
+                        + 4.0 * (t296 * t14 * t70 * t11 * t133 * t84 * t18)
+                        + 8.0 * (t297 * t14 * t70 * t11 * t133 * t303 * t18)
+                        + 2.0 * (t168 * t133 * t32 * t18)
+                        + 4.0 * (t300 * t14 * t70 * t11 * t133 * t224 * t18)
+                        + 4.0 * (t301 * t14 * t70 * t11 * t133 * t173 * t18)
+                        + 4.0 * (t302 * t14 * t70 * t11 * t133 * t134 * t18)
+                        + 4.0 * (t63 * t70 * t123 * t104 * t236)
+                        + 2.0 * (t65 * t70 * t123 * t104 * t165)
+                        + 2.0 * (t203 * p.l1 * t70 * t123 * t104 * t87)
+                        + 4.0 * (t170 * t104) + 2.0 * (t44 * t70 * t132 * t104 * t292)
+                        + 2.0 * (t126 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + 2.0 * (t185 * p.l1 * t70 * t132 * t104 * t95)
+                        + 2.0 * (t129 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + 4.0 * (t49 * t70 * t132 * t104 * t224)
+                        + 4.0 * (t304 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + 16.0 * (t241 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + 4.0 * (t243 * t0 * t70 * t20 * t104 * t9)
+                        + 4.0 * (t305 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+                        + 4.0 * (t306 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + 4.0 * (t253 * t0 * t70 * t20 * t104 * t9)
+                        + 4.0 * (t307 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + 4.0 * (t258 * t0 * t70 * t20 * t104 * t9)
+                        + 3.0 * (t304 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + 4.0 * (t245 * t0 * t70 * t11 * t104 * t18)
+                        + 3.0 * (t305 * t69 * t70 * t11 * t104 * t77 * t18)
+                        + 16.0 * (t248 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + 4.0 * (t250 * t0 * t70 * t11 * t104 * t18)
+                        + 3.0 * (t306 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + 3.0 * (t307 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + 4.0 * (t256 * t0 * t70 * t11 * t104 * t18)
+                        + 12.0 * (t267 * t123 * t26) + 12.0 * (t269 * t123 * t26)
+                        + 12.0 * (t270 * t123 * t26) + t283 * t132 * t26 * t32
+                        + 12.0 * (t285 * t132 * t26) + t286 * t132 * t26 * t77
+                        + 12.0 * (t287 * t132 * t26) + t288 * t132 * t26 * t32
+                        + t289 * t132 * t26 * t32 + 12.0 * (t290 * t132 * t26)
+                        + 4.0 * (t308 * t1 * t70 * t20 * t133 * t9 * t232)
+                        + 8.0 * (t309 * t1 * t70 * t20 * t133 * t9 * t219)
+                        + 4.0 * (t311 * t0 * t70 * t20 * t133 * t9)
+                        + 8.0 * (t313 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + 4.0 * (t315 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + 24.0 * (t318 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + 4.0 * (t319 * t1 * t70 * t20 * t133 * t9 * t234)
+                        + 8.0 * (t320 * t1 * t70 * t20 * t133 * t9 * t214)
+                        + 4.0 * (t322 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + 12.0 * (t325 * t0 * t70 * t20 * t133 * t9)
+                        + 4.0 * (t326 * t1 * t70 * t20 * t133 * t303 * t9)
                         + 8.0
-                            * (t281 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 8.0
-                            * (t283 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 2.0
-                            * (t285 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t8
-                                * t29 * t16)
-                        + 8.0
-                            * (t289 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 2.0
-                            * (t291 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
-                                * t8 * t16)
-                        + 8.0
-                            * (t293 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 2.0
-                            * (t295 * p.l1 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72
-                                * t8 * t16)
-                        + 8.0
-                            * (t297 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 8.0
-                            * (t299 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        + 4.0 * (t311 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        + 4.0 * (t303 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        + 4.0 * (t307 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        + 4.0 * (t315 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        + 8.0 * (t317 * t10 * t148)
-                        + 4.0 * (t322 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        + t323 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
-                        + t324 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
-                        + 4.0 * (t327 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        + t328 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t47 * t29 * t16
-                        + 4.0 * (t331 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        + t335 * t0 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t47 * t16
-                        + t323 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
-                        + t324 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
-                        + t328 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t72 * t63 * t16
-                        + 4.0 * (t334 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        + t335 * t12 * t12 * t12 * t65 * t148 * t4 * t4 * t29 * t63 * t16
-                        + 2.0 * (t336 * t18 * t148 * t29) + 8.0 * (t337 * t18 * t148)
-                        + 2.0 * (t339 * t18 * t148 * t72)
-                        + 2.0 * (t341 * t18 * t148 * t29)
-                        + 2.0 * (t342 * t18 * t148 * t29)
-                        + 4.0 * (t140 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 4.0 * (t130 * t0 * t65 * t18 * t253 * t4 * t8 * t273)
-                        + 4.0 * (t226 * t0 * t65 * t18 * t253 * t4 * t8 * t96)
-                        + 4.0 * (t142 * t0 * t65 * t18 * t253 * t4 * t8 * t194)
-                        + 4.0 * (t144 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
-                        + 2.0 * (t131 * t0 * t65 * t18 * t253 * t4 * t197 * t8)
-                        + 2.0 * (t244 * t0 * t65 * t18 * t253 * t4 * t83 * t8)
-                        + 8.0 * (t127 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 4.0 * (t137 * t10 * t253 * t4 * t16)
-                        + 2.0 * (t138 * t12 * t65 * t10 * t253 * t4 * t344 * t16)
-                        + 2.0 * (t199 * t253 * t4 * t72 * t16)
-                        + 4.0 * (t129 * t12 * t65 * t10 * t253 * t4 * t345 * t16)
-                        + 2.0 * (t222 * t12 * t65 * t10 * t253 * t4 * t92 * t16)
-                        + 4.0 * (t239 * t12 * t65 * t10 * t253 * t4 * t80 * t16)
-                        + 8.0 * (t130 * t12 * t65 * t10 * t253 * t4 * t346 * t16)
-                        + 2.0 * (t200 * t253 * t4 * t29 * t16)
-                        + 4.0 * (t146 * t12 * t65 * t10 * t253 * t4 * t259 * t16)
-                        + 4.0 * (t131 * t12 * t65 * t10 * t253 * t4 * t206 * t16)
-                        + 4.0 * (t244 * t12 * t65 * t10 * t253 * t4 * t149 * t16)
-                        + 4.0 * (t60 * t65 * t134 * t253 * t273)
-                        + 2.0 * (t62 * t65 * t134 * t253 * t197)
-                        + 2.0 * (t243 * t65 * t134 * t253 * t83) + 4.0 * (t202 * t253)
-                        + 2.0 * (t41 * t65 * t147 * t253 * t344)
-                        + 2.0 * (t139 * t12 * t65 * t147 * t253 * t72)
-                        + 2.0 * (t221 * t65 * t147 * t253 * t92)
-                        + 2.0 * (t143 * t12 * t65 * t147 * t253 * t29)
-                        + 4.0 * (t46 * t65 * t147 * t253 * t259)
-                        + 4.0 * (t277 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
-                        + 16.0 * (t347 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + 4.0 * (t348 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + 4.0 * (t285 * t0 * t12 * t65 * t18 * t148 * t4 * t8 * t29)
-                        + 4.0 * (t291 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
-                        + 4.0 * (t352 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + 4.0 * (t295 * t0 * t12 * t65 * t18 * t148 * t4 * t72 * t8)
-                        + 4.0 * (t354 * t0 * t65 * t18 * t148 * t4 * t8)
-                        + 3.0 * (t277 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
-                        + 4.0 * (t349 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + 3.0 * (t285 * t12 * t12 * t65 * t10 * t148 * t4 * t72 * t16)
-                        + 16.0 * (t350 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + 4.0 * (t351 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + 3.0 * (t291 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
-                        + 3.0 * (t295 * t12 * t12 * t65 * t10 * t148 * t4 * t29 * t16)
-                        + 4.0 * (t353 * t12 * t65 * t10 * t148 * t4 * t16)
-                        + 12.0 * (t316 * t134 * t148) + 12.0 * (t318 * t134 * t148)
-                        + 12.0 * (t319 * t134 * t148) + t336 * t147 * t148 * t29
-                        + 12.0 * (t338 * t147 * t148) + t339 * t147 * t148 * t72
-                        + 12.0 * (t340 * t147 * t148) + t341 * t147 * t148 * t29
-                        + t342 * t147 * t148 * t29 + 12.0 * (t343 * t147 * t148)
-                        + 4.0 * (t321 * t0 * t65 * t18 * t253 * t4 * t8 * t269)
-                        + 8.0 * (t302 * t0 * t65 * t18 * t253 * t4 * t8 * t257)
-                        + 4.0 * (t357 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 8.0 * (t359 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 4.0 * (t361 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
-                        + 24.0 * (t364 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 4.0 * (t326 * t0 * t65 * t18 * t253 * t4 * t8 * t271)
-                        + 8.0 * (t306 * t0 * t65 * t18 * t253 * t4 * t8 * t254)
-                        + 4.0 * (t366 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
-                        + 12.0 * (t369 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 4.0 * (t330 * t0 * t65 * t18 * t253 * t4 * t346 * t8)
-                        + 8.0
-                            * (t310 * t0 * t65 * t18 * t253 * t4
-                                * (t88 - t87 - t90 - t91) * t8)
-                        + 4.0 * (t371 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 4.0 * (t375 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 8.0 * (t377 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 8.0 * (t379 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
-                        + 4.0 * (t333 * t0 * t65 * t18 * t253 * t4 * t8 * t382)
-                        + 8.0 * (t314 * t0 * t65 * t18 * t253 * t4 * t8 * t259)
-                        + 4.0 * (t385 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 2.0 * (t361 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
-                        + 2.0 * (t366 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
-                        + 8.0 * (t330 * t12 * t65 * t10 * t253 * t4 * t273 * t16)
-                        + 4.0 * (t310 * t12 * t65 * t10 * t253 * t4 * t386 * t16)
-                        + 2.0 * (t371 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
-                        + 24.0 * (t373 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 2.0 * (t375 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
-                        + 4.0 * (t379 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
-                        + 12.0 * (t381 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 8.0 * (t333 * t12 * t65 * t10 * t253 * t4 * (t79 - t270) * t16)
-                        + 4.0 * (t320 * t65 * t134 * t253 * t269)
-                        + 4.0 * (t356 * p.m2 * p.l2 * t65 * t134 * t253)
-                        + 4.0 * (t325 * t65 * t134 * t253 * t271)
-                        + 12.0 * (t368 * p.m2 * p.l2 * t65 * t134 * t253)
-                        + 4.0 * (t329 * t65 * t134 * t253 * t346)
-                        + 4.0 * (t332 * t65 * t134 * t253 * t382)
-                        + 4.0 * (t384 * p.m2 * p.l2 * t65 * t134 * t253)
-                        + 2.0 * (t360 * t12 * t65 * t147 * t253 * t29)
-                        + 2.0 * (t365 * t12 * t65 * t147 * t253 * t29)
-                        + 4.0 * (t309 * t65 * t147 * t253 * t386)
-                        + 2.0 * (t370 * t12 * t65 * t147 * t253 * t72)
-                        + 2.0 * (t374 * t12 * t65 * t147 * t253 * t72)
-                        + 4.0 * (t378 * t12 * t65 * t147 * t253 * t29)
-                        + 12.0 * (t380 * p.m2 * p.l3 * t65 * t147 * t253)
-                        + 8.0 * (t388 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 8.0 * (t394 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 8.0 * (t400 * t0 * t12 * t65 * t18 * t253 * t4 * t72 * t8)
-                        + 16.0 * (t404 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 8.0 * (t406 * t0 * t12 * t65 * t18 * t253 * t4 * t8 * t29)
-                        + 32.0 * (t408 * t0 * t65 * t18 * t253 * t4 * t8)
-                        + 4.0 * (t388 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
-                        + 16.0 * (t390 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 32.0 * (t392 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 4.0 * (t394 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
-                        + 16.0 * (t396 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 32.0 * (t398 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 4.0 * (t400 * t12 * t12 * t65 * t10 * t253 * t4 * t29 * t16)
-                        + 16.0 * (t402 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 4.0 * (t406 * t12 * t12 * t65 * t10 * t253 * t4 * t72 * t16)
-                        + 32.0 * (t410 * t12 * t65 * t10 * t253 * t4 * t16)
-                        + 16.0 * (t403 * p.m2 * p.l2 * t65 * t134 * t253)
-                        + 4.0 * (t387 * t12 * t65 * t147 * t253 * t72)
-                        + 16.0 * (t389 * p.m2 * p.l3 * t65 * t147 * t253)
-                        + 4.0 * (t393 * t12 * t65 * t147 * t253 * t72)
-                        + 16.0 * (t395 * p.m2 * p.l3 * t65 * t147 * t253)
-                        + 4.0 * (t399 * t12 * t65 * t147 * t253 * t29)
-                        + 16.0 * (t401 * p.m2 * p.l3 * t65 * t147 * t253)
-                        + 4.0 * (t405 * t12 * t65 * t147 * t253 * t72)
-                        - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t4 * t47
-                        - c_q3 * p.l1 * p.l3 * p.g * t12 * t4 * t48 * t63
-                        - 2.0 * (t64 * t0 * t0 * t4 * t4 * t11 * t47 * t8)
-                        - 2.0 * (t64 * t12 * t12 * t4 * t4 * t20 * t63 * t16)
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t12 * t4 * t63
-                        - t65 * (t66 * t66) * t11 - t65 * t68 * t20 - t69 * t18
-                        - 4.0 * (t70 * t8 * t63) - 4.0 * (t71 * t8 * t63)
-                        - 4.0 * (t70 * t47 * t16) - 4.0 * (t71 * t47 * t16)
-                        - t77 * t4 * t4 * t8 * t80 - t94 * t4 * t4 * t96 * t16
-                        - 4.0 * (t23 * t65 * t4 * t4 * t47 * t63)
-                        - 4.0 * (t26 * t65 * t4 * t4 * t47 * t63)
-                        - 4.0 * (t98 * t0 * t18 * t4 * t8)
-                        - 4.0 * (t99 * t12 * t10 * t4 * t16)
-                        - 2.0 * (t100 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t92 * t16)
-                        - 2.0 * (t105 * t4 * t4 * t4 * t8 * t80 * t16)
-                        - t108 * t4 * t4 * t4 * t8 * t80 * t63
-                        - t110 * t0 * t12 * t65 * t4 * t4 * t4 * t8 * t80 * t63
-                        - 2.0
-                            * (t113 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
-                                * t16) - 4.0 * (t117 * t18 * t4)
-                        - 6.0 * (t121 * t0 * t12 * t65 * t4 * t4 * t4 * t47 * t8 * t16)
-                        - 6.0 * (t119 * t12 * t12 * t65 * t4 * t4 * t4 * t8 * t63 * t16)
-                        - 4.0 * (t123 * t12 * t65 * t10 * t4 * t63)
-                        - 4.0 * (t122 * t0 * t65 * t18 * t4 * t47)
-                        - t124 * t4 * t4 * t8 * t80
-                        - 2.0 * (t130 * p.m2 * p.l2 * t0 * t65 * t4 * t4 * t8)
-                        - t133 * t4 * t4 * t92 * t16 - 2.0 * (t111 * t134 * t4)
-                        - 2.0 * (t137 * t4 * t4 * t16)
-                        - 2.0 * (t138 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
-                        - 2.0 * (t142 * p.m2 * p.l3 * t12 * t65 * t4 * t4 * t16)
-                        - 2.0 * (t108 * t148 * t4 * t4 * t8 * t96 * t16)
-                        - 2.0 * (t150 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        - 4.0 * (t51 * p.m2 * p.l2 * t65 * t10 * t148)
-                        - 2.0 * (t151 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        - t104 * t12 * t12 * t65 * t148 * t4 * t4 * t96 * t63 * t16
-                        - 4.0 * (t33 * p.m2 * p.l3 * t65 * t18 * t148)
-                        - 4.0 * (t21 * p.m2 * p.l2 * p.l3 * t65 * t10 * t18)
-                        - 4.0 * (t24 * p.m2 * p.l2 * p.l3 * t65 * t10 * t18)
-                        - 2.0
-                            * (t162 * p.m2 * p.l2 * t0 * t0 * t65 * t4 * t4 * t4 * t47
-                                * t8) - 4.0 * (t172 * t10 * t4) - 4.0 * (t173 * t10 * t4)
-                        - 4.0 * (t175 * t10 * t4)
-                        - 2.0
-                            * (t181 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
-                                * t16)
-                        - 2.0
-                            * (t185 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
-                                * t16)
-                        - 2.0
-                            * (t188 * p.m2 * p.l3 * t12 * t12 * t65 * t4 * t4 * t4 * t63
-                                * t16) - 4.0 * (t192 * t18 * t4)
-                        - 2.0 * (t106 * t0 * t65 * t18 * t148 * t4 * t8 * t193)
-                        - 2.0 * (t112 * t12 * t65 * t10 * t148 * t4 * t196 * t16)
-                        - t109 * t12 * t65 * t10 * t148 * t4 * t96 * t16
-                        - 2.0 * (t174 * t134 * t4) - 2.0 * (t202 * t4)
-                        - 2.0 * (t190 * t147 * t4) - 2.0 * (t191 * t147 * t4)
-                        - 2.0
-                            * (t158 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t194 * t16)
+                            * (t327 * t1 * t70 * t20 * t133 * (t92 - t90 - t91 - t94)
+                                * t9)
+                        + 4.0 * (t329 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 4.0 * (t333 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 8.0 * (t335 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + 8.0 * (t337 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + 4.0 * (t340 * t1 * t70 * t20 * t133 * t9 * t341)
+                        + 8.0 * (t342 * t1 * t70 * t20 * t133 * t9 * t224)
+                        + 4.0 * (t344 * t0 * t70 * t20 * t133 * t9)
+                        + 2.0 * (t315 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + 2.0 * (t322 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + 8.0 * (t326 * t14 * t70 * t11 * t133 * t236 * t18)
+                        + 4.0 * (t327 * t14 * t70 * t11 * t133 * t345 * t18)
+                        + 2.0 * (t329 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + 24.0 * (t331 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + 2.0 * (t333 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + 4.0 * (t337 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + 12.0 * (t339 * t0 * t70 * t11 * t133 * t18)
+                        + 8.0 * (t340 * t14 * t70 * t11 * t133 * (t83 - t233) * t18)
+                        + 4.0 * (t271 * p.l1 * t70 * t123 * t104 * t232)
+                        + 4.0 * (t310 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + 4.0 * (t275 * p.l1 * t70 * t123 * t104 * t234)
+                        + 12.0 * (t324 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + 4.0 * (t278 * p.l1 * t70 * t123 * t104 * t303)
+                        + 4.0 * (t280 * p.l1 * t70 * t123 * t104 * t341)
+                        + 4.0 * (t343 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + 2.0 * (t314 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + 2.0 * (t321 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + 4.0 * (t263 * p.l1 * t70 * t132 * t104 * t345)
+                        + 2.0 * (t328 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + 2.0 * (t332 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + 4.0 * (t336 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + 12.0 * (t338 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + 8.0 * (t347 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 8.0 * (t353 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 8.0 * (t359 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + 16.0 * (t363 * t0 * t70 * t20 * t133 * t9)
+                        + 8.0 * (t365 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + 32.0 * (t367 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + 4.0 * (t347 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + 16.0 * (t349 * t0 * t70 * t11 * t133 * t18)
+                        + 32.0 * (t351 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + 4.0 * (t353 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + 16.0 * (t355 * t0 * t70 * t11 * t133 * t18)
+                        + 32.0 * (t357 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + 4.0 * (t359 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + 16.0 * (t361 * t0 * t70 * t11 * t133 * t18)
+                        + 4.0 * (t365 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + 32.0 * (t369 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + 16.0 * (t362 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + 4.0 * (t346 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + 16.0 * (t348 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + 4.0 * (t352 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + 16.0 * (t354 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + 4.0 * (t358 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + 16.0 * (t360 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + 4.0 * (t364 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        - c_q2 * p.l1 * p.m2 * p.g * t5 * t50
+                        - c_q3 * p.l1 * p.g * t5 * t51 * t66
+                        - 2.0 * (t67 * t68 * t26 * t50 * t9 * t13)
+                        - 2.0 * (t67 * t69 * t26 * t22 * t66 * t18)
+                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t14 * t5 * t66
+                        - t70 * (t71 * t71) * t13 - t70 * t73 * t22 - t74 * t20
+                        - 4.0 * (t75 * t9 * t66) - 4.0 * (t76 * t9 * t66)
+                        - 4.0 * (t75 * t50 * t18) - 4.0 * (t76 * t50 * t18)
+                        - t81 * t26 * t9 * t84 - t97 * t26 * t99 * t18
+                        - 4.0 * (t25 * t70 * t26 * t50 * t66)
+                        - 4.0 * (t29 * t70 * t26 * t50 * t66)
+                        - 4.0 * (t101 * p.l3 * t20 * t5 * t9)
+                        - 4.0 * (t102 * p.l2 * t11 * t5 * t18)
+                        - 2.0 * (t16 * t103 * t1 * t14 * t70 * t104 * t9 * t95 * t18)
+                        - 2.0 * (t108 * t104 * t9 * t84 * t18)
+                        - t109 * t104 * t9 * t84 * t66
+                        - t34 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t66
+                        - 2.0 * (t38 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - 4.0 * (t112 * t20 * t5)
+                        - 6.0 * (t114 * t1 * t70 * t104 * t50 * t9 * t18)
+                        - 6.0 * (t113 * t14 * t70 * t104 * t9 * t66 * t18)
+                        - 4.0 * (t116 * p.l2 * t70 * t11 * t5 * t66)
+                        - 4.0 * (t115 * p.l3 * t70 * t20 * t5 * t50)
+                        - t117 * t26 * t9 * t84
+                        - 2.0 * (t62 * p.m2 * t0 * t70 * t26 * t9)
+                        - t122 * t26 * t95 * t18 - 2.0 * (t110 * t123 * t5)
+                        - 2.0 * (t125 * t26 * t18)
+                        - 2.0 * (t43 * p.m2 * t0 * t70 * t26 * t18)
+                        - 2.0 * (t45 * p.m2 * t0 * t70 * t26 * t18)
+                        - 2.0 * (t109 * t133 * t9 * t99 * t18)
+                        - 2.0 * (t135 * t1 * t70 * t133 * t50 * t9)
+                        - 4.0 * (t54 * p.m2 * p.l2 * t70 * t11 * t26)
+                        - 2.0 * (t136 * t14 * t70 * t133 * t66 * t18)
+                        - t107 * t69 * t70 * t133 * t99 * t66 * t18
+                        - 4.0 * (t36 * p.m2 * p.l3 * t70 * t20 * t26)
+                        - 4.0 * (t24 * p.l2 * p.l3 * t70 * t11 * t20)
+                        - 4.0 * (t28 * p.l2 * p.l3 * t70 * t11 * t20)
+                        - 2.0 * (t141 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        - 4.0 * (t145 * t11 * t5) - 4.0 * (t146 * t11 * t5)
+                        - 4.0 * (t148 * t11 * t5)
+                        - 2.0 * (t150 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - 2.0 * (t151 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - 2.0 * (t152 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - 4.0 * (t156 * t20 * t5)
+                        - 2.0 * (t158 * t1 * t70 * t20 * t104 * t9 * t159)
+                        - 2.0 * (t157 * t14 * t70 * t11 * t104 * t164 * t18)
+                        - t161 * t14 * t70 * t11 * t104 * t99 * t18
+                        - 2.0 * (t147 * t123 * t5) - 2.0 * (t170 * t5)
+                        - 2.0 * (t154 * t132 * t5) - 2.0 * (t155 * t132 * t5)
+                        - 2.0 * (t140 * t103 * t1 * t14 * t70 * t133 * t9 * t162 * t18)
+                        - 4.0 * (t172 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - 4.0 * (t175 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - 2.0 * (t143 * t103 * t1 * t14 * t70 * t133 * t9 * t95 * t18)
+                        - 2.0 * (t151 * t103 * t1 * t14 * t70 * t133 * t9 * t84 * t18)
+                        - 2.0 * (t152 * t103 * t1 * t14 * t70 * t133 * t9 * t164 * t18)
+                        - 2.0 * (t144 * t103 * t1 * t14 * t70 * t133 * t9 * t159 * t18)
+                        - 4.0 * (t179 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - 4.0 * (t182 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - 2.0 * (t188 * t1 * t70 * t133 * t50 * t9)
+                        - t183 * t1 * t14 * t70 * t133 * t9 * t84 * t66
+                        - t184 * t1 * t14 * t70 * t133 * t9 * t164 * t66
+                        - 2.0 * (t186 * t14 * t70 * t133 * t9 * t66)
+                        - t197 * t1 * t14 * t70 * t133 * t50 * t95 * t18
+                        - t198 * t1 * t14 * t70 * t133 * t50 * t159 * t18
+                        - 2.0 * (t200 * t1 * t70 * t133 * t50 * t18)
+                        - t202 * t1 * t14 * t70 * t133 * t50 * t99 * t18
+                        - t201 * t69 * t70 * t133 * t162 * t66 * t18
+                        - 2.0 * (t204 * t14 * t70 * t133 * t66 * t18)
+                        - 2.0 * (t208 * t20 * t26 * t99)
+                        - 4.0 * (t96 * t1 * t70 * t20 * t133 * t9 * t99)
+                        - 2.0 * (t121 * t133 * t95 * t18)
+                        - 4.0 * (t80 * t14 * t70 * t11 * t133 * t84 * t18)
+                        - 2.0 * (t16 * p.l1 * t70 * t132 * t104 * t95)
+                        - 4.0 * (t213 * t1 * t70 * t20 * t104 * t9 * t214)
+                        - 2.0 * (t172 * t0 * t70 * t20 * t104 * t9)
+                        - 3.0 * (t215 * t1 * t70 * t20 * t104 * t9 * t84)
                         - 4.0
-                            * (t205 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 4.0
-                            * (t208 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 2.0 * (t167 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t92 * t16)
-                        - 2.0 * (t185 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t80 * t16)
-                        - 2.0
-                            * (t188 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t196 * t16)
-                        - 2.0
-                            * (t171 * t0 * t12 * t65 * t148 * t4 * t4 * t8 * t193 * t16)
-                        - 4.0
-                            * (t214 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 4.0
-                            * (t217 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 2.0 * (t227 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        - t218 * t12 * t65 * t148 * t4 * t4 * t8 * t80 * t63
-                        - t219 * t12 * t65 * t148 * t4 * t4 * t8 * t196 * t63
-                        - 2.0 * (t223 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        - t236 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t92 * t16
-                        - t237 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t193 * t16
-                        - 2.0 * (t240 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        - t242 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t96 * t16
-                        - t241 * t12 * t12 * t65 * t148 * t4 * t4 * t194 * t63 * t16
-                        - 2.0 * (t245 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        - 2.0 * (t248 * t18 * t148 * t96)
-                        - 4.0 * (t93 * t0 * t65 * t18 * t253 * t4 * t8 * t96)
-                        - 2.0 * (t132 * t253 * t4 * t92 * t16)
-                        - 4.0 * (t76 * t12 * t65 * t10 * t253 * t4 * t80 * t16)
-                        - 2.0 * (t84 * t65 * t147 * t253 * t92)
-                        - 4.0 * (t157 * t0 * t65 * t18 * t148 * t4 * t8 * t254)
-                        - 2.0 * (t255 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 3.0 * (t177 * t0 * t65 * t18 * t148 * t4 * t8 * t80)
-                        - 4.0
-                            * (t166 * t0 * t65 * t18 * t148 * t4 * t8
-                                * (t87 + t90 + t91 + 3.0 * t88))
-                        - 4.0 * (t170 * t0 * t65 * t18 * t148 * t4 * t8 * t259)
-                        - 2.0 * (t260 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 4.0 * (t180 * t12 * t65 * t10 * t148 * t4 * t271 * t16)
-                        - 3.0 * (t161 * t12 * t65 * t10 * t148 * t4 * t92 * t16)
-                        - 2.0 * (t258 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 4.0 * (t184 * p.i2 * t0 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 2.0 * (t263 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 6.0 * (t230 * t134 * t148) - t231 * t134 * t148 * (t79 + t198)
-                        - 6.0 * (t235 * t134 * t148)
-                        - t248 * t147 * t148 * (t87 + t90 + t91 + t274)
-                        - 6.0 * (t249 * t147 * t148) - 6.0 * (t252 * t147 * t148)
-                        - 8.0
-                            * (t279 * p.l1 * p.m2 * p.l3 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 8.0
-                            * (t287 * p.l1 * p.m2 * p.l2 * t0 * t12 * t65 * t148 * t4
-                                * t4 * t8 * t16)
-                        - 4.0 * (t303 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        - 4.0 * (t307 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        - 4.0 * (t315 * t0 * t65 * t148 * t4 * t4 * t47 * t8)
-                        - 4.0 * (t311 * t12 * t65 * t148 * t4 * t4 * t8 * t63)
-                        - 8.0 * (t316 * t10 * t148) - 8.0 * (t318 * t10 * t148)
-                        - 8.0 * (t319 * t10 * t148)
-                        - 4.0 * (t334 * t0 * t12 * t65 * t148 * t4 * t4 * t47 * t16)
-                        - 4.0 * (t322 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        - 4.0 * (t327 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        - 4.0 * (t331 * t12 * t12 * t65 * t148 * t4 * t4 * t63 * t16)
-                        - 8.0 * (t338 * t18 * t148) - 8.0 * (t340 * t18 * t148)
-                        - 8.0 * (t343 * t18 * t148) - 4.0 * (t128 * t18 * t253 * t4 * t8)
-                        - 8.0 * (t136 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 4.0 * (t138 * t0 * t65 * t18 * t253 * t4 * t8 * t344)
-                        - 2.0 * (t129 * t0 * t65 * t18 * t253 * t4 * t8 * t345)
-                        - 4.0 * (t222 * t0 * t65 * t18 * t253 * t4 * t8 * t92)
-                        - 2.0 * (t239 * t0 * t65 * t18 * t253 * t4 * t8 * t80)
-                        - 8.0 * (t146 * t0 * t65 * t18 * t253 * t4 * t8 * t259)
-                        - 2.0 * (t226 * t12 * t65 * t10 * t253 * t4 * t96 * t16)
-                        - 2.0 * (t142 * t12 * t65 * t10 * t253 * t4 * t194 * t16)
-                        - 4.0 * (t201 * t253) - 2.0 * (t57 * t65 * t134 * t253 * t345)
-                        - 2.0 * (t238 * t65 * t134 * t253 * t80)
-                        - 2.0 * (t225 * t65 * t147 * t253 * t96)
-                        - 2.0 * (t43 * t65 * t147 * t253 * t194)
-                        - 16.0 * (t349 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 4.0 * (t350 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 16.0 * (t351 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 16.0 * (t353 * t0 * t65 * t18 * t148 * t4 * t8)
-                        - 4.0 * (t347 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 16.0 * (t348 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 16.0 * (t352 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 16.0 * (t354 * t12 * t65 * t10 * t148 * t4 * t16)
-                        - 12.0 * (t317 * t134 * t148) - 12.0 * (t337 * t147 * t148)
-                        - 12.0 * (t373 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 24.0 * (t381 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 8.0 * (t321 * t12 * t65 * t10 * t253 * t4 * t269 * t16)
-                        - 4.0 * (t302 * t12 * t65 * t10 * t253 * t4 * t257 * t16)
-                        - 8.0 * (t357 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 4.0 * (t359 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 12.0 * (t364 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 8.0 * (t326 * t12 * t65 * t10 * t253 * t4 * t271 * t16)
-                        - 4.0 * (t306 * t12 * t65 * t10 * t253 * t4 * t254 * t16)
-                        - 24.0 * (t369 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 4.0 * (t377 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 4.0 * (t314 * t12 * t65 * t10 * t253 * t4 * t259 * t16)
-                        - 8.0 * (t385 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 12.0 * (t372 * p.m2 * p.l2 * t65 * t134 * t253)
-                        - 4.0 * (t301 * t65 * t147 * t253 * t257)
-                        - 4.0 * (t358 * p.m2 * p.l3 * t65 * t147 * t253)
-                        - 12.0 * (t363 * p.m2 * p.l3 * t65 * t147 * t253)
-                        - 4.0 * (t305 * t65 * t147 * t253 * t254)
-                        - 4.0 * (t376 * p.m2 * p.l3 * t65 * t147 * t253)
-                        - 4.0 * (t313 * t65 * t147 * t253 * t259)
-                        - 32.0 * (t390 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 16.0 * (t392 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 32.0 * (t396 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 16.0 * (t398 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 32.0 * (t402 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 16.0 * (t410 * t0 * t65 * t18 * t253 * t4 * t8)
-                        - 32.0 * (t404 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 16.0 * (t408 * t12 * t65 * t10 * t253 * t4 * t16)
-                        - 16.0 * (t391 * p.m2 * p.l2 * t65 * t134 * t253)
-                        - 16.0 * (t397 * p.m2 * p.l2 * t65 * t134 * t253)
-                        - 16.0 * (t409 * p.m2 * p.l2 * t65 * t134 * t253)
-                        - 16.0 * (t407 * p.m2 * p.l3 * t65 * t147 * t253),
-                    s_q4 * p.l1 * t12 * t4
+                            * (t221 * t1 * t70 * t20 * t104 * t9
+                                * (t90 + t91 + t94 + 3.0 * t92))
+                        - 4.0 * (t223 * t1 * t70 * t20 * t104 * t9 * t224)
+                        - 2.0 * (t179 * t0 * t70 * t20 * t104 * t9)
+                        - 4.0 * (t216 * t14 * t70 * t11 * t104 * t234 * t18)
+                        - 3.0 * (t218 * t14 * t70 * t11 * t104 * t95 * t18)
+                        - 2.0 * (t175 * t0 * t70 * t11 * t104 * t18)
+                        - 4.0 * (t151 * p.i2 * t0 * t1 * t14 * t70 * t11 * t104 * t18)
+                        - 2.0 * (t182 * t0 * t70 * t11 * t104 * t18)
+                        - 6.0 * (t191 * t123 * t26) - t192 * t123 * t26 * (t83 + t166)
+                        - 6.0 * (t196 * t123 * t26)
+                        - t208 * t132 * t26 * (t90 + t91 + t94 + t237)
+                        - 6.0 * (t209 * t132 * t26) - 6.0 * (t212 * t132 * t26)
+                        - 8.0 * (t241 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - 8.0 * (t248 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - 4.0 * (t260 * t1 * t70 * t133 * t50 * t9)
+                        - 4.0 * (t262 * t1 * t70 * t133 * t50 * t9)
+                        - 4.0 * (t266 * t1 * t70 * t133 * t50 * t9)
+                        - 4.0 * (t264 * t14 * t70 * t133 * t9 * t66)
+                        - 8.0 * (t267 * t11 * t26) - 8.0 * (t269 * t11 * t26)
+                        - 8.0 * (t270 * t11 * t26)
+                        - 4.0 * (t281 * t1 * t70 * t133 * t50 * t18)
+                        - 4.0 * (t272 * t14 * t70 * t133 * t66 * t18)
+                        - 4.0 * (t276 * t14 * t70 * t133 * t66 * t18)
+                        - 4.0 * (t279 * t14 * t70 * t133 * t66 * t18)
+                        - 8.0 * (t285 * t20 * t26) - 8.0 * (t287 * t20 * t26)
+                        - 8.0 * (t290 * t20 * t26) - 4.0 * (t120 * t20 * t133 * t9)
+                        - 8.0 * (t124 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - 4.0 * (t291 * t1 * t70 * t20 * t133 * t9 * t292)
+                        - 2.0 * (t293 * t1 * t70 * t20 * t133 * t9 * t294)
+                        - 4.0 * (t295 * t1 * t70 * t20 * t133 * t9 * t95)
+                        - 2.0 * (t296 * t1 * t70 * t20 * t133 * t9 * t84)
+                        - 8.0 * (t300 * t1 * t70 * t20 * t133 * t9 * t224)
+                        - 2.0 * (t298 * t14 * t70 * t11 * t133 * t99 * t18)
+                        - 2.0 * (t299 * t14 * t70 * t11 * t133 * t162 * t18)
+                        - 4.0 * (t169 * t104) - 2.0 * (t60 * t70 * t123 * t104 * t294)
+                        - 2.0 * (t199 * p.l1 * t70 * t123 * t104 * t84)
+                        - 2.0 * (t187 * p.l1 * t70 * t132 * t104 * t99)
+                        - 2.0 * (t46 * t70 * t132 * t104 * t162)
+                        - 16.0 * (t245 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - 4.0 * (t248 * t0 * t70 * t20 * t104 * t9)
+                        - 16.0 * (t250 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - 16.0 * (t256 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - 4.0 * (t241 * t0 * t70 * t11 * t104 * t18)
+                        - 16.0 * (t243 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - 16.0 * (t253 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - 16.0 * (t258 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - 12.0 * (t268 * t123 * t26) - 12.0 * (t284 * t132 * t26)
+                        - 12.0 * (t331 * t0 * t70 * t20 * t133 * t9)
+                        - 24.0 * (t339 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - 8.0 * (t308 * t14 * t70 * t11 * t133 * t232 * t18)
+                        - 4.0 * (t309 * t14 * t70 * t11 * t133 * t219 * t18)
+                        - 8.0 * (t311 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - 4.0 * (t313 * t0 * t70 * t11 * t133 * t18)
+                        - 12.0 * (t318 * t0 * t70 * t11 * t133 * t18)
+                        - 8.0 * (t319 * t14 * t70 * t11 * t133 * t234 * t18)
+                        - 4.0 * (t320 * t14 * t70 * t11 * t133 * t214 * t18)
+                        - 24.0 * (t325 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - 4.0 * (t335 * t0 * t70 * t11 * t133 * t18)
+                        - 4.0 * (t342 * t14 * t70 * t11 * t133 * t224 * t18)
+                        - 8.0 * (t344 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - 12.0 * (t330 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - 4.0 * (t259 * p.l1 * t70 * t132 * t104 * t219)
+                        - 4.0 * (t312 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - 12.0 * (t317 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - 4.0 * (t261 * p.l1 * t70 * t132 * t104 * t214)
+                        - 4.0 * (t334 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - 4.0 * (t265 * p.l1 * t70 * t132 * t104 * t224)
+                        - 32.0 * (t349 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - 16.0 * (t351 * t0 * t70 * t20 * t133 * t9)
+                        - 32.0 * (t355 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - 16.0 * (t357 * t0 * t70 * t20 * t133 * t9)
+                        - 32.0 * (t361 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - 16.0 * (t369 * t0 * t70 * t20 * t133 * t9)
+                        - 32.0 * (t363 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - 16.0 * (t367 * t0 * t70 * t11 * t133 * t18)
+                        - 16.0 * (t350 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - 16.0 * (t356 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - 16.0 * (t368 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - 16.0 * (t366 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104),
+                    s_q4 * p.l1 * t14 * t5
                         * (s_q3 * p.m4 * p.l4 * p.g
-                            + 2.0 * (c_q4 * p.l1 * t12 * t65 * t4 * t72 * t63)) * t16,
+                            + 2.0 * (c_q4 * p.l1 * t14 * t70 * t5 * t77 * t66)) * t18,
                 ],
                 [
-                    t13
+                    t15
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
-                            + 2.0 * (dq1 * dq4 * p.l1 * t12 * t4 * t72 * t16)
-                            + 2.0 * (t73 * ddq1 * p.l1 * t12 * t4 * t29 * t16)
-                            + 4.0 * (t411 * dq4 * p.l1 * t12 * t4 * t29 * t16)
-                            + 2.0 * (t73 * p.l1 * t12 * t65 * t4 * t29 * t63)) * t16,
-                    t65 * t18 * t29 + 2.0 * (t97 * t18 * t72) - t69,
+                            + 2.0 * (dq1 * dq4 * p.l1 * t14 * t5 * t77 * t18)
+                            + 2.0 * (t78 * ddq1 * p.l1 * t14 * t5 * t32 * t18)
+                            + 4.0 * (t370 * dq4 * p.l1 * t14 * t5 * t32 * t18)
+                            + 2.0 * (t78 * p.l1 * t14 * t70 * t5 * t32 * t66)) * t18,
+                    t70 * t20 * t32 + 2.0 * (t100 * t20 * t77) - t74,
                 ],
             ]),
         ),
@@ -1763,18 +1656,18 @@ pub fn linearisation_terms(
             nalgebra::ArrayStorage([
                 [
                     2.0
-                        * (t411 * p.l1 * p.l1 * t12 * t12 * t4 * t4 * t72 * t63 * t16
-                            + t73 * dq4 * t18 * t29 + 2.0 * (t416 * t0 * t18 * t4 * t8)
-                            + 2.0 * (t415 * t12 * t10 * t4 * t16)
-                            - t412 * t0 * t0 * t4 * t4 * t11 * t47 * t8
-                            - t412 * t12 * t12 * t4 * t4 * t20 * t63 * t16
-                            - 2.0 * (t413 * t8 * t63) - 2.0 * (t414 * t8 * t63)
-                            - 2.0 * (t413 * t47 * t16) - 2.0 * (t414 * t47 * t16)
-                            - 2.0 * (t415 * t0 * t18 * t4 * t8)
-                            - 2.0 * (t416 * t12 * t10 * t4 * t16)),
-                    2.0 * (t417 * t72),
+                        * (t370 * t0 * t69 * t26 * t77 * t66 * t18
+                            + t78 * dq4 * t20 * t32 + 2.0 * (t375 * p.l3 * t20 * t5 * t9)
+                            + 2.0 * (t374 * p.l2 * t11 * t5 * t18)
+                            - t371 * t68 * t26 * t50 * t9 * t13
+                            - t371 * t69 * t26 * t22 * t66 * t18
+                            - 2.0 * (t372 * t9 * t66) - 2.0 * (t373 * t9 * t66)
+                            - 2.0 * (t372 * t50 * t18) - 2.0 * (t373 * t50 * t18)
+                            - 2.0 * (t374 * p.l3 * t20 * t5 * t9)
+                            - 2.0 * (t375 * p.l2 * t11 * t5 * t18)),
+                    2.0 * (t376 * t77),
                 ],
-                [2.0 * (t417 * t29), 0.0],
+                [2.0 * (t376 * t32), 0.0],
             ]),
         ),
     )
@@ -1821,11 +1714,11 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
     "m1 + i2/l2^2",
     "i1 + l1^2*i2/l2^2",
     "m3 + i2/l2^2",
-    "i4z + i3 + i2*l3^2/l2^2",
+    "i3 + i2*l3^2/l2^2 + i4z",
     "m2 - i2/l2^2",
     "m4",
     "i4x",
-    "-i4z + i4y",
+    "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
 pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
@@ -1838,7 +1731,7 @@ pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 60 additions, 361 multiplications, 3 divisions, 4 sin_cos calls (428 operations).
+/// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations).
 #[inline]
 pub fn regressor(
     p: &Params,
@@ -1851,123 +1744,113 @@ pub fn regressor(
     let [[ddq1, ddq4]] = qdd.data.0;
     let t0 = ddq1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t1 = 1.0 / p.l3;
-    let t2 = p.l1 * p.l3 * t1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q3 * c_q2;
-    let t4 = s_q2 * c_q3;
-    let t5 = 1.0 / (t3 - t4);
-    let t6 = s_q1 * c_q2;
-    let t7 = s_q2 * c_q1;
-    let t8 = t6 - t7;
-    let t9 = dq1 * dq1;
-    let t10 = s_q1 * s_q2;
-    let t11 = c_q1 * c_q2;
-    let t12 = 1.0 / p.l2;
-    let t13 = s_q1 * c_q3;
-    let t14 = s_q3 * c_q1;
-    let t15 = t14 - t13;
-    let t16 = t14 * p.l1;
-    let t17 = t10 * s_q3;
-    let t18 = t17 * c_q2 * p.l1;
-    let t19 = c_q2 * c_q2;
-    let t20 = t13 * t19 * p.l1;
-    let t21 = t7 * c_q2 * c_q3 * p.l1;
-    let t22 = t14 * t19 * p.l1;
-    let t23 = t10 + t11 + t16 * t1 * t5 * t5 * t8 + t18 * t12 * t5 * t5 * t15
-        + t20 * t12 * t5 * t5 * t15 + t22 * t12 * t5 * t5 * t15 + t21 * t1 * t5 * t5 * t8
-        - t10 * p.l1 * t12 * t5 * t15 - t11 * p.l1 * t12 * t5 * t15
-        - t16 * t12 * t5 * t5 * t15 - t21 * t12 * t5 * t5 * t15 - t18 * t1 * t5 * t5 * t8
-        - t20 * t1 * t5 * t5 * t8 - t22 * t1 * t5 * t5 * t8;
-    let t24 = p.l1 * t1;
-    let t25 = t24 * t5;
-    let t26 = t0 * t1 * t5 * t8;
-    let t27 = t24 * t9 * t5 * t23;
-    let t28 = p.l2 * p.l2;
-    let t29 = p.l1 * t12;
-    let t30 = t29 * t5 * t15;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = 1.0 / t3;
+    let t5 = s_q1 * c_q2;
+    let t6 = s_q2 * c_q1;
+    let t7 = t5 - t6;
+    let t8 = dq1 * dq1;
+    let t9 = s_q1 * s_q2;
+    let t10 = c_q1 * c_q2;
+    let t11 = 1.0 / p.l2;
+    let t12 = s_q1 * c_q3;
+    let t13 = s_q3 * c_q1;
+    let t14 = t13 - t12;
+    let t15 = t13 * p.l1;
+    let t16 = 1.0 / (t3 * t3);
+    let t17 = 1.0 / p.l3;
+    let t18 = t9 * s_q3;
+    let t19 = t18 * c_q2 * p.l1;
+    let t20 = c_q2 * c_q2;
+    let t21 = t12 * t20 * p.l1;
+    let t22 = t6 * c_q2 * c_q3 * p.l1;
+    let t23 = t13 * t20 * p.l1;
+    let t24 = t9 + t10 + t15 * t17 * t16 * t7 + t19 * t11 * t16 * t14
+        + t21 * t11 * t16 * t14 + t23 * t11 * t16 * t14 + t22 * t17 * t16 * t7
+        - t9 * p.l1 * t11 * t4 * t14 - t10 * p.l1 * t11 * t4 * t14
+        - t15 * t11 * t16 * t14 - t22 * t11 * t16 * t14 - t19 * t17 * t16 * t7
+        - t21 * t17 * t16 * t7 - t23 * t17 * t16 * t7;
+    let t25 = p.l1 * t17;
+    let t26 = t25 * t4;
+    let t27 = t0 * t17 * t4 * t7;
+    let t28 = t25 * t8 * t4 * t24;
+    let t29 = p.l1 * t11;
+    let t30 = t29 * t4 * t14;
     let t31 = t30 * t30;
-    let t32 = p.l3 * p.l3;
-    let t33 = t25 * t8;
-    let t34 = t33 * t33;
-    let t35 = p.l1 * p.l1;
+    let t32 = t26 * t7;
+    let t33 = t32 * t32;
+    let t34 = p.l1 * p.l1;
+    let t35 = t34 * t8 * t16;
     let t36 = s_q1 * s_q3;
     let t37 = c_q1 * c_q3;
-    let t38 = t7 * p.l1;
-    let t39 = t17 * c_q3 * p.l1;
+    let t38 = t6 * p.l1;
+    let t39 = t18 * c_q3 * p.l1;
     let t40 = c_q3 * c_q3;
-    let t41 = t6 * t40 * p.l1;
-    let t42 = t7 * t40 * p.l1;
-    let t43 = t14 * c_q2 * c_q3 * p.l1;
-    let t44 = t36 * p.l1 * t1 * t5 * t8 + t37 * p.l1 * t1 * t5 * t8
-        + t38 * t12 * t5 * t5 * t15 + t43 * t12 * t5 * t5 * t15 + t39 * t1 * t5 * t5 * t8
-        + t41 * t1 * t5 * t5 * t8 + t42 * t1 * t5 * t5 * t8 - t36 - t37
-        - t38 * t1 * t5 * t5 * t8 - t39 * t12 * t5 * t5 * t15 - t41 * t12 * t5 * t5 * t15
-        - t42 * t12 * t5 * t5 * t15 - t43 * t1 * t5 * t5 * t8;
+    let t41 = t5 * t40 * p.l1;
+    let t42 = t6 * t40 * p.l1;
+    let t43 = t13 * c_q2 * c_q3 * p.l1;
+    let t44 = t36 * p.l1 * t17 * t4 * t7 + t37 * p.l1 * t17 * t4 * t7
+        + t38 * t11 * t16 * t14 + t43 * t11 * t16 * t14 + t39 * t17 * t16 * t7
+        + t41 * t17 * t16 * t7 + t42 * t17 * t16 * t7 - t36 - t37 - t38 * t17 * t16 * t7
+        - t39 * t11 * t16 * t14 - t41 * t11 * t16 * t14 - t42 * t11 * t16 * t14
+        - t43 * t17 * t16 * t7;
     let t45 = s_q2 * s_q3;
     let t46 = c_q2 * c_q3;
-    let t47 = t45 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
-    let t48 = t46 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
-    let t49 = t4 * p.l1 * p.l2 * p.l3;
-    let t50 = t3 * p.l1 * p.l2 * p.l3;
+    let t47 = t45 * t34 * t8 * t16;
+    let t48 = t46 * t34 * t8 * t16;
+    let t49 = t1 * p.l1;
+    let t50 = t2 * p.l1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t51 = c_q4 * p.l1;
-    let t52 = t51 * p.l4 * t1;
+    let t52 = t51 * p.l4 * t17;
     let t53 = c_q4 * ddq1 * p.l1;
     let t54 = s_q4 * dq1 * dq4 * p.l1;
     let t55 = c_q4 * c_q4;
     let t56 = s_q4 * c_q4;
-    let t57 = t51 * t1;
-    let t58 = t56 * t9 * t34;
+    let t57 = t51 * t17;
+    let t58 = t56 * t8 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), 0.0],
             [ddq1, 0.0],
+            [p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7, 0.0],
+            [t26 * (t27 + t28) * t7, 0.0],
             [
-                t2 * t5 * (c_q3 * p.g + t0 * p.l3 * t1 * t5 * t8 + t2 * t9 * t5 * t23)
-                    * t8,
+                c_q2 * p.l1 * p.g * t4 * t14 + 2.0 * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t31 + 4.0 * (ddq1 * (p.l3 * p.l3) * t33)
+                    + t35 * t44 * t14 + 4.0 * (t35 * t24 * t7)
+                    + 4.0 * (t45 * ddq1 * t34 * t16 * t14 * t7)
+                    + 4.0 * (t46 * ddq1 * t34 * t16 * t14 * t7) + 2.0 * (t47 * t14 * t24)
+                    + 2.0 * (t48 * t14 * t24) + 2.0 * (t47 * t44 * t7)
+                    + 2.0 * (t48 * t44 * t7) + 2.0 * (t49 * p.l3 * t8 * t33 * t4 * t14)
+                    + 2.0 * (t50 * p.l2 * t8 * t31 * t4 * t7)
+                    - 2.0 * (t50 * p.l3 * t8 * t33 * t4 * t14)
+                    - 2.0 * (t49 * p.l2 * t8 * t31 * t4 * t7),
                 0.0,
             ],
-            [t25 * (t26 + t27) * t8, 0.0],
+            [t30 * (t0 * t11 * t4 * t14 + t29 * t8 * t4 * t44), 0.0],
             [
-                c_q2 * p.l1 * p.l2 * p.g * t12 * t5 * t15
-                    + 2.0 * (c_q3 * p.l1 * p.l3 * p.g * t1 * t5 * t8) + ddq1 * t28 * t31
-                    + 4.0 * (ddq1 * t32 * t34)
-                    + t35 * t12 * t12 * t28 * t9 * t5 * t5 * t44 * t15
-                    + 4.0 * (t35 * t1 * t1 * t32 * t9 * t5 * t5 * t23 * t8)
-                    + 4.0
-                        * (t45 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
-                            * t15 * t8)
-                    + 4.0
-                        * (t46 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
-                            * t15 * t8) + 2.0 * (t47 * t15 * t23)
-                    + 2.0 * (t48 * t15 * t23) + 2.0 * (t47 * t44 * t8)
-                    + 2.0 * (t48 * t44 * t8) + 2.0 * (t49 * t12 * t9 * t34 * t5 * t15)
-                    + 2.0 * (t50 * t1 * t9 * t31 * t5 * t8)
-                    - 2.0 * (t50 * t12 * t9 * t34 * t5 * t15)
-                    - 2.0 * (t49 * t1 * t9 * t31 * t5 * t8),
-                0.0,
-            ],
-            [t30 * (t0 * t12 * t5 * t15 + t29 * t9 * t5 * t44), 0.0],
-            [
-                t52 * t5
-                    * (s_q3 * p.g + t53 * p.l4 * t1 * t5 * t8 + t52 * t9 * t5 * t23
-                        - 2.0 * (t54 * p.l4 * t1 * t5 * t8)) * t8,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t9 * t34),
+                t52 * t4
+                    * (s_q3 * p.g + t53 * p.l4 * t17 * t4 * t7 + t52 * t8 * t4 * t24
+                        - 2.0 * (t54 * p.l4 * t17 * t4 * t7)) * t7,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t8 * t33),
             ],
             [0.0, ddq4],
             [
-                t25
-                    * (t26 + t27 + 2.0 * (t56 * dq1 * dq4 * p.l1 * t1 * t5 * t8)
-                        - t55 * ddq1 * p.l1 * t1 * t5 * t8
-                        - t55 * p.l1 * t1 * t9 * t5 * t23) * t8,
+                t26
+                    * (t27 + t28 + 2.0 * (t56 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t55 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t55 * p.l1 * t17 * t8 * t4 * t24) * t7,
                 -t58,
             ],
             [
-                t57 * t5
-                    * (t53 * t1 * t5 * t8 + t57 * t9 * t5 * t23
-                        - 2.0 * (t54 * t1 * t5 * t8)) * t8,
+                t57 * t4
+                    * (t53 * t17 * t4 * t7 + t57 * t8 * t4 * t24
+                        - 2.0 * (t54 * t17 * t4 * t7)) * t7,
                 t58,
             ],
         ]),
@@ -1975,7 +1858,7 @@ pub fn regressor(
 }
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 57 additions, 340 multiplications, 3 divisions, 4 sin_cos calls (404 operations).
+/// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations).
 #[inline]
 pub fn base_regressor(
     p: &Params,
@@ -1988,112 +1871,102 @@ pub fn base_regressor(
     let [[ddq1, ddq4]] = qdd.data.0;
     let t0 = ddq1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t1 = 1.0 / p.l3;
-    let t2 = p.l1 * p.l3 * t1;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q3 * c_q2;
-    let t4 = s_q2 * c_q3;
-    let t5 = 1.0 / (t3 - t4);
-    let t6 = s_q1 * c_q2;
-    let t7 = s_q2 * c_q1;
-    let t8 = t6 - t7;
-    let t9 = dq1 * dq1;
-    let t10 = s_q1 * s_q2;
-    let t11 = c_q1 * c_q2;
-    let t12 = 1.0 / p.l2;
-    let t13 = s_q1 * c_q3;
-    let t14 = s_q3 * c_q1;
-    let t15 = t14 - t13;
-    let t16 = t14 * p.l1;
-    let t17 = t10 * s_q3;
-    let t18 = t17 * c_q2 * p.l1;
-    let t19 = c_q2 * c_q2;
-    let t20 = t13 * t19 * p.l1;
-    let t21 = t7 * c_q2 * c_q3 * p.l1;
-    let t22 = t14 * t19 * p.l1;
-    let t23 = t10 + t11 + t16 * t1 * t5 * t5 * t8 + t18 * t12 * t5 * t5 * t15
-        + t20 * t12 * t5 * t5 * t15 + t22 * t12 * t5 * t5 * t15 + t21 * t1 * t5 * t5 * t8
-        - t10 * p.l1 * t12 * t5 * t15 - t11 * p.l1 * t12 * t5 * t15
-        - t16 * t12 * t5 * t5 * t15 - t21 * t12 * t5 * t5 * t15 - t18 * t1 * t5 * t5 * t8
-        - t20 * t1 * t5 * t5 * t8 - t22 * t1 * t5 * t5 * t8;
-    let t24 = p.l1 * t1;
-    let t25 = t24 * t5;
-    let t26 = t0 * t1 * t5 * t8;
-    let t27 = t24 * t9 * t5 * t23;
-    let t28 = p.l2 * p.l2;
-    let t29 = p.l1 * t12 * t5 * t15;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q2 * c_q3;
+    let t2 = s_q3 * c_q2;
+    let t3 = t2 - t1;
+    let t4 = 1.0 / t3;
+    let t5 = s_q1 * c_q2;
+    let t6 = s_q2 * c_q1;
+    let t7 = t5 - t6;
+    let t8 = dq1 * dq1;
+    let t9 = s_q1 * s_q2;
+    let t10 = c_q1 * c_q2;
+    let t11 = 1.0 / p.l2;
+    let t12 = s_q1 * c_q3;
+    let t13 = s_q3 * c_q1;
+    let t14 = t13 - t12;
+    let t15 = t13 * p.l1;
+    let t16 = 1.0 / (t3 * t3);
+    let t17 = 1.0 / p.l3;
+    let t18 = t9 * s_q3;
+    let t19 = t18 * c_q2 * p.l1;
+    let t20 = c_q2 * c_q2;
+    let t21 = t12 * t20 * p.l1;
+    let t22 = t6 * c_q2 * c_q3 * p.l1;
+    let t23 = t13 * t20 * p.l1;
+    let t24 = t9 + t10 + t15 * t17 * t16 * t7 + t19 * t11 * t16 * t14
+        + t21 * t11 * t16 * t14 + t23 * t11 * t16 * t14 + t22 * t17 * t16 * t7
+        - t9 * p.l1 * t11 * t4 * t14 - t10 * p.l1 * t11 * t4 * t14
+        - t15 * t11 * t16 * t14 - t22 * t11 * t16 * t14 - t19 * t17 * t16 * t7
+        - t21 * t17 * t16 * t7 - t23 * t17 * t16 * t7;
+    let t25 = p.l1 * t17;
+    let t26 = t25 * t4;
+    let t27 = t0 * t17 * t4 * t7;
+    let t28 = t25 * t8 * t4 * t24;
+    let t29 = p.l1 * t11 * t4 * t14;
     let t30 = t29 * t29;
-    let t31 = p.l3 * p.l3;
-    let t32 = t25 * t8;
-    let t33 = t32 * t32;
-    let t34 = p.l1 * p.l1;
+    let t31 = t26 * t7;
+    let t32 = t31 * t31;
+    let t33 = p.l1 * p.l1;
+    let t34 = t33 * t8 * t16;
     let t35 = s_q1 * s_q3;
     let t36 = c_q1 * c_q3;
-    let t37 = t7 * p.l1;
-    let t38 = t17 * c_q3 * p.l1;
+    let t37 = t6 * p.l1;
+    let t38 = t18 * c_q3 * p.l1;
     let t39 = c_q3 * c_q3;
-    let t40 = t6 * t39 * p.l1;
-    let t41 = t7 * t39 * p.l1;
-    let t42 = t14 * c_q2 * c_q3 * p.l1;
-    let t43 = t35 * p.l1 * t1 * t5 * t8 + t36 * p.l1 * t1 * t5 * t8
-        + t37 * t12 * t5 * t5 * t15 + t42 * t12 * t5 * t5 * t15 + t38 * t1 * t5 * t5 * t8
-        + t40 * t1 * t5 * t5 * t8 + t41 * t1 * t5 * t5 * t8 - t35 - t36
-        - t37 * t1 * t5 * t5 * t8 - t38 * t12 * t5 * t5 * t15 - t40 * t12 * t5 * t5 * t15
-        - t41 * t12 * t5 * t5 * t15 - t42 * t1 * t5 * t5 * t8;
+    let t40 = t5 * t39 * p.l1;
+    let t41 = t6 * t39 * p.l1;
+    let t42 = t13 * c_q2 * c_q3 * p.l1;
+    let t43 = t35 * p.l1 * t17 * t4 * t7 + t36 * p.l1 * t17 * t4 * t7
+        + t37 * t11 * t16 * t14 + t42 * t11 * t16 * t14 + t38 * t17 * t16 * t7
+        + t40 * t17 * t16 * t7 + t41 * t17 * t16 * t7 - t35 - t36 - t37 * t17 * t16 * t7
+        - t38 * t11 * t16 * t14 - t40 * t11 * t16 * t14 - t41 * t11 * t16 * t14
+        - t42 * t17 * t16 * t7;
     let t44 = s_q2 * s_q3;
     let t45 = c_q2 * c_q3;
-    let t46 = t44 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
-    let t47 = t45 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t9 * t5 * t5;
-    let t48 = t4 * p.l1 * p.l2 * p.l3;
-    let t49 = t3 * p.l1 * p.l2 * p.l3;
+    let t46 = t44 * t33 * t8 * t16;
+    let t47 = t45 * t33 * t8 * t16;
+    let t48 = t1 * p.l1;
+    let t49 = t2 * p.l1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t50 = c_q4 * p.l1 * p.l4 * t1;
+    let t50 = c_q4 * p.l1 * p.l4 * t17;
     let t51 = c_q4 * c_q4;
     let t52 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [p.l1 * (t0 + c_q1 * p.g), 0.0],
             [ddq1, 0.0],
+            [p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7, 0.0],
+            [t26 * (t27 + t28) * t7, 0.0],
             [
-                t2 * t5 * (c_q3 * p.g + t0 * p.l3 * t1 * t5 * t8 + t2 * t9 * t5 * t23)
-                    * t8,
-                0.0,
-            ],
-            [t25 * (t26 + t27) * t8, 0.0],
-            [
-                c_q2 * p.l1 * p.l2 * p.g * t12 * t5 * t15
-                    + 2.0 * (c_q3 * p.l1 * p.l3 * p.g * t1 * t5 * t8) + ddq1 * t28 * t30
-                    + 4.0 * (ddq1 * t31 * t33)
-                    + t34 * t12 * t12 * t28 * t9 * t5 * t5 * t43 * t15
-                    + 4.0 * (t34 * t1 * t1 * t31 * t9 * t5 * t5 * t23 * t8)
-                    + 4.0
-                        * (t44 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
-                            * t15 * t8)
-                    + 4.0
-                        * (t45 * ddq1 * p.l1 * p.l1 * p.l2 * p.l3 * t12 * t1 * t5 * t5
-                            * t15 * t8) + 2.0 * (t46 * t15 * t23)
-                    + 2.0 * (t47 * t15 * t23) + 2.0 * (t46 * t43 * t8)
-                    + 2.0 * (t47 * t43 * t8) + 2.0 * (t48 * t12 * t9 * t33 * t5 * t15)
-                    + 2.0 * (t49 * t1 * t9 * t30 * t5 * t8)
-                    - 2.0 * (t49 * t12 * t9 * t33 * t5 * t15)
-                    - 2.0 * (t48 * t1 * t9 * t30 * t5 * t8),
+                c_q2 * p.l1 * p.g * t4 * t14 + 2.0 * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t30 + 4.0 * (ddq1 * (p.l3 * p.l3) * t32)
+                    + t34 * t43 * t14 + 4.0 * (t34 * t24 * t7)
+                    + 4.0 * (t44 * ddq1 * t33 * t16 * t14 * t7)
+                    + 4.0 * (t45 * ddq1 * t33 * t16 * t14 * t7) + 2.0 * (t46 * t14 * t24)
+                    + 2.0 * (t47 * t14 * t24) + 2.0 * (t46 * t43 * t7)
+                    + 2.0 * (t47 * t43 * t7) + 2.0 * (t48 * p.l3 * t8 * t32 * t4 * t14)
+                    + 2.0 * (t49 * p.l2 * t8 * t30 * t4 * t7)
+                    - 2.0 * (t49 * p.l3 * t8 * t32 * t4 * t14)
+                    - 2.0 * (t48 * p.l2 * t8 * t30 * t4 * t7),
                 0.0,
             ],
             [
-                t50 * t5
-                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t1 * t5 * t8
-                        + t50 * t9 * t5 * t23
-                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t1 * t5 * t8)) * t8,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t9 * t33),
+                t50 * t4
+                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t17 * t4 * t7
+                        + t50 * t8 * t4 * t24
+                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7)) * t7,
+                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t8 * t32),
             ],
             [0.0, ddq4],
             [
-                t25
-                    * (t26 + t27 + 2.0 * (t52 * dq1 * dq4 * p.l1 * t1 * t5 * t8)
-                        - t51 * ddq1 * p.l1 * t1 * t5 * t8
-                        - t51 * p.l1 * t1 * t9 * t5 * t23) * t8,
-                -(t52 * t9 * t33),
+                t26
+                    * (t27 + t28 + 2.0 * (t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                        - t51 * ddq1 * p.l1 * t17 * t4 * t7
+                        - t51 * p.l1 * t17 * t8 * t4 * t24) * t7,
+                -(t52 * t8 * t32),
             ],
         ]),
     )
@@ -2111,7 +1984,7 @@ pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
                 p.m1 + t1,
                 p.i1 + p.i2 * (p.l1 * p.l1) * t0,
                 t1 + p.m3,
-                p.i4z + p.i3 + t1 * (p.l3 * p.l3),
+                p.i3 + t1 * (p.l3 * p.l3) + p.i4z,
                 p.m2 - t1,
                 p.m4,
                 p.i4x,
@@ -2138,13 +2011,13 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
         ]),
     )
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 87 multiplications, 3 divisions, 3 sin_cos calls (112 operations).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
 #[inline]
 pub fn contribution_link3(
     p: &Params,
@@ -2159,38 +2032,39 @@ pub fn contribution_link3(
     let _ = tau;
     let t0 = 1.0 / p.l3;
     let t1 = p.l1 * t0;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t3 = p.m3 * (p.l3 * p.l3) + p.i3;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t3 = 1.0 / t2;
+    let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = t6 * s_q3 * c_q2 * p.l1;
-    let t14 = c_q2 * c_q2;
-    let t15 = t9 * t14 * p.l1;
-    let t16 = t4 * c_q2 * c_q3 * p.l1;
-    let t17 = t10 * t14 * p.l1;
+    let t5 = s_q2 * c_q1;
+    let t6 = s_q1 * c_q2 - t5;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = 1.0 / (t2 * t2);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t5 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(t1 * t2
-                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t2 * t3 * t5
-                        + t1 * (dq1 * dq1) * t2 * t3
-                            * (t6 + t7 + t12 * t0 * t2 * t2 * t5
-                                + t13 * t8 * t2 * t2 * t11 + t15 * t8 * t2 * t2 * t11
-                                + t17 * t8 * t2 * t2 * t11 + t16 * t0 * t2 * t2 * t5
-                                - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11
-                                - t12 * t8 * t2 * t2 * t11 - t16 * t8 * t2 * t2 * t11
-                                - t13 * t0 * t2 * t2 * t5 - t15 * t0 * t2 * t2 * t5
-                                - t17 * t0 * t2 * t2 * t5)) * t5),
+                -(t1 * t3
+                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
+                        + t1 * (dq1 * dq1) * t3 * t4
+                            * (t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12
+                                + t17 * t9 * t14 * t12 + t19 * t9 * t14 * t12
+                                + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
+                                - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
+                                - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
+                                - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
                 0.0,
             ],
         ]),
@@ -2198,7 +2072,7 @@ pub fn contribution_link3(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 45 additions, 273 multiplications, 3 divisions, 3 sin_cos calls (324 operations).
+/// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations).
 #[inline]
 pub fn contribution_coupler(
     p: &Params,
@@ -2212,79 +2086,78 @@ pub fn contribution_coupler(
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = s_q2 * c_q3;
     let t1 = s_q3 * c_q2;
-    let t2 = s_q2 * c_q3;
-    let t3 = 1.0 / (t1 - t2);
+    let t2 = t1 - t0;
+    let t3 = 1.0 / t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q1 * c_q3;
     let t5 = s_q3 * c_q1;
     let t6 = t5 - t4;
-    let t7 = 1.0 / p.l3;
-    let t8 = s_q1 * c_q2;
-    let t9 = s_q2 * c_q1;
-    let t10 = t8 - t9;
-    let t11 = p.l1 * t0 * t3 * t6;
+    let t7 = s_q1 * c_q2;
+    let t8 = s_q2 * c_q1;
+    let t9 = t7 - t8;
+    let t10 = 1.0 / p.l2;
+    let t11 = p.l1 * t10 * t3 * t6;
     let t12 = t11 * t11;
-    let t13 = p.i2 + p.m2 * (p.l2 * p.l2);
-    let t14 = p.l3 * p.l3;
-    let t15 = p.l1 * t7 * t3 * t10;
-    let t16 = t15 * t15;
-    let t17 = p.l1 * p.l1;
-    let t18 = dq1 * dq1;
-    let t19 = s_q1 * s_q3;
-    let t20 = c_q1 * c_q3;
-    let t21 = t9 * p.l1;
-    let t22 = s_q1 * s_q2;
-    let t23 = t22 * s_q3;
-    let t24 = t23 * c_q3 * p.l1;
-    let t25 = c_q3 * c_q3;
-    let t26 = t8 * t25 * p.l1;
-    let t27 = t9 * t25 * p.l1;
-    let t28 = t5 * c_q2 * c_q3 * p.l1;
-    let t29 = t19 * p.l1 * t7 * t3 * t10 + t20 * p.l1 * t7 * t3 * t10
-        + t21 * t0 * t3 * t3 * t6 + t28 * t0 * t3 * t3 * t6 + t24 * t7 * t3 * t3 * t10
-        + t26 * t7 * t3 * t3 * t10 + t27 * t7 * t3 * t3 * t10 - t19 - t20
-        - t21 * t7 * t3 * t3 * t10 - t24 * t0 * t3 * t3 * t6 - t26 * t0 * t3 * t3 * t6
-        - t27 * t0 * t3 * t3 * t6 - t28 * t7 * t3 * t3 * t10;
-    let t30 = c_q1 * c_q2;
-    let t31 = t5 * p.l1;
-    let t32 = t23 * c_q2 * p.l1;
-    let t33 = c_q2 * c_q2;
-    let t34 = t4 * t33 * p.l1;
-    let t35 = t9 * c_q2 * c_q3 * p.l1;
-    let t36 = t5 * t33 * p.l1;
-    let t37 = t22 + t30 + t31 * t7 * t3 * t3 * t10 + t32 * t0 * t3 * t3 * t6
-        + t34 * t0 * t3 * t3 * t6 + t36 * t0 * t3 * t3 * t6 + t35 * t7 * t3 * t3 * t10
-        - t22 * p.l1 * t0 * t3 * t6 - t30 * p.l1 * t0 * t3 * t6 - t31 * t0 * t3 * t3 * t6
-        - t35 * t0 * t3 * t3 * t6 - t32 * t7 * t3 * t3 * t10 - t34 * t7 * t3 * t3 * t10
-        - t36 * t7 * t3 * t3 * t10;
-    let t38 = s_q2 * s_q3;
-    let t39 = c_q2 * c_q3;
-    let t40 = t38 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t18 * t3 * t3;
-    let t41 = t39 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t18 * t3 * t3;
-    let t42 = t2 * p.l1 * p.m2 * p.l2 * p.l3;
-    let t43 = t1 * p.l1 * p.m2 * p.l2 * p.l3;
+    let t13 = p.l2 * p.l2;
+    let t14 = p.m2 * t13 + p.i2;
+    let t15 = 1.0 / p.l3;
+    let t16 = p.l1 * t15 * t3 * t9;
+    let t17 = t16 * t16;
+    let t18 = p.l1 * p.l1;
+    let t19 = dq1 * dq1;
+    let t20 = 1.0 / (t2 * t2);
+    let t21 = s_q1 * s_q3;
+    let t22 = c_q1 * c_q3;
+    let t23 = t8 * p.l1;
+    let t24 = s_q1 * s_q2;
+    let t25 = t24 * s_q3;
+    let t26 = t25 * c_q3 * p.l1;
+    let t27 = c_q3 * c_q3;
+    let t28 = t7 * t27 * p.l1;
+    let t29 = t8 * t27 * p.l1;
+    let t30 = t5 * c_q2 * c_q3 * p.l1;
+    let t31 = t21 * p.l1 * t15 * t3 * t9 + t22 * p.l1 * t15 * t3 * t9
+        + t23 * t10 * t20 * t6 + t30 * t10 * t20 * t6 + t26 * t15 * t20 * t9
+        + t28 * t15 * t20 * t9 + t29 * t15 * t20 * t9 - t21 - t22 - t23 * t15 * t20 * t9
+        - t26 * t10 * t20 * t6 - t28 * t10 * t20 * t6 - t29 * t10 * t20 * t6
+        - t30 * t15 * t20 * t9;
+    let t32 = c_q1 * c_q2;
+    let t33 = t5 * p.l1;
+    let t34 = t25 * c_q2 * p.l1;
+    let t35 = c_q2 * c_q2;
+    let t36 = t4 * t35 * p.l1;
+    let t37 = t8 * c_q2 * c_q3 * p.l1;
+    let t38 = t5 * t35 * p.l1;
+    let t39 = t24 + t32 + t33 * t15 * t20 * t9 + t34 * t10 * t20 * t6
+        + t36 * t10 * t20 * t6 + t38 * t10 * t20 * t6 + t37 * t15 * t20 * t9
+        - t24 * p.l1 * t10 * t3 * t6 - t32 * p.l1 * t10 * t3 * t6 - t33 * t10 * t20 * t6
+        - t37 * t10 * t20 * t6 - t34 * t15 * t20 * t9 - t36 * t15 * t20 * t9
+        - t38 * t15 * t20 * t9;
+    let t40 = s_q2 * s_q3;
+    let t41 = c_q2 * c_q3;
+    let t42 = t40 * p.m2 * t18 * t19 * t20;
+    let t43 = t41 * p.m2 * t18 * t19 * t20;
+    let t44 = t0 * p.l1 * p.m2;
+    let t45 = t1 * p.l1 * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (t43 * t0 * t18 * t16 * t3 * t6)
-                    + 2.0 * (t42 * t7 * t18 * t12 * t3 * t10)
-                    - c_q2 * p.l1 * p.m2 * p.l2 * p.g * t0 * t3 * t6
-                    - 2.0 * (c_q3 * p.l1 * p.m2 * p.l3 * p.g * t7 * t3 * t10)
-                    - ddq1 * t12 * t13 - 4.0 * (ddq1 * p.m2 * t14 * t16)
-                    - t17 * t0 * t0 * t18 * t3 * t3 * t13 * t29 * t6
-                    - 4.0 * (t17 * p.m2 * t7 * t7 * t14 * t18 * t3 * t3 * t37 * t10)
-                    - 4.0
-                        * (t38 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10)
-                    - 4.0
-                        * (t39 * ddq1 * p.l1 * p.l1 * p.m2 * p.l2 * p.l3 * t0 * t7 * t3
-                            * t3 * t6 * t10) - 2.0 * (t40 * t6 * t37)
-                    - 2.0 * (t41 * t6 * t37) - 2.0 * (t40 * t29 * t10)
-                    - 2.0 * (t41 * t29 * t10) - 2.0 * (t42 * t0 * t18 * t16 * t3 * t6)
-                    - 2.0 * (t43 * t7 * t18 * t12 * t3 * t10),
+                2.0 * (t45 * p.l3 * t19 * t17 * t3 * t6)
+                    + 2.0 * (t44 * p.l2 * t19 * t12 * t3 * t9)
+                    - c_q2 * p.l1 * p.m2 * p.g * t3 * t6
+                    - 2.0 * (c_q3 * p.l1 * p.m2 * p.g * t3 * t9) - ddq1 * t12 * t14
+                    - 4.0 * (ddq1 * p.m2 * (p.l3 * p.l3) * t17)
+                    - t18 * (1.0 / t13) * t19 * t20 * t31 * t6 * t14
+                    - 4.0 * (p.m2 * t18 * t19 * t20 * t39 * t9)
+                    - 4.0 * (t40 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - 4.0 * (t41 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - 2.0 * (t42 * t6 * t39) - 2.0 * (t43 * t6 * t39)
+                    - 2.0 * (t42 * t31 * t9) - 2.0 * (t43 * t31 * t9)
+                    - 2.0 * (t44 * p.l3 * t19 * t17 * t3 * t6)
+                    - 2.0 * (t45 * p.l2 * t19 * t12 * t3 * t9),
                 0.0,
             ],
         ]),
@@ -2292,7 +2165,7 @@ pub fn contribution_coupler(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 121 multiplications, 3 divisions, 4 sin_cos calls (157 operations).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
 #[inline]
 pub fn contribution_leg(
     p: &Params,
@@ -2306,49 +2179,50 @@ pub fn contribution_leg(
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
     let t0 = 1.0 / p.l3;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t2 = p.l1 * t0 * t1;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = 1.0 / t1;
+    let t3 = p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = s_q2 * c_q1;
+    let t5 = s_q1 * c_q2 - t4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t5 = dq1 * dq1;
-    let t6 = s_q1 * s_q2;
-    let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
-    let t9 = s_q1 * c_q3;
-    let t10 = s_q3 * c_q1;
-    let t11 = t10 - t9;
-    let t12 = t10 * p.l1;
-    let t13 = t6 * s_q3 * c_q2 * p.l1;
-    let t14 = c_q2 * c_q2;
-    let t15 = t9 * t14 * p.l1;
-    let t16 = t3 * c_q2 * c_q3 * p.l1;
-    let t17 = t10 * t14 * p.l1;
-    let t18 = t6 + t7 + t12 * t0 * t1 * t1 * t4 + t13 * t8 * t1 * t1 * t11
-        + t15 * t8 * t1 * t1 * t11 + t17 * t8 * t1 * t1 * t11 + t16 * t0 * t1 * t1 * t4
-        - t6 * p.l1 * t8 * t1 * t11 - t7 * p.l1 * t8 * t1 * t11
-        - t12 * t8 * t1 * t1 * t11 - t16 * t8 * t1 * t1 * t11 - t13 * t0 * t1 * t1 * t4
-        - t15 * t0 * t1 * t1 * t4 - t17 * t0 * t1 * t1 * t4;
-    let t19 = c_q4 * c_q4;
-    let t20 = p.m4 * (p.l4 * p.l4);
-    let t21 = p.i4y - t20 - p.i4z;
-    let t22 = s_q4 * c_q4;
-    let t23 = t2 * t4;
+    let t6 = dq1 * dq1;
+    let t7 = s_q1 * s_q2;
+    let t8 = c_q1 * c_q2;
+    let t9 = 1.0 / p.l2;
+    let t10 = s_q1 * c_q3;
+    let t11 = s_q3 * c_q1;
+    let t12 = t11 - t10;
+    let t13 = t11 * p.l1;
+    let t14 = 1.0 / (t1 * t1);
+    let t15 = t7 * s_q3 * c_q2 * p.l1;
+    let t16 = c_q2 * c_q2;
+    let t17 = t10 * t16 * p.l1;
+    let t18 = t4 * c_q2 * c_q3 * p.l1;
+    let t19 = t11 * t16 * p.l1;
+    let t20 = t7 + t8 + t13 * t0 * t14 * t5 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
+        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t5 - t7 * p.l1 * t9 * t2 * t12
+        - t8 * p.l1 * t9 * t2 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
+        - t15 * t0 * t14 * t5 - t17 * t0 * t14 * t5 - t19 * t0 * t14 * t5;
+    let t21 = c_q4 * c_q4;
+    let t22 = p.m4 * (p.l4 * p.l4);
+    let t23 = p.i4y - t22 - p.i4z;
+    let t24 = s_q4 * c_q4;
+    let t25 = t3 * t5;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t2
-                    * (t19 * ddq1 * p.l1 * t0 * t1 * t21 * t4
+                t3
+                    * (t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5
                         + 2.0
-                            * (t22 * dq1 * dq4 * p.l1 * t0 * t1 * (t20 + p.i4z - p.i4y)
-                                * t4) + t19 * p.l1 * t0 * t5 * t1 * t21 * t18
-                        - ddq1 * p.l1 * p.i4y * t0 * t1 * t4
+                            * (t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
+                                * t5) + t21 * p.l1 * t0 * t6 * t2 * t23 * t20
+                        - ddq1 * p.l1 * p.i4y * t0 * t2 * t5
                         - s_q3 * c_q4 * p.m4 * p.l4 * p.g
-                        - p.l1 * p.i4y * t0 * t5 * t1 * t18) * t4,
-                tau4 + t22 * t5 * (t23 * t23) * t21 - ddq4 * (t20 + p.i4x)
+                        - p.l1 * p.i4y * t0 * t6 * t2 * t20) * t5,
+                tau4 + t24 * t6 * (t25 * t25) * t23 - ddq4 * (t22 + p.i4x)
                     - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),

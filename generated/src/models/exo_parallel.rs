@@ -112,8 +112,8 @@ pub fn mass_matrix(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0
-                    + c_q4 * c_q4 * (p.i4z + t1 - p.i4y),
+                p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y
+                    + c_q4 * c_q4 * (t1 + p.i4z - p.i4y),
                 0.0,
             ],
             [0.0, t1 + p.i4x],
@@ -137,8 +137,8 @@ pub fn bias(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (t0 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
-                t0 * (dq1 * dq1) * (p.i4z + t1 - p.i4y),
+                2.0 * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                t0 * (dq1 * dq1) * (t1 + p.i4z - p.i4y),
             ],
         ]),
     )
@@ -192,15 +192,15 @@ pub fn generalized_forces(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = p.i4z + t1 - p.i4y;
+    let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
                     + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
+                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -224,15 +224,15 @@ pub fn inverse_dynamics(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = p.i4z + t1 - p.i4y;
+    let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0)
+                ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
                     + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
                     + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - p.i4z - t1)),
+                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -255,13 +255,13 @@ pub fn mass_matrix_and_rhs(
     let t0 = p.l1 * p.l1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
-    let t2 = p.i4z + t1 - p.i4y;
+    let t2 = t1 + p.i4z - p.i4y;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q4 * c_q4;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0 + c_q4 * c_q4 * t2, 0.0],
+                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2, 0.0],
                 [0.0, t1 + p.i4x],
             ]),
         ),
@@ -271,7 +271,7 @@ pub fn mass_matrix_and_rhs(
                     tau1 + 2.0 * (t3 * dq1 * dq4 * t2)
                         - c_q1 * p.l1 * p.g * (p.m1 + p.m3)
                         - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
-                    tau4 + t3 * (dq1 * dq1) * (p.i4y - p.i4z - t1)
+                    tau4 + t3 * (dq1 * dq1) * (p.i4y - t1 - p.i4z)
                         - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
                 ],
             ]),
@@ -340,7 +340,7 @@ pub fn kinetic_energy(
     let t2 = p.m4 * (p.l4 * p.l4);
     let (_, c_q4) = crate::sin_cos(q4);
     0.5
-        * (t0 * (p.i4y + p.m1 * t1 + p.m3 * t1 + p.i1 + p.i3) + dq4 * dq4 * (p.i4x + t2)
+        * (t0 * (p.m1 * t1 + p.i1 + p.m3 * t1 + p.i3 + p.i4y) + dq4 * dq4 * (t2 + p.i4x)
             + c_q4 * c_q4 * t0 * (t2 + p.i4z - p.i4y))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
@@ -376,10 +376,10 @@ pub fn linearisation_terms(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = c_q4 * c_q4;
     let t2 = p.m4 * (p.l4 * p.l4);
-    let t3 = p.i4z + t2 - p.i4y;
+    let t3 = t2 + p.i4z - p.i4y;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = c_q1 * c_q4 * p.m4 * p.l4;
-    let t5 = p.i4y - p.i4z - t2;
+    let t5 = p.i4y - t2 - p.i4z;
     let t6 = s_q1 * s_q4 * p.m4 * p.l4 * p.g;
     let t7 = s_q4 * c_q4;
     let t8 = dq1 * dq1;
@@ -387,7 +387,7 @@ pub fn linearisation_terms(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.i4y + p.i1 + p.i3 + p.m1 * t0 + p.m3 * t0 + t1 * t3, 0.0],
+                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + t1 * t3, 0.0],
                 [0.0, t2 + p.i4x],
             ]),
         ),
@@ -438,7 +438,7 @@ pub const NBASE: usize = 5;
 /// The base parameters, as combinations of θ (coefficients in the other parameters).
 pub const BASE_PARAMETERS: [&str; NBASE] = [
     "m1 + m3",
-    "i4z + i1 + i3",
+    "i1 + i3 + i4z",
     "m4",
     "i4x",
     "i4y - i4z",
@@ -526,7 +526,7 @@ pub fn base_regressor(
 pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.m1 + p.m3, p.i4z + p.i1 + p.i3, p.m4, p.i4x, p.i4y - p.i4z],
+            [p.m1 + p.m3, p.i1 + p.i3 + p.i4z, p.m4, p.i4x, p.i4y - p.i4z],
         ]),
     )
 }
@@ -548,7 +548,7 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.i1 + p.m1 * (p.l1 * p.l1)) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
         ]),
     )
 }
@@ -570,7 +570,7 @@ pub fn contribution_link3(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [-(ddq1 * (p.i3 + p.m3 * (p.l1 * p.l1)) + c_q1 * p.m3 * p.l1 * p.g), 0.0],
+            [-(ddq1 * (p.m3 * (p.l1 * p.l1) + p.i3) + c_q1 * p.m3 * p.l1 * p.g), 0.0],
         ]),
     )
 }
@@ -592,12 +592,12 @@ pub fn contribution_leg(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t0 = p.m4 * (p.l4 * p.l4);
-    let t1 = p.i4y - p.i4z - t0;
+    let t1 = p.i4y - t0 - p.i4z;
     let t2 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                c_q4 * c_q4 * ddq1 * t1 + 2.0 * (t2 * dq1 * dq4 * (p.i4z + t0 - p.i4y))
+                c_q4 * c_q4 * ddq1 * t1 + 2.0 * (t2 * dq1 * dq4 * (t0 + p.i4z - p.i4y))
                     - ddq1 * p.i4y - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
                 tau4 + t2 * (dq1 * dq1) * t1 - ddq4 * (t0 + p.i4x)
                     - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
