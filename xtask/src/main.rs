@@ -1,5 +1,6 @@
 //! Project commands. `cargo xtask gen` regenerates `generated/` from `models/`; `cargo xtask gen --check`
-//! only compares and fails on any stale, missing or orphaned file. This is the only crate that writes files.
+//! only compares and fails on any stale, missing or orphaned file; `diff` shows what a design change did to the
+//! equations; `simulate` reproduces the paper's Sec. 5. This is the only crate that writes generated files.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -16,6 +17,7 @@ fn workspace_root() -> PathBuf {
 
 const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
   diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
+  simulate [--model NAME]... [--out DIR]   reproduce the paper's Sec. 5 (default: every paper model)
   --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
 
 fn main() -> ExitCode {
@@ -28,6 +30,16 @@ fn main() -> ExitCode {
         }
         root = PathBuf::from(args.remove(1));
         args.remove(0);
+    }
+    if args.first().map(String::as_str) == Some("simulate") {
+        // The reproduction of the paper's Sec. 5 uses the generated crate only; it never touches the CAS.
+        return match simulate::run(&args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        };
     }
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["gen"] => gen(&root, false),
