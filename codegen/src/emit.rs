@@ -56,9 +56,9 @@ pub fn reserved_locals(coordinate: &str) -> [String; 4] {
 fn literal(r: Rational) -> TokenStream {
     let lit = Literal::f64_unsuffixed(r.abs().to_f64());
     if r.is_negative() {
-        quote!((-#lit))
+        quote!((-T::lit(#lit)))
     } else {
-        lit.into_token_stream()
+        quote!(T::lit(#lit))
     }
 }
 
@@ -133,7 +133,7 @@ impl Emitter<'_> {
             }
             Node::Recip(a) => {
                 let a = self.at(*a, 3);
-                (quote!(1.0 / #a), 2)
+                (quote!(T::lit(1.0) / #a), 2)
             }
         }
     }
@@ -334,12 +334,23 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let fields = model.parameters.iter().map(|p| {
         let id = format_ident!("{}", p.name);
         let doc = format!(" {} [{}].", if p.meaning.is_empty() { &p.name } else { &p.meaning }, p.unit);
-        quote!(#[doc = #doc] pub #id: f64,)
+        quote!(#[doc = #doc] pub #id: T,)
+    });
+    let casts = model.parameters.iter().map(|p| {
+        let id = format_ident!("{}", p.name);
+        quote!(#id: T::lit(self.#id),)
     });
     items.borrow_mut().extend(quote! {
-        /// The model's parameters, one field per declared parameter.
+        /// The model's parameters, one field per declared parameter; `T` is `f64` or `f32`.
         #[derive(Clone, Copy, Debug, PartialEq)]
-        pub struct Params { #(#fields)* }
+        pub struct Params<T = f64> { #(#fields)* }
+
+        impl Params<f64> {
+            /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
+            pub fn cast<T: crate::Real>(&self) -> Params<T> {
+                Params { #(#casts)* }
+            }
+        }
     });
     let mut set_idents = Vec::new();
     for s in &model.parameter_sets {
@@ -373,15 +384,15 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             #[doc = ""]
             #[doc = #cost]
             #[inline]
-            pub fn #id(#args) -> #ret { #binds #lets #result }
+            pub fn #id<T: crate::Real>(#args) -> #ret { #binds #lets #result }
         });
         functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost });
     };
 
-    let q_arg = quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
-    let q_arg_plain = || quote!(p: &Params, q: &nalgebra::SVector<f64, NQ>);
-    let (q_arg_c, qd_arg_c) = (q_arg.clone(), quote!(qd: &nalgebra::SVector<f64, DOF>));
-    let qd_arg = quote!(qd: &nalgebra::SVector<f64, DOF>);
+    let q_arg = quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
+    let q_arg_plain = || quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
+    let (q_arg_c, qd_arg_c) = (q_arg.clone(), quote!(qd: &nalgebra::SVector<T, DOF>));
+    let qd_arg = quote!(qd: &nalgebra::SVector<T, DOF>);
     let matrix = |rows: usize, cols: usize| move |o: Vec<TokenStream>| {
         let s = storage(&o, rows, cols);
         quote!(nalgebra::SMatrix::from_data(#s))
@@ -389,26 +400,26 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
 
     emit("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<f64, DOF, DOF>), flat(&eqs.mass_matrix), &matrix(n, n));
+        quote!(nalgebra::SMatrix<T, DOF, DOF>), flat(&eqs.mass_matrix), &matrix(n, n));
     emit("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
-        quote!(nalgebra::SVector<f64, DOF>), eqs.bias.clone(), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.bias.clone(), &matrix(n, 1));
     emit("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
-        quote!(nalgebra::SVector<f64, DOF>), eqs.gravity.clone(), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.gravity.clone(), &matrix(n, 1));
     emit("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<f64, DOF, NU>), flat(&eqs.input_matrix), &matrix(n, nu));
+        quote!(nalgebra::SMatrix<T, DOF, NU>), flat(&eqs.input_matrix), &matrix(n, nu));
 
     // M q̈ + h + g, in one program so that shared terms are computed once.
     let lhs: Vec<Expr> = eqs.generalized_forces.clone();
-    let qdd_arg = quote!(qdd: &nalgebra::SVector<f64, DOF>);
+    let qdd_arg = quote!(qdd: &nalgebra::SVector<T, DOF>);
     emit("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
-        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<f64, DOF>), lhs.clone(), &matrix(n, 1));
+        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), &matrix(n, 1));
     if is_identity(&eqs.input_matrix) {
         emit("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
-            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<f64, NU>), lhs, &matrix(n, 1));
+            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, &matrix(n, 1));
     }
 
     // The mass matrix and the right-hand side B τ − h − g of the forward dynamics, in one program.
-    let tau_arg = quote!(tau: &nalgebra::SVector<f64, NU>);
+    let tau_arg = quote!(tau: &nalgebra::SVector<T, NU>);
     let rhs: Vec<Expr> = simplify(
         eqs.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Acc(_)).then(Expr::zero))).collect(),
     );
@@ -416,7 +427,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     both.extend(rhs);
     let nn = n * n;
     emit("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
-        quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SVector<f64, DOF>)), both,
+        quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)), both,
         &move |o: Vec<TokenStream>| {
             let m = storage(&o[..nn], n, n);
             let r = storage(&o[nn..], n, 1);
@@ -429,7 +440,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         /// and [`crate::DynamicsError::NotPositiveDefinite`] when M is not positive definite (for example for
         /// non-physical parameters). It never panics.
         #[inline]
-        pub fn forward_dynamics(#q_arg, #qd_arg, #tau_arg) -> Result<nalgebra::SVector<f64, DOF>, crate::DynamicsError> {
+        pub fn forward_dynamics<T: crate::Real>(#q_arg, #qd_arg, #tau_arg) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
             let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
             crate::solve_spd(m, rhs)
         }
@@ -437,20 +448,20 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
 
     let coupling: Vec<Expr> = kin.iter().flat_map(|k| k.coupling.iter().flatten().cloned()).collect();
     emit("coupling_matrix", "The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).",
-        q_arg.clone(), quote!(nalgebra::SMatrix<f64, NV, DOF>), coupling, &matrix(nv, n));
+        q_arg.clone(), quote!(nalgebra::SMatrix<T, NV, DOF>), coupling, &matrix(nv, n));
     emit("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
-        quote!(#q_arg, #qd_arg), quote!(f64), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+        quote!(#q_arg, #qd_arg), quote!(T), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
     emit("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
-        q_arg.clone(), quote!(f64), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+        q_arg.clone(), quote!(T), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
     let mut closing = TokenStream::new();
     if nc > 0 {
         emit("constraint_residual", "The loop-closure residual Φ(q); zero on every assembled pose.", q_arg_plain(),
-            quote!(nalgebra::SVector<f64, NC>), closure.residual.clone(), &matrix(nc, 1));
+            quote!(nalgebra::SVector<T, NC>), closure.residual.clone(), &matrix(nc, 1));
         emit("constraint_jacobian", "The Jacobian Φ_d = ∂Φ/∂q_d of the closure with respect to the dependent coordinates.",
-            q_arg_plain(), quote!(nalgebra::SMatrix<f64, NC, NC>), flat(&closure.jacobian_dependent), &matrix(nc, nc));
+            q_arg_plain(), quote!(nalgebra::SMatrix<T, NC, NC>), flat(&closure.jacobian_dependent), &matrix(nc, nc));
         let rates: Vec<Expr> = dependent.iter().map(|&j| closure.rates[j].clone()).collect();
         emit("dependent_velocities", "The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.",
-            quote!(#q_arg_c, #qd_arg_c), quote!(nalgebra::SVector<f64, NC>), rates, &matrix(nc, 1));
+            quote!(#q_arg_c, #qd_arg_c), quote!(nalgebra::SVector<T, NC>), rates, &matrix(nc, 1));
         let dep_idx = dependent.iter().map(|&i| Literal::usize_unsuffixed(i));
         let ind_idx = model.independent().into_iter().map(Literal::usize_unsuffixed);
         closing.extend(quote! {
@@ -461,11 +472,11 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
             /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
             /// finite. It never panics.
-            pub fn solve_closure(
-                p: &Params,
-                q_independent: &nalgebra::SVector<f64, DOF>,
-                guess: &nalgebra::SVector<f64, NQ>,
-            ) -> Result<nalgebra::SVector<f64, NQ>, crate::ClosureError> {
+            pub fn solve_closure<T: crate::Real>(
+                p: &Params<T>,
+                q_independent: &nalgebra::SVector<T, DOF>,
+                guess: &nalgebra::SVector<T, NQ>,
+            ) -> Result<nalgebra::SVector<T, NQ>, crate::ClosureError> {
                 crate::close_loops(
                     *guess,
                     q_independent,
@@ -482,8 +493,8 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     partials.extend(flat(&eqs.dq_dcoordinates));
     partials.extend(flat(&eqs.dq_dvelocities));
     emit("linearisation_terms", "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.",
-        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>, tau: &nalgebra::SVector<f64, NU>),
-        quote!((nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>)), partials,
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>, tau: &nalgebra::SVector<T, NU>),
+        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>)), partials,
         &move |o: Vec<TokenStream>| {
             let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));
             quote!((nalgebra::SMatrix::from_data(#a), nalgebra::SMatrix::from_data(#b), nalgebra::SMatrix::from_data(#c)))
@@ -492,12 +503,12 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
         /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
         /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
-        pub fn forward_dynamics_jacobians(
+        pub fn forward_dynamics_jacobians<T: crate::Real>(
             #q_arg,
             #qd_arg,
-            tau: &nalgebra::SVector<f64, NU>,
+            tau: &nalgebra::SVector<T, NU>,
         ) -> Result<
-            (nalgebra::SVector<f64, DOF>, nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SMatrix<f64, DOF, DOF>),
+            (nalgebra::SVector<T, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>),
             crate::DynamicsError,
         > {
             let qdd = forward_dynamics(p, q, qd, tau)?;
@@ -523,30 +534,30 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         /// The base parameters, as combinations of θ (coefficients in the other parameters).
         pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
         /// The inertial parameters θ of a parameter set.
-        pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+        pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
             let _ = p;
             nalgebra::SVector::from_data(nalgebra::ArrayStorage([[#(p.#theta_fields),*]]))
         }
     });
     let ycols: Vec<Expr> = (0..n).flat_map(|i| reg.columns.iter().map(move |c| c[i].clone())).collect();
     emit("regressor", "The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.",
-        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>), quote!(nalgebra::SMatrix<f64, DOF, NTHETA>), ycols, &matrix(n, nt));
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>), quote!(nalgebra::SMatrix<T, DOF, NTHETA>), ycols, &matrix(n, nt));
     let bcols: Vec<Expr> = (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect();
     emit("base_regressor", "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.",
-        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<f64, DOF>), quote!(nalgebra::SMatrix<f64, DOF, NBASE>), bcols, &matrix(n, nb_base));
+        quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>), quote!(nalgebra::SMatrix<T, DOF, NBASE>), bcols, &matrix(n, nb_base));
     let bvals: Vec<Expr> = reg.base.iter().map(|b| simplify(vec![Expr::sum(b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))))]).remove(0)).collect();
     emit("base_parameters", "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
-        quote!(p: &Params), quote!(nalgebra::SVector<f64, NBASE>), bvals, &matrix(nb_base, 1));
+        quote!(p: &Params<T>), quote!(nalgebra::SVector<T, NBASE>), bvals, &matrix(nb_base, 1));
 
     // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.
-    let tau_arg2 = quote!(tau: &nalgebra::SVector<f64, NU>);
-    let qdd_arg2 = quote!(qdd: &nalgebra::SVector<f64, DOF>);
+    let tau_arg2 = quote!(tau: &nalgebra::SVector<T, NU>);
+    let qdd_arg2 = quote!(qdd: &nalgebra::SVector<T, DOF>);
     let mut arms = Vec::new();
     let mut variants = Vec::new();
     for (b, c) in model.bodies.iter().zip(&eqs.contributions) {
         let fname = format!("contribution_{}", b.name);
         let doc = format!("The contribution C_kᵀ f_k of body `{}` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).", b.name);
-        emit(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<f64, DOF>), c.clone(), &matrix(n, 1));
+        emit(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<T, DOF>), c.clone(), &matrix(n, 1));
         let variant = format_ident!("{}", camel(&b.name));
         let f = format_ident!("{}", &fname);
         let vdoc = format!(" Body `{}`.", b.name);
@@ -560,13 +571,13 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
 
         /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
         /// bodies sum to Q, which is zero on a solution of the equations of motion.
-        pub fn body_contribution(
+        pub fn body_contribution<T: crate::Real>(
             body: Body,
             #q_arg,
             #qd_arg,
             #qdd_arg2,
             #tau_arg2,
-        ) -> nalgebra::SVector<f64, DOF> {
+        ) -> nalgebra::SVector<T, DOF> {
             match body { #(#arms),* }
         }
     });

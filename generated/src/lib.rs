@@ -43,10 +43,10 @@ impl core::fmt::Display for DynamicsError {
 
 /// Solves `m x = rhs` column by column for a symmetric positive definite `m`, without panicking.
 #[inline]
-pub(crate) fn solve_spd_columns<const N: usize, const C: usize>(
-    m: nalgebra::SMatrix<f64, N, N>,
-    rhs: nalgebra::SMatrix<f64, N, C>,
-) -> Result<nalgebra::SMatrix<f64, N, C>, DynamicsError> {
+pub(crate) fn solve_spd_columns<T: Real, const N: usize, const C: usize>(
+    m: nalgebra::SMatrix<T, N, N>,
+    rhs: nalgebra::SMatrix<T, N, C>,
+) -> Result<nalgebra::SMatrix<T, N, C>, DynamicsError> {
     if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
         return Err(DynamicsError::NonFinite);
     }
@@ -66,7 +66,7 @@ pub(crate) fn solve_spd_columns<const N: usize, const C: usize>(
 /// Why `solve_closure` could not close a model's loops.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ClosureError {
-    /// Newton's method did not reach |Φ| ≤ 1e-12 in 50 iterations (for example, no assembly exists there).
+    /// Newton's method did not reach |Φ| ≤ 4500 ε (1e-12 in f64) in 50 iterations (no assembly exists there).
     NotConverged,
     /// The Jacobian Φ_d of the closure is singular at an iterate (a singular configuration of the loop).
     Singular,
@@ -89,14 +89,18 @@ impl core::fmt::Display for ClosureError {
 /// `newton_step(q, r)` solves Φ_d(q) x = r. `independent` and `dependent` are the positions of those
 /// coordinates in `q`. Allocation-free and
 /// panic-free: positions out of range are skipped (they cannot occur in generated calls).
-pub(crate) fn close_loops<const NQ: usize, const DOF: usize, const NC: usize>(
-    guess: nalgebra::SVector<f64, NQ>,
-    fixed: &nalgebra::SVector<f64, DOF>,
+pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: usize>(
+    guess: nalgebra::SVector<T, NQ>,
+    fixed: &nalgebra::SVector<T, DOF>,
     independent: &[usize; DOF],
     dependent: &[usize; NC],
-    residual: impl Fn(&nalgebra::SVector<f64, NQ>) -> nalgebra::SVector<f64, NC>,
-    newton_step: impl Fn(&nalgebra::SVector<f64, NQ>, &nalgebra::SVector<f64, NC>) -> Option<nalgebra::SVector<f64, NC>>,
-) -> Result<nalgebra::SVector<f64, NQ>, ClosureError> {
+    residual: impl Fn(&nalgebra::SVector<T, NQ>) -> nalgebra::SVector<T, NC>,
+    newton_step: impl Fn(&nalgebra::SVector<T, NQ>, &nalgebra::SVector<T, NC>) -> Option<nalgebra::SVector<T, NC>>,
+) -> Result<nalgebra::SVector<T, NQ>, ClosureError> {
+    let amax = |v: &[T]| v.iter().fold(T::zero(), |m, x| if x.abs() > m { x.abs() } else { m });
+    // The tolerances scale with the precision: |Φ| ≤ 4500 ε is 1e-12 in f64 and 5e-4 in f32.
+    let eps = T::default_epsilon();
+    let (step_tol, accept) = (eps * T::lit(8.0), eps * T::lit(4500.0));
     let mut q = guess;
     for (&i, &v) in independent.iter().zip(fixed.iter()) {
         if let Some(x) = q.get_mut(i) {
@@ -117,29 +121,61 @@ pub(crate) fn close_loops<const NQ: usize, const DOF: usize, const NC: usize>(
         };
         for (&i, d) in dependent.iter().zip(step.iter()) {
             if let Some(x) = q.get_mut(i) {
-                *x -= d;
+                *x -= *d;
             }
         }
-        let small_step = step.iter().all(|d| d.abs() <= 1e-15 * (1.0 + q.amax()));
-        if small_step || r.amax() <= 1e-15 {
-            return if residual(&q).amax() <= 1e-12 { Ok(q) } else { Err(ClosureError::NotConverged) };
+        let small_step = step.iter().all(|d| d.abs() <= step_tol * (T::one() + amax(q.as_slice())));
+        if small_step || amax(r.as_slice()) <= step_tol {
+            return if amax(residual(&q).as_slice()) <= accept { Ok(q) } else { Err(ClosureError::NotConverged) };
         }
     }
     Err(ClosureError::NotConverged)
 }
 
+/// The floating-point types the generated functions work in: `f64`, and `f32` for single-precision FPUs.
+pub trait Real: nalgebra::RealField + Copy {
+    /// A literal of the emitted code, rounded to this type.
+    fn lit(x: f64) -> Self;
+    /// The sine and cosine of an angle, in one call.
+    fn sincos(self) -> (Self, Self);
+}
+
+impl Real for f64 {
+    #[inline]
+    fn lit(x: f64) -> f64 {
+        x
+    }
+
+    #[inline]
+    fn sincos(self) -> (f64, f64) {
+        libm::sincos(self)
+    }
+}
+
+impl Real for f32 {
+    #[inline]
+    fn lit(x: f64) -> f32 {
+        x as f32
+    }
+
+    #[inline]
+    fn sincos(self) -> (f32, f32) {
+        libm::sincosf(self)
+    }
+}
+
 /// The sine and cosine of an angle, in one call.
 #[inline]
-pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    libm::sincos(x)
+pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
+    x.sincos()
 }
 
 /// Solves `m x = rhs` for a symmetric positive definite `m` by Cholesky factorisation, without panicking.
 #[inline]
-pub(crate) fn solve_spd<const N: usize>(
-    m: nalgebra::SMatrix<f64, N, N>,
-    rhs: nalgebra::SVector<f64, N>,
-) -> Result<nalgebra::SVector<f64, N>, DynamicsError> {
+pub(crate) fn solve_spd<T: Real, const N: usize>(
+    m: nalgebra::SMatrix<T, N, N>,
+    rhs: nalgebra::SVector<T, N>,
+) -> Result<nalgebra::SVector<T, N>, DynamicsError> {
     if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
         return Err(DynamicsError::NonFinite);
     }

@@ -23,41 +23,64 @@ pub const DEPENDENT: [&str; NC] = ["q2", "q3"];
 pub const INPUTS: [&str; NU] = ["tau1", "tau4"];
 /// The bodies, in the order of the coupling matrix's row blocks.
 pub const BODIES: [&str; 4] = ["link1", "link3", "coupler", "leg"];
-/// The model's parameters, one field per declared parameter.
+/// The model's parameters, one field per declared parameter; `T` is `f64` or `f32`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
+pub struct Params<T = f64> {
     /// mass of link 1 [kg].
-    pub m1: f64,
+    pub m1: T,
     /// moment of inertia of link 1 about k, at its centre of mass [kg m^2].
-    pub i1: f64,
+    pub i1: T,
     /// mass of link 3 [kg].
-    pub m3: f64,
+    pub m3: T,
     /// moment of inertia of link 3 about k, at its centre of mass [kg m^2].
-    pub i3: f64,
+    pub i3: T,
     /// half-length of link 1 (pivot to centre of mass) [m].
-    pub l1: f64,
+    pub l1: T,
     /// mass of the coupler (link 2); only its weight enters, as in the paper [kg].
-    pub m2: f64,
+    pub m2: T,
     /// half-length of the coupler (link 2) [m].
-    pub l2: f64,
+    pub l2: T,
     /// half-length of link 3 (pivot to centre of mass) [m].
-    pub l3: f64,
+    pub l3: T,
     /// x offset of the pivot of link 3 from the pivot of link 1 (the ground link) [m].
-    pub dx: f64,
+    pub dx: T,
     /// y offset of the pivot of link 3 from the pivot of link 1 (the ground link) [m].
-    pub dy: f64,
+    pub dy: T,
     /// mass of the leg [kg].
-    pub m4: f64,
+    pub m4: T,
     /// distance from the hip to the centre of mass of the leg [m].
-    pub l4: f64,
+    pub l4: T,
     /// principal moment of inertia of the leg about its i axis [kg m^2].
-    pub i4x: f64,
+    pub i4x: T,
     /// principal moment of inertia of the leg about its j axis [kg m^2].
-    pub i4y: f64,
+    pub i4y: T,
     /// principal moment of inertia of the leg about its k axis [kg m^2].
-    pub i4z: f64,
+    pub i4z: T,
     /// gravitational acceleration [m/s^2].
-    pub g: f64,
+    pub g: T,
+}
+impl Params<f64> {
+    /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
+    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+        Params {
+            m1: T::lit(self.m1),
+            i1: T::lit(self.i1),
+            m3: T::lit(self.m3),
+            i3: T::lit(self.i3),
+            l1: T::lit(self.l1),
+            m2: T::lit(self.m2),
+            l2: T::lit(self.l2),
+            l3: T::lit(self.l3),
+            dx: T::lit(self.dx),
+            dy: T::lit(self.dy),
+            m4: T::lit(self.m4),
+            l4: T::lit(self.l4),
+            i4x: T::lit(self.i4x),
+            i4y: T::lit(self.i4y),
+            i4z: T::lit(self.i4z),
+            g: T::lit(self.g),
+        }
+    }
 }
 /// Parameter set `subject_180cm_80kg`: typical male adult, 1.80 m and 80 kg (Table 2).
 pub const SUBJECT_180CM_80KG: Params = Params {
@@ -126,15 +149,15 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations).
 #[inline]
-pub fn mass_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, DOF> {
+pub fn mass_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * (1.0 / p.l3) * (1.0 / (s_q3 * c_q2 - s_q2 * c_q3))
+    let t0 = p.l1 * (T::lit(1.0) / p.l3) * (T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3))
         * (s_q1 * c_q2 - s_q2 * c_q1);
     let t1 = t0 * t0;
     let (_, c_q4) = crate::sin_cos(q4);
@@ -144,9 +167,9 @@ pub fn mass_matrix(
             [
                 p.m1 * (p.l1 * p.l1) + p.i1 + t1 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
                     + c_q4 * c_q4 * t1 * (t2 + p.i4z - p.i4y),
-                0.0,
+                T::lit(0.0),
             ],
-            [0.0, t2 + p.i4x],
+            [T::lit(0.0), t2 + p.i4x],
         ]),
     )
 }
@@ -154,30 +177,30 @@ pub fn mass_matrix(
 ///
 /// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations).
 #[inline]
-pub fn bias(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn bias<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
-    let t0 = 1.0 / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = dq1 * p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
     let t5 = s_q1 * c_q2 - t4;
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
+    let t8 = T::lit(1.0) / p.l2;
     let t9 = s_q1 * c_q3;
     let t10 = s_q3 * c_q1;
     let t11 = t10 - t9;
     let t12 = t10 * p.l1;
-    let t13 = 1.0 / (t1 * t1);
+    let t13 = T::lit(1.0) / (t1 * t1);
     let t14 = t6 * s_q3 * c_q2 * p.l1;
     let t15 = c_q2 * c_q2;
     let t16 = t9 * t15 * p.l1;
@@ -198,7 +221,7 @@ pub fn bias(
                 t3 * t5
                     * (t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y) * t19
                         + c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21 * t19
-                        + 2.0
+                        + T::lit(2.0)
                             * (t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5)),
                 t22 * (dq1 * dq1) * (t23 * t23) * t21,
             ],
@@ -209,15 +232,15 @@ pub fn bias(
 ///
 /// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
 #[inline]
-pub fn gravity(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
@@ -226,8 +249,9 @@ pub fn gravity(
                 p.g
                     * (c_q1 * p.m1 * p.l1
                         + c_q2 * p.l1 * p.m2 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + c_q3 * p.l1 * t0 * (p.m3 + 2.0 * p.m2) * t1
-                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (1.0 / p.l3) * t0 * t1),
+                        + c_q3 * p.l1 * t0 * (p.m3 + T::lit(2.0) * p.m2) * t1
+                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (T::lit(1.0) / p.l3) * t0
+                            * t1),
                 s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -237,24 +261,26 @@ pub fn gravity(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
 #[inline]
-pub fn input_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, NU> {
+pub fn input_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, NU> {
     let _ = q;
     let _ = p;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([[1.0, 0.0], [0.0, 1.0]]))
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([[T::lit(1.0), T::lit(0.0)], [T::lit(0.0), T::lit(1.0)]]),
+    )
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
 /// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
 #[inline]
-pub fn generalized_forces(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn generalized_forces<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -263,24 +289,24 @@ pub fn generalized_forces(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = s_q1 * c_q3;
     let t4 = s_q3 * c_q1;
     let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
     let t7 = s_q1 * c_q2 - t6;
-    let t8 = 1.0 / p.l3;
+    let t8 = T::lit(1.0) / p.l3;
     let t9 = p.l1 * t8 * t2 * t7;
     let t10 = t9 * t9;
     let t11 = p.l3 * p.l3;
     let t12 = p.m3 * t11 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t13 = 1.0 / t11;
+    let t13 = T::lit(1.0) / t11;
     let t14 = dq1 * dq1;
-    let t15 = 1.0 / (t1 * t1);
+    let t15 = T::lit(1.0) / (t1 * t1);
     let t16 = s_q1 * s_q2;
     let t17 = c_q1 * c_q2;
-    let t18 = 1.0 / p.l2;
+    let t18 = T::lit(1.0) / p.l2;
     let t19 = t4 * p.l1;
     let t20 = t16 * s_q3 * c_q2 * p.l1;
     let t21 = c_q2 * c_q2;
@@ -301,11 +327,11 @@ pub fn generalized_forces(
             [
                 ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
                     + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + 2.0 * p.m2) * t7
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
                     + ddq1 * t10 * t12
                     + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
                     + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + 2.0 * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
                     + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
@@ -317,12 +343,12 @@ pub fn generalized_forces(
 ///
 /// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
 #[inline]
-pub fn inverse_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, NU> {
+pub fn inverse_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, NU> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -331,24 +357,24 @@ pub fn inverse_dynamics(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = s_q1 * c_q3;
     let t4 = s_q3 * c_q1;
     let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
     let t7 = s_q1 * c_q2 - t6;
-    let t8 = 1.0 / p.l3;
+    let t8 = T::lit(1.0) / p.l3;
     let t9 = p.l1 * t8 * t2 * t7;
     let t10 = t9 * t9;
     let t11 = p.l3 * p.l3;
     let t12 = p.m3 * t11 + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t13 = 1.0 / t11;
+    let t13 = T::lit(1.0) / t11;
     let t14 = dq1 * dq1;
-    let t15 = 1.0 / (t1 * t1);
+    let t15 = T::lit(1.0) / (t1 * t1);
     let t16 = s_q1 * s_q2;
     let t17 = c_q1 * c_q2;
-    let t18 = 1.0 / p.l2;
+    let t18 = T::lit(1.0) / p.l2;
     let t19 = t4 * p.l1;
     let t20 = t16 * s_q3 * c_q2 * p.l1;
     let t21 = c_q2 * c_q2;
@@ -369,11 +395,11 @@ pub fn inverse_dynamics(
             [
                 ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
                     + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + 2.0 * p.m2) * t7
+                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
                     + ddq1 * t10 * t12
                     + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
                     + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + 2.0 * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
+                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
                     + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
                 ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t29 * t14 * t10 * t28,
@@ -385,21 +411,21 @@ pub fn inverse_dynamics(
 ///
 /// Cost: 36 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (167 operations).
 #[inline]
-pub fn mass_matrix_and_rhs(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> (nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SVector<f64, DOF>) {
+pub fn mass_matrix_and_rhs<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
     let t0 = p.l1 * p.l1;
-    let t1 = 1.0 / p.l3;
+    let t1 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t3 = 1.0 / t2;
+    let t3 = T::lit(1.0) / t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
     let t5 = s_q1 * c_q2 - t4;
@@ -414,12 +440,12 @@ pub fn mass_matrix_and_rhs(
     let t13 = s_q1 * c_q3;
     let t14 = s_q3 * c_q1;
     let t15 = t14 - t13;
-    let t16 = 1.0 / t8;
+    let t16 = T::lit(1.0) / t8;
     let t17 = dq1 * dq1;
-    let t18 = 1.0 / (t2 * t2);
+    let t18 = T::lit(1.0) / (t2 * t2);
     let t19 = s_q1 * s_q2;
     let t20 = c_q1 * c_q2;
-    let t21 = 1.0 / p.l2;
+    let t21 = T::lit(1.0) / p.l2;
     let t22 = t14 * p.l1;
     let t23 = t19 * s_q3 * c_q2 * p.l1;
     let t24 = c_q2 * c_q2;
@@ -436,17 +462,17 @@ pub fn mass_matrix_and_rhs(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + t7 * t9 + t10 * t7 * t12, 0.0],
-                [0.0, t11 + p.i4x],
+                [p.m1 * t0 + p.i1 + t7 * t9 + t10 * t7 * t12, T::lit(0.0)],
+                [T::lit(0.0), t11 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + 2.0 * (t29 * dq1 * dq4 * t7 * t12)
+                    tau1 + T::lit(2.0) * (t29 * dq1 * dq4 * t7 * t12)
                         + t10 * t0 * t16 * t17 * t18 * t30 * t28 * t5
                         - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t3 * t15
-                        - c_q3 * p.l1 * p.g * t3 * (p.m3 + 2.0 * p.m2) * t5
+                        - c_q3 * p.l1 * p.g * t3 * (p.m3 + T::lit(2.0) * p.m2) * t5
                         - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t5
                         - t0 * t16 * t17 * t18 * t9 * t28 * t5,
                     tau4 + t29 * t17 * t7 * t30 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
@@ -459,19 +485,19 @@ pub fn mass_matrix_and_rhs(
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
 #[inline]
-pub fn coupling_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, NV, DOF> {
+pub fn coupling_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let t2 = s_q3 * p.l1 * t0 * t1;
     let t3 = c_q3 * p.l1 * t0 * t1;
-    let t4 = 1.0 / p.l3;
+    let t4 = T::lit(1.0) / p.l3;
     let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
@@ -479,36 +505,36 @@ pub fn coupling_matrix(
             [
                 -(s_q1 * p.l1),
                 c_q1 * p.l1,
-                1.0,
+                T::lit(1.0),
                 -t2,
                 t3,
                 p.l1 * t4 * t0 * t1,
-                -(s_q2 * p.l1 * t0 * t5 + 2.0 * t2),
-                c_q2 * p.l1 * t0 * t5 + 2.0 * t3,
-                p.l1 * (1.0 / p.l2) * t0 * t5,
+                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
+                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
+                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
                 c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
                 s_q4 * p.l1 * t4 * t0 * t1,
                 c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
                 -(s_q3 * s_q4 * p.l4),
                 s_q4 * c_q3 * p.l4,
                 -(c_q4 * p.l4),
-                1.0,
-                0.0,
-                0.0,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
             ],
         ]),
     )
@@ -517,11 +543,11 @@ pub fn coupling_matrix(
 ///
 /// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
 #[inline]
-pub fn kinetic_energy(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> f64 {
+pub fn kinetic_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = dq1 * dq1;
@@ -529,11 +555,11 @@ pub fn kinetic_energy(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t2 = p.l1 * (1.0 / p.l3) * (1.0 / (s_q3 * c_q2 - s_q2 * c_q3))
+    let t2 = p.l1 * (T::lit(1.0) / p.l3) * (T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3))
         * (s_q1 * c_q2 - s_q2 * c_q1);
     let t3 = t2 * t2;
     let (_, c_q4) = crate::sin_cos(q4);
-    0.5
+    T::lit(0.5)
         * (t0 * (p.m1 * (p.l1 * p.l1) + p.i1) + dq4 * dq4 * (t1 + p.i4x)
             + t0 * t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
             + c_q4 * c_q4 * t0 * t3 * (t1 + p.i4z - p.i4y))
@@ -542,7 +568,10 @@ pub fn kinetic_energy(
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations).
 #[inline]
-pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
+pub fn potential_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, _) = crate::sin_cos(q1);
     let (s_q2, _) = crate::sin_cos(q2);
@@ -550,16 +579,16 @@ pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
     let (_, c_q4) = crate::sin_cos(q4);
     p.g
         * (p.dy * (p.m3 + p.m2) + s_q1 * p.m1 * p.l1 + s_q2 * p.m2 * p.l2
-            + s_q3 * p.l3 * (p.m3 + 2.0 * p.m2) - c_q3 * c_q4 * p.m4 * p.l4)
+            + s_q3 * p.l3 * (p.m3 + T::lit(2.0) * p.m2) - c_q3 * c_q4 * p.m4 * p.l4)
 }
 /// The loop-closure residual Φ(q); zero on every assembled pose.
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations).
 #[inline]
-pub fn constraint_residual(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SVector<f64, NC> {
+pub fn constraint_residual<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
@@ -567,8 +596,10 @@ pub fn constraint_residual(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (c_q1 * p.l1) - p.dx - 2.0 * (c_q2 * p.l2) - 2.0 * (c_q3 * p.l3),
-                2.0 * (s_q1 * p.l1) - p.dy - 2.0 * (s_q2 * p.l2) - 2.0 * (s_q3 * p.l3),
+                T::lit(2.0) * (c_q1 * p.l1) - p.dx - T::lit(2.0) * (c_q2 * p.l2)
+                    - T::lit(2.0) * (c_q3 * p.l3),
+                T::lit(2.0) * (s_q1 * p.l1) - p.dy - T::lit(2.0) * (s_q2 * p.l2)
+                    - T::lit(2.0) * (s_q3 * p.l3),
             ],
         ]),
     )
@@ -577,17 +608,17 @@ pub fn constraint_residual(
 ///
 /// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations).
 #[inline]
-pub fn constraint_jacobian(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, NC, NC> {
+pub fn constraint_jacobian<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, NC, NC> {
     let [[_, q2, q3, _]] = q.data.0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [2.0 * (s_q2 * p.l2), (-2.0) * (c_q2 * p.l2)],
-            [2.0 * (s_q3 * p.l3), (-2.0) * (c_q3 * p.l3)],
+            [T::lit(2.0) * (s_q2 * p.l2), (-T::lit(2.0)) * (c_q2 * p.l2)],
+            [T::lit(2.0) * (s_q3 * p.l3), (-T::lit(2.0)) * (c_q3 * p.l3)],
         ]),
     )
 }
@@ -595,23 +626,23 @@ pub fn constraint_jacobian(
 ///
 /// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations).
 #[inline]
-pub fn dependent_velocities(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, NC> {
+pub fn dependent_velocities<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let t0 = dq1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (1.0 / p.l2) * t1 * (s_q3 * c_q1 - s_q1 * c_q3),
-                t0 * (1.0 / p.l3) * t1 * (s_q1 * c_q2 - s_q2 * c_q1),
+                t0 * (T::lit(1.0) / p.l2) * t1 * (s_q3 * c_q1 - s_q1 * c_q3),
+                t0 * (T::lit(1.0) / p.l3) * t1 * (s_q1 * c_q2 - s_q2 * c_q1),
             ],
         ]),
     )
@@ -620,27 +651,27 @@ pub fn dependent_velocities(
 ///
 /// Cost: 218 additions, 1413 multiplications, 8 divisions, 4 sin_cos calls (1643 operations).
 #[inline]
-pub fn linearisation_terms(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> (
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
     let t0 = p.l1 * p.l1;
-    let t1 = 1.0 / p.l3;
+    let t1 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t3 = 1.0 / t2;
+    let t3 = T::lit(1.0) / t2;
     let t4 = p.l1 * t1 * t3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t5 = s_q1 * c_q2;
@@ -659,8 +690,8 @@ pub fn linearisation_terms(
     let t17 = t15 * p.l1;
     let t18 = t16 * p.l1;
     let t19 = t6 * p.l1;
-    let t20 = 1.0 / p.l2;
-    let t21 = 1.0 / (t2 * t2);
+    let t20 = T::lit(1.0) / p.l2;
+    let t21 = T::lit(1.0) / (t2 * t2);
     let t22 = s_q1 * c_q3;
     let t23 = s_q3 * c_q1;
     let t24 = t23 - t22;
@@ -679,7 +710,7 @@ pub fn linearisation_terms(
         + t35 * t20 * t21 * t24 + t28 * t1 * t21 * t7 + t31 * t1 * t21 * t7
         + t33 * t1 * t21 * t7 - t15 - t16 - t19 * t1 * t21 * t7 - t28 * t20 * t21 * t24
         - t31 * t20 * t21 * t24 - t33 * t20 * t21 * t24 - t35 * t1 * t21 * t7;
-    let t37 = p.m3 + 2.0 * p.m2;
+    let t37 = p.m3 + T::lit(2.0) * p.m2;
     let t38 = c_q1 * c_q2;
     let t39 = t23 * p.l1;
     let t40 = t26 * c_q2;
@@ -696,7 +727,7 @@ pub fn linearisation_terms(
         - t25 * p.l1 * t20 * t3 * t24 - t38 * p.l1 * t20 * t3 * t24
         - t39 * t20 * t21 * t24 - t46 * t20 * t21 * t24 - t41 * t1 * t21 * t7
         - t44 * t1 * t21 * t7 - t48 * t1 * t21 * t7;
-    let t50 = 1.0 / t10;
+    let t50 = T::lit(1.0) / t10;
     let t51 = p.l1 * t20 * t3 * t24;
     let t52 = t51 * t51;
     let t53 = dq1 * dq1;
@@ -713,7 +744,7 @@ pub fn linearisation_terms(
     let t64 = t63 * t1 * t53;
     let t65 = t12 * t53;
     let t66 = p.l1 * p.l1 * p.l1;
-    let t67 = 1.0 / (t2 * t2 * t2);
+    let t67 = T::lit(1.0) / (t2 * t2 * t2);
     let t68 = t61 * t52;
     let t69 = t64 * t52;
     let t70 = t5 * t12;
@@ -722,7 +753,7 @@ pub fn linearisation_terms(
     let t73 = t6 * t12;
     let t74 = t73 * t0;
     let t75 = t74 * t50 * t53;
-    let t76 = 1.0 / (t2 * t2 * t2 * t2);
+    let t76 = T::lit(1.0) / (t2 * t2 * t2 * t2);
     let t77 = t23 * t66;
     let t78 = t15 * t0;
     let t79 = t16 * t0;
@@ -739,7 +770,7 @@ pub fn linearisation_terms(
     let t90 = t45 * t66;
     let t91 = t47 * t66;
     let t92 = t23 * t12 * t66;
-    let t93 = 1.0 / (p.l3 * p.l3 * p.l3);
+    let t93 = T::lit(1.0) / (p.l3 * p.l3 * p.l3);
     let t94 = t83 * p.l1 * t53;
     let t95 = t84 * p.l1 * t53;
     let t96 = t86 * p.l1 * t53;
@@ -806,8 +837,8 @@ pub fn linearisation_terms(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + t9 * t11 + t12 * t9 * t14, 0.0],
-                [0.0, t13 + p.i4x],
+                [p.m1 * t0 + p.i1 + t9 * t11 + t12 * t9 * t14, T::lit(0.0)],
+                [T::lit(0.0), t13 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
@@ -815,51 +846,61 @@ pub fn linearisation_terms(
                 [
                     s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t52
                         + s_q3 * p.l3 * p.g * t9 * t37
-                        + 2.0 * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
-                        + 4.0 * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
+                        + T::lit(2.0) * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
+                        + T::lit(4.0) * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
                         + t61 * t21 * t62 * t7 + t65 * t55 * t57
-                        + 2.0 * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+                        + T::lit(2.0)
+                            * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
                         + t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
                         + t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
                         + t68 * t21 * t62 * t7 + t72 * t21 * t14 * t7
                         + t75 * t21 * t57 * t7
                         + t77 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        + 2.0 * (t17 * t53 * t9 * t21 * t62)
-                        + 2.0 * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7)
-                        + 2.0 * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
+                        + T::lit(2.0) * (t17 * t53 * t9 * t21 * t62)
+                        + T::lit(2.0)
+                            * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7)
+                        + T::lit(2.0)
+                            * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
                         + t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
                         + t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
-                        + 2.0 * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + 2.0 * (t78 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + T::lit(2.0) * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
+                        + T::lit(2.0) * (t78 * t1 * t53 * t52 * t67 * t62 * t7)
                         + t81 * t21 * t14 * t7 + t82 * t21 * t57 * t7
-                        + 2.0 * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        + 2.0 * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + T::lit(2.0)
+                            * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        + T::lit(2.0)
+                            * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
                         + t90 * t20 * t1 * t53 * t76 * t36 * t62 * t7
                         + t92 * t20 * t50 * t53 * t76 * t36 * t14 * t7
                         + t88 * t50 * t53 * t76 * t62 * t49 * t7
                         + t89 * t50 * t53 * t76 * t62 * t49 * t7
                         + t91 * t50 * t53 * t76 * t62 * t49 * t7
                         + t92 * t93 * t53 * t76 * t57 * t49 * t7
-                        + 2.0 * (t94 * t9 * t21 * t62)
-                        + 2.0 * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
-                        + 2.0 * (t96 * t9 * t21 * t62) + 2.0 * (t97 * t9 * t21 * t62)
-                        + 4.0 * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 2.0 * (t69 * t76 * t62 * t7)
-                        + 2.0 * (t19 * t53 * t80 * t67 * t62)
-                        + 4.0 * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + 2.0 * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + 2.0 * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + 3.0 * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + 2.0 * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + 3.0 * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + 3.0 * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + T::lit(2.0) * (t94 * t9 * t21 * t62)
+                        + T::lit(2.0) * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
+                        + T::lit(2.0) * (t96 * t9 * t21 * t62)
+                        + T::lit(2.0) * (t97 * t9 * t21 * t62)
+                        + T::lit(4.0) * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(2.0) * (t69 * t76 * t62 * t7)
+                        + T::lit(2.0) * (t19 * t53 * t80 * t67 * t62)
+                        + T::lit(4.0) * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
+                        + T::lit(2.0) * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + T::lit(2.0) * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+                        + T::lit(3.0) * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + T::lit(2.0) * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + T::lit(3.0) * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
+                        + T::lit(3.0) * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
                         + t104 * t50 * t53 * t52 * t67 * t57 * t7 + t94 * t80 * t21 * t62
                         + t96 * t80 * t21 * t62 + t97 * t80 * t21 * t62
                         + t103 * p.l1 * t1 * t53 * t80 * t21 * t57
-                        + 2.0 * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + 2.0 * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
-                        + 2.0 * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + 2.0 * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + T::lit(2.0)
+                            * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + T::lit(2.0)
+                            * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
+                        + T::lit(2.0)
+                            * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
+                        + T::lit(2.0)
+                            * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
                         + t109 * t20 * t50 * t53 * t76 * t57 * t36 * t7
                         + t110 * t20 * t50 * t53 * t76 * t57 * t36 * t7
                         + t111 * t20 * t50 * t53 * t76 * t36 * t14 * t7
@@ -868,132 +909,141 @@ pub fn linearisation_terms(
                         + t110 * t93 * t53 * t76 * t14 * t49 * t7
                         + t111 * t93 * t53 * t76 * t57 * t49 * t7
                         + t112 * t93 * t53 * t76 * t14 * t49 * t7
-                        + 2.0 * (t113 * t9 * t21 * t14) + 2.0 * (t114 * t9 * t21 * t57)
-                        + 2.0 * (t115 * t9 * t21 * t14) + 2.0 * (t116 * t9 * t21 * t14)
-                        + 4.0 * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 4.0 * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 4.0 * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 4.0 * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + 2.0 * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + 2.0 * (t81 * t76 * t57 * t7)
-                        + 2.0 * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + 2.0 * (t82 * t76 * t14 * t7)
-                        + 4.0 * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + 2.0 * (t31 * t53 * t80 * t67 * t62)
-                        + 2.0 * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + 2.0 * (t119 * p.l1 * t53 * t80 * t67 * t62)
-                        + 2.0 * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + 4.0 * (t35 * t53 * t80 * t67 * t62)
-                        + 4.0 * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + 4.0 * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + 4.0 * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + 4.0 * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + 3.0 * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + 3.0 * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
-                        + 3.0 * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + 3.0 * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + T::lit(2.0) * (t113 * t9 * t21 * t14)
+                        + T::lit(2.0) * (t114 * t9 * t21 * t57)
+                        + T::lit(2.0) * (t115 * t9 * t21 * t14)
+                        + T::lit(2.0) * (t116 * t9 * t21 * t14)
+                        + T::lit(4.0) * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(4.0) * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(4.0) * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(4.0) * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + T::lit(2.0) * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + T::lit(2.0) * (t81 * t76 * t57 * t7)
+                        + T::lit(2.0) * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + T::lit(2.0) * (t82 * t76 * t14 * t7)
+                        + T::lit(4.0) * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + T::lit(2.0) * (t31 * t53 * t80 * t67 * t62)
+                        + T::lit(2.0) * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(2.0) * (t119 * p.l1 * t53 * t80 * t67 * t62)
+                        + T::lit(2.0) * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + T::lit(4.0) * (t35 * t53 * t80 * t67 * t62)
+                        + T::lit(4.0) * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + T::lit(4.0) * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
+                        + T::lit(4.0) * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + T::lit(4.0) * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
+                        + T::lit(3.0) * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + T::lit(3.0) * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
+                        + T::lit(3.0) * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
+                        + T::lit(3.0) * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
                         + t113 * t80 * t21 * t14 + t114 * t80 * t21 * t57
                         + t115 * t80 * t21 * t14 + t116 * t80 * t21 * t14
-                        + 8.0 * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 4.0 * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + 8.0 * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 4.0 * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + 4.0 * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 4.0 * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 8.0 * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + 8.0 * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + 2.0 * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + 2.0 * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + 4.0 * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + 2.0 * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + 2.0 * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + 4.0 * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + 2.0 * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + 2.0 * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + 4.0 * (t137 * p.l1 * t53 * t80 * t67 * t62)
-                        + 2.0 * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + 2.0 * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + 4.0 * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + 8.0 * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 8.0 * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 8.0 * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + 8.0 * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + 4.0 * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + 4.0 * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + 4.0 * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + 4.0 * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + 4.0 * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + 4.0 * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + 4.0 * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + 4.0 * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(8.0) * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(4.0) * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + T::lit(8.0) * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(4.0) * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + T::lit(4.0) * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(4.0) * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(8.0) * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + T::lit(8.0) * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
+                        + T::lit(2.0) * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + T::lit(2.0) * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + T::lit(4.0) * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
+                        + T::lit(2.0) * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + T::lit(2.0) * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + T::lit(4.0) * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + T::lit(2.0) * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + T::lit(2.0) * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + T::lit(4.0) * (t137 * p.l1 * t53 * t80 * t67 * t62)
+                        + T::lit(2.0) * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(2.0) * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(4.0) * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + T::lit(8.0) * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(8.0) * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(8.0) * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
+                        + T::lit(8.0) * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
+                        + T::lit(4.0) * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + T::lit(4.0) * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + T::lit(4.0) * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
+                        + T::lit(4.0) * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
+                        + T::lit(4.0) * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(4.0) * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
+                        + T::lit(4.0) * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
+                        + T::lit(4.0) * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
                         - c_q2 * p.l1 * p.m2 * p.g * t3 * t36
                         - c_q3 * p.l1 * p.g * t3 * t37 * t49
-                        - 2.0 * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
+                        - T::lit(2.0) * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
                         - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t49
                         - t53 * t55 * t11 - t56 * t9 - t64 * t21 * t62 * t7
-                        - 2.0 * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
+                        - T::lit(2.0)
+                            * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
                         - t69 * t21 * t62 * t7
-                        - 2.0 * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - T::lit(2.0)
+                            * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
                         - t77 * t50 * t53 * t76 * t62 * t49 * t7
-                        - 2.0 * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - T::lit(2.0) * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
                         - t79 * t1 * t53 * t52 * t67 * t62 * t7
                         - t18 * t53 * t80 * t21 * t62
-                        - 2.0 * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - 2.0 * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - 2.0 * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - T::lit(2.0)
+                            * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - T::lit(2.0)
+                            * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
+                        - T::lit(2.0)
+                            * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
                         - t88 * t20 * t1 * t53 * t76 * t36 * t62 * t7
                         - t89 * t20 * t1 * t53 * t76 * t36 * t62 * t7
                         - t91 * t20 * t1 * t53 * t76 * t36 * t62 * t7
                         - t90 * t50 * t53 * t76 * t62 * t49 * t7
-                        - 2.0 * (t95 * t9 * t21 * t62)
-                        - 4.0 * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - 2.0 * (t68 * t76 * t62 * t7)
-                        - 2.0 * (t5 * p.l1 * t53 * t80 * t67 * t62)
-                        - 4.0 * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - 4.0 * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - 4.0 * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - 3.0 * (t99 * t1 * t53 * t52 * t67 * t62 * t7)
+                        - T::lit(2.0) * (t95 * t9 * t21 * t62)
+                        - T::lit(4.0) * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - T::lit(2.0) * (t68 * t76 * t62 * t7)
+                        - T::lit(2.0) * (t5 * p.l1 * t53 * t80 * t67 * t62)
+                        - T::lit(4.0) * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - T::lit(4.0) * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - T::lit(4.0) * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
+                        - T::lit(3.0) * (t99 * t1 * t53 * t52 * t67 * t62 * t7)
                         - t95 * t80 * t21 * t62
-                        - 4.0 * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - 4.0 * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - 8.0 * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - 2.0 * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - 2.0 * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - 2.0 * (t121 * p.l1 * t53 * t80 * t67 * t62)
-                        - 2.0 * (t33 * t53 * t80 * t67 * t62)
-                        - 8.0 * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - 4.0 * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - 4.0 * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - 4.0 * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - 4.0 * (t129 * p.l1 * t53 * t80 * t67 * t62)
-                        - 4.0 * (t133 * p.l1 * t53 * t80 * t67 * t62)
-                        - 4.0 * (t145 * p.l1 * t53 * t80 * t67 * t62),
+                        - T::lit(4.0) * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - T::lit(4.0) * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - T::lit(8.0) * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - T::lit(2.0) * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - T::lit(2.0) * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - T::lit(2.0) * (t121 * p.l1 * t53 * t80 * t67 * t62)
+                        - T::lit(2.0) * (t33 * t53 * t80 * t67 * t62)
+                        - T::lit(8.0) * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
+                        - T::lit(4.0) * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - T::lit(4.0) * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - T::lit(4.0) * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
+                        - T::lit(4.0) * (t129 * p.l1 * t53 * t80 * t67 * t62)
+                        - T::lit(4.0) * (t133 * p.l1 * t53 * t80 * t67 * t62)
+                        - T::lit(4.0) * (t145 * p.l1 * t53 * t80 * t67 * t62),
                     s_q4 * p.l1 * t1 * t3
                         * (s_q3 * p.m4 * p.l4 * p.g
-                            + 2.0 * (c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49)) * t7,
+                            + T::lit(2.0) * (c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49))
+                        * t7,
                 ],
                 [
                     t4
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
-                            + 2.0 * (dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7)
-                            + 2.0 * (t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7)
-                            + 4.0 * (t155 * dq4 * p.l1 * t1 * t3 * t14 * t7)
-                            + 2.0 * (t58 * p.l1 * t1 * t53 * t3 * t14 * t49)) * t7,
-                    t53 * t9 * t14 + 2.0 * (t65 * t9 * t57) - t56,
+                            + T::lit(2.0) * (dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7)
+                            + T::lit(2.0) * (t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7)
+                            + T::lit(4.0) * (t155 * dq4 * p.l1 * t1 * t3 * t14 * t7)
+                            + T::lit(2.0) * (t58 * p.l1 * t1 * t53 * t3 * t14 * t49))
+                        * t7,
+                    t53 * t9 * t14 + T::lit(2.0) * (t65 * t9 * t57) - t56,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    2.0
+                    T::lit(2.0)
                         * (t4
                             * (t155 * p.l1 * t1 * t3 * t57 * t49
                                 + t58 * dq4 * p.l1 * t1 * t3 * t14 * t7
                                 - dq1 * p.l1 * t1 * t3 * t11 * t49) * t7),
-                    2.0 * (t156 * t57),
+                    T::lit(2.0) * (t156 * t57),
                 ],
-                [2.0 * (t156 * t14), 0.0],
+                [T::lit(2.0) * (t156 * t14), T::lit(0.0)],
             ]),
         ),
     )
@@ -1001,16 +1051,16 @@ pub fn linearisation_terms(
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
 /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
 /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
-pub fn forward_dynamics_jacobians(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> Result<
     (
-        nalgebra::SVector<f64, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
     ),
     crate::DynamicsError,
 > {
@@ -1045,7 +1095,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
     "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -1057,12 +1107,12 @@ pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
 ///
 /// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations).
 #[inline]
-pub fn regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -1071,19 +1121,19 @@ pub fn regressor(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = s_q2 * c_q1;
     let t4 = s_q1 * c_q2 - t3;
     let t5 = dq1 * dq1;
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
+    let t8 = T::lit(1.0) / p.l2;
     let t9 = s_q1 * c_q3;
     let t10 = s_q3 * c_q1;
     let t11 = t10 - t9;
     let t12 = t10 * p.l1;
-    let t13 = 1.0 / (t1 * t1);
-    let t14 = 1.0 / p.l3;
+    let t13 = T::lit(1.0) / (t1 * t1);
+    let t14 = T::lit(1.0) / p.l3;
     let t15 = t6 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t9 * t16 * p.l1;
@@ -1111,21 +1161,27 @@ pub fn regressor(
     let t34 = t30 * t5 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), 0.0],
-            [ddq1, 0.0],
-            [p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4, 0.0],
-            [t22 * (t23 + t24) * t4, 0.0],
-            [p.g * (c_q2 * p.l1 * t2 * t11 + 2.0 * (c_q3 * p.l1 * t2 * t4)), 0.0],
+            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
+            [
+                p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4,
+                T::lit(0.0),
+            ],
+            [t22 * (t23 + t24) * t4, T::lit(0.0)],
+            [
+                p.g * (c_q2 * p.l1 * t2 * t11 + T::lit(2.0) * (c_q3 * p.l1 * t2 * t4)),
+                T::lit(0.0),
+            ],
             [
                 t26 * t2
                     * (s_q3 * p.g + t27 * p.l4 * t14 * t2 * t4 + t26 * t5 * t2 * t20
-                        - 2.0 * (t28 * p.l4 * t14 * t2 * t4)) * t4,
+                        - T::lit(2.0) * (t28 * p.l4 * t14 * t2 * t4)) * t4,
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t30 * p.l4 * t5 * t33),
             ],
-            [0.0, ddq4],
+            [T::lit(0.0), ddq4],
             [
                 t22
-                    * (t23 + t24 + 2.0 * (t30 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
+                    * (t23 + t24 + T::lit(2.0) * (t30 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
                         - t29 * ddq1 * p.l1 * t14 * t2 * t4
                         - t29 * p.l1 * t14 * t5 * t2 * t20) * t4,
                 -t34,
@@ -1133,7 +1189,7 @@ pub fn regressor(
             [
                 t31 * t2
                     * (t27 * t14 * t2 * t4 + t31 * t5 * t2 * t20
-                        - 2.0 * (t28 * t14 * t2 * t4)) * t4,
+                        - T::lit(2.0) * (t28 * t14 * t2 * t4)) * t4,
                 t34,
             ],
         ]),
@@ -1143,12 +1199,12 @@ pub fn regressor(
 ///
 /// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations).
 #[inline]
-pub fn base_regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -1157,19 +1213,19 @@ pub fn base_regressor(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = s_q2 * c_q1;
     let t4 = s_q1 * c_q2 - t3;
     let t5 = dq1 * dq1;
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
-    let t8 = 1.0 / p.l2;
+    let t8 = T::lit(1.0) / p.l2;
     let t9 = s_q1 * c_q3;
     let t10 = s_q3 * c_q1;
     let t11 = t10 - t9;
     let t12 = t10 * p.l1;
-    let t13 = 1.0 / (t1 * t1);
-    let t14 = 1.0 / p.l3;
+    let t13 = T::lit(1.0) / (t1 * t1);
+    let t14 = T::lit(1.0) / p.l3;
     let t15 = t6 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t9 * t16 * p.l1;
@@ -1192,21 +1248,25 @@ pub fn base_regressor(
     let t29 = t28 * t28;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), 0.0],
-            [ddq1, 0.0],
-            [p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4, 0.0],
-            [t22 * (t23 + t24) * t4, 0.0],
+            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
+            [
+                p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4,
+                T::lit(0.0),
+            ],
+            [t22 * (t23 + t24) * t4, T::lit(0.0)],
             [
                 t25 * t2
                     * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2 * t4
                         + t25 * t5 * t2 * t20
-                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4)) * t4,
+                        - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4))
+                    * t4,
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t27 * p.l4 * t5 * t29),
             ],
-            [0.0, ddq4],
+            [T::lit(0.0), ddq4],
             [
                 t22
-                    * (t23 + t24 + 2.0 * (t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
+                    * (t23 + t24 + T::lit(2.0) * (t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
                         - t26 * ddq1 * p.l1 * t14 * t2 * t4
                         - t26 * p.l1 * t14 * t5 * t2 * t20) * t4,
                 -(t27 * t5 * t29),
@@ -1218,7 +1278,7 @@ pub fn base_regressor(
 ///
 /// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations).
 #[inline]
-pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -1237,13 +1297,13 @@ pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
 #[inline]
-pub fn contribution_link1(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link1<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, _, _, _]] = q.data.0;
     let _ = qd;
     let [[ddq1, _]] = qdd.data.0;
@@ -1251,7 +1311,10 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [
+                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g,
+                T::lit(0.0),
+            ],
         ]),
     )
 }
@@ -1259,35 +1322,35 @@ pub fn contribution_link1(
 ///
 /// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
 #[inline]
-pub fn contribution_link3(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link3<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let t0 = 1.0 / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let t1 = p.l1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t3 = 1.0 / t2;
+    let t3 = T::lit(1.0) / t2;
     let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t5 = s_q2 * c_q1;
     let t6 = s_q1 * c_q2 - t5;
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
+    let t9 = T::lit(1.0) / p.l2;
     let t10 = s_q1 * c_q3;
     let t11 = s_q3 * c_q1;
     let t12 = t11 - t10;
     let t13 = t11 * p.l1;
-    let t14 = 1.0 / (t2 * t2);
+    let t14 = T::lit(1.0) / (t2 * t2);
     let t15 = t7 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t10 * t16 * p.l1;
@@ -1305,7 +1368,7 @@ pub fn contribution_link3(
                                 - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
                                 - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
                                 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
-                0.0,
+                T::lit(0.0),
             ],
         ]),
     )
@@ -1314,28 +1377,29 @@ pub fn contribution_link3(
 ///
 /// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations).
 #[inline]
-pub fn contribution_coupler(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_coupler<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, _]] = q.data.0;
     let _ = qd;
     let _ = qdd;
     let _ = tau;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 -(p.m2 * p.g
                     * (c_q2 * p.l1 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + 2.0 * (c_q3 * p.l1 * t0 * (s_q1 * c_q2 - s_q2 * c_q1)))),
-                0.0,
+                        + T::lit(2.0)
+                            * (c_q3 * p.l1 * t0 * (s_q1 * c_q2 - s_q2 * c_q1)))),
+                T::lit(0.0),
             ],
         ]),
     )
@@ -1344,22 +1408,22 @@ pub fn contribution_coupler(
 ///
 /// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
 #[inline]
-pub fn contribution_leg(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_leg<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
-    let t0 = 1.0 / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
@@ -1368,12 +1432,12 @@ pub fn contribution_leg(
     let t6 = dq1 * dq1;
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
+    let t9 = T::lit(1.0) / p.l2;
     let t10 = s_q1 * c_q3;
     let t11 = s_q3 * c_q1;
     let t12 = t11 - t10;
     let t13 = t11 * p.l1;
-    let t14 = 1.0 / (t1 * t1);
+    let t14 = T::lit(1.0) / (t1 * t1);
     let t15 = t7 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t10 * t16 * p.l1;
@@ -1393,7 +1457,7 @@ pub fn contribution_leg(
             [
                 t3
                     * (t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5
-                        + 2.0
+                        + T::lit(2.0)
                             * (t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
                                 * t5) + t21 * p.l1 * t0 * t6 * t2 * t23 * t20
                         - ddq1 * p.l1 * p.i4y * t0 * t2 * t5
@@ -1419,14 +1483,14 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution(
+pub fn body_contribution<T: crate::Real>(
     body: Body,
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     match body {
         Body::Link1 => contribution_link1(p, q, qd, qdd, tau),
         Body::Link3 => contribution_link3(p, q, qd, qdd, tau),
@@ -1440,12 +1504,12 @@ pub fn body_contribution(
 /// and [`crate::DynamicsError::NotPositiveDefinite`] when M is not positive definite (for example for
 /// non-physical parameters). It never panics.
 #[inline]
-pub fn forward_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> Result<nalgebra::SVector<f64, DOF>, crate::DynamicsError> {
+pub fn forward_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
@@ -1456,11 +1520,11 @@ pub fn forward_dynamics(
 /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
 /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
 /// finite. It never panics.
-pub fn solve_closure(
-    p: &Params,
-    q_independent: &nalgebra::SVector<f64, DOF>,
-    guess: &nalgebra::SVector<f64, NQ>,
-) -> Result<nalgebra::SVector<f64, NQ>, crate::ClosureError> {
+pub fn solve_closure<T: crate::Real>(
+    p: &Params<T>,
+    q_independent: &nalgebra::SVector<T, DOF>,
+    guess: &nalgebra::SVector<T, NQ>,
+) -> Result<nalgebra::SVector<T, NQ>, crate::ClosureError> {
     crate::close_loops(
         *guess,
         q_independent,

@@ -23,43 +23,67 @@ pub const DEPENDENT: [&str; NC] = ["q2", "q3"];
 pub const INPUTS: [&str; NU] = ["tau1", "tau4"];
 /// The bodies, in the order of the coupling matrix's row blocks.
 pub const BODIES: [&str; 4] = ["link1", "link3", "coupler", "leg"];
-/// The model's parameters, one field per declared parameter.
+/// The model's parameters, one field per declared parameter; `T` is `f64` or `f32`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
+pub struct Params<T = f64> {
     /// mass of link 1 [kg].
-    pub m1: f64,
+    pub m1: T,
     /// moment of inertia of link 1 about k, at its centre of mass [kg m^2].
-    pub i1: f64,
+    pub i1: T,
     /// mass of link 3 [kg].
-    pub m3: f64,
+    pub m3: T,
     /// moment of inertia of link 3 about k, at its centre of mass [kg m^2].
-    pub i3: f64,
+    pub i3: T,
     /// half-length of link 1 (pivot to centre of mass) [m].
-    pub l1: f64,
+    pub l1: T,
     /// mass of the coupler (link 2) [kg].
-    pub m2: f64,
+    pub m2: T,
     /// moment of inertia of the coupler about k, at its centre of mass [kg m^2].
-    pub i2: f64,
+    pub i2: T,
     /// half-length of the coupler (link 2) [m].
-    pub l2: f64,
+    pub l2: T,
     /// half-length of link 3 (pivot to centre of mass) [m].
-    pub l3: f64,
+    pub l3: T,
     /// x offset of the pivot of link 3 from the pivot of link 1 (the ground link) [m].
-    pub dx: f64,
+    pub dx: T,
     /// y offset of the pivot of link 3 from the pivot of link 1 (the ground link) [m].
-    pub dy: f64,
+    pub dy: T,
     /// mass of the leg [kg].
-    pub m4: f64,
+    pub m4: T,
     /// distance from the hip to the centre of mass of the leg [m].
-    pub l4: f64,
+    pub l4: T,
     /// principal moment of inertia of the leg about its i axis [kg m^2].
-    pub i4x: f64,
+    pub i4x: T,
     /// principal moment of inertia of the leg about its j axis [kg m^2].
-    pub i4y: f64,
+    pub i4y: T,
     /// principal moment of inertia of the leg about its k axis [kg m^2].
-    pub i4z: f64,
+    pub i4z: T,
     /// gravitational acceleration [m/s^2].
-    pub g: f64,
+    pub g: T,
+}
+impl Params<f64> {
+    /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
+    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+        Params {
+            m1: T::lit(self.m1),
+            i1: T::lit(self.i1),
+            m3: T::lit(self.m3),
+            i3: T::lit(self.i3),
+            l1: T::lit(self.l1),
+            m2: T::lit(self.m2),
+            i2: T::lit(self.i2),
+            l2: T::lit(self.l2),
+            l3: T::lit(self.l3),
+            dx: T::lit(self.dx),
+            dy: T::lit(self.dy),
+            m4: T::lit(self.m4),
+            l4: T::lit(self.l4),
+            i4x: T::lit(self.i4x),
+            i4y: T::lit(self.i4y),
+            i4z: T::lit(self.i4z),
+            g: T::lit(self.g),
+        }
+    }
 }
 /// Parameter set `subject_180cm_80kg`: typical male adult, 1.80 m and 80 kg (Table 2).
 pub const SUBJECT_180CM_80KG: Params = Params {
@@ -131,37 +155,37 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations).
 #[inline]
-pub fn mass_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, DOF> {
+pub fn mass_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let t0 = p.l1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q3 * c_q1 - s_q1 * c_q3;
-    let t4 = p.l1 * (1.0 / p.l2) * t2 * t3;
+    let t4 = p.l1 * (T::lit(1.0) / p.l2) * t2 * t3;
     let t5 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t6 = p.l1 * (1.0 / p.l3) * t2 * t5;
+    let t6 = p.l1 * (T::lit(1.0) / p.l3) * t2 * t5;
     let t7 = t6 * t6;
     let t8 = p.l3 * p.l3;
-    let t9 = 1.0 / (t1 * t1);
+    let t9 = T::lit(1.0) / (t1 * t1);
     let (_, c_q4) = crate::sin_cos(q4);
     let t10 = p.m4 * (p.l4 * p.l4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 p.m1 * t0 + p.i1 + t4 * t4 * (p.m2 * (p.l2 * p.l2) + p.i2)
-                    + t7 * (p.m3 * t8 + p.i3 + 4.0 * (p.m2 * t8) + p.i4y)
-                    + 4.0 * (s_q2 * s_q3 * p.m2 * t0 * t9 * t3 * t5)
-                    + 4.0 * (c_q2 * c_q3 * p.m2 * t0 * t9 * t3 * t5)
+                    + t7 * (p.m3 * t8 + p.i3 + T::lit(4.0) * (p.m2 * t8) + p.i4y)
+                    + T::lit(4.0) * (s_q2 * s_q3 * p.m2 * t0 * t9 * t3 * t5)
+                    + T::lit(4.0) * (c_q2 * c_q3 * p.m2 * t0 * t9 * t3 * t5)
                     + c_q4 * c_q4 * t7 * (t10 + p.i4z - p.i4y),
-                0.0,
+                T::lit(0.0),
             ],
-            [0.0, t10 + p.i4x],
+            [T::lit(0.0), t10 + p.i4x],
         ]),
     )
 }
@@ -169,11 +193,11 @@ pub fn mass_matrix(
 ///
 /// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations).
 #[inline]
-pub fn bias(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn bias<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = p.l1 * p.l1;
@@ -184,17 +208,17 @@ pub fn bias(
     let t3 = s_q2 * c_q3;
     let t4 = s_q3 * c_q2;
     let t5 = t4 - t3;
-    let t6 = 1.0 / (t5 * t5);
+    let t6 = T::lit(1.0) / (t5 * t5);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t7 = s_q1 * s_q3;
     let t8 = c_q1 * c_q3;
-    let t9 = 1.0 / p.l3;
-    let t10 = 1.0 / t5;
+    let t9 = T::lit(1.0) / p.l3;
+    let t10 = T::lit(1.0) / t5;
     let t11 = s_q1 * c_q2;
     let t12 = s_q2 * c_q1;
     let t13 = t11 - t12;
     let t14 = t12 * p.l1;
-    let t15 = 1.0 / p.l2;
+    let t15 = T::lit(1.0) / p.l2;
     let t16 = s_q1 * c_q3;
     let t17 = s_q3 * c_q1;
     let t18 = t17 - t16;
@@ -211,7 +235,7 @@ pub fn bias(
         - t21 * t15 * t6 * t18 - t23 * t15 * t6 * t18 - t24 * t15 * t6 * t18
         - t25 * t9 * t6 * t13;
     let t27 = p.l3 * p.l3;
-    let t28 = 1.0 / t27;
+    let t28 = T::lit(1.0) / t27;
     let t29 = c_q1 * c_q2;
     let t30 = t17 * p.l1;
     let t31 = t20 * c_q2 * p.l1;
@@ -240,17 +264,19 @@ pub fn bias(
         nalgebra::ArrayStorage([
             [
                 dq1
-                    * (t1 * (1.0 / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
+                    * (t1 * (T::lit(1.0) / t2) * t6 * t26 * t18 * (p.m2 * t2 + p.i2)
                         + t1 * t28 * t6
-                            * (p.m3 * t27 + p.i3 + 4.0 * (p.m2 * t27) + p.i4y) * t36
-                            * t13 + 2.0 * (t37 * t18 * t36) + 2.0 * (t38 * t18 * t36)
-                        + 2.0 * (t37 * t26 * t13) + 2.0 * (t38 * t26 * t13)
+                            * (p.m3 * t27 + p.i3 + T::lit(4.0) * (p.m2 * t27) + p.i4y)
+                            * t36 * t13 + T::lit(2.0) * (t37 * t18 * t36)
+                        + T::lit(2.0) * (t38 * t18 * t36)
+                        + T::lit(2.0) * (t37 * t26 * t13)
+                        + T::lit(2.0) * (t38 * t26 * t13)
                         + c_q4 * c_q4 * dq1 * t0 * t28 * t6 * t40 * t36 * t13
-                        + 2.0 * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
-                        + 2.0 * (t44 * p.l3 * t43 * t10 * t18)
-                        + 2.0 * (t45 * p.l2 * t47 * t10 * t13)
-                        - 2.0 * (t45 * p.l3 * t43 * t10 * t18)
-                        - 2.0 * (t44 * p.l2 * t47 * t10 * t13)),
+                        + T::lit(2.0) * (t41 * dq4 * t43 * (p.i4y - t39 - p.i4z))
+                        + T::lit(2.0) * (t44 * p.l3 * t43 * t10 * t18)
+                        + T::lit(2.0) * (t45 * p.l2 * t47 * t10 * t13)
+                        - T::lit(2.0) * (t45 * p.l3 * t43 * t10 * t18)
+                        - T::lit(2.0) * (t44 * p.l2 * t47 * t10 * t13)),
                 t41 * (dq1 * dq1) * t43 * t40,
             ],
         ]),
@@ -260,15 +286,15 @@ pub fn bias(
 ///
 /// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
 #[inline]
-pub fn gravity(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
@@ -277,8 +303,9 @@ pub fn gravity(
                 p.g
                     * (c_q1 * p.m1 * p.l1
                         + c_q2 * p.l1 * p.m2 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + c_q3 * p.l1 * t0 * (p.m3 + 2.0 * p.m2) * t1
-                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (1.0 / p.l3) * t0 * t1),
+                        + c_q3 * p.l1 * t0 * (p.m3 + T::lit(2.0) * p.m2) * t1
+                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (T::lit(1.0) / p.l3) * t0
+                            * t1),
                 s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -288,24 +315,26 @@ pub fn gravity(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
 #[inline]
-pub fn input_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, NU> {
+pub fn input_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, NU> {
     let _ = q;
     let _ = p;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([[1.0, 0.0], [0.0, 1.0]]))
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([[T::lit(1.0), T::lit(0.0)], [T::lit(0.0), T::lit(1.0)]]),
+    )
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
 /// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
 #[inline]
-pub fn generalized_forces(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn generalized_forces<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -316,26 +345,26 @@ pub fn generalized_forces(
     let t1 = s_q2 * c_q3;
     let t2 = s_q3 * c_q2;
     let t3 = t2 - t1;
-    let t4 = 1.0 / t3;
+    let t4 = T::lit(1.0) / t3;
     let t5 = s_q1 * c_q3;
     let t6 = s_q3 * c_q1;
     let t7 = t6 - t5;
     let t8 = s_q1 * c_q2;
     let t9 = s_q2 * c_q1;
     let t10 = t8 - t9;
-    let t11 = 1.0 / p.l2;
+    let t11 = T::lit(1.0) / p.l2;
     let t12 = p.l1 * t11 * t4 * t7;
     let t13 = t12 * t12;
     let t14 = p.l2 * p.l2;
     let t15 = p.m2 * t14 + p.i2;
-    let t16 = 1.0 / p.l3;
+    let t16 = T::lit(1.0) / p.l3;
     let t17 = p.l1 * t16 * t4 * t10;
     let t18 = t17 * t17;
     let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t21 = dq1 * dq1;
-    let t22 = 1.0 / (t3 * t3);
+    let t22 = T::lit(1.0) / (t3 * t3);
     let t23 = s_q1 * s_q3;
     let t24 = c_q1 * c_q3;
     let t25 = t9 * p.l1;
@@ -351,7 +380,7 @@ pub fn generalized_forces(
         + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
         - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
         - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
-    let t34 = 1.0 / t19;
+    let t34 = T::lit(1.0) / t19;
     let t35 = c_q1 * c_q2;
     let t36 = t6 * p.l1;
     let t37 = t27 * c_q2 * p.l1;
@@ -379,22 +408,22 @@ pub fn generalized_forces(
             [
                 ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
                     + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
-                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + 2.0 * p.m2) * t10
+                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10
                     + ddq1 * t13 * t15 + ddq1 * t18 * t20
                     + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
-                    + t0 * (1.0 / t14) * t21 * t22 * t33 * t7 * t15
+                    + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
                     + t0 * t34 * t21 * t22 * t20 * t42 * t10
-                    + 4.0 * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + 4.0 * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
                     + t45 * ddq1 * t18 * t47
-                    + 2.0 * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
-                    + 2.0 * (t49 * t7 * t42) + 2.0 * (t50 * t7 * t42)
-                    + 2.0 * (t49 * t33 * t10) + 2.0 * (t50 * t33 * t10)
+                    + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+                    + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
+                    + T::lit(2.0) * (t49 * t33 * t10) + T::lit(2.0) * (t50 * t33 * t10)
                     + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
-                    + 2.0 * (t51 * p.l3 * t21 * t18 * t4 * t7)
-                    + 2.0 * (t52 * p.l2 * t21 * t13 * t4 * t10)
-                    - 2.0 * (t52 * p.l3 * t21 * t18 * t4 * t7)
-                    - 2.0 * (t51 * p.l2 * t21 * t13 * t4 * t10),
+                    + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
+                    + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
+                    - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
+                    - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10),
                 ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t48 * t21 * t18 * t47,
             ],
@@ -405,12 +434,12 @@ pub fn generalized_forces(
 ///
 /// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
 #[inline]
-pub fn inverse_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, NU> {
+pub fn inverse_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, NU> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -421,26 +450,26 @@ pub fn inverse_dynamics(
     let t1 = s_q2 * c_q3;
     let t2 = s_q3 * c_q2;
     let t3 = t2 - t1;
-    let t4 = 1.0 / t3;
+    let t4 = T::lit(1.0) / t3;
     let t5 = s_q1 * c_q3;
     let t6 = s_q3 * c_q1;
     let t7 = t6 - t5;
     let t8 = s_q1 * c_q2;
     let t9 = s_q2 * c_q1;
     let t10 = t8 - t9;
-    let t11 = 1.0 / p.l2;
+    let t11 = T::lit(1.0) / p.l2;
     let t12 = p.l1 * t11 * t4 * t7;
     let t13 = t12 * t12;
     let t14 = p.l2 * p.l2;
     let t15 = p.m2 * t14 + p.i2;
-    let t16 = 1.0 / p.l3;
+    let t16 = T::lit(1.0) / p.l3;
     let t17 = p.l1 * t16 * t4 * t10;
     let t18 = t17 * t17;
     let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t21 = dq1 * dq1;
-    let t22 = 1.0 / (t3 * t3);
+    let t22 = T::lit(1.0) / (t3 * t3);
     let t23 = s_q1 * s_q3;
     let t24 = c_q1 * c_q3;
     let t25 = t9 * p.l1;
@@ -456,7 +485,7 @@ pub fn inverse_dynamics(
         + t30 * t16 * t22 * t10 + t31 * t16 * t22 * t10 - t23 - t24
         - t25 * t16 * t22 * t10 - t28 * t11 * t22 * t7 - t30 * t11 * t22 * t7
         - t31 * t11 * t22 * t7 - t32 * t16 * t22 * t10;
-    let t34 = 1.0 / t19;
+    let t34 = T::lit(1.0) / t19;
     let t35 = c_q1 * c_q2;
     let t36 = t6 * p.l1;
     let t37 = t27 * c_q2 * p.l1;
@@ -484,22 +513,22 @@ pub fn inverse_dynamics(
             [
                 ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
                     + c_q2 * p.l1 * p.m2 * p.g * t4 * t7
-                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + 2.0 * p.m2) * t10
+                    + c_q3 * p.l1 * p.g * t4 * (p.m3 + T::lit(2.0) * p.m2) * t10
                     + ddq1 * t13 * t15 + ddq1 * t18 * t20
                     + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t16 * t4 * t10
-                    + t0 * (1.0 / t14) * t21 * t22 * t33 * t7 * t15
+                    + t0 * (T::lit(1.0) / t14) * t21 * t22 * t33 * t7 * t15
                     + t0 * t34 * t21 * t22 * t20 * t42 * t10
-                    + 4.0 * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
-                    + 4.0 * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + T::lit(4.0) * (t43 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
+                    + T::lit(4.0) * (t44 * ddq1 * p.m2 * t0 * t22 * t7 * t10)
                     + t45 * ddq1 * t18 * t47
-                    + 2.0 * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
-                    + 2.0 * (t49 * t7 * t42) + 2.0 * (t50 * t7 * t42)
-                    + 2.0 * (t49 * t33 * t10) + 2.0 * (t50 * t33 * t10)
+                    + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * (p.i4y - t46 - p.i4z))
+                    + T::lit(2.0) * (t49 * t7 * t42) + T::lit(2.0) * (t50 * t7 * t42)
+                    + T::lit(2.0) * (t49 * t33 * t10) + T::lit(2.0) * (t50 * t33 * t10)
                     + t45 * t0 * t34 * t21 * t22 * t47 * t42 * t10
-                    + 2.0 * (t51 * p.l3 * t21 * t18 * t4 * t7)
-                    + 2.0 * (t52 * p.l2 * t21 * t13 * t4 * t10)
-                    - 2.0 * (t52 * p.l3 * t21 * t18 * t4 * t7)
-                    - 2.0 * (t51 * p.l2 * t21 * t13 * t4 * t10),
+                    + T::lit(2.0) * (t51 * p.l3 * t21 * t18 * t4 * t7)
+                    + T::lit(2.0) * (t52 * p.l2 * t21 * t13 * t4 * t10)
+                    - T::lit(2.0) * (t52 * p.l3 * t21 * t18 * t4 * t7)
+                    - T::lit(2.0) * (t51 * p.l2 * t21 * t13 * t4 * t10),
                 ddq4 * (t46 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
                     + t48 * t21 * t18 * t47,
             ],
@@ -510,23 +539,23 @@ pub fn inverse_dynamics(
 ///
 /// Cost: 63 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (319 operations).
 #[inline]
-pub fn mass_matrix_and_rhs(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> (nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SVector<f64, DOF>) {
+pub fn mass_matrix_and_rhs<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
     let t0 = p.l1 * p.l1;
-    let t1 = 1.0 / p.l2;
+    let t1 = T::lit(1.0) / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q2 * c_q3;
     let t3 = s_q3 * c_q2;
     let t4 = t3 - t2;
-    let t5 = 1.0 / t4;
+    let t5 = T::lit(1.0) / t4;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t6 = s_q1 * c_q3;
     let t7 = s_q3 * c_q1;
@@ -535,16 +564,16 @@ pub fn mass_matrix_and_rhs(
     let t10 = t9 * t9;
     let t11 = p.l2 * p.l2;
     let t12 = p.m2 * t11 + p.i2;
-    let t13 = 1.0 / p.l3;
+    let t13 = T::lit(1.0) / p.l3;
     let t14 = s_q1 * c_q2;
     let t15 = s_q2 * c_q1;
     let t16 = t14 - t15;
     let t17 = p.l1 * t13 * t5 * t16;
     let t18 = t17 * t17;
     let t19 = p.l3 * p.l3;
-    let t20 = p.m3 * t19 + p.i3 + 4.0 * (p.m2 * t19) + p.i4y;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
     let t21 = s_q2 * s_q3 * p.m2 * t0;
-    let t22 = 1.0 / (t4 * t4);
+    let t22 = T::lit(1.0) / (t4 * t4);
     let t23 = c_q2 * c_q3 * p.m2 * t0;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t24 = c_q4 * c_q4;
@@ -566,7 +595,7 @@ pub fn mass_matrix_and_rhs(
         + t35 * t13 * t22 * t16 + t36 * t13 * t22 * t16 - t28 - t29
         - t30 * t13 * t22 * t16 - t33 * t1 * t22 * t8 - t35 * t1 * t22 * t8
         - t36 * t1 * t22 * t8 - t37 * t13 * t22 * t16;
-    let t39 = 1.0 / t19;
+    let t39 = T::lit(1.0) / t19;
     let t40 = c_q1 * c_q2;
     let t41 = t7 * p.l1;
     let t42 = t32 * c_q2 * p.l1;
@@ -590,29 +619,30 @@ pub fn mass_matrix_and_rhs(
             nalgebra::ArrayStorage([
                 [
                     p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
-                        + 4.0 * (t21 * t22 * t8 * t16) + 4.0 * (t23 * t22 * t8 * t16)
-                        + t24 * t18 * t26,
-                    0.0,
+                        + T::lit(4.0) * (t21 * t22 * t8 * t16)
+                        + T::lit(4.0) * (t23 * t22 * t8 * t16) + t24 * t18 * t26,
+                    T::lit(0.0),
                 ],
-                [0.0, t25 + p.i4x],
+                [T::lit(0.0), t25 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + 2.0 * (t48 * dq1 * dq4 * t18 * t26)
+                    tau1 + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * t26)
                         + t24 * t0 * t39 * t27 * t22 * t51 * t47 * t16
-                        + 2.0 * (t53 * p.l3 * t27 * t18 * t5 * t8)
-                        + 2.0 * (t52 * p.l2 * t27 * t10 * t5 * t16)
+                        + T::lit(2.0) * (t53 * p.l3 * t27 * t18 * t5 * t8)
+                        + T::lit(2.0) * (t52 * p.l2 * t27 * t10 * t5 * t16)
                         - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t5 * t8
-                        - c_q3 * p.l1 * p.g * t5 * (p.m3 + 2.0 * p.m2) * t16
+                        - c_q3 * p.l1 * p.g * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
                         - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t13 * t5 * t16
-                        - t0 * (1.0 / t11) * t27 * t22 * t38 * t8 * t12
-                        - t0 * t39 * t27 * t22 * t20 * t47 * t16 - 2.0 * (t49 * t8 * t47)
-                        - 2.0 * (t50 * t8 * t47) - 2.0 * (t49 * t38 * t16)
-                        - 2.0 * (t50 * t38 * t16)
-                        - 2.0 * (t52 * p.l3 * t27 * t18 * t5 * t8)
-                        - 2.0 * (t53 * p.l2 * t27 * t10 * t5 * t16),
+                        - t0 * (T::lit(1.0) / t11) * t27 * t22 * t38 * t8 * t12
+                        - t0 * t39 * t27 * t22 * t20 * t47 * t16
+                        - T::lit(2.0) * (t49 * t8 * t47) - T::lit(2.0) * (t50 * t8 * t47)
+                        - T::lit(2.0) * (t49 * t38 * t16)
+                        - T::lit(2.0) * (t50 * t38 * t16)
+                        - T::lit(2.0) * (t52 * p.l3 * t27 * t18 * t5 * t8)
+                        - T::lit(2.0) * (t53 * p.l2 * t27 * t10 * t5 * t16),
                     tau4 + t48 * t27 * t18 * t51 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
@@ -623,19 +653,19 @@ pub fn mass_matrix_and_rhs(
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
 #[inline]
-pub fn coupling_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, NV, DOF> {
+pub fn coupling_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let t1 = s_q1 * c_q2 - s_q2 * c_q1;
     let t2 = s_q3 * p.l1 * t0 * t1;
     let t3 = c_q3 * p.l1 * t0 * t1;
-    let t4 = 1.0 / p.l3;
+    let t4 = T::lit(1.0) / p.l3;
     let t5 = s_q3 * c_q1 - s_q1 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
@@ -643,36 +673,36 @@ pub fn coupling_matrix(
             [
                 -(s_q1 * p.l1),
                 c_q1 * p.l1,
-                1.0,
+                T::lit(1.0),
                 -t2,
                 t3,
                 p.l1 * t4 * t0 * t1,
-                -(s_q2 * p.l1 * t0 * t5 + 2.0 * t2),
-                c_q2 * p.l1 * t0 * t5 + 2.0 * t3,
-                p.l1 * (1.0 / p.l2) * t0 * t5,
+                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
+                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
+                p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
                 c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
                 s_q4 * p.l1 * t4 * t0 * t1,
                 c_q4 * p.l1 * t4 * t0 * t1,
             ],
             [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
                 -(s_q3 * s_q4 * p.l4),
                 s_q4 * c_q3 * p.l4,
                 -(c_q4 * p.l4),
-                1.0,
-                0.0,
-                0.0,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
             ],
         ]),
     )
@@ -681,11 +711,11 @@ pub fn coupling_matrix(
 ///
 /// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations).
 #[inline]
-pub fn kinetic_energy(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> f64 {
+pub fn kinetic_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = dq1 * dq1;
@@ -694,29 +724,32 @@ pub fn kinetic_energy(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t3 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t4 = 1.0 / t3;
+    let t4 = T::lit(1.0) / t3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t5 = s_q3 * c_q1 - s_q1 * c_q3;
-    let t6 = p.l1 * (1.0 / p.l2) * t4 * t5;
+    let t6 = p.l1 * (T::lit(1.0) / p.l2) * t4 * t5;
     let t7 = s_q1 * c_q2 - s_q2 * c_q1;
-    let t8 = p.l1 * (1.0 / p.l3) * t4 * t7;
+    let t8 = p.l1 * (T::lit(1.0) / p.l3) * t4 * t7;
     let t9 = t8 * t8;
     let t10 = p.l3 * p.l3;
-    let t11 = 1.0 / (t3 * t3);
+    let t11 = T::lit(1.0) / (t3 * t3);
     let (_, c_q4) = crate::sin_cos(q4);
-    0.5
+    T::lit(0.5)
         * (t0 * (p.m1 * t1 + p.i1) + dq4 * dq4 * (t2 + p.i4x)
             + t0 * (t6 * t6) * (p.m2 * (p.l2 * p.l2) + p.i2)
-            + t0 * t9 * (p.m3 * t10 + p.i3 + 4.0 * (p.m2 * t10) + p.i4y)
-            + 4.0 * (s_q2 * s_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
-            + 4.0 * (c_q2 * c_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+            + t0 * t9 * (p.m3 * t10 + p.i3 + T::lit(4.0) * (p.m2 * t10) + p.i4y)
+            + T::lit(4.0) * (s_q2 * s_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
+            + T::lit(4.0) * (c_q2 * c_q3 * p.m2 * t1 * t0 * t11 * t5 * t7)
             + c_q4 * c_q4 * t0 * t9 * (t2 + p.i4z - p.i4y))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations).
 #[inline]
-pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
+pub fn potential_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, _) = crate::sin_cos(q1);
     let (s_q2, _) = crate::sin_cos(q2);
@@ -724,16 +757,16 @@ pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
     let (_, c_q4) = crate::sin_cos(q4);
     p.g
         * (p.dy * (p.m3 + p.m2) + s_q1 * p.m1 * p.l1 + s_q2 * p.m2 * p.l2
-            + s_q3 * p.l3 * (p.m3 + 2.0 * p.m2) - c_q3 * c_q4 * p.m4 * p.l4)
+            + s_q3 * p.l3 * (p.m3 + T::lit(2.0) * p.m2) - c_q3 * c_q4 * p.m4 * p.l4)
 }
 /// The loop-closure residual Φ(q); zero on every assembled pose.
 ///
 /// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations).
 #[inline]
-pub fn constraint_residual(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SVector<f64, NC> {
+pub fn constraint_residual<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
@@ -741,8 +774,10 @@ pub fn constraint_residual(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (c_q1 * p.l1) - p.dx - 2.0 * (c_q2 * p.l2) - 2.0 * (c_q3 * p.l3),
-                2.0 * (s_q1 * p.l1) - p.dy - 2.0 * (s_q2 * p.l2) - 2.0 * (s_q3 * p.l3),
+                T::lit(2.0) * (c_q1 * p.l1) - p.dx - T::lit(2.0) * (c_q2 * p.l2)
+                    - T::lit(2.0) * (c_q3 * p.l3),
+                T::lit(2.0) * (s_q1 * p.l1) - p.dy - T::lit(2.0) * (s_q2 * p.l2)
+                    - T::lit(2.0) * (s_q3 * p.l3),
             ],
         ]),
     )
@@ -751,17 +786,17 @@ pub fn constraint_residual(
 ///
 /// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations).
 #[inline]
-pub fn constraint_jacobian(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, NC, NC> {
+pub fn constraint_jacobian<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, NC, NC> {
     let [[_, q2, q3, _]] = q.data.0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [2.0 * (s_q2 * p.l2), (-2.0) * (c_q2 * p.l2)],
-            [2.0 * (s_q3 * p.l3), (-2.0) * (c_q3 * p.l3)],
+            [T::lit(2.0) * (s_q2 * p.l2), (-T::lit(2.0)) * (c_q2 * p.l2)],
+            [T::lit(2.0) * (s_q3 * p.l3), (-T::lit(2.0)) * (c_q3 * p.l3)],
         ]),
     )
 }
@@ -769,23 +804,23 @@ pub fn constraint_jacobian(
 ///
 /// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations).
 #[inline]
-pub fn dependent_velocities(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, NC> {
+pub fn dependent_velocities<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let t0 = dq1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = 1.0 / (s_q3 * c_q2 - s_q2 * c_q3);
+    let t1 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
     let (s_q1, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (1.0 / p.l2) * t1 * (s_q3 * c_q1 - s_q1 * c_q3),
-                t0 * (1.0 / p.l3) * t1 * (s_q1 * c_q2 - s_q2 * c_q1),
+                t0 * (T::lit(1.0) / p.l2) * t1 * (s_q3 * c_q1 - s_q1 * c_q3),
+                t0 * (T::lit(1.0) / p.l3) * t1 * (s_q1 * c_q2 - s_q2 * c_q1),
             ],
         ]),
     )
@@ -794,29 +829,29 @@ pub fn dependent_velocities(
 ///
 /// Cost: 593 additions, 3444 multiplications, 9 divisions, 4 sin_cos calls (4050 operations).
 #[inline]
-pub fn linearisation_terms(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> (
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
     let t0 = p.l1 * p.l1;
-    let t1 = 1.0 / p.l2;
+    let t1 = T::lit(1.0) / p.l2;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q2 * c_q3;
     let t3 = s_q3 * c_q2;
     let t4 = t3 - t2;
-    let t5 = 1.0 / t4;
+    let t5 = T::lit(1.0) / t4;
     let t6 = p.l1 * t1 * t5;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t7 = s_q1 * c_q3;
@@ -826,7 +861,7 @@ pub fn linearisation_terms(
     let t11 = t10 * t10;
     let t12 = p.l2 * p.l2;
     let t13 = p.m2 * t12 + p.i2;
-    let t14 = 1.0 / p.l3;
+    let t14 = T::lit(1.0) / p.l3;
     let t15 = p.l1 * t14 * t5;
     let t16 = s_q1 * c_q2;
     let t17 = s_q2 * c_q1;
@@ -834,11 +869,11 @@ pub fn linearisation_terms(
     let t19 = t15 * t18;
     let t20 = t19 * t19;
     let t21 = p.l3 * p.l3;
-    let t22 = p.m3 * t21 + p.i3 + 4.0 * (p.m2 * t21) + p.i4y;
+    let t22 = p.m3 * t21 + p.i3 + T::lit(4.0) * (p.m2 * t21) + p.i4y;
     let t23 = s_q2 * s_q3;
     let t24 = t23 * p.m2;
     let t25 = t24 * t0;
-    let t26 = 1.0 / (t4 * t4);
+    let t26 = T::lit(1.0) / (t4 * t4);
     let t27 = c_q2 * c_q3;
     let t28 = t27 * p.m2;
     let t29 = t28 * t0;
@@ -867,7 +902,7 @@ pub fn linearisation_terms(
         + t49 * t1 * t26 * t9 + t41 * t14 * t26 * t18 + t44 * t14 * t26 * t18
         + t46 * t14 * t26 * t18 - t33 - t34 - t37 * t14 * t26 * t18 - t41 * t1 * t26 * t9
         - t44 * t1 * t26 * t9 - t46 * t1 * t26 * t9 - t49 * t14 * t26 * t18;
-    let t51 = p.m3 + 2.0 * p.m2;
+    let t51 = p.m3 + T::lit(2.0) * p.m2;
     let t52 = c_q1 * c_q2;
     let t53 = t38 * p.l1;
     let t54 = t52 * p.l1;
@@ -888,8 +923,8 @@ pub fn linearisation_terms(
         - t63 * t1 * t26 * t9 - t57 * t14 * t26 * t18 - t60 * t14 * t26 * t18
         - t65 * t14 * t26 * t18;
     let t67 = ddq1 * t0;
-    let t68 = 1.0 / t12;
-    let t69 = 1.0 / t21;
+    let t68 = T::lit(1.0) / t12;
+    let t69 = T::lit(1.0) / t21;
     let t70 = dq1 * dq1;
     let t71 = t6 * t50;
     let t72 = t15 * t66;
@@ -913,18 +948,18 @@ pub fn linearisation_terms(
     let t90 = p.m3 * p.l3;
     let t91 = p.i3 * t14;
     let t92 = p.m2 * p.l3;
-    let t93 = 4.0 * t92;
+    let t93 = T::lit(4.0) * t92;
     let t94 = p.i4y * t14;
     let t95 = t90 + t91 + t93 + t94;
     let t96 = t17 * t0;
     let t97 = t96 * t14 * t70;
-    let t98 = 2.0 * t92;
+    let t98 = T::lit(2.0) * t92;
     let t99 = t90 + t91 + t94 + t98;
     let t100 = t30 * t70;
     let t101 = t2 * ddq1 * p.l1 * p.m2;
     let t102 = t3 * ddq1 * p.l1 * p.m2;
     let t103 = p.l1 * p.l1 * p.l1;
-    let t104 = 1.0 / (t4 * t4 * t4);
+    let t104 = T::lit(1.0) / (t4 * t4 * t4);
     let t105 = t17 * t103;
     let t106 = t105 * t1 * t14 * t70;
     let t107 = t8 * t103;
@@ -953,7 +988,7 @@ pub fn linearisation_terms(
     let t130 = t129 * t0;
     let t131 = t130 * t69 * t70;
     let t132 = t19 * t19 * t19;
-    let t133 = 1.0 / (t4 * t4 * t4 * t4);
+    let t133 = T::lit(1.0) / (t4 * t4 * t4 * t4);
     let t134 = t82 - t83;
     let t135 = t16 * p.m2 * t103;
     let t136 = t7 * p.m2 * t103;
@@ -979,14 +1014,14 @@ pub fn linearisation_terms(
     let t156 = t49 * p.m2 * p.l3 * t70;
     let t157 = t38 * t0;
     let t158 = t33 * t0;
-    let t159 = t90 + t91 + t94 + 6.0 * t92;
+    let t159 = t90 + t91 + t94 + T::lit(6.0) * t92;
     let t160 = t52 * t0;
     let t161 = t34 * t0;
     let t162 = t90 + t91 + t94;
-    let t163 = 3.0 * t82;
+    let t163 = T::lit(3.0) * t82;
     let t164 = t83 + t163;
     let t165 = t83 - t163;
-    let t166 = 5.0 * t82;
+    let t166 = T::lit(5.0) * t82;
     let t167 = t128 * t11;
     let t168 = t131 * t11;
     let t169 = t145 * t123;
@@ -1026,7 +1061,7 @@ pub fn linearisation_terms(
     let t203 = t8 * t42;
     let t204 = t203 * p.m2 * t103;
     let t205 = t8 * t30 * t103;
-    let t206 = 1.0 / (p.l3 * p.l3 * p.l3);
+    let t206 = T::lit(1.0) / (p.l3 * p.l3 * p.l3);
     let t207 = t140 * p.l1 * t70;
     let t208 = t141 * p.l1 * t70;
     let t209 = t174 * p.l1 * p.m2 * p.l3 * t70;
@@ -1034,12 +1069,12 @@ pub fn linearisation_terms(
     let t211 = t144 * p.l1 * t70;
     let t212 = t181 * p.l1 * p.m2 * p.l3 * t70;
     let t213 = t140 * t0;
-    let t214 = t90 + t91 + t94 + 7.0 * t92;
+    let t214 = t90 + t91 + t94 + T::lit(7.0) * t92;
     let t215 = t149 * t0;
     let t216 = t150 * t0;
-    let t217 = 3.0 * t83;
+    let t217 = T::lit(3.0) * t83;
     let t218 = t141 * t0;
-    let t219 = t90 + t91 + t94 + 5.0 * t92;
+    let t219 = t90 + t91 + t94 + T::lit(5.0) * t92;
     let t220 = t176 * t0;
     let t221 = t143 * t0;
     let t222 = t152 * t0;
@@ -1047,18 +1082,18 @@ pub fn linearisation_terms(
     let t224 = t90 + t91 + t92 + t94;
     let t225 = t34 * t30;
     let t226 = t225 * t0;
-    let t227 = 3.0 * t90;
-    let t228 = 3.0 * t91;
-    let t229 = 14.0 * t92;
-    let t230 = 3.0 * t94;
-    let t231 = 2.0 * t82;
+    let t227 = T::lit(3.0) * t90;
+    let t228 = T::lit(3.0) * t91;
+    let t229 = T::lit(14.0) * t92;
+    let t230 = T::lit(3.0) * t94;
+    let t231 = T::lit(2.0) * t82;
     let t232 = t83 + t231;
-    let t233 = 4.0 * t82;
+    let t233 = T::lit(4.0) * t82;
     let t234 = t83 + t233;
-    let t235 = 10.0 * t92;
+    let t235 = T::lit(10.0) * t92;
     let t236 = t231 - t83;
-    let t237 = 8.0 * t92;
-    let t238 = 7.0 * t82;
+    let t237 = T::lit(8.0) * t92;
+    let t238 = T::lit(7.0) * t82;
     let t239 = t140 * t30;
     let t240 = t139 * t180;
     let t241 = t240 * p.m2;
@@ -1202,11 +1237,11 @@ pub fn linearisation_terms(
             nalgebra::ArrayStorage([
                 [
                     p.m1 * t0 + p.i1 + t11 * t13 + t20 * t22
-                        + 4.0 * (t25 * t26 * t9 * t18) + 4.0 * (t29 * t26 * t9 * t18)
-                        + t30 * t20 * t32,
-                    0.0,
+                        + T::lit(4.0) * (t25 * t26 * t9 * t18)
+                        + T::lit(4.0) * (t29 * t26 * t9 * t18) + t30 * t20 * t32,
+                    T::lit(0.0),
                 ],
-                [0.0, t31 + p.i4x],
+                [T::lit(0.0), t31 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
@@ -1214,460 +1249,520 @@ pub fn linearisation_terms(
                 [
                     s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t11
                         + s_q3 * p.l3 * p.g * t20 * t51
-                        + 2.0 * (t30 * ddq1 * t0 * t69 * t26 * t77 * t66 * t18)
-                        + 4.0 * (t79 * dq4 * t0 * t69 * t26 * t32 * t66 * t18)
+                        + T::lit(2.0) * (t30 * ddq1 * t0 * t69 * t26 * t77 * t66 * t18)
+                        + T::lit(4.0) * (t79 * dq4 * t0 * t69 * t26 * t32 * t66 * t18)
                         + t86 * t26 * t87 * t9 + t89 * t26 * t95 * t18 + t100 * t73 * t77
-                        + 4.0 * (t102 * p.l3 * t20 * t5 * t9)
-                        + 4.0 * (t101 * p.l2 * t11 * t5 * t18)
-                        + 2.0 * (t7 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t18)
-                        + 2.0 * (t106 * t104 * t9 * t95 * t18)
-                        + 2.0 * (t33 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + 4.0 * (t110 * t11 * t5) + t111 * t104 * t50 * t95 * t18
+                        + T::lit(4.0) * (t102 * p.l3 * t20 * t5 * t9)
+                        + T::lit(4.0) * (t101 * p.l2 * t11 * t5 * t18)
+                        + T::lit(2.0)
+                            * (t7 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t18)
+                        + T::lit(2.0) * (t106 * t104 * t9 * t95 * t18)
+                        + T::lit(2.0) * (t33 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + T::lit(4.0) * (t110 * t11 * t5) + t111 * t104 * t50 * t95 * t18
                         + t52 * t103 * t1 * t14 * t70 * t104 * t50 * t95 * t18
-                        + 6.0 * (t113 * t1 * t70 * t104 * t50 * t9 * t18)
-                        + 6.0 * (t114 * t14 * t70 * t104 * t9 * t66 * t18)
-                        + 4.0 * (t115 * p.l2 * t70 * t11 * t5 * t66)
-                        + 4.0 * (t116 * p.l3 * t70 * t20 * t5 * t50)
-                        + t118 * t26 * t9 * t84 + 2.0 * (t120 * t26 * t9)
-                        + 2.0 * (t59 * p.m2 * t0 * t70 * t26 * t9)
-                        + 2.0 * (t64 * p.m2 * t0 * t70 * t26 * t9)
+                        + T::lit(6.0) * (t113 * t1 * t70 * t104 * t50 * t9 * t18)
+                        + T::lit(6.0) * (t114 * t14 * t70 * t104 * t9 * t66 * t18)
+                        + T::lit(4.0) * (t115 * p.l2 * t70 * t11 * t5 * t66)
+                        + T::lit(4.0) * (t116 * p.l3 * t70 * t20 * t5 * t50)
+                        + t118 * t26 * t9 * t84 + T::lit(2.0) * (t120 * t26 * t9)
+                        + T::lit(2.0) * (t59 * p.m2 * t0 * t70 * t26 * t9)
+                        + T::lit(2.0) * (t64 * p.m2 * t0 * t70 * t26 * t9)
                         + t121 * t26 * t95 * t18 + t128 * t26 * t32 * t18
                         + t131 * t26 * t77 * t18
-                        + 2.0 * (t48 * p.m2 * t0 * t70 * t26 * t18)
-                        + 2.0 * (t112 * t132 * t5)
-                        + 2.0 * (t111 * t133 * t9 * t134 * t18)
-                        + 4.0 * (t52 * p.m2 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + 4.0 * (t34 * p.m2 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + T::lit(2.0) * (t48 * p.m2 * t0 * t70 * t26 * t18)
+                        + T::lit(2.0) * (t112 * t132 * t5)
+                        + T::lit(2.0) * (t111 * t133 * t9 * t134 * t18)
+                        + T::lit(4.0) * (t52 * p.m2 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + T::lit(4.0) * (t34 * p.m2 * t103 * t1 * t70 * t133 * t9 * t18)
                         + t105 * t68 * t70 * t133 * t50 * t9 * t134
-                        + 2.0 * (t135 * t14 * t70 * t133 * t9 * t66)
+                        + T::lit(2.0) * (t135 * t14 * t70 * t133 * t9 * t66)
                         + t106 * t133 * t87 * t9 * t66
-                        + 2.0 * (t53 * t70 * t11 * t26 * t87)
-                        + 2.0 * (t136 * t1 * t70 * t133 * t50 * t18)
+                        + T::lit(2.0) * (t53 * t70 * t11 * t26 * t87)
+                        + T::lit(2.0) * (t136 * t1 * t70 * t133 * t50 * t18)
                         + t108 * t133 * t50 * t99 * t18
-                        + 2.0 * (t35 * t70 * t20 * t26 * t99)
-                        + 2.0 * (t137 * p.l3 * t70 * t132 * t5 * t9)
-                        + 2.0 * (t138 * p.l3 * t70 * t132 * t5 * t9)
-                        + 2.0 * (t137 * p.l2 * t70 * t123 * t5 * t18)
-                        + 2.0 * (t138 * p.l2 * t70 * t123 * t5 * t18)
-                        + 2.0 * (t126 * t103 * t1 * t69 * t70 * t104 * t77 * t9 * t18)
-                        + 2.0 * (t129 * t103 * t1 * t69 * t70 * t104 * t9 * t32 * t18)
-                        + 2.0 * (t140 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + 2.0 * (t143 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + 2.0 * (t144 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        + 4.0 * (t147 * t11 * t5)
+                        + T::lit(2.0) * (t35 * t70 * t20 * t26 * t99)
+                        + T::lit(2.0) * (t137 * p.l3 * t70 * t132 * t5 * t9)
+                        + T::lit(2.0) * (t138 * p.l3 * t70 * t132 * t5 * t9)
+                        + T::lit(2.0) * (t137 * p.l2 * t70 * t123 * t5 * t18)
+                        + T::lit(2.0) * (t138 * p.l2 * t70 * t123 * t5 * t18)
+                        + T::lit(2.0)
+                            * (t126 * t103 * t1 * t69 * t70 * t104 * t77 * t9 * t18)
+                        + T::lit(2.0)
+                            * (t129 * t103 * t1 * t69 * t70 * t104 * t9 * t32 * t18)
+                        + T::lit(2.0) * (t140 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + T::lit(2.0) * (t143 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + T::lit(2.0) * (t144 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        + T::lit(4.0) * (t147 * t11 * t5)
                         + t38 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
                         + t52 * t30 * t103 * t1 * t69 * t70 * t104 * t50 * t32 * t18
-                        + 2.0 * (t149 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        + 4.0 * (t153 * t20 * t5) + 4.0 * (t154 * t20 * t5)
-                        + 4.0 * (t155 * t20 * t5)
-                        + 2.0 * (t157 * t1 * t70 * t20 * t104 * t9 * t84)
+                        + T::lit(2.0)
+                            * (t149 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        + T::lit(4.0) * (t153 * t20 * t5)
+                        + T::lit(4.0) * (t154 * t20 * t5)
+                        + T::lit(4.0) * (t155 * t20 * t5)
+                        + T::lit(2.0) * (t157 * t1 * t70 * t20 * t104 * t9 * t84)
                         + t160 * t1 * t70 * t20 * t104 * t9 * t134
-                        + 2.0 * (t161 * t1 * t70 * t20 * t104 * t9 * t162)
-                        + 2.0 * (t158 * t14 * t70 * t11 * t104 * t95 * t18)
-                        + 2.0 * (t160 * t14 * t70 * t11 * t104 * t165 * t18)
-                        + 4.0 * (t53 * p.m2 * p.l2 * t70 * t123 * t26)
+                        + T::lit(2.0) * (t161 * t1 * t70 * t20 * t104 * t9 * t162)
+                        + T::lit(2.0) * (t158 * t14 * t70 * t11 * t104 * t95 * t18)
+                        + T::lit(2.0) * (t160 * t14 * t70 * t11 * t104 * t165 * t18)
+                        + T::lit(4.0) * (t53 * p.m2 * p.l2 * t70 * t123 * t26)
                         + t54 * t70 * t123 * t26 * (t166 - t83)
-                        + 4.0 * (t35 * p.m2 * p.l3 * t70 * t132 * t26)
+                        + T::lit(4.0) * (t35 * p.m2 * p.l3 * t70 * t132 * t26)
                         + t36 * t70 * t132 * t26 * (t98 - t90 - t91 - t94)
                         + t167 * t26 * t32 * t18 + t168 * t26 * t77 * t18
-                        + 2.0 * (t169 * t5) + 2.0 * (t146 * t123 * t5)
-                        + 2.0 * (t148 * t123 * t5) + 2.0 * (t156 * t132 * t5)
-                        + 2.0 * (t149 * t103 * t1 * t14 * t70 * t133 * t87 * t9 * t18)
-                        + 2.0 * (t150 * t103 * t1 * t14 * t70 * t133 * t9 * t173 * t18)
-                        + 2.0 * (t141 * t103 * t1 * t14 * t70 * t133 * t9 * t99 * t18)
-                        + 2.0 * (t176 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + T::lit(2.0) * (t169 * t5) + T::lit(2.0) * (t146 * t123 * t5)
+                        + T::lit(2.0) * (t148 * t123 * t5)
+                        + T::lit(2.0) * (t156 * t132 * t5)
+                        + T::lit(2.0)
+                            * (t149 * t103 * t1 * t14 * t70 * t133 * t87 * t9 * t18)
+                        + T::lit(2.0)
+                            * (t150 * t103 * t1 * t14 * t70 * t133 * t9 * t173 * t18)
+                        + T::lit(2.0)
+                            * (t141 * t103 * t1 * t14 * t70 * t133 * t9 * t99 * t18)
+                        + T::lit(2.0)
+                            * (t176 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
                         + t183 * t68 * t70 * t133 * t50 * t9 * t84
                         + t184 * t68 * t70 * t133 * t50 * t9 * t164
-                        + 2.0 * (t186 * t1 * t70 * t133 * t50 * t9)
+                        + T::lit(2.0) * (t186 * t1 * t70 * t133 * t50 * t9)
                         + t189 * t68 * t70 * t133 * t87 * t50 * t9
                         + t190 * t68 * t70 * t133 * t50 * t9 * t173
-                        + 2.0 * (t188 * t14 * t70 * t133 * t9 * t66)
+                        + T::lit(2.0) * (t188 * t14 * t70 * t133 * t9 * t66)
                         + t189 * t1 * t14 * t70 * t133 * t9 * t134 * t66
                         + t190 * t1 * t14 * t70 * t133 * t165 * t9 * t66
-                        + 4.0 * (t191 * t11 * t26) + 2.0 * (t192 * t11 * t26 * t134)
-                        + 2.0 * (t193 * t11 * t26 * t165)
-                        + 2.0 * (t194 * t11 * t26 * t84)
-                        + 2.0 * (t195 * t11 * t26 * t164) + 4.0 * (t196 * t11 * t26)
+                        + T::lit(4.0) * (t191 * t11 * t26)
+                        + T::lit(2.0) * (t192 * t11 * t26 * t134)
+                        + T::lit(2.0) * (t193 * t11 * t26 * t165)
+                        + T::lit(2.0) * (t194 * t11 * t26 * t84)
+                        + T::lit(2.0) * (t195 * t11 * t26 * t164)
+                        + T::lit(4.0) * (t196 * t11 * t26)
                         + t201 * t1 * t14 * t70 * t133 * t50 * t162 * t18
-                        + 2.0 * (t204 * t1 * t70 * t133 * t50 * t18)
+                        + T::lit(2.0) * (t204 * t1 * t70 * t133 * t50 * t18)
                         + t205 * t1 * t69 * t70 * t133 * t50 * t32 * t18
                         + t197 * t69 * t70 * t133 * t95 * t66 * t18
                         + t198 * t69 * t70 * t133 * t159 * t66 * t18
-                        + 2.0 * (t200 * t14 * t70 * t133 * t66 * t18)
+                        + T::lit(2.0) * (t200 * t14 * t70 * t133 * t66 * t18)
                         + t202 * t69 * t70 * t133 * t99 * t66 * t18
                         + t205 * t206 * t70 * t133 * t77 * t66 * t18
-                        + 2.0 * (t207 * t20 * t26 * t162) + 4.0 * (t209 * t20 * t26)
-                        + 2.0 * (t176 * p.l1 * t14 * t70 * t20 * t26 * t32)
-                        + 2.0 * (t210 * t20 * t26 * t95)
-                        + 2.0 * (t211 * t20 * t26 * t159) + 4.0 * (t212 * t20 * t26)
-                        + 4.0 * (t88 * t1 * t70 * t20 * t133 * t9 * t95)
-                        + 2.0 * (t117 * t133 * t9 * t84)
-                        + 2.0 * (t118 * t133 * t9 * t134)
-                        + 2.0 * (t122 * t133 * t99 * t18)
-                        + 4.0 * (t85 * t14 * t70 * t11 * t133 * t87 * t18)
-                        + 2.0 * (t7 * p.l1 * t70 * t123 * t104 * t84)
-                        + 2.0 * (t55 * t70 * t123 * t104 * t134)
-                        + 2.0 * (t37 * t70 * t132 * t104 * t99)
+                        + T::lit(2.0) * (t207 * t20 * t26 * t162)
+                        + T::lit(4.0) * (t209 * t20 * t26)
+                        + T::lit(2.0) * (t176 * p.l1 * t14 * t70 * t20 * t26 * t32)
+                        + T::lit(2.0) * (t210 * t20 * t26 * t95)
+                        + T::lit(2.0) * (t211 * t20 * t26 * t159)
+                        + T::lit(4.0) * (t212 * t20 * t26)
+                        + T::lit(4.0) * (t88 * t1 * t70 * t20 * t133 * t9 * t95)
+                        + T::lit(2.0) * (t117 * t133 * t9 * t84)
+                        + T::lit(2.0) * (t118 * t133 * t9 * t134)
+                        + T::lit(2.0) * (t122 * t133 * t99 * t18)
+                        + T::lit(4.0) * (t85 * t14 * t70 * t11 * t133 * t87 * t18)
+                        + T::lit(2.0) * (t7 * p.l1 * t70 * t123 * t104 * t84)
+                        + T::lit(2.0) * (t55 * t70 * t123 * t104 * t134)
+                        + T::lit(2.0) * (t37 * t70 * t132 * t104 * t99)
                         + t216 * t1 * t70 * t20 * t104 * t9 * (t166 + t217)
-                        + 4.0 * (t218 * t1 * t70 * t20 * t104 * t9 * t219)
-                        + 8.0 * (t175 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        + 2.0 * (t220 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + T::lit(4.0) * (t218 * t1 * t70 * t20 * t104 * t9 * t219)
+                        + T::lit(8.0) * (t175 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + T::lit(2.0) * (t220 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
                         + t151 * t0 * t1 * t70 * t20 * t104 * t9 * (t82 + t217)
                         + t222 * t1 * t70 * t20 * t104 * (t217 - t82) * t9
-                        + 2.0 * (t226 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
-                        + 8.0 * (t182 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + T::lit(2.0) * (t226 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+                        + T::lit(8.0) * (t182 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
                         + t213 * t14 * t70 * t11 * t104 * (t227 + t228 + t229 + t230)
                             * t18
-                        + 8.0 * (t172 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        + 4.0 * (t215 * t14 * t70 * t11 * t104 * t232 * t18)
-                        + 2.0 * (t220 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + T::lit(8.0) * (t172 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + T::lit(4.0) * (t215 * t14 * t70 * t11 * t104 * t232 * t18)
+                        + T::lit(2.0) * (t220 * t69 * t70 * t11 * t104 * t32 * t18)
                         + t221 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t235)
-                            * t18 + 4.0 * (t222 * t14 * t70 * t11 * t104 * t236 * t18)
+                            * t18
+                        + T::lit(4.0) * (t222 * t14 * t70 * t11 * t104 * t236 * t18)
                         + t223 * t14 * t70 * t11 * t104 * (t227 + t228 + t230 + t237)
                             * t18
-                        + 8.0 * (t179 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + T::lit(8.0) * (t179 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
                         + t226 * t69 * t70 * t11 * t104 * t77 * t18
-                        + t193 * t123 * t26 * (t83 + 11.0 * t82)
+                        + t193 * t123 * t26 * (t83 + T::lit(11.0) * t82)
                         + t194 * t123 * t26 * t87 + t195 * t123 * t26 * (t83 - t238)
                         + t207 * t132 * t26 * (t90 + t91 + t94 + t229)
                         + t210 * t132 * t26 * t99
                         + t211 * t132 * t26 * (t90 + t91 + t94 - t93)
                         + t225 * p.l1 * t14 * t70 * t132 * t26 * t77
-                        + 2.0 * (t239 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + 8.0 * (t243 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + 8.0 * (t245 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + 2.0 * (t246 * t103 * t1 * t69 * t70 * t133 * t9 * t32 * t18)
-                        + 8.0 * (t250 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + 2.0 * (t251 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + 8.0 * (t253 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + 2.0 * (t254 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
-                        + 8.0 * (t256 * t103 * t1 * t70 * t133 * t9 * t18)
-                        + 8.0 * (t258 * t103 * t14 * t70 * t133 * t9 * t18)
-                        + 4.0 * (t264 * t1 * t70 * t133 * t50 * t9)
-                        + 4.0 * (t260 * t14 * t70 * t133 * t9 * t66)
-                        + 4.0 * (t262 * t14 * t70 * t133 * t9 * t66)
-                        + 4.0 * (t266 * t14 * t70 * t133 * t9 * t66)
-                        + 8.0 * (t268 * t11 * t26)
-                        + 4.0 * (t272 * t1 * t70 * t133 * t50 * t18)
+                        + T::lit(2.0)
+                            * (t239 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + T::lit(8.0) * (t243 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + T::lit(8.0) * (t245 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + T::lit(2.0)
+                            * (t246 * t103 * t1 * t69 * t70 * t133 * t9 * t32 * t18)
+                        + T::lit(8.0) * (t250 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + T::lit(2.0)
+                            * (t251 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + T::lit(8.0) * (t253 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + T::lit(2.0)
+                            * (t254 * t103 * t1 * t69 * t70 * t133 * t77 * t9 * t18)
+                        + T::lit(8.0) * (t256 * t103 * t1 * t70 * t133 * t9 * t18)
+                        + T::lit(8.0) * (t258 * t103 * t14 * t70 * t133 * t9 * t18)
+                        + T::lit(4.0) * (t264 * t1 * t70 * t133 * t50 * t9)
+                        + T::lit(4.0) * (t260 * t14 * t70 * t133 * t9 * t66)
+                        + T::lit(4.0) * (t262 * t14 * t70 * t133 * t9 * t66)
+                        + T::lit(4.0) * (t266 * t14 * t70 * t133 * t9 * t66)
+                        + T::lit(8.0) * (t268 * t11 * t26)
+                        + T::lit(4.0) * (t272 * t1 * t70 * t133 * t50 * t18)
                         + t273 * t1 * t69 * t70 * t133 * t77 * t50 * t18
                         + t274 * t1 * t69 * t70 * t133 * t77 * t50 * t18
-                        + 4.0 * (t276 * t1 * t70 * t133 * t50 * t18)
+                        + T::lit(4.0) * (t276 * t1 * t70 * t133 * t50 * t18)
                         + t277 * t1 * t69 * t70 * t133 * t50 * t32 * t18
-                        + 4.0 * (t279 * t1 * t70 * t133 * t50 * t18)
+                        + T::lit(4.0) * (t279 * t1 * t70 * t133 * t50 * t18)
                         + t282 * t1 * t69 * t70 * t133 * t77 * t50 * t18
                         + t273 * t206 * t70 * t133 * t32 * t66 * t18
                         + t274 * t206 * t70 * t133 * t32 * t66 * t18
                         + t277 * t206 * t70 * t133 * t77 * t66 * t18
-                        + 4.0 * (t281 * t14 * t70 * t133 * t66 * t18)
+                        + T::lit(4.0) * (t281 * t14 * t70 * t133 * t66 * t18)
                         + t282 * t206 * t70 * t133 * t32 * t66 * t18
-                        + 2.0 * (t283 * t20 * t26 * t32) + 8.0 * (t284 * t20 * t26)
-                        + 2.0 * (t286 * t20 * t26 * t77) + 2.0 * (t288 * t20 * t26 * t32)
-                        + 2.0 * (t289 * t20 * t26 * t32)
-                        + 4.0 * (t127 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 4.0 * (t297 * t1 * t70 * t20 * t133 * t9 * t236)
-                        + 4.0 * (t298 * t1 * t70 * t20 * t133 * t9 * t99)
-                        + 4.0 * (t299 * t1 * t70 * t20 * t133 * t9 * t162)
-                        + 4.0 * (t130 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + 2.0 * (t301 * t1 * t70 * t20 * t133 * t165 * t9)
-                        + 2.0 * (t302 * t1 * t70 * t20 * t133 * t87 * t9)
-                        + 8.0 * (t119 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + 4.0 * (t125 * t11 * t133 * t18)
-                        + 2.0 * (t291 * t14 * t70 * t11 * t133 * t292 * t18)
-                        + 2.0 * (t167 * t133 * t77 * t18)
-                        + 4.0 * (t293 * t14 * t70 * t11 * t133 * t294 * t18)
-                        + 2.0 * (t295 * t14 * t70 * t11 * t133 * t95 * t18)
-                        + 4.0 * (t296 * t14 * t70 * t11 * t133 * t84 * t18)
-                        + 8.0 * (t297 * t14 * t70 * t11 * t133 * t303 * t18)
-                        + 2.0 * (t168 * t133 * t32 * t18)
-                        + 4.0 * (t300 * t14 * t70 * t11 * t133 * t224 * t18)
-                        + 4.0 * (t301 * t14 * t70 * t11 * t133 * t173 * t18)
-                        + 4.0 * (t302 * t14 * t70 * t11 * t133 * t134 * t18)
-                        + 4.0 * (t63 * t70 * t123 * t104 * t236)
-                        + 2.0 * (t65 * t70 * t123 * t104 * t165)
-                        + 2.0 * (t203 * p.l1 * t70 * t123 * t104 * t87)
-                        + 4.0 * (t170 * t104) + 2.0 * (t44 * t70 * t132 * t104 * t292)
-                        + 2.0 * (t126 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + 2.0 * (t185 * p.l1 * t70 * t132 * t104 * t95)
-                        + 2.0 * (t129 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + 4.0 * (t49 * t70 * t132 * t104 * t224)
-                        + 4.0 * (t304 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + 16.0 * (t241 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        + 4.0 * (t243 * t0 * t70 * t20 * t104 * t9)
-                        + 4.0 * (t305 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
-                        + 4.0 * (t306 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + 4.0 * (t253 * t0 * t70 * t20 * t104 * t9)
-                        + 4.0 * (t307 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
-                        + 4.0 * (t258 * t0 * t70 * t20 * t104 * t9)
-                        + 3.0 * (t304 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + 4.0 * (t245 * t0 * t70 * t11 * t104 * t18)
-                        + 3.0 * (t305 * t69 * t70 * t11 * t104 * t77 * t18)
-                        + 16.0 * (t248 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        + 4.0 * (t250 * t0 * t70 * t11 * t104 * t18)
-                        + 3.0 * (t306 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + 3.0 * (t307 * t69 * t70 * t11 * t104 * t32 * t18)
-                        + 4.0 * (t256 * t0 * t70 * t11 * t104 * t18)
-                        + 12.0 * (t267 * t123 * t26) + 12.0 * (t269 * t123 * t26)
-                        + 12.0 * (t270 * t123 * t26) + t283 * t132 * t26 * t32
-                        + 12.0 * (t285 * t132 * t26) + t286 * t132 * t26 * t77
-                        + 12.0 * (t287 * t132 * t26) + t288 * t132 * t26 * t32
-                        + t289 * t132 * t26 * t32 + 12.0 * (t290 * t132 * t26)
-                        + 4.0 * (t308 * t1 * t70 * t20 * t133 * t9 * t232)
-                        + 8.0 * (t309 * t1 * t70 * t20 * t133 * t9 * t219)
-                        + 4.0 * (t311 * t0 * t70 * t20 * t133 * t9)
-                        + 8.0 * (t313 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + 4.0 * (t315 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + 24.0 * (t318 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + 4.0 * (t319 * t1 * t70 * t20 * t133 * t9 * t234)
-                        + 8.0 * (t320 * t1 * t70 * t20 * t133 * t9 * t214)
-                        + 4.0 * (t322 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + 12.0 * (t325 * t0 * t70 * t20 * t133 * t9)
-                        + 4.0 * (t326 * t1 * t70 * t20 * t133 * t303 * t9)
-                        + 8.0
+                        + T::lit(2.0) * (t283 * t20 * t26 * t32)
+                        + T::lit(8.0) * (t284 * t20 * t26)
+                        + T::lit(2.0) * (t286 * t20 * t26 * t77)
+                        + T::lit(2.0) * (t288 * t20 * t26 * t32)
+                        + T::lit(2.0) * (t289 * t20 * t26 * t32)
+                        + T::lit(4.0) * (t127 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(4.0) * (t297 * t1 * t70 * t20 * t133 * t9 * t236)
+                        + T::lit(4.0) * (t298 * t1 * t70 * t20 * t133 * t9 * t99)
+                        + T::lit(4.0) * (t299 * t1 * t70 * t20 * t133 * t9 * t162)
+                        + T::lit(4.0) * (t130 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + T::lit(2.0) * (t301 * t1 * t70 * t20 * t133 * t165 * t9)
+                        + T::lit(2.0) * (t302 * t1 * t70 * t20 * t133 * t87 * t9)
+                        + T::lit(8.0) * (t119 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + T::lit(4.0) * (t125 * t11 * t133 * t18)
+                        + T::lit(2.0) * (t291 * t14 * t70 * t11 * t133 * t292 * t18)
+                        + T::lit(2.0) * (t167 * t133 * t77 * t18)
+                        + T::lit(4.0) * (t293 * t14 * t70 * t11 * t133 * t294 * t18)
+                        + T::lit(2.0) * (t295 * t14 * t70 * t11 * t133 * t95 * t18)
+                        + T::lit(4.0) * (t296 * t14 * t70 * t11 * t133 * t84 * t18)
+                        + T::lit(8.0) * (t297 * t14 * t70 * t11 * t133 * t303 * t18)
+                        + T::lit(2.0) * (t168 * t133 * t32 * t18)
+                        + T::lit(4.0) * (t300 * t14 * t70 * t11 * t133 * t224 * t18)
+                        + T::lit(4.0) * (t301 * t14 * t70 * t11 * t133 * t173 * t18)
+                        + T::lit(4.0) * (t302 * t14 * t70 * t11 * t133 * t134 * t18)
+                        + T::lit(4.0) * (t63 * t70 * t123 * t104 * t236)
+                        + T::lit(2.0) * (t65 * t70 * t123 * t104 * t165)
+                        + T::lit(2.0) * (t203 * p.l1 * t70 * t123 * t104 * t87)
+                        + T::lit(4.0) * (t170 * t104)
+                        + T::lit(2.0) * (t44 * t70 * t132 * t104 * t292)
+                        + T::lit(2.0) * (t126 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(2.0) * (t185 * p.l1 * t70 * t132 * t104 * t95)
+                        + T::lit(2.0) * (t129 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + T::lit(4.0) * (t49 * t70 * t132 * t104 * t224)
+                        + T::lit(4.0) * (t304 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + T::lit(16.0) * (t241 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        + T::lit(4.0) * (t243 * t0 * t70 * t20 * t104 * t9)
+                        + T::lit(4.0) * (t305 * t1 * t14 * t70 * t20 * t104 * t9 * t32)
+                        + T::lit(4.0) * (t306 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + T::lit(4.0) * (t253 * t0 * t70 * t20 * t104 * t9)
+                        + T::lit(4.0) * (t307 * t1 * t14 * t70 * t20 * t104 * t77 * t9)
+                        + T::lit(4.0) * (t258 * t0 * t70 * t20 * t104 * t9)
+                        + T::lit(3.0) * (t304 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + T::lit(4.0) * (t245 * t0 * t70 * t11 * t104 * t18)
+                        + T::lit(3.0) * (t305 * t69 * t70 * t11 * t104 * t77 * t18)
+                        + T::lit(16.0)
+                            * (t248 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        + T::lit(4.0) * (t250 * t0 * t70 * t11 * t104 * t18)
+                        + T::lit(3.0) * (t306 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + T::lit(3.0) * (t307 * t69 * t70 * t11 * t104 * t32 * t18)
+                        + T::lit(4.0) * (t256 * t0 * t70 * t11 * t104 * t18)
+                        + T::lit(12.0) * (t267 * t123 * t26)
+                        + T::lit(12.0) * (t269 * t123 * t26)
+                        + T::lit(12.0) * (t270 * t123 * t26) + t283 * t132 * t26 * t32
+                        + T::lit(12.0) * (t285 * t132 * t26) + t286 * t132 * t26 * t77
+                        + T::lit(12.0) * (t287 * t132 * t26) + t288 * t132 * t26 * t32
+                        + t289 * t132 * t26 * t32 + T::lit(12.0) * (t290 * t132 * t26)
+                        + T::lit(4.0) * (t308 * t1 * t70 * t20 * t133 * t9 * t232)
+                        + T::lit(8.0) * (t309 * t1 * t70 * t20 * t133 * t9 * t219)
+                        + T::lit(4.0) * (t311 * t0 * t70 * t20 * t133 * t9)
+                        + T::lit(8.0) * (t313 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + T::lit(4.0) * (t315 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + T::lit(24.0) * (t318 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + T::lit(4.0) * (t319 * t1 * t70 * t20 * t133 * t9 * t234)
+                        + T::lit(8.0) * (t320 * t1 * t70 * t20 * t133 * t9 * t214)
+                        + T::lit(4.0) * (t322 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + T::lit(12.0) * (t325 * t0 * t70 * t20 * t133 * t9)
+                        + T::lit(4.0) * (t326 * t1 * t70 * t20 * t133 * t303 * t9)
+                        + T::lit(8.0)
                             * (t327 * t1 * t70 * t20 * t133 * (t92 - t90 - t91 - t94)
                                 * t9)
-                        + 4.0 * (t329 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 4.0 * (t333 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 8.0 * (t335 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + 8.0 * (t337 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + 4.0 * (t340 * t1 * t70 * t20 * t133 * t9 * t341)
-                        + 8.0 * (t342 * t1 * t70 * t20 * t133 * t9 * t224)
-                        + 4.0 * (t344 * t0 * t70 * t20 * t133 * t9)
-                        + 2.0 * (t315 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + 2.0 * (t322 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + 8.0 * (t326 * t14 * t70 * t11 * t133 * t236 * t18)
-                        + 4.0 * (t327 * t14 * t70 * t11 * t133 * t345 * t18)
-                        + 2.0 * (t329 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + 24.0 * (t331 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + 2.0 * (t333 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + 4.0 * (t337 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + 12.0 * (t339 * t0 * t70 * t11 * t133 * t18)
-                        + 8.0 * (t340 * t14 * t70 * t11 * t133 * (t83 - t233) * t18)
-                        + 4.0 * (t271 * p.l1 * t70 * t123 * t104 * t232)
-                        + 4.0 * (t310 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + 4.0 * (t275 * p.l1 * t70 * t123 * t104 * t234)
-                        + 12.0 * (t324 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + 4.0 * (t278 * p.l1 * t70 * t123 * t104 * t303)
-                        + 4.0 * (t280 * p.l1 * t70 * t123 * t104 * t341)
-                        + 4.0 * (t343 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + 2.0 * (t314 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + 2.0 * (t321 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + 4.0 * (t263 * p.l1 * t70 * t132 * t104 * t345)
-                        + 2.0 * (t328 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + 2.0 * (t332 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + 4.0 * (t336 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + 12.0 * (t338 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + 8.0 * (t347 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 8.0 * (t353 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 8.0 * (t359 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
-                        + 16.0 * (t363 * t0 * t70 * t20 * t133 * t9)
-                        + 8.0 * (t365 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
-                        + 32.0 * (t367 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        + 4.0 * (t347 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + 16.0 * (t349 * t0 * t70 * t11 * t133 * t18)
-                        + 32.0 * (t351 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + 4.0 * (t353 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + 16.0 * (t355 * t0 * t70 * t11 * t133 * t18)
-                        + 32.0 * (t357 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + 4.0 * (t359 * t69 * t70 * t11 * t133 * t32 * t18)
-                        + 16.0 * (t361 * t0 * t70 * t11 * t133 * t18)
-                        + 4.0 * (t365 * t69 * t70 * t11 * t133 * t77 * t18)
-                        + 32.0 * (t369 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        + 16.0 * (t362 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        + 4.0 * (t346 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + 16.0 * (t348 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + 4.0 * (t352 * p.l1 * t14 * t70 * t132 * t104 * t77)
-                        + 16.0 * (t354 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + 4.0 * (t358 * p.l1 * t14 * t70 * t132 * t104 * t32)
-                        + 16.0 * (t360 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        + 4.0 * (t364 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(4.0) * (t329 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(4.0) * (t333 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(8.0) * (t335 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + T::lit(8.0) * (t337 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + T::lit(4.0) * (t340 * t1 * t70 * t20 * t133 * t9 * t341)
+                        + T::lit(8.0) * (t342 * t1 * t70 * t20 * t133 * t9 * t224)
+                        + T::lit(4.0) * (t344 * t0 * t70 * t20 * t133 * t9)
+                        + T::lit(2.0) * (t315 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + T::lit(2.0) * (t322 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + T::lit(8.0) * (t326 * t14 * t70 * t11 * t133 * t236 * t18)
+                        + T::lit(4.0) * (t327 * t14 * t70 * t11 * t133 * t345 * t18)
+                        + T::lit(2.0) * (t329 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + T::lit(24.0)
+                            * (t331 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + T::lit(2.0) * (t333 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + T::lit(4.0) * (t337 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + T::lit(12.0) * (t339 * t0 * t70 * t11 * t133 * t18)
+                        + T::lit(8.0)
+                            * (t340 * t14 * t70 * t11 * t133 * (t83 - t233) * t18)
+                        + T::lit(4.0) * (t271 * p.l1 * t70 * t123 * t104 * t232)
+                        + T::lit(4.0) * (t310 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + T::lit(4.0) * (t275 * p.l1 * t70 * t123 * t104 * t234)
+                        + T::lit(12.0) * (t324 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + T::lit(4.0) * (t278 * p.l1 * t70 * t123 * t104 * t303)
+                        + T::lit(4.0) * (t280 * p.l1 * t70 * t123 * t104 * t341)
+                        + T::lit(4.0) * (t343 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + T::lit(2.0) * (t314 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + T::lit(2.0) * (t321 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + T::lit(4.0) * (t263 * p.l1 * t70 * t132 * t104 * t345)
+                        + T::lit(2.0) * (t328 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(2.0) * (t332 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(4.0) * (t336 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + T::lit(12.0) * (t338 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + T::lit(8.0) * (t347 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(8.0) * (t353 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(8.0) * (t359 * t1 * t14 * t70 * t20 * t133 * t77 * t9)
+                        + T::lit(16.0) * (t363 * t0 * t70 * t20 * t133 * t9)
+                        + T::lit(8.0) * (t365 * t1 * t14 * t70 * t20 * t133 * t9 * t32)
+                        + T::lit(32.0) * (t367 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        + T::lit(4.0) * (t347 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + T::lit(16.0) * (t349 * t0 * t70 * t11 * t133 * t18)
+                        + T::lit(32.0)
+                            * (t351 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + T::lit(4.0) * (t353 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + T::lit(16.0) * (t355 * t0 * t70 * t11 * t133 * t18)
+                        + T::lit(32.0)
+                            * (t357 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + T::lit(4.0) * (t359 * t69 * t70 * t11 * t133 * t32 * t18)
+                        + T::lit(16.0) * (t361 * t0 * t70 * t11 * t133 * t18)
+                        + T::lit(4.0) * (t365 * t69 * t70 * t11 * t133 * t77 * t18)
+                        + T::lit(32.0)
+                            * (t369 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        + T::lit(16.0) * (t362 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        + T::lit(4.0) * (t346 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(16.0) * (t348 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + T::lit(4.0) * (t352 * p.l1 * t14 * t70 * t132 * t104 * t77)
+                        + T::lit(16.0) * (t354 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + T::lit(4.0) * (t358 * p.l1 * t14 * t70 * t132 * t104 * t32)
+                        + T::lit(16.0) * (t360 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        + T::lit(4.0) * (t364 * p.l1 * t14 * t70 * t132 * t104 * t77)
                         - c_q2 * p.l1 * p.m2 * p.g * t5 * t50
                         - c_q3 * p.l1 * p.g * t5 * t51 * t66
-                        - 2.0 * (t67 * t68 * t26 * t50 * t9 * t13)
-                        - 2.0 * (t67 * t69 * t26 * t22 * t66 * t18)
+                        - T::lit(2.0) * (t67 * t68 * t26 * t50 * t9 * t13)
+                        - T::lit(2.0) * (t67 * t69 * t26 * t22 * t66 * t18)
                         - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t14 * t5 * t66
                         - t70 * (t71 * t71) * t13 - t70 * t73 * t22 - t74 * t20
-                        - 4.0 * (t75 * t9 * t66) - 4.0 * (t76 * t9 * t66)
-                        - 4.0 * (t75 * t50 * t18) - 4.0 * (t76 * t50 * t18)
-                        - t81 * t26 * t9 * t84 - t97 * t26 * t99 * t18
-                        - 4.0 * (t25 * t70 * t26 * t50 * t66)
-                        - 4.0 * (t29 * t70 * t26 * t50 * t66)
-                        - 4.0 * (t101 * p.l3 * t20 * t5 * t9)
-                        - 4.0 * (t102 * p.l2 * t11 * t5 * t18)
-                        - 2.0 * (t16 * t103 * t1 * t14 * t70 * t104 * t9 * t95 * t18)
-                        - 2.0 * (t108 * t104 * t9 * t84 * t18)
+                        - T::lit(4.0) * (t75 * t9 * t66) - T::lit(4.0) * (t76 * t9 * t66)
+                        - T::lit(4.0) * (t75 * t50 * t18)
+                        - T::lit(4.0) * (t76 * t50 * t18) - t81 * t26 * t9 * t84
+                        - t97 * t26 * t99 * t18
+                        - T::lit(4.0) * (t25 * t70 * t26 * t50 * t66)
+                        - T::lit(4.0) * (t29 * t70 * t26 * t50 * t66)
+                        - T::lit(4.0) * (t101 * p.l3 * t20 * t5 * t9)
+                        - T::lit(4.0) * (t102 * p.l2 * t11 * t5 * t18)
+                        - T::lit(2.0)
+                            * (t16 * t103 * t1 * t14 * t70 * t104 * t9 * t95 * t18)
+                        - T::lit(2.0) * (t108 * t104 * t9 * t84 * t18)
                         - t109 * t104 * t9 * t84 * t66
                         - t34 * t103 * t1 * t14 * t70 * t104 * t9 * t84 * t66
-                        - 2.0 * (t38 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - 4.0 * (t112 * t20 * t5)
-                        - 6.0 * (t114 * t1 * t70 * t104 * t50 * t9 * t18)
-                        - 6.0 * (t113 * t14 * t70 * t104 * t9 * t66 * t18)
-                        - 4.0 * (t116 * p.l2 * t70 * t11 * t5 * t66)
-                        - 4.0 * (t115 * p.l3 * t70 * t20 * t5 * t50)
+                        - T::lit(2.0)
+                            * (t38 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - T::lit(4.0) * (t112 * t20 * t5)
+                        - T::lit(6.0) * (t114 * t1 * t70 * t104 * t50 * t9 * t18)
+                        - T::lit(6.0) * (t113 * t14 * t70 * t104 * t9 * t66 * t18)
+                        - T::lit(4.0) * (t116 * p.l2 * t70 * t11 * t5 * t66)
+                        - T::lit(4.0) * (t115 * p.l3 * t70 * t20 * t5 * t50)
                         - t117 * t26 * t9 * t84
-                        - 2.0 * (t62 * p.m2 * t0 * t70 * t26 * t9)
-                        - t122 * t26 * t95 * t18 - 2.0 * (t110 * t123 * t5)
-                        - 2.0 * (t125 * t26 * t18)
-                        - 2.0 * (t43 * p.m2 * t0 * t70 * t26 * t18)
-                        - 2.0 * (t45 * p.m2 * t0 * t70 * t26 * t18)
-                        - 2.0 * (t109 * t133 * t9 * t99 * t18)
-                        - 2.0 * (t135 * t1 * t70 * t133 * t50 * t9)
-                        - 4.0 * (t54 * p.m2 * p.l2 * t70 * t11 * t26)
-                        - 2.0 * (t136 * t14 * t70 * t133 * t66 * t18)
+                        - T::lit(2.0) * (t62 * p.m2 * t0 * t70 * t26 * t9)
+                        - t122 * t26 * t95 * t18 - T::lit(2.0) * (t110 * t123 * t5)
+                        - T::lit(2.0) * (t125 * t26 * t18)
+                        - T::lit(2.0) * (t43 * p.m2 * t0 * t70 * t26 * t18)
+                        - T::lit(2.0) * (t45 * p.m2 * t0 * t70 * t26 * t18)
+                        - T::lit(2.0) * (t109 * t133 * t9 * t99 * t18)
+                        - T::lit(2.0) * (t135 * t1 * t70 * t133 * t50 * t9)
+                        - T::lit(4.0) * (t54 * p.m2 * p.l2 * t70 * t11 * t26)
+                        - T::lit(2.0) * (t136 * t14 * t70 * t133 * t66 * t18)
                         - t107 * t69 * t70 * t133 * t99 * t66 * t18
-                        - 4.0 * (t36 * p.m2 * p.l3 * t70 * t20 * t26)
-                        - 4.0 * (t24 * p.l2 * p.l3 * t70 * t11 * t20)
-                        - 4.0 * (t28 * p.l2 * p.l3 * t70 * t11 * t20)
-                        - 2.0 * (t141 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
-                        - 4.0 * (t145 * t11 * t5) - 4.0 * (t146 * t11 * t5)
-                        - 4.0 * (t148 * t11 * t5)
-                        - 2.0 * (t150 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - 2.0 * (t151 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - 2.0 * (t152 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
-                        - 4.0 * (t156 * t20 * t5)
-                        - 2.0 * (t158 * t1 * t70 * t20 * t104 * t9 * t159)
-                        - 2.0 * (t157 * t14 * t70 * t11 * t104 * t164 * t18)
+                        - T::lit(4.0) * (t36 * p.m2 * p.l3 * t70 * t20 * t26)
+                        - T::lit(4.0) * (t24 * p.l2 * p.l3 * t70 * t11 * t20)
+                        - T::lit(4.0) * (t28 * p.l2 * p.l3 * t70 * t11 * t20)
+                        - T::lit(2.0) * (t141 * p.m2 * t103 * t1 * t70 * t104 * t50 * t9)
+                        - T::lit(4.0) * (t145 * t11 * t5)
+                        - T::lit(4.0) * (t146 * t11 * t5)
+                        - T::lit(4.0) * (t148 * t11 * t5)
+                        - T::lit(2.0)
+                            * (t150 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - T::lit(2.0)
+                            * (t151 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - T::lit(2.0)
+                            * (t152 * p.m2 * t103 * t14 * t70 * t104 * t66 * t18)
+                        - T::lit(4.0) * (t156 * t20 * t5)
+                        - T::lit(2.0) * (t158 * t1 * t70 * t20 * t104 * t9 * t159)
+                        - T::lit(2.0) * (t157 * t14 * t70 * t11 * t104 * t164 * t18)
                         - t161 * t14 * t70 * t11 * t104 * t99 * t18
-                        - 2.0 * (t147 * t123 * t5) - 2.0 * (t170 * t5)
-                        - 2.0 * (t154 * t132 * t5) - 2.0 * (t155 * t132 * t5)
-                        - 2.0 * (t140 * t103 * t1 * t14 * t70 * t133 * t9 * t162 * t18)
-                        - 4.0 * (t172 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - 4.0 * (t175 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - 2.0 * (t143 * t103 * t1 * t14 * t70 * t133 * t9 * t95 * t18)
-                        - 2.0 * (t151 * t103 * t1 * t14 * t70 * t133 * t9 * t84 * t18)
-                        - 2.0 * (t152 * t103 * t1 * t14 * t70 * t133 * t9 * t164 * t18)
-                        - 2.0 * (t144 * t103 * t1 * t14 * t70 * t133 * t9 * t159 * t18)
-                        - 4.0 * (t179 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - 4.0 * (t182 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - 2.0 * (t188 * t1 * t70 * t133 * t50 * t9)
+                        - T::lit(2.0) * (t147 * t123 * t5) - T::lit(2.0) * (t170 * t5)
+                        - T::lit(2.0) * (t154 * t132 * t5)
+                        - T::lit(2.0) * (t155 * t132 * t5)
+                        - T::lit(2.0)
+                            * (t140 * t103 * t1 * t14 * t70 * t133 * t9 * t162 * t18)
+                        - T::lit(4.0) * (t172 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - T::lit(4.0) * (t175 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - T::lit(2.0)
+                            * (t143 * t103 * t1 * t14 * t70 * t133 * t9 * t95 * t18)
+                        - T::lit(2.0)
+                            * (t151 * t103 * t1 * t14 * t70 * t133 * t9 * t84 * t18)
+                        - T::lit(2.0)
+                            * (t152 * t103 * t1 * t14 * t70 * t133 * t9 * t164 * t18)
+                        - T::lit(2.0)
+                            * (t144 * t103 * t1 * t14 * t70 * t133 * t9 * t159 * t18)
+                        - T::lit(4.0) * (t179 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - T::lit(4.0) * (t182 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - T::lit(2.0) * (t188 * t1 * t70 * t133 * t50 * t9)
                         - t183 * t1 * t14 * t70 * t133 * t9 * t84 * t66
                         - t184 * t1 * t14 * t70 * t133 * t9 * t164 * t66
-                        - 2.0 * (t186 * t14 * t70 * t133 * t9 * t66)
+                        - T::lit(2.0) * (t186 * t14 * t70 * t133 * t9 * t66)
                         - t197 * t1 * t14 * t70 * t133 * t50 * t95 * t18
                         - t198 * t1 * t14 * t70 * t133 * t50 * t159 * t18
-                        - 2.0 * (t200 * t1 * t70 * t133 * t50 * t18)
+                        - T::lit(2.0) * (t200 * t1 * t70 * t133 * t50 * t18)
                         - t202 * t1 * t14 * t70 * t133 * t50 * t99 * t18
                         - t201 * t69 * t70 * t133 * t162 * t66 * t18
-                        - 2.0 * (t204 * t14 * t70 * t133 * t66 * t18)
-                        - 2.0 * (t208 * t20 * t26 * t99)
-                        - 4.0 * (t96 * t1 * t70 * t20 * t133 * t9 * t99)
-                        - 2.0 * (t121 * t133 * t95 * t18)
-                        - 4.0 * (t80 * t14 * t70 * t11 * t133 * t84 * t18)
-                        - 2.0 * (t16 * p.l1 * t70 * t132 * t104 * t95)
-                        - 4.0 * (t213 * t1 * t70 * t20 * t104 * t9 * t214)
-                        - 2.0 * (t172 * t0 * t70 * t20 * t104 * t9)
-                        - 3.0 * (t215 * t1 * t70 * t20 * t104 * t9 * t84)
-                        - 4.0
+                        - T::lit(2.0) * (t204 * t14 * t70 * t133 * t66 * t18)
+                        - T::lit(2.0) * (t208 * t20 * t26 * t99)
+                        - T::lit(4.0) * (t96 * t1 * t70 * t20 * t133 * t9 * t99)
+                        - T::lit(2.0) * (t121 * t133 * t95 * t18)
+                        - T::lit(4.0) * (t80 * t14 * t70 * t11 * t133 * t84 * t18)
+                        - T::lit(2.0) * (t16 * p.l1 * t70 * t132 * t104 * t95)
+                        - T::lit(4.0) * (t213 * t1 * t70 * t20 * t104 * t9 * t214)
+                        - T::lit(2.0) * (t172 * t0 * t70 * t20 * t104 * t9)
+                        - T::lit(3.0) * (t215 * t1 * t70 * t20 * t104 * t9 * t84)
+                        - T::lit(4.0)
                             * (t221 * t1 * t70 * t20 * t104 * t9
-                                * (t90 + t91 + t94 + 3.0 * t92))
-                        - 4.0 * (t223 * t1 * t70 * t20 * t104 * t9 * t224)
-                        - 2.0 * (t179 * t0 * t70 * t20 * t104 * t9)
-                        - 4.0 * (t216 * t14 * t70 * t11 * t104 * t234 * t18)
-                        - 3.0 * (t218 * t14 * t70 * t11 * t104 * t95 * t18)
-                        - 2.0 * (t175 * t0 * t70 * t11 * t104 * t18)
-                        - 4.0 * (t151 * p.i2 * t0 * t1 * t14 * t70 * t11 * t104 * t18)
-                        - 2.0 * (t182 * t0 * t70 * t11 * t104 * t18)
-                        - 6.0 * (t191 * t123 * t26) - t192 * t123 * t26 * (t83 + t166)
-                        - 6.0 * (t196 * t123 * t26)
+                                * (t90 + t91 + t94 + T::lit(3.0) * t92))
+                        - T::lit(4.0) * (t223 * t1 * t70 * t20 * t104 * t9 * t224)
+                        - T::lit(2.0) * (t179 * t0 * t70 * t20 * t104 * t9)
+                        - T::lit(4.0) * (t216 * t14 * t70 * t11 * t104 * t234 * t18)
+                        - T::lit(3.0) * (t218 * t14 * t70 * t11 * t104 * t95 * t18)
+                        - T::lit(2.0) * (t175 * t0 * t70 * t11 * t104 * t18)
+                        - T::lit(4.0)
+                            * (t151 * p.i2 * t0 * t1 * t14 * t70 * t11 * t104 * t18)
+                        - T::lit(2.0) * (t182 * t0 * t70 * t11 * t104 * t18)
+                        - T::lit(6.0) * (t191 * t123 * t26)
+                        - t192 * t123 * t26 * (t83 + t166)
+                        - T::lit(6.0) * (t196 * t123 * t26)
                         - t208 * t132 * t26 * (t90 + t91 + t94 + t237)
-                        - 6.0 * (t209 * t132 * t26) - 6.0 * (t212 * t132 * t26)
-                        - 8.0 * (t241 * t103 * t1 * t70 * t133 * t9 * t18)
-                        - 8.0 * (t248 * t103 * t14 * t70 * t133 * t9 * t18)
-                        - 4.0 * (t260 * t1 * t70 * t133 * t50 * t9)
-                        - 4.0 * (t262 * t1 * t70 * t133 * t50 * t9)
-                        - 4.0 * (t266 * t1 * t70 * t133 * t50 * t9)
-                        - 4.0 * (t264 * t14 * t70 * t133 * t9 * t66)
-                        - 8.0 * (t267 * t11 * t26) - 8.0 * (t269 * t11 * t26)
-                        - 8.0 * (t270 * t11 * t26)
-                        - 4.0 * (t281 * t1 * t70 * t133 * t50 * t18)
-                        - 4.0 * (t272 * t14 * t70 * t133 * t66 * t18)
-                        - 4.0 * (t276 * t14 * t70 * t133 * t66 * t18)
-                        - 4.0 * (t279 * t14 * t70 * t133 * t66 * t18)
-                        - 8.0 * (t285 * t20 * t26) - 8.0 * (t287 * t20 * t26)
-                        - 8.0 * (t290 * t20 * t26) - 4.0 * (t120 * t20 * t133 * t9)
-                        - 8.0 * (t124 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - 4.0 * (t291 * t1 * t70 * t20 * t133 * t9 * t292)
-                        - 2.0 * (t293 * t1 * t70 * t20 * t133 * t9 * t294)
-                        - 4.0 * (t295 * t1 * t70 * t20 * t133 * t9 * t95)
-                        - 2.0 * (t296 * t1 * t70 * t20 * t133 * t9 * t84)
-                        - 8.0 * (t300 * t1 * t70 * t20 * t133 * t9 * t224)
-                        - 2.0 * (t298 * t14 * t70 * t11 * t133 * t99 * t18)
-                        - 2.0 * (t299 * t14 * t70 * t11 * t133 * t162 * t18)
-                        - 4.0 * (t169 * t104) - 2.0 * (t60 * t70 * t123 * t104 * t294)
-                        - 2.0 * (t199 * p.l1 * t70 * t123 * t104 * t84)
-                        - 2.0 * (t187 * p.l1 * t70 * t132 * t104 * t99)
-                        - 2.0 * (t46 * t70 * t132 * t104 * t162)
-                        - 16.0 * (t245 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - 4.0 * (t248 * t0 * t70 * t20 * t104 * t9)
-                        - 16.0 * (t250 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - 16.0 * (t256 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
-                        - 4.0 * (t241 * t0 * t70 * t11 * t104 * t18)
-                        - 16.0 * (t243 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - 16.0 * (t253 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - 16.0 * (t258 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
-                        - 12.0 * (t268 * t123 * t26) - 12.0 * (t284 * t132 * t26)
-                        - 12.0 * (t331 * t0 * t70 * t20 * t133 * t9)
-                        - 24.0 * (t339 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - 8.0 * (t308 * t14 * t70 * t11 * t133 * t232 * t18)
-                        - 4.0 * (t309 * t14 * t70 * t11 * t133 * t219 * t18)
-                        - 8.0 * (t311 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - 4.0 * (t313 * t0 * t70 * t11 * t133 * t18)
-                        - 12.0 * (t318 * t0 * t70 * t11 * t133 * t18)
-                        - 8.0 * (t319 * t14 * t70 * t11 * t133 * t234 * t18)
-                        - 4.0 * (t320 * t14 * t70 * t11 * t133 * t214 * t18)
-                        - 24.0 * (t325 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - 4.0 * (t335 * t0 * t70 * t11 * t133 * t18)
-                        - 4.0 * (t342 * t14 * t70 * t11 * t133 * t224 * t18)
-                        - 8.0 * (t344 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - 12.0 * (t330 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - 4.0 * (t259 * p.l1 * t70 * t132 * t104 * t219)
-                        - 4.0 * (t312 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - 12.0 * (t317 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - 4.0 * (t261 * p.l1 * t70 * t132 * t104 * t214)
-                        - 4.0 * (t334 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
-                        - 4.0 * (t265 * p.l1 * t70 * t132 * t104 * t224)
-                        - 32.0 * (t349 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - 16.0 * (t351 * t0 * t70 * t20 * t133 * t9)
-                        - 32.0 * (t355 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - 16.0 * (t357 * t0 * t70 * t20 * t133 * t9)
-                        - 32.0 * (t361 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
-                        - 16.0 * (t369 * t0 * t70 * t20 * t133 * t9)
-                        - 32.0 * (t363 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
-                        - 16.0 * (t367 * t0 * t70 * t11 * t133 * t18)
-                        - 16.0 * (t350 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - 16.0 * (t356 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - 16.0 * (t368 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
-                        - 16.0 * (t366 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104),
+                        - T::lit(6.0) * (t209 * t132 * t26)
+                        - T::lit(6.0) * (t212 * t132 * t26)
+                        - T::lit(8.0) * (t241 * t103 * t1 * t70 * t133 * t9 * t18)
+                        - T::lit(8.0) * (t248 * t103 * t14 * t70 * t133 * t9 * t18)
+                        - T::lit(4.0) * (t260 * t1 * t70 * t133 * t50 * t9)
+                        - T::lit(4.0) * (t262 * t1 * t70 * t133 * t50 * t9)
+                        - T::lit(4.0) * (t266 * t1 * t70 * t133 * t50 * t9)
+                        - T::lit(4.0) * (t264 * t14 * t70 * t133 * t9 * t66)
+                        - T::lit(8.0) * (t267 * t11 * t26)
+                        - T::lit(8.0) * (t269 * t11 * t26)
+                        - T::lit(8.0) * (t270 * t11 * t26)
+                        - T::lit(4.0) * (t281 * t1 * t70 * t133 * t50 * t18)
+                        - T::lit(4.0) * (t272 * t14 * t70 * t133 * t66 * t18)
+                        - T::lit(4.0) * (t276 * t14 * t70 * t133 * t66 * t18)
+                        - T::lit(4.0) * (t279 * t14 * t70 * t133 * t66 * t18)
+                        - T::lit(8.0) * (t285 * t20 * t26)
+                        - T::lit(8.0) * (t287 * t20 * t26)
+                        - T::lit(8.0) * (t290 * t20 * t26)
+                        - T::lit(4.0) * (t120 * t20 * t133 * t9)
+                        - T::lit(8.0) * (t124 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - T::lit(4.0) * (t291 * t1 * t70 * t20 * t133 * t9 * t292)
+                        - T::lit(2.0) * (t293 * t1 * t70 * t20 * t133 * t9 * t294)
+                        - T::lit(4.0) * (t295 * t1 * t70 * t20 * t133 * t9 * t95)
+                        - T::lit(2.0) * (t296 * t1 * t70 * t20 * t133 * t9 * t84)
+                        - T::lit(8.0) * (t300 * t1 * t70 * t20 * t133 * t9 * t224)
+                        - T::lit(2.0) * (t298 * t14 * t70 * t11 * t133 * t99 * t18)
+                        - T::lit(2.0) * (t299 * t14 * t70 * t11 * t133 * t162 * t18)
+                        - T::lit(4.0) * (t169 * t104)
+                        - T::lit(2.0) * (t60 * t70 * t123 * t104 * t294)
+                        - T::lit(2.0) * (t199 * p.l1 * t70 * t123 * t104 * t84)
+                        - T::lit(2.0) * (t187 * p.l1 * t70 * t132 * t104 * t99)
+                        - T::lit(2.0) * (t46 * t70 * t132 * t104 * t162)
+                        - T::lit(16.0) * (t245 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - T::lit(4.0) * (t248 * t0 * t70 * t20 * t104 * t9)
+                        - T::lit(16.0) * (t250 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - T::lit(16.0) * (t256 * p.l3 * t0 * t1 * t70 * t20 * t104 * t9)
+                        - T::lit(4.0) * (t241 * t0 * t70 * t11 * t104 * t18)
+                        - T::lit(16.0)
+                            * (t243 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - T::lit(16.0)
+                            * (t253 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - T::lit(16.0)
+                            * (t258 * p.l2 * t0 * t14 * t70 * t11 * t104 * t18)
+                        - T::lit(12.0) * (t268 * t123 * t26)
+                        - T::lit(12.0) * (t284 * t132 * t26)
+                        - T::lit(12.0) * (t331 * t0 * t70 * t20 * t133 * t9)
+                        - T::lit(24.0) * (t339 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - T::lit(8.0) * (t308 * t14 * t70 * t11 * t133 * t232 * t18)
+                        - T::lit(4.0) * (t309 * t14 * t70 * t11 * t133 * t219 * t18)
+                        - T::lit(8.0) * (t311 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - T::lit(4.0) * (t313 * t0 * t70 * t11 * t133 * t18)
+                        - T::lit(12.0) * (t318 * t0 * t70 * t11 * t133 * t18)
+                        - T::lit(8.0) * (t319 * t14 * t70 * t11 * t133 * t234 * t18)
+                        - T::lit(4.0) * (t320 * t14 * t70 * t11 * t133 * t214 * t18)
+                        - T::lit(24.0)
+                            * (t325 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - T::lit(4.0) * (t335 * t0 * t70 * t11 * t133 * t18)
+                        - T::lit(4.0) * (t342 * t14 * t70 * t11 * t133 * t224 * t18)
+                        - T::lit(8.0) * (t344 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - T::lit(12.0) * (t330 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - T::lit(4.0) * (t259 * p.l1 * t70 * t132 * t104 * t219)
+                        - T::lit(4.0) * (t312 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - T::lit(12.0) * (t317 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - T::lit(4.0) * (t261 * p.l1 * t70 * t132 * t104 * t214)
+                        - T::lit(4.0) * (t334 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104)
+                        - T::lit(4.0) * (t265 * p.l1 * t70 * t132 * t104 * t224)
+                        - T::lit(32.0) * (t349 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - T::lit(16.0) * (t351 * t0 * t70 * t20 * t133 * t9)
+                        - T::lit(32.0) * (t355 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - T::lit(16.0) * (t357 * t0 * t70 * t20 * t133 * t9)
+                        - T::lit(32.0) * (t361 * p.l3 * t0 * t1 * t70 * t20 * t133 * t9)
+                        - T::lit(16.0) * (t369 * t0 * t70 * t20 * t133 * t9)
+                        - T::lit(32.0)
+                            * (t363 * p.l2 * t0 * t14 * t70 * t11 * t133 * t18)
+                        - T::lit(16.0) * (t367 * t0 * t70 * t11 * t133 * t18)
+                        - T::lit(16.0) * (t350 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - T::lit(16.0) * (t356 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - T::lit(16.0) * (t368 * p.l1 * p.m2 * p.l2 * t70 * t123 * t104)
+                        - T::lit(16.0) * (t366 * p.l1 * p.m2 * p.l3 * t70 * t132 * t104),
                     s_q4 * p.l1 * t14 * t5
                         * (s_q3 * p.m4 * p.l4 * p.g
-                            + 2.0 * (c_q4 * p.l1 * t14 * t70 * t5 * t77 * t66)) * t18,
+                            + T::lit(2.0) * (c_q4 * p.l1 * t14 * t70 * t5 * t77 * t66))
+                        * t18,
                 ],
                 [
                     t15
                         * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
-                            + 2.0 * (dq1 * dq4 * p.l1 * t14 * t5 * t77 * t18)
-                            + 2.0 * (t78 * ddq1 * p.l1 * t14 * t5 * t32 * t18)
-                            + 4.0 * (t370 * dq4 * p.l1 * t14 * t5 * t32 * t18)
-                            + 2.0 * (t78 * p.l1 * t14 * t70 * t5 * t32 * t66)) * t18,
-                    t70 * t20 * t32 + 2.0 * (t100 * t20 * t77) - t74,
+                            + T::lit(2.0) * (dq1 * dq4 * p.l1 * t14 * t5 * t77 * t18)
+                            + T::lit(2.0) * (t78 * ddq1 * p.l1 * t14 * t5 * t32 * t18)
+                            + T::lit(4.0) * (t370 * dq4 * p.l1 * t14 * t5 * t32 * t18)
+                            + T::lit(2.0) * (t78 * p.l1 * t14 * t70 * t5 * t32 * t66))
+                        * t18,
+                    t70 * t20 * t32 + T::lit(2.0) * (t100 * t20 * t77) - t74,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    2.0
+                    T::lit(2.0)
                         * (t370 * t0 * t69 * t26 * t77 * t66 * t18
-                            + t78 * dq4 * t20 * t32 + 2.0 * (t375 * p.l3 * t20 * t5 * t9)
-                            + 2.0 * (t374 * p.l2 * t11 * t5 * t18)
+                            + t78 * dq4 * t20 * t32
+                            + T::lit(2.0) * (t375 * p.l3 * t20 * t5 * t9)
+                            + T::lit(2.0) * (t374 * p.l2 * t11 * t5 * t18)
                             - t371 * t68 * t26 * t50 * t9 * t13
                             - t371 * t69 * t26 * t22 * t66 * t18
-                            - 2.0 * (t372 * t9 * t66) - 2.0 * (t373 * t9 * t66)
-                            - 2.0 * (t372 * t50 * t18) - 2.0 * (t373 * t50 * t18)
-                            - 2.0 * (t374 * p.l3 * t20 * t5 * t9)
-                            - 2.0 * (t375 * p.l2 * t11 * t5 * t18)),
-                    2.0 * (t376 * t77),
+                            - T::lit(2.0) * (t372 * t9 * t66)
+                            - T::lit(2.0) * (t373 * t9 * t66)
+                            - T::lit(2.0) * (t372 * t50 * t18)
+                            - T::lit(2.0) * (t373 * t50 * t18)
+                            - T::lit(2.0) * (t374 * p.l3 * t20 * t5 * t9)
+                            - T::lit(2.0) * (t375 * p.l2 * t11 * t5 * t18)),
+                    T::lit(2.0) * (t376 * t77),
                 ],
-                [2.0 * (t376 * t32), 0.0],
+                [T::lit(2.0) * (t376 * t32), T::lit(0.0)],
             ]),
         ),
     )
@@ -1675,16 +1770,16 @@ pub fn linearisation_terms(
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
 /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
 /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
-pub fn forward_dynamics_jacobians(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> Result<
     (
-        nalgebra::SVector<f64, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
     ),
     crate::DynamicsError,
 > {
@@ -1721,7 +1816,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
     "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -1733,12 +1828,12 @@ pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
 ///
 /// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations).
 #[inline]
-pub fn regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -1749,20 +1844,20 @@ pub fn regressor(
     let t1 = s_q2 * c_q3;
     let t2 = s_q3 * c_q2;
     let t3 = t2 - t1;
-    let t4 = 1.0 / t3;
+    let t4 = T::lit(1.0) / t3;
     let t5 = s_q1 * c_q2;
     let t6 = s_q2 * c_q1;
     let t7 = t5 - t6;
     let t8 = dq1 * dq1;
     let t9 = s_q1 * s_q2;
     let t10 = c_q1 * c_q2;
-    let t11 = 1.0 / p.l2;
+    let t11 = T::lit(1.0) / p.l2;
     let t12 = s_q1 * c_q3;
     let t13 = s_q3 * c_q1;
     let t14 = t13 - t12;
     let t15 = t13 * p.l1;
-    let t16 = 1.0 / (t3 * t3);
-    let t17 = 1.0 / p.l3;
+    let t16 = T::lit(1.0) / (t3 * t3);
+    let t17 = T::lit(1.0) / p.l3;
     let t18 = t9 * s_q3;
     let t19 = t18 * c_q2 * p.l1;
     let t20 = c_q2 * c_q2;
@@ -1815,34 +1910,40 @@ pub fn regressor(
     let t58 = t56 * t8 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), 0.0],
-            [ddq1, 0.0],
-            [p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7, 0.0],
-            [t26 * (t27 + t28) * t7, 0.0],
+            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
             [
-                c_q2 * p.l1 * p.g * t4 * t14 + 2.0 * (c_q3 * p.l1 * p.g * t4 * t7)
-                    + ddq1 * (p.l2 * p.l2) * t31 + 4.0 * (ddq1 * (p.l3 * p.l3) * t33)
-                    + t35 * t44 * t14 + 4.0 * (t35 * t24 * t7)
-                    + 4.0 * (t45 * ddq1 * t34 * t16 * t14 * t7)
-                    + 4.0 * (t46 * ddq1 * t34 * t16 * t14 * t7) + 2.0 * (t47 * t14 * t24)
-                    + 2.0 * (t48 * t14 * t24) + 2.0 * (t47 * t44 * t7)
-                    + 2.0 * (t48 * t44 * t7) + 2.0 * (t49 * p.l3 * t8 * t33 * t4 * t14)
-                    + 2.0 * (t50 * p.l2 * t8 * t31 * t4 * t7)
-                    - 2.0 * (t50 * p.l3 * t8 * t33 * t4 * t14)
-                    - 2.0 * (t49 * p.l2 * t8 * t31 * t4 * t7),
-                0.0,
+                p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7,
+                T::lit(0.0),
             ],
-            [t30 * (t0 * t11 * t4 * t14 + t29 * t8 * t4 * t44), 0.0],
+            [t26 * (t27 + t28) * t7, T::lit(0.0)],
+            [
+                c_q2 * p.l1 * p.g * t4 * t14
+                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t31
+                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t33) + t35 * t44 * t14
+                    + T::lit(4.0) * (t35 * t24 * t7)
+                    + T::lit(4.0) * (t45 * ddq1 * t34 * t16 * t14 * t7)
+                    + T::lit(4.0) * (t46 * ddq1 * t34 * t16 * t14 * t7)
+                    + T::lit(2.0) * (t47 * t14 * t24) + T::lit(2.0) * (t48 * t14 * t24)
+                    + T::lit(2.0) * (t47 * t44 * t7) + T::lit(2.0) * (t48 * t44 * t7)
+                    + T::lit(2.0) * (t49 * p.l3 * t8 * t33 * t4 * t14)
+                    + T::lit(2.0) * (t50 * p.l2 * t8 * t31 * t4 * t7)
+                    - T::lit(2.0) * (t50 * p.l3 * t8 * t33 * t4 * t14)
+                    - T::lit(2.0) * (t49 * p.l2 * t8 * t31 * t4 * t7),
+                T::lit(0.0),
+            ],
+            [t30 * (t0 * t11 * t4 * t14 + t29 * t8 * t4 * t44), T::lit(0.0)],
             [
                 t52 * t4
                     * (s_q3 * p.g + t53 * p.l4 * t17 * t4 * t7 + t52 * t8 * t4 * t24
-                        - 2.0 * (t54 * p.l4 * t17 * t4 * t7)) * t7,
+                        - T::lit(2.0) * (t54 * p.l4 * t17 * t4 * t7)) * t7,
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t56 * p.l4 * t8 * t33),
             ],
-            [0.0, ddq4],
+            [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + 2.0 * (t56 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                    * (t27 + t28 + T::lit(2.0) * (t56 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
                         - t55 * ddq1 * p.l1 * t17 * t4 * t7
                         - t55 * p.l1 * t17 * t8 * t4 * t24) * t7,
                 -t58,
@@ -1850,7 +1951,7 @@ pub fn regressor(
             [
                 t57 * t4
                     * (t53 * t17 * t4 * t7 + t57 * t8 * t4 * t24
-                        - 2.0 * (t54 * t17 * t4 * t7)) * t7,
+                        - T::lit(2.0) * (t54 * t17 * t4 * t7)) * t7,
                 t58,
             ],
         ]),
@@ -1860,12 +1961,12 @@ pub fn regressor(
 ///
 /// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations).
 #[inline]
-pub fn base_regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -1876,20 +1977,20 @@ pub fn base_regressor(
     let t1 = s_q2 * c_q3;
     let t2 = s_q3 * c_q2;
     let t3 = t2 - t1;
-    let t4 = 1.0 / t3;
+    let t4 = T::lit(1.0) / t3;
     let t5 = s_q1 * c_q2;
     let t6 = s_q2 * c_q1;
     let t7 = t5 - t6;
     let t8 = dq1 * dq1;
     let t9 = s_q1 * s_q2;
     let t10 = c_q1 * c_q2;
-    let t11 = 1.0 / p.l2;
+    let t11 = T::lit(1.0) / p.l2;
     let t12 = s_q1 * c_q3;
     let t13 = s_q3 * c_q1;
     let t14 = t13 - t12;
     let t15 = t13 * p.l1;
-    let t16 = 1.0 / (t3 * t3);
-    let t17 = 1.0 / p.l3;
+    let t16 = T::lit(1.0) / (t3 * t3);
+    let t17 = T::lit(1.0) / p.l3;
     let t18 = t9 * s_q3;
     let t19 = t18 * c_q2 * p.l1;
     let t20 = c_q2 * c_q2;
@@ -1936,34 +2037,41 @@ pub fn base_regressor(
     let t52 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), 0.0],
-            [ddq1, 0.0],
-            [p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7, 0.0],
-            [t26 * (t27 + t28) * t7, 0.0],
+            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
             [
-                c_q2 * p.l1 * p.g * t4 * t14 + 2.0 * (c_q3 * p.l1 * p.g * t4 * t7)
-                    + ddq1 * (p.l2 * p.l2) * t30 + 4.0 * (ddq1 * (p.l3 * p.l3) * t32)
-                    + t34 * t43 * t14 + 4.0 * (t34 * t24 * t7)
-                    + 4.0 * (t44 * ddq1 * t33 * t16 * t14 * t7)
-                    + 4.0 * (t45 * ddq1 * t33 * t16 * t14 * t7) + 2.0 * (t46 * t14 * t24)
-                    + 2.0 * (t47 * t14 * t24) + 2.0 * (t46 * t43 * t7)
-                    + 2.0 * (t47 * t43 * t7) + 2.0 * (t48 * p.l3 * t8 * t32 * t4 * t14)
-                    + 2.0 * (t49 * p.l2 * t8 * t30 * t4 * t7)
-                    - 2.0 * (t49 * p.l3 * t8 * t32 * t4 * t14)
-                    - 2.0 * (t48 * p.l2 * t8 * t30 * t4 * t7),
-                0.0,
+                p.l1 * t4 * (c_q3 * p.g + t0 * t4 * t7 + p.l1 * t8 * t4 * t24) * t7,
+                T::lit(0.0),
+            ],
+            [t26 * (t27 + t28) * t7, T::lit(0.0)],
+            [
+                c_q2 * p.l1 * p.g * t4 * t14
+                    + T::lit(2.0) * (c_q3 * p.l1 * p.g * t4 * t7)
+                    + ddq1 * (p.l2 * p.l2) * t30
+                    + T::lit(4.0) * (ddq1 * (p.l3 * p.l3) * t32) + t34 * t43 * t14
+                    + T::lit(4.0) * (t34 * t24 * t7)
+                    + T::lit(4.0) * (t44 * ddq1 * t33 * t16 * t14 * t7)
+                    + T::lit(4.0) * (t45 * ddq1 * t33 * t16 * t14 * t7)
+                    + T::lit(2.0) * (t46 * t14 * t24) + T::lit(2.0) * (t47 * t14 * t24)
+                    + T::lit(2.0) * (t46 * t43 * t7) + T::lit(2.0) * (t47 * t43 * t7)
+                    + T::lit(2.0) * (t48 * p.l3 * t8 * t32 * t4 * t14)
+                    + T::lit(2.0) * (t49 * p.l2 * t8 * t30 * t4 * t7)
+                    - T::lit(2.0) * (t49 * p.l3 * t8 * t32 * t4 * t14)
+                    - T::lit(2.0) * (t48 * p.l2 * t8 * t30 * t4 * t7),
+                T::lit(0.0),
             ],
             [
                 t50 * t4
                     * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t17 * t4 * t7
                         + t50 * t8 * t4 * t24
-                        - 2.0 * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7)) * t7,
+                        - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t17 * t4 * t7))
+                    * t7,
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t52 * p.l4 * t8 * t32),
             ],
-            [0.0, ddq4],
+            [T::lit(0.0), ddq4],
             [
                 t26
-                    * (t27 + t28 + 2.0 * (t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
+                    * (t27 + t28 + T::lit(2.0) * (t52 * dq1 * dq4 * p.l1 * t17 * t4 * t7)
                         - t51 * ddq1 * p.l1 * t17 * t4 * t7
                         - t51 * p.l1 * t17 * t8 * t4 * t24) * t7,
                 -(t52 * t8 * t32),
@@ -1975,8 +2083,8 @@ pub fn base_regressor(
 ///
 /// Cost: 7 additions, 7 multiplications, 1 divisions, 0 sin_cos calls (15 operations).
 #[inline]
-pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
-    let t0 = 1.0 / (p.l2 * p.l2);
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    let t0 = T::lit(1.0) / (p.l2 * p.l2);
     let t1 = p.i2 * t0;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
@@ -1997,13 +2105,13 @@ pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
 #[inline]
-pub fn contribution_link1(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link1<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, _, _, _]] = q.data.0;
     let _ = qd;
     let [[ddq1, _]] = qdd.data.0;
@@ -2011,7 +2119,10 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [
+                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g,
+                T::lit(0.0),
+            ],
         ]),
     )
 }
@@ -2019,35 +2130,35 @@ pub fn contribution_link1(
 ///
 /// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
 #[inline]
-pub fn contribution_link3(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link3<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
-    let t0 = 1.0 / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let t1 = p.l1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t2 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t3 = 1.0 / t2;
+    let t3 = T::lit(1.0) / t2;
     let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t5 = s_q2 * c_q1;
     let t6 = s_q1 * c_q2 - t5;
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
+    let t9 = T::lit(1.0) / p.l2;
     let t10 = s_q1 * c_q3;
     let t11 = s_q3 * c_q1;
     let t12 = t11 - t10;
     let t13 = t11 * p.l1;
-    let t14 = 1.0 / (t2 * t2);
+    let t14 = T::lit(1.0) / (t2 * t2);
     let t15 = t7 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t10 * t16 * p.l1;
@@ -2065,7 +2176,7 @@ pub fn contribution_link3(
                                 - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
                                 - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
                                 - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
-                0.0,
+                T::lit(0.0),
             ],
         ]),
     )
@@ -2074,13 +2185,13 @@ pub fn contribution_link3(
 ///
 /// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations).
 #[inline]
-pub fn contribution_coupler(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_coupler<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
@@ -2090,7 +2201,7 @@ pub fn contribution_coupler(
     let t0 = s_q2 * c_q3;
     let t1 = s_q3 * c_q2;
     let t2 = t1 - t0;
-    let t3 = 1.0 / t2;
+    let t3 = T::lit(1.0) / t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q1 * c_q3;
     let t5 = s_q3 * c_q1;
@@ -2098,17 +2209,17 @@ pub fn contribution_coupler(
     let t7 = s_q1 * c_q2;
     let t8 = s_q2 * c_q1;
     let t9 = t7 - t8;
-    let t10 = 1.0 / p.l2;
+    let t10 = T::lit(1.0) / p.l2;
     let t11 = p.l1 * t10 * t3 * t6;
     let t12 = t11 * t11;
     let t13 = p.l2 * p.l2;
     let t14 = p.m2 * t13 + p.i2;
-    let t15 = 1.0 / p.l3;
+    let t15 = T::lit(1.0) / p.l3;
     let t16 = p.l1 * t15 * t3 * t9;
     let t17 = t16 * t16;
     let t18 = p.l1 * p.l1;
     let t19 = dq1 * dq1;
-    let t20 = 1.0 / (t2 * t2);
+    let t20 = T::lit(1.0) / (t2 * t2);
     let t21 = s_q1 * s_q3;
     let t22 = c_q1 * c_q3;
     let t23 = t8 * p.l1;
@@ -2145,20 +2256,21 @@ pub fn contribution_coupler(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (t45 * p.l3 * t19 * t17 * t3 * t6)
-                    + 2.0 * (t44 * p.l2 * t19 * t12 * t3 * t9)
+                T::lit(2.0) * (t45 * p.l3 * t19 * t17 * t3 * t6)
+                    + T::lit(2.0) * (t44 * p.l2 * t19 * t12 * t3 * t9)
                     - c_q2 * p.l1 * p.m2 * p.g * t3 * t6
-                    - 2.0 * (c_q3 * p.l1 * p.m2 * p.g * t3 * t9) - ddq1 * t12 * t14
-                    - 4.0 * (ddq1 * p.m2 * (p.l3 * p.l3) * t17)
-                    - t18 * (1.0 / t13) * t19 * t20 * t31 * t6 * t14
-                    - 4.0 * (p.m2 * t18 * t19 * t20 * t39 * t9)
-                    - 4.0 * (t40 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
-                    - 4.0 * (t41 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
-                    - 2.0 * (t42 * t6 * t39) - 2.0 * (t43 * t6 * t39)
-                    - 2.0 * (t42 * t31 * t9) - 2.0 * (t43 * t31 * t9)
-                    - 2.0 * (t44 * p.l3 * t19 * t17 * t3 * t6)
-                    - 2.0 * (t45 * p.l2 * t19 * t12 * t3 * t9),
-                0.0,
+                    - T::lit(2.0) * (c_q3 * p.l1 * p.m2 * p.g * t3 * t9)
+                    - ddq1 * t12 * t14
+                    - T::lit(4.0) * (ddq1 * p.m2 * (p.l3 * p.l3) * t17)
+                    - t18 * (T::lit(1.0) / t13) * t19 * t20 * t31 * t6 * t14
+                    - T::lit(4.0) * (p.m2 * t18 * t19 * t20 * t39 * t9)
+                    - T::lit(4.0) * (t40 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - T::lit(4.0) * (t41 * ddq1 * p.m2 * t18 * t20 * t6 * t9)
+                    - T::lit(2.0) * (t42 * t6 * t39) - T::lit(2.0) * (t43 * t6 * t39)
+                    - T::lit(2.0) * (t42 * t31 * t9) - T::lit(2.0) * (t43 * t31 * t9)
+                    - T::lit(2.0) * (t44 * p.l3 * t19 * t17 * t3 * t6)
+                    - T::lit(2.0) * (t45 * p.l2 * t19 * t12 * t3 * t9),
+                T::lit(0.0),
             ],
         ]),
     )
@@ -2167,22 +2279,22 @@ pub fn contribution_coupler(
 ///
 /// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
 #[inline]
-pub fn contribution_leg(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_leg<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
-    let t0 = 1.0 / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t1 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t2 = 1.0 / t1;
+    let t2 = T::lit(1.0) / t1;
     let t3 = p.l1 * t0 * t2;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
@@ -2191,12 +2303,12 @@ pub fn contribution_leg(
     let t6 = dq1 * dq1;
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
-    let t9 = 1.0 / p.l2;
+    let t9 = T::lit(1.0) / p.l2;
     let t10 = s_q1 * c_q3;
     let t11 = s_q3 * c_q1;
     let t12 = t11 - t10;
     let t13 = t11 * p.l1;
-    let t14 = 1.0 / (t1 * t1);
+    let t14 = T::lit(1.0) / (t1 * t1);
     let t15 = t7 * s_q3 * c_q2 * p.l1;
     let t16 = c_q2 * c_q2;
     let t17 = t10 * t16 * p.l1;
@@ -2216,7 +2328,7 @@ pub fn contribution_leg(
             [
                 t3
                     * (t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5
-                        + 2.0
+                        + T::lit(2.0)
                             * (t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
                                 * t5) + t21 * p.l1 * t0 * t6 * t2 * t23 * t20
                         - ddq1 * p.l1 * p.i4y * t0 * t2 * t5
@@ -2242,14 +2354,14 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution(
+pub fn body_contribution<T: crate::Real>(
     body: Body,
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     match body {
         Body::Link1 => contribution_link1(p, q, qd, qdd, tau),
         Body::Link3 => contribution_link3(p, q, qd, qdd, tau),
@@ -2263,12 +2375,12 @@ pub fn body_contribution(
 /// and [`crate::DynamicsError::NotPositiveDefinite`] when M is not positive definite (for example for
 /// non-physical parameters). It never panics.
 #[inline]
-pub fn forward_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> Result<nalgebra::SVector<f64, DOF>, crate::DynamicsError> {
+pub fn forward_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
@@ -2279,11 +2391,11 @@ pub fn forward_dynamics(
 /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
 /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
 /// finite. It never panics.
-pub fn solve_closure(
-    p: &Params,
-    q_independent: &nalgebra::SVector<f64, DOF>,
-    guess: &nalgebra::SVector<f64, NQ>,
-) -> Result<nalgebra::SVector<f64, NQ>, crate::ClosureError> {
+pub fn solve_closure<T: crate::Real>(
+    p: &Params<T>,
+    q_independent: &nalgebra::SVector<T, DOF>,
+    guess: &nalgebra::SVector<T, NQ>,
+) -> Result<nalgebra::SVector<T, NQ>, crate::ClosureError> {
     crate::close_loops(
         *guess,
         q_independent,

@@ -23,33 +23,52 @@ pub const DEPENDENT: [&str; NC] = [];
 pub const INPUTS: [&str; NU] = ["tau1", "tau4"];
 /// The bodies, in the order of the coupling matrix's row blocks.
 pub const BODIES: [&str; 4] = ["link1", "link3", "coupler", "leg"];
-/// The model's parameters, one field per declared parameter.
+/// The model's parameters, one field per declared parameter; `T` is `f64` or `f32`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
+pub struct Params<T = f64> {
     /// mass of link 1 [kg].
-    pub m1: f64,
+    pub m1: T,
     /// moment of inertia of link 1 about k, at its centre of mass [kg m^2].
-    pub i1: f64,
+    pub i1: T,
     /// mass of link 3 [kg].
-    pub m3: f64,
+    pub m3: T,
     /// moment of inertia of link 3 about k, at its centre of mass [kg m^2].
-    pub i3: f64,
+    pub i3: T,
     /// half-length of links 1 and 3 (pivot to centre of mass) [m].
-    pub l1: f64,
+    pub l1: T,
     /// mass of the coupler (link 2); only its weight enters, as in the paper [kg].
-    pub m2: f64,
+    pub m2: T,
     /// mass of the leg [kg].
-    pub m4: f64,
+    pub m4: T,
     /// distance from the hip to the centre of mass of the leg [m].
-    pub l4: f64,
+    pub l4: T,
     /// principal moment of inertia of the leg about its i axis [kg m^2].
-    pub i4x: f64,
+    pub i4x: T,
     /// principal moment of inertia of the leg about its j axis [kg m^2].
-    pub i4y: f64,
+    pub i4y: T,
     /// principal moment of inertia of the leg about its k axis [kg m^2].
-    pub i4z: f64,
+    pub i4z: T,
     /// gravitational acceleration [m/s^2].
-    pub g: f64,
+    pub g: T,
+}
+impl Params<f64> {
+    /// The same parameters in another precision, e.g. `SUBJECT.cast::<f32>()` for an f32 controller.
+    pub fn cast<T: crate::Real>(&self) -> Params<T> {
+        Params {
+            m1: T::lit(self.m1),
+            i1: T::lit(self.i1),
+            m3: T::lit(self.m3),
+            i3: T::lit(self.i3),
+            l1: T::lit(self.l1),
+            m2: T::lit(self.m2),
+            m4: T::lit(self.m4),
+            l4: T::lit(self.l4),
+            i4x: T::lit(self.i4x),
+            i4y: T::lit(self.i4y),
+            i4z: T::lit(self.i4z),
+            g: T::lit(self.g),
+        }
+    }
 }
 /// Parameter set `subject_180cm_80kg`: typical male adult, 1.80 m and 80 kg (Table 2).
 pub const SUBJECT_180CM_80KG: Params = Params {
@@ -106,10 +125,10 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ///
 /// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations).
 #[inline]
-pub fn mass_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, DOF> {
+pub fn mass_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q4]] = q.data.0;
     let t0 = p.l1 * p.l1;
     let (_, c_q4) = crate::sin_cos(q4);
@@ -119,9 +138,9 @@ pub fn mass_matrix(
             [
                 p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y
                     + c_q4 * c_q4 * (t1 + p.i4z - p.i4y),
-                0.0,
+                T::lit(0.0),
             ],
-            [0.0, t1 + p.i4x],
+            [T::lit(0.0), t1 + p.i4x],
         ]),
     )
 }
@@ -129,11 +148,11 @@ pub fn mass_matrix(
 ///
 /// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations).
 #[inline]
-pub fn bias(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn bias<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[_, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let (s_q4, c_q4) = crate::sin_cos(q4);
@@ -142,7 +161,7 @@ pub fn bias(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                2.0 * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                T::lit(2.0) * (t0 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
                 t0 * (dq1 * dq1) * (t1 + p.i4z - p.i4y),
             ],
         ]),
@@ -152,10 +171,10 @@ pub fn bias(
 ///
 /// Cost: 3 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (16 operations).
 #[inline]
-pub fn gravity(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q4, c_q4) = crate::sin_cos(q4);
@@ -163,7 +182,7 @@ pub fn gravity(
         nalgebra::ArrayStorage([
             [
                 p.g
-                    * (c_q1 * p.l1 * (p.m1 + p.m3 + 2.0 * p.m2)
+                    * (c_q1 * p.l1 * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
                         + s_q1 * c_q4 * p.m4 * p.l4),
                 s_q4 * c_q1 * p.m4 * p.l4 * p.g,
             ],
@@ -174,24 +193,26 @@ pub fn gravity(
 ///
 /// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
 #[inline]
-pub fn input_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, DOF, NU> {
+pub fn input_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, DOF, NU> {
     let _ = q;
     let _ = p;
-    nalgebra::SMatrix::from_data(nalgebra::ArrayStorage([[1.0, 0.0], [0.0, 1.0]]))
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([[T::lit(1.0), T::lit(0.0)], [T::lit(0.0), T::lit(1.0)]]),
+    )
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
 /// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations).
 #[inline]
-pub fn generalized_forces(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn generalized_forces<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -205,9 +226,9 @@ pub fn generalized_forces(
         nalgebra::ArrayStorage([
             [
                 ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
-                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
+                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
                     + s_q1 * c_q4 * p.m4 * p.l4 * p.g + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    + T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -218,12 +239,12 @@ pub fn generalized_forces(
 ///
 /// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations).
 #[inline]
-pub fn inverse_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SVector<f64, NU> {
+pub fn inverse_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SVector<T, NU> {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -237,9 +258,9 @@ pub fn inverse_dynamics(
         nalgebra::ArrayStorage([
             [
                 ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
-                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
+                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
                     + s_q1 * c_q4 * p.m4 * p.l4 * p.g + c_q4 * c_q4 * ddq1 * t2
-                    + 2.0 * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    + T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
                 ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
                     + t3 * (dq1 * dq1) * t2,
             ],
@@ -250,12 +271,12 @@ pub fn inverse_dynamics(
 ///
 /// Cost: 17 additions, 27 multiplications, 0 divisions, 2 sin_cos calls (46 operations).
 #[inline]
-pub fn mass_matrix_and_rhs(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> (nalgebra::SMatrix<f64, DOF, DOF>, nalgebra::SVector<f64, DOF>) {
+pub fn mass_matrix_and_rhs<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
@@ -268,15 +289,18 @@ pub fn mass_matrix_and_rhs(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2, 0.0],
-                [0.0, t1 + p.i4x],
+                [
+                    p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2,
+                    T::lit(0.0),
+                ],
+                [T::lit(0.0), t1 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + 2.0 * (t3 * dq1 * dq4 * t2)
-                        - c_q1 * p.l1 * p.g * (p.m1 + p.m3 + 2.0 * p.m2)
+                    tau1 + T::lit(2.0) * (t3 * dq1 * dq4 * t2)
+                        - c_q1 * p.l1 * p.g * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
                         - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
                     tau4 + t3 * (dq1 * dq1) * (p.i4y - t1 - p.i4z)
                         - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
@@ -289,10 +313,10 @@ pub fn mass_matrix_and_rhs(
 ///
 /// Cost: 0 additions, 13 multiplications, 0 divisions, 2 sin_cos calls (15 operations).
 #[inline]
-pub fn coupling_matrix(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-) -> nalgebra::SMatrix<f64, NV, DOF> {
+pub fn coupling_matrix<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
@@ -304,36 +328,36 @@ pub fn coupling_matrix(
             [
                 t1,
                 t2,
-                1.0,
+                T::lit(1.0),
                 t1,
                 t2,
-                1.0,
-                (-2.0) * t0,
-                2.0 * t2,
-                0.0,
+                T::lit(1.0),
+                (-T::lit(2.0)) * t0,
+                T::lit(2.0) * t2,
+                T::lit(0.0),
                 c_q1 * c_q4 * p.l4,
                 s_q1 * c_q4 * p.l4,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
                 s_q4,
                 c_q4,
             ],
             [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
                 -(s_q1 * s_q4 * p.l4),
                 s_q4 * c_q1 * p.l4,
                 -(c_q4 * p.l4),
-                1.0,
-                0.0,
-                0.0,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
             ],
         ]),
     )
@@ -342,18 +366,18 @@ pub fn coupling_matrix(
 ///
 /// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations).
 #[inline]
-pub fn kinetic_energy(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-) -> f64 {
+pub fn kinetic_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> T {
     let [[_, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let t0 = dq1 * dq1;
     let t1 = p.l1 * p.l1;
     let t2 = p.m4 * (p.l4 * p.l4);
     let (_, c_q4) = crate::sin_cos(q4);
-    0.5
+    T::lit(0.5)
         * (t0 * (p.m1 * t1 + p.i1 + p.m3 * t1 + p.i3 + p.i4y) + dq4 * dq4 * (t2 + p.i4x)
             + c_q4 * c_q4 * t0 * (t2 + p.i4z - p.i4y))
 }
@@ -361,26 +385,29 @@ pub fn kinetic_energy(
 ///
 /// Cost: 3 additions, 7 multiplications, 0 divisions, 2 sin_cos calls (12 operations).
 #[inline]
-pub fn potential_energy(p: &Params, q: &nalgebra::SVector<f64, NQ>) -> f64 {
+pub fn potential_energy<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+) -> T {
     let [[q1, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (_, c_q4) = crate::sin_cos(q4);
-    p.g * (s_q1 * p.l1 * (p.m1 + p.m3 + 2.0 * p.m2) - c_q1 * c_q4 * p.m4 * p.l4)
+    p.g * (s_q1 * p.l1 * (p.m1 + p.m3 + T::lit(2.0) * p.m2) - c_q1 * c_q4 * p.m4 * p.l4)
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
 /// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations).
 #[inline]
-pub fn linearisation_terms(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> (
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
-    nalgebra::SMatrix<f64, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
@@ -401,24 +428,24 @@ pub fn linearisation_terms(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + t1 * t3, 0.0],
-                [0.0, t2 + p.i4x],
+                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + t1 * t3, T::lit(0.0)],
+                [T::lit(0.0), t2 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.g * (s_q1 * p.l1 * (p.m1 + p.m3 + 2.0 * p.m2) - t4), t6],
+                [p.g * (s_q1 * p.l1 * (p.m1 + p.m3 + T::lit(2.0) * p.m2) - t4), t6],
                 [
-                    2.0 * (dq1 * dq4 * t5) + t6 + 2.0 * (t7 * ddq1 * t3)
-                        + 4.0 * (t1 * dq1 * dq4 * t3),
-                    t8 * t3 + 2.0 * (t1 * t8 * t5) - t4 * p.g,
+                    T::lit(2.0) * (dq1 * dq4 * t5) + t6 + T::lit(2.0) * (t7 * ddq1 * t3)
+                        + T::lit(4.0) * (t1 * dq1 * dq4 * t3),
+                    t8 * t3 + T::lit(2.0) * (t1 * t8 * t5) - t4 * p.g,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [2.0 * (t7 * dq4 * t3), 2.0 * (t9 * t5)],
-                [2.0 * (t9 * t3), 0.0],
+                [T::lit(2.0) * (t7 * dq4 * t3), T::lit(2.0) * (t9 * t5)],
+                [T::lit(2.0) * (t9 * t3), T::lit(0.0)],
             ]),
         ),
     )
@@ -426,16 +453,16 @@ pub fn linearisation_terms(
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
 /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
 /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
-pub fn forward_dynamics_jacobians(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
 ) -> Result<
     (
-        nalgebra::SVector<f64, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
-        nalgebra::SMatrix<f64, DOF, DOF>,
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
     ),
     crate::DynamicsError,
 > {
@@ -468,7 +495,7 @@ pub const BASE_PARAMETERS: [&str; NBASE] = [
     "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
-pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
     nalgebra::SVector::from_data(
         nalgebra::ArrayStorage([
@@ -480,12 +507,12 @@ pub fn theta(p: &Params) -> nalgebra::SVector<f64, NTHETA> {
 ///
 /// Cost: 8 additions, 31 multiplications, 0 divisions, 2 sin_cos calls (41 operations).
 #[inline]
-pub fn regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NTHETA> {
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -499,18 +526,18 @@ pub fn regressor(
     let t5 = t3 * t4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [t0, 0.0],
-            [ddq1, 0.0],
-            [t0, 0.0],
-            [ddq1, 0.0],
-            [2.0 * (c_q1 * p.l1 * p.g), 0.0],
+            [t0, T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
+            [t0, T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
+            [T::lit(2.0) * (c_q1 * p.l1 * p.g), T::lit(0.0)],
             [
-                c_q4 * p.l4 * (s_q1 * p.g + t1 * p.l4 - 2.0 * (t2 * p.l4)),
+                c_q4 * p.l4 * (s_q1 * p.g + t1 * p.l4 - T::lit(2.0) * (t2 * p.l4)),
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t3 * p.l4 * t4),
             ],
-            [0.0, ddq4],
-            [ddq1 + 2.0 * (t3 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -t5],
-            [c_q4 * (t1 - 2.0 * t2), t5],
+            [T::lit(0.0), ddq4],
+            [ddq1 + T::lit(2.0) * (t3 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -t5],
+            [c_q4 * (t1 - T::lit(2.0) * t2), t5],
         ]),
     )
 }
@@ -518,12 +545,12 @@ pub fn regressor(
 ///
 /// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations).
 #[inline]
-pub fn base_regressor(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-) -> nalgebra::SMatrix<f64, DOF, NBASE> {
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -533,16 +560,16 @@ pub fn base_regressor(
     let t1 = dq1 * dq1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + c_q1 * p.g), 0.0],
-            [ddq1, 0.0],
+            [p.l1 * (ddq1 * p.l1 + c_q1 * p.g), T::lit(0.0)],
+            [ddq1, T::lit(0.0)],
             [
                 c_q4 * p.l4
                     * (s_q1 * p.g + c_q4 * ddq1 * p.l4
-                        - 2.0 * (s_q4 * dq1 * dq4 * p.l4)),
+                        - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l4)),
                 p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t0 * p.l4 * t1),
             ],
-            [0.0, ddq4],
-            [ddq1 + 2.0 * (t0 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -(t0 * t1)],
+            [T::lit(0.0), ddq4],
+            [ddq1 + T::lit(2.0) * (t0 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -(t0 * t1)],
         ]),
     )
 }
@@ -550,12 +577,12 @@ pub fn base_regressor(
 ///
 /// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations).
 #[inline]
-pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.m1 + p.m3 + 2.0 * p.m2,
-                p.i1 + p.i3 + p.i4z - 2.0 * (p.m2 * (p.l1 * p.l1)),
+                p.m1 + p.m3 + T::lit(2.0) * p.m2,
+                p.i1 + p.i3 + p.i4z - T::lit(2.0) * (p.m2 * (p.l1 * p.l1)),
                 p.m4,
                 p.i4x,
                 p.i4y - p.i4z,
@@ -567,13 +594,13 @@ pub fn base_parameters(p: &Params) -> nalgebra::SVector<f64, NBASE> {
 ///
 /// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
 #[inline]
-pub fn contribution_link1(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link1<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, _]] = q.data.0;
     let _ = qd;
     let [[ddq1, _]] = qdd.data.0;
@@ -581,7 +608,10 @@ pub fn contribution_link1(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g, 0.0],
+            [
+                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g,
+                T::lit(0.0),
+            ],
         ]),
     )
 }
@@ -589,13 +619,13 @@ pub fn contribution_link1(
 ///
 /// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations).
 #[inline]
-pub fn contribution_link3(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_link3<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, _]] = q.data.0;
     let _ = qd;
     let [[ddq1, _]] = qdd.data.0;
@@ -603,7 +633,10 @@ pub fn contribution_link3(
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [-(ddq1 * (p.m3 * (p.l1 * p.l1) + p.i3) + c_q1 * p.m3 * p.l1 * p.g), 0.0],
+            [
+                -(ddq1 * (p.m3 * (p.l1 * p.l1) + p.i3) + c_q1 * p.m3 * p.l1 * p.g),
+                T::lit(0.0),
+            ],
         ]),
     )
 }
@@ -611,33 +644,35 @@ pub fn contribution_link3(
 ///
 /// Cost: 0 additions, 4 multiplications, 0 divisions, 1 sin_cos calls (5 operations).
 #[inline]
-pub fn contribution_coupler(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_coupler<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, _]] = q.data.0;
     let _ = qd;
     let _ = qdd;
     let _ = tau;
     let (_, c_q1) = crate::sin_cos(q1);
     nalgebra::SMatrix::from_data(
-        nalgebra::ArrayStorage([[(-2.0) * (c_q1 * p.l1 * p.m2 * p.g), 0.0]]),
+        nalgebra::ArrayStorage([
+            [(-T::lit(2.0)) * (c_q1 * p.l1 * p.m2 * p.g), T::lit(0.0)],
+        ]),
     )
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations).
 #[inline]
-pub fn contribution_leg(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+pub fn contribution_leg<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
@@ -650,7 +685,8 @@ pub fn contribution_leg(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                c_q4 * c_q4 * ddq1 * t1 + 2.0 * (t2 * dq1 * dq4 * (t0 + p.i4z - p.i4y))
+                c_q4 * c_q4 * ddq1 * t1
+                    + T::lit(2.0) * (t2 * dq1 * dq4 * (t0 + p.i4z - p.i4y))
                     - ddq1 * p.i4y - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
                 tau4 + t2 * (dq1 * dq1) * t1 - ddq4 * (t0 + p.i4x)
                     - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
@@ -672,14 +708,14 @@ pub enum Body {
 }
 /// The contribution C_kᵀ f_k of one body to Q = Cᵀ f = B τ − M q̈ − h − g; the contributions of all
 /// bodies sum to Q, which is zero on a solution of the equations of motion.
-pub fn body_contribution(
+pub fn body_contribution<T: crate::Real>(
     body: Body,
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    qdd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> nalgebra::SVector<f64, DOF> {
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> nalgebra::SVector<T, DOF> {
     match body {
         Body::Link1 => contribution_link1(p, q, qd, qdd, tau),
         Body::Link3 => contribution_link3(p, q, qd, qdd, tau),
@@ -693,12 +729,12 @@ pub fn body_contribution(
 /// and [`crate::DynamicsError::NotPositiveDefinite`] when M is not positive definite (for example for
 /// non-physical parameters). It never panics.
 #[inline]
-pub fn forward_dynamics(
-    p: &Params,
-    q: &nalgebra::SVector<f64, NQ>,
-    qd: &nalgebra::SVector<f64, DOF>,
-    tau: &nalgebra::SVector<f64, NU>,
-) -> Result<nalgebra::SVector<f64, DOF>, crate::DynamicsError> {
+pub fn forward_dynamics<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
