@@ -44,8 +44,10 @@ fn worker() -> &'static Mutex<Sender<Job>> {
     static WORKER: OnceLock<Mutex<Sender<Job>>> = OnceLock::new();
     WORKER.get_or_init(|| {
         let (tx, rx) = channel::<Job>();
+        // Deep expressions (long chains) recurse deeply inside the CAS: give its thread a large stack.
         thread::Builder::new()
             .name("symbolica".into())
+            .stack_size(512 << 20)
             .spawn(move || {
                 let _lock = cross_process_lock();
                 for job in rx {

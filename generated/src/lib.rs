@@ -126,6 +126,9 @@ pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: 
         }
         let small_step = step.iter().all(|d| d.abs() <= step_tol * (T::one() + amax(q.as_slice())));
         if small_step || amax(r.as_slice()) <= step_tol {
+            if !q.iter().all(|x| x.is_finite()) {
+                return Err(ClosureError::NonFinite);
+            }
             return if amax(residual(&q).as_slice()) <= accept { Ok(q) } else { Err(ClosureError::NotConverged) };
         }
     }
