@@ -218,6 +218,17 @@ pub fn diff(old: &Model, new: &Model) -> Result<String, DiffError> {
     }
     used_aux.sort_unstable();
     let old_aux = da.closure.aux.len();
+    // Intermediates both models have, but with other definitions (the loop geometry changed).
+    for (i, a) in da.closure.aux.iter().enumerate() {
+        if let Some(b) = db.closure.aux.iter().find(|b| b.name == a.name) {
+            let new_def = space.translate(&b.definition, new, &db);
+            let delta = simplify(vec![new_def.clone().sub(a.definition.clone())]).remove(0);
+            if !delta.is_zero() {
+                let show = |e: &Expr| pretty(&collect(e), &|s| space.name(s));
+                let _ = writeln!(o, "{} changed: was {}, is {}", space.aux[i], show(&a.definition), show(&new_def));
+            }
+        }
+    }
     for i in used_aux {
         if i >= old_aux {
             if let Some(a) = db.closure.aux.iter().find(|a| a.name == space.aux[i]) {

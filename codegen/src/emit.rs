@@ -48,11 +48,6 @@ impl Names<'_> {
 
 use quote::ToTokens;
 
-/// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
-pub fn reserved_locals(coordinate: &str) -> [String; 4] {
-    [format!("d{coordinate}"), format!("dd{coordinate}"), format!("s_{coordinate}"), format!("c_{coordinate}")]
-}
-
 fn literal(r: Rational) -> TokenStream {
     let lit = Literal::f64_unsuffixed(r.abs().to_f64());
     if r.is_negative() {
@@ -290,7 +285,7 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
 }
 
 /// The whole module of a model, as tokens, and the cost of each function.
-pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations, reg: &Regressor) -> (TokenStream, Vec<Function>) {
+pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations, reg: &Result<Regressor, String>) -> (TokenStream, Vec<Function>) {
     let n = model.dof();
     let nq = model.nq();
     let dependent = model.dependent_coordinates();
@@ -469,7 +464,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             /// dependent ones by Newton's method (at most 50 iterations), starting from `guess`.
             ///
             /// The iteration converges to the assembly branch of `guess`: pass the previous configuration when
-            /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
+            /// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 4500 ε (1e-12 in f64, 5e-4 in f32), or a
             /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
             /// finite. It never panics.
             pub fn solve_closure<T: crate::Real>(
@@ -517,7 +512,8 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         }
     });
 
-    // The inertial-parameter regressor and the base parameters.
+    // The inertial-parameter regressor and the base parameters, where the model has them.
+    if let Ok(reg) = reg {
     let nt = reg.theta.len();
     let nb_base = reg.base.len();
     let theta_names = reg.theta.iter().map(|&i| model.parameters[i].name.clone());
@@ -548,6 +544,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let bvals: Vec<Expr> = reg.base.iter().map(|b| simplify(vec![Expr::sum(b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))))]).remove(0)).collect();
     emit("base_parameters", "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
         quote!(p: &Params<T>), quote!(nalgebra::SVector<T, NBASE>), bvals, &matrix(nb_base, 1));
+    }
 
     // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.
     let tau_arg2 = quote!(tau: &nalgebra::SVector<T, NU>);

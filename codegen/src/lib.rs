@@ -3,36 +3,56 @@
 //! The data flows one way, one function per stage:
 //!
 //! ```text
-//! model text ──parse_model──▶ Model ──kinematics──▶ u_k, C_k, u̇_k ──efforts──▶ f_k
-//!     ──assemble──▶ Equations (Q = Cᵀ f split into M, h, g, B; energies)   [simplified, canonical]
+//! model text ──parse_model──▶ Model ──closure──▶ loop closure (G, S, D; mobility)
+//!     ──kinematics──▶ u_k, C_k, u̇_k ──efforts──▶ f_k
+//!     ──assemble──▶ Equations (Q = Cᵀ f split into M, h, g, B; energies; ∂Q/∂q)   [simplified, canonical]
+//!     ──regressor──▶ Y = ∂(M q̈ + h + g)/∂θ and the base parameters
 //!     ──emit::module──▶ straight-line programs (CSE) as tokens ──render──▶ formatted source
 //!     ──report──▶ the readable equations file
+//! diff::diff compares the Equations of two models entry by entry.
 //! ```
 //!
-//! Only [`cas`] names symbolica; every other module speaks [`expr::Expr`]. The `xtask` crate writes files.
+//! Only `cas` names symbolica; every other module speaks [`expr::Expr`]. The `xtask` crate writes files.
+//!
+//! Without the default feature `cas`, only parsing and validation are built (`expr`, `syntax`,
+//! `diagnostics`, `model`): that is what the fuzz target in `codegen/fuzz` links, with no CAS.
 
+#[cfg(feature = "cas")]
 pub mod cas;
+#[cfg(feature = "cas")]
 pub mod closure;
 pub mod diagnostics;
+#[cfg(feature = "cas")]
 pub mod diff;
+#[cfg(feature = "cas")]
 pub mod efforts;
+#[cfg(feature = "cas")]
 pub mod emit;
+#[cfg(feature = "cas")]
 pub mod equations;
 pub mod expr;
+#[cfg(feature = "cas")]
 pub mod kinematics;
 pub mod model;
+#[cfg(feature = "cas")]
 pub mod program;
+#[cfg(feature = "cas")]
 pub mod regressor;
+#[cfg(feature = "cas")]
 pub mod render;
+#[cfg(feature = "cas")]
 pub mod report;
+#[cfg(feature = "cas")]
 pub mod simplify;
 pub mod syntax;
 
+#[cfg(feature = "cas")]
 use std::time::{Duration, Instant};
 
 pub use diagnostics::{ModelError, ModelErrors};
 pub use model::{parse_model, Model};
 
+#[cfg(feature = "cas")]
 /// The contents of the files generated for one model, with how long each stage took.
 #[derive(Clone, Debug)]
 pub struct Generated {
@@ -47,6 +67,7 @@ pub struct Generated {
     pub costs: Vec<(String, program::Cost)>,
 }
 
+#[cfg(feature = "cas")]
 /// Everything the derivation of one model produces, before emission.
 #[derive(Clone, Debug)]
 pub struct Derivation {
@@ -54,10 +75,12 @@ pub struct Derivation {
     pub kinematics: Vec<kinematics::BodyKinematics>,
     pub efforts: Vec<Vec<expr::Expr>>,
     pub equations: equations::Equations,
-    pub regressor: regressor::Regressor,
+    /// The inertial regressor, or why the model has none.
+    pub regressor: Result<regressor::Regressor, String>,
     pub timings: Vec<(&'static str, Duration)>,
 }
 
+#[cfg(feature = "cas")]
 /// Derives the equations of one validated model: closure, kinematics, efforts, Cᵀ f split into M, h, g, B.
 pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
     let mut timings = Vec::new();
@@ -74,11 +97,12 @@ pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
     lap("efforts", &mut timings);
     let equations = equations::assemble(model, &closure, &kinematics, &efforts)?;
     lap("equations", &mut timings);
-    let regressor = regressor::regressor(model, &closure, &equations.generalized_forces)?;
+    let regressor = regressor::regressor(model, &closure, &equations.generalized_forces);
     lap("regressor", &mut timings);
     Ok(Derivation { closure, kinematics, efforts, equations, regressor, timings })
 }
 
+#[cfg(feature = "cas")]
 /// Derives and emits one validated model. Errors found by the derivation name the model file.
 pub fn generate(model: &Model) -> Result<Generated, ModelError> {
     let Derivation { closure, kinematics: kin, efforts, equations: eqs, regressor, mut timings } = derive(model)?;
@@ -107,6 +131,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
     })
 }
 
+#[cfg(feature = "cas")]
 /// The `generated/src/models.rs` file listing every model module, in name order.
 pub fn models_index(names: &[String]) -> String {
     let mut names = names.to_vec();

@@ -990,7 +990,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
     let coordinate_names: Vec<String> = cx.coordinates.iter().map(|c| c.name.clone()).collect();
     let mut locals: Vec<String> = ["p", "q", "qd", "qdd", "tau", "m", "rhs"].iter().map(|s| s.to_string()).collect();
     for c in &coordinate_names {
-        locals.extend(crate::emit::reserved_locals(c));
+        locals.extend(reserved_locals(c));
     }
     let clashes = |n: &str| {
         locals.iter().any(|l| l == n)
@@ -1026,6 +1026,11 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
         constraints,
         assembly,
     })
+}
+
+/// The local names a model's symbols would take in emitted code, so that validation can keep them unique.
+pub fn reserved_locals(coordinate: &str) -> [String; 4] {
+    [format!("d{coordinate}"), format!("dd{coordinate}"), format!("s_{coordinate}"), format!("c_{coordinate}")]
 }
 
 /// Whether a parameter's unit says it can never be negative (a mass or a moment of inertia; lengths may be

@@ -12,7 +12,6 @@
 
 use crate::cas;
 use crate::closure::{next, solve, Closure};
-use crate::diagnostics::ModelError;
 use crate::expr::{Expr, Sym};
 use crate::model::Model;
 use crate::simplify::{factor_out, simplify};
@@ -215,7 +214,8 @@ fn combination(model: &Model, theta: &[usize], groups: &[(Vec<f64>, Vec<Vec<f64>
 }
 
 /// Derives Y and the base parameters from the generalised forces M q̈ + h + g (canonical).
-pub fn regressor(model: &Model, closure: &Closure, generalized_forces: &[Expr]) -> Result<Regressor, ModelError> {
+/// An error names why the model has no regressor; the rest of the generation goes on without one.
+pub fn regressor(model: &Model, closure: &Closure, generalized_forces: &[Expr]) -> Result<Regressor, String> {
     let theta: Vec<usize> = (0..model.parameters.len()).filter(|&i| is_inertial(model, i)).collect();
     let syms: Vec<Sym> = theta.iter().map(|&i| Sym::Param(i)).collect();
     let n = model.dof();
@@ -227,11 +227,10 @@ pub fn regressor(model: &Model, closure: &Closure, generalized_forces: &[Expr]) 
         .collect();
     let residue = simplify(rebuilt.into_iter().zip(generalized_forces).map(|(a, b)| a.sub(b.clone())).collect());
     if !residue.iter().all(Expr::is_zero) {
-        return Err(ModelError::new(
-            "the equations are not linear in the model's masses and inertias, so no inertial regressor exists",
-            None,
-        )
-        .hint("write masses and inertias as parameters in kg and kg m^2 that enter linearly (e.g. inertia = \"m*l^2/12\" is fine, \"m^2\" is not)"));
+        return Err("the equations are not linear in the parameters declared in kg and kg m^2 (masses given as numbers, or forces \
+            in newtons, leave terms without one), so no inertial regressor is generated; declare every mass and inertia as a \
+            parameter in kg or kg m^2 to get one"
+            .to_string());
     }
     let mut base: Vec<BaseParameter> = Vec::new();
     let mut unidentifiable = Vec::new();

@@ -28,7 +28,7 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
 }
 
 /// The equations file of a model, as Markdown.
-pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, reg: &Regressor, functions: &[Function]) -> String {
+pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, reg: &Result<Regressor, String>, functions: &[Function]) -> String {
     let mut o = String::new();
     let n = model.dof();
     let coord = |i: usize| model.velocity_coordinate(i).name.clone();
@@ -150,14 +150,22 @@ pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], 
         }
     }
     let _ = writeln!(o, "```\n\n## Inertial parameters and base parameters\n");
-    let theta: Vec<String> = reg.theta.iter().map(|&i| format!("`{}`", model.parameters[i].name)).collect();
-    let _ = writeln!(o, "M q̈ + h + g = Y(q, q̇, q̈) θ with θ = [{}]. Regrouped base parameters (columns of Y that are proportional merge; zero columns drop):\n", theta.join(", "));
-    let _ = writeln!(o, "```text");
-    for (k, b) in reg.base.iter().enumerate() {
-        let _ = writeln!(o, "theta_b{} = {}", k + 1, crate::emit::base_name(model, reg, b));
-    }
-    for &j in &reg.unidentifiable {
-        let _ = writeln!(o, "{} does not affect the equations (unidentifiable)", model.parameters[reg.theta[j]].name);
+    match reg {
+        Err(why) => {
+            let _ = writeln!(o, "No regressor is generated: {why}.\n");
+            let _ = writeln!(o, "```text");
+        }
+        Ok(reg) => {
+            let theta: Vec<String> = reg.theta.iter().map(|&i| format!("`{}`", model.parameters[i].name)).collect();
+            let _ = writeln!(o, "M q̈ + h + g = Y(q, q̇, q̈) θ with θ = [{}]. Regrouped base parameters (columns of Y that are proportional merge; zero columns drop):\n", theta.join(", "));
+            let _ = writeln!(o, "```text");
+            for (k, b) in reg.base.iter().enumerate() {
+                let _ = writeln!(o, "theta_b{} = {}", k + 1, crate::emit::base_name(model, reg, b));
+            }
+            for &j in &reg.unidentifiable {
+                let _ = writeln!(o, "{} does not affect the equations (unidentifiable)", model.parameters[reg.theta[j]].name);
+            }
+        }
     }
     let _ = writeln!(o, "```\n\n## Cost of the generated functions\n\n| function | additions | multiplications | divisions | sin_cos | total |\n|---|---|---|---|---|---|");
     for f in functions {

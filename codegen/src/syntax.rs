@@ -359,7 +359,20 @@ pub fn eval(
             Value::Vector(v) => Value::Vector(v.into_iter().map(Expr::neg).collect()),
             Value::Matrix(m) => Value::Matrix(m.map(|row| row.map(Expr::neg))),
         }),
-        Ast::Pow(base, n, _) => Ok(Value::Scalar(scalar(base)?.pow(*n))),
+        Ast::Pow(base, n, span) => {
+            let b = scalar(base)?;
+            if *n < 0 && !matches!(b, Expr::Num(_)) {
+                return Err(SyntaxError {
+                    span: *span,
+                    message: "a negative power is a division, which is allowed by a non-zero number only".to_string(),
+                    hint: Some("declare a parameter for the reciprocal or the ratio".to_string()),
+                });
+            }
+            if *n < 0 && b.is_zero() {
+                return err(*span, "a negative power of zero");
+            }
+            Ok(Value::Scalar(b.pow(*n)))
+        }
         Ast::Bin(op, a, b, span) => {
             let (va, vb) = (eval(a, resolve, rate)?, eval(b, resolve, rate)?);
             match (op, va, vb) {

@@ -14,11 +14,15 @@
 //! returned by value.
 //!
 //! This crate is `no_std`, allocates nothing and cannot panic. Non-finite inputs (NaN, ±∞) propagate through
-//! every function as IEEE arithmetic does, except `forward_dynamics`, which reports them as
-//! [`DynamicsError::NonFinite`].
+//! every function as IEEE arithmetic does, except `forward_dynamics` and `forward_dynamics_jacobians`, which
+//! report them as [`DynamicsError::NonFinite`], and `solve_closure`, which reports
+//! [`ClosureError::NonFinite`]. Every function is generic over [`Real`] (`f64` and `f32`).
 //!
 //! Everything under `src/models/` and `equations/` is written by `cargo xtask gen`; this file is not.
 #![no_std]
+
+/// The nalgebra the generated functions take and return, so that controllers need not pin it themselves.
+pub use nalgebra;
 
 pub mod models;
 pub use models::*;
@@ -31,6 +35,10 @@ pub enum DynamicsError {
     /// An input, or a value computed from the inputs, is NaN or infinite.
     NonFinite,
 }
+
+impl core::error::Error for DynamicsError {}
+
+impl core::error::Error for ClosureError {}
 
 impl core::fmt::Display for DynamicsError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {

@@ -277,8 +277,9 @@ pub fn discussion(out: &mut String, generated: &[ModelResult], all: &[ModelResul
         "These are not reproduced. At a natural period the linear terms cancel, and what is left is small: the \
          nonlinearity of the pendulums, the coupling of q1 and q4, and for τ1 the weight of the exoskeleton's \
          links. The last alone is {} N·m at q1 = 0 without the coupler and {} N·m with it (`exo_parallel` and \
-         `exo_parallel_coupler`), more than the paper's τ1 of {} N·m, so our max |τ1| ({} N·m in `exo_four_bar`, {} in `exo_parallel`) \
-         cannot come down to the paper's with q1 swinging about zero. Swinging q1 about its rest angle instead \
+         `exo_parallel_coupler`), against the paper's τ1 of {} N·m: without the coupler it is above the two taller \
+         subjects' values and about equal to the shortest one's, and with the coupler above all three, so our max |τ1| \
+         ({} N·m in `exo_four_bar`, {} in `exo_parallel`) cannot come down to the paper's with q1 swinging about zero. Swinging q1 about its rest angle instead \
          gives {} N·m in `exo_parallel` and {} in the printed four-bar form, the paper's size for 1.8 m but \
          falling with the subject's size where the paper's rise. max |τ4| is {} N·m in `exo_four_bar` against the \
          paper's {}; at the periods measured on each model's own trajectory (amplitude-dependent, as the paper's \

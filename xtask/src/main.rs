@@ -15,7 +15,7 @@ fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
 }
 
-const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
+const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check] | diff OLD NEW | diff FILE --rev REV | simulate [..]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
   diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
   simulate [--model NAME]... [--out DIR]   reproduce the paper's Sec. 5 (default: every paper model)
   --root DIR    work on DIR/models and DIR/generated instead of this workspace's";

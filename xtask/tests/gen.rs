@@ -78,7 +78,7 @@ fn emitted_code_cannot_panic_or_allocate() {
 /// Only `codegen/src/cas.rs` names symbolica; `generated` and `tests` do not depend on it.
 #[test]
 fn the_cas_stays_in_its_box() {
-    for dir in ["codegen/src", "generated", "tests", "xtask/src"] {
+    for dir in ["codegen/src", "generated", "tests", "xtask/src", "simulate"] {
         visit(&root().join(dir), &mut |p| {
             if p.extension().is_some_and(|e| e == "rs" || e == "toml") && !p.ends_with("codegen/src/cas.rs") {
                 let text = fs::read_to_string(p).unwrap_or_default();

@@ -1517,7 +1517,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// dependent ones by Newton's method (at most 50 iterations), starting from `guess`.
 ///
 /// The iteration converges to the assembly branch of `guess`: pass the previous configuration when
-/// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 1e-12, or a
+/// stepping along a trajectory. Returns the full `q` with |Φ| ≤ 4500 ε (1e-12 in f64, 5e-4 in f32), or a
 /// [`crate::ClosureError`] when the iteration does not converge, Φ_d is singular, or a value is not
 /// finite. It never panics.
 pub fn solve_closure<T: crate::Real>(
