@@ -12,6 +12,7 @@ pub fn rust_file(file: &str, doc: &[String], items: TokenStream) -> String {
     let docs = doc.iter().map(|d| format!(" {d}"));
     let tokens = quote::quote! {
         #(#![doc = #docs])*
+        #![allow(clippy::type_complexity)]
         #items
     };
     let parsed: syn::File = match syn::parse2(tokens.clone()) {

@@ -7,7 +7,7 @@ use nalgebra::{SVector, Vector2};
 use proptest::prelude::*;
 
 fn vec<const N: usize>() -> impl Strategy<Value = SVector<f64, N>> {
-    proptest::collection::vec(any::<f64>(), N).prop_map(|v| SVector::from_iterator(v))
+    proptest::collection::vec(any::<f64>(), N).prop_map(SVector::from_iterator)
 }
 
 proptest! {
