@@ -187,18 +187,5 @@ pub(crate) fn solve_spd<T: Real, const N: usize>(
     m: nalgebra::SMatrix<T, N, N>,
     rhs: nalgebra::SVector<T, N>,
 ) -> Result<nalgebra::SVector<T, N>, DynamicsError> {
-    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
-        return Err(DynamicsError::NonFinite);
-    }
-    match m.cholesky() {
-        Some(c) => {
-            let x = c.solve(&rhs);
-            if x.iter().all(|v| v.is_finite()) {
-                Ok(x)
-            } else {
-                Err(DynamicsError::NonFinite)
-            }
-        }
-        None => Err(DynamicsError::NotPositiveDefinite),
-    }
+    solve_spd_columns(m, rhs)
 }

@@ -160,3 +160,27 @@ pub fn track_closure<const NQ: usize, const DOF: usize, E>(
     }
     Ok(q)
 }
+
+/// A random state of a two-degree-of-freedom open model: (q, qd, qdd) with angles in ±1.5 and ±1 rad, rates in
+/// ±3 rad/s and accelerations in ±20 rad/s².
+pub fn random_open_state(rng: &mut SplitMix64) -> (SVector<f64, 2>, SVector<f64, 2>, SVector<f64, 2>) {
+    let q = SVector::<f64, 2>::new(rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0));
+    let qd = SVector::<f64, 2>::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0));
+    let qdd = SVector::<f64, 2>::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0));
+    (q, qd, qdd)
+}
+
+/// A closure giving random assembled states (q, qd, qdd) of a four-bar model, each closed by `solve_closure`
+/// warm-started from the previous q (the home pose when q is still all zero).
+#[macro_export]
+macro_rules! four_bar_state {
+    ($m:ident) => {
+        |rng: &mut $crate::SplitMix64, p: &generated::$m::Params, q: &nalgebra::Vector4<f64>| {
+            let guess = if q[1] == 0.0 { nalgebra::Vector4::new(0.0, core::f64::consts::FRAC_PI_2, 0.0, 0.0) } else { *q };
+            let qi = nalgebra::Vector2::new(rng.uniform(-0.8, 0.8), rng.uniform(-1.0, 1.0));
+            let q = generated::$m::solve_closure(p, &qi, &guess).expect("assembles");
+            let (_, qd, qdd) = $crate::random_open_state(rng);
+            (q, qd, qdd)
+        }
+    };
+}

@@ -43,20 +43,9 @@ macro_rules! precision_of {
 }
 
 fn open_state<P>(rng: &mut SplitMix64, _p: &P, _q: &Vector2<f64>) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
-    let q = Vector2::new(rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0));
-    (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
+    dynamics_tests::random_open_state(rng)
 }
 
-macro_rules! loop_state {
-    ($m:ident) => {
-        |rng: &mut SplitMix64, p: &generated::$m::Params, q: &Vector4<f64>| {
-            let guess = if q[1] == 0.0 { Vector4::new(0.0, core::f64::consts::FRAC_PI_2, 0.0, 0.0) } else { *q };
-            let qi = Vector2::new(rng.uniform(-0.8, 0.8), rng.uniform(-1.0, 1.0));
-            let q = generated::$m::solve_closure(p, &qi, &guess).expect("assembles");
-            (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
-        }
-    };
-}
 
 #[test]
 fn exo_parallel_in_f32() {
@@ -70,12 +59,12 @@ fn exo_parallel_coupler_in_f32() {
 
 #[test]
 fn exo_four_bar_in_f32() {
-    precision_of!(exo_four_bar, 4, loop_state!(exo_four_bar));
+    precision_of!(exo_four_bar, 4, dynamics_tests::four_bar_state!(exo_four_bar));
 }
 
 #[test]
 fn exo_four_bar_full_in_f32() {
-    precision_of!(exo_four_bar_full, 4, loop_state!(exo_four_bar_full));
+    precision_of!(exo_four_bar_full, 4, dynamics_tests::four_bar_state!(exo_four_bar_full));
 }
 
 /// Closing the loop in f32 reaches the f32 tolerance and agrees with the f64 closure to f32 precision.

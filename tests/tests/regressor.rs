@@ -2,7 +2,7 @@
 //! identified by least squares from simulated (noiseless) torques, as a user fitting a leg would do.
 
 use dynamics_tests::SplitMix64;
-use nalgebra::{DMatrix, DVector, SVector, Vector2, Vector4};
+use nalgebra::{DMatrix, DVector, SVector, Vector2};
 
 /// Checks Y θ and Y_b θ_b against the generated inverse dynamics and identifies θ_b from the stacked rows.
 macro_rules! regressor_checks {
@@ -47,8 +47,7 @@ macro_rules! regressor_checks {
 }
 
 fn open_state<P>(rng: &mut SplitMix64, _p: &P, _q: &Vector2<f64>) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
-    let q = Vector2::new(rng.uniform(-1.5, 1.5), rng.uniform(-1.0, 1.0));
-    (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
+    dynamics_tests::random_open_state(rng)
 }
 
 #[test]
@@ -61,23 +60,13 @@ fn exo_parallel_coupler_regressor_and_identification() {
     regressor_checks!(exo_parallel_coupler, 2, open_state);
 }
 
-macro_rules! loop_state {
-    ($m:ident) => {
-        |rng: &mut SplitMix64, p: &generated::$m::Params, q: &Vector4<f64>| {
-            let guess = if q[1] == 0.0 { Vector4::new(0.0, core::f64::consts::FRAC_PI_2, 0.0, 0.0) } else { *q };
-            let qi = Vector2::new(rng.uniform(-0.8, 0.8), rng.uniform(-1.0, 1.0));
-            let q = generated::$m::solve_closure(p, &qi, &guess).expect("assembles");
-            (q, Vector2::new(rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)), Vector2::new(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0)))
-        }
-    };
-}
 
 #[test]
 fn exo_four_bar_regressor_and_identification() {
-    regressor_checks!(exo_four_bar, 4, loop_state!(exo_four_bar));
+    regressor_checks!(exo_four_bar, 4, dynamics_tests::four_bar_state!(exo_four_bar));
 }
 
 #[test]
 fn exo_four_bar_full_regressor_and_identification() {
-    regressor_checks!(exo_four_bar_full, 4, loop_state!(exo_four_bar_full));
+    regressor_checks!(exo_four_bar_full, 4, dynamics_tests::four_bar_state!(exo_four_bar_full));
 }
