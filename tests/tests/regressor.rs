@@ -18,7 +18,7 @@ macro_rules! regressor_checks {
                 let (qq, qd, qdd): (SVector<f64, $nq>, Vector2<f64>, Vector2<f64>) = $state(&mut rng, &p, &q);
                 q = qq;
                 let forces = m::generalized_forces(&p, &q, &qd, &qdd);
-                let scale = 1.0 + forces.amax() * 10.0;
+                let scale = 1.0 + forces.amax();
                 let full = m::regressor(&p, &q, &qd, &qdd) * m::theta(&p);
                 assert!((full - forces).amax() <= 1e-12 * scale, "{name}: Y θ = {full} but M qdd + h + g = {forces}");
                 let yb = m::base_regressor(&p, &q, &qd, &qdd);
