@@ -81,15 +81,22 @@ impl fmt::Display for ModelErrors {
 impl std::error::Error for ModelErrors {}
 
 /// The declared name closest to `name` by edit distance, if it is close enough to be a likely typo.
+/// At equal distance, the candidate whose differing characters are closest wins, so `q5` suggests `q4`.
 pub fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let mut best: Option<(usize, &str)> = None;
+    let mut best: Option<((usize, u32), &str)> = None;
     for c in candidates {
-        let d = edit_distance(name, c);
-        if d <= (name.len().max(c.len()) / 3).max(1) && best.is_none_or(|(bd, _)| d < bd) {
+        let d = (edit_distance(name, c), char_gap(name, c));
+        if d.0 <= (name.len().max(c.len()) / 3).max(1) && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
     }
     best.map(|(_, c)| c)
+}
+
+/// How far apart the characters of two names are where they differ, position by position.
+fn char_gap(a: &str, b: &str) -> u32 {
+    a.chars().zip(b.chars()).map(|(x, y)| (x as u32).abs_diff(y as u32)).sum::<u32>()
+        + (a.chars().count().abs_diff(b.chars().count()) as u32) * 128
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {
@@ -126,7 +133,7 @@ mod tests {
 
     #[test]
     fn nearest_name_suggests_typos_only() {
-        assert_eq!(nearest("q5", ["q1", "q4"]), Some("q1"));
+        assert_eq!(nearest("q5", ["q1", "q4"]), Some("q4"));
         assert_eq!(nearest("i4xx", ["i4x", "i4y"]), Some("i4x"));
         assert_eq!(nearest("zeta", ["q1", "m4"]), None);
     }

@@ -111,6 +111,11 @@ fn entries(model: &Model, m: &[Vec<Expr>], h: &[Expr], g: &[Expr], b: &[Vec<Expr
 
 /// The report of what changed from `old` to `new`.
 pub fn diff(old: &Model, new: &Model) -> Result<String, DiffError> {
+    diff_labelled(old, &old.file, new, &new.file)
+}
+
+/// The same, with the labels to print for the two versions (e.g. `models/x.toml at HEAD~1`).
+pub fn diff_labelled(old: &Model, old_label: &str, new: &Model, new_label: &str) -> Result<String, DiffError> {
     let da = derive(old).map_err(DiffError::Old)?;
     let db = derive(new).map_err(DiffError::New)?;
     let va: Vec<&str> = old.independent().iter().map(|&i| old.coordinates[i].name.as_str()).collect();
@@ -160,7 +165,7 @@ pub fn diff(old: &Model, new: &Model) -> Result<String, DiffError> {
     let deltas = simplify(translated.into_iter().zip(&a_entries).map(|(b, (_, a))| b.sub(a.clone())).collect());
 
     let mut o = String::new();
-    let _ = writeln!(o, "diff {} ({}) -> {} ({})\n", old.name, old.file, new.name, new.file);
+    let _ = writeln!(o, "diff {} ({old_label}) -> {} ({new_label})\n", old.name, new.name);
     let names_a: Vec<&str> = old.parameters.iter().map(|p| p.name.as_str()).collect();
     let names_b: Vec<&str> = new.parameters.iter().map(|p| p.name.as_str()).collect();
     let added: Vec<&str> = names_b.iter().filter(|n| !names_a.contains(n)).copied().collect();

@@ -97,7 +97,11 @@ fn diff(root: &Path, old: &str, rev: Option<&str>, new: Option<&str>) -> Result<
     let (Some(a), Some(b)) = (load(root, old, old_text)?, load(root, new.unwrap_or(old), None)?) else {
         return Ok(false);
     };
-    match codegen::diff::diff(&a, &b) {
+    let old_label = match rev {
+        Some(rev) => format!("{} at {rev}", a.file),
+        None => a.file.clone(),
+    };
+    match codegen::diff::diff_labelled(&a, &old_label, &b, &b.file) {
         Ok(report) => {
             print!("{report}");
             Ok(true)
