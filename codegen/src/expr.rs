@@ -24,6 +24,8 @@ fn gcd(a: i128, b: i128) -> i128 {
     a
 }
 
+// By-value builders named like the operators; the std::ops traits would hide the clones at every call site.
+#[allow(clippy::should_implement_trait)]
 impl Rational {
     pub const ZERO: Rational = Rational { num: 0, den: 1 };
     pub const ONE: Rational = Rational { num: 1, den: 1 };
@@ -176,6 +178,8 @@ pub enum Expr {
     Add(Vec<Expr>),
 }
 
+// By-value builders named like the operators; the std::ops traits would hide the clones at every call site.
+#[allow(clippy::should_implement_trait)]
 impl Expr {
     pub fn zero() -> Expr {
         Expr::Num(Rational::ZERO)
