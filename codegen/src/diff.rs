@@ -166,20 +166,10 @@ pub fn diff_labelled(old: &Model, old_label: &str, new: &Model, new_label: &str)
 
     let mut o = String::new();
     let _ = writeln!(o, "diff {} ({old_label}) -> {} ({new_label})\n", old.name, new.name);
-    let names_a: Vec<&str> = old.parameters.iter().map(|p| p.name.as_str()).collect();
-    let names_b: Vec<&str> = new.parameters.iter().map(|p| p.name.as_str()).collect();
-    let added: Vec<&str> = names_b.iter().filter(|n| !names_a.contains(n)).copied().collect();
-    let removed: Vec<&str> = names_a.iter().filter(|n| !names_b.contains(n)).copied().collect();
-    if !added.is_empty() || !removed.is_empty() {
-        let _ = writeln!(o, "parameters: added {}; removed {}", list(&added), list(&removed));
-    }
-    let ba: Vec<&str> = old.bodies.iter().map(|b| b.name.as_str()).collect();
-    let bb: Vec<&str> = new.bodies.iter().map(|b| b.name.as_str()).collect();
-    let badd: Vec<&str> = bb.iter().filter(|n| !ba.contains(n)).copied().collect();
-    let brem: Vec<&str> = ba.iter().filter(|n| !bb.contains(n)).copied().collect();
-    if !badd.is_empty() || !brem.is_empty() {
-        let _ = writeln!(o, "bodies: added {}; removed {}", list(&badd), list(&brem));
-    }
+    let params = |m: &Model| -> Vec<String> { m.parameters.iter().map(|p| p.name.clone()).collect() };
+    let bodies_of = |m: &Model| -> Vec<String> { m.bodies.iter().map(|b| b.name.clone()).collect() };
+    change_line(&mut o, "parameters", &params(old), &params(new));
+    change_line(&mut o, "bodies", &bodies_of(old), &bodies_of(new));
     let name = |s: Sym| space.name(s);
     let mut changed = 0;
     let mut used_aux = Vec::new();
@@ -243,6 +233,15 @@ pub fn diff_labelled(old: &Model, old_label: &str, new: &Model, new_label: &str)
         }
     }
     Ok(o)
+}
+
+/// Writes `what: added …; removed …` when the two name lists differ.
+fn change_line(o: &mut String, what: &str, old: &[String], new: &[String]) {
+    let added: Vec<&str> = new.iter().filter(|n| !old.contains(n)).map(String::as_str).collect();
+    let removed: Vec<&str> = old.iter().filter(|n| !new.contains(n)).map(String::as_str).collect();
+    if !added.is_empty() || !removed.is_empty() {
+        let _ = writeln!(o, "{what}: added {}; removed {}", list(&added), list(&removed));
+    }
 }
 
 fn list(v: &[&str]) -> String {
