@@ -44,6 +44,8 @@ pub mod render;
 pub mod report;
 #[cfg(feature = "cas")]
 pub mod simplify;
+#[cfg(feature = "cas")]
+pub mod structured;
 pub mod syntax;
 
 #[cfg(feature = "cas")]

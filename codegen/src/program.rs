@@ -87,8 +87,17 @@ impl Program {
             return k;
         }
         let node = self.build(arg);
+        let k = self.angle_of(node);
+        self.angle_index.insert(arg.clone(), k);
+        k
+    }
+
+    /// The index of the angle whose argument is `node`, registering it if new.
+    fn angle_of(&mut self, node: usize) -> usize {
+        if let Some(k) = self.angles.iter().position(|&a| a == node) {
+            return k;
+        }
         self.angles.push(node);
-        self.angle_index.insert(arg.clone(), self.angles.len() - 1);
         self.angles.len() - 1
     }
 
@@ -146,6 +155,146 @@ impl Program {
                 self.intern(Node::Add(ops))
             }
         }
+    }
+
+    /// The node of an expression, sharing every subexpression already in the program.
+    pub fn expr(&mut self, e: &Expr) -> usize {
+        self.build(e)
+    }
+
+    /// The number `r` as a node.
+    pub fn num(&mut self, r: Rational) -> usize {
+        self.intern(Node::Num(r))
+    }
+
+    /// A node as it is, shared if already present (for powers and reciprocals).
+    pub fn node(&mut self, n: Node) -> usize {
+        self.intern(n)
+    }
+
+    /// The value of `n` when it is a number.
+    pub fn as_num(&self, n: usize) -> Option<Rational> {
+        match self.nodes[n] {
+            Node::Num(r) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// `a + b`, with numbers folded and zeros dropped; a negated operand becomes a subtraction.
+    pub fn add(&mut self, a: usize, b: usize) -> usize {
+        match (self.as_num(a), self.as_num(b)) {
+            (Some(x), Some(y)) => return self.num(x.add(y)),
+            (Some(x), _) if x.is_zero() => return b,
+            (_, Some(y)) if y.is_zero() => return a,
+            _ => {}
+        }
+        let operand = |p: &Program, n: usize| match p.nodes[n] {
+            Node::Scale(r, x) if r == Rational::int(-1) => (true, x),
+            _ => (false, n),
+        };
+        let mut ops = vec![operand(self, a), operand(self, b)];
+        if ops.iter().all(|(neg, _)| *neg) {
+            let sum = self.add(ops[0].1, ops[1].1);
+            return self.neg(sum);
+        }
+        ops.sort();
+        self.intern(Node::Add(ops))
+    }
+
+    /// `a − b`.
+    pub fn sub(&mut self, a: usize, b: usize) -> usize {
+        let nb = self.neg(b);
+        self.add(a, nb)
+    }
+
+    /// `−a`.
+    pub fn neg(&mut self, a: usize) -> usize {
+        self.scale(Rational::int(-1), a)
+    }
+
+    /// `r · a`, with numbers folded.
+    pub fn scale(&mut self, r: Rational, a: usize) -> usize {
+        if r.is_zero() {
+            return self.num(Rational::ZERO);
+        }
+        if r.is_one() {
+            return a;
+        }
+        match self.nodes[a] {
+            Node::Num(x) => self.num(x.mul(r)),
+            Node::Scale(x, inner) => self.scale(x.mul(r), inner),
+            _ => self.intern(Node::Scale(r, a)),
+        }
+    }
+
+    /// `a · b`, with numbers folded, zeros and ones exploited, and the operands in a fixed order.
+    pub fn mul(&mut self, a: usize, b: usize) -> usize {
+        if let Some(x) = self.as_num(a) {
+            return self.scale(x, b);
+        }
+        if let Some(y) = self.as_num(b) {
+            return self.scale(y, a);
+        }
+        // Scales move outside the product, so that −x·y and x·(−y) are one node.
+        if let Node::Scale(r, x) = self.nodes[a] {
+            let p = self.mul(x, b);
+            return self.scale(r, p);
+        }
+        if let Node::Scale(r, y) = self.nodes[b] {
+            let p = self.mul(a, y);
+            return self.scale(r, p);
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(Node::Mul(a, b))
+    }
+
+    /// The sine of the angle `arg`.
+    pub fn sin(&mut self, arg: usize) -> usize {
+        if self.as_num(arg).is_some_and(|r| r.is_zero()) {
+            return self.num(Rational::ZERO);
+        }
+        let k = self.angle_of(arg);
+        self.intern(Node::Leaf(Leaf::Sin(k)))
+    }
+
+    /// The cosine of the angle `arg`.
+    pub fn cos(&mut self, arg: usize) -> usize {
+        if self.as_num(arg).is_some_and(|r| r.is_zero()) {
+            return self.num(Rational::ONE);
+        }
+        let k = self.angle_of(arg);
+        self.intern(Node::Leaf(Leaf::Cos(k)))
+    }
+
+    /// The same nodes computing `outputs`: dead nodes stay in the table but are neither emitted nor counted.
+    pub fn with_outputs(&self, outputs: Vec<usize>) -> Program {
+        Program { outputs, ..self.clone() }
+    }
+
+    /// The value of every node, in node order, with the symbols' values given by `value`.
+    pub fn values(&self, value: &impl Fn(Sym) -> f64) -> Vec<f64> {
+        let mut v: Vec<f64> = Vec::with_capacity(self.nodes.len());
+        for n in &self.nodes {
+            let x = match n {
+                Node::Leaf(Leaf::Sym(s)) => value(*s),
+                Node::Leaf(Leaf::Sin(k)) => v[self.angles[*k]].sin(),
+                Node::Leaf(Leaf::Cos(k)) => v[self.angles[*k]].cos(),
+                Node::Num(r) => r.to_f64(),
+                Node::Add(ops) => ops.iter().map(|(neg, i)| if *neg { -v[*i] } else { v[*i] }).sum(),
+                Node::Mul(a, b) => v[*a] * v[*b],
+                Node::Scale(r, a) => r.to_f64() * v[*a],
+                Node::Pow(a, k) => v[*a].powi(*k as i32),
+                Node::Recip(a) => 1.0 / v[*a],
+            };
+            v.push(x);
+        }
+        v
+    }
+
+    /// The values of the outputs.
+    pub fn eval(&self, value: &impl Fn(Sym) -> f64) -> Vec<f64> {
+        let v = self.values(value);
+        self.outputs.iter().map(|&o| v[o]).collect()
     }
 
     /// The program computing `outputs`, in order.

@@ -11,6 +11,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
+mod chains;
+
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
 }
@@ -18,6 +20,7 @@ fn workspace_root() -> PathBuf {
 const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check] | diff OLD NEW | diff FILE --rev REV | simulate [..]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
   diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
   simulate [--model NAME]... [--out DIR]   reproduce the paper's Sec. 5 (default: every paper model)
+  chains        write the benchmark chains models/chain_<N>.toml (N = 2, 4, 6, 8, 12)
   --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
 
 fn main() -> ExitCode {
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["gen"] => gen(&root, false),
         ["gen", "--check"] => gen(&root, true),
+        ["chains"] => write_chains(&root),
         ["diff", old, new] if *new != "--rev" => diff(&root, old, None, Some(new)),
         ["diff", file, "--rev", rev] => diff(&root, file, Some(rev), None),
         _ => {
@@ -116,6 +120,19 @@ fn diff(root: &Path, old: &str, rev: Option<&str>, new: Option<&str>) -> Result<
         }
         Err(codegen::diff::DiffError::Incompatible(why)) => bail!("{why}"),
     }
+}
+
+/// `cargo xtask chains`: writes the benchmark chains `models/chain_<N>.toml` from [`chains::chain_model`].
+fn write_chains(root: &Path) -> Result<bool> {
+    for n in chains::SHIPPED {
+        let path = root.join(format!("models/chain_{n}.toml"));
+        let text = chains::chain_model(n);
+        if fs::read(&path).ok().as_deref() != Some(text.as_bytes()) {
+            write_atomic(&path, text.as_bytes())?;
+            println!("wrote {}", rel(root, &path));
+        }
+    }
+    Ok(true)
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename.

@@ -1,0 +1,515 @@
+//! The MMM equations assembled without expansion: every body's redundant velocities u_k, coupling matrix C_k
+//! and effort vector f_k stay named intermediates of one shared program, and Cᵀ f is summed body by body.
+//!
+//! This is the form that scales with the number of bodies. The expanded closed forms of `equations` multiply
+//! every product out, which swells exponentially along a chain; here a body's rotation is the product of its
+//! declared factors (shared with every body that declares the same prefix), its velocities are forward-mode
+//! time derivatives of its pose, C_k is read off u_k by differentiating with respect to each rate, and
+//! M = Σ C_kᵀ diag(m_k, I_k) C_k, h = Σ C_kᵀ (inertial efforts at q̈ = 0) and g = −Σ C_kᵀ (constant efforts).
+//! Numbers are folded and zeros propagated as the program is built, and entries that are identically a small
+//! number (such as Rᵀ R = 1 on the diagonal, or the joint axis in its own body frame) are recognised by
+//! evaluation at random points and then checked at others, so the common-subexpression pass sees only real work.
+//!
+//! Models with loop-closure constraints keep the expanded forms only: their dependent rates need the closure's
+//! symbolic Jacobian. Everything here is plain arithmetic on [`Program`] nodes; no CAS is involved.
+
+use std::collections::BTreeMap;
+
+use crate::efforts::applied;
+use crate::expr::{Rational, Sym};
+use crate::model::{Model, Motion};
+use crate::program::{Leaf, Node, Program};
+
+/// The structured programs of one model: one node table and the output nodes of each function.
+#[derive(Clone, Debug)]
+pub struct Structured {
+    pub graph: Program,
+    /// M(q), row by row (the upper triangle mirrors the lower one).
+    pub mass_matrix: Vec<usize>,
+    pub bias: Vec<usize>,
+    pub gravity: Vec<usize>,
+    /// B(q), row by row.
+    pub input_matrix: Vec<usize>,
+    /// M q̈ + h + g, summed as −Cᵀ (f − f_inputs) without forming M.
+    pub generalized_forces: Vec<usize>,
+    /// B τ − h − g.
+    pub rhs: Vec<usize>,
+    /// The stacked coupling matrix, row by row, in body order.
+    pub coupling: Vec<usize>,
+    pub kinetic_energy: usize,
+    pub potential_energy: usize,
+    /// C_kᵀ f_k of each body.
+    pub contributions: Vec<Vec<usize>>,
+}
+
+impl Structured {
+    /// The program computing `outputs` from the shared node table.
+    pub fn program(&self, outputs: &[usize]) -> Program {
+        self.graph.with_outputs(outputs.to_vec())
+    }
+}
+
+/// Forward-mode derivatives on a program's nodes, memoised per node.
+struct Differentiator {
+    memo: BTreeMap<usize, usize>,
+}
+
+impl Differentiator {
+    fn new() -> Self {
+        Differentiator { memo: BTreeMap::new() }
+    }
+
+    /// The derivative of node `n`, where `leaf` gives the derivative of each symbol (`None`: zero).
+    fn d(&mut self, p: &mut Program, n: usize, leaf: &impl Fn(&mut Program, Sym) -> Option<usize>) -> usize {
+        if let Some(&d) = self.memo.get(&n) {
+            return d;
+        }
+        let zero = p.num(Rational::ZERO);
+        let d = match p.nodes[n].clone() {
+            Node::Num(_) => zero,
+            Node::Leaf(Leaf::Sym(s)) => leaf(p, s).unwrap_or(zero),
+            Node::Leaf(Leaf::Sin(k)) => {
+                let arg = p.angles[k];
+                let da = self.d(p, arg, leaf);
+                let c = p.cos(arg);
+                p.mul(c, da)
+            }
+            Node::Leaf(Leaf::Cos(k)) => {
+                let arg = p.angles[k];
+                let da = self.d(p, arg, leaf);
+                let s = p.sin(arg);
+                let t = p.mul(s, da);
+                p.neg(t)
+            }
+            Node::Add(ops) => {
+                let mut acc = zero;
+                for (neg, i) in ops {
+                    let di = self.d(p, i, leaf);
+                    acc = if neg { p.sub(acc, di) } else { p.add(acc, di) };
+                }
+                acc
+            }
+            Node::Mul(a, b) => {
+                let (da, db) = (self.d(p, a, leaf), self.d(p, b, leaf));
+                let (x, y) = (p.mul(da, b), p.mul(a, db));
+                p.add(x, y)
+            }
+            Node::Scale(r, a) => {
+                let da = self.d(p, a, leaf);
+                p.scale(r, da)
+            }
+            Node::Pow(a, k) => {
+                let da = self.d(p, a, leaf);
+                let lower = if k == 2 { a } else { p.node(Node::Pow(a, k - 1)) };
+                let t = p.mul(lower, da);
+                p.scale(Rational::int(i128::from(k)), t)
+            }
+            Node::Recip(a) => {
+                let da = self.d(p, a, leaf);
+                let sq = p.node(Node::Pow(n, 2));
+                let t = p.mul(sq, da);
+                p.neg(t)
+            }
+        };
+        self.memo.insert(n, d);
+        d
+    }
+}
+
+/// Rebuilds node `n` with symbols replaced by `leaf` (`None`: kept) and nodes by `fixed`, folding as it goes.
+fn rebuild(
+    p: &mut Program,
+    n: usize,
+    leaf: &impl Fn(&mut Program, Sym) -> Option<usize>,
+    fixed: &BTreeMap<usize, Rational>,
+    memo: &mut BTreeMap<usize, usize>,
+) -> usize {
+    if let Some(&m) = memo.get(&n) {
+        return m;
+    }
+    let out = if let Some(r) = fixed.get(&n) {
+        p.num(*r)
+    } else {
+        match p.nodes[n].clone() {
+            Node::Num(_) => n,
+            Node::Leaf(Leaf::Sym(s)) => leaf(p, s).unwrap_or(n),
+            Node::Leaf(Leaf::Sin(k)) => {
+                let a = rebuild(p, p.angles[k], leaf, fixed, memo);
+                p.sin(a)
+            }
+            Node::Leaf(Leaf::Cos(k)) => {
+                let a = rebuild(p, p.angles[k], leaf, fixed, memo);
+                p.cos(a)
+            }
+            Node::Add(ops) => {
+                let zero = p.num(Rational::ZERO);
+                let mut acc = zero;
+                for (neg, i) in ops {
+                    let x = rebuild(p, i, leaf, fixed, memo);
+                    acc = if neg { p.sub(acc, x) } else { p.add(acc, x) };
+                }
+                acc
+            }
+            Node::Mul(a, b) => {
+                let (x, y) = (rebuild(p, a, leaf, fixed, memo), rebuild(p, b, leaf, fixed, memo));
+                p.mul(x, y)
+            }
+            Node::Scale(r, a) => {
+                let x = rebuild(p, a, leaf, fixed, memo);
+                p.scale(r, x)
+            }
+            Node::Pow(a, k) => {
+                let x = rebuild(p, a, leaf, fixed, memo);
+                match p.as_num(x) {
+                    Some(r) => {
+                        let mut acc = Rational::ONE;
+                        for _ in 0..k {
+                            acc = acc.mul(r);
+                        }
+                        p.num(acc)
+                    }
+                    None => p.node(Node::Pow(x, k)),
+                }
+            }
+            Node::Recip(a) => {
+                let x = rebuild(p, a, leaf, fixed, memo);
+                match p.as_num(x) {
+                    Some(r) if !r.is_zero() => p.num(r.recip()),
+                    _ => p.node(Node::Recip(x)),
+                }
+            }
+        }
+    };
+    memo.insert(n, out);
+    out
+}
+
+/// A small deterministic generator of sample points (no dependency, same numbers on every machine).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+}
+
+/// Sample values of every symbol at `count` random points: parameters in [0.5, 1.5], everything else in [−2, 2].
+fn sample_points(seed: u64, count: usize) -> Vec<BTreeMap<Sym, f64>> {
+    let mut rng = Lcg(seed);
+    (0..count)
+        .map(|_| {
+            let mut m = BTreeMap::new();
+            for kind in 0..5 {
+                for i in 0..64 {
+                    let s = match kind {
+                        0 => Sym::Param(i),
+                        1 => Sym::Coord(i),
+                        2 => Sym::Vel(i),
+                        3 => Sym::Acc(i),
+                        _ => Sym::Input(i),
+                    };
+                    let x = rng.next();
+                    m.insert(s, if kind == 0 { 0.5 + x } else { 4.0 * x - 2.0 });
+                }
+            }
+            m
+        })
+        .collect()
+}
+
+fn value_at(point: &BTreeMap<Sym, f64>) -> impl Fn(Sym) -> f64 + '_ {
+    move |s| point.get(&s).copied().unwrap_or(0.7)
+}
+
+/// The nodes that take the same small number (an integer or half-integer of magnitude ≤ 4) at every sample point.
+fn constant_nodes(p: &Program, points: &[BTreeMap<Sym, f64>]) -> BTreeMap<usize, Rational> {
+    let values: Vec<Vec<f64>> = points.iter().map(|pt| p.values(&value_at(pt))).collect();
+    let mut out = BTreeMap::new();
+    for n in 0..p.nodes.len() {
+        if matches!(p.nodes[n], Node::Num(_)) {
+            continue;
+        }
+        let v0 = values[0][n];
+        let twice = (2.0 * v0).round();
+        if twice.abs() > 8.0 || (2.0 * v0 - twice).abs() > 1e-11 {
+            continue;
+        }
+        let r = twice / 2.0;
+        if values.iter().all(|v| (v[n] - r).abs() <= 1e-11) {
+            out.insert(n, Rational::new(twice as i128, 2));
+        }
+    }
+    out
+}
+
+fn sum(p: &mut Program, terms: impl IntoIterator<Item = usize>) -> usize {
+    let mut acc = p.num(Rational::ZERO);
+    for t in terms {
+        acc = p.add(acc, t);
+    }
+    acc
+}
+
+fn dot(p: &mut Program, a: &[usize], b: &[usize]) -> usize {
+    let terms: Vec<usize> = a.iter().zip(b).map(|(&x, &y)| p.mul(x, y)).collect();
+    sum(p, terms)
+}
+
+fn mat_vec(p: &mut Program, m: &[[usize; 3]; 3], v: &[usize]) -> Vec<usize> {
+    (0..3).map(|r| dot(p, &m[r], v)).collect()
+}
+
+fn cross(p: &mut Program, a: &[usize], b: &[usize]) -> Vec<usize> {
+    let mut c = Vec::new();
+    for (i, j) in [(1, 2), (2, 0), (0, 1)] {
+        let (x, y) = (p.mul(a[i], b[j]), p.mul(a[j], b[i]));
+        c.push(p.sub(x, y));
+    }
+    c
+}
+
+/// Builds the structured programs of an open model (one without dependent coordinates); `None` otherwise.
+pub fn structured(model: &Model) -> Option<Structured> {
+    if !model.dependent_coordinates().is_empty() {
+        return None;
+    }
+    let n = model.dof();
+    let nu = model.inputs();
+    let independent = model.independent();
+    let rate_of = |i: usize| independent.iter().position(|&c| c == i);
+    let mut p = Program::default();
+    let zero = p.num(Rational::ZERO);
+    let half = Rational::new(1, 2);
+    // Time derivatives: q → q̇ → q̈.
+    let tangent_leaf = |p: &mut Program, s: Sym| match s {
+        Sym::Coord(i) => rate_of(i).map(|k| p.expr(&crate::expr::Expr::sym(Sym::Vel(k)))),
+        Sym::Vel(k) => Some(p.expr(&crate::expr::Expr::sym(Sym::Acc(k)))),
+        _ => None,
+    };
+    let mut time = Differentiator::new();
+    // One differentiator per rate and per input, shared by all bodies (a node's derivative is fixed).
+    let mut by_rate: Vec<Differentiator> = (0..n).map(|_| Differentiator::new()).collect();
+    let mut by_input: Vec<Differentiator> = (0..nu).map(|_| Differentiator::new()).collect();
+    let mut no_acc = BTreeMap::new();
+    let mut no_input = BTreeMap::new();
+    let applied = applied(model);
+
+    let mut mass = vec![vec![zero; n]; n];
+    let mut bias = vec![zero; n];
+    let mut gravity = vec![zero; n];
+    let mut input = vec![vec![zero; nu]; n];
+    let mut general = vec![zero; n];
+    let mut rhs = vec![zero; n];
+    let mut coupling = Vec::new();
+    let mut contributions = Vec::new();
+    let mut kinetic = Vec::new();
+    let mut potential = Vec::new();
+    for (k, body) in model.bodies.iter().enumerate() {
+        let dim = body.motion.dim();
+        let pos: Vec<usize> = body.position.iter().map(|e| p.expr(e)).collect();
+        let r: [[usize; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| p.expr(&body.rotation[i][j])));
+        let mut u: Vec<usize> = pos.iter().map(|&x| time.d(&mut p, x, &tangent_leaf)).collect();
+        let omega: Vec<usize> = match body.motion {
+            Motion::Planar => {
+                let angle = body.angle.as_ref().map(|a| p.expr(a)).unwrap_or(zero);
+                vec![time.d(&mut p, angle, &tangent_leaf)]
+            }
+            Motion::Spatial => {
+                // ω in the body frame: the axial vector of Rᵀ Ṙ.
+                let rd: [[usize; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[i][j]));
+                let rd = rd.map(|row| row.map(|x| time.d(&mut p, x, &tangent_leaf)));
+                let entry = |p: &mut Program, i: usize, j: usize| {
+                    let col_i = [r[0][i], r[1][i], r[2][i]];
+                    let col_j = [rd[0][j], rd[1][j], rd[2][j]];
+                    dot(p, &col_i, &col_j)
+                };
+                vec![entry(&mut p, 2, 1), entry(&mut p, 0, 2), entry(&mut p, 1, 0)]
+            }
+        };
+        u.extend(omega.iter().copied());
+        // C_k = ∂u_k/∂q̇, one column per rate.
+        let c: Vec<Vec<usize>> = u
+            .iter()
+            .map(|&x| {
+                (0..n)
+                    .map(|j| by_rate[j].d(&mut p, x, &|p: &mut Program, s: Sym| (s == Sym::Vel(j)).then(|| p.num(Rational::ONE))))
+                    .collect()
+            })
+            .collect();
+        coupling.extend(c.iter().flatten().copied());
+        // u̇_k, and its part at q̈ = 0 (the velocity-product accelerations Ċ_k q̇).
+        let a: Vec<usize> = u.iter().map(|&x| time.d(&mut p, x, &tangent_leaf)).collect();
+        let acc_zero = |p: &mut Program, s: Sym| matches!(s, Sym::Acc(_)).then(|| p.num(Rational::ZERO));
+        let a0: Vec<usize> = a.iter().map(|&x| rebuild(&mut p, x, &acc_zero, &BTreeMap::new(), &mut no_acc)).collect();
+        let m = p.expr(&body.mass);
+        let inertia: [[usize; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| p.expr(&body.inertia[i][j])));
+        // The inertial efforts m v̇_G and I ω̇ + ω × I ω, for accelerations `acc`.
+        let inertial = |p: &mut Program, acc: &[usize]| -> Vec<usize> {
+            let mut f: Vec<usize> = acc[..dim].iter().map(|&x| p.mul(m, x)).collect();
+            match body.motion {
+                Motion::Planar => f.push(p.mul(inertia[2][2], acc[2])),
+                Motion::Spatial => {
+                    let iwd = mat_vec(p, &inertia, &acc[3..6]);
+                    let iw = mat_vec(p, &inertia, &omega);
+                    let gyro = cross(p, &omega, &iw);
+                    f.extend((0..3).map(|i| p.add(iwd[i], gyro[i])));
+                }
+            }
+            f
+        };
+        let full = inertial(&mut p, &a);
+        let velocity_terms = inertial(&mut p, &a0);
+        // Applied efforts: the constant ones (gravity, forces) and each input's.
+        let (fa, ma) = &applied[k];
+        let mut fa_nodes: Vec<usize> = fa[..dim].iter().map(|e| p.expr(e)).collect();
+        match body.motion {
+            Motion::Planar => fa_nodes.push(p.expr(&ma[2])),
+            Motion::Spatial => fa_nodes.extend(ma.iter().map(|e| p.expr(e))),
+        }
+        let input_zero = |p: &mut Program, s: Sym| matches!(s, Sym::Input(_)).then(|| p.num(Rational::ZERO));
+        let constant: Vec<usize> =
+            fa_nodes.iter().map(|&x| rebuild(&mut p, x, &input_zero, &BTreeMap::new(), &mut no_input)).collect();
+        let per_input: Vec<Vec<usize>> = (0..nu)
+            .map(|j| {
+                fa_nodes
+                    .iter()
+                    .map(|&x| by_input[j].d(&mut p, x, &|p: &mut Program, s: Sym| (s == Sym::Input(j)).then(|| p.num(Rational::ONE))))
+                    .collect()
+            })
+            .collect();
+        let column = |i: usize| -> Vec<usize> { c.iter().map(|row| row[i]).collect() };
+        let mut contribution = Vec::new();
+        // diag(m, I) C_k, column by column, for the mass matrix.
+        let weighted: Vec<Vec<usize>> = (0..n)
+            .map(|j| {
+                let col = column(j);
+                let mut w: Vec<usize> = col[..dim].iter().map(|&x| p.mul(m, x)).collect();
+                match body.motion {
+                    Motion::Planar => w.push(p.mul(inertia[2][2], col[2])),
+                    Motion::Spatial => w.extend(mat_vec(&mut p, &inertia, &col[3..6])),
+                }
+                w
+            })
+            .collect();
+        for i in 0..n {
+            let ci = column(i);
+            for j in 0..=i {
+                let t = dot(&mut p, &ci, &weighted[j]);
+                mass[i][j] = p.add(mass[i][j], t);
+            }
+            let t = dot(&mut p, &ci, &velocity_terms);
+            bias[i] = p.add(bias[i], t);
+            let t = dot(&mut p, &ci, &constant);
+            gravity[i] = p.sub(gravity[i], t);
+            for j in 0..nu {
+                let t = dot(&mut p, &ci, &per_input[j]);
+                input[i][j] = p.add(input[i][j], t);
+            }
+            let inertial_minus_constant: Vec<usize> = full.iter().zip(&constant).map(|(&x, &y)| p.sub(x, y)).collect();
+            let t = dot(&mut p, &ci, &inertial_minus_constant);
+            general[i] = p.add(general[i], t);
+            let applied_minus_velocity: Vec<usize> = fa_nodes.iter().zip(&velocity_terms).map(|(&x, &y)| p.sub(x, y)).collect();
+            let t = dot(&mut p, &ci, &applied_minus_velocity);
+            rhs[i] = p.add(rhs[i], t);
+            let f: Vec<usize> = fa_nodes.iter().zip(&full).map(|(&x, &y)| p.sub(x, y)).collect();
+            contribution.push(dot(&mut p, &ci, &f));
+        }
+        contributions.push(contribution);
+        // Energies: T = ½ m v·v + ½ ωᵀ I ω, V = −m g·p (the constant forces are added below).
+        let vv = dot(&mut p, &u[..dim], &u[..dim]);
+        let mv = p.mul(m, vv);
+        kinetic.push(p.scale(half, mv));
+        let iw: Vec<usize> = match body.motion {
+            Motion::Planar => vec![p.mul(inertia[2][2], omega[0])],
+            Motion::Spatial => mat_vec(&mut p, &inertia, &omega),
+        };
+        let wiw = dot(&mut p, &omega, &iw);
+        kinetic.push(p.scale(half, wiw));
+        let g: Vec<usize> = model.gravity[..dim].iter().map(|e| p.expr(e)).collect();
+        let gp = dot(&mut p, &g, &pos);
+        let mgp = p.mul(m, gp);
+        potential.push(p.neg(mgp));
+    }
+    for f in &model.forces {
+        let body = &model.bodies[f.body];
+        let dim = body.motion.dim();
+        let mut point = Vec::new();
+        for i in 0..dim {
+            let pos = p.expr(&body.position[i]);
+            let offs: Vec<usize> = (0..dim)
+                .map(|c| {
+                    let (r, x) = (p.expr(&body.rotation[i][c]), p.expr(&f.point[c]));
+                    p.mul(r, x)
+                })
+                .collect();
+            let off = sum(&mut p, offs);
+            point.push(p.add(pos, off));
+        }
+        let force: Vec<usize> = f.force[..dim].iter().map(|e| p.expr(e)).collect();
+        let w = dot(&mut p, &force, &point);
+        potential.push(p.neg(w));
+    }
+    let kinetic_energy = sum(&mut p, kinetic);
+    let potential_energy = sum(&mut p, potential);
+    let mass_matrix: Vec<usize> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| mass[i.max(j)][i.min(j)]).collect();
+    let mut s = Structured {
+        graph: p,
+        mass_matrix,
+        bias,
+        gravity,
+        input_matrix: input.into_iter().flatten().collect(),
+        generalized_forces: general,
+        rhs,
+        coupling,
+        kinetic_energy,
+        potential_energy,
+        contributions,
+    };
+    fold_identities(&mut s);
+    Some(s)
+}
+
+impl Structured {
+    fn roots_mut(&mut self) -> Vec<&mut usize> {
+        let mut v: Vec<&mut usize> = Vec::new();
+        v.extend(self.mass_matrix.iter_mut());
+        v.extend(self.bias.iter_mut());
+        v.extend(self.gravity.iter_mut());
+        v.extend(self.input_matrix.iter_mut());
+        v.extend(self.generalized_forces.iter_mut());
+        v.extend(self.rhs.iter_mut());
+        v.extend(self.coupling.iter_mut());
+        v.push(&mut self.kinetic_energy);
+        v.push(&mut self.potential_energy);
+        for c in &mut self.contributions {
+            v.extend(c.iter_mut());
+        }
+        v
+    }
+}
+
+/// Replaces the nodes that are identically a small number by that number, when the replacement agrees with the
+/// original program at independent check points; otherwise leaves the program as it is.
+fn fold_identities(s: &mut Structured) {
+    let found = constant_nodes(&s.graph, &sample_points(0x5eed_0001, 3));
+    if found.is_empty() {
+        return;
+    }
+    let before: Vec<usize> = s.roots_mut().into_iter().map(|r| *r).collect();
+    let mut p = s.graph.clone();
+    let mut memo = BTreeMap::new();
+    let keep = |_: &mut Program, _: Sym| None;
+    let after: Vec<usize> = before.iter().map(|&r| rebuild(&mut p, r, &keep, &found, &mut memo)).collect();
+    let checks = sample_points(0x5eed_0002, 4);
+    let agrees = checks.iter().all(|pt| {
+        let (old, new) = (s.graph.values(&value_at(pt)), p.values(&value_at(pt)));
+        before.iter().zip(&after).all(|(&a, &b)| (old[a] - new[b]).abs() <= 1e-9 * (1.0 + old[a].abs()))
+    });
+    if agrees {
+        for (r, a) in s.roots_mut().into_iter().zip(after) {
+            *r = a;
+        }
+        s.graph = p;
+    }
+}
