@@ -25,7 +25,7 @@ pub struct Aux {
 }
 
 /// The closure of a model's loops; for a model without constraints, every coordinate is independent.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Closure {
     /// Φ(q), every constraint equation stacked in declaration order.
     pub residual: Vec<Expr>,

@@ -5,13 +5,13 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::closure::Closure;
-use crate::equations::Equations;
 use crate::expr::{Expr, Rational, Sym};
-use crate::kinematics::BodyKinematics;
 use crate::model::Model;
 use crate::program::{Cost, Leaf, Node, Program};
 use crate::regressor::Regressor;
 use crate::simplify::{collect, simplify};
+use crate::structured::Structured;
+use crate::Derivation;
 
 /// The names the emitted code gives to the model's symbols.
 pub struct Names<'a> {
@@ -146,7 +146,11 @@ pub struct Body {
 /// auxiliary symbols are replaced by their (collected) definitions, which the CSE then computes once.
 pub fn straight_line(model: &Model, closure: &Closure, outputs: &[Expr]) -> Body {
     let collected: Vec<Expr> = outputs.iter().map(|e| closure.expand_aux(&collect(e), &collect)).collect();
-    let program = Program::new(&collected);
+    program_body(model, &Program::new(&collected))
+}
+
+/// Turns a program into a straight-line body: every live node used more than once is bound to a temporary.
+pub fn program_body(model: &Model, program: &Program) -> Body {
     let names = Names { model };
     let uses = program.uses();
     let live = program.live();
@@ -162,7 +166,7 @@ pub fn straight_line(model: &Model, closure: &Closure, outputs: &[Expr]) -> Body
         };
         angle_names.push((s, c));
     }
-    let mut emitter = Emitter { program: &program, names: &names, bound: bound.clone(), angle_names };
+    let mut emitter = Emitter { program, names: &names, bound: bound.clone(), angle_names };
     let mut lets = TokenStream::new();
     let used_angles = program.used_angles();
     let mut sin_used = vec![false; program.angles.len()];
@@ -174,13 +178,19 @@ pub fn straight_line(model: &Model, closure: &Closure, outputs: &[Expr]) -> Body
             _ => {}
         }
     }
+    let mut pow_bases = vec![false; program.nodes.len()];
+    for &m in &live {
+        if let Node::Pow(b, _) = program.nodes[m] {
+            pow_bases[b] = true;
+        }
+    }
     let mut next_temp = 0;
     let mut emitted_angles = vec![false; program.angles.len()];
     for &n in &live {
         let node = &program.nodes[n];
         let trivial = matches!(node, Node::Leaf(_) | Node::Num(_));
         // Bases of powers are bound so that `x * x` does not compute `x` twice.
-        let pow_base = live.iter().any(|&m| matches!(program.nodes[m], Node::Pow(b, _) if b == n));
+        let pow_base = pow_bases[n];
         let angle_arg = program.angles.contains(&n);
         if !trivial && (uses[n] > 1 || pow_base || angle_arg) {
             let (t, _) = emitter.inline(n);
@@ -260,10 +270,31 @@ fn storage(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
     quote!(nalgebra::ArrayStorage([#(#columns),*]))
 }
 
-/// One emitted function with its cost, for the report.
+/// The form an emitted function was built from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// The fully expanded, simplified closed forms of the equations file.
+    Expanded,
+    /// The MMM's structure kept: u_k, C_k and f_k as intermediates, Cᵀ f summed body by body.
+    Structured,
+}
+
+impl Form {
+    pub fn label(self) -> &'static str {
+        match self {
+            Form::Expanded => "expanded",
+            Form::Structured => "structured",
+        }
+    }
+}
+
+/// One emitted function with its cost and form, for the report; `alternative` is the cost of the form that
+/// was built but not chosen.
 pub struct Function {
     pub name: String,
     pub cost: Cost,
+    pub form: Form,
+    pub alternative: Option<Cost>,
 }
 
 /// A base parameter's readable definition, e.g. `i1 + i3 + l1^2*m1`.
@@ -285,7 +316,11 @@ fn is_identity(b: &[Vec<Expr>]) -> bool {
 }
 
 /// The whole module of a model, as tokens, and the cost of each function.
-pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Equations, reg: &Result<Regressor, String>) -> (TokenStream, Vec<Function>) {
+///
+/// `expanded` is the derivation of the closed forms, when the model is small enough to expand, and
+/// `structured` the MMM programs, when the model has no loops. Each function that both can compute is emitted
+/// from the one with fewer operations (the closed form on a tie).
+pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&Structured>) -> (TokenStream, Vec<Function>) {
     let n = model.dof();
     let nq = model.nq();
     let dependent = model.dependent_coordinates();
@@ -366,10 +401,29 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         pub const PARAMETER_SETS: [(&str, Params); #ns] = [#(#sets),*];
     });
 
-    let emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let body = straight_line(model, closure, &outputs);
+    let empty_closure = Closure::default();
+    let closure = expanded.map(|d| &d.closure).unwrap_or(&empty_closure);
+    let emit_either = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        let closed = outputs.map(|o| straight_line(model, closure, &o));
+        let kept = structured.zip(nodes).map(|(s, o)| program_body(model, &s.program(&o)));
+        let (body, form, alternative) = match (closed, kept) {
+            (Some(a), Some(b)) if b.cost.total() < a.cost.total() => {
+                let c = a.cost;
+                (b, Form::Structured, Some(c))
+            }
+            (Some(a), Some(b)) => (a, Form::Expanded, Some(b.cost)),
+            (Some(a), None) => (a, Form::Expanded, None),
+            (None, Some(b)) => (b, Form::Structured, None),
+            (None, None) => return,
+        };
         let doc = format!(" {doc}");
-        let cost = cost_doc(&body.cost);
+        let cost = match alternative {
+            Some(alt) => format!("{} Built from the {} form ({} operations with the {}).", cost_doc(&body.cost), form.label(), alt.total(), match form {
+                Form::Expanded => "structured one",
+                Form::Structured => "expanded closed form",
+            }),
+            None => format!("{} Built from the {} form.", cost_doc(&body.cost), form.label()),
+        };
         let binds = bindings(model, &body.reads, &args);
         let lets = body.lets;
         let result = wrap(body.outputs);
@@ -381,8 +435,13 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
             #[inline]
             pub fn #id<T: crate::Real>(#args) -> #ret { #binds #lets #result }
         });
-        functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost });
+        functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost, form, alternative });
     };
+    let emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        emit_either(name, doc, args, ret, Some(outputs), None, wrap);
+    };
+    let eqs = expanded.map(|d| &d.equations);
+    let st = |f: &dyn Fn(&Structured) -> Vec<usize>| structured.map(f);
 
     let q_arg = quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
     let q_arg_plain = || quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
@@ -394,35 +453,44 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     };
     let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
 
-    emit("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, DOF>), flat(&eqs.mass_matrix), &matrix(n, n));
-    emit("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
-        quote!(nalgebra::SVector<T, DOF>), eqs.bias.clone(), &matrix(n, 1));
-    emit("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
-        quote!(nalgebra::SVector<T, DOF>), eqs.gravity.clone(), &matrix(n, 1));
-    emit("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, NU>), flat(&eqs.input_matrix), &matrix(n, nu));
+    emit_either("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
+        quote!(nalgebra::SMatrix<T, DOF, DOF>), eqs.map(|e| flat(&e.mass_matrix)), st(&|s| s.mass_matrix.clone()), &matrix(n, n));
+    emit_either("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.bias.clone()), st(&|s| s.bias.clone()), &matrix(n, 1));
+    emit_either("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.gravity.clone()), st(&|s| s.gravity.clone()), &matrix(n, 1));
+    emit_either("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
+        quote!(nalgebra::SMatrix<T, DOF, NU>), eqs.map(|e| flat(&e.input_matrix)), st(&|s| s.input_matrix.clone()), &matrix(n, nu));
 
     // M q̈ + h + g, in one program so that shared terms are computed once.
-    let lhs: Vec<Expr> = eqs.generalized_forces.clone();
+    let lhs: Option<Vec<Expr>> = eqs.map(|e| e.generalized_forces.clone());
     let qdd_arg = quote!(qdd: &nalgebra::SVector<T, DOF>);
-    emit("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
-        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), &matrix(n, 1));
-    if is_identity(&eqs.input_matrix) {
-        emit("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
-            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, &matrix(n, 1));
+    emit_either("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
+        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), st(&|s| s.generalized_forces.clone()), &matrix(n, 1));
+    let identity_b = match (eqs, structured) {
+        (Some(e), _) => is_identity(&e.input_matrix),
+        (None, Some(s)) => s.input_is_identity(n),
+        (None, None) => false,
+    };
+    if identity_b {
+        emit_either("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
+            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, st(&|s| s.generalized_forces.clone()), &matrix(n, 1));
     }
 
     // The mass matrix and the right-hand side B τ − h − g of the forward dynamics, in one program.
     let tau_arg = quote!(tau: &nalgebra::SVector<T, NU>);
-    let rhs: Vec<Expr> = simplify(
-        eqs.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Acc(_)).then(Expr::zero))).collect(),
-    );
-    let mut both = flat(&eqs.mass_matrix);
-    both.extend(rhs);
+    let both = eqs.map(|e| {
+        let rhs: Vec<Expr> = simplify(
+            e.generalized.iter().map(|q| q.subst(&|s| matches!(s, Sym::Acc(_)).then(Expr::zero))).collect(),
+        );
+        let mut both = flat(&e.mass_matrix);
+        both.extend(rhs);
+        both
+    });
     let nn = n * n;
-    emit("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
+    emit_either("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
         quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)), both,
+        st(&|s| s.mass_matrix.iter().chain(&s.rhs).copied().collect()),
         &move |o: Vec<TokenStream>| {
             let m = storage(&o[..nn], n, n);
             let r = storage(&o[nn..], n, 1);
@@ -441,13 +509,13 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         }
     };
 
-    let coupling: Vec<Expr> = kin.iter().flat_map(|k| k.coupling.iter().flatten().cloned()).collect();
-    emit("coupling_matrix", "The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).",
-        q_arg.clone(), quote!(nalgebra::SMatrix<T, NV, DOF>), coupling, &matrix(nv, n));
-    emit("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
-        quote!(#q_arg, #qd_arg), quote!(T), vec![eqs.kinetic_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
-    emit("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
-        q_arg.clone(), quote!(T), vec![eqs.potential_energy.clone()], &|o: Vec<TokenStream>| o[0].clone());
+    let coupling: Option<Vec<Expr>> = expanded.map(|d| d.kinematics.iter().flat_map(|k| k.coupling.iter().flatten().cloned()).collect());
+    emit_either("coupling_matrix", "The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).",
+        q_arg.clone(), quote!(nalgebra::SMatrix<T, NV, DOF>), coupling, st(&|s| s.coupling.clone()), &matrix(nv, n));
+    emit_either("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
+        quote!(#q_arg, #qd_arg), quote!(T), eqs.map(|e| vec![e.kinetic_energy.clone()]), st(&|s| vec![s.kinetic_energy]), &|o: Vec<TokenStream>| o[0].clone());
+    emit_either("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
+        q_arg.clone(), quote!(T), eqs.map(|e| vec![e.potential_energy.clone()]), st(&|s| vec![s.potential_energy]), &|o: Vec<TokenStream>| o[0].clone());
     let mut closing = TokenStream::new();
     if nc > 0 {
         emit("constraint_residual", "The loop-closure residual Φ(q); zero on every assembled pose.", q_arg_plain(),
@@ -484,6 +552,7 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         });
     }
     // The partial derivatives of Q for the linearisation of the forward dynamics.
+    if let Some(eqs) = eqs {
     let mut partials = flat(&eqs.mass_matrix);
     partials.extend(flat(&eqs.dq_dcoordinates));
     partials.extend(flat(&eqs.dq_dvelocities));
@@ -512,8 +581,10 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
         }
     });
 
+    }
+
     // The inertial-parameter regressor and the base parameters, where the model has them.
-    if let Ok(reg) = reg {
+    if let Some(Ok(reg)) = expanded.map(|d| &d.regressor) {
     let nt = reg.theta.len();
     let nb_base = reg.base.len();
     let theta_names = reg.theta.iter().map(|&i| model.parameters[i].name.clone());
@@ -551,10 +622,11 @@ pub fn module(model: &Model, closure: &Closure, kin: &[BodyKinematics], eqs: &Eq
     let qdd_arg2 = quote!(qdd: &nalgebra::SVector<T, DOF>);
     let mut arms = Vec::new();
     let mut variants = Vec::new();
-    for (b, c) in model.bodies.iter().zip(&eqs.contributions) {
+    for (k, b) in model.bodies.iter().enumerate() {
         let fname = format!("contribution_{}", b.name);
         let doc = format!("The contribution C_kᵀ f_k of body `{}` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).", b.name);
-        emit(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<T, DOF>), c.clone(), &matrix(n, 1));
+        emit_either(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<T, DOF>),
+            eqs.map(|e| e.contributions[k].clone()), st(&|s| s.contributions[k].clone()), &matrix(n, 1));
         let variant = format_ident!("{}", camel(&b.name));
         let f = format_ident!("{}", &fname);
         let vdoc = format!(" Body `{}`.", b.name);

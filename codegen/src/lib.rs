@@ -105,15 +105,54 @@ pub fn derive(model: &Model) -> Result<Derivation, ModelError> {
 }
 
 #[cfg(feature = "cas")]
+/// The most coordinates a body's pose may depend on for the closed forms to be expanded. Expanded forms
+/// multiply every product out, so they grow exponentially along a chain: a body six joints down a spatial chain
+/// already has tens of thousands of terms. Models with loops are always expanded (their closure needs it).
+pub const EXPANSION_LIMIT: usize = 4;
+
+#[cfg(feature = "cas")]
+/// Why the closed forms of `model` are not expanded, or `None` when they are.
+pub fn not_expanded(model: &Model) -> Option<String> {
+    if !model.dependent_coordinates().is_empty() {
+        return None;
+    }
+    model.bodies.iter().find_map(|b| {
+        let mut coords = std::collections::BTreeSet::new();
+        let mut note = |s: expr::Sym| {
+            if let expr::Sym::Coord(i) = s {
+                coords.insert(i);
+            }
+        };
+        b.rotation.iter().flatten().chain(&b.position).for_each(|e| e.visit_syms(&mut note));
+        (coords.len() > EXPANSION_LIMIT).then(|| {
+            format!("the pose of body `{}` depends on {} coordinates, more than the {EXPANSION_LIMIT} up to which the closed forms are expanded", b.name, coords.len())
+        })
+    })
+}
+
+#[cfg(feature = "cas")]
 /// Derives and emits one validated model. Errors found by the derivation name the model file.
+///
+/// The closed forms are derived when the model is small enough ([`not_expanded`]), the structured MMM
+/// programs when it has no loops; each function is emitted from the cheaper of the two.
 pub fn generate(model: &Model) -> Result<Generated, ModelError> {
-    let Derivation { closure, kinematics: kin, efforts, equations: eqs, regressor, mut timings } = derive(model)?;
+    let why = not_expanded(model);
+    let (derivation, mut timings) = match why {
+        None => {
+            let d = derive(model)?;
+            let t = d.timings.clone();
+            (Some(d), t)
+        }
+        Some(_) => (None, Vec::new()),
+    };
     let mut clock = Instant::now();
     let mut lap = |stage: &'static str, timings: &mut Vec<(&'static str, Duration)>| {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let (items, functions) = emit::module(model, &closure, &kin, &eqs, &regressor);
+    let structured = structured::structured(model);
+    lap("structured", &mut timings);
+    let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
     lap("emission", &mut timings);
     let doc = vec![
         format!("Dynamics of `{}`: {}", model.name, model.description),
@@ -122,7 +161,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, &closure, &kin, &efforts, &eqs, &regressor, &functions);
+    let equations = report::equations_file(model, derivation.as_ref(), why.as_deref().unwrap_or(""), &functions);
     lap("rendering", &mut timings);
     Ok(Generated {
         name: model.name.clone(),

@@ -318,8 +318,8 @@ impl Program {
                 Node::Leaf(_) | Node::Num(_) => {}
             }
         }
-        for &a in &self.angles {
-            uses[a] += 1;
+        for k in self.used_angles() {
+            uses[self.angles[k]] += 1;
         }
         for &o in &self.outputs {
             uses[o] += 1;
@@ -327,11 +327,11 @@ impl Program {
         uses
     }
 
-    /// The nodes reachable from the outputs and angles, in increasing order (a valid evaluation order).
+    /// The nodes reachable from the outputs (through the angles of the sines and cosines they read), in
+    /// increasing order, which is a valid evaluation order.
     pub fn live(&self) -> Vec<usize> {
         let mut live = vec![false; self.nodes.len()];
         let mut stack: Vec<usize> = self.outputs.clone();
-        stack.extend(&self.angles);
         while let Some(n) = stack.pop() {
             if live[n] {
                 continue;

@@ -6,11 +6,9 @@ use std::fmt::Write;
 
 use crate::closure::Closure;
 use crate::emit::Function;
-use crate::regressor::Regressor;
-use crate::equations::Equations;
 use crate::expr::{Expr, Sym};
-use crate::kinematics::BodyKinematics;
 use crate::model::{Model, Motion};
+use crate::Derivation;
 use crate::render::header;
 use crate::simplify::{collect, pretty};
 
@@ -27,11 +25,13 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
     pretty(&collect(e), &name_of(model, closure))
 }
 
-/// The equations file of a model, as Markdown.
-pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], efforts: &[Vec<Expr>], eqs: &Equations, reg: &Result<Regressor, String>, functions: &[Function]) -> String {
+/// The equations file of a model, as Markdown. Without a derivation (`expanded` is `None`, and `why` says
+/// why the closed forms were not expanded), it lists the model and the cost of each generated function.
+pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, functions: &[Function]) -> String {
+    let empty = Closure::default();
+    let closure = expanded.map(|d| &d.closure).unwrap_or(&empty);
     let mut o = String::new();
     let n = model.dof();
-    let coord = |i: usize| model.velocity_coordinate(i).name.clone();
     let _ = writeln!(o, "<!-- {} -->\n", header(&model.file));
     let _ = writeln!(o, "# `{}`\n\n{}\n", model.name, model.description);
     let _ = writeln!(o, "Equations of motion: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ, with Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).");
@@ -49,7 +49,7 @@ pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], 
     let _ = writeln!(
         o,
         "\nDegrees of freedom: {n}; mobility from the constraints (Sec. 3.2): {} = {} coordinates − rank Φ_q. Inputs: {}.\n",
-        closure.mobility,
+        expanded.map(|d| d.closure.mobility).unwrap_or(n),
         model.nq(),
         if inputs.is_empty() { "none".to_string() } else { inputs.join(", ") }
     );
@@ -96,6 +96,34 @@ pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], 
     }
     let g: Vec<String> = model.gravity.iter().map(|e| show(model, closure, e)).collect();
     let _ = writeln!(o, "\nGravity (frame 0): [{}].\n", g.join(", "));
+    match expanded {
+        Some(d) => derived_sections(&mut o, model, d),
+        None => {
+            let _ = writeln!(o, "## Bodies\n\n| body | motion | mass | inertia (body frame, at the centre of mass) |\n|---|---|---|---|");
+            for b in &model.bodies {
+                let inertia: Vec<String> = (0..3).map(|i| show(model, closure, &b.inertia[i][i])).collect();
+                let motion = if b.motion == Motion::Planar { "planar" } else { "spatial" };
+                let _ = writeln!(o, "| `{}` | {motion} | `{}` | diag({}) |", b.name, show(model, closure, &b.mass), inertia.join(", "));
+            }
+            let _ = writeln!(o, "\nThe bodies' orientations and positions are as declared in `{}`.\n", model.file);
+            let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md). The linearisation and regressor functions need the closed forms and are not generated.\n");
+        }
+    }
+    let _ = writeln!(o, "## Cost of the generated functions\n\nThe form is the one each function was built from; where both were built, the other column gives the operation count of the form not chosen.\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other form |\n|---|---|---|---|---|---|---|---|");
+    for f in functions {
+        let c = f.cost;
+        let other = f.alternative.map(|a| a.total().to_string()).unwrap_or_else(|| "–".to_string());
+        let _ = writeln!(o, "| `{}` | {} | {} | {} | {} | {} | {} | {other} |", f.name, f.form.label(), c.adds, c.muls, c.divs, c.trig, c.total());
+    }
+    o
+}
+
+/// The sections that show the derivation: every body's u_k, C_k and f_k, M, h, g, B, the energies, the
+/// contributions and the regressor.
+fn derived_sections(o: &mut String, model: &Model, d: &Derivation) {
+    let (closure, kin, efforts, eqs, reg) = (&d.closure, &d.kinematics, &d.efforts, &d.equations, &d.regressor);
+    let n = model.dof();
+    let coord = |i: usize| model.velocity_coordinate(i).name.clone();
 
     let _ = writeln!(o, "## Bodies\n");
     let mut row = 1;
@@ -167,10 +195,5 @@ pub fn equations_file(model: &Model, closure: &Closure, kin: &[BodyKinematics], 
             }
         }
     }
-    let _ = writeln!(o, "```\n\n## Cost of the generated functions\n\n| function | additions | multiplications | divisions | sin_cos | total |\n|---|---|---|---|---|---|");
-    for f in functions {
-        let c = f.cost;
-        let _ = writeln!(o, "| `{}` | {} | {} | {} | {} | {} |", f.name, c.adds, c.muls, c.divs, c.trig, c.total());
-    }
-    o
+    let _ = writeln!(o, "```\n");
 }

@@ -47,6 +47,14 @@ impl Structured {
     pub fn program(&self, outputs: &[usize]) -> Program {
         self.graph.with_outputs(outputs.to_vec())
     }
+
+    /// Whether B is the n × n identity after folding, so that the inputs are the generalised forces.
+    pub fn input_is_identity(&self, n: usize) -> bool {
+        self.input_matrix.len() == n * n
+            && self.input_matrix.iter().enumerate().all(|(k, &e)| {
+                self.graph.as_num(e) == Some(if k / n == k % n { Rational::ONE } else { Rational::ZERO })
+            })
+    }
 }
 
 /// Forward-mode derivatives on a program's nodes, memoised per node.

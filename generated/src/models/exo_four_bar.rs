@@ -148,7 +148,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations).
+/// Cost: 10 additions, 18 multiplications, 2 divisions, 4 sin_cos calls (34 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -176,7 +176,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations).
+/// Cost: 24 additions, 93 multiplications, 4 divisions, 4 sin_cos calls (125 operations). Built from the expanded form.
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -231,7 +231,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -260,7 +260,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -274,7 +274,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -342,7 +342,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations).
+/// Cost: 36 additions, 126 multiplications, 5 divisions, 4 sin_cos calls (171 operations). Built from the expanded form.
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -410,7 +410,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 36 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (167 operations).
+/// Cost: 36 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (167 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -484,7 +484,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -542,7 +542,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
+/// Cost: 11 additions, 25 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -567,7 +567,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -584,7 +584,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// The loop-closure residual Φ(q); zero on every assembled pose.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations). Built from the expanded form.
 #[inline]
 pub fn constraint_residual<T: crate::Real>(
     p: &Params<T>,
@@ -607,7 +607,7 @@ pub fn constraint_residual<T: crate::Real>(
 }
 /// The Jacobian Φ_d = ∂Φ/∂q_d of the closure with respect to the dependent coordinates.
 ///
-/// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations).
+/// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn constraint_jacobian<T: crate::Real>(
     p: &Params<T>,
@@ -625,7 +625,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations).
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -650,7 +650,7 @@ pub fn dependent_velocities<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 218 additions, 1413 multiplications, 8 divisions, 4 sin_cos calls (1643 operations).
+/// Cost: 218 additions, 1413 multiplications, 8 divisions, 4 sin_cos calls (1643 operations). Built from the expanded form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -1106,7 +1106,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations).
+/// Cost: 32 additions, 160 multiplications, 4 divisions, 4 sin_cos calls (200 operations). Built from the expanded form.
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -1198,7 +1198,7 @@ pub fn regressor<T: crate::Real>(
 }
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations).
+/// Cost: 29 additions, 138 multiplications, 4 divisions, 4 sin_cos calls (175 operations). Built from the expanded form.
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -1277,7 +1277,7 @@ pub fn base_regressor<T: crate::Real>(
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
-/// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations).
+/// Cost: 6 additions, 4 multiplications, 0 divisions, 0 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
@@ -1296,7 +1296,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -1321,7 +1321,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -1376,7 +1376,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations).
+/// Cost: 4 additions, 15 multiplications, 1 divisions, 3 sin_cos calls (23 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -1407,7 +1407,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,

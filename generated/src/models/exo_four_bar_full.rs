@@ -154,7 +154,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations).
+/// Cost: 16 additions, 44 multiplications, 4 divisions, 4 sin_cos calls (68 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -192,7 +192,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations).
+/// Cost: 48 additions, 204 multiplications, 6 divisions, 4 sin_cos calls (262 operations). Built from the expanded form.
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -285,7 +285,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations).
+/// Cost: 7 additions, 29 multiplications, 2 divisions, 4 sin_cos calls (42 operations). Built from the expanded form.
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -314,7 +314,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form.
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -328,7 +328,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -433,7 +433,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations).
+/// Cost: 63 additions, 257 multiplications, 6 divisions, 4 sin_cos calls (330 operations). Built from the expanded form.
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -538,7 +538,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 63 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (319 operations).
+/// Cost: 63 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (319 operations). Built from the expanded form.
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -652,7 +652,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations).
+/// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -710,7 +710,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations).
+/// Cost: 17 additions, 54 multiplications, 4 divisions, 4 sin_cos calls (79 operations). Built from the expanded form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -745,7 +745,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 4 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -762,7 +762,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// The loop-closure residual Φ(q); zero on every assembled pose.
 ///
-/// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations).
+/// Cost: 6 additions, 12 multiplications, 0 divisions, 3 sin_cos calls (21 operations). Built from the expanded form.
 #[inline]
 pub fn constraint_residual<T: crate::Real>(
     p: &Params<T>,
@@ -785,7 +785,7 @@ pub fn constraint_residual<T: crate::Real>(
 }
 /// The Jacobian Φ_d = ∂Φ/∂q_d of the closure with respect to the dependent coordinates.
 ///
-/// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations).
+/// Cost: 0 additions, 8 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn constraint_jacobian<T: crate::Real>(
     p: &Params<T>,
@@ -803,7 +803,7 @@ pub fn constraint_jacobian<T: crate::Real>(
 }
 /// The rates q̇_d = −Φ_d⁻¹ Φ_i q̇_i of the dependent coordinates, in `DEPENDENT` order.
 ///
-/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations).
+/// Cost: 3 additions, 13 multiplications, 3 divisions, 3 sin_cos calls (22 operations). Built from the expanded form.
 #[inline]
 pub fn dependent_velocities<T: crate::Real>(
     p: &Params<T>,
@@ -828,7 +828,7 @@ pub fn dependent_velocities<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 593 additions, 3444 multiplications, 9 divisions, 4 sin_cos calls (4050 operations).
+/// Cost: 593 additions, 3444 multiplications, 9 divisions, 4 sin_cos calls (4050 operations). Built from the expanded form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -1827,7 +1827,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations).
+/// Cost: 60 additions, 296 multiplications, 4 divisions, 4 sin_cos calls (364 operations). Built from the expanded form.
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -1960,7 +1960,7 @@ pub fn regressor<T: crate::Real>(
 }
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations).
+/// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations). Built from the expanded form.
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -2082,7 +2082,7 @@ pub fn base_regressor<T: crate::Real>(
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
-/// Cost: 7 additions, 7 multiplications, 1 divisions, 0 sin_cos calls (15 operations).
+/// Cost: 7 additions, 7 multiplications, 1 divisions, 0 sin_cos calls (15 operations). Built from the expanded form.
 #[inline]
 pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     let t0 = T::lit(1.0) / (p.l2 * p.l2);
@@ -2104,7 +2104,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -2129,7 +2129,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations).
+/// Cost: 19 additions, 78 multiplications, 4 divisions, 3 sin_cos calls (104 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -2184,7 +2184,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations).
+/// Cost: 45 additions, 216 multiplications, 5 divisions, 3 sin_cos calls (269 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -2278,7 +2278,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations).
+/// Cost: 29 additions, 112 multiplications, 4 divisions, 4 sin_cos calls (149 operations). Built from the expanded form.
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,

@@ -118,7 +118,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations).
+/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 operations with the structured one).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -141,7 +141,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations).
+/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 operations with the structured one).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -164,7 +164,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations).
+/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (16 operations with the structured one).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -184,7 +184,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 operations with the structured one).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -198,7 +198,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations).
+/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 operations with the structured one).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -230,7 +230,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations).
+/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 operations with the structured one).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -262,7 +262,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 16 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (44 operations).
+/// Cost: 16 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the expanded form (179 operations with the structured one).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -304,7 +304,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 0 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (13 operations).
+/// Cost: 0 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (19 operations with the structured one).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -350,7 +350,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations).
+/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 operations with the structured one).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -369,7 +369,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 operations with the structured one).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -382,7 +382,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 17 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (61 operations).
+/// Cost: 17 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (61 operations). Built from the expanded form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -479,7 +479,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 8 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (38 operations).
+/// Cost: 8 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (38 operations). Built from the expanded form.
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -516,7 +516,7 @@ pub fn regressor<T: crate::Real>(
 }
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations).
+/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations). Built from the expanded form.
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -548,7 +548,7 @@ pub fn base_regressor<T: crate::Real>(
 }
 /// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
 ///
-/// Cost: 4 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (4 operations).
+/// Cost: 4 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (4 operations). Built from the expanded form.
 #[inline]
 pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
     nalgebra::SMatrix::from_data(
@@ -559,7 +559,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 operations with the structured one).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -584,7 +584,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 operations with the structured one).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -609,7 +609,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations).
+/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 operations with the structured one).
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
