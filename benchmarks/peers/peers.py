@@ -124,9 +124,18 @@ def run_pinocchio(exe, n, repeats):
 
 # --- Ours ----------------------------------------------------------------------------------------------------
 
+def ours_cmd():
+    """The command that runs our benchmark binary: PEERS_OURS (a command prefix, split on spaces; a testing
+    hook) or `cargo run --release --quiet -p benchmarks --` when benchmarks/Cargo.toml exists; None otherwise."""
+    if os.environ.get("PEERS_OURS"):
+        return os.environ["PEERS_OURS"].split()
+    if os.path.exists(os.path.join(ROOT, "benchmarks", "Cargo.toml")):
+        return ["cargo", "run", "--release", "--quiet", "-p", "benchmarks", "--"]
+    return None
+
+
 def cargo(args, what):
-    return run(["cargo", "run", "--release", "--quiet", "-p", "benchmarks", "--"] + args, what, cwd=ROOT,
-               timeout=3600)
+    return run(ours_cmd() + args, what, cwd=ROOT, timeout=3600)
 
 
 def ours_ns():
@@ -222,7 +231,8 @@ def main():
                 "pin": md.version("pin"), "python": platform.python_version(),
                 "gcc": subprocess.run(["gcc", "-dumpfullversion"], capture_output=True, text=True).stdout.strip()}
 
-    have_ours = os.path.exists(os.path.join(ROOT, "benchmarks", "Cargo.toml")) and not a.skip_ours
+    have_ours = ours_cmd() is not None and not a.skip_ours
+    load_start = os.getloadavg()[0]
     results = {}
     try:
         pin_exe = build_pinocchio()
@@ -256,6 +266,7 @@ def main():
                     r["ours"].update(ours_eval(n))
                 else:
                     log(f"  ours: chain_{n} not in the output of `benchmarks -- ns`")
+                    r["ours_missing"] = True
             results[n] = r
     except Failure as e:
         sys.exit(f"\nbenchmarks/peers: {e}")
@@ -321,7 +332,9 @@ def main():
             notes.append(f"N={n}: the symengine-core result, converted to sympy and CSE'd ({fmt_s(s['cse_s'])} s), "
                          f"has {s['ops']['total']} ops and runs in {fmt_ns(r['c']['sympy_symengine']['ns'])} ns "
                          "as C.")
-        elif "sympy_symengine_error" in r:
+        if r.get("ours_missing"):
+            notes.append(f"N={n}: ours has no chain_{n} (not in the output of `benchmarks -- ns`).")
+        if "sympy_symengine_error" in r:
             notes.append(f"N={n}: sympy with the symengine core failed: {r['sympy_symengine_error']}")
         for key in ("sympy", "casadi"):
             if key in r and r[key]["ops"].get("other"):
@@ -335,7 +348,8 @@ def main():
         f"Machine: {cpu_name()}, {os.cpu_count()} cores. ns per call: median of {a.repeats} timed loops of about "
         "0.2 s each at the test state. C and C++ built with gcc/g++ " + versions["gcc"] + " " + " ".join(CFLAGS)
         + f". sympy {versions['sympy']}, symengine {versions['symengine']}, casadi {versions['casadi']}, "
-        f"pin (Pinocchio) {versions['pin']}, Python {versions['python']}.",
+        f"pin (Pinocchio) {versions['pin']}, Python {versions['python']}. Load average (1 min) "
+        f"{load_start:.2f} at the start, {os.getloadavg()[0]:.2f} at the end.",
         "",
         "Ours: mass_matrix+bias+gravity; sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
         "nonLinearEffects. Ops: additions and subtractions, multiplications, divisions, and one per sin or cos "
@@ -343,7 +357,8 @@ def main():
         "",
     ] + table + [""]
     if not have_ours:
-        md_lines += ["ours: not built (benchmarks/Cargo.toml does not exist), so no ratios.", ""]
+        md_lines += ["ours: not built" + (" (--skip-ours)" if a.skip_ours else " (benchmarks/Cargo.toml does not exist)")
+                     + ", so no ratios.", ""]
     md_lines += ["Oracle check (max abs difference from Pinocchio):", "", "```text"] + [l.strip() for l in check_lines] + ["```", ""]
     if notes:
         md_lines += ["Notes:", ""] + [f"- {x}" for x in notes] + [""]

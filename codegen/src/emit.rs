@@ -652,6 +652,16 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     });
     items.borrow_mut().extend(forward);
     items.borrow_mut().extend(closing);
+    let counted = functions.borrow();
+    let count_names = counted.iter().map(|f| f.name.as_str());
+    let count_values = counted.iter().map(|f| Literal::usize_unsuffixed(f.cost.total()));
+    let nf = Literal::usize_unsuffixed(counted.len());
+    items.borrow_mut().extend(quote! {
+        /// The operation count of every straight-line function (additions, multiplications, divisions and
+        /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+        pub const OPERATION_COUNTS: [(&str, usize); #nf] = [#((#count_names, #count_values)),*];
+    });
+    drop(counted);
 
     (items.into_inner(), functions.into_inner())
 }

@@ -19965,3 +19965,29 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 22] = [
+    ("mass_matrix", 6738),
+    ("bias", 5737),
+    ("gravity", 796),
+    ("input_matrix", 0),
+    ("generalized_forces", 5836),
+    ("inverse_dynamics", 5836),
+    ("mass_matrix_and_rhs", 9736),
+    ("coupling_matrix", 2791),
+    ("kinetic_energy", 1143),
+    ("potential_energy", 149),
+    ("contribution_link1", 29),
+    ("contribution_link2", 158),
+    ("contribution_link3", 349),
+    ("contribution_link4", 606),
+    ("contribution_link5", 874),
+    ("contribution_link6", 1172),
+    ("contribution_link7", 1495),
+    ("contribution_link8", 1851),
+    ("contribution_link9", 2228),
+    ("contribution_link10", 2638),
+    ("contribution_link11", 3069),
+    ("contribution_link12", 3532),
+];

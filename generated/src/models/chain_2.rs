@@ -674,3 +674,23 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 16] = [
+    ("mass_matrix", 21),
+    ("bias", 21),
+    ("gravity", 14),
+    ("input_matrix", 0),
+    ("generalized_forces", 67),
+    ("inverse_dynamics", 67),
+    ("mass_matrix_and_rhs", 63),
+    ("coupling_matrix", 13),
+    ("kinetic_energy", 29),
+    ("potential_energy", 10),
+    ("linearisation_terms", 91),
+    ("regressor", 59),
+    ("base_regressor", 56),
+    ("base_parameters", 2),
+    ("contribution_link1", 10),
+    ("contribution_link2", 64),
+];

@@ -4828,3 +4828,25 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 18] = [
+    ("mass_matrix", 283),
+    ("bias", 778),
+    ("gravity", 75),
+    ("input_matrix", 0),
+    ("generalized_forces", 829),
+    ("inverse_dynamics", 829),
+    ("mass_matrix_and_rhs", 969),
+    ("coupling_matrix", 156),
+    ("kinetic_energy", 279),
+    ("potential_energy", 35),
+    ("linearisation_terms", 4440),
+    ("regressor", 1835),
+    ("base_regressor", 1714),
+    ("base_parameters", 10),
+    ("contribution_link1", 10),
+    ("contribution_link2", 66),
+    ("contribution_link3", 349),
+    ("contribution_link4", 605),
+];

@@ -5095,3 +5095,23 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 16] = [
+    ("mass_matrix", 1119),
+    ("bias", 1672),
+    ("gravity", 190),
+    ("input_matrix", 0),
+    ("generalized_forces", 1735),
+    ("inverse_dynamics", 1735),
+    ("mass_matrix_and_rhs", 2239),
+    ("coupling_matrix", 580),
+    ("kinetic_energy", 495),
+    ("potential_energy", 65),
+    ("contribution_link1", 29),
+    ("contribution_link2", 158),
+    ("contribution_link3", 349),
+    ("contribution_link4", 606),
+    ("contribution_link5", 874),
+    ("contribution_link6", 1171),
+];

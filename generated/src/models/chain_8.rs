@@ -8766,3 +8766,25 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 18] = [
+    ("mass_matrix", 2364),
+    ("bias", 2799),
+    ("gravity", 344),
+    ("input_matrix", 0),
+    ("generalized_forces", 2874),
+    ("inverse_dynamics", 2874),
+    ("mass_matrix_and_rhs", 4062),
+    ("coupling_matrix", 1137),
+    ("kinetic_energy", 711),
+    ("potential_energy", 93),
+    ("contribution_link1", 29),
+    ("contribution_link2", 158),
+    ("contribution_link3", 349),
+    ("contribution_link4", 606),
+    ("contribution_link5", 874),
+    ("contribution_link6", 1172),
+    ("contribution_link7", 1495),
+    ("contribution_link8", 1850),
+];

@@ -1535,3 +1535,28 @@ pub fn solve_closure<T: crate::Real>(
         |q, r| constraint_jacobian(p, q).lu().solve(r),
     )
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 21] = [
+    ("mass_matrix", 34),
+    ("bias", 125),
+    ("gravity", 42),
+    ("input_matrix", 0),
+    ("generalized_forces", 171),
+    ("inverse_dynamics", 171),
+    ("mass_matrix_and_rhs", 167),
+    ("coupling_matrix", 65),
+    ("kinetic_energy", 42),
+    ("potential_energy", 22),
+    ("constraint_residual", 21),
+    ("constraint_jacobian", 10),
+    ("dependent_velocities", 22),
+    ("linearisation_terms", 1643),
+    ("regressor", 200),
+    ("base_regressor", 175),
+    ("base_parameters", 10),
+    ("contribution_link1", 10),
+    ("contribution_link3", 104),
+    ("contribution_coupler", 23),
+    ("contribution_leg", 149),
+];

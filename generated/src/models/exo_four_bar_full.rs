@@ -2406,3 +2406,28 @@ pub fn solve_closure<T: crate::Real>(
         |q, r| constraint_jacobian(p, q).lu().solve(r),
     )
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 21] = [
+    ("mass_matrix", 68),
+    ("bias", 262),
+    ("gravity", 42),
+    ("input_matrix", 0),
+    ("generalized_forces", 330),
+    ("inverse_dynamics", 330),
+    ("mass_matrix_and_rhs", 319),
+    ("coupling_matrix", 65),
+    ("kinetic_energy", 79),
+    ("potential_energy", 22),
+    ("constraint_residual", 21),
+    ("constraint_jacobian", 10),
+    ("dependent_velocities", 22),
+    ("linearisation_terms", 4050),
+    ("regressor", 364),
+    ("base_regressor", 340),
+    ("base_parameters", 15),
+    ("contribution_link1", 10),
+    ("contribution_link3", 104),
+    ("contribution_coupler", 269),
+    ("contribution_leg", 149),
+];

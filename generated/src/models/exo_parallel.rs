@@ -680,3 +680,24 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 17] = [
+    ("mass_matrix", 16),
+    ("bias", 15),
+    ("gravity", 14),
+    ("input_matrix", 0),
+    ("generalized_forces", 47),
+    ("inverse_dynamics", 47),
+    ("mass_matrix_and_rhs", 44),
+    ("coupling_matrix", 13),
+    ("kinetic_energy", 23),
+    ("potential_energy", 10),
+    ("linearisation_terms", 61),
+    ("regressor", 38),
+    ("base_regressor", 35),
+    ("base_parameters", 4),
+    ("contribution_link1", 10),
+    ("contribution_link3", 9),
+    ("contribution_leg", 36),
+];

@@ -739,3 +739,25 @@ pub fn forward_dynamics<T: crate::Real>(
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
     crate::solve_spd(m, rhs)
 }
+/// The operation count of every straight-line function (additions, multiplications, divisions and
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
+pub const OPERATION_COUNTS: [(&str, usize); 18] = [
+    ("mass_matrix", 16),
+    ("bias", 15),
+    ("gravity", 16),
+    ("input_matrix", 0),
+    ("generalized_forces", 49),
+    ("inverse_dynamics", 49),
+    ("mass_matrix_and_rhs", 46),
+    ("coupling_matrix", 15),
+    ("kinetic_energy", 23),
+    ("potential_energy", 12),
+    ("linearisation_terms", 63),
+    ("regressor", 41),
+    ("base_regressor", 35),
+    ("base_parameters", 10),
+    ("contribution_link1", 10),
+    ("contribution_link3", 9),
+    ("contribution_coupler", 5),
+    ("contribution_leg", 36),
+];

@@ -1,0 +1,105 @@
+//! The timing table of the generated dynamics, for `cargo xtask bench` and `benchmarks/peers/run`:
+//! `benchmarks ns [--batches K]` prints `model<TAB>function<TAB>ns per call<TAB>operations` lines, and
+//! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check.
+
+use std::hint::black_box;
+use std::process::ExitCode;
+
+use benchmarks::{for_each_model, ns_per_call, state};
+use generated::models;
+
+fn ops(counts: &[(&str, usize)], name: &str) -> usize {
+    counts.iter().find(|(n, _)| *n == name).map(|(_, c)| *c).unwrap_or(0)
+}
+
+fn timings(batches: usize) {
+    macro_rules! time_model {
+        ($m:ident) => {{
+            use models::$m as m;
+            let p = m::PARAMETER_SETS[0].1;
+            let (q, qd, qdd, tau) = state::<{ m::NQ }, { m::DOF }, { m::NU }>();
+            let name = stringify!($m);
+            let c = &m::OPERATION_COUNTS;
+            let rows = [
+                ("mass_matrix", ns_per_call(batches, || m::mass_matrix(black_box(&p), black_box(&q))), ops(c, "mass_matrix")),
+                ("bias", ns_per_call(batches, || m::bias(black_box(&p), black_box(&q), black_box(&qd))), ops(c, "bias")),
+                ("gravity", ns_per_call(batches, || m::gravity(black_box(&p), black_box(&q))), ops(c, "gravity")),
+                (
+                    "mass_matrix+bias+gravity",
+                    ns_per_call(batches, || {
+                        let (p, q, qd) = (black_box(&p), black_box(&q), black_box(&qd));
+                        (m::mass_matrix(p, q), m::bias(p, q, qd), m::gravity(p, q))
+                    }),
+                    ops(c, "mass_matrix") + ops(c, "bias") + ops(c, "gravity"),
+                ),
+                (
+                    "inverse_dynamics",
+                    ns_per_call(batches, || m::generalized_forces(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))),
+                    ops(c, "generalized_forces"),
+                ),
+                (
+                    "forward_dynamics",
+                    ns_per_call(batches, || m::forward_dynamics(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))),
+                    ops(c, "mass_matrix_and_rhs"),
+                ),
+            ];
+            for (f, ns, n) in rows {
+                println!("{name}\t{f}\t{ns:.1}\t{n}");
+            }
+        }};
+    }
+    for_each_model!(time_model);
+}
+
+fn json_list(v: impl Iterator<Item = f64>) -> String {
+    format!("[{}]", v.map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", "))
+}
+
+fn eval(model: &str) -> bool {
+    let mut found = false;
+    macro_rules! eval_model {
+        ($m:ident) => {
+            if model == stringify!($m) {
+                use models::$m as m;
+                let p = m::PARAMETER_SETS[0].1;
+                let (q, qd, _, _) = state::<{ m::NQ }, { m::DOF }, { m::NU }>();
+                let mm = m::mass_matrix(&p, &q);
+                let rows: Vec<String> = (0..m::DOF).map(|i| json_list((0..m::DOF).map(|j| mm[(i, j)]))).collect();
+                println!(
+                    "{{\"M\": [{}], \"bias\": {}, \"gravity\": {}}}",
+                    rows.join(", "),
+                    json_list(m::bias(&p, &q, &qd).iter().copied()),
+                    json_list(m::gravity(&p, &q).iter().copied())
+                );
+                found = true;
+            }
+        };
+    }
+    for_each_model!(eval_model);
+    found
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
+        ["ns"] => timings(7),
+        ["ns", "--batches", k] => match k.parse::<usize>() {
+            Ok(k) if k > 0 => timings(k),
+            _ => {
+                eprintln!("error: --batches takes a positive integer, not `{k}`");
+                return ExitCode::from(2);
+            }
+        },
+        ["eval", model] => {
+            if !eval(model) {
+                eprintln!("error: no generated model `{model}`; the models are {}", benchmarks::model_names().join(", "));
+                return ExitCode::from(2);
+            }
+        }
+        _ => {
+            eprintln!("usage: benchmarks ns [--batches K] | eval MODEL");
+            return ExitCode::from(2);
+        }
+    }
+    ExitCode::SUCCESS
+}
