@@ -45,6 +45,12 @@ macro_rules! bench_model {
             }
 
             #[divan::bench]
+            fn mass_matrix_bias_gravity(b: divan::Bencher) {
+                let (p, q, qd, ..) = setup();
+                b.bench(|| m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd)));
+            }
+
+            #[divan::bench]
             fn inverse_dynamics(b: divan::Bencher) {
                 let (p, q, qd, qdd, _) = setup();
                 b.bench(|| m::generalized_forces(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd)));

@@ -33,9 +33,19 @@ fn timings(batches: usize) {
                     ops(c, "mass_matrix") + ops(c, "bias") + ops(c, "gravity"),
                 ),
                 (
+                    "mass_matrix_bias_gravity",
+                    ns_per_call(batches, || m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd))),
+                    ops(c, "mass_matrix_bias_gravity"),
+                ),
+                (
                     "inverse_dynamics",
                     ns_per_call(batches, || m::generalized_forces(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd))),
                     ops(c, "generalized_forces"),
+                ),
+                (
+                    "mass_matrix_and_rhs",
+                    ns_per_call(batches, || m::mass_matrix_and_rhs(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))),
+                    ops(c, "mass_matrix_and_rhs"),
                 ),
                 (
                     "forward_dynamics",

@@ -154,7 +154,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     let names = Names { model };
     let uses = program.uses();
     let live = program.live();
-    let mut bound: Vec<Option<Ident>> = vec![None; program.nodes.len()];
+    let bound: Vec<Option<Ident>> = vec![None; program.nodes.len()];
     let mut angle_names = Vec::new();
     for (k, &arg) in program.angles.iter().enumerate() {
         let (s, c) = match &program.nodes[arg] {
@@ -166,7 +166,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         };
         angle_names.push((s, c));
     }
-    let mut emitter = Emitter { program, names: &names, bound: bound.clone(), angle_names };
+    let mut emitter = Emitter { program, names: &names, bound, angle_names };
     let mut lets = TokenStream::new();
     let used_angles = program.used_angles();
     let mut sin_used = vec![false; program.angles.len()];
@@ -197,8 +197,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
             let id = Ident::new(&format!("t{next_temp}"), Span::call_site());
             next_temp += 1;
             lets.extend(quote!(let #id = #t;));
-            bound[n] = Some(id);
-            emitter.bound = bound.clone();
+            emitter.bound[n] = Some(id);
         }
         // Emit each used angle's sine and cosine right after its argument is available.
         for &k in &used_angles {
@@ -261,6 +260,88 @@ fn bindings(model: &Model, reads: &[Sym], args: &TokenStream) -> TokenStream {
     out
 }
 
+/// Straight-line tokens solving `m x = rhs` by M = L D Lᵀ (L unit lower triangular, D diagonal and positive
+/// exactly when M is positive definite) for an n × n `m` and an n-vector `rhs` in scope, evaluating to
+/// `Result<SVector, DynamicsError>`. Unrolled, every entry lives in a register or a stack slot of its own, and
+/// the factorisation needs no square root (libm's is an SSE instruction that stalls next to AVX code).
+fn cholesky_solve(n: usize) -> TokenStream {
+    let m = |r: usize, c: usize| format_ident!("m_{}_{}", r.min(c), r.max(c));
+    let l = |i: usize, k: usize| format_ident!("l_{i}_{k}");
+    let w = |i: usize, k: usize| format_ident!("w_{i}_{k}");
+    let d = |j: usize| format_ident!("d_{j}");
+    let inv = |j: usize| format_ident!("inv_{j}");
+    let mut out = TokenStream::new();
+    // Column-major storage: column c holds M[0][c], M[1][c], ...; only the upper triangle is read.
+    let columns = (0..n).map(|c| {
+        let rows = (0..n).map(|r| if r <= c { m(r, c).into_token_stream() } else { quote!(_) });
+        quote!([#(#rows),*])
+    });
+    let rhs_names: Vec<Ident> = (0..n).map(|i| format_ident!("b_{i}")).collect();
+    out.extend(quote! {
+        if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+            return Err(crate::DynamicsError::NonFinite);
+        }
+        let [#(#columns),*] = m.data.0;
+        let [[#(#rhs_names),*]] = rhs.data.0;
+    });
+    for j in 0..n {
+        // d_j = m_jj − Σ l_jk (l_jk d_k), and w_ij = l_ij d_j = m_ij − Σ w_ik l_jk.
+        let (mjj, dj, ij) = (m(j, j), d(j), inv(j));
+        let squares = (0..j).map(|k| {
+            let (a, b) = (l(j, k), w(j, k));
+            quote!(- #a * #b)
+        });
+        out.extend(quote! {
+            let #dj = #mjj #(#squares)*;
+            if !(#dj > T::zero()) {
+                return Err(crate::DynamicsError::NotPositiveDefinite);
+            }
+            let #ij = T::lit(1.0) / #dj;
+        });
+        for i in j + 1..n {
+            let (mij, wij, lij) = (m(i, j), w(i, j), l(i, j));
+            let products = (0..j).map(|k| {
+                let (a, b) = (w(i, k), l(j, k));
+                quote!(- #a * #b)
+            });
+            out.extend(quote! {
+                let #wij = #mij #(#products)*;
+                let #lij = #wij * #ij;
+            });
+        }
+    }
+    // L z = b, y = D⁻¹ z, then Lᵀ x = y.
+    for i in 0..n {
+        let (b, z, y, ii) = (&rhs_names[i], format_ident!("z_{i}"), format_ident!("y_{i}"), inv(i));
+        let terms = (0..i).map(|k| {
+            let (a, zk) = (l(i, k), format_ident!("z_{k}"));
+            quote!(- #a * #zk)
+        });
+        out.extend(quote! {
+            let #z = #b #(#terms)*;
+            let #y = #z * #ii;
+        });
+    }
+    for i in (0..n).rev() {
+        let (x, y) = (format_ident!("x_{i}"), format_ident!("y_{i}"));
+        let terms = (i + 1..n).map(|k| {
+            let (a, xk) = (l(k, i), format_ident!("x_{k}"));
+            quote!(- #a * #xk)
+        });
+        out.extend(quote!(let #x = #y #(#terms)*;));
+    }
+    let xs = (0..n).map(|i| format_ident!("x_{i}"));
+    out.extend(quote! {
+        let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[#(#xs),*]]));
+        if x.iter().all(|v| v.is_finite()) {
+            Ok(x)
+        } else {
+            Err(crate::DynamicsError::NonFinite)
+        }
+    });
+    out
+}
+
 /// Column-major storage tokens for a rows × cols matrix whose entries are given row by row.
 fn storage(entries: &[TokenStream], rows: usize, cols: usize) -> TokenStream {
     let columns = (0..cols).map(|c| {
@@ -277,6 +358,8 @@ pub enum Form {
     Expanded,
     /// The MMM's structure kept: u_k, C_k and f_k as intermediates, Cᵀ f summed body by body.
     Structured,
+    /// Cᵀ f and Cᵀ diag(m, I) C regrouped joint by joint over a tree (composite bodies), for tree-form models.
+    Recursive,
 }
 
 impl Form {
@@ -284,17 +367,18 @@ impl Form {
         match self {
             Form::Expanded => "expanded",
             Form::Structured => "structured",
+            Form::Recursive => "recursive",
         }
     }
 }
 
-/// One emitted function with its cost and form, for the report; `alternative` is the cost of the form that
-/// was built but not chosen.
+/// One emitted function with its cost and form, for the report; `alternatives` are the costs of the forms
+/// that were built but not chosen.
 pub struct Function {
     pub name: String,
     pub cost: Cost,
     pub form: Form,
-    pub alternative: Option<Cost>,
+    pub alternatives: Vec<(Form, Cost)>,
 }
 
 /// A base parameter's readable definition, e.g. `i1 + i3 + l1^2*m1`.
@@ -403,26 +487,27 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
 
     let empty_closure = Closure::default();
     let closure = expanded.map(|d| &d.closure).unwrap_or(&empty_closure);
-    let emit_either = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let closed = outputs.map(|o| straight_line(model, closure, &o));
-        let kept = structured.zip(nodes).map(|(s, o)| program_body(model, &s.program(&o)));
-        let (body, form, alternative) = match (closed, kept) {
-            (Some(a), Some(b)) if b.cost.total() < a.cost.total() => {
-                let c = a.cost;
-                (b, Form::Structured, Some(c))
-            }
-            (Some(a), Some(b)) => (a, Form::Expanded, Some(b.cost)),
-            (Some(a), None) => (a, Form::Expanded, None),
-            (None, Some(b)) => (b, Form::Structured, None),
-            (None, None) => return,
-        };
+    let emit_either = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, tree_nodes: Option<Vec<usize>>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        let mut built: Vec<(Body, Form)> = Vec::new();
+        if let Some(o) = outputs {
+            built.push((straight_line(model, closure, &o), Form::Expanded));
+        }
+        if let (Some(s), Some(o)) = (structured, nodes) {
+            built.push((program_body(model, &s.program(&o)), Form::Structured));
+        }
+        if let (Some(s), Some(o)) = (structured, tree_nodes) {
+            built.push((program_body(model, &s.program(&o)), Form::Recursive));
+        }
+        // The cheapest form wins; on a tie the earlier one (the closed form first).
+        let Some(best) = (0..built.len()).min_by_key(|&i| (built[i].0.cost.total(), i)) else { return };
+        let alternatives: Vec<(Form, Cost)> = built.iter().enumerate().filter(|(i, _)| *i != best).map(|(_, (b, f))| (*f, b.cost)).collect();
+        let (body, form) = built.swap_remove(best);
         let doc = format!(" {doc}");
-        let cost = match alternative {
-            Some(alt) => format!("{} Built from the {} form ({} operations with the {}).", cost_doc(&body.cost), form.label(), alt.total(), match form {
-                Form::Expanded => "structured one",
-                Form::Structured => "expanded closed form",
-            }),
-            None => format!("{} Built from the {} form.", cost_doc(&body.cost), form.label()),
+        let others: Vec<String> = alternatives.iter().map(|(f, c)| format!("{} with the {} form", c.total(), f.label())).collect();
+        let cost = if others.is_empty() {
+            format!("{} Built from the {} form.", cost_doc(&body.cost), form.label())
+        } else {
+            format!("{} Built from the {} form ({}).", cost_doc(&body.cost), form.label(), others.join(", "))
         };
         let binds = bindings(model, &body.reads, &args);
         let lets = body.lets;
@@ -435,13 +520,14 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
             #[inline]
             pub fn #id<T: crate::Real>(#args) -> #ret { #binds #lets #result }
         });
-        functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost, form, alternative });
+        functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost, form, alternatives });
     };
     let emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        emit_either(name, doc, args, ret, Some(outputs), None, wrap);
+        emit_either(name, doc, args, ret, Some(outputs), None, None, wrap);
     };
     let eqs = expanded.map(|d| &d.equations);
     let st = |f: &dyn Fn(&Structured) -> Vec<usize>| structured.map(f);
+    let tr = |f: &dyn Fn(&crate::structured::Tree) -> Vec<usize>| structured.and_then(|s| s.tree.as_ref()).map(f);
 
     let q_arg = quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
     let q_arg_plain = || quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
@@ -454,19 +540,19 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
 
     emit_either("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, DOF>), eqs.map(|e| flat(&e.mass_matrix)), st(&|s| s.mass_matrix.clone()), &matrix(n, n));
+        quote!(nalgebra::SMatrix<T, DOF, DOF>), eqs.map(|e| flat(&e.mass_matrix)), st(&|s| s.mass_matrix.clone()), tr(&|t| t.mass_matrix.clone()), &matrix(n, n));
     emit_either("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
-        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.bias.clone()), st(&|s| s.bias.clone()), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.bias.clone()), st(&|s| s.bias.clone()), tr(&|t| t.bias.clone()), &matrix(n, 1));
     emit_either("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
-        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.gravity.clone()), st(&|s| s.gravity.clone()), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.gravity.clone()), st(&|s| s.gravity.clone()), tr(&|t| t.gravity.clone()), &matrix(n, 1));
     emit_either("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, NU>), eqs.map(|e| flat(&e.input_matrix)), st(&|s| s.input_matrix.clone()), &matrix(n, nu));
+        quote!(nalgebra::SMatrix<T, DOF, NU>), eqs.map(|e| flat(&e.input_matrix)), st(&|s| s.input_matrix.clone()), tr(&|t| t.input_matrix.clone()), &matrix(n, nu));
 
     // M q̈ + h + g, in one program so that shared terms are computed once.
     let lhs: Option<Vec<Expr>> = eqs.map(|e| e.generalized_forces.clone());
     let qdd_arg = quote!(qdd: &nalgebra::SVector<T, DOF>);
     emit_either("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
-        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), st(&|s| s.generalized_forces.clone()), &matrix(n, 1));
+        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), st(&|s| s.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
     let identity_b = match (eqs, structured) {
         (Some(e), _) => is_identity(&e.input_matrix),
         (None, Some(s)) => s.input_is_identity(n),
@@ -474,7 +560,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     };
     if identity_b {
         emit_either("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
-            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, st(&|s| s.generalized_forces.clone()), &matrix(n, 1));
+            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, st(&|s| s.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
     }
 
     // The mass matrix and the right-hand side B τ − h − g of the forward dynamics, in one program.
@@ -491,11 +577,32 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     emit_either("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
         quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)), both,
         st(&|s| s.mass_matrix.iter().chain(&s.rhs).copied().collect()),
+        tr(&|t| t.mass_matrix.iter().chain(&t.rhs).copied().collect()),
         &move |o: Vec<TokenStream>| {
             let m = storage(&o[..nn], n, n);
             let r = storage(&o[nn..], n, 1);
             quote!((nalgebra::SMatrix::from_data(#m), nalgebra::SVector::from_data(#r)))
         });
+    // M, h and g in one program, so that a controller needing all three computes each sine and cosine, and
+    // every subexpression they share, once.
+    let three = |m: &[usize], h: &[usize], g: &[usize]| m.iter().chain(h).chain(g).copied().collect::<Vec<usize>>();
+    emit_either("mass_matrix_bias_gravity", "M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.",
+        quote!(#q_arg, #qd_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>, nalgebra::SVector<T, DOF>)),
+        eqs.map(|e| {
+            let mut v = flat(&e.mass_matrix);
+            v.extend(e.bias.iter().cloned());
+            v.extend(e.gravity.iter().cloned());
+            v
+        }),
+        st(&|s| three(&s.mass_matrix, &s.bias, &s.gravity)),
+        tr(&|t| three(&t.mass_matrix, &t.bias, &t.gravity)),
+        &move |o: Vec<TokenStream>| {
+            let m = storage(&o[..nn], n, n);
+            let h = storage(&o[nn..nn + n], n, 1);
+            let g = storage(&o[nn + n..], n, 1);
+            quote!((nalgebra::SMatrix::from_data(#m), nalgebra::SVector::from_data(#h), nalgebra::SVector::from_data(#g)))
+        });
+    let cholesky = cholesky_solve(n);
     let forward = quote! {
         /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.
         ///
@@ -505,17 +612,17 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
         #[inline]
         pub fn forward_dynamics<T: crate::Real>(#q_arg, #qd_arg, #tau_arg) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
             let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-            crate::solve_spd(m, rhs)
+            #cholesky
         }
     };
 
     let coupling: Option<Vec<Expr>> = expanded.map(|d| d.kinematics.iter().flat_map(|k| k.coupling.iter().flatten().cloned()).collect());
     emit_either("coupling_matrix", "The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).",
-        q_arg.clone(), quote!(nalgebra::SMatrix<T, NV, DOF>), coupling, st(&|s| s.coupling.clone()), &matrix(nv, n));
+        q_arg.clone(), quote!(nalgebra::SMatrix<T, NV, DOF>), coupling, st(&|s| s.coupling.clone()), None, &matrix(nv, n));
     emit_either("kinetic_energy", "The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.",
-        quote!(#q_arg, #qd_arg), quote!(T), eqs.map(|e| vec![e.kinetic_energy.clone()]), st(&|s| vec![s.kinetic_energy]), &|o: Vec<TokenStream>| o[0].clone());
+        quote!(#q_arg, #qd_arg), quote!(T), eqs.map(|e| vec![e.kinetic_energy.clone()]), st(&|s| vec![s.kinetic_energy]), None, &|o: Vec<TokenStream>| o[0].clone());
     emit_either("potential_energy", "The potential energy V(q) of gravity and the constant applied forces.",
-        q_arg.clone(), quote!(T), eqs.map(|e| vec![e.potential_energy.clone()]), st(&|s| vec![s.potential_energy]), &|o: Vec<TokenStream>| o[0].clone());
+        q_arg.clone(), quote!(T), eqs.map(|e| vec![e.potential_energy.clone()]), st(&|s| vec![s.potential_energy]), None, &|o: Vec<TokenStream>| o[0].clone());
     let mut closing = TokenStream::new();
     if nc > 0 {
         emit("constraint_residual", "The loop-closure residual Φ(q); zero on every assembled pose.", q_arg_plain(),
@@ -626,7 +733,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
         let fname = format!("contribution_{}", b.name);
         let doc = format!("The contribution C_kᵀ f_k of body `{}` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).", b.name);
         emit_either(&fname, &doc, quote!(#q_arg, #qd_arg, #qdd_arg2, #tau_arg2), quote!(nalgebra::SVector<T, DOF>),
-            eqs.map(|e| e.contributions[k].clone()), st(&|s| s.contributions[k].clone()), &matrix(n, 1));
+            eqs.map(|e| e.contributions[k].clone()), st(&|s| s.contributions[k].clone()), None, &matrix(n, 1));
         let variant = format_ident!("{}", camel(&b.name));
         let f = format_ident!("{}", &fname);
         let vdoc = format!(" Body `{}`.", b.name);

@@ -110,8 +110,27 @@ pub struct Body {
     /// derivatives of the position and orientation.
     pub stated_velocity: Option<Vec<Expr>>,
     pub stated_angular_velocity: Option<Vec<Expr>>,
+    /// The revolute joint to its parent, when the body is declared in tree form.
+    pub joint: Option<Joint>,
     /// Where the body is declared, for errors found by later stages.
     pub span: Range<usize>,
+}
+
+/// A revolute joint of a body declared in tree form (`parent`, `joint`, `joint_position`, `centre_of_mass`):
+/// the body frame is the parent's turned by one coordinate about one of the parent's axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// The parent body, or `None` for the ground (frame 0).
+    pub parent: Option<usize>,
+    /// The axis, 0 (x), 1 (y) or 2 (z), the same in the parent's frame and the body's.
+    pub axis: usize,
+    /// The index of the joint's coordinate in `Model::coordinates`; an independent one.
+    pub coordinate: usize,
+    /// The joint's position in the parent's frame, from the parent's centre of mass (from the origin of frame 0
+    /// for the ground).
+    pub position: [Expr; 3],
+    /// The body's centre of mass in its own frame, from the joint.
+    pub centre_of_mass: [Expr; 3],
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -292,6 +311,10 @@ struct RawBody {
     position: Option<SValue>,
     velocity: Option<SValue>,
     angular_velocity: Option<SValue>,
+    parent: Option<Spanned<String>>,
+    joint: Option<SValue>,
+    joint_position: Option<SValue>,
+    centre_of_mass: Option<SValue>,
 }
 
 #[derive(Deserialize)]
@@ -311,6 +334,104 @@ struct RawForce {
     on: Spanned<String>,
     force: SValue,
     point: Option<SValue>,
+}
+
+/// The tree form of a body: its joint, and the orientation and position that follow from it. `None` when the
+/// body is not declared in tree form, or when the form is wrong (the errors are recorded).
+fn tree_joint(cx: &mut Ctx, b: &RawBody, name: &str, motion: Motion, bodies: &[Body]) -> Option<(Joint, [[Expr; 3]; 3], Vec<Expr>)> {
+    let keys = [b.joint.as_ref(), b.joint_position.as_ref(), b.centre_of_mass.as_ref()];
+    let Some(parent) = &b.parent else {
+        if let Some(v) = keys.into_iter().flatten().next() {
+            cx.error(ModelError::new(format!("body `{name}` has a joint field but no `parent`"), Some(v.span()))
+                .hint("add parent = \"ground\" or the name of an earlier body, or remove the joint fields"));
+        }
+        return None;
+    };
+    let mut ok = true;
+    if motion != Motion::Spatial {
+        cx.error(ModelError::new(format!("planar body `{name}` cannot be declared in tree form"), Some(parent.span()))
+            .hint("declare it with `angle` and `position`, or make it a spatial body"));
+        ok = false;
+    }
+    for (field, v) in [("orientation", &b.orientation), ("position", &b.position), ("velocity", &b.velocity), ("angular_velocity", &b.angular_velocity)] {
+        if let Some(v) = v {
+            cx.error(ModelError::new(format!("body `{name}` has a `parent`, so its {field} follows from its joint"), Some(v.span()))
+                .hint(format!("remove `{field}`: the tree form gives it from `joint`, `joint_position` and `centre_of_mass`")));
+            ok = false;
+        }
+    }
+    let parent_index = match parent.get_ref().as_str() {
+        "ground" => None,
+        p => match bodies.iter().position(|x| x.name == p) {
+            Some(i) if bodies[i].motion == Motion::Spatial => Some(i),
+            Some(_) => {
+                cx.error(ModelError::new(format!("the parent `{p}` of body `{name}` is planar"), Some(parent.span()))
+                    .hint("a tree-form body hangs from the ground or from a spatial body"));
+                return None;
+            }
+            None => {
+                let names: Vec<String> = bodies.iter().map(|x| x.name.clone()).chain(["ground".to_string()]).collect();
+                let mut e = ModelError::new(format!("the parent `{p}` of body `{name}` is not a body declared before it"), Some(parent.span()));
+                e = match nearest(p, names.iter().map(String::as_str)) {
+                    Some(n) => e.hint(format!("did you mean `{n}`? A parent must come earlier in the file, or be \"ground\"")),
+                    None => e.hint("a parent must be declared earlier in the file, or be \"ground\""),
+                };
+                cx.error(e);
+                return None;
+            }
+        },
+    };
+    let Some(joint) = &b.joint else {
+        cx.error(ModelError::new(format!("body `{name}` has a `parent` but no `joint`"), Some(parent.span()))
+            .hint("add joint = \"Rz(q1)\": one elementary rotation by an independent coordinate"));
+        return None;
+    };
+    let elementary = joint.get_ref().as_str().and_then(|text| match crate::syntax::parse(text) {
+        Ok(crate::syntax::Ast::Call(f, _, args)) if args.len() == 1 => {
+            let axis = match f.as_str() {
+                "Rx" => 0,
+                "Ry" => 1,
+                "Rz" => 2,
+                _ => return None,
+            };
+            match &args[0] {
+                crate::syntax::Ast::Name(n, _) => cx.coordinates.iter().position(|c| &c.name == n && c.independent).map(|c| (axis, c)),
+                _ => None,
+            }
+        }
+        _ => None,
+    });
+    let Some((axis, coordinate)) = elementary else {
+        cx.error(ModelError::new(format!("the joint of body `{name}` is not one elementary rotation by an independent coordinate"), Some(joint.span()))
+            .hint("write joint = \"Rx(q2)\", \"Ry(q2)\" or \"Rz(q2)\" with a coordinate that is neither `equals` nor `dependent`"));
+        return None;
+    };
+    let what = |field: &str| format!("the {field} of body `{name}`");
+    let zero3 = || vec![Expr::zero(), Expr::zero(), Expr::zero()];
+    let position = match &b.joint_position {
+        Some(v) => cx.vector(v, 3, Allow::Constant, &what("joint position"))?,
+        None => zero3(),
+    };
+    let com = match &b.centre_of_mass {
+        Some(v) => cx.vector(v, 3, Allow::Constant, &what("centre of mass"))?,
+        None => zero3(),
+    };
+    if !ok {
+        return None;
+    }
+    let turn = crate::syntax::rotation(axis, &Expr::sym(Sym::Coord(coordinate)));
+    let (rotation, origin) = match parent_index {
+        None => (turn, position.clone()),
+        Some(i) => {
+            let pr = &bodies[i].rotation;
+            let offset = crate::syntax::mat_vec(pr, &position);
+            (crate::syntax::mat_mul(pr, &turn), bodies[i].position.iter().zip(offset).map(|(a, b)| a.clone().add(b)).collect())
+        }
+    };
+    let to_com = crate::syntax::mat_vec(&rotation, &com);
+    let centre: Vec<Expr> = origin.into_iter().zip(to_com).map(|(a, b)| a.add(b)).collect();
+    let arr = |v: Vec<Expr>| -> [Expr; 3] { std::array::from_fn(|i| v[i].clone()) };
+    Some((Joint { parent: parent_index, axis, coordinate, position: arr(position), centre_of_mass: arr(com) }, rotation, centre))
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -802,6 +923,10 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
                     .hint("give it a `mass` and an `inertia`, or remove it: it cannot affect the equations"),
             );
         }
+        let tree = tree_joint(&mut cx, b, &name, motion, &bodies);
+        if tree.is_none() && (b.parent.is_some() || b.joint.is_some() || b.joint_position.is_some() || b.centre_of_mass.is_some()) {
+            continue;
+        }
         let (rotation, angle) = match motion {
             Motion::Planar => {
                 if let Some(o) = &b.orientation {
@@ -823,6 +948,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
                     cx.error(ModelError::new(format!("spatial body `{name}` takes an `orientation`, not an `angle`"), Some(a.span())).hint("write orientation = \"Rz(q1)*Rx(q2)\""));
                 }
                 match &b.orientation {
+                    _ if tree.is_some() => (tree.as_ref().map(|t| t.1.clone()), None),
                     Some(o) => (cx.matrix(o, Allow::Configuration, &what("orientation")), None),
                     None => {
                         cx.error(ModelError::new(format!("spatial body `{name}` has no `orientation`"), Some(b.name.span())).hint("add orientation = \"Rz(q1)\", a product of Rx, Ry and Rz"));
@@ -832,6 +958,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
             }
         };
         let position = match &b.position {
+            _ if tree.is_some() => tree.as_ref().map(|t| t.2.clone()),
             Some(p) => cx.vector(p, motion.dim(), Allow::Configuration, &what("position")),
             None => {
                 cx.error(ModelError::new(format!("body `{name}` has no `position`"), Some(b.name.span())).hint("give the centre of mass in frame 0 as a function of the coordinates"));
@@ -857,6 +984,7 @@ pub fn parse_model(file: &str, source: &str) -> Result<Model, ModelErrors> {
             rotation,
             angle,
             position,
+            joint: tree.map(|t| t.0),
             stated_velocity: match stated_velocity {
                 Some(Some(v)) => Some(v),
                 Some(None) => continue,

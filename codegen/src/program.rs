@@ -266,9 +266,35 @@ impl Program {
         self.intern(Node::Leaf(Leaf::Cos(k)))
     }
 
-    /// The same nodes computing `outputs`: dead nodes stay in the table but are neither emitted nor counted.
+    /// The program computing `outputs` from this one's nodes: only the nodes they need, renumbered in order.
     pub fn with_outputs(&self, outputs: Vec<usize>) -> Program {
-        Program { outputs, ..self.clone() }
+        let whole = Program { nodes: self.nodes.clone(), angles: self.angles.clone(), outputs, ..Program::default() };
+        let live = whole.live();
+        let mut new_index = vec![usize::MAX; whole.nodes.len()];
+        for (i, &n) in live.iter().enumerate() {
+            new_index[n] = i;
+        }
+        let mut angle_map = vec![usize::MAX; whole.angles.len()];
+        let mut out = Program::default();
+        for k in whole.used_angles() {
+            angle_map[k] = out.angles.len();
+            out.angles.push(new_index[whole.angles[k]]);
+        }
+        for &n in &live {
+            let node = match &whole.nodes[n] {
+                Node::Leaf(Leaf::Sin(k)) => Node::Leaf(Leaf::Sin(angle_map[*k])),
+                Node::Leaf(Leaf::Cos(k)) => Node::Leaf(Leaf::Cos(angle_map[*k])),
+                Node::Add(ops) => Node::Add(ops.iter().map(|(neg, i)| (*neg, new_index[*i])).collect()),
+                Node::Mul(a, b) => Node::Mul(new_index[*a], new_index[*b]),
+                Node::Scale(r, a) => Node::Scale(*r, new_index[*a]),
+                Node::Pow(a, k) => Node::Pow(new_index[*a], *k),
+                Node::Recip(a) => Node::Recip(new_index[*a]),
+                other => other.clone(),
+            };
+            out.nodes.push(node);
+        }
+        out.outputs = whole.outputs.iter().map(|&o| new_index[o]).collect();
+        out
     }
 
     /// The value of every node, in node order, with the symbols' values given by `value`.

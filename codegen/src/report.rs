@@ -109,10 +109,11 @@ pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, f
             let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md). The linearisation and regressor functions need the closed forms and are not generated.\n");
         }
     }
-    let _ = writeln!(o, "## Cost of the generated functions\n\nThe form is the one each function was built from; where both were built, the other column gives the operation count of the form not chosen.\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other form |\n|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(o, "## Cost of the generated functions\n\nEach function is built from every form that applies (expanded closed forms, structured body-by-body sums, recursive composite-body sums) and emitted from the one with the fewest operations; the last column gives the counts of the forms not chosen.\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other forms |\n|---|---|---|---|---|---|---|---|");
     for f in functions {
         let c = f.cost;
-        let other = f.alternative.map(|a| a.total().to_string()).unwrap_or_else(|| "–".to_string());
+        let others: Vec<String> = f.alternatives.iter().map(|(form, c)| format!("{} {}", form.label(), c.total())).collect();
+        let other = if others.is_empty() { "–".to_string() } else { others.join(", ") };
         let _ = writeln!(o, "| `{}` | {} | {} | {} | {} | {} | {} | {other} |", f.name, f.form.label(), c.adds, c.muls, c.divs, c.trig, c.total());
     }
     o

@@ -2,6 +2,9 @@
 //! model small enough to expand; and, for the long chains that cannot be expanded, against the identities any
 //! correct M, h, g must satisfy: T = ½ q̇ᵀ M q̇, q̇ᵀ h = ½ q̇ᵀ Ṁ q̇ and g = ∂V/∂q (by central differences).
 //!
+//! The recursive (composite-body) form of the chains, declared in tree form, is checked against the
+//! body-by-body sums, and the tree form itself against the same chain declared in world coordinates.
+//!
 //! One test function runs everything, because the expanded derivations use the CAS, which allows one thread.
 
 use std::fs;
@@ -153,6 +156,71 @@ fn check_identities(name: &str) {
     eprintln!("{name}: structured programs built in {:.0} ms; M + h + g cost {} operations", built.as_secs_f64() * 1e3, cost.total());
 }
 
+/// The recursive form against the body-by-body sums of the same model.
+fn compare_tree(name: &str) {
+    let m = model(name);
+    let s = structured(&m).expect("open model");
+    let t = s.tree.as_ref().expect("a tree-form model has the recursive form");
+    for seed in [0.2, 1.7] {
+        let st = State::new(&m, seed);
+        for (what, a, b) in [
+            ("M", &t.mass_matrix, &s.mass_matrix),
+            ("h", &t.bias, &s.bias),
+            ("g", &t.gravity, &s.gravity),
+            ("B", &t.input_matrix, &s.input_matrix),
+            ("M qdd + h + g", &t.generalized_forces, &s.generalized_forces),
+            ("B tau - h - g", &t.rhs, &s.rhs),
+        ] {
+            let (x, y) = (run(&s, a, &st), run(&s, b, &st));
+            for (i, (x, y)) in x.iter().zip(&y).enumerate() {
+                close(*x, *y, &format!("{name} recursive {what}[{i}]"));
+            }
+        }
+    }
+    let cost = |o: Vec<usize>| s.program(&o).cost().total();
+    eprintln!(
+        "{name}: M + h + g cost {} operations recursively, {} body by body",
+        cost(t.mass_matrix.iter().chain(&t.bias).chain(&t.gravity).copied().collect()),
+        cost(s.mass_matrix.iter().chain(&s.bias).chain(&s.gravity).copied().collect())
+    );
+}
+
+/// A chain declared with world-frame orientations and positions, as the paper declares its bodies.
+fn world_chain(n: usize) -> String {
+    let tree = fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../models/chain_{n}.toml"))).expect("chain");
+    let head = &tree[..tree.find("[[bodies]]").expect("bodies")];
+    let torques = &tree[tree.find("[[torques]]").expect("torques")..];
+    let axis = |i: usize| if i % 2 == 1 { "z" } else { "x" };
+    let rot = |i: usize| (1..=i).map(|j| format!("R{}(q{j})", axis(j))).collect::<Vec<_>>().join("*");
+    let mut bodies = String::new();
+    for i in 1..=n {
+        let mut pos: Vec<String> = (1..i).map(|j| format!("{}*[0, -2*l{j}, 0]", rot(j))).collect();
+        pos.push(format!("{}*[0, -l{i}, 0]", rot(i)));
+        bodies += &format!(
+            "[[bodies]]\nname = \"link{i}\"\nmotion = \"spatial\"\nmass = \"m{i}\"\ninertia = [\"ixx{i}\", \"iyy{i}\", \"izz{i}\"]\norientation = \"{}\"\nposition = \"{}\"\n\n",
+            rot(i),
+            pos.join(" + ")
+        );
+    }
+    format!("{head}{bodies}{torques}")
+}
+
+fn compare_world_and_tree_forms(n: usize) {
+    let tree = model(&format!("chain_{n}"));
+    let world = codegen::parse_model(&format!("models/chain_{n}.toml"), &world_chain(n)).expect("world-form chain");
+    assert!(world.bodies.iter().all(|b| b.joint.is_none()));
+    let (a, b) = (structured(&tree).expect("open"), structured(&world).expect("open"));
+    assert!(b.tree.is_none(), "world-declared bodies have no recursive form");
+    for seed in [0.3, 1.1] {
+        let st = State::new(&tree, seed);
+        for (x, y) in [(&a.mass_matrix, &b.mass_matrix), (&a.bias, &b.bias), (&a.gravity, &b.gravity), (&a.coupling, &b.coupling)] {
+            for (i, (x, y)) in run(&a, x, &st).iter().zip(&run(&b, y, &st)).enumerate() {
+                close(*x, *y, &format!("chain_{n} tree vs world form [{i}]"));
+            }
+        }
+    }
+}
+
 #[test]
 fn structured_programs_agree_with_the_expanded_forms_and_the_lagrangian_identities() {
     for name in ["exo_parallel", "exo_parallel_coupler", "chain_2"] {
@@ -161,5 +229,8 @@ fn structured_programs_agree_with_the_expanded_forms_and_the_lagrangian_identiti
     assert!(structured(&model("exo_four_bar")).is_none(), "loop models keep the expanded forms");
     for name in ["chain_2", "chain_4", "chain_6", "chain_12"] {
         check_identities(name);
+        compare_tree(name);
     }
+    compare_world_and_tree_forms(4);
+    assert!(structured(&model("exo_parallel")).is_some_and(|s| s.tree.is_none()));
 }

@@ -50,7 +50,10 @@ impl core::fmt::Display for DynamicsError {
 }
 
 /// Solves `m x = rhs` column by column for a symmetric positive definite `m`, without panicking.
-#[inline]
+///
+/// Not inlined: merged into the long straight-line functions that produce `m`, the factorisation's loops
+/// compile several times slower (measured with AVX-512 code generation).
+#[inline(never)]
 pub(crate) fn solve_spd_columns<T: Real, const N: usize, const C: usize>(
     m: nalgebra::SMatrix<T, N, N>,
     rhs: nalgebra::SMatrix<T, N, C>,
@@ -58,16 +61,48 @@ pub(crate) fn solve_spd_columns<T: Real, const N: usize, const C: usize>(
     if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
         return Err(DynamicsError::NonFinite);
     }
-    match m.cholesky() {
-        Some(c) => {
-            let x = c.solve(&rhs);
-            if x.iter().all(|v| v.is_finite()) {
-                Ok(x)
-            } else {
-                Err(DynamicsError::NonFinite)
-            }
+    // M = L D Lᵀ with L unit lower triangular, stored below the diagonal of `f` and D on it, so that no square
+    // root is needed; the inner sums run down columns of `f` (contiguous in nalgebra's column-major storage).
+    let mut f = m;
+    for j in 0..N {
+        let mut d = f[(j, j)];
+        for k in 0..j {
+            d -= f[(j, k)] * f[(j, k)] * f[(k, k)];
         }
-        None => Err(DynamicsError::NotPositiveDefinite),
+        if !(d > T::zero()) {
+            return Err(DynamicsError::NotPositiveDefinite);
+        }
+        f[(j, j)] = d;
+        for i in j + 1..N {
+            let mut s = f[(i, j)];
+            for k in 0..j {
+                s -= f[(i, k)] * f[(j, k)] * f[(k, k)];
+            }
+            f[(i, j)] = s / d;
+        }
+    }
+    // L z = b, then D Lᵀ x = z, column by column.
+    let mut x = rhs;
+    for c in 0..C {
+        for i in 0..N {
+            let mut s = x[(i, c)];
+            for k in 0..i {
+                s -= f[(i, k)] * x[(k, c)];
+            }
+            x[(i, c)] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = x[(i, c)] / f[(i, i)];
+            for k in i + 1..N {
+                s -= f[(k, i)] * x[(k, c)];
+            }
+            x[(i, c)] = s;
+        }
+    }
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(DynamicsError::NonFinite)
     }
 }
 
@@ -181,11 +216,3 @@ pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
     x.sincos()
 }
 
-/// Solves `m x = rhs` for a symmetric positive definite `m` by Cholesky factorisation, without panicking.
-#[inline]
-pub(crate) fn solve_spd<T: Real, const N: usize>(
-    m: nalgebra::SMatrix<T, N, N>,
-    rhs: nalgebra::SVector<T, N>,
-) -> Result<nalgebra::SVector<T, N>, DynamicsError> {
-    solve_spd_columns(m, rhs)
-}

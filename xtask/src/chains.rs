@@ -3,7 +3,8 @@
 //!
 //! Joint i turns body i relative to body i − 1 (the ground for i = 1) by q_i, about the parent frame's z axis for
 //! odd i and its x axis for even i. Body i's centre of mass lies l_i along its own −y axis from joint i, and
-//! joint i + 1 lies 2 l_i along it. Gravity is −g along the world y axis; torque tau_i drives joint i.
+//! joint i + 1 lies 2 l_i along it. Gravity is −g along the world y axis; torque tau_i drives joint i. The
+//! files use the tree form of the model format (`parent`, `joint`, `joint_position`, `centre_of_mass`).
 
 use std::fmt::Write;
 
@@ -16,11 +17,6 @@ fn axis(i: usize) -> &'static str {
     } else {
         "x"
     }
-}
-
-/// `Rz(q1)*Rx(q2)*...*R(qi)`: the orientation of body i, body frame to frame 0.
-fn rotation(i: usize) -> String {
-    (1..=i).map(|j| format!("R{}(q{j})", axis(j))).collect::<Vec<_>>().join("*")
 }
 
 /// The text of `models/chain_<n>.toml`.
@@ -70,14 +66,17 @@ pub fn chain_model(n: usize) -> String {
         values.join(", ")
     );
     let _ = writeln!(w, "\n[gravity]\nvector = [\"0\", \"-g\", \"0\"]");
+    // Tree form: each link hangs from the previous one by its joint (docs/model-format.md).
     for i in 1..=n {
-        let mut position: Vec<String> = (1..i).map(|j| format!("{}*[0, -2*l{j}, 0]", rotation(j))).collect();
-        position.push(format!("{}*[0, -l{i}, 0]", rotation(i)));
+        let (parent, joint_position) = if i == 1 {
+            ("ground".to_string(), "[\"0\", \"0\", \"0\"]".to_string())
+        } else {
+            (format!("link{}", i - 1), format!("[\"0\", \"-l{}\", \"0\"]", i - 1))
+        };
         let _ = writeln!(
             w,
-            "\n[[bodies]]\nname = \"link{i}\"\nmotion = \"spatial\"\nmass = \"m{i}\"\ninertia = [\"ixx{i}\", \"iyy{i}\", \"izz{i}\"]\norientation = \"{}\"\nposition = \"{}\"",
-            rotation(i),
-            position.join(" + ")
+            "\n[[bodies]]\nname = \"link{i}\"\nmotion = \"spatial\"\nmass = \"m{i}\"\ninertia = [\"ixx{i}\", \"iyy{i}\", \"izz{i}\"]\nparent = \"{parent}\"\njoint = \"R{}(q{i})\"\njoint_position = {joint_position}\ncentre_of_mass = [\"0\", \"-l{i}\", \"0\"]",
+            axis(i)
         );
     }
     for i in 1..=n {
@@ -109,8 +108,10 @@ mod tests {
     }
 
     #[test]
-    fn chain_positions_nest_the_rotations() {
+    fn chain_links_hang_from_each_other() {
         let t = chain_model(3);
-        assert!(t.contains("position = \"Rz(q1)*[0, -2*l1, 0] + Rz(q1)*Rx(q2)*[0, -2*l2, 0] + Rz(q1)*Rx(q2)*Rz(q3)*[0, -l3, 0]\""));
+        assert!(t.contains("name = \"link3\"\nmotion = \"spatial\"\nmass = \"m3\"\ninertia = [\"ixx3\", \"iyy3\", \"izz3\"]\nparent = \"link2\"\njoint = \"Rz(q3)\"\njoint_position = [\"0\", \"-l2\", \"0\"]\ncentre_of_mass = [\"0\", \"-l3\", \"0\"]"));
+        assert!(t.contains("parent = \"ground\"\njoint = \"Rz(q1)\""));
+        assert!(t.contains("joint = \"Rx(q2)\""));
     }
 }

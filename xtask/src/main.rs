@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
+mod bench;
 mod chains;
 
 fn workspace_root() -> PathBuf {
@@ -20,6 +21,7 @@ fn workspace_root() -> PathBuf {
 const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check] | diff OLD NEW | diff FILE --rev REV | simulate [..]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
   diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
   simulate [--model NAME]... [--out DIR]   reproduce the paper's Sec. 5 (default: every paper model)
+  bench [--portable] [--batches K]   generation time, peak memory, operation counts and ns per call, per model
   chains        write the benchmark chains models/chain_<N>.toml (N = 2, 4, 6, 8, 12)
   --root DIR    work on DIR/models and DIR/generated instead of this workspace's";
 
@@ -48,6 +50,11 @@ fn main() -> ExitCode {
         ["gen"] => gen(&root, false),
         ["gen", "--check"] => gen(&root, true),
         ["chains"] => write_chains(&root),
+        ["bench", rest @ ..] => {
+            let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
+            bench::bench(&root, &rest)
+        }
+        ["bench-model", file] => bench::generate_one(Path::new(file)),
         ["diff", old, new] if *new != "--rev" => diff(&root, old, None, Some(new)),
         ["diff", file, "--rev", rev] => diff(&root, file, Some(rev), None),
         _ => {

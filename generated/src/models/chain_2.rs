@@ -86,7 +86,7 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 8 additions, 12 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (50 operations with the structured one).
+/// Cost: 8 additions, 12 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (50 with the structured form, 23 with the recursive form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -110,7 +110,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 6 additions, 14 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (133 operations with the structured one).
+/// Cost: 6 additions, 14 multiplications, 0 divisions, 1 sin_cos calls (21 operations). Built from the expanded form (133 with the structured form, 43 with the recursive form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -133,7 +133,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (15 operations with the structured one).
+/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (15 with the structured form, 16 with the recursive form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -153,7 +153,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 operations with the structured one).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form, 0 with the recursive form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -167,7 +167,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 18 additions, 47 multiplications, 0 divisions, 2 sin_cos calls (67 operations). Built from the expanded form (172 operations with the structured one).
+/// Cost: 22 additions, 41 multiplications, 0 divisions, 2 sin_cos calls (65 operations). Built from the recursive form (67 with the expanded form, 172 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -178,31 +178,36 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = p.m2 * (p.l2 * p.l2);
-    let t2 = t1 + p.izz2 - p.iyy2;
-    let t3 = s_q2 * c_q2;
-    let t4 = dq1 * dq1;
+    let t0 = p.l1 + p.l1;
+    let t1 = s_q1 * p.g;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
+    let t4 = ddq1 * c_q2 - dq2 * t2;
+    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t6 = dq2 * p.ixx2;
+    let t7 = p.iyy2 * t2;
+    let t8 = p.izz2 * t3;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1)
-                    + s_q1 * p.l1 * p.g * (p.m1 + T::lit(2.0) * p.m2)
-                    + T::lit(4.0) * (c_q2 * ddq1 * p.m2 * p.l1 * p.l2)
-                    + s_q1 * c_q2 * p.m2 * p.l2 * p.g + c_q2 * c_q2 * ddq1 * t2
-                    + T::lit(2.0) * (t3 * dq1 * dq2 * (p.iyy2 - t1 - p.izz2))
-                    - T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2),
-                ddq2 * (t1 + p.ixx2) + s_q2 * c_q1 * p.m2 * p.l2 * p.g
-                    + T::lit(2.0) * (s_q2 * p.m2 * p.l1 * p.l2 * t4) + t3 * t4 * t2,
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
+                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
+                        + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
+                        + t0 * t5),
+                p.l2
+                    * (p.m2
+                        * (t2 * (p.l2 * t3)
+                            + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t2 * t8 - t3 * t7)),
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 18 additions, 47 multiplications, 0 divisions, 2 sin_cos calls (67 operations). Built from the expanded form (172 operations with the structured one).
+/// Cost: 22 additions, 41 multiplications, 0 divisions, 2 sin_cos calls (65 operations). Built from the recursive form (67 with the expanded form, 172 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -213,31 +218,36 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let t0 = p.l1 * p.l1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = p.m2 * (p.l2 * p.l2);
-    let t2 = t1 + p.izz2 - p.iyy2;
-    let t3 = s_q2 * c_q2;
-    let t4 = dq1 * dq1;
+    let t0 = p.l1 + p.l1;
+    let t1 = s_q1 * p.g;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
+    let t4 = ddq1 * c_q2 - dq2 * t2;
+    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t6 = dq2 * p.ixx2;
+    let t7 = p.iyy2 * t2;
+    let t8 = p.izz2 * t3;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1)
-                    + s_q1 * p.l1 * p.g * (p.m1 + T::lit(2.0) * p.m2)
-                    + T::lit(4.0) * (c_q2 * ddq1 * p.m2 * p.l1 * p.l2)
-                    + s_q1 * c_q2 * p.m2 * p.l2 * p.g + c_q2 * c_q2 * ddq1 * t2
-                    + T::lit(2.0) * (t3 * dq1 * dq2 * (p.iyy2 - t1 - p.izz2))
-                    - T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2),
-                ddq2 * (t1 + p.ixx2) + s_q2 * c_q1 * p.m2 * p.l2 * p.g
-                    + T::lit(2.0) * (s_q2 * p.m2 * p.l1 * p.l2 * t4) + t3 * t4 * t2,
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
+                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
+                        + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
+                        + t0 * t5),
+                p.l2
+                    * (p.m2
+                        * (t2 * (p.l2 * t3)
+                            + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t2 * t8 - t3 * t7)),
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (172 operations with the structured one).
+/// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (172 with the structured form, 74 with the recursive form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -281,9 +291,61 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         ),
     )
 }
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 14 additions, 33 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (166 with the structured form, 78 with the recursive form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2]] = q.data.0;
+    let [[dq1, dq2]] = qd.data.0;
+    let t0 = p.l1 * p.l1;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t1 = c_q2 * p.m2;
+    let t2 = p.m2 * (p.l2 * p.l2);
+    let t3 = t2 + p.izz2 - p.iyy2;
+    let t4 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
+                        + T::lit(4.0) * (t1 * p.l1 * p.l2) + c_q2 * c_q2 * t3,
+                    T::lit(0.0),
+                ],
+                [T::lit(0.0), t2 + p.ixx2],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(2.0)
+                        * (s_q2 * dq1 * dq2 * (c_q2 * (p.iyy2 - t2 - p.izz2) - t4)),
+                    s_q2 * (dq1 * dq1) * (t4 + c_q2 * t3),
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    s_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + t1 * p.l2),
+                    s_q2 * c_q1 * p.m2 * p.l2 * p.g,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 1 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (23 operations with the structured one).
+/// Cost: 1 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (23 with the structured form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -329,7 +391,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the expanded form (72 operations with the structured one).
+/// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the expanded form (72 with the structured form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -349,7 +411,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 operations with the structured one).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 with the structured form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -575,7 +637,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 operations with the structured one).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -600,7 +662,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link2` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 16 additions, 46 multiplications, 0 divisions, 2 sin_cos calls (64 operations). Built from the expanded form (157 operations with the structured one).
+/// Cost: 16 additions, 46 multiplications, 0 divisions, 2 sin_cos calls (64 operations). Built from the expanded form (157 with the structured form).
 #[inline]
 pub fn contribution_link2<T: crate::Real>(
     p: &Params<T>,
@@ -672,18 +734,47 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
+    let [[b_0, b_1]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let x_1 = y_1;
+    let x_0 = y_0 - l_1_0 * x_1;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 16] = [
+pub const OPERATION_COUNTS: [(&str, usize); 17] = [
     ("mass_matrix", 21),
     ("bias", 21),
     ("gravity", 14),
     ("input_matrix", 0),
-    ("generalized_forces", 67),
-    ("inverse_dynamics", 67),
+    ("generalized_forces", 65),
+    ("inverse_dynamics", 65),
     ("mass_matrix_and_rhs", 63),
+    ("mass_matrix_bias_gravity", 49),
     ("coupling_matrix", 13),
     ("kinetic_energy", 29),
     ("potential_energy", 10),

@@ -126,374 +126,176 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 95 additions, 185 multiplications, 0 divisions, 3 sin_cos calls (283 operations). Built from the expanded form (379 operations with the structured one).
+/// Cost: 60 additions, 75 multiplications, 0 divisions, 3 sin_cos calls (138 operations). Built from the recursive form (283 with the expanded form, 372 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4]] = q.data.0;
-    let t0 = p.l1 * p.l1;
-    let t1 = p.l3 * p.l3;
-    let t2 = p.m3 * t1;
-    let t3 = T::lit(4.0) * (p.m4 * t1);
-    let t4 = p.m4 * (p.l4 * p.l4);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = T::lit(2.0) * p.m4;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t6 = c_q4 * p.m4;
-    let t7 = T::lit(4.0) * (t6 * p.l3 * p.l4);
-    let t8 = s_q2 * s_q4;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t9 = c_q2 * c_q3;
-    let t10 = p.m3 + t5;
-    let t11 = c_q2 * c_q2;
-    let t12 = p.l2 * p.l2;
-    let t13 = p.m2 * t12;
-    let t14 = T::lit(4.0) * (p.m3 * t12);
-    let t15 = T::lit(4.0) * (p.m4 * t12);
-    let t16 = c_q3 * c_q3;
-    let t17 = t8 * c_q2;
-    let t18 = t9 * c_q4 * p.m4;
-    let t19 = T::lit(4.0) * (c_q4 * t16 * p.m4 * p.l3 * p.l4);
-    let t20 = t17 * c_q3;
-    let t21 = c_q3 * c_q4;
-    let t22 = t11 * t16;
-    let t23 = t2 + t3 + p.ixx3 + p.ixx4 - p.iyy3 - p.izz4;
-    let t24 = c_q4 * c_q4;
-    let t25 = t4 + p.izz4 - p.iyy4;
-    let t26 = t16 * t24;
-    let t27 = p.iyy4 - t4 - p.izz4;
-    let t28 = s_q2 * c_q3;
-    let t29 = s_q2 * c_q4 * p.m4;
-    let t30 = s_q4 * c_q2;
-    let t31 = t30 * p.m4;
-    let t32 = s_q3
-        * (T::lit(2.0) * (s_q2 * p.l2 * p.l3 * t10) + t28 * t23
-            + T::lit(2.0) * (t29 * p.l2 * p.l4) + T::lit(2.0) * (t31 * p.l3 * p.l4)
-            + T::lit(4.0) * (t28 * c_q4 * p.m4 * p.l3 * p.l4) + t30 * c_q4 * t25
-            + t28 * t24 * t25);
-    let t33 = t21 * p.m4;
-    let t34 = t8 * c_q3;
-    let t35 = c_q2 * (t2 + t3 + p.iyy4 + p.izz3)
-        + T::lit(2.0) * (c_q3 * p.l1 * p.l3 * t10)
-        + T::lit(2.0) * (t9 * p.l2 * p.l3 * t10)
-        + T::lit(4.0) * (c_q2 * c_q4 * p.m4 * p.l3 * p.l4)
-        + T::lit(2.0) * (t33 * p.l1 * p.l4) + T::lit(2.0) * (t18 * p.l2 * p.l4)
-        + c_q2 * t24 * t25 + t34 * c_q4 * t27 - T::lit(2.0) * (t34 * p.m4 * p.l3 * p.l4);
-    let t36 = t4 + p.ixx4;
-    let t37 = s_q3
-        * (s_q2 * t36 + T::lit(2.0) * (t29 * p.l3 * p.l4)
-            - T::lit(2.0) * (s_q4 * p.m4 * p.l1 * p.l4)
-            - T::lit(2.0) * (t31 * p.l2 * p.l4));
-    let t38 = s_q3 * s_q4 * (T::lit(2.0) * (p.m4 * p.l3 * p.l4) + c_q4 * t25);
-    let t39 = c_q3 * t36 + T::lit(2.0) * (t6 * p.l2 * p.l4)
-        + T::lit(2.0) * (t33 * p.l3 * p.l4);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.m2 * (p.l2 * p.l2);
+    let t4 = p.m3 * (p.l3 * p.l3);
+    let t5 = p.l4 * p.m4;
+    let t6 = p.m4 * (p.l4 * p.l4);
+    let t7 = p.ixx4 + t6;
+    let t8 = p.izz4 + t6;
+    let t9 = c_q4 * t5;
+    let t10 = s_q4 * t5;
+    let t11 = c_q4 * t8;
+    let t12 = t2 * t9;
+    let t13 = T::lit(2.0) * t12;
+    let t14 = p.m4 * (t2 * t2);
+    let t15 = p.m3 + p.m4;
+    let t16 = p.l3 * p.m3 + (t9 + p.m4 * t2);
+    let t17 = p.ixx3 + t4 + (t7 + t13 + t14);
+    let t18 = c_q3 * t16;
+    let t19 = s_q3 * t17;
+    let t20 = t1 * t18;
+    let t21 = T::lit(2.0) * t20;
+    let t22 = t15 * (t1 * t1);
+    let t23 = t7 + t12;
+    let t24 = s_q3 * t10;
+    let t25 = c_q3 * t23 + t1 * t9;
+    let t26 = s_q2 * (s_q3 * t23) - c_q2 * (t1 * t24) - t0 * t24;
+    let t27 = p.iyy3
+        + (t13 + (s_q4 * (s_q4 * t8) + c_q4 * (c_q4 * p.iyy4) - (t12 + t12)));
+    let t28 = c_q3 * t27;
+    let t29 = s_q4 * p.iyy4;
+    let t30 = c_q4 * t29 - s_q4 * t11 - t2 * t10;
+    let t31 = c_q3 * t30;
+    let t32 = t31 - t1 * t10;
+    let t33 = p.izz3 + t4 + (t14 + (t13 + (c_q4 * t11 + s_q4 * t29)));
+    let t34 = s_q3 * t30;
+    let t35 = s_q2 * (t1 * (s_q3 * t16) + (c_q3 * t19 - s_q3 * t28)) - c_q2 * t34;
+    let t36 = t0 * t18 + (s_q2 * t31 + c_q2 * (t20 + t33));
+    let t37 = -t34;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + T::lit(4.0) * (p.m3 * t0) + t2
-                    + T::lit(4.0) * (p.m4 * t0) + t3 + t4 + p.ixx3 + p.ixx4 + p.iyy2
-                    + p.izz1
-                    + T::lit(4.0)
-                        * (c_q2 * p.l1 * p.l2 * (p.m2 + T::lit(2.0) * p.m3 + t5)) + t7
-                    + T::lit(4.0) * (t9 * p.l1 * p.l3 * t10)
-                    + t11
-                        * (t13 + t14 + t15 + p.iyy4 + p.izz2 + p.izz3 - t4 - p.ixx3
-                            - p.ixx4 - p.iyy2)
-                    + t16 * (p.iyy3 + p.izz4 - t2 - t3 - p.ixx3 - p.ixx4)
-                    + T::lit(4.0) * (t18 * p.l1 * p.l4)
-                    + T::lit(4.0) * (c_q3 * t11 * p.l2 * p.l3 * t10)
-                    + T::lit(4.0) * (t21 * t11 * p.m4 * p.l2 * p.l4) + t22 * t23
-                    + t11 * t24 * t25 + t26 * t27 + T::lit(2.0) * (t20 * c_q4 * t27)
-                    + T::lit(4.0) * (c_q4 * t11 * t16 * p.m4 * p.l3 * p.l4)
-                    + t22 * t24 * t25 - T::lit(4.0) * (t8 * p.m4 * p.l1 * p.l4)
-                    - T::lit(4.0) * (t17 * p.m4 * p.l2 * p.l4) - t19
-                    - T::lit(4.0) * (t20 * p.m4 * p.l3 * p.l4),
-                t32,
+                p.izz1 + p.m1 * (p.l1 * p.l1)
+                    + ((p.m2 + t15) * (t0 * t0)
+                        + ((-T::lit(2.0))
+                            * (t0
+                                * (s_q2 * t10 - c_q2 * (p.l2 * p.m2 + (t18 + t1 * t15))))
+                            + (s_q2
+                                * (s_q2
+                                    * (p.iyy2 + (t21 + (s_q3 * t19 + c_q3 * t28 - (t20 + t20))))
+                                    + c_q2 * t32)
+                                + c_q2
+                                    * (s_q2 * t32
+                                        + c_q2 * (p.izz2 + t3 + (t22 + (t21 + t33))))))),
                 t35,
-                t37,
+                t36,
+                t26,
             ],
             [
-                t32,
-                t4 + t13 + t14 + t15 + p.iyy3 + p.izz4 + t19 + p.ixx2
-                    + T::lit(4.0) * (c_q3 * p.l2 * p.l3 * t10)
-                    + T::lit(4.0) * (t33 * p.l2 * p.l4) + t16 * t23 + t24 * t27
-                    + t26 * t25,
-                t38,
-                t39,
+                t35,
+                p.ixx2 + t3
+                    + (t22 + (t21 + (c_q3 * (c_q3 * t17) + s_q3 * (s_q3 * t27)))),
+                t37,
+                t25,
             ],
-            [t35, t38, t2 + t3 + t7 + p.iyy4 + p.izz3 + t24 * t25, T::lit(0.0)],
-            [t37, t39, T::lit(0.0), t36],
+            [t36, t37, t33, T::lit(0.0)],
+            [t26, t25, T::lit(0.0), t7],
         ]),
     )
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 316 additions, 458 multiplications, 0 divisions, 4 sin_cos calls (778 operations). Built from the structured form (1088 operations with the expanded closed form).
+/// Cost: 89 additions, 140 multiplications, 0 divisions, 3 sin_cos calls (232 operations). Built from the recursive form (1088 with the expanded form, 766 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SVector<T, DOF> {
-    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[_, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = dq1 * t1;
-    let t3 = dq1 * t0;
-    let t4 = T::lit(2.0) * (s_q1 * p.l1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = t5 * p.l2;
-    let t7 = c_q1 * c_q2;
-    let t8 = s_q1 * s_q2;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = t1 * c_q2 + c_q1 * t9;
-    let t12 = c_q2 * dq2;
-    let t13 = t0 * s_q2 + s_q1 * t12;
-    let t14 = c_q1 * t12 - t1 * s_q2;
-    let t15 = c_q1 * t13 - s_q1 * t14;
-    let t16 = t1 * t5 + t0 * t7;
-    let t17 = T::lit(2.0) * (p.l1 * c_q1);
-    let t18 = p.l2 * t7;
-    let t19 = p.l2 * t8;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t0 * t9;
-    let t24 = dq2 * t12;
-    let t25 = t1 * t9;
-    let t26 = dq2 * t9;
-    let t27 = t0 * t12;
-    let t28 = t1 * t12;
-    let t29 = (-T::lit(2.0)) * (p.l1 * t2);
-    let t30 = t23 + t2 * c_q2 + (t23 + s_q1 * t24);
-    let t31 = p.l2 * t30;
-    let t32 = T::lit(2.0) * (p.l1 * t3);
-    let t33 = t3 * c_q2 - t25 + (c_q1 * t24 - t25);
-    let t34 = p.l2 * t33;
-    let t35 = p.l2 * t26;
-    let t36 = t27 - t2 * s_q2 + (t27 - s_q1 * t26);
-    let t37 = t28 + c_q1 * t26 + (t28 + t3 * s_q2);
-    let t38 = t15 * p.iyy2;
-    let t39 = t16 * p.izz2;
-    let t40 = (t29 - t31) * p.m2;
-    let t41 = (t32 + t34) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t42 = s_q1 * s_q3;
-    let t43 = t7 * c_q3 - t42;
-    let t44 = p.l3 * t43;
-    let t45 = s_q2 * c_q3;
-    let t46 = c_q1 * c_q3;
-    let t47 = s_q1 * c_q3;
-    let t48 = s_q2 * s_q3;
-    let t49 = c_q3 * dq3;
-    let t50 = c_q1 * t49 - t1 * s_q3;
-    let t51 = s_q3 * dq3;
-    let t52 = t50 + (t10 * c_q3 - t5 * t51);
-    let t53 = t0 * s_q3 + s_q1 * t49;
-    let t54 = t11 * c_q3 + t7 * t51 + t53;
-    let t55 = t12 * c_q3 - s_q2 * t51;
-    let t56 = t1 * c_q3 + c_q1 * t51 + (c_q2 * t53 - t9 * t42);
-    let t57 = t12 * s_q3 + s_q2 * t49;
-    let t58 = t17 + T::lit(2.0) * t18;
-    let t59 = (-T::lit(2.0)) * t19;
-    let t60 = t8 * c_q3;
-    let t61 = p.l3 * t60;
-    let t62 = t46 - t5 * s_q3;
-    let t63 = p.l3 * t62;
-    let t64 = t4 + T::lit(2.0) * t6;
-    let t65 = c_q1 * s_q3;
-    let t66 = t5 * c_q3 + t65;
-    let t67 = p.l3 * t66;
-    let t68 = T::lit(2.0) * t21;
-    let t69 = t20 * c_q3;
-    let t70 = p.l3 * t69;
-    let t71 = t47 + t7 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = (-T::lit(2.0)) * t22;
-    let t74 = c_q2 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = p.l3 * t48;
-    let t77 = t46 - c_q2 * t42;
-    let t78 = t47 + c_q2 * t65;
-    let t79 = dq3 * t51;
-    let t80 = t1 * t49;
-    let t81 = t10 * t51;
-    let t82 = dq3 * t49;
-    let t83 = t11 * t51;
-    let t84 = t0 * t49;
-    let t85 = t12 * t51;
-    let t86 = t12 * t49;
-    let t87 = t0 * t51;
-    let t88 = t9 * t50;
-    let t89 = t1 * t51;
-    let t90 = t9 * t53;
-    let t91 = t29 + (-T::lit(2.0)) * t31;
-    let t92 = t80 + c_q1 * t79 + (t80 + t3 * s_q3);
-    let t93 = t92 + (t81 + t30 * c_q3 + (t81 + t5 * t82));
-    let t94 = p.l3 * t93;
-    let t95 = t32 + T::lit(2.0) * t34;
-    let t96 = t84 - t2 * s_q3 + (t84 - s_q1 * t79);
-    let t97 = t33 * c_q3 - t83 + (t7 * t82 - t83) + t96;
-    let t98 = p.l3 * t97;
-    let t99 = T::lit(2.0) * t35;
-    let t100 = t85 + t26 * c_q3 + (t85 + s_q2 * t82);
-    let t101 = p.l3 * t100;
-    let t102 = t0 * c_q3 - s_q1 * t51 + (c_q2 * t50 - t9 * t65);
-    let t103 = t86 - t26 * s_q3 + (t86 - s_q2 * t79);
-    let t104 = t87 + t2 * c_q3 + (t87 + s_q1 * t82)
-        + (t88 + c_q2 * t92 + (t88 + t24 * t65));
-    let t105 = t3 * c_q3 - t89 + (c_q1 * t82 - t89)
-        + (c_q2 * t96 - t90 - (t90 + t24 * t42));
-    let t106 = (t91 - t94) * p.m3;
-    let t107 = (t95 + t98) * p.m3;
-    let t108 = (t99 + t101) * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t109 = s_q2 * s_q4;
-    let t110 = c_q2 * c_q4;
-    let t111 = s_q4 * dq4;
-    let t112 = c_q4 * dq4;
-    let t113 = t12 * s_q4 + s_q2 * t112;
-    let t114 = t43 * t111 + t54 * c_q4 + (c_q1 * t113 - t1 * t109);
-    let t115 = t55 * c_q4 - t45 * t111 + (c_q2 * t112 - t9 * s_q4);
-    let t116 = t9 * c_q4 + c_q2 * t111 + (c_q3 * t113 - t51 * t109);
-    let t117 = t43 * c_q4;
-    let t118 = t20 * s_q4 - t117;
-    let t119 = t5 * s_q4 + t60 * c_q4;
-    let t120 = t66 * c_q4;
-    let t121 = t120 - s_q1 * t109;
-    let t122 = c_q2 * s_q4;
-    let t123 = t69 * c_q4 + c_q1 * t122;
-    let t124 = t43 * s_q4;
-    let t125 = s_q2 * c_q4;
-    let t126 = t74 * c_q4 - t109;
-    let t127 = t124 + t20 * c_q4;
-    let t128 = t8 * c_q4 + t66 * s_q4;
-    let t129 = t13 * t112;
-    let t130 = dq4 * t111;
-    let t131 = dq4 * t112;
-    let t132 = t52 * t111;
-    let t133 = t54 * t111;
-    let t134 = t12 * t112;
-    let t135 = t1 * t113;
-    let t136 = t55 * t111;
-    let t137 = t9 * t112;
-    let t138 = t13 * t111;
-    let t139 = t52 * t112;
-    let t140 = t54 * t112;
-    let t141 = t14 * t111;
-    let t142 = t9 * t111;
-    let t143 = t51 * t113;
-    let t144 = t129 + t36 * s_q4 + (t129 - t8 * t130)
-        + (t132 + t66 * t131 + (t132 + t93 * c_q4));
-    let t145 = t134 - t26 * s_q4 + (t134 - s_q2 * t130);
-    let t146 = t43 * t131 - t133 + (t97 * c_q4 - t133)
-        + (c_q1 * t145 - t135 - (t135 + t3 * t109));
-    let t147 = t136 + t100 * c_q4 + (t136 + t45 * t131)
-        + (t137 + c_q2 * t130 + (t137 + t24 * s_q4));
-    let t148 = t110 - c_q3 * t109;
-    let t149 = t13 * s_q4 + t8 * t112 - (t52 * c_q4 - t66 * t111);
-    let t150 = t13 * c_q4 - t8 * t111 + (t52 * s_q4 + t66 * t112);
-    let t151 = t43 * t112 - t54 * s_q4 + (t14 * c_q4 - t20 * t111);
-    let t152 = t45 * c_q4 + t122;
-    let t153 = t117 - c_q1 * t109;
-    let t154 = t8 * s_q4 - t120;
-    let t155 = (t91 + (-T::lit(2.0)) * t94 - p.l4 * t144) * p.m4;
-    let t156 = (t95 + T::lit(2.0) * t98 + p.l4 * t146) * p.m4;
-    let t157 = (t99 + T::lit(2.0) * t101 + p.l4 * t147) * p.m4;
-    let t158 = c_q2 * t12 + (t11 * t20 - t8 * t10);
-    let t159 = p.ixx2 * t158;
-    let t160 = c_q2 * t55 + (t20 * t54 - t8 * t52);
-    let t161 = t13 * t77 - t14 * t78 - t9 * t48;
-    let t162 = p.iyy3 * t161;
-    let t163 = p.ixx3 * t160;
-    let t164 = (t55 * t57 + t45 * t103
-        + (t52 * t56 + t66 * t105 - (t43 * t104 + t54 * t102))) * p.izz3
-        + (t160 * t162 - t161 * t163);
-    let t165 = t45 * t57 + (t43 * t102 + t56 * t66);
-    let t166 = p.izz3 * t165;
-    let t167 = (t36 * t77 - t13 * t56 - (t14 * t102 - t37 * t78)
-        - (t9 * t57 + t24 * t48)) * p.iyy3 + (t163 * t165 - t160 * t166);
-    let t168 = (t14 * t54 + t20 * t97 - (t13 * t52 - t8 * t93)
-        - (t9 * t55 + c_q2 * t100)) * p.ixx3 + (t161 * t166 - t162 * t165);
-    let t169 = t115 * t148 + (t128 * t149 + t114 * t127);
-    let t170 = t77 * t150 - t78 * t151 - t48 * t116;
-    let t171 = p.iyy4 * t170;
-    let t172 = p.ixx4 * t169;
-    let t173 = (t57 * t115 + t103 * t152
-        - (t104 * t153 + t102 * t114 + (t105 * t154 + t56 * t149))) * p.izz4
-        + (t169 * t171 - t170 * t172);
-    let t174 = t57 * t152 + (t102 * t153 - t56 * t154);
-    let t175 = p.izz4 * t174;
-    let t176 = (t77
-        * (t36 * c_q4 - t138 - (t138 + t8 * t131)
-            - (t66 * t130 - t139 - (t139 - t93 * s_q4))) - t56 * t150
-        - (t102 * t151
-            - t78
-                * (t140 + t43 * t130 + (t140 + t97 * s_q4)
-                    + (t141 + t37 * c_q4 + (t141 + t20 * t131))))
-        - (t57 * t116
-            + t48
-                * (t24 * c_q4 - t142 + (c_q2 * t131 - t142)
-                    + (c_q3 * t145 - t143 - (t143 + t82 * t109))))) * p.iyy4
-        + (t172 * t174 - t169 * t175);
-    let t177 = (t149 * t150 + t128 * t144 + (t127 * t146 + t114 * t151)
-        - (t115 * t116 + t147 * t148)) * p.ixx4 + (t170 * t175 - t171 * t174);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = dq1 * s_q2;
+    let t4 = dq1 * c_q2;
+    let t5 = dq2 * t4;
+    let t6 = dq2 * t3;
+    let t7 = dq1 * (dq1 * t0);
+    let t8 = dq2 * p.ixx2;
+    let t9 = p.iyy2 * t3;
+    let t10 = p.izz2 * t4;
+    let t11 = dq2 * c_q3 + s_q3 * t3;
+    let t12 = c_q3 * t3 - dq2 * s_q3;
+    let t13 = dq3 + t4;
+    let t14 = t1 * t4;
+    let t15 = dq2 * t1;
+    let t16 = p.l3 * t13;
+    let t17 = p.l3 * t11;
+    let t18 = p.ixx3 * t11;
+    let t19 = p.iyy3 * t12;
+    let t20 = p.izz3 * t13;
+    let t21 = c_q4 * t12 + s_q4 * t13;
+    let t22 = c_q4 * t13 - s_q4 * t12;
+    let t23 = dq4 + t11;
+    let t24 = t2 * t13;
+    let t25 = t2 * t11;
+    let t26 = p.l4 * t22;
+    let t27 = p.l4 * t23;
+    let t28 = p.ixx4 * t23;
+    let t29 = p.iyy4 * t21;
+    let t30 = p.izz4 * t22;
+    let t31 = s_q2 * t7;
+    let t32 = p.m2 * (t3 * (p.l2 * dq2) + p.l2 * t6);
+    let t33 = dq3 * t12 + s_q3 * t5;
+    let t34 = c_q3 * t5 - dq3 * t11;
+    let t35 = t3 * t15 + t1 * t6;
+    let t36 = t4 * t14 + dq2 * t15 + c_q2 * t7;
+    let t37 = t3 * t14 + t31;
+    let t38 = s_q3 * t36 - c_q3 * t35;
+    let t39 = s_q3 * t35 + c_q3 * t36;
+    let t40 = p.m3 * (t38 - p.l3 * t6 - t12 * t17);
+    let t41 = p.m3 * (t12 * t16 + (t37 + p.l3 * t33));
+    let t42 = dq4 * t21 + (s_q4 * t34 + c_q4 * t6);
+    let t43 = t13 * t24 + t11 * t25 + t39;
+    let t44 = t12 * t24 + (t37 + t2 * t33);
+    let t45 = p.m4 * (t38 - t2 * t6 - t12 * t25 - p.l4 * t42 - t21 * t27);
+    let t46 = p.m4 * (t22 * t26 + t23 * t27 + (c_q4 * t43 - s_q4 * t44));
+    let t47 = p.m4 * (t21 * t26 + (s_q4 * t43 + c_q4 * t44 + p.l4 * t33));
+    let t48 = t22 * t28 - t23 * t30 + p.iyy4 * (dq4 * t22 + (c_q4 * t34 - s_q4 * t6));
+    let t49 = p.l4 * t47 + (t21 * t30 - t22 * t29 + p.ixx4 * t33);
+    let t50 = p.l4 * t45 + (t23 * t29 - t21 * t28 - p.izz4 * t42);
+    let t51 = s_q4 * t46 - c_q4 * t47;
+    let t52 = p.l3 * t41 + (t12 * t20 - t13 * t19 + p.ixx3 * t33) + (t49 - t2 * t51);
+    let t53 = t13 * t18 - t11 * t20 + p.iyy3 * t34 + (c_q4 * t48 - s_q4 * t50);
+    let t54 = p.l3 * t40 + (t11 * t19 - t12 * t18 - p.izz3 * t6)
+        + (s_q4 * t48 + c_q4 * t50 + t2 * t45);
+    let t55 = c_q3 * (t40 + t45)
+        - s_q3 * (p.m3 * (t13 * t16 + t11 * t17 + t39) + (c_q4 * t46 + s_q4 * t47));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (s_q1 * t5 + c_q1 * t7)
-                    * ((t1 * t10 + t3 * t5 - (t0 * t11 + t2 * t7)) * p.izz2
-                        + (t38 * t158 - t15 * t159))
-                    + ((t17 + t18) * t40 + (t4 + t6) * t41
-                        + (c_q1 * t20 + s_q1 * t8)
-                            * ((c_q1 * t36 - t1 * t13 - (t0 * t14 - s_q1 * t37)) * p.iyy2
-                                + (t16 * t159 - t39 * t158)))
-                    + ((t43 * t77 + t66 * t78) * t164
-                        + ((t20 * t77 + t8 * t78) * t167
-                            + ((t44 + t58) * t106 + (t64 + t67) * t107
-                                + (t20 * t66 - t8 * t43) * t168)))
-                    + ((t77 * t153 - t78 * t154) * t173
-                        + ((t77 * t127 + t78 * t128) * t176
-                            + ((t58 + T::lit(2.0) * t44 - p.l4 * t118) * t155
-                                + (t64 + T::lit(2.0) * t67 + p.l4 * t121) * t156
-                                + (t118 * t128 + t121 * t127) * t177))),
-                t15 * t39 - t16 * t38 + (t21 * t41 - t19 * t40 - t22 * (t35 * p.m2))
-                    + ((t5 * t77 - t7 * t78 - s_q2 * t48) * t167
-                        + ((t73 - t75) * t108 + ((t59 - t61) * t106 + (t68 + t70) * t107)
-                            + (c_q2 * t74 + (t8 * t60 + t20 * t69)) * t168))
-                    + ((c_q2 * s_q3 * t152 + (s_q2 * t42 * t154 - t153 * (s_q2 * t65)))
-                        * t173
-                        + ((t77 * (t5 * c_q4 - t60 * s_q4)
-                            - t78 * (t7 * c_q4 - t69 * s_q4)
-                            - t48 * (t125 + c_q3 * t122)) * t176
-                            + ((t73 + (-T::lit(2.0)) * t75 - p.l4 * t126) * t157
-                                + ((t59 + (-T::lit(2.0)) * t61 - p.l4 * t119) * t155
-                                    + (t68 + T::lit(2.0) * t70 + p.l4 * t123) * t156)
-                                + (t126 * t148 + (t119 * t128 + t123 * t127)) * t177))),
-                t76 * t108 + (t63 * t106 + t72 * t107) + t164
-                    + ((t45 * t152
-                        + ((c_q2 * t46 - t42) * t153 - (t65 + c_q2 * t47) * t154)) * t173
-                        + ((T::lit(2.0) * t76 + p.l4 * (t48 * c_q4)) * t157
-                            + ((T::lit(2.0) * t63 + p.l4 * (t62 * c_q4)) * t155
-                                + (T::lit(2.0) * t72 + p.l4 * (t71 * c_q4)) * t156)
-                            + (t48 * (s_q3 * t109)
-                                + (t77 * (t62 * s_q4) + t78 * (t71 * s_q4))) * t176)),
-                t177
-                    + (p.l4 * (t124 + c_q1 * t125) * t156 - t155 * (p.l4 * t128)
-                        - p.l4 * (t110 - t45 * s_q4) * t157),
+                s_q2 * (t4 * t8 - dq2 * t10 + p.iyy2 * t5 + (s_q3 * t52 + c_q3 * t53))
+                    + c_q2
+                        * (dq2 * t9 - t3 * t8 - p.izz2 * t6 - p.l2 * t32
+                            + (t54 + t1 * t55)) + t0 * (t55 - t32),
+                t3 * t10 - t4 * t9 + p.l2 * (p.m2 * (t3 * (p.l2 * t4) + t31))
+                    + (c_q3 * t52 - s_q3 * t53 - t1 * (t51 - t41)),
+                t54,
+                t49,
             ],
         ]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 21 additions, 50 multiplications, 0 divisions, 4 sin_cos calls (75 operations). Built from the structured form (85 operations with the expanded closed form).
+/// Cost: 24 additions, 44 multiplications, 0 divisions, 4 sin_cos calls (72 operations). Built from the structured form (85 with the expanded form, 78 with the recursive form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -502,22 +304,22 @@ pub fn gravity<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
-    let t4 = c_q1 * c_q2;
+    let t1 = s_q1 * c_q2;
+    let t2 = t1 * p.l2;
+    let t3 = c_q1 * c_q2;
+    let t4 = t2 + (t0 + t0);
     let t5 = c_q1 * s_q2;
     let t6 = p.l2 * t5;
     let t7 = p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = t1 + T::lit(2.0) * t3;
-    let t9 = t2 * c_q3 + c_q1 * s_q3;
-    let t10 = p.l3 * t9;
-    let t11 = T::lit(2.0) * t6;
-    let t12 = t5 * c_q3;
-    let t13 = p.l3 * t12;
-    let t14 = s_q1 * c_q3 + t4 * s_q3;
+    let t8 = t1 * c_q3 + c_q1 * s_q3;
+    let t9 = p.l3 * t8;
+    let t10 = t2 + t4 + t9;
+    let t11 = t5 * c_q3;
+    let t12 = p.l3 * t11;
+    let t13 = t6 + t6 + t12;
+    let t14 = s_q1 * c_q3 + t3 * s_q3;
     let t15 = p.l3 * t14;
     let t16 = p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
@@ -525,21 +327,19 @@ pub fn gravity<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (p.m1 * p.g) + (t1 + t3) * t7 + (t8 + t10) * t16
-                    + (t8 + T::lit(2.0) * t10
-                        + p.l4 * (t9 * c_q4 - s_q1 * (s_q2 * s_q4))) * t17,
-                t6 * t7 + (t11 + t13) * t16
-                    + (t11 + T::lit(2.0) * t13
-                        + p.l4 * (t12 * c_q4 + c_q1 * (c_q2 * s_q4))) * t17,
-                t15 * t16 + (T::lit(2.0) * t15 + p.l4 * (t14 * c_q4)) * t17,
-                p.l4 * ((t4 * c_q3 - s_q1 * s_q3) * s_q4 + c_q1 * (s_q2 * c_q4)) * t17,
+                t0 * (p.m1 * p.g) + t4 * t7 + t10 * t16
+                    + (t9 + t10 + p.l4 * (t8 * c_q4 - s_q1 * (s_q2 * s_q4))) * t17,
+                t6 * t7 + t13 * t16
+                    + (t12 + t13 + p.l4 * (t11 * c_q4 + c_q1 * (c_q2 * s_q4))) * t17,
+                t15 * t16 + (t15 + t15 + p.l4 * (t14 * c_q4)) * t17,
+                p.l4 * ((t3 * c_q3 - s_q1 * s_q3) * s_q4 + c_q1 * (s_q2 * c_q4)) * t17,
             ],
         ]),
     )
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 operations with the structured one).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form, 0 with the recursive form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -558,7 +358,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 340 additions, 485 multiplications, 0 divisions, 4 sin_cos calls (829 operations). Built from the structured form (1607 operations with the expanded closed form).
+/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 817 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -570,280 +370,93 @@ pub fn generalized_forces<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = t28 + T::lit(2.0) * t32;
-    let t85 = c_q3 * ddq3 - dq3 * t56;
-    let t86 = t2 * t54;
-    let t87 = c_q1 * t85 - t86 - (t86 + t6 * s_q3);
-    let t88 = t15 * t56;
-    let t89 = dq3 * t54 + s_q3 * ddq3;
-    let t90 = t87 + (t31 * c_q3 - t88 - (t88 + t10 * t89));
-    let t91 = p.l3 * t90;
-    let t92 = t33 + T::lit(2.0) * t36;
-    let t93 = t16 * t56;
-    let t94 = t1 * t54;
-    let t95 = t4 * s_q3 + t94 + (t94 + s_q1 * t85);
-    let t96 = t35 * c_q3 - t93 + (t12 * t89 - t93) + t95;
-    let t97 = p.l3 * t96;
-    let t98 = (-T::lit(2.0)) * t38;
-    let t99 = t17 * t56;
-    let t100 = t37 * c_q3 - t99 - (t99 + s_q2 * t89);
-    let t101 = p.l3 * t100;
-    let t102 = t17 * t54;
-    let t103 = t37 * s_q3 + t102 + (t102 + s_q2 * t85);
-    let t104 = t1 * t56;
-    let t105 = t14 * t55;
-    let t106 = t2 * t56;
-    let t107 = t14 * t58;
-    let t108 = t6 * c_q3 - t106 + (c_q1 * t89 - t106)
-        + (c_q2 * t95 - t107 - (t107 + t30 * t47));
-    let t109 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t110 = (t84 + t91) * p.m3;
-    let t111 = (t98 - t101) * p.m3;
-    let t112 = (t92 + t97) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t113 = s_q2 * s_q4;
-    let t114 = c_q2 * c_q4;
-    let t115 = s_q4 * dq4;
-    let t116 = c_q4 * dq4;
-    let t117 = t17 * s_q4 + s_q2 * t116;
-    let t118 = t48 * t115 + t59 * c_q4 + (c_q1 * t117 - t2 * t113);
-    let t119 = t60 * c_q4 - t50 * t115 + (c_q2 * t116 - t14 * s_q4);
-    let t120 = t14 * c_q4 + c_q2 * t115 + (c_q3 * t117 - t56 * t113);
-    let t121 = t48 * c_q4;
-    let t122 = t25 * s_q4 - t121;
-    let t123 = t10 * s_q4 + t65 * c_q4;
-    let t124 = t71 * c_q4;
-    let t125 = t124 - s_q1 * t113;
-    let t126 = c_q2 * s_q4;
-    let t127 = t74 * c_q4 + c_q1 * t126;
-    let t128 = t48 * s_q4;
-    let t129 = s_q2 * c_q4;
-    let t130 = t79 * c_q4 - t113;
-    let t131 = t128 + t25 * c_q4;
-    let t132 = t13 * c_q4 + t71 * s_q4;
-    let t133 = t18 * t116;
-    let t134 = c_q4 * ddq4 - dq4 * t115;
-    let t135 = dq4 * t116 + s_q4 * ddq4;
-    let t136 = t57 * t115;
-    let t137 = t59 * t115;
-    let t138 = t17 * t116;
-    let t139 = t37 * s_q4 + t138 + (t138 + s_q2 * t134);
-    let t140 = t2 * t117;
-    let t141 = t48 * t135 - t137 + (t96 * c_q4 - t137)
-        + (c_q1 * t139 - t140 - (t140 + t6 * t113));
-    let t142 = t60 * t115;
-    let t143 = t14 * t116;
-    let t144 = t100 * c_q4 - t142 - (t142 + t50 * t135)
-        + (c_q2 * t134 - t143 - (t143 + t30 * s_q4));
-    let t145 = t18 * t115;
-    let t146 = t57 * t116;
-    let t147 = t59 * t116;
-    let t148 = t19 * t115;
-    let t149 = t14 * t115;
-    let t150 = t56 * t117;
-    let t151 = t114 - c_q3 * t113;
-    let t152 = t18 * s_q4 + t13 * t116 - (t57 * c_q4 - t71 * t115);
-    let t153 = t18 * c_q4 - t13 * t115 + (t57 * s_q4 + t71 * t116);
-    let t154 = t48 * t116 - t59 * s_q4 + (t19 * c_q4 - t25 * t115);
-    let t155 = t50 * c_q4 + t126;
-    let t156 = t121 - c_q1 * t113;
-    let t157 = t13 * s_q4 - t124;
-    let t158 = (t98 + (-T::lit(2.0)) * t101 - p.l4 * t144) * p.m4;
-    let t159 = (t92 + T::lit(2.0) * t97 + p.l4 * t141) * p.m4 + p.g * p.m4;
-    let t160 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t161 = p.ixx2 * t160;
-    let t162 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t163 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t164 = p.iyy3 * t163;
-    let t165 = p.ixx3 * t162;
-    let t166 = t50 * t62 + (t48 * t109 + t61 * t71);
-    let t167 = p.izz3 * t166;
-    let t168 = t119 * t151 + (t132 * t152 + t118 * t131);
-    let t169 = t82 * t153 - t83 * t154 - t53 * t120;
-    let t170 = p.iyy4 * t169;
-    let t171 = p.ixx4 * t168;
-    let t172 = t62 * t155 + (t109 * t156 - t61 * t157);
-    let t173 = p.izz4 * t172;
-    let t174 = t4 * c_q3 - t104 - (t104 + s_q1 * t89)
-        + (c_q2 * t87 - t105 - (t105 + t30 * t70));
-    let t175 = t162 * t164 - t163 * t165
-        + p.izz3
-            * (t60 * t62 + t50 * t103
-                + (t48 * t174 - t59 * t109 + (t57 * t61 + t71 * t108)));
-    let t176 = t165 * t166 - t162 * t167
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t109 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t177 = t163 * t167 - t164 * t166
-        + p.ixx3
-            * (c_q2 * t100 - t14 * t60
-                + (t19 * t59 + t25 * t96 - (t18 * t57 + t13 * t90)));
-    let t178 = t168 * t170 - t169 * t171
-        + p.izz4
-            * (t62 * t119 + t103 * t155
-                + (t156 * t174 - t109 * t118 - (t61 * t152 + t108 * t157)));
-    let t179 = t171 * t172 - t168 * t173
-        + p.iyy4
-            * (t82
-                * (t40 * c_q4 - t145 - (t145 + t13 * t135)
-                    + (t146 + t90 * s_q4 + (t146 + t71 * t134))) - t61 * t153
-                - (t109 * t154
-                    + t83
-                        * (t48 * t134 - t147 - (t147 + t96 * s_q4)
-                            + (t42 * c_q4 - t148 - (t148 + t25 * t135))))
-                - (t62 * t120
-                    + t53
-                        * (t30 * c_q4 - t149 + (c_q2 * t135 - t149)
-                            + (c_q3 * t139 - t150 - (t150 + t89 * t113)))));
-    let t180 = t40 * s_q4 + t133 + (t133 + t13 * t134)
-        - (t90 * c_q4 - t136 - (t136 + t71 * t135));
-    let t181 = t169 * t173 - t170 * t172
-        + p.ixx4
-            * (t144 * t151 - t119 * t120
-                + (t152 * t153 + t132 * t180 + (t118 * t154 + t131 * t141)));
-    let t182 = p.m4 * (t84 + T::lit(2.0) * t91 - p.l4 * t180);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = ddq1 * s_q2 + dq2 * t5;
+    let t7 = ddq1 * c_q2 - dq2 * t4;
+    let t8 = t3 + ddq1 * t0;
+    let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = s_q2 * t9;
+    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t4;
+    let t14 = p.izz2 * t5;
+    let t15 = dq2 * c_q3 + s_q3 * t4;
+    let t16 = c_q3 * t4 - dq2 * s_q3;
+    let t17 = dq3 + t5;
+    let t18 = ddq2 * c_q3 + s_q3 * t6 + dq3 * t16;
+    let t19 = c_q3 * t6 - ddq2 * s_q3 - dq3 * t15;
+    let t20 = ddq3 + t7;
+    let t21 = t1 * t5;
+    let t22 = dq2 * t1;
+    let t23 = t8 + t1 * t7 - t4 * t22;
+    let t24 = c_q2 * t9 + (t5 * t21 + dq2 * t22);
+    let t25 = t4 * t21 + (t10 + ddq2 * t1);
+    let t26 = c_q3 * t23 + s_q3 * t24;
+    let t27 = c_q3 * t24 - s_q3 * t23;
+    let t28 = p.l3 * t17;
+    let t29 = p.l3 * t15;
+    let t30 = p.m3 * (t26 + p.l3 * t20 - t16 * t29);
+    let t31 = p.m3 * (t16 * t28 + (t25 + p.l3 * t18));
+    let t32 = p.ixx3 * t15;
+    let t33 = p.iyy3 * t16;
+    let t34 = p.izz3 * t17;
+    let t35 = c_q4 * t16 + s_q4 * t17;
+    let t36 = c_q4 * t17 - s_q4 * t16;
+    let t37 = dq4 + t15;
+    let t38 = c_q4 * t20 - s_q4 * t19 - dq4 * t35;
+    let t39 = ddq4 + t18;
+    let t40 = t2 * t17;
+    let t41 = t2 * t15;
+    let t42 = t27 + (t17 * t40 + t15 * t41);
+    let t43 = t16 * t40 + (t25 + t2 * t18);
+    let t44 = p.l4 * t36;
+    let t45 = p.l4 * t37;
+    let t46 = p.m4 * (t26 + t2 * t20 - t16 * t41 + p.l4 * t38 - t35 * t45);
+    let t47 = p.m4 * (c_q4 * t42 - s_q4 * t43 + (t36 * t44 + t37 * t45));
+    let t48 = p.m4 * (t35 * t44 + (s_q4 * t42 + c_q4 * t43 + p.l4 * t39));
+    let t49 = p.ixx4 * t37;
+    let t50 = p.iyy4 * t35;
+    let t51 = p.izz4 * t36;
+    let t52 = p.iyy4 * (c_q4 * t19 + s_q4 * t20 + dq4 * t36) + (t36 * t49 - t37 * t51);
+    let t53 = p.l4 * t48 + (p.ixx4 * t39 + (t35 * t51 - t36 * t50));
+    let t54 = p.l4 * t46 + (p.izz4 * t38 + (t37 * t50 - t35 * t49));
+    let t55 = s_q4 * t47 - c_q4 * t48;
+    let t56 = p.l3 * t31 + (p.ixx3 * t18 + (t16 * t34 - t17 * t33)) + (t53 - t2 * t55);
+    let t57 = p.iyy3 * t19 + (t17 * t32 - t15 * t34) + (c_q4 * t52 - s_q4 * t54);
+    let t58 = p.l3 * t30 + (p.izz3 * t20 + (t15 * t33 - t16 * t32))
+        + (s_q4 * t52 + c_q4 * t54 + t2 * t46);
+    let t59 = c_q3 * (t30 + t46)
+        - s_q3 * (p.m3 * (t27 + (t17 * t28 + t15 * t29)) + (c_q4 * t47 + s_q4 * t48));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t160 - t20 * t161))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t161 - t45 * t160))))
-                    + ((t48 * t82 + t71 * t83) * t175
-                        + ((t25 * t82 + t13 * t83) * t176
-                            + ((t49 + t63) * t110 + (t69 + t72) * t112
-                                + (t25 * t71 - t13 * t48) * t177)))
-                    + ((t82 * t156 - t83 * t157) * t178
-                        + ((t82 * t131 + t83 * t132) * t179
-                            + ((t122 * t132 + t125 * t131) * t181
-                                + ((t69 + T::lit(2.0) * t72 + p.l4 * t125) * t159
-                                    + (t63 + T::lit(2.0) * t49 - p.l4 * t122) * t182)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t176
-                        + ((t78 - t80) * t111 + ((t64 - t66) * t110 + (t73 + t75) * t112)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t177))
-                    + ((c_q2 * s_q3 * t155 + (s_q2 * t47 * t157 - t156 * (s_q2 * t70)))
-                        * t178
-                        + ((t82 * (t10 * c_q4 - t65 * s_q4)
-                            - t83 * (t12 * c_q4 - t74 * s_q4)
-                            - t53 * (t129 + c_q3 * t126)) * t179
-                            + ((t130 * t151 + (t123 * t132 + t127 * t131)) * t181
-                                + ((t78 + (-T::lit(2.0)) * t80 - p.l4 * t130) * t158
-                                    + ((t73 + T::lit(2.0) * t75 + p.l4 * t127) * t159
-                                        + (t64 + (-T::lit(2.0)) * t66 - p.l4 * t123) * t182))))),
-                t81 * t111 + (t68 * t110 + t77 * t112) + t175
-                    + ((t50 * t155
-                        + ((c_q2 * t51 - t47) * t156 - (t70 + c_q2 * t52) * t157)) * t178
-                        + ((t53 * (s_q3 * t113)
-                            + (t82 * (t67 * s_q4) + t83 * (t76 * s_q4))) * t179
-                            + ((T::lit(2.0) * t81 + p.l4 * (t53 * c_q4)) * t158
-                                + ((T::lit(2.0) * t77 + p.l4 * (t76 * c_q4)) * t159
-                                    + (T::lit(2.0) * t68 + p.l4 * (t67 * c_q4)) * t182)))),
-                t181
-                    + (p.l4 * (t128 + c_q1 * t129) * t159 - p.l4 * t132 * t182
-                        - p.l4 * (t114 - t50 * s_q4) * t158),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t3 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t6 + (t5 * t12 - dq2 * t14)
+                            + (s_q3 * t56 + c_q3 * t57))
+                        + c_q2
+                            * (p.l2 * t11 + (p.izz2 * t7 + (dq2 * t13 - t4 * t12))
+                                + (t58 + t1 * t59)) + t0 * (t11 + t59)),
+                p.l2 * (p.m2 * (t4 * (p.l2 * t5) + (t10 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t4 * t14 - t5 * t13))
+                    + (c_q3 * t56 - s_q3 * t57 - t1 * (t55 - t31)),
+                t58,
+                t53,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 340 additions, 485 multiplications, 0 divisions, 4 sin_cos calls (829 operations). Built from the structured form (1607 operations with the expanded closed form).
+/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 817 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -855,280 +468,93 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = t28 + T::lit(2.0) * t32;
-    let t85 = c_q3 * ddq3 - dq3 * t56;
-    let t86 = t2 * t54;
-    let t87 = c_q1 * t85 - t86 - (t86 + t6 * s_q3);
-    let t88 = t15 * t56;
-    let t89 = dq3 * t54 + s_q3 * ddq3;
-    let t90 = t87 + (t31 * c_q3 - t88 - (t88 + t10 * t89));
-    let t91 = p.l3 * t90;
-    let t92 = t33 + T::lit(2.0) * t36;
-    let t93 = t16 * t56;
-    let t94 = t1 * t54;
-    let t95 = t4 * s_q3 + t94 + (t94 + s_q1 * t85);
-    let t96 = t35 * c_q3 - t93 + (t12 * t89 - t93) + t95;
-    let t97 = p.l3 * t96;
-    let t98 = (-T::lit(2.0)) * t38;
-    let t99 = t17 * t56;
-    let t100 = t37 * c_q3 - t99 - (t99 + s_q2 * t89);
-    let t101 = p.l3 * t100;
-    let t102 = t17 * t54;
-    let t103 = t37 * s_q3 + t102 + (t102 + s_q2 * t85);
-    let t104 = t1 * t56;
-    let t105 = t14 * t55;
-    let t106 = t2 * t56;
-    let t107 = t14 * t58;
-    let t108 = t6 * c_q3 - t106 + (c_q1 * t89 - t106)
-        + (c_q2 * t95 - t107 - (t107 + t30 * t47));
-    let t109 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t110 = (t84 + t91) * p.m3;
-    let t111 = (t98 - t101) * p.m3;
-    let t112 = (t92 + t97) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t113 = s_q2 * s_q4;
-    let t114 = c_q2 * c_q4;
-    let t115 = s_q4 * dq4;
-    let t116 = c_q4 * dq4;
-    let t117 = t17 * s_q4 + s_q2 * t116;
-    let t118 = t48 * t115 + t59 * c_q4 + (c_q1 * t117 - t2 * t113);
-    let t119 = t60 * c_q4 - t50 * t115 + (c_q2 * t116 - t14 * s_q4);
-    let t120 = t14 * c_q4 + c_q2 * t115 + (c_q3 * t117 - t56 * t113);
-    let t121 = t48 * c_q4;
-    let t122 = t25 * s_q4 - t121;
-    let t123 = t10 * s_q4 + t65 * c_q4;
-    let t124 = t71 * c_q4;
-    let t125 = t124 - s_q1 * t113;
-    let t126 = c_q2 * s_q4;
-    let t127 = t74 * c_q4 + c_q1 * t126;
-    let t128 = t48 * s_q4;
-    let t129 = s_q2 * c_q4;
-    let t130 = t79 * c_q4 - t113;
-    let t131 = t128 + t25 * c_q4;
-    let t132 = t13 * c_q4 + t71 * s_q4;
-    let t133 = t18 * t116;
-    let t134 = c_q4 * ddq4 - dq4 * t115;
-    let t135 = dq4 * t116 + s_q4 * ddq4;
-    let t136 = t57 * t115;
-    let t137 = t59 * t115;
-    let t138 = t17 * t116;
-    let t139 = t37 * s_q4 + t138 + (t138 + s_q2 * t134);
-    let t140 = t2 * t117;
-    let t141 = t48 * t135 - t137 + (t96 * c_q4 - t137)
-        + (c_q1 * t139 - t140 - (t140 + t6 * t113));
-    let t142 = t60 * t115;
-    let t143 = t14 * t116;
-    let t144 = t100 * c_q4 - t142 - (t142 + t50 * t135)
-        + (c_q2 * t134 - t143 - (t143 + t30 * s_q4));
-    let t145 = t18 * t115;
-    let t146 = t57 * t116;
-    let t147 = t59 * t116;
-    let t148 = t19 * t115;
-    let t149 = t14 * t115;
-    let t150 = t56 * t117;
-    let t151 = t114 - c_q3 * t113;
-    let t152 = t18 * s_q4 + t13 * t116 - (t57 * c_q4 - t71 * t115);
-    let t153 = t18 * c_q4 - t13 * t115 + (t57 * s_q4 + t71 * t116);
-    let t154 = t48 * t116 - t59 * s_q4 + (t19 * c_q4 - t25 * t115);
-    let t155 = t50 * c_q4 + t126;
-    let t156 = t121 - c_q1 * t113;
-    let t157 = t13 * s_q4 - t124;
-    let t158 = (t98 + (-T::lit(2.0)) * t101 - p.l4 * t144) * p.m4;
-    let t159 = (t92 + T::lit(2.0) * t97 + p.l4 * t141) * p.m4 + p.g * p.m4;
-    let t160 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t161 = p.ixx2 * t160;
-    let t162 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t163 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t164 = p.iyy3 * t163;
-    let t165 = p.ixx3 * t162;
-    let t166 = t50 * t62 + (t48 * t109 + t61 * t71);
-    let t167 = p.izz3 * t166;
-    let t168 = t119 * t151 + (t132 * t152 + t118 * t131);
-    let t169 = t82 * t153 - t83 * t154 - t53 * t120;
-    let t170 = p.iyy4 * t169;
-    let t171 = p.ixx4 * t168;
-    let t172 = t62 * t155 + (t109 * t156 - t61 * t157);
-    let t173 = p.izz4 * t172;
-    let t174 = t4 * c_q3 - t104 - (t104 + s_q1 * t89)
-        + (c_q2 * t87 - t105 - (t105 + t30 * t70));
-    let t175 = t162 * t164 - t163 * t165
-        + p.izz3
-            * (t60 * t62 + t50 * t103
-                + (t48 * t174 - t59 * t109 + (t57 * t61 + t71 * t108)));
-    let t176 = t165 * t166 - t162 * t167
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t109 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t177 = t163 * t167 - t164 * t166
-        + p.ixx3
-            * (c_q2 * t100 - t14 * t60
-                + (t19 * t59 + t25 * t96 - (t18 * t57 + t13 * t90)));
-    let t178 = t168 * t170 - t169 * t171
-        + p.izz4
-            * (t62 * t119 + t103 * t155
-                + (t156 * t174 - t109 * t118 - (t61 * t152 + t108 * t157)));
-    let t179 = t171 * t172 - t168 * t173
-        + p.iyy4
-            * (t82
-                * (t40 * c_q4 - t145 - (t145 + t13 * t135)
-                    + (t146 + t90 * s_q4 + (t146 + t71 * t134))) - t61 * t153
-                - (t109 * t154
-                    + t83
-                        * (t48 * t134 - t147 - (t147 + t96 * s_q4)
-                            + (t42 * c_q4 - t148 - (t148 + t25 * t135))))
-                - (t62 * t120
-                    + t53
-                        * (t30 * c_q4 - t149 + (c_q2 * t135 - t149)
-                            + (c_q3 * t139 - t150 - (t150 + t89 * t113)))));
-    let t180 = t40 * s_q4 + t133 + (t133 + t13 * t134)
-        - (t90 * c_q4 - t136 - (t136 + t71 * t135));
-    let t181 = t169 * t173 - t170 * t172
-        + p.ixx4
-            * (t144 * t151 - t119 * t120
-                + (t152 * t153 + t132 * t180 + (t118 * t154 + t131 * t141)));
-    let t182 = p.m4 * (t84 + T::lit(2.0) * t91 - p.l4 * t180);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = ddq1 * s_q2 + dq2 * t5;
+    let t7 = ddq1 * c_q2 - dq2 * t4;
+    let t8 = t3 + ddq1 * t0;
+    let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = s_q2 * t9;
+    let t11 = p.m2 * (t8 + p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t4;
+    let t14 = p.izz2 * t5;
+    let t15 = dq2 * c_q3 + s_q3 * t4;
+    let t16 = c_q3 * t4 - dq2 * s_q3;
+    let t17 = dq3 + t5;
+    let t18 = ddq2 * c_q3 + s_q3 * t6 + dq3 * t16;
+    let t19 = c_q3 * t6 - ddq2 * s_q3 - dq3 * t15;
+    let t20 = ddq3 + t7;
+    let t21 = t1 * t5;
+    let t22 = dq2 * t1;
+    let t23 = t8 + t1 * t7 - t4 * t22;
+    let t24 = c_q2 * t9 + (t5 * t21 + dq2 * t22);
+    let t25 = t4 * t21 + (t10 + ddq2 * t1);
+    let t26 = c_q3 * t23 + s_q3 * t24;
+    let t27 = c_q3 * t24 - s_q3 * t23;
+    let t28 = p.l3 * t17;
+    let t29 = p.l3 * t15;
+    let t30 = p.m3 * (t26 + p.l3 * t20 - t16 * t29);
+    let t31 = p.m3 * (t16 * t28 + (t25 + p.l3 * t18));
+    let t32 = p.ixx3 * t15;
+    let t33 = p.iyy3 * t16;
+    let t34 = p.izz3 * t17;
+    let t35 = c_q4 * t16 + s_q4 * t17;
+    let t36 = c_q4 * t17 - s_q4 * t16;
+    let t37 = dq4 + t15;
+    let t38 = c_q4 * t20 - s_q4 * t19 - dq4 * t35;
+    let t39 = ddq4 + t18;
+    let t40 = t2 * t17;
+    let t41 = t2 * t15;
+    let t42 = t27 + (t17 * t40 + t15 * t41);
+    let t43 = t16 * t40 + (t25 + t2 * t18);
+    let t44 = p.l4 * t36;
+    let t45 = p.l4 * t37;
+    let t46 = p.m4 * (t26 + t2 * t20 - t16 * t41 + p.l4 * t38 - t35 * t45);
+    let t47 = p.m4 * (c_q4 * t42 - s_q4 * t43 + (t36 * t44 + t37 * t45));
+    let t48 = p.m4 * (t35 * t44 + (s_q4 * t42 + c_q4 * t43 + p.l4 * t39));
+    let t49 = p.ixx4 * t37;
+    let t50 = p.iyy4 * t35;
+    let t51 = p.izz4 * t36;
+    let t52 = p.iyy4 * (c_q4 * t19 + s_q4 * t20 + dq4 * t36) + (t36 * t49 - t37 * t51);
+    let t53 = p.l4 * t48 + (p.ixx4 * t39 + (t35 * t51 - t36 * t50));
+    let t54 = p.l4 * t46 + (p.izz4 * t38 + (t37 * t50 - t35 * t49));
+    let t55 = s_q4 * t47 - c_q4 * t48;
+    let t56 = p.l3 * t31 + (p.ixx3 * t18 + (t16 * t34 - t17 * t33)) + (t53 - t2 * t55);
+    let t57 = p.iyy3 * t19 + (t17 * t32 - t15 * t34) + (c_q4 * t52 - s_q4 * t54);
+    let t58 = p.l3 * t30 + (p.izz3 * t20 + (t15 * t33 - t16 * t32))
+        + (s_q4 * t52 + c_q4 * t54 + t2 * t46);
+    let t59 = c_q3 * (t30 + t46)
+        - s_q3 * (p.m3 * (t27 + (t17 * t28 + t15 * t29)) + (c_q4 * t47 + s_q4 * t48));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t160 - t20 * t161))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t161 - t45 * t160))))
-                    + ((t48 * t82 + t71 * t83) * t175
-                        + ((t25 * t82 + t13 * t83) * t176
-                            + ((t49 + t63) * t110 + (t69 + t72) * t112
-                                + (t25 * t71 - t13 * t48) * t177)))
-                    + ((t82 * t156 - t83 * t157) * t178
-                        + ((t82 * t131 + t83 * t132) * t179
-                            + ((t122 * t132 + t125 * t131) * t181
-                                + ((t69 + T::lit(2.0) * t72 + p.l4 * t125) * t159
-                                    + (t63 + T::lit(2.0) * t49 - p.l4 * t122) * t182)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t176
-                        + ((t78 - t80) * t111 + ((t64 - t66) * t110 + (t73 + t75) * t112)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t177))
-                    + ((c_q2 * s_q3 * t155 + (s_q2 * t47 * t157 - t156 * (s_q2 * t70)))
-                        * t178
-                        + ((t82 * (t10 * c_q4 - t65 * s_q4)
-                            - t83 * (t12 * c_q4 - t74 * s_q4)
-                            - t53 * (t129 + c_q3 * t126)) * t179
-                            + ((t130 * t151 + (t123 * t132 + t127 * t131)) * t181
-                                + ((t78 + (-T::lit(2.0)) * t80 - p.l4 * t130) * t158
-                                    + ((t73 + T::lit(2.0) * t75 + p.l4 * t127) * t159
-                                        + (t64 + (-T::lit(2.0)) * t66 - p.l4 * t123) * t182))))),
-                t81 * t111 + (t68 * t110 + t77 * t112) + t175
-                    + ((t50 * t155
-                        + ((c_q2 * t51 - t47) * t156 - (t70 + c_q2 * t52) * t157)) * t178
-                        + ((t53 * (s_q3 * t113)
-                            + (t82 * (t67 * s_q4) + t83 * (t76 * s_q4))) * t179
-                            + ((T::lit(2.0) * t81 + p.l4 * (t53 * c_q4)) * t158
-                                + ((T::lit(2.0) * t77 + p.l4 * (t76 * c_q4)) * t159
-                                    + (T::lit(2.0) * t68 + p.l4 * (t67 * c_q4)) * t182)))),
-                t181
-                    + (p.l4 * (t128 + c_q1 * t129) * t159 - p.l4 * t132 * t182
-                        - p.l4 * (t114 - t50 * s_q4) * t158),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t3 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t6 + (t5 * t12 - dq2 * t14)
+                            + (s_q3 * t56 + c_q3 * t57))
+                        + c_q2
+                            * (p.l2 * t11 + (p.izz2 * t7 + (dq2 * t13 - t4 * t12))
+                                + (t58 + t1 * t59)) + t0 * (t11 + t59)),
+                p.l2 * (p.m2 * (t4 * (p.l2 * t5) + (t10 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t4 * t14 - t5 * t13))
+                    + (c_q3 * t56 - s_q3 * t57 - t1 * (t55 - t31)),
+                t58,
+                t53,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 392 additions, 573 multiplications, 0 divisions, 4 sin_cos calls (969 operations). Built from the structured form (1416 operations with the expanded closed form).
+/// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 957 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -1140,355 +566,345 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = dq1 * t2;
-    let t5 = dq1 * t1;
-    let t6 = p.l1 * t4;
-    let t7 = p.l1 * t5;
-    let t8 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t9 = s_q1 * c_q2;
-    let t10 = t9 * p.l2;
-    let t11 = t8 + t10;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t9 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = t22 + t23;
-    let t25 = p.l2 * t13;
-    let t26 = c_q1 * s_q2;
-    let t27 = p.l2 * t26;
-    let t28 = c_q2 * p.l2;
-    let t29 = c_q1 * t26 + s_q1 * t13;
-    let t30 = s_q1 * t9 + c_q1 * t12;
-    let t31 = t1 * t14;
-    let t32 = dq2 * t17;
-    let t33 = t2 * t14;
-    let t34 = dq2 * t14;
-    let t35 = t1 * t17;
-    let t36 = t2 * t17;
-    let t37 = (-T::lit(2.0)) * t6;
-    let t38 = t31 + t4 * c_q2 + (t31 + s_q1 * t32);
-    let t39 = p.l2 * t38;
-    let t40 = T::lit(2.0) * t7;
-    let t41 = t5 * c_q2 - t33 + (c_q1 * t32 - t33);
-    let t42 = p.l2 * t41;
-    let t43 = p.l2 * t34;
-    let t44 = t35 - t4 * s_q2 + (t35 - s_q1 * t34);
-    let t45 = t36 + c_q1 * t34 + (t36 + t5 * s_q2);
-    let t46 = t20 * p.iyy2;
-    let t47 = t21 * p.izz2;
-    let t48 = (t37 - t39) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t49 = s_q1 * s_q3;
-    let t50 = t12 * c_q3 - t49;
-    let t51 = p.l3 * t50;
-    let t52 = s_q2 * c_q3;
-    let t53 = c_q1 * c_q3;
-    let t54 = s_q1 * c_q3;
-    let t55 = s_q2 * s_q3;
-    let t56 = c_q3 * dq3;
-    let t57 = c_q1 * t56 - t2 * s_q3;
-    let t58 = s_q3 * dq3;
-    let t59 = t57 + (t15 * c_q3 - t9 * t58);
-    let t60 = t1 * s_q3 + s_q1 * t56;
-    let t61 = t16 * c_q3 + t12 * t58 + t60;
-    let t62 = t17 * c_q3 - s_q2 * t58;
-    let t63 = t2 * c_q3 + c_q1 * t58 + (c_q2 * t60 - t14 * t49);
-    let t64 = t17 * s_q3 + s_q2 * t56;
-    let t65 = t22 + T::lit(2.0) * t23;
-    let t66 = t51 + t65;
-    let t67 = (-T::lit(2.0)) * t25;
-    let t68 = t13 * c_q3;
-    let t69 = p.l3 * t68;
-    let t70 = t67 - t69;
-    let t71 = t53 - t9 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = t8 + T::lit(2.0) * t10;
-    let t74 = c_q1 * s_q3;
-    let t75 = t9 * c_q3 + t74;
-    let t76 = p.l3 * t75;
-    let t77 = t73 + t76;
-    let t78 = T::lit(2.0) * t27;
-    let t79 = t26 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = t78 + t80;
-    let t82 = t54 + t12 * s_q3;
-    let t83 = p.l3 * t82;
-    let t84 = (-T::lit(2.0)) * t28;
-    let t85 = c_q2 * c_q3;
-    let t86 = p.l3 * t85;
-    let t87 = t84 - t86;
-    let t88 = p.l3 * t55;
-    let t89 = t53 - c_q2 * t49;
-    let t90 = t54 + c_q2 * t74;
-    let t91 = dq3 * t58;
-    let t92 = t2 * t56;
-    let t93 = t15 * t58;
-    let t94 = dq3 * t56;
-    let t95 = t16 * t58;
-    let t96 = t1 * t56;
-    let t97 = t17 * t58;
-    let t98 = t17 * t56;
-    let t99 = t1 * t58;
-    let t100 = t14 * t57;
-    let t101 = t2 * t58;
-    let t102 = t14 * t60;
-    let t103 = t37 + (-T::lit(2.0)) * t39;
-    let t104 = t92 + c_q1 * t91 + (t92 + t5 * s_q3);
-    let t105 = t104 + (t93 + t38 * c_q3 + (t93 + t9 * t94));
-    let t106 = p.l3 * t105;
-    let t107 = t40 + T::lit(2.0) * t42;
-    let t108 = t96 - t4 * s_q3 + (t96 - s_q1 * t91);
-    let t109 = t41 * c_q3 - t95 + (t12 * t94 - t95) + t108;
-    let t110 = p.l3 * t109;
-    let t111 = T::lit(2.0) * t43;
-    let t112 = t97 + t34 * c_q3 + (t97 + s_q2 * t94);
-    let t113 = p.l3 * t112;
-    let t114 = t1 * c_q3 - s_q1 * t58 + (c_q2 * t57 - t14 * t74);
-    let t115 = t98 - t34 * s_q3 + (t98 - s_q2 * t91);
-    let t116 = t99 + t4 * c_q3 + (t99 + s_q1 * t94)
-        + (t100 + c_q2 * t104 + (t100 + t32 * t74));
-    let t117 = t5 * c_q3 - t101 + (c_q1 * t94 - t101)
-        + (c_q2 * t108 - t102 - (t102 + t32 * t49));
-    let t118 = (t103 - t106) * p.m3;
-    let t119 = (t111 + t113) * p.m3;
-    let t120 = t66 * p.m3;
-    let t121 = t77 * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t122 = s_q2 * s_q4;
-    let t123 = c_q2 * c_q4;
-    let t124 = s_q4 * dq4;
-    let t125 = c_q4 * dq4;
-    let t126 = t17 * s_q4 + s_q2 * t125;
-    let t127 = t50 * t124 + t61 * c_q4 + (c_q1 * t126 - t2 * t122);
-    let t128 = t62 * c_q4 - t52 * t124 + (c_q2 * t125 - t14 * s_q4);
-    let t129 = t14 * c_q4 + c_q2 * t124 + (c_q3 * t126 - t58 * t122);
-    let t130 = t50 * c_q4;
-    let t131 = t26 * s_q4 - t130;
-    let t132 = t65 + T::lit(2.0) * t51 - p.l4 * t131;
-    let t133 = t9 * s_q4 + t68 * c_q4;
-    let t134 = t67 + (-T::lit(2.0)) * t69 - p.l4 * t133;
-    let t135 = T::lit(2.0) * t72 + p.l4 * (t71 * c_q4);
-    let t136 = t75 * c_q4;
-    let t137 = t136 - s_q1 * t122;
-    let t138 = t73 + T::lit(2.0) * t76 + p.l4 * t137;
-    let t139 = c_q2 * s_q4;
-    let t140 = t79 * c_q4 + c_q1 * t139;
-    let t141 = t78 + T::lit(2.0) * t80 + p.l4 * t140;
-    let t142 = T::lit(2.0) * t83 + p.l4 * (t82 * c_q4);
-    let t143 = t50 * s_q4;
-    let t144 = s_q2 * c_q4;
-    let t145 = p.l4 * (t143 + c_q1 * t144);
-    let t146 = t85 * c_q4 - t122;
-    let t147 = t84 + (-T::lit(2.0)) * t86 - p.l4 * t146;
-    let t148 = T::lit(2.0) * t88 + p.l4 * (t55 * c_q4);
-    let t149 = p.l4 * (t123 - t52 * s_q4);
-    let t150 = t143 + t26 * c_q4;
-    let t151 = t13 * c_q4 + t75 * s_q4;
-    let t152 = t18 * t125;
-    let t153 = dq4 * t124;
-    let t154 = dq4 * t125;
-    let t155 = t59 * t124;
-    let t156 = t61 * t124;
-    let t157 = t17 * t125;
-    let t158 = t2 * t126;
-    let t159 = t62 * t124;
-    let t160 = t14 * t125;
-    let t161 = t18 * t124;
-    let t162 = t59 * t125;
-    let t163 = t61 * t125;
-    let t164 = t19 * t124;
-    let t165 = t14 * t124;
-    let t166 = t58 * t126;
-    let t167 = t152 + t44 * s_q4 + (t152 - t13 * t153)
-        + (t155 + t75 * t154 + (t155 + t105 * c_q4));
-    let t168 = t157 - t34 * s_q4 + (t157 - s_q2 * t153);
-    let t169 = t50 * t154 - t156 + (t109 * c_q4 - t156)
-        + (c_q1 * t168 - t158 - (t158 + t5 * t122));
-    let t170 = t159 + t112 * c_q4 + (t159 + t52 * t154)
-        + (t160 + c_q2 * t153 + (t160 + t32 * s_q4));
-    let t171 = t123 - c_q3 * t122;
-    let t172 = t18 * s_q4 + t13 * t125 - (t59 * c_q4 - t75 * t124);
-    let t173 = t18 * c_q4 - t13 * t124 + (t59 * s_q4 + t75 * t125);
-    let t174 = t50 * t125 - t61 * s_q4 + (t19 * c_q4 - t26 * t124);
-    let t175 = t52 * c_q4 + t139;
-    let t176 = t130 - c_q1 * t122;
-    let t177 = t13 * s_q4 - t136;
-    let t178 = (t103 + (-T::lit(2.0)) * t106 - p.l4 * t167) * p.m4;
-    let t179 = (t111 + T::lit(2.0) * t113 + p.l4 * t170) * p.m4;
-    let t180 = t132 * p.m4;
-    let t181 = t138 * p.m4;
-    let t182 = t134 * p.m4;
-    let t183 = t141 * p.m4;
-    let t184 = t147 * p.m4;
-    let t185 = t50 * t89 + t75 * t90;
-    let t186 = p.izz3 * t185;
-    let t187 = t26 * t89 + t13 * t90;
-    let t188 = p.iyy3 * t187;
-    let t189 = t26 * t75 - t13 * t50;
-    let t190 = p.ixx3 * t189;
-    let t191 = t89 * t176 - t90 * t177;
-    let t192 = p.izz4 * t191;
-    let t193 = t89 * t150 + t90 * t151;
-    let t194 = p.iyy4 * t193;
-    let t195 = t131 * t151 + t137 * t150;
-    let t196 = p.ixx4 * t195;
-    let t197 = t9 * t89 - t12 * t90 - s_q2 * t55;
-    let t198 = c_q2 * t85 + (t13 * t68 + t26 * t79);
-    let t199 = c_q2 * s_q3 * t175 + (s_q2 * t49 * t177 - t176 * (s_q2 * t74));
-    let t200 = t89 * (t9 * c_q4 - t68 * s_q4) - t90 * (t12 * c_q4 - t79 * s_q4)
-        - t55 * (t144 + c_q3 * t139);
-    let t201 = t146 * t171 + (t133 * t151 + t140 * t150);
-    let t202 = t188 * t197 + (t70 * t120 + t81 * t121 + t190 * t198)
-        + (t192 * t199 + (t194 * t200 + (t134 * t180 + t141 * t181 + t196 * t201)));
-    let t203 = t52 * t175 + ((c_q2 * t53 - t49) * t176 - (t74 + c_q2 * t54) * t177);
-    let t204 = t55 * (s_q3 * t122) + (t89 * (t71 * s_q4) + t90 * (t82 * s_q4));
-    let t205 = t72 * t120 + t83 * t121 + t186
-        + (t192 * t203 + (t135 * t180 + t142 * t181 + t194 * t204));
-    let t206 = p.l4 * t151;
-    let t207 = t196 + (t145 * t181 - t180 * t206);
-    let t208 = p.izz4 * t199;
-    let t209 = p.iyy4 * t200;
-    let t210 = p.ixx4 * t201;
-    let t211 = t203 * t208 + (t148 * t184 + (t135 * t182 + t142 * t183) + t204 * t209);
-    let t212 = t210 + (t145 * t183 - t182 * t206 - t149 * t184);
-    let t213 = c_q2 * t17 + (t16 * t26 - t13 * t15);
-    let t214 = p.ixx2 * t213;
-    let t215 = c_q2 * t62 + (t26 * t61 - t13 * t59);
-    let t216 = t18 * t89 - t19 * t90 - t14 * t55;
-    let t217 = p.iyy3 * t216;
-    let t218 = p.ixx3 * t215;
-    let t219 = t52 * t64 + (t50 * t114 + t63 * t75);
-    let t220 = p.izz3 * t219;
-    let t221 = (t44 * t89 - t18 * t63 - (t19 * t114 - t45 * t90)
-        - (t14 * t64 + t32 * t55)) * p.iyy3 + (t218 * t219 - t215 * t220);
-    let t222 = t128 * t171 + (t151 * t172 + t127 * t150);
-    let t223 = t89 * t173 - t90 * t174 - t55 * t129;
-    let t224 = p.iyy4 * t223;
-    let t225 = p.ixx4 * t222;
-    let t226 = (t64 * t128 + t115 * t175
-        - (t116 * t176 + t114 * t127 + (t117 * t177 + t63 * t172))) * p.izz4
-        + (t222 * t224 - t223 * t225);
-    let t227 = t64 * t175 + (t114 * t176 - t63 * t177);
-    let t228 = p.izz4 * t227;
-    let t229 = (t89
-        * (t44 * c_q4 - t161 - (t161 + t13 * t154)
-            - (t75 * t153 - t162 - (t162 - t105 * s_q4))) - t63 * t173
-        - (t114 * t174
-            - t90
-                * (t163 + t50 * t153 + (t163 + t109 * s_q4)
-                    + (t164 + t45 * c_q4 + (t164 + t26 * t154))))
-        - (t64 * t129
-            + t55
-                * (t32 * c_q4 - t165 + (c_q2 * t154 - t165)
-                    + (c_q3 * t168 - t166 - (t166 + t94 * t122))))) * p.iyy4
-        + (t225 * t227 - t222 * t228);
-    let t230 = (t40 + t42) * p.m2 + p.g * p.m2;
-    let t231 = tau3
-        - ((t62 * t64 + t52 * t115
-            + (t59 * t63 + t75 * t117 - (t50 * t116 + t61 * t114))) * p.izz3
-            + (t215 * t217 - t216 * t218));
-    let t232 = tau4
-        + ((t19 * t61 + t26 * t109 - (t18 * t59 - t13 * t105)
-            - (t14 * t62 + c_q2 * t112)) * p.ixx3 + (t216 * t220 - t217 * t219));
-    let t233 = (t107 + t110) * p.m3 + p.g * p.m3;
-    let t234 = tau4
-        - ((t172 * t173 + t151 * t167 + (t150 * t169 + t127 * t174)
-            - (t128 * t129 + t170 * t171)) * p.ixx4 + (t223 * t228 - t224 * t227));
-    let t235 = (t107 + T::lit(2.0) * t110 + p.l4 * t169) * p.m4 + p.g * p.m4;
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = dq2 * t5;
+    let t7 = dq2 * t4;
+    let t8 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t9 = s_q2 * t8;
+    let t10 = dq2 * p.ixx2;
+    let t11 = p.iyy2 * t4;
+    let t12 = p.izz2 * t5;
+    let t13 = dq2 * c_q3 + s_q3 * t4;
+    let t14 = c_q3 * t4 - dq2 * s_q3;
+    let t15 = dq3 + t5;
+    let t16 = t1 * t5;
+    let t17 = dq2 * t1;
+    let t18 = c_q2 * t8 + (t5 * t16 + dq2 * t17);
+    let t19 = p.l3 * t15;
+    let t20 = p.l3 * t13;
+    let t21 = p.ixx3 * t13;
+    let t22 = p.iyy3 * t14;
+    let t23 = p.izz3 * t15;
+    let t24 = c_q4 * t14 + s_q4 * t15;
+    let t25 = c_q4 * t15 - s_q4 * t14;
+    let t26 = dq4 + t13;
+    let t27 = t2 * t15;
+    let t28 = t2 * t13;
+    let t29 = p.l4 * t25;
+    let t30 = p.l4 * t26;
+    let t31 = p.ixx4 * t26;
+    let t32 = p.iyy4 * t24;
+    let t33 = p.izz4 * t25;
+    let t34 = dq3 * t14 + s_q3 * t6;
+    let t35 = c_q3 * t6 - dq3 * t13;
+    let t36 = dq4 * t24 + (s_q4 * t35 + c_q4 * t7);
+    let t37 = t25 * t31 - t26 * t33 + p.iyy4 * (dq4 * t25 + (c_q4 * t35 - s_q4 * t7));
+    let t38 = p.m2 * (t3 - p.l2 * t7 - t4 * (p.l2 * dq2));
+    let t39 = t3 - t1 * t7 - t4 * t17;
+    let t40 = t9 + t4 * t16;
+    let t41 = s_q3 * t18 + c_q3 * t39;
+    let t42 = c_q3 * t18 - s_q3 * t39;
+    let t43 = p.m3 * (t41 - p.l3 * t7 - t14 * t20);
+    let t44 = p.m3 * (t14 * t19 + (p.l3 * t34 + t40));
+    let t45 = t15 * t27 + t13 * t28 + t42;
+    let t46 = t14 * t27 + (t2 * t34 + t40);
+    let t47 = p.m4 * (t41 - t2 * t7 - t14 * t28 - p.l4 * t36 - t24 * t30);
+    let t48 = p.m4 * (t25 * t29 + t26 * t30 + (c_q4 * t45 - s_q4 * t46));
+    let t49 = p.m4 * (t24 * t29 + (p.l4 * t34 + (s_q4 * t45 + c_q4 * t46)));
+    let t50 = t24 * t33 - t25 * t32 + p.ixx4 * t34 + p.l4 * t49;
+    let t51 = t26 * t32 - t24 * t31 - p.izz4 * t36 + p.l4 * t47;
+    let t52 = s_q4 * t48 - c_q4 * t49;
+    let t53 = t14 * t23 - t15 * t22 + p.ixx3 * t34 + p.l3 * t44 + (t50 - t2 * t52);
+    let t54 = t15 * t21 - t13 * t23 + p.iyy3 * t35 + (c_q4 * t37 - s_q4 * t51);
+    let t55 = t13 * t22 - t14 * t21 - p.izz3 * t7 + p.l3 * t43
+        + (s_q4 * t37 + c_q4 * t51 + t2 * t47);
+    let t56 = c_q3 * (t43 + t47)
+        - s_q3 * (p.m3 * (t15 * t19 + t13 * t20 + t42) + (c_q4 * t48 + s_q4 * t49));
+    let t57 = p.m2 * (p.l2 * p.l2);
+    let t58 = p.m3 * (p.l3 * p.l3);
+    let t59 = p.l4 * p.m4;
+    let t60 = p.m4 * (p.l4 * p.l4);
+    let t61 = p.ixx4 + t60;
+    let t62 = p.izz4 + t60;
+    let t63 = c_q4 * t59;
+    let t64 = s_q4 * t59;
+    let t65 = c_q4 * t62;
+    let t66 = t2 * t63;
+    let t67 = T::lit(2.0) * t66;
+    let t68 = p.m4 * (t2 * t2);
+    let t69 = p.m3 + p.m4;
+    let t70 = p.l3 * p.m3 + (t63 + p.m4 * t2);
+    let t71 = p.ixx3 + t58 + (t61 + t67 + t68);
+    let t72 = c_q3 * t70;
+    let t73 = s_q3 * t71;
+    let t74 = t1 * t72;
+    let t75 = T::lit(2.0) * t74;
+    let t76 = t69 * (t1 * t1);
+    let t77 = t61 + t66;
+    let t78 = s_q3 * t64;
+    let t79 = c_q3 * t77 + t1 * t63;
+    let t80 = s_q2 * (s_q3 * t77) - c_q2 * (t1 * t78) - t0 * t78;
+    let t81 = p.iyy3
+        + (t67 + (s_q4 * (s_q4 * t62) + c_q4 * (c_q4 * p.iyy4) - (t66 + t66)));
+    let t82 = c_q3 * t81;
+    let t83 = s_q4 * p.iyy4;
+    let t84 = c_q4 * t83 - s_q4 * t65 - t2 * t64;
+    let t85 = c_q3 * t84;
+    let t86 = t85 - t1 * t64;
+    let t87 = p.izz3 + t58 + (t68 + (t67 + (c_q4 * t65 + s_q4 * t83)));
+    let t88 = s_q3 * t84;
+    let t89 = s_q2 * (t1 * (s_q3 * t70) + (c_q3 * t73 - s_q3 * t82)) - c_q2 * t88;
+    let t90 = t0 * t72 + (s_q2 * t85 + c_q2 * (t74 + t87));
+    let t91 = -t88;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-                        + (t30 * (t30 * p.izz2)
-                            + (t29 * (t29 * p.iyy2)
-                                + (t24 * (t24 * p.m2) + t11 * (t11 * p.m2))))
-                        + (t185 * t186
-                            + (t187 * t188 + (t66 * t120 + t77 * t121 + t189 * t190)))
-                        + (t191 * t192
-                            + (t193 * t194 + (t132 * t180 + t138 * t181 + t195 * t196))),
-                    t202,
-                    t205,
-                    t207,
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t69) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (s_q2 * t64 - c_q2 * (p.l2 * p.m2 + (t72 + t1 * t69))))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2 + (t75 + (s_q3 * t73 + c_q3 * t82 - (t74 + t74))))
+                                        + c_q2 * t86)
+                                    + c_q2
+                                        * (s_q2 * t86
+                                            + c_q2 * (p.izz2 + t57 + (t76 + (t75 + t87))))))),
+                    t89,
+                    t90,
+                    t80,
                 ],
                 [
-                    t202,
-                    p.ixx2
-                        + (t28 * (t28 * p.m2)
-                            + (t25 * (t25 * p.m2) + t27 * (t27 * p.m2)))
-                        + (t197 * (p.iyy3 * t197)
-                            + (t87 * (t87 * p.m3)
-                                + (t70 * (t70 * p.m3) + t81 * (t81 * p.m3))
-                                + t198 * (p.ixx3 * t198)))
-                        + (t199 * t208
-                            + (t200 * t209
-                                + (t147 * t184 + (t134 * t182 + t141 * t183)
-                                    + t201 * t210))),
-                    t211,
-                    t212,
+                    t89,
+                    p.ixx2 + t57
+                        + (t76 + (t75 + (c_q3 * (c_q3 * t71) + s_q3 * (s_q3 * t81)))),
+                    t91,
+                    t79,
+                ],
+                [t90, t91, t87, T::lit(0.0)],
+                [t80, t79, T::lit(0.0), t61],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    tau1
+                        - (p.l1 * (p.m1 * t3)
+                            + (s_q2
+                                * (t5 * t10 - dq2 * t12 + p.iyy2 * t6
+                                    + (s_q3 * t53 + c_q3 * t54))
+                                + c_q2
+                                    * (dq2 * t11 - t4 * t10 - p.izz2 * t7 + p.l2 * t38
+                                        + (t55 + t1 * t56)) + t0 * (t38 + t56))),
+                    tau2
+                        - (t4 * t12 - t5 * t11 + p.l2 * (p.m2 * (t9 + t4 * (p.l2 * t5)))
+                            + (c_q3 * t53 - s_q3 * t54 - t1 * (t52 - t44))),
+                    tau3 - t55,
+                    tau4 - t50,
+                ],
+            ]),
+        ),
+    )
+}
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 170 additions, 262 multiplications, 0 divisions, 4 sin_cos calls (436 operations). Built from the recursive form (1386 with the expanded form, 957 with the structured form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = c_q1 * p.g;
+    let t5 = dq1 * s_q2;
+    let t6 = dq1 * c_q2;
+    let t7 = dq2 * t6;
+    let t8 = dq2 * t5;
+    let t9 = dq1 * (dq1 * t0);
+    let t10 = dq2 * p.ixx2;
+    let t11 = p.iyy2 * t5;
+    let t12 = p.izz2 * t6;
+    let t13 = dq2 * c_q3 + s_q3 * t5;
+    let t14 = c_q3 * t5 - dq2 * s_q3;
+    let t15 = dq3 + t6;
+    let t16 = t1 * t6;
+    let t17 = dq2 * t1;
+    let t18 = p.l3 * t15;
+    let t19 = p.l3 * t13;
+    let t20 = p.ixx3 * t13;
+    let t21 = p.iyy3 * t14;
+    let t22 = p.izz3 * t15;
+    let t23 = c_q4 * t14 + s_q4 * t15;
+    let t24 = c_q4 * t15 - s_q4 * t14;
+    let t25 = dq4 + t13;
+    let t26 = t2 * t15;
+    let t27 = t2 * t13;
+    let t28 = p.l4 * t24;
+    let t29 = p.l4 * t25;
+    let t30 = p.ixx4 * t25;
+    let t31 = p.iyy4 * t23;
+    let t32 = p.izz4 * t24;
+    let t33 = s_q2 * t9;
+    let t34 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
+    let t35 = dq3 * t14 + s_q3 * t7;
+    let t36 = c_q3 * t7 - dq3 * t13;
+    let t37 = t5 * t17 + t1 * t8;
+    let t38 = t6 * t16 + dq2 * t17 + c_q2 * t9;
+    let t39 = t5 * t16 + t33;
+    let t40 = s_q3 * t38 - c_q3 * t37;
+    let t41 = s_q3 * t37 + c_q3 * t38;
+    let t42 = p.m3 * (t40 - p.l3 * t8 - t14 * t19);
+    let t43 = p.m3 * (t14 * t18 + (t39 + p.l3 * t35));
+    let t44 = dq4 * t23 + (s_q4 * t36 + c_q4 * t8);
+    let t45 = t15 * t26 + t13 * t27 + t41;
+    let t46 = t14 * t26 + (t39 + t2 * t35);
+    let t47 = p.m4 * (t40 - t2 * t8 - t14 * t27 - p.l4 * t44 - t23 * t29);
+    let t48 = p.m4 * (t24 * t28 + t25 * t29 + (c_q4 * t45 - s_q4 * t46));
+    let t49 = p.m4 * (t23 * t28 + (s_q4 * t45 + c_q4 * t46 + p.l4 * t35));
+    let t50 = t24 * t30 - t25 * t32 + p.iyy4 * (dq4 * t24 + (c_q4 * t36 - s_q4 * t8));
+    let t51 = p.l4 * t49 + (t23 * t32 - t24 * t31 + p.ixx4 * t35);
+    let t52 = p.l4 * t47 + (t25 * t31 - t23 * t30 - p.izz4 * t44);
+    let t53 = s_q4 * t48 - c_q4 * t49;
+    let t54 = p.l3 * t43 + (t14 * t22 - t15 * t21 + p.ixx3 * t35) + (t51 - t2 * t53);
+    let t55 = t15 * t20 - t13 * t22 + p.iyy3 * t36 + (c_q4 * t50 - s_q4 * t52);
+    let t56 = p.l3 * t42 + (t13 * t21 - t14 * t20 - p.izz3 * t8)
+        + (s_q4 * t50 + c_q4 * t52 + t2 * t47);
+    let t57 = c_q3 * (t42 + t47)
+        - s_q3 * (p.m3 * (t15 * t18 + t13 * t19 + t41) + (c_q4 * t48 + s_q4 * t49));
+    let t58 = c_q2 * t4;
+    let t59 = s_q2 * t4;
+    let t60 = p.m2 * t3;
+    let t61 = c_q3 * t3 + s_q3 * t58;
+    let t62 = c_q3 * t58 - s_q3 * t3;
+    let t63 = p.m3 * t61;
+    let t64 = p.m3 * t59;
+    let t65 = p.m4 * t61;
+    let t66 = p.m4 * (c_q4 * t62 - s_q4 * t59);
+    let t67 = p.m4 * (s_q4 * t62 + c_q4 * t59);
+    let t68 = p.l4 * t67;
+    let t69 = p.l4 * t65;
+    let t70 = s_q4 * t66 - c_q4 * t67;
+    let t71 = s_q4 * t69;
+    let t72 = p.l3 * t64 + (t68 - t2 * t70);
+    let t73 = p.l3 * t63 + (c_q4 * t69 + t2 * t65);
+    let t74 = c_q3 * (t63 + t65) - s_q3 * (p.m3 * t62 + (c_q4 * t66 + s_q4 * t67));
+    let t75 = p.m2 * (p.l2 * p.l2);
+    let t76 = p.m3 * (p.l3 * p.l3);
+    let t77 = p.l4 * p.m4;
+    let t78 = p.m4 * (p.l4 * p.l4);
+    let t79 = p.ixx4 + t78;
+    let t80 = p.izz4 + t78;
+    let t81 = c_q4 * t77;
+    let t82 = s_q4 * t77;
+    let t83 = c_q4 * t80;
+    let t84 = t2 * t81;
+    let t85 = T::lit(2.0) * t84;
+    let t86 = p.m4 * (t2 * t2);
+    let t87 = p.m3 + p.m4;
+    let t88 = p.l3 * p.m3 + (t81 + p.m4 * t2);
+    let t89 = p.ixx3 + t76 + (t79 + t85 + t86);
+    let t90 = c_q3 * t88;
+    let t91 = s_q3 * t89;
+    let t92 = t1 * t90;
+    let t93 = T::lit(2.0) * t92;
+    let t94 = t87 * (t1 * t1);
+    let t95 = t79 + t84;
+    let t96 = s_q3 * t82;
+    let t97 = c_q3 * t95 + t1 * t81;
+    let t98 = s_q2 * (s_q3 * t95) - c_q2 * (t1 * t96) - t0 * t96;
+    let t99 = p.iyy3
+        + (t85 + (s_q4 * (s_q4 * t80) + c_q4 * (c_q4 * p.iyy4) - (t84 + t84)));
+    let t100 = c_q3 * t99;
+    let t101 = s_q4 * p.iyy4;
+    let t102 = c_q4 * t101 - s_q4 * t83 - t2 * t82;
+    let t103 = c_q3 * t102;
+    let t104 = t103 - t1 * t82;
+    let t105 = p.izz3 + t76 + (t86 + (t85 + (c_q4 * t83 + s_q4 * t101)));
+    let t106 = s_q3 * t102;
+    let t107 = s_q2 * (t1 * (s_q3 * t88) + (c_q3 * t91 - s_q3 * t100)) - c_q2 * t106;
+    let t108 = t0 * t90 + (s_q2 * t103 + c_q2 * (t92 + t105));
+    let t109 = -t106;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t87) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (s_q2 * t82 - c_q2 * (p.l2 * p.m2 + (t90 + t1 * t87))))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t93 + (s_q3 * t91 + c_q3 * t100 - (t92 + t92))))
+                                        + c_q2 * t104)
+                                    + c_q2
+                                        * (s_q2 * t104
+                                            + c_q2 * (p.izz2 + t75 + (t94 + (t93 + t105))))))),
+                    t107,
+                    t108,
+                    t98,
                 ],
                 [
-                    t205,
-                    t211,
-                    p.izz3
-                        + (t88 * (t88 * p.m3)
-                            + (t72 * (t72 * p.m3) + t83 * (t83 * p.m3)))
-                        + (t203 * (p.izz4 * t203)
-                            + (t148 * (t148 * p.m4)
-                                + (t135 * (t135 * p.m4) + t142 * (t142 * p.m4))
-                                + t204 * (p.iyy4 * t204))),
-                    T::lit(0.0),
+                    t107,
+                    p.ixx2 + t75
+                        + (t94 + (t93 + (c_q3 * (c_q3 * t89) + s_q3 * (s_q3 * t99)))),
+                    t109,
+                    t97,
                 ],
+                [t108, t109, t105, T::lit(0.0)],
+                [t98, t97, T::lit(0.0), t79],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
                 [
-                    t207,
-                    t212,
-                    T::lit(0.0),
-                    p.ixx4
-                        + (t149 * (t149 * p.m4)
-                            + (t145 * (t145 * p.m4) + t206 * (p.m4 * t206))),
+                    s_q2
+                        * (t6 * t10 - dq2 * t12 + p.iyy2 * t7
+                            + (s_q3 * t54 + c_q3 * t55))
+                        + c_q2
+                            * (dq2 * t11 - t5 * t10 - p.izz2 * t8 - p.l2 * t34
+                                + (t56 + t1 * t57)) + t0 * (t57 - t34),
+                    t5 * t12 - t6 * t11 + p.l2 * (p.m2 * (t5 * (p.l2 * t6) + t33))
+                        + (c_q3 * t54 - s_q3 * t55 - t1 * (t53 - t43)),
+                    t56,
+                    t51,
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + (t3 * (t6 * p.m1) - t0 * (t7 * p.m1 + p.m1 * p.g))
-                        - (t30
-                            * (tau3
-                                + ((t2 * t15 + t5 * t9 - (t1 * t16 + t4 * t12)) * p.izz2
-                                    + (t46 * t213 - t20 * t214)))
-                            + (t29
-                                * ((c_q1 * t44 - t2 * t18 - (t1 * t19 - s_q1 * t45))
-                                    * p.iyy2 + (t21 * t214 - t47 * t213))
-                                + (t24 * t48 + t11 * t230)))
-                        + (t185 * t231
-                            - (t187 * t221 + (t189 * t232 + (t66 * t118 + t77 * t233))))
-                        + (t195 * t234 - (t132 * t178 + t138 * t235) - t193 * t229
-                            - t191 * t226),
-                    tau2 - (t20 * t47 - t21 * t46)
-                        + (t28 * (t43 * p.m2) + (t25 * t48 - t27 * t230))
-                        - (t197 * t221
-                            + (t198 * t232 + (t87 * t119 + (t70 * t118 + t81 * t233))))
-                        + (t201 * t234 - (t147 * t179 + (t134 * t178 + t141 * t235))
-                            - t200 * t229 - t199 * t226),
-                    t231 - (t88 * t119 + (t72 * t118 + t83 * t233))
-                        - (t203 * t226
-                            + (t204 * t229
-                                + (t148 * t179 + (t135 * t178 + t142 * t235)))),
-                    t234 + (t149 * t179 + (t178 * t206 - t145 * t235)),
+                    p.l1 * (p.m1 * t3)
+                        + (s_q2 * (s_q3 * t72 - c_q3 * t71)
+                            + c_q2 * (p.l2 * t60 + (t73 + t1 * t74)) + t0 * (t60 + t74)),
+                    p.l2 * (p.m2 * t59) + (c_q3 * t72 + s_q3 * t71 - t1 * (t70 - t64)),
+                    t73,
+                    t68,
                 ],
             ]),
         ),
@@ -1496,7 +912,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (208 operations with the structured one).
+/// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (201 with the structured form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -1659,7 +1075,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 97 additions, 178 multiplications, 0 divisions, 4 sin_cos calls (279 operations). Built from the structured form (387 operations with the expanded closed form).
+/// Cost: 100 additions, 170 multiplications, 0 divisions, 4 sin_cos calls (274 operations). Built from the structured form (387 with the expanded form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -1678,87 +1094,82 @@ pub fn kinetic_energy<T: crate::Real>(
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = T::lit(2.0) * t1;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = p.l2 * t10;
-    let t12 = t8 + t11;
-    let t13 = T::lit(2.0) * t3;
-    let t14 = t2 * c_q2 + c_q1 * t9;
-    let t15 = p.l2 * t14;
-    let t16 = t13 + t15;
-    let t17 = c_q2 * dq2;
-    let t18 = p.l2 * t17;
-    let t19 = t0 * s_q2 + s_q1 * t17;
-    let t20 = c_q1 * t17 - t2 * s_q2;
-    let t21 = c_q1 * t19 - s_q1 * t20;
-    let t22 = t2 * t5 + t0 * t6;
-    let t23 = c_q1 * s_q2;
+    let t8 = s_q2 * dq2;
+    let t9 = t0 * c_q2 - s_q1 * t8;
+    let t10 = p.l2 * t9;
+    let t11 = t1 + t1 + t10;
+    let t12 = t2 * c_q2 + c_q1 * t8;
+    let t13 = p.l2 * t12;
+    let t14 = t3 + t3 + t13;
+    let t15 = c_q2 * dq2;
+    let t16 = p.l2 * t15;
+    let t17 = t0 * s_q2 + s_q1 * t15;
+    let t18 = c_q1 * t15 - t2 * s_q2;
+    let t19 = c_q1 * t17 - s_q1 * t18;
+    let t20 = t2 * t5 + t0 * t6;
+    let t21 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t24 = s_q1 * s_q3;
-    let t25 = t6 * c_q3 - t24;
-    let t26 = s_q2 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = t8 + T::lit(2.0) * t11;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t2 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t10 * c_q3 - t5 * t31);
-    let t33 = p.l3 * t32;
-    let t34 = t28 + t33;
-    let t35 = t13 + T::lit(2.0) * t15;
-    let t36 = t0 * s_q3 + s_q1 * t29;
-    let t37 = t14 * c_q3 + t6 * t31 + t36;
-    let t38 = p.l3 * t37;
-    let t39 = t35 + t38;
-    let t40 = (-T::lit(2.0)) * t18;
-    let t41 = t17 * c_q3 - s_q2 * t31;
-    let t42 = p.l3 * t41;
-    let t43 = t40 - t42;
-    let t44 = t2 * c_q3 + c_q1 * t31 + (c_q2 * t36 - t9 * t24);
-    let t45 = t17 * s_q3 + s_q2 * t29;
-    let t46 = c_q1 * s_q3;
-    let t47 = t5 * c_q3 + t46;
-    let t48 = c_q1 * c_q3 - c_q2 * t24;
-    let t49 = s_q1 * c_q3 + c_q2 * t46;
-    let t50 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t9 * t46);
+    let t22 = s_q1 * s_q3;
+    let t23 = t6 * c_q3 - t22;
+    let t24 = s_q2 * c_q3;
+    let t25 = s_q2 * s_q3;
+    let t26 = c_q3 * dq3;
+    let t27 = c_q1 * t26 - t2 * s_q3;
+    let t28 = s_q3 * dq3;
+    let t29 = t27 + (t9 * c_q3 - t5 * t28);
+    let t30 = p.l3 * t29;
+    let t31 = t10 + t11 + t30;
+    let t32 = t0 * s_q3 + s_q1 * t26;
+    let t33 = t12 * c_q3 + t6 * t28 + t32;
+    let t34 = p.l3 * t33;
+    let t35 = t13 + t14 + t34;
+    let t36 = t15 * c_q3 - s_q2 * t28;
+    let t37 = p.l3 * t36;
+    let t38 = t16 + t16 + t37;
+    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
+    let t40 = t15 * s_q3 + s_q2 * t26;
+    let t41 = c_q1 * s_q3;
+    let t42 = t5 * c_q3 + t41;
+    let t43 = c_q1 * c_q3 - c_q2 * t22;
+    let t44 = s_q1 * c_q3 + c_q2 * t41;
+    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t51 = s_q2 * s_q4;
-    let t52 = s_q4 * dq4;
-    let t53 = c_q4 * dq4;
-    let t54 = t17 * s_q4 + s_q2 * t53;
-    let t55 = t25 * t52 + t37 * c_q4 + (c_q1 * t54 - t2 * t51);
-    let t56 = t35 + T::lit(2.0) * t38 + p.l4 * t55;
-    let t57 = t41 * c_q4 - t26 * t52 + (c_q2 * t53 - t9 * s_q4);
-    let t58 = t40 + (-T::lit(2.0)) * t42 - p.l4 * t57;
-    let t59 = t19 * s_q4 + t7 * t53 - (t32 * c_q4 - t47 * t52);
-    let t60 = c_q2 * t17 + (t14 * t23 - t7 * t10);
-    let t61 = c_q2 * t41 + (t23 * t37 - t7 * t32);
-    let t62 = t19 * t48 - t20 * t49 - t9 * t27;
-    let t63 = t26 * t45 + (t25 * t50 + t44 * t47);
-    let t64 = t57 * (c_q2 * c_q4 - c_q3 * t51)
-        + ((t7 * c_q4 + t47 * s_q4) * t59 + t55 * (t25 * s_q4 + t23 * c_q4));
-    let t65 = t48 * (t19 * c_q4 - t7 * t52 + (t32 * s_q4 + t47 * t53))
-        - t49 * (t25 * t53 - t37 * s_q4 + (t20 * c_q4 - t23 * t52))
-        - t27 * (t9 * c_q4 + c_q2 * t52 + (c_q3 * t54 - t31 * t51));
-    let t66 = t45 * (t26 * c_q4 + c_q2 * s_q4)
-        + (t50 * (t25 * c_q4 - c_q1 * t51) - t44 * (t7 * s_q4 - t47 * c_q4));
-    let t67 = t28 + T::lit(2.0) * t33 - p.l4 * t59;
-    T::lit(0.5) * (t66 * (p.izz4 * t66) + (t64 * (p.ixx4 * t64) + t65 * (p.iyy4 * t65)))
-        + (T::lit(0.5) * (p.m4 * (t58 * t58 + (t56 * t56 + t67 * t67)))
+    let t46 = s_q2 * s_q4;
+    let t47 = s_q4 * dq4;
+    let t48 = c_q4 * dq4;
+    let t49 = t15 * s_q4 + s_q2 * t48;
+    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
+    let t51 = t34 + t35 + p.l4 * t50;
+    let t52 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
+    let t53 = t37 + t38 + p.l4 * t52;
+    let t54 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
+    let t55 = c_q2 * t15 + (t12 * t21 - t7 * t9);
+    let t56 = c_q2 * t36 + (t21 * t33 - t7 * t29);
+    let t57 = t17 * t43 - t18 * t44 - t8 * t25;
+    let t58 = t24 * t40 + (t23 * t45 + t39 * t42);
+    let t59 = t52 * (c_q2 * c_q4 - c_q3 * t46)
+        + ((t7 * c_q4 + t42 * s_q4) * t54 + t50 * (t23 * s_q4 + t21 * c_q4));
+    let t60 = t43 * (t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48))
+        - t44 * (t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47))
+        - t25 * (t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46));
+    let t61 = t40 * (t24 * c_q4 + c_q2 * s_q4)
+        + (t45 * (t23 * c_q4 - c_q1 * t46) - t39 * (t7 * s_q4 - t42 * c_q4));
+    let t62 = t30 + t31 - p.l4 * t54;
+    T::lit(0.5) * (t61 * (p.izz4 * t61) + (t59 * (p.ixx4 * t59) + t60 * (p.iyy4 * t60)))
+        + (T::lit(0.5) * (p.m4 * (t53 * t53 + (t51 * t51 + t62 * t62)))
             + (T::lit(0.5)
-                * (t63 * (p.izz3 * t63) + (t61 * (p.ixx3 * t61) + t62 * (p.iyy3 * t62)))
-                + (T::lit(0.5) * (p.m3 * (t43 * t43 + (t34 * t34 + t39 * t39)))
-                    + (T::lit(0.5) * (p.m2 * (t18 * t18 + (t12 * t12 + t16 * t16)))
+                * (t58 * (p.izz3 * t58) + (t56 * (p.ixx3 * t56) + t57 * (p.iyy3 * t57)))
+                + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                    + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
                         + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
                             + T::lit(0.5) * (t4 * (t4 * p.izz1)))
                         + T::lit(0.5)
-                            * (t22 * (t22 * p.izz2)
-                                + (t21 * (t21 * p.iyy2) + t60 * (p.ixx2 * t60)))))))
+                            * (t20 * (t20 * p.izz2)
+                                + (t19 * (t19 * p.iyy2) + t55 * (p.ixx2 * t55)))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 10 additions, 21 multiplications, 0 divisions, 4 sin_cos calls (35 operations). Built from the structured form (41 operations with the expanded closed form).
+/// Cost: 11 additions, 18 multiplications, 0 divisions, 4 sin_cos calls (33 operations). Built from the structured form (41 with the expanded form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -1770,14 +1181,14 @@ pub fn potential_energy<T: crate::Real>(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = p.l2 * t1;
+    let t3 = t0 + t0 + t2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t3 = t1 * c_q3 - s_q1 * s_q3;
-    let t4 = p.l3 * t3;
+    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t5 = p.l3 * t4;
+    let t6 = t5 + (t2 + t3);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t5 = (-T::lit(2.0)) * t0;
-    let t6 = t5 + (-T::lit(2.0)) * t2;
-    p.m4 * (p.g * (t6 + (-T::lit(2.0)) * t4 - p.l4 * (t3 * c_q4 - c_q1 * (s_q2 * s_q4))))
-        + (p.m3 * (p.g * (t6 - t4)) + (p.m2 * (p.g * (t5 - t2)) - p.m1 * (t0 * p.g)))
+    -(p.m4 * (p.g * (t5 + t6 + p.l4 * (t4 * c_q4 - c_q1 * (s_q2 * s_q4))))
+        + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -4374,7 +3785,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 operations with the structured one).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (29 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -4401,7 +3812,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link2` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 17 additions, 47 multiplications, 0 divisions, 2 sin_cos calls (66 operations). Built from the expanded form (158 operations with the structured one).
+/// Cost: 17 additions, 47 multiplications, 0 divisions, 2 sin_cos calls (66 operations). Built from the expanded form (158 with the structured form).
 #[inline]
 pub fn contribution_link2<T: crate::Real>(
     p: &Params<T>,
@@ -4441,7 +3852,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 136 additions, 210 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form (351 operations with the expanded closed form).
+/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form (351 with the expanded form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -4455,121 +3866,128 @@ pub fn contribution_link3<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, _]] = qdd.data.0;
     let [[_, _, tau3, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t5 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = c_q1 * c_q3;
-    let t26 = s_q1 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = c_q3 * dq3;
-    let t29 = c_q1 * t28 - t1 * s_q3;
-    let t30 = s_q3 * dq3;
-    let t31 = t29 + (t8 * c_q3 - t4 * t30);
-    let t32 = t0 * s_q3 + s_q1 * t28;
-    let t33 = t9 * c_q3 + t5 * t30 + t32;
-    let t34 = t10 * c_q3 - s_q2 * t30;
-    let t35 = t1 * c_q3 + c_q1 * t30 + (c_q2 * t32 - t7 * t22);
-    let t36 = t10 * s_q3 + s_q2 * t28;
-    let t37 = t6 * c_q3;
-    let t38 = c_q1 * s_q3;
-    let t39 = t4 * c_q3 + t38;
-    let t40 = t13 * c_q3;
-    let t41 = c_q2 * c_q3;
-    let t42 = t25 - c_q2 * t22;
-    let t43 = t26 + c_q2 * t38;
-    let t44 = c_q3 * ddq3 - dq3 * t30;
-    let t45 = t1 * t28;
-    let t46 = c_q1 * t44 - t45 - (t45 + t3 * s_q3);
-    let t47 = t8 * t30;
-    let t48 = dq3 * t28 + s_q3 * ddq3;
-    let t49 = t46 + (t16 * c_q3 - t47 - (t47 + t4 * t48));
-    let t50 = t9 * t30;
-    let t51 = t0 * t28;
-    let t52 = t2 * s_q3 + t51 + (t51 + s_q1 * t44);
-    let t53 = t18 * c_q3 - t50 + (t5 * t48 - t50) + t52;
-    let t54 = t10 * t30;
-    let t55 = t19 * c_q3 - t54 - (t54 + s_q2 * t48);
-    let t56 = t10 * t28;
-    let t57 = t0 * t30;
-    let t58 = t7 * t29;
-    let t59 = t1 * t30;
-    let t60 = t7 * t32;
-    let t61 = t0 * c_q3 - s_q1 * t30 + (c_q2 * t29 - t7 * t38);
-    let t62 = (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16) + p.l3 * t49)
-        * p.m3;
-    let t63 = ((-T::lit(2.0)) * (p.l2 * t19) - p.l3 * t55) * p.m3;
-    let t64 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18) + p.l3 * t53)
-        * p.m3 + p.g * p.m3;
-    let t65 = c_q2 * t34 + (t13 * t33 - t6 * t31);
-    let t66 = t11 * t42 - t12 * t43 - t7 * t27;
-    let t67 = p.iyy3 * t66;
-    let t68 = p.ixx3 * t65;
-    let t69 = t24 * t36 + (t23 * t61 + t35 * t39);
-    let t70 = p.izz3 * t69;
-    let t71 = t68 * t69 - t65 * t70
+    let t34 = s_q1 * s_q3;
+    let t35 = t10 * c_q3 - t34;
+    let t36 = s_q2 * c_q3;
+    let t37 = c_q1 * c_q3;
+    let t38 = s_q1 * c_q3;
+    let t39 = s_q2 * s_q3;
+    let t40 = c_q3 * dq3;
+    let t41 = c_q1 * t40 - t2 * s_q3;
+    let t42 = s_q3 * dq3;
+    let t43 = t41 + (t13 * c_q3 - t8 * t42);
+    let t44 = t1 * s_q3 + s_q1 * t40;
+    let t45 = t14 * c_q3 + t10 * t42 + t44;
+    let t46 = t15 * c_q3 - s_q2 * t42;
+    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
+    let t48 = t15 * s_q3 + s_q2 * t40;
+    let t49 = t11 * c_q3;
+    let t50 = c_q1 * s_q3;
+    let t51 = t8 * c_q3 + t50;
+    let t52 = t20 * c_q3;
+    let t53 = c_q2 * c_q3;
+    let t54 = t37 - c_q2 * t34;
+    let t55 = t38 + c_q2 * t50;
+    let t56 = c_q3 * ddq3 - dq3 * t42;
+    let t57 = t2 * t40;
+    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
+    let t59 = t13 * t42;
+    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
+    let t62 = t14 * t42;
+    let t63 = t1 * t40;
+    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
+    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
+    let t66 = t15 * t42;
+    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
+    let t68 = t15 * t40;
+    let t69 = t1 * t42;
+    let t70 = t12 * t41;
+    let t71 = t2 * t42;
+    let t72 = t12 * t44;
+    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
+    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
+    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
+    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
+    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
+    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
+    let t79 = p.iyy3 * t78;
+    let t80 = p.ixx3 * t77;
+    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
+    let t82 = p.izz3 * t81;
+    let t83 = t80 * t81 - t77 * t82
         + p.iyy3
-            * ((t2 * s_q2 + t20 + (t20 + s_q1 * t19)) * t42 - t11 * t35
-                - (t12 * t61 + (c_q1 * t19 - t21 - (t21 + t3 * s_q2)) * t43)
-                - (t15 * t27 + t7 * t36));
-    let t72 = tau3
-        - (t65 * t67 - t66 * t68
+            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
+                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
+                - (t24 * t39 + t12 * t48));
+    let t84 = tau3
+        - (t77 * t79 - t78 * t80
             + p.izz3
-                * (t34 * t36 + t24 * (t19 * s_q3 + t56 + (t56 + s_q2 * t44))
-                    + (t23
-                        * (t2 * c_q3 - t57 - (t57 + s_q1 * t48)
-                            + (c_q2 * t46 - t58 - (t58 + t15 * t38))) - t33 * t61
-                        + (t31 * t35
-                            + t39
-                                * (t3 * c_q3 - t59 + (c_q1 * t48 - t59)
-                                    + (c_q2 * t52 - t60 - (t60 + t15 * t22)))))));
-    let t73 = tau4
-        + (t66 * t70 - t67 * t69
+                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
+                    + (t35
+                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
+                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
+                        + (t43 * t47
+                            + t51
+                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
+                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
+    let t85 = tau4
+        + (t78 * t82 - t79 * t81
             + p.ixx3
-                * (c_q2 * t55 - t7 * t34
-                    + (t12 * t33 + t13 * t53 - (t11 * t31 + t6 * t49))));
+                * (c_q2 * t67 - t12 * t46
+                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t23 * t42 + t39 * t43) * t72
-                    - ((t13 * t42 + t6 * t43) * t71
-                        + ((p.l3 * t23
-                            + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)))
-                            * t62
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + p.l3 * t39) * t64 + (t13 * t39 - t6 * t23) * t73)),
-                -((t4 * t42 - t5 * t43 - s_q2 * t27) * t71
-                    + (((-T::lit(2.0)) * (c_q2 * p.l2) - p.l3 * t41) * t63
-                        + (((-T::lit(2.0)) * (p.l2 * t6) - p.l3 * t37) * t62
-                            + (T::lit(2.0) * (p.l2 * t13) + p.l3 * t40) * t64)
-                        + (c_q2 * t41 + (t6 * t37 + t13 * t40)) * t73)),
-                t72
-                    - (p.l3 * t27 * t63
-                        + (p.l3 * (t25 - t4 * s_q3) * t62
-                            + p.l3 * (t26 + t5 * s_q3) * t64)),
+                (t35 * t54 + t51 * t55) * t84
+                    - ((t20 * t54 + t11 * t55) * t83
+                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
+                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
+                            + (t20 * t51 - t11 * t35) * t85)),
+                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
+                    - (t22 + t22 + p.l3 * t53) * t75
+                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
+                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
+                t84
+                    + (p.l3 * t39 * t75
+                        - (p.l3 * (t37 - t8 * s_q3) * t74
+                            + p.l3 * (t38 + t10 * s_q3) * t76)),
                 T::lit(0.0),
             ],
         ]),
@@ -4577,7 +3995,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 241 additions, 360 multiplications, 0 divisions, 4 sin_cos calls (605 operations). Built from the structured form (1555 operations with the expanded closed form).
+/// Cost: 264 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (605 operations). Built from the structured form (1555 with the expanded form).
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -4591,195 +4009,210 @@ pub fn contribution_link4<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let [[_, _, _, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q3 * ddq3 - dq3 * t31;
-    let t48 = t1 * t29;
-    let t49 = c_q1 * t47 - t48 - (t48 + t3 * s_q3);
-    let t50 = t8 * t31;
-    let t51 = dq3 * t29 + s_q3 * ddq3;
-    let t52 = t49 + (t16 * c_q3 - t50 - (t50 + t4 * t51));
-    let t53 = t9 * t31;
-    let t54 = t0 * t29;
-    let t55 = t2 * s_q3 + t54 + (t54 + s_q1 * t47);
-    let t56 = t18 * c_q3 - t53 + (t5 * t51 - t53) + t55;
-    let t57 = t10 * t31;
-    let t58 = t19 * c_q3 - t57 - (t57 + s_q2 * t51);
-    let t59 = t10 * t29;
-    let t60 = t0 * t31;
-    let t61 = t7 * t30;
-    let t62 = t1 * t31;
-    let t63 = t7 * t33;
-    let t64 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q3 * ddq3 - dq3 * t44;
+    let t68 = t2 * t42;
+    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
+    let t70 = t13 * t44;
+    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
+    let t73 = p.l3 * t72;
+    let t74 = t14 * t44;
+    let t75 = t1 * t42;
+    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
+    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
+    let t78 = p.l3 * t77;
+    let t79 = t15 * t44;
+    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
+    let t81 = p.l3 * t80;
+    let t82 = t15 * t42;
+    let t83 = t1 * t44;
+    let t84 = t12 * t43;
+    let t85 = t2 * t44;
+    let t86 = t12 * t46;
+    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t65 = s_q2 * s_q4;
-    let t66 = c_q2 * c_q4;
-    let t67 = s_q4 * dq4;
-    let t68 = c_q4 * dq4;
-    let t69 = t10 * s_q4 + s_q2 * t68;
-    let t70 = t24 * t67 + t34 * c_q4 + (c_q1 * t69 - t1 * t65);
-    let t71 = t35 * c_q4 - t25 * t67 + (c_q2 * t68 - t7 * s_q4);
-    let t72 = t7 * c_q4 + c_q2 * t67 + (c_q3 * t69 - t31 * t65);
-    let t73 = t24 * c_q4;
-    let t74 = t13 * s_q4 - t73;
-    let t75 = t4 * s_q4 + t38 * c_q4;
-    let t76 = t41 * c_q4;
-    let t77 = t76 - s_q1 * t65;
-    let t78 = c_q2 * s_q4;
-    let t79 = t42 * c_q4 + c_q1 * t78;
-    let t80 = t24 * s_q4;
-    let t81 = s_q2 * c_q4;
-    let t82 = t44 * c_q4 - t65;
-    let t83 = t80 + t13 * c_q4;
-    let t84 = t6 * c_q4 + t41 * s_q4;
-    let t85 = t11 * t68;
-    let t86 = c_q4 * ddq4 - dq4 * t67;
-    let t87 = dq4 * t68 + s_q4 * ddq4;
-    let t88 = t32 * t67;
-    let t89 = t34 * t67;
-    let t90 = t10 * t68;
-    let t91 = t19 * s_q4 + t90 + (t90 + s_q2 * t86);
-    let t92 = t1 * t69;
-    let t93 = t24 * t87 - t89 + (t56 * c_q4 - t89)
-        + (c_q1 * t91 - t92 - (t92 + t3 * t65));
-    let t94 = t35 * t67;
-    let t95 = t7 * t68;
-    let t96 = t58 * c_q4 - t94 - (t94 + t25 * t87)
-        + (c_q2 * t86 - t95 - (t95 + t15 * s_q4));
-    let t97 = t11 * t67;
-    let t98 = t32 * t68;
-    let t99 = t34 * t68;
-    let t100 = t12 * t67;
-    let t101 = t7 * t67;
-    let t102 = t31 * t69;
-    let t103 = t66 - c_q3 * t65;
-    let t104 = t11 * s_q4 + t6 * t68 - (t32 * c_q4 - t41 * t67);
-    let t105 = t11 * c_q4 - t6 * t67 + (t32 * s_q4 + t41 * t68);
-    let t106 = t24 * t68 - t34 * s_q4 + (t12 * c_q4 - t13 * t67);
-    let t107 = t25 * c_q4 + t78;
-    let t108 = t73 - c_q1 * t65;
-    let t109 = t6 * s_q4 - t76;
-    let t110 = ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t58)
-        - p.l4 * t96) * p.m4;
-    let t111 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-        + T::lit(2.0) * (p.l3 * t56) + p.l4 * t93) * p.m4 + p.g * p.m4;
-    let t112 = t71 * t103 + (t84 * t104 + t70 * t83);
-    let t113 = t45 * t105 - t46 * t106 - t28 * t72;
-    let t114 = p.iyy4 * t113;
-    let t115 = p.ixx4 * t112;
-    let t116 = t37 * t107 + (t64 * t108 - t36 * t109);
-    let t117 = p.izz4 * t116;
-    let t118 = t112 * t114 - t113 * t115
+    let t88 = s_q2 * s_q4;
+    let t89 = c_q2 * c_q4;
+    let t90 = s_q4 * dq4;
+    let t91 = c_q4 * dq4;
+    let t92 = t15 * s_q4 + s_q2 * t91;
+    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
+    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
+    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
+    let t96 = t36 * c_q4;
+    let t97 = t20 * s_q4 - t96;
+    let t98 = t8 * s_q4 + t51 * c_q4;
+    let t99 = t56 * c_q4;
+    let t100 = t99 - s_q1 * t88;
+    let t101 = c_q2 * s_q4;
+    let t102 = t58 * c_q4 + c_q1 * t101;
+    let t103 = t36 * s_q4;
+    let t104 = s_q2 * c_q4;
+    let t105 = t62 * c_q4 - t88;
+    let t106 = t103 + t20 * c_q4;
+    let t107 = t11 * c_q4 + t56 * s_q4;
+    let t108 = t16 * t91;
+    let t109 = c_q4 * ddq4 - dq4 * t90;
+    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t111 = t45 * t90;
+    let t112 = t47 * t90;
+    let t113 = t15 * t91;
+    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
+    let t115 = t2 * t92;
+    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
+        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
+    let t117 = t48 * t90;
+    let t118 = t12 * t91;
+    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
+        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
+    let t120 = t16 * t90;
+    let t121 = t45 * t91;
+    let t122 = t47 * t91;
+    let t123 = t17 * t90;
+    let t124 = t12 * t90;
+    let t125 = t44 * t92;
+    let t126 = t89 - c_q3 * t88;
+    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
+    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
+    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
+    let t130 = t38 * c_q4 + t101;
+    let t131 = t96 - c_q1 * t88;
+    let t132 = t11 * s_q4 - t99;
+    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
+    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
+    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
+    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
+    let t137 = p.iyy4 * t136;
+    let t138 = p.ixx4 * t135;
+    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
+    let t140 = p.izz4 * t139;
+    let t141 = t135 * t137 - t136 * t138
         + p.izz4
-            * (t37 * t71 + (t19 * s_q3 + t59 + (t59 + s_q2 * t47)) * t107
-                + (t108
-                    * (t2 * c_q3 - t60 - (t60 + s_q1 * t51)
-                        + (c_q2 * t49 - t61 - (t61 + t15 * t40))) - t64 * t70
-                    - (t36 * t104
-                        + (t3 * c_q3 - t62 + (c_q1 * t51 - t62)
-                            + (c_q2 * t55 - t63 - (t63 + t15 * t23))) * t109)));
-    let t119 = t115 * t116 - t112 * t117
+            * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
+                + (t131
+                    * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
+                        + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
+                    - (t49 * t127
+                        + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
+                            + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132)));
+    let t142 = t138 * t139 - t135 * t140
         + p.iyy4
-            * (t45
-                * (t21 * c_q4 - t97 - (t97 + t6 * t87)
-                    + (t98 + t52 * s_q4 + (t98 + t41 * t86))) - t36 * t105
-                - (t64 * t106
-                    + t46
-                        * (t24 * t86 - t99 - (t99 + t56 * s_q4)
-                            + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t100
-                                - (t100 + t13 * t87))))
-                - (t37 * t72
-                    + t28
-                        * (t15 * c_q4 - t101 + (c_q2 * t87 - t101)
-                            + (c_q3 * t91 - t102 - (t102 + t51 * t65)))));
-    let t120 = t21 * s_q4 + t85 + (t85 + t6 * t86)
-        - (t52 * c_q4 - t88 - (t88 + t41 * t87));
-    let t121 = p.m4
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t52) - p.l4 * t120);
-    let t122 = tau4
-        - (t113 * t117 - t114 * t116
+            * (t65
+                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+                - (t87 * t129
+                    + t66
+                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                                - (t123 + t20 * t110))))
+                - (t50 * t95
+                    + t41
+                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
+    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
+    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
+    let t145 = tau4
+        - (t136 * t140 - t137 * t139
             + p.ixx4
-                * (t96 * t103 - t71 * t72
-                    + (t104 * t105 + t84 * t120 + (t70 * t106 + t83 * t93))));
+                * (t119 * t126 - t94 * t95
+                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t74 * t84 + t77 * t83) * t122
-                    - ((T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                        + T::lit(2.0) * (p.l3 * t41) + p.l4 * t77) * t111
-                        + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) - p.l4 * t74) * t121)
-                    - (t45 * t83 + t46 * t84) * t119 - (t45 * t108 - t46 * t109) * t118,
-                (t82 * t103 + (t75 * t84 + t79 * t83)) * t122
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        - p.l4 * t82) * t110
-                        + ((T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                            + p.l4 * t79) * t111
-                            + ((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38) - p.l4 * t75) * t121))
-                    - (t45 * (t4 * c_q4 - t38 * s_q4) - t46 * (t5 * c_q4 - t42 * s_q4)
-                        - t28 * (t81 + c_q3 * t78)) * t119
-                    - (c_q2 * s_q3 * t107 + (s_q2 * t23 * t109 - t108 * (s_q2 * t40)))
-                        * t118,
-                -((t25 * t107 + ((c_q2 * t26 - t23) * t108 - (t40 + c_q2 * t27) * t109))
-                    * t118
-                    + ((t28 * (s_q3 * t65) + (t45 * (t39 * s_q4) + t46 * (t43 * s_q4)))
-                        * t119
-                        + ((T::lit(2.0) * (p.l3 * t28) + p.l4 * (t28 * c_q4)) * t110
-                            + ((T::lit(2.0) * (p.l3 * t43) + p.l4 * (t43 * c_q4)) * t111
-                                + (T::lit(2.0) * (p.l3 * t39) + p.l4 * (t39 * c_q4))
-                                    * t121)))),
-                t122
-                    + (p.l4 * (t66 - t25 * s_q4) * t110
-                        + (p.l4 * t84 * t121 - p.l4 * (t80 + c_q1 * t81) * t111)),
+                (t97 * t107 + t100 * t106) * t145
+                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
+                    - (t65 * t106 + t66 * t107) * t142
+                    - (t65 * t131 - t66 * t132) * t141,
+                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
+                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
+                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+                        - t41 * (t104 + c_q3 * t101)) * t142
+                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
+                        * t141,
+                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
+                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
+                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
+                        * t142
+                    - (t38 * t130
+                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
+                        * t141,
+                t145
+                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
+                        - p.l4 * (t89 - t38 * s_q4) * t133),
             ],
         ]),
     )
@@ -4826,21 +4259,77 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _, _, _], [m_0_1, m_1_1, _, _], [m_0_2, m_1_2, m_2_2, _], [m_0_3, m_1_3,
+    m_2_3, m_3_3]] = m.data.0;
+    let [[b_0, b_1, b_2, b_3]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let w_2_0 = m_0_2;
+    let l_2_0 = w_2_0 * inv_0;
+    let w_3_0 = m_0_3;
+    let l_3_0 = w_3_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let w_2_1 = m_1_2 - w_2_0 * l_1_0;
+    let l_2_1 = w_2_1 * inv_1;
+    let w_3_1 = m_1_3 - w_3_0 * l_1_0;
+    let l_3_1 = w_3_1 * inv_1;
+    let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
+    if !(d_2 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_2 = T::lit(1.0) / d_2;
+    let w_3_2 = m_2_3 - w_3_0 * l_2_0 - w_3_1 * l_2_1;
+    let l_3_2 = w_3_2 * inv_2;
+    let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
+    if !(d_3 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_3 = T::lit(1.0) / d_3;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let z_2 = b_2 - l_2_0 * z_0 - l_2_1 * z_1;
+    let y_2 = z_2 * inv_2;
+    let z_3 = b_3 - l_3_0 * z_0 - l_3_1 * z_1 - l_3_2 * z_2;
+    let y_3 = z_3 * inv_3;
+    let x_3 = y_3;
+    let x_2 = y_2 - l_3_2 * x_3;
+    let x_1 = y_1 - l_2_1 * x_2 - l_3_1 * x_3;
+    let x_0 = y_0 - l_1_0 * x_1 - l_2_0 * x_2 - l_3_0 * x_3;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1, x_2, x_3]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 18] = [
-    ("mass_matrix", 283),
-    ("bias", 778),
-    ("gravity", 75),
+pub const OPERATION_COUNTS: [(&str, usize); 19] = [
+    ("mass_matrix", 138),
+    ("bias", 232),
+    ("gravity", 72),
     ("input_matrix", 0),
-    ("generalized_forces", 829),
-    ("inverse_dynamics", 829),
-    ("mass_matrix_and_rhs", 969),
+    ("generalized_forces", 263),
+    ("inverse_dynamics", 263),
+    ("mass_matrix_and_rhs", 377),
+    ("mass_matrix_bias_gravity", 436),
     ("coupling_matrix", 156),
-    ("kinetic_energy", 279),
-    ("potential_energy", 35),
+    ("kinetic_energy", 274),
+    ("potential_energy", 33),
     ("linearisation_terms", 4440),
     ("regressor", 1835),
     ("base_regressor", 1714),

@@ -166,1017 +166,308 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 427 additions, 686 multiplications, 0 divisions, 6 sin_cos calls (1119 operations). Built from the structured form.
+/// Cost: 148 additions, 183 multiplications, 0 divisions, 5 sin_cos calls (336 operations). Built from the recursive form (1093 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
-    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = p.l1 * c_q1;
-    let t2 = T::lit(2.0) * t0;
+    let [[_, q2, q3, q4, q5, q6]] = q.data.0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q1 * c_q2;
-    let t4 = t3 * p.l2;
-    let t5 = t2 + t4;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = T::lit(2.0) * t1;
-    let t9 = p.l2 * t6;
-    let t10 = t8 + t9;
-    let t11 = p.l2 * t7;
-    let t12 = c_q1 * s_q2;
-    let t13 = p.l2 * t12;
-    let t14 = c_q2 * p.l2;
-    let t15 = c_q1 * t12 + s_q1 * t7;
-    let t16 = s_q1 * t3 + c_q1 * t6;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t17 = s_q1 * s_q3;
-    let t18 = t6 * c_q3 - t17;
-    let t19 = p.l3 * t18;
-    let t20 = s_q2 * c_q3;
-    let t21 = c_q1 * c_q3;
-    let t22 = s_q1 * c_q3;
-    let t23 = s_q2 * s_q3;
-    let t24 = t8 + T::lit(2.0) * t9;
-    let t25 = t19 + t24;
-    let t26 = (-T::lit(2.0)) * t11;
-    let t27 = t7 * c_q3;
-    let t28 = p.l3 * t27;
-    let t29 = t26 - t28;
-    let t30 = t21 - t3 * s_q3;
-    let t31 = p.l3 * t30;
-    let t32 = t2 + T::lit(2.0) * t4;
-    let t33 = c_q1 * s_q3;
-    let t34 = t3 * c_q3 + t33;
-    let t35 = p.l3 * t34;
-    let t36 = t32 + t35;
-    let t37 = T::lit(2.0) * t13;
-    let t38 = t12 * c_q3;
-    let t39 = p.l3 * t38;
-    let t40 = t37 + t39;
-    let t41 = t22 + t6 * s_q3;
-    let t42 = p.l3 * t41;
-    let t43 = (-T::lit(2.0)) * t14;
-    let t44 = c_q2 * c_q3;
-    let t45 = p.l3 * t44;
-    let t46 = t43 - t45;
-    let t47 = p.l3 * t23;
-    let t48 = t21 - c_q2 * t17;
-    let t49 = t22 + c_q2 * t33;
-    let t50 = c_q2 * s_q3;
-    let t51 = s_q2 * t17;
-    let t52 = c_q2 * t21 - t17;
-    let t53 = t33 + c_q2 * t22;
-    let t54 = t25 * p.m3;
-    let t55 = t36 * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t56 = s_q2 * s_q4;
-    let t57 = c_q2 * c_q4;
-    let t58 = t24 + T::lit(2.0) * t19;
-    let t59 = t12 * s_q4;
-    let t60 = t18 * c_q4;
-    let t61 = t59 - t60;
-    let t62 = p.l4 * t61;
-    let t63 = t58 - t62;
-    let t64 = t26 + (-T::lit(2.0)) * t28;
-    let t65 = t3 * s_q4 + t27 * c_q4;
-    let t66 = p.l4 * t65;
-    let t67 = t64 - t66;
-    let t68 = T::lit(2.0) * t31;
-    let t69 = t30 * c_q4;
-    let t70 = p.l4 * t69;
-    let t71 = t68 + t70;
-    let t72 = t32 + T::lit(2.0) * t35;
-    let t73 = t34 * c_q4;
-    let t74 = t73 - s_q1 * t56;
-    let t75 = p.l4 * t74;
-    let t76 = t72 + t75;
-    let t77 = t37 + T::lit(2.0) * t39;
-    let t78 = c_q2 * s_q4;
-    let t79 = t38 * c_q4 + c_q1 * t78;
-    let t80 = p.l4 * t79;
-    let t81 = t77 + t80;
-    let t82 = T::lit(2.0) * t42;
-    let t83 = t41 * c_q4;
-    let t84 = p.l4 * t83;
-    let t85 = t82 + t84;
-    let t86 = t18 * s_q4;
-    let t87 = s_q2 * c_q4;
-    let t88 = t86 + c_q1 * t87;
-    let t89 = p.l4 * t88;
-    let t90 = t43 + (-T::lit(2.0)) * t45;
-    let t91 = t44 * c_q4 - t56;
-    let t92 = p.l4 * t91;
-    let t93 = t90 - t92;
-    let t94 = T::lit(2.0) * t47;
-    let t95 = t23 * c_q4;
-    let t96 = p.l4 * t95;
-    let t97 = t94 + t96;
-    let t98 = t57 - t20 * s_q4;
-    let t99 = p.l4 * t98;
-    let t100 = t86 + t12 * c_q4;
-    let t101 = t7 * c_q4 + t34 * s_q4;
-    let t102 = t3 * c_q4 - t27 * s_q4;
-    let t103 = t6 * c_q4 - t38 * s_q4;
-    let t104 = t87 + c_q3 * t78;
-    let t105 = t30 * s_q4;
-    let t106 = t41 * s_q4;
-    let t107 = s_q3 * t56;
-    let t108 = t78 + c_q3 * t87;
-    let t109 = t57 - c_q3 * t56;
-    let t110 = t20 * c_q4 + t78;
-    let t111 = t60 - c_q1 * t56;
-    let t112 = t7 * s_q4 - t73;
-    let t113 = t63 * p.m4;
-    let t114 = t76 * p.m4;
-    let t115 = t67 * p.m4;
-    let t116 = t81 * p.m4;
-    let t117 = t93 * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t118 = t58 + (-T::lit(2.0)) * t62;
-    let t119 = t49 * s_q5;
-    let t120 = t61 * c_q5 + t119;
-    let t121 = p.l5 * t120;
-    let t122 = t118 - t121;
-    let t123 = t64 + (-T::lit(2.0)) * t66;
-    let t124 = t65 * c_q5 - t51 * s_q5;
-    let t125 = p.l5 * t124;
-    let t126 = t123 - t125;
-    let t127 = t68 + T::lit(2.0) * t70;
-    let t128 = t53 * s_q5 - t69 * c_q5;
-    let t129 = p.l5 * t128;
-    let t130 = t127 - t129;
-    let t131 = t72 + T::lit(2.0) * t75;
-    let t132 = t48 * s_q5;
-    let t133 = t74 * c_q5 + t132;
-    let t134 = p.l5 * t133;
-    let t135 = t131 + t134;
-    let t136 = t77 + T::lit(2.0) * t80;
-    let t137 = t82 + T::lit(2.0) * t84;
-    let t138 = t83 * c_q5 + t52 * s_q5;
-    let t139 = p.l5 * t138;
-    let t140 = t137 + t139;
-    let t141 = T::lit(2.0) * t89;
-    let t142 = t88 * c_q5;
-    let t143 = p.l5 * t142;
-    let t144 = t141 + t143;
-    let t145 = t90 + (-T::lit(2.0)) * t92;
-    let t146 = t91 * c_q5 - t50 * s_q5;
-    let t147 = p.l5 * t146;
-    let t148 = t145 - t147;
-    let t149 = t94 + T::lit(2.0) * t96;
-    let t150 = t95 * c_q5 + t20 * s_q5;
-    let t151 = p.l5 * t150;
-    let t152 = t149 + t151;
-    let t153 = (-T::lit(2.0)) * t99;
-    let t154 = t98 * c_q5;
-    let t155 = p.l5 * t154;
-    let t156 = t153 - t155;
-    let t157 = t49 * c_q5;
-    let t158 = t61 * s_q5 - t157;
-    let t159 = t48 * c_q5;
-    let t160 = t159 - t74 * s_q5;
-    let t161 = t50 * c_q5 + t91 * s_q5;
-    let t162 = t65 * s_q5 + t51 * c_q5;
-    let t163 = t20 * c_q5 - t95 * s_q5;
-    let t164 = t69 * s_q5 + t53 * c_q5;
-    let t165 = t52 * c_q5 - t83 * s_q5;
-    let t166 = t159 + t112 * s_q5;
-    let t167 = t157 + t111 * s_q5;
-    let t168 = t23 * c_q5 + t110 * s_q5;
-    let t169 = t110 * c_q5 - t23 * s_q5;
-    let t170 = t112 * c_q5 - t132;
-    let t171 = t111 * c_q5 - t119;
-    let t172 = t122 * p.m5;
-    let t173 = t135 * p.m5;
-    let t174 = t126 * p.m5;
-    let t175 = t148 * p.m5;
-    let t176 = t130 * p.m5;
-    let t177 = t140 * p.m5;
-    let t178 = t152 * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t179 = t100 * s_q6;
-    let t180 = t120 * c_q6 + t179;
-    let t181 = t118 + (-T::lit(2.0)) * t121 - p.l6 * t180;
-    let t182 = t124 * c_q6 + t102 * s_q6;
-    let t183 = t123 + (-T::lit(2.0)) * t125 - p.l6 * t182;
-    let t184 = t128 * c_q6 + t105 * s_q6;
-    let t185 = t127 + (-T::lit(2.0)) * t129 - p.l6 * t184;
-    let t186 = t101 * s_q6;
-    let t187 = t186 - t133 * c_q6;
-    let t188 = t131 + T::lit(2.0) * t134 - p.l6 * t187;
-    let t189 = t106 * s_q6 - t138 * c_q6;
-    let t190 = t137 + T::lit(2.0) * t139 - p.l6 * t189;
-    let t191 = t146 * c_q6 - t104 * s_q6;
-    let t192 = t145 + (-T::lit(2.0)) * t147 - p.l6 * t191;
-    let t193 = t107 * s_q6 - t150 * c_q6;
-    let t194 = t149 + T::lit(2.0) * t151 - p.l6 * t193;
-    let t195 = t154 * c_q6 - t108 * s_q6;
-    let t196 = t153 + (-T::lit(2.0)) * t155 - p.l6 * t195;
-    let t197 = t100 * c_q6;
-    let t198 = t101 * c_q6;
-    let t199 = t109 * c_q6 - t169 * s_q6;
-    let t200 = t198 - t170 * s_q6;
-    let t201 = t197 + t171 * s_q6;
-    let t202 = t169 * c_q6 + t109 * s_q6;
-    let t203 = t186 + t170 * c_q6;
-    let t204 = t171 * c_q6 - t179;
-    let t205 = t181 * p.m6;
-    let t206 = t188 * p.m6;
-    let t207 = t183 * p.m6;
-    let t208 = t192 * p.m6;
-    let t209 = t185 * p.m6;
-    let t210 = t190 * p.m6;
-    let t211 = t194 * p.m6;
-    let t212 = t196 * p.m6;
-    let t213 = t18 * t48 + t34 * t49;
-    let t214 = p.izz3 * t213;
-    let t215 = t12 * t48 + t7 * t49;
-    let t216 = p.iyy3 * t215;
-    let t217 = t12 * t34 - t7 * t18;
-    let t218 = p.ixx3 * t217;
-    let t219 = t48 * t111 - t49 * t112;
-    let t220 = p.izz4 * t219;
-    let t221 = t48 * t100 + t49 * t101;
-    let t222 = p.iyy4 * t221;
-    let t223 = t61 * t101 + t74 * t100;
-    let t224 = p.ixx4 * t223;
-    let t225 = t158 * t170 + t160 * t171;
-    let t226 = p.izz5 * t225;
-    let t227 = t100 * t166 + t101 * t167;
-    let t228 = p.iyy5 * t227;
-    let t229 = t101 * t120 + t100 * t133;
-    let t230 = p.ixx5 * t229;
-    let t231 = t158 * t203 + t160 * t204;
-    let t232 = p.izz6 * t231;
-    let t233 = t166 * (t197 - t120 * s_q6) + t167 * (t198 + t133 * s_q6);
-    let t234 = p.iyy6 * t233;
-    let t235 = t180 * t200 - t187 * t201;
-    let t236 = p.ixx6 * t235;
-    let t237 = t3 * t48 - t6 * t49 - s_q2 * t23;
-    let t238 = c_q2 * t44 + (t7 * t27 + t12 * t38);
-    let t239 = s_q2 * t33;
-    let t240 = t50 * t110 + (t51 * t112 - t111 * t239);
-    let t241 = t48 * t102 - t49 * t103 - t23 * t104;
-    let t242 = t91 * t109 + (t65 * t101 + t79 * t100);
-    let t243 = t79 * s_q5 + c_q5 * t239;
-    let t244 = t161 * t169 + (t162 * t170 - t171 * t243);
-    let t245 = t102 * t166 - t103 * t167 - t104 * t168;
-    let t246 = t79 * c_q5 - s_q5 * t239;
-    let t247 = t109 * t146 + (t101 * t124 + t100 * t246);
-    let t248 = p.l5 * t246;
-    let t249 = t136 + t248;
-    let t250 = t161 * t202 + (t162 * t203 - t204 * t243);
-    let t251 = t166 * (t102 * c_q6 - t124 * s_q6) - t167 * (t103 * c_q6 - s_q6 * t246)
-        - t168 * (t104 * c_q6 + t146 * s_q6);
-    let t252 = t103 * s_q6 + c_q6 * t246;
-    let t253 = t191 * t199 + (t182 * t200 + t201 * t252);
-    let t254 = t136 + T::lit(2.0) * t248 + p.l6 * t252;
-    let t255 = t216 * t237 + (t29 * t54 + t40 * t55 + t218 * t238)
-        + (t220 * t240 + (t222 * t241 + (t67 * t113 + t81 * t114 + t224 * t242)))
-        + (t226 * t244 + (t228 * t245 + (t230 * t247 + (t126 * t172 + t173 * t249))))
-        + (t232 * t250 + (t234 * t251 + (t236 * t253 + (t183 * t205 + t206 * t254))));
-    let t256 = t20 * t110 + (t52 * t111 - t53 * t112);
-    let t257 = t23 * t107 + (t48 * t105 + t49 * t106);
-    let t258 = t163 * t169 + (t165 * t171 - t164 * t170);
-    let t259 = t105 * t166 + t106 * t167 + t107 * t168;
-    let t260 = t101 * t128 + t100 * t138 - t109 * t150;
-    let t261 = t163 * t202 + (t165 * t204 - t164 * t203);
-    let t262 = t166 * (t105 * c_q6 - t128 * s_q6) + t167 * (t106 * c_q6 + t138 * s_q6)
-        + t168 * (t107 * c_q6 + t150 * s_q6);
-    let t263 = t193 * t199 + (t184 * t200 - t189 * t201);
-    let t264 = t31 * t54 + t42 * t55 + t214
-        + (t220 * t256 + (t71 * t113 + t85 * t114 + t222 * t257))
-        + (t226 * t258 + (t228 * t259 + (t130 * t172 + t140 * t173 + t230 * t260)))
-        + (t232 * t261 + (t234 * t262 + (t185 * t205 + t190 * t206 + t236 * t263)));
-    let t265 = p.l4 * t101;
-    let t266 = t101 * c_q5;
-    let t267 = t109 * t154 + (t101 * t266 + t100 * t142);
-    let t268 = (-T::lit(2.0)) * t265;
-    let t269 = p.l5 * t266;
-    let t270 = t268 - t269;
-    let t271 = t60 - t59;
-    let t272 = t112 * t166 + t167 * t271 + t108 * t168;
-    let t273 = t98 * s_q5 * t202 + (t203 * (t101 * s_q5) - t88 * s_q5 * t204);
-    let t274 = c_q6 * t266 - t112 * s_q6;
-    let t275 = t142 * c_q6 + s_q6 * t271;
-    let t276 = t195 * t199 + (t200 * t274 + t201 * t275);
-    let t277 = t268 + (-T::lit(2.0)) * t269 - p.l6 * t274;
-    let t278 = t141 + T::lit(2.0) * t143 + p.l6 * t275;
-    let t279 = t166 * (t112 * c_q6 + s_q6 * t266) + t167 * (c_q6 * t271 - t142 * s_q6)
-        + t168 * (t108 * c_q6 + t154 * s_q6);
-    let t280 = t224 + (t89 * t114 - t113 * t265)
-        + (t230 * t267 + (t144 * t173 + t172 * t270) - t228 * t272)
-        + (t232 * t273 + (t236 * t276 + (t205 * t277 + t206 * t278) - t234 * t279));
-    let t281 = p.l5 * t166;
-    let t282 = p.l5 * t167;
-    let t283 = t169 * t202 + (t170 * t203 + t171 * t204);
-    let t284 = t166 * (t166 * s_q6) + t167 * (t167 * s_q6) + t168 * (t168 * s_q6);
-    let t285 = T::lit(2.0) * t281 + p.l6 * (t166 * c_q6);
-    let t286 = T::lit(2.0) * t282 + p.l6 * (t167 * c_q6);
-    let t287 = t226 + (t172 * t281 + t173 * t282)
-        + (t232 * t283 + (t234 * t284 + (t205 * t285 + t206 * t286)));
-    let t288 = p.l6 * t200;
-    let t289 = p.l6 * t201;
-    let t290 = t236 - (t205 * t288 - t206 * t289);
-    let t291 = p.izz4 * t240;
-    let t292 = p.iyy4 * t241;
-    let t293 = p.ixx4 * t242;
-    let t294 = p.izz5 * t244;
-    let t295 = p.iyy5 * t245;
-    let t296 = p.ixx5 * t247;
-    let t297 = p.m5 * t249;
-    let t298 = p.izz6 * t250;
-    let t299 = p.iyy6 * t251;
-    let t300 = p.ixx6 * t253;
-    let t301 = p.m6 * t254;
-    let t302 = t256 * t291 + (t97 * t117 + (t71 * t115 + t85 * t116) + t257 * t292)
-        + (t258 * t294
-            + (t259 * t295
-                + (t260 * t296 + (t152 * t175 + (t130 * t174 + t140 * t297)))))
-        + (t261 * t298
-            + (t262 * t299
-                + (t263 * t300 + (t194 * t208 + (t185 * t207 + t190 * t301)))));
-    let t303 = t293 + (t89 * t116 - t115 * t265 - t99 * t117)
-        + (t267 * t296 + (t156 * t175 + (t174 * t270 + t144 * t297)) - t272 * t295)
-        + (t273 * t298
-            + (t276 * t300 + (t196 * t208 + (t207 * t277 + t278 * t301)) - t279 * t299));
-    let t304 = p.l5 * t168;
-    let t305 = T::lit(2.0) * t304 + p.l6 * (t168 * c_q6);
-    let t306 = t294 + (t175 * t304 + (t174 * t281 + t282 * t297))
-        + (t283 * t298 + (t284 * t299 + (t208 * t305 + (t207 * t285 + t286 * t301))));
-    let t307 = p.l6 * t199;
-    let t308 = t300 - (t208 * t307 + (t207 * t288 - t289 * t301));
-    let t309 = p.izz5 * t258;
-    let t310 = p.iyy5 * t259;
-    let t311 = p.ixx5 * t260;
-    let t312 = p.izz6 * t261;
-    let t313 = p.iyy6 * t262;
-    let t314 = p.ixx6 * t263;
-    let t315 = t267 * t311 + (t156 * t178 + (t144 * t177 + t176 * t270)) - t272 * t310
-        + (t273 * t312
-            + (t276 * t314 + (t196 * t211 + (t209 * t277 + t210 * t278)) - t279 * t313));
-    let t316 = t309 + (t178 * t304 + (t176 * t281 + t177 * t282))
-        + (t283 * t312 + (t284 * t313 + (t211 * t305 + (t209 * t285 + t210 * t286))));
-    let t317 = t314 - (t211 * t307 + (t209 * t288 - t210 * t289));
-    let t318 = p.izz6 * t273;
-    let t319 = p.iyy6 * t279;
-    let t320 = p.ixx6 * t276;
-    let t321 = p.m6 * t277;
-    let t322 = p.m6 * t278;
-    let t323 = t283 * t318 + (t212 * t305 + (t285 * t321 + t286 * t322) - t284 * t319);
-    let t324 = t320 - (t212 * t307 + (t288 * t321 - t289 * t322));
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.m2 * (p.l2 * p.l2);
+    let t6 = p.m3 * (p.l3 * p.l3);
+    let t7 = p.m4 * (p.l4 * p.l4);
+    let t8 = p.m5 * (p.l5 * p.l5);
+    let t9 = p.l6 * p.m6;
+    let t10 = p.m6 * (p.l6 * p.l6);
+    let t11 = p.ixx6 + t10;
+    let t12 = p.izz6 + t10;
+    let t13 = c_q6 * t9;
+    let t14 = s_q6 * t9;
+    let t15 = c_q6 * t12;
+    let t16 = t4 * t13;
+    let t17 = T::lit(2.0) * t16;
+    let t18 = p.m6 * (t4 * t4);
+    let t19 = p.m5 + p.m6;
+    let t20 = p.l5 * p.m5 + (t13 + p.m6 * t4);
+    let t21 = p.ixx5 + t8 + (t11 + t17 + t18);
+    let t22 = s_q5 * t20;
+    let t23 = c_q5 * t20;
+    let t24 = s_q5 * t21;
+    let t25 = t3 * t23;
+    let t26 = T::lit(2.0) * t25;
+    let t27 = t19 * (t3 * t3);
+    let t28 = p.m4 + t19;
+    let t29 = p.l4 * p.m4 + (t23 + t3 * t19);
+    let t30 = s_q4 * t14 - c_q4 * t29;
+    let t31 = s_q4 * t29 + c_q4 * t14;
+    let t32 = t2 * t30;
+    let t33 = (-T::lit(2.0)) * t32;
+    let t34 = t28 * (t2 * t2);
+    let t35 = p.m3 + t28;
+    let t36 = t30 - t2 * t28 - p.l3 * p.m3;
+    let t37 = s_q3 * t22 + c_q3 * t36;
+    let t38 = t1 * t37;
+    let t39 = (-T::lit(2.0)) * t38;
+    let t40 = t35 * (t1 * t1);
+    let t41 = s_q3 * t31;
+    let t42 = s_q4 * t22;
+    let t43 = c_q3 * t23 - s_q3 * (c_q4 * t22);
+    let t44 = t11 + t16;
+    let t45 = s_q5 * t14;
+    let t46 = c_q5 * t14;
+    let t47 = s_q5 * t44;
+    let t48 = t3 * t45;
+    let t49 = c_q5 * t44 + t3 * t13;
+    let t50 = s_q4 * t46 - c_q4 * t13;
+    let t51 = c_q4 * t47 + s_q4 * t48;
+    let t52 = t49 - t2 * t50;
+    let t53 = s_q4 * t47 - c_q4 * t48 - t2 * t45;
+    let t54 = c_q3 * t45 + s_q3 * (c_q4 * t46 + s_q4 * t13);
+    let t55 = c_q3 * t52 - s_q3 * t51 - t1 * t50;
+    let t56 = s_q2 * (s_q3 * t52 + c_q3 * t51) + c_q2 * (t53 - t1 * t54) - t0 * t54;
+    let t57 = p.iyy5
+        + (t17 + (s_q6 * (s_q6 * t12) + c_q6 * (c_q6 * p.iyy6) - (t16 + t16)));
+    let t58 = p.ixx4 + t7 + (t27 + (t26 + (c_q5 * (c_q5 * t21) + s_q5 * (s_q5 * t57))));
+    let t59 = p.ixx3 + t6 + (t34 + (t33 + t58));
+    let t60 = c_q5 * t57;
+    let t61 = t3 * t22 + (c_q5 * t24 - s_q5 * t60);
+    let t62 = s_q6 * p.iyy6;
+    let t63 = c_q6 * t62 - s_q6 * t15 - t4 * t14;
+    let t64 = s_q5 * t63;
+    let t65 = c_q4 * t61 + s_q4 * t64;
+    let t66 = t2 * t22 + t65;
+    let t67 = c_q3 * t66;
+    let t68 = s_q3 * t59 + t67;
+    let t69 = s_q3 * t66;
+    let t70 = p.iyy4 + (t26 + (s_q5 * t24 + c_q5 * t60 - (t25 + t25)));
+    let t71 = c_q5 * t63;
+    let t72 = t71 - t3 * t14;
+    let t73 = s_q4 * t72;
+    let t74 = c_q4 * t72;
+    let t75 = p.izz5 + t8 + (t18 + (t17 + (c_q6 * t15 + s_q6 * t62)));
+    let t76 = p.izz4 + t7 + (t27 + (t26 + t75));
+    let t77 = p.iyy3
+        + (t33 + (t32 + t32 + (c_q4 * (c_q4 * t70 - t73) - s_q4 * (t74 - s_q4 * t76))));
+    let t78 = t69 + c_q3 * t77;
+    let t79 = s_q4 * t61 - c_q4 * t64;
+    let t80 = t74 + s_q4 * t70;
+    let t81 = t73 + c_q4 * t76;
+    let t82 = c_q4 * t80 - s_q4 * t81 - t2 * t31;
+    let t83 = s_q3 * t79 + c_q3 * t82;
+    let t84 = t83 - t1 * t31;
+    let t85 = p.izz3 + t6 + (t34 + (t33 + (s_q4 * t80 + c_q4 * t81)));
+    let t86 = c_q3 * t79 - s_q3 * t82;
+    let t87 = s_q2 * (t1 * (c_q3 * t22 - s_q3 * t36) + (c_q3 * t68 - s_q3 * t78))
+        + c_q2 * t86;
+    let t88 = s_q2 * t83 + c_q2 * (t85 - t38) - t0 * t37;
+    let t89 = t58 - t32;
+    let t90 = s_q2 * (s_q3 * t89 + c_q3 * t65) + c_q2 * (t79 - t1 * t41) - t0 * t41;
+    let t91 = t25 + t75;
+    let t92 = c_q4 * t71 - s_q4 * t91;
+    let t93 = t2 * t42 + t64;
+    let t94 = t2 * t23 + (s_q4 * t71 + c_q4 * t91);
+    let t95 = t0 * t43 + (s_q2 * (c_q3 * t92 - s_q3 * t93) + c_q2 * (t1 * t43 + t94));
+    let t96 = c_q3 * t89 - s_q3 * t65 - t1 * t30;
+    let t97 = -(t1 * t42 + (c_q3 * t93 + s_q3 * t92));
+    let t98 = -t64;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + (t1 * (t1 * p.m1) + t0 * (t0 * p.m1))
-                    + (t16 * (t16 * p.izz2)
-                        + (t15 * (t15 * p.iyy2)
-                            + (t10 * (t10 * p.m2) + t5 * (t5 * p.m2))))
-                    + (t213 * t214
-                        + (t215 * t216 + (t25 * t54 + t36 * t55 + t217 * t218)))
-                    + (t219 * t220
-                        + (t221 * t222 + (t63 * t113 + t76 * t114 + t223 * t224)))
-                    + (t225 * t226
-                        + (t227 * t228 + (t122 * t172 + t135 * t173 + t229 * t230)))
-                    + (t231 * t232
-                        + (t233 * t234 + (t181 * t205 + t188 * t206 + t235 * t236))),
-                t255,
-                t264,
-                t280,
-                t287,
-                t290,
+                p.izz1 + p.m1 * (p.l1 * p.l1)
+                    + ((p.m2 + t35) * (t0 * t0)
+                        + ((-T::lit(2.0))
+                            * (t0 * (c_q2 * (t37 - t1 * t35 - p.l2 * p.m2) + s_q2 * t31))
+                            + (s_q2
+                                * (s_q2
+                                    * (p.iyy2 + (t39 + (t38 + t38 + (s_q3 * t68 + c_q3 * t78))))
+                                    + c_q2 * t84)
+                                + c_q2
+                                    * (s_q2 * t84
+                                        + c_q2 * (p.izz2 + t5 + (t40 + (t39 + t85))))))),
+                t87,
+                t88,
+                t90,
+                t95,
+                t56,
             ],
             [
-                t255,
-                p.ixx2 + (t14 * (t14 * p.m2) + (t11 * (t11 * p.m2) + t13 * (t13 * p.m2)))
-                    + (t237 * (p.iyy3 * t237)
-                        + (t46 * (t46 * p.m3) + (t29 * (t29 * p.m3) + t40 * (t40 * p.m3))
-                            + t238 * (p.ixx3 * t238)))
-                    + (t240 * t291
-                        + (t241 * t292
-                            + (t93 * t117 + (t67 * t115 + t81 * t116) + t242 * t293)))
-                    + (t244 * t294
-                        + (t245 * t295
-                            + (t247 * t296
-                                + (t148 * t175 + (t126 * t174 + t249 * t297)))))
-                    + (t250 * t298
-                        + (t251 * t299
-                            + (t253 * t300
-                                + (t192 * t208 + (t183 * t207 + t254 * t301))))),
-                t302,
-                t303,
-                t306,
-                t308,
+                t87,
+                p.ixx2 + t5
+                    + (t40
+                        + (t39
+                            + (c_q3 * (c_q3 * t59 - t69) - s_q3 * (t67 - s_q3 * t77)))),
+                t86,
+                t96,
+                t97,
+                t55,
             ],
-            [
-                t264,
-                t302,
-                p.izz3 + (t47 * (t47 * p.m3) + (t31 * (t31 * p.m3) + t42 * (t42 * p.m3)))
-                    + (t256 * (p.izz4 * t256)
-                        + (t97 * (t97 * p.m4) + (t71 * (t71 * p.m4) + t85 * (t85 * p.m4))
-                            + t257 * (p.iyy4 * t257)))
-                    + (t258 * t309
-                        + (t259 * t310
-                            + (t152 * t178 + (t130 * t176 + t140 * t177) + t260 * t311)))
-                    + (t261 * t312
-                        + (t262 * t313
-                            + (t194 * t211 + (t185 * t209 + t190 * t210)
-                                + t263 * t314))),
-                t315,
-                t316,
-                t317,
-            ],
-            [
-                t280,
-                t303,
-                t315,
-                p.ixx4
-                    + (t99 * (t99 * p.m4) + (t89 * (t89 * p.m4) + t265 * (p.m4 * t265)))
-                    + (t272 * (p.iyy5 * t272)
-                        + (t267 * (p.ixx5 * t267)
-                            + (t156 * (t156 * p.m5)
-                                + (t144 * (t144 * p.m5) + t270 * (p.m5 * t270)))))
-                    + (t273 * t318
-                        + (t279 * t319
-                            + (t276 * t320
-                                + (t196 * t212 + (t277 * t321 + t278 * t322))))),
-                t323,
-                t324,
-            ],
-            [
-                t287,
-                t306,
-                t316,
-                t323,
-                p.izz5
-                    + (t304 * (p.m5 * t304)
-                        + (t281 * (p.m5 * t281) + t282 * (p.m5 * t282)))
-                    + (t283 * (p.izz6 * t283)
-                        + (t284 * (p.iyy6 * t284)
-                            + (t305 * (p.m6 * t305)
-                                + (t285 * (p.m6 * t285) + t286 * (p.m6 * t286))))),
-                T::lit(0.0),
-            ],
-            [
-                t290,
-                t308,
-                t317,
-                t324,
-                T::lit(0.0),
-                p.ixx6
-                    + (t307 * (p.m6 * t307)
-                        + (t288 * (p.m6 * t288) + t289 * (p.m6 * t289))),
-            ],
+            [t88, t86, t85, t79, t94, t53],
+            [t90, t96, t79, t58, t98, t49],
+            [t95, t97, t94, t98, t75, T::lit(0.0)],
+            [t56, t55, t53, t49, T::lit(0.0), t11],
         ]),
     )
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 698 additions, 968 multiplications, 0 divisions, 6 sin_cos calls (1672 operations). Built from the structured form.
+/// Cost: 173 additions, 254 multiplications, 0 divisions, 5 sin_cos calls (432 operations). Built from the recursive form (1635 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SVector<T, DOF> {
-    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[_, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = dq1 * t1;
-    let t3 = dq1 * t0;
-    let t4 = T::lit(2.0) * (s_q1 * p.l1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = t5 * p.l2;
-    let t7 = c_q1 * c_q2;
-    let t8 = s_q1 * s_q2;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = t1 * c_q2 + c_q1 * t9;
-    let t12 = c_q2 * dq2;
-    let t13 = t0 * s_q2 + s_q1 * t12;
-    let t14 = c_q1 * t12 - t1 * s_q2;
-    let t15 = c_q1 * t13 - s_q1 * t14;
-    let t16 = t1 * t5 + t0 * t7;
-    let t17 = T::lit(2.0) * (p.l1 * c_q1);
-    let t18 = p.l2 * t7;
-    let t19 = p.l2 * t8;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t0 * t9;
-    let t24 = dq2 * t12;
-    let t25 = t1 * t9;
-    let t26 = dq2 * t9;
-    let t27 = t0 * t12;
-    let t28 = t1 * t12;
-    let t29 = (-T::lit(2.0)) * (p.l1 * t2);
-    let t30 = t23 + t2 * c_q2 + (t23 + s_q1 * t24);
-    let t31 = p.l2 * t30;
-    let t32 = T::lit(2.0) * (p.l1 * t3);
-    let t33 = t3 * c_q2 - t25 + (c_q1 * t24 - t25);
-    let t34 = p.l2 * t33;
-    let t35 = p.l2 * t26;
-    let t36 = t27 - t2 * s_q2 + (t27 - s_q1 * t26);
-    let t37 = t28 + c_q1 * t26 + (t28 + t3 * s_q2);
-    let t38 = t15 * p.iyy2;
-    let t39 = t16 * p.izz2;
-    let t40 = (t29 - t31) * p.m2;
-    let t41 = (t32 + t34) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t42 = s_q1 * s_q3;
-    let t43 = t7 * c_q3 - t42;
-    let t44 = p.l3 * t43;
-    let t45 = s_q2 * c_q3;
-    let t46 = c_q1 * c_q3;
-    let t47 = s_q1 * c_q3;
-    let t48 = s_q2 * s_q3;
-    let t49 = c_q3 * dq3;
-    let t50 = c_q1 * t49 - t1 * s_q3;
-    let t51 = s_q3 * dq3;
-    let t52 = t50 + (t10 * c_q3 - t5 * t51);
-    let t53 = t0 * s_q3 + s_q1 * t49;
-    let t54 = t11 * c_q3 + t7 * t51 + t53;
-    let t55 = t12 * c_q3 - s_q2 * t51;
-    let t56 = t1 * c_q3 + c_q1 * t51 + (c_q2 * t53 - t9 * t42);
-    let t57 = t12 * s_q3 + s_q2 * t49;
-    let t58 = t17 + T::lit(2.0) * t18;
-    let t59 = (-T::lit(2.0)) * t19;
-    let t60 = t8 * c_q3;
-    let t61 = p.l3 * t60;
-    let t62 = t46 - t5 * s_q3;
-    let t63 = p.l3 * t62;
-    let t64 = t4 + T::lit(2.0) * t6;
-    let t65 = c_q1 * s_q3;
-    let t66 = t5 * c_q3 + t65;
-    let t67 = p.l3 * t66;
-    let t68 = T::lit(2.0) * t21;
-    let t69 = t20 * c_q3;
-    let t70 = p.l3 * t69;
-    let t71 = t47 + t7 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = (-T::lit(2.0)) * t22;
-    let t74 = c_q2 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = p.l3 * t48;
-    let t77 = t46 - c_q2 * t42;
-    let t78 = t47 + c_q2 * t65;
-    let t79 = c_q2 * s_q3;
-    let t80 = s_q2 * t42;
-    let t81 = c_q2 * t46 - t42;
-    let t82 = t65 + c_q2 * t47;
-    let t83 = dq3 * t51;
-    let t84 = t1 * t49;
-    let t85 = t10 * t51;
-    let t86 = dq3 * t49;
-    let t87 = t11 * t51;
-    let t88 = t0 * t49;
-    let t89 = t12 * t51;
-    let t90 = t12 * t49;
-    let t91 = t0 * t51;
-    let t92 = t9 * t50;
-    let t93 = t1 * t51;
-    let t94 = t9 * t53;
-    let t95 = t29 + (-T::lit(2.0)) * t31;
-    let t96 = t84 + c_q1 * t83 + (t84 + t3 * s_q3);
-    let t97 = t96 + (t85 + t30 * c_q3 + (t85 + t5 * t86));
-    let t98 = p.l3 * t97;
-    let t99 = t32 + T::lit(2.0) * t34;
-    let t100 = t88 - t2 * s_q3 + (t88 - s_q1 * t83);
-    let t101 = t33 * c_q3 - t87 + (t7 * t86 - t87) + t100;
-    let t102 = p.l3 * t101;
-    let t103 = T::lit(2.0) * t35;
-    let t104 = t89 + t26 * c_q3 + (t89 + s_q2 * t86);
-    let t105 = p.l3 * t104;
-    let t106 = t0 * c_q3 - s_q1 * t51 + (c_q2 * t50 - t9 * t65);
-    let t107 = t90 - t26 * s_q3 + (t90 - s_q2 * t83);
-    let t108 = t91 + t2 * c_q3 + (t91 + s_q1 * t86)
-        + (t92 + c_q2 * t96 + (t92 + t24 * t65));
-    let t109 = t3 * c_q3 - t93 + (c_q1 * t86 - t93)
-        + (c_q2 * t100 - t94 - (t94 + t24 * t42));
-    let t110 = (t95 - t98) * p.m3;
-    let t111 = (t99 + t102) * p.m3;
-    let t112 = (t103 + t105) * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t113 = s_q2 * s_q4;
-    let t114 = c_q2 * c_q4;
-    let t115 = s_q4 * dq4;
-    let t116 = c_q4 * dq4;
-    let t117 = t12 * s_q4 + s_q2 * t116;
-    let t118 = t43 * t115 + t54 * c_q4 + (c_q1 * t117 - t1 * t113);
-    let t119 = t55 * c_q4 - t45 * t115 + (c_q2 * t116 - t9 * s_q4);
-    let t120 = t9 * c_q4 + c_q2 * t115 + (c_q3 * t117 - t51 * t113);
-    let t121 = t58 + T::lit(2.0) * t44;
-    let t122 = t20 * s_q4;
-    let t123 = t43 * c_q4;
-    let t124 = t122 - t123;
-    let t125 = p.l4 * t124;
-    let t126 = t59 + (-T::lit(2.0)) * t61;
-    let t127 = t5 * s_q4 + t60 * c_q4;
-    let t128 = p.l4 * t127;
-    let t129 = T::lit(2.0) * t63;
-    let t130 = t62 * c_q4;
-    let t131 = p.l4 * t130;
-    let t132 = t64 + T::lit(2.0) * t67;
-    let t133 = t66 * c_q4;
-    let t134 = t133 - s_q1 * t113;
-    let t135 = p.l4 * t134;
-    let t136 = t68 + T::lit(2.0) * t70;
-    let t137 = c_q2 * s_q4;
-    let t138 = t69 * c_q4 + c_q1 * t137;
-    let t139 = p.l4 * t138;
-    let t140 = T::lit(2.0) * t72;
-    let t141 = t71 * c_q4;
-    let t142 = p.l4 * t141;
-    let t143 = t43 * s_q4;
-    let t144 = s_q2 * c_q4;
-    let t145 = t143 + c_q1 * t144;
-    let t146 = p.l4 * t145;
-    let t147 = t73 + (-T::lit(2.0)) * t75;
-    let t148 = t74 * c_q4 - t113;
-    let t149 = p.l4 * t148;
-    let t150 = T::lit(2.0) * t76;
-    let t151 = t48 * c_q4;
-    let t152 = p.l4 * t151;
-    let t153 = t114 - t45 * s_q4;
-    let t154 = p.l4 * t153;
-    let t155 = t143 + t20 * c_q4;
-    let t156 = t8 * c_q4 + t66 * s_q4;
-    let t157 = t5 * c_q4 - t60 * s_q4;
-    let t158 = t7 * c_q4 - t69 * s_q4;
-    let t159 = t144 + c_q3 * t137;
-    let t160 = t62 * s_q4;
-    let t161 = t71 * s_q4;
-    let t162 = s_q3 * t113;
-    let t163 = t137 + c_q3 * t144;
-    let t164 = t13 * t116;
-    let t165 = dq4 * t115;
-    let t166 = dq4 * t116;
-    let t167 = t52 * t115;
-    let t168 = t54 * t115;
-    let t169 = t12 * t116;
-    let t170 = t1 * t117;
-    let t171 = t55 * t115;
-    let t172 = t9 * t116;
-    let t173 = t13 * t115;
-    let t174 = t52 * t116;
-    let t175 = t54 * t116;
-    let t176 = t14 * t115;
-    let t177 = t9 * t115;
-    let t178 = t51 * t117;
-    let t179 = t95 + (-T::lit(2.0)) * t98;
-    let t180 = t164 + t36 * s_q4 + (t164 - t8 * t165)
-        + (t167 + t66 * t166 + (t167 + t97 * c_q4));
-    let t181 = p.l4 * t180;
-    let t182 = t99 + T::lit(2.0) * t102;
-    let t183 = t169 - t26 * s_q4 + (t169 - s_q2 * t165);
-    let t184 = t43 * t166 - t168 + (t101 * c_q4 - t168)
-        + (c_q1 * t183 - t170 - (t170 + t3 * t113));
-    let t185 = p.l4 * t184;
-    let t186 = t103 + T::lit(2.0) * t105;
-    let t187 = t171 + t104 * c_q4 + (t171 + t45 * t166)
-        + (t172 + c_q2 * t165 + (t172 + t24 * s_q4));
-    let t188 = p.l4 * t187;
-    let t189 = t114 - c_q3 * t113;
-    let t190 = t13 * s_q4 + t8 * t116 - (t52 * c_q4 - t66 * t115);
-    let t191 = t13 * c_q4 - t8 * t115 + (t52 * s_q4 + t66 * t116);
-    let t192 = t43 * t116 - t54 * s_q4 + (t14 * c_q4 - t20 * t115);
-    let t193 = t36 * c_q4 - t173 - (t173 + t8 * t166)
-        - (t66 * t165 - t174 - (t174 - t97 * s_q4));
-    let t194 = t175 + t43 * t165 + (t175 + t101 * s_q4)
-        + (t176 + t37 * c_q4 + (t176 + t20 * t166));
-    let t195 = t24 * c_q4 - t177 + (c_q2 * t166 - t177)
-        + (c_q3 * t183 - t178 - (t178 + t86 * t113));
-    let t196 = t45 * c_q4 + t137;
-    let t197 = t123 - c_q1 * t113;
-    let t198 = t8 * s_q4 - t133;
-    let t199 = (t179 - t181) * p.m4;
-    let t200 = (t182 + t185) * p.m4;
-    let t201 = (t186 + t188) * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t202 = s_q5 * dq5;
-    let t203 = c_q5 * dq5;
-    let t204 = t121 + (-T::lit(2.0)) * t125;
-    let t205 = t78 * s_q5;
-    let t206 = t124 * c_q5 + t205;
-    let t207 = p.l5 * t206;
-    let t208 = t126 + (-T::lit(2.0)) * t128;
-    let t209 = t127 * c_q5 - t80 * s_q5;
-    let t210 = p.l5 * t209;
-    let t211 = t129 + T::lit(2.0) * t131;
-    let t212 = t82 * s_q5 - t130 * c_q5;
-    let t213 = p.l5 * t212;
-    let t214 = t132 + T::lit(2.0) * t135;
-    let t215 = t77 * s_q5;
-    let t216 = t134 * c_q5 + t215;
-    let t217 = p.l5 * t216;
-    let t218 = t136 + T::lit(2.0) * t139;
-    let t219 = t140 + T::lit(2.0) * t142;
-    let t220 = t141 * c_q5 + t81 * s_q5;
-    let t221 = p.l5 * t220;
-    let t222 = T::lit(2.0) * t146;
-    let t223 = t145 * c_q5;
-    let t224 = p.l5 * t223;
-    let t225 = t147 + (-T::lit(2.0)) * t149;
-    let t226 = t148 * c_q5 - t79 * s_q5;
-    let t227 = p.l5 * t226;
-    let t228 = t150 + T::lit(2.0) * t152;
-    let t229 = t151 * c_q5 + t45 * s_q5;
-    let t230 = p.l5 * t229;
-    let t231 = (-T::lit(2.0)) * t154;
-    let t232 = t153 * c_q5;
-    let t233 = p.l5 * t232;
-    let t234 = t78 * c_q5;
-    let t235 = t124 * s_q5 - t234;
-    let t236 = t77 * c_q5;
-    let t237 = t236 - t134 * s_q5;
-    let t238 = t79 * c_q5 + t148 * s_q5;
-    let t239 = t127 * s_q5 + t80 * c_q5;
-    let t240 = t45 * c_q5 - t151 * s_q5;
-    let t241 = t130 * s_q5 + t82 * c_q5;
-    let t242 = t81 * c_q5 - t141 * s_q5;
-    let t243 = dq5 * t203;
-    let t244 = dq5 * t202;
-    let t245 = t56 * t203;
-    let t246 = t118 * t202;
-    let t247 = t119 * t202;
-    let t248 = t57 * t203;
-    let t249 = t57 * t202;
-    let t250 = t119 * t203;
-    let t251 = t56 * t202;
-    let t252 = t118 * t203;
-    let t253 = t179 + (-T::lit(2.0)) * t181;
-    let t254 = t190 * t202;
-    let t255 = t180 * c_q5 - t254 - (t254 + t198 * t243)
-        + (t245 + t77 * t244 + (t245 + t109 * s_q5));
-    let t256 = p.l5 * t255;
-    let t257 = t182 + T::lit(2.0) * t185;
-    let t258 = t106 * t203;
-    let t259 = t197 * t243 - t246 + (t184 * c_q5 - t246)
-        + (t258 - t78 * t244 + (t258 - t108 * s_q5));
-    let t260 = p.l5 * t259;
-    let t261 = t186 + T::lit(2.0) * t188;
-    let t262 = t247 + t187 * c_q5 + (t247 + t196 * t243)
-        + (t248 + t107 * s_q5 + (t248 - t48 * t244));
-    let t263 = p.l5 * t262;
-    let t264 = t119 * c_q5 - t196 * t202 - (t57 * s_q5 + t48 * t203);
-    let t265 = t190 * c_q5 - t198 * t202 - (t77 * t203 - t56 * s_q5);
-    let t266 = t118 * c_q5 + t197 * t202 + (t78 * t203 + t106 * s_q5);
-    let t267 = t236 + t198 * s_q5;
-    let t268 = t198 * t203 + t190 * s_q5 - (t56 * c_q5 + t77 * t202);
-    let t269 = t234 + t197 * s_q5;
-    let t270 = t106 * c_q5 - t78 * t202 + (t197 * t203 - t118 * s_q5);
-    let t271 = t48 * c_q5 + t196 * s_q5;
-    let t272 = t57 * c_q5 - t48 * t202 + (t119 * s_q5 + t196 * t203);
-    let t273 = t196 * c_q5 - t48 * s_q5;
-    let t274 = t107 * c_q5 - t249 - (t249 + t48 * t243)
-        + (t250 - t196 * t244 + (t250 - t187 * s_q5));
-    let t275 = t198 * c_q5 - t215;
-    let t276 = t190 * t203;
-    let t277 = t276 - t198 * t244 + (t276 + t180 * s_q5)
-        - (t77 * t243 - t251 + (t109 * c_q5 - t251));
-    let t278 = t197 * c_q5 - t205;
-    let t279 = t106 * t202;
-    let t280 = t108 * c_q5 + t279 + (t279 + t78 * t243)
-        + (t252 + t197 * t244 + (t252 + t184 * s_q5));
-    let t281 = (t253 - t256) * p.m5;
-    let t282 = (t257 + t260) * p.m5;
-    let t283 = (t261 + t263) * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t284 = s_q6 * dq6;
-    let t285 = c_q6 * dq6;
-    let t286 = t155 * s_q6;
-    let t287 = t206 * c_q6 + t286;
-    let t288 = t209 * c_q6 + t157 * s_q6;
-    let t289 = t212 * c_q6 + t160 * s_q6;
-    let t290 = t156 * s_q6;
-    let t291 = t290 - t216 * c_q6;
-    let t292 = t161 * s_q6 - t220 * c_q6;
-    let t293 = t226 * c_q6 - t159 * s_q6;
-    let t294 = t162 * s_q6 - t229 * c_q6;
-    let t295 = t232 * c_q6 - t163 * s_q6;
-    let t296 = t155 * c_q6;
-    let t297 = t156 * c_q6;
-    let t298 = dq6 * t285;
-    let t299 = dq6 * t284;
-    let t300 = t120 * t285;
-    let t301 = t120 * t284;
-    let t302 = t265 * t284;
-    let t303 = t191 * t285;
-    let t304 = t255 * c_q6 - t302 - (t302 + t275 * t298)
-        + (t303 - t156 * t299 + (t303 + t193 * s_q6));
-    let t305 = t192 * t285;
-    let t306 = t266 * t284;
-    let t307 = t155 * t299 - t305 - (t305 - t194 * s_q6)
-        - (t278 * t298 - t306 + (t259 * c_q6 - t306));
-    let t308 = t264 * t284;
-    let t309 = t262 * c_q6 + t308 + (t308 + t273 * t298)
-        + (t300 + t189 * t299 + (t300 + t195 * s_q6));
-    let t310 = t189 * c_q6 - t273 * s_q6;
-    let t311 = t264 * c_q6 - t273 * t284 + (t189 * t285 - t120 * s_q6);
-    let t312 = t120 * c_q6 + t189 * t284 + (t273 * t285 + t264 * s_q6);
-    let t313 = t265 * c_q6 - t275 * t284 + (t156 * t285 + t191 * s_q6);
-    let t314 = t191 * c_q6 - t156 * t284 - (t275 * t285 + t265 * s_q6);
-    let t315 = t297 - t275 * s_q6;
-    let t316 = t296 + t278 * s_q6;
-    let t317 = t155 * t285 + t192 * s_q6 + (t278 * t284 + t266 * c_q6);
-    let t318 = t192 * c_q6 - t155 * t284 + (t278 * t285 - t266 * s_q6);
-    let t319 = t191 * t284;
-    let t320 = t265 * t285;
-    let t321 = t192 * t284;
-    let t322 = t266 * t285;
-    let t323 = t264 * t285;
-    let t324 = t273 * c_q6 + t189 * s_q6;
-    let t325 = t290 + t275 * c_q6;
-    let t326 = t278 * c_q6 - t286;
-    let t327 = (t253 + (-T::lit(2.0)) * t256 - p.l6 * t304) * p.m6;
-    let t328 = (t257 + T::lit(2.0) * t260 - p.l6 * t307) * p.m6;
-    let t329 = (t261 + T::lit(2.0) * t263 + p.l6 * t309) * p.m6;
-    let t330 = s_q2 * t65;
-    let t331 = t138 * s_q5 + c_q5 * t330;
-    let t332 = t138 * c_q5 - s_q5 * t330;
-    let t333 = p.l5 * t332;
-    let t334 = t158 * s_q6 + c_q6 * t332;
-    let t335 = p.l4 * t156;
-    let t336 = t156 * c_q5;
-    let t337 = (-T::lit(2.0)) * t335;
-    let t338 = p.l5 * t336;
-    let t339 = t123 - t122;
-    let t340 = c_q6 * t336 - t198 * s_q6;
-    let t341 = t223 * c_q6 + s_q6 * t339;
-    let t342 = p.l5 * t267;
-    let t343 = p.l5 * t269;
-    let t344 = p.l5 * t271;
-    let t345 = c_q2 * t12 + (t11 * t20 - t8 * t10);
-    let t346 = p.ixx2 * t345;
-    let t347 = c_q2 * t55 + (t20 * t54 - t8 * t52);
-    let t348 = t13 * t77 - t14 * t78 - t9 * t48;
-    let t349 = p.iyy3 * t348;
-    let t350 = p.ixx3 * t347;
-    let t351 = (t55 * t57 + t45 * t107
-        + (t52 * t56 + t66 * t109 - (t43 * t108 + t54 * t106))) * p.izz3
-        + (t347 * t349 - t348 * t350);
-    let t352 = t45 * t57 + (t43 * t106 + t56 * t66);
-    let t353 = p.izz3 * t352;
-    let t354 = (t36 * t77 - t13 * t56 - (t14 * t106 - t37 * t78)
-        - (t9 * t57 + t24 * t48)) * p.iyy3 + (t350 * t352 - t347 * t353);
-    let t355 = (t14 * t54 + t20 * t101 - (t13 * t52 - t8 * t97)
-        - (t9 * t55 + c_q2 * t104)) * p.ixx3 + (t348 * t353 - t349 * t352);
-    let t356 = t119 * t189 + (t156 * t190 + t118 * t155);
-    let t357 = t77 * t191 - t78 * t192 - t48 * t120;
-    let t358 = p.iyy4 * t357;
-    let t359 = p.ixx4 * t356;
-    let t360 = (t57 * t119 + t107 * t196
-        - (t108 * t197 + t106 * t118 + (t109 * t198 + t56 * t190))) * p.izz4
-        + (t356 * t358 - t357 * t359);
-    let t361 = t57 * t196 + (t106 * t197 - t56 * t198);
-    let t362 = p.izz4 * t361;
-    let t363 = (t77 * t193 - t56 * t191 - (t106 * t192 - t78 * t194)
-        - (t57 * t120 + t48 * t195)) * p.iyy4 + (t359 * t361 - t356 * t362);
-    let t364 = (t190 * t191 + t156 * t180 + (t155 * t184 + t118 * t192)
-        - (t119 * t120 + t187 * t189)) * p.ixx4 + (t357 * t362 - t358 * t361);
-    let t365 = t189 * t264 + (t156 * t265 + t155 * t266);
-    let t366 = t191 * t267 - t192 * t269 - t120 * t271;
-    let t367 = p.iyy5 * t366;
-    let t368 = p.ixx5 * t365;
-    let t369 = (t264 * t272 + t273 * t274
-        + (t265 * t268 + t275 * t277 - (t278 * t280 + t266 * t270))) * p.izz5
-        + (t365 * t367 - t366 * t368);
-    let t370 = t272 * t273 + (t268 * t275 + t270 * t278);
-    let t371 = p.izz5 * t370;
-    let t372 = (t193 * t267 + t191 * t268 - (t192 * t270 - t194 * t269)
-        - (t195 * t271 + t120 * t272)) * p.iyy5 + (t368 * t370 - t365 * t371);
-    let t373 = (t191 * t265 + t156 * t255 + (t155 * t259 + t192 * t266)
-        - (t189 * t262 + t120 * t264)) * p.ixx5 + (t366 * t371 - t367 * t370);
-    let t374 = t310 * t311 + (t313 * t315 + t316 * t317);
-    let t375 = t267 * t314 - t269 * t318 - t271 * t312;
-    let t376 = p.iyy6 * t375;
-    let t377 = p.ixx6 * t374;
-    let t378 = (t274 * t324 + t272 * t311
-        + (t277 * t325 + t268 * t313 - (t280 * t326 + t270 * t317))) * p.izz6
-        + (t374 * t376 - t375 * t377);
-    let t379 = t272 * t324 + (t268 * t325 + t270 * t326);
-    let t380 = p.izz6 * t379;
-    let t381 = (t268 * t314
-        + t267
-            * (t193 * c_q6 - t319 - (t319 + t156 * t298)
-                - (t320 - t275 * t299 + (t320 + t255 * s_q6)))
-        - (t270 * t318
-            - t269
-                * (t155 * t298 + t321 + (t321 + t194 * c_q6)
-                    + (t278 * t299 + t322 + (t322 + t259 * s_q6))))
-        - (t272 * t312
-            + t271
-                * (t189 * t298 - t301 + (t195 * c_q6 - t301)
-                    + (t323 - t273 * t299 + (t323 - t262 * s_q6))))) * p.iyy6
-        + (t377 * t379 - t374 * t380);
-    let t382 = (t313 * t314 + t304 * t315 + (t317 * t318 - t307 * t316)
-        - (t309 * t310 + t311 * t312)) * p.ixx6 + (t375 * t380 - t376 * t379);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = dq1 * s_q2;
+    let t6 = dq1 * c_q2;
+    let t7 = dq2 * t6;
+    let t8 = dq2 * t5;
+    let t9 = dq1 * (dq1 * t0);
+    let t10 = dq2 * p.ixx2;
+    let t11 = p.iyy2 * t5;
+    let t12 = p.izz2 * t6;
+    let t13 = dq2 * c_q3 + s_q3 * t5;
+    let t14 = c_q3 * t5 - dq2 * s_q3;
+    let t15 = dq3 + t6;
+    let t16 = t1 * t6;
+    let t17 = dq2 * t1;
+    let t18 = p.l3 * t15;
+    let t19 = p.l3 * t13;
+    let t20 = p.ixx3 * t13;
+    let t21 = p.iyy3 * t14;
+    let t22 = p.izz3 * t15;
+    let t23 = c_q4 * t14 + s_q4 * t15;
+    let t24 = c_q4 * t15 - s_q4 * t14;
+    let t25 = dq4 + t13;
+    let t26 = t2 * t15;
+    let t27 = t2 * t13;
+    let t28 = p.l4 * t24;
+    let t29 = p.l4 * t25;
+    let t30 = p.ixx4 * t25;
+    let t31 = p.iyy4 * t23;
+    let t32 = p.izz4 * t24;
+    let t33 = c_q5 * t25 + s_q5 * t23;
+    let t34 = c_q5 * t23 - s_q5 * t25;
+    let t35 = dq5 + t24;
+    let t36 = t3 * t24;
+    let t37 = t3 * t25;
+    let t38 = p.l5 * t35;
+    let t39 = p.l5 * t33;
+    let t40 = p.ixx5 * t33;
+    let t41 = p.iyy5 * t34;
+    let t42 = p.izz5 * t35;
+    let t43 = c_q6 * t34 + s_q6 * t35;
+    let t44 = c_q6 * t35 - s_q6 * t34;
+    let t45 = dq6 + t33;
+    let t46 = t4 * t35;
+    let t47 = t4 * t33;
+    let t48 = p.l6 * t44;
+    let t49 = p.l6 * t45;
+    let t50 = p.ixx6 * t45;
+    let t51 = p.iyy6 * t43;
+    let t52 = p.izz6 * t44;
+    let t53 = s_q2 * t9;
+    let t54 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
+    let t55 = dq3 * t14 + s_q3 * t7;
+    let t56 = c_q3 * t7 - dq3 * t13;
+    let t57 = t5 * t17 + t1 * t8;
+    let t58 = t6 * t16 + dq2 * t17 + c_q2 * t9;
+    let t59 = t5 * t16 + t53;
+    let t60 = s_q3 * t58 - c_q3 * t57;
+    let t61 = s_q3 * t57 + c_q3 * t58;
+    let t62 = p.m3 * (t60 - p.l3 * t8 - t14 * t19);
+    let t63 = p.m3 * (t14 * t18 + (t59 + p.l3 * t55));
+    let t64 = dq4 * t24 + (c_q4 * t56 - s_q4 * t8);
+    let t65 = dq4 * t23 + (s_q4 * t56 + c_q4 * t8);
+    let t66 = t60 - t2 * t8 - t14 * t27;
+    let t67 = t15 * t26 + t13 * t27 + t61;
+    let t68 = t14 * t26 + (t59 + t2 * t55);
+    let t69 = c_q4 * t67 - s_q4 * t68;
+    let t70 = s_q4 * t67 + c_q4 * t68;
+    let t71 = p.m4 * (t66 - p.l4 * t65 - t23 * t29);
+    let t72 = p.m4 * (t23 * t28 + (t70 + p.l4 * t55));
+    let t73 = dq5 * t34 + (c_q5 * t55 + s_q5 * t64);
+    let t74 = c_q5 * t64 - s_q5 * t55 - dq5 * t33;
+    let t75 = t66 - t3 * t65 - t23 * t37;
+    let t76 = t24 * t36 + t25 * t37 + t69;
+    let t77 = t23 * t36 + (t70 + t3 * t55);
+    let t78 = c_q5 * t75 + s_q5 * t76;
+    let t79 = c_q5 * t76 - s_q5 * t75;
+    let t80 = p.m5 * (t78 - p.l5 * t65 - t34 * t39);
+    let t81 = p.m5 * (t34 * t38 + (t77 + p.l5 * t73));
+    let t82 = dq6 * t43 + (s_q6 * t74 + c_q6 * t65);
+    let t83 = t35 * t46 + t33 * t47 + t79;
+    let t84 = t34 * t46 + (t77 + t4 * t73);
+    let t85 = p.m6 * (t78 - t4 * t65 - t34 * t47 - p.l6 * t82 - t43 * t49);
+    let t86 = p.m6 * (t44 * t48 + t45 * t49 + (c_q6 * t83 - s_q6 * t84));
+    let t87 = p.m6 * (t43 * t48 + (s_q6 * t83 + c_q6 * t84 + p.l6 * t73));
+    let t88 = t44 * t50 - t45 * t52 + p.iyy6 * (dq6 * t44 + (c_q6 * t74 - s_q6 * t65));
+    let t89 = p.l6 * t87 + (t43 * t52 - t44 * t51 + p.ixx6 * t73);
+    let t90 = p.l6 * t85 + (t45 * t51 - t43 * t50 - p.izz6 * t82);
+    let t91 = s_q6 * t86 - c_q6 * t87;
+    let t92 = t80 + t85;
+    let t93 = p.m5 * (t35 * t38 + t33 * t39 + t79) + (c_q6 * t86 + s_q6 * t87);
+    let t94 = t91 - t81;
+    let t95 = p.l5 * t81 + (t34 * t42 - t35 * t41 + p.ixx5 * t73) + (t89 - t4 * t91);
+    let t96 = t35 * t40 - t33 * t42 + p.iyy5 * t74 + (c_q6 * t88 - s_q6 * t90);
+    let t97 = p.l5 * t80 + (t33 * t41 - t34 * t40 - p.izz5 * t65)
+        + (s_q6 * t88 + c_q6 * t90 + t4 * t85);
+    let t98 = c_q5 * t92 - s_q5 * t93;
+    let t99 = t71 + t98;
+    let t100 = p.m4 * (t24 * t28 + t25 * t29 + t69) + (s_q5 * t92 + c_q5 * t93);
+    let t101 = t94 - t72;
+    let t102 = p.l4 * t72 + (t23 * t32 - t24 * t31 + p.ixx4 * t55)
+        + (c_q5 * t95 - s_q5 * t96 - t3 * t94);
+    let t103 = t24 * t30 - t25 * t32 + p.iyy4 * t64 + (s_q5 * t95 + c_q5 * t96);
+    let t104 = p.l4 * t71 + (t25 * t31 - t23 * t30 - p.izz4 * t65) + (t97 + t3 * t98);
+    let t105 = s_q4 * t100 + c_q4 * t101;
+    let t106 = p.l3 * t63 + (t14 * t22 - t15 * t21 + p.ixx3 * t55) + (t102 - t2 * t105);
+    let t107 = t15 * t20 - t13 * t22 + p.iyy3 * t56 + (c_q4 * t103 - s_q4 * t104);
+    let t108 = p.l3 * t62 + (t13 * t21 - t14 * t20 - p.izz3 * t8)
+        + (s_q4 * t103 + c_q4 * t104 + t2 * t99);
+    let t109 = c_q3 * (t62 + t99)
+        - s_q3 * (p.m3 * (t15 * t18 + t13 * t19 + t61) + (c_q4 * t100 - s_q4 * t101));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (s_q1 * t5 + c_q1 * t7)
-                    * ((t1 * t10 + t3 * t5 - (t0 * t11 + t2 * t7)) * p.izz2
-                        + (t38 * t345 - t15 * t346))
-                    + ((t17 + t18) * t40 + (t4 + t6) * t41
-                        + (c_q1 * t20 + s_q1 * t8)
-                            * ((c_q1 * t36 - t1 * t13 - (t0 * t14 - s_q1 * t37)) * p.iyy2
-                                + (t16 * t346 - t39 * t345)))
-                    + ((t43 * t77 + t66 * t78) * t351
-                        + ((t20 * t77 + t8 * t78) * t354
-                            + ((t44 + t58) * t110 + (t64 + t67) * t111
-                                + (t20 * t66 - t8 * t43) * t355)))
-                    + ((t77 * t197 - t78 * t198) * t360
-                        + ((t77 * t155 + t78 * t156) * t363
-                            + ((t121 - t125) * t199 + (t132 + t135) * t200
-                                + (t124 * t156 + t134 * t155) * t364)))
-                    + ((t235 * t275 + t237 * t278) * t369
-                        + ((t155 * t267 + t156 * t269) * t372
-                            + ((t204 - t207) * t281 + (t214 + t217) * t282
-                                + (t156 * t206 + t155 * t216) * t373)))
-                    + ((t235 * t325 + t237 * t326) * t378
-                        + ((t267 * (t296 - t206 * s_q6) + t269 * (t297 + t216 * s_q6))
-                            * t381
-                            + ((t204 + (-T::lit(2.0)) * t207 - p.l6 * t287) * t327
-                                + (t214 + T::lit(2.0) * t217 - p.l6 * t291) * t328
-                                + (t287 * t315 - t291 * t316) * t382))),
-                t15 * t39 - t16 * t38 + (t21 * t41 - t19 * t40 - t22 * (t35 * p.m2))
-                    + ((t5 * t77 - t7 * t78 - s_q2 * t48) * t354
-                        + ((t73 - t75) * t112 + ((t59 - t61) * t110 + (t68 + t70) * t111)
-                            + (c_q2 * t74 + (t8 * t60 + t20 * t69)) * t355))
-                    + ((t79 * t196 + (t80 * t198 - t197 * t330)) * t360
-                        + ((t77 * t157 - t78 * t158 - t48 * t159) * t363
-                            + ((t147 - t149) * t201
-                                + ((t126 - t128) * t199 + (t136 + t139) * t200)
-                                + (t148 * t189 + (t127 * t156 + t138 * t155)) * t364)))
-                    + ((t238 * t273 + (t239 * t275 - t278 * t331)) * t369
-                        + ((t157 * t267 - t158 * t269 - t159 * t271) * t372
-                            + ((t189 * t226 + (t156 * t209 + t155 * t332)) * t373
-                                + ((t225 - t227) * t283
-                                    + ((t208 - t210) * t281 + t282 * (t218 + t333))))))
-                    + ((t238 * t324 + (t239 * t325 - t326 * t331)) * t378
-                        + ((t267 * (t157 * c_q6 - t209 * s_q6)
-                            - t269 * (t158 * c_q6 - s_q6 * t332)
-                            - t271 * (t159 * c_q6 + t226 * s_q6)) * t381
-                            + ((t293 * t310 + (t288 * t315 + t316 * t334)) * t382
-                                + ((t225 + (-T::lit(2.0)) * t227 - p.l6 * t293) * t329
-                                    + ((t208 + (-T::lit(2.0)) * t210 - p.l6 * t288) * t327
-                                        + t328 * (t218 + T::lit(2.0) * t333 + p.l6 * t334)))))),
-                t76 * t112 + (t63 * t110 + t72 * t111) + t351
-                    + ((t45 * t196 + (t81 * t197 - t82 * t198)) * t360
-                        + ((t150 + t152) * t201
-                            + ((t129 + t131) * t199 + (t140 + t142) * t200)
-                            + (t48 * t162 + (t77 * t160 + t78 * t161)) * t363))
-                    + ((t240 * t273 + (t242 * t278 - t241 * t275)) * t369
-                        + ((t160 * t267 + t161 * t269 + t162 * t271) * t372
-                            + ((t228 + t230) * t283
-                                + ((t211 - t213) * t281 + (t219 + t221) * t282)
-                                + (t156 * t212 + t155 * t220 - t189 * t229) * t373)))
-                    + ((t240 * t324 + (t242 * t326 - t241 * t325)) * t378
-                        + ((t267 * (t160 * c_q6 - t212 * s_q6)
-                            + t269 * (t161 * c_q6 + t220 * s_q6)
-                            + t271 * (t162 * c_q6 + t229 * s_q6)) * t381
-                            + ((t228 + T::lit(2.0) * t230 - p.l6 * t294) * t329
-                                + ((t211 + (-T::lit(2.0)) * t213 - p.l6 * t289) * t327
-                                    + (t219 + T::lit(2.0) * t221 - p.l6 * t292) * t328)
-                                + (t294 * t310 + (t289 * t315 - t292 * t316)) * t382))),
-                t364 + (t146 * t200 - t199 * t335 - t154 * t201)
-                    + ((t189 * t232 + (t156 * t336 + t155 * t223)) * t373
-                        + ((t231 - t233) * t283
-                            + ((t222 + t224) * t282 + t281 * (t337 - t338)))
-                        - (t198 * t267 + t269 * t339 + t163 * t271) * t372)
-                    + ((t153 * s_q5 * t324 + (t325 * (t156 * s_q5) - t145 * s_q5 * t326))
-                        * t378
-                        + ((t295 * t310 + (t315 * t340 + t316 * t341)) * t382
-                            + ((t231 + (-T::lit(2.0)) * t233 - p.l6 * t295) * t329
-                                + (t327 * (t337 + (-T::lit(2.0)) * t338 - p.l6 * t340)
-                                    + t328 * (t222 + T::lit(2.0) * t224 + p.l6 * t341)))
-                            - (t267 * (t198 * c_q6 + s_q6 * t336)
-                                + t269 * (c_q6 * t339 - t223 * s_q6)
-                                + t271 * (t163 * c_q6 + t232 * s_q6)) * t381)),
-                t369 + (t283 * t344 + (t281 * t342 + t282 * t343))
-                    + ((t273 * t324 + (t275 * t325 + t278 * t326)) * t378
-                        + ((t267 * (t267 * s_q6) + t269 * (t269 * s_q6)
-                            + t271 * (t271 * s_q6)) * t381
-                            + (t329 * (T::lit(2.0) * t344 + p.l6 * (t271 * c_q6))
-                                + (t327 * (T::lit(2.0) * t342 + p.l6 * (t267 * c_q6))
-                                    + t328 * (T::lit(2.0) * t343 + p.l6 * (t269 * c_q6)))))),
-                t382
-                    - (t329 * (p.l6 * t310)
-                        + (t327 * (p.l6 * t315) - t328 * (p.l6 * t316))),
+                s_q2 * (t6 * t10 - dq2 * t12 + p.iyy2 * t7 + (s_q3 * t106 + c_q3 * t107))
+                    + c_q2
+                        * (dq2 * t11 - t5 * t10 - p.izz2 * t8 - p.l2 * t54
+                            + (t108 + t1 * t109)) + t0 * (t109 - t54),
+                t5 * t12 - t6 * t11 + p.l2 * (p.m2 * (t5 * (p.l2 * t6) + t53))
+                    + (c_q3 * t106 - s_q3 * t107 - t1 * (t105 - t63)),
+                t108,
+                t102,
+                t97,
+                t89,
             ],
         ]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 64 additions, 120 multiplications, 0 divisions, 6 sin_cos calls (190 operations). Built from the structured form.
+/// Cost: 55 additions, 85 multiplications, 0 divisions, 6 sin_cos calls (146 operations). Built from the recursive form (180 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -1184,96 +475,75 @@ pub fn gravity<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
-    let t4 = c_q1 * c_q2;
-    let t5 = c_q1 * s_q2;
-    let t6 = p.l2 * t5;
-    let t7 = p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = s_q1 * s_q3;
-    let t9 = t4 * c_q3 - t8;
-    let t10 = c_q1 * c_q3;
-    let t11 = s_q1 * c_q3;
-    let t12 = t1 + T::lit(2.0) * t3;
-    let t13 = c_q1 * s_q3;
-    let t14 = t2 * c_q3 + t13;
-    let t15 = p.l3 * t14;
-    let t16 = T::lit(2.0) * t6;
-    let t17 = t5 * c_q3;
-    let t18 = p.l3 * t17;
-    let t19 = t11 + t4 * s_q3;
-    let t20 = p.l3 * t19;
-    let t21 = t11 + c_q2 * t13;
-    let t22 = p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t23 = s_q2 * s_q4;
-    let t24 = t9 * c_q4;
-    let t25 = t12 + T::lit(2.0) * t15;
-    let t26 = t14 * c_q4 - s_q1 * t23;
-    let t27 = p.l4 * t26;
-    let t28 = t16 + T::lit(2.0) * t18;
-    let t29 = t17 * c_q4 + c_q1 * (c_q2 * s_q4);
-    let t30 = p.l4 * t29;
-    let t31 = T::lit(2.0) * t20;
-    let t32 = t19 * c_q4;
-    let t33 = p.l4 * t32;
-    let t34 = t9 * s_q4;
-    let t35 = t34 + c_q1 * (s_q2 * c_q4);
-    let t36 = p.l4 * t35;
-    let t37 = t24 - c_q1 * t23;
-    let t38 = p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t39 = t25 + T::lit(2.0) * t27;
-    let t40 = t26 * c_q5 + (t10 - c_q2 * t8) * s_q5;
-    let t41 = p.l5 * t40;
-    let t42 = t28 + T::lit(2.0) * t30;
-    let t43 = t31 + T::lit(2.0) * t33;
-    let t44 = t32 * c_q5 + (c_q2 * t10 - t8) * s_q5;
-    let t45 = p.l5 * t44;
-    let t46 = T::lit(2.0) * t36;
-    let t47 = t35 * c_q5;
-    let t48 = p.l5 * t47;
-    let t49 = t21 * c_q5 + t37 * s_q5;
-    let t50 = p.g * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t51 = p.g * p.m6;
-    let t52 = t29 * c_q5 - s_q5 * (s_q2 * t13);
-    let t53 = p.l5 * t52;
-    let t54 = p.l5 * t49;
+    let t0 = p.l2 + p.l2;
+    let t1 = p.l3 + p.l3;
+    let t2 = p.l4 + p.l4;
+    let t3 = p.l5 + p.l5;
+    let t4 = s_q1 * p.g;
+    let t5 = c_q1 * p.g;
+    let t6 = c_q2 * t5;
+    let t7 = s_q2 * t5;
+    let t8 = p.m2 * t4;
+    let t9 = c_q3 * t4 + s_q3 * t6;
+    let t10 = c_q3 * t6 - s_q3 * t4;
+    let t11 = p.m3 * t9;
+    let t12 = p.m3 * t7;
+    let t13 = c_q4 * t10 - s_q4 * t7;
+    let t14 = s_q4 * t10 + c_q4 * t7;
+    let t15 = p.m4 * t9;
+    let t16 = p.m4 * t14;
+    let t17 = c_q5 * t9 + s_q5 * t13;
+    let t18 = c_q5 * t13 - s_q5 * t9;
+    let t19 = p.m5 * t17;
+    let t20 = p.m5 * t14;
+    let t21 = p.m6 * t17;
+    let t22 = p.m6 * (c_q6 * t18 - s_q6 * t14);
+    let t23 = p.m6 * (s_q6 * t18 + c_q6 * t14);
+    let t24 = p.l6 * t23;
+    let t25 = p.l6 * t21;
+    let t26 = s_q6 * t22 - c_q6 * t23;
+    let t27 = s_q6 * t25;
+    let t28 = t19 + t21;
+    let t29 = p.m5 * t18 + (c_q6 * t22 + s_q6 * t23);
+    let t30 = t26 - t20;
+    let t31 = p.l5 * t20 + (t24 - t3 * t26);
+    let t32 = p.l5 * t19 + (c_q6 * t25 + t3 * t21);
+    let t33 = c_q5 * t28 - s_q5 * t29;
+    let t34 = s_q5 * t31 - c_q5 * t27;
+    let t35 = t15 + t33;
+    let t36 = p.m4 * t13 + (s_q5 * t28 + c_q5 * t29);
+    let t37 = t30 - t16;
+    let t38 = p.l4 * t16 + (c_q5 * t31 + s_q5 * t27 - t2 * t30);
+    let t39 = p.l4 * t15 + (t32 + t2 * t33);
+    let t40 = s_q4 * t36 + c_q4 * t37;
+    let t41 = c_q4 * t34 - s_q4 * t39;
+    let t42 = p.l3 * t12 + (t38 - t1 * t40);
+    let t43 = p.l3 * t11 + (s_q4 * t34 + c_q4 * t39 + t1 * t35);
+    let t44 = c_q3 * (t11 + t35) - s_q3 * (p.m3 * t10 + (c_q4 * t36 - s_q4 * t37));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (p.m1 * p.g) + (t1 + t3) * t7 + (t12 + t15) * t22
-                    + (t25 + t27) * t38 + (t39 + t41) * t50
-                    + (t39 + T::lit(2.0) * t41
-                        - p.l6 * ((s_q1 * s_q2 * c_q4 + t14 * s_q4) * s_q6 - t40 * c_q6))
-                        * t51,
-                t6 * t7 + (t16 + t18) * t22 + (t28 + t30) * t38 + t50 * (t42 + t53)
-                    + t51
-                        * (t42 + T::lit(2.0) * t53
-                            + p.l6 * ((t4 * c_q4 - t17 * s_q4) * s_q6 + c_q6 * t52)),
-                t20 * t22 + (t31 + t33) * t38 + (t43 + t45) * t50
-                    + (t43 + T::lit(2.0) * t45 - p.l6 * (t19 * s_q4 * s_q6 - t44 * c_q6))
-                        * t51,
-                t36 * t38 + (t46 + t48) * t50
-                    + t51
-                        * (t46 + T::lit(2.0) * t48
-                            + p.l6 * (t47 * c_q6 + s_q6 * (t24 - t5 * s_q4))),
-                t50 * t54 + t51 * (T::lit(2.0) * t54 + p.l6 * (t49 * c_q6)),
-                t51
-                    * (p.l6
-                        * ((t34 + t5 * c_q4) * c_q6 + (t37 * c_q5 - t21 * s_q5) * s_q6)),
+                p.l1 * (p.m1 * t4)
+                    + (s_q2 * (s_q3 * t42 + c_q3 * t41)
+                        + c_q2 * (p.l2 * t8 + (t43 + t0 * t44))
+                        + (p.l1 + p.l1) * (t8 + t44)),
+                p.l2 * (p.m2 * t7) + (c_q3 * t42 - s_q3 * t41 - t0 * (t40 - t12)),
+                t43,
+                t38,
+                t32,
+                t24,
             ],
         ]),
     )
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form.
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form (0 with the recursive form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -1336,7 +606,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 728 additions, 1001 multiplications, 0 divisions, 6 sin_cos calls (1735 operations). Built from the structured form.
+/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1698 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -1348,565 +618,157 @@ pub fn generalized_forces<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = c_q2 * s_q3;
-    let t85 = s_q2 * t47;
-    let t86 = c_q2 * t51 - t47;
-    let t87 = t70 + c_q2 * t52;
-    let t88 = t28 + T::lit(2.0) * t32;
-    let t89 = c_q3 * ddq3 - dq3 * t56;
-    let t90 = t2 * t54;
-    let t91 = c_q1 * t89 - t90 - (t90 + t6 * s_q3);
-    let t92 = t15 * t56;
-    let t93 = dq3 * t54 + s_q3 * ddq3;
-    let t94 = t91 + (t31 * c_q3 - t92 - (t92 + t10 * t93));
-    let t95 = p.l3 * t94;
-    let t96 = t33 + T::lit(2.0) * t36;
-    let t97 = t16 * t56;
-    let t98 = t1 * t54;
-    let t99 = t4 * s_q3 + t98 + (t98 + s_q1 * t89);
-    let t100 = t35 * c_q3 - t97 + (t12 * t93 - t97) + t99;
-    let t101 = p.l3 * t100;
-    let t102 = (-T::lit(2.0)) * t38;
-    let t103 = t17 * t56;
-    let t104 = t37 * c_q3 - t103 - (t103 + s_q2 * t93);
-    let t105 = p.l3 * t104;
-    let t106 = t17 * t54;
-    let t107 = t37 * s_q3 + t106 + (t106 + s_q2 * t89);
-    let t108 = t1 * t56;
-    let t109 = t14 * t55;
-    let t110 = t2 * t56;
-    let t111 = t14 * t58;
-    let t112 = t6 * c_q3 - t110 + (c_q1 * t93 - t110)
-        + (c_q2 * t99 - t111 - (t111 + t30 * t47));
-    let t113 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t114 = (t88 + t95) * p.m3;
-    let t115 = (t102 - t105) * p.m3;
-    let t116 = (t96 + t101) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t117 = s_q2 * s_q4;
-    let t118 = c_q2 * c_q4;
-    let t119 = s_q4 * dq4;
-    let t120 = c_q4 * dq4;
-    let t121 = t17 * s_q4 + s_q2 * t120;
-    let t122 = t48 * t119 + t59 * c_q4 + (c_q1 * t121 - t2 * t117);
-    let t123 = t60 * c_q4 - t50 * t119 + (c_q2 * t120 - t14 * s_q4);
-    let t124 = t14 * c_q4 + c_q2 * t119 + (c_q3 * t121 - t56 * t117);
-    let t125 = t63 + T::lit(2.0) * t49;
-    let t126 = t25 * s_q4;
-    let t127 = t48 * c_q4;
-    let t128 = t126 - t127;
-    let t129 = p.l4 * t128;
-    let t130 = t64 + (-T::lit(2.0)) * t66;
-    let t131 = t10 * s_q4 + t65 * c_q4;
-    let t132 = p.l4 * t131;
-    let t133 = T::lit(2.0) * t68;
-    let t134 = t67 * c_q4;
-    let t135 = p.l4 * t134;
-    let t136 = t69 + T::lit(2.0) * t72;
-    let t137 = t71 * c_q4;
-    let t138 = t137 - s_q1 * t117;
-    let t139 = p.l4 * t138;
-    let t140 = t73 + T::lit(2.0) * t75;
-    let t141 = c_q2 * s_q4;
-    let t142 = t74 * c_q4 + c_q1 * t141;
-    let t143 = p.l4 * t142;
-    let t144 = T::lit(2.0) * t77;
-    let t145 = t76 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t48 * s_q4;
-    let t148 = s_q2 * c_q4;
-    let t149 = t147 + c_q1 * t148;
-    let t150 = p.l4 * t149;
-    let t151 = t78 + (-T::lit(2.0)) * t80;
-    let t152 = t79 * c_q4 - t117;
-    let t153 = p.l4 * t152;
-    let t154 = T::lit(2.0) * t81;
-    let t155 = t53 * c_q4;
-    let t156 = p.l4 * t155;
-    let t157 = t118 - t50 * s_q4;
-    let t158 = p.l4 * t157;
-    let t159 = t147 + t25 * c_q4;
-    let t160 = t13 * c_q4 + t71 * s_q4;
-    let t161 = t10 * c_q4 - t65 * s_q4;
-    let t162 = t12 * c_q4 - t74 * s_q4;
-    let t163 = t148 + c_q3 * t141;
-    let t164 = t67 * s_q4;
-    let t165 = t76 * s_q4;
-    let t166 = s_q3 * t117;
-    let t167 = t141 + c_q3 * t148;
-    let t168 = t88 + T::lit(2.0) * t95;
-    let t169 = t18 * t120;
-    let t170 = c_q4 * ddq4 - dq4 * t119;
-    let t171 = dq4 * t120 + s_q4 * ddq4;
-    let t172 = t57 * t119;
-    let t173 = t96 + T::lit(2.0) * t101;
-    let t174 = t59 * t119;
-    let t175 = t17 * t120;
-    let t176 = t37 * s_q4 + t175 + (t175 + s_q2 * t170);
-    let t177 = t2 * t121;
-    let t178 = t48 * t171 - t174 + (t100 * c_q4 - t174)
-        + (c_q1 * t176 - t177 - (t177 + t6 * t117));
-    let t179 = p.l4 * t178;
-    let t180 = t102 + (-T::lit(2.0)) * t105;
-    let t181 = t60 * t119;
-    let t182 = t14 * t120;
-    let t183 = t104 * c_q4 - t181 - (t181 + t50 * t171)
-        + (c_q2 * t170 - t182 - (t182 + t30 * s_q4));
-    let t184 = p.l4 * t183;
-    let t185 = t18 * t119;
-    let t186 = t57 * t120;
-    let t187 = t59 * t120;
-    let t188 = t19 * t119;
-    let t189 = t14 * t119;
-    let t190 = t56 * t121;
-    let t191 = t30 * c_q4 - t189 + (c_q2 * t171 - t189)
-        + (c_q3 * t176 - t190 - (t190 + t93 * t117));
-    let t192 = t118 - c_q3 * t117;
-    let t193 = t18 * s_q4 + t13 * t120 - (t57 * c_q4 - t71 * t119);
-    let t194 = t18 * c_q4 - t13 * t119 + (t57 * s_q4 + t71 * t120);
-    let t195 = t48 * t120 - t59 * s_q4 + (t19 * c_q4 - t25 * t119);
-    let t196 = t50 * c_q4 + t141;
-    let t197 = t127 - c_q1 * t117;
-    let t198 = t13 * s_q4 - t137;
-    let t199 = (t180 - t184) * p.m4;
-    let t200 = (t173 + t179) * p.m4 + p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t201 = s_q5 * dq5;
-    let t202 = c_q5 * dq5;
-    let t203 = t125 + (-T::lit(2.0)) * t129;
-    let t204 = t83 * s_q5;
-    let t205 = t128 * c_q5 + t204;
-    let t206 = p.l5 * t205;
-    let t207 = t130 + (-T::lit(2.0)) * t132;
-    let t208 = t131 * c_q5 - t85 * s_q5;
-    let t209 = p.l5 * t208;
-    let t210 = t133 + T::lit(2.0) * t135;
-    let t211 = t87 * s_q5 - t134 * c_q5;
-    let t212 = p.l5 * t211;
-    let t213 = t136 + T::lit(2.0) * t139;
-    let t214 = t82 * s_q5;
-    let t215 = t138 * c_q5 + t214;
-    let t216 = p.l5 * t215;
-    let t217 = t140 + T::lit(2.0) * t143;
-    let t218 = t144 + T::lit(2.0) * t146;
-    let t219 = t145 * c_q5 + t86 * s_q5;
-    let t220 = p.l5 * t219;
-    let t221 = T::lit(2.0) * t150;
-    let t222 = t149 * c_q5;
-    let t223 = p.l5 * t222;
-    let t224 = t151 + (-T::lit(2.0)) * t153;
-    let t225 = t152 * c_q5 - t84 * s_q5;
-    let t226 = p.l5 * t225;
-    let t227 = t154 + T::lit(2.0) * t156;
-    let t228 = t155 * c_q5 + t50 * s_q5;
-    let t229 = p.l5 * t228;
-    let t230 = (-T::lit(2.0)) * t158;
-    let t231 = t157 * c_q5;
-    let t232 = p.l5 * t231;
-    let t233 = t83 * c_q5;
-    let t234 = t128 * s_q5 - t233;
-    let t235 = t82 * c_q5;
-    let t236 = t235 - t138 * s_q5;
-    let t237 = t84 * c_q5 + t152 * s_q5;
-    let t238 = t131 * s_q5 + t85 * c_q5;
-    let t239 = t50 * c_q5 - t155 * s_q5;
-    let t240 = t134 * s_q5 + t87 * c_q5;
-    let t241 = t86 * c_q5 - t145 * s_q5;
-    let t242 = dq5 * t202 + s_q5 * ddq5;
-    let t243 = c_q5 * ddq5 - dq5 * t201;
-    let t244 = t61 * t202;
-    let t245 = t173 + T::lit(2.0) * t179;
-    let t246 = t122 * t201;
-    let t247 = t180 + (-T::lit(2.0)) * t184;
-    let t248 = t123 * t201;
-    let t249 = t62 * t202;
-    let t250 = t62 * t201;
-    let t251 = t123 * t202;
-    let t252 = t61 * t201;
-    let t253 = t122 * t202;
-    let t254 = t193 * t201;
-    let t255 = t113 * t202;
-    let t256 = t123 * c_q5 - t196 * t201 - (t62 * s_q5 + t53 * t202);
-    let t257 = t193 * c_q5 - t198 * t201 - (t82 * t202 - t61 * s_q5);
-    let t258 = t122 * c_q5 + t197 * t201 + (t83 * t202 + t113 * s_q5);
-    let t259 = t235 + t198 * s_q5;
-    let t260 = t198 * t202 + t193 * s_q5 - (t61 * c_q5 + t82 * t201);
-    let t261 = t233 + t197 * s_q5;
-    let t262 = t113 * c_q5 - t83 * t201 + (t197 * t202 - t122 * s_q5);
-    let t263 = t53 * c_q5 + t196 * s_q5;
-    let t264 = t62 * c_q5 - t53 * t201 + (t123 * s_q5 + t196 * t202);
-    let t265 = t196 * c_q5 - t53 * s_q5;
-    let t266 = t198 * c_q5 - t214;
-    let t267 = t193 * t202;
-    let t268 = t197 * c_q5 - t204;
-    let t269 = t113 * t201;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t270 = s_q6 * dq6;
-    let t271 = c_q6 * dq6;
-    let t272 = t159 * s_q6;
-    let t273 = t205 * c_q6 + t272;
-    let t274 = t208 * c_q6 + t161 * s_q6;
-    let t275 = t211 * c_q6 + t164 * s_q6;
-    let t276 = t160 * s_q6;
-    let t277 = t276 - t215 * c_q6;
-    let t278 = t165 * s_q6 - t219 * c_q6;
-    let t279 = t225 * c_q6 - t163 * s_q6;
-    let t280 = t166 * s_q6 - t228 * c_q6;
-    let t281 = t231 * c_q6 - t167 * s_q6;
-    let t282 = t159 * c_q6;
-    let t283 = t160 * c_q6;
-    let t284 = dq6 * t271 + s_q6 * ddq6;
-    let t285 = c_q6 * ddq6 - dq6 * t270;
-    let t286 = t124 * t271;
-    let t287 = t124 * t270;
-    let t288 = t257 * t270;
-    let t289 = t194 * t271;
-    let t290 = t195 * t271;
-    let t291 = t258 * t270;
-    let t292 = t256 * t270;
-    let t293 = t192 * c_q6 - t265 * s_q6;
-    let t294 = t256 * c_q6 - t265 * t270 + (t192 * t271 - t124 * s_q6);
-    let t295 = t124 * c_q6 + t192 * t270 + (t265 * t271 + t256 * s_q6);
-    let t296 = t257 * c_q6 - t266 * t270 + (t160 * t271 + t194 * s_q6);
-    let t297 = t194 * c_q6 - t160 * t270 - (t266 * t271 + t257 * s_q6);
-    let t298 = t283 - t266 * s_q6;
-    let t299 = t282 + t268 * s_q6;
-    let t300 = t159 * t271 + t195 * s_q6 + (t268 * t270 + t258 * c_q6);
-    let t301 = t195 * c_q6 - t159 * t270 + (t268 * t271 - t258 * s_q6);
-    let t302 = t194 * t270;
-    let t303 = t257 * t271;
-    let t304 = t195 * t270;
-    let t305 = t258 * t271;
-    let t306 = t256 * t271;
-    let t307 = t265 * c_q6 + t192 * s_q6;
-    let t308 = t276 + t266 * c_q6;
-    let t309 = t268 * c_q6 - t272;
-    let t310 = s_q2 * t70;
-    let t311 = t142 * s_q5 + c_q5 * t310;
-    let t312 = t142 * c_q5 - s_q5 * t310;
-    let t313 = p.l5 * t312;
-    let t314 = t162 * s_q6 + c_q6 * t312;
-    let t315 = p.l4 * t160;
-    let t316 = t160 * c_q5;
-    let t317 = (-T::lit(2.0)) * t315;
-    let t318 = p.l5 * t316;
-    let t319 = t127 - t126;
-    let t320 = c_q6 * t316 - t198 * s_q6;
-    let t321 = t222 * c_q6 + s_q6 * t319;
-    let t322 = p.l5 * t259;
-    let t323 = p.l5 * t261;
-    let t324 = p.l5 * t263;
-    let t325 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t326 = p.ixx2 * t325;
-    let t327 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t328 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t329 = p.iyy3 * t328;
-    let t330 = p.ixx3 * t327;
-    let t331 = t50 * t62 + (t48 * t113 + t61 * t71);
-    let t332 = p.izz3 * t331;
-    let t333 = t123 * t192 + (t160 * t193 + t122 * t159);
-    let t334 = t82 * t194 - t83 * t195 - t53 * t124;
-    let t335 = p.iyy4 * t334;
-    let t336 = p.ixx4 * t333;
-    let t337 = t62 * t196 + (t113 * t197 - t61 * t198);
-    let t338 = p.izz4 * t337;
-    let t339 = t192 * t256 + (t160 * t257 + t159 * t258);
-    let t340 = t194 * t259 - t195 * t261 - t124 * t263;
-    let t341 = p.iyy5 * t340;
-    let t342 = p.ixx5 * t339;
-    let t343 = t264 * t265 + (t260 * t266 + t262 * t268);
-    let t344 = p.izz5 * t343;
-    let t345 = t293 * t294 + (t296 * t298 + t299 * t300);
-    let t346 = t259 * t297 - t261 * t301 - t263 * t295;
-    let t347 = p.iyy6 * t346;
-    let t348 = p.ixx6 * t345;
-    let t349 = t264 * t307 + (t260 * t308 + t262 * t309);
-    let t350 = p.izz6 * t349;
-    let t351 = t4 * c_q3 - t108 - (t108 + s_q1 * t93)
-        + (c_q2 * t91 - t109 - (t109 + t30 * t70));
-    let t352 = t327 * t329 - t328 * t330
-        + p.izz3
-            * (t60 * t62 + t50 * t107
-                + (t48 * t351 - t59 * t113 + (t57 * t61 + t71 * t112)));
-    let t353 = t330 * t331 - t327 * t332
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t113 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t354 = t328 * t332 - t329 * t331
-        + p.ixx3
-            * (c_q2 * t104 - t14 * t60
-                + (t19 * t59 + t25 * t100 - (t18 * t57 + t13 * t94)));
-    let t355 = t333 * t335 - t334 * t336
-        + p.izz4
-            * (t62 * t123 + t107 * t196
-                + (t197 * t351 - t113 * t122 - (t61 * t193 + t112 * t198)));
-    let t356 = t40 * c_q4 - t185 - (t185 + t13 * t171)
-        + (t186 + t94 * s_q4 + (t186 + t71 * t170));
-    let t357 = t48 * t170 - t187 - (t187 + t100 * s_q4)
-        + (t42 * c_q4 - t188 - (t188 + t25 * t171));
-    let t358 = t336 * t337 - t333 * t338
-        + p.iyy4
-            * (t82 * t356 - t61 * t194 - (t113 * t195 + t83 * t357)
-                - (t62 * t124 + t53 * t191));
-    let t359 = t40 * s_q4 + t169 + (t169 + t13 * t170)
-        - (t94 * c_q4 - t172 - (t172 + t71 * t171));
-    let t360 = t334 * t338 - t335 * t337
-        + p.ixx4
-            * (t183 * t192 - t123 * t124
-                + (t193 * t194 + t160 * t359 + (t122 * t195 + t159 * t178)));
-    let t361 = p.l4 * t359;
-    let t362 = p.m4 * (t168 - t361);
-    let t363 = t107 * c_q5 - t250 - (t250 + t53 * t242)
-        + (t251 + t183 * s_q5 + (t251 + t196 * t243));
-    let t364 = t267 + t198 * t243 + (t267 + s_q5 * t359)
-        - (t112 * c_q5 - t252 + (t82 * t242 - t252));
-    let t365 = c_q5 * t351 - t269 - (t269 + t83 * t242)
-        + (t197 * t243 - t253 - (t253 + t178 * s_q5));
-    let t366 = t339 * t341 - t340 * t342
-        + p.izz5
-            * (t256 * t264 + t265 * t363
-                + (t257 * t260 + t266 * t364 + (t268 * t365 - t258 * t262)));
-    let t367 = t342 * t343 - t339 * t344
-        + p.iyy5
-            * (t194 * t260 + t259 * t356 - (t195 * t262 + t261 * t357)
-                - (t124 * t264 + t191 * t263));
-    let t368 = t183 * c_q5 - t248 - (t248 + t196 * t242)
-        - (t107 * s_q5 + t249 + (t249 + t53 * t243));
-    let t369 = c_q5 * t359 - t254 - (t254 + t198 * t242)
-        - (t82 * t243 - t244 - (t244 + t112 * s_q5));
-    let t370 = t178 * c_q5 - t246 + (t197 * t242 - t246)
-        + (t255 + t83 * t243 + (t255 + s_q5 * t351));
-    let t371 = t340 * t344 - t341 * t343
-        + p.ixx5
-            * (t192 * t368 - t124 * t256
-                + (t194 * t257 + t160 * t369 + (t195 * t258 + t159 * t370)));
-    let t372 = t168 + (-T::lit(2.0)) * t361;
-    let t373 = p.l5 * t369;
-    let t374 = p.m5 * (t372 - t373);
-    let t375 = p.l5 * t370;
-    let t376 = p.g * p.m5 + p.m5 * (t245 + t375);
-    let t377 = t345 * t347 - t346 * t348
-        + p.izz6
-            * (t264 * t294 + t307 * t363
-                + (t260 * t296 + t308 * t364 + (t309 * t365 - t262 * t300)));
-    let t378 = t348 * t349 - t345 * t350
-        + p.iyy6
-            * (t260 * t297
-                + t259
-                    * (c_q6 * t356 - t302 - (t302 + t160 * t284)
-                        - (t303 + t266 * t285 + (t303 + s_q6 * t369)))
-                - (t262 * t301
-                    + t261
-                        * (c_q6 * t357 - t304 - (t304 + t159 * t284)
-                            + (t268 * t285 - t305 - (t305 + s_q6 * t370))))
-                - (t264 * t295
-                    + t263
-                        * (t191 * c_q6 - t287 + (t192 * t284 - t287)
-                            + (t306 + t265 * t285 + (t306 + s_q6 * t368)))));
-    let t379 = c_q6 * t368 - t292 - (t292 + t265 * t284)
-        + (t192 * t285 - t286 - (t286 + t191 * s_q6));
-    let t380 = c_q6 * t369 - t288 - (t288 + t266 * t284)
-        + (t289 + t160 * t285 + (t289 + s_q6 * t356));
-    let t381 = t290 + t159 * t285 + (t290 + s_q6 * t357)
-        + (t268 * t284 - t291 + (c_q6 * t370 - t291));
-    let t382 = t346 * t350 - t347 * t349
-        + p.ixx6
-            * (t293 * t379 - t294 * t295
-                + (t296 * t297 + t298 * t380 + (t300 * t301 + t299 * t381)));
-    let t383 = p.m6 * (t372 + (-T::lit(2.0)) * t373 - p.l6 * t380);
-    let t384 = p.g * p.m6 + p.m6 * (t245 + T::lit(2.0) * t375 + p.l6 * t381);
-    let t385 = p.l5 * t368;
-    let t386 = p.m5 * (t247 - t385);
-    let t387 = p.m6 * (t247 + (-T::lit(2.0)) * t385 - p.l6 * t379);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = ddq1 * s_q2 + dq2 * t7;
+    let t9 = ddq1 * c_q2 - dq2 * t6;
+    let t10 = t5 + ddq1 * t0;
+    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = s_q2 * t11;
+    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t14 = dq2 * p.ixx2;
+    let t15 = p.iyy2 * t6;
+    let t16 = p.izz2 * t7;
+    let t17 = dq2 * c_q3 + s_q3 * t6;
+    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t19 = dq3 + t7;
+    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
+    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t22 = ddq3 + t9;
+    let t23 = t1 * t7;
+    let t24 = dq2 * t1;
+    let t25 = t10 + t1 * t9 - t6 * t24;
+    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
+    let t27 = t6 * t23 + (t12 + ddq2 * t1);
+    let t28 = c_q3 * t25 + s_q3 * t26;
+    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t30 = p.l3 * t19;
+    let t31 = p.l3 * t17;
+    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
+    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t34 = p.ixx3 * t17;
+    let t35 = p.iyy3 * t18;
+    let t36 = p.izz3 * t19;
+    let t37 = c_q4 * t18 + s_q4 * t19;
+    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t39 = dq4 + t17;
+    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
+    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t42 = ddq4 + t20;
+    let t43 = t2 * t19;
+    let t44 = t2 * t17;
+    let t45 = t28 + t2 * t22 - t18 * t44;
+    let t46 = t29 + (t19 * t43 + t17 * t44);
+    let t47 = t18 * t43 + (t27 + t2 * t20);
+    let t48 = c_q4 * t46 - s_q4 * t47;
+    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t50 = p.l4 * t38;
+    let t51 = p.l4 * t39;
+    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
+    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t54 = p.ixx4 * t39;
+    let t55 = p.iyy4 * t37;
+    let t56 = p.izz4 * t38;
+    let t57 = c_q5 * t39 + s_q5 * t37;
+    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t59 = dq5 + t38;
+    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
+    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t62 = ddq5 + t41;
+    let t63 = t3 * t38;
+    let t64 = t3 * t39;
+    let t65 = t45 + t3 * t41 - t37 * t64;
+    let t66 = t48 + (t38 * t63 + t39 * t64);
+    let t67 = t37 * t63 + (t49 + t3 * t42);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
+    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t74 = p.ixx5 * t57;
+    let t75 = p.iyy5 * t58;
+    let t76 = p.izz5 * t59;
+    let t77 = c_q6 * t58 + s_q6 * t59;
+    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t79 = dq6 + t57;
+    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t81 = ddq6 + t60;
+    let t82 = t4 * t59;
+    let t83 = t4 * t57;
+    let t84 = t69 + (t59 * t82 + t57 * t83);
+    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t86 = p.l6 * t78;
+    let t87 = p.l6 * t79;
+    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
+    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
+    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t91 = p.ixx6 * t79;
+    let t92 = p.iyy6 * t77;
+    let t93 = p.izz6 * t78;
+    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
+    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
+    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
+    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t98 = t72 + t88;
+    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t100 = t97 - t73;
+    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
+    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
+    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
+        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
+    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t105 = t52 + t104;
+    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t107 = t100 - t53;
+    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
+        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
+    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
+    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
+        + (t103 + t3 * t104);
+    let t111 = s_q4 * t106 + c_q4 * t107;
+    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
+        + (t108 - t2 * t111);
+    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
+    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
+        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
+    let t115 = c_q3 * (t32 + t105)
+        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t325 - t20 * t326))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t326 - t45 * t325))))
-                    + ((t48 * t82 + t71 * t83) * t352
-                        + ((t25 * t82 + t13 * t83) * t353
-                            + ((t49 + t63) * t114 + (t69 + t72) * t116
-                                + (t25 * t71 - t13 * t48) * t354)))
-                    + ((t82 * t197 - t83 * t198) * t355
-                        + ((t82 * t159 + t83 * t160) * t358
-                            + ((t128 * t160 + t138 * t159) * t360
-                                + ((t136 + t139) * t200 + (t125 - t129) * t362))))
-                    + ((t234 * t266 + t236 * t268) * t366
-                        + ((t159 * t259 + t160 * t261) * t367
-                            + ((t160 * t205 + t159 * t215) * t371
-                                + ((t203 - t206) * t374 + (t213 + t216) * t376))))
-                    + ((t234 * t308 + t236 * t309) * t377
-                        + ((t259 * (t282 - t205 * s_q6) + t261 * (t283 + t215 * s_q6))
-                            * t378
-                            + ((t273 * t298 - t277 * t299) * t382
-                                + ((t203 + (-T::lit(2.0)) * t206 - p.l6 * t273) * t383
-                                    + (t213 + T::lit(2.0) * t216 - p.l6 * t277) * t384)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t353
-                        + ((t78 - t80) * t115 + ((t64 - t66) * t114 + (t73 + t75) * t116)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t354))
-                    + ((t84 * t196 + (t85 * t198 - t197 * t310)) * t355
-                        + ((t82 * t161 - t83 * t162 - t53 * t163) * t358
-                            + ((t152 * t192 + (t131 * t160 + t142 * t159)) * t360
-                                + ((t151 - t153) * t199
-                                    + ((t140 + t143) * t200 + (t130 - t132) * t362)))))
-                    + ((t237 * t265 + (t238 * t266 - t268 * t311)) * t366
-                        + ((t161 * t259 - t162 * t261 - t163 * t263) * t367
-                            + ((t192 * t225 + (t160 * t208 + t159 * t312)) * t371
-                                + ((t224 - t226) * t386
-                                    + ((t207 - t209) * t374 + (t217 + t313) * t376)))))
-                    + ((t237 * t307 + (t238 * t308 - t309 * t311)) * t377
-                        + ((t259 * (t161 * c_q6 - t208 * s_q6)
-                            - t261 * (t162 * c_q6 - s_q6 * t312)
-                            - t263 * (t163 * c_q6 + t225 * s_q6)) * t378
-                            + ((t279 * t293 + (t274 * t298 + t299 * t314)) * t382
-                                + ((t224 + (-T::lit(2.0)) * t226 - p.l6 * t279) * t387
-                                    + ((t207 + (-T::lit(2.0)) * t209 - p.l6 * t274) * t383
-                                        + (t217 + T::lit(2.0) * t313 + p.l6 * t314) * t384))))),
-                t81 * t115 + (t68 * t114 + t77 * t116) + t352
-                    + ((t50 * t196 + (t86 * t197 - t87 * t198)) * t355
-                        + ((t53 * t166 + (t82 * t164 + t83 * t165)) * t358
-                            + ((t154 + t156) * t199
-                                + ((t144 + t146) * t200 + (t133 + t135) * t362))))
-                    + ((t239 * t265 + (t241 * t268 - t240 * t266)) * t366
-                        + ((t164 * t259 + t165 * t261 + t166 * t263) * t367
-                            + ((t160 * t211 + t159 * t219 - t192 * t228) * t371
-                                + ((t227 + t229) * t386
-                                    + ((t210 - t212) * t374 + (t218 + t220) * t376)))))
-                    + ((t239 * t307 + (t241 * t309 - t240 * t308)) * t377
-                        + ((t259 * (t164 * c_q6 - t211 * s_q6)
-                            + t261 * (t165 * c_q6 + t219 * s_q6)
-                            + t263 * (t166 * c_q6 + t228 * s_q6)) * t378
-                            + ((t280 * t293 + (t275 * t298 - t278 * t299)) * t382
-                                + ((t227 + T::lit(2.0) * t229 - p.l6 * t280) * t387
-                                    + ((t210 + (-T::lit(2.0)) * t212 - p.l6 * t275) * t383
-                                        + (t218 + T::lit(2.0) * t220 - p.l6 * t278) * t384))))),
-                t360 + (t150 * t200 - t315 * t362 - t158 * t199)
-                    + ((t192 * t231 + (t160 * t316 + t159 * t222)) * t371
-                        + ((t230 - t232) * t386
-                            + ((t317 - t318) * t374 + (t221 + t223) * t376))
-                        - (t198 * t259 + t261 * t319 + t167 * t263) * t367)
-                    + ((t157 * s_q5 * t307 + (t308 * (t160 * s_q5) - t149 * s_q5 * t309))
-                        * t377
-                        + ((t281 * t293 + (t298 * t320 + t299 * t321)) * t382
-                            + ((t230 + (-T::lit(2.0)) * t232 - p.l6 * t281) * t387
-                                + ((t317 + (-T::lit(2.0)) * t318 - p.l6 * t320) * t383
-                                    + (t221 + T::lit(2.0) * t223 + p.l6 * t321) * t384))
-                            - (t259 * (t198 * c_q6 + s_q6 * t316)
-                                + t261 * (c_q6 * t319 - t222 * s_q6)
-                                + t263 * (t167 * c_q6 + t231 * s_q6)) * t378)),
-                t366 + (t324 * t386 + (t322 * t374 + t323 * t376))
-                    + ((t265 * t307 + (t266 * t308 + t268 * t309)) * t377
-                        + ((t259 * (t259 * s_q6) + t261 * (t261 * s_q6)
-                            + t263 * (t263 * s_q6)) * t378
-                            + ((T::lit(2.0) * t324 + p.l6 * (t263 * c_q6)) * t387
-                                + ((T::lit(2.0) * t322 + p.l6 * (t259 * c_q6)) * t383
-                                    + (T::lit(2.0) * t323 + p.l6 * (t261 * c_q6)) * t384)))),
-                t382 - (p.l6 * t293 * t387 + (p.l6 * t298 * t383 - p.l6 * t299 * t384)),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
+                            + (s_q3 * t112 + c_q3 * t113))
+                        + c_q2
+                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
+                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
+                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
+                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                t114,
+                t108,
+                t103,
+                t95,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 728 additions, 1001 multiplications, 0 divisions, 6 sin_cos calls (1735 operations). Built from the structured form.
+/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1698 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1918,565 +780,157 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = c_q2 * s_q3;
-    let t85 = s_q2 * t47;
-    let t86 = c_q2 * t51 - t47;
-    let t87 = t70 + c_q2 * t52;
-    let t88 = t28 + T::lit(2.0) * t32;
-    let t89 = c_q3 * ddq3 - dq3 * t56;
-    let t90 = t2 * t54;
-    let t91 = c_q1 * t89 - t90 - (t90 + t6 * s_q3);
-    let t92 = t15 * t56;
-    let t93 = dq3 * t54 + s_q3 * ddq3;
-    let t94 = t91 + (t31 * c_q3 - t92 - (t92 + t10 * t93));
-    let t95 = p.l3 * t94;
-    let t96 = t33 + T::lit(2.0) * t36;
-    let t97 = t16 * t56;
-    let t98 = t1 * t54;
-    let t99 = t4 * s_q3 + t98 + (t98 + s_q1 * t89);
-    let t100 = t35 * c_q3 - t97 + (t12 * t93 - t97) + t99;
-    let t101 = p.l3 * t100;
-    let t102 = (-T::lit(2.0)) * t38;
-    let t103 = t17 * t56;
-    let t104 = t37 * c_q3 - t103 - (t103 + s_q2 * t93);
-    let t105 = p.l3 * t104;
-    let t106 = t17 * t54;
-    let t107 = t37 * s_q3 + t106 + (t106 + s_q2 * t89);
-    let t108 = t1 * t56;
-    let t109 = t14 * t55;
-    let t110 = t2 * t56;
-    let t111 = t14 * t58;
-    let t112 = t6 * c_q3 - t110 + (c_q1 * t93 - t110)
-        + (c_q2 * t99 - t111 - (t111 + t30 * t47));
-    let t113 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t114 = (t88 + t95) * p.m3;
-    let t115 = (t102 - t105) * p.m3;
-    let t116 = (t96 + t101) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t117 = s_q2 * s_q4;
-    let t118 = c_q2 * c_q4;
-    let t119 = s_q4 * dq4;
-    let t120 = c_q4 * dq4;
-    let t121 = t17 * s_q4 + s_q2 * t120;
-    let t122 = t48 * t119 + t59 * c_q4 + (c_q1 * t121 - t2 * t117);
-    let t123 = t60 * c_q4 - t50 * t119 + (c_q2 * t120 - t14 * s_q4);
-    let t124 = t14 * c_q4 + c_q2 * t119 + (c_q3 * t121 - t56 * t117);
-    let t125 = t63 + T::lit(2.0) * t49;
-    let t126 = t25 * s_q4;
-    let t127 = t48 * c_q4;
-    let t128 = t126 - t127;
-    let t129 = p.l4 * t128;
-    let t130 = t64 + (-T::lit(2.0)) * t66;
-    let t131 = t10 * s_q4 + t65 * c_q4;
-    let t132 = p.l4 * t131;
-    let t133 = T::lit(2.0) * t68;
-    let t134 = t67 * c_q4;
-    let t135 = p.l4 * t134;
-    let t136 = t69 + T::lit(2.0) * t72;
-    let t137 = t71 * c_q4;
-    let t138 = t137 - s_q1 * t117;
-    let t139 = p.l4 * t138;
-    let t140 = t73 + T::lit(2.0) * t75;
-    let t141 = c_q2 * s_q4;
-    let t142 = t74 * c_q4 + c_q1 * t141;
-    let t143 = p.l4 * t142;
-    let t144 = T::lit(2.0) * t77;
-    let t145 = t76 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t48 * s_q4;
-    let t148 = s_q2 * c_q4;
-    let t149 = t147 + c_q1 * t148;
-    let t150 = p.l4 * t149;
-    let t151 = t78 + (-T::lit(2.0)) * t80;
-    let t152 = t79 * c_q4 - t117;
-    let t153 = p.l4 * t152;
-    let t154 = T::lit(2.0) * t81;
-    let t155 = t53 * c_q4;
-    let t156 = p.l4 * t155;
-    let t157 = t118 - t50 * s_q4;
-    let t158 = p.l4 * t157;
-    let t159 = t147 + t25 * c_q4;
-    let t160 = t13 * c_q4 + t71 * s_q4;
-    let t161 = t10 * c_q4 - t65 * s_q4;
-    let t162 = t12 * c_q4 - t74 * s_q4;
-    let t163 = t148 + c_q3 * t141;
-    let t164 = t67 * s_q4;
-    let t165 = t76 * s_q4;
-    let t166 = s_q3 * t117;
-    let t167 = t141 + c_q3 * t148;
-    let t168 = t88 + T::lit(2.0) * t95;
-    let t169 = t18 * t120;
-    let t170 = c_q4 * ddq4 - dq4 * t119;
-    let t171 = dq4 * t120 + s_q4 * ddq4;
-    let t172 = t57 * t119;
-    let t173 = t96 + T::lit(2.0) * t101;
-    let t174 = t59 * t119;
-    let t175 = t17 * t120;
-    let t176 = t37 * s_q4 + t175 + (t175 + s_q2 * t170);
-    let t177 = t2 * t121;
-    let t178 = t48 * t171 - t174 + (t100 * c_q4 - t174)
-        + (c_q1 * t176 - t177 - (t177 + t6 * t117));
-    let t179 = p.l4 * t178;
-    let t180 = t102 + (-T::lit(2.0)) * t105;
-    let t181 = t60 * t119;
-    let t182 = t14 * t120;
-    let t183 = t104 * c_q4 - t181 - (t181 + t50 * t171)
-        + (c_q2 * t170 - t182 - (t182 + t30 * s_q4));
-    let t184 = p.l4 * t183;
-    let t185 = t18 * t119;
-    let t186 = t57 * t120;
-    let t187 = t59 * t120;
-    let t188 = t19 * t119;
-    let t189 = t14 * t119;
-    let t190 = t56 * t121;
-    let t191 = t30 * c_q4 - t189 + (c_q2 * t171 - t189)
-        + (c_q3 * t176 - t190 - (t190 + t93 * t117));
-    let t192 = t118 - c_q3 * t117;
-    let t193 = t18 * s_q4 + t13 * t120 - (t57 * c_q4 - t71 * t119);
-    let t194 = t18 * c_q4 - t13 * t119 + (t57 * s_q4 + t71 * t120);
-    let t195 = t48 * t120 - t59 * s_q4 + (t19 * c_q4 - t25 * t119);
-    let t196 = t50 * c_q4 + t141;
-    let t197 = t127 - c_q1 * t117;
-    let t198 = t13 * s_q4 - t137;
-    let t199 = (t180 - t184) * p.m4;
-    let t200 = (t173 + t179) * p.m4 + p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t201 = s_q5 * dq5;
-    let t202 = c_q5 * dq5;
-    let t203 = t125 + (-T::lit(2.0)) * t129;
-    let t204 = t83 * s_q5;
-    let t205 = t128 * c_q5 + t204;
-    let t206 = p.l5 * t205;
-    let t207 = t130 + (-T::lit(2.0)) * t132;
-    let t208 = t131 * c_q5 - t85 * s_q5;
-    let t209 = p.l5 * t208;
-    let t210 = t133 + T::lit(2.0) * t135;
-    let t211 = t87 * s_q5 - t134 * c_q5;
-    let t212 = p.l5 * t211;
-    let t213 = t136 + T::lit(2.0) * t139;
-    let t214 = t82 * s_q5;
-    let t215 = t138 * c_q5 + t214;
-    let t216 = p.l5 * t215;
-    let t217 = t140 + T::lit(2.0) * t143;
-    let t218 = t144 + T::lit(2.0) * t146;
-    let t219 = t145 * c_q5 + t86 * s_q5;
-    let t220 = p.l5 * t219;
-    let t221 = T::lit(2.0) * t150;
-    let t222 = t149 * c_q5;
-    let t223 = p.l5 * t222;
-    let t224 = t151 + (-T::lit(2.0)) * t153;
-    let t225 = t152 * c_q5 - t84 * s_q5;
-    let t226 = p.l5 * t225;
-    let t227 = t154 + T::lit(2.0) * t156;
-    let t228 = t155 * c_q5 + t50 * s_q5;
-    let t229 = p.l5 * t228;
-    let t230 = (-T::lit(2.0)) * t158;
-    let t231 = t157 * c_q5;
-    let t232 = p.l5 * t231;
-    let t233 = t83 * c_q5;
-    let t234 = t128 * s_q5 - t233;
-    let t235 = t82 * c_q5;
-    let t236 = t235 - t138 * s_q5;
-    let t237 = t84 * c_q5 + t152 * s_q5;
-    let t238 = t131 * s_q5 + t85 * c_q5;
-    let t239 = t50 * c_q5 - t155 * s_q5;
-    let t240 = t134 * s_q5 + t87 * c_q5;
-    let t241 = t86 * c_q5 - t145 * s_q5;
-    let t242 = dq5 * t202 + s_q5 * ddq5;
-    let t243 = c_q5 * ddq5 - dq5 * t201;
-    let t244 = t61 * t202;
-    let t245 = t173 + T::lit(2.0) * t179;
-    let t246 = t122 * t201;
-    let t247 = t180 + (-T::lit(2.0)) * t184;
-    let t248 = t123 * t201;
-    let t249 = t62 * t202;
-    let t250 = t62 * t201;
-    let t251 = t123 * t202;
-    let t252 = t61 * t201;
-    let t253 = t122 * t202;
-    let t254 = t193 * t201;
-    let t255 = t113 * t202;
-    let t256 = t123 * c_q5 - t196 * t201 - (t62 * s_q5 + t53 * t202);
-    let t257 = t193 * c_q5 - t198 * t201 - (t82 * t202 - t61 * s_q5);
-    let t258 = t122 * c_q5 + t197 * t201 + (t83 * t202 + t113 * s_q5);
-    let t259 = t235 + t198 * s_q5;
-    let t260 = t198 * t202 + t193 * s_q5 - (t61 * c_q5 + t82 * t201);
-    let t261 = t233 + t197 * s_q5;
-    let t262 = t113 * c_q5 - t83 * t201 + (t197 * t202 - t122 * s_q5);
-    let t263 = t53 * c_q5 + t196 * s_q5;
-    let t264 = t62 * c_q5 - t53 * t201 + (t123 * s_q5 + t196 * t202);
-    let t265 = t196 * c_q5 - t53 * s_q5;
-    let t266 = t198 * c_q5 - t214;
-    let t267 = t193 * t202;
-    let t268 = t197 * c_q5 - t204;
-    let t269 = t113 * t201;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t270 = s_q6 * dq6;
-    let t271 = c_q6 * dq6;
-    let t272 = t159 * s_q6;
-    let t273 = t205 * c_q6 + t272;
-    let t274 = t208 * c_q6 + t161 * s_q6;
-    let t275 = t211 * c_q6 + t164 * s_q6;
-    let t276 = t160 * s_q6;
-    let t277 = t276 - t215 * c_q6;
-    let t278 = t165 * s_q6 - t219 * c_q6;
-    let t279 = t225 * c_q6 - t163 * s_q6;
-    let t280 = t166 * s_q6 - t228 * c_q6;
-    let t281 = t231 * c_q6 - t167 * s_q6;
-    let t282 = t159 * c_q6;
-    let t283 = t160 * c_q6;
-    let t284 = dq6 * t271 + s_q6 * ddq6;
-    let t285 = c_q6 * ddq6 - dq6 * t270;
-    let t286 = t124 * t271;
-    let t287 = t124 * t270;
-    let t288 = t257 * t270;
-    let t289 = t194 * t271;
-    let t290 = t195 * t271;
-    let t291 = t258 * t270;
-    let t292 = t256 * t270;
-    let t293 = t192 * c_q6 - t265 * s_q6;
-    let t294 = t256 * c_q6 - t265 * t270 + (t192 * t271 - t124 * s_q6);
-    let t295 = t124 * c_q6 + t192 * t270 + (t265 * t271 + t256 * s_q6);
-    let t296 = t257 * c_q6 - t266 * t270 + (t160 * t271 + t194 * s_q6);
-    let t297 = t194 * c_q6 - t160 * t270 - (t266 * t271 + t257 * s_q6);
-    let t298 = t283 - t266 * s_q6;
-    let t299 = t282 + t268 * s_q6;
-    let t300 = t159 * t271 + t195 * s_q6 + (t268 * t270 + t258 * c_q6);
-    let t301 = t195 * c_q6 - t159 * t270 + (t268 * t271 - t258 * s_q6);
-    let t302 = t194 * t270;
-    let t303 = t257 * t271;
-    let t304 = t195 * t270;
-    let t305 = t258 * t271;
-    let t306 = t256 * t271;
-    let t307 = t265 * c_q6 + t192 * s_q6;
-    let t308 = t276 + t266 * c_q6;
-    let t309 = t268 * c_q6 - t272;
-    let t310 = s_q2 * t70;
-    let t311 = t142 * s_q5 + c_q5 * t310;
-    let t312 = t142 * c_q5 - s_q5 * t310;
-    let t313 = p.l5 * t312;
-    let t314 = t162 * s_q6 + c_q6 * t312;
-    let t315 = p.l4 * t160;
-    let t316 = t160 * c_q5;
-    let t317 = (-T::lit(2.0)) * t315;
-    let t318 = p.l5 * t316;
-    let t319 = t127 - t126;
-    let t320 = c_q6 * t316 - t198 * s_q6;
-    let t321 = t222 * c_q6 + s_q6 * t319;
-    let t322 = p.l5 * t259;
-    let t323 = p.l5 * t261;
-    let t324 = p.l5 * t263;
-    let t325 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t326 = p.ixx2 * t325;
-    let t327 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t328 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t329 = p.iyy3 * t328;
-    let t330 = p.ixx3 * t327;
-    let t331 = t50 * t62 + (t48 * t113 + t61 * t71);
-    let t332 = p.izz3 * t331;
-    let t333 = t123 * t192 + (t160 * t193 + t122 * t159);
-    let t334 = t82 * t194 - t83 * t195 - t53 * t124;
-    let t335 = p.iyy4 * t334;
-    let t336 = p.ixx4 * t333;
-    let t337 = t62 * t196 + (t113 * t197 - t61 * t198);
-    let t338 = p.izz4 * t337;
-    let t339 = t192 * t256 + (t160 * t257 + t159 * t258);
-    let t340 = t194 * t259 - t195 * t261 - t124 * t263;
-    let t341 = p.iyy5 * t340;
-    let t342 = p.ixx5 * t339;
-    let t343 = t264 * t265 + (t260 * t266 + t262 * t268);
-    let t344 = p.izz5 * t343;
-    let t345 = t293 * t294 + (t296 * t298 + t299 * t300);
-    let t346 = t259 * t297 - t261 * t301 - t263 * t295;
-    let t347 = p.iyy6 * t346;
-    let t348 = p.ixx6 * t345;
-    let t349 = t264 * t307 + (t260 * t308 + t262 * t309);
-    let t350 = p.izz6 * t349;
-    let t351 = t4 * c_q3 - t108 - (t108 + s_q1 * t93)
-        + (c_q2 * t91 - t109 - (t109 + t30 * t70));
-    let t352 = t327 * t329 - t328 * t330
-        + p.izz3
-            * (t60 * t62 + t50 * t107
-                + (t48 * t351 - t59 * t113 + (t57 * t61 + t71 * t112)));
-    let t353 = t330 * t331 - t327 * t332
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t113 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t354 = t328 * t332 - t329 * t331
-        + p.ixx3
-            * (c_q2 * t104 - t14 * t60
-                + (t19 * t59 + t25 * t100 - (t18 * t57 + t13 * t94)));
-    let t355 = t333 * t335 - t334 * t336
-        + p.izz4
-            * (t62 * t123 + t107 * t196
-                + (t197 * t351 - t113 * t122 - (t61 * t193 + t112 * t198)));
-    let t356 = t40 * c_q4 - t185 - (t185 + t13 * t171)
-        + (t186 + t94 * s_q4 + (t186 + t71 * t170));
-    let t357 = t48 * t170 - t187 - (t187 + t100 * s_q4)
-        + (t42 * c_q4 - t188 - (t188 + t25 * t171));
-    let t358 = t336 * t337 - t333 * t338
-        + p.iyy4
-            * (t82 * t356 - t61 * t194 - (t113 * t195 + t83 * t357)
-                - (t62 * t124 + t53 * t191));
-    let t359 = t40 * s_q4 + t169 + (t169 + t13 * t170)
-        - (t94 * c_q4 - t172 - (t172 + t71 * t171));
-    let t360 = t334 * t338 - t335 * t337
-        + p.ixx4
-            * (t183 * t192 - t123 * t124
-                + (t193 * t194 + t160 * t359 + (t122 * t195 + t159 * t178)));
-    let t361 = p.l4 * t359;
-    let t362 = p.m4 * (t168 - t361);
-    let t363 = t107 * c_q5 - t250 - (t250 + t53 * t242)
-        + (t251 + t183 * s_q5 + (t251 + t196 * t243));
-    let t364 = t267 + t198 * t243 + (t267 + s_q5 * t359)
-        - (t112 * c_q5 - t252 + (t82 * t242 - t252));
-    let t365 = c_q5 * t351 - t269 - (t269 + t83 * t242)
-        + (t197 * t243 - t253 - (t253 + t178 * s_q5));
-    let t366 = t339 * t341 - t340 * t342
-        + p.izz5
-            * (t256 * t264 + t265 * t363
-                + (t257 * t260 + t266 * t364 + (t268 * t365 - t258 * t262)));
-    let t367 = t342 * t343 - t339 * t344
-        + p.iyy5
-            * (t194 * t260 + t259 * t356 - (t195 * t262 + t261 * t357)
-                - (t124 * t264 + t191 * t263));
-    let t368 = t183 * c_q5 - t248 - (t248 + t196 * t242)
-        - (t107 * s_q5 + t249 + (t249 + t53 * t243));
-    let t369 = c_q5 * t359 - t254 - (t254 + t198 * t242)
-        - (t82 * t243 - t244 - (t244 + t112 * s_q5));
-    let t370 = t178 * c_q5 - t246 + (t197 * t242 - t246)
-        + (t255 + t83 * t243 + (t255 + s_q5 * t351));
-    let t371 = t340 * t344 - t341 * t343
-        + p.ixx5
-            * (t192 * t368 - t124 * t256
-                + (t194 * t257 + t160 * t369 + (t195 * t258 + t159 * t370)));
-    let t372 = t168 + (-T::lit(2.0)) * t361;
-    let t373 = p.l5 * t369;
-    let t374 = p.m5 * (t372 - t373);
-    let t375 = p.l5 * t370;
-    let t376 = p.g * p.m5 + p.m5 * (t245 + t375);
-    let t377 = t345 * t347 - t346 * t348
-        + p.izz6
-            * (t264 * t294 + t307 * t363
-                + (t260 * t296 + t308 * t364 + (t309 * t365 - t262 * t300)));
-    let t378 = t348 * t349 - t345 * t350
-        + p.iyy6
-            * (t260 * t297
-                + t259
-                    * (c_q6 * t356 - t302 - (t302 + t160 * t284)
-                        - (t303 + t266 * t285 + (t303 + s_q6 * t369)))
-                - (t262 * t301
-                    + t261
-                        * (c_q6 * t357 - t304 - (t304 + t159 * t284)
-                            + (t268 * t285 - t305 - (t305 + s_q6 * t370))))
-                - (t264 * t295
-                    + t263
-                        * (t191 * c_q6 - t287 + (t192 * t284 - t287)
-                            + (t306 + t265 * t285 + (t306 + s_q6 * t368)))));
-    let t379 = c_q6 * t368 - t292 - (t292 + t265 * t284)
-        + (t192 * t285 - t286 - (t286 + t191 * s_q6));
-    let t380 = c_q6 * t369 - t288 - (t288 + t266 * t284)
-        + (t289 + t160 * t285 + (t289 + s_q6 * t356));
-    let t381 = t290 + t159 * t285 + (t290 + s_q6 * t357)
-        + (t268 * t284 - t291 + (c_q6 * t370 - t291));
-    let t382 = t346 * t350 - t347 * t349
-        + p.ixx6
-            * (t293 * t379 - t294 * t295
-                + (t296 * t297 + t298 * t380 + (t300 * t301 + t299 * t381)));
-    let t383 = p.m6 * (t372 + (-T::lit(2.0)) * t373 - p.l6 * t380);
-    let t384 = p.g * p.m6 + p.m6 * (t245 + T::lit(2.0) * t375 + p.l6 * t381);
-    let t385 = p.l5 * t368;
-    let t386 = p.m5 * (t247 - t385);
-    let t387 = p.m6 * (t247 + (-T::lit(2.0)) * t385 - p.l6 * t379);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = ddq1 * s_q2 + dq2 * t7;
+    let t9 = ddq1 * c_q2 - dq2 * t6;
+    let t10 = t5 + ddq1 * t0;
+    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = s_q2 * t11;
+    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t14 = dq2 * p.ixx2;
+    let t15 = p.iyy2 * t6;
+    let t16 = p.izz2 * t7;
+    let t17 = dq2 * c_q3 + s_q3 * t6;
+    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t19 = dq3 + t7;
+    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
+    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t22 = ddq3 + t9;
+    let t23 = t1 * t7;
+    let t24 = dq2 * t1;
+    let t25 = t10 + t1 * t9 - t6 * t24;
+    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
+    let t27 = t6 * t23 + (t12 + ddq2 * t1);
+    let t28 = c_q3 * t25 + s_q3 * t26;
+    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t30 = p.l3 * t19;
+    let t31 = p.l3 * t17;
+    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
+    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t34 = p.ixx3 * t17;
+    let t35 = p.iyy3 * t18;
+    let t36 = p.izz3 * t19;
+    let t37 = c_q4 * t18 + s_q4 * t19;
+    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t39 = dq4 + t17;
+    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
+    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t42 = ddq4 + t20;
+    let t43 = t2 * t19;
+    let t44 = t2 * t17;
+    let t45 = t28 + t2 * t22 - t18 * t44;
+    let t46 = t29 + (t19 * t43 + t17 * t44);
+    let t47 = t18 * t43 + (t27 + t2 * t20);
+    let t48 = c_q4 * t46 - s_q4 * t47;
+    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t50 = p.l4 * t38;
+    let t51 = p.l4 * t39;
+    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
+    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t54 = p.ixx4 * t39;
+    let t55 = p.iyy4 * t37;
+    let t56 = p.izz4 * t38;
+    let t57 = c_q5 * t39 + s_q5 * t37;
+    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t59 = dq5 + t38;
+    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
+    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t62 = ddq5 + t41;
+    let t63 = t3 * t38;
+    let t64 = t3 * t39;
+    let t65 = t45 + t3 * t41 - t37 * t64;
+    let t66 = t48 + (t38 * t63 + t39 * t64);
+    let t67 = t37 * t63 + (t49 + t3 * t42);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
+    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t74 = p.ixx5 * t57;
+    let t75 = p.iyy5 * t58;
+    let t76 = p.izz5 * t59;
+    let t77 = c_q6 * t58 + s_q6 * t59;
+    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t79 = dq6 + t57;
+    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t81 = ddq6 + t60;
+    let t82 = t4 * t59;
+    let t83 = t4 * t57;
+    let t84 = t69 + (t59 * t82 + t57 * t83);
+    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t86 = p.l6 * t78;
+    let t87 = p.l6 * t79;
+    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
+    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
+    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t91 = p.ixx6 * t79;
+    let t92 = p.iyy6 * t77;
+    let t93 = p.izz6 * t78;
+    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
+    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
+    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
+    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t98 = t72 + t88;
+    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t100 = t97 - t73;
+    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
+    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
+    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
+        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
+    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t105 = t52 + t104;
+    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t107 = t100 - t53;
+    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
+        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
+    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
+    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
+        + (t103 + t3 * t104);
+    let t111 = s_q4 * t106 + c_q4 * t107;
+    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
+        + (t108 - t2 * t111);
+    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
+    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
+        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
+    let t115 = c_q3 * (t32 + t105)
+        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t325 - t20 * t326))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t326 - t45 * t325))))
-                    + ((t48 * t82 + t71 * t83) * t352
-                        + ((t25 * t82 + t13 * t83) * t353
-                            + ((t49 + t63) * t114 + (t69 + t72) * t116
-                                + (t25 * t71 - t13 * t48) * t354)))
-                    + ((t82 * t197 - t83 * t198) * t355
-                        + ((t82 * t159 + t83 * t160) * t358
-                            + ((t128 * t160 + t138 * t159) * t360
-                                + ((t136 + t139) * t200 + (t125 - t129) * t362))))
-                    + ((t234 * t266 + t236 * t268) * t366
-                        + ((t159 * t259 + t160 * t261) * t367
-                            + ((t160 * t205 + t159 * t215) * t371
-                                + ((t203 - t206) * t374 + (t213 + t216) * t376))))
-                    + ((t234 * t308 + t236 * t309) * t377
-                        + ((t259 * (t282 - t205 * s_q6) + t261 * (t283 + t215 * s_q6))
-                            * t378
-                            + ((t273 * t298 - t277 * t299) * t382
-                                + ((t203 + (-T::lit(2.0)) * t206 - p.l6 * t273) * t383
-                                    + (t213 + T::lit(2.0) * t216 - p.l6 * t277) * t384)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t353
-                        + ((t78 - t80) * t115 + ((t64 - t66) * t114 + (t73 + t75) * t116)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t354))
-                    + ((t84 * t196 + (t85 * t198 - t197 * t310)) * t355
-                        + ((t82 * t161 - t83 * t162 - t53 * t163) * t358
-                            + ((t152 * t192 + (t131 * t160 + t142 * t159)) * t360
-                                + ((t151 - t153) * t199
-                                    + ((t140 + t143) * t200 + (t130 - t132) * t362)))))
-                    + ((t237 * t265 + (t238 * t266 - t268 * t311)) * t366
-                        + ((t161 * t259 - t162 * t261 - t163 * t263) * t367
-                            + ((t192 * t225 + (t160 * t208 + t159 * t312)) * t371
-                                + ((t224 - t226) * t386
-                                    + ((t207 - t209) * t374 + (t217 + t313) * t376)))))
-                    + ((t237 * t307 + (t238 * t308 - t309 * t311)) * t377
-                        + ((t259 * (t161 * c_q6 - t208 * s_q6)
-                            - t261 * (t162 * c_q6 - s_q6 * t312)
-                            - t263 * (t163 * c_q6 + t225 * s_q6)) * t378
-                            + ((t279 * t293 + (t274 * t298 + t299 * t314)) * t382
-                                + ((t224 + (-T::lit(2.0)) * t226 - p.l6 * t279) * t387
-                                    + ((t207 + (-T::lit(2.0)) * t209 - p.l6 * t274) * t383
-                                        + (t217 + T::lit(2.0) * t313 + p.l6 * t314) * t384))))),
-                t81 * t115 + (t68 * t114 + t77 * t116) + t352
-                    + ((t50 * t196 + (t86 * t197 - t87 * t198)) * t355
-                        + ((t53 * t166 + (t82 * t164 + t83 * t165)) * t358
-                            + ((t154 + t156) * t199
-                                + ((t144 + t146) * t200 + (t133 + t135) * t362))))
-                    + ((t239 * t265 + (t241 * t268 - t240 * t266)) * t366
-                        + ((t164 * t259 + t165 * t261 + t166 * t263) * t367
-                            + ((t160 * t211 + t159 * t219 - t192 * t228) * t371
-                                + ((t227 + t229) * t386
-                                    + ((t210 - t212) * t374 + (t218 + t220) * t376)))))
-                    + ((t239 * t307 + (t241 * t309 - t240 * t308)) * t377
-                        + ((t259 * (t164 * c_q6 - t211 * s_q6)
-                            + t261 * (t165 * c_q6 + t219 * s_q6)
-                            + t263 * (t166 * c_q6 + t228 * s_q6)) * t378
-                            + ((t280 * t293 + (t275 * t298 - t278 * t299)) * t382
-                                + ((t227 + T::lit(2.0) * t229 - p.l6 * t280) * t387
-                                    + ((t210 + (-T::lit(2.0)) * t212 - p.l6 * t275) * t383
-                                        + (t218 + T::lit(2.0) * t220 - p.l6 * t278) * t384))))),
-                t360 + (t150 * t200 - t315 * t362 - t158 * t199)
-                    + ((t192 * t231 + (t160 * t316 + t159 * t222)) * t371
-                        + ((t230 - t232) * t386
-                            + ((t317 - t318) * t374 + (t221 + t223) * t376))
-                        - (t198 * t259 + t261 * t319 + t167 * t263) * t367)
-                    + ((t157 * s_q5 * t307 + (t308 * (t160 * s_q5) - t149 * s_q5 * t309))
-                        * t377
-                        + ((t281 * t293 + (t298 * t320 + t299 * t321)) * t382
-                            + ((t230 + (-T::lit(2.0)) * t232 - p.l6 * t281) * t387
-                                + ((t317 + (-T::lit(2.0)) * t318 - p.l6 * t320) * t383
-                                    + (t221 + T::lit(2.0) * t223 + p.l6 * t321) * t384))
-                            - (t259 * (t198 * c_q6 + s_q6 * t316)
-                                + t261 * (c_q6 * t319 - t222 * s_q6)
-                                + t263 * (t167 * c_q6 + t231 * s_q6)) * t378)),
-                t366 + (t324 * t386 + (t322 * t374 + t323 * t376))
-                    + ((t265 * t307 + (t266 * t308 + t268 * t309)) * t377
-                        + ((t259 * (t259 * s_q6) + t261 * (t261 * s_q6)
-                            + t263 * (t263 * s_q6)) * t378
-                            + ((T::lit(2.0) * t324 + p.l6 * (t263 * c_q6)) * t387
-                                + ((T::lit(2.0) * t322 + p.l6 * (t259 * c_q6)) * t383
-                                    + (T::lit(2.0) * t323 + p.l6 * (t261 * c_q6)) * t384)))),
-                t382 - (p.l6 * t293 * t387 + (p.l6 * t298 * t383 - p.l6 * t299 * t384)),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
+                            + (s_q3 * t112 + c_q3 * t113))
+                        + c_q2
+                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
+                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
+                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
+                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                t114,
+                t108,
+                t103,
+                t95,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 935 additions, 1298 multiplications, 0 divisions, 6 sin_cos calls (2239 operations). Built from the structured form.
+/// Cost: 326 additions, 441 multiplications, 0 divisions, 6 sin_cos calls (773 operations). Built from the recursive form (2202 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -2488,796 +942,644 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = dq1 * t2;
-    let t5 = dq1 * t1;
-    let t6 = p.l1 * t4;
-    let t7 = p.l1 * t5;
-    let t8 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t9 = s_q1 * c_q2;
-    let t10 = t9 * p.l2;
-    let t11 = t8 + t10;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t9 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = t22 + t23;
-    let t25 = p.l2 * t13;
-    let t26 = c_q1 * s_q2;
-    let t27 = p.l2 * t26;
-    let t28 = c_q2 * p.l2;
-    let t29 = c_q1 * t26 + s_q1 * t13;
-    let t30 = s_q1 * t9 + c_q1 * t12;
-    let t31 = t1 * t14;
-    let t32 = dq2 * t17;
-    let t33 = t2 * t14;
-    let t34 = dq2 * t14;
-    let t35 = t1 * t17;
-    let t36 = t2 * t17;
-    let t37 = (-T::lit(2.0)) * t6;
-    let t38 = t31 + t4 * c_q2 + (t31 + s_q1 * t32);
-    let t39 = p.l2 * t38;
-    let t40 = T::lit(2.0) * t7;
-    let t41 = t5 * c_q2 - t33 + (c_q1 * t32 - t33);
-    let t42 = p.l2 * t41;
-    let t43 = p.l2 * t34;
-    let t44 = t35 - t4 * s_q2 + (t35 - s_q1 * t34);
-    let t45 = t36 + c_q1 * t34 + (t36 + t5 * s_q2);
-    let t46 = t20 * p.iyy2;
-    let t47 = t21 * p.izz2;
-    let t48 = (t37 - t39) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t49 = s_q1 * s_q3;
-    let t50 = t12 * c_q3 - t49;
-    let t51 = p.l3 * t50;
-    let t52 = s_q2 * c_q3;
-    let t53 = c_q1 * c_q3;
-    let t54 = s_q1 * c_q3;
-    let t55 = s_q2 * s_q3;
-    let t56 = c_q3 * dq3;
-    let t57 = c_q1 * t56 - t2 * s_q3;
-    let t58 = s_q3 * dq3;
-    let t59 = t57 + (t15 * c_q3 - t9 * t58);
-    let t60 = t1 * s_q3 + s_q1 * t56;
-    let t61 = t16 * c_q3 + t12 * t58 + t60;
-    let t62 = t17 * c_q3 - s_q2 * t58;
-    let t63 = t2 * c_q3 + c_q1 * t58 + (c_q2 * t60 - t14 * t49);
-    let t64 = t17 * s_q3 + s_q2 * t56;
-    let t65 = t22 + T::lit(2.0) * t23;
-    let t66 = t51 + t65;
-    let t67 = (-T::lit(2.0)) * t25;
-    let t68 = t13 * c_q3;
-    let t69 = p.l3 * t68;
-    let t70 = t67 - t69;
-    let t71 = t53 - t9 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = t8 + T::lit(2.0) * t10;
-    let t74 = c_q1 * s_q3;
-    let t75 = t9 * c_q3 + t74;
-    let t76 = p.l3 * t75;
-    let t77 = t73 + t76;
-    let t78 = T::lit(2.0) * t27;
-    let t79 = t26 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = t78 + t80;
-    let t82 = t54 + t12 * s_q3;
-    let t83 = p.l3 * t82;
-    let t84 = (-T::lit(2.0)) * t28;
-    let t85 = c_q2 * c_q3;
-    let t86 = p.l3 * t85;
-    let t87 = t84 - t86;
-    let t88 = p.l3 * t55;
-    let t89 = t53 - c_q2 * t49;
-    let t90 = t54 + c_q2 * t74;
-    let t91 = c_q2 * s_q3;
-    let t92 = s_q2 * t49;
-    let t93 = c_q2 * t53 - t49;
-    let t94 = t74 + c_q2 * t54;
-    let t95 = dq3 * t58;
-    let t96 = t2 * t56;
-    let t97 = t15 * t58;
-    let t98 = dq3 * t56;
-    let t99 = t16 * t58;
-    let t100 = t1 * t56;
-    let t101 = t17 * t58;
-    let t102 = t17 * t56;
-    let t103 = t1 * t58;
-    let t104 = t14 * t57;
-    let t105 = t2 * t58;
-    let t106 = t14 * t60;
-    let t107 = t37 + (-T::lit(2.0)) * t39;
-    let t108 = t96 + c_q1 * t95 + (t96 + t5 * s_q3);
-    let t109 = t108 + (t97 + t38 * c_q3 + (t97 + t9 * t98));
-    let t110 = p.l3 * t109;
-    let t111 = t40 + T::lit(2.0) * t42;
-    let t112 = t100 - t4 * s_q3 + (t100 - s_q1 * t95);
-    let t113 = t41 * c_q3 - t99 + (t12 * t98 - t99) + t112;
-    let t114 = p.l3 * t113;
-    let t115 = T::lit(2.0) * t43;
-    let t116 = t101 + t34 * c_q3 + (t101 + s_q2 * t98);
-    let t117 = p.l3 * t116;
-    let t118 = t1 * c_q3 - s_q1 * t58 + (c_q2 * t57 - t14 * t74);
-    let t119 = t102 - t34 * s_q3 + (t102 - s_q2 * t95);
-    let t120 = t103 + t4 * c_q3 + (t103 + s_q1 * t98)
-        + (t104 + c_q2 * t108 + (t104 + t32 * t74));
-    let t121 = t5 * c_q3 - t105 + (c_q1 * t98 - t105)
-        + (c_q2 * t112 - t106 - (t106 + t32 * t49));
-    let t122 = (t107 - t110) * p.m3;
-    let t123 = (t115 + t117) * p.m3;
-    let t124 = t66 * p.m3;
-    let t125 = t77 * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t126 = s_q2 * s_q4;
-    let t127 = c_q2 * c_q4;
-    let t128 = s_q4 * dq4;
-    let t129 = c_q4 * dq4;
-    let t130 = t17 * s_q4 + s_q2 * t129;
-    let t131 = t50 * t128 + t61 * c_q4 + (c_q1 * t130 - t2 * t126);
-    let t132 = t62 * c_q4 - t52 * t128 + (c_q2 * t129 - t14 * s_q4);
-    let t133 = t14 * c_q4 + c_q2 * t128 + (c_q3 * t130 - t58 * t126);
-    let t134 = t65 + T::lit(2.0) * t51;
-    let t135 = t26 * s_q4;
-    let t136 = t50 * c_q4;
-    let t137 = t135 - t136;
-    let t138 = p.l4 * t137;
-    let t139 = t134 - t138;
-    let t140 = t67 + (-T::lit(2.0)) * t69;
-    let t141 = t9 * s_q4 + t68 * c_q4;
-    let t142 = p.l4 * t141;
-    let t143 = t140 - t142;
-    let t144 = T::lit(2.0) * t72;
-    let t145 = t71 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t144 + t146;
-    let t148 = t73 + T::lit(2.0) * t76;
-    let t149 = t75 * c_q4;
-    let t150 = t149 - s_q1 * t126;
-    let t151 = p.l4 * t150;
-    let t152 = t148 + t151;
-    let t153 = t78 + T::lit(2.0) * t80;
-    let t154 = c_q2 * s_q4;
-    let t155 = t79 * c_q4 + c_q1 * t154;
-    let t156 = p.l4 * t155;
-    let t157 = t153 + t156;
-    let t158 = T::lit(2.0) * t83;
-    let t159 = t82 * c_q4;
-    let t160 = p.l4 * t159;
-    let t161 = t158 + t160;
-    let t162 = t50 * s_q4;
-    let t163 = s_q2 * c_q4;
-    let t164 = t162 + c_q1 * t163;
-    let t165 = p.l4 * t164;
-    let t166 = t84 + (-T::lit(2.0)) * t86;
-    let t167 = t85 * c_q4 - t126;
-    let t168 = p.l4 * t167;
-    let t169 = t166 - t168;
-    let t170 = T::lit(2.0) * t88;
-    let t171 = t55 * c_q4;
-    let t172 = p.l4 * t171;
-    let t173 = t170 + t172;
-    let t174 = t127 - t52 * s_q4;
-    let t175 = p.l4 * t174;
-    let t176 = t162 + t26 * c_q4;
-    let t177 = t13 * c_q4 + t75 * s_q4;
-    let t178 = t9 * c_q4 - t68 * s_q4;
-    let t179 = t12 * c_q4 - t79 * s_q4;
-    let t180 = t163 + c_q3 * t154;
-    let t181 = t71 * s_q4;
-    let t182 = t82 * s_q4;
-    let t183 = s_q3 * t126;
-    let t184 = t154 + c_q3 * t163;
-    let t185 = t18 * t129;
-    let t186 = dq4 * t128;
-    let t187 = dq4 * t129;
-    let t188 = t59 * t128;
-    let t189 = t61 * t128;
-    let t190 = t17 * t129;
-    let t191 = t2 * t130;
-    let t192 = t62 * t128;
-    let t193 = t14 * t129;
-    let t194 = t18 * t128;
-    let t195 = t59 * t129;
-    let t196 = t61 * t129;
-    let t197 = t19 * t128;
-    let t198 = t14 * t128;
-    let t199 = t58 * t130;
-    let t200 = t107 + (-T::lit(2.0)) * t110;
-    let t201 = t185 + t44 * s_q4 + (t185 - t13 * t186)
-        + (t188 + t75 * t187 + (t188 + t109 * c_q4));
-    let t202 = p.l4 * t201;
-    let t203 = t111 + T::lit(2.0) * t114;
-    let t204 = t190 - t34 * s_q4 + (t190 - s_q2 * t186);
-    let t205 = t50 * t187 - t189 + (t113 * c_q4 - t189)
-        + (c_q1 * t204 - t191 - (t191 + t5 * t126));
-    let t206 = p.l4 * t205;
-    let t207 = t115 + T::lit(2.0) * t117;
-    let t208 = t192 + t116 * c_q4 + (t192 + t52 * t187)
-        + (t193 + c_q2 * t186 + (t193 + t32 * s_q4));
-    let t209 = p.l4 * t208;
-    let t210 = t127 - c_q3 * t126;
-    let t211 = t18 * s_q4 + t13 * t129 - (t59 * c_q4 - t75 * t128);
-    let t212 = t18 * c_q4 - t13 * t128 + (t59 * s_q4 + t75 * t129);
-    let t213 = t50 * t129 - t61 * s_q4 + (t19 * c_q4 - t26 * t128);
-    let t214 = t44 * c_q4 - t194 - (t194 + t13 * t187)
-        - (t75 * t186 - t195 - (t195 - t109 * s_q4));
-    let t215 = t196 + t50 * t186 + (t196 + t113 * s_q4)
-        + (t197 + t45 * c_q4 + (t197 + t26 * t187));
-    let t216 = t32 * c_q4 - t198 + (c_q2 * t187 - t198)
-        + (c_q3 * t204 - t199 - (t199 + t98 * t126));
-    let t217 = t52 * c_q4 + t154;
-    let t218 = t136 - c_q1 * t126;
-    let t219 = t13 * s_q4 - t149;
-    let t220 = (t200 - t202) * p.m4;
-    let t221 = (t207 + t209) * p.m4;
-    let t222 = t139 * p.m4;
-    let t223 = t152 * p.m4;
-    let t224 = t143 * p.m4;
-    let t225 = t157 * p.m4;
-    let t226 = t169 * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t227 = s_q5 * dq5;
-    let t228 = c_q5 * dq5;
-    let t229 = t134 + (-T::lit(2.0)) * t138;
-    let t230 = t90 * s_q5;
-    let t231 = t137 * c_q5 + t230;
-    let t232 = p.l5 * t231;
-    let t233 = t229 - t232;
-    let t234 = t140 + (-T::lit(2.0)) * t142;
-    let t235 = t141 * c_q5 - t92 * s_q5;
-    let t236 = p.l5 * t235;
-    let t237 = t234 - t236;
-    let t238 = t144 + T::lit(2.0) * t146;
-    let t239 = t94 * s_q5 - t145 * c_q5;
-    let t240 = p.l5 * t239;
-    let t241 = t238 - t240;
-    let t242 = t148 + T::lit(2.0) * t151;
-    let t243 = t89 * s_q5;
-    let t244 = t150 * c_q5 + t243;
-    let t245 = p.l5 * t244;
-    let t246 = t242 + t245;
-    let t247 = t153 + T::lit(2.0) * t156;
-    let t248 = t158 + T::lit(2.0) * t160;
-    let t249 = t159 * c_q5 + t93 * s_q5;
-    let t250 = p.l5 * t249;
-    let t251 = t248 + t250;
-    let t252 = T::lit(2.0) * t165;
-    let t253 = t164 * c_q5;
-    let t254 = p.l5 * t253;
-    let t255 = t252 + t254;
-    let t256 = t166 + (-T::lit(2.0)) * t168;
-    let t257 = t167 * c_q5 - t91 * s_q5;
-    let t258 = p.l5 * t257;
-    let t259 = t256 - t258;
-    let t260 = t170 + T::lit(2.0) * t172;
-    let t261 = t171 * c_q5 + t52 * s_q5;
-    let t262 = p.l5 * t261;
-    let t263 = t260 + t262;
-    let t264 = (-T::lit(2.0)) * t175;
-    let t265 = t174 * c_q5;
-    let t266 = p.l5 * t265;
-    let t267 = t264 - t266;
-    let t268 = t90 * c_q5;
-    let t269 = t137 * s_q5 - t268;
-    let t270 = t89 * c_q5;
-    let t271 = t270 - t150 * s_q5;
-    let t272 = t91 * c_q5 + t167 * s_q5;
-    let t273 = t141 * s_q5 + t92 * c_q5;
-    let t274 = t52 * c_q5 - t171 * s_q5;
-    let t275 = t145 * s_q5 + t94 * c_q5;
-    let t276 = t93 * c_q5 - t159 * s_q5;
-    let t277 = dq5 * t228;
-    let t278 = dq5 * t227;
-    let t279 = t63 * t228;
-    let t280 = t131 * t227;
-    let t281 = t132 * t227;
-    let t282 = t64 * t228;
-    let t283 = t64 * t227;
-    let t284 = t132 * t228;
-    let t285 = t63 * t227;
-    let t286 = t131 * t228;
-    let t287 = t200 + (-T::lit(2.0)) * t202;
-    let t288 = t211 * t227;
-    let t289 = t201 * c_q5 - t288 - (t288 + t219 * t277)
-        + (t279 + t89 * t278 + (t279 + t121 * s_q5));
-    let t290 = p.l5 * t289;
-    let t291 = t203 + T::lit(2.0) * t206;
-    let t292 = t118 * t228;
-    let t293 = t218 * t277 - t280 + (t205 * c_q5 - t280)
-        + (t292 - t90 * t278 + (t292 - t120 * s_q5));
-    let t294 = p.l5 * t293;
-    let t295 = t207 + T::lit(2.0) * t209;
-    let t296 = t281 + t208 * c_q5 + (t281 + t217 * t277)
-        + (t282 + t119 * s_q5 + (t282 - t55 * t278));
-    let t297 = p.l5 * t296;
-    let t298 = t132 * c_q5 - t217 * t227 - (t64 * s_q5 + t55 * t228);
-    let t299 = t211 * c_q5 - t219 * t227 - (t89 * t228 - t63 * s_q5);
-    let t300 = t131 * c_q5 + t218 * t227 + (t90 * t228 + t118 * s_q5);
-    let t301 = t270 + t219 * s_q5;
-    let t302 = t219 * t228 + t211 * s_q5 - (t63 * c_q5 + t89 * t227);
-    let t303 = t268 + t218 * s_q5;
-    let t304 = t118 * c_q5 - t90 * t227 + (t218 * t228 - t131 * s_q5);
-    let t305 = t55 * c_q5 + t217 * s_q5;
-    let t306 = t64 * c_q5 - t55 * t227 + (t132 * s_q5 + t217 * t228);
-    let t307 = t217 * c_q5 - t55 * s_q5;
-    let t308 = t119 * c_q5 - t283 - (t283 + t55 * t277)
-        + (t284 - t217 * t278 + (t284 - t208 * s_q5));
-    let t309 = t219 * c_q5 - t243;
-    let t310 = t211 * t228;
-    let t311 = t310 - t219 * t278 + (t310 + t201 * s_q5)
-        - (t89 * t277 - t285 + (t121 * c_q5 - t285));
-    let t312 = t218 * c_q5 - t230;
-    let t313 = t118 * t227;
-    let t314 = t120 * c_q5 + t313 + (t313 + t90 * t277)
-        + (t286 + t218 * t278 + (t286 + t205 * s_q5));
-    let t315 = (t287 - t290) * p.m5;
-    let t316 = (t295 + t297) * p.m5;
-    let t317 = t233 * p.m5;
-    let t318 = t246 * p.m5;
-    let t319 = t237 * p.m5;
-    let t320 = t259 * p.m5;
-    let t321 = t241 * p.m5;
-    let t322 = t251 * p.m5;
-    let t323 = t263 * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t324 = s_q6 * dq6;
-    let t325 = c_q6 * dq6;
-    let t326 = t176 * s_q6;
-    let t327 = t231 * c_q6 + t326;
-    let t328 = t229 + (-T::lit(2.0)) * t232 - p.l6 * t327;
-    let t329 = t235 * c_q6 + t178 * s_q6;
-    let t330 = t234 + (-T::lit(2.0)) * t236 - p.l6 * t329;
-    let t331 = t239 * c_q6 + t181 * s_q6;
-    let t332 = t238 + (-T::lit(2.0)) * t240 - p.l6 * t331;
-    let t333 = t177 * s_q6;
-    let t334 = t333 - t244 * c_q6;
-    let t335 = t242 + T::lit(2.0) * t245 - p.l6 * t334;
-    let t336 = t182 * s_q6 - t249 * c_q6;
-    let t337 = t248 + T::lit(2.0) * t250 - p.l6 * t336;
-    let t338 = t257 * c_q6 - t180 * s_q6;
-    let t339 = t256 + (-T::lit(2.0)) * t258 - p.l6 * t338;
-    let t340 = t183 * s_q6 - t261 * c_q6;
-    let t341 = t260 + T::lit(2.0) * t262 - p.l6 * t340;
-    let t342 = t265 * c_q6 - t184 * s_q6;
-    let t343 = t264 + (-T::lit(2.0)) * t266 - p.l6 * t342;
-    let t344 = t176 * c_q6;
-    let t345 = t177 * c_q6;
-    let t346 = dq6 * t325;
-    let t347 = dq6 * t324;
-    let t348 = t133 * t325;
-    let t349 = t133 * t324;
-    let t350 = t299 * t324;
-    let t351 = t212 * t325;
-    let t352 = t289 * c_q6 - t350 - (t350 + t309 * t346)
-        + (t351 - t177 * t347 + (t351 + t214 * s_q6));
-    let t353 = t213 * t325;
-    let t354 = t300 * t324;
-    let t355 = t176 * t347 - t353 - (t353 - t215 * s_q6)
-        - (t312 * t346 - t354 + (t293 * c_q6 - t354));
-    let t356 = t298 * t324;
-    let t357 = t296 * c_q6 + t356 + (t356 + t307 * t346)
-        + (t348 + t210 * t347 + (t348 + t216 * s_q6));
-    let t358 = t210 * c_q6 - t307 * s_q6;
-    let t359 = t298 * c_q6 - t307 * t324 + (t210 * t325 - t133 * s_q6);
-    let t360 = t133 * c_q6 + t210 * t324 + (t307 * t325 + t298 * s_q6);
-    let t361 = t299 * c_q6 - t309 * t324 + (t177 * t325 + t212 * s_q6);
-    let t362 = t212 * c_q6 - t177 * t324 - (t309 * t325 + t299 * s_q6);
-    let t363 = t345 - t309 * s_q6;
-    let t364 = t344 + t312 * s_q6;
-    let t365 = t176 * t325 + t213 * s_q6 + (t312 * t324 + t300 * c_q6);
-    let t366 = t213 * c_q6 - t176 * t324 + (t312 * t325 - t300 * s_q6);
-    let t367 = t212 * t324;
-    let t368 = t299 * t325;
-    let t369 = t213 * t324;
-    let t370 = t300 * t325;
-    let t371 = t298 * t325;
-    let t372 = t307 * c_q6 + t210 * s_q6;
-    let t373 = t333 + t309 * c_q6;
-    let t374 = t312 * c_q6 - t326;
-    let t375 = (t287 + (-T::lit(2.0)) * t290 - p.l6 * t352) * p.m6;
-    let t376 = (t295 + T::lit(2.0) * t297 + p.l6 * t357) * p.m6;
-    let t377 = t328 * p.m6;
-    let t378 = t335 * p.m6;
-    let t379 = t330 * p.m6;
-    let t380 = t339 * p.m6;
-    let t381 = t332 * p.m6;
-    let t382 = t337 * p.m6;
-    let t383 = t341 * p.m6;
-    let t384 = t343 * p.m6;
-    let t385 = t50 * t89 + t75 * t90;
-    let t386 = p.izz3 * t385;
-    let t387 = t26 * t89 + t13 * t90;
-    let t388 = p.iyy3 * t387;
-    let t389 = t26 * t75 - t13 * t50;
-    let t390 = p.ixx3 * t389;
-    let t391 = t89 * t218 - t90 * t219;
-    let t392 = p.izz4 * t391;
-    let t393 = t89 * t176 + t90 * t177;
-    let t394 = p.iyy4 * t393;
-    let t395 = t137 * t177 + t150 * t176;
-    let t396 = p.ixx4 * t395;
-    let t397 = t269 * t309 + t271 * t312;
-    let t398 = p.izz5 * t397;
-    let t399 = t176 * t301 + t177 * t303;
-    let t400 = p.iyy5 * t399;
-    let t401 = t177 * t231 + t176 * t244;
-    let t402 = p.ixx5 * t401;
-    let t403 = t269 * t373 + t271 * t374;
-    let t404 = p.izz6 * t403;
-    let t405 = t301 * (t344 - t231 * s_q6) + t303 * (t345 + t244 * s_q6);
-    let t406 = p.iyy6 * t405;
-    let t407 = t327 * t363 - t334 * t364;
-    let t408 = p.ixx6 * t407;
-    let t409 = t9 * t89 - t12 * t90 - s_q2 * t55;
-    let t410 = c_q2 * t85 + (t13 * t68 + t26 * t79);
-    let t411 = s_q2 * t74;
-    let t412 = t91 * t217 + (t92 * t219 - t218 * t411);
-    let t413 = t89 * t178 - t90 * t179 - t55 * t180;
-    let t414 = t167 * t210 + (t141 * t177 + t155 * t176);
-    let t415 = t155 * s_q5 + c_q5 * t411;
-    let t416 = t272 * t307 + (t273 * t309 - t312 * t415);
-    let t417 = t178 * t301 - t179 * t303 - t180 * t305;
-    let t418 = t155 * c_q5 - s_q5 * t411;
-    let t419 = t210 * t257 + (t177 * t235 + t176 * t418);
-    let t420 = p.l5 * t418;
-    let t421 = t247 + t420;
-    let t422 = t272 * t372 + (t273 * t373 - t374 * t415);
-    let t423 = t301 * (t178 * c_q6 - t235 * s_q6) - t303 * (t179 * c_q6 - s_q6 * t418)
-        - t305 * (t180 * c_q6 + t257 * s_q6);
-    let t424 = t179 * s_q6 + c_q6 * t418;
-    let t425 = t338 * t358 + (t329 * t363 + t364 * t424);
-    let t426 = t247 + T::lit(2.0) * t420 + p.l6 * t424;
-    let t427 = t388 * t409 + (t70 * t124 + t81 * t125 + t390 * t410)
-        + (t392 * t412 + (t394 * t413 + (t143 * t222 + t157 * t223 + t396 * t414)))
-        + (t398 * t416 + (t400 * t417 + (t402 * t419 + (t237 * t317 + t318 * t421))))
-        + (t404 * t422 + (t406 * t423 + (t408 * t425 + (t330 * t377 + t378 * t426))));
-    let t428 = t52 * t217 + (t93 * t218 - t94 * t219);
-    let t429 = t55 * t183 + (t89 * t181 + t90 * t182);
-    let t430 = t274 * t307 + (t276 * t312 - t275 * t309);
-    let t431 = t181 * t301 + t182 * t303 + t183 * t305;
-    let t432 = t177 * t239 + t176 * t249 - t210 * t261;
-    let t433 = t274 * t372 + (t276 * t374 - t275 * t373);
-    let t434 = t301 * (t181 * c_q6 - t239 * s_q6) + t303 * (t182 * c_q6 + t249 * s_q6)
-        + t305 * (t183 * c_q6 + t261 * s_q6);
-    let t435 = t340 * t358 + (t331 * t363 - t336 * t364);
-    let t436 = t72 * t124 + t83 * t125 + t386
-        + (t392 * t428 + (t147 * t222 + t161 * t223 + t394 * t429))
-        + (t398 * t430 + (t400 * t431 + (t241 * t317 + t251 * t318 + t402 * t432)))
-        + (t404 * t433 + (t406 * t434 + (t332 * t377 + t337 * t378 + t408 * t435)));
-    let t437 = p.l4 * t177;
-    let t438 = t177 * c_q5;
-    let t439 = t210 * t265 + (t177 * t438 + t176 * t253);
-    let t440 = (-T::lit(2.0)) * t437;
-    let t441 = p.l5 * t438;
-    let t442 = t440 - t441;
-    let t443 = t136 - t135;
-    let t444 = t219 * t301 + t303 * t443 + t184 * t305;
-    let t445 = t174 * s_q5 * t372 + (t373 * (t177 * s_q5) - t164 * s_q5 * t374);
-    let t446 = c_q6 * t438 - t219 * s_q6;
-    let t447 = t253 * c_q6 + s_q6 * t443;
-    let t448 = t342 * t358 + (t363 * t446 + t364 * t447);
-    let t449 = t440 + (-T::lit(2.0)) * t441 - p.l6 * t446;
-    let t450 = t252 + T::lit(2.0) * t254 + p.l6 * t447;
-    let t451 = t301 * (t219 * c_q6 + s_q6 * t438) + t303 * (c_q6 * t443 - t253 * s_q6)
-        + t305 * (t184 * c_q6 + t265 * s_q6);
-    let t452 = t396 + (t165 * t223 - t222 * t437)
-        + (t402 * t439 + (t255 * t318 + t317 * t442) - t400 * t444)
-        + (t404 * t445 + (t408 * t448 + (t377 * t449 + t378 * t450) - t406 * t451));
-    let t453 = p.l5 * t301;
-    let t454 = p.l5 * t303;
-    let t455 = t307 * t372 + (t309 * t373 + t312 * t374);
-    let t456 = t301 * (t301 * s_q6) + t303 * (t303 * s_q6) + t305 * (t305 * s_q6);
-    let t457 = T::lit(2.0) * t453 + p.l6 * (t301 * c_q6);
-    let t458 = T::lit(2.0) * t454 + p.l6 * (t303 * c_q6);
-    let t459 = t398 + (t317 * t453 + t318 * t454)
-        + (t404 * t455 + (t406 * t456 + (t377 * t457 + t378 * t458)));
-    let t460 = p.l6 * t363;
-    let t461 = p.l6 * t364;
-    let t462 = t408 - (t377 * t460 - t378 * t461);
-    let t463 = p.izz4 * t412;
-    let t464 = p.iyy4 * t413;
-    let t465 = p.ixx4 * t414;
-    let t466 = p.izz5 * t416;
-    let t467 = p.iyy5 * t417;
-    let t468 = p.ixx5 * t419;
-    let t469 = p.m5 * t421;
-    let t470 = p.izz6 * t422;
-    let t471 = p.iyy6 * t423;
-    let t472 = p.ixx6 * t425;
-    let t473 = p.m6 * t426;
-    let t474 = t428 * t463 + (t173 * t226 + (t147 * t224 + t161 * t225) + t429 * t464)
-        + (t430 * t466
-            + (t431 * t467
-                + (t432 * t468 + (t263 * t320 + (t241 * t319 + t251 * t469)))))
-        + (t433 * t470
-            + (t434 * t471
-                + (t435 * t472 + (t341 * t380 + (t332 * t379 + t337 * t473)))));
-    let t475 = t465 + (t165 * t225 - t224 * t437 - t175 * t226)
-        + (t439 * t468 + (t267 * t320 + (t319 * t442 + t255 * t469)) - t444 * t467)
-        + (t445 * t470
-            + (t448 * t472 + (t343 * t380 + (t379 * t449 + t450 * t473)) - t451 * t471));
-    let t476 = p.l5 * t305;
-    let t477 = T::lit(2.0) * t476 + p.l6 * (t305 * c_q6);
-    let t478 = t466 + (t320 * t476 + (t319 * t453 + t454 * t469))
-        + (t455 * t470 + (t456 * t471 + (t380 * t477 + (t379 * t457 + t458 * t473))));
-    let t479 = p.l6 * t358;
-    let t480 = t472 - (t380 * t479 + (t379 * t460 - t461 * t473));
-    let t481 = p.izz5 * t430;
-    let t482 = p.iyy5 * t431;
-    let t483 = p.ixx5 * t432;
-    let t484 = p.izz6 * t433;
-    let t485 = p.iyy6 * t434;
-    let t486 = p.ixx6 * t435;
-    let t487 = t439 * t483 + (t267 * t323 + (t255 * t322 + t321 * t442)) - t444 * t482
-        + (t445 * t484
-            + (t448 * t486 + (t343 * t383 + (t381 * t449 + t382 * t450)) - t451 * t485));
-    let t488 = t481 + (t323 * t476 + (t321 * t453 + t322 * t454))
-        + (t455 * t484 + (t456 * t485 + (t383 * t477 + (t381 * t457 + t382 * t458))));
-    let t489 = t486 - (t383 * t479 + (t381 * t460 - t382 * t461));
-    let t490 = p.izz6 * t445;
-    let t491 = p.iyy6 * t451;
-    let t492 = p.ixx6 * t448;
-    let t493 = p.m6 * t449;
-    let t494 = p.m6 * t450;
-    let t495 = t455 * t490 + (t384 * t477 + (t457 * t493 + t458 * t494) - t456 * t491);
-    let t496 = t492 - (t384 * t479 + (t460 * t493 - t461 * t494));
-    let t497 = c_q2 * t17 + (t16 * t26 - t13 * t15);
-    let t498 = p.ixx2 * t497;
-    let t499 = c_q2 * t62 + (t26 * t61 - t13 * t59);
-    let t500 = t18 * t89 - t19 * t90 - t14 * t55;
-    let t501 = p.iyy3 * t500;
-    let t502 = p.ixx3 * t499;
-    let t503 = t52 * t64 + (t50 * t118 + t63 * t75);
-    let t504 = p.izz3 * t503;
-    let t505 = (t44 * t89 - t18 * t63 - (t19 * t118 - t45 * t90)
-        - (t14 * t64 + t32 * t55)) * p.iyy3 + (t502 * t503 - t499 * t504);
-    let t506 = t132 * t210 + (t177 * t211 + t131 * t176);
-    let t507 = t89 * t212 - t90 * t213 - t55 * t133;
-    let t508 = p.iyy4 * t507;
-    let t509 = p.ixx4 * t506;
-    let t510 = t64 * t217 + (t118 * t218 - t63 * t219);
-    let t511 = p.izz4 * t510;
-    let t512 = (t89 * t214 - t63 * t212 - (t118 * t213 - t90 * t215)
-        - (t64 * t133 + t55 * t216)) * p.iyy4 + (t509 * t510 - t506 * t511);
-    let t513 = t210 * t298 + (t177 * t299 + t176 * t300);
-    let t514 = t212 * t301 - t213 * t303 - t133 * t305;
-    let t515 = p.iyy5 * t514;
-    let t516 = p.ixx5 * t513;
-    let t517 = t306 * t307 + (t302 * t309 + t304 * t312);
-    let t518 = p.izz5 * t517;
-    let t519 = (t214 * t301 + t212 * t302 - (t213 * t304 - t215 * t303)
-        - (t216 * t305 + t133 * t306)) * p.iyy5 + (t516 * t517 - t513 * t518);
-    let t520 = t358 * t359 + (t361 * t363 + t364 * t365);
-    let t521 = t301 * t362 - t303 * t366 - t305 * t360;
-    let t522 = p.iyy6 * t521;
-    let t523 = p.ixx6 * t520;
-    let t524 = (t308 * t372 + t306 * t359
-        + (t311 * t373 + t302 * t361 - (t314 * t374 + t304 * t365))) * p.izz6
-        + (t520 * t522 - t521 * t523);
-    let t525 = t306 * t372 + (t302 * t373 + t304 * t374);
-    let t526 = p.izz6 * t525;
-    let t527 = (t302 * t362
-        + t301
-            * (t214 * c_q6 - t367 - (t367 + t177 * t346)
-                - (t368 - t309 * t347 + (t368 + t289 * s_q6)))
-        - (t304 * t366
-            - t303
-                * (t176 * t346 + t369 + (t369 + t215 * c_q6)
-                    + (t312 * t347 + t370 + (t370 + t293 * s_q6))))
-        - (t306 * t360
-            + t305
-                * (t210 * t346 - t349 + (t216 * c_q6 - t349)
-                    + (t371 - t307 * t347 + (t371 - t296 * s_q6))))) * p.iyy6
-        + (t523 * t525 - t520 * t526);
-    let t528 = (t40 + t42) * p.m2 + p.g * p.m2;
-    let t529 = tau3
-        - ((t62 * t64 + t52 * t119
-            + (t59 * t63 + t75 * t121 - (t50 * t120 + t61 * t118))) * p.izz3
-            + (t499 * t501 - t500 * t502));
-    let t530 = tau4
-        + ((t19 * t61 + t26 * t113 - (t18 * t59 - t13 * t109)
-            - (t14 * t62 + c_q2 * t116)) * p.ixx3 + (t500 * t504 - t501 * t503));
-    let t531 = (t111 + t114) * p.m3 + p.g * p.m3;
-    let t532 = tau5
-        + ((t64 * t132 + t119 * t217
-            - (t120 * t218 + t118 * t131 + (t121 * t219 + t63 * t211))) * p.izz4
-            + (t506 * t508 - t507 * t509));
-    let t533 = tau4
-        - ((t211 * t212 + t177 * t201 + (t176 * t205 + t131 * t213)
-            - (t132 * t133 + t208 * t210)) * p.ixx4 + (t507 * t511 - t508 * t510));
-    let t534 = (t203 + t206) * p.m4 + p.g * p.m4;
-    let t535 = tau5
-        - ((t298 * t306 + t307 * t308
-            + (t299 * t302 + t309 * t311 - (t312 * t314 + t300 * t304))) * p.izz5
-            + (t513 * t515 - t514 * t516));
-    let t536 = tau6
-        + ((t212 * t299 + t177 * t289 + (t176 * t293 + t213 * t300)
-            - (t210 * t296 + t133 * t298)) * p.ixx5 + (t514 * t518 - t515 * t517));
-    let t537 = (t291 + t294) * p.m5 + p.g * p.m5;
-    let t538 = tau6
-        - ((t361 * t362 + t352 * t363 + (t365 * t366 - t355 * t364)
-            - (t357 * t358 + t359 * t360)) * p.ixx6 + (t521 * t526 - t522 * t525));
-    let t539 = (t291 + T::lit(2.0) * t294 - p.l6 * t355) * p.m6 + p.g * p.m6;
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t11 = s_q2 * t10;
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t6;
+    let t14 = p.izz2 * t7;
+    let t15 = dq2 * c_q3 + s_q3 * t6;
+    let t16 = c_q3 * t6 - dq2 * s_q3;
+    let t17 = dq3 + t7;
+    let t18 = t1 * t7;
+    let t19 = dq2 * t1;
+    let t20 = c_q2 * t10 + (t7 * t18 + dq2 * t19);
+    let t21 = p.l3 * t17;
+    let t22 = p.l3 * t15;
+    let t23 = p.ixx3 * t15;
+    let t24 = p.iyy3 * t16;
+    let t25 = p.izz3 * t17;
+    let t26 = c_q4 * t16 + s_q4 * t17;
+    let t27 = c_q4 * t17 - s_q4 * t16;
+    let t28 = dq4 + t15;
+    let t29 = t2 * t17;
+    let t30 = t2 * t15;
+    let t31 = p.l4 * t27;
+    let t32 = p.l4 * t28;
+    let t33 = p.ixx4 * t28;
+    let t34 = p.iyy4 * t26;
+    let t35 = p.izz4 * t27;
+    let t36 = c_q5 * t28 + s_q5 * t26;
+    let t37 = c_q5 * t26 - s_q5 * t28;
+    let t38 = dq5 + t27;
+    let t39 = t3 * t27;
+    let t40 = t3 * t28;
+    let t41 = p.l5 * t38;
+    let t42 = p.l5 * t36;
+    let t43 = p.ixx5 * t36;
+    let t44 = p.iyy5 * t37;
+    let t45 = p.izz5 * t38;
+    let t46 = c_q6 * t37 + s_q6 * t38;
+    let t47 = c_q6 * t38 - s_q6 * t37;
+    let t48 = dq6 + t36;
+    let t49 = t4 * t38;
+    let t50 = t4 * t36;
+    let t51 = p.l6 * t47;
+    let t52 = p.l6 * t48;
+    let t53 = p.ixx6 * t48;
+    let t54 = p.iyy6 * t46;
+    let t55 = p.izz6 * t47;
+    let t56 = dq3 * t16 + s_q3 * t8;
+    let t57 = c_q3 * t8 - dq3 * t15;
+    let t58 = dq4 * t27 + (c_q4 * t57 - s_q4 * t9);
+    let t59 = dq4 * t26 + (s_q4 * t57 + c_q4 * t9);
+    let t60 = dq5 * t37 + (c_q5 * t56 + s_q5 * t58);
+    let t61 = c_q5 * t58 - s_q5 * t56 - dq5 * t36;
+    let t62 = dq6 * t46 + (s_q6 * t61 + c_q6 * t59);
+    let t63 = t47 * t53 - t48 * t55 + p.iyy6 * (dq6 * t47 + (c_q6 * t61 - s_q6 * t59));
+    let t64 = p.m2 * (t5 - p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t65 = t5 - t1 * t9 - t6 * t19;
+    let t66 = t11 + t6 * t18;
+    let t67 = s_q3 * t20 + c_q3 * t65;
+    let t68 = c_q3 * t20 - s_q3 * t65;
+    let t69 = p.m3 * (t67 - p.l3 * t9 - t16 * t22);
+    let t70 = p.m3 * (t16 * t21 + (p.l3 * t56 + t66));
+    let t71 = t67 - t2 * t9 - t16 * t30;
+    let t72 = t17 * t29 + t15 * t30 + t68;
+    let t73 = t16 * t29 + (t2 * t56 + t66);
+    let t74 = c_q4 * t72 - s_q4 * t73;
+    let t75 = s_q4 * t72 + c_q4 * t73;
+    let t76 = p.m4 * (t71 - p.l4 * t59 - t26 * t32);
+    let t77 = p.m4 * (t26 * t31 + (p.l4 * t56 + t75));
+    let t78 = t71 - t3 * t59 - t26 * t40;
+    let t79 = t27 * t39 + t28 * t40 + t74;
+    let t80 = t26 * t39 + (t3 * t56 + t75);
+    let t81 = c_q5 * t78 + s_q5 * t79;
+    let t82 = c_q5 * t79 - s_q5 * t78;
+    let t83 = p.m5 * (t81 - p.l5 * t59 - t37 * t42);
+    let t84 = p.m5 * (t37 * t41 + (p.l5 * t60 + t80));
+    let t85 = t38 * t49 + t36 * t50 + t82;
+    let t86 = t37 * t49 + (t4 * t60 + t80);
+    let t87 = p.m6 * (t81 - t4 * t59 - t37 * t50 - p.l6 * t62 - t46 * t52);
+    let t88 = p.m6 * (t47 * t51 + t48 * t52 + (c_q6 * t85 - s_q6 * t86));
+    let t89 = p.m6 * (t46 * t51 + (p.l6 * t60 + (s_q6 * t85 + c_q6 * t86)));
+    let t90 = t46 * t55 - t47 * t54 + p.ixx6 * t60 + p.l6 * t89;
+    let t91 = t48 * t54 - t46 * t53 - p.izz6 * t62 + p.l6 * t87;
+    let t92 = s_q6 * t88 - c_q6 * t89;
+    let t93 = t83 + t87;
+    let t94 = p.m5 * (t38 * t41 + t36 * t42 + t82) + (c_q6 * t88 + s_q6 * t89);
+    let t95 = t92 - t84;
+    let t96 = t37 * t45 - t38 * t44 + p.ixx5 * t60 + p.l5 * t84 + (t90 - t4 * t92);
+    let t97 = t38 * t43 - t36 * t45 + p.iyy5 * t61 + (c_q6 * t63 - s_q6 * t91);
+    let t98 = t36 * t44 - t37 * t43 - p.izz5 * t59 + p.l5 * t83
+        + (s_q6 * t63 + c_q6 * t91 + t4 * t87);
+    let t99 = c_q5 * t93 - s_q5 * t94;
+    let t100 = t76 + t99;
+    let t101 = p.m4 * (t27 * t31 + t28 * t32 + t74) + (s_q5 * t93 + c_q5 * t94);
+    let t102 = t95 - t77;
+    let t103 = t26 * t35 - t27 * t34 + p.ixx4 * t56 + p.l4 * t77
+        + (c_q5 * t96 - s_q5 * t97 - t3 * t95);
+    let t104 = t27 * t33 - t28 * t35 + p.iyy4 * t58 + (s_q5 * t96 + c_q5 * t97);
+    let t105 = t28 * t34 - t26 * t33 - p.izz4 * t59 + p.l4 * t76 + (t98 + t3 * t99);
+    let t106 = s_q4 * t101 + c_q4 * t102;
+    let t107 = t16 * t25 - t17 * t24 + p.ixx3 * t56 + p.l3 * t70 + (t103 - t2 * t106);
+    let t108 = t17 * t23 - t15 * t25 + p.iyy3 * t57 + (c_q4 * t104 - s_q4 * t105);
+    let t109 = t15 * t24 - t16 * t23 - p.izz3 * t9 + p.l3 * t69
+        + (s_q4 * t104 + c_q4 * t105 + t2 * t100);
+    let t110 = c_q3 * (t69 + t100)
+        - s_q3 * (p.m3 * (t17 * t21 + t15 * t22 + t68) + (c_q4 * t101 - s_q4 * t102));
+    let t111 = p.m2 * (p.l2 * p.l2);
+    let t112 = p.m3 * (p.l3 * p.l3);
+    let t113 = p.m4 * (p.l4 * p.l4);
+    let t114 = p.m5 * (p.l5 * p.l5);
+    let t115 = p.l6 * p.m6;
+    let t116 = p.m6 * (p.l6 * p.l6);
+    let t117 = p.ixx6 + t116;
+    let t118 = p.izz6 + t116;
+    let t119 = c_q6 * t115;
+    let t120 = s_q6 * t115;
+    let t121 = c_q6 * t118;
+    let t122 = t4 * t119;
+    let t123 = T::lit(2.0) * t122;
+    let t124 = p.m6 * (t4 * t4);
+    let t125 = p.m5 + p.m6;
+    let t126 = p.l5 * p.m5 + (t119 + p.m6 * t4);
+    let t127 = p.ixx5 + t114 + (t117 + t123 + t124);
+    let t128 = s_q5 * t126;
+    let t129 = c_q5 * t126;
+    let t130 = s_q5 * t127;
+    let t131 = t3 * t129;
+    let t132 = T::lit(2.0) * t131;
+    let t133 = t125 * (t3 * t3);
+    let t134 = p.m4 + t125;
+    let t135 = p.l4 * p.m4 + (t129 + t3 * t125);
+    let t136 = s_q4 * t120 - c_q4 * t135;
+    let t137 = s_q4 * t135 + c_q4 * t120;
+    let t138 = t2 * t136;
+    let t139 = (-T::lit(2.0)) * t138;
+    let t140 = t134 * (t2 * t2);
+    let t141 = p.m3 + t134;
+    let t142 = t136 - t2 * t134 - p.l3 * p.m3;
+    let t143 = s_q3 * t128 + c_q3 * t142;
+    let t144 = t1 * t143;
+    let t145 = (-T::lit(2.0)) * t144;
+    let t146 = t141 * (t1 * t1);
+    let t147 = s_q3 * t137;
+    let t148 = s_q4 * t128;
+    let t149 = c_q3 * t129 - s_q3 * (c_q4 * t128);
+    let t150 = t117 + t122;
+    let t151 = s_q5 * t120;
+    let t152 = c_q5 * t120;
+    let t153 = s_q5 * t150;
+    let t154 = t3 * t151;
+    let t155 = c_q5 * t150 + t3 * t119;
+    let t156 = s_q4 * t152 - c_q4 * t119;
+    let t157 = c_q4 * t153 + s_q4 * t154;
+    let t158 = t155 - t2 * t156;
+    let t159 = s_q4 * t153 - c_q4 * t154 - t2 * t151;
+    let t160 = c_q3 * t151 + s_q3 * (c_q4 * t152 + s_q4 * t119);
+    let t161 = c_q3 * t158 - s_q3 * t157 - t1 * t156;
+    let t162 = s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 - t1 * t160)
+        - t0 * t160;
+    let t163 = p.iyy5
+        + (t123 + (s_q6 * (s_q6 * t118) + c_q6 * (c_q6 * p.iyy6) - (t122 + t122)));
+    let t164 = p.ixx4 + t113
+        + (t133 + (t132 + (c_q5 * (c_q5 * t127) + s_q5 * (s_q5 * t163))));
+    let t165 = p.ixx3 + t112 + (t140 + (t139 + t164));
+    let t166 = c_q5 * t163;
+    let t167 = t3 * t128 + (c_q5 * t130 - s_q5 * t166);
+    let t168 = s_q6 * p.iyy6;
+    let t169 = c_q6 * t168 - s_q6 * t121 - t4 * t120;
+    let t170 = s_q5 * t169;
+    let t171 = c_q4 * t167 + s_q4 * t170;
+    let t172 = t2 * t128 + t171;
+    let t173 = c_q3 * t172;
+    let t174 = s_q3 * t165 + t173;
+    let t175 = s_q3 * t172;
+    let t176 = p.iyy4 + (t132 + (s_q5 * t130 + c_q5 * t166 - (t131 + t131)));
+    let t177 = c_q5 * t169;
+    let t178 = t177 - t3 * t120;
+    let t179 = s_q4 * t178;
+    let t180 = c_q4 * t178;
+    let t181 = p.izz5 + t114 + (t124 + (t123 + (c_q6 * t121 + s_q6 * t168)));
+    let t182 = p.izz4 + t113 + (t133 + (t132 + t181));
+    let t183 = p.iyy3
+        + (t139
+            + (t138 + t138
+                + (c_q4 * (c_q4 * t176 - t179) - s_q4 * (t180 - s_q4 * t182))));
+    let t184 = t175 + c_q3 * t183;
+    let t185 = s_q4 * t167 - c_q4 * t170;
+    let t186 = t180 + s_q4 * t176;
+    let t187 = t179 + c_q4 * t182;
+    let t188 = c_q4 * t186 - s_q4 * t187 - t2 * t137;
+    let t189 = s_q3 * t185 + c_q3 * t188;
+    let t190 = t189 - t1 * t137;
+    let t191 = p.izz3 + t112 + (t140 + (t139 + (s_q4 * t186 + c_q4 * t187)));
+    let t192 = c_q3 * t185 - s_q3 * t188;
+    let t193 = s_q2 * (t1 * (c_q3 * t128 - s_q3 * t142) + (c_q3 * t174 - s_q3 * t184))
+        + c_q2 * t192;
+    let t194 = s_q2 * t189 + c_q2 * (t191 - t144) - t0 * t143;
+    let t195 = t164 - t138;
+    let t196 = s_q2 * (s_q3 * t195 + c_q3 * t171) + c_q2 * (t185 - t1 * t147)
+        - t0 * t147;
+    let t197 = t131 + t181;
+    let t198 = c_q4 * t177 - s_q4 * t197;
+    let t199 = t2 * t148 + t170;
+    let t200 = t2 * t129 + (s_q4 * t177 + c_q4 * t197);
+    let t201 = t0 * t149
+        + (s_q2 * (c_q3 * t198 - s_q3 * t199) + c_q2 * (t1 * t149 + t200));
+    let t202 = c_q3 * t195 - s_q3 * t171 - t1 * t136;
+    let t203 = -(t1 * t148 + (c_q3 * t199 + s_q3 * t198));
+    let t204 = -t170;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-                        + (t30 * (t30 * p.izz2)
-                            + (t29 * (t29 * p.iyy2)
-                                + (t24 * (t24 * p.m2) + t11 * (t11 * p.m2))))
-                        + (t385 * t386
-                            + (t387 * t388 + (t66 * t124 + t77 * t125 + t389 * t390)))
-                        + (t391 * t392
-                            + (t393 * t394 + (t139 * t222 + t152 * t223 + t395 * t396)))
-                        + (t397 * t398
-                            + (t399 * t400 + (t233 * t317 + t246 * t318 + t401 * t402)))
-                        + (t403 * t404
-                            + (t405 * t406 + (t328 * t377 + t335 * t378 + t407 * t408))),
-                    t427,
-                    t436,
-                    t452,
-                    t459,
-                    t462,
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t141) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (c_q2 * (t143 - t1 * t141 - p.l2 * p.m2) + s_q2 * t137))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t145 + (t144 + t144 + (s_q3 * t174 + c_q3 * t184))))
+                                        + c_q2 * t190)
+                                    + c_q2
+                                        * (s_q2 * t190
+                                            + c_q2 * (p.izz2 + t111 + (t146 + (t145 + t191))))))),
+                    t193,
+                    t194,
+                    t196,
+                    t201,
+                    t162,
                 ],
                 [
-                    t427,
-                    p.ixx2
-                        + (t28 * (t28 * p.m2)
-                            + (t25 * (t25 * p.m2) + t27 * (t27 * p.m2)))
-                        + (t409 * (p.iyy3 * t409)
-                            + (t87 * (t87 * p.m3)
-                                + (t70 * (t70 * p.m3) + t81 * (t81 * p.m3))
-                                + t410 * (p.ixx3 * t410)))
-                        + (t412 * t463
-                            + (t413 * t464
-                                + (t169 * t226 + (t143 * t224 + t157 * t225)
-                                    + t414 * t465)))
-                        + (t416 * t466
-                            + (t417 * t467
-                                + (t419 * t468
-                                    + (t259 * t320 + (t237 * t319 + t421 * t469)))))
-                        + (t422 * t470
-                            + (t423 * t471
-                                + (t425 * t472
-                                    + (t339 * t380 + (t330 * t379 + t426 * t473))))),
-                    t474,
-                    t475,
-                    t478,
-                    t480,
+                    t193,
+                    p.ixx2 + t111
+                        + (t146
+                            + (t145
+                                + (c_q3 * (c_q3 * t165 - t175)
+                                    - s_q3 * (t173 - s_q3 * t183)))),
+                    t192,
+                    t202,
+                    t203,
+                    t161,
+                ],
+                [t194, t192, t191, t185, t200, t159],
+                [t196, t202, t185, t164, t204, t155],
+                [t201, t203, t200, t204, t181, T::lit(0.0)],
+                [t162, t161, t159, t155, T::lit(0.0), t117],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    tau1
+                        - (p.l1 * (p.m1 * t5)
+                            + (s_q2
+                                * (t7 * t12 - dq2 * t14 + p.iyy2 * t8
+                                    + (s_q3 * t107 + c_q3 * t108))
+                                + c_q2
+                                    * (dq2 * t13 - t6 * t12 - p.izz2 * t9 + p.l2 * t64
+                                        + (t109 + t1 * t110)) + t0 * (t64 + t110))),
+                    tau2
+                        - (t6 * t14 - t7 * t13 + p.l2 * (p.m2 * (t11 + t6 * (p.l2 * t7)))
+                            + (c_q3 * t107 - s_q3 * t108 - t1 * (t106 - t70))),
+                    tau3 - t109,
+                    tau4 - t103,
+                    tau5 - t98,
+                    tau6 - t90,
+                ],
+            ]),
+        ),
+    )
+}
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 366 additions, 522 multiplications, 0 divisions, 6 sin_cos calls (894 operations). Built from the recursive form (2216 with the structured form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = c_q1 * p.g;
+    let t7 = dq1 * s_q2;
+    let t8 = dq1 * c_q2;
+    let t9 = dq2 * t8;
+    let t10 = dq2 * t7;
+    let t11 = dq1 * (dq1 * t0);
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t7;
+    let t14 = p.izz2 * t8;
+    let t15 = dq2 * c_q3 + s_q3 * t7;
+    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t17 = dq3 + t8;
+    let t18 = t1 * t8;
+    let t19 = dq2 * t1;
+    let t20 = p.l3 * t17;
+    let t21 = p.l3 * t15;
+    let t22 = p.ixx3 * t15;
+    let t23 = p.iyy3 * t16;
+    let t24 = p.izz3 * t17;
+    let t25 = c_q4 * t16 + s_q4 * t17;
+    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t27 = dq4 + t15;
+    let t28 = t2 * t17;
+    let t29 = t2 * t15;
+    let t30 = p.l4 * t26;
+    let t31 = p.l4 * t27;
+    let t32 = p.ixx4 * t27;
+    let t33 = p.iyy4 * t25;
+    let t34 = p.izz4 * t26;
+    let t35 = c_q5 * t27 + s_q5 * t25;
+    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t37 = dq5 + t26;
+    let t38 = t3 * t26;
+    let t39 = t3 * t27;
+    let t40 = p.l5 * t37;
+    let t41 = p.l5 * t35;
+    let t42 = p.ixx5 * t35;
+    let t43 = p.iyy5 * t36;
+    let t44 = p.izz5 * t37;
+    let t45 = c_q6 * t36 + s_q6 * t37;
+    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t47 = dq6 + t35;
+    let t48 = t4 * t37;
+    let t49 = t4 * t35;
+    let t50 = p.l6 * t46;
+    let t51 = p.l6 * t47;
+    let t52 = p.ixx6 * t47;
+    let t53 = p.iyy6 * t45;
+    let t54 = p.izz6 * t46;
+    let t55 = s_q2 * t11;
+    let t56 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
+    let t57 = dq3 * t16 + s_q3 * t9;
+    let t58 = c_q3 * t9 - dq3 * t15;
+    let t59 = t7 * t19 + t1 * t10;
+    let t60 = t8 * t18 + dq2 * t19 + c_q2 * t11;
+    let t61 = t7 * t18 + t55;
+    let t62 = s_q3 * t60 - c_q3 * t59;
+    let t63 = s_q3 * t59 + c_q3 * t60;
+    let t64 = p.m3 * (t62 - p.l3 * t10 - t16 * t21);
+    let t65 = p.m3 * (t16 * t20 + (t61 + p.l3 * t57));
+    let t66 = dq4 * t26 + (c_q4 * t58 - s_q4 * t10);
+    let t67 = dq4 * t25 + (s_q4 * t58 + c_q4 * t10);
+    let t68 = t62 - t2 * t10 - t16 * t29;
+    let t69 = t17 * t28 + t15 * t29 + t63;
+    let t70 = t16 * t28 + (t61 + t2 * t57);
+    let t71 = c_q4 * t69 - s_q4 * t70;
+    let t72 = s_q4 * t69 + c_q4 * t70;
+    let t73 = p.m4 * (t68 - p.l4 * t67 - t25 * t31);
+    let t74 = p.m4 * (t25 * t30 + (t72 + p.l4 * t57));
+    let t75 = dq5 * t36 + (c_q5 * t57 + s_q5 * t66);
+    let t76 = c_q5 * t66 - s_q5 * t57 - dq5 * t35;
+    let t77 = t68 - t3 * t67 - t25 * t39;
+    let t78 = t26 * t38 + t27 * t39 + t71;
+    let t79 = t25 * t38 + (t72 + t3 * t57);
+    let t80 = c_q5 * t77 + s_q5 * t78;
+    let t81 = c_q5 * t78 - s_q5 * t77;
+    let t82 = p.m5 * (t80 - p.l5 * t67 - t36 * t41);
+    let t83 = p.m5 * (t36 * t40 + (t79 + p.l5 * t75));
+    let t84 = dq6 * t45 + (s_q6 * t76 + c_q6 * t67);
+    let t85 = t37 * t48 + t35 * t49 + t81;
+    let t86 = t36 * t48 + (t79 + t4 * t75);
+    let t87 = p.m6 * (t80 - t4 * t67 - t36 * t49 - p.l6 * t84 - t45 * t51);
+    let t88 = p.m6 * (t46 * t50 + t47 * t51 + (c_q6 * t85 - s_q6 * t86));
+    let t89 = p.m6 * (t45 * t50 + (s_q6 * t85 + c_q6 * t86 + p.l6 * t75));
+    let t90 = t46 * t52 - t47 * t54 + p.iyy6 * (dq6 * t46 + (c_q6 * t76 - s_q6 * t67));
+    let t91 = p.l6 * t89 + (t45 * t54 - t46 * t53 + p.ixx6 * t75);
+    let t92 = p.l6 * t87 + (t47 * t53 - t45 * t52 - p.izz6 * t84);
+    let t93 = s_q6 * t88 - c_q6 * t89;
+    let t94 = t82 + t87;
+    let t95 = p.m5 * (t37 * t40 + t35 * t41 + t81) + (c_q6 * t88 + s_q6 * t89);
+    let t96 = t93 - t83;
+    let t97 = p.l5 * t83 + (t36 * t44 - t37 * t43 + p.ixx5 * t75) + (t91 - t4 * t93);
+    let t98 = t37 * t42 - t35 * t44 + p.iyy5 * t76 + (c_q6 * t90 - s_q6 * t92);
+    let t99 = p.l5 * t82 + (t35 * t43 - t36 * t42 - p.izz5 * t67)
+        + (s_q6 * t90 + c_q6 * t92 + t4 * t87);
+    let t100 = c_q5 * t94 - s_q5 * t95;
+    let t101 = t73 + t100;
+    let t102 = p.m4 * (t26 * t30 + t27 * t31 + t71) + (s_q5 * t94 + c_q5 * t95);
+    let t103 = t96 - t74;
+    let t104 = p.l4 * t74 + (t25 * t34 - t26 * t33 + p.ixx4 * t57)
+        + (c_q5 * t97 - s_q5 * t98 - t3 * t96);
+    let t105 = t26 * t32 - t27 * t34 + p.iyy4 * t66 + (s_q5 * t97 + c_q5 * t98);
+    let t106 = p.l4 * t73 + (t27 * t33 - t25 * t32 - p.izz4 * t67) + (t99 + t3 * t100);
+    let t107 = s_q4 * t102 + c_q4 * t103;
+    let t108 = p.l3 * t65 + (t16 * t24 - t17 * t23 + p.ixx3 * t57) + (t104 - t2 * t107);
+    let t109 = t17 * t22 - t15 * t24 + p.iyy3 * t58 + (c_q4 * t105 - s_q4 * t106);
+    let t110 = p.l3 * t64 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
+        + (s_q4 * t105 + c_q4 * t106 + t2 * t101);
+    let t111 = c_q3 * (t64 + t101)
+        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t63) + (c_q4 * t102 - s_q4 * t103));
+    let t112 = c_q2 * t6;
+    let t113 = s_q2 * t6;
+    let t114 = p.m2 * t5;
+    let t115 = c_q3 * t5 + s_q3 * t112;
+    let t116 = c_q3 * t112 - s_q3 * t5;
+    let t117 = p.m3 * t115;
+    let t118 = p.m3 * t113;
+    let t119 = c_q4 * t116 - s_q4 * t113;
+    let t120 = s_q4 * t116 + c_q4 * t113;
+    let t121 = p.m4 * t115;
+    let t122 = p.m4 * t120;
+    let t123 = c_q5 * t115 + s_q5 * t119;
+    let t124 = c_q5 * t119 - s_q5 * t115;
+    let t125 = p.m5 * t123;
+    let t126 = p.m5 * t120;
+    let t127 = p.m6 * t123;
+    let t128 = p.m6 * (c_q6 * t124 - s_q6 * t120);
+    let t129 = p.m6 * (s_q6 * t124 + c_q6 * t120);
+    let t130 = p.l6 * t129;
+    let t131 = p.l6 * t127;
+    let t132 = s_q6 * t128 - c_q6 * t129;
+    let t133 = s_q6 * t131;
+    let t134 = t125 + t127;
+    let t135 = p.m5 * t124 + (c_q6 * t128 + s_q6 * t129);
+    let t136 = t132 - t126;
+    let t137 = p.l5 * t126 + (t130 - t4 * t132);
+    let t138 = p.l5 * t125 + (c_q6 * t131 + t4 * t127);
+    let t139 = c_q5 * t134 - s_q5 * t135;
+    let t140 = s_q5 * t137 - c_q5 * t133;
+    let t141 = t121 + t139;
+    let t142 = p.m4 * t119 + (s_q5 * t134 + c_q5 * t135);
+    let t143 = t136 - t122;
+    let t144 = p.l4 * t122 + (c_q5 * t137 + s_q5 * t133 - t3 * t136);
+    let t145 = p.l4 * t121 + (t138 + t3 * t139);
+    let t146 = s_q4 * t142 + c_q4 * t143;
+    let t147 = c_q4 * t140 - s_q4 * t145;
+    let t148 = p.l3 * t118 + (t144 - t2 * t146);
+    let t149 = p.l3 * t117 + (s_q4 * t140 + c_q4 * t145 + t2 * t141);
+    let t150 = c_q3 * (t117 + t141) - s_q3 * (p.m3 * t116 + (c_q4 * t142 - s_q4 * t143));
+    let t151 = p.m2 * (p.l2 * p.l2);
+    let t152 = p.m3 * (p.l3 * p.l3);
+    let t153 = p.m4 * (p.l4 * p.l4);
+    let t154 = p.m5 * (p.l5 * p.l5);
+    let t155 = p.l6 * p.m6;
+    let t156 = p.m6 * (p.l6 * p.l6);
+    let t157 = p.ixx6 + t156;
+    let t158 = p.izz6 + t156;
+    let t159 = c_q6 * t155;
+    let t160 = s_q6 * t155;
+    let t161 = c_q6 * t158;
+    let t162 = t4 * t159;
+    let t163 = T::lit(2.0) * t162;
+    let t164 = p.m6 * (t4 * t4);
+    let t165 = p.m5 + p.m6;
+    let t166 = p.l5 * p.m5 + (t159 + p.m6 * t4);
+    let t167 = p.ixx5 + t154 + (t157 + t163 + t164);
+    let t168 = s_q5 * t166;
+    let t169 = c_q5 * t166;
+    let t170 = s_q5 * t167;
+    let t171 = t3 * t169;
+    let t172 = T::lit(2.0) * t171;
+    let t173 = t165 * (t3 * t3);
+    let t174 = p.m4 + t165;
+    let t175 = p.l4 * p.m4 + (t169 + t3 * t165);
+    let t176 = s_q4 * t160 - c_q4 * t175;
+    let t177 = s_q4 * t175 + c_q4 * t160;
+    let t178 = t2 * t176;
+    let t179 = (-T::lit(2.0)) * t178;
+    let t180 = t174 * (t2 * t2);
+    let t181 = p.m3 + t174;
+    let t182 = t176 - t2 * t174 - p.l3 * p.m3;
+    let t183 = s_q3 * t168 + c_q3 * t182;
+    let t184 = t1 * t183;
+    let t185 = (-T::lit(2.0)) * t184;
+    let t186 = t181 * (t1 * t1);
+    let t187 = s_q3 * t177;
+    let t188 = s_q4 * t168;
+    let t189 = c_q3 * t169 - s_q3 * (c_q4 * t168);
+    let t190 = t157 + t162;
+    let t191 = s_q5 * t160;
+    let t192 = c_q5 * t160;
+    let t193 = s_q5 * t190;
+    let t194 = t3 * t191;
+    let t195 = c_q5 * t190 + t3 * t159;
+    let t196 = s_q4 * t192 - c_q4 * t159;
+    let t197 = c_q4 * t193 + s_q4 * t194;
+    let t198 = t195 - t2 * t196;
+    let t199 = s_q4 * t193 - c_q4 * t194 - t2 * t191;
+    let t200 = c_q3 * t191 + s_q3 * (c_q4 * t192 + s_q4 * t159);
+    let t201 = c_q3 * t198 - s_q3 * t197 - t1 * t196;
+    let t202 = s_q2 * (s_q3 * t198 + c_q3 * t197) + c_q2 * (t199 - t1 * t200)
+        - t0 * t200;
+    let t203 = p.iyy5
+        + (t163 + (s_q6 * (s_q6 * t158) + c_q6 * (c_q6 * p.iyy6) - (t162 + t162)));
+    let t204 = p.ixx4 + t153
+        + (t173 + (t172 + (c_q5 * (c_q5 * t167) + s_q5 * (s_q5 * t203))));
+    let t205 = p.ixx3 + t152 + (t180 + (t179 + t204));
+    let t206 = c_q5 * t203;
+    let t207 = t3 * t168 + (c_q5 * t170 - s_q5 * t206);
+    let t208 = s_q6 * p.iyy6;
+    let t209 = c_q6 * t208 - s_q6 * t161 - t4 * t160;
+    let t210 = s_q5 * t209;
+    let t211 = c_q4 * t207 + s_q4 * t210;
+    let t212 = t2 * t168 + t211;
+    let t213 = c_q3 * t212;
+    let t214 = s_q3 * t205 + t213;
+    let t215 = s_q3 * t212;
+    let t216 = p.iyy4 + (t172 + (s_q5 * t170 + c_q5 * t206 - (t171 + t171)));
+    let t217 = c_q5 * t209;
+    let t218 = t217 - t3 * t160;
+    let t219 = s_q4 * t218;
+    let t220 = c_q4 * t218;
+    let t221 = p.izz5 + t154 + (t164 + (t163 + (c_q6 * t161 + s_q6 * t208)));
+    let t222 = p.izz4 + t153 + (t173 + (t172 + t221));
+    let t223 = p.iyy3
+        + (t179
+            + (t178 + t178
+                + (c_q4 * (c_q4 * t216 - t219) - s_q4 * (t220 - s_q4 * t222))));
+    let t224 = t215 + c_q3 * t223;
+    let t225 = s_q4 * t207 - c_q4 * t210;
+    let t226 = t220 + s_q4 * t216;
+    let t227 = t219 + c_q4 * t222;
+    let t228 = c_q4 * t226 - s_q4 * t227 - t2 * t177;
+    let t229 = s_q3 * t225 + c_q3 * t228;
+    let t230 = t229 - t1 * t177;
+    let t231 = p.izz3 + t152 + (t180 + (t179 + (s_q4 * t226 + c_q4 * t227)));
+    let t232 = c_q3 * t225 - s_q3 * t228;
+    let t233 = s_q2 * (t1 * (c_q3 * t168 - s_q3 * t182) + (c_q3 * t214 - s_q3 * t224))
+        + c_q2 * t232;
+    let t234 = s_q2 * t229 + c_q2 * (t231 - t184) - t0 * t183;
+    let t235 = t204 - t178;
+    let t236 = s_q2 * (s_q3 * t235 + c_q3 * t211) + c_q2 * (t225 - t1 * t187)
+        - t0 * t187;
+    let t237 = t171 + t221;
+    let t238 = c_q4 * t217 - s_q4 * t237;
+    let t239 = t2 * t188 + t210;
+    let t240 = t2 * t169 + (s_q4 * t217 + c_q4 * t237);
+    let t241 = t0 * t189
+        + (s_q2 * (c_q3 * t238 - s_q3 * t239) + c_q2 * (t1 * t189 + t240));
+    let t242 = c_q3 * t235 - s_q3 * t211 - t1 * t176;
+    let t243 = -(t1 * t188 + (c_q3 * t239 + s_q3 * t238));
+    let t244 = -t210;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t181) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (c_q2 * (t183 - t1 * t181 - p.l2 * p.m2) + s_q2 * t177))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t185 + (t184 + t184 + (s_q3 * t214 + c_q3 * t224))))
+                                        + c_q2 * t230)
+                                    + c_q2
+                                        * (s_q2 * t230
+                                            + c_q2 * (p.izz2 + t151 + (t186 + (t185 + t231))))))),
+                    t233,
+                    t234,
+                    t236,
+                    t241,
+                    t202,
                 ],
                 [
-                    t436,
-                    t474,
-                    p.izz3
-                        + (t88 * (t88 * p.m3)
-                            + (t72 * (t72 * p.m3) + t83 * (t83 * p.m3)))
-                        + (t428 * (p.izz4 * t428)
-                            + (t173 * (t173 * p.m4)
-                                + (t147 * (t147 * p.m4) + t161 * (t161 * p.m4))
-                                + t429 * (p.iyy4 * t429)))
-                        + (t430 * t481
-                            + (t431 * t482
-                                + (t263 * t323 + (t241 * t321 + t251 * t322)
-                                    + t432 * t483)))
-                        + (t433 * t484
-                            + (t434 * t485
-                                + (t341 * t383 + (t332 * t381 + t337 * t382)
-                                    + t435 * t486))),
-                    t487,
-                    t488,
-                    t489,
+                    t233,
+                    p.ixx2 + t151
+                        + (t186
+                            + (t185
+                                + (c_q3 * (c_q3 * t205 - t215)
+                                    - s_q3 * (t213 - s_q3 * t223)))),
+                    t232,
+                    t242,
+                    t243,
+                    t201,
                 ],
+                [t234, t232, t231, t225, t240, t199],
+                [t236, t242, t225, t204, t244, t195],
+                [t241, t243, t240, t244, t221, T::lit(0.0)],
+                [t202, t201, t199, t195, T::lit(0.0), t157],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
                 [
-                    t452,
-                    t475,
-                    t487,
-                    p.ixx4
-                        + (t175 * (t175 * p.m4)
-                            + (t165 * (t165 * p.m4) + t437 * (p.m4 * t437)))
-                        + (t444 * (p.iyy5 * t444)
-                            + (t439 * (p.ixx5 * t439)
-                                + (t267 * (t267 * p.m5)
-                                    + (t255 * (t255 * p.m5) + t442 * (p.m5 * t442)))))
-                        + (t445 * t490
-                            + (t451 * t491
-                                + (t448 * t492
-                                    + (t343 * t384 + (t449 * t493 + t450 * t494))))),
-                    t495,
-                    t496,
-                ],
-                [
-                    t459,
-                    t478,
-                    t488,
-                    t495,
-                    p.izz5
-                        + (t476 * (p.m5 * t476)
-                            + (t453 * (p.m5 * t453) + t454 * (p.m5 * t454)))
-                        + (t455 * (p.izz6 * t455)
-                            + (t456 * (p.iyy6 * t456)
-                                + (t477 * (p.m6 * t477)
-                                    + (t457 * (p.m6 * t457) + t458 * (p.m6 * t458))))),
-                    T::lit(0.0),
-                ],
-                [
-                    t462,
-                    t480,
-                    t489,
-                    t496,
-                    T::lit(0.0),
-                    p.ixx6
-                        + (t479 * (p.m6 * t479)
-                            + (t460 * (p.m6 * t460) + t461 * (p.m6 * t461))),
+                    s_q2
+                        * (t8 * t12 - dq2 * t14 + p.iyy2 * t9
+                            + (s_q3 * t108 + c_q3 * t109))
+                        + c_q2
+                            * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t56
+                                + (t110 + t1 * t111)) + t0 * (t111 - t56),
+                    t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t55))
+                        + (c_q3 * t108 - s_q3 * t109 - t1 * (t107 - t65)),
+                    t110,
+                    t104,
+                    t99,
+                    t91,
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + (t3 * (t6 * p.m1) - t0 * (t7 * p.m1 + p.m1 * p.g))
-                        - (t30
-                            * (tau3
-                                + ((t2 * t15 + t5 * t9 - (t1 * t16 + t4 * t12)) * p.izz2
-                                    + (t46 * t497 - t20 * t498)))
-                            + (t29
-                                * ((c_q1 * t44 - t2 * t18 - (t1 * t19 - s_q1 * t45))
-                                    * p.iyy2 + (t21 * t498 - t47 * t497))
-                                + (t24 * t48 + t11 * t528)))
-                        + (t385 * t529
-                            - (t387 * t505 + (t389 * t530 + (t66 * t122 + t77 * t531))))
-                        + (t395 * t533 - (t139 * t220 + t152 * t534) - t393 * t512
-                            - t391 * t532)
-                        + (t397 * t535
-                            - (t399 * t519
-                                + (t401 * t536 + (t233 * t315 + t246 * t537))))
-                        + (t407 * t538 - (t328 * t375 + t335 * t539) - t405 * t527
-                            - t403 * t524),
-                    tau2 - (t20 * t47 - t21 * t46)
-                        + (t28 * (t43 * p.m2) + (t25 * t48 - t27 * t528))
-                        - (t409 * t505
-                            + (t410 * t530 + (t87 * t123 + (t70 * t122 + t81 * t531))))
-                        + (t414 * t533 - (t169 * t221 + (t143 * t220 + t157 * t534))
-                            - t413 * t512 - t412 * t532)
-                        + (t416 * t535
-                            - (t417 * t519
-                                + (t419 * t536
-                                    + (t259 * t316 + (t237 * t315 + t421 * t537)))))
-                        + (t425 * t538 - (t339 * t376 + (t330 * t375 + t426 * t539))
-                            - t423 * t527 - t422 * t524),
-                    t529 - (t88 * t123 + (t72 * t122 + t83 * t531))
-                        - (t428 * t532
-                            + (t429 * t512
-                                + (t173 * t221 + (t147 * t220 + t161 * t534))))
-                        + (t430 * t535
-                            - (t431 * t519
-                                + (t432 * t536
-                                    + (t263 * t316 + (t241 * t315 + t251 * t537)))))
-                        + (t435 * t538 - (t341 * t376 + (t332 * t375 + t337 * t539))
-                            - t434 * t527 - t433 * t524),
-                    t533 + (t175 * t221 + (t220 * t437 - t165 * t534))
-                        + (t444 * t519
-                            - (t439 * t536
-                                + (t267 * t316 + (t315 * t442 + t255 * t537))))
-                        + (t451 * t527
-                            + (t448 * t538 - (t343 * t376 + (t375 * t449 + t450 * t539)))
-                            - t445 * t524),
-                    t535 - (t316 * t476 + (t315 * t453 + t454 * t537))
-                        - (t455 * t524
-                            + (t456 * t527
-                                + (t376 * t477 + (t375 * t457 + t458 * t539)))),
-                    t538 + (t376 * t479 + (t375 * t460 - t461 * t539)),
+                    p.l1 * (p.m1 * t5)
+                        + (s_q2 * (s_q3 * t148 + c_q3 * t147)
+                            + c_q2 * (p.l2 * t114 + (t149 + t1 * t150))
+                            + t0 * (t114 + t150)),
+                    p.l2 * (p.m2 * t113)
+                        + (c_q3 * t148 - s_q3 * t147 - t1 * (t146 - t118)),
+                    t149,
+                    t144,
+                    t138,
+                    t130,
                 ],
             ]),
         ),
@@ -3285,7 +1587,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 208 additions, 366 multiplications, 0 divisions, 6 sin_cos calls (580 operations). Built from the structured form.
+/// Cost: 222 additions, 326 multiplications, 0 divisions, 6 sin_cos calls (554 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -3295,181 +1597,181 @@ pub fn coupling_matrix<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
     let t1 = p.l1 * c_q1;
-    let t2 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q1 * c_q2;
-    let t4 = t3 * p.l2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = T::lit(2.0) * t1;
+    let t2 = s_q1 * c_q2;
+    let t3 = t2 * p.l2;
+    let t4 = c_q1 * c_q2;
+    let t5 = s_q1 * s_q2;
+    let t6 = p.l2 * t4;
+    let t7 = t1 + t1 + t6;
     let t8 = p.l2 * t5;
-    let t9 = p.l2 * t6;
+    let t9 = t3 + (t0 + t0);
     let t10 = c_q1 * s_q2;
     let t11 = p.l2 * t10;
     let t12 = c_q2 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t13 = s_q1 * s_q3;
-    let t14 = t5 * c_q3 - t13;
+    let t14 = t4 * c_q3 - t13;
     let t15 = p.l3 * t14;
     let t16 = s_q2 * c_q3;
     let t17 = c_q1 * c_q3;
     let t18 = s_q1 * c_q3;
     let t19 = s_q2 * s_q3;
-    let t20 = t7 + T::lit(2.0) * t8;
-    let t21 = (-T::lit(2.0)) * t9;
-    let t22 = t6 * c_q3;
-    let t23 = p.l3 * t22;
-    let t24 = t17 - t3 * s_q3;
+    let t20 = t15 + (t6 + t7);
+    let t21 = t5 * c_q3;
+    let t22 = p.l3 * t21;
+    let t23 = t8 + t8 + t22;
+    let t24 = t17 - t2 * s_q3;
     let t25 = p.l3 * t24;
-    let t26 = t2 + T::lit(2.0) * t4;
-    let t27 = c_q1 * s_q3;
-    let t28 = t3 * c_q3 + t27;
-    let t29 = p.l3 * t28;
-    let t30 = T::lit(2.0) * t11;
-    let t31 = t10 * c_q3;
-    let t32 = p.l3 * t31;
-    let t33 = t18 + t5 * s_q3;
+    let t26 = c_q1 * s_q3;
+    let t27 = t2 * c_q3 + t26;
+    let t28 = p.l3 * t27;
+    let t29 = t3 + t9 + t28;
+    let t30 = t10 * c_q3;
+    let t31 = p.l3 * t30;
+    let t32 = t11 + t11 + t31;
+    let t33 = t18 + t4 * s_q3;
     let t34 = p.l3 * t33;
-    let t35 = (-T::lit(2.0)) * t12;
-    let t36 = c_q2 * c_q3;
-    let t37 = p.l3 * t36;
+    let t35 = c_q2 * c_q3;
+    let t36 = p.l3 * t35;
+    let t37 = t12 + t12 + t36;
     let t38 = p.l3 * t19;
     let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t27;
+    let t40 = t18 + c_q2 * t26;
     let t41 = c_q2 * s_q3;
     let t42 = s_q2 * t13;
     let t43 = c_q2 * t17 - t13;
-    let t44 = t27 + c_q2 * t18;
+    let t44 = t26 + c_q2 * t18;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t45 = s_q2 * s_q4;
     let t46 = c_q2 * c_q4;
-    let t47 = t20 + T::lit(2.0) * t15;
-    let t48 = t10 * s_q4;
-    let t49 = t14 * c_q4;
-    let t50 = t48 - t49;
-    let t51 = p.l4 * t50;
-    let t52 = t21 + (-T::lit(2.0)) * t23;
-    let t53 = t3 * s_q4 + t22 * c_q4;
-    let t54 = p.l4 * t53;
-    let t55 = T::lit(2.0) * t25;
-    let t56 = t24 * c_q4;
-    let t57 = p.l4 * t56;
-    let t58 = t26 + T::lit(2.0) * t29;
-    let t59 = t28 * c_q4;
-    let t60 = t59 - s_q1 * t45;
-    let t61 = p.l4 * t60;
-    let t62 = t30 + T::lit(2.0) * t32;
-    let t63 = c_q2 * s_q4;
-    let t64 = t31 * c_q4 + c_q1 * t63;
-    let t65 = p.l4 * t64;
-    let t66 = T::lit(2.0) * t34;
-    let t67 = t33 * c_q4;
-    let t68 = p.l4 * t67;
+    let t47 = t10 * s_q4;
+    let t48 = t14 * c_q4;
+    let t49 = t47 - t48;
+    let t50 = p.l4 * t49;
+    let t51 = t15 + t20 - t50;
+    let t52 = t2 * s_q4 + t21 * c_q4;
+    let t53 = p.l4 * t52;
+    let t54 = t22 + t23 + t53;
+    let t55 = t24 * c_q4;
+    let t56 = p.l4 * t55;
+    let t57 = t25 + t25 + t56;
+    let t58 = t27 * c_q4;
+    let t59 = t58 - s_q1 * t45;
+    let t60 = p.l4 * t59;
+    let t61 = t28 + t29 + t60;
+    let t62 = c_q2 * s_q4;
+    let t63 = t30 * c_q4 + c_q1 * t62;
+    let t64 = p.l4 * t63;
+    let t65 = t31 + t32 + t64;
+    let t66 = t33 * c_q4;
+    let t67 = p.l4 * t66;
+    let t68 = t34 + t34 + t67;
     let t69 = t14 * s_q4;
     let t70 = s_q2 * c_q4;
     let t71 = t69 + c_q1 * t70;
     let t72 = p.l4 * t71;
-    let t73 = t35 + (-T::lit(2.0)) * t37;
-    let t74 = t36 * c_q4 - t45;
-    let t75 = p.l4 * t74;
-    let t76 = T::lit(2.0) * t38;
-    let t77 = t19 * c_q4;
-    let t78 = p.l4 * t77;
+    let t73 = t35 * c_q4 - t45;
+    let t74 = p.l4 * t73;
+    let t75 = t36 + t37 + t74;
+    let t76 = t19 * c_q4;
+    let t77 = p.l4 * t76;
+    let t78 = t38 + t38 + t77;
     let t79 = t46 - t16 * s_q4;
     let t80 = p.l4 * t79;
     let t81 = t69 + t10 * c_q4;
-    let t82 = t6 * c_q4 + t28 * s_q4;
-    let t83 = t3 * c_q4 - t22 * s_q4;
-    let t84 = t5 * c_q4 - t31 * s_q4;
-    let t85 = t70 + c_q3 * t63;
+    let t82 = t5 * c_q4 + t27 * s_q4;
+    let t83 = t2 * c_q4 - t21 * s_q4;
+    let t84 = t4 * c_q4 - t30 * s_q4;
+    let t85 = t70 + c_q3 * t62;
     let t86 = t24 * s_q4;
     let t87 = t33 * s_q4;
     let t88 = s_q3 * t45;
-    let t89 = t63 + c_q3 * t70;
+    let t89 = t62 + c_q3 * t70;
     let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t63;
-    let t92 = t49 - c_q1 * t45;
-    let t93 = t6 * s_q4 - t59;
+    let t91 = t16 * c_q4 + t62;
+    let t92 = t48 - c_q1 * t45;
+    let t93 = t5 * s_q4 - t58;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t94 = t47 + (-T::lit(2.0)) * t51;
-    let t95 = t40 * s_q5;
-    let t96 = t50 * c_q5 + t95;
-    let t97 = p.l5 * t96;
-    let t98 = t52 + (-T::lit(2.0)) * t54;
-    let t99 = t53 * c_q5 - t42 * s_q5;
-    let t100 = p.l5 * t99;
-    let t101 = t55 + T::lit(2.0) * t57;
-    let t102 = t44 * s_q5 - t56 * c_q5;
-    let t103 = p.l5 * t102;
-    let t104 = t58 + T::lit(2.0) * t61;
-    let t105 = t39 * s_q5;
-    let t106 = t60 * c_q5 + t105;
-    let t107 = p.l5 * t106;
-    let t108 = t62 + T::lit(2.0) * t65;
-    let t109 = t66 + T::lit(2.0) * t68;
-    let t110 = t67 * c_q5 + t43 * s_q5;
-    let t111 = p.l5 * t110;
-    let t112 = T::lit(2.0) * t72;
-    let t113 = t71 * c_q5;
-    let t114 = p.l5 * t113;
-    let t115 = t73 + (-T::lit(2.0)) * t75;
-    let t116 = t74 * c_q5 - t41 * s_q5;
-    let t117 = p.l5 * t116;
-    let t118 = t76 + T::lit(2.0) * t78;
-    let t119 = t77 * c_q5 + t16 * s_q5;
-    let t120 = p.l5 * t119;
-    let t121 = (-T::lit(2.0)) * t80;
-    let t122 = t79 * c_q5;
-    let t123 = p.l5 * t122;
-    let t124 = t40 * c_q5;
-    let t125 = t50 * s_q5 - t124;
-    let t126 = t39 * c_q5;
-    let t127 = t126 - t60 * s_q5;
-    let t128 = t41 * c_q5 + t74 * s_q5;
-    let t129 = t53 * s_q5 + t42 * c_q5;
-    let t130 = t16 * c_q5 - t77 * s_q5;
-    let t131 = t56 * s_q5 + t44 * c_q5;
-    let t132 = t43 * c_q5 - t67 * s_q5;
-    let t133 = t126 + t93 * s_q5;
-    let t134 = t124 + t92 * s_q5;
-    let t135 = t19 * c_q5 + t91 * s_q5;
-    let t136 = t91 * c_q5 - t19 * s_q5;
-    let t137 = t93 * c_q5 - t105;
-    let t138 = t92 * c_q5 - t95;
+    let t94 = t40 * s_q5;
+    let t95 = t49 * c_q5 + t94;
+    let t96 = p.l5 * t95;
+    let t97 = t51 - t50 - t96;
+    let t98 = t52 * c_q5 - t42 * s_q5;
+    let t99 = p.l5 * t98;
+    let t100 = t53 + t54 + t99;
+    let t101 = t44 * s_q5 - t55 * c_q5;
+    let t102 = p.l5 * t101;
+    let t103 = t56 + t57 - t102;
+    let t104 = t39 * s_q5;
+    let t105 = t59 * c_q5 + t104;
+    let t106 = p.l5 * t105;
+    let t107 = t60 + t61 + t106;
+    let t108 = t66 * c_q5 + t43 * s_q5;
+    let t109 = p.l5 * t108;
+    let t110 = t67 + t68 + t109;
+    let t111 = t71 * c_q5;
+    let t112 = p.l5 * t111;
+    let t113 = t72 + t72 + t112;
+    let t114 = t73 * c_q5 - t41 * s_q5;
+    let t115 = p.l5 * t114;
+    let t116 = t74 + t75 + t115;
+    let t117 = t76 * c_q5 + t16 * s_q5;
+    let t118 = p.l5 * t117;
+    let t119 = t77 + t78 + t118;
+    let t120 = t79 * c_q5;
+    let t121 = p.l5 * t120;
+    let t122 = t80 + t80 + t121;
+    let t123 = t40 * c_q5;
+    let t124 = t49 * s_q5 - t123;
+    let t125 = t39 * c_q5;
+    let t126 = t125 - t59 * s_q5;
+    let t127 = t41 * c_q5 + t73 * s_q5;
+    let t128 = t52 * s_q5 + t42 * c_q5;
+    let t129 = t16 * c_q5 - t76 * s_q5;
+    let t130 = t55 * s_q5 + t44 * c_q5;
+    let t131 = t43 * c_q5 - t66 * s_q5;
+    let t132 = t125 + t93 * s_q5;
+    let t133 = t123 + t92 * s_q5;
+    let t134 = t19 * c_q5 + t91 * s_q5;
+    let t135 = t91 * c_q5 - t19 * s_q5;
+    let t136 = t93 * c_q5 - t104;
+    let t137 = t92 * c_q5 - t94;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t139 = t81 * s_q6;
-    let t140 = t96 * c_q6 + t139;
-    let t141 = t99 * c_q6 + t83 * s_q6;
-    let t142 = t102 * c_q6 + t86 * s_q6;
-    let t143 = t82 * s_q6;
-    let t144 = t143 - t106 * c_q6;
-    let t145 = t87 * s_q6 - t110 * c_q6;
-    let t146 = t116 * c_q6 - t85 * s_q6;
-    let t147 = t88 * s_q6 - t119 * c_q6;
-    let t148 = t122 * c_q6 - t89 * s_q6;
-    let t149 = t81 * c_q6;
-    let t150 = t82 * c_q6;
-    let t151 = t90 * c_q6 - t136 * s_q6;
-    let t152 = t150 - t137 * s_q6;
-    let t153 = t149 + t138 * s_q6;
-    let t154 = t136 * c_q6 + t90 * s_q6;
-    let t155 = t143 + t137 * c_q6;
-    let t156 = t138 * c_q6 - t139;
-    let t157 = s_q2 * t27;
-    let t158 = t64 * s_q5 + c_q5 * t157;
-    let t159 = t64 * c_q5 - s_q5 * t157;
-    let t160 = p.l5 * t159;
-    let t161 = t84 * s_q6 + c_q6 * t159;
+    let t138 = t81 * s_q6;
+    let t139 = t95 * c_q6 + t138;
+    let t140 = t98 * c_q6 + t83 * s_q6;
+    let t141 = t101 * c_q6 + t86 * s_q6;
+    let t142 = t82 * s_q6;
+    let t143 = t142 - t105 * c_q6;
+    let t144 = t87 * s_q6 - t108 * c_q6;
+    let t145 = t114 * c_q6 - t85 * s_q6;
+    let t146 = t88 * s_q6 - t117 * c_q6;
+    let t147 = t120 * c_q6 - t89 * s_q6;
+    let t148 = t81 * c_q6;
+    let t149 = t82 * c_q6;
+    let t150 = t90 * c_q6 - t135 * s_q6;
+    let t151 = t149 - t136 * s_q6;
+    let t152 = t148 + t137 * s_q6;
+    let t153 = t135 * c_q6 + t90 * s_q6;
+    let t154 = t142 + t136 * c_q6;
+    let t155 = t137 * c_q6 - t138;
+    let t156 = s_q2 * t26;
+    let t157 = t63 * s_q5 + c_q5 * t156;
+    let t158 = t63 * c_q5 - s_q5 * t156;
+    let t159 = p.l5 * t158;
+    let t160 = t64 + t65 + t159;
+    let t161 = t84 * s_q6 + c_q6 * t158;
     let t162 = p.l4 * t82;
     let t163 = t82 * c_q5;
-    let t164 = (-T::lit(2.0)) * t162;
-    let t165 = p.l5 * t163;
-    let t166 = t49 - t48;
+    let t164 = p.l5 * t163;
+    let t165 = t162 + t162 + t164;
+    let t166 = t48 - t47;
     let t167 = c_q6 * t163 - t93 * s_q6;
-    let t168 = t113 * c_q6 + s_q6 * t166;
-    let t169 = p.l5 * t133;
-    let t170 = p.l5 * t134;
-    let t171 = p.l5 * t135;
+    let t168 = t111 * c_q6 + s_q6 * t166;
+    let t169 = p.l5 * t132;
+    let t170 = p.l5 * t133;
+    let t171 = p.l5 * t134;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -3479,36 +1781,36 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t7 + t8,
-                t2 + t4,
+                t7,
+                t9,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t6,
-                s_q1 * t3 + c_q1 * t5,
-                t15 + t20,
-                t26 + t29,
+                c_q1 * t10 + s_q1 * t5,
+                s_q1 * t2 + c_q1 * t4,
+                t20,
+                t29,
                 T::lit(0.0),
-                t10 * t28 - t6 * t14,
-                t10 * t39 + t6 * t40,
-                t14 * t39 + t28 * t40,
-                t47 - t51,
-                t58 + t61,
+                t10 * t27 - t5 * t14,
+                t10 * t39 + t5 * t40,
+                t14 * t39 + t27 * t40,
+                t51,
+                t61,
                 T::lit(0.0),
-                t50 * t82 + t60 * t81,
+                t49 * t82 + t59 * t81,
                 t39 * t81 + t40 * t82,
                 t39 * t92 - t40 * t93,
-                t94 - t97,
-                t104 + t107,
+                t97,
+                t107,
                 T::lit(0.0),
-                t82 * t96 + t81 * t106,
-                t81 * t133 + t82 * t134,
-                t125 * t137 + t127 * t138,
-                t94 + (-T::lit(2.0)) * t97 - p.l6 * t140,
-                t104 + T::lit(2.0) * t107 - p.l6 * t144,
+                t82 * t95 + t81 * t105,
+                t81 * t132 + t82 * t133,
+                t124 * t136 + t126 * t137,
+                t97 - t96 - p.l6 * t139,
+                t106 + t107 - p.l6 * t143,
                 T::lit(0.0),
-                t140 * t152 - t144 * t153,
-                t133 * (t149 - t96 * s_q6) + t134 * (t150 + t106 * s_q6),
-                t125 * t155 + t127 * t156,
+                t139 * t151 - t143 * t152,
+                t132 * (t148 - t95 * s_q6) + t133 * (t149 + t105 * s_q6),
+                t124 * t154 + t126 * t155,
             ],
             [
                 T::lit(0.0),
@@ -3517,37 +1819,37 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t9,
+                -t8,
                 t11,
                 -t12,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t21 - t23,
-                t30 + t32,
-                t35 - t37,
-                c_q2 * t36 + (t6 * t22 + t10 * t31),
-                t3 * t39 - t5 * t40 - s_q2 * t19,
+                -t23,
+                t32,
+                -t37,
+                c_q2 * t35 + (t5 * t21 + t10 * t30),
+                t2 * t39 - t4 * t40 - s_q2 * t19,
                 T::lit(0.0),
-                t52 - t54,
-                t62 + t65,
-                t73 - t75,
-                t74 * t90 + (t53 * t82 + t64 * t81),
+                -t54,
+                t65,
+                -t75,
+                t73 * t90 + (t52 * t82 + t63 * t81),
                 t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t157),
-                t98 - t100,
-                t108 + t160,
-                t115 - t117,
-                t90 * t116 + (t82 * t99 + t81 * t159),
-                t83 * t133 - t84 * t134 - t85 * t135,
-                t128 * t136 + (t129 * t137 - t138 * t158),
-                t98 + (-T::lit(2.0)) * t100 - p.l6 * t141,
-                t108 + T::lit(2.0) * t160 + p.l6 * t161,
-                t115 + (-T::lit(2.0)) * t117 - p.l6 * t146,
-                t146 * t151 + (t141 * t152 + t153 * t161),
-                t133 * (t83 * c_q6 - t99 * s_q6) - t134 * (t84 * c_q6 - s_q6 * t159)
-                    - t135 * (t85 * c_q6 + t116 * s_q6),
-                t128 * t154 + (t129 * t155 - t156 * t158),
+                t41 * t91 + (t42 * t93 - t92 * t156),
+                -t100,
+                t160,
+                -t116,
+                t90 * t114 + (t82 * t98 + t81 * t158),
+                t83 * t132 - t84 * t133 - t85 * t134,
+                t127 * t135 + (t128 * t136 - t137 * t157),
+                -(t99 + t100 + p.l6 * t140),
+                t159 + t160 + p.l6 * t161,
+                -(t115 + t116 + p.l6 * t145),
+                t145 * t150 + (t140 * t151 + t152 * t161),
+                t132 * (t83 * c_q6 - t98 * s_q6) - t133 * (t84 * c_q6 - s_q6 * t158)
+                    - t134 * (t85 * c_q6 + t114 * s_q6),
+                t127 * t153 + (t128 * t154 - t155 * t157),
             ],
             [
                 T::lit(0.0),
@@ -3568,25 +1870,25 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t55 + t57,
-                t66 + t68,
-                t76 + t78,
+                t57,
+                t68,
+                t78,
                 T::lit(0.0),
                 t19 * t88 + (t39 * t86 + t40 * t87),
                 t16 * t91 + (t43 * t92 - t44 * t93),
-                t101 - t103,
-                t109 + t111,
-                t118 + t120,
-                t82 * t102 + t81 * t110 - t90 * t119,
-                t86 * t133 + t87 * t134 + t88 * t135,
-                t130 * t136 + (t132 * t138 - t131 * t137),
-                t101 + (-T::lit(2.0)) * t103 - p.l6 * t142,
-                t109 + T::lit(2.0) * t111 - p.l6 * t145,
-                t118 + T::lit(2.0) * t120 - p.l6 * t147,
-                t147 * t151 + (t142 * t152 - t145 * t153),
-                t133 * (t86 * c_q6 - t102 * s_q6) + t134 * (t87 * c_q6 + t110 * s_q6)
-                    + t135 * (t88 * c_q6 + t119 * s_q6),
-                t130 * t154 + (t132 * t156 - t131 * t155),
+                t103,
+                t110,
+                t119,
+                t82 * t101 + t81 * t108 - t90 * t117,
+                t86 * t132 + t87 * t133 + t88 * t134,
+                t129 * t135 + (t131 * t137 - t130 * t136),
+                t103 - t102 - p.l6 * t141,
+                t109 + t110 - p.l6 * t144,
+                -(p.l6 * t146 - (t118 + t119)),
+                t146 * t150 + (t141 * t151 - t144 * t152),
+                t132 * (t86 * c_q6 - t101 * s_q6) + t133 * (t87 * c_q6 + t108 * s_q6)
+                    + t134 * (t88 * c_q6 + t117 * s_q6),
+                t129 * t153 + (t131 * t155 - t130 * t154),
             ],
             [
                 T::lit(0.0),
@@ -3613,19 +1915,19 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t164 - t165,
-                t112 + t114,
-                t121 - t123,
-                t90 * t122 + (t82 * t163 + t81 * t113),
-                -(t93 * t133 + t134 * t166 + t89 * t135),
+                -t165,
+                t113,
+                -t122,
+                t90 * t120 + (t82 * t163 + t81 * t111),
+                -(t93 * t132 + t133 * t166 + t89 * t134),
                 T::lit(0.0),
-                t164 + (-T::lit(2.0)) * t165 - p.l6 * t167,
-                t112 + T::lit(2.0) * t114 + p.l6 * t168,
-                t121 + (-T::lit(2.0)) * t123 - p.l6 * t148,
-                t148 * t151 + (t152 * t167 + t153 * t168),
-                -(t133 * (t93 * c_q6 + s_q6 * t163) + t134 * (c_q6 * t166 - t113 * s_q6)
-                    + t135 * (t89 * c_q6 + t122 * s_q6)),
-                t79 * s_q5 * t154 + (t155 * (t82 * s_q5) - t71 * s_q5 * t156),
+                -(t164 + t165 + p.l6 * t167),
+                t112 + t113 + p.l6 * t168,
+                -(t121 + t122 + p.l6 * t147),
+                t147 * t150 + (t151 * t167 + t152 * t168),
+                -(t132 * (t93 * c_q6 + s_q6 * t163) + t133 * (c_q6 * t166 - t111 * s_q6)
+                    + t134 * (t89 * c_q6 + t120 * s_q6)),
+                t79 * s_q5 * t153 + (t154 * (t82 * s_q5) - t71 * s_q5 * t155),
             ],
             [
                 T::lit(0.0),
@@ -3658,12 +1960,12 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(2.0) * t169 + p.l6 * (t133 * c_q6),
-                T::lit(2.0) * t170 + p.l6 * (t134 * c_q6),
-                T::lit(2.0) * t171 + p.l6 * (t135 * c_q6),
+                t169 + t169 + p.l6 * (t132 * c_q6),
+                t170 + t170 + p.l6 * (t133 * c_q6),
+                t171 + t171 + p.l6 * (t134 * c_q6),
                 T::lit(0.0),
-                t133 * (t133 * s_q6) + t134 * (t134 * s_q6) + t135 * (t135 * s_q6),
-                t136 * t154 + (t137 * t155 + t138 * t156),
+                t132 * (t132 * s_q6) + t133 * (t133 * s_q6) + t134 * (t134 * s_q6),
+                t135 * t153 + (t136 * t154 + t137 * t155),
             ],
             [
                 T::lit(0.0),
@@ -3696,9 +1998,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l6 * t152),
-                p.l6 * t153,
                 -(p.l6 * t151),
+                p.l6 * t152,
+                -(p.l6 * t150),
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3708,7 +2010,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 181 additions, 308 multiplications, 0 divisions, 6 sin_cos calls (495 operations). Built from the structured form.
+/// Cost: 184 additions, 294 multiplications, 0 divisions, 6 sin_cos calls (484 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3727,153 +2029,140 @@ pub fn kinetic_energy<T: crate::Real>(
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = T::lit(2.0) * t1;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = p.l2 * t10;
-    let t12 = t8 + t11;
-    let t13 = T::lit(2.0) * t3;
-    let t14 = t2 * c_q2 + c_q1 * t9;
-    let t15 = p.l2 * t14;
-    let t16 = t13 + t15;
-    let t17 = c_q2 * dq2;
-    let t18 = p.l2 * t17;
-    let t19 = t0 * s_q2 + s_q1 * t17;
-    let t20 = c_q1 * t17 - t2 * s_q2;
-    let t21 = c_q1 * t19 - s_q1 * t20;
-    let t22 = t2 * t5 + t0 * t6;
-    let t23 = c_q1 * s_q2;
+    let t8 = s_q2 * dq2;
+    let t9 = t0 * c_q2 - s_q1 * t8;
+    let t10 = p.l2 * t9;
+    let t11 = t1 + t1 + t10;
+    let t12 = t2 * c_q2 + c_q1 * t8;
+    let t13 = p.l2 * t12;
+    let t14 = t3 + t3 + t13;
+    let t15 = c_q2 * dq2;
+    let t16 = p.l2 * t15;
+    let t17 = t0 * s_q2 + s_q1 * t15;
+    let t18 = c_q1 * t15 - t2 * s_q2;
+    let t19 = c_q1 * t17 - s_q1 * t18;
+    let t20 = t2 * t5 + t0 * t6;
+    let t21 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t24 = s_q1 * s_q3;
-    let t25 = t6 * c_q3 - t24;
-    let t26 = s_q2 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = t8 + T::lit(2.0) * t11;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t2 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t10 * c_q3 - t5 * t31);
-    let t33 = p.l3 * t32;
-    let t34 = t28 + t33;
-    let t35 = t13 + T::lit(2.0) * t15;
-    let t36 = t0 * s_q3 + s_q1 * t29;
-    let t37 = t14 * c_q3 + t6 * t31 + t36;
-    let t38 = p.l3 * t37;
-    let t39 = t35 + t38;
-    let t40 = (-T::lit(2.0)) * t18;
-    let t41 = t17 * c_q3 - s_q2 * t31;
-    let t42 = p.l3 * t41;
-    let t43 = t40 - t42;
-    let t44 = t2 * c_q3 + c_q1 * t31 + (c_q2 * t36 - t9 * t24);
-    let t45 = t17 * s_q3 + s_q2 * t29;
-    let t46 = c_q1 * s_q3;
-    let t47 = t5 * c_q3 + t46;
-    let t48 = c_q1 * c_q3 - c_q2 * t24;
-    let t49 = s_q1 * c_q3 + c_q2 * t46;
-    let t50 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t9 * t46);
+    let t22 = s_q1 * s_q3;
+    let t23 = t6 * c_q3 - t22;
+    let t24 = s_q2 * c_q3;
+    let t25 = s_q2 * s_q3;
+    let t26 = c_q3 * dq3;
+    let t27 = c_q1 * t26 - t2 * s_q3;
+    let t28 = s_q3 * dq3;
+    let t29 = t27 + (t9 * c_q3 - t5 * t28);
+    let t30 = p.l3 * t29;
+    let t31 = t10 + t11 + t30;
+    let t32 = t0 * s_q3 + s_q1 * t26;
+    let t33 = t12 * c_q3 + t6 * t28 + t32;
+    let t34 = p.l3 * t33;
+    let t35 = t13 + t14 + t34;
+    let t36 = t15 * c_q3 - s_q2 * t28;
+    let t37 = p.l3 * t36;
+    let t38 = t16 + t16 + t37;
+    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
+    let t40 = t15 * s_q3 + s_q2 * t26;
+    let t41 = c_q1 * s_q3;
+    let t42 = t5 * c_q3 + t41;
+    let t43 = c_q1 * c_q3 - c_q2 * t22;
+    let t44 = s_q1 * c_q3 + c_q2 * t41;
+    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t51 = s_q2 * s_q4;
-    let t52 = t28 + T::lit(2.0) * t33;
-    let t53 = s_q4 * dq4;
-    let t54 = c_q4 * dq4;
-    let t55 = t35 + T::lit(2.0) * t38;
-    let t56 = t17 * s_q4 + s_q2 * t54;
-    let t57 = t25 * t53 + t37 * c_q4 + (c_q1 * t56 - t2 * t51);
-    let t58 = p.l4 * t57;
-    let t59 = t55 + t58;
-    let t60 = t40 + (-T::lit(2.0)) * t42;
-    let t61 = t41 * c_q4 - t26 * t53 + (c_q2 * t54 - t9 * s_q4);
-    let t62 = p.l4 * t61;
-    let t63 = t60 - t62;
-    let t64 = t9 * c_q4 + c_q2 * t53 + (c_q3 * t56 - t31 * t51);
-    let t65 = t25 * s_q4 + t23 * c_q4;
-    let t66 = t7 * c_q4 + t47 * s_q4;
-    let t67 = c_q2 * c_q4 - c_q3 * t51;
-    let t68 = t19 * s_q4 + t7 * t54 - (t32 * c_q4 - t47 * t53);
-    let t69 = t19 * c_q4 - t7 * t53 + (t32 * s_q4 + t47 * t54);
-    let t70 = t25 * t54 - t37 * s_q4 + (t20 * c_q4 - t23 * t53);
-    let t71 = t26 * c_q4 + c_q2 * s_q4;
-    let t72 = t25 * c_q4 - c_q1 * t51;
-    let t73 = t7 * s_q4 - t47 * c_q4;
+    let t46 = s_q2 * s_q4;
+    let t47 = s_q4 * dq4;
+    let t48 = c_q4 * dq4;
+    let t49 = t15 * s_q4 + s_q2 * t48;
+    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
+    let t51 = p.l4 * t50;
+    let t52 = t34 + t35 + t51;
+    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
+    let t54 = p.l4 * t53;
+    let t55 = t37 + t38 + t54;
+    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
+    let t57 = t23 * s_q4 + t21 * c_q4;
+    let t58 = t7 * c_q4 + t42 * s_q4;
+    let t59 = c_q2 * c_q4 - c_q3 * t46;
+    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
+    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
+    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
+    let t63 = t24 * c_q4 + c_q2 * s_q4;
+    let t64 = t23 * c_q4 - c_q1 * t46;
+    let t65 = t7 * s_q4 - t42 * c_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t74 = s_q5 * dq5;
-    let t75 = c_q5 * dq5;
-    let t76 = t55 + T::lit(2.0) * t58;
-    let t77 = t60 + (-T::lit(2.0)) * t62;
-    let t78 = t61 * c_q5 - t71 * t74 - (t45 * s_q5 + t27 * t75);
-    let t79 = t68 * c_q5 - t73 * t74 - (t48 * t75 - t44 * s_q5);
-    let t80 = t57 * c_q5 + t72 * t74 + (t49 * t75 + t50 * s_q5);
-    let t81 = t48 * c_q5 + t73 * s_q5;
-    let t82 = t73 * t75 + t68 * s_q5 - (t44 * c_q5 + t48 * t74);
-    let t83 = t49 * c_q5 + t72 * s_q5;
-    let t84 = t50 * c_q5 - t49 * t74 + (t72 * t75 - t57 * s_q5);
-    let t85 = t27 * c_q5 + t71 * s_q5;
-    let t86 = t45 * c_q5 - t27 * t74 + (t61 * s_q5 + t71 * t75);
-    let t87 = t71 * c_q5 - t27 * s_q5;
-    let t88 = t73 * c_q5 - t48 * s_q5;
-    let t89 = t72 * c_q5 - t49 * s_q5;
+    let t66 = s_q5 * dq5;
+    let t67 = c_q5 * dq5;
+    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
+    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
+    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
+    let t71 = t43 * c_q5 + t65 * s_q5;
+    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
+    let t73 = t44 * c_q5 + t64 * s_q5;
+    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
+    let t75 = t25 * c_q5 + t63 * s_q5;
+    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
+    let t77 = t63 * c_q5 - t25 * s_q5;
+    let t78 = t65 * c_q5 - t43 * s_q5;
+    let t79 = t64 * c_q5 - t44 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t90 = s_q6 * dq6;
-    let t91 = c_q6 * dq6;
-    let t92 = t78 * c_q6 - t87 * t90 + (t67 * t91 - t64 * s_q6);
-    let t93 = t79 * c_q6 - t88 * t90 + (t66 * t91 + t69 * s_q6);
-    let t94 = t65 * t91 + t70 * s_q6 + (t89 * t90 + t80 * c_q6);
-    let t95 = c_q2 * t17 + (t14 * t23 - t7 * t10);
-    let t96 = c_q2 * t41 + (t23 * t37 - t7 * t32);
-    let t97 = t19 * t48 - t20 * t49 - t9 * t27;
-    let t98 = t26 * t45 + (t25 * t50 + t44 * t47);
-    let t99 = t61 * t67 + (t66 * t68 + t57 * t65);
-    let t100 = t48 * t69 - t49 * t70 - t27 * t64;
-    let t101 = t45 * t71 + (t50 * t72 - t44 * t73);
-    let t102 = t67 * t78 + (t66 * t79 + t65 * t80);
-    let t103 = t69 * t81 - t70 * t83 - t64 * t85;
-    let t104 = t86 * t87 + (t82 * t88 + t84 * t89);
-    let t105 = (t67 * c_q6 - t87 * s_q6) * t92
-        + (t93 * (t66 * c_q6 - t88 * s_q6) + (t65 * c_q6 + t89 * s_q6) * t94);
-    let t106 = t81 * (t69 * c_q6 - t66 * t90 - (t88 * t91 + t79 * s_q6))
-        - t83 * (t70 * c_q6 - t65 * t90 + (t89 * t91 - t80 * s_q6))
-        - t85 * (t64 * c_q6 + t67 * t90 + (t87 * t91 + t78 * s_q6));
-    let t107 = t86 * (t87 * c_q6 + t67 * s_q6)
-        + (t82 * (t66 * s_q6 + t88 * c_q6) + t84 * (t89 * c_q6 - t65 * s_q6));
-    let t108 = p.l5 * t78;
-    let t109 = t77 + (-T::lit(2.0)) * t108 - p.l6 * t92;
-    let t110 = p.l4 * t68;
-    let t111 = t52 + (-T::lit(2.0)) * t110;
-    let t112 = p.l5 * t79;
-    let t113 = t111 + (-T::lit(2.0)) * t112 - p.l6 * t93;
-    let t114 = p.l5 * t80;
-    let t115 = t76 + T::lit(2.0) * t114 + p.l6 * t94;
-    let t116 = t77 - t108;
-    let t117 = t111 - t112;
-    let t118 = t76 + t114;
-    let t119 = t52 - t110;
-    T::lit(0.5)
-        * (t107 * (p.izz6 * t107) + (t105 * (p.ixx6 * t105) + t106 * (p.iyy6 * t106)))
-        + (T::lit(0.5) * (p.m6 * (t109 * t109 + (t113 * t113 + t115 * t115)))
+    let t80 = s_q6 * dq6;
+    let t81 = c_q6 * dq6;
+    let t82 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
+    let t83 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
+    let t84 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
+    let t85 = c_q2 * t15 + (t12 * t21 - t7 * t9);
+    let t86 = c_q2 * t36 + (t21 * t33 - t7 * t29);
+    let t87 = t17 * t43 - t18 * t44 - t8 * t25;
+    let t88 = t24 * t40 + (t23 * t45 + t39 * t42);
+    let t89 = t53 * t59 + (t58 * t60 + t50 * t57);
+    let t90 = t43 * t61 - t44 * t62 - t25 * t56;
+    let t91 = t40 * t63 + (t45 * t64 - t39 * t65);
+    let t92 = t59 * t68 + (t58 * t69 + t57 * t70);
+    let t93 = t61 * t71 - t62 * t73 - t56 * t75;
+    let t94 = t76 * t77 + (t72 * t78 + t74 * t79);
+    let t95 = (t59 * c_q6 - t77 * s_q6) * t82
+        + (t83 * (t58 * c_q6 - t78 * s_q6) + (t57 * c_q6 + t79 * s_q6) * t84);
+    let t96 = t71 * (t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6))
+        - t73 * (t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6))
+        - t75 * (t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6));
+    let t97 = t76 * (t77 * c_q6 + t59 * s_q6)
+        + (t72 * (t58 * s_q6 + t78 * c_q6) + t74 * (t79 * c_q6 - t57 * s_q6));
+    let t98 = p.l5 * t68;
+    let t99 = t54 + t55 + t98;
+    let t100 = t98 + t99 + p.l6 * t82;
+    let t101 = p.l4 * t60;
+    let t102 = t30 + t31 - t101;
+    let t103 = p.l5 * t69;
+    let t104 = t102 - t101 - t103;
+    let t105 = t104 - t103 - p.l6 * t83;
+    let t106 = p.l5 * t70;
+    let t107 = t51 + t52 + t106;
+    let t108 = t106 + t107 + p.l6 * t84;
+    T::lit(0.5) * (t97 * (p.izz6 * t97) + (t95 * (p.ixx6 * t95) + t96 * (p.iyy6 * t96)))
+        + (T::lit(0.5) * (p.m6 * (t100 * t100 + (t105 * t105 + t108 * t108)))
             + (T::lit(0.5)
-                * (t104 * (p.izz5 * t104)
-                    + (t102 * (p.ixx5 * t102) + t103 * (p.iyy5 * t103)))
-                + (T::lit(0.5) * (p.m5 * (t116 * t116 + (t117 * t117 + t118 * t118)))
+                * (t94 * (p.izz5 * t94) + (t92 * (p.ixx5 * t92) + t93 * (p.iyy5 * t93)))
+                + (T::lit(0.5) * (p.m5 * (t99 * t99 + (t104 * t104 + t107 * t107)))
                     + (T::lit(0.5)
-                        * (t101 * (p.izz4 * t101)
-                            + (t99 * (p.ixx4 * t99) + t100 * (p.iyy4 * t100)))
-                        + (T::lit(0.5) * (p.m4 * (t63 * t63 + (t59 * t59 + t119 * t119)))
+                        * (t91 * (p.izz4 * t91)
+                            + (t89 * (p.ixx4 * t89) + t90 * (p.iyy4 * t90)))
+                        + (T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t102 * t102)))
                             + (T::lit(0.5)
-                                * (t98 * (p.izz3 * t98)
-                                    + (t96 * (p.ixx3 * t96) + t97 * (p.iyy3 * t97)))
+                                * (t88 * (p.izz3 * t88)
+                                    + (t86 * (p.ixx3 * t86) + t87 * (p.iyy3 * t87)))
                                 + (T::lit(0.5)
-                                    * (p.m3 * (t43 * t43 + (t34 * t34 + t39 * t39)))
+                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
                                     + (T::lit(0.5)
-                                        * (p.m2 * (t18 * t18 + (t12 * t12 + t16 * t16)))
+                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
                                         + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
                                             + T::lit(0.5) * (t4 * (t4 * p.izz1)))
                                         + T::lit(0.5)
-                                            * (t22 * (t22 * p.izz2)
-                                                + (t21 * (t21 * p.iyy2) + t95 * (p.ixx2 * t95)))))))))))
+                                            * (t20 * (t20 * p.izz2)
+                                                + (t19 * (t19 * p.iyy2) + t85 * (p.ixx2 * t85)))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 20 additions, 39 multiplications, 0 divisions, 6 sin_cos calls (65 operations). Built from the structured form.
+/// Cost: 21 additions, 34 multiplications, 0 divisions, 6 sin_cos calls (61 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3885,28 +2174,26 @@ pub fn potential_energy<T: crate::Real>(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = p.l2 * t1;
+    let t3 = t0 + t0 + t2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t3 = t1 * c_q3 - s_q1 * s_q3;
-    let t4 = p.l3 * t3;
+    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t5 = p.l3 * t4;
+    let t6 = t5 + (t2 + t3);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t5 = t3 * c_q4 - c_q1 * (s_q2 * s_q4);
+    let t7 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t6 = t5 * c_q5 - (s_q1 * c_q3 + c_q2 * (c_q1 * s_q3)) * s_q5;
+    let t8 = t7 * c_q5 - (s_q1 * c_q3 + c_q2 * (c_q1 * s_q3)) * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t7 = (-T::lit(2.0)) * t0;
-    let t8 = t7 + (-T::lit(2.0)) * t2;
-    let t9 = t8 + (-T::lit(2.0)) * t4;
-    let t10 = p.l4 * t5;
-    let t11 = t9 + (-T::lit(2.0)) * t10;
-    let t12 = p.l5 * t6;
-    p.m6
+    let t9 = p.l4 * t7;
+    let t10 = t5 + t6 + t9;
+    let t11 = p.l5 * t8;
+    let t12 = t9 + t10 + t11;
+    -(p.m6
         * (p.g
-            * (t11 + (-T::lit(2.0)) * t12
-                - p.l6 * (t6 * c_q6 - (t3 * s_q4 + c_q1 * s_q2 * c_q4) * s_q6)))
-        + (p.m5 * (p.g * (t11 - t12))
-            + (p.m4 * (p.g * (t9 - t10))
-                + (p.m3 * (p.g * (t8 - t4))
-                    + (p.m2 * (p.g * (t7 - t2)) - p.m1 * (t0 * p.g)))))
+            * (t11 + t12 + p.l6 * (t8 * c_q6 - (t4 * s_q4 + c_q1 * s_q2 * c_q4) * s_q6)))
+        + (p.m5 * (p.g * t12)
+            + (p.m4 * (p.g * t10)
+                + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3946,7 +2233,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link2` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 56 additions, 100 multiplications, 0 divisions, 2 sin_cos calls (158 operations). Built from the structured form.
+/// Cost: 60 additions, 96 multiplications, 0 divisions, 2 sin_cos calls (158 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link2<T: crate::Real>(
     p: &Params<T>,
@@ -3960,57 +2247,60 @@ pub fn contribution_link2<T: crate::Real>(
     let [[ddq1, ddq2, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * t11 - s_q1 * t12;
-    let t14 = t1 * t4 + t0 * t5;
-    let t15 = c_q1 * s_q2;
-    let t16 = t0 * t7;
-    let t17 = dq2 * t10 + s_q2 * ddq2;
-    let t18 = t2 * c_q2 - t16 - (t16 + s_q1 * t17);
-    let t19 = t1 * t7;
-    let t20 = t3 * c_q2 - t19 + (c_q1 * t17 - t19);
-    let t21 = c_q2 * ddq2 - dq2 * t7;
-    let t22 = t0 * t10;
-    let t23 = t1 * t10;
-    let t24 = (T::lit(2.0) * (p.l1 * t2) + p.l2 * t18) * p.m2;
-    let t25 = t13 * p.iyy2;
-    let t26 = t14 * p.izz2;
-    let t27 = (T::lit(2.0) * (p.l1 * t3) + p.l2 * t20) * p.m2 + p.g * p.m2;
-    let t28 = c_q2 * t10 + (t9 * t15 - t6 * t8);
-    let t29 = p.ixx2 * t28;
+    let t8 = s_q1 * c_q2;
+    let t9 = c_q1 * c_q2;
+    let t10 = s_q1 * s_q2;
+    let t11 = s_q2 * dq2;
+    let t12 = t1 * c_q2 - s_q1 * t11;
+    let t13 = t2 * c_q2 + c_q1 * t11;
+    let t14 = c_q2 * dq2;
+    let t15 = t1 * s_q2 + s_q1 * t14;
+    let t16 = c_q1 * t14 - t2 * s_q2;
+    let t17 = c_q1 * t15 - s_q1 * t16;
+    let t18 = t2 * t8 + t1 * t9;
+    let t19 = c_q1 * s_q2;
+    let t20 = t1 * t11;
+    let t21 = dq2 * t14 + s_q2 * ddq2;
+    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
+    let t23 = t2 * t11;
+    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
+    let t25 = c_q2 * ddq2 - dq2 * t11;
+    let t26 = t1 * t14;
+    let t27 = t2 * t14;
+    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
+    let t29 = t17 * p.iyy2;
+    let t30 = t18 * p.izz2;
+    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
+    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
+    let t33 = p.ixx2 * t32;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((T::lit(2.0) * (p.l1 * c_q1) + p.l2 * t5) * t24
-                    + (T::lit(2.0) * (s_q1 * p.l1) + t4 * p.l2) * t27
-                    + (c_q1 * t15 + s_q1 * t6)
-                        * ((c_q1 * (t2 * s_q2 + t22 + (t22 + s_q1 * t21)) - t1 * t11
-                            - (t0 * t12 + s_q1 * (c_q1 * t21 - t23 - (t23 + t3 * s_q2))))
-                            * p.iyy2 + (t14 * t29 - t26 * t28))
-                    + (s_q1 * t4 + c_q1 * t5)
+                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
+                    + (c_q1 * t19 + s_q1 * t10)
+                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
+                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
+                            * p.iyy2 + (t18 * t33 - t30 * t32))
+                    + (s_q1 * t8 + c_q1 * t9)
                         * (tau3
-                            + ((t3 * t4 + t1 * t8 + (t2 * t5 - t0 * t9)) * p.izz2
-                                + (t25 * t28 - t13 * t29)))),
+                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
+                                + (t29 * t32 - t17 * t33)))),
                 tau2
-                    - (t13 * t26 - t14 * t25
+                    - (t17 * t30 - t18 * t29
                         + p.ixx2
-                            * (c_q2 * t21 - t7 * t10
-                                + (t9 * t12 + t15 * t20 - (t8 * t11 + t6 * t18))))
-                    + (p.l2 * t6 * t24 - p.l2 * t15 * t27
-                        - c_q2 * p.l2 * (p.l2 * t21 * p.m2)),
+                            * (c_q2 * t25 - t11 * t14
+                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
+                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
+                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4021,7 +2311,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 136 additions, 210 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
+/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -4035,121 +2325,128 @@ pub fn contribution_link3<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t5 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = c_q1 * c_q3;
-    let t26 = s_q1 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = c_q3 * dq3;
-    let t29 = c_q1 * t28 - t1 * s_q3;
-    let t30 = s_q3 * dq3;
-    let t31 = t29 + (t8 * c_q3 - t4 * t30);
-    let t32 = t0 * s_q3 + s_q1 * t28;
-    let t33 = t9 * c_q3 + t5 * t30 + t32;
-    let t34 = t10 * c_q3 - s_q2 * t30;
-    let t35 = t1 * c_q3 + c_q1 * t30 + (c_q2 * t32 - t7 * t22);
-    let t36 = t10 * s_q3 + s_q2 * t28;
-    let t37 = t6 * c_q3;
-    let t38 = c_q1 * s_q3;
-    let t39 = t4 * c_q3 + t38;
-    let t40 = t13 * c_q3;
-    let t41 = c_q2 * c_q3;
-    let t42 = t25 - c_q2 * t22;
-    let t43 = t26 + c_q2 * t38;
-    let t44 = c_q3 * ddq3 - dq3 * t30;
-    let t45 = t1 * t28;
-    let t46 = c_q1 * t44 - t45 - (t45 + t3 * s_q3);
-    let t47 = t8 * t30;
-    let t48 = dq3 * t28 + s_q3 * ddq3;
-    let t49 = t46 + (t16 * c_q3 - t47 - (t47 + t4 * t48));
-    let t50 = t9 * t30;
-    let t51 = t0 * t28;
-    let t52 = t2 * s_q3 + t51 + (t51 + s_q1 * t44);
-    let t53 = t18 * c_q3 - t50 + (t5 * t48 - t50) + t52;
-    let t54 = t10 * t30;
-    let t55 = t19 * c_q3 - t54 - (t54 + s_q2 * t48);
-    let t56 = t10 * t28;
-    let t57 = t0 * t30;
-    let t58 = t7 * t29;
-    let t59 = t1 * t30;
-    let t60 = t7 * t32;
-    let t61 = t0 * c_q3 - s_q1 * t30 + (c_q2 * t29 - t7 * t38);
-    let t62 = (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16) + p.l3 * t49)
-        * p.m3;
-    let t63 = ((-T::lit(2.0)) * (p.l2 * t19) - p.l3 * t55) * p.m3;
-    let t64 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18) + p.l3 * t53)
-        * p.m3 + p.g * p.m3;
-    let t65 = c_q2 * t34 + (t13 * t33 - t6 * t31);
-    let t66 = t11 * t42 - t12 * t43 - t7 * t27;
-    let t67 = p.iyy3 * t66;
-    let t68 = p.ixx3 * t65;
-    let t69 = t24 * t36 + (t23 * t61 + t35 * t39);
-    let t70 = p.izz3 * t69;
-    let t71 = t68 * t69 - t65 * t70
+    let t34 = s_q1 * s_q3;
+    let t35 = t10 * c_q3 - t34;
+    let t36 = s_q2 * c_q3;
+    let t37 = c_q1 * c_q3;
+    let t38 = s_q1 * c_q3;
+    let t39 = s_q2 * s_q3;
+    let t40 = c_q3 * dq3;
+    let t41 = c_q1 * t40 - t2 * s_q3;
+    let t42 = s_q3 * dq3;
+    let t43 = t41 + (t13 * c_q3 - t8 * t42);
+    let t44 = t1 * s_q3 + s_q1 * t40;
+    let t45 = t14 * c_q3 + t10 * t42 + t44;
+    let t46 = t15 * c_q3 - s_q2 * t42;
+    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
+    let t48 = t15 * s_q3 + s_q2 * t40;
+    let t49 = t11 * c_q3;
+    let t50 = c_q1 * s_q3;
+    let t51 = t8 * c_q3 + t50;
+    let t52 = t20 * c_q3;
+    let t53 = c_q2 * c_q3;
+    let t54 = t37 - c_q2 * t34;
+    let t55 = t38 + c_q2 * t50;
+    let t56 = c_q3 * ddq3 - dq3 * t42;
+    let t57 = t2 * t40;
+    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
+    let t59 = t13 * t42;
+    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
+    let t62 = t14 * t42;
+    let t63 = t1 * t40;
+    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
+    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
+    let t66 = t15 * t42;
+    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
+    let t68 = t15 * t40;
+    let t69 = t1 * t42;
+    let t70 = t12 * t41;
+    let t71 = t2 * t42;
+    let t72 = t12 * t44;
+    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
+    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
+    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
+    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
+    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
+    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
+    let t79 = p.iyy3 * t78;
+    let t80 = p.ixx3 * t77;
+    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
+    let t82 = p.izz3 * t81;
+    let t83 = t80 * t81 - t77 * t82
         + p.iyy3
-            * ((t2 * s_q2 + t20 + (t20 + s_q1 * t19)) * t42 - t11 * t35
-                - (t12 * t61 + (c_q1 * t19 - t21 - (t21 + t3 * s_q2)) * t43)
-                - (t15 * t27 + t7 * t36));
-    let t72 = tau3
-        - (t65 * t67 - t66 * t68
+            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
+                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
+                - (t24 * t39 + t12 * t48));
+    let t84 = tau3
+        - (t77 * t79 - t78 * t80
             + p.izz3
-                * (t34 * t36 + t24 * (t19 * s_q3 + t56 + (t56 + s_q2 * t44))
-                    + (t23
-                        * (t2 * c_q3 - t57 - (t57 + s_q1 * t48)
-                            + (c_q2 * t46 - t58 - (t58 + t15 * t38))) - t33 * t61
-                        + (t31 * t35
-                            + t39
-                                * (t3 * c_q3 - t59 + (c_q1 * t48 - t59)
-                                    + (c_q2 * t52 - t60 - (t60 + t15 * t22)))))));
-    let t73 = tau4
-        + (t66 * t70 - t67 * t69
+                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
+                    + (t35
+                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
+                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
+                        + (t43 * t47
+                            + t51
+                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
+                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
+    let t85 = tau4
+        + (t78 * t82 - t79 * t81
             + p.ixx3
-                * (c_q2 * t55 - t7 * t34
-                    + (t12 * t33 + t13 * t53 - (t11 * t31 + t6 * t49))));
+                * (c_q2 * t67 - t12 * t46
+                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t23 * t42 + t39 * t43) * t72
-                    - ((t13 * t42 + t6 * t43) * t71
-                        + ((p.l3 * t23
-                            + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)))
-                            * t62
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + p.l3 * t39) * t64 + (t13 * t39 - t6 * t23) * t73)),
-                -((t4 * t42 - t5 * t43 - s_q2 * t27) * t71
-                    + (((-T::lit(2.0)) * (c_q2 * p.l2) - p.l3 * t41) * t63
-                        + (((-T::lit(2.0)) * (p.l2 * t6) - p.l3 * t37) * t62
-                            + (T::lit(2.0) * (p.l2 * t13) + p.l3 * t40) * t64)
-                        + (c_q2 * t41 + (t6 * t37 + t13 * t40)) * t73)),
-                t72
-                    - (p.l3 * t27 * t63
-                        + (p.l3 * (t25 - t4 * s_q3) * t62
-                            + p.l3 * (t26 + t5 * s_q3) * t64)),
+                (t35 * t54 + t51 * t55) * t84
+                    - ((t20 * t54 + t11 * t55) * t83
+                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
+                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
+                            + (t20 * t51 - t11 * t35) * t85)),
+                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
+                    - (t22 + t22 + p.l3 * t53) * t75
+                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
+                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
+                t84
+                    + (p.l3 * t39 * t75
+                        - (p.l3 * (t37 - t8 * s_q3) * t74
+                            + p.l3 * (t38 + t10 * s_q3) * t76)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4159,7 +2456,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 242 additions, 360 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
+/// Cost: 265 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -4173,195 +2470,211 @@ pub fn contribution_link4<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q3 * ddq3 - dq3 * t31;
-    let t48 = t1 * t29;
-    let t49 = c_q1 * t47 - t48 - (t48 + t3 * s_q3);
-    let t50 = t8 * t31;
-    let t51 = dq3 * t29 + s_q3 * ddq3;
-    let t52 = t49 + (t16 * c_q3 - t50 - (t50 + t4 * t51));
-    let t53 = t9 * t31;
-    let t54 = t0 * t29;
-    let t55 = t2 * s_q3 + t54 + (t54 + s_q1 * t47);
-    let t56 = t18 * c_q3 - t53 + (t5 * t51 - t53) + t55;
-    let t57 = t10 * t31;
-    let t58 = t19 * c_q3 - t57 - (t57 + s_q2 * t51);
-    let t59 = t10 * t29;
-    let t60 = t0 * t31;
-    let t61 = t7 * t30;
-    let t62 = t1 * t31;
-    let t63 = t7 * t33;
-    let t64 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q3 * ddq3 - dq3 * t44;
+    let t68 = t2 * t42;
+    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
+    let t70 = t13 * t44;
+    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
+    let t73 = p.l3 * t72;
+    let t74 = t14 * t44;
+    let t75 = t1 * t42;
+    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
+    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
+    let t78 = p.l3 * t77;
+    let t79 = t15 * t44;
+    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
+    let t81 = p.l3 * t80;
+    let t82 = t15 * t42;
+    let t83 = t1 * t44;
+    let t84 = t12 * t43;
+    let t85 = t2 * t44;
+    let t86 = t12 * t46;
+    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t65 = s_q2 * s_q4;
-    let t66 = c_q2 * c_q4;
-    let t67 = s_q4 * dq4;
-    let t68 = c_q4 * dq4;
-    let t69 = t10 * s_q4 + s_q2 * t68;
-    let t70 = t24 * t67 + t34 * c_q4 + (c_q1 * t69 - t1 * t65);
-    let t71 = t35 * c_q4 - t25 * t67 + (c_q2 * t68 - t7 * s_q4);
-    let t72 = t7 * c_q4 + c_q2 * t67 + (c_q3 * t69 - t31 * t65);
-    let t73 = t24 * c_q4;
-    let t74 = t13 * s_q4 - t73;
-    let t75 = t4 * s_q4 + t38 * c_q4;
-    let t76 = t41 * c_q4;
-    let t77 = t76 - s_q1 * t65;
-    let t78 = c_q2 * s_q4;
-    let t79 = t42 * c_q4 + c_q1 * t78;
-    let t80 = t24 * s_q4;
-    let t81 = s_q2 * c_q4;
-    let t82 = t44 * c_q4 - t65;
-    let t83 = t80 + t13 * c_q4;
-    let t84 = t6 * c_q4 + t41 * s_q4;
-    let t85 = t11 * t68;
-    let t86 = c_q4 * ddq4 - dq4 * t67;
-    let t87 = dq4 * t68 + s_q4 * ddq4;
-    let t88 = t32 * t67;
-    let t89 = t34 * t67;
-    let t90 = t10 * t68;
-    let t91 = t19 * s_q4 + t90 + (t90 + s_q2 * t86);
-    let t92 = t1 * t69;
-    let t93 = t24 * t87 - t89 + (t56 * c_q4 - t89)
-        + (c_q1 * t91 - t92 - (t92 + t3 * t65));
-    let t94 = t35 * t67;
-    let t95 = t7 * t68;
-    let t96 = t58 * c_q4 - t94 - (t94 + t25 * t87)
-        + (c_q2 * t86 - t95 - (t95 + t15 * s_q4));
-    let t97 = t11 * t67;
-    let t98 = t32 * t68;
-    let t99 = t34 * t68;
-    let t100 = t12 * t67;
-    let t101 = t7 * t67;
-    let t102 = t31 * t69;
-    let t103 = t66 - c_q3 * t65;
-    let t104 = t11 * s_q4 + t6 * t68 - (t32 * c_q4 - t41 * t67);
-    let t105 = t11 * c_q4 - t6 * t67 + (t32 * s_q4 + t41 * t68);
-    let t106 = t24 * t68 - t34 * s_q4 + (t12 * c_q4 - t13 * t67);
-    let t107 = t25 * c_q4 + t78;
-    let t108 = t73 - c_q1 * t65;
-    let t109 = t6 * s_q4 - t76;
-    let t110 = ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t58)
-        - p.l4 * t96) * p.m4;
-    let t111 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-        + T::lit(2.0) * (p.l3 * t56) + p.l4 * t93) * p.m4 + p.g * p.m4;
-    let t112 = t71 * t103 + (t84 * t104 + t70 * t83);
-    let t113 = t45 * t105 - t46 * t106 - t28 * t72;
-    let t114 = p.iyy4 * t113;
-    let t115 = p.ixx4 * t112;
-    let t116 = t37 * t107 + (t64 * t108 - t36 * t109);
-    let t117 = p.izz4 * t116;
-    let t118 = t115 * t116 - t112 * t117
+    let t88 = s_q2 * s_q4;
+    let t89 = c_q2 * c_q4;
+    let t90 = s_q4 * dq4;
+    let t91 = c_q4 * dq4;
+    let t92 = t15 * s_q4 + s_q2 * t91;
+    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
+    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
+    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
+    let t96 = t36 * c_q4;
+    let t97 = t20 * s_q4 - t96;
+    let t98 = t8 * s_q4 + t51 * c_q4;
+    let t99 = t56 * c_q4;
+    let t100 = t99 - s_q1 * t88;
+    let t101 = c_q2 * s_q4;
+    let t102 = t58 * c_q4 + c_q1 * t101;
+    let t103 = t36 * s_q4;
+    let t104 = s_q2 * c_q4;
+    let t105 = t62 * c_q4 - t88;
+    let t106 = t103 + t20 * c_q4;
+    let t107 = t11 * c_q4 + t56 * s_q4;
+    let t108 = t16 * t91;
+    let t109 = c_q4 * ddq4 - dq4 * t90;
+    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t111 = t45 * t90;
+    let t112 = t47 * t90;
+    let t113 = t15 * t91;
+    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
+    let t115 = t2 * t92;
+    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
+        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
+    let t117 = t48 * t90;
+    let t118 = t12 * t91;
+    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
+        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
+    let t120 = t16 * t90;
+    let t121 = t45 * t91;
+    let t122 = t47 * t91;
+    let t123 = t17 * t90;
+    let t124 = t12 * t90;
+    let t125 = t44 * t92;
+    let t126 = t89 - c_q3 * t88;
+    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
+    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
+    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
+    let t130 = t38 * c_q4 + t101;
+    let t131 = t96 - c_q1 * t88;
+    let t132 = t11 * s_q4 - t99;
+    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
+    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
+    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
+    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
+    let t137 = p.iyy4 * t136;
+    let t138 = p.ixx4 * t135;
+    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
+    let t140 = p.izz4 * t139;
+    let t141 = t138 * t139 - t135 * t140
         + p.iyy4
-            * (t45
-                * (t21 * c_q4 - t97 - (t97 + t6 * t87)
-                    + (t98 + t52 * s_q4 + (t98 + t41 * t86))) - t36 * t105
-                - (t64 * t106
-                    + t46
-                        * (t24 * t86 - t99 - (t99 + t56 * s_q4)
-                            + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t100
-                                - (t100 + t13 * t87))))
-                - (t37 * t72
-                    + t28
-                        * (t15 * c_q4 - t101 + (c_q2 * t87 - t101)
-                            + (c_q3 * t91 - t102 - (t102 + t51 * t65)))));
-    let t119 = t21 * s_q4 + t85 + (t85 + t6 * t86)
-        - (t52 * c_q4 - t88 - (t88 + t41 * t87));
-    let t120 = p.m4
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t52) - p.l4 * t119);
-    let t121 = tau5
-        + (t112 * t114 - t113 * t115
+            * (t65
+                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+                - (t87 * t129
+                    + t66
+                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                                - (t123 + t20 * t110))))
+                - (t50 * t95
+                    + t41
+                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
+    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
+    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
+    let t144 = tau5
+        + (t135 * t137 - t136 * t138
             + p.izz4
-                * (t37 * t71 + (t19 * s_q3 + t59 + (t59 + s_q2 * t47)) * t107
-                    + (t108
-                        * (t2 * c_q3 - t60 - (t60 + s_q1 * t51)
-                            + (c_q2 * t49 - t61 - (t61 + t15 * t40))) - t64 * t70
-                        - (t36 * t104
-                            + (t3 * c_q3 - t62 + (c_q1 * t51 - t62)
-                                + (c_q2 * t55 - t63 - (t63 + t15 * t23))) * t109))));
-    let t122 = tau4
-        - (t113 * t117 - t114 * t116
+                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
+                    + (t131
+                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
+                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
+                        - (t49 * t127
+                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
+                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
+    let t145 = tau4
+        - (t136 * t140 - t137 * t139
             + p.ixx4
-                * (t96 * t103 - t71 * t72
-                    + (t104 * t105 + t84 * t119 + (t70 * t106 + t83 * t93))));
+                * (t119 * t126 - t94 * t95
+                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t74 * t84 + t77 * t83) * t122
-                    - ((T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                        + T::lit(2.0) * (p.l3 * t41) + p.l4 * t77) * t111
-                        + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) - p.l4 * t74) * t120)
-                    - (t45 * t83 + t46 * t84) * t118 - (t45 * t108 - t46 * t109) * t121,
-                (t82 * t103 + (t75 * t84 + t79 * t83)) * t122
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        - p.l4 * t82) * t110
-                        + ((T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                            + p.l4 * t79) * t111
-                            + ((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38) - p.l4 * t75) * t120))
-                    - (t45 * (t4 * c_q4 - t38 * s_q4) - t46 * (t5 * c_q4 - t42 * s_q4)
-                        - t28 * (t81 + c_q3 * t78)) * t118
-                    - (c_q2 * s_q3 * t107 + (s_q2 * t23 * t109 - t108 * (s_q2 * t40)))
-                        * t121,
-                -((t28 * (s_q3 * t65) + (t45 * (t39 * s_q4) + t46 * (t43 * s_q4))) * t118
-                    + ((T::lit(2.0) * (p.l3 * t28) + p.l4 * (t28 * c_q4)) * t110
-                        + ((T::lit(2.0) * (p.l3 * t43) + p.l4 * (t43 * c_q4)) * t111
-                            + (T::lit(2.0) * (p.l3 * t39) + p.l4 * (t39 * c_q4)) * t120))
-                    + (t25 * t107
-                        + ((c_q2 * t26 - t23) * t108 - (t40 + c_q2 * t27) * t109))
-                        * t121),
-                t122
-                    + (p.l4 * (t66 - t25 * s_q4) * t110
-                        + (p.l4 * t84 * t120 - p.l4 * (t80 + c_q1 * t81) * t111)),
+                (t97 * t107 + t100 * t106) * t145
+                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
+                    - (t65 * t106 + t66 * t107) * t141
+                    - (t65 * t131 - t66 * t132) * t144,
+                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
+                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
+                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+                        - t41 * (t104 + c_q3 * t101)) * t141
+                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
+                        * t144,
+                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
+                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
+                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
+                        * t141
+                    - (t38 * t130
+                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
+                        * t144,
+                t145
+                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
+                        - p.l4 * (t89 - t38 * s_q4) * t133),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4370,7 +2683,7 @@ pub fn contribution_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 353 additions, 516 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
+/// Cost: 390 additions, 479 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link5<T: crate::Real>(
     p: &Params<T>,
@@ -4384,282 +2697,305 @@ pub fn contribution_link5<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t11 * t74;
-    let t98 = c_q4 * ddq4 - dq4 * t73;
-    let t99 = dq4 * t74 + s_q4 * ddq4;
-    let t100 = t32 * t73;
-    let t101 = t34 * t73;
-    let t102 = t10 * t74;
-    let t103 = t19 * s_q4 + t102 + (t102 + s_q2 * t98);
-    let t104 = t1 * t75;
-    let t105 = t24 * t99 - t101 + (t60 * c_q4 - t101)
-        + (c_q1 * t103 - t104 - (t104 + t3 * t71));
-    let t106 = t35 * t73;
-    let t107 = t7 * t74;
-    let t108 = t62 * c_q4 - t106 - (t106 + t25 * t99)
-        + (c_q2 * t98 - t107 - (t107 + t15 * s_q4));
-    let t109 = t11 * t73;
-    let t110 = t32 * t74;
-    let t111 = t34 * t74;
-    let t112 = t12 * t73;
-    let t113 = t7 * t73;
-    let t114 = t31 * t75;
-    let t115 = t72 - c_q3 * t71;
-    let t116 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t117 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t118 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t119 = t25 * c_q4 + t86;
-    let t120 = t80 - c_q1 * t71;
-    let t121 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t16 * t97;
+    let t131 = c_q4 * ddq4 - dq4 * t96;
+    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t133 = t45 * t96;
+    let t134 = t47 * t96;
+    let t135 = t15 * t97;
+    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
+    let t137 = t2 * t98;
+    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
+        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
+    let t139 = p.l4 * t138;
+    let t140 = t48 * t96;
+    let t141 = t12 * t97;
+    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
+        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
+    let t143 = p.l4 * t142;
+    let t144 = t16 * t96;
+    let t145 = t45 * t97;
+    let t146 = t47 * t97;
+    let t147 = t17 * t96;
+    let t148 = t12 * t96;
+    let t149 = t44 * t98;
+    let t150 = t95 - c_q3 * t94;
+    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t154 = t38 * c_q4 + t113;
+    let t155 = t103 - c_q1 * t94;
+    let t156 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t122 = s_q5 * dq5;
-    let t123 = c_q5 * dq5;
-    let t124 = t46 * s_q5;
-    let t125 = t81 * c_q5 + t124;
-    let t126 = t82 * c_q5 - t48 * s_q5;
-    let t127 = t50 * s_q5 - t83 * c_q5;
-    let t128 = t45 * s_q5;
-    let t129 = t85 * c_q5 + t128;
-    let t130 = t88 * c_q5 + t49 * s_q5;
-    let t131 = t91 * c_q5;
-    let t132 = t92 * c_q5 - t47 * s_q5;
-    let t133 = t93 * c_q5 + t25 * s_q5;
-    let t134 = t94 * c_q5;
-    let t135 = t46 * c_q5;
-    let t136 = t45 * c_q5;
-    let t137 = dq5 * t123 + s_q5 * ddq5;
-    let t138 = c_q5 * ddq5 - dq5 * t122;
-    let t139 = t36 * t123;
-    let t140 = t76 * t122;
-    let t141 = t77 * t122;
-    let t142 = t37 * t123;
-    let t143 = t37 * t122;
-    let t144 = t77 * t123;
-    let t145 = t36 * t122;
-    let t146 = t76 * t123;
-    let t147 = t116 * t122;
-    let t148 = t70 * t123;
-    let t149 = t77 * c_q5 - t119 * t122 - (t37 * s_q5 + t28 * t123);
-    let t150 = t116 * c_q5 - t121 * t122 - (t45 * t123 - t36 * s_q5);
-    let t151 = t76 * c_q5 + t120 * t122 + (t46 * t123 + t70 * s_q5);
-    let t152 = t136 + t121 * s_q5;
-    let t153 = t121 * t123 + t116 * s_q5 - (t36 * c_q5 + t45 * t122);
-    let t154 = t135 + t120 * s_q5;
-    let t155 = t70 * c_q5 - t46 * t122 + (t120 * t123 - t76 * s_q5);
-    let t156 = t28 * c_q5 + t119 * s_q5;
-    let t157 = t37 * c_q5 - t28 * t122 + (t77 * s_q5 + t119 * t123);
-    let t158 = t119 * c_q5 - t28 * s_q5;
-    let t159 = t121 * c_q5 - t128;
-    let t160 = t116 * t123;
-    let t161 = t120 * c_q5 - t124;
-    let t162 = t70 * t122;
-    let t163 = s_q2 * t40;
-    let t164 = t87 * c_q5 - s_q5 * t163;
-    let t165 = t96 * c_q5;
-    let t166 = t115 * t149 + (t96 * t150 + t95 * t151);
-    let t167 = t117 * t152 - t118 * t154 - t78 * t156;
-    let t168 = p.iyy5 * t167;
-    let t169 = p.ixx5 * t166;
-    let t170 = t157 * t158 + (t153 * t159 + t155 * t161);
-    let t171 = p.izz5 * t170;
-    let t172 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t173 = t21 * s_q4 + t97 + (t97 + t6 * t98)
-        - (t56 * c_q4 - t100 - (t100 + t41 * t99));
-    let t174 = t169 * t170 - t166 * t171
+    let t157 = s_q5 * dq5;
+    let t158 = c_q5 * dq5;
+    let t159 = t66 * s_q5;
+    let t160 = t104 * c_q5 + t159;
+    let t161 = t106 * c_q5 - t68 * s_q5;
+    let t162 = t70 * s_q5 - t108 * c_q5;
+    let t163 = t65 * s_q5;
+    let t164 = t111 * c_q5 + t163;
+    let t165 = t116 * c_q5 + t69 * s_q5;
+    let t166 = t120 * c_q5;
+    let t167 = t122 * c_q5 - t67 * s_q5;
+    let t168 = t124 * c_q5 + t38 * s_q5;
+    let t169 = t126 * c_q5;
+    let t170 = t66 * c_q5;
+    let t171 = t65 * c_q5;
+    let t172 = dq5 * t158 + s_q5 * ddq5;
+    let t173 = c_q5 * ddq5 - dq5 * t157;
+    let t174 = t49 * t158;
+    let t175 = t99 * t157;
+    let t176 = t100 * t157;
+    let t177 = t50 * t158;
+    let t178 = t50 * t157;
+    let t179 = t100 * t158;
+    let t180 = t49 * t157;
+    let t181 = t99 * t158;
+    let t182 = t151 * t157;
+    let t183 = t93 * t158;
+    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
+    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
+    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
+    let t187 = t171 + t156 * s_q5;
+    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
+    let t189 = t170 + t155 * s_q5;
+    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
+    let t191 = t41 * c_q5 + t154 * s_q5;
+    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
+    let t193 = t154 * c_q5 - t41 * s_q5;
+    let t194 = t156 * c_q5 - t163;
+    let t195 = t151 * t158;
+    let t196 = t155 * c_q5 - t159;
+    let t197 = t93 * t157;
+    let t198 = s_q2 * t55;
+    let t199 = t114 * c_q5 - s_q5 * t198;
+    let t200 = p.l4 * t129;
+    let t201 = t129 * c_q5;
+    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
+    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
+    let t204 = p.iyy5 * t203;
+    let t205 = p.ixx5 * t202;
+    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
+    let t207 = p.izz5 * t206;
+    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
+        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
+    let t210 = p.l4 * t209;
+    let t211 = t205 * t206 - t202 * t207
         + p.iyy5
-            * (t117 * t153
-                + t152
-                    * (t21 * c_q4 - t109 - (t109 + t6 * t99)
-                        + (t110 + t56 * s_q4 + (t110 + t41 * t98)))
-                - (t118 * t155
-                    + t154
-                        * (t24 * t98 - t111 - (t111 + t60 * s_q4)
-                            + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t112
-                                - (t112 + t13 * t99))))
-                - (t78 * t157
-                    + (t15 * c_q4 - t113 + (c_q2 * t99 - t113)
-                        + (c_q3 * t103 - t114 - (t114 + t55 * t71))) * t156));
-    let t175 = t108 * c_q5 - t141 - (t141 + t119 * t137)
-        - (t64 * s_q5 + t142 + (t142 + t28 * t138));
-    let t176 = c_q5 * t173 - t147 - (t147 + t121 * t137)
-        - (t45 * t138 - t139 - (t139 + t69 * s_q5));
-    let t177 = t105 * c_q5 - t140 + (t120 * t137 - t140)
-        + (t148 + t46 * t138 + (t148 + s_q5 * t172));
-    let t178 = p.m5
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t173) - p.l5 * t176);
-    let t179 = p.g * p.m5
-        + p.m5
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t105)
-                + p.l5 * t177);
-    let t180 = p.m5
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t108) - p.l5 * t175);
-    let t181 = tau5
-        - (t166 * t168 - t167 * t169
+            * (t152 * t188
+                + t187
+                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
+                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
+                - (t153 * t190
+                    + t189
+                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
+                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
+                                - (t147 + t20 * t132))))
+                - (t101 * t192
+                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
+                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
+    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
+        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
+    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
+        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
+    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
+        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
+    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
+    let t216 = p.g * p.m5
+        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
+    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
+    let t218 = tau5
+        - (t202 * t204 - t203 * t205
             + p.izz5
-                * (t149 * t157
-                    + t158
-                        * (t64 * c_q5 - t143 - (t143 + t28 * t137)
-                            + (t144 + t108 * s_q5 + (t144 + t119 * t138)))
-                    + (t150 * t153
-                        + t159
-                            * (t160 + t121 * t138 + (t160 + s_q5 * t173)
-                                - (t69 * c_q5 - t145 + (t45 * t137 - t145)))
-                        + (t161
-                            * (c_q5 * t172 - t162 - (t162 + t46 * t137)
-                                + (t120 * t138 - t146 - (t146 + t105 * s_q5)))
-                            - t151 * t155))));
-    let t182 = tau6
-        + (t167 * t171 - t168 * t170
+                * (t184 * t192
+                    + t193
+                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
+                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
+                    + (t185 * t188
+                        + t194
+                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
+                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
+                        + (t196
+                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
+                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
+                            - t186 * t190))));
+    let t219 = tau6
+        + (t203 * t207 - t204 * t206
             + p.ixx5
-                * (t115 * t175 - t78 * t149
-                    + (t117 * t150 + t96 * t176 + (t118 * t151 + t95 * t177))));
+                * (t150 * t212 - t101 * t184
+                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t81 * s_q5 - t135) * t159 + (t136 - t85 * s_q5) * t161) * t181
-                    - ((t95 * t152 + t96 * t154) * t174
-                        + ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                            - p.l5 * t125) * t178
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                                + p.l5 * t129) * t179 + (t96 * t125 + t95 * t129) * t182)),
-                ((t47 * c_q5 + t92 * s_q5) * t158
-                    + ((t82 * s_q5 + t48 * c_q5) * t159
-                        - t161 * (t87 * s_q5 + c_q5 * t163))) * t181
-                    - (((t4 * c_q4 - t38 * s_q4) * t152 - (t5 * c_q4 - t42 * s_q4) * t154
-                        - (t90 + c_q3 * t86) * t156) * t174
-                        + (((-T::lit(2.0)) * (c_q2 * p.l2)
-                            + (-T::lit(2.0)) * (p.l3 * t44)
-                            + (-T::lit(2.0)) * (p.l4 * t92) - p.l5 * t132) * t180
-                            + (((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38)
-                                + (-T::lit(2.0)) * (p.l4 * t82) - p.l5 * t126) * t178
-                                + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                    + T::lit(2.0) * (p.l4 * t87) + p.l5 * t164) * t179)
-                            + (t115 * t132 + (t96 * t126 + t95 * t164)) * t182)),
-                ((t25 * c_q5 - t93 * s_q5) * t158
-                    + ((t49 * c_q5 - t88 * s_q5) * t161
-                        - (t83 * s_q5 + t50 * c_q5) * t159)) * t181
-                    - ((t39 * s_q4 * t152 + t43 * s_q4 * t154 + s_q3 * t71 * t156) * t174
-                        + ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                            + p.l5 * t133) * t180
-                            + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                                - p.l5 * t127) * t178
-                                + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                    + p.l5 * t130) * t179)
-                            + (t96 * t127 + t95 * t130 - t115 * t133) * t182)),
-                (t121 * t152 + t154 * (t80 - t79) + (t86 + c_q3 * t90) * t156) * t174
-                    - (((-T::lit(2.0)) * (p.l4 * t94) - p.l5 * t134) * t180
-                        + (((-T::lit(2.0)) * (p.l4 * t96) - p.l5 * t165) * t178
-                            + (T::lit(2.0) * (p.l4 * t91) + p.l5 * t131) * t179)
-                        + (t115 * t134 + (t96 * t165 + t95 * t131)) * t182),
-                t181 - (p.l5 * t156 * t180 + (p.l5 * t152 * t178 + p.l5 * t154 * t179)),
+                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
+                    - ((t128 * t187 + t129 * t189) * t211
+                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
+                            - p.l5 * t160) * t215
+                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                + p.l5 * t164) * t216
+                            + (t129 * t160 + t128 * t164) * t219)),
+                ((t67 * c_q5 + t122 * s_q5) * t193
+                    + ((t106 * s_q5 + t68 * c_q5) * t194
+                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
+                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
+                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
+                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
+                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
+                        - ((t8 * c_q4 - t51 * s_q4) * t187
+                            - (t10 * c_q4 - t58 * s_q4) * t189
+                            - (t119 + c_q3 * t113) * t191) * t211),
+                ((t38 * c_q5 - t124 * s_q5) * t193
+                    + ((t69 * c_q5 - t116 * s_q5) * t196
+                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
+                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
+                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
+                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
+                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
+                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
+                            * t211),
+                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
+                    + ((t200 + t200 + p.l5 * t201) * t215
+                        - (t121 + t121 + p.l5 * t166) * t216
+                        - (t127 + t127 + p.l5 * t169) * t217
+                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
+                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
                 T::lit(0.0),
             ],
         ]),
@@ -4667,7 +3003,7 @@ pub fn contribution_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 470 additions, 695 multiplications, 0 divisions, 6 sin_cos calls (1171 operations). Built from the structured form.
+/// Cost: 524 additions, 641 multiplications, 0 divisions, 6 sin_cos calls (1171 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link6<T: crate::Real>(
     p: &Params<T>,
@@ -4681,366 +3017,405 @@ pub fn contribution_link6<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let [[_, _, _, _, _, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t4 * c_q4 - t38 * s_q4;
-    let t98 = t5 * c_q4 - t42 * s_q4;
-    let t99 = t90 + c_q3 * t86;
-    let t100 = t39 * s_q4;
-    let t101 = t43 * s_q4;
-    let t102 = s_q3 * t71;
-    let t103 = t86 + c_q3 * t90;
-    let t104 = t11 * t74;
-    let t105 = c_q4 * ddq4 - dq4 * t73;
-    let t106 = dq4 * t74 + s_q4 * ddq4;
-    let t107 = t32 * t73;
-    let t108 = t34 * t73;
-    let t109 = t10 * t74;
-    let t110 = t19 * s_q4 + t109 + (t109 + s_q2 * t105);
-    let t111 = t1 * t75;
-    let t112 = t24 * t106 - t108 + (t60 * c_q4 - t108)
-        + (c_q1 * t110 - t111 - (t111 + t3 * t71));
-    let t113 = t35 * t73;
-    let t114 = t7 * t74;
-    let t115 = t62 * c_q4 - t113 - (t113 + t25 * t106)
-        + (c_q2 * t105 - t114 - (t114 + t15 * s_q4));
-    let t116 = t11 * t73;
-    let t117 = t32 * t74;
-    let t118 = t34 * t74;
-    let t119 = t12 * t73;
-    let t120 = t7 * t73;
-    let t121 = t31 * t75;
-    let t122 = t15 * c_q4 - t120 + (c_q2 * t106 - t120)
-        + (c_q3 * t110 - t121 - (t121 + t55 * t71));
-    let t123 = t72 - c_q3 * t71;
-    let t124 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t125 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t126 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t127 = t25 * c_q4 + t86;
-    let t128 = t80 - c_q1 * t71;
-    let t129 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t8 * c_q4 - t51 * s_q4;
+    let t131 = t10 * c_q4 - t58 * s_q4;
+    let t132 = t119 + c_q3 * t113;
+    let t133 = t53 * s_q4;
+    let t134 = t60 * s_q4;
+    let t135 = s_q3 * t94;
+    let t136 = t113 + c_q3 * t119;
+    let t137 = t16 * t97;
+    let t138 = c_q4 * ddq4 - dq4 * t96;
+    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t140 = t45 * t96;
+    let t141 = t47 * t96;
+    let t142 = t15 * t97;
+    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t144 = t2 * t98;
+    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
+        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t146 = p.l4 * t145;
+    let t147 = t48 * t96;
+    let t148 = t12 * t97;
+    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
+        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t150 = p.l4 * t149;
+    let t151 = t16 * t96;
+    let t152 = t45 * t97;
+    let t153 = t47 * t97;
+    let t154 = t17 * t96;
+    let t155 = t12 * t96;
+    let t156 = t44 * t98;
+    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
+        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
+    let t158 = t95 - c_q3 * t94;
+    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t162 = t38 * c_q4 + t113;
+    let t163 = t103 - c_q1 * t94;
+    let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t130 = s_q5 * dq5;
-    let t131 = c_q5 * dq5;
-    let t132 = t46 * s_q5;
-    let t133 = t81 * c_q5 + t132;
-    let t134 = t82 * c_q5 - t48 * s_q5;
-    let t135 = t50 * s_q5 - t83 * c_q5;
-    let t136 = t45 * s_q5;
-    let t137 = t85 * c_q5 + t136;
-    let t138 = t88 * c_q5 + t49 * s_q5;
-    let t139 = t91 * c_q5;
-    let t140 = t92 * c_q5 - t47 * s_q5;
-    let t141 = t93 * c_q5 + t25 * s_q5;
-    let t142 = t94 * c_q5;
-    let t143 = t46 * c_q5;
-    let t144 = t45 * c_q5;
-    let t145 = dq5 * t131 + s_q5 * ddq5;
-    let t146 = c_q5 * ddq5 - dq5 * t130;
-    let t147 = t36 * t131;
-    let t148 = t76 * t130;
-    let t149 = t77 * t130;
-    let t150 = t37 * t131;
-    let t151 = t37 * t130;
-    let t152 = t77 * t131;
-    let t153 = t36 * t130;
-    let t154 = t76 * t131;
-    let t155 = t124 * t130;
-    let t156 = t70 * t131;
-    let t157 = t77 * c_q5 - t127 * t130 - (t37 * s_q5 + t28 * t131);
-    let t158 = t124 * c_q5 - t129 * t130 - (t45 * t131 - t36 * s_q5);
-    let t159 = t76 * c_q5 + t128 * t130 + (t46 * t131 + t70 * s_q5);
-    let t160 = t144 + t129 * s_q5;
-    let t161 = t129 * t131 + t124 * s_q5 - (t36 * c_q5 + t45 * t130);
-    let t162 = t143 + t128 * s_q5;
-    let t163 = t70 * c_q5 - t46 * t130 + (t128 * t131 - t76 * s_q5);
-    let t164 = t28 * c_q5 + t127 * s_q5;
-    let t165 = t37 * c_q5 - t28 * t130 + (t77 * s_q5 + t127 * t131);
-    let t166 = t127 * c_q5 - t28 * s_q5;
-    let t167 = t129 * c_q5 - t136;
-    let t168 = t124 * t131;
-    let t169 = t128 * c_q5 - t132;
-    let t170 = t70 * t130;
+    let t165 = s_q5 * dq5;
+    let t166 = c_q5 * dq5;
+    let t167 = t66 * s_q5;
+    let t168 = t104 * c_q5 + t167;
+    let t169 = p.l5 * t168;
+    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t171 = p.l5 * t170;
+    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t173 = p.l5 * t172;
+    let t174 = t65 * s_q5;
+    let t175 = t111 * c_q5 + t174;
+    let t176 = p.l5 * t175;
+    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t178 = p.l5 * t177;
+    let t179 = t120 * c_q5;
+    let t180 = p.l5 * t179;
+    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t182 = p.l5 * t181;
+    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t184 = p.l5 * t183;
+    let t185 = t126 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t66 * c_q5;
+    let t188 = t65 * c_q5;
+    let t189 = dq5 * t166 + s_q5 * ddq5;
+    let t190 = c_q5 * ddq5 - dq5 * t165;
+    let t191 = t49 * t166;
+    let t192 = t99 * t165;
+    let t193 = t100 * t165;
+    let t194 = t50 * t166;
+    let t195 = t50 * t165;
+    let t196 = t100 * t166;
+    let t197 = t49 * t165;
+    let t198 = t99 * t166;
+    let t199 = t159 * t165;
+    let t200 = t93 * t166;
+    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
+    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
+    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
+    let t204 = t188 + t164 * s_q5;
+    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
+    let t206 = t187 + t163 * s_q5;
+    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
+    let t208 = t41 * c_q5 + t162 * s_q5;
+    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
+    let t210 = t162 * c_q5 - t41 * s_q5;
+    let t211 = t164 * c_q5 - t174;
+    let t212 = t159 * t166;
+    let t213 = t163 * c_q5 - t167;
+    let t214 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t171 = s_q6 * dq6;
-    let t172 = c_q6 * dq6;
-    let t173 = t95 * s_q6;
-    let t174 = t133 * c_q6 + t173;
-    let t175 = t134 * c_q6 + t97 * s_q6;
-    let t176 = t135 * c_q6 + t100 * s_q6;
-    let t177 = t96 * s_q6;
-    let t178 = t177 - t137 * c_q6;
-    let t179 = t101 * s_q6 - t138 * c_q6;
-    let t180 = t140 * c_q6 - t99 * s_q6;
-    let t181 = t102 * s_q6 - t141 * c_q6;
-    let t182 = t142 * c_q6 - t103 * s_q6;
-    let t183 = t95 * c_q6;
-    let t184 = t96 * c_q6;
-    let t185 = dq6 * t172 + s_q6 * ddq6;
-    let t186 = c_q6 * ddq6 - dq6 * t171;
-    let t187 = t78 * t172;
-    let t188 = t78 * t171;
-    let t189 = t158 * t171;
-    let t190 = t125 * t172;
-    let t191 = t126 * t172;
-    let t192 = t159 * t171;
-    let t193 = t157 * t171;
-    let t194 = t123 * c_q6 - t166 * s_q6;
-    let t195 = t157 * c_q6 - t166 * t171 + (t123 * t172 - t78 * s_q6);
-    let t196 = t78 * c_q6 + t123 * t171 + (t166 * t172 + t157 * s_q6);
-    let t197 = t158 * c_q6 - t167 * t171 + (t96 * t172 + t125 * s_q6);
-    let t198 = t125 * c_q6 - t96 * t171 - (t167 * t172 + t158 * s_q6);
-    let t199 = t184 - t167 * s_q6;
-    let t200 = t183 + t169 * s_q6;
-    let t201 = t95 * t172 + t126 * s_q6 + (t169 * t171 + t159 * c_q6);
-    let t202 = t126 * c_q6 - t95 * t171 + (t169 * t172 - t159 * s_q6);
-    let t203 = t125 * t171;
-    let t204 = t158 * t172;
-    let t205 = t126 * t171;
-    let t206 = t159 * t172;
-    let t207 = t157 * t172;
-    let t208 = t166 * c_q6 + t123 * s_q6;
-    let t209 = t177 + t167 * c_q6;
-    let t210 = t169 * c_q6 - t173;
-    let t211 = s_q2 * t40;
-    let t212 = t87 * c_q5 - s_q5 * t211;
-    let t213 = t98 * s_q6 + c_q6 * t212;
-    let t214 = t96 * c_q5;
-    let t215 = t80 - t79;
-    let t216 = c_q6 * t214 - t129 * s_q6;
-    let t217 = t139 * c_q6 + s_q6 * t215;
-    let t218 = t194 * t195 + (t197 * t199 + t200 * t201);
-    let t219 = t160 * t198 - t162 * t202 - t164 * t196;
-    let t220 = p.iyy6 * t219;
-    let t221 = p.ixx6 * t218;
-    let t222 = t165 * t208 + (t161 * t209 + t163 * t210);
-    let t223 = p.izz6 * t222;
-    let t224 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t225 = t21 * c_q4 - t116 - (t116 + t6 * t106)
-        + (t117 + t56 * s_q4 + (t117 + t41 * t105));
-    let t226 = t24 * t105 - t118 - (t118 + t60 * s_q4)
-        + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t119 - (t119 + t13 * t106));
-    let t227 = t21 * s_q4 + t104 + (t104 + t6 * t105)
-        - (t56 * c_q4 - t107 - (t107 + t41 * t106));
-    let t228 = t115 * c_q5 - t149 - (t149 + t127 * t145)
-        - (t64 * s_q5 + t150 + (t150 + t28 * t146));
-    let t229 = c_q5 * t227 - t155 - (t155 + t129 * t145)
-        - (t45 * t146 - t147 - (t147 + t69 * s_q5));
-    let t230 = t112 * c_q5 - t148 + (t128 * t145 - t148)
-        + (t156 + t46 * t146 + (t156 + s_q5 * t224));
-    let t231 = t218 * t220 - t219 * t221
+    let t215 = s_q6 * dq6;
+    let t216 = c_q6 * dq6;
+    let t217 = t128 * s_q6;
+    let t218 = t168 * c_q6 + t217;
+    let t219 = t170 * c_q6 + t130 * s_q6;
+    let t220 = t172 * c_q6 + t133 * s_q6;
+    let t221 = t129 * s_q6;
+    let t222 = t221 - t175 * c_q6;
+    let t223 = t134 * s_q6 - t177 * c_q6;
+    let t224 = t181 * c_q6 - t132 * s_q6;
+    let t225 = t135 * s_q6 - t183 * c_q6;
+    let t226 = t185 * c_q6 - t136 * s_q6;
+    let t227 = t128 * c_q6;
+    let t228 = t129 * c_q6;
+    let t229 = dq6 * t216 + s_q6 * ddq6;
+    let t230 = c_q6 * ddq6 - dq6 * t215;
+    let t231 = t101 * t216;
+    let t232 = t101 * t215;
+    let t233 = t202 * t215;
+    let t234 = t160 * t216;
+    let t235 = t161 * t216;
+    let t236 = t203 * t215;
+    let t237 = t201 * t215;
+    let t238 = t158 * c_q6 - t210 * s_q6;
+    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
+    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
+    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
+    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
+    let t243 = t228 - t211 * s_q6;
+    let t244 = t227 + t213 * s_q6;
+    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
+    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
+    let t247 = t160 * t215;
+    let t248 = t202 * t216;
+    let t249 = t161 * t215;
+    let t250 = t203 * t216;
+    let t251 = t201 * t216;
+    let t252 = t210 * c_q6 + t158 * s_q6;
+    let t253 = t221 + t211 * c_q6;
+    let t254 = t213 * c_q6 - t217;
+    let t255 = s_q2 * t55;
+    let t256 = t114 * c_q5 - s_q5 * t255;
+    let t257 = p.l5 * t256;
+    let t258 = t131 * s_q6 + c_q6 * t256;
+    let t259 = p.l4 * t129;
+    let t260 = t129 * c_q5;
+    let t261 = p.l5 * t260;
+    let t262 = t103 - t102;
+    let t263 = c_q6 * t260 - t164 * s_q6;
+    let t264 = t179 * c_q6 + s_q6 * t262;
+    let t265 = p.l5 * t204;
+    let t266 = p.l5 * t206;
+    let t267 = p.l5 * t208;
+    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
+    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
+    let t270 = p.iyy6 * t269;
+    let t271 = p.ixx6 * t268;
+    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
+    let t273 = p.izz6 * t272;
+    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
+        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
+    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
+        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
+    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
+        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t278 = p.l4 * t277;
+    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
+        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
+    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
+        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
+    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
+        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
+    let t282 = p.l5 * t280;
+    let t283 = p.l5 * t281;
+    let t284 = t268 * t270 - t269 * t271
         + p.izz6
-            * (t165 * t195
-                + t208
-                    * (t64 * c_q5 - t151 - (t151 + t28 * t145)
-                        + (t152 + t115 * s_q5 + (t152 + t127 * t146)))
-                + (t161 * t197
-                    + t209
-                        * (t168 + t129 * t146 + (t168 + s_q5 * t227)
-                            - (t69 * c_q5 - t153 + (t45 * t145 - t153)))
-                    + (t210
-                        * (c_q5 * t224 - t170 - (t170 + t46 * t145)
-                            + (t128 * t146 - t154 - (t154 + t112 * s_q5)))
-                        - t163 * t201)));
-    let t232 = t221 * t222 - t218 * t223
+            * (t209 * t239
+                + t252
+                    * (t87 * c_q5 - t195 - (t195 + t41 * t189)
+                        + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
+                + (t205 * t241
+                    + t253
+                        * (t212 + t164 * t190 + (t212 + s_q5 * t277)
+                            - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
+                    + (t254
+                        * (c_q5 * t274 - t214 - (t214 + t66 * t189)
+                            + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
+                        - t207 * t245)));
+    let t285 = t271 * t272 - t268 * t273
         + p.iyy6
-            * (t161 * t198
-                + t160
-                    * (c_q6 * t225 - t203 - (t203 + t96 * t185)
-                        - (t204 + t167 * t186 + (t204 + s_q6 * t229)))
-                - (t163 * t202
-                    + t162
-                        * (c_q6 * t226 - t205 - (t205 + t95 * t185)
-                            + (t169 * t186 - t206 - (t206 + s_q6 * t230))))
-                - (t165 * t196
-                    + t164
-                        * (t122 * c_q6 - t188 + (t123 * t185 - t188)
-                            + (t207 + t166 * t186 + (t207 + s_q6 * t228)))));
-    let t233 = c_q6 * t228 - t193 - (t193 + t166 * t185)
-        + (t123 * t186 - t187 - (t187 + t122 * s_q6));
-    let t234 = c_q6 * t229 - t189 - (t189 + t167 * t185)
-        + (t190 + t96 * t186 + (t190 + s_q6 * t225));
-    let t235 = t191 + t95 * t186 + (t191 + s_q6 * t226)
-        + (t169 * t185 - t192 + (c_q6 * t230 - t192));
-    let t236 = p.m6
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t227)
-            + (-T::lit(2.0)) * (p.l5 * t229) - p.l6 * t234);
-    let t237 = p.g * p.m6
+            * (t205 * t242
+                + t204
+                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
+                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
+                - (t207 * t246
+                    + t206
+                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
+                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
+                - (t209 * t240
+                    + t208
+                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
+                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
+    let t286 = c_q6 * t279 - t237 - (t237 + t210 * t229)
+        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
+    let t287 = c_q6 * t280 - t233 - (t233 + t211 * t229)
+        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
+    let t288 = t235 + t128 * t230 + (t235 + s_q6 * t276)
+        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
+    let t289 = p.m6
+        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
+            - p.l6 * t287);
+    let t290 = p.g * p.m6
         + p.m6
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t112)
-                + T::lit(2.0) * (p.l5 * t230) + p.l6 * t235);
-    let t238 = p.m6
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t115) + (-T::lit(2.0)) * (p.l5 * t228)
-            - p.l6 * t233);
-    let t239 = tau6
-        - (t219 * t223 - t220 * t222
+            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
+                + p.l6 * t288);
+    let t291 = p.l5 * t279;
+    let t292 = p.m6
+        * (t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291) + p.l6 * t286);
+    let t293 = tau6
+        - (t269 * t273 - t270 * t272
             + p.ixx6
-                * (t194 * t233 - t195 * t196
-                    + (t197 * t198 + t199 * t234 + (t201 * t202 + t200 * t235))));
+                * (t238 * t286 - t239 * t240
+                    + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t174 * t199 - t178 * t200) * t239
-                    - ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                        + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                        + (-T::lit(2.0)) * (p.l5 * t133) - p.l6 * t174) * t236
-                        + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                            + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                            + T::lit(2.0) * (p.l5 * t137) - p.l6 * t178) * t237)
-                    - (t160 * (t183 - t133 * s_q6) + t162 * (t184 + t137 * s_q6)) * t232
-                    - ((t81 * s_q5 - t143) * t209 + (t144 - t85 * s_q5) * t210) * t231,
-                (t180 * t194 + (t175 * t199 + t200 * t213)) * t239
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        + (-T::lit(2.0)) * (p.l4 * t92) + (-T::lit(2.0)) * (p.l5 * t140)
-                        - p.l6 * t180) * t238
-                        + (((-T::lit(2.0)) * (p.l2 * t6) + (-T::lit(2.0)) * (p.l3 * t38)
-                            + (-T::lit(2.0)) * (p.l4 * t82)
-                            + (-T::lit(2.0)) * (p.l5 * t134) - p.l6 * t175) * t236
-                            + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                + T::lit(2.0) * (p.l4 * t87) + T::lit(2.0) * (p.l5 * t212)
-                                + p.l6 * t213) * t237))
-                    - (t160 * (t97 * c_q6 - t134 * s_q6)
-                        - t162 * (t98 * c_q6 - s_q6 * t212)
-                        - t164 * (t99 * c_q6 + t140 * s_q6)) * t232
-                    - ((t47 * c_q5 + t92 * s_q5) * t208
-                        + ((t82 * s_q5 + t48 * c_q5) * t209
-                            - t210 * (t87 * s_q5 + c_q5 * t211))) * t231,
-                (t181 * t194 + (t176 * t199 - t179 * t200)) * t239
-                    - ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                        + T::lit(2.0) * (p.l5 * t141) - p.l6 * t181) * t238
-                        + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                            + (-T::lit(2.0)) * (p.l5 * t135) - p.l6 * t176) * t236
-                            + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                + T::lit(2.0) * (p.l5 * t138) - p.l6 * t179) * t237))
-                    - (t160 * (t100 * c_q6 - t135 * s_q6)
-                        + t162 * (t101 * c_q6 + t138 * s_q6)
-                        + t164 * (t102 * c_q6 + t141 * s_q6)) * t232
-                    - ((t25 * c_q5 - t93 * s_q5) * t208
-                        + ((t49 * c_q5 - t88 * s_q5) * t210
-                            - (t83 * s_q5 + t50 * c_q5) * t209)) * t231,
-                (t160 * (t129 * c_q6 + s_q6 * t214) + t162 * (c_q6 * t215 - t139 * s_q6)
-                    + t164 * (t103 * c_q6 + t142 * s_q6)) * t232
-                    + ((t182 * t194 + (t199 * t216 + t200 * t217)) * t239
-                        - (((-T::lit(2.0)) * (p.l4 * t94)
-                            + (-T::lit(2.0)) * (p.l5 * t142) - p.l6 * t182) * t238
-                            + (((-T::lit(2.0)) * (p.l4 * t96)
-                                + (-T::lit(2.0)) * (p.l5 * t214) - p.l6 * t216) * t236
-                                + (T::lit(2.0) * (p.l4 * t91) + T::lit(2.0) * (p.l5 * t139)
-                                    + p.l6 * t217) * t237)))
-                    - (t94 * s_q5 * t208 + (t209 * (t96 * s_q5) - t91 * s_q5 * t210))
-                        * t231,
-                -((t166 * t208 + (t167 * t209 + t169 * t210)) * t231
-                    + ((t160 * (t160 * s_q6) + t162 * (t162 * s_q6)
-                        + t164 * (t164 * s_q6)) * t232
-                        + ((T::lit(2.0) * (p.l5 * t164) + p.l6 * (t164 * c_q6)) * t238
-                            + ((T::lit(2.0) * (p.l5 * t160) + p.l6 * (t160 * c_q6))
-                                * t236
-                                + (T::lit(2.0) * (p.l5 * t162) + p.l6 * (t162 * c_q6))
-                                    * t237)))),
-                p.l6 * t194 * t238 + (p.l6 * t199 * t236 - p.l6 * t200 * t237) + t239,
+                (t218 * t243 - t222 * t244) * t293
+                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+                        - p.l6 * t218) * t289
+                        + (t176
+                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                + t176) - p.l6 * t222) * t290)
+                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
+                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t284,
+                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
+                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                        + p.l6 * t219) * t289
+                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
+                            + p.l6 * t258) * t290
+                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                            + p.l6 * t224) * t292)
+                    - (t204 * (t130 * c_q6 - t170 * s_q6)
+                        - t206 * (t131 * c_q6 - s_q6 * t256)
+                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t285
+                    - ((t67 * c_q5 + t122 * s_q5) * t252
+                        + ((t106 * s_q5 + t68 * c_q5) * t253
+                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t284,
+                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
+                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
+                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
+                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
+                                * t290))
+                    - (t204 * (t133 * c_q6 - t172 * s_q6)
+                        + t206 * (t134 * c_q6 + t177 * s_q6)
+                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t285
+                    - ((t38 * c_q5 - t124 * s_q5) * t252
+                        + ((t69 * c_q5 - t116 * s_q5) * t254
+                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t284,
+                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
+                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
+                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
+                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
+                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
+                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
+                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
+                        * t284,
+                (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
+                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
+                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)
+                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
+                        + t208 * (t208 * s_q6)) * t285
+                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t284,
+                t293 + (p.l6 * t243 * t289 - p.l6 * t244 * t290 - p.l6 * t238 * t292),
             ],
         ]),
     )
@@ -5093,21 +3468,115 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _, _, _, _, _], [m_0_1, m_1_1, _, _, _, _], [m_0_2, m_1_2, m_2_2, _, _,
+    _], [m_0_3, m_1_3, m_2_3, m_3_3, _, _], [m_0_4, m_1_4, m_2_4, m_3_4, m_4_4, _],
+    [m_0_5, m_1_5, m_2_5, m_3_5, m_4_5, m_5_5]] = m.data.0;
+    let [[b_0, b_1, b_2, b_3, b_4, b_5]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let w_2_0 = m_0_2;
+    let l_2_0 = w_2_0 * inv_0;
+    let w_3_0 = m_0_3;
+    let l_3_0 = w_3_0 * inv_0;
+    let w_4_0 = m_0_4;
+    let l_4_0 = w_4_0 * inv_0;
+    let w_5_0 = m_0_5;
+    let l_5_0 = w_5_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let w_2_1 = m_1_2 - w_2_0 * l_1_0;
+    let l_2_1 = w_2_1 * inv_1;
+    let w_3_1 = m_1_3 - w_3_0 * l_1_0;
+    let l_3_1 = w_3_1 * inv_1;
+    let w_4_1 = m_1_4 - w_4_0 * l_1_0;
+    let l_4_1 = w_4_1 * inv_1;
+    let w_5_1 = m_1_5 - w_5_0 * l_1_0;
+    let l_5_1 = w_5_1 * inv_1;
+    let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
+    if !(d_2 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_2 = T::lit(1.0) / d_2;
+    let w_3_2 = m_2_3 - w_3_0 * l_2_0 - w_3_1 * l_2_1;
+    let l_3_2 = w_3_2 * inv_2;
+    let w_4_2 = m_2_4 - w_4_0 * l_2_0 - w_4_1 * l_2_1;
+    let l_4_2 = w_4_2 * inv_2;
+    let w_5_2 = m_2_5 - w_5_0 * l_2_0 - w_5_1 * l_2_1;
+    let l_5_2 = w_5_2 * inv_2;
+    let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
+    if !(d_3 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_3 = T::lit(1.0) / d_3;
+    let w_4_3 = m_3_4 - w_4_0 * l_3_0 - w_4_1 * l_3_1 - w_4_2 * l_3_2;
+    let l_4_3 = w_4_3 * inv_3;
+    let w_5_3 = m_3_5 - w_5_0 * l_3_0 - w_5_1 * l_3_1 - w_5_2 * l_3_2;
+    let l_5_3 = w_5_3 * inv_3;
+    let d_4 = m_4_4 - l_4_0 * w_4_0 - l_4_1 * w_4_1 - l_4_2 * w_4_2 - l_4_3 * w_4_3;
+    if !(d_4 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_4 = T::lit(1.0) / d_4;
+    let w_5_4 = m_4_5 - w_5_0 * l_4_0 - w_5_1 * l_4_1 - w_5_2 * l_4_2 - w_5_3 * l_4_3;
+    let l_5_4 = w_5_4 * inv_4;
+    let d_5 = m_5_5 - l_5_0 * w_5_0 - l_5_1 * w_5_1 - l_5_2 * w_5_2 - l_5_3 * w_5_3
+        - l_5_4 * w_5_4;
+    if !(d_5 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_5 = T::lit(1.0) / d_5;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let z_2 = b_2 - l_2_0 * z_0 - l_2_1 * z_1;
+    let y_2 = z_2 * inv_2;
+    let z_3 = b_3 - l_3_0 * z_0 - l_3_1 * z_1 - l_3_2 * z_2;
+    let y_3 = z_3 * inv_3;
+    let z_4 = b_4 - l_4_0 * z_0 - l_4_1 * z_1 - l_4_2 * z_2 - l_4_3 * z_3;
+    let y_4 = z_4 * inv_4;
+    let z_5 = b_5 - l_5_0 * z_0 - l_5_1 * z_1 - l_5_2 * z_2 - l_5_3 * z_3 - l_5_4 * z_4;
+    let y_5 = z_5 * inv_5;
+    let x_5 = y_5;
+    let x_4 = y_4 - l_5_4 * x_5;
+    let x_3 = y_3 - l_4_3 * x_4 - l_5_3 * x_5;
+    let x_2 = y_2 - l_3_2 * x_3 - l_4_2 * x_4 - l_5_2 * x_5;
+    let x_1 = y_1 - l_2_1 * x_2 - l_3_1 * x_3 - l_4_1 * x_4 - l_5_1 * x_5;
+    let x_0 = y_0 - l_1_0 * x_1 - l_2_0 * x_2 - l_3_0 * x_3 - l_4_0 * x_4 - l_5_0 * x_5;
+    let x = nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([[x_0, x_1, x_2, x_3, x_4, x_5]]),
+    );
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 16] = [
-    ("mass_matrix", 1119),
-    ("bias", 1672),
-    ("gravity", 190),
+pub const OPERATION_COUNTS: [(&str, usize); 17] = [
+    ("mass_matrix", 336),
+    ("bias", 432),
+    ("gravity", 146),
     ("input_matrix", 0),
-    ("generalized_forces", 1735),
-    ("inverse_dynamics", 1735),
-    ("mass_matrix_and_rhs", 2239),
-    ("coupling_matrix", 580),
-    ("kinetic_energy", 495),
-    ("potential_energy", 65),
+    ("generalized_forces", 465),
+    ("inverse_dynamics", 465),
+    ("mass_matrix_and_rhs", 773),
+    ("mass_matrix_bias_gravity", 894),
+    ("coupling_matrix", 554),
+    ("kinetic_energy", 484),
+    ("potential_energy", 61),
     ("contribution_link1", 29),
     ("contribution_link2", 158),
     ("contribution_link3", 349),

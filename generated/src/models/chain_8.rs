@@ -224,1788 +224,470 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 940 additions, 1416 multiplications, 0 divisions, 8 sin_cos calls (2364 operations). Built from the structured form.
+/// Cost: 261 additions, 331 multiplications, 0 divisions, 7 sin_cos calls (599 operations). Built from the recursive form (2307 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
-    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = p.l1 * c_q1;
-    let t2 = T::lit(2.0) * t0;
+    let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q1 * c_q2;
-    let t4 = t3 * p.l2;
-    let t5 = t2 + t4;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = T::lit(2.0) * t1;
-    let t9 = p.l2 * t6;
-    let t10 = t8 + t9;
-    let t11 = p.l2 * t7;
-    let t12 = c_q1 * s_q2;
-    let t13 = p.l2 * t12;
-    let t14 = c_q2 * p.l2;
-    let t15 = c_q1 * t12 + s_q1 * t7;
-    let t16 = s_q1 * t3 + c_q1 * t6;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t17 = s_q1 * s_q3;
-    let t18 = t6 * c_q3 - t17;
-    let t19 = p.l3 * t18;
-    let t20 = s_q2 * c_q3;
-    let t21 = c_q1 * c_q3;
-    let t22 = s_q1 * c_q3;
-    let t23 = s_q2 * s_q3;
-    let t24 = t8 + T::lit(2.0) * t9;
-    let t25 = t19 + t24;
-    let t26 = (-T::lit(2.0)) * t11;
-    let t27 = t7 * c_q3;
-    let t28 = p.l3 * t27;
-    let t29 = t26 - t28;
-    let t30 = t21 - t3 * s_q3;
-    let t31 = p.l3 * t30;
-    let t32 = t2 + T::lit(2.0) * t4;
-    let t33 = c_q1 * s_q3;
-    let t34 = t3 * c_q3 + t33;
-    let t35 = p.l3 * t34;
-    let t36 = t32 + t35;
-    let t37 = T::lit(2.0) * t13;
-    let t38 = t12 * c_q3;
-    let t39 = p.l3 * t38;
-    let t40 = t37 + t39;
-    let t41 = t22 + t6 * s_q3;
-    let t42 = p.l3 * t41;
-    let t43 = (-T::lit(2.0)) * t14;
-    let t44 = c_q2 * c_q3;
-    let t45 = p.l3 * t44;
-    let t46 = t43 - t45;
-    let t47 = p.l3 * t23;
-    let t48 = t21 - c_q2 * t17;
-    let t49 = t22 + c_q2 * t33;
-    let t50 = c_q2 * s_q3;
-    let t51 = s_q2 * t17;
-    let t52 = c_q2 * t21 - t17;
-    let t53 = t33 + c_q2 * t22;
-    let t54 = t25 * p.m3;
-    let t55 = t36 * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t56 = s_q2 * s_q4;
-    let t57 = c_q2 * c_q4;
-    let t58 = t24 + T::lit(2.0) * t19;
-    let t59 = t12 * s_q4;
-    let t60 = t18 * c_q4;
-    let t61 = t59 - t60;
-    let t62 = p.l4 * t61;
-    let t63 = t58 - t62;
-    let t64 = t26 + (-T::lit(2.0)) * t28;
-    let t65 = t3 * s_q4 + t27 * c_q4;
-    let t66 = p.l4 * t65;
-    let t67 = t64 - t66;
-    let t68 = T::lit(2.0) * t31;
-    let t69 = t30 * c_q4;
-    let t70 = p.l4 * t69;
-    let t71 = t68 + t70;
-    let t72 = t32 + T::lit(2.0) * t35;
-    let t73 = t34 * c_q4;
-    let t74 = t73 - s_q1 * t56;
-    let t75 = p.l4 * t74;
-    let t76 = t72 + t75;
-    let t77 = t37 + T::lit(2.0) * t39;
-    let t78 = c_q2 * s_q4;
-    let t79 = t38 * c_q4 + c_q1 * t78;
-    let t80 = p.l4 * t79;
-    let t81 = t77 + t80;
-    let t82 = T::lit(2.0) * t42;
-    let t83 = t41 * c_q4;
-    let t84 = p.l4 * t83;
-    let t85 = t82 + t84;
-    let t86 = t18 * s_q4;
-    let t87 = s_q2 * c_q4;
-    let t88 = t86 + c_q1 * t87;
-    let t89 = p.l4 * t88;
-    let t90 = t43 + (-T::lit(2.0)) * t45;
-    let t91 = t44 * c_q4 - t56;
-    let t92 = p.l4 * t91;
-    let t93 = t90 - t92;
-    let t94 = T::lit(2.0) * t47;
-    let t95 = t23 * c_q4;
-    let t96 = p.l4 * t95;
-    let t97 = t94 + t96;
-    let t98 = t57 - t20 * s_q4;
-    let t99 = p.l4 * t98;
-    let t100 = t86 + t12 * c_q4;
-    let t101 = t7 * c_q4 + t34 * s_q4;
-    let t102 = t3 * c_q4 - t27 * s_q4;
-    let t103 = t6 * c_q4 - t38 * s_q4;
-    let t104 = t87 + c_q3 * t78;
-    let t105 = t30 * s_q4;
-    let t106 = t41 * s_q4;
-    let t107 = s_q3 * t56;
-    let t108 = t78 + c_q3 * t87;
-    let t109 = t57 - c_q3 * t56;
-    let t110 = t20 * c_q4 + t78;
-    let t111 = t60 - c_q1 * t56;
-    let t112 = t7 * s_q4 - t73;
-    let t113 = t63 * p.m4;
-    let t114 = t76 * p.m4;
-    let t115 = t67 * p.m4;
-    let t116 = t81 * p.m4;
-    let t117 = t93 * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t118 = t58 + (-T::lit(2.0)) * t62;
-    let t119 = t49 * s_q5;
-    let t120 = t61 * c_q5 + t119;
-    let t121 = p.l5 * t120;
-    let t122 = t118 - t121;
-    let t123 = t64 + (-T::lit(2.0)) * t66;
-    let t124 = t65 * c_q5 - t51 * s_q5;
-    let t125 = p.l5 * t124;
-    let t126 = t123 - t125;
-    let t127 = t68 + T::lit(2.0) * t70;
-    let t128 = t53 * s_q5 - t69 * c_q5;
-    let t129 = p.l5 * t128;
-    let t130 = t127 - t129;
-    let t131 = t72 + T::lit(2.0) * t75;
-    let t132 = t48 * s_q5;
-    let t133 = t74 * c_q5 + t132;
-    let t134 = p.l5 * t133;
-    let t135 = t131 + t134;
-    let t136 = t77 + T::lit(2.0) * t80;
-    let t137 = t82 + T::lit(2.0) * t84;
-    let t138 = t83 * c_q5 + t52 * s_q5;
-    let t139 = p.l5 * t138;
-    let t140 = t137 + t139;
-    let t141 = T::lit(2.0) * t89;
-    let t142 = t88 * c_q5;
-    let t143 = p.l5 * t142;
-    let t144 = t141 + t143;
-    let t145 = t90 + (-T::lit(2.0)) * t92;
-    let t146 = t91 * c_q5 - t50 * s_q5;
-    let t147 = p.l5 * t146;
-    let t148 = t145 - t147;
-    let t149 = t94 + T::lit(2.0) * t96;
-    let t150 = t95 * c_q5 + t20 * s_q5;
-    let t151 = p.l5 * t150;
-    let t152 = t149 + t151;
-    let t153 = (-T::lit(2.0)) * t99;
-    let t154 = t98 * c_q5;
-    let t155 = p.l5 * t154;
-    let t156 = t153 - t155;
-    let t157 = t49 * c_q5;
-    let t158 = t61 * s_q5 - t157;
-    let t159 = t48 * c_q5;
-    let t160 = t159 - t74 * s_q5;
-    let t161 = t50 * c_q5 + t91 * s_q5;
-    let t162 = t65 * s_q5 + t51 * c_q5;
-    let t163 = t20 * c_q5 - t95 * s_q5;
-    let t164 = t69 * s_q5 + t53 * c_q5;
-    let t165 = t52 * c_q5 - t83 * s_q5;
-    let t166 = t98 * s_q5;
-    let t167 = t88 * s_q5;
-    let t168 = t159 + t112 * s_q5;
-    let t169 = t157 + t111 * s_q5;
-    let t170 = t23 * c_q5 + t110 * s_q5;
-    let t171 = t110 * c_q5 - t23 * s_q5;
-    let t172 = t112 * c_q5 - t132;
-    let t173 = t111 * c_q5 - t119;
-    let t174 = t122 * p.m5;
-    let t175 = t135 * p.m5;
-    let t176 = t126 * p.m5;
-    let t177 = t148 * p.m5;
-    let t178 = t130 * p.m5;
-    let t179 = t140 * p.m5;
-    let t180 = t152 * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t181 = t118 + (-T::lit(2.0)) * t121;
-    let t182 = t100 * s_q6;
-    let t183 = t120 * c_q6 + t182;
-    let t184 = p.l6 * t183;
-    let t185 = t181 - t184;
-    let t186 = t123 + (-T::lit(2.0)) * t125;
-    let t187 = t124 * c_q6 + t102 * s_q6;
-    let t188 = p.l6 * t187;
-    let t189 = t186 - t188;
-    let t190 = t127 + (-T::lit(2.0)) * t129;
-    let t191 = t128 * c_q6 + t105 * s_q6;
-    let t192 = p.l6 * t191;
-    let t193 = t190 - t192;
-    let t194 = t131 + T::lit(2.0) * t134;
-    let t195 = t101 * s_q6;
-    let t196 = t195 - t133 * c_q6;
-    let t197 = p.l6 * t196;
-    let t198 = t194 - t197;
-    let t199 = t137 + T::lit(2.0) * t139;
-    let t200 = t106 * s_q6 - t138 * c_q6;
-    let t201 = p.l6 * t200;
-    let t202 = t199 - t201;
-    let t203 = t141 + T::lit(2.0) * t143;
-    let t204 = t145 + (-T::lit(2.0)) * t147;
-    let t205 = t146 * c_q6 - t104 * s_q6;
-    let t206 = p.l6 * t205;
-    let t207 = t204 - t206;
-    let t208 = t149 + T::lit(2.0) * t151;
-    let t209 = t107 * s_q6 - t150 * c_q6;
-    let t210 = p.l6 * t209;
-    let t211 = t208 - t210;
-    let t212 = t153 + (-T::lit(2.0)) * t155;
-    let t213 = t154 * c_q6 - t108 * s_q6;
-    let t214 = p.l6 * t213;
-    let t215 = t212 - t214;
-    let t216 = t100 * c_q6;
-    let t217 = t216 - t120 * s_q6;
-    let t218 = t101 * c_q6;
-    let t219 = t218 + t133 * s_q6;
-    let t220 = t102 * c_q6 - t124 * s_q6;
-    let t221 = t104 * c_q6 + t146 * s_q6;
-    let t222 = t105 * c_q6 - t128 * s_q6;
-    let t223 = t106 * c_q6 + t138 * s_q6;
-    let t224 = t107 * c_q6 + t150 * s_q6;
-    let t225 = t108 * c_q6 + t154 * s_q6;
-    let t226 = t109 * c_q6 - t171 * s_q6;
-    let t227 = t218 - t172 * s_q6;
-    let t228 = t216 + t173 * s_q6;
-    let t229 = t171 * c_q6 + t109 * s_q6;
-    let t230 = t195 + t172 * c_q6;
-    let t231 = t173 * c_q6 - t182;
-    let t232 = t185 * p.m6;
-    let t233 = t198 * p.m6;
-    let t234 = t189 * p.m6;
-    let t235 = t207 * p.m6;
-    let t236 = t193 * p.m6;
-    let t237 = t202 * p.m6;
-    let t238 = t211 * p.m6;
-    let t239 = t215 * p.m6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t240 = t181 + (-T::lit(2.0)) * t184;
-    let t241 = t183 * c_q7 - t158 * s_q7;
-    let t242 = p.l7 * t241;
-    let t243 = t240 - t242;
-    let t244 = t186 + (-T::lit(2.0)) * t188;
-    let t245 = t187 * c_q7 - t162 * s_q7;
-    let t246 = p.l7 * t245;
-    let t247 = t244 - t246;
-    let t248 = t190 + (-T::lit(2.0)) * t192;
-    let t249 = t191 * c_q7 + t164 * s_q7;
-    let t250 = p.l7 * t249;
-    let t251 = t248 - t250;
-    let t252 = t194 + (-T::lit(2.0)) * t197;
-    let t253 = t196 * c_q7 - t160 * s_q7;
-    let t254 = p.l7 * t253;
-    let t255 = t252 - t254;
-    let t256 = t199 + (-T::lit(2.0)) * t201;
-    let t257 = t200 * c_q7 - t165 * s_q7;
-    let t258 = p.l7 * t257;
-    let t259 = t256 - t258;
-    let t260 = t204 + (-T::lit(2.0)) * t206;
-    let t261 = t205 * c_q7 - t161 * s_q7;
-    let t262 = p.l7 * t261;
-    let t263 = t260 - t262;
-    let t264 = t208 + (-T::lit(2.0)) * t210;
-    let t265 = t209 * c_q7 - t163 * s_q7;
-    let t266 = p.l7 * t265;
-    let t267 = t264 - t266;
-    let t268 = t212 + (-T::lit(2.0)) * t214;
-    let t269 = t213 * c_q7 - t166 * s_q7;
-    let t270 = p.l7 * t269;
-    let t271 = t268 - t270;
-    let t272 = t158 * c_q7 + t183 * s_q7;
-    let t273 = t160 * c_q7 + t196 * s_q7;
-    let t274 = t161 * c_q7 + t205 * s_q7;
-    let t275 = t162 * c_q7 + t187 * s_q7;
-    let t276 = t163 * c_q7 + t209 * s_q7;
-    let t277 = t191 * s_q7 - t164 * c_q7;
-    let t278 = t165 * c_q7 + t200 * s_q7;
-    let t279 = t166 * c_q7 + t213 * s_q7;
-    let t280 = t168 * c_q7 + t230 * s_q7;
-    let t281 = t169 * c_q7 + t231 * s_q7;
-    let t282 = t170 * c_q7 + t229 * s_q7;
-    let t283 = t229 * c_q7 - t170 * s_q7;
-    let t284 = t230 * c_q7 - t168 * s_q7;
-    let t285 = t231 * c_q7 - t169 * s_q7;
-    let t286 = t243 * p.m7;
-    let t287 = t255 * p.m7;
-    let t288 = t247 * p.m7;
-    let t289 = t263 * p.m7;
-    let t290 = t251 * p.m7;
-    let t291 = t259 * p.m7;
-    let t292 = t267 * p.m7;
-    let t293 = t271 * p.m7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t294 = t241 * c_q8 + t217 * s_q8;
-    let t295 = t240 + (-T::lit(2.0)) * t242 - p.l8 * t294;
-    let t296 = t245 * c_q8 + t220 * s_q8;
-    let t297 = t244 + (-T::lit(2.0)) * t246 - p.l8 * t296;
-    let t298 = t249 * c_q8 + t222 * s_q8;
-    let t299 = t248 + (-T::lit(2.0)) * t250 - p.l8 * t298;
-    let t300 = t253 * c_q8 + t219 * s_q8;
-    let t301 = t252 + (-T::lit(2.0)) * t254 - p.l8 * t300;
-    let t302 = t257 * c_q8 + t223 * s_q8;
-    let t303 = t256 + (-T::lit(2.0)) * t258 - p.l8 * t302;
-    let t304 = t261 * c_q8 - t221 * s_q8;
-    let t305 = t260 + (-T::lit(2.0)) * t262 - p.l8 * t304;
-    let t306 = t265 * c_q8 + t224 * s_q8;
-    let t307 = t264 + (-T::lit(2.0)) * t266 - p.l8 * t306;
-    let t308 = t269 * c_q8 - t225 * s_q8;
-    let t309 = t268 + (-T::lit(2.0)) * t270 - p.l8 * t308;
-    let t310 = t226 * c_q8 - t283 * s_q8;
-    let t311 = t227 * c_q8 - t284 * s_q8;
-    let t312 = t228 * c_q8 + t285 * s_q8;
-    let t313 = t283 * c_q8 + t226 * s_q8;
-    let t314 = t284 * c_q8 + t227 * s_q8;
-    let t315 = t285 * c_q8 - t228 * s_q8;
-    let t316 = t295 * p.m8;
-    let t317 = t301 * p.m8;
-    let t318 = t297 * p.m8;
-    let t319 = t305 * p.m8;
-    let t320 = t299 * p.m8;
-    let t321 = t303 * p.m8;
-    let t322 = t307 * p.m8;
-    let t323 = t309 * p.m8;
-    let t324 = t18 * t48 + t34 * t49;
-    let t325 = p.izz3 * t324;
-    let t326 = t12 * t48 + t7 * t49;
-    let t327 = p.iyy3 * t326;
-    let t328 = t12 * t34 - t7 * t18;
-    let t329 = p.ixx3 * t328;
-    let t330 = t48 * t111 - t49 * t112;
-    let t331 = p.izz4 * t330;
-    let t332 = t48 * t100 + t49 * t101;
-    let t333 = p.iyy4 * t332;
-    let t334 = t61 * t101 + t74 * t100;
-    let t335 = p.ixx4 * t334;
-    let t336 = t158 * t172 + t160 * t173;
-    let t337 = p.izz5 * t336;
-    let t338 = t100 * t168 + t101 * t169;
-    let t339 = p.iyy5 * t338;
-    let t340 = t101 * t120 + t100 * t133;
-    let t341 = p.ixx5 * t340;
-    let t342 = t158 * t230 + t160 * t231;
-    let t343 = p.izz6 * t342;
-    let t344 = t168 * t217 + t169 * t219;
-    let t345 = p.iyy6 * t344;
-    let t346 = t183 * t227 - t196 * t228;
-    let t347 = p.ixx6 * t346;
-    let t348 = t272 * t284 + t273 * t285;
-    let t349 = p.izz7 * t348;
-    let t350 = t217 * t280 + t219 * t281;
-    let t351 = p.iyy7 * t350;
-    let t352 = t227 * t241 - t228 * t253;
-    let t353 = p.ixx7 * t352;
-    let t354 = t272 * t314 + t273 * t315;
-    let t355 = p.izz8 * t354;
-    let t356 = t280 * (t217 * c_q8 - t241 * s_q8) - t281 * (t253 * s_q8 - t219 * c_q8);
-    let t357 = p.iyy8 * t356;
-    let t358 = t294 * t311 - t300 * t312;
-    let t359 = p.ixx8 * t358;
-    let t360 = t3 * t48 - t6 * t49 - s_q2 * t23;
-    let t361 = c_q2 * t44 + (t7 * t27 + t12 * t38);
-    let t362 = s_q2 * t33;
-    let t363 = t50 * t110 + (t51 * t112 - t111 * t362);
-    let t364 = t48 * t102 - t49 * t103 - t23 * t104;
-    let t365 = t91 * t109 + (t65 * t101 + t79 * t100);
-    let t366 = t79 * s_q5 + c_q5 * t362;
-    let t367 = t161 * t171 + (t162 * t172 - t173 * t366);
-    let t368 = t102 * t168 - t103 * t169 - t104 * t170;
-    let t369 = t79 * c_q5 - s_q5 * t362;
-    let t370 = t109 * t146 + (t101 * t124 + t100 * t369);
-    let t371 = p.l5 * t369;
-    let t372 = t136 + t371;
-    let t373 = t161 * t229 + (t162 * t230 - t231 * t366);
-    let t374 = t103 * c_q6 - s_q6 * t369;
-    let t375 = t168 * t220 - t169 * t374 - t170 * t221;
-    let t376 = t103 * s_q6 + c_q6 * t369;
-    let t377 = t205 * t226 + (t187 * t227 + t228 * t376);
-    let t378 = t136 + T::lit(2.0) * t371;
-    let t379 = p.l6 * t376;
-    let t380 = t378 + t379;
-    let t381 = c_q7 * t366 + s_q7 * t376;
-    let t382 = t274 * t283 + (t275 * t284 - t285 * t381);
-    let t383 = t220 * t280 - t281 * t374 - t221 * t282;
-    let t384 = s_q7 * t366 - c_q7 * t376;
-    let t385 = t226 * t261 + (t227 * t245 - t228 * t384);
-    let t386 = t378 + T::lit(2.0) * t379;
-    let t387 = p.l7 * t384;
-    let t388 = t386 - t387;
-    let t389 = t274 * t313 + (t275 * t314 - t315 * t381);
-    let t390 = t280 * (t220 * c_q8 - t245 * s_q8) - t281 * (c_q8 * t374 + s_q8 * t384)
-        - t282 * (t221 * c_q8 + t261 * s_q8);
-    let t391 = c_q8 * t384 - s_q8 * t374;
-    let t392 = t304 * t310 + (t296 * t311 - t312 * t391);
-    let t393 = t386 + (-T::lit(2.0)) * t387 - p.l8 * t391;
-    let t394 = t327 * t360 + (t29 * t54 + t40 * t55 + t329 * t361)
-        + (t331 * t363 + (t333 * t364 + (t67 * t113 + t81 * t114 + t335 * t365)))
-        + (t337 * t367 + (t339 * t368 + (t341 * t370 + (t126 * t174 + t175 * t372))))
-        + (t343 * t373 + (t345 * t375 + (t347 * t377 + (t189 * t232 + t233 * t380))))
-        + (t349 * t382 + (t351 * t383 + (t353 * t385 + (t247 * t286 + t287 * t388))))
-        + (t355 * t389 + (t357 * t390 + (t359 * t392 + (t297 * t316 + t317 * t393))));
-    let t395 = t20 * t110 + (t52 * t111 - t53 * t112);
-    let t396 = t23 * t107 + (t48 * t105 + t49 * t106);
-    let t397 = t163 * t171 + (t165 * t173 - t164 * t172);
-    let t398 = t105 * t168 + t106 * t169 + t107 * t170;
-    let t399 = t101 * t128 + t100 * t138 - t109 * t150;
-    let t400 = t163 * t229 + (t165 * t231 - t164 * t230);
-    let t401 = t168 * t222 + t169 * t223 + t170 * t224;
-    let t402 = t209 * t226 + (t191 * t227 - t200 * t228);
-    let t403 = t276 * t283 + (t277 * t284 + t278 * t285);
-    let t404 = t222 * t280 + t223 * t281 + t224 * t282;
-    let t405 = t226 * t265 + (t227 * t249 - t228 * t257);
-    let t406 = t276 * t313 + (t277 * t314 + t278 * t315);
-    let t407 = t280 * (t222 * c_q8 - t249 * s_q8) - t281 * (t257 * s_q8 - t223 * c_q8)
-        - t282 * (t265 * s_q8 - t224 * c_q8);
-    let t408 = t306 * t310 + (t298 * t311 - t302 * t312);
-    let t409 = t31 * t54 + t42 * t55 + t325
-        + (t331 * t395 + (t71 * t113 + t85 * t114 + t333 * t396))
-        + (t337 * t397 + (t339 * t398 + (t130 * t174 + t140 * t175 + t341 * t399)))
-        + (t343 * t400 + (t345 * t401 + (t193 * t232 + t202 * t233 + t347 * t402)))
-        + (t349 * t403 + (t351 * t404 + (t251 * t286 + t259 * t287 + t353 * t405)))
-        + (t355 * t406 + (t357 * t407 + (t299 * t316 + t303 * t317 + t359 * t408)));
-    let t410 = p.l4 * t101;
-    let t411 = t101 * c_q5;
-    let t412 = t109 * t154 + (t101 * t411 + t100 * t142);
-    let t413 = (-T::lit(2.0)) * t410;
-    let t414 = p.l5 * t411;
-    let t415 = t413 - t414;
-    let t416 = t60 - t59;
-    let t417 = t112 * t168 + t169 * t416 + t108 * t170;
-    let t418 = t101 * s_q5;
-    let t419 = t166 * t229 + (t230 * t418 - t167 * t231);
-    let t420 = c_q6 * t411 - t112 * s_q6;
-    let t421 = t142 * c_q6 + s_q6 * t416;
-    let t422 = t213 * t226 + (t227 * t420 + t228 * t421);
-    let t423 = t413 + (-T::lit(2.0)) * t414;
-    let t424 = p.l6 * t420;
-    let t425 = t423 - t424;
-    let t426 = p.l6 * t421;
-    let t427 = t203 + t426;
-    let t428 = t112 * c_q6 + s_q6 * t411;
-    let t429 = c_q6 * t416 - t142 * s_q6;
-    let t430 = t168 * t428 + t169 * t429 + t170 * t225;
-    let t431 = c_q7 * t418 + s_q7 * t420;
-    let t432 = t167 * c_q7 + s_q7 * t421;
-    let t433 = t279 * t283 + (t284 * t431 - t285 * t432);
-    let t434 = c_q7 * t420 - s_q7 * t418;
-    let t435 = t167 * s_q7 - c_q7 * t421;
-    let t436 = t226 * t269 + (t227 * t434 - t228 * t435);
-    let t437 = t423 + (-T::lit(2.0)) * t424;
-    let t438 = p.l7 * t434;
-    let t439 = t437 - t438;
-    let t440 = t203 + T::lit(2.0) * t426;
-    let t441 = p.l7 * t435;
-    let t442 = t440 - t441;
-    let t443 = t280 * t428 + t281 * t429 + t225 * t282;
-    let t444 = t279 * t313 + (t314 * t431 - t315 * t432);
-    let t445 = c_q8 * t434 - s_q8 * t428;
-    let t446 = c_q8 * t435 - s_q8 * t429;
-    let t447 = t308 * t310 + (t311 * t445 - t312 * t446);
-    let t448 = t437 + (-T::lit(2.0)) * t438 - p.l8 * t445;
-    let t449 = t440 + (-T::lit(2.0)) * t441 - p.l8 * t446;
-    let t450 = t280 * (c_q8 * t428 + s_q8 * t434) + t281 * (c_q8 * t429 + s_q8 * t435)
-        + t282 * (t225 * c_q8 + t269 * s_q8);
-    let t451 = t335 + (t89 * t114 - t113 * t410)
-        + (t341 * t412 + (t144 * t175 + t174 * t415) - t339 * t417)
-        + (t343 * t419 + (t347 * t422 + (t232 * t425 + t233 * t427) - t345 * t430))
-        + (t349 * t433 + (t353 * t436 + (t286 * t439 + t287 * t442) - t351 * t443))
-        + (t355 * t444 + (t359 * t447 + (t316 * t448 + t317 * t449) - t357 * t450));
-    let t452 = p.l5 * t168;
-    let t453 = p.l5 * t169;
-    let t454 = t171 * t229 + (t172 * t230 + t173 * t231);
-    let t455 = t168 * s_q6;
-    let t456 = t169 * s_q6;
-    let t457 = t170 * s_q6;
-    let t458 = t168 * t455 + t169 * t456 + t170 * t457;
-    let t459 = T::lit(2.0) * t452;
-    let t460 = t168 * c_q6;
-    let t461 = p.l6 * t460;
-    let t462 = t459 + t461;
-    let t463 = T::lit(2.0) * t453;
-    let t464 = t169 * c_q6;
-    let t465 = p.l6 * t464;
-    let t466 = t463 + t465;
-    let t467 = t170 * c_q6;
-    let t468 = t171 * c_q7 - s_q7 * t467;
-    let t469 = t172 * c_q7 - s_q7 * t460;
-    let t470 = t173 * c_q7 - s_q7 * t464;
-    let t471 = t283 * t468 + (t284 * t469 + t285 * t470);
-    let t472 = t280 * t455 + t281 * t456 + t282 * t457;
-    let t473 = t459 + T::lit(2.0) * t461;
-    let t474 = c_q7 * t460 + t172 * s_q7;
-    let t475 = p.l7 * t474;
-    let t476 = t473 + t475;
-    let t477 = t463 + T::lit(2.0) * t465;
-    let t478 = c_q7 * t464 + t173 * s_q7;
-    let t479 = p.l7 * t478;
-    let t480 = t477 + t479;
-    let t481 = c_q7 * t467 + t171 * s_q7;
-    let t482 = t226 * t481 + (t227 * t474 - t228 * t478);
-    let t483 = t313 * t468 + (t314 * t469 + t315 * t470);
-    let t484 = t280 * (c_q8 * t455 + s_q8 * t474) + t281 * (c_q8 * t456 + s_q8 * t478)
-        + t282 * (c_q8 * t457 + s_q8 * t481);
-    let t485 = s_q8 * t457 - c_q8 * t481;
-    let t486 = s_q8 * t455 - c_q8 * t474;
-    let t487 = s_q8 * t456 - c_q8 * t478;
-    let t488 = t310 * t485 + (t311 * t486 - t312 * t487);
-    let t489 = t473 + T::lit(2.0) * t475 - p.l8 * t486;
-    let t490 = t477 + T::lit(2.0) * t479 - p.l8 * t487;
-    let t491 = t337 + (t174 * t452 + t175 * t453)
-        + (t343 * t454 + (t345 * t458 + (t232 * t462 + t233 * t466)))
-        + (t349 * t471 + (t351 * t472 + (t286 * t476 + t287 * t480 - t353 * t482)))
-        + (t355 * t483 + (t357 * t484 + (t359 * t488 + (t316 * t489 + t317 * t490))));
-    let t492 = p.l6 * t227;
-    let t493 = p.l6 * t228;
-    let t494 = t226 * c_q7;
-    let t495 = t227 * c_q7;
-    let t496 = t228 * c_q7;
-    let t497 = t226 * t494 + (t227 * t495 + t228 * t496);
-    let t498 = (-T::lit(2.0)) * t492;
-    let t499 = p.l7 * t495;
-    let t500 = t498 - t499;
-    let t501 = T::lit(2.0) * t493;
-    let t502 = p.l7 * t496;
-    let t503 = t501 + t502;
-    let t504 = t230 * t280 + t231 * t281 + t229 * t282;
-    let t505 = t313 * (t226 * s_q7) + (t314 * (t227 * s_q7) - t315 * (t228 * s_q7));
-    let t506 = c_q8 * t494 - t229 * s_q8;
-    let t507 = c_q8 * t495 - t230 * s_q8;
-    let t508 = c_q8 * t496 + t231 * s_q8;
-    let t509 = t310 * t506 + (t311 * t507 + t312 * t508);
-    let t510 = t498 + (-T::lit(2.0)) * t499 - p.l8 * t507;
-    let t511 = t501 + T::lit(2.0) * t502 + p.l8 * t508;
-    let t512 = t280 * (t230 * c_q8 + s_q8 * t495) + t281 * (t231 * c_q8 - s_q8 * t496)
-        + t282 * (t229 * c_q8 + s_q8 * t494);
-    let t513 = t347 - (t232 * t492 - t233 * t493)
-        + (t353 * t497 + (t286 * t500 + t287 * t503) - t351 * t504)
-        + (t355 * t505 + (t359 * t509 + (t316 * t510 + t317 * t511) - t357 * t512));
-    let t514 = p.l7 * t280;
-    let t515 = p.l7 * t281;
-    let t516 = t283 * t313 + (t284 * t314 + t285 * t315);
-    let t517 = t280 * (t280 * s_q8) + t281 * (t281 * s_q8) + t282 * (t282 * s_q8);
-    let t518 = T::lit(2.0) * t514 + p.l8 * (t280 * c_q8);
-    let t519 = T::lit(2.0) * t515 + p.l8 * (t281 * c_q8);
-    let t520 = t349 + (t286 * t514 + t287 * t515)
-        + (t355 * t516 + (t357 * t517 + (t316 * t518 + t317 * t519)));
-    let t521 = p.l8 * t311;
-    let t522 = p.l8 * t312;
-    let t523 = t359 - (t316 * t521 - t317 * t522);
-    let t524 = p.izz4 * t363;
-    let t525 = p.iyy4 * t364;
-    let t526 = p.ixx4 * t365;
-    let t527 = p.izz5 * t367;
-    let t528 = p.iyy5 * t368;
-    let t529 = p.ixx5 * t370;
-    let t530 = p.m5 * t372;
-    let t531 = p.izz6 * t373;
-    let t532 = p.iyy6 * t375;
-    let t533 = p.ixx6 * t377;
-    let t534 = p.m6 * t380;
-    let t535 = p.izz7 * t382;
-    let t536 = p.iyy7 * t383;
-    let t537 = p.ixx7 * t385;
-    let t538 = p.m7 * t388;
-    let t539 = p.izz8 * t389;
-    let t540 = p.iyy8 * t390;
-    let t541 = p.ixx8 * t392;
-    let t542 = p.m8 * t393;
-    let t543 = t395 * t524 + (t97 * t117 + (t71 * t115 + t85 * t116) + t396 * t525)
-        + (t397 * t527
-            + (t398 * t528
-                + (t399 * t529 + (t152 * t177 + (t130 * t176 + t140 * t530)))))
-        + (t400 * t531
-            + (t401 * t532
-                + (t402 * t533 + (t211 * t235 + (t193 * t234 + t202 * t534)))))
-        + (t403 * t535
-            + (t404 * t536
-                + (t405 * t537 + (t267 * t289 + (t251 * t288 + t259 * t538)))))
-        + (t406 * t539
-            + (t407 * t540
-                + (t408 * t541 + (t307 * t319 + (t299 * t318 + t303 * t542)))));
-    let t544 = t526 + (t89 * t116 - t115 * t410 - t99 * t117)
-        + (t412 * t529 + (t156 * t177 + (t176 * t415 + t144 * t530)) - t417 * t528)
-        + (t419 * t531
-            + (t422 * t533 + (t215 * t235 + (t234 * t425 + t427 * t534)) - t430 * t532))
-        + (t433 * t535
-            + (t436 * t537 + (t271 * t289 + (t288 * t439 + t442 * t538)) - t443 * t536))
-        + (t444 * t539
-            + (t447 * t541 + (t309 * t319 + (t318 * t448 + t449 * t542)) - t450 * t540));
-    let t545 = p.l5 * t170;
-    let t546 = T::lit(2.0) * t545;
-    let t547 = p.l6 * t467;
-    let t548 = t546 + t547;
-    let t549 = t546 + T::lit(2.0) * t547;
-    let t550 = p.l7 * t481;
-    let t551 = t549 + t550;
-    let t552 = t549 + T::lit(2.0) * t550 - p.l8 * t485;
-    let t553 = t527 + (t177 * t545 + (t176 * t452 + t453 * t530))
-        + (t454 * t531 + (t458 * t532 + (t235 * t548 + (t234 * t462 + t466 * t534))))
-        + (t471 * t535
-            + (t472 * t536 + (t289 * t551 + (t288 * t476 + t480 * t538) - t482 * t537)))
-        + (t483 * t539
-            + (t484 * t540
-                + (t488 * t541 + (t319 * t552 + (t318 * t489 + t490 * t542)))));
-    let t554 = p.l6 * t226;
-    let t555 = (-T::lit(2.0)) * t554;
-    let t556 = p.l7 * t494;
-    let t557 = t555 - t556;
-    let t558 = t555 + (-T::lit(2.0)) * t556 - p.l8 * t506;
-    let t559 = t533 - (t235 * t554 + (t234 * t492 - t493 * t534))
-        + (t497 * t537 + (t289 * t557 + (t288 * t500 + t503 * t538)) - t504 * t536)
-        + (t505 * t539
-            + (t509 * t541 + (t319 * t558 + (t318 * t510 + t511 * t542)) - t512 * t540));
-    let t560 = p.l7 * t282;
-    let t561 = T::lit(2.0) * t560 + p.l8 * (t282 * c_q8);
-    let t562 = t535 + (t289 * t560 + (t288 * t514 + t515 * t538))
-        + (t516 * t539 + (t517 * t540 + (t319 * t561 + (t318 * t518 + t519 * t542))));
-    let t563 = p.l8 * t310;
-    let t564 = t541 - (t319 * t563 + (t318 * t521 - t522 * t542));
-    let t565 = p.izz5 * t397;
-    let t566 = p.iyy5 * t398;
-    let t567 = p.ixx5 * t399;
-    let t568 = p.izz6 * t400;
-    let t569 = p.iyy6 * t401;
-    let t570 = p.ixx6 * t402;
-    let t571 = p.izz7 * t403;
-    let t572 = p.iyy7 * t404;
-    let t573 = p.ixx7 * t405;
-    let t574 = p.izz8 * t406;
-    let t575 = p.iyy8 * t407;
-    let t576 = p.ixx8 * t408;
-    let t577 = t412 * t567 + (t156 * t180 + (t144 * t179 + t178 * t415)) - t417 * t566
-        + (t419 * t568
-            + (t422 * t570 + (t215 * t238 + (t236 * t425 + t237 * t427)) - t430 * t569))
-        + (t433 * t571
-            + (t436 * t573 + (t271 * t292 + (t290 * t439 + t291 * t442)) - t443 * t572))
-        + (t444 * t574
-            + (t447 * t576 + (t309 * t322 + (t320 * t448 + t321 * t449)) - t450 * t575));
-    let t578 = t565 + (t180 * t545 + (t178 * t452 + t179 * t453))
-        + (t454 * t568 + (t458 * t569 + (t238 * t548 + (t236 * t462 + t237 * t466))))
-        + (t471 * t571
-            + (t472 * t572 + (t292 * t551 + (t290 * t476 + t291 * t480) - t482 * t573)))
-        + (t483 * t574
-            + (t484 * t575
-                + (t488 * t576 + (t322 * t552 + (t320 * t489 + t321 * t490)))));
-    let t579 = t570 - (t238 * t554 + (t236 * t492 - t237 * t493))
-        + (t497 * t573 + (t292 * t557 + (t290 * t500 + t291 * t503)) - t504 * t572)
-        + (t505 * t574
-            + (t509 * t576 + (t322 * t558 + (t320 * t510 + t321 * t511)) - t512 * t575));
-    let t580 = t571 + (t292 * t560 + (t290 * t514 + t291 * t515))
-        + (t516 * t574 + (t517 * t575 + (t322 * t561 + (t320 * t518 + t321 * t519))));
-    let t581 = t576 - (t322 * t563 + (t320 * t521 - t321 * t522));
-    let t582 = p.izz6 * t419;
-    let t583 = p.iyy6 * t430;
-    let t584 = p.ixx6 * t422;
-    let t585 = p.m6 * t425;
-    let t586 = p.m6 * t427;
-    let t587 = p.izz7 * t433;
-    let t588 = p.iyy7 * t443;
-    let t589 = p.ixx7 * t436;
-    let t590 = p.m7 * t439;
-    let t591 = p.m7 * t442;
-    let t592 = p.izz8 * t444;
-    let t593 = p.iyy8 * t450;
-    let t594 = p.ixx8 * t447;
-    let t595 = p.m8 * t448;
-    let t596 = p.m8 * t449;
-    let t597 = t454 * t582 + (t239 * t548 + (t462 * t585 + t466 * t586) - t458 * t583)
-        + (t471 * t587
-            + (t293 * t551 + (t476 * t590 + t480 * t591) - t482 * t589 - t472 * t588))
-        + (t483 * t592
-            + (t488 * t594 + (t323 * t552 + (t489 * t595 + t490 * t596)) - t484 * t593));
-    let t598 = t584 - (t239 * t554 + (t492 * t585 - t493 * t586))
-        + (t504 * t588 + (t497 * t589 + (t293 * t557 + (t500 * t590 + t503 * t591))))
-        + (t505 * t592
-            + (t512 * t593
-                + (t509 * t594 + (t323 * t558 + (t510 * t595 + t511 * t596)))));
-    let t599 = t587 + (t293 * t560 + (t514 * t590 + t515 * t591))
-        + (t516 * t592 + (t323 * t561 + (t518 * t595 + t519 * t596) - t517 * t593));
-    let t600 = t594 - (t323 * t563 + (t521 * t595 - t522 * t596));
-    let t601 = p.izz7 * t471;
-    let t602 = p.iyy7 * t472;
-    let t603 = p.ixx7 * t482;
-    let t604 = p.m7 * t551;
-    let t605 = p.m7 * t476;
-    let t606 = p.m7 * t480;
-    let t607 = p.izz8 * t483;
-    let t608 = p.iyy8 * t484;
-    let t609 = p.ixx8 * t488;
-    let t610 = p.m8 * t552;
-    let t611 = p.m8 * t489;
-    let t612 = p.m8 * t490;
-    let t613 = t557 * t604 + (t500 * t605 + t503 * t606) - t497 * t603 - t504 * t602
-        + (t505 * t607
-            + (t509 * t609 + (t558 * t610 + (t510 * t611 + t511 * t612)) - t512 * t608));
-    let t614 = t601 + (t560 * t604 + (t514 * t605 + t515 * t606))
-        + (t516 * t607 + (t517 * t608 + (t561 * t610 + (t518 * t611 + t519 * t612))));
-    let t615 = t609 - (t563 * t610 + (t521 * t611 - t522 * t612));
-    let t616 = p.izz8 * t505;
-    let t617 = p.iyy8 * t512;
-    let t618 = p.ixx8 * t509;
-    let t619 = p.m8 * t558;
-    let t620 = p.m8 * t510;
-    let t621 = p.m8 * t511;
-    let t622 = t516 * t616 + (t561 * t619 + (t518 * t620 + t519 * t621) - t517 * t617);
-    let t623 = t618 - (t563 * t619 + (t521 * t620 - t522 * t621));
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = p.m2 * (p.l2 * p.l2);
+    let t8 = p.m3 * (p.l3 * p.l3);
+    let t9 = p.m4 * (p.l4 * p.l4);
+    let t10 = p.m5 * (p.l5 * p.l5);
+    let t11 = p.m6 * (p.l6 * p.l6);
+    let t12 = p.m7 * (p.l7 * p.l7);
+    let t13 = p.l8 * p.m8;
+    let t14 = p.m8 * (p.l8 * p.l8);
+    let t15 = p.ixx8 + t14;
+    let t16 = p.izz8 + t14;
+    let t17 = c_q8 * t13;
+    let t18 = s_q8 * t13;
+    let t19 = c_q8 * t16;
+    let t20 = t6 * t17;
+    let t21 = T::lit(2.0) * t20;
+    let t22 = p.m8 * (t6 * t6);
+    let t23 = p.m7 + p.m8;
+    let t24 = p.l7 * p.m7 + (t17 + p.m8 * t6);
+    let t25 = p.ixx7 + t12 + (t15 + t21 + t22);
+    let t26 = s_q7 * t24;
+    let t27 = c_q7 * t24;
+    let t28 = s_q7 * t25;
+    let t29 = t5 * t27;
+    let t30 = T::lit(2.0) * t29;
+    let t31 = t23 * (t5 * t5);
+    let t32 = p.m6 + t23;
+    let t33 = p.l6 * p.m6 + (t27 + t5 * t23);
+    let t34 = s_q6 * t18 - c_q6 * t33;
+    let t35 = s_q6 * t33 + c_q6 * t18;
+    let t36 = t4 * t34;
+    let t37 = (-T::lit(2.0)) * t36;
+    let t38 = t32 * (t4 * t4);
+    let t39 = p.m5 + t32;
+    let t40 = t34 - t4 * t32 - p.l5 * p.m5;
+    let t41 = c_q5 * t26 - s_q5 * t40;
+    let t42 = s_q5 * t26 + c_q5 * t40;
+    let t43 = t3 * t42;
+    let t44 = (-T::lit(2.0)) * t43;
+    let t45 = t39 * (t3 * t3);
+    let t46 = p.m4 + t39;
+    let t47 = t42 - t3 * t39 - p.l4 * p.m4;
+    let t48 = c_q4 * t47 + s_q4 * t35;
+    let t49 = s_q4 * t47;
+    let t50 = c_q4 * t35;
+    let t51 = t49 - t50;
+    let t52 = t2 * t48;
+    let t53 = (-T::lit(2.0)) * t52;
+    let t54 = t46 * (t2 * t2);
+    let t55 = p.m3 + t46;
+    let t56 = t48 - t2 * t46 - p.l3 * p.m3;
+    let t57 = s_q3 * t41 + c_q3 * t56;
+    let t58 = t1 * t57;
+    let t59 = (-T::lit(2.0)) * t58;
+    let t60 = t55 * (t1 * t1);
+    let t61 = s_q3 * (t50 - t49);
+    let t62 = s_q4 * t41;
+    let t63 = c_q3 * t42 + s_q3 * (c_q4 * t41);
+    let t64 = s_q5 * t35;
+    let t65 = c_q5 * t35;
+    let t66 = s_q4 * t65 + c_q4 * t34;
+    let t67 = c_q3 * t64 + s_q3 * (c_q4 * t65 - s_q4 * t34);
+    let t68 = c_q6 * t26;
+    let t69 = s_q6 * t26;
+    let t70 = c_q5 * t27 - s_q5 * t68;
+    let t71 = s_q5 * t27 + c_q5 * t68;
+    let t72 = s_q4 * t71 + c_q4 * t69;
+    let t73 = c_q3 * t70 - s_q3 * (c_q4 * t71 - s_q4 * t69);
+    let t74 = t15 + t20;
+    let t75 = s_q7 * t18;
+    let t76 = c_q7 * t18;
+    let t77 = s_q7 * t74;
+    let t78 = t5 * t75;
+    let t79 = c_q7 * t74 + t5 * t17;
+    let t80 = c_q6 * t76 + s_q6 * t17;
+    let t81 = s_q6 * t76 - c_q6 * t17;
+    let t82 = c_q6 * t77 + s_q6 * t78;
+    let t83 = t79 - t4 * t81;
+    let t84 = s_q6 * t77 - c_q6 * t78 - t4 * t75;
+    let t85 = c_q5 * t75 + s_q5 * t80;
+    let t86 = c_q5 * t80 - s_q5 * t75;
+    let t87 = s_q5 * t83 + c_q5 * t82;
+    let t88 = c_q5 * t83 - s_q5 * t82 - t3 * t81;
+    let t89 = t84 - t3 * t85;
+    let t90 = s_q4 * t86 + c_q4 * t81;
+    let t91 = c_q4 * t87 - s_q4 * t89;
+    let t92 = t88 - t2 * t90;
+    let t93 = s_q4 * t87 + c_q4 * t89 - t2 * t85;
+    let t94 = c_q3 * t85 + s_q3 * (c_q4 * t86 - s_q4 * t81);
+    let t95 = c_q3 * t92 - s_q3 * t91 - t1 * t90;
+    let t96 = s_q2 * (s_q3 * t92 + c_q3 * t91) + c_q2 * (t93 - t1 * t94) - t0 * t94;
+    let t97 = p.iyy7
+        + (t21 + (s_q8 * (s_q8 * t16) + c_q8 * (c_q8 * p.iyy8) - (t20 + t20)));
+    let t98 = p.ixx6 + t11 + (t31 + (t30 + (c_q7 * (c_q7 * t25) + s_q7 * (s_q7 * t97))));
+    let t99 = p.ixx5 + t10 + (t38 + (t37 + t98));
+    let t100 = c_q7 * t97;
+    let t101 = t5 * t26 + (c_q7 * t28 - s_q7 * t100);
+    let t102 = s_q8 * p.iyy8;
+    let t103 = c_q8 * t102 - s_q8 * t19 - t6 * t18;
+    let t104 = s_q7 * t103;
+    let t105 = c_q6 * t101 + s_q6 * t104;
+    let t106 = t4 * t26 + t105;
+    let t107 = s_q5 * t106;
+    let t108 = c_q5 * t106;
+    let t109 = p.iyy6 + (t30 + (s_q7 * t28 + c_q7 * t100 - (t29 + t29)));
+    let t110 = c_q7 * t103;
+    let t111 = t110 - t5 * t18;
+    let t112 = s_q6 * t111;
+    let t113 = c_q6 * t111;
+    let t114 = p.izz7 + t12 + (t22 + (t21 + (c_q8 * t19 + s_q8 * t102)));
+    let t115 = p.izz6 + t11 + (t31 + (t30 + t114));
+    let t116 = p.iyy5
+        + (t37
+            + (t36 + t36 + (c_q6 * (c_q6 * t109 - t112) - s_q6 * (t113 - s_q6 * t115))));
+    let t117 = p.ixx4 + t9
+        + (t45 + (t44 + (c_q5 * (c_q5 * t99 - t107) - s_q5 * (t108 - s_q5 * t116))));
+    let t118 = p.ixx3 + t8 + (t54 + (t53 + t117));
+    let t119 = t108 + s_q5 * t99;
+    let t120 = t107 + c_q5 * t116;
+    let t121 = t3 * t41 + (c_q5 * t119 - s_q5 * t120);
+    let t122 = s_q6 * t101 - c_q6 * t104;
+    let t123 = t113 + s_q6 * t109;
+    let t124 = t112 + c_q6 * t115;
+    let t125 = c_q6 * t123 - s_q6 * t124 - t4 * t35;
+    let t126 = c_q5 * t122 - s_q5 * t125;
+    let t127 = c_q4 * t121 - s_q4 * t126;
+    let t128 = t2 * t41 + t127;
+    let t129 = c_q3 * t128;
+    let t130 = s_q3 * t118 + t129;
+    let t131 = s_q3 * t128;
+    let t132 = p.iyy4 + (t44 + (t43 + t43 + (s_q5 * t119 + c_q5 * t120)));
+    let t133 = s_q5 * t122 + c_q5 * t125;
+    let t134 = t133 - t3 * t35;
+    let t135 = s_q4 * t134;
+    let t136 = c_q4 * t134;
+    let t137 = p.izz5 + t10 + (t38 + (t37 + (s_q6 * t123 + c_q6 * t124)));
+    let t138 = p.izz4 + t9 + (t45 + (t44 + t137));
+    let t139 = p.iyy3
+        + (t53
+            + (t52 + t52 + (c_q4 * (c_q4 * t132 - t135) - s_q4 * (t136 - s_q4 * t138))));
+    let t140 = t131 + c_q3 * t139;
+    let t141 = s_q4 * t121 + c_q4 * t126;
+    let t142 = t136 + s_q4 * t132;
+    let t143 = t135 + c_q4 * t138;
+    let t144 = t2 * t51 + (c_q4 * t142 - s_q4 * t143);
+    let t145 = s_q3 * t141 + c_q3 * t144;
+    let t146 = t1 * t51 + t145;
+    let t147 = p.izz3 + t8 + (t54 + (t53 + (s_q4 * t142 + c_q4 * t143)));
+    let t148 = c_q3 * t141 - s_q3 * t144;
+    let t149 = s_q2 * (t1 * (c_q3 * t41 - s_q3 * t56) + (c_q3 * t130 - s_q3 * t140))
+        + c_q2 * t148;
+    let t150 = s_q2 * t145 + c_q2 * (t147 - t58) - t0 * t57;
+    let t151 = t117 - t52;
+    let t152 = s_q2 * (s_q3 * t151 + c_q3 * t127) + c_q2 * (t141 - t1 * t61) - t0 * t61;
+    let t153 = t126 - t2 * t62;
+    let t154 = t137 - t43;
+    let t155 = c_q4 * t133 - s_q4 * t154;
+    let t156 = s_q4 * t133 + c_q4 * t154 - t2 * t42;
+    let t157 = s_q2 * (s_q3 * t153 + c_q3 * t155) + c_q2 * (t156 - t1 * t63) - t0 * t63;
+    let t158 = t98 - t36;
+    let t159 = c_q5 * t158 - s_q5 * t105 - t3 * t34;
+    let t160 = t159 - t2 * t66;
+    let t161 = s_q5 * t158 + c_q5 * t105;
+    let t162 = t122 - t3 * t64;
+    let t163 = c_q4 * t161 - s_q4 * t162;
+    let t164 = s_q4 * t161 + c_q4 * t162 - t2 * t64;
+    let t165 = s_q2 * (s_q3 * t160 + c_q3 * t163) + c_q2 * (t164 - t1 * t67) - t0 * t67;
+    let t166 = t29 + t114;
+    let t167 = c_q6 * t110 - s_q6 * t166;
+    let t168 = t4 * t69 + t104;
+    let t169 = c_q5 * t167 - s_q5 * t168;
+    let t170 = t4 * t27 + (s_q6 * t110 + c_q6 * t166);
+    let t171 = t3 * t70 + t170;
+    let t172 = c_q4 * t169 - s_q4 * t171;
+    let t173 = t3 * t69 + (c_q5 * t168 + s_q5 * t167);
+    let t174 = t2 * t72 + t173;
+    let t175 = t2 * t70 + (s_q4 * t169 + c_q4 * t171);
+    let t176 = t0 * t73
+        + (s_q2 * (c_q3 * t172 - s_q3 * t174) + c_q2 * (t1 * t73 + t175));
+    let t177 = c_q3 * t151 - s_q3 * t127 - t1 * t48;
+    let t178 = c_q3 * t153 - s_q3 * t155 - t1 * t62;
+    let t179 = c_q3 * t160 - s_q3 * t163 - t1 * t66;
+    let t180 = -(t1 * t72 + (c_q3 * t174 + s_q3 * t172));
+    let t181 = -t173;
+    let t182 = -t104;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + (t1 * (t1 * p.m1) + t0 * (t0 * p.m1))
-                    + (t16 * (t16 * p.izz2)
-                        + (t15 * (t15 * p.iyy2)
-                            + (t10 * (t10 * p.m2) + t5 * (t5 * p.m2))))
-                    + (t324 * t325
-                        + (t326 * t327 + (t25 * t54 + t36 * t55 + t328 * t329)))
-                    + (t330 * t331
-                        + (t332 * t333 + (t63 * t113 + t76 * t114 + t334 * t335)))
-                    + (t336 * t337
-                        + (t338 * t339 + (t122 * t174 + t135 * t175 + t340 * t341)))
-                    + (t342 * t343
-                        + (t344 * t345 + (t185 * t232 + t198 * t233 + t346 * t347)))
-                    + (t348 * t349
-                        + (t350 * t351 + (t243 * t286 + t255 * t287 + t352 * t353)))
-                    + (t354 * t355
-                        + (t356 * t357 + (t295 * t316 + t301 * t317 + t358 * t359))),
-                t394,
-                t409,
-                t451,
-                t491,
-                t513,
-                t520,
-                t523,
+                p.izz1 + p.m1 * (p.l1 * p.l1)
+                    + ((p.m2 + t55) * (t0 * t0)
+                        + ((-T::lit(2.0))
+                            * (t0 * (c_q2 * (t57 - t1 * t55 - p.l2 * p.m2) - s_q2 * t51))
+                            + (s_q2
+                                * (s_q2
+                                    * (p.iyy2
+                                        + (t59 + (t58 + t58 + (s_q3 * t130 + c_q3 * t140))))
+                                    + c_q2 * t146)
+                                + c_q2
+                                    * (s_q2 * t146
+                                        + c_q2 * (p.izz2 + t7 + (t60 + (t59 + t147))))))),
+                t149,
+                t150,
+                t152,
+                t157,
+                t165,
+                t176,
+                t96,
             ],
             [
-                t394,
-                p.ixx2 + (t14 * (t14 * p.m2) + (t11 * (t11 * p.m2) + t13 * (t13 * p.m2)))
-                    + (t360 * (p.iyy3 * t360)
-                        + (t46 * (t46 * p.m3) + (t29 * (t29 * p.m3) + t40 * (t40 * p.m3))
-                            + t361 * (p.ixx3 * t361)))
-                    + (t363 * t524
-                        + (t364 * t525
-                            + (t93 * t117 + (t67 * t115 + t81 * t116) + t365 * t526)))
-                    + (t367 * t527
-                        + (t368 * t528
-                            + (t370 * t529
-                                + (t148 * t177 + (t126 * t176 + t372 * t530)))))
-                    + (t373 * t531
-                        + (t375 * t532
-                            + (t377 * t533
-                                + (t207 * t235 + (t189 * t234 + t380 * t534)))))
-                    + (t382 * t535
-                        + (t383 * t536
-                            + (t385 * t537
-                                + (t263 * t289 + (t247 * t288 + t388 * t538)))))
-                    + (t389 * t539
-                        + (t390 * t540
-                            + (t392 * t541
-                                + (t305 * t319 + (t297 * t318 + t393 * t542))))),
-                t543,
-                t544,
-                t553,
-                t559,
-                t562,
-                t564,
+                t149,
+                p.ixx2 + t7
+                    + (t60
+                        + (t59
+                            + (c_q3 * (c_q3 * t118 - t131)
+                                - s_q3 * (t129 - s_q3 * t139)))),
+                t148,
+                t177,
+                t178,
+                t179,
+                t180,
+                t95,
             ],
-            [
-                t409,
-                t543,
-                p.izz3 + (t47 * (t47 * p.m3) + (t31 * (t31 * p.m3) + t42 * (t42 * p.m3)))
-                    + (t395 * (p.izz4 * t395)
-                        + (t97 * (t97 * p.m4) + (t71 * (t71 * p.m4) + t85 * (t85 * p.m4))
-                            + t396 * (p.iyy4 * t396)))
-                    + (t397 * t565
-                        + (t398 * t566
-                            + (t152 * t180 + (t130 * t178 + t140 * t179) + t399 * t567)))
-                    + (t400 * t568
-                        + (t401 * t569
-                            + (t211 * t238 + (t193 * t236 + t202 * t237) + t402 * t570)))
-                    + (t403 * t571
-                        + (t404 * t572
-                            + (t267 * t292 + (t251 * t290 + t259 * t291) + t405 * t573)))
-                    + (t406 * t574
-                        + (t407 * t575
-                            + (t307 * t322 + (t299 * t320 + t303 * t321)
-                                + t408 * t576))),
-                t577,
-                t578,
-                t579,
-                t580,
-                t581,
-            ],
-            [
-                t451,
-                t544,
-                t577,
-                p.ixx4
-                    + (t99 * (t99 * p.m4) + (t89 * (t89 * p.m4) + t410 * (p.m4 * t410)))
-                    + (t417 * (p.iyy5 * t417)
-                        + (t412 * (p.ixx5 * t412)
-                            + (t156 * (t156 * p.m5)
-                                + (t144 * (t144 * p.m5) + t415 * (p.m5 * t415)))))
-                    + (t419 * t582
-                        + (t430 * t583
-                            + (t422 * t584
-                                + (t215 * t239 + (t425 * t585 + t427 * t586)))))
-                    + (t433 * t587
-                        + (t443 * t588
-                            + (t436 * t589
-                                + (t271 * t293 + (t439 * t590 + t442 * t591)))))
-                    + (t444 * t592
-                        + (t450 * t593
-                            + (t447 * t594
-                                + (t309 * t323 + (t448 * t595 + t449 * t596))))),
-                t597,
-                t598,
-                t599,
-                t600,
-            ],
-            [
-                t491,
-                t553,
-                t578,
-                t597,
-                p.izz5
-                    + (t545 * (p.m5 * t545)
-                        + (t452 * (p.m5 * t452) + t453 * (p.m5 * t453)))
-                    + (t454 * (p.izz6 * t454)
-                        + (t458 * (p.iyy6 * t458)
-                            + (t548 * (p.m6 * t548)
-                                + (t462 * (p.m6 * t462) + t466 * (p.m6 * t466)))))
-                    + (t471 * t601
-                        + (t472 * t602
-                            + (t482 * t603
-                                + (t551 * t604 + (t476 * t605 + t480 * t606)))))
-                    + (t483 * t607
-                        + (t484 * t608
-                            + (t488 * t609
-                                + (t552 * t610 + (t489 * t611 + t490 * t612))))),
-                t613,
-                t614,
-                t615,
-            ],
-            [
-                t513,
-                t559,
-                t579,
-                t598,
-                t613,
-                p.ixx6
-                    + (t554 * (p.m6 * t554)
-                        + (t492 * (p.m6 * t492) + t493 * (p.m6 * t493)))
-                    + (t504 * (p.iyy7 * t504)
-                        + (t497 * (p.ixx7 * t497)
-                            + (t557 * (p.m7 * t557)
-                                + (t500 * (p.m7 * t500) + t503 * (p.m7 * t503)))))
-                    + (t505 * t616
-                        + (t512 * t617
-                            + (t509 * t618
-                                + (t558 * t619 + (t510 * t620 + t511 * t621))))),
-                t622,
-                t623,
-            ],
-            [
-                t520,
-                t562,
-                t580,
-                t599,
-                t614,
-                t622,
-                p.izz7
-                    + (t560 * (p.m7 * t560)
-                        + (t514 * (p.m7 * t514) + t515 * (p.m7 * t515)))
-                    + (t516 * (p.izz8 * t516)
-                        + (t517 * (p.iyy8 * t517)
-                            + (t561 * (p.m8 * t561)
-                                + (t518 * (p.m8 * t518) + t519 * (p.m8 * t519))))),
-                T::lit(0.0),
-            ],
-            [
-                t523,
-                t564,
-                t581,
-                t600,
-                t615,
-                t623,
-                T::lit(0.0),
-                p.ixx8
-                    + (t563 * (p.m8 * t563)
-                        + (t521 * (p.m8 * t521) + t522 * (p.m8 * t522))),
-            ],
+            [t150, t148, t147, t141, t156, t164, t175, t93],
+            [t152, t177, t141, t117, t126, t159, t181, t88],
+            [t157, t178, t156, t126, t137, t122, t170, t84],
+            [t165, t179, t164, t159, t122, t98, t182, t79],
+            [t176, t180, t175, t181, t170, t182, t114, T::lit(0.0)],
+            [t96, t95, t93, t88, t84, t79, T::lit(0.0), t15],
         ]),
     )
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 1174 additions, 1617 multiplications, 0 divisions, 8 sin_cos calls (2799 operations). Built from the structured form.
+/// Cost: 257 additions, 368 multiplications, 0 divisions, 7 sin_cos calls (632 operations). Built from the recursive form (2725 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
     qd: &nalgebra::SVector<T, DOF>,
 ) -> nalgebra::SVector<T, DOF> {
-    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = dq1 * t1;
-    let t3 = dq1 * t0;
-    let t4 = T::lit(2.0) * (s_q1 * p.l1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = t5 * p.l2;
-    let t7 = c_q1 * c_q2;
-    let t8 = s_q1 * s_q2;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = t1 * c_q2 + c_q1 * t9;
-    let t12 = c_q2 * dq2;
-    let t13 = t0 * s_q2 + s_q1 * t12;
-    let t14 = c_q1 * t12 - t1 * s_q2;
-    let t15 = c_q1 * t13 - s_q1 * t14;
-    let t16 = t1 * t5 + t0 * t7;
-    let t17 = T::lit(2.0) * (p.l1 * c_q1);
-    let t18 = p.l2 * t7;
-    let t19 = p.l2 * t8;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t0 * t9;
-    let t24 = dq2 * t12;
-    let t25 = t1 * t9;
-    let t26 = dq2 * t9;
-    let t27 = t0 * t12;
-    let t28 = t1 * t12;
-    let t29 = (-T::lit(2.0)) * (p.l1 * t2);
-    let t30 = t23 + t2 * c_q2 + (t23 + s_q1 * t24);
-    let t31 = p.l2 * t30;
-    let t32 = T::lit(2.0) * (p.l1 * t3);
-    let t33 = t3 * c_q2 - t25 + (c_q1 * t24 - t25);
-    let t34 = p.l2 * t33;
-    let t35 = p.l2 * t26;
-    let t36 = t27 - t2 * s_q2 + (t27 - s_q1 * t26);
-    let t37 = t28 + c_q1 * t26 + (t28 + t3 * s_q2);
-    let t38 = t15 * p.iyy2;
-    let t39 = t16 * p.izz2;
-    let t40 = (t29 - t31) * p.m2;
-    let t41 = (t32 + t34) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t42 = s_q1 * s_q3;
-    let t43 = t7 * c_q3 - t42;
-    let t44 = p.l3 * t43;
-    let t45 = s_q2 * c_q3;
-    let t46 = c_q1 * c_q3;
-    let t47 = s_q1 * c_q3;
-    let t48 = s_q2 * s_q3;
-    let t49 = c_q3 * dq3;
-    let t50 = c_q1 * t49 - t1 * s_q3;
-    let t51 = s_q3 * dq3;
-    let t52 = t50 + (t10 * c_q3 - t5 * t51);
-    let t53 = t0 * s_q3 + s_q1 * t49;
-    let t54 = t11 * c_q3 + t7 * t51 + t53;
-    let t55 = t12 * c_q3 - s_q2 * t51;
-    let t56 = t1 * c_q3 + c_q1 * t51 + (c_q2 * t53 - t9 * t42);
-    let t57 = t12 * s_q3 + s_q2 * t49;
-    let t58 = t17 + T::lit(2.0) * t18;
-    let t59 = (-T::lit(2.0)) * t19;
-    let t60 = t8 * c_q3;
-    let t61 = p.l3 * t60;
-    let t62 = t46 - t5 * s_q3;
-    let t63 = p.l3 * t62;
-    let t64 = t4 + T::lit(2.0) * t6;
-    let t65 = c_q1 * s_q3;
-    let t66 = t5 * c_q3 + t65;
-    let t67 = p.l3 * t66;
-    let t68 = T::lit(2.0) * t21;
-    let t69 = t20 * c_q3;
-    let t70 = p.l3 * t69;
-    let t71 = t47 + t7 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = (-T::lit(2.0)) * t22;
-    let t74 = c_q2 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = p.l3 * t48;
-    let t77 = t46 - c_q2 * t42;
-    let t78 = t47 + c_q2 * t65;
-    let t79 = c_q2 * s_q3;
-    let t80 = s_q2 * t42;
-    let t81 = c_q2 * t46 - t42;
-    let t82 = t65 + c_q2 * t47;
-    let t83 = dq3 * t51;
-    let t84 = t1 * t49;
-    let t85 = t10 * t51;
-    let t86 = dq3 * t49;
-    let t87 = t11 * t51;
-    let t88 = t0 * t49;
-    let t89 = t12 * t51;
-    let t90 = t12 * t49;
-    let t91 = t0 * t51;
-    let t92 = t9 * t50;
-    let t93 = t1 * t51;
-    let t94 = t9 * t53;
-    let t95 = t29 + (-T::lit(2.0)) * t31;
-    let t96 = t84 + c_q1 * t83 + (t84 + t3 * s_q3);
-    let t97 = t96 + (t85 + t30 * c_q3 + (t85 + t5 * t86));
-    let t98 = p.l3 * t97;
-    let t99 = t32 + T::lit(2.0) * t34;
-    let t100 = t88 - t2 * s_q3 + (t88 - s_q1 * t83);
-    let t101 = t33 * c_q3 - t87 + (t7 * t86 - t87) + t100;
-    let t102 = p.l3 * t101;
-    let t103 = T::lit(2.0) * t35;
-    let t104 = t89 + t26 * c_q3 + (t89 + s_q2 * t86);
-    let t105 = p.l3 * t104;
-    let t106 = t0 * c_q3 - s_q1 * t51 + (c_q2 * t50 - t9 * t65);
-    let t107 = t90 - t26 * s_q3 + (t90 - s_q2 * t83);
-    let t108 = t91 + t2 * c_q3 + (t91 + s_q1 * t86)
-        + (t92 + c_q2 * t96 + (t92 + t24 * t65));
-    let t109 = t3 * c_q3 - t93 + (c_q1 * t86 - t93)
-        + (c_q2 * t100 - t94 - (t94 + t24 * t42));
-    let t110 = (t95 - t98) * p.m3;
-    let t111 = (t99 + t102) * p.m3;
-    let t112 = (t103 + t105) * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t113 = s_q2 * s_q4;
-    let t114 = c_q2 * c_q4;
-    let t115 = s_q4 * dq4;
-    let t116 = c_q4 * dq4;
-    let t117 = t12 * s_q4 + s_q2 * t116;
-    let t118 = t43 * t115 + t54 * c_q4 + (c_q1 * t117 - t1 * t113);
-    let t119 = t55 * c_q4 - t45 * t115 + (c_q2 * t116 - t9 * s_q4);
-    let t120 = t9 * c_q4 + c_q2 * t115 + (c_q3 * t117 - t51 * t113);
-    let t121 = t58 + T::lit(2.0) * t44;
-    let t122 = t20 * s_q4;
-    let t123 = t43 * c_q4;
-    let t124 = t122 - t123;
-    let t125 = p.l4 * t124;
-    let t126 = t59 + (-T::lit(2.0)) * t61;
-    let t127 = t5 * s_q4 + t60 * c_q4;
-    let t128 = p.l4 * t127;
-    let t129 = T::lit(2.0) * t63;
-    let t130 = t62 * c_q4;
-    let t131 = p.l4 * t130;
-    let t132 = t64 + T::lit(2.0) * t67;
-    let t133 = t66 * c_q4;
-    let t134 = t133 - s_q1 * t113;
-    let t135 = p.l4 * t134;
-    let t136 = t68 + T::lit(2.0) * t70;
-    let t137 = c_q2 * s_q4;
-    let t138 = t69 * c_q4 + c_q1 * t137;
-    let t139 = p.l4 * t138;
-    let t140 = T::lit(2.0) * t72;
-    let t141 = t71 * c_q4;
-    let t142 = p.l4 * t141;
-    let t143 = t43 * s_q4;
-    let t144 = s_q2 * c_q4;
-    let t145 = t143 + c_q1 * t144;
-    let t146 = p.l4 * t145;
-    let t147 = t73 + (-T::lit(2.0)) * t75;
-    let t148 = t74 * c_q4 - t113;
-    let t149 = p.l4 * t148;
-    let t150 = T::lit(2.0) * t76;
-    let t151 = t48 * c_q4;
-    let t152 = p.l4 * t151;
-    let t153 = t114 - t45 * s_q4;
-    let t154 = p.l4 * t153;
-    let t155 = t143 + t20 * c_q4;
-    let t156 = t8 * c_q4 + t66 * s_q4;
-    let t157 = t5 * c_q4 - t60 * s_q4;
-    let t158 = t7 * c_q4 - t69 * s_q4;
-    let t159 = t144 + c_q3 * t137;
-    let t160 = t62 * s_q4;
-    let t161 = t71 * s_q4;
-    let t162 = s_q3 * t113;
-    let t163 = t137 + c_q3 * t144;
-    let t164 = t13 * t116;
-    let t165 = dq4 * t115;
-    let t166 = dq4 * t116;
-    let t167 = t52 * t115;
-    let t168 = t54 * t115;
-    let t169 = t12 * t116;
-    let t170 = t1 * t117;
-    let t171 = t55 * t115;
-    let t172 = t9 * t116;
-    let t173 = t13 * t115;
-    let t174 = t52 * t116;
-    let t175 = t54 * t116;
-    let t176 = t14 * t115;
-    let t177 = t9 * t115;
-    let t178 = t51 * t117;
-    let t179 = t95 + (-T::lit(2.0)) * t98;
-    let t180 = t164 + t36 * s_q4 + (t164 - t8 * t165)
-        + (t167 + t66 * t166 + (t167 + t97 * c_q4));
-    let t181 = p.l4 * t180;
-    let t182 = t99 + T::lit(2.0) * t102;
-    let t183 = t169 - t26 * s_q4 + (t169 - s_q2 * t165);
-    let t184 = t43 * t166 - t168 + (t101 * c_q4 - t168)
-        + (c_q1 * t183 - t170 - (t170 + t3 * t113));
-    let t185 = p.l4 * t184;
-    let t186 = t103 + T::lit(2.0) * t105;
-    let t187 = t171 + t104 * c_q4 + (t171 + t45 * t166)
-        + (t172 + c_q2 * t165 + (t172 + t24 * s_q4));
-    let t188 = p.l4 * t187;
-    let t189 = t114 - c_q3 * t113;
-    let t190 = t13 * s_q4 + t8 * t116 - (t52 * c_q4 - t66 * t115);
-    let t191 = t13 * c_q4 - t8 * t115 + (t52 * s_q4 + t66 * t116);
-    let t192 = t43 * t116 - t54 * s_q4 + (t14 * c_q4 - t20 * t115);
-    let t193 = t36 * c_q4 - t173 - (t173 + t8 * t166)
-        - (t66 * t165 - t174 - (t174 - t97 * s_q4));
-    let t194 = t175 + t43 * t165 + (t175 + t101 * s_q4)
-        + (t176 + t37 * c_q4 + (t176 + t20 * t166));
-    let t195 = t24 * c_q4 - t177 + (c_q2 * t166 - t177)
-        + (c_q3 * t183 - t178 - (t178 + t86 * t113));
-    let t196 = t45 * c_q4 + t137;
-    let t197 = t123 - c_q1 * t113;
-    let t198 = t8 * s_q4 - t133;
-    let t199 = (t179 - t181) * p.m4;
-    let t200 = (t182 + t185) * p.m4;
-    let t201 = (t186 + t188) * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t202 = s_q5 * dq5;
-    let t203 = c_q5 * dq5;
-    let t204 = t121 + (-T::lit(2.0)) * t125;
-    let t205 = t78 * s_q5;
-    let t206 = t124 * c_q5 + t205;
-    let t207 = p.l5 * t206;
-    let t208 = t126 + (-T::lit(2.0)) * t128;
-    let t209 = t127 * c_q5 - t80 * s_q5;
-    let t210 = p.l5 * t209;
-    let t211 = t129 + T::lit(2.0) * t131;
-    let t212 = t82 * s_q5 - t130 * c_q5;
-    let t213 = p.l5 * t212;
-    let t214 = t132 + T::lit(2.0) * t135;
-    let t215 = t77 * s_q5;
-    let t216 = t134 * c_q5 + t215;
-    let t217 = p.l5 * t216;
-    let t218 = t136 + T::lit(2.0) * t139;
-    let t219 = t140 + T::lit(2.0) * t142;
-    let t220 = t141 * c_q5 + t81 * s_q5;
-    let t221 = p.l5 * t220;
-    let t222 = T::lit(2.0) * t146;
-    let t223 = t145 * c_q5;
-    let t224 = p.l5 * t223;
-    let t225 = t147 + (-T::lit(2.0)) * t149;
-    let t226 = t148 * c_q5 - t79 * s_q5;
-    let t227 = p.l5 * t226;
-    let t228 = t150 + T::lit(2.0) * t152;
-    let t229 = t151 * c_q5 + t45 * s_q5;
-    let t230 = p.l5 * t229;
-    let t231 = (-T::lit(2.0)) * t154;
-    let t232 = t153 * c_q5;
-    let t233 = p.l5 * t232;
-    let t234 = t78 * c_q5;
-    let t235 = t124 * s_q5 - t234;
-    let t236 = t77 * c_q5;
-    let t237 = t236 - t134 * s_q5;
-    let t238 = t79 * c_q5 + t148 * s_q5;
-    let t239 = t127 * s_q5 + t80 * c_q5;
-    let t240 = t45 * c_q5 - t151 * s_q5;
-    let t241 = t130 * s_q5 + t82 * c_q5;
-    let t242 = t81 * c_q5 - t141 * s_q5;
-    let t243 = t153 * s_q5;
-    let t244 = t145 * s_q5;
-    let t245 = dq5 * t203;
-    let t246 = dq5 * t202;
-    let t247 = t56 * t203;
-    let t248 = t118 * t202;
-    let t249 = t119 * t202;
-    let t250 = t57 * t203;
-    let t251 = t57 * t202;
-    let t252 = t119 * t203;
-    let t253 = t56 * t202;
-    let t254 = t118 * t203;
-    let t255 = t179 + (-T::lit(2.0)) * t181;
-    let t256 = t190 * t202;
-    let t257 = t180 * c_q5 - t256 - (t256 + t198 * t245)
-        + (t247 + t77 * t246 + (t247 + t109 * s_q5));
-    let t258 = p.l5 * t257;
-    let t259 = t182 + T::lit(2.0) * t185;
-    let t260 = t106 * t203;
-    let t261 = t197 * t245 - t248 + (t184 * c_q5 - t248)
-        + (t260 - t78 * t246 + (t260 - t108 * s_q5));
-    let t262 = p.l5 * t261;
-    let t263 = t186 + T::lit(2.0) * t188;
-    let t264 = t249 + t187 * c_q5 + (t249 + t196 * t245)
-        + (t250 + t107 * s_q5 + (t250 - t48 * t246));
-    let t265 = p.l5 * t264;
-    let t266 = t119 * c_q5 - t196 * t202 - (t57 * s_q5 + t48 * t203);
-    let t267 = t190 * c_q5 - t198 * t202 - (t77 * t203 - t56 * s_q5);
-    let t268 = t118 * c_q5 + t197 * t202 + (t78 * t203 + t106 * s_q5);
-    let t269 = t236 + t198 * s_q5;
-    let t270 = t198 * t203 + t190 * s_q5 - (t56 * c_q5 + t77 * t202);
-    let t271 = t234 + t197 * s_q5;
-    let t272 = t106 * c_q5 - t78 * t202 + (t197 * t203 - t118 * s_q5);
-    let t273 = t48 * c_q5 + t196 * s_q5;
-    let t274 = t57 * c_q5 - t48 * t202 + (t119 * s_q5 + t196 * t203);
-    let t275 = t196 * c_q5 - t48 * s_q5;
-    let t276 = t107 * c_q5 - t251 - (t251 + t48 * t245)
-        + (t252 - t196 * t246 + (t252 - t187 * s_q5));
-    let t277 = t198 * c_q5 - t215;
-    let t278 = t190 * t203;
-    let t279 = t278 - t198 * t246 + (t278 + t180 * s_q5)
-        - (t77 * t245 - t253 + (t109 * c_q5 - t253));
-    let t280 = t197 * c_q5 - t205;
-    let t281 = t106 * t202;
-    let t282 = t108 * c_q5 + t281 + (t281 + t78 * t245)
-        + (t254 + t197 * t246 + (t254 + t184 * s_q5));
-    let t283 = (t255 - t258) * p.m5;
-    let t284 = (t259 + t262) * p.m5;
-    let t285 = (t263 + t265) * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t286 = s_q6 * dq6;
-    let t287 = c_q6 * dq6;
-    let t288 = t204 + (-T::lit(2.0)) * t207;
-    let t289 = t155 * s_q6;
-    let t290 = t206 * c_q6 + t289;
-    let t291 = p.l6 * t290;
-    let t292 = t208 + (-T::lit(2.0)) * t210;
-    let t293 = t209 * c_q6 + t157 * s_q6;
-    let t294 = p.l6 * t293;
-    let t295 = t211 + (-T::lit(2.0)) * t213;
-    let t296 = t212 * c_q6 + t160 * s_q6;
-    let t297 = p.l6 * t296;
-    let t298 = t214 + T::lit(2.0) * t217;
-    let t299 = t156 * s_q6;
-    let t300 = t299 - t216 * c_q6;
-    let t301 = p.l6 * t300;
-    let t302 = t219 + T::lit(2.0) * t221;
-    let t303 = t161 * s_q6 - t220 * c_q6;
-    let t304 = p.l6 * t303;
-    let t305 = t222 + T::lit(2.0) * t224;
-    let t306 = t225 + (-T::lit(2.0)) * t227;
-    let t307 = t226 * c_q6 - t159 * s_q6;
-    let t308 = p.l6 * t307;
-    let t309 = t228 + T::lit(2.0) * t230;
-    let t310 = t162 * s_q6 - t229 * c_q6;
-    let t311 = p.l6 * t310;
-    let t312 = t231 + (-T::lit(2.0)) * t233;
-    let t313 = t232 * c_q6 - t163 * s_q6;
-    let t314 = p.l6 * t313;
-    let t315 = t155 * c_q6;
-    let t316 = t315 - t206 * s_q6;
-    let t317 = t156 * c_q6;
-    let t318 = t317 + t216 * s_q6;
-    let t319 = t157 * c_q6 - t209 * s_q6;
-    let t320 = t159 * c_q6 + t226 * s_q6;
-    let t321 = t160 * c_q6 - t212 * s_q6;
-    let t322 = t161 * c_q6 + t220 * s_q6;
-    let t323 = t162 * c_q6 + t229 * s_q6;
-    let t324 = t163 * c_q6 + t232 * s_q6;
-    let t325 = dq6 * t287;
-    let t326 = dq6 * t286;
-    let t327 = t120 * t287;
-    let t328 = t120 * t286;
-    let t329 = t255 + (-T::lit(2.0)) * t258;
-    let t330 = t267 * t286;
-    let t331 = t191 * t287;
-    let t332 = t257 * c_q6 - t330 - (t330 + t277 * t325)
-        + (t331 - t156 * t326 + (t331 + t193 * s_q6));
-    let t333 = p.l6 * t332;
-    let t334 = t259 + T::lit(2.0) * t262;
-    let t335 = t192 * t287;
-    let t336 = t268 * t286;
-    let t337 = t155 * t326 - t335 - (t335 - t194 * s_q6)
-        - (t280 * t325 - t336 + (t261 * c_q6 - t336));
-    let t338 = p.l6 * t337;
-    let t339 = t263 + T::lit(2.0) * t265;
-    let t340 = t266 * t286;
-    let t341 = t264 * c_q6 + t340 + (t340 + t275 * t325)
-        + (t327 + t189 * t326 + (t327 + t195 * s_q6));
-    let t342 = p.l6 * t341;
-    let t343 = t189 * c_q6 - t275 * s_q6;
-    let t344 = t266 * c_q6 - t275 * t286 + (t189 * t287 - t120 * s_q6);
-    let t345 = t120 * c_q6 + t189 * t286 + (t275 * t287 + t266 * s_q6);
-    let t346 = t267 * c_q6 - t277 * t286 + (t156 * t287 + t191 * s_q6);
-    let t347 = t191 * c_q6 - t156 * t286 - (t277 * t287 + t267 * s_q6);
-    let t348 = t317 - t277 * s_q6;
-    let t349 = t315 + t280 * s_q6;
-    let t350 = t155 * t287 + t192 * s_q6 + (t280 * t286 + t268 * c_q6);
-    let t351 = t192 * c_q6 - t155 * t286 + (t280 * t287 - t268 * s_q6);
-    let t352 = t191 * t286;
-    let t353 = t267 * t287;
-    let t354 = t193 * c_q6 - t352 - (t352 + t156 * t325)
-        - (t353 - t277 * t326 + (t353 + t257 * s_q6));
-    let t355 = t192 * t286;
-    let t356 = t268 * t287;
-    let t357 = t155 * t325 + t355 + (t355 + t194 * c_q6)
-        + (t280 * t326 + t356 + (t356 + t261 * s_q6));
-    let t358 = t266 * t287;
-    let t359 = t189 * t325 - t328 + (t195 * c_q6 - t328)
-        + (t358 - t275 * t326 + (t358 - t264 * s_q6));
-    let t360 = t275 * c_q6 + t189 * s_q6;
-    let t361 = t299 + t277 * c_q6;
-    let t362 = t280 * c_q6 - t289;
-    let t363 = (t329 - t333) * p.m6;
-    let t364 = (t334 - t338) * p.m6;
-    let t365 = (t339 + t342) * p.m6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t366 = s_q7 * dq7;
-    let t367 = c_q7 * dq7;
-    let t368 = t288 + (-T::lit(2.0)) * t291;
-    let t369 = t290 * c_q7 - t235 * s_q7;
-    let t370 = p.l7 * t369;
-    let t371 = t292 + (-T::lit(2.0)) * t294;
-    let t372 = t293 * c_q7 - t239 * s_q7;
-    let t373 = p.l7 * t372;
-    let t374 = t295 + (-T::lit(2.0)) * t297;
-    let t375 = t296 * c_q7 + t241 * s_q7;
-    let t376 = p.l7 * t375;
-    let t377 = t298 + (-T::lit(2.0)) * t301;
-    let t378 = t300 * c_q7 - t237 * s_q7;
-    let t379 = p.l7 * t378;
-    let t380 = t302 + (-T::lit(2.0)) * t304;
-    let t381 = t303 * c_q7 - t242 * s_q7;
-    let t382 = p.l7 * t381;
-    let t383 = t306 + (-T::lit(2.0)) * t308;
-    let t384 = t307 * c_q7 - t238 * s_q7;
-    let t385 = p.l7 * t384;
-    let t386 = t309 + (-T::lit(2.0)) * t311;
-    let t387 = t310 * c_q7 - t240 * s_q7;
-    let t388 = p.l7 * t387;
-    let t389 = t312 + (-T::lit(2.0)) * t314;
-    let t390 = t313 * c_q7 - t243 * s_q7;
-    let t391 = p.l7 * t390;
-    let t392 = t235 * c_q7 + t290 * s_q7;
-    let t393 = t237 * c_q7 + t300 * s_q7;
-    let t394 = t238 * c_q7 + t307 * s_q7;
-    let t395 = t239 * c_q7 + t293 * s_q7;
-    let t396 = t240 * c_q7 + t310 * s_q7;
-    let t397 = t296 * s_q7 - t241 * c_q7;
-    let t398 = t242 * c_q7 + t303 * s_q7;
-    let t399 = t243 * c_q7 + t313 * s_q7;
-    let t400 = dq7 * t367;
-    let t401 = dq7 * t366;
-    let t402 = t329 + (-T::lit(2.0)) * t333;
-    let t403 = t346 * t366;
-    let t404 = t270 * t367;
-    let t405 = t332 * c_q7 - t403 - (t403 + t361 * t400)
-        - (t404 - t269 * t401 + (t404 + t279 * s_q7));
-    let t406 = p.l7 * t405;
-    let t407 = t334 + (-T::lit(2.0)) * t338;
-    let t408 = t350 * t366;
-    let t409 = t272 * t367;
-    let t410 = t337 * c_q7 + t408 - (t362 * t400 - t408)
-        - (t409 - t271 * t401 + (t409 - t282 * s_q7));
-    let t411 = p.l7 * t410;
-    let t412 = t339 + T::lit(2.0) * t342;
-    let t413 = t344 * t366;
-    let t414 = t274 * t367;
-    let t415 = t341 * c_q7 + t413 + (t413 + t360 * t400)
-        + (t414 - t273 * t401 + (t414 + t276 * s_q7));
-    let t416 = p.l7 * t415;
-    let t417 = t344 * c_q7 - t360 * t366 - (t273 * t367 + t274 * s_q7);
-    let t418 = t346 * c_q7 - t361 * t366 - (t269 * t367 + t270 * s_q7);
-    let t419 = t350 * c_q7 + t362 * t366 + (t271 * t367 + t272 * s_q7);
-    let t420 = t269 * c_q7 + t361 * s_q7;
-    let t421 = t270 * c_q7 - t269 * t366 + (t361 * t367 + t346 * s_q7);
-    let t422 = t271 * c_q7 + t362 * s_q7;
-    let t423 = t272 * c_q7 - t271 * t366 + (t362 * t367 - t350 * s_q7);
-    let t424 = t273 * c_q7 + t360 * s_q7;
-    let t425 = t274 * c_q7 - t273 * t366 + (t360 * t367 + t344 * s_q7);
-    let t426 = t360 * c_q7 - t273 * s_q7;
-    let t427 = t274 * t366;
-    let t428 = t344 * t367;
-    let t429 = t276 * c_q7 - t427 - (t427 + t273 * t400)
-        + (t428 - t360 * t401 + (t428 - t341 * s_q7));
-    let t430 = t361 * c_q7 - t269 * s_q7;
-    let t431 = t270 * t366;
-    let t432 = t346 * t367;
-    let t433 = t279 * c_q7 - t431 - (t431 + t269 * t400)
-        + (t432 - t361 * t401 + (t432 + t332 * s_q7));
-    let t434 = t362 * c_q7 - t271 * s_q7;
-    let t435 = t272 * t366;
-    let t436 = t350 * t367;
-    let t437 = t337 * s_q7 - t436 - (t436 + t362 * t401)
-        - (t282 * c_q7 + t435 + (t435 + t271 * t400));
-    let t438 = (t402 - t406) * p.m7;
-    let t439 = (t407 - t411) * p.m7;
-    let t440 = (t412 + t416) * p.m7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t441 = s_q8 * dq8;
-    let t442 = c_q8 * dq8;
-    let t443 = t369 * c_q8 + t316 * s_q8;
-    let t444 = t372 * c_q8 + t319 * s_q8;
-    let t445 = t375 * c_q8 + t321 * s_q8;
-    let t446 = t378 * c_q8 + t318 * s_q8;
-    let t447 = t381 * c_q8 + t322 * s_q8;
-    let t448 = t384 * c_q8 - t320 * s_q8;
-    let t449 = t387 * c_q8 + t323 * s_q8;
-    let t450 = t390 * c_q8 - t324 * s_q8;
-    let t451 = dq8 * t442;
-    let t452 = dq8 * t441;
-    let t453 = t418 * t441;
-    let t454 = t347 * t442;
-    let t455 = t405 * c_q8 - t453 - (t453 + t430 * t451)
-        + (t454 - t348 * t452 + (t454 + t354 * s_q8));
-    let t456 = t419 * t441;
-    let t457 = t351 * t442;
-    let t458 = t410 * c_q8 + t456 - (t434 * t451 - t456)
-        + (t349 * t452 - t457 - (t457 - t357 * s_q8));
-    let t459 = t417 * t441;
-    let t460 = t345 * t442;
-    let t461 = t415 * c_q8 + t459 + (t459 + t426 * t451)
-        + (t343 * t452 + t460 + (t460 + t359 * s_q8));
-    let t462 = t343 * c_q8 - t426 * s_q8;
-    let t463 = t417 * c_q8 - t426 * t441 + (t343 * t442 - t345 * s_q8);
-    let t464 = t343 * t441 + t345 * c_q8 + (t426 * t442 + t417 * s_q8);
-    let t465 = t418 * c_q8 - t430 * t441 + (t348 * t442 + t347 * s_q8);
-    let t466 = t347 * c_q8 - t348 * t441 - (t430 * t442 + t418 * s_q8);
-    let t467 = t348 * c_q8 - t430 * s_q8;
-    let t468 = t349 * c_q8 + t434 * s_q8;
-    let t469 = t419 * c_q8 + t434 * t441 + (t349 * t442 + t351 * s_q8);
-    let t470 = t351 * c_q8 - t349 * t441 + (t434 * t442 - t419 * s_q8);
-    let t471 = t347 * t441;
-    let t472 = t418 * t442;
-    let t473 = t351 * t441;
-    let t474 = t419 * t442;
-    let t475 = t345 * t441;
-    let t476 = t417 * t442;
-    let t477 = t426 * c_q8 + t343 * s_q8;
-    let t478 = t430 * c_q8 + t348 * s_q8;
-    let t479 = t434 * c_q8 - t349 * s_q8;
-    let t480 = (t402 + (-T::lit(2.0)) * t406 - p.l8 * t455) * p.m8;
-    let t481 = (t407 + (-T::lit(2.0)) * t411 - p.l8 * t458) * p.m8;
-    let t482 = (t412 + T::lit(2.0) * t416 + p.l8 * t461) * p.m8;
-    let t483 = s_q2 * t65;
-    let t484 = t138 * s_q5 + c_q5 * t483;
-    let t485 = t138 * c_q5 - s_q5 * t483;
-    let t486 = p.l5 * t485;
-    let t487 = t158 * c_q6 - s_q6 * t485;
-    let t488 = t158 * s_q6 + c_q6 * t485;
-    let t489 = t218 + T::lit(2.0) * t486;
-    let t490 = p.l6 * t488;
-    let t491 = c_q7 * t484 + s_q7 * t488;
-    let t492 = s_q7 * t484 - c_q7 * t488;
-    let t493 = t489 + T::lit(2.0) * t490;
-    let t494 = p.l7 * t492;
-    let t495 = c_q8 * t492 - s_q8 * t487;
-    let t496 = p.l4 * t156;
-    let t497 = t156 * c_q5;
-    let t498 = (-T::lit(2.0)) * t496;
-    let t499 = p.l5 * t497;
-    let t500 = t123 - t122;
-    let t501 = t156 * s_q5;
-    let t502 = c_q6 * t497 - t198 * s_q6;
-    let t503 = t223 * c_q6 + s_q6 * t500;
-    let t504 = t498 + (-T::lit(2.0)) * t499;
-    let t505 = p.l6 * t502;
-    let t506 = p.l6 * t503;
-    let t507 = t198 * c_q6 + s_q6 * t497;
-    let t508 = c_q6 * t500 - t223 * s_q6;
-    let t509 = c_q7 * t501 + s_q7 * t502;
-    let t510 = t244 * c_q7 + s_q7 * t503;
-    let t511 = c_q7 * t502 - s_q7 * t501;
-    let t512 = t244 * s_q7 - c_q7 * t503;
-    let t513 = t504 + (-T::lit(2.0)) * t505;
-    let t514 = p.l7 * t511;
-    let t515 = t305 + T::lit(2.0) * t506;
-    let t516 = p.l7 * t512;
-    let t517 = c_q8 * t511 - s_q8 * t507;
-    let t518 = c_q8 * t512 - s_q8 * t508;
-    let t519 = p.l5 * t269;
-    let t520 = p.l5 * t271;
-    let t521 = t269 * s_q6;
-    let t522 = t271 * s_q6;
-    let t523 = t273 * s_q6;
-    let t524 = T::lit(2.0) * t519;
-    let t525 = t269 * c_q6;
-    let t526 = p.l6 * t525;
-    let t527 = T::lit(2.0) * t520;
-    let t528 = t271 * c_q6;
-    let t529 = p.l6 * t528;
-    let t530 = t273 * c_q6;
-    let t531 = t275 * c_q7 - s_q7 * t530;
-    let t532 = t277 * c_q7 - s_q7 * t525;
-    let t533 = t280 * c_q7 - s_q7 * t528;
-    let t534 = t524 + T::lit(2.0) * t526;
-    let t535 = c_q7 * t525 + t277 * s_q7;
-    let t536 = p.l7 * t535;
-    let t537 = t527 + T::lit(2.0) * t529;
-    let t538 = c_q7 * t528 + t280 * s_q7;
-    let t539 = p.l7 * t538;
-    let t540 = c_q7 * t530 + t275 * s_q7;
-    let t541 = s_q8 * t523 - c_q8 * t540;
-    let t542 = s_q8 * t521 - c_q8 * t535;
-    let t543 = s_q8 * t522 - c_q8 * t538;
-    let t544 = p.l6 * t348;
-    let t545 = p.l6 * t349;
-    let t546 = t343 * c_q7;
-    let t547 = t348 * c_q7;
-    let t548 = t349 * c_q7;
-    let t549 = (-T::lit(2.0)) * t544;
-    let t550 = p.l7 * t547;
-    let t551 = T::lit(2.0) * t545;
-    let t552 = p.l7 * t548;
-    let t553 = c_q8 * t546 - t360 * s_q8;
-    let t554 = c_q8 * t547 - t361 * s_q8;
-    let t555 = c_q8 * t548 + t362 * s_q8;
-    let t556 = p.l7 * t420;
-    let t557 = p.l7 * t422;
-    let t558 = p.l5 * t273;
-    let t559 = T::lit(2.0) * t558;
-    let t560 = p.l6 * t530;
-    let t561 = t559 + T::lit(2.0) * t560;
-    let t562 = p.l7 * t540;
-    let t563 = p.l6 * t343;
-    let t564 = (-T::lit(2.0)) * t563;
-    let t565 = p.l7 * t546;
-    let t566 = p.l7 * t424;
-    let t567 = c_q2 * t12 + (t11 * t20 - t8 * t10);
-    let t568 = p.ixx2 * t567;
-    let t569 = c_q2 * t55 + (t20 * t54 - t8 * t52);
-    let t570 = t13 * t77 - t14 * t78 - t9 * t48;
-    let t571 = p.iyy3 * t570;
-    let t572 = p.ixx3 * t569;
-    let t573 = (t55 * t57 + t45 * t107
-        + (t52 * t56 + t66 * t109 - (t43 * t108 + t54 * t106))) * p.izz3
-        + (t569 * t571 - t570 * t572);
-    let t574 = t45 * t57 + (t43 * t106 + t56 * t66);
-    let t575 = p.izz3 * t574;
-    let t576 = (t36 * t77 - t13 * t56 - (t14 * t106 - t37 * t78)
-        - (t9 * t57 + t24 * t48)) * p.iyy3 + (t572 * t574 - t569 * t575);
-    let t577 = (t14 * t54 + t20 * t101 - (t13 * t52 - t8 * t97)
-        - (t9 * t55 + c_q2 * t104)) * p.ixx3 + (t570 * t575 - t571 * t574);
-    let t578 = t119 * t189 + (t156 * t190 + t118 * t155);
-    let t579 = t77 * t191 - t78 * t192 - t48 * t120;
-    let t580 = p.iyy4 * t579;
-    let t581 = p.ixx4 * t578;
-    let t582 = (t57 * t119 + t107 * t196
-        - (t108 * t197 + t106 * t118 + (t109 * t198 + t56 * t190))) * p.izz4
-        + (t578 * t580 - t579 * t581);
-    let t583 = t57 * t196 + (t106 * t197 - t56 * t198);
-    let t584 = p.izz4 * t583;
-    let t585 = (t77 * t193 - t56 * t191 - (t106 * t192 - t78 * t194)
-        - (t57 * t120 + t48 * t195)) * p.iyy4 + (t581 * t583 - t578 * t584);
-    let t586 = (t190 * t191 + t156 * t180 + (t155 * t184 + t118 * t192)
-        - (t119 * t120 + t187 * t189)) * p.ixx4 + (t579 * t584 - t580 * t583);
-    let t587 = t189 * t266 + (t156 * t267 + t155 * t268);
-    let t588 = t191 * t269 - t192 * t271 - t120 * t273;
-    let t589 = p.iyy5 * t588;
-    let t590 = p.ixx5 * t587;
-    let t591 = (t266 * t274 + t275 * t276
-        + (t267 * t270 + t277 * t279 - (t280 * t282 + t268 * t272))) * p.izz5
-        + (t587 * t589 - t588 * t590);
-    let t592 = t274 * t275 + (t270 * t277 + t272 * t280);
-    let t593 = p.izz5 * t592;
-    let t594 = (t193 * t269 + t191 * t270 - (t192 * t272 - t194 * t271)
-        - (t195 * t273 + t120 * t274)) * p.iyy5 + (t590 * t592 - t587 * t593);
-    let t595 = (t191 * t267 + t156 * t257 + (t155 * t261 + t192 * t268)
-        - (t189 * t264 + t120 * t266)) * p.ixx5 + (t588 * t593 - t589 * t592);
-    let t596 = t343 * t344 + (t346 * t348 + t349 * t350);
-    let t597 = t269 * t347 - t271 * t351 - t273 * t345;
-    let t598 = p.iyy6 * t597;
-    let t599 = p.ixx6 * t596;
-    let t600 = (t276 * t360 + t274 * t344
-        + (t279 * t361 + t270 * t346 - (t282 * t362 + t272 * t350))) * p.izz6
-        + (t596 * t598 - t597 * t599);
-    let t601 = t274 * t360 + (t270 * t361 + t272 * t362);
-    let t602 = p.izz6 * t601;
-    let t603 = (t270 * t347 + t269 * t354 - (t272 * t351 - t271 * t357)
-        - (t274 * t345 + t273 * t359)) * p.iyy6 + (t599 * t601 - t596 * t602);
-    let t604 = (t346 * t347 + t332 * t348 + (t350 * t351 - t337 * t349)
-        - (t341 * t343 + t344 * t345)) * p.ixx6 + (t597 * t602 - t598 * t601);
-    let t605 = t343 * t417 + (t348 * t418 + t349 * t419);
-    let t606 = t347 * t420 - t351 * t422 - t345 * t424;
-    let t607 = p.iyy7 * t606;
-    let t608 = p.ixx7 * t605;
-    let t609 = (t417 * t425 + t426 * t429
-        + (t418 * t421 + t430 * t433 + (t434 * t437 - t419 * t423))) * p.izz7
-        + (t605 * t607 - t606 * t608);
-    let t610 = t425 * t426 + (t421 * t430 + t423 * t434);
-    let t611 = p.izz7 * t610;
-    let t612 = (t354 * t420 + t347 * t421 - (t351 * t423 - t357 * t422)
-        - (t359 * t424 + t345 * t425)) * p.iyy7 + (t608 * t610 - t605 * t611);
-    let t613 = (t347 * t418 + t348 * t405 + (t351 * t419 - t349 * t410)
-        - (t343 * t415 + t345 * t417)) * p.ixx7 + (t606 * t611 - t607 * t610);
-    let t614 = t462 * t463 + (t465 * t467 + t468 * t469);
-    let t615 = t420 * t466 - t422 * t470 - t424 * t464;
-    let t616 = p.iyy8 * t615;
-    let t617 = p.ixx8 * t614;
-    let t618 = (t429 * t477 + t425 * t463
-        + (t433 * t478 + t421 * t465 + (t437 * t479 - t423 * t469))) * p.izz8
-        + (t614 * t616 - t615 * t617);
-    let t619 = t425 * t477 + (t421 * t478 + t423 * t479);
-    let t620 = p.izz8 * t619;
-    let t621 = (t421 * t466
-        + t420
-            * (t354 * c_q8 - t471 - (t471 + t348 * t451)
-                - (t472 - t430 * t452 + (t472 + t405 * s_q8)))
-        - (t423 * t470
-            + t422
-                * (t410 * s_q8 - t474 - (t474 + t434 * t452)
-                    - (t349 * t451 + t473 + (t473 + t357 * c_q8))))
-        - (t425 * t464
-            + t424
-                * (t343 * t451 - t475 + (t359 * c_q8 - t475)
-                    + (t476 - t426 * t452 + (t476 - t415 * s_q8))))) * p.iyy8
-        + (t617 * t619 - t614 * t620);
-    let t622 = (t465 * t466 + t455 * t467 + (t469 * t470 - t458 * t468)
-        - (t461 * t462 + t463 * t464)) * p.ixx8 + (t615 * t620 - t616 * t619);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = dq1 * s_q2;
+    let t8 = dq1 * c_q2;
+    let t9 = dq2 * t8;
+    let t10 = dq2 * t7;
+    let t11 = dq1 * (dq1 * t0);
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t7;
+    let t14 = p.izz2 * t8;
+    let t15 = dq2 * c_q3 + s_q3 * t7;
+    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t17 = dq3 + t8;
+    let t18 = t1 * t8;
+    let t19 = dq2 * t1;
+    let t20 = p.l3 * t17;
+    let t21 = p.l3 * t15;
+    let t22 = p.ixx3 * t15;
+    let t23 = p.iyy3 * t16;
+    let t24 = p.izz3 * t17;
+    let t25 = c_q4 * t16 + s_q4 * t17;
+    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t27 = dq4 + t15;
+    let t28 = t2 * t17;
+    let t29 = t2 * t15;
+    let t30 = p.l4 * t26;
+    let t31 = p.l4 * t27;
+    let t32 = p.ixx4 * t27;
+    let t33 = p.iyy4 * t25;
+    let t34 = p.izz4 * t26;
+    let t35 = c_q5 * t27 + s_q5 * t25;
+    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t37 = dq5 + t26;
+    let t38 = t3 * t26;
+    let t39 = t3 * t27;
+    let t40 = p.l5 * t37;
+    let t41 = p.l5 * t35;
+    let t42 = p.ixx5 * t35;
+    let t43 = p.iyy5 * t36;
+    let t44 = p.izz5 * t37;
+    let t45 = c_q6 * t36 + s_q6 * t37;
+    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t47 = dq6 + t35;
+    let t48 = t4 * t37;
+    let t49 = t4 * t35;
+    let t50 = p.l6 * t46;
+    let t51 = p.l6 * t47;
+    let t52 = p.ixx6 * t47;
+    let t53 = p.iyy6 * t45;
+    let t54 = p.izz6 * t46;
+    let t55 = c_q7 * t47 + s_q7 * t45;
+    let t56 = c_q7 * t45 - s_q7 * t47;
+    let t57 = dq7 + t46;
+    let t58 = t5 * t46;
+    let t59 = t5 * t47;
+    let t60 = p.l7 * t57;
+    let t61 = p.l7 * t55;
+    let t62 = p.ixx7 * t55;
+    let t63 = p.iyy7 * t56;
+    let t64 = p.izz7 * t57;
+    let t65 = c_q8 * t56 + s_q8 * t57;
+    let t66 = c_q8 * t57 - s_q8 * t56;
+    let t67 = dq8 + t55;
+    let t68 = t6 * t57;
+    let t69 = t6 * t55;
+    let t70 = p.l8 * t66;
+    let t71 = p.l8 * t67;
+    let t72 = p.ixx8 * t67;
+    let t73 = p.iyy8 * t65;
+    let t74 = p.izz8 * t66;
+    let t75 = s_q2 * t11;
+    let t76 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
+    let t77 = dq3 * t16 + s_q3 * t9;
+    let t78 = c_q3 * t9 - dq3 * t15;
+    let t79 = t7 * t19 + t1 * t10;
+    let t80 = t8 * t18 + dq2 * t19 + c_q2 * t11;
+    let t81 = t7 * t18 + t75;
+    let t82 = s_q3 * t80 - c_q3 * t79;
+    let t83 = s_q3 * t79 + c_q3 * t80;
+    let t84 = p.m3 * (t82 - p.l3 * t10 - t16 * t21);
+    let t85 = p.m3 * (t16 * t20 + (t81 + p.l3 * t77));
+    let t86 = dq4 * t26 + (c_q4 * t78 - s_q4 * t10);
+    let t87 = dq4 * t25 + (s_q4 * t78 + c_q4 * t10);
+    let t88 = t82 - t2 * t10 - t16 * t29;
+    let t89 = t17 * t28 + t15 * t29 + t83;
+    let t90 = t16 * t28 + (t81 + t2 * t77);
+    let t91 = c_q4 * t89 - s_q4 * t90;
+    let t92 = s_q4 * t89 + c_q4 * t90;
+    let t93 = p.m4 * (t88 - p.l4 * t87 - t25 * t31);
+    let t94 = p.m4 * (t25 * t30 + (t92 + p.l4 * t77));
+    let t95 = dq5 * t36 + (c_q5 * t77 + s_q5 * t86);
+    let t96 = c_q5 * t86 - s_q5 * t77 - dq5 * t35;
+    let t97 = t88 - t3 * t87 - t25 * t39;
+    let t98 = t26 * t38 + t27 * t39 + t91;
+    let t99 = t25 * t38 + (t92 + t3 * t77);
+    let t100 = c_q5 * t97 + s_q5 * t98;
+    let t101 = c_q5 * t98 - s_q5 * t97;
+    let t102 = p.m5 * (t100 - p.l5 * t87 - t36 * t41);
+    let t103 = p.m5 * (t36 * t40 + (t99 + p.l5 * t95));
+    let t104 = dq6 * t46 + (c_q6 * t96 - s_q6 * t87);
+    let t105 = dq6 * t45 + (s_q6 * t96 + c_q6 * t87);
+    let t106 = t100 - t4 * t87 - t36 * t49;
+    let t107 = t37 * t48 + t35 * t49 + t101;
+    let t108 = t36 * t48 + (t99 + t4 * t95);
+    let t109 = c_q6 * t107 - s_q6 * t108;
+    let t110 = s_q6 * t107 + c_q6 * t108;
+    let t111 = p.m6 * (t106 - p.l6 * t105 - t45 * t51);
+    let t112 = p.m6 * (t45 * t50 + (t110 + p.l6 * t95));
+    let t113 = dq7 * t56 + (c_q7 * t95 + s_q7 * t104);
+    let t114 = c_q7 * t104 - s_q7 * t95 - dq7 * t55;
+    let t115 = t106 - t5 * t105 - t45 * t59;
+    let t116 = t46 * t58 + t47 * t59 + t109;
+    let t117 = t45 * t58 + (t110 + t5 * t95);
+    let t118 = c_q7 * t115 + s_q7 * t116;
+    let t119 = c_q7 * t116 - s_q7 * t115;
+    let t120 = p.m7 * (t118 - p.l7 * t105 - t56 * t61);
+    let t121 = p.m7 * (t56 * t60 + (t117 + p.l7 * t113));
+    let t122 = dq8 * t65 + (s_q8 * t114 + c_q8 * t105);
+    let t123 = t57 * t68 + t55 * t69 + t119;
+    let t124 = t56 * t68 + (t117 + t6 * t113);
+    let t125 = p.m8 * (t118 - t6 * t105 - t56 * t69 - p.l8 * t122 - t65 * t71);
+    let t126 = p.m8 * (t66 * t70 + t67 * t71 + (c_q8 * t123 - s_q8 * t124));
+    let t127 = p.m8 * (t65 * t70 + (s_q8 * t123 + c_q8 * t124 + p.l8 * t113));
+    let t128 = t66 * t72 - t67 * t74
+        + p.iyy8 * (dq8 * t66 + (c_q8 * t114 - s_q8 * t105));
+    let t129 = p.l8 * t127 + (t65 * t74 - t66 * t73 + p.ixx8 * t113);
+    let t130 = p.l8 * t125 + (t67 * t73 - t65 * t72 - p.izz8 * t122);
+    let t131 = s_q8 * t126 - c_q8 * t127;
+    let t132 = t120 + t125;
+    let t133 = p.m7 * (t57 * t60 + t55 * t61 + t119) + (c_q8 * t126 + s_q8 * t127);
+    let t134 = t131 - t121;
+    let t135 = p.l7 * t121 + (t56 * t64 - t57 * t63 + p.ixx7 * t113)
+        + (t129 - t6 * t131);
+    let t136 = t57 * t62 - t55 * t64 + p.iyy7 * t114 + (c_q8 * t128 - s_q8 * t130);
+    let t137 = p.l7 * t120 + (t55 * t63 - t56 * t62 - p.izz7 * t105)
+        + (s_q8 * t128 + c_q8 * t130 + t6 * t125);
+    let t138 = c_q7 * t132 - s_q7 * t133;
+    let t139 = t111 + t138;
+    let t140 = p.m6 * (t46 * t50 + t47 * t51 + t109) + (s_q7 * t132 + c_q7 * t133);
+    let t141 = t134 - t112;
+    let t142 = p.l6 * t112 + (t45 * t54 - t46 * t53 + p.ixx6 * t95)
+        + (c_q7 * t135 - s_q7 * t136 - t5 * t134);
+    let t143 = t46 * t52 - t47 * t54 + p.iyy6 * t104 + (s_q7 * t135 + c_q7 * t136);
+    let t144 = p.l6 * t111 + (t47 * t53 - t45 * t52 - p.izz6 * t105)
+        + (t137 + t5 * t138);
+    let t145 = s_q6 * t140 + c_q6 * t141;
+    let t146 = t102 + t139;
+    let t147 = p.m5 * (t37 * t40 + t35 * t41 + t101) + (c_q6 * t140 - s_q6 * t141);
+    let t148 = t145 - t103;
+    let t149 = p.l5 * t103 + (t36 * t44 - t37 * t43 + p.ixx5 * t95) + (t142 - t4 * t145);
+    let t150 = t37 * t42 - t35 * t44 + p.iyy5 * t96 + (c_q6 * t143 - s_q6 * t144);
+    let t151 = p.l5 * t102 + (t35 * t43 - t36 * t42 - p.izz5 * t87)
+        + (s_q6 * t143 + c_q6 * t144 + t4 * t139);
+    let t152 = c_q5 * t146 - s_q5 * t147;
+    let t153 = t93 + t152;
+    let t154 = p.m4 * (t26 * t30 + t27 * t31 + t91) + (s_q5 * t146 + c_q5 * t147);
+    let t155 = t148 - t94;
+    let t156 = p.l4 * t94 + (t25 * t34 - t26 * t33 + p.ixx4 * t77)
+        + (c_q5 * t149 - s_q5 * t150 - t3 * t148);
+    let t157 = t26 * t32 - t27 * t34 + p.iyy4 * t86 + (s_q5 * t149 + c_q5 * t150);
+    let t158 = p.l4 * t93 + (t27 * t33 - t25 * t32 - p.izz4 * t87) + (t151 + t3 * t152);
+    let t159 = s_q4 * t154 + c_q4 * t155;
+    let t160 = p.l3 * t85 + (t16 * t24 - t17 * t23 + p.ixx3 * t77) + (t156 - t2 * t159);
+    let t161 = t17 * t22 - t15 * t24 + p.iyy3 * t78 + (c_q4 * t157 - s_q4 * t158);
+    let t162 = p.l3 * t84 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
+        + (s_q4 * t157 + c_q4 * t158 + t2 * t153);
+    let t163 = c_q3 * (t84 + t153)
+        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t83) + (c_q4 * t154 - s_q4 * t155));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (s_q1 * t5 + c_q1 * t7)
-                    * ((t1 * t10 + t3 * t5 - (t0 * t11 + t2 * t7)) * p.izz2
-                        + (t38 * t567 - t15 * t568))
-                    + ((t17 + t18) * t40 + (t4 + t6) * t41
-                        + (c_q1 * t20 + s_q1 * t8)
-                            * ((c_q1 * t36 - t1 * t13 - (t0 * t14 - s_q1 * t37)) * p.iyy2
-                                + (t16 * t568 - t39 * t567)))
-                    + ((t43 * t77 + t66 * t78) * t573
-                        + ((t20 * t77 + t8 * t78) * t576
-                            + ((t44 + t58) * t110 + (t64 + t67) * t111
-                                + (t20 * t66 - t8 * t43) * t577)))
-                    + ((t77 * t197 - t78 * t198) * t582
-                        + ((t77 * t155 + t78 * t156) * t585
-                            + ((t121 - t125) * t199 + (t132 + t135) * t200
-                                + (t124 * t156 + t134 * t155) * t586)))
-                    + ((t235 * t277 + t237 * t280) * t591
-                        + ((t155 * t269 + t156 * t271) * t594
-                            + ((t204 - t207) * t283 + (t214 + t217) * t284
-                                + (t156 * t206 + t155 * t216) * t595)))
-                    + ((t235 * t361 + t237 * t362) * t600
-                        + ((t269 * t316 + t271 * t318) * t603
-                            + ((t288 - t291) * t363 + (t298 - t301) * t364
-                                + (t290 * t348 - t300 * t349) * t604)))
-                    + ((t392 * t430 + t393 * t434) * t609
-                        + ((t316 * t420 + t318 * t422) * t612
-                            + ((t368 - t370) * t438 + (t377 - t379) * t439
-                                + (t348 * t369 - t349 * t378) * t613)))
-                    + ((t392 * t478 + t393 * t479) * t618
-                        + ((t420 * (t316 * c_q8 - t369 * s_q8)
-                            - t422 * (t378 * s_q8 - t318 * c_q8)) * t621
-                            + ((t368 + (-T::lit(2.0)) * t370 - p.l8 * t443) * t480
-                                + (t377 + (-T::lit(2.0)) * t379 - p.l8 * t446) * t481
-                                + (t443 * t467 - t446 * t468) * t622))),
-                t15 * t39 - t16 * t38 + (t21 * t41 - t19 * t40 - t22 * (t35 * p.m2))
-                    + ((t5 * t77 - t7 * t78 - s_q2 * t48) * t576
-                        + ((t73 - t75) * t112 + ((t59 - t61) * t110 + (t68 + t70) * t111)
-                            + (c_q2 * t74 + (t8 * t60 + t20 * t69)) * t577))
-                    + ((t79 * t196 + (t80 * t198 - t197 * t483)) * t582
-                        + ((t77 * t157 - t78 * t158 - t48 * t159) * t585
-                            + ((t147 - t149) * t201
-                                + ((t126 - t128) * t199 + (t136 + t139) * t200)
-                                + (t148 * t189 + (t127 * t156 + t138 * t155)) * t586)))
-                    + ((t238 * t275 + (t239 * t277 - t280 * t484)) * t591
-                        + ((t157 * t269 - t158 * t271 - t159 * t273) * t594
-                            + ((t189 * t226 + (t156 * t209 + t155 * t485)) * t595
-                                + ((t225 - t227) * t285
-                                    + ((t208 - t210) * t283 + t284 * (t218 + t486))))))
-                    + ((t238 * t360 + (t239 * t361 - t362 * t484)) * t600
-                        + ((t269 * t319 - t271 * t487 - t273 * t320) * t603
-                            + ((t307 * t343 + (t293 * t348 + t349 * t488)) * t604
-                                + ((t306 - t308) * t365
-                                    + ((t292 - t294) * t363 + t364 * (t489 + t490))))))
-                    + ((t394 * t426 + (t395 * t430 - t434 * t491)) * t609
-                        + ((t319 * t420 - t422 * t487 - t320 * t424) * t612
-                            + ((t343 * t384 + (t348 * t372 - t349 * t492)) * t613
-                                + ((t383 - t385) * t440
-                                    + ((t371 - t373) * t438 + t439 * (t493 - t494))))))
-                    + ((t394 * t477 + (t395 * t478 - t479 * t491)) * t618
-                        + ((t420 * (t319 * c_q8 - t372 * s_q8)
-                            - t422 * (c_q8 * t487 + s_q8 * t492)
-                            - t424 * (t320 * c_q8 + t384 * s_q8)) * t621
-                            + ((t448 * t462 + (t444 * t467 - t468 * t495)) * t622
-                                + ((t383 + (-T::lit(2.0)) * t385 - p.l8 * t448) * t482
-                                    + ((t371 + (-T::lit(2.0)) * t373 - p.l8 * t444) * t480
-                                        + t481 * (t493 + (-T::lit(2.0)) * t494 - p.l8 * t495)))))),
-                t76 * t112 + (t63 * t110 + t72 * t111) + t573
-                    + ((t45 * t196 + (t81 * t197 - t82 * t198)) * t582
-                        + ((t150 + t152) * t201
-                            + ((t129 + t131) * t199 + (t140 + t142) * t200)
-                            + (t48 * t162 + (t77 * t160 + t78 * t161)) * t585))
-                    + ((t240 * t275 + (t242 * t280 - t241 * t277)) * t591
-                        + ((t160 * t269 + t161 * t271 + t162 * t273) * t594
-                            + ((t228 + t230) * t285
-                                + ((t211 - t213) * t283 + (t219 + t221) * t284)
-                                + (t156 * t212 + t155 * t220 - t189 * t229) * t595)))
-                    + ((t240 * t360 + (t242 * t362 - t241 * t361)) * t600
-                        + ((t269 * t321 + t271 * t322 + t273 * t323) * t603
-                            + ((t309 - t311) * t365
-                                + ((t295 - t297) * t363 + (t302 - t304) * t364)
-                                + (t310 * t343 + (t296 * t348 - t303 * t349)) * t604)))
-                    + ((t396 * t426 + (t397 * t430 + t398 * t434)) * t609
-                        + ((t321 * t420 + t322 * t422 + t323 * t424) * t612
-                            + ((t386 - t388) * t440
-                                + ((t374 - t376) * t438 + (t380 - t382) * t439)
-                                + (t343 * t387 + (t348 * t375 - t349 * t381)) * t613)))
-                    + ((t396 * t477 + (t397 * t478 + t398 * t479)) * t618
-                        + ((t420 * (t321 * c_q8 - t375 * s_q8)
-                            - t422 * (t381 * s_q8 - t322 * c_q8)
-                            - t424 * (t387 * s_q8 - t323 * c_q8)) * t621
-                            + ((t386 + (-T::lit(2.0)) * t388 - p.l8 * t449) * t482
-                                + ((t374 + (-T::lit(2.0)) * t376 - p.l8 * t445) * t480
-                                    + (t380 + (-T::lit(2.0)) * t382 - p.l8 * t447) * t481)
-                                + (t449 * t462 + (t445 * t467 - t447 * t468)) * t622))),
-                t586 + (t146 * t200 - t199 * t496 - t154 * t201)
-                    + ((t189 * t232 + (t156 * t497 + t155 * t223)) * t595
-                        + ((t231 - t233) * t285
-                            + ((t222 + t224) * t284 + t283 * (t498 - t499)))
-                        - (t198 * t269 + t271 * t500 + t163 * t273) * t594)
-                    + ((t243 * t360 + (t361 * t501 - t244 * t362)) * t600
-                        + ((t313 * t343 + (t348 * t502 + t349 * t503)) * t604
-                            + ((t312 - t314) * t365
-                                + (t363 * (t504 - t505) + t364 * (t305 + t506)))
-                            - (t269 * t507 + t271 * t508 + t273 * t324) * t603))
-                    + ((t399 * t426 + (t430 * t509 - t434 * t510)) * t609
-                        + ((t343 * t390 + (t348 * t511 - t349 * t512)) * t613
-                            + ((t389 - t391) * t440
-                                + (t438 * (t513 - t514) + t439 * (t515 - t516)))
-                            - (t420 * t507 + t422 * t508 + t324 * t424) * t612))
-                    + ((t399 * t477 + (t478 * t509 - t479 * t510)) * t618
-                        + ((t450 * t462 + (t467 * t517 - t468 * t518)) * t622
-                            + ((t389 + (-T::lit(2.0)) * t391 - p.l8 * t450) * t482
-                                + (t480 * (t513 + (-T::lit(2.0)) * t514 - p.l8 * t517)
-                                    + t481 * (t515 + (-T::lit(2.0)) * t516 - p.l8 * t518)))
-                            - (t420 * (c_q8 * t507 + s_q8 * t511)
-                                + t422 * (c_q8 * t508 + s_q8 * t512)
-                                + t424 * (t324 * c_q8 + t390 * s_q8)) * t621)),
-                t591 + (t285 * t558 + (t283 * t519 + t284 * t520))
-                    + ((t275 * t360 + (t277 * t361 + t280 * t362)) * t600
-                        + ((t269 * t521 + t271 * t522 + t273 * t523) * t603
-                            + (t365 * (t559 + t560)
-                                + (t363 * (t524 + t526) + t364 * (t527 + t529)))))
-                    + ((t426 * t531 + (t430 * t532 + t434 * t533)) * t609
-                        + ((t420 * t521 + t422 * t522 + t424 * t523) * t612
-                            + (t440 * (t561 + t562)
-                                + (t438 * (t534 + t536) + t439 * (t537 + t539))
-                                - (t343 * t540 + (t348 * t535 - t349 * t538)) * t613)))
-                    + ((t477 * t531 + (t478 * t532 + t479 * t533)) * t618
-                        + ((t420 * (c_q8 * t521 + s_q8 * t535)
-                            + t422 * (c_q8 * t522 + s_q8 * t538)
-                            + t424 * (c_q8 * t523 + s_q8 * t540)) * t621
-                            + ((t462 * t541 + (t467 * t542 - t468 * t543)) * t622
-                                + (t482 * (t561 + T::lit(2.0) * t562 - p.l8 * t541)
-                                    + (t480 * (t534 + T::lit(2.0) * t536 - p.l8 * t542)
-                                        + t481 * (t537 + T::lit(2.0) * t539 - p.l8 * t543)))))),
-                t604 - (t365 * t563 + (t363 * t544 - t364 * t545))
-                    + ((t343 * t546 + (t348 * t547 + t349 * t548)) * t613
-                        + (t440 * (t564 - t565)
-                            + (t438 * (t549 - t550) + t439 * (t551 + t552)))
-                        - (t361 * t420 + t362 * t422 + t360 * t424) * t612)
-                    + ((t477 * (t343 * s_q7)
-                        + (t478 * (t348 * s_q7) - t479 * (t349 * s_q7))) * t618
-                        + ((t462 * t553 + (t467 * t554 + t468 * t555)) * t622
-                            + (t482 * (t564 + (-T::lit(2.0)) * t565 - p.l8 * t553)
-                                + (t480 * (t549 + (-T::lit(2.0)) * t550 - p.l8 * t554)
-                                    + t481 * (t551 + T::lit(2.0) * t552 + p.l8 * t555)))
-                            - (t420 * (t361 * c_q8 + s_q8 * t547)
-                                + t422 * (t362 * c_q8 - s_q8 * t548)
-                                + t424 * (t360 * c_q8 + s_q8 * t546)) * t621)),
-                t609 + (t440 * t566 + (t438 * t556 + t439 * t557))
-                    + ((t426 * t477 + (t430 * t478 + t434 * t479)) * t618
-                        + ((t420 * (t420 * s_q8) + t422 * (t422 * s_q8)
-                            + t424 * (t424 * s_q8)) * t621
-                            + (t482 * (T::lit(2.0) * t566 + p.l8 * (t424 * c_q8))
-                                + (t480 * (T::lit(2.0) * t556 + p.l8 * (t420 * c_q8))
-                                    + t481 * (T::lit(2.0) * t557 + p.l8 * (t422 * c_q8)))))),
-                t622
-                    - (t482 * (p.l8 * t462)
-                        + (t480 * (p.l8 * t467) - t481 * (p.l8 * t468))),
+                s_q2 * (t8 * t12 - dq2 * t14 + p.iyy2 * t9 + (s_q3 * t160 + c_q3 * t161))
+                    + c_q2
+                        * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t76
+                            + (t162 + t1 * t163)) + t0 * (t163 - t76),
+                t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t75))
+                    + (c_q3 * t160 - s_q3 * t161 - t1 * (t159 - t85)),
+                t162,
+                t156,
+                t151,
+                t142,
+                t137,
+                t129,
             ],
         ]),
     )
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 123 additions, 213 multiplications, 0 divisions, 8 sin_cos calls (344 operations). Built from the structured form.
+/// Cost: 83 additions, 123 multiplications, 0 divisions, 8 sin_cos calls (214 operations). Built from the recursive form (323 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -2013,155 +695,103 @@ pub fn gravity<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
-    let t4 = c_q1 * c_q2;
-    let t5 = c_q1 * s_q2;
-    let t6 = p.l2 * t5;
-    let t7 = p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = s_q1 * s_q3;
-    let t9 = t4 * c_q3 - t8;
-    let t10 = c_q1 * c_q3;
-    let t11 = s_q1 * c_q3;
-    let t12 = t1 + T::lit(2.0) * t3;
-    let t13 = c_q1 * s_q3;
-    let t14 = t2 * c_q3 + t13;
-    let t15 = p.l3 * t14;
-    let t16 = T::lit(2.0) * t6;
-    let t17 = t5 * c_q3;
-    let t18 = p.l3 * t17;
-    let t19 = t11 + t4 * s_q3;
-    let t20 = p.l3 * t19;
-    let t21 = t10 - c_q2 * t8;
-    let t22 = t11 + c_q2 * t13;
-    let t23 = c_q2 * t10 - t8;
-    let t24 = p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t25 = s_q2 * s_q4;
-    let t26 = t9 * c_q4;
-    let t27 = t12 + T::lit(2.0) * t15;
-    let t28 = t14 * c_q4 - s_q1 * t25;
-    let t29 = p.l4 * t28;
-    let t30 = t16 + T::lit(2.0) * t18;
-    let t31 = t17 * c_q4 + c_q1 * (c_q2 * s_q4);
-    let t32 = p.l4 * t31;
-    let t33 = T::lit(2.0) * t20;
-    let t34 = t19 * c_q4;
-    let t35 = p.l4 * t34;
-    let t36 = t9 * s_q4;
-    let t37 = t36 + c_q1 * (s_q2 * c_q4);
-    let t38 = p.l4 * t37;
-    let t39 = t36 + t5 * c_q4;
-    let t40 = s_q1 * s_q2 * c_q4 + t14 * s_q4;
-    let t41 = t4 * c_q4 - t17 * s_q4;
-    let t42 = t19 * s_q4;
-    let t43 = t26 - c_q1 * t25;
-    let t44 = p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t45 = t27 + T::lit(2.0) * t29;
-    let t46 = t28 * c_q5 + t21 * s_q5;
-    let t47 = p.l5 * t46;
-    let t48 = t30 + T::lit(2.0) * t32;
-    let t49 = t33 + T::lit(2.0) * t35;
-    let t50 = t34 * c_q5 + t23 * s_q5;
-    let t51 = p.l5 * t50;
-    let t52 = T::lit(2.0) * t38;
-    let t53 = t37 * c_q5;
-    let t54 = p.l5 * t53;
-    let t55 = t22 * c_q5 + t43 * s_q5;
-    let t56 = t43 * c_q5 - t22 * s_q5;
-    let t57 = p.g * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t58 = t45 + T::lit(2.0) * t47;
-    let t59 = t40 * s_q6 - t46 * c_q6;
-    let t60 = p.l6 * t59;
-    let t61 = t49 + T::lit(2.0) * t51;
-    let t62 = t42 * s_q6 - t50 * c_q6;
-    let t63 = p.l6 * t62;
-    let t64 = t52 + T::lit(2.0) * t54;
-    let t65 = t39 * c_q6 + t56 * s_q6;
-    let t66 = t56 * c_q6 - t39 * s_q6;
-    let t67 = p.g * p.m6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t68 = t58 + (-T::lit(2.0)) * t60;
-    let t69 = t59 * c_q7 - (t21 * c_q5 - t28 * s_q5) * s_q7;
-    let t70 = p.l7 * t69;
-    let t71 = t61 + (-T::lit(2.0)) * t63;
-    let t72 = t62 * c_q7 - (t23 * c_q5 - t34 * s_q5) * s_q7;
-    let t73 = p.l7 * t72;
-    let t74 = t55 * c_q7 + t66 * s_q7;
-    let t75 = p.g * p.m7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t76 = p.g * p.m8;
-    let t77 = s_q2 * t13;
-    let t78 = t31 * c_q5 - s_q5 * t77;
-    let t79 = p.l5 * t78;
-    let t80 = t41 * s_q6 + c_q6 * t78;
-    let t81 = t48 + T::lit(2.0) * t79;
-    let t82 = p.l6 * t80;
-    let t83 = s_q7 * (t31 * s_q5 + c_q5 * t77) - c_q7 * t80;
-    let t84 = t81 + T::lit(2.0) * t82;
-    let t85 = p.l7 * t83;
-    let t86 = t26 - t5 * s_q4;
-    let t87 = t53 * c_q6 + s_q6 * t86;
-    let t88 = p.l6 * t87;
-    let t89 = t37 * s_q5 * s_q7 - c_q7 * t87;
-    let t90 = t64 + T::lit(2.0) * t88;
-    let t91 = p.l7 * t89;
-    let t92 = p.l5 * t55;
-    let t93 = T::lit(2.0) * t92;
-    let t94 = t55 * c_q6;
-    let t95 = p.l6 * t94;
-    let t96 = t93 + T::lit(2.0) * t95;
-    let t97 = c_q7 * t94 + t56 * s_q7;
-    let t98 = p.l7 * t97;
-    let t99 = p.l6 * t65;
-    let t100 = t65 * c_q7;
-    let t101 = T::lit(2.0) * t99;
-    let t102 = p.l7 * t100;
-    let t103 = p.l7 * t74;
+    let t0 = p.l2 + p.l2;
+    let t1 = p.l3 + p.l3;
+    let t2 = p.l4 + p.l4;
+    let t3 = p.l5 + p.l5;
+    let t4 = p.l6 + p.l6;
+    let t5 = p.l7 + p.l7;
+    let t6 = s_q1 * p.g;
+    let t7 = c_q1 * p.g;
+    let t8 = c_q2 * t7;
+    let t9 = s_q2 * t7;
+    let t10 = p.m2 * t6;
+    let t11 = c_q3 * t6 + s_q3 * t8;
+    let t12 = c_q3 * t8 - s_q3 * t6;
+    let t13 = p.m3 * t11;
+    let t14 = p.m3 * t9;
+    let t15 = c_q4 * t12 - s_q4 * t9;
+    let t16 = s_q4 * t12 + c_q4 * t9;
+    let t17 = p.m4 * t11;
+    let t18 = p.m4 * t16;
+    let t19 = c_q5 * t11 + s_q5 * t15;
+    let t20 = c_q5 * t15 - s_q5 * t11;
+    let t21 = p.m5 * t19;
+    let t22 = p.m5 * t16;
+    let t23 = c_q6 * t20 - s_q6 * t16;
+    let t24 = s_q6 * t20 + c_q6 * t16;
+    let t25 = p.m6 * t19;
+    let t26 = p.m6 * t24;
+    let t27 = c_q7 * t19 + s_q7 * t23;
+    let t28 = c_q7 * t23 - s_q7 * t19;
+    let t29 = p.m7 * t27;
+    let t30 = p.m7 * t24;
+    let t31 = p.m8 * t27;
+    let t32 = p.m8 * (c_q8 * t28 - s_q8 * t24);
+    let t33 = p.m8 * (s_q8 * t28 + c_q8 * t24);
+    let t34 = p.l8 * t33;
+    let t35 = p.l8 * t31;
+    let t36 = s_q8 * t32 - c_q8 * t33;
+    let t37 = s_q8 * t35;
+    let t38 = t29 + t31;
+    let t39 = p.m7 * t28 + (c_q8 * t32 + s_q8 * t33);
+    let t40 = t36 - t30;
+    let t41 = p.l7 * t30 + (t34 - t5 * t36);
+    let t42 = p.l7 * t29 + (c_q8 * t35 + t5 * t31);
+    let t43 = c_q7 * t38 - s_q7 * t39;
+    let t44 = s_q7 * t41 - c_q7 * t37;
+    let t45 = t25 + t43;
+    let t46 = p.m6 * t23 + (s_q7 * t38 + c_q7 * t39);
+    let t47 = t40 - t26;
+    let t48 = p.l6 * t26 + (c_q7 * t41 + s_q7 * t37 - t4 * t40);
+    let t49 = p.l6 * t25 + (t42 + t4 * t43);
+    let t50 = s_q6 * t46 + c_q6 * t47;
+    let t51 = c_q6 * t44 - s_q6 * t49;
+    let t52 = t21 + t45;
+    let t53 = p.m5 * t20 + (c_q6 * t46 - s_q6 * t47);
+    let t54 = t50 - t22;
+    let t55 = p.l5 * t22 + (t48 - t3 * t50);
+    let t56 = p.l5 * t21 + (s_q6 * t44 + c_q6 * t49 + t3 * t45);
+    let t57 = c_q5 * t52 - s_q5 * t53;
+    let t58 = s_q5 * t55 + c_q5 * t51;
+    let t59 = t17 + t57;
+    let t60 = p.m4 * t15 + (s_q5 * t52 + c_q5 * t53);
+    let t61 = t54 - t18;
+    let t62 = p.l4 * t18 + (c_q5 * t55 - s_q5 * t51 - t2 * t54);
+    let t63 = p.l4 * t17 + (t56 + t2 * t57);
+    let t64 = s_q4 * t60 + c_q4 * t61;
+    let t65 = c_q4 * t58 - s_q4 * t63;
+    let t66 = p.l3 * t14 + (t62 - t1 * t64);
+    let t67 = p.l3 * t13 + (s_q4 * t58 + c_q4 * t63 + t1 * t59);
+    let t68 = c_q3 * (t13 + t59) - s_q3 * (p.m3 * t12 + (c_q4 * t60 - s_q4 * t61));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (p.m1 * p.g) + (t1 + t3) * t7 + (t12 + t15) * t24
-                    + (t27 + t29) * t44 + (t45 + t47) * t57 + (t58 - t60) * t67
-                    + (t68 - t70) * t75
-                    + (t68 + (-T::lit(2.0)) * t70
-                        - p.l8 * (t69 * c_q8 + (t40 * c_q6 + t46 * s_q6) * s_q8)) * t76,
-                t6 * t7 + (t16 + t18) * t24 + (t30 + t32) * t44 + t57 * (t48 + t79)
-                    + t67 * (t81 + t82) + t75 * (t84 - t85)
-                    + t76
-                        * (t84 + (-T::lit(2.0)) * t85
-                            - p.l8 * (c_q8 * t83 - s_q8 * (t41 * c_q6 - s_q6 * t78))),
-                t20 * t24 + (t33 + t35) * t44 + (t49 + t51) * t57 + (t61 - t63) * t67
-                    + (t71 - t73) * t75
-                    + (t71 + (-T::lit(2.0)) * t73
-                        - p.l8 * (t72 * c_q8 + (t42 * c_q6 + t50 * s_q6) * s_q8)) * t76,
-                t38 * t44 + (t52 + t54) * t57 + t67 * (t64 + t88) + t75 * (t90 - t91)
-                    + t76
-                        * (t90 + (-T::lit(2.0)) * t91
-                            - p.l8 * (c_q8 * t89 - s_q8 * (c_q6 * t86 - t53 * s_q6))),
-                t57 * t92 + t67 * (t93 + t95) + t75 * (t96 + t98)
-                    + t76
-                        * (t96 + T::lit(2.0) * t98
-                            - p.l8 * (s_q8 * (t55 * s_q6) - c_q8 * t97)),
-                t75 * (t101 + t102) + t67 * t99
-                    + t76
-                        * (t101 + T::lit(2.0) * t102
-                            + p.l8 * (c_q8 * t100 + t66 * s_q8)),
-                t75 * t103 + t76 * (T::lit(2.0) * t103 + p.l8 * (t74 * c_q8)),
-                t76 * (p.l8 * (t65 * c_q8 + (t66 * c_q7 - t55 * s_q7) * s_q8)),
+                p.l1 * (p.m1 * t6)
+                    + (s_q2 * (s_q3 * t66 + c_q3 * t65)
+                        + c_q2 * (p.l2 * t10 + (t67 + t0 * t68))
+                        + (p.l1 + p.l1) * (t10 + t68)),
+                p.l2 * (p.m2 * t9) + (c_q3 * t66 - s_q3 * t65 - t0 * (t64 - t14)),
+                t67,
+                t62,
+                t56,
+                t48,
+                t42,
+                t34,
             ],
         ]),
     )
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form.
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the structured form (0 with the recursive form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -2256,7 +886,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 1210 additions, 1656 multiplications, 0 divisions, 8 sin_cos calls (2874 operations). Built from the structured form.
+/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2800 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -2268,906 +898,223 @@ pub fn generalized_forces<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = c_q2 * s_q3;
-    let t85 = s_q2 * t47;
-    let t86 = c_q2 * t51 - t47;
-    let t87 = t70 + c_q2 * t52;
-    let t88 = t28 + T::lit(2.0) * t32;
-    let t89 = c_q3 * ddq3 - dq3 * t56;
-    let t90 = t2 * t54;
-    let t91 = c_q1 * t89 - t90 - (t90 + t6 * s_q3);
-    let t92 = t15 * t56;
-    let t93 = dq3 * t54 + s_q3 * ddq3;
-    let t94 = t91 + (t31 * c_q3 - t92 - (t92 + t10 * t93));
-    let t95 = p.l3 * t94;
-    let t96 = t33 + T::lit(2.0) * t36;
-    let t97 = t16 * t56;
-    let t98 = t1 * t54;
-    let t99 = t4 * s_q3 + t98 + (t98 + s_q1 * t89);
-    let t100 = t35 * c_q3 - t97 + (t12 * t93 - t97) + t99;
-    let t101 = p.l3 * t100;
-    let t102 = (-T::lit(2.0)) * t38;
-    let t103 = t17 * t56;
-    let t104 = t37 * c_q3 - t103 - (t103 + s_q2 * t93);
-    let t105 = p.l3 * t104;
-    let t106 = t17 * t54;
-    let t107 = t37 * s_q3 + t106 + (t106 + s_q2 * t89);
-    let t108 = t1 * t56;
-    let t109 = t14 * t55;
-    let t110 = t2 * t56;
-    let t111 = t14 * t58;
-    let t112 = t6 * c_q3 - t110 + (c_q1 * t93 - t110)
-        + (c_q2 * t99 - t111 - (t111 + t30 * t47));
-    let t113 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t114 = (t88 + t95) * p.m3;
-    let t115 = (t102 - t105) * p.m3;
-    let t116 = (t96 + t101) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t117 = s_q2 * s_q4;
-    let t118 = c_q2 * c_q4;
-    let t119 = s_q4 * dq4;
-    let t120 = c_q4 * dq4;
-    let t121 = t17 * s_q4 + s_q2 * t120;
-    let t122 = t48 * t119 + t59 * c_q4 + (c_q1 * t121 - t2 * t117);
-    let t123 = t60 * c_q4 - t50 * t119 + (c_q2 * t120 - t14 * s_q4);
-    let t124 = t14 * c_q4 + c_q2 * t119 + (c_q3 * t121 - t56 * t117);
-    let t125 = t63 + T::lit(2.0) * t49;
-    let t126 = t25 * s_q4;
-    let t127 = t48 * c_q4;
-    let t128 = t126 - t127;
-    let t129 = p.l4 * t128;
-    let t130 = t64 + (-T::lit(2.0)) * t66;
-    let t131 = t10 * s_q4 + t65 * c_q4;
-    let t132 = p.l4 * t131;
-    let t133 = T::lit(2.0) * t68;
-    let t134 = t67 * c_q4;
-    let t135 = p.l4 * t134;
-    let t136 = t69 + T::lit(2.0) * t72;
-    let t137 = t71 * c_q4;
-    let t138 = t137 - s_q1 * t117;
-    let t139 = p.l4 * t138;
-    let t140 = t73 + T::lit(2.0) * t75;
-    let t141 = c_q2 * s_q4;
-    let t142 = t74 * c_q4 + c_q1 * t141;
-    let t143 = p.l4 * t142;
-    let t144 = T::lit(2.0) * t77;
-    let t145 = t76 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t48 * s_q4;
-    let t148 = s_q2 * c_q4;
-    let t149 = t147 + c_q1 * t148;
-    let t150 = p.l4 * t149;
-    let t151 = t78 + (-T::lit(2.0)) * t80;
-    let t152 = t79 * c_q4 - t117;
-    let t153 = p.l4 * t152;
-    let t154 = T::lit(2.0) * t81;
-    let t155 = t53 * c_q4;
-    let t156 = p.l4 * t155;
-    let t157 = t118 - t50 * s_q4;
-    let t158 = p.l4 * t157;
-    let t159 = t147 + t25 * c_q4;
-    let t160 = t13 * c_q4 + t71 * s_q4;
-    let t161 = t10 * c_q4 - t65 * s_q4;
-    let t162 = t12 * c_q4 - t74 * s_q4;
-    let t163 = t148 + c_q3 * t141;
-    let t164 = t67 * s_q4;
-    let t165 = t76 * s_q4;
-    let t166 = s_q3 * t117;
-    let t167 = t141 + c_q3 * t148;
-    let t168 = t88 + T::lit(2.0) * t95;
-    let t169 = t18 * t120;
-    let t170 = c_q4 * ddq4 - dq4 * t119;
-    let t171 = dq4 * t120 + s_q4 * ddq4;
-    let t172 = t57 * t119;
-    let t173 = t96 + T::lit(2.0) * t101;
-    let t174 = t59 * t119;
-    let t175 = t17 * t120;
-    let t176 = t37 * s_q4 + t175 + (t175 + s_q2 * t170);
-    let t177 = t2 * t121;
-    let t178 = t48 * t171 - t174 + (t100 * c_q4 - t174)
-        + (c_q1 * t176 - t177 - (t177 + t6 * t117));
-    let t179 = p.l4 * t178;
-    let t180 = t102 + (-T::lit(2.0)) * t105;
-    let t181 = t60 * t119;
-    let t182 = t14 * t120;
-    let t183 = t104 * c_q4 - t181 - (t181 + t50 * t171)
-        + (c_q2 * t170 - t182 - (t182 + t30 * s_q4));
-    let t184 = p.l4 * t183;
-    let t185 = t18 * t119;
-    let t186 = t57 * t120;
-    let t187 = t59 * t120;
-    let t188 = t19 * t119;
-    let t189 = t14 * t119;
-    let t190 = t56 * t121;
-    let t191 = t30 * c_q4 - t189 + (c_q2 * t171 - t189)
-        + (c_q3 * t176 - t190 - (t190 + t93 * t117));
-    let t192 = t118 - c_q3 * t117;
-    let t193 = t18 * s_q4 + t13 * t120 - (t57 * c_q4 - t71 * t119);
-    let t194 = t18 * c_q4 - t13 * t119 + (t57 * s_q4 + t71 * t120);
-    let t195 = t48 * t120 - t59 * s_q4 + (t19 * c_q4 - t25 * t119);
-    let t196 = t50 * c_q4 + t141;
-    let t197 = t127 - c_q1 * t117;
-    let t198 = t13 * s_q4 - t137;
-    let t199 = (t180 - t184) * p.m4;
-    let t200 = (t173 + t179) * p.m4 + p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t201 = s_q5 * dq5;
-    let t202 = c_q5 * dq5;
-    let t203 = t125 + (-T::lit(2.0)) * t129;
-    let t204 = t83 * s_q5;
-    let t205 = t128 * c_q5 + t204;
-    let t206 = p.l5 * t205;
-    let t207 = t130 + (-T::lit(2.0)) * t132;
-    let t208 = t131 * c_q5 - t85 * s_q5;
-    let t209 = p.l5 * t208;
-    let t210 = t133 + T::lit(2.0) * t135;
-    let t211 = t87 * s_q5 - t134 * c_q5;
-    let t212 = p.l5 * t211;
-    let t213 = t136 + T::lit(2.0) * t139;
-    let t214 = t82 * s_q5;
-    let t215 = t138 * c_q5 + t214;
-    let t216 = p.l5 * t215;
-    let t217 = t140 + T::lit(2.0) * t143;
-    let t218 = t144 + T::lit(2.0) * t146;
-    let t219 = t145 * c_q5 + t86 * s_q5;
-    let t220 = p.l5 * t219;
-    let t221 = T::lit(2.0) * t150;
-    let t222 = t149 * c_q5;
-    let t223 = p.l5 * t222;
-    let t224 = t151 + (-T::lit(2.0)) * t153;
-    let t225 = t152 * c_q5 - t84 * s_q5;
-    let t226 = p.l5 * t225;
-    let t227 = t154 + T::lit(2.0) * t156;
-    let t228 = t155 * c_q5 + t50 * s_q5;
-    let t229 = p.l5 * t228;
-    let t230 = (-T::lit(2.0)) * t158;
-    let t231 = t157 * c_q5;
-    let t232 = p.l5 * t231;
-    let t233 = t83 * c_q5;
-    let t234 = t128 * s_q5 - t233;
-    let t235 = t82 * c_q5;
-    let t236 = t235 - t138 * s_q5;
-    let t237 = t84 * c_q5 + t152 * s_q5;
-    let t238 = t131 * s_q5 + t85 * c_q5;
-    let t239 = t50 * c_q5 - t155 * s_q5;
-    let t240 = t134 * s_q5 + t87 * c_q5;
-    let t241 = t86 * c_q5 - t145 * s_q5;
-    let t242 = t157 * s_q5;
-    let t243 = t149 * s_q5;
-    let t244 = dq5 * t202 + s_q5 * ddq5;
-    let t245 = c_q5 * ddq5 - dq5 * t201;
-    let t246 = t61 * t202;
-    let t247 = t173 + T::lit(2.0) * t179;
-    let t248 = t122 * t201;
-    let t249 = t180 + (-T::lit(2.0)) * t184;
-    let t250 = t123 * t201;
-    let t251 = t62 * t202;
-    let t252 = t62 * t201;
-    let t253 = t123 * t202;
-    let t254 = t61 * t201;
-    let t255 = t122 * t202;
-    let t256 = t193 * t201;
-    let t257 = t113 * t202;
-    let t258 = t123 * c_q5 - t196 * t201 - (t62 * s_q5 + t53 * t202);
-    let t259 = t193 * c_q5 - t198 * t201 - (t82 * t202 - t61 * s_q5);
-    let t260 = t122 * c_q5 + t197 * t201 + (t83 * t202 + t113 * s_q5);
-    let t261 = t235 + t198 * s_q5;
-    let t262 = t198 * t202 + t193 * s_q5 - (t61 * c_q5 + t82 * t201);
-    let t263 = t233 + t197 * s_q5;
-    let t264 = t113 * c_q5 - t83 * t201 + (t197 * t202 - t122 * s_q5);
-    let t265 = t53 * c_q5 + t196 * s_q5;
-    let t266 = t62 * c_q5 - t53 * t201 + (t123 * s_q5 + t196 * t202);
-    let t267 = t196 * c_q5 - t53 * s_q5;
-    let t268 = t198 * c_q5 - t214;
-    let t269 = t193 * t202;
-    let t270 = t197 * c_q5 - t204;
-    let t271 = t113 * t201;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t272 = s_q6 * dq6;
-    let t273 = c_q6 * dq6;
-    let t274 = t203 + (-T::lit(2.0)) * t206;
-    let t275 = t159 * s_q6;
-    let t276 = t205 * c_q6 + t275;
-    let t277 = p.l6 * t276;
-    let t278 = t207 + (-T::lit(2.0)) * t209;
-    let t279 = t208 * c_q6 + t161 * s_q6;
-    let t280 = p.l6 * t279;
-    let t281 = t210 + (-T::lit(2.0)) * t212;
-    let t282 = t211 * c_q6 + t164 * s_q6;
-    let t283 = p.l6 * t282;
-    let t284 = t213 + T::lit(2.0) * t216;
-    let t285 = t160 * s_q6;
-    let t286 = t285 - t215 * c_q6;
-    let t287 = p.l6 * t286;
-    let t288 = t218 + T::lit(2.0) * t220;
-    let t289 = t165 * s_q6 - t219 * c_q6;
-    let t290 = p.l6 * t289;
-    let t291 = t221 + T::lit(2.0) * t223;
-    let t292 = t224 + (-T::lit(2.0)) * t226;
-    let t293 = t225 * c_q6 - t163 * s_q6;
-    let t294 = p.l6 * t293;
-    let t295 = t227 + T::lit(2.0) * t229;
-    let t296 = t166 * s_q6 - t228 * c_q6;
-    let t297 = p.l6 * t296;
-    let t298 = t230 + (-T::lit(2.0)) * t232;
-    let t299 = t231 * c_q6 - t167 * s_q6;
-    let t300 = p.l6 * t299;
-    let t301 = t159 * c_q6;
-    let t302 = t301 - t205 * s_q6;
-    let t303 = t160 * c_q6;
-    let t304 = t303 + t215 * s_q6;
-    let t305 = t161 * c_q6 - t208 * s_q6;
-    let t306 = t163 * c_q6 + t225 * s_q6;
-    let t307 = t164 * c_q6 - t211 * s_q6;
-    let t308 = t165 * c_q6 + t219 * s_q6;
-    let t309 = t166 * c_q6 + t228 * s_q6;
-    let t310 = t167 * c_q6 + t231 * s_q6;
-    let t311 = dq6 * t273 + s_q6 * ddq6;
-    let t312 = c_q6 * ddq6 - dq6 * t272;
-    let t313 = t124 * t273;
-    let t314 = t124 * t272;
-    let t315 = t259 * t272;
-    let t316 = t194 * t273;
-    let t317 = t195 * t273;
-    let t318 = t260 * t272;
-    let t319 = t258 * t272;
-    let t320 = t192 * c_q6 - t267 * s_q6;
-    let t321 = t258 * c_q6 - t267 * t272 + (t192 * t273 - t124 * s_q6);
-    let t322 = t124 * c_q6 + t192 * t272 + (t267 * t273 + t258 * s_q6);
-    let t323 = t259 * c_q6 - t268 * t272 + (t160 * t273 + t194 * s_q6);
-    let t324 = t194 * c_q6 - t160 * t272 - (t268 * t273 + t259 * s_q6);
-    let t325 = t303 - t268 * s_q6;
-    let t326 = t301 + t270 * s_q6;
-    let t327 = t159 * t273 + t195 * s_q6 + (t270 * t272 + t260 * c_q6);
-    let t328 = t195 * c_q6 - t159 * t272 + (t270 * t273 - t260 * s_q6);
-    let t329 = t194 * t272;
-    let t330 = t259 * t273;
-    let t331 = t195 * t272;
-    let t332 = t260 * t273;
-    let t333 = t258 * t273;
-    let t334 = t267 * c_q6 + t192 * s_q6;
-    let t335 = t285 + t268 * c_q6;
-    let t336 = t270 * c_q6 - t275;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t337 = s_q7 * dq7;
-    let t338 = c_q7 * dq7;
-    let t339 = t274 + (-T::lit(2.0)) * t277;
-    let t340 = t276 * c_q7 - t234 * s_q7;
-    let t341 = p.l7 * t340;
-    let t342 = t278 + (-T::lit(2.0)) * t280;
-    let t343 = t279 * c_q7 - t238 * s_q7;
-    let t344 = p.l7 * t343;
-    let t345 = t281 + (-T::lit(2.0)) * t283;
-    let t346 = t282 * c_q7 + t240 * s_q7;
-    let t347 = p.l7 * t346;
-    let t348 = t284 + (-T::lit(2.0)) * t287;
-    let t349 = t286 * c_q7 - t236 * s_q7;
-    let t350 = p.l7 * t349;
-    let t351 = t288 + (-T::lit(2.0)) * t290;
-    let t352 = t289 * c_q7 - t241 * s_q7;
-    let t353 = p.l7 * t352;
-    let t354 = t292 + (-T::lit(2.0)) * t294;
-    let t355 = t293 * c_q7 - t237 * s_q7;
-    let t356 = p.l7 * t355;
-    let t357 = t295 + (-T::lit(2.0)) * t297;
-    let t358 = t296 * c_q7 - t239 * s_q7;
-    let t359 = p.l7 * t358;
-    let t360 = t298 + (-T::lit(2.0)) * t300;
-    let t361 = t299 * c_q7 - t242 * s_q7;
-    let t362 = p.l7 * t361;
-    let t363 = t234 * c_q7 + t276 * s_q7;
-    let t364 = t236 * c_q7 + t286 * s_q7;
-    let t365 = t237 * c_q7 + t293 * s_q7;
-    let t366 = t238 * c_q7 + t279 * s_q7;
-    let t367 = t239 * c_q7 + t296 * s_q7;
-    let t368 = t282 * s_q7 - t240 * c_q7;
-    let t369 = t241 * c_q7 + t289 * s_q7;
-    let t370 = t242 * c_q7 + t299 * s_q7;
-    let t371 = dq7 * t338 + s_q7 * ddq7;
-    let t372 = c_q7 * ddq7 - dq7 * t337;
-    let t373 = t323 * t337;
-    let t374 = t262 * t338;
-    let t375 = t327 * t337;
-    let t376 = t264 * t338;
-    let t377 = t321 * t337;
-    let t378 = t266 * t338;
-    let t379 = t321 * c_q7 - t334 * t337 - (t265 * t338 + t266 * s_q7);
-    let t380 = t323 * c_q7 - t335 * t337 - (t261 * t338 + t262 * s_q7);
-    let t381 = t327 * c_q7 + t336 * t337 + (t263 * t338 + t264 * s_q7);
-    let t382 = t261 * c_q7 + t335 * s_q7;
-    let t383 = t262 * c_q7 - t261 * t337 + (t335 * t338 + t323 * s_q7);
-    let t384 = t263 * c_q7 + t336 * s_q7;
-    let t385 = t264 * c_q7 - t263 * t337 + (t336 * t338 - t327 * s_q7);
-    let t386 = t265 * c_q7 + t334 * s_q7;
-    let t387 = t266 * c_q7 - t265 * t337 + (t334 * t338 + t321 * s_q7);
-    let t388 = t334 * c_q7 - t265 * s_q7;
-    let t389 = t266 * t337;
-    let t390 = t321 * t338;
-    let t391 = t335 * c_q7 - t261 * s_q7;
-    let t392 = t262 * t337;
-    let t393 = t323 * t338;
-    let t394 = t336 * c_q7 - t263 * s_q7;
-    let t395 = t264 * t337;
-    let t396 = t327 * t338;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t397 = s_q8 * dq8;
-    let t398 = c_q8 * dq8;
-    let t399 = t340 * c_q8 + t302 * s_q8;
-    let t400 = t343 * c_q8 + t305 * s_q8;
-    let t401 = t346 * c_q8 + t307 * s_q8;
-    let t402 = t349 * c_q8 + t304 * s_q8;
-    let t403 = t352 * c_q8 + t308 * s_q8;
-    let t404 = t355 * c_q8 - t306 * s_q8;
-    let t405 = t358 * c_q8 + t309 * s_q8;
-    let t406 = t361 * c_q8 - t310 * s_q8;
-    let t407 = dq8 * t398 + s_q8 * ddq8;
-    let t408 = c_q8 * ddq8 - dq8 * t397;
-    let t409 = t380 * t397;
-    let t410 = t324 * t398;
-    let t411 = t381 * t397;
-    let t412 = t328 * t398;
-    let t413 = t379 * t397;
-    let t414 = t322 * t398;
-    let t415 = t320 * c_q8 - t388 * s_q8;
-    let t416 = t379 * c_q8 - t388 * t397 + (t320 * t398 - t322 * s_q8);
-    let t417 = t320 * t397 + t322 * c_q8 + (t388 * t398 + t379 * s_q8);
-    let t418 = t380 * c_q8 - t391 * t397 + (t325 * t398 + t324 * s_q8);
-    let t419 = t324 * c_q8 - t325 * t397 - (t391 * t398 + t380 * s_q8);
-    let t420 = t325 * c_q8 - t391 * s_q8;
-    let t421 = t326 * c_q8 + t394 * s_q8;
-    let t422 = t381 * c_q8 + t394 * t397 + (t326 * t398 + t328 * s_q8);
-    let t423 = t328 * c_q8 - t326 * t397 + (t394 * t398 - t381 * s_q8);
-    let t424 = t324 * t397;
-    let t425 = t380 * t398;
-    let t426 = t328 * t397;
-    let t427 = t381 * t398;
-    let t428 = t322 * t397;
-    let t429 = t379 * t398;
-    let t430 = t388 * c_q8 + t320 * s_q8;
-    let t431 = t391 * c_q8 + t325 * s_q8;
-    let t432 = t394 * c_q8 - t326 * s_q8;
-    let t433 = s_q2 * t70;
-    let t434 = t142 * s_q5 + c_q5 * t433;
-    let t435 = t142 * c_q5 - s_q5 * t433;
-    let t436 = p.l5 * t435;
-    let t437 = t162 * c_q6 - s_q6 * t435;
-    let t438 = t162 * s_q6 + c_q6 * t435;
-    let t439 = t217 + T::lit(2.0) * t436;
-    let t440 = p.l6 * t438;
-    let t441 = c_q7 * t434 + s_q7 * t438;
-    let t442 = s_q7 * t434 - c_q7 * t438;
-    let t443 = t439 + T::lit(2.0) * t440;
-    let t444 = p.l7 * t442;
-    let t445 = c_q8 * t442 - s_q8 * t437;
-    let t446 = p.l4 * t160;
-    let t447 = t160 * c_q5;
-    let t448 = (-T::lit(2.0)) * t446;
-    let t449 = p.l5 * t447;
-    let t450 = t127 - t126;
-    let t451 = t160 * s_q5;
-    let t452 = c_q6 * t447 - t198 * s_q6;
-    let t453 = t222 * c_q6 + s_q6 * t450;
-    let t454 = t448 + (-T::lit(2.0)) * t449;
-    let t455 = p.l6 * t452;
-    let t456 = p.l6 * t453;
-    let t457 = t198 * c_q6 + s_q6 * t447;
-    let t458 = c_q6 * t450 - t222 * s_q6;
-    let t459 = c_q7 * t451 + s_q7 * t452;
-    let t460 = t243 * c_q7 + s_q7 * t453;
-    let t461 = c_q7 * t452 - s_q7 * t451;
-    let t462 = t243 * s_q7 - c_q7 * t453;
-    let t463 = t454 + (-T::lit(2.0)) * t455;
-    let t464 = p.l7 * t461;
-    let t465 = t291 + T::lit(2.0) * t456;
-    let t466 = p.l7 * t462;
-    let t467 = c_q8 * t461 - s_q8 * t457;
-    let t468 = c_q8 * t462 - s_q8 * t458;
-    let t469 = p.l5 * t261;
-    let t470 = p.l5 * t263;
-    let t471 = t261 * s_q6;
-    let t472 = t263 * s_q6;
-    let t473 = t265 * s_q6;
-    let t474 = T::lit(2.0) * t469;
-    let t475 = t261 * c_q6;
-    let t476 = p.l6 * t475;
-    let t477 = T::lit(2.0) * t470;
-    let t478 = t263 * c_q6;
-    let t479 = p.l6 * t478;
-    let t480 = t265 * c_q6;
-    let t481 = t267 * c_q7 - s_q7 * t480;
-    let t482 = t268 * c_q7 - s_q7 * t475;
-    let t483 = t270 * c_q7 - s_q7 * t478;
-    let t484 = t474 + T::lit(2.0) * t476;
-    let t485 = c_q7 * t475 + t268 * s_q7;
-    let t486 = p.l7 * t485;
-    let t487 = t477 + T::lit(2.0) * t479;
-    let t488 = c_q7 * t478 + t270 * s_q7;
-    let t489 = p.l7 * t488;
-    let t490 = c_q7 * t480 + t267 * s_q7;
-    let t491 = s_q8 * t473 - c_q8 * t490;
-    let t492 = s_q8 * t471 - c_q8 * t485;
-    let t493 = s_q8 * t472 - c_q8 * t488;
-    let t494 = p.l6 * t325;
-    let t495 = p.l6 * t326;
-    let t496 = t320 * c_q7;
-    let t497 = t325 * c_q7;
-    let t498 = t326 * c_q7;
-    let t499 = (-T::lit(2.0)) * t494;
-    let t500 = p.l7 * t497;
-    let t501 = T::lit(2.0) * t495;
-    let t502 = p.l7 * t498;
-    let t503 = c_q8 * t496 - t334 * s_q8;
-    let t504 = c_q8 * t497 - t335 * s_q8;
-    let t505 = c_q8 * t498 + t336 * s_q8;
-    let t506 = p.l7 * t382;
-    let t507 = p.l7 * t384;
-    let t508 = p.l5 * t265;
-    let t509 = T::lit(2.0) * t508;
-    let t510 = p.l6 * t480;
-    let t511 = t509 + T::lit(2.0) * t510;
-    let t512 = p.l7 * t490;
-    let t513 = p.l6 * t320;
-    let t514 = (-T::lit(2.0)) * t513;
-    let t515 = p.l7 * t496;
-    let t516 = p.l7 * t386;
-    let t517 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t518 = p.ixx2 * t517;
-    let t519 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t520 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t521 = p.iyy3 * t520;
-    let t522 = p.ixx3 * t519;
-    let t523 = t50 * t62 + (t48 * t113 + t61 * t71);
-    let t524 = p.izz3 * t523;
-    let t525 = t123 * t192 + (t160 * t193 + t122 * t159);
-    let t526 = t82 * t194 - t83 * t195 - t53 * t124;
-    let t527 = p.iyy4 * t526;
-    let t528 = p.ixx4 * t525;
-    let t529 = t62 * t196 + (t113 * t197 - t61 * t198);
-    let t530 = p.izz4 * t529;
-    let t531 = t192 * t258 + (t160 * t259 + t159 * t260);
-    let t532 = t194 * t261 - t195 * t263 - t124 * t265;
-    let t533 = p.iyy5 * t532;
-    let t534 = p.ixx5 * t531;
-    let t535 = t266 * t267 + (t262 * t268 + t264 * t270);
-    let t536 = p.izz5 * t535;
-    let t537 = t320 * t321 + (t323 * t325 + t326 * t327);
-    let t538 = t261 * t324 - t263 * t328 - t265 * t322;
-    let t539 = p.iyy6 * t538;
-    let t540 = p.ixx6 * t537;
-    let t541 = t266 * t334 + (t262 * t335 + t264 * t336);
-    let t542 = p.izz6 * t541;
-    let t543 = t320 * t379 + (t325 * t380 + t326 * t381);
-    let t544 = t324 * t382 - t328 * t384 - t322 * t386;
-    let t545 = p.iyy7 * t544;
-    let t546 = p.ixx7 * t543;
-    let t547 = t387 * t388 + (t383 * t391 + t385 * t394);
-    let t548 = p.izz7 * t547;
-    let t549 = t415 * t416 + (t418 * t420 + t421 * t422);
-    let t550 = t382 * t419 - t384 * t423 - t386 * t417;
-    let t551 = p.iyy8 * t550;
-    let t552 = p.ixx8 * t549;
-    let t553 = t387 * t430 + (t383 * t431 + t385 * t432);
-    let t554 = p.izz8 * t553;
-    let t555 = t4 * c_q3 - t108 - (t108 + s_q1 * t93)
-        + (c_q2 * t91 - t109 - (t109 + t30 * t70));
-    let t556 = t519 * t521 - t520 * t522
-        + p.izz3
-            * (t60 * t62 + t50 * t107
-                + (t48 * t555 - t59 * t113 + (t57 * t61 + t71 * t112)));
-    let t557 = t522 * t523 - t519 * t524
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t113 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t558 = t520 * t524 - t521 * t523
-        + p.ixx3
-            * (c_q2 * t104 - t14 * t60
-                + (t19 * t59 + t25 * t100 - (t18 * t57 + t13 * t94)));
-    let t559 = t525 * t527 - t526 * t528
-        + p.izz4
-            * (t62 * t123 + t107 * t196
-                + (t197 * t555 - t113 * t122 - (t61 * t193 + t112 * t198)));
-    let t560 = t40 * c_q4 - t185 - (t185 + t13 * t171)
-        + (t186 + t94 * s_q4 + (t186 + t71 * t170));
-    let t561 = t48 * t170 - t187 - (t187 + t100 * s_q4)
-        + (t42 * c_q4 - t188 - (t188 + t25 * t171));
-    let t562 = t528 * t529 - t525 * t530
-        + p.iyy4
-            * (t82 * t560 - t61 * t194 - (t113 * t195 + t83 * t561)
-                - (t62 * t124 + t53 * t191));
-    let t563 = t40 * s_q4 + t169 + (t169 + t13 * t170)
-        - (t94 * c_q4 - t172 - (t172 + t71 * t171));
-    let t564 = t526 * t530 - t527 * t529
-        + p.ixx4
-            * (t183 * t192 - t123 * t124
-                + (t193 * t194 + t160 * t563 + (t122 * t195 + t159 * t178)));
-    let t565 = p.l4 * t563;
-    let t566 = p.m4 * (t168 - t565);
-    let t567 = t107 * c_q5 - t252 - (t252 + t53 * t244)
-        + (t253 + t183 * s_q5 + (t253 + t196 * t245));
-    let t568 = t269 + t198 * t245 + (t269 + s_q5 * t563)
-        - (t112 * c_q5 - t254 + (t82 * t244 - t254));
-    let t569 = c_q5 * t555 - t271 - (t271 + t83 * t244)
-        + (t197 * t245 - t255 - (t255 + t178 * s_q5));
-    let t570 = t531 * t533 - t532 * t534
-        + p.izz5
-            * (t258 * t266 + t267 * t567
-                + (t259 * t262 + t268 * t568 + (t270 * t569 - t260 * t264)));
-    let t571 = t534 * t535 - t531 * t536
-        + p.iyy5
-            * (t194 * t262 + t261 * t560 - (t195 * t264 + t263 * t561)
-                - (t124 * t266 + t191 * t265));
-    let t572 = t183 * c_q5 - t250 - (t250 + t196 * t244)
-        - (t107 * s_q5 + t251 + (t251 + t53 * t245));
-    let t573 = c_q5 * t563 - t256 - (t256 + t198 * t244)
-        - (t82 * t245 - t246 - (t246 + t112 * s_q5));
-    let t574 = t178 * c_q5 - t248 + (t197 * t244 - t248)
-        + (t257 + t83 * t245 + (t257 + s_q5 * t555));
-    let t575 = t532 * t536 - t533 * t535
-        + p.ixx5
-            * (t192 * t572 - t124 * t258
-                + (t194 * t259 + t160 * t573 + (t195 * t260 + t159 * t574)));
-    let t576 = t168 + (-T::lit(2.0)) * t565;
-    let t577 = p.l5 * t573;
-    let t578 = p.m5 * (t576 - t577);
-    let t579 = p.l5 * t574;
-    let t580 = p.g * p.m5 + p.m5 * (t247 + t579);
-    let t581 = t537 * t539 - t538 * t540
-        + p.izz6
-            * (t266 * t321 + t334 * t567
-                + (t262 * t323 + t335 * t568 + (t336 * t569 - t264 * t327)));
-    let t582 = c_q6 * t560 - t329 - (t329 + t160 * t311)
-        - (t330 + t268 * t312 + (t330 + s_q6 * t573));
-    let t583 = c_q6 * t561 - t331 - (t331 + t159 * t311)
-        + (t270 * t312 - t332 - (t332 + s_q6 * t574));
-    let t584 = t191 * c_q6 - t314 + (t192 * t311 - t314)
-        + (t333 + t267 * t312 + (t333 + s_q6 * t572));
-    let t585 = t540 * t541 - t537 * t542
-        + p.iyy6
-            * (t262 * t324 + t261 * t582 - (t264 * t328 + t263 * t583)
-                - (t266 * t322 + t265 * t584));
-    let t586 = c_q6 * t572 - t319 - (t319 + t267 * t311)
-        + (t192 * t312 - t313 - (t313 + t191 * s_q6));
-    let t587 = c_q6 * t573 - t315 - (t315 + t268 * t311)
-        + (t316 + t160 * t312 + (t316 + s_q6 * t560));
-    let t588 = t317 + t159 * t312 + (t317 + s_q6 * t561)
-        + (t270 * t311 - t318 + (c_q6 * t574 - t318));
-    let t589 = t538 * t542 - t539 * t541
-        + p.ixx6
-            * (t320 * t586 - t321 * t322
-                + (t323 * t324 + t325 * t587 + (t327 * t328 + t326 * t588)));
-    let t590 = t576 + (-T::lit(2.0)) * t577;
-    let t591 = p.l6 * t587;
-    let t592 = p.m6 * (t590 - t591);
-    let t593 = t247 + T::lit(2.0) * t579;
-    let t594 = p.l6 * t588;
-    let t595 = p.g * p.m6 + p.m6 * (t593 + t594);
-    let t596 = c_q7 * t567 - t389 - (t389 + t265 * t371)
-        + (t390 + t334 * t372 + (t390 + s_q7 * t586));
-    let t597 = c_q7 * t568 - t392 - (t392 + t261 * t371)
-        + (t393 + t335 * t372 + (t393 + s_q7 * t587));
-    let t598 = c_q7 * t569 - t395 - (t395 + t263 * t371)
-        + (t336 * t372 - t396 - (t396 + s_q7 * t588));
-    let t599 = t543 * t545 - t544 * t546
-        + p.izz7
-            * (t379 * t387 + t388 * t596
-                + (t380 * t383 + t391 * t597 + (t394 * t598 - t381 * t385)));
-    let t600 = t546 * t547 - t543 * t548
-        + p.iyy7
-            * (t324 * t383 + t382 * t582 - (t328 * t385 + t384 * t583)
-                - (t322 * t387 + t386 * t584));
-    let t601 = c_q7 * t586 - t377 - (t377 + t334 * t371)
-        - (t378 + t265 * t372 + (t378 + s_q7 * t567));
-    let t602 = c_q7 * t587 - t373 - (t373 + t335 * t371)
-        - (t374 + t261 * t372 + (t374 + s_q7 * t568));
-    let t603 = t375 - c_q7 * t588 - (t336 * t371 - t375)
-        - (t376 + t263 * t372 + (t376 + s_q7 * t569));
-    let t604 = t544 * t548 - t545 * t547
-        + p.ixx7
-            * (t320 * t601 - t322 * t379
-                + (t324 * t380 + t325 * t602 + (t328 * t381 - t326 * t603)));
-    let t605 = t590 + (-T::lit(2.0)) * t591;
-    let t606 = p.l7 * t602;
-    let t607 = p.m7 * (t605 - t606);
-    let t608 = t593 + T::lit(2.0) * t594;
-    let t609 = p.l7 * t603;
-    let t610 = p.g * p.m7 + p.m7 * (t608 - t609);
-    let t611 = t549 * t551 - t550 * t552
-        + p.izz8
-            * (t387 * t416 + t430 * t596
-                + (t383 * t418 + t431 * t597 + (t432 * t598 - t385 * t422)));
-    let t612 = t552 * t553 - t549 * t554
-        + p.iyy8
-            * (t383 * t419
-                + t382
-                    * (c_q8 * t582 - t424 - (t424 + t325 * t407)
-                        - (t425 + t391 * t408 + (t425 + s_q8 * t602)))
-                - (t385 * t423
-                    + t384
-                        * (c_q8 * t583 - t426 - (t426 + t326 * t407)
-                            + (t394 * t408 - t427 + (s_q8 * t603 - t427))))
-                - (t387 * t417
-                    + t386
-                        * (t320 * t407 - t428 + (c_q8 * t584 - t428)
-                            + (t429 + t388 * t408 + (t429 + s_q8 * t601)))));
-    let t613 = c_q8 * t601 - t413 - (t413 + t388 * t407)
-        + (t320 * t408 - t414 - (t414 + s_q8 * t584));
-    let t614 = c_q8 * t602 - t409 - (t409 + t391 * t407)
-        + (t410 + t325 * t408 + (t410 + s_q8 * t582));
-    let t615 = t411 + c_q8 * t603 - (t394 * t407 - t411)
-        - (t412 + t326 * t408 + (t412 + s_q8 * t583));
-    let t616 = t550 * t554 - t551 * t553
-        + p.ixx8
-            * (t415 * t613 - t416 * t417
-                + (t418 * t419 + t420 * t614 + (t422 * t423 - t421 * t615)));
-    let t617 = p.m8 * (t605 + (-T::lit(2.0)) * t606 - p.l8 * t614);
-    let t618 = p.g * p.m8 + p.m8 * (t608 + (-T::lit(2.0)) * t609 - p.l8 * t615);
-    let t619 = p.l5 * t572;
-    let t620 = p.m5 * (t249 - t619);
-    let t621 = t249 + (-T::lit(2.0)) * t619;
-    let t622 = p.l6 * t586;
-    let t623 = p.m6 * (t621 - t622);
-    let t624 = t621 + (-T::lit(2.0)) * t622;
-    let t625 = p.l7 * t601;
-    let t626 = p.m7 * (t624 - t625);
-    let t627 = p.m8 * (t624 + (-T::lit(2.0)) * t625 - p.l8 * t613);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = dq1 * s_q2;
+    let t9 = dq1 * c_q2;
+    let t10 = ddq1 * s_q2 + dq2 * t9;
+    let t11 = ddq1 * c_q2 - dq2 * t8;
+    let t12 = t7 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t16 = dq2 * p.ixx2;
+    let t17 = p.iyy2 * t8;
+    let t18 = p.izz2 * t9;
+    let t19 = dq2 * c_q3 + s_q3 * t8;
+    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t21 = dq3 + t9;
+    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
+    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t24 = ddq3 + t11;
+    let t25 = t1 * t9;
+    let t26 = dq2 * t1;
+    let t27 = t12 + t1 * t11 - t8 * t26;
+    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
+    let t29 = t8 * t25 + (t14 + ddq2 * t1);
+    let t30 = c_q3 * t27 + s_q3 * t28;
+    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t32 = p.l3 * t21;
+    let t33 = p.l3 * t19;
+    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
+    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t36 = p.ixx3 * t19;
+    let t37 = p.iyy3 * t20;
+    let t38 = p.izz3 * t21;
+    let t39 = c_q4 * t20 + s_q4 * t21;
+    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t41 = dq4 + t19;
+    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
+    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t44 = ddq4 + t22;
+    let t45 = t2 * t21;
+    let t46 = t2 * t19;
+    let t47 = t30 + t2 * t24 - t20 * t46;
+    let t48 = t31 + (t21 * t45 + t19 * t46);
+    let t49 = t20 * t45 + (t29 + t2 * t22);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
+    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t56 = p.ixx4 * t41;
+    let t57 = p.iyy4 * t39;
+    let t58 = p.izz4 * t40;
+    let t59 = c_q5 * t41 + s_q5 * t39;
+    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t61 = dq5 + t40;
+    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
+    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t64 = ddq5 + t43;
+    let t65 = t3 * t40;
+    let t66 = t3 * t41;
+    let t67 = t47 + t3 * t43 - t39 * t66;
+    let t68 = t50 + (t40 * t65 + t41 * t66);
+    let t69 = t39 * t65 + (t51 + t3 * t44);
+    let t70 = c_q5 * t67 + s_q5 * t68;
+    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t72 = p.l5 * t61;
+    let t73 = p.l5 * t59;
+    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
+    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t76 = p.ixx5 * t59;
+    let t77 = p.iyy5 * t60;
+    let t78 = p.izz5 * t61;
+    let t79 = c_q6 * t60 + s_q6 * t61;
+    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t81 = dq6 + t59;
+    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
+    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t84 = ddq6 + t62;
+    let t85 = t4 * t61;
+    let t86 = t4 * t59;
+    let t87 = t70 + t4 * t64 - t60 * t86;
+    let t88 = t71 + (t61 * t85 + t59 * t86);
+    let t89 = t60 * t85 + (t69 + t4 * t62);
+    let t90 = c_q6 * t88 - s_q6 * t89;
+    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t92 = p.l6 * t80;
+    let t93 = p.l6 * t81;
+    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
+    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t96 = p.ixx6 * t81;
+    let t97 = p.iyy6 * t79;
+    let t98 = p.izz6 * t80;
+    let t99 = c_q7 * t81 + s_q7 * t79;
+    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t101 = dq7 + t80;
+    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
+    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t104 = ddq7 + t83;
+    let t105 = t5 * t80;
+    let t106 = t5 * t81;
+    let t107 = t87 + t5 * t83 - t79 * t106;
+    let t108 = t90 + (t80 * t105 + t81 * t106);
+    let t109 = t79 * t105 + (t91 + t5 * t84);
+    let t110 = c_q7 * t107 + s_q7 * t108;
+    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t112 = p.l7 * t101;
+    let t113 = p.l7 * t99;
+    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
+    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t116 = p.ixx7 * t99;
+    let t117 = p.iyy7 * t100;
+    let t118 = p.izz7 * t101;
+    let t119 = c_q8 * t100 + s_q8 * t101;
+    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t121 = dq8 + t99;
+    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t123 = ddq8 + t102;
+    let t124 = t6 * t101;
+    let t125 = t6 * t99;
+    let t126 = t111 + (t101 * t124 + t99 * t125);
+    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t128 = p.l8 * t120;
+    let t129 = p.l8 * t121;
+    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
+    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
+    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t133 = p.ixx8 * t121;
+    let t134 = p.iyy8 * t119;
+    let t135 = p.izz8 * t120;
+    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
+        + (t120 * t133 - t121 * t135);
+    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
+    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
+    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t140 = t114 + t130;
+    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t142 = t139 - t115;
+    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
+        + (t137 - t6 * t139);
+    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
+    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
+        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
+    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t147 = t94 + t146;
+    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t149 = t142 - t95;
+    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
+        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
+    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
+    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
+        + (t145 + t5 * t146);
+    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t154 = t74 + t147;
+    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t156 = t153 - t75;
+    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
+        + (t150 - t4 * t153);
+    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
+    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
+        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
+    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t161 = t54 + t160;
+    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t163 = t156 - t55;
+    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
+        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
+    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
+    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
+        + (t159 + t3 * t160);
+    let t167 = s_q4 * t162 + c_q4 * t163;
+    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
+        + (t164 - t2 * t167);
+    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
+    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
+        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
+    let t171 = c_q3 * (t34 + t161)
+        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t517 - t20 * t518))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t518 - t45 * t517))))
-                    + ((t48 * t82 + t71 * t83) * t556
-                        + ((t25 * t82 + t13 * t83) * t557
-                            + ((t49 + t63) * t114 + (t69 + t72) * t116
-                                + (t25 * t71 - t13 * t48) * t558)))
-                    + ((t82 * t197 - t83 * t198) * t559
-                        + ((t82 * t159 + t83 * t160) * t562
-                            + ((t128 * t160 + t138 * t159) * t564
-                                + ((t136 + t139) * t200 + (t125 - t129) * t566))))
-                    + ((t234 * t268 + t236 * t270) * t570
-                        + ((t159 * t261 + t160 * t263) * t571
-                            + ((t160 * t205 + t159 * t215) * t575
-                                + ((t203 - t206) * t578 + (t213 + t216) * t580))))
-                    + ((t234 * t335 + t236 * t336) * t581
-                        + ((t261 * t302 + t263 * t304) * t585
-                            + ((t276 * t325 - t286 * t326) * t589
-                                + ((t274 - t277) * t592 + (t284 - t287) * t595))))
-                    + ((t363 * t391 + t364 * t394) * t599
-                        + ((t302 * t382 + t304 * t384) * t600
-                            + ((t325 * t340 - t326 * t349) * t604
-                                + ((t339 - t341) * t607 + (t348 - t350) * t610))))
-                    + ((t363 * t431 + t364 * t432) * t611
-                        + ((t382 * (t302 * c_q8 - t340 * s_q8)
-                            - t384 * (t349 * s_q8 - t304 * c_q8)) * t612
-                            + ((t399 * t420 - t402 * t421) * t616
-                                + ((t339 + (-T::lit(2.0)) * t341 - p.l8 * t399) * t617
-                                    + (t348 + (-T::lit(2.0)) * t350 - p.l8 * t402) * t618)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t557
-                        + ((t78 - t80) * t115 + ((t64 - t66) * t114 + (t73 + t75) * t116)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t558))
-                    + ((t84 * t196 + (t85 * t198 - t197 * t433)) * t559
-                        + ((t82 * t161 - t83 * t162 - t53 * t163) * t562
-                            + ((t152 * t192 + (t131 * t160 + t142 * t159)) * t564
-                                + ((t151 - t153) * t199
-                                    + ((t140 + t143) * t200 + (t130 - t132) * t566)))))
-                    + ((t237 * t267 + (t238 * t268 - t270 * t434)) * t570
-                        + ((t161 * t261 - t162 * t263 - t163 * t265) * t571
-                            + ((t192 * t225 + (t160 * t208 + t159 * t435)) * t575
-                                + ((t224 - t226) * t620
-                                    + ((t207 - t209) * t578 + (t217 + t436) * t580)))))
-                    + ((t237 * t334 + (t238 * t335 - t336 * t434)) * t581
-                        + ((t261 * t305 - t263 * t437 - t265 * t306) * t585
-                            + ((t293 * t320 + (t279 * t325 + t326 * t438)) * t589
-                                + ((t292 - t294) * t623
-                                    + ((t278 - t280) * t592 + (t439 + t440) * t595)))))
-                    + ((t365 * t388 + (t366 * t391 - t394 * t441)) * t599
-                        + ((t305 * t382 - t384 * t437 - t306 * t386) * t600
-                            + ((t320 * t355 + (t325 * t343 - t326 * t442)) * t604
-                                + ((t354 - t356) * t626
-                                    + ((t342 - t344) * t607 + (t443 - t444) * t610)))))
-                    + ((t365 * t430 + (t366 * t431 - t432 * t441)) * t611
-                        + ((t382 * (t305 * c_q8 - t343 * s_q8)
-                            - t384 * (c_q8 * t437 + s_q8 * t442)
-                            - t386 * (t306 * c_q8 + t355 * s_q8)) * t612
-                            + ((t404 * t415 + (t400 * t420 - t421 * t445)) * t616
-                                + ((t354 + (-T::lit(2.0)) * t356 - p.l8 * t404) * t627
-                                    + ((t342 + (-T::lit(2.0)) * t344 - p.l8 * t400) * t617
-                                        + (t443 + (-T::lit(2.0)) * t444 - p.l8 * t445) * t618))))),
-                t81 * t115 + (t68 * t114 + t77 * t116) + t556
-                    + ((t50 * t196 + (t86 * t197 - t87 * t198)) * t559
-                        + ((t53 * t166 + (t82 * t164 + t83 * t165)) * t562
-                            + ((t154 + t156) * t199
-                                + ((t144 + t146) * t200 + (t133 + t135) * t566))))
-                    + ((t239 * t267 + (t241 * t270 - t240 * t268)) * t570
-                        + ((t164 * t261 + t165 * t263 + t166 * t265) * t571
-                            + ((t160 * t211 + t159 * t219 - t192 * t228) * t575
-                                + ((t227 + t229) * t620
-                                    + ((t210 - t212) * t578 + (t218 + t220) * t580)))))
-                    + ((t239 * t334 + (t241 * t336 - t240 * t335)) * t581
-                        + ((t261 * t307 + t263 * t308 + t265 * t309) * t585
-                            + ((t296 * t320 + (t282 * t325 - t289 * t326)) * t589
-                                + ((t295 - t297) * t623
-                                    + ((t281 - t283) * t592 + (t288 - t290) * t595)))))
-                    + ((t367 * t388 + (t368 * t391 + t369 * t394)) * t599
-                        + ((t307 * t382 + t308 * t384 + t309 * t386) * t600
-                            + ((t320 * t358 + (t325 * t346 - t326 * t352)) * t604
-                                + ((t357 - t359) * t626
-                                    + ((t345 - t347) * t607 + (t351 - t353) * t610)))))
-                    + ((t367 * t430 + (t368 * t431 + t369 * t432)) * t611
-                        + ((t382 * (t307 * c_q8 - t346 * s_q8)
-                            - t384 * (t352 * s_q8 - t308 * c_q8)
-                            - t386 * (t358 * s_q8 - t309 * c_q8)) * t612
-                            + ((t405 * t415 + (t401 * t420 - t403 * t421)) * t616
-                                + ((t357 + (-T::lit(2.0)) * t359 - p.l8 * t405) * t627
-                                    + ((t345 + (-T::lit(2.0)) * t347 - p.l8 * t401) * t617
-                                        + (t351 + (-T::lit(2.0)) * t353 - p.l8 * t403) * t618))))),
-                t564 + (t150 * t200 - t446 * t566 - t158 * t199)
-                    + ((t192 * t231 + (t160 * t447 + t159 * t222)) * t575
-                        + ((t230 - t232) * t620
-                            + ((t448 - t449) * t578 + (t221 + t223) * t580))
-                        - (t198 * t261 + t263 * t450 + t167 * t265) * t571)
-                    + ((t242 * t334 + (t335 * t451 - t243 * t336)) * t581
-                        + ((t299 * t320 + (t325 * t452 + t326 * t453)) * t589
-                            + ((t298 - t300) * t623
-                                + ((t454 - t455) * t592 + (t291 + t456) * t595))
-                            - (t261 * t457 + t263 * t458 + t265 * t310) * t585))
-                    + ((t370 * t388 + (t391 * t459 - t394 * t460)) * t599
-                        + ((t320 * t361 + (t325 * t461 - t326 * t462)) * t604
-                            + ((t360 - t362) * t626
-                                + ((t463 - t464) * t607 + (t465 - t466) * t610))
-                            - (t382 * t457 + t384 * t458 + t310 * t386) * t600))
-                    + ((t370 * t430 + (t431 * t459 - t432 * t460)) * t611
-                        + ((t406 * t415 + (t420 * t467 - t421 * t468)) * t616
-                            + ((t360 + (-T::lit(2.0)) * t362 - p.l8 * t406) * t627
-                                + ((t463 + (-T::lit(2.0)) * t464 - p.l8 * t467) * t617
-                                    + (t465 + (-T::lit(2.0)) * t466 - p.l8 * t468) * t618))
-                            - (t382 * (c_q8 * t457 + s_q8 * t461)
-                                + t384 * (c_q8 * t458 + s_q8 * t462)
-                                + t386 * (t310 * c_q8 + t361 * s_q8)) * t612)),
-                t570 + (t508 * t620 + (t469 * t578 + t470 * t580))
-                    + ((t267 * t334 + (t268 * t335 + t270 * t336)) * t581
-                        + ((t261 * t471 + t263 * t472 + t265 * t473) * t585
-                            + ((t509 + t510) * t623
-                                + ((t474 + t476) * t592 + (t477 + t479) * t595))))
-                    + ((t388 * t481 + (t391 * t482 + t394 * t483)) * t599
-                        + ((t382 * t471 + t384 * t472 + t386 * t473) * t600
-                            + ((t511 + t512) * t626
-                                + ((t484 + t486) * t607 + (t487 + t489) * t610)
-                                - (t320 * t490 + (t325 * t485 - t326 * t488)) * t604)))
-                    + ((t430 * t481 + (t431 * t482 + t432 * t483)) * t611
-                        + ((t382 * (c_q8 * t471 + s_q8 * t485)
-                            + t384 * (c_q8 * t472 + s_q8 * t488)
-                            + t386 * (c_q8 * t473 + s_q8 * t490)) * t612
-                            + ((t415 * t491 + (t420 * t492 - t421 * t493)) * t616
-                                + ((t511 + T::lit(2.0) * t512 - p.l8 * t491) * t627
-                                    + ((t484 + T::lit(2.0) * t486 - p.l8 * t492) * t617
-                                        + (t487 + T::lit(2.0) * t489 - p.l8 * t493) * t618))))),
-                t589 - (t513 * t623 + (t494 * t592 - t495 * t595))
-                    + ((t320 * t496 + (t325 * t497 + t326 * t498)) * t604
-                        + ((t514 - t515) * t626
-                            + ((t499 - t500) * t607 + (t501 + t502) * t610))
-                        - (t335 * t382 + t336 * t384 + t334 * t386) * t600)
-                    + ((t430 * (t320 * s_q7)
-                        + (t431 * (t325 * s_q7) - t432 * (t326 * s_q7))) * t611
-                        + ((t415 * t503 + (t420 * t504 + t421 * t505)) * t616
-                            + ((t514 + (-T::lit(2.0)) * t515 - p.l8 * t503) * t627
-                                + ((t499 + (-T::lit(2.0)) * t500 - p.l8 * t504) * t617
-                                    + (t501 + T::lit(2.0) * t502 + p.l8 * t505) * t618))
-                            - (t382 * (t335 * c_q8 + s_q8 * t497)
-                                + t384 * (t336 * c_q8 - s_q8 * t498)
-                                + t386 * (t334 * c_q8 + s_q8 * t496)) * t612)),
-                t599 + (t516 * t626 + (t506 * t607 + t507 * t610))
-                    + ((t388 * t430 + (t391 * t431 + t394 * t432)) * t611
-                        + ((t382 * (t382 * s_q8) + t384 * (t384 * s_q8)
-                            + t386 * (t386 * s_q8)) * t612
-                            + ((T::lit(2.0) * t516 + p.l8 * (t386 * c_q8)) * t627
-                                + ((T::lit(2.0) * t506 + p.l8 * (t382 * c_q8)) * t617
-                                    + (T::lit(2.0) * t507 + p.l8 * (t384 * c_q8)) * t618)))),
-                t616 - (p.l8 * t415 * t627 + (p.l8 * t420 * t617 - p.l8 * t421 * t618)),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
+                            + (s_q3 * t168 + c_q3 * t169))
+                        + c_q2
+                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
+                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
+                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
+                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                t170,
+                t164,
+                t159,
+                t150,
+                t145,
+                t137,
             ],
         ]),
     )
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 1210 additions, 1656 multiplications, 0 divisions, 8 sin_cos calls (2874 operations). Built from the structured form.
+/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2800 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -3179,906 +1126,223 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
-    let t8 = t1 * t2;
-    let t9 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t10 = s_q1 * c_q2;
-    let t11 = t10 * p.l2;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t10 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = p.l2 * t13;
-    let t25 = c_q1 * s_q2;
-    let t26 = p.l2 * t25;
-    let t27 = c_q2 * p.l2;
-    let t28 = T::lit(2.0) * t5;
-    let t29 = t1 * t14;
-    let t30 = dq2 * t17 + s_q2 * ddq2;
-    let t31 = t4 * c_q2 - t29 - (t29 + s_q1 * t30);
-    let t32 = p.l2 * t31;
-    let t33 = T::lit(2.0) * t7;
-    let t34 = t2 * t14;
-    let t35 = t6 * c_q2 - t34 + (c_q1 * t30 - t34);
-    let t36 = p.l2 * t35;
-    let t37 = c_q2 * ddq2 - dq2 * t14;
-    let t38 = p.l2 * t37;
-    let t39 = t1 * t17;
-    let t40 = t4 * s_q2 + t39 + (t39 + s_q1 * t37);
-    let t41 = t2 * t17;
-    let t42 = c_q1 * t37 - t41 - (t41 + t6 * s_q2);
-    let t43 = (t28 + t32) * p.m2;
-    let t44 = t20 * p.iyy2;
-    let t45 = t21 * p.izz2;
-    let t46 = (t33 + t36) * p.m2 + p.g * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t47 = s_q1 * s_q3;
-    let t48 = t12 * c_q3 - t47;
-    let t49 = p.l3 * t48;
-    let t50 = s_q2 * c_q3;
-    let t51 = c_q1 * c_q3;
-    let t52 = s_q1 * c_q3;
-    let t53 = s_q2 * s_q3;
-    let t54 = c_q3 * dq3;
-    let t55 = c_q1 * t54 - t2 * s_q3;
-    let t56 = s_q3 * dq3;
-    let t57 = t55 + (t15 * c_q3 - t10 * t56);
-    let t58 = t1 * s_q3 + s_q1 * t54;
-    let t59 = t16 * c_q3 + t12 * t56 + t58;
-    let t60 = t17 * c_q3 - s_q2 * t56;
-    let t61 = t2 * c_q3 + c_q1 * t56 + (c_q2 * t58 - t14 * t47);
-    let t62 = t17 * s_q3 + s_q2 * t54;
-    let t63 = t22 + T::lit(2.0) * t23;
-    let t64 = (-T::lit(2.0)) * t24;
-    let t65 = t13 * c_q3;
-    let t66 = p.l3 * t65;
-    let t67 = t51 - t10 * s_q3;
-    let t68 = p.l3 * t67;
-    let t69 = t9 + T::lit(2.0) * t11;
-    let t70 = c_q1 * s_q3;
-    let t71 = t10 * c_q3 + t70;
-    let t72 = p.l3 * t71;
-    let t73 = T::lit(2.0) * t26;
-    let t74 = t25 * c_q3;
-    let t75 = p.l3 * t74;
-    let t76 = t52 + t12 * s_q3;
-    let t77 = p.l3 * t76;
-    let t78 = (-T::lit(2.0)) * t27;
-    let t79 = c_q2 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = p.l3 * t53;
-    let t82 = t51 - c_q2 * t47;
-    let t83 = t52 + c_q2 * t70;
-    let t84 = c_q2 * s_q3;
-    let t85 = s_q2 * t47;
-    let t86 = c_q2 * t51 - t47;
-    let t87 = t70 + c_q2 * t52;
-    let t88 = t28 + T::lit(2.0) * t32;
-    let t89 = c_q3 * ddq3 - dq3 * t56;
-    let t90 = t2 * t54;
-    let t91 = c_q1 * t89 - t90 - (t90 + t6 * s_q3);
-    let t92 = t15 * t56;
-    let t93 = dq3 * t54 + s_q3 * ddq3;
-    let t94 = t91 + (t31 * c_q3 - t92 - (t92 + t10 * t93));
-    let t95 = p.l3 * t94;
-    let t96 = t33 + T::lit(2.0) * t36;
-    let t97 = t16 * t56;
-    let t98 = t1 * t54;
-    let t99 = t4 * s_q3 + t98 + (t98 + s_q1 * t89);
-    let t100 = t35 * c_q3 - t97 + (t12 * t93 - t97) + t99;
-    let t101 = p.l3 * t100;
-    let t102 = (-T::lit(2.0)) * t38;
-    let t103 = t17 * t56;
-    let t104 = t37 * c_q3 - t103 - (t103 + s_q2 * t93);
-    let t105 = p.l3 * t104;
-    let t106 = t17 * t54;
-    let t107 = t37 * s_q3 + t106 + (t106 + s_q2 * t89);
-    let t108 = t1 * t56;
-    let t109 = t14 * t55;
-    let t110 = t2 * t56;
-    let t111 = t14 * t58;
-    let t112 = t6 * c_q3 - t110 + (c_q1 * t93 - t110)
-        + (c_q2 * t99 - t111 - (t111 + t30 * t47));
-    let t113 = t1 * c_q3 - s_q1 * t56 + (c_q2 * t55 - t14 * t70);
-    let t114 = (t88 + t95) * p.m3;
-    let t115 = (t102 - t105) * p.m3;
-    let t116 = (t96 + t101) * p.m3 + p.g * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t117 = s_q2 * s_q4;
-    let t118 = c_q2 * c_q4;
-    let t119 = s_q4 * dq4;
-    let t120 = c_q4 * dq4;
-    let t121 = t17 * s_q4 + s_q2 * t120;
-    let t122 = t48 * t119 + t59 * c_q4 + (c_q1 * t121 - t2 * t117);
-    let t123 = t60 * c_q4 - t50 * t119 + (c_q2 * t120 - t14 * s_q4);
-    let t124 = t14 * c_q4 + c_q2 * t119 + (c_q3 * t121 - t56 * t117);
-    let t125 = t63 + T::lit(2.0) * t49;
-    let t126 = t25 * s_q4;
-    let t127 = t48 * c_q4;
-    let t128 = t126 - t127;
-    let t129 = p.l4 * t128;
-    let t130 = t64 + (-T::lit(2.0)) * t66;
-    let t131 = t10 * s_q4 + t65 * c_q4;
-    let t132 = p.l4 * t131;
-    let t133 = T::lit(2.0) * t68;
-    let t134 = t67 * c_q4;
-    let t135 = p.l4 * t134;
-    let t136 = t69 + T::lit(2.0) * t72;
-    let t137 = t71 * c_q4;
-    let t138 = t137 - s_q1 * t117;
-    let t139 = p.l4 * t138;
-    let t140 = t73 + T::lit(2.0) * t75;
-    let t141 = c_q2 * s_q4;
-    let t142 = t74 * c_q4 + c_q1 * t141;
-    let t143 = p.l4 * t142;
-    let t144 = T::lit(2.0) * t77;
-    let t145 = t76 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t48 * s_q4;
-    let t148 = s_q2 * c_q4;
-    let t149 = t147 + c_q1 * t148;
-    let t150 = p.l4 * t149;
-    let t151 = t78 + (-T::lit(2.0)) * t80;
-    let t152 = t79 * c_q4 - t117;
-    let t153 = p.l4 * t152;
-    let t154 = T::lit(2.0) * t81;
-    let t155 = t53 * c_q4;
-    let t156 = p.l4 * t155;
-    let t157 = t118 - t50 * s_q4;
-    let t158 = p.l4 * t157;
-    let t159 = t147 + t25 * c_q4;
-    let t160 = t13 * c_q4 + t71 * s_q4;
-    let t161 = t10 * c_q4 - t65 * s_q4;
-    let t162 = t12 * c_q4 - t74 * s_q4;
-    let t163 = t148 + c_q3 * t141;
-    let t164 = t67 * s_q4;
-    let t165 = t76 * s_q4;
-    let t166 = s_q3 * t117;
-    let t167 = t141 + c_q3 * t148;
-    let t168 = t88 + T::lit(2.0) * t95;
-    let t169 = t18 * t120;
-    let t170 = c_q4 * ddq4 - dq4 * t119;
-    let t171 = dq4 * t120 + s_q4 * ddq4;
-    let t172 = t57 * t119;
-    let t173 = t96 + T::lit(2.0) * t101;
-    let t174 = t59 * t119;
-    let t175 = t17 * t120;
-    let t176 = t37 * s_q4 + t175 + (t175 + s_q2 * t170);
-    let t177 = t2 * t121;
-    let t178 = t48 * t171 - t174 + (t100 * c_q4 - t174)
-        + (c_q1 * t176 - t177 - (t177 + t6 * t117));
-    let t179 = p.l4 * t178;
-    let t180 = t102 + (-T::lit(2.0)) * t105;
-    let t181 = t60 * t119;
-    let t182 = t14 * t120;
-    let t183 = t104 * c_q4 - t181 - (t181 + t50 * t171)
-        + (c_q2 * t170 - t182 - (t182 + t30 * s_q4));
-    let t184 = p.l4 * t183;
-    let t185 = t18 * t119;
-    let t186 = t57 * t120;
-    let t187 = t59 * t120;
-    let t188 = t19 * t119;
-    let t189 = t14 * t119;
-    let t190 = t56 * t121;
-    let t191 = t30 * c_q4 - t189 + (c_q2 * t171 - t189)
-        + (c_q3 * t176 - t190 - (t190 + t93 * t117));
-    let t192 = t118 - c_q3 * t117;
-    let t193 = t18 * s_q4 + t13 * t120 - (t57 * c_q4 - t71 * t119);
-    let t194 = t18 * c_q4 - t13 * t119 + (t57 * s_q4 + t71 * t120);
-    let t195 = t48 * t120 - t59 * s_q4 + (t19 * c_q4 - t25 * t119);
-    let t196 = t50 * c_q4 + t141;
-    let t197 = t127 - c_q1 * t117;
-    let t198 = t13 * s_q4 - t137;
-    let t199 = (t180 - t184) * p.m4;
-    let t200 = (t173 + t179) * p.m4 + p.g * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t201 = s_q5 * dq5;
-    let t202 = c_q5 * dq5;
-    let t203 = t125 + (-T::lit(2.0)) * t129;
-    let t204 = t83 * s_q5;
-    let t205 = t128 * c_q5 + t204;
-    let t206 = p.l5 * t205;
-    let t207 = t130 + (-T::lit(2.0)) * t132;
-    let t208 = t131 * c_q5 - t85 * s_q5;
-    let t209 = p.l5 * t208;
-    let t210 = t133 + T::lit(2.0) * t135;
-    let t211 = t87 * s_q5 - t134 * c_q5;
-    let t212 = p.l5 * t211;
-    let t213 = t136 + T::lit(2.0) * t139;
-    let t214 = t82 * s_q5;
-    let t215 = t138 * c_q5 + t214;
-    let t216 = p.l5 * t215;
-    let t217 = t140 + T::lit(2.0) * t143;
-    let t218 = t144 + T::lit(2.0) * t146;
-    let t219 = t145 * c_q5 + t86 * s_q5;
-    let t220 = p.l5 * t219;
-    let t221 = T::lit(2.0) * t150;
-    let t222 = t149 * c_q5;
-    let t223 = p.l5 * t222;
-    let t224 = t151 + (-T::lit(2.0)) * t153;
-    let t225 = t152 * c_q5 - t84 * s_q5;
-    let t226 = p.l5 * t225;
-    let t227 = t154 + T::lit(2.0) * t156;
-    let t228 = t155 * c_q5 + t50 * s_q5;
-    let t229 = p.l5 * t228;
-    let t230 = (-T::lit(2.0)) * t158;
-    let t231 = t157 * c_q5;
-    let t232 = p.l5 * t231;
-    let t233 = t83 * c_q5;
-    let t234 = t128 * s_q5 - t233;
-    let t235 = t82 * c_q5;
-    let t236 = t235 - t138 * s_q5;
-    let t237 = t84 * c_q5 + t152 * s_q5;
-    let t238 = t131 * s_q5 + t85 * c_q5;
-    let t239 = t50 * c_q5 - t155 * s_q5;
-    let t240 = t134 * s_q5 + t87 * c_q5;
-    let t241 = t86 * c_q5 - t145 * s_q5;
-    let t242 = t157 * s_q5;
-    let t243 = t149 * s_q5;
-    let t244 = dq5 * t202 + s_q5 * ddq5;
-    let t245 = c_q5 * ddq5 - dq5 * t201;
-    let t246 = t61 * t202;
-    let t247 = t173 + T::lit(2.0) * t179;
-    let t248 = t122 * t201;
-    let t249 = t180 + (-T::lit(2.0)) * t184;
-    let t250 = t123 * t201;
-    let t251 = t62 * t202;
-    let t252 = t62 * t201;
-    let t253 = t123 * t202;
-    let t254 = t61 * t201;
-    let t255 = t122 * t202;
-    let t256 = t193 * t201;
-    let t257 = t113 * t202;
-    let t258 = t123 * c_q5 - t196 * t201 - (t62 * s_q5 + t53 * t202);
-    let t259 = t193 * c_q5 - t198 * t201 - (t82 * t202 - t61 * s_q5);
-    let t260 = t122 * c_q5 + t197 * t201 + (t83 * t202 + t113 * s_q5);
-    let t261 = t235 + t198 * s_q5;
-    let t262 = t198 * t202 + t193 * s_q5 - (t61 * c_q5 + t82 * t201);
-    let t263 = t233 + t197 * s_q5;
-    let t264 = t113 * c_q5 - t83 * t201 + (t197 * t202 - t122 * s_q5);
-    let t265 = t53 * c_q5 + t196 * s_q5;
-    let t266 = t62 * c_q5 - t53 * t201 + (t123 * s_q5 + t196 * t202);
-    let t267 = t196 * c_q5 - t53 * s_q5;
-    let t268 = t198 * c_q5 - t214;
-    let t269 = t193 * t202;
-    let t270 = t197 * c_q5 - t204;
-    let t271 = t113 * t201;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t272 = s_q6 * dq6;
-    let t273 = c_q6 * dq6;
-    let t274 = t203 + (-T::lit(2.0)) * t206;
-    let t275 = t159 * s_q6;
-    let t276 = t205 * c_q6 + t275;
-    let t277 = p.l6 * t276;
-    let t278 = t207 + (-T::lit(2.0)) * t209;
-    let t279 = t208 * c_q6 + t161 * s_q6;
-    let t280 = p.l6 * t279;
-    let t281 = t210 + (-T::lit(2.0)) * t212;
-    let t282 = t211 * c_q6 + t164 * s_q6;
-    let t283 = p.l6 * t282;
-    let t284 = t213 + T::lit(2.0) * t216;
-    let t285 = t160 * s_q6;
-    let t286 = t285 - t215 * c_q6;
-    let t287 = p.l6 * t286;
-    let t288 = t218 + T::lit(2.0) * t220;
-    let t289 = t165 * s_q6 - t219 * c_q6;
-    let t290 = p.l6 * t289;
-    let t291 = t221 + T::lit(2.0) * t223;
-    let t292 = t224 + (-T::lit(2.0)) * t226;
-    let t293 = t225 * c_q6 - t163 * s_q6;
-    let t294 = p.l6 * t293;
-    let t295 = t227 + T::lit(2.0) * t229;
-    let t296 = t166 * s_q6 - t228 * c_q6;
-    let t297 = p.l6 * t296;
-    let t298 = t230 + (-T::lit(2.0)) * t232;
-    let t299 = t231 * c_q6 - t167 * s_q6;
-    let t300 = p.l6 * t299;
-    let t301 = t159 * c_q6;
-    let t302 = t301 - t205 * s_q6;
-    let t303 = t160 * c_q6;
-    let t304 = t303 + t215 * s_q6;
-    let t305 = t161 * c_q6 - t208 * s_q6;
-    let t306 = t163 * c_q6 + t225 * s_q6;
-    let t307 = t164 * c_q6 - t211 * s_q6;
-    let t308 = t165 * c_q6 + t219 * s_q6;
-    let t309 = t166 * c_q6 + t228 * s_q6;
-    let t310 = t167 * c_q6 + t231 * s_q6;
-    let t311 = dq6 * t273 + s_q6 * ddq6;
-    let t312 = c_q6 * ddq6 - dq6 * t272;
-    let t313 = t124 * t273;
-    let t314 = t124 * t272;
-    let t315 = t259 * t272;
-    let t316 = t194 * t273;
-    let t317 = t195 * t273;
-    let t318 = t260 * t272;
-    let t319 = t258 * t272;
-    let t320 = t192 * c_q6 - t267 * s_q6;
-    let t321 = t258 * c_q6 - t267 * t272 + (t192 * t273 - t124 * s_q6);
-    let t322 = t124 * c_q6 + t192 * t272 + (t267 * t273 + t258 * s_q6);
-    let t323 = t259 * c_q6 - t268 * t272 + (t160 * t273 + t194 * s_q6);
-    let t324 = t194 * c_q6 - t160 * t272 - (t268 * t273 + t259 * s_q6);
-    let t325 = t303 - t268 * s_q6;
-    let t326 = t301 + t270 * s_q6;
-    let t327 = t159 * t273 + t195 * s_q6 + (t270 * t272 + t260 * c_q6);
-    let t328 = t195 * c_q6 - t159 * t272 + (t270 * t273 - t260 * s_q6);
-    let t329 = t194 * t272;
-    let t330 = t259 * t273;
-    let t331 = t195 * t272;
-    let t332 = t260 * t273;
-    let t333 = t258 * t273;
-    let t334 = t267 * c_q6 + t192 * s_q6;
-    let t335 = t285 + t268 * c_q6;
-    let t336 = t270 * c_q6 - t275;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t337 = s_q7 * dq7;
-    let t338 = c_q7 * dq7;
-    let t339 = t274 + (-T::lit(2.0)) * t277;
-    let t340 = t276 * c_q7 - t234 * s_q7;
-    let t341 = p.l7 * t340;
-    let t342 = t278 + (-T::lit(2.0)) * t280;
-    let t343 = t279 * c_q7 - t238 * s_q7;
-    let t344 = p.l7 * t343;
-    let t345 = t281 + (-T::lit(2.0)) * t283;
-    let t346 = t282 * c_q7 + t240 * s_q7;
-    let t347 = p.l7 * t346;
-    let t348 = t284 + (-T::lit(2.0)) * t287;
-    let t349 = t286 * c_q7 - t236 * s_q7;
-    let t350 = p.l7 * t349;
-    let t351 = t288 + (-T::lit(2.0)) * t290;
-    let t352 = t289 * c_q7 - t241 * s_q7;
-    let t353 = p.l7 * t352;
-    let t354 = t292 + (-T::lit(2.0)) * t294;
-    let t355 = t293 * c_q7 - t237 * s_q7;
-    let t356 = p.l7 * t355;
-    let t357 = t295 + (-T::lit(2.0)) * t297;
-    let t358 = t296 * c_q7 - t239 * s_q7;
-    let t359 = p.l7 * t358;
-    let t360 = t298 + (-T::lit(2.0)) * t300;
-    let t361 = t299 * c_q7 - t242 * s_q7;
-    let t362 = p.l7 * t361;
-    let t363 = t234 * c_q7 + t276 * s_q7;
-    let t364 = t236 * c_q7 + t286 * s_q7;
-    let t365 = t237 * c_q7 + t293 * s_q7;
-    let t366 = t238 * c_q7 + t279 * s_q7;
-    let t367 = t239 * c_q7 + t296 * s_q7;
-    let t368 = t282 * s_q7 - t240 * c_q7;
-    let t369 = t241 * c_q7 + t289 * s_q7;
-    let t370 = t242 * c_q7 + t299 * s_q7;
-    let t371 = dq7 * t338 + s_q7 * ddq7;
-    let t372 = c_q7 * ddq7 - dq7 * t337;
-    let t373 = t323 * t337;
-    let t374 = t262 * t338;
-    let t375 = t327 * t337;
-    let t376 = t264 * t338;
-    let t377 = t321 * t337;
-    let t378 = t266 * t338;
-    let t379 = t321 * c_q7 - t334 * t337 - (t265 * t338 + t266 * s_q7);
-    let t380 = t323 * c_q7 - t335 * t337 - (t261 * t338 + t262 * s_q7);
-    let t381 = t327 * c_q7 + t336 * t337 + (t263 * t338 + t264 * s_q7);
-    let t382 = t261 * c_q7 + t335 * s_q7;
-    let t383 = t262 * c_q7 - t261 * t337 + (t335 * t338 + t323 * s_q7);
-    let t384 = t263 * c_q7 + t336 * s_q7;
-    let t385 = t264 * c_q7 - t263 * t337 + (t336 * t338 - t327 * s_q7);
-    let t386 = t265 * c_q7 + t334 * s_q7;
-    let t387 = t266 * c_q7 - t265 * t337 + (t334 * t338 + t321 * s_q7);
-    let t388 = t334 * c_q7 - t265 * s_q7;
-    let t389 = t266 * t337;
-    let t390 = t321 * t338;
-    let t391 = t335 * c_q7 - t261 * s_q7;
-    let t392 = t262 * t337;
-    let t393 = t323 * t338;
-    let t394 = t336 * c_q7 - t263 * s_q7;
-    let t395 = t264 * t337;
-    let t396 = t327 * t338;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t397 = s_q8 * dq8;
-    let t398 = c_q8 * dq8;
-    let t399 = t340 * c_q8 + t302 * s_q8;
-    let t400 = t343 * c_q8 + t305 * s_q8;
-    let t401 = t346 * c_q8 + t307 * s_q8;
-    let t402 = t349 * c_q8 + t304 * s_q8;
-    let t403 = t352 * c_q8 + t308 * s_q8;
-    let t404 = t355 * c_q8 - t306 * s_q8;
-    let t405 = t358 * c_q8 + t309 * s_q8;
-    let t406 = t361 * c_q8 - t310 * s_q8;
-    let t407 = dq8 * t398 + s_q8 * ddq8;
-    let t408 = c_q8 * ddq8 - dq8 * t397;
-    let t409 = t380 * t397;
-    let t410 = t324 * t398;
-    let t411 = t381 * t397;
-    let t412 = t328 * t398;
-    let t413 = t379 * t397;
-    let t414 = t322 * t398;
-    let t415 = t320 * c_q8 - t388 * s_q8;
-    let t416 = t379 * c_q8 - t388 * t397 + (t320 * t398 - t322 * s_q8);
-    let t417 = t320 * t397 + t322 * c_q8 + (t388 * t398 + t379 * s_q8);
-    let t418 = t380 * c_q8 - t391 * t397 + (t325 * t398 + t324 * s_q8);
-    let t419 = t324 * c_q8 - t325 * t397 - (t391 * t398 + t380 * s_q8);
-    let t420 = t325 * c_q8 - t391 * s_q8;
-    let t421 = t326 * c_q8 + t394 * s_q8;
-    let t422 = t381 * c_q8 + t394 * t397 + (t326 * t398 + t328 * s_q8);
-    let t423 = t328 * c_q8 - t326 * t397 + (t394 * t398 - t381 * s_q8);
-    let t424 = t324 * t397;
-    let t425 = t380 * t398;
-    let t426 = t328 * t397;
-    let t427 = t381 * t398;
-    let t428 = t322 * t397;
-    let t429 = t379 * t398;
-    let t430 = t388 * c_q8 + t320 * s_q8;
-    let t431 = t391 * c_q8 + t325 * s_q8;
-    let t432 = t394 * c_q8 - t326 * s_q8;
-    let t433 = s_q2 * t70;
-    let t434 = t142 * s_q5 + c_q5 * t433;
-    let t435 = t142 * c_q5 - s_q5 * t433;
-    let t436 = p.l5 * t435;
-    let t437 = t162 * c_q6 - s_q6 * t435;
-    let t438 = t162 * s_q6 + c_q6 * t435;
-    let t439 = t217 + T::lit(2.0) * t436;
-    let t440 = p.l6 * t438;
-    let t441 = c_q7 * t434 + s_q7 * t438;
-    let t442 = s_q7 * t434 - c_q7 * t438;
-    let t443 = t439 + T::lit(2.0) * t440;
-    let t444 = p.l7 * t442;
-    let t445 = c_q8 * t442 - s_q8 * t437;
-    let t446 = p.l4 * t160;
-    let t447 = t160 * c_q5;
-    let t448 = (-T::lit(2.0)) * t446;
-    let t449 = p.l5 * t447;
-    let t450 = t127 - t126;
-    let t451 = t160 * s_q5;
-    let t452 = c_q6 * t447 - t198 * s_q6;
-    let t453 = t222 * c_q6 + s_q6 * t450;
-    let t454 = t448 + (-T::lit(2.0)) * t449;
-    let t455 = p.l6 * t452;
-    let t456 = p.l6 * t453;
-    let t457 = t198 * c_q6 + s_q6 * t447;
-    let t458 = c_q6 * t450 - t222 * s_q6;
-    let t459 = c_q7 * t451 + s_q7 * t452;
-    let t460 = t243 * c_q7 + s_q7 * t453;
-    let t461 = c_q7 * t452 - s_q7 * t451;
-    let t462 = t243 * s_q7 - c_q7 * t453;
-    let t463 = t454 + (-T::lit(2.0)) * t455;
-    let t464 = p.l7 * t461;
-    let t465 = t291 + T::lit(2.0) * t456;
-    let t466 = p.l7 * t462;
-    let t467 = c_q8 * t461 - s_q8 * t457;
-    let t468 = c_q8 * t462 - s_q8 * t458;
-    let t469 = p.l5 * t261;
-    let t470 = p.l5 * t263;
-    let t471 = t261 * s_q6;
-    let t472 = t263 * s_q6;
-    let t473 = t265 * s_q6;
-    let t474 = T::lit(2.0) * t469;
-    let t475 = t261 * c_q6;
-    let t476 = p.l6 * t475;
-    let t477 = T::lit(2.0) * t470;
-    let t478 = t263 * c_q6;
-    let t479 = p.l6 * t478;
-    let t480 = t265 * c_q6;
-    let t481 = t267 * c_q7 - s_q7 * t480;
-    let t482 = t268 * c_q7 - s_q7 * t475;
-    let t483 = t270 * c_q7 - s_q7 * t478;
-    let t484 = t474 + T::lit(2.0) * t476;
-    let t485 = c_q7 * t475 + t268 * s_q7;
-    let t486 = p.l7 * t485;
-    let t487 = t477 + T::lit(2.0) * t479;
-    let t488 = c_q7 * t478 + t270 * s_q7;
-    let t489 = p.l7 * t488;
-    let t490 = c_q7 * t480 + t267 * s_q7;
-    let t491 = s_q8 * t473 - c_q8 * t490;
-    let t492 = s_q8 * t471 - c_q8 * t485;
-    let t493 = s_q8 * t472 - c_q8 * t488;
-    let t494 = p.l6 * t325;
-    let t495 = p.l6 * t326;
-    let t496 = t320 * c_q7;
-    let t497 = t325 * c_q7;
-    let t498 = t326 * c_q7;
-    let t499 = (-T::lit(2.0)) * t494;
-    let t500 = p.l7 * t497;
-    let t501 = T::lit(2.0) * t495;
-    let t502 = p.l7 * t498;
-    let t503 = c_q8 * t496 - t334 * s_q8;
-    let t504 = c_q8 * t497 - t335 * s_q8;
-    let t505 = c_q8 * t498 + t336 * s_q8;
-    let t506 = p.l7 * t382;
-    let t507 = p.l7 * t384;
-    let t508 = p.l5 * t265;
-    let t509 = T::lit(2.0) * t508;
-    let t510 = p.l6 * t480;
-    let t511 = t509 + T::lit(2.0) * t510;
-    let t512 = p.l7 * t490;
-    let t513 = p.l6 * t320;
-    let t514 = (-T::lit(2.0)) * t513;
-    let t515 = p.l7 * t496;
-    let t516 = p.l7 * t386;
-    let t517 = c_q2 * t17 + (t16 * t25 - t13 * t15);
-    let t518 = p.ixx2 * t517;
-    let t519 = c_q2 * t60 + (t25 * t59 - t13 * t57);
-    let t520 = t18 * t82 - t19 * t83 - t14 * t53;
-    let t521 = p.iyy3 * t520;
-    let t522 = p.ixx3 * t519;
-    let t523 = t50 * t62 + (t48 * t113 + t61 * t71);
-    let t524 = p.izz3 * t523;
-    let t525 = t123 * t192 + (t160 * t193 + t122 * t159);
-    let t526 = t82 * t194 - t83 * t195 - t53 * t124;
-    let t527 = p.iyy4 * t526;
-    let t528 = p.ixx4 * t525;
-    let t529 = t62 * t196 + (t113 * t197 - t61 * t198);
-    let t530 = p.izz4 * t529;
-    let t531 = t192 * t258 + (t160 * t259 + t159 * t260);
-    let t532 = t194 * t261 - t195 * t263 - t124 * t265;
-    let t533 = p.iyy5 * t532;
-    let t534 = p.ixx5 * t531;
-    let t535 = t266 * t267 + (t262 * t268 + t264 * t270);
-    let t536 = p.izz5 * t535;
-    let t537 = t320 * t321 + (t323 * t325 + t326 * t327);
-    let t538 = t261 * t324 - t263 * t328 - t265 * t322;
-    let t539 = p.iyy6 * t538;
-    let t540 = p.ixx6 * t537;
-    let t541 = t266 * t334 + (t262 * t335 + t264 * t336);
-    let t542 = p.izz6 * t541;
-    let t543 = t320 * t379 + (t325 * t380 + t326 * t381);
-    let t544 = t324 * t382 - t328 * t384 - t322 * t386;
-    let t545 = p.iyy7 * t544;
-    let t546 = p.ixx7 * t543;
-    let t547 = t387 * t388 + (t383 * t391 + t385 * t394);
-    let t548 = p.izz7 * t547;
-    let t549 = t415 * t416 + (t418 * t420 + t421 * t422);
-    let t550 = t382 * t419 - t384 * t423 - t386 * t417;
-    let t551 = p.iyy8 * t550;
-    let t552 = p.ixx8 * t549;
-    let t553 = t387 * t430 + (t383 * t431 + t385 * t432);
-    let t554 = p.izz8 * t553;
-    let t555 = t4 * c_q3 - t108 - (t108 + s_q1 * t93)
-        + (c_q2 * t91 - t109 - (t109 + t30 * t70));
-    let t556 = t519 * t521 - t520 * t522
-        + p.izz3
-            * (t60 * t62 + t50 * t107
-                + (t48 * t555 - t59 * t113 + (t57 * t61 + t71 * t112)));
-    let t557 = t522 * t523 - t519 * t524
-        + p.iyy3
-            * (t40 * t82 - t18 * t61 - (t19 * t113 + t42 * t83)
-                - (t30 * t53 + t14 * t62));
-    let t558 = t520 * t524 - t521 * t523
-        + p.ixx3
-            * (c_q2 * t104 - t14 * t60
-                + (t19 * t59 + t25 * t100 - (t18 * t57 + t13 * t94)));
-    let t559 = t525 * t527 - t526 * t528
-        + p.izz4
-            * (t62 * t123 + t107 * t196
-                + (t197 * t555 - t113 * t122 - (t61 * t193 + t112 * t198)));
-    let t560 = t40 * c_q4 - t185 - (t185 + t13 * t171)
-        + (t186 + t94 * s_q4 + (t186 + t71 * t170));
-    let t561 = t48 * t170 - t187 - (t187 + t100 * s_q4)
-        + (t42 * c_q4 - t188 - (t188 + t25 * t171));
-    let t562 = t528 * t529 - t525 * t530
-        + p.iyy4
-            * (t82 * t560 - t61 * t194 - (t113 * t195 + t83 * t561)
-                - (t62 * t124 + t53 * t191));
-    let t563 = t40 * s_q4 + t169 + (t169 + t13 * t170)
-        - (t94 * c_q4 - t172 - (t172 + t71 * t171));
-    let t564 = t526 * t530 - t527 * t529
-        + p.ixx4
-            * (t183 * t192 - t123 * t124
-                + (t193 * t194 + t160 * t563 + (t122 * t195 + t159 * t178)));
-    let t565 = p.l4 * t563;
-    let t566 = p.m4 * (t168 - t565);
-    let t567 = t107 * c_q5 - t252 - (t252 + t53 * t244)
-        + (t253 + t183 * s_q5 + (t253 + t196 * t245));
-    let t568 = t269 + t198 * t245 + (t269 + s_q5 * t563)
-        - (t112 * c_q5 - t254 + (t82 * t244 - t254));
-    let t569 = c_q5 * t555 - t271 - (t271 + t83 * t244)
-        + (t197 * t245 - t255 - (t255 + t178 * s_q5));
-    let t570 = t531 * t533 - t532 * t534
-        + p.izz5
-            * (t258 * t266 + t267 * t567
-                + (t259 * t262 + t268 * t568 + (t270 * t569 - t260 * t264)));
-    let t571 = t534 * t535 - t531 * t536
-        + p.iyy5
-            * (t194 * t262 + t261 * t560 - (t195 * t264 + t263 * t561)
-                - (t124 * t266 + t191 * t265));
-    let t572 = t183 * c_q5 - t250 - (t250 + t196 * t244)
-        - (t107 * s_q5 + t251 + (t251 + t53 * t245));
-    let t573 = c_q5 * t563 - t256 - (t256 + t198 * t244)
-        - (t82 * t245 - t246 - (t246 + t112 * s_q5));
-    let t574 = t178 * c_q5 - t248 + (t197 * t244 - t248)
-        + (t257 + t83 * t245 + (t257 + s_q5 * t555));
-    let t575 = t532 * t536 - t533 * t535
-        + p.ixx5
-            * (t192 * t572 - t124 * t258
-                + (t194 * t259 + t160 * t573 + (t195 * t260 + t159 * t574)));
-    let t576 = t168 + (-T::lit(2.0)) * t565;
-    let t577 = p.l5 * t573;
-    let t578 = p.m5 * (t576 - t577);
-    let t579 = p.l5 * t574;
-    let t580 = p.g * p.m5 + p.m5 * (t247 + t579);
-    let t581 = t537 * t539 - t538 * t540
-        + p.izz6
-            * (t266 * t321 + t334 * t567
-                + (t262 * t323 + t335 * t568 + (t336 * t569 - t264 * t327)));
-    let t582 = c_q6 * t560 - t329 - (t329 + t160 * t311)
-        - (t330 + t268 * t312 + (t330 + s_q6 * t573));
-    let t583 = c_q6 * t561 - t331 - (t331 + t159 * t311)
-        + (t270 * t312 - t332 - (t332 + s_q6 * t574));
-    let t584 = t191 * c_q6 - t314 + (t192 * t311 - t314)
-        + (t333 + t267 * t312 + (t333 + s_q6 * t572));
-    let t585 = t540 * t541 - t537 * t542
-        + p.iyy6
-            * (t262 * t324 + t261 * t582 - (t264 * t328 + t263 * t583)
-                - (t266 * t322 + t265 * t584));
-    let t586 = c_q6 * t572 - t319 - (t319 + t267 * t311)
-        + (t192 * t312 - t313 - (t313 + t191 * s_q6));
-    let t587 = c_q6 * t573 - t315 - (t315 + t268 * t311)
-        + (t316 + t160 * t312 + (t316 + s_q6 * t560));
-    let t588 = t317 + t159 * t312 + (t317 + s_q6 * t561)
-        + (t270 * t311 - t318 + (c_q6 * t574 - t318));
-    let t589 = t538 * t542 - t539 * t541
-        + p.ixx6
-            * (t320 * t586 - t321 * t322
-                + (t323 * t324 + t325 * t587 + (t327 * t328 + t326 * t588)));
-    let t590 = t576 + (-T::lit(2.0)) * t577;
-    let t591 = p.l6 * t587;
-    let t592 = p.m6 * (t590 - t591);
-    let t593 = t247 + T::lit(2.0) * t579;
-    let t594 = p.l6 * t588;
-    let t595 = p.g * p.m6 + p.m6 * (t593 + t594);
-    let t596 = c_q7 * t567 - t389 - (t389 + t265 * t371)
-        + (t390 + t334 * t372 + (t390 + s_q7 * t586));
-    let t597 = c_q7 * t568 - t392 - (t392 + t261 * t371)
-        + (t393 + t335 * t372 + (t393 + s_q7 * t587));
-    let t598 = c_q7 * t569 - t395 - (t395 + t263 * t371)
-        + (t336 * t372 - t396 - (t396 + s_q7 * t588));
-    let t599 = t543 * t545 - t544 * t546
-        + p.izz7
-            * (t379 * t387 + t388 * t596
-                + (t380 * t383 + t391 * t597 + (t394 * t598 - t381 * t385)));
-    let t600 = t546 * t547 - t543 * t548
-        + p.iyy7
-            * (t324 * t383 + t382 * t582 - (t328 * t385 + t384 * t583)
-                - (t322 * t387 + t386 * t584));
-    let t601 = c_q7 * t586 - t377 - (t377 + t334 * t371)
-        - (t378 + t265 * t372 + (t378 + s_q7 * t567));
-    let t602 = c_q7 * t587 - t373 - (t373 + t335 * t371)
-        - (t374 + t261 * t372 + (t374 + s_q7 * t568));
-    let t603 = t375 - c_q7 * t588 - (t336 * t371 - t375)
-        - (t376 + t263 * t372 + (t376 + s_q7 * t569));
-    let t604 = t544 * t548 - t545 * t547
-        + p.ixx7
-            * (t320 * t601 - t322 * t379
-                + (t324 * t380 + t325 * t602 + (t328 * t381 - t326 * t603)));
-    let t605 = t590 + (-T::lit(2.0)) * t591;
-    let t606 = p.l7 * t602;
-    let t607 = p.m7 * (t605 - t606);
-    let t608 = t593 + T::lit(2.0) * t594;
-    let t609 = p.l7 * t603;
-    let t610 = p.g * p.m7 + p.m7 * (t608 - t609);
-    let t611 = t549 * t551 - t550 * t552
-        + p.izz8
-            * (t387 * t416 + t430 * t596
-                + (t383 * t418 + t431 * t597 + (t432 * t598 - t385 * t422)));
-    let t612 = t552 * t553 - t549 * t554
-        + p.iyy8
-            * (t383 * t419
-                + t382
-                    * (c_q8 * t582 - t424 - (t424 + t325 * t407)
-                        - (t425 + t391 * t408 + (t425 + s_q8 * t602)))
-                - (t385 * t423
-                    + t384
-                        * (c_q8 * t583 - t426 - (t426 + t326 * t407)
-                            + (t394 * t408 - t427 + (s_q8 * t603 - t427))))
-                - (t387 * t417
-                    + t386
-                        * (t320 * t407 - t428 + (c_q8 * t584 - t428)
-                            + (t429 + t388 * t408 + (t429 + s_q8 * t601)))));
-    let t613 = c_q8 * t601 - t413 - (t413 + t388 * t407)
-        + (t320 * t408 - t414 - (t414 + s_q8 * t584));
-    let t614 = c_q8 * t602 - t409 - (t409 + t391 * t407)
-        + (t410 + t325 * t408 + (t410 + s_q8 * t582));
-    let t615 = t411 + c_q8 * t603 - (t394 * t407 - t411)
-        - (t412 + t326 * t408 + (t412 + s_q8 * t583));
-    let t616 = t550 * t554 - t551 * t553
-        + p.ixx8
-            * (t415 * t613 - t416 * t417
-                + (t418 * t419 + t420 * t614 + (t422 * t423 - t421 * t615)));
-    let t617 = p.m8 * (t605 + (-T::lit(2.0)) * t606 - p.l8 * t614);
-    let t618 = p.g * p.m8 + p.m8 * (t608 + (-T::lit(2.0)) * t609 - p.l8 * t615);
-    let t619 = p.l5 * t572;
-    let t620 = p.m5 * (t249 - t619);
-    let t621 = t249 + (-T::lit(2.0)) * t619;
-    let t622 = p.l6 * t586;
-    let t623 = p.m6 * (t621 - t622);
-    let t624 = t621 + (-T::lit(2.0)) * t622;
-    let t625 = p.l7 * t601;
-    let t626 = p.m7 * (t624 - t625);
-    let t627 = p.m8 * (t624 + (-T::lit(2.0)) * t625 - p.l8 * t613);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = dq1 * s_q2;
+    let t9 = dq1 * c_q2;
+    let t10 = ddq1 * s_q2 + dq2 * t9;
+    let t11 = ddq1 * c_q2 - dq2 * t8;
+    let t12 = t7 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t16 = dq2 * p.ixx2;
+    let t17 = p.iyy2 * t8;
+    let t18 = p.izz2 * t9;
+    let t19 = dq2 * c_q3 + s_q3 * t8;
+    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t21 = dq3 + t9;
+    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
+    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t24 = ddq3 + t11;
+    let t25 = t1 * t9;
+    let t26 = dq2 * t1;
+    let t27 = t12 + t1 * t11 - t8 * t26;
+    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
+    let t29 = t8 * t25 + (t14 + ddq2 * t1);
+    let t30 = c_q3 * t27 + s_q3 * t28;
+    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t32 = p.l3 * t21;
+    let t33 = p.l3 * t19;
+    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
+    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t36 = p.ixx3 * t19;
+    let t37 = p.iyy3 * t20;
+    let t38 = p.izz3 * t21;
+    let t39 = c_q4 * t20 + s_q4 * t21;
+    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t41 = dq4 + t19;
+    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
+    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t44 = ddq4 + t22;
+    let t45 = t2 * t21;
+    let t46 = t2 * t19;
+    let t47 = t30 + t2 * t24 - t20 * t46;
+    let t48 = t31 + (t21 * t45 + t19 * t46);
+    let t49 = t20 * t45 + (t29 + t2 * t22);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
+    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t56 = p.ixx4 * t41;
+    let t57 = p.iyy4 * t39;
+    let t58 = p.izz4 * t40;
+    let t59 = c_q5 * t41 + s_q5 * t39;
+    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t61 = dq5 + t40;
+    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
+    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t64 = ddq5 + t43;
+    let t65 = t3 * t40;
+    let t66 = t3 * t41;
+    let t67 = t47 + t3 * t43 - t39 * t66;
+    let t68 = t50 + (t40 * t65 + t41 * t66);
+    let t69 = t39 * t65 + (t51 + t3 * t44);
+    let t70 = c_q5 * t67 + s_q5 * t68;
+    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t72 = p.l5 * t61;
+    let t73 = p.l5 * t59;
+    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
+    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t76 = p.ixx5 * t59;
+    let t77 = p.iyy5 * t60;
+    let t78 = p.izz5 * t61;
+    let t79 = c_q6 * t60 + s_q6 * t61;
+    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t81 = dq6 + t59;
+    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
+    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t84 = ddq6 + t62;
+    let t85 = t4 * t61;
+    let t86 = t4 * t59;
+    let t87 = t70 + t4 * t64 - t60 * t86;
+    let t88 = t71 + (t61 * t85 + t59 * t86);
+    let t89 = t60 * t85 + (t69 + t4 * t62);
+    let t90 = c_q6 * t88 - s_q6 * t89;
+    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t92 = p.l6 * t80;
+    let t93 = p.l6 * t81;
+    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
+    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t96 = p.ixx6 * t81;
+    let t97 = p.iyy6 * t79;
+    let t98 = p.izz6 * t80;
+    let t99 = c_q7 * t81 + s_q7 * t79;
+    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t101 = dq7 + t80;
+    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
+    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t104 = ddq7 + t83;
+    let t105 = t5 * t80;
+    let t106 = t5 * t81;
+    let t107 = t87 + t5 * t83 - t79 * t106;
+    let t108 = t90 + (t80 * t105 + t81 * t106);
+    let t109 = t79 * t105 + (t91 + t5 * t84);
+    let t110 = c_q7 * t107 + s_q7 * t108;
+    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t112 = p.l7 * t101;
+    let t113 = p.l7 * t99;
+    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
+    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t116 = p.ixx7 * t99;
+    let t117 = p.iyy7 * t100;
+    let t118 = p.izz7 * t101;
+    let t119 = c_q8 * t100 + s_q8 * t101;
+    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t121 = dq8 + t99;
+    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t123 = ddq8 + t102;
+    let t124 = t6 * t101;
+    let t125 = t6 * t99;
+    let t126 = t111 + (t101 * t124 + t99 * t125);
+    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t128 = p.l8 * t120;
+    let t129 = p.l8 * t121;
+    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
+    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
+    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t133 = p.ixx8 * t121;
+    let t134 = p.iyy8 * t119;
+    let t135 = p.izz8 * t120;
+    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
+        + (t120 * t133 - t121 * t135);
+    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
+    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
+    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t140 = t114 + t130;
+    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t142 = t139 - t115;
+    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
+        + (t137 - t6 * t139);
+    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
+    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
+        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
+    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t147 = t94 + t146;
+    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t149 = t142 - t95;
+    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
+        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
+    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
+    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
+        + (t145 + t5 * t146);
+    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t154 = t74 + t147;
+    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t156 = t153 - t75;
+    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
+        + (t150 - t4 * t153);
+    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
+    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
+        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
+    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t161 = t54 + t160;
+    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t163 = t156 - t55;
+    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
+        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
+    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
+    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
+        + (t159 + t3 * t160);
+    let t167 = s_q4 * t162 + c_q4 * t163;
+    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
+        + (t164 - t2 * t167);
+    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
+    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
+        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
+    let t171 = c_q3 * (t34 + t161)
+        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t8 + s_q1 * t6 + (c_q1 * t4 - t8)) * p.izz1
-                    + (t3 * (t5 * p.m1) + t0 * (t7 * p.m1 + p.m1 * p.g))
-                    + ((s_q1 * t10 + c_q1 * t12)
-                        * ((t6 * t10 + t2 * t15 + (t4 * t12 - t1 * t16)) * p.izz2
-                            + (t44 * t517 - t20 * t518))
-                        + ((t22 + t23) * t43 + (t9 + t11) * t46
-                            + (c_q1 * t25 + s_q1 * t13)
-                                * ((c_q1 * t40 - t2 * t18 - (t1 * t19 + s_q1 * t42))
-                                    * p.iyy2 + (t21 * t518 - t45 * t517))))
-                    + ((t48 * t82 + t71 * t83) * t556
-                        + ((t25 * t82 + t13 * t83) * t557
-                            + ((t49 + t63) * t114 + (t69 + t72) * t116
-                                + (t25 * t71 - t13 * t48) * t558)))
-                    + ((t82 * t197 - t83 * t198) * t559
-                        + ((t82 * t159 + t83 * t160) * t562
-                            + ((t128 * t160 + t138 * t159) * t564
-                                + ((t136 + t139) * t200 + (t125 - t129) * t566))))
-                    + ((t234 * t268 + t236 * t270) * t570
-                        + ((t159 * t261 + t160 * t263) * t571
-                            + ((t160 * t205 + t159 * t215) * t575
-                                + ((t203 - t206) * t578 + (t213 + t216) * t580))))
-                    + ((t234 * t335 + t236 * t336) * t581
-                        + ((t261 * t302 + t263 * t304) * t585
-                            + ((t276 * t325 - t286 * t326) * t589
-                                + ((t274 - t277) * t592 + (t284 - t287) * t595))))
-                    + ((t363 * t391 + t364 * t394) * t599
-                        + ((t302 * t382 + t304 * t384) * t600
-                            + ((t325 * t340 - t326 * t349) * t604
-                                + ((t339 - t341) * t607 + (t348 - t350) * t610))))
-                    + ((t363 * t431 + t364 * t432) * t611
-                        + ((t382 * (t302 * c_q8 - t340 * s_q8)
-                            - t384 * (t349 * s_q8 - t304 * c_q8)) * t612
-                            + ((t399 * t420 - t402 * t421) * t616
-                                + ((t339 + (-T::lit(2.0)) * t341 - p.l8 * t399) * t617
-                                    + (t348 + (-T::lit(2.0)) * t350 - p.l8 * t402) * t618)))),
-                t27 * (t38 * p.m2) + (t26 * t46 - t24 * t43)
-                    + (t20 * t45 - t21 * t44
-                        + p.ixx2
-                            * (c_q2 * t37 - t14 * t17
-                                + (t16 * t19 + t25 * t35 - (t15 * t18 + t13 * t31))))
-                    + ((t10 * t82 - t12 * t83 - s_q2 * t53) * t557
-                        + ((t78 - t80) * t115 + ((t64 - t66) * t114 + (t73 + t75) * t116)
-                            + (c_q2 * t79 + (t13 * t65 + t25 * t74)) * t558))
-                    + ((t84 * t196 + (t85 * t198 - t197 * t433)) * t559
-                        + ((t82 * t161 - t83 * t162 - t53 * t163) * t562
-                            + ((t152 * t192 + (t131 * t160 + t142 * t159)) * t564
-                                + ((t151 - t153) * t199
-                                    + ((t140 + t143) * t200 + (t130 - t132) * t566)))))
-                    + ((t237 * t267 + (t238 * t268 - t270 * t434)) * t570
-                        + ((t161 * t261 - t162 * t263 - t163 * t265) * t571
-                            + ((t192 * t225 + (t160 * t208 + t159 * t435)) * t575
-                                + ((t224 - t226) * t620
-                                    + ((t207 - t209) * t578 + (t217 + t436) * t580)))))
-                    + ((t237 * t334 + (t238 * t335 - t336 * t434)) * t581
-                        + ((t261 * t305 - t263 * t437 - t265 * t306) * t585
-                            + ((t293 * t320 + (t279 * t325 + t326 * t438)) * t589
-                                + ((t292 - t294) * t623
-                                    + ((t278 - t280) * t592 + (t439 + t440) * t595)))))
-                    + ((t365 * t388 + (t366 * t391 - t394 * t441)) * t599
-                        + ((t305 * t382 - t384 * t437 - t306 * t386) * t600
-                            + ((t320 * t355 + (t325 * t343 - t326 * t442)) * t604
-                                + ((t354 - t356) * t626
-                                    + ((t342 - t344) * t607 + (t443 - t444) * t610)))))
-                    + ((t365 * t430 + (t366 * t431 - t432 * t441)) * t611
-                        + ((t382 * (t305 * c_q8 - t343 * s_q8)
-                            - t384 * (c_q8 * t437 + s_q8 * t442)
-                            - t386 * (t306 * c_q8 + t355 * s_q8)) * t612
-                            + ((t404 * t415 + (t400 * t420 - t421 * t445)) * t616
-                                + ((t354 + (-T::lit(2.0)) * t356 - p.l8 * t404) * t627
-                                    + ((t342 + (-T::lit(2.0)) * t344 - p.l8 * t400) * t617
-                                        + (t443 + (-T::lit(2.0)) * t444 - p.l8 * t445) * t618))))),
-                t81 * t115 + (t68 * t114 + t77 * t116) + t556
-                    + ((t50 * t196 + (t86 * t197 - t87 * t198)) * t559
-                        + ((t53 * t166 + (t82 * t164 + t83 * t165)) * t562
-                            + ((t154 + t156) * t199
-                                + ((t144 + t146) * t200 + (t133 + t135) * t566))))
-                    + ((t239 * t267 + (t241 * t270 - t240 * t268)) * t570
-                        + ((t164 * t261 + t165 * t263 + t166 * t265) * t571
-                            + ((t160 * t211 + t159 * t219 - t192 * t228) * t575
-                                + ((t227 + t229) * t620
-                                    + ((t210 - t212) * t578 + (t218 + t220) * t580)))))
-                    + ((t239 * t334 + (t241 * t336 - t240 * t335)) * t581
-                        + ((t261 * t307 + t263 * t308 + t265 * t309) * t585
-                            + ((t296 * t320 + (t282 * t325 - t289 * t326)) * t589
-                                + ((t295 - t297) * t623
-                                    + ((t281 - t283) * t592 + (t288 - t290) * t595)))))
-                    + ((t367 * t388 + (t368 * t391 + t369 * t394)) * t599
-                        + ((t307 * t382 + t308 * t384 + t309 * t386) * t600
-                            + ((t320 * t358 + (t325 * t346 - t326 * t352)) * t604
-                                + ((t357 - t359) * t626
-                                    + ((t345 - t347) * t607 + (t351 - t353) * t610)))))
-                    + ((t367 * t430 + (t368 * t431 + t369 * t432)) * t611
-                        + ((t382 * (t307 * c_q8 - t346 * s_q8)
-                            - t384 * (t352 * s_q8 - t308 * c_q8)
-                            - t386 * (t358 * s_q8 - t309 * c_q8)) * t612
-                            + ((t405 * t415 + (t401 * t420 - t403 * t421)) * t616
-                                + ((t357 + (-T::lit(2.0)) * t359 - p.l8 * t405) * t627
-                                    + ((t345 + (-T::lit(2.0)) * t347 - p.l8 * t401) * t617
-                                        + (t351 + (-T::lit(2.0)) * t353 - p.l8 * t403) * t618))))),
-                t564 + (t150 * t200 - t446 * t566 - t158 * t199)
-                    + ((t192 * t231 + (t160 * t447 + t159 * t222)) * t575
-                        + ((t230 - t232) * t620
-                            + ((t448 - t449) * t578 + (t221 + t223) * t580))
-                        - (t198 * t261 + t263 * t450 + t167 * t265) * t571)
-                    + ((t242 * t334 + (t335 * t451 - t243 * t336)) * t581
-                        + ((t299 * t320 + (t325 * t452 + t326 * t453)) * t589
-                            + ((t298 - t300) * t623
-                                + ((t454 - t455) * t592 + (t291 + t456) * t595))
-                            - (t261 * t457 + t263 * t458 + t265 * t310) * t585))
-                    + ((t370 * t388 + (t391 * t459 - t394 * t460)) * t599
-                        + ((t320 * t361 + (t325 * t461 - t326 * t462)) * t604
-                            + ((t360 - t362) * t626
-                                + ((t463 - t464) * t607 + (t465 - t466) * t610))
-                            - (t382 * t457 + t384 * t458 + t310 * t386) * t600))
-                    + ((t370 * t430 + (t431 * t459 - t432 * t460)) * t611
-                        + ((t406 * t415 + (t420 * t467 - t421 * t468)) * t616
-                            + ((t360 + (-T::lit(2.0)) * t362 - p.l8 * t406) * t627
-                                + ((t463 + (-T::lit(2.0)) * t464 - p.l8 * t467) * t617
-                                    + (t465 + (-T::lit(2.0)) * t466 - p.l8 * t468) * t618))
-                            - (t382 * (c_q8 * t457 + s_q8 * t461)
-                                + t384 * (c_q8 * t458 + s_q8 * t462)
-                                + t386 * (t310 * c_q8 + t361 * s_q8)) * t612)),
-                t570 + (t508 * t620 + (t469 * t578 + t470 * t580))
-                    + ((t267 * t334 + (t268 * t335 + t270 * t336)) * t581
-                        + ((t261 * t471 + t263 * t472 + t265 * t473) * t585
-                            + ((t509 + t510) * t623
-                                + ((t474 + t476) * t592 + (t477 + t479) * t595))))
-                    + ((t388 * t481 + (t391 * t482 + t394 * t483)) * t599
-                        + ((t382 * t471 + t384 * t472 + t386 * t473) * t600
-                            + ((t511 + t512) * t626
-                                + ((t484 + t486) * t607 + (t487 + t489) * t610)
-                                - (t320 * t490 + (t325 * t485 - t326 * t488)) * t604)))
-                    + ((t430 * t481 + (t431 * t482 + t432 * t483)) * t611
-                        + ((t382 * (c_q8 * t471 + s_q8 * t485)
-                            + t384 * (c_q8 * t472 + s_q8 * t488)
-                            + t386 * (c_q8 * t473 + s_q8 * t490)) * t612
-                            + ((t415 * t491 + (t420 * t492 - t421 * t493)) * t616
-                                + ((t511 + T::lit(2.0) * t512 - p.l8 * t491) * t627
-                                    + ((t484 + T::lit(2.0) * t486 - p.l8 * t492) * t617
-                                        + (t487 + T::lit(2.0) * t489 - p.l8 * t493) * t618))))),
-                t589 - (t513 * t623 + (t494 * t592 - t495 * t595))
-                    + ((t320 * t496 + (t325 * t497 + t326 * t498)) * t604
-                        + ((t514 - t515) * t626
-                            + ((t499 - t500) * t607 + (t501 + t502) * t610))
-                        - (t335 * t382 + t336 * t384 + t334 * t386) * t600)
-                    + ((t430 * (t320 * s_q7)
-                        + (t431 * (t325 * s_q7) - t432 * (t326 * s_q7))) * t611
-                        + ((t415 * t503 + (t420 * t504 + t421 * t505)) * t616
-                            + ((t514 + (-T::lit(2.0)) * t515 - p.l8 * t503) * t627
-                                + ((t499 + (-T::lit(2.0)) * t500 - p.l8 * t504) * t617
-                                    + (t501 + T::lit(2.0) * t502 + p.l8 * t505) * t618))
-                            - (t382 * (t335 * c_q8 + s_q8 * t497)
-                                + t384 * (t336 * c_q8 - s_q8 * t498)
-                                + t386 * (t334 * c_q8 + s_q8 * t496)) * t612)),
-                t599 + (t516 * t626 + (t506 * t607 + t507 * t610))
-                    + ((t388 * t430 + (t391 * t431 + t394 * t432)) * t611
-                        + ((t382 * (t382 * s_q8) + t384 * (t384 * s_q8)
-                            + t386 * (t386 * s_q8)) * t612
-                            + ((T::lit(2.0) * t516 + p.l8 * (t386 * c_q8)) * t627
-                                + ((T::lit(2.0) * t506 + p.l8 * (t382 * c_q8)) * t617
-                                    + (T::lit(2.0) * t507 + p.l8 * (t384 * c_q8)) * t618)))),
-                t616 - (p.l8 * t415 * t627 + (p.l8 * t420 * t617 - p.l8 * t421 * t618)),
+                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
+                    + (s_q2
+                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
+                            + (s_q3 * t168 + c_q3 * t169))
+                        + c_q2
+                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
+                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
+                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
+                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
+                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                t170,
+                t164,
+                t159,
+                t150,
+                t145,
+                t137,
             ],
         ]),
     )
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 1720 additions, 2334 multiplications, 0 divisions, 8 sin_cos calls (4062 operations). Built from the structured form.
+/// Cost: 523 additions, 703 multiplications, 0 divisions, 8 sin_cos calls (1234 operations). Built from the recursive form (3988 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -4090,1395 +1354,979 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6, tau7, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = dq1 * t2;
-    let t5 = dq1 * t1;
-    let t6 = p.l1 * t4;
-    let t7 = p.l1 * t5;
-    let t8 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t9 = s_q1 * c_q2;
-    let t10 = t9 * p.l2;
-    let t11 = t8 + t10;
-    let t12 = c_q1 * c_q2;
-    let t13 = s_q1 * s_q2;
-    let t14 = s_q2 * dq2;
-    let t15 = t1 * c_q2 - s_q1 * t14;
-    let t16 = t2 * c_q2 + c_q1 * t14;
-    let t17 = c_q2 * dq2;
-    let t18 = t1 * s_q2 + s_q1 * t17;
-    let t19 = c_q1 * t17 - t2 * s_q2;
-    let t20 = c_q1 * t18 - s_q1 * t19;
-    let t21 = t2 * t9 + t1 * t12;
-    let t22 = T::lit(2.0) * t3;
-    let t23 = p.l2 * t12;
-    let t24 = t22 + t23;
-    let t25 = p.l2 * t13;
-    let t26 = c_q1 * s_q2;
-    let t27 = p.l2 * t26;
-    let t28 = c_q2 * p.l2;
-    let t29 = c_q1 * t26 + s_q1 * t13;
-    let t30 = s_q1 * t9 + c_q1 * t12;
-    let t31 = t1 * t14;
-    let t32 = dq2 * t17;
-    let t33 = t2 * t14;
-    let t34 = dq2 * t14;
-    let t35 = t1 * t17;
-    let t36 = t2 * t17;
-    let t37 = (-T::lit(2.0)) * t6;
-    let t38 = t31 + t4 * c_q2 + (t31 + s_q1 * t32);
-    let t39 = p.l2 * t38;
-    let t40 = T::lit(2.0) * t7;
-    let t41 = t5 * c_q2 - t33 + (c_q1 * t32 - t33);
-    let t42 = p.l2 * t41;
-    let t43 = p.l2 * t34;
-    let t44 = t35 - t4 * s_q2 + (t35 - s_q1 * t34);
-    let t45 = t36 + c_q1 * t34 + (t36 + t5 * s_q2);
-    let t46 = t20 * p.iyy2;
-    let t47 = t21 * p.izz2;
-    let t48 = (t37 - t39) * p.m2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t49 = s_q1 * s_q3;
-    let t50 = t12 * c_q3 - t49;
-    let t51 = p.l3 * t50;
-    let t52 = s_q2 * c_q3;
-    let t53 = c_q1 * c_q3;
-    let t54 = s_q1 * c_q3;
-    let t55 = s_q2 * s_q3;
-    let t56 = c_q3 * dq3;
-    let t57 = c_q1 * t56 - t2 * s_q3;
-    let t58 = s_q3 * dq3;
-    let t59 = t57 + (t15 * c_q3 - t9 * t58);
-    let t60 = t1 * s_q3 + s_q1 * t56;
-    let t61 = t16 * c_q3 + t12 * t58 + t60;
-    let t62 = t17 * c_q3 - s_q2 * t58;
-    let t63 = t2 * c_q3 + c_q1 * t58 + (c_q2 * t60 - t14 * t49);
-    let t64 = t17 * s_q3 + s_q2 * t56;
-    let t65 = t22 + T::lit(2.0) * t23;
-    let t66 = t51 + t65;
-    let t67 = (-T::lit(2.0)) * t25;
-    let t68 = t13 * c_q3;
-    let t69 = p.l3 * t68;
-    let t70 = t67 - t69;
-    let t71 = t53 - t9 * s_q3;
-    let t72 = p.l3 * t71;
-    let t73 = t8 + T::lit(2.0) * t10;
-    let t74 = c_q1 * s_q3;
-    let t75 = t9 * c_q3 + t74;
-    let t76 = p.l3 * t75;
-    let t77 = t73 + t76;
-    let t78 = T::lit(2.0) * t27;
-    let t79 = t26 * c_q3;
-    let t80 = p.l3 * t79;
-    let t81 = t78 + t80;
-    let t82 = t54 + t12 * s_q3;
-    let t83 = p.l3 * t82;
-    let t84 = (-T::lit(2.0)) * t28;
-    let t85 = c_q2 * c_q3;
-    let t86 = p.l3 * t85;
-    let t87 = t84 - t86;
-    let t88 = p.l3 * t55;
-    let t89 = t53 - c_q2 * t49;
-    let t90 = t54 + c_q2 * t74;
-    let t91 = c_q2 * s_q3;
-    let t92 = s_q2 * t49;
-    let t93 = c_q2 * t53 - t49;
-    let t94 = t74 + c_q2 * t54;
-    let t95 = dq3 * t58;
-    let t96 = t2 * t56;
-    let t97 = t15 * t58;
-    let t98 = dq3 * t56;
-    let t99 = t16 * t58;
-    let t100 = t1 * t56;
-    let t101 = t17 * t58;
-    let t102 = t17 * t56;
-    let t103 = t1 * t58;
-    let t104 = t14 * t57;
-    let t105 = t2 * t58;
-    let t106 = t14 * t60;
-    let t107 = t37 + (-T::lit(2.0)) * t39;
-    let t108 = t96 + c_q1 * t95 + (t96 + t5 * s_q3);
-    let t109 = t108 + (t97 + t38 * c_q3 + (t97 + t9 * t98));
-    let t110 = p.l3 * t109;
-    let t111 = t40 + T::lit(2.0) * t42;
-    let t112 = t100 - t4 * s_q3 + (t100 - s_q1 * t95);
-    let t113 = t41 * c_q3 - t99 + (t12 * t98 - t99) + t112;
-    let t114 = p.l3 * t113;
-    let t115 = T::lit(2.0) * t43;
-    let t116 = t101 + t34 * c_q3 + (t101 + s_q2 * t98);
-    let t117 = p.l3 * t116;
-    let t118 = t1 * c_q3 - s_q1 * t58 + (c_q2 * t57 - t14 * t74);
-    let t119 = t102 - t34 * s_q3 + (t102 - s_q2 * t95);
-    let t120 = t103 + t4 * c_q3 + (t103 + s_q1 * t98)
-        + (t104 + c_q2 * t108 + (t104 + t32 * t74));
-    let t121 = t5 * c_q3 - t105 + (c_q1 * t98 - t105)
-        + (c_q2 * t112 - t106 - (t106 + t32 * t49));
-    let t122 = (t107 - t110) * p.m3;
-    let t123 = (t115 + t117) * p.m3;
-    let t124 = t66 * p.m3;
-    let t125 = t77 * p.m3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t126 = s_q2 * s_q4;
-    let t127 = c_q2 * c_q4;
-    let t128 = s_q4 * dq4;
-    let t129 = c_q4 * dq4;
-    let t130 = t17 * s_q4 + s_q2 * t129;
-    let t131 = t50 * t128 + t61 * c_q4 + (c_q1 * t130 - t2 * t126);
-    let t132 = t62 * c_q4 - t52 * t128 + (c_q2 * t129 - t14 * s_q4);
-    let t133 = t14 * c_q4 + c_q2 * t128 + (c_q3 * t130 - t58 * t126);
-    let t134 = t65 + T::lit(2.0) * t51;
-    let t135 = t26 * s_q4;
-    let t136 = t50 * c_q4;
-    let t137 = t135 - t136;
-    let t138 = p.l4 * t137;
-    let t139 = t134 - t138;
-    let t140 = t67 + (-T::lit(2.0)) * t69;
-    let t141 = t9 * s_q4 + t68 * c_q4;
-    let t142 = p.l4 * t141;
-    let t143 = t140 - t142;
-    let t144 = T::lit(2.0) * t72;
-    let t145 = t71 * c_q4;
-    let t146 = p.l4 * t145;
-    let t147 = t144 + t146;
-    let t148 = t73 + T::lit(2.0) * t76;
-    let t149 = t75 * c_q4;
-    let t150 = t149 - s_q1 * t126;
-    let t151 = p.l4 * t150;
-    let t152 = t148 + t151;
-    let t153 = t78 + T::lit(2.0) * t80;
-    let t154 = c_q2 * s_q4;
-    let t155 = t79 * c_q4 + c_q1 * t154;
-    let t156 = p.l4 * t155;
-    let t157 = t153 + t156;
-    let t158 = T::lit(2.0) * t83;
-    let t159 = t82 * c_q4;
-    let t160 = p.l4 * t159;
-    let t161 = t158 + t160;
-    let t162 = t50 * s_q4;
-    let t163 = s_q2 * c_q4;
-    let t164 = t162 + c_q1 * t163;
-    let t165 = p.l4 * t164;
-    let t166 = t84 + (-T::lit(2.0)) * t86;
-    let t167 = t85 * c_q4 - t126;
-    let t168 = p.l4 * t167;
-    let t169 = t166 - t168;
-    let t170 = T::lit(2.0) * t88;
-    let t171 = t55 * c_q4;
-    let t172 = p.l4 * t171;
-    let t173 = t170 + t172;
-    let t174 = t127 - t52 * s_q4;
-    let t175 = p.l4 * t174;
-    let t176 = t162 + t26 * c_q4;
-    let t177 = t13 * c_q4 + t75 * s_q4;
-    let t178 = t9 * c_q4 - t68 * s_q4;
-    let t179 = t12 * c_q4 - t79 * s_q4;
-    let t180 = t163 + c_q3 * t154;
-    let t181 = t71 * s_q4;
-    let t182 = t82 * s_q4;
-    let t183 = s_q3 * t126;
-    let t184 = t154 + c_q3 * t163;
-    let t185 = t18 * t129;
-    let t186 = dq4 * t128;
-    let t187 = dq4 * t129;
-    let t188 = t59 * t128;
-    let t189 = t61 * t128;
-    let t190 = t17 * t129;
-    let t191 = t2 * t130;
-    let t192 = t62 * t128;
-    let t193 = t14 * t129;
-    let t194 = t18 * t128;
-    let t195 = t59 * t129;
-    let t196 = t61 * t129;
-    let t197 = t19 * t128;
-    let t198 = t14 * t128;
-    let t199 = t58 * t130;
-    let t200 = t107 + (-T::lit(2.0)) * t110;
-    let t201 = t185 + t44 * s_q4 + (t185 - t13 * t186)
-        + (t188 + t75 * t187 + (t188 + t109 * c_q4));
-    let t202 = p.l4 * t201;
-    let t203 = t111 + T::lit(2.0) * t114;
-    let t204 = t190 - t34 * s_q4 + (t190 - s_q2 * t186);
-    let t205 = t50 * t187 - t189 + (t113 * c_q4 - t189)
-        + (c_q1 * t204 - t191 - (t191 + t5 * t126));
-    let t206 = p.l4 * t205;
-    let t207 = t115 + T::lit(2.0) * t117;
-    let t208 = t192 + t116 * c_q4 + (t192 + t52 * t187)
-        + (t193 + c_q2 * t186 + (t193 + t32 * s_q4));
-    let t209 = p.l4 * t208;
-    let t210 = t127 - c_q3 * t126;
-    let t211 = t18 * s_q4 + t13 * t129 - (t59 * c_q4 - t75 * t128);
-    let t212 = t18 * c_q4 - t13 * t128 + (t59 * s_q4 + t75 * t129);
-    let t213 = t50 * t129 - t61 * s_q4 + (t19 * c_q4 - t26 * t128);
-    let t214 = t44 * c_q4 - t194 - (t194 + t13 * t187)
-        - (t75 * t186 - t195 - (t195 - t109 * s_q4));
-    let t215 = t196 + t50 * t186 + (t196 + t113 * s_q4)
-        + (t197 + t45 * c_q4 + (t197 + t26 * t187));
-    let t216 = t32 * c_q4 - t198 + (c_q2 * t187 - t198)
-        + (c_q3 * t204 - t199 - (t199 + t98 * t126));
-    let t217 = t52 * c_q4 + t154;
-    let t218 = t136 - c_q1 * t126;
-    let t219 = t13 * s_q4 - t149;
-    let t220 = (t200 - t202) * p.m4;
-    let t221 = (t207 + t209) * p.m4;
-    let t222 = t139 * p.m4;
-    let t223 = t152 * p.m4;
-    let t224 = t143 * p.m4;
-    let t225 = t157 * p.m4;
-    let t226 = t169 * p.m4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t227 = s_q5 * dq5;
-    let t228 = c_q5 * dq5;
-    let t229 = t134 + (-T::lit(2.0)) * t138;
-    let t230 = t90 * s_q5;
-    let t231 = t137 * c_q5 + t230;
-    let t232 = p.l5 * t231;
-    let t233 = t229 - t232;
-    let t234 = t140 + (-T::lit(2.0)) * t142;
-    let t235 = t141 * c_q5 - t92 * s_q5;
-    let t236 = p.l5 * t235;
-    let t237 = t234 - t236;
-    let t238 = t144 + T::lit(2.0) * t146;
-    let t239 = t94 * s_q5 - t145 * c_q5;
-    let t240 = p.l5 * t239;
-    let t241 = t238 - t240;
-    let t242 = t148 + T::lit(2.0) * t151;
-    let t243 = t89 * s_q5;
-    let t244 = t150 * c_q5 + t243;
-    let t245 = p.l5 * t244;
-    let t246 = t242 + t245;
-    let t247 = t153 + T::lit(2.0) * t156;
-    let t248 = t158 + T::lit(2.0) * t160;
-    let t249 = t159 * c_q5 + t93 * s_q5;
-    let t250 = p.l5 * t249;
-    let t251 = t248 + t250;
-    let t252 = T::lit(2.0) * t165;
-    let t253 = t164 * c_q5;
-    let t254 = p.l5 * t253;
-    let t255 = t252 + t254;
-    let t256 = t166 + (-T::lit(2.0)) * t168;
-    let t257 = t167 * c_q5 - t91 * s_q5;
-    let t258 = p.l5 * t257;
-    let t259 = t256 - t258;
-    let t260 = t170 + T::lit(2.0) * t172;
-    let t261 = t171 * c_q5 + t52 * s_q5;
-    let t262 = p.l5 * t261;
-    let t263 = t260 + t262;
-    let t264 = (-T::lit(2.0)) * t175;
-    let t265 = t174 * c_q5;
-    let t266 = p.l5 * t265;
-    let t267 = t264 - t266;
-    let t268 = t90 * c_q5;
-    let t269 = t137 * s_q5 - t268;
-    let t270 = t89 * c_q5;
-    let t271 = t270 - t150 * s_q5;
-    let t272 = t91 * c_q5 + t167 * s_q5;
-    let t273 = t141 * s_q5 + t92 * c_q5;
-    let t274 = t52 * c_q5 - t171 * s_q5;
-    let t275 = t145 * s_q5 + t94 * c_q5;
-    let t276 = t93 * c_q5 - t159 * s_q5;
-    let t277 = t174 * s_q5;
-    let t278 = t164 * s_q5;
-    let t279 = dq5 * t228;
-    let t280 = dq5 * t227;
-    let t281 = t63 * t228;
-    let t282 = t131 * t227;
-    let t283 = t132 * t227;
-    let t284 = t64 * t228;
-    let t285 = t64 * t227;
-    let t286 = t132 * t228;
-    let t287 = t63 * t227;
-    let t288 = t131 * t228;
-    let t289 = t200 + (-T::lit(2.0)) * t202;
-    let t290 = t211 * t227;
-    let t291 = t201 * c_q5 - t290 - (t290 + t219 * t279)
-        + (t281 + t89 * t280 + (t281 + t121 * s_q5));
-    let t292 = p.l5 * t291;
-    let t293 = t203 + T::lit(2.0) * t206;
-    let t294 = t118 * t228;
-    let t295 = t218 * t279 - t282 + (t205 * c_q5 - t282)
-        + (t294 - t90 * t280 + (t294 - t120 * s_q5));
-    let t296 = p.l5 * t295;
-    let t297 = t207 + T::lit(2.0) * t209;
-    let t298 = t283 + t208 * c_q5 + (t283 + t217 * t279)
-        + (t284 + t119 * s_q5 + (t284 - t55 * t280));
-    let t299 = p.l5 * t298;
-    let t300 = t132 * c_q5 - t217 * t227 - (t64 * s_q5 + t55 * t228);
-    let t301 = t211 * c_q5 - t219 * t227 - (t89 * t228 - t63 * s_q5);
-    let t302 = t131 * c_q5 + t218 * t227 + (t90 * t228 + t118 * s_q5);
-    let t303 = t270 + t219 * s_q5;
-    let t304 = t219 * t228 + t211 * s_q5 - (t63 * c_q5 + t89 * t227);
-    let t305 = t268 + t218 * s_q5;
-    let t306 = t118 * c_q5 - t90 * t227 + (t218 * t228 - t131 * s_q5);
-    let t307 = t55 * c_q5 + t217 * s_q5;
-    let t308 = t64 * c_q5 - t55 * t227 + (t132 * s_q5 + t217 * t228);
-    let t309 = t217 * c_q5 - t55 * s_q5;
-    let t310 = t119 * c_q5 - t285 - (t285 + t55 * t279)
-        + (t286 - t217 * t280 + (t286 - t208 * s_q5));
-    let t311 = t219 * c_q5 - t243;
-    let t312 = t211 * t228;
-    let t313 = t312 - t219 * t280 + (t312 + t201 * s_q5)
-        - (t89 * t279 - t287 + (t121 * c_q5 - t287));
-    let t314 = t218 * c_q5 - t230;
-    let t315 = t118 * t227;
-    let t316 = t120 * c_q5 + t315 + (t315 + t90 * t279)
-        + (t288 + t218 * t280 + (t288 + t205 * s_q5));
-    let t317 = (t289 - t292) * p.m5;
-    let t318 = (t297 + t299) * p.m5;
-    let t319 = t233 * p.m5;
-    let t320 = t246 * p.m5;
-    let t321 = t237 * p.m5;
-    let t322 = t259 * p.m5;
-    let t323 = t241 * p.m5;
-    let t324 = t251 * p.m5;
-    let t325 = t263 * p.m5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t326 = s_q6 * dq6;
-    let t327 = c_q6 * dq6;
-    let t328 = t229 + (-T::lit(2.0)) * t232;
-    let t329 = t176 * s_q6;
-    let t330 = t231 * c_q6 + t329;
-    let t331 = p.l6 * t330;
-    let t332 = t328 - t331;
-    let t333 = t234 + (-T::lit(2.0)) * t236;
-    let t334 = t235 * c_q6 + t178 * s_q6;
-    let t335 = p.l6 * t334;
-    let t336 = t333 - t335;
-    let t337 = t238 + (-T::lit(2.0)) * t240;
-    let t338 = t239 * c_q6 + t181 * s_q6;
-    let t339 = p.l6 * t338;
-    let t340 = t337 - t339;
-    let t341 = t242 + T::lit(2.0) * t245;
-    let t342 = t177 * s_q6;
-    let t343 = t342 - t244 * c_q6;
-    let t344 = p.l6 * t343;
-    let t345 = t341 - t344;
-    let t346 = t248 + T::lit(2.0) * t250;
-    let t347 = t182 * s_q6 - t249 * c_q6;
-    let t348 = p.l6 * t347;
-    let t349 = t346 - t348;
-    let t350 = t252 + T::lit(2.0) * t254;
-    let t351 = t256 + (-T::lit(2.0)) * t258;
-    let t352 = t257 * c_q6 - t180 * s_q6;
-    let t353 = p.l6 * t352;
-    let t354 = t351 - t353;
-    let t355 = t260 + T::lit(2.0) * t262;
-    let t356 = t183 * s_q6 - t261 * c_q6;
-    let t357 = p.l6 * t356;
-    let t358 = t355 - t357;
-    let t359 = t264 + (-T::lit(2.0)) * t266;
-    let t360 = t265 * c_q6 - t184 * s_q6;
-    let t361 = p.l6 * t360;
-    let t362 = t359 - t361;
-    let t363 = t176 * c_q6;
-    let t364 = t363 - t231 * s_q6;
-    let t365 = t177 * c_q6;
-    let t366 = t365 + t244 * s_q6;
-    let t367 = t178 * c_q6 - t235 * s_q6;
-    let t368 = t180 * c_q6 + t257 * s_q6;
-    let t369 = t181 * c_q6 - t239 * s_q6;
-    let t370 = t182 * c_q6 + t249 * s_q6;
-    let t371 = t183 * c_q6 + t261 * s_q6;
-    let t372 = t184 * c_q6 + t265 * s_q6;
-    let t373 = dq6 * t327;
-    let t374 = dq6 * t326;
-    let t375 = t133 * t327;
-    let t376 = t133 * t326;
-    let t377 = t289 + (-T::lit(2.0)) * t292;
-    let t378 = t301 * t326;
-    let t379 = t212 * t327;
-    let t380 = t291 * c_q6 - t378 - (t378 + t311 * t373)
-        + (t379 - t177 * t374 + (t379 + t214 * s_q6));
-    let t381 = p.l6 * t380;
-    let t382 = t293 + T::lit(2.0) * t296;
-    let t383 = t213 * t327;
-    let t384 = t302 * t326;
-    let t385 = t176 * t374 - t383 - (t383 - t215 * s_q6)
-        - (t314 * t373 - t384 + (t295 * c_q6 - t384));
-    let t386 = p.l6 * t385;
-    let t387 = t297 + T::lit(2.0) * t299;
-    let t388 = t300 * t326;
-    let t389 = t298 * c_q6 + t388 + (t388 + t309 * t373)
-        + (t375 + t210 * t374 + (t375 + t216 * s_q6));
-    let t390 = p.l6 * t389;
-    let t391 = t210 * c_q6 - t309 * s_q6;
-    let t392 = t300 * c_q6 - t309 * t326 + (t210 * t327 - t133 * s_q6);
-    let t393 = t133 * c_q6 + t210 * t326 + (t309 * t327 + t300 * s_q6);
-    let t394 = t301 * c_q6 - t311 * t326 + (t177 * t327 + t212 * s_q6);
-    let t395 = t212 * c_q6 - t177 * t326 - (t311 * t327 + t301 * s_q6);
-    let t396 = t365 - t311 * s_q6;
-    let t397 = t363 + t314 * s_q6;
-    let t398 = t176 * t327 + t213 * s_q6 + (t314 * t326 + t302 * c_q6);
-    let t399 = t213 * c_q6 - t176 * t326 + (t314 * t327 - t302 * s_q6);
-    let t400 = t212 * t326;
-    let t401 = t301 * t327;
-    let t402 = t214 * c_q6 - t400 - (t400 + t177 * t373)
-        - (t401 - t311 * t374 + (t401 + t291 * s_q6));
-    let t403 = t213 * t326;
-    let t404 = t302 * t327;
-    let t405 = t176 * t373 + t403 + (t403 + t215 * c_q6)
-        + (t314 * t374 + t404 + (t404 + t295 * s_q6));
-    let t406 = t300 * t327;
-    let t407 = t210 * t373 - t376 + (t216 * c_q6 - t376)
-        + (t406 - t309 * t374 + (t406 - t298 * s_q6));
-    let t408 = t309 * c_q6 + t210 * s_q6;
-    let t409 = t342 + t311 * c_q6;
-    let t410 = t314 * c_q6 - t329;
-    let t411 = (t377 - t381) * p.m6;
-    let t412 = (t387 + t390) * p.m6;
-    let t413 = t332 * p.m6;
-    let t414 = t345 * p.m6;
-    let t415 = t336 * p.m6;
-    let t416 = t354 * p.m6;
-    let t417 = t340 * p.m6;
-    let t418 = t349 * p.m6;
-    let t419 = t358 * p.m6;
-    let t420 = t362 * p.m6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t421 = s_q7 * dq7;
-    let t422 = c_q7 * dq7;
-    let t423 = t328 + (-T::lit(2.0)) * t331;
-    let t424 = t330 * c_q7 - t269 * s_q7;
-    let t425 = p.l7 * t424;
-    let t426 = t423 - t425;
-    let t427 = t333 + (-T::lit(2.0)) * t335;
-    let t428 = t334 * c_q7 - t273 * s_q7;
-    let t429 = p.l7 * t428;
-    let t430 = t427 - t429;
-    let t431 = t337 + (-T::lit(2.0)) * t339;
-    let t432 = t338 * c_q7 + t275 * s_q7;
-    let t433 = p.l7 * t432;
-    let t434 = t431 - t433;
-    let t435 = t341 + (-T::lit(2.0)) * t344;
-    let t436 = t343 * c_q7 - t271 * s_q7;
-    let t437 = p.l7 * t436;
-    let t438 = t435 - t437;
-    let t439 = t346 + (-T::lit(2.0)) * t348;
-    let t440 = t347 * c_q7 - t276 * s_q7;
-    let t441 = p.l7 * t440;
-    let t442 = t439 - t441;
-    let t443 = t351 + (-T::lit(2.0)) * t353;
-    let t444 = t352 * c_q7 - t272 * s_q7;
-    let t445 = p.l7 * t444;
-    let t446 = t443 - t445;
-    let t447 = t355 + (-T::lit(2.0)) * t357;
-    let t448 = t356 * c_q7 - t274 * s_q7;
-    let t449 = p.l7 * t448;
-    let t450 = t447 - t449;
-    let t451 = t359 + (-T::lit(2.0)) * t361;
-    let t452 = t360 * c_q7 - t277 * s_q7;
-    let t453 = p.l7 * t452;
-    let t454 = t451 - t453;
-    let t455 = t269 * c_q7 + t330 * s_q7;
-    let t456 = t271 * c_q7 + t343 * s_q7;
-    let t457 = t272 * c_q7 + t352 * s_q7;
-    let t458 = t273 * c_q7 + t334 * s_q7;
-    let t459 = t274 * c_q7 + t356 * s_q7;
-    let t460 = t338 * s_q7 - t275 * c_q7;
-    let t461 = t276 * c_q7 + t347 * s_q7;
-    let t462 = t277 * c_q7 + t360 * s_q7;
-    let t463 = dq7 * t422;
-    let t464 = dq7 * t421;
-    let t465 = t377 + (-T::lit(2.0)) * t381;
-    let t466 = t394 * t421;
-    let t467 = t304 * t422;
-    let t468 = t380 * c_q7 - t466 - (t466 + t409 * t463)
-        - (t467 - t303 * t464 + (t467 + t313 * s_q7));
-    let t469 = p.l7 * t468;
-    let t470 = t382 + (-T::lit(2.0)) * t386;
-    let t471 = t398 * t421;
-    let t472 = t306 * t422;
-    let t473 = t385 * c_q7 + t471 - (t410 * t463 - t471)
-        - (t472 - t305 * t464 + (t472 - t316 * s_q7));
-    let t474 = p.l7 * t473;
-    let t475 = t387 + T::lit(2.0) * t390;
-    let t476 = t392 * t421;
-    let t477 = t308 * t422;
-    let t478 = t389 * c_q7 + t476 + (t476 + t408 * t463)
-        + (t477 - t307 * t464 + (t477 + t310 * s_q7));
-    let t479 = p.l7 * t478;
-    let t480 = t392 * c_q7 - t408 * t421 - (t307 * t422 + t308 * s_q7);
-    let t481 = t394 * c_q7 - t409 * t421 - (t303 * t422 + t304 * s_q7);
-    let t482 = t398 * c_q7 + t410 * t421 + (t305 * t422 + t306 * s_q7);
-    let t483 = t303 * c_q7 + t409 * s_q7;
-    let t484 = t304 * c_q7 - t303 * t421 + (t409 * t422 + t394 * s_q7);
-    let t485 = t305 * c_q7 + t410 * s_q7;
-    let t486 = t306 * c_q7 - t305 * t421 + (t410 * t422 - t398 * s_q7);
-    let t487 = t307 * c_q7 + t408 * s_q7;
-    let t488 = t308 * c_q7 - t307 * t421 + (t408 * t422 + t392 * s_q7);
-    let t489 = t408 * c_q7 - t307 * s_q7;
-    let t490 = t308 * t421;
-    let t491 = t392 * t422;
-    let t492 = t310 * c_q7 - t490 - (t490 + t307 * t463)
-        + (t491 - t408 * t464 + (t491 - t389 * s_q7));
-    let t493 = t409 * c_q7 - t303 * s_q7;
-    let t494 = t304 * t421;
-    let t495 = t394 * t422;
-    let t496 = t313 * c_q7 - t494 - (t494 + t303 * t463)
-        + (t495 - t409 * t464 + (t495 + t380 * s_q7));
-    let t497 = t410 * c_q7 - t305 * s_q7;
-    let t498 = t306 * t421;
-    let t499 = t398 * t422;
-    let t500 = t385 * s_q7 - t499 - (t499 + t410 * t464)
-        - (t316 * c_q7 + t498 + (t498 + t305 * t463));
-    let t501 = (t465 - t469) * p.m7;
-    let t502 = (t475 + t479) * p.m7;
-    let t503 = t426 * p.m7;
-    let t504 = t438 * p.m7;
-    let t505 = t430 * p.m7;
-    let t506 = t446 * p.m7;
-    let t507 = t434 * p.m7;
-    let t508 = t442 * p.m7;
-    let t509 = t450 * p.m7;
-    let t510 = t454 * p.m7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t511 = s_q8 * dq8;
-    let t512 = c_q8 * dq8;
-    let t513 = t424 * c_q8 + t364 * s_q8;
-    let t514 = t423 + (-T::lit(2.0)) * t425 - p.l8 * t513;
-    let t515 = t428 * c_q8 + t367 * s_q8;
-    let t516 = t427 + (-T::lit(2.0)) * t429 - p.l8 * t515;
-    let t517 = t432 * c_q8 + t369 * s_q8;
-    let t518 = t431 + (-T::lit(2.0)) * t433 - p.l8 * t517;
-    let t519 = t436 * c_q8 + t366 * s_q8;
-    let t520 = t435 + (-T::lit(2.0)) * t437 - p.l8 * t519;
-    let t521 = t440 * c_q8 + t370 * s_q8;
-    let t522 = t439 + (-T::lit(2.0)) * t441 - p.l8 * t521;
-    let t523 = t444 * c_q8 - t368 * s_q8;
-    let t524 = t443 + (-T::lit(2.0)) * t445 - p.l8 * t523;
-    let t525 = t448 * c_q8 + t371 * s_q8;
-    let t526 = t447 + (-T::lit(2.0)) * t449 - p.l8 * t525;
-    let t527 = t452 * c_q8 - t372 * s_q8;
-    let t528 = t451 + (-T::lit(2.0)) * t453 - p.l8 * t527;
-    let t529 = dq8 * t512;
-    let t530 = dq8 * t511;
-    let t531 = t481 * t511;
-    let t532 = t395 * t512;
-    let t533 = t468 * c_q8 - t531 - (t531 + t493 * t529)
-        + (t532 - t396 * t530 + (t532 + t402 * s_q8));
-    let t534 = t482 * t511;
-    let t535 = t399 * t512;
-    let t536 = t473 * c_q8 + t534 - (t497 * t529 - t534)
-        + (t397 * t530 - t535 - (t535 - t405 * s_q8));
-    let t537 = t480 * t511;
-    let t538 = t393 * t512;
-    let t539 = t478 * c_q8 + t537 + (t537 + t489 * t529)
-        + (t391 * t530 + t538 + (t538 + t407 * s_q8));
-    let t540 = t391 * c_q8 - t489 * s_q8;
-    let t541 = t480 * c_q8 - t489 * t511 + (t391 * t512 - t393 * s_q8);
-    let t542 = t391 * t511 + t393 * c_q8 + (t489 * t512 + t480 * s_q8);
-    let t543 = t481 * c_q8 - t493 * t511 + (t396 * t512 + t395 * s_q8);
-    let t544 = t395 * c_q8 - t396 * t511 - (t493 * t512 + t481 * s_q8);
-    let t545 = t396 * c_q8 - t493 * s_q8;
-    let t546 = t397 * c_q8 + t497 * s_q8;
-    let t547 = t482 * c_q8 + t497 * t511 + (t397 * t512 + t399 * s_q8);
-    let t548 = t399 * c_q8 - t397 * t511 + (t497 * t512 - t482 * s_q8);
-    let t549 = t395 * t511;
-    let t550 = t481 * t512;
-    let t551 = t399 * t511;
-    let t552 = t482 * t512;
-    let t553 = t393 * t511;
-    let t554 = t480 * t512;
-    let t555 = t489 * c_q8 + t391 * s_q8;
-    let t556 = t493 * c_q8 + t396 * s_q8;
-    let t557 = t497 * c_q8 - t397 * s_q8;
-    let t558 = (t465 + (-T::lit(2.0)) * t469 - p.l8 * t533) * p.m8;
-    let t559 = (t475 + T::lit(2.0) * t479 + p.l8 * t539) * p.m8;
-    let t560 = t514 * p.m8;
-    let t561 = t520 * p.m8;
-    let t562 = t516 * p.m8;
-    let t563 = t524 * p.m8;
-    let t564 = t518 * p.m8;
-    let t565 = t522 * p.m8;
-    let t566 = t526 * p.m8;
-    let t567 = t528 * p.m8;
-    let t568 = t50 * t89 + t75 * t90;
-    let t569 = p.izz3 * t568;
-    let t570 = t26 * t89 + t13 * t90;
-    let t571 = p.iyy3 * t570;
-    let t572 = t26 * t75 - t13 * t50;
-    let t573 = p.ixx3 * t572;
-    let t574 = t89 * t218 - t90 * t219;
-    let t575 = p.izz4 * t574;
-    let t576 = t89 * t176 + t90 * t177;
-    let t577 = p.iyy4 * t576;
-    let t578 = t137 * t177 + t150 * t176;
-    let t579 = p.ixx4 * t578;
-    let t580 = t269 * t311 + t271 * t314;
-    let t581 = p.izz5 * t580;
-    let t582 = t176 * t303 + t177 * t305;
-    let t583 = p.iyy5 * t582;
-    let t584 = t177 * t231 + t176 * t244;
-    let t585 = p.ixx5 * t584;
-    let t586 = t269 * t409 + t271 * t410;
-    let t587 = p.izz6 * t586;
-    let t588 = t303 * t364 + t305 * t366;
-    let t589 = p.iyy6 * t588;
-    let t590 = t330 * t396 - t343 * t397;
-    let t591 = p.ixx6 * t590;
-    let t592 = t455 * t493 + t456 * t497;
-    let t593 = p.izz7 * t592;
-    let t594 = t364 * t483 + t366 * t485;
-    let t595 = p.iyy7 * t594;
-    let t596 = t396 * t424 - t397 * t436;
-    let t597 = p.ixx7 * t596;
-    let t598 = t455 * t556 + t456 * t557;
-    let t599 = p.izz8 * t598;
-    let t600 = t483 * (t364 * c_q8 - t424 * s_q8) - t485 * (t436 * s_q8 - t366 * c_q8);
-    let t601 = p.iyy8 * t600;
-    let t602 = t513 * t545 - t519 * t546;
-    let t603 = p.ixx8 * t602;
-    let t604 = t9 * t89 - t12 * t90 - s_q2 * t55;
-    let t605 = c_q2 * t85 + (t13 * t68 + t26 * t79);
-    let t606 = s_q2 * t74;
-    let t607 = t91 * t217 + (t92 * t219 - t218 * t606);
-    let t608 = t89 * t178 - t90 * t179 - t55 * t180;
-    let t609 = t167 * t210 + (t141 * t177 + t155 * t176);
-    let t610 = t155 * s_q5 + c_q5 * t606;
-    let t611 = t272 * t309 + (t273 * t311 - t314 * t610);
-    let t612 = t178 * t303 - t179 * t305 - t180 * t307;
-    let t613 = t155 * c_q5 - s_q5 * t606;
-    let t614 = t210 * t257 + (t177 * t235 + t176 * t613);
-    let t615 = p.l5 * t613;
-    let t616 = t247 + t615;
-    let t617 = t272 * t408 + (t273 * t409 - t410 * t610);
-    let t618 = t179 * c_q6 - s_q6 * t613;
-    let t619 = t303 * t367 - t305 * t618 - t307 * t368;
-    let t620 = t179 * s_q6 + c_q6 * t613;
-    let t621 = t352 * t391 + (t334 * t396 + t397 * t620);
-    let t622 = t247 + T::lit(2.0) * t615;
-    let t623 = p.l6 * t620;
-    let t624 = t622 + t623;
-    let t625 = c_q7 * t610 + s_q7 * t620;
-    let t626 = t457 * t489 + (t458 * t493 - t497 * t625);
-    let t627 = t367 * t483 - t485 * t618 - t368 * t487;
-    let t628 = s_q7 * t610 - c_q7 * t620;
-    let t629 = t391 * t444 + (t396 * t428 - t397 * t628);
-    let t630 = t622 + T::lit(2.0) * t623;
-    let t631 = p.l7 * t628;
-    let t632 = t630 - t631;
-    let t633 = t457 * t555 + (t458 * t556 - t557 * t625);
-    let t634 = t483 * (t367 * c_q8 - t428 * s_q8) - t485 * (c_q8 * t618 + s_q8 * t628)
-        - t487 * (t368 * c_q8 + t444 * s_q8);
-    let t635 = c_q8 * t628 - s_q8 * t618;
-    let t636 = t523 * t540 + (t515 * t545 - t546 * t635);
-    let t637 = t630 + (-T::lit(2.0)) * t631 - p.l8 * t635;
-    let t638 = t571 * t604 + (t70 * t124 + t81 * t125 + t573 * t605)
-        + (t575 * t607 + (t577 * t608 + (t143 * t222 + t157 * t223 + t579 * t609)))
-        + (t581 * t611 + (t583 * t612 + (t585 * t614 + (t237 * t319 + t320 * t616))))
-        + (t587 * t617 + (t589 * t619 + (t591 * t621 + (t336 * t413 + t414 * t624))))
-        + (t593 * t626 + (t595 * t627 + (t597 * t629 + (t430 * t503 + t504 * t632))))
-        + (t599 * t633 + (t601 * t634 + (t603 * t636 + (t516 * t560 + t561 * t637))));
-    let t639 = t52 * t217 + (t93 * t218 - t94 * t219);
-    let t640 = t55 * t183 + (t89 * t181 + t90 * t182);
-    let t641 = t274 * t309 + (t276 * t314 - t275 * t311);
-    let t642 = t181 * t303 + t182 * t305 + t183 * t307;
-    let t643 = t177 * t239 + t176 * t249 - t210 * t261;
-    let t644 = t274 * t408 + (t276 * t410 - t275 * t409);
-    let t645 = t303 * t369 + t305 * t370 + t307 * t371;
-    let t646 = t356 * t391 + (t338 * t396 - t347 * t397);
-    let t647 = t459 * t489 + (t460 * t493 + t461 * t497);
-    let t648 = t369 * t483 + t370 * t485 + t371 * t487;
-    let t649 = t391 * t448 + (t396 * t432 - t397 * t440);
-    let t650 = t459 * t555 + (t460 * t556 + t461 * t557);
-    let t651 = t483 * (t369 * c_q8 - t432 * s_q8) - t485 * (t440 * s_q8 - t370 * c_q8)
-        - t487 * (t448 * s_q8 - t371 * c_q8);
-    let t652 = t525 * t540 + (t517 * t545 - t521 * t546);
-    let t653 = t72 * t124 + t83 * t125 + t569
-        + (t575 * t639 + (t147 * t222 + t161 * t223 + t577 * t640))
-        + (t581 * t641 + (t583 * t642 + (t241 * t319 + t251 * t320 + t585 * t643)))
-        + (t587 * t644 + (t589 * t645 + (t340 * t413 + t349 * t414 + t591 * t646)))
-        + (t593 * t647 + (t595 * t648 + (t434 * t503 + t442 * t504 + t597 * t649)))
-        + (t599 * t650 + (t601 * t651 + (t518 * t560 + t522 * t561 + t603 * t652)));
-    let t654 = p.l4 * t177;
-    let t655 = t177 * c_q5;
-    let t656 = t210 * t265 + (t177 * t655 + t176 * t253);
-    let t657 = (-T::lit(2.0)) * t654;
-    let t658 = p.l5 * t655;
-    let t659 = t657 - t658;
-    let t660 = t136 - t135;
-    let t661 = t219 * t303 + t305 * t660 + t184 * t307;
-    let t662 = t177 * s_q5;
-    let t663 = t277 * t408 + (t409 * t662 - t278 * t410);
-    let t664 = c_q6 * t655 - t219 * s_q6;
-    let t665 = t253 * c_q6 + s_q6 * t660;
-    let t666 = t360 * t391 + (t396 * t664 + t397 * t665);
-    let t667 = t657 + (-T::lit(2.0)) * t658;
-    let t668 = p.l6 * t664;
-    let t669 = t667 - t668;
-    let t670 = p.l6 * t665;
-    let t671 = t350 + t670;
-    let t672 = t219 * c_q6 + s_q6 * t655;
-    let t673 = c_q6 * t660 - t253 * s_q6;
-    let t674 = t303 * t672 + t305 * t673 + t307 * t372;
-    let t675 = c_q7 * t662 + s_q7 * t664;
-    let t676 = t278 * c_q7 + s_q7 * t665;
-    let t677 = t462 * t489 + (t493 * t675 - t497 * t676);
-    let t678 = c_q7 * t664 - s_q7 * t662;
-    let t679 = t278 * s_q7 - c_q7 * t665;
-    let t680 = t391 * t452 + (t396 * t678 - t397 * t679);
-    let t681 = t667 + (-T::lit(2.0)) * t668;
-    let t682 = p.l7 * t678;
-    let t683 = t681 - t682;
-    let t684 = t350 + T::lit(2.0) * t670;
-    let t685 = p.l7 * t679;
-    let t686 = t684 - t685;
-    let t687 = t483 * t672 + t485 * t673 + t372 * t487;
-    let t688 = t462 * t555 + (t556 * t675 - t557 * t676);
-    let t689 = c_q8 * t678 - s_q8 * t672;
-    let t690 = c_q8 * t679 - s_q8 * t673;
-    let t691 = t527 * t540 + (t545 * t689 - t546 * t690);
-    let t692 = t681 + (-T::lit(2.0)) * t682 - p.l8 * t689;
-    let t693 = t684 + (-T::lit(2.0)) * t685 - p.l8 * t690;
-    let t694 = t483 * (c_q8 * t672 + s_q8 * t678) + t485 * (c_q8 * t673 + s_q8 * t679)
-        + t487 * (t372 * c_q8 + t452 * s_q8);
-    let t695 = t579 + (t165 * t223 - t222 * t654)
-        + (t585 * t656 + (t255 * t320 + t319 * t659) - t583 * t661)
-        + (t587 * t663 + (t591 * t666 + (t413 * t669 + t414 * t671) - t589 * t674))
-        + (t593 * t677 + (t597 * t680 + (t503 * t683 + t504 * t686) - t595 * t687))
-        + (t599 * t688 + (t603 * t691 + (t560 * t692 + t561 * t693) - t601 * t694));
-    let t696 = p.l5 * t303;
-    let t697 = p.l5 * t305;
-    let t698 = t309 * t408 + (t311 * t409 + t314 * t410);
-    let t699 = t303 * s_q6;
-    let t700 = t305 * s_q6;
-    let t701 = t307 * s_q6;
-    let t702 = t303 * t699 + t305 * t700 + t307 * t701;
-    let t703 = T::lit(2.0) * t696;
-    let t704 = t303 * c_q6;
-    let t705 = p.l6 * t704;
-    let t706 = t703 + t705;
-    let t707 = T::lit(2.0) * t697;
-    let t708 = t305 * c_q6;
-    let t709 = p.l6 * t708;
-    let t710 = t707 + t709;
-    let t711 = t307 * c_q6;
-    let t712 = t309 * c_q7 - s_q7 * t711;
-    let t713 = t311 * c_q7 - s_q7 * t704;
-    let t714 = t314 * c_q7 - s_q7 * t708;
-    let t715 = t489 * t712 + (t493 * t713 + t497 * t714);
-    let t716 = t483 * t699 + t485 * t700 + t487 * t701;
-    let t717 = t703 + T::lit(2.0) * t705;
-    let t718 = c_q7 * t704 + t311 * s_q7;
-    let t719 = p.l7 * t718;
-    let t720 = t717 + t719;
-    let t721 = t707 + T::lit(2.0) * t709;
-    let t722 = c_q7 * t708 + t314 * s_q7;
-    let t723 = p.l7 * t722;
-    let t724 = t721 + t723;
-    let t725 = c_q7 * t711 + t309 * s_q7;
-    let t726 = t391 * t725 + (t396 * t718 - t397 * t722);
-    let t727 = t555 * t712 + (t556 * t713 + t557 * t714);
-    let t728 = t483 * (c_q8 * t699 + s_q8 * t718) + t485 * (c_q8 * t700 + s_q8 * t722)
-        + t487 * (c_q8 * t701 + s_q8 * t725);
-    let t729 = s_q8 * t701 - c_q8 * t725;
-    let t730 = s_q8 * t699 - c_q8 * t718;
-    let t731 = s_q8 * t700 - c_q8 * t722;
-    let t732 = t540 * t729 + (t545 * t730 - t546 * t731);
-    let t733 = t717 + T::lit(2.0) * t719 - p.l8 * t730;
-    let t734 = t721 + T::lit(2.0) * t723 - p.l8 * t731;
-    let t735 = t581 + (t319 * t696 + t320 * t697)
-        + (t587 * t698 + (t589 * t702 + (t413 * t706 + t414 * t710)))
-        + (t593 * t715 + (t595 * t716 + (t503 * t720 + t504 * t724 - t597 * t726)))
-        + (t599 * t727 + (t601 * t728 + (t603 * t732 + (t560 * t733 + t561 * t734))));
-    let t736 = p.l6 * t396;
-    let t737 = p.l6 * t397;
-    let t738 = t391 * c_q7;
-    let t739 = t396 * c_q7;
-    let t740 = t397 * c_q7;
-    let t741 = t391 * t738 + (t396 * t739 + t397 * t740);
-    let t742 = (-T::lit(2.0)) * t736;
-    let t743 = p.l7 * t739;
-    let t744 = t742 - t743;
-    let t745 = T::lit(2.0) * t737;
-    let t746 = p.l7 * t740;
-    let t747 = t745 + t746;
-    let t748 = t409 * t483 + t410 * t485 + t408 * t487;
-    let t749 = t555 * (t391 * s_q7) + (t556 * (t396 * s_q7) - t557 * (t397 * s_q7));
-    let t750 = c_q8 * t738 - t408 * s_q8;
-    let t751 = c_q8 * t739 - t409 * s_q8;
-    let t752 = c_q8 * t740 + t410 * s_q8;
-    let t753 = t540 * t750 + (t545 * t751 + t546 * t752);
-    let t754 = t742 + (-T::lit(2.0)) * t743 - p.l8 * t751;
-    let t755 = t745 + T::lit(2.0) * t746 + p.l8 * t752;
-    let t756 = t483 * (t409 * c_q8 + s_q8 * t739) + t485 * (t410 * c_q8 - s_q8 * t740)
-        + t487 * (t408 * c_q8 + s_q8 * t738);
-    let t757 = t591 - (t413 * t736 - t414 * t737)
-        + (t597 * t741 + (t503 * t744 + t504 * t747) - t595 * t748)
-        + (t599 * t749 + (t603 * t753 + (t560 * t754 + t561 * t755) - t601 * t756));
-    let t758 = p.l7 * t483;
-    let t759 = p.l7 * t485;
-    let t760 = t489 * t555 + (t493 * t556 + t497 * t557);
-    let t761 = t483 * (t483 * s_q8) + t485 * (t485 * s_q8) + t487 * (t487 * s_q8);
-    let t762 = T::lit(2.0) * t758 + p.l8 * (t483 * c_q8);
-    let t763 = T::lit(2.0) * t759 + p.l8 * (t485 * c_q8);
-    let t764 = t593 + (t503 * t758 + t504 * t759)
-        + (t599 * t760 + (t601 * t761 + (t560 * t762 + t561 * t763)));
-    let t765 = p.l8 * t545;
-    let t766 = p.l8 * t546;
-    let t767 = t603 - (t560 * t765 - t561 * t766);
-    let t768 = p.izz4 * t607;
-    let t769 = p.iyy4 * t608;
-    let t770 = p.ixx4 * t609;
-    let t771 = p.izz5 * t611;
-    let t772 = p.iyy5 * t612;
-    let t773 = p.ixx5 * t614;
-    let t774 = p.m5 * t616;
-    let t775 = p.izz6 * t617;
-    let t776 = p.iyy6 * t619;
-    let t777 = p.ixx6 * t621;
-    let t778 = p.m6 * t624;
-    let t779 = p.izz7 * t626;
-    let t780 = p.iyy7 * t627;
-    let t781 = p.ixx7 * t629;
-    let t782 = p.m7 * t632;
-    let t783 = p.izz8 * t633;
-    let t784 = p.iyy8 * t634;
-    let t785 = p.ixx8 * t636;
-    let t786 = p.m8 * t637;
-    let t787 = t639 * t768 + (t173 * t226 + (t147 * t224 + t161 * t225) + t640 * t769)
-        + (t641 * t771
-            + (t642 * t772
-                + (t643 * t773 + (t263 * t322 + (t241 * t321 + t251 * t774)))))
-        + (t644 * t775
-            + (t645 * t776
-                + (t646 * t777 + (t358 * t416 + (t340 * t415 + t349 * t778)))))
-        + (t647 * t779
-            + (t648 * t780
-                + (t649 * t781 + (t450 * t506 + (t434 * t505 + t442 * t782)))))
-        + (t650 * t783
-            + (t651 * t784
-                + (t652 * t785 + (t526 * t563 + (t518 * t562 + t522 * t786)))));
-    let t788 = t770 + (t165 * t225 - t224 * t654 - t175 * t226)
-        + (t656 * t773 + (t267 * t322 + (t321 * t659 + t255 * t774)) - t661 * t772)
-        + (t663 * t775
-            + (t666 * t777 + (t362 * t416 + (t415 * t669 + t671 * t778)) - t674 * t776))
-        + (t677 * t779
-            + (t680 * t781 + (t454 * t506 + (t505 * t683 + t686 * t782)) - t687 * t780))
-        + (t688 * t783
-            + (t691 * t785 + (t528 * t563 + (t562 * t692 + t693 * t786)) - t694 * t784));
-    let t789 = p.l5 * t307;
-    let t790 = T::lit(2.0) * t789;
-    let t791 = p.l6 * t711;
-    let t792 = t790 + t791;
-    let t793 = t790 + T::lit(2.0) * t791;
-    let t794 = p.l7 * t725;
-    let t795 = t793 + t794;
-    let t796 = t793 + T::lit(2.0) * t794 - p.l8 * t729;
-    let t797 = t771 + (t322 * t789 + (t321 * t696 + t697 * t774))
-        + (t698 * t775 + (t702 * t776 + (t416 * t792 + (t415 * t706 + t710 * t778))))
-        + (t715 * t779
-            + (t716 * t780 + (t506 * t795 + (t505 * t720 + t724 * t782) - t726 * t781)))
-        + (t727 * t783
-            + (t728 * t784
-                + (t732 * t785 + (t563 * t796 + (t562 * t733 + t734 * t786)))));
-    let t798 = p.l6 * t391;
-    let t799 = (-T::lit(2.0)) * t798;
-    let t800 = p.l7 * t738;
-    let t801 = t799 - t800;
-    let t802 = t799 + (-T::lit(2.0)) * t800 - p.l8 * t750;
-    let t803 = t777 - (t416 * t798 + (t415 * t736 - t737 * t778))
-        + (t741 * t781 + (t506 * t801 + (t505 * t744 + t747 * t782)) - t748 * t780)
-        + (t749 * t783
-            + (t753 * t785 + (t563 * t802 + (t562 * t754 + t755 * t786)) - t756 * t784));
-    let t804 = p.l7 * t487;
-    let t805 = T::lit(2.0) * t804 + p.l8 * (t487 * c_q8);
-    let t806 = t779 + (t506 * t804 + (t505 * t758 + t759 * t782))
-        + (t760 * t783 + (t761 * t784 + (t563 * t805 + (t562 * t762 + t763 * t786))));
-    let t807 = p.l8 * t540;
-    let t808 = t785 - (t563 * t807 + (t562 * t765 - t766 * t786));
-    let t809 = p.izz5 * t641;
-    let t810 = p.iyy5 * t642;
-    let t811 = p.ixx5 * t643;
-    let t812 = p.izz6 * t644;
-    let t813 = p.iyy6 * t645;
-    let t814 = p.ixx6 * t646;
-    let t815 = p.izz7 * t647;
-    let t816 = p.iyy7 * t648;
-    let t817 = p.ixx7 * t649;
-    let t818 = p.izz8 * t650;
-    let t819 = p.iyy8 * t651;
-    let t820 = p.ixx8 * t652;
-    let t821 = t656 * t811 + (t267 * t325 + (t255 * t324 + t323 * t659)) - t661 * t810
-        + (t663 * t812
-            + (t666 * t814 + (t362 * t419 + (t417 * t669 + t418 * t671)) - t674 * t813))
-        + (t677 * t815
-            + (t680 * t817 + (t454 * t509 + (t507 * t683 + t508 * t686)) - t687 * t816))
-        + (t688 * t818
-            + (t691 * t820 + (t528 * t566 + (t564 * t692 + t565 * t693)) - t694 * t819));
-    let t822 = t809 + (t325 * t789 + (t323 * t696 + t324 * t697))
-        + (t698 * t812 + (t702 * t813 + (t419 * t792 + (t417 * t706 + t418 * t710))))
-        + (t715 * t815
-            + (t716 * t816 + (t509 * t795 + (t507 * t720 + t508 * t724) - t726 * t817)))
-        + (t727 * t818
-            + (t728 * t819
-                + (t732 * t820 + (t566 * t796 + (t564 * t733 + t565 * t734)))));
-    let t823 = t814 - (t419 * t798 + (t417 * t736 - t418 * t737))
-        + (t741 * t817 + (t509 * t801 + (t507 * t744 + t508 * t747)) - t748 * t816)
-        + (t749 * t818
-            + (t753 * t820 + (t566 * t802 + (t564 * t754 + t565 * t755)) - t756 * t819));
-    let t824 = t815 + (t509 * t804 + (t507 * t758 + t508 * t759))
-        + (t760 * t818 + (t761 * t819 + (t566 * t805 + (t564 * t762 + t565 * t763))));
-    let t825 = t820 - (t566 * t807 + (t564 * t765 - t565 * t766));
-    let t826 = p.izz6 * t663;
-    let t827 = p.iyy6 * t674;
-    let t828 = p.ixx6 * t666;
-    let t829 = p.m6 * t669;
-    let t830 = p.m6 * t671;
-    let t831 = p.izz7 * t677;
-    let t832 = p.iyy7 * t687;
-    let t833 = p.ixx7 * t680;
-    let t834 = p.m7 * t683;
-    let t835 = p.m7 * t686;
-    let t836 = p.izz8 * t688;
-    let t837 = p.iyy8 * t694;
-    let t838 = p.ixx8 * t691;
-    let t839 = p.m8 * t692;
-    let t840 = p.m8 * t693;
-    let t841 = t698 * t826 + (t420 * t792 + (t706 * t829 + t710 * t830) - t702 * t827)
-        + (t715 * t831
-            + (t510 * t795 + (t720 * t834 + t724 * t835) - t726 * t833 - t716 * t832))
-        + (t727 * t836
-            + (t732 * t838 + (t567 * t796 + (t733 * t839 + t734 * t840)) - t728 * t837));
-    let t842 = t828 - (t420 * t798 + (t736 * t829 - t737 * t830))
-        + (t748 * t832 + (t741 * t833 + (t510 * t801 + (t744 * t834 + t747 * t835))))
-        + (t749 * t836
-            + (t756 * t837
-                + (t753 * t838 + (t567 * t802 + (t754 * t839 + t755 * t840)))));
-    let t843 = t831 + (t510 * t804 + (t758 * t834 + t759 * t835))
-        + (t760 * t836 + (t567 * t805 + (t762 * t839 + t763 * t840) - t761 * t837));
-    let t844 = t838 - (t567 * t807 + (t765 * t839 - t766 * t840));
-    let t845 = p.izz7 * t715;
-    let t846 = p.iyy7 * t716;
-    let t847 = p.ixx7 * t726;
-    let t848 = p.m7 * t795;
-    let t849 = p.m7 * t720;
-    let t850 = p.m7 * t724;
-    let t851 = p.izz8 * t727;
-    let t852 = p.iyy8 * t728;
-    let t853 = p.ixx8 * t732;
-    let t854 = p.m8 * t796;
-    let t855 = p.m8 * t733;
-    let t856 = p.m8 * t734;
-    let t857 = t801 * t848 + (t744 * t849 + t747 * t850) - t741 * t847 - t748 * t846
-        + (t749 * t851
-            + (t753 * t853 + (t802 * t854 + (t754 * t855 + t755 * t856)) - t756 * t852));
-    let t858 = t845 + (t804 * t848 + (t758 * t849 + t759 * t850))
-        + (t760 * t851 + (t761 * t852 + (t805 * t854 + (t762 * t855 + t763 * t856))));
-    let t859 = t853 - (t807 * t854 + (t765 * t855 - t766 * t856));
-    let t860 = p.izz8 * t749;
-    let t861 = p.iyy8 * t756;
-    let t862 = p.ixx8 * t753;
-    let t863 = p.m8 * t802;
-    let t864 = p.m8 * t754;
-    let t865 = p.m8 * t755;
-    let t866 = t760 * t860 + (t805 * t863 + (t762 * t864 + t763 * t865) - t761 * t861);
-    let t867 = t862 - (t807 * t863 + (t765 * t864 - t766 * t865));
-    let t868 = c_q2 * t17 + (t16 * t26 - t13 * t15);
-    let t869 = p.ixx2 * t868;
-    let t870 = c_q2 * t62 + (t26 * t61 - t13 * t59);
-    let t871 = t18 * t89 - t19 * t90 - t14 * t55;
-    let t872 = p.iyy3 * t871;
-    let t873 = p.ixx3 * t870;
-    let t874 = t52 * t64 + (t50 * t118 + t63 * t75);
-    let t875 = p.izz3 * t874;
-    let t876 = (t44 * t89 - t18 * t63 - (t19 * t118 - t45 * t90)
-        - (t14 * t64 + t32 * t55)) * p.iyy3 + (t873 * t874 - t870 * t875);
-    let t877 = t132 * t210 + (t177 * t211 + t131 * t176);
-    let t878 = t89 * t212 - t90 * t213 - t55 * t133;
-    let t879 = p.iyy4 * t878;
-    let t880 = p.ixx4 * t877;
-    let t881 = t64 * t217 + (t118 * t218 - t63 * t219);
-    let t882 = p.izz4 * t881;
-    let t883 = (t89 * t214 - t63 * t212 - (t118 * t213 - t90 * t215)
-        - (t64 * t133 + t55 * t216)) * p.iyy4 + (t880 * t881 - t877 * t882);
-    let t884 = t210 * t300 + (t177 * t301 + t176 * t302);
-    let t885 = t212 * t303 - t213 * t305 - t133 * t307;
-    let t886 = p.iyy5 * t885;
-    let t887 = p.ixx5 * t884;
-    let t888 = t308 * t309 + (t304 * t311 + t306 * t314);
-    let t889 = p.izz5 * t888;
-    let t890 = (t214 * t303 + t212 * t304 - (t213 * t306 - t215 * t305)
-        - (t216 * t307 + t133 * t308)) * p.iyy5 + (t887 * t888 - t884 * t889);
-    let t891 = t391 * t392 + (t394 * t396 + t397 * t398);
-    let t892 = t303 * t395 - t305 * t399 - t307 * t393;
-    let t893 = p.iyy6 * t892;
-    let t894 = p.ixx6 * t891;
-    let t895 = t308 * t408 + (t304 * t409 + t306 * t410);
-    let t896 = p.izz6 * t895;
-    let t897 = (t304 * t395 + t303 * t402 - (t306 * t399 - t305 * t405)
-        - (t308 * t393 + t307 * t407)) * p.iyy6 + (t894 * t895 - t891 * t896);
-    let t898 = t391 * t480 + (t396 * t481 + t397 * t482);
-    let t899 = t395 * t483 - t399 * t485 - t393 * t487;
-    let t900 = p.iyy7 * t899;
-    let t901 = p.ixx7 * t898;
-    let t902 = t488 * t489 + (t484 * t493 + t486 * t497);
-    let t903 = p.izz7 * t902;
-    let t904 = (t402 * t483 + t395 * t484 - (t399 * t486 - t405 * t485)
-        - (t407 * t487 + t393 * t488)) * p.iyy7 + (t901 * t902 - t898 * t903);
-    let t905 = t540 * t541 + (t543 * t545 + t546 * t547);
-    let t906 = t483 * t544 - t485 * t548 - t487 * t542;
-    let t907 = p.iyy8 * t906;
-    let t908 = p.ixx8 * t905;
-    let t909 = (t492 * t555 + t488 * t541
-        + (t496 * t556 + t484 * t543 + (t500 * t557 - t486 * t547))) * p.izz8
-        + (t905 * t907 - t906 * t908);
-    let t910 = t488 * t555 + (t484 * t556 + t486 * t557);
-    let t911 = p.izz8 * t910;
-    let t912 = (t484 * t544
-        + t483
-            * (t402 * c_q8 - t549 - (t549 + t396 * t529)
-                - (t550 - t493 * t530 + (t550 + t468 * s_q8)))
-        - (t486 * t548
-            + t485
-                * (t473 * s_q8 - t552 - (t552 + t497 * t530)
-                    - (t397 * t529 + t551 + (t551 + t405 * c_q8))))
-        - (t488 * t542
-            + t487
-                * (t391 * t529 - t553 + (t407 * c_q8 - t553)
-                    + (t554 - t489 * t530 + (t554 - t478 * s_q8))))) * p.iyy8
-        + (t908 * t910 - t905 * t911);
-    let t913 = (t40 + t42) * p.m2 + p.g * p.m2;
-    let t914 = tau3
-        - ((t62 * t64 + t52 * t119
-            + (t59 * t63 + t75 * t121 - (t50 * t120 + t61 * t118))) * p.izz3
-            + (t870 * t872 - t871 * t873));
-    let t915 = tau4
-        + ((t19 * t61 + t26 * t113 - (t18 * t59 - t13 * t109)
-            - (t14 * t62 + c_q2 * t116)) * p.ixx3 + (t871 * t875 - t872 * t874));
-    let t916 = (t111 + t114) * p.m3 + p.g * p.m3;
-    let t917 = tau5
-        + ((t64 * t132 + t119 * t217
-            - (t120 * t218 + t118 * t131 + (t121 * t219 + t63 * t211))) * p.izz4
-            + (t877 * t879 - t878 * t880));
-    let t918 = tau4
-        - ((t211 * t212 + t177 * t201 + (t176 * t205 + t131 * t213)
-            - (t132 * t133 + t208 * t210)) * p.ixx4 + (t878 * t882 - t879 * t881));
-    let t919 = (t203 + t206) * p.m4 + p.g * p.m4;
-    let t920 = tau5
-        - ((t300 * t308 + t309 * t310
-            + (t301 * t304 + t311 * t313 - (t314 * t316 + t302 * t306))) * p.izz5
-            + (t884 * t886 - t885 * t887));
-    let t921 = tau6
-        + ((t212 * t301 + t177 * t291 + (t176 * t295 + t213 * t302)
-            - (t210 * t298 + t133 * t300)) * p.ixx5 + (t885 * t889 - t886 * t888));
-    let t922 = (t293 + t296) * p.m5 + p.g * p.m5;
-    let t923 = tau7
-        + ((t310 * t408 + t308 * t392
-            + (t313 * t409 + t304 * t394 - (t316 * t410 + t306 * t398))) * p.izz6
-            + (t891 * t893 - t892 * t894));
-    let t924 = tau6
-        - ((t394 * t395 + t380 * t396 + (t398 * t399 - t385 * t397)
-            - (t389 * t391 + t392 * t393)) * p.ixx6 + (t892 * t896 - t893 * t895));
-    let t925 = (t382 - t386) * p.m6 + p.g * p.m6;
-    let t926 = tau7
-        - ((t480 * t488 + t489 * t492
-            + (t481 * t484 + t493 * t496 + (t497 * t500 - t482 * t486))) * p.izz7
-            + (t898 * t900 - t899 * t901));
-    let t927 = tau8
-        + ((t395 * t481 + t396 * t468 + (t399 * t482 - t397 * t473)
-            - (t391 * t478 + t393 * t480)) * p.ixx7 + (t899 * t903 - t900 * t902));
-    let t928 = (t470 - t474) * p.m7 + p.g * p.m7;
-    let t929 = tau8
-        - ((t543 * t544 + t533 * t545 + (t547 * t548 - t536 * t546)
-            - (t539 * t540 + t541 * t542)) * p.ixx8 + (t906 * t911 - t907 * t910));
-    let t930 = (t470 + (-T::lit(2.0)) * t474 - p.l8 * t536) * p.m8 + p.g * p.m8;
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = dq1 * s_q2;
+    let t9 = dq1 * c_q2;
+    let t10 = dq2 * t9;
+    let t11 = dq2 * t8;
+    let t12 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t13 = s_q2 * t12;
+    let t14 = dq2 * p.ixx2;
+    let t15 = p.iyy2 * t8;
+    let t16 = p.izz2 * t9;
+    let t17 = dq2 * c_q3 + s_q3 * t8;
+    let t18 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = dq3 + t9;
+    let t20 = t1 * t9;
+    let t21 = dq2 * t1;
+    let t22 = c_q2 * t12 + (t9 * t20 + dq2 * t21);
+    let t23 = p.l3 * t19;
+    let t24 = p.l3 * t17;
+    let t25 = p.ixx3 * t17;
+    let t26 = p.iyy3 * t18;
+    let t27 = p.izz3 * t19;
+    let t28 = c_q4 * t18 + s_q4 * t19;
+    let t29 = c_q4 * t19 - s_q4 * t18;
+    let t30 = dq4 + t17;
+    let t31 = t2 * t19;
+    let t32 = t2 * t17;
+    let t33 = p.l4 * t29;
+    let t34 = p.l4 * t30;
+    let t35 = p.ixx4 * t30;
+    let t36 = p.iyy4 * t28;
+    let t37 = p.izz4 * t29;
+    let t38 = c_q5 * t30 + s_q5 * t28;
+    let t39 = c_q5 * t28 - s_q5 * t30;
+    let t40 = dq5 + t29;
+    let t41 = t3 * t29;
+    let t42 = t3 * t30;
+    let t43 = p.l5 * t40;
+    let t44 = p.l5 * t38;
+    let t45 = p.ixx5 * t38;
+    let t46 = p.iyy5 * t39;
+    let t47 = p.izz5 * t40;
+    let t48 = c_q6 * t39 + s_q6 * t40;
+    let t49 = c_q6 * t40 - s_q6 * t39;
+    let t50 = dq6 + t38;
+    let t51 = t4 * t40;
+    let t52 = t4 * t38;
+    let t53 = p.l6 * t49;
+    let t54 = p.l6 * t50;
+    let t55 = p.ixx6 * t50;
+    let t56 = p.iyy6 * t48;
+    let t57 = p.izz6 * t49;
+    let t58 = c_q7 * t50 + s_q7 * t48;
+    let t59 = c_q7 * t48 - s_q7 * t50;
+    let t60 = dq7 + t49;
+    let t61 = t5 * t49;
+    let t62 = t5 * t50;
+    let t63 = p.l7 * t60;
+    let t64 = p.l7 * t58;
+    let t65 = p.ixx7 * t58;
+    let t66 = p.iyy7 * t59;
+    let t67 = p.izz7 * t60;
+    let t68 = c_q8 * t59 + s_q8 * t60;
+    let t69 = c_q8 * t60 - s_q8 * t59;
+    let t70 = dq8 + t58;
+    let t71 = t6 * t60;
+    let t72 = t6 * t58;
+    let t73 = p.l8 * t69;
+    let t74 = p.l8 * t70;
+    let t75 = p.ixx8 * t70;
+    let t76 = p.iyy8 * t68;
+    let t77 = p.izz8 * t69;
+    let t78 = dq3 * t18 + s_q3 * t10;
+    let t79 = c_q3 * t10 - dq3 * t17;
+    let t80 = dq4 * t29 + (c_q4 * t79 - s_q4 * t11);
+    let t81 = dq4 * t28 + (s_q4 * t79 + c_q4 * t11);
+    let t82 = dq5 * t39 + (c_q5 * t78 + s_q5 * t80);
+    let t83 = c_q5 * t80 - s_q5 * t78 - dq5 * t38;
+    let t84 = dq6 * t49 + (c_q6 * t83 - s_q6 * t81);
+    let t85 = dq6 * t48 + (s_q6 * t83 + c_q6 * t81);
+    let t86 = dq7 * t59 + (c_q7 * t82 + s_q7 * t84);
+    let t87 = c_q7 * t84 - s_q7 * t82 - dq7 * t58;
+    let t88 = dq8 * t68 + (s_q8 * t87 + c_q8 * t85);
+    let t89 = t69 * t75 - t70 * t77 + p.iyy8 * (dq8 * t69 + (c_q8 * t87 - s_q8 * t85));
+    let t90 = p.m2 * (t7 - p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t91 = t7 - t1 * t11 - t8 * t21;
+    let t92 = t13 + t8 * t20;
+    let t93 = s_q3 * t22 + c_q3 * t91;
+    let t94 = c_q3 * t22 - s_q3 * t91;
+    let t95 = p.m3 * (t93 - p.l3 * t11 - t18 * t24);
+    let t96 = p.m3 * (t18 * t23 + (p.l3 * t78 + t92));
+    let t97 = t93 - t2 * t11 - t18 * t32;
+    let t98 = t19 * t31 + t17 * t32 + t94;
+    let t99 = t18 * t31 + (t2 * t78 + t92);
+    let t100 = c_q4 * t98 - s_q4 * t99;
+    let t101 = s_q4 * t98 + c_q4 * t99;
+    let t102 = p.m4 * (t97 - p.l4 * t81 - t28 * t34);
+    let t103 = p.m4 * (t28 * t33 + (p.l4 * t78 + t101));
+    let t104 = t97 - t3 * t81 - t28 * t42;
+    let t105 = t29 * t41 + t30 * t42 + t100;
+    let t106 = t28 * t41 + (t3 * t78 + t101);
+    let t107 = c_q5 * t104 + s_q5 * t105;
+    let t108 = c_q5 * t105 - s_q5 * t104;
+    let t109 = p.m5 * (t107 - p.l5 * t81 - t39 * t44);
+    let t110 = p.m5 * (t39 * t43 + (p.l5 * t82 + t106));
+    let t111 = t107 - t4 * t81 - t39 * t52;
+    let t112 = t40 * t51 + t38 * t52 + t108;
+    let t113 = t39 * t51 + (t4 * t82 + t106);
+    let t114 = c_q6 * t112 - s_q6 * t113;
+    let t115 = s_q6 * t112 + c_q6 * t113;
+    let t116 = p.m6 * (t111 - p.l6 * t85 - t48 * t54);
+    let t117 = p.m6 * (t48 * t53 + (p.l6 * t82 + t115));
+    let t118 = t111 - t5 * t85 - t48 * t62;
+    let t119 = t49 * t61 + t50 * t62 + t114;
+    let t120 = t48 * t61 + (t5 * t82 + t115);
+    let t121 = c_q7 * t118 + s_q7 * t119;
+    let t122 = c_q7 * t119 - s_q7 * t118;
+    let t123 = p.m7 * (t121 - p.l7 * t85 - t59 * t64);
+    let t124 = p.m7 * (t59 * t63 + (p.l7 * t86 + t120));
+    let t125 = t60 * t71 + t58 * t72 + t122;
+    let t126 = t59 * t71 + (t6 * t86 + t120);
+    let t127 = p.m8 * (t121 - t6 * t85 - t59 * t72 - p.l8 * t88 - t68 * t74);
+    let t128 = p.m8 * (t69 * t73 + t70 * t74 + (c_q8 * t125 - s_q8 * t126));
+    let t129 = p.m8 * (t68 * t73 + (p.l8 * t86 + (s_q8 * t125 + c_q8 * t126)));
+    let t130 = t68 * t77 - t69 * t76 + p.ixx8 * t86 + p.l8 * t129;
+    let t131 = t70 * t76 - t68 * t75 - p.izz8 * t88 + p.l8 * t127;
+    let t132 = s_q8 * t128 - c_q8 * t129;
+    let t133 = t123 + t127;
+    let t134 = p.m7 * (t60 * t63 + t58 * t64 + t122) + (c_q8 * t128 + s_q8 * t129);
+    let t135 = t132 - t124;
+    let t136 = t59 * t67 - t60 * t66 + p.ixx7 * t86 + p.l7 * t124 + (t130 - t6 * t132);
+    let t137 = t60 * t65 - t58 * t67 + p.iyy7 * t87 + (c_q8 * t89 - s_q8 * t131);
+    let t138 = t58 * t66 - t59 * t65 - p.izz7 * t85 + p.l7 * t123
+        + (s_q8 * t89 + c_q8 * t131 + t6 * t127);
+    let t139 = c_q7 * t133 - s_q7 * t134;
+    let t140 = t116 + t139;
+    let t141 = p.m6 * (t49 * t53 + t50 * t54 + t114) + (s_q7 * t133 + c_q7 * t134);
+    let t142 = t135 - t117;
+    let t143 = t48 * t57 - t49 * t56 + p.ixx6 * t82 + p.l6 * t117
+        + (c_q7 * t136 - s_q7 * t137 - t5 * t135);
+    let t144 = t49 * t55 - t50 * t57 + p.iyy6 * t84 + (s_q7 * t136 + c_q7 * t137);
+    let t145 = t50 * t56 - t48 * t55 - p.izz6 * t85 + p.l6 * t116 + (t138 + t5 * t139);
+    let t146 = s_q6 * t141 + c_q6 * t142;
+    let t147 = t109 + t140;
+    let t148 = p.m5 * (t40 * t43 + t38 * t44 + t108) + (c_q6 * t141 - s_q6 * t142);
+    let t149 = t146 - t110;
+    let t150 = t39 * t47 - t40 * t46 + p.ixx5 * t82 + p.l5 * t110 + (t143 - t4 * t146);
+    let t151 = t40 * t45 - t38 * t47 + p.iyy5 * t83 + (c_q6 * t144 - s_q6 * t145);
+    let t152 = t38 * t46 - t39 * t45 - p.izz5 * t81 + p.l5 * t109
+        + (s_q6 * t144 + c_q6 * t145 + t4 * t140);
+    let t153 = c_q5 * t147 - s_q5 * t148;
+    let t154 = t102 + t153;
+    let t155 = p.m4 * (t29 * t33 + t30 * t34 + t100) + (s_q5 * t147 + c_q5 * t148);
+    let t156 = t149 - t103;
+    let t157 = t28 * t37 - t29 * t36 + p.ixx4 * t78 + p.l4 * t103
+        + (c_q5 * t150 - s_q5 * t151 - t3 * t149);
+    let t158 = t29 * t35 - t30 * t37 + p.iyy4 * t80 + (s_q5 * t150 + c_q5 * t151);
+    let t159 = t30 * t36 - t28 * t35 - p.izz4 * t81 + p.l4 * t102 + (t152 + t3 * t153);
+    let t160 = s_q4 * t155 + c_q4 * t156;
+    let t161 = t18 * t27 - t19 * t26 + p.ixx3 * t78 + p.l3 * t96 + (t157 - t2 * t160);
+    let t162 = t19 * t25 - t17 * t27 + p.iyy3 * t79 + (c_q4 * t158 - s_q4 * t159);
+    let t163 = t17 * t26 - t18 * t25 - p.izz3 * t11 + p.l3 * t95
+        + (s_q4 * t158 + c_q4 * t159 + t2 * t154);
+    let t164 = c_q3 * (t95 + t154)
+        - s_q3 * (p.m3 * (t19 * t23 + t17 * t24 + t94) + (c_q4 * t155 - s_q4 * t156));
+    let t165 = p.m2 * (p.l2 * p.l2);
+    let t166 = p.m3 * (p.l3 * p.l3);
+    let t167 = p.m4 * (p.l4 * p.l4);
+    let t168 = p.m5 * (p.l5 * p.l5);
+    let t169 = p.m6 * (p.l6 * p.l6);
+    let t170 = p.m7 * (p.l7 * p.l7);
+    let t171 = p.l8 * p.m8;
+    let t172 = p.m8 * (p.l8 * p.l8);
+    let t173 = p.ixx8 + t172;
+    let t174 = p.izz8 + t172;
+    let t175 = c_q8 * t171;
+    let t176 = s_q8 * t171;
+    let t177 = c_q8 * t174;
+    let t178 = t6 * t175;
+    let t179 = T::lit(2.0) * t178;
+    let t180 = p.m8 * (t6 * t6);
+    let t181 = p.m7 + p.m8;
+    let t182 = p.l7 * p.m7 + (t175 + p.m8 * t6);
+    let t183 = p.ixx7 + t170 + (t173 + t179 + t180);
+    let t184 = s_q7 * t182;
+    let t185 = c_q7 * t182;
+    let t186 = s_q7 * t183;
+    let t187 = t5 * t185;
+    let t188 = T::lit(2.0) * t187;
+    let t189 = t181 * (t5 * t5);
+    let t190 = p.m6 + t181;
+    let t191 = p.l6 * p.m6 + (t185 + t5 * t181);
+    let t192 = s_q6 * t176 - c_q6 * t191;
+    let t193 = s_q6 * t191 + c_q6 * t176;
+    let t194 = t4 * t192;
+    let t195 = (-T::lit(2.0)) * t194;
+    let t196 = t190 * (t4 * t4);
+    let t197 = p.m5 + t190;
+    let t198 = t192 - t4 * t190 - p.l5 * p.m5;
+    let t199 = c_q5 * t184 - s_q5 * t198;
+    let t200 = s_q5 * t184 + c_q5 * t198;
+    let t201 = t3 * t200;
+    let t202 = (-T::lit(2.0)) * t201;
+    let t203 = t197 * (t3 * t3);
+    let t204 = p.m4 + t197;
+    let t205 = t200 - t3 * t197 - p.l4 * p.m4;
+    let t206 = c_q4 * t205 + s_q4 * t193;
+    let t207 = s_q4 * t205;
+    let t208 = c_q4 * t193;
+    let t209 = t207 - t208;
+    let t210 = t2 * t206;
+    let t211 = (-T::lit(2.0)) * t210;
+    let t212 = t204 * (t2 * t2);
+    let t213 = p.m3 + t204;
+    let t214 = t206 - t2 * t204 - p.l3 * p.m3;
+    let t215 = s_q3 * t199 + c_q3 * t214;
+    let t216 = t1 * t215;
+    let t217 = (-T::lit(2.0)) * t216;
+    let t218 = t213 * (t1 * t1);
+    let t219 = s_q3 * (t208 - t207);
+    let t220 = s_q4 * t199;
+    let t221 = c_q3 * t200 + s_q3 * (c_q4 * t199);
+    let t222 = s_q5 * t193;
+    let t223 = c_q5 * t193;
+    let t224 = s_q4 * t223 + c_q4 * t192;
+    let t225 = c_q3 * t222 + s_q3 * (c_q4 * t223 - s_q4 * t192);
+    let t226 = c_q6 * t184;
+    let t227 = s_q6 * t184;
+    let t228 = c_q5 * t185 - s_q5 * t226;
+    let t229 = s_q5 * t185 + c_q5 * t226;
+    let t230 = s_q4 * t229 + c_q4 * t227;
+    let t231 = c_q3 * t228 - s_q3 * (c_q4 * t229 - s_q4 * t227);
+    let t232 = t173 + t178;
+    let t233 = s_q7 * t176;
+    let t234 = c_q7 * t176;
+    let t235 = s_q7 * t232;
+    let t236 = t5 * t233;
+    let t237 = c_q7 * t232 + t5 * t175;
+    let t238 = c_q6 * t234 + s_q6 * t175;
+    let t239 = s_q6 * t234 - c_q6 * t175;
+    let t240 = c_q6 * t235 + s_q6 * t236;
+    let t241 = t237 - t4 * t239;
+    let t242 = s_q6 * t235 - c_q6 * t236 - t4 * t233;
+    let t243 = c_q5 * t233 + s_q5 * t238;
+    let t244 = c_q5 * t238 - s_q5 * t233;
+    let t245 = s_q5 * t241 + c_q5 * t240;
+    let t246 = c_q5 * t241 - s_q5 * t240 - t3 * t239;
+    let t247 = t242 - t3 * t243;
+    let t248 = s_q4 * t244 + c_q4 * t239;
+    let t249 = c_q4 * t245 - s_q4 * t247;
+    let t250 = t246 - t2 * t248;
+    let t251 = s_q4 * t245 + c_q4 * t247 - t2 * t243;
+    let t252 = c_q3 * t243 + s_q3 * (c_q4 * t244 - s_q4 * t239);
+    let t253 = c_q3 * t250 - s_q3 * t249 - t1 * t248;
+    let t254 = s_q2 * (s_q3 * t250 + c_q3 * t249) + c_q2 * (t251 - t1 * t252)
+        - t0 * t252;
+    let t255 = p.iyy7
+        + (t179 + (s_q8 * (s_q8 * t174) + c_q8 * (c_q8 * p.iyy8) - (t178 + t178)));
+    let t256 = p.ixx6 + t169
+        + (t189 + (t188 + (c_q7 * (c_q7 * t183) + s_q7 * (s_q7 * t255))));
+    let t257 = p.ixx5 + t168 + (t196 + (t195 + t256));
+    let t258 = c_q7 * t255;
+    let t259 = t5 * t184 + (c_q7 * t186 - s_q7 * t258);
+    let t260 = s_q8 * p.iyy8;
+    let t261 = c_q8 * t260 - s_q8 * t177 - t6 * t176;
+    let t262 = s_q7 * t261;
+    let t263 = c_q6 * t259 + s_q6 * t262;
+    let t264 = t4 * t184 + t263;
+    let t265 = s_q5 * t264;
+    let t266 = c_q5 * t264;
+    let t267 = p.iyy6 + (t188 + (s_q7 * t186 + c_q7 * t258 - (t187 + t187)));
+    let t268 = c_q7 * t261;
+    let t269 = t268 - t5 * t176;
+    let t270 = s_q6 * t269;
+    let t271 = c_q6 * t269;
+    let t272 = p.izz7 + t170 + (t180 + (t179 + (c_q8 * t177 + s_q8 * t260)));
+    let t273 = p.izz6 + t169 + (t189 + (t188 + t272));
+    let t274 = p.iyy5
+        + (t195
+            + (t194 + t194
+                + (c_q6 * (c_q6 * t267 - t270) - s_q6 * (t271 - s_q6 * t273))));
+    let t275 = p.ixx4 + t167
+        + (t203 + (t202 + (c_q5 * (c_q5 * t257 - t265) - s_q5 * (t266 - s_q5 * t274))));
+    let t276 = p.ixx3 + t166 + (t212 + (t211 + t275));
+    let t277 = t266 + s_q5 * t257;
+    let t278 = t265 + c_q5 * t274;
+    let t279 = t3 * t199 + (c_q5 * t277 - s_q5 * t278);
+    let t280 = s_q6 * t259 - c_q6 * t262;
+    let t281 = t271 + s_q6 * t267;
+    let t282 = t270 + c_q6 * t273;
+    let t283 = c_q6 * t281 - s_q6 * t282 - t4 * t193;
+    let t284 = c_q5 * t280 - s_q5 * t283;
+    let t285 = c_q4 * t279 - s_q4 * t284;
+    let t286 = t2 * t199 + t285;
+    let t287 = c_q3 * t286;
+    let t288 = s_q3 * t276 + t287;
+    let t289 = s_q3 * t286;
+    let t290 = p.iyy4 + (t202 + (t201 + t201 + (s_q5 * t277 + c_q5 * t278)));
+    let t291 = s_q5 * t280 + c_q5 * t283;
+    let t292 = t291 - t3 * t193;
+    let t293 = s_q4 * t292;
+    let t294 = c_q4 * t292;
+    let t295 = p.izz5 + t168 + (t196 + (t195 + (s_q6 * t281 + c_q6 * t282)));
+    let t296 = p.izz4 + t167 + (t203 + (t202 + t295));
+    let t297 = p.iyy3
+        + (t211
+            + (t210 + t210
+                + (c_q4 * (c_q4 * t290 - t293) - s_q4 * (t294 - s_q4 * t296))));
+    let t298 = t289 + c_q3 * t297;
+    let t299 = s_q4 * t279 + c_q4 * t284;
+    let t300 = t294 + s_q4 * t290;
+    let t301 = t293 + c_q4 * t296;
+    let t302 = t2 * t209 + (c_q4 * t300 - s_q4 * t301);
+    let t303 = s_q3 * t299 + c_q3 * t302;
+    let t304 = t1 * t209 + t303;
+    let t305 = p.izz3 + t166 + (t212 + (t211 + (s_q4 * t300 + c_q4 * t301)));
+    let t306 = c_q3 * t299 - s_q3 * t302;
+    let t307 = s_q2 * (t1 * (c_q3 * t199 - s_q3 * t214) + (c_q3 * t288 - s_q3 * t298))
+        + c_q2 * t306;
+    let t308 = s_q2 * t303 + c_q2 * (t305 - t216) - t0 * t215;
+    let t309 = t275 - t210;
+    let t310 = s_q2 * (s_q3 * t309 + c_q3 * t285) + c_q2 * (t299 - t1 * t219)
+        - t0 * t219;
+    let t311 = t284 - t2 * t220;
+    let t312 = t295 - t201;
+    let t313 = c_q4 * t291 - s_q4 * t312;
+    let t314 = s_q4 * t291 + c_q4 * t312 - t2 * t200;
+    let t315 = s_q2 * (s_q3 * t311 + c_q3 * t313) + c_q2 * (t314 - t1 * t221)
+        - t0 * t221;
+    let t316 = t256 - t194;
+    let t317 = c_q5 * t316 - s_q5 * t263 - t3 * t192;
+    let t318 = t317 - t2 * t224;
+    let t319 = s_q5 * t316 + c_q5 * t263;
+    let t320 = t280 - t3 * t222;
+    let t321 = c_q4 * t319 - s_q4 * t320;
+    let t322 = s_q4 * t319 + c_q4 * t320 - t2 * t222;
+    let t323 = s_q2 * (s_q3 * t318 + c_q3 * t321) + c_q2 * (t322 - t1 * t225)
+        - t0 * t225;
+    let t324 = t187 + t272;
+    let t325 = c_q6 * t268 - s_q6 * t324;
+    let t326 = t4 * t227 + t262;
+    let t327 = c_q5 * t325 - s_q5 * t326;
+    let t328 = t4 * t185 + (s_q6 * t268 + c_q6 * t324);
+    let t329 = t3 * t228 + t328;
+    let t330 = c_q4 * t327 - s_q4 * t329;
+    let t331 = t3 * t227 + (c_q5 * t326 + s_q5 * t325);
+    let t332 = t2 * t230 + t331;
+    let t333 = t2 * t228 + (s_q4 * t327 + c_q4 * t329);
+    let t334 = t0 * t231
+        + (s_q2 * (c_q3 * t330 - s_q3 * t332) + c_q2 * (t1 * t231 + t333));
+    let t335 = c_q3 * t309 - s_q3 * t285 - t1 * t206;
+    let t336 = c_q3 * t311 - s_q3 * t313 - t1 * t220;
+    let t337 = c_q3 * t318 - s_q3 * t321 - t1 * t224;
+    let t338 = -(t1 * t230 + (c_q3 * t332 + s_q3 * t330));
+    let t339 = -t331;
+    let t340 = -t262;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + (t3 * (t3 * p.m1) + t0 * (t0 * p.m1))
-                        + (t30 * (t30 * p.izz2)
-                            + (t29 * (t29 * p.iyy2)
-                                + (t24 * (t24 * p.m2) + t11 * (t11 * p.m2))))
-                        + (t568 * t569
-                            + (t570 * t571 + (t66 * t124 + t77 * t125 + t572 * t573)))
-                        + (t574 * t575
-                            + (t576 * t577 + (t139 * t222 + t152 * t223 + t578 * t579)))
-                        + (t580 * t581
-                            + (t582 * t583 + (t233 * t319 + t246 * t320 + t584 * t585)))
-                        + (t586 * t587
-                            + (t588 * t589 + (t332 * t413 + t345 * t414 + t590 * t591)))
-                        + (t592 * t593
-                            + (t594 * t595 + (t426 * t503 + t438 * t504 + t596 * t597)))
-                        + (t598 * t599
-                            + (t600 * t601 + (t514 * t560 + t520 * t561 + t602 * t603))),
-                    t638,
-                    t653,
-                    t695,
-                    t735,
-                    t757,
-                    t764,
-                    t767,
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t213) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (c_q2 * (t215 - t1 * t213 - p.l2 * p.m2) - s_q2 * t209))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t217 + (t216 + t216 + (s_q3 * t288 + c_q3 * t298))))
+                                        + c_q2 * t304)
+                                    + c_q2
+                                        * (s_q2 * t304
+                                            + c_q2 * (p.izz2 + t165 + (t218 + (t217 + t305))))))),
+                    t307,
+                    t308,
+                    t310,
+                    t315,
+                    t323,
+                    t334,
+                    t254,
                 ],
                 [
-                    t638,
-                    p.ixx2
-                        + (t28 * (t28 * p.m2)
-                            + (t25 * (t25 * p.m2) + t27 * (t27 * p.m2)))
-                        + (t604 * (p.iyy3 * t604)
-                            + (t87 * (t87 * p.m3)
-                                + (t70 * (t70 * p.m3) + t81 * (t81 * p.m3))
-                                + t605 * (p.ixx3 * t605)))
-                        + (t607 * t768
-                            + (t608 * t769
-                                + (t169 * t226 + (t143 * t224 + t157 * t225)
-                                    + t609 * t770)))
-                        + (t611 * t771
-                            + (t612 * t772
-                                + (t614 * t773
-                                    + (t259 * t322 + (t237 * t321 + t616 * t774)))))
-                        + (t617 * t775
-                            + (t619 * t776
-                                + (t621 * t777
-                                    + (t354 * t416 + (t336 * t415 + t624 * t778)))))
-                        + (t626 * t779
-                            + (t627 * t780
-                                + (t629 * t781
-                                    + (t446 * t506 + (t430 * t505 + t632 * t782)))))
-                        + (t633 * t783
-                            + (t634 * t784
-                                + (t636 * t785
-                                    + (t524 * t563 + (t516 * t562 + t637 * t786))))),
-                    t787,
-                    t788,
-                    t797,
-                    t803,
-                    t806,
-                    t808,
+                    t307,
+                    p.ixx2 + t165
+                        + (t218
+                            + (t217
+                                + (c_q3 * (c_q3 * t276 - t289)
+                                    - s_q3 * (t287 - s_q3 * t297)))),
+                    t306,
+                    t335,
+                    t336,
+                    t337,
+                    t338,
+                    t253,
+                ],
+                [t308, t306, t305, t299, t314, t322, t333, t251],
+                [t310, t335, t299, t275, t284, t317, t339, t246],
+                [t315, t336, t314, t284, t295, t280, t328, t242],
+                [t323, t337, t322, t317, t280, t256, t340, t237],
+                [t334, t338, t333, t339, t328, t340, t272, T::lit(0.0)],
+                [t254, t253, t251, t246, t242, t237, T::lit(0.0), t173],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    tau1
+                        - (p.l1 * (p.m1 * t7)
+                            + (s_q2
+                                * (t9 * t14 - dq2 * t16 + p.iyy2 * t10
+                                    + (s_q3 * t161 + c_q3 * t162))
+                                + c_q2
+                                    * (dq2 * t15 - t8 * t14 - p.izz2 * t11 + p.l2 * t90
+                                        + (t163 + t1 * t164)) + t0 * (t90 + t164))),
+                    tau2
+                        - (t8 * t16 - t9 * t15 + p.l2 * (p.m2 * (t13 + t8 * (p.l2 * t9)))
+                            + (c_q3 * t161 - s_q3 * t162 - t1 * (t160 - t96))),
+                    tau3 - t163,
+                    tau4 - t157,
+                    tau5 - t152,
+                    tau6 - t143,
+                    tau7 - t138,
+                    tau8 - t130,
+                ],
+            ]),
+        ),
+    )
+}
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 587 additions, 822 multiplications, 0 divisions, 8 sin_cos calls (1417 operations). Built from the recursive form (4024 with the structured form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = c_q1 * p.g;
+    let t9 = dq1 * s_q2;
+    let t10 = dq1 * c_q2;
+    let t11 = dq2 * t10;
+    let t12 = dq2 * t9;
+    let t13 = dq1 * (dq1 * t0);
+    let t14 = dq2 * p.ixx2;
+    let t15 = p.iyy2 * t9;
+    let t16 = p.izz2 * t10;
+    let t17 = dq2 * c_q3 + s_q3 * t9;
+    let t18 = c_q3 * t9 - dq2 * s_q3;
+    let t19 = dq3 + t10;
+    let t20 = t1 * t10;
+    let t21 = dq2 * t1;
+    let t22 = p.l3 * t19;
+    let t23 = p.l3 * t17;
+    let t24 = p.ixx3 * t17;
+    let t25 = p.iyy3 * t18;
+    let t26 = p.izz3 * t19;
+    let t27 = c_q4 * t18 + s_q4 * t19;
+    let t28 = c_q4 * t19 - s_q4 * t18;
+    let t29 = dq4 + t17;
+    let t30 = t2 * t19;
+    let t31 = t2 * t17;
+    let t32 = p.l4 * t28;
+    let t33 = p.l4 * t29;
+    let t34 = p.ixx4 * t29;
+    let t35 = p.iyy4 * t27;
+    let t36 = p.izz4 * t28;
+    let t37 = c_q5 * t29 + s_q5 * t27;
+    let t38 = c_q5 * t27 - s_q5 * t29;
+    let t39 = dq5 + t28;
+    let t40 = t3 * t28;
+    let t41 = t3 * t29;
+    let t42 = p.l5 * t39;
+    let t43 = p.l5 * t37;
+    let t44 = p.ixx5 * t37;
+    let t45 = p.iyy5 * t38;
+    let t46 = p.izz5 * t39;
+    let t47 = c_q6 * t38 + s_q6 * t39;
+    let t48 = c_q6 * t39 - s_q6 * t38;
+    let t49 = dq6 + t37;
+    let t50 = t4 * t39;
+    let t51 = t4 * t37;
+    let t52 = p.l6 * t48;
+    let t53 = p.l6 * t49;
+    let t54 = p.ixx6 * t49;
+    let t55 = p.iyy6 * t47;
+    let t56 = p.izz6 * t48;
+    let t57 = c_q7 * t49 + s_q7 * t47;
+    let t58 = c_q7 * t47 - s_q7 * t49;
+    let t59 = dq7 + t48;
+    let t60 = t5 * t48;
+    let t61 = t5 * t49;
+    let t62 = p.l7 * t59;
+    let t63 = p.l7 * t57;
+    let t64 = p.ixx7 * t57;
+    let t65 = p.iyy7 * t58;
+    let t66 = p.izz7 * t59;
+    let t67 = c_q8 * t58 + s_q8 * t59;
+    let t68 = c_q8 * t59 - s_q8 * t58;
+    let t69 = dq8 + t57;
+    let t70 = t6 * t59;
+    let t71 = t6 * t57;
+    let t72 = p.l8 * t68;
+    let t73 = p.l8 * t69;
+    let t74 = p.ixx8 * t69;
+    let t75 = p.iyy8 * t67;
+    let t76 = p.izz8 * t68;
+    let t77 = s_q2 * t13;
+    let t78 = p.m2 * (t9 * (p.l2 * dq2) + p.l2 * t12);
+    let t79 = dq3 * t18 + s_q3 * t11;
+    let t80 = c_q3 * t11 - dq3 * t17;
+    let t81 = t9 * t21 + t1 * t12;
+    let t82 = t10 * t20 + dq2 * t21 + c_q2 * t13;
+    let t83 = t9 * t20 + t77;
+    let t84 = s_q3 * t82 - c_q3 * t81;
+    let t85 = s_q3 * t81 + c_q3 * t82;
+    let t86 = p.m3 * (t84 - p.l3 * t12 - t18 * t23);
+    let t87 = p.m3 * (t18 * t22 + (t83 + p.l3 * t79));
+    let t88 = dq4 * t28 + (c_q4 * t80 - s_q4 * t12);
+    let t89 = dq4 * t27 + (s_q4 * t80 + c_q4 * t12);
+    let t90 = t84 - t2 * t12 - t18 * t31;
+    let t91 = t19 * t30 + t17 * t31 + t85;
+    let t92 = t18 * t30 + (t83 + t2 * t79);
+    let t93 = c_q4 * t91 - s_q4 * t92;
+    let t94 = s_q4 * t91 + c_q4 * t92;
+    let t95 = p.m4 * (t90 - p.l4 * t89 - t27 * t33);
+    let t96 = p.m4 * (t27 * t32 + (t94 + p.l4 * t79));
+    let t97 = dq5 * t38 + (c_q5 * t79 + s_q5 * t88);
+    let t98 = c_q5 * t88 - s_q5 * t79 - dq5 * t37;
+    let t99 = t90 - t3 * t89 - t27 * t41;
+    let t100 = t28 * t40 + t29 * t41 + t93;
+    let t101 = t27 * t40 + (t94 + t3 * t79);
+    let t102 = c_q5 * t99 + s_q5 * t100;
+    let t103 = c_q5 * t100 - s_q5 * t99;
+    let t104 = p.m5 * (t102 - p.l5 * t89 - t38 * t43);
+    let t105 = p.m5 * (t38 * t42 + (t101 + p.l5 * t97));
+    let t106 = dq6 * t48 + (c_q6 * t98 - s_q6 * t89);
+    let t107 = dq6 * t47 + (s_q6 * t98 + c_q6 * t89);
+    let t108 = t102 - t4 * t89 - t38 * t51;
+    let t109 = t39 * t50 + t37 * t51 + t103;
+    let t110 = t38 * t50 + (t101 + t4 * t97);
+    let t111 = c_q6 * t109 - s_q6 * t110;
+    let t112 = s_q6 * t109 + c_q6 * t110;
+    let t113 = p.m6 * (t108 - p.l6 * t107 - t47 * t53);
+    let t114 = p.m6 * (t47 * t52 + (t112 + p.l6 * t97));
+    let t115 = dq7 * t58 + (c_q7 * t97 + s_q7 * t106);
+    let t116 = c_q7 * t106 - s_q7 * t97 - dq7 * t57;
+    let t117 = t108 - t5 * t107 - t47 * t61;
+    let t118 = t48 * t60 + t49 * t61 + t111;
+    let t119 = t47 * t60 + (t112 + t5 * t97);
+    let t120 = c_q7 * t117 + s_q7 * t118;
+    let t121 = c_q7 * t118 - s_q7 * t117;
+    let t122 = p.m7 * (t120 - p.l7 * t107 - t58 * t63);
+    let t123 = p.m7 * (t58 * t62 + (t119 + p.l7 * t115));
+    let t124 = dq8 * t67 + (s_q8 * t116 + c_q8 * t107);
+    let t125 = t59 * t70 + t57 * t71 + t121;
+    let t126 = t58 * t70 + (t119 + t6 * t115);
+    let t127 = p.m8 * (t120 - t6 * t107 - t58 * t71 - p.l8 * t124 - t67 * t73);
+    let t128 = p.m8 * (t68 * t72 + t69 * t73 + (c_q8 * t125 - s_q8 * t126));
+    let t129 = p.m8 * (t67 * t72 + (s_q8 * t125 + c_q8 * t126 + p.l8 * t115));
+    let t130 = t68 * t74 - t69 * t76
+        + p.iyy8 * (dq8 * t68 + (c_q8 * t116 - s_q8 * t107));
+    let t131 = p.l8 * t129 + (t67 * t76 - t68 * t75 + p.ixx8 * t115);
+    let t132 = p.l8 * t127 + (t69 * t75 - t67 * t74 - p.izz8 * t124);
+    let t133 = s_q8 * t128 - c_q8 * t129;
+    let t134 = t122 + t127;
+    let t135 = p.m7 * (t59 * t62 + t57 * t63 + t121) + (c_q8 * t128 + s_q8 * t129);
+    let t136 = t133 - t123;
+    let t137 = p.l7 * t123 + (t58 * t66 - t59 * t65 + p.ixx7 * t115)
+        + (t131 - t6 * t133);
+    let t138 = t59 * t64 - t57 * t66 + p.iyy7 * t116 + (c_q8 * t130 - s_q8 * t132);
+    let t139 = p.l7 * t122 + (t57 * t65 - t58 * t64 - p.izz7 * t107)
+        + (s_q8 * t130 + c_q8 * t132 + t6 * t127);
+    let t140 = c_q7 * t134 - s_q7 * t135;
+    let t141 = t113 + t140;
+    let t142 = p.m6 * (t48 * t52 + t49 * t53 + t111) + (s_q7 * t134 + c_q7 * t135);
+    let t143 = t136 - t114;
+    let t144 = p.l6 * t114 + (t47 * t56 - t48 * t55 + p.ixx6 * t97)
+        + (c_q7 * t137 - s_q7 * t138 - t5 * t136);
+    let t145 = t48 * t54 - t49 * t56 + p.iyy6 * t106 + (s_q7 * t137 + c_q7 * t138);
+    let t146 = p.l6 * t113 + (t49 * t55 - t47 * t54 - p.izz6 * t107)
+        + (t139 + t5 * t140);
+    let t147 = s_q6 * t142 + c_q6 * t143;
+    let t148 = t104 + t141;
+    let t149 = p.m5 * (t39 * t42 + t37 * t43 + t103) + (c_q6 * t142 - s_q6 * t143);
+    let t150 = t147 - t105;
+    let t151 = p.l5 * t105 + (t38 * t46 - t39 * t45 + p.ixx5 * t97) + (t144 - t4 * t147);
+    let t152 = t39 * t44 - t37 * t46 + p.iyy5 * t98 + (c_q6 * t145 - s_q6 * t146);
+    let t153 = p.l5 * t104 + (t37 * t45 - t38 * t44 - p.izz5 * t89)
+        + (s_q6 * t145 + c_q6 * t146 + t4 * t141);
+    let t154 = c_q5 * t148 - s_q5 * t149;
+    let t155 = t95 + t154;
+    let t156 = p.m4 * (t28 * t32 + t29 * t33 + t93) + (s_q5 * t148 + c_q5 * t149);
+    let t157 = t150 - t96;
+    let t158 = p.l4 * t96 + (t27 * t36 - t28 * t35 + p.ixx4 * t79)
+        + (c_q5 * t151 - s_q5 * t152 - t3 * t150);
+    let t159 = t28 * t34 - t29 * t36 + p.iyy4 * t88 + (s_q5 * t151 + c_q5 * t152);
+    let t160 = p.l4 * t95 + (t29 * t35 - t27 * t34 - p.izz4 * t89) + (t153 + t3 * t154);
+    let t161 = s_q4 * t156 + c_q4 * t157;
+    let t162 = p.l3 * t87 + (t18 * t26 - t19 * t25 + p.ixx3 * t79) + (t158 - t2 * t161);
+    let t163 = t19 * t24 - t17 * t26 + p.iyy3 * t80 + (c_q4 * t159 - s_q4 * t160);
+    let t164 = p.l3 * t86 + (t17 * t25 - t18 * t24 - p.izz3 * t12)
+        + (s_q4 * t159 + c_q4 * t160 + t2 * t155);
+    let t165 = c_q3 * (t86 + t155)
+        - s_q3 * (p.m3 * (t19 * t22 + t17 * t23 + t85) + (c_q4 * t156 - s_q4 * t157));
+    let t166 = c_q2 * t8;
+    let t167 = s_q2 * t8;
+    let t168 = p.m2 * t7;
+    let t169 = c_q3 * t7 + s_q3 * t166;
+    let t170 = c_q3 * t166 - s_q3 * t7;
+    let t171 = p.m3 * t169;
+    let t172 = p.m3 * t167;
+    let t173 = c_q4 * t170 - s_q4 * t167;
+    let t174 = s_q4 * t170 + c_q4 * t167;
+    let t175 = p.m4 * t169;
+    let t176 = p.m4 * t174;
+    let t177 = c_q5 * t169 + s_q5 * t173;
+    let t178 = c_q5 * t173 - s_q5 * t169;
+    let t179 = p.m5 * t177;
+    let t180 = p.m5 * t174;
+    let t181 = c_q6 * t178 - s_q6 * t174;
+    let t182 = s_q6 * t178 + c_q6 * t174;
+    let t183 = p.m6 * t177;
+    let t184 = p.m6 * t182;
+    let t185 = c_q7 * t177 + s_q7 * t181;
+    let t186 = c_q7 * t181 - s_q7 * t177;
+    let t187 = p.m7 * t185;
+    let t188 = p.m7 * t182;
+    let t189 = p.m8 * t185;
+    let t190 = p.m8 * (c_q8 * t186 - s_q8 * t182);
+    let t191 = p.m8 * (s_q8 * t186 + c_q8 * t182);
+    let t192 = p.l8 * t191;
+    let t193 = p.l8 * t189;
+    let t194 = s_q8 * t190 - c_q8 * t191;
+    let t195 = s_q8 * t193;
+    let t196 = t187 + t189;
+    let t197 = p.m7 * t186 + (c_q8 * t190 + s_q8 * t191);
+    let t198 = t194 - t188;
+    let t199 = p.l7 * t188 + (t192 - t6 * t194);
+    let t200 = p.l7 * t187 + (c_q8 * t193 + t6 * t189);
+    let t201 = c_q7 * t196 - s_q7 * t197;
+    let t202 = s_q7 * t199 - c_q7 * t195;
+    let t203 = t183 + t201;
+    let t204 = p.m6 * t181 + (s_q7 * t196 + c_q7 * t197);
+    let t205 = t198 - t184;
+    let t206 = p.l6 * t184 + (c_q7 * t199 + s_q7 * t195 - t5 * t198);
+    let t207 = p.l6 * t183 + (t200 + t5 * t201);
+    let t208 = s_q6 * t204 + c_q6 * t205;
+    let t209 = c_q6 * t202 - s_q6 * t207;
+    let t210 = t179 + t203;
+    let t211 = p.m5 * t178 + (c_q6 * t204 - s_q6 * t205);
+    let t212 = t208 - t180;
+    let t213 = p.l5 * t180 + (t206 - t4 * t208);
+    let t214 = p.l5 * t179 + (s_q6 * t202 + c_q6 * t207 + t4 * t203);
+    let t215 = c_q5 * t210 - s_q5 * t211;
+    let t216 = s_q5 * t213 + c_q5 * t209;
+    let t217 = t175 + t215;
+    let t218 = p.m4 * t173 + (s_q5 * t210 + c_q5 * t211);
+    let t219 = t212 - t176;
+    let t220 = p.l4 * t176 + (c_q5 * t213 - s_q5 * t209 - t3 * t212);
+    let t221 = p.l4 * t175 + (t214 + t3 * t215);
+    let t222 = s_q4 * t218 + c_q4 * t219;
+    let t223 = c_q4 * t216 - s_q4 * t221;
+    let t224 = p.l3 * t172 + (t220 - t2 * t222);
+    let t225 = p.l3 * t171 + (s_q4 * t216 + c_q4 * t221 + t2 * t217);
+    let t226 = c_q3 * (t171 + t217) - s_q3 * (p.m3 * t170 + (c_q4 * t218 - s_q4 * t219));
+    let t227 = p.m2 * (p.l2 * p.l2);
+    let t228 = p.m3 * (p.l3 * p.l3);
+    let t229 = p.m4 * (p.l4 * p.l4);
+    let t230 = p.m5 * (p.l5 * p.l5);
+    let t231 = p.m6 * (p.l6 * p.l6);
+    let t232 = p.m7 * (p.l7 * p.l7);
+    let t233 = p.l8 * p.m8;
+    let t234 = p.m8 * (p.l8 * p.l8);
+    let t235 = p.ixx8 + t234;
+    let t236 = p.izz8 + t234;
+    let t237 = c_q8 * t233;
+    let t238 = s_q8 * t233;
+    let t239 = c_q8 * t236;
+    let t240 = t6 * t237;
+    let t241 = T::lit(2.0) * t240;
+    let t242 = p.m8 * (t6 * t6);
+    let t243 = p.m7 + p.m8;
+    let t244 = p.l7 * p.m7 + (t237 + p.m8 * t6);
+    let t245 = p.ixx7 + t232 + (t235 + t241 + t242);
+    let t246 = s_q7 * t244;
+    let t247 = c_q7 * t244;
+    let t248 = s_q7 * t245;
+    let t249 = t5 * t247;
+    let t250 = T::lit(2.0) * t249;
+    let t251 = t243 * (t5 * t5);
+    let t252 = p.m6 + t243;
+    let t253 = p.l6 * p.m6 + (t247 + t5 * t243);
+    let t254 = s_q6 * t238 - c_q6 * t253;
+    let t255 = s_q6 * t253 + c_q6 * t238;
+    let t256 = t4 * t254;
+    let t257 = (-T::lit(2.0)) * t256;
+    let t258 = t252 * (t4 * t4);
+    let t259 = p.m5 + t252;
+    let t260 = t254 - t4 * t252 - p.l5 * p.m5;
+    let t261 = c_q5 * t246 - s_q5 * t260;
+    let t262 = s_q5 * t246 + c_q5 * t260;
+    let t263 = t3 * t262;
+    let t264 = (-T::lit(2.0)) * t263;
+    let t265 = t259 * (t3 * t3);
+    let t266 = p.m4 + t259;
+    let t267 = t262 - t3 * t259 - p.l4 * p.m4;
+    let t268 = c_q4 * t267 + s_q4 * t255;
+    let t269 = s_q4 * t267;
+    let t270 = c_q4 * t255;
+    let t271 = t269 - t270;
+    let t272 = t2 * t268;
+    let t273 = (-T::lit(2.0)) * t272;
+    let t274 = t266 * (t2 * t2);
+    let t275 = p.m3 + t266;
+    let t276 = t268 - t2 * t266 - p.l3 * p.m3;
+    let t277 = s_q3 * t261 + c_q3 * t276;
+    let t278 = t1 * t277;
+    let t279 = (-T::lit(2.0)) * t278;
+    let t280 = t275 * (t1 * t1);
+    let t281 = s_q3 * (t270 - t269);
+    let t282 = s_q4 * t261;
+    let t283 = c_q3 * t262 + s_q3 * (c_q4 * t261);
+    let t284 = s_q5 * t255;
+    let t285 = c_q5 * t255;
+    let t286 = s_q4 * t285 + c_q4 * t254;
+    let t287 = c_q3 * t284 + s_q3 * (c_q4 * t285 - s_q4 * t254);
+    let t288 = c_q6 * t246;
+    let t289 = s_q6 * t246;
+    let t290 = c_q5 * t247 - s_q5 * t288;
+    let t291 = s_q5 * t247 + c_q5 * t288;
+    let t292 = s_q4 * t291 + c_q4 * t289;
+    let t293 = c_q3 * t290 - s_q3 * (c_q4 * t291 - s_q4 * t289);
+    let t294 = t235 + t240;
+    let t295 = s_q7 * t238;
+    let t296 = c_q7 * t238;
+    let t297 = s_q7 * t294;
+    let t298 = t5 * t295;
+    let t299 = c_q7 * t294 + t5 * t237;
+    let t300 = c_q6 * t296 + s_q6 * t237;
+    let t301 = s_q6 * t296 - c_q6 * t237;
+    let t302 = c_q6 * t297 + s_q6 * t298;
+    let t303 = t299 - t4 * t301;
+    let t304 = s_q6 * t297 - c_q6 * t298 - t4 * t295;
+    let t305 = c_q5 * t295 + s_q5 * t300;
+    let t306 = c_q5 * t300 - s_q5 * t295;
+    let t307 = s_q5 * t303 + c_q5 * t302;
+    let t308 = c_q5 * t303 - s_q5 * t302 - t3 * t301;
+    let t309 = t304 - t3 * t305;
+    let t310 = s_q4 * t306 + c_q4 * t301;
+    let t311 = c_q4 * t307 - s_q4 * t309;
+    let t312 = t308 - t2 * t310;
+    let t313 = s_q4 * t307 + c_q4 * t309 - t2 * t305;
+    let t314 = c_q3 * t305 + s_q3 * (c_q4 * t306 - s_q4 * t301);
+    let t315 = c_q3 * t312 - s_q3 * t311 - t1 * t310;
+    let t316 = s_q2 * (s_q3 * t312 + c_q3 * t311) + c_q2 * (t313 - t1 * t314)
+        - t0 * t314;
+    let t317 = p.iyy7
+        + (t241 + (s_q8 * (s_q8 * t236) + c_q8 * (c_q8 * p.iyy8) - (t240 + t240)));
+    let t318 = p.ixx6 + t231
+        + (t251 + (t250 + (c_q7 * (c_q7 * t245) + s_q7 * (s_q7 * t317))));
+    let t319 = p.ixx5 + t230 + (t258 + (t257 + t318));
+    let t320 = c_q7 * t317;
+    let t321 = t5 * t246 + (c_q7 * t248 - s_q7 * t320);
+    let t322 = s_q8 * p.iyy8;
+    let t323 = c_q8 * t322 - s_q8 * t239 - t6 * t238;
+    let t324 = s_q7 * t323;
+    let t325 = c_q6 * t321 + s_q6 * t324;
+    let t326 = t4 * t246 + t325;
+    let t327 = s_q5 * t326;
+    let t328 = c_q5 * t326;
+    let t329 = p.iyy6 + (t250 + (s_q7 * t248 + c_q7 * t320 - (t249 + t249)));
+    let t330 = c_q7 * t323;
+    let t331 = t330 - t5 * t238;
+    let t332 = s_q6 * t331;
+    let t333 = c_q6 * t331;
+    let t334 = p.izz7 + t232 + (t242 + (t241 + (c_q8 * t239 + s_q8 * t322)));
+    let t335 = p.izz6 + t231 + (t251 + (t250 + t334));
+    let t336 = p.iyy5
+        + (t257
+            + (t256 + t256
+                + (c_q6 * (c_q6 * t329 - t332) - s_q6 * (t333 - s_q6 * t335))));
+    let t337 = p.ixx4 + t229
+        + (t265 + (t264 + (c_q5 * (c_q5 * t319 - t327) - s_q5 * (t328 - s_q5 * t336))));
+    let t338 = p.ixx3 + t228 + (t274 + (t273 + t337));
+    let t339 = t328 + s_q5 * t319;
+    let t340 = t327 + c_q5 * t336;
+    let t341 = t3 * t261 + (c_q5 * t339 - s_q5 * t340);
+    let t342 = s_q6 * t321 - c_q6 * t324;
+    let t343 = t333 + s_q6 * t329;
+    let t344 = t332 + c_q6 * t335;
+    let t345 = c_q6 * t343 - s_q6 * t344 - t4 * t255;
+    let t346 = c_q5 * t342 - s_q5 * t345;
+    let t347 = c_q4 * t341 - s_q4 * t346;
+    let t348 = t2 * t261 + t347;
+    let t349 = c_q3 * t348;
+    let t350 = s_q3 * t338 + t349;
+    let t351 = s_q3 * t348;
+    let t352 = p.iyy4 + (t264 + (t263 + t263 + (s_q5 * t339 + c_q5 * t340)));
+    let t353 = s_q5 * t342 + c_q5 * t345;
+    let t354 = t353 - t3 * t255;
+    let t355 = s_q4 * t354;
+    let t356 = c_q4 * t354;
+    let t357 = p.izz5 + t230 + (t258 + (t257 + (s_q6 * t343 + c_q6 * t344)));
+    let t358 = p.izz4 + t229 + (t265 + (t264 + t357));
+    let t359 = p.iyy3
+        + (t273
+            + (t272 + t272
+                + (c_q4 * (c_q4 * t352 - t355) - s_q4 * (t356 - s_q4 * t358))));
+    let t360 = t351 + c_q3 * t359;
+    let t361 = s_q4 * t341 + c_q4 * t346;
+    let t362 = t356 + s_q4 * t352;
+    let t363 = t355 + c_q4 * t358;
+    let t364 = t2 * t271 + (c_q4 * t362 - s_q4 * t363);
+    let t365 = s_q3 * t361 + c_q3 * t364;
+    let t366 = t1 * t271 + t365;
+    let t367 = p.izz3 + t228 + (t274 + (t273 + (s_q4 * t362 + c_q4 * t363)));
+    let t368 = c_q3 * t361 - s_q3 * t364;
+    let t369 = s_q2 * (t1 * (c_q3 * t261 - s_q3 * t276) + (c_q3 * t350 - s_q3 * t360))
+        + c_q2 * t368;
+    let t370 = s_q2 * t365 + c_q2 * (t367 - t278) - t0 * t277;
+    let t371 = t337 - t272;
+    let t372 = s_q2 * (s_q3 * t371 + c_q3 * t347) + c_q2 * (t361 - t1 * t281)
+        - t0 * t281;
+    let t373 = t346 - t2 * t282;
+    let t374 = t357 - t263;
+    let t375 = c_q4 * t353 - s_q4 * t374;
+    let t376 = s_q4 * t353 + c_q4 * t374 - t2 * t262;
+    let t377 = s_q2 * (s_q3 * t373 + c_q3 * t375) + c_q2 * (t376 - t1 * t283)
+        - t0 * t283;
+    let t378 = t318 - t256;
+    let t379 = c_q5 * t378 - s_q5 * t325 - t3 * t254;
+    let t380 = t379 - t2 * t286;
+    let t381 = s_q5 * t378 + c_q5 * t325;
+    let t382 = t342 - t3 * t284;
+    let t383 = c_q4 * t381 - s_q4 * t382;
+    let t384 = s_q4 * t381 + c_q4 * t382 - t2 * t284;
+    let t385 = s_q2 * (s_q3 * t380 + c_q3 * t383) + c_q2 * (t384 - t1 * t287)
+        - t0 * t287;
+    let t386 = t249 + t334;
+    let t387 = c_q6 * t330 - s_q6 * t386;
+    let t388 = t4 * t289 + t324;
+    let t389 = c_q5 * t387 - s_q5 * t388;
+    let t390 = t4 * t247 + (s_q6 * t330 + c_q6 * t386);
+    let t391 = t3 * t290 + t390;
+    let t392 = c_q4 * t389 - s_q4 * t391;
+    let t393 = t3 * t289 + (c_q5 * t388 + s_q5 * t387);
+    let t394 = t2 * t292 + t393;
+    let t395 = t2 * t290 + (s_q4 * t389 + c_q4 * t391);
+    let t396 = t0 * t293
+        + (s_q2 * (c_q3 * t392 - s_q3 * t394) + c_q2 * (t1 * t293 + t395));
+    let t397 = c_q3 * t371 - s_q3 * t347 - t1 * t268;
+    let t398 = c_q3 * t373 - s_q3 * t375 - t1 * t282;
+    let t399 = c_q3 * t380 - s_q3 * t383 - t1 * t286;
+    let t400 = -(t1 * t292 + (c_q3 * t394 + s_q3 * t392));
+    let t401 = -t393;
+    let t402 = -t324;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t275) * (t0 * t0)
+                            + ((-T::lit(2.0))
+                                * (t0
+                                    * (c_q2 * (t277 - t1 * t275 - p.l2 * p.m2) - s_q2 * t271))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t279 + (t278 + t278 + (s_q3 * t350 + c_q3 * t360))))
+                                        + c_q2 * t366)
+                                    + c_q2
+                                        * (s_q2 * t366
+                                            + c_q2 * (p.izz2 + t227 + (t280 + (t279 + t367))))))),
+                    t369,
+                    t370,
+                    t372,
+                    t377,
+                    t385,
+                    t396,
+                    t316,
                 ],
                 [
-                    t653,
-                    t787,
-                    p.izz3
-                        + (t88 * (t88 * p.m3)
-                            + (t72 * (t72 * p.m3) + t83 * (t83 * p.m3)))
-                        + (t639 * (p.izz4 * t639)
-                            + (t173 * (t173 * p.m4)
-                                + (t147 * (t147 * p.m4) + t161 * (t161 * p.m4))
-                                + t640 * (p.iyy4 * t640)))
-                        + (t641 * t809
-                            + (t642 * t810
-                                + (t263 * t325 + (t241 * t323 + t251 * t324)
-                                    + t643 * t811)))
-                        + (t644 * t812
-                            + (t645 * t813
-                                + (t358 * t419 + (t340 * t417 + t349 * t418)
-                                    + t646 * t814)))
-                        + (t647 * t815
-                            + (t648 * t816
-                                + (t450 * t509 + (t434 * t507 + t442 * t508)
-                                    + t649 * t817)))
-                        + (t650 * t818
-                            + (t651 * t819
-                                + (t526 * t566 + (t518 * t564 + t522 * t565)
-                                    + t652 * t820))),
-                    t821,
-                    t822,
-                    t823,
-                    t824,
-                    t825,
+                    t369,
+                    p.ixx2 + t227
+                        + (t280
+                            + (t279
+                                + (c_q3 * (c_q3 * t338 - t351)
+                                    - s_q3 * (t349 - s_q3 * t359)))),
+                    t368,
+                    t397,
+                    t398,
+                    t399,
+                    t400,
+                    t315,
                 ],
+                [t370, t368, t367, t361, t376, t384, t395, t313],
+                [t372, t397, t361, t337, t346, t379, t401, t308],
+                [t377, t398, t376, t346, t357, t342, t390, t304],
+                [t385, t399, t384, t379, t342, t318, t402, t299],
+                [t396, t400, t395, t401, t390, t402, t334, T::lit(0.0)],
+                [t316, t315, t313, t308, t304, t299, T::lit(0.0), t235],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
                 [
-                    t695,
-                    t788,
-                    t821,
-                    p.ixx4
-                        + (t175 * (t175 * p.m4)
-                            + (t165 * (t165 * p.m4) + t654 * (p.m4 * t654)))
-                        + (t661 * (p.iyy5 * t661)
-                            + (t656 * (p.ixx5 * t656)
-                                + (t267 * (t267 * p.m5)
-                                    + (t255 * (t255 * p.m5) + t659 * (p.m5 * t659)))))
-                        + (t663 * t826
-                            + (t674 * t827
-                                + (t666 * t828
-                                    + (t362 * t420 + (t669 * t829 + t671 * t830)))))
-                        + (t677 * t831
-                            + (t687 * t832
-                                + (t680 * t833
-                                    + (t454 * t510 + (t683 * t834 + t686 * t835)))))
-                        + (t688 * t836
-                            + (t694 * t837
-                                + (t691 * t838
-                                    + (t528 * t567 + (t692 * t839 + t693 * t840))))),
-                    t841,
-                    t842,
-                    t843,
-                    t844,
-                ],
-                [
-                    t735,
-                    t797,
-                    t822,
-                    t841,
-                    p.izz5
-                        + (t789 * (p.m5 * t789)
-                            + (t696 * (p.m5 * t696) + t697 * (p.m5 * t697)))
-                        + (t698 * (p.izz6 * t698)
-                            + (t702 * (p.iyy6 * t702)
-                                + (t792 * (p.m6 * t792)
-                                    + (t706 * (p.m6 * t706) + t710 * (p.m6 * t710)))))
-                        + (t715 * t845
-                            + (t716 * t846
-                                + (t726 * t847
-                                    + (t795 * t848 + (t720 * t849 + t724 * t850)))))
-                        + (t727 * t851
-                            + (t728 * t852
-                                + (t732 * t853
-                                    + (t796 * t854 + (t733 * t855 + t734 * t856))))),
-                    t857,
-                    t858,
-                    t859,
-                ],
-                [
-                    t757,
-                    t803,
-                    t823,
-                    t842,
-                    t857,
-                    p.ixx6
-                        + (t798 * (p.m6 * t798)
-                            + (t736 * (p.m6 * t736) + t737 * (p.m6 * t737)))
-                        + (t748 * (p.iyy7 * t748)
-                            + (t741 * (p.ixx7 * t741)
-                                + (t801 * (p.m7 * t801)
-                                    + (t744 * (p.m7 * t744) + t747 * (p.m7 * t747)))))
-                        + (t749 * t860
-                            + (t756 * t861
-                                + (t753 * t862
-                                    + (t802 * t863 + (t754 * t864 + t755 * t865))))),
-                    t866,
-                    t867,
-                ],
-                [
-                    t764,
-                    t806,
-                    t824,
-                    t843,
-                    t858,
-                    t866,
-                    p.izz7
-                        + (t804 * (p.m7 * t804)
-                            + (t758 * (p.m7 * t758) + t759 * (p.m7 * t759)))
-                        + (t760 * (p.izz8 * t760)
-                            + (t761 * (p.iyy8 * t761)
-                                + (t805 * (p.m8 * t805)
-                                    + (t762 * (p.m8 * t762) + t763 * (p.m8 * t763))))),
-                    T::lit(0.0),
-                ],
-                [
-                    t767,
-                    t808,
-                    t825,
-                    t844,
-                    t859,
-                    t867,
-                    T::lit(0.0),
-                    p.ixx8
-                        + (t807 * (p.m8 * t807)
-                            + (t765 * (p.m8 * t765) + t766 * (p.m8 * t766))),
+                    s_q2
+                        * (t10 * t14 - dq2 * t16 + p.iyy2 * t11
+                            + (s_q3 * t162 + c_q3 * t163))
+                        + c_q2
+                            * (dq2 * t15 - t9 * t14 - p.izz2 * t12 - p.l2 * t78
+                                + (t164 + t1 * t165)) + t0 * (t165 - t78),
+                    t9 * t16 - t10 * t15 + p.l2 * (p.m2 * (t9 * (p.l2 * t10) + t77))
+                        + (c_q3 * t162 - s_q3 * t163 - t1 * (t161 - t87)),
+                    t164,
+                    t158,
+                    t153,
+                    t144,
+                    t139,
+                    t131,
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + (t3 * (t6 * p.m1) - t0 * (t7 * p.m1 + p.m1 * p.g))
-                        - (t30
-                            * (tau3
-                                + ((t2 * t15 + t5 * t9 - (t1 * t16 + t4 * t12)) * p.izz2
-                                    + (t46 * t868 - t20 * t869)))
-                            + (t29
-                                * ((c_q1 * t44 - t2 * t18 - (t1 * t19 - s_q1 * t45))
-                                    * p.iyy2 + (t21 * t869 - t47 * t868))
-                                + (t24 * t48 + t11 * t913)))
-                        + (t568 * t914
-                            - (t570 * t876 + (t572 * t915 + (t66 * t122 + t77 * t916))))
-                        + (t578 * t918 - (t139 * t220 + t152 * t919) - t576 * t883
-                            - t574 * t917)
-                        + (t580 * t920
-                            - (t582 * t890
-                                + (t584 * t921 + (t233 * t317 + t246 * t922))))
-                        + (t590 * t924 - (t332 * t411 + t345 * t925) - t588 * t897
-                            - t586 * t923)
-                        + (t592 * t926
-                            - (t594 * t904
-                                + (t596 * t927 + (t426 * t501 + t438 * t928))))
-                        + (t602 * t929 - (t514 * t558 + t520 * t930) - t600 * t912
-                            - t598 * t909),
-                    tau2 - (t20 * t47 - t21 * t46)
-                        + (t28 * (t43 * p.m2) + (t25 * t48 - t27 * t913))
-                        - (t604 * t876
-                            + (t605 * t915 + (t87 * t123 + (t70 * t122 + t81 * t916))))
-                        + (t609 * t918 - (t169 * t221 + (t143 * t220 + t157 * t919))
-                            - t608 * t883 - t607 * t917)
-                        + (t611 * t920
-                            - (t612 * t890
-                                + (t614 * t921
-                                    + (t259 * t318 + (t237 * t317 + t616 * t922)))))
-                        + (t621 * t924 - (t354 * t412 + (t336 * t411 + t624 * t925))
-                            - t619 * t897 - t617 * t923)
-                        + (t626 * t926
-                            - (t627 * t904
-                                + (t629 * t927
-                                    + (t446 * t502 + (t430 * t501 + t632 * t928)))))
-                        + (t636 * t929 - (t524 * t559 + (t516 * t558 + t637 * t930))
-                            - t634 * t912 - t633 * t909),
-                    t914 - (t88 * t123 + (t72 * t122 + t83 * t916))
-                        - (t639 * t917
-                            + (t640 * t883
-                                + (t173 * t221 + (t147 * t220 + t161 * t919))))
-                        + (t641 * t920
-                            - (t642 * t890
-                                + (t643 * t921
-                                    + (t263 * t318 + (t241 * t317 + t251 * t922)))))
-                        + (t646 * t924 - (t358 * t412 + (t340 * t411 + t349 * t925))
-                            - t645 * t897 - t644 * t923)
-                        + (t647 * t926
-                            - (t648 * t904
-                                + (t649 * t927
-                                    + (t450 * t502 + (t434 * t501 + t442 * t928)))))
-                        + (t652 * t929 - (t526 * t559 + (t518 * t558 + t522 * t930))
-                            - t651 * t912 - t650 * t909),
-                    t918 + (t175 * t221 + (t220 * t654 - t165 * t919))
-                        + (t661 * t890
-                            - (t656 * t921
-                                + (t267 * t318 + (t317 * t659 + t255 * t922))))
-                        + (t674 * t897
-                            + (t666 * t924 - (t362 * t412 + (t411 * t669 + t671 * t925)))
-                            - t663 * t923)
-                        + (t677 * t926
-                            + (t687 * t904
-                                - (t680 * t927
-                                    + (t454 * t502 + (t501 * t683 + t686 * t928)))))
-                        + (t694 * t912
-                            + (t691 * t929 - (t528 * t559 + (t558 * t692 + t693 * t930)))
-                            - t688 * t909),
-                    t920 - (t318 * t789 + (t317 * t696 + t697 * t922))
-                        - (t698 * t923
-                            + (t702 * t897
-                                + (t412 * t792 + (t411 * t706 + t710 * t925))))
-                        + (t715 * t926
-                            - (t716 * t904
-                                + (t502 * t795 + (t501 * t720 + t724 * t928)
-                                    - t726 * t927)))
-                        + (t732 * t929 - (t559 * t796 + (t558 * t733 + t734 * t930))
-                            - t728 * t912 - t727 * t909),
-                    t924 + (t412 * t798 + (t411 * t736 - t737 * t925))
-                        + (t748 * t904
-                            - (t741 * t927
-                                + (t502 * t801 + (t501 * t744 + t747 * t928))))
-                        + (t756 * t912
-                            + (t753 * t929 - (t559 * t802 + (t558 * t754 + t755 * t930)))
-                            - t749 * t909),
-                    t926 - (t502 * t804 + (t501 * t758 + t759 * t928))
-                        - (t760 * t909
-                            + (t761 * t912
-                                + (t559 * t805 + (t558 * t762 + t763 * t930)))),
-                    t929 + (t559 * t807 + (t558 * t765 - t766 * t930)),
+                    p.l1 * (p.m1 * t7)
+                        + (s_q2 * (s_q3 * t224 + c_q3 * t223)
+                            + c_q2 * (p.l2 * t168 + (t225 + t1 * t226))
+                            + t0 * (t168 + t226)),
+                    p.l2 * (p.m2 * t167)
+                        + (c_q3 * t224 - s_q3 * t223 - t1 * (t222 - t172)),
+                    t225,
+                    t220,
+                    t214,
+                    t206,
+                    t200,
+                    t192,
                 ],
             ]),
         ),
@@ -5486,7 +2334,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 418 additions, 711 multiplications, 0 divisions, 8 sin_cos calls (1137 operations). Built from the structured form.
+/// Cost: 438 additions, 634 multiplications, 0 divisions, 8 sin_cos calls (1080 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -5496,331 +2344,331 @@ pub fn coupling_matrix<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
     let t1 = p.l1 * c_q1;
-    let t2 = T::lit(2.0) * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t3 = s_q1 * c_q2;
-    let t4 = t3 * p.l2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = T::lit(2.0) * t1;
+    let t2 = s_q1 * c_q2;
+    let t3 = t2 * p.l2;
+    let t4 = c_q1 * c_q2;
+    let t5 = s_q1 * s_q2;
+    let t6 = p.l2 * t4;
+    let t7 = t1 + t1 + t6;
     let t8 = p.l2 * t5;
-    let t9 = p.l2 * t6;
+    let t9 = t3 + (t0 + t0);
     let t10 = c_q1 * s_q2;
     let t11 = p.l2 * t10;
     let t12 = c_q2 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t13 = s_q1 * s_q3;
-    let t14 = t5 * c_q3 - t13;
+    let t14 = t4 * c_q3 - t13;
     let t15 = p.l3 * t14;
     let t16 = s_q2 * c_q3;
     let t17 = c_q1 * c_q3;
     let t18 = s_q1 * c_q3;
     let t19 = s_q2 * s_q3;
-    let t20 = t7 + T::lit(2.0) * t8;
-    let t21 = (-T::lit(2.0)) * t9;
-    let t22 = t6 * c_q3;
-    let t23 = p.l3 * t22;
-    let t24 = t17 - t3 * s_q3;
+    let t20 = t15 + (t6 + t7);
+    let t21 = t5 * c_q3;
+    let t22 = p.l3 * t21;
+    let t23 = t8 + t8 + t22;
+    let t24 = t17 - t2 * s_q3;
     let t25 = p.l3 * t24;
-    let t26 = t2 + T::lit(2.0) * t4;
-    let t27 = c_q1 * s_q3;
-    let t28 = t3 * c_q3 + t27;
-    let t29 = p.l3 * t28;
-    let t30 = T::lit(2.0) * t11;
-    let t31 = t10 * c_q3;
-    let t32 = p.l3 * t31;
-    let t33 = t18 + t5 * s_q3;
+    let t26 = c_q1 * s_q3;
+    let t27 = t2 * c_q3 + t26;
+    let t28 = p.l3 * t27;
+    let t29 = t3 + t9 + t28;
+    let t30 = t10 * c_q3;
+    let t31 = p.l3 * t30;
+    let t32 = t11 + t11 + t31;
+    let t33 = t18 + t4 * s_q3;
     let t34 = p.l3 * t33;
-    let t35 = (-T::lit(2.0)) * t12;
-    let t36 = c_q2 * c_q3;
-    let t37 = p.l3 * t36;
+    let t35 = c_q2 * c_q3;
+    let t36 = p.l3 * t35;
+    let t37 = t12 + t12 + t36;
     let t38 = p.l3 * t19;
     let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t27;
+    let t40 = t18 + c_q2 * t26;
     let t41 = c_q2 * s_q3;
     let t42 = s_q2 * t13;
     let t43 = c_q2 * t17 - t13;
-    let t44 = t27 + c_q2 * t18;
+    let t44 = t26 + c_q2 * t18;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t45 = s_q2 * s_q4;
     let t46 = c_q2 * c_q4;
-    let t47 = t20 + T::lit(2.0) * t15;
-    let t48 = t10 * s_q4;
-    let t49 = t14 * c_q4;
-    let t50 = t48 - t49;
-    let t51 = p.l4 * t50;
-    let t52 = t21 + (-T::lit(2.0)) * t23;
-    let t53 = t3 * s_q4 + t22 * c_q4;
-    let t54 = p.l4 * t53;
-    let t55 = T::lit(2.0) * t25;
-    let t56 = t24 * c_q4;
-    let t57 = p.l4 * t56;
-    let t58 = t26 + T::lit(2.0) * t29;
-    let t59 = t28 * c_q4;
-    let t60 = t59 - s_q1 * t45;
-    let t61 = p.l4 * t60;
-    let t62 = t30 + T::lit(2.0) * t32;
-    let t63 = c_q2 * s_q4;
-    let t64 = t31 * c_q4 + c_q1 * t63;
-    let t65 = p.l4 * t64;
-    let t66 = T::lit(2.0) * t34;
-    let t67 = t33 * c_q4;
-    let t68 = p.l4 * t67;
+    let t47 = t10 * s_q4;
+    let t48 = t14 * c_q4;
+    let t49 = t47 - t48;
+    let t50 = p.l4 * t49;
+    let t51 = t15 + t20 - t50;
+    let t52 = t2 * s_q4 + t21 * c_q4;
+    let t53 = p.l4 * t52;
+    let t54 = t22 + t23 + t53;
+    let t55 = t24 * c_q4;
+    let t56 = p.l4 * t55;
+    let t57 = t25 + t25 + t56;
+    let t58 = t27 * c_q4;
+    let t59 = t58 - s_q1 * t45;
+    let t60 = p.l4 * t59;
+    let t61 = t28 + t29 + t60;
+    let t62 = c_q2 * s_q4;
+    let t63 = t30 * c_q4 + c_q1 * t62;
+    let t64 = p.l4 * t63;
+    let t65 = t31 + t32 + t64;
+    let t66 = t33 * c_q4;
+    let t67 = p.l4 * t66;
+    let t68 = t34 + t34 + t67;
     let t69 = t14 * s_q4;
     let t70 = s_q2 * c_q4;
     let t71 = t69 + c_q1 * t70;
     let t72 = p.l4 * t71;
-    let t73 = t35 + (-T::lit(2.0)) * t37;
-    let t74 = t36 * c_q4 - t45;
-    let t75 = p.l4 * t74;
-    let t76 = T::lit(2.0) * t38;
-    let t77 = t19 * c_q4;
-    let t78 = p.l4 * t77;
+    let t73 = t35 * c_q4 - t45;
+    let t74 = p.l4 * t73;
+    let t75 = t36 + t37 + t74;
+    let t76 = t19 * c_q4;
+    let t77 = p.l4 * t76;
+    let t78 = t38 + t38 + t77;
     let t79 = t46 - t16 * s_q4;
     let t80 = p.l4 * t79;
     let t81 = t69 + t10 * c_q4;
-    let t82 = t6 * c_q4 + t28 * s_q4;
-    let t83 = t3 * c_q4 - t22 * s_q4;
-    let t84 = t5 * c_q4 - t31 * s_q4;
-    let t85 = t70 + c_q3 * t63;
+    let t82 = t5 * c_q4 + t27 * s_q4;
+    let t83 = t2 * c_q4 - t21 * s_q4;
+    let t84 = t4 * c_q4 - t30 * s_q4;
+    let t85 = t70 + c_q3 * t62;
     let t86 = t24 * s_q4;
     let t87 = t33 * s_q4;
     let t88 = s_q3 * t45;
-    let t89 = t63 + c_q3 * t70;
+    let t89 = t62 + c_q3 * t70;
     let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t63;
-    let t92 = t49 - c_q1 * t45;
-    let t93 = t6 * s_q4 - t59;
+    let t91 = t16 * c_q4 + t62;
+    let t92 = t48 - c_q1 * t45;
+    let t93 = t5 * s_q4 - t58;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t94 = t47 + (-T::lit(2.0)) * t51;
-    let t95 = t40 * s_q5;
-    let t96 = t50 * c_q5 + t95;
-    let t97 = p.l5 * t96;
-    let t98 = t52 + (-T::lit(2.0)) * t54;
-    let t99 = t53 * c_q5 - t42 * s_q5;
-    let t100 = p.l5 * t99;
-    let t101 = t55 + T::lit(2.0) * t57;
-    let t102 = t44 * s_q5 - t56 * c_q5;
-    let t103 = p.l5 * t102;
-    let t104 = t58 + T::lit(2.0) * t61;
-    let t105 = t39 * s_q5;
-    let t106 = t60 * c_q5 + t105;
-    let t107 = p.l5 * t106;
-    let t108 = t62 + T::lit(2.0) * t65;
-    let t109 = t66 + T::lit(2.0) * t68;
-    let t110 = t67 * c_q5 + t43 * s_q5;
-    let t111 = p.l5 * t110;
-    let t112 = T::lit(2.0) * t72;
-    let t113 = t71 * c_q5;
-    let t114 = p.l5 * t113;
-    let t115 = t73 + (-T::lit(2.0)) * t75;
-    let t116 = t74 * c_q5 - t41 * s_q5;
-    let t117 = p.l5 * t116;
-    let t118 = t76 + T::lit(2.0) * t78;
-    let t119 = t77 * c_q5 + t16 * s_q5;
-    let t120 = p.l5 * t119;
-    let t121 = (-T::lit(2.0)) * t80;
-    let t122 = t79 * c_q5;
-    let t123 = p.l5 * t122;
-    let t124 = t40 * c_q5;
-    let t125 = t50 * s_q5 - t124;
-    let t126 = t39 * c_q5;
-    let t127 = t126 - t60 * s_q5;
-    let t128 = t41 * c_q5 + t74 * s_q5;
-    let t129 = t53 * s_q5 + t42 * c_q5;
-    let t130 = t16 * c_q5 - t77 * s_q5;
-    let t131 = t56 * s_q5 + t44 * c_q5;
-    let t132 = t43 * c_q5 - t67 * s_q5;
-    let t133 = t79 * s_q5;
-    let t134 = t71 * s_q5;
-    let t135 = t126 + t93 * s_q5;
-    let t136 = t124 + t92 * s_q5;
-    let t137 = t19 * c_q5 + t91 * s_q5;
-    let t138 = t91 * c_q5 - t19 * s_q5;
-    let t139 = t93 * c_q5 - t105;
-    let t140 = t92 * c_q5 - t95;
+    let t94 = t40 * s_q5;
+    let t95 = t49 * c_q5 + t94;
+    let t96 = p.l5 * t95;
+    let t97 = t51 - t50 - t96;
+    let t98 = t52 * c_q5 - t42 * s_q5;
+    let t99 = p.l5 * t98;
+    let t100 = t53 + t54 + t99;
+    let t101 = t44 * s_q5 - t55 * c_q5;
+    let t102 = p.l5 * t101;
+    let t103 = t56 + t57 - t102;
+    let t104 = t39 * s_q5;
+    let t105 = t59 * c_q5 + t104;
+    let t106 = p.l5 * t105;
+    let t107 = t60 + t61 + t106;
+    let t108 = t66 * c_q5 + t43 * s_q5;
+    let t109 = p.l5 * t108;
+    let t110 = t67 + t68 + t109;
+    let t111 = t71 * c_q5;
+    let t112 = p.l5 * t111;
+    let t113 = t72 + t72 + t112;
+    let t114 = t73 * c_q5 - t41 * s_q5;
+    let t115 = p.l5 * t114;
+    let t116 = t74 + t75 + t115;
+    let t117 = t76 * c_q5 + t16 * s_q5;
+    let t118 = p.l5 * t117;
+    let t119 = t77 + t78 + t118;
+    let t120 = t79 * c_q5;
+    let t121 = p.l5 * t120;
+    let t122 = t80 + t80 + t121;
+    let t123 = t40 * c_q5;
+    let t124 = t49 * s_q5 - t123;
+    let t125 = t39 * c_q5;
+    let t126 = t125 - t59 * s_q5;
+    let t127 = t41 * c_q5 + t73 * s_q5;
+    let t128 = t52 * s_q5 + t42 * c_q5;
+    let t129 = t16 * c_q5 - t76 * s_q5;
+    let t130 = t55 * s_q5 + t44 * c_q5;
+    let t131 = t43 * c_q5 - t66 * s_q5;
+    let t132 = t79 * s_q5;
+    let t133 = t71 * s_q5;
+    let t134 = t125 + t93 * s_q5;
+    let t135 = t123 + t92 * s_q5;
+    let t136 = t19 * c_q5 + t91 * s_q5;
+    let t137 = t91 * c_q5 - t19 * s_q5;
+    let t138 = t93 * c_q5 - t104;
+    let t139 = t92 * c_q5 - t94;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t141 = t94 + (-T::lit(2.0)) * t97;
-    let t142 = t81 * s_q6;
-    let t143 = t96 * c_q6 + t142;
-    let t144 = p.l6 * t143;
-    let t145 = t98 + (-T::lit(2.0)) * t100;
-    let t146 = t99 * c_q6 + t83 * s_q6;
-    let t147 = p.l6 * t146;
-    let t148 = t101 + (-T::lit(2.0)) * t103;
-    let t149 = t102 * c_q6 + t86 * s_q6;
-    let t150 = p.l6 * t149;
-    let t151 = t104 + T::lit(2.0) * t107;
-    let t152 = t82 * s_q6;
-    let t153 = t152 - t106 * c_q6;
-    let t154 = p.l6 * t153;
-    let t155 = t109 + T::lit(2.0) * t111;
-    let t156 = t87 * s_q6 - t110 * c_q6;
-    let t157 = p.l6 * t156;
-    let t158 = t112 + T::lit(2.0) * t114;
-    let t159 = t115 + (-T::lit(2.0)) * t117;
-    let t160 = t116 * c_q6 - t85 * s_q6;
+    let t140 = t81 * s_q6;
+    let t141 = t95 * c_q6 + t140;
+    let t142 = p.l6 * t141;
+    let t143 = t97 - t96 - t142;
+    let t144 = t98 * c_q6 + t83 * s_q6;
+    let t145 = p.l6 * t144;
+    let t146 = t99 + t100 + t145;
+    let t147 = t101 * c_q6 + t86 * s_q6;
+    let t148 = p.l6 * t147;
+    let t149 = t103 - t102 - t148;
+    let t150 = t82 * s_q6;
+    let t151 = t150 - t105 * c_q6;
+    let t152 = p.l6 * t151;
+    let t153 = t106 + t107 - t152;
+    let t154 = t87 * s_q6 - t108 * c_q6;
+    let t155 = p.l6 * t154;
+    let t156 = t109 + t110 - t155;
+    let t157 = t114 * c_q6 - t85 * s_q6;
+    let t158 = p.l6 * t157;
+    let t159 = t115 + t116 + t158;
+    let t160 = t88 * s_q6 - t117 * c_q6;
     let t161 = p.l6 * t160;
-    let t162 = t118 + T::lit(2.0) * t120;
-    let t163 = t88 * s_q6 - t119 * c_q6;
+    let t162 = t161 - (t118 + t119);
+    let t163 = t120 * c_q6 - t89 * s_q6;
     let t164 = p.l6 * t163;
-    let t165 = t121 + (-T::lit(2.0)) * t123;
-    let t166 = t122 * c_q6 - t89 * s_q6;
-    let t167 = p.l6 * t166;
-    let t168 = t81 * c_q6;
-    let t169 = t168 - t96 * s_q6;
-    let t170 = t82 * c_q6;
-    let t171 = t170 + t106 * s_q6;
-    let t172 = t83 * c_q6 - t99 * s_q6;
-    let t173 = t85 * c_q6 + t116 * s_q6;
-    let t174 = t86 * c_q6 - t102 * s_q6;
-    let t175 = t87 * c_q6 + t110 * s_q6;
-    let t176 = t88 * c_q6 + t119 * s_q6;
-    let t177 = t89 * c_q6 + t122 * s_q6;
-    let t178 = t90 * c_q6 - t138 * s_q6;
-    let t179 = t170 - t139 * s_q6;
-    let t180 = t168 + t140 * s_q6;
-    let t181 = t138 * c_q6 + t90 * s_q6;
-    let t182 = t152 + t139 * c_q6;
-    let t183 = t140 * c_q6 - t142;
+    let t165 = t121 + t122 + t164;
+    let t166 = t81 * c_q6;
+    let t167 = t166 - t95 * s_q6;
+    let t168 = t82 * c_q6;
+    let t169 = t168 + t105 * s_q6;
+    let t170 = t83 * c_q6 - t98 * s_q6;
+    let t171 = t85 * c_q6 + t114 * s_q6;
+    let t172 = t86 * c_q6 - t101 * s_q6;
+    let t173 = t87 * c_q6 + t108 * s_q6;
+    let t174 = t88 * c_q6 + t117 * s_q6;
+    let t175 = t89 * c_q6 + t120 * s_q6;
+    let t176 = t90 * c_q6 - t137 * s_q6;
+    let t177 = t168 - t138 * s_q6;
+    let t178 = t166 + t139 * s_q6;
+    let t179 = t137 * c_q6 + t90 * s_q6;
+    let t180 = t150 + t138 * c_q6;
+    let t181 = t139 * c_q6 - t140;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t184 = t141 + (-T::lit(2.0)) * t144;
-    let t185 = t143 * c_q7 - t125 * s_q7;
+    let t182 = t141 * c_q7 - t124 * s_q7;
+    let t183 = p.l7 * t182;
+    let t184 = t143 - t142 - t183;
+    let t185 = t144 * c_q7 - t128 * s_q7;
     let t186 = p.l7 * t185;
-    let t187 = t145 + (-T::lit(2.0)) * t147;
-    let t188 = t146 * c_q7 - t129 * s_q7;
+    let t187 = t145 + t146 + t186;
+    let t188 = t147 * c_q7 + t130 * s_q7;
     let t189 = p.l7 * t188;
-    let t190 = t148 + (-T::lit(2.0)) * t150;
-    let t191 = t149 * c_q7 + t131 * s_q7;
+    let t190 = t149 - t148 - t189;
+    let t191 = t151 * c_q7 - t126 * s_q7;
     let t192 = p.l7 * t191;
-    let t193 = t151 + (-T::lit(2.0)) * t154;
-    let t194 = t153 * c_q7 - t127 * s_q7;
+    let t193 = t153 - t152 - t192;
+    let t194 = t154 * c_q7 - t131 * s_q7;
     let t195 = p.l7 * t194;
-    let t196 = t155 + (-T::lit(2.0)) * t157;
-    let t197 = t156 * c_q7 - t132 * s_q7;
+    let t196 = t156 - t155 - t195;
+    let t197 = t157 * c_q7 - t127 * s_q7;
     let t198 = p.l7 * t197;
-    let t199 = t159 + (-T::lit(2.0)) * t161;
-    let t200 = t160 * c_q7 - t128 * s_q7;
+    let t199 = t158 + t159 + t198;
+    let t200 = t160 * c_q7 - t129 * s_q7;
     let t201 = p.l7 * t200;
-    let t202 = t162 + (-T::lit(2.0)) * t164;
-    let t203 = t163 * c_q7 - t130 * s_q7;
+    let t202 = t161 + t162 + t201;
+    let t203 = t163 * c_q7 - t132 * s_q7;
     let t204 = p.l7 * t203;
-    let t205 = t165 + (-T::lit(2.0)) * t167;
-    let t206 = t166 * c_q7 - t133 * s_q7;
-    let t207 = p.l7 * t206;
-    let t208 = t125 * c_q7 + t143 * s_q7;
-    let t209 = t127 * c_q7 + t153 * s_q7;
-    let t210 = t128 * c_q7 + t160 * s_q7;
-    let t211 = t129 * c_q7 + t146 * s_q7;
-    let t212 = t130 * c_q7 + t163 * s_q7;
-    let t213 = t149 * s_q7 - t131 * c_q7;
-    let t214 = t132 * c_q7 + t156 * s_q7;
-    let t215 = t133 * c_q7 + t166 * s_q7;
-    let t216 = t135 * c_q7 + t182 * s_q7;
-    let t217 = t136 * c_q7 + t183 * s_q7;
-    let t218 = t137 * c_q7 + t181 * s_q7;
-    let t219 = t181 * c_q7 - t137 * s_q7;
-    let t220 = t182 * c_q7 - t135 * s_q7;
-    let t221 = t183 * c_q7 - t136 * s_q7;
+    let t205 = t164 + t165 + t204;
+    let t206 = t124 * c_q7 + t141 * s_q7;
+    let t207 = t126 * c_q7 + t151 * s_q7;
+    let t208 = t127 * c_q7 + t157 * s_q7;
+    let t209 = t128 * c_q7 + t144 * s_q7;
+    let t210 = t129 * c_q7 + t160 * s_q7;
+    let t211 = t147 * s_q7 - t130 * c_q7;
+    let t212 = t131 * c_q7 + t154 * s_q7;
+    let t213 = t132 * c_q7 + t163 * s_q7;
+    let t214 = t134 * c_q7 + t180 * s_q7;
+    let t215 = t135 * c_q7 + t181 * s_q7;
+    let t216 = t136 * c_q7 + t179 * s_q7;
+    let t217 = t179 * c_q7 - t136 * s_q7;
+    let t218 = t180 * c_q7 - t134 * s_q7;
+    let t219 = t181 * c_q7 - t135 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t222 = t185 * c_q8 + t169 * s_q8;
-    let t223 = t188 * c_q8 + t172 * s_q8;
-    let t224 = t191 * c_q8 + t174 * s_q8;
-    let t225 = t194 * c_q8 + t171 * s_q8;
-    let t226 = t197 * c_q8 + t175 * s_q8;
-    let t227 = t200 * c_q8 - t173 * s_q8;
-    let t228 = t203 * c_q8 + t176 * s_q8;
-    let t229 = t206 * c_q8 - t177 * s_q8;
-    let t230 = t178 * c_q8 - t219 * s_q8;
-    let t231 = t179 * c_q8 - t220 * s_q8;
-    let t232 = t180 * c_q8 + t221 * s_q8;
-    let t233 = t219 * c_q8 + t178 * s_q8;
-    let t234 = t220 * c_q8 + t179 * s_q8;
-    let t235 = t221 * c_q8 - t180 * s_q8;
-    let t236 = s_q2 * t27;
-    let t237 = t64 * s_q5 + c_q5 * t236;
-    let t238 = t64 * c_q5 - s_q5 * t236;
-    let t239 = p.l5 * t238;
-    let t240 = t84 * c_q6 - s_q6 * t238;
-    let t241 = t84 * s_q6 + c_q6 * t238;
-    let t242 = t108 + T::lit(2.0) * t239;
-    let t243 = p.l6 * t241;
-    let t244 = c_q7 * t237 + s_q7 * t241;
-    let t245 = s_q7 * t237 - c_q7 * t241;
-    let t246 = t242 + T::lit(2.0) * t243;
-    let t247 = p.l7 * t245;
-    let t248 = c_q8 * t245 - s_q8 * t240;
-    let t249 = p.l4 * t82;
-    let t250 = t82 * c_q5;
-    let t251 = (-T::lit(2.0)) * t249;
-    let t252 = p.l5 * t250;
-    let t253 = t49 - t48;
-    let t254 = t82 * s_q5;
-    let t255 = c_q6 * t250 - t93 * s_q6;
-    let t256 = t113 * c_q6 + s_q6 * t253;
-    let t257 = t251 + (-T::lit(2.0)) * t252;
-    let t258 = p.l6 * t255;
-    let t259 = p.l6 * t256;
-    let t260 = t93 * c_q6 + s_q6 * t250;
-    let t261 = c_q6 * t253 - t113 * s_q6;
-    let t262 = c_q7 * t254 + s_q7 * t255;
-    let t263 = t134 * c_q7 + s_q7 * t256;
-    let t264 = c_q7 * t255 - s_q7 * t254;
-    let t265 = t134 * s_q7 - c_q7 * t256;
-    let t266 = t257 + (-T::lit(2.0)) * t258;
-    let t267 = p.l7 * t264;
-    let t268 = t158 + T::lit(2.0) * t259;
-    let t269 = p.l7 * t265;
+    let t220 = t182 * c_q8 + t167 * s_q8;
+    let t221 = t185 * c_q8 + t170 * s_q8;
+    let t222 = t188 * c_q8 + t172 * s_q8;
+    let t223 = t191 * c_q8 + t169 * s_q8;
+    let t224 = t194 * c_q8 + t173 * s_q8;
+    let t225 = t197 * c_q8 - t171 * s_q8;
+    let t226 = t200 * c_q8 + t174 * s_q8;
+    let t227 = t203 * c_q8 - t175 * s_q8;
+    let t228 = t176 * c_q8 - t217 * s_q8;
+    let t229 = t177 * c_q8 - t218 * s_q8;
+    let t230 = t178 * c_q8 + t219 * s_q8;
+    let t231 = t217 * c_q8 + t176 * s_q8;
+    let t232 = t218 * c_q8 + t177 * s_q8;
+    let t233 = t219 * c_q8 - t178 * s_q8;
+    let t234 = s_q2 * t26;
+    let t235 = t63 * s_q5 + c_q5 * t234;
+    let t236 = t63 * c_q5 - s_q5 * t234;
+    let t237 = p.l5 * t236;
+    let t238 = t64 + t65 + t237;
+    let t239 = t84 * c_q6 - s_q6 * t236;
+    let t240 = t84 * s_q6 + c_q6 * t236;
+    let t241 = p.l6 * t240;
+    let t242 = t237 + t238 + t241;
+    let t243 = c_q7 * t235 + s_q7 * t240;
+    let t244 = s_q7 * t235 - c_q7 * t240;
+    let t245 = p.l7 * t244;
+    let t246 = t241 + t242 - t245;
+    let t247 = c_q8 * t244 - s_q8 * t239;
+    let t248 = p.l4 * t82;
+    let t249 = t82 * c_q5;
+    let t250 = p.l5 * t249;
+    let t251 = t248 + t248 + t250;
+    let t252 = t48 - t47;
+    let t253 = t82 * s_q5;
+    let t254 = c_q6 * t249 - t93 * s_q6;
+    let t255 = t111 * c_q6 + s_q6 * t252;
+    let t256 = p.l6 * t255;
+    let t257 = t112 + t113 + t256;
+    let t258 = p.l6 * t254;
+    let t259 = t250 + t251 + t258;
+    let t260 = t93 * c_q6 + s_q6 * t249;
+    let t261 = c_q6 * t252 - t111 * s_q6;
+    let t262 = c_q7 * t253 + s_q7 * t254;
+    let t263 = t133 * c_q7 + s_q7 * t255;
+    let t264 = c_q7 * t254 - s_q7 * t253;
+    let t265 = t133 * s_q7 - c_q7 * t255;
+    let t266 = p.l7 * t265;
+    let t267 = t256 + t257 - t266;
+    let t268 = p.l7 * t264;
+    let t269 = t258 + t259 + t268;
     let t270 = c_q8 * t264 - s_q8 * t260;
     let t271 = c_q8 * t265 - s_q8 * t261;
-    let t272 = p.l5 * t135;
-    let t273 = p.l5 * t136;
-    let t274 = t135 * s_q6;
-    let t275 = t136 * s_q6;
-    let t276 = t137 * s_q6;
-    let t277 = T::lit(2.0) * t272;
-    let t278 = t135 * c_q6;
-    let t279 = p.l6 * t278;
-    let t280 = T::lit(2.0) * t273;
-    let t281 = t136 * c_q6;
-    let t282 = p.l6 * t281;
-    let t283 = t137 * c_q6;
-    let t284 = t138 * c_q7 - s_q7 * t283;
-    let t285 = t139 * c_q7 - s_q7 * t278;
-    let t286 = t140 * c_q7 - s_q7 * t281;
-    let t287 = t277 + T::lit(2.0) * t279;
-    let t288 = c_q7 * t278 + t139 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t280 + T::lit(2.0) * t282;
-    let t291 = c_q7 * t281 + t140 * s_q7;
-    let t292 = p.l7 * t291;
-    let t293 = c_q7 * t283 + t138 * s_q7;
+    let t272 = p.l5 * t134;
+    let t273 = p.l5 * t135;
+    let t274 = t134 * s_q6;
+    let t275 = t135 * s_q6;
+    let t276 = t136 * s_q6;
+    let t277 = t134 * c_q6;
+    let t278 = p.l6 * t277;
+    let t279 = t272 + t272 + t278;
+    let t280 = t135 * c_q6;
+    let t281 = p.l6 * t280;
+    let t282 = t273 + t273 + t281;
+    let t283 = t136 * c_q6;
+    let t284 = t137 * c_q7 - s_q7 * t283;
+    let t285 = t138 * c_q7 - s_q7 * t277;
+    let t286 = t139 * c_q7 - s_q7 * t280;
+    let t287 = c_q7 * t277 + t138 * s_q7;
+    let t288 = p.l7 * t287;
+    let t289 = t278 + t279 + t288;
+    let t290 = c_q7 * t280 + t139 * s_q7;
+    let t291 = p.l7 * t290;
+    let t292 = t281 + t282 + t291;
+    let t293 = c_q7 * t283 + t137 * s_q7;
     let t294 = s_q8 * t276 - c_q8 * t293;
-    let t295 = s_q8 * t274 - c_q8 * t288;
-    let t296 = s_q8 * t275 - c_q8 * t291;
-    let t297 = p.l6 * t179;
-    let t298 = p.l6 * t180;
-    let t299 = t178 * c_q7;
-    let t300 = t179 * c_q7;
-    let t301 = t180 * c_q7;
-    let t302 = (-T::lit(2.0)) * t297;
-    let t303 = p.l7 * t300;
-    let t304 = T::lit(2.0) * t298;
-    let t305 = p.l7 * t301;
-    let t306 = c_q8 * t299 - t181 * s_q8;
-    let t307 = c_q8 * t300 - t182 * s_q8;
-    let t308 = c_q8 * t301 + t183 * s_q8;
-    let t309 = p.l7 * t216;
-    let t310 = p.l7 * t217;
-    let t311 = p.l5 * t137;
-    let t312 = T::lit(2.0) * t311;
-    let t313 = p.l6 * t283;
-    let t314 = t312 + T::lit(2.0) * t313;
-    let t315 = p.l7 * t293;
-    let t316 = p.l6 * t178;
-    let t317 = (-T::lit(2.0)) * t316;
-    let t318 = p.l7 * t299;
-    let t319 = p.l7 * t218;
+    let t295 = s_q8 * t274 - c_q8 * t287;
+    let t296 = s_q8 * t275 - c_q8 * t290;
+    let t297 = p.l6 * t177;
+    let t298 = p.l6 * t178;
+    let t299 = t176 * c_q7;
+    let t300 = t177 * c_q7;
+    let t301 = t178 * c_q7;
+    let t302 = p.l7 * t300;
+    let t303 = t297 + t297 + t302;
+    let t304 = p.l7 * t301;
+    let t305 = t298 + t298 + t304;
+    let t306 = c_q8 * t299 - t179 * s_q8;
+    let t307 = c_q8 * t300 - t180 * s_q8;
+    let t308 = c_q8 * t301 + t181 * s_q8;
+    let t309 = p.l7 * t214;
+    let t310 = p.l7 * t215;
+    let t311 = p.l5 * t136;
+    let t312 = p.l6 * t283;
+    let t313 = t311 + t311 + t312;
+    let t314 = p.l7 * t293;
+    let t315 = t312 + t313 + t314;
+    let t316 = p.l6 * t176;
+    let t317 = p.l7 * t299;
+    let t318 = t316 + t316 + t317;
+    let t319 = p.l7 * t216;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -5830,48 +2678,48 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t7 + t8,
-                t2 + t4,
+                t7,
+                t9,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t6,
-                s_q1 * t3 + c_q1 * t5,
-                t15 + t20,
-                t26 + t29,
+                c_q1 * t10 + s_q1 * t5,
+                s_q1 * t2 + c_q1 * t4,
+                t20,
+                t29,
                 T::lit(0.0),
-                t10 * t28 - t6 * t14,
-                t10 * t39 + t6 * t40,
-                t14 * t39 + t28 * t40,
-                t47 - t51,
-                t58 + t61,
+                t10 * t27 - t5 * t14,
+                t10 * t39 + t5 * t40,
+                t14 * t39 + t27 * t40,
+                t51,
+                t61,
                 T::lit(0.0),
-                t50 * t82 + t60 * t81,
+                t49 * t82 + t59 * t81,
                 t39 * t81 + t40 * t82,
                 t39 * t92 - t40 * t93,
-                t94 - t97,
-                t104 + t107,
+                t97,
+                t107,
                 T::lit(0.0),
-                t82 * t96 + t81 * t106,
-                t81 * t135 + t82 * t136,
-                t125 * t139 + t127 * t140,
-                t141 - t144,
-                t151 - t154,
+                t82 * t95 + t81 * t105,
+                t81 * t134 + t82 * t135,
+                t124 * t138 + t126 * t139,
+                t143,
+                t153,
                 T::lit(0.0),
-                t143 * t179 - t153 * t180,
-                t135 * t169 + t136 * t171,
-                t125 * t182 + t127 * t183,
-                t184 - t186,
-                t193 - t195,
+                t141 * t177 - t151 * t178,
+                t134 * t167 + t135 * t169,
+                t124 * t180 + t126 * t181,
+                t184,
+                t193,
                 T::lit(0.0),
-                t179 * t185 - t180 * t194,
-                t169 * t216 + t171 * t217,
-                t208 * t220 + t209 * t221,
-                t184 + (-T::lit(2.0)) * t186 - p.l8 * t222,
-                t193 + (-T::lit(2.0)) * t195 - p.l8 * t225,
+                t177 * t182 - t178 * t191,
+                t167 * t214 + t169 * t215,
+                t206 * t218 + t207 * t219,
+                t184 - t183 - p.l8 * t220,
+                t193 - t192 - p.l8 * t223,
                 T::lit(0.0),
-                t222 * t231 - t225 * t232,
-                t216 * (t169 * c_q8 - t185 * s_q8) - t217 * (t194 * s_q8 - t171 * c_q8),
-                t208 * t234 + t209 * t235,
+                t220 * t229 - t223 * t230,
+                t214 * (t167 * c_q8 - t182 * s_q8) - t215 * (t191 * s_q8 - t169 * c_q8),
+                t206 * t232 + t207 * t233,
             ],
             [
                 T::lit(0.0),
@@ -5880,49 +2728,49 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t9,
+                -t8,
                 t11,
                 -t12,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t21 - t23,
-                t30 + t32,
-                t35 - t37,
-                c_q2 * t36 + (t6 * t22 + t10 * t31),
-                t3 * t39 - t5 * t40 - s_q2 * t19,
+                -t23,
+                t32,
+                -t37,
+                c_q2 * t35 + (t5 * t21 + t10 * t30),
+                t2 * t39 - t4 * t40 - s_q2 * t19,
                 T::lit(0.0),
-                t52 - t54,
-                t62 + t65,
-                t73 - t75,
-                t74 * t90 + (t53 * t82 + t64 * t81),
+                -t54,
+                t65,
+                -t75,
+                t73 * t90 + (t52 * t82 + t63 * t81),
                 t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t236),
-                t98 - t100,
-                t108 + t239,
-                t115 - t117,
-                t90 * t116 + (t82 * t99 + t81 * t238),
-                t83 * t135 - t84 * t136 - t85 * t137,
-                t128 * t138 + (t129 * t139 - t140 * t237),
-                t145 - t147,
-                t242 + t243,
-                t159 - t161,
-                t160 * t178 + (t146 * t179 + t180 * t241),
-                t135 * t172 - t136 * t240 - t137 * t173,
-                t128 * t181 + (t129 * t182 - t183 * t237),
-                t187 - t189,
-                t246 - t247,
-                t199 - t201,
-                t178 * t200 + (t179 * t188 - t180 * t245),
-                t172 * t216 - t217 * t240 - t173 * t218,
-                t210 * t219 + (t211 * t220 - t221 * t244),
-                t187 + (-T::lit(2.0)) * t189 - p.l8 * t223,
-                t246 + (-T::lit(2.0)) * t247 - p.l8 * t248,
-                t199 + (-T::lit(2.0)) * t201 - p.l8 * t227,
-                t227 * t230 + (t223 * t231 - t232 * t248),
-                t216 * (t172 * c_q8 - t188 * s_q8) - t217 * (c_q8 * t240 + s_q8 * t245)
-                    - t218 * (t173 * c_q8 + t200 * s_q8),
-                t210 * t233 + (t211 * t234 - t235 * t244),
+                t41 * t91 + (t42 * t93 - t92 * t234),
+                -t100,
+                t238,
+                -t116,
+                t90 * t114 + (t82 * t98 + t81 * t236),
+                t83 * t134 - t84 * t135 - t85 * t136,
+                t127 * t137 + (t128 * t138 - t139 * t235),
+                -t146,
+                t242,
+                -t159,
+                t157 * t176 + (t144 * t177 + t178 * t240),
+                t134 * t170 - t135 * t239 - t136 * t171,
+                t127 * t179 + (t128 * t180 - t181 * t235),
+                -t187,
+                t246,
+                -t199,
+                t176 * t197 + (t177 * t185 - t178 * t244),
+                t170 * t214 - t215 * t239 - t171 * t216,
+                t208 * t217 + (t209 * t218 - t219 * t243),
+                -(t186 + t187 + p.l8 * t221),
+                t246 - t245 - p.l8 * t247,
+                -(t198 + t199 + p.l8 * t225),
+                t225 * t228 + (t221 * t229 - t230 * t247),
+                t214 * (t170 * c_q8 - t185 * s_q8) - t215 * (c_q8 * t239 + s_q8 * t244)
+                    - t216 * (t171 * c_q8 + t197 * s_q8),
+                t208 * t231 + (t209 * t232 - t233 * t243),
             ],
             [
                 T::lit(0.0),
@@ -5943,37 +2791,37 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t55 + t57,
-                t66 + t68,
-                t76 + t78,
+                t57,
+                t68,
+                t78,
                 T::lit(0.0),
                 t19 * t88 + (t39 * t86 + t40 * t87),
                 t16 * t91 + (t43 * t92 - t44 * t93),
-                t101 - t103,
-                t109 + t111,
-                t118 + t120,
-                t82 * t102 + t81 * t110 - t90 * t119,
-                t86 * t135 + t87 * t136 + t88 * t137,
-                t130 * t138 + (t132 * t140 - t131 * t139),
-                t148 - t150,
-                t155 - t157,
-                t162 - t164,
-                t163 * t178 + (t149 * t179 - t156 * t180),
-                t135 * t174 + t136 * t175 + t137 * t176,
-                t130 * t181 + (t132 * t183 - t131 * t182),
-                t190 - t192,
-                t196 - t198,
-                t202 - t204,
-                t178 * t203 + (t179 * t191 - t180 * t197),
-                t174 * t216 + t175 * t217 + t176 * t218,
-                t212 * t219 + (t213 * t220 + t214 * t221),
-                t190 + (-T::lit(2.0)) * t192 - p.l8 * t224,
-                t196 + (-T::lit(2.0)) * t198 - p.l8 * t226,
-                t202 + (-T::lit(2.0)) * t204 - p.l8 * t228,
-                t228 * t230 + (t224 * t231 - t226 * t232),
-                t216 * (t174 * c_q8 - t191 * s_q8) - t217 * (t197 * s_q8 - t175 * c_q8)
-                    - t218 * (t203 * s_q8 - t176 * c_q8),
-                t212 * t233 + (t213 * t234 + t214 * t235),
+                t103,
+                t110,
+                t119,
+                t82 * t101 + t81 * t108 - t90 * t117,
+                t86 * t134 + t87 * t135 + t88 * t136,
+                t129 * t137 + (t131 * t139 - t130 * t138),
+                t149,
+                t156,
+                -t162,
+                t160 * t176 + (t147 * t177 - t154 * t178),
+                t134 * t172 + t135 * t173 + t136 * t174,
+                t129 * t179 + (t131 * t181 - t130 * t180),
+                t190,
+                t196,
+                -t202,
+                t176 * t200 + (t177 * t188 - t178 * t194),
+                t172 * t214 + t173 * t215 + t174 * t216,
+                t210 * t217 + (t211 * t218 + t212 * t219),
+                t190 - t189 - p.l8 * t222,
+                t196 - t195 - p.l8 * t224,
+                -(t201 + t202 + p.l8 * t226),
+                t226 * t228 + (t222 * t229 - t224 * t230),
+                t214 * (t172 * c_q8 - t188 * s_q8) - t215 * (t194 * s_q8 - t173 * c_q8)
+                    - t216 * (t200 * s_q8 - t174 * c_q8),
+                t210 * t231 + (t211 * t232 + t212 * t233),
             ],
             [
                 T::lit(0.0),
@@ -5994,37 +2842,37 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t249,
+                -t248,
                 t72,
                 -t80,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t251 - t252,
-                t112 + t114,
-                t121 - t123,
-                t90 * t122 + (t82 * t250 + t81 * t113),
-                -(t93 * t135 + t136 * t253 + t89 * t137),
+                -t251,
+                t113,
+                -t122,
+                t90 * t120 + (t82 * t249 + t81 * t111),
+                -(t93 * t134 + t135 * t252 + t89 * t136),
                 T::lit(0.0),
-                t257 - t258,
-                t158 + t259,
-                t165 - t167,
-                t166 * t178 + (t179 * t255 + t180 * t256),
-                -(t135 * t260 + t136 * t261 + t137 * t177),
-                t133 * t181 + (t182 * t254 - t134 * t183),
-                t266 - t267,
-                t268 - t269,
-                t205 - t207,
-                t178 * t206 + (t179 * t264 - t180 * t265),
-                -(t216 * t260 + t217 * t261 + t177 * t218),
-                t215 * t219 + (t220 * t262 - t221 * t263),
-                t266 + (-T::lit(2.0)) * t267 - p.l8 * t270,
-                t268 + (-T::lit(2.0)) * t269 - p.l8 * t271,
-                t205 + (-T::lit(2.0)) * t207 - p.l8 * t229,
-                t229 * t230 + (t231 * t270 - t232 * t271),
-                -(t216 * (c_q8 * t260 + s_q8 * t264) + t217 * (c_q8 * t261 + s_q8 * t265)
-                    + t218 * (t177 * c_q8 + t206 * s_q8)),
-                t215 * t233 + (t234 * t262 - t235 * t263),
+                -t259,
+                t257,
+                -t165,
+                t163 * t176 + (t177 * t254 + t178 * t255),
+                -(t134 * t260 + t135 * t261 + t136 * t175),
+                t132 * t179 + (t180 * t253 - t133 * t181),
+                -t269,
+                t267,
+                -t205,
+                t176 * t203 + (t177 * t264 - t178 * t265),
+                -(t214 * t260 + t215 * t261 + t175 * t216),
+                t213 * t217 + (t218 * t262 - t219 * t263),
+                -(t268 + t269 + p.l8 * t270),
+                t267 - t266 - p.l8 * t271,
+                -(t204 + t205 + p.l8 * t227),
+                t227 * t228 + (t229 * t270 - t230 * t271),
+                -(t214 * (c_q8 * t260 + s_q8 * t264) + t215 * (c_q8 * t261 + s_q8 * t265)
+                    + t216 * (t175 * c_q8 + t203 * s_q8)),
+                t213 * t231 + (t232 * t262 - t233 * t263),
             ],
             [
                 T::lit(0.0),
@@ -6057,25 +2905,25 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t277 + t279,
-                t280 + t282,
-                t312 + t313,
+                t279,
+                t282,
+                t313,
                 T::lit(0.0),
-                t135 * t274 + t136 * t275 + t137 * t276,
-                t138 * t181 + (t139 * t182 + t140 * t183),
-                t287 + t289,
-                t290 + t292,
-                t314 + t315,
-                -(t178 * t293 + (t179 * t288 - t180 * t291)),
-                t216 * t274 + t217 * t275 + t218 * t276,
-                t219 * t284 + (t220 * t285 + t221 * t286),
-                t287 + T::lit(2.0) * t289 - p.l8 * t295,
-                t290 + T::lit(2.0) * t292 - p.l8 * t296,
-                t314 + T::lit(2.0) * t315 - p.l8 * t294,
-                t230 * t294 + (t231 * t295 - t232 * t296),
-                t216 * (c_q8 * t274 + s_q8 * t288) + t217 * (c_q8 * t275 + s_q8 * t291)
-                    + t218 * (c_q8 * t276 + s_q8 * t293),
-                t233 * t284 + (t234 * t285 + t235 * t286),
+                t134 * t274 + t135 * t275 + t136 * t276,
+                t137 * t179 + (t138 * t180 + t139 * t181),
+                t289,
+                t292,
+                t315,
+                -(t176 * t293 + (t177 * t287 - t178 * t290)),
+                t214 * t274 + t215 * t275 + t216 * t276,
+                t217 * t284 + (t218 * t285 + t219 * t286),
+                t288 + t289 - p.l8 * t295,
+                t291 + t292 - p.l8 * t296,
+                -(p.l8 * t294 - (t314 + t315)),
+                t228 * t294 + (t229 * t295 - t230 * t296),
+                t214 * (c_q8 * t274 + s_q8 * t287) + t215 * (c_q8 * t275 + s_q8 * t290)
+                    + t216 * (c_q8 * t276 + s_q8 * t293),
+                t231 * t284 + (t232 * t285 + t233 * t286),
             ],
             [
                 T::lit(0.0),
@@ -6114,19 +2962,19 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t302 - t303,
-                t304 + t305,
-                t317 - t318,
-                t178 * t299 + (t179 * t300 + t180 * t301),
-                -(t182 * t216 + t183 * t217 + t181 * t218),
+                -t303,
+                t305,
+                -t318,
+                t176 * t299 + (t177 * t300 + t178 * t301),
+                -(t180 * t214 + t181 * t215 + t179 * t216),
                 T::lit(0.0),
-                t302 + (-T::lit(2.0)) * t303 - p.l8 * t307,
-                t304 + T::lit(2.0) * t305 + p.l8 * t308,
-                t317 + (-T::lit(2.0)) * t318 - p.l8 * t306,
-                t230 * t306 + (t231 * t307 + t232 * t308),
-                -(t216 * (t182 * c_q8 + s_q8 * t300) + t217 * (t183 * c_q8 - s_q8 * t301)
-                    + t218 * (t181 * c_q8 + s_q8 * t299)),
-                t233 * (t178 * s_q7) + (t234 * (t179 * s_q7) - t235 * (t180 * s_q7)),
+                -(t302 + t303 + p.l8 * t307),
+                t304 + t305 + p.l8 * t308,
+                -(t317 + t318 + p.l8 * t306),
+                t228 * t306 + (t229 * t307 + t230 * t308),
+                -(t214 * (t180 * c_q8 + s_q8 * t300) + t215 * (t181 * c_q8 - s_q8 * t301)
+                    + t216 * (t179 * c_q8 + s_q8 * t299)),
+                t231 * (t176 * s_q7) + (t232 * (t177 * s_q7) - t233 * (t178 * s_q7)),
             ],
             [
                 T::lit(0.0),
@@ -6171,12 +3019,12 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(2.0) * t309 + p.l8 * (t216 * c_q8),
-                T::lit(2.0) * t310 + p.l8 * (t217 * c_q8),
-                T::lit(2.0) * t319 + p.l8 * (t218 * c_q8),
+                t309 + t309 + p.l8 * (t214 * c_q8),
+                t310 + t310 + p.l8 * (t215 * c_q8),
+                t319 + t319 + p.l8 * (t216 * c_q8),
                 T::lit(0.0),
-                t216 * (t216 * s_q8) + t217 * (t217 * s_q8) + t218 * (t218 * s_q8),
-                t219 * t233 + (t220 * t234 + t221 * t235),
+                t214 * (t214 * s_q8) + t215 * (t215 * s_q8) + t216 * (t216 * s_q8),
+                t217 * t231 + (t218 * t232 + t219 * t233),
             ],
             [
                 T::lit(0.0),
@@ -6221,9 +3069,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l8 * t231),
-                p.l8 * t232,
-                -(p.l8 * t230),
+                -(p.l8 * t229),
+                p.l8 * t230,
+                -(p.l8 * t228),
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6233,7 +3081,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 265 additions, 438 multiplications, 0 divisions, 8 sin_cos calls (711 operations). Built from the structured form.
+/// Cost: 268 additions, 418 multiplications, 0 divisions, 8 sin_cos calls (694 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -6252,219 +3100,202 @@ pub fn kinetic_energy<T: crate::Real>(
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
-    let t8 = T::lit(2.0) * t1;
-    let t9 = s_q2 * dq2;
-    let t10 = t0 * c_q2 - s_q1 * t9;
-    let t11 = p.l2 * t10;
-    let t12 = t8 + t11;
-    let t13 = T::lit(2.0) * t3;
-    let t14 = t2 * c_q2 + c_q1 * t9;
-    let t15 = p.l2 * t14;
-    let t16 = t13 + t15;
-    let t17 = c_q2 * dq2;
-    let t18 = p.l2 * t17;
-    let t19 = t0 * s_q2 + s_q1 * t17;
-    let t20 = c_q1 * t17 - t2 * s_q2;
-    let t21 = c_q1 * t19 - s_q1 * t20;
-    let t22 = t2 * t5 + t0 * t6;
-    let t23 = c_q1 * s_q2;
+    let t8 = s_q2 * dq2;
+    let t9 = t0 * c_q2 - s_q1 * t8;
+    let t10 = p.l2 * t9;
+    let t11 = t1 + t1 + t10;
+    let t12 = t2 * c_q2 + c_q1 * t8;
+    let t13 = p.l2 * t12;
+    let t14 = t3 + t3 + t13;
+    let t15 = c_q2 * dq2;
+    let t16 = p.l2 * t15;
+    let t17 = t0 * s_q2 + s_q1 * t15;
+    let t18 = c_q1 * t15 - t2 * s_q2;
+    let t19 = c_q1 * t17 - s_q1 * t18;
+    let t20 = t2 * t5 + t0 * t6;
+    let t21 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t24 = s_q1 * s_q3;
-    let t25 = t6 * c_q3 - t24;
-    let t26 = s_q2 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = t8 + T::lit(2.0) * t11;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t2 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t10 * c_q3 - t5 * t31);
-    let t33 = p.l3 * t32;
-    let t34 = t28 + t33;
-    let t35 = t13 + T::lit(2.0) * t15;
-    let t36 = t0 * s_q3 + s_q1 * t29;
-    let t37 = t14 * c_q3 + t6 * t31 + t36;
-    let t38 = p.l3 * t37;
-    let t39 = t35 + t38;
-    let t40 = (-T::lit(2.0)) * t18;
-    let t41 = t17 * c_q3 - s_q2 * t31;
-    let t42 = p.l3 * t41;
-    let t43 = t40 - t42;
-    let t44 = t2 * c_q3 + c_q1 * t31 + (c_q2 * t36 - t9 * t24);
-    let t45 = t17 * s_q3 + s_q2 * t29;
-    let t46 = c_q1 * s_q3;
-    let t47 = t5 * c_q3 + t46;
-    let t48 = c_q1 * c_q3 - c_q2 * t24;
-    let t49 = s_q1 * c_q3 + c_q2 * t46;
-    let t50 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t9 * t46);
+    let t22 = s_q1 * s_q3;
+    let t23 = t6 * c_q3 - t22;
+    let t24 = s_q2 * c_q3;
+    let t25 = s_q2 * s_q3;
+    let t26 = c_q3 * dq3;
+    let t27 = c_q1 * t26 - t2 * s_q3;
+    let t28 = s_q3 * dq3;
+    let t29 = t27 + (t9 * c_q3 - t5 * t28);
+    let t30 = p.l3 * t29;
+    let t31 = t10 + t11 + t30;
+    let t32 = t0 * s_q3 + s_q1 * t26;
+    let t33 = t12 * c_q3 + t6 * t28 + t32;
+    let t34 = p.l3 * t33;
+    let t35 = t13 + t14 + t34;
+    let t36 = t15 * c_q3 - s_q2 * t28;
+    let t37 = p.l3 * t36;
+    let t38 = t16 + t16 + t37;
+    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
+    let t40 = t15 * s_q3 + s_q2 * t26;
+    let t41 = c_q1 * s_q3;
+    let t42 = t5 * c_q3 + t41;
+    let t43 = c_q1 * c_q3 - c_q2 * t22;
+    let t44 = s_q1 * c_q3 + c_q2 * t41;
+    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t51 = s_q2 * s_q4;
-    let t52 = t28 + T::lit(2.0) * t33;
-    let t53 = s_q4 * dq4;
-    let t54 = c_q4 * dq4;
-    let t55 = t35 + T::lit(2.0) * t38;
-    let t56 = t17 * s_q4 + s_q2 * t54;
-    let t57 = t25 * t53 + t37 * c_q4 + (c_q1 * t56 - t2 * t51);
-    let t58 = p.l4 * t57;
-    let t59 = t55 + t58;
-    let t60 = t40 + (-T::lit(2.0)) * t42;
-    let t61 = t41 * c_q4 - t26 * t53 + (c_q2 * t54 - t9 * s_q4);
-    let t62 = p.l4 * t61;
-    let t63 = t60 - t62;
-    let t64 = t9 * c_q4 + c_q2 * t53 + (c_q3 * t56 - t31 * t51);
-    let t65 = t25 * s_q4 + t23 * c_q4;
-    let t66 = t7 * c_q4 + t47 * s_q4;
-    let t67 = c_q2 * c_q4 - c_q3 * t51;
-    let t68 = t19 * s_q4 + t7 * t54 - (t32 * c_q4 - t47 * t53);
-    let t69 = t19 * c_q4 - t7 * t53 + (t32 * s_q4 + t47 * t54);
-    let t70 = t25 * t54 - t37 * s_q4 + (t20 * c_q4 - t23 * t53);
-    let t71 = t26 * c_q4 + c_q2 * s_q4;
-    let t72 = t25 * c_q4 - c_q1 * t51;
-    let t73 = t7 * s_q4 - t47 * c_q4;
+    let t46 = s_q2 * s_q4;
+    let t47 = s_q4 * dq4;
+    let t48 = c_q4 * dq4;
+    let t49 = t15 * s_q4 + s_q2 * t48;
+    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
+    let t51 = p.l4 * t50;
+    let t52 = t34 + t35 + t51;
+    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
+    let t54 = p.l4 * t53;
+    let t55 = t37 + t38 + t54;
+    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
+    let t57 = t23 * s_q4 + t21 * c_q4;
+    let t58 = t7 * c_q4 + t42 * s_q4;
+    let t59 = c_q2 * c_q4 - c_q3 * t46;
+    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
+    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
+    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
+    let t63 = t24 * c_q4 + c_q2 * s_q4;
+    let t64 = t23 * c_q4 - c_q1 * t46;
+    let t65 = t7 * s_q4 - t42 * c_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t74 = s_q5 * dq5;
-    let t75 = c_q5 * dq5;
-    let t76 = t55 + T::lit(2.0) * t58;
-    let t77 = t60 + (-T::lit(2.0)) * t62;
-    let t78 = t61 * c_q5 - t71 * t74 - (t45 * s_q5 + t27 * t75);
-    let t79 = t68 * c_q5 - t73 * t74 - (t48 * t75 - t44 * s_q5);
-    let t80 = t57 * c_q5 + t72 * t74 + (t49 * t75 + t50 * s_q5);
-    let t81 = t48 * c_q5 + t73 * s_q5;
-    let t82 = t73 * t75 + t68 * s_q5 - (t44 * c_q5 + t48 * t74);
-    let t83 = t49 * c_q5 + t72 * s_q5;
-    let t84 = t50 * c_q5 - t49 * t74 + (t72 * t75 - t57 * s_q5);
-    let t85 = t27 * c_q5 + t71 * s_q5;
-    let t86 = t45 * c_q5 - t27 * t74 + (t61 * s_q5 + t71 * t75);
-    let t87 = t71 * c_q5 - t27 * s_q5;
-    let t88 = t73 * c_q5 - t48 * s_q5;
-    let t89 = t72 * c_q5 - t49 * s_q5;
+    let t66 = s_q5 * dq5;
+    let t67 = c_q5 * dq5;
+    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
+    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
+    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
+    let t71 = t43 * c_q5 + t65 * s_q5;
+    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
+    let t73 = t44 * c_q5 + t64 * s_q5;
+    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
+    let t75 = t25 * c_q5 + t63 * s_q5;
+    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
+    let t77 = t63 * c_q5 - t25 * s_q5;
+    let t78 = t65 * c_q5 - t43 * s_q5;
+    let t79 = t64 * c_q5 - t44 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t90 = s_q6 * dq6;
-    let t91 = c_q6 * dq6;
-    let t92 = t67 * c_q6 - t87 * s_q6;
-    let t93 = t78 * c_q6 - t87 * t90 + (t67 * t91 - t64 * s_q6);
-    let t94 = t64 * c_q6 + t67 * t90 + (t87 * t91 + t78 * s_q6);
-    let t95 = t79 * c_q6 - t88 * t90 + (t66 * t91 + t69 * s_q6);
-    let t96 = t69 * c_q6 - t66 * t90 - (t88 * t91 + t79 * s_q6);
-    let t97 = t66 * c_q6 - t88 * s_q6;
-    let t98 = t65 * c_q6 + t89 * s_q6;
-    let t99 = t65 * t91 + t70 * s_q6 + (t89 * t90 + t80 * c_q6);
-    let t100 = t70 * c_q6 - t65 * t90 + (t89 * t91 - t80 * s_q6);
-    let t101 = t87 * c_q6 + t67 * s_q6;
-    let t102 = t66 * s_q6 + t88 * c_q6;
-    let t103 = t89 * c_q6 - t65 * s_q6;
+    let t80 = s_q6 * dq6;
+    let t81 = c_q6 * dq6;
+    let t82 = t59 * c_q6 - t77 * s_q6;
+    let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
+    let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
+    let t85 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
+    let t86 = t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6);
+    let t87 = t58 * c_q6 - t78 * s_q6;
+    let t88 = t57 * c_q6 + t79 * s_q6;
+    let t89 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
+    let t90 = t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6);
+    let t91 = t77 * c_q6 + t59 * s_q6;
+    let t92 = t58 * s_q6 + t78 * c_q6;
+    let t93 = t79 * c_q6 - t57 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t104 = s_q7 * dq7;
-    let t105 = c_q7 * dq7;
-    let t106 = t93 * c_q7 - t101 * t104 - (t85 * t105 + t86 * s_q7);
-    let t107 = t95 * c_q7 - t102 * t104 - (t81 * t105 + t82 * s_q7);
-    let t108 = t99 * c_q7 + t103 * t104 + (t83 * t105 + t84 * s_q7);
-    let t109 = t81 * c_q7 + t102 * s_q7;
-    let t110 = t82 * c_q7 - t81 * t104 + (t102 * t105 + t95 * s_q7);
-    let t111 = t83 * c_q7 + t103 * s_q7;
-    let t112 = t84 * c_q7 - t83 * t104 + (t103 * t105 - t99 * s_q7);
-    let t113 = t85 * c_q7 + t101 * s_q7;
-    let t114 = t86 * c_q7 - t85 * t104 + (t101 * t105 + t93 * s_q7);
-    let t115 = t101 * c_q7 - t85 * s_q7;
-    let t116 = t102 * c_q7 - t81 * s_q7;
-    let t117 = t103 * c_q7 - t83 * s_q7;
+    let t94 = s_q7 * dq7;
+    let t95 = c_q7 * dq7;
+    let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
+    let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
+    let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
+    let t99 = t71 * c_q7 + t92 * s_q7;
+    let t100 = t72 * c_q7 - t71 * t94 + (t92 * t95 + t85 * s_q7);
+    let t101 = t73 * c_q7 + t93 * s_q7;
+    let t102 = t74 * c_q7 - t73 * t94 + (t93 * t95 - t89 * s_q7);
+    let t103 = t75 * c_q7 + t91 * s_q7;
+    let t104 = t76 * c_q7 - t75 * t94 + (t91 * t95 + t83 * s_q7);
+    let t105 = t91 * c_q7 - t75 * s_q7;
+    let t106 = t92 * c_q7 - t71 * s_q7;
+    let t107 = t93 * c_q7 - t73 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t118 = s_q8 * dq8;
-    let t119 = c_q8 * dq8;
-    let t120 = t106 * c_q8 - t115 * t118 + (t92 * t119 - t94 * s_q8);
-    let t121 = t107 * c_q8 - t116 * t118 + (t97 * t119 + t96 * s_q8);
-    let t122 = t108 * c_q8 + t117 * t118 + (t98 * t119 + t100 * s_q8);
-    let t123 = c_q2 * t17 + (t14 * t23 - t7 * t10);
-    let t124 = c_q2 * t41 + (t23 * t37 - t7 * t32);
-    let t125 = t19 * t48 - t20 * t49 - t9 * t27;
-    let t126 = t26 * t45 + (t25 * t50 + t44 * t47);
-    let t127 = t61 * t67 + (t66 * t68 + t57 * t65);
-    let t128 = t48 * t69 - t49 * t70 - t27 * t64;
-    let t129 = t45 * t71 + (t50 * t72 - t44 * t73);
-    let t130 = t67 * t78 + (t66 * t79 + t65 * t80);
-    let t131 = t69 * t81 - t70 * t83 - t64 * t85;
-    let t132 = t86 * t87 + (t82 * t88 + t84 * t89);
-    let t133 = t92 * t93 + (t95 * t97 + t98 * t99);
-    let t134 = t81 * t96 - t83 * t100 - t85 * t94;
-    let t135 = t86 * t101 + (t82 * t102 + t84 * t103);
-    let t136 = t92 * t106 + (t97 * t107 + t98 * t108);
-    let t137 = t96 * t109 - t100 * t111 - t94 * t113;
-    let t138 = t114 * t115 + (t110 * t116 + t112 * t117);
-    let t139 = (t92 * c_q8 - t115 * s_q8) * t120
-        + (t121 * (t97 * c_q8 - t116 * s_q8) + (t98 * c_q8 + t117 * s_q8) * t122);
-    let t140 = t109 * (t96 * c_q8 - t97 * t118 - (t116 * t119 + t107 * s_q8))
-        - t111 * (t100 * c_q8 - t98 * t118 + (t117 * t119 - t108 * s_q8))
-        - t113 * (t92 * t118 + t94 * c_q8 + (t115 * t119 + t106 * s_q8));
-    let t141 = t114 * (t115 * c_q8 + t92 * s_q8)
-        + (t110 * (t116 * c_q8 + t97 * s_q8) + t112 * (t117 * c_q8 - t98 * s_q8));
-    let t142 = p.l5 * t78;
-    let t143 = t77 + (-T::lit(2.0)) * t142;
-    let t144 = p.l6 * t93;
-    let t145 = t143 + (-T::lit(2.0)) * t144;
-    let t146 = p.l7 * t106;
-    let t147 = t145 + (-T::lit(2.0)) * t146 - p.l8 * t120;
-    let t148 = p.l4 * t68;
-    let t149 = t52 + (-T::lit(2.0)) * t148;
-    let t150 = p.l5 * t79;
-    let t151 = t149 + (-T::lit(2.0)) * t150;
-    let t152 = p.l6 * t95;
-    let t153 = t151 + (-T::lit(2.0)) * t152;
-    let t154 = p.l7 * t107;
-    let t155 = t153 + (-T::lit(2.0)) * t154 - p.l8 * t121;
-    let t156 = p.l5 * t80;
-    let t157 = t76 + T::lit(2.0) * t156;
-    let t158 = p.l6 * t99;
-    let t159 = t157 + T::lit(2.0) * t158;
-    let t160 = p.l7 * t108;
-    let t161 = t159 + T::lit(2.0) * t160 + p.l8 * t122;
-    let t162 = t145 - t146;
-    let t163 = t153 - t154;
-    let t164 = t159 + t160;
-    let t165 = t143 - t144;
-    let t166 = t151 - t152;
-    let t167 = t157 + t158;
-    let t168 = t77 - t142;
-    let t169 = t149 - t150;
-    let t170 = t76 + t156;
-    let t171 = t52 - t148;
+    let t108 = s_q8 * dq8;
+    let t109 = c_q8 * dq8;
+    let t110 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
+    let t111 = t97 * c_q8 - t106 * t108 + (t87 * t109 + t86 * s_q8);
+    let t112 = t98 * c_q8 + t107 * t108 + (t88 * t109 + t90 * s_q8);
+    let t113 = c_q2 * t15 + (t12 * t21 - t7 * t9);
+    let t114 = c_q2 * t36 + (t21 * t33 - t7 * t29);
+    let t115 = t17 * t43 - t18 * t44 - t8 * t25;
+    let t116 = t24 * t40 + (t23 * t45 + t39 * t42);
+    let t117 = t53 * t59 + (t58 * t60 + t50 * t57);
+    let t118 = t43 * t61 - t44 * t62 - t25 * t56;
+    let t119 = t40 * t63 + (t45 * t64 - t39 * t65);
+    let t120 = t59 * t68 + (t58 * t69 + t57 * t70);
+    let t121 = t61 * t71 - t62 * t73 - t56 * t75;
+    let t122 = t76 * t77 + (t72 * t78 + t74 * t79);
+    let t123 = t82 * t83 + (t85 * t87 + t88 * t89);
+    let t124 = t71 * t86 - t73 * t90 - t75 * t84;
+    let t125 = t76 * t91 + (t72 * t92 + t74 * t93);
+    let t126 = t82 * t96 + (t87 * t97 + t88 * t98);
+    let t127 = t86 * t99 - t90 * t101 - t84 * t103;
+    let t128 = t104 * t105 + (t100 * t106 + t102 * t107);
+    let t129 = (t82 * c_q8 - t105 * s_q8) * t110
+        + (t111 * (t87 * c_q8 - t106 * s_q8) + (t88 * c_q8 + t107 * s_q8) * t112);
+    let t130 = t99 * (t86 * c_q8 - t87 * t108 - (t106 * t109 + t97 * s_q8))
+        - t101 * (t90 * c_q8 - t88 * t108 + (t107 * t109 - t98 * s_q8))
+        - t103 * (t82 * t108 + t84 * c_q8 + (t105 * t109 + t96 * s_q8));
+    let t131 = t104 * (t105 * c_q8 + t82 * s_q8)
+        + (t100 * (t106 * c_q8 + t87 * s_q8) + t102 * (t107 * c_q8 - t88 * s_q8));
+    let t132 = p.l7 * t96;
+    let t133 = p.l6 * t83;
+    let t134 = p.l5 * t68;
+    let t135 = t54 + t55 + t134;
+    let t136 = t133 + (t134 + t135);
+    let t137 = t132 + (t133 + t136);
+    let t138 = t132 + t137 + p.l8 * t110;
+    let t139 = p.l4 * t60;
+    let t140 = t30 + t31 - t139;
+    let t141 = p.l5 * t69;
+    let t142 = t140 - t139 - t141;
+    let t143 = p.l6 * t85;
+    let t144 = t142 - t141 - t143;
+    let t145 = p.l7 * t97;
+    let t146 = t144 - t143 - t145;
+    let t147 = t146 - t145 - p.l8 * t111;
+    let t148 = p.l5 * t70;
+    let t149 = t51 + t52 + t148;
+    let t150 = p.l6 * t89;
+    let t151 = t148 + t149 + t150;
+    let t152 = p.l7 * t98;
+    let t153 = t150 + t151 + t152;
+    let t154 = t152 + t153 + p.l8 * t112;
     T::lit(0.5)
-        * (t141 * (p.izz8 * t141) + (t139 * (p.ixx8 * t139) + t140 * (p.iyy8 * t140)))
-        + (T::lit(0.5) * (p.m8 * (t147 * t147 + (t155 * t155 + t161 * t161)))
+        * (t131 * (p.izz8 * t131) + (t129 * (p.ixx8 * t129) + t130 * (p.iyy8 * t130)))
+        + (T::lit(0.5) * (p.m8 * (t138 * t138 + (t147 * t147 + t154 * t154)))
             + (T::lit(0.5)
-                * (t138 * (p.izz7 * t138)
-                    + (t136 * (p.ixx7 * t136) + t137 * (p.iyy7 * t137)))
-                + (T::lit(0.5) * (p.m7 * (t162 * t162 + (t163 * t163 + t164 * t164)))
+                * (t128 * (p.izz7 * t128)
+                    + (t126 * (p.ixx7 * t126) + t127 * (p.iyy7 * t127)))
+                + (T::lit(0.5) * (p.m7 * (t137 * t137 + (t146 * t146 + t153 * t153)))
                     + (T::lit(0.5)
-                        * (t135 * (p.izz6 * t135)
-                            + (t133 * (p.ixx6 * t133) + t134 * (p.iyy6 * t134)))
+                        * (t125 * (p.izz6 * t125)
+                            + (t123 * (p.ixx6 * t123) + t124 * (p.iyy6 * t124)))
                         + (T::lit(0.5)
-                            * (p.m6 * (t165 * t165 + (t166 * t166 + t167 * t167)))
+                            * (p.m6 * (t136 * t136 + (t144 * t144 + t151 * t151)))
                             + (T::lit(0.5)
-                                * (t132 * (p.izz5 * t132)
-                                    + (t130 * (p.ixx5 * t130) + t131 * (p.iyy5 * t131)))
+                                * (t122 * (p.izz5 * t122)
+                                    + (t120 * (p.ixx5 * t120) + t121 * (p.iyy5 * t121)))
                                 + (T::lit(0.5)
-                                    * (p.m5 * (t168 * t168 + (t169 * t169 + t170 * t170)))
+                                    * (p.m5 * (t135 * t135 + (t142 * t142 + t149 * t149)))
                                     + (T::lit(0.5)
-                                        * (t129 * (p.izz4 * t129)
-                                            + (t127 * (p.ixx4 * t127) + t128 * (p.iyy4 * t128)))
+                                        * (t119 * (p.izz4 * t119)
+                                            + (t117 * (p.ixx4 * t117) + t118 * (p.iyy4 * t118)))
                                         + (T::lit(0.5)
-                                            * (p.m4 * (t63 * t63 + (t59 * t59 + t171 * t171)))
+                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t140 * t140)))
                                             + (T::lit(0.5)
-                                                * (t126 * (p.izz3 * t126)
-                                                    + (t124 * (p.ixx3 * t124) + t125 * (p.iyy3 * t125)))
+                                                * (t116 * (p.izz3 * t116)
+                                                    + (t114 * (p.ixx3 * t114) + t115 * (p.iyy3 * t115)))
                                                 + (T::lit(0.5)
-                                                    * (p.m3 * (t43 * t43 + (t34 * t34 + t39 * t39)))
+                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
                                                     + (T::lit(0.5)
-                                                        * (p.m2 * (t18 * t18 + (t12 * t12 + t16 * t16)))
+                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
                                                         + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
                                                             + T::lit(0.5) * (t4 * (t4 * p.izz1)))
                                                         + T::lit(0.5)
-                                                            * (t22 * (t22 * p.izz2)
-                                                                + (t21 * (t21 * p.iyy2)
-                                                                    + t123 * (p.ixx2 * t123)))))))))))))))
+                                                            * (t20 * (t20 * p.izz2)
+                                                                + (t19 * (t19 * p.iyy2)
+                                                                    + t113 * (p.ixx2 * t113)))))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 30 additions, 55 multiplications, 0 divisions, 8 sin_cos calls (93 operations). Built from the structured form.
+/// Cost: 31 additions, 48 multiplications, 0 divisions, 8 sin_cos calls (87 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -6476,40 +3307,37 @@ pub fn potential_energy<T: crate::Real>(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = p.l2 * t1;
+    let t3 = t0 + t0 + t2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t3 = t1 * c_q3 - s_q1 * s_q3;
-    let t4 = p.l3 * t3;
-    let t5 = s_q1 * c_q3 + c_q2 * (c_q1 * s_q3);
+    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t5 = p.l3 * t4;
+    let t6 = t5 + (t2 + t3);
+    let t7 = s_q1 * c_q3 + c_q2 * (c_q1 * s_q3);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t6 = t3 * s_q4 + c_q1 * s_q2 * c_q4;
-    let t7 = t3 * c_q4 - c_q1 * (s_q2 * s_q4);
+    let t8 = t4 * s_q4 + c_q1 * s_q2 * c_q4;
+    let t9 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t8 = t7 * c_q5 - t5 * s_q5;
+    let t10 = t9 * c_q5 - t7 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t9 = t8 * c_q6 - t6 * s_q6;
+    let t11 = t10 * c_q6 - t8 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t10 = t9 * c_q7 - (t5 * c_q5 + t7 * s_q5) * s_q7;
+    let t12 = t11 * c_q7 - (t7 * c_q5 + t9 * s_q5) * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t11 = (-T::lit(2.0)) * t0;
-    let t12 = t11 + (-T::lit(2.0)) * t2;
-    let t13 = t12 + (-T::lit(2.0)) * t4;
-    let t14 = p.l4 * t7;
-    let t15 = t13 + (-T::lit(2.0)) * t14;
-    let t16 = p.l5 * t8;
-    let t17 = t15 + (-T::lit(2.0)) * t16;
-    let t18 = p.l6 * t9;
-    let t19 = t17 + (-T::lit(2.0)) * t18;
-    let t20 = p.l7 * t10;
-    p.m8
-        * (p.g
-            * (t19 + (-T::lit(2.0)) * t20
-                - p.l8 * (t10 * c_q8 - (t6 * c_q6 + t8 * s_q6) * s_q8)))
-        + (p.m7 * (p.g * (t19 - t20))
-            + (p.m6 * (p.g * (t17 - t18))
-                + (p.m5 * (p.g * (t15 - t16))
-                    + (p.m4 * (p.g * (t13 - t14))
-                        + (p.m3 * (p.g * (t12 - t4))
-                            + (p.m2 * (p.g * (t11 - t2)) - p.m1 * (t0 * p.g)))))))
+    let t13 = p.l4 * t9;
+    let t14 = t5 + t6 + t13;
+    let t15 = p.l5 * t10;
+    let t16 = t13 + t14 + t15;
+    let t17 = p.l6 * t11;
+    let t18 = t15 + t16 + t17;
+    let t19 = p.l7 * t12;
+    let t20 = t17 + t18 + t19;
+    -(p.m8 * (p.g * (t19 + t20 + p.l8 * (t12 * c_q8 - (t8 * c_q6 + t10 * s_q6) * s_q8)))
+        + (p.m7 * (p.g * t20)
+            + (p.m6 * (p.g * t18)
+                + (p.m5 * (p.g * t16)
+                    + (p.m4 * (p.g * t14)
+                        + (p.m3 * (p.g * t6)
+                            + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -6551,7 +3379,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link2` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 56 additions, 100 multiplications, 0 divisions, 2 sin_cos calls (158 operations). Built from the structured form.
+/// Cost: 60 additions, 96 multiplications, 0 divisions, 2 sin_cos calls (158 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link2<T: crate::Real>(
     p: &Params<T>,
@@ -6565,57 +3393,60 @@ pub fn contribution_link2<T: crate::Real>(
     let [[ddq1, ddq2, _, _, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * t11 - s_q1 * t12;
-    let t14 = t1 * t4 + t0 * t5;
-    let t15 = c_q1 * s_q2;
-    let t16 = t0 * t7;
-    let t17 = dq2 * t10 + s_q2 * ddq2;
-    let t18 = t2 * c_q2 - t16 - (t16 + s_q1 * t17);
-    let t19 = t1 * t7;
-    let t20 = t3 * c_q2 - t19 + (c_q1 * t17 - t19);
-    let t21 = c_q2 * ddq2 - dq2 * t7;
-    let t22 = t0 * t10;
-    let t23 = t1 * t10;
-    let t24 = (T::lit(2.0) * (p.l1 * t2) + p.l2 * t18) * p.m2;
-    let t25 = t13 * p.iyy2;
-    let t26 = t14 * p.izz2;
-    let t27 = (T::lit(2.0) * (p.l1 * t3) + p.l2 * t20) * p.m2 + p.g * p.m2;
-    let t28 = c_q2 * t10 + (t9 * t15 - t6 * t8);
-    let t29 = p.ixx2 * t28;
+    let t8 = s_q1 * c_q2;
+    let t9 = c_q1 * c_q2;
+    let t10 = s_q1 * s_q2;
+    let t11 = s_q2 * dq2;
+    let t12 = t1 * c_q2 - s_q1 * t11;
+    let t13 = t2 * c_q2 + c_q1 * t11;
+    let t14 = c_q2 * dq2;
+    let t15 = t1 * s_q2 + s_q1 * t14;
+    let t16 = c_q1 * t14 - t2 * s_q2;
+    let t17 = c_q1 * t15 - s_q1 * t16;
+    let t18 = t2 * t8 + t1 * t9;
+    let t19 = c_q1 * s_q2;
+    let t20 = t1 * t11;
+    let t21 = dq2 * t14 + s_q2 * ddq2;
+    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
+    let t23 = t2 * t11;
+    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
+    let t25 = c_q2 * ddq2 - dq2 * t11;
+    let t26 = t1 * t14;
+    let t27 = t2 * t14;
+    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
+    let t29 = t17 * p.iyy2;
+    let t30 = t18 * p.izz2;
+    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
+    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
+    let t33 = p.ixx2 * t32;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((T::lit(2.0) * (p.l1 * c_q1) + p.l2 * t5) * t24
-                    + (T::lit(2.0) * (s_q1 * p.l1) + t4 * p.l2) * t27
-                    + (c_q1 * t15 + s_q1 * t6)
-                        * ((c_q1 * (t2 * s_q2 + t22 + (t22 + s_q1 * t21)) - t1 * t11
-                            - (t0 * t12 + s_q1 * (c_q1 * t21 - t23 - (t23 + t3 * s_q2))))
-                            * p.iyy2 + (t14 * t29 - t26 * t28))
-                    + (s_q1 * t4 + c_q1 * t5)
+                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
+                    + (c_q1 * t19 + s_q1 * t10)
+                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
+                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
+                            * p.iyy2 + (t18 * t33 - t30 * t32))
+                    + (s_q1 * t8 + c_q1 * t9)
                         * (tau3
-                            + ((t3 * t4 + t1 * t8 + (t2 * t5 - t0 * t9)) * p.izz2
-                                + (t25 * t28 - t13 * t29)))),
+                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
+                                + (t29 * t32 - t17 * t33)))),
                 tau2
-                    - (t13 * t26 - t14 * t25
+                    - (t17 * t30 - t18 * t29
                         + p.ixx2
-                            * (c_q2 * t21 - t7 * t10
-                                + (t9 * t12 + t15 * t20 - (t8 * t11 + t6 * t18))))
-                    + (p.l2 * t6 * t24 - p.l2 * t15 * t27
-                        - c_q2 * p.l2 * (p.l2 * t21 * p.m2)),
+                            * (c_q2 * t25 - t11 * t14
+                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
+                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
+                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6628,7 +3459,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 136 additions, 210 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
+/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -6642,121 +3473,128 @@ pub fn contribution_link3<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, _, _, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t5 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = c_q1 * c_q3;
-    let t26 = s_q1 * c_q3;
-    let t27 = s_q2 * s_q3;
-    let t28 = c_q3 * dq3;
-    let t29 = c_q1 * t28 - t1 * s_q3;
-    let t30 = s_q3 * dq3;
-    let t31 = t29 + (t8 * c_q3 - t4 * t30);
-    let t32 = t0 * s_q3 + s_q1 * t28;
-    let t33 = t9 * c_q3 + t5 * t30 + t32;
-    let t34 = t10 * c_q3 - s_q2 * t30;
-    let t35 = t1 * c_q3 + c_q1 * t30 + (c_q2 * t32 - t7 * t22);
-    let t36 = t10 * s_q3 + s_q2 * t28;
-    let t37 = t6 * c_q3;
-    let t38 = c_q1 * s_q3;
-    let t39 = t4 * c_q3 + t38;
-    let t40 = t13 * c_q3;
-    let t41 = c_q2 * c_q3;
-    let t42 = t25 - c_q2 * t22;
-    let t43 = t26 + c_q2 * t38;
-    let t44 = c_q3 * ddq3 - dq3 * t30;
-    let t45 = t1 * t28;
-    let t46 = c_q1 * t44 - t45 - (t45 + t3 * s_q3);
-    let t47 = t8 * t30;
-    let t48 = dq3 * t28 + s_q3 * ddq3;
-    let t49 = t46 + (t16 * c_q3 - t47 - (t47 + t4 * t48));
-    let t50 = t9 * t30;
-    let t51 = t0 * t28;
-    let t52 = t2 * s_q3 + t51 + (t51 + s_q1 * t44);
-    let t53 = t18 * c_q3 - t50 + (t5 * t48 - t50) + t52;
-    let t54 = t10 * t30;
-    let t55 = t19 * c_q3 - t54 - (t54 + s_q2 * t48);
-    let t56 = t10 * t28;
-    let t57 = t0 * t30;
-    let t58 = t7 * t29;
-    let t59 = t1 * t30;
-    let t60 = t7 * t32;
-    let t61 = t0 * c_q3 - s_q1 * t30 + (c_q2 * t29 - t7 * t38);
-    let t62 = (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16) + p.l3 * t49)
-        * p.m3;
-    let t63 = ((-T::lit(2.0)) * (p.l2 * t19) - p.l3 * t55) * p.m3;
-    let t64 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18) + p.l3 * t53)
-        * p.m3 + p.g * p.m3;
-    let t65 = c_q2 * t34 + (t13 * t33 - t6 * t31);
-    let t66 = t11 * t42 - t12 * t43 - t7 * t27;
-    let t67 = p.iyy3 * t66;
-    let t68 = p.ixx3 * t65;
-    let t69 = t24 * t36 + (t23 * t61 + t35 * t39);
-    let t70 = p.izz3 * t69;
-    let t71 = t68 * t69 - t65 * t70
+    let t34 = s_q1 * s_q3;
+    let t35 = t10 * c_q3 - t34;
+    let t36 = s_q2 * c_q3;
+    let t37 = c_q1 * c_q3;
+    let t38 = s_q1 * c_q3;
+    let t39 = s_q2 * s_q3;
+    let t40 = c_q3 * dq3;
+    let t41 = c_q1 * t40 - t2 * s_q3;
+    let t42 = s_q3 * dq3;
+    let t43 = t41 + (t13 * c_q3 - t8 * t42);
+    let t44 = t1 * s_q3 + s_q1 * t40;
+    let t45 = t14 * c_q3 + t10 * t42 + t44;
+    let t46 = t15 * c_q3 - s_q2 * t42;
+    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
+    let t48 = t15 * s_q3 + s_q2 * t40;
+    let t49 = t11 * c_q3;
+    let t50 = c_q1 * s_q3;
+    let t51 = t8 * c_q3 + t50;
+    let t52 = t20 * c_q3;
+    let t53 = c_q2 * c_q3;
+    let t54 = t37 - c_q2 * t34;
+    let t55 = t38 + c_q2 * t50;
+    let t56 = c_q3 * ddq3 - dq3 * t42;
+    let t57 = t2 * t40;
+    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
+    let t59 = t13 * t42;
+    let t60 = dq3 * t40 + s_q3 * ddq3;
+    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
+    let t62 = t14 * t42;
+    let t63 = t1 * t40;
+    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
+    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
+    let t66 = t15 * t42;
+    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
+    let t68 = t15 * t40;
+    let t69 = t1 * t42;
+    let t70 = t12 * t41;
+    let t71 = t2 * t42;
+    let t72 = t12 * t44;
+    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
+    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
+    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
+    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
+    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
+    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
+    let t79 = p.iyy3 * t78;
+    let t80 = p.ixx3 * t77;
+    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
+    let t82 = p.izz3 * t81;
+    let t83 = t80 * t81 - t77 * t82
         + p.iyy3
-            * ((t2 * s_q2 + t20 + (t20 + s_q1 * t19)) * t42 - t11 * t35
-                - (t12 * t61 + (c_q1 * t19 - t21 - (t21 + t3 * s_q2)) * t43)
-                - (t15 * t27 + t7 * t36));
-    let t72 = tau3
-        - (t65 * t67 - t66 * t68
+            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
+                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
+                - (t24 * t39 + t12 * t48));
+    let t84 = tau3
+        - (t77 * t79 - t78 * t80
             + p.izz3
-                * (t34 * t36 + t24 * (t19 * s_q3 + t56 + (t56 + s_q2 * t44))
-                    + (t23
-                        * (t2 * c_q3 - t57 - (t57 + s_q1 * t48)
-                            + (c_q2 * t46 - t58 - (t58 + t15 * t38))) - t33 * t61
-                        + (t31 * t35
-                            + t39
-                                * (t3 * c_q3 - t59 + (c_q1 * t48 - t59)
-                                    + (c_q2 * t52 - t60 - (t60 + t15 * t22)))))));
-    let t73 = tau4
-        + (t66 * t70 - t67 * t69
+                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
+                    + (t35
+                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
+                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
+                        + (t43 * t47
+                            + t51
+                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
+                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
+    let t85 = tau4
+        + (t78 * t82 - t79 * t81
             + p.ixx3
-                * (c_q2 * t55 - t7 * t34
-                    + (t12 * t33 + t13 * t53 - (t11 * t31 + t6 * t49))));
+                * (c_q2 * t67 - t12 * t46
+                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t23 * t42 + t39 * t43) * t72
-                    - ((t13 * t42 + t6 * t43) * t71
-                        + ((p.l3 * t23
-                            + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)))
-                            * t62
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + p.l3 * t39) * t64 + (t13 * t39 - t6 * t23) * t73)),
-                -((t4 * t42 - t5 * t43 - s_q2 * t27) * t71
-                    + (((-T::lit(2.0)) * (c_q2 * p.l2) - p.l3 * t41) * t63
-                        + (((-T::lit(2.0)) * (p.l2 * t6) - p.l3 * t37) * t62
-                            + (T::lit(2.0) * (p.l2 * t13) + p.l3 * t40) * t64)
-                        + (c_q2 * t41 + (t6 * t37 + t13 * t40)) * t73)),
-                t72
-                    - (p.l3 * t27 * t63
-                        + (p.l3 * (t25 - t4 * s_q3) * t62
-                            + p.l3 * (t26 + t5 * s_q3) * t64)),
+                (t35 * t54 + t51 * t55) * t84
+                    - ((t20 * t54 + t11 * t55) * t83
+                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
+                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
+                            + (t20 * t51 - t11 * t35) * t85)),
+                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
+                    - (t22 + t22 + p.l3 * t53) * t75
+                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
+                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
+                t84
+                    + (p.l3 * t39 * t75
+                        - (p.l3 * (t37 - t8 * s_q3) * t74
+                            + p.l3 * (t38 + t10 * s_q3) * t76)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6768,7 +3606,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 242 additions, 360 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
+/// Cost: 265 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -6782,195 +3620,211 @@ pub fn contribution_link4<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, _, _, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q3 * ddq3 - dq3 * t31;
-    let t48 = t1 * t29;
-    let t49 = c_q1 * t47 - t48 - (t48 + t3 * s_q3);
-    let t50 = t8 * t31;
-    let t51 = dq3 * t29 + s_q3 * ddq3;
-    let t52 = t49 + (t16 * c_q3 - t50 - (t50 + t4 * t51));
-    let t53 = t9 * t31;
-    let t54 = t0 * t29;
-    let t55 = t2 * s_q3 + t54 + (t54 + s_q1 * t47);
-    let t56 = t18 * c_q3 - t53 + (t5 * t51 - t53) + t55;
-    let t57 = t10 * t31;
-    let t58 = t19 * c_q3 - t57 - (t57 + s_q2 * t51);
-    let t59 = t10 * t29;
-    let t60 = t0 * t31;
-    let t61 = t7 * t30;
-    let t62 = t1 * t31;
-    let t63 = t7 * t33;
-    let t64 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q3 * ddq3 - dq3 * t44;
+    let t68 = t2 * t42;
+    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
+    let t70 = t13 * t44;
+    let t71 = dq3 * t42 + s_q3 * ddq3;
+    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
+    let t73 = p.l3 * t72;
+    let t74 = t14 * t44;
+    let t75 = t1 * t42;
+    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
+    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
+    let t78 = p.l3 * t77;
+    let t79 = t15 * t44;
+    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
+    let t81 = p.l3 * t80;
+    let t82 = t15 * t42;
+    let t83 = t1 * t44;
+    let t84 = t12 * t43;
+    let t85 = t2 * t44;
+    let t86 = t12 * t46;
+    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t65 = s_q2 * s_q4;
-    let t66 = c_q2 * c_q4;
-    let t67 = s_q4 * dq4;
-    let t68 = c_q4 * dq4;
-    let t69 = t10 * s_q4 + s_q2 * t68;
-    let t70 = t24 * t67 + t34 * c_q4 + (c_q1 * t69 - t1 * t65);
-    let t71 = t35 * c_q4 - t25 * t67 + (c_q2 * t68 - t7 * s_q4);
-    let t72 = t7 * c_q4 + c_q2 * t67 + (c_q3 * t69 - t31 * t65);
-    let t73 = t24 * c_q4;
-    let t74 = t13 * s_q4 - t73;
-    let t75 = t4 * s_q4 + t38 * c_q4;
-    let t76 = t41 * c_q4;
-    let t77 = t76 - s_q1 * t65;
-    let t78 = c_q2 * s_q4;
-    let t79 = t42 * c_q4 + c_q1 * t78;
-    let t80 = t24 * s_q4;
-    let t81 = s_q2 * c_q4;
-    let t82 = t44 * c_q4 - t65;
-    let t83 = t80 + t13 * c_q4;
-    let t84 = t6 * c_q4 + t41 * s_q4;
-    let t85 = t11 * t68;
-    let t86 = c_q4 * ddq4 - dq4 * t67;
-    let t87 = dq4 * t68 + s_q4 * ddq4;
-    let t88 = t32 * t67;
-    let t89 = t34 * t67;
-    let t90 = t10 * t68;
-    let t91 = t19 * s_q4 + t90 + (t90 + s_q2 * t86);
-    let t92 = t1 * t69;
-    let t93 = t24 * t87 - t89 + (t56 * c_q4 - t89)
-        + (c_q1 * t91 - t92 - (t92 + t3 * t65));
-    let t94 = t35 * t67;
-    let t95 = t7 * t68;
-    let t96 = t58 * c_q4 - t94 - (t94 + t25 * t87)
-        + (c_q2 * t86 - t95 - (t95 + t15 * s_q4));
-    let t97 = t11 * t67;
-    let t98 = t32 * t68;
-    let t99 = t34 * t68;
-    let t100 = t12 * t67;
-    let t101 = t7 * t67;
-    let t102 = t31 * t69;
-    let t103 = t66 - c_q3 * t65;
-    let t104 = t11 * s_q4 + t6 * t68 - (t32 * c_q4 - t41 * t67);
-    let t105 = t11 * c_q4 - t6 * t67 + (t32 * s_q4 + t41 * t68);
-    let t106 = t24 * t68 - t34 * s_q4 + (t12 * c_q4 - t13 * t67);
-    let t107 = t25 * c_q4 + t78;
-    let t108 = t73 - c_q1 * t65;
-    let t109 = t6 * s_q4 - t76;
-    let t110 = ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t58)
-        - p.l4 * t96) * p.m4;
-    let t111 = (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-        + T::lit(2.0) * (p.l3 * t56) + p.l4 * t93) * p.m4 + p.g * p.m4;
-    let t112 = t71 * t103 + (t84 * t104 + t70 * t83);
-    let t113 = t45 * t105 - t46 * t106 - t28 * t72;
-    let t114 = p.iyy4 * t113;
-    let t115 = p.ixx4 * t112;
-    let t116 = t37 * t107 + (t64 * t108 - t36 * t109);
-    let t117 = p.izz4 * t116;
-    let t118 = t115 * t116 - t112 * t117
+    let t88 = s_q2 * s_q4;
+    let t89 = c_q2 * c_q4;
+    let t90 = s_q4 * dq4;
+    let t91 = c_q4 * dq4;
+    let t92 = t15 * s_q4 + s_q2 * t91;
+    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
+    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
+    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
+    let t96 = t36 * c_q4;
+    let t97 = t20 * s_q4 - t96;
+    let t98 = t8 * s_q4 + t51 * c_q4;
+    let t99 = t56 * c_q4;
+    let t100 = t99 - s_q1 * t88;
+    let t101 = c_q2 * s_q4;
+    let t102 = t58 * c_q4 + c_q1 * t101;
+    let t103 = t36 * s_q4;
+    let t104 = s_q2 * c_q4;
+    let t105 = t62 * c_q4 - t88;
+    let t106 = t103 + t20 * c_q4;
+    let t107 = t11 * c_q4 + t56 * s_q4;
+    let t108 = t16 * t91;
+    let t109 = c_q4 * ddq4 - dq4 * t90;
+    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t111 = t45 * t90;
+    let t112 = t47 * t90;
+    let t113 = t15 * t91;
+    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
+    let t115 = t2 * t92;
+    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
+        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
+    let t117 = t48 * t90;
+    let t118 = t12 * t91;
+    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
+        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
+    let t120 = t16 * t90;
+    let t121 = t45 * t91;
+    let t122 = t47 * t91;
+    let t123 = t17 * t90;
+    let t124 = t12 * t90;
+    let t125 = t44 * t92;
+    let t126 = t89 - c_q3 * t88;
+    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
+    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
+    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
+    let t130 = t38 * c_q4 + t101;
+    let t131 = t96 - c_q1 * t88;
+    let t132 = t11 * s_q4 - t99;
+    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
+    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
+    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
+    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
+    let t137 = p.iyy4 * t136;
+    let t138 = p.ixx4 * t135;
+    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
+    let t140 = p.izz4 * t139;
+    let t141 = t138 * t139 - t135 * t140
         + p.iyy4
-            * (t45
-                * (t21 * c_q4 - t97 - (t97 + t6 * t87)
-                    + (t98 + t52 * s_q4 + (t98 + t41 * t86))) - t36 * t105
-                - (t64 * t106
-                    + t46
-                        * (t24 * t86 - t99 - (t99 + t56 * s_q4)
-                            + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t100
-                                - (t100 + t13 * t87))))
-                - (t37 * t72
-                    + t28
-                        * (t15 * c_q4 - t101 + (c_q2 * t87 - t101)
-                            + (c_q3 * t91 - t102 - (t102 + t51 * t65)))));
-    let t119 = t21 * s_q4 + t85 + (t85 + t6 * t86)
-        - (t52 * c_q4 - t88 - (t88 + t41 * t87));
-    let t120 = p.m4
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t52) - p.l4 * t119);
-    let t121 = tau5
-        + (t112 * t114 - t113 * t115
+            * (t65
+                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
+                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
+                - (t87 * t129
+                    + t66
+                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
+                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
+                                - (t123 + t20 * t110))))
+                - (t50 * t95
+                    + t41
+                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
+                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
+    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
+        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
+    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
+    let t144 = tau5
+        + (t135 * t137 - t136 * t138
             + p.izz4
-                * (t37 * t71 + (t19 * s_q3 + t59 + (t59 + s_q2 * t47)) * t107
-                    + (t108
-                        * (t2 * c_q3 - t60 - (t60 + s_q1 * t51)
-                            + (c_q2 * t49 - t61 - (t61 + t15 * t40))) - t64 * t70
-                        - (t36 * t104
-                            + (t3 * c_q3 - t62 + (c_q1 * t51 - t62)
-                                + (c_q2 * t55 - t63 - (t63 + t15 * t23))) * t109))));
-    let t122 = tau4
-        - (t113 * t117 - t114 * t116
+                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
+                    + (t131
+                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
+                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
+                        - (t49 * t127
+                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
+                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
+    let t145 = tau4
+        - (t136 * t140 - t137 * t139
             + p.ixx4
-                * (t96 * t103 - t71 * t72
-                    + (t104 * t105 + t84 * t119 + (t70 * t106 + t83 * t93))));
+                * (t119 * t126 - t94 * t95
+                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t74 * t84 + t77 * t83) * t122
-                    - ((T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                        + T::lit(2.0) * (p.l3 * t41) + p.l4 * t77) * t111
-                        + (T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) - p.l4 * t74) * t120)
-                    - (t45 * t83 + t46 * t84) * t118 - (t45 * t108 - t46 * t109) * t121,
-                (t82 * t103 + (t75 * t84 + t79 * t83)) * t122
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        - p.l4 * t82) * t110
-                        + ((T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                            + p.l4 * t79) * t111
-                            + ((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38) - p.l4 * t75) * t120))
-                    - (t45 * (t4 * c_q4 - t38 * s_q4) - t46 * (t5 * c_q4 - t42 * s_q4)
-                        - t28 * (t81 + c_q3 * t78)) * t118
-                    - (c_q2 * s_q3 * t107 + (s_q2 * t23 * t109 - t108 * (s_q2 * t40)))
-                        * t121,
-                -((t28 * (s_q3 * t65) + (t45 * (t39 * s_q4) + t46 * (t43 * s_q4))) * t118
-                    + ((T::lit(2.0) * (p.l3 * t28) + p.l4 * (t28 * c_q4)) * t110
-                        + ((T::lit(2.0) * (p.l3 * t43) + p.l4 * (t43 * c_q4)) * t111
-                            + (T::lit(2.0) * (p.l3 * t39) + p.l4 * (t39 * c_q4)) * t120))
-                    + (t25 * t107
-                        + ((c_q2 * t26 - t23) * t108 - (t40 + c_q2 * t27) * t109))
-                        * t121),
-                t122
-                    + (p.l4 * (t66 - t25 * s_q4) * t110
-                        + (p.l4 * t84 * t120 - p.l4 * (t80 + c_q1 * t81) * t111)),
+                (t97 * t107 + t100 * t106) * t145
+                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
+                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
+                    - (t65 * t106 + t66 * t107) * t141
+                    - (t65 * t131 - t66 * t132) * t144,
+                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
+                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
+                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
+                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
+                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
+                        - t41 * (t104 + c_q3 * t101)) * t141
+                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
+                        * t144,
+                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
+                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
+                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
+                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
+                        * t141
+                    - (t38 * t130
+                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
+                        * t144,
+                t145
+                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
+                        - p.l4 * (t89 - t38 * s_q4) * t133),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6981,7 +3835,7 @@ pub fn contribution_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 353 additions, 516 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
+/// Cost: 390 additions, 479 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link5<T: crate::Real>(
     p: &Params<T>,
@@ -6995,282 +3849,305 @@ pub fn contribution_link5<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t11 * t74;
-    let t98 = c_q4 * ddq4 - dq4 * t73;
-    let t99 = dq4 * t74 + s_q4 * ddq4;
-    let t100 = t32 * t73;
-    let t101 = t34 * t73;
-    let t102 = t10 * t74;
-    let t103 = t19 * s_q4 + t102 + (t102 + s_q2 * t98);
-    let t104 = t1 * t75;
-    let t105 = t24 * t99 - t101 + (t60 * c_q4 - t101)
-        + (c_q1 * t103 - t104 - (t104 + t3 * t71));
-    let t106 = t35 * t73;
-    let t107 = t7 * t74;
-    let t108 = t62 * c_q4 - t106 - (t106 + t25 * t99)
-        + (c_q2 * t98 - t107 - (t107 + t15 * s_q4));
-    let t109 = t11 * t73;
-    let t110 = t32 * t74;
-    let t111 = t34 * t74;
-    let t112 = t12 * t73;
-    let t113 = t7 * t73;
-    let t114 = t31 * t75;
-    let t115 = t72 - c_q3 * t71;
-    let t116 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t117 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t118 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t119 = t25 * c_q4 + t86;
-    let t120 = t80 - c_q1 * t71;
-    let t121 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t16 * t97;
+    let t131 = c_q4 * ddq4 - dq4 * t96;
+    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t133 = t45 * t96;
+    let t134 = t47 * t96;
+    let t135 = t15 * t97;
+    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
+    let t137 = t2 * t98;
+    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
+        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
+    let t139 = p.l4 * t138;
+    let t140 = t48 * t96;
+    let t141 = t12 * t97;
+    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
+        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
+    let t143 = p.l4 * t142;
+    let t144 = t16 * t96;
+    let t145 = t45 * t97;
+    let t146 = t47 * t97;
+    let t147 = t17 * t96;
+    let t148 = t12 * t96;
+    let t149 = t44 * t98;
+    let t150 = t95 - c_q3 * t94;
+    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t154 = t38 * c_q4 + t113;
+    let t155 = t103 - c_q1 * t94;
+    let t156 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t122 = s_q5 * dq5;
-    let t123 = c_q5 * dq5;
-    let t124 = t46 * s_q5;
-    let t125 = t81 * c_q5 + t124;
-    let t126 = t82 * c_q5 - t48 * s_q5;
-    let t127 = t50 * s_q5 - t83 * c_q5;
-    let t128 = t45 * s_q5;
-    let t129 = t85 * c_q5 + t128;
-    let t130 = t88 * c_q5 + t49 * s_q5;
-    let t131 = t91 * c_q5;
-    let t132 = t92 * c_q5 - t47 * s_q5;
-    let t133 = t93 * c_q5 + t25 * s_q5;
-    let t134 = t94 * c_q5;
-    let t135 = t46 * c_q5;
-    let t136 = t45 * c_q5;
-    let t137 = dq5 * t123 + s_q5 * ddq5;
-    let t138 = c_q5 * ddq5 - dq5 * t122;
-    let t139 = t36 * t123;
-    let t140 = t76 * t122;
-    let t141 = t77 * t122;
-    let t142 = t37 * t123;
-    let t143 = t37 * t122;
-    let t144 = t77 * t123;
-    let t145 = t36 * t122;
-    let t146 = t76 * t123;
-    let t147 = t116 * t122;
-    let t148 = t70 * t123;
-    let t149 = t77 * c_q5 - t119 * t122 - (t37 * s_q5 + t28 * t123);
-    let t150 = t116 * c_q5 - t121 * t122 - (t45 * t123 - t36 * s_q5);
-    let t151 = t76 * c_q5 + t120 * t122 + (t46 * t123 + t70 * s_q5);
-    let t152 = t136 + t121 * s_q5;
-    let t153 = t121 * t123 + t116 * s_q5 - (t36 * c_q5 + t45 * t122);
-    let t154 = t135 + t120 * s_q5;
-    let t155 = t70 * c_q5 - t46 * t122 + (t120 * t123 - t76 * s_q5);
-    let t156 = t28 * c_q5 + t119 * s_q5;
-    let t157 = t37 * c_q5 - t28 * t122 + (t77 * s_q5 + t119 * t123);
-    let t158 = t119 * c_q5 - t28 * s_q5;
-    let t159 = t121 * c_q5 - t128;
-    let t160 = t116 * t123;
-    let t161 = t120 * c_q5 - t124;
-    let t162 = t70 * t122;
-    let t163 = s_q2 * t40;
-    let t164 = t87 * c_q5 - s_q5 * t163;
-    let t165 = t96 * c_q5;
-    let t166 = t115 * t149 + (t96 * t150 + t95 * t151);
-    let t167 = t117 * t152 - t118 * t154 - t78 * t156;
-    let t168 = p.iyy5 * t167;
-    let t169 = p.ixx5 * t166;
-    let t170 = t157 * t158 + (t153 * t159 + t155 * t161);
-    let t171 = p.izz5 * t170;
-    let t172 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t173 = t21 * s_q4 + t97 + (t97 + t6 * t98)
-        - (t56 * c_q4 - t100 - (t100 + t41 * t99));
-    let t174 = t169 * t170 - t166 * t171
+    let t157 = s_q5 * dq5;
+    let t158 = c_q5 * dq5;
+    let t159 = t66 * s_q5;
+    let t160 = t104 * c_q5 + t159;
+    let t161 = t106 * c_q5 - t68 * s_q5;
+    let t162 = t70 * s_q5 - t108 * c_q5;
+    let t163 = t65 * s_q5;
+    let t164 = t111 * c_q5 + t163;
+    let t165 = t116 * c_q5 + t69 * s_q5;
+    let t166 = t120 * c_q5;
+    let t167 = t122 * c_q5 - t67 * s_q5;
+    let t168 = t124 * c_q5 + t38 * s_q5;
+    let t169 = t126 * c_q5;
+    let t170 = t66 * c_q5;
+    let t171 = t65 * c_q5;
+    let t172 = dq5 * t158 + s_q5 * ddq5;
+    let t173 = c_q5 * ddq5 - dq5 * t157;
+    let t174 = t49 * t158;
+    let t175 = t99 * t157;
+    let t176 = t100 * t157;
+    let t177 = t50 * t158;
+    let t178 = t50 * t157;
+    let t179 = t100 * t158;
+    let t180 = t49 * t157;
+    let t181 = t99 * t158;
+    let t182 = t151 * t157;
+    let t183 = t93 * t158;
+    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
+    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
+    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
+    let t187 = t171 + t156 * s_q5;
+    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
+    let t189 = t170 + t155 * s_q5;
+    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
+    let t191 = t41 * c_q5 + t154 * s_q5;
+    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
+    let t193 = t154 * c_q5 - t41 * s_q5;
+    let t194 = t156 * c_q5 - t163;
+    let t195 = t151 * t158;
+    let t196 = t155 * c_q5 - t159;
+    let t197 = t93 * t157;
+    let t198 = s_q2 * t55;
+    let t199 = t114 * c_q5 - s_q5 * t198;
+    let t200 = p.l4 * t129;
+    let t201 = t129 * c_q5;
+    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
+    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
+    let t204 = p.iyy5 * t203;
+    let t205 = p.ixx5 * t202;
+    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
+    let t207 = p.izz5 * t206;
+    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
+        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
+    let t210 = p.l4 * t209;
+    let t211 = t205 * t206 - t202 * t207
         + p.iyy5
-            * (t117 * t153
-                + t152
-                    * (t21 * c_q4 - t109 - (t109 + t6 * t99)
-                        + (t110 + t56 * s_q4 + (t110 + t41 * t98)))
-                - (t118 * t155
-                    + t154
-                        * (t24 * t98 - t111 - (t111 + t60 * s_q4)
-                            + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t112
-                                - (t112 + t13 * t99))))
-                - (t78 * t157
-                    + (t15 * c_q4 - t113 + (c_q2 * t99 - t113)
-                        + (c_q3 * t103 - t114 - (t114 + t55 * t71))) * t156));
-    let t175 = t108 * c_q5 - t141 - (t141 + t119 * t137)
-        - (t64 * s_q5 + t142 + (t142 + t28 * t138));
-    let t176 = c_q5 * t173 - t147 - (t147 + t121 * t137)
-        - (t45 * t138 - t139 - (t139 + t69 * s_q5));
-    let t177 = t105 * c_q5 - t140 + (t120 * t137 - t140)
-        + (t148 + t46 * t138 + (t148 + s_q5 * t172));
-    let t178 = p.m5
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t173) - p.l5 * t176);
-    let t179 = p.g * p.m5
-        + p.m5
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t105)
-                + p.l5 * t177);
-    let t180 = p.m5
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t108) - p.l5 * t175);
-    let t181 = tau5
-        - (t166 * t168 - t167 * t169
+            * (t152 * t188
+                + t187
+                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
+                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
+                - (t153 * t190
+                    + t189
+                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
+                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
+                                - (t147 + t20 * t132))))
+                - (t101 * t192
+                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
+                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
+    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
+        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
+    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
+        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
+    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
+        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
+    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
+    let t216 = p.g * p.m5
+        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
+    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
+    let t218 = tau5
+        - (t202 * t204 - t203 * t205
             + p.izz5
-                * (t149 * t157
-                    + t158
-                        * (t64 * c_q5 - t143 - (t143 + t28 * t137)
-                            + (t144 + t108 * s_q5 + (t144 + t119 * t138)))
-                    + (t150 * t153
-                        + t159
-                            * (t160 + t121 * t138 + (t160 + s_q5 * t173)
-                                - (t69 * c_q5 - t145 + (t45 * t137 - t145)))
-                        + (t161
-                            * (c_q5 * t172 - t162 - (t162 + t46 * t137)
-                                + (t120 * t138 - t146 - (t146 + t105 * s_q5)))
-                            - t151 * t155))));
-    let t182 = tau6
-        + (t167 * t171 - t168 * t170
+                * (t184 * t192
+                    + t193
+                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
+                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
+                    + (t185 * t188
+                        + t194
+                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
+                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
+                        + (t196
+                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
+                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
+                            - t186 * t190))));
+    let t219 = tau6
+        + (t203 * t207 - t204 * t206
             + p.ixx5
-                * (t115 * t175 - t78 * t149
-                    + (t117 * t150 + t96 * t176 + (t118 * t151 + t95 * t177))));
+                * (t150 * t212 - t101 * t184
+                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t81 * s_q5 - t135) * t159 + (t136 - t85 * s_q5) * t161) * t181
-                    - ((t95 * t152 + t96 * t154) * t174
-                        + ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                            - p.l5 * t125) * t178
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                                + p.l5 * t129) * t179 + (t96 * t125 + t95 * t129) * t182)),
-                ((t47 * c_q5 + t92 * s_q5) * t158
-                    + ((t82 * s_q5 + t48 * c_q5) * t159
-                        - t161 * (t87 * s_q5 + c_q5 * t163))) * t181
-                    - (((t4 * c_q4 - t38 * s_q4) * t152 - (t5 * c_q4 - t42 * s_q4) * t154
-                        - (t90 + c_q3 * t86) * t156) * t174
-                        + (((-T::lit(2.0)) * (c_q2 * p.l2)
-                            + (-T::lit(2.0)) * (p.l3 * t44)
-                            + (-T::lit(2.0)) * (p.l4 * t92) - p.l5 * t132) * t180
-                            + (((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38)
-                                + (-T::lit(2.0)) * (p.l4 * t82) - p.l5 * t126) * t178
-                                + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                    + T::lit(2.0) * (p.l4 * t87) + p.l5 * t164) * t179)
-                            + (t115 * t132 + (t96 * t126 + t95 * t164)) * t182)),
-                ((t25 * c_q5 - t93 * s_q5) * t158
-                    + ((t49 * c_q5 - t88 * s_q5) * t161
-                        - (t83 * s_q5 + t50 * c_q5) * t159)) * t181
-                    - ((t39 * s_q4 * t152 + t43 * s_q4 * t154 + s_q3 * t71 * t156) * t174
-                        + ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                            + p.l5 * t133) * t180
-                            + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                                - p.l5 * t127) * t178
-                                + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                    + p.l5 * t130) * t179)
-                            + (t96 * t127 + t95 * t130 - t115 * t133) * t182)),
-                (t121 * t152 + t154 * (t80 - t79) + (t86 + c_q3 * t90) * t156) * t174
-                    - (((-T::lit(2.0)) * (p.l4 * t94) - p.l5 * t134) * t180
-                        + (((-T::lit(2.0)) * (p.l4 * t96) - p.l5 * t165) * t178
-                            + (T::lit(2.0) * (p.l4 * t91) + p.l5 * t131) * t179)
-                        + (t115 * t134 + (t96 * t165 + t95 * t131)) * t182),
-                t181 - (p.l5 * t156 * t180 + (p.l5 * t152 * t178 + p.l5 * t154 * t179)),
+                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
+                    - ((t128 * t187 + t129 * t189) * t211
+                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
+                            - p.l5 * t160) * t215
+                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                + p.l5 * t164) * t216
+                            + (t129 * t160 + t128 * t164) * t219)),
+                ((t67 * c_q5 + t122 * s_q5) * t193
+                    + ((t106 * s_q5 + t68 * c_q5) * t194
+                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
+                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
+                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
+                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
+                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
+                        - ((t8 * c_q4 - t51 * s_q4) * t187
+                            - (t10 * c_q4 - t58 * s_q4) * t189
+                            - (t119 + c_q3 * t113) * t191) * t211),
+                ((t38 * c_q5 - t124 * s_q5) * t193
+                    + ((t69 * c_q5 - t116 * s_q5) * t196
+                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
+                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
+                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
+                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
+                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
+                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
+                            * t211),
+                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
+                    + ((t200 + t200 + p.l5 * t201) * t215
+                        - (t121 + t121 + p.l5 * t166) * t216
+                        - (t127 + t127 + p.l5 * t169) * t217
+                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
+                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7280,7 +4157,7 @@ pub fn contribution_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 471 additions, 695 multiplications, 0 divisions, 6 sin_cos calls (1172 operations). Built from the structured form.
+/// Cost: 525 additions, 641 multiplications, 0 divisions, 6 sin_cos calls (1172 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link6<T: crate::Real>(
     p: &Params<T>,
@@ -7294,366 +4171,406 @@ pub fn contribution_link6<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, tau6, tau7, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t4 * c_q4 - t38 * s_q4;
-    let t98 = t5 * c_q4 - t42 * s_q4;
-    let t99 = t90 + c_q3 * t86;
-    let t100 = t39 * s_q4;
-    let t101 = t43 * s_q4;
-    let t102 = s_q3 * t71;
-    let t103 = t86 + c_q3 * t90;
-    let t104 = t11 * t74;
-    let t105 = c_q4 * ddq4 - dq4 * t73;
-    let t106 = dq4 * t74 + s_q4 * ddq4;
-    let t107 = t32 * t73;
-    let t108 = t34 * t73;
-    let t109 = t10 * t74;
-    let t110 = t19 * s_q4 + t109 + (t109 + s_q2 * t105);
-    let t111 = t1 * t75;
-    let t112 = t24 * t106 - t108 + (t60 * c_q4 - t108)
-        + (c_q1 * t110 - t111 - (t111 + t3 * t71));
-    let t113 = t35 * t73;
-    let t114 = t7 * t74;
-    let t115 = t62 * c_q4 - t113 - (t113 + t25 * t106)
-        + (c_q2 * t105 - t114 - (t114 + t15 * s_q4));
-    let t116 = t11 * t73;
-    let t117 = t32 * t74;
-    let t118 = t34 * t74;
-    let t119 = t12 * t73;
-    let t120 = t7 * t73;
-    let t121 = t31 * t75;
-    let t122 = t15 * c_q4 - t120 + (c_q2 * t106 - t120)
-        + (c_q3 * t110 - t121 - (t121 + t55 * t71));
-    let t123 = t72 - c_q3 * t71;
-    let t124 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t125 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t126 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t127 = t25 * c_q4 + t86;
-    let t128 = t80 - c_q1 * t71;
-    let t129 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t8 * c_q4 - t51 * s_q4;
+    let t131 = t10 * c_q4 - t58 * s_q4;
+    let t132 = t119 + c_q3 * t113;
+    let t133 = t53 * s_q4;
+    let t134 = t60 * s_q4;
+    let t135 = s_q3 * t94;
+    let t136 = t113 + c_q3 * t119;
+    let t137 = t16 * t97;
+    let t138 = c_q4 * ddq4 - dq4 * t96;
+    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t140 = t45 * t96;
+    let t141 = t47 * t96;
+    let t142 = t15 * t97;
+    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t144 = t2 * t98;
+    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
+        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t146 = p.l4 * t145;
+    let t147 = t48 * t96;
+    let t148 = t12 * t97;
+    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
+        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t150 = p.l4 * t149;
+    let t151 = t16 * t96;
+    let t152 = t45 * t97;
+    let t153 = t47 * t97;
+    let t154 = t17 * t96;
+    let t155 = t12 * t96;
+    let t156 = t44 * t98;
+    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
+        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
+    let t158 = t95 - c_q3 * t94;
+    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t162 = t38 * c_q4 + t113;
+    let t163 = t103 - c_q1 * t94;
+    let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t130 = s_q5 * dq5;
-    let t131 = c_q5 * dq5;
-    let t132 = t46 * s_q5;
-    let t133 = t81 * c_q5 + t132;
-    let t134 = t82 * c_q5 - t48 * s_q5;
-    let t135 = t50 * s_q5 - t83 * c_q5;
-    let t136 = t45 * s_q5;
-    let t137 = t85 * c_q5 + t136;
-    let t138 = t88 * c_q5 + t49 * s_q5;
-    let t139 = t91 * c_q5;
-    let t140 = t92 * c_q5 - t47 * s_q5;
-    let t141 = t93 * c_q5 + t25 * s_q5;
-    let t142 = t94 * c_q5;
-    let t143 = t46 * c_q5;
-    let t144 = t45 * c_q5;
-    let t145 = dq5 * t131 + s_q5 * ddq5;
-    let t146 = c_q5 * ddq5 - dq5 * t130;
-    let t147 = t36 * t131;
-    let t148 = t76 * t130;
-    let t149 = t77 * t130;
-    let t150 = t37 * t131;
-    let t151 = t37 * t130;
-    let t152 = t77 * t131;
-    let t153 = t36 * t130;
-    let t154 = t76 * t131;
-    let t155 = t124 * t130;
-    let t156 = t70 * t131;
-    let t157 = t77 * c_q5 - t127 * t130 - (t37 * s_q5 + t28 * t131);
-    let t158 = t124 * c_q5 - t129 * t130 - (t45 * t131 - t36 * s_q5);
-    let t159 = t76 * c_q5 + t128 * t130 + (t46 * t131 + t70 * s_q5);
-    let t160 = t144 + t129 * s_q5;
-    let t161 = t129 * t131 + t124 * s_q5 - (t36 * c_q5 + t45 * t130);
-    let t162 = t143 + t128 * s_q5;
-    let t163 = t70 * c_q5 - t46 * t130 + (t128 * t131 - t76 * s_q5);
-    let t164 = t28 * c_q5 + t127 * s_q5;
-    let t165 = t37 * c_q5 - t28 * t130 + (t77 * s_q5 + t127 * t131);
-    let t166 = t127 * c_q5 - t28 * s_q5;
-    let t167 = t129 * c_q5 - t136;
-    let t168 = t124 * t131;
-    let t169 = t128 * c_q5 - t132;
-    let t170 = t70 * t130;
+    let t165 = s_q5 * dq5;
+    let t166 = c_q5 * dq5;
+    let t167 = t66 * s_q5;
+    let t168 = t104 * c_q5 + t167;
+    let t169 = p.l5 * t168;
+    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t171 = p.l5 * t170;
+    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t173 = p.l5 * t172;
+    let t174 = t65 * s_q5;
+    let t175 = t111 * c_q5 + t174;
+    let t176 = p.l5 * t175;
+    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t178 = p.l5 * t177;
+    let t179 = t120 * c_q5;
+    let t180 = p.l5 * t179;
+    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t182 = p.l5 * t181;
+    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t184 = p.l5 * t183;
+    let t185 = t126 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t66 * c_q5;
+    let t188 = t65 * c_q5;
+    let t189 = dq5 * t166 + s_q5 * ddq5;
+    let t190 = c_q5 * ddq5 - dq5 * t165;
+    let t191 = t49 * t166;
+    let t192 = t99 * t165;
+    let t193 = t100 * t165;
+    let t194 = t50 * t166;
+    let t195 = t50 * t165;
+    let t196 = t100 * t166;
+    let t197 = t49 * t165;
+    let t198 = t99 * t166;
+    let t199 = t159 * t165;
+    let t200 = t93 * t166;
+    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
+    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
+    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
+    let t204 = t188 + t164 * s_q5;
+    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
+    let t206 = t187 + t163 * s_q5;
+    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
+    let t208 = t41 * c_q5 + t162 * s_q5;
+    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
+    let t210 = t162 * c_q5 - t41 * s_q5;
+    let t211 = t164 * c_q5 - t174;
+    let t212 = t159 * t166;
+    let t213 = t163 * c_q5 - t167;
+    let t214 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t171 = s_q6 * dq6;
-    let t172 = c_q6 * dq6;
-    let t173 = t95 * s_q6;
-    let t174 = t133 * c_q6 + t173;
-    let t175 = t134 * c_q6 + t97 * s_q6;
-    let t176 = t135 * c_q6 + t100 * s_q6;
-    let t177 = t96 * s_q6;
-    let t178 = t177 - t137 * c_q6;
-    let t179 = t101 * s_q6 - t138 * c_q6;
-    let t180 = t140 * c_q6 - t99 * s_q6;
-    let t181 = t102 * s_q6 - t141 * c_q6;
-    let t182 = t142 * c_q6 - t103 * s_q6;
-    let t183 = t95 * c_q6;
-    let t184 = t96 * c_q6;
-    let t185 = dq6 * t172 + s_q6 * ddq6;
-    let t186 = c_q6 * ddq6 - dq6 * t171;
-    let t187 = t78 * t172;
-    let t188 = t78 * t171;
-    let t189 = t158 * t171;
-    let t190 = t125 * t172;
-    let t191 = t126 * t172;
-    let t192 = t159 * t171;
-    let t193 = t157 * t171;
-    let t194 = t123 * c_q6 - t166 * s_q6;
-    let t195 = t157 * c_q6 - t166 * t171 + (t123 * t172 - t78 * s_q6);
-    let t196 = t78 * c_q6 + t123 * t171 + (t166 * t172 + t157 * s_q6);
-    let t197 = t158 * c_q6 - t167 * t171 + (t96 * t172 + t125 * s_q6);
-    let t198 = t125 * c_q6 - t96 * t171 - (t167 * t172 + t158 * s_q6);
-    let t199 = t184 - t167 * s_q6;
-    let t200 = t183 + t169 * s_q6;
-    let t201 = t95 * t172 + t126 * s_q6 + (t169 * t171 + t159 * c_q6);
-    let t202 = t126 * c_q6 - t95 * t171 + (t169 * t172 - t159 * s_q6);
-    let t203 = t125 * t171;
-    let t204 = t158 * t172;
-    let t205 = t126 * t171;
-    let t206 = t159 * t172;
-    let t207 = t157 * t172;
-    let t208 = t166 * c_q6 + t123 * s_q6;
-    let t209 = t177 + t167 * c_q6;
-    let t210 = t169 * c_q6 - t173;
-    let t211 = s_q2 * t40;
-    let t212 = t87 * c_q5 - s_q5 * t211;
-    let t213 = t98 * s_q6 + c_q6 * t212;
-    let t214 = t96 * c_q5;
-    let t215 = t80 - t79;
-    let t216 = c_q6 * t214 - t129 * s_q6;
-    let t217 = t139 * c_q6 + s_q6 * t215;
-    let t218 = t194 * t195 + (t197 * t199 + t200 * t201);
-    let t219 = t160 * t198 - t162 * t202 - t164 * t196;
-    let t220 = p.iyy6 * t219;
-    let t221 = p.ixx6 * t218;
-    let t222 = t165 * t208 + (t161 * t209 + t163 * t210);
-    let t223 = p.izz6 * t222;
-    let t224 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t225 = t21 * c_q4 - t116 - (t116 + t6 * t106)
-        + (t117 + t56 * s_q4 + (t117 + t41 * t105));
-    let t226 = t24 * t105 - t118 - (t118 + t60 * s_q4)
-        + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t119 - (t119 + t13 * t106));
-    let t227 = t21 * s_q4 + t104 + (t104 + t6 * t105)
-        - (t56 * c_q4 - t107 - (t107 + t41 * t106));
-    let t228 = t115 * c_q5 - t149 - (t149 + t127 * t145)
-        - (t64 * s_q5 + t150 + (t150 + t28 * t146));
-    let t229 = c_q5 * t227 - t155 - (t155 + t129 * t145)
-        - (t45 * t146 - t147 - (t147 + t69 * s_q5));
-    let t230 = t112 * c_q5 - t148 + (t128 * t145 - t148)
-        + (t156 + t46 * t146 + (t156 + s_q5 * t224));
-    let t231 = t221 * t222 - t218 * t223
+    let t215 = s_q6 * dq6;
+    let t216 = c_q6 * dq6;
+    let t217 = t128 * s_q6;
+    let t218 = t168 * c_q6 + t217;
+    let t219 = t170 * c_q6 + t130 * s_q6;
+    let t220 = t172 * c_q6 + t133 * s_q6;
+    let t221 = t129 * s_q6;
+    let t222 = t221 - t175 * c_q6;
+    let t223 = t134 * s_q6 - t177 * c_q6;
+    let t224 = t181 * c_q6 - t132 * s_q6;
+    let t225 = t135 * s_q6 - t183 * c_q6;
+    let t226 = t185 * c_q6 - t136 * s_q6;
+    let t227 = t128 * c_q6;
+    let t228 = t129 * c_q6;
+    let t229 = dq6 * t216 + s_q6 * ddq6;
+    let t230 = c_q6 * ddq6 - dq6 * t215;
+    let t231 = t101 * t216;
+    let t232 = t101 * t215;
+    let t233 = t202 * t215;
+    let t234 = t160 * t216;
+    let t235 = t161 * t216;
+    let t236 = t203 * t215;
+    let t237 = t201 * t215;
+    let t238 = t158 * c_q6 - t210 * s_q6;
+    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
+    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
+    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
+    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
+    let t243 = t228 - t211 * s_q6;
+    let t244 = t227 + t213 * s_q6;
+    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
+    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
+    let t247 = t160 * t215;
+    let t248 = t202 * t216;
+    let t249 = t161 * t215;
+    let t250 = t203 * t216;
+    let t251 = t201 * t216;
+    let t252 = t210 * c_q6 + t158 * s_q6;
+    let t253 = t221 + t211 * c_q6;
+    let t254 = t213 * c_q6 - t217;
+    let t255 = s_q2 * t55;
+    let t256 = t114 * c_q5 - s_q5 * t255;
+    let t257 = p.l5 * t256;
+    let t258 = t131 * s_q6 + c_q6 * t256;
+    let t259 = p.l4 * t129;
+    let t260 = t129 * c_q5;
+    let t261 = p.l5 * t260;
+    let t262 = t103 - t102;
+    let t263 = c_q6 * t260 - t164 * s_q6;
+    let t264 = t179 * c_q6 + s_q6 * t262;
+    let t265 = p.l5 * t204;
+    let t266 = p.l5 * t206;
+    let t267 = p.l5 * t208;
+    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
+    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
+    let t270 = p.iyy6 * t269;
+    let t271 = p.ixx6 * t268;
+    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
+    let t273 = p.izz6 * t272;
+    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
+        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
+    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
+        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
+    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
+        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t278 = p.l4 * t277;
+    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
+        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
+    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
+        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
+    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
+        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
+    let t282 = p.l5 * t280;
+    let t283 = p.l5 * t281;
+    let t284 = t271 * t272 - t268 * t273
         + p.iyy6
-            * (t161 * t198
-                + t160
-                    * (c_q6 * t225 - t203 - (t203 + t96 * t185)
-                        - (t204 + t167 * t186 + (t204 + s_q6 * t229)))
-                - (t163 * t202
-                    + t162
-                        * (c_q6 * t226 - t205 - (t205 + t95 * t185)
-                            + (t169 * t186 - t206 - (t206 + s_q6 * t230))))
-                - (t165 * t196
-                    + t164
-                        * (t122 * c_q6 - t188 + (t123 * t185 - t188)
-                            + (t207 + t166 * t186 + (t207 + s_q6 * t228)))));
-    let t232 = c_q6 * t228 - t193 - (t193 + t166 * t185)
-        + (t123 * t186 - t187 - (t187 + t122 * s_q6));
-    let t233 = c_q6 * t229 - t189 - (t189 + t167 * t185)
-        + (t190 + t96 * t186 + (t190 + s_q6 * t225));
-    let t234 = t191 + t95 * t186 + (t191 + s_q6 * t226)
-        + (t169 * t185 - t192 + (c_q6 * t230 - t192));
-    let t235 = p.m6
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t227)
-            + (-T::lit(2.0)) * (p.l5 * t229) - p.l6 * t233);
-    let t236 = p.g * p.m6
-        + p.m6
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t112)
-                + T::lit(2.0) * (p.l5 * t230) + p.l6 * t234);
-    let t237 = p.m6
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t115) + (-T::lit(2.0)) * (p.l5 * t228)
-            - p.l6 * t232);
-    let t238 = tau7
-        + (t218 * t220 - t219 * t221
-            + p.izz6
-                * (t165 * t195
+            * (t205 * t242
+                + t204
+                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
+                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
+                - (t207 * t246
+                    + t206
+                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
+                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
+                - (t209 * t240
                     + t208
-                        * (t64 * c_q5 - t151 - (t151 + t28 * t145)
-                            + (t152 + t115 * s_q5 + (t152 + t127 * t146)))
-                    + (t161 * t197
-                        + t209
-                            * (t168 + t129 * t146 + (t168 + s_q5 * t227)
-                                - (t69 * c_q5 - t153 + (t45 * t145 - t153)))
-                        + (t210
-                            * (c_q5 * t224 - t170 - (t170 + t46 * t145)
-                                + (t128 * t146 - t154 - (t154 + t112 * s_q5)))
-                            - t163 * t201))));
-    let t239 = tau6
-        - (t219 * t223 - t220 * t222
+                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
+                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
+    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
+        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
+    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
+        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
+    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
+        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
+    let t288 = p.m6
+        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
+            - p.l6 * t286);
+    let t289 = p.g * p.m6
+        + p.m6
+            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
+                + p.l6 * t287);
+    let t290 = p.l5 * t279;
+    let t291 = p.m6
+        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
+    let t292 = tau7
+        + (t268 * t270 - t269 * t271
+            + p.izz6
+                * (t209 * t239
+                    + t252
+                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
+                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
+                    + (t205 * t241
+                        + t253
+                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
+                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
+                        + (t254
+                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
+                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
+                            - t207 * t245))));
+    let t293 = tau6
+        - (t269 * t273 - t270 * t272
             + p.ixx6
-                * (t194 * t232 - t195 * t196
-                    + (t197 * t198 + t199 * t233 + (t201 * t202 + t200 * t234))));
+                * (t238 * t285 - t239 * t240
+                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t174 * t199 - t178 * t200) * t239
-                    - ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                        + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                        + (-T::lit(2.0)) * (p.l5 * t133) - p.l6 * t174) * t235
-                        + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                            + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                            + T::lit(2.0) * (p.l5 * t137) - p.l6 * t178) * t236)
-                    - (t160 * (t183 - t133 * s_q6) + t162 * (t184 + t137 * s_q6)) * t231
-                    - ((t81 * s_q5 - t143) * t209 + (t144 - t85 * s_q5) * t210) * t238,
-                (t180 * t194 + (t175 * t199 + t200 * t213)) * t239
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        + (-T::lit(2.0)) * (p.l4 * t92) + (-T::lit(2.0)) * (p.l5 * t140)
-                        - p.l6 * t180) * t237
-                        + (((-T::lit(2.0)) * (p.l2 * t6) + (-T::lit(2.0)) * (p.l3 * t38)
-                            + (-T::lit(2.0)) * (p.l4 * t82)
-                            + (-T::lit(2.0)) * (p.l5 * t134) - p.l6 * t175) * t235
-                            + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                + T::lit(2.0) * (p.l4 * t87) + T::lit(2.0) * (p.l5 * t212)
-                                + p.l6 * t213) * t236))
-                    - (t160 * (t97 * c_q6 - t134 * s_q6)
-                        - t162 * (t98 * c_q6 - s_q6 * t212)
-                        - t164 * (t99 * c_q6 + t140 * s_q6)) * t231
-                    - ((t47 * c_q5 + t92 * s_q5) * t208
-                        + ((t82 * s_q5 + t48 * c_q5) * t209
-                            - t210 * (t87 * s_q5 + c_q5 * t211))) * t238,
-                (t181 * t194 + (t176 * t199 - t179 * t200)) * t239
-                    - ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                        + T::lit(2.0) * (p.l5 * t141) - p.l6 * t181) * t237
-                        + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                            + (-T::lit(2.0)) * (p.l5 * t135) - p.l6 * t176) * t235
-                            + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                + T::lit(2.0) * (p.l5 * t138) - p.l6 * t179) * t236))
-                    - (t160 * (t100 * c_q6 - t135 * s_q6)
-                        + t162 * (t101 * c_q6 + t138 * s_q6)
-                        + t164 * (t102 * c_q6 + t141 * s_q6)) * t231
-                    - ((t25 * c_q5 - t93 * s_q5) * t208
-                        + ((t49 * c_q5 - t88 * s_q5) * t210
-                            - (t83 * s_q5 + t50 * c_q5) * t209)) * t238,
-                (t160 * (t129 * c_q6 + s_q6 * t214) + t162 * (c_q6 * t215 - t139 * s_q6)
-                    + t164 * (t103 * c_q6 + t142 * s_q6)) * t231
-                    + ((t182 * t194 + (t199 * t216 + t200 * t217)) * t239
-                        - (((-T::lit(2.0)) * (p.l4 * t94)
-                            + (-T::lit(2.0)) * (p.l5 * t142) - p.l6 * t182) * t237
-                            + (((-T::lit(2.0)) * (p.l4 * t96)
-                                + (-T::lit(2.0)) * (p.l5 * t214) - p.l6 * t216) * t235
-                                + (T::lit(2.0) * (p.l4 * t91) + T::lit(2.0) * (p.l5 * t139)
-                                    + p.l6 * t217) * t236)))
-                    - (t94 * s_q5 * t208 + (t209 * (t96 * s_q5) - t91 * s_q5 * t210))
-                        * t238,
-                -((t160 * (t160 * s_q6) + t162 * (t162 * s_q6) + t164 * (t164 * s_q6))
-                    * t231
-                    + ((T::lit(2.0) * (p.l5 * t164) + p.l6 * (t164 * c_q6)) * t237
-                        + ((T::lit(2.0) * (p.l5 * t160) + p.l6 * (t160 * c_q6)) * t235
-                            + (T::lit(2.0) * (p.l5 * t162) + p.l6 * (t162 * c_q6))
-                                * t236))
-                    + (t166 * t208 + (t167 * t209 + t169 * t210)) * t238),
-                p.l6 * t194 * t237 + (p.l6 * t199 * t235 - p.l6 * t200 * t236) + t239,
+                (t218 * t243 - t222 * t244) * t293
+                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+                        - p.l6 * t218) * t288
+                        + (t176
+                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                + t176) - p.l6 * t222) * t289)
+                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
+                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
+                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
+                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                        + p.l6 * t219) * t288
+                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
+                            + p.l6 * t258) * t289
+                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                            + p.l6 * t224) * t291)
+                    - (t204 * (t130 * c_q6 - t170 * s_q6)
+                        - t206 * (t131 * c_q6 - s_q6 * t256)
+                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
+                    - ((t67 * c_q5 + t122 * s_q5) * t252
+                        + ((t106 * s_q5 + t68 * c_q5) * t253
+                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
+                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
+                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
+                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
+                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
+                                * t289))
+                    - (t204 * (t133 * c_q6 - t172 * s_q6)
+                        + t206 * (t134 * c_q6 + t177 * s_q6)
+                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
+                    - ((t38 * c_q5 - t124 * s_q5) * t252
+                        + ((t69 * c_q5 - t116 * s_q5) * t254
+                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
+                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
+                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
+                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
+                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
+                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
+                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
+                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
+                        * t292,
+                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
+                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
+                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
+                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
+                        + t208 * (t208 * s_q6)) * t284
+                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
+                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -7662,7 +4579,7 @@ pub fn contribution_link6<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link7` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 598 additions, 890 multiplications, 0 divisions, 7 sin_cos calls (1495 operations). Built from the structured form.
+/// Cost: 672 additions, 816 multiplications, 0 divisions, 7 sin_cos calls (1495 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link7<T: crate::Real>(
     p: &Params<T>,
@@ -7676,464 +4593,519 @@ pub fn contribution_link7<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, tau7, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t4 * c_q4 - t38 * s_q4;
-    let t98 = t5 * c_q4 - t42 * s_q4;
-    let t99 = t90 + c_q3 * t86;
-    let t100 = t39 * s_q4;
-    let t101 = t43 * s_q4;
-    let t102 = s_q3 * t71;
-    let t103 = t86 + c_q3 * t90;
-    let t104 = t11 * t74;
-    let t105 = c_q4 * ddq4 - dq4 * t73;
-    let t106 = dq4 * t74 + s_q4 * ddq4;
-    let t107 = t32 * t73;
-    let t108 = t34 * t73;
-    let t109 = t10 * t74;
-    let t110 = t19 * s_q4 + t109 + (t109 + s_q2 * t105);
-    let t111 = t1 * t75;
-    let t112 = t24 * t106 - t108 + (t60 * c_q4 - t108)
-        + (c_q1 * t110 - t111 - (t111 + t3 * t71));
-    let t113 = t35 * t73;
-    let t114 = t7 * t74;
-    let t115 = t62 * c_q4 - t113 - (t113 + t25 * t106)
-        + (c_q2 * t105 - t114 - (t114 + t15 * s_q4));
-    let t116 = t11 * t73;
-    let t117 = t32 * t74;
-    let t118 = t34 * t74;
-    let t119 = t12 * t73;
-    let t120 = t7 * t73;
-    let t121 = t31 * t75;
-    let t122 = t15 * c_q4 - t120 + (c_q2 * t106 - t120)
-        + (c_q3 * t110 - t121 - (t121 + t55 * t71));
-    let t123 = t72 - c_q3 * t71;
-    let t124 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t125 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t126 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t127 = t25 * c_q4 + t86;
-    let t128 = t80 - c_q1 * t71;
-    let t129 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t8 * c_q4 - t51 * s_q4;
+    let t131 = t10 * c_q4 - t58 * s_q4;
+    let t132 = t119 + c_q3 * t113;
+    let t133 = t53 * s_q4;
+    let t134 = t60 * s_q4;
+    let t135 = s_q3 * t94;
+    let t136 = t113 + c_q3 * t119;
+    let t137 = t16 * t97;
+    let t138 = c_q4 * ddq4 - dq4 * t96;
+    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t140 = t45 * t96;
+    let t141 = t47 * t96;
+    let t142 = t15 * t97;
+    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t144 = t2 * t98;
+    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
+        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t146 = p.l4 * t145;
+    let t147 = t48 * t96;
+    let t148 = t12 * t97;
+    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
+        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t150 = p.l4 * t149;
+    let t151 = t16 * t96;
+    let t152 = t45 * t97;
+    let t153 = t47 * t97;
+    let t154 = t17 * t96;
+    let t155 = t12 * t96;
+    let t156 = t44 * t98;
+    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
+        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
+    let t158 = t95 - c_q3 * t94;
+    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t162 = t38 * c_q4 + t113;
+    let t163 = t103 - c_q1 * t94;
+    let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t130 = s_q5 * dq5;
-    let t131 = c_q5 * dq5;
-    let t132 = t46 * s_q5;
-    let t133 = t81 * c_q5 + t132;
-    let t134 = t82 * c_q5 - t48 * s_q5;
-    let t135 = t50 * s_q5 - t83 * c_q5;
-    let t136 = t45 * s_q5;
-    let t137 = t85 * c_q5 + t136;
-    let t138 = t88 * c_q5 + t49 * s_q5;
-    let t139 = t91 * c_q5;
-    let t140 = t92 * c_q5 - t47 * s_q5;
-    let t141 = t93 * c_q5 + t25 * s_q5;
-    let t142 = t94 * c_q5;
-    let t143 = t46 * c_q5;
-    let t144 = t81 * s_q5 - t143;
-    let t145 = t45 * c_q5;
-    let t146 = t145 - t85 * s_q5;
-    let t147 = t47 * c_q5 + t92 * s_q5;
-    let t148 = t82 * s_q5 + t48 * c_q5;
-    let t149 = t25 * c_q5 - t93 * s_q5;
-    let t150 = t83 * s_q5 + t50 * c_q5;
-    let t151 = t49 * c_q5 - t88 * s_q5;
-    let t152 = t94 * s_q5;
-    let t153 = t91 * s_q5;
-    let t154 = dq5 * t131 + s_q5 * ddq5;
-    let t155 = c_q5 * ddq5 - dq5 * t130;
-    let t156 = t36 * t131;
-    let t157 = t76 * t130;
-    let t158 = t77 * t130;
-    let t159 = t37 * t131;
-    let t160 = t37 * t130;
-    let t161 = t77 * t131;
-    let t162 = t36 * t130;
-    let t163 = t76 * t131;
-    let t164 = t124 * t130;
-    let t165 = t70 * t131;
-    let t166 = t77 * c_q5 - t127 * t130 - (t37 * s_q5 + t28 * t131);
-    let t167 = t124 * c_q5 - t129 * t130 - (t45 * t131 - t36 * s_q5);
-    let t168 = t76 * c_q5 + t128 * t130 + (t46 * t131 + t70 * s_q5);
-    let t169 = t145 + t129 * s_q5;
-    let t170 = t129 * t131 + t124 * s_q5 - (t36 * c_q5 + t45 * t130);
-    let t171 = t143 + t128 * s_q5;
-    let t172 = t70 * c_q5 - t46 * t130 + (t128 * t131 - t76 * s_q5);
-    let t173 = t28 * c_q5 + t127 * s_q5;
-    let t174 = t37 * c_q5 - t28 * t130 + (t77 * s_q5 + t127 * t131);
-    let t175 = t127 * c_q5 - t28 * s_q5;
-    let t176 = t129 * c_q5 - t136;
-    let t177 = t124 * t131;
-    let t178 = t128 * c_q5 - t132;
-    let t179 = t70 * t130;
+    let t165 = s_q5 * dq5;
+    let t166 = c_q5 * dq5;
+    let t167 = t66 * s_q5;
+    let t168 = t104 * c_q5 + t167;
+    let t169 = p.l5 * t168;
+    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t171 = p.l5 * t170;
+    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t173 = p.l5 * t172;
+    let t174 = t65 * s_q5;
+    let t175 = t111 * c_q5 + t174;
+    let t176 = p.l5 * t175;
+    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t178 = p.l5 * t177;
+    let t179 = t120 * c_q5;
+    let t180 = p.l5 * t179;
+    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t182 = p.l5 * t181;
+    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t184 = p.l5 * t183;
+    let t185 = t126 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t66 * c_q5;
+    let t188 = t104 * s_q5 - t187;
+    let t189 = t65 * c_q5;
+    let t190 = t189 - t111 * s_q5;
+    let t191 = t67 * c_q5 + t122 * s_q5;
+    let t192 = t106 * s_q5 + t68 * c_q5;
+    let t193 = t38 * c_q5 - t124 * s_q5;
+    let t194 = t108 * s_q5 + t70 * c_q5;
+    let t195 = t69 * c_q5 - t116 * s_q5;
+    let t196 = t126 * s_q5;
+    let t197 = t120 * s_q5;
+    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t199 = c_q5 * ddq5 - dq5 * t165;
+    let t200 = t49 * t166;
+    let t201 = t99 * t165;
+    let t202 = t100 * t165;
+    let t203 = t50 * t166;
+    let t204 = t50 * t165;
+    let t205 = t100 * t166;
+    let t206 = t49 * t165;
+    let t207 = t99 * t166;
+    let t208 = t159 * t165;
+    let t209 = t93 * t166;
+    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
+    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
+    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
+    let t213 = t189 + t164 * s_q5;
+    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
+    let t215 = t187 + t163 * s_q5;
+    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
+    let t217 = t41 * c_q5 + t162 * s_q5;
+    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
+    let t219 = t162 * c_q5 - t41 * s_q5;
+    let t220 = t164 * c_q5 - t174;
+    let t221 = t159 * t166;
+    let t222 = t163 * c_q5 - t167;
+    let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t180 = s_q6 * dq6;
-    let t181 = c_q6 * dq6;
-    let t182 = t95 * s_q6;
-    let t183 = t133 * c_q6 + t182;
-    let t184 = t134 * c_q6 + t97 * s_q6;
-    let t185 = t135 * c_q6 + t100 * s_q6;
-    let t186 = t96 * s_q6;
-    let t187 = t186 - t137 * c_q6;
-    let t188 = t101 * s_q6 - t138 * c_q6;
-    let t189 = t140 * c_q6 - t99 * s_q6;
-    let t190 = t102 * s_q6 - t141 * c_q6;
-    let t191 = t142 * c_q6 - t103 * s_q6;
-    let t192 = t95 * c_q6;
-    let t193 = t96 * c_q6;
-    let t194 = dq6 * t181 + s_q6 * ddq6;
-    let t195 = c_q6 * ddq6 - dq6 * t180;
-    let t196 = t78 * t181;
-    let t197 = t78 * t180;
-    let t198 = t167 * t180;
-    let t199 = t125 * t181;
-    let t200 = t126 * t181;
-    let t201 = t168 * t180;
-    let t202 = t166 * t180;
-    let t203 = t123 * c_q6 - t175 * s_q6;
-    let t204 = t166 * c_q6 - t175 * t180 + (t123 * t181 - t78 * s_q6);
-    let t205 = t78 * c_q6 + t123 * t180 + (t175 * t181 + t166 * s_q6);
-    let t206 = t167 * c_q6 - t176 * t180 + (t96 * t181 + t125 * s_q6);
-    let t207 = t125 * c_q6 - t96 * t180 - (t176 * t181 + t167 * s_q6);
-    let t208 = t193 - t176 * s_q6;
-    let t209 = t192 + t178 * s_q6;
-    let t210 = t95 * t181 + t126 * s_q6 + (t178 * t180 + t168 * c_q6);
-    let t211 = t126 * c_q6 - t95 * t180 + (t178 * t181 - t168 * s_q6);
-    let t212 = t125 * t180;
-    let t213 = t167 * t181;
-    let t214 = t126 * t180;
-    let t215 = t168 * t181;
-    let t216 = t166 * t181;
-    let t217 = t175 * c_q6 + t123 * s_q6;
-    let t218 = t186 + t176 * c_q6;
-    let t219 = t178 * c_q6 - t182;
+    let t224 = s_q6 * dq6;
+    let t225 = c_q6 * dq6;
+    let t226 = t128 * s_q6;
+    let t227 = t168 * c_q6 + t226;
+    let t228 = p.l6 * t227;
+    let t229 = t170 * c_q6 + t130 * s_q6;
+    let t230 = p.l6 * t229;
+    let t231 = t172 * c_q6 + t133 * s_q6;
+    let t232 = p.l6 * t231;
+    let t233 = t129 * s_q6;
+    let t234 = t233 - t175 * c_q6;
+    let t235 = p.l6 * t234;
+    let t236 = t134 * s_q6 - t177 * c_q6;
+    let t237 = p.l6 * t236;
+    let t238 = t181 * c_q6 - t132 * s_q6;
+    let t239 = p.l6 * t238;
+    let t240 = t135 * s_q6 - t183 * c_q6;
+    let t241 = p.l6 * t240;
+    let t242 = t185 * c_q6 - t136 * s_q6;
+    let t243 = p.l6 * t242;
+    let t244 = t128 * c_q6;
+    let t245 = t129 * c_q6;
+    let t246 = dq6 * t225 + s_q6 * ddq6;
+    let t247 = c_q6 * ddq6 - dq6 * t224;
+    let t248 = t101 * t225;
+    let t249 = t101 * t224;
+    let t250 = t211 * t224;
+    let t251 = t160 * t225;
+    let t252 = t161 * t225;
+    let t253 = t212 * t224;
+    let t254 = t210 * t224;
+    let t255 = t158 * c_q6 - t219 * s_q6;
+    let t256 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
+    let t257 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
+    let t258 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
+    let t259 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
+    let t260 = t245 - t220 * s_q6;
+    let t261 = t244 + t222 * s_q6;
+    let t262 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
+    let t263 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
+    let t264 = t160 * t224;
+    let t265 = t211 * t225;
+    let t266 = t161 * t224;
+    let t267 = t212 * t225;
+    let t268 = t210 * t225;
+    let t269 = t219 * c_q6 + t158 * s_q6;
+    let t270 = t233 + t220 * c_q6;
+    let t271 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t220 = s_q7 * dq7;
-    let t221 = c_q7 * dq7;
-    let t222 = t183 * c_q7 - t144 * s_q7;
-    let t223 = t184 * c_q7 - t148 * s_q7;
-    let t224 = t185 * c_q7 + t150 * s_q7;
-    let t225 = t187 * c_q7 - t146 * s_q7;
-    let t226 = t188 * c_q7 - t151 * s_q7;
-    let t227 = t189 * c_q7 - t147 * s_q7;
-    let t228 = t190 * c_q7 - t149 * s_q7;
-    let t229 = t191 * c_q7 - t152 * s_q7;
-    let t230 = dq7 * t221 + s_q7 * ddq7;
-    let t231 = c_q7 * ddq7 - dq7 * t220;
-    let t232 = t206 * t220;
-    let t233 = t170 * t221;
-    let t234 = t210 * t220;
-    let t235 = t172 * t221;
-    let t236 = t204 * t220;
-    let t237 = t174 * t221;
-    let t238 = t204 * c_q7 - t217 * t220 - (t173 * t221 + t174 * s_q7);
-    let t239 = t206 * c_q7 - t218 * t220 - (t169 * t221 + t170 * s_q7);
-    let t240 = t210 * c_q7 + t219 * t220 + (t171 * t221 + t172 * s_q7);
-    let t241 = t169 * c_q7 + t218 * s_q7;
-    let t242 = t170 * c_q7 - t169 * t220 + (t218 * t221 + t206 * s_q7);
-    let t243 = t171 * c_q7 + t219 * s_q7;
-    let t244 = t172 * c_q7 - t171 * t220 + (t219 * t221 - t210 * s_q7);
-    let t245 = t173 * c_q7 + t217 * s_q7;
-    let t246 = t174 * c_q7 - t173 * t220 + (t217 * t221 + t204 * s_q7);
-    let t247 = t217 * c_q7 - t173 * s_q7;
-    let t248 = t174 * t220;
-    let t249 = t204 * t221;
-    let t250 = t218 * c_q7 - t169 * s_q7;
-    let t251 = t170 * t220;
-    let t252 = t206 * t221;
-    let t253 = t219 * c_q7 - t171 * s_q7;
-    let t254 = t172 * t220;
-    let t255 = t210 * t221;
-    let t256 = s_q2 * t40;
-    let t257 = t87 * s_q5 + c_q5 * t256;
-    let t258 = t87 * c_q5 - s_q5 * t256;
-    let t259 = t98 * s_q6 + c_q6 * t258;
-    let t260 = s_q7 * t257 - c_q7 * t259;
-    let t261 = t96 * c_q5;
-    let t262 = t80 - t79;
-    let t263 = t96 * s_q5;
-    let t264 = c_q6 * t261 - t129 * s_q6;
-    let t265 = t139 * c_q6 + s_q6 * t262;
-    let t266 = c_q7 * t264 - s_q7 * t263;
-    let t267 = t153 * s_q7 - c_q7 * t265;
-    let t268 = t169 * c_q6;
-    let t269 = t171 * c_q6;
-    let t270 = t173 * c_q6;
-    let t271 = c_q7 * t268 + t176 * s_q7;
-    let t272 = c_q7 * t269 + t178 * s_q7;
-    let t273 = c_q7 * t270 + t175 * s_q7;
-    let t274 = t203 * c_q7;
-    let t275 = t208 * c_q7;
-    let t276 = t209 * c_q7;
-    let t277 = t203 * t238 + (t208 * t239 + t209 * t240);
-    let t278 = t207 * t241 - t211 * t243 - t205 * t245;
-    let t279 = p.iyy7 * t278;
-    let t280 = p.ixx7 * t277;
-    let t281 = t246 * t247 + (t242 * t250 + t244 * t253);
-    let t282 = p.izz7 * t281;
-    let t283 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t284 = t21 * c_q4 - t116 - (t116 + t6 * t106)
-        + (t117 + t56 * s_q4 + (t117 + t41 * t105));
-    let t285 = t24 * t105 - t118 - (t118 + t60 * s_q4)
-        + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t119 - (t119 + t13 * t106));
-    let t286 = t21 * s_q4 + t104 + (t104 + t6 * t105)
-        - (t56 * c_q4 - t107 - (t107 + t41 * t106));
-    let t287 = t64 * c_q5 - t160 - (t160 + t28 * t154)
-        + (t161 + t115 * s_q5 + (t161 + t127 * t155));
-    let t288 = t177 + t129 * t155 + (t177 + s_q5 * t286)
-        - (t69 * c_q5 - t162 + (t45 * t154 - t162));
-    let t289 = c_q5 * t283 - t179 - (t179 + t46 * t154)
-        + (t128 * t155 - t163 - (t163 + t112 * s_q5));
-    let t290 = t115 * c_q5 - t158 - (t158 + t127 * t154)
-        - (t64 * s_q5 + t159 + (t159 + t28 * t155));
-    let t291 = c_q5 * t286 - t164 - (t164 + t129 * t154)
-        - (t45 * t155 - t156 - (t156 + t69 * s_q5));
-    let t292 = t112 * c_q5 - t157 + (t128 * t154 - t157)
-        + (t165 + t46 * t155 + (t165 + s_q5 * t283));
-    let t293 = c_q6 * t290 - t202 - (t202 + t175 * t194)
-        + (t123 * t195 - t196 - (t196 + t122 * s_q6));
-    let t294 = c_q6 * t291 - t198 - (t198 + t176 * t194)
-        + (t199 + t96 * t195 + (t199 + s_q6 * t284));
-    let t295 = t200 + t95 * t195 + (t200 + s_q6 * t285)
-        + (t178 * t194 - t201 + (c_q6 * t292 - t201));
-    let t296 = t280 * t281 - t277 * t282
+    let t272 = s_q7 * dq7;
+    let t273 = c_q7 * dq7;
+    let t274 = t227 * c_q7 - t188 * s_q7;
+    let t275 = t229 * c_q7 - t192 * s_q7;
+    let t276 = t231 * c_q7 + t194 * s_q7;
+    let t277 = t234 * c_q7 - t190 * s_q7;
+    let t278 = t236 * c_q7 - t195 * s_q7;
+    let t279 = t238 * c_q7 - t191 * s_q7;
+    let t280 = t240 * c_q7 - t193 * s_q7;
+    let t281 = t242 * c_q7 - t196 * s_q7;
+    let t282 = dq7 * t273 + s_q7 * ddq7;
+    let t283 = c_q7 * ddq7 - dq7 * t272;
+    let t284 = t258 * t272;
+    let t285 = t214 * t273;
+    let t286 = t262 * t272;
+    let t287 = t216 * t273;
+    let t288 = t256 * t272;
+    let t289 = t218 * t273;
+    let t290 = t256 * c_q7 - t269 * t272 - (t217 * t273 + t218 * s_q7);
+    let t291 = t258 * c_q7 - t270 * t272 - (t213 * t273 + t214 * s_q7);
+    let t292 = t262 * c_q7 + t271 * t272 + (t215 * t273 + t216 * s_q7);
+    let t293 = t213 * c_q7 + t270 * s_q7;
+    let t294 = t214 * c_q7 - t213 * t272 + (t270 * t273 + t258 * s_q7);
+    let t295 = t215 * c_q7 + t271 * s_q7;
+    let t296 = t216 * c_q7 - t215 * t272 + (t271 * t273 - t262 * s_q7);
+    let t297 = t217 * c_q7 + t269 * s_q7;
+    let t298 = t218 * c_q7 - t217 * t272 + (t269 * t273 + t256 * s_q7);
+    let t299 = t269 * c_q7 - t217 * s_q7;
+    let t300 = t218 * t272;
+    let t301 = t256 * t273;
+    let t302 = t270 * c_q7 - t213 * s_q7;
+    let t303 = t214 * t272;
+    let t304 = t258 * t273;
+    let t305 = t271 * c_q7 - t215 * s_q7;
+    let t306 = t216 * t272;
+    let t307 = t262 * t273;
+    let t308 = s_q2 * t55;
+    let t309 = t114 * s_q5 + c_q5 * t308;
+    let t310 = t114 * c_q5 - s_q5 * t308;
+    let t311 = p.l5 * t310;
+    let t312 = t131 * s_q6 + c_q6 * t310;
+    let t313 = p.l6 * t312;
+    let t314 = s_q7 * t309 - c_q7 * t312;
+    let t315 = p.l4 * t129;
+    let t316 = t129 * c_q5;
+    let t317 = p.l5 * t316;
+    let t318 = t103 - t102;
+    let t319 = t129 * s_q5;
+    let t320 = c_q6 * t316 - t164 * s_q6;
+    let t321 = t179 * c_q6 + s_q6 * t318;
+    let t322 = p.l6 * t321;
+    let t323 = p.l6 * t320;
+    let t324 = c_q7 * t320 - s_q7 * t319;
+    let t325 = t197 * s_q7 - c_q7 * t321;
+    let t326 = p.l5 * t213;
+    let t327 = p.l5 * t215;
+    let t328 = t213 * c_q6;
+    let t329 = p.l6 * t328;
+    let t330 = t215 * c_q6;
+    let t331 = p.l6 * t330;
+    let t332 = t217 * c_q6;
+    let t333 = c_q7 * t328 + t220 * s_q7;
+    let t334 = c_q7 * t330 + t222 * s_q7;
+    let t335 = c_q7 * t332 + t219 * s_q7;
+    let t336 = p.l6 * t260;
+    let t337 = p.l6 * t261;
+    let t338 = t255 * c_q7;
+    let t339 = t260 * c_q7;
+    let t340 = t261 * c_q7;
+    let t341 = p.l5 * t217;
+    let t342 = p.l6 * t332;
+    let t343 = p.l6 * t255;
+    let t344 = t255 * t290 + (t260 * t291 + t261 * t292);
+    let t345 = t259 * t293 - t263 * t295 - t257 * t297;
+    let t346 = p.iyy7 * t345;
+    let t347 = p.ixx7 * t344;
+    let t348 = t298 * t299 + (t294 * t302 + t296 * t305);
+    let t349 = p.izz7 * t348;
+    let t350 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t351 = t33 * c_q4 - t151 - (t151 + t11 * t139)
+        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
+    let t352 = t36 * t138 - t153 - (t153 + t81 * s_q4)
+        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
+    let t353 = t33 * s_q4 + t137 + (t137 + t11 * t138)
+        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t354 = p.l4 * t353;
+    let t355 = t87 * c_q5 - t204 - (t204 + t41 * t198)
+        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
+    let t356 = t221 + t164 * t199 + (t221 + s_q5 * t353)
+        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
+    let t357 = c_q5 * t350 - t223 - (t223 + t66 * t198)
+        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
+    let t358 = t149 * c_q5 - t202 - (t202 + t162 * t198)
+        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
+    let t359 = c_q5 * t353 - t208 - (t208 + t164 * t198)
+        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
+    let t360 = t145 * c_q5 - t201 + (t163 * t198 - t201)
+        + (t209 + t66 * t199 + (t209 + s_q5 * t350));
+    let t361 = p.l5 * t359;
+    let t362 = p.l5 * t360;
+    let t363 = c_q6 * t358 - t254 - (t254 + t219 * t246)
+        + (t158 * t247 - t248 - (t248 + t157 * s_q6));
+    let t364 = c_q6 * t359 - t250 - (t250 + t220 * t246)
+        + (t251 + t129 * t247 + (t251 + s_q6 * t351));
+    let t365 = t252 + t128 * t247 + (t252 + s_q6 * t352)
+        + (t222 * t246 - t253 + (c_q6 * t360 - t253));
+    let t366 = p.l6 * t364;
+    let t367 = p.l6 * t365;
+    let t368 = t347 * t348 - t344 * t349
         + p.iyy7
-            * (t207 * t242
-                + t241
-                    * (c_q6 * t284 - t212 - (t212 + t96 * t194)
-                        - (t213 + t176 * t195 + (t213 + s_q6 * t291)))
-                - (t211 * t244
-                    + t243
-                        * (c_q6 * t285 - t214 - (t214 + t95 * t194)
-                            + (t178 * t195 - t215 - (t215 + s_q6 * t292))))
-                - (t205 * t246
-                    + t245
-                        * (t122 * c_q6 - t197 + (t123 * t194 - t197)
-                            + (t216 + t175 * t195 + (t216 + s_q6 * t290)))));
-    let t297 = c_q7 * t293 - t236 - (t236 + t217 * t230)
-        - (t237 + t173 * t231 + (t237 + s_q7 * t287));
-    let t298 = c_q7 * t294 - t232 - (t232 + t218 * t230)
-        - (t233 + t169 * t231 + (t233 + s_q7 * t288));
-    let t299 = t234 - c_q7 * t295 - (t219 * t230 - t234)
-        - (t235 + t171 * t231 + (t235 + s_q7 * t289));
-    let t300 = p.m7
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t286)
-            + (-T::lit(2.0)) * (p.l5 * t291) + (-T::lit(2.0)) * (p.l6 * t294)
-            - p.l7 * t298);
-    let t301 = p.g * p.m7
+            * (t259 * t294
+                + t293
+                    * (c_q6 * t351 - t264 - (t264 + t129 * t246)
+                        - (t265 + t220 * t247 + (t265 + s_q6 * t359)))
+                - (t263 * t296
+                    + t295
+                        * (c_q6 * t352 - t266 - (t266 + t128 * t246)
+                            + (t222 * t247 - t267 - (t267 + s_q6 * t360))))
+                - (t257 * t298
+                    + t297
+                        * (t157 * c_q6 - t249 + (t158 * t246 - t249)
+                            + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
+    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
+        - (t289 + t217 * t283 + (t289 + s_q7 * t355));
+    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
+        - (t285 + t213 * t283 + (t285 + s_q7 * t356));
+    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
+        - (t287 + t215 * t283 + (t287 + s_q7 * t357));
+    let t372 = p.m7
+        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
+            - p.l7 * t370);
+    let t373 = p.g * p.m7
         + p.m7
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t112)
-                + T::lit(2.0) * (p.l5 * t292) + T::lit(2.0) * (p.l6 * t295)
-                - p.l7 * t299);
-    let t302 = p.m7
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t115) + (-T::lit(2.0)) * (p.l5 * t290)
-            + (-T::lit(2.0)) * (p.l6 * t293) - p.l7 * t297);
-    let t303 = tau7
-        - (t277 * t279 - t278 * t280
+            * (t367
+                + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
+                    + t367) - p.l7 * t371);
+    let t374 = p.l5 * t358;
+    let t375 = p.l6 * t363;
+    let t376 = p.m7
+        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
+            + p.l7 * t369);
+    let t377 = tau7
+        - (t344 * t346 - t345 * t347
             + p.izz7
-                * (t238 * t246
-                    + t247
-                        * (c_q7 * t287 - t248 - (t248 + t173 * t230)
-                            + (t249 + t217 * t231 + (t249 + s_q7 * t293)))
-                    + (t239 * t242
-                        + t250
-                            * (c_q7 * t288 - t251 - (t251 + t169 * t230)
-                                + (t252 + t218 * t231 + (t252 + s_q7 * t294)))
-                        + (t253
-                            * (c_q7 * t289 - t254 - (t254 + t171 * t230)
-                                + (t219 * t231 - t255 - (t255 + s_q7 * t295)))
-                            - t240 * t244))));
-    let t304 = tau8
-        + (t278 * t282 - t279 * t281
+                * (t290 * t298
+                    + t299
+                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
+                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
+                    + (t291 * t294
+                        + t302
+                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
+                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
+                        + (t305
+                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
+                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
+                            - t292 * t296))));
+    let t378 = tau8
+        + (t345 * t349 - t346 * t348
             + p.ixx7
-                * (t203 * t297 - t205 * t238
-                    + (t207 * t239 + t208 * t298 + (t211 * t240 - t209 * t299))));
+                * (t255 * t369 - t257 * t290
+                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t144 * c_q7 + t183 * s_q7) * t250 + (t146 * c_q7 + t187 * s_q7) * t253)
-                    * t303
-                    - (((t192 - t133 * s_q6) * t241 + (t193 + t137 * s_q6) * t243) * t296
-                        + ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                            + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                            + (-T::lit(2.0)) * (p.l5 * t133)
-                            + (-T::lit(2.0)) * (p.l6 * t183) - p.l7 * t222) * t300
-                            + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                                + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                                + T::lit(2.0) * (p.l5 * t137)
-                                + (-T::lit(2.0)) * (p.l6 * t187) - p.l7 * t225) * t301
-                            + (t208 * t222 - t209 * t225) * t304)),
-                ((t147 * c_q7 + t189 * s_q7) * t247
-                    + ((t148 * c_q7 + t184 * s_q7) * t250
-                        - t253 * (c_q7 * t257 + s_q7 * t259))) * t303
-                    - (((t97 * c_q6 - t134 * s_q6) * t241
-                        - t243 * (t98 * c_q6 - s_q6 * t258)
-                        - (t99 * c_q6 + t140 * s_q6) * t245) * t296
-                        + (((-T::lit(2.0)) * (c_q2 * p.l2)
-                            + (-T::lit(2.0)) * (p.l3 * t44)
-                            + (-T::lit(2.0)) * (p.l4 * t92)
-                            + (-T::lit(2.0)) * (p.l5 * t140)
-                            + (-T::lit(2.0)) * (p.l6 * t189) - p.l7 * t227) * t302
-                            + (((-T::lit(2.0)) * (p.l2 * t6)
-                                + (-T::lit(2.0)) * (p.l3 * t38)
-                                + (-T::lit(2.0)) * (p.l4 * t82)
-                                + (-T::lit(2.0)) * (p.l5 * t134)
-                                + (-T::lit(2.0)) * (p.l6 * t184) - p.l7 * t223) * t300
-                                + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                    + T::lit(2.0) * (p.l4 * t87) + T::lit(2.0) * (p.l5 * t258)
-                                    + T::lit(2.0) * (p.l6 * t259) - p.l7 * t260) * t301)
-                            + (t203 * t227 + (t208 * t223 - t209 * t260)) * t304)),
-                ((t149 * c_q7 + t190 * s_q7) * t247
-                    + ((t185 * s_q7 - t150 * c_q7) * t250
-                        + (t151 * c_q7 + t188 * s_q7) * t253)) * t303
-                    - (((t100 * c_q6 - t135 * s_q6) * t241
-                        + (t101 * c_q6 + t138 * s_q6) * t243
-                        + (t102 * c_q6 + t141 * s_q6) * t245) * t296
-                        + ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                            + T::lit(2.0) * (p.l5 * t141)
-                            + (-T::lit(2.0)) * (p.l6 * t190) - p.l7 * t228) * t302
-                            + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                                + (-T::lit(2.0)) * (p.l5 * t135)
-                                + (-T::lit(2.0)) * (p.l6 * t185) - p.l7 * t224) * t300
-                                + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                    + T::lit(2.0) * (p.l5 * t138)
-                                    + (-T::lit(2.0)) * (p.l6 * t188) - p.l7 * t226) * t301)
-                            + (t203 * t228 + (t208 * t224 - t209 * t226)) * t304)),
-                ((t152 * c_q7 + t191 * s_q7) * t247
-                    + (t250 * (c_q7 * t263 + s_q7 * t264)
-                        - t253 * (t153 * c_q7 + s_q7 * t265))) * t303
-                    + ((t241 * (t129 * c_q6 + s_q6 * t261)
-                        + t243 * (c_q6 * t262 - t139 * s_q6)
-                        + (t103 * c_q6 + t142 * s_q6) * t245) * t296
-                        - (((-T::lit(2.0)) * (p.l4 * t94)
-                            + (-T::lit(2.0)) * (p.l5 * t142)
-                            + (-T::lit(2.0)) * (p.l6 * t191) - p.l7 * t229) * t302
-                            + (((-T::lit(2.0)) * (p.l4 * t96)
-                                + (-T::lit(2.0)) * (p.l5 * t261)
-                                + (-T::lit(2.0)) * (p.l6 * t264) - p.l7 * t266) * t300
-                                + (T::lit(2.0) * (p.l4 * t91) + T::lit(2.0) * (p.l5 * t139)
-                                    + T::lit(2.0) * (p.l6 * t265) - p.l7 * t267) * t301)
-                            + (t203 * t229 + (t208 * t266 - t209 * t267)) * t304)),
-                (t247 * (t175 * c_q7 - s_q7 * t270)
-                    + (t250 * (t176 * c_q7 - s_q7 * t268)
-                        + t253 * (t178 * c_q7 - s_q7 * t269))) * t303
-                    - ((t241 * (t169 * s_q6) + t243 * (t171 * s_q6)
-                        + t245 * (t173 * s_q6)) * t296
-                        + ((T::lit(2.0) * (p.l5 * t173) + T::lit(2.0) * (p.l6 * t270)
-                            + p.l7 * t273) * t302
-                            + ((T::lit(2.0) * (p.l5 * t169) + T::lit(2.0) * (p.l6 * t268)
-                                + p.l7 * t271) * t300
-                                + (T::lit(2.0) * (p.l5 * t171) + T::lit(2.0) * (p.l6 * t269)
-                                    + p.l7 * t272) * t301)
-                            - (t203 * t273 + (t208 * t271 - t209 * t272)) * t304)),
-                (t218 * t241 + t219 * t243 + t217 * t245) * t296
-                    - (((-T::lit(2.0)) * (p.l6 * t203) - p.l7 * t274) * t302
-                        + (((-T::lit(2.0)) * (p.l6 * t208) - p.l7 * t275) * t300
-                            + (T::lit(2.0) * (p.l6 * t209) + p.l7 * t276) * t301)
-                        + (t203 * t274 + (t208 * t275 + t209 * t276)) * t304),
-                t303 - (p.l7 * t245 * t302 + (p.l7 * t241 * t300 + p.l7 * t243 * t301)),
+                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
+                    * t377
+                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
+                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
+                            - t169 - t228 - t228 - p.l7 * t274) * t372
+                            + (t176
+                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                    + t176) - t235 - t235 - p.l7 * t277) * t373
+                            + (t260 * t274 - t261 * t277) * t378)),
+                ((t191 * c_q7 + t238 * s_q7) * t299
+                    + ((t192 * c_q7 + t229 * s_q7) * t302
+                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
+                    + ((t230
+                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                            + t230) + p.l7 * t275) * t372
+                        - (t313
+                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
+                                + t313) - p.l7 * t314) * t373
+                        - (t239
+                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                + t239) + p.l7 * t279) * t376
+                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
+                        - ((t130 * c_q6 - t170 * s_q6) * t293
+                            - t295 * (t131 * c_q6 - s_q6 * t310)
+                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
+                ((t193 * c_q7 + t240 * s_q7) * t299
+                    + ((t231 * s_q7 - t194 * c_q7) * t302
+                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
+                    - (((t133 * c_q6 - t172 * s_q6) * t293
+                        + (t134 * c_q6 + t177 * s_q6) * t295
+                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
+                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
+                            + p.l7 * t280) * t376
+                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
+                                - p.l7 * t276) * t372
+                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
+                                    - p.l7 * t278) * t373)
+                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
+                ((t196 * c_q7 + t242 * s_q7) * t299
+                    + (t302 * (c_q7 * t319 + s_q7 * t320)
+                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
+                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
+                        + t295 * (c_q6 * t318 - t179 * s_q6)
+                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
+                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
+                            * t372
+                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
+                                * t373
+                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
+                                * t376
+                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
+                (t299 * (t219 * c_q7 - s_q7 * t332)
+                    + (t302 * (t220 * c_q7 - s_q7 * t328)
+                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
+                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
+                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
+                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
+                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
+                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
+                            + t297 * (t217 * s_q6)) * t368),
+                (t270 * t293 + t271 * t295 + t269 * t297) * t368
+                    + ((t336 + t336 + p.l7 * t339) * t372
+                        - (t337 + t337 + p.l7 * t340) * t373
+                        - (t343 + t343 + p.l7 * t338) * t376
+                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
+                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
                 T::lit(0.0),
             ],
         ]),
@@ -8141,7 +5113,7 @@ pub fn contribution_link7<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link8` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 733 additions, 1109 multiplications, 0 divisions, 8 sin_cos calls (1850 operations). Built from the structured form.
+/// Cost: 830 additions, 1012 multiplications, 0 divisions, 8 sin_cos calls (1850 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link8<T: crate::Real>(
     p: &Params<T>,
@@ -8155,557 +5127,631 @@ pub fn contribution_link8<T: crate::Real>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t0 = s_q1 * p.l1;
+    let t1 = c_q1 * dq1;
+    let t2 = s_q1 * dq1;
+    let t3 = p.l1 * c_q1;
+    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t5 = p.l1 * t4;
+    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t7 = p.l1 * t6;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t4 = s_q1 * c_q2;
-    let t5 = c_q1 * c_q2;
-    let t6 = s_q1 * s_q2;
-    let t7 = s_q2 * dq2;
-    let t8 = t0 * c_q2 - s_q1 * t7;
-    let t9 = t1 * c_q2 + c_q1 * t7;
-    let t10 = c_q2 * dq2;
-    let t11 = t0 * s_q2 + s_q1 * t10;
-    let t12 = c_q1 * t10 - t1 * s_q2;
-    let t13 = c_q1 * s_q2;
-    let t14 = t0 * t7;
-    let t15 = dq2 * t10 + s_q2 * ddq2;
-    let t16 = t2 * c_q2 - t14 - (t14 + s_q1 * t15);
-    let t17 = t1 * t7;
-    let t18 = t3 * c_q2 - t17 + (c_q1 * t15 - t17);
-    let t19 = c_q2 * ddq2 - dq2 * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_q2 + t20 + (t20 + s_q1 * t19);
-    let t22 = t1 * t10;
+    let t8 = s_q1 * c_q2;
+    let t9 = t8 * p.l2;
+    let t10 = c_q1 * c_q2;
+    let t11 = s_q1 * s_q2;
+    let t12 = s_q2 * dq2;
+    let t13 = t1 * c_q2 - s_q1 * t12;
+    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = t1 * s_q2 + s_q1 * t15;
+    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t18 = p.l2 * t10;
+    let t19 = p.l2 * t11;
+    let t20 = c_q1 * s_q2;
+    let t21 = p.l2 * t20;
+    let t22 = c_q2 * p.l2;
+    let t23 = t1 * t12;
+    let t24 = dq2 * t15 + s_q2 * ddq2;
+    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t26 = p.l2 * t25;
+    let t27 = t2 * t12;
+    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t29 = p.l2 * t28;
+    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t31 = p.l2 * t30;
+    let t32 = t1 * t15;
+    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t34 = t2 * t15;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t23 = s_q1 * s_q3;
-    let t24 = t5 * c_q3 - t23;
-    let t25 = s_q2 * c_q3;
-    let t26 = c_q1 * c_q3;
-    let t27 = s_q1 * c_q3;
-    let t28 = s_q2 * s_q3;
-    let t29 = c_q3 * dq3;
-    let t30 = c_q1 * t29 - t1 * s_q3;
-    let t31 = s_q3 * dq3;
-    let t32 = t30 + (t8 * c_q3 - t4 * t31);
-    let t33 = t0 * s_q3 + s_q1 * t29;
-    let t34 = t9 * c_q3 + t5 * t31 + t33;
-    let t35 = t10 * c_q3 - s_q2 * t31;
-    let t36 = t1 * c_q3 + c_q1 * t31 + (c_q2 * t33 - t7 * t23);
-    let t37 = t10 * s_q3 + s_q2 * t29;
-    let t38 = t6 * c_q3;
-    let t39 = t26 - t4 * s_q3;
-    let t40 = c_q1 * s_q3;
-    let t41 = t4 * c_q3 + t40;
-    let t42 = t13 * c_q3;
-    let t43 = t27 + t5 * s_q3;
-    let t44 = c_q2 * c_q3;
-    let t45 = t26 - c_q2 * t23;
-    let t46 = t27 + c_q2 * t40;
-    let t47 = c_q2 * s_q3;
-    let t48 = s_q2 * t23;
-    let t49 = c_q2 * t26 - t23;
-    let t50 = t40 + c_q2 * t27;
-    let t51 = c_q3 * ddq3 - dq3 * t31;
-    let t52 = t1 * t29;
-    let t53 = c_q1 * t51 - t52 - (t52 + t3 * s_q3);
-    let t54 = t8 * t31;
-    let t55 = dq3 * t29 + s_q3 * ddq3;
-    let t56 = t53 + (t16 * c_q3 - t54 - (t54 + t4 * t55));
-    let t57 = t9 * t31;
-    let t58 = t0 * t29;
-    let t59 = t2 * s_q3 + t58 + (t58 + s_q1 * t51);
-    let t60 = t18 * c_q3 - t57 + (t5 * t55 - t57) + t59;
-    let t61 = t10 * t31;
-    let t62 = t19 * c_q3 - t61 - (t61 + s_q2 * t55);
-    let t63 = t10 * t29;
-    let t64 = t19 * s_q3 + t63 + (t63 + s_q2 * t51);
-    let t65 = t0 * t31;
-    let t66 = t7 * t30;
-    let t67 = t1 * t31;
-    let t68 = t7 * t33;
-    let t69 = t3 * c_q3 - t67 + (c_q1 * t55 - t67)
-        + (c_q2 * t59 - t68 - (t68 + t15 * t23));
-    let t70 = t0 * c_q3 - s_q1 * t31 + (c_q2 * t30 - t7 * t40);
+    let t35 = s_q1 * s_q3;
+    let t36 = t10 * c_q3 - t35;
+    let t37 = p.l3 * t36;
+    let t38 = s_q2 * c_q3;
+    let t39 = c_q1 * c_q3;
+    let t40 = s_q1 * c_q3;
+    let t41 = s_q2 * s_q3;
+    let t42 = c_q3 * dq3;
+    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t44 = s_q3 * dq3;
+    let t45 = t43 + (t13 * c_q3 - t8 * t44);
+    let t46 = t1 * s_q3 + s_q1 * t42;
+    let t47 = t14 * c_q3 + t10 * t44 + t46;
+    let t48 = t15 * c_q3 - s_q2 * t44;
+    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
+    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t51 = t11 * c_q3;
+    let t52 = p.l3 * t51;
+    let t53 = t39 - t8 * s_q3;
+    let t54 = p.l3 * t53;
+    let t55 = c_q1 * s_q3;
+    let t56 = t8 * c_q3 + t55;
+    let t57 = p.l3 * t56;
+    let t58 = t20 * c_q3;
+    let t59 = p.l3 * t58;
+    let t60 = t40 + t10 * s_q3;
+    let t61 = p.l3 * t60;
+    let t62 = c_q2 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = p.l3 * t41;
+    let t65 = t39 - c_q2 * t35;
+    let t66 = t40 + c_q2 * t55;
+    let t67 = c_q2 * s_q3;
+    let t68 = s_q2 * t35;
+    let t69 = c_q2 * t39 - t35;
+    let t70 = t55 + c_q2 * t40;
+    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t72 = t2 * t42;
+    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t74 = t13 * t44;
+    let t75 = dq3 * t42 + s_q3 * ddq3;
+    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t77 = p.l3 * t76;
+    let t78 = t14 * t44;
+    let t79 = t1 * t42;
+    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
+    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t82 = p.l3 * t81;
+    let t83 = t15 * t44;
+    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t85 = p.l3 * t84;
+    let t86 = t15 * t42;
+    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t88 = t1 * t44;
+    let t89 = t12 * t43;
+    let t90 = t2 * t44;
+    let t91 = t12 * t46;
+    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
+        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
+    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t71 = s_q2 * s_q4;
-    let t72 = c_q2 * c_q4;
-    let t73 = s_q4 * dq4;
-    let t74 = c_q4 * dq4;
-    let t75 = t10 * s_q4 + s_q2 * t74;
-    let t76 = t24 * t73 + t34 * c_q4 + (c_q1 * t75 - t1 * t71);
-    let t77 = t35 * c_q4 - t25 * t73 + (c_q2 * t74 - t7 * s_q4);
-    let t78 = t7 * c_q4 + c_q2 * t73 + (c_q3 * t75 - t31 * t71);
-    let t79 = t13 * s_q4;
-    let t80 = t24 * c_q4;
-    let t81 = t79 - t80;
-    let t82 = t4 * s_q4 + t38 * c_q4;
-    let t83 = t39 * c_q4;
-    let t84 = t41 * c_q4;
-    let t85 = t84 - s_q1 * t71;
-    let t86 = c_q2 * s_q4;
-    let t87 = t42 * c_q4 + c_q1 * t86;
-    let t88 = t43 * c_q4;
-    let t89 = t24 * s_q4;
-    let t90 = s_q2 * c_q4;
-    let t91 = t89 + c_q1 * t90;
-    let t92 = t44 * c_q4 - t71;
-    let t93 = t28 * c_q4;
-    let t94 = t72 - t25 * s_q4;
-    let t95 = t89 + t13 * c_q4;
-    let t96 = t6 * c_q4 + t41 * s_q4;
-    let t97 = t4 * c_q4 - t38 * s_q4;
-    let t98 = t5 * c_q4 - t42 * s_q4;
-    let t99 = t90 + c_q3 * t86;
-    let t100 = t39 * s_q4;
-    let t101 = t43 * s_q4;
-    let t102 = s_q3 * t71;
-    let t103 = t86 + c_q3 * t90;
-    let t104 = t11 * t74;
-    let t105 = c_q4 * ddq4 - dq4 * t73;
-    let t106 = dq4 * t74 + s_q4 * ddq4;
-    let t107 = t32 * t73;
-    let t108 = t34 * t73;
-    let t109 = t10 * t74;
-    let t110 = t19 * s_q4 + t109 + (t109 + s_q2 * t105);
-    let t111 = t1 * t75;
-    let t112 = t24 * t106 - t108 + (t60 * c_q4 - t108)
-        + (c_q1 * t110 - t111 - (t111 + t3 * t71));
-    let t113 = t35 * t73;
-    let t114 = t7 * t74;
-    let t115 = t62 * c_q4 - t113 - (t113 + t25 * t106)
-        + (c_q2 * t105 - t114 - (t114 + t15 * s_q4));
-    let t116 = t11 * t73;
-    let t117 = t32 * t74;
-    let t118 = t34 * t74;
-    let t119 = t12 * t73;
-    let t120 = t7 * t73;
-    let t121 = t31 * t75;
-    let t122 = t15 * c_q4 - t120 + (c_q2 * t106 - t120)
-        + (c_q3 * t110 - t121 - (t121 + t55 * t71));
-    let t123 = t72 - c_q3 * t71;
-    let t124 = t11 * s_q4 + t6 * t74 - (t32 * c_q4 - t41 * t73);
-    let t125 = t11 * c_q4 - t6 * t73 + (t32 * s_q4 + t41 * t74);
-    let t126 = t24 * t74 - t34 * s_q4 + (t12 * c_q4 - t13 * t73);
-    let t127 = t25 * c_q4 + t86;
-    let t128 = t80 - c_q1 * t71;
-    let t129 = t6 * s_q4 - t84;
+    let t94 = s_q2 * s_q4;
+    let t95 = c_q2 * c_q4;
+    let t96 = s_q4 * dq4;
+    let t97 = c_q4 * dq4;
+    let t98 = t15 * s_q4 + s_q2 * t97;
+    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
+    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
+    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t102 = t20 * s_q4;
+    let t103 = t36 * c_q4;
+    let t104 = t102 - t103;
+    let t105 = p.l4 * t104;
+    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t107 = p.l4 * t106;
+    let t108 = t53 * c_q4;
+    let t109 = p.l4 * t108;
+    let t110 = t56 * c_q4;
+    let t111 = t110 - s_q1 * t94;
+    let t112 = p.l4 * t111;
+    let t113 = c_q2 * s_q4;
+    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t115 = p.l4 * t114;
+    let t116 = t60 * c_q4;
+    let t117 = p.l4 * t116;
+    let t118 = t36 * s_q4;
+    let t119 = s_q2 * c_q4;
+    let t120 = t118 + c_q1 * t119;
+    let t121 = p.l4 * t120;
+    let t122 = t62 * c_q4 - t94;
+    let t123 = p.l4 * t122;
+    let t124 = t41 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t95 - t38 * s_q4;
+    let t127 = p.l4 * t126;
+    let t128 = t118 + t20 * c_q4;
+    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t130 = t8 * c_q4 - t51 * s_q4;
+    let t131 = t10 * c_q4 - t58 * s_q4;
+    let t132 = t119 + c_q3 * t113;
+    let t133 = t53 * s_q4;
+    let t134 = t60 * s_q4;
+    let t135 = s_q3 * t94;
+    let t136 = t113 + c_q3 * t119;
+    let t137 = t16 * t97;
+    let t138 = c_q4 * ddq4 - dq4 * t96;
+    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t140 = t45 * t96;
+    let t141 = t47 * t96;
+    let t142 = t15 * t97;
+    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t144 = t2 * t98;
+    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
+        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t146 = p.l4 * t145;
+    let t147 = t48 * t96;
+    let t148 = t12 * t97;
+    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
+        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t150 = p.l4 * t149;
+    let t151 = t16 * t96;
+    let t152 = t45 * t97;
+    let t153 = t47 * t97;
+    let t154 = t17 * t96;
+    let t155 = t12 * t96;
+    let t156 = t44 * t98;
+    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
+        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
+    let t158 = t95 - c_q3 * t94;
+    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
+    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
+    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
+    let t162 = t38 * c_q4 + t113;
+    let t163 = t103 - c_q1 * t94;
+    let t164 = t11 * s_q4 - t110;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t130 = s_q5 * dq5;
-    let t131 = c_q5 * dq5;
-    let t132 = t46 * s_q5;
-    let t133 = t81 * c_q5 + t132;
-    let t134 = t82 * c_q5 - t48 * s_q5;
-    let t135 = t50 * s_q5 - t83 * c_q5;
-    let t136 = t45 * s_q5;
-    let t137 = t85 * c_q5 + t136;
-    let t138 = t88 * c_q5 + t49 * s_q5;
-    let t139 = t91 * c_q5;
-    let t140 = t92 * c_q5 - t47 * s_q5;
-    let t141 = t93 * c_q5 + t25 * s_q5;
-    let t142 = t94 * c_q5;
-    let t143 = t46 * c_q5;
-    let t144 = t81 * s_q5 - t143;
-    let t145 = t45 * c_q5;
-    let t146 = t145 - t85 * s_q5;
-    let t147 = t47 * c_q5 + t92 * s_q5;
-    let t148 = t82 * s_q5 + t48 * c_q5;
-    let t149 = t25 * c_q5 - t93 * s_q5;
-    let t150 = t83 * s_q5 + t50 * c_q5;
-    let t151 = t49 * c_q5 - t88 * s_q5;
-    let t152 = t94 * s_q5;
-    let t153 = t91 * s_q5;
-    let t154 = dq5 * t131 + s_q5 * ddq5;
-    let t155 = c_q5 * ddq5 - dq5 * t130;
-    let t156 = t36 * t131;
-    let t157 = t76 * t130;
-    let t158 = t77 * t130;
-    let t159 = t37 * t131;
-    let t160 = t37 * t130;
-    let t161 = t77 * t131;
-    let t162 = t36 * t130;
-    let t163 = t76 * t131;
-    let t164 = t124 * t130;
-    let t165 = t70 * t131;
-    let t166 = t77 * c_q5 - t127 * t130 - (t37 * s_q5 + t28 * t131);
-    let t167 = t124 * c_q5 - t129 * t130 - (t45 * t131 - t36 * s_q5);
-    let t168 = t76 * c_q5 + t128 * t130 + (t46 * t131 + t70 * s_q5);
-    let t169 = t145 + t129 * s_q5;
-    let t170 = t129 * t131 + t124 * s_q5 - (t36 * c_q5 + t45 * t130);
-    let t171 = t143 + t128 * s_q5;
-    let t172 = t70 * c_q5 - t46 * t130 + (t128 * t131 - t76 * s_q5);
-    let t173 = t28 * c_q5 + t127 * s_q5;
-    let t174 = t37 * c_q5 - t28 * t130 + (t77 * s_q5 + t127 * t131);
-    let t175 = t127 * c_q5 - t28 * s_q5;
-    let t176 = t129 * c_q5 - t136;
-    let t177 = t124 * t131;
-    let t178 = t128 * c_q5 - t132;
-    let t179 = t70 * t130;
+    let t165 = s_q5 * dq5;
+    let t166 = c_q5 * dq5;
+    let t167 = t66 * s_q5;
+    let t168 = t104 * c_q5 + t167;
+    let t169 = p.l5 * t168;
+    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t171 = p.l5 * t170;
+    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t173 = p.l5 * t172;
+    let t174 = t65 * s_q5;
+    let t175 = t111 * c_q5 + t174;
+    let t176 = p.l5 * t175;
+    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t178 = p.l5 * t177;
+    let t179 = t120 * c_q5;
+    let t180 = p.l5 * t179;
+    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t182 = p.l5 * t181;
+    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t184 = p.l5 * t183;
+    let t185 = t126 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t66 * c_q5;
+    let t188 = t104 * s_q5 - t187;
+    let t189 = t65 * c_q5;
+    let t190 = t189 - t111 * s_q5;
+    let t191 = t67 * c_q5 + t122 * s_q5;
+    let t192 = t106 * s_q5 + t68 * c_q5;
+    let t193 = t38 * c_q5 - t124 * s_q5;
+    let t194 = t108 * s_q5 + t70 * c_q5;
+    let t195 = t69 * c_q5 - t116 * s_q5;
+    let t196 = t126 * s_q5;
+    let t197 = t120 * s_q5;
+    let t198 = dq5 * t166 + s_q5 * ddq5;
+    let t199 = c_q5 * ddq5 - dq5 * t165;
+    let t200 = t49 * t166;
+    let t201 = t99 * t165;
+    let t202 = t100 * t165;
+    let t203 = t50 * t166;
+    let t204 = t50 * t165;
+    let t205 = t100 * t166;
+    let t206 = t49 * t165;
+    let t207 = t99 * t166;
+    let t208 = t159 * t165;
+    let t209 = t93 * t166;
+    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
+    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
+    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
+    let t213 = t189 + t164 * s_q5;
+    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
+    let t215 = t187 + t163 * s_q5;
+    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
+    let t217 = t41 * c_q5 + t162 * s_q5;
+    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
+    let t219 = t162 * c_q5 - t41 * s_q5;
+    let t220 = t164 * c_q5 - t174;
+    let t221 = t159 * t166;
+    let t222 = t163 * c_q5 - t167;
+    let t223 = t93 * t165;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t180 = s_q6 * dq6;
-    let t181 = c_q6 * dq6;
-    let t182 = t95 * s_q6;
-    let t183 = t133 * c_q6 + t182;
-    let t184 = t134 * c_q6 + t97 * s_q6;
-    let t185 = t135 * c_q6 + t100 * s_q6;
-    let t186 = t96 * s_q6;
-    let t187 = t186 - t137 * c_q6;
-    let t188 = t101 * s_q6 - t138 * c_q6;
-    let t189 = t140 * c_q6 - t99 * s_q6;
-    let t190 = t102 * s_q6 - t141 * c_q6;
-    let t191 = t142 * c_q6 - t103 * s_q6;
-    let t192 = t95 * c_q6;
-    let t193 = t192 - t133 * s_q6;
-    let t194 = t96 * c_q6;
-    let t195 = t194 + t137 * s_q6;
-    let t196 = t97 * c_q6 - t134 * s_q6;
-    let t197 = t99 * c_q6 + t140 * s_q6;
-    let t198 = t100 * c_q6 - t135 * s_q6;
-    let t199 = t101 * c_q6 + t138 * s_q6;
-    let t200 = t102 * c_q6 + t141 * s_q6;
-    let t201 = t103 * c_q6 + t142 * s_q6;
-    let t202 = dq6 * t181 + s_q6 * ddq6;
-    let t203 = c_q6 * ddq6 - dq6 * t180;
-    let t204 = t78 * t181;
-    let t205 = t78 * t180;
-    let t206 = t167 * t180;
-    let t207 = t125 * t181;
-    let t208 = t126 * t181;
-    let t209 = t168 * t180;
-    let t210 = t166 * t180;
-    let t211 = t123 * c_q6 - t175 * s_q6;
-    let t212 = t166 * c_q6 - t175 * t180 + (t123 * t181 - t78 * s_q6);
-    let t213 = t78 * c_q6 + t123 * t180 + (t175 * t181 + t166 * s_q6);
-    let t214 = t167 * c_q6 - t176 * t180 + (t96 * t181 + t125 * s_q6);
-    let t215 = t125 * c_q6 - t96 * t180 - (t176 * t181 + t167 * s_q6);
-    let t216 = t194 - t176 * s_q6;
-    let t217 = t192 + t178 * s_q6;
-    let t218 = t95 * t181 + t126 * s_q6 + (t178 * t180 + t168 * c_q6);
-    let t219 = t126 * c_q6 - t95 * t180 + (t178 * t181 - t168 * s_q6);
-    let t220 = t125 * t180;
-    let t221 = t167 * t181;
-    let t222 = t126 * t180;
-    let t223 = t168 * t181;
-    let t224 = t166 * t181;
-    let t225 = t175 * c_q6 + t123 * s_q6;
-    let t226 = t186 + t176 * c_q6;
-    let t227 = t178 * c_q6 - t182;
+    let t224 = s_q6 * dq6;
+    let t225 = c_q6 * dq6;
+    let t226 = t128 * s_q6;
+    let t227 = t168 * c_q6 + t226;
+    let t228 = p.l6 * t227;
+    let t229 = t170 * c_q6 + t130 * s_q6;
+    let t230 = p.l6 * t229;
+    let t231 = t172 * c_q6 + t133 * s_q6;
+    let t232 = p.l6 * t231;
+    let t233 = t129 * s_q6;
+    let t234 = t233 - t175 * c_q6;
+    let t235 = p.l6 * t234;
+    let t236 = t134 * s_q6 - t177 * c_q6;
+    let t237 = p.l6 * t236;
+    let t238 = t181 * c_q6 - t132 * s_q6;
+    let t239 = p.l6 * t238;
+    let t240 = t135 * s_q6 - t183 * c_q6;
+    let t241 = p.l6 * t240;
+    let t242 = t185 * c_q6 - t136 * s_q6;
+    let t243 = p.l6 * t242;
+    let t244 = t128 * c_q6;
+    let t245 = t244 - t168 * s_q6;
+    let t246 = t129 * c_q6;
+    let t247 = t246 + t175 * s_q6;
+    let t248 = t130 * c_q6 - t170 * s_q6;
+    let t249 = t132 * c_q6 + t181 * s_q6;
+    let t250 = t133 * c_q6 - t172 * s_q6;
+    let t251 = t134 * c_q6 + t177 * s_q6;
+    let t252 = t135 * c_q6 + t183 * s_q6;
+    let t253 = t136 * c_q6 + t185 * s_q6;
+    let t254 = dq6 * t225 + s_q6 * ddq6;
+    let t255 = c_q6 * ddq6 - dq6 * t224;
+    let t256 = t101 * t225;
+    let t257 = t101 * t224;
+    let t258 = t211 * t224;
+    let t259 = t160 * t225;
+    let t260 = t161 * t225;
+    let t261 = t212 * t224;
+    let t262 = t210 * t224;
+    let t263 = t158 * c_q6 - t219 * s_q6;
+    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
+    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
+    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
+    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
+    let t268 = t246 - t220 * s_q6;
+    let t269 = t244 + t222 * s_q6;
+    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
+    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
+    let t272 = t160 * t224;
+    let t273 = t211 * t225;
+    let t274 = t161 * t224;
+    let t275 = t212 * t225;
+    let t276 = t210 * t225;
+    let t277 = t219 * c_q6 + t158 * s_q6;
+    let t278 = t233 + t220 * c_q6;
+    let t279 = t222 * c_q6 - t226;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t228 = s_q7 * dq7;
-    let t229 = c_q7 * dq7;
-    let t230 = t183 * c_q7 - t144 * s_q7;
-    let t231 = t184 * c_q7 - t148 * s_q7;
-    let t232 = t185 * c_q7 + t150 * s_q7;
-    let t233 = t187 * c_q7 - t146 * s_q7;
-    let t234 = t188 * c_q7 - t151 * s_q7;
-    let t235 = t189 * c_q7 - t147 * s_q7;
-    let t236 = t190 * c_q7 - t149 * s_q7;
-    let t237 = t191 * c_q7 - t152 * s_q7;
-    let t238 = dq7 * t229 + s_q7 * ddq7;
-    let t239 = c_q7 * ddq7 - dq7 * t228;
-    let t240 = t214 * t228;
-    let t241 = t170 * t229;
-    let t242 = t218 * t228;
-    let t243 = t172 * t229;
-    let t244 = t212 * t228;
-    let t245 = t174 * t229;
-    let t246 = t212 * c_q7 - t225 * t228 - (t173 * t229 + t174 * s_q7);
-    let t247 = t214 * c_q7 - t226 * t228 - (t169 * t229 + t170 * s_q7);
-    let t248 = t218 * c_q7 + t227 * t228 + (t171 * t229 + t172 * s_q7);
-    let t249 = t169 * c_q7 + t226 * s_q7;
-    let t250 = t170 * c_q7 - t169 * t228 + (t226 * t229 + t214 * s_q7);
-    let t251 = t171 * c_q7 + t227 * s_q7;
-    let t252 = t172 * c_q7 - t171 * t228 + (t227 * t229 - t218 * s_q7);
-    let t253 = t173 * c_q7 + t225 * s_q7;
-    let t254 = t174 * c_q7 - t173 * t228 + (t225 * t229 + t212 * s_q7);
-    let t255 = t225 * c_q7 - t173 * s_q7;
-    let t256 = t174 * t228;
-    let t257 = t212 * t229;
-    let t258 = t226 * c_q7 - t169 * s_q7;
-    let t259 = t170 * t228;
-    let t260 = t214 * t229;
-    let t261 = t227 * c_q7 - t171 * s_q7;
-    let t262 = t172 * t228;
-    let t263 = t218 * t229;
+    let t280 = s_q7 * dq7;
+    let t281 = c_q7 * dq7;
+    let t282 = t227 * c_q7 - t188 * s_q7;
+    let t283 = p.l7 * t282;
+    let t284 = t229 * c_q7 - t192 * s_q7;
+    let t285 = p.l7 * t284;
+    let t286 = t231 * c_q7 + t194 * s_q7;
+    let t287 = p.l7 * t286;
+    let t288 = t234 * c_q7 - t190 * s_q7;
+    let t289 = p.l7 * t288;
+    let t290 = t236 * c_q7 - t195 * s_q7;
+    let t291 = p.l7 * t290;
+    let t292 = t238 * c_q7 - t191 * s_q7;
+    let t293 = p.l7 * t292;
+    let t294 = t240 * c_q7 - t193 * s_q7;
+    let t295 = p.l7 * t294;
+    let t296 = t242 * c_q7 - t196 * s_q7;
+    let t297 = p.l7 * t296;
+    let t298 = dq7 * t281 + s_q7 * ddq7;
+    let t299 = c_q7 * ddq7 - dq7 * t280;
+    let t300 = t266 * t280;
+    let t301 = t214 * t281;
+    let t302 = t270 * t280;
+    let t303 = t216 * t281;
+    let t304 = t264 * t280;
+    let t305 = t218 * t281;
+    let t306 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
+    let t307 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
+    let t308 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
+    let t309 = t213 * c_q7 + t278 * s_q7;
+    let t310 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
+    let t311 = t215 * c_q7 + t279 * s_q7;
+    let t312 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
+    let t313 = t217 * c_q7 + t277 * s_q7;
+    let t314 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
+    let t315 = t277 * c_q7 - t217 * s_q7;
+    let t316 = t218 * t280;
+    let t317 = t264 * t281;
+    let t318 = t278 * c_q7 - t213 * s_q7;
+    let t319 = t214 * t280;
+    let t320 = t266 * t281;
+    let t321 = t279 * c_q7 - t215 * s_q7;
+    let t322 = t216 * t280;
+    let t323 = t270 * t281;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t264 = s_q8 * dq8;
-    let t265 = c_q8 * dq8;
-    let t266 = t230 * c_q8 + t193 * s_q8;
-    let t267 = t231 * c_q8 + t196 * s_q8;
-    let t268 = t232 * c_q8 + t198 * s_q8;
-    let t269 = t233 * c_q8 + t195 * s_q8;
-    let t270 = t234 * c_q8 + t199 * s_q8;
-    let t271 = t235 * c_q8 - t197 * s_q8;
-    let t272 = t236 * c_q8 + t200 * s_q8;
-    let t273 = t237 * c_q8 - t201 * s_q8;
-    let t274 = dq8 * t265 + s_q8 * ddq8;
-    let t275 = c_q8 * ddq8 - dq8 * t264;
-    let t276 = t247 * t264;
-    let t277 = t215 * t265;
-    let t278 = t248 * t264;
-    let t279 = t219 * t265;
-    let t280 = t246 * t264;
-    let t281 = t213 * t265;
-    let t282 = t211 * c_q8 - t255 * s_q8;
-    let t283 = t246 * c_q8 - t255 * t264 + (t211 * t265 - t213 * s_q8);
-    let t284 = t211 * t264 + t213 * c_q8 + (t255 * t265 + t246 * s_q8);
-    let t285 = t247 * c_q8 - t258 * t264 + (t216 * t265 + t215 * s_q8);
-    let t286 = t215 * c_q8 - t216 * t264 - (t258 * t265 + t247 * s_q8);
-    let t287 = t216 * c_q8 - t258 * s_q8;
-    let t288 = t217 * c_q8 + t261 * s_q8;
-    let t289 = t248 * c_q8 + t261 * t264 + (t217 * t265 + t219 * s_q8);
-    let t290 = t219 * c_q8 - t217 * t264 + (t261 * t265 - t248 * s_q8);
-    let t291 = t215 * t264;
-    let t292 = t247 * t265;
-    let t293 = t219 * t264;
-    let t294 = t248 * t265;
-    let t295 = t213 * t264;
-    let t296 = t246 * t265;
-    let t297 = t255 * c_q8 + t211 * s_q8;
-    let t298 = t258 * c_q8 + t216 * s_q8;
-    let t299 = t261 * c_q8 - t217 * s_q8;
-    let t300 = s_q2 * t40;
-    let t301 = t87 * s_q5 + c_q5 * t300;
-    let t302 = t87 * c_q5 - s_q5 * t300;
-    let t303 = t98 * c_q6 - s_q6 * t302;
-    let t304 = t98 * s_q6 + c_q6 * t302;
-    let t305 = s_q7 * t301 - c_q7 * t304;
-    let t306 = c_q8 * t305 - s_q8 * t303;
-    let t307 = t96 * c_q5;
-    let t308 = t80 - t79;
-    let t309 = t96 * s_q5;
-    let t310 = c_q6 * t307 - t129 * s_q6;
-    let t311 = t139 * c_q6 + s_q6 * t308;
-    let t312 = t129 * c_q6 + s_q6 * t307;
-    let t313 = c_q6 * t308 - t139 * s_q6;
-    let t314 = c_q7 * t310 - s_q7 * t309;
-    let t315 = t153 * s_q7 - c_q7 * t311;
-    let t316 = c_q8 * t314 - s_q8 * t312;
-    let t317 = c_q8 * t315 - s_q8 * t313;
-    let t318 = t169 * s_q6;
-    let t319 = t171 * s_q6;
-    let t320 = t173 * s_q6;
-    let t321 = t169 * c_q6;
-    let t322 = t171 * c_q6;
-    let t323 = t173 * c_q6;
-    let t324 = c_q7 * t321 + t176 * s_q7;
-    let t325 = c_q7 * t322 + t178 * s_q7;
-    let t326 = c_q7 * t323 + t175 * s_q7;
-    let t327 = s_q8 * t320 - c_q8 * t326;
-    let t328 = s_q8 * t318 - c_q8 * t324;
-    let t329 = s_q8 * t319 - c_q8 * t325;
-    let t330 = t211 * c_q7;
-    let t331 = t216 * c_q7;
-    let t332 = t217 * c_q7;
-    let t333 = c_q8 * t330 - t225 * s_q8;
-    let t334 = c_q8 * t331 - t226 * s_q8;
-    let t335 = c_q8 * t332 + t227 * s_q8;
-    let t336 = t282 * t283 + (t285 * t287 + t288 * t289);
-    let t337 = t249 * t286 - t251 * t290 - t253 * t284;
-    let t338 = p.iyy8 * t337;
-    let t339 = p.ixx8 * t336;
-    let t340 = t254 * t297 + (t250 * t298 + t252 * t299);
-    let t341 = p.izz8 * t340;
-    let t342 = t2 * c_q3 - t65 - (t65 + s_q1 * t55)
-        + (c_q2 * t53 - t66 - (t66 + t15 * t40));
-    let t343 = t21 * c_q4 - t116 - (t116 + t6 * t106)
-        + (t117 + t56 * s_q4 + (t117 + t41 * t105));
-    let t344 = t24 * t105 - t118 - (t118 + t60 * s_q4)
-        + ((c_q1 * t19 - t22 - (t22 + t3 * s_q2)) * c_q4 - t119 - (t119 + t13 * t106));
-    let t345 = t21 * s_q4 + t104 + (t104 + t6 * t105)
-        - (t56 * c_q4 - t107 - (t107 + t41 * t106));
-    let t346 = t64 * c_q5 - t160 - (t160 + t28 * t154)
-        + (t161 + t115 * s_q5 + (t161 + t127 * t155));
-    let t347 = t177 + t129 * t155 + (t177 + s_q5 * t345)
-        - (t69 * c_q5 - t162 + (t45 * t154 - t162));
-    let t348 = c_q5 * t342 - t179 - (t179 + t46 * t154)
-        + (t128 * t155 - t163 - (t163 + t112 * s_q5));
-    let t349 = t115 * c_q5 - t158 - (t158 + t127 * t154)
-        - (t64 * s_q5 + t159 + (t159 + t28 * t155));
-    let t350 = c_q5 * t345 - t164 - (t164 + t129 * t154)
-        - (t45 * t155 - t156 - (t156 + t69 * s_q5));
-    let t351 = t112 * c_q5 - t157 + (t128 * t154 - t157)
-        + (t165 + t46 * t155 + (t165 + s_q5 * t342));
-    let t352 = c_q6 * t343 - t220 - (t220 + t96 * t202)
-        - (t221 + t176 * t203 + (t221 + s_q6 * t350));
-    let t353 = c_q6 * t344 - t222 - (t222 + t95 * t202)
-        + (t178 * t203 - t223 - (t223 + s_q6 * t351));
-    let t354 = t122 * c_q6 - t205 + (t123 * t202 - t205)
-        + (t224 + t175 * t203 + (t224 + s_q6 * t349));
-    let t355 = c_q6 * t349 - t210 - (t210 + t175 * t202)
-        + (t123 * t203 - t204 - (t204 + t122 * s_q6));
-    let t356 = c_q6 * t350 - t206 - (t206 + t176 * t202)
-        + (t207 + t96 * t203 + (t207 + s_q6 * t343));
-    let t357 = t208 + t95 * t203 + (t208 + s_q6 * t344)
-        + (t178 * t202 - t209 + (c_q6 * t351 - t209));
-    let t358 = c_q7 * t355 - t244 - (t244 + t225 * t238)
-        - (t245 + t173 * t239 + (t245 + s_q7 * t346));
-    let t359 = c_q7 * t356 - t240 - (t240 + t226 * t238)
-        - (t241 + t169 * t239 + (t241 + s_q7 * t347));
-    let t360 = t242 - c_q7 * t357 - (t227 * t238 - t242)
-        - (t243 + t171 * t239 + (t243 + s_q7 * t348));
-    let t361 = t336 * t338 - t337 * t339
+    let t324 = s_q8 * dq8;
+    let t325 = c_q8 * dq8;
+    let t326 = t282 * c_q8 + t245 * s_q8;
+    let t327 = t284 * c_q8 + t248 * s_q8;
+    let t328 = t286 * c_q8 + t250 * s_q8;
+    let t329 = t288 * c_q8 + t247 * s_q8;
+    let t330 = t290 * c_q8 + t251 * s_q8;
+    let t331 = t292 * c_q8 - t249 * s_q8;
+    let t332 = t294 * c_q8 + t252 * s_q8;
+    let t333 = t296 * c_q8 - t253 * s_q8;
+    let t334 = dq8 * t325 + s_q8 * ddq8;
+    let t335 = c_q8 * ddq8 - dq8 * t324;
+    let t336 = t307 * t324;
+    let t337 = t267 * t325;
+    let t338 = t308 * t324;
+    let t339 = t271 * t325;
+    let t340 = t306 * t324;
+    let t341 = t265 * t325;
+    let t342 = t263 * c_q8 - t315 * s_q8;
+    let t343 = t306 * c_q8 - t315 * t324 + (t263 * t325 - t265 * s_q8);
+    let t344 = t263 * t324 + t265 * c_q8 + (t315 * t325 + t306 * s_q8);
+    let t345 = t307 * c_q8 - t318 * t324 + (t268 * t325 + t267 * s_q8);
+    let t346 = t267 * c_q8 - t268 * t324 - (t318 * t325 + t307 * s_q8);
+    let t347 = t268 * c_q8 - t318 * s_q8;
+    let t348 = t269 * c_q8 + t321 * s_q8;
+    let t349 = t308 * c_q8 + t321 * t324 + (t269 * t325 + t271 * s_q8);
+    let t350 = t271 * c_q8 - t269 * t324 + (t321 * t325 - t308 * s_q8);
+    let t351 = t267 * t324;
+    let t352 = t307 * t325;
+    let t353 = t271 * t324;
+    let t354 = t308 * t325;
+    let t355 = t265 * t324;
+    let t356 = t306 * t325;
+    let t357 = t315 * c_q8 + t263 * s_q8;
+    let t358 = t318 * c_q8 + t268 * s_q8;
+    let t359 = t321 * c_q8 - t269 * s_q8;
+    let t360 = s_q2 * t55;
+    let t361 = t114 * s_q5 + c_q5 * t360;
+    let t362 = t114 * c_q5 - s_q5 * t360;
+    let t363 = p.l5 * t362;
+    let t364 = t131 * c_q6 - s_q6 * t362;
+    let t365 = t131 * s_q6 + c_q6 * t362;
+    let t366 = p.l6 * t365;
+    let t367 = s_q7 * t361 - c_q7 * t365;
+    let t368 = p.l7 * t367;
+    let t369 = c_q8 * t367 - s_q8 * t364;
+    let t370 = p.l4 * t129;
+    let t371 = t129 * c_q5;
+    let t372 = p.l5 * t371;
+    let t373 = t103 - t102;
+    let t374 = t129 * s_q5;
+    let t375 = c_q6 * t371 - t164 * s_q6;
+    let t376 = t179 * c_q6 + s_q6 * t373;
+    let t377 = p.l6 * t376;
+    let t378 = p.l6 * t375;
+    let t379 = t164 * c_q6 + s_q6 * t371;
+    let t380 = c_q6 * t373 - t179 * s_q6;
+    let t381 = c_q7 * t375 - s_q7 * t374;
+    let t382 = t197 * s_q7 - c_q7 * t376;
+    let t383 = p.l7 * t382;
+    let t384 = p.l7 * t381;
+    let t385 = c_q8 * t381 - s_q8 * t379;
+    let t386 = c_q8 * t382 - s_q8 * t380;
+    let t387 = p.l5 * t213;
+    let t388 = p.l5 * t215;
+    let t389 = t213 * s_q6;
+    let t390 = t215 * s_q6;
+    let t391 = t217 * s_q6;
+    let t392 = t213 * c_q6;
+    let t393 = p.l6 * t392;
+    let t394 = t215 * c_q6;
+    let t395 = p.l6 * t394;
+    let t396 = t217 * c_q6;
+    let t397 = c_q7 * t392 + t220 * s_q7;
+    let t398 = p.l7 * t397;
+    let t399 = c_q7 * t394 + t222 * s_q7;
+    let t400 = p.l7 * t399;
+    let t401 = c_q7 * t396 + t219 * s_q7;
+    let t402 = s_q8 * t391 - c_q8 * t401;
+    let t403 = s_q8 * t389 - c_q8 * t397;
+    let t404 = s_q8 * t390 - c_q8 * t399;
+    let t405 = p.l6 * t268;
+    let t406 = p.l6 * t269;
+    let t407 = t263 * c_q7;
+    let t408 = t268 * c_q7;
+    let t409 = t269 * c_q7;
+    let t410 = p.l7 * t408;
+    let t411 = p.l7 * t409;
+    let t412 = c_q8 * t407 - t277 * s_q8;
+    let t413 = c_q8 * t408 - t278 * s_q8;
+    let t414 = c_q8 * t409 + t279 * s_q8;
+    let t415 = p.l7 * t309;
+    let t416 = p.l7 * t311;
+    let t417 = p.l5 * t217;
+    let t418 = p.l6 * t396;
+    let t419 = p.l7 * t401;
+    let t420 = p.l6 * t263;
+    let t421 = p.l7 * t407;
+    let t422 = p.l7 * t313;
+    let t423 = t342 * t343 + (t345 * t347 + t348 * t349);
+    let t424 = t309 * t346 - t311 * t350 - t313 * t344;
+    let t425 = p.iyy8 * t424;
+    let t426 = p.ixx8 * t423;
+    let t427 = t314 * t357 + (t310 * t358 + t312 * t359);
+    let t428 = p.izz8 * t427;
+    let t429 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
+        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
+    let t430 = t33 * c_q4 - t151 - (t151 + t11 * t139)
+        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
+    let t431 = t36 * t138 - t153 - (t153 + t81 * s_q4)
+        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
+    let t432 = t33 * s_q4 + t137 + (t137 + t11 * t138)
+        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t433 = p.l4 * t432;
+    let t434 = t87 * c_q5 - t204 - (t204 + t41 * t198)
+        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
+    let t435 = t221 + t164 * t199 + (t221 + s_q5 * t432)
+        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
+    let t436 = c_q5 * t429 - t223 - (t223 + t66 * t198)
+        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
+    let t437 = t149 * c_q5 - t202 - (t202 + t162 * t198)
+        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
+    let t438 = c_q5 * t432 - t208 - (t208 + t164 * t198)
+        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
+    let t439 = t145 * c_q5 - t201 + (t163 * t198 - t201)
+        + (t209 + t66 * t199 + (t209 + s_q5 * t429));
+    let t440 = p.l5 * t438;
+    let t441 = p.l5 * t439;
+    let t442 = c_q6 * t430 - t272 - (t272 + t129 * t254)
+        - (t273 + t220 * t255 + (t273 + s_q6 * t438));
+    let t443 = c_q6 * t431 - t274 - (t274 + t128 * t254)
+        + (t222 * t255 - t275 - (t275 + s_q6 * t439));
+    let t444 = t157 * c_q6 - t257 + (t158 * t254 - t257)
+        + (t276 + t219 * t255 + (t276 + s_q6 * t437));
+    let t445 = c_q6 * t437 - t262 - (t262 + t219 * t254)
+        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
+    let t446 = c_q6 * t438 - t258 - (t258 + t220 * t254)
+        + (t259 + t129 * t255 + (t259 + s_q6 * t430));
+    let t447 = t260 + t128 * t255 + (t260 + s_q6 * t431)
+        + (t222 * t254 - t261 + (c_q6 * t439 - t261));
+    let t448 = p.l6 * t446;
+    let t449 = p.l6 * t447;
+    let t450 = c_q7 * t445 - t304 - (t304 + t277 * t298)
+        - (t305 + t217 * t299 + (t305 + s_q7 * t434));
+    let t451 = c_q7 * t446 - t300 - (t300 + t278 * t298)
+        - (t301 + t213 * t299 + (t301 + s_q7 * t435));
+    let t452 = t302 - c_q7 * t447 - (t279 * t298 - t302)
+        - (t303 + t215 * t299 + (t303 + s_q7 * t436));
+    let t453 = p.l7 * t451;
+    let t454 = p.l7 * t452;
+    let t455 = t423 * t425 - t424 * t426
         + p.izz8
-            * (t254 * t283
-                + t297
-                    * (c_q7 * t346 - t256 - (t256 + t173 * t238)
-                        + (t257 + t225 * t239 + (t257 + s_q7 * t355)))
-                + (t250 * t285
-                    + t298
-                        * (c_q7 * t347 - t259 - (t259 + t169 * t238)
-                            + (t260 + t226 * t239 + (t260 + s_q7 * t356)))
-                    + (t299
-                        * (c_q7 * t348 - t262 - (t262 + t171 * t238)
-                            + (t227 * t239 - t263 - (t263 + s_q7 * t357)))
-                        - t252 * t289)));
-    let t362 = t339 * t340 - t336 * t341
+            * (t314 * t343
+                + t357
+                    * (c_q7 * t434 - t316 - (t316 + t217 * t298)
+                        + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
+                + (t310 * t345
+                    + t358
+                        * (c_q7 * t435 - t319 - (t319 + t213 * t298)
+                            + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
+                    + (t359
+                        * (c_q7 * t436 - t322 - (t322 + t215 * t298)
+                            + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
+                        - t312 * t349)));
+    let t456 = t426 * t427 - t423 * t428
         + p.iyy8
-            * (t250 * t286
-                + t249
-                    * (c_q8 * t352 - t291 - (t291 + t216 * t274)
-                        - (t292 + t258 * t275 + (t292 + s_q8 * t359)))
-                - (t252 * t290
-                    + t251
-                        * (c_q8 * t353 - t293 - (t293 + t217 * t274)
-                            + (t261 * t275 - t294 + (s_q8 * t360 - t294))))
-                - (t254 * t284
-                    + t253
-                        * (t211 * t274 - t295 + (c_q8 * t354 - t295)
-                            + (t296 + t255 * t275 + (t296 + s_q8 * t358)))));
-    let t363 = c_q8 * t358 - t280 - (t280 + t255 * t274)
-        + (t211 * t275 - t281 - (t281 + s_q8 * t354));
-    let t364 = c_q8 * t359 - t276 - (t276 + t258 * t274)
-        + (t277 + t216 * t275 + (t277 + s_q8 * t352));
-    let t365 = t278 + c_q8 * t360 - (t261 * t274 - t278)
-        - (t279 + t217 * t275 + (t279 + s_q8 * t353));
-    let t366 = p.m8
-        * (T::lit(2.0) * (p.l1 * t2) + T::lit(2.0) * (p.l2 * t16)
-            + T::lit(2.0) * (p.l3 * t56) + (-T::lit(2.0)) * (p.l4 * t345)
-            + (-T::lit(2.0)) * (p.l5 * t350) + (-T::lit(2.0)) * (p.l6 * t356)
-            + (-T::lit(2.0)) * (p.l7 * t359) - p.l8 * t364);
-    let t367 = p.g * p.m8
+            * (t310 * t346
+                + t309
+                    * (c_q8 * t442 - t351 - (t351 + t268 * t334)
+                        - (t352 + t318 * t335 + (t352 + s_q8 * t451)))
+                - (t312 * t350
+                    + t311
+                        * (c_q8 * t443 - t353 - (t353 + t269 * t334)
+                            + (t321 * t335 - t354 + (s_q8 * t452 - t354))))
+                - (t314 * t344
+                    + t313
+                        * (t263 * t334 - t355 + (c_q8 * t444 - t355)
+                            + (t356 + t315 * t335 + (t356 + s_q8 * t450)))));
+    let t457 = c_q8 * t450 - t340 - (t340 + t315 * t334)
+        + (t263 * t335 - t341 - (t341 + s_q8 * t444));
+    let t458 = c_q8 * t451 - t336 - (t336 + t318 * t334)
+        + (t337 + t268 * t335 + (t337 + s_q8 * t442));
+    let t459 = t338 + c_q8 * t452 - (t321 * t334 - t338)
+        - (t339 + t269 * t335 + (t339 + s_q8 * t443));
+    let t460 = p.m8
+        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
+            - t453 - t453 - p.l8 * t458);
+    let t461 = p.g * p.m8
         + p.m8
-            * (T::lit(2.0) * (p.l1 * t3) + T::lit(2.0) * (p.l2 * t18)
-                + T::lit(2.0) * (p.l3 * t60) + T::lit(2.0) * (p.l4 * t112)
-                + T::lit(2.0) * (p.l5 * t351) + T::lit(2.0) * (p.l6 * t357)
-                + (-T::lit(2.0)) * (p.l7 * t360) - p.l8 * t365);
-    let t368 = p.m8
-        * ((-T::lit(2.0)) * (p.l2 * t19) + (-T::lit(2.0)) * (p.l3 * t62)
-            + (-T::lit(2.0)) * (p.l4 * t115) + (-T::lit(2.0)) * (p.l5 * t349)
-            + (-T::lit(2.0)) * (p.l6 * t355) + (-T::lit(2.0)) * (p.l7 * t358)
-            - p.l8 * t363);
-    let t369 = tau8
-        - (t337 * t341 - t338 * t340
+            * (t449
+                + (t441 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t441)
+                    + t449) - t454 - t454 - p.l8 * t459);
+    let t462 = p.l5 * t437;
+    let t463 = p.l6 * t445;
+    let t464 = p.l7 * t450;
+    let t465 = p.m8
+        * (t464
+            + (t463 + (t462 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t462) + t463)
+                + t464) + p.l8 * t457);
+    let t466 = tau8
+        - (t424 * t428 - t425 * t427
             + p.ixx8
-                * (t282 * t363 - t283 * t284
-                    + (t285 * t286 + t287 * t364 + (t289 * t290 - t288 * t365))));
+                * (t342 * t457 - t343 * t344
+                    + (t345 * t346 + t347 * t458 + (t349 * t350 - t348 * t459))));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t266 * t287 - t269 * t288) * t369
-                    - ((T::lit(2.0) * (p.l1 * c_q1) + T::lit(2.0) * (p.l2 * t5)
-                        + T::lit(2.0) * (p.l3 * t24) + (-T::lit(2.0)) * (p.l4 * t81)
-                        + (-T::lit(2.0)) * (p.l5 * t133) + (-T::lit(2.0)) * (p.l6 * t183)
-                        + (-T::lit(2.0)) * (p.l7 * t230) - p.l8 * t266) * t366
-                        + (T::lit(2.0) * (s_q1 * p.l1) + T::lit(2.0) * (t4 * p.l2)
-                            + T::lit(2.0) * (p.l3 * t41) + T::lit(2.0) * (p.l4 * t85)
-                            + T::lit(2.0) * (p.l5 * t137)
-                            + (-T::lit(2.0)) * (p.l6 * t187)
-                            + (-T::lit(2.0)) * (p.l7 * t233) - p.l8 * t269) * t367)
-                    - (t249 * (t193 * c_q8 - t230 * s_q8)
-                        - t251 * (t233 * s_q8 - t195 * c_q8)) * t362
-                    - ((t144 * c_q7 + t183 * s_q7) * t298
-                        + (t146 * c_q7 + t187 * s_q7) * t299) * t361,
-                (t271 * t282 + (t267 * t287 - t288 * t306)) * t369
-                    - (((-T::lit(2.0)) * (c_q2 * p.l2) + (-T::lit(2.0)) * (p.l3 * t44)
-                        + (-T::lit(2.0)) * (p.l4 * t92) + (-T::lit(2.0)) * (p.l5 * t140)
-                        + (-T::lit(2.0)) * (p.l6 * t189) + (-T::lit(2.0)) * (p.l7 * t235)
-                        - p.l8 * t271) * t368
-                        + (((-T::lit(2.0)) * (p.l2 * t6) + (-T::lit(2.0)) * (p.l3 * t38)
-                            + (-T::lit(2.0)) * (p.l4 * t82)
-                            + (-T::lit(2.0)) * (p.l5 * t134)
-                            + (-T::lit(2.0)) * (p.l6 * t184)
-                            + (-T::lit(2.0)) * (p.l7 * t231) - p.l8 * t267) * t366
-                            + (T::lit(2.0) * (p.l2 * t13) + T::lit(2.0) * (p.l3 * t42)
-                                + T::lit(2.0) * (p.l4 * t87) + T::lit(2.0) * (p.l5 * t302)
-                                + T::lit(2.0) * (p.l6 * t304)
-                                + (-T::lit(2.0)) * (p.l7 * t305) - p.l8 * t306) * t367))
-                    - (t249 * (t196 * c_q8 - t231 * s_q8)
-                        - t251 * (c_q8 * t303 + s_q8 * t305)
-                        - t253 * (t197 * c_q8 + t235 * s_q8)) * t362
-                    - ((t147 * c_q7 + t189 * s_q7) * t297
-                        + ((t148 * c_q7 + t184 * s_q7) * t298
-                            - t299 * (c_q7 * t301 + s_q7 * t304))) * t361,
-                (t272 * t282 + (t268 * t287 - t270 * t288)) * t369
-                    - ((T::lit(2.0) * (p.l3 * t28) + T::lit(2.0) * (p.l4 * t93)
-                        + T::lit(2.0) * (p.l5 * t141) + (-T::lit(2.0)) * (p.l6 * t190)
-                        + (-T::lit(2.0)) * (p.l7 * t236) - p.l8 * t272) * t368
-                        + ((T::lit(2.0) * (p.l3 * t39) + T::lit(2.0) * (p.l4 * t83)
-                            + (-T::lit(2.0)) * (p.l5 * t135)
-                            + (-T::lit(2.0)) * (p.l6 * t185)
-                            + (-T::lit(2.0)) * (p.l7 * t232) - p.l8 * t268) * t366
-                            + (T::lit(2.0) * (p.l3 * t43) + T::lit(2.0) * (p.l4 * t88)
-                                + T::lit(2.0) * (p.l5 * t138)
-                                + (-T::lit(2.0)) * (p.l6 * t188)
-                                + (-T::lit(2.0)) * (p.l7 * t234) - p.l8 * t270) * t367))
-                    - (t249 * (t198 * c_q8 - t232 * s_q8)
-                        - t251 * (t234 * s_q8 - t199 * c_q8)
-                        - t253 * (t236 * s_q8 - t200 * c_q8)) * t362
-                    - ((t149 * c_q7 + t190 * s_q7) * t297
-                        + ((t185 * s_q7 - t150 * c_q7) * t298
-                            + (t151 * c_q7 + t188 * s_q7) * t299)) * t361,
-                (t249 * (c_q8 * t312 + s_q8 * t314) + t251 * (c_q8 * t313 + s_q8 * t315)
-                    + t253 * (t201 * c_q8 + t237 * s_q8)) * t362
-                    + ((t273 * t282 + (t287 * t316 - t288 * t317)) * t369
-                        - (((-T::lit(2.0)) * (p.l4 * t94)
-                            + (-T::lit(2.0)) * (p.l5 * t142)
-                            + (-T::lit(2.0)) * (p.l6 * t191)
-                            + (-T::lit(2.0)) * (p.l7 * t237) - p.l8 * t273) * t368
-                            + (((-T::lit(2.0)) * (p.l4 * t96)
-                                + (-T::lit(2.0)) * (p.l5 * t307)
-                                + (-T::lit(2.0)) * (p.l6 * t310)
-                                + (-T::lit(2.0)) * (p.l7 * t314) - p.l8 * t316) * t366
-                                + (T::lit(2.0) * (p.l4 * t91) + T::lit(2.0) * (p.l5 * t139)
-                                    + T::lit(2.0) * (p.l6 * t311)
-                                    + (-T::lit(2.0)) * (p.l7 * t315) - p.l8 * t317) * t367)))
-                    - ((t152 * c_q7 + t191 * s_q7) * t297
-                        + (t298 * (c_q7 * t309 + s_q7 * t310)
-                            - t299 * (t153 * c_q7 + s_q7 * t311))) * t361,
-                (t282 * t327 + (t287 * t328 - t288 * t329)) * t369
-                    - ((T::lit(2.0) * (p.l5 * t173) + T::lit(2.0) * (p.l6 * t323)
-                        + T::lit(2.0) * (p.l7 * t326) - p.l8 * t327) * t368
-                        + ((T::lit(2.0) * (p.l5 * t169) + T::lit(2.0) * (p.l6 * t321)
-                            + T::lit(2.0) * (p.l7 * t324) - p.l8 * t328) * t366
-                            + (T::lit(2.0) * (p.l5 * t171) + T::lit(2.0) * (p.l6 * t322)
-                                + T::lit(2.0) * (p.l7 * t325) - p.l8 * t329) * t367))
-                    - (t249 * (c_q8 * t318 + s_q8 * t324)
-                        + t251 * (c_q8 * t319 + s_q8 * t325)
-                        + t253 * (c_q8 * t320 + s_q8 * t326)) * t362
-                    - (t297 * (t175 * c_q7 - s_q7 * t323)
-                        + (t298 * (t176 * c_q7 - s_q7 * t321)
-                            + t299 * (t178 * c_q7 - s_q7 * t322))) * t361,
-                (t249 * (t226 * c_q8 + s_q8 * t331) + t251 * (t227 * c_q8 - s_q8 * t332)
-                    + t253 * (t225 * c_q8 + s_q8 * t330)) * t362
-                    + ((t282 * t333 + (t287 * t334 + t288 * t335)) * t369
-                        - (((-T::lit(2.0)) * (p.l6 * t211)
-                            + (-T::lit(2.0)) * (p.l7 * t330) - p.l8 * t333) * t368
-                            + (((-T::lit(2.0)) * (p.l6 * t216)
-                                + (-T::lit(2.0)) * (p.l7 * t331) - p.l8 * t334) * t366
-                                + (T::lit(2.0) * (p.l6 * t217) + T::lit(2.0) * (p.l7 * t332)
-                                    + p.l8 * t335) * t367)))
-                    - (t297 * (t211 * s_q7)
-                        + (t298 * (t216 * s_q7) - t299 * (t217 * s_q7))) * t361,
-                -((t255 * t297 + (t258 * t298 + t261 * t299)) * t361
-                    + ((t249 * (t249 * s_q8) + t251 * (t251 * s_q8)
-                        + t253 * (t253 * s_q8)) * t362
-                        + ((T::lit(2.0) * (p.l7 * t253) + p.l8 * (t253 * c_q8)) * t368
-                            + ((T::lit(2.0) * (p.l7 * t249) + p.l8 * (t249 * c_q8))
-                                * t366
-                                + (T::lit(2.0) * (p.l7 * t251) + p.l8 * (t251 * c_q8))
-                                    * t367)))),
-                p.l8 * t282 * t368 + (p.l8 * t287 * t366 - p.l8 * t288 * t367) + t369,
+                (t326 * t347 - t329 * t348) * t466
+                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
+                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t460
+                        + (t176
+                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t461)
+                    - (t309 * (t245 * c_q8 - t282 * s_q8)
+                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t456
+                    - ((t188 * c_q7 + t227 * s_q7) * t358
+                        + (t190 * c_q7 + t234 * s_q7) * t359) * t455,
+                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
+                    + ((t285
+                        + (t230
+                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                                + t230) + t285) + p.l8 * t327) * t460
+                        - (t366
+                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
+                                + t366) - t368 - t368 - p.l8 * t369) * t461
+                        - (t293
+                            + (t239
+                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                    + t239) + t293) + p.l8 * t331) * t465)
+                    - (t309 * (t248 * c_q8 - t284 * s_q8)
+                        - t311 * (c_q8 * t364 + s_q8 * t367)
+                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t456
+                    - ((t191 * c_q7 + t238 * s_q7) * t357
+                        + ((t192 * c_q7 + t229 * s_q7) * t358
+                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t455,
+                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
+                    - ((t295
+                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
+                            + t295) + p.l8 * t332) * t465
+                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
+                            - t287 - p.l8 * t328) * t460
+                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
+                                - t291 - t291 - p.l8 * t330) * t461))
+                    - (t309 * (t250 * c_q8 - t286 * s_q8)
+                        - t311 * (t290 * s_q8 - t251 * c_q8)
+                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t456
+                    - ((t193 * c_q7 + t240 * s_q7) * t357
+                        + ((t231 * s_q7 - t194 * c_q7) * t358
+                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t455,
+                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
+                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
+                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
+                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
+                            + p.l8 * t385) * t460
+                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
+                                - p.l8 * t386) * t461
+                            - (t297
+                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
+                                + p.l8 * t333) * t465))
+                    - ((t196 * c_q7 + t242 * s_q7) * t357
+                        + (t358 * (c_q7 * t374 + s_q7 * t375)
+                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t455,
+                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
+                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
+                        * t465
+                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
+                            * t460
+                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
+                                * t461))
+                    - (t309 * (c_q8 * t389 + s_q8 * t397)
+                        + t311 * (c_q8 * t390 + s_q8 * t399)
+                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t456
+                    - (t357 * (t219 * c_q7 - s_q7 * t396)
+                        + (t358 * (t220 * c_q7 - s_q7 * t392)
+                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t455,
+                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
+                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
+                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
+                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
+                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
+                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
+                    - (t357 * (t263 * s_q7)
+                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t455,
+                (t422 + t422 + p.l8 * (t313 * c_q8)) * t465
+                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t460
+                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t461)
+                    - (t309 * (t309 * s_q8) + t311 * (t311 * s_q8)
+                        + t313 * (t313 * s_q8)) * t456
+                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t455,
+                t466 + (p.l8 * t347 * t460 - p.l8 * t348 * t461 - p.l8 * t342 * t465),
             ],
         ]),
     )
@@ -8764,21 +5810,168 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _, _, _, _, _, _, _], [m_0_1, m_1_1, _, _, _, _, _, _], [m_0_2, m_1_2,
+    m_2_2, _, _, _, _, _], [m_0_3, m_1_3, m_2_3, m_3_3, _, _, _, _], [m_0_4, m_1_4,
+    m_2_4, m_3_4, m_4_4, _, _, _], [m_0_5, m_1_5, m_2_5, m_3_5, m_4_5, m_5_5, _, _],
+    [m_0_6, m_1_6, m_2_6, m_3_6, m_4_6, m_5_6, m_6_6, _], [m_0_7, m_1_7, m_2_7, m_3_7,
+    m_4_7, m_5_7, m_6_7, m_7_7]] = m.data.0;
+    let [[b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let w_2_0 = m_0_2;
+    let l_2_0 = w_2_0 * inv_0;
+    let w_3_0 = m_0_3;
+    let l_3_0 = w_3_0 * inv_0;
+    let w_4_0 = m_0_4;
+    let l_4_0 = w_4_0 * inv_0;
+    let w_5_0 = m_0_5;
+    let l_5_0 = w_5_0 * inv_0;
+    let w_6_0 = m_0_6;
+    let l_6_0 = w_6_0 * inv_0;
+    let w_7_0 = m_0_7;
+    let l_7_0 = w_7_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let w_2_1 = m_1_2 - w_2_0 * l_1_0;
+    let l_2_1 = w_2_1 * inv_1;
+    let w_3_1 = m_1_3 - w_3_0 * l_1_0;
+    let l_3_1 = w_3_1 * inv_1;
+    let w_4_1 = m_1_4 - w_4_0 * l_1_0;
+    let l_4_1 = w_4_1 * inv_1;
+    let w_5_1 = m_1_5 - w_5_0 * l_1_0;
+    let l_5_1 = w_5_1 * inv_1;
+    let w_6_1 = m_1_6 - w_6_0 * l_1_0;
+    let l_6_1 = w_6_1 * inv_1;
+    let w_7_1 = m_1_7 - w_7_0 * l_1_0;
+    let l_7_1 = w_7_1 * inv_1;
+    let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
+    if !(d_2 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_2 = T::lit(1.0) / d_2;
+    let w_3_2 = m_2_3 - w_3_0 * l_2_0 - w_3_1 * l_2_1;
+    let l_3_2 = w_3_2 * inv_2;
+    let w_4_2 = m_2_4 - w_4_0 * l_2_0 - w_4_1 * l_2_1;
+    let l_4_2 = w_4_2 * inv_2;
+    let w_5_2 = m_2_5 - w_5_0 * l_2_0 - w_5_1 * l_2_1;
+    let l_5_2 = w_5_2 * inv_2;
+    let w_6_2 = m_2_6 - w_6_0 * l_2_0 - w_6_1 * l_2_1;
+    let l_6_2 = w_6_2 * inv_2;
+    let w_7_2 = m_2_7 - w_7_0 * l_2_0 - w_7_1 * l_2_1;
+    let l_7_2 = w_7_2 * inv_2;
+    let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
+    if !(d_3 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_3 = T::lit(1.0) / d_3;
+    let w_4_3 = m_3_4 - w_4_0 * l_3_0 - w_4_1 * l_3_1 - w_4_2 * l_3_2;
+    let l_4_3 = w_4_3 * inv_3;
+    let w_5_3 = m_3_5 - w_5_0 * l_3_0 - w_5_1 * l_3_1 - w_5_2 * l_3_2;
+    let l_5_3 = w_5_3 * inv_3;
+    let w_6_3 = m_3_6 - w_6_0 * l_3_0 - w_6_1 * l_3_1 - w_6_2 * l_3_2;
+    let l_6_3 = w_6_3 * inv_3;
+    let w_7_3 = m_3_7 - w_7_0 * l_3_0 - w_7_1 * l_3_1 - w_7_2 * l_3_2;
+    let l_7_3 = w_7_3 * inv_3;
+    let d_4 = m_4_4 - l_4_0 * w_4_0 - l_4_1 * w_4_1 - l_4_2 * w_4_2 - l_4_3 * w_4_3;
+    if !(d_4 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_4 = T::lit(1.0) / d_4;
+    let w_5_4 = m_4_5 - w_5_0 * l_4_0 - w_5_1 * l_4_1 - w_5_2 * l_4_2 - w_5_3 * l_4_3;
+    let l_5_4 = w_5_4 * inv_4;
+    let w_6_4 = m_4_6 - w_6_0 * l_4_0 - w_6_1 * l_4_1 - w_6_2 * l_4_2 - w_6_3 * l_4_3;
+    let l_6_4 = w_6_4 * inv_4;
+    let w_7_4 = m_4_7 - w_7_0 * l_4_0 - w_7_1 * l_4_1 - w_7_2 * l_4_2 - w_7_3 * l_4_3;
+    let l_7_4 = w_7_4 * inv_4;
+    let d_5 = m_5_5 - l_5_0 * w_5_0 - l_5_1 * w_5_1 - l_5_2 * w_5_2 - l_5_3 * w_5_3
+        - l_5_4 * w_5_4;
+    if !(d_5 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_5 = T::lit(1.0) / d_5;
+    let w_6_5 = m_5_6 - w_6_0 * l_5_0 - w_6_1 * l_5_1 - w_6_2 * l_5_2 - w_6_3 * l_5_3
+        - w_6_4 * l_5_4;
+    let l_6_5 = w_6_5 * inv_5;
+    let w_7_5 = m_5_7 - w_7_0 * l_5_0 - w_7_1 * l_5_1 - w_7_2 * l_5_2 - w_7_3 * l_5_3
+        - w_7_4 * l_5_4;
+    let l_7_5 = w_7_5 * inv_5;
+    let d_6 = m_6_6 - l_6_0 * w_6_0 - l_6_1 * w_6_1 - l_6_2 * w_6_2 - l_6_3 * w_6_3
+        - l_6_4 * w_6_4 - l_6_5 * w_6_5;
+    if !(d_6 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_6 = T::lit(1.0) / d_6;
+    let w_7_6 = m_6_7 - w_7_0 * l_6_0 - w_7_1 * l_6_1 - w_7_2 * l_6_2 - w_7_3 * l_6_3
+        - w_7_4 * l_6_4 - w_7_5 * l_6_5;
+    let l_7_6 = w_7_6 * inv_6;
+    let d_7 = m_7_7 - l_7_0 * w_7_0 - l_7_1 * w_7_1 - l_7_2 * w_7_2 - l_7_3 * w_7_3
+        - l_7_4 * w_7_4 - l_7_5 * w_7_5 - l_7_6 * w_7_6;
+    if !(d_7 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_7 = T::lit(1.0) / d_7;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let z_2 = b_2 - l_2_0 * z_0 - l_2_1 * z_1;
+    let y_2 = z_2 * inv_2;
+    let z_3 = b_3 - l_3_0 * z_0 - l_3_1 * z_1 - l_3_2 * z_2;
+    let y_3 = z_3 * inv_3;
+    let z_4 = b_4 - l_4_0 * z_0 - l_4_1 * z_1 - l_4_2 * z_2 - l_4_3 * z_3;
+    let y_4 = z_4 * inv_4;
+    let z_5 = b_5 - l_5_0 * z_0 - l_5_1 * z_1 - l_5_2 * z_2 - l_5_3 * z_3 - l_5_4 * z_4;
+    let y_5 = z_5 * inv_5;
+    let z_6 = b_6 - l_6_0 * z_0 - l_6_1 * z_1 - l_6_2 * z_2 - l_6_3 * z_3 - l_6_4 * z_4
+        - l_6_5 * z_5;
+    let y_6 = z_6 * inv_6;
+    let z_7 = b_7 - l_7_0 * z_0 - l_7_1 * z_1 - l_7_2 * z_2 - l_7_3 * z_3 - l_7_4 * z_4
+        - l_7_5 * z_5 - l_7_6 * z_6;
+    let y_7 = z_7 * inv_7;
+    let x_7 = y_7;
+    let x_6 = y_6 - l_7_6 * x_7;
+    let x_5 = y_5 - l_6_5 * x_6 - l_7_5 * x_7;
+    let x_4 = y_4 - l_5_4 * x_5 - l_6_4 * x_6 - l_7_4 * x_7;
+    let x_3 = y_3 - l_4_3 * x_4 - l_5_3 * x_5 - l_6_3 * x_6 - l_7_3 * x_7;
+    let x_2 = y_2 - l_3_2 * x_3 - l_4_2 * x_4 - l_5_2 * x_5 - l_6_2 * x_6 - l_7_2 * x_7;
+    let x_1 = y_1 - l_2_1 * x_2 - l_3_1 * x_3 - l_4_1 * x_4 - l_5_1 * x_5 - l_6_1 * x_6
+        - l_7_1 * x_7;
+    let x_0 = y_0 - l_1_0 * x_1 - l_2_0 * x_2 - l_3_0 * x_3 - l_4_0 * x_4 - l_5_0 * x_5
+        - l_6_0 * x_6 - l_7_0 * x_7;
+    let x = nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([[x_0, x_1, x_2, x_3, x_4, x_5, x_6, x_7]]),
+    );
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 18] = [
-    ("mass_matrix", 2364),
-    ("bias", 2799),
-    ("gravity", 344),
+pub const OPERATION_COUNTS: [(&str, usize); 19] = [
+    ("mass_matrix", 599),
+    ("bias", 632),
+    ("gravity", 214),
     ("input_matrix", 0),
-    ("generalized_forces", 2874),
-    ("inverse_dynamics", 2874),
-    ("mass_matrix_and_rhs", 4062),
-    ("coupling_matrix", 1137),
-    ("kinetic_energy", 711),
-    ("potential_energy", 93),
+    ("generalized_forces", 667),
+    ("inverse_dynamics", 667),
+    ("mass_matrix_and_rhs", 1234),
+    ("mass_matrix_bias_gravity", 1417),
+    ("coupling_matrix", 1080),
+    ("kinetic_energy", 694),
+    ("potential_energy", 87),
     ("contribution_link1", 29),
     ("contribution_link2", 158),
     ("contribution_link3", 349),

@@ -482,6 +482,87 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         ),
     )
 }
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 32 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (161 operations). Built from the expanded form.
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let t0 = T::lit(1.0) / p.l3;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = T::lit(1.0) / t1;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t3 = s_q2 * c_q1;
+    let t4 = s_q1 * c_q2 - t3;
+    let t5 = p.l1 * t0 * t2 * t4;
+    let t6 = t5 * t5;
+    let t7 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t8 = c_q4 * c_q4;
+    let t9 = p.m4 * (p.l4 * p.l4);
+    let t10 = t9 + p.i4z - p.i4y;
+    let t11 = dq1 * p.l1 * t0 * t2;
+    let t12 = s_q1 * s_q2;
+    let t13 = c_q1 * c_q2;
+    let t14 = T::lit(1.0) / p.l2;
+    let t15 = s_q1 * c_q3;
+    let t16 = s_q3 * c_q1;
+    let t17 = t16 - t15;
+    let t18 = t16 * p.l1;
+    let t19 = T::lit(1.0) / (t1 * t1);
+    let t20 = t12 * s_q3 * c_q2 * p.l1;
+    let t21 = c_q2 * c_q2;
+    let t22 = t15 * t21 * p.l1;
+    let t23 = t3 * c_q2 * c_q3 * p.l1;
+    let t24 = t16 * t21 * p.l1;
+    let t25 = t12 + t13 + t18 * t0 * t19 * t4 + t20 * t14 * t19 * t17
+        + t22 * t14 * t19 * t17 + t24 * t14 * t19 * t17 + t23 * t0 * t19 * t4
+        - t12 * p.l1 * t14 * t2 * t17 - t13 * p.l1 * t14 * t2 * t17
+        - t18 * t14 * t19 * t17 - t23 * t14 * t19 * t17 - t20 * t0 * t19 * t4
+        - t22 * t0 * t19 * t4 - t24 * t0 * t19 * t4;
+    let t26 = s_q4 * c_q4;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [p.m1 * (p.l1 * p.l1) + p.i1 + t6 * t7 + t8 * t6 * t10, T::lit(0.0)],
+                [T::lit(0.0), t9 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    t11 * t4
+                        * (t11 * t7 * t25 + t8 * dq1 * p.l1 * t0 * t2 * t10 * t25
+                            + T::lit(2.0)
+                                * (t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4)),
+                    t26 * (dq1 * dq1) * t6 * t10,
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.g
+                        * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t2 * t17
+                            + c_q3 * p.l1 * t2 * (p.m3 + T::lit(2.0) * p.m2) * t4
+                            + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2 * t4),
+                    s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
@@ -1512,7 +1593,35 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
+    let [[b_0, b_1]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let x_1 = y_1;
+    let x_0 = y_0 - l_1_0 * x_1;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// Closes the loops: keeps the independent coordinates `q_independent` and solves Φ(q) = 0 for the
 /// dependent ones by Newton's method (at most 50 iterations), starting from `guess`.
@@ -1537,7 +1646,7 @@ pub fn solve_closure<T: crate::Real>(
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 21] = [
+pub const OPERATION_COUNTS: [(&str, usize); 22] = [
     ("mass_matrix", 34),
     ("bias", 125),
     ("gravity", 42),
@@ -1545,6 +1654,7 @@ pub const OPERATION_COUNTS: [(&str, usize); 21] = [
     ("generalized_forces", 171),
     ("inverse_dynamics", 171),
     ("mass_matrix_and_rhs", 167),
+    ("mass_matrix_bias_gravity", 161),
     ("coupling_matrix", 65),
     ("kinetic_energy", 42),
     ("potential_energy", 22),

@@ -650,6 +650,132 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         ),
     )
 }
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 59 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (313 operations). Built from the expanded form.
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let t0 = p.l1 * p.l1;
+    let t1 = T::lit(1.0) / p.l2;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = T::lit(1.0) / t4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = p.l1 * t1 * t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.l2 * p.l2;
+    let t12 = p.m2 * t11 + p.i2;
+    let t13 = T::lit(1.0) / p.l3;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = p.l1 * t13 * t5 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
+    let t21 = s_q2 * s_q3;
+    let t22 = T::lit(1.0) / (t4 * t4);
+    let t23 = c_q2 * c_q3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t24 = c_q4 * c_q4;
+    let t25 = p.m4 * (p.l4 * p.l4);
+    let t26 = t25 + p.i4z - p.i4y;
+    let t27 = dq1 * t0;
+    let t28 = s_q1 * s_q3;
+    let t29 = c_q1 * c_q3;
+    let t30 = t15 * p.l1;
+    let t31 = s_q1 * s_q2;
+    let t32 = t31 * s_q3;
+    let t33 = t32 * c_q3 * p.l1;
+    let t34 = c_q3 * c_q3;
+    let t35 = t14 * t34 * p.l1;
+    let t36 = t15 * t34 * p.l1;
+    let t37 = t7 * c_q2 * c_q3 * p.l1;
+    let t38 = t28 * p.l1 * t13 * t5 * t16 + t29 * p.l1 * t13 * t5 * t16
+        + t30 * t1 * t22 * t8 + t37 * t1 * t22 * t8 + t33 * t13 * t22 * t16
+        + t35 * t13 * t22 * t16 + t36 * t13 * t22 * t16 - t28 - t29
+        - t30 * t13 * t22 * t16 - t33 * t1 * t22 * t8 - t35 * t1 * t22 * t8
+        - t36 * t1 * t22 * t8 - t37 * t13 * t22 * t16;
+    let t39 = T::lit(1.0) / t19;
+    let t40 = c_q1 * c_q2;
+    let t41 = t7 * p.l1;
+    let t42 = t32 * c_q2 * p.l1;
+    let t43 = c_q2 * c_q2;
+    let t44 = t6 * t43 * p.l1;
+    let t45 = t15 * c_q2 * c_q3 * p.l1;
+    let t46 = t7 * t43 * p.l1;
+    let t47 = t31 + t40 + t41 * t13 * t22 * t16 + t42 * t1 * t22 * t8
+        + t44 * t1 * t22 * t8 + t46 * t1 * t22 * t8 + t45 * t13 * t22 * t16
+        - t31 * p.l1 * t1 * t5 * t8 - t40 * p.l1 * t1 * t5 * t8 - t41 * t1 * t22 * t8
+        - t45 * t1 * t22 * t8 - t42 * t13 * t22 * t16 - t44 * t13 * t22 * t16
+        - t46 * t13 * t22 * t16;
+    let t48 = t21 * dq1 * p.m2 * t0 * t22;
+    let t49 = t23 * dq1 * p.m2 * t0 * t22;
+    let t50 = s_q4 * c_q4;
+    let t51 = t2 * dq1 * p.l1 * p.m2;
+    let t52 = t3 * dq1 * p.l1 * p.m2;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
+                        + T::lit(4.0) * (t21 * p.m2 * t0 * t22 * t8 * t16)
+                        + T::lit(4.0) * (t23 * p.m2 * t0 * t22 * t8 * t16)
+                        + t24 * t18 * t26,
+                    T::lit(0.0),
+                ],
+                [T::lit(0.0), t25 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    dq1
+                        * (t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+                            + t27 * t39 * t22 * t20 * t47 * t16
+                            + T::lit(2.0) * (t48 * t8 * t47)
+                            + T::lit(2.0) * (t49 * t8 * t47)
+                            + T::lit(2.0) * (t48 * t38 * t16)
+                            + T::lit(2.0) * (t49 * t38 * t16)
+                            + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+                            + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+                            + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+                            + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+                            - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+                            - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16)),
+                    t50 * (dq1 * dq1) * t18 * t26,
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.g
+                        * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t5 * t8
+                            + c_q3 * p.l1 * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
+                            + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t13 * t5 * t16),
+                    s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
@@ -2383,7 +2509,35 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
+    let [[b_0, b_1]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let x_1 = y_1;
+    let x_0 = y_0 - l_1_0 * x_1;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// Closes the loops: keeps the independent coordinates `q_independent` and solves Φ(q) = 0 for the
 /// dependent ones by Newton's method (at most 50 iterations), starting from `guess`.
@@ -2408,7 +2562,7 @@ pub fn solve_closure<T: crate::Real>(
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 21] = [
+pub const OPERATION_COUNTS: [(&str, usize); 22] = [
     ("mass_matrix", 68),
     ("bias", 262),
     ("gravity", 42),
@@ -2416,6 +2570,7 @@ pub const OPERATION_COUNTS: [(&str, usize); 21] = [
     ("generalized_forces", 330),
     ("inverse_dynamics", 330),
     ("mass_matrix_and_rhs", 319),
+    ("mass_matrix_bias_gravity", 313),
     ("coupling_matrix", 65),
     ("kinetic_energy", 79),
     ("potential_energy", 22),

@@ -118,7 +118,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 operations with the structured one).
+/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -141,7 +141,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 operations with the structured one).
+/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -164,7 +164,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (16 operations with the structured one).
+/// Cost: 2 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (14 operations). Built from the expanded form (16 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -184,7 +184,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 operations with the structured one).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -198,7 +198,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 operations with the structured one).
+/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -230,7 +230,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 operations with the structured one).
+/// Cost: 16 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (47 operations). Built from the expanded form (168 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -262,7 +262,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 16 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the expanded form (179 operations with the structured one).
+/// Cost: 16 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the expanded form (179 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -302,9 +302,58 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         ),
     )
 }
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 12 additions, 25 multiplications, 0 divisions, 2 sin_cos calls (39 operations). Built from the expanded form (166 with the structured form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let t0 = p.l1 * p.l1;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t1 = p.m4 * (p.l4 * p.l4);
+    let t2 = t1 + p.i4z - p.i4y;
+    let t3 = s_q4 * c_q4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2,
+                    T::lit(0.0),
+                ],
+                [T::lit(0.0), t1 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    t3 * (dq1 * dq1) * t2,
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.g * (c_q1 * p.l1 * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4),
+                    s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 0 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (19 operations with the structured one).
+/// Cost: 0 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (19 with the structured form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -350,7 +399,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 operations with the structured one).
+/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 with the structured form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -369,7 +418,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 operations with the structured one).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 2 sin_cos calls (10 operations). Built from the expanded form (12 with the structured form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -559,7 +608,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 operations with the structured one).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -584,7 +633,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 operations with the structured one).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 with the structured form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -609,7 +658,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 operations with the structured one).
+/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 with the structured form).
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -678,11 +727,39 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
+    let [[b_0, b_1]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let x_1 = y_1;
+    let x_0 = y_0 - l_1_0 * x_1;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 17] = [
+pub const OPERATION_COUNTS: [(&str, usize); 18] = [
     ("mass_matrix", 16),
     ("bias", 15),
     ("gravity", 14),
@@ -690,6 +767,7 @@ pub const OPERATION_COUNTS: [(&str, usize); 17] = [
     ("generalized_forces", 47),
     ("inverse_dynamics", 47),
     ("mass_matrix_and_rhs", 44),
+    ("mass_matrix_bias_gravity", 39),
     ("coupling_matrix", 13),
     ("kinetic_energy", 23),
     ("potential_energy", 10),

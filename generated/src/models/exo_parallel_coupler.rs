@@ -124,7 +124,7 @@ pub const PARAMETER_SETS: [(&str, Params); 3] = [
 ];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 operations with the structured one).
+/// Cost: 8 additions, 7 multiplications, 0 divisions, 1 sin_cos calls (16 operations). Built from the expanded form (53 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -147,7 +147,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 operations with the structured one).
+/// Cost: 4 additions, 10 multiplications, 0 divisions, 1 sin_cos calls (15 operations). Built from the expanded form (121 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -170,7 +170,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 3 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (16 operations). Built from the expanded form (20 operations with the structured one).
+/// Cost: 3 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (16 operations). Built from the expanded form (20 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -192,7 +192,7 @@ pub fn gravity<T: crate::Real>(
 }
 /// The input matrix B(q), mapping `tau` to generalised forces.
 ///
-/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 operations with the structured one).
+/// Cost: 0 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (0 operations). Built from the expanded form (0 with the structured form).
 #[inline]
 pub fn input_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -206,7 +206,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 operations with the structured one).
+/// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -238,7 +238,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 operations with the structured one).
+/// Cost: 17 additions, 30 multiplications, 0 divisions, 2 sin_cos calls (49 operations). Built from the expanded form (172 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -270,7 +270,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 17 additions, 27 multiplications, 0 divisions, 2 sin_cos calls (46 operations). Built from the expanded form (183 operations with the structured one).
+/// Cost: 17 additions, 27 multiplications, 0 divisions, 2 sin_cos calls (46 operations). Built from the expanded form (183 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -310,9 +310,60 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         ),
     )
 }
+/// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
+///
+/// Cost: 13 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (41 operations). Built from the expanded form (170 with the structured form).
+#[inline]
+pub fn mass_matrix_bias_gravity<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SVector<T, DOF>,
+    nalgebra::SVector<T, DOF>,
+) {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let t0 = p.l1 * p.l1;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t1 = p.m4 * (p.l4 * p.l4);
+    let t2 = t1 + p.i4z - p.i4y;
+    let t3 = s_q4 * c_q4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2,
+                    T::lit(0.0),
+                ],
+                [T::lit(0.0), t1 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
+                    t3 * (dq1 * dq1) * t2,
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.g
+                        * (c_q1 * p.l1 * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
+                            + s_q1 * c_q4 * p.m4 * p.l4),
+                    s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 0 additions, 13 multiplications, 0 divisions, 2 sin_cos calls (15 operations). Built from the expanded form (21 operations with the structured one).
+/// Cost: 0 additions, 13 multiplications, 0 divisions, 2 sin_cos calls (15 operations). Built from the expanded form (21 with the structured form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -365,7 +416,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 operations with the structured one).
+/// Cost: 9 additions, 13 multiplications, 0 divisions, 1 sin_cos calls (23 operations). Built from the expanded form (72 with the structured form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -384,7 +435,7 @@ pub fn kinetic_energy<T: crate::Real>(
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 3 additions, 7 multiplications, 0 divisions, 2 sin_cos calls (12 operations). Built from the expanded form (16 operations with the structured one).
+/// Cost: 3 additions, 7 multiplications, 0 divisions, 2 sin_cos calls (12 operations). Built from the expanded form (16 with the structured form).
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -593,7 +644,7 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 operations with the structured one).
+/// Cost: 3 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (10 operations). Built from the expanded form (23 with the structured form).
 #[inline]
 pub fn contribution_link1<T: crate::Real>(
     p: &Params<T>,
@@ -618,7 +669,7 @@ pub fn contribution_link1<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 operations with the structured one).
+/// Cost: 2 additions, 6 multiplications, 0 divisions, 1 sin_cos calls (9 operations). Built from the expanded form (22 with the structured form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -643,7 +694,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `coupler` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 0 additions, 4 multiplications, 0 divisions, 1 sin_cos calls (5 operations). Built from the expanded form (5 operations with the structured one).
+/// Cost: 0 additions, 4 multiplications, 0 divisions, 1 sin_cos calls (5 operations). Built from the expanded form (5 with the structured form).
 #[inline]
 pub fn contribution_coupler<T: crate::Real>(
     p: &Params<T>,
@@ -665,7 +716,7 @@ pub fn contribution_coupler<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `leg` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 operations with the structured one).
+/// Cost: 11 additions, 23 multiplications, 0 divisions, 2 sin_cos calls (36 operations). Built from the expanded form (145 with the structured form).
 #[inline]
 pub fn contribution_leg<T: crate::Real>(
     p: &Params<T>,
@@ -737,11 +788,39 @@ pub fn forward_dynamics<T: crate::Real>(
     tau: &nalgebra::SVector<T, NU>,
 ) -> Result<nalgebra::SVector<T, DOF>, crate::DynamicsError> {
     let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    crate::solve_spd(m, rhs)
+    if !(m.iter().all(|x| x.is_finite()) && rhs.iter().all(|x| x.is_finite())) {
+        return Err(crate::DynamicsError::NonFinite);
+    }
+    let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
+    let [[b_0, b_1]] = rhs.data.0;
+    let d_0 = m_0_0;
+    if !(d_0 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_0 = T::lit(1.0) / d_0;
+    let w_1_0 = m_0_1;
+    let l_1_0 = w_1_0 * inv_0;
+    let d_1 = m_1_1 - l_1_0 * w_1_0;
+    if !(d_1 > T::zero()) {
+        return Err(crate::DynamicsError::NotPositiveDefinite);
+    }
+    let inv_1 = T::lit(1.0) / d_1;
+    let z_0 = b_0;
+    let y_0 = z_0 * inv_0;
+    let z_1 = b_1 - l_1_0 * z_0;
+    let y_1 = z_1 * inv_1;
+    let x_1 = y_1;
+    let x_0 = y_0 - l_1_0 * x_1;
+    let x = nalgebra::SVector::from_data(nalgebra::ArrayStorage([[x_0, x_1]]));
+    if x.iter().all(|v| v.is_finite()) {
+        Ok(x)
+    } else {
+        Err(crate::DynamicsError::NonFinite)
+    }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 18] = [
+pub const OPERATION_COUNTS: [(&str, usize); 19] = [
     ("mass_matrix", 16),
     ("bias", 15),
     ("gravity", 16),
@@ -749,6 +828,7 @@ pub const OPERATION_COUNTS: [(&str, usize); 18] = [
     ("generalized_forces", 49),
     ("inverse_dynamics", 49),
     ("mass_matrix_and_rhs", 46),
+    ("mass_matrix_bias_gravity", 41),
     ("coupling_matrix", 15),
     ("kinetic_energy", 23),
     ("potential_energy", 12),
