@@ -1,5 +1,6 @@
 //! The timing table of the generated dynamics, for `cargo xtask bench` and `benchmarks/peers/run`:
-//! `benchmarks ns [--batches K]` prints `model<TAB>function<TAB>ns per call<TAB>operations` lines, and
+//! `benchmarks ns [--batches K]` prints `model<TAB>function<TAB>ns per call<TAB>operations<TAB>sin_cos calls`
+//! lines (the operations count each sin_cos call once; the last column says how many there are), and
 //! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check.
 
 use std::hint::black_box;
@@ -8,8 +9,13 @@ use std::process::ExitCode;
 use benchmarks::{for_each_model, ns_per_call, state};
 use generated::models;
 
-fn ops(counts: &[(&str, usize)], name: &str) -> usize {
-    counts.iter().find(|(n, _)| *n == name).map(|(_, c)| *c).unwrap_or(0)
+/// (operations, sin_cos calls among them) of one function.
+fn ops(counts: &[(&str, usize, usize)], name: &str) -> (usize, usize) {
+    counts.iter().find(|(n, ..)| *n == name).map(|(_, c, t)| (*c, *t)).unwrap_or((0, 0))
+}
+
+fn plus(a: (usize, usize), b: (usize, usize)) -> (usize, usize) {
+    (a.0 + b.0, a.1 + b.1)
 }
 
 fn timings(batches: usize) {
@@ -30,7 +36,7 @@ fn timings(batches: usize) {
                         let (p, q, qd) = (black_box(&p), black_box(&q), black_box(&qd));
                         (m::mass_matrix(p, q), m::bias(p, q, qd), m::gravity(p, q))
                     }),
-                    ops(c, "mass_matrix") + ops(c, "bias") + ops(c, "gravity"),
+                    plus(plus(ops(c, "mass_matrix"), ops(c, "bias")), ops(c, "gravity")),
                 ),
                 (
                     "mass_matrix_bias_gravity",
@@ -53,8 +59,8 @@ fn timings(batches: usize) {
                     ops(c, "mass_matrix_and_rhs"),
                 ),
             ];
-            for (f, ns, n) in rows {
-                println!("{name}\t{f}\t{ns:.1}\t{n}");
+            for (f, ns, (n, trig)) in rows {
+                println!("{name}\t{f}\t{ns:.1}\t{n}\t{trig}");
             }
         }};
     }

@@ -762,11 +762,13 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     let counted = functions.borrow();
     let count_names = counted.iter().map(|f| f.name.as_str());
     let count_values = counted.iter().map(|f| Literal::usize_unsuffixed(f.cost.total()));
+    let count_trig = counted.iter().map(|f| Literal::usize_unsuffixed(f.cost.trig));
     let nf = Literal::usize_unsuffixed(counted.len());
     items.borrow_mut().extend(quote! {
         /// The operation count of every straight-line function (additions, multiplications, divisions and
-        /// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-        pub const OPERATION_COUNTS: [(&str, usize); #nf] = [#((#count_names, #count_values)),*];
+        /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+        /// many of those operations are sin_cos calls (each gives a sine and a cosine).
+        pub const OPERATION_COUNTS: [(&str, usize, usize); #nf] = [#((#count_names, #count_values, #count_trig)),*];
     });
     drop(counted);
 

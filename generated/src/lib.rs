@@ -178,6 +178,47 @@ pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: 
     Err(ClosureError::NotConverged)
 }
 
+/// The sine and cosine of `x` to within about one unit in the last place, inlined and branch-light for the
+/// angles of mechanisms: x = k π/2 + r with |r| ≤ π/4 (π/2 in three parts, so r is exact to |x| < 2^20), then
+/// the Taylor series of sin r to r^15 and of cos r to r^16, whose truncation errors (below 5e-17 on |r| ≤ π/4)
+/// are under half a unit in the last place. Larger or non-finite arguments go to libm.
+#[inline]
+fn sincos_f64(x: f64) -> (f64, f64) {
+    const TWO_OVER_PI: f64 = 0.636_619_772_367_581_4;
+    // π/2 = P1 + P2 + P3, each part with trailing zero bits so that k·P1 and k·P2 are exact for |k| < 2^20.
+    const P1: f64 = 1.570_796_326_734_125_6;
+    const P2: f64 = 6.077_100_506_303_966e-11;
+    const P3: f64 = 2.022_266_248_795_950_6e-21;
+    // Adding and subtracting 1.5·2^52 rounds to the nearest integer without a library call.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    if !(x.abs() < 1.0e6) {
+        return libm::sincos(x);
+    }
+    let k = (x * TWO_OVER_PI + ROUND) - ROUND;
+    let r = ((x - k * P1) - k * P2) - k * P3;
+    let r2 = r * r;
+    // sin r = r (1 − r²/3! + r⁴/5! − …), cos r = 1 − r²/2! + r⁴/4! − …, by Horner's rule in r².
+    let s = r + r * r2
+        * (-1.0 / 6.0
+            + r2 * (1.0 / 120.0
+                + r2 * (-1.0 / 5040.0
+                    + r2 * (1.0 / 362_880.0
+                        + r2 * (-1.0 / 39_916_800.0 + r2 * (1.0 / 6_227_020_800.0 + r2 * (-1.0 / 1_307_674_368_000.0)))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0 + r2 * (-1.0 / 87_178_291_200.0 + r2 * (1.0 / 20_922_789_888_000.0))))))));
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
 /// The floating-point types the generated functions work in: `f64`, and `f32` for single-precision FPUs.
 pub trait Real: nalgebra::RealField + Copy {
     /// A literal of the emitted code, rounded to this type.
@@ -194,7 +235,7 @@ impl Real for f64 {
 
     #[inline]
     fn sincos(self) -> (f64, f64) {
-        libm::sincos(self)
+        sincos_f64(self)
     }
 }
 
@@ -216,3 +257,25 @@ pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
     x.sincos()
 }
 
+#[cfg(test)]
+mod tests {
+    /// The inlined sine and cosine agree with libm's to two units in the last place (absolute, relative to 1)
+    /// over the angles a mechanism meets, and exactly at zero; huge and non-finite arguments go to libm.
+    #[test]
+    fn sincos_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for i in -200_000..=200_000 {
+            let x = i as f64 * 1.0e-3 + (i as f64 * 0.618).sin() * 1.0e-4;
+            let (s, c) = super::sincos_f64(x);
+            let (ls, lc) = libm::sincos(x);
+            worst = worst.max((s - ls).abs()).max((c - lc).abs());
+        }
+        assert!(worst <= 2.0 * f64::EPSILON, "worst difference {worst:e}");
+        assert_eq!(super::sincos_f64(0.0), (0.0, 1.0));
+        for x in [1.0e7, -3.0e9, f64::INFINITY, f64::NAN] {
+            let (s, c) = super::sincos_f64(x);
+            let (ls, lc) = libm::sincos(x);
+            assert!((s == ls || (s.is_nan() && ls.is_nan())) && (c == lc || (c.is_nan() && lc.is_nan())));
+        }
+    }
+}

@@ -765,23 +765,24 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 17] = [
-    ("mass_matrix", 21),
-    ("bias", 21),
-    ("gravity", 14),
-    ("input_matrix", 0),
-    ("generalized_forces", 65),
-    ("inverse_dynamics", 65),
-    ("mass_matrix_and_rhs", 63),
-    ("mass_matrix_bias_gravity", 49),
-    ("coupling_matrix", 13),
-    ("kinetic_energy", 29),
-    ("potential_energy", 10),
-    ("linearisation_terms", 91),
-    ("regressor", 59),
-    ("base_regressor", 56),
-    ("base_parameters", 2),
-    ("contribution_link1", 10),
-    ("contribution_link2", 64),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
+    ("mass_matrix", 21, 1),
+    ("bias", 21, 1),
+    ("gravity", 14, 2),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 65, 2),
+    ("inverse_dynamics", 65, 2),
+    ("mass_matrix_and_rhs", 63, 2),
+    ("mass_matrix_bias_gravity", 49, 2),
+    ("coupling_matrix", 13, 2),
+    ("kinetic_energy", 29, 1),
+    ("potential_energy", 10, 2),
+    ("linearisation_terms", 91, 2),
+    ("regressor", 59, 2),
+    ("base_regressor", 56, 2),
+    ("base_parameters", 2, 0),
+    ("contribution_link1", 10, 1),
+    ("contribution_link2", 64, 2),
 ];

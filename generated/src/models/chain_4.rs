@@ -4317,25 +4317,26 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 19] = [
-    ("mass_matrix", 138),
-    ("bias", 232),
-    ("gravity", 72),
-    ("input_matrix", 0),
-    ("generalized_forces", 263),
-    ("inverse_dynamics", 263),
-    ("mass_matrix_and_rhs", 377),
-    ("mass_matrix_bias_gravity", 436),
-    ("coupling_matrix", 156),
-    ("kinetic_energy", 274),
-    ("potential_energy", 33),
-    ("linearisation_terms", 4440),
-    ("regressor", 1835),
-    ("base_regressor", 1714),
-    ("base_parameters", 10),
-    ("contribution_link1", 10),
-    ("contribution_link2", 66),
-    ("contribution_link3", 349),
-    ("contribution_link4", 605),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+    ("mass_matrix", 138, 3),
+    ("bias", 232, 3),
+    ("gravity", 72, 4),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 263, 4),
+    ("inverse_dynamics", 263, 4),
+    ("mass_matrix_and_rhs", 377, 4),
+    ("mass_matrix_bias_gravity", 436, 4),
+    ("coupling_matrix", 156, 4),
+    ("kinetic_energy", 274, 4),
+    ("potential_energy", 33, 4),
+    ("linearisation_terms", 4440, 4),
+    ("regressor", 1835, 4),
+    ("base_regressor", 1714, 4),
+    ("base_parameters", 10, 0),
+    ("contribution_link1", 10, 1),
+    ("contribution_link2", 66, 2),
+    ("contribution_link3", 349, 3),
+    ("contribution_link4", 605, 4),
 ];

@@ -3564,23 +3564,24 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 17] = [
-    ("mass_matrix", 336),
-    ("bias", 432),
-    ("gravity", 146),
-    ("input_matrix", 0),
-    ("generalized_forces", 465),
-    ("inverse_dynamics", 465),
-    ("mass_matrix_and_rhs", 773),
-    ("mass_matrix_bias_gravity", 894),
-    ("coupling_matrix", 554),
-    ("kinetic_energy", 484),
-    ("potential_energy", 61),
-    ("contribution_link1", 29),
-    ("contribution_link2", 158),
-    ("contribution_link3", 349),
-    ("contribution_link4", 606),
-    ("contribution_link5", 874),
-    ("contribution_link6", 1171),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
+    ("mass_matrix", 336, 5),
+    ("bias", 432, 5),
+    ("gravity", 146, 6),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 465, 6),
+    ("inverse_dynamics", 465, 6),
+    ("mass_matrix_and_rhs", 773, 6),
+    ("mass_matrix_bias_gravity", 894, 6),
+    ("coupling_matrix", 554, 6),
+    ("kinetic_energy", 484, 6),
+    ("potential_energy", 61, 6),
+    ("contribution_link1", 29, 1),
+    ("contribution_link2", 158, 2),
+    ("contribution_link3", 349, 3),
+    ("contribution_link4", 606, 4),
+    ("contribution_link5", 874, 5),
+    ("contribution_link6", 1171, 6),
 ];

@@ -5959,25 +5959,26 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 19] = [
-    ("mass_matrix", 599),
-    ("bias", 632),
-    ("gravity", 214),
-    ("input_matrix", 0),
-    ("generalized_forces", 667),
-    ("inverse_dynamics", 667),
-    ("mass_matrix_and_rhs", 1234),
-    ("mass_matrix_bias_gravity", 1417),
-    ("coupling_matrix", 1080),
-    ("kinetic_energy", 694),
-    ("potential_energy", 87),
-    ("contribution_link1", 29),
-    ("contribution_link2", 158),
-    ("contribution_link3", 349),
-    ("contribution_link4", 606),
-    ("contribution_link5", 874),
-    ("contribution_link6", 1172),
-    ("contribution_link7", 1495),
-    ("contribution_link8", 1850),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+    ("mass_matrix", 599, 7),
+    ("bias", 632, 7),
+    ("gravity", 214, 8),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 667, 8),
+    ("inverse_dynamics", 667, 8),
+    ("mass_matrix_and_rhs", 1234, 8),
+    ("mass_matrix_bias_gravity", 1417, 8),
+    ("coupling_matrix", 1080, 8),
+    ("kinetic_energy", 694, 8),
+    ("potential_energy", 87, 8),
+    ("contribution_link1", 29, 1),
+    ("contribution_link2", 158, 2),
+    ("contribution_link3", 349, 3),
+    ("contribution_link4", 606, 4),
+    ("contribution_link5", 874, 5),
+    ("contribution_link6", 1172, 6),
+    ("contribution_link7", 1495, 7),
+    ("contribution_link8", 1850, 8),
 ];

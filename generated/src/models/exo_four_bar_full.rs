@@ -2561,28 +2561,29 @@ pub fn solve_closure<T: crate::Real>(
     )
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 22] = [
-    ("mass_matrix", 68),
-    ("bias", 262),
-    ("gravity", 42),
-    ("input_matrix", 0),
-    ("generalized_forces", 330),
-    ("inverse_dynamics", 330),
-    ("mass_matrix_and_rhs", 319),
-    ("mass_matrix_bias_gravity", 313),
-    ("coupling_matrix", 65),
-    ("kinetic_energy", 79),
-    ("potential_energy", 22),
-    ("constraint_residual", 21),
-    ("constraint_jacobian", 10),
-    ("dependent_velocities", 22),
-    ("linearisation_terms", 4050),
-    ("regressor", 364),
-    ("base_regressor", 340),
-    ("base_parameters", 15),
-    ("contribution_link1", 10),
-    ("contribution_link3", 104),
-    ("contribution_coupler", 269),
-    ("contribution_leg", 149),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
+    ("mass_matrix", 68, 4),
+    ("bias", 262, 4),
+    ("gravity", 42, 4),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 330, 4),
+    ("inverse_dynamics", 330, 4),
+    ("mass_matrix_and_rhs", 319, 4),
+    ("mass_matrix_bias_gravity", 313, 4),
+    ("coupling_matrix", 65, 4),
+    ("kinetic_energy", 79, 4),
+    ("potential_energy", 22, 4),
+    ("constraint_residual", 21, 3),
+    ("constraint_jacobian", 10, 2),
+    ("dependent_velocities", 22, 3),
+    ("linearisation_terms", 4050, 4),
+    ("regressor", 364, 4),
+    ("base_regressor", 340, 4),
+    ("base_parameters", 15, 0),
+    ("contribution_link1", 10, 1),
+    ("contribution_link3", 104, 3),
+    ("contribution_coupler", 269, 3),
+    ("contribution_leg", 149, 4),
 ];

@@ -758,24 +758,25 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 18] = [
-    ("mass_matrix", 16),
-    ("bias", 15),
-    ("gravity", 14),
-    ("input_matrix", 0),
-    ("generalized_forces", 47),
-    ("inverse_dynamics", 47),
-    ("mass_matrix_and_rhs", 44),
-    ("mass_matrix_bias_gravity", 39),
-    ("coupling_matrix", 13),
-    ("kinetic_energy", 23),
-    ("potential_energy", 10),
-    ("linearisation_terms", 61),
-    ("regressor", 38),
-    ("base_regressor", 35),
-    ("base_parameters", 4),
-    ("contribution_link1", 10),
-    ("contribution_link3", 9),
-    ("contribution_leg", 36),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
+    ("mass_matrix", 16, 1),
+    ("bias", 15, 1),
+    ("gravity", 14, 2),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 47, 2),
+    ("inverse_dynamics", 47, 2),
+    ("mass_matrix_and_rhs", 44, 2),
+    ("mass_matrix_bias_gravity", 39, 2),
+    ("coupling_matrix", 13, 2),
+    ("kinetic_energy", 23, 1),
+    ("potential_energy", 10, 2),
+    ("linearisation_terms", 61, 2),
+    ("regressor", 38, 2),
+    ("base_regressor", 35, 2),
+    ("base_parameters", 4, 0),
+    ("contribution_link1", 10, 1),
+    ("contribution_link3", 9, 1),
+    ("contribution_leg", 36, 2),
 ];

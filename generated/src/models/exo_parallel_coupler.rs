@@ -819,25 +819,26 @@ pub fn forward_dynamics<T: crate::Real>(
     }
 }
 /// The operation count of every straight-line function (additions, multiplications, divisions and
-/// sin_cos calls after common-subexpression elimination), as in each function's documentation.
-pub const OPERATION_COUNTS: [(&str, usize); 19] = [
-    ("mass_matrix", 16),
-    ("bias", 15),
-    ("gravity", 16),
-    ("input_matrix", 0),
-    ("generalized_forces", 49),
-    ("inverse_dynamics", 49),
-    ("mass_matrix_and_rhs", 46),
-    ("mass_matrix_bias_gravity", 41),
-    ("coupling_matrix", 15),
-    ("kinetic_energy", 23),
-    ("potential_energy", 12),
-    ("linearisation_terms", 63),
-    ("regressor", 41),
-    ("base_regressor", 35),
-    ("base_parameters", 10),
-    ("contribution_link1", 10),
-    ("contribution_link3", 9),
-    ("contribution_coupler", 5),
-    ("contribution_leg", 36),
+/// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
+/// many of those operations are sin_cos calls (each gives a sine and a cosine).
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+    ("mass_matrix", 16, 1),
+    ("bias", 15, 1),
+    ("gravity", 16, 2),
+    ("input_matrix", 0, 0),
+    ("generalized_forces", 49, 2),
+    ("inverse_dynamics", 49, 2),
+    ("mass_matrix_and_rhs", 46, 2),
+    ("mass_matrix_bias_gravity", 41, 2),
+    ("coupling_matrix", 15, 2),
+    ("kinetic_energy", 23, 1),
+    ("potential_energy", 12, 2),
+    ("linearisation_terms", 63, 2),
+    ("regressor", 41, 2),
+    ("base_regressor", 35, 2),
+    ("base_parameters", 10, 0),
+    ("contribution_link1", 10, 1),
+    ("contribution_link3", 9, 1),
+    ("contribution_coupler", 5, 1),
+    ("contribution_leg", 36, 2),
 ];
