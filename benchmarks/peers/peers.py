@@ -88,8 +88,16 @@ def build_pinocchio():
     return exe
 
 
+SYMENGINE_CORE_SYMPY = os.path.join(sys.prefix, "sympy-symengine-core")
+
+
 def run_sympy(n, core):
     env = dict(os.environ, USE_SYMENGINE="1" if core == "symengine" else "0")
+    if core == "symengine":
+        # The older sympy whose mechanics module still honours USE_SYMENGINE (requirements-symengine-core.txt).
+        if not os.path.isdir(os.path.join(SYMENGINE_CORE_SYMPY, "sympy")):
+            raise Failure(f"{SYMENGINE_CORE_SYMPY} is missing: delete benchmarks/peers/.venv and rerun")
+        env["PYTHONPATH"] = os.pathsep.join([SYMENGINE_CORE_SYMPY] + [x for x in [env.get("PYTHONPATH")] if x])
     out = run([PY, os.path.join(HERE, "sympy_chain.py"), str(n), BUILD, core], f"sympy ({core} core), N={n}", env=env)
     log("  " + out.strip())
     fn = f"sympy_chain{n}" if core == "sympy" else f"sympy_symengine_chain{n}"
@@ -139,7 +147,10 @@ def cargo(args, what):
 
 
 def ours_ns():
-    """{(model, function): (ns, ops)} from `benchmarks -- ns`."""
+    """{(model, function): {"ns", "ops", "ops_raw", "sin_cos"}} from `benchmarks -- ns`, whose lines are
+    model, function, ns per call, operations and (optionally) sin_cos calls. Its operations count a sin_cos call
+    (a sine and a cosine of one angle) once; under the rule here a sine and a cosine are one each, so "ops" adds
+    the sin_cos calls back when the fifth column is there."""
     out = cargo(["ns"], "ours (cargo run -p benchmarks -- ns)")
     rows = {}
     for line in out.splitlines():
@@ -147,9 +158,12 @@ def ours_ns():
         if len(parts) < 4:
             continue
         try:
-            rows[(parts[0], parts[1])] = (float(parts[2]), int(float(parts[3])))
+            ns, ops = float(parts[2]), int(float(parts[3]))
+            sin_cos = int(float(parts[4])) if len(parts) > 4 else None
         except ValueError:
             continue  # a header or a note
+        rows[(parts[0], parts[1])] = {"ns": ns, "ops_raw": ops, "sin_cos": sin_cos,
+                                      "ops": ops + (sin_cos or 0)}
     return rows
 
 
@@ -227,8 +241,10 @@ def main():
     import sympy
     import symengine
     import importlib.metadata as md
-    versions = {"sympy": sympy.__version__, "symengine": symengine.__version__, "casadi": casadi.__version__,
-                "pin": md.version("pin"), "python": platform.python_version(),
+    se_dists = list(md.distributions(name="sympy", path=[SYMENGINE_CORE_SYMPY]))
+    se_sympy = se_dists[0].version if se_dists else "?"
+    versions = {"sympy": sympy.__version__, "sympy_symengine_core": se_sympy, "symengine": symengine.__version__,
+                "casadi": casadi.__version__, "pin": md.version("pin"), "python": platform.python_version(),
                 "gcc": subprocess.run(["gcc", "-dumpfullversion"], capture_output=True, text=True).stdout.strip()}
 
     have_ours = ours_cmd() is not None and not a.skip_ours
@@ -262,8 +278,9 @@ def main():
             if have_ours:
                 key = (f"chain_{n}", "mass_matrix+bias+gravity")
                 if key in ours_rows:
-                    r["ours"] = {"ns": ours_rows[key][0], "ops": ours_rows[key][1]}
+                    r["ours"] = dict(ours_rows[key])
                     r["ours"].update(ours_eval(n))
+                    r["ours_all"] = {f: v for (m, f), v in ours_rows.items() if m == f"chain_{n}"}
                 else:
                     log(f"  ours: chain_{n} not in the output of `benchmarks -- ns`")
                     r["ours_missing"] = True
@@ -302,8 +319,9 @@ def main():
 
     # The table.
     head = ["N", "ours ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns", "ours/CasADi", "ours/Pinocchio",
-            "ours/sympy", "ops ours", "ops sympy", "ops CasADi", "sympy derive s (sympy core)",
-            "sympy derive s (symengine core)", "sympy CSE s", "CasADi graph+codegen s"]
+            "ours/sympy", "ops ours", "ops sympy", "ops CasADi", f"sympy derive s (sympy {versions['sympy']}, sympy core)",
+            f"sympy derive s (sympy {versions['sympy_symengine_core']}, symengine core)", "sympy CSE s",
+            "CasADi graph+codegen s"]
     rows = []
     for n, r in results.items():
         ours = r.get("ours", {}).get("ns")
@@ -332,6 +350,15 @@ def main():
             notes.append(f"N={n}: the symengine-core result, converted to sympy and CSE'd ({fmt_s(s['cse_s'])} s), "
                          f"has {s['ops']['total']} ops and runs in {fmt_ns(r['c']['sympy_symengine']['ns'])} ns "
                          "as C.")
+        combined = r.get("ours_all", {}).get("mass_matrix_bias_gravity")
+        if combined:
+            notes.append(f"N={n}: ours' single function mass_matrix_bias_gravity (M, h and g with shared "
+                         f"subexpressions, like the peers' one function): {fmt_ns(combined['ns'])} ns, "
+                         f"{combined['ops']} ops; ours/CasADi {fmt_ratio(combined['ns'], r['c']['casadi']['ns'])}, "
+                         f"ours/Pinocchio {fmt_ratio(combined['ns'], r['pinocchio']['ns'])}.")
+        if "ours" in r and r["ours"].get("sin_cos") is None:
+            notes.append(f"N={n}: `benchmarks -- ns` gave no sin_cos column, so ours' ops count each sin_cos "
+                         "call once instead of twice.")
         if r.get("ours_missing"):
             notes.append(f"N={n}: ours has no chain_{n} (not in the output of `benchmarks -- ns`).")
         if "sympy_symengine_error" in r:
@@ -347,7 +374,8 @@ def main():
         "",
         f"Machine: {cpu_name()}, {os.cpu_count()} cores. ns per call: median of {a.repeats} timed loops of about "
         "0.2 s each at the test state. C and C++ built with gcc/g++ " + versions["gcc"] + " " + " ".join(CFLAGS)
-        + f". sympy {versions['sympy']}, symengine {versions['symengine']}, casadi {versions['casadi']}, "
+        + f". sympy {versions['sympy']} (sympy core) and {versions['sympy_symengine_core']} with symengine "
+        f"{versions['symengine']} (symengine core), casadi {versions['casadi']}, "
         f"pin (Pinocchio) {versions['pin']}, Python {versions['python']}. Load average (1 min) "
         f"{load_start:.2f} at the start, {os.getloadavg()[0]:.2f} at the end.",
         "",

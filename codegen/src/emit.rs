@@ -145,8 +145,13 @@ pub struct Body {
 /// Turns expressions into a straight-line body with common subexpressions bound once. The closure's
 /// auxiliary symbols are replaced by their (collected) definitions, which the CSE then computes once.
 pub fn straight_line(model: &Model, closure: &Closure, outputs: &[Expr]) -> Body {
+    program_body(model, &expanded_program(closure, outputs))
+}
+
+/// The program of expanded outputs: collected, with the closure's intermediates substituted.
+pub fn expanded_program(closure: &Closure, outputs: &[Expr]) -> Program {
     let collected: Vec<Expr> = outputs.iter().map(|e| closure.expand_aux(&collect(e), &collect)).collect();
-    program_body(model, &Program::new(&collected))
+    Program::new(&collected)
 }
 
 /// Turns a program into a straight-line body: every live node used more than once is bound to a temporary.
@@ -360,6 +365,8 @@ pub enum Form {
     Structured,
     /// Cᵀ f and Cᵀ diag(m, I) C regrouped joint by joint over a tree (composite bodies), for tree-form models.
     Recursive,
+    /// B τ − h − g assembled from the closed forms of h, g and B in one program (`mass_matrix_and_rhs`).
+    ExpandedParts,
 }
 
 impl Form {
@@ -368,6 +375,7 @@ impl Form {
             Form::Expanded => "expanded",
             Form::Structured => "structured",
             Form::Recursive => "recursive",
+            Form::ExpandedParts => "expanded M, h, g",
         }
     }
 }
@@ -487,17 +495,8 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
 
     let empty_closure = Closure::default();
     let closure = expanded.map(|d| &d.closure).unwrap_or(&empty_closure);
-    let emit_either = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, tree_nodes: Option<Vec<usize>>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let mut built: Vec<(Body, Form)> = Vec::new();
-        if let Some(o) = outputs {
-            built.push((straight_line(model, closure, &o), Form::Expanded));
-        }
-        if let (Some(s), Some(o)) = (structured, nodes) {
-            built.push((program_body(model, &s.program(&o)), Form::Structured));
-        }
-        if let (Some(s), Some(o)) = (structured, tree_nodes) {
-            built.push((program_body(model, &s.program(&o)), Form::Recursive));
-        }
+    let emit_choice = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, candidates: Vec<(Form, Program)>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        let mut built: Vec<(Body, Form)> = candidates.iter().map(|(f, p)| (program_body(model, p), *f)).collect();
         // The cheapest form wins; on a tie the earlier one (the closed form first).
         let Some(best) = (0..built.len()).min_by_key(|&i| (built[i].0.cost.total(), i)) else { return };
         let alternatives: Vec<(Form, Cost)> = built.iter().enumerate().filter(|(i, _)| *i != best).map(|(_, (b, f))| (*f, b.cost)).collect();
@@ -521,6 +520,22 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
             pub fn #id<T: crate::Real>(#args) -> #ret { #binds #lets #result }
         });
         functions.borrow_mut().push(Function { name: name.to_string(), cost: body.cost, form, alternatives });
+    };
+    let candidates = |outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, tree_nodes: Option<Vec<usize>>| {
+        let mut c: Vec<(Form, Program)> = Vec::new();
+        if let Some(o) = outputs {
+            c.push((Form::Expanded, expanded_program(closure, &o)));
+        }
+        if let (Some(s), Some(o)) = (structured, nodes) {
+            c.push((Form::Structured, s.program(&o)));
+        }
+        if let (Some(s), Some(o)) = (structured, tree_nodes) {
+            c.push((Form::Recursive, s.program(&o)));
+        }
+        c
+    };
+    let emit_either = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Option<Vec<Expr>>, nodes: Option<Vec<usize>>, tree_nodes: Option<Vec<usize>>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
+        emit_choice(name, doc, args, ret, candidates(outputs, nodes, tree_nodes), wrap);
     };
     let emit = |name: &str, doc: &str, args: TokenStream, ret: TokenStream, outputs: Vec<Expr>, wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
         emit_either(name, doc, args, ret, Some(outputs), None, None, wrap);
@@ -574,10 +589,33 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
         both
     });
     let nn = n * n;
-    emit_either("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
-        quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)), both,
-        st(&|s| s.mass_matrix.iter().chain(&s.rhs).copied().collect()),
-        tr(&|t| t.mass_matrix.iter().chain(&t.rhs).copied().collect()),
+    let mut rhs_candidates = candidates(both, st(&|s| s.mass_matrix.iter().chain(&s.rhs).copied().collect()),
+        tr(&|t| t.mass_matrix.iter().chain(&t.rhs).copied().collect()));
+    // The closed forms also as pieces: M, h, g and B in one program, then B τ − h − g from their nodes, which
+    // keeps the common factors of h and g that one expanded sum would spread out.
+    if let Some(e) = eqs {
+        let mut parts = flat(&e.mass_matrix);
+        parts.extend(e.bias.iter().cloned());
+        parts.extend(e.gravity.iter().cloned());
+        parts.extend(flat(&e.input_matrix));
+        let mut p = expanded_program(closure, &parts);
+        let nodes = p.outputs.clone();
+        let mut outs: Vec<usize> = nodes[..nn].to_vec();
+        for i in 0..n {
+            let mut acc = p.num(Rational::ZERO);
+            for j in 0..nu {
+                let tau_j = p.expr(&Expr::sym(Sym::Input(j)));
+                let b_ij = nodes[nn + 2 * n + i * nu + j];
+                let t = p.mul(b_ij, tau_j);
+                acc = p.add(acc, t);
+            }
+            let t = p.sub(acc, nodes[nn + i]);
+            outs.push(p.sub(t, nodes[nn + n + i]));
+        }
+        rhs_candidates.push((Form::ExpandedParts, p.with_outputs(outs)));
+    }
+    emit_choice("mass_matrix_and_rhs", "The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.",
+        quote!(#q_arg, #qd_arg, #tau_arg), quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)), rhs_candidates,
         &move |o: Vec<TokenStream>| {
             let m = storage(&o[..nn], n, n);
             let r = storage(&o[nn..], n, 1);

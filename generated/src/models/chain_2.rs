@@ -247,7 +247,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (172 with the structured form, 74 with the recursive form).
+/// Cost: 18 additions, 33 multiplications, 0 divisions, 2 sin_cos calls (53 operations). Built from the expanded M, h, g form (63 with the expanded form, 172 with the structured form, 74 with the recursive form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -260,32 +260,31 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[tau1, tau2]] = tau.data.0;
     let t0 = p.l1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t1 = p.m2 * (p.l2 * p.l2);
-    let t2 = t1 + p.izz2 - p.iyy2;
+    let t1 = c_q2 * p.m2;
+    let t2 = p.m2 * (p.l2 * p.l2);
+    let t3 = t2 + p.izz2 - p.iyy2;
+    let t4 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t3 = s_q2 * c_q2;
-    let t4 = dq1 * dq1;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
                     p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
-                        + T::lit(4.0) * (c_q2 * p.m2 * p.l1 * p.l2) + c_q2 * c_q2 * t2,
+                        + T::lit(4.0) * (t1 * p.l1 * p.l2) + c_q2 * c_q2 * t3,
                     T::lit(0.0),
                 ],
-                [T::lit(0.0), t1 + p.ixx2],
+                [T::lit(0.0), t2 + p.ixx2],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2)
-                        + T::lit(2.0) * (t3 * dq1 * dq2 * t2)
-                        - s_q1 * p.l1 * p.g * (p.m1 + T::lit(2.0) * p.m2)
-                        - s_q1 * c_q2 * p.m2 * p.l2 * p.g,
-                    tau2 + t3 * t4 * (p.iyy2 - t1 - p.izz2)
-                        - s_q2 * c_q1 * p.m2 * p.l2 * p.g
-                        - T::lit(2.0) * (s_q2 * p.m2 * p.l1 * p.l2 * t4),
+                    tau1
+                        + (-T::lit(2.0))
+                            * (s_q2 * dq1 * dq2 * (c_q2 * (p.iyy2 - t2 - p.izz2) - t4))
+                        - s_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + t1 * p.l2),
+                    tau2 - s_q2 * (dq1 * dq1) * (t4 + c_q2 * t3)
+                        - s_q2 * c_q1 * p.m2 * p.l2 * p.g,
                 ],
             ]),
         ),
@@ -774,7 +773,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("input_matrix", 0, 0),
     ("generalized_forces", 65, 2),
     ("inverse_dynamics", 65, 2),
-    ("mass_matrix_and_rhs", 63, 2),
+    ("mass_matrix_and_rhs", 53, 2),
     ("mass_matrix_bias_gravity", 49, 2),
     ("coupling_matrix", 13, 2),
     ("kinetic_energy", 29, 1),

@@ -554,7 +554,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 957 with the structured form).
+/// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 957 with the structured form, 1394 with the expanded M, h, g form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,

@@ -410,7 +410,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 36 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (167 operations). Built from the expanded form.
+/// Cost: 36 additions, 121 multiplications, 4 divisions, 4 sin_cos calls (165 operations). Built from the expanded M, h, g form (167 with the expanded form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -421,62 +421,61 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
-    let t0 = p.l1 * p.l1;
-    let t1 = T::lit(1.0) / p.l3;
+    let t0 = T::lit(1.0) / p.l3;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
-    let t3 = T::lit(1.0) / t2;
+    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = T::lit(1.0) / t1;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let t6 = p.l1 * t1 * t3 * t5;
-    let t7 = t6 * t6;
-    let t8 = p.l3 * p.l3;
-    let t9 = p.m3 * t8 + p.i3 + p.i4y;
+    let t3 = s_q2 * c_q1;
+    let t4 = s_q1 * c_q2 - t3;
+    let t5 = p.l1 * t0 * t2 * t4;
+    let t6 = t5 * t5;
+    let t7 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t10 = c_q4 * c_q4;
-    let t11 = p.m4 * (p.l4 * p.l4);
-    let t12 = t11 + p.i4z - p.i4y;
-    let t13 = s_q1 * c_q3;
-    let t14 = s_q3 * c_q1;
-    let t15 = t14 - t13;
-    let t16 = T::lit(1.0) / t8;
-    let t17 = dq1 * dq1;
-    let t18 = T::lit(1.0) / (t2 * t2);
-    let t19 = s_q1 * s_q2;
-    let t20 = c_q1 * c_q2;
-    let t21 = T::lit(1.0) / p.l2;
-    let t22 = t14 * p.l1;
-    let t23 = t19 * s_q3 * c_q2 * p.l1;
-    let t24 = c_q2 * c_q2;
-    let t25 = t13 * t24 * p.l1;
-    let t26 = t4 * c_q2 * c_q3 * p.l1;
-    let t27 = t14 * t24 * p.l1;
-    let t28 = t19 + t20 + t22 * t1 * t18 * t5 + t23 * t21 * t18 * t15
-        + t25 * t21 * t18 * t15 + t27 * t21 * t18 * t15 + t26 * t1 * t18 * t5
-        - t19 * p.l1 * t21 * t3 * t15 - t20 * p.l1 * t21 * t3 * t15
-        - t22 * t21 * t18 * t15 - t26 * t21 * t18 * t15 - t23 * t1 * t18 * t5
-        - t25 * t1 * t18 * t5 - t27 * t1 * t18 * t5;
-    let t29 = s_q4 * c_q4;
-    let t30 = p.i4y - t11 - p.i4z;
+    let t8 = c_q4 * c_q4;
+    let t9 = p.m4 * (p.l4 * p.l4);
+    let t10 = t9 + p.i4z - p.i4y;
+    let t11 = dq1 * p.l1 * t0 * t2;
+    let t12 = s_q1 * s_q2;
+    let t13 = c_q1 * c_q2;
+    let t14 = T::lit(1.0) / p.l2;
+    let t15 = s_q1 * c_q3;
+    let t16 = s_q3 * c_q1;
+    let t17 = t16 - t15;
+    let t18 = t16 * p.l1;
+    let t19 = T::lit(1.0) / (t1 * t1);
+    let t20 = t12 * s_q3 * c_q2 * p.l1;
+    let t21 = c_q2 * c_q2;
+    let t22 = t15 * t21 * p.l1;
+    let t23 = t3 * c_q2 * c_q3 * p.l1;
+    let t24 = t16 * t21 * p.l1;
+    let t25 = t12 + t13 + t18 * t0 * t19 * t4 + t20 * t14 * t19 * t17
+        + t22 * t14 * t19 * t17 + t24 * t14 * t19 * t17 + t23 * t0 * t19 * t4
+        - t12 * p.l1 * t14 * t2 * t17 - t13 * p.l1 * t14 * t2 * t17
+        - t18 * t14 * t19 * t17 - t23 * t14 * t19 * t17 - t20 * t0 * t19 * t4
+        - t22 * t0 * t19 * t4 - t24 * t0 * t19 * t4;
+    let t26 = s_q4 * c_q4;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + t7 * t9 + t10 * t7 * t12, T::lit(0.0)],
-                [T::lit(0.0), t11 + p.i4x],
+                [p.m1 * (p.l1 * p.l1) + p.i1 + t6 * t7 + t8 * t6 * t10, T::lit(0.0)],
+                [T::lit(0.0), t9 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + T::lit(2.0) * (t29 * dq1 * dq4 * t7 * t12)
-                        + t10 * t0 * t16 * t17 * t18 * t30 * t28 * t5
-                        - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t3 * t15
-                        - c_q3 * p.l1 * p.g * t3 * (p.m3 + T::lit(2.0) * p.m2) * t5
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t5
-                        - t0 * t16 * t17 * t18 * t9 * t28 * t5,
-                    tau4 + t29 * t17 * t7 * t30 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    tau1
+                        - t11 * t4
+                            * (t11 * t7 * t25 + t8 * dq1 * p.l1 * t0 * t2 * t10 * t25
+                                + T::lit(2.0)
+                                    * (t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4))
+                        - p.g
+                            * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t2 * t17
+                                + c_q3 * p.l1 * t2 * (p.m3 + T::lit(2.0) * p.m2) * t4
+                                + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2 * t4),
+                    tau4 - t26 * (dq1 * dq1) * t6 * t10 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -1654,7 +1653,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("input_matrix", 0, 0),
     ("generalized_forces", 171, 4),
     ("inverse_dynamics", 171, 4),
-    ("mass_matrix_and_rhs", 167, 4),
+    ("mass_matrix_and_rhs", 165, 4),
     ("mass_matrix_bias_gravity", 161, 4),
     ("coupling_matrix", 65, 4),
     ("kinetic_energy", 42, 4),

@@ -538,7 +538,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 63 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (319 operations). Built from the expanded form.
+/// Cost: 63 additions, 244 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded M, h, g form (319 with the expanded form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -573,14 +573,14 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t18 = t17 * t17;
     let t19 = p.l3 * p.l3;
     let t20 = p.m3 * t19 + p.i3 + T::lit(4.0) * (p.m2 * t19) + p.i4y;
-    let t21 = s_q2 * s_q3 * p.m2 * t0;
+    let t21 = s_q2 * s_q3;
     let t22 = T::lit(1.0) / (t4 * t4);
-    let t23 = c_q2 * c_q3 * p.m2 * t0;
+    let t23 = c_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t24 = c_q4 * c_q4;
     let t25 = p.m4 * (p.l4 * p.l4);
     let t26 = t25 + p.i4z - p.i4y;
-    let t27 = dq1 * dq1;
+    let t27 = dq1 * t0;
     let t28 = s_q1 * s_q3;
     let t29 = c_q1 * c_q3;
     let t30 = t15 * p.l1;
@@ -609,19 +609,19 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         - t31 * p.l1 * t1 * t5 * t8 - t40 * p.l1 * t1 * t5 * t8 - t41 * t1 * t22 * t8
         - t45 * t1 * t22 * t8 - t42 * t13 * t22 * t16 - t44 * t13 * t22 * t16
         - t46 * t13 * t22 * t16;
-    let t48 = s_q4 * c_q4;
-    let t49 = t21 * t27 * t22;
-    let t50 = t23 * t27 * t22;
-    let t51 = p.i4y - t25 - p.i4z;
-    let t52 = t2 * p.l1 * p.m2;
-    let t53 = t3 * p.l1 * p.m2;
+    let t48 = t21 * dq1 * p.m2 * t0 * t22;
+    let t49 = t23 * dq1 * p.m2 * t0 * t22;
+    let t50 = s_q4 * c_q4;
+    let t51 = t2 * dq1 * p.l1 * p.m2;
+    let t52 = t3 * dq1 * p.l1 * p.m2;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
                     p.m1 * t0 + p.i1 + t10 * t12 + t18 * t20
-                        + T::lit(4.0) * (t21 * t22 * t8 * t16)
-                        + T::lit(4.0) * (t23 * t22 * t8 * t16) + t24 * t18 * t26,
+                        + T::lit(4.0) * (t21 * p.m2 * t0 * t22 * t8 * t16)
+                        + T::lit(4.0) * (t23 * p.m2 * t0 * t22 * t8 * t16)
+                        + t24 * t18 * t26,
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t25 + p.i4x],
@@ -630,21 +630,26 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + T::lit(2.0) * (t48 * dq1 * dq4 * t18 * t26)
-                        + t24 * t0 * t39 * t27 * t22 * t51 * t47 * t16
-                        + T::lit(2.0) * (t53 * p.l3 * t27 * t18 * t5 * t8)
-                        + T::lit(2.0) * (t52 * p.l2 * t27 * t10 * t5 * t16)
-                        - c_q1 * p.m1 * p.l1 * p.g - c_q2 * p.l1 * p.m2 * p.g * t5 * t8
-                        - c_q3 * p.l1 * p.g * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t13 * t5 * t16
-                        - t0 * (T::lit(1.0) / t11) * t27 * t22 * t38 * t8 * t12
-                        - t0 * t39 * t27 * t22 * t20 * t47 * t16
-                        - T::lit(2.0) * (t49 * t8 * t47) - T::lit(2.0) * (t50 * t8 * t47)
-                        - T::lit(2.0) * (t49 * t38 * t16)
-                        - T::lit(2.0) * (t50 * t38 * t16)
-                        - T::lit(2.0) * (t52 * p.l3 * t27 * t18 * t5 * t8)
-                        - T::lit(2.0) * (t53 * p.l2 * t27 * t10 * t5 * t16),
-                    tau4 + t48 * t27 * t18 * t51 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    tau1
+                        - dq1
+                            * (t27 * (T::lit(1.0) / t11) * t22 * t38 * t8 * t12
+                                + t27 * t39 * t22 * t20 * t47 * t16
+                                + T::lit(2.0) * (t48 * t8 * t47)
+                                + T::lit(2.0) * (t49 * t8 * t47)
+                                + T::lit(2.0) * (t48 * t38 * t16)
+                                + T::lit(2.0) * (t49 * t38 * t16)
+                                + t24 * dq1 * t0 * t39 * t22 * t26 * t47 * t16
+                                + T::lit(2.0) * (t50 * dq4 * t18 * (p.i4y - t25 - p.i4z))
+                                + T::lit(2.0) * (t51 * p.l3 * t18 * t5 * t8)
+                                + T::lit(2.0) * (t52 * p.l2 * t10 * t5 * t16)
+                                - T::lit(2.0) * (t52 * p.l3 * t18 * t5 * t8)
+                                - T::lit(2.0) * (t51 * p.l2 * t10 * t5 * t16))
+                        - p.g
+                            * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t5 * t8
+                                + c_q3 * p.l1 * t5 * (p.m3 + T::lit(2.0) * p.m2) * t16
+                                + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t13 * t5 * t16),
+                    tau4 - t50 * (dq1 * dq1) * t18 * t26
+                        - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -2570,7 +2575,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("input_matrix", 0, 0),
     ("generalized_forces", 330, 4),
     ("inverse_dynamics", 330, 4),
-    ("mass_matrix_and_rhs", 319, 4),
+    ("mass_matrix_and_rhs", 317, 4),
     ("mass_matrix_bias_gravity", 313, 4),
     ("coupling_matrix", 65, 4),
     ("kinetic_energy", 79, 4),

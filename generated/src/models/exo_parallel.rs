@@ -262,7 +262,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 16 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the expanded form (179 with the structured form).
+/// Cost: 16 additions, 25 multiplications, 0 divisions, 2 sin_cos calls (43 operations). Built from the expanded M, h, g form (44 with the expanded form, 179 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -277,8 +277,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q4 * c_q4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -292,11 +292,10 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + T::lit(2.0) * (t3 * dq1 * dq4 * t2)
-                        - c_q1 * p.l1 * p.g * (p.m1 + p.m3)
-                        - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
-                    tau4 + t3 * (dq1 * dq1) * (p.i4y - t1 - p.i4z)
-                        - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                    tau1 + (-T::lit(2.0)) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z))
+                        - p.g
+                            * (c_q1 * p.l1 * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4),
+                    tau4 - t3 * (dq1 * dq1) * t2 - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -767,7 +766,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("input_matrix", 0, 0),
     ("generalized_forces", 47, 2),
     ("inverse_dynamics", 47, 2),
-    ("mass_matrix_and_rhs", 44, 2),
+    ("mass_matrix_and_rhs", 43, 2),
     ("mass_matrix_bias_gravity", 39, 2),
     ("coupling_matrix", 13, 2),
     ("kinetic_energy", 23, 1),

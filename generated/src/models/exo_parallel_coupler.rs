@@ -270,7 +270,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 17 additions, 27 multiplications, 0 divisions, 2 sin_cos calls (46 operations). Built from the expanded form (183 with the structured form).
+/// Cost: 17 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built from the expanded M, h, g form (46 with the expanded form, 183 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -285,8 +285,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q4 * c_q4;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -300,11 +300,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + T::lit(2.0) * (t3 * dq1 * dq4 * t2)
-                        - c_q1 * p.l1 * p.g * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
-                        - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
-                    tau4 + t3 * (dq1 * dq1) * (p.i4y - t1 - p.i4z)
-                        - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                    tau1 + (-T::lit(2.0)) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z))
+                        - p.g
+                            * (c_q1 * p.l1 * (p.m1 + p.m3 + T::lit(2.0) * p.m2)
+                                + s_q1 * c_q4 * p.m4 * p.l4),
+                    tau4 - t3 * (dq1 * dq1) * t2 - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
                 ],
             ]),
         ),
@@ -828,7 +828,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("input_matrix", 0, 0),
     ("generalized_forces", 49, 2),
     ("inverse_dynamics", 49, 2),
-    ("mass_matrix_and_rhs", 46, 2),
+    ("mass_matrix_and_rhs", 45, 2),
     ("mass_matrix_bias_gravity", 41, 2),
     ("coupling_matrix", 15, 2),
     ("kinetic_energy", 23, 1),
