@@ -254,12 +254,12 @@ def main():
         pin_exe = build_pinocchio()
         ours_rows = {}
         if have_ours:
-            log("ours: cargo run --release -p benchmarks -- ns ...")
+            log(f"ours: {' '.join(ours_cmd())} ns ...")
             ours_rows = ours_ns()
         else:
             log("ours: not built" + (" (--skip-ours)" if a.skip_ours else " (benchmarks/Cargo.toml does not exist)"))
         for n in sizes:
-            log(f"N = {n}")
+            log(f"N = {n} (at {(time.perf_counter() - t_start) / 60:.1f} min)")
             r = {"n": n}
             sympy_fns = []
             if n <= a.sympy_max_n:
@@ -284,6 +284,7 @@ def main():
                 else:
                     log(f"  ours: chain_{n} not in the output of `benchmarks -- ns`")
                     r["ours_missing"] = True
+            r["elapsed_s"] = time.perf_counter() - t_start
             results[n] = r
     except Failure as e:
         sys.exit(f"\nbenchmarks/peers: {e}")

@@ -298,7 +298,8 @@ fn cholesky_solve(n: usize) -> TokenStream {
         });
         out.extend(quote! {
             let #dj = #mjj #(#squares)*;
-            if !(#dj > T::zero()) {
+            // A NaN pivot compares as unordered and is rejected too.
+            if #dj.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
                 return Err(crate::DynamicsError::NotPositiveDefinite);
             }
             let #ij = T::lit(1.0) / #dj;
@@ -316,8 +317,8 @@ fn cholesky_solve(n: usize) -> TokenStream {
         }
     }
     // L z = b, y = D⁻¹ z, then Lᵀ x = y.
-    for i in 0..n {
-        let (b, z, y, ii) = (&rhs_names[i], format_ident!("z_{i}"), format_ident!("y_{i}"), inv(i));
+    for (i, b) in rhs_names.iter().enumerate() {
+        let (z, y, ii) = (format_ident!("z_{i}"), format_ident!("y_{i}"), inv(i));
         let terms = (0..i).map(|k| {
             let (a, zk) = (l(i, k), format_ident!("z_{k}"));
             quote!(- #a * #zk)

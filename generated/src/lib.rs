@@ -69,7 +69,7 @@ pub(crate) fn solve_spd_columns<T: Real, const N: usize, const C: usize>(
         for k in 0..j {
             d -= f[(j, k)] * f[(j, k)] * f[(k, k)];
         }
-        if !(d > T::zero()) {
+        if d.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
             return Err(DynamicsError::NotPositiveDefinite);
         }
         f[(j, j)] = d;
@@ -184,17 +184,16 @@ pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: 
 /// are under half a unit in the last place. Larger or non-finite arguments go to libm.
 #[inline]
 fn sincos_f64(x: f64) -> (f64, f64) {
-    const TWO_OVER_PI: f64 = 0.636_619_772_367_581_4;
     // π/2 = P1 + P2 + P3, each part with trailing zero bits so that k·P1 and k·P2 are exact for |k| < 2^20.
     const P1: f64 = 1.570_796_326_734_125_6;
     const P2: f64 = 6.077_100_506_303_966e-11;
     const P3: f64 = 2.022_266_248_795_950_6e-21;
     // Adding and subtracting 1.5·2^52 rounds to the nearest integer without a library call.
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    if !(x.abs() < 1.0e6) {
+    if x.is_nan() || x.abs() >= 1.0e6 {
         return libm::sincos(x);
     }
-    let k = (x * TWO_OVER_PI + ROUND) - ROUND;
+    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
     let r = ((x - k * P1) - k * P2) - k * P3;
     let r2 = r * r;
     // sin r = r (1 − r²/3! + r⁴/5! − …), cos r = 1 − r²/2! + r⁴/4! − …, by Horner's rule in r².

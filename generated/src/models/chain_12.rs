@@ -12773,7 +12773,7 @@ pub fn forward_dynamics<T: crate::Real>(
     m_7_11, m_8_11, m_9_11, m_10_11, m_11_11]] = m.data.0;
     let [[b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7, b_8, b_9, b_10, b_11]] = rhs.data.0;
     let d_0 = m_0_0;
-    if !(d_0 > T::zero()) {
+    if d_0.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_0 = T::lit(1.0) / d_0;
@@ -12800,7 +12800,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_11_0 = m_0_11;
     let l_11_0 = w_11_0 * inv_0;
     let d_1 = m_1_1 - l_1_0 * w_1_0;
-    if !(d_1 > T::zero()) {
+    if d_1.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_1 = T::lit(1.0) / d_1;
@@ -12825,7 +12825,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_11_1 = m_1_11 - w_11_0 * l_1_0;
     let l_11_1 = w_11_1 * inv_1;
     let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
-    if !(d_2 > T::zero()) {
+    if d_2.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_2 = T::lit(1.0) / d_2;
@@ -12848,7 +12848,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_11_2 = m_2_11 - w_11_0 * l_2_0 - w_11_1 * l_2_1;
     let l_11_2 = w_11_2 * inv_2;
     let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
-    if !(d_3 > T::zero()) {
+    if d_3.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_3 = T::lit(1.0) / d_3;
@@ -12869,7 +12869,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_11_3 = m_3_11 - w_11_0 * l_3_0 - w_11_1 * l_3_1 - w_11_2 * l_3_2;
     let l_11_3 = w_11_3 * inv_3;
     let d_4 = m_4_4 - l_4_0 * w_4_0 - l_4_1 * w_4_1 - l_4_2 * w_4_2 - l_4_3 * w_4_3;
-    if !(d_4 > T::zero()) {
+    if d_4.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_4 = T::lit(1.0) / d_4;
@@ -12891,7 +12891,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_11_4 = w_11_4 * inv_4;
     let d_5 = m_5_5 - l_5_0 * w_5_0 - l_5_1 * w_5_1 - l_5_2 * w_5_2 - l_5_3 * w_5_3
         - l_5_4 * w_5_4;
-    if !(d_5 > T::zero()) {
+    if d_5.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_5 = T::lit(1.0) / d_5;
@@ -12915,7 +12915,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_11_5 = w_11_5 * inv_5;
     let d_6 = m_6_6 - l_6_0 * w_6_0 - l_6_1 * w_6_1 - l_6_2 * w_6_2 - l_6_3 * w_6_3
         - l_6_4 * w_6_4 - l_6_5 * w_6_5;
-    if !(d_6 > T::zero()) {
+    if d_6.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_6 = T::lit(1.0) / d_6;
@@ -12936,7 +12936,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_11_6 = w_11_6 * inv_6;
     let d_7 = m_7_7 - l_7_0 * w_7_0 - l_7_1 * w_7_1 - l_7_2 * w_7_2 - l_7_3 * w_7_3
         - l_7_4 * w_7_4 - l_7_5 * w_7_5 - l_7_6 * w_7_6;
-    if !(d_7 > T::zero()) {
+    if d_7.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_7 = T::lit(1.0) / d_7;
@@ -12954,7 +12954,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_11_7 = w_11_7 * inv_7;
     let d_8 = m_8_8 - l_8_0 * w_8_0 - l_8_1 * w_8_1 - l_8_2 * w_8_2 - l_8_3 * w_8_3
         - l_8_4 * w_8_4 - l_8_5 * w_8_5 - l_8_6 * w_8_6 - l_8_7 * w_8_7;
-    if !(d_8 > T::zero()) {
+    if d_8.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_8 = T::lit(1.0) / d_8;
@@ -12971,7 +12971,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_11_8 = w_11_8 * inv_8;
     let d_9 = m_9_9 - l_9_0 * w_9_0 - l_9_1 * w_9_1 - l_9_2 * w_9_2 - l_9_3 * w_9_3
         - l_9_4 * w_9_4 - l_9_5 * w_9_5 - l_9_6 * w_9_6 - l_9_7 * w_9_7 - l_9_8 * w_9_8;
-    if !(d_9 > T::zero()) {
+    if d_9.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_9 = T::lit(1.0) / d_9;
@@ -12986,7 +12986,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let d_10 = m_10_10 - l_10_0 * w_10_0 - l_10_1 * w_10_1 - l_10_2 * w_10_2
         - l_10_3 * w_10_3 - l_10_4 * w_10_4 - l_10_5 * w_10_5 - l_10_6 * w_10_6
         - l_10_7 * w_10_7 - l_10_8 * w_10_8 - l_10_9 * w_10_9;
-    if !(d_10 > T::zero()) {
+    if d_10.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_10 = T::lit(1.0) / d_10;
@@ -12997,7 +12997,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let d_11 = m_11_11 - l_11_0 * w_11_0 - l_11_1 * w_11_1 - l_11_2 * w_11_2
         - l_11_3 * w_11_3 - l_11_4 * w_11_4 - l_11_5 * w_11_5 - l_11_6 * w_11_6
         - l_11_7 * w_11_7 - l_11_8 * w_11_8 - l_11_9 * w_11_9 - l_11_10 * w_11_10;
-    if !(d_11 > T::zero()) {
+    if d_11.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_11 = T::lit(1.0) / d_11;

@@ -4266,7 +4266,7 @@ pub fn forward_dynamics<T: crate::Real>(
     m_2_3, m_3_3]] = m.data.0;
     let [[b_0, b_1, b_2, b_3]] = rhs.data.0;
     let d_0 = m_0_0;
-    if !(d_0 > T::zero()) {
+    if d_0.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_0 = T::lit(1.0) / d_0;
@@ -4277,7 +4277,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_3_0 = m_0_3;
     let l_3_0 = w_3_0 * inv_0;
     let d_1 = m_1_1 - l_1_0 * w_1_0;
-    if !(d_1 > T::zero()) {
+    if d_1.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_1 = T::lit(1.0) / d_1;
@@ -4286,14 +4286,14 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_3_1 = m_1_3 - w_3_0 * l_1_0;
     let l_3_1 = w_3_1 * inv_1;
     let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
-    if !(d_2 > T::zero()) {
+    if d_2.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_2 = T::lit(1.0) / d_2;
     let w_3_2 = m_2_3 - w_3_0 * l_2_0 - w_3_1 * l_2_1;
     let l_3_2 = w_3_2 * inv_2;
     let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
-    if !(d_3 > T::zero()) {
+    if d_3.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_3 = T::lit(1.0) / d_3;

@@ -3476,7 +3476,7 @@ pub fn forward_dynamics<T: crate::Real>(
     [m_0_5, m_1_5, m_2_5, m_3_5, m_4_5, m_5_5]] = m.data.0;
     let [[b_0, b_1, b_2, b_3, b_4, b_5]] = rhs.data.0;
     let d_0 = m_0_0;
-    if !(d_0 > T::zero()) {
+    if d_0.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_0 = T::lit(1.0) / d_0;
@@ -3491,7 +3491,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_5_0 = m_0_5;
     let l_5_0 = w_5_0 * inv_0;
     let d_1 = m_1_1 - l_1_0 * w_1_0;
-    if !(d_1 > T::zero()) {
+    if d_1.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_1 = T::lit(1.0) / d_1;
@@ -3504,7 +3504,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_5_1 = m_1_5 - w_5_0 * l_1_0;
     let l_5_1 = w_5_1 * inv_1;
     let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
-    if !(d_2 > T::zero()) {
+    if d_2.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_2 = T::lit(1.0) / d_2;
@@ -3515,7 +3515,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_5_2 = m_2_5 - w_5_0 * l_2_0 - w_5_1 * l_2_1;
     let l_5_2 = w_5_2 * inv_2;
     let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
-    if !(d_3 > T::zero()) {
+    if d_3.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_3 = T::lit(1.0) / d_3;
@@ -3524,7 +3524,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_5_3 = m_3_5 - w_5_0 * l_3_0 - w_5_1 * l_3_1 - w_5_2 * l_3_2;
     let l_5_3 = w_5_3 * inv_3;
     let d_4 = m_4_4 - l_4_0 * w_4_0 - l_4_1 * w_4_1 - l_4_2 * w_4_2 - l_4_3 * w_4_3;
-    if !(d_4 > T::zero()) {
+    if d_4.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_4 = T::lit(1.0) / d_4;
@@ -3532,7 +3532,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_5_4 = w_5_4 * inv_4;
     let d_5 = m_5_5 - l_5_0 * w_5_0 - l_5_1 * w_5_1 - l_5_2 * w_5_2 - l_5_3 * w_5_3
         - l_5_4 * w_5_4;
-    if !(d_5 > T::zero()) {
+    if d_5.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_5 = T::lit(1.0) / d_5;

@@ -5820,7 +5820,7 @@ pub fn forward_dynamics<T: crate::Real>(
     m_4_7, m_5_7, m_6_7, m_7_7]] = m.data.0;
     let [[b_0, b_1, b_2, b_3, b_4, b_5, b_6, b_7]] = rhs.data.0;
     let d_0 = m_0_0;
-    if !(d_0 > T::zero()) {
+    if d_0.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_0 = T::lit(1.0) / d_0;
@@ -5839,7 +5839,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_7_0 = m_0_7;
     let l_7_0 = w_7_0 * inv_0;
     let d_1 = m_1_1 - l_1_0 * w_1_0;
-    if !(d_1 > T::zero()) {
+    if d_1.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_1 = T::lit(1.0) / d_1;
@@ -5856,7 +5856,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_7_1 = m_1_7 - w_7_0 * l_1_0;
     let l_7_1 = w_7_1 * inv_1;
     let d_2 = m_2_2 - l_2_0 * w_2_0 - l_2_1 * w_2_1;
-    if !(d_2 > T::zero()) {
+    if d_2.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_2 = T::lit(1.0) / d_2;
@@ -5871,7 +5871,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_7_2 = m_2_7 - w_7_0 * l_2_0 - w_7_1 * l_2_1;
     let l_7_2 = w_7_2 * inv_2;
     let d_3 = m_3_3 - l_3_0 * w_3_0 - l_3_1 * w_3_1 - l_3_2 * w_3_2;
-    if !(d_3 > T::zero()) {
+    if d_3.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_3 = T::lit(1.0) / d_3;
@@ -5884,7 +5884,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let w_7_3 = m_3_7 - w_7_0 * l_3_0 - w_7_1 * l_3_1 - w_7_2 * l_3_2;
     let l_7_3 = w_7_3 * inv_3;
     let d_4 = m_4_4 - l_4_0 * w_4_0 - l_4_1 * w_4_1 - l_4_2 * w_4_2 - l_4_3 * w_4_3;
-    if !(d_4 > T::zero()) {
+    if d_4.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_4 = T::lit(1.0) / d_4;
@@ -5896,7 +5896,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_7_4 = w_7_4 * inv_4;
     let d_5 = m_5_5 - l_5_0 * w_5_0 - l_5_1 * w_5_1 - l_5_2 * w_5_2 - l_5_3 * w_5_3
         - l_5_4 * w_5_4;
-    if !(d_5 > T::zero()) {
+    if d_5.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_5 = T::lit(1.0) / d_5;
@@ -5908,7 +5908,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_7_5 = w_7_5 * inv_5;
     let d_6 = m_6_6 - l_6_0 * w_6_0 - l_6_1 * w_6_1 - l_6_2 * w_6_2 - l_6_3 * w_6_3
         - l_6_4 * w_6_4 - l_6_5 * w_6_5;
-    if !(d_6 > T::zero()) {
+    if d_6.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_6 = T::lit(1.0) / d_6;
@@ -5917,7 +5917,7 @@ pub fn forward_dynamics<T: crate::Real>(
     let l_7_6 = w_7_6 * inv_6;
     let d_7 = m_7_7 - l_7_0 * w_7_0 - l_7_1 * w_7_1 - l_7_2 * w_7_2 - l_7_3 * w_7_3
         - l_7_4 * w_7_4 - l_7_5 * w_7_5 - l_7_6 * w_7_6;
-    if !(d_7 > T::zero()) {
+    if d_7.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_7 = T::lit(1.0) / d_7;

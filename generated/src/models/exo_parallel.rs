@@ -732,14 +732,14 @@ pub fn forward_dynamics<T: crate::Real>(
     let [[m_0_0, _], [m_0_1, m_1_1]] = m.data.0;
     let [[b_0, b_1]] = rhs.data.0;
     let d_0 = m_0_0;
-    if !(d_0 > T::zero()) {
+    if d_0.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_0 = T::lit(1.0) / d_0;
     let w_1_0 = m_0_1;
     let l_1_0 = w_1_0 * inv_0;
     let d_1 = m_1_1 - l_1_0 * w_1_0;
-    if !(d_1 > T::zero()) {
+    if d_1.partial_cmp(&T::zero()) != Some(core::cmp::Ordering::Greater) {
         return Err(crate::DynamicsError::NotPositiveDefinite);
     }
     let inv_1 = T::lit(1.0) / d_1;
