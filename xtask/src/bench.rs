@@ -85,8 +85,14 @@ fn parse_child(stdout: &str) -> Option<Generation> {
     })
 }
 
-fn stage(g: &Generation, names: &[&str]) -> f64 {
-    g.stages.iter().filter(|(s, _)| names.contains(&s.as_str())).map(|(_, t)| t).sum()
+/// The summed time of the stages `names`, or a dash when the model went through none of them.
+fn stage(g: &Generation, names: &[&str]) -> String {
+    let times: Vec<f64> = g.stages.iter().filter(|(s, _)| names.contains(&s.as_str())).map(|(_, t)| *t).collect();
+    if times.is_empty() {
+        "–".to_string()
+    } else {
+        format!("{:.1}", times.iter().sum::<f64>())
+    }
 }
 
 fn op(g: &Generation, f: &str) -> String {
@@ -166,7 +172,7 @@ pub fn bench(root: &Path, args: &[String]) -> Result<bool> {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for g in &gens {
         println!(
-            "| `{}` | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {:.1} | {} |",
             g.name,
             stage(g, &["parse"]),
             stage(g, &["closure", "kinematics"]),
@@ -184,6 +190,14 @@ pub fn bench(root: &Path, args: &[String]) -> Result<bool> {
     chains.sort_by_key(|c| c.0);
     if let Some(k) = growth(&chains) {
         println!("\nGeneration time of the chains grows as N^{k:.2} (least-squares slope of log time against log N).");
+    }
+    let unexpanded: Vec<(usize, f64)> = gens
+        .iter()
+        .filter(|g| !g.stages.iter().any(|(s, _)| s == "equations"))
+        .filter_map(|g| g.name.strip_prefix("chain_").and_then(|n| n.parse().ok()).map(|n| (n, g.total_ms)))
+        .collect();
+    if let Some(k) = growth(&unexpanded) {
+        println!("Over the chains past the expansion limit (no closed forms derived) it grows as N^{k:.2}.");
     }
     println!("\n## Generated code (operations after CSE / ns per call, median of {batches} batches{})\n", if portable { "" } else { ", target-cpu=native" });
     println!("| model | mass_matrix | bias | gravity | M + h + g, 3 calls | M + h + g, one call | inverse_dynamics | forward_dynamics |");
