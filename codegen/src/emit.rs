@@ -543,7 +543,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     };
     let eqs = expanded.map(|d| &d.equations);
     let st = |f: &dyn Fn(&Structured) -> Vec<usize>| structured.map(f);
-    let tr = |f: &dyn Fn(&crate::structured::Tree) -> Vec<usize>| structured.and_then(|s| s.tree.as_ref()).map(f);
+    let tr = |f: &dyn Fn(&crate::structured::Terms) -> Vec<usize>| structured.and_then(|s| s.tree.as_ref()).map(f);
 
     let q_arg = quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
     let q_arg_plain = || quote!(p: &Params<T>, q: &nalgebra::SVector<T, NQ>);
@@ -556,19 +556,19 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     let flat = |m: &[Vec<Expr>]| m.iter().flatten().cloned().collect::<Vec<_>>();
 
     emit_either("mass_matrix", "The mass matrix M(q), symmetric positive definite.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, DOF>), eqs.map(|e| flat(&e.mass_matrix)), st(&|s| s.mass_matrix.clone()), tr(&|t| t.mass_matrix.clone()), &matrix(n, n));
+        quote!(nalgebra::SMatrix<T, DOF, DOF>), eqs.map(|e| flat(&e.mass_matrix)), st(&|s| s.sums.mass_matrix.clone()), tr(&|t| t.mass_matrix.clone()), &matrix(n, n));
     emit_either("bias", "The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.", quote!(#q_arg, #qd_arg),
-        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.bias.clone()), st(&|s| s.bias.clone()), tr(&|t| t.bias.clone()), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.bias.clone()), st(&|s| s.sums.bias.clone()), tr(&|t| t.bias.clone()), &matrix(n, 1));
     emit_either("gravity", "The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.", q_arg.clone(),
-        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.gravity.clone()), st(&|s| s.gravity.clone()), tr(&|t| t.gravity.clone()), &matrix(n, 1));
+        quote!(nalgebra::SVector<T, DOF>), eqs.map(|e| e.gravity.clone()), st(&|s| s.sums.gravity.clone()), tr(&|t| t.gravity.clone()), &matrix(n, 1));
     emit_either("input_matrix", "The input matrix B(q), mapping `tau` to generalised forces.", q_arg.clone(),
-        quote!(nalgebra::SMatrix<T, DOF, NU>), eqs.map(|e| flat(&e.input_matrix)), st(&|s| s.input_matrix.clone()), tr(&|t| t.input_matrix.clone()), &matrix(n, nu));
+        quote!(nalgebra::SMatrix<T, DOF, NU>), eqs.map(|e| flat(&e.input_matrix)), st(&|s| s.sums.input_matrix.clone()), tr(&|t| t.input_matrix.clone()), &matrix(n, nu));
 
     // M q̈ + h + g, in one program so that shared terms are computed once.
     let lhs: Option<Vec<Expr>> = eqs.map(|e| e.generalized_forces.clone());
     let qdd_arg = quote!(qdd: &nalgebra::SVector<T, DOF>);
     emit_either("generalized_forces", "The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.",
-        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), st(&|s| s.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
+        quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, DOF>), lhs.clone(), st(&|s| s.sums.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
     let identity_b = match (eqs, structured) {
         (Some(e), _) => is_identity(&e.input_matrix),
         (None, Some(s)) => s.input_is_identity(n),
@@ -576,7 +576,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
     };
     if identity_b {
         emit_either("inverse_dynamics", "The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).",
-            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, st(&|s| s.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
+            quote!(#q_arg, #qd_arg, #qdd_arg), quote!(nalgebra::SVector<T, NU>), lhs, st(&|s| s.sums.generalized_forces.clone()), tr(&|t| t.generalized_forces.clone()), &matrix(n, 1));
     }
 
     // The mass matrix and the right-hand side B τ − h − g of the forward dynamics, in one program.
@@ -590,7 +590,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
         both
     });
     let nn = n * n;
-    let mut rhs_candidates = candidates(both, st(&|s| s.mass_matrix.iter().chain(&s.rhs).copied().collect()),
+    let mut rhs_candidates = candidates(both, st(&|s| s.sums.mass_matrix.iter().chain(&s.sums.rhs).copied().collect()),
         tr(&|t| t.mass_matrix.iter().chain(&t.rhs).copied().collect()));
     // The closed forms also as pieces: M, h, g and B in one program, then B τ − h − g from their nodes, which
     // keeps the common factors of h and g that one expanded sum would spread out.
@@ -633,7 +633,7 @@ pub fn module(model: &Model, expanded: Option<&Derivation>, structured: Option<&
             v.extend(e.gravity.iter().cloned());
             v
         }),
-        st(&|s| three(&s.mass_matrix, &s.bias, &s.gravity)),
+        st(&|s| three(&s.sums.mass_matrix, &s.sums.bias, &s.sums.gravity)),
         tr(&|t| three(&t.mass_matrix, &t.bias, &t.gravity)),
         &move |o: Vec<TokenStream>| {
             let m = storage(&o[..nn], n, n);

@@ -24,40 +24,48 @@ use crate::program::{Leaf, Node, Program};
 #[derive(Clone, Debug)]
 pub struct Structured {
     pub graph: Program,
-    /// M(q), row by row (the upper triangle mirrors the lower one).
-    pub mass_matrix: Vec<usize>,
-    pub bias: Vec<usize>,
-    pub gravity: Vec<usize>,
-    /// B(q), row by row.
-    pub input_matrix: Vec<usize>,
-    /// M q̈ + h + g, summed as −Cᵀ (f − f_inputs) without forming M.
-    pub generalized_forces: Vec<usize>,
-    /// B τ − h − g.
-    pub rhs: Vec<usize>,
+    /// M, h, g, B, M q̈ + h + g and B τ − h − g summed body by body.
+    pub sums: Terms,
     /// The stacked coupling matrix, row by row, in body order.
     pub coupling: Vec<usize>,
     pub kinetic_energy: usize,
     pub potential_energy: usize,
     /// C_kᵀ f_k of each body.
     pub contributions: Vec<Vec<usize>>,
-    /// The same M, h, g, B, M q̈ + h + g and B τ − h − g by composite bodies, for a model declared in tree form.
-    pub tree: Option<Tree>,
+    /// The same terms by the recursive form, for a model declared in tree form.
+    ///
+    /// For a tree of revolute joints, C_k's column for joint i is joint i's unit twist carried rigidly to body k,
+    /// so the MMM sum Σ_k C_kᵀ f_k regroups joint by joint: the efforts of all bodies beyond joint i, carried back
+    /// to it body by body and projected on its axis. M = Σ_k C_kᵀ diag(m_k, I_k) C_k regroups the same way into
+    /// composite bodies. Velocities and accelerations are carried forward from parent to child in body frames.
+    pub tree: Option<Terms>,
 }
 
-/// The outputs of the recursive form, on the same node table as the body-by-body sums.
-///
-/// For a tree of revolute joints, C_k's column for joint i is joint i's unit twist carried rigidly to body k, so
-/// the MMM sum Σ_k C_kᵀ f_k regroups joint by joint: the efforts of all bodies beyond joint i, carried back to
-/// it body by body and projected on its axis. M = Σ_k C_kᵀ diag(m_k, I_k) C_k regroups the same way into
-/// composite bodies. Velocities and accelerations are carried forward from parent to child in body frames.
+/// The output nodes of the equations' terms, in one form.
 #[derive(Clone, Debug)]
-pub struct Tree {
+pub struct Terms {
+    /// M(q), row by row (the upper triangle mirrors the lower one).
     pub mass_matrix: Vec<usize>,
     pub bias: Vec<usize>,
     pub gravity: Vec<usize>,
+    /// B(q), row by row.
     pub input_matrix: Vec<usize>,
+    /// M q̈ + h + g (summed directly, without forming M).
     pub generalized_forces: Vec<usize>,
+    /// B τ − h − g.
     pub rhs: Vec<usize>,
+}
+
+impl Terms {
+    fn roots_mut(&mut self) -> impl Iterator<Item = &mut usize> {
+        self.mass_matrix
+            .iter_mut()
+            .chain(self.bias.iter_mut())
+            .chain(self.gravity.iter_mut())
+            .chain(self.input_matrix.iter_mut())
+            .chain(self.generalized_forces.iter_mut())
+            .chain(self.rhs.iter_mut())
+    }
 }
 
 impl Structured {
@@ -68,8 +76,8 @@ impl Structured {
 
     /// Whether B is the n × n identity after folding, so that the inputs are the generalised forces.
     pub fn input_is_identity(&self, n: usize) -> bool {
-        self.input_matrix.len() == n * n
-            && self.input_matrix.iter().enumerate().all(|(k, &e)| {
+        self.sums.input_matrix.len() == n * n
+            && self.sums.input_matrix.iter().enumerate().all(|(k, &e)| {
                 self.graph.as_num(e) == Some(if k / n == k % n { Rational::ONE } else { Rational::ZERO })
             })
     }
@@ -481,12 +489,7 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mass_matrix: Vec<usize> = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| mass[i.max(j)][i.min(j)]).collect();
     let mut s = Structured {
         graph: p,
-        mass_matrix,
-        bias,
-        gravity,
-        input_matrix: input.into_iter().flatten().collect(),
-        generalized_forces: general,
-        rhs,
+        sums: Terms { mass_matrix, bias, gravity, input_matrix: input.into_iter().flatten().collect(), generalized_forces: general, rhs },
         coupling,
         kinetic_energy,
         potential_energy,
@@ -528,7 +531,7 @@ struct Composite {
 
 /// The recursive form of a model declared entirely in tree form, with joint torques as its only inputs and
 /// gravity as its only constant effort; `None` for any other model.
-fn tree(p: &mut Program, model: &Model) -> Option<Tree> {
+fn tree(p: &mut Program, model: &Model) -> Option<Terms> {
     use crate::expr::Expr;
     let n = model.dof();
     let joints: Vec<&crate::model::Joint> = model.bodies.iter().map(|b| b.joint.as_ref()).collect::<Option<_>>()?;
@@ -767,18 +770,12 @@ fn tree(p: &mut Program, model: &Model) -> Option<Tree> {
             at = pa;
         }
     }
-    Some(Tree { mass_matrix: mm, bias, gravity: gravity_terms, input_matrix, generalized_forces, rhs })
+    Some(Terms { mass_matrix: mm, bias, gravity: gravity_terms, input_matrix, generalized_forces, rhs })
 }
 
 impl Structured {
     fn roots_mut(&mut self) -> Vec<&mut usize> {
-        let mut v: Vec<&mut usize> = Vec::new();
-        v.extend(self.mass_matrix.iter_mut());
-        v.extend(self.bias.iter_mut());
-        v.extend(self.gravity.iter_mut());
-        v.extend(self.input_matrix.iter_mut());
-        v.extend(self.generalized_forces.iter_mut());
-        v.extend(self.rhs.iter_mut());
+        let mut v: Vec<&mut usize> = self.sums.roots_mut().collect();
         v.extend(self.coupling.iter_mut());
         v.push(&mut self.kinetic_energy);
         v.push(&mut self.potential_energy);
@@ -786,12 +783,7 @@ impl Structured {
             v.extend(c.iter_mut());
         }
         if let Some(t) = &mut self.tree {
-            v.extend(t.mass_matrix.iter_mut());
-            v.extend(t.bias.iter_mut());
-            v.extend(t.gravity.iter_mut());
-            v.extend(t.input_matrix.iter_mut());
-            v.extend(t.generalized_forces.iter_mut());
-            v.extend(t.rhs.iter_mut());
+            v.extend(t.roots_mut());
         }
         v
     }

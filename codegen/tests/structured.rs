@@ -72,11 +72,11 @@ fn compare_with_expanded(name: &str) {
         let st = State::new(&m, seed);
         let ev = |x: &Expr| x.eval(&|y| st.value(y));
         let pairs: Vec<(&str, Vec<f64>, Vec<f64>)> = vec![
-            ("M", run(&s, &s.mass_matrix, &st), e.mass_matrix.iter().flatten().map(ev).collect()),
-            ("h", run(&s, &s.bias, &st), e.bias.iter().map(ev).collect()),
-            ("g", run(&s, &s.gravity, &st), e.gravity.iter().map(ev).collect()),
-            ("B", run(&s, &s.input_matrix, &st), e.input_matrix.iter().flatten().map(ev).collect()),
-            ("M qdd + h + g", run(&s, &s.generalized_forces, &st), e.generalized_forces.iter().map(ev).collect()),
+            ("M", run(&s, &s.sums.mass_matrix, &st), e.mass_matrix.iter().flatten().map(ev).collect()),
+            ("h", run(&s, &s.sums.bias, &st), e.bias.iter().map(ev).collect()),
+            ("g", run(&s, &s.sums.gravity, &st), e.gravity.iter().map(ev).collect()),
+            ("B", run(&s, &s.sums.input_matrix, &st), e.input_matrix.iter().flatten().map(ev).collect()),
+            ("M qdd + h + g", run(&s, &s.sums.generalized_forces, &st), e.generalized_forces.iter().map(ev).collect()),
             ("C", run(&s, &s.coupling, &st), d.kinematics.iter().flat_map(|k| k.coupling.iter().flatten()).map(ev).collect()),
             ("T", run(&s, &[s.kinetic_energy], &st), vec![ev(&e.kinetic_energy)]),
             ("V", run(&s, &[s.potential_energy], &st), vec![ev(&e.potential_energy)]),
@@ -88,7 +88,7 @@ fn compare_with_expanded(name: &str) {
             }
         }
         // B τ − h − g, and every body's C_kᵀ f_k.
-        let rhs = run(&s, &s.rhs, &st);
+        let rhs = run(&s, &s.sums.rhs, &st);
         let gf: Vec<f64> = e.generalized_forces.iter().map(ev).collect();
         let mq: Vec<f64> = (0..n).map(|i| (0..n).map(|j| ev(&e.mass_matrix[i][j]) * st.qdd[j]).sum()).collect();
         let bt: Vec<f64> = (0..n).map(|i| (0..m.inputs()).map(|j| ev(&e.input_matrix[i][j]) * st.tau[j]).sum()).collect();
@@ -111,7 +111,7 @@ fn check_identities(name: &str) {
     let built = started.elapsed();
     let n = m.dof();
     let st = State::new(&m, 0.4);
-    let mm = run(&s, &s.mass_matrix, &st);
+    let mm = run(&s, &s.sums.mass_matrix, &st);
     let t = run(&s, &[s.kinetic_energy], &st)[0];
     let quad: f64 = (0..n).map(|i| (0..n).map(|j| st.qd[i] * mm[i * n + j] * st.qd[j]).sum::<f64>()).sum();
     close(t, 0.5 * quad, &format!("{name} T = ½ q̇ᵀ M q̇"));
@@ -129,14 +129,14 @@ fn check_identities(name: &str) {
         }
         s2
     };
-    let (mp, mn) = (run(&s, &s.mass_matrix, &shifted(1.0)), run(&s, &s.mass_matrix, &shifted(-1.0)));
+    let (mp, mn) = (run(&s, &s.sums.mass_matrix, &shifted(1.0)), run(&s, &s.sums.mass_matrix, &shifted(-1.0)));
     let mdot: Vec<f64> = mp.iter().zip(&mn).map(|(a, b)| (a - b) / (2.0 * hstep)).collect();
-    let h = run(&s, &s.bias, &st);
+    let h = run(&s, &s.sums.bias, &st);
     let power: f64 = (0..n).map(|i| st.qd[i] * h[i]).sum();
     let half_mdot: f64 = 0.5 * (0..n).map(|i| (0..n).map(|j| st.qd[i] * mdot[i * n + j] * st.qd[j]).sum::<f64>()).sum::<f64>();
     assert!((power - half_mdot).abs() <= 1e-6 * (1.0 + power.abs()), "{name}: q̇ᵀh = {power} vs ½q̇ᵀṀq̇ = {half_mdot}");
     // g = ∂V/∂q.
-    let g = run(&s, &s.gravity, &st);
+    let g = run(&s, &s.sums.gravity, &st);
     for i in 0..n {
         let v = |sign: f64| {
             let mut s2 = State { p: st.p.clone(), q: st.q.clone(), qd: st.qd.clone(), qdd: st.qdd.clone(), tau: st.tau.clone() };
@@ -147,12 +147,12 @@ fn check_identities(name: &str) {
         assert!((g[i] - dv).abs() <= 1e-6 * (1.0 + dv.abs()), "{name}: g[{i}] = {} vs ∂V/∂q = {dv}", g[i]);
     }
     // M q̈ + h + g from the direct sum equals its pieces.
-    let gf = run(&s, &s.generalized_forces, &st);
+    let gf = run(&s, &s.sums.generalized_forces, &st);
     for i in 0..n {
         let mq: f64 = (0..n).map(|j| mm[i * n + j] * st.qdd[j]).sum();
         close(gf[i], mq + h[i] + g[i], &format!("{name} Q[{i}]"));
     }
-    let cost = Program::with_outputs(&s.graph, s.mass_matrix.iter().chain(&s.bias).chain(&s.gravity).copied().collect()).cost();
+    let cost = Program::with_outputs(&s.graph, s.sums.mass_matrix.iter().chain(&s.sums.bias).chain(&s.sums.gravity).copied().collect()).cost();
     eprintln!("{name}: structured programs built in {:.0} ms; M + h + g cost {} operations", built.as_secs_f64() * 1e3, cost.total());
 }
 
@@ -164,12 +164,12 @@ fn compare_tree(name: &str) {
     for seed in [0.2, 1.7] {
         let st = State::new(&m, seed);
         for (what, a, b) in [
-            ("M", &t.mass_matrix, &s.mass_matrix),
-            ("h", &t.bias, &s.bias),
-            ("g", &t.gravity, &s.gravity),
-            ("B", &t.input_matrix, &s.input_matrix),
-            ("M qdd + h + g", &t.generalized_forces, &s.generalized_forces),
-            ("B tau - h - g", &t.rhs, &s.rhs),
+            ("M", &t.mass_matrix, &s.sums.mass_matrix),
+            ("h", &t.bias, &s.sums.bias),
+            ("g", &t.gravity, &s.sums.gravity),
+            ("B", &t.input_matrix, &s.sums.input_matrix),
+            ("M qdd + h + g", &t.generalized_forces, &s.sums.generalized_forces),
+            ("B tau - h - g", &t.rhs, &s.sums.rhs),
         ] {
             let (x, y) = (run(&s, a, &st), run(&s, b, &st));
             for (i, (x, y)) in x.iter().zip(&y).enumerate() {
@@ -181,7 +181,7 @@ fn compare_tree(name: &str) {
     eprintln!(
         "{name}: M + h + g cost {} operations recursively, {} body by body",
         cost(t.mass_matrix.iter().chain(&t.bias).chain(&t.gravity).copied().collect()),
-        cost(s.mass_matrix.iter().chain(&s.bias).chain(&s.gravity).copied().collect())
+        cost(s.sums.mass_matrix.iter().chain(&s.sums.bias).chain(&s.sums.gravity).copied().collect())
     );
 }
 
@@ -213,7 +213,7 @@ fn compare_world_and_tree_forms(n: usize) {
     assert!(b.tree.is_none(), "world-declared bodies have no recursive form");
     for seed in [0.3, 1.1] {
         let st = State::new(&tree, seed);
-        for (x, y) in [(&a.mass_matrix, &b.mass_matrix), (&a.bias, &b.bias), (&a.gravity, &b.gravity), (&a.coupling, &b.coupling)] {
+        for (x, y) in [(&a.sums.mass_matrix, &b.sums.mass_matrix), (&a.sums.bias, &b.sums.bias), (&a.sums.gravity, &b.sums.gravity), (&a.coupling, &b.coupling)] {
             for (i, (x, y)) in run(&a, x, &st).iter().zip(&run(&b, y, &st)).enumerate() {
                 close(*x, *y, &format!("chain_{n} tree vs world form [{i}]"));
             }
