@@ -98,7 +98,8 @@ def run_sympy(n, core):
         if not os.path.isdir(os.path.join(SYMENGINE_CORE_SYMPY, "sympy")):
             raise Failure(f"{SYMENGINE_CORE_SYMPY} is missing: delete benchmarks/peers/.venv and rerun")
         env["PYTHONPATH"] = os.pathsep.join([SYMENGINE_CORE_SYMPY] + [x for x in [env.get("PYTHONPATH")] if x])
-    out = run([PY, os.path.join(HERE, "sympy_chain.py"), str(n), BUILD, core], f"sympy ({core} core), N={n}", env=env)
+    out = run([PY, os.path.join(HERE, "sympy_chain.py"), str(n), BUILD, core], f"sympy ({core} core), N={n}",
+              env=env)
     log("  " + out.strip())
     fn = f"sympy_chain{n}" if core == "sympy" else f"sympy_symengine_chain{n}"
     return json.load(open(os.path.join(BUILD, fn + ".json")))
@@ -143,7 +144,12 @@ def ours_cmd():
 
 
 def cargo(args, what):
-    return run(ours_cmd() + args, what, cwd=ROOT, timeout=3600)
+    # Ours is built for this processor, as the peers' C is (-march=native), in a target directory of its own so
+    # that the ordinary release build is left alone; the same build `cargo xtask bench` times.
+    env = None
+    if not os.environ.get("PEERS_OURS"):
+        env = dict(os.environ, RUSTFLAGS="-C target-cpu=native", CARGO_TARGET_DIR=os.path.join(ROOT, "target", "native"))
+    return run(ours_cmd() + args, what, cwd=ROOT, timeout=3600, env=env)
 
 
 def ours_ns():
@@ -248,6 +254,7 @@ def main():
                 "gcc": subprocess.run(["gcc", "-dumpfullversion"], capture_output=True, text=True).stdout.strip()}
 
     have_ours = ours_cmd() is not None and not a.skip_ours
+    why_no_ours = " (--skip-ours)" if a.skip_ours else " (benchmarks/Cargo.toml does not exist)"
     load_start = os.getloadavg()[0]
     results = {}
     try:
@@ -257,7 +264,7 @@ def main():
             log(f"ours: {' '.join(ours_cmd())} ns ...")
             ours_rows = ours_ns()
         else:
-            log("ours: not built" + (" (--skip-ours)" if a.skip_ours else " (benchmarks/Cargo.toml does not exist)"))
+            log("ours: not built" + why_no_ours)
         for n in sizes:
             log(f"N = {n} (at {(time.perf_counter() - t_start) / 60:.1f} min)")
             r = {"n": n}
@@ -319,8 +326,11 @@ def main():
                 failures.append(f"N={n} {label}")
 
     # The table.
-    head = ["N", "ours ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns", "ours/CasADi", "ours/Pinocchio",
-            "ours/sympy", "ops ours", "ops sympy", "ops CasADi", f"sympy derive s (sympy {versions['sympy']}, sympy core)",
+    head = ["N", "ours ns", "ours one call ns", "ours one call, const params ns", "sympy→C ns", "CasADi→C ns",
+            "Pinocchio ns", "ours/CasADi", "ours/Pinocchio", "ours/sympy", "one call/CasADi", "one call/Pinocchio",
+            "one call/sympy", "const params/CasADi", "ops ours", "ops ours one call", "ops ours M + nle", "ops sympy",
+            "ops CasADi",
+            f"sympy derive s (sympy {versions['sympy']}, sympy core)",
             f"sympy derive s (sympy {versions['sympy_symengine_core']}, symengine core)", "sympy CSE s",
             "CasADi graph+codegen s"]
     rows = []
@@ -329,10 +339,16 @@ def main():
         sy = r["c"].get("sympy", {}).get("ns")
         cs = r["c"]["casadi"]["ns"]
         pn = r["pinocchio"]["ns"]
+        every = r.get("ours_all", {})
+        one = every.get("mass_matrix_bias_gravity", {}).get("ns")
+        const = every.get("mass_matrix_bias_gravity@const", {}).get("ns")
         rows.append([
-            str(n), fmt_ns(ours), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
+            str(n), fmt_ns(ours), fmt_ns(one), fmt_ns(const), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
             fmt_ratio(ours, cs), fmt_ratio(ours, pn), fmt_ratio(ours, sy),
+            fmt_ratio(one, cs), fmt_ratio(one, pn), fmt_ratio(one, sy), fmt_ratio(const, cs),
             fmt_int(r.get("ours", {}).get("ops")),
+            fmt_int(every.get("mass_matrix_bias_gravity", {}).get("ops")),
+            fmt_int(every.get("mass_matrix_and_rhs", {}).get("ops")),
             fmt_int(r["sympy"]["ops"]["total"] if "sympy" in r else None),
             fmt_int(r["casadi"]["ops"]["total"]),
             fmt_s(r["sympy"]["derivation_s"] if "sympy" in r else None),
@@ -351,12 +367,6 @@ def main():
             notes.append(f"N={n}: the symengine-core result, converted to sympy and CSE'd ({fmt_s(s['cse_s'])} s), "
                          f"has {s['ops']['total']} ops and runs in {fmt_ns(r['c']['sympy_symengine']['ns'])} ns "
                          "as C.")
-        combined = r.get("ours_all", {}).get("mass_matrix_bias_gravity")
-        if combined:
-            notes.append(f"N={n}: ours' single function mass_matrix_bias_gravity (M, h and g with shared "
-                         f"subexpressions, like the peers' one function): {fmt_ns(combined['ns'])} ns, "
-                         f"{combined['ops']} ops; ours/CasADi {fmt_ratio(combined['ns'], r['c']['casadi']['ns'])}, "
-                         f"ours/Pinocchio {fmt_ratio(combined['ns'], r['pinocchio']['ns'])}.")
         if "ours" in r and r["ours"].get("sin_cos") is None:
             notes.append(f"N={n}: `benchmarks -- ns` gave no sin_cos column, so ours' ops count each sin_cos "
                          "call once instead of twice.")
@@ -380,19 +390,22 @@ def main():
         f"pin (Pinocchio) {versions['pin']}, Python {versions['python']}. Load average (1 min) "
         f"{load_start:.2f} at the start, {os.getloadavg()[0]:.2f} at the end.",
         "",
-        "Ours: mass_matrix+bias+gravity; sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
-        "nonLinearEffects. Ops: additions and subtractions, multiplications, divisions, and one per sin or cos "
-        "evaluated; negations are not counted.",
+        "Ours: mass_matrix+bias+gravity (three calls); one call: mass_matrix_bias_gravity (M, h and g from one "
+        "program); const params: the same with the parameters known to the compiler, as the peers' C has them; "
+        "M + nle: the operations of mass_matrix_and_rhs (M and τ − h − g, the same outputs as the peers' M and "
+        "nle plus n subtractions). sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
+        "nonLinearEffects. Ours is built with -C target-cpu=native. Ops: additions and subtractions, "
+        "multiplications, divisions, and one per sin or cos evaluated; negations are not counted.",
         "",
     ] + table + [""]
     if not have_ours:
-        md_lines += ["ours: not built" + (" (--skip-ours)" if a.skip_ours else " (benchmarks/Cargo.toml does not exist)")
-                     + ", so no ratios.", ""]
-    md_lines += ["Oracle check (max abs difference from Pinocchio):", "", "```text"] + [l.strip() for l in check_lines] + ["```", ""]
+        md_lines += ["ours: not built" + why_no_ours + ", so no ratios.", ""]
+    md_lines += ["Oracle check (max abs difference from Pinocchio):", "", "```text"]
+    md_lines += [line.strip() for line in check_lines] + ["```", ""]
     if notes:
         md_lines += ["Notes:", ""] + [f"- {x}" for x in notes] + [""]
     md_lines += [f"Run took {elapsed / 60:.1f} minutes (`benchmarks/peers/run --n {a.n} --sympy-max-n "
-                 f"{a.sympy_max_n} --repeats {a.repeats}`)."]
+                 f"{a.sympy_max_n} --repeats {a.repeats}{' --skip-ours' if a.skip_ours else ''}`)."]
     text = "\n".join(md_lines) + "\n"
     with open(os.path.join(BUILD, "latest.md"), "w") as f:
         f.write(text)

@@ -1,6 +1,7 @@
 //! The timing table of the generated dynamics, for `cargo xtask bench` and `benchmarks/peers/run`:
 //! `benchmarks ns [--batches K]` prints `model<TAB>function<TAB>ns per call<TAB>operations<TAB>sin_cos calls`
-//! lines (the operations count each sin_cos call once; the last column says how many there are), and
+//! lines (the operations count each sin_cos call once; the last column says how many there are; a function
+//! name ending in `@const` is timed with the parameters known at compile time, as the peers' C has them), and
 //! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check.
 
 use std::hint::black_box;
@@ -41,6 +42,21 @@ fn timings(batches: usize) {
                 (
                     "mass_matrix_bias_gravity",
                     ns_per_call(batches, || m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd))),
+                    ops(c, "mass_matrix_bias_gravity"),
+                ),
+                // The same two with the parameters known to the compiler, as the peers' generated C has them built
+                // in: parameter-only subexpressions fold at compile time.
+                (
+                    "mass_matrix+bias+gravity@const",
+                    ns_per_call(batches, || {
+                        let (q, qd) = (black_box(&q), black_box(&qd));
+                        (m::mass_matrix(&p, q), m::bias(&p, q, qd), m::gravity(&p, q))
+                    }),
+                    plus(plus(ops(c, "mass_matrix"), ops(c, "bias")), ops(c, "gravity")),
+                ),
+                (
+                    "mass_matrix_bias_gravity@const",
+                    ns_per_call(batches, || m::mass_matrix_bias_gravity(&p, black_box(&q), black_box(&qd))),
                     ops(c, "mass_matrix_bias_gravity"),
                 ),
                 (
