@@ -180,7 +180,7 @@ pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: 
 
 /// The sine and cosine of `x` to within about one unit in the last place, inlined and branch-light for the
 /// angles of mechanisms: x = k π/2 + r with |r| ≤ π/4 (π/2 in three parts, so r is exact to |x| < 2^20), then
-/// the Taylor series of sin r to r^15 and of cos r to r^16, whose truncation errors (below 5e-17 on |r| ≤ π/4)
+/// the Taylor series of sin r to r^15 and of cos r to r^16 (by Estrin's scheme), whose truncation errors (below 5e-17 on |r| ≤ π/4)
 /// are under half a unit in the last place. Larger or non-finite arguments go to libm.
 #[inline]
 fn sincos_f64(x: f64) -> (f64, f64) {
@@ -195,21 +195,24 @@ fn sincos_f64(x: f64) -> (f64, f64) {
     }
     let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
     let r = ((x - k * P1) - k * P2) - k * P3;
-    let r2 = r * r;
-    // sin r = r (1 − r²/3! + r⁴/5! − …), cos r = 1 − r²/2! + r⁴/4! − …, by Horner's rule in r².
-    let s = r + r * r2
-        * (-1.0 / 6.0
-            + r2 * (1.0 / 120.0
-                + r2 * (-1.0 / 5040.0
-                    + r2 * (1.0 / 362_880.0
-                        + r2 * (-1.0 / 39_916_800.0 + r2 * (1.0 / 6_227_020_800.0 + r2 * (-1.0 / 1_307_674_368_000.0)))))));
-    let c = 1.0
-        + r2 * (-0.5
-            + r2 * (1.0 / 24.0
-                + r2 * (-1.0 / 720.0
-                    + r2 * (1.0 / 40_320.0
-                        + r2 * (-1.0 / 3_628_800.0
-                            + r2 * (1.0 / 479_001_600.0 + r2 * (-1.0 / 87_178_291_200.0 + r2 * (1.0 / 20_922_789_888_000.0))))))));
+    // sin r = r + r z P(z) and cos r = 1 + z Q(z) with z = r², P and Q the Taylor coefficients (−1/3!, 1/5!, …
+    // and −1/2!, 1/4!, …), evaluated by Estrin's scheme: pairs first, then z², z⁴, so that the multiply-adds
+    // do not wait on one another as they do in Horner's rule.
+    let z = r * r;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p01 = -1.0 / 6.0 + z * (1.0 / 120.0);
+    let p23 = -1.0 / 5040.0 + z * (1.0 / 362_880.0);
+    let p45 = -1.0 / 39_916_800.0 + z * (1.0 / 6_227_020_800.0);
+    let p6 = -1.0 / 1_307_674_368_000.0;
+    let p = p01 + z2 * p23 + z4 * (p45 + z2 * p6);
+    let q01 = -0.5 + z * (1.0 / 24.0);
+    let q23 = -1.0 / 720.0 + z * (1.0 / 40_320.0);
+    let q45 = -1.0 / 3_628_800.0 + z * (1.0 / 479_001_600.0);
+    let q67 = -1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0);
+    let q = q01 + z2 * q23 + z4 * (q45 + z2 * q67);
+    let s = r + r * z * p;
+    let c = 1.0 + z * q;
     match (k as i64) & 3 {
         0 => (s, c),
         1 => (c, -s),
