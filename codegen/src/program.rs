@@ -268,20 +268,19 @@ impl Program {
 
     /// The program computing `outputs` from this one's nodes: only the nodes they need, renumbered in order.
     pub fn with_outputs(&self, outputs: Vec<usize>) -> Program {
-        let whole = Program { nodes: self.nodes.clone(), angles: self.angles.clone(), outputs, ..Program::default() };
-        let live = whole.live();
-        let mut new_index = vec![usize::MAX; whole.nodes.len()];
+        let live = self.reachable(&outputs);
+        let mut new_index = vec![usize::MAX; self.nodes.len()];
         for (i, &n) in live.iter().enumerate() {
             new_index[n] = i;
         }
-        let mut angle_map = vec![usize::MAX; whole.angles.len()];
+        let mut angle_map = vec![usize::MAX; self.angles.len()];
         let mut out = Program::default();
-        for k in whole.used_angles() {
+        for k in self.angles_read(&live) {
             angle_map[k] = out.angles.len();
-            out.angles.push(new_index[whole.angles[k]]);
+            out.angles.push(new_index[self.angles[k]]);
         }
         for &n in &live {
-            let node = match &whole.nodes[n] {
+            let node = match &self.nodes[n] {
                 Node::Leaf(Leaf::Sin(k)) => Node::Leaf(Leaf::Sin(angle_map[*k])),
                 Node::Leaf(Leaf::Cos(k)) => Node::Leaf(Leaf::Cos(angle_map[*k])),
                 Node::Add(ops) => Node::Add(ops.iter().map(|(neg, i)| (*neg, new_index[*i])).collect()),
@@ -293,7 +292,7 @@ impl Program {
             };
             out.nodes.push(node);
         }
-        out.outputs = whole.outputs.iter().map(|&o| new_index[o]).collect();
+        out.outputs = outputs.iter().map(|&o| new_index[o]).collect();
         out
     }
 
@@ -356,8 +355,13 @@ impl Program {
     /// The nodes reachable from the outputs (through the angles of the sines and cosines they read), in
     /// increasing order, which is a valid evaluation order.
     pub fn live(&self) -> Vec<usize> {
+        self.reachable(&self.outputs)
+    }
+
+    /// The nodes reachable from `roots`, in increasing order.
+    fn reachable(&self, roots: &[usize]) -> Vec<usize> {
         let mut live = vec![false; self.nodes.len()];
-        let mut stack: Vec<usize> = self.outputs.clone();
+        let mut stack: Vec<usize> = roots.to_vec();
         while let Some(n) = stack.pop() {
             if live[n] {
                 continue;
@@ -391,9 +395,14 @@ impl Program {
 
     /// The angles actually used by live nodes.
     pub fn used_angles(&self) -> Vec<usize> {
-        let mut v: Vec<usize> = self
-            .live()
-            .into_iter()
+        self.angles_read(&self.live())
+    }
+
+    /// The angles whose sine or cosine one of `nodes` is.
+    fn angles_read(&self, nodes: &[usize]) -> Vec<usize> {
+        let mut v: Vec<usize> = nodes
+            .iter()
+            .copied()
             .filter_map(|n| match self.nodes[n] {
                 Node::Leaf(Leaf::Sin(k) | Leaf::Cos(k)) => Some(k),
                 _ => None,

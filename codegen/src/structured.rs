@@ -294,13 +294,11 @@ fn mat_vec(p: &mut Program, m: &[[usize; 3]; 3], v: &[usize]) -> Vec<usize> {
     (0..3).map(|r| dot(p, &m[r], v)).collect()
 }
 
-fn cross(p: &mut Program, a: &[usize], b: &[usize]) -> Vec<usize> {
-    let mut c = Vec::new();
-    for (i, j) in [(1, 2), (2, 0), (0, 1)] {
+fn cross(p: &mut Program, a: &[usize], b: &[usize]) -> [usize; 3] {
+    [(1, 2), (2, 0), (0, 1)].map(|(i, j)| {
         let (x, y) = (p.mul(a[i], b[j]), p.mul(a[j], b[i]));
-        c.push(p.sub(x, y));
-    }
-    c
+        p.sub(x, y)
+    })
 }
 
 /// Builds the structured programs of an open model (one without dependent coordinates); `None` otherwise.
@@ -426,6 +424,10 @@ pub fn structured(model: &Model) -> Option<Structured> {
                 w
             })
             .collect();
+        // The effort vectors whose projections give M q̈ + h + g, B τ − h − g and C_kᵀ f_k.
+        let inertial_minus_constant: Vec<usize> = full.iter().zip(&constant).map(|(&x, &y)| p.sub(x, y)).collect();
+        let applied_minus_velocity: Vec<usize> = fa_nodes.iter().zip(&velocity_terms).map(|(&x, &y)| p.sub(x, y)).collect();
+        let f: Vec<usize> = fa_nodes.iter().zip(&full).map(|(&x, &y)| p.sub(x, y)).collect();
         for i in 0..n {
             let ci = column(i);
             for j in 0..=i {
@@ -440,13 +442,10 @@ pub fn structured(model: &Model) -> Option<Structured> {
                 let t = dot(&mut p, &ci, &per_input[j]);
                 input[i][j] = p.add(input[i][j], t);
             }
-            let inertial_minus_constant: Vec<usize> = full.iter().zip(&constant).map(|(&x, &y)| p.sub(x, y)).collect();
             let t = dot(&mut p, &ci, &inertial_minus_constant);
             general[i] = p.add(general[i], t);
-            let applied_minus_velocity: Vec<usize> = fa_nodes.iter().zip(&velocity_terms).map(|(&x, &y)| p.sub(x, y)).collect();
             let t = dot(&mut p, &ci, &applied_minus_velocity);
             rhs[i] = p.add(rhs[i], t);
-            let f: Vec<usize> = fa_nodes.iter().zip(&full).map(|(&x, &y)| p.sub(x, y)).collect();
             contribution.push(dot(&mut p, &ci, &f));
         }
         contributions.push(contribution);
@@ -508,17 +507,21 @@ fn v_add(p: &mut Program, a: &Vec3, b: &Vec3) -> Vec3 {
     std::array::from_fn(|i| p.add(a[i], b[i]))
 }
 
-fn v_cross(p: &mut Program, a: &Vec3, b: &Vec3) -> Vec3 {
-    let c = cross(p, a, b);
-    [c[0], c[1], c[2]]
-}
-
 /// `E v`, or `Eᵀ v` when `transpose`.
 fn m_vec(p: &mut Program, e: &Mat3, v: &Vec3, transpose: bool) -> Vec3 {
     std::array::from_fn(|i| {
         let row: Vec<usize> = (0..3).map(|k| if transpose { e[k][i] } else { e[i][k] }).collect();
         dot(p, &row, v)
     })
+}
+
+/// A force `f` and a moment `n` about a joint, in the joint's body frame, carried to the parent's frame and
+/// joint: E f, and E n + t × E f with t the joint's position from the parent's joint.
+fn carry_to_parent(p: &mut Program, e: &Mat3, t: &Vec3, f: &Vec3, n: &Vec3) -> (Vec3, Vec3) {
+    let ef = m_vec(p, e, f, false);
+    let en = m_vec(p, e, n, false);
+    let arm = cross(p, t, &ef);
+    (ef, v_add(p, &en, &arm))
 }
 
 /// A composite rigid body about a point, in one frame: mass, first moment m c and inertia about the point.
@@ -605,30 +608,30 @@ fn tree(p: &mut Program, model: &Model) -> Option<Terms> {
             let spin = axis_vec(j.axis, qd[rate[k]]);
             w[k] = v_add(p, &wr, &spin);
             let ar = m_vec(p, e, &alp, true);
-            let coriolis = v_cross(p, &wr, &spin);
+            let coriolis = cross(p, &wr, &spin);
             let push = axis_vec(j.axis, qdd[rate[k]]);
             let t = v_add(p, &ar, &coriolis);
             al[k] = v_add(p, &t, &push);
             // The joint's acceleration, carried from the parent's joint.
             let t_k = offset[k];
-            let a1 = v_cross(p, &alp, &t_k);
-            let wt = v_cross(p, &wp, &t_k);
-            let a2 = v_cross(p, &wp, &wt);
+            let a1 = cross(p, &alp, &t_k);
+            let wt = cross(p, &wp, &t_k);
+            let a2 = cross(p, &wp, &wt);
             let s1 = v_add(p, &ap, &a1);
             let s2 = v_add(p, &s1, &a2);
             acc[k] = m_vec(p, e, &s2, true);
             // The centre of mass's acceleration and the body's inertial efforts about its joint.
             let c = com[k];
-            let b1 = v_cross(p, &al[k], &c);
-            let wc = v_cross(p, &w[k], &c);
-            let b2 = v_cross(p, &w[k], &wc);
+            let b1 = cross(p, &al[k], &c);
+            let wc = cross(p, &w[k], &c);
+            let b2 = cross(p, &w[k], &wc);
             let g1 = v_add(p, &acc[k], &b1);
             let ag = v_add(p, &g1, &b2);
             let force: Vec3 = std::array::from_fn(|i| p.mul(mass[k], ag[i]));
             let iw = m_vec(p, &inertia[k], &w[k], false);
             let iwd = m_vec(p, &inertia[k], &al[k], false);
-            let gyro = v_cross(p, &w[k], &iw);
-            let arm = v_cross(p, &c, &force);
+            let gyro = cross(p, &w[k], &iw);
+            let arm = cross(p, &c, &force);
             let n1 = v_add(p, &iwd, &gyro);
             m[k] = v_add(p, &n1, &arm);
             f[k] = force;
@@ -637,10 +640,7 @@ fn tree(p: &mut Program, model: &Model) -> Option<Terms> {
         for k in (0..joints.len()).rev() {
             tau[rate[k]] = m[k][joints[k].axis];
             if let Some(pa) = joints[k].parent {
-                let ef = m_vec(p, &turn[k], &f[k], false);
-                let en = m_vec(p, &turn[k], &m[k], false);
-                let arm = v_cross(p, &offset[k], &ef);
-                let carried = v_add(p, &en, &arm);
+                let (ef, carried) = carry_to_parent(p, &turn[k], &offset[k], &f[k], &m[k]);
                 f[pa] = v_add(p, &f[pa], &ef);
                 m[pa] = v_add(p, &m[pa], &carried);
             }
@@ -753,17 +753,13 @@ fn tree(p: &mut Program, model: &Model) -> Option<Terms> {
         let a = joints[k].axis;
         let unit = axis_vec(a, one);
         let Composite { h, i, .. } = comp[k];
-        let mut f = v_cross(p, &unit, &h);
+        let mut f = cross(p, &unit, &h);
         let mut m = [i[0][a], i[1][a], i[2][a]];
         let rk = rate[k];
         mm[rk * n + rk] = m[a];
         let mut at = k;
         while let Some(pa) = joints[at].parent {
-            let ef = m_vec(p, &turn[at], &f, false);
-            let en = m_vec(p, &turn[at], &m, false);
-            let arm = v_cross(p, &offset[at], &ef);
-            m = v_add(p, &en, &arm);
-            f = ef;
+            (f, m) = carry_to_parent(p, &turn[at], &offset[at], &f, &m);
             let rp = rate[pa];
             mm[rp * n + rk] = m[joints[pa].axis];
             mm[rk * n + rp] = mm[rp * n + rk];
