@@ -10,78 +10,126 @@ use crate::kinematics::BodyKinematics;
 use crate::model::{AxisFrame, Model, Motion};
 use crate::simplify::simplify;
 
-fn cross(a: &[Expr], b: &[Expr]) -> [Expr; 3] {
-    [
-        a[1].clone().mul(b[2].clone()).sub(a[2].clone().mul(b[1].clone())),
-        a[2].clone().mul(b[0].clone()).sub(a[0].clone().mul(b[2].clone())),
-        a[0].clone().mul(b[1].clone()).sub(a[1].clone().mul(b[0].clone())),
-    ]
+/// The arithmetic the applied efforts need, so that one set of formulas builds them as expressions (for the
+/// expanded forms) and as nodes of a program (for the structured form, which must not write out the products
+/// of a deep body's rotations).
+pub trait Algebra {
+    type Value: Clone;
+    /// A model expression as a value.
+    fn constant(&mut self, e: &Expr) -> Self::Value;
+    fn add(&mut self, a: &Self::Value, b: &Self::Value) -> Self::Value;
+    fn sub(&mut self, a: &Self::Value, b: &Self::Value) -> Self::Value;
+    fn mul(&mut self, a: &Self::Value, b: &Self::Value) -> Self::Value;
 }
 
-/// `R v` for the body's rotation, or `Rᵀ v` when `transpose`.
-fn rotate(r: &[[Expr; 3]; 3], v: &[Expr], transpose: bool) -> [Expr; 3] {
-    std::array::from_fn(|i| {
-        Expr::sum((0..3).map(|k| if transpose { r[k][i].clone() } else { r[i][k].clone() }.mul(v[k].clone())))
+/// Expressions as themselves.
+pub struct Exprs;
+
+impl Algebra for Exprs {
+    type Value = Expr;
+    fn constant(&mut self, e: &Expr) -> Expr {
+        e.clone()
+    }
+    fn add(&mut self, a: &Expr, b: &Expr) -> Expr {
+        a.clone().add(b.clone())
+    }
+    fn sub(&mut self, a: &Expr, b: &Expr) -> Expr {
+        a.clone().sub(b.clone())
+    }
+    fn mul(&mut self, a: &Expr, b: &Expr) -> Expr {
+        a.clone().mul(b.clone())
+    }
+}
+
+fn cross<A: Algebra>(al: &mut A, a: &[A::Value], b: &[A::Value]) -> [A::Value; 3] {
+    [(1, 2), (2, 0), (0, 1)].map(|(i, j)| {
+        let (x, y) = (al.mul(&a[i], &b[j]), al.mul(&a[j], &b[i]));
+        al.sub(&x, &y)
     })
 }
 
-fn pad3(v: &[Expr]) -> [Expr; 3] {
-    std::array::from_fn(|i| v.get(i).cloned().unwrap_or_else(Expr::zero))
+/// `R v`, or `Rᵀ v` when `transpose`.
+fn rotate<A: Algebra>(al: &mut A, r: &[[A::Value; 3]; 3], v: &[A::Value], transpose: bool) -> [A::Value; 3] {
+    std::array::from_fn(|i| {
+        let terms: Vec<A::Value> = (0..3).map(|k| al.mul(if transpose { &r[k][i] } else { &r[i][k] }, &v[k])).collect();
+        let s = al.add(&terms[0], &terms[1]);
+        al.add(&s, &terms[2])
+    })
 }
 
-/// The applied force (frame 0) and moment (body frame) on every body, as 3-vectors.
+fn pad3<A: Algebra>(al: &mut A, v: &[Expr]) -> [A::Value; 3] {
+    std::array::from_fn(|i| al.constant(v.get(i).unwrap_or(&Expr::zero())))
+}
+
+/// The applied force (frame 0) and moment (body frame) on every body, as 3-vectors, in expressions.
 pub fn applied(model: &Model) -> Vec<([Expr; 3], [Expr; 3])> {
-    let zero = || std::array::from_fn(|_| Expr::zero());
-    let mut out: Vec<([Expr; 3], [Expr; 3])> = model.bodies.iter().map(|_| (zero(), zero())).collect();
+    let rotations: Vec<[[Expr; 3]; 3]> = model.bodies.iter().map(|b| b.rotation.clone()).collect();
+    applied_in(&mut Exprs, model, &rotations)
+}
+
+/// The applied force (frame 0) and moment (body frame) on every body, in the algebra `al`, with each body's
+/// rotation from its frame to frame 0 given as values of it.
+pub fn applied_in<A: Algebra>(
+    al: &mut A,
+    model: &Model,
+    rotations: &[[[A::Value; 3]; 3]],
+) -> Vec<([A::Value; 3], [A::Value; 3])> {
+    let zero = al.constant(&Expr::zero());
+    let mut out: Vec<([A::Value; 3], [A::Value; 3])> = model
+        .bodies
+        .iter()
+        .map(|_| (std::array::from_fn(|_| zero.clone()), std::array::from_fn(|_| zero.clone())))
+        .collect();
     for (k, body) in model.bodies.iter().enumerate() {
         for i in 0..3 {
-            out[k].0[i] = body.mass.clone().mul(model.gravity[i].clone());
+            out[k].0[i] = al.constant(&body.mass.clone().mul(model.gravity[i].clone()));
         }
     }
     for f in &model.forces {
-        let body = &model.bodies[f.body];
-        let force = pad3(&f.force);
-        let local = rotate(&body.rotation, &force, true);
-        let moment = cross(&pad3(&f.point), &local);
-        let (fa, ma) = &mut out[f.body];
+        let force = pad3(al, &f.force);
+        let local = rotate(al, &rotations[f.body], &force, true);
+        let point = pad3(al, &f.point);
+        let moment = cross(al, &point, &local);
         for i in 0..3 {
-            fa[i] = fa[i].clone().add(force[i].clone());
-            ma[i] = ma[i].clone().add(moment[i].clone());
+            out[f.body].0[i] = al.add(&out[f.body].0[i], &force[i]);
+            out[f.body].1[i] = al.add(&out[f.body].1[i], &moment[i]);
         }
     }
     for (j, t) in model.torques.iter().enumerate() {
-        let tau = Expr::sym(Sym::Input(j));
-        let on = &model.bodies[t.body];
+        let tau = al.constant(&Expr::sym(Sym::Input(j)));
+        let axis = pad3(al, &t.axis);
+        // Adds `sign · tau · v` to the force (`0`) or the moment (`1`) of body `b`.
+        let mut apply = |al: &mut A, b: usize, moment: bool, v: &[A::Value; 3], negative: bool| {
+            for i in 0..3 {
+                let x = al.mul(&tau, &v[i]);
+                let slot = if moment { &mut out[b].1[i] } else { &mut out[b].0[i] };
+                *slot = if negative { al.sub(slot, &x) } else { al.add(slot, &x) };
+            }
+        };
         if let Some(jf) = &t.force {
             // A prismatic joint's force: tau * axis at the joint origin, reversed on the parent at the same point.
-            let world = rotate(&on.rotation, &t.axis, false);
-            let moment = cross(&jf.point, &t.axis);
-            for i in 0..3 {
-                out[t.body].0[i] = out[t.body].0[i].clone().add(tau.clone().mul(world[i].clone()));
-                out[t.body].1[i] = out[t.body].1[i].clone().add(tau.clone().mul(moment[i].clone()));
-            }
+            let world = rotate(al, &rotations[t.body], &axis, false);
+            let point = pad3(al, &jf.point);
+            let moment = cross(al, &point, &axis);
+            apply(al, t.body, false, &world, false);
+            apply(al, t.body, true, &moment, false);
             if let Some(r) = t.reaction {
-                let moment = cross(&jf.reaction_point, &jf.reaction_axis);
-                for i in 0..3 {
-                    out[r].0[i] = out[r].0[i].clone().sub(tau.clone().mul(world[i].clone()));
-                    out[r].1[i] = out[r].1[i].clone().sub(tau.clone().mul(moment[i].clone()));
-                }
+                let (rp, ra) = (pad3(al, &jf.reaction_point), pad3(al, &jf.reaction_axis));
+                let moment = cross(al, &rp, &ra);
+                apply(al, r, false, &world, true);
+                apply(al, r, true, &moment, true);
             }
             continue;
         }
         let world = match t.frame {
-            AxisFrame::World => t.axis.clone(),
-            AxisFrame::Body => rotate(&on.rotation, &t.axis, false),
+            AxisFrame::World => axis,
+            AxisFrame::Body => rotate(al, &rotations[t.body], &axis, false),
         };
-        let local = rotate(&on.rotation, &world, true);
-        for (o, l) in out[t.body].1.iter_mut().zip(&local) {
-            *o = o.clone().add(tau.clone().mul(l.clone()));
-        }
+        let local = rotate(al, &rotations[t.body], &world, true);
+        apply(al, t.body, true, &local, false);
         if let Some(r) = t.reaction {
-            let local = rotate(&model.bodies[r].rotation, &world, true);
-            for (o, l) in out[r].1.iter_mut().zip(&local) {
-                *o = o.clone().sub(tau.clone().mul(l.clone()));
-            }
+            let local = rotate(al, &rotations[r], &world, true);
+            apply(al, r, true, &local, true);
         }
     }
     out
@@ -107,9 +155,9 @@ pub fn efforts(model: &Model, kin: &[BodyKinematics]) -> Vec<Vec<Expr>> {
                 Motion::Spatial => {
                     let w = &k.velocities[3..6];
                     let wd = &k.accelerations[3..6];
-                    let iw = rotate(i, w, false);
-                    let iwd = rotate(i, wd, false);
-                    let gyro = cross(w, &iw);
+                    let iw = rotate(&mut Exprs, i, w, false);
+                    let iwd = rotate(&mut Exprs, i, wd, false);
+                    let gyro = cross(&mut Exprs, w, &iw);
                     let mut f: Vec<Expr> =
                         (0..3).map(|r| fa[r].clone().sub(m.clone().mul(k.accelerations[r].clone()))).collect();
                     f.extend((0..3).map(|r| ma[r].clone().sub(iwd[r].clone().add(gyro[r].clone()))));

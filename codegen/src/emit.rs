@@ -514,12 +514,19 @@ pub fn module(
                        ret: TokenStream,
                        candidates: Vec<(Form, Program)>,
                        wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let mut built: Vec<(Body, Form)> = candidates.iter().map(|(f, p)| (program_body(model, p), *f)).collect();
-        // The cheapest form wins; on a tie the earlier one (the closed form first).
-        let Some(best) = (0..built.len()).min_by_key(|&i| (built[i].0.cost.total(), i)) else { return };
-        let alternatives: Vec<(Form, Cost)> =
-            built.iter().enumerate().filter(|(i, _)| *i != best).map(|(_, (b, f))| (*f, b.cost)).collect();
-        let (body, form) = built.swap_remove(best);
+        // The cheapest form wins; on a tie the earlier one (the closed form first). Only the winner is turned
+        // into tokens: the others are counted, which for a large model is a small part of the work.
+        let costs: Vec<Cost> = candidates.iter().map(|(_, p)| p.cost()).collect();
+        let Some(best) = (0..costs.len()).min_by_key(|&i| (costs[i].total(), i)) else { return };
+        let alternatives: Vec<(Form, Cost)> = candidates
+            .iter()
+            .zip(&costs)
+            .enumerate()
+            .filter(|(i, _)| *i != best)
+            .map(|(_, ((f, _), c))| (*f, *c))
+            .collect();
+        let (form, program) = &candidates[best];
+        let (body, form) = (program_body(model, program), *form);
         let doc = format!(" {doc}");
         let others: Vec<String> =
             alternatives.iter().map(|(f, c)| format!("{} with the {} form", c.total(), f.label())).collect();

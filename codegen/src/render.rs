@@ -17,9 +17,10 @@ pub fn rust_file(file: &str, doc: &[String], items: TokenStream) -> String {
         #![allow(clippy::type_complexity, clippy::approx_constant)]
         #items
     };
-    let parsed: syn::File = match syn::parse2(tokens.clone()) {
+    // The tokens are not kept for the message: cloning a large model's tokens costs as much as parsing them.
+    let parsed: syn::File = match syn::parse2(tokens) {
         Ok(f) => f,
-        Err(e) => panic!("the emitter built invalid Rust for {file}: {e}\n{}", tokens),
+        Err(e) => panic!("the emitter built invalid Rust for {file}: {e}"),
     };
     format!("// {}\n{}", header(file), prettyplease::unparse(&parsed))
 }

@@ -15,9 +15,9 @@
 
 use std::collections::BTreeMap;
 
-use crate::efforts::applied;
+use crate::efforts::{applied_in, Algebra};
 use crate::expr::{Rational, Sym};
-use crate::model::{Model, Motion};
+use crate::model::{JointKind, Model, Motion};
 use crate::program::{Leaf, Node, Program};
 
 /// The structured programs of one model: one node table and the output nodes of each function.
@@ -294,6 +294,105 @@ pub(crate) fn cross(p: &mut Program, a: &[usize], b: &[usize]) -> [usize; 3] {
     })
 }
 
+/// A body's pose as nodes: the rotation from its frame to frame 0, its centre of mass and its joint frame's
+/// origin in frame 0 (the centre of mass for a body not in tree form).
+struct PoseNodes {
+    rotation: [[usize; 3]; 3],
+    position: Vec<usize>,
+    frame_origin: Vec<usize>,
+}
+
+fn mat_mul(p: &mut Program, a: &[[usize; 3]; 3], b: &[[usize; 3]; 3]) -> [[usize; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| dot(p, &a[i], &[b[0][j], b[1][j], b[2][j]])))
+}
+
+fn vec_add(p: &mut Program, a: &[usize], b: &[usize]) -> Vec<usize> {
+    a.iter().zip(b).map(|(&x, &y)| p.add(x, y)).collect()
+}
+
+/// The nodes of a program as an algebra, for the applied efforts.
+struct Nodes<'a>(&'a mut Program);
+
+impl Algebra for Nodes<'_> {
+    type Value = usize;
+    fn constant(&mut self, e: &crate::expr::Expr) -> usize {
+        self.0.expr(e)
+    }
+    fn add(&mut self, a: &usize, b: &usize) -> usize {
+        self.0.add(*a, *b)
+    }
+    fn sub(&mut self, a: &usize, b: &usize) -> usize {
+        self.0.sub(*a, *b)
+    }
+    fn mul(&mut self, a: &usize, b: &usize) -> usize {
+        self.0.mul(*a, *b)
+    }
+}
+
+/// Every body's pose as nodes, in body order (a parent comes before its children).
+///
+/// A tree-form body's pose is built from its parent's nodes and its own joint, by the formulas of
+/// `model::tree` (R = R_p R_origin Rot(axis, q), o = o_p + R_p origin, and so on), so that a body thirteen joints
+/// deep costs one joint's work. Building it from the body's declared expressions instead would walk the whole
+/// product of its ancestors' rotations, written out in full, once per body: that is what made deep trees slow.
+fn pose_nodes(p: &mut Program, model: &Model) -> Vec<PoseNodes> {
+    let mut out: Vec<PoseNodes> = Vec::with_capacity(model.bodies.len());
+    for body in &model.bodies {
+        let exprs = |p: &mut Program, v: &[crate::expr::Expr]| -> Vec<usize> { v.iter().map(|e| p.expr(e)).collect() };
+        let matrix = |p: &mut Program, m: &[[crate::expr::Expr; 3]; 3]| -> [[usize; 3]; 3] {
+            std::array::from_fn(|i| std::array::from_fn(|j| p.expr(&m[i][j])))
+        };
+        let Some(j) = &body.joint else {
+            let position = exprs(p, &body.position);
+            out.push(PoseNodes { rotation: matrix(p, &body.rotation), frame_origin: position.clone(), position });
+            continue;
+        };
+        let parent = j.parent.map(|i| &out[i]);
+        let from_parent = |p: &mut Program, v: &[usize]| -> Vec<usize> {
+            match parent {
+                Some(pa) => mat_vec(p, &pa.rotation, v),
+                None => v.to_vec(),
+            }
+        };
+        let mut frame_origin = match (&j.joint_position, parent) {
+            (Some(jp), Some(pa)) => {
+                let (jp, at) = (exprs(p, jp), pa.position.clone());
+                let turned = from_parent(p, &jp);
+                vec_add(p, &at, &turned)
+            }
+            (Some(jp), None) => exprs(p, jp),
+            (None, _) => {
+                let o = exprs(p, &j.origin);
+                let turned = from_parent(p, &o);
+                match parent {
+                    Some(pa) => vec_add(p, &pa.frame_origin.clone(), &turned),
+                    None => turned,
+                }
+            }
+        };
+        let local = match (j.kind, j.coordinate) {
+            (JointKind::Revolute, Some(_)) => j.turn(),
+            _ => j.origin_rotation.clone(),
+        };
+        let local = matrix(p, &local);
+        let rotation = match parent {
+            Some(pa) => mat_mul(p, &pa.rotation.clone(), &local),
+            None => local,
+        };
+        if let Some(travel) = j.travel() {
+            // The travel R_origin axis q is in the parent's joint frame.
+            let travel = exprs(p, &travel);
+            let turned = from_parent(p, &travel);
+            frame_origin = vec_add(p, &frame_origin, &turned);
+        }
+        let com = exprs(p, &j.centre_of_mass);
+        let to_com = mat_vec(p, &rotation, &com);
+        let position = vec_add(p, &frame_origin, &to_com);
+        out.push(PoseNodes { rotation, position, frame_origin });
+    }
+    out
+}
+
 /// Builds the structured programs of an open model (one without dependent coordinates); `None` otherwise.
 pub fn structured(model: &Model) -> Option<Structured> {
     if !model.dependent_coordinates().is_empty() {
@@ -318,7 +417,6 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mut by_input: Vec<Differentiator> = (0..nu).map(|_| Differentiator::new()).collect();
     let mut no_acc = BTreeMap::new();
     let mut no_input = BTreeMap::new();
-    let applied = applied(model);
 
     let mut mass = vec![vec![zero; n]; n];
     let mut bias = vec![zero; n];
@@ -330,10 +428,13 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mut contributions = Vec::new();
     let mut kinetic = Vec::new();
     let mut potential = Vec::new();
+    let poses = pose_nodes(&mut p, model);
+    let rotations: Vec<[[usize; 3]; 3]> = poses.iter().map(|x| x.rotation).collect();
+    let applied = applied_in(&mut Nodes(&mut p), model, &rotations);
     for (k, body) in model.bodies.iter().enumerate() {
         let dim = body.motion.dim();
-        let pos: Vec<usize> = body.position.iter().map(|e| p.expr(e)).collect();
-        let r: [[usize; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| p.expr(&body.rotation[i][j])));
+        let pos = poses[k].position.clone();
+        let r = poses[k].rotation;
         let mut u: Vec<usize> = pos.iter().map(|&x| time.d(&mut p, x, &tangent_leaf)).collect();
         let omega: Vec<usize> = match body.motion {
             Motion::Planar => {
@@ -390,10 +491,10 @@ pub fn structured(model: &Model) -> Option<Structured> {
         let velocity_terms = inertial(&mut p, &a0);
         // Applied efforts: the constant ones (gravity, forces) and each input's.
         let (fa, ma) = &applied[k];
-        let mut fa_nodes: Vec<usize> = fa[..dim].iter().map(|e| p.expr(e)).collect();
+        let mut fa_nodes: Vec<usize> = fa[..dim].to_vec();
         match body.motion {
-            Motion::Planar => fa_nodes.push(p.expr(&ma[2])),
-            Motion::Spatial => fa_nodes.extend(ma.iter().map(|e| p.expr(e))),
+            Motion::Planar => fa_nodes.push(ma[2]),
+            Motion::Spatial => fa_nodes.extend(ma.iter().copied()),
         }
         let input_zero = |p: &mut Program, s: Sym| matches!(s, Sym::Input(_)).then(|| p.num(Rational::ZERO));
         let constant: Vec<usize> =
@@ -468,12 +569,13 @@ pub fn structured(model: &Model) -> Option<Structured> {
         let body = &model.bodies[f.body];
         let dim = body.motion.dim();
         let mut point = Vec::new();
+        let pose = &poses[f.body];
         for i in 0..dim {
-            let pos = p.expr(&body.position[i]);
+            let pos = pose.position[i];
             let offs: Vec<usize> = (0..dim)
                 .map(|c| {
-                    let (r, x) = (p.expr(&body.rotation[i][c]), p.expr(&f.point[c]));
-                    p.mul(r, x)
+                    let x = p.expr(&f.point[c]);
+                    p.mul(pose.rotation[i][c], x)
                 })
                 .collect();
             let off = sum(&mut p, offs);
@@ -525,26 +627,28 @@ impl Structured {
 }
 
 /// Replaces the nodes that are identically a small number by that number, when the replacement agrees with the
-/// original program at independent check points; otherwise leaves the program as it is.
+/// original program at independent check points; otherwise leaves the outputs as they are (the rebuilt nodes
+/// stay in the table, unused).
 fn fold_identities(s: &mut Structured) {
     let found = constant_nodes(&s.graph, &sample_points(0x5eed_0001, 3));
     if found.is_empty() {
         return;
     }
     let before: Vec<usize> = s.roots_mut().into_iter().map(|r| *r).collect();
-    let mut p = s.graph.clone();
+    // Nodes are only ever appended, so the rebuilt roots live in the same table as the originals, and one
+    // evaluation per check point gives both.
+    let p = &mut s.graph;
     let mut memo = BTreeMap::new();
     let keep = |_: &mut Program, _: Sym| None;
-    let after: Vec<usize> = before.iter().map(|&r| rebuild(&mut p, r, &keep, &found, &mut memo)).collect();
+    let after: Vec<usize> = before.iter().map(|&r| rebuild(p, r, &keep, &found, &mut memo)).collect();
     let checks = sample_points(0x5eed_0002, 4);
     let agrees = checks.iter().all(|pt| {
-        let (old, new) = (s.graph.values(&value_at(pt)), p.values(&value_at(pt)));
-        before.iter().zip(&after).all(|(&a, &b)| (old[a] - new[b]).abs() <= 1e-9 * (1.0 + old[a].abs()))
+        let v = p.values(&value_at(pt));
+        before.iter().zip(&after).all(|(&a, &b)| (v[a] - v[b]).abs() <= 1e-9 * (1.0 + v[a].abs()))
     });
     if agrees {
         for (r, a) in s.roots_mut().into_iter().zip(after) {
             *r = a;
         }
-        s.graph = p;
     }
 }

@@ -338,6 +338,16 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         );
         return Ok(ok);
     }
+    // A killed run's temporaries go first: a write below reuses the same temporary name and renames it away,
+    // so removing them afterwards would fail on a file that is no longer there.
+    let is_temporary = |p: &PathBuf| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.ends_with(".tmp"));
+    let (temporaries, orphans): (Vec<PathBuf>, Vec<PathBuf>) = orphans.into_iter().partition(is_temporary);
+    let remove = |p: &PathBuf| -> Result<()> {
+        fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
+        println!("removed {}", rel(root, p));
+        Ok(())
+    };
+    temporaries.iter().try_for_each(remove)?;
     for p in &stale {
         write_atomic(p, outputs[p].as_bytes())?;
         println!("wrote {}", rel(root, p));
@@ -346,10 +356,7 @@ fn gen(root: &Path, check: bool) -> Result<bool> {
         write_atomic(&index_path, index.as_bytes())?;
         println!("wrote {}", rel(root, &index_path));
     }
-    for p in &orphans {
-        fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
-        println!("removed {}", rel(root, p));
-    }
+    orphans.iter().try_for_each(remove)?;
     let written = stale.len() + usize::from(index_stale);
     println!(
         "{} models, {written} files written, {} unchanged, in {:.2} s",

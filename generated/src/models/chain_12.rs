@@ -338,7 +338,7 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 557 additions, 747 multiplications, 0 divisions, 11 sin_cos calls (1315 operations). Built from the recursive form (6583 with the structured form).
+/// Cost: 557 additions, 747 multiplications, 0 divisions, 11 sin_cos calls (1315 operations). Built from the recursive form (6566 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -873,7 +873,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 425 additions, 596 multiplications, 0 divisions, 11 sin_cos calls (1032 operations). Built from the recursive form (5553 with the structured form).
+/// Cost: 425 additions, 596 multiplications, 0 divisions, 11 sin_cos calls (1032 operations). Built from the recursive form (5527 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -904,16 +904,16 @@ pub fn bias<T: crate::Real>(
     let t8 = p.l9 + p.l9;
     let t9 = p.l10 + p.l10;
     let t10 = p.l11 + p.l11;
-    let t11 = dq1 * s_q2;
-    let t12 = dq1 * c_q2;
+    let t11 = s_q2 * dq1;
+    let t12 = c_q2 * dq1;
     let t13 = dq2 * t12;
     let t14 = dq2 * t11;
     let t15 = dq1 * (dq1 * t0);
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t11;
     let t18 = p.izz2 * t12;
-    let t19 = dq2 * c_q3 + s_q3 * t11;
-    let t20 = c_q3 * t11 - dq2 * s_q3;
+    let t19 = c_q3 * dq2 + s_q3 * t11;
+    let t20 = c_q3 * t11 - s_q3 * dq2;
     let t21 = dq3 + t12;
     let t22 = t1 * t12;
     let t23 = dq2 * t1;
@@ -1212,7 +1212,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 139 additions, 199 multiplications, 0 divisions, 12 sin_cos calls (350 operations). Built from the recursive form (741 with the structured form).
+/// Cost: 139 additions, 199 multiplications, 0 divisions, 12 sin_cos calls (350 operations). Built from the recursive form (730 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -1555,7 +1555,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 449 additions, 610 multiplications, 0 divisions, 12 sin_cos calls (1071 operations). Built from the recursive form (5652 with the structured form).
+/// Cost: 449 additions, 610 multiplications, 0 divisions, 12 sin_cos calls (1071 operations). Built from the recursive form (5626 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -1592,10 +1592,10 @@ pub fn generalized_forces<T: crate::Real>(
     let t9 = p.l10 + p.l10;
     let t10 = p.l11 + p.l11;
     let t11 = s_q1 * p.g;
-    let t12 = dq1 * s_q2;
-    let t13 = dq1 * c_q2;
-    let t14 = ddq1 * s_q2 + dq2 * t13;
-    let t15 = ddq1 * c_q2 - dq2 * t12;
+    let t12 = s_q2 * dq1;
+    let t13 = c_q2 * dq1;
+    let t14 = s_q2 * ddq1 + dq2 * t13;
+    let t15 = c_q2 * ddq1 - dq2 * t12;
     let t16 = t11 + ddq1 * t0;
     let t17 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t18 = s_q2 * t17;
@@ -1603,11 +1603,11 @@ pub fn generalized_forces<T: crate::Real>(
     let t20 = dq2 * p.ixx2;
     let t21 = p.iyy2 * t12;
     let t22 = p.izz2 * t13;
-    let t23 = dq2 * c_q3 + s_q3 * t12;
-    let t24 = c_q3 * t12 - dq2 * s_q3;
+    let t23 = c_q3 * dq2 + s_q3 * t12;
+    let t24 = c_q3 * t12 - s_q3 * dq2;
     let t25 = dq3 + t13;
-    let t26 = ddq2 * c_q3 + s_q3 * t14 + dq3 * t24;
-    let t27 = c_q3 * t14 - ddq2 * s_q3 - dq3 * t23;
+    let t26 = c_q3 * ddq2 + s_q3 * t14 + dq3 * t24;
+    let t27 = c_q3 * t14 - s_q3 * ddq2 - dq3 * t23;
     let t28 = ddq3 + t15;
     let t29 = t1 * t13;
     let t30 = dq2 * t1;
@@ -1919,7 +1919,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 449 additions, 610 multiplications, 0 divisions, 12 sin_cos calls (1071 operations). Built from the recursive form (5652 with the structured form).
+/// Cost: 449 additions, 610 multiplications, 0 divisions, 12 sin_cos calls (1071 operations). Built from the recursive form (5626 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1956,10 +1956,10 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t9 = p.l10 + p.l10;
     let t10 = p.l11 + p.l11;
     let t11 = s_q1 * p.g;
-    let t12 = dq1 * s_q2;
-    let t13 = dq1 * c_q2;
-    let t14 = ddq1 * s_q2 + dq2 * t13;
-    let t15 = ddq1 * c_q2 - dq2 * t12;
+    let t12 = s_q2 * dq1;
+    let t13 = c_q2 * dq1;
+    let t14 = s_q2 * ddq1 + dq2 * t13;
+    let t15 = c_q2 * ddq1 - dq2 * t12;
     let t16 = t11 + ddq1 * t0;
     let t17 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t18 = s_q2 * t17;
@@ -1967,11 +1967,11 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t20 = dq2 * p.ixx2;
     let t21 = p.iyy2 * t12;
     let t22 = p.izz2 * t13;
-    let t23 = dq2 * c_q3 + s_q3 * t12;
-    let t24 = c_q3 * t12 - dq2 * s_q3;
+    let t23 = c_q3 * dq2 + s_q3 * t12;
+    let t24 = c_q3 * t12 - s_q3 * dq2;
     let t25 = dq3 + t13;
-    let t26 = ddq2 * c_q3 + s_q3 * t14 + dq3 * t24;
-    let t27 = c_q3 * t14 - ddq2 * s_q3 - dq3 * t23;
+    let t26 = c_q3 * ddq2 + s_q3 * t14 + dq3 * t24;
+    let t27 = c_q3 * t14 - s_q3 * ddq2 - dq3 * t23;
     let t28 = ddq3 + t15;
     let t29 = t1 * t13;
     let t30 = dq2 * t1;
@@ -2283,7 +2283,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 987 additions, 1347 multiplications, 0 divisions, 12 sin_cos calls (2346 operations). Built from the recursive form (9552 with the structured form).
+/// Cost: 987 additions, 1347 multiplications, 0 divisions, 12 sin_cos calls (2346 operations). Built from the recursive form (9526 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -2320,8 +2320,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t9 = p.l10 + p.l10;
     let t10 = p.l11 + p.l11;
     let t11 = s_q1 * p.g;
-    let t12 = dq1 * s_q2;
-    let t13 = dq1 * c_q2;
+    let t12 = s_q2 * dq1;
+    let t13 = c_q2 * dq1;
     let t14 = dq2 * t13;
     let t15 = dq2 * t12;
     let t16 = c_q1 * p.g + dq1 * (dq1 * t0);
@@ -2329,8 +2329,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t18 = dq2 * p.ixx2;
     let t19 = p.iyy2 * t12;
     let t20 = p.izz2 * t13;
-    let t21 = dq2 * c_q3 + s_q3 * t12;
-    let t22 = c_q3 * t12 - dq2 * s_q3;
+    let t21 = c_q3 * dq2 + s_q3 * t12;
+    let t22 = c_q3 * t12 - s_q3 * dq2;
     let t23 = dq3 + t13;
     let t24 = t1 * t13;
     let t25 = dq2 * t1;
@@ -3137,7 +3137,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 1099 additions, 1542 multiplications, 0 divisions, 12 sin_cos calls (2653 operations). Built from the recursive form (9656 with the structured form).
+/// Cost: 1099 additions, 1542 multiplications, 0 divisions, 12 sin_cos calls (2653 operations). Built from the recursive form (9630 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -3175,16 +3175,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t10 = p.l11 + p.l11;
     let t11 = s_q1 * p.g;
     let t12 = c_q1 * p.g;
-    let t13 = dq1 * s_q2;
-    let t14 = dq1 * c_q2;
+    let t13 = s_q2 * dq1;
+    let t14 = c_q2 * dq1;
     let t15 = dq2 * t14;
     let t16 = dq2 * t13;
     let t17 = dq1 * (dq1 * t0);
     let t18 = dq2 * p.ixx2;
     let t19 = p.iyy2 * t13;
     let t20 = p.izz2 * t14;
-    let t21 = dq2 * c_q3 + s_q3 * t13;
-    let t22 = c_q3 * t13 - dq2 * s_q3;
+    let t21 = c_q3 * dq2 + s_q3 * t13;
+    let t22 = c_q3 * t13 - s_q3 * dq2;
     let t23 = dq3 + t14;
     let t24 = t1 * t14;
     let t25 = dq2 * t1;
@@ -4122,7 +4122,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 1086 additions, 1538 multiplications, 0 divisions, 12 sin_cos calls (2636 operations). Built from the structured form.
+/// Cost: 1078 additions, 1529 multiplications, 0 divisions, 12 sin_cos calls (2619 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -4131,776 +4131,760 @@ pub fn coupling_matrix<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = p.l1 * c_q1;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
+    let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
-    let t5 = s_q1 * s_q2;
-    let t6 = p.l2 * t4;
-    let t7 = t1 + t1 + t6;
-    let t8 = p.l2 * t5;
-    let t9 = t3 + (t0 + t0);
-    let t10 = c_q1 * s_q2;
-    let t11 = p.l2 * t10;
-    let t12 = c_q2 * p.l2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
+    let t8 = t0 + t0 + t6;
+    let t9 = t1 + t1 + t7;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t13 = s_q1 * s_q3;
-    let t14 = t4 * c_q3 - t13;
-    let t15 = p.l3 * t14;
-    let t16 = s_q2 * c_q3;
-    let t17 = c_q1 * c_q3;
-    let t18 = s_q1 * c_q3;
-    let t19 = s_q2 * s_q3;
-    let t20 = t15 + (t6 + t7);
-    let t21 = t5 * c_q3;
-    let t22 = p.l3 * t21;
-    let t23 = t8 + t8 + t22;
-    let t24 = t17 - t2 * s_q3;
-    let t25 = p.l3 * t24;
-    let t26 = c_q1 * s_q3;
-    let t27 = t2 * c_q3 + t26;
-    let t28 = p.l3 * t27;
-    let t29 = t3 + t9 + t28;
-    let t30 = t10 * c_q3;
-    let t31 = p.l3 * t30;
-    let t32 = t11 + t11 + t31;
-    let t33 = t18 + t4 * s_q3;
-    let t34 = p.l3 * t33;
-    let t35 = c_q2 * c_q3;
-    let t36 = p.l3 * t35;
-    let t37 = t12 + t12 + t36;
-    let t38 = p.l3 * t19;
-    let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t26;
-    let t41 = c_q2 * s_q3;
-    let t42 = s_q2 * t13;
-    let t43 = c_q2 * t17 - t13;
-    let t44 = t26 + c_q2 * t18;
+    let t10 = c_q1 * c_q3 - t2 * s_q3;
+    let t11 = c_q1 * s_q3 + t2 * c_q3;
+    let t12 = s_q1 * c_q3 + t4 * s_q3;
+    let t13 = t4 * c_q3 - s_q1 * s_q3;
+    let t14 = s_q2 * s_q3;
+    let t15 = s_q2 * c_q3;
+    let t16 = t11 * p.l3;
+    let t17 = t13 * p.l3;
+    let t18 = t6 + t8 + t16;
+    let t19 = t7 + t9 + t17;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t45 = s_q2 * s_q4;
-    let t46 = c_q2 * c_q4;
-    let t47 = t10 * s_q4;
-    let t48 = t14 * c_q4;
-    let t49 = t47 - t48;
-    let t50 = p.l4 * t49;
-    let t51 = t15 + t20 - t50;
-    let t52 = t2 * s_q4 + t21 * c_q4;
-    let t53 = p.l4 * t52;
-    let t54 = t22 + t23 + t53;
-    let t55 = t24 * c_q4;
-    let t56 = p.l4 * t55;
-    let t57 = t25 + t25 + t56;
-    let t58 = t27 * c_q4;
-    let t59 = t58 - s_q1 * t45;
-    let t60 = p.l4 * t59;
-    let t61 = t28 + t29 + t60;
-    let t62 = c_q2 * s_q4;
-    let t63 = t30 * c_q4 + c_q1 * t62;
-    let t64 = p.l4 * t63;
-    let t65 = t31 + t32 + t64;
-    let t66 = t33 * c_q4;
-    let t67 = p.l4 * t66;
-    let t68 = t34 + t34 + t67;
-    let t69 = t14 * s_q4;
-    let t70 = s_q2 * c_q4;
-    let t71 = t69 + c_q1 * t70;
-    let t72 = p.l4 * t71;
-    let t73 = t35 * c_q4 - t45;
-    let t74 = p.l4 * t73;
-    let t75 = t36 + t37 + t74;
-    let t76 = t19 * c_q4;
-    let t77 = p.l4 * t76;
-    let t78 = t38 + t38 + t77;
-    let t79 = t46 - t16 * s_q4;
-    let t80 = p.l4 * t79;
-    let t81 = t69 + t10 * c_q4;
-    let t82 = t5 * c_q4 + t27 * s_q4;
-    let t83 = t2 * c_q4 - t21 * s_q4;
-    let t84 = t4 * c_q4 - t30 * s_q4;
-    let t85 = t70 + c_q3 * t62;
-    let t86 = t24 * s_q4;
-    let t87 = t33 * s_q4;
-    let t88 = s_q3 * t45;
-    let t89 = t62 + c_q3 * t70;
-    let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t62;
-    let t92 = t48 - c_q1 * t45;
-    let t93 = t5 * s_q4 - t58;
+    let t20 = t11 * c_q4;
+    let t21 = t3 * s_q4;
+    let t22 = t21 - t20;
+    let t23 = t11 * s_q4 + t3 * c_q4;
+    let t24 = t13 * c_q4;
+    let t25 = t5 * s_q4;
+    let t26 = t24 - t25;
+    let t27 = t13 * s_q4 + t5 * c_q4;
+    let t28 = t15 * c_q4 + c_q2 * s_q4;
+    let t29 = c_q2 * c_q4 - t15 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t94 = t40 * s_q5;
-    let t95 = t49 * c_q5 + t94;
-    let t96 = p.l5 * t95;
-    let t97 = t51 - t50 - t96;
-    let t98 = t52 * c_q5 - t42 * s_q5;
-    let t99 = p.l5 * t98;
-    let t100 = t53 + t54 + t99;
-    let t101 = t44 * s_q5 - t55 * c_q5;
-    let t102 = p.l5 * t101;
-    let t103 = t56 + t57 - t102;
-    let t104 = t39 * s_q5;
-    let t105 = t59 * c_q5 + t104;
-    let t106 = p.l5 * t105;
-    let t107 = t60 + t61 + t106;
-    let t108 = t66 * c_q5 + t43 * s_q5;
-    let t109 = p.l5 * t108;
-    let t110 = t67 + t68 + t109;
-    let t111 = t71 * c_q5;
-    let t112 = p.l5 * t111;
-    let t113 = t72 + t72 + t112;
-    let t114 = t73 * c_q5 - t41 * s_q5;
-    let t115 = p.l5 * t114;
-    let t116 = t74 + t75 + t115;
-    let t117 = t76 * c_q5 + t16 * s_q5;
-    let t118 = p.l5 * t117;
-    let t119 = t77 + t78 + t118;
-    let t120 = t79 * c_q5;
-    let t121 = p.l5 * t120;
-    let t122 = t80 + t80 + t121;
-    let t123 = t40 * c_q5;
-    let t124 = t49 * s_q5 - t123;
-    let t125 = t39 * c_q5;
-    let t126 = t125 - t59 * s_q5;
-    let t127 = t41 * c_q5 + t73 * s_q5;
-    let t128 = t52 * s_q5 + t42 * c_q5;
-    let t129 = t16 * c_q5 - t76 * s_q5;
-    let t130 = t55 * s_q5 + t44 * c_q5;
-    let t131 = t43 * c_q5 - t66 * s_q5;
-    let t132 = t79 * s_q5;
-    let t133 = t71 * s_q5;
-    let t134 = t125 + t93 * s_q5;
-    let t135 = t123 + t92 * s_q5;
-    let t136 = t19 * c_q5 + t91 * s_q5;
-    let t137 = t91 * c_q5 - t19 * s_q5;
-    let t138 = t93 * c_q5 - t104;
-    let t139 = t92 * c_q5 - t94;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5;
+    let t35 = t34 + t26 * s_q5;
+    let t36 = t12 * s_q5;
+    let t37 = t26 * c_q5 - t36;
+    let t38 = t14 * c_q5 + t28 * s_q5;
+    let t39 = t28 * c_q5 - t14 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t140 = t81 * s_q6;
-    let t141 = t95 * c_q6 + t140;
-    let t142 = p.l6 * t141;
-    let t143 = t97 - t96 - t142;
-    let t144 = t98 * c_q6 + t83 * s_q6;
-    let t145 = p.l6 * t144;
-    let t146 = t99 + t100 + t145;
-    let t147 = t101 * c_q6 + t86 * s_q6;
-    let t148 = p.l6 * t147;
-    let t149 = t103 - t102 - t148;
-    let t150 = t82 * s_q6;
-    let t151 = t150 - t105 * c_q6;
-    let t152 = p.l6 * t151;
-    let t153 = t106 + t107 - t152;
-    let t154 = t87 * s_q6 - t108 * c_q6;
-    let t155 = p.l6 * t154;
-    let t156 = t109 + t110 - t155;
-    let t157 = t114 * c_q6 - t85 * s_q6;
-    let t158 = p.l6 * t157;
-    let t159 = t115 + t116 + t158;
-    let t160 = t88 * s_q6 - t117 * c_q6;
-    let t161 = p.l6 * t160;
-    let t162 = t161 - (t118 + t119);
-    let t163 = t120 * c_q6 - t89 * s_q6;
-    let t164 = p.l6 * t163;
-    let t165 = t121 + t122 + t164;
-    let t166 = t81 * c_q6;
-    let t167 = t166 - t95 * s_q6;
-    let t168 = t82 * c_q6;
-    let t169 = t168 + t105 * s_q6;
-    let t170 = t83 * c_q6 - t98 * s_q6;
-    let t171 = t85 * c_q6 + t114 * s_q6;
-    let t172 = t86 * c_q6 - t101 * s_q6;
-    let t173 = t87 * c_q6 + t108 * s_q6;
-    let t174 = t88 * c_q6 + t117 * s_q6;
-    let t175 = t89 * c_q6 + t120 * s_q6;
-    let t176 = t90 * c_q6 - t137 * s_q6;
-    let t177 = t168 - t138 * s_q6;
-    let t178 = t166 + t139 * s_q6;
-    let t179 = t137 * c_q6 + t90 * s_q6;
-    let t180 = t150 + t138 * c_q6;
-    let t181 = t139 * c_q6 - t140;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 + t40;
+    let t42 = t23 * c_q6;
+    let t43 = t42 - t33 * s_q6;
+    let t44 = t27 * s_q6;
+    let t45 = t37 * c_q6 - t44;
+    let t46 = t27 * c_q6;
+    let t47 = t37 * s_q6 + t46;
+    let t48 = t39 * c_q6 + t29 * s_q6;
+    let t49 = t29 * c_q6 - t39 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t182 = t141 * c_q7 - t124 * s_q7;
-    let t183 = p.l7 * t182;
-    let t184 = t143 - t142 - t183;
-    let t185 = t144 * c_q7 - t128 * s_q7;
-    let t186 = p.l7 * t185;
-    let t187 = t145 + t146 + t186;
-    let t188 = t147 * c_q7 + t130 * s_q7;
-    let t189 = p.l7 * t188;
-    let t190 = t149 - t148 - t189;
-    let t191 = t151 * c_q7 - t126 * s_q7;
-    let t192 = p.l7 * t191;
-    let t193 = t153 - t152 - t192;
-    let t194 = t154 * c_q7 - t131 * s_q7;
-    let t195 = p.l7 * t194;
-    let t196 = t156 - t155 - t195;
-    let t197 = t157 * c_q7 - t127 * s_q7;
-    let t198 = p.l7 * t197;
-    let t199 = t158 + t159 + t198;
-    let t200 = t160 * c_q7 - t129 * s_q7;
-    let t201 = p.l7 * t200;
-    let t202 = t161 + t162 + t201;
-    let t203 = t163 * c_q7 - t132 * s_q7;
-    let t204 = p.l7 * t203;
-    let t205 = t164 + t165 + t204;
-    let t206 = t124 * c_q7 + t141 * s_q7;
-    let t207 = t126 * c_q7 + t151 * s_q7;
-    let t208 = t127 * c_q7 + t157 * s_q7;
-    let t209 = t128 * c_q7 + t144 * s_q7;
-    let t210 = t129 * c_q7 + t160 * s_q7;
-    let t211 = t147 * s_q7 - t130 * c_q7;
-    let t212 = t131 * c_q7 + t154 * s_q7;
-    let t213 = t132 * c_q7 + t163 * s_q7;
-    let t214 = t134 * c_q7 + t180 * s_q7;
-    let t215 = t135 * c_q7 + t181 * s_q7;
-    let t216 = t136 * c_q7 + t179 * s_q7;
-    let t217 = t179 * c_q7 - t136 * s_q7;
-    let t218 = t180 * c_q7 - t134 * s_q7;
-    let t219 = t181 * c_q7 - t135 * s_q7;
+    let t50 = t31 * c_q7 + t41 * s_q7;
+    let t51 = t41 * c_q7 - t31 * s_q7;
+    let t52 = t35 * c_q7 + t45 * s_q7;
+    let t53 = t45 * c_q7 - t35 * s_q7;
+    let t54 = t38 * c_q7 + t48 * s_q7;
+    let t55 = t48 * c_q7 - t38 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t220 = t182 * c_q8 + t167 * s_q8;
-    let t221 = p.l8 * t220;
-    let t222 = t184 - t183 - t221;
-    let t223 = t185 * c_q8 + t170 * s_q8;
-    let t224 = p.l8 * t223;
-    let t225 = t186 + t187 + t224;
-    let t226 = t188 * c_q8 + t172 * s_q8;
-    let t227 = p.l8 * t226;
-    let t228 = t190 - t189 - t227;
-    let t229 = t191 * c_q8 + t169 * s_q8;
-    let t230 = p.l8 * t229;
-    let t231 = t193 - t192 - t230;
-    let t232 = t194 * c_q8 + t173 * s_q8;
-    let t233 = p.l8 * t232;
-    let t234 = t196 - t195 - t233;
-    let t235 = t197 * c_q8 - t171 * s_q8;
-    let t236 = p.l8 * t235;
-    let t237 = t198 + t199 + t236;
-    let t238 = t200 * c_q8 + t174 * s_q8;
-    let t239 = p.l8 * t238;
-    let t240 = t201 + t202 + t239;
-    let t241 = t203 * c_q8 - t175 * s_q8;
-    let t242 = p.l8 * t241;
-    let t243 = t204 + t205 + t242;
-    let t244 = t167 * c_q8 - t182 * s_q8;
-    let t245 = t191 * s_q8 - t169 * c_q8;
-    let t246 = t170 * c_q8 - t185 * s_q8;
-    let t247 = t171 * c_q8 + t197 * s_q8;
-    let t248 = t172 * c_q8 - t188 * s_q8;
-    let t249 = t194 * s_q8 - t173 * c_q8;
-    let t250 = t200 * s_q8 - t174 * c_q8;
-    let t251 = t175 * c_q8 + t203 * s_q8;
-    let t252 = t176 * c_q8 - t217 * s_q8;
-    let t253 = t177 * c_q8 - t218 * s_q8;
-    let t254 = t178 * c_q8 + t219 * s_q8;
-    let t255 = t217 * c_q8 + t176 * s_q8;
-    let t256 = t218 * c_q8 + t177 * s_q8;
-    let t257 = t219 * c_q8 - t178 * s_q8;
+    let t56 = t51 * c_q8 + t43 * s_q8;
+    let t57 = t43 * c_q8 - t51 * s_q8;
+    let t58 = t53 * c_q8 - t47 * s_q8;
+    let t59 = t53 * s_q8 + t47 * c_q8;
+    let t60 = t55 * c_q8 + t49 * s_q8;
+    let t61 = t49 * c_q8 - t55 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t258 = t220 * c_q9 - t206 * s_q9;
-    let t259 = p.l9 * t258;
-    let t260 = t222 - t221 - t259;
-    let t261 = t223 * c_q9 - t209 * s_q9;
-    let t262 = p.l9 * t261;
-    let t263 = t224 + t225 + t262;
-    let t264 = t226 * c_q9 - t211 * s_q9;
-    let t265 = p.l9 * t264;
-    let t266 = t228 - t227 - t265;
-    let t267 = t229 * c_q9 - t207 * s_q9;
-    let t268 = p.l9 * t267;
-    let t269 = t231 - t230 - t268;
-    let t270 = t232 * c_q9 - t212 * s_q9;
-    let t271 = p.l9 * t270;
-    let t272 = t234 - t233 - t271;
-    let t273 = t235 * c_q9 - t208 * s_q9;
-    let t274 = p.l9 * t273;
-    let t275 = t236 + t237 + t274;
-    let t276 = t238 * c_q9 - t210 * s_q9;
-    let t277 = p.l9 * t276;
-    let t278 = t239 + t240 + t277;
-    let t279 = t241 * c_q9 - t213 * s_q9;
-    let t280 = p.l9 * t279;
-    let t281 = t242 + t243 + t280;
-    let t282 = t206 * c_q9 + t220 * s_q9;
-    let t283 = t207 * c_q9 + t229 * s_q9;
-    let t284 = t208 * c_q9 + t235 * s_q9;
-    let t285 = t209 * c_q9 + t223 * s_q9;
-    let t286 = t210 * c_q9 + t238 * s_q9;
-    let t287 = t211 * c_q9 + t226 * s_q9;
-    let t288 = t212 * c_q9 + t232 * s_q9;
-    let t289 = t213 * c_q9 + t241 * s_q9;
-    let t290 = t214 * c_q9 + t256 * s_q9;
-    let t291 = t215 * c_q9 + t257 * s_q9;
-    let t292 = t216 * c_q9 + t255 * s_q9;
-    let t293 = t255 * c_q9 - t216 * s_q9;
-    let t294 = t256 * c_q9 - t214 * s_q9;
-    let t295 = t257 * c_q9 - t215 * s_q9;
+    let t62 = t50 * c_q9 + t56 * s_q9;
+    let t63 = t56 * c_q9 - t50 * s_q9;
+    let t64 = t52 * c_q9 + t58 * s_q9;
+    let t65 = t58 * c_q9 - t52 * s_q9;
+    let t66 = t54 * c_q9 + t60 * s_q9;
+    let t67 = t60 * c_q9 - t54 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t296 = t258 * c_q10 + t244 * s_q10;
-    let t297 = p.l10 * t296;
-    let t298 = t260 - t259 - t297;
-    let t299 = t261 * c_q10 + t246 * s_q10;
-    let t300 = p.l10 * t299;
-    let t301 = t262 + t263 + t300;
-    let t302 = t264 * c_q10 + t248 * s_q10;
-    let t303 = p.l10 * t302;
-    let t304 = t266 - t265 - t303;
-    let t305 = t267 * c_q10 - t245 * s_q10;
-    let t306 = p.l10 * t305;
-    let t307 = t269 - t268 - t306;
-    let t308 = t270 * c_q10 - t249 * s_q10;
-    let t309 = p.l10 * t308;
-    let t310 = t272 - t271 - t309;
-    let t311 = t273 * c_q10 - t247 * s_q10;
-    let t312 = p.l10 * t311;
-    let t313 = t274 + t275 + t312;
-    let t314 = t276 * c_q10 - t250 * s_q10;
-    let t315 = p.l10 * t314;
-    let t316 = t277 + t278 + t315;
-    let t317 = t279 * c_q10 - t251 * s_q10;
-    let t318 = p.l10 * t317;
-    let t319 = t280 + t281 + t318;
-    let t320 = t244 * c_q10 - t258 * s_q10;
-    let t321 = t245 * c_q10 + t267 * s_q10;
-    let t322 = t246 * c_q10 - t261 * s_q10;
-    let t323 = t247 * c_q10 + t273 * s_q10;
-    let t324 = t248 * c_q10 - t264 * s_q10;
-    let t325 = t249 * c_q10 + t270 * s_q10;
-    let t326 = t250 * c_q10 + t276 * s_q10;
-    let t327 = t251 * c_q10 + t279 * s_q10;
-    let t328 = t252 * c_q10 - t293 * s_q10;
-    let t329 = t253 * c_q10 - t294 * s_q10;
-    let t330 = t254 * c_q10 + t295 * s_q10;
-    let t331 = t293 * c_q10 + t252 * s_q10;
-    let t332 = t294 * c_q10 + t253 * s_q10;
-    let t333 = t295 * c_q10 - t254 * s_q10;
+    let t68 = t63 * c_q10 + t57 * s_q10;
+    let t69 = t57 * c_q10 - t63 * s_q10;
+    let t70 = t65 * c_q10 - t59 * s_q10;
+    let t71 = t65 * s_q10 + t59 * c_q10;
+    let t72 = t67 * c_q10 + t61 * s_q10;
+    let t73 = t61 * c_q10 - t67 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t334 = t296 * c_q11 - t282 * s_q11;
-    let t335 = p.l11 * t334;
-    let t336 = t298 - t297 - t335;
-    let t337 = t299 * c_q11 - t285 * s_q11;
-    let t338 = p.l11 * t337;
-    let t339 = t300 + t301 + t338;
-    let t340 = t302 * c_q11 - t287 * s_q11;
-    let t341 = p.l11 * t340;
-    let t342 = t304 - t303 - t341;
-    let t343 = t305 * c_q11 - t283 * s_q11;
-    let t344 = p.l11 * t343;
-    let t345 = t307 - t306 - t344;
-    let t346 = t308 * c_q11 - t288 * s_q11;
-    let t347 = p.l11 * t346;
-    let t348 = t310 - t309 - t347;
-    let t349 = t311 * c_q11 - t284 * s_q11;
-    let t350 = p.l11 * t349;
-    let t351 = t312 + t313 + t350;
-    let t352 = t314 * c_q11 - t286 * s_q11;
-    let t353 = p.l11 * t352;
-    let t354 = t315 + t316 + t353;
-    let t355 = t317 * c_q11 - t289 * s_q11;
-    let t356 = p.l11 * t355;
-    let t357 = t318 + t319 + t356;
-    let t358 = t282 * c_q11 + t296 * s_q11;
-    let t359 = t283 * c_q11 + t305 * s_q11;
-    let t360 = t284 * c_q11 + t311 * s_q11;
-    let t361 = t285 * c_q11 + t299 * s_q11;
-    let t362 = t286 * c_q11 + t314 * s_q11;
-    let t363 = t287 * c_q11 + t302 * s_q11;
-    let t364 = t288 * c_q11 + t308 * s_q11;
-    let t365 = t289 * c_q11 + t317 * s_q11;
-    let t366 = t290 * c_q11 + t332 * s_q11;
-    let t367 = t291 * c_q11 + t333 * s_q11;
-    let t368 = t292 * c_q11 + t331 * s_q11;
-    let t369 = t331 * c_q11 - t292 * s_q11;
-    let t370 = t332 * c_q11 - t290 * s_q11;
-    let t371 = t333 * c_q11 - t291 * s_q11;
+    let t74 = t62 * c_q11 + t68 * s_q11;
+    let t75 = t68 * c_q11 - t62 * s_q11;
+    let t76 = t64 * c_q11 + t70 * s_q11;
+    let t77 = t70 * c_q11 - t64 * s_q11;
+    let t78 = t66 * c_q11 + t72 * s_q11;
+    let t79 = t72 * c_q11 - t66 * s_q11;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t372 = t334 * c_q12 + t320 * s_q12;
-    let t373 = t337 * c_q12 + t322 * s_q12;
-    let t374 = t340 * c_q12 + t324 * s_q12;
-    let t375 = t343 * c_q12 - t321 * s_q12;
-    let t376 = t346 * c_q12 - t325 * s_q12;
-    let t377 = t349 * c_q12 - t323 * s_q12;
-    let t378 = t352 * c_q12 - t326 * s_q12;
-    let t379 = t355 * c_q12 - t327 * s_q12;
-    let t380 = t328 * c_q12 - t369 * s_q12;
-    let t381 = t329 * c_q12 - t370 * s_q12;
-    let t382 = t330 * c_q12 + t371 * s_q12;
-    let t383 = t369 * c_q12 + t328 * s_q12;
-    let t384 = t370 * c_q12 + t329 * s_q12;
-    let t385 = t371 * c_q12 - t330 * s_q12;
-    let t386 = s_q2 * t26;
-    let t387 = t63 * s_q5 + c_q5 * t386;
-    let t388 = t63 * c_q5 - s_q5 * t386;
-    let t389 = p.l5 * t388;
-    let t390 = t64 + t65 + t389;
-    let t391 = t84 * c_q6 - s_q6 * t388;
-    let t392 = t84 * s_q6 + c_q6 * t388;
-    let t393 = p.l6 * t392;
-    let t394 = t389 + t390 + t393;
-    let t395 = c_q7 * t387 + s_q7 * t392;
-    let t396 = s_q7 * t387 - c_q7 * t392;
-    let t397 = p.l7 * t396;
-    let t398 = t393 + t394 - t397;
-    let t399 = c_q8 * t391 + s_q8 * t396;
-    let t400 = c_q8 * t396 - s_q8 * t391;
-    let t401 = p.l8 * t400;
-    let t402 = t398 - t397 - t401;
-    let t403 = s_q9 * t400 - c_q9 * t395;
-    let t404 = c_q9 * t400 + s_q9 * t395;
-    let t405 = p.l9 * t404;
-    let t406 = t402 - t401 - t405;
-    let t407 = c_q10 * t399 + s_q10 * t404;
-    let t408 = c_q10 * t404 - s_q10 * t399;
-    let t409 = p.l10 * t408;
-    let t410 = t406 - t405 - t409;
-    let t411 = c_q11 * t403 + s_q11 * t408;
-    let t412 = c_q11 * t408 - s_q11 * t403;
-    let t413 = p.l11 * t412;
-    let t414 = t410 - t409 - t413;
-    let t415 = c_q12 * t412 - s_q12 * t407;
-    let t416 = p.l4 * t82;
-    let t417 = t82 * c_q5;
-    let t418 = p.l5 * t417;
-    let t419 = t416 + t416 + t418;
-    let t420 = t48 - t47;
-    let t421 = t82 * s_q5;
-    let t422 = c_q6 * t417 - t93 * s_q6;
-    let t423 = t111 * c_q6 + s_q6 * t420;
-    let t424 = p.l6 * t423;
-    let t425 = t112 + t113 + t424;
-    let t426 = p.l6 * t422;
-    let t427 = t418 + t419 + t426;
-    let t428 = t93 * c_q6 + s_q6 * t417;
-    let t429 = c_q6 * t420 - t111 * s_q6;
-    let t430 = c_q7 * t421 + s_q7 * t422;
-    let t431 = t133 * c_q7 + s_q7 * t423;
-    let t432 = c_q7 * t422 - s_q7 * t421;
-    let t433 = t133 * s_q7 - c_q7 * t423;
-    let t434 = p.l7 * t433;
-    let t435 = t424 + t425 - t434;
-    let t436 = p.l7 * t432;
-    let t437 = t426 + t427 + t436;
-    let t438 = c_q8 * t432 - s_q8 * t428;
-    let t439 = c_q8 * t433 - s_q8 * t429;
-    let t440 = p.l8 * t439;
-    let t441 = t435 - t434 - t440;
-    let t442 = p.l8 * t438;
-    let t443 = t436 + t437 + t442;
-    let t444 = c_q8 * t428 + s_q8 * t432;
-    let t445 = c_q8 * t429 + s_q8 * t433;
-    let t446 = c_q9 * t430 + s_q9 * t438;
-    let t447 = s_q9 * t439 - c_q9 * t431;
-    let t448 = c_q9 * t438 - s_q9 * t430;
-    let t449 = c_q9 * t439 + s_q9 * t431;
-    let t450 = p.l9 * t449;
-    let t451 = t441 - t440 - t450;
-    let t452 = p.l9 * t448;
-    let t453 = t442 + t443 + t452;
-    let t454 = c_q10 * t448 - s_q10 * t444;
-    let t455 = c_q10 * t449 - s_q10 * t445;
-    let t456 = p.l10 * t455;
-    let t457 = t451 - t450 - t456;
-    let t458 = p.l10 * t454;
-    let t459 = t452 + t453 + t458;
-    let t460 = c_q10 * t444 + s_q10 * t448;
-    let t461 = c_q10 * t445 + s_q10 * t449;
-    let t462 = c_q11 * t446 + s_q11 * t454;
-    let t463 = c_q11 * t447 + s_q11 * t455;
-    let t464 = c_q11 * t454 - s_q11 * t446;
-    let t465 = c_q11 * t455 - s_q11 * t447;
-    let t466 = p.l11 * t465;
-    let t467 = t457 - t456 - t466;
-    let t468 = p.l11 * t464;
-    let t469 = t458 + t459 + t468;
-    let t470 = c_q12 * t464 - s_q12 * t460;
-    let t471 = c_q12 * t465 - s_q12 * t461;
-    let t472 = p.l5 * t134;
-    let t473 = p.l5 * t135;
-    let t474 = t134 * s_q6;
-    let t475 = t135 * s_q6;
-    let t476 = t136 * s_q6;
-    let t477 = t134 * c_q6;
-    let t478 = p.l6 * t477;
-    let t479 = t472 + t472 + t478;
-    let t480 = t135 * c_q6;
-    let t481 = p.l6 * t480;
-    let t482 = t473 + t473 + t481;
-    let t483 = t136 * c_q6;
-    let t484 = t137 * c_q7 - s_q7 * t483;
-    let t485 = t138 * c_q7 - s_q7 * t477;
-    let t486 = t139 * c_q7 - s_q7 * t480;
-    let t487 = c_q7 * t477 + t138 * s_q7;
-    let t488 = p.l7 * t487;
-    let t489 = t478 + t479 + t488;
-    let t490 = c_q7 * t480 + t139 * s_q7;
-    let t491 = p.l7 * t490;
-    let t492 = t481 + t482 + t491;
-    let t493 = c_q7 * t483 + t137 * s_q7;
-    let t494 = c_q8 * t474 + s_q8 * t487;
-    let t495 = c_q8 * t475 + s_q8 * t490;
-    let t496 = c_q8 * t476 + s_q8 * t493;
-    let t497 = s_q8 * t476 - c_q8 * t493;
-    let t498 = s_q8 * t474 - c_q8 * t487;
-    let t499 = s_q8 * t475 - c_q8 * t490;
-    let t500 = p.l8 * t498;
-    let t501 = t488 + t489 - t500;
-    let t502 = p.l8 * t499;
-    let t503 = t491 + t492 - t502;
-    let t504 = c_q9 * t484 + s_q9 * t497;
-    let t505 = c_q9 * t485 + s_q9 * t498;
-    let t506 = c_q9 * t486 + s_q9 * t499;
-    let t507 = c_q9 * t497 - s_q9 * t484;
-    let t508 = c_q9 * t498 - s_q9 * t485;
-    let t509 = c_q9 * t499 - s_q9 * t486;
-    let t510 = p.l9 * t508;
-    let t511 = t501 - t500 - t510;
-    let t512 = p.l9 * t509;
-    let t513 = t503 - t502 - t512;
-    let t514 = c_q10 * t494 - s_q10 * t508;
-    let t515 = s_q10 * t509 - c_q10 * t495;
-    let t516 = s_q10 * t507 - c_q10 * t496;
-    let t517 = c_q10 * t507 + s_q10 * t496;
-    let t518 = c_q10 * t508 + s_q10 * t494;
-    let t519 = c_q10 * t509 + s_q10 * t495;
-    let t520 = p.l10 * t518;
-    let t521 = t511 - t510 - t520;
-    let t522 = p.l10 * t519;
-    let t523 = t513 - t512 - t522;
-    let t524 = c_q11 * t504 + s_q11 * t517;
-    let t525 = c_q11 * t505 + s_q11 * t518;
-    let t526 = c_q11 * t506 + s_q11 * t519;
-    let t527 = c_q11 * t517 - s_q11 * t504;
-    let t528 = c_q11 * t518 - s_q11 * t505;
-    let t529 = c_q11 * t519 - s_q11 * t506;
-    let t530 = p.l11 * t528;
-    let t531 = t521 - t520 - t530;
-    let t532 = p.l11 * t529;
-    let t533 = t523 - t522 - t532;
-    let t534 = c_q12 * t527 - s_q12 * t516;
-    let t535 = c_q12 * t528 + s_q12 * t514;
-    let t536 = c_q12 * t529 - s_q12 * t515;
-    let t537 = p.l6 * t177;
-    let t538 = p.l6 * t178;
-    let t539 = t176 * c_q7;
-    let t540 = t177 * c_q7;
-    let t541 = t178 * c_q7;
-    let t542 = p.l7 * t540;
-    let t543 = t537 + t537 + t542;
-    let t544 = p.l7 * t541;
-    let t545 = t538 + t538 + t544;
-    let t546 = t176 * s_q7;
-    let t547 = t177 * s_q7;
-    let t548 = t178 * s_q7;
-    let t549 = c_q8 * t539 - t179 * s_q8;
-    let t550 = c_q8 * t540 - t180 * s_q8;
-    let t551 = c_q8 * t541 + t181 * s_q8;
-    let t552 = p.l8 * t550;
-    let t553 = t542 + t543 + t552;
-    let t554 = p.l8 * t551;
-    let t555 = t544 + t545 + t554;
-    let t556 = t180 * c_q8 + s_q8 * t540;
-    let t557 = t181 * c_q8 - s_q8 * t541;
-    let t558 = t179 * c_q8 + s_q8 * t539;
-    let t559 = c_q9 * t546 + s_q9 * t549;
-    let t560 = c_q9 * t547 + s_q9 * t550;
-    let t561 = c_q9 * t548 + s_q9 * t551;
-    let t562 = c_q9 * t549 - s_q9 * t546;
-    let t563 = c_q9 * t550 - s_q9 * t547;
-    let t564 = s_q9 * t548 - c_q9 * t551;
-    let t565 = p.l9 * t563;
-    let t566 = t552 + t553 + t565;
-    let t567 = p.l9 * t564;
-    let t568 = t567 - (t554 + t555);
-    let t569 = c_q10 * t562 - s_q10 * t558;
-    let t570 = c_q10 * t563 - s_q10 * t556;
-    let t571 = c_q10 * t564 - s_q10 * t557;
-    let t572 = p.l10 * t570;
-    let t573 = t565 + t566 + t572;
-    let t574 = p.l10 * t571;
-    let t575 = t567 + t568 + t574;
-    let t576 = c_q10 * t556 + s_q10 * t563;
-    let t577 = c_q10 * t557 + s_q10 * t564;
-    let t578 = c_q10 * t558 + s_q10 * t562;
-    let t579 = c_q11 * t559 + s_q11 * t569;
-    let t580 = c_q11 * t560 + s_q11 * t570;
-    let t581 = s_q11 * t571 - c_q11 * t561;
-    let t582 = c_q11 * t569 - s_q11 * t559;
-    let t583 = c_q11 * t570 - s_q11 * t560;
-    let t584 = c_q11 * t571 + s_q11 * t561;
-    let t585 = p.l11 * t583;
-    let t586 = t572 + t573 + t585;
-    let t587 = p.l11 * t584;
-    let t588 = t574 + t575 + t587;
-    let t589 = c_q12 * t582 - s_q12 * t578;
-    let t590 = c_q12 * t583 - s_q12 * t576;
-    let t591 = c_q12 * t584 - s_q12 * t577;
-    let t592 = p.l7 * t214;
-    let t593 = p.l7 * t215;
-    let t594 = t214 * s_q8;
-    let t595 = t215 * s_q8;
-    let t596 = t216 * s_q8;
-    let t597 = t214 * c_q8;
-    let t598 = p.l8 * t597;
-    let t599 = t592 + t592 + t598;
-    let t600 = t215 * c_q8;
-    let t601 = p.l8 * t600;
-    let t602 = t593 + t593 + t601;
-    let t603 = t216 * c_q8;
-    let t604 = t217 * c_q9 - s_q9 * t603;
-    let t605 = t218 * c_q9 - s_q9 * t597;
-    let t606 = t219 * c_q9 - s_q9 * t600;
-    let t607 = c_q9 * t597 + t218 * s_q9;
-    let t608 = p.l9 * t607;
-    let t609 = t598 + t599 + t608;
-    let t610 = c_q9 * t600 + t219 * s_q9;
-    let t611 = p.l9 * t610;
-    let t612 = t601 + t602 + t611;
-    let t613 = c_q9 * t603 + t217 * s_q9;
-    let t614 = c_q10 * t594 + s_q10 * t607;
-    let t615 = c_q10 * t595 + s_q10 * t610;
-    let t616 = c_q10 * t596 + s_q10 * t613;
-    let t617 = s_q10 * t596 - c_q10 * t613;
-    let t618 = s_q10 * t594 - c_q10 * t607;
-    let t619 = s_q10 * t595 - c_q10 * t610;
-    let t620 = p.l10 * t618;
-    let t621 = t608 + t609 - t620;
-    let t622 = p.l10 * t619;
-    let t623 = t611 + t612 - t622;
-    let t624 = c_q11 * t604 + s_q11 * t617;
-    let t625 = c_q11 * t605 + s_q11 * t618;
-    let t626 = c_q11 * t606 + s_q11 * t619;
-    let t627 = c_q11 * t617 - s_q11 * t604;
-    let t628 = c_q11 * t618 - s_q11 * t605;
-    let t629 = c_q11 * t619 - s_q11 * t606;
-    let t630 = p.l11 * t628;
-    let t631 = t621 - t620 - t630;
-    let t632 = p.l11 * t629;
-    let t633 = t623 - t622 - t632;
-    let t634 = c_q12 * t627 + s_q12 * t616;
-    let t635 = c_q12 * t628 + s_q12 * t614;
-    let t636 = c_q12 * t629 + s_q12 * t615;
-    let t637 = p.l8 * t253;
-    let t638 = p.l8 * t254;
-    let t639 = t252 * c_q9;
-    let t640 = t253 * c_q9;
-    let t641 = t254 * c_q9;
-    let t642 = p.l9 * t640;
-    let t643 = t637 + t637 + t642;
-    let t644 = p.l9 * t641;
-    let t645 = t638 + t638 + t644;
-    let t646 = t252 * s_q9;
-    let t647 = t253 * s_q9;
-    let t648 = t254 * s_q9;
-    let t649 = c_q10 * t639 - t255 * s_q10;
-    let t650 = c_q10 * t640 - t256 * s_q10;
-    let t651 = c_q10 * t641 + t257 * s_q10;
-    let t652 = p.l10 * t650;
-    let t653 = t642 + t643 + t652;
-    let t654 = p.l10 * t651;
-    let t655 = t644 + t645 + t654;
-    let t656 = t256 * c_q10 + s_q10 * t640;
-    let t657 = t257 * c_q10 - s_q10 * t641;
-    let t658 = t255 * c_q10 + s_q10 * t639;
-    let t659 = c_q11 * t646 + s_q11 * t649;
-    let t660 = c_q11 * t647 + s_q11 * t650;
-    let t661 = c_q11 * t648 + s_q11 * t651;
-    let t662 = c_q11 * t649 - s_q11 * t646;
-    let t663 = c_q11 * t650 - s_q11 * t647;
-    let t664 = s_q11 * t648 - c_q11 * t651;
-    let t665 = p.l11 * t663;
-    let t666 = t652 + t653 + t665;
-    let t667 = p.l11 * t664;
-    let t668 = t667 - (t654 + t655);
-    let t669 = c_q12 * t662 - s_q12 * t658;
-    let t670 = c_q12 * t663 - s_q12 * t656;
-    let t671 = c_q12 * t664 - s_q12 * t657;
-    let t672 = p.l9 * t290;
-    let t673 = p.l9 * t291;
-    let t674 = t290 * s_q10;
-    let t675 = t291 * s_q10;
-    let t676 = t292 * s_q10;
-    let t677 = t290 * c_q10;
-    let t678 = p.l10 * t677;
-    let t679 = t672 + t672 + t678;
-    let t680 = t291 * c_q10;
-    let t681 = p.l10 * t680;
-    let t682 = t673 + t673 + t681;
-    let t683 = t292 * c_q10;
-    let t684 = t293 * c_q11 - s_q11 * t683;
-    let t685 = t294 * c_q11 - s_q11 * t677;
-    let t686 = t295 * c_q11 - s_q11 * t680;
-    let t687 = c_q11 * t677 + t294 * s_q11;
-    let t688 = p.l11 * t687;
-    let t689 = t678 + t679 + t688;
-    let t690 = c_q11 * t680 + t295 * s_q11;
-    let t691 = p.l11 * t690;
-    let t692 = t681 + t682 + t691;
-    let t693 = c_q11 * t683 + t293 * s_q11;
-    let t694 = s_q12 * t676 - c_q12 * t693;
-    let t695 = s_q12 * t674 - c_q12 * t687;
-    let t696 = s_q12 * t675 - c_q12 * t690;
-    let t697 = p.l10 * t329;
-    let t698 = p.l10 * t330;
-    let t699 = t328 * c_q11;
-    let t700 = t329 * c_q11;
-    let t701 = t330 * c_q11;
-    let t702 = p.l11 * t700;
-    let t703 = t697 + t697 + t702;
-    let t704 = p.l11 * t701;
-    let t705 = t698 + t698 + t704;
-    let t706 = c_q12 * t699 - t331 * s_q12;
-    let t707 = c_q12 * t700 - t332 * s_q12;
-    let t708 = c_q12 * t701 + t333 * s_q12;
-    let t709 = p.l11 * t366;
-    let t710 = p.l11 * t367;
-    let t711 = p.l5 * t136;
-    let t712 = p.l6 * t483;
-    let t713 = t711 + t711 + t712;
-    let t714 = p.l7 * t493;
-    let t715 = t712 + t713 + t714;
-    let t716 = p.l8 * t497;
-    let t717 = t716 - (t714 + t715);
-    let t718 = p.l9 * t507;
-    let t719 = t716 + t717 + t718;
-    let t720 = p.l10 * t517;
-    let t721 = t718 + t719 + t720;
-    let t722 = p.l11 * t527;
-    let t723 = t720 + t721 + t722;
-    let t724 = p.l6 * t176;
-    let t725 = p.l7 * t539;
-    let t726 = t724 + t724 + t725;
-    let t727 = p.l8 * t549;
-    let t728 = t725 + t726 + t727;
-    let t729 = p.l9 * t562;
-    let t730 = t727 + t728 + t729;
-    let t731 = p.l10 * t569;
-    let t732 = t729 + t730 + t731;
-    let t733 = p.l11 * t582;
-    let t734 = t731 + t732 + t733;
-    let t735 = p.l7 * t216;
-    let t736 = p.l8 * t603;
-    let t737 = t735 + t735 + t736;
-    let t738 = p.l9 * t613;
-    let t739 = t736 + t737 + t738;
-    let t740 = p.l10 * t617;
-    let t741 = t740 - (t738 + t739);
-    let t742 = p.l11 * t627;
-    let t743 = t740 + t741 + t742;
-    let t744 = p.l8 * t252;
-    let t745 = p.l9 * t639;
-    let t746 = t744 + t744 + t745;
-    let t747 = p.l10 * t649;
-    let t748 = t745 + t746 + t747;
-    let t749 = p.l11 * t662;
-    let t750 = t747 + t748 + t749;
-    let t751 = p.l9 * t292;
-    let t752 = p.l10 * t683;
-    let t753 = t751 + t751 + t752;
-    let t754 = p.l11 * t693;
-    let t755 = t752 + t753 + t754;
-    let t756 = p.l10 * t328;
-    let t757 = p.l11 * t699;
-    let t758 = t756 + t756 + t757;
-    let t759 = p.l11 * t368;
+    let t80 = t75 * c_q12 + t69 * s_q12;
+    let t81 = t69 * c_q12 - t75 * s_q12;
+    let t82 = t77 * c_q12 - t71 * s_q12;
+    let t83 = t77 * s_q12 + t71 * c_q12;
+    let t84 = t79 * c_q12 + t73 * s_q12;
+    let t85 = t73 * c_q12 - t79 * s_q12;
+    let t86 = t3 * p.l2;
+    let t87 = t5 * p.l2;
+    let t88 = c_q2 * p.l2;
+    let t89 = t3 * c_q3;
+    let t90 = p.l3 * t89;
+    let t91 = t86 + t86 + t90;
+    let t92 = t10 * p.l3;
+    let t93 = t5 * c_q3;
+    let t94 = p.l3 * t93;
+    let t95 = t87 + t87 + t94;
+    let t96 = t12 * p.l3;
+    let t97 = c_q2 * c_q3;
+    let t98 = p.l3 * t97;
+    let t99 = t88 + t88 + t98;
+    let t100 = t14 * p.l3;
+    let t101 = c_q2 * s_q3;
+    let t102 = t3 * s_q3;
+    let t103 = t5 * s_q3;
+    let t104 = t25 - t24;
+    let t105 = p.l4 * t104;
+    let t106 = t17 + t19 - t105;
+    let t107 = t2 * s_q4 + c_q4 * t89;
+    let t108 = p.l4 * t107;
+    let t109 = t90 + t91 + t108;
+    let t110 = t10 * c_q4;
+    let t111 = p.l4 * t110;
+    let t112 = t92 + t92 + t111;
+    let t113 = t23 * p.l4;
+    let t114 = t20 - t21;
+    let t115 = p.l4 * t114;
+    let t116 = t16 + t18 + t115;
+    let t117 = c_q4 * t93 + t4 * s_q4;
+    let t118 = p.l4 * t117;
+    let t119 = t94 + t95 + t118;
+    let t120 = t12 * c_q4;
+    let t121 = p.l4 * t120;
+    let t122 = t96 + t96 + t121;
+    let t123 = t27 * p.l4;
+    let t124 = c_q4 * t97 - s_q2 * s_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t98 + t99 + t125;
+    let t127 = t14 * c_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t100 + t100 + t128;
+    let t130 = t29 * p.l4;
+    let t131 = t2 * c_q4 - s_q4 * t89;
+    let t132 = t4 * c_q4 - s_q4 * t93;
+    let t133 = s_q2 * c_q4 + s_q4 * t97;
+    let t134 = t10 * s_q4;
+    let t135 = t12 * s_q4;
+    let t136 = t14 * s_q4;
+    let t137 = t36 + c_q5 * t104;
+    let t138 = p.l5 * t137;
+    let t139 = t106 - t105 - t138;
+    let t140 = c_q5 * t107 - s_q5 * t102;
+    let t141 = p.l5 * t140;
+    let t142 = t108 + t109 + t141;
+    let t143 = t11 * s_q5 - c_q5 * t110;
+    let t144 = p.l5 * t143;
+    let t145 = t111 + t112 - t144;
+    let t146 = t23 * c_q5;
+    let t147 = p.l5 * t146;
+    let t148 = t113 + t113 + t147;
+    let t149 = t31 * p.l5;
+    let t150 = t32 + c_q5 * t114;
+    let t151 = p.l5 * t150;
+    let t152 = t115 + t116 + t151;
+    let t153 = c_q5 * t117 - s_q5 * t103;
+    let t154 = p.l5 * t153;
+    let t155 = t118 + t119 + t154;
+    let t156 = c_q5 * t120 + t13 * s_q5;
+    let t157 = p.l5 * t156;
+    let t158 = t121 + t122 + t157;
+    let t159 = t27 * c_q5;
+    let t160 = p.l5 * t159;
+    let t161 = t123 + t123 + t160;
+    let t162 = t35 * p.l5;
+    let t163 = c_q5 * t124 - s_q5 * t101;
+    let t164 = p.l5 * t163;
+    let t165 = t125 + t126 + t164;
+    let t166 = c_q5 * t127 + t15 * s_q5;
+    let t167 = p.l5 * t166;
+    let t168 = t128 + t129 + t167;
+    let t169 = t29 * c_q5;
+    let t170 = p.l5 * t169;
+    let t171 = t130 + t130 + t170;
+    let t172 = t38 * p.l5;
+    let t173 = s_q5 * t104 - t34;
+    let t174 = t30 - s_q5 * t114;
+    let t175 = c_q5 * t101 + s_q5 * t124;
+    let t176 = s_q5 * t107 + c_q5 * t102;
+    let t177 = c_q5 * t103 + s_q5 * t117;
+    let t178 = t15 * c_q5 - s_q5 * t127;
+    let t179 = s_q5 * t110 + t11 * c_q5;
+    let t180 = t13 * c_q5 - s_q5 * t120;
+    let t181 = t29 * s_q5;
+    let t182 = t23 * s_q5;
+    let t183 = t27 * s_q5;
+    let t184 = t44 + c_q6 * t137;
+    let t185 = p.l6 * t184;
+    let t186 = t139 - t138 - t185;
+    let t187 = c_q6 * t140 + s_q6 * t131;
+    let t188 = p.l6 * t187;
+    let t189 = t141 + t142 + t188;
+    let t190 = c_q6 * t143 + s_q6 * t134;
+    let t191 = p.l6 * t190;
+    let t192 = t145 - t144 - t191;
+    let t193 = c_q6 * t146 + s_q6 * t114;
+    let t194 = p.l6 * t193;
+    let t195 = t147 + t148 + t194;
+    let t196 = t31 * c_q6;
+    let t197 = p.l6 * t196;
+    let t198 = t149 + t149 + t197;
+    let t199 = t43 * p.l6;
+    let t200 = c_q6 * t150 - t40;
+    let t201 = p.l6 * t200;
+    let t202 = t151 + t152 + t201;
+    let t203 = c_q6 * t153 + s_q6 * t132;
+    let t204 = p.l6 * t203;
+    let t205 = t154 + t155 + t204;
+    let t206 = c_q6 * t156 - s_q6 * t135;
+    let t207 = p.l6 * t206;
+    let t208 = t157 + t158 + t207;
+    let t209 = c_q6 * t159 + t26 * s_q6;
+    let t210 = p.l6 * t209;
+    let t211 = t160 + t161 + t210;
+    let t212 = t35 * c_q6;
+    let t213 = p.l6 * t212;
+    let t214 = t162 + t162 + t213;
+    let t215 = t47 * p.l6;
+    let t216 = c_q6 * t163 - s_q6 * t133;
+    let t217 = p.l6 * t216;
+    let t218 = t164 + t165 + t217;
+    let t219 = s_q6 * t136 - c_q6 * t166;
+    let t220 = p.l6 * t219;
+    let t221 = t220 - (t167 + t168);
+    let t222 = c_q6 * t169 - t28 * s_q6;
+    let t223 = p.l6 * t222;
+    let t224 = t170 + t171 + t223;
+    let t225 = t38 * c_q6;
+    let t226 = p.l6 * t225;
+    let t227 = t172 + t172 + t226;
+    let t228 = t49 * p.l6;
+    let t229 = t46 - s_q6 * t137;
+    let t230 = t42 + s_q6 * t150;
+    let t231 = c_q6 * t131 - s_q6 * t140;
+    let t232 = c_q6 * t132 - s_q6 * t153;
+    let t233 = c_q6 * t133 + s_q6 * t163;
+    let t234 = c_q6 * t134 - s_q6 * t143;
+    let t235 = s_q6 * t156 + c_q6 * t135;
+    let t236 = c_q6 * t136 + s_q6 * t166;
+    let t237 = c_q6 * t114 - s_q6 * t146;
+    let t238 = t26 * c_q6 - s_q6 * t159;
+    let t239 = t28 * c_q6 + s_q6 * t169;
+    let t240 = t31 * s_q6;
+    let t241 = t35 * s_q6;
+    let t242 = t38 * s_q6;
+    let t243 = c_q7 * t184 - s_q7 * t173;
+    let t244 = p.l7 * t243;
+    let t245 = t186 - t185 - t244;
+    let t246 = c_q7 * t187 - s_q7 * t176;
+    let t247 = p.l7 * t246;
+    let t248 = t188 + t189 + t247;
+    let t249 = c_q7 * t190 + s_q7 * t179;
+    let t250 = p.l7 * t249;
+    let t251 = t192 - t191 - t250;
+    let t252 = c_q7 * t193 - s_q7 * t182;
+    let t253 = p.l7 * t252;
+    let t254 = t194 + t195 + t253;
+    let t255 = c_q7 * t196 + t33 * s_q7;
+    let t256 = p.l7 * t255;
+    let t257 = t197 + t198 + t256;
+    let t258 = t43 * c_q7;
+    let t259 = p.l7 * t258;
+    let t260 = t199 + t199 + t259;
+    let t261 = t50 * p.l7;
+    let t262 = c_q7 * t200 + s_q7 * t174;
+    let t263 = p.l7 * t262;
+    let t264 = t201 + t202 + t263;
+    let t265 = c_q7 * t203 - s_q7 * t177;
+    let t266 = p.l7 * t265;
+    let t267 = t204 + t205 + t266;
+    let t268 = c_q7 * t206 + s_q7 * t180;
+    let t269 = p.l7 * t268;
+    let t270 = t207 + t208 + t269;
+    let t271 = c_q7 * t209 - s_q7 * t183;
+    let t272 = p.l7 * t271;
+    let t273 = t210 + t211 + t272;
+    let t274 = c_q7 * t212 + t37 * s_q7;
+    let t275 = p.l7 * t274;
+    let t276 = t213 + t214 + t275;
+    let t277 = t47 * c_q7;
+    let t278 = p.l7 * t277;
+    let t279 = t215 + t215 + t278;
+    let t280 = t52 * p.l7;
+    let t281 = c_q7 * t216 - s_q7 * t175;
+    let t282 = p.l7 * t281;
+    let t283 = t217 + t218 + t282;
+    let t284 = c_q7 * t219 - s_q7 * t178;
+    let t285 = p.l7 * t284;
+    let t286 = t220 + t221 + t285;
+    let t287 = c_q7 * t222 - s_q7 * t181;
+    let t288 = p.l7 * t287;
+    let t289 = t223 + t224 + t288;
+    let t290 = c_q7 * t225 + t39 * s_q7;
+    let t291 = p.l7 * t290;
+    let t292 = t226 + t227 + t291;
+    let t293 = t49 * c_q7;
+    let t294 = p.l7 * t293;
+    let t295 = t228 + t228 + t294;
+    let t296 = t54 * p.l7;
+    let t297 = c_q7 * t173 + s_q7 * t184;
+    let t298 = c_q7 * t174 - s_q7 * t200;
+    let t299 = c_q7 * t175 + s_q7 * t216;
+    let t300 = c_q7 * t176 + s_q7 * t187;
+    let t301 = c_q7 * t177 + s_q7 * t203;
+    let t302 = c_q7 * t178 + s_q7 * t219;
+    let t303 = s_q7 * t190 - c_q7 * t179;
+    let t304 = c_q7 * t180 - s_q7 * t206;
+    let t305 = c_q7 * t181 + s_q7 * t222;
+    let t306 = c_q7 * t182 + s_q7 * t193;
+    let t307 = c_q7 * t183 + s_q7 * t209;
+    let t308 = t39 * c_q7 - s_q7 * t225;
+    let t309 = t33 * c_q7 - s_q7 * t196;
+    let t310 = t37 * c_q7 - s_q7 * t212;
+    let t311 = t49 * s_q7;
+    let t312 = t43 * s_q7;
+    let t313 = t47 * s_q7;
+    let t314 = c_q8 * t243 + s_q8 * t229;
+    let t315 = p.l8 * t314;
+    let t316 = t245 - t244 - t315;
+    let t317 = c_q8 * t246 + s_q8 * t231;
+    let t318 = p.l8 * t317;
+    let t319 = t247 + t248 + t318;
+    let t320 = c_q8 * t249 + s_q8 * t234;
+    let t321 = p.l8 * t320;
+    let t322 = t251 - t250 - t321;
+    let t323 = c_q8 * t252 + s_q8 * t237;
+    let t324 = p.l8 * t323;
+    let t325 = t253 + t254 + t324;
+    let t326 = s_q8 * t240 - c_q8 * t255;
+    let t327 = p.l8 * t326;
+    let t328 = t256 + t257 - t327;
+    let t329 = c_q8 * t258 - t41 * s_q8;
+    let t330 = p.l8 * t329;
+    let t331 = t259 + t260 + t330;
+    let t332 = t50 * c_q8;
+    let t333 = p.l8 * t332;
+    let t334 = t261 + t261 + t333;
+    let t335 = t57 * p.l8;
+    let t336 = c_q8 * t262 - s_q8 * t230;
+    let t337 = p.l8 * t336;
+    let t338 = t263 + t264 + t337;
+    let t339 = c_q8 * t265 + s_q8 * t232;
+    let t340 = p.l8 * t339;
+    let t341 = t266 + t267 + t340;
+    let t342 = c_q8 * t268 - s_q8 * t235;
+    let t343 = p.l8 * t342;
+    let t344 = t269 + t270 + t343;
+    let t345 = c_q8 * t271 + s_q8 * t238;
+    let t346 = p.l8 * t345;
+    let t347 = t272 + t273 + t346;
+    let t348 = c_q8 * t274 - s_q8 * t241;
+    let t349 = p.l8 * t348;
+    let t350 = t275 + t276 + t349;
+    let t351 = c_q8 * t277 + t45 * s_q8;
+    let t352 = p.l8 * t351;
+    let t353 = t278 + t279 + t352;
+    let t354 = t52 * c_q8;
+    let t355 = p.l8 * t354;
+    let t356 = t280 + t280 + t355;
+    let t357 = t59 * p.l8;
+    let t358 = c_q8 * t281 - s_q8 * t233;
+    let t359 = p.l8 * t358;
+    let t360 = t282 + t283 + t359;
+    let t361 = c_q8 * t284 + s_q8 * t236;
+    let t362 = p.l8 * t361;
+    let t363 = t285 + t286 + t362;
+    let t364 = c_q8 * t287 - s_q8 * t239;
+    let t365 = p.l8 * t364;
+    let t366 = t288 + t289 + t365;
+    let t367 = s_q8 * t242 - c_q8 * t290;
+    let t368 = p.l8 * t367;
+    let t369 = t368 - (t291 + t292);
+    let t370 = c_q8 * t293 - t48 * s_q8;
+    let t371 = p.l8 * t370;
+    let t372 = t294 + t295 + t371;
+    let t373 = t54 * c_q8;
+    let t374 = p.l8 * t373;
+    let t375 = t296 + t296 + t374;
+    let t376 = t61 * p.l8;
+    let t377 = c_q8 * t229 - s_q8 * t243;
+    let t378 = s_q8 * t262 + c_q8 * t230;
+    let t379 = c_q8 * t231 - s_q8 * t246;
+    let t380 = c_q8 * t232 - s_q8 * t265;
+    let t381 = c_q8 * t233 + s_q8 * t281;
+    let t382 = c_q8 * t234 - s_q8 * t249;
+    let t383 = s_q8 * t268 + c_q8 * t235;
+    let t384 = s_q8 * t284 - c_q8 * t236;
+    let t385 = c_q8 * t237 - s_q8 * t252;
+    let t386 = c_q8 * t238 - s_q8 * t271;
+    let t387 = c_q8 * t239 + s_q8 * t287;
+    let t388 = c_q8 * t240 + s_q8 * t255;
+    let t389 = s_q8 * t274 + c_q8 * t241;
+    let t390 = c_q8 * t242 + s_q8 * t290;
+    let t391 = t41 * c_q8 + s_q8 * t258;
+    let t392 = t45 * c_q8 - s_q8 * t277;
+    let t393 = t48 * c_q8 + s_q8 * t293;
+    let t394 = t50 * s_q8;
+    let t395 = t52 * s_q8;
+    let t396 = t54 * s_q8;
+    let t397 = c_q9 * t314 - s_q9 * t297;
+    let t398 = p.l9 * t397;
+    let t399 = t316 - t315 - t398;
+    let t400 = c_q9 * t317 - s_q9 * t300;
+    let t401 = p.l9 * t400;
+    let t402 = t318 + t319 + t401;
+    let t403 = c_q9 * t320 - s_q9 * t303;
+    let t404 = p.l9 * t403;
+    let t405 = t322 - t321 - t404;
+    let t406 = c_q9 * t323 - s_q9 * t306;
+    let t407 = p.l9 * t406;
+    let t408 = t324 + t325 + t407;
+    let t409 = c_q9 * t326 - s_q9 * t309;
+    let t410 = p.l9 * t409;
+    let t411 = t328 - t327 - t410;
+    let t412 = c_q9 * t329 - s_q9 * t312;
+    let t413 = p.l9 * t412;
+    let t414 = t330 + t331 + t413;
+    let t415 = c_q9 * t332 + t51 * s_q9;
+    let t416 = p.l9 * t415;
+    let t417 = t333 + t334 + t416;
+    let t418 = t57 * c_q9;
+    let t419 = p.l9 * t418;
+    let t420 = t335 + t335 + t419;
+    let t421 = t62 * p.l9;
+    let t422 = c_q9 * t336 + s_q9 * t298;
+    let t423 = p.l9 * t422;
+    let t424 = t337 + t338 + t423;
+    let t425 = c_q9 * t339 - s_q9 * t301;
+    let t426 = p.l9 * t425;
+    let t427 = t340 + t341 + t426;
+    let t428 = c_q9 * t342 + s_q9 * t304;
+    let t429 = p.l9 * t428;
+    let t430 = t343 + t344 + t429;
+    let t431 = c_q9 * t345 - s_q9 * t307;
+    let t432 = p.l9 * t431;
+    let t433 = t346 + t347 + t432;
+    let t434 = c_q9 * t348 + s_q9 * t310;
+    let t435 = p.l9 * t434;
+    let t436 = t349 + t350 + t435;
+    let t437 = c_q9 * t351 - s_q9 * t313;
+    let t438 = p.l9 * t437;
+    let t439 = t352 + t353 + t438;
+    let t440 = c_q9 * t354 + t53 * s_q9;
+    let t441 = p.l9 * t440;
+    let t442 = t355 + t356 + t441;
+    let t443 = t59 * c_q9;
+    let t444 = p.l9 * t443;
+    let t445 = t357 + t357 + t444;
+    let t446 = t64 * p.l9;
+    let t447 = c_q9 * t358 - s_q9 * t299;
+    let t448 = p.l9 * t447;
+    let t449 = t359 + t360 + t448;
+    let t450 = c_q9 * t361 - s_q9 * t302;
+    let t451 = p.l9 * t450;
+    let t452 = t362 + t363 + t451;
+    let t453 = c_q9 * t364 - s_q9 * t305;
+    let t454 = p.l9 * t453;
+    let t455 = t365 + t366 + t454;
+    let t456 = c_q9 * t367 - s_q9 * t308;
+    let t457 = p.l9 * t456;
+    let t458 = t368 + t369 + t457;
+    let t459 = c_q9 * t370 - s_q9 * t311;
+    let t460 = p.l9 * t459;
+    let t461 = t371 + t372 + t460;
+    let t462 = c_q9 * t373 + t55 * s_q9;
+    let t463 = p.l9 * t462;
+    let t464 = t374 + t375 + t463;
+    let t465 = t61 * c_q9;
+    let t466 = p.l9 * t465;
+    let t467 = t376 + t376 + t466;
+    let t468 = t66 * p.l9;
+    let t469 = c_q9 * t297 + s_q9 * t314;
+    let t470 = c_q9 * t298 - s_q9 * t336;
+    let t471 = c_q9 * t299 + s_q9 * t358;
+    let t472 = c_q9 * t300 + s_q9 * t317;
+    let t473 = c_q9 * t301 + s_q9 * t339;
+    let t474 = c_q9 * t302 + s_q9 * t361;
+    let t475 = c_q9 * t303 + s_q9 * t320;
+    let t476 = c_q9 * t304 - s_q9 * t342;
+    let t477 = c_q9 * t305 + s_q9 * t364;
+    let t478 = c_q9 * t306 + s_q9 * t323;
+    let t479 = c_q9 * t307 + s_q9 * t345;
+    let t480 = c_q9 * t308 + s_q9 * t367;
+    let t481 = c_q9 * t309 + s_q9 * t326;
+    let t482 = c_q9 * t310 - s_q9 * t348;
+    let t483 = c_q9 * t311 + s_q9 * t370;
+    let t484 = c_q9 * t312 + s_q9 * t329;
+    let t485 = c_q9 * t313 + s_q9 * t351;
+    let t486 = t55 * c_q9 - s_q9 * t373;
+    let t487 = t51 * c_q9 - s_q9 * t332;
+    let t488 = t53 * c_q9 - s_q9 * t354;
+    let t489 = t61 * s_q9;
+    let t490 = t57 * s_q9;
+    let t491 = t59 * s_q9;
+    let t492 = c_q10 * t397 + s_q10 * t377;
+    let t493 = p.l10 * t492;
+    let t494 = t399 - t398 - t493;
+    let t495 = c_q10 * t400 + s_q10 * t379;
+    let t496 = p.l10 * t495;
+    let t497 = t401 + t402 + t496;
+    let t498 = c_q10 * t403 + s_q10 * t382;
+    let t499 = p.l10 * t498;
+    let t500 = t405 - t404 - t499;
+    let t501 = c_q10 * t406 + s_q10 * t385;
+    let t502 = p.l10 * t501;
+    let t503 = t407 + t408 + t502;
+    let t504 = c_q10 * t409 + s_q10 * t388;
+    let t505 = p.l10 * t504;
+    let t506 = t411 - t410 - t505;
+    let t507 = c_q10 * t412 - s_q10 * t391;
+    let t508 = p.l10 * t507;
+    let t509 = t413 + t414 + t508;
+    let t510 = s_q10 * t394 - c_q10 * t415;
+    let t511 = p.l10 * t510;
+    let t512 = t416 + t417 - t511;
+    let t513 = c_q10 * t418 - t56 * s_q10;
+    let t514 = p.l10 * t513;
+    let t515 = t419 + t420 + t514;
+    let t516 = t62 * c_q10;
+    let t517 = p.l10 * t516;
+    let t518 = t421 + t421 + t517;
+    let t519 = t69 * p.l10;
+    let t520 = c_q10 * t422 - s_q10 * t378;
+    let t521 = p.l10 * t520;
+    let t522 = t423 + t424 + t521;
+    let t523 = c_q10 * t425 + s_q10 * t380;
+    let t524 = p.l10 * t523;
+    let t525 = t426 + t427 + t524;
+    let t526 = c_q10 * t428 - s_q10 * t383;
+    let t527 = p.l10 * t526;
+    let t528 = t429 + t430 + t527;
+    let t529 = c_q10 * t431 + s_q10 * t386;
+    let t530 = p.l10 * t529;
+    let t531 = t432 + t433 + t530;
+    let t532 = c_q10 * t434 - s_q10 * t389;
+    let t533 = p.l10 * t532;
+    let t534 = t435 + t436 + t533;
+    let t535 = c_q10 * t437 + s_q10 * t392;
+    let t536 = p.l10 * t535;
+    let t537 = t438 + t439 + t536;
+    let t538 = c_q10 * t440 - s_q10 * t395;
+    let t539 = p.l10 * t538;
+    let t540 = t441 + t442 + t539;
+    let t541 = c_q10 * t443 + t58 * s_q10;
+    let t542 = p.l10 * t541;
+    let t543 = t444 + t445 + t542;
+    let t544 = t64 * c_q10;
+    let t545 = p.l10 * t544;
+    let t546 = t446 + t446 + t545;
+    let t547 = t71 * p.l10;
+    let t548 = c_q10 * t447 - s_q10 * t381;
+    let t549 = p.l10 * t548;
+    let t550 = t448 + t449 + t549;
+    let t551 = c_q10 * t450 - s_q10 * t384;
+    let t552 = p.l10 * t551;
+    let t553 = t451 + t452 + t552;
+    let t554 = c_q10 * t453 - s_q10 * t387;
+    let t555 = p.l10 * t554;
+    let t556 = t454 + t455 + t555;
+    let t557 = c_q10 * t456 + s_q10 * t390;
+    let t558 = p.l10 * t557;
+    let t559 = t457 + t458 + t558;
+    let t560 = c_q10 * t459 - s_q10 * t393;
+    let t561 = p.l10 * t560;
+    let t562 = t460 + t461 + t561;
+    let t563 = s_q10 * t396 - c_q10 * t462;
+    let t564 = p.l10 * t563;
+    let t565 = t564 - (t463 + t464);
+    let t566 = c_q10 * t465 - t60 * s_q10;
+    let t567 = p.l10 * t566;
+    let t568 = t466 + t467 + t567;
+    let t569 = t66 * c_q10;
+    let t570 = p.l10 * t569;
+    let t571 = t468 + t468 + t570;
+    let t572 = t73 * p.l10;
+    let t573 = c_q10 * t377 - s_q10 * t397;
+    let t574 = s_q10 * t422 + c_q10 * t378;
+    let t575 = c_q10 * t379 - s_q10 * t400;
+    let t576 = c_q10 * t380 - s_q10 * t425;
+    let t577 = c_q10 * t381 + s_q10 * t447;
+    let t578 = c_q10 * t382 - s_q10 * t403;
+    let t579 = s_q10 * t428 + c_q10 * t383;
+    let t580 = c_q10 * t384 + s_q10 * t450;
+    let t581 = c_q10 * t385 - s_q10 * t406;
+    let t582 = c_q10 * t386 - s_q10 * t431;
+    let t583 = c_q10 * t387 + s_q10 * t453;
+    let t584 = c_q10 * t388 - s_q10 * t409;
+    let t585 = s_q10 * t434 + c_q10 * t389;
+    let t586 = s_q10 * t456 - c_q10 * t390;
+    let t587 = c_q10 * t391 + s_q10 * t412;
+    let t588 = c_q10 * t392 - s_q10 * t437;
+    let t589 = c_q10 * t393 + s_q10 * t459;
+    let t590 = c_q10 * t394 + s_q10 * t415;
+    let t591 = s_q10 * t440 + c_q10 * t395;
+    let t592 = c_q10 * t396 + s_q10 * t462;
+    let t593 = t56 * c_q10 + s_q10 * t418;
+    let t594 = t58 * c_q10 - s_q10 * t443;
+    let t595 = t60 * c_q10 + s_q10 * t465;
+    let t596 = t62 * s_q10;
+    let t597 = t64 * s_q10;
+    let t598 = t66 * s_q10;
+    let t599 = c_q11 * t492 - s_q11 * t469;
+    let t600 = p.l11 * t599;
+    let t601 = t494 - t493 - t600;
+    let t602 = c_q11 * t495 - s_q11 * t472;
+    let t603 = p.l11 * t602;
+    let t604 = t496 + t497 + t603;
+    let t605 = c_q11 * t498 - s_q11 * t475;
+    let t606 = p.l11 * t605;
+    let t607 = t500 - t499 - t606;
+    let t608 = c_q11 * t501 - s_q11 * t478;
+    let t609 = p.l11 * t608;
+    let t610 = t502 + t503 + t609;
+    let t611 = c_q11 * t504 - s_q11 * t481;
+    let t612 = p.l11 * t611;
+    let t613 = t506 - t505 - t612;
+    let t614 = c_q11 * t507 - s_q11 * t484;
+    let t615 = p.l11 * t614;
+    let t616 = t508 + t509 + t615;
+    let t617 = c_q11 * t510 - s_q11 * t487;
+    let t618 = p.l11 * t617;
+    let t619 = t512 - t511 - t618;
+    let t620 = c_q11 * t513 - s_q11 * t490;
+    let t621 = p.l11 * t620;
+    let t622 = t514 + t515 + t621;
+    let t623 = c_q11 * t516 + t63 * s_q11;
+    let t624 = p.l11 * t623;
+    let t625 = t517 + t518 + t624;
+    let t626 = t69 * c_q11;
+    let t627 = p.l11 * t626;
+    let t628 = t519 + t519 + t627;
+    let t629 = t74 * p.l11;
+    let t630 = c_q11 * t520 + s_q11 * t470;
+    let t631 = p.l11 * t630;
+    let t632 = t521 + t522 + t631;
+    let t633 = c_q11 * t523 - s_q11 * t473;
+    let t634 = p.l11 * t633;
+    let t635 = t524 + t525 + t634;
+    let t636 = c_q11 * t526 + s_q11 * t476;
+    let t637 = p.l11 * t636;
+    let t638 = t527 + t528 + t637;
+    let t639 = c_q11 * t529 - s_q11 * t479;
+    let t640 = p.l11 * t639;
+    let t641 = t530 + t531 + t640;
+    let t642 = c_q11 * t532 + s_q11 * t482;
+    let t643 = p.l11 * t642;
+    let t644 = t533 + t534 + t643;
+    let t645 = c_q11 * t535 - s_q11 * t485;
+    let t646 = p.l11 * t645;
+    let t647 = t536 + t537 + t646;
+    let t648 = c_q11 * t538 + s_q11 * t488;
+    let t649 = p.l11 * t648;
+    let t650 = t539 + t540 + t649;
+    let t651 = c_q11 * t541 - s_q11 * t491;
+    let t652 = p.l11 * t651;
+    let t653 = t542 + t543 + t652;
+    let t654 = c_q11 * t544 + t65 * s_q11;
+    let t655 = p.l11 * t654;
+    let t656 = t545 + t546 + t655;
+    let t657 = t71 * c_q11;
+    let t658 = p.l11 * t657;
+    let t659 = t547 + t547 + t658;
+    let t660 = t76 * p.l11;
+    let t661 = c_q11 * t548 - s_q11 * t471;
+    let t662 = p.l11 * t661;
+    let t663 = t549 + t550 + t662;
+    let t664 = c_q11 * t551 - s_q11 * t474;
+    let t665 = p.l11 * t664;
+    let t666 = t552 + t553 + t665;
+    let t667 = c_q11 * t554 - s_q11 * t477;
+    let t668 = p.l11 * t667;
+    let t669 = t555 + t556 + t668;
+    let t670 = c_q11 * t557 - s_q11 * t480;
+    let t671 = p.l11 * t670;
+    let t672 = t558 + t559 + t671;
+    let t673 = c_q11 * t560 - s_q11 * t483;
+    let t674 = p.l11 * t673;
+    let t675 = t561 + t562 + t674;
+    let t676 = c_q11 * t563 - s_q11 * t486;
+    let t677 = p.l11 * t676;
+    let t678 = t564 + t565 + t677;
+    let t679 = c_q11 * t566 - s_q11 * t489;
+    let t680 = p.l11 * t679;
+    let t681 = t567 + t568 + t680;
+    let t682 = c_q11 * t569 + t67 * s_q11;
+    let t683 = p.l11 * t682;
+    let t684 = t570 + t571 + t683;
+    let t685 = t73 * c_q11;
+    let t686 = p.l11 * t685;
+    let t687 = t572 + t572 + t686;
+    let t688 = t78 * p.l11;
+    let t689 = c_q11 * t469 + s_q11 * t492;
+    let t690 = c_q11 * t470 - s_q11 * t520;
+    let t691 = c_q11 * t471 + s_q11 * t548;
+    let t692 = c_q11 * t472 + s_q11 * t495;
+    let t693 = c_q11 * t473 + s_q11 * t523;
+    let t694 = c_q11 * t474 + s_q11 * t551;
+    let t695 = c_q11 * t475 + s_q11 * t498;
+    let t696 = c_q11 * t476 - s_q11 * t526;
+    let t697 = c_q11 * t477 + s_q11 * t554;
+    let t698 = c_q11 * t478 + s_q11 * t501;
+    let t699 = c_q11 * t479 + s_q11 * t529;
+    let t700 = c_q11 * t480 + s_q11 * t557;
+    let t701 = c_q11 * t481 + s_q11 * t504;
+    let t702 = c_q11 * t482 - s_q11 * t532;
+    let t703 = c_q11 * t483 + s_q11 * t560;
+    let t704 = c_q11 * t484 + s_q11 * t507;
+    let t705 = c_q11 * t485 + s_q11 * t535;
+    let t706 = c_q11 * t486 + s_q11 * t563;
+    let t707 = c_q11 * t487 + s_q11 * t510;
+    let t708 = c_q11 * t488 - s_q11 * t538;
+    let t709 = c_q11 * t489 + s_q11 * t566;
+    let t710 = c_q11 * t490 + s_q11 * t513;
+    let t711 = c_q11 * t491 + s_q11 * t541;
+    let t712 = t67 * c_q11 - s_q11 * t569;
+    let t713 = t63 * c_q11 - s_q11 * t516;
+    let t714 = t65 * c_q11 - s_q11 * t544;
+    let t715 = c_q12 * t599 + s_q12 * t573;
+    let t716 = c_q12 * t602 + s_q12 * t575;
+    let t717 = c_q12 * t605 + s_q12 * t578;
+    let t718 = c_q12 * t608 + s_q12 * t581;
+    let t719 = c_q12 * t611 + s_q12 * t584;
+    let t720 = c_q12 * t614 - s_q12 * t587;
+    let t721 = c_q12 * t617 + s_q12 * t590;
+    let t722 = c_q12 * t620 - s_q12 * t593;
+    let t723 = s_q12 * t596 - c_q12 * t623;
+    let t724 = c_q12 * t626 - t68 * s_q12;
+    let t725 = c_q12 * t630 - s_q12 * t574;
+    let t726 = c_q12 * t633 + s_q12 * t576;
+    let t727 = c_q12 * t636 - s_q12 * t579;
+    let t728 = c_q12 * t639 + s_q12 * t582;
+    let t729 = c_q12 * t642 - s_q12 * t585;
+    let t730 = c_q12 * t645 + s_q12 * t588;
+    let t731 = c_q12 * t648 - s_q12 * t591;
+    let t732 = c_q12 * t651 + s_q12 * t594;
+    let t733 = c_q12 * t654 - s_q12 * t597;
+    let t734 = c_q12 * t657 + t70 * s_q12;
+    let t735 = c_q12 * t661 - s_q12 * t577;
+    let t736 = c_q12 * t664 - s_q12 * t580;
+    let t737 = c_q12 * t667 - s_q12 * t583;
+    let t738 = c_q12 * t670 - s_q12 * t586;
+    let t739 = c_q12 * t673 - s_q12 * t589;
+    let t740 = c_q12 * t676 + s_q12 * t592;
+    let t741 = c_q12 * t679 - s_q12 * t595;
+    let t742 = s_q12 * t598 - c_q12 * t682;
+    let t743 = c_q12 * t685 - t72 * s_q12;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -4910,73 +4894,73 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t7,
                 t9,
+                t8,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t5,
+                c_q1 * t5 + s_q1 * t3,
                 s_q1 * t2 + c_q1 * t4,
-                t20,
-                t29,
+                t19,
+                t18,
                 T::lit(0.0),
-                t10 * t27 - t5 * t14,
-                t10 * t39 + t5 * t40,
-                t14 * t39 + t27 * t40,
-                t51,
-                t61,
+                t5 * t11 - t3 * t13,
+                t5 * t10 + t3 * t12,
+                t11 * t12 + t10 * t13,
+                t106,
+                t116,
                 T::lit(0.0),
-                t49 * t82 + t59 * t81,
-                t39 * t81 + t40 * t82,
-                t39 * t92 - t40 * t93,
-                t97,
-                t107,
+                t23 * t104 + t27 * t114,
+                t10 * t27 + t12 * t23,
+                t10 * t26 - t12 * t22,
+                t139,
+                t152,
                 T::lit(0.0),
-                t82 * t95 + t81 * t105,
-                t81 * t134 + t82 * t135,
-                t124 * t138 + t126 * t139,
-                t143,
-                t153,
+                t23 * t137 + t27 * t150,
+                t27 * t31 + t23 * t35,
+                t33 * t173 + t37 * t174,
+                t186,
+                t202,
                 T::lit(0.0),
-                t141 * t177 - t151 * t178,
-                t134 * t167 + t135 * t169,
-                t124 * t180 + t126 * t181,
-                t184,
-                t193,
+                t43 * t184 + t47 * t200,
+                t31 * t229 + t35 * t230,
+                t41 * t173 + t45 * t174,
+                t245,
+                t264,
                 T::lit(0.0),
-                t177 * t182 - t178 * t191,
-                t167 * t214 + t169 * t215,
-                t206 * t218 + t207 * t219,
-                t222,
-                t231,
+                t43 * t243 + t47 * t262,
+                t50 * t229 + t52 * t230,
+                t51 * t297 + t53 * t298,
+                t316,
+                t338,
                 T::lit(0.0),
-                t220 * t253 - t229 * t254,
-                t214 * t244 - t215 * t245,
-                t206 * t256 + t207 * t257,
-                t260,
-                t269,
+                t57 * t314 + t59 * t336,
+                t50 * t377 + t52 * t378,
+                t56 * t297 + t58 * t298,
+                t399,
+                t424,
                 T::lit(0.0),
-                t253 * t258 - t254 * t267,
-                t244 * t290 - t245 * t291,
-                t282 * t294 + t283 * t295,
-                t298,
-                t307,
+                t57 * t397 + t59 * t422,
+                t62 * t377 + t64 * t378,
+                t63 * t469 + t65 * t470,
+                t494,
+                t522,
                 T::lit(0.0),
-                t296 * t329 - t305 * t330,
-                t290 * t320 - t291 * t321,
-                t282 * t332 + t283 * t333,
-                t336,
-                t345,
+                t69 * t492 + t71 * t520,
+                t62 * t573 + t64 * t574,
+                t68 * t469 + t70 * t470,
+                t601,
+                t632,
                 T::lit(0.0),
-                t329 * t334 - t330 * t343,
-                t320 * t366 - t321 * t367,
-                t358 * t370 + t359 * t371,
-                t336 - t335 - p.l12 * t372,
-                t345 - t344 - p.l12 * t375,
+                t69 * t599 + t71 * t630,
+                t74 * t573 + t76 * t574,
+                t75 * t689 + t77 * t690,
+                t601 - t600 - p.l12 * t715,
+                t631 + t632 + p.l12 * t725,
                 T::lit(0.0),
-                t372 * t381 - t375 * t382,
-                t366 * (t320 * c_q12 - t334 * s_q12)
-                    - t367 * (t321 * c_q12 + t343 * s_q12),
-                t358 * t384 + t359 * t385,
+                t81 * t715 + t83 * t725,
+                t74 * (c_q12 * t573 - s_q12 * t599)
+                    + t76 * (s_q12 * t630 + c_q12 * t574),
+                t80 * t689 + t82 * t690,
             ],
             [
                 T::lit(0.0),
@@ -4985,226 +4969,73 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t8,
-                t11,
-                -t12,
+                -t86,
+                t87,
+                -t88,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t23,
-                t32,
-                -t37,
-                c_q2 * t35 + (t5 * t21 + t10 * t30),
-                t2 * t39 - t4 * t40 - s_q2 * t19,
+                -t91,
+                t95,
+                -t99,
+                c_q2 * t97 + (t5 * t93 + t3 * t89),
+                t2 * t10 - t4 * t12 - s_q2 * t14,
                 T::lit(0.0),
-                -t54,
-                t65,
-                -t75,
-                t73 * t90 + (t52 * t82 + t63 * t81),
-                t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t386),
-                -t100,
-                t390,
-                -t116,
-                t90 * t114 + (t82 * t98 + t81 * t388),
-                t83 * t134 - t84 * t135 - t85 * t136,
-                t127 * t137 + (t128 * t138 - t139 * t387),
-                -t146,
-                t394,
-                -t159,
-                t157 * t176 + (t144 * t177 + t178 * t392),
-                t134 * t170 - t135 * t391 - t136 * t171,
-                t127 * t179 + (t128 * t180 - t181 * t387),
-                -t187,
-                t398,
-                -t199,
-                t176 * t197 + (t177 * t185 - t178 * t396),
-                t170 * t214 - t215 * t391 - t171 * t216,
-                t208 * t217 + (t209 * t218 - t219 * t395),
-                -t225,
-                t402,
-                -t237,
-                t235 * t252 + (t223 * t253 - t254 * t400),
-                t214 * t246 - t215 * t399 - t216 * t247,
-                t208 * t255 + (t209 * t256 - t257 * t395),
-                -t263,
-                t406,
-                -t275,
-                t252 * t273 + (t253 * t261 - t254 * t404),
-                t246 * t290 - t291 * t399 - t247 * t292,
-                t284 * t293 + (t285 * t294 + t295 * t403),
-                -t301,
-                t410,
-                -t313,
-                t311 * t328 + (t299 * t329 - t330 * t408),
-                t290 * t322 - t291 * t407 - t292 * t323,
-                t284 * t331 + (t285 * t332 + t333 * t403),
-                -t339,
-                t414,
-                -t351,
-                t328 * t349 + (t329 * t337 - t330 * t412),
-                t322 * t366 - t367 * t407 - t323 * t368,
-                t360 * t369 + (t361 * t370 + t371 * t411),
-                -(t338 + t339 + p.l12 * t373),
-                t414 - t413 - p.l12 * t415,
-                -(t350 + t351 + p.l12 * t377),
-                t377 * t380 + (t373 * t381 - t382 * t415),
-                t366 * (t322 * c_q12 - t337 * s_q12)
-                    - t367 * (c_q12 * t407 + s_q12 * t412)
-                    - t368 * (t323 * c_q12 + t349 * s_q12),
-                t360 * t383 + (t361 * t384 + t385 * t411),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t25,
-                t34,
-                t38,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t57,
-                t68,
-                t78,
-                T::lit(0.0),
-                t19 * t88 + (t39 * t86 + t40 * t87),
-                t16 * t91 + (t43 * t92 - t44 * t93),
-                t103,
-                t110,
+                -t109,
                 t119,
-                t82 * t101 + t81 * t108 - t90 * t117,
-                t86 * t134 + t87 * t135 + t88 * t136,
-                t129 * t137 + (t131 * t139 - t130 * t138),
-                t149,
-                t156,
-                -t162,
-                t160 * t176 + (t147 * t177 - t154 * t178),
-                t134 * t172 + t135 * t173 + t136 * t174,
-                t129 * t179 + (t131 * t181 - t130 * t180),
-                t190,
-                t196,
-                -t202,
-                t176 * t200 + (t177 * t188 - t178 * t194),
-                t172 * t214 + t173 * t215 + t174 * t216,
-                t210 * t217 + (t211 * t218 + t212 * t219),
-                t228,
-                t234,
-                -t240,
-                t238 * t252 + (t226 * t253 - t232 * t254),
-                t214 * t248 - t215 * t249 - t216 * t250,
-                t210 * t255 + (t211 * t256 + t212 * t257),
-                t266,
-                t272,
-                -t278,
-                t252 * t276 + (t253 * t264 - t254 * t270),
-                t248 * t290 - t249 * t291 - t250 * t292,
-                t286 * t293 + (t287 * t294 + t288 * t295),
-                t304,
-                t310,
-                -t316,
-                t314 * t328 + (t302 * t329 - t308 * t330),
-                t290 * t324 - t291 * t325 - t292 * t326,
-                t286 * t331 + (t287 * t332 + t288 * t333),
-                t342,
-                t348,
-                -t354,
-                t328 * t352 + (t329 * t340 - t330 * t346),
-                t324 * t366 - t325 * t367 - t326 * t368,
-                t362 * t369 + (t363 * t370 + t364 * t371),
-                t342 - t341 - p.l12 * t374,
-                t348 - t347 - p.l12 * t376,
-                -(t353 + t354 + p.l12 * t378),
-                t378 * t380 + (t374 * t381 - t376 * t382),
-                t366 * (t324 * c_q12 - t340 * s_q12)
-                    - t367 * (t325 * c_q12 + t346 * s_q12)
-                    - t368 * (t326 * c_q12 + t352 * s_q12),
-                t362 * t383 + (t363 * t384 + t364 * t385),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t416,
-                t72,
-                -t80,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t419,
-                t113,
-                -t122,
-                t90 * t120 + (t82 * t417 + t81 * t111),
-                -(t93 * t134 + t135 * t420 + t89 * t136),
-                T::lit(0.0),
-                -t427,
-                t425,
+                -t126,
+                t29 * t124 + (t23 * t107 + t27 * t117),
+                t10 * t131 - t12 * t132 - t14 * t133,
+                t28 * t101 + (t22 * t102 - t26 * t103),
+                -t142,
+                t155,
                 -t165,
-                t163 * t176 + (t177 * t422 + t178 * t423),
-                -(t134 * t428 + t135 * t429 + t136 * t175),
-                t132 * t179 + (t180 * t421 - t133 * t181),
-                -t437,
-                t435,
-                -t205,
-                t176 * t203 + (t177 * t432 - t178 * t433),
-                -(t214 * t428 + t215 * t429 + t175 * t216),
-                t213 * t217 + (t218 * t430 - t219 * t431),
-                -t443,
-                t441,
-                -t243,
-                t241 * t252 + (t253 * t438 - t254 * t439),
-                -(t214 * t444 + t215 * t445 + t216 * t251),
-                t213 * t255 + (t256 * t430 - t257 * t431),
-                -t453,
-                t451,
-                -t281,
-                t252 * t279 + (t253 * t448 - t254 * t449),
-                -(t290 * t444 + t291 * t445 + t251 * t292),
-                t289 * t293 + (t294 * t446 + t295 * t447),
-                -t459,
-                t457,
+                t29 * t163 + (t23 * t140 + t27 * t153),
+                t31 * t131 - t35 * t132 - t38 * t133,
+                t39 * t175 + (t33 * t176 - t37 * t177),
+                -t189,
+                t205,
+                -t218,
+                t49 * t216 + (t43 * t187 + t47 * t203),
+                t31 * t231 - t35 * t232 - t38 * t233,
+                t48 * t175 + (t41 * t176 - t45 * t177),
+                -t248,
+                t267,
+                -t283,
+                t49 * t281 + (t43 * t246 + t47 * t265),
+                t50 * t231 - t52 * t232 - t54 * t233,
+                t55 * t299 + (t51 * t300 - t53 * t301),
                 -t319,
-                t317 * t328 + (t329 * t454 - t330 * t455),
-                -(t290 * t460 + t291 * t461 + t292 * t327),
-                t289 * t331 + (t332 * t446 + t333 * t447),
-                -t469,
-                t467,
-                -t357,
-                t328 * t355 + (t329 * t464 - t330 * t465),
-                -(t366 * t460 + t367 * t461 + t327 * t368),
-                t365 * t369 + (t370 * t462 + t371 * t463),
-                -(t468 + t469 + p.l12 * t470),
-                t467 - t466 - p.l12 * t471,
-                -(t356 + t357 + p.l12 * t379),
-                t379 * t380 + (t381 * t470 - t382 * t471),
-                -(t366 * (c_q12 * t460 + s_q12 * t464)
-                    + t367 * (c_q12 * t461 + s_q12 * t465)
-                    + t368 * (t327 * c_q12 + t355 * s_q12)),
-                t365 * t383 + (t384 * t462 + t385 * t463),
+                t341,
+                -t360,
+                t61 * t358 + (t57 * t317 + t59 * t339),
+                t50 * t379 - t52 * t380 - t54 * t381,
+                t60 * t299 + (t56 * t300 - t58 * t301),
+                -t402,
+                t427,
+                -t449,
+                t61 * t447 + (t57 * t400 + t59 * t425),
+                t62 * t379 - t64 * t380 - t66 * t381,
+                t67 * t471 + (t63 * t472 - t65 * t473),
+                -t497,
+                t525,
+                -t550,
+                t73 * t548 + (t69 * t495 + t71 * t523),
+                t62 * t575 - t64 * t576 - t66 * t577,
+                t72 * t471 + (t68 * t472 - t70 * t473),
+                -t604,
+                t635,
+                -t663,
+                t73 * t661 + (t69 * t602 + t71 * t633),
+                t74 * t575 - t76 * t576 - t78 * t577,
+                t79 * t691 + (t75 * t692 - t77 * t693),
+                -(t603 + t604 + p.l12 * t716),
+                t634 + t635 + p.l12 * t726,
+                -(t662 + t663 + p.l12 * t735),
+                t85 * t735 + (t81 * t716 + t83 * t726),
+                t74 * (c_q12 * t575 - s_q12 * t602) - t76 * (c_q12 * t576 - s_q12 * t633)
+                    - t78 * (c_q12 * t577 + s_q12 * t661),
+                t84 * t691 + (t80 * t692 - t82 * t693),
             ],
             [
                 T::lit(0.0),
@@ -5219,296 +5050,67 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t472,
-                t473,
-                t711,
+                t92,
+                t96,
+                t100,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t479,
-                t482,
-                t713,
+                t112,
+                t122,
+                t129,
                 T::lit(0.0),
-                t134 * t474 + t135 * t475 + t136 * t476,
-                t137 * t179 + (t138 * t180 + t139 * t181),
-                t489,
-                t492,
-                t715,
-                -(t176 * t493 + (t177 * t487 - t178 * t490)),
-                t214 * t474 + t215 * t475 + t216 * t476,
-                t217 * t484 + (t218 * t485 + t219 * t486),
-                t501,
-                t503,
-                -t717,
-                t252 * t497 + (t253 * t498 - t254 * t499),
-                t214 * t494 + t215 * t495 + t216 * t496,
-                t255 * t484 + (t256 * t485 + t257 * t486),
-                t511,
-                t513,
-                -t719,
-                t252 * t507 + (t253 * t508 - t254 * t509),
-                t290 * t494 + t291 * t495 + t292 * t496,
-                t293 * t504 + (t294 * t505 + t295 * t506),
-                t521,
-                t523,
-                -t721,
-                t328 * t517 + (t329 * t518 - t330 * t519),
-                t290 * t514 - t291 * t515 - t292 * t516,
-                t331 * t504 + (t332 * t505 + t333 * t506),
-                t531,
-                t533,
-                -t723,
-                t328 * t527 + (t329 * t528 - t330 * t529),
-                t366 * t514 - t367 * t515 - t368 * t516,
-                t369 * t524 + (t370 * t525 + t371 * t526),
-                t531 - t530 - p.l12 * t535,
-                t533 - t532 - p.l12 * t536,
-                -(t722 + t723 + p.l12 * t534),
-                t380 * t534 + (t381 * t535 - t382 * t536),
-                t366 * (c_q12 * t514 - s_q12 * t528)
-                    - t367 * (c_q12 * t515 + s_q12 * t529)
-                    - t368 * (c_q12 * t516 + s_q12 * t527),
-                t383 * t524 + (t384 * t525 + t385 * t526),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t537,
-                t538,
-                -t724,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t543,
-                t545,
-                -t726,
-                t176 * t539 + (t177 * t540 + t178 * t541),
-                -(t180 * t214 + t181 * t215 + t179 * t216),
-                T::lit(0.0),
+                t10 * t134 + t12 * t135 + t14 * t136,
+                t15 * t28 + (t13 * t26 - t11 * t22),
+                t145,
+                t158,
+                t168,
+                t23 * t143 + t27 * t156 - t29 * t166,
+                t31 * t134 + t35 * t135 + t38 * t136,
+                t39 * t178 + (t37 * t180 - t33 * t179),
+                t192,
+                t208,
+                -t221,
+                t49 * t219 + (t43 * t190 + t47 * t206),
+                t31 * t234 + t35 * t235 + t38 * t236,
+                t48 * t178 + (t45 * t180 - t41 * t179),
+                t251,
+                t270,
+                -t286,
+                t49 * t284 + (t43 * t249 + t47 * t268),
+                t50 * t234 + t52 * t235 + t54 * t236,
+                t55 * t302 + (t51 * t303 + t53 * t304),
+                t322,
+                t344,
+                -t363,
+                t61 * t361 + (t57 * t320 + t59 * t342),
+                t50 * t382 + t52 * t383 - t54 * t384,
+                t60 * t302 + (t56 * t303 + t58 * t304),
+                t405,
+                t430,
+                -t452,
+                t61 * t450 + (t57 * t403 + t59 * t428),
+                t62 * t382 + t64 * t383 - t66 * t384,
+                t67 * t474 + (t63 * t475 + t65 * t476),
+                t500,
+                t528,
                 -t553,
-                t555,
-                -t728,
-                t252 * t549 + (t253 * t550 + t254 * t551),
-                -(t214 * t556 + t215 * t557 + t216 * t558),
-                t255 * t546 + (t256 * t547 - t257 * t548),
-                -t566,
-                -t568,
-                -t730,
-                t252 * t562 + (t253 * t563 - t254 * t564),
-                -(t290 * t556 + t291 * t557 + t292 * t558),
-                t293 * t559 + (t294 * t560 - t295 * t561),
-                -t573,
-                -t575,
-                -t732,
-                t328 * t569 + (t329 * t570 - t330 * t571),
-                -(t290 * t576 + t291 * t577 + t292 * t578),
-                t331 * t559 + (t332 * t560 - t333 * t561),
-                -t586,
-                -t588,
-                -t734,
-                t328 * t582 + (t329 * t583 - t330 * t584),
-                -(t366 * t576 + t367 * t577 + t368 * t578),
-                t369 * t579 + (t370 * t580 + t371 * t581),
-                -(t585 + t586 + p.l12 * t590),
-                -(t587 + t588 + p.l12 * t591),
-                -(t733 + t734 + p.l12 * t589),
-                t380 * t589 + (t381 * t590 - t382 * t591),
-                -(t366 * (c_q12 * t576 + s_q12 * t583)
-                    + t367 * (c_q12 * t577 + s_q12 * t584)
-                    + t368 * (c_q12 * t578 + s_q12 * t582)),
-                t383 * t579 + (t384 * t580 + t385 * t581),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t592,
-                t593,
-                t735,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t599,
-                t602,
-                t737,
-                T::lit(0.0),
-                t214 * t594 + t215 * t595 + t216 * t596,
-                t217 * t255 + (t218 * t256 + t219 * t257),
-                t609,
-                t612,
-                t739,
-                -(t252 * t613 + (t253 * t607 - t254 * t610)),
-                t290 * t594 + t291 * t595 + t292 * t596,
-                t293 * t604 + (t294 * t605 + t295 * t606),
-                t621,
-                t623,
-                -t741,
-                t328 * t617 + (t329 * t618 - t330 * t619),
-                t290 * t614 + t291 * t615 + t292 * t616,
-                t331 * t604 + (t332 * t605 + t333 * t606),
-                t631,
-                t633,
-                -t743,
-                t328 * t627 + (t329 * t628 - t330 * t629),
-                t366 * t614 + t367 * t615 + t368 * t616,
-                t369 * t624 + (t370 * t625 + t371 * t626),
-                t631 - t630 - p.l12 * t635,
-                t633 - t632 - p.l12 * t636,
-                -(t742 + t743 + p.l12 * t634),
-                t380 * t634 + (t381 * t635 - t382 * t636),
-                t366 * (c_q12 * t614 - s_q12 * t628)
-                    - t367 * (s_q12 * t629 - c_q12 * t615)
-                    - t368 * (s_q12 * t627 - c_q12 * t616),
-                t383 * t624 + (t384 * t625 + t385 * t626),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t637,
+                t73 * t551 + (t69 * t498 + t71 * t526),
+                t62 * t578 + t64 * t579 - t66 * t580,
+                t72 * t474 + (t68 * t475 + t70 * t476),
+                t607,
                 t638,
-                -t744,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t643,
-                t645,
-                -t746,
-                t252 * t639 + (t253 * t640 + t254 * t641),
-                -(t256 * t290 + t257 * t291 + t255 * t292),
-                T::lit(0.0),
-                -t653,
-                t655,
-                -t748,
-                t328 * t649 + (t329 * t650 + t330 * t651),
-                -(t290 * t656 + t291 * t657 + t292 * t658),
-                t331 * t646 + (t332 * t647 - t333 * t648),
                 -t666,
-                -t668,
-                -t750,
-                t328 * t662 + (t329 * t663 - t330 * t664),
-                -(t366 * t656 + t367 * t657 + t368 * t658),
-                t369 * t659 + (t370 * t660 - t371 * t661),
-                -(t665 + t666 + p.l12 * t670),
-                -(t667 + t668 + p.l12 * t671),
-                -(t749 + t750 + p.l12 * t669),
-                t380 * t669 + (t381 * t670 - t382 * t671),
-                -(t366 * (c_q12 * t656 + s_q12 * t663)
-                    + t367 * (c_q12 * t657 + s_q12 * t664)
-                    + t368 * (c_q12 * t658 + s_q12 * t662)),
-                t383 * t659 + (t384 * t660 - t385 * t661),
+                t73 * t664 + (t69 * t605 + t71 * t636),
+                t74 * t578 + t76 * t579 - t78 * t580,
+                t79 * t694 + (t75 * t695 + t77 * t696),
+                t607 - t606 - p.l12 * t717,
+                t637 + t638 + p.l12 * t727,
+                -(t665 + t666 + p.l12 * t736),
+                t85 * t736 + (t81 * t717 + t83 * t727),
+                t74 * (c_q12 * t578 - s_q12 * t605) + t76 * (s_q12 * t636 + c_q12 * t579)
+                    - t78 * (c_q12 * t580 + s_q12 * t664),
+                t84 * t694 + (t80 * t695 + t82 * t696),
             ],
             [
                 T::lit(0.0),
@@ -5529,138 +5131,61 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t672,
-                t673,
-                t751,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t679,
-                t682,
-                t753,
-                T::lit(0.0),
-                t290 * t674 + t291 * t675 + t292 * t676,
-                t293 * t331 + (t294 * t332 + t295 * t333),
-                t689,
-                t692,
-                t755,
-                -(t328 * t693 + (t329 * t687 - t330 * t690)),
-                t366 * t674 + t367 * t675 + t368 * t676,
-                t369 * t684 + (t370 * t685 + t371 * t686),
-                t688 + t689 - p.l12 * t695,
-                t691 + t692 - p.l12 * t696,
-                -(p.l12 * t694 - (t754 + t755)),
-                t380 * t694 + (t381 * t695 - t382 * t696),
-                t366 * (c_q12 * t674 + s_q12 * t687)
-                    + t367 * (c_q12 * t675 + s_q12 * t690)
-                    + t368 * (c_q12 * t676 + s_q12 * t693),
-                t383 * t684 + (t384 * t685 + t385 * t686),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t697,
-                t698,
-                -t756,
+                -t113,
+                t123,
+                -t130,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t703,
-                t705,
-                -t758,
-                t328 * t699 + (t329 * t700 + t330 * t701),
-                -(t332 * t366 + t333 * t367 + t331 * t368),
+                -t148,
+                t161,
+                -t171,
+                t29 * t169 + (t23 * t146 + t27 * t159),
+                t31 * t114 - t26 * t35 - t28 * t38,
                 T::lit(0.0),
-                -(t702 + t703 + p.l12 * t707),
-                t704 + t705 + p.l12 * t708,
-                -(t757 + t758 + p.l12 * t706),
-                t380 * t706 + (t381 * t707 + t382 * t708),
-                -(t366 * (t332 * c_q12 + s_q12 * t700)
-                    + t367 * (t333 * c_q12 - s_q12 * t701)
-                    + t368 * (t331 * c_q12 + s_q12 * t699)),
-                t383 * (t328 * s_q11) + (t384 * (t329 * s_q11) - t385 * (t330 * s_q11)),
+                -t195,
+                t211,
+                -t224,
+                t49 * t222 + (t43 * t193 + t47 * t209),
+                t31 * t237 - t35 * t238 - t38 * t239,
+                t48 * t181 + (t41 * t182 - t45 * t183),
+                -t254,
+                t273,
+                -t289,
+                t49 * t287 + (t43 * t252 + t47 * t271),
+                t50 * t237 - t52 * t238 - t54 * t239,
+                t55 * t305 + (t51 * t306 - t53 * t307),
+                -t325,
+                t347,
+                -t366,
+                t61 * t364 + (t57 * t323 + t59 * t345),
+                t50 * t385 - t52 * t386 - t54 * t387,
+                t60 * t305 + (t56 * t306 - t58 * t307),
+                -t408,
+                t433,
+                -t455,
+                t61 * t453 + (t57 * t406 + t59 * t431),
+                t62 * t385 - t64 * t386 - t66 * t387,
+                t67 * t477 + (t63 * t478 - t65 * t479),
+                -t503,
+                t531,
+                -t556,
+                t73 * t554 + (t69 * t501 + t71 * t529),
+                t62 * t581 - t64 * t582 - t66 * t583,
+                t72 * t477 + (t68 * t478 - t70 * t479),
+                -t610,
+                t641,
+                -t669,
+                t73 * t667 + (t69 * t608 + t71 * t639),
+                t74 * t581 - t76 * t582 - t78 * t583,
+                t79 * t697 + (t75 * t698 - t77 * t699),
+                -(t609 + t610 + p.l12 * t718),
+                t640 + t641 + p.l12 * t728,
+                -(t668 + t669 + p.l12 * t737),
+                t85 * t737 + (t81 * t718 + t83 * t728),
+                t74 * (c_q12 * t581 - s_q12 * t608) - t76 * (c_q12 * t582 - s_q12 * t639)
+                    - t78 * (c_q12 * t583 + s_q12 * t667),
+                t84 * t697 + (t80 * t698 - t82 * t699),
             ],
             [
                 T::lit(0.0),
@@ -5687,54 +5212,506 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t709,
-                t710,
-                t759,
+                t149,
+                t162,
+                t172,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t709 + t709 + p.l12 * (t366 * c_q12),
-                t710 + t710 + p.l12 * (t367 * c_q12),
-                t759 + t759 + p.l12 * (t368 * c_q12),
+                t198,
+                t214,
+                t227,
                 T::lit(0.0),
-                t366 * (t366 * s_q12) + t367 * (t367 * s_q12) + t368 * (t368 * s_q12),
-                t369 * t383 + (t370 * t384 + t371 * t385),
+                t31 * t240 + t35 * t241 + t38 * t242,
+                t39 * t48 + (t33 * t41 + t37 * t45),
+                t257,
+                t276,
+                t292,
+                t47 * t274 - t43 * t255 - t49 * t290,
+                t50 * t240 + t52 * t241 + t54 * t242,
+                t55 * t308 + (t51 * t309 + t53 * t310),
+                t328,
+                t350,
+                -t369,
+                t61 * t367 + (t57 * t326 + t59 * t348),
+                t50 * t388 + t52 * t389 + t54 * t390,
+                t60 * t308 + (t56 * t309 + t58 * t310),
+                t411,
+                t436,
+                -t458,
+                t61 * t456 + (t57 * t409 + t59 * t434),
+                t62 * t388 + t64 * t389 + t66 * t390,
+                t67 * t480 + (t63 * t481 + t65 * t482),
+                t506,
+                t534,
+                -t559,
+                t73 * t557 + (t69 * t504 + t71 * t532),
+                t62 * t584 + t64 * t585 - t66 * t586,
+                t72 * t480 + (t68 * t481 + t70 * t482),
+                t613,
+                t644,
+                -t672,
+                t73 * t670 + (t69 * t611 + t71 * t642),
+                t74 * t584 + t76 * t585 - t78 * t586,
+                t79 * t700 + (t75 * t701 + t77 * t702),
+                t613 - t612 - p.l12 * t719,
+                t643 + t644 + p.l12 * t729,
+                -(t671 + t672 + p.l12 * t738),
+                t85 * t738 + (t81 * t719 + t83 * t729),
+                t74 * (c_q12 * t584 - s_q12 * t611) + t76 * (s_q12 * t642 + c_q12 * t585)
+                    - t78 * (c_q12 * t586 + s_q12 * t670),
+                t84 * t700 + (t80 * t701 + t82 * t702),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t199,
+                t215,
+                -t228,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t260,
+                t279,
+                -t295,
+                t49 * t293 + (t43 * t258 + t47 * t277),
+                -(t41 * t50 + t45 * t52 + t48 * t54),
+                T::lit(0.0),
+                -t331,
+                t353,
+                -t372,
+                t61 * t370 + (t57 * t329 + t59 * t351),
+                -(t50 * t391 + t52 * t392 + t54 * t393),
+                t60 * t311 + (t56 * t312 - t58 * t313),
+                -t414,
+                t439,
+                -t461,
+                t61 * t459 + (t57 * t412 + t59 * t437),
+                -(t62 * t391 + t64 * t392 + t66 * t393),
+                t67 * t483 + (t63 * t484 - t65 * t485),
+                -t509,
+                t537,
+                -t562,
+                t73 * t560 + (t69 * t507 + t71 * t535),
+                -(t62 * t587 + t64 * t588 + t66 * t589),
+                t72 * t483 + (t68 * t484 - t70 * t485),
+                -t616,
+                t647,
+                -t675,
+                t73 * t673 + (t69 * t614 + t71 * t645),
+                -(t74 * t587 + t76 * t588 + t78 * t589),
+                t79 * t703 + (t75 * t704 - t77 * t705),
+                -(t615 + t616 + p.l12 * t720),
+                t646 + t647 + p.l12 * t730,
+                -(t674 + t675 + p.l12 * t739),
+                t85 * t739 + (t81 * t720 + t83 * t730),
+                -(t74 * (c_q12 * t587 + s_q12 * t614)
+                    + t76 * (c_q12 * t588 - s_q12 * t645)
+                    + t78 * (c_q12 * t589 + s_q12 * t673)),
+                t84 * t703 + (t80 * t704 - t82 * t705),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t261,
+                t280,
+                t296,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t334,
+                t356,
+                t375,
+                T::lit(0.0),
+                t50 * t394 + t52 * t395 + t54 * t396,
+                t55 * t60 + (t51 * t56 + t53 * t58),
+                t417,
+                t442,
+                t464,
+                t59 * t440 - t57 * t415 - t61 * t462,
+                t62 * t394 + t64 * t395 + t66 * t396,
+                t67 * t486 + (t63 * t487 + t65 * t488),
+                t512,
+                t540,
+                -t565,
+                t73 * t563 + (t69 * t510 + t71 * t538),
+                t62 * t590 + t64 * t591 + t66 * t592,
+                t72 * t486 + (t68 * t487 + t70 * t488),
+                t619,
+                t650,
+                -t678,
+                t73 * t676 + (t69 * t617 + t71 * t648),
+                t74 * t590 + t76 * t591 + t78 * t592,
+                t79 * t706 + (t75 * t707 + t77 * t708),
+                t619 - t618 - p.l12 * t721,
+                t649 + t650 + p.l12 * t731,
+                -(t677 + t678 + p.l12 * t740),
+                t85 * t740 + (t81 * t721 + t83 * t731),
+                t74 * (c_q12 * t590 - s_q12 * t617) + t76 * (s_q12 * t648 + c_q12 * t591)
+                    - t78 * (s_q12 * t676 - c_q12 * t592),
+                t84 * t706 + (t80 * t707 + t82 * t708),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t335,
+                t357,
+                -t376,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t420,
+                t445,
+                -t467,
+                t61 * t465 + (t57 * t418 + t59 * t443),
+                -(t56 * t62 + t58 * t64 + t60 * t66),
+                T::lit(0.0),
+                -t515,
+                t543,
+                -t568,
+                t73 * t566 + (t69 * t513 + t71 * t541),
+                -(t62 * t593 + t64 * t594 + t66 * t595),
+                t72 * t489 + (t68 * t490 - t70 * t491),
+                -t622,
+                t653,
+                -t681,
+                t73 * t679 + (t69 * t620 + t71 * t651),
+                -(t74 * t593 + t76 * t594 + t78 * t595),
+                t79 * t709 + (t75 * t710 - t77 * t711),
+                -(t621 + t622 + p.l12 * t722),
+                t652 + t653 + p.l12 * t732,
+                -(t680 + t681 + p.l12 * t741),
+                t85 * t741 + (t81 * t722 + t83 * t732),
+                -(t74 * (c_q12 * t593 + s_q12 * t620)
+                    + t76 * (c_q12 * t594 - s_q12 * t651)
+                    + t78 * (c_q12 * t595 + s_q12 * t679)),
+                t84 * t709 + (t80 * t710 - t82 * t711),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t421,
+                t446,
+                t468,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t518,
+                t546,
+                t571,
+                T::lit(0.0),
+                t62 * t596 + t64 * t597 + t66 * t598,
+                t67 * t72 + (t63 * t68 + t65 * t70),
+                t625,
+                t656,
+                t684,
+                t71 * t654 - t69 * t623 - t73 * t682,
+                t74 * t596 + t76 * t597 + t78 * t598,
+                t79 * t712 + (t75 * t713 + t77 * t714),
+                t624 + t625 - p.l12 * t723,
+                t655 + t656 + p.l12 * t733,
+                -(p.l12 * t742 - (t683 + t684)),
+                t85 * t742 + (t81 * t723 + t83 * t733),
+                t74 * (c_q12 * t596 + s_q12 * t623) + t76 * (s_q12 * t654 + c_q12 * t597)
+                    + t78 * (c_q12 * t598 + s_q12 * t682),
+                t84 * t712 + (t80 * t713 + t82 * t714),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t519,
+                t547,
+                -t572,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t628,
+                t659,
+                -t687,
+                t73 * t685 + (t69 * t626 + t71 * t657),
+                -(t68 * t74 + t70 * t76 + t72 * t78),
+                T::lit(0.0),
+                -(t627 + t628 + p.l12 * t724),
+                t658 + t659 + p.l12 * t734,
+                -(t686 + t687 + p.l12 * t743),
+                t85 * t743 + (t81 * t724 + t83 * t734),
+                -(t74 * (t68 * c_q12 + s_q12 * t626) + t76 * (t70 * c_q12 - s_q12 * t657)
+                    + t78 * (t72 * c_q12 + s_q12 * t685)),
+                t84 * (t73 * s_q11) + (t80 * (t69 * s_q11) - t82 * (t71 * s_q11)),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t629,
+                t660,
+                t688,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t629 + t629 + p.l12 * (t74 * c_q12),
+                t660 + t660 + p.l12 * (t76 * c_q12),
+                t688 + t688 + p.l12 * (t78 * c_q12),
+                T::lit(0.0),
+                t74 * (t74 * s_q12) + t76 * (t76 * s_q12) + t78 * (t78 * s_q12),
+                t79 * t84 + (t75 * t80 + t77 * t82),
             ],
             [
                 T::lit(0.0),
@@ -5803,9 +5780,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l12 * t381),
-                p.l12 * t382,
-                -(p.l12 * t380),
+                -(t81 * p.l12),
+                t83 * p.l12,
+                -(t85 * p.l12),
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5815,7 +5792,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 436 additions, 666 multiplications, 0 divisions, 12 sin_cos calls (1114 operations). Built from the structured form.
+/// Cost: 435 additions, 663 multiplications, 0 divisions, 12 sin_cos calls (1110 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -5825,327 +5802,320 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
-    let t10 = p.l2 * t9;
-    let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
-    let t13 = p.l2 * t12;
-    let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
-    let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
-    let t21 = c_q1 * s_q2;
+    let t0 = s_q1 * c_q2;
+    let t1 = s_q1 * s_q2;
+    let t2 = c_q1 * c_q2;
+    let t3 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
-    let t30 = p.l3 * t29;
-    let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
-    let t34 = p.l3 * t33;
-    let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
-    let t37 = p.l3 * t36;
-    let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
-    let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
+    let t4 = c_q1 * c_q3 - t0 * s_q3;
+    let t5 = c_q1 * s_q3 + t0 * c_q3;
+    let t6 = s_q1 * c_q3 + t2 * s_q3;
+    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t8 = s_q2 * s_q3;
+    let t9 = s_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
-    let t51 = p.l4 * t50;
-    let t52 = t34 + t35 + t51;
-    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
-    let t54 = p.l4 * t53;
-    let t55 = t37 + t38 + t54;
-    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
-    let t57 = t23 * s_q4 + t21 * c_q4;
-    let t58 = t7 * c_q4 + t42 * s_q4;
-    let t59 = c_q2 * c_q4 - c_q3 * t46;
-    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
-    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
-    let t63 = t24 * c_q4 + c_q2 * s_q4;
-    let t64 = t23 * c_q4 - c_q1 * t46;
-    let t65 = t7 * s_q4 - t42 * c_q4;
+    let t10 = t1 * s_q4 - t5 * c_q4;
+    let t11 = t5 * s_q4 + t1 * c_q4;
+    let t12 = t7 * c_q4 - t3 * s_q4;
+    let t13 = t7 * s_q4 + t3 * c_q4;
+    let t14 = t9 * c_q4 + c_q2 * s_q4;
+    let t15 = c_q2 * c_q4 - t9 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
-    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
-    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
-    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
-    let t71 = t43 * c_q5 + t65 * s_q5;
-    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
-    let t73 = t44 * c_q5 + t64 * s_q5;
-    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
-    let t75 = t25 * c_q5 + t63 * s_q5;
-    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
-    let t77 = t63 * c_q5 - t25 * s_q5;
-    let t78 = t65 * c_q5 - t43 * s_q5;
-    let t79 = t64 * c_q5 - t44 * s_q5;
+    let t16 = t4 * c_q5 + t10 * s_q5;
+    let t17 = t10 * c_q5 - t4 * s_q5;
+    let t18 = t6 * c_q5 + t12 * s_q5;
+    let t19 = t12 * c_q5 - t6 * s_q5;
+    let t20 = t8 * c_q5 + t14 * s_q5;
+    let t21 = t14 * c_q5 - t8 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
-    let t82 = t59 * c_q6 - t77 * s_q6;
-    let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
-    let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
-    let t85 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
-    let t86 = t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6);
-    let t87 = t58 * c_q6 - t78 * s_q6;
-    let t88 = t57 * c_q6 + t79 * s_q6;
-    let t89 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
-    let t90 = t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6);
-    let t91 = t77 * c_q6 + t59 * s_q6;
-    let t92 = t58 * s_q6 + t78 * c_q6;
-    let t93 = t79 * c_q6 - t57 * s_q6;
+    let t22 = t17 * c_q6 + t11 * s_q6;
+    let t23 = t11 * c_q6 - t17 * s_q6;
+    let t24 = t19 * c_q6 - t13 * s_q6;
+    let t25 = t19 * s_q6 + t13 * c_q6;
+    let t26 = t21 * c_q6 + t15 * s_q6;
+    let t27 = t15 * c_q6 - t21 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t94 = s_q7 * dq7;
-    let t95 = c_q7 * dq7;
-    let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
-    let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
-    let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
-    let t99 = t71 * c_q7 + t92 * s_q7;
-    let t100 = t72 * c_q7 - t71 * t94 + (t92 * t95 + t85 * s_q7);
-    let t101 = t73 * c_q7 + t93 * s_q7;
-    let t102 = t74 * c_q7 - t73 * t94 + (t93 * t95 - t89 * s_q7);
-    let t103 = t75 * c_q7 + t91 * s_q7;
-    let t104 = t76 * c_q7 - t75 * t94 + (t91 * t95 + t83 * s_q7);
-    let t105 = t91 * c_q7 - t75 * s_q7;
-    let t106 = t92 * c_q7 - t71 * s_q7;
-    let t107 = t93 * c_q7 - t73 * s_q7;
+    let t28 = t16 * c_q7 + t22 * s_q7;
+    let t29 = t22 * c_q7 - t16 * s_q7;
+    let t30 = t18 * c_q7 + t24 * s_q7;
+    let t31 = t24 * c_q7 - t18 * s_q7;
+    let t32 = t20 * c_q7 + t26 * s_q7;
+    let t33 = t26 * c_q7 - t20 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t108 = s_q8 * dq8;
-    let t109 = c_q8 * dq8;
-    let t110 = t82 * c_q8 - t105 * s_q8;
-    let t111 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
-    let t112 = t82 * t108 + t84 * c_q8 + (t105 * t109 + t96 * s_q8);
-    let t113 = t97 * c_q8 - t106 * t108 + (t87 * t109 + t86 * s_q8);
-    let t114 = t86 * c_q8 - t87 * t108 - (t106 * t109 + t97 * s_q8);
-    let t115 = t87 * c_q8 - t106 * s_q8;
-    let t116 = t88 * c_q8 + t107 * s_q8;
-    let t117 = t98 * c_q8 + t107 * t108 + (t88 * t109 + t90 * s_q8);
-    let t118 = t90 * c_q8 - t88 * t108 + (t107 * t109 - t98 * s_q8);
-    let t119 = t105 * c_q8 + t82 * s_q8;
-    let t120 = t106 * c_q8 + t87 * s_q8;
-    let t121 = t107 * c_q8 - t88 * s_q8;
+    let t34 = t29 * c_q8 + t23 * s_q8;
+    let t35 = t23 * c_q8 - t29 * s_q8;
+    let t36 = t31 * c_q8 - t25 * s_q8;
+    let t37 = t31 * s_q8 + t25 * c_q8;
+    let t38 = t33 * c_q8 + t27 * s_q8;
+    let t39 = t27 * c_q8 - t33 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t122 = s_q9 * dq9;
-    let t123 = c_q9 * dq9;
-    let t124 = t111 * c_q9 - t119 * t122 - (t103 * t123 + t104 * s_q9);
-    let t125 = t113 * c_q9 - t120 * t122 - (t99 * t123 + t100 * s_q9);
-    let t126 = t117 * c_q9 + t121 * t122 + (t101 * t123 + t102 * s_q9);
-    let t127 = t99 * c_q9 + t120 * s_q9;
-    let t128 = t100 * c_q9 - t99 * t122 + (t120 * t123 + t113 * s_q9);
-    let t129 = t101 * c_q9 + t121 * s_q9;
-    let t130 = t102 * c_q9 - t101 * t122 + (t121 * t123 - t117 * s_q9);
-    let t131 = t103 * c_q9 + t119 * s_q9;
-    let t132 = t104 * c_q9 - t103 * t122 + (t119 * t123 + t111 * s_q9);
-    let t133 = t119 * c_q9 - t103 * s_q9;
-    let t134 = t120 * c_q9 - t99 * s_q9;
-    let t135 = t121 * c_q9 - t101 * s_q9;
+    let t40 = t28 * c_q9 + t34 * s_q9;
+    let t41 = t34 * c_q9 - t28 * s_q9;
+    let t42 = t30 * c_q9 + t36 * s_q9;
+    let t43 = t36 * c_q9 - t30 * s_q9;
+    let t44 = t32 * c_q9 + t38 * s_q9;
+    let t45 = t38 * c_q9 - t32 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t136 = s_q10 * dq10;
-    let t137 = c_q10 * dq10;
-    let t138 = t110 * c_q10 - t133 * s_q10;
-    let t139 = t124 * c_q10 - t133 * t136 + (t110 * t137 - t112 * s_q10);
-    let t140 = t110 * t136 + t112 * c_q10 + (t133 * t137 + t124 * s_q10);
-    let t141 = t125 * c_q10 - t134 * t136 + (t115 * t137 + t114 * s_q10);
-    let t142 = t114 * c_q10 - t115 * t136 - (t134 * t137 + t125 * s_q10);
-    let t143 = t115 * c_q10 - t134 * s_q10;
-    let t144 = t116 * c_q10 + t135 * s_q10;
-    let t145 = t126 * c_q10 + t135 * t136 + (t116 * t137 + t118 * s_q10);
-    let t146 = t118 * c_q10 - t116 * t136 + (t135 * t137 - t126 * s_q10);
-    let t147 = t133 * c_q10 + t110 * s_q10;
-    let t148 = t134 * c_q10 + t115 * s_q10;
-    let t149 = t135 * c_q10 - t116 * s_q10;
+    let t46 = t41 * c_q10 + t35 * s_q10;
+    let t47 = t35 * c_q10 - t41 * s_q10;
+    let t48 = t43 * c_q10 - t37 * s_q10;
+    let t49 = t43 * s_q10 + t37 * c_q10;
+    let t50 = t45 * c_q10 + t39 * s_q10;
+    let t51 = t39 * c_q10 - t45 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t150 = s_q11 * dq11;
-    let t151 = c_q11 * dq11;
-    let t152 = t139 * c_q11 - t147 * t150 - (t131 * t151 + t132 * s_q11);
-    let t153 = t141 * c_q11 - t148 * t150 - (t127 * t151 + t128 * s_q11);
-    let t154 = t145 * c_q11 + t149 * t150 + (t129 * t151 + t130 * s_q11);
-    let t155 = t127 * c_q11 + t148 * s_q11;
-    let t156 = t128 * c_q11 - t127 * t150 + (t148 * t151 + t141 * s_q11);
-    let t157 = t129 * c_q11 + t149 * s_q11;
-    let t158 = t130 * c_q11 - t129 * t150 + (t149 * t151 - t145 * s_q11);
-    let t159 = t131 * c_q11 + t147 * s_q11;
-    let t160 = t132 * c_q11 - t131 * t150 + (t147 * t151 + t139 * s_q11);
-    let t161 = t147 * c_q11 - t131 * s_q11;
-    let t162 = t148 * c_q11 - t127 * s_q11;
-    let t163 = t149 * c_q11 - t129 * s_q11;
+    let t52 = t40 * c_q11 + t46 * s_q11;
+    let t53 = t46 * c_q11 - t40 * s_q11;
+    let t54 = t42 * c_q11 + t48 * s_q11;
+    let t55 = t48 * c_q11 - t42 * s_q11;
+    let t56 = t44 * c_q11 + t50 * s_q11;
+    let t57 = t50 * c_q11 - t44 * s_q11;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t164 = s_q12 * dq12;
-    let t165 = c_q12 * dq12;
-    let t166 = t152 * c_q12 - t161 * t164 + (t138 * t165 - t140 * s_q12);
-    let t167 = t153 * c_q12 - t162 * t164 + (t143 * t165 + t142 * s_q12);
-    let t168 = t154 * c_q12 + t163 * t164 + (t144 * t165 + t146 * s_q12);
-    let t169 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t170 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t171 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t172 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t173 = t53 * t59 + (t58 * t60 + t50 * t57);
-    let t174 = t43 * t61 - t44 * t62 - t25 * t56;
-    let t175 = t40 * t63 + (t45 * t64 - t39 * t65);
-    let t176 = t59 * t68 + (t58 * t69 + t57 * t70);
-    let t177 = t61 * t71 - t62 * t73 - t56 * t75;
-    let t178 = t76 * t77 + (t72 * t78 + t74 * t79);
-    let t179 = t82 * t83 + (t85 * t87 + t88 * t89);
-    let t180 = t71 * t86 - t73 * t90 - t75 * t84;
-    let t181 = t76 * t91 + (t72 * t92 + t74 * t93);
-    let t182 = t82 * t96 + (t87 * t97 + t88 * t98);
-    let t183 = t86 * t99 - t90 * t101 - t84 * t103;
-    let t184 = t104 * t105 + (t100 * t106 + t102 * t107);
-    let t185 = t110 * t111 + (t113 * t115 + t116 * t117);
-    let t186 = t99 * t114 - t101 * t118 - t103 * t112;
-    let t187 = t104 * t119 + (t100 * t120 + t102 * t121);
-    let t188 = t110 * t124 + (t115 * t125 + t116 * t126);
-    let t189 = t114 * t127 - t118 * t129 - t112 * t131;
-    let t190 = t132 * t133 + (t128 * t134 + t130 * t135);
-    let t191 = t138 * t139 + (t141 * t143 + t144 * t145);
-    let t192 = t127 * t142 - t129 * t146 - t131 * t140;
-    let t193 = t132 * t147 + (t128 * t148 + t130 * t149);
-    let t194 = t138 * t152 + (t143 * t153 + t144 * t154);
-    let t195 = t142 * t155 - t146 * t157 - t140 * t159;
-    let t196 = t160 * t161 + (t156 * t162 + t158 * t163);
-    let t197 = (t138 * c_q12 - t161 * s_q12) * t166
-        + (t167 * (t143 * c_q12 - t162 * s_q12) + (t144 * c_q12 + t163 * s_q12) * t168);
-    let t198 = t155 * (t142 * c_q12 - t143 * t164 - (t162 * t165 + t153 * s_q12))
-        - t157 * (t146 * c_q12 - t144 * t164 + (t163 * t165 - t154 * s_q12))
-        - t159 * (t138 * t164 + t140 * c_q12 + (t161 * t165 + t152 * s_q12));
-    let t199 = t160 * (t161 * c_q12 + t138 * s_q12)
-        + (t156 * (t162 * c_q12 + t143 * s_q12) + t158 * (t163 * c_q12 - t144 * s_q12));
-    let t200 = p.l11 * t152;
-    let t201 = p.l10 * t139;
-    let t202 = p.l9 * t124;
-    let t203 = p.l8 * t111;
-    let t204 = p.l7 * t96;
-    let t205 = p.l6 * t83;
-    let t206 = p.l5 * t68;
-    let t207 = t54 + t55 + t206;
-    let t208 = t205 + (t206 + t207);
-    let t209 = t204 + (t205 + t208);
-    let t210 = t203 + (t204 + t209);
-    let t211 = t202 + (t203 + t210);
-    let t212 = t201 + (t202 + t211);
-    let t213 = t200 + (t201 + t212);
-    let t214 = t200 + t213 + p.l12 * t166;
-    let t215 = p.l4 * t60;
-    let t216 = t30 + t31 - t215;
-    let t217 = p.l5 * t69;
-    let t218 = t216 - t215 - t217;
-    let t219 = p.l6 * t85;
-    let t220 = t218 - t217 - t219;
-    let t221 = p.l7 * t97;
-    let t222 = t220 - t219 - t221;
-    let t223 = p.l8 * t113;
-    let t224 = t222 - t221 - t223;
-    let t225 = p.l9 * t125;
-    let t226 = t224 - t223 - t225;
-    let t227 = p.l10 * t141;
-    let t228 = t226 - t225 - t227;
-    let t229 = p.l11 * t153;
-    let t230 = t228 - t227 - t229;
-    let t231 = t230 - t229 - p.l12 * t167;
-    let t232 = p.l5 * t70;
-    let t233 = t51 + t52 + t232;
-    let t234 = p.l6 * t89;
-    let t235 = t232 + t233 + t234;
-    let t236 = p.l7 * t98;
-    let t237 = t234 + t235 + t236;
-    let t238 = p.l8 * t117;
-    let t239 = t236 + t237 + t238;
-    let t240 = p.l9 * t126;
-    let t241 = t238 + t239 + t240;
-    let t242 = p.l10 * t145;
-    let t243 = t240 + t241 + t242;
-    let t244 = p.l11 * t154;
-    let t245 = t242 + t243 + t244;
-    let t246 = t244 + t245 + p.l12 * t168;
+    let t58 = c_q1 * dq1;
+    let t59 = p.l1 * t58;
+    let t60 = s_q1 * dq1;
+    let t61 = p.l1 * t60;
+    let t62 = s_q1 * t60 + c_q1 * t58;
+    let t63 = s_q2 * dq2;
+    let t64 = c_q2 * t58 - s_q1 * t63;
+    let t65 = p.l2 * t64;
+    let t66 = t59 + t59 + t65;
+    let t67 = c_q2 * t60 + c_q1 * t63;
+    let t68 = p.l2 * t67;
+    let t69 = t61 + t61 + t68;
+    let t70 = c_q2 * dq2;
+    let t71 = p.l2 * t70;
+    let t72 = s_q2 * t58 + s_q1 * t70;
+    let t73 = c_q1 * t70 - s_q2 * t60;
+    let t74 = c_q2 * t70 + (t3 * t67 - t1 * t64);
+    let t75 = c_q1 * t72 - s_q1 * t73;
+    let t76 = t0 * t60 + t2 * t58;
+    let t77 = c_q3 * dq3;
+    let t78 = s_q3 * dq3;
+    let t79 = c_q1 * t77 - s_q3 * t60 + (c_q3 * t64 - t0 * t78);
+    let t80 = p.l3 * t79;
+    let t81 = t65 + t66 + t80;
+    let t82 = c_q3 * t67 + t2 * t78 + (s_q3 * t58 + s_q1 * t77);
+    let t83 = p.l3 * t82;
+    let t84 = t68 + t69 + t83;
+    let t85 = c_q3 * t70 - s_q2 * t78;
+    let t86 = p.l3 * t85;
+    let t87 = t71 + t71 + t86;
+    let t88 = c_q3 * t60 + c_q1 * t78 + (s_q3 * t64 + t0 * t77);
+    let t89 = c_q3 * t58 - s_q1 * t78 + (t2 * t77 - s_q3 * t67);
+    let t90 = s_q3 * t70 + s_q2 * t77;
+    let t91 = c_q2 * t85 + (t3 * t82 - t1 * t79);
+    let t92 = t4 * t72 - t6 * t73 - t8 * t63;
+    let t93 = t9 * t90 + (t5 * t88 + t7 * t89);
+    let t94 = c_q4 * dq4;
+    let t95 = s_q4 * dq4;
+    let t96 = s_q4 * t72 + t1 * t94 - (c_q4 * t79 - t5 * t95);
+    let t97 = p.l4 * t96;
+    let t98 = t80 + t81 - t97;
+    let t99 = c_q4 * t82 + t7 * t95 + (s_q4 * t73 + t3 * t94);
+    let t100 = p.l4 * t99;
+    let t101 = t83 + t84 + t100;
+    let t102 = c_q4 * t85 - t9 * t95 + (c_q2 * t94 - s_q4 * t63);
+    let t103 = p.l4 * t102;
+    let t104 = t86 + t87 + t103;
+    let t105 = s_q4 * t79 + t5 * t94 + (c_q4 * t72 - t1 * t95);
+    let t106 = t7 * t94 - s_q4 * t82 + (c_q4 * t73 - t3 * t95);
+    let t107 = c_q4 * t63 + c_q2 * t95 + (s_q4 * t85 + t9 * t94);
+    let t108 = t15 * t102 + (t11 * t96 + t13 * t99);
+    let t109 = t4 * t105 - t6 * t106 - t8 * t107;
+    let t110 = t14 * t90 + (t12 * t89 - t10 * t88);
+    let t111 = s_q5 * dq5;
+    let t112 = c_q5 * dq5;
+    let t113 = c_q5 * t96 - t10 * t111 - (t4 * t112 - s_q5 * t88);
+    let t114 = p.l5 * t113;
+    let t115 = t98 - t97 - t114;
+    let t116 = c_q5 * t99 + t12 * t111 + (s_q5 * t89 + t6 * t112);
+    let t117 = p.l5 * t116;
+    let t118 = t100 + t101 + t117;
+    let t119 = c_q5 * t102 - t14 * t111 - (s_q5 * t90 + t8 * t112);
+    let t120 = p.l5 * t119;
+    let t121 = t103 + t104 + t120;
+    let t122 = s_q5 * t96 + t10 * t112 - (c_q5 * t88 + t4 * t111);
+    let t123 = c_q5 * t89 - t6 * t111 + (t12 * t112 - s_q5 * t99);
+    let t124 = c_q5 * t90 - t8 * t111 + (s_q5 * t102 + t14 * t112);
+    let t125 = t15 * t119 + (t11 * t113 + t13 * t116);
+    let t126 = t16 * t105 - t18 * t106 - t20 * t107;
+    let t127 = t21 * t124 + (t17 * t122 + t19 * t123);
+    let t128 = s_q6 * dq6;
+    let t129 = c_q6 * dq6;
+    let t130 = c_q6 * t113 - t17 * t128 + (s_q6 * t105 + t11 * t129);
+    let t131 = p.l6 * t130;
+    let t132 = t115 - t114 - t131;
+    let t133 = c_q6 * t116 + t19 * t128 + (s_q6 * t106 + t13 * t129);
+    let t134 = p.l6 * t133;
+    let t135 = t117 + t118 + t134;
+    let t136 = c_q6 * t119 - t21 * t128 + (t15 * t129 - s_q6 * t107);
+    let t137 = p.l6 * t136;
+    let t138 = t120 + t121 + t137;
+    let t139 = c_q6 * t105 - t11 * t128 - (s_q6 * t113 + t17 * t129);
+    let t140 = t19 * t129 - s_q6 * t116 + (c_q6 * t106 - t13 * t128);
+    let t141 = c_q6 * t107 + t15 * t128 + (s_q6 * t119 + t21 * t129);
+    let t142 = t27 * t136 + (t23 * t130 + t25 * t133);
+    let t143 = t16 * t139 - t18 * t140 - t20 * t141;
+    let t144 = t26 * t124 + (t22 * t122 + t24 * t123);
+    let t145 = s_q7 * dq7;
+    let t146 = c_q7 * dq7;
+    let t147 = c_q7 * t130 - t22 * t145 - (s_q7 * t122 + t16 * t146);
+    let t148 = p.l7 * t147;
+    let t149 = t132 - t131 - t148;
+    let t150 = c_q7 * t133 + t24 * t145 + (s_q7 * t123 + t18 * t146);
+    let t151 = p.l7 * t150;
+    let t152 = t134 + t135 + t151;
+    let t153 = c_q7 * t136 - t26 * t145 - (s_q7 * t124 + t20 * t146);
+    let t154 = p.l7 * t153;
+    let t155 = t137 + t138 + t154;
+    let t156 = c_q7 * t122 - t16 * t145 + (s_q7 * t130 + t22 * t146);
+    let t157 = c_q7 * t123 - t18 * t145 + (t24 * t146 - s_q7 * t133);
+    let t158 = c_q7 * t124 - t20 * t145 + (s_q7 * t136 + t26 * t146);
+    let t159 = t27 * t153 + (t23 * t147 + t25 * t150);
+    let t160 = t28 * t139 - t30 * t140 - t32 * t141;
+    let t161 = t33 * t158 + (t29 * t156 + t31 * t157);
+    let t162 = s_q8 * dq8;
+    let t163 = c_q8 * dq8;
+    let t164 = c_q8 * t147 - t29 * t162 + (s_q8 * t139 + t23 * t163);
+    let t165 = p.l8 * t164;
+    let t166 = t149 - t148 - t165;
+    let t167 = c_q8 * t150 + t31 * t162 + (s_q8 * t140 + t25 * t163);
+    let t168 = p.l8 * t167;
+    let t169 = t151 + t152 + t168;
+    let t170 = c_q8 * t153 - t33 * t162 + (t27 * t163 - s_q8 * t141);
+    let t171 = p.l8 * t170;
+    let t172 = t154 + t155 + t171;
+    let t173 = c_q8 * t139 - t23 * t162 - (s_q8 * t147 + t29 * t163);
+    let t174 = t31 * t163 - s_q8 * t150 + (c_q8 * t140 - t25 * t162);
+    let t175 = c_q8 * t141 + t27 * t162 + (s_q8 * t153 + t33 * t163);
+    let t176 = t39 * t170 + (t35 * t164 + t37 * t167);
+    let t177 = t28 * t173 - t30 * t174 - t32 * t175;
+    let t178 = t38 * t158 + (t34 * t156 + t36 * t157);
+    let t179 = s_q9 * dq9;
+    let t180 = c_q9 * dq9;
+    let t181 = c_q9 * t164 - t34 * t179 - (s_q9 * t156 + t28 * t180);
+    let t182 = p.l9 * t181;
+    let t183 = t166 - t165 - t182;
+    let t184 = c_q9 * t167 + t36 * t179 + (s_q9 * t157 + t30 * t180);
+    let t185 = p.l9 * t184;
+    let t186 = t168 + t169 + t185;
+    let t187 = c_q9 * t170 - t38 * t179 - (s_q9 * t158 + t32 * t180);
+    let t188 = p.l9 * t187;
+    let t189 = t171 + t172 + t188;
+    let t190 = c_q9 * t156 - t28 * t179 + (s_q9 * t164 + t34 * t180);
+    let t191 = c_q9 * t157 - t30 * t179 + (t36 * t180 - s_q9 * t167);
+    let t192 = c_q9 * t158 - t32 * t179 + (s_q9 * t170 + t38 * t180);
+    let t193 = t39 * t187 + (t35 * t181 + t37 * t184);
+    let t194 = t40 * t173 - t42 * t174 - t44 * t175;
+    let t195 = t45 * t192 + (t41 * t190 + t43 * t191);
+    let t196 = s_q10 * dq10;
+    let t197 = c_q10 * dq10;
+    let t198 = c_q10 * t181 - t41 * t196 + (s_q10 * t173 + t35 * t197);
+    let t199 = p.l10 * t198;
+    let t200 = t183 - t182 - t199;
+    let t201 = c_q10 * t184 + t43 * t196 + (s_q10 * t174 + t37 * t197);
+    let t202 = p.l10 * t201;
+    let t203 = t185 + t186 + t202;
+    let t204 = c_q10 * t187 - t45 * t196 + (t39 * t197 - s_q10 * t175);
+    let t205 = p.l10 * t204;
+    let t206 = t188 + t189 + t205;
+    let t207 = c_q10 * t173 - t35 * t196 - (s_q10 * t181 + t41 * t197);
+    let t208 = t43 * t197 - s_q10 * t184 + (c_q10 * t174 - t37 * t196);
+    let t209 = c_q10 * t175 + t39 * t196 + (s_q10 * t187 + t45 * t197);
+    let t210 = t51 * t204 + (t47 * t198 + t49 * t201);
+    let t211 = t40 * t207 - t42 * t208 - t44 * t209;
+    let t212 = t50 * t192 + (t46 * t190 + t48 * t191);
+    let t213 = s_q11 * dq11;
+    let t214 = c_q11 * dq11;
+    let t215 = c_q11 * t198 - t46 * t213 - (s_q11 * t190 + t40 * t214);
+    let t216 = p.l11 * t215;
+    let t217 = t200 - t199 - t216;
+    let t218 = c_q11 * t201 + t48 * t213 + (s_q11 * t191 + t42 * t214);
+    let t219 = p.l11 * t218;
+    let t220 = t202 + t203 + t219;
+    let t221 = c_q11 * t204 - t50 * t213 - (s_q11 * t192 + t44 * t214);
+    let t222 = p.l11 * t221;
+    let t223 = t205 + t206 + t222;
+    let t224 = c_q11 * t190 - t40 * t213 + (s_q11 * t198 + t46 * t214);
+    let t225 = c_q11 * t191 - t42 * t213 + (t48 * t214 - s_q11 * t201);
+    let t226 = c_q11 * t192 - t44 * t213 + (s_q11 * t204 + t50 * t214);
+    let t227 = t51 * t221 + (t47 * t215 + t49 * t218);
+    let t228 = t52 * t207 - t54 * t208 - t56 * t209;
+    let t229 = t57 * t226 + (t53 * t224 + t55 * t225);
+    let t230 = s_q12 * dq12;
+    let t231 = c_q12 * dq12;
+    let t232 = c_q12 * t215 - t53 * t230 + (s_q12 * t207 + t47 * t231);
+    let t233 = t217 - t216 - p.l12 * t232;
+    let t234 = c_q12 * t218 + t55 * t230 + (s_q12 * t208 + t49 * t231);
+    let t235 = t219 + t220 + p.l12 * t234;
+    let t236 = c_q12 * t221 - t57 * t230 + (t51 * t231 - s_q12 * t209);
+    let t237 = t222 + t223 + p.l12 * t236;
+    let t238 = (t51 * c_q12 - t57 * s_q12) * t236
+        + ((t47 * c_q12 - t53 * s_q12) * t232 + (t55 * s_q12 + t49 * c_q12) * t234);
+    let t239 = t52 * (c_q12 * t207 - t47 * t230 - (s_q12 * t215 + t53 * t231))
+        - t54 * (t55 * t231 - s_q12 * t218 + (c_q12 * t208 - t49 * t230))
+        - t56 * (c_q12 * t209 + t51 * t230 + (s_q12 * t221 + t57 * t231));
+    let t240 = (t57 * c_q12 + t51 * s_q12) * t226
+        + ((t53 * c_q12 + t47 * s_q12) * t224 + (t55 * c_q12 - t49 * s_q12) * t225);
     T::lit(0.5)
-        * (t199 * (p.izz12 * t199) + (t197 * (p.ixx12 * t197) + t198 * (p.iyy12 * t198)))
-        + (T::lit(0.5) * (p.m12 * (t214 * t214 + (t231 * t231 + t246 * t246)))
+        * (t240 * (t240 * p.izz12) + (t238 * (t238 * p.ixx12) + t239 * (t239 * p.iyy12)))
+        + (T::lit(0.5) * (p.m12 * (t237 * t237 + (t233 * t233 + t235 * t235)))
             + (T::lit(0.5)
-                * (t196 * (p.izz11 * t196)
-                    + (t194 * (p.ixx11 * t194) + t195 * (p.iyy11 * t195)))
-                + (T::lit(0.5) * (p.m11 * (t213 * t213 + (t230 * t230 + t245 * t245)))
+                * (t229 * (t229 * p.izz11)
+                    + (t227 * (t227 * p.ixx11) + t228 * (t228 * p.iyy11)))
+                + (T::lit(0.5) * (p.m11 * (t223 * t223 + (t217 * t217 + t220 * t220)))
                     + (T::lit(0.5)
-                        * (t193 * (p.izz10 * t193)
-                            + (t191 * (p.ixx10 * t191) + t192 * (p.iyy10 * t192)))
+                        * (t212 * (t212 * p.izz10)
+                            + (t210 * (t210 * p.ixx10) + t211 * (t211 * p.iyy10)))
                         + (T::lit(0.5)
-                            * (p.m10 * (t212 * t212 + (t228 * t228 + t243 * t243)))
+                            * (p.m10 * (t206 * t206 + (t200 * t200 + t203 * t203)))
                             + (T::lit(0.5)
-                                * (t190 * (p.izz9 * t190)
-                                    + (t188 * (p.ixx9 * t188) + t189 * (p.iyy9 * t189)))
+                                * (t195 * (t195 * p.izz9)
+                                    + (t193 * (t193 * p.ixx9) + t194 * (t194 * p.iyy9)))
                                 + (T::lit(0.5)
-                                    * (p.m9 * (t211 * t211 + (t226 * t226 + t241 * t241)))
+                                    * (p.m9 * (t189 * t189 + (t183 * t183 + t186 * t186)))
                                     + (T::lit(0.5)
-                                        * (t187 * (p.izz8 * t187)
-                                            + (t185 * (p.ixx8 * t185) + t186 * (p.iyy8 * t186)))
+                                        * (t178 * (t178 * p.izz8)
+                                            + (t176 * (t176 * p.ixx8) + t177 * (t177 * p.iyy8)))
                                         + (T::lit(0.5)
-                                            * (p.m8 * (t210 * t210 + (t224 * t224 + t239 * t239)))
+                                            * (p.m8 * (t172 * t172 + (t166 * t166 + t169 * t169)))
                                             + (T::lit(0.5)
-                                                * (t184 * (p.izz7 * t184)
-                                                    + (t182 * (p.ixx7 * t182) + t183 * (p.iyy7 * t183)))
+                                                * (t161 * (t161 * p.izz7)
+                                                    + (t159 * (t159 * p.ixx7) + t160 * (t160 * p.iyy7)))
                                                 + (T::lit(0.5)
-                                                    * (p.m7 * (t209 * t209 + (t222 * t222 + t237 * t237)))
+                                                    * (p.m7 * (t155 * t155 + (t149 * t149 + t152 * t152)))
                                                     + (T::lit(0.5)
-                                                        * (t181 * (p.izz6 * t181)
-                                                            + (t179 * (p.ixx6 * t179) + t180 * (p.iyy6 * t180)))
+                                                        * (t144 * (t144 * p.izz6)
+                                                            + (t142 * (t142 * p.ixx6) + t143 * (t143 * p.iyy6)))
                                                         + (T::lit(0.5)
-                                                            * (p.m6 * (t208 * t208 + (t220 * t220 + t235 * t235)))
+                                                            * (p.m6 * (t138 * t138 + (t132 * t132 + t135 * t135)))
                                                             + (T::lit(0.5)
-                                                                * (t178 * (p.izz5 * t178)
-                                                                    + (t176 * (p.ixx5 * t176) + t177 * (p.iyy5 * t177)))
+                                                                * (t127 * (t127 * p.izz5)
+                                                                    + (t125 * (t125 * p.ixx5) + t126 * (t126 * p.iyy5)))
                                                                 + (T::lit(0.5)
-                                                                    * (p.m5 * (t207 * t207 + (t218 * t218 + t233 * t233)))
+                                                                    * (p.m5 * (t121 * t121 + (t115 * t115 + t118 * t118)))
                                                                     + (T::lit(0.5)
-                                                                        * (t175 * (p.izz4 * t175)
-                                                                            + (t173 * (p.ixx4 * t173) + t174 * (p.iyy4 * t174)))
+                                                                        * (t110 * (t110 * p.izz4)
+                                                                            + (t108 * (t108 * p.ixx4) + t109 * (t109 * p.iyy4)))
                                                                         + (T::lit(0.5)
-                                                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t216 * t216)))
+                                                                            * (p.m4 * (t104 * t104 + (t98 * t98 + t101 * t101)))
                                                                             + (T::lit(0.5)
-                                                                                * (t172 * (p.izz3 * t172)
-                                                                                    + (t170 * (p.ixx3 * t170) + t171 * (p.iyy3 * t171)))
+                                                                                * (t93 * (t93 * p.izz3)
+                                                                                    + (t91 * (t91 * p.ixx3) + t92 * (t92 * p.iyy3)))
                                                                                 + (T::lit(0.5)
-                                                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                                                                                    * (p.m3 * (t87 * t87 + (t81 * t81 + t84 * t84)))
                                                                                     + (T::lit(0.5)
-                                                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                                                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                                                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                                                                        + T::lit(0.5)
-                                                                                            * (t20 * (t20 * p.izz2)
-                                                                                                + (t19 * (t19 * p.iyy2)
-                                                                                                    + t169 * (p.ixx2 * t169)))))))))))))))))))))))
+                                                                                        * (t76 * (t76 * p.izz2)
+                                                                                            + (t74 * (t74 * p.ixx2) + t75 * (t75 * p.iyy2)))
+                                                                                        + (T::lit(0.5)
+                                                                                            * (p.m2 * (t71 * t71 + (t66 * t66 + t69 * t69)))
+                                                                                            + (T::lit(0.5) * (p.m1 * (t59 * t59 + t61 * t61))
+                                                                                                + T::lit(0.5) * (t62 * (t62 * p.izz1))))))))))))))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 51 additions, 76 multiplications, 0 divisions, 12 sin_cos calls (139 operations). Built from the structured form.
+/// Cost: 51 additions, 74 multiplications, 0 divisions, 12 sin_cos calls (137 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -6153,67 +6123,68 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * c_q1;
+    let t0 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
-    let t2 = p.l2 * t1;
-    let t3 = t0 + t0 + t2;
+    let t2 = c_q1 * s_q2;
+    let t3 = t1 * p.l2;
+    let t4 = t0 + t0 + t3;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
-    let t5 = p.l3 * t4;
-    let t6 = t5 + (t2 + t3);
-    let t7 = s_q1 * c_q3 + c_q2 * (c_q1 * s_q3);
+    let t5 = s_q1 * c_q3 + t1 * s_q3;
+    let t6 = t1 * c_q3 - s_q1 * s_q3;
+    let t7 = t6 * p.l3;
+    let t8 = t3 + t4 + t7;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t8 = t4 * s_q4 + c_q1 * s_q2 * c_q4;
-    let t9 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
+    let t9 = t6 * c_q4 - t2 * s_q4;
+    let t10 = t6 * s_q4 + t2 * c_q4;
+    let t11 = t9 * p.l4;
+    let t12 = t7 + t8 + t11;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t10 = t7 * c_q5 + t9 * s_q5;
-    let t11 = t9 * c_q5 - t7 * s_q5;
+    let t13 = t5 * c_q5 + t9 * s_q5;
+    let t14 = t9 * c_q5 - t5 * s_q5;
+    let t15 = t14 * p.l5;
+    let t16 = t11 + t12 + t15;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t12 = t8 * c_q6 + t11 * s_q6;
-    let t13 = t11 * c_q6 - t8 * s_q6;
+    let t17 = t14 * c_q6 - t10 * s_q6;
+    let t18 = t14 * s_q6 + t10 * c_q6;
+    let t19 = t17 * p.l6;
+    let t20 = t15 + t16 + t19;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t14 = t10 * c_q7 + t13 * s_q7;
-    let t15 = t13 * c_q7 - t10 * s_q7;
+    let t21 = t13 * c_q7 + t17 * s_q7;
+    let t22 = t17 * c_q7 - t13 * s_q7;
+    let t23 = t22 * p.l7;
+    let t24 = t19 + t20 + t23;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t16 = t12 * c_q8 + t15 * s_q8;
-    let t17 = t15 * c_q8 - t12 * s_q8;
+    let t25 = t22 * c_q8 - t18 * s_q8;
+    let t26 = t22 * s_q8 + t18 * c_q8;
+    let t27 = t25 * p.l8;
+    let t28 = t23 + t24 + t27;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t18 = t17 * c_q9 - t14 * s_q9;
+    let t29 = t25 * c_q9 - t21 * s_q9;
+    let t30 = t29 * p.l9;
+    let t31 = t27 + t28 + t30;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t19 = t18 * c_q10 - t16 * s_q10;
+    let t32 = t29 * c_q10 - t26 * s_q10;
+    let t33 = t32 * p.l10;
+    let t34 = t30 + t31 + t33;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t20 = t19 * c_q11 - (t14 * c_q9 + t17 * s_q9) * s_q11;
+    let t35 = t32 * c_q11 - (t21 * c_q9 + t25 * s_q9) * s_q11;
+    let t36 = t35 * p.l11;
+    let t37 = t33 + t34 + t36;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t21 = p.l4 * t9;
-    let t22 = t5 + t6 + t21;
-    let t23 = p.l5 * t11;
-    let t24 = t21 + t22 + t23;
-    let t25 = p.l6 * t13;
-    let t26 = t23 + t24 + t25;
-    let t27 = p.l7 * t15;
-    let t28 = t25 + t26 + t27;
-    let t29 = p.l8 * t17;
-    let t30 = t27 + t28 + t29;
-    let t31 = p.l9 * t18;
-    let t32 = t29 + t30 + t31;
-    let t33 = p.l10 * t19;
-    let t34 = t31 + t32 + t33;
-    let t35 = p.l11 * t20;
-    let t36 = t33 + t34 + t35;
     -(p.m12
-        * (p.g
-            * (t35 + t36 + p.l12 * (t20 * c_q12 - (t16 * c_q10 + t18 * s_q10) * s_q12)))
-        + (p.m11 * (p.g * t36)
-            + (p.m10 * (p.g * t34)
-                + (p.m9 * (p.g * t32)
-                    + (p.m8 * (p.g * t30)
-                        + (p.m7 * (p.g * t28)
-                            + (p.m6 * (p.g * t26)
-                                + (p.m5 * (p.g * t24)
-                                    + (p.m4 * (p.g * t22)
-                                        + (p.m3 * (p.g * t6)
-                                            + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))))))
+        * ((t36 + t37 + (t35 * c_q12 - (t29 * s_q10 + t26 * c_q10) * s_q12) * p.l12)
+            * p.g)
+        + (p.m11 * (t37 * p.g)
+            + (p.m10 * (t34 * p.g)
+                + (p.m9 * (t31 * p.g)
+                    + (p.m8 * (t28 * p.g)
+                        + (p.m7 * (t24 * p.g)
+                            + (p.m6 * (t20 * p.g)
+                                + (p.m5 * (t16 * p.g)
+                                    + (p.m4 * (t12 * p.g)
+                                        + (p.m3 * (t8 * p.g)
+                                            + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))))))))
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -6240,8 +6211,8 @@ pub fn contribution_link1<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (p.l1 * c_q1 * (p.l1 * t2 * p.m1)
-                        + s_q1 * p.l1 * (p.l1 * t3 * p.m1 + p.m1 * p.g)),
+                    - (c_q1 * p.l1 * (p.m1 * (p.l1 * t2))
+                        + s_q1 * p.l1 * (p.m1 * p.g + p.m1 * (p.l1 * t3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6274,59 +6245,58 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = c_q1 * c_q2;
-    let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
-    let t12 = t1 * c_q2 - s_q1 * t11;
-    let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
-    let t15 = t1 * s_q2 + s_q1 * t14;
-    let t16 = c_q1 * t14 - t2 * s_q2;
-    let t17 = c_q1 * t15 - s_q1 * t16;
-    let t18 = t2 * t8 + t1 * t9;
-    let t19 = c_q1 * s_q2;
-    let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
-    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
-    let t23 = t2 * t11;
-    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
-    let t25 = c_q2 * ddq2 - dq2 * t11;
-    let t26 = t1 * t14;
-    let t27 = t2 * t14;
-    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
-    let t29 = t17 * p.iyy2;
-    let t30 = t18 * p.izz2;
-    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
-    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
-    let t33 = p.ixx2 * t32;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = c_q1 * dq1;
+    let t7 = s_q1 * dq1;
+    let t8 = c_q1 * ddq1 - dq1 * t7;
+    let t9 = p.l1 * t8;
+    let t10 = dq1 * t6 + s_q1 * ddq1;
+    let t11 = p.l1 * t10;
+    let t12 = s_q2 * dq2;
+    let t13 = c_q2 * t6 - s_q1 * t12;
+    let t14 = c_q2 * t7 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = s_q2 * t6 + s_q1 * t15;
+    let t17 = c_q1 * t15 - s_q2 * t7;
+    let t18 = c_q2 * t15 + (t5 * t14 - t3 * t13);
+    let t19 = c_q1 * t16 - s_q1 * t17;
+    let t20 = t2 * t7 + t4 * t6;
+    let t21 = t6 * t12;
+    let t22 = dq2 * t15 + s_q2 * ddq2;
+    let t23 = c_q2 * t8 - t21 - (t21 + s_q1 * t22);
+    let t24 = t7 * t12;
+    let t25 = c_q2 * t10 - t24 + (c_q1 * t22 - t24);
+    let t26 = c_q2 * ddq2 - dq2 * t12;
+    let t27 = t6 * t15;
+    let t28 = t7 * t15;
+    let t29 = p.m2 * (t9 + t9 + p.l2 * t23);
+    let t30 = t18 * p.ixx2;
+    let t31 = t19 * p.iyy2;
+    let t32 = t20 * p.izz2;
+    let t33 = p.m2 * (t11 + t11 + p.l2 * t25) + p.g * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
+                -((c_q1 * t5 + s_q1 * t3)
+                    * ((c_q1 * (t27 + s_q2 * t8 + (t27 + s_q1 * t26)) - t7 * t16
+                        - (t6 * t17 + s_q1 * (c_q1 * t26 - t28 - (t28 + s_q2 * t10))))
+                        * p.iyy2 + (t20 * t30 - t18 * t32))
+                    + ((t1 + t1 + t4 * p.l2) * t29 + (t0 + t0 + t2 * p.l2) * t33)
+                    + (s_q1 * t2 + c_q1 * t4)
                         * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                            + ((t7 * t13 + t2 * t10 + (t4 * t8 - t6 * t14)) * p.izz2
+                                + (t18 * t31 - t19 * t30)))),
                 tau2
-                    - (t17 * t30 - t18 * t29
-                        + p.ixx2
-                            * (c_q2 * t25 - t11 * t14
-                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
-                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
-                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
+                    - ((c_q2 * t26 - t12 * t15
+                        + (t14 * t17 + t5 * t25 - (t13 * t16 + t3 * t23))) * p.ixx2
+                        + (t19 * t32 - t20 * t31))
+                    + (t3 * p.l2 * t29 - t5 * p.l2 * t33
+                        - c_q2 * p.l2 * (p.m2 * (p.l2 * t26))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6343,7 +6313,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
+/// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -6358,127 +6328,113 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
-    let t36 = s_q2 * c_q3;
-    let t37 = c_q1 * c_q3;
-    let t38 = s_q1 * c_q3;
-    let t39 = s_q2 * s_q3;
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = c_q1 * dq1;
+    let t15 = s_q1 * dq1;
+    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t17 = p.l1 * t16;
+    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t19 = p.l1 * t18;
+    let t20 = s_q2 * dq2;
+    let t21 = c_q2 * t14 - s_q1 * t20;
+    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t23 = c_q2 * dq2;
+    let t24 = s_q2 * t14 + s_q1 * t23;
+    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t26 = t3 * p.l2;
+    let t27 = t5 * p.l2;
+    let t28 = c_q2 * p.l2;
+    let t29 = t14 * t20;
+    let t30 = dq2 * t23 + s_q2 * ddq2;
+    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t32 = p.l2 * t31;
+    let t33 = t15 * t20;
+    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t35 = p.l2 * t34;
+    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t37 = p.l2 * t36;
+    let t38 = t14 * t23;
+    let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
-    let t49 = t11 * c_q3;
-    let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
-    let t52 = t20 * c_q3;
+    let t41 = s_q3 * dq3;
+    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
+    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
+    let t44 = c_q3 * t23 - s_q2 * t41;
+    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
+    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
+    let t47 = s_q3 * t23 + s_q2 * t40;
+    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
+    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
+    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t51 = t3 * c_q3;
+    let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
-    let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
-    let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
-    let t62 = t14 * t42;
-    let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
-    let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
-    let t68 = t15 * t40;
-    let t69 = t1 * t42;
-    let t70 = t12 * t41;
-    let t71 = t2 * t42;
-    let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
-    let t79 = p.iyy3 * t78;
-    let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
-    let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
-    let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
-    let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t55 = t15 * t40;
+    let t56 = t21 * t41;
+    let t57 = dq3 * t40 + s_q3 * ddq3;
+    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
+        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t59 = t22 * t41;
+    let t60 = t14 * t40;
+    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
+        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t62 = t23 * t41;
+    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t64 = t23 * t40;
+    let t65 = t15 * t41;
+    let t66 = t21 * t40;
+    let t67 = t14 * t41;
+    let t68 = t22 * t40;
+    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
+    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t71 = t48 * p.ixx3;
+    let t72 = t49 * p.iyy3;
+    let t73 = t50 * p.izz3;
+    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
+        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
+        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
+    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t76 = tau3
+        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
+            + (t42 * t45
+                + t9
+                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
+                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
+                + (t11
+                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
+                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
+            + (t48 * t72 - t49 * t71));
+    let t77 = tau4
+        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
+            * p.ixx3 + (t49 * t73 - t50 * t72));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
-                t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                (t9 * t10 + t8 * t11) * t76
+                    - ((t5 * t8 + t3 * t10) * t74
+                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
+                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
+                            + (t5 * t9 - t3 * t11) * t77)),
+                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
+                    - (t28 + t28 + p.l3 * t53) * t70
+                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
+                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
+                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6494,7 +6450,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 265 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
+/// Cost: 255 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (583 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -6509,210 +6465,187 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
-    let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
-    let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
-    let t73 = p.l3 * t72;
-    let t74 = t14 * t44;
-    let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
-    let t78 = p.l3 * t77;
-    let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
-    let t81 = p.l3 * t80;
-    let t82 = t15 * t42;
-    let t83 = t1 * t44;
-    let t84 = t12 * t43;
-    let t85 = t2 * t44;
-    let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t88 = s_q2 * s_q4;
-    let t89 = c_q2 * c_q4;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t26 = c_q1 * dq1;
+    let t27 = s_q1 * dq1;
+    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t29 = p.l1 * t28;
+    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t31 = p.l1 * t30;
+    let t32 = s_q2 * dq2;
+    let t33 = c_q2 * t26 - s_q1 * t32;
+    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t35 = c_q2 * dq2;
+    let t36 = s_q2 * t26 + s_q1 * t35;
+    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t38 = t3 * p.l2;
+    let t39 = t5 * p.l2;
+    let t40 = c_q2 * p.l2;
+    let t41 = t26 * t32;
+    let t42 = dq2 * t35 + s_q2 * ddq2;
+    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t44 = p.l2 * t43;
+    let t45 = t27 * t32;
+    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t47 = p.l2 * t46;
+    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t49 = p.l2 * t48;
+    let t50 = t26 * t35;
+    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t52 = t27 * t35;
+    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t54 = c_q3 * dq3;
+    let t55 = s_q3 * dq3;
+    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
+    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
+    let t58 = c_q3 * t35 - s_q2 * t55;
+    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
+    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
+    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t62 = t3 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = t8 * p.l3;
+    let t65 = t5 * c_q3;
+    let t66 = p.l3 * t65;
+    let t67 = t10 * p.l3;
+    let t68 = c_q2 * c_q3;
+    let t69 = p.l3 * t68;
+    let t70 = t12 * p.l3;
+    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t72 = t27 * t54;
+    let t73 = t33 * t55;
+    let t74 = dq3 * t54 + s_q3 * ddq3;
+    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
+        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t76 = p.l3 * t75;
+    let t77 = t34 * t55;
+    let t78 = t26 * t54;
+    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
+        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t80 = p.l3 * t79;
+    let t81 = t35 * t55;
+    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t83 = p.l3 * t82;
+    let t84 = t35 * t54;
+    let t85 = t27 * t55;
+    let t86 = t33 * t54;
+    let t87 = t26 * t55;
+    let t88 = t34 * t54;
+    let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
-    let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
-    let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
-    let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
-    let t103 = t36 * s_q4;
-    let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
-    let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
-    let t111 = t45 * t90;
-    let t112 = t47 * t90;
-    let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
-    let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
-    let t117 = t48 * t90;
-    let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
-    let t120 = t16 * t90;
-    let t121 = t45 * t91;
-    let t122 = t47 * t91;
-    let t123 = t17 * t90;
-    let t124 = t12 * t90;
-    let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
-    let t137 = p.iyy4 * t136;
-    let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
-    let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
-        + (t135 * t137 - t136 * t138
-            + p.izz4
-                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                    + (t131
-                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                        - (t49 * t127
-                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
+    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
+    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
+    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
+    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
+    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
+    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
+    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
+    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t100 = t21 - t20;
+    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t102 = t16 - t17;
+    let t103 = c_q4 * t65 + t4 * s_q4;
+    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t105 = t36 * t89;
+    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t107 = t56 * t90;
+    let t108 = dq4 * t89 + s_q4 * ddq4;
+    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
+        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t110 = t57 * t90;
+    let t111 = t37 * t89;
+    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
+        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t113 = t58 * t90;
+    let t114 = t32 * t89;
+    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
+        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t116 = t56 * t89;
+    let t117 = t36 * t90;
+    let t118 = t57 * t89;
+    let t119 = t37 * t90;
+    let t120 = t32 * t90;
+    let t121 = t58 * t89;
+    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
+    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t124 = t97 * p.ixx4;
+    let t125 = t98 * p.iyy4;
+    let t126 = t99 * p.izz4;
+    let t127 = (t8
+        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
+            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
+        - (t60 * t95
+            + t10
+                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
+                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
+        - (t61 * t96
+            + t12
+                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
+                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
+        + (t99 * t124 - t97 * t126);
+    let t128 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t129 = tau5
+        + ((t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
+            + (t22
+                * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
+                    + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
+                - (t59 * t91
+                    + t18
+                        * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
+                            + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
+            + (t97 * t125 - t98 * t124));
+    let t130 = tau4
+        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
+            * p.ixx4 + (t98 * t126 - t99 * t125));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                (t19 * t100 + t23 * t102) * t130
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
+                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t128)
+                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t129,
+                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
+                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
+                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t128
+                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
+                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
+                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
+                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
+                        * t129,
+                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
+                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
+                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t128)
+                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
+                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t129,
+                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t128 - t25 * p.l4 * t123),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6727,7 +6660,7 @@ pub fn contribution_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 390 additions, 479 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
+/// Cost: 378 additions, 465 multiplications, 0 divisions, 5 sin_cos calls (848 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link5<T: crate::Real>(
     p: &Params<T>,
@@ -6742,304 +6675,282 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6, _, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t16 * t97;
-    let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
-    let t133 = t45 * t96;
-    let t134 = t47 * t96;
-    let t135 = t15 * t97;
-    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
-    let t137 = t2 * t98;
-    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
-        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
-    let t139 = p.l4 * t138;
-    let t140 = t48 * t96;
-    let t141 = t12 * t97;
-    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
-        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
-    let t143 = p.l4 * t142;
-    let t144 = t16 * t96;
-    let t145 = t45 * t97;
-    let t146 = t47 * t97;
-    let t147 = t17 * t96;
-    let t148 = t12 * t96;
-    let t149 = t44 * t98;
-    let t150 = t95 - c_q3 * t94;
-    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t154 = t38 * c_q4 + t113;
-    let t155 = t103 - c_q1 * t94;
-    let t156 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
-    let t159 = t66 * s_q5;
-    let t160 = t104 * c_q5 + t159;
-    let t161 = t106 * c_q5 - t68 * s_q5;
-    let t162 = t70 * s_q5 - t108 * c_q5;
-    let t163 = t65 * s_q5;
-    let t164 = t111 * c_q5 + t163;
-    let t165 = t116 * c_q5 + t69 * s_q5;
-    let t166 = t120 * c_q5;
-    let t167 = t122 * c_q5 - t67 * s_q5;
-    let t168 = t124 * c_q5 + t38 * s_q5;
-    let t169 = t126 * c_q5;
-    let t170 = t66 * c_q5;
-    let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
-    let t173 = c_q5 * ddq5 - dq5 * t157;
-    let t174 = t49 * t158;
-    let t175 = t99 * t157;
-    let t176 = t100 * t157;
-    let t177 = t50 * t158;
-    let t178 = t50 * t157;
-    let t179 = t100 * t158;
-    let t180 = t49 * t157;
-    let t181 = t99 * t158;
-    let t182 = t151 * t157;
-    let t183 = t93 * t158;
-    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
-    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
-    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
-    let t187 = t171 + t156 * s_q5;
-    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
-    let t189 = t170 + t155 * s_q5;
-    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
-    let t191 = t41 * c_q5 + t154 * s_q5;
-    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
-    let t193 = t154 * c_q5 - t41 * s_q5;
-    let t194 = t156 * c_q5 - t163;
-    let t195 = t151 * t158;
-    let t196 = t155 * c_q5 - t159;
-    let t197 = t93 * t157;
-    let t198 = s_q2 * t55;
-    let t199 = t114 * c_q5 - s_q5 * t198;
-    let t200 = p.l4 * t129;
-    let t201 = t129 * c_q5;
-    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
-    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
-    let t204 = p.iyy5 * t203;
-    let t205 = p.ixx5 * t202;
-    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
-    let t207 = p.izz5 * t206;
-    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
-        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
-    let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
-        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
-        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
-        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
-        + (t203 * t207 - t204 * t206
-            + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
+    let t36 = c_q1 * dq1;
+    let t37 = s_q1 * dq1;
+    let t38 = c_q1 * ddq1 - dq1 * t37;
+    let t39 = p.l1 * t38;
+    let t40 = dq1 * t36 + s_q1 * ddq1;
+    let t41 = p.l1 * t40;
+    let t42 = s_q2 * dq2;
+    let t43 = c_q2 * t36 - s_q1 * t42;
+    let t44 = c_q2 * t37 + c_q1 * t42;
+    let t45 = c_q2 * dq2;
+    let t46 = s_q2 * t36 + s_q1 * t45;
+    let t47 = c_q1 * t45 - s_q2 * t37;
+    let t48 = t3 * p.l2;
+    let t49 = t5 * p.l2;
+    let t50 = c_q2 * p.l2;
+    let t51 = t36 * t42;
+    let t52 = dq2 * t45 + s_q2 * ddq2;
+    let t53 = c_q2 * t38 - t51 - (t51 + s_q1 * t52);
+    let t54 = p.l2 * t53;
+    let t55 = t37 * t42;
+    let t56 = c_q2 * t40 - t55 + (c_q1 * t52 - t55);
+    let t57 = p.l2 * t56;
+    let t58 = c_q2 * ddq2 - dq2 * t42;
+    let t59 = p.l2 * t58;
+    let t60 = t36 * t45;
+    let t61 = t60 + s_q2 * t38 + (t60 + s_q1 * t58);
+    let t62 = t37 * t45;
+    let t63 = c_q1 * t58 - t62 - (t62 + s_q2 * t40);
+    let t64 = c_q3 * dq3;
+    let t65 = s_q3 * dq3;
+    let t66 = c_q1 * t64 - s_q3 * t37 + (c_q3 * t43 - t2 * t65);
+    let t67 = c_q3 * t44 + t4 * t65 + (s_q3 * t36 + s_q1 * t64);
+    let t68 = c_q3 * t45 - s_q2 * t65;
+    let t69 = c_q3 * t37 + c_q1 * t65 + (s_q3 * t43 + t2 * t64);
+    let t70 = c_q3 * t36 - s_q1 * t65 + (t4 * t64 - s_q3 * t44);
+    let t71 = s_q3 * t45 + s_q2 * t64;
+    let t72 = t3 * c_q3;
+    let t73 = p.l3 * t72;
+    let t74 = t8 * p.l3;
+    let t75 = t5 * c_q3;
+    let t76 = p.l3 * t75;
+    let t77 = t10 * p.l3;
+    let t78 = c_q2 * c_q3;
+    let t79 = p.l3 * t78;
+    let t80 = t12 * p.l3;
+    let t81 = c_q2 * s_q3;
+    let t82 = t3 * s_q3;
+    let t83 = t5 * s_q3;
+    let t84 = c_q3 * ddq3 - dq3 * t65;
+    let t85 = t37 * t64;
+    let t86 = t43 * t65;
+    let t87 = dq3 * t64 + s_q3 * ddq3;
+    let t88 = c_q1 * t84 - t85 - (t85 + s_q3 * t40)
+        + (c_q3 * t53 - t86 - (t86 + t2 * t87));
+    let t89 = p.l3 * t88;
+    let t90 = t44 * t65;
+    let t91 = t36 * t64;
+    let t92 = c_q3 * t56 - t90 + (t4 * t87 - t90)
+        + (t91 + s_q3 * t38 + (t91 + s_q1 * t84));
+    let t93 = p.l3 * t92;
+    let t94 = t45 * t65;
+    let t95 = c_q3 * t58 - t94 - (t94 + s_q2 * t87);
+    let t96 = p.l3 * t95;
+    let t97 = t45 * t64;
+    let t98 = t97 + s_q3 * t58 + (t97 + s_q2 * t84);
+    let t99 = t37 * t65;
+    let t100 = t43 * t64;
+    let t101 = c_q3 * t40 - t99 + (c_q1 * t87 - t99)
+        + (t100 + s_q3 * t53 + (t100 + t2 * t84));
+    let t102 = t36 * t65;
+    let t103 = t44 * t64;
+    let t104 = c_q3 * t38 - t102 - (t102 + s_q1 * t87)
+        + (t4 * t84 - t103 - (t103 + s_q3 * t56));
+    let t105 = c_q4 * dq4;
+    let t106 = s_q4 * dq4;
+    let t107 = s_q4 * t46 + t3 * t105 - (c_q4 * t66 - t9 * t106);
+    let t108 = c_q4 * t67 + t11 * t106 + (s_q4 * t47 + t5 * t105);
+    let t109 = c_q4 * t68 - t13 * t106 + (c_q2 * t105 - s_q4 * t42);
+    let t110 = s_q4 * t66 + t9 * t105 + (c_q4 * t46 - t3 * t106);
+    let t111 = t11 * t105 - s_q4 * t67 + (c_q4 * t47 - t5 * t106);
+    let t112 = c_q4 * t42 + c_q2 * t106 + (s_q4 * t68 + t13 * t105);
+    let t113 = t21 - t20;
+    let t114 = p.l4 * t113;
+    let t115 = t2 * s_q4 + c_q4 * t72;
+    let t116 = p.l4 * t115;
+    let t117 = t8 * c_q4;
+    let t118 = p.l4 * t117;
+    let t119 = t19 * p.l4;
+    let t120 = t16 - t17;
+    let t121 = p.l4 * t120;
+    let t122 = c_q4 * t75 + t4 * s_q4;
+    let t123 = p.l4 * t122;
+    let t124 = t10 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t23 * p.l4;
+    let t127 = c_q4 * t78 - s_q2 * s_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t12 * c_q4;
+    let t130 = p.l4 * t129;
+    let t131 = t25 * p.l4;
+    let t132 = t46 * t105;
+    let t133 = c_q4 * ddq4 - dq4 * t106;
+    let t134 = t66 * t106;
+    let t135 = dq4 * t105 + s_q4 * ddq4;
+    let t136 = t132 + s_q4 * t61 + (t132 + t3 * t133)
+        - (c_q4 * t88 - t134 - (t134 + t9 * t135));
+    let t137 = p.l4 * t136;
+    let t138 = t67 * t106;
+    let t139 = t47 * t105;
+    let t140 = c_q4 * t92 - t138 + (t11 * t135 - t138)
+        + (t139 + s_q4 * t63 + (t139 + t5 * t133));
+    let t141 = p.l4 * t140;
+    let t142 = t68 * t106;
+    let t143 = t42 * t105;
+    let t144 = c_q4 * t95 - t142 - (t142 + t13 * t135)
+        + (c_q2 * t133 - t143 - (t143 + s_q4 * t52));
+    let t145 = p.l4 * t144;
+    let t146 = t66 * t105;
+    let t147 = t46 * t106;
+    let t148 = t67 * t105;
+    let t149 = t47 * t106;
+    let t150 = t42 * t106;
+    let t151 = t68 * t105;
+    let t152 = s_q5 * dq5;
+    let t153 = c_q5 * dq5;
+    let t154 = c_q5 * t107 - t18 * t152 - (t8 * t153 - s_q5 * t69);
+    let t155 = c_q5 * t108 + t22 * t152 + (s_q5 * t70 + t10 * t153);
+    let t156 = c_q5 * t109 - t24 * t152 - (s_q5 * t71 + t12 * t153);
+    let t157 = s_q5 * t107 + t18 * t153 - (c_q5 * t69 + t8 * t152);
+    let t158 = c_q5 * t70 - t10 * t152 + (t22 * t153 - s_q5 * t108);
+    let t159 = c_q5 * t71 - t12 * t152 + (s_q5 * t109 + t24 * t153);
+    let t160 = t25 * t156 + (t19 * t154 + t23 * t155);
+    let t161 = t27 * t110 - t31 * t111 - t34 * t112;
+    let t162 = t35 * t159 + (t29 * t157 + t33 * t158);
+    let t163 = t32 + c_q5 * t113;
+    let t164 = c_q5 * t115 - s_q5 * t82;
+    let t165 = t9 * s_q5 - c_q5 * t117;
+    let t166 = t19 * c_q5;
+    let t167 = t28 + c_q5 * t120;
+    let t168 = c_q5 * t122 - s_q5 * t83;
+    let t169 = c_q5 * t124 + t11 * s_q5;
+    let t170 = t23 * c_q5;
+    let t171 = c_q5 * t127 - s_q5 * t81;
+    let t172 = c_q5 * t129 + t13 * s_q5;
+    let t173 = t25 * c_q5;
+    let t174 = t107 * t152;
+    let t175 = dq5 * t153 + s_q5 * ddq5;
+    let t176 = c_q5 * ddq5 - dq5 * t152;
+    let t177 = t69 * t153;
+    let t178 = c_q5 * t136 - t174 - (t174 + t18 * t175)
+        - (t8 * t176 - t177 - (t177 + s_q5 * t101));
+    let t179 = t108 * t152;
+    let t180 = t70 * t153;
+    let t181 = c_q5 * t140 - t179 + (t22 * t175 - t179)
+        + (t180 + s_q5 * t104 + (t180 + t10 * t176));
+    let t182 = t109 * t152;
+    let t183 = t71 * t153;
+    let t184 = c_q5 * t144 - t182 - (t182 + t24 * t175)
+        - (t183 + s_q5 * t98 + (t183 + t12 * t176));
+    let t185 = t71 * t152;
+    let t186 = t109 * t153;
+    let t187 = t107 * t153;
+    let t188 = t69 * t152;
+    let t189 = t70 * t152;
+    let t190 = t108 * t153;
+    let t191 = p.m5
+        * (t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137 - p.l5 * t178);
+    let t192 = p.m5 * (t145 + (t96 + (t59 + t59 + t96) + t145) + p.l5 * t184);
+    let t193 = t160 * p.ixx5;
+    let t194 = t161 * p.iyy5;
+    let t195 = t162 * p.izz5;
+    let t196 = (t110 * t157
+        + t27
+            * (t146 + s_q4 * t88 + (t146 + t9 * t133)
+                + (c_q4 * t61 - t147 - (t147 + t3 * t135)))
+        - (t111 * t158
+            + t31
+                * (t11 * t133 - t148 - (t148 + s_q4 * t92)
+                    + (c_q4 * t63 - t149 - (t149 + t5 * t135))))
+        - (t112 * t159
+            + t34
+                * (c_q4 * t52 - t150 + (c_q2 * t135 - t150)
+                    + (t151 + s_q4 * t95 + (t151 + t13 * t133))))) * p.iyy5
+        + (t162 * t193 - t160 * t195);
+    let t197 = p.m5
+        * (t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141) + p.l5 * t181)
+        + p.g * p.m5;
+    let t198 = tau5
+        - ((t156 * t159
+            + t35
+                * (c_q5 * t98 - t185 - (t185 + t12 * t175)
+                    + (t186 + s_q5 * t144 + (t186 + t24 * t176)))
+            + (t154 * t157
+                + t29
+                    * (t187 + s_q5 * t136 + (t187 + t18 * t176)
+                        - (c_q5 * t101 - t188 + (t8 * t175 - t188)))
+                + (t33
+                    * (c_q5 * t104 - t189 - (t189 + t10 * t175)
+                        + (t22 * t176 - t190 - (t190 + s_q5 * t140))) - t155 * t158)))
+            * p.izz5 + (t160 * t194 - t161 * t193));
+    let t199 = tau6
+        + ((t25 * t184 - t112 * t156
+            + (t110 * t154 + t19 * t178 + (t111 * t155 + t23 * t181))) * p.ixx5
+            + (t161 * t195 - t162 * t194));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
-                ((t67 * c_q5 + t122 * s_q5) * t193
-                    + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                (t29 * (s_q5 * t113 - t30) + t33 * (t26 - s_q5 * t120)) * t198
+                    - ((t23 * t27 + t19 * t31) * t196
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114
+                            - p.l5 * t163) * t191
+                            + (t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121)
+                                + p.l5 * t167) * t197 + (t19 * t163 + t23 * t167) * t199)),
+                (t35 * (c_q5 * t81 + s_q5 * t127)
+                    + (t29 * (s_q5 * t115 + c_q5 * t82)
+                        - t33 * (c_q5 * t83 + s_q5 * t122))) * t198
+                    + ((t116 + (t73 + (t48 + t48 + t73) + t116) + p.l5 * t164) * t191
+                        - (t123 + (t76 + (t49 + t49 + t76) + t123) + p.l5 * t168) * t197
+                        - (t128 + (t79 + (t50 + t50 + t79) + t128) + p.l5 * t171) * t192
+                        - (t25 * t171 + (t19 * t164 + t23 * t168)) * t199
+                        - (t27 * (t2 * c_q4 - s_q4 * t72)
+                            - t31 * (t4 * c_q4 - s_q4 * t75)
+                            - t34 * (s_q2 * c_q4 + s_q4 * t78)) * t196),
+                (t35 * (t13 * c_q5 - s_q5 * t129)
+                    + (t33 * (t11 * c_q5 - s_q5 * t124)
+                        - t29 * (s_q5 * t117 + t9 * c_q5))) * t198
+                    + ((t130 + (t80 + t80 + t130) + p.l5 * t172) * t192
+                        - ((t118 + (t74 + t74 + t118) - p.l5 * t165) * t191
+                            + (t125 + (t77 + t77 + t125) + p.l5 * t169) * t197)
+                        - (t19 * t165 + t23 * t169 - t25 * t172) * t199
+                        - (t27 * (t8 * s_q4) + t31 * (t10 * s_q4) + t34 * (t12 * s_q4))
+                            * t196),
+                (t119 + t119 + p.l5 * t166) * t191 - (t126 + t126 + p.l5 * t170) * t197
+                    - (t131 + t131 + p.l5 * t173) * t192
+                    - (t25 * t173 + (t19 * t166 + t23 * t170)) * t199
+                    - (t27 * t120 - t22 * t31 - t24 * t34) * t196,
+                t198 + (t34 * p.l5 * t192 - (t27 * p.l5 * t191 + t31 * p.l5 * t197)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7053,7 +6964,7 @@ pub fn contribution_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 525 additions, 641 multiplications, 0 divisions, 6 sin_cos calls (1172 operations). Built from the structured form.
+/// Cost: 513 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1146 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link6<T: crate::Real>(
     p: &Params<T>,
@@ -7068,405 +6979,380 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6, tau7, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
-    let t190 = c_q5 * ddq5 - dq5 * t165;
-    let t191 = t49 * t166;
-    let t192 = t99 * t165;
-    let t193 = t100 * t165;
-    let t194 = t50 * t166;
-    let t195 = t50 * t165;
-    let t196 = t100 * t166;
-    let t197 = t49 * t165;
-    let t198 = t99 * t166;
-    let t199 = t159 * t165;
-    let t200 = t93 * t166;
-    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t204 = t188 + t164 * s_q5;
-    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t206 = t187 + t163 * s_q5;
-    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t208 = t41 * c_q5 + t162 * s_q5;
-    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t210 = t162 * c_q5 - t41 * s_q5;
-    let t211 = t164 * c_q5 - t174;
-    let t212 = t159 * t166;
-    let t213 = t163 * c_q5 - t167;
-    let t214 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
-    let t217 = t128 * s_q6;
-    let t218 = t168 * c_q6 + t217;
-    let t219 = t170 * c_q6 + t130 * s_q6;
-    let t220 = t172 * c_q6 + t133 * s_q6;
-    let t221 = t129 * s_q6;
-    let t222 = t221 - t175 * c_q6;
-    let t223 = t134 * s_q6 - t177 * c_q6;
-    let t224 = t181 * c_q6 - t132 * s_q6;
-    let t225 = t135 * s_q6 - t183 * c_q6;
-    let t226 = t185 * c_q6 - t136 * s_q6;
-    let t227 = t128 * c_q6;
-    let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
-    let t230 = c_q6 * ddq6 - dq6 * t215;
-    let t231 = t101 * t216;
-    let t232 = t101 * t215;
-    let t233 = t202 * t215;
-    let t234 = t160 * t216;
-    let t235 = t161 * t216;
-    let t236 = t203 * t215;
-    let t237 = t201 * t215;
-    let t238 = t158 * c_q6 - t210 * s_q6;
-    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
-    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
-    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
-    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
-    let t243 = t228 - t211 * s_q6;
-    let t244 = t227 + t213 * s_q6;
-    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
-    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
-    let t247 = t160 * t215;
-    let t248 = t202 * t216;
-    let t249 = t161 * t215;
-    let t250 = t203 * t216;
-    let t251 = t201 * t216;
-    let t252 = t210 * c_q6 + t158 * s_q6;
-    let t253 = t221 + t211 * c_q6;
-    let t254 = t213 * c_q6 - t217;
-    let t255 = s_q2 * t55;
-    let t256 = t114 * c_q5 - s_q5 * t255;
-    let t257 = p.l5 * t256;
-    let t258 = t131 * s_q6 + c_q6 * t256;
-    let t259 = p.l4 * t129;
-    let t260 = t129 * c_q5;
-    let t261 = p.l5 * t260;
-    let t262 = t103 - t102;
-    let t263 = c_q6 * t260 - t164 * s_q6;
-    let t264 = t179 * c_q6 + s_q6 * t262;
-    let t265 = p.l5 * t204;
-    let t266 = p.l5 * t206;
-    let t267 = p.l5 * t208;
-    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
-    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
-    let t270 = p.iyy6 * t269;
-    let t271 = p.ixx6 * t268;
-    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
-    let t273 = p.izz6 * t272;
-    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t278 = p.l4 * t277;
-    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
-        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
-    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
-        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
-    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
-        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
-    let t282 = p.l5 * t280;
-    let t283 = p.l5 * t281;
-    let t284 = t271 * t272 - t268 * t273
-        + p.iyy6
-            * (t205 * t242
-                + t204
-                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
-                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
-                - (t207 * t246
-                    + t206
-                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
-                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
-                - (t209 * t240
-                    + t208
-                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
-                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
-        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
-        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
-        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
-    let t288 = p.m6
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t286);
-    let t289 = p.g * p.m6
-        + p.m6
-            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t287);
-    let t290 = p.l5 * t279;
-    let t291 = p.m6
-        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
-    let t292 = tau7
-        + (t268 * t270 - t269 * t271
-            + p.izz6
-                * (t209 * t239
-                    + t252
-                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                    + (t205 * t241
-                        + t253
-                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                        + (t254
-                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                            - t207 * t245))));
-    let t293 = tau6
-        - (t269 * t273 - t270 * t272
-            + p.ixx6
-                * (t238 * t285 - t239 * t240
-                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
+    let t46 = c_q1 * dq1;
+    let t47 = s_q1 * dq1;
+    let t48 = c_q1 * ddq1 - dq1 * t47;
+    let t49 = p.l1 * t48;
+    let t50 = dq1 * t46 + s_q1 * ddq1;
+    let t51 = p.l1 * t50;
+    let t52 = s_q2 * dq2;
+    let t53 = c_q2 * t46 - s_q1 * t52;
+    let t54 = c_q2 * t47 + c_q1 * t52;
+    let t55 = c_q2 * dq2;
+    let t56 = s_q2 * t46 + s_q1 * t55;
+    let t57 = c_q1 * t55 - s_q2 * t47;
+    let t58 = t3 * p.l2;
+    let t59 = t5 * p.l2;
+    let t60 = c_q2 * p.l2;
+    let t61 = t46 * t52;
+    let t62 = dq2 * t55 + s_q2 * ddq2;
+    let t63 = c_q2 * t48 - t61 - (t61 + s_q1 * t62);
+    let t64 = p.l2 * t63;
+    let t65 = t47 * t52;
+    let t66 = c_q2 * t50 - t65 + (c_q1 * t62 - t65);
+    let t67 = p.l2 * t66;
+    let t68 = c_q2 * ddq2 - dq2 * t52;
+    let t69 = p.l2 * t68;
+    let t70 = t46 * t55;
+    let t71 = t70 + s_q2 * t48 + (t70 + s_q1 * t68);
+    let t72 = t47 * t55;
+    let t73 = c_q1 * t68 - t72 - (t72 + s_q2 * t50);
+    let t74 = c_q3 * dq3;
+    let t75 = s_q3 * dq3;
+    let t76 = c_q1 * t74 - s_q3 * t47 + (c_q3 * t53 - t2 * t75);
+    let t77 = c_q3 * t54 + t4 * t75 + (s_q3 * t46 + s_q1 * t74);
+    let t78 = c_q3 * t55 - s_q2 * t75;
+    let t79 = c_q3 * t47 + c_q1 * t75 + (s_q3 * t53 + t2 * t74);
+    let t80 = c_q3 * t46 - s_q1 * t75 + (t4 * t74 - s_q3 * t54);
+    let t81 = s_q3 * t55 + s_q2 * t74;
+    let t82 = t3 * c_q3;
+    let t83 = p.l3 * t82;
+    let t84 = t8 * p.l3;
+    let t85 = t5 * c_q3;
+    let t86 = p.l3 * t85;
+    let t87 = t10 * p.l3;
+    let t88 = c_q2 * c_q3;
+    let t89 = p.l3 * t88;
+    let t90 = t12 * p.l3;
+    let t91 = c_q2 * s_q3;
+    let t92 = t3 * s_q3;
+    let t93 = t5 * s_q3;
+    let t94 = c_q3 * ddq3 - dq3 * t75;
+    let t95 = t47 * t74;
+    let t96 = t53 * t75;
+    let t97 = dq3 * t74 + s_q3 * ddq3;
+    let t98 = c_q1 * t94 - t95 - (t95 + s_q3 * t50)
+        + (c_q3 * t63 - t96 - (t96 + t2 * t97));
+    let t99 = p.l3 * t98;
+    let t100 = t54 * t75;
+    let t101 = t46 * t74;
+    let t102 = c_q3 * t66 - t100 + (t4 * t97 - t100)
+        + (t101 + s_q3 * t48 + (t101 + s_q1 * t94));
+    let t103 = p.l3 * t102;
+    let t104 = t55 * t75;
+    let t105 = c_q3 * t68 - t104 - (t104 + s_q2 * t97);
+    let t106 = p.l3 * t105;
+    let t107 = t55 * t74;
+    let t108 = t107 + s_q3 * t68 + (t107 + s_q2 * t94);
+    let t109 = t47 * t75;
+    let t110 = t53 * t74;
+    let t111 = c_q3 * t50 - t109 + (c_q1 * t97 - t109)
+        + (t110 + s_q3 * t63 + (t110 + t2 * t94));
+    let t112 = t46 * t75;
+    let t113 = t54 * t74;
+    let t114 = c_q3 * t48 - t112 - (t112 + s_q1 * t97)
+        + (t4 * t94 - t113 - (t113 + s_q3 * t66));
+    let t115 = c_q4 * dq4;
+    let t116 = s_q4 * dq4;
+    let t117 = s_q4 * t56 + t3 * t115 - (c_q4 * t76 - t9 * t116);
+    let t118 = c_q4 * t77 + t11 * t116 + (s_q4 * t57 + t5 * t115);
+    let t119 = c_q4 * t78 - t13 * t116 + (c_q2 * t115 - s_q4 * t52);
+    let t120 = s_q4 * t76 + t9 * t115 + (c_q4 * t56 - t3 * t116);
+    let t121 = t11 * t115 - s_q4 * t77 + (c_q4 * t57 - t5 * t116);
+    let t122 = c_q4 * t52 + c_q2 * t116 + (s_q4 * t78 + t13 * t115);
+    let t123 = t21 - t20;
+    let t124 = p.l4 * t123;
+    let t125 = t2 * s_q4 + c_q4 * t82;
+    let t126 = p.l4 * t125;
+    let t127 = t8 * c_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t19 * p.l4;
+    let t130 = t16 - t17;
+    let t131 = p.l4 * t130;
+    let t132 = c_q4 * t85 + t4 * s_q4;
+    let t133 = p.l4 * t132;
+    let t134 = t10 * c_q4;
+    let t135 = p.l4 * t134;
+    let t136 = t23 * p.l4;
+    let t137 = c_q4 * t88 - s_q2 * s_q4;
+    let t138 = p.l4 * t137;
+    let t139 = t12 * c_q4;
+    let t140 = p.l4 * t139;
+    let t141 = t25 * p.l4;
+    let t142 = t2 * c_q4 - s_q4 * t82;
+    let t143 = t4 * c_q4 - s_q4 * t85;
+    let t144 = s_q2 * c_q4 + s_q4 * t88;
+    let t145 = t8 * s_q4;
+    let t146 = t10 * s_q4;
+    let t147 = t12 * s_q4;
+    let t148 = t56 * t115;
+    let t149 = c_q4 * ddq4 - dq4 * t116;
+    let t150 = t76 * t116;
+    let t151 = dq4 * t115 + s_q4 * ddq4;
+    let t152 = t148 + s_q4 * t71 + (t148 + t3 * t149)
+        - (c_q4 * t98 - t150 - (t150 + t9 * t151));
+    let t153 = p.l4 * t152;
+    let t154 = t77 * t116;
+    let t155 = t57 * t115;
+    let t156 = c_q4 * t102 - t154 + (t11 * t151 - t154)
+        + (t155 + s_q4 * t73 + (t155 + t5 * t149));
+    let t157 = p.l4 * t156;
+    let t158 = t78 * t116;
+    let t159 = t52 * t115;
+    let t160 = c_q4 * t105 - t158 - (t158 + t13 * t151)
+        + (c_q2 * t149 - t159 - (t159 + s_q4 * t62));
+    let t161 = p.l4 * t160;
+    let t162 = t76 * t115;
+    let t163 = t56 * t116;
+    let t164 = t162 + s_q4 * t98 + (t162 + t9 * t149)
+        + (c_q4 * t71 - t163 - (t163 + t3 * t151));
+    let t165 = t77 * t115;
+    let t166 = t57 * t116;
+    let t167 = t11 * t149 - t165 - (t165 + s_q4 * t102)
+        + (c_q4 * t73 - t166 - (t166 + t5 * t151));
+    let t168 = t52 * t116;
+    let t169 = t78 * t115;
+    let t170 = c_q4 * t62 - t168 + (c_q2 * t151 - t168)
+        + (t169 + s_q4 * t105 + (t169 + t13 * t149));
+    let t171 = s_q5 * dq5;
+    let t172 = c_q5 * dq5;
+    let t173 = c_q5 * t117 - t18 * t171 - (t8 * t172 - s_q5 * t79);
+    let t174 = c_q5 * t118 + t22 * t171 + (s_q5 * t80 + t10 * t172);
+    let t175 = c_q5 * t119 - t24 * t171 - (s_q5 * t81 + t12 * t172);
+    let t176 = s_q5 * t117 + t18 * t172 - (c_q5 * t79 + t8 * t171);
+    let t177 = c_q5 * t80 - t10 * t171 + (t22 * t172 - s_q5 * t118);
+    let t178 = c_q5 * t81 - t12 * t171 + (s_q5 * t119 + t24 * t172);
+    let t179 = t32 + c_q5 * t123;
+    let t180 = p.l5 * t179;
+    let t181 = c_q5 * t125 - s_q5 * t92;
+    let t182 = p.l5 * t181;
+    let t183 = t9 * s_q5 - c_q5 * t127;
+    let t184 = p.l5 * t183;
+    let t185 = t19 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t27 * p.l5;
+    let t188 = t28 + c_q5 * t130;
+    let t189 = p.l5 * t188;
+    let t190 = c_q5 * t132 - s_q5 * t93;
+    let t191 = p.l5 * t190;
+    let t192 = c_q5 * t134 + t11 * s_q5;
+    let t193 = p.l5 * t192;
+    let t194 = t23 * c_q5;
+    let t195 = p.l5 * t194;
+    let t196 = t31 * p.l5;
+    let t197 = c_q5 * t137 - s_q5 * t91;
+    let t198 = p.l5 * t197;
+    let t199 = c_q5 * t139 + t13 * s_q5;
+    let t200 = p.l5 * t199;
+    let t201 = t25 * c_q5;
+    let t202 = p.l5 * t201;
+    let t203 = t34 * p.l5;
+    let t204 = t117 * t171;
+    let t205 = dq5 * t172 + s_q5 * ddq5;
+    let t206 = c_q5 * ddq5 - dq5 * t171;
+    let t207 = t79 * t172;
+    let t208 = c_q5 * t152 - t204 - (t204 + t18 * t205)
+        - (t8 * t206 - t207 - (t207 + s_q5 * t111));
+    let t209 = p.l5 * t208;
+    let t210 = t118 * t171;
+    let t211 = t80 * t172;
+    let t212 = c_q5 * t156 - t210 + (t22 * t205 - t210)
+        + (t211 + s_q5 * t114 + (t211 + t10 * t206));
+    let t213 = p.l5 * t212;
+    let t214 = t119 * t171;
+    let t215 = t81 * t172;
+    let t216 = c_q5 * t160 - t214 - (t214 + t24 * t205)
+        - (t215 + s_q5 * t108 + (t215 + t12 * t206));
+    let t217 = p.l5 * t216;
+    let t218 = t81 * t171;
+    let t219 = t119 * t172;
+    let t220 = t117 * t172;
+    let t221 = t79 * t171;
+    let t222 = t80 * t171;
+    let t223 = t118 * t172;
+    let t224 = s_q6 * dq6;
+    let t225 = c_q6 * dq6;
+    let t226 = c_q6 * t173 - t29 * t224 + (s_q6 * t120 + t19 * t225);
+    let t227 = c_q6 * t174 + t33 * t224 + (s_q6 * t121 + t23 * t225);
+    let t228 = c_q6 * t175 - t35 * t224 + (t25 * t225 - s_q6 * t122);
+    let t229 = c_q6 * t120 - t19 * t224 - (s_q6 * t173 + t29 * t225);
+    let t230 = t33 * t225 - s_q6 * t174 + (c_q6 * t121 - t23 * t224);
+    let t231 = c_q6 * t122 + t25 * t224 + (s_q6 * t175 + t35 * t225);
+    let t232 = t45 * t228 + (t39 * t226 + t43 * t227);
+    let t233 = t27 * t229 - t31 * t230 - t34 * t231;
+    let t234 = t44 * t178 + (t37 * t176 + t41 * t177);
+    let t235 = t40 + c_q6 * t179;
+    let t236 = c_q6 * t181 + s_q6 * t142;
+    let t237 = c_q6 * t183 + s_q6 * t145;
+    let t238 = c_q6 * t185 + s_q6 * t130;
+    let t239 = c_q6 * t188 - t36;
+    let t240 = c_q6 * t190 + s_q6 * t143;
+    let t241 = c_q6 * t192 - s_q6 * t146;
+    let t242 = c_q6 * t194 + t22 * s_q6;
+    let t243 = c_q6 * t197 - s_q6 * t144;
+    let t244 = s_q6 * t147 - c_q6 * t199;
+    let t245 = c_q6 * t201 - t24 * s_q6;
+    let t246 = t173 * t224;
+    let t247 = dq6 * t225 + s_q6 * ddq6;
+    let t248 = t120 * t225;
+    let t249 = c_q6 * ddq6 - dq6 * t224;
+    let t250 = c_q6 * t208 - t246 - (t246 + t29 * t247)
+        + (t248 + s_q6 * t164 + (t248 + t19 * t249));
+    let t251 = t174 * t224;
+    let t252 = t121 * t225;
+    let t253 = c_q6 * t212 - t251 + (t33 * t247 - t251)
+        + (t252 + s_q6 * t167 + (t252 + t23 * t249));
+    let t254 = t175 * t224;
+    let t255 = t122 * t225;
+    let t256 = c_q6 * t216 - t254 - (t254 + t35 * t247)
+        + (t25 * t249 - t255 - (t255 + s_q6 * t170));
+    let t257 = t120 * t224;
+    let t258 = t173 * t225;
+    let t259 = t174 * t225;
+    let t260 = t121 * t224;
+    let t261 = t122 * t224;
+    let t262 = t175 * t225;
+    let t263 = p.m6
+        * (t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209
+            - p.l6 * t250);
+    let t264 = p.m6
+        * (t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217) + p.l6 * t256);
+    let t265 = t232 * p.ixx6;
+    let t266 = t233 * p.iyy6;
+    let t267 = t234 * p.izz6;
+    let t268 = (t176 * t229
+        + t27
+            * (c_q6 * t164 - t257 - (t257 + t19 * t247)
+                - (t258 + s_q6 * t208 + (t258 + t29 * t249)))
+        - (t177 * t230
+            + t31
+                * (t33 * t249 - t259 - (t259 + s_q6 * t212)
+                    + (c_q6 * t167 - t260 - (t260 + t23 * t247))))
+        - (t178 * t231
+            + t34
+                * (c_q6 * t170 - t261 + (t25 * t247 - t261)
+                    + (t262 + s_q6 * t216 + (t262 + t35 * t249))))) * p.iyy6
+        + (t234 * t265 - t232 * t267);
+    let t269 = p.m6
+        * (t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213)
+            + p.l6 * t253) + p.g * p.m6;
+    let t270 = tau7
+        + ((t178 * t228
+            + t44
+                * (c_q5 * t108 - t218 - (t218 + t12 * t205)
+                    + (t219 + s_q5 * t160 + (t219 + t24 * t206)))
+            + (t176 * t226
+                + t37
+                    * (t220 + s_q5 * t152 + (t220 + t18 * t206)
+                        - (c_q5 * t111 - t221 + (t8 * t205 - t221)))
+                + (t41
+                    * (c_q5 * t114 - t222 - (t222 + t10 * t205)
+                        + (t22 * t206 - t223 - (t223 + s_q5 * t156))) - t177 * t227)))
+            * p.izz6 + (t232 * t266 - t233 * t265));
+    let t271 = tau6
+        - ((t45 * t256 - t228 * t231
+            + (t226 * t229 + t39 * t250 + (t227 * t230 + t43 * t253))) * p.ixx6
+            + (t233 * t267 - t234 * t266));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t288
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t289)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t288
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t289
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t291)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
-                    - ((t67 * c_q5 + t122 * s_q5) * t252
-                        + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t289))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
-                    - ((t38 * c_q5 - t124 * s_q5) * t252
-                        + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t292,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
-                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t284
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
-                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
+                (t39 * t235 + t43 * t239) * t271
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180 - t180
+                        - p.l6 * t235) * t263
+                        + (t189
+                            + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189)
+                            + p.l6 * t239) * t269)
+                    - (t27 * (t42 - s_q6 * t179) + t31 * (t38 + s_q6 * t188)) * t268
+                    - (t37 * (s_q5 * t123 - t30) + t41 * (t26 - s_q5 * t130)) * t270,
+                (t45 * t243 + (t39 * t236 + t43 * t240)) * t271
+                    + ((t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182)
+                        + p.l6 * t236) * t263
+                        - (t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191)
+                            + p.l6 * t240) * t269
+                        - (t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198)
+                            + p.l6 * t243) * t264)
+                    - (t27 * (c_q6 * t142 - s_q6 * t181)
+                        - t31 * (c_q6 * t143 - s_q6 * t190)
+                        - t34 * (c_q6 * t144 + s_q6 * t197)) * t268
+                    - (t44 * (c_q5 * t91 + s_q5 * t137)
+                        + (t37 * (s_q5 * t125 + c_q5 * t92)
+                            - t41 * (c_q5 * t93 + s_q5 * t132))) * t270,
+                (t45 * t244 + (t39 * t237 + t43 * t241)) * t271
+                    - ((p.l6 * t244 - (t200 + (t140 + (t90 + t90 + t140) + t200))) * t264
+                        + ((t128 + (t84 + t84 + t128) - t184 - t184 - p.l6 * t237) * t263
+                            + (t193 + (t135 + (t87 + t87 + t135) + t193) + p.l6 * t241)
+                                * t269))
+                    - (t27 * (c_q6 * t145 - s_q6 * t183)
+                        + t31 * (s_q6 * t192 + c_q6 * t146)
+                        + t34 * (c_q6 * t147 + s_q6 * t199)) * t268
+                    - (t44 * (t13 * c_q5 - s_q5 * t139)
+                        + (t41 * (t11 * c_q5 - s_q5 * t134)
+                            - t37 * (s_q5 * t127 + t9 * c_q5))) * t270,
+                (t45 * t245 + (t39 * t238 + t43 * t242)) * t271
+                    + ((t186 + (t129 + t129 + t186) + p.l6 * t238) * t263
+                        - (t195 + (t136 + t136 + t195) + p.l6 * t242) * t269
+                        - (t202 + (t141 + t141 + t202) + p.l6 * t245) * t264)
+                    - (t27 * (c_q6 * t130 - s_q6 * t185)
+                        - t31 * (t22 * c_q6 - s_q6 * t194)
+                        - t34 * (t24 * c_q6 + s_q6 * t201)) * t268
+                    - (t44 * (t25 * s_q5) + (t37 * (t19 * s_q5) - t41 * (t23 * s_q5)))
+                        * t270,
+                (t203 + t203 + p.l6 * (t34 * c_q6)) * t264
+                    - ((t187 + t187 + p.l6 * (t27 * c_q6)) * t263
+                        + (t196 + t196 + p.l6 * (t31 * c_q6)) * t269)
+                    - (t27 * (t27 * s_q6) + t31 * (t31 * s_q6) + t34 * (t34 * s_q6))
+                        * t268 - (t35 * t44 + (t29 * t37 + t33 * t41)) * t270,
+                t271 + (t39 * p.l6 * t263 - t43 * p.l6 * t269 - t45 * p.l6 * t264),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -7479,7 +7365,7 @@ pub fn contribution_link6<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link7` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 672 additions, 816 multiplications, 0 divisions, 7 sin_cos calls (1495 operations). Built from the structured form.
+/// Cost: 660 additions, 802 multiplications, 0 divisions, 7 sin_cos calls (1469 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link7<T: crate::Real>(
     p: &Params<T>,
@@ -7494,518 +7380,492 @@ pub fn contribution_link7<T: crate::Real>(
     let [[_, _, _, _, _, _, tau7, tau8, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t129 * c_q6;
-    let t246 = dq6 * t225 + s_q6 * ddq6;
-    let t247 = c_q6 * ddq6 - dq6 * t224;
-    let t248 = t101 * t225;
-    let t249 = t101 * t224;
-    let t250 = t211 * t224;
-    let t251 = t160 * t225;
-    let t252 = t161 * t225;
-    let t253 = t212 * t224;
-    let t254 = t210 * t224;
-    let t255 = t158 * c_q6 - t219 * s_q6;
-    let t256 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t257 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t258 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t259 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t260 = t245 - t220 * s_q6;
-    let t261 = t244 + t222 * s_q6;
-    let t262 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t263 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t264 = t160 * t224;
-    let t265 = t211 * t225;
-    let t266 = t161 * t224;
-    let t267 = t212 * t225;
-    let t268 = t210 * t225;
-    let t269 = t219 * c_q6 + t158 * s_q6;
-    let t270 = t233 + t220 * c_q6;
-    let t271 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t272 = s_q7 * dq7;
-    let t273 = c_q7 * dq7;
-    let t274 = t227 * c_q7 - t188 * s_q7;
-    let t275 = t229 * c_q7 - t192 * s_q7;
-    let t276 = t231 * c_q7 + t194 * s_q7;
-    let t277 = t234 * c_q7 - t190 * s_q7;
-    let t278 = t236 * c_q7 - t195 * s_q7;
-    let t279 = t238 * c_q7 - t191 * s_q7;
-    let t280 = t240 * c_q7 - t193 * s_q7;
-    let t281 = t242 * c_q7 - t196 * s_q7;
-    let t282 = dq7 * t273 + s_q7 * ddq7;
-    let t283 = c_q7 * ddq7 - dq7 * t272;
-    let t284 = t258 * t272;
-    let t285 = t214 * t273;
-    let t286 = t262 * t272;
-    let t287 = t216 * t273;
-    let t288 = t256 * t272;
-    let t289 = t218 * t273;
-    let t290 = t256 * c_q7 - t269 * t272 - (t217 * t273 + t218 * s_q7);
-    let t291 = t258 * c_q7 - t270 * t272 - (t213 * t273 + t214 * s_q7);
-    let t292 = t262 * c_q7 + t271 * t272 + (t215 * t273 + t216 * s_q7);
-    let t293 = t213 * c_q7 + t270 * s_q7;
-    let t294 = t214 * c_q7 - t213 * t272 + (t270 * t273 + t258 * s_q7);
-    let t295 = t215 * c_q7 + t271 * s_q7;
-    let t296 = t216 * c_q7 - t215 * t272 + (t271 * t273 - t262 * s_q7);
-    let t297 = t217 * c_q7 + t269 * s_q7;
-    let t298 = t218 * c_q7 - t217 * t272 + (t269 * t273 + t256 * s_q7);
-    let t299 = t269 * c_q7 - t217 * s_q7;
-    let t300 = t218 * t272;
-    let t301 = t256 * t273;
-    let t302 = t270 * c_q7 - t213 * s_q7;
-    let t303 = t214 * t272;
-    let t304 = t258 * t273;
-    let t305 = t271 * c_q7 - t215 * s_q7;
-    let t306 = t216 * t272;
-    let t307 = t262 * t273;
-    let t308 = s_q2 * t55;
-    let t309 = t114 * s_q5 + c_q5 * t308;
-    let t310 = t114 * c_q5 - s_q5 * t308;
-    let t311 = p.l5 * t310;
-    let t312 = t131 * s_q6 + c_q6 * t310;
-    let t313 = p.l6 * t312;
-    let t314 = s_q7 * t309 - c_q7 * t312;
-    let t315 = p.l4 * t129;
-    let t316 = t129 * c_q5;
-    let t317 = p.l5 * t316;
-    let t318 = t103 - t102;
-    let t319 = t129 * s_q5;
-    let t320 = c_q6 * t316 - t164 * s_q6;
-    let t321 = t179 * c_q6 + s_q6 * t318;
-    let t322 = p.l6 * t321;
-    let t323 = p.l6 * t320;
-    let t324 = c_q7 * t320 - s_q7 * t319;
-    let t325 = t197 * s_q7 - c_q7 * t321;
-    let t326 = p.l5 * t213;
-    let t327 = p.l5 * t215;
-    let t328 = t213 * c_q6;
-    let t329 = p.l6 * t328;
-    let t330 = t215 * c_q6;
-    let t331 = p.l6 * t330;
-    let t332 = t217 * c_q6;
-    let t333 = c_q7 * t328 + t220 * s_q7;
-    let t334 = c_q7 * t330 + t222 * s_q7;
-    let t335 = c_q7 * t332 + t219 * s_q7;
-    let t336 = p.l6 * t260;
-    let t337 = p.l6 * t261;
-    let t338 = t255 * c_q7;
-    let t339 = t260 * c_q7;
-    let t340 = t261 * c_q7;
-    let t341 = p.l5 * t217;
-    let t342 = p.l6 * t332;
-    let t343 = p.l6 * t255;
-    let t344 = t255 * t290 + (t260 * t291 + t261 * t292);
-    let t345 = t259 * t293 - t263 * t295 - t257 * t297;
-    let t346 = p.iyy7 * t345;
-    let t347 = p.ixx7 * t344;
-    let t348 = t298 * t299 + (t294 * t302 + t296 * t305);
-    let t349 = p.izz7 * t348;
-    let t350 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t351 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t352 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t353 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t354 = p.l4 * t353;
-    let t355 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t356 = t221 + t164 * t199 + (t221 + s_q5 * t353)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t357 = c_q5 * t350 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t358 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t359 = c_q5 * t353 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t360 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t350));
-    let t361 = p.l5 * t359;
-    let t362 = p.l5 * t360;
-    let t363 = c_q6 * t358 - t254 - (t254 + t219 * t246)
-        + (t158 * t247 - t248 - (t248 + t157 * s_q6));
-    let t364 = c_q6 * t359 - t250 - (t250 + t220 * t246)
-        + (t251 + t129 * t247 + (t251 + s_q6 * t351));
-    let t365 = t252 + t128 * t247 + (t252 + s_q6 * t352)
-        + (t222 * t246 - t253 + (c_q6 * t360 - t253));
-    let t366 = p.l6 * t364;
-    let t367 = p.l6 * t365;
-    let t368 = t347 * t348 - t344 * t349
-        + p.iyy7
-            * (t259 * t294
-                + t293
-                    * (c_q6 * t351 - t264 - (t264 + t129 * t246)
-                        - (t265 + t220 * t247 + (t265 + s_q6 * t359)))
-                - (t263 * t296
-                    + t295
-                        * (c_q6 * t352 - t266 - (t266 + t128 * t246)
-                            + (t222 * t247 - t267 - (t267 + s_q6 * t360))))
-                - (t257 * t298
-                    + t297
-                        * (t157 * c_q6 - t249 + (t158 * t246 - t249)
-                            + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
-    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
-        - (t289 + t217 * t283 + (t289 + s_q7 * t355));
-    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
-        - (t285 + t213 * t283 + (t285 + s_q7 * t356));
-    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
-        - (t287 + t215 * t283 + (t287 + s_q7 * t357));
-    let t372 = p.m7
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
-            - p.l7 * t370);
-    let t373 = p.g * p.m7
-        + p.m7
-            * (t367
-                + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
-                    + t367) - p.l7 * t371);
-    let t374 = p.l5 * t358;
-    let t375 = p.l6 * t363;
-    let t376 = p.m7
-        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
-            + p.l7 * t369);
-    let t377 = tau7
-        - (t344 * t346 - t345 * t347
-            + p.izz7
-                * (t290 * t298
-                    + t299
-                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
-                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
-                    + (t291 * t294
-                        + t302
-                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
-                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
-                        + (t305
-                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
-                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
-                            - t292 * t296))));
-    let t378 = tau8
-        + (t345 * t349 - t346 * t348
-            + p.ixx7
-                * (t255 * t369 - t257 * t290
-                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
+    let t52 = c_q1 * dq1;
+    let t53 = s_q1 * dq1;
+    let t54 = c_q1 * ddq1 - dq1 * t53;
+    let t55 = p.l1 * t54;
+    let t56 = dq1 * t52 + s_q1 * ddq1;
+    let t57 = p.l1 * t56;
+    let t58 = s_q2 * dq2;
+    let t59 = c_q2 * t52 - s_q1 * t58;
+    let t60 = c_q2 * t53 + c_q1 * t58;
+    let t61 = c_q2 * dq2;
+    let t62 = s_q2 * t52 + s_q1 * t61;
+    let t63 = c_q1 * t61 - s_q2 * t53;
+    let t64 = t3 * p.l2;
+    let t65 = t5 * p.l2;
+    let t66 = c_q2 * p.l2;
+    let t67 = t52 * t58;
+    let t68 = dq2 * t61 + s_q2 * ddq2;
+    let t69 = c_q2 * t54 - t67 - (t67 + s_q1 * t68);
+    let t70 = p.l2 * t69;
+    let t71 = t53 * t58;
+    let t72 = c_q2 * t56 - t71 + (c_q1 * t68 - t71);
+    let t73 = p.l2 * t72;
+    let t74 = c_q2 * ddq2 - dq2 * t58;
+    let t75 = p.l2 * t74;
+    let t76 = t52 * t61;
+    let t77 = t76 + s_q2 * t54 + (t76 + s_q1 * t74);
+    let t78 = t53 * t61;
+    let t79 = c_q1 * t74 - t78 - (t78 + s_q2 * t56);
+    let t80 = c_q3 * dq3;
+    let t81 = s_q3 * dq3;
+    let t82 = c_q1 * t80 - s_q3 * t53 + (c_q3 * t59 - t2 * t81);
+    let t83 = c_q3 * t60 + t4 * t81 + (s_q3 * t52 + s_q1 * t80);
+    let t84 = c_q3 * t61 - s_q2 * t81;
+    let t85 = c_q3 * t53 + c_q1 * t81 + (s_q3 * t59 + t2 * t80);
+    let t86 = c_q3 * t52 - s_q1 * t81 + (t4 * t80 - s_q3 * t60);
+    let t87 = s_q3 * t61 + s_q2 * t80;
+    let t88 = t3 * c_q3;
+    let t89 = p.l3 * t88;
+    let t90 = t8 * p.l3;
+    let t91 = t5 * c_q3;
+    let t92 = p.l3 * t91;
+    let t93 = t10 * p.l3;
+    let t94 = c_q2 * c_q3;
+    let t95 = p.l3 * t94;
+    let t96 = t12 * p.l3;
+    let t97 = c_q2 * s_q3;
+    let t98 = t3 * s_q3;
+    let t99 = t5 * s_q3;
+    let t100 = c_q3 * ddq3 - dq3 * t81;
+    let t101 = t53 * t80;
+    let t102 = t59 * t81;
+    let t103 = dq3 * t80 + s_q3 * ddq3;
+    let t104 = c_q1 * t100 - t101 - (t101 + s_q3 * t56)
+        + (c_q3 * t69 - t102 - (t102 + t2 * t103));
+    let t105 = p.l3 * t104;
+    let t106 = t60 * t81;
+    let t107 = t52 * t80;
+    let t108 = c_q3 * t72 - t106 + (t4 * t103 - t106)
+        + (t107 + s_q3 * t54 + (t107 + s_q1 * t100));
+    let t109 = p.l3 * t108;
+    let t110 = t61 * t81;
+    let t111 = c_q3 * t74 - t110 - (t110 + s_q2 * t103);
+    let t112 = p.l3 * t111;
+    let t113 = t61 * t80;
+    let t114 = t113 + s_q3 * t74 + (t113 + s_q2 * t100);
+    let t115 = t53 * t81;
+    let t116 = t59 * t80;
+    let t117 = c_q3 * t56 - t115 + (c_q1 * t103 - t115)
+        + (t116 + s_q3 * t69 + (t116 + t2 * t100));
+    let t118 = t52 * t81;
+    let t119 = t60 * t80;
+    let t120 = c_q3 * t54 - t118 - (t118 + s_q1 * t103)
+        + (t4 * t100 - t119 - (t119 + s_q3 * t72));
+    let t121 = c_q4 * dq4;
+    let t122 = s_q4 * dq4;
+    let t123 = s_q4 * t62 + t3 * t121 - (c_q4 * t82 - t9 * t122);
+    let t124 = c_q4 * t83 + t11 * t122 + (s_q4 * t63 + t5 * t121);
+    let t125 = c_q4 * t84 - t13 * t122 + (c_q2 * t121 - s_q4 * t58);
+    let t126 = s_q4 * t82 + t9 * t121 + (c_q4 * t62 - t3 * t122);
+    let t127 = t11 * t121 - s_q4 * t83 + (c_q4 * t63 - t5 * t122);
+    let t128 = c_q4 * t58 + c_q2 * t122 + (s_q4 * t84 + t13 * t121);
+    let t129 = t21 - t20;
+    let t130 = p.l4 * t129;
+    let t131 = t2 * s_q4 + c_q4 * t88;
+    let t132 = p.l4 * t131;
+    let t133 = t8 * c_q4;
+    let t134 = p.l4 * t133;
+    let t135 = t19 * p.l4;
+    let t136 = t16 - t17;
+    let t137 = p.l4 * t136;
+    let t138 = c_q4 * t91 + t4 * s_q4;
+    let t139 = p.l4 * t138;
+    let t140 = t10 * c_q4;
+    let t141 = p.l4 * t140;
+    let t142 = t23 * p.l4;
+    let t143 = c_q4 * t94 - s_q2 * s_q4;
+    let t144 = p.l4 * t143;
+    let t145 = t12 * c_q4;
+    let t146 = p.l4 * t145;
+    let t147 = t25 * p.l4;
+    let t148 = t2 * c_q4 - s_q4 * t88;
+    let t149 = t4 * c_q4 - s_q4 * t91;
+    let t150 = s_q2 * c_q4 + s_q4 * t94;
+    let t151 = t8 * s_q4;
+    let t152 = t10 * s_q4;
+    let t153 = t12 * s_q4;
+    let t154 = t62 * t121;
+    let t155 = c_q4 * ddq4 - dq4 * t122;
+    let t156 = t82 * t122;
+    let t157 = dq4 * t121 + s_q4 * ddq4;
+    let t158 = t154 + s_q4 * t77 + (t154 + t3 * t155)
+        - (c_q4 * t104 - t156 - (t156 + t9 * t157));
+    let t159 = p.l4 * t158;
+    let t160 = t83 * t122;
+    let t161 = t63 * t121;
+    let t162 = c_q4 * t108 - t160 + (t11 * t157 - t160)
+        + (t161 + s_q4 * t79 + (t161 + t5 * t155));
+    let t163 = p.l4 * t162;
+    let t164 = t84 * t122;
+    let t165 = t58 * t121;
+    let t166 = c_q4 * t111 - t164 - (t164 + t13 * t157)
+        + (c_q2 * t155 - t165 - (t165 + s_q4 * t68));
+    let t167 = p.l4 * t166;
+    let t168 = t82 * t121;
+    let t169 = t62 * t122;
+    let t170 = t168 + s_q4 * t104 + (t168 + t9 * t155)
+        + (c_q4 * t77 - t169 - (t169 + t3 * t157));
+    let t171 = t83 * t121;
+    let t172 = t63 * t122;
+    let t173 = t11 * t155 - t171 - (t171 + s_q4 * t108)
+        + (c_q4 * t79 - t172 - (t172 + t5 * t157));
+    let t174 = t58 * t122;
+    let t175 = t84 * t121;
+    let t176 = c_q4 * t68 - t174 + (c_q2 * t157 - t174)
+        + (t175 + s_q4 * t111 + (t175 + t13 * t155));
+    let t177 = s_q5 * dq5;
+    let t178 = c_q5 * dq5;
+    let t179 = c_q5 * t123 - t18 * t177 - (t8 * t178 - s_q5 * t85);
+    let t180 = c_q5 * t124 + t22 * t177 + (s_q5 * t86 + t10 * t178);
+    let t181 = c_q5 * t125 - t24 * t177 - (s_q5 * t87 + t12 * t178);
+    let t182 = s_q5 * t123 + t18 * t178 - (c_q5 * t85 + t8 * t177);
+    let t183 = c_q5 * t86 - t10 * t177 + (t22 * t178 - s_q5 * t124);
+    let t184 = c_q5 * t87 - t12 * t177 + (s_q5 * t125 + t24 * t178);
+    let t185 = t32 + c_q5 * t129;
+    let t186 = p.l5 * t185;
+    let t187 = c_q5 * t131 - s_q5 * t98;
+    let t188 = p.l5 * t187;
+    let t189 = t9 * s_q5 - c_q5 * t133;
+    let t190 = p.l5 * t189;
+    let t191 = t19 * c_q5;
+    let t192 = p.l5 * t191;
+    let t193 = t27 * p.l5;
+    let t194 = t28 + c_q5 * t136;
+    let t195 = p.l5 * t194;
+    let t196 = c_q5 * t138 - s_q5 * t99;
+    let t197 = p.l5 * t196;
+    let t198 = c_q5 * t140 + t11 * s_q5;
+    let t199 = p.l5 * t198;
+    let t200 = t23 * c_q5;
+    let t201 = p.l5 * t200;
+    let t202 = t31 * p.l5;
+    let t203 = c_q5 * t143 - s_q5 * t97;
+    let t204 = p.l5 * t203;
+    let t205 = c_q5 * t145 + t13 * s_q5;
+    let t206 = p.l5 * t205;
+    let t207 = t25 * c_q5;
+    let t208 = p.l5 * t207;
+    let t209 = t34 * p.l5;
+    let t210 = s_q5 * t129 - t30;
+    let t211 = t26 - s_q5 * t136;
+    let t212 = c_q5 * t97 + s_q5 * t143;
+    let t213 = s_q5 * t131 + c_q5 * t98;
+    let t214 = c_q5 * t99 + s_q5 * t138;
+    let t215 = t13 * c_q5 - s_q5 * t145;
+    let t216 = s_q5 * t133 + t9 * c_q5;
+    let t217 = t11 * c_q5 - s_q5 * t140;
+    let t218 = t25 * s_q5;
+    let t219 = t19 * s_q5;
+    let t220 = t23 * s_q5;
+    let t221 = t123 * t177;
+    let t222 = dq5 * t178 + s_q5 * ddq5;
+    let t223 = c_q5 * ddq5 - dq5 * t177;
+    let t224 = t85 * t178;
+    let t225 = c_q5 * t158 - t221 - (t221 + t18 * t222)
+        - (t8 * t223 - t224 - (t224 + s_q5 * t117));
+    let t226 = p.l5 * t225;
+    let t227 = t124 * t177;
+    let t228 = t86 * t178;
+    let t229 = c_q5 * t162 - t227 + (t22 * t222 - t227)
+        + (t228 + s_q5 * t120 + (t228 + t10 * t223));
+    let t230 = p.l5 * t229;
+    let t231 = t125 * t177;
+    let t232 = t87 * t178;
+    let t233 = c_q5 * t166 - t231 - (t231 + t24 * t222)
+        - (t232 + s_q5 * t114 + (t232 + t12 * t223));
+    let t234 = p.l5 * t233;
+    let t235 = t87 * t177;
+    let t236 = t125 * t178;
+    let t237 = c_q5 * t114 - t235 - (t235 + t12 * t222)
+        + (t236 + s_q5 * t166 + (t236 + t24 * t223));
+    let t238 = t123 * t178;
+    let t239 = t85 * t177;
+    let t240 = t238 + s_q5 * t158 + (t238 + t18 * t223)
+        - (c_q5 * t117 - t239 + (t8 * t222 - t239));
+    let t241 = t86 * t177;
+    let t242 = t124 * t178;
+    let t243 = c_q5 * t120 - t241 - (t241 + t10 * t222)
+        + (t22 * t223 - t242 - (t242 + s_q5 * t162));
+    let t244 = s_q6 * dq6;
+    let t245 = c_q6 * dq6;
+    let t246 = c_q6 * t179 - t29 * t244 + (s_q6 * t126 + t19 * t245);
+    let t247 = c_q6 * t180 + t33 * t244 + (s_q6 * t127 + t23 * t245);
+    let t248 = c_q6 * t181 - t35 * t244 + (t25 * t245 - s_q6 * t128);
+    let t249 = c_q6 * t126 - t19 * t244 - (s_q6 * t179 + t29 * t245);
+    let t250 = t33 * t245 - s_q6 * t180 + (c_q6 * t127 - t23 * t244);
+    let t251 = c_q6 * t128 + t25 * t244 + (s_q6 * t181 + t35 * t245);
+    let t252 = t40 + c_q6 * t185;
+    let t253 = p.l6 * t252;
+    let t254 = c_q6 * t187 + s_q6 * t148;
+    let t255 = p.l6 * t254;
+    let t256 = c_q6 * t189 + s_q6 * t151;
+    let t257 = p.l6 * t256;
+    let t258 = c_q6 * t191 + s_q6 * t136;
+    let t259 = p.l6 * t258;
+    let t260 = t27 * c_q6;
+    let t261 = p.l6 * t260;
+    let t262 = t39 * p.l6;
+    let t263 = c_q6 * t194 - t36;
+    let t264 = p.l6 * t263;
+    let t265 = c_q6 * t196 + s_q6 * t149;
+    let t266 = p.l6 * t265;
+    let t267 = c_q6 * t198 - s_q6 * t152;
+    let t268 = p.l6 * t267;
+    let t269 = c_q6 * t200 + t22 * s_q6;
+    let t270 = p.l6 * t269;
+    let t271 = t31 * c_q6;
+    let t272 = p.l6 * t271;
+    let t273 = t43 * p.l6;
+    let t274 = c_q6 * t203 - s_q6 * t150;
+    let t275 = p.l6 * t274;
+    let t276 = s_q6 * t153 - c_q6 * t205;
+    let t277 = p.l6 * t276;
+    let t278 = c_q6 * t207 - t24 * s_q6;
+    let t279 = p.l6 * t278;
+    let t280 = t34 * c_q6;
+    let t281 = p.l6 * t280;
+    let t282 = t45 * p.l6;
+    let t283 = t179 * t244;
+    let t284 = dq6 * t245 + s_q6 * ddq6;
+    let t285 = t126 * t245;
+    let t286 = c_q6 * ddq6 - dq6 * t244;
+    let t287 = c_q6 * t225 - t283 - (t283 + t29 * t284)
+        + (t285 + s_q6 * t170 + (t285 + t19 * t286));
+    let t288 = p.l6 * t287;
+    let t289 = t180 * t244;
+    let t290 = t127 * t245;
+    let t291 = c_q6 * t229 - t289 + (t33 * t284 - t289)
+        + (t290 + s_q6 * t173 + (t290 + t23 * t286));
+    let t292 = p.l6 * t291;
+    let t293 = t181 * t244;
+    let t294 = t128 * t245;
+    let t295 = c_q6 * t233 - t293 - (t293 + t35 * t284)
+        + (t25 * t286 - t294 - (t294 + s_q6 * t176));
+    let t296 = p.l6 * t295;
+    let t297 = t126 * t244;
+    let t298 = t179 * t245;
+    let t299 = t180 * t245;
+    let t300 = t127 * t244;
+    let t301 = t128 * t244;
+    let t302 = t181 * t245;
+    let t303 = s_q7 * dq7;
+    let t304 = c_q7 * dq7;
+    let t305 = c_q7 * t246 - t37 * t303 - (s_q7 * t182 + t27 * t304);
+    let t306 = c_q7 * t247 + t41 * t303 + (s_q7 * t183 + t31 * t304);
+    let t307 = c_q7 * t248 - t44 * t303 - (s_q7 * t184 + t34 * t304);
+    let t308 = c_q7 * t182 - t27 * t303 + (s_q7 * t246 + t37 * t304);
+    let t309 = c_q7 * t183 - t31 * t303 + (t41 * t304 - s_q7 * t247);
+    let t310 = c_q7 * t184 - t34 * t303 + (s_q7 * t248 + t44 * t304);
+    let t311 = t45 * t307 + (t39 * t305 + t43 * t306);
+    let t312 = t46 * t249 - t48 * t250 - t50 * t251;
+    let t313 = t51 * t310 + (t47 * t308 + t49 * t309);
+    let t314 = c_q7 * t252 - s_q7 * t210;
+    let t315 = c_q7 * t254 - s_q7 * t213;
+    let t316 = c_q7 * t256 + s_q7 * t216;
+    let t317 = c_q7 * t258 - s_q7 * t219;
+    let t318 = c_q7 * t260 + t29 * s_q7;
+    let t319 = t39 * c_q7;
+    let t320 = c_q7 * t263 + s_q7 * t211;
+    let t321 = c_q7 * t265 - s_q7 * t214;
+    let t322 = c_q7 * t267 + s_q7 * t217;
+    let t323 = c_q7 * t269 - s_q7 * t220;
+    let t324 = c_q7 * t271 + t33 * s_q7;
+    let t325 = t43 * c_q7;
+    let t326 = c_q7 * t274 - s_q7 * t212;
+    let t327 = c_q7 * t276 - s_q7 * t215;
+    let t328 = c_q7 * t278 - s_q7 * t218;
+    let t329 = c_q7 * t280 + t35 * s_q7;
+    let t330 = t45 * c_q7;
+    let t331 = t246 * t303;
+    let t332 = dq7 * t304 + s_q7 * ddq7;
+    let t333 = t182 * t304;
+    let t334 = c_q7 * ddq7 - dq7 * t303;
+    let t335 = c_q7 * t287 - t331 - (t331 + t37 * t332)
+        - (t333 + s_q7 * t240 + (t333 + t27 * t334));
+    let t336 = t247 * t303;
+    let t337 = t183 * t304;
+    let t338 = c_q7 * t291 - t336 + (t41 * t332 - t336)
+        + (t337 + s_q7 * t243 + (t337 + t31 * t334));
+    let t339 = t248 * t303;
+    let t340 = t184 * t304;
+    let t341 = c_q7 * t295 - t339 - (t339 + t44 * t332)
+        - (t340 + s_q7 * t237 + (t340 + t34 * t334));
+    let t342 = t184 * t303;
+    let t343 = t248 * t304;
+    let t344 = t182 * t303;
+    let t345 = t246 * t304;
+    let t346 = t183 * t303;
+    let t347 = t247 * t304;
+    let t348 = p.m7
+        * (t105 + (t70 + (t55 + t55 + t70) + t105) - t159 - t159 - t226 - t226 - t288
+            - t288 - p.l7 * t335);
+    let t349 = p.m7
+        * (t296 + (t234 + (t167 + (t112 + (t75 + t75 + t112) + t167) + t234) + t296)
+            + p.l7 * t341);
+    let t350 = t311 * p.ixx7;
+    let t351 = t312 * p.iyy7;
+    let t352 = t313 * p.izz7;
+    let t353 = (t249 * t308
+        + t46
+            * (c_q6 * t170 - t297 - (t297 + t19 * t284)
+                - (t298 + s_q6 * t225 + (t298 + t29 * t286)))
+        - (t250 * t309
+            + t48
+                * (t33 * t286 - t299 - (t299 + s_q6 * t229)
+                    + (c_q6 * t173 - t300 - (t300 + t23 * t284))))
+        - (t251 * t310
+            + t50
+                * (c_q6 * t176 - t301 + (t25 * t284 - t301)
+                    + (t302 + s_q6 * t233 + (t302 + t35 * t286))))) * p.iyy7
+        + (t313 * t350 - t311 * t352);
+    let t354 = p.m7
+        * (t292
+            + (t230 + (t163 + (t109 + (t73 + (t57 + t57 + t73) + t109) + t163) + t230)
+                + t292) + p.l7 * t338) + p.g * p.m7;
+    let t355 = tau7
+        - ((t307 * t310
+            + t51
+                * (c_q7 * t237 - t342 - (t342 + t34 * t332)
+                    + (t343 + s_q7 * t295 + (t343 + t44 * t334)))
+            + (t305 * t308
+                + t47
+                    * (c_q7 * t240 - t344 - (t344 + t27 * t332)
+                        + (t345 + s_q7 * t287 + (t345 + t37 * t334)))
+                + (t49
+                    * (c_q7 * t243 - t346 - (t346 + t31 * t332)
+                        + (t41 * t334 - t347 - (t347 + s_q7 * t291))) - t306 * t309)))
+            * p.izz7 + (t311 * t351 - t312 * t350));
+    let t356 = tau8
+        + ((t45 * t341 - t251 * t307
+            + (t249 * t305 + t39 * t335 + (t250 * t306 + t43 * t338))) * p.ixx7
+            + (t312 * t352 - t313 * t351));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
-                    * t377
-                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - p.l7 * t274) * t372
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - p.l7 * t277) * t373
-                            + (t260 * t274 - t261 * t277) * t378)),
-                ((t191 * c_q7 + t238 * s_q7) * t299
-                    + ((t192 * c_q7 + t229 * s_q7) * t302
-                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
-                    + ((t230
-                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                            + t230) + p.l7 * t275) * t372
-                        - (t313
-                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
-                                + t313) - p.l7 * t314) * t373
-                        - (t239
-                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                + t239) + p.l7 * t279) * t376
-                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
-                        - ((t130 * c_q6 - t170 * s_q6) * t293
-                            - t295 * (t131 * c_q6 - s_q6 * t310)
-                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
-                ((t193 * c_q7 + t240 * s_q7) * t299
-                    + ((t231 * s_q7 - t194 * c_q7) * t302
-                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
-                    - (((t133 * c_q6 - t172 * s_q6) * t293
-                        + (t134 * c_q6 + t177 * s_q6) * t295
-                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
-                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + p.l7 * t280) * t376
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - p.l7 * t276) * t372
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - p.l7 * t278) * t373)
-                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
-                ((t196 * c_q7 + t242 * s_q7) * t299
-                    + (t302 * (c_q7 * t319 + s_q7 * t320)
-                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
-                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
-                        + t295 * (c_q6 * t318 - t179 * s_q6)
-                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
-                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
-                            * t372
-                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
-                                * t373
-                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
-                                * t376
-                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
-                (t299 * (t219 * c_q7 - s_q7 * t332)
-                    + (t302 * (t220 * c_q7 - s_q7 * t328)
-                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
-                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
-                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
-                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
-                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
-                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
-                            + t297 * (t217 * s_q6)) * t368),
-                (t270 * t293 + t271 * t295 + t269 * t297) * t368
-                    + ((t336 + t336 + p.l7 * t339) * t372
-                        - (t337 + t337 + p.l7 * t340) * t373
-                        - (t343 + t343 + p.l7 * t338) * t376
-                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
-                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
+                (t47 * (c_q7 * t210 + s_q7 * t252) + t49 * (c_q7 * t211 - s_q7 * t263))
+                    * t355
+                    - ((t46 * (t42 - s_q6 * t185) + t48 * (t38 + s_q6 * t194)) * t353
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t130 - t130 - t186 - t186
+                            - t253 - t253 - p.l7 * t314) * t348
+                            + (t264
+                                + (t195
+                                    + (t137 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t137) + t195)
+                                    + t264) + p.l7 * t320) * t354
+                            + (t39 * t314 + t43 * t320) * t356)),
+                (t51 * (c_q7 * t212 + s_q7 * t274)
+                    + (t47 * (c_q7 * t213 + s_q7 * t254)
+                        - t49 * (c_q7 * t214 + s_q7 * t265))) * t355
+                    + ((t255
+                        + (t188 + (t132 + (t89 + (t64 + t64 + t89) + t132) + t188)
+                            + t255) + p.l7 * t315) * t348
+                        - (t266
+                            + (t197 + (t139 + (t92 + (t65 + t65 + t92) + t139) + t197)
+                                + t266) + p.l7 * t321) * t354
+                        - (t275
+                            + (t204 + (t144 + (t95 + (t66 + t66 + t95) + t144) + t204)
+                                + t275) + p.l7 * t326) * t349
+                        - (t45 * t326 + (t39 * t315 + t43 * t321)) * t356
+                        - (t46 * (c_q6 * t148 - s_q6 * t187)
+                            - t48 * (c_q6 * t149 - s_q6 * t196)
+                            - t50 * (c_q6 * t150 + s_q6 * t203)) * t353),
+                (t51 * (c_q7 * t215 + s_q7 * t276)
+                    + (t47 * (s_q7 * t256 - c_q7 * t216)
+                        + t49 * (c_q7 * t217 - s_q7 * t267))) * t355
+                    - ((t46 * (c_q6 * t151 - s_q6 * t189)
+                        + t48 * (s_q6 * t198 + c_q6 * t152)
+                        + t50 * (c_q6 * t153 + s_q6 * t205)) * t353
+                        + ((t277 + (t277 - (t206 + (t146 + (t96 + t96 + t146) + t206)))
+                            + p.l7 * t327) * t349
+                            + ((t134 + (t90 + t90 + t134) - t190 - t190 - t257 - t257
+                                - p.l7 * t316) * t348
+                                + (t268 + (t199 + (t141 + (t93 + t93 + t141) + t199) + t268)
+                                    + p.l7 * t322) * t354)
+                            + (t45 * t327 + (t39 * t316 + t43 * t322)) * t356)),
+                (t51 * (c_q7 * t218 + s_q7 * t278)
+                    + (t47 * (c_q7 * t219 + s_q7 * t258)
+                        - t49 * (c_q7 * t220 + s_q7 * t269))) * t355
+                    + ((t259 + (t192 + (t135 + t135 + t192) + t259) + p.l7 * t317) * t348
+                        - (t270 + (t201 + (t142 + t142 + t201) + t270) + p.l7 * t323)
+                            * t354
+                        - (t279 + (t208 + (t147 + t147 + t208) + t279) + p.l7 * t328)
+                            * t349 - (t45 * t328 + (t39 * t317 + t43 * t323)) * t356
+                        - (t46 * (c_q6 * t136 - s_q6 * t191)
+                            - t48 * (t22 * c_q6 - s_q6 * t200)
+                            - t50 * (t24 * c_q6 + s_q6 * t207)) * t353),
+                (t51 * (t35 * c_q7 - s_q7 * t280)
+                    + (t47 * (t29 * c_q7 - s_q7 * t260)
+                        + t49 * (t33 * c_q7 - s_q7 * t271))) * t355
+                    + ((t281 + (t209 + t209 + t281) + p.l7 * t329) * t349
+                        - ((t261 + (t193 + t193 + t261) + p.l7 * t318) * t348
+                            + (t272 + (t202 + t202 + t272) + p.l7 * t324) * t354)
+                        - (t43 * t324 - t39 * t318 - t45 * t329) * t356
+                        - (t46 * (t27 * s_q6) + t48 * (t31 * s_q6) + t50 * (t34 * s_q6))
+                            * t353),
+                (t37 * t46 + t41 * t48 + t44 * t50) * t353
+                    + ((t262 + t262 + p.l7 * t319) * t348
+                        - (t273 + t273 + p.l7 * t325) * t354
+                        - (t282 + t282 + p.l7 * t330) * t349
+                        - (t45 * t330 + (t39 * t319 + t43 * t325)) * t356),
+                t355 + (t50 * p.l7 * t349 - (t46 * p.l7 * t348 + t48 * p.l7 * t354)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8017,7 +7877,7 @@ pub fn contribution_link7<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link8` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 831 additions, 1012 multiplications, 0 divisions, 8 sin_cos calls (1851 operations). Built from the structured form.
+/// Cost: 819 additions, 998 multiplications, 0 divisions, 8 sin_cos calls (1825 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link8<T: crate::Real>(
     p: &Params<T>,
@@ -8032,631 +7892,611 @@ pub fn contribution_link8<T: crate::Real>(
     let [[_, _, _, _, _, _, _, tau8, tau9, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = dq7 * t281 + s_q7 * ddq7;
-    let t299 = c_q7 * ddq7 - dq7 * t280;
-    let t300 = t266 * t280;
-    let t301 = t214 * t281;
-    let t302 = t270 * t280;
-    let t303 = t216 * t281;
-    let t304 = t264 * t280;
-    let t305 = t218 * t281;
-    let t306 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t307 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t308 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t309 = t213 * c_q7 + t278 * s_q7;
-    let t310 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t311 = t215 * c_q7 + t279 * s_q7;
-    let t312 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t313 = t217 * c_q7 + t277 * s_q7;
-    let t314 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t315 = t277 * c_q7 - t217 * s_q7;
-    let t316 = t218 * t280;
-    let t317 = t264 * t281;
-    let t318 = t278 * c_q7 - t213 * s_q7;
-    let t319 = t214 * t280;
-    let t320 = t266 * t281;
-    let t321 = t279 * c_q7 - t215 * s_q7;
-    let t322 = t216 * t280;
-    let t323 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t324 = s_q8 * dq8;
-    let t325 = c_q8 * dq8;
-    let t326 = t282 * c_q8 + t245 * s_q8;
-    let t327 = t284 * c_q8 + t248 * s_q8;
-    let t328 = t286 * c_q8 + t250 * s_q8;
-    let t329 = t288 * c_q8 + t247 * s_q8;
-    let t330 = t290 * c_q8 + t251 * s_q8;
-    let t331 = t292 * c_q8 - t249 * s_q8;
-    let t332 = t294 * c_q8 + t252 * s_q8;
-    let t333 = t296 * c_q8 - t253 * s_q8;
-    let t334 = dq8 * t325 + s_q8 * ddq8;
-    let t335 = c_q8 * ddq8 - dq8 * t324;
-    let t336 = t307 * t324;
-    let t337 = t267 * t325;
-    let t338 = t308 * t324;
-    let t339 = t271 * t325;
-    let t340 = t306 * t324;
-    let t341 = t265 * t325;
-    let t342 = t263 * c_q8 - t315 * s_q8;
-    let t343 = t306 * c_q8 - t315 * t324 + (t263 * t325 - t265 * s_q8);
-    let t344 = t263 * t324 + t265 * c_q8 + (t315 * t325 + t306 * s_q8);
-    let t345 = t307 * c_q8 - t318 * t324 + (t268 * t325 + t267 * s_q8);
-    let t346 = t267 * c_q8 - t268 * t324 - (t318 * t325 + t307 * s_q8);
-    let t347 = t268 * c_q8 - t318 * s_q8;
-    let t348 = t269 * c_q8 + t321 * s_q8;
-    let t349 = t308 * c_q8 + t321 * t324 + (t269 * t325 + t271 * s_q8);
-    let t350 = t271 * c_q8 - t269 * t324 + (t321 * t325 - t308 * s_q8);
-    let t351 = t267 * t324;
-    let t352 = t307 * t325;
-    let t353 = t271 * t324;
-    let t354 = t308 * t325;
-    let t355 = t265 * t324;
-    let t356 = t306 * t325;
-    let t357 = t315 * c_q8 + t263 * s_q8;
-    let t358 = t318 * c_q8 + t268 * s_q8;
-    let t359 = t321 * c_q8 - t269 * s_q8;
-    let t360 = s_q2 * t55;
-    let t361 = t114 * s_q5 + c_q5 * t360;
-    let t362 = t114 * c_q5 - s_q5 * t360;
-    let t363 = p.l5 * t362;
-    let t364 = t131 * c_q6 - s_q6 * t362;
-    let t365 = t131 * s_q6 + c_q6 * t362;
-    let t366 = p.l6 * t365;
-    let t367 = s_q7 * t361 - c_q7 * t365;
-    let t368 = p.l7 * t367;
-    let t369 = c_q8 * t367 - s_q8 * t364;
-    let t370 = p.l4 * t129;
-    let t371 = t129 * c_q5;
-    let t372 = p.l5 * t371;
-    let t373 = t103 - t102;
-    let t374 = t129 * s_q5;
-    let t375 = c_q6 * t371 - t164 * s_q6;
-    let t376 = t179 * c_q6 + s_q6 * t373;
-    let t377 = p.l6 * t376;
-    let t378 = p.l6 * t375;
-    let t379 = t164 * c_q6 + s_q6 * t371;
-    let t380 = c_q6 * t373 - t179 * s_q6;
-    let t381 = c_q7 * t375 - s_q7 * t374;
-    let t382 = t197 * s_q7 - c_q7 * t376;
-    let t383 = p.l7 * t382;
-    let t384 = p.l7 * t381;
-    let t385 = c_q8 * t381 - s_q8 * t379;
-    let t386 = c_q8 * t382 - s_q8 * t380;
-    let t387 = p.l5 * t213;
-    let t388 = p.l5 * t215;
-    let t389 = t213 * s_q6;
-    let t390 = t215 * s_q6;
-    let t391 = t217 * s_q6;
-    let t392 = t213 * c_q6;
-    let t393 = p.l6 * t392;
-    let t394 = t215 * c_q6;
-    let t395 = p.l6 * t394;
-    let t396 = t217 * c_q6;
-    let t397 = c_q7 * t392 + t220 * s_q7;
-    let t398 = p.l7 * t397;
-    let t399 = c_q7 * t394 + t222 * s_q7;
-    let t400 = p.l7 * t399;
-    let t401 = c_q7 * t396 + t219 * s_q7;
-    let t402 = s_q8 * t391 - c_q8 * t401;
-    let t403 = s_q8 * t389 - c_q8 * t397;
-    let t404 = s_q8 * t390 - c_q8 * t399;
-    let t405 = p.l6 * t268;
-    let t406 = p.l6 * t269;
-    let t407 = t263 * c_q7;
-    let t408 = t268 * c_q7;
-    let t409 = t269 * c_q7;
-    let t410 = p.l7 * t408;
-    let t411 = p.l7 * t409;
-    let t412 = c_q8 * t407 - t277 * s_q8;
-    let t413 = c_q8 * t408 - t278 * s_q8;
-    let t414 = c_q8 * t409 + t279 * s_q8;
-    let t415 = p.l7 * t309;
-    let t416 = p.l7 * t311;
-    let t417 = p.l5 * t217;
-    let t418 = p.l6 * t396;
-    let t419 = p.l7 * t401;
-    let t420 = p.l6 * t263;
-    let t421 = p.l7 * t407;
-    let t422 = p.l7 * t313;
-    let t423 = t342 * t343 + (t345 * t347 + t348 * t349);
-    let t424 = t309 * t346 - t311 * t350 - t313 * t344;
-    let t425 = p.iyy8 * t424;
-    let t426 = p.ixx8 * t423;
-    let t427 = t314 * t357 + (t310 * t358 + t312 * t359);
-    let t428 = p.izz8 * t427;
-    let t429 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t430 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t431 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t432 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t433 = p.l4 * t432;
-    let t434 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t435 = t221 + t164 * t199 + (t221 + s_q5 * t432)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t436 = c_q5 * t429 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t437 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t438 = c_q5 * t432 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t439 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t429));
-    let t440 = p.l5 * t438;
-    let t441 = p.l5 * t439;
-    let t442 = c_q6 * t430 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t438));
-    let t443 = c_q6 * t431 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t439));
-    let t444 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t437));
-    let t445 = c_q6 * t437 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t446 = c_q6 * t438 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t430));
-    let t447 = t260 + t128 * t255 + (t260 + s_q6 * t431)
-        + (t222 * t254 - t261 + (c_q6 * t439 - t261));
-    let t448 = p.l6 * t446;
-    let t449 = p.l6 * t447;
-    let t450 = c_q7 * t445 - t304 - (t304 + t277 * t298)
-        - (t305 + t217 * t299 + (t305 + s_q7 * t434));
-    let t451 = c_q7 * t446 - t300 - (t300 + t278 * t298)
-        - (t301 + t213 * t299 + (t301 + s_q7 * t435));
-    let t452 = t302 - c_q7 * t447 - (t279 * t298 - t302)
-        - (t303 + t215 * t299 + (t303 + s_q7 * t436));
-    let t453 = p.l7 * t451;
-    let t454 = p.l7 * t452;
-    let t455 = t426 * t427 - t423 * t428
-        + p.iyy8
-            * (t310 * t346
-                + t309
-                    * (c_q8 * t442 - t351 - (t351 + t268 * t334)
-                        - (t352 + t318 * t335 + (t352 + s_q8 * t451)))
-                - (t312 * t350
-                    + t311
-                        * (c_q8 * t443 - t353 - (t353 + t269 * t334)
-                            + (t321 * t335 - t354 + (s_q8 * t452 - t354))))
-                - (t314 * t344
-                    + t313
-                        * (t263 * t334 - t355 + (c_q8 * t444 - t355)
-                            + (t356 + t315 * t335 + (t356 + s_q8 * t450)))));
-    let t456 = c_q8 * t450 - t340 - (t340 + t315 * t334)
-        + (t263 * t335 - t341 - (t341 + s_q8 * t444));
-    let t457 = c_q8 * t451 - t336 - (t336 + t318 * t334)
-        + (t337 + t268 * t335 + (t337 + s_q8 * t442));
-    let t458 = t338 + c_q8 * t452 - (t321 * t334 - t338)
-        - (t339 + t269 * t335 + (t339 + s_q8 * t443));
-    let t459 = p.m8
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
-            - t453 - t453 - p.l8 * t457);
-    let t460 = p.g * p.m8
-        + p.m8
-            * (t449
-                + (t441 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t441)
-                    + t449) - t454 - t454 - p.l8 * t458);
-    let t461 = p.l5 * t437;
-    let t462 = p.l6 * t445;
-    let t463 = p.l7 * t450;
-    let t464 = p.m8
-        * (t463
-            + (t462 + (t461 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t461) + t462)
-                + t463) + p.l8 * t456);
-    let t465 = tau9
-        + (t423 * t425 - t424 * t426
-            + p.izz8
-                * (t314 * t343
-                    + t357
-                        * (c_q7 * t434 - t316 - (t316 + t217 * t298)
-                            + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
-                    + (t310 * t345
-                        + t358
-                            * (c_q7 * t435 - t319 - (t319 + t213 * t298)
-                                + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
-                        + (t359
-                            * (c_q7 * t436 - t322 - (t322 + t215 * t298)
-                                + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
-                            - t312 * t349))));
-    let t466 = tau8
-        - (t424 * t428 - t425 * t427
-            + p.ixx8
-                * (t342 * t456 - t343 * t344
-                    + (t345 * t346 + t347 * t457 + (t349 * t350 - t348 * t458))));
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
+    let t58 = c_q1 * dq1;
+    let t59 = s_q1 * dq1;
+    let t60 = c_q1 * ddq1 - dq1 * t59;
+    let t61 = p.l1 * t60;
+    let t62 = dq1 * t58 + s_q1 * ddq1;
+    let t63 = p.l1 * t62;
+    let t64 = s_q2 * dq2;
+    let t65 = c_q2 * t58 - s_q1 * t64;
+    let t66 = c_q2 * t59 + c_q1 * t64;
+    let t67 = c_q2 * dq2;
+    let t68 = s_q2 * t58 + s_q1 * t67;
+    let t69 = c_q1 * t67 - s_q2 * t59;
+    let t70 = t3 * p.l2;
+    let t71 = t5 * p.l2;
+    let t72 = c_q2 * p.l2;
+    let t73 = t58 * t64;
+    let t74 = dq2 * t67 + s_q2 * ddq2;
+    let t75 = c_q2 * t60 - t73 - (t73 + s_q1 * t74);
+    let t76 = p.l2 * t75;
+    let t77 = t59 * t64;
+    let t78 = c_q2 * t62 - t77 + (c_q1 * t74 - t77);
+    let t79 = p.l2 * t78;
+    let t80 = c_q2 * ddq2 - dq2 * t64;
+    let t81 = p.l2 * t80;
+    let t82 = t58 * t67;
+    let t83 = t82 + s_q2 * t60 + (t82 + s_q1 * t80);
+    let t84 = t59 * t67;
+    let t85 = c_q1 * t80 - t84 - (t84 + s_q2 * t62);
+    let t86 = c_q3 * dq3;
+    let t87 = s_q3 * dq3;
+    let t88 = c_q1 * t86 - s_q3 * t59 + (c_q3 * t65 - t2 * t87);
+    let t89 = c_q3 * t66 + t4 * t87 + (s_q3 * t58 + s_q1 * t86);
+    let t90 = c_q3 * t67 - s_q2 * t87;
+    let t91 = c_q3 * t59 + c_q1 * t87 + (s_q3 * t65 + t2 * t86);
+    let t92 = c_q3 * t58 - s_q1 * t87 + (t4 * t86 - s_q3 * t66);
+    let t93 = s_q3 * t67 + s_q2 * t86;
+    let t94 = t3 * c_q3;
+    let t95 = p.l3 * t94;
+    let t96 = t8 * p.l3;
+    let t97 = t5 * c_q3;
+    let t98 = p.l3 * t97;
+    let t99 = t10 * p.l3;
+    let t100 = c_q2 * c_q3;
+    let t101 = p.l3 * t100;
+    let t102 = t12 * p.l3;
+    let t103 = c_q2 * s_q3;
+    let t104 = t3 * s_q3;
+    let t105 = t5 * s_q3;
+    let t106 = c_q3 * ddq3 - dq3 * t87;
+    let t107 = t59 * t86;
+    let t108 = t65 * t87;
+    let t109 = dq3 * t86 + s_q3 * ddq3;
+    let t110 = c_q1 * t106 - t107 - (t107 + s_q3 * t62)
+        + (c_q3 * t75 - t108 - (t108 + t2 * t109));
+    let t111 = p.l3 * t110;
+    let t112 = t66 * t87;
+    let t113 = t58 * t86;
+    let t114 = c_q3 * t78 - t112 + (t4 * t109 - t112)
+        + (t113 + s_q3 * t60 + (t113 + s_q1 * t106));
+    let t115 = p.l3 * t114;
+    let t116 = t67 * t87;
+    let t117 = c_q3 * t80 - t116 - (t116 + s_q2 * t109);
+    let t118 = p.l3 * t117;
+    let t119 = t67 * t86;
+    let t120 = t119 + s_q3 * t80 + (t119 + s_q2 * t106);
+    let t121 = t59 * t87;
+    let t122 = t65 * t86;
+    let t123 = c_q3 * t62 - t121 + (c_q1 * t109 - t121)
+        + (t122 + s_q3 * t75 + (t122 + t2 * t106));
+    let t124 = t58 * t87;
+    let t125 = t66 * t86;
+    let t126 = c_q3 * t60 - t124 - (t124 + s_q1 * t109)
+        + (t4 * t106 - t125 - (t125 + s_q3 * t78));
+    let t127 = c_q4 * dq4;
+    let t128 = s_q4 * dq4;
+    let t129 = s_q4 * t68 + t3 * t127 - (c_q4 * t88 - t9 * t128);
+    let t130 = c_q4 * t89 + t11 * t128 + (s_q4 * t69 + t5 * t127);
+    let t131 = c_q4 * t90 - t13 * t128 + (c_q2 * t127 - s_q4 * t64);
+    let t132 = s_q4 * t88 + t9 * t127 + (c_q4 * t68 - t3 * t128);
+    let t133 = t11 * t127 - s_q4 * t89 + (c_q4 * t69 - t5 * t128);
+    let t134 = c_q4 * t64 + c_q2 * t128 + (s_q4 * t90 + t13 * t127);
+    let t135 = t21 - t20;
+    let t136 = p.l4 * t135;
+    let t137 = t2 * s_q4 + c_q4 * t94;
+    let t138 = p.l4 * t137;
+    let t139 = t8 * c_q4;
+    let t140 = p.l4 * t139;
+    let t141 = t19 * p.l4;
+    let t142 = t16 - t17;
+    let t143 = p.l4 * t142;
+    let t144 = c_q4 * t97 + t4 * s_q4;
+    let t145 = p.l4 * t144;
+    let t146 = t10 * c_q4;
+    let t147 = p.l4 * t146;
+    let t148 = t23 * p.l4;
+    let t149 = c_q4 * t100 - s_q2 * s_q4;
+    let t150 = p.l4 * t149;
+    let t151 = t12 * c_q4;
+    let t152 = p.l4 * t151;
+    let t153 = t25 * p.l4;
+    let t154 = t2 * c_q4 - s_q4 * t94;
+    let t155 = t4 * c_q4 - s_q4 * t97;
+    let t156 = s_q2 * c_q4 + s_q4 * t100;
+    let t157 = t8 * s_q4;
+    let t158 = t10 * s_q4;
+    let t159 = t12 * s_q4;
+    let t160 = t68 * t127;
+    let t161 = c_q4 * ddq4 - dq4 * t128;
+    let t162 = t88 * t128;
+    let t163 = dq4 * t127 + s_q4 * ddq4;
+    let t164 = t160 + s_q4 * t83 + (t160 + t3 * t161)
+        - (c_q4 * t110 - t162 - (t162 + t9 * t163));
+    let t165 = p.l4 * t164;
+    let t166 = t89 * t128;
+    let t167 = t69 * t127;
+    let t168 = c_q4 * t114 - t166 + (t11 * t163 - t166)
+        + (t167 + s_q4 * t85 + (t167 + t5 * t161));
+    let t169 = p.l4 * t168;
+    let t170 = t90 * t128;
+    let t171 = t64 * t127;
+    let t172 = c_q4 * t117 - t170 - (t170 + t13 * t163)
+        + (c_q2 * t161 - t171 - (t171 + s_q4 * t74));
+    let t173 = p.l4 * t172;
+    let t174 = t88 * t127;
+    let t175 = t68 * t128;
+    let t176 = t174 + s_q4 * t110 + (t174 + t9 * t161)
+        + (c_q4 * t83 - t175 - (t175 + t3 * t163));
+    let t177 = t89 * t127;
+    let t178 = t69 * t128;
+    let t179 = t11 * t161 - t177 - (t177 + s_q4 * t114)
+        + (c_q4 * t85 - t178 - (t178 + t5 * t163));
+    let t180 = t64 * t128;
+    let t181 = t90 * t127;
+    let t182 = c_q4 * t74 - t180 + (c_q2 * t163 - t180)
+        + (t181 + s_q4 * t117 + (t181 + t13 * t161));
+    let t183 = s_q5 * dq5;
+    let t184 = c_q5 * dq5;
+    let t185 = c_q5 * t129 - t18 * t183 - (t8 * t184 - s_q5 * t91);
+    let t186 = c_q5 * t130 + t22 * t183 + (s_q5 * t92 + t10 * t184);
+    let t187 = c_q5 * t131 - t24 * t183 - (s_q5 * t93 + t12 * t184);
+    let t188 = s_q5 * t129 + t18 * t184 - (c_q5 * t91 + t8 * t183);
+    let t189 = c_q5 * t92 - t10 * t183 + (t22 * t184 - s_q5 * t130);
+    let t190 = c_q5 * t93 - t12 * t183 + (s_q5 * t131 + t24 * t184);
+    let t191 = t32 + c_q5 * t135;
+    let t192 = p.l5 * t191;
+    let t193 = c_q5 * t137 - s_q5 * t104;
+    let t194 = p.l5 * t193;
+    let t195 = t9 * s_q5 - c_q5 * t139;
+    let t196 = p.l5 * t195;
+    let t197 = t19 * c_q5;
+    let t198 = p.l5 * t197;
+    let t199 = t27 * p.l5;
+    let t200 = t28 + c_q5 * t142;
+    let t201 = p.l5 * t200;
+    let t202 = c_q5 * t144 - s_q5 * t105;
+    let t203 = p.l5 * t202;
+    let t204 = c_q5 * t146 + t11 * s_q5;
+    let t205 = p.l5 * t204;
+    let t206 = t23 * c_q5;
+    let t207 = p.l5 * t206;
+    let t208 = t31 * p.l5;
+    let t209 = c_q5 * t149 - s_q5 * t103;
+    let t210 = p.l5 * t209;
+    let t211 = c_q5 * t151 + t13 * s_q5;
+    let t212 = p.l5 * t211;
+    let t213 = t25 * c_q5;
+    let t214 = p.l5 * t213;
+    let t215 = t34 * p.l5;
+    let t216 = s_q5 * t135 - t30;
+    let t217 = t26 - s_q5 * t142;
+    let t218 = c_q5 * t103 + s_q5 * t149;
+    let t219 = s_q5 * t137 + c_q5 * t104;
+    let t220 = c_q5 * t105 + s_q5 * t144;
+    let t221 = t13 * c_q5 - s_q5 * t151;
+    let t222 = s_q5 * t139 + t9 * c_q5;
+    let t223 = t11 * c_q5 - s_q5 * t146;
+    let t224 = t25 * s_q5;
+    let t225 = t19 * s_q5;
+    let t226 = t23 * s_q5;
+    let t227 = t129 * t183;
+    let t228 = dq5 * t184 + s_q5 * ddq5;
+    let t229 = c_q5 * ddq5 - dq5 * t183;
+    let t230 = t91 * t184;
+    let t231 = c_q5 * t164 - t227 - (t227 + t18 * t228)
+        - (t8 * t229 - t230 - (t230 + s_q5 * t123));
+    let t232 = p.l5 * t231;
+    let t233 = t130 * t183;
+    let t234 = t92 * t184;
+    let t235 = c_q5 * t168 - t233 + (t22 * t228 - t233)
+        + (t234 + s_q5 * t126 + (t234 + t10 * t229));
+    let t236 = p.l5 * t235;
+    let t237 = t131 * t183;
+    let t238 = t93 * t184;
+    let t239 = c_q5 * t172 - t237 - (t237 + t24 * t228)
+        - (t238 + s_q5 * t120 + (t238 + t12 * t229));
+    let t240 = p.l5 * t239;
+    let t241 = t93 * t183;
+    let t242 = t131 * t184;
+    let t243 = c_q5 * t120 - t241 - (t241 + t12 * t228)
+        + (t242 + s_q5 * t172 + (t242 + t24 * t229));
+    let t244 = t129 * t184;
+    let t245 = t91 * t183;
+    let t246 = t244 + s_q5 * t164 + (t244 + t18 * t229)
+        - (c_q5 * t123 - t245 + (t8 * t228 - t245));
+    let t247 = t92 * t183;
+    let t248 = t130 * t184;
+    let t249 = c_q5 * t126 - t247 - (t247 + t10 * t228)
+        + (t22 * t229 - t248 - (t248 + s_q5 * t168));
+    let t250 = s_q6 * dq6;
+    let t251 = c_q6 * dq6;
+    let t252 = c_q6 * t185 - t29 * t250 + (s_q6 * t132 + t19 * t251);
+    let t253 = c_q6 * t186 + t33 * t250 + (s_q6 * t133 + t23 * t251);
+    let t254 = c_q6 * t187 - t35 * t250 + (t25 * t251 - s_q6 * t134);
+    let t255 = c_q6 * t132 - t19 * t250 - (s_q6 * t185 + t29 * t251);
+    let t256 = t33 * t251 - s_q6 * t186 + (c_q6 * t133 - t23 * t250);
+    let t257 = c_q6 * t134 + t25 * t250 + (s_q6 * t187 + t35 * t251);
+    let t258 = t40 + c_q6 * t191;
+    let t259 = p.l6 * t258;
+    let t260 = c_q6 * t193 + s_q6 * t154;
+    let t261 = p.l6 * t260;
+    let t262 = c_q6 * t195 + s_q6 * t157;
+    let t263 = p.l6 * t262;
+    let t264 = c_q6 * t197 + s_q6 * t142;
+    let t265 = p.l6 * t264;
+    let t266 = t27 * c_q6;
+    let t267 = p.l6 * t266;
+    let t268 = t39 * p.l6;
+    let t269 = c_q6 * t200 - t36;
+    let t270 = p.l6 * t269;
+    let t271 = c_q6 * t202 + s_q6 * t155;
+    let t272 = p.l6 * t271;
+    let t273 = c_q6 * t204 - s_q6 * t158;
+    let t274 = p.l6 * t273;
+    let t275 = c_q6 * t206 + t22 * s_q6;
+    let t276 = p.l6 * t275;
+    let t277 = t31 * c_q6;
+    let t278 = p.l6 * t277;
+    let t279 = t43 * p.l6;
+    let t280 = c_q6 * t209 - s_q6 * t156;
+    let t281 = p.l6 * t280;
+    let t282 = s_q6 * t159 - c_q6 * t211;
+    let t283 = p.l6 * t282;
+    let t284 = c_q6 * t213 - t24 * s_q6;
+    let t285 = p.l6 * t284;
+    let t286 = t34 * c_q6;
+    let t287 = p.l6 * t286;
+    let t288 = t45 * p.l6;
+    let t289 = t42 - s_q6 * t191;
+    let t290 = t38 + s_q6 * t200;
+    let t291 = c_q6 * t154 - s_q6 * t193;
+    let t292 = c_q6 * t155 - s_q6 * t202;
+    let t293 = c_q6 * t156 + s_q6 * t209;
+    let t294 = c_q6 * t157 - s_q6 * t195;
+    let t295 = s_q6 * t204 + c_q6 * t158;
+    let t296 = c_q6 * t159 + s_q6 * t211;
+    let t297 = c_q6 * t142 - s_q6 * t197;
+    let t298 = t22 * c_q6 - s_q6 * t206;
+    let t299 = t24 * c_q6 + s_q6 * t213;
+    let t300 = t27 * s_q6;
+    let t301 = t31 * s_q6;
+    let t302 = t34 * s_q6;
+    let t303 = t185 * t250;
+    let t304 = dq6 * t251 + s_q6 * ddq6;
+    let t305 = t132 * t251;
+    let t306 = c_q6 * ddq6 - dq6 * t250;
+    let t307 = c_q6 * t231 - t303 - (t303 + t29 * t304)
+        + (t305 + s_q6 * t176 + (t305 + t19 * t306));
+    let t308 = p.l6 * t307;
+    let t309 = t186 * t250;
+    let t310 = t133 * t251;
+    let t311 = c_q6 * t235 - t309 + (t33 * t304 - t309)
+        + (t310 + s_q6 * t179 + (t310 + t23 * t306));
+    let t312 = p.l6 * t311;
+    let t313 = t187 * t250;
+    let t314 = t134 * t251;
+    let t315 = c_q6 * t239 - t313 - (t313 + t35 * t304)
+        + (t25 * t306 - t314 - (t314 + s_q6 * t182));
+    let t316 = p.l6 * t315;
+    let t317 = t132 * t250;
+    let t318 = t185 * t251;
+    let t319 = c_q6 * t176 - t317 - (t317 + t19 * t304)
+        - (t318 + s_q6 * t231 + (t318 + t29 * t306));
+    let t320 = t186 * t251;
+    let t321 = t133 * t250;
+    let t322 = t33 * t306 - t320 - (t320 + s_q6 * t235)
+        + (c_q6 * t179 - t321 - (t321 + t23 * t304));
+    let t323 = t134 * t250;
+    let t324 = t187 * t251;
+    let t325 = c_q6 * t182 - t323 + (t25 * t304 - t323)
+        + (t324 + s_q6 * t239 + (t324 + t35 * t306));
+    let t326 = s_q7 * dq7;
+    let t327 = c_q7 * dq7;
+    let t328 = c_q7 * t252 - t37 * t326 - (s_q7 * t188 + t27 * t327);
+    let t329 = c_q7 * t253 + t41 * t326 + (s_q7 * t189 + t31 * t327);
+    let t330 = c_q7 * t254 - t44 * t326 - (s_q7 * t190 + t34 * t327);
+    let t331 = c_q7 * t188 - t27 * t326 + (s_q7 * t252 + t37 * t327);
+    let t332 = c_q7 * t189 - t31 * t326 + (t41 * t327 - s_q7 * t253);
+    let t333 = c_q7 * t190 - t34 * t326 + (s_q7 * t254 + t44 * t327);
+    let t334 = c_q7 * t258 - s_q7 * t216;
+    let t335 = p.l7 * t334;
+    let t336 = c_q7 * t260 - s_q7 * t219;
+    let t337 = p.l7 * t336;
+    let t338 = c_q7 * t262 + s_q7 * t222;
+    let t339 = p.l7 * t338;
+    let t340 = c_q7 * t264 - s_q7 * t225;
+    let t341 = p.l7 * t340;
+    let t342 = c_q7 * t266 + t29 * s_q7;
+    let t343 = p.l7 * t342;
+    let t344 = t39 * c_q7;
+    let t345 = p.l7 * t344;
+    let t346 = t46 * p.l7;
+    let t347 = c_q7 * t269 + s_q7 * t217;
+    let t348 = p.l7 * t347;
+    let t349 = c_q7 * t271 - s_q7 * t220;
+    let t350 = p.l7 * t349;
+    let t351 = c_q7 * t273 + s_q7 * t223;
+    let t352 = p.l7 * t351;
+    let t353 = c_q7 * t275 - s_q7 * t226;
+    let t354 = p.l7 * t353;
+    let t355 = c_q7 * t277 + t33 * s_q7;
+    let t356 = p.l7 * t355;
+    let t357 = t43 * c_q7;
+    let t358 = p.l7 * t357;
+    let t359 = t48 * p.l7;
+    let t360 = c_q7 * t280 - s_q7 * t218;
+    let t361 = p.l7 * t360;
+    let t362 = c_q7 * t282 - s_q7 * t221;
+    let t363 = p.l7 * t362;
+    let t364 = c_q7 * t284 - s_q7 * t224;
+    let t365 = p.l7 * t364;
+    let t366 = c_q7 * t286 + t35 * s_q7;
+    let t367 = p.l7 * t366;
+    let t368 = t45 * c_q7;
+    let t369 = p.l7 * t368;
+    let t370 = t50 * p.l7;
+    let t371 = t252 * t326;
+    let t372 = dq7 * t327 + s_q7 * ddq7;
+    let t373 = t188 * t327;
+    let t374 = c_q7 * ddq7 - dq7 * t326;
+    let t375 = c_q7 * t307 - t371 - (t371 + t37 * t372)
+        - (t373 + s_q7 * t246 + (t373 + t27 * t374));
+    let t376 = p.l7 * t375;
+    let t377 = t253 * t326;
+    let t378 = t189 * t327;
+    let t379 = c_q7 * t311 - t377 + (t41 * t372 - t377)
+        + (t378 + s_q7 * t249 + (t378 + t31 * t374));
+    let t380 = p.l7 * t379;
+    let t381 = t254 * t326;
+    let t382 = t190 * t327;
+    let t383 = c_q7 * t315 - t381 - (t381 + t44 * t372)
+        - (t382 + s_q7 * t243 + (t382 + t34 * t374));
+    let t384 = p.l7 * t383;
+    let t385 = t190 * t326;
+    let t386 = t254 * t327;
+    let t387 = t188 * t326;
+    let t388 = t252 * t327;
+    let t389 = t189 * t326;
+    let t390 = t253 * t327;
+    let t391 = s_q8 * dq8;
+    let t392 = c_q8 * dq8;
+    let t393 = c_q8 * t328 - t47 * t391 + (s_q8 * t255 + t39 * t392);
+    let t394 = c_q8 * t329 + t49 * t391 + (s_q8 * t256 + t43 * t392);
+    let t395 = c_q8 * t330 - t51 * t391 + (t45 * t392 - s_q8 * t257);
+    let t396 = c_q8 * t255 - t39 * t391 - (s_q8 * t328 + t47 * t392);
+    let t397 = t49 * t392 - s_q8 * t329 + (c_q8 * t256 - t43 * t391);
+    let t398 = c_q8 * t257 + t45 * t391 + (s_q8 * t330 + t51 * t392);
+    let t399 = t57 * t395 + (t53 * t393 + t55 * t394);
+    let t400 = t46 * t396 - t48 * t397 - t50 * t398;
+    let t401 = t56 * t333 + (t52 * t331 + t54 * t332);
+    let t402 = c_q8 * t334 + s_q8 * t289;
+    let t403 = c_q8 * t336 + s_q8 * t291;
+    let t404 = c_q8 * t338 + s_q8 * t294;
+    let t405 = c_q8 * t340 + s_q8 * t297;
+    let t406 = s_q8 * t300 - c_q8 * t342;
+    let t407 = c_q8 * t344 - t37 * s_q8;
+    let t408 = c_q8 * t347 - s_q8 * t290;
+    let t409 = c_q8 * t349 + s_q8 * t292;
+    let t410 = c_q8 * t351 - s_q8 * t295;
+    let t411 = c_q8 * t353 + s_q8 * t298;
+    let t412 = c_q8 * t355 - s_q8 * t301;
+    let t413 = c_q8 * t357 + t41 * s_q8;
+    let t414 = c_q8 * t360 - s_q8 * t293;
+    let t415 = c_q8 * t362 + s_q8 * t296;
+    let t416 = c_q8 * t364 - s_q8 * t299;
+    let t417 = s_q8 * t302 - c_q8 * t366;
+    let t418 = c_q8 * t368 - t44 * s_q8;
+    let t419 = t328 * t391;
+    let t420 = dq8 * t392 + s_q8 * ddq8;
+    let t421 = t255 * t392;
+    let t422 = c_q8 * ddq8 - dq8 * t391;
+    let t423 = c_q8 * t375 - t419 - (t419 + t47 * t420)
+        + (t421 + s_q8 * t319 + (t421 + t39 * t422));
+    let t424 = t329 * t391;
+    let t425 = t256 * t392;
+    let t426 = c_q8 * t379 - t424 + (t49 * t420 - t424)
+        + (t425 + s_q8 * t322 + (t425 + t43 * t422));
+    let t427 = t330 * t391;
+    let t428 = t257 * t392;
+    let t429 = c_q8 * t383 - t427 - (t427 + t51 * t420)
+        + (t45 * t422 - t428 - (t428 + s_q8 * t325));
+    let t430 = t255 * t391;
+    let t431 = t328 * t392;
+    let t432 = t329 * t392;
+    let t433 = t256 * t391;
+    let t434 = t257 * t391;
+    let t435 = t330 * t392;
+    let t436 = p.m8
+        * (t111 + (t76 + (t61 + t61 + t76) + t111) - t165 - t165 - t232 - t232 - t308
+            - t308 - t376 - t376 - p.l8 * t423);
+    let t437 = p.m8
+        * (t384
+            + (t316 + (t240 + (t173 + (t118 + (t81 + t81 + t118) + t173) + t240) + t316)
+                + t384) + p.l8 * t429);
+    let t438 = t399 * p.ixx8;
+    let t439 = t400 * p.iyy8;
+    let t440 = t401 * p.izz8;
+    let t441 = (t331 * t396
+        + t46
+            * (c_q8 * t319 - t430 - (t430 + t39 * t420)
+                - (t431 + s_q8 * t375 + (t431 + t47 * t422)))
+        - (t332 * t397
+            + t48
+                * (t49 * t422 - t432 - (t432 + s_q8 * t379)
+                    + (c_q8 * t322 - t433 - (t433 + t43 * t420))))
+        - (t333 * t398
+            + t50
+                * (c_q8 * t325 - t434 + (t45 * t420 - t434)
+                    + (t435 + s_q8 * t383 + (t435 + t51 * t422))))) * p.iyy8
+        + (t401 * t438 - t399 * t440);
+    let t442 = p.m8
+        * (t380
+            + (t312
+                + (t236
+                    + (t169 + (t115 + (t79 + (t63 + t63 + t79) + t115) + t169) + t236)
+                    + t312) + t380) + p.l8 * t426) + p.g * p.m8;
+    let t443 = tau9
+        + ((t333 * t395
+            + t56
+                * (c_q7 * t243 - t385 - (t385 + t34 * t372)
+                    + (t386 + s_q7 * t315 + (t386 + t44 * t374)))
+            + (t331 * t393
+                + t52
+                    * (c_q7 * t246 - t387 - (t387 + t27 * t372)
+                        + (t388 + s_q7 * t307 + (t388 + t37 * t374)))
+                + (t54
+                    * (c_q7 * t249 - t389 - (t389 + t31 * t372)
+                        + (t41 * t374 - t390 - (t390 + s_q7 * t311))) - t332 * t394)))
+            * p.izz8 + (t399 * t439 - t400 * t438));
+    let t444 = tau8
+        - ((t57 * t429 - t395 * t398
+            + (t393 * t396 + t53 * t423 + (t394 * t397 + t55 * t426))) * p.ixx8
+            + (t400 * t440 - t401 * t439));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t326 * t347 - t329 * t348) * t466
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t459
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t460)
-                    - (t309 * (t245 * c_q8 - t282 * s_q8)
-                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t455
-                    - ((t188 * c_q7 + t227 * s_q7) * t358
-                        + (t190 * c_q7 + t234 * s_q7) * t359) * t465,
-                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
-                    + ((t285
-                        + (t230
-                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                + t230) + t285) + p.l8 * t327) * t459
-                        - (t366
-                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
-                                + t366) - t368 - t368 - p.l8 * t369) * t460
-                        - (t293
-                            + (t239
-                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                    + t239) + t293) + p.l8 * t331) * t464)
-                    - (t309 * (t248 * c_q8 - t284 * s_q8)
-                        - t311 * (c_q8 * t364 + s_q8 * t367)
-                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t455
-                    - ((t191 * c_q7 + t238 * s_q7) * t357
-                        + ((t192 * c_q7 + t229 * s_q7) * t358
-                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t465,
-                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
-                    - ((t295
-                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + t295) + p.l8 * t332) * t464
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - p.l8 * t328) * t459
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - p.l8 * t330) * t460))
-                    - (t309 * (t250 * c_q8 - t286 * s_q8)
-                        - t311 * (t290 * s_q8 - t251 * c_q8)
-                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t455
-                    - ((t193 * c_q7 + t240 * s_q7) * t357
-                        + ((t231 * s_q7 - t194 * c_q7) * t358
-                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t465,
-                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
-                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t455
-                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
-                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
-                            + p.l8 * t385) * t459
-                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
-                                - p.l8 * t386) * t460
-                            - (t297
-                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                + p.l8 * t333) * t464))
-                    - ((t196 * c_q7 + t242 * s_q7) * t357
-                        + (t358 * (c_q7 * t374 + s_q7 * t375)
-                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t465,
-                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
-                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
-                        * t464
-                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
-                            * t459
-                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
-                                * t460))
-                    - (t309 * (c_q8 * t389 + s_q8 * t397)
-                        + t311 * (c_q8 * t390 + s_q8 * t399)
-                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t455
-                    - (t357 * (t219 * c_q7 - s_q7 * t396)
-                        + (t358 * (t220 * c_q7 - s_q7 * t392)
-                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t465,
-                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
-                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t455
-                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
-                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t459
-                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t460
-                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t464))
-                    - (t357 * (t263 * s_q7)
-                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t465,
-                (t422 + t422 + p.l8 * (t313 * c_q8)) * t464
-                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t459
-                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t460)
-                    - (t309 * (t309 * s_q8) + t311 * (t311 * s_q8)
-                        + t313 * (t313 * s_q8)) * t455
-                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t465,
-                t466 + (p.l8 * t347 * t459 - p.l8 * t348 * t460 - p.l8 * t342 * t464),
+                (t53 * t402 + t55 * t408) * t444
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t136 - t136 - t192 - t192
+                        - t259 - t259 - t335 - t335 - p.l8 * t402) * t436
+                        + (t348
+                            + (t270
+                                + (t201
+                                    + (t143 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t143) + t201)
+                                    + t270) + t348) + p.l8 * t408) * t442)
+                    - (t46 * (c_q8 * t289 - s_q8 * t334)
+                        + t48 * (s_q8 * t347 + c_q8 * t290)) * t441
+                    - (t52 * (c_q7 * t216 + s_q7 * t258)
+                        + t54 * (c_q7 * t217 - s_q7 * t269)) * t443,
+                (t57 * t414 + (t53 * t403 + t55 * t409)) * t444
+                    + ((t337
+                        + (t261
+                            + (t194 + (t138 + (t95 + (t70 + t70 + t95) + t138) + t194)
+                                + t261) + t337) + p.l8 * t403) * t436
+                        - (t350
+                            + (t272
+                                + (t203 + (t145 + (t98 + (t71 + t71 + t98) + t145) + t203)
+                                    + t272) + t350) + p.l8 * t409) * t442
+                        - (t361
+                            + (t281
+                                + (t210 + (t150 + (t101 + (t72 + t72 + t101) + t150) + t210)
+                                    + t281) + t361) + p.l8 * t414) * t437)
+                    - (t46 * (c_q8 * t291 - s_q8 * t336)
+                        - t48 * (c_q8 * t292 - s_q8 * t349)
+                        - t50 * (c_q8 * t293 + s_q8 * t360)) * t441
+                    - (t56 * (c_q7 * t218 + s_q7 * t280)
+                        + (t52 * (c_q7 * t219 + s_q7 * t260)
+                            - t54 * (c_q7 * t220 + s_q7 * t271))) * t443,
+                (t57 * t415 + (t53 * t404 + t55 * t410)) * t444
+                    - ((t363
+                        + (t283 + (t283 - (t212 + (t152 + (t102 + t102 + t152) + t212)))
+                            + t363) + p.l8 * t415) * t437
+                        + ((t140 + (t96 + t96 + t140) - t196 - t196 - t263 - t263 - t339
+                            - t339 - p.l8 * t404) * t436
+                            + (t352
+                                + (t274 + (t205 + (t147 + (t99 + t99 + t147) + t205) + t274)
+                                    + t352) + p.l8 * t410) * t442))
+                    - (t46 * (c_q8 * t294 - s_q8 * t338)
+                        + t48 * (s_q8 * t351 + c_q8 * t295)
+                        - t50 * (s_q8 * t362 - c_q8 * t296)) * t441
+                    - (t56 * (c_q7 * t221 + s_q7 * t282)
+                        + (t52 * (s_q7 * t262 - c_q7 * t222)
+                            + t54 * (c_q7 * t223 - s_q7 * t273))) * t443,
+                (t57 * t416 + (t53 * t405 + t55 * t411)) * t444
+                    + ((t341 + (t265 + (t198 + (t141 + t141 + t198) + t265) + t341)
+                        + p.l8 * t405) * t436
+                        - (t354 + (t276 + (t207 + (t148 + t148 + t207) + t276) + t354)
+                            + p.l8 * t411) * t442
+                        - (t365 + (t285 + (t214 + (t153 + t153 + t214) + t285) + t365)
+                            + p.l8 * t416) * t437)
+                    - (t46 * (c_q8 * t297 - s_q8 * t340)
+                        - t48 * (c_q8 * t298 - s_q8 * t353)
+                        - t50 * (c_q8 * t299 + s_q8 * t364)) * t441
+                    - (t56 * (c_q7 * t224 + s_q7 * t284)
+                        + (t52 * (c_q7 * t225 + s_q7 * t264)
+                            - t54 * (c_q7 * t226 + s_q7 * t275))) * t443,
+                (t57 * t417 + (t53 * t406 + t55 * t412)) * t444
+                    - ((p.l8 * t417 - (t367 + (t287 + (t215 + t215 + t287) + t367)))
+                        * t437
+                        + ((t343 + (t267 + (t199 + t199 + t267) + t343) - p.l8 * t406)
+                            * t436
+                            + (t356 + (t278 + (t208 + t208 + t278) + t356) + p.l8 * t412)
+                                * t442))
+                    - (t46 * (c_q8 * t300 + s_q8 * t342)
+                        + t48 * (s_q8 * t355 + c_q8 * t301)
+                        + t50 * (c_q8 * t302 + s_q8 * t366)) * t441
+                    - (t56 * (t35 * c_q7 - s_q7 * t286)
+                        + (t52 * (t29 * c_q7 - s_q7 * t266)
+                            + t54 * (t33 * c_q7 - s_q7 * t277))) * t443,
+                (t46 * (t37 * c_q8 + s_q8 * t344) + t48 * (t41 * c_q8 - s_q8 * t357)
+                    + t50 * (t44 * c_q8 + s_q8 * t368)) * t441
+                    + ((t57 * t418 + (t53 * t407 + t55 * t413)) * t444
+                        + ((t345 + (t268 + t268 + t345) + p.l8 * t407) * t436
+                            - (t358 + (t279 + t279 + t358) + p.l8 * t413) * t442
+                            - (t369 + (t288 + t288 + t369) + p.l8 * t418) * t437))
+                    - (t56 * (t45 * s_q7) + (t52 * (t39 * s_q7) - t54 * (t43 * s_q7)))
+                        * t443,
+                (t370 + t370 + p.l8 * (t50 * c_q8)) * t437
+                    - ((t346 + t346 + p.l8 * (t46 * c_q8)) * t436
+                        + (t359 + t359 + p.l8 * (t48 * c_q8)) * t442)
+                    - (t46 * (t46 * s_q8) + t48 * (t48 * s_q8) + t50 * (t50 * s_q8))
+                        * t441 - (t51 * t56 + (t47 * t52 + t49 * t54)) * t443,
+                t444 + (t53 * p.l8 * t436 - t55 * p.l8 * t442 - t57 * p.l8 * t437),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -8667,7 +8507,7 @@ pub fn contribution_link8<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link9` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 1002 additions, 1217 multiplications, 0 divisions, 9 sin_cos calls (2228 operations). Built from the structured form.
+/// Cost: 990 additions, 1203 multiplications, 0 divisions, 9 sin_cos calls (2202 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link9<T: crate::Real>(
     p: &Params<T>,
@@ -8682,766 +8522,752 @@ pub fn contribution_link9<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, tau9, tau10, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = t188 * c_q7 + t227 * s_q7;
-    let t299 = t190 * c_q7 + t234 * s_q7;
-    let t300 = t191 * c_q7 + t238 * s_q7;
-    let t301 = t192 * c_q7 + t229 * s_q7;
-    let t302 = t193 * c_q7 + t240 * s_q7;
-    let t303 = t231 * s_q7 - t194 * c_q7;
-    let t304 = t195 * c_q7 + t236 * s_q7;
-    let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
-    let t307 = c_q7 * ddq7 - dq7 * t280;
-    let t308 = t266 * t280;
-    let t309 = t214 * t281;
-    let t310 = t270 * t280;
-    let t311 = t216 * t281;
-    let t312 = t264 * t280;
-    let t313 = t218 * t281;
-    let t314 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t315 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t316 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t317 = t213 * c_q7 + t278 * s_q7;
-    let t318 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t319 = t215 * c_q7 + t279 * s_q7;
-    let t320 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t321 = t217 * c_q7 + t277 * s_q7;
-    let t322 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t323 = t277 * c_q7 - t217 * s_q7;
-    let t324 = t218 * t280;
-    let t325 = t264 * t281;
-    let t326 = t278 * c_q7 - t213 * s_q7;
-    let t327 = t214 * t280;
-    let t328 = t266 * t281;
-    let t329 = t279 * c_q7 - t215 * s_q7;
-    let t330 = t216 * t280;
-    let t331 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
-    let t334 = t282 * c_q8 + t245 * s_q8;
-    let t335 = p.l8 * t334;
-    let t336 = t284 * c_q8 + t248 * s_q8;
-    let t337 = p.l8 * t336;
-    let t338 = t286 * c_q8 + t250 * s_q8;
-    let t339 = p.l8 * t338;
-    let t340 = t288 * c_q8 + t247 * s_q8;
-    let t341 = p.l8 * t340;
-    let t342 = t290 * c_q8 + t251 * s_q8;
-    let t343 = p.l8 * t342;
-    let t344 = t292 * c_q8 - t249 * s_q8;
-    let t345 = p.l8 * t344;
-    let t346 = t294 * c_q8 + t252 * s_q8;
-    let t347 = p.l8 * t346;
-    let t348 = t296 * c_q8 - t253 * s_q8;
-    let t349 = p.l8 * t348;
-    let t350 = dq8 * t333 + s_q8 * ddq8;
-    let t351 = c_q8 * ddq8 - dq8 * t332;
-    let t352 = t315 * t332;
-    let t353 = t267 * t333;
-    let t354 = t316 * t332;
-    let t355 = t271 * t333;
-    let t356 = t314 * t332;
-    let t357 = t265 * t333;
-    let t358 = t263 * c_q8 - t323 * s_q8;
-    let t359 = t314 * c_q8 - t323 * t332 + (t263 * t333 - t265 * s_q8);
-    let t360 = t263 * t332 + t265 * c_q8 + (t323 * t333 + t314 * s_q8);
-    let t361 = t315 * c_q8 - t326 * t332 + (t268 * t333 + t267 * s_q8);
-    let t362 = t267 * c_q8 - t268 * t332 - (t326 * t333 + t315 * s_q8);
-    let t363 = t268 * c_q8 - t326 * s_q8;
-    let t364 = t269 * c_q8 + t329 * s_q8;
-    let t365 = t316 * c_q8 + t329 * t332 + (t269 * t333 + t271 * s_q8);
-    let t366 = t271 * c_q8 - t269 * t332 + (t329 * t333 - t316 * s_q8);
-    let t367 = t267 * t332;
-    let t368 = t315 * t333;
-    let t369 = t271 * t332;
-    let t370 = t316 * t333;
-    let t371 = t265 * t332;
-    let t372 = t314 * t333;
-    let t373 = t323 * c_q8 + t263 * s_q8;
-    let t374 = t326 * c_q8 + t268 * s_q8;
-    let t375 = t329 * c_q8 - t269 * s_q8;
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t376 = s_q9 * dq9;
-    let t377 = c_q9 * dq9;
-    let t378 = t334 * c_q9 - t298 * s_q9;
-    let t379 = t336 * c_q9 - t301 * s_q9;
-    let t380 = t338 * c_q9 - t303 * s_q9;
-    let t381 = t340 * c_q9 - t299 * s_q9;
-    let t382 = t342 * c_q9 - t304 * s_q9;
-    let t383 = t344 * c_q9 - t300 * s_q9;
-    let t384 = t346 * c_q9 - t302 * s_q9;
-    let t385 = t348 * c_q9 - t305 * s_q9;
-    let t386 = dq9 * t377 + s_q9 * ddq9;
-    let t387 = c_q9 * ddq9 - dq9 * t376;
-    let t388 = t361 * t376;
-    let t389 = t318 * t377;
-    let t390 = t365 * t376;
-    let t391 = t320 * t377;
-    let t392 = t359 * t376;
-    let t393 = t322 * t377;
-    let t394 = t359 * c_q9 - t373 * t376 - (t321 * t377 + t322 * s_q9);
-    let t395 = t361 * c_q9 - t374 * t376 - (t317 * t377 + t318 * s_q9);
-    let t396 = t365 * c_q9 + t375 * t376 + (t319 * t377 + t320 * s_q9);
-    let t397 = t317 * c_q9 + t374 * s_q9;
-    let t398 = t318 * c_q9 - t317 * t376 + (t374 * t377 + t361 * s_q9);
-    let t399 = t319 * c_q9 + t375 * s_q9;
-    let t400 = t320 * c_q9 - t319 * t376 + (t375 * t377 - t365 * s_q9);
-    let t401 = t321 * c_q9 + t373 * s_q9;
-    let t402 = t322 * c_q9 - t321 * t376 + (t373 * t377 + t359 * s_q9);
-    let t403 = t373 * c_q9 - t321 * s_q9;
-    let t404 = t322 * t376;
-    let t405 = t359 * t377;
-    let t406 = t374 * c_q9 - t317 * s_q9;
-    let t407 = t318 * t376;
-    let t408 = t361 * t377;
-    let t409 = t375 * c_q9 - t319 * s_q9;
-    let t410 = t320 * t376;
-    let t411 = t365 * t377;
-    let t412 = s_q2 * t55;
-    let t413 = t114 * s_q5 + c_q5 * t412;
-    let t414 = t114 * c_q5 - s_q5 * t412;
-    let t415 = p.l5 * t414;
-    let t416 = t131 * c_q6 - s_q6 * t414;
-    let t417 = t131 * s_q6 + c_q6 * t414;
-    let t418 = p.l6 * t417;
-    let t419 = c_q7 * t413 + s_q7 * t417;
-    let t420 = s_q7 * t413 - c_q7 * t417;
-    let t421 = p.l7 * t420;
-    let t422 = c_q8 * t420 - s_q8 * t416;
-    let t423 = p.l8 * t422;
-    let t424 = c_q9 * t422 + s_q9 * t419;
-    let t425 = p.l4 * t129;
-    let t426 = t129 * c_q5;
-    let t427 = p.l5 * t426;
-    let t428 = t103 - t102;
-    let t429 = t129 * s_q5;
-    let t430 = c_q6 * t426 - t164 * s_q6;
-    let t431 = t179 * c_q6 + s_q6 * t428;
-    let t432 = p.l6 * t431;
-    let t433 = p.l6 * t430;
-    let t434 = t164 * c_q6 + s_q6 * t426;
-    let t435 = c_q6 * t428 - t179 * s_q6;
-    let t436 = c_q7 * t429 + s_q7 * t430;
-    let t437 = t197 * c_q7 + s_q7 * t431;
-    let t438 = c_q7 * t430 - s_q7 * t429;
-    let t439 = t197 * s_q7 - c_q7 * t431;
-    let t440 = p.l7 * t439;
-    let t441 = p.l7 * t438;
-    let t442 = c_q8 * t438 - s_q8 * t434;
-    let t443 = c_q8 * t439 - s_q8 * t435;
-    let t444 = p.l8 * t443;
-    let t445 = p.l8 * t442;
-    let t446 = c_q9 * t442 - s_q9 * t436;
-    let t447 = c_q9 * t443 + s_q9 * t437;
-    let t448 = p.l5 * t213;
-    let t449 = p.l5 * t215;
-    let t450 = t213 * s_q6;
-    let t451 = t215 * s_q6;
-    let t452 = t217 * s_q6;
-    let t453 = t213 * c_q6;
-    let t454 = p.l6 * t453;
-    let t455 = t215 * c_q6;
-    let t456 = p.l6 * t455;
-    let t457 = t217 * c_q6;
-    let t458 = t219 * c_q7 - s_q7 * t457;
-    let t459 = t220 * c_q7 - s_q7 * t453;
-    let t460 = t222 * c_q7 - s_q7 * t455;
-    let t461 = c_q7 * t453 + t220 * s_q7;
-    let t462 = p.l7 * t461;
-    let t463 = c_q7 * t455 + t222 * s_q7;
-    let t464 = p.l7 * t463;
-    let t465 = c_q7 * t457 + t219 * s_q7;
-    let t466 = s_q8 * t452 - c_q8 * t465;
-    let t467 = s_q8 * t450 - c_q8 * t461;
-    let t468 = s_q8 * t451 - c_q8 * t463;
-    let t469 = p.l8 * t467;
-    let t470 = p.l8 * t468;
-    let t471 = c_q9 * t466 - s_q9 * t458;
-    let t472 = c_q9 * t467 - s_q9 * t459;
-    let t473 = c_q9 * t468 - s_q9 * t460;
-    let t474 = p.l6 * t268;
-    let t475 = p.l6 * t269;
-    let t476 = t263 * c_q7;
-    let t477 = t268 * c_q7;
-    let t478 = t269 * c_q7;
-    let t479 = p.l7 * t477;
-    let t480 = p.l7 * t478;
-    let t481 = t263 * s_q7;
-    let t482 = t268 * s_q7;
-    let t483 = t269 * s_q7;
-    let t484 = c_q8 * t476 - t277 * s_q8;
-    let t485 = c_q8 * t477 - t278 * s_q8;
-    let t486 = c_q8 * t478 + t279 * s_q8;
-    let t487 = p.l8 * t485;
-    let t488 = p.l8 * t486;
-    let t489 = c_q9 * t484 - s_q9 * t481;
-    let t490 = c_q9 * t485 - s_q9 * t482;
-    let t491 = s_q9 * t483 - c_q9 * t486;
-    let t492 = p.l7 * t317;
-    let t493 = p.l7 * t319;
-    let t494 = t317 * c_q8;
-    let t495 = p.l8 * t494;
-    let t496 = t319 * c_q8;
-    let t497 = p.l8 * t496;
-    let t498 = t321 * c_q8;
-    let t499 = c_q9 * t494 + t326 * s_q9;
-    let t500 = c_q9 * t496 + t329 * s_q9;
-    let t501 = c_q9 * t498 + t323 * s_q9;
-    let t502 = p.l8 * t363;
-    let t503 = p.l8 * t364;
-    let t504 = t358 * c_q9;
-    let t505 = t363 * c_q9;
-    let t506 = t364 * c_q9;
-    let t507 = p.l5 * t217;
-    let t508 = p.l6 * t457;
-    let t509 = p.l7 * t465;
-    let t510 = p.l8 * t466;
-    let t511 = p.l6 * t263;
-    let t512 = p.l7 * t476;
-    let t513 = p.l8 * t484;
-    let t514 = p.l7 * t321;
-    let t515 = p.l8 * t498;
-    let t516 = p.l8 * t358;
-    let t517 = t358 * t394 + (t363 * t395 + t364 * t396);
-    let t518 = t362 * t397 - t366 * t399 - t360 * t401;
-    let t519 = p.iyy9 * t518;
-    let t520 = p.ixx9 * t517;
-    let t521 = t402 * t403 + (t398 * t406 + t400 * t409);
-    let t522 = p.izz9 * t521;
-    let t523 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t524 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t525 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t526 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t527 = p.l4 * t526;
-    let t528 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t529 = t221 + t164 * t199 + (t221 + s_q5 * t526)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t530 = c_q5 * t523 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t531 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t532 = c_q5 * t526 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t533 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t523));
-    let t534 = p.l5 * t532;
-    let t535 = p.l5 * t533;
-    let t536 = c_q6 * t524 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t532));
-    let t537 = c_q6 * t525 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t533));
-    let t538 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t531));
-    let t539 = c_q6 * t531 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t540 = c_q6 * t532 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t524));
-    let t541 = t260 + t128 * t255 + (t260 + s_q6 * t525)
-        + (t222 * t254 - t261 + (c_q6 * t533 - t261));
-    let t542 = p.l6 * t540;
-    let t543 = p.l6 * t541;
-    let t544 = c_q7 * t528 - t324 - (t324 + t217 * t306)
-        + (t325 + t277 * t307 + (t325 + s_q7 * t539));
-    let t545 = c_q7 * t529 - t327 - (t327 + t213 * t306)
-        + (t328 + t278 * t307 + (t328 + s_q7 * t540));
-    let t546 = c_q7 * t530 - t330 - (t330 + t215 * t306)
-        + (t279 * t307 - t331 - (t331 + s_q7 * t541));
-    let t547 = c_q7 * t539 - t312 - (t312 + t277 * t306)
-        - (t313 + t217 * t307 + (t313 + s_q7 * t528));
-    let t548 = c_q7 * t540 - t308 - (t308 + t278 * t306)
-        - (t309 + t213 * t307 + (t309 + s_q7 * t529));
-    let t549 = t310 - c_q7 * t541 - (t279 * t306 - t310)
-        - (t311 + t215 * t307 + (t311 + s_q7 * t530));
-    let t550 = p.l7 * t548;
-    let t551 = p.l7 * t549;
-    let t552 = c_q8 * t547 - t356 - (t356 + t323 * t350)
-        + (t263 * t351 - t357 - (t357 + s_q8 * t538));
-    let t553 = c_q8 * t548 - t352 - (t352 + t326 * t350)
-        + (t353 + t268 * t351 + (t353 + s_q8 * t536));
-    let t554 = t354 + c_q8 * t549 - (t329 * t350 - t354)
-        - (t355 + t269 * t351 + (t355 + s_q8 * t537));
-    let t555 = p.l8 * t553;
-    let t556 = p.l8 * t554;
-    let t557 = t520 * t521 - t517 * t522
-        + p.iyy9
-            * (t362 * t398
-                + t397
-                    * (c_q8 * t536 - t367 - (t367 + t268 * t350)
-                        - (t368 + t326 * t351 + (t368 + s_q8 * t548)))
-                - (t366 * t400
-                    + t399
-                        * (c_q8 * t537 - t369 - (t369 + t269 * t350)
-                            + (t329 * t351 - t370 + (s_q8 * t549 - t370))))
-                - (t360 * t402
-                    + t401
-                        * (t263 * t350 - t371 + (c_q8 * t538 - t371)
-                            + (t372 + t323 * t351 + (t372 + s_q8 * t547)))));
-    let t558 = c_q9 * t552 - t392 - (t392 + t373 * t386)
-        - (t393 + t321 * t387 + (t393 + s_q9 * t544));
-    let t559 = c_q9 * t553 - t388 - (t388 + t374 * t386)
-        - (t389 + t317 * t387 + (t389 + s_q9 * t545));
-    let t560 = t390 + c_q9 * t554 - (t375 * t386 - t390)
-        - (t391 + t319 * t387 + (t391 + s_q9 * t546));
-    let t561 = p.m9
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t527 - t527 - t534 - t534 - t542 - t542
-            - t550 - t550 - t555 - t555 - p.l9 * t559);
-    let t562 = p.g * p.m9
-        + p.m9
-            * (t543
-                + (t535 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t535)
-                    + t543) - t551 - t551 - t556 - t556 - p.l9 * t560);
-    let t563 = p.l5 * t531;
-    let t564 = p.l6 * t539;
-    let t565 = p.l7 * t547;
-    let t566 = p.l8 * t552;
-    let t567 = p.m9
-        * (t566
-            + (t565
-                + (t564
-                    + (t563 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t563) + t564)
-                    + t565) + t566) + p.l9 * t558);
-    let t568 = tau9
-        - (t517 * t519 - t518 * t520
-            + p.izz9
-                * (t394 * t402
-                    + t403
-                        * (c_q9 * t544 - t404 - (t404 + t321 * t386)
-                            + (t405 + t373 * t387 + (t405 + s_q9 * t552)))
-                    + (t395 * t398
-                        + t406
-                            * (c_q9 * t545 - t407 - (t407 + t317 * t386)
-                                + (t408 + t374 * t387 + (t408 + s_q9 * t553)))
-                        + (t409
-                            * (c_q9 * t546 - t410 - (t410 + t319 * t386)
-                                + (t375 * t387 - t411 + (s_q9 * t554 - t411)))
-                            - t396 * t400))));
-    let t569 = tau10
-        + (t518 * t522 - t519 * t521
-            + p.ixx9
-                * (t358 * t558 - t360 * t394
-                    + (t362 * t395 + t363 * t559 + (t366 * t396 - t364 * t560))));
+    let t58 = t46 * c_q9 + t52 * s_q9;
+    let t59 = t52 * c_q9 - t46 * s_q9;
+    let t60 = t48 * c_q9 + t54 * s_q9;
+    let t61 = t54 * c_q9 - t48 * s_q9;
+    let t62 = t50 * c_q9 + t56 * s_q9;
+    let t63 = t56 * c_q9 - t50 * s_q9;
+    let t64 = c_q1 * dq1;
+    let t65 = s_q1 * dq1;
+    let t66 = c_q1 * ddq1 - dq1 * t65;
+    let t67 = p.l1 * t66;
+    let t68 = dq1 * t64 + s_q1 * ddq1;
+    let t69 = p.l1 * t68;
+    let t70 = s_q2 * dq2;
+    let t71 = c_q2 * t64 - s_q1 * t70;
+    let t72 = c_q2 * t65 + c_q1 * t70;
+    let t73 = c_q2 * dq2;
+    let t74 = s_q2 * t64 + s_q1 * t73;
+    let t75 = c_q1 * t73 - s_q2 * t65;
+    let t76 = t3 * p.l2;
+    let t77 = t5 * p.l2;
+    let t78 = c_q2 * p.l2;
+    let t79 = t64 * t70;
+    let t80 = dq2 * t73 + s_q2 * ddq2;
+    let t81 = c_q2 * t66 - t79 - (t79 + s_q1 * t80);
+    let t82 = p.l2 * t81;
+    let t83 = t65 * t70;
+    let t84 = c_q2 * t68 - t83 + (c_q1 * t80 - t83);
+    let t85 = p.l2 * t84;
+    let t86 = c_q2 * ddq2 - dq2 * t70;
+    let t87 = p.l2 * t86;
+    let t88 = t64 * t73;
+    let t89 = t88 + s_q2 * t66 + (t88 + s_q1 * t86);
+    let t90 = t65 * t73;
+    let t91 = c_q1 * t86 - t90 - (t90 + s_q2 * t68);
+    let t92 = c_q3 * dq3;
+    let t93 = s_q3 * dq3;
+    let t94 = c_q1 * t92 - s_q3 * t65 + (c_q3 * t71 - t2 * t93);
+    let t95 = c_q3 * t72 + t4 * t93 + (s_q3 * t64 + s_q1 * t92);
+    let t96 = c_q3 * t73 - s_q2 * t93;
+    let t97 = c_q3 * t65 + c_q1 * t93 + (s_q3 * t71 + t2 * t92);
+    let t98 = c_q3 * t64 - s_q1 * t93 + (t4 * t92 - s_q3 * t72);
+    let t99 = s_q3 * t73 + s_q2 * t92;
+    let t100 = t3 * c_q3;
+    let t101 = p.l3 * t100;
+    let t102 = t8 * p.l3;
+    let t103 = t5 * c_q3;
+    let t104 = p.l3 * t103;
+    let t105 = t10 * p.l3;
+    let t106 = c_q2 * c_q3;
+    let t107 = p.l3 * t106;
+    let t108 = t12 * p.l3;
+    let t109 = c_q2 * s_q3;
+    let t110 = t3 * s_q3;
+    let t111 = t5 * s_q3;
+    let t112 = c_q3 * ddq3 - dq3 * t93;
+    let t113 = t65 * t92;
+    let t114 = t71 * t93;
+    let t115 = dq3 * t92 + s_q3 * ddq3;
+    let t116 = c_q1 * t112 - t113 - (t113 + s_q3 * t68)
+        + (c_q3 * t81 - t114 - (t114 + t2 * t115));
+    let t117 = p.l3 * t116;
+    let t118 = t72 * t93;
+    let t119 = t64 * t92;
+    let t120 = c_q3 * t84 - t118 + (t4 * t115 - t118)
+        + (t119 + s_q3 * t66 + (t119 + s_q1 * t112));
+    let t121 = p.l3 * t120;
+    let t122 = t73 * t93;
+    let t123 = c_q3 * t86 - t122 - (t122 + s_q2 * t115);
+    let t124 = p.l3 * t123;
+    let t125 = t73 * t92;
+    let t126 = t125 + s_q3 * t86 + (t125 + s_q2 * t112);
+    let t127 = t65 * t93;
+    let t128 = t71 * t92;
+    let t129 = c_q3 * t68 - t127 + (c_q1 * t115 - t127)
+        + (t128 + s_q3 * t81 + (t128 + t2 * t112));
+    let t130 = t64 * t93;
+    let t131 = t72 * t92;
+    let t132 = c_q3 * t66 - t130 - (t130 + s_q1 * t115)
+        + (t4 * t112 - t131 - (t131 + s_q3 * t84));
+    let t133 = c_q4 * dq4;
+    let t134 = s_q4 * dq4;
+    let t135 = s_q4 * t74 + t3 * t133 - (c_q4 * t94 - t9 * t134);
+    let t136 = c_q4 * t95 + t11 * t134 + (s_q4 * t75 + t5 * t133);
+    let t137 = c_q4 * t96 - t13 * t134 + (c_q2 * t133 - s_q4 * t70);
+    let t138 = s_q4 * t94 + t9 * t133 + (c_q4 * t74 - t3 * t134);
+    let t139 = t11 * t133 - s_q4 * t95 + (c_q4 * t75 - t5 * t134);
+    let t140 = c_q4 * t70 + c_q2 * t134 + (s_q4 * t96 + t13 * t133);
+    let t141 = t21 - t20;
+    let t142 = p.l4 * t141;
+    let t143 = t2 * s_q4 + c_q4 * t100;
+    let t144 = p.l4 * t143;
+    let t145 = t8 * c_q4;
+    let t146 = p.l4 * t145;
+    let t147 = t19 * p.l4;
+    let t148 = t16 - t17;
+    let t149 = p.l4 * t148;
+    let t150 = c_q4 * t103 + t4 * s_q4;
+    let t151 = p.l4 * t150;
+    let t152 = t10 * c_q4;
+    let t153 = p.l4 * t152;
+    let t154 = t23 * p.l4;
+    let t155 = c_q4 * t106 - s_q2 * s_q4;
+    let t156 = p.l4 * t155;
+    let t157 = t12 * c_q4;
+    let t158 = p.l4 * t157;
+    let t159 = t25 * p.l4;
+    let t160 = t2 * c_q4 - s_q4 * t100;
+    let t161 = t4 * c_q4 - s_q4 * t103;
+    let t162 = s_q2 * c_q4 + s_q4 * t106;
+    let t163 = t8 * s_q4;
+    let t164 = t10 * s_q4;
+    let t165 = t12 * s_q4;
+    let t166 = t74 * t133;
+    let t167 = c_q4 * ddq4 - dq4 * t134;
+    let t168 = t94 * t134;
+    let t169 = dq4 * t133 + s_q4 * ddq4;
+    let t170 = t166 + s_q4 * t89 + (t166 + t3 * t167)
+        - (c_q4 * t116 - t168 - (t168 + t9 * t169));
+    let t171 = p.l4 * t170;
+    let t172 = t95 * t134;
+    let t173 = t75 * t133;
+    let t174 = c_q4 * t120 - t172 + (t11 * t169 - t172)
+        + (t173 + s_q4 * t91 + (t173 + t5 * t167));
+    let t175 = p.l4 * t174;
+    let t176 = t96 * t134;
+    let t177 = t70 * t133;
+    let t178 = c_q4 * t123 - t176 - (t176 + t13 * t169)
+        + (c_q2 * t167 - t177 - (t177 + s_q4 * t80));
+    let t179 = p.l4 * t178;
+    let t180 = t94 * t133;
+    let t181 = t74 * t134;
+    let t182 = t180 + s_q4 * t116 + (t180 + t9 * t167)
+        + (c_q4 * t89 - t181 - (t181 + t3 * t169));
+    let t183 = t95 * t133;
+    let t184 = t75 * t134;
+    let t185 = t11 * t167 - t183 - (t183 + s_q4 * t120)
+        + (c_q4 * t91 - t184 - (t184 + t5 * t169));
+    let t186 = t70 * t134;
+    let t187 = t96 * t133;
+    let t188 = c_q4 * t80 - t186 + (c_q2 * t169 - t186)
+        + (t187 + s_q4 * t123 + (t187 + t13 * t167));
+    let t189 = s_q5 * dq5;
+    let t190 = c_q5 * dq5;
+    let t191 = c_q5 * t135 - t18 * t189 - (t8 * t190 - s_q5 * t97);
+    let t192 = c_q5 * t136 + t22 * t189 + (s_q5 * t98 + t10 * t190);
+    let t193 = c_q5 * t137 - t24 * t189 - (s_q5 * t99 + t12 * t190);
+    let t194 = s_q5 * t135 + t18 * t190 - (c_q5 * t97 + t8 * t189);
+    let t195 = c_q5 * t98 - t10 * t189 + (t22 * t190 - s_q5 * t136);
+    let t196 = c_q5 * t99 - t12 * t189 + (s_q5 * t137 + t24 * t190);
+    let t197 = t32 + c_q5 * t141;
+    let t198 = p.l5 * t197;
+    let t199 = c_q5 * t143 - s_q5 * t110;
+    let t200 = p.l5 * t199;
+    let t201 = t9 * s_q5 - c_q5 * t145;
+    let t202 = p.l5 * t201;
+    let t203 = t19 * c_q5;
+    let t204 = p.l5 * t203;
+    let t205 = t27 * p.l5;
+    let t206 = t28 + c_q5 * t148;
+    let t207 = p.l5 * t206;
+    let t208 = c_q5 * t150 - s_q5 * t111;
+    let t209 = p.l5 * t208;
+    let t210 = c_q5 * t152 + t11 * s_q5;
+    let t211 = p.l5 * t210;
+    let t212 = t23 * c_q5;
+    let t213 = p.l5 * t212;
+    let t214 = t31 * p.l5;
+    let t215 = c_q5 * t155 - s_q5 * t109;
+    let t216 = p.l5 * t215;
+    let t217 = c_q5 * t157 + t13 * s_q5;
+    let t218 = p.l5 * t217;
+    let t219 = t25 * c_q5;
+    let t220 = p.l5 * t219;
+    let t221 = t34 * p.l5;
+    let t222 = s_q5 * t141 - t30;
+    let t223 = t26 - s_q5 * t148;
+    let t224 = c_q5 * t109 + s_q5 * t155;
+    let t225 = s_q5 * t143 + c_q5 * t110;
+    let t226 = c_q5 * t111 + s_q5 * t150;
+    let t227 = t13 * c_q5 - s_q5 * t157;
+    let t228 = s_q5 * t145 + t9 * c_q5;
+    let t229 = t11 * c_q5 - s_q5 * t152;
+    let t230 = t25 * s_q5;
+    let t231 = t19 * s_q5;
+    let t232 = t23 * s_q5;
+    let t233 = t135 * t189;
+    let t234 = dq5 * t190 + s_q5 * ddq5;
+    let t235 = c_q5 * ddq5 - dq5 * t189;
+    let t236 = t97 * t190;
+    let t237 = c_q5 * t170 - t233 - (t233 + t18 * t234)
+        - (t8 * t235 - t236 - (t236 + s_q5 * t129));
+    let t238 = p.l5 * t237;
+    let t239 = t136 * t189;
+    let t240 = t98 * t190;
+    let t241 = c_q5 * t174 - t239 + (t22 * t234 - t239)
+        + (t240 + s_q5 * t132 + (t240 + t10 * t235));
+    let t242 = p.l5 * t241;
+    let t243 = t137 * t189;
+    let t244 = t99 * t190;
+    let t245 = c_q5 * t178 - t243 - (t243 + t24 * t234)
+        - (t244 + s_q5 * t126 + (t244 + t12 * t235));
+    let t246 = p.l5 * t245;
+    let t247 = t99 * t189;
+    let t248 = t137 * t190;
+    let t249 = c_q5 * t126 - t247 - (t247 + t12 * t234)
+        + (t248 + s_q5 * t178 + (t248 + t24 * t235));
+    let t250 = t135 * t190;
+    let t251 = t97 * t189;
+    let t252 = t250 + s_q5 * t170 + (t250 + t18 * t235)
+        - (c_q5 * t129 - t251 + (t8 * t234 - t251));
+    let t253 = t98 * t189;
+    let t254 = t136 * t190;
+    let t255 = c_q5 * t132 - t253 - (t253 + t10 * t234)
+        + (t22 * t235 - t254 - (t254 + s_q5 * t174));
+    let t256 = s_q6 * dq6;
+    let t257 = c_q6 * dq6;
+    let t258 = c_q6 * t191 - t29 * t256 + (s_q6 * t138 + t19 * t257);
+    let t259 = c_q6 * t192 + t33 * t256 + (s_q6 * t139 + t23 * t257);
+    let t260 = c_q6 * t193 - t35 * t256 + (t25 * t257 - s_q6 * t140);
+    let t261 = c_q6 * t138 - t19 * t256 - (s_q6 * t191 + t29 * t257);
+    let t262 = t33 * t257 - s_q6 * t192 + (c_q6 * t139 - t23 * t256);
+    let t263 = c_q6 * t140 + t25 * t256 + (s_q6 * t193 + t35 * t257);
+    let t264 = t40 + c_q6 * t197;
+    let t265 = p.l6 * t264;
+    let t266 = c_q6 * t199 + s_q6 * t160;
+    let t267 = p.l6 * t266;
+    let t268 = c_q6 * t201 + s_q6 * t163;
+    let t269 = p.l6 * t268;
+    let t270 = c_q6 * t203 + s_q6 * t148;
+    let t271 = p.l6 * t270;
+    let t272 = t27 * c_q6;
+    let t273 = p.l6 * t272;
+    let t274 = t39 * p.l6;
+    let t275 = c_q6 * t206 - t36;
+    let t276 = p.l6 * t275;
+    let t277 = c_q6 * t208 + s_q6 * t161;
+    let t278 = p.l6 * t277;
+    let t279 = c_q6 * t210 - s_q6 * t164;
+    let t280 = p.l6 * t279;
+    let t281 = c_q6 * t212 + t22 * s_q6;
+    let t282 = p.l6 * t281;
+    let t283 = t31 * c_q6;
+    let t284 = p.l6 * t283;
+    let t285 = t43 * p.l6;
+    let t286 = c_q6 * t215 - s_q6 * t162;
+    let t287 = p.l6 * t286;
+    let t288 = s_q6 * t165 - c_q6 * t217;
+    let t289 = p.l6 * t288;
+    let t290 = c_q6 * t219 - t24 * s_q6;
+    let t291 = p.l6 * t290;
+    let t292 = t34 * c_q6;
+    let t293 = p.l6 * t292;
+    let t294 = t45 * p.l6;
+    let t295 = t42 - s_q6 * t197;
+    let t296 = t38 + s_q6 * t206;
+    let t297 = c_q6 * t160 - s_q6 * t199;
+    let t298 = c_q6 * t161 - s_q6 * t208;
+    let t299 = c_q6 * t162 + s_q6 * t215;
+    let t300 = c_q6 * t163 - s_q6 * t201;
+    let t301 = s_q6 * t210 + c_q6 * t164;
+    let t302 = c_q6 * t165 + s_q6 * t217;
+    let t303 = c_q6 * t148 - s_q6 * t203;
+    let t304 = t22 * c_q6 - s_q6 * t212;
+    let t305 = t24 * c_q6 + s_q6 * t219;
+    let t306 = t27 * s_q6;
+    let t307 = t31 * s_q6;
+    let t308 = t34 * s_q6;
+    let t309 = t191 * t256;
+    let t310 = dq6 * t257 + s_q6 * ddq6;
+    let t311 = t138 * t257;
+    let t312 = c_q6 * ddq6 - dq6 * t256;
+    let t313 = c_q6 * t237 - t309 - (t309 + t29 * t310)
+        + (t311 + s_q6 * t182 + (t311 + t19 * t312));
+    let t314 = p.l6 * t313;
+    let t315 = t192 * t256;
+    let t316 = t139 * t257;
+    let t317 = c_q6 * t241 - t315 + (t33 * t310 - t315)
+        + (t316 + s_q6 * t185 + (t316 + t23 * t312));
+    let t318 = p.l6 * t317;
+    let t319 = t193 * t256;
+    let t320 = t140 * t257;
+    let t321 = c_q6 * t245 - t319 - (t319 + t35 * t310)
+        + (t25 * t312 - t320 - (t320 + s_q6 * t188));
+    let t322 = p.l6 * t321;
+    let t323 = t138 * t256;
+    let t324 = t191 * t257;
+    let t325 = c_q6 * t182 - t323 - (t323 + t19 * t310)
+        - (t324 + s_q6 * t237 + (t324 + t29 * t312));
+    let t326 = t192 * t257;
+    let t327 = t139 * t256;
+    let t328 = t33 * t312 - t326 - (t326 + s_q6 * t241)
+        + (c_q6 * t185 - t327 - (t327 + t23 * t310));
+    let t329 = t140 * t256;
+    let t330 = t193 * t257;
+    let t331 = c_q6 * t188 - t329 + (t25 * t310 - t329)
+        + (t330 + s_q6 * t245 + (t330 + t35 * t312));
+    let t332 = s_q7 * dq7;
+    let t333 = c_q7 * dq7;
+    let t334 = c_q7 * t258 - t37 * t332 - (s_q7 * t194 + t27 * t333);
+    let t335 = c_q7 * t259 + t41 * t332 + (s_q7 * t195 + t31 * t333);
+    let t336 = c_q7 * t260 - t44 * t332 - (s_q7 * t196 + t34 * t333);
+    let t337 = c_q7 * t194 - t27 * t332 + (s_q7 * t258 + t37 * t333);
+    let t338 = c_q7 * t195 - t31 * t332 + (t41 * t333 - s_q7 * t259);
+    let t339 = c_q7 * t196 - t34 * t332 + (s_q7 * t260 + t44 * t333);
+    let t340 = c_q7 * t264 - s_q7 * t222;
+    let t341 = p.l7 * t340;
+    let t342 = c_q7 * t266 - s_q7 * t225;
+    let t343 = p.l7 * t342;
+    let t344 = c_q7 * t268 + s_q7 * t228;
+    let t345 = p.l7 * t344;
+    let t346 = c_q7 * t270 - s_q7 * t231;
+    let t347 = p.l7 * t346;
+    let t348 = c_q7 * t272 + t29 * s_q7;
+    let t349 = p.l7 * t348;
+    let t350 = t39 * c_q7;
+    let t351 = p.l7 * t350;
+    let t352 = t46 * p.l7;
+    let t353 = c_q7 * t275 + s_q7 * t223;
+    let t354 = p.l7 * t353;
+    let t355 = c_q7 * t277 - s_q7 * t226;
+    let t356 = p.l7 * t355;
+    let t357 = c_q7 * t279 + s_q7 * t229;
+    let t358 = p.l7 * t357;
+    let t359 = c_q7 * t281 - s_q7 * t232;
+    let t360 = p.l7 * t359;
+    let t361 = c_q7 * t283 + t33 * s_q7;
+    let t362 = p.l7 * t361;
+    let t363 = t43 * c_q7;
+    let t364 = p.l7 * t363;
+    let t365 = t48 * p.l7;
+    let t366 = c_q7 * t286 - s_q7 * t224;
+    let t367 = p.l7 * t366;
+    let t368 = c_q7 * t288 - s_q7 * t227;
+    let t369 = p.l7 * t368;
+    let t370 = c_q7 * t290 - s_q7 * t230;
+    let t371 = p.l7 * t370;
+    let t372 = c_q7 * t292 + t35 * s_q7;
+    let t373 = p.l7 * t372;
+    let t374 = t45 * c_q7;
+    let t375 = p.l7 * t374;
+    let t376 = t50 * p.l7;
+    let t377 = c_q7 * t222 + s_q7 * t264;
+    let t378 = c_q7 * t223 - s_q7 * t275;
+    let t379 = c_q7 * t224 + s_q7 * t286;
+    let t380 = c_q7 * t225 + s_q7 * t266;
+    let t381 = c_q7 * t226 + s_q7 * t277;
+    let t382 = c_q7 * t227 + s_q7 * t288;
+    let t383 = s_q7 * t268 - c_q7 * t228;
+    let t384 = c_q7 * t229 - s_q7 * t279;
+    let t385 = c_q7 * t230 + s_q7 * t290;
+    let t386 = c_q7 * t231 + s_q7 * t270;
+    let t387 = c_q7 * t232 + s_q7 * t281;
+    let t388 = t35 * c_q7 - s_q7 * t292;
+    let t389 = t29 * c_q7 - s_q7 * t272;
+    let t390 = t33 * c_q7 - s_q7 * t283;
+    let t391 = t45 * s_q7;
+    let t392 = t39 * s_q7;
+    let t393 = t43 * s_q7;
+    let t394 = t258 * t332;
+    let t395 = dq7 * t333 + s_q7 * ddq7;
+    let t396 = t194 * t333;
+    let t397 = c_q7 * ddq7 - dq7 * t332;
+    let t398 = c_q7 * t313 - t394 - (t394 + t37 * t395)
+        - (t396 + s_q7 * t252 + (t396 + t27 * t397));
+    let t399 = p.l7 * t398;
+    let t400 = t259 * t332;
+    let t401 = t195 * t333;
+    let t402 = c_q7 * t317 - t400 + (t41 * t395 - t400)
+        + (t401 + s_q7 * t255 + (t401 + t31 * t397));
+    let t403 = p.l7 * t402;
+    let t404 = t260 * t332;
+    let t405 = t196 * t333;
+    let t406 = c_q7 * t321 - t404 - (t404 + t44 * t395)
+        - (t405 + s_q7 * t249 + (t405 + t34 * t397));
+    let t407 = p.l7 * t406;
+    let t408 = t196 * t332;
+    let t409 = t260 * t333;
+    let t410 = c_q7 * t249 - t408 - (t408 + t34 * t395)
+        + (t409 + s_q7 * t321 + (t409 + t44 * t397));
+    let t411 = t194 * t332;
+    let t412 = t258 * t333;
+    let t413 = c_q7 * t252 - t411 - (t411 + t27 * t395)
+        + (t412 + s_q7 * t313 + (t412 + t37 * t397));
+    let t414 = t195 * t332;
+    let t415 = t259 * t333;
+    let t416 = c_q7 * t255 - t414 - (t414 + t31 * t395)
+        + (t41 * t397 - t415 - (t415 + s_q7 * t317));
+    let t417 = s_q8 * dq8;
+    let t418 = c_q8 * dq8;
+    let t419 = c_q8 * t334 - t47 * t417 + (s_q8 * t261 + t39 * t418);
+    let t420 = c_q8 * t335 + t49 * t417 + (s_q8 * t262 + t43 * t418);
+    let t421 = c_q8 * t336 - t51 * t417 + (t45 * t418 - s_q8 * t263);
+    let t422 = c_q8 * t261 - t39 * t417 - (s_q8 * t334 + t47 * t418);
+    let t423 = t49 * t418 - s_q8 * t335 + (c_q8 * t262 - t43 * t417);
+    let t424 = c_q8 * t263 + t45 * t417 + (s_q8 * t336 + t51 * t418);
+    let t425 = c_q8 * t340 + s_q8 * t295;
+    let t426 = p.l8 * t425;
+    let t427 = c_q8 * t342 + s_q8 * t297;
+    let t428 = p.l8 * t427;
+    let t429 = c_q8 * t344 + s_q8 * t300;
+    let t430 = p.l8 * t429;
+    let t431 = c_q8 * t346 + s_q8 * t303;
+    let t432 = p.l8 * t431;
+    let t433 = s_q8 * t306 - c_q8 * t348;
+    let t434 = p.l8 * t433;
+    let t435 = c_q8 * t350 - t37 * s_q8;
+    let t436 = p.l8 * t435;
+    let t437 = t46 * c_q8;
+    let t438 = p.l8 * t437;
+    let t439 = t53 * p.l8;
+    let t440 = c_q8 * t353 - s_q8 * t296;
+    let t441 = p.l8 * t440;
+    let t442 = c_q8 * t355 + s_q8 * t298;
+    let t443 = p.l8 * t442;
+    let t444 = c_q8 * t357 - s_q8 * t301;
+    let t445 = p.l8 * t444;
+    let t446 = c_q8 * t359 + s_q8 * t304;
+    let t447 = p.l8 * t446;
+    let t448 = c_q8 * t361 - s_q8 * t307;
+    let t449 = p.l8 * t448;
+    let t450 = c_q8 * t363 + t41 * s_q8;
+    let t451 = p.l8 * t450;
+    let t452 = t48 * c_q8;
+    let t453 = p.l8 * t452;
+    let t454 = t55 * p.l8;
+    let t455 = c_q8 * t366 - s_q8 * t299;
+    let t456 = p.l8 * t455;
+    let t457 = c_q8 * t368 + s_q8 * t302;
+    let t458 = p.l8 * t457;
+    let t459 = c_q8 * t370 - s_q8 * t305;
+    let t460 = p.l8 * t459;
+    let t461 = s_q8 * t308 - c_q8 * t372;
+    let t462 = p.l8 * t461;
+    let t463 = c_q8 * t374 - t44 * s_q8;
+    let t464 = p.l8 * t463;
+    let t465 = t50 * c_q8;
+    let t466 = p.l8 * t465;
+    let t467 = t57 * p.l8;
+    let t468 = t334 * t417;
+    let t469 = dq8 * t418 + s_q8 * ddq8;
+    let t470 = t261 * t418;
+    let t471 = c_q8 * ddq8 - dq8 * t417;
+    let t472 = c_q8 * t398 - t468 - (t468 + t47 * t469)
+        + (t470 + s_q8 * t325 + (t470 + t39 * t471));
+    let t473 = p.l8 * t472;
+    let t474 = t335 * t417;
+    let t475 = t262 * t418;
+    let t476 = c_q8 * t402 - t474 + (t49 * t469 - t474)
+        + (t475 + s_q8 * t328 + (t475 + t43 * t471));
+    let t477 = p.l8 * t476;
+    let t478 = t336 * t417;
+    let t479 = t263 * t418;
+    let t480 = c_q8 * t406 - t478 - (t478 + t51 * t469)
+        + (t45 * t471 - t479 - (t479 + s_q8 * t331));
+    let t481 = p.l8 * t480;
+    let t482 = t261 * t417;
+    let t483 = t334 * t418;
+    let t484 = t335 * t418;
+    let t485 = t262 * t417;
+    let t486 = t263 * t417;
+    let t487 = t336 * t418;
+    let t488 = s_q9 * dq9;
+    let t489 = c_q9 * dq9;
+    let t490 = c_q9 * t419 - t52 * t488 - (s_q9 * t337 + t46 * t489);
+    let t491 = c_q9 * t420 + t54 * t488 + (s_q9 * t338 + t48 * t489);
+    let t492 = c_q9 * t421 - t56 * t488 - (s_q9 * t339 + t50 * t489);
+    let t493 = c_q9 * t337 - t46 * t488 + (s_q9 * t419 + t52 * t489);
+    let t494 = c_q9 * t338 - t48 * t488 + (t54 * t489 - s_q9 * t420);
+    let t495 = c_q9 * t339 - t50 * t488 + (s_q9 * t421 + t56 * t489);
+    let t496 = t57 * t492 + (t53 * t490 + t55 * t491);
+    let t497 = t58 * t422 - t60 * t423 - t62 * t424;
+    let t498 = t63 * t495 + (t59 * t493 + t61 * t494);
+    let t499 = c_q9 * t425 - s_q9 * t377;
+    let t500 = c_q9 * t427 - s_q9 * t380;
+    let t501 = c_q9 * t429 - s_q9 * t383;
+    let t502 = c_q9 * t431 - s_q9 * t386;
+    let t503 = c_q9 * t433 - s_q9 * t389;
+    let t504 = c_q9 * t435 - s_q9 * t392;
+    let t505 = c_q9 * t437 + t47 * s_q9;
+    let t506 = t53 * c_q9;
+    let t507 = c_q9 * t440 + s_q9 * t378;
+    let t508 = c_q9 * t442 - s_q9 * t381;
+    let t509 = c_q9 * t444 + s_q9 * t384;
+    let t510 = c_q9 * t446 - s_q9 * t387;
+    let t511 = c_q9 * t448 + s_q9 * t390;
+    let t512 = c_q9 * t450 - s_q9 * t393;
+    let t513 = c_q9 * t452 + t49 * s_q9;
+    let t514 = t55 * c_q9;
+    let t515 = c_q9 * t455 - s_q9 * t379;
+    let t516 = c_q9 * t457 - s_q9 * t382;
+    let t517 = c_q9 * t459 - s_q9 * t385;
+    let t518 = c_q9 * t461 - s_q9 * t388;
+    let t519 = c_q9 * t463 - s_q9 * t391;
+    let t520 = c_q9 * t465 + t51 * s_q9;
+    let t521 = t57 * c_q9;
+    let t522 = t419 * t488;
+    let t523 = dq9 * t489 + s_q9 * ddq9;
+    let t524 = t337 * t489;
+    let t525 = c_q9 * ddq9 - dq9 * t488;
+    let t526 = c_q9 * t472 - t522 - (t522 + t52 * t523)
+        - (t524 + s_q9 * t413 + (t524 + t46 * t525));
+    let t527 = t420 * t488;
+    let t528 = t338 * t489;
+    let t529 = c_q9 * t476 - t527 + (t54 * t523 - t527)
+        + (t528 + s_q9 * t416 + (t528 + t48 * t525));
+    let t530 = t421 * t488;
+    let t531 = t339 * t489;
+    let t532 = c_q9 * t480 - t530 - (t530 + t56 * t523)
+        - (t531 + s_q9 * t410 + (t531 + t50 * t525));
+    let t533 = t339 * t488;
+    let t534 = t421 * t489;
+    let t535 = t337 * t488;
+    let t536 = t419 * t489;
+    let t537 = t338 * t488;
+    let t538 = t420 * t489;
+    let t539 = p.m9
+        * (t117 + (t82 + (t67 + t67 + t82) + t117) - t171 - t171 - t238 - t238 - t314
+            - t314 - t399 - t399 - t473 - t473 - p.l9 * t526);
+    let t540 = p.m9
+        * (t481
+            + (t407
+                + (t322
+                    + (t246 + (t179 + (t124 + (t87 + t87 + t124) + t179) + t246) + t322)
+                    + t407) + t481) + p.l9 * t532);
+    let t541 = t496 * p.ixx9;
+    let t542 = t497 * p.iyy9;
+    let t543 = t498 * p.izz9;
+    let t544 = (t422 * t493
+        + t58
+            * (c_q8 * t325 - t482 - (t482 + t39 * t469)
+                - (t483 + s_q8 * t398 + (t483 + t47 * t471)))
+        - (t423 * t494
+            + t60
+                * (t49 * t471 - t484 - (t484 + s_q8 * t402)
+                    + (c_q8 * t328 - t485 - (t485 + t43 * t469))))
+        - (t424 * t495
+            + t62
+                * (c_q8 * t331 - t486 + (t45 * t469 - t486)
+                    + (t487 + s_q8 * t406 + (t487 + t51 * t471))))) * p.iyy9
+        + (t498 * t541 - t496 * t543);
+    let t545 = p.m9
+        * (t477
+            + (t403
+                + (t318
+                    + (t242
+                        + (t175 + (t121 + (t85 + (t69 + t69 + t85) + t121) + t175)
+                            + t242) + t318) + t403) + t477) + p.l9 * t529) + p.g * p.m9;
+    let t546 = tau9
+        - ((t492 * t495
+            + t63
+                * (c_q9 * t410 - t533 - (t533 + t50 * t523)
+                    + (t534 + s_q9 * t480 + (t534 + t56 * t525)))
+            + (t490 * t493
+                + t59
+                    * (c_q9 * t413 - t535 - (t535 + t46 * t523)
+                        + (t536 + s_q9 * t472 + (t536 + t52 * t525)))
+                + (t61
+                    * (c_q9 * t416 - t537 - (t537 + t48 * t523)
+                        + (t54 * t525 - t538 - (t538 + s_q9 * t476))) - t491 * t494)))
+            * p.izz9 + (t496 * t542 - t497 * t541));
+    let t547 = tau10
+        + ((t57 * t532 - t424 * t492
+            + (t422 * t490 + t53 * t526 + (t423 * t491 + t55 * t529))) * p.ixx9
+            + (t497 * t543 - t498 * t542));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t298 * c_q9 + t334 * s_q9) * t406 + (t299 * c_q9 + t340 * s_q9) * t409)
-                    * t568
-                    - (((t245 * c_q8 - t282 * s_q8) * t397
-                        - (t288 * s_q8 - t247 * c_q8) * t399) * t557
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - t283 - t283 - t335 - t335
-                            - p.l9 * t378) * t561
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - t289 - t289 - t341 - t341
-                                - p.l9 * t381) * t562
-                            + (t363 * t378 - t364 * t381) * t569)),
-                ((t300 * c_q9 + t344 * s_q9) * t403
-                    + ((t301 * c_q9 + t336 * s_q9) * t406
-                        + t409 * (s_q9 * t422 - c_q9 * t419))) * t568
-                    + ((t337
-                        + (t285
-                            + (t230
-                                + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                    + t230) + t285) + t337) + p.l9 * t379) * t561
-                        - (t418
-                            + (t415 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t415)
-                                + t418) - t421 - t421 - t423 - t423 - p.l9 * t424) * t562
-                        - (t345
-                            + (t293
-                                + (t239
-                                    + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                        + t239) + t293) + t345) + p.l9 * t383) * t567
-                        - (t358 * t383 + (t363 * t379 - t364 * t424)) * t569
-                        - ((t248 * c_q8 - t284 * s_q8) * t397
-                            - t399 * (c_q8 * t416 + s_q8 * t420)
-                            - (t249 * c_q8 + t292 * s_q8) * t401) * t557),
-                ((t302 * c_q9 + t346 * s_q9) * t403
-                    + ((t303 * c_q9 + t338 * s_q9) * t406
-                        + (t304 * c_q9 + t342 * s_q9) * t409)) * t568
-                    - (((t250 * c_q8 - t286 * s_q8) * t397
-                        - (t290 * s_q8 - t251 * c_q8) * t399
-                        - (t294 * s_q8 - t252 * c_q8) * t401) * t557
-                        + ((t347
-                            + (t295
-                                + (t241
-                                    + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                    + t295) + t347) + p.l9 * t384) * t567
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - t287 - t287 - t339 - t339 - p.l9 * t380) * t561
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - t291 - t291 - t343 - t343 - p.l9 * t382) * t562)
-                            + (t358 * t384 + (t363 * t380 - t364 * t382)) * t569)),
-                ((t305 * c_q9 + t348 * s_q9) * t403
-                    + (t406 * (c_q9 * t436 + s_q9 * t442)
-                        + t409 * (s_q9 * t443 - c_q9 * t437))) * t568
-                    + ((t397 * (c_q8 * t434 + s_q8 * t438)
-                        + t399 * (c_q8 * t435 + s_q8 * t439)
-                        + (t253 * c_q8 + t296 * s_q8) * t401) * t557
-                        + ((t445
+                (t59 * (c_q9 * t377 + s_q9 * t425) + t61 * (c_q9 * t378 - s_q9 * t440))
+                    * t546
+                    - ((t58 * (c_q8 * t295 - s_q8 * t340)
+                        + t60 * (s_q8 * t353 + c_q8 * t296)) * t544
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t142 - t142 - t198 - t198
+                            - t265 - t265 - t341 - t341 - t426 - t426 - p.l9 * t499)
+                            * t539
                             + (t441
-                                + (t433 + (t427 + (t425 + t425 + t427) + t433) + t441)
-                                + t445) + p.l9 * t446) * t561
-                            - (t432 + (t180 + (t121 + t121 + t180) + t432) - t440 - t440
-                                - t444 - t444 - p.l9 * t447) * t562
-                            - (t349
-                                + (t297
-                                    + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                    + t349) + p.l9 * t385) * t567
-                            - (t358 * t385 + (t363 * t446 - t364 * t447)) * t569)),
-                (t403 * (c_q9 * t458 + s_q9 * t466)
-                    + (t406 * (c_q9 * t459 + s_q9 * t467)
-                        + t409 * (c_q9 * t460 + s_q9 * t468))) * t568
-                    - ((t397 * (c_q8 * t450 + s_q8 * t461)
-                        + t399 * (c_q8 * t451 + s_q8 * t463)
-                        + t401 * (c_q8 * t452 + s_q8 * t465)) * t557
-                        + ((t510 + (t510 - (t509 + (t508 + (t507 + t507 + t508) + t509)))
-                            + p.l9 * t471) * t567
-                            + ((t462 + (t454 + (t448 + t448 + t454) + t462) - t469 - t469
-                                - p.l9 * t472) * t561
-                                + (t464 + (t456 + (t449 + t449 + t456) + t464) - t470 - t470
-                                    - p.l9 * t473) * t562)
-                            + (t358 * t471 + (t363 * t472 - t364 * t473)) * t569)),
-                (t403 * (c_q9 * t481 + s_q9 * t484)
-                    + (t406 * (c_q9 * t482 + s_q9 * t485)
-                        - t409 * (c_q9 * t483 + s_q9 * t486))) * t568
-                    + ((t397 * (t278 * c_q8 + s_q8 * t477)
-                        + t399 * (t279 * c_q8 - s_q8 * t478)
-                        + t401 * (t277 * c_q8 + s_q8 * t476)) * t557
-                        + ((t487 + (t479 + (t474 + t474 + t479) + t487) + p.l9 * t490)
-                            * t561
-                            + (p.l9 * t491
-                                - (t488 + (t480 + (t475 + t475 + t480) + t488))) * t562
-                            - (t513 + (t512 + (t511 + t511 + t512) + t513) + p.l9 * t489)
-                                * t567
-                            - (t358 * t489 + (t363 * t490 - t364 * t491)) * t569)),
-                (t403 * (t323 * c_q9 - s_q9 * t498)
-                    + (t406 * (t326 * c_q9 - s_q9 * t494)
-                        + t409 * (t329 * c_q9 - s_q9 * t496))) * t568
-                    + ((t515 + (t514 + t514 + t515) + p.l9 * t501) * t567
-                        - ((t495 + (t492 + t492 + t495) + p.l9 * t499) * t561
-                            + (t497 + (t493 + t493 + t497) + p.l9 * t500) * t562)
-                        + (t358 * t501 + (t363 * t499 - t364 * t500)) * t569
-                        - (t397 * (t317 * s_q8) + t399 * (t319 * s_q8)
-                            + t401 * (t321 * s_q8)) * t557),
-                (t374 * t397 + t375 * t399 + t373 * t401) * t557
-                    + ((t502 + t502 + p.l9 * t505) * t561
-                        - (t503 + t503 + p.l9 * t506) * t562
-                        - (t516 + t516 + p.l9 * t504) * t567
-                        - (t358 * t504 + (t363 * t505 + t364 * t506)) * t569),
-                t568 + (p.l9 * t401 * t567 - (p.l9 * t397 * t561 + p.l9 * t399 * t562)),
+                                + (t354
+                                    + (t276
+                                        + (t207
+                                            + (t149 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t149) + t207)
+                                            + t276) + t354) + t441) + p.l9 * t507) * t545
+                            + (t53 * t499 + t55 * t507) * t547)),
+                (t63 * (c_q9 * t379 + s_q9 * t455)
+                    + (t59 * (c_q9 * t380 + s_q9 * t427)
+                        - t61 * (c_q9 * t381 + s_q9 * t442))) * t546
+                    + ((t428
+                        + (t343
+                            + (t267
+                                + (t200 + (t144 + (t101 + (t76 + t76 + t101) + t144) + t200)
+                                    + t267) + t343) + t428) + p.l9 * t500) * t539
+                        - (t443
+                            + (t356
+                                + (t278
+                                    + (t209 + (t151 + (t104 + (t77 + t77 + t104) + t151) + t209)
+                                        + t278) + t356) + t443) + p.l9 * t508) * t545
+                        - (t456
+                            + (t367
+                                + (t287
+                                    + (t216 + (t156 + (t107 + (t78 + t78 + t107) + t156) + t216)
+                                        + t287) + t367) + t456) + p.l9 * t515) * t540
+                        - (t57 * t515 + (t53 * t500 + t55 * t508)) * t547
+                        - (t58 * (c_q8 * t297 - s_q8 * t342)
+                            - t60 * (c_q8 * t298 - s_q8 * t355)
+                            - t62 * (c_q8 * t299 + s_q8 * t366)) * t544),
+                (t63 * (c_q9 * t382 + s_q9 * t457)
+                    + (t59 * (c_q9 * t383 + s_q9 * t429)
+                        + t61 * (c_q9 * t384 - s_q9 * t444))) * t546
+                    - ((t58 * (c_q8 * t300 - s_q8 * t344)
+                        + t60 * (s_q8 * t357 + c_q8 * t301)
+                        - t62 * (s_q8 * t368 - c_q8 * t302)) * t544
+                        + ((t458
+                            + (t369
+                                + (t289
+                                    + (t289 - (t218 + (t158 + (t108 + t108 + t158) + t218)))
+                                    + t369) + t458) + p.l9 * t516) * t540
+                            + ((t146 + (t102 + t102 + t146) - t202 - t202 - t269 - t269
+                                - t345 - t345 - t430 - t430 - p.l9 * t501) * t539
+                                + (t445
+                                    + (t358
+                                        + (t280
+                                            + (t211 + (t153 + (t105 + t105 + t153) + t211) + t280)
+                                            + t358) + t445) + p.l9 * t509) * t545)
+                            + (t57 * t516 + (t53 * t501 + t55 * t509)) * t547)),
+                (t63 * (c_q9 * t385 + s_q9 * t459)
+                    + (t59 * (c_q9 * t386 + s_q9 * t431)
+                        - t61 * (c_q9 * t387 + s_q9 * t446))) * t546
+                    + ((t432
+                        + (t347 + (t271 + (t204 + (t147 + t147 + t204) + t271) + t347)
+                            + t432) + p.l9 * t502) * t539
+                        - (t447
+                            + (t360
+                                + (t282 + (t213 + (t154 + t154 + t213) + t282) + t360)
+                                + t447) + p.l9 * t510) * t545
+                        - (t460
+                            + (t371
+                                + (t291 + (t220 + (t159 + t159 + t220) + t291) + t371)
+                                + t460) + p.l9 * t517) * t540
+                        - (t57 * t517 + (t53 * t502 + t55 * t510)) * t547
+                        - (t58 * (c_q8 * t303 - s_q8 * t346)
+                            - t60 * (c_q8 * t304 - s_q8 * t359)
+                            - t62 * (c_q8 * t305 + s_q8 * t370)) * t544),
+                (t63 * (c_q9 * t388 + s_q9 * t461)
+                    + (t59 * (c_q9 * t389 + s_q9 * t433)
+                        + t61 * (c_q9 * t390 - s_q9 * t448))) * t546
+                    - ((t58 * (c_q8 * t306 + s_q8 * t348)
+                        + t60 * (s_q8 * t361 + c_q8 * t307)
+                        + t62 * (c_q8 * t308 + s_q8 * t372)) * t544
+                        + ((t462 + (t462 - (t373 + (t293 + (t221 + t221 + t293) + t373)))
+                            + p.l9 * t518) * t540
+                            + ((t349 + (t273 + (t205 + t205 + t273) + t349) - t434 - t434
+                                - p.l9 * t503) * t539
+                                + (t449
+                                    + (t362 + (t284 + (t214 + t214 + t284) + t362) + t449)
+                                    + p.l9 * t511) * t545)
+                            + (t57 * t518 + (t53 * t503 + t55 * t511)) * t547)),
+                (t63 * (c_q9 * t391 + s_q9 * t463)
+                    + (t59 * (c_q9 * t392 + s_q9 * t435)
+                        - t61 * (c_q9 * t393 + s_q9 * t450))) * t546
+                    + ((t58 * (t37 * c_q8 + s_q8 * t350)
+                        + t60 * (t41 * c_q8 - s_q8 * t363)
+                        + t62 * (t44 * c_q8 + s_q8 * t374)) * t544
+                        + ((t436 + (t351 + (t274 + t274 + t351) + t436) + p.l9 * t504)
+                            * t539
+                            - (t451 + (t364 + (t285 + t285 + t364) + t451) + p.l9 * t512)
+                                * t545
+                            - (t464 + (t375 + (t294 + t294 + t375) + t464) + p.l9 * t519)
+                                * t540 - (t57 * t519 + (t53 * t504 + t55 * t512)) * t547)),
+                (t63 * (t51 * c_q9 - s_q9 * t465)
+                    + (t59 * (t47 * c_q9 - s_q9 * t437)
+                        + t61 * (t49 * c_q9 - s_q9 * t452))) * t546
+                    + ((t466 + (t376 + t376 + t466) + p.l9 * t520) * t540
+                        - ((t438 + (t352 + t352 + t438) + p.l9 * t505) * t539
+                            + (t453 + (t365 + t365 + t453) + p.l9 * t513) * t545)
+                        - (t55 * t513 - t53 * t505 - t57 * t520) * t547
+                        - (t58 * (t46 * s_q8) + t60 * (t48 * s_q8) + t62 * (t50 * s_q8))
+                            * t544),
+                (t52 * t58 + t54 * t60 + t56 * t62) * t544
+                    + ((t439 + t439 + p.l9 * t506) * t539
+                        - (t454 + t454 + p.l9 * t514) * t545
+                        - (t467 + t467 + p.l9 * t521) * t540
+                        - (t57 * t521 + (t53 * t506 + t55 * t514)) * t547),
+                t546 + (t62 * p.l9 * t540 - (t58 * p.l9 * t539 + t60 * p.l9 * t545)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -9451,7 +9277,7 @@ pub fn contribution_link9<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link10` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 1185 additions, 1443 multiplications, 0 divisions, 10 sin_cos calls (2638 operations). Built from the structured form.
+/// Cost: 1173 additions, 1429 multiplications, 0 divisions, 10 sin_cos calls (2612 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link10<T: crate::Real>(
     p: &Params<T>,
@@ -9468,904 +9294,896 @@ pub fn contribution_link10<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, tau10, tau11, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = t188 * c_q7 + t227 * s_q7;
-    let t299 = t190 * c_q7 + t234 * s_q7;
-    let t300 = t191 * c_q7 + t238 * s_q7;
-    let t301 = t192 * c_q7 + t229 * s_q7;
-    let t302 = t193 * c_q7 + t240 * s_q7;
-    let t303 = t231 * s_q7 - t194 * c_q7;
-    let t304 = t195 * c_q7 + t236 * s_q7;
-    let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
-    let t307 = c_q7 * ddq7 - dq7 * t280;
-    let t308 = t266 * t280;
-    let t309 = t214 * t281;
-    let t310 = t270 * t280;
-    let t311 = t216 * t281;
-    let t312 = t264 * t280;
-    let t313 = t218 * t281;
-    let t314 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t315 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t316 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t317 = t213 * c_q7 + t278 * s_q7;
-    let t318 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t319 = t215 * c_q7 + t279 * s_q7;
-    let t320 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t321 = t217 * c_q7 + t277 * s_q7;
-    let t322 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t323 = t277 * c_q7 - t217 * s_q7;
-    let t324 = t218 * t280;
-    let t325 = t264 * t281;
-    let t326 = t278 * c_q7 - t213 * s_q7;
-    let t327 = t214 * t280;
-    let t328 = t266 * t281;
-    let t329 = t279 * c_q7 - t215 * s_q7;
-    let t330 = t216 * t280;
-    let t331 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
-    let t334 = t282 * c_q8 + t245 * s_q8;
-    let t335 = p.l8 * t334;
-    let t336 = t284 * c_q8 + t248 * s_q8;
-    let t337 = p.l8 * t336;
-    let t338 = t286 * c_q8 + t250 * s_q8;
-    let t339 = p.l8 * t338;
-    let t340 = t288 * c_q8 + t247 * s_q8;
-    let t341 = p.l8 * t340;
-    let t342 = t290 * c_q8 + t251 * s_q8;
-    let t343 = p.l8 * t342;
-    let t344 = t292 * c_q8 - t249 * s_q8;
-    let t345 = p.l8 * t344;
-    let t346 = t294 * c_q8 + t252 * s_q8;
-    let t347 = p.l8 * t346;
-    let t348 = t296 * c_q8 - t253 * s_q8;
-    let t349 = p.l8 * t348;
-    let t350 = t245 * c_q8 - t282 * s_q8;
-    let t351 = t288 * s_q8 - t247 * c_q8;
-    let t352 = t248 * c_q8 - t284 * s_q8;
-    let t353 = t249 * c_q8 + t292 * s_q8;
-    let t354 = t250 * c_q8 - t286 * s_q8;
-    let t355 = t290 * s_q8 - t251 * c_q8;
-    let t356 = t294 * s_q8 - t252 * c_q8;
-    let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
-    let t359 = c_q8 * ddq8 - dq8 * t332;
-    let t360 = t315 * t332;
-    let t361 = t267 * t333;
-    let t362 = t316 * t332;
-    let t363 = t271 * t333;
-    let t364 = t314 * t332;
-    let t365 = t265 * t333;
-    let t366 = t263 * c_q8 - t323 * s_q8;
-    let t367 = t314 * c_q8 - t323 * t332 + (t263 * t333 - t265 * s_q8);
-    let t368 = t263 * t332 + t265 * c_q8 + (t323 * t333 + t314 * s_q8);
-    let t369 = t315 * c_q8 - t326 * t332 + (t268 * t333 + t267 * s_q8);
-    let t370 = t267 * c_q8 - t268 * t332 - (t326 * t333 + t315 * s_q8);
-    let t371 = t268 * c_q8 - t326 * s_q8;
-    let t372 = t269 * c_q8 + t329 * s_q8;
-    let t373 = t316 * c_q8 + t329 * t332 + (t269 * t333 + t271 * s_q8);
-    let t374 = t271 * c_q8 - t269 * t332 + (t329 * t333 - t316 * s_q8);
-    let t375 = t267 * t332;
-    let t376 = t315 * t333;
-    let t377 = t271 * t332;
-    let t378 = t316 * t333;
-    let t379 = t265 * t332;
-    let t380 = t314 * t333;
-    let t381 = t323 * c_q8 + t263 * s_q8;
-    let t382 = t326 * c_q8 + t268 * s_q8;
-    let t383 = t329 * c_q8 - t269 * s_q8;
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
-    let t386 = t334 * c_q9 - t298 * s_q9;
-    let t387 = p.l9 * t386;
-    let t388 = t336 * c_q9 - t301 * s_q9;
-    let t389 = p.l9 * t388;
-    let t390 = t338 * c_q9 - t303 * s_q9;
-    let t391 = p.l9 * t390;
-    let t392 = t340 * c_q9 - t299 * s_q9;
-    let t393 = p.l9 * t392;
-    let t394 = t342 * c_q9 - t304 * s_q9;
-    let t395 = p.l9 * t394;
-    let t396 = t344 * c_q9 - t300 * s_q9;
-    let t397 = p.l9 * t396;
-    let t398 = t346 * c_q9 - t302 * s_q9;
-    let t399 = p.l9 * t398;
-    let t400 = t348 * c_q9 - t305 * s_q9;
-    let t401 = p.l9 * t400;
-    let t402 = dq9 * t385 + s_q9 * ddq9;
-    let t403 = c_q9 * ddq9 - dq9 * t384;
-    let t404 = t369 * t384;
-    let t405 = t318 * t385;
-    let t406 = t373 * t384;
-    let t407 = t320 * t385;
-    let t408 = t367 * t384;
-    let t409 = t322 * t385;
-    let t410 = t367 * c_q9 - t381 * t384 - (t321 * t385 + t322 * s_q9);
-    let t411 = t369 * c_q9 - t382 * t384 - (t317 * t385 + t318 * s_q9);
-    let t412 = t373 * c_q9 + t383 * t384 + (t319 * t385 + t320 * s_q9);
-    let t413 = t317 * c_q9 + t382 * s_q9;
-    let t414 = t318 * c_q9 - t317 * t384 + (t382 * t385 + t369 * s_q9);
-    let t415 = t319 * c_q9 + t383 * s_q9;
-    let t416 = t320 * c_q9 - t319 * t384 + (t383 * t385 - t373 * s_q9);
-    let t417 = t321 * c_q9 + t381 * s_q9;
-    let t418 = t322 * c_q9 - t321 * t384 + (t381 * t385 + t367 * s_q9);
-    let t419 = t381 * c_q9 - t321 * s_q9;
-    let t420 = t322 * t384;
-    let t421 = t367 * t385;
-    let t422 = t382 * c_q9 - t317 * s_q9;
-    let t423 = t318 * t384;
-    let t424 = t369 * t385;
-    let t425 = t383 * c_q9 - t319 * s_q9;
-    let t426 = t320 * t384;
-    let t427 = t373 * t385;
+    let t58 = t46 * c_q9 + t52 * s_q9;
+    let t59 = t52 * c_q9 - t46 * s_q9;
+    let t60 = t48 * c_q9 + t54 * s_q9;
+    let t61 = t54 * c_q9 - t48 * s_q9;
+    let t62 = t50 * c_q9 + t56 * s_q9;
+    let t63 = t56 * c_q9 - t50 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t428 = s_q10 * dq10;
-    let t429 = c_q10 * dq10;
-    let t430 = t386 * c_q10 + t350 * s_q10;
-    let t431 = t388 * c_q10 + t352 * s_q10;
-    let t432 = t390 * c_q10 + t354 * s_q10;
-    let t433 = t392 * c_q10 - t351 * s_q10;
-    let t434 = t394 * c_q10 - t355 * s_q10;
-    let t435 = t396 * c_q10 - t353 * s_q10;
-    let t436 = t398 * c_q10 - t356 * s_q10;
-    let t437 = t400 * c_q10 - t357 * s_q10;
-    let t438 = dq10 * t429 + s_q10 * ddq10;
-    let t439 = c_q10 * ddq10 - dq10 * t428;
-    let t440 = t411 * t428;
-    let t441 = t370 * t429;
-    let t442 = t412 * t428;
-    let t443 = t374 * t429;
-    let t444 = t410 * t428;
-    let t445 = t368 * t429;
-    let t446 = t366 * c_q10 - t419 * s_q10;
-    let t447 = t410 * c_q10 - t419 * t428 + (t366 * t429 - t368 * s_q10);
-    let t448 = t366 * t428 + t368 * c_q10 + (t419 * t429 + t410 * s_q10);
-    let t449 = t411 * c_q10 - t422 * t428 + (t371 * t429 + t370 * s_q10);
-    let t450 = t370 * c_q10 - t371 * t428 - (t422 * t429 + t411 * s_q10);
-    let t451 = t371 * c_q10 - t422 * s_q10;
-    let t452 = t372 * c_q10 + t425 * s_q10;
-    let t453 = t412 * c_q10 + t425 * t428 + (t372 * t429 + t374 * s_q10);
-    let t454 = t374 * c_q10 - t372 * t428 + (t425 * t429 - t412 * s_q10);
-    let t455 = t370 * t428;
-    let t456 = t411 * t429;
-    let t457 = t374 * t428;
-    let t458 = t412 * t429;
-    let t459 = t368 * t428;
-    let t460 = t410 * t429;
-    let t461 = t419 * c_q10 + t366 * s_q10;
-    let t462 = t422 * c_q10 + t371 * s_q10;
-    let t463 = t425 * c_q10 - t372 * s_q10;
-    let t464 = s_q2 * t55;
-    let t465 = t114 * s_q5 + c_q5 * t464;
-    let t466 = t114 * c_q5 - s_q5 * t464;
-    let t467 = p.l5 * t466;
-    let t468 = t131 * c_q6 - s_q6 * t466;
-    let t469 = t131 * s_q6 + c_q6 * t466;
-    let t470 = p.l6 * t469;
-    let t471 = c_q7 * t465 + s_q7 * t469;
-    let t472 = s_q7 * t465 - c_q7 * t469;
-    let t473 = p.l7 * t472;
-    let t474 = c_q8 * t468 + s_q8 * t472;
-    let t475 = c_q8 * t472 - s_q8 * t468;
-    let t476 = p.l8 * t475;
-    let t477 = c_q9 * t475 + s_q9 * t471;
-    let t478 = p.l9 * t477;
-    let t479 = c_q10 * t477 - s_q10 * t474;
-    let t480 = p.l4 * t129;
-    let t481 = t129 * c_q5;
-    let t482 = p.l5 * t481;
-    let t483 = t103 - t102;
-    let t484 = t129 * s_q5;
-    let t485 = c_q6 * t481 - t164 * s_q6;
-    let t486 = t179 * c_q6 + s_q6 * t483;
-    let t487 = p.l6 * t486;
-    let t488 = p.l6 * t485;
-    let t489 = t164 * c_q6 + s_q6 * t481;
-    let t490 = c_q6 * t483 - t179 * s_q6;
-    let t491 = c_q7 * t484 + s_q7 * t485;
-    let t492 = t197 * c_q7 + s_q7 * t486;
-    let t493 = c_q7 * t485 - s_q7 * t484;
-    let t494 = t197 * s_q7 - c_q7 * t486;
-    let t495 = p.l7 * t494;
-    let t496 = p.l7 * t493;
-    let t497 = c_q8 * t493 - s_q8 * t489;
-    let t498 = c_q8 * t494 - s_q8 * t490;
+    let t64 = t59 * c_q10 + t53 * s_q10;
+    let t65 = t53 * c_q10 - t59 * s_q10;
+    let t66 = t61 * c_q10 - t55 * s_q10;
+    let t67 = t61 * s_q10 + t55 * c_q10;
+    let t68 = t63 * c_q10 + t57 * s_q10;
+    let t69 = t57 * c_q10 - t63 * s_q10;
+    let t70 = c_q1 * dq1;
+    let t71 = s_q1 * dq1;
+    let t72 = c_q1 * ddq1 - dq1 * t71;
+    let t73 = p.l1 * t72;
+    let t74 = dq1 * t70 + s_q1 * ddq1;
+    let t75 = p.l1 * t74;
+    let t76 = s_q2 * dq2;
+    let t77 = c_q2 * t70 - s_q1 * t76;
+    let t78 = c_q2 * t71 + c_q1 * t76;
+    let t79 = c_q2 * dq2;
+    let t80 = s_q2 * t70 + s_q1 * t79;
+    let t81 = c_q1 * t79 - s_q2 * t71;
+    let t82 = t3 * p.l2;
+    let t83 = t5 * p.l2;
+    let t84 = c_q2 * p.l2;
+    let t85 = t70 * t76;
+    let t86 = dq2 * t79 + s_q2 * ddq2;
+    let t87 = c_q2 * t72 - t85 - (t85 + s_q1 * t86);
+    let t88 = p.l2 * t87;
+    let t89 = t71 * t76;
+    let t90 = c_q2 * t74 - t89 + (c_q1 * t86 - t89);
+    let t91 = p.l2 * t90;
+    let t92 = c_q2 * ddq2 - dq2 * t76;
+    let t93 = p.l2 * t92;
+    let t94 = t70 * t79;
+    let t95 = t94 + s_q2 * t72 + (t94 + s_q1 * t92);
+    let t96 = t71 * t79;
+    let t97 = c_q1 * t92 - t96 - (t96 + s_q2 * t74);
+    let t98 = c_q3 * dq3;
+    let t99 = s_q3 * dq3;
+    let t100 = c_q1 * t98 - s_q3 * t71 + (c_q3 * t77 - t2 * t99);
+    let t101 = c_q3 * t78 + t4 * t99 + (s_q3 * t70 + s_q1 * t98);
+    let t102 = c_q3 * t79 - s_q2 * t99;
+    let t103 = c_q3 * t71 + c_q1 * t99 + (s_q3 * t77 + t2 * t98);
+    let t104 = c_q3 * t70 - s_q1 * t99 + (t4 * t98 - s_q3 * t78);
+    let t105 = s_q3 * t79 + s_q2 * t98;
+    let t106 = t3 * c_q3;
+    let t107 = p.l3 * t106;
+    let t108 = t8 * p.l3;
+    let t109 = t5 * c_q3;
+    let t110 = p.l3 * t109;
+    let t111 = t10 * p.l3;
+    let t112 = c_q2 * c_q3;
+    let t113 = p.l3 * t112;
+    let t114 = t12 * p.l3;
+    let t115 = c_q2 * s_q3;
+    let t116 = t3 * s_q3;
+    let t117 = t5 * s_q3;
+    let t118 = c_q3 * ddq3 - dq3 * t99;
+    let t119 = t71 * t98;
+    let t120 = t77 * t99;
+    let t121 = dq3 * t98 + s_q3 * ddq3;
+    let t122 = c_q1 * t118 - t119 - (t119 + s_q3 * t74)
+        + (c_q3 * t87 - t120 - (t120 + t2 * t121));
+    let t123 = p.l3 * t122;
+    let t124 = t78 * t99;
+    let t125 = t70 * t98;
+    let t126 = c_q3 * t90 - t124 + (t4 * t121 - t124)
+        + (t125 + s_q3 * t72 + (t125 + s_q1 * t118));
+    let t127 = p.l3 * t126;
+    let t128 = t79 * t99;
+    let t129 = c_q3 * t92 - t128 - (t128 + s_q2 * t121);
+    let t130 = p.l3 * t129;
+    let t131 = t79 * t98;
+    let t132 = t131 + s_q3 * t92 + (t131 + s_q2 * t118);
+    let t133 = t71 * t99;
+    let t134 = t77 * t98;
+    let t135 = c_q3 * t74 - t133 + (c_q1 * t121 - t133)
+        + (t134 + s_q3 * t87 + (t134 + t2 * t118));
+    let t136 = t70 * t99;
+    let t137 = t78 * t98;
+    let t138 = c_q3 * t72 - t136 - (t136 + s_q1 * t121)
+        + (t4 * t118 - t137 - (t137 + s_q3 * t90));
+    let t139 = c_q4 * dq4;
+    let t140 = s_q4 * dq4;
+    let t141 = s_q4 * t80 + t3 * t139 - (c_q4 * t100 - t9 * t140);
+    let t142 = c_q4 * t101 + t11 * t140 + (s_q4 * t81 + t5 * t139);
+    let t143 = c_q4 * t102 - t13 * t140 + (c_q2 * t139 - s_q4 * t76);
+    let t144 = s_q4 * t100 + t9 * t139 + (c_q4 * t80 - t3 * t140);
+    let t145 = t11 * t139 - s_q4 * t101 + (c_q4 * t81 - t5 * t140);
+    let t146 = c_q4 * t76 + c_q2 * t140 + (s_q4 * t102 + t13 * t139);
+    let t147 = t21 - t20;
+    let t148 = p.l4 * t147;
+    let t149 = t2 * s_q4 + c_q4 * t106;
+    let t150 = p.l4 * t149;
+    let t151 = t8 * c_q4;
+    let t152 = p.l4 * t151;
+    let t153 = t19 * p.l4;
+    let t154 = t16 - t17;
+    let t155 = p.l4 * t154;
+    let t156 = c_q4 * t109 + t4 * s_q4;
+    let t157 = p.l4 * t156;
+    let t158 = t10 * c_q4;
+    let t159 = p.l4 * t158;
+    let t160 = t23 * p.l4;
+    let t161 = c_q4 * t112 - s_q2 * s_q4;
+    let t162 = p.l4 * t161;
+    let t163 = t12 * c_q4;
+    let t164 = p.l4 * t163;
+    let t165 = t25 * p.l4;
+    let t166 = t2 * c_q4 - s_q4 * t106;
+    let t167 = t4 * c_q4 - s_q4 * t109;
+    let t168 = s_q2 * c_q4 + s_q4 * t112;
+    let t169 = t8 * s_q4;
+    let t170 = t10 * s_q4;
+    let t171 = t12 * s_q4;
+    let t172 = t80 * t139;
+    let t173 = c_q4 * ddq4 - dq4 * t140;
+    let t174 = t100 * t140;
+    let t175 = dq4 * t139 + s_q4 * ddq4;
+    let t176 = t172 + s_q4 * t95 + (t172 + t3 * t173)
+        - (c_q4 * t122 - t174 - (t174 + t9 * t175));
+    let t177 = p.l4 * t176;
+    let t178 = t101 * t140;
+    let t179 = t81 * t139;
+    let t180 = c_q4 * t126 - t178 + (t11 * t175 - t178)
+        + (t179 + s_q4 * t97 + (t179 + t5 * t173));
+    let t181 = p.l4 * t180;
+    let t182 = t102 * t140;
+    let t183 = t76 * t139;
+    let t184 = c_q4 * t129 - t182 - (t182 + t13 * t175)
+        + (c_q2 * t173 - t183 - (t183 + s_q4 * t86));
+    let t185 = p.l4 * t184;
+    let t186 = t100 * t139;
+    let t187 = t80 * t140;
+    let t188 = t186 + s_q4 * t122 + (t186 + t9 * t173)
+        + (c_q4 * t95 - t187 - (t187 + t3 * t175));
+    let t189 = t101 * t139;
+    let t190 = t81 * t140;
+    let t191 = t11 * t173 - t189 - (t189 + s_q4 * t126)
+        + (c_q4 * t97 - t190 - (t190 + t5 * t175));
+    let t192 = t76 * t140;
+    let t193 = t102 * t139;
+    let t194 = c_q4 * t86 - t192 + (c_q2 * t175 - t192)
+        + (t193 + s_q4 * t129 + (t193 + t13 * t173));
+    let t195 = s_q5 * dq5;
+    let t196 = c_q5 * dq5;
+    let t197 = c_q5 * t141 - t18 * t195 - (t8 * t196 - s_q5 * t103);
+    let t198 = c_q5 * t142 + t22 * t195 + (s_q5 * t104 + t10 * t196);
+    let t199 = c_q5 * t143 - t24 * t195 - (s_q5 * t105 + t12 * t196);
+    let t200 = s_q5 * t141 + t18 * t196 - (c_q5 * t103 + t8 * t195);
+    let t201 = c_q5 * t104 - t10 * t195 + (t22 * t196 - s_q5 * t142);
+    let t202 = c_q5 * t105 - t12 * t195 + (s_q5 * t143 + t24 * t196);
+    let t203 = t32 + c_q5 * t147;
+    let t204 = p.l5 * t203;
+    let t205 = c_q5 * t149 - s_q5 * t116;
+    let t206 = p.l5 * t205;
+    let t207 = t9 * s_q5 - c_q5 * t151;
+    let t208 = p.l5 * t207;
+    let t209 = t19 * c_q5;
+    let t210 = p.l5 * t209;
+    let t211 = t27 * p.l5;
+    let t212 = t28 + c_q5 * t154;
+    let t213 = p.l5 * t212;
+    let t214 = c_q5 * t156 - s_q5 * t117;
+    let t215 = p.l5 * t214;
+    let t216 = c_q5 * t158 + t11 * s_q5;
+    let t217 = p.l5 * t216;
+    let t218 = t23 * c_q5;
+    let t219 = p.l5 * t218;
+    let t220 = t31 * p.l5;
+    let t221 = c_q5 * t161 - s_q5 * t115;
+    let t222 = p.l5 * t221;
+    let t223 = c_q5 * t163 + t13 * s_q5;
+    let t224 = p.l5 * t223;
+    let t225 = t25 * c_q5;
+    let t226 = p.l5 * t225;
+    let t227 = t34 * p.l5;
+    let t228 = s_q5 * t147 - t30;
+    let t229 = t26 - s_q5 * t154;
+    let t230 = c_q5 * t115 + s_q5 * t161;
+    let t231 = s_q5 * t149 + c_q5 * t116;
+    let t232 = c_q5 * t117 + s_q5 * t156;
+    let t233 = t13 * c_q5 - s_q5 * t163;
+    let t234 = s_q5 * t151 + t9 * c_q5;
+    let t235 = t11 * c_q5 - s_q5 * t158;
+    let t236 = t25 * s_q5;
+    let t237 = t19 * s_q5;
+    let t238 = t23 * s_q5;
+    let t239 = t141 * t195;
+    let t240 = dq5 * t196 + s_q5 * ddq5;
+    let t241 = c_q5 * ddq5 - dq5 * t195;
+    let t242 = t103 * t196;
+    let t243 = c_q5 * t176 - t239 - (t239 + t18 * t240)
+        - (t8 * t241 - t242 - (t242 + s_q5 * t135));
+    let t244 = p.l5 * t243;
+    let t245 = t142 * t195;
+    let t246 = t104 * t196;
+    let t247 = c_q5 * t180 - t245 + (t22 * t240 - t245)
+        + (t246 + s_q5 * t138 + (t246 + t10 * t241));
+    let t248 = p.l5 * t247;
+    let t249 = t143 * t195;
+    let t250 = t105 * t196;
+    let t251 = c_q5 * t184 - t249 - (t249 + t24 * t240)
+        - (t250 + s_q5 * t132 + (t250 + t12 * t241));
+    let t252 = p.l5 * t251;
+    let t253 = t105 * t195;
+    let t254 = t143 * t196;
+    let t255 = c_q5 * t132 - t253 - (t253 + t12 * t240)
+        + (t254 + s_q5 * t184 + (t254 + t24 * t241));
+    let t256 = t141 * t196;
+    let t257 = t103 * t195;
+    let t258 = t256 + s_q5 * t176 + (t256 + t18 * t241)
+        - (c_q5 * t135 - t257 + (t8 * t240 - t257));
+    let t259 = t104 * t195;
+    let t260 = t142 * t196;
+    let t261 = c_q5 * t138 - t259 - (t259 + t10 * t240)
+        + (t22 * t241 - t260 - (t260 + s_q5 * t180));
+    let t262 = s_q6 * dq6;
+    let t263 = c_q6 * dq6;
+    let t264 = c_q6 * t197 - t29 * t262 + (s_q6 * t144 + t19 * t263);
+    let t265 = c_q6 * t198 + t33 * t262 + (s_q6 * t145 + t23 * t263);
+    let t266 = c_q6 * t199 - t35 * t262 + (t25 * t263 - s_q6 * t146);
+    let t267 = c_q6 * t144 - t19 * t262 - (s_q6 * t197 + t29 * t263);
+    let t268 = t33 * t263 - s_q6 * t198 + (c_q6 * t145 - t23 * t262);
+    let t269 = c_q6 * t146 + t25 * t262 + (s_q6 * t199 + t35 * t263);
+    let t270 = t40 + c_q6 * t203;
+    let t271 = p.l6 * t270;
+    let t272 = c_q6 * t205 + s_q6 * t166;
+    let t273 = p.l6 * t272;
+    let t274 = c_q6 * t207 + s_q6 * t169;
+    let t275 = p.l6 * t274;
+    let t276 = c_q6 * t209 + s_q6 * t154;
+    let t277 = p.l6 * t276;
+    let t278 = t27 * c_q6;
+    let t279 = p.l6 * t278;
+    let t280 = t39 * p.l6;
+    let t281 = c_q6 * t212 - t36;
+    let t282 = p.l6 * t281;
+    let t283 = c_q6 * t214 + s_q6 * t167;
+    let t284 = p.l6 * t283;
+    let t285 = c_q6 * t216 - s_q6 * t170;
+    let t286 = p.l6 * t285;
+    let t287 = c_q6 * t218 + t22 * s_q6;
+    let t288 = p.l6 * t287;
+    let t289 = t31 * c_q6;
+    let t290 = p.l6 * t289;
+    let t291 = t43 * p.l6;
+    let t292 = c_q6 * t221 - s_q6 * t168;
+    let t293 = p.l6 * t292;
+    let t294 = s_q6 * t171 - c_q6 * t223;
+    let t295 = p.l6 * t294;
+    let t296 = c_q6 * t225 - t24 * s_q6;
+    let t297 = p.l6 * t296;
+    let t298 = t34 * c_q6;
+    let t299 = p.l6 * t298;
+    let t300 = t45 * p.l6;
+    let t301 = t42 - s_q6 * t203;
+    let t302 = t38 + s_q6 * t212;
+    let t303 = c_q6 * t166 - s_q6 * t205;
+    let t304 = c_q6 * t167 - s_q6 * t214;
+    let t305 = c_q6 * t168 + s_q6 * t221;
+    let t306 = c_q6 * t169 - s_q6 * t207;
+    let t307 = s_q6 * t216 + c_q6 * t170;
+    let t308 = c_q6 * t171 + s_q6 * t223;
+    let t309 = c_q6 * t154 - s_q6 * t209;
+    let t310 = t22 * c_q6 - s_q6 * t218;
+    let t311 = t24 * c_q6 + s_q6 * t225;
+    let t312 = t27 * s_q6;
+    let t313 = t31 * s_q6;
+    let t314 = t34 * s_q6;
+    let t315 = t197 * t262;
+    let t316 = dq6 * t263 + s_q6 * ddq6;
+    let t317 = t144 * t263;
+    let t318 = c_q6 * ddq6 - dq6 * t262;
+    let t319 = c_q6 * t243 - t315 - (t315 + t29 * t316)
+        + (t317 + s_q6 * t188 + (t317 + t19 * t318));
+    let t320 = p.l6 * t319;
+    let t321 = t198 * t262;
+    let t322 = t145 * t263;
+    let t323 = c_q6 * t247 - t321 + (t33 * t316 - t321)
+        + (t322 + s_q6 * t191 + (t322 + t23 * t318));
+    let t324 = p.l6 * t323;
+    let t325 = t199 * t262;
+    let t326 = t146 * t263;
+    let t327 = c_q6 * t251 - t325 - (t325 + t35 * t316)
+        + (t25 * t318 - t326 - (t326 + s_q6 * t194));
+    let t328 = p.l6 * t327;
+    let t329 = t144 * t262;
+    let t330 = t197 * t263;
+    let t331 = c_q6 * t188 - t329 - (t329 + t19 * t316)
+        - (t330 + s_q6 * t243 + (t330 + t29 * t318));
+    let t332 = t198 * t263;
+    let t333 = t145 * t262;
+    let t334 = t33 * t318 - t332 - (t332 + s_q6 * t247)
+        + (c_q6 * t191 - t333 - (t333 + t23 * t316));
+    let t335 = t146 * t262;
+    let t336 = t199 * t263;
+    let t337 = c_q6 * t194 - t335 + (t25 * t316 - t335)
+        + (t336 + s_q6 * t251 + (t336 + t35 * t318));
+    let t338 = s_q7 * dq7;
+    let t339 = c_q7 * dq7;
+    let t340 = c_q7 * t264 - t37 * t338 - (s_q7 * t200 + t27 * t339);
+    let t341 = c_q7 * t265 + t41 * t338 + (s_q7 * t201 + t31 * t339);
+    let t342 = c_q7 * t266 - t44 * t338 - (s_q7 * t202 + t34 * t339);
+    let t343 = c_q7 * t200 - t27 * t338 + (s_q7 * t264 + t37 * t339);
+    let t344 = c_q7 * t201 - t31 * t338 + (t41 * t339 - s_q7 * t265);
+    let t345 = c_q7 * t202 - t34 * t338 + (s_q7 * t266 + t44 * t339);
+    let t346 = c_q7 * t270 - s_q7 * t228;
+    let t347 = p.l7 * t346;
+    let t348 = c_q7 * t272 - s_q7 * t231;
+    let t349 = p.l7 * t348;
+    let t350 = c_q7 * t274 + s_q7 * t234;
+    let t351 = p.l7 * t350;
+    let t352 = c_q7 * t276 - s_q7 * t237;
+    let t353 = p.l7 * t352;
+    let t354 = c_q7 * t278 + t29 * s_q7;
+    let t355 = p.l7 * t354;
+    let t356 = t39 * c_q7;
+    let t357 = p.l7 * t356;
+    let t358 = t46 * p.l7;
+    let t359 = c_q7 * t281 + s_q7 * t229;
+    let t360 = p.l7 * t359;
+    let t361 = c_q7 * t283 - s_q7 * t232;
+    let t362 = p.l7 * t361;
+    let t363 = c_q7 * t285 + s_q7 * t235;
+    let t364 = p.l7 * t363;
+    let t365 = c_q7 * t287 - s_q7 * t238;
+    let t366 = p.l7 * t365;
+    let t367 = c_q7 * t289 + t33 * s_q7;
+    let t368 = p.l7 * t367;
+    let t369 = t43 * c_q7;
+    let t370 = p.l7 * t369;
+    let t371 = t48 * p.l7;
+    let t372 = c_q7 * t292 - s_q7 * t230;
+    let t373 = p.l7 * t372;
+    let t374 = c_q7 * t294 - s_q7 * t233;
+    let t375 = p.l7 * t374;
+    let t376 = c_q7 * t296 - s_q7 * t236;
+    let t377 = p.l7 * t376;
+    let t378 = c_q7 * t298 + t35 * s_q7;
+    let t379 = p.l7 * t378;
+    let t380 = t45 * c_q7;
+    let t381 = p.l7 * t380;
+    let t382 = t50 * p.l7;
+    let t383 = c_q7 * t228 + s_q7 * t270;
+    let t384 = c_q7 * t229 - s_q7 * t281;
+    let t385 = c_q7 * t230 + s_q7 * t292;
+    let t386 = c_q7 * t231 + s_q7 * t272;
+    let t387 = c_q7 * t232 + s_q7 * t283;
+    let t388 = c_q7 * t233 + s_q7 * t294;
+    let t389 = s_q7 * t274 - c_q7 * t234;
+    let t390 = c_q7 * t235 - s_q7 * t285;
+    let t391 = c_q7 * t236 + s_q7 * t296;
+    let t392 = c_q7 * t237 + s_q7 * t276;
+    let t393 = c_q7 * t238 + s_q7 * t287;
+    let t394 = t35 * c_q7 - s_q7 * t298;
+    let t395 = t29 * c_q7 - s_q7 * t278;
+    let t396 = t33 * c_q7 - s_q7 * t289;
+    let t397 = t45 * s_q7;
+    let t398 = t39 * s_q7;
+    let t399 = t43 * s_q7;
+    let t400 = t264 * t338;
+    let t401 = dq7 * t339 + s_q7 * ddq7;
+    let t402 = t200 * t339;
+    let t403 = c_q7 * ddq7 - dq7 * t338;
+    let t404 = c_q7 * t319 - t400 - (t400 + t37 * t401)
+        - (t402 + s_q7 * t258 + (t402 + t27 * t403));
+    let t405 = p.l7 * t404;
+    let t406 = t265 * t338;
+    let t407 = t201 * t339;
+    let t408 = c_q7 * t323 - t406 + (t41 * t401 - t406)
+        + (t407 + s_q7 * t261 + (t407 + t31 * t403));
+    let t409 = p.l7 * t408;
+    let t410 = t266 * t338;
+    let t411 = t202 * t339;
+    let t412 = c_q7 * t327 - t410 - (t410 + t44 * t401)
+        - (t411 + s_q7 * t255 + (t411 + t34 * t403));
+    let t413 = p.l7 * t412;
+    let t414 = t202 * t338;
+    let t415 = t266 * t339;
+    let t416 = c_q7 * t255 - t414 - (t414 + t34 * t401)
+        + (t415 + s_q7 * t327 + (t415 + t44 * t403));
+    let t417 = t200 * t338;
+    let t418 = t264 * t339;
+    let t419 = c_q7 * t258 - t417 - (t417 + t27 * t401)
+        + (t418 + s_q7 * t319 + (t418 + t37 * t403));
+    let t420 = t201 * t338;
+    let t421 = t265 * t339;
+    let t422 = c_q7 * t261 - t420 - (t420 + t31 * t401)
+        + (t41 * t403 - t421 - (t421 + s_q7 * t323));
+    let t423 = s_q8 * dq8;
+    let t424 = c_q8 * dq8;
+    let t425 = c_q8 * t340 - t47 * t423 + (s_q8 * t267 + t39 * t424);
+    let t426 = c_q8 * t341 + t49 * t423 + (s_q8 * t268 + t43 * t424);
+    let t427 = c_q8 * t342 - t51 * t423 + (t45 * t424 - s_q8 * t269);
+    let t428 = c_q8 * t267 - t39 * t423 - (s_q8 * t340 + t47 * t424);
+    let t429 = t49 * t424 - s_q8 * t341 + (c_q8 * t268 - t43 * t423);
+    let t430 = c_q8 * t269 + t45 * t423 + (s_q8 * t342 + t51 * t424);
+    let t431 = c_q8 * t346 + s_q8 * t301;
+    let t432 = p.l8 * t431;
+    let t433 = c_q8 * t348 + s_q8 * t303;
+    let t434 = p.l8 * t433;
+    let t435 = c_q8 * t350 + s_q8 * t306;
+    let t436 = p.l8 * t435;
+    let t437 = c_q8 * t352 + s_q8 * t309;
+    let t438 = p.l8 * t437;
+    let t439 = s_q8 * t312 - c_q8 * t354;
+    let t440 = p.l8 * t439;
+    let t441 = c_q8 * t356 - t37 * s_q8;
+    let t442 = p.l8 * t441;
+    let t443 = t46 * c_q8;
+    let t444 = p.l8 * t443;
+    let t445 = t53 * p.l8;
+    let t446 = c_q8 * t359 - s_q8 * t302;
+    let t447 = p.l8 * t446;
+    let t448 = c_q8 * t361 + s_q8 * t304;
+    let t449 = p.l8 * t448;
+    let t450 = c_q8 * t363 - s_q8 * t307;
+    let t451 = p.l8 * t450;
+    let t452 = c_q8 * t365 + s_q8 * t310;
+    let t453 = p.l8 * t452;
+    let t454 = c_q8 * t367 - s_q8 * t313;
+    let t455 = p.l8 * t454;
+    let t456 = c_q8 * t369 + t41 * s_q8;
+    let t457 = p.l8 * t456;
+    let t458 = t48 * c_q8;
+    let t459 = p.l8 * t458;
+    let t460 = t55 * p.l8;
+    let t461 = c_q8 * t372 - s_q8 * t305;
+    let t462 = p.l8 * t461;
+    let t463 = c_q8 * t374 + s_q8 * t308;
+    let t464 = p.l8 * t463;
+    let t465 = c_q8 * t376 - s_q8 * t311;
+    let t466 = p.l8 * t465;
+    let t467 = s_q8 * t314 - c_q8 * t378;
+    let t468 = p.l8 * t467;
+    let t469 = c_q8 * t380 - t44 * s_q8;
+    let t470 = p.l8 * t469;
+    let t471 = t50 * c_q8;
+    let t472 = p.l8 * t471;
+    let t473 = t57 * p.l8;
+    let t474 = c_q8 * t301 - s_q8 * t346;
+    let t475 = s_q8 * t359 + c_q8 * t302;
+    let t476 = c_q8 * t303 - s_q8 * t348;
+    let t477 = c_q8 * t304 - s_q8 * t361;
+    let t478 = c_q8 * t305 + s_q8 * t372;
+    let t479 = c_q8 * t306 - s_q8 * t350;
+    let t480 = s_q8 * t363 + c_q8 * t307;
+    let t481 = s_q8 * t374 - c_q8 * t308;
+    let t482 = c_q8 * t309 - s_q8 * t352;
+    let t483 = c_q8 * t310 - s_q8 * t365;
+    let t484 = c_q8 * t311 + s_q8 * t376;
+    let t485 = c_q8 * t312 + s_q8 * t354;
+    let t486 = s_q8 * t367 + c_q8 * t313;
+    let t487 = c_q8 * t314 + s_q8 * t378;
+    let t488 = t37 * c_q8 + s_q8 * t356;
+    let t489 = t41 * c_q8 - s_q8 * t369;
+    let t490 = t44 * c_q8 + s_q8 * t380;
+    let t491 = t46 * s_q8;
+    let t492 = t48 * s_q8;
+    let t493 = t50 * s_q8;
+    let t494 = t340 * t423;
+    let t495 = dq8 * t424 + s_q8 * ddq8;
+    let t496 = t267 * t424;
+    let t497 = c_q8 * ddq8 - dq8 * t423;
+    let t498 = c_q8 * t404 - t494 - (t494 + t47 * t495)
+        + (t496 + s_q8 * t331 + (t496 + t39 * t497));
     let t499 = p.l8 * t498;
-    let t500 = p.l8 * t497;
-    let t501 = c_q8 * t489 + s_q8 * t493;
-    let t502 = c_q8 * t490 + s_q8 * t494;
-    let t503 = c_q9 * t497 - s_q9 * t491;
-    let t504 = c_q9 * t498 + s_q9 * t492;
-    let t505 = p.l9 * t504;
-    let t506 = p.l9 * t503;
-    let t507 = c_q10 * t503 - s_q10 * t501;
-    let t508 = c_q10 * t504 - s_q10 * t502;
-    let t509 = p.l5 * t213;
-    let t510 = p.l5 * t215;
-    let t511 = t213 * s_q6;
-    let t512 = t215 * s_q6;
-    let t513 = t217 * s_q6;
-    let t514 = t213 * c_q6;
-    let t515 = p.l6 * t514;
-    let t516 = t215 * c_q6;
-    let t517 = p.l6 * t516;
-    let t518 = t217 * c_q6;
-    let t519 = t219 * c_q7 - s_q7 * t518;
-    let t520 = t220 * c_q7 - s_q7 * t514;
-    let t521 = t222 * c_q7 - s_q7 * t516;
-    let t522 = c_q7 * t514 + t220 * s_q7;
-    let t523 = p.l7 * t522;
-    let t524 = c_q7 * t516 + t222 * s_q7;
-    let t525 = p.l7 * t524;
-    let t526 = c_q7 * t518 + t219 * s_q7;
-    let t527 = c_q8 * t511 + s_q8 * t522;
-    let t528 = c_q8 * t512 + s_q8 * t524;
-    let t529 = c_q8 * t513 + s_q8 * t526;
-    let t530 = s_q8 * t513 - c_q8 * t526;
-    let t531 = s_q8 * t511 - c_q8 * t522;
-    let t532 = s_q8 * t512 - c_q8 * t524;
-    let t533 = p.l8 * t531;
-    let t534 = p.l8 * t532;
-    let t535 = c_q9 * t530 - s_q9 * t519;
-    let t536 = c_q9 * t531 - s_q9 * t520;
-    let t537 = c_q9 * t532 - s_q9 * t521;
-    let t538 = p.l9 * t536;
-    let t539 = p.l9 * t537;
-    let t540 = c_q10 * t535 + s_q10 * t529;
-    let t541 = c_q10 * t536 + s_q10 * t527;
-    let t542 = c_q10 * t537 + s_q10 * t528;
-    let t543 = p.l6 * t268;
-    let t544 = p.l6 * t269;
-    let t545 = t263 * c_q7;
-    let t546 = t268 * c_q7;
-    let t547 = t269 * c_q7;
-    let t548 = p.l7 * t546;
-    let t549 = p.l7 * t547;
-    let t550 = t263 * s_q7;
-    let t551 = t268 * s_q7;
-    let t552 = t269 * s_q7;
-    let t553 = c_q8 * t545 - t277 * s_q8;
-    let t554 = c_q8 * t546 - t278 * s_q8;
-    let t555 = c_q8 * t547 + t279 * s_q8;
-    let t556 = p.l8 * t554;
-    let t557 = p.l8 * t555;
-    let t558 = t278 * c_q8 + s_q8 * t546;
-    let t559 = t279 * c_q8 - s_q8 * t547;
-    let t560 = t277 * c_q8 + s_q8 * t545;
-    let t561 = c_q9 * t553 - s_q9 * t550;
-    let t562 = c_q9 * t554 - s_q9 * t551;
-    let t563 = s_q9 * t552 - c_q9 * t555;
-    let t564 = p.l9 * t562;
-    let t565 = p.l9 * t563;
-    let t566 = c_q10 * t561 - s_q10 * t560;
-    let t567 = c_q10 * t562 - s_q10 * t558;
-    let t568 = c_q10 * t563 - s_q10 * t559;
-    let t569 = p.l7 * t317;
-    let t570 = p.l7 * t319;
-    let t571 = t317 * s_q8;
-    let t572 = t319 * s_q8;
-    let t573 = t321 * s_q8;
-    let t574 = t317 * c_q8;
-    let t575 = p.l8 * t574;
-    let t576 = t319 * c_q8;
-    let t577 = p.l8 * t576;
-    let t578 = t321 * c_q8;
-    let t579 = c_q9 * t574 + t326 * s_q9;
-    let t580 = p.l9 * t579;
-    let t581 = c_q9 * t576 + t329 * s_q9;
-    let t582 = p.l9 * t581;
-    let t583 = c_q9 * t578 + t323 * s_q9;
-    let t584 = s_q10 * t573 - c_q10 * t583;
-    let t585 = s_q10 * t571 - c_q10 * t579;
-    let t586 = s_q10 * t572 - c_q10 * t581;
-    let t587 = p.l8 * t371;
-    let t588 = p.l8 * t372;
-    let t589 = t366 * c_q9;
-    let t590 = t371 * c_q9;
-    let t591 = t372 * c_q9;
-    let t592 = p.l9 * t590;
-    let t593 = p.l9 * t591;
-    let t594 = c_q10 * t589 - t381 * s_q10;
-    let t595 = c_q10 * t590 - t382 * s_q10;
-    let t596 = c_q10 * t591 + t383 * s_q10;
-    let t597 = p.l9 * t413;
-    let t598 = p.l9 * t415;
-    let t599 = p.l5 * t217;
-    let t600 = p.l6 * t518;
-    let t601 = p.l7 * t526;
-    let t602 = p.l8 * t530;
-    let t603 = p.l9 * t535;
-    let t604 = p.l6 * t263;
-    let t605 = p.l7 * t545;
-    let t606 = p.l8 * t553;
-    let t607 = p.l9 * t561;
-    let t608 = p.l7 * t321;
-    let t609 = p.l8 * t578;
-    let t610 = p.l9 * t583;
-    let t611 = p.l8 * t366;
-    let t612 = p.l9 * t589;
-    let t613 = p.l9 * t417;
-    let t614 = t446 * t447 + (t449 * t451 + t452 * t453);
-    let t615 = t413 * t450 - t415 * t454 - t417 * t448;
-    let t616 = p.iyy10 * t615;
-    let t617 = p.ixx10 * t614;
-    let t618 = t418 * t461 + (t414 * t462 + t416 * t463);
-    let t619 = p.izz10 * t618;
-    let t620 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t621 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t622 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t623 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t624 = p.l4 * t623;
-    let t625 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t626 = t221 + t164 * t199 + (t221 + s_q5 * t623)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t627 = c_q5 * t620 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t628 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t629 = c_q5 * t623 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t630 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t620));
-    let t631 = p.l5 * t629;
-    let t632 = p.l5 * t630;
-    let t633 = c_q6 * t621 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t629));
-    let t634 = c_q6 * t622 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t630));
-    let t635 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t628));
-    let t636 = c_q6 * t628 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t637 = c_q6 * t629 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t621));
-    let t638 = t260 + t128 * t255 + (t260 + s_q6 * t622)
-        + (t222 * t254 - t261 + (c_q6 * t630 - t261));
-    let t639 = p.l6 * t637;
-    let t640 = p.l6 * t638;
-    let t641 = c_q7 * t625 - t324 - (t324 + t217 * t306)
-        + (t325 + t277 * t307 + (t325 + s_q7 * t636));
-    let t642 = c_q7 * t626 - t327 - (t327 + t213 * t306)
-        + (t328 + t278 * t307 + (t328 + s_q7 * t637));
-    let t643 = c_q7 * t627 - t330 - (t330 + t215 * t306)
-        + (t279 * t307 - t331 - (t331 + s_q7 * t638));
-    let t644 = c_q7 * t636 - t312 - (t312 + t277 * t306)
-        - (t313 + t217 * t307 + (t313 + s_q7 * t625));
-    let t645 = c_q7 * t637 - t308 - (t308 + t278 * t306)
-        - (t309 + t213 * t307 + (t309 + s_q7 * t626));
-    let t646 = t310 - c_q7 * t638 - (t279 * t306 - t310)
-        - (t311 + t215 * t307 + (t311 + s_q7 * t627));
-    let t647 = p.l7 * t645;
-    let t648 = p.l7 * t646;
-    let t649 = c_q8 * t633 - t375 - (t375 + t268 * t358)
-        - (t376 + t326 * t359 + (t376 + s_q8 * t645));
-    let t650 = c_q8 * t634 - t377 - (t377 + t269 * t358)
-        + (t329 * t359 - t378 + (s_q8 * t646 - t378));
-    let t651 = t263 * t358 - t379 + (c_q8 * t635 - t379)
-        + (t380 + t323 * t359 + (t380 + s_q8 * t644));
-    let t652 = c_q8 * t644 - t364 - (t364 + t323 * t358)
-        + (t263 * t359 - t365 - (t365 + s_q8 * t635));
-    let t653 = c_q8 * t645 - t360 - (t360 + t326 * t358)
-        + (t361 + t268 * t359 + (t361 + s_q8 * t633));
-    let t654 = t362 + c_q8 * t646 - (t329 * t358 - t362)
-        - (t363 + t269 * t359 + (t363 + s_q8 * t634));
-    let t655 = p.l8 * t653;
-    let t656 = p.l8 * t654;
-    let t657 = c_q9 * t652 - t408 - (t408 + t381 * t402)
-        - (t409 + t321 * t403 + (t409 + s_q9 * t641));
-    let t658 = c_q9 * t653 - t404 - (t404 + t382 * t402)
-        - (t405 + t317 * t403 + (t405 + s_q9 * t642));
-    let t659 = t406 + c_q9 * t654 - (t383 * t402 - t406)
-        - (t407 + t319 * t403 + (t407 + s_q9 * t643));
-    let t660 = p.l9 * t658;
-    let t661 = p.l9 * t659;
-    let t662 = t617 * t618 - t614 * t619
-        + p.iyy10
-            * (t414 * t450
-                + t413
-                    * (c_q10 * t649 - t455 - (t455 + t371 * t438)
-                        - (t456 + t422 * t439 + (t456 + s_q10 * t658)))
-                - (t416 * t454
-                    + t415
-                        * (c_q10 * t650 - t457 - (t457 + t372 * t438)
-                            + (t425 * t439 - t458 + (s_q10 * t659 - t458))))
-                - (t418 * t448
-                    + t417
-                        * (t366 * t438 - t459 + (c_q10 * t651 - t459)
-                            + (t460 + t419 * t439 + (t460 + s_q10 * t657)))));
-    let t663 = c_q10 * t657 - t444 - (t444 + t419 * t438)
-        + (t366 * t439 - t445 - (t445 + s_q10 * t651));
-    let t664 = c_q10 * t658 - t440 - (t440 + t422 * t438)
-        + (t441 + t371 * t439 + (t441 + s_q10 * t649));
-    let t665 = t442 + c_q10 * t659 - (t425 * t438 - t442)
-        - (t443 + t372 * t439 + (t443 + s_q10 * t650));
-    let t666 = p.m10
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t624 - t624 - t631 - t631 - t639 - t639
-            - t647 - t647 - t655 - t655 - t660 - t660 - p.l10 * t664);
-    let t667 = p.g * p.m10
-        + p.m10
-            * (t640
-                + (t632 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t632)
-                    + t640) - t648 - t648 - t656 - t656 - t661 - t661 - p.l10 * t665);
-    let t668 = p.l5 * t628;
-    let t669 = p.l6 * t636;
-    let t670 = p.l7 * t644;
-    let t671 = p.l8 * t652;
-    let t672 = p.l9 * t657;
-    let t673 = p.m10
-        * (t672
-            + (t671
-                + (t670
-                    + (t669
-                        + (t668 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t668)
-                            + t669) + t670) + t671) + t672) + p.l10 * t663);
-    let t674 = tau11
-        + (t614 * t616 - t615 * t617
-            + p.izz10
-                * (t418 * t447
-                    + t461
-                        * (c_q9 * t641 - t420 - (t420 + t321 * t402)
-                            + (t421 + t381 * t403 + (t421 + s_q9 * t652)))
-                    + (t414 * t449
-                        + t462
-                            * (c_q9 * t642 - t423 - (t423 + t317 * t402)
-                                + (t424 + t382 * t403 + (t424 + s_q9 * t653)))
-                        + (t463
-                            * (c_q9 * t643 - t426 - (t426 + t319 * t402)
-                                + (t383 * t403 - t427 + (s_q9 * t654 - t427)))
-                            - t416 * t453))));
-    let t675 = tau10
-        - (t615 * t619 - t616 * t618
-            + p.ixx10
-                * (t446 * t663 - t447 * t448
-                    + (t449 * t450 + t451 * t664 + (t453 * t454 - t452 * t665))));
+    let t500 = t341 * t423;
+    let t501 = t268 * t424;
+    let t502 = c_q8 * t408 - t500 + (t49 * t495 - t500)
+        + (t501 + s_q8 * t334 + (t501 + t43 * t497));
+    let t503 = p.l8 * t502;
+    let t504 = t342 * t423;
+    let t505 = t269 * t424;
+    let t506 = c_q8 * t412 - t504 - (t504 + t51 * t495)
+        + (t45 * t497 - t505 - (t505 + s_q8 * t337));
+    let t507 = p.l8 * t506;
+    let t508 = t267 * t423;
+    let t509 = t340 * t424;
+    let t510 = c_q8 * t331 - t508 - (t508 + t39 * t495)
+        - (t509 + s_q8 * t404 + (t509 + t47 * t497));
+    let t511 = t341 * t424;
+    let t512 = t268 * t423;
+    let t513 = t49 * t497 - t511 - (t511 + s_q8 * t408)
+        + (c_q8 * t334 - t512 - (t512 + t43 * t495));
+    let t514 = t269 * t423;
+    let t515 = t342 * t424;
+    let t516 = c_q8 * t337 - t514 + (t45 * t495 - t514)
+        + (t515 + s_q8 * t412 + (t515 + t51 * t497));
+    let t517 = s_q9 * dq9;
+    let t518 = c_q9 * dq9;
+    let t519 = c_q9 * t425 - t52 * t517 - (s_q9 * t343 + t46 * t518);
+    let t520 = c_q9 * t426 + t54 * t517 + (s_q9 * t344 + t48 * t518);
+    let t521 = c_q9 * t427 - t56 * t517 - (s_q9 * t345 + t50 * t518);
+    let t522 = c_q9 * t343 - t46 * t517 + (s_q9 * t425 + t52 * t518);
+    let t523 = c_q9 * t344 - t48 * t517 + (t54 * t518 - s_q9 * t426);
+    let t524 = c_q9 * t345 - t50 * t517 + (s_q9 * t427 + t56 * t518);
+    let t525 = c_q9 * t431 - s_q9 * t383;
+    let t526 = p.l9 * t525;
+    let t527 = c_q9 * t433 - s_q9 * t386;
+    let t528 = p.l9 * t527;
+    let t529 = c_q9 * t435 - s_q9 * t389;
+    let t530 = p.l9 * t529;
+    let t531 = c_q9 * t437 - s_q9 * t392;
+    let t532 = p.l9 * t531;
+    let t533 = c_q9 * t439 - s_q9 * t395;
+    let t534 = p.l9 * t533;
+    let t535 = c_q9 * t441 - s_q9 * t398;
+    let t536 = p.l9 * t535;
+    let t537 = c_q9 * t443 + t47 * s_q9;
+    let t538 = p.l9 * t537;
+    let t539 = t53 * c_q9;
+    let t540 = p.l9 * t539;
+    let t541 = t58 * p.l9;
+    let t542 = c_q9 * t446 + s_q9 * t384;
+    let t543 = p.l9 * t542;
+    let t544 = c_q9 * t448 - s_q9 * t387;
+    let t545 = p.l9 * t544;
+    let t546 = c_q9 * t450 + s_q9 * t390;
+    let t547 = p.l9 * t546;
+    let t548 = c_q9 * t452 - s_q9 * t393;
+    let t549 = p.l9 * t548;
+    let t550 = c_q9 * t454 + s_q9 * t396;
+    let t551 = p.l9 * t550;
+    let t552 = c_q9 * t456 - s_q9 * t399;
+    let t553 = p.l9 * t552;
+    let t554 = c_q9 * t458 + t49 * s_q9;
+    let t555 = p.l9 * t554;
+    let t556 = t55 * c_q9;
+    let t557 = p.l9 * t556;
+    let t558 = t60 * p.l9;
+    let t559 = c_q9 * t461 - s_q9 * t385;
+    let t560 = p.l9 * t559;
+    let t561 = c_q9 * t463 - s_q9 * t388;
+    let t562 = p.l9 * t561;
+    let t563 = c_q9 * t465 - s_q9 * t391;
+    let t564 = p.l9 * t563;
+    let t565 = c_q9 * t467 - s_q9 * t394;
+    let t566 = p.l9 * t565;
+    let t567 = c_q9 * t469 - s_q9 * t397;
+    let t568 = p.l9 * t567;
+    let t569 = c_q9 * t471 + t51 * s_q9;
+    let t570 = p.l9 * t569;
+    let t571 = t57 * c_q9;
+    let t572 = p.l9 * t571;
+    let t573 = t62 * p.l9;
+    let t574 = t425 * t517;
+    let t575 = dq9 * t518 + s_q9 * ddq9;
+    let t576 = t343 * t518;
+    let t577 = c_q9 * ddq9 - dq9 * t517;
+    let t578 = c_q9 * t498 - t574 - (t574 + t52 * t575)
+        - (t576 + s_q9 * t419 + (t576 + t46 * t577));
+    let t579 = p.l9 * t578;
+    let t580 = t426 * t517;
+    let t581 = t344 * t518;
+    let t582 = c_q9 * t502 - t580 + (t54 * t575 - t580)
+        + (t581 + s_q9 * t422 + (t581 + t48 * t577));
+    let t583 = p.l9 * t582;
+    let t584 = t427 * t517;
+    let t585 = t345 * t518;
+    let t586 = c_q9 * t506 - t584 - (t584 + t56 * t575)
+        - (t585 + s_q9 * t416 + (t585 + t50 * t577));
+    let t587 = p.l9 * t586;
+    let t588 = t345 * t517;
+    let t589 = t427 * t518;
+    let t590 = t343 * t517;
+    let t591 = t425 * t518;
+    let t592 = t344 * t517;
+    let t593 = t426 * t518;
+    let t594 = s_q10 * dq10;
+    let t595 = c_q10 * dq10;
+    let t596 = c_q10 * t519 - t59 * t594 + (s_q10 * t428 + t53 * t595);
+    let t597 = c_q10 * t520 + t61 * t594 + (s_q10 * t429 + t55 * t595);
+    let t598 = c_q10 * t521 - t63 * t594 + (t57 * t595 - s_q10 * t430);
+    let t599 = c_q10 * t428 - t53 * t594 - (s_q10 * t519 + t59 * t595);
+    let t600 = t61 * t595 - s_q10 * t520 + (c_q10 * t429 - t55 * t594);
+    let t601 = c_q10 * t430 + t57 * t594 + (s_q10 * t521 + t63 * t595);
+    let t602 = t69 * t598 + (t65 * t596 + t67 * t597);
+    let t603 = t58 * t599 - t60 * t600 - t62 * t601;
+    let t604 = t68 * t524 + (t64 * t522 + t66 * t523);
+    let t605 = c_q10 * t525 + s_q10 * t474;
+    let t606 = c_q10 * t527 + s_q10 * t476;
+    let t607 = c_q10 * t529 + s_q10 * t479;
+    let t608 = c_q10 * t531 + s_q10 * t482;
+    let t609 = c_q10 * t533 + s_q10 * t485;
+    let t610 = c_q10 * t535 - s_q10 * t488;
+    let t611 = s_q10 * t491 - c_q10 * t537;
+    let t612 = c_q10 * t539 - t52 * s_q10;
+    let t613 = c_q10 * t542 - s_q10 * t475;
+    let t614 = c_q10 * t544 + s_q10 * t477;
+    let t615 = c_q10 * t546 - s_q10 * t480;
+    let t616 = c_q10 * t548 + s_q10 * t483;
+    let t617 = c_q10 * t550 - s_q10 * t486;
+    let t618 = c_q10 * t552 + s_q10 * t489;
+    let t619 = c_q10 * t554 - s_q10 * t492;
+    let t620 = c_q10 * t556 + t54 * s_q10;
+    let t621 = c_q10 * t559 - s_q10 * t478;
+    let t622 = c_q10 * t561 - s_q10 * t481;
+    let t623 = c_q10 * t563 - s_q10 * t484;
+    let t624 = c_q10 * t565 + s_q10 * t487;
+    let t625 = c_q10 * t567 - s_q10 * t490;
+    let t626 = s_q10 * t493 - c_q10 * t569;
+    let t627 = c_q10 * t571 - t56 * s_q10;
+    let t628 = t519 * t594;
+    let t629 = dq10 * t595 + s_q10 * ddq10;
+    let t630 = t428 * t595;
+    let t631 = c_q10 * ddq10 - dq10 * t594;
+    let t632 = c_q10 * t578 - t628 - (t628 + t59 * t629)
+        + (t630 + s_q10 * t510 + (t630 + t53 * t631));
+    let t633 = t520 * t594;
+    let t634 = t429 * t595;
+    let t635 = c_q10 * t582 - t633 + (t61 * t629 - t633)
+        + (t634 + s_q10 * t513 + (t634 + t55 * t631));
+    let t636 = t521 * t594;
+    let t637 = t430 * t595;
+    let t638 = c_q10 * t586 - t636 - (t636 + t63 * t629)
+        + (t57 * t631 - t637 - (t637 + s_q10 * t516));
+    let t639 = t428 * t594;
+    let t640 = t519 * t595;
+    let t641 = t520 * t595;
+    let t642 = t429 * t594;
+    let t643 = t430 * t594;
+    let t644 = t521 * t595;
+    let t645 = p.m10
+        * (t123 + (t88 + (t73 + t73 + t88) + t123) - t177 - t177 - t244 - t244 - t320
+            - t320 - t405 - t405 - t499 - t499 - t579 - t579 - p.l10 * t632);
+    let t646 = p.m10
+        * (t587
+            + (t507
+                + (t413
+                    + (t328
+                        + (t252 + (t185 + (t130 + (t93 + t93 + t130) + t185) + t252)
+                            + t328) + t413) + t507) + t587) + p.l10 * t638);
+    let t647 = t602 * p.ixx10;
+    let t648 = t603 * p.iyy10;
+    let t649 = t604 * p.izz10;
+    let t650 = (t522 * t599
+        + t58
+            * (c_q10 * t510 - t639 - (t639 + t53 * t629)
+                - (t640 + s_q10 * t578 + (t640 + t59 * t631)))
+        - (t523 * t600
+            + t60
+                * (t61 * t631 - t641 - (t641 + s_q10 * t582)
+                    + (c_q10 * t513 - t642 - (t642 + t55 * t629))))
+        - (t524 * t601
+            + t62
+                * (c_q10 * t516 - t643 + (t57 * t629 - t643)
+                    + (t644 + s_q10 * t586 + (t644 + t63 * t631))))) * p.iyy10
+        + (t604 * t647 - t602 * t649);
+    let t651 = p.m10
+        * (t583
+            + (t503
+                + (t409
+                    + (t324
+                        + (t248
+                            + (t181 + (t127 + (t91 + (t75 + t75 + t91) + t127) + t181)
+                                + t248) + t324) + t409) + t503) + t583) + p.l10 * t635)
+        + p.g * p.m10;
+    let t652 = tau11
+        + ((t524 * t598
+            + t68
+                * (c_q9 * t416 - t588 - (t588 + t50 * t575)
+                    + (t589 + s_q9 * t506 + (t589 + t56 * t577)))
+            + (t522 * t596
+                + t64
+                    * (c_q9 * t419 - t590 - (t590 + t46 * t575)
+                        + (t591 + s_q9 * t498 + (t591 + t52 * t577)))
+                + (t66
+                    * (c_q9 * t422 - t592 - (t592 + t48 * t575)
+                        + (t54 * t577 - t593 - (t593 + s_q9 * t502))) - t523 * t597)))
+            * p.izz10 + (t602 * t648 - t603 * t647));
+    let t653 = tau10
+        - ((t69 * t638 - t598 * t601
+            + (t596 * t599 + t65 * t632 + (t597 * t600 + t67 * t635))) * p.ixx10
+            + (t603 * t649 - t604 * t648));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t430 * t451 - t433 * t452) * t675
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - t335 - t335 - t387 - t387
-                        - p.l10 * t430) * t666
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                            - t393 - p.l10 * t433) * t667)
-                    - (t413 * (t350 * c_q10 - t386 * s_q10)
-                        - t415 * (t351 * c_q10 + t392 * s_q10)) * t662
-                    - ((t298 * c_q9 + t334 * s_q9) * t462
-                        + (t299 * c_q9 + t340 * s_q9) * t463) * t674,
-                (t435 * t446 + (t431 * t451 - t452 * t479)) * t675
-                    + ((t389
-                        + (t337
-                            + (t285
-                                + (t230
-                                    + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                        + t230) + t285) + t337) + t389) + p.l10 * t431) * t666
-                        - (t470
-                            + (t467 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t467)
-                                + t470) - t473 - t473 - t476 - t476 - t478 - t478
-                            - p.l10 * t479) * t667
-                        - (t397
-                            + (t345
-                                + (t293
-                                    + (t239
-                                        + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                            + t239) + t293) + t345) + t397) + p.l10 * t435) * t673)
-                    - (t413 * (t352 * c_q10 - t388 * s_q10)
-                        - t415 * (c_q10 * t474 + s_q10 * t477)
-                        - t417 * (t353 * c_q10 + t396 * s_q10)) * t662
-                    - ((t300 * c_q9 + t344 * s_q9) * t461
-                        + ((t301 * c_q9 + t336 * s_q9) * t462
-                            + t463 * (s_q9 * t475 - c_q9 * t471))) * t674,
-                (t436 * t446 + (t432 * t451 - t434 * t452)) * t675
-                    - ((t399
-                        + (t347
-                            + (t295
-                                + (t241
-                                    + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                    + t295) + t347) + t399) + p.l10 * t436) * t673
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - t339 - t339 - t391 - t391 - p.l10 * t432) * t666
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - t343 - t343 - t395 - t395 - p.l10 * t434)
-                                * t667))
-                    - (t413 * (t354 * c_q10 - t390 * s_q10)
-                        - t415 * (t355 * c_q10 + t394 * s_q10)
-                        - t417 * (t356 * c_q10 + t398 * s_q10)) * t662
-                    - ((t302 * c_q9 + t346 * s_q9) * t461
-                        + ((t303 * c_q9 + t338 * s_q9) * t462
-                            + (t304 * c_q9 + t342 * s_q9) * t463)) * t674,
-                (t413 * (c_q10 * t501 + s_q10 * t503)
-                    + t415 * (c_q10 * t502 + s_q10 * t504)
-                    + t417 * (t357 * c_q10 + t400 * s_q10)) * t662
-                    + ((t437 * t446 + (t451 * t507 - t452 * t508)) * t675
-                        + ((t506
-                            + (t500
-                                + (t496
-                                    + (t488 + (t482 + (t480 + t480 + t482) + t488) + t496)
-                                    + t500) + t506) + p.l10 * t507) * t666
-                            - (t487 + (t180 + (t121 + t121 + t180) + t487) - t495 - t495
-                                - t499 - t499 - t505 - t505 - p.l10 * t508) * t667
-                            - (t401
-                                + (t349
-                                    + (t297
-                                        + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                        + t349) + t401) + p.l10 * t437) * t673))
-                    - ((t305 * c_q9 + t348 * s_q9) * t461
-                        + (t462 * (c_q9 * t491 + s_q9 * t497)
-                            + t463 * (s_q9 * t498 - c_q9 * t492))) * t674,
-                (t446 * t540 + (t451 * t541 - t452 * t542)) * t675
-                    - ((t603
-                        + (t602 + (t602 - (t601 + (t600 + (t599 + t599 + t600) + t601)))
-                            + t603) + p.l10 * t540) * t673
-                        + ((t523 + (t515 + (t509 + t509 + t515) + t523) - t533 - t533
-                            - t538 - t538 - p.l10 * t541) * t666
-                            + (t525 + (t517 + (t510 + t510 + t517) + t525) - t534 - t534
-                                - t539 - t539 - p.l10 * t542) * t667))
-                    - (t413 * (c_q10 * t527 - s_q10 * t536)
-                        - t415 * (s_q10 * t537 - c_q10 * t528)
-                        - t417 * (s_q10 * t535 - c_q10 * t529)) * t662
-                    - (t461 * (c_q9 * t519 + s_q9 * t530)
-                        + (t462 * (c_q9 * t520 + s_q9 * t531)
-                            + t463 * (c_q9 * t521 + s_q9 * t532))) * t674,
-                (t413 * (c_q10 * t558 + s_q10 * t562)
-                    + t415 * (c_q10 * t559 + s_q10 * t563)
-                    + t417 * (c_q10 * t560 + s_q10 * t561)) * t662
-                    + ((t446 * t566 + (t451 * t567 - t452 * t568)) * t675
-                        + ((t564 + (t556 + (t548 + (t543 + t543 + t548) + t556) + t564)
-                            + p.l10 * t567) * t666
-                            + (t565
-                                + (t565 - (t557 + (t549 + (t544 + t544 + t549) + t557)))
-                                + p.l10 * t568) * t667
-                            - (t607
-                                + (t606 + (t605 + (t604 + t604 + t605) + t606) + t607)
-                                + p.l10 * t566) * t673))
-                    - (t461 * (c_q9 * t550 + s_q9 * t553)
-                        + (t462 * (c_q9 * t551 + s_q9 * t554)
-                            - t463 * (c_q9 * t552 + s_q9 * t555))) * t674,
-                (t446 * t584 + (t451 * t585 - t452 * t586)) * t675
-                    - ((p.l10 * t584 - (t610 + (t609 + (t608 + t608 + t609) + t610)))
-                        * t673
-                        + ((t580 + (t575 + (t569 + t569 + t575) + t580) - p.l10 * t585)
-                            * t666
-                            + (t582 + (t577 + (t570 + t570 + t577) + t582)
-                                - p.l10 * t586) * t667))
-                    - (t413 * (c_q10 * t571 + s_q10 * t579)
-                        + t415 * (c_q10 * t572 + s_q10 * t581)
-                        + t417 * (c_q10 * t573 + s_q10 * t583)) * t662
-                    - (t461 * (t323 * c_q9 - s_q9 * t578)
-                        + (t462 * (t326 * c_q9 - s_q9 * t574)
-                            + t463 * (t329 * c_q9 - s_q9 * t576))) * t674,
-                (t413 * (t382 * c_q10 + s_q10 * t590)
-                    + t415 * (t383 * c_q10 - s_q10 * t591)
-                    + t417 * (t381 * c_q10 + s_q10 * t589)) * t662
-                    + ((t446 * t594 + (t451 * t595 + t452 * t596)) * t675
-                        + ((t592 + (t587 + t587 + t592) + p.l10 * t595) * t666
-                            - (t593 + (t588 + t588 + t593) + p.l10 * t596) * t667
-                            - (t612 + (t611 + t611 + t612) + p.l10 * t594) * t673))
-                    - (t461 * (t366 * s_q9)
-                        + (t462 * (t371 * s_q9) - t463 * (t372 * s_q9))) * t674,
-                (t613 + t613 + p.l10 * (t417 * c_q10)) * t673
-                    - ((t597 + t597 + p.l10 * (t413 * c_q10)) * t666
-                        + (t598 + t598 + p.l10 * (t415 * c_q10)) * t667)
-                    - (t413 * (t413 * s_q10) + t415 * (t415 * s_q10)
-                        + t417 * (t417 * s_q10)) * t662
-                    - (t419 * t461 + (t422 * t462 + t425 * t463)) * t674,
-                t675 + (p.l10 * t451 * t666 - p.l10 * t452 * t667 - p.l10 * t446 * t673),
+                (t65 * t605 + t67 * t613) * t653
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t148 - t148 - t204 - t204
+                        - t271 - t271 - t347 - t347 - t432 - t432 - t526 - t526
+                        - p.l10 * t605) * t645
+                        + (t543
+                            + (t447
+                                + (t360
+                                    + (t282
+                                        + (t213
+                                            + (t155 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t155) + t213)
+                                            + t282) + t360) + t447) + t543) + p.l10 * t613) * t651)
+                    - (t58 * (c_q10 * t474 - s_q10 * t525)
+                        + t60 * (s_q10 * t542 + c_q10 * t475)) * t650
+                    - (t64 * (c_q9 * t383 + s_q9 * t431)
+                        + t66 * (c_q9 * t384 - s_q9 * t446)) * t652,
+                (t69 * t621 + (t65 * t606 + t67 * t614)) * t653
+                    + ((t528
+                        + (t434
+                            + (t349
+                                + (t273
+                                    + (t206 + (t150 + (t107 + (t82 + t82 + t107) + t150) + t206)
+                                        + t273) + t349) + t434) + t528) + p.l10 * t606) * t645
+                        - (t545
+                            + (t449
+                                + (t362
+                                    + (t284
+                                        + (t215 + (t157 + (t110 + (t83 + t83 + t110) + t157) + t215)
+                                            + t284) + t362) + t449) + t545) + p.l10 * t614) * t651
+                        - (t560
+                            + (t462
+                                + (t373
+                                    + (t293
+                                        + (t222 + (t162 + (t113 + (t84 + t84 + t113) + t162) + t222)
+                                            + t293) + t373) + t462) + t560) + p.l10 * t621) * t646)
+                    - (t58 * (c_q10 * t476 - s_q10 * t527)
+                        - t60 * (c_q10 * t477 - s_q10 * t544)
+                        - t62 * (c_q10 * t478 + s_q10 * t559)) * t650
+                    - (t68 * (c_q9 * t385 + s_q9 * t461)
+                        + (t64 * (c_q9 * t386 + s_q9 * t433)
+                            - t66 * (c_q9 * t387 + s_q9 * t448))) * t652,
+                (t69 * t622 + (t65 * t607 + t67 * t615)) * t653
+                    - ((t562
+                        + (t464
+                            + (t375
+                                + (t295
+                                    + (t295 - (t224 + (t164 + (t114 + t114 + t164) + t224)))
+                                    + t375) + t464) + t562) + p.l10 * t622) * t646
+                        + ((t152 + (t108 + t108 + t152) - t208 - t208 - t275 - t275
+                            - t351 - t351 - t436 - t436 - t530 - t530 - p.l10 * t607)
+                            * t645
+                            + (t547
+                                + (t451
+                                    + (t364
+                                        + (t286
+                                            + (t217 + (t159 + (t111 + t111 + t159) + t217) + t286)
+                                            + t364) + t451) + t547) + p.l10 * t615) * t651))
+                    - (t58 * (c_q10 * t479 - s_q10 * t529)
+                        + t60 * (s_q10 * t546 + c_q10 * t480)
+                        - t62 * (c_q10 * t481 + s_q10 * t561)) * t650
+                    - (t68 * (c_q9 * t388 + s_q9 * t463)
+                        + (t64 * (c_q9 * t389 + s_q9 * t435)
+                            + t66 * (c_q9 * t390 - s_q9 * t450))) * t652,
+                (t69 * t623 + (t65 * t608 + t67 * t616)) * t653
+                    + ((t532
+                        + (t438
+                            + (t353
+                                + (t277 + (t210 + (t153 + t153 + t210) + t277) + t353)
+                                + t438) + t532) + p.l10 * t608) * t645
+                        - (t549
+                            + (t453
+                                + (t366
+                                    + (t288 + (t219 + (t160 + t160 + t219) + t288) + t366)
+                                    + t453) + t549) + p.l10 * t616) * t651
+                        - (t564
+                            + (t466
+                                + (t377
+                                    + (t297 + (t226 + (t165 + t165 + t226) + t297) + t377)
+                                    + t466) + t564) + p.l10 * t623) * t646)
+                    - (t58 * (c_q10 * t482 - s_q10 * t531)
+                        - t60 * (c_q10 * t483 - s_q10 * t548)
+                        - t62 * (c_q10 * t484 + s_q10 * t563)) * t650
+                    - (t68 * (c_q9 * t391 + s_q9 * t465)
+                        + (t64 * (c_q9 * t392 + s_q9 * t437)
+                            - t66 * (c_q9 * t393 + s_q9 * t452))) * t652,
+                (t69 * t624 + (t65 * t609 + t67 * t617)) * t653
+                    - ((t566
+                        + (t468 + (t468 - (t379 + (t299 + (t227 + t227 + t299) + t379)))
+                            + t566) + p.l10 * t624) * t646
+                        + ((t355 + (t279 + (t211 + t211 + t279) + t355) - t440 - t440
+                            - t534 - t534 - p.l10 * t609) * t645
+                            + (t551
+                                + (t455
+                                    + (t368 + (t290 + (t220 + t220 + t290) + t368) + t455)
+                                    + t551) + p.l10 * t617) * t651))
+                    - (t58 * (c_q10 * t485 - s_q10 * t533)
+                        + t60 * (s_q10 * t550 + c_q10 * t486)
+                        - t62 * (s_q10 * t565 - c_q10 * t487)) * t650
+                    - (t68 * (c_q9 * t394 + s_q9 * t467)
+                        + (t64 * (c_q9 * t395 + s_q9 * t439)
+                            + t66 * (c_q9 * t396 - s_q9 * t454))) * t652,
+                (t58 * (c_q10 * t488 + s_q10 * t535)
+                    + t60 * (c_q10 * t489 - s_q10 * t552)
+                    + t62 * (c_q10 * t490 + s_q10 * t567)) * t650
+                    + ((t69 * t625 + (t65 * t610 + t67 * t618)) * t653
+                        + ((t536 + (t442 + (t357 + (t280 + t280 + t357) + t442) + t536)
+                            + p.l10 * t610) * t645
+                            - (t553
+                                + (t457 + (t370 + (t291 + t291 + t370) + t457) + t553)
+                                + p.l10 * t618) * t651
+                            - (t568
+                                + (t470 + (t381 + (t300 + t300 + t381) + t470) + t568)
+                                + p.l10 * t625) * t646))
+                    - (t68 * (c_q9 * t397 + s_q9 * t469)
+                        + (t64 * (c_q9 * t398 + s_q9 * t441)
+                            - t66 * (c_q9 * t399 + s_q9 * t456))) * t652,
+                (t69 * t626 + (t65 * t611 + t67 * t619)) * t653
+                    - ((p.l10 * t626 - (t570 + (t472 + (t382 + t382 + t472) + t570)))
+                        * t646
+                        + ((t538 + (t444 + (t358 + t358 + t444) + t538) - p.l10 * t611)
+                            * t645
+                            + (t555 + (t459 + (t371 + t371 + t459) + t555)
+                                + p.l10 * t619) * t651))
+                    - (t58 * (c_q10 * t491 + s_q10 * t537)
+                        + t60 * (s_q10 * t554 + c_q10 * t492)
+                        + t62 * (c_q10 * t493 + s_q10 * t569)) * t650
+                    - (t68 * (t51 * c_q9 - s_q9 * t471)
+                        + (t64 * (t47 * c_q9 - s_q9 * t443)
+                            + t66 * (t49 * c_q9 - s_q9 * t458))) * t652,
+                (t58 * (t52 * c_q10 + s_q10 * t539) + t60 * (t54 * c_q10 - s_q10 * t556)
+                    + t62 * (t56 * c_q10 + s_q10 * t571)) * t650
+                    + ((t69 * t627 + (t65 * t612 + t67 * t620)) * t653
+                        + ((t540 + (t445 + t445 + t540) + p.l10 * t612) * t645
+                            - (t557 + (t460 + t460 + t557) + p.l10 * t620) * t651
+                            - (t572 + (t473 + t473 + t572) + p.l10 * t627) * t646))
+                    - (t68 * (t57 * s_q9) + (t64 * (t53 * s_q9) - t66 * (t55 * s_q9)))
+                        * t652,
+                (t573 + t573 + p.l10 * (t62 * c_q10)) * t646
+                    - ((t541 + t541 + p.l10 * (t58 * c_q10)) * t645
+                        + (t558 + t558 + p.l10 * (t60 * c_q10)) * t651)
+                    - (t58 * (t58 * s_q10) + t60 * (t60 * s_q10) + t62 * (t62 * s_q10))
+                        * t650 - (t63 * t68 + (t59 * t64 + t61 * t66)) * t652,
+                t653 + (t65 * p.l10 * t645 - t67 * p.l10 * t651 - t69 * p.l10 * t646),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -10374,7 +10192,7 @@ pub fn contribution_link10<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link11` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 1380 additions, 1678 multiplications, 0 divisions, 11 sin_cos calls (3069 operations). Built from the structured form.
+/// Cost: 1368 additions, 1664 multiplications, 0 divisions, 11 sin_cos calls (3043 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link11<T: crate::Real>(
     p: &Params<T>,
@@ -10391,1062 +10209,1060 @@ pub fn contribution_link11<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, _, tau11, tau12]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = t188 * c_q7 + t227 * s_q7;
-    let t299 = t190 * c_q7 + t234 * s_q7;
-    let t300 = t191 * c_q7 + t238 * s_q7;
-    let t301 = t192 * c_q7 + t229 * s_q7;
-    let t302 = t193 * c_q7 + t240 * s_q7;
-    let t303 = t231 * s_q7 - t194 * c_q7;
-    let t304 = t195 * c_q7 + t236 * s_q7;
-    let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
-    let t307 = c_q7 * ddq7 - dq7 * t280;
-    let t308 = t266 * t280;
-    let t309 = t214 * t281;
-    let t310 = t270 * t280;
-    let t311 = t216 * t281;
-    let t312 = t264 * t280;
-    let t313 = t218 * t281;
-    let t314 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t315 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t316 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t317 = t213 * c_q7 + t278 * s_q7;
-    let t318 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t319 = t215 * c_q7 + t279 * s_q7;
-    let t320 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t321 = t217 * c_q7 + t277 * s_q7;
-    let t322 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t323 = t277 * c_q7 - t217 * s_q7;
-    let t324 = t218 * t280;
-    let t325 = t264 * t281;
-    let t326 = t278 * c_q7 - t213 * s_q7;
-    let t327 = t214 * t280;
-    let t328 = t266 * t281;
-    let t329 = t279 * c_q7 - t215 * s_q7;
-    let t330 = t216 * t280;
-    let t331 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
-    let t334 = t282 * c_q8 + t245 * s_q8;
-    let t335 = p.l8 * t334;
-    let t336 = t284 * c_q8 + t248 * s_q8;
-    let t337 = p.l8 * t336;
-    let t338 = t286 * c_q8 + t250 * s_q8;
-    let t339 = p.l8 * t338;
-    let t340 = t288 * c_q8 + t247 * s_q8;
-    let t341 = p.l8 * t340;
-    let t342 = t290 * c_q8 + t251 * s_q8;
-    let t343 = p.l8 * t342;
-    let t344 = t292 * c_q8 - t249 * s_q8;
-    let t345 = p.l8 * t344;
-    let t346 = t294 * c_q8 + t252 * s_q8;
-    let t347 = p.l8 * t346;
-    let t348 = t296 * c_q8 - t253 * s_q8;
-    let t349 = p.l8 * t348;
-    let t350 = t245 * c_q8 - t282 * s_q8;
-    let t351 = t288 * s_q8 - t247 * c_q8;
-    let t352 = t248 * c_q8 - t284 * s_q8;
-    let t353 = t249 * c_q8 + t292 * s_q8;
-    let t354 = t250 * c_q8 - t286 * s_q8;
-    let t355 = t290 * s_q8 - t251 * c_q8;
-    let t356 = t294 * s_q8 - t252 * c_q8;
-    let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
-    let t359 = c_q8 * ddq8 - dq8 * t332;
-    let t360 = t315 * t332;
-    let t361 = t267 * t333;
-    let t362 = t316 * t332;
-    let t363 = t271 * t333;
-    let t364 = t314 * t332;
-    let t365 = t265 * t333;
-    let t366 = t263 * c_q8 - t323 * s_q8;
-    let t367 = t314 * c_q8 - t323 * t332 + (t263 * t333 - t265 * s_q8);
-    let t368 = t263 * t332 + t265 * c_q8 + (t323 * t333 + t314 * s_q8);
-    let t369 = t315 * c_q8 - t326 * t332 + (t268 * t333 + t267 * s_q8);
-    let t370 = t267 * c_q8 - t268 * t332 - (t326 * t333 + t315 * s_q8);
-    let t371 = t268 * c_q8 - t326 * s_q8;
-    let t372 = t269 * c_q8 + t329 * s_q8;
-    let t373 = t316 * c_q8 + t329 * t332 + (t269 * t333 + t271 * s_q8);
-    let t374 = t271 * c_q8 - t269 * t332 + (t329 * t333 - t316 * s_q8);
-    let t375 = t267 * t332;
-    let t376 = t315 * t333;
-    let t377 = t271 * t332;
-    let t378 = t316 * t333;
-    let t379 = t265 * t332;
-    let t380 = t314 * t333;
-    let t381 = t323 * c_q8 + t263 * s_q8;
-    let t382 = t326 * c_q8 + t268 * s_q8;
-    let t383 = t329 * c_q8 - t269 * s_q8;
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
-    let t386 = t334 * c_q9 - t298 * s_q9;
-    let t387 = p.l9 * t386;
-    let t388 = t336 * c_q9 - t301 * s_q9;
-    let t389 = p.l9 * t388;
-    let t390 = t338 * c_q9 - t303 * s_q9;
-    let t391 = p.l9 * t390;
-    let t392 = t340 * c_q9 - t299 * s_q9;
-    let t393 = p.l9 * t392;
-    let t394 = t342 * c_q9 - t304 * s_q9;
-    let t395 = p.l9 * t394;
-    let t396 = t344 * c_q9 - t300 * s_q9;
-    let t397 = p.l9 * t396;
-    let t398 = t346 * c_q9 - t302 * s_q9;
-    let t399 = p.l9 * t398;
-    let t400 = t348 * c_q9 - t305 * s_q9;
-    let t401 = p.l9 * t400;
-    let t402 = t298 * c_q9 + t334 * s_q9;
-    let t403 = t299 * c_q9 + t340 * s_q9;
-    let t404 = t300 * c_q9 + t344 * s_q9;
-    let t405 = t301 * c_q9 + t336 * s_q9;
-    let t406 = t302 * c_q9 + t346 * s_q9;
-    let t407 = t303 * c_q9 + t338 * s_q9;
-    let t408 = t304 * c_q9 + t342 * s_q9;
-    let t409 = t305 * c_q9 + t348 * s_q9;
-    let t410 = dq9 * t385 + s_q9 * ddq9;
-    let t411 = c_q9 * ddq9 - dq9 * t384;
-    let t412 = t369 * t384;
-    let t413 = t318 * t385;
-    let t414 = t373 * t384;
-    let t415 = t320 * t385;
-    let t416 = t367 * t384;
-    let t417 = t322 * t385;
-    let t418 = t367 * c_q9 - t381 * t384 - (t321 * t385 + t322 * s_q9);
-    let t419 = t369 * c_q9 - t382 * t384 - (t317 * t385 + t318 * s_q9);
-    let t420 = t373 * c_q9 + t383 * t384 + (t319 * t385 + t320 * s_q9);
-    let t421 = t317 * c_q9 + t382 * s_q9;
-    let t422 = t318 * c_q9 - t317 * t384 + (t382 * t385 + t369 * s_q9);
-    let t423 = t319 * c_q9 + t383 * s_q9;
-    let t424 = t320 * c_q9 - t319 * t384 + (t383 * t385 - t373 * s_q9);
-    let t425 = t321 * c_q9 + t381 * s_q9;
-    let t426 = t322 * c_q9 - t321 * t384 + (t381 * t385 + t367 * s_q9);
-    let t427 = t381 * c_q9 - t321 * s_q9;
-    let t428 = t322 * t384;
-    let t429 = t367 * t385;
-    let t430 = t382 * c_q9 - t317 * s_q9;
-    let t431 = t318 * t384;
-    let t432 = t369 * t385;
-    let t433 = t383 * c_q9 - t319 * s_q9;
-    let t434 = t320 * t384;
-    let t435 = t373 * t385;
+    let t58 = t46 * c_q9 + t52 * s_q9;
+    let t59 = t52 * c_q9 - t46 * s_q9;
+    let t60 = t48 * c_q9 + t54 * s_q9;
+    let t61 = t54 * c_q9 - t48 * s_q9;
+    let t62 = t50 * c_q9 + t56 * s_q9;
+    let t63 = t56 * c_q9 - t50 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t436 = s_q10 * dq10;
-    let t437 = c_q10 * dq10;
-    let t438 = t386 * c_q10 + t350 * s_q10;
-    let t439 = p.l10 * t438;
-    let t440 = t388 * c_q10 + t352 * s_q10;
-    let t441 = p.l10 * t440;
-    let t442 = t390 * c_q10 + t354 * s_q10;
-    let t443 = p.l10 * t442;
-    let t444 = t392 * c_q10 - t351 * s_q10;
-    let t445 = p.l10 * t444;
-    let t446 = t394 * c_q10 - t355 * s_q10;
-    let t447 = p.l10 * t446;
-    let t448 = t396 * c_q10 - t353 * s_q10;
-    let t449 = p.l10 * t448;
-    let t450 = t398 * c_q10 - t356 * s_q10;
-    let t451 = p.l10 * t450;
-    let t452 = t400 * c_q10 - t357 * s_q10;
-    let t453 = p.l10 * t452;
-    let t454 = dq10 * t437 + s_q10 * ddq10;
-    let t455 = c_q10 * ddq10 - dq10 * t436;
-    let t456 = t419 * t436;
-    let t457 = t370 * t437;
-    let t458 = t420 * t436;
-    let t459 = t374 * t437;
-    let t460 = t418 * t436;
-    let t461 = t368 * t437;
-    let t462 = t366 * c_q10 - t427 * s_q10;
-    let t463 = t418 * c_q10 - t427 * t436 + (t366 * t437 - t368 * s_q10);
-    let t464 = t366 * t436 + t368 * c_q10 + (t427 * t437 + t418 * s_q10);
-    let t465 = t419 * c_q10 - t430 * t436 + (t371 * t437 + t370 * s_q10);
-    let t466 = t370 * c_q10 - t371 * t436 - (t430 * t437 + t419 * s_q10);
-    let t467 = t371 * c_q10 - t430 * s_q10;
-    let t468 = t372 * c_q10 + t433 * s_q10;
-    let t469 = t420 * c_q10 + t433 * t436 + (t372 * t437 + t374 * s_q10);
-    let t470 = t374 * c_q10 - t372 * t436 + (t433 * t437 - t420 * s_q10);
-    let t471 = t370 * t436;
-    let t472 = t419 * t437;
-    let t473 = t374 * t436;
-    let t474 = t420 * t437;
-    let t475 = t368 * t436;
-    let t476 = t418 * t437;
-    let t477 = t427 * c_q10 + t366 * s_q10;
-    let t478 = t430 * c_q10 + t371 * s_q10;
-    let t479 = t433 * c_q10 - t372 * s_q10;
+    let t64 = t59 * c_q10 + t53 * s_q10;
+    let t65 = t53 * c_q10 - t59 * s_q10;
+    let t66 = t61 * c_q10 - t55 * s_q10;
+    let t67 = t61 * s_q10 + t55 * c_q10;
+    let t68 = t63 * c_q10 + t57 * s_q10;
+    let t69 = t57 * c_q10 - t63 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t480 = s_q11 * dq11;
-    let t481 = c_q11 * dq11;
-    let t482 = t438 * c_q11 - t402 * s_q11;
-    let t483 = t440 * c_q11 - t405 * s_q11;
-    let t484 = t442 * c_q11 - t407 * s_q11;
-    let t485 = t444 * c_q11 - t403 * s_q11;
-    let t486 = t446 * c_q11 - t408 * s_q11;
-    let t487 = t448 * c_q11 - t404 * s_q11;
-    let t488 = t450 * c_q11 - t406 * s_q11;
-    let t489 = t452 * c_q11 - t409 * s_q11;
-    let t490 = dq11 * t481 + s_q11 * ddq11;
-    let t491 = c_q11 * ddq11 - dq11 * t480;
-    let t492 = t465 * t480;
-    let t493 = t422 * t481;
-    let t494 = t469 * t480;
-    let t495 = t424 * t481;
-    let t496 = t463 * t480;
-    let t497 = t426 * t481;
-    let t498 = t463 * c_q11 - t477 * t480 - (t425 * t481 + t426 * s_q11);
-    let t499 = t465 * c_q11 - t478 * t480 - (t421 * t481 + t422 * s_q11);
-    let t500 = t469 * c_q11 + t479 * t480 + (t423 * t481 + t424 * s_q11);
-    let t501 = t421 * c_q11 + t478 * s_q11;
-    let t502 = t422 * c_q11 - t421 * t480 + (t478 * t481 + t465 * s_q11);
-    let t503 = t423 * c_q11 + t479 * s_q11;
-    let t504 = t424 * c_q11 - t423 * t480 + (t479 * t481 - t469 * s_q11);
-    let t505 = t425 * c_q11 + t477 * s_q11;
-    let t506 = t426 * c_q11 - t425 * t480 + (t477 * t481 + t463 * s_q11);
-    let t507 = t477 * c_q11 - t425 * s_q11;
-    let t508 = t426 * t480;
-    let t509 = t463 * t481;
-    let t510 = t478 * c_q11 - t421 * s_q11;
-    let t511 = t422 * t480;
-    let t512 = t465 * t481;
-    let t513 = t479 * c_q11 - t423 * s_q11;
-    let t514 = t424 * t480;
-    let t515 = t469 * t481;
-    let t516 = s_q2 * t55;
-    let t517 = t114 * s_q5 + c_q5 * t516;
-    let t518 = t114 * c_q5 - s_q5 * t516;
-    let t519 = p.l5 * t518;
-    let t520 = t131 * c_q6 - s_q6 * t518;
-    let t521 = t131 * s_q6 + c_q6 * t518;
-    let t522 = p.l6 * t521;
-    let t523 = c_q7 * t517 + s_q7 * t521;
-    let t524 = s_q7 * t517 - c_q7 * t521;
-    let t525 = p.l7 * t524;
-    let t526 = c_q8 * t520 + s_q8 * t524;
-    let t527 = c_q8 * t524 - s_q8 * t520;
-    let t528 = p.l8 * t527;
-    let t529 = s_q9 * t527 - c_q9 * t523;
-    let t530 = c_q9 * t527 + s_q9 * t523;
-    let t531 = p.l9 * t530;
-    let t532 = c_q10 * t530 - s_q10 * t526;
-    let t533 = p.l10 * t532;
-    let t534 = c_q11 * t532 - s_q11 * t529;
-    let t535 = p.l4 * t129;
-    let t536 = t129 * c_q5;
-    let t537 = p.l5 * t536;
-    let t538 = t103 - t102;
-    let t539 = t129 * s_q5;
-    let t540 = c_q6 * t536 - t164 * s_q6;
-    let t541 = t179 * c_q6 + s_q6 * t538;
-    let t542 = p.l6 * t541;
-    let t543 = p.l6 * t540;
-    let t544 = t164 * c_q6 + s_q6 * t536;
-    let t545 = c_q6 * t538 - t179 * s_q6;
-    let t546 = c_q7 * t539 + s_q7 * t540;
-    let t547 = t197 * c_q7 + s_q7 * t541;
-    let t548 = c_q7 * t540 - s_q7 * t539;
-    let t549 = t197 * s_q7 - c_q7 * t541;
-    let t550 = p.l7 * t549;
-    let t551 = p.l7 * t548;
-    let t552 = c_q8 * t548 - s_q8 * t544;
-    let t553 = c_q8 * t549 - s_q8 * t545;
-    let t554 = p.l8 * t553;
-    let t555 = p.l8 * t552;
-    let t556 = c_q8 * t544 + s_q8 * t548;
-    let t557 = c_q8 * t545 + s_q8 * t549;
-    let t558 = c_q9 * t546 + s_q9 * t552;
-    let t559 = s_q9 * t553 - c_q9 * t547;
-    let t560 = c_q9 * t552 - s_q9 * t546;
-    let t561 = c_q9 * t553 + s_q9 * t547;
-    let t562 = p.l9 * t561;
-    let t563 = p.l9 * t560;
-    let t564 = c_q10 * t560 - s_q10 * t556;
-    let t565 = c_q10 * t561 - s_q10 * t557;
-    let t566 = p.l10 * t565;
-    let t567 = p.l10 * t564;
-    let t568 = c_q11 * t564 - s_q11 * t558;
-    let t569 = c_q11 * t565 - s_q11 * t559;
-    let t570 = p.l5 * t213;
-    let t571 = p.l5 * t215;
-    let t572 = t213 * s_q6;
-    let t573 = t215 * s_q6;
-    let t574 = t217 * s_q6;
-    let t575 = t213 * c_q6;
-    let t576 = p.l6 * t575;
-    let t577 = t215 * c_q6;
-    let t578 = p.l6 * t577;
-    let t579 = t217 * c_q6;
-    let t580 = t219 * c_q7 - s_q7 * t579;
-    let t581 = t220 * c_q7 - s_q7 * t575;
-    let t582 = t222 * c_q7 - s_q7 * t577;
-    let t583 = c_q7 * t575 + t220 * s_q7;
-    let t584 = p.l7 * t583;
-    let t585 = c_q7 * t577 + t222 * s_q7;
-    let t586 = p.l7 * t585;
-    let t587 = c_q7 * t579 + t219 * s_q7;
-    let t588 = c_q8 * t572 + s_q8 * t583;
-    let t589 = c_q8 * t573 + s_q8 * t585;
-    let t590 = c_q8 * t574 + s_q8 * t587;
-    let t591 = s_q8 * t574 - c_q8 * t587;
-    let t592 = s_q8 * t572 - c_q8 * t583;
-    let t593 = s_q8 * t573 - c_q8 * t585;
-    let t594 = p.l8 * t592;
-    let t595 = p.l8 * t593;
-    let t596 = c_q9 * t580 + s_q9 * t591;
-    let t597 = c_q9 * t581 + s_q9 * t592;
-    let t598 = c_q9 * t582 + s_q9 * t593;
-    let t599 = c_q9 * t591 - s_q9 * t580;
-    let t600 = c_q9 * t592 - s_q9 * t581;
-    let t601 = c_q9 * t593 - s_q9 * t582;
-    let t602 = p.l9 * t600;
-    let t603 = p.l9 * t601;
-    let t604 = c_q10 * t599 + s_q10 * t590;
-    let t605 = c_q10 * t600 + s_q10 * t588;
-    let t606 = c_q10 * t601 + s_q10 * t589;
-    let t607 = p.l10 * t605;
-    let t608 = p.l10 * t606;
-    let t609 = c_q11 * t604 - s_q11 * t596;
-    let t610 = c_q11 * t605 - s_q11 * t597;
-    let t611 = c_q11 * t606 - s_q11 * t598;
-    let t612 = p.l6 * t268;
-    let t613 = p.l6 * t269;
-    let t614 = t263 * c_q7;
-    let t615 = t268 * c_q7;
-    let t616 = t269 * c_q7;
-    let t617 = p.l7 * t615;
-    let t618 = p.l7 * t616;
-    let t619 = t263 * s_q7;
-    let t620 = t268 * s_q7;
-    let t621 = t269 * s_q7;
-    let t622 = c_q8 * t614 - t277 * s_q8;
-    let t623 = c_q8 * t615 - t278 * s_q8;
-    let t624 = c_q8 * t616 + t279 * s_q8;
-    let t625 = p.l8 * t623;
-    let t626 = p.l8 * t624;
-    let t627 = t278 * c_q8 + s_q8 * t615;
-    let t628 = t279 * c_q8 - s_q8 * t616;
-    let t629 = t277 * c_q8 + s_q8 * t614;
-    let t630 = c_q9 * t619 + s_q9 * t622;
-    let t631 = c_q9 * t620 + s_q9 * t623;
-    let t632 = c_q9 * t621 + s_q9 * t624;
-    let t633 = c_q9 * t622 - s_q9 * t619;
-    let t634 = c_q9 * t623 - s_q9 * t620;
-    let t635 = s_q9 * t621 - c_q9 * t624;
-    let t636 = p.l9 * t634;
-    let t637 = p.l9 * t635;
-    let t638 = c_q10 * t633 - s_q10 * t629;
-    let t639 = c_q10 * t634 - s_q10 * t627;
-    let t640 = c_q10 * t635 - s_q10 * t628;
-    let t641 = p.l10 * t639;
-    let t642 = p.l10 * t640;
-    let t643 = c_q11 * t638 - s_q11 * t630;
-    let t644 = c_q11 * t639 - s_q11 * t631;
-    let t645 = c_q11 * t640 + s_q11 * t632;
-    let t646 = p.l7 * t317;
-    let t647 = p.l7 * t319;
-    let t648 = t317 * s_q8;
-    let t649 = t319 * s_q8;
-    let t650 = t321 * s_q8;
-    let t651 = t317 * c_q8;
-    let t652 = p.l8 * t651;
-    let t653 = t319 * c_q8;
-    let t654 = p.l8 * t653;
-    let t655 = t321 * c_q8;
-    let t656 = t323 * c_q9 - s_q9 * t655;
-    let t657 = t326 * c_q9 - s_q9 * t651;
-    let t658 = t329 * c_q9 - s_q9 * t653;
-    let t659 = c_q9 * t651 + t326 * s_q9;
-    let t660 = p.l9 * t659;
-    let t661 = c_q9 * t653 + t329 * s_q9;
-    let t662 = p.l9 * t661;
-    let t663 = c_q9 * t655 + t323 * s_q9;
-    let t664 = s_q10 * t650 - c_q10 * t663;
-    let t665 = s_q10 * t648 - c_q10 * t659;
-    let t666 = s_q10 * t649 - c_q10 * t661;
-    let t667 = p.l10 * t665;
-    let t668 = p.l10 * t666;
-    let t669 = c_q11 * t664 - s_q11 * t656;
-    let t670 = c_q11 * t665 - s_q11 * t657;
-    let t671 = c_q11 * t666 - s_q11 * t658;
-    let t672 = p.l8 * t371;
-    let t673 = p.l8 * t372;
-    let t674 = t366 * c_q9;
-    let t675 = t371 * c_q9;
-    let t676 = t372 * c_q9;
-    let t677 = p.l9 * t675;
-    let t678 = p.l9 * t676;
-    let t679 = t366 * s_q9;
-    let t680 = t371 * s_q9;
-    let t681 = t372 * s_q9;
-    let t682 = c_q10 * t674 - t381 * s_q10;
-    let t683 = c_q10 * t675 - t382 * s_q10;
-    let t684 = c_q10 * t676 + t383 * s_q10;
-    let t685 = p.l10 * t683;
-    let t686 = p.l10 * t684;
-    let t687 = c_q11 * t682 - s_q11 * t679;
-    let t688 = c_q11 * t683 - s_q11 * t680;
-    let t689 = s_q11 * t681 - c_q11 * t684;
-    let t690 = p.l9 * t421;
-    let t691 = p.l9 * t423;
-    let t692 = t421 * c_q10;
-    let t693 = p.l10 * t692;
-    let t694 = t423 * c_q10;
-    let t695 = p.l10 * t694;
-    let t696 = t425 * c_q10;
-    let t697 = c_q11 * t692 + t430 * s_q11;
-    let t698 = c_q11 * t694 + t433 * s_q11;
-    let t699 = c_q11 * t696 + t427 * s_q11;
-    let t700 = p.l10 * t467;
-    let t701 = p.l10 * t468;
-    let t702 = t462 * c_q11;
-    let t703 = t467 * c_q11;
-    let t704 = t468 * c_q11;
-    let t705 = p.l5 * t217;
-    let t706 = p.l6 * t579;
-    let t707 = p.l7 * t587;
-    let t708 = p.l8 * t591;
-    let t709 = p.l9 * t599;
-    let t710 = p.l10 * t604;
-    let t711 = p.l6 * t263;
-    let t712 = p.l7 * t614;
-    let t713 = p.l8 * t622;
-    let t714 = p.l9 * t633;
-    let t715 = p.l10 * t638;
-    let t716 = p.l7 * t321;
-    let t717 = p.l8 * t655;
-    let t718 = p.l9 * t663;
-    let t719 = p.l10 * t664;
-    let t720 = p.l8 * t366;
-    let t721 = p.l9 * t674;
-    let t722 = p.l10 * t682;
-    let t723 = p.l9 * t425;
-    let t724 = p.l10 * t696;
-    let t725 = p.l10 * t462;
-    let t726 = t462 * t498 + (t467 * t499 + t468 * t500);
-    let t727 = t466 * t501 - t470 * t503 - t464 * t505;
-    let t728 = p.iyy11 * t727;
-    let t729 = p.ixx11 * t726;
-    let t730 = t506 * t507 + (t502 * t510 + t504 * t513);
-    let t731 = p.izz11 * t730;
-    let t732 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t733 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t734 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t735 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t736 = p.l4 * t735;
-    let t737 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t738 = t221 + t164 * t199 + (t221 + s_q5 * t735)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t739 = c_q5 * t732 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t740 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t741 = c_q5 * t735 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t742 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t732));
-    let t743 = p.l5 * t741;
-    let t744 = p.l5 * t742;
-    let t745 = c_q6 * t733 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t741));
-    let t746 = c_q6 * t734 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t742));
-    let t747 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t740));
-    let t748 = c_q6 * t740 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t749 = c_q6 * t741 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t733));
-    let t750 = t260 + t128 * t255 + (t260 + s_q6 * t734)
-        + (t222 * t254 - t261 + (c_q6 * t742 - t261));
-    let t751 = p.l6 * t749;
-    let t752 = p.l6 * t750;
-    let t753 = c_q7 * t737 - t324 - (t324 + t217 * t306)
-        + (t325 + t277 * t307 + (t325 + s_q7 * t748));
-    let t754 = c_q7 * t738 - t327 - (t327 + t213 * t306)
-        + (t328 + t278 * t307 + (t328 + s_q7 * t749));
-    let t755 = c_q7 * t739 - t330 - (t330 + t215 * t306)
-        + (t279 * t307 - t331 - (t331 + s_q7 * t750));
-    let t756 = c_q7 * t748 - t312 - (t312 + t277 * t306)
-        - (t313 + t217 * t307 + (t313 + s_q7 * t737));
-    let t757 = c_q7 * t749 - t308 - (t308 + t278 * t306)
-        - (t309 + t213 * t307 + (t309 + s_q7 * t738));
-    let t758 = t310 - c_q7 * t750 - (t279 * t306 - t310)
-        - (t311 + t215 * t307 + (t311 + s_q7 * t739));
-    let t759 = p.l7 * t757;
-    let t760 = p.l7 * t758;
-    let t761 = c_q8 * t745 - t375 - (t375 + t268 * t358)
-        - (t376 + t326 * t359 + (t376 + s_q8 * t757));
-    let t762 = c_q8 * t746 - t377 - (t377 + t269 * t358)
-        + (t329 * t359 - t378 + (s_q8 * t758 - t378));
-    let t763 = t263 * t358 - t379 + (c_q8 * t747 - t379)
-        + (t380 + t323 * t359 + (t380 + s_q8 * t756));
-    let t764 = c_q8 * t756 - t364 - (t364 + t323 * t358)
-        + (t263 * t359 - t365 - (t365 + s_q8 * t747));
-    let t765 = c_q8 * t757 - t360 - (t360 + t326 * t358)
-        + (t361 + t268 * t359 + (t361 + s_q8 * t745));
-    let t766 = t362 + c_q8 * t758 - (t329 * t358 - t362)
-        - (t363 + t269 * t359 + (t363 + s_q8 * t746));
-    let t767 = p.l8 * t765;
-    let t768 = p.l8 * t766;
-    let t769 = c_q9 * t753 - t428 - (t428 + t321 * t410)
-        + (t429 + t381 * t411 + (t429 + s_q9 * t764));
-    let t770 = c_q9 * t754 - t431 - (t431 + t317 * t410)
-        + (t432 + t382 * t411 + (t432 + s_q9 * t765));
-    let t771 = c_q9 * t755 - t434 - (t434 + t319 * t410)
-        + (t383 * t411 - t435 + (s_q9 * t766 - t435));
-    let t772 = c_q9 * t764 - t416 - (t416 + t381 * t410)
-        - (t417 + t321 * t411 + (t417 + s_q9 * t753));
-    let t773 = c_q9 * t765 - t412 - (t412 + t382 * t410)
-        - (t413 + t317 * t411 + (t413 + s_q9 * t754));
-    let t774 = t414 + c_q9 * t766 - (t383 * t410 - t414)
-        - (t415 + t319 * t411 + (t415 + s_q9 * t755));
-    let t775 = p.l9 * t773;
-    let t776 = p.l9 * t774;
-    let t777 = c_q10 * t772 - t460 - (t460 + t427 * t454)
-        + (t366 * t455 - t461 - (t461 + s_q10 * t763));
-    let t778 = c_q10 * t773 - t456 - (t456 + t430 * t454)
-        + (t457 + t371 * t455 + (t457 + s_q10 * t761));
-    let t779 = t458 + c_q10 * t774 - (t433 * t454 - t458)
-        - (t459 + t372 * t455 + (t459 + s_q10 * t762));
-    let t780 = p.l10 * t778;
-    let t781 = p.l10 * t779;
-    let t782 = t729 * t730 - t726 * t731
-        + p.iyy11
-            * (t466 * t502
-                + t501
-                    * (c_q10 * t761 - t471 - (t471 + t371 * t454)
-                        - (t472 + t430 * t455 + (t472 + s_q10 * t773)))
-                - (t470 * t504
-                    + t503
-                        * (c_q10 * t762 - t473 - (t473 + t372 * t454)
-                            + (t433 * t455 - t474 + (s_q10 * t774 - t474))))
-                - (t464 * t506
-                    + t505
-                        * (t366 * t454 - t475 + (c_q10 * t763 - t475)
-                            + (t476 + t427 * t455 + (t476 + s_q10 * t772)))));
-    let t783 = c_q11 * t777 - t496 - (t496 + t477 * t490)
-        - (t497 + t425 * t491 + (t497 + s_q11 * t769));
-    let t784 = c_q11 * t778 - t492 - (t492 + t478 * t490)
-        - (t493 + t421 * t491 + (t493 + s_q11 * t770));
-    let t785 = t494 + c_q11 * t779 - (t479 * t490 - t494)
-        - (t495 + t423 * t491 + (t495 + s_q11 * t771));
-    let t786 = p.m11
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t736 - t736 - t743 - t743 - t751 - t751
-            - t759 - t759 - t767 - t767 - t775 - t775 - t780 - t780 - p.l11 * t784);
-    let t787 = p.g * p.m11
-        + p.m11
-            * (t752
-                + (t744 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t744)
-                    + t752) - t760 - t760 - t768 - t768 - t776 - t776 - t781 - t781
-                - p.l11 * t785);
-    let t788 = p.l5 * t740;
-    let t789 = p.l6 * t748;
-    let t790 = p.l7 * t756;
-    let t791 = p.l8 * t764;
-    let t792 = p.l9 * t772;
-    let t793 = p.l10 * t777;
-    let t794 = p.m11
-        * (t793
-            + (t792
-                + (t791
-                    + (t790
-                        + (t789
-                            + (t788 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t788)
-                                + t789) + t790) + t791) + t792) + t793) + p.l11 * t783);
-    let t795 = tau11
-        - (t726 * t728 - t727 * t729
-            + p.izz11
-                * (t498 * t506
-                    + t507
-                        * (c_q11 * t769 - t508 - (t508 + t425 * t490)
-                            + (t509 + t477 * t491 + (t509 + s_q11 * t777)))
-                    + (t499 * t502
-                        + t510
-                            * (c_q11 * t770 - t511 - (t511 + t421 * t490)
-                                + (t512 + t478 * t491 + (t512 + s_q11 * t778)))
-                        + (t513
-                            * (c_q11 * t771 - t514 - (t514 + t423 * t490)
-                                + (t479 * t491 - t515 + (s_q11 * t779 - t515)))
-                            - t500 * t504))));
-    let t796 = tau12
-        + (t727 * t731 - t728 * t730
-            + p.ixx11
-                * (t462 * t783 - t464 * t498
-                    + (t466 * t499 + t467 * t784 + (t470 * t500 - t468 * t785))));
+    let t70 = t58 * c_q11 + t64 * s_q11;
+    let t71 = t64 * c_q11 - t58 * s_q11;
+    let t72 = t60 * c_q11 + t66 * s_q11;
+    let t73 = t66 * c_q11 - t60 * s_q11;
+    let t74 = t62 * c_q11 + t68 * s_q11;
+    let t75 = t68 * c_q11 - t62 * s_q11;
+    let t76 = c_q1 * dq1;
+    let t77 = s_q1 * dq1;
+    let t78 = c_q1 * ddq1 - dq1 * t77;
+    let t79 = p.l1 * t78;
+    let t80 = dq1 * t76 + s_q1 * ddq1;
+    let t81 = p.l1 * t80;
+    let t82 = s_q2 * dq2;
+    let t83 = c_q2 * t76 - s_q1 * t82;
+    let t84 = c_q2 * t77 + c_q1 * t82;
+    let t85 = c_q2 * dq2;
+    let t86 = s_q2 * t76 + s_q1 * t85;
+    let t87 = c_q1 * t85 - s_q2 * t77;
+    let t88 = t3 * p.l2;
+    let t89 = t5 * p.l2;
+    let t90 = c_q2 * p.l2;
+    let t91 = t76 * t82;
+    let t92 = dq2 * t85 + s_q2 * ddq2;
+    let t93 = c_q2 * t78 - t91 - (t91 + s_q1 * t92);
+    let t94 = p.l2 * t93;
+    let t95 = t77 * t82;
+    let t96 = c_q2 * t80 - t95 + (c_q1 * t92 - t95);
+    let t97 = p.l2 * t96;
+    let t98 = c_q2 * ddq2 - dq2 * t82;
+    let t99 = p.l2 * t98;
+    let t100 = t76 * t85;
+    let t101 = t100 + s_q2 * t78 + (t100 + s_q1 * t98);
+    let t102 = t77 * t85;
+    let t103 = c_q1 * t98 - t102 - (t102 + s_q2 * t80);
+    let t104 = c_q3 * dq3;
+    let t105 = s_q3 * dq3;
+    let t106 = c_q1 * t104 - s_q3 * t77 + (c_q3 * t83 - t2 * t105);
+    let t107 = c_q3 * t84 + t4 * t105 + (s_q3 * t76 + s_q1 * t104);
+    let t108 = c_q3 * t85 - s_q2 * t105;
+    let t109 = c_q3 * t77 + c_q1 * t105 + (s_q3 * t83 + t2 * t104);
+    let t110 = c_q3 * t76 - s_q1 * t105 + (t4 * t104 - s_q3 * t84);
+    let t111 = s_q3 * t85 + s_q2 * t104;
+    let t112 = t3 * c_q3;
+    let t113 = p.l3 * t112;
+    let t114 = t8 * p.l3;
+    let t115 = t5 * c_q3;
+    let t116 = p.l3 * t115;
+    let t117 = t10 * p.l3;
+    let t118 = c_q2 * c_q3;
+    let t119 = p.l3 * t118;
+    let t120 = t12 * p.l3;
+    let t121 = c_q2 * s_q3;
+    let t122 = t3 * s_q3;
+    let t123 = t5 * s_q3;
+    let t124 = c_q3 * ddq3 - dq3 * t105;
+    let t125 = t77 * t104;
+    let t126 = t83 * t105;
+    let t127 = dq3 * t104 + s_q3 * ddq3;
+    let t128 = c_q1 * t124 - t125 - (t125 + s_q3 * t80)
+        + (c_q3 * t93 - t126 - (t126 + t2 * t127));
+    let t129 = p.l3 * t128;
+    let t130 = t84 * t105;
+    let t131 = t76 * t104;
+    let t132 = c_q3 * t96 - t130 + (t4 * t127 - t130)
+        + (t131 + s_q3 * t78 + (t131 + s_q1 * t124));
+    let t133 = p.l3 * t132;
+    let t134 = t85 * t105;
+    let t135 = c_q3 * t98 - t134 - (t134 + s_q2 * t127);
+    let t136 = p.l3 * t135;
+    let t137 = t85 * t104;
+    let t138 = t137 + s_q3 * t98 + (t137 + s_q2 * t124);
+    let t139 = t77 * t105;
+    let t140 = t83 * t104;
+    let t141 = c_q3 * t80 - t139 + (c_q1 * t127 - t139)
+        + (t140 + s_q3 * t93 + (t140 + t2 * t124));
+    let t142 = t76 * t105;
+    let t143 = t84 * t104;
+    let t144 = c_q3 * t78 - t142 - (t142 + s_q1 * t127)
+        + (t4 * t124 - t143 - (t143 + s_q3 * t96));
+    let t145 = c_q4 * dq4;
+    let t146 = s_q4 * dq4;
+    let t147 = s_q4 * t86 + t3 * t145 - (c_q4 * t106 - t9 * t146);
+    let t148 = c_q4 * t107 + t11 * t146 + (s_q4 * t87 + t5 * t145);
+    let t149 = c_q4 * t108 - t13 * t146 + (c_q2 * t145 - s_q4 * t82);
+    let t150 = s_q4 * t106 + t9 * t145 + (c_q4 * t86 - t3 * t146);
+    let t151 = t11 * t145 - s_q4 * t107 + (c_q4 * t87 - t5 * t146);
+    let t152 = c_q4 * t82 + c_q2 * t146 + (s_q4 * t108 + t13 * t145);
+    let t153 = t21 - t20;
+    let t154 = p.l4 * t153;
+    let t155 = t2 * s_q4 + c_q4 * t112;
+    let t156 = p.l4 * t155;
+    let t157 = t8 * c_q4;
+    let t158 = p.l4 * t157;
+    let t159 = t19 * p.l4;
+    let t160 = t16 - t17;
+    let t161 = p.l4 * t160;
+    let t162 = c_q4 * t115 + t4 * s_q4;
+    let t163 = p.l4 * t162;
+    let t164 = t10 * c_q4;
+    let t165 = p.l4 * t164;
+    let t166 = t23 * p.l4;
+    let t167 = c_q4 * t118 - s_q2 * s_q4;
+    let t168 = p.l4 * t167;
+    let t169 = t12 * c_q4;
+    let t170 = p.l4 * t169;
+    let t171 = t25 * p.l4;
+    let t172 = t2 * c_q4 - s_q4 * t112;
+    let t173 = t4 * c_q4 - s_q4 * t115;
+    let t174 = s_q2 * c_q4 + s_q4 * t118;
+    let t175 = t8 * s_q4;
+    let t176 = t10 * s_q4;
+    let t177 = t12 * s_q4;
+    let t178 = t86 * t145;
+    let t179 = c_q4 * ddq4 - dq4 * t146;
+    let t180 = t106 * t146;
+    let t181 = dq4 * t145 + s_q4 * ddq4;
+    let t182 = t178 + s_q4 * t101 + (t178 + t3 * t179)
+        - (c_q4 * t128 - t180 - (t180 + t9 * t181));
+    let t183 = p.l4 * t182;
+    let t184 = t107 * t146;
+    let t185 = t87 * t145;
+    let t186 = c_q4 * t132 - t184 + (t11 * t181 - t184)
+        + (t185 + s_q4 * t103 + (t185 + t5 * t179));
+    let t187 = p.l4 * t186;
+    let t188 = t108 * t146;
+    let t189 = t82 * t145;
+    let t190 = c_q4 * t135 - t188 - (t188 + t13 * t181)
+        + (c_q2 * t179 - t189 - (t189 + s_q4 * t92));
+    let t191 = p.l4 * t190;
+    let t192 = t106 * t145;
+    let t193 = t86 * t146;
+    let t194 = t192 + s_q4 * t128 + (t192 + t9 * t179)
+        + (c_q4 * t101 - t193 - (t193 + t3 * t181));
+    let t195 = t107 * t145;
+    let t196 = t87 * t146;
+    let t197 = t11 * t179 - t195 - (t195 + s_q4 * t132)
+        + (c_q4 * t103 - t196 - (t196 + t5 * t181));
+    let t198 = t82 * t146;
+    let t199 = t108 * t145;
+    let t200 = c_q4 * t92 - t198 + (c_q2 * t181 - t198)
+        + (t199 + s_q4 * t135 + (t199 + t13 * t179));
+    let t201 = s_q5 * dq5;
+    let t202 = c_q5 * dq5;
+    let t203 = c_q5 * t147 - t18 * t201 - (t8 * t202 - s_q5 * t109);
+    let t204 = c_q5 * t148 + t22 * t201 + (s_q5 * t110 + t10 * t202);
+    let t205 = c_q5 * t149 - t24 * t201 - (s_q5 * t111 + t12 * t202);
+    let t206 = s_q5 * t147 + t18 * t202 - (c_q5 * t109 + t8 * t201);
+    let t207 = c_q5 * t110 - t10 * t201 + (t22 * t202 - s_q5 * t148);
+    let t208 = c_q5 * t111 - t12 * t201 + (s_q5 * t149 + t24 * t202);
+    let t209 = t32 + c_q5 * t153;
+    let t210 = p.l5 * t209;
+    let t211 = c_q5 * t155 - s_q5 * t122;
+    let t212 = p.l5 * t211;
+    let t213 = t9 * s_q5 - c_q5 * t157;
+    let t214 = p.l5 * t213;
+    let t215 = t19 * c_q5;
+    let t216 = p.l5 * t215;
+    let t217 = t27 * p.l5;
+    let t218 = t28 + c_q5 * t160;
+    let t219 = p.l5 * t218;
+    let t220 = c_q5 * t162 - s_q5 * t123;
+    let t221 = p.l5 * t220;
+    let t222 = c_q5 * t164 + t11 * s_q5;
+    let t223 = p.l5 * t222;
+    let t224 = t23 * c_q5;
+    let t225 = p.l5 * t224;
+    let t226 = t31 * p.l5;
+    let t227 = c_q5 * t167 - s_q5 * t121;
+    let t228 = p.l5 * t227;
+    let t229 = c_q5 * t169 + t13 * s_q5;
+    let t230 = p.l5 * t229;
+    let t231 = t25 * c_q5;
+    let t232 = p.l5 * t231;
+    let t233 = t34 * p.l5;
+    let t234 = s_q5 * t153 - t30;
+    let t235 = t26 - s_q5 * t160;
+    let t236 = c_q5 * t121 + s_q5 * t167;
+    let t237 = s_q5 * t155 + c_q5 * t122;
+    let t238 = c_q5 * t123 + s_q5 * t162;
+    let t239 = t13 * c_q5 - s_q5 * t169;
+    let t240 = s_q5 * t157 + t9 * c_q5;
+    let t241 = t11 * c_q5 - s_q5 * t164;
+    let t242 = t25 * s_q5;
+    let t243 = t19 * s_q5;
+    let t244 = t23 * s_q5;
+    let t245 = t147 * t201;
+    let t246 = dq5 * t202 + s_q5 * ddq5;
+    let t247 = c_q5 * ddq5 - dq5 * t201;
+    let t248 = t109 * t202;
+    let t249 = c_q5 * t182 - t245 - (t245 + t18 * t246)
+        - (t8 * t247 - t248 - (t248 + s_q5 * t141));
+    let t250 = p.l5 * t249;
+    let t251 = t148 * t201;
+    let t252 = t110 * t202;
+    let t253 = c_q5 * t186 - t251 + (t22 * t246 - t251)
+        + (t252 + s_q5 * t144 + (t252 + t10 * t247));
+    let t254 = p.l5 * t253;
+    let t255 = t149 * t201;
+    let t256 = t111 * t202;
+    let t257 = c_q5 * t190 - t255 - (t255 + t24 * t246)
+        - (t256 + s_q5 * t138 + (t256 + t12 * t247));
+    let t258 = p.l5 * t257;
+    let t259 = t111 * t201;
+    let t260 = t149 * t202;
+    let t261 = c_q5 * t138 - t259 - (t259 + t12 * t246)
+        + (t260 + s_q5 * t190 + (t260 + t24 * t247));
+    let t262 = t147 * t202;
+    let t263 = t109 * t201;
+    let t264 = t262 + s_q5 * t182 + (t262 + t18 * t247)
+        - (c_q5 * t141 - t263 + (t8 * t246 - t263));
+    let t265 = t110 * t201;
+    let t266 = t148 * t202;
+    let t267 = c_q5 * t144 - t265 - (t265 + t10 * t246)
+        + (t22 * t247 - t266 - (t266 + s_q5 * t186));
+    let t268 = s_q6 * dq6;
+    let t269 = c_q6 * dq6;
+    let t270 = c_q6 * t203 - t29 * t268 + (s_q6 * t150 + t19 * t269);
+    let t271 = c_q6 * t204 + t33 * t268 + (s_q6 * t151 + t23 * t269);
+    let t272 = c_q6 * t205 - t35 * t268 + (t25 * t269 - s_q6 * t152);
+    let t273 = c_q6 * t150 - t19 * t268 - (s_q6 * t203 + t29 * t269);
+    let t274 = t33 * t269 - s_q6 * t204 + (c_q6 * t151 - t23 * t268);
+    let t275 = c_q6 * t152 + t25 * t268 + (s_q6 * t205 + t35 * t269);
+    let t276 = t40 + c_q6 * t209;
+    let t277 = p.l6 * t276;
+    let t278 = c_q6 * t211 + s_q6 * t172;
+    let t279 = p.l6 * t278;
+    let t280 = c_q6 * t213 + s_q6 * t175;
+    let t281 = p.l6 * t280;
+    let t282 = c_q6 * t215 + s_q6 * t160;
+    let t283 = p.l6 * t282;
+    let t284 = t27 * c_q6;
+    let t285 = p.l6 * t284;
+    let t286 = t39 * p.l6;
+    let t287 = c_q6 * t218 - t36;
+    let t288 = p.l6 * t287;
+    let t289 = c_q6 * t220 + s_q6 * t173;
+    let t290 = p.l6 * t289;
+    let t291 = c_q6 * t222 - s_q6 * t176;
+    let t292 = p.l6 * t291;
+    let t293 = c_q6 * t224 + t22 * s_q6;
+    let t294 = p.l6 * t293;
+    let t295 = t31 * c_q6;
+    let t296 = p.l6 * t295;
+    let t297 = t43 * p.l6;
+    let t298 = c_q6 * t227 - s_q6 * t174;
+    let t299 = p.l6 * t298;
+    let t300 = s_q6 * t177 - c_q6 * t229;
+    let t301 = p.l6 * t300;
+    let t302 = c_q6 * t231 - t24 * s_q6;
+    let t303 = p.l6 * t302;
+    let t304 = t34 * c_q6;
+    let t305 = p.l6 * t304;
+    let t306 = t45 * p.l6;
+    let t307 = t42 - s_q6 * t209;
+    let t308 = t38 + s_q6 * t218;
+    let t309 = c_q6 * t172 - s_q6 * t211;
+    let t310 = c_q6 * t173 - s_q6 * t220;
+    let t311 = c_q6 * t174 + s_q6 * t227;
+    let t312 = c_q6 * t175 - s_q6 * t213;
+    let t313 = s_q6 * t222 + c_q6 * t176;
+    let t314 = c_q6 * t177 + s_q6 * t229;
+    let t315 = c_q6 * t160 - s_q6 * t215;
+    let t316 = t22 * c_q6 - s_q6 * t224;
+    let t317 = t24 * c_q6 + s_q6 * t231;
+    let t318 = t27 * s_q6;
+    let t319 = t31 * s_q6;
+    let t320 = t34 * s_q6;
+    let t321 = t203 * t268;
+    let t322 = dq6 * t269 + s_q6 * ddq6;
+    let t323 = t150 * t269;
+    let t324 = c_q6 * ddq6 - dq6 * t268;
+    let t325 = c_q6 * t249 - t321 - (t321 + t29 * t322)
+        + (t323 + s_q6 * t194 + (t323 + t19 * t324));
+    let t326 = p.l6 * t325;
+    let t327 = t204 * t268;
+    let t328 = t151 * t269;
+    let t329 = c_q6 * t253 - t327 + (t33 * t322 - t327)
+        + (t328 + s_q6 * t197 + (t328 + t23 * t324));
+    let t330 = p.l6 * t329;
+    let t331 = t205 * t268;
+    let t332 = t152 * t269;
+    let t333 = c_q6 * t257 - t331 - (t331 + t35 * t322)
+        + (t25 * t324 - t332 - (t332 + s_q6 * t200));
+    let t334 = p.l6 * t333;
+    let t335 = t150 * t268;
+    let t336 = t203 * t269;
+    let t337 = c_q6 * t194 - t335 - (t335 + t19 * t322)
+        - (t336 + s_q6 * t249 + (t336 + t29 * t324));
+    let t338 = t204 * t269;
+    let t339 = t151 * t268;
+    let t340 = t33 * t324 - t338 - (t338 + s_q6 * t253)
+        + (c_q6 * t197 - t339 - (t339 + t23 * t322));
+    let t341 = t152 * t268;
+    let t342 = t205 * t269;
+    let t343 = c_q6 * t200 - t341 + (t25 * t322 - t341)
+        + (t342 + s_q6 * t257 + (t342 + t35 * t324));
+    let t344 = s_q7 * dq7;
+    let t345 = c_q7 * dq7;
+    let t346 = c_q7 * t270 - t37 * t344 - (s_q7 * t206 + t27 * t345);
+    let t347 = c_q7 * t271 + t41 * t344 + (s_q7 * t207 + t31 * t345);
+    let t348 = c_q7 * t272 - t44 * t344 - (s_q7 * t208 + t34 * t345);
+    let t349 = c_q7 * t206 - t27 * t344 + (s_q7 * t270 + t37 * t345);
+    let t350 = c_q7 * t207 - t31 * t344 + (t41 * t345 - s_q7 * t271);
+    let t351 = c_q7 * t208 - t34 * t344 + (s_q7 * t272 + t44 * t345);
+    let t352 = c_q7 * t276 - s_q7 * t234;
+    let t353 = p.l7 * t352;
+    let t354 = c_q7 * t278 - s_q7 * t237;
+    let t355 = p.l7 * t354;
+    let t356 = c_q7 * t280 + s_q7 * t240;
+    let t357 = p.l7 * t356;
+    let t358 = c_q7 * t282 - s_q7 * t243;
+    let t359 = p.l7 * t358;
+    let t360 = c_q7 * t284 + t29 * s_q7;
+    let t361 = p.l7 * t360;
+    let t362 = t39 * c_q7;
+    let t363 = p.l7 * t362;
+    let t364 = t46 * p.l7;
+    let t365 = c_q7 * t287 + s_q7 * t235;
+    let t366 = p.l7 * t365;
+    let t367 = c_q7 * t289 - s_q7 * t238;
+    let t368 = p.l7 * t367;
+    let t369 = c_q7 * t291 + s_q7 * t241;
+    let t370 = p.l7 * t369;
+    let t371 = c_q7 * t293 - s_q7 * t244;
+    let t372 = p.l7 * t371;
+    let t373 = c_q7 * t295 + t33 * s_q7;
+    let t374 = p.l7 * t373;
+    let t375 = t43 * c_q7;
+    let t376 = p.l7 * t375;
+    let t377 = t48 * p.l7;
+    let t378 = c_q7 * t298 - s_q7 * t236;
+    let t379 = p.l7 * t378;
+    let t380 = c_q7 * t300 - s_q7 * t239;
+    let t381 = p.l7 * t380;
+    let t382 = c_q7 * t302 - s_q7 * t242;
+    let t383 = p.l7 * t382;
+    let t384 = c_q7 * t304 + t35 * s_q7;
+    let t385 = p.l7 * t384;
+    let t386 = t45 * c_q7;
+    let t387 = p.l7 * t386;
+    let t388 = t50 * p.l7;
+    let t389 = c_q7 * t234 + s_q7 * t276;
+    let t390 = c_q7 * t235 - s_q7 * t287;
+    let t391 = c_q7 * t236 + s_q7 * t298;
+    let t392 = c_q7 * t237 + s_q7 * t278;
+    let t393 = c_q7 * t238 + s_q7 * t289;
+    let t394 = c_q7 * t239 + s_q7 * t300;
+    let t395 = s_q7 * t280 - c_q7 * t240;
+    let t396 = c_q7 * t241 - s_q7 * t291;
+    let t397 = c_q7 * t242 + s_q7 * t302;
+    let t398 = c_q7 * t243 + s_q7 * t282;
+    let t399 = c_q7 * t244 + s_q7 * t293;
+    let t400 = t35 * c_q7 - s_q7 * t304;
+    let t401 = t29 * c_q7 - s_q7 * t284;
+    let t402 = t33 * c_q7 - s_q7 * t295;
+    let t403 = t45 * s_q7;
+    let t404 = t39 * s_q7;
+    let t405 = t43 * s_q7;
+    let t406 = t270 * t344;
+    let t407 = dq7 * t345 + s_q7 * ddq7;
+    let t408 = t206 * t345;
+    let t409 = c_q7 * ddq7 - dq7 * t344;
+    let t410 = c_q7 * t325 - t406 - (t406 + t37 * t407)
+        - (t408 + s_q7 * t264 + (t408 + t27 * t409));
+    let t411 = p.l7 * t410;
+    let t412 = t271 * t344;
+    let t413 = t207 * t345;
+    let t414 = c_q7 * t329 - t412 + (t41 * t407 - t412)
+        + (t413 + s_q7 * t267 + (t413 + t31 * t409));
+    let t415 = p.l7 * t414;
+    let t416 = t272 * t344;
+    let t417 = t208 * t345;
+    let t418 = c_q7 * t333 - t416 - (t416 + t44 * t407)
+        - (t417 + s_q7 * t261 + (t417 + t34 * t409));
+    let t419 = p.l7 * t418;
+    let t420 = t208 * t344;
+    let t421 = t272 * t345;
+    let t422 = c_q7 * t261 - t420 - (t420 + t34 * t407)
+        + (t421 + s_q7 * t333 + (t421 + t44 * t409));
+    let t423 = t206 * t344;
+    let t424 = t270 * t345;
+    let t425 = c_q7 * t264 - t423 - (t423 + t27 * t407)
+        + (t424 + s_q7 * t325 + (t424 + t37 * t409));
+    let t426 = t207 * t344;
+    let t427 = t271 * t345;
+    let t428 = c_q7 * t267 - t426 - (t426 + t31 * t407)
+        + (t41 * t409 - t427 - (t427 + s_q7 * t329));
+    let t429 = s_q8 * dq8;
+    let t430 = c_q8 * dq8;
+    let t431 = c_q8 * t346 - t47 * t429 + (s_q8 * t273 + t39 * t430);
+    let t432 = c_q8 * t347 + t49 * t429 + (s_q8 * t274 + t43 * t430);
+    let t433 = c_q8 * t348 - t51 * t429 + (t45 * t430 - s_q8 * t275);
+    let t434 = c_q8 * t273 - t39 * t429 - (s_q8 * t346 + t47 * t430);
+    let t435 = t49 * t430 - s_q8 * t347 + (c_q8 * t274 - t43 * t429);
+    let t436 = c_q8 * t275 + t45 * t429 + (s_q8 * t348 + t51 * t430);
+    let t437 = c_q8 * t352 + s_q8 * t307;
+    let t438 = p.l8 * t437;
+    let t439 = c_q8 * t354 + s_q8 * t309;
+    let t440 = p.l8 * t439;
+    let t441 = c_q8 * t356 + s_q8 * t312;
+    let t442 = p.l8 * t441;
+    let t443 = c_q8 * t358 + s_q8 * t315;
+    let t444 = p.l8 * t443;
+    let t445 = s_q8 * t318 - c_q8 * t360;
+    let t446 = p.l8 * t445;
+    let t447 = c_q8 * t362 - t37 * s_q8;
+    let t448 = p.l8 * t447;
+    let t449 = t46 * c_q8;
+    let t450 = p.l8 * t449;
+    let t451 = t53 * p.l8;
+    let t452 = c_q8 * t365 - s_q8 * t308;
+    let t453 = p.l8 * t452;
+    let t454 = c_q8 * t367 + s_q8 * t310;
+    let t455 = p.l8 * t454;
+    let t456 = c_q8 * t369 - s_q8 * t313;
+    let t457 = p.l8 * t456;
+    let t458 = c_q8 * t371 + s_q8 * t316;
+    let t459 = p.l8 * t458;
+    let t460 = c_q8 * t373 - s_q8 * t319;
+    let t461 = p.l8 * t460;
+    let t462 = c_q8 * t375 + t41 * s_q8;
+    let t463 = p.l8 * t462;
+    let t464 = t48 * c_q8;
+    let t465 = p.l8 * t464;
+    let t466 = t55 * p.l8;
+    let t467 = c_q8 * t378 - s_q8 * t311;
+    let t468 = p.l8 * t467;
+    let t469 = c_q8 * t380 + s_q8 * t314;
+    let t470 = p.l8 * t469;
+    let t471 = c_q8 * t382 - s_q8 * t317;
+    let t472 = p.l8 * t471;
+    let t473 = s_q8 * t320 - c_q8 * t384;
+    let t474 = p.l8 * t473;
+    let t475 = c_q8 * t386 - t44 * s_q8;
+    let t476 = p.l8 * t475;
+    let t477 = t50 * c_q8;
+    let t478 = p.l8 * t477;
+    let t479 = t57 * p.l8;
+    let t480 = c_q8 * t307 - s_q8 * t352;
+    let t481 = s_q8 * t365 + c_q8 * t308;
+    let t482 = c_q8 * t309 - s_q8 * t354;
+    let t483 = c_q8 * t310 - s_q8 * t367;
+    let t484 = c_q8 * t311 + s_q8 * t378;
+    let t485 = c_q8 * t312 - s_q8 * t356;
+    let t486 = s_q8 * t369 + c_q8 * t313;
+    let t487 = s_q8 * t380 - c_q8 * t314;
+    let t488 = c_q8 * t315 - s_q8 * t358;
+    let t489 = c_q8 * t316 - s_q8 * t371;
+    let t490 = c_q8 * t317 + s_q8 * t382;
+    let t491 = c_q8 * t318 + s_q8 * t360;
+    let t492 = s_q8 * t373 + c_q8 * t319;
+    let t493 = c_q8 * t320 + s_q8 * t384;
+    let t494 = t37 * c_q8 + s_q8 * t362;
+    let t495 = t41 * c_q8 - s_q8 * t375;
+    let t496 = t44 * c_q8 + s_q8 * t386;
+    let t497 = t46 * s_q8;
+    let t498 = t48 * s_q8;
+    let t499 = t50 * s_q8;
+    let t500 = t346 * t429;
+    let t501 = dq8 * t430 + s_q8 * ddq8;
+    let t502 = t273 * t430;
+    let t503 = c_q8 * ddq8 - dq8 * t429;
+    let t504 = c_q8 * t410 - t500 - (t500 + t47 * t501)
+        + (t502 + s_q8 * t337 + (t502 + t39 * t503));
+    let t505 = p.l8 * t504;
+    let t506 = t347 * t429;
+    let t507 = t274 * t430;
+    let t508 = c_q8 * t414 - t506 + (t49 * t501 - t506)
+        + (t507 + s_q8 * t340 + (t507 + t43 * t503));
+    let t509 = p.l8 * t508;
+    let t510 = t348 * t429;
+    let t511 = t275 * t430;
+    let t512 = c_q8 * t418 - t510 - (t510 + t51 * t501)
+        + (t45 * t503 - t511 - (t511 + s_q8 * t343));
+    let t513 = p.l8 * t512;
+    let t514 = t273 * t429;
+    let t515 = t346 * t430;
+    let t516 = c_q8 * t337 - t514 - (t514 + t39 * t501)
+        - (t515 + s_q8 * t410 + (t515 + t47 * t503));
+    let t517 = t347 * t430;
+    let t518 = t274 * t429;
+    let t519 = t49 * t503 - t517 - (t517 + s_q8 * t414)
+        + (c_q8 * t340 - t518 - (t518 + t43 * t501));
+    let t520 = t275 * t429;
+    let t521 = t348 * t430;
+    let t522 = c_q8 * t343 - t520 + (t45 * t501 - t520)
+        + (t521 + s_q8 * t418 + (t521 + t51 * t503));
+    let t523 = s_q9 * dq9;
+    let t524 = c_q9 * dq9;
+    let t525 = c_q9 * t431 - t52 * t523 - (s_q9 * t349 + t46 * t524);
+    let t526 = c_q9 * t432 + t54 * t523 + (s_q9 * t350 + t48 * t524);
+    let t527 = c_q9 * t433 - t56 * t523 - (s_q9 * t351 + t50 * t524);
+    let t528 = c_q9 * t349 - t46 * t523 + (s_q9 * t431 + t52 * t524);
+    let t529 = c_q9 * t350 - t48 * t523 + (t54 * t524 - s_q9 * t432);
+    let t530 = c_q9 * t351 - t50 * t523 + (s_q9 * t433 + t56 * t524);
+    let t531 = c_q9 * t437 - s_q9 * t389;
+    let t532 = p.l9 * t531;
+    let t533 = c_q9 * t439 - s_q9 * t392;
+    let t534 = p.l9 * t533;
+    let t535 = c_q9 * t441 - s_q9 * t395;
+    let t536 = p.l9 * t535;
+    let t537 = c_q9 * t443 - s_q9 * t398;
+    let t538 = p.l9 * t537;
+    let t539 = c_q9 * t445 - s_q9 * t401;
+    let t540 = p.l9 * t539;
+    let t541 = c_q9 * t447 - s_q9 * t404;
+    let t542 = p.l9 * t541;
+    let t543 = c_q9 * t449 + t47 * s_q9;
+    let t544 = p.l9 * t543;
+    let t545 = t53 * c_q9;
+    let t546 = p.l9 * t545;
+    let t547 = t58 * p.l9;
+    let t548 = c_q9 * t452 + s_q9 * t390;
+    let t549 = p.l9 * t548;
+    let t550 = c_q9 * t454 - s_q9 * t393;
+    let t551 = p.l9 * t550;
+    let t552 = c_q9 * t456 + s_q9 * t396;
+    let t553 = p.l9 * t552;
+    let t554 = c_q9 * t458 - s_q9 * t399;
+    let t555 = p.l9 * t554;
+    let t556 = c_q9 * t460 + s_q9 * t402;
+    let t557 = p.l9 * t556;
+    let t558 = c_q9 * t462 - s_q9 * t405;
+    let t559 = p.l9 * t558;
+    let t560 = c_q9 * t464 + t49 * s_q9;
+    let t561 = p.l9 * t560;
+    let t562 = t55 * c_q9;
+    let t563 = p.l9 * t562;
+    let t564 = t60 * p.l9;
+    let t565 = c_q9 * t467 - s_q9 * t391;
+    let t566 = p.l9 * t565;
+    let t567 = c_q9 * t469 - s_q9 * t394;
+    let t568 = p.l9 * t567;
+    let t569 = c_q9 * t471 - s_q9 * t397;
+    let t570 = p.l9 * t569;
+    let t571 = c_q9 * t473 - s_q9 * t400;
+    let t572 = p.l9 * t571;
+    let t573 = c_q9 * t475 - s_q9 * t403;
+    let t574 = p.l9 * t573;
+    let t575 = c_q9 * t477 + t51 * s_q9;
+    let t576 = p.l9 * t575;
+    let t577 = t57 * c_q9;
+    let t578 = p.l9 * t577;
+    let t579 = t62 * p.l9;
+    let t580 = c_q9 * t389 + s_q9 * t437;
+    let t581 = c_q9 * t390 - s_q9 * t452;
+    let t582 = c_q9 * t391 + s_q9 * t467;
+    let t583 = c_q9 * t392 + s_q9 * t439;
+    let t584 = c_q9 * t393 + s_q9 * t454;
+    let t585 = c_q9 * t394 + s_q9 * t469;
+    let t586 = c_q9 * t395 + s_q9 * t441;
+    let t587 = c_q9 * t396 - s_q9 * t456;
+    let t588 = c_q9 * t397 + s_q9 * t471;
+    let t589 = c_q9 * t398 + s_q9 * t443;
+    let t590 = c_q9 * t399 + s_q9 * t458;
+    let t591 = c_q9 * t400 + s_q9 * t473;
+    let t592 = c_q9 * t401 + s_q9 * t445;
+    let t593 = c_q9 * t402 - s_q9 * t460;
+    let t594 = c_q9 * t403 + s_q9 * t475;
+    let t595 = c_q9 * t404 + s_q9 * t447;
+    let t596 = c_q9 * t405 + s_q9 * t462;
+    let t597 = t51 * c_q9 - s_q9 * t477;
+    let t598 = t47 * c_q9 - s_q9 * t449;
+    let t599 = t49 * c_q9 - s_q9 * t464;
+    let t600 = t57 * s_q9;
+    let t601 = t53 * s_q9;
+    let t602 = t55 * s_q9;
+    let t603 = t431 * t523;
+    let t604 = dq9 * t524 + s_q9 * ddq9;
+    let t605 = t349 * t524;
+    let t606 = c_q9 * ddq9 - dq9 * t523;
+    let t607 = c_q9 * t504 - t603 - (t603 + t52 * t604)
+        - (t605 + s_q9 * t425 + (t605 + t46 * t606));
+    let t608 = p.l9 * t607;
+    let t609 = t432 * t523;
+    let t610 = t350 * t524;
+    let t611 = c_q9 * t508 - t609 + (t54 * t604 - t609)
+        + (t610 + s_q9 * t428 + (t610 + t48 * t606));
+    let t612 = p.l9 * t611;
+    let t613 = t433 * t523;
+    let t614 = t351 * t524;
+    let t615 = c_q9 * t512 - t613 - (t613 + t56 * t604)
+        - (t614 + s_q9 * t422 + (t614 + t50 * t606));
+    let t616 = p.l9 * t615;
+    let t617 = t351 * t523;
+    let t618 = t433 * t524;
+    let t619 = c_q9 * t422 - t617 - (t617 + t50 * t604)
+        + (t618 + s_q9 * t512 + (t618 + t56 * t606));
+    let t620 = t349 * t523;
+    let t621 = t431 * t524;
+    let t622 = c_q9 * t425 - t620 - (t620 + t46 * t604)
+        + (t621 + s_q9 * t504 + (t621 + t52 * t606));
+    let t623 = t350 * t523;
+    let t624 = t432 * t524;
+    let t625 = c_q9 * t428 - t623 - (t623 + t48 * t604)
+        + (t54 * t606 - t624 - (t624 + s_q9 * t508));
+    let t626 = s_q10 * dq10;
+    let t627 = c_q10 * dq10;
+    let t628 = c_q10 * t525 - t59 * t626 + (s_q10 * t434 + t53 * t627);
+    let t629 = c_q10 * t526 + t61 * t626 + (s_q10 * t435 + t55 * t627);
+    let t630 = c_q10 * t527 - t63 * t626 + (t57 * t627 - s_q10 * t436);
+    let t631 = c_q10 * t434 - t53 * t626 - (s_q10 * t525 + t59 * t627);
+    let t632 = t61 * t627 - s_q10 * t526 + (c_q10 * t435 - t55 * t626);
+    let t633 = c_q10 * t436 + t57 * t626 + (s_q10 * t527 + t63 * t627);
+    let t634 = c_q10 * t531 + s_q10 * t480;
+    let t635 = p.l10 * t634;
+    let t636 = c_q10 * t533 + s_q10 * t482;
+    let t637 = p.l10 * t636;
+    let t638 = c_q10 * t535 + s_q10 * t485;
+    let t639 = p.l10 * t638;
+    let t640 = c_q10 * t537 + s_q10 * t488;
+    let t641 = p.l10 * t640;
+    let t642 = c_q10 * t539 + s_q10 * t491;
+    let t643 = p.l10 * t642;
+    let t644 = c_q10 * t541 - s_q10 * t494;
+    let t645 = p.l10 * t644;
+    let t646 = s_q10 * t497 - c_q10 * t543;
+    let t647 = p.l10 * t646;
+    let t648 = c_q10 * t545 - t52 * s_q10;
+    let t649 = p.l10 * t648;
+    let t650 = t58 * c_q10;
+    let t651 = p.l10 * t650;
+    let t652 = t65 * p.l10;
+    let t653 = c_q10 * t548 - s_q10 * t481;
+    let t654 = p.l10 * t653;
+    let t655 = c_q10 * t550 + s_q10 * t483;
+    let t656 = p.l10 * t655;
+    let t657 = c_q10 * t552 - s_q10 * t486;
+    let t658 = p.l10 * t657;
+    let t659 = c_q10 * t554 + s_q10 * t489;
+    let t660 = p.l10 * t659;
+    let t661 = c_q10 * t556 - s_q10 * t492;
+    let t662 = p.l10 * t661;
+    let t663 = c_q10 * t558 + s_q10 * t495;
+    let t664 = p.l10 * t663;
+    let t665 = c_q10 * t560 - s_q10 * t498;
+    let t666 = p.l10 * t665;
+    let t667 = c_q10 * t562 + t54 * s_q10;
+    let t668 = p.l10 * t667;
+    let t669 = t60 * c_q10;
+    let t670 = p.l10 * t669;
+    let t671 = t67 * p.l10;
+    let t672 = c_q10 * t565 - s_q10 * t484;
+    let t673 = p.l10 * t672;
+    let t674 = c_q10 * t567 - s_q10 * t487;
+    let t675 = p.l10 * t674;
+    let t676 = c_q10 * t569 - s_q10 * t490;
+    let t677 = p.l10 * t676;
+    let t678 = c_q10 * t571 + s_q10 * t493;
+    let t679 = p.l10 * t678;
+    let t680 = c_q10 * t573 - s_q10 * t496;
+    let t681 = p.l10 * t680;
+    let t682 = s_q10 * t499 - c_q10 * t575;
+    let t683 = p.l10 * t682;
+    let t684 = c_q10 * t577 - t56 * s_q10;
+    let t685 = p.l10 * t684;
+    let t686 = t62 * c_q10;
+    let t687 = p.l10 * t686;
+    let t688 = t69 * p.l10;
+    let t689 = t525 * t626;
+    let t690 = dq10 * t627 + s_q10 * ddq10;
+    let t691 = t434 * t627;
+    let t692 = c_q10 * ddq10 - dq10 * t626;
+    let t693 = c_q10 * t607 - t689 - (t689 + t59 * t690)
+        + (t691 + s_q10 * t516 + (t691 + t53 * t692));
+    let t694 = p.l10 * t693;
+    let t695 = t526 * t626;
+    let t696 = t435 * t627;
+    let t697 = c_q10 * t611 - t695 + (t61 * t690 - t695)
+        + (t696 + s_q10 * t519 + (t696 + t55 * t692));
+    let t698 = p.l10 * t697;
+    let t699 = t527 * t626;
+    let t700 = t436 * t627;
+    let t701 = c_q10 * t615 - t699 - (t699 + t63 * t690)
+        + (t57 * t692 - t700 - (t700 + s_q10 * t522));
+    let t702 = p.l10 * t701;
+    let t703 = t434 * t626;
+    let t704 = t525 * t627;
+    let t705 = t526 * t627;
+    let t706 = t435 * t626;
+    let t707 = t436 * t626;
+    let t708 = t527 * t627;
+    let t709 = s_q11 * dq11;
+    let t710 = c_q11 * dq11;
+    let t711 = c_q11 * t628 - t64 * t709 - (s_q11 * t528 + t58 * t710);
+    let t712 = c_q11 * t629 + t66 * t709 + (s_q11 * t529 + t60 * t710);
+    let t713 = c_q11 * t630 - t68 * t709 - (s_q11 * t530 + t62 * t710);
+    let t714 = c_q11 * t528 - t58 * t709 + (s_q11 * t628 + t64 * t710);
+    let t715 = c_q11 * t529 - t60 * t709 + (t66 * t710 - s_q11 * t629);
+    let t716 = c_q11 * t530 - t62 * t709 + (s_q11 * t630 + t68 * t710);
+    let t717 = t69 * t713 + (t65 * t711 + t67 * t712);
+    let t718 = t70 * t631 - t72 * t632 - t74 * t633;
+    let t719 = t75 * t716 + (t71 * t714 + t73 * t715);
+    let t720 = c_q11 * t634 - s_q11 * t580;
+    let t721 = c_q11 * t636 - s_q11 * t583;
+    let t722 = c_q11 * t638 - s_q11 * t586;
+    let t723 = c_q11 * t640 - s_q11 * t589;
+    let t724 = c_q11 * t642 - s_q11 * t592;
+    let t725 = c_q11 * t644 - s_q11 * t595;
+    let t726 = c_q11 * t646 - s_q11 * t598;
+    let t727 = c_q11 * t648 - s_q11 * t601;
+    let t728 = c_q11 * t650 + t59 * s_q11;
+    let t729 = t65 * c_q11;
+    let t730 = c_q11 * t653 + s_q11 * t581;
+    let t731 = c_q11 * t655 - s_q11 * t584;
+    let t732 = c_q11 * t657 + s_q11 * t587;
+    let t733 = c_q11 * t659 - s_q11 * t590;
+    let t734 = c_q11 * t661 + s_q11 * t593;
+    let t735 = c_q11 * t663 - s_q11 * t596;
+    let t736 = c_q11 * t665 + s_q11 * t599;
+    let t737 = c_q11 * t667 - s_q11 * t602;
+    let t738 = c_q11 * t669 + t61 * s_q11;
+    let t739 = t67 * c_q11;
+    let t740 = c_q11 * t672 - s_q11 * t582;
+    let t741 = c_q11 * t674 - s_q11 * t585;
+    let t742 = c_q11 * t676 - s_q11 * t588;
+    let t743 = c_q11 * t678 - s_q11 * t591;
+    let t744 = c_q11 * t680 - s_q11 * t594;
+    let t745 = c_q11 * t682 - s_q11 * t597;
+    let t746 = c_q11 * t684 - s_q11 * t600;
+    let t747 = c_q11 * t686 + t63 * s_q11;
+    let t748 = t69 * c_q11;
+    let t749 = t628 * t709;
+    let t750 = dq11 * t710 + s_q11 * ddq11;
+    let t751 = t528 * t710;
+    let t752 = c_q11 * ddq11 - dq11 * t709;
+    let t753 = c_q11 * t693 - t749 - (t749 + t64 * t750)
+        - (t751 + s_q11 * t622 + (t751 + t58 * t752));
+    let t754 = t629 * t709;
+    let t755 = t529 * t710;
+    let t756 = c_q11 * t697 - t754 + (t66 * t750 - t754)
+        + (t755 + s_q11 * t625 + (t755 + t60 * t752));
+    let t757 = t630 * t709;
+    let t758 = t530 * t710;
+    let t759 = c_q11 * t701 - t757 - (t757 + t68 * t750)
+        - (t758 + s_q11 * t619 + (t758 + t62 * t752));
+    let t760 = t530 * t709;
+    let t761 = t630 * t710;
+    let t762 = t528 * t709;
+    let t763 = t628 * t710;
+    let t764 = t529 * t709;
+    let t765 = t629 * t710;
+    let t766 = p.m11
+        * (t129 + (t94 + (t79 + t79 + t94) + t129) - t183 - t183 - t250 - t250 - t326
+            - t326 - t411 - t411 - t505 - t505 - t608 - t608 - t694 - t694
+            - p.l11 * t753);
+    let t767 = p.m11
+        * (t702
+            + (t616
+                + (t513
+                    + (t419
+                        + (t334
+                            + (t258 + (t191 + (t136 + (t99 + t99 + t136) + t191) + t258)
+                                + t334) + t419) + t513) + t616) + t702) + p.l11 * t759);
+    let t768 = t717 * p.ixx11;
+    let t769 = t718 * p.iyy11;
+    let t770 = t719 * p.izz11;
+    let t771 = (t631 * t714
+        + t70
+            * (c_q10 * t516 - t703 - (t703 + t53 * t690)
+                - (t704 + s_q10 * t607 + (t704 + t59 * t692)))
+        - (t632 * t715
+            + t72
+                * (t61 * t692 - t705 - (t705 + s_q10 * t611)
+                    + (c_q10 * t519 - t706 - (t706 + t55 * t690))))
+        - (t633 * t716
+            + t74
+                * (c_q10 * t522 - t707 + (t57 * t690 - t707)
+                    + (t708 + s_q10 * t615 + (t708 + t63 * t692))))) * p.iyy11
+        + (t719 * t768 - t717 * t770);
+    let t772 = p.m11
+        * (t698
+            + (t612
+                + (t509
+                    + (t415
+                        + (t330
+                            + (t254
+                                + (t187 + (t133 + (t97 + (t81 + t81 + t97) + t133) + t187)
+                                    + t254) + t330) + t415) + t509) + t612) + t698)
+            + p.l11 * t756) + p.g * p.m11;
+    let t773 = tau11
+        - ((t713 * t716
+            + t75
+                * (c_q11 * t619 - t760 - (t760 + t62 * t750)
+                    + (t761 + s_q11 * t701 + (t761 + t68 * t752)))
+            + (t711 * t714
+                + t71
+                    * (c_q11 * t622 - t762 - (t762 + t58 * t750)
+                        + (t763 + s_q11 * t693 + (t763 + t64 * t752)))
+                + (t73
+                    * (c_q11 * t625 - t764 - (t764 + t60 * t750)
+                        + (t66 * t752 - t765 - (t765 + s_q11 * t697))) - t712 * t715)))
+            * p.izz11 + (t717 * t769 - t718 * t768));
+    let t774 = tau12
+        + ((t69 * t759 - t633 * t713
+            + (t631 * t711 + t65 * t753 + (t632 * t712 + t67 * t756))) * p.ixx11
+            + (t718 * t770 - t719 * t769));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t402 * c_q11 + t438 * s_q11) * t510
-                    + (t403 * c_q11 + t444 * s_q11) * t513) * t795
-                    - (((t350 * c_q10 - t386 * s_q10) * t501
-                        - (t351 * c_q10 + t392 * s_q10) * t503) * t782
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - t283 - t283 - t335 - t335 - t387
-                            - t387 - t439 - t439 - p.l11 * t482) * t786
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                                - t393 - t445 - t445 - p.l11 * t485) * t787
-                            + (t467 * t482 - t468 * t485) * t796)),
-                ((t404 * c_q11 + t448 * s_q11) * t507
-                    + ((t405 * c_q11 + t440 * s_q11) * t510
-                        + t513 * (c_q11 * t529 + s_q11 * t532))) * t795
-                    + ((t441
-                        + (t389
-                            + (t337
-                                + (t285
-                                    + (t230
-                                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                            + t230) + t285) + t337) + t389) + t441) + p.l11 * t483)
-                        * t786
-                        - (t522
-                            + (t519 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t519)
-                                + t522) - t525 - t525 - t528 - t528 - t531 - t531 - t533
-                            - t533 - p.l11 * t534) * t787
-                        - (t449
-                            + (t397
-                                + (t345
-                                    + (t293
-                                        + (t239
-                                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                                + t239) + t293) + t345) + t397) + t449) + p.l11 * t487)
-                            * t794 - (t462 * t487 + (t467 * t483 - t468 * t534)) * t796
-                        - ((t352 * c_q10 - t388 * s_q10) * t501
-                            - t503 * (c_q10 * t526 + s_q10 * t530)
-                            - (t353 * c_q10 + t396 * s_q10) * t505) * t782),
-                ((t406 * c_q11 + t450 * s_q11) * t507
-                    + ((t407 * c_q11 + t442 * s_q11) * t510
-                        + (t408 * c_q11 + t446 * s_q11) * t513)) * t795
-                    - (((t354 * c_q10 - t390 * s_q10) * t501
-                        - (t355 * c_q10 + t394 * s_q10) * t503
-                        - (t356 * c_q10 + t398 * s_q10) * t505) * t782
-                        + ((t451
-                            + (t399
-                                + (t347
-                                    + (t295
-                                        + (t241
-                                            + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                            + t295) + t347) + t399) + t451) + p.l11 * t488) * t794
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - t287 - t287 - t339 - t339 - t391 - t391 - t443 - t443
-                                - p.l11 * t484) * t786
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - t291 - t291 - t343 - t343 - t395 - t395 - t447 - t447
-                                    - p.l11 * t486) * t787)
-                            + (t462 * t488 + (t467 * t484 - t468 * t486)) * t796)),
-                ((t409 * c_q11 + t452 * s_q11) * t507
-                    + (t510 * (c_q11 * t558 + s_q11 * t564)
-                        + t513 * (c_q11 * t559 + s_q11 * t565))) * t795
-                    + ((t501 * (c_q10 * t556 + s_q10 * t560)
-                        + t503 * (c_q10 * t557 + s_q10 * t561)
-                        + (t357 * c_q10 + t400 * s_q10) * t505) * t782
-                        + ((t567
-                            + (t563
-                                + (t555
-                                    + (t551
-                                        + (t543 + (t537 + (t535 + t535 + t537) + t543) + t551)
-                                        + t555) + t563) + t567) + p.l11 * t568) * t786
-                            - (t542 + (t180 + (t121 + t121 + t180) + t542) - t550 - t550
-                                - t554 - t554 - t562 - t562 - t566 - t566 - p.l11 * t569)
-                                * t787
-                            - (t453
-                                + (t401
-                                    + (t349
-                                        + (t297
-                                            + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                            + t349) + t401) + t453) + p.l11 * t489) * t794
-                            - (t462 * t489 + (t467 * t568 - t468 * t569)) * t796)),
-                (t507 * (c_q11 * t596 + s_q11 * t604)
-                    + (t510 * (c_q11 * t597 + s_q11 * t605)
-                        + t513 * (c_q11 * t598 + s_q11 * t606))) * t795
-                    - ((t501 * (c_q10 * t588 - s_q10 * t600)
-                        - t503 * (s_q10 * t601 - c_q10 * t589)
-                        - t505 * (s_q10 * t599 - c_q10 * t590)) * t782
-                        + ((t710
-                            + (t709
-                                + (t708
-                                    + (t708 - (t707 + (t706 + (t705 + t705 + t706) + t707)))
-                                    + t709) + t710) + p.l11 * t609) * t794
-                            + ((t584 + (t576 + (t570 + t570 + t576) + t584) - t594 - t594
-                                - t602 - t602 - t607 - t607 - p.l11 * t610) * t786
-                                + (t586 + (t578 + (t571 + t571 + t578) + t586) - t595 - t595
-                                    - t603 - t603 - t608 - t608 - p.l11 * t611) * t787)
-                            + (t462 * t609 + (t467 * t610 - t468 * t611)) * t796)),
-                (t507 * (c_q11 * t630 + s_q11 * t638)
-                    + (t510 * (c_q11 * t631 + s_q11 * t639)
-                        + t513 * (s_q11 * t640 - c_q11 * t632))) * t795
-                    + ((t501 * (c_q10 * t627 + s_q10 * t634)
-                        + t503 * (c_q10 * t628 + s_q10 * t635)
-                        + t505 * (c_q10 * t629 + s_q10 * t633)) * t782
-                        + ((t641
-                            + (t636
-                                + (t625 + (t617 + (t612 + t612 + t617) + t625) + t636)
-                                + t641) + p.l11 * t644) * t786
-                            + (t642
-                                + (t637
-                                    + (t637 - (t626 + (t618 + (t613 + t613 + t618) + t626)))
-                                    + t642) + p.l11 * t645) * t787
-                            - (t715
-                                + (t714
-                                    + (t713 + (t712 + (t711 + t711 + t712) + t713) + t714)
-                                    + t715) + p.l11 * t643) * t794
-                            - (t462 * t643 + (t467 * t644 - t468 * t645)) * t796)),
-                (t507 * (c_q11 * t656 + s_q11 * t664)
-                    + (t510 * (c_q11 * t657 + s_q11 * t665)
-                        + t513 * (c_q11 * t658 + s_q11 * t666))) * t795
-                    - ((t501 * (c_q10 * t648 + s_q10 * t659)
-                        + t503 * (c_q10 * t649 + s_q10 * t661)
-                        + t505 * (c_q10 * t650 + s_q10 * t663)) * t782
-                        + ((t719 + (t719 - (t718 + (t717 + (t716 + t716 + t717) + t718)))
-                            + p.l11 * t669) * t794
-                            + ((t660 + (t652 + (t646 + t646 + t652) + t660) - t667 - t667
-                                - p.l11 * t670) * t786
-                                + (t662 + (t654 + (t647 + t647 + t654) + t662) - t668 - t668
-                                    - p.l11 * t671) * t787)
-                            + (t462 * t669 + (t467 * t670 - t468 * t671)) * t796)),
-                (t507 * (c_q11 * t679 + s_q11 * t682)
-                    + (t510 * (c_q11 * t680 + s_q11 * t683)
-                        - t513 * (c_q11 * t681 + s_q11 * t684))) * t795
-                    + ((t501 * (t382 * c_q10 + s_q10 * t675)
-                        + t503 * (t383 * c_q10 - s_q10 * t676)
-                        + t505 * (t381 * c_q10 + s_q10 * t674)) * t782
-                        + ((t685 + (t677 + (t672 + t672 + t677) + t685) + p.l11 * t688)
-                            * t786
-                            + (p.l11 * t689
-                                - (t686 + (t678 + (t673 + t673 + t678) + t686))) * t787
-                            - (t722 + (t721 + (t720 + t720 + t721) + t722)
-                                + p.l11 * t687) * t794
-                            - (t462 * t687 + (t467 * t688 - t468 * t689)) * t796)),
-                (t507 * (t427 * c_q11 - s_q11 * t696)
-                    + (t510 * (t430 * c_q11 - s_q11 * t692)
-                        + t513 * (t433 * c_q11 - s_q11 * t694))) * t795
-                    + ((t724 + (t723 + t723 + t724) + p.l11 * t699) * t794
-                        - ((t693 + (t690 + t690 + t693) + p.l11 * t697) * t786
-                            + (t695 + (t691 + t691 + t695) + p.l11 * t698) * t787)
-                        + (t462 * t699 + (t467 * t697 - t468 * t698)) * t796
-                        - (t501 * (t421 * s_q10) + t503 * (t423 * s_q10)
-                            + t505 * (t425 * s_q10)) * t782),
-                (t478 * t501 + t479 * t503 + t477 * t505) * t782
-                    + ((t700 + t700 + p.l11 * t703) * t786
-                        - (t701 + t701 + p.l11 * t704) * t787
-                        - (t725 + t725 + p.l11 * t702) * t794
-                        - (t462 * t702 + (t467 * t703 + t468 * t704)) * t796),
-                t795
-                    + (p.l11 * t505 * t794
-                        - (p.l11 * t501 * t786 + p.l11 * t503 * t787)),
+                (t71 * (c_q11 * t580 + s_q11 * t634)
+                    + t73 * (c_q11 * t581 - s_q11 * t653)) * t773
+                    - ((t70 * (c_q10 * t480 - s_q10 * t531)
+                        + t72 * (s_q10 * t548 + c_q10 * t481)) * t771
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t154 - t154 - t210 - t210
+                            - t277 - t277 - t353 - t353 - t438 - t438 - t532 - t532
+                            - t635 - t635 - p.l11 * t720) * t766
+                            + (t654
+                                + (t549
+                                    + (t453
+                                        + (t366
+                                            + (t288
+                                                + (t219
+                                                    + (t161 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t161) + t219)
+                                                    + t288) + t366) + t453) + t549) + t654) + p.l11 * t730)
+                                * t772 + (t65 * t720 + t67 * t730) * t774)),
+                (t75 * (c_q11 * t582 + s_q11 * t672)
+                    + (t71 * (c_q11 * t583 + s_q11 * t636)
+                        - t73 * (c_q11 * t584 + s_q11 * t655))) * t773
+                    + ((t637
+                        + (t534
+                            + (t440
+                                + (t355
+                                    + (t279
+                                        + (t212 + (t156 + (t113 + (t88 + t88 + t113) + t156) + t212)
+                                            + t279) + t355) + t440) + t534) + t637) + p.l11 * t721)
+                        * t766
+                        - (t656
+                            + (t551
+                                + (t455
+                                    + (t368
+                                        + (t290
+                                            + (t221 + (t163 + (t116 + (t89 + t89 + t116) + t163) + t221)
+                                                + t290) + t368) + t455) + t551) + t656) + p.l11 * t731)
+                            * t772
+                        - (t673
+                            + (t566
+                                + (t468
+                                    + (t379
+                                        + (t299
+                                            + (t228 + (t168 + (t119 + (t90 + t90 + t119) + t168) + t228)
+                                                + t299) + t379) + t468) + t566) + t673) + p.l11 * t740)
+                            * t767 - (t69 * t740 + (t65 * t721 + t67 * t731)) * t774
+                        - (t70 * (c_q10 * t482 - s_q10 * t533)
+                            - t72 * (c_q10 * t483 - s_q10 * t550)
+                            - t74 * (c_q10 * t484 + s_q10 * t565)) * t771),
+                (t75 * (c_q11 * t585 + s_q11 * t674)
+                    + (t71 * (c_q11 * t586 + s_q11 * t638)
+                        + t73 * (c_q11 * t587 - s_q11 * t657))) * t773
+                    - ((t70 * (c_q10 * t485 - s_q10 * t535)
+                        + t72 * (s_q10 * t552 + c_q10 * t486)
+                        - t74 * (c_q10 * t487 + s_q10 * t567)) * t771
+                        + ((t675
+                            + (t568
+                                + (t470
+                                    + (t381
+                                        + (t301
+                                            + (t301 - (t230 + (t170 + (t120 + t120 + t170) + t230)))
+                                            + t381) + t470) + t568) + t675) + p.l11 * t741) * t767
+                            + ((t158 + (t114 + t114 + t158) - t214 - t214 - t281 - t281
+                                - t357 - t357 - t442 - t442 - t536 - t536 - t639 - t639
+                                - p.l11 * t722) * t766
+                                + (t658
+                                    + (t553
+                                        + (t457
+                                            + (t370
+                                                + (t292
+                                                    + (t223 + (t165 + (t117 + t117 + t165) + t223) + t292)
+                                                    + t370) + t457) + t553) + t658) + p.l11 * t732) * t772)
+                            + (t69 * t741 + (t65 * t722 + t67 * t732)) * t774)),
+                (t75 * (c_q11 * t588 + s_q11 * t676)
+                    + (t71 * (c_q11 * t589 + s_q11 * t640)
+                        - t73 * (c_q11 * t590 + s_q11 * t659))) * t773
+                    + ((t641
+                        + (t538
+                            + (t444
+                                + (t359
+                                    + (t283 + (t216 + (t159 + t159 + t216) + t283) + t359)
+                                    + t444) + t538) + t641) + p.l11 * t723) * t766
+                        - (t660
+                            + (t555
+                                + (t459
+                                    + (t372
+                                        + (t294 + (t225 + (t166 + t166 + t225) + t294) + t372)
+                                        + t459) + t555) + t660) + p.l11 * t733) * t772
+                        - (t677
+                            + (t570
+                                + (t472
+                                    + (t383
+                                        + (t303 + (t232 + (t171 + t171 + t232) + t303) + t383)
+                                        + t472) + t570) + t677) + p.l11 * t742) * t767
+                        - (t69 * t742 + (t65 * t723 + t67 * t733)) * t774
+                        - (t70 * (c_q10 * t488 - s_q10 * t537)
+                            - t72 * (c_q10 * t489 - s_q10 * t554)
+                            - t74 * (c_q10 * t490 + s_q10 * t569)) * t771),
+                (t75 * (c_q11 * t591 + s_q11 * t678)
+                    + (t71 * (c_q11 * t592 + s_q11 * t642)
+                        + t73 * (c_q11 * t593 - s_q11 * t661))) * t773
+                    - ((t70 * (c_q10 * t491 - s_q10 * t539)
+                        + t72 * (s_q10 * t556 + c_q10 * t492)
+                        - t74 * (s_q10 * t571 - c_q10 * t493)) * t771
+                        + ((t679
+                            + (t572
+                                + (t474
+                                    + (t474 - (t385 + (t305 + (t233 + t233 + t305) + t385)))
+                                    + t572) + t679) + p.l11 * t743) * t767
+                            + ((t361 + (t285 + (t217 + t217 + t285) + t361) - t446 - t446
+                                - t540 - t540 - t643 - t643 - p.l11 * t724) * t766
+                                + (t662
+                                    + (t557
+                                        + (t461
+                                            + (t374 + (t296 + (t226 + t226 + t296) + t374) + t461)
+                                            + t557) + t662) + p.l11 * t734) * t772)
+                            + (t69 * t743 + (t65 * t724 + t67 * t734)) * t774)),
+                (t75 * (c_q11 * t594 + s_q11 * t680)
+                    + (t71 * (c_q11 * t595 + s_q11 * t644)
+                        - t73 * (c_q11 * t596 + s_q11 * t663))) * t773
+                    + ((t70 * (c_q10 * t494 + s_q10 * t541)
+                        + t72 * (c_q10 * t495 - s_q10 * t558)
+                        + t74 * (c_q10 * t496 + s_q10 * t573)) * t771
+                        + ((t645
+                            + (t542
+                                + (t448 + (t363 + (t286 + t286 + t363) + t448) + t542)
+                                + t645) + p.l11 * t725) * t766
+                            - (t664
+                                + (t559
+                                    + (t463 + (t376 + (t297 + t297 + t376) + t463) + t559)
+                                    + t664) + p.l11 * t735) * t772
+                            - (t681
+                                + (t574
+                                    + (t476 + (t387 + (t306 + t306 + t387) + t476) + t574)
+                                    + t681) + p.l11 * t744) * t767
+                            - (t69 * t744 + (t65 * t725 + t67 * t735)) * t774)),
+                (t75 * (c_q11 * t597 + s_q11 * t682)
+                    + (t71 * (c_q11 * t598 + s_q11 * t646)
+                        + t73 * (c_q11 * t599 - s_q11 * t665))) * t773
+                    - ((t70 * (c_q10 * t497 + s_q10 * t543)
+                        + t72 * (s_q10 * t560 + c_q10 * t498)
+                        + t74 * (c_q10 * t499 + s_q10 * t575)) * t771
+                        + ((t683 + (t683 - (t576 + (t478 + (t388 + t388 + t478) + t576)))
+                            + p.l11 * t745) * t767
+                            + ((t544 + (t450 + (t364 + t364 + t450) + t544) - t647 - t647
+                                - p.l11 * t726) * t766
+                                + (t666
+                                    + (t561 + (t465 + (t377 + t377 + t465) + t561) + t666)
+                                    + p.l11 * t736) * t772)
+                            + (t69 * t745 + (t65 * t726 + t67 * t736)) * t774)),
+                (t75 * (c_q11 * t600 + s_q11 * t684)
+                    + (t71 * (c_q11 * t601 + s_q11 * t648)
+                        - t73 * (c_q11 * t602 + s_q11 * t667))) * t773
+                    + ((t70 * (t52 * c_q10 + s_q10 * t545)
+                        + t72 * (t54 * c_q10 - s_q10 * t562)
+                        + t74 * (t56 * c_q10 + s_q10 * t577)) * t771
+                        + ((t649 + (t546 + (t451 + t451 + t546) + t649) + p.l11 * t727)
+                            * t766
+                            - (t668 + (t563 + (t466 + t466 + t563) + t668)
+                                + p.l11 * t737) * t772
+                            - (t685 + (t578 + (t479 + t479 + t578) + t685)
+                                + p.l11 * t746) * t767
+                            - (t69 * t746 + (t65 * t727 + t67 * t737)) * t774)),
+                (t75 * (t63 * c_q11 - s_q11 * t686)
+                    + (t71 * (t59 * c_q11 - s_q11 * t650)
+                        + t73 * (t61 * c_q11 - s_q11 * t669))) * t773
+                    + ((t687 + (t579 + t579 + t687) + p.l11 * t747) * t767
+                        - ((t651 + (t547 + t547 + t651) + p.l11 * t728) * t766
+                            + (t670 + (t564 + t564 + t670) + p.l11 * t738) * t772)
+                        - (t67 * t738 - t65 * t728 - t69 * t747) * t774
+                        - (t70 * (t58 * s_q10) + t72 * (t60 * s_q10)
+                            + t74 * (t62 * s_q10)) * t771),
+                (t64 * t70 + t66 * t72 + t68 * t74) * t771
+                    + ((t652 + t652 + p.l11 * t729) * t766
+                        - (t671 + t671 + p.l11 * t739) * t772
+                        - (t688 + t688 + p.l11 * t748) * t767
+                        - (t69 * t748 + (t65 * t729 + t67 * t739)) * t774),
+                t773 + (t74 * p.l11 * t767 - (t70 * p.l11 * t766 + t72 * p.l11 * t772)),
                 T::lit(0.0),
             ],
         ]),
@@ -11454,7 +11270,7 @@ pub fn contribution_link11<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link12` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 1586 additions, 1934 multiplications, 0 divisions, 12 sin_cos calls (3532 operations). Built from the structured form.
+/// Cost: 1574 additions, 1920 multiplications, 0 divisions, 12 sin_cos calls (3506 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link12<T: crate::Real>(
     p: &Params<T>,
@@ -11471,1223 +11287,1229 @@ pub fn contribution_link12<T: crate::Real>(
     let [[_, _, _, _, _, _, _, _, _, _, _, tau12]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = t188 * c_q7 + t227 * s_q7;
-    let t299 = t190 * c_q7 + t234 * s_q7;
-    let t300 = t191 * c_q7 + t238 * s_q7;
-    let t301 = t192 * c_q7 + t229 * s_q7;
-    let t302 = t193 * c_q7 + t240 * s_q7;
-    let t303 = t231 * s_q7 - t194 * c_q7;
-    let t304 = t195 * c_q7 + t236 * s_q7;
-    let t305 = t196 * c_q7 + t242 * s_q7;
-    let t306 = dq7 * t281 + s_q7 * ddq7;
-    let t307 = c_q7 * ddq7 - dq7 * t280;
-    let t308 = t266 * t280;
-    let t309 = t214 * t281;
-    let t310 = t270 * t280;
-    let t311 = t216 * t281;
-    let t312 = t264 * t280;
-    let t313 = t218 * t281;
-    let t314 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t315 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t316 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t317 = t213 * c_q7 + t278 * s_q7;
-    let t318 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t319 = t215 * c_q7 + t279 * s_q7;
-    let t320 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t321 = t217 * c_q7 + t277 * s_q7;
-    let t322 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t323 = t277 * c_q7 - t217 * s_q7;
-    let t324 = t218 * t280;
-    let t325 = t264 * t281;
-    let t326 = t278 * c_q7 - t213 * s_q7;
-    let t327 = t214 * t280;
-    let t328 = t266 * t281;
-    let t329 = t279 * c_q7 - t215 * s_q7;
-    let t330 = t216 * t280;
-    let t331 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t332 = s_q8 * dq8;
-    let t333 = c_q8 * dq8;
-    let t334 = t282 * c_q8 + t245 * s_q8;
-    let t335 = p.l8 * t334;
-    let t336 = t284 * c_q8 + t248 * s_q8;
-    let t337 = p.l8 * t336;
-    let t338 = t286 * c_q8 + t250 * s_q8;
-    let t339 = p.l8 * t338;
-    let t340 = t288 * c_q8 + t247 * s_q8;
-    let t341 = p.l8 * t340;
-    let t342 = t290 * c_q8 + t251 * s_q8;
-    let t343 = p.l8 * t342;
-    let t344 = t292 * c_q8 - t249 * s_q8;
-    let t345 = p.l8 * t344;
-    let t346 = t294 * c_q8 + t252 * s_q8;
-    let t347 = p.l8 * t346;
-    let t348 = t296 * c_q8 - t253 * s_q8;
-    let t349 = p.l8 * t348;
-    let t350 = t245 * c_q8 - t282 * s_q8;
-    let t351 = t288 * s_q8 - t247 * c_q8;
-    let t352 = t248 * c_q8 - t284 * s_q8;
-    let t353 = t249 * c_q8 + t292 * s_q8;
-    let t354 = t250 * c_q8 - t286 * s_q8;
-    let t355 = t290 * s_q8 - t251 * c_q8;
-    let t356 = t294 * s_q8 - t252 * c_q8;
-    let t357 = t253 * c_q8 + t296 * s_q8;
-    let t358 = dq8 * t333 + s_q8 * ddq8;
-    let t359 = c_q8 * ddq8 - dq8 * t332;
-    let t360 = t315 * t332;
-    let t361 = t267 * t333;
-    let t362 = t316 * t332;
-    let t363 = t271 * t333;
-    let t364 = t314 * t332;
-    let t365 = t265 * t333;
-    let t366 = t263 * c_q8 - t323 * s_q8;
-    let t367 = t314 * c_q8 - t323 * t332 + (t263 * t333 - t265 * s_q8);
-    let t368 = t263 * t332 + t265 * c_q8 + (t323 * t333 + t314 * s_q8);
-    let t369 = t315 * c_q8 - t326 * t332 + (t268 * t333 + t267 * s_q8);
-    let t370 = t267 * c_q8 - t268 * t332 - (t326 * t333 + t315 * s_q8);
-    let t371 = t268 * c_q8 - t326 * s_q8;
-    let t372 = t269 * c_q8 + t329 * s_q8;
-    let t373 = t316 * c_q8 + t329 * t332 + (t269 * t333 + t271 * s_q8);
-    let t374 = t271 * c_q8 - t269 * t332 + (t329 * t333 - t316 * s_q8);
-    let t375 = t267 * t332;
-    let t376 = t315 * t333;
-    let t377 = t271 * t332;
-    let t378 = t316 * t333;
-    let t379 = t265 * t332;
-    let t380 = t314 * t333;
-    let t381 = t323 * c_q8 + t263 * s_q8;
-    let t382 = t326 * c_q8 + t268 * s_q8;
-    let t383 = t329 * c_q8 - t269 * s_q8;
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
     let (s_q9, c_q9) = crate::sin_cos(q9);
-    let t384 = s_q9 * dq9;
-    let t385 = c_q9 * dq9;
-    let t386 = t334 * c_q9 - t298 * s_q9;
-    let t387 = p.l9 * t386;
-    let t388 = t336 * c_q9 - t301 * s_q9;
-    let t389 = p.l9 * t388;
-    let t390 = t338 * c_q9 - t303 * s_q9;
-    let t391 = p.l9 * t390;
-    let t392 = t340 * c_q9 - t299 * s_q9;
-    let t393 = p.l9 * t392;
-    let t394 = t342 * c_q9 - t304 * s_q9;
-    let t395 = p.l9 * t394;
-    let t396 = t344 * c_q9 - t300 * s_q9;
-    let t397 = p.l9 * t396;
-    let t398 = t346 * c_q9 - t302 * s_q9;
-    let t399 = p.l9 * t398;
-    let t400 = t348 * c_q9 - t305 * s_q9;
-    let t401 = p.l9 * t400;
-    let t402 = t298 * c_q9 + t334 * s_q9;
-    let t403 = t299 * c_q9 + t340 * s_q9;
-    let t404 = t300 * c_q9 + t344 * s_q9;
-    let t405 = t301 * c_q9 + t336 * s_q9;
-    let t406 = t302 * c_q9 + t346 * s_q9;
-    let t407 = t303 * c_q9 + t338 * s_q9;
-    let t408 = t304 * c_q9 + t342 * s_q9;
-    let t409 = t305 * c_q9 + t348 * s_q9;
-    let t410 = dq9 * t385 + s_q9 * ddq9;
-    let t411 = c_q9 * ddq9 - dq9 * t384;
-    let t412 = t369 * t384;
-    let t413 = t318 * t385;
-    let t414 = t373 * t384;
-    let t415 = t320 * t385;
-    let t416 = t367 * t384;
-    let t417 = t322 * t385;
-    let t418 = t367 * c_q9 - t381 * t384 - (t321 * t385 + t322 * s_q9);
-    let t419 = t369 * c_q9 - t382 * t384 - (t317 * t385 + t318 * s_q9);
-    let t420 = t373 * c_q9 + t383 * t384 + (t319 * t385 + t320 * s_q9);
-    let t421 = t317 * c_q9 + t382 * s_q9;
-    let t422 = t318 * c_q9 - t317 * t384 + (t382 * t385 + t369 * s_q9);
-    let t423 = t319 * c_q9 + t383 * s_q9;
-    let t424 = t320 * c_q9 - t319 * t384 + (t383 * t385 - t373 * s_q9);
-    let t425 = t321 * c_q9 + t381 * s_q9;
-    let t426 = t322 * c_q9 - t321 * t384 + (t381 * t385 + t367 * s_q9);
-    let t427 = t381 * c_q9 - t321 * s_q9;
-    let t428 = t322 * t384;
-    let t429 = t367 * t385;
-    let t430 = t382 * c_q9 - t317 * s_q9;
-    let t431 = t318 * t384;
-    let t432 = t369 * t385;
-    let t433 = t383 * c_q9 - t319 * s_q9;
-    let t434 = t320 * t384;
-    let t435 = t373 * t385;
+    let t58 = t46 * c_q9 + t52 * s_q9;
+    let t59 = t52 * c_q9 - t46 * s_q9;
+    let t60 = t48 * c_q9 + t54 * s_q9;
+    let t61 = t54 * c_q9 - t48 * s_q9;
+    let t62 = t50 * c_q9 + t56 * s_q9;
+    let t63 = t56 * c_q9 - t50 * s_q9;
     let (s_q10, c_q10) = crate::sin_cos(q10);
-    let t436 = s_q10 * dq10;
-    let t437 = c_q10 * dq10;
-    let t438 = t386 * c_q10 + t350 * s_q10;
-    let t439 = p.l10 * t438;
-    let t440 = t388 * c_q10 + t352 * s_q10;
-    let t441 = p.l10 * t440;
-    let t442 = t390 * c_q10 + t354 * s_q10;
-    let t443 = p.l10 * t442;
-    let t444 = t392 * c_q10 - t351 * s_q10;
-    let t445 = p.l10 * t444;
-    let t446 = t394 * c_q10 - t355 * s_q10;
-    let t447 = p.l10 * t446;
-    let t448 = t396 * c_q10 - t353 * s_q10;
-    let t449 = p.l10 * t448;
-    let t450 = t398 * c_q10 - t356 * s_q10;
-    let t451 = p.l10 * t450;
-    let t452 = t400 * c_q10 - t357 * s_q10;
-    let t453 = p.l10 * t452;
-    let t454 = t350 * c_q10 - t386 * s_q10;
-    let t455 = t351 * c_q10 + t392 * s_q10;
-    let t456 = t352 * c_q10 - t388 * s_q10;
-    let t457 = t353 * c_q10 + t396 * s_q10;
-    let t458 = t354 * c_q10 - t390 * s_q10;
-    let t459 = t355 * c_q10 + t394 * s_q10;
-    let t460 = t356 * c_q10 + t398 * s_q10;
-    let t461 = t357 * c_q10 + t400 * s_q10;
-    let t462 = dq10 * t437 + s_q10 * ddq10;
-    let t463 = c_q10 * ddq10 - dq10 * t436;
-    let t464 = t419 * t436;
-    let t465 = t370 * t437;
-    let t466 = t420 * t436;
-    let t467 = t374 * t437;
-    let t468 = t418 * t436;
-    let t469 = t368 * t437;
-    let t470 = t366 * c_q10 - t427 * s_q10;
-    let t471 = t418 * c_q10 - t427 * t436 + (t366 * t437 - t368 * s_q10);
-    let t472 = t366 * t436 + t368 * c_q10 + (t427 * t437 + t418 * s_q10);
-    let t473 = t419 * c_q10 - t430 * t436 + (t371 * t437 + t370 * s_q10);
-    let t474 = t370 * c_q10 - t371 * t436 - (t430 * t437 + t419 * s_q10);
-    let t475 = t371 * c_q10 - t430 * s_q10;
-    let t476 = t372 * c_q10 + t433 * s_q10;
-    let t477 = t420 * c_q10 + t433 * t436 + (t372 * t437 + t374 * s_q10);
-    let t478 = t374 * c_q10 - t372 * t436 + (t433 * t437 - t420 * s_q10);
-    let t479 = t370 * t436;
-    let t480 = t419 * t437;
-    let t481 = t374 * t436;
-    let t482 = t420 * t437;
-    let t483 = t368 * t436;
-    let t484 = t418 * t437;
-    let t485 = t427 * c_q10 + t366 * s_q10;
-    let t486 = t430 * c_q10 + t371 * s_q10;
-    let t487 = t433 * c_q10 - t372 * s_q10;
+    let t64 = t59 * c_q10 + t53 * s_q10;
+    let t65 = t53 * c_q10 - t59 * s_q10;
+    let t66 = t61 * c_q10 - t55 * s_q10;
+    let t67 = t61 * s_q10 + t55 * c_q10;
+    let t68 = t63 * c_q10 + t57 * s_q10;
+    let t69 = t57 * c_q10 - t63 * s_q10;
     let (s_q11, c_q11) = crate::sin_cos(q11);
-    let t488 = s_q11 * dq11;
-    let t489 = c_q11 * dq11;
-    let t490 = t438 * c_q11 - t402 * s_q11;
-    let t491 = p.l11 * t490;
-    let t492 = t440 * c_q11 - t405 * s_q11;
-    let t493 = p.l11 * t492;
-    let t494 = t442 * c_q11 - t407 * s_q11;
-    let t495 = p.l11 * t494;
-    let t496 = t444 * c_q11 - t403 * s_q11;
-    let t497 = p.l11 * t496;
-    let t498 = t446 * c_q11 - t408 * s_q11;
-    let t499 = p.l11 * t498;
-    let t500 = t448 * c_q11 - t404 * s_q11;
-    let t501 = p.l11 * t500;
-    let t502 = t450 * c_q11 - t406 * s_q11;
-    let t503 = p.l11 * t502;
-    let t504 = t452 * c_q11 - t409 * s_q11;
-    let t505 = p.l11 * t504;
-    let t506 = dq11 * t489 + s_q11 * ddq11;
-    let t507 = c_q11 * ddq11 - dq11 * t488;
-    let t508 = t473 * t488;
-    let t509 = t422 * t489;
-    let t510 = t477 * t488;
-    let t511 = t424 * t489;
-    let t512 = t471 * t488;
-    let t513 = t426 * t489;
-    let t514 = t471 * c_q11 - t485 * t488 - (t425 * t489 + t426 * s_q11);
-    let t515 = t473 * c_q11 - t486 * t488 - (t421 * t489 + t422 * s_q11);
-    let t516 = t477 * c_q11 + t487 * t488 + (t423 * t489 + t424 * s_q11);
-    let t517 = t421 * c_q11 + t486 * s_q11;
-    let t518 = t422 * c_q11 - t421 * t488 + (t486 * t489 + t473 * s_q11);
-    let t519 = t423 * c_q11 + t487 * s_q11;
-    let t520 = t424 * c_q11 - t423 * t488 + (t487 * t489 - t477 * s_q11);
-    let t521 = t425 * c_q11 + t485 * s_q11;
-    let t522 = t426 * c_q11 - t425 * t488 + (t485 * t489 + t471 * s_q11);
-    let t523 = t485 * c_q11 - t425 * s_q11;
-    let t524 = t426 * t488;
-    let t525 = t471 * t489;
-    let t526 = t486 * c_q11 - t421 * s_q11;
-    let t527 = t422 * t488;
-    let t528 = t473 * t489;
-    let t529 = t487 * c_q11 - t423 * s_q11;
-    let t530 = t424 * t488;
-    let t531 = t477 * t489;
+    let t70 = t58 * c_q11 + t64 * s_q11;
+    let t71 = t64 * c_q11 - t58 * s_q11;
+    let t72 = t60 * c_q11 + t66 * s_q11;
+    let t73 = t66 * c_q11 - t60 * s_q11;
+    let t74 = t62 * c_q11 + t68 * s_q11;
+    let t75 = t68 * c_q11 - t62 * s_q11;
     let (s_q12, c_q12) = crate::sin_cos(q12);
-    let t532 = s_q12 * dq12;
-    let t533 = c_q12 * dq12;
-    let t534 = t490 * c_q12 + t454 * s_q12;
-    let t535 = t492 * c_q12 + t456 * s_q12;
-    let t536 = t494 * c_q12 + t458 * s_q12;
-    let t537 = t496 * c_q12 - t455 * s_q12;
-    let t538 = t498 * c_q12 - t459 * s_q12;
-    let t539 = t500 * c_q12 - t457 * s_q12;
-    let t540 = t502 * c_q12 - t460 * s_q12;
-    let t541 = t504 * c_q12 - t461 * s_q12;
-    let t542 = dq12 * t533 + s_q12 * ddq12;
-    let t543 = c_q12 * ddq12 - dq12 * t532;
-    let t544 = t515 * t532;
-    let t545 = t474 * t533;
-    let t546 = t516 * t532;
-    let t547 = t478 * t533;
-    let t548 = t514 * t532;
-    let t549 = t472 * t533;
-    let t550 = t470 * c_q12 - t523 * s_q12;
-    let t551 = t514 * c_q12 - t523 * t532 + (t470 * t533 - t472 * s_q12);
-    let t552 = t470 * t532 + t472 * c_q12 + (t523 * t533 + t514 * s_q12);
-    let t553 = t515 * c_q12 - t526 * t532 + (t475 * t533 + t474 * s_q12);
-    let t554 = t474 * c_q12 - t475 * t532 - (t526 * t533 + t515 * s_q12);
-    let t555 = t475 * c_q12 - t526 * s_q12;
-    let t556 = t476 * c_q12 + t529 * s_q12;
-    let t557 = t516 * c_q12 + t529 * t532 + (t476 * t533 + t478 * s_q12);
-    let t558 = t478 * c_q12 - t476 * t532 + (t529 * t533 - t516 * s_q12);
-    let t559 = t474 * t532;
-    let t560 = t515 * t533;
-    let t561 = t478 * t532;
-    let t562 = t516 * t533;
-    let t563 = t472 * t532;
-    let t564 = t514 * t533;
-    let t565 = t523 * c_q12 + t470 * s_q12;
-    let t566 = t526 * c_q12 + t475 * s_q12;
-    let t567 = t529 * c_q12 - t476 * s_q12;
-    let t568 = s_q2 * t55;
-    let t569 = t114 * s_q5 + c_q5 * t568;
-    let t570 = t114 * c_q5 - s_q5 * t568;
-    let t571 = p.l5 * t570;
-    let t572 = t131 * c_q6 - s_q6 * t570;
-    let t573 = t131 * s_q6 + c_q6 * t570;
-    let t574 = p.l6 * t573;
-    let t575 = c_q7 * t569 + s_q7 * t573;
-    let t576 = s_q7 * t569 - c_q7 * t573;
-    let t577 = p.l7 * t576;
-    let t578 = c_q8 * t572 + s_q8 * t576;
-    let t579 = c_q8 * t576 - s_q8 * t572;
-    let t580 = p.l8 * t579;
-    let t581 = s_q9 * t579 - c_q9 * t575;
-    let t582 = c_q9 * t579 + s_q9 * t575;
-    let t583 = p.l9 * t582;
-    let t584 = c_q10 * t578 + s_q10 * t582;
-    let t585 = c_q10 * t582 - s_q10 * t578;
-    let t586 = p.l10 * t585;
-    let t587 = c_q11 * t585 - s_q11 * t581;
-    let t588 = p.l11 * t587;
-    let t589 = c_q12 * t587 - s_q12 * t584;
-    let t590 = p.l4 * t129;
-    let t591 = t129 * c_q5;
-    let t592 = p.l5 * t591;
-    let t593 = t103 - t102;
-    let t594 = t129 * s_q5;
-    let t595 = c_q6 * t591 - t164 * s_q6;
-    let t596 = t179 * c_q6 + s_q6 * t593;
-    let t597 = p.l6 * t596;
-    let t598 = p.l6 * t595;
-    let t599 = t164 * c_q6 + s_q6 * t591;
-    let t600 = c_q6 * t593 - t179 * s_q6;
-    let t601 = c_q7 * t594 + s_q7 * t595;
-    let t602 = t197 * c_q7 + s_q7 * t596;
-    let t603 = c_q7 * t595 - s_q7 * t594;
-    let t604 = t197 * s_q7 - c_q7 * t596;
-    let t605 = p.l7 * t604;
-    let t606 = p.l7 * t603;
-    let t607 = c_q8 * t603 - s_q8 * t599;
-    let t608 = c_q8 * t604 - s_q8 * t600;
-    let t609 = p.l8 * t608;
-    let t610 = p.l8 * t607;
-    let t611 = c_q8 * t599 + s_q8 * t603;
-    let t612 = c_q8 * t600 + s_q8 * t604;
-    let t613 = c_q9 * t601 + s_q9 * t607;
-    let t614 = s_q9 * t608 - c_q9 * t602;
-    let t615 = c_q9 * t607 - s_q9 * t601;
-    let t616 = c_q9 * t608 + s_q9 * t602;
-    let t617 = p.l9 * t616;
-    let t618 = p.l9 * t615;
-    let t619 = c_q10 * t615 - s_q10 * t611;
-    let t620 = c_q10 * t616 - s_q10 * t612;
-    let t621 = p.l10 * t620;
-    let t622 = p.l10 * t619;
-    let t623 = c_q10 * t611 + s_q10 * t615;
-    let t624 = c_q10 * t612 + s_q10 * t616;
-    let t625 = c_q11 * t619 - s_q11 * t613;
-    let t626 = c_q11 * t620 - s_q11 * t614;
-    let t627 = p.l11 * t626;
-    let t628 = p.l11 * t625;
-    let t629 = c_q12 * t625 - s_q12 * t623;
-    let t630 = c_q12 * t626 - s_q12 * t624;
-    let t631 = p.l5 * t213;
-    let t632 = p.l5 * t215;
-    let t633 = t213 * s_q6;
-    let t634 = t215 * s_q6;
-    let t635 = t217 * s_q6;
-    let t636 = t213 * c_q6;
-    let t637 = p.l6 * t636;
-    let t638 = t215 * c_q6;
-    let t639 = p.l6 * t638;
-    let t640 = t217 * c_q6;
-    let t641 = t219 * c_q7 - s_q7 * t640;
-    let t642 = t220 * c_q7 - s_q7 * t636;
-    let t643 = t222 * c_q7 - s_q7 * t638;
-    let t644 = c_q7 * t636 + t220 * s_q7;
-    let t645 = p.l7 * t644;
-    let t646 = c_q7 * t638 + t222 * s_q7;
-    let t647 = p.l7 * t646;
-    let t648 = c_q7 * t640 + t219 * s_q7;
-    let t649 = c_q8 * t633 + s_q8 * t644;
-    let t650 = c_q8 * t634 + s_q8 * t646;
-    let t651 = c_q8 * t635 + s_q8 * t648;
-    let t652 = s_q8 * t635 - c_q8 * t648;
-    let t653 = s_q8 * t633 - c_q8 * t644;
-    let t654 = s_q8 * t634 - c_q8 * t646;
-    let t655 = p.l8 * t653;
-    let t656 = p.l8 * t654;
-    let t657 = c_q9 * t641 + s_q9 * t652;
-    let t658 = c_q9 * t642 + s_q9 * t653;
-    let t659 = c_q9 * t643 + s_q9 * t654;
-    let t660 = c_q9 * t652 - s_q9 * t641;
-    let t661 = c_q9 * t653 - s_q9 * t642;
-    let t662 = c_q9 * t654 - s_q9 * t643;
-    let t663 = p.l9 * t661;
-    let t664 = p.l9 * t662;
-    let t665 = c_q10 * t649 - s_q10 * t661;
-    let t666 = s_q10 * t662 - c_q10 * t650;
-    let t667 = s_q10 * t660 - c_q10 * t651;
-    let t668 = c_q10 * t660 + s_q10 * t651;
-    let t669 = c_q10 * t661 + s_q10 * t649;
-    let t670 = c_q10 * t662 + s_q10 * t650;
-    let t671 = p.l10 * t669;
-    let t672 = p.l10 * t670;
-    let t673 = c_q11 * t668 - s_q11 * t657;
-    let t674 = c_q11 * t669 - s_q11 * t658;
-    let t675 = c_q11 * t670 - s_q11 * t659;
-    let t676 = p.l11 * t674;
-    let t677 = p.l11 * t675;
-    let t678 = c_q12 * t673 - s_q12 * t667;
-    let t679 = c_q12 * t674 + s_q12 * t665;
-    let t680 = c_q12 * t675 - s_q12 * t666;
-    let t681 = p.l6 * t268;
-    let t682 = p.l6 * t269;
-    let t683 = t263 * c_q7;
-    let t684 = t268 * c_q7;
-    let t685 = t269 * c_q7;
-    let t686 = p.l7 * t684;
-    let t687 = p.l7 * t685;
-    let t688 = t263 * s_q7;
-    let t689 = t268 * s_q7;
-    let t690 = t269 * s_q7;
-    let t691 = c_q8 * t683 - t277 * s_q8;
-    let t692 = c_q8 * t684 - t278 * s_q8;
-    let t693 = c_q8 * t685 + t279 * s_q8;
-    let t694 = p.l8 * t692;
-    let t695 = p.l8 * t693;
-    let t696 = t278 * c_q8 + s_q8 * t684;
-    let t697 = t279 * c_q8 - s_q8 * t685;
-    let t698 = t277 * c_q8 + s_q8 * t683;
-    let t699 = c_q9 * t688 + s_q9 * t691;
-    let t700 = c_q9 * t689 + s_q9 * t692;
-    let t701 = c_q9 * t690 + s_q9 * t693;
-    let t702 = c_q9 * t691 - s_q9 * t688;
-    let t703 = c_q9 * t692 - s_q9 * t689;
-    let t704 = s_q9 * t690 - c_q9 * t693;
-    let t705 = p.l9 * t703;
-    let t706 = p.l9 * t704;
-    let t707 = c_q10 * t702 - s_q10 * t698;
-    let t708 = c_q10 * t703 - s_q10 * t696;
-    let t709 = c_q10 * t704 - s_q10 * t697;
-    let t710 = p.l10 * t708;
-    let t711 = p.l10 * t709;
-    let t712 = c_q10 * t696 + s_q10 * t703;
-    let t713 = c_q10 * t697 + s_q10 * t704;
-    let t714 = c_q10 * t698 + s_q10 * t702;
-    let t715 = c_q11 * t707 - s_q11 * t699;
-    let t716 = c_q11 * t708 - s_q11 * t700;
-    let t717 = c_q11 * t709 + s_q11 * t701;
-    let t718 = p.l11 * t716;
-    let t719 = p.l11 * t717;
-    let t720 = c_q12 * t715 - s_q12 * t714;
-    let t721 = c_q12 * t716 - s_q12 * t712;
-    let t722 = c_q12 * t717 - s_q12 * t713;
-    let t723 = p.l7 * t317;
-    let t724 = p.l7 * t319;
-    let t725 = t317 * s_q8;
-    let t726 = t319 * s_q8;
-    let t727 = t321 * s_q8;
-    let t728 = t317 * c_q8;
-    let t729 = p.l8 * t728;
-    let t730 = t319 * c_q8;
-    let t731 = p.l8 * t730;
-    let t732 = t321 * c_q8;
-    let t733 = t323 * c_q9 - s_q9 * t732;
-    let t734 = t326 * c_q9 - s_q9 * t728;
-    let t735 = t329 * c_q9 - s_q9 * t730;
-    let t736 = c_q9 * t728 + t326 * s_q9;
-    let t737 = p.l9 * t736;
-    let t738 = c_q9 * t730 + t329 * s_q9;
-    let t739 = p.l9 * t738;
-    let t740 = c_q9 * t732 + t323 * s_q9;
-    let t741 = c_q10 * t725 + s_q10 * t736;
-    let t742 = c_q10 * t726 + s_q10 * t738;
-    let t743 = c_q10 * t727 + s_q10 * t740;
-    let t744 = s_q10 * t727 - c_q10 * t740;
-    let t745 = s_q10 * t725 - c_q10 * t736;
-    let t746 = s_q10 * t726 - c_q10 * t738;
-    let t747 = p.l10 * t745;
-    let t748 = p.l10 * t746;
-    let t749 = c_q11 * t744 - s_q11 * t733;
-    let t750 = c_q11 * t745 - s_q11 * t734;
-    let t751 = c_q11 * t746 - s_q11 * t735;
-    let t752 = p.l11 * t750;
-    let t753 = p.l11 * t751;
-    let t754 = c_q12 * t749 + s_q12 * t743;
-    let t755 = c_q12 * t750 + s_q12 * t741;
-    let t756 = c_q12 * t751 + s_q12 * t742;
-    let t757 = p.l8 * t371;
-    let t758 = p.l8 * t372;
-    let t759 = t366 * c_q9;
-    let t760 = t371 * c_q9;
-    let t761 = t372 * c_q9;
-    let t762 = p.l9 * t760;
-    let t763 = p.l9 * t761;
-    let t764 = t366 * s_q9;
-    let t765 = t371 * s_q9;
-    let t766 = t372 * s_q9;
-    let t767 = c_q10 * t759 - t381 * s_q10;
-    let t768 = c_q10 * t760 - t382 * s_q10;
-    let t769 = c_q10 * t761 + t383 * s_q10;
-    let t770 = p.l10 * t768;
-    let t771 = p.l10 * t769;
-    let t772 = t382 * c_q10 + s_q10 * t760;
-    let t773 = t383 * c_q10 - s_q10 * t761;
-    let t774 = t381 * c_q10 + s_q10 * t759;
-    let t775 = c_q11 * t767 - s_q11 * t764;
-    let t776 = c_q11 * t768 - s_q11 * t765;
-    let t777 = s_q11 * t766 - c_q11 * t769;
-    let t778 = p.l11 * t776;
-    let t779 = p.l11 * t777;
-    let t780 = c_q12 * t775 - s_q12 * t774;
-    let t781 = c_q12 * t776 - s_q12 * t772;
-    let t782 = c_q12 * t777 - s_q12 * t773;
-    let t783 = p.l9 * t421;
-    let t784 = p.l9 * t423;
-    let t785 = t421 * s_q10;
-    let t786 = t423 * s_q10;
-    let t787 = t425 * s_q10;
-    let t788 = t421 * c_q10;
-    let t789 = p.l10 * t788;
-    let t790 = t423 * c_q10;
-    let t791 = p.l10 * t790;
-    let t792 = t425 * c_q10;
-    let t793 = c_q11 * t788 + t430 * s_q11;
-    let t794 = p.l11 * t793;
-    let t795 = c_q11 * t790 + t433 * s_q11;
-    let t796 = p.l11 * t795;
-    let t797 = c_q11 * t792 + t427 * s_q11;
-    let t798 = s_q12 * t787 - c_q12 * t797;
-    let t799 = s_q12 * t785 - c_q12 * t793;
-    let t800 = s_q12 * t786 - c_q12 * t795;
-    let t801 = p.l10 * t475;
-    let t802 = p.l10 * t476;
-    let t803 = t470 * c_q11;
-    let t804 = t475 * c_q11;
-    let t805 = t476 * c_q11;
-    let t806 = p.l11 * t804;
-    let t807 = p.l11 * t805;
-    let t808 = c_q12 * t803 - t485 * s_q12;
-    let t809 = c_q12 * t804 - t486 * s_q12;
-    let t810 = c_q12 * t805 + t487 * s_q12;
-    let t811 = p.l11 * t517;
-    let t812 = p.l11 * t519;
-    let t813 = p.l5 * t217;
-    let t814 = p.l6 * t640;
-    let t815 = p.l7 * t648;
-    let t816 = p.l8 * t652;
-    let t817 = p.l9 * t660;
-    let t818 = p.l10 * t668;
-    let t819 = p.l11 * t673;
-    let t820 = p.l6 * t263;
-    let t821 = p.l7 * t683;
-    let t822 = p.l8 * t691;
-    let t823 = p.l9 * t702;
-    let t824 = p.l10 * t707;
-    let t825 = p.l11 * t715;
-    let t826 = p.l7 * t321;
-    let t827 = p.l8 * t732;
-    let t828 = p.l9 * t740;
-    let t829 = p.l10 * t744;
-    let t830 = p.l11 * t749;
-    let t831 = p.l8 * t366;
-    let t832 = p.l9 * t759;
-    let t833 = p.l10 * t767;
-    let t834 = p.l11 * t775;
-    let t835 = p.l9 * t425;
-    let t836 = p.l10 * t792;
-    let t837 = p.l11 * t797;
-    let t838 = p.l10 * t470;
-    let t839 = p.l11 * t803;
-    let t840 = p.l11 * t521;
-    let t841 = t550 * t551 + (t553 * t555 + t556 * t557);
-    let t842 = t517 * t554 - t519 * t558 - t521 * t552;
-    let t843 = p.iyy12 * t842;
-    let t844 = p.ixx12 * t841;
-    let t845 = t522 * t565 + (t518 * t566 + t520 * t567);
-    let t846 = p.izz12 * t845;
-    let t847 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t848 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t849 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t850 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t851 = p.l4 * t850;
-    let t852 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t853 = t221 + t164 * t199 + (t221 + s_q5 * t850)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t854 = c_q5 * t847 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t855 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t856 = c_q5 * t850 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t857 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t847));
-    let t858 = p.l5 * t856;
-    let t859 = p.l5 * t857;
-    let t860 = c_q6 * t848 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t856));
-    let t861 = c_q6 * t849 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t857));
-    let t862 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t855));
-    let t863 = c_q6 * t855 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t864 = c_q6 * t856 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t848));
-    let t865 = t260 + t128 * t255 + (t260 + s_q6 * t849)
-        + (t222 * t254 - t261 + (c_q6 * t857 - t261));
-    let t866 = p.l6 * t864;
-    let t867 = p.l6 * t865;
-    let t868 = c_q7 * t852 - t324 - (t324 + t217 * t306)
-        + (t325 + t277 * t307 + (t325 + s_q7 * t863));
-    let t869 = c_q7 * t853 - t327 - (t327 + t213 * t306)
-        + (t328 + t278 * t307 + (t328 + s_q7 * t864));
-    let t870 = c_q7 * t854 - t330 - (t330 + t215 * t306)
-        + (t279 * t307 - t331 - (t331 + s_q7 * t865));
-    let t871 = c_q7 * t863 - t312 - (t312 + t277 * t306)
-        - (t313 + t217 * t307 + (t313 + s_q7 * t852));
-    let t872 = c_q7 * t864 - t308 - (t308 + t278 * t306)
-        - (t309 + t213 * t307 + (t309 + s_q7 * t853));
-    let t873 = t310 - c_q7 * t865 - (t279 * t306 - t310)
-        - (t311 + t215 * t307 + (t311 + s_q7 * t854));
-    let t874 = p.l7 * t872;
-    let t875 = p.l7 * t873;
-    let t876 = c_q8 * t860 - t375 - (t375 + t268 * t358)
-        - (t376 + t326 * t359 + (t376 + s_q8 * t872));
-    let t877 = c_q8 * t861 - t377 - (t377 + t269 * t358)
-        + (t329 * t359 - t378 + (s_q8 * t873 - t378));
-    let t878 = t263 * t358 - t379 + (c_q8 * t862 - t379)
-        + (t380 + t323 * t359 + (t380 + s_q8 * t871));
-    let t879 = c_q8 * t871 - t364 - (t364 + t323 * t358)
-        + (t263 * t359 - t365 - (t365 + s_q8 * t862));
-    let t880 = c_q8 * t872 - t360 - (t360 + t326 * t358)
-        + (t361 + t268 * t359 + (t361 + s_q8 * t860));
-    let t881 = t362 + c_q8 * t873 - (t329 * t358 - t362)
-        - (t363 + t269 * t359 + (t363 + s_q8 * t861));
-    let t882 = p.l8 * t880;
-    let t883 = p.l8 * t881;
-    let t884 = c_q9 * t868 - t428 - (t428 + t321 * t410)
-        + (t429 + t381 * t411 + (t429 + s_q9 * t879));
-    let t885 = c_q9 * t869 - t431 - (t431 + t317 * t410)
-        + (t432 + t382 * t411 + (t432 + s_q9 * t880));
-    let t886 = c_q9 * t870 - t434 - (t434 + t319 * t410)
-        + (t383 * t411 - t435 + (s_q9 * t881 - t435));
-    let t887 = c_q9 * t879 - t416 - (t416 + t381 * t410)
-        - (t417 + t321 * t411 + (t417 + s_q9 * t868));
-    let t888 = c_q9 * t880 - t412 - (t412 + t382 * t410)
-        - (t413 + t317 * t411 + (t413 + s_q9 * t869));
-    let t889 = t414 + c_q9 * t881 - (t383 * t410 - t414)
-        - (t415 + t319 * t411 + (t415 + s_q9 * t870));
-    let t890 = p.l9 * t888;
-    let t891 = p.l9 * t889;
-    let t892 = c_q10 * t876 - t479 - (t479 + t371 * t462)
-        - (t480 + t430 * t463 + (t480 + s_q10 * t888));
-    let t893 = c_q10 * t877 - t481 - (t481 + t372 * t462)
-        + (t433 * t463 - t482 + (s_q10 * t889 - t482));
-    let t894 = t366 * t462 - t483 + (c_q10 * t878 - t483)
-        + (t484 + t427 * t463 + (t484 + s_q10 * t887));
-    let t895 = c_q10 * t887 - t468 - (t468 + t427 * t462)
-        + (t366 * t463 - t469 - (t469 + s_q10 * t878));
-    let t896 = c_q10 * t888 - t464 - (t464 + t430 * t462)
-        + (t465 + t371 * t463 + (t465 + s_q10 * t876));
-    let t897 = t466 + c_q10 * t889 - (t433 * t462 - t466)
-        - (t467 + t372 * t463 + (t467 + s_q10 * t877));
-    let t898 = p.l10 * t896;
-    let t899 = p.l10 * t897;
-    let t900 = c_q11 * t895 - t512 - (t512 + t485 * t506)
-        - (t513 + t425 * t507 + (t513 + s_q11 * t884));
-    let t901 = c_q11 * t896 - t508 - (t508 + t486 * t506)
-        - (t509 + t421 * t507 + (t509 + s_q11 * t885));
-    let t902 = t510 + c_q11 * t897 - (t487 * t506 - t510)
-        - (t511 + t423 * t507 + (t511 + s_q11 * t886));
-    let t903 = p.l11 * t901;
-    let t904 = p.l11 * t902;
-    let t905 = t841 * t843 - t842 * t844
-        + p.izz12
-            * (t522 * t551
-                + t565
-                    * (c_q11 * t884 - t524 - (t524 + t425 * t506)
-                        + (t525 + t485 * t507 + (t525 + s_q11 * t895)))
-                + (t518 * t553
-                    + t566
-                        * (c_q11 * t885 - t527 - (t527 + t421 * t506)
-                            + (t528 + t486 * t507 + (t528 + s_q11 * t896)))
-                    + (t567
-                        * (c_q11 * t886 - t530 - (t530 + t423 * t506)
-                            + (t487 * t507 - t531 + (s_q11 * t897 - t531)))
-                        - t520 * t557)));
-    let t906 = t844 * t845 - t841 * t846
-        + p.iyy12
-            * (t518 * t554
-                + t517
-                    * (c_q12 * t892 - t559 - (t559 + t475 * t542)
-                        - (t560 + t526 * t543 + (t560 + s_q12 * t901)))
-                - (t520 * t558
-                    + t519
-                        * (c_q12 * t893 - t561 - (t561 + t476 * t542)
-                            + (t529 * t543 - t562 + (s_q12 * t902 - t562))))
-                - (t522 * t552
-                    + t521
-                        * (t470 * t542 - t563 + (c_q12 * t894 - t563)
-                            + (t564 + t523 * t543 + (t564 + s_q12 * t900)))));
-    let t907 = c_q12 * t900 - t548 - (t548 + t523 * t542)
-        + (t470 * t543 - t549 - (t549 + s_q12 * t894));
-    let t908 = c_q12 * t901 - t544 - (t544 + t526 * t542)
-        + (t545 + t475 * t543 + (t545 + s_q12 * t892));
-    let t909 = t546 + c_q12 * t902 - (t529 * t542 - t546)
-        - (t547 + t476 * t543 + (t547 + s_q12 * t893));
-    let t910 = p.m12
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t851 - t851 - t858 - t858 - t866 - t866
-            - t874 - t874 - t882 - t882 - t890 - t890 - t898 - t898 - t903 - t903
-            - p.l12 * t908);
-    let t911 = p.g * p.m12
-        + p.m12
-            * (t867
-                + (t859 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t859)
-                    + t867) - t875 - t875 - t883 - t883 - t891 - t891 - t899 - t899
-                - t904 - t904 - p.l12 * t909);
-    let t912 = p.l5 * t855;
-    let t913 = p.l6 * t863;
-    let t914 = p.l7 * t871;
-    let t915 = p.l8 * t879;
-    let t916 = p.l9 * t887;
-    let t917 = p.l10 * t895;
-    let t918 = p.l11 * t900;
-    let t919 = p.m12
-        * (t918
-            + (t917
-                + (t916
-                    + (t915
-                        + (t914
-                            + (t913
-                                + (t912 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t912)
-                                    + t913) + t914) + t915) + t916) + t917) + t918)
-            + p.l12 * t907);
-    let t920 = tau12
-        - (t842 * t846 - t843 * t845
-            + p.ixx12
-                * (t550 * t907 - t551 * t552
-                    + (t553 * t554 + t555 * t908 + (t557 * t558 - t556 * t909))));
+    let t76 = t71 * c_q12 + t65 * s_q12;
+    let t77 = t65 * c_q12 - t71 * s_q12;
+    let t78 = t73 * c_q12 - t67 * s_q12;
+    let t79 = t73 * s_q12 + t67 * c_q12;
+    let t80 = t75 * c_q12 + t69 * s_q12;
+    let t81 = t69 * c_q12 - t75 * s_q12;
+    let t82 = c_q1 * dq1;
+    let t83 = s_q1 * dq1;
+    let t84 = c_q1 * ddq1 - dq1 * t83;
+    let t85 = p.l1 * t84;
+    let t86 = dq1 * t82 + s_q1 * ddq1;
+    let t87 = p.l1 * t86;
+    let t88 = s_q2 * dq2;
+    let t89 = c_q2 * t82 - s_q1 * t88;
+    let t90 = c_q2 * t83 + c_q1 * t88;
+    let t91 = c_q2 * dq2;
+    let t92 = s_q2 * t82 + s_q1 * t91;
+    let t93 = c_q1 * t91 - s_q2 * t83;
+    let t94 = t3 * p.l2;
+    let t95 = t5 * p.l2;
+    let t96 = c_q2 * p.l2;
+    let t97 = t82 * t88;
+    let t98 = dq2 * t91 + s_q2 * ddq2;
+    let t99 = c_q2 * t84 - t97 - (t97 + s_q1 * t98);
+    let t100 = p.l2 * t99;
+    let t101 = t83 * t88;
+    let t102 = c_q2 * t86 - t101 + (c_q1 * t98 - t101);
+    let t103 = p.l2 * t102;
+    let t104 = c_q2 * ddq2 - dq2 * t88;
+    let t105 = p.l2 * t104;
+    let t106 = t82 * t91;
+    let t107 = t106 + s_q2 * t84 + (t106 + s_q1 * t104);
+    let t108 = t83 * t91;
+    let t109 = c_q1 * t104 - t108 - (t108 + s_q2 * t86);
+    let t110 = c_q3 * dq3;
+    let t111 = s_q3 * dq3;
+    let t112 = c_q1 * t110 - s_q3 * t83 + (c_q3 * t89 - t2 * t111);
+    let t113 = c_q3 * t90 + t4 * t111 + (s_q3 * t82 + s_q1 * t110);
+    let t114 = c_q3 * t91 - s_q2 * t111;
+    let t115 = c_q3 * t83 + c_q1 * t111 + (s_q3 * t89 + t2 * t110);
+    let t116 = c_q3 * t82 - s_q1 * t111 + (t4 * t110 - s_q3 * t90);
+    let t117 = s_q3 * t91 + s_q2 * t110;
+    let t118 = t3 * c_q3;
+    let t119 = p.l3 * t118;
+    let t120 = t8 * p.l3;
+    let t121 = t5 * c_q3;
+    let t122 = p.l3 * t121;
+    let t123 = t10 * p.l3;
+    let t124 = c_q2 * c_q3;
+    let t125 = p.l3 * t124;
+    let t126 = t12 * p.l3;
+    let t127 = c_q2 * s_q3;
+    let t128 = t3 * s_q3;
+    let t129 = t5 * s_q3;
+    let t130 = c_q3 * ddq3 - dq3 * t111;
+    let t131 = t83 * t110;
+    let t132 = t89 * t111;
+    let t133 = dq3 * t110 + s_q3 * ddq3;
+    let t134 = c_q1 * t130 - t131 - (t131 + s_q3 * t86)
+        + (c_q3 * t99 - t132 - (t132 + t2 * t133));
+    let t135 = p.l3 * t134;
+    let t136 = t90 * t111;
+    let t137 = t82 * t110;
+    let t138 = c_q3 * t102 - t136 + (t4 * t133 - t136)
+        + (t137 + s_q3 * t84 + (t137 + s_q1 * t130));
+    let t139 = p.l3 * t138;
+    let t140 = t91 * t111;
+    let t141 = c_q3 * t104 - t140 - (t140 + s_q2 * t133);
+    let t142 = p.l3 * t141;
+    let t143 = t91 * t110;
+    let t144 = t143 + s_q3 * t104 + (t143 + s_q2 * t130);
+    let t145 = t83 * t111;
+    let t146 = t89 * t110;
+    let t147 = c_q3 * t86 - t145 + (c_q1 * t133 - t145)
+        + (t146 + s_q3 * t99 + (t146 + t2 * t130));
+    let t148 = t82 * t111;
+    let t149 = t90 * t110;
+    let t150 = c_q3 * t84 - t148 - (t148 + s_q1 * t133)
+        + (t4 * t130 - t149 - (t149 + s_q3 * t102));
+    let t151 = c_q4 * dq4;
+    let t152 = s_q4 * dq4;
+    let t153 = s_q4 * t92 + t3 * t151 - (c_q4 * t112 - t9 * t152);
+    let t154 = c_q4 * t113 + t11 * t152 + (s_q4 * t93 + t5 * t151);
+    let t155 = c_q4 * t114 - t13 * t152 + (c_q2 * t151 - s_q4 * t88);
+    let t156 = s_q4 * t112 + t9 * t151 + (c_q4 * t92 - t3 * t152);
+    let t157 = t11 * t151 - s_q4 * t113 + (c_q4 * t93 - t5 * t152);
+    let t158 = c_q4 * t88 + c_q2 * t152 + (s_q4 * t114 + t13 * t151);
+    let t159 = t21 - t20;
+    let t160 = p.l4 * t159;
+    let t161 = t2 * s_q4 + c_q4 * t118;
+    let t162 = p.l4 * t161;
+    let t163 = t8 * c_q4;
+    let t164 = p.l4 * t163;
+    let t165 = t19 * p.l4;
+    let t166 = t16 - t17;
+    let t167 = p.l4 * t166;
+    let t168 = c_q4 * t121 + t4 * s_q4;
+    let t169 = p.l4 * t168;
+    let t170 = t10 * c_q4;
+    let t171 = p.l4 * t170;
+    let t172 = t23 * p.l4;
+    let t173 = c_q4 * t124 - s_q2 * s_q4;
+    let t174 = p.l4 * t173;
+    let t175 = t12 * c_q4;
+    let t176 = p.l4 * t175;
+    let t177 = t25 * p.l4;
+    let t178 = t2 * c_q4 - s_q4 * t118;
+    let t179 = t4 * c_q4 - s_q4 * t121;
+    let t180 = s_q2 * c_q4 + s_q4 * t124;
+    let t181 = t8 * s_q4;
+    let t182 = t10 * s_q4;
+    let t183 = t12 * s_q4;
+    let t184 = t92 * t151;
+    let t185 = c_q4 * ddq4 - dq4 * t152;
+    let t186 = t112 * t152;
+    let t187 = dq4 * t151 + s_q4 * ddq4;
+    let t188 = t184 + s_q4 * t107 + (t184 + t3 * t185)
+        - (c_q4 * t134 - t186 - (t186 + t9 * t187));
+    let t189 = p.l4 * t188;
+    let t190 = t113 * t152;
+    let t191 = t93 * t151;
+    let t192 = c_q4 * t138 - t190 + (t11 * t187 - t190)
+        + (t191 + s_q4 * t109 + (t191 + t5 * t185));
+    let t193 = p.l4 * t192;
+    let t194 = t114 * t152;
+    let t195 = t88 * t151;
+    let t196 = c_q4 * t141 - t194 - (t194 + t13 * t187)
+        + (c_q2 * t185 - t195 - (t195 + s_q4 * t98));
+    let t197 = p.l4 * t196;
+    let t198 = t112 * t151;
+    let t199 = t92 * t152;
+    let t200 = t198 + s_q4 * t134 + (t198 + t9 * t185)
+        + (c_q4 * t107 - t199 - (t199 + t3 * t187));
+    let t201 = t113 * t151;
+    let t202 = t93 * t152;
+    let t203 = t11 * t185 - t201 - (t201 + s_q4 * t138)
+        + (c_q4 * t109 - t202 - (t202 + t5 * t187));
+    let t204 = t88 * t152;
+    let t205 = t114 * t151;
+    let t206 = c_q4 * t98 - t204 + (c_q2 * t187 - t204)
+        + (t205 + s_q4 * t141 + (t205 + t13 * t185));
+    let t207 = s_q5 * dq5;
+    let t208 = c_q5 * dq5;
+    let t209 = c_q5 * t153 - t18 * t207 - (t8 * t208 - s_q5 * t115);
+    let t210 = c_q5 * t154 + t22 * t207 + (s_q5 * t116 + t10 * t208);
+    let t211 = c_q5 * t155 - t24 * t207 - (s_q5 * t117 + t12 * t208);
+    let t212 = s_q5 * t153 + t18 * t208 - (c_q5 * t115 + t8 * t207);
+    let t213 = c_q5 * t116 - t10 * t207 + (t22 * t208 - s_q5 * t154);
+    let t214 = c_q5 * t117 - t12 * t207 + (s_q5 * t155 + t24 * t208);
+    let t215 = t32 + c_q5 * t159;
+    let t216 = p.l5 * t215;
+    let t217 = c_q5 * t161 - s_q5 * t128;
+    let t218 = p.l5 * t217;
+    let t219 = t9 * s_q5 - c_q5 * t163;
+    let t220 = p.l5 * t219;
+    let t221 = t19 * c_q5;
+    let t222 = p.l5 * t221;
+    let t223 = t27 * p.l5;
+    let t224 = t28 + c_q5 * t166;
+    let t225 = p.l5 * t224;
+    let t226 = c_q5 * t168 - s_q5 * t129;
+    let t227 = p.l5 * t226;
+    let t228 = c_q5 * t170 + t11 * s_q5;
+    let t229 = p.l5 * t228;
+    let t230 = t23 * c_q5;
+    let t231 = p.l5 * t230;
+    let t232 = t31 * p.l5;
+    let t233 = c_q5 * t173 - s_q5 * t127;
+    let t234 = p.l5 * t233;
+    let t235 = c_q5 * t175 + t13 * s_q5;
+    let t236 = p.l5 * t235;
+    let t237 = t25 * c_q5;
+    let t238 = p.l5 * t237;
+    let t239 = t34 * p.l5;
+    let t240 = s_q5 * t159 - t30;
+    let t241 = t26 - s_q5 * t166;
+    let t242 = c_q5 * t127 + s_q5 * t173;
+    let t243 = s_q5 * t161 + c_q5 * t128;
+    let t244 = c_q5 * t129 + s_q5 * t168;
+    let t245 = t13 * c_q5 - s_q5 * t175;
+    let t246 = s_q5 * t163 + t9 * c_q5;
+    let t247 = t11 * c_q5 - s_q5 * t170;
+    let t248 = t25 * s_q5;
+    let t249 = t19 * s_q5;
+    let t250 = t23 * s_q5;
+    let t251 = t153 * t207;
+    let t252 = dq5 * t208 + s_q5 * ddq5;
+    let t253 = c_q5 * ddq5 - dq5 * t207;
+    let t254 = t115 * t208;
+    let t255 = c_q5 * t188 - t251 - (t251 + t18 * t252)
+        - (t8 * t253 - t254 - (t254 + s_q5 * t147));
+    let t256 = p.l5 * t255;
+    let t257 = t154 * t207;
+    let t258 = t116 * t208;
+    let t259 = c_q5 * t192 - t257 + (t22 * t252 - t257)
+        + (t258 + s_q5 * t150 + (t258 + t10 * t253));
+    let t260 = p.l5 * t259;
+    let t261 = t155 * t207;
+    let t262 = t117 * t208;
+    let t263 = c_q5 * t196 - t261 - (t261 + t24 * t252)
+        - (t262 + s_q5 * t144 + (t262 + t12 * t253));
+    let t264 = p.l5 * t263;
+    let t265 = t117 * t207;
+    let t266 = t155 * t208;
+    let t267 = c_q5 * t144 - t265 - (t265 + t12 * t252)
+        + (t266 + s_q5 * t196 + (t266 + t24 * t253));
+    let t268 = t153 * t208;
+    let t269 = t115 * t207;
+    let t270 = t268 + s_q5 * t188 + (t268 + t18 * t253)
+        - (c_q5 * t147 - t269 + (t8 * t252 - t269));
+    let t271 = t116 * t207;
+    let t272 = t154 * t208;
+    let t273 = c_q5 * t150 - t271 - (t271 + t10 * t252)
+        + (t22 * t253 - t272 - (t272 + s_q5 * t192));
+    let t274 = s_q6 * dq6;
+    let t275 = c_q6 * dq6;
+    let t276 = c_q6 * t209 - t29 * t274 + (s_q6 * t156 + t19 * t275);
+    let t277 = c_q6 * t210 + t33 * t274 + (s_q6 * t157 + t23 * t275);
+    let t278 = c_q6 * t211 - t35 * t274 + (t25 * t275 - s_q6 * t158);
+    let t279 = c_q6 * t156 - t19 * t274 - (s_q6 * t209 + t29 * t275);
+    let t280 = t33 * t275 - s_q6 * t210 + (c_q6 * t157 - t23 * t274);
+    let t281 = c_q6 * t158 + t25 * t274 + (s_q6 * t211 + t35 * t275);
+    let t282 = t40 + c_q6 * t215;
+    let t283 = p.l6 * t282;
+    let t284 = c_q6 * t217 + s_q6 * t178;
+    let t285 = p.l6 * t284;
+    let t286 = c_q6 * t219 + s_q6 * t181;
+    let t287 = p.l6 * t286;
+    let t288 = c_q6 * t221 + s_q6 * t166;
+    let t289 = p.l6 * t288;
+    let t290 = t27 * c_q6;
+    let t291 = p.l6 * t290;
+    let t292 = t39 * p.l6;
+    let t293 = c_q6 * t224 - t36;
+    let t294 = p.l6 * t293;
+    let t295 = c_q6 * t226 + s_q6 * t179;
+    let t296 = p.l6 * t295;
+    let t297 = c_q6 * t228 - s_q6 * t182;
+    let t298 = p.l6 * t297;
+    let t299 = c_q6 * t230 + t22 * s_q6;
+    let t300 = p.l6 * t299;
+    let t301 = t31 * c_q6;
+    let t302 = p.l6 * t301;
+    let t303 = t43 * p.l6;
+    let t304 = c_q6 * t233 - s_q6 * t180;
+    let t305 = p.l6 * t304;
+    let t306 = s_q6 * t183 - c_q6 * t235;
+    let t307 = p.l6 * t306;
+    let t308 = c_q6 * t237 - t24 * s_q6;
+    let t309 = p.l6 * t308;
+    let t310 = t34 * c_q6;
+    let t311 = p.l6 * t310;
+    let t312 = t45 * p.l6;
+    let t313 = t42 - s_q6 * t215;
+    let t314 = t38 + s_q6 * t224;
+    let t315 = c_q6 * t178 - s_q6 * t217;
+    let t316 = c_q6 * t179 - s_q6 * t226;
+    let t317 = c_q6 * t180 + s_q6 * t233;
+    let t318 = c_q6 * t181 - s_q6 * t219;
+    let t319 = s_q6 * t228 + c_q6 * t182;
+    let t320 = c_q6 * t183 + s_q6 * t235;
+    let t321 = c_q6 * t166 - s_q6 * t221;
+    let t322 = t22 * c_q6 - s_q6 * t230;
+    let t323 = t24 * c_q6 + s_q6 * t237;
+    let t324 = t27 * s_q6;
+    let t325 = t31 * s_q6;
+    let t326 = t34 * s_q6;
+    let t327 = t209 * t274;
+    let t328 = dq6 * t275 + s_q6 * ddq6;
+    let t329 = t156 * t275;
+    let t330 = c_q6 * ddq6 - dq6 * t274;
+    let t331 = c_q6 * t255 - t327 - (t327 + t29 * t328)
+        + (t329 + s_q6 * t200 + (t329 + t19 * t330));
+    let t332 = p.l6 * t331;
+    let t333 = t210 * t274;
+    let t334 = t157 * t275;
+    let t335 = c_q6 * t259 - t333 + (t33 * t328 - t333)
+        + (t334 + s_q6 * t203 + (t334 + t23 * t330));
+    let t336 = p.l6 * t335;
+    let t337 = t211 * t274;
+    let t338 = t158 * t275;
+    let t339 = c_q6 * t263 - t337 - (t337 + t35 * t328)
+        + (t25 * t330 - t338 - (t338 + s_q6 * t206));
+    let t340 = p.l6 * t339;
+    let t341 = t156 * t274;
+    let t342 = t209 * t275;
+    let t343 = c_q6 * t200 - t341 - (t341 + t19 * t328)
+        - (t342 + s_q6 * t255 + (t342 + t29 * t330));
+    let t344 = t210 * t275;
+    let t345 = t157 * t274;
+    let t346 = t33 * t330 - t344 - (t344 + s_q6 * t259)
+        + (c_q6 * t203 - t345 - (t345 + t23 * t328));
+    let t347 = t158 * t274;
+    let t348 = t211 * t275;
+    let t349 = c_q6 * t206 - t347 + (t25 * t328 - t347)
+        + (t348 + s_q6 * t263 + (t348 + t35 * t330));
+    let t350 = s_q7 * dq7;
+    let t351 = c_q7 * dq7;
+    let t352 = c_q7 * t276 - t37 * t350 - (s_q7 * t212 + t27 * t351);
+    let t353 = c_q7 * t277 + t41 * t350 + (s_q7 * t213 + t31 * t351);
+    let t354 = c_q7 * t278 - t44 * t350 - (s_q7 * t214 + t34 * t351);
+    let t355 = c_q7 * t212 - t27 * t350 + (s_q7 * t276 + t37 * t351);
+    let t356 = c_q7 * t213 - t31 * t350 + (t41 * t351 - s_q7 * t277);
+    let t357 = c_q7 * t214 - t34 * t350 + (s_q7 * t278 + t44 * t351);
+    let t358 = c_q7 * t282 - s_q7 * t240;
+    let t359 = p.l7 * t358;
+    let t360 = c_q7 * t284 - s_q7 * t243;
+    let t361 = p.l7 * t360;
+    let t362 = c_q7 * t286 + s_q7 * t246;
+    let t363 = p.l7 * t362;
+    let t364 = c_q7 * t288 - s_q7 * t249;
+    let t365 = p.l7 * t364;
+    let t366 = c_q7 * t290 + t29 * s_q7;
+    let t367 = p.l7 * t366;
+    let t368 = t39 * c_q7;
+    let t369 = p.l7 * t368;
+    let t370 = t46 * p.l7;
+    let t371 = c_q7 * t293 + s_q7 * t241;
+    let t372 = p.l7 * t371;
+    let t373 = c_q7 * t295 - s_q7 * t244;
+    let t374 = p.l7 * t373;
+    let t375 = c_q7 * t297 + s_q7 * t247;
+    let t376 = p.l7 * t375;
+    let t377 = c_q7 * t299 - s_q7 * t250;
+    let t378 = p.l7 * t377;
+    let t379 = c_q7 * t301 + t33 * s_q7;
+    let t380 = p.l7 * t379;
+    let t381 = t43 * c_q7;
+    let t382 = p.l7 * t381;
+    let t383 = t48 * p.l7;
+    let t384 = c_q7 * t304 - s_q7 * t242;
+    let t385 = p.l7 * t384;
+    let t386 = c_q7 * t306 - s_q7 * t245;
+    let t387 = p.l7 * t386;
+    let t388 = c_q7 * t308 - s_q7 * t248;
+    let t389 = p.l7 * t388;
+    let t390 = c_q7 * t310 + t35 * s_q7;
+    let t391 = p.l7 * t390;
+    let t392 = t45 * c_q7;
+    let t393 = p.l7 * t392;
+    let t394 = t50 * p.l7;
+    let t395 = c_q7 * t240 + s_q7 * t282;
+    let t396 = c_q7 * t241 - s_q7 * t293;
+    let t397 = c_q7 * t242 + s_q7 * t304;
+    let t398 = c_q7 * t243 + s_q7 * t284;
+    let t399 = c_q7 * t244 + s_q7 * t295;
+    let t400 = c_q7 * t245 + s_q7 * t306;
+    let t401 = s_q7 * t286 - c_q7 * t246;
+    let t402 = c_q7 * t247 - s_q7 * t297;
+    let t403 = c_q7 * t248 + s_q7 * t308;
+    let t404 = c_q7 * t249 + s_q7 * t288;
+    let t405 = c_q7 * t250 + s_q7 * t299;
+    let t406 = t35 * c_q7 - s_q7 * t310;
+    let t407 = t29 * c_q7 - s_q7 * t290;
+    let t408 = t33 * c_q7 - s_q7 * t301;
+    let t409 = t45 * s_q7;
+    let t410 = t39 * s_q7;
+    let t411 = t43 * s_q7;
+    let t412 = t276 * t350;
+    let t413 = dq7 * t351 + s_q7 * ddq7;
+    let t414 = t212 * t351;
+    let t415 = c_q7 * ddq7 - dq7 * t350;
+    let t416 = c_q7 * t331 - t412 - (t412 + t37 * t413)
+        - (t414 + s_q7 * t270 + (t414 + t27 * t415));
+    let t417 = p.l7 * t416;
+    let t418 = t277 * t350;
+    let t419 = t213 * t351;
+    let t420 = c_q7 * t335 - t418 + (t41 * t413 - t418)
+        + (t419 + s_q7 * t273 + (t419 + t31 * t415));
+    let t421 = p.l7 * t420;
+    let t422 = t278 * t350;
+    let t423 = t214 * t351;
+    let t424 = c_q7 * t339 - t422 - (t422 + t44 * t413)
+        - (t423 + s_q7 * t267 + (t423 + t34 * t415));
+    let t425 = p.l7 * t424;
+    let t426 = t214 * t350;
+    let t427 = t278 * t351;
+    let t428 = c_q7 * t267 - t426 - (t426 + t34 * t413)
+        + (t427 + s_q7 * t339 + (t427 + t44 * t415));
+    let t429 = t212 * t350;
+    let t430 = t276 * t351;
+    let t431 = c_q7 * t270 - t429 - (t429 + t27 * t413)
+        + (t430 + s_q7 * t331 + (t430 + t37 * t415));
+    let t432 = t213 * t350;
+    let t433 = t277 * t351;
+    let t434 = c_q7 * t273 - t432 - (t432 + t31 * t413)
+        + (t41 * t415 - t433 - (t433 + s_q7 * t335));
+    let t435 = s_q8 * dq8;
+    let t436 = c_q8 * dq8;
+    let t437 = c_q8 * t352 - t47 * t435 + (s_q8 * t279 + t39 * t436);
+    let t438 = c_q8 * t353 + t49 * t435 + (s_q8 * t280 + t43 * t436);
+    let t439 = c_q8 * t354 - t51 * t435 + (t45 * t436 - s_q8 * t281);
+    let t440 = c_q8 * t279 - t39 * t435 - (s_q8 * t352 + t47 * t436);
+    let t441 = t49 * t436 - s_q8 * t353 + (c_q8 * t280 - t43 * t435);
+    let t442 = c_q8 * t281 + t45 * t435 + (s_q8 * t354 + t51 * t436);
+    let t443 = c_q8 * t358 + s_q8 * t313;
+    let t444 = p.l8 * t443;
+    let t445 = c_q8 * t360 + s_q8 * t315;
+    let t446 = p.l8 * t445;
+    let t447 = c_q8 * t362 + s_q8 * t318;
+    let t448 = p.l8 * t447;
+    let t449 = c_q8 * t364 + s_q8 * t321;
+    let t450 = p.l8 * t449;
+    let t451 = s_q8 * t324 - c_q8 * t366;
+    let t452 = p.l8 * t451;
+    let t453 = c_q8 * t368 - t37 * s_q8;
+    let t454 = p.l8 * t453;
+    let t455 = t46 * c_q8;
+    let t456 = p.l8 * t455;
+    let t457 = t53 * p.l8;
+    let t458 = c_q8 * t371 - s_q8 * t314;
+    let t459 = p.l8 * t458;
+    let t460 = c_q8 * t373 + s_q8 * t316;
+    let t461 = p.l8 * t460;
+    let t462 = c_q8 * t375 - s_q8 * t319;
+    let t463 = p.l8 * t462;
+    let t464 = c_q8 * t377 + s_q8 * t322;
+    let t465 = p.l8 * t464;
+    let t466 = c_q8 * t379 - s_q8 * t325;
+    let t467 = p.l8 * t466;
+    let t468 = c_q8 * t381 + t41 * s_q8;
+    let t469 = p.l8 * t468;
+    let t470 = t48 * c_q8;
+    let t471 = p.l8 * t470;
+    let t472 = t55 * p.l8;
+    let t473 = c_q8 * t384 - s_q8 * t317;
+    let t474 = p.l8 * t473;
+    let t475 = c_q8 * t386 + s_q8 * t320;
+    let t476 = p.l8 * t475;
+    let t477 = c_q8 * t388 - s_q8 * t323;
+    let t478 = p.l8 * t477;
+    let t479 = s_q8 * t326 - c_q8 * t390;
+    let t480 = p.l8 * t479;
+    let t481 = c_q8 * t392 - t44 * s_q8;
+    let t482 = p.l8 * t481;
+    let t483 = t50 * c_q8;
+    let t484 = p.l8 * t483;
+    let t485 = t57 * p.l8;
+    let t486 = c_q8 * t313 - s_q8 * t358;
+    let t487 = s_q8 * t371 + c_q8 * t314;
+    let t488 = c_q8 * t315 - s_q8 * t360;
+    let t489 = c_q8 * t316 - s_q8 * t373;
+    let t490 = c_q8 * t317 + s_q8 * t384;
+    let t491 = c_q8 * t318 - s_q8 * t362;
+    let t492 = s_q8 * t375 + c_q8 * t319;
+    let t493 = s_q8 * t386 - c_q8 * t320;
+    let t494 = c_q8 * t321 - s_q8 * t364;
+    let t495 = c_q8 * t322 - s_q8 * t377;
+    let t496 = c_q8 * t323 + s_q8 * t388;
+    let t497 = c_q8 * t324 + s_q8 * t366;
+    let t498 = s_q8 * t379 + c_q8 * t325;
+    let t499 = c_q8 * t326 + s_q8 * t390;
+    let t500 = t37 * c_q8 + s_q8 * t368;
+    let t501 = t41 * c_q8 - s_q8 * t381;
+    let t502 = t44 * c_q8 + s_q8 * t392;
+    let t503 = t46 * s_q8;
+    let t504 = t48 * s_q8;
+    let t505 = t50 * s_q8;
+    let t506 = t352 * t435;
+    let t507 = dq8 * t436 + s_q8 * ddq8;
+    let t508 = t279 * t436;
+    let t509 = c_q8 * ddq8 - dq8 * t435;
+    let t510 = c_q8 * t416 - t506 - (t506 + t47 * t507)
+        + (t508 + s_q8 * t343 + (t508 + t39 * t509));
+    let t511 = p.l8 * t510;
+    let t512 = t353 * t435;
+    let t513 = t280 * t436;
+    let t514 = c_q8 * t420 - t512 + (t49 * t507 - t512)
+        + (t513 + s_q8 * t346 + (t513 + t43 * t509));
+    let t515 = p.l8 * t514;
+    let t516 = t354 * t435;
+    let t517 = t281 * t436;
+    let t518 = c_q8 * t424 - t516 - (t516 + t51 * t507)
+        + (t45 * t509 - t517 - (t517 + s_q8 * t349));
+    let t519 = p.l8 * t518;
+    let t520 = t279 * t435;
+    let t521 = t352 * t436;
+    let t522 = c_q8 * t343 - t520 - (t520 + t39 * t507)
+        - (t521 + s_q8 * t416 + (t521 + t47 * t509));
+    let t523 = t353 * t436;
+    let t524 = t280 * t435;
+    let t525 = t49 * t509 - t523 - (t523 + s_q8 * t420)
+        + (c_q8 * t346 - t524 - (t524 + t43 * t507));
+    let t526 = t281 * t435;
+    let t527 = t354 * t436;
+    let t528 = c_q8 * t349 - t526 + (t45 * t507 - t526)
+        + (t527 + s_q8 * t424 + (t527 + t51 * t509));
+    let t529 = s_q9 * dq9;
+    let t530 = c_q9 * dq9;
+    let t531 = c_q9 * t437 - t52 * t529 - (s_q9 * t355 + t46 * t530);
+    let t532 = c_q9 * t438 + t54 * t529 + (s_q9 * t356 + t48 * t530);
+    let t533 = c_q9 * t439 - t56 * t529 - (s_q9 * t357 + t50 * t530);
+    let t534 = c_q9 * t355 - t46 * t529 + (s_q9 * t437 + t52 * t530);
+    let t535 = c_q9 * t356 - t48 * t529 + (t54 * t530 - s_q9 * t438);
+    let t536 = c_q9 * t357 - t50 * t529 + (s_q9 * t439 + t56 * t530);
+    let t537 = c_q9 * t443 - s_q9 * t395;
+    let t538 = p.l9 * t537;
+    let t539 = c_q9 * t445 - s_q9 * t398;
+    let t540 = p.l9 * t539;
+    let t541 = c_q9 * t447 - s_q9 * t401;
+    let t542 = p.l9 * t541;
+    let t543 = c_q9 * t449 - s_q9 * t404;
+    let t544 = p.l9 * t543;
+    let t545 = c_q9 * t451 - s_q9 * t407;
+    let t546 = p.l9 * t545;
+    let t547 = c_q9 * t453 - s_q9 * t410;
+    let t548 = p.l9 * t547;
+    let t549 = c_q9 * t455 + t47 * s_q9;
+    let t550 = p.l9 * t549;
+    let t551 = t53 * c_q9;
+    let t552 = p.l9 * t551;
+    let t553 = t58 * p.l9;
+    let t554 = c_q9 * t458 + s_q9 * t396;
+    let t555 = p.l9 * t554;
+    let t556 = c_q9 * t460 - s_q9 * t399;
+    let t557 = p.l9 * t556;
+    let t558 = c_q9 * t462 + s_q9 * t402;
+    let t559 = p.l9 * t558;
+    let t560 = c_q9 * t464 - s_q9 * t405;
+    let t561 = p.l9 * t560;
+    let t562 = c_q9 * t466 + s_q9 * t408;
+    let t563 = p.l9 * t562;
+    let t564 = c_q9 * t468 - s_q9 * t411;
+    let t565 = p.l9 * t564;
+    let t566 = c_q9 * t470 + t49 * s_q9;
+    let t567 = p.l9 * t566;
+    let t568 = t55 * c_q9;
+    let t569 = p.l9 * t568;
+    let t570 = t60 * p.l9;
+    let t571 = c_q9 * t473 - s_q9 * t397;
+    let t572 = p.l9 * t571;
+    let t573 = c_q9 * t475 - s_q9 * t400;
+    let t574 = p.l9 * t573;
+    let t575 = c_q9 * t477 - s_q9 * t403;
+    let t576 = p.l9 * t575;
+    let t577 = c_q9 * t479 - s_q9 * t406;
+    let t578 = p.l9 * t577;
+    let t579 = c_q9 * t481 - s_q9 * t409;
+    let t580 = p.l9 * t579;
+    let t581 = c_q9 * t483 + t51 * s_q9;
+    let t582 = p.l9 * t581;
+    let t583 = t57 * c_q9;
+    let t584 = p.l9 * t583;
+    let t585 = t62 * p.l9;
+    let t586 = c_q9 * t395 + s_q9 * t443;
+    let t587 = c_q9 * t396 - s_q9 * t458;
+    let t588 = c_q9 * t397 + s_q9 * t473;
+    let t589 = c_q9 * t398 + s_q9 * t445;
+    let t590 = c_q9 * t399 + s_q9 * t460;
+    let t591 = c_q9 * t400 + s_q9 * t475;
+    let t592 = c_q9 * t401 + s_q9 * t447;
+    let t593 = c_q9 * t402 - s_q9 * t462;
+    let t594 = c_q9 * t403 + s_q9 * t477;
+    let t595 = c_q9 * t404 + s_q9 * t449;
+    let t596 = c_q9 * t405 + s_q9 * t464;
+    let t597 = c_q9 * t406 + s_q9 * t479;
+    let t598 = c_q9 * t407 + s_q9 * t451;
+    let t599 = c_q9 * t408 - s_q9 * t466;
+    let t600 = c_q9 * t409 + s_q9 * t481;
+    let t601 = c_q9 * t410 + s_q9 * t453;
+    let t602 = c_q9 * t411 + s_q9 * t468;
+    let t603 = t51 * c_q9 - s_q9 * t483;
+    let t604 = t47 * c_q9 - s_q9 * t455;
+    let t605 = t49 * c_q9 - s_q9 * t470;
+    let t606 = t57 * s_q9;
+    let t607 = t53 * s_q9;
+    let t608 = t55 * s_q9;
+    let t609 = t437 * t529;
+    let t610 = dq9 * t530 + s_q9 * ddq9;
+    let t611 = t355 * t530;
+    let t612 = c_q9 * ddq9 - dq9 * t529;
+    let t613 = c_q9 * t510 - t609 - (t609 + t52 * t610)
+        - (t611 + s_q9 * t431 + (t611 + t46 * t612));
+    let t614 = p.l9 * t613;
+    let t615 = t438 * t529;
+    let t616 = t356 * t530;
+    let t617 = c_q9 * t514 - t615 + (t54 * t610 - t615)
+        + (t616 + s_q9 * t434 + (t616 + t48 * t612));
+    let t618 = p.l9 * t617;
+    let t619 = t439 * t529;
+    let t620 = t357 * t530;
+    let t621 = c_q9 * t518 - t619 - (t619 + t56 * t610)
+        - (t620 + s_q9 * t428 + (t620 + t50 * t612));
+    let t622 = p.l9 * t621;
+    let t623 = t357 * t529;
+    let t624 = t439 * t530;
+    let t625 = c_q9 * t428 - t623 - (t623 + t50 * t610)
+        + (t624 + s_q9 * t518 + (t624 + t56 * t612));
+    let t626 = t355 * t529;
+    let t627 = t437 * t530;
+    let t628 = c_q9 * t431 - t626 - (t626 + t46 * t610)
+        + (t627 + s_q9 * t510 + (t627 + t52 * t612));
+    let t629 = t356 * t529;
+    let t630 = t438 * t530;
+    let t631 = c_q9 * t434 - t629 - (t629 + t48 * t610)
+        + (t54 * t612 - t630 - (t630 + s_q9 * t514));
+    let t632 = s_q10 * dq10;
+    let t633 = c_q10 * dq10;
+    let t634 = c_q10 * t531 - t59 * t632 + (s_q10 * t440 + t53 * t633);
+    let t635 = c_q10 * t532 + t61 * t632 + (s_q10 * t441 + t55 * t633);
+    let t636 = c_q10 * t533 - t63 * t632 + (t57 * t633 - s_q10 * t442);
+    let t637 = c_q10 * t440 - t53 * t632 - (s_q10 * t531 + t59 * t633);
+    let t638 = t61 * t633 - s_q10 * t532 + (c_q10 * t441 - t55 * t632);
+    let t639 = c_q10 * t442 + t57 * t632 + (s_q10 * t533 + t63 * t633);
+    let t640 = c_q10 * t537 + s_q10 * t486;
+    let t641 = p.l10 * t640;
+    let t642 = c_q10 * t539 + s_q10 * t488;
+    let t643 = p.l10 * t642;
+    let t644 = c_q10 * t541 + s_q10 * t491;
+    let t645 = p.l10 * t644;
+    let t646 = c_q10 * t543 + s_q10 * t494;
+    let t647 = p.l10 * t646;
+    let t648 = c_q10 * t545 + s_q10 * t497;
+    let t649 = p.l10 * t648;
+    let t650 = c_q10 * t547 - s_q10 * t500;
+    let t651 = p.l10 * t650;
+    let t652 = s_q10 * t503 - c_q10 * t549;
+    let t653 = p.l10 * t652;
+    let t654 = c_q10 * t551 - t52 * s_q10;
+    let t655 = p.l10 * t654;
+    let t656 = t58 * c_q10;
+    let t657 = p.l10 * t656;
+    let t658 = t65 * p.l10;
+    let t659 = c_q10 * t554 - s_q10 * t487;
+    let t660 = p.l10 * t659;
+    let t661 = c_q10 * t556 + s_q10 * t489;
+    let t662 = p.l10 * t661;
+    let t663 = c_q10 * t558 - s_q10 * t492;
+    let t664 = p.l10 * t663;
+    let t665 = c_q10 * t560 + s_q10 * t495;
+    let t666 = p.l10 * t665;
+    let t667 = c_q10 * t562 - s_q10 * t498;
+    let t668 = p.l10 * t667;
+    let t669 = c_q10 * t564 + s_q10 * t501;
+    let t670 = p.l10 * t669;
+    let t671 = c_q10 * t566 - s_q10 * t504;
+    let t672 = p.l10 * t671;
+    let t673 = c_q10 * t568 + t54 * s_q10;
+    let t674 = p.l10 * t673;
+    let t675 = t60 * c_q10;
+    let t676 = p.l10 * t675;
+    let t677 = t67 * p.l10;
+    let t678 = c_q10 * t571 - s_q10 * t490;
+    let t679 = p.l10 * t678;
+    let t680 = c_q10 * t573 - s_q10 * t493;
+    let t681 = p.l10 * t680;
+    let t682 = c_q10 * t575 - s_q10 * t496;
+    let t683 = p.l10 * t682;
+    let t684 = c_q10 * t577 + s_q10 * t499;
+    let t685 = p.l10 * t684;
+    let t686 = c_q10 * t579 - s_q10 * t502;
+    let t687 = p.l10 * t686;
+    let t688 = s_q10 * t505 - c_q10 * t581;
+    let t689 = p.l10 * t688;
+    let t690 = c_q10 * t583 - t56 * s_q10;
+    let t691 = p.l10 * t690;
+    let t692 = t62 * c_q10;
+    let t693 = p.l10 * t692;
+    let t694 = t69 * p.l10;
+    let t695 = c_q10 * t486 - s_q10 * t537;
+    let t696 = s_q10 * t554 + c_q10 * t487;
+    let t697 = c_q10 * t488 - s_q10 * t539;
+    let t698 = c_q10 * t489 - s_q10 * t556;
+    let t699 = c_q10 * t490 + s_q10 * t571;
+    let t700 = c_q10 * t491 - s_q10 * t541;
+    let t701 = s_q10 * t558 + c_q10 * t492;
+    let t702 = c_q10 * t493 + s_q10 * t573;
+    let t703 = c_q10 * t494 - s_q10 * t543;
+    let t704 = c_q10 * t495 - s_q10 * t560;
+    let t705 = c_q10 * t496 + s_q10 * t575;
+    let t706 = c_q10 * t497 - s_q10 * t545;
+    let t707 = s_q10 * t562 + c_q10 * t498;
+    let t708 = s_q10 * t577 - c_q10 * t499;
+    let t709 = c_q10 * t500 + s_q10 * t547;
+    let t710 = c_q10 * t501 - s_q10 * t564;
+    let t711 = c_q10 * t502 + s_q10 * t579;
+    let t712 = c_q10 * t503 + s_q10 * t549;
+    let t713 = s_q10 * t566 + c_q10 * t504;
+    let t714 = c_q10 * t505 + s_q10 * t581;
+    let t715 = t52 * c_q10 + s_q10 * t551;
+    let t716 = t54 * c_q10 - s_q10 * t568;
+    let t717 = t56 * c_q10 + s_q10 * t583;
+    let t718 = t58 * s_q10;
+    let t719 = t60 * s_q10;
+    let t720 = t62 * s_q10;
+    let t721 = t531 * t632;
+    let t722 = dq10 * t633 + s_q10 * ddq10;
+    let t723 = t440 * t633;
+    let t724 = c_q10 * ddq10 - dq10 * t632;
+    let t725 = c_q10 * t613 - t721 - (t721 + t59 * t722)
+        + (t723 + s_q10 * t522 + (t723 + t53 * t724));
+    let t726 = p.l10 * t725;
+    let t727 = t532 * t632;
+    let t728 = t441 * t633;
+    let t729 = c_q10 * t617 - t727 + (t61 * t722 - t727)
+        + (t728 + s_q10 * t525 + (t728 + t55 * t724));
+    let t730 = p.l10 * t729;
+    let t731 = t533 * t632;
+    let t732 = t442 * t633;
+    let t733 = c_q10 * t621 - t731 - (t731 + t63 * t722)
+        + (t57 * t724 - t732 - (t732 + s_q10 * t528));
+    let t734 = p.l10 * t733;
+    let t735 = t440 * t632;
+    let t736 = t531 * t633;
+    let t737 = c_q10 * t522 - t735 - (t735 + t53 * t722)
+        - (t736 + s_q10 * t613 + (t736 + t59 * t724));
+    let t738 = t532 * t633;
+    let t739 = t441 * t632;
+    let t740 = t61 * t724 - t738 - (t738 + s_q10 * t617)
+        + (c_q10 * t525 - t739 - (t739 + t55 * t722));
+    let t741 = t442 * t632;
+    let t742 = t533 * t633;
+    let t743 = c_q10 * t528 - t741 + (t57 * t722 - t741)
+        + (t742 + s_q10 * t621 + (t742 + t63 * t724));
+    let t744 = s_q11 * dq11;
+    let t745 = c_q11 * dq11;
+    let t746 = c_q11 * t634 - t64 * t744 - (s_q11 * t534 + t58 * t745);
+    let t747 = c_q11 * t635 + t66 * t744 + (s_q11 * t535 + t60 * t745);
+    let t748 = c_q11 * t636 - t68 * t744 - (s_q11 * t536 + t62 * t745);
+    let t749 = c_q11 * t534 - t58 * t744 + (s_q11 * t634 + t64 * t745);
+    let t750 = c_q11 * t535 - t60 * t744 + (t66 * t745 - s_q11 * t635);
+    let t751 = c_q11 * t536 - t62 * t744 + (s_q11 * t636 + t68 * t745);
+    let t752 = c_q11 * t640 - s_q11 * t586;
+    let t753 = p.l11 * t752;
+    let t754 = c_q11 * t642 - s_q11 * t589;
+    let t755 = p.l11 * t754;
+    let t756 = c_q11 * t644 - s_q11 * t592;
+    let t757 = p.l11 * t756;
+    let t758 = c_q11 * t646 - s_q11 * t595;
+    let t759 = p.l11 * t758;
+    let t760 = c_q11 * t648 - s_q11 * t598;
+    let t761 = p.l11 * t760;
+    let t762 = c_q11 * t650 - s_q11 * t601;
+    let t763 = p.l11 * t762;
+    let t764 = c_q11 * t652 - s_q11 * t604;
+    let t765 = p.l11 * t764;
+    let t766 = c_q11 * t654 - s_q11 * t607;
+    let t767 = p.l11 * t766;
+    let t768 = c_q11 * t656 + t59 * s_q11;
+    let t769 = p.l11 * t768;
+    let t770 = t65 * c_q11;
+    let t771 = p.l11 * t770;
+    let t772 = t70 * p.l11;
+    let t773 = c_q11 * t659 + s_q11 * t587;
+    let t774 = p.l11 * t773;
+    let t775 = c_q11 * t661 - s_q11 * t590;
+    let t776 = p.l11 * t775;
+    let t777 = c_q11 * t663 + s_q11 * t593;
+    let t778 = p.l11 * t777;
+    let t779 = c_q11 * t665 - s_q11 * t596;
+    let t780 = p.l11 * t779;
+    let t781 = c_q11 * t667 + s_q11 * t599;
+    let t782 = p.l11 * t781;
+    let t783 = c_q11 * t669 - s_q11 * t602;
+    let t784 = p.l11 * t783;
+    let t785 = c_q11 * t671 + s_q11 * t605;
+    let t786 = p.l11 * t785;
+    let t787 = c_q11 * t673 - s_q11 * t608;
+    let t788 = p.l11 * t787;
+    let t789 = c_q11 * t675 + t61 * s_q11;
+    let t790 = p.l11 * t789;
+    let t791 = t67 * c_q11;
+    let t792 = p.l11 * t791;
+    let t793 = t72 * p.l11;
+    let t794 = c_q11 * t678 - s_q11 * t588;
+    let t795 = p.l11 * t794;
+    let t796 = c_q11 * t680 - s_q11 * t591;
+    let t797 = p.l11 * t796;
+    let t798 = c_q11 * t682 - s_q11 * t594;
+    let t799 = p.l11 * t798;
+    let t800 = c_q11 * t684 - s_q11 * t597;
+    let t801 = p.l11 * t800;
+    let t802 = c_q11 * t686 - s_q11 * t600;
+    let t803 = p.l11 * t802;
+    let t804 = c_q11 * t688 - s_q11 * t603;
+    let t805 = p.l11 * t804;
+    let t806 = c_q11 * t690 - s_q11 * t606;
+    let t807 = p.l11 * t806;
+    let t808 = c_q11 * t692 + t63 * s_q11;
+    let t809 = p.l11 * t808;
+    let t810 = t69 * c_q11;
+    let t811 = p.l11 * t810;
+    let t812 = t74 * p.l11;
+    let t813 = t634 * t744;
+    let t814 = dq11 * t745 + s_q11 * ddq11;
+    let t815 = t534 * t745;
+    let t816 = c_q11 * ddq11 - dq11 * t744;
+    let t817 = c_q11 * t725 - t813 - (t813 + t64 * t814)
+        - (t815 + s_q11 * t628 + (t815 + t58 * t816));
+    let t818 = p.l11 * t817;
+    let t819 = t635 * t744;
+    let t820 = t535 * t745;
+    let t821 = c_q11 * t729 - t819 + (t66 * t814 - t819)
+        + (t820 + s_q11 * t631 + (t820 + t60 * t816));
+    let t822 = p.l11 * t821;
+    let t823 = t636 * t744;
+    let t824 = t536 * t745;
+    let t825 = c_q11 * t733 - t823 - (t823 + t68 * t814)
+        - (t824 + s_q11 * t625 + (t824 + t62 * t816));
+    let t826 = p.l11 * t825;
+    let t827 = t536 * t744;
+    let t828 = t636 * t745;
+    let t829 = t534 * t744;
+    let t830 = t634 * t745;
+    let t831 = t535 * t744;
+    let t832 = t635 * t745;
+    let t833 = s_q12 * dq12;
+    let t834 = c_q12 * dq12;
+    let t835 = c_q12 * t746 - t71 * t833 + (s_q12 * t637 + t65 * t834);
+    let t836 = c_q12 * t747 + t73 * t833 + (s_q12 * t638 + t67 * t834);
+    let t837 = c_q12 * t748 - t75 * t833 + (t69 * t834 - s_q12 * t639);
+    let t838 = c_q12 * t637 - t65 * t833 - (s_q12 * t746 + t71 * t834);
+    let t839 = t73 * t834 - s_q12 * t747 + (c_q12 * t638 - t67 * t833);
+    let t840 = c_q12 * t639 + t69 * t833 + (s_q12 * t748 + t75 * t834);
+    let t841 = t81 * t837 + (t77 * t835 + t79 * t836);
+    let t842 = t70 * t838 - t72 * t839 - t74 * t840;
+    let t843 = t80 * t751 + (t76 * t749 + t78 * t750);
+    let t844 = c_q12 * t752 + s_q12 * t695;
+    let t845 = c_q12 * t754 + s_q12 * t697;
+    let t846 = c_q12 * t756 + s_q12 * t700;
+    let t847 = c_q12 * t758 + s_q12 * t703;
+    let t848 = c_q12 * t760 + s_q12 * t706;
+    let t849 = c_q12 * t762 - s_q12 * t709;
+    let t850 = c_q12 * t764 + s_q12 * t712;
+    let t851 = c_q12 * t766 - s_q12 * t715;
+    let t852 = s_q12 * t718 - c_q12 * t768;
+    let t853 = c_q12 * t770 - t64 * s_q12;
+    let t854 = c_q12 * t773 - s_q12 * t696;
+    let t855 = c_q12 * t775 + s_q12 * t698;
+    let t856 = c_q12 * t777 - s_q12 * t701;
+    let t857 = c_q12 * t779 + s_q12 * t704;
+    let t858 = c_q12 * t781 - s_q12 * t707;
+    let t859 = c_q12 * t783 + s_q12 * t710;
+    let t860 = c_q12 * t785 - s_q12 * t713;
+    let t861 = c_q12 * t787 + s_q12 * t716;
+    let t862 = c_q12 * t789 - s_q12 * t719;
+    let t863 = c_q12 * t791 + t66 * s_q12;
+    let t864 = c_q12 * t794 - s_q12 * t699;
+    let t865 = c_q12 * t796 - s_q12 * t702;
+    let t866 = c_q12 * t798 - s_q12 * t705;
+    let t867 = c_q12 * t800 - s_q12 * t708;
+    let t868 = c_q12 * t802 - s_q12 * t711;
+    let t869 = c_q12 * t804 + s_q12 * t714;
+    let t870 = c_q12 * t806 - s_q12 * t717;
+    let t871 = s_q12 * t720 - c_q12 * t808;
+    let t872 = c_q12 * t810 - t68 * s_q12;
+    let t873 = t746 * t833;
+    let t874 = dq12 * t834 + s_q12 * ddq12;
+    let t875 = t637 * t834;
+    let t876 = c_q12 * ddq12 - dq12 * t833;
+    let t877 = c_q12 * t817 - t873 - (t873 + t71 * t874)
+        + (t875 + s_q12 * t737 + (t875 + t65 * t876));
+    let t878 = t747 * t833;
+    let t879 = t638 * t834;
+    let t880 = c_q12 * t821 - t878 + (t73 * t874 - t878)
+        + (t879 + s_q12 * t740 + (t879 + t67 * t876));
+    let t881 = t748 * t833;
+    let t882 = t639 * t834;
+    let t883 = c_q12 * t825 - t881 - (t881 + t75 * t874)
+        + (t69 * t876 - t882 - (t882 + s_q12 * t743));
+    let t884 = t637 * t833;
+    let t885 = t746 * t834;
+    let t886 = t747 * t834;
+    let t887 = t638 * t833;
+    let t888 = t639 * t833;
+    let t889 = t748 * t834;
+    let t890 = p.m12
+        * (t135 + (t100 + (t85 + t85 + t100) + t135) - t189 - t189 - t256 - t256 - t332
+            - t332 - t417 - t417 - t511 - t511 - t614 - t614 - t726 - t726 - t818 - t818
+            - p.l12 * t877);
+    let t891 = p.m12
+        * (t826
+            + (t734
+                + (t622
+                    + (t519
+                        + (t425
+                            + (t340
+                                + (t264
+                                    + (t197 + (t142 + (t105 + t105 + t142) + t197) + t264)
+                                    + t340) + t425) + t519) + t622) + t734) + t826)
+            + p.l12 * t883);
+    let t892 = t841 * p.ixx12;
+    let t893 = t842 * p.iyy12;
+    let t894 = t843 * p.izz12;
+    let t895 = (t749 * t838
+        + t70
+            * (c_q12 * t737 - t884 - (t884 + t65 * t874)
+                - (t885 + s_q12 * t817 + (t885 + t71 * t876)))
+        - (t750 * t839
+            + t72
+                * (t73 * t876 - t886 - (t886 + s_q12 * t821)
+                    + (c_q12 * t740 - t887 - (t887 + t67 * t874))))
+        - (t751 * t840
+            + t74
+                * (c_q12 * t743 - t888 + (t69 * t874 - t888)
+                    + (t889 + s_q12 * t825 + (t889 + t75 * t876))))) * p.iyy12
+        + (t843 * t892 - t841 * t894);
+    let t896 = (t751 * t837
+        + t80
+            * (c_q11 * t625 - t827 - (t827 + t62 * t814)
+                + (t828 + s_q11 * t733 + (t828 + t68 * t816)))
+        + (t749 * t835
+            + t76
+                * (c_q11 * t628 - t829 - (t829 + t58 * t814)
+                    + (t830 + s_q11 * t725 + (t830 + t64 * t816)))
+            + (t78
+                * (c_q11 * t631 - t831 - (t831 + t60 * t814)
+                    + (t66 * t816 - t832 - (t832 + s_q11 * t729))) - t750 * t836)))
+        * p.izz12 + (t841 * t893 - t842 * t892);
+    let t897 = p.m12
+        * (t822
+            + (t730
+                + (t618
+                    + (t515
+                        + (t421
+                            + (t336
+                                + (t260
+                                    + (t193 + (t139 + (t103 + (t87 + t87 + t103) + t139) + t193)
+                                        + t260) + t336) + t421) + t515) + t618) + t730) + t822)
+            + p.l12 * t880) + p.g * p.m12;
+    let t898 = tau12
+        - ((t81 * t883 - t837 * t840
+            + (t835 * t838 + t77 * t877 + (t836 * t839 + t79 * t880))) * p.ixx12
+            + (t842 * t894 - t843 * t893));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t534 * t555 - t537 * t556) * t920
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - t335 - t335 - t387 - t387 - t439
-                        - t439 - t491 - t491 - p.l12 * t534) * t910
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - t341 - t341 - t393
-                            - t393 - t445 - t445 - t497 - t497 - p.l12 * t537) * t911)
-                    - (t517 * (t454 * c_q12 - t490 * s_q12)
-                        - t519 * (t455 * c_q12 + t496 * s_q12)) * t906
-                    - ((t402 * c_q11 + t438 * s_q11) * t566
-                        + (t403 * c_q11 + t444 * s_q11) * t567) * t905,
-                (t539 * t550 + (t535 * t555 - t556 * t589)) * t920
-                    + ((t493
-                        + (t441
-                            + (t389
-                                + (t337
-                                    + (t285
-                                        + (t230
-                                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                                + t230) + t285) + t337) + t389) + t441) + t493)
-                        + p.l12 * t535) * t910
-                        - (t574
-                            + (t571 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t571)
-                                + t574) - t577 - t577 - t580 - t580 - t583 - t583 - t586
-                            - t586 - t588 - t588 - p.l12 * t589) * t911
-                        - (t501
-                            + (t449
-                                + (t397
-                                    + (t345
-                                        + (t293
-                                            + (t239
-                                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                                    + t239) + t293) + t345) + t397) + t449) + t501)
-                            + p.l12 * t539) * t919)
-                    - (t517 * (t456 * c_q12 - t492 * s_q12)
-                        - t519 * (c_q12 * t584 + s_q12 * t587)
-                        - t521 * (t457 * c_q12 + t500 * s_q12)) * t906
-                    - ((t404 * c_q11 + t448 * s_q11) * t565
-                        + ((t405 * c_q11 + t440 * s_q11) * t566
-                            + t567 * (c_q11 * t581 + s_q11 * t585))) * t905,
-                (t540 * t550 + (t536 * t555 - t538 * t556)) * t920
-                    - ((t503
-                        + (t451
-                            + (t399
-                                + (t347
-                                    + (t295
-                                        + (t241
-                                            + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                                            + t295) + t347) + t399) + t451) + t503) + p.l12 * t540)
-                        * t919
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - t339 - t339 - t391 - t391 - t443 - t443 - t495
-                            - t495 - p.l12 * t536) * t910
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - t343 - t343 - t395 - t395 - t447 - t447
-                                - t499 - t499 - p.l12 * t538) * t911))
-                    - (t517 * (t458 * c_q12 - t494 * s_q12)
-                        - t519 * (t459 * c_q12 + t498 * s_q12)
-                        - t521 * (t460 * c_q12 + t502 * s_q12)) * t906
-                    - ((t406 * c_q11 + t450 * s_q11) * t565
-                        + ((t407 * c_q11 + t442 * s_q11) * t566
-                            + (t408 * c_q11 + t446 * s_q11) * t567)) * t905,
-                (t517 * (c_q12 * t623 + s_q12 * t625)
-                    + t519 * (c_q12 * t624 + s_q12 * t626)
-                    + t521 * (t461 * c_q12 + t504 * s_q12)) * t906
-                    + ((t541 * t550 + (t555 * t629 - t556 * t630)) * t920
-                        + ((t628
-                            + (t622
-                                + (t618
-                                    + (t610
-                                        + (t606
-                                            + (t598 + (t592 + (t590 + t590 + t592) + t598) + t606)
-                                            + t610) + t618) + t622) + t628) + p.l12 * t629) * t910
-                            - (t597 + (t180 + (t121 + t121 + t180) + t597) - t605 - t605
-                                - t609 - t609 - t617 - t617 - t621 - t621 - t627 - t627
-                                - p.l12 * t630) * t911
-                            - (t505
-                                + (t453
-                                    + (t401
-                                        + (t349
-                                            + (t297
-                                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                                + t349) + t401) + t453) + t505) + p.l12 * t541) * t919))
-                    - ((t409 * c_q11 + t452 * s_q11) * t565
-                        + (t566 * (c_q11 * t613 + s_q11 * t619)
-                            + t567 * (c_q11 * t614 + s_q11 * t620))) * t905,
-                (t550 * t678 + (t555 * t679 - t556 * t680)) * t920
-                    - ((t819
-                        + (t818
-                            + (t817
-                                + (t816
-                                    + (t816 - (t815 + (t814 + (t813 + t813 + t814) + t815)))
-                                    + t817) + t818) + t819) + p.l12 * t678) * t919
-                        + ((t645 + (t637 + (t631 + t631 + t637) + t645) - t655 - t655
-                            - t663 - t663 - t671 - t671 - t676 - t676 - p.l12 * t679)
-                            * t910
-                            + (t647 + (t639 + (t632 + t632 + t639) + t647) - t656 - t656
-                                - t664 - t664 - t672 - t672 - t677 - t677 - p.l12 * t680)
-                                * t911))
-                    - (t517 * (c_q12 * t665 - s_q12 * t674)
-                        - t519 * (c_q12 * t666 + s_q12 * t675)
-                        - t521 * (c_q12 * t667 + s_q12 * t673)) * t906
-                    - (t565 * (c_q11 * t657 + s_q11 * t668)
-                        + (t566 * (c_q11 * t658 + s_q11 * t669)
-                            + t567 * (c_q11 * t659 + s_q11 * t670))) * t905,
-                (t517 * (c_q12 * t712 + s_q12 * t716)
-                    + t519 * (c_q12 * t713 + s_q12 * t717)
-                    + t521 * (c_q12 * t714 + s_q12 * t715)) * t906
-                    + ((t550 * t720 + (t555 * t721 - t556 * t722)) * t920
-                        + ((t718
-                            + (t710
-                                + (t705
-                                    + (t694 + (t686 + (t681 + t681 + t686) + t694) + t705)
-                                    + t710) + t718) + p.l12 * t721) * t910
-                            + (t719
-                                + (t711
-                                    + (t706
-                                        + (t706 - (t695 + (t687 + (t682 + t682 + t687) + t695)))
-                                        + t711) + t719) + p.l12 * t722) * t911
-                            - (t825
-                                + (t824
-                                    + (t823
-                                        + (t822 + (t821 + (t820 + t820 + t821) + t822) + t823)
-                                        + t824) + t825) + p.l12 * t720) * t919))
-                    - (t565 * (c_q11 * t699 + s_q11 * t707)
-                        + (t566 * (c_q11 * t700 + s_q11 * t708)
-                            + t567 * (s_q11 * t709 - c_q11 * t701))) * t905,
-                (t550 * t754 + (t555 * t755 - t556 * t756)) * t920
-                    - ((t830
-                        + (t829 + (t829 - (t828 + (t827 + (t826 + t826 + t827) + t828)))
-                            + t830) + p.l12 * t754) * t919
-                        + ((t737 + (t729 + (t723 + t723 + t729) + t737) - t747 - t747
-                            - t752 - t752 - p.l12 * t755) * t910
-                            + (t739 + (t731 + (t724 + t724 + t731) + t739) - t748 - t748
-                                - t753 - t753 - p.l12 * t756) * t911))
-                    - (t517 * (c_q12 * t741 - s_q12 * t750)
-                        - t519 * (s_q12 * t751 - c_q12 * t742)
-                        - t521 * (s_q12 * t749 - c_q12 * t743)) * t906
-                    - (t565 * (c_q11 * t733 + s_q11 * t744)
-                        + (t566 * (c_q11 * t734 + s_q11 * t745)
-                            + t567 * (c_q11 * t735 + s_q11 * t746))) * t905,
-                (t517 * (c_q12 * t772 + s_q12 * t776)
-                    + t519 * (c_q12 * t773 + s_q12 * t777)
-                    + t521 * (c_q12 * t774 + s_q12 * t775)) * t906
-                    + ((t550 * t780 + (t555 * t781 - t556 * t782)) * t920
-                        + ((t778 + (t770 + (t762 + (t757 + t757 + t762) + t770) + t778)
-                            + p.l12 * t781) * t910
-                            + (t779
-                                + (t779 - (t771 + (t763 + (t758 + t758 + t763) + t771)))
-                                + p.l12 * t782) * t911
-                            - (t834
-                                + (t833 + (t832 + (t831 + t831 + t832) + t833) + t834)
-                                + p.l12 * t780) * t919))
-                    - (t565 * (c_q11 * t764 + s_q11 * t767)
-                        + (t566 * (c_q11 * t765 + s_q11 * t768)
-                            - t567 * (c_q11 * t766 + s_q11 * t769))) * t905,
-                (t550 * t798 + (t555 * t799 - t556 * t800)) * t920
-                    - ((p.l12 * t798 - (t837 + (t836 + (t835 + t835 + t836) + t837)))
-                        * t919
-                        + ((t794 + (t789 + (t783 + t783 + t789) + t794) - p.l12 * t799)
-                            * t910
-                            + (t796 + (t791 + (t784 + t784 + t791) + t796)
-                                - p.l12 * t800) * t911))
-                    - (t517 * (c_q12 * t785 + s_q12 * t793)
-                        + t519 * (c_q12 * t786 + s_q12 * t795)
-                        + t521 * (c_q12 * t787 + s_q12 * t797)) * t906
-                    - (t565 * (t427 * c_q11 - s_q11 * t792)
-                        + (t566 * (t430 * c_q11 - s_q11 * t788)
-                            + t567 * (t433 * c_q11 - s_q11 * t790))) * t905,
-                (t517 * (t486 * c_q12 + s_q12 * t804)
-                    + t519 * (t487 * c_q12 - s_q12 * t805)
-                    + t521 * (t485 * c_q12 + s_q12 * t803)) * t906
-                    + ((t550 * t808 + (t555 * t809 + t556 * t810)) * t920
-                        + ((t806 + (t801 + t801 + t806) + p.l12 * t809) * t910
-                            - (t807 + (t802 + t802 + t807) + p.l12 * t810) * t911
-                            - (t839 + (t838 + t838 + t839) + p.l12 * t808) * t919))
-                    - (t565 * (t470 * s_q11)
-                        + (t566 * (t475 * s_q11) - t567 * (t476 * s_q11))) * t905,
-                (t840 + t840 + p.l12 * (t521 * c_q12)) * t919
-                    - ((t811 + t811 + p.l12 * (t517 * c_q12)) * t910
-                        + (t812 + t812 + p.l12 * (t519 * c_q12)) * t911)
-                    - (t517 * (t517 * s_q12) + t519 * (t519 * s_q12)
-                        + t521 * (t521 * s_q12)) * t906
-                    - (t523 * t565 + (t526 * t566 + t529 * t567)) * t905,
-                t920 + (p.l12 * t555 * t910 - p.l12 * t556 * t911 - p.l12 * t550 * t919),
+                (t77 * t844 + t79 * t854) * t898
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t160 - t160 - t216 - t216
+                        - t283 - t283 - t359 - t359 - t444 - t444 - t538 - t538 - t641
+                        - t641 - t753 - t753 - p.l12 * t844) * t890
+                        + (t774
+                            + (t660
+                                + (t555
+                                    + (t459
+                                        + (t372
+                                            + (t294
+                                                + (t225
+                                                    + (t167 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t167) + t225)
+                                                    + t294) + t372) + t459) + t555) + t660) + t774)
+                            + p.l12 * t854) * t897)
+                    - (t70 * (c_q12 * t695 - s_q12 * t752)
+                        + t72 * (s_q12 * t773 + c_q12 * t696)) * t895
+                    - (t76 * (c_q11 * t586 + s_q11 * t640)
+                        + t78 * (c_q11 * t587 - s_q11 * t659)) * t896,
+                (t81 * t864 + (t77 * t845 + t79 * t855)) * t898
+                    + ((t755
+                        + (t643
+                            + (t540
+                                + (t446
+                                    + (t361
+                                        + (t285
+                                            + (t218 + (t162 + (t119 + (t94 + t94 + t119) + t162) + t218)
+                                                + t285) + t361) + t446) + t540) + t643) + t755)
+                        + p.l12 * t845) * t890
+                        - (t776
+                            + (t662
+                                + (t557
+                                    + (t461
+                                        + (t374
+                                            + (t296
+                                                + (t227 + (t169 + (t122 + (t95 + t95 + t122) + t169) + t227)
+                                                    + t296) + t374) + t461) + t557) + t662) + t776)
+                            + p.l12 * t855) * t897
+                        - (t795
+                            + (t679
+                                + (t572
+                                    + (t474
+                                        + (t385
+                                            + (t305
+                                                + (t234 + (t174 + (t125 + (t96 + t96 + t125) + t174) + t234)
+                                                    + t305) + t385) + t474) + t572) + t679) + t795)
+                            + p.l12 * t864) * t891)
+                    - (t70 * (c_q12 * t697 - s_q12 * t754)
+                        - t72 * (c_q12 * t698 - s_q12 * t775)
+                        - t74 * (c_q12 * t699 + s_q12 * t794)) * t895
+                    - (t80 * (c_q11 * t588 + s_q11 * t678)
+                        + (t76 * (c_q11 * t589 + s_q11 * t642)
+                            - t78 * (c_q11 * t590 + s_q11 * t661))) * t896,
+                (t81 * t865 + (t77 * t846 + t79 * t856)) * t898
+                    - ((t797
+                        + (t681
+                            + (t574
+                                + (t476
+                                    + (t387
+                                        + (t307
+                                            + (t307 - (t236 + (t176 + (t126 + t126 + t176) + t236)))
+                                            + t387) + t476) + t574) + t681) + t797) + p.l12 * t865)
+                        * t891
+                        + ((t164 + (t120 + t120 + t164) - t220 - t220 - t287 - t287
+                            - t363 - t363 - t448 - t448 - t542 - t542 - t645 - t645
+                            - t757 - t757 - p.l12 * t846) * t890
+                            + (t778
+                                + (t664
+                                    + (t559
+                                        + (t463
+                                            + (t376
+                                                + (t298
+                                                    + (t229 + (t171 + (t123 + t123 + t171) + t229) + t298)
+                                                    + t376) + t463) + t559) + t664) + t778) + p.l12 * t856)
+                                * t897))
+                    - (t70 * (c_q12 * t700 - s_q12 * t756)
+                        + t72 * (s_q12 * t777 + c_q12 * t701)
+                        - t74 * (c_q12 * t702 + s_q12 * t796)) * t895
+                    - (t80 * (c_q11 * t591 + s_q11 * t680)
+                        + (t76 * (c_q11 * t592 + s_q11 * t644)
+                            + t78 * (c_q11 * t593 - s_q11 * t663))) * t896,
+                (t81 * t866 + (t77 * t847 + t79 * t857)) * t898
+                    + ((t759
+                        + (t647
+                            + (t544
+                                + (t450
+                                    + (t365
+                                        + (t289 + (t222 + (t165 + t165 + t222) + t289) + t365)
+                                        + t450) + t544) + t647) + t759) + p.l12 * t847) * t890
+                        - (t780
+                            + (t666
+                                + (t561
+                                    + (t465
+                                        + (t378
+                                            + (t300 + (t231 + (t172 + t172 + t231) + t300) + t378)
+                                            + t465) + t561) + t666) + t780) + p.l12 * t857) * t897
+                        - (t799
+                            + (t683
+                                + (t576
+                                    + (t478
+                                        + (t389
+                                            + (t309 + (t238 + (t177 + t177 + t238) + t309) + t389)
+                                            + t478) + t576) + t683) + t799) + p.l12 * t866) * t891)
+                    - (t70 * (c_q12 * t703 - s_q12 * t758)
+                        - t72 * (c_q12 * t704 - s_q12 * t779)
+                        - t74 * (c_q12 * t705 + s_q12 * t798)) * t895
+                    - (t80 * (c_q11 * t594 + s_q11 * t682)
+                        + (t76 * (c_q11 * t595 + s_q11 * t646)
+                            - t78 * (c_q11 * t596 + s_q11 * t665))) * t896,
+                (t81 * t867 + (t77 * t848 + t79 * t858)) * t898
+                    - ((t801
+                        + (t685
+                            + (t578
+                                + (t480
+                                    + (t480 - (t391 + (t311 + (t239 + t239 + t311) + t391)))
+                                    + t578) + t685) + t801) + p.l12 * t867) * t891
+                        + ((t367 + (t291 + (t223 + t223 + t291) + t367) - t452 - t452
+                            - t546 - t546 - t649 - t649 - t761 - t761 - p.l12 * t848)
+                            * t890
+                            + (t782
+                                + (t668
+                                    + (t563
+                                        + (t467
+                                            + (t380 + (t302 + (t232 + t232 + t302) + t380) + t467)
+                                            + t563) + t668) + t782) + p.l12 * t858) * t897))
+                    - (t70 * (c_q12 * t706 - s_q12 * t760)
+                        + t72 * (s_q12 * t781 + c_q12 * t707)
+                        - t74 * (c_q12 * t708 + s_q12 * t800)) * t895
+                    - (t80 * (c_q11 * t597 + s_q11 * t684)
+                        + (t76 * (c_q11 * t598 + s_q11 * t648)
+                            + t78 * (c_q11 * t599 - s_q11 * t667))) * t896,
+                (t70 * (c_q12 * t709 + s_q12 * t762)
+                    + t72 * (c_q12 * t710 - s_q12 * t783)
+                    + t74 * (c_q12 * t711 + s_q12 * t802)) * t895
+                    + ((t81 * t868 + (t77 * t849 + t79 * t859)) * t898
+                        + ((t763
+                            + (t651
+                                + (t548
+                                    + (t454 + (t369 + (t292 + t292 + t369) + t454) + t548)
+                                    + t651) + t763) + p.l12 * t849) * t890
+                            - (t784
+                                + (t670
+                                    + (t565
+                                        + (t469 + (t382 + (t303 + t303 + t382) + t469) + t565)
+                                        + t670) + t784) + p.l12 * t859) * t897
+                            - (t803
+                                + (t687
+                                    + (t580
+                                        + (t482 + (t393 + (t312 + t312 + t393) + t482) + t580)
+                                        + t687) + t803) + p.l12 * t868) * t891))
+                    - (t80 * (c_q11 * t600 + s_q11 * t686)
+                        + (t76 * (c_q11 * t601 + s_q11 * t650)
+                            - t78 * (c_q11 * t602 + s_q11 * t669))) * t896,
+                (t81 * t869 + (t77 * t850 + t79 * t860)) * t898
+                    - ((t805
+                        + (t689 + (t689 - (t582 + (t484 + (t394 + t394 + t484) + t582)))
+                            + t805) + p.l12 * t869) * t891
+                        + ((t550 + (t456 + (t370 + t370 + t456) + t550) - t653 - t653
+                            - t765 - t765 - p.l12 * t850) * t890
+                            + (t786
+                                + (t672
+                                    + (t567 + (t471 + (t383 + t383 + t471) + t567) + t672)
+                                    + t786) + p.l12 * t860) * t897))
+                    - (t70 * (c_q12 * t712 - s_q12 * t764)
+                        + t72 * (s_q12 * t785 + c_q12 * t713)
+                        - t74 * (s_q12 * t804 - c_q12 * t714)) * t895
+                    - (t80 * (c_q11 * t603 + s_q11 * t688)
+                        + (t76 * (c_q11 * t604 + s_q11 * t652)
+                            + t78 * (c_q11 * t605 - s_q11 * t671))) * t896,
+                (t70 * (c_q12 * t715 + s_q12 * t766)
+                    + t72 * (c_q12 * t716 - s_q12 * t787)
+                    + t74 * (c_q12 * t717 + s_q12 * t806)) * t895
+                    + ((t81 * t870 + (t77 * t851 + t79 * t861)) * t898
+                        + ((t767 + (t655 + (t552 + (t457 + t457 + t552) + t655) + t767)
+                            + p.l12 * t851) * t890
+                            - (t788
+                                + (t674 + (t569 + (t472 + t472 + t569) + t674) + t788)
+                                + p.l12 * t861) * t897
+                            - (t807
+                                + (t691 + (t584 + (t485 + t485 + t584) + t691) + t807)
+                                + p.l12 * t870) * t891))
+                    - (t80 * (c_q11 * t606 + s_q11 * t690)
+                        + (t76 * (c_q11 * t607 + s_q11 * t654)
+                            - t78 * (c_q11 * t608 + s_q11 * t673))) * t896,
+                (t81 * t871 + (t77 * t852 + t79 * t862)) * t898
+                    - ((p.l12 * t871 - (t809 + (t693 + (t585 + t585 + t693) + t809)))
+                        * t891
+                        + ((t769 + (t657 + (t553 + t553 + t657) + t769) - p.l12 * t852)
+                            * t890
+                            + (t790 + (t676 + (t570 + t570 + t676) + t790)
+                                + p.l12 * t862) * t897))
+                    - (t70 * (c_q12 * t718 + s_q12 * t768)
+                        + t72 * (s_q12 * t789 + c_q12 * t719)
+                        + t74 * (c_q12 * t720 + s_q12 * t808)) * t895
+                    - (t80 * (t63 * c_q11 - s_q11 * t692)
+                        + (t76 * (t59 * c_q11 - s_q11 * t656)
+                            + t78 * (t61 * c_q11 - s_q11 * t675))) * t896,
+                (t70 * (t64 * c_q12 + s_q12 * t770) + t72 * (t66 * c_q12 - s_q12 * t791)
+                    + t74 * (t68 * c_q12 + s_q12 * t810)) * t895
+                    + ((t81 * t872 + (t77 * t853 + t79 * t863)) * t898
+                        + ((t771 + (t658 + t658 + t771) + p.l12 * t853) * t890
+                            - (t792 + (t677 + t677 + t792) + p.l12 * t863) * t897
+                            - (t811 + (t694 + t694 + t811) + p.l12 * t872) * t891))
+                    - (t80 * (t69 * s_q11) + (t76 * (t65 * s_q11) - t78 * (t67 * s_q11)))
+                        * t896,
+                (t812 + t812 + p.l12 * (t74 * c_q12)) * t891
+                    - ((t772 + t772 + p.l12 * (t70 * c_q12)) * t890
+                        + (t793 + t793 + p.l12 * (t72 * c_q12)) * t897)
+                    - (t70 * (t70 * s_q12) + t72 * (t72 * s_q12) + t74 * (t74 * s_q12))
+                        * t895 - (t75 * t80 + (t71 * t76 + t73 * t78)) * t896,
+                t898 + (t77 * p.l12 * t890 - t79 * p.l12 * t897 - t81 * p.l12 * t891),
             ],
         ]),
     )
@@ -13076,19 +12898,19 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("inverse_dynamics", 1071, 12),
     ("mass_matrix_and_rhs", 2346, 12),
     ("mass_matrix_bias_gravity", 2653, 12),
-    ("coupling_matrix", 2636, 12),
-    ("kinetic_energy", 1114, 12),
-    ("potential_energy", 139, 12),
+    ("coupling_matrix", 2619, 12),
+    ("kinetic_energy", 1110, 12),
+    ("potential_energy", 137, 12),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
-    ("contribution_link3", 349, 3),
-    ("contribution_link4", 606, 4),
-    ("contribution_link5", 874, 5),
-    ("contribution_link6", 1172, 6),
-    ("contribution_link7", 1495, 7),
-    ("contribution_link8", 1851, 8),
-    ("contribution_link9", 2228, 9),
-    ("contribution_link10", 2638, 10),
-    ("contribution_link11", 3069, 11),
-    ("contribution_link12", 3532, 12),
+    ("contribution_link3", 345, 3),
+    ("contribution_link4", 583, 4),
+    ("contribution_link5", 848, 5),
+    ("contribution_link6", 1146, 6),
+    ("contribution_link7", 1469, 7),
+    ("contribution_link8", 1825, 8),
+    ("contribution_link9", 2202, 9),
+    ("contribution_link10", 2612, 10),
+    ("contribution_link11", 3043, 11),
+    ("contribution_link12", 3506, 12),
 ];

@@ -182,9 +182,9 @@ pub fn generalized_forces<T: crate::Real>(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = dq1 * s_q2;
-    let t3 = dq1 * c_q2;
-    let t4 = ddq1 * c_q2 - dq2 * t2;
+    let t2 = s_q2 * dq1;
+    let t3 = c_q2 * dq1;
+    let t4 = c_q2 * ddq1 - dq2 * t2;
     let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
@@ -193,7 +193,7 @@ pub fn generalized_forces<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
-                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
+                    + (s_q2 * (p.iyy2 * (s_q2 * ddq1 + dq2 * t3) + (t3 * t6 - dq2 * t8))
                         + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
                         + t0 * t5),
                 p.l2
@@ -222,9 +222,9 @@ pub fn inverse_dynamics<T: crate::Real>(
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
-    let t2 = dq1 * s_q2;
-    let t3 = dq1 * c_q2;
-    let t4 = ddq1 * c_q2 - dq2 * t2;
+    let t2 = s_q2 * dq1;
+    let t3 = c_q2 * dq1;
+    let t4 = c_q2 * ddq1 - dq2 * t2;
     let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
@@ -233,7 +233,7 @@ pub fn inverse_dynamics<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
-                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
+                    + (s_q2 * (p.iyy2 * (s_q2 * ddq1 + dq2 * t3) + (t3 * t6 - dq2 * t8))
                         + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
                         + t0 * t5),
                 p.l2

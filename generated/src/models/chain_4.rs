@@ -126,7 +126,7 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 60 additions, 75 multiplications, 0 divisions, 3 sin_cos calls (138 operations). Built from the recursive form (283 with the expanded form, 372 with the structured form).
+/// Cost: 60 additions, 75 multiplications, 0 divisions, 3 sin_cos calls (138 operations). Built from the recursive form (283 with the expanded form, 358 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -208,7 +208,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 89 additions, 140 multiplications, 0 divisions, 3 sin_cos calls (232 operations). Built from the recursive form (1088 with the expanded form, 766 with the structured form).
+/// Cost: 89 additions, 140 multiplications, 0 divisions, 3 sin_cos calls (232 operations). Built from the recursive form (1088 with the expanded form, 743 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -223,16 +223,16 @@ pub fn bias<T: crate::Real>(
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
-    let t3 = dq1 * s_q2;
-    let t4 = dq1 * c_q2;
+    let t3 = s_q2 * dq1;
+    let t4 = c_q2 * dq1;
     let t5 = dq2 * t4;
     let t6 = dq2 * t3;
     let t7 = dq1 * (dq1 * t0);
     let t8 = dq2 * p.ixx2;
     let t9 = p.iyy2 * t3;
     let t10 = p.izz2 * t4;
-    let t11 = dq2 * c_q3 + s_q3 * t3;
-    let t12 = c_q3 * t3 - dq2 * s_q3;
+    let t11 = c_q3 * dq2 + s_q3 * t3;
+    let t12 = c_q3 * t3 - s_q3 * dq2;
     let t13 = dq3 + t4;
     let t14 = t1 * t4;
     let t15 = dq2 * t1;
@@ -295,7 +295,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 24 additions, 44 multiplications, 0 divisions, 4 sin_cos calls (72 operations). Built from the structured form (85 with the expanded form, 78 with the recursive form).
+/// Cost: 24 additions, 42 multiplications, 0 divisions, 4 sin_cos calls (70 operations). Built from the structured form (85 with the expanded form, 78 with the recursive form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -306,33 +306,33 @@ pub fn gravity<T: crate::Real>(
     let t0 = s_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = s_q1 * c_q2;
-    let t2 = t1 * p.l2;
-    let t3 = c_q1 * c_q2;
-    let t4 = t2 + (t0 + t0);
-    let t5 = c_q1 * s_q2;
-    let t6 = p.l2 * t5;
-    let t7 = p.g * p.m2;
+    let t2 = c_q1 * c_q2;
+    let t3 = c_q1 * s_q2;
+    let t4 = t1 * p.l2;
+    let t5 = t0 + t0 + t4;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t8 = t1 * c_q3 + c_q1 * s_q3;
-    let t9 = p.l3 * t8;
-    let t10 = t2 + t4 + t9;
-    let t11 = t5 * c_q3;
-    let t12 = p.l3 * t11;
-    let t13 = t6 + t6 + t12;
-    let t14 = s_q1 * c_q3 + t3 * s_q3;
-    let t15 = p.l3 * t14;
-    let t16 = p.g * p.m3;
+    let t6 = c_q1 * s_q3 + t1 * c_q3;
+    let t7 = s_q1 * c_q3 + t2 * s_q3;
+    let t8 = t6 * p.l3;
+    let t9 = t4 + t5 + t8;
     let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t10 = t3 * p.l2;
+    let t11 = p.g * p.m2;
+    let t12 = t3 * c_q3;
+    let t13 = p.l3 * t12;
+    let t14 = t10 + t10 + t13;
+    let t15 = t7 * p.l3;
+    let t16 = p.g * p.m3;
     let t17 = p.g * p.m4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (p.m1 * p.g) + t4 * t7 + t10 * t16
-                    + (t9 + t10 + p.l4 * (t8 * c_q4 - s_q1 * (s_q2 * s_q4))) * t17,
-                t6 * t7 + t13 * t16
-                    + (t12 + t13 + p.l4 * (t11 * c_q4 + c_q1 * (c_q2 * s_q4))) * t17,
-                t15 * t16 + (t15 + t15 + p.l4 * (t14 * c_q4)) * t17,
-                p.l4 * ((t3 * c_q3 - s_q1 * s_q3) * s_q4 + c_q1 * (s_q2 * c_q4)) * t17,
+                t0 * (p.m1 * p.g) + t5 * t11 + t9 * t16
+                    + (t8 + t9 + p.l4 * (t6 * c_q4 - s_q1 * s_q2 * s_q4)) * t17,
+                t10 * t11 + t14 * t16
+                    + (t13 + t14 + p.l4 * (c_q4 * t12 + t2 * s_q4)) * t17,
+                t15 * t16 + (t15 + t15 + p.l4 * (t7 * c_q4)) * t17,
+                ((t2 * c_q3 - s_q1 * s_q3) * s_q4 + t3 * c_q4) * p.l4 * t17,
             ],
         ]),
     )
@@ -358,7 +358,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 817 with the structured form).
+/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 794 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -377,10 +377,10 @@ pub fn generalized_forces<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = dq1 * s_q2;
-    let t5 = dq1 * c_q2;
-    let t6 = ddq1 * s_q2 + dq2 * t5;
-    let t7 = ddq1 * c_q2 - dq2 * t4;
+    let t4 = s_q2 * dq1;
+    let t5 = c_q2 * dq1;
+    let t6 = s_q2 * ddq1 + dq2 * t5;
+    let t7 = c_q2 * ddq1 - dq2 * t4;
     let t8 = t3 + ddq1 * t0;
     let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t10 = s_q2 * t9;
@@ -388,11 +388,11 @@ pub fn generalized_forces<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = dq2 * c_q3 + s_q3 * t4;
-    let t16 = c_q3 * t4 - dq2 * s_q3;
+    let t15 = c_q3 * dq2 + s_q3 * t4;
+    let t16 = c_q3 * t4 - s_q3 * dq2;
     let t17 = dq3 + t5;
-    let t18 = ddq2 * c_q3 + s_q3 * t6 + dq3 * t16;
-    let t19 = c_q3 * t6 - ddq2 * s_q3 - dq3 * t15;
+    let t18 = c_q3 * ddq2 + s_q3 * t6 + dq3 * t16;
+    let t19 = c_q3 * t6 - s_q3 * ddq2 - dq3 * t15;
     let t20 = ddq3 + t7;
     let t21 = t1 * t5;
     let t22 = dq2 * t1;
@@ -456,7 +456,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 817 with the structured form).
+/// Cost: 105 additions, 154 multiplications, 0 divisions, 4 sin_cos calls (263 operations). Built from the recursive form (1607 with the expanded form, 794 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -475,10 +475,10 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = dq1 * s_q2;
-    let t5 = dq1 * c_q2;
-    let t6 = ddq1 * s_q2 + dq2 * t5;
-    let t7 = ddq1 * c_q2 - dq2 * t4;
+    let t4 = s_q2 * dq1;
+    let t5 = c_q2 * dq1;
+    let t6 = s_q2 * ddq1 + dq2 * t5;
+    let t7 = c_q2 * ddq1 - dq2 * t4;
     let t8 = t3 + ddq1 * t0;
     let t9 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t10 = s_q2 * t9;
@@ -486,11 +486,11 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t4;
     let t14 = p.izz2 * t5;
-    let t15 = dq2 * c_q3 + s_q3 * t4;
-    let t16 = c_q3 * t4 - dq2 * s_q3;
+    let t15 = c_q3 * dq2 + s_q3 * t4;
+    let t16 = c_q3 * t4 - s_q3 * dq2;
     let t17 = dq3 + t5;
-    let t18 = ddq2 * c_q3 + s_q3 * t6 + dq3 * t16;
-    let t19 = c_q3 * t6 - ddq2 * s_q3 - dq3 * t15;
+    let t18 = c_q3 * ddq2 + s_q3 * t6 + dq3 * t16;
+    let t19 = c_q3 * t6 - s_q3 * ddq2 - dq3 * t15;
     let t20 = ddq3 + t7;
     let t21 = t1 * t5;
     let t22 = dq2 * t1;
@@ -554,7 +554,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 957 with the structured form, 1394 with the expanded M, h, g form).
+/// Cost: 154 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (377 operations). Built from the recursive form (1416 with the expanded form, 934 with the structured form, 1394 with the expanded M, h, g form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -573,8 +573,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
-    let t4 = dq1 * s_q2;
-    let t5 = dq1 * c_q2;
+    let t4 = s_q2 * dq1;
+    let t5 = c_q2 * dq1;
     let t6 = dq2 * t5;
     let t7 = dq2 * t4;
     let t8 = c_q1 * p.g + dq1 * (dq1 * t0);
@@ -582,8 +582,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t4;
     let t12 = p.izz2 * t5;
-    let t13 = dq2 * c_q3 + s_q3 * t4;
-    let t14 = c_q3 * t4 - dq2 * s_q3;
+    let t13 = c_q3 * dq2 + s_q3 * t4;
+    let t14 = c_q3 * t4 - s_q3 * dq2;
     let t15 = dq3 + t5;
     let t16 = t1 * t5;
     let t17 = dq2 * t1;
@@ -718,7 +718,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 170 additions, 262 multiplications, 0 divisions, 4 sin_cos calls (436 operations). Built from the recursive form (1386 with the expanded form, 957 with the structured form).
+/// Cost: 170 additions, 262 multiplications, 0 divisions, 4 sin_cos calls (436 operations). Built from the recursive form (1386 with the expanded form, 934 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -740,16 +740,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t2 = p.l3 + p.l3;
     let t3 = s_q1 * p.g;
     let t4 = c_q1 * p.g;
-    let t5 = dq1 * s_q2;
-    let t6 = dq1 * c_q2;
+    let t5 = s_q2 * dq1;
+    let t6 = c_q2 * dq1;
     let t7 = dq2 * t6;
     let t8 = dq2 * t5;
     let t9 = dq1 * (dq1 * t0);
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = dq2 * c_q3 + s_q3 * t5;
-    let t14 = c_q3 * t5 - dq2 * s_q3;
+    let t13 = c_q3 * dq2 + s_q3 * t5;
+    let t14 = c_q3 * t5 - s_q3 * dq2;
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -912,7 +912,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (201 with the structured form).
+/// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (187 with the structured form).
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -1075,7 +1075,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 100 additions, 170 multiplications, 0 divisions, 4 sin_cos calls (274 operations). Built from the structured form (387 with the expanded form).
+/// Cost: 99 additions, 167 multiplications, 0 divisions, 4 sin_cos calls (270 operations). Built from the structured form (387 with the expanded form).
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -1085,87 +1085,81 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
-    let t10 = p.l2 * t9;
-    let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
-    let t13 = p.l2 * t12;
-    let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
-    let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
-    let t21 = c_q1 * s_q2;
+    let t0 = s_q1 * c_q2;
+    let t1 = s_q1 * s_q2;
+    let t2 = c_q1 * c_q2;
+    let t3 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
-    let t30 = p.l3 * t29;
-    let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
-    let t34 = p.l3 * t33;
-    let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
-    let t37 = p.l3 * t36;
-    let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
-    let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
+    let t4 = c_q1 * c_q3 - t0 * s_q3;
+    let t5 = c_q1 * s_q3 + t0 * c_q3;
+    let t6 = s_q1 * c_q3 + t2 * s_q3;
+    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t8 = s_q2 * s_q3;
+    let t9 = s_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t46 = s_q2 * s_q4;
+    let t10 = c_q1 * dq1;
+    let t11 = p.l1 * t10;
+    let t12 = s_q1 * dq1;
+    let t13 = p.l1 * t12;
+    let t14 = s_q1 * t12 + c_q1 * t10;
+    let t15 = s_q2 * dq2;
+    let t16 = c_q2 * t10 - s_q1 * t15;
+    let t17 = p.l2 * t16;
+    let t18 = t11 + t11 + t17;
+    let t19 = c_q2 * t12 + c_q1 * t15;
+    let t20 = p.l2 * t19;
+    let t21 = t13 + t13 + t20;
+    let t22 = c_q2 * dq2;
+    let t23 = p.l2 * t22;
+    let t24 = s_q2 * t10 + s_q1 * t22;
+    let t25 = c_q1 * t22 - s_q2 * t12;
+    let t26 = c_q2 * t22 + (t3 * t19 - t1 * t16);
+    let t27 = c_q1 * t24 - s_q1 * t25;
+    let t28 = t0 * t12 + t2 * t10;
+    let t29 = c_q3 * dq3;
+    let t30 = s_q3 * dq3;
+    let t31 = c_q1 * t29 - s_q3 * t12 + (c_q3 * t16 - t0 * t30);
+    let t32 = p.l3 * t31;
+    let t33 = t17 + t18 + t32;
+    let t34 = c_q3 * t19 + t2 * t30 + (s_q3 * t10 + s_q1 * t29);
+    let t35 = p.l3 * t34;
+    let t36 = t20 + t21 + t35;
+    let t37 = c_q3 * t22 - s_q2 * t30;
+    let t38 = p.l3 * t37;
+    let t39 = t23 + t23 + t38;
+    let t40 = c_q3 * t12 + c_q1 * t30 + (s_q3 * t16 + t0 * t29);
+    let t41 = c_q3 * t10 - s_q1 * t30 + (t2 * t29 - s_q3 * t19);
+    let t42 = s_q3 * t22 + s_q2 * t29;
+    let t43 = c_q2 * t37 + (t3 * t34 - t1 * t31);
+    let t44 = t4 * t24 - t6 * t25 - t8 * t15;
+    let t45 = t9 * t42 + (t5 * t40 + t7 * t41);
+    let t46 = c_q4 * dq4;
     let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
-    let t51 = t34 + t35 + p.l4 * t50;
-    let t52 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
-    let t53 = t37 + t38 + p.l4 * t52;
-    let t54 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t55 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t56 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t57 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t58 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t59 = t52 * (c_q2 * c_q4 - c_q3 * t46)
-        + ((t7 * c_q4 + t42 * s_q4) * t54 + t50 * (t23 * s_q4 + t21 * c_q4));
-    let t60 = t43 * (t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48))
-        - t44 * (t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47))
-        - t25 * (t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46));
-    let t61 = t40 * (t24 * c_q4 + c_q2 * s_q4)
-        + (t45 * (t23 * c_q4 - c_q1 * t46) - t39 * (t7 * s_q4 - t42 * c_q4));
-    let t62 = t30 + t31 - p.l4 * t54;
-    T::lit(0.5) * (t61 * (p.izz4 * t61) + (t59 * (p.ixx4 * t59) + t60 * (p.iyy4 * t60)))
-        + (T::lit(0.5) * (p.m4 * (t53 * t53 + (t51 * t51 + t62 * t62)))
+    let t48 = s_q4 * t24 + t1 * t46 - (c_q4 * t31 - t5 * t47);
+    let t49 = t32 + t33 - p.l4 * t48;
+    let t50 = c_q4 * t34 + t7 * t47 + (s_q4 * t25 + t3 * t46);
+    let t51 = t35 + t36 + p.l4 * t50;
+    let t52 = c_q4 * t37 - t9 * t47 + (c_q2 * t46 - s_q4 * t15);
+    let t53 = t38 + t39 + p.l4 * t52;
+    let t54 = (c_q2 * c_q4 - t9 * s_q4) * t52
+        + ((t5 * s_q4 + t1 * c_q4) * t48 + (t7 * s_q4 + t3 * c_q4) * t50);
+    let t55 = t4 * (s_q4 * t31 + t5 * t46 + (c_q4 * t24 - t1 * t47))
+        - t6 * (t7 * t46 - s_q4 * t34 + (c_q4 * t25 - t3 * t47))
+        - t8 * (c_q4 * t15 + c_q2 * t47 + (s_q4 * t37 + t9 * t46));
+    let t56 = (t9 * c_q4 + c_q2 * s_q4) * t42
+        + ((t7 * c_q4 - t3 * s_q4) * t41 - (t1 * s_q4 - t5 * c_q4) * t40);
+    T::lit(0.5) * (t56 * (t56 * p.izz4) + (t54 * (t54 * p.ixx4) + t55 * (t55 * p.iyy4)))
+        + (T::lit(0.5) * (p.m4 * (t53 * t53 + (t49 * t49 + t51 * t51)))
             + (T::lit(0.5)
-                * (t58 * (p.izz3 * t58) + (t56 * (p.ixx3 * t56) + t57 * (p.iyy3 * t57)))
-                + (T::lit(0.5) * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                    + (T::lit(0.5) * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                        + T::lit(0.5)
-                            * (t20 * (t20 * p.izz2)
-                                + (t19 * (t19 * p.iyy2) + t55 * (p.ixx2 * t55)))))))
+                * (t45 * (t45 * p.izz3) + (t43 * (t43 * p.ixx3) + t44 * (t44 * p.iyy3)))
+                + (T::lit(0.5) * (p.m3 * (t39 * t39 + (t33 * t33 + t36 * t36)))
+                    + (T::lit(0.5)
+                        * (t28 * (t28 * p.izz2)
+                            + (t26 * (t26 * p.ixx2) + t27 * (t27 * p.iyy2)))
+                        + (T::lit(0.5) * (p.m2 * (t23 * t23 + (t18 * t18 + t21 * t21)))
+                            + (T::lit(0.5) * (p.m1 * (t11 * t11 + t13 * t13))
+                                + T::lit(0.5) * (t14 * (t14 * p.izz1))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -1177,18 +1171,18 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * c_q1;
+    let t0 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
-    let t2 = p.l2 * t1;
+    let t2 = t1 * p.l2;
     let t3 = t0 + t0 + t2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
     let t4 = t1 * c_q3 - s_q1 * s_q3;
-    let t5 = p.l3 * t4;
-    let t6 = t5 + (t2 + t3);
+    let t5 = t4 * p.l3;
+    let t6 = t2 + t3 + t5;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    -(p.m4 * (p.g * (t5 + t6 + p.l4 * (t4 * c_q4 - c_q1 * (s_q2 * s_q4))))
-        + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))
+    -(p.m4 * ((t5 + t6 + (t4 * c_q4 - c_q1 * s_q2 * s_q4) * p.l4) * p.g)
+        + (p.m3 * (t6 * p.g) + (p.m1 * (t0 * p.g) + p.m2 * (t3 * p.g))))
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -3852,7 +3846,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form (351 with the expanded form).
+/// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form (351 with the expanded form).
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -3867,127 +3861,113 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
-    let t36 = s_q2 * c_q3;
-    let t37 = c_q1 * c_q3;
-    let t38 = s_q1 * c_q3;
-    let t39 = s_q2 * s_q3;
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = c_q1 * dq1;
+    let t15 = s_q1 * dq1;
+    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t17 = p.l1 * t16;
+    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t19 = p.l1 * t18;
+    let t20 = s_q2 * dq2;
+    let t21 = c_q2 * t14 - s_q1 * t20;
+    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t23 = c_q2 * dq2;
+    let t24 = s_q2 * t14 + s_q1 * t23;
+    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t26 = t3 * p.l2;
+    let t27 = t5 * p.l2;
+    let t28 = c_q2 * p.l2;
+    let t29 = t14 * t20;
+    let t30 = dq2 * t23 + s_q2 * ddq2;
+    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t32 = p.l2 * t31;
+    let t33 = t15 * t20;
+    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t35 = p.l2 * t34;
+    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t37 = p.l2 * t36;
+    let t38 = t14 * t23;
+    let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
-    let t49 = t11 * c_q3;
-    let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
-    let t52 = t20 * c_q3;
+    let t41 = s_q3 * dq3;
+    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
+    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
+    let t44 = c_q3 * t23 - s_q2 * t41;
+    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
+    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
+    let t47 = s_q3 * t23 + s_q2 * t40;
+    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
+    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
+    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t51 = t3 * c_q3;
+    let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
-    let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
-    let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
-    let t62 = t14 * t42;
-    let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
-    let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
-    let t68 = t15 * t40;
-    let t69 = t1 * t42;
-    let t70 = t12 * t41;
-    let t71 = t2 * t42;
-    let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
-    let t79 = p.iyy3 * t78;
-    let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
-    let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
-    let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
-    let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t55 = t15 * t40;
+    let t56 = t21 * t41;
+    let t57 = dq3 * t40 + s_q3 * ddq3;
+    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
+        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t59 = t22 * t41;
+    let t60 = t14 * t40;
+    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
+        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t62 = t23 * t41;
+    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t64 = t23 * t40;
+    let t65 = t15 * t41;
+    let t66 = t21 * t40;
+    let t67 = t14 * t41;
+    let t68 = t22 * t40;
+    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
+    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t71 = t48 * p.ixx3;
+    let t72 = t49 * p.iyy3;
+    let t73 = t50 * p.izz3;
+    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
+        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
+        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
+    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t76 = tau3
+        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
+            + (t42 * t45
+                + t9
+                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
+                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
+                + (t11
+                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
+                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
+            + (t48 * t72 - t49 * t71));
+    let t77 = tau4
+        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
+            * p.ixx3 + (t49 * t73 - t50 * t72));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
-                t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                (t9 * t10 + t8 * t11) * t76
+                    - ((t5 * t8 + t3 * t10) * t74
+                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
+                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
+                            + (t5 * t9 - t3 * t11) * t77)),
+                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
+                    - (t28 + t28 + p.l3 * t53) * t70
+                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
+                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
+                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
                 T::lit(0.0),
             ],
         ]),
@@ -3995,7 +3975,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 264 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (605 operations). Built from the structured form (1555 with the expanded form).
+/// Cost: 254 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (582 operations). Built from the structured form (1555 with the expanded form).
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -4010,209 +3990,186 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
-    let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
-    let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
-    let t73 = p.l3 * t72;
-    let t74 = t14 * t44;
-    let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
-    let t78 = p.l3 * t77;
-    let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
-    let t81 = p.l3 * t80;
-    let t82 = t15 * t42;
-    let t83 = t1 * t44;
-    let t84 = t12 * t43;
-    let t85 = t2 * t44;
-    let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t88 = s_q2 * s_q4;
-    let t89 = c_q2 * c_q4;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t26 = c_q1 * dq1;
+    let t27 = s_q1 * dq1;
+    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t29 = p.l1 * t28;
+    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t31 = p.l1 * t30;
+    let t32 = s_q2 * dq2;
+    let t33 = c_q2 * t26 - s_q1 * t32;
+    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t35 = c_q2 * dq2;
+    let t36 = s_q2 * t26 + s_q1 * t35;
+    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t38 = t3 * p.l2;
+    let t39 = t5 * p.l2;
+    let t40 = c_q2 * p.l2;
+    let t41 = t26 * t32;
+    let t42 = dq2 * t35 + s_q2 * ddq2;
+    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t44 = p.l2 * t43;
+    let t45 = t27 * t32;
+    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t47 = p.l2 * t46;
+    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t49 = p.l2 * t48;
+    let t50 = t26 * t35;
+    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t52 = t27 * t35;
+    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t54 = c_q3 * dq3;
+    let t55 = s_q3 * dq3;
+    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
+    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
+    let t58 = c_q3 * t35 - s_q2 * t55;
+    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
+    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
+    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t62 = t3 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = t8 * p.l3;
+    let t65 = t5 * c_q3;
+    let t66 = p.l3 * t65;
+    let t67 = t10 * p.l3;
+    let t68 = c_q2 * c_q3;
+    let t69 = p.l3 * t68;
+    let t70 = t12 * p.l3;
+    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t72 = t27 * t54;
+    let t73 = t33 * t55;
+    let t74 = dq3 * t54 + s_q3 * ddq3;
+    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
+        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t76 = p.l3 * t75;
+    let t77 = t34 * t55;
+    let t78 = t26 * t54;
+    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
+        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t80 = p.l3 * t79;
+    let t81 = t35 * t55;
+    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t83 = p.l3 * t82;
+    let t84 = t35 * t54;
+    let t85 = t27 * t55;
+    let t86 = t33 * t54;
+    let t87 = t26 * t55;
+    let t88 = t34 * t54;
+    let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
-    let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
-    let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
-    let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
-    let t103 = t36 * s_q4;
-    let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
-    let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
-    let t111 = t45 * t90;
-    let t112 = t47 * t90;
-    let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
-    let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
-    let t117 = t48 * t90;
-    let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
-    let t120 = t16 * t90;
-    let t121 = t45 * t91;
-    let t122 = t47 * t91;
-    let t123 = t17 * t90;
-    let t124 = t12 * t90;
-    let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
-    let t137 = p.iyy4 * t136;
-    let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
-    let t140 = p.izz4 * t139;
-    let t141 = t135 * t137 - t136 * t138
-        + p.izz4
-            * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                + (t131
-                    * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                        + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                    - (t49 * t127
-                        + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                            + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132)));
-    let t142 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t143 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t144 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t143);
-    let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t143 + (t93 * t129 + t106 * t116))));
+    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
+    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
+    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
+    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
+    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
+    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
+    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
+    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
+    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t100 = t21 - t20;
+    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t102 = t16 - t17;
+    let t103 = c_q4 * t65 + t4 * s_q4;
+    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t105 = t36 * t89;
+    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t107 = t56 * t90;
+    let t108 = dq4 * t89 + s_q4 * ddq4;
+    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
+        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t110 = t57 * t90;
+    let t111 = t37 * t89;
+    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
+        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t113 = t58 * t90;
+    let t114 = t32 * t89;
+    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
+        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t116 = t56 * t89;
+    let t117 = t36 * t90;
+    let t118 = t57 * t89;
+    let t119 = t37 * t90;
+    let t120 = t32 * t90;
+    let t121 = t58 * t89;
+    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
+    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t124 = t97 * p.ixx4;
+    let t125 = t98 * p.iyy4;
+    let t126 = t99 * p.izz4;
+    let t127 = (t8
+        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
+            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
+        - (t60 * t95
+            + t10
+                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
+                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
+        - (t61 * t96
+            + t12
+                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
+                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
+        + (t99 * t124 - t97 * t126);
+    let t128 = (t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
+        + (t22
+            * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
+                + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
+            - (t59 * t91
+                + t18
+                    * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
+                        + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
+        + (t97 * t125 - t98 * t124);
+    let t129 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t130 = tau4
+        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
+            * p.ixx4 + (t98 * t126 - t99 * t125));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t144)
-                    - (t65 * t106 + t66 * t107) * t142
-                    - (t65 * t131 - t66 * t132) * t141,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t144
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t142
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t141,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t144)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t142
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t141,
-                t145
-                    + (p.l4 * t107 * t144 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                (t19 * t100 + t23 * t102) * t130
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
+                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t129)
+                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t128,
+                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
+                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
+                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t129
+                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
+                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
+                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
+                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
+                        * t128,
+                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
+                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
+                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t129)
+                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
+                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t128,
+                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t129 - t25 * p.l4 * t123),
             ],
         ]),
     )
@@ -4322,14 +4279,14 @@ pub fn forward_dynamics<T: crate::Real>(
 pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 138, 3),
     ("bias", 232, 3),
-    ("gravity", 72, 4),
+    ("gravity", 70, 4),
     ("input_matrix", 0, 0),
     ("generalized_forces", 263, 4),
     ("inverse_dynamics", 263, 4),
     ("mass_matrix_and_rhs", 377, 4),
     ("mass_matrix_bias_gravity", 436, 4),
     ("coupling_matrix", 156, 4),
-    ("kinetic_energy", 274, 4),
+    ("kinetic_energy", 270, 4),
     ("potential_energy", 33, 4),
     ("linearisation_terms", 4440, 4),
     ("regressor", 1835, 4),
@@ -4337,6 +4294,6 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 66, 2),
-    ("contribution_link3", 349, 3),
-    ("contribution_link4", 605, 4),
+    ("contribution_link3", 345, 3),
+    ("contribution_link4", 582, 4),
 ];

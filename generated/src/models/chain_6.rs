@@ -166,7 +166,7 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 148 additions, 183 multiplications, 0 divisions, 5 sin_cos calls (336 operations). Built from the recursive form (1093 with the structured form).
+/// Cost: 148 additions, 183 multiplications, 0 divisions, 5 sin_cos calls (336 operations). Built from the recursive form (1076 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -320,7 +320,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 173 additions, 254 multiplications, 0 divisions, 5 sin_cos calls (432 operations). Built from the recursive form (1635 with the structured form).
+/// Cost: 173 additions, 254 multiplications, 0 divisions, 5 sin_cos calls (432 operations). Built from the recursive form (1609 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -339,16 +339,16 @@ pub fn bias<T: crate::Real>(
     let t2 = p.l3 + p.l3;
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
-    let t5 = dq1 * s_q2;
-    let t6 = dq1 * c_q2;
+    let t5 = s_q2 * dq1;
+    let t6 = c_q2 * dq1;
     let t7 = dq2 * t6;
     let t8 = dq2 * t5;
     let t9 = dq1 * (dq1 * t0);
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = dq2 * c_q3 + s_q3 * t5;
-    let t14 = c_q3 * t5 - dq2 * s_q3;
+    let t13 = c_q3 * dq2 + s_q3 * t5;
+    let t14 = c_q3 * t5 - s_q3 * dq2;
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -467,7 +467,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 55 additions, 85 multiplications, 0 divisions, 6 sin_cos calls (146 operations). Built from the recursive form (180 with the structured form).
+/// Cost: 55 additions, 85 multiplications, 0 divisions, 6 sin_cos calls (146 operations). Built from the recursive form (169 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -606,7 +606,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1698 with the structured form).
+/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1672 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -629,10 +629,10 @@ pub fn generalized_forces<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = dq1 * s_q2;
-    let t7 = dq1 * c_q2;
-    let t8 = ddq1 * s_q2 + dq2 * t7;
-    let t9 = ddq1 * c_q2 - dq2 * t6;
+    let t6 = s_q2 * dq1;
+    let t7 = c_q2 * dq1;
+    let t8 = s_q2 * ddq1 + dq2 * t7;
+    let t9 = c_q2 * ddq1 - dq2 * t6;
     let t10 = t5 + ddq1 * t0;
     let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t12 = s_q2 * t11;
@@ -640,11 +640,11 @@ pub fn generalized_forces<T: crate::Real>(
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = dq2 * c_q3 + s_q3 * t6;
-    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t17 = c_q3 * dq2 + s_q3 * t6;
+    let t18 = c_q3 * t6 - s_q3 * dq2;
     let t19 = dq3 + t7;
-    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t20 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t18;
+    let t21 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t17;
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
@@ -768,7 +768,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1698 with the structured form).
+/// Cost: 191 additions, 268 multiplications, 0 divisions, 6 sin_cos calls (465 operations). Built from the recursive form (1672 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -791,10 +791,10 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = dq1 * s_q2;
-    let t7 = dq1 * c_q2;
-    let t8 = ddq1 * s_q2 + dq2 * t7;
-    let t9 = ddq1 * c_q2 - dq2 * t6;
+    let t6 = s_q2 * dq1;
+    let t7 = c_q2 * dq1;
+    let t8 = s_q2 * ddq1 + dq2 * t7;
+    let t9 = c_q2 * ddq1 - dq2 * t6;
     let t10 = t5 + ddq1 * t0;
     let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t12 = s_q2 * t11;
@@ -802,11 +802,11 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = dq2 * c_q3 + s_q3 * t6;
-    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t17 = c_q3 * dq2 + s_q3 * t6;
+    let t18 = c_q3 * t6 - s_q3 * dq2;
     let t19 = dq3 + t7;
-    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t20 = c_q3 * ddq2 + s_q3 * t8 + dq3 * t18;
+    let t21 = c_q3 * t8 - s_q3 * ddq2 - dq3 * t17;
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
@@ -930,7 +930,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 326 additions, 441 multiplications, 0 divisions, 6 sin_cos calls (773 operations). Built from the recursive form (2202 with the structured form).
+/// Cost: 326 additions, 441 multiplications, 0 divisions, 6 sin_cos calls (773 operations). Built from the recursive form (2176 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -953,8 +953,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t3 = p.l4 + p.l4;
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
-    let t6 = dq1 * s_q2;
-    let t7 = dq1 * c_q2;
+    let t6 = s_q2 * dq1;
+    let t7 = c_q2 * dq1;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
     let t10 = c_q1 * p.g + dq1 * (dq1 * t0);
@@ -962,8 +962,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t6;
     let t14 = p.izz2 * t7;
-    let t15 = dq2 * c_q3 + s_q3 * t6;
-    let t16 = c_q3 * t6 - dq2 * s_q3;
+    let t15 = c_q3 * dq2 + s_q3 * t6;
+    let t16 = c_q3 * t6 - s_q3 * dq2;
     let t17 = dq3 + t7;
     let t18 = t1 * t7;
     let t19 = dq2 * t1;
@@ -1231,7 +1231,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 366 additions, 522 multiplications, 0 divisions, 6 sin_cos calls (894 operations). Built from the recursive form (2216 with the structured form).
+/// Cost: 366 additions, 522 multiplications, 0 divisions, 6 sin_cos calls (894 operations). Built from the recursive form (2190 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -1257,16 +1257,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t4 = p.l5 + p.l5;
     let t5 = s_q1 * p.g;
     let t6 = c_q1 * p.g;
-    let t7 = dq1 * s_q2;
-    let t8 = dq1 * c_q2;
+    let t7 = s_q2 * dq1;
+    let t8 = c_q2 * dq1;
     let t9 = dq2 * t8;
     let t10 = dq2 * t7;
     let t11 = dq1 * (dq1 * t0);
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = dq2 * c_q3 + s_q3 * t7;
-    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t15 = c_q3 * dq2 + s_q3 * t7;
+    let t16 = c_q3 * t7 - s_q3 * dq2;
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -1587,7 +1587,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 222 additions, 326 multiplications, 0 divisions, 6 sin_cos calls (554 operations). Built from the structured form.
+/// Cost: 214 additions, 317 multiplications, 0 divisions, 6 sin_cos calls (537 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -1596,182 +1596,166 @@ pub fn coupling_matrix<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = p.l1 * c_q1;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
+    let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
-    let t5 = s_q1 * s_q2;
-    let t6 = p.l2 * t4;
-    let t7 = t1 + t1 + t6;
-    let t8 = p.l2 * t5;
-    let t9 = t3 + (t0 + t0);
-    let t10 = c_q1 * s_q2;
-    let t11 = p.l2 * t10;
-    let t12 = c_q2 * p.l2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
+    let t8 = t0 + t0 + t6;
+    let t9 = t1 + t1 + t7;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t13 = s_q1 * s_q3;
-    let t14 = t4 * c_q3 - t13;
-    let t15 = p.l3 * t14;
-    let t16 = s_q2 * c_q3;
-    let t17 = c_q1 * c_q3;
-    let t18 = s_q1 * c_q3;
-    let t19 = s_q2 * s_q3;
-    let t20 = t15 + (t6 + t7);
-    let t21 = t5 * c_q3;
-    let t22 = p.l3 * t21;
-    let t23 = t8 + t8 + t22;
-    let t24 = t17 - t2 * s_q3;
-    let t25 = p.l3 * t24;
-    let t26 = c_q1 * s_q3;
-    let t27 = t2 * c_q3 + t26;
-    let t28 = p.l3 * t27;
-    let t29 = t3 + t9 + t28;
-    let t30 = t10 * c_q3;
-    let t31 = p.l3 * t30;
-    let t32 = t11 + t11 + t31;
-    let t33 = t18 + t4 * s_q3;
-    let t34 = p.l3 * t33;
-    let t35 = c_q2 * c_q3;
-    let t36 = p.l3 * t35;
-    let t37 = t12 + t12 + t36;
-    let t38 = p.l3 * t19;
-    let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t26;
-    let t41 = c_q2 * s_q3;
-    let t42 = s_q2 * t13;
-    let t43 = c_q2 * t17 - t13;
-    let t44 = t26 + c_q2 * t18;
+    let t10 = c_q1 * c_q3 - t2 * s_q3;
+    let t11 = c_q1 * s_q3 + t2 * c_q3;
+    let t12 = s_q1 * c_q3 + t4 * s_q3;
+    let t13 = t4 * c_q3 - s_q1 * s_q3;
+    let t14 = s_q2 * s_q3;
+    let t15 = s_q2 * c_q3;
+    let t16 = t11 * p.l3;
+    let t17 = t13 * p.l3;
+    let t18 = t6 + t8 + t16;
+    let t19 = t7 + t9 + t17;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t45 = s_q2 * s_q4;
-    let t46 = c_q2 * c_q4;
-    let t47 = t10 * s_q4;
-    let t48 = t14 * c_q4;
-    let t49 = t47 - t48;
-    let t50 = p.l4 * t49;
-    let t51 = t15 + t20 - t50;
-    let t52 = t2 * s_q4 + t21 * c_q4;
-    let t53 = p.l4 * t52;
-    let t54 = t22 + t23 + t53;
-    let t55 = t24 * c_q4;
-    let t56 = p.l4 * t55;
-    let t57 = t25 + t25 + t56;
-    let t58 = t27 * c_q4;
-    let t59 = t58 - s_q1 * t45;
-    let t60 = p.l4 * t59;
-    let t61 = t28 + t29 + t60;
-    let t62 = c_q2 * s_q4;
-    let t63 = t30 * c_q4 + c_q1 * t62;
-    let t64 = p.l4 * t63;
-    let t65 = t31 + t32 + t64;
-    let t66 = t33 * c_q4;
-    let t67 = p.l4 * t66;
-    let t68 = t34 + t34 + t67;
-    let t69 = t14 * s_q4;
-    let t70 = s_q2 * c_q4;
-    let t71 = t69 + c_q1 * t70;
-    let t72 = p.l4 * t71;
-    let t73 = t35 * c_q4 - t45;
-    let t74 = p.l4 * t73;
-    let t75 = t36 + t37 + t74;
-    let t76 = t19 * c_q4;
-    let t77 = p.l4 * t76;
-    let t78 = t38 + t38 + t77;
-    let t79 = t46 - t16 * s_q4;
-    let t80 = p.l4 * t79;
-    let t81 = t69 + t10 * c_q4;
-    let t82 = t5 * c_q4 + t27 * s_q4;
-    let t83 = t2 * c_q4 - t21 * s_q4;
-    let t84 = t4 * c_q4 - t30 * s_q4;
-    let t85 = t70 + c_q3 * t62;
-    let t86 = t24 * s_q4;
-    let t87 = t33 * s_q4;
-    let t88 = s_q3 * t45;
-    let t89 = t62 + c_q3 * t70;
-    let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t62;
-    let t92 = t48 - c_q1 * t45;
-    let t93 = t5 * s_q4 - t58;
+    let t20 = t11 * c_q4;
+    let t21 = t3 * s_q4;
+    let t22 = t21 - t20;
+    let t23 = t11 * s_q4 + t3 * c_q4;
+    let t24 = t13 * c_q4;
+    let t25 = t5 * s_q4;
+    let t26 = t24 - t25;
+    let t27 = t13 * s_q4 + t5 * c_q4;
+    let t28 = t15 * c_q4 + c_q2 * s_q4;
+    let t29 = c_q2 * c_q4 - t15 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t94 = t40 * s_q5;
-    let t95 = t49 * c_q5 + t94;
-    let t96 = p.l5 * t95;
-    let t97 = t51 - t50 - t96;
-    let t98 = t52 * c_q5 - t42 * s_q5;
-    let t99 = p.l5 * t98;
-    let t100 = t53 + t54 + t99;
-    let t101 = t44 * s_q5 - t55 * c_q5;
-    let t102 = p.l5 * t101;
-    let t103 = t56 + t57 - t102;
-    let t104 = t39 * s_q5;
-    let t105 = t59 * c_q5 + t104;
-    let t106 = p.l5 * t105;
-    let t107 = t60 + t61 + t106;
-    let t108 = t66 * c_q5 + t43 * s_q5;
-    let t109 = p.l5 * t108;
-    let t110 = t67 + t68 + t109;
-    let t111 = t71 * c_q5;
-    let t112 = p.l5 * t111;
-    let t113 = t72 + t72 + t112;
-    let t114 = t73 * c_q5 - t41 * s_q5;
-    let t115 = p.l5 * t114;
-    let t116 = t74 + t75 + t115;
-    let t117 = t76 * c_q5 + t16 * s_q5;
-    let t118 = p.l5 * t117;
-    let t119 = t77 + t78 + t118;
-    let t120 = t79 * c_q5;
-    let t121 = p.l5 * t120;
-    let t122 = t80 + t80 + t121;
-    let t123 = t40 * c_q5;
-    let t124 = t49 * s_q5 - t123;
-    let t125 = t39 * c_q5;
-    let t126 = t125 - t59 * s_q5;
-    let t127 = t41 * c_q5 + t73 * s_q5;
-    let t128 = t52 * s_q5 + t42 * c_q5;
-    let t129 = t16 * c_q5 - t76 * s_q5;
-    let t130 = t55 * s_q5 + t44 * c_q5;
-    let t131 = t43 * c_q5 - t66 * s_q5;
-    let t132 = t125 + t93 * s_q5;
-    let t133 = t123 + t92 * s_q5;
-    let t134 = t19 * c_q5 + t91 * s_q5;
-    let t135 = t91 * c_q5 - t19 * s_q5;
-    let t136 = t93 * c_q5 - t104;
-    let t137 = t92 * c_q5 - t94;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5;
+    let t35 = t34 + t26 * s_q5;
+    let t36 = t12 * s_q5;
+    let t37 = t26 * c_q5 - t36;
+    let t38 = t14 * c_q5 + t28 * s_q5;
+    let t39 = t28 * c_q5 - t14 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t138 = t81 * s_q6;
-    let t139 = t95 * c_q6 + t138;
-    let t140 = t98 * c_q6 + t83 * s_q6;
-    let t141 = t101 * c_q6 + t86 * s_q6;
-    let t142 = t82 * s_q6;
-    let t143 = t142 - t105 * c_q6;
-    let t144 = t87 * s_q6 - t108 * c_q6;
-    let t145 = t114 * c_q6 - t85 * s_q6;
-    let t146 = t88 * s_q6 - t117 * c_q6;
-    let t147 = t120 * c_q6 - t89 * s_q6;
-    let t148 = t81 * c_q6;
-    let t149 = t82 * c_q6;
-    let t150 = t90 * c_q6 - t135 * s_q6;
-    let t151 = t149 - t136 * s_q6;
-    let t152 = t148 + t137 * s_q6;
-    let t153 = t135 * c_q6 + t90 * s_q6;
-    let t154 = t142 + t136 * c_q6;
-    let t155 = t137 * c_q6 - t138;
-    let t156 = s_q2 * t26;
-    let t157 = t63 * s_q5 + c_q5 * t156;
-    let t158 = t63 * c_q5 - s_q5 * t156;
-    let t159 = p.l5 * t158;
-    let t160 = t64 + t65 + t159;
-    let t161 = t84 * s_q6 + c_q6 * t158;
-    let t162 = p.l4 * t82;
-    let t163 = t82 * c_q5;
-    let t164 = p.l5 * t163;
-    let t165 = t162 + t162 + t164;
-    let t166 = t48 - t47;
-    let t167 = c_q6 * t163 - t93 * s_q6;
-    let t168 = t111 * c_q6 + s_q6 * t166;
-    let t169 = p.l5 * t132;
-    let t170 = p.l5 * t133;
-    let t171 = p.l5 * t134;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 + t40;
+    let t42 = t23 * c_q6;
+    let t43 = t42 - t33 * s_q6;
+    let t44 = t27 * s_q6;
+    let t45 = t37 * c_q6 - t44;
+    let t46 = t27 * c_q6;
+    let t47 = t37 * s_q6 + t46;
+    let t48 = t39 * c_q6 + t29 * s_q6;
+    let t49 = t29 * c_q6 - t39 * s_q6;
+    let t50 = t3 * p.l2;
+    let t51 = t5 * p.l2;
+    let t52 = c_q2 * p.l2;
+    let t53 = t3 * c_q3;
+    let t54 = p.l3 * t53;
+    let t55 = t50 + t50 + t54;
+    let t56 = t10 * p.l3;
+    let t57 = t5 * c_q3;
+    let t58 = p.l3 * t57;
+    let t59 = t51 + t51 + t58;
+    let t60 = t12 * p.l3;
+    let t61 = c_q2 * c_q3;
+    let t62 = p.l3 * t61;
+    let t63 = t52 + t52 + t62;
+    let t64 = t14 * p.l3;
+    let t65 = c_q2 * s_q3;
+    let t66 = t3 * s_q3;
+    let t67 = t5 * s_q3;
+    let t68 = t25 - t24;
+    let t69 = p.l4 * t68;
+    let t70 = t17 + t19 - t69;
+    let t71 = t2 * s_q4 + c_q4 * t53;
+    let t72 = p.l4 * t71;
+    let t73 = t54 + t55 + t72;
+    let t74 = t10 * c_q4;
+    let t75 = p.l4 * t74;
+    let t76 = t56 + t56 + t75;
+    let t77 = t23 * p.l4;
+    let t78 = t20 - t21;
+    let t79 = p.l4 * t78;
+    let t80 = t16 + t18 + t79;
+    let t81 = c_q4 * t57 + t4 * s_q4;
+    let t82 = p.l4 * t81;
+    let t83 = t58 + t59 + t82;
+    let t84 = t12 * c_q4;
+    let t85 = p.l4 * t84;
+    let t86 = t60 + t60 + t85;
+    let t87 = t27 * p.l4;
+    let t88 = c_q4 * t61 - s_q2 * s_q4;
+    let t89 = p.l4 * t88;
+    let t90 = t62 + t63 + t89;
+    let t91 = t14 * c_q4;
+    let t92 = p.l4 * t91;
+    let t93 = t64 + t64 + t92;
+    let t94 = t29 * p.l4;
+    let t95 = t2 * c_q4 - s_q4 * t53;
+    let t96 = t4 * c_q4 - s_q4 * t57;
+    let t97 = s_q2 * c_q4 + s_q4 * t61;
+    let t98 = t10 * s_q4;
+    let t99 = t12 * s_q4;
+    let t100 = t14 * s_q4;
+    let t101 = t36 + c_q5 * t68;
+    let t102 = p.l5 * t101;
+    let t103 = t70 - t69 - t102;
+    let t104 = c_q5 * t71 - s_q5 * t66;
+    let t105 = p.l5 * t104;
+    let t106 = t72 + t73 + t105;
+    let t107 = t11 * s_q5 - c_q5 * t74;
+    let t108 = p.l5 * t107;
+    let t109 = t75 + t76 - t108;
+    let t110 = t23 * c_q5;
+    let t111 = p.l5 * t110;
+    let t112 = t77 + t77 + t111;
+    let t113 = t31 * p.l5;
+    let t114 = t32 + c_q5 * t78;
+    let t115 = p.l5 * t114;
+    let t116 = t79 + t80 + t115;
+    let t117 = c_q5 * t81 - s_q5 * t67;
+    let t118 = p.l5 * t117;
+    let t119 = t82 + t83 + t118;
+    let t120 = c_q5 * t84 + t13 * s_q5;
+    let t121 = p.l5 * t120;
+    let t122 = t85 + t86 + t121;
+    let t123 = t27 * c_q5;
+    let t124 = p.l5 * t123;
+    let t125 = t87 + t87 + t124;
+    let t126 = t35 * p.l5;
+    let t127 = c_q5 * t88 - s_q5 * t65;
+    let t128 = p.l5 * t127;
+    let t129 = t89 + t90 + t128;
+    let t130 = c_q5 * t91 + t15 * s_q5;
+    let t131 = p.l5 * t130;
+    let t132 = t92 + t93 + t131;
+    let t133 = t29 * c_q5;
+    let t134 = p.l5 * t133;
+    let t135 = t94 + t94 + t134;
+    let t136 = t38 * p.l5;
+    let t137 = s_q5 * t68 - t34;
+    let t138 = t30 - s_q5 * t78;
+    let t139 = c_q5 * t65 + s_q5 * t88;
+    let t140 = s_q5 * t71 + c_q5 * t66;
+    let t141 = c_q5 * t67 + s_q5 * t81;
+    let t142 = t15 * c_q5 - s_q5 * t91;
+    let t143 = s_q5 * t74 + t11 * c_q5;
+    let t144 = t13 * c_q5 - s_q5 * t84;
+    let t145 = t44 + c_q6 * t101;
+    let t146 = c_q6 * t104 + s_q6 * t95;
+    let t147 = c_q6 * t107 + s_q6 * t98;
+    let t148 = c_q6 * t110 + s_q6 * t78;
+    let t149 = c_q6 * t114 - t40;
+    let t150 = c_q6 * t117 + s_q6 * t96;
+    let t151 = c_q6 * t120 - s_q6 * t99;
+    let t152 = c_q6 * t123 + t26 * s_q6;
+    let t153 = c_q6 * t127 - s_q6 * t97;
+    let t154 = s_q6 * t100 - c_q6 * t130;
+    let t155 = c_q6 * t133 - t28 * s_q6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -1781,114 +1765,114 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t7,
                 t9,
+                t8,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t5,
+                c_q1 * t5 + s_q1 * t3,
                 s_q1 * t2 + c_q1 * t4,
-                t20,
-                t29,
+                t19,
+                t18,
                 T::lit(0.0),
-                t10 * t27 - t5 * t14,
-                t10 * t39 + t5 * t40,
-                t14 * t39 + t27 * t40,
-                t51,
-                t61,
+                t5 * t11 - t3 * t13,
+                t5 * t10 + t3 * t12,
+                t11 * t12 + t10 * t13,
+                t70,
+                t80,
                 T::lit(0.0),
-                t49 * t82 + t59 * t81,
-                t39 * t81 + t40 * t82,
-                t39 * t92 - t40 * t93,
-                t97,
-                t107,
-                T::lit(0.0),
-                t82 * t95 + t81 * t105,
-                t81 * t132 + t82 * t133,
-                t124 * t136 + t126 * t137,
-                t97 - t96 - p.l6 * t139,
-                t106 + t107 - p.l6 * t143,
-                T::lit(0.0),
-                t139 * t151 - t143 * t152,
-                t132 * (t148 - t95 * s_q6) + t133 * (t149 + t105 * s_q6),
-                t124 * t154 + t126 * t155,
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t8,
-                t11,
-                -t12,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t23,
-                t32,
-                -t37,
-                c_q2 * t35 + (t5 * t21 + t10 * t30),
-                t2 * t39 - t4 * t40 - s_q2 * t19,
-                T::lit(0.0),
-                -t54,
-                t65,
-                -t75,
-                t73 * t90 + (t52 * t82 + t63 * t81),
-                t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t156),
-                -t100,
-                t160,
-                -t116,
-                t90 * t114 + (t82 * t98 + t81 * t158),
-                t83 * t132 - t84 * t133 - t85 * t134,
-                t127 * t135 + (t128 * t136 - t137 * t157),
-                -(t99 + t100 + p.l6 * t140),
-                t159 + t160 + p.l6 * t161,
-                -(t115 + t116 + p.l6 * t145),
-                t145 * t150 + (t140 * t151 + t152 * t161),
-                t132 * (t83 * c_q6 - t98 * s_q6) - t133 * (t84 * c_q6 - s_q6 * t158)
-                    - t134 * (t85 * c_q6 + t114 * s_q6),
-                t127 * t153 + (t128 * t154 - t155 * t157),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t25,
-                t34,
-                t38,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t57,
-                t68,
-                t78,
-                T::lit(0.0),
-                t19 * t88 + (t39 * t86 + t40 * t87),
-                t16 * t91 + (t43 * t92 - t44 * t93),
+                t23 * t68 + t27 * t78,
+                t10 * t27 + t12 * t23,
+                t10 * t26 - t12 * t22,
                 t103,
-                t110,
+                t116,
+                T::lit(0.0),
+                t23 * t101 + t27 * t114,
+                t27 * t31 + t23 * t35,
+                t33 * t137 + t37 * t138,
+                t103 - t102 - p.l6 * t145,
+                t115 + t116 + p.l6 * t149,
+                T::lit(0.0),
+                t43 * t145 + t47 * t149,
+                t31 * (t46 - s_q6 * t101) + t35 * (t42 + s_q6 * t114),
+                t41 * t137 + t45 * t138,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t50,
+                t51,
+                -t52,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t55,
+                t59,
+                -t63,
+                c_q2 * t61 + (t5 * t57 + t3 * t53),
+                t2 * t10 - t4 * t12 - s_q2 * t14,
+                T::lit(0.0),
+                -t73,
+                t83,
+                -t90,
+                t29 * t88 + (t23 * t71 + t27 * t81),
+                t10 * t95 - t12 * t96 - t14 * t97,
+                t28 * t65 + (t22 * t66 - t26 * t67),
+                -t106,
                 t119,
-                t82 * t101 + t81 * t108 - t90 * t117,
-                t86 * t132 + t87 * t133 + t88 * t134,
-                t129 * t135 + (t131 * t137 - t130 * t136),
-                t103 - t102 - p.l6 * t141,
-                t109 + t110 - p.l6 * t144,
-                -(p.l6 * t146 - (t118 + t119)),
-                t146 * t150 + (t141 * t151 - t144 * t152),
-                t132 * (t86 * c_q6 - t101 * s_q6) + t133 * (t87 * c_q6 + t108 * s_q6)
-                    + t134 * (t88 * c_q6 + t117 * s_q6),
-                t129 * t153 + (t131 * t155 - t130 * t154),
+                -t129,
+                t29 * t127 + (t23 * t104 + t27 * t117),
+                t31 * t95 - t35 * t96 - t38 * t97,
+                t39 * t139 + (t33 * t140 - t37 * t141),
+                -(t105 + t106 + p.l6 * t146),
+                t118 + t119 + p.l6 * t150,
+                -(t128 + t129 + p.l6 * t153),
+                t49 * t153 + (t43 * t146 + t47 * t150),
+                t31 * (c_q6 * t95 - s_q6 * t104) - t35 * (c_q6 * t96 - s_q6 * t117)
+                    - t38 * (c_q6 * t97 + s_q6 * t127),
+                t48 * t139 + (t41 * t140 - t45 * t141),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t56,
+                t60,
+                t64,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t76,
+                t86,
+                t93,
+                T::lit(0.0),
+                t10 * t98 + t12 * t99 + t14 * t100,
+                t15 * t28 + (t13 * t26 - t11 * t22),
+                t109,
+                t122,
+                t132,
+                t23 * t107 + t27 * t120 - t29 * t130,
+                t31 * t98 + t35 * t99 + t38 * t100,
+                t39 * t142 + (t37 * t144 - t33 * t143),
+                t109 - t108 - p.l6 * t147,
+                t121 + t122 + p.l6 * t151,
+                -(p.l6 * t154 - (t131 + t132)),
+                t49 * t154 + (t43 * t147 + t47 * t151),
+                t31 * (c_q6 * t98 - s_q6 * t107) + t35 * (s_q6 * t120 + c_q6 * t99)
+                    + t38 * (c_q6 * t100 + s_q6 * t130),
+                t48 * t142 + (t45 * t144 - t41 * t143),
             ],
             [
                 T::lit(0.0),
@@ -1909,63 +1893,63 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t162,
-                t72,
-                -t80,
+                -t77,
+                t87,
+                -t94,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t165,
+                -t112,
+                t125,
+                -t135,
+                t29 * t133 + (t23 * t110 + t27 * t123),
+                t31 * t78 - t26 * t35 - t28 * t38,
+                T::lit(0.0),
+                -(t111 + t112 + p.l6 * t148),
+                t124 + t125 + p.l6 * t152,
+                -(t134 + t135 + p.l6 * t155),
+                t49 * t155 + (t43 * t148 + t47 * t152),
+                t31 * (c_q6 * t78 - s_q6 * t110) - t35 * (t26 * c_q6 - s_q6 * t123)
+                    - t38 * (t28 * c_q6 + s_q6 * t133),
+                t48 * (t29 * s_q5) + (t41 * (t23 * s_q5) - t45 * (t27 * s_q5)),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
                 t113,
-                -t122,
-                t90 * t120 + (t82 * t163 + t81 * t111),
-                -(t93 * t132 + t133 * t166 + t89 * t134),
-                T::lit(0.0),
-                -(t164 + t165 + p.l6 * t167),
-                t112 + t113 + p.l6 * t168,
-                -(t121 + t122 + p.l6 * t147),
-                t147 * t150 + (t151 * t167 + t152 * t168),
-                -(t132 * (t93 * c_q6 + s_q6 * t163) + t133 * (c_q6 * t166 - t111 * s_q6)
-                    + t134 * (t89 * c_q6 + t120 * s_q6)),
-                t79 * s_q5 * t153 + (t154 * (t82 * s_q5) - t71 * s_q5 * t155),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t169,
-                t170,
-                t171,
+                t126,
+                t136,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t169 + t169 + p.l6 * (t132 * c_q6),
-                t170 + t170 + p.l6 * (t133 * c_q6),
-                t171 + t171 + p.l6 * (t134 * c_q6),
+                t113 + t113 + p.l6 * (t31 * c_q6),
+                t126 + t126 + p.l6 * (t35 * c_q6),
+                t136 + t136 + p.l6 * (t38 * c_q6),
                 T::lit(0.0),
-                t132 * (t132 * s_q6) + t133 * (t133 * s_q6) + t134 * (t134 * s_q6),
-                t135 * t153 + (t136 * t154 + t137 * t155),
+                t31 * (t31 * s_q6) + t35 * (t35 * s_q6) + t38 * (t38 * s_q6),
+                t39 * t48 + (t33 * t41 + t37 * t45),
             ],
             [
                 T::lit(0.0),
@@ -1998,9 +1982,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l6 * t151),
-                p.l6 * t152,
-                -(p.l6 * t150),
+                -(t43 * p.l6),
+                t47 * p.l6,
+                -(t49 * p.l6),
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2010,7 +1994,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 184 additions, 294 multiplications, 0 divisions, 6 sin_cos calls (484 operations). Built from the structured form.
+/// Cost: 183 additions, 291 multiplications, 0 divisions, 6 sin_cos calls (480 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -2020,149 +2004,144 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
-    let t10 = p.l2 * t9;
-    let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
-    let t13 = p.l2 * t12;
-    let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
-    let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
-    let t21 = c_q1 * s_q2;
+    let t0 = s_q1 * c_q2;
+    let t1 = s_q1 * s_q2;
+    let t2 = c_q1 * c_q2;
+    let t3 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
-    let t30 = p.l3 * t29;
-    let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
-    let t34 = p.l3 * t33;
-    let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
-    let t37 = p.l3 * t36;
-    let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
-    let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
+    let t4 = c_q1 * c_q3 - t0 * s_q3;
+    let t5 = c_q1 * s_q3 + t0 * c_q3;
+    let t6 = s_q1 * c_q3 + t2 * s_q3;
+    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t8 = s_q2 * s_q3;
+    let t9 = s_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
-    let t51 = p.l4 * t50;
-    let t52 = t34 + t35 + t51;
-    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
-    let t54 = p.l4 * t53;
-    let t55 = t37 + t38 + t54;
-    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
-    let t57 = t23 * s_q4 + t21 * c_q4;
-    let t58 = t7 * c_q4 + t42 * s_q4;
-    let t59 = c_q2 * c_q4 - c_q3 * t46;
-    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
-    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
-    let t63 = t24 * c_q4 + c_q2 * s_q4;
-    let t64 = t23 * c_q4 - c_q1 * t46;
-    let t65 = t7 * s_q4 - t42 * c_q4;
+    let t10 = t1 * s_q4 - t5 * c_q4;
+    let t11 = t5 * s_q4 + t1 * c_q4;
+    let t12 = t7 * c_q4 - t3 * s_q4;
+    let t13 = t7 * s_q4 + t3 * c_q4;
+    let t14 = t9 * c_q4 + c_q2 * s_q4;
+    let t15 = c_q2 * c_q4 - t9 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
-    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
-    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
-    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
-    let t71 = t43 * c_q5 + t65 * s_q5;
-    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
-    let t73 = t44 * c_q5 + t64 * s_q5;
-    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
-    let t75 = t25 * c_q5 + t63 * s_q5;
-    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
-    let t77 = t63 * c_q5 - t25 * s_q5;
-    let t78 = t65 * c_q5 - t43 * s_q5;
-    let t79 = t64 * c_q5 - t44 * s_q5;
+    let t16 = t4 * c_q5 + t10 * s_q5;
+    let t17 = t10 * c_q5 - t4 * s_q5;
+    let t18 = t6 * c_q5 + t12 * s_q5;
+    let t19 = t12 * c_q5 - t6 * s_q5;
+    let t20 = t8 * c_q5 + t14 * s_q5;
+    let t21 = t14 * c_q5 - t8 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
-    let t82 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
-    let t83 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
-    let t84 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
-    let t85 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t86 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t87 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t88 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t89 = t53 * t59 + (t58 * t60 + t50 * t57);
-    let t90 = t43 * t61 - t44 * t62 - t25 * t56;
-    let t91 = t40 * t63 + (t45 * t64 - t39 * t65);
-    let t92 = t59 * t68 + (t58 * t69 + t57 * t70);
-    let t93 = t61 * t71 - t62 * t73 - t56 * t75;
-    let t94 = t76 * t77 + (t72 * t78 + t74 * t79);
-    let t95 = (t59 * c_q6 - t77 * s_q6) * t82
-        + (t83 * (t58 * c_q6 - t78 * s_q6) + (t57 * c_q6 + t79 * s_q6) * t84);
-    let t96 = t71 * (t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6))
-        - t73 * (t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6))
-        - t75 * (t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6));
-    let t97 = t76 * (t77 * c_q6 + t59 * s_q6)
-        + (t72 * (t58 * s_q6 + t78 * c_q6) + t74 * (t79 * c_q6 - t57 * s_q6));
-    let t98 = p.l5 * t68;
-    let t99 = t54 + t55 + t98;
-    let t100 = t98 + t99 + p.l6 * t82;
-    let t101 = p.l4 * t60;
-    let t102 = t30 + t31 - t101;
-    let t103 = p.l5 * t69;
-    let t104 = t102 - t101 - t103;
-    let t105 = t104 - t103 - p.l6 * t83;
-    let t106 = p.l5 * t70;
-    let t107 = t51 + t52 + t106;
-    let t108 = t106 + t107 + p.l6 * t84;
-    T::lit(0.5) * (t97 * (p.izz6 * t97) + (t95 * (p.ixx6 * t95) + t96 * (p.iyy6 * t96)))
-        + (T::lit(0.5) * (p.m6 * (t100 * t100 + (t105 * t105 + t108 * t108)))
+    let t22 = c_q1 * dq1;
+    let t23 = p.l1 * t22;
+    let t24 = s_q1 * dq1;
+    let t25 = p.l1 * t24;
+    let t26 = s_q1 * t24 + c_q1 * t22;
+    let t27 = s_q2 * dq2;
+    let t28 = c_q2 * t22 - s_q1 * t27;
+    let t29 = p.l2 * t28;
+    let t30 = t23 + t23 + t29;
+    let t31 = c_q2 * t24 + c_q1 * t27;
+    let t32 = p.l2 * t31;
+    let t33 = t25 + t25 + t32;
+    let t34 = c_q2 * dq2;
+    let t35 = p.l2 * t34;
+    let t36 = s_q2 * t22 + s_q1 * t34;
+    let t37 = c_q1 * t34 - s_q2 * t24;
+    let t38 = c_q2 * t34 + (t3 * t31 - t1 * t28);
+    let t39 = c_q1 * t36 - s_q1 * t37;
+    let t40 = t0 * t24 + t2 * t22;
+    let t41 = c_q3 * dq3;
+    let t42 = s_q3 * dq3;
+    let t43 = c_q1 * t41 - s_q3 * t24 + (c_q3 * t28 - t0 * t42);
+    let t44 = p.l3 * t43;
+    let t45 = t29 + t30 + t44;
+    let t46 = c_q3 * t31 + t2 * t42 + (s_q3 * t22 + s_q1 * t41);
+    let t47 = p.l3 * t46;
+    let t48 = t32 + t33 + t47;
+    let t49 = c_q3 * t34 - s_q2 * t42;
+    let t50 = p.l3 * t49;
+    let t51 = t35 + t35 + t50;
+    let t52 = c_q3 * t24 + c_q1 * t42 + (s_q3 * t28 + t0 * t41);
+    let t53 = c_q3 * t22 - s_q1 * t42 + (t2 * t41 - s_q3 * t31);
+    let t54 = s_q3 * t34 + s_q2 * t41;
+    let t55 = c_q2 * t49 + (t3 * t46 - t1 * t43);
+    let t56 = t4 * t36 - t6 * t37 - t8 * t27;
+    let t57 = t9 * t54 + (t5 * t52 + t7 * t53);
+    let t58 = c_q4 * dq4;
+    let t59 = s_q4 * dq4;
+    let t60 = s_q4 * t36 + t1 * t58 - (c_q4 * t43 - t5 * t59);
+    let t61 = p.l4 * t60;
+    let t62 = t44 + t45 - t61;
+    let t63 = c_q4 * t46 + t7 * t59 + (s_q4 * t37 + t3 * t58);
+    let t64 = p.l4 * t63;
+    let t65 = t47 + t48 + t64;
+    let t66 = c_q4 * t49 - t9 * t59 + (c_q2 * t58 - s_q4 * t27);
+    let t67 = p.l4 * t66;
+    let t68 = t50 + t51 + t67;
+    let t69 = s_q4 * t43 + t5 * t58 + (c_q4 * t36 - t1 * t59);
+    let t70 = t7 * t58 - s_q4 * t46 + (c_q4 * t37 - t3 * t59);
+    let t71 = c_q4 * t27 + c_q2 * t59 + (s_q4 * t49 + t9 * t58);
+    let t72 = t15 * t66 + (t11 * t60 + t13 * t63);
+    let t73 = t4 * t69 - t6 * t70 - t8 * t71;
+    let t74 = t14 * t54 + (t12 * t53 - t10 * t52);
+    let t75 = s_q5 * dq5;
+    let t76 = c_q5 * dq5;
+    let t77 = c_q5 * t60 - t10 * t75 - (t4 * t76 - s_q5 * t52);
+    let t78 = p.l5 * t77;
+    let t79 = t62 - t61 - t78;
+    let t80 = c_q5 * t63 + t12 * t75 + (s_q5 * t53 + t6 * t76);
+    let t81 = p.l5 * t80;
+    let t82 = t64 + t65 + t81;
+    let t83 = c_q5 * t66 - t14 * t75 - (s_q5 * t54 + t8 * t76);
+    let t84 = p.l5 * t83;
+    let t85 = t67 + t68 + t84;
+    let t86 = s_q5 * t60 + t10 * t76 - (c_q5 * t52 + t4 * t75);
+    let t87 = c_q5 * t53 - t6 * t75 + (t12 * t76 - s_q5 * t63);
+    let t88 = c_q5 * t54 - t8 * t75 + (s_q5 * t66 + t14 * t76);
+    let t89 = t15 * t83 + (t11 * t77 + t13 * t80);
+    let t90 = t16 * t69 - t18 * t70 - t20 * t71;
+    let t91 = t21 * t88 + (t17 * t86 + t19 * t87);
+    let t92 = s_q6 * dq6;
+    let t93 = c_q6 * dq6;
+    let t94 = c_q6 * t77 - t17 * t92 + (s_q6 * t69 + t11 * t93);
+    let t95 = t79 - t78 - p.l6 * t94;
+    let t96 = c_q6 * t80 + t19 * t92 + (s_q6 * t70 + t13 * t93);
+    let t97 = t81 + t82 + p.l6 * t96;
+    let t98 = c_q6 * t83 - t21 * t92 + (t15 * t93 - s_q6 * t71);
+    let t99 = t84 + t85 + p.l6 * t98;
+    let t100 = (t15 * c_q6 - t21 * s_q6) * t98
+        + ((t11 * c_q6 - t17 * s_q6) * t94 + (t19 * s_q6 + t13 * c_q6) * t96);
+    let t101 = t16 * (c_q6 * t69 - t11 * t92 - (s_q6 * t77 + t17 * t93))
+        - t18 * (t19 * t93 - s_q6 * t80 + (c_q6 * t70 - t13 * t92))
+        - t20 * (c_q6 * t71 + t15 * t92 + (s_q6 * t83 + t21 * t93));
+    let t102 = (t21 * c_q6 + t15 * s_q6) * t88
+        + ((t17 * c_q6 + t11 * s_q6) * t86 + (t19 * c_q6 - t13 * s_q6) * t87);
+    T::lit(0.5)
+        * (t102 * (t102 * p.izz6) + (t100 * (t100 * p.ixx6) + t101 * (t101 * p.iyy6)))
+        + (T::lit(0.5) * (p.m6 * (t99 * t99 + (t95 * t95 + t97 * t97)))
             + (T::lit(0.5)
-                * (t94 * (p.izz5 * t94) + (t92 * (p.ixx5 * t92) + t93 * (p.iyy5 * t93)))
-                + (T::lit(0.5) * (p.m5 * (t99 * t99 + (t104 * t104 + t107 * t107)))
+                * (t91 * (t91 * p.izz5) + (t89 * (t89 * p.ixx5) + t90 * (t90 * p.iyy5)))
+                + (T::lit(0.5) * (p.m5 * (t85 * t85 + (t79 * t79 + t82 * t82)))
                     + (T::lit(0.5)
-                        * (t91 * (p.izz4 * t91)
-                            + (t89 * (p.ixx4 * t89) + t90 * (p.iyy4 * t90)))
-                        + (T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t102 * t102)))
+                        * (t74 * (t74 * p.izz4)
+                            + (t72 * (t72 * p.ixx4) + t73 * (t73 * p.iyy4)))
+                        + (T::lit(0.5) * (p.m4 * (t68 * t68 + (t62 * t62 + t65 * t65)))
                             + (T::lit(0.5)
-                                * (t88 * (p.izz3 * t88)
-                                    + (t86 * (p.ixx3 * t86) + t87 * (p.iyy3 * t87)))
+                                * (t57 * (t57 * p.izz3)
+                                    + (t55 * (t55 * p.ixx3) + t56 * (t56 * p.iyy3)))
                                 + (T::lit(0.5)
-                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                                    * (p.m3 * (t51 * t51 + (t45 * t45 + t48 * t48)))
                                     + (T::lit(0.5)
-                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                        + T::lit(0.5)
-                                            * (t20 * (t20 * p.izz2)
-                                                + (t19 * (t19 * p.iyy2) + t85 * (p.ixx2 * t85)))))))))))
+                                        * (t40 * (t40 * p.izz2)
+                                            + (t38 * (t38 * p.ixx2) + t39 * (t39 * p.iyy2)))
+                                        + (T::lit(0.5)
+                                            * (p.m2 * (t35 * t35 + (t30 * t30 + t33 * t33)))
+                                            + (T::lit(0.5) * (p.m1 * (t23 * t23 + t25 * t25))
+                                                + T::lit(0.5) * (t26 * (t26 * p.izz1))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 21 additions, 34 multiplications, 0 divisions, 6 sin_cos calls (61 operations). Built from the structured form.
+/// Cost: 21 additions, 32 multiplications, 0 divisions, 6 sin_cos calls (59 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -2170,30 +2149,29 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * c_q1;
+    let t0 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
-    let t2 = p.l2 * t1;
-    let t3 = t0 + t0 + t2;
+    let t2 = c_q1 * s_q2;
+    let t3 = t1 * p.l2;
+    let t4 = t0 + t0 + t3;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
-    let t5 = p.l3 * t4;
-    let t6 = t5 + (t2 + t3);
+    let t5 = t1 * c_q3 - s_q1 * s_q3;
+    let t6 = t5 * p.l3;
+    let t7 = t3 + t4 + t6;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t7 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
+    let t8 = t5 * c_q4 - t2 * s_q4;
+    let t9 = t8 * p.l4;
+    let t10 = t6 + t7 + t9;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t8 = t7 * c_q5 - (s_q1 * c_q3 + c_q2 * (c_q1 * s_q3)) * s_q5;
+    let t11 = t8 * c_q5 - (s_q1 * c_q3 + t1 * s_q3) * s_q5;
+    let t12 = t11 * p.l5;
+    let t13 = t9 + t10 + t12;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t9 = p.l4 * t7;
-    let t10 = t5 + t6 + t9;
-    let t11 = p.l5 * t8;
-    let t12 = t9 + t10 + t11;
-    -(p.m6
-        * (p.g
-            * (t11 + t12 + p.l6 * (t8 * c_q6 - (t4 * s_q4 + c_q1 * s_q2 * c_q4) * s_q6)))
-        + (p.m5 * (p.g * t12)
-            + (p.m4 * (p.g * t10)
-                + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))
+    -(p.m6 * ((t12 + t13 + (t11 * c_q6 - (t5 * s_q4 + t2 * c_q4) * s_q6) * p.l6) * p.g)
+        + (p.m5 * (t13 * p.g)
+            + (p.m4 * (t10 * p.g)
+                + (p.m3 * (t7 * p.g) + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -2220,8 +2198,8 @@ pub fn contribution_link1<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (p.l1 * c_q1 * (p.l1 * t2 * p.m1)
-                        + s_q1 * p.l1 * (p.l1 * t3 * p.m1 + p.m1 * p.g)),
+                    - (c_q1 * p.l1 * (p.m1 * (p.l1 * t2))
+                        + s_q1 * p.l1 * (p.m1 * p.g + p.m1 * (p.l1 * t3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2248,59 +2226,58 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = c_q1 * c_q2;
-    let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
-    let t12 = t1 * c_q2 - s_q1 * t11;
-    let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
-    let t15 = t1 * s_q2 + s_q1 * t14;
-    let t16 = c_q1 * t14 - t2 * s_q2;
-    let t17 = c_q1 * t15 - s_q1 * t16;
-    let t18 = t2 * t8 + t1 * t9;
-    let t19 = c_q1 * s_q2;
-    let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
-    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
-    let t23 = t2 * t11;
-    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
-    let t25 = c_q2 * ddq2 - dq2 * t11;
-    let t26 = t1 * t14;
-    let t27 = t2 * t14;
-    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
-    let t29 = t17 * p.iyy2;
-    let t30 = t18 * p.izz2;
-    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
-    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
-    let t33 = p.ixx2 * t32;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = c_q1 * dq1;
+    let t7 = s_q1 * dq1;
+    let t8 = c_q1 * ddq1 - dq1 * t7;
+    let t9 = p.l1 * t8;
+    let t10 = dq1 * t6 + s_q1 * ddq1;
+    let t11 = p.l1 * t10;
+    let t12 = s_q2 * dq2;
+    let t13 = c_q2 * t6 - s_q1 * t12;
+    let t14 = c_q2 * t7 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = s_q2 * t6 + s_q1 * t15;
+    let t17 = c_q1 * t15 - s_q2 * t7;
+    let t18 = c_q2 * t15 + (t5 * t14 - t3 * t13);
+    let t19 = c_q1 * t16 - s_q1 * t17;
+    let t20 = t2 * t7 + t4 * t6;
+    let t21 = t6 * t12;
+    let t22 = dq2 * t15 + s_q2 * ddq2;
+    let t23 = c_q2 * t8 - t21 - (t21 + s_q1 * t22);
+    let t24 = t7 * t12;
+    let t25 = c_q2 * t10 - t24 + (c_q1 * t22 - t24);
+    let t26 = c_q2 * ddq2 - dq2 * t12;
+    let t27 = t6 * t15;
+    let t28 = t7 * t15;
+    let t29 = p.m2 * (t9 + t9 + p.l2 * t23);
+    let t30 = t18 * p.ixx2;
+    let t31 = t19 * p.iyy2;
+    let t32 = t20 * p.izz2;
+    let t33 = p.m2 * (t11 + t11 + p.l2 * t25) + p.g * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
+                -((c_q1 * t5 + s_q1 * t3)
+                    * ((c_q1 * (t27 + s_q2 * t8 + (t27 + s_q1 * t26)) - t7 * t16
+                        - (t6 * t17 + s_q1 * (c_q1 * t26 - t28 - (t28 + s_q2 * t10))))
+                        * p.iyy2 + (t20 * t30 - t18 * t32))
+                    + ((t1 + t1 + t4 * p.l2) * t29 + (t0 + t0 + t2 * p.l2) * t33)
+                    + (s_q1 * t2 + c_q1 * t4)
                         * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                            + ((t7 * t13 + t2 * t10 + (t4 * t8 - t6 * t14)) * p.izz2
+                                + (t18 * t31 - t19 * t30)))),
                 tau2
-                    - (t17 * t30 - t18 * t29
-                        + p.ixx2
-                            * (c_q2 * t25 - t11 * t14
-                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
-                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
-                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
+                    - ((c_q2 * t26 - t12 * t15
+                        + (t14 * t17 + t5 * t25 - (t13 * t16 + t3 * t23))) * p.ixx2
+                        + (t19 * t32 - t20 * t31))
+                    + (t3 * p.l2 * t29 - t5 * p.l2 * t33
+                        - c_q2 * p.l2 * (p.m2 * (p.l2 * t26))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2311,7 +2288,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
+/// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -2326,127 +2303,113 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
-    let t36 = s_q2 * c_q3;
-    let t37 = c_q1 * c_q3;
-    let t38 = s_q1 * c_q3;
-    let t39 = s_q2 * s_q3;
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = c_q1 * dq1;
+    let t15 = s_q1 * dq1;
+    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t17 = p.l1 * t16;
+    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t19 = p.l1 * t18;
+    let t20 = s_q2 * dq2;
+    let t21 = c_q2 * t14 - s_q1 * t20;
+    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t23 = c_q2 * dq2;
+    let t24 = s_q2 * t14 + s_q1 * t23;
+    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t26 = t3 * p.l2;
+    let t27 = t5 * p.l2;
+    let t28 = c_q2 * p.l2;
+    let t29 = t14 * t20;
+    let t30 = dq2 * t23 + s_q2 * ddq2;
+    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t32 = p.l2 * t31;
+    let t33 = t15 * t20;
+    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t35 = p.l2 * t34;
+    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t37 = p.l2 * t36;
+    let t38 = t14 * t23;
+    let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
-    let t49 = t11 * c_q3;
-    let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
-    let t52 = t20 * c_q3;
+    let t41 = s_q3 * dq3;
+    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
+    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
+    let t44 = c_q3 * t23 - s_q2 * t41;
+    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
+    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
+    let t47 = s_q3 * t23 + s_q2 * t40;
+    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
+    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
+    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t51 = t3 * c_q3;
+    let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
-    let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
-    let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
-    let t62 = t14 * t42;
-    let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
-    let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
-    let t68 = t15 * t40;
-    let t69 = t1 * t42;
-    let t70 = t12 * t41;
-    let t71 = t2 * t42;
-    let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
-    let t79 = p.iyy3 * t78;
-    let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
-    let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
-    let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
-    let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t55 = t15 * t40;
+    let t56 = t21 * t41;
+    let t57 = dq3 * t40 + s_q3 * ddq3;
+    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
+        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t59 = t22 * t41;
+    let t60 = t14 * t40;
+    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
+        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t62 = t23 * t41;
+    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t64 = t23 * t40;
+    let t65 = t15 * t41;
+    let t66 = t21 * t40;
+    let t67 = t14 * t41;
+    let t68 = t22 * t40;
+    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
+    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t71 = t48 * p.ixx3;
+    let t72 = t49 * p.iyy3;
+    let t73 = t50 * p.izz3;
+    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
+        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
+        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
+    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t76 = tau3
+        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
+            + (t42 * t45
+                + t9
+                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
+                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
+                + (t11
+                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
+                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
+            + (t48 * t72 - t49 * t71));
+    let t77 = tau4
+        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
+            * p.ixx3 + (t49 * t73 - t50 * t72));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
-                t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                (t9 * t10 + t8 * t11) * t76
+                    - ((t5 * t8 + t3 * t10) * t74
+                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
+                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
+                            + (t5 * t9 - t3 * t11) * t77)),
+                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
+                    - (t28 + t28 + p.l3 * t53) * t70
+                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
+                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
+                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2456,7 +2419,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 265 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
+/// Cost: 255 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (583 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -2471,210 +2434,187 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
-    let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
-    let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
-    let t73 = p.l3 * t72;
-    let t74 = t14 * t44;
-    let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
-    let t78 = p.l3 * t77;
-    let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
-    let t81 = p.l3 * t80;
-    let t82 = t15 * t42;
-    let t83 = t1 * t44;
-    let t84 = t12 * t43;
-    let t85 = t2 * t44;
-    let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t88 = s_q2 * s_q4;
-    let t89 = c_q2 * c_q4;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t26 = c_q1 * dq1;
+    let t27 = s_q1 * dq1;
+    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t29 = p.l1 * t28;
+    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t31 = p.l1 * t30;
+    let t32 = s_q2 * dq2;
+    let t33 = c_q2 * t26 - s_q1 * t32;
+    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t35 = c_q2 * dq2;
+    let t36 = s_q2 * t26 + s_q1 * t35;
+    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t38 = t3 * p.l2;
+    let t39 = t5 * p.l2;
+    let t40 = c_q2 * p.l2;
+    let t41 = t26 * t32;
+    let t42 = dq2 * t35 + s_q2 * ddq2;
+    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t44 = p.l2 * t43;
+    let t45 = t27 * t32;
+    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t47 = p.l2 * t46;
+    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t49 = p.l2 * t48;
+    let t50 = t26 * t35;
+    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t52 = t27 * t35;
+    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t54 = c_q3 * dq3;
+    let t55 = s_q3 * dq3;
+    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
+    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
+    let t58 = c_q3 * t35 - s_q2 * t55;
+    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
+    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
+    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t62 = t3 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = t8 * p.l3;
+    let t65 = t5 * c_q3;
+    let t66 = p.l3 * t65;
+    let t67 = t10 * p.l3;
+    let t68 = c_q2 * c_q3;
+    let t69 = p.l3 * t68;
+    let t70 = t12 * p.l3;
+    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t72 = t27 * t54;
+    let t73 = t33 * t55;
+    let t74 = dq3 * t54 + s_q3 * ddq3;
+    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
+        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t76 = p.l3 * t75;
+    let t77 = t34 * t55;
+    let t78 = t26 * t54;
+    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
+        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t80 = p.l3 * t79;
+    let t81 = t35 * t55;
+    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t83 = p.l3 * t82;
+    let t84 = t35 * t54;
+    let t85 = t27 * t55;
+    let t86 = t33 * t54;
+    let t87 = t26 * t55;
+    let t88 = t34 * t54;
+    let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
-    let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
-    let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
-    let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
-    let t103 = t36 * s_q4;
-    let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
-    let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
-    let t111 = t45 * t90;
-    let t112 = t47 * t90;
-    let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
-    let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
-    let t117 = t48 * t90;
-    let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
-    let t120 = t16 * t90;
-    let t121 = t45 * t91;
-    let t122 = t47 * t91;
-    let t123 = t17 * t90;
-    let t124 = t12 * t90;
-    let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
-    let t137 = p.iyy4 * t136;
-    let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
-    let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
-        + (t135 * t137 - t136 * t138
-            + p.izz4
-                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                    + (t131
-                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                        - (t49 * t127
-                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
+    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
+    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
+    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
+    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
+    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
+    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
+    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
+    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t100 = t21 - t20;
+    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t102 = t16 - t17;
+    let t103 = c_q4 * t65 + t4 * s_q4;
+    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t105 = t36 * t89;
+    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t107 = t56 * t90;
+    let t108 = dq4 * t89 + s_q4 * ddq4;
+    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
+        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t110 = t57 * t90;
+    let t111 = t37 * t89;
+    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
+        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t113 = t58 * t90;
+    let t114 = t32 * t89;
+    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
+        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t116 = t56 * t89;
+    let t117 = t36 * t90;
+    let t118 = t57 * t89;
+    let t119 = t37 * t90;
+    let t120 = t32 * t90;
+    let t121 = t58 * t89;
+    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
+    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t124 = t97 * p.ixx4;
+    let t125 = t98 * p.iyy4;
+    let t126 = t99 * p.izz4;
+    let t127 = (t8
+        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
+            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
+        - (t60 * t95
+            + t10
+                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
+                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
+        - (t61 * t96
+            + t12
+                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
+                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
+        + (t99 * t124 - t97 * t126);
+    let t128 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t129 = tau5
+        + ((t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
+            + (t22
+                * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
+                    + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
+                - (t59 * t91
+                    + t18
+                        * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
+                            + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
+            + (t97 * t125 - t98 * t124));
+    let t130 = tau4
+        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
+            * p.ixx4 + (t98 * t126 - t99 * t125));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                (t19 * t100 + t23 * t102) * t130
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
+                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t128)
+                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t129,
+                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
+                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
+                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t128
+                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
+                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
+                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
+                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
+                        * t129,
+                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
+                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
+                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t128)
+                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
+                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t129,
+                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t128 - t25 * p.l4 * t123),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -2683,7 +2623,7 @@ pub fn contribution_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 390 additions, 479 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
+/// Cost: 378 additions, 465 multiplications, 0 divisions, 5 sin_cos calls (848 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link5<T: crate::Real>(
     p: &Params<T>,
@@ -2698,304 +2638,282 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t16 * t97;
-    let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
-    let t133 = t45 * t96;
-    let t134 = t47 * t96;
-    let t135 = t15 * t97;
-    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
-    let t137 = t2 * t98;
-    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
-        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
-    let t139 = p.l4 * t138;
-    let t140 = t48 * t96;
-    let t141 = t12 * t97;
-    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
-        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
-    let t143 = p.l4 * t142;
-    let t144 = t16 * t96;
-    let t145 = t45 * t97;
-    let t146 = t47 * t97;
-    let t147 = t17 * t96;
-    let t148 = t12 * t96;
-    let t149 = t44 * t98;
-    let t150 = t95 - c_q3 * t94;
-    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t154 = t38 * c_q4 + t113;
-    let t155 = t103 - c_q1 * t94;
-    let t156 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
-    let t159 = t66 * s_q5;
-    let t160 = t104 * c_q5 + t159;
-    let t161 = t106 * c_q5 - t68 * s_q5;
-    let t162 = t70 * s_q5 - t108 * c_q5;
-    let t163 = t65 * s_q5;
-    let t164 = t111 * c_q5 + t163;
-    let t165 = t116 * c_q5 + t69 * s_q5;
-    let t166 = t120 * c_q5;
-    let t167 = t122 * c_q5 - t67 * s_q5;
-    let t168 = t124 * c_q5 + t38 * s_q5;
-    let t169 = t126 * c_q5;
-    let t170 = t66 * c_q5;
-    let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
-    let t173 = c_q5 * ddq5 - dq5 * t157;
-    let t174 = t49 * t158;
-    let t175 = t99 * t157;
-    let t176 = t100 * t157;
-    let t177 = t50 * t158;
-    let t178 = t50 * t157;
-    let t179 = t100 * t158;
-    let t180 = t49 * t157;
-    let t181 = t99 * t158;
-    let t182 = t151 * t157;
-    let t183 = t93 * t158;
-    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
-    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
-    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
-    let t187 = t171 + t156 * s_q5;
-    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
-    let t189 = t170 + t155 * s_q5;
-    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
-    let t191 = t41 * c_q5 + t154 * s_q5;
-    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
-    let t193 = t154 * c_q5 - t41 * s_q5;
-    let t194 = t156 * c_q5 - t163;
-    let t195 = t151 * t158;
-    let t196 = t155 * c_q5 - t159;
-    let t197 = t93 * t157;
-    let t198 = s_q2 * t55;
-    let t199 = t114 * c_q5 - s_q5 * t198;
-    let t200 = p.l4 * t129;
-    let t201 = t129 * c_q5;
-    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
-    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
-    let t204 = p.iyy5 * t203;
-    let t205 = p.ixx5 * t202;
-    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
-    let t207 = p.izz5 * t206;
-    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
-        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
-    let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
-        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
-        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
-        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
-        + (t203 * t207 - t204 * t206
-            + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
+    let t36 = c_q1 * dq1;
+    let t37 = s_q1 * dq1;
+    let t38 = c_q1 * ddq1 - dq1 * t37;
+    let t39 = p.l1 * t38;
+    let t40 = dq1 * t36 + s_q1 * ddq1;
+    let t41 = p.l1 * t40;
+    let t42 = s_q2 * dq2;
+    let t43 = c_q2 * t36 - s_q1 * t42;
+    let t44 = c_q2 * t37 + c_q1 * t42;
+    let t45 = c_q2 * dq2;
+    let t46 = s_q2 * t36 + s_q1 * t45;
+    let t47 = c_q1 * t45 - s_q2 * t37;
+    let t48 = t3 * p.l2;
+    let t49 = t5 * p.l2;
+    let t50 = c_q2 * p.l2;
+    let t51 = t36 * t42;
+    let t52 = dq2 * t45 + s_q2 * ddq2;
+    let t53 = c_q2 * t38 - t51 - (t51 + s_q1 * t52);
+    let t54 = p.l2 * t53;
+    let t55 = t37 * t42;
+    let t56 = c_q2 * t40 - t55 + (c_q1 * t52 - t55);
+    let t57 = p.l2 * t56;
+    let t58 = c_q2 * ddq2 - dq2 * t42;
+    let t59 = p.l2 * t58;
+    let t60 = t36 * t45;
+    let t61 = t60 + s_q2 * t38 + (t60 + s_q1 * t58);
+    let t62 = t37 * t45;
+    let t63 = c_q1 * t58 - t62 - (t62 + s_q2 * t40);
+    let t64 = c_q3 * dq3;
+    let t65 = s_q3 * dq3;
+    let t66 = c_q1 * t64 - s_q3 * t37 + (c_q3 * t43 - t2 * t65);
+    let t67 = c_q3 * t44 + t4 * t65 + (s_q3 * t36 + s_q1 * t64);
+    let t68 = c_q3 * t45 - s_q2 * t65;
+    let t69 = c_q3 * t37 + c_q1 * t65 + (s_q3 * t43 + t2 * t64);
+    let t70 = c_q3 * t36 - s_q1 * t65 + (t4 * t64 - s_q3 * t44);
+    let t71 = s_q3 * t45 + s_q2 * t64;
+    let t72 = t3 * c_q3;
+    let t73 = p.l3 * t72;
+    let t74 = t8 * p.l3;
+    let t75 = t5 * c_q3;
+    let t76 = p.l3 * t75;
+    let t77 = t10 * p.l3;
+    let t78 = c_q2 * c_q3;
+    let t79 = p.l3 * t78;
+    let t80 = t12 * p.l3;
+    let t81 = c_q2 * s_q3;
+    let t82 = t3 * s_q3;
+    let t83 = t5 * s_q3;
+    let t84 = c_q3 * ddq3 - dq3 * t65;
+    let t85 = t37 * t64;
+    let t86 = t43 * t65;
+    let t87 = dq3 * t64 + s_q3 * ddq3;
+    let t88 = c_q1 * t84 - t85 - (t85 + s_q3 * t40)
+        + (c_q3 * t53 - t86 - (t86 + t2 * t87));
+    let t89 = p.l3 * t88;
+    let t90 = t44 * t65;
+    let t91 = t36 * t64;
+    let t92 = c_q3 * t56 - t90 + (t4 * t87 - t90)
+        + (t91 + s_q3 * t38 + (t91 + s_q1 * t84));
+    let t93 = p.l3 * t92;
+    let t94 = t45 * t65;
+    let t95 = c_q3 * t58 - t94 - (t94 + s_q2 * t87);
+    let t96 = p.l3 * t95;
+    let t97 = t45 * t64;
+    let t98 = t97 + s_q3 * t58 + (t97 + s_q2 * t84);
+    let t99 = t37 * t65;
+    let t100 = t43 * t64;
+    let t101 = c_q3 * t40 - t99 + (c_q1 * t87 - t99)
+        + (t100 + s_q3 * t53 + (t100 + t2 * t84));
+    let t102 = t36 * t65;
+    let t103 = t44 * t64;
+    let t104 = c_q3 * t38 - t102 - (t102 + s_q1 * t87)
+        + (t4 * t84 - t103 - (t103 + s_q3 * t56));
+    let t105 = c_q4 * dq4;
+    let t106 = s_q4 * dq4;
+    let t107 = s_q4 * t46 + t3 * t105 - (c_q4 * t66 - t9 * t106);
+    let t108 = c_q4 * t67 + t11 * t106 + (s_q4 * t47 + t5 * t105);
+    let t109 = c_q4 * t68 - t13 * t106 + (c_q2 * t105 - s_q4 * t42);
+    let t110 = s_q4 * t66 + t9 * t105 + (c_q4 * t46 - t3 * t106);
+    let t111 = t11 * t105 - s_q4 * t67 + (c_q4 * t47 - t5 * t106);
+    let t112 = c_q4 * t42 + c_q2 * t106 + (s_q4 * t68 + t13 * t105);
+    let t113 = t21 - t20;
+    let t114 = p.l4 * t113;
+    let t115 = t2 * s_q4 + c_q4 * t72;
+    let t116 = p.l4 * t115;
+    let t117 = t8 * c_q4;
+    let t118 = p.l4 * t117;
+    let t119 = t19 * p.l4;
+    let t120 = t16 - t17;
+    let t121 = p.l4 * t120;
+    let t122 = c_q4 * t75 + t4 * s_q4;
+    let t123 = p.l4 * t122;
+    let t124 = t10 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t23 * p.l4;
+    let t127 = c_q4 * t78 - s_q2 * s_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t12 * c_q4;
+    let t130 = p.l4 * t129;
+    let t131 = t25 * p.l4;
+    let t132 = t46 * t105;
+    let t133 = c_q4 * ddq4 - dq4 * t106;
+    let t134 = t66 * t106;
+    let t135 = dq4 * t105 + s_q4 * ddq4;
+    let t136 = t132 + s_q4 * t61 + (t132 + t3 * t133)
+        - (c_q4 * t88 - t134 - (t134 + t9 * t135));
+    let t137 = p.l4 * t136;
+    let t138 = t67 * t106;
+    let t139 = t47 * t105;
+    let t140 = c_q4 * t92 - t138 + (t11 * t135 - t138)
+        + (t139 + s_q4 * t63 + (t139 + t5 * t133));
+    let t141 = p.l4 * t140;
+    let t142 = t68 * t106;
+    let t143 = t42 * t105;
+    let t144 = c_q4 * t95 - t142 - (t142 + t13 * t135)
+        + (c_q2 * t133 - t143 - (t143 + s_q4 * t52));
+    let t145 = p.l4 * t144;
+    let t146 = t66 * t105;
+    let t147 = t46 * t106;
+    let t148 = t67 * t105;
+    let t149 = t47 * t106;
+    let t150 = t42 * t106;
+    let t151 = t68 * t105;
+    let t152 = s_q5 * dq5;
+    let t153 = c_q5 * dq5;
+    let t154 = c_q5 * t107 - t18 * t152 - (t8 * t153 - s_q5 * t69);
+    let t155 = c_q5 * t108 + t22 * t152 + (s_q5 * t70 + t10 * t153);
+    let t156 = c_q5 * t109 - t24 * t152 - (s_q5 * t71 + t12 * t153);
+    let t157 = s_q5 * t107 + t18 * t153 - (c_q5 * t69 + t8 * t152);
+    let t158 = c_q5 * t70 - t10 * t152 + (t22 * t153 - s_q5 * t108);
+    let t159 = c_q5 * t71 - t12 * t152 + (s_q5 * t109 + t24 * t153);
+    let t160 = t25 * t156 + (t19 * t154 + t23 * t155);
+    let t161 = t27 * t110 - t31 * t111 - t34 * t112;
+    let t162 = t35 * t159 + (t29 * t157 + t33 * t158);
+    let t163 = t32 + c_q5 * t113;
+    let t164 = c_q5 * t115 - s_q5 * t82;
+    let t165 = t9 * s_q5 - c_q5 * t117;
+    let t166 = t19 * c_q5;
+    let t167 = t28 + c_q5 * t120;
+    let t168 = c_q5 * t122 - s_q5 * t83;
+    let t169 = c_q5 * t124 + t11 * s_q5;
+    let t170 = t23 * c_q5;
+    let t171 = c_q5 * t127 - s_q5 * t81;
+    let t172 = c_q5 * t129 + t13 * s_q5;
+    let t173 = t25 * c_q5;
+    let t174 = t107 * t152;
+    let t175 = dq5 * t153 + s_q5 * ddq5;
+    let t176 = c_q5 * ddq5 - dq5 * t152;
+    let t177 = t69 * t153;
+    let t178 = c_q5 * t136 - t174 - (t174 + t18 * t175)
+        - (t8 * t176 - t177 - (t177 + s_q5 * t101));
+    let t179 = t108 * t152;
+    let t180 = t70 * t153;
+    let t181 = c_q5 * t140 - t179 + (t22 * t175 - t179)
+        + (t180 + s_q5 * t104 + (t180 + t10 * t176));
+    let t182 = t109 * t152;
+    let t183 = t71 * t153;
+    let t184 = c_q5 * t144 - t182 - (t182 + t24 * t175)
+        - (t183 + s_q5 * t98 + (t183 + t12 * t176));
+    let t185 = t71 * t152;
+    let t186 = t109 * t153;
+    let t187 = t107 * t153;
+    let t188 = t69 * t152;
+    let t189 = t70 * t152;
+    let t190 = t108 * t153;
+    let t191 = p.m5
+        * (t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137 - p.l5 * t178);
+    let t192 = p.m5 * (t145 + (t96 + (t59 + t59 + t96) + t145) + p.l5 * t184);
+    let t193 = t160 * p.ixx5;
+    let t194 = t161 * p.iyy5;
+    let t195 = t162 * p.izz5;
+    let t196 = (t110 * t157
+        + t27
+            * (t146 + s_q4 * t88 + (t146 + t9 * t133)
+                + (c_q4 * t61 - t147 - (t147 + t3 * t135)))
+        - (t111 * t158
+            + t31
+                * (t11 * t133 - t148 - (t148 + s_q4 * t92)
+                    + (c_q4 * t63 - t149 - (t149 + t5 * t135))))
+        - (t112 * t159
+            + t34
+                * (c_q4 * t52 - t150 + (c_q2 * t135 - t150)
+                    + (t151 + s_q4 * t95 + (t151 + t13 * t133))))) * p.iyy5
+        + (t162 * t193 - t160 * t195);
+    let t197 = p.m5
+        * (t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141) + p.l5 * t181)
+        + p.g * p.m5;
+    let t198 = tau5
+        - ((t156 * t159
+            + t35
+                * (c_q5 * t98 - t185 - (t185 + t12 * t175)
+                    + (t186 + s_q5 * t144 + (t186 + t24 * t176)))
+            + (t154 * t157
+                + t29
+                    * (t187 + s_q5 * t136 + (t187 + t18 * t176)
+                        - (c_q5 * t101 - t188 + (t8 * t175 - t188)))
+                + (t33
+                    * (c_q5 * t104 - t189 - (t189 + t10 * t175)
+                        + (t22 * t176 - t190 - (t190 + s_q5 * t140))) - t155 * t158)))
+            * p.izz5 + (t160 * t194 - t161 * t193));
+    let t199 = tau6
+        + ((t25 * t184 - t112 * t156
+            + (t110 * t154 + t19 * t178 + (t111 * t155 + t23 * t181))) * p.ixx5
+            + (t161 * t195 - t162 * t194));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
-                ((t67 * c_q5 + t122 * s_q5) * t193
-                    + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                (t29 * (s_q5 * t113 - t30) + t33 * (t26 - s_q5 * t120)) * t198
+                    - ((t23 * t27 + t19 * t31) * t196
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114
+                            - p.l5 * t163) * t191
+                            + (t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121)
+                                + p.l5 * t167) * t197 + (t19 * t163 + t23 * t167) * t199)),
+                (t35 * (c_q5 * t81 + s_q5 * t127)
+                    + (t29 * (s_q5 * t115 + c_q5 * t82)
+                        - t33 * (c_q5 * t83 + s_q5 * t122))) * t198
+                    + ((t116 + (t73 + (t48 + t48 + t73) + t116) + p.l5 * t164) * t191
+                        - (t123 + (t76 + (t49 + t49 + t76) + t123) + p.l5 * t168) * t197
+                        - (t128 + (t79 + (t50 + t50 + t79) + t128) + p.l5 * t171) * t192
+                        - (t25 * t171 + (t19 * t164 + t23 * t168)) * t199
+                        - (t27 * (t2 * c_q4 - s_q4 * t72)
+                            - t31 * (t4 * c_q4 - s_q4 * t75)
+                            - t34 * (s_q2 * c_q4 + s_q4 * t78)) * t196),
+                (t35 * (t13 * c_q5 - s_q5 * t129)
+                    + (t33 * (t11 * c_q5 - s_q5 * t124)
+                        - t29 * (s_q5 * t117 + t9 * c_q5))) * t198
+                    + ((t130 + (t80 + t80 + t130) + p.l5 * t172) * t192
+                        - ((t118 + (t74 + t74 + t118) - p.l5 * t165) * t191
+                            + (t125 + (t77 + t77 + t125) + p.l5 * t169) * t197)
+                        - (t19 * t165 + t23 * t169 - t25 * t172) * t199
+                        - (t27 * (t8 * s_q4) + t31 * (t10 * s_q4) + t34 * (t12 * s_q4))
+                            * t196),
+                (t119 + t119 + p.l5 * t166) * t191 - (t126 + t126 + p.l5 * t170) * t197
+                    - (t131 + t131 + p.l5 * t173) * t192
+                    - (t25 * t173 + (t19 * t166 + t23 * t170)) * t199
+                    - (t27 * t120 - t22 * t31 - t24 * t34) * t196,
+                t198 + (t34 * p.l5 * t192 - (t27 * p.l5 * t191 + t31 * p.l5 * t197)),
                 T::lit(0.0),
             ],
         ]),
@@ -3003,7 +2921,7 @@ pub fn contribution_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 524 additions, 641 multiplications, 0 divisions, 6 sin_cos calls (1171 operations). Built from the structured form.
+/// Cost: 512 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1145 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link6<T: crate::Real>(
     p: &Params<T>,
@@ -3018,404 +2936,379 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
-    let t190 = c_q5 * ddq5 - dq5 * t165;
-    let t191 = t49 * t166;
-    let t192 = t99 * t165;
-    let t193 = t100 * t165;
-    let t194 = t50 * t166;
-    let t195 = t50 * t165;
-    let t196 = t100 * t166;
-    let t197 = t49 * t165;
-    let t198 = t99 * t166;
-    let t199 = t159 * t165;
-    let t200 = t93 * t166;
-    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t204 = t188 + t164 * s_q5;
-    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t206 = t187 + t163 * s_q5;
-    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t208 = t41 * c_q5 + t162 * s_q5;
-    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t210 = t162 * c_q5 - t41 * s_q5;
-    let t211 = t164 * c_q5 - t174;
-    let t212 = t159 * t166;
-    let t213 = t163 * c_q5 - t167;
-    let t214 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
-    let t217 = t128 * s_q6;
-    let t218 = t168 * c_q6 + t217;
-    let t219 = t170 * c_q6 + t130 * s_q6;
-    let t220 = t172 * c_q6 + t133 * s_q6;
-    let t221 = t129 * s_q6;
-    let t222 = t221 - t175 * c_q6;
-    let t223 = t134 * s_q6 - t177 * c_q6;
-    let t224 = t181 * c_q6 - t132 * s_q6;
-    let t225 = t135 * s_q6 - t183 * c_q6;
-    let t226 = t185 * c_q6 - t136 * s_q6;
-    let t227 = t128 * c_q6;
-    let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
-    let t230 = c_q6 * ddq6 - dq6 * t215;
-    let t231 = t101 * t216;
-    let t232 = t101 * t215;
-    let t233 = t202 * t215;
-    let t234 = t160 * t216;
-    let t235 = t161 * t216;
-    let t236 = t203 * t215;
-    let t237 = t201 * t215;
-    let t238 = t158 * c_q6 - t210 * s_q6;
-    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
-    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
-    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
-    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
-    let t243 = t228 - t211 * s_q6;
-    let t244 = t227 + t213 * s_q6;
-    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
-    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
-    let t247 = t160 * t215;
-    let t248 = t202 * t216;
-    let t249 = t161 * t215;
-    let t250 = t203 * t216;
-    let t251 = t201 * t216;
-    let t252 = t210 * c_q6 + t158 * s_q6;
-    let t253 = t221 + t211 * c_q6;
-    let t254 = t213 * c_q6 - t217;
-    let t255 = s_q2 * t55;
-    let t256 = t114 * c_q5 - s_q5 * t255;
-    let t257 = p.l5 * t256;
-    let t258 = t131 * s_q6 + c_q6 * t256;
-    let t259 = p.l4 * t129;
-    let t260 = t129 * c_q5;
-    let t261 = p.l5 * t260;
-    let t262 = t103 - t102;
-    let t263 = c_q6 * t260 - t164 * s_q6;
-    let t264 = t179 * c_q6 + s_q6 * t262;
-    let t265 = p.l5 * t204;
-    let t266 = p.l5 * t206;
-    let t267 = p.l5 * t208;
-    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
-    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
-    let t270 = p.iyy6 * t269;
-    let t271 = p.ixx6 * t268;
-    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
-    let t273 = p.izz6 * t272;
-    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t278 = p.l4 * t277;
-    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
-        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
-    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
-        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
-    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
-        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
-    let t282 = p.l5 * t280;
-    let t283 = p.l5 * t281;
-    let t284 = t268 * t270 - t269 * t271
-        + p.izz6
-            * (t209 * t239
-                + t252
-                    * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                        + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                + (t205 * t241
-                    + t253
-                        * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                            - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                    + (t254
-                        * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                            + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                        - t207 * t245)));
-    let t285 = t271 * t272 - t268 * t273
-        + p.iyy6
-            * (t205 * t242
-                + t204
-                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
-                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
-                - (t207 * t246
-                    + t206
-                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
-                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
-                - (t209 * t240
-                    + t208
-                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
-                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t286 = c_q6 * t279 - t237 - (t237 + t210 * t229)
-        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t287 = c_q6 * t280 - t233 - (t233 + t211 * t229)
-        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t288 = t235 + t128 * t230 + (t235 + s_q6 * t276)
-        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
-    let t289 = p.m6
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t287);
-    let t290 = p.g * p.m6
-        + p.m6
-            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t288);
-    let t291 = p.l5 * t279;
-    let t292 = p.m6
-        * (t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291) + p.l6 * t286);
-    let t293 = tau6
-        - (t269 * t273 - t270 * t272
-            + p.ixx6
-                * (t238 * t286 - t239 * t240
-                    + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
+    let t46 = c_q1 * dq1;
+    let t47 = s_q1 * dq1;
+    let t48 = c_q1 * ddq1 - dq1 * t47;
+    let t49 = p.l1 * t48;
+    let t50 = dq1 * t46 + s_q1 * ddq1;
+    let t51 = p.l1 * t50;
+    let t52 = s_q2 * dq2;
+    let t53 = c_q2 * t46 - s_q1 * t52;
+    let t54 = c_q2 * t47 + c_q1 * t52;
+    let t55 = c_q2 * dq2;
+    let t56 = s_q2 * t46 + s_q1 * t55;
+    let t57 = c_q1 * t55 - s_q2 * t47;
+    let t58 = t3 * p.l2;
+    let t59 = t5 * p.l2;
+    let t60 = c_q2 * p.l2;
+    let t61 = t46 * t52;
+    let t62 = dq2 * t55 + s_q2 * ddq2;
+    let t63 = c_q2 * t48 - t61 - (t61 + s_q1 * t62);
+    let t64 = p.l2 * t63;
+    let t65 = t47 * t52;
+    let t66 = c_q2 * t50 - t65 + (c_q1 * t62 - t65);
+    let t67 = p.l2 * t66;
+    let t68 = c_q2 * ddq2 - dq2 * t52;
+    let t69 = p.l2 * t68;
+    let t70 = t46 * t55;
+    let t71 = t70 + s_q2 * t48 + (t70 + s_q1 * t68);
+    let t72 = t47 * t55;
+    let t73 = c_q1 * t68 - t72 - (t72 + s_q2 * t50);
+    let t74 = c_q3 * dq3;
+    let t75 = s_q3 * dq3;
+    let t76 = c_q1 * t74 - s_q3 * t47 + (c_q3 * t53 - t2 * t75);
+    let t77 = c_q3 * t54 + t4 * t75 + (s_q3 * t46 + s_q1 * t74);
+    let t78 = c_q3 * t55 - s_q2 * t75;
+    let t79 = c_q3 * t47 + c_q1 * t75 + (s_q3 * t53 + t2 * t74);
+    let t80 = c_q3 * t46 - s_q1 * t75 + (t4 * t74 - s_q3 * t54);
+    let t81 = s_q3 * t55 + s_q2 * t74;
+    let t82 = t3 * c_q3;
+    let t83 = p.l3 * t82;
+    let t84 = t8 * p.l3;
+    let t85 = t5 * c_q3;
+    let t86 = p.l3 * t85;
+    let t87 = t10 * p.l3;
+    let t88 = c_q2 * c_q3;
+    let t89 = p.l3 * t88;
+    let t90 = t12 * p.l3;
+    let t91 = c_q2 * s_q3;
+    let t92 = t3 * s_q3;
+    let t93 = t5 * s_q3;
+    let t94 = c_q3 * ddq3 - dq3 * t75;
+    let t95 = t47 * t74;
+    let t96 = t53 * t75;
+    let t97 = dq3 * t74 + s_q3 * ddq3;
+    let t98 = c_q1 * t94 - t95 - (t95 + s_q3 * t50)
+        + (c_q3 * t63 - t96 - (t96 + t2 * t97));
+    let t99 = p.l3 * t98;
+    let t100 = t54 * t75;
+    let t101 = t46 * t74;
+    let t102 = c_q3 * t66 - t100 + (t4 * t97 - t100)
+        + (t101 + s_q3 * t48 + (t101 + s_q1 * t94));
+    let t103 = p.l3 * t102;
+    let t104 = t55 * t75;
+    let t105 = c_q3 * t68 - t104 - (t104 + s_q2 * t97);
+    let t106 = p.l3 * t105;
+    let t107 = t55 * t74;
+    let t108 = t107 + s_q3 * t68 + (t107 + s_q2 * t94);
+    let t109 = t47 * t75;
+    let t110 = t53 * t74;
+    let t111 = c_q3 * t50 - t109 + (c_q1 * t97 - t109)
+        + (t110 + s_q3 * t63 + (t110 + t2 * t94));
+    let t112 = t46 * t75;
+    let t113 = t54 * t74;
+    let t114 = c_q3 * t48 - t112 - (t112 + s_q1 * t97)
+        + (t4 * t94 - t113 - (t113 + s_q3 * t66));
+    let t115 = c_q4 * dq4;
+    let t116 = s_q4 * dq4;
+    let t117 = s_q4 * t56 + t3 * t115 - (c_q4 * t76 - t9 * t116);
+    let t118 = c_q4 * t77 + t11 * t116 + (s_q4 * t57 + t5 * t115);
+    let t119 = c_q4 * t78 - t13 * t116 + (c_q2 * t115 - s_q4 * t52);
+    let t120 = s_q4 * t76 + t9 * t115 + (c_q4 * t56 - t3 * t116);
+    let t121 = t11 * t115 - s_q4 * t77 + (c_q4 * t57 - t5 * t116);
+    let t122 = c_q4 * t52 + c_q2 * t116 + (s_q4 * t78 + t13 * t115);
+    let t123 = t21 - t20;
+    let t124 = p.l4 * t123;
+    let t125 = t2 * s_q4 + c_q4 * t82;
+    let t126 = p.l4 * t125;
+    let t127 = t8 * c_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t19 * p.l4;
+    let t130 = t16 - t17;
+    let t131 = p.l4 * t130;
+    let t132 = c_q4 * t85 + t4 * s_q4;
+    let t133 = p.l4 * t132;
+    let t134 = t10 * c_q4;
+    let t135 = p.l4 * t134;
+    let t136 = t23 * p.l4;
+    let t137 = c_q4 * t88 - s_q2 * s_q4;
+    let t138 = p.l4 * t137;
+    let t139 = t12 * c_q4;
+    let t140 = p.l4 * t139;
+    let t141 = t25 * p.l4;
+    let t142 = t2 * c_q4 - s_q4 * t82;
+    let t143 = t4 * c_q4 - s_q4 * t85;
+    let t144 = s_q2 * c_q4 + s_q4 * t88;
+    let t145 = t8 * s_q4;
+    let t146 = t10 * s_q4;
+    let t147 = t12 * s_q4;
+    let t148 = t56 * t115;
+    let t149 = c_q4 * ddq4 - dq4 * t116;
+    let t150 = t76 * t116;
+    let t151 = dq4 * t115 + s_q4 * ddq4;
+    let t152 = t148 + s_q4 * t71 + (t148 + t3 * t149)
+        - (c_q4 * t98 - t150 - (t150 + t9 * t151));
+    let t153 = p.l4 * t152;
+    let t154 = t77 * t116;
+    let t155 = t57 * t115;
+    let t156 = c_q4 * t102 - t154 + (t11 * t151 - t154)
+        + (t155 + s_q4 * t73 + (t155 + t5 * t149));
+    let t157 = p.l4 * t156;
+    let t158 = t78 * t116;
+    let t159 = t52 * t115;
+    let t160 = c_q4 * t105 - t158 - (t158 + t13 * t151)
+        + (c_q2 * t149 - t159 - (t159 + s_q4 * t62));
+    let t161 = p.l4 * t160;
+    let t162 = t76 * t115;
+    let t163 = t56 * t116;
+    let t164 = t162 + s_q4 * t98 + (t162 + t9 * t149)
+        + (c_q4 * t71 - t163 - (t163 + t3 * t151));
+    let t165 = t77 * t115;
+    let t166 = t57 * t116;
+    let t167 = t11 * t149 - t165 - (t165 + s_q4 * t102)
+        + (c_q4 * t73 - t166 - (t166 + t5 * t151));
+    let t168 = t52 * t116;
+    let t169 = t78 * t115;
+    let t170 = c_q4 * t62 - t168 + (c_q2 * t151 - t168)
+        + (t169 + s_q4 * t105 + (t169 + t13 * t149));
+    let t171 = s_q5 * dq5;
+    let t172 = c_q5 * dq5;
+    let t173 = c_q5 * t117 - t18 * t171 - (t8 * t172 - s_q5 * t79);
+    let t174 = c_q5 * t118 + t22 * t171 + (s_q5 * t80 + t10 * t172);
+    let t175 = c_q5 * t119 - t24 * t171 - (s_q5 * t81 + t12 * t172);
+    let t176 = s_q5 * t117 + t18 * t172 - (c_q5 * t79 + t8 * t171);
+    let t177 = c_q5 * t80 - t10 * t171 + (t22 * t172 - s_q5 * t118);
+    let t178 = c_q5 * t81 - t12 * t171 + (s_q5 * t119 + t24 * t172);
+    let t179 = t32 + c_q5 * t123;
+    let t180 = p.l5 * t179;
+    let t181 = c_q5 * t125 - s_q5 * t92;
+    let t182 = p.l5 * t181;
+    let t183 = t9 * s_q5 - c_q5 * t127;
+    let t184 = p.l5 * t183;
+    let t185 = t19 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t27 * p.l5;
+    let t188 = t28 + c_q5 * t130;
+    let t189 = p.l5 * t188;
+    let t190 = c_q5 * t132 - s_q5 * t93;
+    let t191 = p.l5 * t190;
+    let t192 = c_q5 * t134 + t11 * s_q5;
+    let t193 = p.l5 * t192;
+    let t194 = t23 * c_q5;
+    let t195 = p.l5 * t194;
+    let t196 = t31 * p.l5;
+    let t197 = c_q5 * t137 - s_q5 * t91;
+    let t198 = p.l5 * t197;
+    let t199 = c_q5 * t139 + t13 * s_q5;
+    let t200 = p.l5 * t199;
+    let t201 = t25 * c_q5;
+    let t202 = p.l5 * t201;
+    let t203 = t34 * p.l5;
+    let t204 = t117 * t171;
+    let t205 = dq5 * t172 + s_q5 * ddq5;
+    let t206 = c_q5 * ddq5 - dq5 * t171;
+    let t207 = t79 * t172;
+    let t208 = c_q5 * t152 - t204 - (t204 + t18 * t205)
+        - (t8 * t206 - t207 - (t207 + s_q5 * t111));
+    let t209 = p.l5 * t208;
+    let t210 = t118 * t171;
+    let t211 = t80 * t172;
+    let t212 = c_q5 * t156 - t210 + (t22 * t205 - t210)
+        + (t211 + s_q5 * t114 + (t211 + t10 * t206));
+    let t213 = p.l5 * t212;
+    let t214 = t119 * t171;
+    let t215 = t81 * t172;
+    let t216 = c_q5 * t160 - t214 - (t214 + t24 * t205)
+        - (t215 + s_q5 * t108 + (t215 + t12 * t206));
+    let t217 = p.l5 * t216;
+    let t218 = t81 * t171;
+    let t219 = t119 * t172;
+    let t220 = t117 * t172;
+    let t221 = t79 * t171;
+    let t222 = t80 * t171;
+    let t223 = t118 * t172;
+    let t224 = s_q6 * dq6;
+    let t225 = c_q6 * dq6;
+    let t226 = c_q6 * t173 - t29 * t224 + (s_q6 * t120 + t19 * t225);
+    let t227 = c_q6 * t174 + t33 * t224 + (s_q6 * t121 + t23 * t225);
+    let t228 = c_q6 * t175 - t35 * t224 + (t25 * t225 - s_q6 * t122);
+    let t229 = c_q6 * t120 - t19 * t224 - (s_q6 * t173 + t29 * t225);
+    let t230 = t33 * t225 - s_q6 * t174 + (c_q6 * t121 - t23 * t224);
+    let t231 = c_q6 * t122 + t25 * t224 + (s_q6 * t175 + t35 * t225);
+    let t232 = t45 * t228 + (t39 * t226 + t43 * t227);
+    let t233 = t27 * t229 - t31 * t230 - t34 * t231;
+    let t234 = t44 * t178 + (t37 * t176 + t41 * t177);
+    let t235 = t40 + c_q6 * t179;
+    let t236 = c_q6 * t181 + s_q6 * t142;
+    let t237 = c_q6 * t183 + s_q6 * t145;
+    let t238 = c_q6 * t185 + s_q6 * t130;
+    let t239 = c_q6 * t188 - t36;
+    let t240 = c_q6 * t190 + s_q6 * t143;
+    let t241 = c_q6 * t192 - s_q6 * t146;
+    let t242 = c_q6 * t194 + t22 * s_q6;
+    let t243 = c_q6 * t197 - s_q6 * t144;
+    let t244 = s_q6 * t147 - c_q6 * t199;
+    let t245 = c_q6 * t201 - t24 * s_q6;
+    let t246 = t173 * t224;
+    let t247 = dq6 * t225 + s_q6 * ddq6;
+    let t248 = t120 * t225;
+    let t249 = c_q6 * ddq6 - dq6 * t224;
+    let t250 = c_q6 * t208 - t246 - (t246 + t29 * t247)
+        + (t248 + s_q6 * t164 + (t248 + t19 * t249));
+    let t251 = t174 * t224;
+    let t252 = t121 * t225;
+    let t253 = c_q6 * t212 - t251 + (t33 * t247 - t251)
+        + (t252 + s_q6 * t167 + (t252 + t23 * t249));
+    let t254 = t175 * t224;
+    let t255 = t122 * t225;
+    let t256 = c_q6 * t216 - t254 - (t254 + t35 * t247)
+        + (t25 * t249 - t255 - (t255 + s_q6 * t170));
+    let t257 = t120 * t224;
+    let t258 = t173 * t225;
+    let t259 = t174 * t225;
+    let t260 = t121 * t224;
+    let t261 = t122 * t224;
+    let t262 = t175 * t225;
+    let t263 = p.m6
+        * (t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209
+            - p.l6 * t250);
+    let t264 = p.m6
+        * (t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217) + p.l6 * t256);
+    let t265 = t232 * p.ixx6;
+    let t266 = t233 * p.iyy6;
+    let t267 = t234 * p.izz6;
+    let t268 = (t176 * t229
+        + t27
+            * (c_q6 * t164 - t257 - (t257 + t19 * t247)
+                - (t258 + s_q6 * t208 + (t258 + t29 * t249)))
+        - (t177 * t230
+            + t31
+                * (t33 * t249 - t259 - (t259 + s_q6 * t212)
+                    + (c_q6 * t167 - t260 - (t260 + t23 * t247))))
+        - (t178 * t231
+            + t34
+                * (c_q6 * t170 - t261 + (t25 * t247 - t261)
+                    + (t262 + s_q6 * t216 + (t262 + t35 * t249))))) * p.iyy6
+        + (t234 * t265 - t232 * t267);
+    let t269 = (t178 * t228
+        + t44
+            * (c_q5 * t108 - t218 - (t218 + t12 * t205)
+                + (t219 + s_q5 * t160 + (t219 + t24 * t206)))
+        + (t176 * t226
+            + t37
+                * (t220 + s_q5 * t152 + (t220 + t18 * t206)
+                    - (c_q5 * t111 - t221 + (t8 * t205 - t221)))
+            + (t41
+                * (c_q5 * t114 - t222 - (t222 + t10 * t205)
+                    + (t22 * t206 - t223 - (t223 + s_q5 * t156))) - t177 * t227)))
+        * p.izz6 + (t232 * t266 - t233 * t265);
+    let t270 = p.m6
+        * (t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213)
+            + p.l6 * t253) + p.g * p.m6;
+    let t271 = tau6
+        - ((t45 * t256 - t228 * t231
+            + (t226 * t229 + t39 * t250 + (t227 * t230 + t43 * t253))) * p.ixx6
+            + (t233 * t267 - t234 * t266));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t289
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t290)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t284,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t289
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t290
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t292)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t285
-                    - ((t67 * c_q5 + t122 * s_q5) * t252
-                        + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t284,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t290))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t285
-                    - ((t38 * c_q5 - t124 * s_q5) * t252
-                        + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t284,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t284,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)
-                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t285
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t284,
-                t293 + (p.l6 * t243 * t289 - p.l6 * t244 * t290 - p.l6 * t238 * t292),
+                (t39 * t235 + t43 * t239) * t271
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180 - t180
+                        - p.l6 * t235) * t263
+                        + (t189
+                            + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189)
+                            + p.l6 * t239) * t270)
+                    - (t27 * (t42 - s_q6 * t179) + t31 * (t38 + s_q6 * t188)) * t268
+                    - (t37 * (s_q5 * t123 - t30) + t41 * (t26 - s_q5 * t130)) * t269,
+                (t45 * t243 + (t39 * t236 + t43 * t240)) * t271
+                    + ((t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182)
+                        + p.l6 * t236) * t263
+                        - (t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191)
+                            + p.l6 * t240) * t270
+                        - (t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198)
+                            + p.l6 * t243) * t264)
+                    - (t27 * (c_q6 * t142 - s_q6 * t181)
+                        - t31 * (c_q6 * t143 - s_q6 * t190)
+                        - t34 * (c_q6 * t144 + s_q6 * t197)) * t268
+                    - (t44 * (c_q5 * t91 + s_q5 * t137)
+                        + (t37 * (s_q5 * t125 + c_q5 * t92)
+                            - t41 * (c_q5 * t93 + s_q5 * t132))) * t269,
+                (t45 * t244 + (t39 * t237 + t43 * t241)) * t271
+                    - ((p.l6 * t244 - (t200 + (t140 + (t90 + t90 + t140) + t200))) * t264
+                        + ((t128 + (t84 + t84 + t128) - t184 - t184 - p.l6 * t237) * t263
+                            + (t193 + (t135 + (t87 + t87 + t135) + t193) + p.l6 * t241)
+                                * t270))
+                    - (t27 * (c_q6 * t145 - s_q6 * t183)
+                        + t31 * (s_q6 * t192 + c_q6 * t146)
+                        + t34 * (c_q6 * t147 + s_q6 * t199)) * t268
+                    - (t44 * (t13 * c_q5 - s_q5 * t139)
+                        + (t41 * (t11 * c_q5 - s_q5 * t134)
+                            - t37 * (s_q5 * t127 + t9 * c_q5))) * t269,
+                (t45 * t245 + (t39 * t238 + t43 * t242)) * t271
+                    + ((t186 + (t129 + t129 + t186) + p.l6 * t238) * t263
+                        - (t195 + (t136 + t136 + t195) + p.l6 * t242) * t270
+                        - (t202 + (t141 + t141 + t202) + p.l6 * t245) * t264)
+                    - (t27 * (c_q6 * t130 - s_q6 * t185)
+                        - t31 * (t22 * c_q6 - s_q6 * t194)
+                        - t34 * (t24 * c_q6 + s_q6 * t201)) * t268
+                    - (t44 * (t25 * s_q5) + (t37 * (t19 * s_q5) - t41 * (t23 * s_q5)))
+                        * t269,
+                (t203 + t203 + p.l6 * (t34 * c_q6)) * t264
+                    - ((t187 + t187 + p.l6 * (t27 * c_q6)) * t263
+                        + (t196 + t196 + p.l6 * (t31 * c_q6)) * t270)
+                    - (t27 * (t27 * s_q6) + t31 * (t31 * s_q6) + t34 * (t34 * s_q6))
+                        * t268 - (t35 * t44 + (t29 * t37 + t33 * t41)) * t269,
+                t271 + (t39 * p.l6 * t263 - t43 * p.l6 * t270 - t45 * p.l6 * t264),
             ],
         ]),
     )
@@ -3575,13 +3468,13 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("inverse_dynamics", 465, 6),
     ("mass_matrix_and_rhs", 773, 6),
     ("mass_matrix_bias_gravity", 894, 6),
-    ("coupling_matrix", 554, 6),
-    ("kinetic_energy", 484, 6),
-    ("potential_energy", 61, 6),
+    ("coupling_matrix", 537, 6),
+    ("kinetic_energy", 480, 6),
+    ("potential_energy", 59, 6),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
-    ("contribution_link3", 349, 3),
-    ("contribution_link4", 606, 4),
-    ("contribution_link5", 874, 5),
-    ("contribution_link6", 1171, 6),
+    ("contribution_link3", 345, 3),
+    ("contribution_link4", 583, 4),
+    ("contribution_link5", 848, 5),
+    ("contribution_link6", 1145, 6),
 ];

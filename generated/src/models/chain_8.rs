@@ -224,7 +224,7 @@ pub const BENCHMARK: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("benchmark", BENCHMARK)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 261 additions, 331 multiplications, 0 divisions, 7 sin_cos calls (599 operations). Built from the recursive form (2307 with the structured form).
+/// Cost: 261 additions, 331 multiplications, 0 divisions, 7 sin_cos calls (599 operations). Built from the recursive form (2290 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -477,7 +477,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 257 additions, 368 multiplications, 0 divisions, 7 sin_cos calls (632 operations). Built from the recursive form (2725 with the structured form).
+/// Cost: 257 additions, 368 multiplications, 0 divisions, 7 sin_cos calls (632 operations). Built from the recursive form (2699 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -500,16 +500,16 @@ pub fn bias<T: crate::Real>(
     let t4 = p.l5 + p.l5;
     let t5 = p.l6 + p.l6;
     let t6 = p.l7 + p.l7;
-    let t7 = dq1 * s_q2;
-    let t8 = dq1 * c_q2;
+    let t7 = s_q2 * dq1;
+    let t8 = c_q2 * dq1;
     let t9 = dq2 * t8;
     let t10 = dq2 * t7;
     let t11 = dq1 * (dq1 * t0);
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = dq2 * c_q3 + s_q3 * t7;
-    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t15 = c_q3 * dq2 + s_q3 * t7;
+    let t16 = c_q3 * t7 - s_q3 * dq2;
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -687,7 +687,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 83 additions, 123 multiplications, 0 divisions, 8 sin_cos calls (214 operations). Built from the recursive form (323 with the structured form).
+/// Cost: 83 additions, 123 multiplications, 0 divisions, 8 sin_cos calls (214 operations). Built from the recursive form (312 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -886,7 +886,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2800 with the structured form).
+/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2774 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -913,10 +913,10 @@ pub fn generalized_forces<T: crate::Real>(
     let t5 = p.l6 + p.l6;
     let t6 = p.l7 + p.l7;
     let t7 = s_q1 * p.g;
-    let t8 = dq1 * s_q2;
-    let t9 = dq1 * c_q2;
-    let t10 = ddq1 * s_q2 + dq2 * t9;
-    let t11 = ddq1 * c_q2 - dq2 * t8;
+    let t8 = s_q2 * dq1;
+    let t9 = c_q2 * dq1;
+    let t10 = s_q2 * ddq1 + dq2 * t9;
+    let t11 = c_q2 * ddq1 - dq2 * t8;
     let t12 = t7 + ddq1 * t0;
     let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t14 = s_q2 * t13;
@@ -924,11 +924,11 @@ pub fn generalized_forces<T: crate::Real>(
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = dq2 * c_q3 + s_q3 * t8;
-    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = c_q3 * dq2 + s_q3 * t8;
+    let t20 = c_q3 * t8 - s_q3 * dq2;
     let t21 = dq3 + t9;
-    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t22 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t20;
+    let t23 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t19;
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
@@ -1114,7 +1114,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2800 with the structured form).
+/// Cost: 277 additions, 382 multiplications, 0 divisions, 8 sin_cos calls (667 operations). Built from the recursive form (2774 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1141,10 +1141,10 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t5 = p.l6 + p.l6;
     let t6 = p.l7 + p.l7;
     let t7 = s_q1 * p.g;
-    let t8 = dq1 * s_q2;
-    let t9 = dq1 * c_q2;
-    let t10 = ddq1 * s_q2 + dq2 * t9;
-    let t11 = ddq1 * c_q2 - dq2 * t8;
+    let t8 = s_q2 * dq1;
+    let t9 = c_q2 * dq1;
+    let t10 = s_q2 * ddq1 + dq2 * t9;
+    let t11 = c_q2 * ddq1 - dq2 * t8;
     let t12 = t7 + ddq1 * t0;
     let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
     let t14 = s_q2 * t13;
@@ -1152,11 +1152,11 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = dq2 * c_q3 + s_q3 * t8;
-    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = c_q3 * dq2 + s_q3 * t8;
+    let t20 = c_q3 * t8 - s_q3 * dq2;
     let t21 = dq3 + t9;
-    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t22 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t20;
+    let t23 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t19;
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
@@ -1342,7 +1342,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 523 additions, 703 multiplications, 0 divisions, 8 sin_cos calls (1234 operations). Built from the recursive form (3988 with the structured form).
+/// Cost: 523 additions, 703 multiplications, 0 divisions, 8 sin_cos calls (1234 operations). Built from the recursive form (3962 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -1369,8 +1369,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t5 = p.l6 + p.l6;
     let t6 = p.l7 + p.l7;
     let t7 = s_q1 * p.g;
-    let t8 = dq1 * s_q2;
-    let t9 = dq1 * c_q2;
+    let t8 = s_q2 * dq1;
+    let t9 = c_q2 * dq1;
     let t10 = dq2 * t9;
     let t11 = dq2 * t8;
     let t12 = c_q1 * p.g + dq1 * (dq1 * t0);
@@ -1378,8 +1378,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t8;
     let t16 = p.izz2 * t9;
-    let t17 = dq2 * c_q3 + s_q3 * t8;
-    let t18 = c_q3 * t8 - dq2 * s_q3;
+    let t17 = c_q3 * dq2 + s_q3 * t8;
+    let t18 = c_q3 * t8 - s_q3 * dq2;
     let t19 = dq3 + t9;
     let t20 = t1 * t9;
     let t21 = dq2 * t1;
@@ -1797,7 +1797,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 587 additions, 822 multiplications, 0 divisions, 8 sin_cos calls (1417 operations). Built from the recursive form (4024 with the structured form).
+/// Cost: 587 additions, 822 multiplications, 0 divisions, 8 sin_cos calls (1417 operations). Built from the recursive form (3998 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -1827,16 +1827,16 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t6 = p.l7 + p.l7;
     let t7 = s_q1 * p.g;
     let t8 = c_q1 * p.g;
-    let t9 = dq1 * s_q2;
-    let t10 = dq1 * c_q2;
+    let t9 = s_q2 * dq1;
+    let t10 = c_q2 * dq1;
     let t11 = dq2 * t10;
     let t12 = dq2 * t9;
     let t13 = dq1 * (dq1 * t0);
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t9;
     let t16 = p.izz2 * t10;
-    let t17 = dq2 * c_q3 + s_q3 * t9;
-    let t18 = c_q3 * t9 - dq2 * s_q3;
+    let t17 = c_q3 * dq2 + s_q3 * t9;
+    let t18 = c_q3 * t9 - s_q3 * dq2;
     let t19 = dq3 + t10;
     let t20 = t1 * t10;
     let t21 = dq2 * t1;
@@ -2334,7 +2334,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 438 additions, 634 multiplications, 0 divisions, 8 sin_cos calls (1080 operations). Built from the structured form.
+/// Cost: 430 additions, 625 multiplications, 0 divisions, 8 sin_cos calls (1063 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -2343,332 +2343,316 @@ pub fn coupling_matrix<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = p.l1 * c_q1;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
-    let t3 = t2 * p.l2;
+    let t3 = s_q1 * s_q2;
     let t4 = c_q1 * c_q2;
-    let t5 = s_q1 * s_q2;
-    let t6 = p.l2 * t4;
-    let t7 = t1 + t1 + t6;
-    let t8 = p.l2 * t5;
-    let t9 = t3 + (t0 + t0);
-    let t10 = c_q1 * s_q2;
-    let t11 = p.l2 * t10;
-    let t12 = c_q2 * p.l2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
+    let t8 = t0 + t0 + t6;
+    let t9 = t1 + t1 + t7;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t13 = s_q1 * s_q3;
-    let t14 = t4 * c_q3 - t13;
-    let t15 = p.l3 * t14;
-    let t16 = s_q2 * c_q3;
-    let t17 = c_q1 * c_q3;
-    let t18 = s_q1 * c_q3;
-    let t19 = s_q2 * s_q3;
-    let t20 = t15 + (t6 + t7);
-    let t21 = t5 * c_q3;
-    let t22 = p.l3 * t21;
-    let t23 = t8 + t8 + t22;
-    let t24 = t17 - t2 * s_q3;
-    let t25 = p.l3 * t24;
-    let t26 = c_q1 * s_q3;
-    let t27 = t2 * c_q3 + t26;
-    let t28 = p.l3 * t27;
-    let t29 = t3 + t9 + t28;
-    let t30 = t10 * c_q3;
-    let t31 = p.l3 * t30;
-    let t32 = t11 + t11 + t31;
-    let t33 = t18 + t4 * s_q3;
-    let t34 = p.l3 * t33;
-    let t35 = c_q2 * c_q3;
-    let t36 = p.l3 * t35;
-    let t37 = t12 + t12 + t36;
-    let t38 = p.l3 * t19;
-    let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t26;
-    let t41 = c_q2 * s_q3;
-    let t42 = s_q2 * t13;
-    let t43 = c_q2 * t17 - t13;
-    let t44 = t26 + c_q2 * t18;
+    let t10 = c_q1 * c_q3 - t2 * s_q3;
+    let t11 = c_q1 * s_q3 + t2 * c_q3;
+    let t12 = s_q1 * c_q3 + t4 * s_q3;
+    let t13 = t4 * c_q3 - s_q1 * s_q3;
+    let t14 = s_q2 * s_q3;
+    let t15 = s_q2 * c_q3;
+    let t16 = t11 * p.l3;
+    let t17 = t13 * p.l3;
+    let t18 = t6 + t8 + t16;
+    let t19 = t7 + t9 + t17;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t45 = s_q2 * s_q4;
-    let t46 = c_q2 * c_q4;
-    let t47 = t10 * s_q4;
-    let t48 = t14 * c_q4;
-    let t49 = t47 - t48;
-    let t50 = p.l4 * t49;
-    let t51 = t15 + t20 - t50;
-    let t52 = t2 * s_q4 + t21 * c_q4;
-    let t53 = p.l4 * t52;
-    let t54 = t22 + t23 + t53;
-    let t55 = t24 * c_q4;
-    let t56 = p.l4 * t55;
-    let t57 = t25 + t25 + t56;
-    let t58 = t27 * c_q4;
-    let t59 = t58 - s_q1 * t45;
-    let t60 = p.l4 * t59;
-    let t61 = t28 + t29 + t60;
-    let t62 = c_q2 * s_q4;
-    let t63 = t30 * c_q4 + c_q1 * t62;
-    let t64 = p.l4 * t63;
-    let t65 = t31 + t32 + t64;
-    let t66 = t33 * c_q4;
-    let t67 = p.l4 * t66;
-    let t68 = t34 + t34 + t67;
-    let t69 = t14 * s_q4;
-    let t70 = s_q2 * c_q4;
-    let t71 = t69 + c_q1 * t70;
-    let t72 = p.l4 * t71;
-    let t73 = t35 * c_q4 - t45;
-    let t74 = p.l4 * t73;
-    let t75 = t36 + t37 + t74;
-    let t76 = t19 * c_q4;
-    let t77 = p.l4 * t76;
-    let t78 = t38 + t38 + t77;
-    let t79 = t46 - t16 * s_q4;
-    let t80 = p.l4 * t79;
-    let t81 = t69 + t10 * c_q4;
-    let t82 = t5 * c_q4 + t27 * s_q4;
-    let t83 = t2 * c_q4 - t21 * s_q4;
-    let t84 = t4 * c_q4 - t30 * s_q4;
-    let t85 = t70 + c_q3 * t62;
-    let t86 = t24 * s_q4;
-    let t87 = t33 * s_q4;
-    let t88 = s_q3 * t45;
-    let t89 = t62 + c_q3 * t70;
-    let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t62;
-    let t92 = t48 - c_q1 * t45;
-    let t93 = t5 * s_q4 - t58;
+    let t20 = t11 * c_q4;
+    let t21 = t3 * s_q4;
+    let t22 = t21 - t20;
+    let t23 = t11 * s_q4 + t3 * c_q4;
+    let t24 = t13 * c_q4;
+    let t25 = t5 * s_q4;
+    let t26 = t24 - t25;
+    let t27 = t13 * s_q4 + t5 * c_q4;
+    let t28 = t15 * c_q4 + c_q2 * s_q4;
+    let t29 = c_q2 * c_q4 - t15 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t94 = t40 * s_q5;
-    let t95 = t49 * c_q5 + t94;
-    let t96 = p.l5 * t95;
-    let t97 = t51 - t50 - t96;
-    let t98 = t52 * c_q5 - t42 * s_q5;
-    let t99 = p.l5 * t98;
-    let t100 = t53 + t54 + t99;
-    let t101 = t44 * s_q5 - t55 * c_q5;
-    let t102 = p.l5 * t101;
-    let t103 = t56 + t57 - t102;
-    let t104 = t39 * s_q5;
-    let t105 = t59 * c_q5 + t104;
-    let t106 = p.l5 * t105;
-    let t107 = t60 + t61 + t106;
-    let t108 = t66 * c_q5 + t43 * s_q5;
-    let t109 = p.l5 * t108;
-    let t110 = t67 + t68 + t109;
-    let t111 = t71 * c_q5;
-    let t112 = p.l5 * t111;
-    let t113 = t72 + t72 + t112;
-    let t114 = t73 * c_q5 - t41 * s_q5;
-    let t115 = p.l5 * t114;
-    let t116 = t74 + t75 + t115;
-    let t117 = t76 * c_q5 + t16 * s_q5;
-    let t118 = p.l5 * t117;
-    let t119 = t77 + t78 + t118;
-    let t120 = t79 * c_q5;
-    let t121 = p.l5 * t120;
-    let t122 = t80 + t80 + t121;
-    let t123 = t40 * c_q5;
-    let t124 = t49 * s_q5 - t123;
-    let t125 = t39 * c_q5;
-    let t126 = t125 - t59 * s_q5;
-    let t127 = t41 * c_q5 + t73 * s_q5;
-    let t128 = t52 * s_q5 + t42 * c_q5;
-    let t129 = t16 * c_q5 - t76 * s_q5;
-    let t130 = t55 * s_q5 + t44 * c_q5;
-    let t131 = t43 * c_q5 - t66 * s_q5;
-    let t132 = t79 * s_q5;
-    let t133 = t71 * s_q5;
-    let t134 = t125 + t93 * s_q5;
-    let t135 = t123 + t92 * s_q5;
-    let t136 = t19 * c_q5 + t91 * s_q5;
-    let t137 = t91 * c_q5 - t19 * s_q5;
-    let t138 = t93 * c_q5 - t104;
-    let t139 = t92 * c_q5 - t94;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5;
+    let t35 = t34 + t26 * s_q5;
+    let t36 = t12 * s_q5;
+    let t37 = t26 * c_q5 - t36;
+    let t38 = t14 * c_q5 + t28 * s_q5;
+    let t39 = t28 * c_q5 - t14 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t140 = t81 * s_q6;
-    let t141 = t95 * c_q6 + t140;
-    let t142 = p.l6 * t141;
-    let t143 = t97 - t96 - t142;
-    let t144 = t98 * c_q6 + t83 * s_q6;
-    let t145 = p.l6 * t144;
-    let t146 = t99 + t100 + t145;
-    let t147 = t101 * c_q6 + t86 * s_q6;
-    let t148 = p.l6 * t147;
-    let t149 = t103 - t102 - t148;
-    let t150 = t82 * s_q6;
-    let t151 = t150 - t105 * c_q6;
-    let t152 = p.l6 * t151;
-    let t153 = t106 + t107 - t152;
-    let t154 = t87 * s_q6 - t108 * c_q6;
-    let t155 = p.l6 * t154;
-    let t156 = t109 + t110 - t155;
-    let t157 = t114 * c_q6 - t85 * s_q6;
-    let t158 = p.l6 * t157;
-    let t159 = t115 + t116 + t158;
-    let t160 = t88 * s_q6 - t117 * c_q6;
-    let t161 = p.l6 * t160;
-    let t162 = t161 - (t118 + t119);
-    let t163 = t120 * c_q6 - t89 * s_q6;
-    let t164 = p.l6 * t163;
-    let t165 = t121 + t122 + t164;
-    let t166 = t81 * c_q6;
-    let t167 = t166 - t95 * s_q6;
-    let t168 = t82 * c_q6;
-    let t169 = t168 + t105 * s_q6;
-    let t170 = t83 * c_q6 - t98 * s_q6;
-    let t171 = t85 * c_q6 + t114 * s_q6;
-    let t172 = t86 * c_q6 - t101 * s_q6;
-    let t173 = t87 * c_q6 + t108 * s_q6;
-    let t174 = t88 * c_q6 + t117 * s_q6;
-    let t175 = t89 * c_q6 + t120 * s_q6;
-    let t176 = t90 * c_q6 - t137 * s_q6;
-    let t177 = t168 - t138 * s_q6;
-    let t178 = t166 + t139 * s_q6;
-    let t179 = t137 * c_q6 + t90 * s_q6;
-    let t180 = t150 + t138 * c_q6;
-    let t181 = t139 * c_q6 - t140;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 + t40;
+    let t42 = t23 * c_q6;
+    let t43 = t42 - t33 * s_q6;
+    let t44 = t27 * s_q6;
+    let t45 = t37 * c_q6 - t44;
+    let t46 = t27 * c_q6;
+    let t47 = t37 * s_q6 + t46;
+    let t48 = t39 * c_q6 + t29 * s_q6;
+    let t49 = t29 * c_q6 - t39 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t182 = t141 * c_q7 - t124 * s_q7;
-    let t183 = p.l7 * t182;
-    let t184 = t143 - t142 - t183;
-    let t185 = t144 * c_q7 - t128 * s_q7;
-    let t186 = p.l7 * t185;
-    let t187 = t145 + t146 + t186;
-    let t188 = t147 * c_q7 + t130 * s_q7;
-    let t189 = p.l7 * t188;
-    let t190 = t149 - t148 - t189;
-    let t191 = t151 * c_q7 - t126 * s_q7;
-    let t192 = p.l7 * t191;
-    let t193 = t153 - t152 - t192;
-    let t194 = t154 * c_q7 - t131 * s_q7;
-    let t195 = p.l7 * t194;
-    let t196 = t156 - t155 - t195;
-    let t197 = t157 * c_q7 - t127 * s_q7;
-    let t198 = p.l7 * t197;
-    let t199 = t158 + t159 + t198;
-    let t200 = t160 * c_q7 - t129 * s_q7;
-    let t201 = p.l7 * t200;
-    let t202 = t161 + t162 + t201;
-    let t203 = t163 * c_q7 - t132 * s_q7;
-    let t204 = p.l7 * t203;
-    let t205 = t164 + t165 + t204;
-    let t206 = t124 * c_q7 + t141 * s_q7;
-    let t207 = t126 * c_q7 + t151 * s_q7;
-    let t208 = t127 * c_q7 + t157 * s_q7;
-    let t209 = t128 * c_q7 + t144 * s_q7;
-    let t210 = t129 * c_q7 + t160 * s_q7;
-    let t211 = t147 * s_q7 - t130 * c_q7;
-    let t212 = t131 * c_q7 + t154 * s_q7;
-    let t213 = t132 * c_q7 + t163 * s_q7;
-    let t214 = t134 * c_q7 + t180 * s_q7;
-    let t215 = t135 * c_q7 + t181 * s_q7;
-    let t216 = t136 * c_q7 + t179 * s_q7;
-    let t217 = t179 * c_q7 - t136 * s_q7;
-    let t218 = t180 * c_q7 - t134 * s_q7;
-    let t219 = t181 * c_q7 - t135 * s_q7;
+    let t50 = t31 * c_q7 + t41 * s_q7;
+    let t51 = t41 * c_q7 - t31 * s_q7;
+    let t52 = t35 * c_q7 + t45 * s_q7;
+    let t53 = t45 * c_q7 - t35 * s_q7;
+    let t54 = t38 * c_q7 + t48 * s_q7;
+    let t55 = t48 * c_q7 - t38 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t220 = t182 * c_q8 + t167 * s_q8;
-    let t221 = t185 * c_q8 + t170 * s_q8;
-    let t222 = t188 * c_q8 + t172 * s_q8;
-    let t223 = t191 * c_q8 + t169 * s_q8;
-    let t224 = t194 * c_q8 + t173 * s_q8;
-    let t225 = t197 * c_q8 - t171 * s_q8;
-    let t226 = t200 * c_q8 + t174 * s_q8;
-    let t227 = t203 * c_q8 - t175 * s_q8;
-    let t228 = t176 * c_q8 - t217 * s_q8;
-    let t229 = t177 * c_q8 - t218 * s_q8;
-    let t230 = t178 * c_q8 + t219 * s_q8;
-    let t231 = t217 * c_q8 + t176 * s_q8;
-    let t232 = t218 * c_q8 + t177 * s_q8;
-    let t233 = t219 * c_q8 - t178 * s_q8;
-    let t234 = s_q2 * t26;
-    let t235 = t63 * s_q5 + c_q5 * t234;
-    let t236 = t63 * c_q5 - s_q5 * t234;
-    let t237 = p.l5 * t236;
-    let t238 = t64 + t65 + t237;
-    let t239 = t84 * c_q6 - s_q6 * t236;
-    let t240 = t84 * s_q6 + c_q6 * t236;
-    let t241 = p.l6 * t240;
-    let t242 = t237 + t238 + t241;
-    let t243 = c_q7 * t235 + s_q7 * t240;
-    let t244 = s_q7 * t235 - c_q7 * t240;
+    let t56 = t51 * c_q8 + t43 * s_q8;
+    let t57 = t43 * c_q8 - t51 * s_q8;
+    let t58 = t53 * c_q8 - t47 * s_q8;
+    let t59 = t53 * s_q8 + t47 * c_q8;
+    let t60 = t55 * c_q8 + t49 * s_q8;
+    let t61 = t49 * c_q8 - t55 * s_q8;
+    let t62 = t3 * p.l2;
+    let t63 = t5 * p.l2;
+    let t64 = c_q2 * p.l2;
+    let t65 = t3 * c_q3;
+    let t66 = p.l3 * t65;
+    let t67 = t62 + t62 + t66;
+    let t68 = t10 * p.l3;
+    let t69 = t5 * c_q3;
+    let t70 = p.l3 * t69;
+    let t71 = t63 + t63 + t70;
+    let t72 = t12 * p.l3;
+    let t73 = c_q2 * c_q3;
+    let t74 = p.l3 * t73;
+    let t75 = t64 + t64 + t74;
+    let t76 = t14 * p.l3;
+    let t77 = c_q2 * s_q3;
+    let t78 = t3 * s_q3;
+    let t79 = t5 * s_q3;
+    let t80 = t25 - t24;
+    let t81 = p.l4 * t80;
+    let t82 = t17 + t19 - t81;
+    let t83 = t2 * s_q4 + c_q4 * t65;
+    let t84 = p.l4 * t83;
+    let t85 = t66 + t67 + t84;
+    let t86 = t10 * c_q4;
+    let t87 = p.l4 * t86;
+    let t88 = t68 + t68 + t87;
+    let t89 = t23 * p.l4;
+    let t90 = t20 - t21;
+    let t91 = p.l4 * t90;
+    let t92 = t16 + t18 + t91;
+    let t93 = c_q4 * t69 + t4 * s_q4;
+    let t94 = p.l4 * t93;
+    let t95 = t70 + t71 + t94;
+    let t96 = t12 * c_q4;
+    let t97 = p.l4 * t96;
+    let t98 = t72 + t72 + t97;
+    let t99 = t27 * p.l4;
+    let t100 = c_q4 * t73 - s_q2 * s_q4;
+    let t101 = p.l4 * t100;
+    let t102 = t74 + t75 + t101;
+    let t103 = t14 * c_q4;
+    let t104 = p.l4 * t103;
+    let t105 = t76 + t76 + t104;
+    let t106 = t29 * p.l4;
+    let t107 = t2 * c_q4 - s_q4 * t65;
+    let t108 = t4 * c_q4 - s_q4 * t69;
+    let t109 = s_q2 * c_q4 + s_q4 * t73;
+    let t110 = t10 * s_q4;
+    let t111 = t12 * s_q4;
+    let t112 = t14 * s_q4;
+    let t113 = t36 + c_q5 * t80;
+    let t114 = p.l5 * t113;
+    let t115 = t82 - t81 - t114;
+    let t116 = c_q5 * t83 - s_q5 * t78;
+    let t117 = p.l5 * t116;
+    let t118 = t84 + t85 + t117;
+    let t119 = t11 * s_q5 - c_q5 * t86;
+    let t120 = p.l5 * t119;
+    let t121 = t87 + t88 - t120;
+    let t122 = t23 * c_q5;
+    let t123 = p.l5 * t122;
+    let t124 = t89 + t89 + t123;
+    let t125 = t31 * p.l5;
+    let t126 = t32 + c_q5 * t90;
+    let t127 = p.l5 * t126;
+    let t128 = t91 + t92 + t127;
+    let t129 = c_q5 * t93 - s_q5 * t79;
+    let t130 = p.l5 * t129;
+    let t131 = t94 + t95 + t130;
+    let t132 = c_q5 * t96 + t13 * s_q5;
+    let t133 = p.l5 * t132;
+    let t134 = t97 + t98 + t133;
+    let t135 = t27 * c_q5;
+    let t136 = p.l5 * t135;
+    let t137 = t99 + t99 + t136;
+    let t138 = t35 * p.l5;
+    let t139 = c_q5 * t100 - s_q5 * t77;
+    let t140 = p.l5 * t139;
+    let t141 = t101 + t102 + t140;
+    let t142 = c_q5 * t103 + t15 * s_q5;
+    let t143 = p.l5 * t142;
+    let t144 = t104 + t105 + t143;
+    let t145 = t29 * c_q5;
+    let t146 = p.l5 * t145;
+    let t147 = t106 + t106 + t146;
+    let t148 = t38 * p.l5;
+    let t149 = s_q5 * t80 - t34;
+    let t150 = t30 - s_q5 * t90;
+    let t151 = c_q5 * t77 + s_q5 * t100;
+    let t152 = s_q5 * t83 + c_q5 * t78;
+    let t153 = c_q5 * t79 + s_q5 * t93;
+    let t154 = t15 * c_q5 - s_q5 * t103;
+    let t155 = s_q5 * t86 + t11 * c_q5;
+    let t156 = t13 * c_q5 - s_q5 * t96;
+    let t157 = t29 * s_q5;
+    let t158 = t23 * s_q5;
+    let t159 = t27 * s_q5;
+    let t160 = t44 + c_q6 * t113;
+    let t161 = p.l6 * t160;
+    let t162 = t115 - t114 - t161;
+    let t163 = c_q6 * t116 + s_q6 * t107;
+    let t164 = p.l6 * t163;
+    let t165 = t117 + t118 + t164;
+    let t166 = c_q6 * t119 + s_q6 * t110;
+    let t167 = p.l6 * t166;
+    let t168 = t121 - t120 - t167;
+    let t169 = c_q6 * t122 + s_q6 * t90;
+    let t170 = p.l6 * t169;
+    let t171 = t123 + t124 + t170;
+    let t172 = t31 * c_q6;
+    let t173 = p.l6 * t172;
+    let t174 = t125 + t125 + t173;
+    let t175 = t43 * p.l6;
+    let t176 = c_q6 * t126 - t40;
+    let t177 = p.l6 * t176;
+    let t178 = t127 + t128 + t177;
+    let t179 = c_q6 * t129 + s_q6 * t108;
+    let t180 = p.l6 * t179;
+    let t181 = t130 + t131 + t180;
+    let t182 = c_q6 * t132 - s_q6 * t111;
+    let t183 = p.l6 * t182;
+    let t184 = t133 + t134 + t183;
+    let t185 = c_q6 * t135 + t26 * s_q6;
+    let t186 = p.l6 * t185;
+    let t187 = t136 + t137 + t186;
+    let t188 = t35 * c_q6;
+    let t189 = p.l6 * t188;
+    let t190 = t138 + t138 + t189;
+    let t191 = t47 * p.l6;
+    let t192 = c_q6 * t139 - s_q6 * t109;
+    let t193 = p.l6 * t192;
+    let t194 = t140 + t141 + t193;
+    let t195 = s_q6 * t112 - c_q6 * t142;
+    let t196 = p.l6 * t195;
+    let t197 = t196 - (t143 + t144);
+    let t198 = c_q6 * t145 - t28 * s_q6;
+    let t199 = p.l6 * t198;
+    let t200 = t146 + t147 + t199;
+    let t201 = t38 * c_q6;
+    let t202 = p.l6 * t201;
+    let t203 = t148 + t148 + t202;
+    let t204 = t49 * p.l6;
+    let t205 = t46 - s_q6 * t113;
+    let t206 = t42 + s_q6 * t126;
+    let t207 = c_q6 * t107 - s_q6 * t116;
+    let t208 = c_q6 * t108 - s_q6 * t129;
+    let t209 = c_q6 * t109 + s_q6 * t139;
+    let t210 = c_q6 * t110 - s_q6 * t119;
+    let t211 = s_q6 * t132 + c_q6 * t111;
+    let t212 = c_q6 * t112 + s_q6 * t142;
+    let t213 = c_q6 * t90 - s_q6 * t122;
+    let t214 = t26 * c_q6 - s_q6 * t135;
+    let t215 = t28 * c_q6 + s_q6 * t145;
+    let t216 = t31 * s_q6;
+    let t217 = t35 * s_q6;
+    let t218 = t38 * s_q6;
+    let t219 = c_q7 * t160 - s_q7 * t149;
+    let t220 = p.l7 * t219;
+    let t221 = t162 - t161 - t220;
+    let t222 = c_q7 * t163 - s_q7 * t152;
+    let t223 = p.l7 * t222;
+    let t224 = t164 + t165 + t223;
+    let t225 = c_q7 * t166 + s_q7 * t155;
+    let t226 = p.l7 * t225;
+    let t227 = t168 - t167 - t226;
+    let t228 = c_q7 * t169 - s_q7 * t158;
+    let t229 = p.l7 * t228;
+    let t230 = t170 + t171 + t229;
+    let t231 = c_q7 * t172 + t33 * s_q7;
+    let t232 = p.l7 * t231;
+    let t233 = t173 + t174 + t232;
+    let t234 = t43 * c_q7;
+    let t235 = p.l7 * t234;
+    let t236 = t175 + t175 + t235;
+    let t237 = t50 * p.l7;
+    let t238 = c_q7 * t176 + s_q7 * t150;
+    let t239 = p.l7 * t238;
+    let t240 = t177 + t178 + t239;
+    let t241 = c_q7 * t179 - s_q7 * t153;
+    let t242 = p.l7 * t241;
+    let t243 = t180 + t181 + t242;
+    let t244 = c_q7 * t182 + s_q7 * t156;
     let t245 = p.l7 * t244;
-    let t246 = t241 + t242 - t245;
-    let t247 = c_q8 * t244 - s_q8 * t239;
-    let t248 = p.l4 * t82;
-    let t249 = t82 * c_q5;
-    let t250 = p.l5 * t249;
-    let t251 = t248 + t248 + t250;
-    let t252 = t48 - t47;
-    let t253 = t82 * s_q5;
-    let t254 = c_q6 * t249 - t93 * s_q6;
-    let t255 = t111 * c_q6 + s_q6 * t252;
-    let t256 = p.l6 * t255;
-    let t257 = t112 + t113 + t256;
-    let t258 = p.l6 * t254;
-    let t259 = t250 + t251 + t258;
-    let t260 = t93 * c_q6 + s_q6 * t249;
-    let t261 = c_q6 * t252 - t111 * s_q6;
-    let t262 = c_q7 * t253 + s_q7 * t254;
-    let t263 = t133 * c_q7 + s_q7 * t255;
-    let t264 = c_q7 * t254 - s_q7 * t253;
-    let t265 = t133 * s_q7 - c_q7 * t255;
-    let t266 = p.l7 * t265;
-    let t267 = t256 + t257 - t266;
-    let t268 = p.l7 * t264;
-    let t269 = t258 + t259 + t268;
-    let t270 = c_q8 * t264 - s_q8 * t260;
-    let t271 = c_q8 * t265 - s_q8 * t261;
-    let t272 = p.l5 * t134;
-    let t273 = p.l5 * t135;
-    let t274 = t134 * s_q6;
-    let t275 = t135 * s_q6;
-    let t276 = t136 * s_q6;
-    let t277 = t134 * c_q6;
-    let t278 = p.l6 * t277;
-    let t279 = t272 + t272 + t278;
-    let t280 = t135 * c_q6;
-    let t281 = p.l6 * t280;
-    let t282 = t273 + t273 + t281;
-    let t283 = t136 * c_q6;
-    let t284 = t137 * c_q7 - s_q7 * t283;
-    let t285 = t138 * c_q7 - s_q7 * t277;
-    let t286 = t139 * c_q7 - s_q7 * t280;
-    let t287 = c_q7 * t277 + t138 * s_q7;
-    let t288 = p.l7 * t287;
-    let t289 = t278 + t279 + t288;
-    let t290 = c_q7 * t280 + t139 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t281 + t282 + t291;
-    let t293 = c_q7 * t283 + t137 * s_q7;
-    let t294 = s_q8 * t276 - c_q8 * t293;
-    let t295 = s_q8 * t274 - c_q8 * t287;
-    let t296 = s_q8 * t275 - c_q8 * t290;
-    let t297 = p.l6 * t177;
-    let t298 = p.l6 * t178;
-    let t299 = t176 * c_q7;
-    let t300 = t177 * c_q7;
-    let t301 = t178 * c_q7;
-    let t302 = p.l7 * t300;
-    let t303 = t297 + t297 + t302;
-    let t304 = p.l7 * t301;
-    let t305 = t298 + t298 + t304;
-    let t306 = c_q8 * t299 - t179 * s_q8;
-    let t307 = c_q8 * t300 - t180 * s_q8;
-    let t308 = c_q8 * t301 + t181 * s_q8;
-    let t309 = p.l7 * t214;
-    let t310 = p.l7 * t215;
-    let t311 = p.l5 * t136;
-    let t312 = p.l6 * t283;
-    let t313 = t311 + t311 + t312;
-    let t314 = p.l7 * t293;
-    let t315 = t312 + t313 + t314;
-    let t316 = p.l6 * t176;
-    let t317 = p.l7 * t299;
-    let t318 = t316 + t316 + t317;
-    let t319 = p.l7 * t216;
+    let t246 = t183 + t184 + t245;
+    let t247 = c_q7 * t185 - s_q7 * t159;
+    let t248 = p.l7 * t247;
+    let t249 = t186 + t187 + t248;
+    let t250 = c_q7 * t188 + t37 * s_q7;
+    let t251 = p.l7 * t250;
+    let t252 = t189 + t190 + t251;
+    let t253 = t47 * c_q7;
+    let t254 = p.l7 * t253;
+    let t255 = t191 + t191 + t254;
+    let t256 = t52 * p.l7;
+    let t257 = c_q7 * t192 - s_q7 * t151;
+    let t258 = p.l7 * t257;
+    let t259 = t193 + t194 + t258;
+    let t260 = c_q7 * t195 - s_q7 * t154;
+    let t261 = p.l7 * t260;
+    let t262 = t196 + t197 + t261;
+    let t263 = c_q7 * t198 - s_q7 * t157;
+    let t264 = p.l7 * t263;
+    let t265 = t199 + t200 + t264;
+    let t266 = c_q7 * t201 + t39 * s_q7;
+    let t267 = p.l7 * t266;
+    let t268 = t202 + t203 + t267;
+    let t269 = t49 * c_q7;
+    let t270 = p.l7 * t269;
+    let t271 = t204 + t204 + t270;
+    let t272 = t54 * p.l7;
+    let t273 = c_q7 * t149 + s_q7 * t160;
+    let t274 = c_q7 * t150 - s_q7 * t176;
+    let t275 = c_q7 * t151 + s_q7 * t192;
+    let t276 = c_q7 * t152 + s_q7 * t163;
+    let t277 = c_q7 * t153 + s_q7 * t179;
+    let t278 = c_q7 * t154 + s_q7 * t195;
+    let t279 = s_q7 * t166 - c_q7 * t155;
+    let t280 = c_q7 * t156 - s_q7 * t182;
+    let t281 = c_q7 * t157 + s_q7 * t198;
+    let t282 = c_q7 * t158 + s_q7 * t169;
+    let t283 = c_q7 * t159 + s_q7 * t185;
+    let t284 = t39 * c_q7 - s_q7 * t201;
+    let t285 = t33 * c_q7 - s_q7 * t172;
+    let t286 = t37 * c_q7 - s_q7 * t188;
+    let t287 = c_q8 * t219 + s_q8 * t205;
+    let t288 = c_q8 * t222 + s_q8 * t207;
+    let t289 = c_q8 * t225 + s_q8 * t210;
+    let t290 = c_q8 * t228 + s_q8 * t213;
+    let t291 = s_q8 * t216 - c_q8 * t231;
+    let t292 = c_q8 * t234 - t41 * s_q8;
+    let t293 = c_q8 * t238 - s_q8 * t206;
+    let t294 = c_q8 * t241 + s_q8 * t208;
+    let t295 = c_q8 * t244 - s_q8 * t211;
+    let t296 = c_q8 * t247 + s_q8 * t214;
+    let t297 = c_q8 * t250 - s_q8 * t217;
+    let t298 = c_q8 * t253 + t45 * s_q8;
+    let t299 = c_q8 * t257 - s_q8 * t209;
+    let t300 = c_q8 * t260 + s_q8 * t212;
+    let t301 = c_q8 * t263 - s_q8 * t215;
+    let t302 = s_q8 * t218 - c_q8 * t266;
+    let t303 = c_q8 * t269 - t48 * s_q8;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2678,48 +2662,48 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t7,
                 t9,
+                t8,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t5,
+                c_q1 * t5 + s_q1 * t3,
                 s_q1 * t2 + c_q1 * t4,
-                t20,
-                t29,
+                t19,
+                t18,
                 T::lit(0.0),
-                t10 * t27 - t5 * t14,
-                t10 * t39 + t5 * t40,
-                t14 * t39 + t27 * t40,
-                t51,
-                t61,
+                t5 * t11 - t3 * t13,
+                t5 * t10 + t3 * t12,
+                t11 * t12 + t10 * t13,
+                t82,
+                t92,
                 T::lit(0.0),
-                t49 * t82 + t59 * t81,
-                t39 * t81 + t40 * t82,
-                t39 * t92 - t40 * t93,
-                t97,
-                t107,
+                t23 * t80 + t27 * t90,
+                t10 * t27 + t12 * t23,
+                t10 * t26 - t12 * t22,
+                t115,
+                t128,
                 T::lit(0.0),
-                t82 * t95 + t81 * t105,
-                t81 * t134 + t82 * t135,
-                t124 * t138 + t126 * t139,
-                t143,
-                t153,
+                t23 * t113 + t27 * t126,
+                t27 * t31 + t23 * t35,
+                t33 * t149 + t37 * t150,
+                t162,
+                t178,
                 T::lit(0.0),
-                t141 * t177 - t151 * t178,
-                t134 * t167 + t135 * t169,
-                t124 * t180 + t126 * t181,
-                t184,
-                t193,
+                t43 * t160 + t47 * t176,
+                t31 * t205 + t35 * t206,
+                t41 * t149 + t45 * t150,
+                t221,
+                t240,
                 T::lit(0.0),
-                t177 * t182 - t178 * t191,
-                t167 * t214 + t169 * t215,
-                t206 * t218 + t207 * t219,
-                t184 - t183 - p.l8 * t220,
-                t193 - t192 - p.l8 * t223,
+                t43 * t219 + t47 * t238,
+                t50 * t205 + t52 * t206,
+                t51 * t273 + t53 * t274,
+                t221 - t220 - p.l8 * t287,
+                t239 + t240 + p.l8 * t293,
                 T::lit(0.0),
-                t220 * t229 - t223 * t230,
-                t214 * (t167 * c_q8 - t182 * s_q8) - t215 * (t191 * s_q8 - t169 * c_q8),
-                t206 * t232 + t207 * t233,
+                t57 * t287 + t59 * t293,
+                t50 * (c_q8 * t205 - s_q8 * t219) + t52 * (s_q8 * t238 + c_q8 * t206),
+                t56 * t273 + t58 * t274,
             ],
             [
                 T::lit(0.0),
@@ -2728,151 +2712,151 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t8,
-                t11,
-                -t12,
+                -t62,
+                t63,
+                -t64,
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t23,
-                t32,
-                -t37,
-                c_q2 * t35 + (t5 * t21 + t10 * t30),
-                t2 * t39 - t4 * t40 - s_q2 * t19,
-                T::lit(0.0),
-                -t54,
-                t65,
+                -t67,
+                t71,
                 -t75,
-                t73 * t90 + (t52 * t82 + t63 * t81),
-                t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t234),
-                -t100,
-                t238,
-                -t116,
-                t90 * t114 + (t82 * t98 + t81 * t236),
-                t83 * t134 - t84 * t135 - t85 * t136,
-                t127 * t137 + (t128 * t138 - t139 * t235),
-                -t146,
-                t242,
-                -t159,
-                t157 * t176 + (t144 * t177 + t178 * t240),
-                t134 * t170 - t135 * t239 - t136 * t171,
-                t127 * t179 + (t128 * t180 - t181 * t235),
-                -t187,
-                t246,
-                -t199,
-                t176 * t197 + (t177 * t185 - t178 * t244),
-                t170 * t214 - t215 * t239 - t171 * t216,
-                t208 * t217 + (t209 * t218 - t219 * t243),
-                -(t186 + t187 + p.l8 * t221),
-                t246 - t245 - p.l8 * t247,
-                -(t198 + t199 + p.l8 * t225),
-                t225 * t228 + (t221 * t229 - t230 * t247),
-                t214 * (t170 * c_q8 - t185 * s_q8) - t215 * (c_q8 * t239 + s_q8 * t244)
-                    - t216 * (t171 * c_q8 + t197 * s_q8),
-                t208 * t231 + (t209 * t232 - t233 * t243),
-            ],
-            [
+                c_q2 * t73 + (t5 * t69 + t3 * t65),
+                t2 * t10 - t4 * t12 - s_q2 * t14,
                 T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t25,
-                t34,
-                t38,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t57,
-                t68,
-                t78,
-                T::lit(0.0),
-                t19 * t88 + (t39 * t86 + t40 * t87),
-                t16 * t91 + (t43 * t92 - t44 * t93),
-                t103,
-                t110,
-                t119,
-                t82 * t101 + t81 * t108 - t90 * t117,
-                t86 * t134 + t87 * t135 + t88 * t136,
-                t129 * t137 + (t131 * t139 - t130 * t138),
-                t149,
-                t156,
-                -t162,
-                t160 * t176 + (t147 * t177 - t154 * t178),
-                t134 * t172 + t135 * t173 + t136 * t174,
-                t129 * t179 + (t131 * t181 - t130 * t180),
-                t190,
-                t196,
-                -t202,
-                t176 * t200 + (t177 * t188 - t178 * t194),
-                t172 * t214 + t173 * t215 + t174 * t216,
-                t210 * t217 + (t211 * t218 + t212 * t219),
-                t190 - t189 - p.l8 * t222,
-                t196 - t195 - p.l8 * t224,
-                -(t201 + t202 + p.l8 * t226),
-                t226 * t228 + (t222 * t229 - t224 * t230),
-                t214 * (t172 * c_q8 - t188 * s_q8) - t215 * (t194 * s_q8 - t173 * c_q8)
-                    - t216 * (t200 * s_q8 - t174 * c_q8),
-                t210 * t231 + (t211 * t232 + t212 * t233),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t248,
-                t72,
-                -t80,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t251,
-                t113,
-                -t122,
-                t90 * t120 + (t82 * t249 + t81 * t111),
-                -(t93 * t134 + t135 * t252 + t89 * t136),
-                T::lit(0.0),
-                -t259,
-                t257,
+                -t85,
+                t95,
+                -t102,
+                t29 * t100 + (t23 * t83 + t27 * t93),
+                t10 * t107 - t12 * t108 - t14 * t109,
+                t28 * t77 + (t22 * t78 - t26 * t79),
+                -t118,
+                t131,
+                -t141,
+                t29 * t139 + (t23 * t116 + t27 * t129),
+                t31 * t107 - t35 * t108 - t38 * t109,
+                t39 * t151 + (t33 * t152 - t37 * t153),
                 -t165,
-                t163 * t176 + (t177 * t254 + t178 * t255),
-                -(t134 * t260 + t135 * t261 + t136 * t175),
-                t132 * t179 + (t180 * t253 - t133 * t181),
-                -t269,
-                t267,
-                -t205,
-                t176 * t203 + (t177 * t264 - t178 * t265),
-                -(t214 * t260 + t215 * t261 + t175 * t216),
-                t213 * t217 + (t218 * t262 - t219 * t263),
-                -(t268 + t269 + p.l8 * t270),
-                t267 - t266 - p.l8 * t271,
-                -(t204 + t205 + p.l8 * t227),
-                t227 * t228 + (t229 * t270 - t230 * t271),
-                -(t214 * (c_q8 * t260 + s_q8 * t264) + t215 * (c_q8 * t261 + s_q8 * t265)
-                    + t216 * (t175 * c_q8 + t203 * s_q8)),
-                t213 * t231 + (t232 * t262 - t233 * t263),
+                t181,
+                -t194,
+                t49 * t192 + (t43 * t163 + t47 * t179),
+                t31 * t207 - t35 * t208 - t38 * t209,
+                t48 * t151 + (t41 * t152 - t45 * t153),
+                -t224,
+                t243,
+                -t259,
+                t49 * t257 + (t43 * t222 + t47 * t241),
+                t50 * t207 - t52 * t208 - t54 * t209,
+                t55 * t275 + (t51 * t276 - t53 * t277),
+                -(t223 + t224 + p.l8 * t288),
+                t242 + t243 + p.l8 * t294,
+                -(t258 + t259 + p.l8 * t299),
+                t61 * t299 + (t57 * t288 + t59 * t294),
+                t50 * (c_q8 * t207 - s_q8 * t222) - t52 * (c_q8 * t208 - s_q8 * t241)
+                    - t54 * (c_q8 * t209 + s_q8 * t257),
+                t60 * t275 + (t56 * t276 - t58 * t277),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t68,
+                t72,
+                t76,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t88,
+                t98,
+                t105,
+                T::lit(0.0),
+                t10 * t110 + t12 * t111 + t14 * t112,
+                t15 * t28 + (t13 * t26 - t11 * t22),
+                t121,
+                t134,
+                t144,
+                t23 * t119 + t27 * t132 - t29 * t142,
+                t31 * t110 + t35 * t111 + t38 * t112,
+                t39 * t154 + (t37 * t156 - t33 * t155),
+                t168,
+                t184,
+                -t197,
+                t49 * t195 + (t43 * t166 + t47 * t182),
+                t31 * t210 + t35 * t211 + t38 * t212,
+                t48 * t154 + (t45 * t156 - t41 * t155),
+                t227,
+                t246,
+                -t262,
+                t49 * t260 + (t43 * t225 + t47 * t244),
+                t50 * t210 + t52 * t211 + t54 * t212,
+                t55 * t278 + (t51 * t279 + t53 * t280),
+                t227 - t226 - p.l8 * t289,
+                t245 + t246 + p.l8 * t295,
+                -(t261 + t262 + p.l8 * t300),
+                t61 * t300 + (t57 * t289 + t59 * t295),
+                t50 * (c_q8 * t210 - s_q8 * t225) + t52 * (s_q8 * t244 + c_q8 * t211)
+                    - t54 * (s_q8 * t260 - c_q8 * t212),
+                t60 * t278 + (t56 * t279 + t58 * t280),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t89,
+                t99,
+                -t106,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t124,
+                t137,
+                -t147,
+                t29 * t145 + (t23 * t122 + t27 * t135),
+                t31 * t90 - t26 * t35 - t28 * t38,
+                T::lit(0.0),
+                -t171,
+                t187,
+                -t200,
+                t49 * t198 + (t43 * t169 + t47 * t185),
+                t31 * t213 - t35 * t214 - t38 * t215,
+                t48 * t157 + (t41 * t158 - t45 * t159),
+                -t230,
+                t249,
+                -t265,
+                t49 * t263 + (t43 * t228 + t47 * t247),
+                t50 * t213 - t52 * t214 - t54 * t215,
+                t55 * t281 + (t51 * t282 - t53 * t283),
+                -(t229 + t230 + p.l8 * t290),
+                t248 + t249 + p.l8 * t296,
+                -(t264 + t265 + p.l8 * t301),
+                t61 * t301 + (t57 * t290 + t59 * t296),
+                t50 * (c_q8 * t213 - s_q8 * t228) - t52 * (c_q8 * t214 - s_q8 * t247)
+                    - t54 * (c_q8 * t215 + s_q8 * t263),
+                t60 * t281 + (t56 * t282 - t58 * t283),
             ],
             [
                 T::lit(0.0),
@@ -2899,132 +2883,132 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
+                t125,
+                t138,
+                t148,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t174,
+                t190,
+                t203,
+                T::lit(0.0),
+                t31 * t216 + t35 * t217 + t38 * t218,
+                t39 * t48 + (t33 * t41 + t37 * t45),
+                t233,
+                t252,
+                t268,
+                t47 * t250 - t43 * t231 - t49 * t266,
+                t50 * t216 + t52 * t217 + t54 * t218,
+                t55 * t284 + (t51 * t285 + t53 * t286),
+                t232 + t233 - p.l8 * t291,
+                t251 + t252 + p.l8 * t297,
+                -(p.l8 * t302 - (t267 + t268)),
+                t61 * t302 + (t57 * t291 + t59 * t297),
+                t50 * (c_q8 * t216 + s_q8 * t231) + t52 * (s_q8 * t250 + c_q8 * t217)
+                    + t54 * (c_q8 * t218 + s_q8 * t266),
+                t60 * t284 + (t56 * t285 + t58 * t286),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t175,
+                t191,
+                -t204,
+                T::lit(1.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                -t236,
+                t255,
+                -t271,
+                t49 * t269 + (t43 * t234 + t47 * t253),
+                -(t41 * t50 + t45 * t52 + t48 * t54),
+                T::lit(0.0),
+                -(t235 + t236 + p.l8 * t292),
+                t254 + t255 + p.l8 * t298,
+                -(t270 + t271 + p.l8 * t303),
+                t61 * t303 + (t57 * t292 + t59 * t298),
+                -(t50 * (t41 * c_q8 + s_q8 * t234) + t52 * (t45 * c_q8 - s_q8 * t253)
+                    + t54 * (t48 * c_q8 + s_q8 * t269)),
+                t60 * (t49 * s_q7) + (t56 * (t43 * s_q7) - t58 * (t47 * s_q7)),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t237,
+                t256,
                 t272,
-                t273,
-                t311,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t279,
-                t282,
-                t313,
-                T::lit(0.0),
-                t134 * t274 + t135 * t275 + t136 * t276,
-                t137 * t179 + (t138 * t180 + t139 * t181),
-                t289,
-                t292,
-                t315,
-                -(t176 * t293 + (t177 * t287 - t178 * t290)),
-                t214 * t274 + t215 * t275 + t216 * t276,
-                t217 * t284 + (t218 * t285 + t219 * t286),
-                t288 + t289 - p.l8 * t295,
-                t291 + t292 - p.l8 * t296,
-                -(p.l8 * t294 - (t314 + t315)),
-                t228 * t294 + (t229 * t295 - t230 * t296),
-                t214 * (c_q8 * t274 + s_q8 * t287) + t215 * (c_q8 * t275 + s_q8 * t290)
-                    + t216 * (c_q8 * t276 + s_q8 * t293),
-                t231 * t284 + (t232 * t285 + t233 * t286),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t297,
-                t298,
-                -t316,
-                T::lit(1.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                -t303,
-                t305,
-                -t318,
-                t176 * t299 + (t177 * t300 + t178 * t301),
-                -(t180 * t214 + t181 * t215 + t179 * t216),
-                T::lit(0.0),
-                -(t302 + t303 + p.l8 * t307),
-                t304 + t305 + p.l8 * t308,
-                -(t317 + t318 + p.l8 * t306),
-                t228 * t306 + (t229 * t307 + t230 * t308),
-                -(t214 * (t180 * c_q8 + s_q8 * t300) + t215 * (t181 * c_q8 - s_q8 * t301)
-                    + t216 * (t179 * c_q8 + s_q8 * t299)),
-                t231 * (t176 * s_q7) + (t232 * (t177 * s_q7) - t233 * (t178 * s_q7)),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                t309,
-                t310,
-                t319,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t309 + t309 + p.l8 * (t214 * c_q8),
-                t310 + t310 + p.l8 * (t215 * c_q8),
-                t319 + t319 + p.l8 * (t216 * c_q8),
-                T::lit(0.0),
-                t214 * (t214 * s_q8) + t215 * (t215 * s_q8) + t216 * (t216 * s_q8),
-                t217 * t231 + (t218 * t232 + t219 * t233),
+                t237 + t237 + p.l8 * (t50 * c_q8),
+                t256 + t256 + p.l8 * (t52 * c_q8),
+                t272 + t272 + p.l8 * (t54 * c_q8),
+                T::lit(0.0),
+                t50 * (t50 * s_q8) + t52 * (t52 * s_q8) + t54 * (t54 * s_q8),
+                t55 * t60 + (t51 * t56 + t53 * t58),
             ],
             [
                 T::lit(0.0),
@@ -3069,9 +3053,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -(p.l8 * t229),
-                p.l8 * t230,
-                -(p.l8 * t228),
+                -(t57 * p.l8),
+                t59 * p.l8,
+                -(t61 * p.l8),
                 T::lit(1.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3081,7 +3065,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 268 additions, 418 multiplications, 0 divisions, 8 sin_cos calls (694 operations). Built from the structured form.
+/// Cost: 267 additions, 415 multiplications, 0 divisions, 8 sin_cos calls (690 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3091,211 +3075,204 @@ pub fn kinetic_energy<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = c_q1 * dq1;
-    let t1 = p.l1 * t0;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t5 = s_q1 * c_q2;
-    let t6 = c_q1 * c_q2;
-    let t7 = s_q1 * s_q2;
-    let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
-    let t10 = p.l2 * t9;
-    let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
-    let t13 = p.l2 * t12;
-    let t14 = t3 + t3 + t13;
-    let t15 = c_q2 * dq2;
-    let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
-    let t21 = c_q1 * s_q2;
+    let t0 = s_q1 * c_q2;
+    let t1 = s_q1 * s_q2;
+    let t2 = c_q1 * c_q2;
+    let t3 = c_q1 * s_q2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
-    let t24 = s_q2 * c_q3;
-    let t25 = s_q2 * s_q3;
-    let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
-    let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
-    let t30 = p.l3 * t29;
-    let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
-    let t34 = p.l3 * t33;
-    let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
-    let t37 = p.l3 * t36;
-    let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
-    let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
+    let t4 = c_q1 * c_q3 - t0 * s_q3;
+    let t5 = c_q1 * s_q3 + t0 * c_q3;
+    let t6 = s_q1 * c_q3 + t2 * s_q3;
+    let t7 = t2 * c_q3 - s_q1 * s_q3;
+    let t8 = s_q2 * s_q3;
+    let t9 = s_q2 * c_q3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t46 = s_q2 * s_q4;
-    let t47 = s_q4 * dq4;
-    let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
-    let t51 = p.l4 * t50;
-    let t52 = t34 + t35 + t51;
-    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
-    let t54 = p.l4 * t53;
-    let t55 = t37 + t38 + t54;
-    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
-    let t57 = t23 * s_q4 + t21 * c_q4;
-    let t58 = t7 * c_q4 + t42 * s_q4;
-    let t59 = c_q2 * c_q4 - c_q3 * t46;
-    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
-    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
-    let t63 = t24 * c_q4 + c_q2 * s_q4;
-    let t64 = t23 * c_q4 - c_q1 * t46;
-    let t65 = t7 * s_q4 - t42 * c_q4;
+    let t10 = t1 * s_q4 - t5 * c_q4;
+    let t11 = t5 * s_q4 + t1 * c_q4;
+    let t12 = t7 * c_q4 - t3 * s_q4;
+    let t13 = t7 * s_q4 + t3 * c_q4;
+    let t14 = t9 * c_q4 + c_q2 * s_q4;
+    let t15 = c_q2 * c_q4 - t9 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t66 = s_q5 * dq5;
-    let t67 = c_q5 * dq5;
-    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
-    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
-    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
-    let t71 = t43 * c_q5 + t65 * s_q5;
-    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
-    let t73 = t44 * c_q5 + t64 * s_q5;
-    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
-    let t75 = t25 * c_q5 + t63 * s_q5;
-    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
-    let t77 = t63 * c_q5 - t25 * s_q5;
-    let t78 = t65 * c_q5 - t43 * s_q5;
-    let t79 = t64 * c_q5 - t44 * s_q5;
+    let t16 = t4 * c_q5 + t10 * s_q5;
+    let t17 = t10 * c_q5 - t4 * s_q5;
+    let t18 = t6 * c_q5 + t12 * s_q5;
+    let t19 = t12 * c_q5 - t6 * s_q5;
+    let t20 = t8 * c_q5 + t14 * s_q5;
+    let t21 = t14 * c_q5 - t8 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t80 = s_q6 * dq6;
-    let t81 = c_q6 * dq6;
-    let t82 = t59 * c_q6 - t77 * s_q6;
-    let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
-    let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
-    let t85 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
-    let t86 = t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6);
-    let t87 = t58 * c_q6 - t78 * s_q6;
-    let t88 = t57 * c_q6 + t79 * s_q6;
-    let t89 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
-    let t90 = t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6);
-    let t91 = t77 * c_q6 + t59 * s_q6;
-    let t92 = t58 * s_q6 + t78 * c_q6;
-    let t93 = t79 * c_q6 - t57 * s_q6;
+    let t22 = t17 * c_q6 + t11 * s_q6;
+    let t23 = t11 * c_q6 - t17 * s_q6;
+    let t24 = t19 * c_q6 - t13 * s_q6;
+    let t25 = t19 * s_q6 + t13 * c_q6;
+    let t26 = t21 * c_q6 + t15 * s_q6;
+    let t27 = t15 * c_q6 - t21 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t94 = s_q7 * dq7;
-    let t95 = c_q7 * dq7;
-    let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
-    let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
-    let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
-    let t99 = t71 * c_q7 + t92 * s_q7;
-    let t100 = t72 * c_q7 - t71 * t94 + (t92 * t95 + t85 * s_q7);
-    let t101 = t73 * c_q7 + t93 * s_q7;
-    let t102 = t74 * c_q7 - t73 * t94 + (t93 * t95 - t89 * s_q7);
-    let t103 = t75 * c_q7 + t91 * s_q7;
-    let t104 = t76 * c_q7 - t75 * t94 + (t91 * t95 + t83 * s_q7);
-    let t105 = t91 * c_q7 - t75 * s_q7;
-    let t106 = t92 * c_q7 - t71 * s_q7;
-    let t107 = t93 * c_q7 - t73 * s_q7;
+    let t28 = t16 * c_q7 + t22 * s_q7;
+    let t29 = t22 * c_q7 - t16 * s_q7;
+    let t30 = t18 * c_q7 + t24 * s_q7;
+    let t31 = t24 * c_q7 - t18 * s_q7;
+    let t32 = t20 * c_q7 + t26 * s_q7;
+    let t33 = t26 * c_q7 - t20 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t108 = s_q8 * dq8;
-    let t109 = c_q8 * dq8;
-    let t110 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
-    let t111 = t97 * c_q8 - t106 * t108 + (t87 * t109 + t86 * s_q8);
-    let t112 = t98 * c_q8 + t107 * t108 + (t88 * t109 + t90 * s_q8);
-    let t113 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t114 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t115 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t116 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t117 = t53 * t59 + (t58 * t60 + t50 * t57);
-    let t118 = t43 * t61 - t44 * t62 - t25 * t56;
-    let t119 = t40 * t63 + (t45 * t64 - t39 * t65);
-    let t120 = t59 * t68 + (t58 * t69 + t57 * t70);
-    let t121 = t61 * t71 - t62 * t73 - t56 * t75;
-    let t122 = t76 * t77 + (t72 * t78 + t74 * t79);
-    let t123 = t82 * t83 + (t85 * t87 + t88 * t89);
-    let t124 = t71 * t86 - t73 * t90 - t75 * t84;
-    let t125 = t76 * t91 + (t72 * t92 + t74 * t93);
-    let t126 = t82 * t96 + (t87 * t97 + t88 * t98);
-    let t127 = t86 * t99 - t90 * t101 - t84 * t103;
-    let t128 = t104 * t105 + (t100 * t106 + t102 * t107);
-    let t129 = (t82 * c_q8 - t105 * s_q8) * t110
-        + (t111 * (t87 * c_q8 - t106 * s_q8) + (t88 * c_q8 + t107 * s_q8) * t112);
-    let t130 = t99 * (t86 * c_q8 - t87 * t108 - (t106 * t109 + t97 * s_q8))
-        - t101 * (t90 * c_q8 - t88 * t108 + (t107 * t109 - t98 * s_q8))
-        - t103 * (t82 * t108 + t84 * c_q8 + (t105 * t109 + t96 * s_q8));
-    let t131 = t104 * (t105 * c_q8 + t82 * s_q8)
-        + (t100 * (t106 * c_q8 + t87 * s_q8) + t102 * (t107 * c_q8 - t88 * s_q8));
-    let t132 = p.l7 * t96;
-    let t133 = p.l6 * t83;
-    let t134 = p.l5 * t68;
-    let t135 = t54 + t55 + t134;
-    let t136 = t133 + (t134 + t135);
-    let t137 = t132 + (t133 + t136);
-    let t138 = t132 + t137 + p.l8 * t110;
-    let t139 = p.l4 * t60;
-    let t140 = t30 + t31 - t139;
-    let t141 = p.l5 * t69;
-    let t142 = t140 - t139 - t141;
-    let t143 = p.l6 * t85;
-    let t144 = t142 - t141 - t143;
-    let t145 = p.l7 * t97;
-    let t146 = t144 - t143 - t145;
-    let t147 = t146 - t145 - p.l8 * t111;
-    let t148 = p.l5 * t70;
-    let t149 = t51 + t52 + t148;
-    let t150 = p.l6 * t89;
-    let t151 = t148 + t149 + t150;
-    let t152 = p.l7 * t98;
-    let t153 = t150 + t151 + t152;
-    let t154 = t152 + t153 + p.l8 * t112;
+    let t34 = c_q1 * dq1;
+    let t35 = p.l1 * t34;
+    let t36 = s_q1 * dq1;
+    let t37 = p.l1 * t36;
+    let t38 = s_q1 * t36 + c_q1 * t34;
+    let t39 = s_q2 * dq2;
+    let t40 = c_q2 * t34 - s_q1 * t39;
+    let t41 = p.l2 * t40;
+    let t42 = t35 + t35 + t41;
+    let t43 = c_q2 * t36 + c_q1 * t39;
+    let t44 = p.l2 * t43;
+    let t45 = t37 + t37 + t44;
+    let t46 = c_q2 * dq2;
+    let t47 = p.l2 * t46;
+    let t48 = s_q2 * t34 + s_q1 * t46;
+    let t49 = c_q1 * t46 - s_q2 * t36;
+    let t50 = c_q2 * t46 + (t3 * t43 - t1 * t40);
+    let t51 = c_q1 * t48 - s_q1 * t49;
+    let t52 = t0 * t36 + t2 * t34;
+    let t53 = c_q3 * dq3;
+    let t54 = s_q3 * dq3;
+    let t55 = c_q1 * t53 - s_q3 * t36 + (c_q3 * t40 - t0 * t54);
+    let t56 = p.l3 * t55;
+    let t57 = t41 + t42 + t56;
+    let t58 = c_q3 * t43 + t2 * t54 + (s_q3 * t34 + s_q1 * t53);
+    let t59 = p.l3 * t58;
+    let t60 = t44 + t45 + t59;
+    let t61 = c_q3 * t46 - s_q2 * t54;
+    let t62 = p.l3 * t61;
+    let t63 = t47 + t47 + t62;
+    let t64 = c_q3 * t36 + c_q1 * t54 + (s_q3 * t40 + t0 * t53);
+    let t65 = c_q3 * t34 - s_q1 * t54 + (t2 * t53 - s_q3 * t43);
+    let t66 = s_q3 * t46 + s_q2 * t53;
+    let t67 = c_q2 * t61 + (t3 * t58 - t1 * t55);
+    let t68 = t4 * t48 - t6 * t49 - t8 * t39;
+    let t69 = t9 * t66 + (t5 * t64 + t7 * t65);
+    let t70 = c_q4 * dq4;
+    let t71 = s_q4 * dq4;
+    let t72 = s_q4 * t48 + t1 * t70 - (c_q4 * t55 - t5 * t71);
+    let t73 = p.l4 * t72;
+    let t74 = t56 + t57 - t73;
+    let t75 = c_q4 * t58 + t7 * t71 + (s_q4 * t49 + t3 * t70);
+    let t76 = p.l4 * t75;
+    let t77 = t59 + t60 + t76;
+    let t78 = c_q4 * t61 - t9 * t71 + (c_q2 * t70 - s_q4 * t39);
+    let t79 = p.l4 * t78;
+    let t80 = t62 + t63 + t79;
+    let t81 = s_q4 * t55 + t5 * t70 + (c_q4 * t48 - t1 * t71);
+    let t82 = t7 * t70 - s_q4 * t58 + (c_q4 * t49 - t3 * t71);
+    let t83 = c_q4 * t39 + c_q2 * t71 + (s_q4 * t61 + t9 * t70);
+    let t84 = t15 * t78 + (t11 * t72 + t13 * t75);
+    let t85 = t4 * t81 - t6 * t82 - t8 * t83;
+    let t86 = t14 * t66 + (t12 * t65 - t10 * t64);
+    let t87 = s_q5 * dq5;
+    let t88 = c_q5 * dq5;
+    let t89 = c_q5 * t72 - t10 * t87 - (t4 * t88 - s_q5 * t64);
+    let t90 = p.l5 * t89;
+    let t91 = t74 - t73 - t90;
+    let t92 = c_q5 * t75 + t12 * t87 + (s_q5 * t65 + t6 * t88);
+    let t93 = p.l5 * t92;
+    let t94 = t76 + t77 + t93;
+    let t95 = c_q5 * t78 - t14 * t87 - (s_q5 * t66 + t8 * t88);
+    let t96 = p.l5 * t95;
+    let t97 = t79 + t80 + t96;
+    let t98 = s_q5 * t72 + t10 * t88 - (c_q5 * t64 + t4 * t87);
+    let t99 = c_q5 * t65 - t6 * t87 + (t12 * t88 - s_q5 * t75);
+    let t100 = c_q5 * t66 - t8 * t87 + (s_q5 * t78 + t14 * t88);
+    let t101 = t15 * t95 + (t11 * t89 + t13 * t92);
+    let t102 = t16 * t81 - t18 * t82 - t20 * t83;
+    let t103 = t21 * t100 + (t17 * t98 + t19 * t99);
+    let t104 = s_q6 * dq6;
+    let t105 = c_q6 * dq6;
+    let t106 = c_q6 * t89 - t17 * t104 + (s_q6 * t81 + t11 * t105);
+    let t107 = p.l6 * t106;
+    let t108 = t91 - t90 - t107;
+    let t109 = c_q6 * t92 + t19 * t104 + (s_q6 * t82 + t13 * t105);
+    let t110 = p.l6 * t109;
+    let t111 = t93 + t94 + t110;
+    let t112 = c_q6 * t95 - t21 * t104 + (t15 * t105 - s_q6 * t83);
+    let t113 = p.l6 * t112;
+    let t114 = t96 + t97 + t113;
+    let t115 = c_q6 * t81 - t11 * t104 - (s_q6 * t89 + t17 * t105);
+    let t116 = t19 * t105 - s_q6 * t92 + (c_q6 * t82 - t13 * t104);
+    let t117 = c_q6 * t83 + t15 * t104 + (s_q6 * t95 + t21 * t105);
+    let t118 = t27 * t112 + (t23 * t106 + t25 * t109);
+    let t119 = t16 * t115 - t18 * t116 - t20 * t117;
+    let t120 = t26 * t100 + (t22 * t98 + t24 * t99);
+    let t121 = s_q7 * dq7;
+    let t122 = c_q7 * dq7;
+    let t123 = c_q7 * t106 - t22 * t121 - (s_q7 * t98 + t16 * t122);
+    let t124 = p.l7 * t123;
+    let t125 = t108 - t107 - t124;
+    let t126 = c_q7 * t109 + t24 * t121 + (s_q7 * t99 + t18 * t122);
+    let t127 = p.l7 * t126;
+    let t128 = t110 + t111 + t127;
+    let t129 = c_q7 * t112 - t26 * t121 - (s_q7 * t100 + t20 * t122);
+    let t130 = p.l7 * t129;
+    let t131 = t113 + t114 + t130;
+    let t132 = c_q7 * t98 - t16 * t121 + (s_q7 * t106 + t22 * t122);
+    let t133 = c_q7 * t99 - t18 * t121 + (t24 * t122 - s_q7 * t109);
+    let t134 = c_q7 * t100 - t20 * t121 + (s_q7 * t112 + t26 * t122);
+    let t135 = t27 * t129 + (t23 * t123 + t25 * t126);
+    let t136 = t28 * t115 - t30 * t116 - t32 * t117;
+    let t137 = t33 * t134 + (t29 * t132 + t31 * t133);
+    let t138 = s_q8 * dq8;
+    let t139 = c_q8 * dq8;
+    let t140 = c_q8 * t123 - t29 * t138 + (s_q8 * t115 + t23 * t139);
+    let t141 = t125 - t124 - p.l8 * t140;
+    let t142 = c_q8 * t126 + t31 * t138 + (s_q8 * t116 + t25 * t139);
+    let t143 = t127 + t128 + p.l8 * t142;
+    let t144 = c_q8 * t129 - t33 * t138 + (t27 * t139 - s_q8 * t117);
+    let t145 = t130 + t131 + p.l8 * t144;
+    let t146 = (t27 * c_q8 - t33 * s_q8) * t144
+        + ((t23 * c_q8 - t29 * s_q8) * t140 + (t31 * s_q8 + t25 * c_q8) * t142);
+    let t147 = t28 * (c_q8 * t115 - t23 * t138 - (s_q8 * t123 + t29 * t139))
+        - t30 * (t31 * t139 - s_q8 * t126 + (c_q8 * t116 - t25 * t138))
+        - t32 * (c_q8 * t117 + t27 * t138 + (s_q8 * t129 + t33 * t139));
+    let t148 = (t33 * c_q8 + t27 * s_q8) * t134
+        + ((t29 * c_q8 + t23 * s_q8) * t132 + (t31 * c_q8 - t25 * s_q8) * t133);
     T::lit(0.5)
-        * (t131 * (p.izz8 * t131) + (t129 * (p.ixx8 * t129) + t130 * (p.iyy8 * t130)))
-        + (T::lit(0.5) * (p.m8 * (t138 * t138 + (t147 * t147 + t154 * t154)))
+        * (t148 * (t148 * p.izz8) + (t146 * (t146 * p.ixx8) + t147 * (t147 * p.iyy8)))
+        + (T::lit(0.5) * (p.m8 * (t145 * t145 + (t141 * t141 + t143 * t143)))
             + (T::lit(0.5)
-                * (t128 * (p.izz7 * t128)
-                    + (t126 * (p.ixx7 * t126) + t127 * (p.iyy7 * t127)))
-                + (T::lit(0.5) * (p.m7 * (t137 * t137 + (t146 * t146 + t153 * t153)))
+                * (t137 * (t137 * p.izz7)
+                    + (t135 * (t135 * p.ixx7) + t136 * (t136 * p.iyy7)))
+                + (T::lit(0.5) * (p.m7 * (t131 * t131 + (t125 * t125 + t128 * t128)))
                     + (T::lit(0.5)
-                        * (t125 * (p.izz6 * t125)
-                            + (t123 * (p.ixx6 * t123) + t124 * (p.iyy6 * t124)))
+                        * (t120 * (t120 * p.izz6)
+                            + (t118 * (t118 * p.ixx6) + t119 * (t119 * p.iyy6)))
                         + (T::lit(0.5)
-                            * (p.m6 * (t136 * t136 + (t144 * t144 + t151 * t151)))
+                            * (p.m6 * (t114 * t114 + (t108 * t108 + t111 * t111)))
                             + (T::lit(0.5)
-                                * (t122 * (p.izz5 * t122)
-                                    + (t120 * (p.ixx5 * t120) + t121 * (p.iyy5 * t121)))
+                                * (t103 * (t103 * p.izz5)
+                                    + (t101 * (t101 * p.ixx5) + t102 * (t102 * p.iyy5)))
                                 + (T::lit(0.5)
-                                    * (p.m5 * (t135 * t135 + (t142 * t142 + t149 * t149)))
+                                    * (p.m5 * (t97 * t97 + (t91 * t91 + t94 * t94)))
                                     + (T::lit(0.5)
-                                        * (t119 * (p.izz4 * t119)
-                                            + (t117 * (p.ixx4 * t117) + t118 * (p.iyy4 * t118)))
+                                        * (t86 * (t86 * p.izz4)
+                                            + (t84 * (t84 * p.ixx4) + t85 * (t85 * p.iyy4)))
                                         + (T::lit(0.5)
-                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t140 * t140)))
+                                            * (p.m4 * (t80 * t80 + (t74 * t74 + t77 * t77)))
                                             + (T::lit(0.5)
-                                                * (t116 * (p.izz3 * t116)
-                                                    + (t114 * (p.ixx3 * t114) + t115 * (p.iyy3 * t115)))
+                                                * (t69 * (t69 * p.izz3)
+                                                    + (t67 * (t67 * p.ixx3) + t68 * (t68 * p.iyy3)))
                                                 + (T::lit(0.5)
-                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
+                                                    * (p.m3 * (t63 * t63 + (t57 * t57 + t60 * t60)))
                                                     + (T::lit(0.5)
-                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                                        + T::lit(0.5)
-                                                            * (t20 * (t20 * p.izz2)
-                                                                + (t19 * (t19 * p.iyy2)
-                                                                    + t113 * (p.ixx2 * t113)))))))))))))))
+                                                        * (t52 * (t52 * p.izz2)
+                                                            + (t50 * (t50 * p.ixx2) + t51 * (t51 * p.iyy2)))
+                                                        + (T::lit(0.5)
+                                                            * (p.m2 * (t47 * t47 + (t42 * t42 + t45 * t45)))
+                                                            + (T::lit(0.5) * (p.m1 * (t35 * t35 + t37 * t37))
+                                                                + T::lit(0.5) * (t38 * (t38 * p.izz1))))))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 31 additions, 48 multiplications, 0 divisions, 8 sin_cos calls (87 operations). Built from the structured form.
+/// Cost: 31 additions, 46 multiplications, 0 divisions, 8 sin_cos calls (85 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3303,41 +3280,42 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * c_q1;
+    let t0 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
-    let t2 = p.l2 * t1;
-    let t3 = t0 + t0 + t2;
+    let t2 = c_q1 * s_q2;
+    let t3 = t1 * p.l2;
+    let t4 = t0 + t0 + t3;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
-    let t5 = p.l3 * t4;
-    let t6 = t5 + (t2 + t3);
-    let t7 = s_q1 * c_q3 + c_q2 * (c_q1 * s_q3);
+    let t5 = s_q1 * c_q3 + t1 * s_q3;
+    let t6 = t1 * c_q3 - s_q1 * s_q3;
+    let t7 = t6 * p.l3;
+    let t8 = t3 + t4 + t7;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t8 = t4 * s_q4 + c_q1 * s_q2 * c_q4;
-    let t9 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
+    let t9 = t6 * c_q4 - t2 * s_q4;
+    let t10 = t6 * s_q4 + t2 * c_q4;
+    let t11 = t9 * p.l4;
+    let t12 = t7 + t8 + t11;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t10 = t9 * c_q5 - t7 * s_q5;
+    let t13 = t9 * c_q5 - t5 * s_q5;
+    let t14 = t13 * p.l5;
+    let t15 = t11 + t12 + t14;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t11 = t10 * c_q6 - t8 * s_q6;
+    let t16 = t13 * c_q6 - t10 * s_q6;
+    let t17 = t16 * p.l6;
+    let t18 = t14 + t15 + t17;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t12 = t11 * c_q7 - (t7 * c_q5 + t9 * s_q5) * s_q7;
+    let t19 = t16 * c_q7 - (t5 * c_q5 + t9 * s_q5) * s_q7;
+    let t20 = t19 * p.l7;
+    let t21 = t17 + t18 + t20;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t13 = p.l4 * t9;
-    let t14 = t5 + t6 + t13;
-    let t15 = p.l5 * t10;
-    let t16 = t13 + t14 + t15;
-    let t17 = p.l6 * t11;
-    let t18 = t15 + t16 + t17;
-    let t19 = p.l7 * t12;
-    let t20 = t17 + t18 + t19;
-    -(p.m8 * (p.g * (t19 + t20 + p.l8 * (t12 * c_q8 - (t8 * c_q6 + t10 * s_q6) * s_q8)))
-        + (p.m7 * (p.g * t20)
-            + (p.m6 * (p.g * t18)
-                + (p.m5 * (p.g * t16)
-                    + (p.m4 * (p.g * t14)
-                        + (p.m3 * (p.g * t6)
-                            + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))
+    -(p.m8 * ((t20 + t21 + (t19 * c_q8 - (t13 * s_q6 + t10 * c_q6) * s_q8) * p.l8) * p.g)
+        + (p.m7 * (t21 * p.g)
+            + (p.m6 * (t18 * p.g)
+                + (p.m5 * (t15 * p.g)
+                    + (p.m4 * (t12 * p.g)
+                        + (p.m3 * (t8 * p.g)
+                            + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))))
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3364,8 +3342,8 @@ pub fn contribution_link1<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (p.l1 * c_q1 * (p.l1 * t2 * p.m1)
-                        + s_q1 * p.l1 * (p.l1 * t3 * p.m1 + p.m1 * p.g)),
+                    - (c_q1 * p.l1 * (p.m1 * (p.l1 * t2))
+                        + s_q1 * p.l1 * (p.m1 * p.g + p.m1 * (p.l1 * t3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3394,59 +3372,58 @@ pub fn contribution_link2<T: crate::Real>(
     let [[_, tau2, tau3, _, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = c_q1 * c_q2;
-    let t10 = s_q1 * s_q2;
-    let t11 = s_q2 * dq2;
-    let t12 = t1 * c_q2 - s_q1 * t11;
-    let t13 = t2 * c_q2 + c_q1 * t11;
-    let t14 = c_q2 * dq2;
-    let t15 = t1 * s_q2 + s_q1 * t14;
-    let t16 = c_q1 * t14 - t2 * s_q2;
-    let t17 = c_q1 * t15 - s_q1 * t16;
-    let t18 = t2 * t8 + t1 * t9;
-    let t19 = c_q1 * s_q2;
-    let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
-    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
-    let t23 = t2 * t11;
-    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
-    let t25 = c_q2 * ddq2 - dq2 * t11;
-    let t26 = t1 * t14;
-    let t27 = t2 * t14;
-    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
-    let t29 = t17 * p.iyy2;
-    let t30 = t18 * p.izz2;
-    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
-    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
-    let t33 = p.ixx2 * t32;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = c_q1 * dq1;
+    let t7 = s_q1 * dq1;
+    let t8 = c_q1 * ddq1 - dq1 * t7;
+    let t9 = p.l1 * t8;
+    let t10 = dq1 * t6 + s_q1 * ddq1;
+    let t11 = p.l1 * t10;
+    let t12 = s_q2 * dq2;
+    let t13 = c_q2 * t6 - s_q1 * t12;
+    let t14 = c_q2 * t7 + c_q1 * t12;
+    let t15 = c_q2 * dq2;
+    let t16 = s_q2 * t6 + s_q1 * t15;
+    let t17 = c_q1 * t15 - s_q2 * t7;
+    let t18 = c_q2 * t15 + (t5 * t14 - t3 * t13);
+    let t19 = c_q1 * t16 - s_q1 * t17;
+    let t20 = t2 * t7 + t4 * t6;
+    let t21 = t6 * t12;
+    let t22 = dq2 * t15 + s_q2 * ddq2;
+    let t23 = c_q2 * t8 - t21 - (t21 + s_q1 * t22);
+    let t24 = t7 * t12;
+    let t25 = c_q2 * t10 - t24 + (c_q1 * t22 - t24);
+    let t26 = c_q2 * ddq2 - dq2 * t12;
+    let t27 = t6 * t15;
+    let t28 = t7 * t15;
+    let t29 = p.m2 * (t9 + t9 + p.l2 * t23);
+    let t30 = t18 * p.ixx2;
+    let t31 = t19 * p.iyy2;
+    let t32 = t20 * p.izz2;
+    let t33 = p.m2 * (t11 + t11 + p.l2 * t25) + p.g * p.m2;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
+                -((c_q1 * t5 + s_q1 * t3)
+                    * ((c_q1 * (t27 + s_q2 * t8 + (t27 + s_q1 * t26)) - t7 * t16
+                        - (t6 * t17 + s_q1 * (c_q1 * t26 - t28 - (t28 + s_q2 * t10))))
+                        * p.iyy2 + (t20 * t30 - t18 * t32))
+                    + ((t1 + t1 + t4 * p.l2) * t29 + (t0 + t0 + t2 * p.l2) * t33)
+                    + (s_q1 * t2 + c_q1 * t4)
                         * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                            + ((t7 * t13 + t2 * t10 + (t4 * t8 - t6 * t14)) * p.izz2
+                                + (t18 * t31 - t19 * t30)))),
                 tau2
-                    - (t17 * t30 - t18 * t29
-                        + p.ixx2
-                            * (c_q2 * t25 - t11 * t14
-                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
-                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
-                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
+                    - ((c_q2 * t26 - t12 * t15
+                        + (t14 * t17 + t5 * t25 - (t13 * t16 + t3 * t23))) * p.ixx2
+                        + (t19 * t32 - t20 * t31))
+                    + (t3 * p.l2 * t29 - t5 * p.l2 * t33
+                        - c_q2 * p.l2 * (p.m2 * (p.l2 * t26))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3459,7 +3436,7 @@ pub fn contribution_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 148 additions, 198 multiplications, 0 divisions, 3 sin_cos calls (349 operations). Built from the structured form.
+/// Cost: 146 additions, 196 multiplications, 0 divisions, 3 sin_cos calls (345 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link3<T: crate::Real>(
     p: &Params<T>,
@@ -3474,127 +3451,113 @@ pub fn contribution_link3<T: crate::Real>(
     let [[_, _, tau3, tau4, _, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
-    let t36 = s_q2 * c_q3;
-    let t37 = c_q1 * c_q3;
-    let t38 = s_q1 * c_q3;
-    let t39 = s_q2 * s_q3;
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = c_q1 * dq1;
+    let t15 = s_q1 * dq1;
+    let t16 = c_q1 * ddq1 - dq1 * t15;
+    let t17 = p.l1 * t16;
+    let t18 = dq1 * t14 + s_q1 * ddq1;
+    let t19 = p.l1 * t18;
+    let t20 = s_q2 * dq2;
+    let t21 = c_q2 * t14 - s_q1 * t20;
+    let t22 = c_q2 * t15 + c_q1 * t20;
+    let t23 = c_q2 * dq2;
+    let t24 = s_q2 * t14 + s_q1 * t23;
+    let t25 = c_q1 * t23 - s_q2 * t15;
+    let t26 = t3 * p.l2;
+    let t27 = t5 * p.l2;
+    let t28 = c_q2 * p.l2;
+    let t29 = t14 * t20;
+    let t30 = dq2 * t23 + s_q2 * ddq2;
+    let t31 = c_q2 * t16 - t29 - (t29 + s_q1 * t30);
+    let t32 = p.l2 * t31;
+    let t33 = t15 * t20;
+    let t34 = c_q2 * t18 - t33 + (c_q1 * t30 - t33);
+    let t35 = p.l2 * t34;
+    let t36 = c_q2 * ddq2 - dq2 * t20;
+    let t37 = p.l2 * t36;
+    let t38 = t14 * t23;
+    let t39 = t15 * t23;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
-    let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
-    let t49 = t11 * c_q3;
-    let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
-    let t52 = t20 * c_q3;
+    let t41 = s_q3 * dq3;
+    let t42 = c_q1 * t40 - s_q3 * t15 + (c_q3 * t21 - t2 * t41);
+    let t43 = c_q3 * t22 + t4 * t41 + (s_q3 * t14 + s_q1 * t40);
+    let t44 = c_q3 * t23 - s_q2 * t41;
+    let t45 = c_q3 * t15 + c_q1 * t41 + (s_q3 * t21 + t2 * t40);
+    let t46 = c_q3 * t14 - s_q1 * t41 + (t4 * t40 - s_q3 * t22);
+    let t47 = s_q3 * t23 + s_q2 * t40;
+    let t48 = c_q2 * t44 + (t5 * t43 - t3 * t42);
+    let t49 = t8 * t24 - t10 * t25 - t12 * t20;
+    let t50 = t13 * t47 + (t9 * t45 + t11 * t46);
+    let t51 = t3 * c_q3;
+    let t52 = t5 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
-    let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
-    let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
-    let t62 = t14 * t42;
-    let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
-    let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
-    let t68 = t15 * t40;
-    let t69 = t1 * t42;
-    let t70 = t12 * t41;
-    let t71 = t2 * t42;
-    let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
-    let t79 = p.iyy3 * t78;
-    let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
-    let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
-    let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
-    let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+    let t54 = c_q3 * ddq3 - dq3 * t41;
+    let t55 = t15 * t40;
+    let t56 = t21 * t41;
+    let t57 = dq3 * t40 + s_q3 * ddq3;
+    let t58 = c_q1 * t54 - t55 - (t55 + s_q3 * t18)
+        + (c_q3 * t31 - t56 - (t56 + t2 * t57));
+    let t59 = t22 * t41;
+    let t60 = t14 * t40;
+    let t61 = c_q3 * t34 - t59 + (t4 * t57 - t59)
+        + (t60 + s_q3 * t16 + (t60 + s_q1 * t54));
+    let t62 = t23 * t41;
+    let t63 = c_q3 * t36 - t62 - (t62 + s_q2 * t57);
+    let t64 = t23 * t40;
+    let t65 = t15 * t41;
+    let t66 = t21 * t40;
+    let t67 = t14 * t41;
+    let t68 = t22 * t40;
+    let t69 = p.m3 * (t32 + (t17 + t17 + t32) + p.l3 * t58);
+    let t70 = p.m3 * (t37 + t37 + p.l3 * t63);
+    let t71 = t48 * p.ixx3;
+    let t72 = t49 * p.iyy3;
+    let t73 = t50 * p.izz3;
+    let t74 = (t8 * (t38 + s_q2 * t16 + (t38 + s_q1 * t36)) - t24 * t45
+        - (t25 * t46 + t10 * (c_q1 * t36 - t39 - (t39 + s_q2 * t18)))
+        - (t20 * t47 + t12 * t30)) * p.iyy3 + (t50 * t71 - t48 * t73);
+    let t75 = p.m3 * (t35 + (t19 + t19 + t35) + p.l3 * t61) + p.g * p.m3;
+    let t76 = tau3
+        - ((t44 * t47 + t13 * (t64 + s_q3 * t36 + (t64 + s_q2 * t54))
+            + (t42 * t45
+                + t9
+                    * (c_q3 * t18 - t65 + (c_q1 * t57 - t65)
+                        + (t66 + s_q3 * t31 + (t66 + t2 * t54)))
+                + (t11
+                    * (c_q3 * t16 - t67 - (t67 + s_q1 * t57)
+                        + (t4 * t54 - t68 - (t68 + s_q3 * t34))) - t43 * t46))) * p.izz3
+            + (t48 * t72 - t49 * t71));
+    let t77 = tau4
+        + ((c_q2 * t63 - t20 * t44 + (t25 * t43 + t5 * t61 - (t24 * t42 + t3 * t58)))
+            * p.ixx3 + (t49 * t73 - t50 * t72));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
-                t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                (t9 * t10 + t8 * t11) * t76
+                    - ((t5 * t8 + t3 * t10) * t74
+                        + ((t7 + (t1 + t1 + t7) + t11 * p.l3) * t69
+                            + (t6 + (t0 + t0 + t6) + t9 * p.l3) * t75
+                            + (t5 * t9 - t3 * t11) * t77)),
+                (t26 + t26 + p.l3 * t51) * t69 - (t27 + t27 + p.l3 * t52) * t75
+                    - (t28 + t28 + p.l3 * t53) * t70
+                    - (c_q2 * t53 + (t5 * t52 + t3 * t51)) * t77
+                    - (t2 * t8 - t4 * t10 - s_q2 * t12) * t74,
+                t76 + (t12 * p.l3 * t70 - (t8 * p.l3 * t69 + t10 * p.l3 * t75)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3606,7 +3569,7 @@ pub fn contribution_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 265 additions, 337 multiplications, 0 divisions, 4 sin_cos calls (606 operations). Built from the structured form.
+/// Cost: 255 additions, 324 multiplications, 0 divisions, 4 sin_cos calls (583 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link4<T: crate::Real>(
     p: &Params<T>,
@@ -3621,210 +3584,187 @@ pub fn contribution_link4<T: crate::Real>(
     let [[_, _, _, tau4, tau5, _, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
-    let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
-    let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
-    let t73 = p.l3 * t72;
-    let t74 = t14 * t44;
-    let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
-    let t78 = p.l3 * t77;
-    let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
-    let t81 = p.l3 * t80;
-    let t82 = t15 * t42;
-    let t83 = t1 * t44;
-    let t84 = t12 * t43;
-    let t85 = t2 * t44;
-    let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t88 = s_q2 * s_q4;
-    let t89 = c_q2 * c_q4;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
+    let t26 = c_q1 * dq1;
+    let t27 = s_q1 * dq1;
+    let t28 = c_q1 * ddq1 - dq1 * t27;
+    let t29 = p.l1 * t28;
+    let t30 = dq1 * t26 + s_q1 * ddq1;
+    let t31 = p.l1 * t30;
+    let t32 = s_q2 * dq2;
+    let t33 = c_q2 * t26 - s_q1 * t32;
+    let t34 = c_q2 * t27 + c_q1 * t32;
+    let t35 = c_q2 * dq2;
+    let t36 = s_q2 * t26 + s_q1 * t35;
+    let t37 = c_q1 * t35 - s_q2 * t27;
+    let t38 = t3 * p.l2;
+    let t39 = t5 * p.l2;
+    let t40 = c_q2 * p.l2;
+    let t41 = t26 * t32;
+    let t42 = dq2 * t35 + s_q2 * ddq2;
+    let t43 = c_q2 * t28 - t41 - (t41 + s_q1 * t42);
+    let t44 = p.l2 * t43;
+    let t45 = t27 * t32;
+    let t46 = c_q2 * t30 - t45 + (c_q1 * t42 - t45);
+    let t47 = p.l2 * t46;
+    let t48 = c_q2 * ddq2 - dq2 * t32;
+    let t49 = p.l2 * t48;
+    let t50 = t26 * t35;
+    let t51 = t50 + s_q2 * t28 + (t50 + s_q1 * t48);
+    let t52 = t27 * t35;
+    let t53 = c_q1 * t48 - t52 - (t52 + s_q2 * t30);
+    let t54 = c_q3 * dq3;
+    let t55 = s_q3 * dq3;
+    let t56 = c_q1 * t54 - s_q3 * t27 + (c_q3 * t33 - t2 * t55);
+    let t57 = c_q3 * t34 + t4 * t55 + (s_q3 * t26 + s_q1 * t54);
+    let t58 = c_q3 * t35 - s_q2 * t55;
+    let t59 = c_q3 * t27 + c_q1 * t55 + (s_q3 * t33 + t2 * t54);
+    let t60 = c_q3 * t26 - s_q1 * t55 + (t4 * t54 - s_q3 * t34);
+    let t61 = s_q3 * t35 + s_q2 * t54;
+    let t62 = t3 * c_q3;
+    let t63 = p.l3 * t62;
+    let t64 = t8 * p.l3;
+    let t65 = t5 * c_q3;
+    let t66 = p.l3 * t65;
+    let t67 = t10 * p.l3;
+    let t68 = c_q2 * c_q3;
+    let t69 = p.l3 * t68;
+    let t70 = t12 * p.l3;
+    let t71 = c_q3 * ddq3 - dq3 * t55;
+    let t72 = t27 * t54;
+    let t73 = t33 * t55;
+    let t74 = dq3 * t54 + s_q3 * ddq3;
+    let t75 = c_q1 * t71 - t72 - (t72 + s_q3 * t30)
+        + (c_q3 * t43 - t73 - (t73 + t2 * t74));
+    let t76 = p.l3 * t75;
+    let t77 = t34 * t55;
+    let t78 = t26 * t54;
+    let t79 = c_q3 * t46 - t77 + (t4 * t74 - t77)
+        + (t78 + s_q3 * t28 + (t78 + s_q1 * t71));
+    let t80 = p.l3 * t79;
+    let t81 = t35 * t55;
+    let t82 = c_q3 * t48 - t81 - (t81 + s_q2 * t74);
+    let t83 = p.l3 * t82;
+    let t84 = t35 * t54;
+    let t85 = t27 * t55;
+    let t86 = t33 * t54;
+    let t87 = t26 * t55;
+    let t88 = t34 * t54;
+    let t89 = c_q4 * dq4;
     let t90 = s_q4 * dq4;
-    let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
-    let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
-    let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
-    let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
-    let t103 = t36 * s_q4;
-    let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
-    let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
-    let t111 = t45 * t90;
-    let t112 = t47 * t90;
-    let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
-    let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
-    let t117 = t48 * t90;
-    let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
-    let t120 = t16 * t90;
-    let t121 = t45 * t91;
-    let t122 = t47 * t91;
-    let t123 = t17 * t90;
-    let t124 = t12 * t90;
-    let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
-    let t137 = p.iyy4 * t136;
-    let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
-    let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
-    let t144 = tau5
-        + (t135 * t137 - t136 * t138
-            + p.izz4
-                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                    + (t131
-                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                        - (t49 * t127
-                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
-    let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+    let t91 = s_q4 * t36 + t3 * t89 - (c_q4 * t56 - t9 * t90);
+    let t92 = c_q4 * t57 + t11 * t90 + (s_q4 * t37 + t5 * t89);
+    let t93 = c_q4 * t58 - t13 * t90 + (c_q2 * t89 - s_q4 * t32);
+    let t94 = s_q4 * t56 + t9 * t89 + (c_q4 * t36 - t3 * t90);
+    let t95 = t11 * t89 - s_q4 * t57 + (c_q4 * t37 - t5 * t90);
+    let t96 = c_q4 * t32 + c_q2 * t90 + (s_q4 * t58 + t13 * t89);
+    let t97 = t25 * t93 + (t19 * t91 + t23 * t92);
+    let t98 = t8 * t94 - t10 * t95 - t12 * t96;
+    let t99 = t24 * t61 + (t22 * t60 - t18 * t59);
+    let t100 = t21 - t20;
+    let t101 = t2 * s_q4 + c_q4 * t62;
+    let t102 = t16 - t17;
+    let t103 = c_q4 * t65 + t4 * s_q4;
+    let t104 = c_q4 * t68 - s_q2 * s_q4;
+    let t105 = t36 * t89;
+    let t106 = c_q4 * ddq4 - dq4 * t90;
+    let t107 = t56 * t90;
+    let t108 = dq4 * t89 + s_q4 * ddq4;
+    let t109 = t105 + s_q4 * t51 + (t105 + t3 * t106)
+        - (c_q4 * t75 - t107 - (t107 + t9 * t108));
+    let t110 = t57 * t90;
+    let t111 = t37 * t89;
+    let t112 = c_q4 * t79 - t110 + (t11 * t108 - t110)
+        + (t111 + s_q4 * t53 + (t111 + t5 * t106));
+    let t113 = t58 * t90;
+    let t114 = t32 * t89;
+    let t115 = c_q4 * t82 - t113 - (t113 + t13 * t108)
+        + (c_q2 * t106 - t114 - (t114 + s_q4 * t42));
+    let t116 = t56 * t89;
+    let t117 = t36 * t90;
+    let t118 = t57 * t89;
+    let t119 = t37 * t90;
+    let t120 = t32 * t90;
+    let t121 = t58 * t89;
+    let t122 = p.m4 * (t76 + (t44 + (t29 + t29 + t44) + t76) - p.l4 * t109);
+    let t123 = p.m4 * (t83 + (t49 + t49 + t83) + p.l4 * t115);
+    let t124 = t97 * p.ixx4;
+    let t125 = t98 * p.iyy4;
+    let t126 = t99 * p.izz4;
+    let t127 = (t8
+        * (t116 + s_q4 * t75 + (t116 + t9 * t106)
+            + (c_q4 * t51 - t117 - (t117 + t3 * t108))) - t59 * t94
+        - (t60 * t95
+            + t10
+                * (t11 * t106 - t118 - (t118 + s_q4 * t79)
+                    + (c_q4 * t53 - t119 - (t119 + t5 * t108))))
+        - (t61 * t96
+            + t12
+                * (c_q4 * t42 - t120 + (c_q2 * t108 - t120)
+                    + (t121 + s_q4 * t82 + (t121 + t13 * t106))))) * p.iyy4
+        + (t99 * t124 - t97 * t126);
+    let t128 = p.m4 * (t80 + (t47 + (t31 + t31 + t47) + t80) + p.l4 * t112) + p.g * p.m4;
+    let t129 = tau5
+        + ((t61 * t93 + t24 * (t84 + s_q3 * t48 + (t84 + s_q2 * t71))
+            + (t22
+                * (c_q3 * t28 - t87 - (t87 + s_q1 * t74)
+                    + (t4 * t71 - t88 - (t88 + s_q3 * t46))) - t60 * t92
+                - (t59 * t91
+                    + t18
+                        * (c_q3 * t30 - t85 + (c_q1 * t74 - t85)
+                            + (t86 + s_q3 * t43 + (t86 + t2 * t71)))))) * p.izz4
+            + (t97 * t125 - t98 * t124));
+    let t130 = tau4
+        - ((t25 * t115 - t93 * t96 + (t91 * t94 + t19 * t109 + (t92 * t95 + t23 * t112)))
+            * p.ixx4 + (t98 * t126 - t99 * t125));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
-                t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                (t19 * t100 + t23 * t102) * t130
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - p.l4 * t100) * t122
+                        + (t14 + (t6 + (t0 + t0 + t6) + t14) + p.l4 * t102) * t128)
+                    - (t8 * t23 + t10 * t19) * t127 - (t8 * t22 - t10 * t18) * t129,
+                (t25 * t104 + (t19 * t101 + t23 * t103)) * t130
+                    + ((t63 + (t38 + t38 + t63) + p.l4 * t101) * t122
+                        - (t66 + (t39 + t39 + t66) + p.l4 * t103) * t128
+                        - (t69 + (t40 + t40 + t69) + p.l4 * t104) * t123)
+                    - (t8 * (t2 * c_q4 - s_q4 * t62) - t10 * (t4 * c_q4 - s_q4 * t65)
+                        - t12 * (s_q2 * c_q4 + s_q4 * t68)) * t127
+                    - (t24 * (c_q2 * s_q3) + (t18 * (t3 * s_q3) - t22 * (t5 * s_q3)))
+                        * t129,
+                (t70 + t70 + p.l4 * (t12 * c_q4)) * t123
+                    - ((t64 + t64 + p.l4 * (t8 * c_q4)) * t122
+                        + (t67 + t67 + p.l4 * (t10 * c_q4)) * t128)
+                    - (t8 * (t8 * s_q4) + t10 * (t10 * s_q4) + t12 * (t12 * s_q4)) * t127
+                    - (t13 * t24 + (t11 * t22 - t9 * t18)) * t129,
+                t130 + (t19 * p.l4 * t122 - t23 * p.l4 * t128 - t25 * p.l4 * t123),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3835,7 +3775,7 @@ pub fn contribution_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 390 additions, 479 multiplications, 0 divisions, 5 sin_cos calls (874 operations). Built from the structured form.
+/// Cost: 378 additions, 465 multiplications, 0 divisions, 5 sin_cos calls (848 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link5<T: crate::Real>(
     p: &Params<T>,
@@ -3850,304 +3790,282 @@ pub fn contribution_link5<T: crate::Real>(
     let [[_, _, _, _, tau5, tau6, _, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t16 * t97;
-    let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
-    let t133 = t45 * t96;
-    let t134 = t47 * t96;
-    let t135 = t15 * t97;
-    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
-    let t137 = t2 * t98;
-    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
-        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
-    let t139 = p.l4 * t138;
-    let t140 = t48 * t96;
-    let t141 = t12 * t97;
-    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
-        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
-    let t143 = p.l4 * t142;
-    let t144 = t16 * t96;
-    let t145 = t45 * t97;
-    let t146 = t47 * t97;
-    let t147 = t17 * t96;
-    let t148 = t12 * t96;
-    let t149 = t44 * t98;
-    let t150 = t95 - c_q3 * t94;
-    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t154 = t38 * c_q4 + t113;
-    let t155 = t103 - c_q1 * t94;
-    let t156 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t157 = s_q5 * dq5;
-    let t158 = c_q5 * dq5;
-    let t159 = t66 * s_q5;
-    let t160 = t104 * c_q5 + t159;
-    let t161 = t106 * c_q5 - t68 * s_q5;
-    let t162 = t70 * s_q5 - t108 * c_q5;
-    let t163 = t65 * s_q5;
-    let t164 = t111 * c_q5 + t163;
-    let t165 = t116 * c_q5 + t69 * s_q5;
-    let t166 = t120 * c_q5;
-    let t167 = t122 * c_q5 - t67 * s_q5;
-    let t168 = t124 * c_q5 + t38 * s_q5;
-    let t169 = t126 * c_q5;
-    let t170 = t66 * c_q5;
-    let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
-    let t173 = c_q5 * ddq5 - dq5 * t157;
-    let t174 = t49 * t158;
-    let t175 = t99 * t157;
-    let t176 = t100 * t157;
-    let t177 = t50 * t158;
-    let t178 = t50 * t157;
-    let t179 = t100 * t158;
-    let t180 = t49 * t157;
-    let t181 = t99 * t158;
-    let t182 = t151 * t157;
-    let t183 = t93 * t158;
-    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
-    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
-    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
-    let t187 = t171 + t156 * s_q5;
-    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
-    let t189 = t170 + t155 * s_q5;
-    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
-    let t191 = t41 * c_q5 + t154 * s_q5;
-    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
-    let t193 = t154 * c_q5 - t41 * s_q5;
-    let t194 = t156 * c_q5 - t163;
-    let t195 = t151 * t158;
-    let t196 = t155 * c_q5 - t159;
-    let t197 = t93 * t157;
-    let t198 = s_q2 * t55;
-    let t199 = t114 * c_q5 - s_q5 * t198;
-    let t200 = p.l4 * t129;
-    let t201 = t129 * c_q5;
-    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
-    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
-    let t204 = p.iyy5 * t203;
-    let t205 = p.ixx5 * t202;
-    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
-    let t207 = p.izz5 * t206;
-    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
-        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
-    let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
-        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
-        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
-        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
-    let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
-    let t219 = tau6
-        + (t203 * t207 - t204 * t206
-            + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
+    let t36 = c_q1 * dq1;
+    let t37 = s_q1 * dq1;
+    let t38 = c_q1 * ddq1 - dq1 * t37;
+    let t39 = p.l1 * t38;
+    let t40 = dq1 * t36 + s_q1 * ddq1;
+    let t41 = p.l1 * t40;
+    let t42 = s_q2 * dq2;
+    let t43 = c_q2 * t36 - s_q1 * t42;
+    let t44 = c_q2 * t37 + c_q1 * t42;
+    let t45 = c_q2 * dq2;
+    let t46 = s_q2 * t36 + s_q1 * t45;
+    let t47 = c_q1 * t45 - s_q2 * t37;
+    let t48 = t3 * p.l2;
+    let t49 = t5 * p.l2;
+    let t50 = c_q2 * p.l2;
+    let t51 = t36 * t42;
+    let t52 = dq2 * t45 + s_q2 * ddq2;
+    let t53 = c_q2 * t38 - t51 - (t51 + s_q1 * t52);
+    let t54 = p.l2 * t53;
+    let t55 = t37 * t42;
+    let t56 = c_q2 * t40 - t55 + (c_q1 * t52 - t55);
+    let t57 = p.l2 * t56;
+    let t58 = c_q2 * ddq2 - dq2 * t42;
+    let t59 = p.l2 * t58;
+    let t60 = t36 * t45;
+    let t61 = t60 + s_q2 * t38 + (t60 + s_q1 * t58);
+    let t62 = t37 * t45;
+    let t63 = c_q1 * t58 - t62 - (t62 + s_q2 * t40);
+    let t64 = c_q3 * dq3;
+    let t65 = s_q3 * dq3;
+    let t66 = c_q1 * t64 - s_q3 * t37 + (c_q3 * t43 - t2 * t65);
+    let t67 = c_q3 * t44 + t4 * t65 + (s_q3 * t36 + s_q1 * t64);
+    let t68 = c_q3 * t45 - s_q2 * t65;
+    let t69 = c_q3 * t37 + c_q1 * t65 + (s_q3 * t43 + t2 * t64);
+    let t70 = c_q3 * t36 - s_q1 * t65 + (t4 * t64 - s_q3 * t44);
+    let t71 = s_q3 * t45 + s_q2 * t64;
+    let t72 = t3 * c_q3;
+    let t73 = p.l3 * t72;
+    let t74 = t8 * p.l3;
+    let t75 = t5 * c_q3;
+    let t76 = p.l3 * t75;
+    let t77 = t10 * p.l3;
+    let t78 = c_q2 * c_q3;
+    let t79 = p.l3 * t78;
+    let t80 = t12 * p.l3;
+    let t81 = c_q2 * s_q3;
+    let t82 = t3 * s_q3;
+    let t83 = t5 * s_q3;
+    let t84 = c_q3 * ddq3 - dq3 * t65;
+    let t85 = t37 * t64;
+    let t86 = t43 * t65;
+    let t87 = dq3 * t64 + s_q3 * ddq3;
+    let t88 = c_q1 * t84 - t85 - (t85 + s_q3 * t40)
+        + (c_q3 * t53 - t86 - (t86 + t2 * t87));
+    let t89 = p.l3 * t88;
+    let t90 = t44 * t65;
+    let t91 = t36 * t64;
+    let t92 = c_q3 * t56 - t90 + (t4 * t87 - t90)
+        + (t91 + s_q3 * t38 + (t91 + s_q1 * t84));
+    let t93 = p.l3 * t92;
+    let t94 = t45 * t65;
+    let t95 = c_q3 * t58 - t94 - (t94 + s_q2 * t87);
+    let t96 = p.l3 * t95;
+    let t97 = t45 * t64;
+    let t98 = t97 + s_q3 * t58 + (t97 + s_q2 * t84);
+    let t99 = t37 * t65;
+    let t100 = t43 * t64;
+    let t101 = c_q3 * t40 - t99 + (c_q1 * t87 - t99)
+        + (t100 + s_q3 * t53 + (t100 + t2 * t84));
+    let t102 = t36 * t65;
+    let t103 = t44 * t64;
+    let t104 = c_q3 * t38 - t102 - (t102 + s_q1 * t87)
+        + (t4 * t84 - t103 - (t103 + s_q3 * t56));
+    let t105 = c_q4 * dq4;
+    let t106 = s_q4 * dq4;
+    let t107 = s_q4 * t46 + t3 * t105 - (c_q4 * t66 - t9 * t106);
+    let t108 = c_q4 * t67 + t11 * t106 + (s_q4 * t47 + t5 * t105);
+    let t109 = c_q4 * t68 - t13 * t106 + (c_q2 * t105 - s_q4 * t42);
+    let t110 = s_q4 * t66 + t9 * t105 + (c_q4 * t46 - t3 * t106);
+    let t111 = t11 * t105 - s_q4 * t67 + (c_q4 * t47 - t5 * t106);
+    let t112 = c_q4 * t42 + c_q2 * t106 + (s_q4 * t68 + t13 * t105);
+    let t113 = t21 - t20;
+    let t114 = p.l4 * t113;
+    let t115 = t2 * s_q4 + c_q4 * t72;
+    let t116 = p.l4 * t115;
+    let t117 = t8 * c_q4;
+    let t118 = p.l4 * t117;
+    let t119 = t19 * p.l4;
+    let t120 = t16 - t17;
+    let t121 = p.l4 * t120;
+    let t122 = c_q4 * t75 + t4 * s_q4;
+    let t123 = p.l4 * t122;
+    let t124 = t10 * c_q4;
+    let t125 = p.l4 * t124;
+    let t126 = t23 * p.l4;
+    let t127 = c_q4 * t78 - s_q2 * s_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t12 * c_q4;
+    let t130 = p.l4 * t129;
+    let t131 = t25 * p.l4;
+    let t132 = t46 * t105;
+    let t133 = c_q4 * ddq4 - dq4 * t106;
+    let t134 = t66 * t106;
+    let t135 = dq4 * t105 + s_q4 * ddq4;
+    let t136 = t132 + s_q4 * t61 + (t132 + t3 * t133)
+        - (c_q4 * t88 - t134 - (t134 + t9 * t135));
+    let t137 = p.l4 * t136;
+    let t138 = t67 * t106;
+    let t139 = t47 * t105;
+    let t140 = c_q4 * t92 - t138 + (t11 * t135 - t138)
+        + (t139 + s_q4 * t63 + (t139 + t5 * t133));
+    let t141 = p.l4 * t140;
+    let t142 = t68 * t106;
+    let t143 = t42 * t105;
+    let t144 = c_q4 * t95 - t142 - (t142 + t13 * t135)
+        + (c_q2 * t133 - t143 - (t143 + s_q4 * t52));
+    let t145 = p.l4 * t144;
+    let t146 = t66 * t105;
+    let t147 = t46 * t106;
+    let t148 = t67 * t105;
+    let t149 = t47 * t106;
+    let t150 = t42 * t106;
+    let t151 = t68 * t105;
+    let t152 = s_q5 * dq5;
+    let t153 = c_q5 * dq5;
+    let t154 = c_q5 * t107 - t18 * t152 - (t8 * t153 - s_q5 * t69);
+    let t155 = c_q5 * t108 + t22 * t152 + (s_q5 * t70 + t10 * t153);
+    let t156 = c_q5 * t109 - t24 * t152 - (s_q5 * t71 + t12 * t153);
+    let t157 = s_q5 * t107 + t18 * t153 - (c_q5 * t69 + t8 * t152);
+    let t158 = c_q5 * t70 - t10 * t152 + (t22 * t153 - s_q5 * t108);
+    let t159 = c_q5 * t71 - t12 * t152 + (s_q5 * t109 + t24 * t153);
+    let t160 = t25 * t156 + (t19 * t154 + t23 * t155);
+    let t161 = t27 * t110 - t31 * t111 - t34 * t112;
+    let t162 = t35 * t159 + (t29 * t157 + t33 * t158);
+    let t163 = t32 + c_q5 * t113;
+    let t164 = c_q5 * t115 - s_q5 * t82;
+    let t165 = t9 * s_q5 - c_q5 * t117;
+    let t166 = t19 * c_q5;
+    let t167 = t28 + c_q5 * t120;
+    let t168 = c_q5 * t122 - s_q5 * t83;
+    let t169 = c_q5 * t124 + t11 * s_q5;
+    let t170 = t23 * c_q5;
+    let t171 = c_q5 * t127 - s_q5 * t81;
+    let t172 = c_q5 * t129 + t13 * s_q5;
+    let t173 = t25 * c_q5;
+    let t174 = t107 * t152;
+    let t175 = dq5 * t153 + s_q5 * ddq5;
+    let t176 = c_q5 * ddq5 - dq5 * t152;
+    let t177 = t69 * t153;
+    let t178 = c_q5 * t136 - t174 - (t174 + t18 * t175)
+        - (t8 * t176 - t177 - (t177 + s_q5 * t101));
+    let t179 = t108 * t152;
+    let t180 = t70 * t153;
+    let t181 = c_q5 * t140 - t179 + (t22 * t175 - t179)
+        + (t180 + s_q5 * t104 + (t180 + t10 * t176));
+    let t182 = t109 * t152;
+    let t183 = t71 * t153;
+    let t184 = c_q5 * t144 - t182 - (t182 + t24 * t175)
+        - (t183 + s_q5 * t98 + (t183 + t12 * t176));
+    let t185 = t71 * t152;
+    let t186 = t109 * t153;
+    let t187 = t107 * t153;
+    let t188 = t69 * t152;
+    let t189 = t70 * t152;
+    let t190 = t108 * t153;
+    let t191 = p.m5
+        * (t89 + (t54 + (t39 + t39 + t54) + t89) - t137 - t137 - p.l5 * t178);
+    let t192 = p.m5 * (t145 + (t96 + (t59 + t59 + t96) + t145) + p.l5 * t184);
+    let t193 = t160 * p.ixx5;
+    let t194 = t161 * p.iyy5;
+    let t195 = t162 * p.izz5;
+    let t196 = (t110 * t157
+        + t27
+            * (t146 + s_q4 * t88 + (t146 + t9 * t133)
+                + (c_q4 * t61 - t147 - (t147 + t3 * t135)))
+        - (t111 * t158
+            + t31
+                * (t11 * t133 - t148 - (t148 + s_q4 * t92)
+                    + (c_q4 * t63 - t149 - (t149 + t5 * t135))))
+        - (t112 * t159
+            + t34
+                * (c_q4 * t52 - t150 + (c_q2 * t135 - t150)
+                    + (t151 + s_q4 * t95 + (t151 + t13 * t133))))) * p.iyy5
+        + (t162 * t193 - t160 * t195);
+    let t197 = p.m5
+        * (t141 + (t93 + (t57 + (t41 + t41 + t57) + t93) + t141) + p.l5 * t181)
+        + p.g * p.m5;
+    let t198 = tau5
+        - ((t156 * t159
+            + t35
+                * (c_q5 * t98 - t185 - (t185 + t12 * t175)
+                    + (t186 + s_q5 * t144 + (t186 + t24 * t176)))
+            + (t154 * t157
+                + t29
+                    * (t187 + s_q5 * t136 + (t187 + t18 * t176)
+                        - (c_q5 * t101 - t188 + (t8 * t175 - t188)))
+                + (t33
+                    * (c_q5 * t104 - t189 - (t189 + t10 * t175)
+                        + (t22 * t176 - t190 - (t190 + s_q5 * t140))) - t155 * t158)))
+            * p.izz5 + (t160 * t194 - t161 * t193));
+    let t199 = tau6
+        + ((t25 * t184 - t112 * t156
+            + (t110 * t154 + t19 * t178 + (t111 * t155 + t23 * t181))) * p.ixx5
+            + (t161 * t195 - t162 * t194));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
-                ((t67 * c_q5 + t122 * s_q5) * t193
-                    + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                (t29 * (s_q5 * t113 - t30) + t33 * (t26 - s_q5 * t120)) * t198
+                    - ((t23 * t27 + t19 * t31) * t196
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t114 - t114
+                            - p.l5 * t163) * t191
+                            + (t121 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t121)
+                                + p.l5 * t167) * t197 + (t19 * t163 + t23 * t167) * t199)),
+                (t35 * (c_q5 * t81 + s_q5 * t127)
+                    + (t29 * (s_q5 * t115 + c_q5 * t82)
+                        - t33 * (c_q5 * t83 + s_q5 * t122))) * t198
+                    + ((t116 + (t73 + (t48 + t48 + t73) + t116) + p.l5 * t164) * t191
+                        - (t123 + (t76 + (t49 + t49 + t76) + t123) + p.l5 * t168) * t197
+                        - (t128 + (t79 + (t50 + t50 + t79) + t128) + p.l5 * t171) * t192
+                        - (t25 * t171 + (t19 * t164 + t23 * t168)) * t199
+                        - (t27 * (t2 * c_q4 - s_q4 * t72)
+                            - t31 * (t4 * c_q4 - s_q4 * t75)
+                            - t34 * (s_q2 * c_q4 + s_q4 * t78)) * t196),
+                (t35 * (t13 * c_q5 - s_q5 * t129)
+                    + (t33 * (t11 * c_q5 - s_q5 * t124)
+                        - t29 * (s_q5 * t117 + t9 * c_q5))) * t198
+                    + ((t130 + (t80 + t80 + t130) + p.l5 * t172) * t192
+                        - ((t118 + (t74 + t74 + t118) - p.l5 * t165) * t191
+                            + (t125 + (t77 + t77 + t125) + p.l5 * t169) * t197)
+                        - (t19 * t165 + t23 * t169 - t25 * t172) * t199
+                        - (t27 * (t8 * s_q4) + t31 * (t10 * s_q4) + t34 * (t12 * s_q4))
+                            * t196),
+                (t119 + t119 + p.l5 * t166) * t191 - (t126 + t126 + p.l5 * t170) * t197
+                    - (t131 + t131 + p.l5 * t173) * t192
+                    - (t25 * t173 + (t19 * t166 + t23 * t170)) * t199
+                    - (t27 * t120 - t22 * t31 - t24 * t34) * t196,
+                t198 + (t34 * p.l5 * t192 - (t27 * p.l5 * t191 + t31 * p.l5 * t197)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4157,7 +4075,7 @@ pub fn contribution_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 525 additions, 641 multiplications, 0 divisions, 6 sin_cos calls (1172 operations). Built from the structured form.
+/// Cost: 513 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1146 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link6<T: crate::Real>(
     p: &Params<T>,
@@ -4172,405 +4090,380 @@ pub fn contribution_link6<T: crate::Real>(
     let [[_, _, _, _, _, tau6, tau7, _]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
-    let t190 = c_q5 * ddq5 - dq5 * t165;
-    let t191 = t49 * t166;
-    let t192 = t99 * t165;
-    let t193 = t100 * t165;
-    let t194 = t50 * t166;
-    let t195 = t50 * t165;
-    let t196 = t100 * t166;
-    let t197 = t49 * t165;
-    let t198 = t99 * t166;
-    let t199 = t159 * t165;
-    let t200 = t93 * t166;
-    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t204 = t188 + t164 * s_q5;
-    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t206 = t187 + t163 * s_q5;
-    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t208 = t41 * c_q5 + t162 * s_q5;
-    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t210 = t162 * c_q5 - t41 * s_q5;
-    let t211 = t164 * c_q5 - t174;
-    let t212 = t159 * t166;
-    let t213 = t163 * c_q5 - t167;
-    let t214 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t215 = s_q6 * dq6;
-    let t216 = c_q6 * dq6;
-    let t217 = t128 * s_q6;
-    let t218 = t168 * c_q6 + t217;
-    let t219 = t170 * c_q6 + t130 * s_q6;
-    let t220 = t172 * c_q6 + t133 * s_q6;
-    let t221 = t129 * s_q6;
-    let t222 = t221 - t175 * c_q6;
-    let t223 = t134 * s_q6 - t177 * c_q6;
-    let t224 = t181 * c_q6 - t132 * s_q6;
-    let t225 = t135 * s_q6 - t183 * c_q6;
-    let t226 = t185 * c_q6 - t136 * s_q6;
-    let t227 = t128 * c_q6;
-    let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
-    let t230 = c_q6 * ddq6 - dq6 * t215;
-    let t231 = t101 * t216;
-    let t232 = t101 * t215;
-    let t233 = t202 * t215;
-    let t234 = t160 * t216;
-    let t235 = t161 * t216;
-    let t236 = t203 * t215;
-    let t237 = t201 * t215;
-    let t238 = t158 * c_q6 - t210 * s_q6;
-    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
-    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
-    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
-    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
-    let t243 = t228 - t211 * s_q6;
-    let t244 = t227 + t213 * s_q6;
-    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
-    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
-    let t247 = t160 * t215;
-    let t248 = t202 * t216;
-    let t249 = t161 * t215;
-    let t250 = t203 * t216;
-    let t251 = t201 * t216;
-    let t252 = t210 * c_q6 + t158 * s_q6;
-    let t253 = t221 + t211 * c_q6;
-    let t254 = t213 * c_q6 - t217;
-    let t255 = s_q2 * t55;
-    let t256 = t114 * c_q5 - s_q5 * t255;
-    let t257 = p.l5 * t256;
-    let t258 = t131 * s_q6 + c_q6 * t256;
-    let t259 = p.l4 * t129;
-    let t260 = t129 * c_q5;
-    let t261 = p.l5 * t260;
-    let t262 = t103 - t102;
-    let t263 = c_q6 * t260 - t164 * s_q6;
-    let t264 = t179 * c_q6 + s_q6 * t262;
-    let t265 = p.l5 * t204;
-    let t266 = p.l5 * t206;
-    let t267 = p.l5 * t208;
-    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
-    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
-    let t270 = p.iyy6 * t269;
-    let t271 = p.ixx6 * t268;
-    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
-    let t273 = p.izz6 * t272;
-    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t278 = p.l4 * t277;
-    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
-        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
-    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
-        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
-    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
-        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
-    let t282 = p.l5 * t280;
-    let t283 = p.l5 * t281;
-    let t284 = t271 * t272 - t268 * t273
-        + p.iyy6
-            * (t205 * t242
-                + t204
-                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
-                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
-                - (t207 * t246
-                    + t206
-                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
-                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
-                - (t209 * t240
-                    + t208
-                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
-                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
-        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
-        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
-        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
-    let t288 = p.m6
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t286);
-    let t289 = p.g * p.m6
-        + p.m6
-            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t287);
-    let t290 = p.l5 * t279;
-    let t291 = p.m6
-        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
-    let t292 = tau7
-        + (t268 * t270 - t269 * t271
-            + p.izz6
-                * (t209 * t239
-                    + t252
-                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                    + (t205 * t241
-                        + t253
-                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                        + (t254
-                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                            - t207 * t245))));
-    let t293 = tau6
-        - (t269 * t273 - t270 * t272
-            + p.ixx6
-                * (t238 * t285 - t239 * t240
-                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
+    let t46 = c_q1 * dq1;
+    let t47 = s_q1 * dq1;
+    let t48 = c_q1 * ddq1 - dq1 * t47;
+    let t49 = p.l1 * t48;
+    let t50 = dq1 * t46 + s_q1 * ddq1;
+    let t51 = p.l1 * t50;
+    let t52 = s_q2 * dq2;
+    let t53 = c_q2 * t46 - s_q1 * t52;
+    let t54 = c_q2 * t47 + c_q1 * t52;
+    let t55 = c_q2 * dq2;
+    let t56 = s_q2 * t46 + s_q1 * t55;
+    let t57 = c_q1 * t55 - s_q2 * t47;
+    let t58 = t3 * p.l2;
+    let t59 = t5 * p.l2;
+    let t60 = c_q2 * p.l2;
+    let t61 = t46 * t52;
+    let t62 = dq2 * t55 + s_q2 * ddq2;
+    let t63 = c_q2 * t48 - t61 - (t61 + s_q1 * t62);
+    let t64 = p.l2 * t63;
+    let t65 = t47 * t52;
+    let t66 = c_q2 * t50 - t65 + (c_q1 * t62 - t65);
+    let t67 = p.l2 * t66;
+    let t68 = c_q2 * ddq2 - dq2 * t52;
+    let t69 = p.l2 * t68;
+    let t70 = t46 * t55;
+    let t71 = t70 + s_q2 * t48 + (t70 + s_q1 * t68);
+    let t72 = t47 * t55;
+    let t73 = c_q1 * t68 - t72 - (t72 + s_q2 * t50);
+    let t74 = c_q3 * dq3;
+    let t75 = s_q3 * dq3;
+    let t76 = c_q1 * t74 - s_q3 * t47 + (c_q3 * t53 - t2 * t75);
+    let t77 = c_q3 * t54 + t4 * t75 + (s_q3 * t46 + s_q1 * t74);
+    let t78 = c_q3 * t55 - s_q2 * t75;
+    let t79 = c_q3 * t47 + c_q1 * t75 + (s_q3 * t53 + t2 * t74);
+    let t80 = c_q3 * t46 - s_q1 * t75 + (t4 * t74 - s_q3 * t54);
+    let t81 = s_q3 * t55 + s_q2 * t74;
+    let t82 = t3 * c_q3;
+    let t83 = p.l3 * t82;
+    let t84 = t8 * p.l3;
+    let t85 = t5 * c_q3;
+    let t86 = p.l3 * t85;
+    let t87 = t10 * p.l3;
+    let t88 = c_q2 * c_q3;
+    let t89 = p.l3 * t88;
+    let t90 = t12 * p.l3;
+    let t91 = c_q2 * s_q3;
+    let t92 = t3 * s_q3;
+    let t93 = t5 * s_q3;
+    let t94 = c_q3 * ddq3 - dq3 * t75;
+    let t95 = t47 * t74;
+    let t96 = t53 * t75;
+    let t97 = dq3 * t74 + s_q3 * ddq3;
+    let t98 = c_q1 * t94 - t95 - (t95 + s_q3 * t50)
+        + (c_q3 * t63 - t96 - (t96 + t2 * t97));
+    let t99 = p.l3 * t98;
+    let t100 = t54 * t75;
+    let t101 = t46 * t74;
+    let t102 = c_q3 * t66 - t100 + (t4 * t97 - t100)
+        + (t101 + s_q3 * t48 + (t101 + s_q1 * t94));
+    let t103 = p.l3 * t102;
+    let t104 = t55 * t75;
+    let t105 = c_q3 * t68 - t104 - (t104 + s_q2 * t97);
+    let t106 = p.l3 * t105;
+    let t107 = t55 * t74;
+    let t108 = t107 + s_q3 * t68 + (t107 + s_q2 * t94);
+    let t109 = t47 * t75;
+    let t110 = t53 * t74;
+    let t111 = c_q3 * t50 - t109 + (c_q1 * t97 - t109)
+        + (t110 + s_q3 * t63 + (t110 + t2 * t94));
+    let t112 = t46 * t75;
+    let t113 = t54 * t74;
+    let t114 = c_q3 * t48 - t112 - (t112 + s_q1 * t97)
+        + (t4 * t94 - t113 - (t113 + s_q3 * t66));
+    let t115 = c_q4 * dq4;
+    let t116 = s_q4 * dq4;
+    let t117 = s_q4 * t56 + t3 * t115 - (c_q4 * t76 - t9 * t116);
+    let t118 = c_q4 * t77 + t11 * t116 + (s_q4 * t57 + t5 * t115);
+    let t119 = c_q4 * t78 - t13 * t116 + (c_q2 * t115 - s_q4 * t52);
+    let t120 = s_q4 * t76 + t9 * t115 + (c_q4 * t56 - t3 * t116);
+    let t121 = t11 * t115 - s_q4 * t77 + (c_q4 * t57 - t5 * t116);
+    let t122 = c_q4 * t52 + c_q2 * t116 + (s_q4 * t78 + t13 * t115);
+    let t123 = t21 - t20;
+    let t124 = p.l4 * t123;
+    let t125 = t2 * s_q4 + c_q4 * t82;
+    let t126 = p.l4 * t125;
+    let t127 = t8 * c_q4;
+    let t128 = p.l4 * t127;
+    let t129 = t19 * p.l4;
+    let t130 = t16 - t17;
+    let t131 = p.l4 * t130;
+    let t132 = c_q4 * t85 + t4 * s_q4;
+    let t133 = p.l4 * t132;
+    let t134 = t10 * c_q4;
+    let t135 = p.l4 * t134;
+    let t136 = t23 * p.l4;
+    let t137 = c_q4 * t88 - s_q2 * s_q4;
+    let t138 = p.l4 * t137;
+    let t139 = t12 * c_q4;
+    let t140 = p.l4 * t139;
+    let t141 = t25 * p.l4;
+    let t142 = t2 * c_q4 - s_q4 * t82;
+    let t143 = t4 * c_q4 - s_q4 * t85;
+    let t144 = s_q2 * c_q4 + s_q4 * t88;
+    let t145 = t8 * s_q4;
+    let t146 = t10 * s_q4;
+    let t147 = t12 * s_q4;
+    let t148 = t56 * t115;
+    let t149 = c_q4 * ddq4 - dq4 * t116;
+    let t150 = t76 * t116;
+    let t151 = dq4 * t115 + s_q4 * ddq4;
+    let t152 = t148 + s_q4 * t71 + (t148 + t3 * t149)
+        - (c_q4 * t98 - t150 - (t150 + t9 * t151));
+    let t153 = p.l4 * t152;
+    let t154 = t77 * t116;
+    let t155 = t57 * t115;
+    let t156 = c_q4 * t102 - t154 + (t11 * t151 - t154)
+        + (t155 + s_q4 * t73 + (t155 + t5 * t149));
+    let t157 = p.l4 * t156;
+    let t158 = t78 * t116;
+    let t159 = t52 * t115;
+    let t160 = c_q4 * t105 - t158 - (t158 + t13 * t151)
+        + (c_q2 * t149 - t159 - (t159 + s_q4 * t62));
+    let t161 = p.l4 * t160;
+    let t162 = t76 * t115;
+    let t163 = t56 * t116;
+    let t164 = t162 + s_q4 * t98 + (t162 + t9 * t149)
+        + (c_q4 * t71 - t163 - (t163 + t3 * t151));
+    let t165 = t77 * t115;
+    let t166 = t57 * t116;
+    let t167 = t11 * t149 - t165 - (t165 + s_q4 * t102)
+        + (c_q4 * t73 - t166 - (t166 + t5 * t151));
+    let t168 = t52 * t116;
+    let t169 = t78 * t115;
+    let t170 = c_q4 * t62 - t168 + (c_q2 * t151 - t168)
+        + (t169 + s_q4 * t105 + (t169 + t13 * t149));
+    let t171 = s_q5 * dq5;
+    let t172 = c_q5 * dq5;
+    let t173 = c_q5 * t117 - t18 * t171 - (t8 * t172 - s_q5 * t79);
+    let t174 = c_q5 * t118 + t22 * t171 + (s_q5 * t80 + t10 * t172);
+    let t175 = c_q5 * t119 - t24 * t171 - (s_q5 * t81 + t12 * t172);
+    let t176 = s_q5 * t117 + t18 * t172 - (c_q5 * t79 + t8 * t171);
+    let t177 = c_q5 * t80 - t10 * t171 + (t22 * t172 - s_q5 * t118);
+    let t178 = c_q5 * t81 - t12 * t171 + (s_q5 * t119 + t24 * t172);
+    let t179 = t32 + c_q5 * t123;
+    let t180 = p.l5 * t179;
+    let t181 = c_q5 * t125 - s_q5 * t92;
+    let t182 = p.l5 * t181;
+    let t183 = t9 * s_q5 - c_q5 * t127;
+    let t184 = p.l5 * t183;
+    let t185 = t19 * c_q5;
+    let t186 = p.l5 * t185;
+    let t187 = t27 * p.l5;
+    let t188 = t28 + c_q5 * t130;
+    let t189 = p.l5 * t188;
+    let t190 = c_q5 * t132 - s_q5 * t93;
+    let t191 = p.l5 * t190;
+    let t192 = c_q5 * t134 + t11 * s_q5;
+    let t193 = p.l5 * t192;
+    let t194 = t23 * c_q5;
+    let t195 = p.l5 * t194;
+    let t196 = t31 * p.l5;
+    let t197 = c_q5 * t137 - s_q5 * t91;
+    let t198 = p.l5 * t197;
+    let t199 = c_q5 * t139 + t13 * s_q5;
+    let t200 = p.l5 * t199;
+    let t201 = t25 * c_q5;
+    let t202 = p.l5 * t201;
+    let t203 = t34 * p.l5;
+    let t204 = t117 * t171;
+    let t205 = dq5 * t172 + s_q5 * ddq5;
+    let t206 = c_q5 * ddq5 - dq5 * t171;
+    let t207 = t79 * t172;
+    let t208 = c_q5 * t152 - t204 - (t204 + t18 * t205)
+        - (t8 * t206 - t207 - (t207 + s_q5 * t111));
+    let t209 = p.l5 * t208;
+    let t210 = t118 * t171;
+    let t211 = t80 * t172;
+    let t212 = c_q5 * t156 - t210 + (t22 * t205 - t210)
+        + (t211 + s_q5 * t114 + (t211 + t10 * t206));
+    let t213 = p.l5 * t212;
+    let t214 = t119 * t171;
+    let t215 = t81 * t172;
+    let t216 = c_q5 * t160 - t214 - (t214 + t24 * t205)
+        - (t215 + s_q5 * t108 + (t215 + t12 * t206));
+    let t217 = p.l5 * t216;
+    let t218 = t81 * t171;
+    let t219 = t119 * t172;
+    let t220 = t117 * t172;
+    let t221 = t79 * t171;
+    let t222 = t80 * t171;
+    let t223 = t118 * t172;
+    let t224 = s_q6 * dq6;
+    let t225 = c_q6 * dq6;
+    let t226 = c_q6 * t173 - t29 * t224 + (s_q6 * t120 + t19 * t225);
+    let t227 = c_q6 * t174 + t33 * t224 + (s_q6 * t121 + t23 * t225);
+    let t228 = c_q6 * t175 - t35 * t224 + (t25 * t225 - s_q6 * t122);
+    let t229 = c_q6 * t120 - t19 * t224 - (s_q6 * t173 + t29 * t225);
+    let t230 = t33 * t225 - s_q6 * t174 + (c_q6 * t121 - t23 * t224);
+    let t231 = c_q6 * t122 + t25 * t224 + (s_q6 * t175 + t35 * t225);
+    let t232 = t45 * t228 + (t39 * t226 + t43 * t227);
+    let t233 = t27 * t229 - t31 * t230 - t34 * t231;
+    let t234 = t44 * t178 + (t37 * t176 + t41 * t177);
+    let t235 = t40 + c_q6 * t179;
+    let t236 = c_q6 * t181 + s_q6 * t142;
+    let t237 = c_q6 * t183 + s_q6 * t145;
+    let t238 = c_q6 * t185 + s_q6 * t130;
+    let t239 = c_q6 * t188 - t36;
+    let t240 = c_q6 * t190 + s_q6 * t143;
+    let t241 = c_q6 * t192 - s_q6 * t146;
+    let t242 = c_q6 * t194 + t22 * s_q6;
+    let t243 = c_q6 * t197 - s_q6 * t144;
+    let t244 = s_q6 * t147 - c_q6 * t199;
+    let t245 = c_q6 * t201 - t24 * s_q6;
+    let t246 = t173 * t224;
+    let t247 = dq6 * t225 + s_q6 * ddq6;
+    let t248 = t120 * t225;
+    let t249 = c_q6 * ddq6 - dq6 * t224;
+    let t250 = c_q6 * t208 - t246 - (t246 + t29 * t247)
+        + (t248 + s_q6 * t164 + (t248 + t19 * t249));
+    let t251 = t174 * t224;
+    let t252 = t121 * t225;
+    let t253 = c_q6 * t212 - t251 + (t33 * t247 - t251)
+        + (t252 + s_q6 * t167 + (t252 + t23 * t249));
+    let t254 = t175 * t224;
+    let t255 = t122 * t225;
+    let t256 = c_q6 * t216 - t254 - (t254 + t35 * t247)
+        + (t25 * t249 - t255 - (t255 + s_q6 * t170));
+    let t257 = t120 * t224;
+    let t258 = t173 * t225;
+    let t259 = t174 * t225;
+    let t260 = t121 * t224;
+    let t261 = t122 * t224;
+    let t262 = t175 * t225;
+    let t263 = p.m6
+        * (t99 + (t64 + (t49 + t49 + t64) + t99) - t153 - t153 - t209 - t209
+            - p.l6 * t250);
+    let t264 = p.m6
+        * (t217 + (t161 + (t106 + (t69 + t69 + t106) + t161) + t217) + p.l6 * t256);
+    let t265 = t232 * p.ixx6;
+    let t266 = t233 * p.iyy6;
+    let t267 = t234 * p.izz6;
+    let t268 = (t176 * t229
+        + t27
+            * (c_q6 * t164 - t257 - (t257 + t19 * t247)
+                - (t258 + s_q6 * t208 + (t258 + t29 * t249)))
+        - (t177 * t230
+            + t31
+                * (t33 * t249 - t259 - (t259 + s_q6 * t212)
+                    + (c_q6 * t167 - t260 - (t260 + t23 * t247))))
+        - (t178 * t231
+            + t34
+                * (c_q6 * t170 - t261 + (t25 * t247 - t261)
+                    + (t262 + s_q6 * t216 + (t262 + t35 * t249))))) * p.iyy6
+        + (t234 * t265 - t232 * t267);
+    let t269 = p.m6
+        * (t213 + (t157 + (t103 + (t67 + (t51 + t51 + t67) + t103) + t157) + t213)
+            + p.l6 * t253) + p.g * p.m6;
+    let t270 = tau7
+        + ((t178 * t228
+            + t44
+                * (c_q5 * t108 - t218 - (t218 + t12 * t205)
+                    + (t219 + s_q5 * t160 + (t219 + t24 * t206)))
+            + (t176 * t226
+                + t37
+                    * (t220 + s_q5 * t152 + (t220 + t18 * t206)
+                        - (c_q5 * t111 - t221 + (t8 * t205 - t221)))
+                + (t41
+                    * (c_q5 * t114 - t222 - (t222 + t10 * t205)
+                        + (t22 * t206 - t223 - (t223 + s_q5 * t156))) - t177 * t227)))
+            * p.izz6 + (t232 * t266 - t233 * t265));
+    let t271 = tau6
+        - ((t45 * t256 - t228 * t231
+            + (t226 * t229 + t39 * t250 + (t227 * t230 + t43 * t253))) * p.ixx6
+            + (t233 * t267 - t234 * t266));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t288
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t289)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t288
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t289
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t291)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
-                    - ((t67 * c_q5 + t122 * s_q5) * t252
-                        + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t289))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
-                    - ((t38 * c_q5 - t124 * s_q5) * t252
-                        + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t292,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
-                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t284
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
-                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
+                (t39 * t235 + t43 * t239) * t271
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t124 - t124 - t180 - t180
+                        - p.l6 * t235) * t263
+                        + (t189
+                            + (t131 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t131) + t189)
+                            + p.l6 * t239) * t269)
+                    - (t27 * (t42 - s_q6 * t179) + t31 * (t38 + s_q6 * t188)) * t268
+                    - (t37 * (s_q5 * t123 - t30) + t41 * (t26 - s_q5 * t130)) * t270,
+                (t45 * t243 + (t39 * t236 + t43 * t240)) * t271
+                    + ((t182 + (t126 + (t83 + (t58 + t58 + t83) + t126) + t182)
+                        + p.l6 * t236) * t263
+                        - (t191 + (t133 + (t86 + (t59 + t59 + t86) + t133) + t191)
+                            + p.l6 * t240) * t269
+                        - (t198 + (t138 + (t89 + (t60 + t60 + t89) + t138) + t198)
+                            + p.l6 * t243) * t264)
+                    - (t27 * (c_q6 * t142 - s_q6 * t181)
+                        - t31 * (c_q6 * t143 - s_q6 * t190)
+                        - t34 * (c_q6 * t144 + s_q6 * t197)) * t268
+                    - (t44 * (c_q5 * t91 + s_q5 * t137)
+                        + (t37 * (s_q5 * t125 + c_q5 * t92)
+                            - t41 * (c_q5 * t93 + s_q5 * t132))) * t270,
+                (t45 * t244 + (t39 * t237 + t43 * t241)) * t271
+                    - ((p.l6 * t244 - (t200 + (t140 + (t90 + t90 + t140) + t200))) * t264
+                        + ((t128 + (t84 + t84 + t128) - t184 - t184 - p.l6 * t237) * t263
+                            + (t193 + (t135 + (t87 + t87 + t135) + t193) + p.l6 * t241)
+                                * t269))
+                    - (t27 * (c_q6 * t145 - s_q6 * t183)
+                        + t31 * (s_q6 * t192 + c_q6 * t146)
+                        + t34 * (c_q6 * t147 + s_q6 * t199)) * t268
+                    - (t44 * (t13 * c_q5 - s_q5 * t139)
+                        + (t41 * (t11 * c_q5 - s_q5 * t134)
+                            - t37 * (s_q5 * t127 + t9 * c_q5))) * t270,
+                (t45 * t245 + (t39 * t238 + t43 * t242)) * t271
+                    + ((t186 + (t129 + t129 + t186) + p.l6 * t238) * t263
+                        - (t195 + (t136 + t136 + t195) + p.l6 * t242) * t269
+                        - (t202 + (t141 + t141 + t202) + p.l6 * t245) * t264)
+                    - (t27 * (c_q6 * t130 - s_q6 * t185)
+                        - t31 * (t22 * c_q6 - s_q6 * t194)
+                        - t34 * (t24 * c_q6 + s_q6 * t201)) * t268
+                    - (t44 * (t25 * s_q5) + (t37 * (t19 * s_q5) - t41 * (t23 * s_q5)))
+                        * t270,
+                (t203 + t203 + p.l6 * (t34 * c_q6)) * t264
+                    - ((t187 + t187 + p.l6 * (t27 * c_q6)) * t263
+                        + (t196 + t196 + p.l6 * (t31 * c_q6)) * t269)
+                    - (t27 * (t27 * s_q6) + t31 * (t31 * s_q6) + t34 * (t34 * s_q6))
+                        * t268 - (t35 * t44 + (t29 * t37 + t33 * t41)) * t270,
+                t271 + (t39 * p.l6 * t263 - t43 * p.l6 * t269 - t45 * p.l6 * t264),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4579,7 +4472,7 @@ pub fn contribution_link6<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link7` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 672 additions, 816 multiplications, 0 divisions, 7 sin_cos calls (1495 operations). Built from the structured form.
+/// Cost: 660 additions, 802 multiplications, 0 divisions, 7 sin_cos calls (1469 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link7<T: crate::Real>(
     p: &Params<T>,
@@ -4594,518 +4487,492 @@ pub fn contribution_link7<T: crate::Real>(
     let [[_, _, _, _, _, _, tau7, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t129 * c_q6;
-    let t246 = dq6 * t225 + s_q6 * ddq6;
-    let t247 = c_q6 * ddq6 - dq6 * t224;
-    let t248 = t101 * t225;
-    let t249 = t101 * t224;
-    let t250 = t211 * t224;
-    let t251 = t160 * t225;
-    let t252 = t161 * t225;
-    let t253 = t212 * t224;
-    let t254 = t210 * t224;
-    let t255 = t158 * c_q6 - t219 * s_q6;
-    let t256 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t257 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t258 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t259 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t260 = t245 - t220 * s_q6;
-    let t261 = t244 + t222 * s_q6;
-    let t262 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t263 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t264 = t160 * t224;
-    let t265 = t211 * t225;
-    let t266 = t161 * t224;
-    let t267 = t212 * t225;
-    let t268 = t210 * t225;
-    let t269 = t219 * c_q6 + t158 * s_q6;
-    let t270 = t233 + t220 * c_q6;
-    let t271 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t272 = s_q7 * dq7;
-    let t273 = c_q7 * dq7;
-    let t274 = t227 * c_q7 - t188 * s_q7;
-    let t275 = t229 * c_q7 - t192 * s_q7;
-    let t276 = t231 * c_q7 + t194 * s_q7;
-    let t277 = t234 * c_q7 - t190 * s_q7;
-    let t278 = t236 * c_q7 - t195 * s_q7;
-    let t279 = t238 * c_q7 - t191 * s_q7;
-    let t280 = t240 * c_q7 - t193 * s_q7;
-    let t281 = t242 * c_q7 - t196 * s_q7;
-    let t282 = dq7 * t273 + s_q7 * ddq7;
-    let t283 = c_q7 * ddq7 - dq7 * t272;
-    let t284 = t258 * t272;
-    let t285 = t214 * t273;
-    let t286 = t262 * t272;
-    let t287 = t216 * t273;
-    let t288 = t256 * t272;
-    let t289 = t218 * t273;
-    let t290 = t256 * c_q7 - t269 * t272 - (t217 * t273 + t218 * s_q7);
-    let t291 = t258 * c_q7 - t270 * t272 - (t213 * t273 + t214 * s_q7);
-    let t292 = t262 * c_q7 + t271 * t272 + (t215 * t273 + t216 * s_q7);
-    let t293 = t213 * c_q7 + t270 * s_q7;
-    let t294 = t214 * c_q7 - t213 * t272 + (t270 * t273 + t258 * s_q7);
-    let t295 = t215 * c_q7 + t271 * s_q7;
-    let t296 = t216 * c_q7 - t215 * t272 + (t271 * t273 - t262 * s_q7);
-    let t297 = t217 * c_q7 + t269 * s_q7;
-    let t298 = t218 * c_q7 - t217 * t272 + (t269 * t273 + t256 * s_q7);
-    let t299 = t269 * c_q7 - t217 * s_q7;
-    let t300 = t218 * t272;
-    let t301 = t256 * t273;
-    let t302 = t270 * c_q7 - t213 * s_q7;
-    let t303 = t214 * t272;
-    let t304 = t258 * t273;
-    let t305 = t271 * c_q7 - t215 * s_q7;
-    let t306 = t216 * t272;
-    let t307 = t262 * t273;
-    let t308 = s_q2 * t55;
-    let t309 = t114 * s_q5 + c_q5 * t308;
-    let t310 = t114 * c_q5 - s_q5 * t308;
-    let t311 = p.l5 * t310;
-    let t312 = t131 * s_q6 + c_q6 * t310;
-    let t313 = p.l6 * t312;
-    let t314 = s_q7 * t309 - c_q7 * t312;
-    let t315 = p.l4 * t129;
-    let t316 = t129 * c_q5;
-    let t317 = p.l5 * t316;
-    let t318 = t103 - t102;
-    let t319 = t129 * s_q5;
-    let t320 = c_q6 * t316 - t164 * s_q6;
-    let t321 = t179 * c_q6 + s_q6 * t318;
-    let t322 = p.l6 * t321;
-    let t323 = p.l6 * t320;
-    let t324 = c_q7 * t320 - s_q7 * t319;
-    let t325 = t197 * s_q7 - c_q7 * t321;
-    let t326 = p.l5 * t213;
-    let t327 = p.l5 * t215;
-    let t328 = t213 * c_q6;
-    let t329 = p.l6 * t328;
-    let t330 = t215 * c_q6;
-    let t331 = p.l6 * t330;
-    let t332 = t217 * c_q6;
-    let t333 = c_q7 * t328 + t220 * s_q7;
-    let t334 = c_q7 * t330 + t222 * s_q7;
-    let t335 = c_q7 * t332 + t219 * s_q7;
-    let t336 = p.l6 * t260;
-    let t337 = p.l6 * t261;
-    let t338 = t255 * c_q7;
-    let t339 = t260 * c_q7;
-    let t340 = t261 * c_q7;
-    let t341 = p.l5 * t217;
-    let t342 = p.l6 * t332;
-    let t343 = p.l6 * t255;
-    let t344 = t255 * t290 + (t260 * t291 + t261 * t292);
-    let t345 = t259 * t293 - t263 * t295 - t257 * t297;
-    let t346 = p.iyy7 * t345;
-    let t347 = p.ixx7 * t344;
-    let t348 = t298 * t299 + (t294 * t302 + t296 * t305);
-    let t349 = p.izz7 * t348;
-    let t350 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t351 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t352 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t353 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t354 = p.l4 * t353;
-    let t355 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t356 = t221 + t164 * t199 + (t221 + s_q5 * t353)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t357 = c_q5 * t350 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t358 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t359 = c_q5 * t353 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t360 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t350));
-    let t361 = p.l5 * t359;
-    let t362 = p.l5 * t360;
-    let t363 = c_q6 * t358 - t254 - (t254 + t219 * t246)
-        + (t158 * t247 - t248 - (t248 + t157 * s_q6));
-    let t364 = c_q6 * t359 - t250 - (t250 + t220 * t246)
-        + (t251 + t129 * t247 + (t251 + s_q6 * t351));
-    let t365 = t252 + t128 * t247 + (t252 + s_q6 * t352)
-        + (t222 * t246 - t253 + (c_q6 * t360 - t253));
-    let t366 = p.l6 * t364;
-    let t367 = p.l6 * t365;
-    let t368 = t347 * t348 - t344 * t349
-        + p.iyy7
-            * (t259 * t294
-                + t293
-                    * (c_q6 * t351 - t264 - (t264 + t129 * t246)
-                        - (t265 + t220 * t247 + (t265 + s_q6 * t359)))
-                - (t263 * t296
-                    + t295
-                        * (c_q6 * t352 - t266 - (t266 + t128 * t246)
-                            + (t222 * t247 - t267 - (t267 + s_q6 * t360))))
-                - (t257 * t298
-                    + t297
-                        * (t157 * c_q6 - t249 + (t158 * t246 - t249)
-                            + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
-    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
-        - (t289 + t217 * t283 + (t289 + s_q7 * t355));
-    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
-        - (t285 + t213 * t283 + (t285 + s_q7 * t356));
-    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
-        - (t287 + t215 * t283 + (t287 + s_q7 * t357));
-    let t372 = p.m7
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
-            - p.l7 * t370);
-    let t373 = p.g * p.m7
-        + p.m7
-            * (t367
-                + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
-                    + t367) - p.l7 * t371);
-    let t374 = p.l5 * t358;
-    let t375 = p.l6 * t363;
-    let t376 = p.m7
-        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
-            + p.l7 * t369);
-    let t377 = tau7
-        - (t344 * t346 - t345 * t347
-            + p.izz7
-                * (t290 * t298
-                    + t299
-                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
-                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
-                    + (t291 * t294
-                        + t302
-                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
-                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
-                        + (t305
-                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
-                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
-                            - t292 * t296))));
-    let t378 = tau8
-        + (t345 * t349 - t346 * t348
-            + p.ixx7
-                * (t255 * t369 - t257 * t290
-                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
+    let t52 = c_q1 * dq1;
+    let t53 = s_q1 * dq1;
+    let t54 = c_q1 * ddq1 - dq1 * t53;
+    let t55 = p.l1 * t54;
+    let t56 = dq1 * t52 + s_q1 * ddq1;
+    let t57 = p.l1 * t56;
+    let t58 = s_q2 * dq2;
+    let t59 = c_q2 * t52 - s_q1 * t58;
+    let t60 = c_q2 * t53 + c_q1 * t58;
+    let t61 = c_q2 * dq2;
+    let t62 = s_q2 * t52 + s_q1 * t61;
+    let t63 = c_q1 * t61 - s_q2 * t53;
+    let t64 = t3 * p.l2;
+    let t65 = t5 * p.l2;
+    let t66 = c_q2 * p.l2;
+    let t67 = t52 * t58;
+    let t68 = dq2 * t61 + s_q2 * ddq2;
+    let t69 = c_q2 * t54 - t67 - (t67 + s_q1 * t68);
+    let t70 = p.l2 * t69;
+    let t71 = t53 * t58;
+    let t72 = c_q2 * t56 - t71 + (c_q1 * t68 - t71);
+    let t73 = p.l2 * t72;
+    let t74 = c_q2 * ddq2 - dq2 * t58;
+    let t75 = p.l2 * t74;
+    let t76 = t52 * t61;
+    let t77 = t76 + s_q2 * t54 + (t76 + s_q1 * t74);
+    let t78 = t53 * t61;
+    let t79 = c_q1 * t74 - t78 - (t78 + s_q2 * t56);
+    let t80 = c_q3 * dq3;
+    let t81 = s_q3 * dq3;
+    let t82 = c_q1 * t80 - s_q3 * t53 + (c_q3 * t59 - t2 * t81);
+    let t83 = c_q3 * t60 + t4 * t81 + (s_q3 * t52 + s_q1 * t80);
+    let t84 = c_q3 * t61 - s_q2 * t81;
+    let t85 = c_q3 * t53 + c_q1 * t81 + (s_q3 * t59 + t2 * t80);
+    let t86 = c_q3 * t52 - s_q1 * t81 + (t4 * t80 - s_q3 * t60);
+    let t87 = s_q3 * t61 + s_q2 * t80;
+    let t88 = t3 * c_q3;
+    let t89 = p.l3 * t88;
+    let t90 = t8 * p.l3;
+    let t91 = t5 * c_q3;
+    let t92 = p.l3 * t91;
+    let t93 = t10 * p.l3;
+    let t94 = c_q2 * c_q3;
+    let t95 = p.l3 * t94;
+    let t96 = t12 * p.l3;
+    let t97 = c_q2 * s_q3;
+    let t98 = t3 * s_q3;
+    let t99 = t5 * s_q3;
+    let t100 = c_q3 * ddq3 - dq3 * t81;
+    let t101 = t53 * t80;
+    let t102 = t59 * t81;
+    let t103 = dq3 * t80 + s_q3 * ddq3;
+    let t104 = c_q1 * t100 - t101 - (t101 + s_q3 * t56)
+        + (c_q3 * t69 - t102 - (t102 + t2 * t103));
+    let t105 = p.l3 * t104;
+    let t106 = t60 * t81;
+    let t107 = t52 * t80;
+    let t108 = c_q3 * t72 - t106 + (t4 * t103 - t106)
+        + (t107 + s_q3 * t54 + (t107 + s_q1 * t100));
+    let t109 = p.l3 * t108;
+    let t110 = t61 * t81;
+    let t111 = c_q3 * t74 - t110 - (t110 + s_q2 * t103);
+    let t112 = p.l3 * t111;
+    let t113 = t61 * t80;
+    let t114 = t113 + s_q3 * t74 + (t113 + s_q2 * t100);
+    let t115 = t53 * t81;
+    let t116 = t59 * t80;
+    let t117 = c_q3 * t56 - t115 + (c_q1 * t103 - t115)
+        + (t116 + s_q3 * t69 + (t116 + t2 * t100));
+    let t118 = t52 * t81;
+    let t119 = t60 * t80;
+    let t120 = c_q3 * t54 - t118 - (t118 + s_q1 * t103)
+        + (t4 * t100 - t119 - (t119 + s_q3 * t72));
+    let t121 = c_q4 * dq4;
+    let t122 = s_q4 * dq4;
+    let t123 = s_q4 * t62 + t3 * t121 - (c_q4 * t82 - t9 * t122);
+    let t124 = c_q4 * t83 + t11 * t122 + (s_q4 * t63 + t5 * t121);
+    let t125 = c_q4 * t84 - t13 * t122 + (c_q2 * t121 - s_q4 * t58);
+    let t126 = s_q4 * t82 + t9 * t121 + (c_q4 * t62 - t3 * t122);
+    let t127 = t11 * t121 - s_q4 * t83 + (c_q4 * t63 - t5 * t122);
+    let t128 = c_q4 * t58 + c_q2 * t122 + (s_q4 * t84 + t13 * t121);
+    let t129 = t21 - t20;
+    let t130 = p.l4 * t129;
+    let t131 = t2 * s_q4 + c_q4 * t88;
+    let t132 = p.l4 * t131;
+    let t133 = t8 * c_q4;
+    let t134 = p.l4 * t133;
+    let t135 = t19 * p.l4;
+    let t136 = t16 - t17;
+    let t137 = p.l4 * t136;
+    let t138 = c_q4 * t91 + t4 * s_q4;
+    let t139 = p.l4 * t138;
+    let t140 = t10 * c_q4;
+    let t141 = p.l4 * t140;
+    let t142 = t23 * p.l4;
+    let t143 = c_q4 * t94 - s_q2 * s_q4;
+    let t144 = p.l4 * t143;
+    let t145 = t12 * c_q4;
+    let t146 = p.l4 * t145;
+    let t147 = t25 * p.l4;
+    let t148 = t2 * c_q4 - s_q4 * t88;
+    let t149 = t4 * c_q4 - s_q4 * t91;
+    let t150 = s_q2 * c_q4 + s_q4 * t94;
+    let t151 = t8 * s_q4;
+    let t152 = t10 * s_q4;
+    let t153 = t12 * s_q4;
+    let t154 = t62 * t121;
+    let t155 = c_q4 * ddq4 - dq4 * t122;
+    let t156 = t82 * t122;
+    let t157 = dq4 * t121 + s_q4 * ddq4;
+    let t158 = t154 + s_q4 * t77 + (t154 + t3 * t155)
+        - (c_q4 * t104 - t156 - (t156 + t9 * t157));
+    let t159 = p.l4 * t158;
+    let t160 = t83 * t122;
+    let t161 = t63 * t121;
+    let t162 = c_q4 * t108 - t160 + (t11 * t157 - t160)
+        + (t161 + s_q4 * t79 + (t161 + t5 * t155));
+    let t163 = p.l4 * t162;
+    let t164 = t84 * t122;
+    let t165 = t58 * t121;
+    let t166 = c_q4 * t111 - t164 - (t164 + t13 * t157)
+        + (c_q2 * t155 - t165 - (t165 + s_q4 * t68));
+    let t167 = p.l4 * t166;
+    let t168 = t82 * t121;
+    let t169 = t62 * t122;
+    let t170 = t168 + s_q4 * t104 + (t168 + t9 * t155)
+        + (c_q4 * t77 - t169 - (t169 + t3 * t157));
+    let t171 = t83 * t121;
+    let t172 = t63 * t122;
+    let t173 = t11 * t155 - t171 - (t171 + s_q4 * t108)
+        + (c_q4 * t79 - t172 - (t172 + t5 * t157));
+    let t174 = t58 * t122;
+    let t175 = t84 * t121;
+    let t176 = c_q4 * t68 - t174 + (c_q2 * t157 - t174)
+        + (t175 + s_q4 * t111 + (t175 + t13 * t155));
+    let t177 = s_q5 * dq5;
+    let t178 = c_q5 * dq5;
+    let t179 = c_q5 * t123 - t18 * t177 - (t8 * t178 - s_q5 * t85);
+    let t180 = c_q5 * t124 + t22 * t177 + (s_q5 * t86 + t10 * t178);
+    let t181 = c_q5 * t125 - t24 * t177 - (s_q5 * t87 + t12 * t178);
+    let t182 = s_q5 * t123 + t18 * t178 - (c_q5 * t85 + t8 * t177);
+    let t183 = c_q5 * t86 - t10 * t177 + (t22 * t178 - s_q5 * t124);
+    let t184 = c_q5 * t87 - t12 * t177 + (s_q5 * t125 + t24 * t178);
+    let t185 = t32 + c_q5 * t129;
+    let t186 = p.l5 * t185;
+    let t187 = c_q5 * t131 - s_q5 * t98;
+    let t188 = p.l5 * t187;
+    let t189 = t9 * s_q5 - c_q5 * t133;
+    let t190 = p.l5 * t189;
+    let t191 = t19 * c_q5;
+    let t192 = p.l5 * t191;
+    let t193 = t27 * p.l5;
+    let t194 = t28 + c_q5 * t136;
+    let t195 = p.l5 * t194;
+    let t196 = c_q5 * t138 - s_q5 * t99;
+    let t197 = p.l5 * t196;
+    let t198 = c_q5 * t140 + t11 * s_q5;
+    let t199 = p.l5 * t198;
+    let t200 = t23 * c_q5;
+    let t201 = p.l5 * t200;
+    let t202 = t31 * p.l5;
+    let t203 = c_q5 * t143 - s_q5 * t97;
+    let t204 = p.l5 * t203;
+    let t205 = c_q5 * t145 + t13 * s_q5;
+    let t206 = p.l5 * t205;
+    let t207 = t25 * c_q5;
+    let t208 = p.l5 * t207;
+    let t209 = t34 * p.l5;
+    let t210 = s_q5 * t129 - t30;
+    let t211 = t26 - s_q5 * t136;
+    let t212 = c_q5 * t97 + s_q5 * t143;
+    let t213 = s_q5 * t131 + c_q5 * t98;
+    let t214 = c_q5 * t99 + s_q5 * t138;
+    let t215 = t13 * c_q5 - s_q5 * t145;
+    let t216 = s_q5 * t133 + t9 * c_q5;
+    let t217 = t11 * c_q5 - s_q5 * t140;
+    let t218 = t25 * s_q5;
+    let t219 = t19 * s_q5;
+    let t220 = t23 * s_q5;
+    let t221 = t123 * t177;
+    let t222 = dq5 * t178 + s_q5 * ddq5;
+    let t223 = c_q5 * ddq5 - dq5 * t177;
+    let t224 = t85 * t178;
+    let t225 = c_q5 * t158 - t221 - (t221 + t18 * t222)
+        - (t8 * t223 - t224 - (t224 + s_q5 * t117));
+    let t226 = p.l5 * t225;
+    let t227 = t124 * t177;
+    let t228 = t86 * t178;
+    let t229 = c_q5 * t162 - t227 + (t22 * t222 - t227)
+        + (t228 + s_q5 * t120 + (t228 + t10 * t223));
+    let t230 = p.l5 * t229;
+    let t231 = t125 * t177;
+    let t232 = t87 * t178;
+    let t233 = c_q5 * t166 - t231 - (t231 + t24 * t222)
+        - (t232 + s_q5 * t114 + (t232 + t12 * t223));
+    let t234 = p.l5 * t233;
+    let t235 = t87 * t177;
+    let t236 = t125 * t178;
+    let t237 = c_q5 * t114 - t235 - (t235 + t12 * t222)
+        + (t236 + s_q5 * t166 + (t236 + t24 * t223));
+    let t238 = t123 * t178;
+    let t239 = t85 * t177;
+    let t240 = t238 + s_q5 * t158 + (t238 + t18 * t223)
+        - (c_q5 * t117 - t239 + (t8 * t222 - t239));
+    let t241 = t86 * t177;
+    let t242 = t124 * t178;
+    let t243 = c_q5 * t120 - t241 - (t241 + t10 * t222)
+        + (t22 * t223 - t242 - (t242 + s_q5 * t162));
+    let t244 = s_q6 * dq6;
+    let t245 = c_q6 * dq6;
+    let t246 = c_q6 * t179 - t29 * t244 + (s_q6 * t126 + t19 * t245);
+    let t247 = c_q6 * t180 + t33 * t244 + (s_q6 * t127 + t23 * t245);
+    let t248 = c_q6 * t181 - t35 * t244 + (t25 * t245 - s_q6 * t128);
+    let t249 = c_q6 * t126 - t19 * t244 - (s_q6 * t179 + t29 * t245);
+    let t250 = t33 * t245 - s_q6 * t180 + (c_q6 * t127 - t23 * t244);
+    let t251 = c_q6 * t128 + t25 * t244 + (s_q6 * t181 + t35 * t245);
+    let t252 = t40 + c_q6 * t185;
+    let t253 = p.l6 * t252;
+    let t254 = c_q6 * t187 + s_q6 * t148;
+    let t255 = p.l6 * t254;
+    let t256 = c_q6 * t189 + s_q6 * t151;
+    let t257 = p.l6 * t256;
+    let t258 = c_q6 * t191 + s_q6 * t136;
+    let t259 = p.l6 * t258;
+    let t260 = t27 * c_q6;
+    let t261 = p.l6 * t260;
+    let t262 = t39 * p.l6;
+    let t263 = c_q6 * t194 - t36;
+    let t264 = p.l6 * t263;
+    let t265 = c_q6 * t196 + s_q6 * t149;
+    let t266 = p.l6 * t265;
+    let t267 = c_q6 * t198 - s_q6 * t152;
+    let t268 = p.l6 * t267;
+    let t269 = c_q6 * t200 + t22 * s_q6;
+    let t270 = p.l6 * t269;
+    let t271 = t31 * c_q6;
+    let t272 = p.l6 * t271;
+    let t273 = t43 * p.l6;
+    let t274 = c_q6 * t203 - s_q6 * t150;
+    let t275 = p.l6 * t274;
+    let t276 = s_q6 * t153 - c_q6 * t205;
+    let t277 = p.l6 * t276;
+    let t278 = c_q6 * t207 - t24 * s_q6;
+    let t279 = p.l6 * t278;
+    let t280 = t34 * c_q6;
+    let t281 = p.l6 * t280;
+    let t282 = t45 * p.l6;
+    let t283 = t179 * t244;
+    let t284 = dq6 * t245 + s_q6 * ddq6;
+    let t285 = t126 * t245;
+    let t286 = c_q6 * ddq6 - dq6 * t244;
+    let t287 = c_q6 * t225 - t283 - (t283 + t29 * t284)
+        + (t285 + s_q6 * t170 + (t285 + t19 * t286));
+    let t288 = p.l6 * t287;
+    let t289 = t180 * t244;
+    let t290 = t127 * t245;
+    let t291 = c_q6 * t229 - t289 + (t33 * t284 - t289)
+        + (t290 + s_q6 * t173 + (t290 + t23 * t286));
+    let t292 = p.l6 * t291;
+    let t293 = t181 * t244;
+    let t294 = t128 * t245;
+    let t295 = c_q6 * t233 - t293 - (t293 + t35 * t284)
+        + (t25 * t286 - t294 - (t294 + s_q6 * t176));
+    let t296 = p.l6 * t295;
+    let t297 = t126 * t244;
+    let t298 = t179 * t245;
+    let t299 = t180 * t245;
+    let t300 = t127 * t244;
+    let t301 = t128 * t244;
+    let t302 = t181 * t245;
+    let t303 = s_q7 * dq7;
+    let t304 = c_q7 * dq7;
+    let t305 = c_q7 * t246 - t37 * t303 - (s_q7 * t182 + t27 * t304);
+    let t306 = c_q7 * t247 + t41 * t303 + (s_q7 * t183 + t31 * t304);
+    let t307 = c_q7 * t248 - t44 * t303 - (s_q7 * t184 + t34 * t304);
+    let t308 = c_q7 * t182 - t27 * t303 + (s_q7 * t246 + t37 * t304);
+    let t309 = c_q7 * t183 - t31 * t303 + (t41 * t304 - s_q7 * t247);
+    let t310 = c_q7 * t184 - t34 * t303 + (s_q7 * t248 + t44 * t304);
+    let t311 = t45 * t307 + (t39 * t305 + t43 * t306);
+    let t312 = t46 * t249 - t48 * t250 - t50 * t251;
+    let t313 = t51 * t310 + (t47 * t308 + t49 * t309);
+    let t314 = c_q7 * t252 - s_q7 * t210;
+    let t315 = c_q7 * t254 - s_q7 * t213;
+    let t316 = c_q7 * t256 + s_q7 * t216;
+    let t317 = c_q7 * t258 - s_q7 * t219;
+    let t318 = c_q7 * t260 + t29 * s_q7;
+    let t319 = t39 * c_q7;
+    let t320 = c_q7 * t263 + s_q7 * t211;
+    let t321 = c_q7 * t265 - s_q7 * t214;
+    let t322 = c_q7 * t267 + s_q7 * t217;
+    let t323 = c_q7 * t269 - s_q7 * t220;
+    let t324 = c_q7 * t271 + t33 * s_q7;
+    let t325 = t43 * c_q7;
+    let t326 = c_q7 * t274 - s_q7 * t212;
+    let t327 = c_q7 * t276 - s_q7 * t215;
+    let t328 = c_q7 * t278 - s_q7 * t218;
+    let t329 = c_q7 * t280 + t35 * s_q7;
+    let t330 = t45 * c_q7;
+    let t331 = t246 * t303;
+    let t332 = dq7 * t304 + s_q7 * ddq7;
+    let t333 = t182 * t304;
+    let t334 = c_q7 * ddq7 - dq7 * t303;
+    let t335 = c_q7 * t287 - t331 - (t331 + t37 * t332)
+        - (t333 + s_q7 * t240 + (t333 + t27 * t334));
+    let t336 = t247 * t303;
+    let t337 = t183 * t304;
+    let t338 = c_q7 * t291 - t336 + (t41 * t332 - t336)
+        + (t337 + s_q7 * t243 + (t337 + t31 * t334));
+    let t339 = t248 * t303;
+    let t340 = t184 * t304;
+    let t341 = c_q7 * t295 - t339 - (t339 + t44 * t332)
+        - (t340 + s_q7 * t237 + (t340 + t34 * t334));
+    let t342 = t184 * t303;
+    let t343 = t248 * t304;
+    let t344 = t182 * t303;
+    let t345 = t246 * t304;
+    let t346 = t183 * t303;
+    let t347 = t247 * t304;
+    let t348 = p.m7
+        * (t105 + (t70 + (t55 + t55 + t70) + t105) - t159 - t159 - t226 - t226 - t288
+            - t288 - p.l7 * t335);
+    let t349 = p.m7
+        * (t296 + (t234 + (t167 + (t112 + (t75 + t75 + t112) + t167) + t234) + t296)
+            + p.l7 * t341);
+    let t350 = t311 * p.ixx7;
+    let t351 = t312 * p.iyy7;
+    let t352 = t313 * p.izz7;
+    let t353 = (t249 * t308
+        + t46
+            * (c_q6 * t170 - t297 - (t297 + t19 * t284)
+                - (t298 + s_q6 * t225 + (t298 + t29 * t286)))
+        - (t250 * t309
+            + t48
+                * (t33 * t286 - t299 - (t299 + s_q6 * t229)
+                    + (c_q6 * t173 - t300 - (t300 + t23 * t284))))
+        - (t251 * t310
+            + t50
+                * (c_q6 * t176 - t301 + (t25 * t284 - t301)
+                    + (t302 + s_q6 * t233 + (t302 + t35 * t286))))) * p.iyy7
+        + (t313 * t350 - t311 * t352);
+    let t354 = p.m7
+        * (t292
+            + (t230 + (t163 + (t109 + (t73 + (t57 + t57 + t73) + t109) + t163) + t230)
+                + t292) + p.l7 * t338) + p.g * p.m7;
+    let t355 = tau7
+        - ((t307 * t310
+            + t51
+                * (c_q7 * t237 - t342 - (t342 + t34 * t332)
+                    + (t343 + s_q7 * t295 + (t343 + t44 * t334)))
+            + (t305 * t308
+                + t47
+                    * (c_q7 * t240 - t344 - (t344 + t27 * t332)
+                        + (t345 + s_q7 * t287 + (t345 + t37 * t334)))
+                + (t49
+                    * (c_q7 * t243 - t346 - (t346 + t31 * t332)
+                        + (t41 * t334 - t347 - (t347 + s_q7 * t291))) - t306 * t309)))
+            * p.izz7 + (t311 * t351 - t312 * t350));
+    let t356 = tau8
+        + ((t45 * t341 - t251 * t307
+            + (t249 * t305 + t39 * t335 + (t250 * t306 + t43 * t338))) * p.ixx7
+            + (t312 * t352 - t313 * t351));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
-                    * t377
-                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - p.l7 * t274) * t372
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - p.l7 * t277) * t373
-                            + (t260 * t274 - t261 * t277) * t378)),
-                ((t191 * c_q7 + t238 * s_q7) * t299
-                    + ((t192 * c_q7 + t229 * s_q7) * t302
-                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
-                    + ((t230
-                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                            + t230) + p.l7 * t275) * t372
-                        - (t313
-                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
-                                + t313) - p.l7 * t314) * t373
-                        - (t239
-                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                + t239) + p.l7 * t279) * t376
-                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
-                        - ((t130 * c_q6 - t170 * s_q6) * t293
-                            - t295 * (t131 * c_q6 - s_q6 * t310)
-                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
-                ((t193 * c_q7 + t240 * s_q7) * t299
-                    + ((t231 * s_q7 - t194 * c_q7) * t302
-                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
-                    - (((t133 * c_q6 - t172 * s_q6) * t293
-                        + (t134 * c_q6 + t177 * s_q6) * t295
-                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
-                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + p.l7 * t280) * t376
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - p.l7 * t276) * t372
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - p.l7 * t278) * t373)
-                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
-                ((t196 * c_q7 + t242 * s_q7) * t299
-                    + (t302 * (c_q7 * t319 + s_q7 * t320)
-                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
-                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
-                        + t295 * (c_q6 * t318 - t179 * s_q6)
-                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
-                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
-                            * t372
-                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
-                                * t373
-                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
-                                * t376
-                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
-                (t299 * (t219 * c_q7 - s_q7 * t332)
-                    + (t302 * (t220 * c_q7 - s_q7 * t328)
-                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
-                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
-                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
-                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
-                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
-                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
-                            + t297 * (t217 * s_q6)) * t368),
-                (t270 * t293 + t271 * t295 + t269 * t297) * t368
-                    + ((t336 + t336 + p.l7 * t339) * t372
-                        - (t337 + t337 + p.l7 * t340) * t373
-                        - (t343 + t343 + p.l7 * t338) * t376
-                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
-                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
+                (t47 * (c_q7 * t210 + s_q7 * t252) + t49 * (c_q7 * t211 - s_q7 * t263))
+                    * t355
+                    - ((t46 * (t42 - s_q6 * t185) + t48 * (t38 + s_q6 * t194)) * t353
+                        + ((t15 + (t7 + (t1 + t1 + t7) + t15) - t130 - t130 - t186 - t186
+                            - t253 - t253 - p.l7 * t314) * t348
+                            + (t264
+                                + (t195
+                                    + (t137 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t137) + t195)
+                                    + t264) + p.l7 * t320) * t354
+                            + (t39 * t314 + t43 * t320) * t356)),
+                (t51 * (c_q7 * t212 + s_q7 * t274)
+                    + (t47 * (c_q7 * t213 + s_q7 * t254)
+                        - t49 * (c_q7 * t214 + s_q7 * t265))) * t355
+                    + ((t255
+                        + (t188 + (t132 + (t89 + (t64 + t64 + t89) + t132) + t188)
+                            + t255) + p.l7 * t315) * t348
+                        - (t266
+                            + (t197 + (t139 + (t92 + (t65 + t65 + t92) + t139) + t197)
+                                + t266) + p.l7 * t321) * t354
+                        - (t275
+                            + (t204 + (t144 + (t95 + (t66 + t66 + t95) + t144) + t204)
+                                + t275) + p.l7 * t326) * t349
+                        - (t45 * t326 + (t39 * t315 + t43 * t321)) * t356
+                        - (t46 * (c_q6 * t148 - s_q6 * t187)
+                            - t48 * (c_q6 * t149 - s_q6 * t196)
+                            - t50 * (c_q6 * t150 + s_q6 * t203)) * t353),
+                (t51 * (c_q7 * t215 + s_q7 * t276)
+                    + (t47 * (s_q7 * t256 - c_q7 * t216)
+                        + t49 * (c_q7 * t217 - s_q7 * t267))) * t355
+                    - ((t46 * (c_q6 * t151 - s_q6 * t189)
+                        + t48 * (s_q6 * t198 + c_q6 * t152)
+                        + t50 * (c_q6 * t153 + s_q6 * t205)) * t353
+                        + ((t277 + (t277 - (t206 + (t146 + (t96 + t96 + t146) + t206)))
+                            + p.l7 * t327) * t349
+                            + ((t134 + (t90 + t90 + t134) - t190 - t190 - t257 - t257
+                                - p.l7 * t316) * t348
+                                + (t268 + (t199 + (t141 + (t93 + t93 + t141) + t199) + t268)
+                                    + p.l7 * t322) * t354)
+                            + (t45 * t327 + (t39 * t316 + t43 * t322)) * t356)),
+                (t51 * (c_q7 * t218 + s_q7 * t278)
+                    + (t47 * (c_q7 * t219 + s_q7 * t258)
+                        - t49 * (c_q7 * t220 + s_q7 * t269))) * t355
+                    + ((t259 + (t192 + (t135 + t135 + t192) + t259) + p.l7 * t317) * t348
+                        - (t270 + (t201 + (t142 + t142 + t201) + t270) + p.l7 * t323)
+                            * t354
+                        - (t279 + (t208 + (t147 + t147 + t208) + t279) + p.l7 * t328)
+                            * t349 - (t45 * t328 + (t39 * t317 + t43 * t323)) * t356
+                        - (t46 * (c_q6 * t136 - s_q6 * t191)
+                            - t48 * (t22 * c_q6 - s_q6 * t200)
+                            - t50 * (t24 * c_q6 + s_q6 * t207)) * t353),
+                (t51 * (t35 * c_q7 - s_q7 * t280)
+                    + (t47 * (t29 * c_q7 - s_q7 * t260)
+                        + t49 * (t33 * c_q7 - s_q7 * t271))) * t355
+                    + ((t281 + (t209 + t209 + t281) + p.l7 * t329) * t349
+                        - ((t261 + (t193 + t193 + t261) + p.l7 * t318) * t348
+                            + (t272 + (t202 + t202 + t272) + p.l7 * t324) * t354)
+                        - (t43 * t324 - t39 * t318 - t45 * t329) * t356
+                        - (t46 * (t27 * s_q6) + t48 * (t31 * s_q6) + t50 * (t34 * s_q6))
+                            * t353),
+                (t37 * t46 + t41 * t48 + t44 * t50) * t353
+                    + ((t262 + t262 + p.l7 * t319) * t348
+                        - (t273 + t273 + p.l7 * t325) * t354
+                        - (t282 + t282 + p.l7 * t330) * t349
+                        - (t45 * t330 + (t39 * t319 + t43 * t325)) * t356),
+                t355 + (t50 * p.l7 * t349 - (t46 * p.l7 * t348 + t48 * p.l7 * t354)),
                 T::lit(0.0),
             ],
         ]),
@@ -5113,7 +4980,7 @@ pub fn contribution_link7<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `link8` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 830 additions, 1012 multiplications, 0 divisions, 8 sin_cos calls (1850 operations). Built from the structured form.
+/// Cost: 818 additions, 998 multiplications, 0 divisions, 8 sin_cos calls (1824 operations). Built from the structured form.
 #[inline]
 pub fn contribution_link8<T: crate::Real>(
     p: &Params<T>,
@@ -5128,630 +4995,610 @@ pub fn contribution_link8<T: crate::Real>(
     let [[_, _, _, _, _, _, _, tau8]] = tau.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = s_q1 * p.l1;
-    let t1 = c_q1 * dq1;
-    let t2 = s_q1 * dq1;
-    let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
-    let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
-    let t7 = p.l1 * t6;
+    let t1 = c_q1 * p.l1;
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t8 = s_q1 * c_q2;
-    let t9 = t8 * p.l2;
-    let t10 = c_q1 * c_q2;
-    let t11 = s_q1 * s_q2;
-    let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
-    let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
-    let t18 = p.l2 * t10;
-    let t19 = p.l2 * t11;
-    let t20 = c_q1 * s_q2;
-    let t21 = p.l2 * t20;
-    let t22 = c_q2 * p.l2;
-    let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
-    let t26 = p.l2 * t25;
-    let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
-    let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
-    let t31 = p.l2 * t30;
-    let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
-    let t34 = t2 * t15;
+    let t2 = s_q1 * c_q2;
+    let t3 = s_q1 * s_q2;
+    let t4 = c_q1 * c_q2;
+    let t5 = c_q1 * s_q2;
+    let t6 = t2 * p.l2;
+    let t7 = t4 * p.l2;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
-    let t37 = p.l3 * t36;
-    let t38 = s_q2 * c_q3;
-    let t39 = c_q1 * c_q3;
-    let t40 = s_q1 * c_q3;
-    let t41 = s_q2 * s_q3;
-    let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
-    let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
-    let t51 = t11 * c_q3;
-    let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
-    let t54 = p.l3 * t53;
-    let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
-    let t57 = p.l3 * t56;
-    let t58 = t20 * c_q3;
-    let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
-    let t61 = p.l3 * t60;
-    let t62 = c_q2 * c_q3;
-    let t63 = p.l3 * t62;
-    let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q2 * s_q3;
-    let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
-    let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
-    let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
-    let t77 = p.l3 * t76;
-    let t78 = t14 * t44;
-    let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
-    let t82 = p.l3 * t81;
-    let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
-    let t85 = p.l3 * t84;
-    let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
-    let t88 = t1 * t44;
-    let t89 = t12 * t43;
-    let t90 = t2 * t44;
-    let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
+    let t8 = c_q1 * c_q3 - t2 * s_q3;
+    let t9 = c_q1 * s_q3 + t2 * c_q3;
+    let t10 = s_q1 * c_q3 + t4 * s_q3;
+    let t11 = t4 * c_q3 - s_q1 * s_q3;
+    let t12 = s_q2 * s_q3;
+    let t13 = s_q2 * c_q3;
+    let t14 = t9 * p.l3;
+    let t15 = t11 * p.l3;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t94 = s_q2 * s_q4;
-    let t95 = c_q2 * c_q4;
-    let t96 = s_q4 * dq4;
-    let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
-    let t102 = t20 * s_q4;
-    let t103 = t36 * c_q4;
-    let t104 = t102 - t103;
-    let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
-    let t107 = p.l4 * t106;
-    let t108 = t53 * c_q4;
-    let t109 = p.l4 * t108;
-    let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
-    let t112 = p.l4 * t111;
-    let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
-    let t115 = p.l4 * t114;
-    let t116 = t60 * c_q4;
-    let t117 = p.l4 * t116;
-    let t118 = t36 * s_q4;
-    let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
-    let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
-    let t123 = p.l4 * t122;
-    let t124 = t41 * c_q4;
-    let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
-    let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
-    let t133 = t53 * s_q4;
-    let t134 = t60 * s_q4;
-    let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
-    let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
-    let t140 = t45 * t96;
-    let t141 = t47 * t96;
-    let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
-    let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
-    let t146 = p.l4 * t145;
-    let t147 = t48 * t96;
-    let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
-    let t150 = p.l4 * t149;
-    let t151 = t16 * t96;
-    let t152 = t45 * t97;
-    let t153 = t47 * t97;
-    let t154 = t17 * t96;
-    let t155 = t12 * t96;
-    let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
+    let t16 = t9 * c_q4;
+    let t17 = t3 * s_q4;
+    let t18 = t17 - t16;
+    let t19 = t9 * s_q4 + t3 * c_q4;
+    let t20 = t11 * c_q4;
+    let t21 = t5 * s_q4;
+    let t22 = t20 - t21;
+    let t23 = t11 * s_q4 + t5 * c_q4;
+    let t24 = t13 * c_q4 + c_q2 * s_q4;
+    let t25 = c_q2 * c_q4 - t13 * s_q4;
     let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t165 = s_q5 * dq5;
-    let t166 = c_q5 * dq5;
-    let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
-    let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
-    let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
-    let t173 = p.l5 * t172;
-    let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
-    let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
-    let t178 = p.l5 * t177;
-    let t179 = t120 * c_q5;
-    let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
-    let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
-    let t184 = p.l5 * t183;
-    let t185 = t126 * c_q5;
-    let t186 = p.l5 * t185;
-    let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
-    let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
-    let t196 = t126 * s_q5;
-    let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
-    let t200 = t49 * t166;
-    let t201 = t99 * t165;
-    let t202 = t100 * t165;
-    let t203 = t50 * t166;
-    let t204 = t50 * t165;
-    let t205 = t100 * t166;
-    let t206 = t49 * t165;
-    let t207 = t99 * t166;
-    let t208 = t159 * t165;
-    let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
-    let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
-    let t223 = t93 * t165;
+    let t26 = t8 * c_q5;
+    let t27 = t26 + t18 * s_q5;
+    let t28 = t8 * s_q5;
+    let t29 = t18 * c_q5 - t28;
+    let t30 = t10 * c_q5;
+    let t31 = t30 + t22 * s_q5;
+    let t32 = t10 * s_q5;
+    let t33 = t22 * c_q5 - t32;
+    let t34 = t12 * c_q5 + t24 * s_q5;
+    let t35 = t24 * c_q5 - t12 * s_q5;
     let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t224 = s_q6 * dq6;
-    let t225 = c_q6 * dq6;
-    let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
-    let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
-    let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
-    let t232 = p.l6 * t231;
-    let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
-    let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
-    let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
-    let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
-    let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
-    let t243 = p.l6 * t242;
-    let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
-    let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
-    let t256 = t101 * t225;
-    let t257 = t101 * t224;
-    let t258 = t211 * t224;
-    let t259 = t160 * t225;
-    let t260 = t161 * t225;
-    let t261 = t212 * t224;
-    let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
-    let t272 = t160 * t224;
-    let t273 = t211 * t225;
-    let t274 = t161 * t224;
-    let t275 = t212 * t225;
-    let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
+    let t36 = t19 * s_q6;
+    let t37 = t29 * c_q6 + t36;
+    let t38 = t19 * c_q6;
+    let t39 = t38 - t29 * s_q6;
+    let t40 = t23 * s_q6;
+    let t41 = t33 * c_q6 - t40;
+    let t42 = t23 * c_q6;
+    let t43 = t33 * s_q6 + t42;
+    let t44 = t35 * c_q6 + t25 * s_q6;
+    let t45 = t25 * c_q6 - t35 * s_q6;
     let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t280 = s_q7 * dq7;
-    let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
-    let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
-    let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
-    let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
-    let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
-    let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
-    let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
-    let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
-    let t297 = p.l7 * t296;
-    let t298 = dq7 * t281 + s_q7 * ddq7;
-    let t299 = c_q7 * ddq7 - dq7 * t280;
-    let t300 = t266 * t280;
-    let t301 = t214 * t281;
-    let t302 = t270 * t280;
-    let t303 = t216 * t281;
-    let t304 = t264 * t280;
-    let t305 = t218 * t281;
-    let t306 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t307 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t308 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t309 = t213 * c_q7 + t278 * s_q7;
-    let t310 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t311 = t215 * c_q7 + t279 * s_q7;
-    let t312 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t313 = t217 * c_q7 + t277 * s_q7;
-    let t314 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t315 = t277 * c_q7 - t217 * s_q7;
-    let t316 = t218 * t280;
-    let t317 = t264 * t281;
-    let t318 = t278 * c_q7 - t213 * s_q7;
-    let t319 = t214 * t280;
-    let t320 = t266 * t281;
-    let t321 = t279 * c_q7 - t215 * s_q7;
-    let t322 = t216 * t280;
-    let t323 = t270 * t281;
+    let t46 = t27 * c_q7 + t37 * s_q7;
+    let t47 = t37 * c_q7 - t27 * s_q7;
+    let t48 = t31 * c_q7 + t41 * s_q7;
+    let t49 = t41 * c_q7 - t31 * s_q7;
+    let t50 = t34 * c_q7 + t44 * s_q7;
+    let t51 = t44 * c_q7 - t34 * s_q7;
     let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t324 = s_q8 * dq8;
-    let t325 = c_q8 * dq8;
-    let t326 = t282 * c_q8 + t245 * s_q8;
-    let t327 = t284 * c_q8 + t248 * s_q8;
-    let t328 = t286 * c_q8 + t250 * s_q8;
-    let t329 = t288 * c_q8 + t247 * s_q8;
-    let t330 = t290 * c_q8 + t251 * s_q8;
-    let t331 = t292 * c_q8 - t249 * s_q8;
-    let t332 = t294 * c_q8 + t252 * s_q8;
-    let t333 = t296 * c_q8 - t253 * s_q8;
-    let t334 = dq8 * t325 + s_q8 * ddq8;
-    let t335 = c_q8 * ddq8 - dq8 * t324;
-    let t336 = t307 * t324;
-    let t337 = t267 * t325;
-    let t338 = t308 * t324;
-    let t339 = t271 * t325;
-    let t340 = t306 * t324;
-    let t341 = t265 * t325;
-    let t342 = t263 * c_q8 - t315 * s_q8;
-    let t343 = t306 * c_q8 - t315 * t324 + (t263 * t325 - t265 * s_q8);
-    let t344 = t263 * t324 + t265 * c_q8 + (t315 * t325 + t306 * s_q8);
-    let t345 = t307 * c_q8 - t318 * t324 + (t268 * t325 + t267 * s_q8);
-    let t346 = t267 * c_q8 - t268 * t324 - (t318 * t325 + t307 * s_q8);
-    let t347 = t268 * c_q8 - t318 * s_q8;
-    let t348 = t269 * c_q8 + t321 * s_q8;
-    let t349 = t308 * c_q8 + t321 * t324 + (t269 * t325 + t271 * s_q8);
-    let t350 = t271 * c_q8 - t269 * t324 + (t321 * t325 - t308 * s_q8);
-    let t351 = t267 * t324;
-    let t352 = t307 * t325;
-    let t353 = t271 * t324;
-    let t354 = t308 * t325;
-    let t355 = t265 * t324;
-    let t356 = t306 * t325;
-    let t357 = t315 * c_q8 + t263 * s_q8;
-    let t358 = t318 * c_q8 + t268 * s_q8;
-    let t359 = t321 * c_q8 - t269 * s_q8;
-    let t360 = s_q2 * t55;
-    let t361 = t114 * s_q5 + c_q5 * t360;
-    let t362 = t114 * c_q5 - s_q5 * t360;
-    let t363 = p.l5 * t362;
-    let t364 = t131 * c_q6 - s_q6 * t362;
-    let t365 = t131 * s_q6 + c_q6 * t362;
-    let t366 = p.l6 * t365;
-    let t367 = s_q7 * t361 - c_q7 * t365;
-    let t368 = p.l7 * t367;
-    let t369 = c_q8 * t367 - s_q8 * t364;
-    let t370 = p.l4 * t129;
-    let t371 = t129 * c_q5;
-    let t372 = p.l5 * t371;
-    let t373 = t103 - t102;
-    let t374 = t129 * s_q5;
-    let t375 = c_q6 * t371 - t164 * s_q6;
-    let t376 = t179 * c_q6 + s_q6 * t373;
-    let t377 = p.l6 * t376;
-    let t378 = p.l6 * t375;
-    let t379 = t164 * c_q6 + s_q6 * t371;
-    let t380 = c_q6 * t373 - t179 * s_q6;
-    let t381 = c_q7 * t375 - s_q7 * t374;
-    let t382 = t197 * s_q7 - c_q7 * t376;
-    let t383 = p.l7 * t382;
-    let t384 = p.l7 * t381;
-    let t385 = c_q8 * t381 - s_q8 * t379;
-    let t386 = c_q8 * t382 - s_q8 * t380;
-    let t387 = p.l5 * t213;
-    let t388 = p.l5 * t215;
-    let t389 = t213 * s_q6;
-    let t390 = t215 * s_q6;
-    let t391 = t217 * s_q6;
-    let t392 = t213 * c_q6;
-    let t393 = p.l6 * t392;
-    let t394 = t215 * c_q6;
-    let t395 = p.l6 * t394;
-    let t396 = t217 * c_q6;
-    let t397 = c_q7 * t392 + t220 * s_q7;
-    let t398 = p.l7 * t397;
-    let t399 = c_q7 * t394 + t222 * s_q7;
-    let t400 = p.l7 * t399;
-    let t401 = c_q7 * t396 + t219 * s_q7;
-    let t402 = s_q8 * t391 - c_q8 * t401;
-    let t403 = s_q8 * t389 - c_q8 * t397;
-    let t404 = s_q8 * t390 - c_q8 * t399;
-    let t405 = p.l6 * t268;
-    let t406 = p.l6 * t269;
-    let t407 = t263 * c_q7;
-    let t408 = t268 * c_q7;
-    let t409 = t269 * c_q7;
-    let t410 = p.l7 * t408;
-    let t411 = p.l7 * t409;
-    let t412 = c_q8 * t407 - t277 * s_q8;
-    let t413 = c_q8 * t408 - t278 * s_q8;
-    let t414 = c_q8 * t409 + t279 * s_q8;
-    let t415 = p.l7 * t309;
-    let t416 = p.l7 * t311;
-    let t417 = p.l5 * t217;
-    let t418 = p.l6 * t396;
-    let t419 = p.l7 * t401;
-    let t420 = p.l6 * t263;
-    let t421 = p.l7 * t407;
-    let t422 = p.l7 * t313;
-    let t423 = t342 * t343 + (t345 * t347 + t348 * t349);
-    let t424 = t309 * t346 - t311 * t350 - t313 * t344;
-    let t425 = p.iyy8 * t424;
-    let t426 = p.ixx8 * t423;
-    let t427 = t314 * t357 + (t310 * t358 + t312 * t359);
-    let t428 = p.izz8 * t427;
-    let t429 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t430 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t431 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t432 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
-    let t433 = p.l4 * t432;
-    let t434 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t435 = t221 + t164 * t199 + (t221 + s_q5 * t432)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t436 = c_q5 * t429 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t437 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t438 = c_q5 * t432 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t439 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t429));
-    let t440 = p.l5 * t438;
-    let t441 = p.l5 * t439;
-    let t442 = c_q6 * t430 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t438));
-    let t443 = c_q6 * t431 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t439));
-    let t444 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t437));
-    let t445 = c_q6 * t437 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t446 = c_q6 * t438 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t430));
-    let t447 = t260 + t128 * t255 + (t260 + s_q6 * t431)
-        + (t222 * t254 - t261 + (c_q6 * t439 - t261));
-    let t448 = p.l6 * t446;
-    let t449 = p.l6 * t447;
-    let t450 = c_q7 * t445 - t304 - (t304 + t277 * t298)
-        - (t305 + t217 * t299 + (t305 + s_q7 * t434));
-    let t451 = c_q7 * t446 - t300 - (t300 + t278 * t298)
-        - (t301 + t213 * t299 + (t301 + s_q7 * t435));
-    let t452 = t302 - c_q7 * t447 - (t279 * t298 - t302)
-        - (t303 + t215 * t299 + (t303 + s_q7 * t436));
-    let t453 = p.l7 * t451;
-    let t454 = p.l7 * t452;
-    let t455 = t423 * t425 - t424 * t426
-        + p.izz8
-            * (t314 * t343
-                + t357
-                    * (c_q7 * t434 - t316 - (t316 + t217 * t298)
-                        + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
-                + (t310 * t345
-                    + t358
-                        * (c_q7 * t435 - t319 - (t319 + t213 * t298)
-                            + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
-                    + (t359
-                        * (c_q7 * t436 - t322 - (t322 + t215 * t298)
-                            + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
-                        - t312 * t349)));
-    let t456 = t426 * t427 - t423 * t428
-        + p.iyy8
-            * (t310 * t346
-                + t309
-                    * (c_q8 * t442 - t351 - (t351 + t268 * t334)
-                        - (t352 + t318 * t335 + (t352 + s_q8 * t451)))
-                - (t312 * t350
-                    + t311
-                        * (c_q8 * t443 - t353 - (t353 + t269 * t334)
-                            + (t321 * t335 - t354 + (s_q8 * t452 - t354))))
-                - (t314 * t344
-                    + t313
-                        * (t263 * t334 - t355 + (c_q8 * t444 - t355)
-                            + (t356 + t315 * t335 + (t356 + s_q8 * t450)))));
-    let t457 = c_q8 * t450 - t340 - (t340 + t315 * t334)
-        + (t263 * t335 - t341 - (t341 + s_q8 * t444));
-    let t458 = c_q8 * t451 - t336 - (t336 + t318 * t334)
-        + (t337 + t268 * t335 + (t337 + s_q8 * t442));
-    let t459 = t338 + c_q8 * t452 - (t321 * t334 - t338)
-        - (t339 + t269 * t335 + (t339 + s_q8 * t443));
-    let t460 = p.m8
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
-            - t453 - t453 - p.l8 * t458);
-    let t461 = p.g * p.m8
-        + p.m8
-            * (t449
-                + (t441 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t441)
-                    + t449) - t454 - t454 - p.l8 * t459);
-    let t462 = p.l5 * t437;
-    let t463 = p.l6 * t445;
-    let t464 = p.l7 * t450;
-    let t465 = p.m8
-        * (t464
-            + (t463 + (t462 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t462) + t463)
-                + t464) + p.l8 * t457);
-    let t466 = tau8
-        - (t424 * t428 - t425 * t427
-            + p.ixx8
-                * (t342 * t457 - t343 * t344
-                    + (t345 * t346 + t347 * t458 + (t349 * t350 - t348 * t459))));
+    let t52 = t47 * c_q8 + t39 * s_q8;
+    let t53 = t39 * c_q8 - t47 * s_q8;
+    let t54 = t49 * c_q8 - t43 * s_q8;
+    let t55 = t49 * s_q8 + t43 * c_q8;
+    let t56 = t51 * c_q8 + t45 * s_q8;
+    let t57 = t45 * c_q8 - t51 * s_q8;
+    let t58 = c_q1 * dq1;
+    let t59 = s_q1 * dq1;
+    let t60 = c_q1 * ddq1 - dq1 * t59;
+    let t61 = p.l1 * t60;
+    let t62 = dq1 * t58 + s_q1 * ddq1;
+    let t63 = p.l1 * t62;
+    let t64 = s_q2 * dq2;
+    let t65 = c_q2 * t58 - s_q1 * t64;
+    let t66 = c_q2 * t59 + c_q1 * t64;
+    let t67 = c_q2 * dq2;
+    let t68 = s_q2 * t58 + s_q1 * t67;
+    let t69 = c_q1 * t67 - s_q2 * t59;
+    let t70 = t3 * p.l2;
+    let t71 = t5 * p.l2;
+    let t72 = c_q2 * p.l2;
+    let t73 = t58 * t64;
+    let t74 = dq2 * t67 + s_q2 * ddq2;
+    let t75 = c_q2 * t60 - t73 - (t73 + s_q1 * t74);
+    let t76 = p.l2 * t75;
+    let t77 = t59 * t64;
+    let t78 = c_q2 * t62 - t77 + (c_q1 * t74 - t77);
+    let t79 = p.l2 * t78;
+    let t80 = c_q2 * ddq2 - dq2 * t64;
+    let t81 = p.l2 * t80;
+    let t82 = t58 * t67;
+    let t83 = t82 + s_q2 * t60 + (t82 + s_q1 * t80);
+    let t84 = t59 * t67;
+    let t85 = c_q1 * t80 - t84 - (t84 + s_q2 * t62);
+    let t86 = c_q3 * dq3;
+    let t87 = s_q3 * dq3;
+    let t88 = c_q1 * t86 - s_q3 * t59 + (c_q3 * t65 - t2 * t87);
+    let t89 = c_q3 * t66 + t4 * t87 + (s_q3 * t58 + s_q1 * t86);
+    let t90 = c_q3 * t67 - s_q2 * t87;
+    let t91 = c_q3 * t59 + c_q1 * t87 + (s_q3 * t65 + t2 * t86);
+    let t92 = c_q3 * t58 - s_q1 * t87 + (t4 * t86 - s_q3 * t66);
+    let t93 = s_q3 * t67 + s_q2 * t86;
+    let t94 = t3 * c_q3;
+    let t95 = p.l3 * t94;
+    let t96 = t8 * p.l3;
+    let t97 = t5 * c_q3;
+    let t98 = p.l3 * t97;
+    let t99 = t10 * p.l3;
+    let t100 = c_q2 * c_q3;
+    let t101 = p.l3 * t100;
+    let t102 = t12 * p.l3;
+    let t103 = c_q2 * s_q3;
+    let t104 = t3 * s_q3;
+    let t105 = t5 * s_q3;
+    let t106 = c_q3 * ddq3 - dq3 * t87;
+    let t107 = t59 * t86;
+    let t108 = t65 * t87;
+    let t109 = dq3 * t86 + s_q3 * ddq3;
+    let t110 = c_q1 * t106 - t107 - (t107 + s_q3 * t62)
+        + (c_q3 * t75 - t108 - (t108 + t2 * t109));
+    let t111 = p.l3 * t110;
+    let t112 = t66 * t87;
+    let t113 = t58 * t86;
+    let t114 = c_q3 * t78 - t112 + (t4 * t109 - t112)
+        + (t113 + s_q3 * t60 + (t113 + s_q1 * t106));
+    let t115 = p.l3 * t114;
+    let t116 = t67 * t87;
+    let t117 = c_q3 * t80 - t116 - (t116 + s_q2 * t109);
+    let t118 = p.l3 * t117;
+    let t119 = t67 * t86;
+    let t120 = t119 + s_q3 * t80 + (t119 + s_q2 * t106);
+    let t121 = t59 * t87;
+    let t122 = t65 * t86;
+    let t123 = c_q3 * t62 - t121 + (c_q1 * t109 - t121)
+        + (t122 + s_q3 * t75 + (t122 + t2 * t106));
+    let t124 = t58 * t87;
+    let t125 = t66 * t86;
+    let t126 = c_q3 * t60 - t124 - (t124 + s_q1 * t109)
+        + (t4 * t106 - t125 - (t125 + s_q3 * t78));
+    let t127 = c_q4 * dq4;
+    let t128 = s_q4 * dq4;
+    let t129 = s_q4 * t68 + t3 * t127 - (c_q4 * t88 - t9 * t128);
+    let t130 = c_q4 * t89 + t11 * t128 + (s_q4 * t69 + t5 * t127);
+    let t131 = c_q4 * t90 - t13 * t128 + (c_q2 * t127 - s_q4 * t64);
+    let t132 = s_q4 * t88 + t9 * t127 + (c_q4 * t68 - t3 * t128);
+    let t133 = t11 * t127 - s_q4 * t89 + (c_q4 * t69 - t5 * t128);
+    let t134 = c_q4 * t64 + c_q2 * t128 + (s_q4 * t90 + t13 * t127);
+    let t135 = t21 - t20;
+    let t136 = p.l4 * t135;
+    let t137 = t2 * s_q4 + c_q4 * t94;
+    let t138 = p.l4 * t137;
+    let t139 = t8 * c_q4;
+    let t140 = p.l4 * t139;
+    let t141 = t19 * p.l4;
+    let t142 = t16 - t17;
+    let t143 = p.l4 * t142;
+    let t144 = c_q4 * t97 + t4 * s_q4;
+    let t145 = p.l4 * t144;
+    let t146 = t10 * c_q4;
+    let t147 = p.l4 * t146;
+    let t148 = t23 * p.l4;
+    let t149 = c_q4 * t100 - s_q2 * s_q4;
+    let t150 = p.l4 * t149;
+    let t151 = t12 * c_q4;
+    let t152 = p.l4 * t151;
+    let t153 = t25 * p.l4;
+    let t154 = t2 * c_q4 - s_q4 * t94;
+    let t155 = t4 * c_q4 - s_q4 * t97;
+    let t156 = s_q2 * c_q4 + s_q4 * t100;
+    let t157 = t8 * s_q4;
+    let t158 = t10 * s_q4;
+    let t159 = t12 * s_q4;
+    let t160 = t68 * t127;
+    let t161 = c_q4 * ddq4 - dq4 * t128;
+    let t162 = t88 * t128;
+    let t163 = dq4 * t127 + s_q4 * ddq4;
+    let t164 = t160 + s_q4 * t83 + (t160 + t3 * t161)
+        - (c_q4 * t110 - t162 - (t162 + t9 * t163));
+    let t165 = p.l4 * t164;
+    let t166 = t89 * t128;
+    let t167 = t69 * t127;
+    let t168 = c_q4 * t114 - t166 + (t11 * t163 - t166)
+        + (t167 + s_q4 * t85 + (t167 + t5 * t161));
+    let t169 = p.l4 * t168;
+    let t170 = t90 * t128;
+    let t171 = t64 * t127;
+    let t172 = c_q4 * t117 - t170 - (t170 + t13 * t163)
+        + (c_q2 * t161 - t171 - (t171 + s_q4 * t74));
+    let t173 = p.l4 * t172;
+    let t174 = t88 * t127;
+    let t175 = t68 * t128;
+    let t176 = t174 + s_q4 * t110 + (t174 + t9 * t161)
+        + (c_q4 * t83 - t175 - (t175 + t3 * t163));
+    let t177 = t89 * t127;
+    let t178 = t69 * t128;
+    let t179 = t11 * t161 - t177 - (t177 + s_q4 * t114)
+        + (c_q4 * t85 - t178 - (t178 + t5 * t163));
+    let t180 = t64 * t128;
+    let t181 = t90 * t127;
+    let t182 = c_q4 * t74 - t180 + (c_q2 * t163 - t180)
+        + (t181 + s_q4 * t117 + (t181 + t13 * t161));
+    let t183 = s_q5 * dq5;
+    let t184 = c_q5 * dq5;
+    let t185 = c_q5 * t129 - t18 * t183 - (t8 * t184 - s_q5 * t91);
+    let t186 = c_q5 * t130 + t22 * t183 + (s_q5 * t92 + t10 * t184);
+    let t187 = c_q5 * t131 - t24 * t183 - (s_q5 * t93 + t12 * t184);
+    let t188 = s_q5 * t129 + t18 * t184 - (c_q5 * t91 + t8 * t183);
+    let t189 = c_q5 * t92 - t10 * t183 + (t22 * t184 - s_q5 * t130);
+    let t190 = c_q5 * t93 - t12 * t183 + (s_q5 * t131 + t24 * t184);
+    let t191 = t32 + c_q5 * t135;
+    let t192 = p.l5 * t191;
+    let t193 = c_q5 * t137 - s_q5 * t104;
+    let t194 = p.l5 * t193;
+    let t195 = t9 * s_q5 - c_q5 * t139;
+    let t196 = p.l5 * t195;
+    let t197 = t19 * c_q5;
+    let t198 = p.l5 * t197;
+    let t199 = t27 * p.l5;
+    let t200 = t28 + c_q5 * t142;
+    let t201 = p.l5 * t200;
+    let t202 = c_q5 * t144 - s_q5 * t105;
+    let t203 = p.l5 * t202;
+    let t204 = c_q5 * t146 + t11 * s_q5;
+    let t205 = p.l5 * t204;
+    let t206 = t23 * c_q5;
+    let t207 = p.l5 * t206;
+    let t208 = t31 * p.l5;
+    let t209 = c_q5 * t149 - s_q5 * t103;
+    let t210 = p.l5 * t209;
+    let t211 = c_q5 * t151 + t13 * s_q5;
+    let t212 = p.l5 * t211;
+    let t213 = t25 * c_q5;
+    let t214 = p.l5 * t213;
+    let t215 = t34 * p.l5;
+    let t216 = s_q5 * t135 - t30;
+    let t217 = t26 - s_q5 * t142;
+    let t218 = c_q5 * t103 + s_q5 * t149;
+    let t219 = s_q5 * t137 + c_q5 * t104;
+    let t220 = c_q5 * t105 + s_q5 * t144;
+    let t221 = t13 * c_q5 - s_q5 * t151;
+    let t222 = s_q5 * t139 + t9 * c_q5;
+    let t223 = t11 * c_q5 - s_q5 * t146;
+    let t224 = t25 * s_q5;
+    let t225 = t19 * s_q5;
+    let t226 = t23 * s_q5;
+    let t227 = t129 * t183;
+    let t228 = dq5 * t184 + s_q5 * ddq5;
+    let t229 = c_q5 * ddq5 - dq5 * t183;
+    let t230 = t91 * t184;
+    let t231 = c_q5 * t164 - t227 - (t227 + t18 * t228)
+        - (t8 * t229 - t230 - (t230 + s_q5 * t123));
+    let t232 = p.l5 * t231;
+    let t233 = t130 * t183;
+    let t234 = t92 * t184;
+    let t235 = c_q5 * t168 - t233 + (t22 * t228 - t233)
+        + (t234 + s_q5 * t126 + (t234 + t10 * t229));
+    let t236 = p.l5 * t235;
+    let t237 = t131 * t183;
+    let t238 = t93 * t184;
+    let t239 = c_q5 * t172 - t237 - (t237 + t24 * t228)
+        - (t238 + s_q5 * t120 + (t238 + t12 * t229));
+    let t240 = p.l5 * t239;
+    let t241 = t93 * t183;
+    let t242 = t131 * t184;
+    let t243 = c_q5 * t120 - t241 - (t241 + t12 * t228)
+        + (t242 + s_q5 * t172 + (t242 + t24 * t229));
+    let t244 = t129 * t184;
+    let t245 = t91 * t183;
+    let t246 = t244 + s_q5 * t164 + (t244 + t18 * t229)
+        - (c_q5 * t123 - t245 + (t8 * t228 - t245));
+    let t247 = t92 * t183;
+    let t248 = t130 * t184;
+    let t249 = c_q5 * t126 - t247 - (t247 + t10 * t228)
+        + (t22 * t229 - t248 - (t248 + s_q5 * t168));
+    let t250 = s_q6 * dq6;
+    let t251 = c_q6 * dq6;
+    let t252 = c_q6 * t185 - t29 * t250 + (s_q6 * t132 + t19 * t251);
+    let t253 = c_q6 * t186 + t33 * t250 + (s_q6 * t133 + t23 * t251);
+    let t254 = c_q6 * t187 - t35 * t250 + (t25 * t251 - s_q6 * t134);
+    let t255 = c_q6 * t132 - t19 * t250 - (s_q6 * t185 + t29 * t251);
+    let t256 = t33 * t251 - s_q6 * t186 + (c_q6 * t133 - t23 * t250);
+    let t257 = c_q6 * t134 + t25 * t250 + (s_q6 * t187 + t35 * t251);
+    let t258 = t40 + c_q6 * t191;
+    let t259 = p.l6 * t258;
+    let t260 = c_q6 * t193 + s_q6 * t154;
+    let t261 = p.l6 * t260;
+    let t262 = c_q6 * t195 + s_q6 * t157;
+    let t263 = p.l6 * t262;
+    let t264 = c_q6 * t197 + s_q6 * t142;
+    let t265 = p.l6 * t264;
+    let t266 = t27 * c_q6;
+    let t267 = p.l6 * t266;
+    let t268 = t39 * p.l6;
+    let t269 = c_q6 * t200 - t36;
+    let t270 = p.l6 * t269;
+    let t271 = c_q6 * t202 + s_q6 * t155;
+    let t272 = p.l6 * t271;
+    let t273 = c_q6 * t204 - s_q6 * t158;
+    let t274 = p.l6 * t273;
+    let t275 = c_q6 * t206 + t22 * s_q6;
+    let t276 = p.l6 * t275;
+    let t277 = t31 * c_q6;
+    let t278 = p.l6 * t277;
+    let t279 = t43 * p.l6;
+    let t280 = c_q6 * t209 - s_q6 * t156;
+    let t281 = p.l6 * t280;
+    let t282 = s_q6 * t159 - c_q6 * t211;
+    let t283 = p.l6 * t282;
+    let t284 = c_q6 * t213 - t24 * s_q6;
+    let t285 = p.l6 * t284;
+    let t286 = t34 * c_q6;
+    let t287 = p.l6 * t286;
+    let t288 = t45 * p.l6;
+    let t289 = t42 - s_q6 * t191;
+    let t290 = t38 + s_q6 * t200;
+    let t291 = c_q6 * t154 - s_q6 * t193;
+    let t292 = c_q6 * t155 - s_q6 * t202;
+    let t293 = c_q6 * t156 + s_q6 * t209;
+    let t294 = c_q6 * t157 - s_q6 * t195;
+    let t295 = s_q6 * t204 + c_q6 * t158;
+    let t296 = c_q6 * t159 + s_q6 * t211;
+    let t297 = c_q6 * t142 - s_q6 * t197;
+    let t298 = t22 * c_q6 - s_q6 * t206;
+    let t299 = t24 * c_q6 + s_q6 * t213;
+    let t300 = t27 * s_q6;
+    let t301 = t31 * s_q6;
+    let t302 = t34 * s_q6;
+    let t303 = t185 * t250;
+    let t304 = dq6 * t251 + s_q6 * ddq6;
+    let t305 = t132 * t251;
+    let t306 = c_q6 * ddq6 - dq6 * t250;
+    let t307 = c_q6 * t231 - t303 - (t303 + t29 * t304)
+        + (t305 + s_q6 * t176 + (t305 + t19 * t306));
+    let t308 = p.l6 * t307;
+    let t309 = t186 * t250;
+    let t310 = t133 * t251;
+    let t311 = c_q6 * t235 - t309 + (t33 * t304 - t309)
+        + (t310 + s_q6 * t179 + (t310 + t23 * t306));
+    let t312 = p.l6 * t311;
+    let t313 = t187 * t250;
+    let t314 = t134 * t251;
+    let t315 = c_q6 * t239 - t313 - (t313 + t35 * t304)
+        + (t25 * t306 - t314 - (t314 + s_q6 * t182));
+    let t316 = p.l6 * t315;
+    let t317 = t132 * t250;
+    let t318 = t185 * t251;
+    let t319 = c_q6 * t176 - t317 - (t317 + t19 * t304)
+        - (t318 + s_q6 * t231 + (t318 + t29 * t306));
+    let t320 = t186 * t251;
+    let t321 = t133 * t250;
+    let t322 = t33 * t306 - t320 - (t320 + s_q6 * t235)
+        + (c_q6 * t179 - t321 - (t321 + t23 * t304));
+    let t323 = t134 * t250;
+    let t324 = t187 * t251;
+    let t325 = c_q6 * t182 - t323 + (t25 * t304 - t323)
+        + (t324 + s_q6 * t239 + (t324 + t35 * t306));
+    let t326 = s_q7 * dq7;
+    let t327 = c_q7 * dq7;
+    let t328 = c_q7 * t252 - t37 * t326 - (s_q7 * t188 + t27 * t327);
+    let t329 = c_q7 * t253 + t41 * t326 + (s_q7 * t189 + t31 * t327);
+    let t330 = c_q7 * t254 - t44 * t326 - (s_q7 * t190 + t34 * t327);
+    let t331 = c_q7 * t188 - t27 * t326 + (s_q7 * t252 + t37 * t327);
+    let t332 = c_q7 * t189 - t31 * t326 + (t41 * t327 - s_q7 * t253);
+    let t333 = c_q7 * t190 - t34 * t326 + (s_q7 * t254 + t44 * t327);
+    let t334 = c_q7 * t258 - s_q7 * t216;
+    let t335 = p.l7 * t334;
+    let t336 = c_q7 * t260 - s_q7 * t219;
+    let t337 = p.l7 * t336;
+    let t338 = c_q7 * t262 + s_q7 * t222;
+    let t339 = p.l7 * t338;
+    let t340 = c_q7 * t264 - s_q7 * t225;
+    let t341 = p.l7 * t340;
+    let t342 = c_q7 * t266 + t29 * s_q7;
+    let t343 = p.l7 * t342;
+    let t344 = t39 * c_q7;
+    let t345 = p.l7 * t344;
+    let t346 = t46 * p.l7;
+    let t347 = c_q7 * t269 + s_q7 * t217;
+    let t348 = p.l7 * t347;
+    let t349 = c_q7 * t271 - s_q7 * t220;
+    let t350 = p.l7 * t349;
+    let t351 = c_q7 * t273 + s_q7 * t223;
+    let t352 = p.l7 * t351;
+    let t353 = c_q7 * t275 - s_q7 * t226;
+    let t354 = p.l7 * t353;
+    let t355 = c_q7 * t277 + t33 * s_q7;
+    let t356 = p.l7 * t355;
+    let t357 = t43 * c_q7;
+    let t358 = p.l7 * t357;
+    let t359 = t48 * p.l7;
+    let t360 = c_q7 * t280 - s_q7 * t218;
+    let t361 = p.l7 * t360;
+    let t362 = c_q7 * t282 - s_q7 * t221;
+    let t363 = p.l7 * t362;
+    let t364 = c_q7 * t284 - s_q7 * t224;
+    let t365 = p.l7 * t364;
+    let t366 = c_q7 * t286 + t35 * s_q7;
+    let t367 = p.l7 * t366;
+    let t368 = t45 * c_q7;
+    let t369 = p.l7 * t368;
+    let t370 = t50 * p.l7;
+    let t371 = t252 * t326;
+    let t372 = dq7 * t327 + s_q7 * ddq7;
+    let t373 = t188 * t327;
+    let t374 = c_q7 * ddq7 - dq7 * t326;
+    let t375 = c_q7 * t307 - t371 - (t371 + t37 * t372)
+        - (t373 + s_q7 * t246 + (t373 + t27 * t374));
+    let t376 = p.l7 * t375;
+    let t377 = t253 * t326;
+    let t378 = t189 * t327;
+    let t379 = c_q7 * t311 - t377 + (t41 * t372 - t377)
+        + (t378 + s_q7 * t249 + (t378 + t31 * t374));
+    let t380 = p.l7 * t379;
+    let t381 = t254 * t326;
+    let t382 = t190 * t327;
+    let t383 = c_q7 * t315 - t381 - (t381 + t44 * t372)
+        - (t382 + s_q7 * t243 + (t382 + t34 * t374));
+    let t384 = p.l7 * t383;
+    let t385 = t190 * t326;
+    let t386 = t254 * t327;
+    let t387 = t188 * t326;
+    let t388 = t252 * t327;
+    let t389 = t189 * t326;
+    let t390 = t253 * t327;
+    let t391 = s_q8 * dq8;
+    let t392 = c_q8 * dq8;
+    let t393 = c_q8 * t328 - t47 * t391 + (s_q8 * t255 + t39 * t392);
+    let t394 = c_q8 * t329 + t49 * t391 + (s_q8 * t256 + t43 * t392);
+    let t395 = c_q8 * t330 - t51 * t391 + (t45 * t392 - s_q8 * t257);
+    let t396 = c_q8 * t255 - t39 * t391 - (s_q8 * t328 + t47 * t392);
+    let t397 = t49 * t392 - s_q8 * t329 + (c_q8 * t256 - t43 * t391);
+    let t398 = c_q8 * t257 + t45 * t391 + (s_q8 * t330 + t51 * t392);
+    let t399 = t57 * t395 + (t53 * t393 + t55 * t394);
+    let t400 = t46 * t396 - t48 * t397 - t50 * t398;
+    let t401 = t56 * t333 + (t52 * t331 + t54 * t332);
+    let t402 = c_q8 * t334 + s_q8 * t289;
+    let t403 = c_q8 * t336 + s_q8 * t291;
+    let t404 = c_q8 * t338 + s_q8 * t294;
+    let t405 = c_q8 * t340 + s_q8 * t297;
+    let t406 = s_q8 * t300 - c_q8 * t342;
+    let t407 = c_q8 * t344 - t37 * s_q8;
+    let t408 = c_q8 * t347 - s_q8 * t290;
+    let t409 = c_q8 * t349 + s_q8 * t292;
+    let t410 = c_q8 * t351 - s_q8 * t295;
+    let t411 = c_q8 * t353 + s_q8 * t298;
+    let t412 = c_q8 * t355 - s_q8 * t301;
+    let t413 = c_q8 * t357 + t41 * s_q8;
+    let t414 = c_q8 * t360 - s_q8 * t293;
+    let t415 = c_q8 * t362 + s_q8 * t296;
+    let t416 = c_q8 * t364 - s_q8 * t299;
+    let t417 = s_q8 * t302 - c_q8 * t366;
+    let t418 = c_q8 * t368 - t44 * s_q8;
+    let t419 = t328 * t391;
+    let t420 = dq8 * t392 + s_q8 * ddq8;
+    let t421 = t255 * t392;
+    let t422 = c_q8 * ddq8 - dq8 * t391;
+    let t423 = c_q8 * t375 - t419 - (t419 + t47 * t420)
+        + (t421 + s_q8 * t319 + (t421 + t39 * t422));
+    let t424 = t329 * t391;
+    let t425 = t256 * t392;
+    let t426 = c_q8 * t379 - t424 + (t49 * t420 - t424)
+        + (t425 + s_q8 * t322 + (t425 + t43 * t422));
+    let t427 = t330 * t391;
+    let t428 = t257 * t392;
+    let t429 = c_q8 * t383 - t427 - (t427 + t51 * t420)
+        + (t45 * t422 - t428 - (t428 + s_q8 * t325));
+    let t430 = t255 * t391;
+    let t431 = t328 * t392;
+    let t432 = t329 * t392;
+    let t433 = t256 * t391;
+    let t434 = t257 * t391;
+    let t435 = t330 * t392;
+    let t436 = p.m8
+        * (t111 + (t76 + (t61 + t61 + t76) + t111) - t165 - t165 - t232 - t232 - t308
+            - t308 - t376 - t376 - p.l8 * t423);
+    let t437 = p.m8
+        * (t384
+            + (t316 + (t240 + (t173 + (t118 + (t81 + t81 + t118) + t173) + t240) + t316)
+                + t384) + p.l8 * t429);
+    let t438 = t399 * p.ixx8;
+    let t439 = t400 * p.iyy8;
+    let t440 = t401 * p.izz8;
+    let t441 = (t331 * t396
+        + t46
+            * (c_q8 * t319 - t430 - (t430 + t39 * t420)
+                - (t431 + s_q8 * t375 + (t431 + t47 * t422)))
+        - (t332 * t397
+            + t48
+                * (t49 * t422 - t432 - (t432 + s_q8 * t379)
+                    + (c_q8 * t322 - t433 - (t433 + t43 * t420))))
+        - (t333 * t398
+            + t50
+                * (c_q8 * t325 - t434 + (t45 * t420 - t434)
+                    + (t435 + s_q8 * t383 + (t435 + t51 * t422))))) * p.iyy8
+        + (t401 * t438 - t399 * t440);
+    let t442 = (t333 * t395
+        + t56
+            * (c_q7 * t243 - t385 - (t385 + t34 * t372)
+                + (t386 + s_q7 * t315 + (t386 + t44 * t374)))
+        + (t331 * t393
+            + t52
+                * (c_q7 * t246 - t387 - (t387 + t27 * t372)
+                    + (t388 + s_q7 * t307 + (t388 + t37 * t374)))
+            + (t54
+                * (c_q7 * t249 - t389 - (t389 + t31 * t372)
+                    + (t41 * t374 - t390 - (t390 + s_q7 * t311))) - t332 * t394)))
+        * p.izz8 + (t399 * t439 - t400 * t438);
+    let t443 = p.m8
+        * (t380
+            + (t312
+                + (t236
+                    + (t169 + (t115 + (t79 + (t63 + t63 + t79) + t115) + t169) + t236)
+                    + t312) + t380) + p.l8 * t426) + p.g * p.m8;
+    let t444 = tau8
+        - ((t57 * t429 - t395 * t398
+            + (t393 * t396 + t53 * t423 + (t394 * t397 + t55 * t426))) * p.ixx8
+            + (t400 * t440 - t401 * t439));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t326 * t347 - t329 * t348) * t466
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t460
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t461)
-                    - (t309 * (t245 * c_q8 - t282 * s_q8)
-                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t456
-                    - ((t188 * c_q7 + t227 * s_q7) * t358
-                        + (t190 * c_q7 + t234 * s_q7) * t359) * t455,
-                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
-                    + ((t285
-                        + (t230
-                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                + t230) + t285) + p.l8 * t327) * t460
-                        - (t366
-                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
-                                + t366) - t368 - t368 - p.l8 * t369) * t461
-                        - (t293
-                            + (t239
-                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                    + t239) + t293) + p.l8 * t331) * t465)
-                    - (t309 * (t248 * c_q8 - t284 * s_q8)
-                        - t311 * (c_q8 * t364 + s_q8 * t367)
-                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t456
-                    - ((t191 * c_q7 + t238 * s_q7) * t357
-                        + ((t192 * c_q7 + t229 * s_q7) * t358
-                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t455,
-                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
-                    - ((t295
-                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + t295) + p.l8 * t332) * t465
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - p.l8 * t328) * t460
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - p.l8 * t330) * t461))
-                    - (t309 * (t250 * c_q8 - t286 * s_q8)
-                        - t311 * (t290 * s_q8 - t251 * c_q8)
-                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t456
-                    - ((t193 * c_q7 + t240 * s_q7) * t357
-                        + ((t231 * s_q7 - t194 * c_q7) * t358
-                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t455,
-                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
-                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
-                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
-                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
-                            + p.l8 * t385) * t460
-                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
-                                - p.l8 * t386) * t461
-                            - (t297
-                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                + p.l8 * t333) * t465))
-                    - ((t196 * c_q7 + t242 * s_q7) * t357
-                        + (t358 * (c_q7 * t374 + s_q7 * t375)
-                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t455,
-                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
-                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
-                        * t465
-                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
-                            * t460
-                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
-                                * t461))
-                    - (t309 * (c_q8 * t389 + s_q8 * t397)
-                        + t311 * (c_q8 * t390 + s_q8 * t399)
-                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t456
-                    - (t357 * (t219 * c_q7 - s_q7 * t396)
-                        + (t358 * (t220 * c_q7 - s_q7 * t392)
-                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t455,
-                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
-                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
-                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
-                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
-                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
-                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
-                    - (t357 * (t263 * s_q7)
-                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t455,
-                (t422 + t422 + p.l8 * (t313 * c_q8)) * t465
-                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t460
-                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t461)
-                    - (t309 * (t309 * s_q8) + t311 * (t311 * s_q8)
-                        + t313 * (t313 * s_q8)) * t456
-                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t455,
-                t466 + (p.l8 * t347 * t460 - p.l8 * t348 * t461 - p.l8 * t342 * t465),
+                (t53 * t402 + t55 * t408) * t444
+                    - ((t15 + (t7 + (t1 + t1 + t7) + t15) - t136 - t136 - t192 - t192
+                        - t259 - t259 - t335 - t335 - p.l8 * t402) * t436
+                        + (t348
+                            + (t270
+                                + (t201
+                                    + (t143 + (t14 + (t6 + (t0 + t0 + t6) + t14) + t143) + t201)
+                                    + t270) + t348) + p.l8 * t408) * t443)
+                    - (t46 * (c_q8 * t289 - s_q8 * t334)
+                        + t48 * (s_q8 * t347 + c_q8 * t290)) * t441
+                    - (t52 * (c_q7 * t216 + s_q7 * t258)
+                        + t54 * (c_q7 * t217 - s_q7 * t269)) * t442,
+                (t57 * t414 + (t53 * t403 + t55 * t409)) * t444
+                    + ((t337
+                        + (t261
+                            + (t194 + (t138 + (t95 + (t70 + t70 + t95) + t138) + t194)
+                                + t261) + t337) + p.l8 * t403) * t436
+                        - (t350
+                            + (t272
+                                + (t203 + (t145 + (t98 + (t71 + t71 + t98) + t145) + t203)
+                                    + t272) + t350) + p.l8 * t409) * t443
+                        - (t361
+                            + (t281
+                                + (t210 + (t150 + (t101 + (t72 + t72 + t101) + t150) + t210)
+                                    + t281) + t361) + p.l8 * t414) * t437)
+                    - (t46 * (c_q8 * t291 - s_q8 * t336)
+                        - t48 * (c_q8 * t292 - s_q8 * t349)
+                        - t50 * (c_q8 * t293 + s_q8 * t360)) * t441
+                    - (t56 * (c_q7 * t218 + s_q7 * t280)
+                        + (t52 * (c_q7 * t219 + s_q7 * t260)
+                            - t54 * (c_q7 * t220 + s_q7 * t271))) * t442,
+                (t57 * t415 + (t53 * t404 + t55 * t410)) * t444
+                    - ((t363
+                        + (t283 + (t283 - (t212 + (t152 + (t102 + t102 + t152) + t212)))
+                            + t363) + p.l8 * t415) * t437
+                        + ((t140 + (t96 + t96 + t140) - t196 - t196 - t263 - t263 - t339
+                            - t339 - p.l8 * t404) * t436
+                            + (t352
+                                + (t274 + (t205 + (t147 + (t99 + t99 + t147) + t205) + t274)
+                                    + t352) + p.l8 * t410) * t443))
+                    - (t46 * (c_q8 * t294 - s_q8 * t338)
+                        + t48 * (s_q8 * t351 + c_q8 * t295)
+                        - t50 * (s_q8 * t362 - c_q8 * t296)) * t441
+                    - (t56 * (c_q7 * t221 + s_q7 * t282)
+                        + (t52 * (s_q7 * t262 - c_q7 * t222)
+                            + t54 * (c_q7 * t223 - s_q7 * t273))) * t442,
+                (t57 * t416 + (t53 * t405 + t55 * t411)) * t444
+                    + ((t341 + (t265 + (t198 + (t141 + t141 + t198) + t265) + t341)
+                        + p.l8 * t405) * t436
+                        - (t354 + (t276 + (t207 + (t148 + t148 + t207) + t276) + t354)
+                            + p.l8 * t411) * t443
+                        - (t365 + (t285 + (t214 + (t153 + t153 + t214) + t285) + t365)
+                            + p.l8 * t416) * t437)
+                    - (t46 * (c_q8 * t297 - s_q8 * t340)
+                        - t48 * (c_q8 * t298 - s_q8 * t353)
+                        - t50 * (c_q8 * t299 + s_q8 * t364)) * t441
+                    - (t56 * (c_q7 * t224 + s_q7 * t284)
+                        + (t52 * (c_q7 * t225 + s_q7 * t264)
+                            - t54 * (c_q7 * t226 + s_q7 * t275))) * t442,
+                (t57 * t417 + (t53 * t406 + t55 * t412)) * t444
+                    - ((p.l8 * t417 - (t367 + (t287 + (t215 + t215 + t287) + t367)))
+                        * t437
+                        + ((t343 + (t267 + (t199 + t199 + t267) + t343) - p.l8 * t406)
+                            * t436
+                            + (t356 + (t278 + (t208 + t208 + t278) + t356) + p.l8 * t412)
+                                * t443))
+                    - (t46 * (c_q8 * t300 + s_q8 * t342)
+                        + t48 * (s_q8 * t355 + c_q8 * t301)
+                        + t50 * (c_q8 * t302 + s_q8 * t366)) * t441
+                    - (t56 * (t35 * c_q7 - s_q7 * t286)
+                        + (t52 * (t29 * c_q7 - s_q7 * t266)
+                            + t54 * (t33 * c_q7 - s_q7 * t277))) * t442,
+                (t46 * (t37 * c_q8 + s_q8 * t344) + t48 * (t41 * c_q8 - s_q8 * t357)
+                    + t50 * (t44 * c_q8 + s_q8 * t368)) * t441
+                    + ((t57 * t418 + (t53 * t407 + t55 * t413)) * t444
+                        + ((t345 + (t268 + t268 + t345) + p.l8 * t407) * t436
+                            - (t358 + (t279 + t279 + t358) + p.l8 * t413) * t443
+                            - (t369 + (t288 + t288 + t369) + p.l8 * t418) * t437))
+                    - (t56 * (t45 * s_q7) + (t52 * (t39 * s_q7) - t54 * (t43 * s_q7)))
+                        * t442,
+                (t370 + t370 + p.l8 * (t50 * c_q8)) * t437
+                    - ((t346 + t346 + p.l8 * (t46 * c_q8)) * t436
+                        + (t359 + t359 + p.l8 * (t48 * c_q8)) * t443)
+                    - (t46 * (t46 * s_q8) + t48 * (t48 * s_q8) + t50 * (t50 * s_q8))
+                        * t441 - (t51 * t56 + (t47 * t52 + t49 * t54)) * t442,
+                t444 + (t53 * p.l8 * t436 - t55 * p.l8 * t443 - t57 * p.l8 * t437),
             ],
         ]),
     )
@@ -5970,15 +5817,15 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("inverse_dynamics", 667, 8),
     ("mass_matrix_and_rhs", 1234, 8),
     ("mass_matrix_bias_gravity", 1417, 8),
-    ("coupling_matrix", 1080, 8),
-    ("kinetic_energy", 694, 8),
-    ("potential_energy", 87, 8),
+    ("coupling_matrix", 1063, 8),
+    ("kinetic_energy", 690, 8),
+    ("potential_energy", 85, 8),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
-    ("contribution_link3", 349, 3),
-    ("contribution_link4", 606, 4),
-    ("contribution_link5", 874, 5),
-    ("contribution_link6", 1172, 6),
-    ("contribution_link7", 1495, 7),
-    ("contribution_link8", 1850, 8),
+    ("contribution_link3", 345, 3),
+    ("contribution_link4", 583, 4),
+    ("contribution_link5", 848, 5),
+    ("contribution_link6", 1146, 6),
+    ("contribution_link7", 1469, 7),
+    ("contribution_link8", 1824, 8),
 ];

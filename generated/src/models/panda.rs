@@ -367,7 +367,7 @@ pub const URDF: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("urdf", URDF)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 413 additions, 476 multiplications, 0 divisions, 7 sin_cos calls (896 operations). Built from the recursive form (3940 with the structured form).
+/// Cost: 413 additions, 476 multiplications, 0 divisions, 7 sin_cos calls (896 operations). Built from the recursive form (3807 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -785,7 +785,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 512 additions, 657 multiplications, 0 divisions, 7 sin_cos calls (1176 operations). Built from the recursive form (3789 with the structured form).
+/// Cost: 512 additions, 657 multiplications, 0 divisions, 7 sin_cos calls (1176 operations). Built from the recursive form (3624 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -805,8 +805,8 @@ pub fn bias<T: crate::Real>(
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t0 = dpanda_joint1 * s_panda_joint2;
-    let t1 = dpanda_joint1 * c_panda_joint2;
+    let t0 = s_panda_joint2 * dpanda_joint1;
+    let t1 = c_panda_joint2 * dpanda_joint1;
     let t2 = dpanda_joint2 * t1;
     let t3 = dpanda_joint2 * t0;
     let t4 = (-T::lit(0.003495)) * t1 + T::lit(0.02872) * dpanda_joint2;
@@ -818,8 +818,8 @@ pub fn bias<T: crate::Real>(
         - (p.ixy_panda_link2 * t0 + p.iyy_panda_link2 * t1);
     let t9 = dpanda_joint2 * p.izz_panda_link2
         - (p.ixz_panda_link2 * t0 + p.iyz_panda_link2 * t1);
-    let t10 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t0;
-    let t11 = s_panda_joint3 * t0 + dpanda_joint2 * c_panda_joint3;
+    let t10 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t0;
+    let t11 = s_panda_joint3 * t0 + c_panda_joint3 * dpanda_joint2;
     let t12 = dpanda_joint3 + t1;
     let t13 = t0 * t1;
     let t14 = T::lit(0.316) * (dpanda_joint2 * dpanda_joint2)
@@ -1204,7 +1204,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 110 additions, 155 multiplications, 0 divisions, 7 sin_cos calls (272 operations). Built from the recursive form (461 with the structured form).
+/// Cost: 110 additions, 155 multiplications, 0 divisions, 7 sin_cos calls (272 operations). Built from the recursive form (427 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -1219,8 +1219,8 @@ pub fn gravity<T: crate::Real>(
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t0 = p.g * s_panda_joint2;
-    let t1 = p.g * c_panda_joint2;
+    let t0 = s_panda_joint2 * p.g;
+    let t1 = c_panda_joint2 * p.g;
     let t2 = c_panda_joint3 * t0;
     let t3 = s_panda_joint3 * t0;
     let t4 = p.m_panda_link3 * t2;
@@ -1452,7 +1452,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 538 additions, 680 multiplications, 0 divisions, 7 sin_cos calls (1225 operations). Built from the recursive form (3890 with the structured form).
+/// Cost: 538 additions, 680 multiplications, 0 divisions, 7 sin_cos calls (1225 operations). Built from the recursive form (3725 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -1478,13 +1478,13 @@ pub fn generalized_forces<T: crate::Real>(
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
     let t0 = dpanda_joint1 * dpanda_joint1;
-    let t1 = dpanda_joint1 * s_panda_joint2;
-    let t2 = dpanda_joint1 * c_panda_joint2;
+    let t1 = s_panda_joint2 * dpanda_joint1;
+    let t2 = c_panda_joint2 * dpanda_joint1;
     let t3 = dpanda_joint2 * t2;
-    let t4 = ddpanda_joint1 * s_panda_joint2 + t3;
-    let t5 = dpanda_joint2 * t1 - ddpanda_joint1 * c_panda_joint2;
-    let t6 = p.g * s_panda_joint2;
-    let t7 = p.g * c_panda_joint2;
+    let t4 = s_panda_joint2 * ddpanda_joint1 + t3;
+    let t5 = dpanda_joint2 * t1 - c_panda_joint2 * ddpanda_joint1;
+    let t6 = s_panda_joint2 * p.g;
+    let t7 = c_panda_joint2 * p.g;
     let t8 = (-T::lit(0.003495)) * t2 + T::lit(0.02872) * dpanda_joint2;
     let t9 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t1;
     let t10 = T::lit(0.02872) * t1 + (-T::lit(0.003141)) * t2;
@@ -1502,12 +1502,12 @@ pub fn generalized_forces<T: crate::Real>(
         - (p.ixy_panda_link2 * t1 + p.iyy_panda_link2 * t2);
     let t16 = dpanda_joint2 * p.izz_panda_link2
         - (p.ixz_panda_link2 * t1 + p.iyz_panda_link2 * t2);
-    let t17 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t1;
-    let t18 = s_panda_joint3 * t1 + dpanda_joint2 * c_panda_joint3;
+    let t17 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t1;
+    let t18 = s_panda_joint3 * t1 + c_panda_joint3 * dpanda_joint2;
     let t19 = dpanda_joint3 + t2;
-    let t20 = ddpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t4
+    let t20 = s_panda_joint3 * ddpanda_joint2 - c_panda_joint3 * t4
         + dpanda_joint3 * t18;
-    let t21 = s_panda_joint3 * t4 + ddpanda_joint2 * c_panda_joint3
+    let t21 = s_panda_joint3 * t4 + c_panda_joint3 * ddpanda_joint2
         - dpanda_joint3 * t17;
     let t22 = ddpanda_joint3 - t5;
     let t23 = (-T::lit(0.316)) * (t1 * t2) + (T::lit(0.316) * ddpanda_joint2 - t6);
@@ -1883,7 +1883,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 538 additions, 680 multiplications, 0 divisions, 7 sin_cos calls (1225 operations). Built from the recursive form (3890 with the structured form).
+/// Cost: 538 additions, 680 multiplications, 0 divisions, 7 sin_cos calls (1225 operations). Built from the recursive form (3725 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1909,13 +1909,13 @@ pub fn inverse_dynamics<T: crate::Real>(
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
     let t0 = dpanda_joint1 * dpanda_joint1;
-    let t1 = dpanda_joint1 * s_panda_joint2;
-    let t2 = dpanda_joint1 * c_panda_joint2;
+    let t1 = s_panda_joint2 * dpanda_joint1;
+    let t2 = c_panda_joint2 * dpanda_joint1;
     let t3 = dpanda_joint2 * t2;
-    let t4 = ddpanda_joint1 * s_panda_joint2 + t3;
-    let t5 = dpanda_joint2 * t1 - ddpanda_joint1 * c_panda_joint2;
-    let t6 = p.g * s_panda_joint2;
-    let t7 = p.g * c_panda_joint2;
+    let t4 = s_panda_joint2 * ddpanda_joint1 + t3;
+    let t5 = dpanda_joint2 * t1 - c_panda_joint2 * ddpanda_joint1;
+    let t6 = s_panda_joint2 * p.g;
+    let t7 = c_panda_joint2 * p.g;
     let t8 = (-T::lit(0.003495)) * t2 + T::lit(0.02872) * dpanda_joint2;
     let t9 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t1;
     let t10 = T::lit(0.02872) * t1 + (-T::lit(0.003141)) * t2;
@@ -1933,12 +1933,12 @@ pub fn inverse_dynamics<T: crate::Real>(
         - (p.ixy_panda_link2 * t1 + p.iyy_panda_link2 * t2);
     let t16 = dpanda_joint2 * p.izz_panda_link2
         - (p.ixz_panda_link2 * t1 + p.iyz_panda_link2 * t2);
-    let t17 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t1;
-    let t18 = s_panda_joint3 * t1 + dpanda_joint2 * c_panda_joint3;
+    let t17 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t1;
+    let t18 = s_panda_joint3 * t1 + c_panda_joint3 * dpanda_joint2;
     let t19 = dpanda_joint3 + t2;
-    let t20 = ddpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t4
+    let t20 = s_panda_joint3 * ddpanda_joint2 - c_panda_joint3 * t4
         + dpanda_joint3 * t18;
-    let t21 = s_panda_joint3 * t4 + ddpanda_joint2 * c_panda_joint3
+    let t21 = s_panda_joint3 * t4 + c_panda_joint3 * ddpanda_joint2
         - dpanda_joint3 * t17;
     let t22 = ddpanda_joint3 - t5;
     let t23 = (-T::lit(0.316)) * (t1 * t2) + (T::lit(0.316) * ddpanda_joint2 - t6);
@@ -2314,7 +2314,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 938 additions, 1134 multiplications, 0 divisions, 7 sin_cos calls (2079 operations). Built from the recursive form (6109 with the structured form).
+/// Cost: 938 additions, 1134 multiplications, 0 divisions, 7 sin_cos calls (2079 operations). Built from the recursive form (5944 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -2338,12 +2338,12 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t0 = dpanda_joint1 * s_panda_joint2;
-    let t1 = dpanda_joint1 * c_panda_joint2;
+    let t0 = s_panda_joint2 * dpanda_joint1;
+    let t1 = c_panda_joint2 * dpanda_joint1;
     let t2 = dpanda_joint2 * t1;
     let t3 = dpanda_joint2 * t0;
-    let t4 = p.g * s_panda_joint2;
-    let t5 = p.g * c_panda_joint2;
+    let t4 = s_panda_joint2 * p.g;
+    let t5 = c_panda_joint2 * p.g;
     let t6 = (-T::lit(0.003495)) * t1 + T::lit(0.02872) * dpanda_joint2;
     let t7 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t0;
     let t8 = T::lit(0.02872) * t0 + (-T::lit(0.003141)) * t1;
@@ -2353,8 +2353,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         - (p.ixy_panda_link2 * t0 + p.iyy_panda_link2 * t1);
     let t11 = dpanda_joint2 * p.izz_panda_link2
         - (p.ixz_panda_link2 * t0 + p.iyz_panda_link2 * t1);
-    let t12 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t0;
-    let t13 = s_panda_joint3 * t0 + dpanda_joint2 * c_panda_joint3;
+    let t12 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t0;
+    let t13 = s_panda_joint3 * t0 + c_panda_joint3 * dpanda_joint2;
     let t14 = dpanda_joint3 + t1;
     let t15 = T::lit(0.316) * t2;
     let t16 = T::lit(0.316) * (dpanda_joint2 * dpanda_joint2) + T::lit(0.316) * (t0 * t0)
@@ -3130,7 +3130,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 1035 additions, 1288 multiplications, 0 divisions, 7 sin_cos calls (2330 operations). Built from the recursive form (6134 with the structured form).
+/// Cost: 1035 additions, 1288 multiplications, 0 divisions, 7 sin_cos calls (2330 operations). Built from the recursive form (5969 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -3154,12 +3154,12 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t0 = dpanda_joint1 * s_panda_joint2;
-    let t1 = dpanda_joint1 * c_panda_joint2;
+    let t0 = s_panda_joint2 * dpanda_joint1;
+    let t1 = c_panda_joint2 * dpanda_joint1;
     let t2 = dpanda_joint2 * t1;
     let t3 = dpanda_joint2 * t0;
-    let t4 = p.g * s_panda_joint2;
-    let t5 = p.g * c_panda_joint2;
+    let t4 = s_panda_joint2 * p.g;
+    let t5 = c_panda_joint2 * p.g;
     let t6 = (-T::lit(0.003495)) * t1 + T::lit(0.02872) * dpanda_joint2;
     let t7 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t0;
     let t8 = T::lit(0.02872) * t0 + (-T::lit(0.003141)) * t1;
@@ -3169,8 +3169,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         - (p.ixy_panda_link2 * t0 + p.iyy_panda_link2 * t1);
     let t11 = dpanda_joint2 * p.izz_panda_link2
         - (p.ixz_panda_link2 * t0 + p.iyz_panda_link2 * t1);
-    let t12 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t0;
-    let t13 = s_panda_joint3 * t0 + dpanda_joint2 * c_panda_joint3;
+    let t12 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t0;
+    let t13 = s_panda_joint3 * t0 + c_panda_joint3 * dpanda_joint2;
     let t14 = dpanda_joint3 + t1;
     let t15 = t0 * t1;
     let t16 = T::lit(0.316) * (dpanda_joint2 * dpanda_joint2)
@@ -4075,7 +4075,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 746 additions, 928 multiplications, 0 divisions, 8 sin_cos calls (1682 operations). Built from the structured form.
+/// Cost: 640 additions, 901 multiplications, 0 divisions, 8 sin_cos calls (1549 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -4087,350 +4087,290 @@ pub fn coupling_matrix<T: crate::Real>(
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
     let t0 = c_panda_joint1 * c_panda_joint2;
-    let t1 = s_panda_joint1 * c_panda_joint2;
-    let t2 = s_panda_joint1 * s_panda_joint2;
-    let t3 = c_panda_joint1 * s_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
+    let t4 = T::lit(0.316) * t1;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t4 = s_panda_joint1 * s_panda_joint3;
-    let t5 = t0 * c_panda_joint3 - t4;
-    let t6 = s_panda_joint1 * c_panda_joint3;
-    let t7 = c_panda_joint1 * c_panda_joint3;
-    let t8 = s_panda_joint2 * c_panda_joint3;
-    let t9 = s_panda_joint2 * s_panda_joint3;
-    let t10 = (-T::lit(0.316)) * t2;
-    let t11 = c_panda_joint1 * s_panda_joint3;
-    let t12 = t1 * c_panda_joint3 + t11;
-    let t13 = t7 - c_panda_joint2 * t4;
-    let t14 = T::lit(0.316) * t0;
-    let t15 = t3 * c_panda_joint3;
-    let t16 = t6 + t0 * s_panda_joint3;
-    let t17 = c_panda_joint2 * t7 - t4;
-    let t18 = T::lit(0.316) * t3;
-    let t19 = t6 + c_panda_joint2 * t11;
-    let t20 = T::lit(0.316) * t1;
-    let t21 = t2 * c_panda_joint3;
-    let t22 = s_panda_joint2 * t4;
-    let t23 = t7 - t1 * s_panda_joint3;
-    let t24 = t11 + c_panda_joint2 * t6;
-    let t25 = (-T::lit(0.316)) * s_panda_joint2;
-    let t26 = c_panda_joint2 * s_panda_joint3;
-    let t27 = c_panda_joint2 * c_panda_joint3;
+    let t5 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t6 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t7 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t8 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t9 = s_panda_joint2 * c_panda_joint3;
+    let t10 = s_panda_joint2 * s_panda_joint3;
+    let t11 = t4 + T::lit(0.0825) * t5;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t28 = s_panda_joint2 * s_panda_joint4;
-    let t29 = t2 * c_panda_joint4;
-    let t30 = c_panda_joint2 * c_panda_joint4;
-    let t31 = t10 + (-T::lit(0.0825)) * t12;
-    let t32 = t12 * s_panda_joint4;
-    let t33 = t32 - t29;
-    let t34 = t12 * c_panda_joint4;
-    let t35 = s_panda_joint1 * t28 + t34;
-    let t36 = t14 + (-T::lit(0.0825)) * t15;
-    let t37 = t0 * c_panda_joint4 + t15 * s_panda_joint4;
-    let t38 = c_panda_joint2 * s_panda_joint4;
-    let t39 = c_panda_joint1 * t38 - t15 * c_panda_joint4;
-    let t40 = (-T::lit(0.0825)) * t16;
-    let t41 = t16 * s_panda_joint4;
-    let t42 = t16 * c_panda_joint4;
-    let t43 = t5 * c_panda_joint4;
-    let t44 = s_panda_joint2 * c_panda_joint4;
-    let t45 = t5 * s_panda_joint4;
-    let t46 = c_panda_joint1 * t44 - t45;
-    let t47 = t18 + T::lit(0.0825) * t5;
-    let t48 = t3 * c_panda_joint4 - t45;
-    let t49 = t43 + t3 * s_panda_joint4;
-    let t50 = t20 + (-T::lit(0.0825)) * t21;
-    let t51 = t1 * c_panda_joint4 + t21 * s_panda_joint4;
-    let t52 = t1 * s_panda_joint4 - t21 * c_panda_joint4;
-    let t53 = T::lit(0.0825) * t23;
-    let t54 = t23 * s_panda_joint4;
-    let t55 = t23 * c_panda_joint4;
-    let t56 = c_panda_joint3 * t38 - t44;
-    let t57 = (-T::lit(0.0825)) * t27;
-    let t58 = t28 + t27 * c_panda_joint4;
-    let t59 = s_panda_joint3 * t28;
-    let t60 = T::lit(0.0825) * t9;
-    let t61 = t9 * c_panda_joint4;
-    let t62 = c_panda_joint3 * t44 - t38;
-    let t63 = t30 + t8 * s_panda_joint4;
-    let t64 = t43 + c_panda_joint1 * t28;
-    let t65 = t2 * s_panda_joint4 + t34;
-    let t66 = t38 - t8 * c_panda_joint4;
-    let t67 = t30 + c_panda_joint3 * t28;
-    let t68 = t29 - t32;
+    let t12 = t5 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t13 = t1 * c_panda_joint4 - t5 * s_panda_joint4;
+    let t14 = t7 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t15 = t7 * s_panda_joint4;
+    let t16 = t3 * c_panda_joint4;
+    let t17 = t16 - t15;
+    let t18 = t9 * c_panda_joint4;
+    let t19 = c_panda_joint2 * s_panda_joint4;
+    let t20 = t19 - t18;
+    let t21 = t9 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
+    let t22 = t11 + ((-T::lit(0.0825)) * t12 + T::lit(0.384) * t13);
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t69 = t31 + T::lit(0.384) * t33;
-    let t70 = t13 * c_panda_joint5;
-    let t71 = t70 - t35 * s_panda_joint5;
-    let t72 = T::lit(0.0825) * t35;
-    let t73 = t13 * s_panda_joint5;
-    let t74 = t35 * c_panda_joint5 + t73;
-    let t75 = t36 + T::lit(0.384) * t37;
-    let t76 = (-T::lit(0.0825)) * t39;
-    let t77 = t40 + T::lit(0.384) * t41;
-    let t78 = t17 * c_panda_joint5 - t42 * s_panda_joint5;
-    let t79 = T::lit(0.0825) * t42;
-    let t80 = t42 * c_panda_joint5 + t17 * s_panda_joint5;
-    let t81 = t46 * s_panda_joint5;
-    let t82 = (-T::lit(0.0825)) * t46;
-    let t83 = t46 * c_panda_joint5;
-    let t84 = t47 + T::lit(0.384) * t48;
-    let t85 = t19 * c_panda_joint5;
-    let t86 = t85 + t49 * s_panda_joint5;
-    let t87 = (-T::lit(0.0825)) * t49;
-    let t88 = t19 * s_panda_joint5;
-    let t89 = t49 * c_panda_joint5 - t88;
-    let t90 = t50 + T::lit(0.384) * t51;
-    let t91 = t52 * s_panda_joint5 - t22 * c_panda_joint5;
-    let t92 = (-T::lit(0.0825)) * t52;
-    let t93 = t52 * c_panda_joint5 + t22 * s_panda_joint5;
-    let t94 = t53 + (-T::lit(0.384)) * t54;
-    let t95 = t24 * c_panda_joint5 + t55 * s_panda_joint5;
-    let t96 = (-T::lit(0.0825)) * t55;
-    let t97 = t55 * c_panda_joint5 - t24 * s_panda_joint5;
-    let t98 = t25 + T::lit(0.384) * t56;
-    let t99 = t26 * c_panda_joint5 + t58 * s_panda_joint5;
-    let t100 = T::lit(0.0825) * t58;
-    let t101 = t26 * s_panda_joint5 - t58 * c_panda_joint5;
-    let t102 = (-T::lit(0.384)) * t59;
-    let t103 = t8 * c_panda_joint5 - t61 * s_panda_joint5;
-    let t104 = (-T::lit(0.0825)) * t61;
-    let t105 = t61 * c_panda_joint5 + t8 * s_panda_joint5;
-    let t106 = T::lit(0.384) * t62;
-    let t107 = t63 * s_panda_joint5;
-    let t108 = (-T::lit(0.0825)) * t63;
-    let t109 = t63 * c_panda_joint5;
-    let t110 = t9 * s_panda_joint5 + t66 * c_panda_joint5;
-    let t111 = t64 * c_panda_joint5 - t88;
-    let t112 = t73 + t65 * c_panda_joint5;
-    let t113 = t9 * c_panda_joint5 - t66 * s_panda_joint5;
-    let t114 = t85 + t64 * s_panda_joint5;
-    let t115 = t70 - t65 * s_panda_joint5;
+    let t23 = t12 * c_panda_joint5 - t6 * s_panda_joint5;
+    let t24 = t12 * s_panda_joint5 + t6 * c_panda_joint5;
+    let t25 = t14 * c_panda_joint5 + t8 * s_panda_joint5;
+    let t26 = t8 * c_panda_joint5 - t14 * s_panda_joint5;
+    let t27 = t20 * c_panda_joint5 + t10 * s_panda_joint5;
+    let t28 = t10 * c_panda_joint5 - t20 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t116 = t33 * s_panda_joint6 - t74 * c_panda_joint6;
-    let t117 = t33 * c_panda_joint6 + t74 * s_panda_joint6;
-    let t118 = t41 * s_panda_joint6 - t80 * c_panda_joint6;
-    let t119 = t41 * c_panda_joint6 + t80 * s_panda_joint6;
-    let t120 = t48 * s_panda_joint6;
-    let t121 = t89 * c_panda_joint6 + t120;
-    let t122 = t48 * c_panda_joint6;
-    let t123 = t122 - t89 * s_panda_joint6;
-    let t124 = t93 * c_panda_joint6 + t51 * s_panda_joint6;
-    let t125 = t51 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t126 = t97 * c_panda_joint6 - t54 * s_panda_joint6;
-    let t127 = t54 * c_panda_joint6 + t97 * s_panda_joint6;
-    let t128 = t101 * c_panda_joint6 + t56 * s_panda_joint6;
-    let t129 = t56 * c_panda_joint6 - t101 * s_panda_joint6;
-    let t130 = t105 * c_panda_joint6 - t59 * s_panda_joint6;
-    let t131 = t59 * c_panda_joint6 + t105 * s_panda_joint6;
-    let t132 = t109 * c_panda_joint6 + t62 * s_panda_joint6;
-    let t133 = t62 * c_panda_joint6 - t109 * s_panda_joint6;
-    let t134 = t120 + t111 * c_panda_joint6;
-    let t135 = t112 * c_panda_joint6 + t68 * s_panda_joint6;
-    let t136 = t110 * c_panda_joint6 + t67 * s_panda_joint6;
-    let t137 = t67 * c_panda_joint6 - t110 * s_panda_joint6;
-    let t138 = t122 - t111 * s_panda_joint6;
-    let t139 = t68 * c_panda_joint6 - t112 * s_panda_joint6;
+    let t29 = t23 * c_panda_joint6 + t13 * s_panda_joint6;
+    let t30 = t13 * c_panda_joint6 - t23 * s_panda_joint6;
+    let t31 = t25 * c_panda_joint6;
+    let t32 = t31 + t17 * s_panda_joint6;
+    let t33 = t25 * s_panda_joint6;
+    let t34 = t17 * c_panda_joint6 - t33;
+    let t35 = t27 * c_panda_joint6 + t21 * s_panda_joint6;
+    let t36 = t21 * c_panda_joint6 - t27 * s_panda_joint6;
+    let t37 = t22 + T::lit(0.088) * t29;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t140 = t69 + T::lit(0.088) * t116;
-    let t141 = t116 * c_panda_joint7 + t71 * s_panda_joint7;
-    let t142 = t71 * c_panda_joint7 - t116 * s_panda_joint7;
-    let t143 = t77 + T::lit(0.088) * t118;
-    let t144 = t118 * c_panda_joint7 + t78 * s_panda_joint7;
-    let t145 = t78 * c_panda_joint7 - t118 * s_panda_joint7;
-    let t146 = t84 + T::lit(0.088) * t121;
-    let t147 = t121 * c_panda_joint7 + t86 * s_panda_joint7;
-    let t148 = t86 * c_panda_joint7 - t121 * s_panda_joint7;
-    let t149 = t90 + T::lit(0.088) * t124;
-    let t150 = t124 * c_panda_joint7 + t91 * s_panda_joint7;
-    let t151 = t91 * c_panda_joint7 - t124 * s_panda_joint7;
-    let t152 = t94 + T::lit(0.088) * t126;
-    let t153 = t126 * c_panda_joint7 + t95 * s_panda_joint7;
-    let t154 = t95 * c_panda_joint7 - t126 * s_panda_joint7;
-    let t155 = t98 + T::lit(0.088) * t128;
-    let t156 = t128 * c_panda_joint7 - t99 * s_panda_joint7;
-    let t157 = t128 * s_panda_joint7 + t99 * c_panda_joint7;
-    let t158 = t102 + T::lit(0.088) * t130;
-    let t159 = t130 * c_panda_joint7 - t103 * s_panda_joint7;
-    let t160 = t130 * s_panda_joint7 + t103 * c_panda_joint7;
-    let t161 = t106 + T::lit(0.088) * t132;
-    let t162 = t132 * c_panda_joint7 + t107 * s_panda_joint7;
-    let t163 = t132 * s_panda_joint7 - t107 * c_panda_joint7;
-    let t164 = t136 * c_panda_joint7 - t113 * s_panda_joint7;
-    let t165 = t134 * c_panda_joint7 + t114 * s_panda_joint7;
-    let t166 = t135 * c_panda_joint7;
-    let t167 = t115 * s_panda_joint7;
-    let t168 = t166 - t167;
-    let t169 = t136 * s_panda_joint7 + t113 * c_panda_joint7;
-    let t170 = t134 * s_panda_joint7;
-    let t171 = t114 * c_panda_joint7;
-    let t172 = t171 - t170;
-    let t173 = t135 * s_panda_joint7 + t115 * c_panda_joint7;
+    let t38 = t29 * c_panda_joint7 + t24 * s_panda_joint7;
+    let t39 = t29 * s_panda_joint7;
+    let t40 = t24 * c_panda_joint7;
+    let t41 = t40 - t39;
+    let t42 = t26 * s_panda_joint7;
+    let t43 = t32 * c_panda_joint7 - t42;
+    let t44 = t26 * c_panda_joint7;
+    let t45 = t32 * s_panda_joint7 + t44;
+    let t46 = t35 * c_panda_joint7 - t28 * s_panda_joint7;
+    let t47 = t35 * s_panda_joint7 + t28 * c_panda_joint7;
+    let t48 = t37 + (-T::lit(0.107)) * t30;
     let (s_7, c_7) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t174 = (-T::lit(0.107)) * t117;
-    let t175 = t72 + t140 + t174;
-    let t176 = (-T::lit(0.107)) * t119;
-    let t177 = t79 + t143 + t176;
-    let t178 = (-T::lit(0.107)) * t123;
-    let t179 = t87 + t146 + t178;
-    let t180 = (-T::lit(0.107)) * t125;
-    let t181 = t92 + t149 + t180;
-    let t182 = T::lit(0.107) * t127;
-    let t183 = t96 + t152 + t182;
-    let t184 = (-T::lit(0.107)) * t129;
-    let t185 = t100 + (t57 + t155) + t184;
-    let t186 = T::lit(0.107) * t131;
-    let t187 = t104 + (t60 + t158) + t186;
-    let t188 = (-T::lit(0.107)) * t133;
-    let t189 = t108 + t161 + t188;
-    let t190 = t142 * c_7 - t141 * s_7;
-    let t191 = t148 * c_7 - t147 * s_7;
-    let t192 = t157 * c_7 + t156 * s_7;
-    let t193 = t151 * c_7 - t150 * s_7;
-    let t194 = t160 * c_7 + t159 * s_7;
-    let t195 = t145 * c_7 - t144 * s_7;
-    let t196 = t154 * c_7 - t153 * s_7;
-    let t197 = t163 * c_7 + t162 * s_7;
-    let t198 = t164 * c_7 - t169 * s_7;
-    let t199 = t165 * c_7;
-    let t200 = t199 + t172 * s_7;
-    let t201 = t173 * s_7;
-    let t202 = t168 * c_7 - t201;
-    let t203 = t169 * c_7 + t164 * s_7;
-    let t204 = t172 * c_7 - t165 * s_7;
-    let t205 = t173 * c_7 + t168 * s_7;
-    let t206 = (-T::lit(0.0584)) * t117;
-    let t207 = (-T::lit(0.025)) * t117;
-    let t208 = (-T::lit(0.0584)) * t119;
-    let t209 = (-T::lit(0.025)) * t119;
-    let t210 = (-T::lit(0.0584)) * t123;
-    let t211 = (-T::lit(0.025)) * t123;
-    let t212 = (-T::lit(0.0584)) * t125;
-    let t213 = (-T::lit(0.025)) * t125;
-    let t214 = T::lit(0.0584) * t127;
-    let t215 = T::lit(0.025) * t127;
-    let t216 = (-T::lit(0.0584)) * t129;
-    let t217 = (-T::lit(0.025)) * t129;
-    let t218 = T::lit(0.0584) * t131;
-    let t219 = T::lit(0.025) * t131;
-    let t220 = (-T::lit(0.0584)) * t133;
-    let t221 = (-T::lit(0.025)) * t133;
-    let t222 = (t141 * c_7 + t142 * s_7) * t204 - (t147 * c_7 + t148 * s_7) * t205;
-    let t223 = s_panda_joint2 * t11;
-    let t224 = t39 * c_panda_joint5 + s_panda_joint5 * t223;
-    let t225 = t39 * s_panda_joint5 - c_panda_joint5 * t223;
-    let t226 = t37 * s_panda_joint6 + c_panda_joint6 * t224;
-    let t227 = t37 * c_panda_joint6 - s_panda_joint6 * t224;
-    let t228 = c_panda_joint7 * t226 + s_panda_joint7 * t225;
-    let t229 = c_panda_joint7 * t225 - s_panda_joint7 * t226;
-    let t230 = t75 + T::lit(0.088) * t226;
-    let t231 = t204 * (c_7 * t228 + s_7 * t229) - (t150 * c_7 + t151 * s_7) * t205
-        - (t156 * c_7 - t157 * s_7) * t203;
-    let t232 = c_7 * t229 - s_7 * t228;
-    let t233 = t137 * t192 - (t138 * t232 + t139 * t193);
-    let t234 = (-T::lit(0.107)) * t227;
-    let t235 = t76 + t230 + t234;
-    let t236 = (-T::lit(0.0584)) * t227;
-    let t237 = (-T::lit(0.025)) * t227;
-    let t238 = (t144 * c_7 + t145 * s_7) * t204 - (t153 * c_7 + t154 * s_7) * t205
-        - (t159 * c_7 - t160 * s_7) * t203;
-    let t239 = t137 * t194 - (t138 * t195 + t139 * t196);
-    let t240 = (-T::lit(0.384)) * t49;
-    let t241 = (-T::lit(0.384)) * t65;
-    let t242 = t68 * s_panda_joint5;
-    let t243 = (-T::lit(0.0825)) * t68;
-    let t244 = t68 * c_panda_joint5;
-    let t245 = t83 * c_panda_joint6 - t49 * s_panda_joint6;
-    let t246 = c_panda_joint6 * t244 - t65 * s_panda_joint6;
-    let t247 = t83 * s_panda_joint6 + t49 * c_panda_joint6;
-    let t248 = t65 * c_panda_joint6 + s_panda_joint6 * t244;
-    let t249 = t81 * s_panda_joint7 + c_panda_joint7 * t245;
-    let t250 = c_panda_joint7 * t246 + s_panda_joint7 * t242;
-    let t251 = t81 * c_panda_joint7 - s_panda_joint7 * t245;
-    let t252 = c_panda_joint7 * t242 - s_panda_joint7 * t246;
-    let t253 = t240 + T::lit(0.088) * t245;
-    let t254 = t241 + T::lit(0.088) * t246;
-    let t255 = t204 * (c_7 * t249 + s_7 * t251) - t205 * (c_7 * t250 + s_7 * t252)
-        - (t162 * c_7 - t163 * s_7) * t203;
-    let t256 = c_7 * t251 - s_7 * t249;
-    let t257 = c_7 * t252 - s_7 * t250;
-    let t258 = t137 * t197 - (t138 * t256 + t139 * t257);
-    let t259 = T::lit(0.107) * t247;
-    let t260 = t82 + t253 + t259;
-    let t261 = T::lit(0.107) * t248;
-    let t262 = t243 + t254 + t261;
-    let t263 = T::lit(0.0584) * t247;
-    let t264 = T::lit(0.025) * t247;
-    let t265 = T::lit(0.0584) * t248;
-    let t266 = T::lit(0.025) * t248;
-    let t267 = t113 * s_panda_joint6;
-    let t268 = t114 * s_panda_joint6;
-    let t269 = t115 * s_panda_joint6;
-    let t270 = t114 * c_panda_joint6;
-    let t271 = t115 * c_panda_joint6;
-    let t272 = t113 * c_panda_joint6;
-    let t273 = c_panda_joint7 * t272 + t110 * s_panda_joint7;
-    let t274 = t111 * s_panda_joint7 - c_panda_joint7 * t270;
-    let t275 = c_panda_joint7 * t271 + t112 * s_panda_joint7;
-    let t276 = s_panda_joint7 * t272 - t110 * c_panda_joint7;
-    let t277 = t111 * c_panda_joint7 + s_panda_joint7 * t270;
-    let t278 = t112 * c_panda_joint7 - s_panda_joint7 * t271;
-    let t279 = (-T::lit(0.088)) * t270;
-    let t280 = T::lit(0.088) * t271;
-    let t281 = t204 * (c_7 * t274 + s_7 * t277) - t205 * (c_7 * t275 + s_7 * t278)
-        - t203 * (c_7 * t273 - s_7 * t276);
-    let t282 = t198 * t267 + (t202 * t269 - t200 * t268);
-    let t283 = c_7 * t276 + s_7 * t273;
-    let t284 = c_7 * t277 - s_7 * t274;
-    let t285 = c_7 * t278 - s_7 * t275;
-    let t286 = t137 * t283 - (t138 * t284 + t139 * t285);
-    let t287 = (-T::lit(0.107)) * t268;
-    let t288 = t279 + t287;
-    let t289 = T::lit(0.107) * t269;
-    let t290 = t280 + t289;
-    let t291 = (-T::lit(0.0584)) * t268;
-    let t292 = (-T::lit(0.025)) * t268;
-    let t293 = T::lit(0.0584) * t269;
-    let t294 = T::lit(0.025) * t269;
-    let t295 = t137 * s_panda_joint7;
-    let t296 = t138 * s_panda_joint7;
-    let t297 = t139 * s_panda_joint7;
-    let t298 = T::lit(0.088) * t138;
-    let t299 = t138 * c_panda_joint7;
-    let t300 = T::lit(0.088) * t139;
-    let t301 = t139 * c_panda_joint7;
-    let t302 = t136 * t198 + (t134 * t200 + t135 * t202);
-    let t303 = t137 * c_panda_joint7;
-    let t304 = c_7 * t295 + s_7 * t303;
-    let t305 = c_7 * t296 + s_7 * t299;
-    let t306 = c_7 * t297 + s_7 * t301;
-    let t307 = t137 * t304 + (t138 * t305 + t139 * t306);
-    let t308 = T::lit(0.107) * t134;
-    let t309 = t298 + t308;
-    let t310 = T::lit(0.107) * t135;
-    let t311 = t300 + t310;
-    let t312 = T::lit(0.0584) * t134;
-    let t313 = T::lit(0.025) * t134;
-    let t314 = T::lit(0.0584) * t135;
-    let t315 = T::lit(0.025) * t135;
-    let t316 = t170 - t171;
-    let t317 = t167 - t166;
-    let t318 = s_7 * t316 - t199;
-    let t319 = t201 + c_7 * t317;
-    let t320 = T::lit(0.088) * t272;
-    let t321 = T::lit(0.107) * t267;
-    let t322 = t320 + t321;
-    let t323 = T::lit(0.0584) * t267;
-    let t324 = T::lit(0.025) * t267;
-    let t325 = T::lit(0.088) * t137;
-    let t326 = T::lit(0.107) * t136;
-    let t327 = t325 + t326;
-    let t328 = T::lit(0.0584) * t136;
-    let t329 = T::lit(0.025) * t136;
-    let t330 = -(t138 * t190 + t139 * t191);
-    let t331 = -(t117 * t200 + t123 * t202);
-    let t332 = -(t129 * t198 + (t200 * t227 + t125 * t202));
-    let t333 = -(t119 * t200 - t127 * t202 - t131 * t198);
-    let t334 = -(t133 * t198 - (t200 * t247 + t202 * t248));
+    let t49 = t38 * c_7;
+    let t50 = t49 + t41 * s_7;
+    let t51 = t38 * s_7;
+    let t52 = t41 * c_7 - t51;
+    let t53 = t43 * c_7 - t45 * s_7;
+    let t54 = t43 * s_7 + t45 * c_7;
+    let t55 = t46 * c_7 - t47 * s_7;
+    let t56 = t46 * s_7 + t47 * c_7;
+    let t57 = t48 + (-T::lit(0.0584)) * t30;
+    let t58 = (-T::lit(0.025)) * t30;
+    let t59 = (-T::lit(0.316)) * t3;
+    let t60 = T::lit(0.316) * t0;
+    let t61 = t1 * c_panda_joint3;
+    let t62 = t1 * s_panda_joint3;
+    let t63 = T::lit(0.316) * t2;
+    let t64 = t3 * c_panda_joint3;
+    let t65 = t3 * s_panda_joint3;
+    let t66 = (-T::lit(0.316)) * s_panda_joint2;
+    let t67 = c_panda_joint2 * c_panda_joint3;
+    let t68 = c_panda_joint2 * s_panda_joint3;
+    let t69 = t59 + (-T::lit(0.0825)) * t7;
+    let t70 = t15 - t16;
+    let t71 = t60 + (-T::lit(0.0825)) * t61;
+    let t72 = t0 * s_panda_joint4 - c_panda_joint4 * t61;
+    let t73 = t0 * c_panda_joint4 + s_panda_joint4 * t61;
+    let t74 = (-T::lit(0.0825)) * t6;
+    let t75 = t6 * c_panda_joint4;
+    let t76 = t6 * s_panda_joint4;
+    let t77 = t63 + (-T::lit(0.0825)) * t64;
+    let t78 = t2 * s_panda_joint4 - c_panda_joint4 * t64;
+    let t79 = t2 * c_panda_joint4 + s_panda_joint4 * t64;
+    let t80 = T::lit(0.0825) * t8;
+    let t81 = t8 * c_panda_joint4;
+    let t82 = t8 * s_panda_joint4;
+    let t83 = t66 + (-T::lit(0.0825)) * t67;
+    let t84 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t67;
+    let t85 = s_panda_joint4 * t67 - s_panda_joint2 * c_panda_joint4;
+    let t86 = T::lit(0.0825) * t10;
+    let t87 = t10 * c_panda_joint4;
+    let t88 = t10 * s_panda_joint4;
+    let t89 = t18 - t19;
+    let t90 = t69 + (T::lit(0.0825) * t14 + T::lit(0.384) * t70);
+    let t91 = t71 + ((-T::lit(0.0825)) * t72 + T::lit(0.384) * t73);
+    let t92 = c_panda_joint5 * t72 + s_panda_joint5 * t62;
+    let t93 = s_panda_joint5 * t72 - c_panda_joint5 * t62;
+    let t94 = t74 + (T::lit(0.0825) * t75 + T::lit(0.384) * t76);
+    let t95 = c_panda_joint5 * t75 + t5 * s_panda_joint5;
+    let t96 = t5 * c_panda_joint5 - s_panda_joint5 * t75;
+    let t97 = (-T::lit(0.0825)) * t13 + (-T::lit(0.384)) * t12;
+    let t98 = t13 * c_panda_joint5;
+    let t99 = t13 * s_panda_joint5;
+    let t100 = t77 + ((-T::lit(0.0825)) * t78 + T::lit(0.384) * t79);
+    let t101 = c_panda_joint5 * t78 + s_panda_joint5 * t65;
+    let t102 = s_panda_joint5 * t78 - c_panda_joint5 * t65;
+    let t103 = t80 + ((-T::lit(0.0825)) * t81 + (-T::lit(0.384)) * t82);
+    let t104 = c_panda_joint5 * t81 - t7 * s_panda_joint5;
+    let t105 = t7 * c_panda_joint5 + s_panda_joint5 * t81;
+    let t106 = (-T::lit(0.0825)) * t17 + (-T::lit(0.384)) * t14;
+    let t107 = t17 * c_panda_joint5;
+    let t108 = t17 * s_panda_joint5;
+    let t109 = t83 + (T::lit(0.0825) * t84 + T::lit(0.384) * t85);
+    let t110 = s_panda_joint5 * t68 - c_panda_joint5 * t84;
+    let t111 = c_panda_joint5 * t68 + s_panda_joint5 * t84;
+    let t112 = t86 + ((-T::lit(0.0825)) * t87 + (-T::lit(0.384)) * t88);
+    let t113 = c_panda_joint5 * t87 + t9 * s_panda_joint5;
+    let t114 = t9 * c_panda_joint5 - s_panda_joint5 * t87;
+    let t115 = (-T::lit(0.0825)) * t21 + T::lit(0.384) * t89;
+    let t116 = t21 * c_panda_joint5;
+    let t117 = t21 * s_panda_joint5;
+    let t118 = s_panda_joint6 * t70 - t31;
+    let t119 = t33 + c_panda_joint6 * t70;
+    let t120 = c_panda_joint6 * t92 + s_panda_joint6 * t73;
+    let t121 = c_panda_joint6 * t73 - s_panda_joint6 * t92;
+    let t122 = s_panda_joint6 * t76 - c_panda_joint6 * t95;
+    let t123 = c_panda_joint6 * t76 + s_panda_joint6 * t95;
+    let t124 = c_panda_joint6 * t98 - t12 * s_panda_joint6;
+    let t125 = t12 * c_panda_joint6 + s_panda_joint6 * t98;
+    let t126 = t24 * c_panda_joint6;
+    let t127 = t24 * s_panda_joint6;
+    let t128 = c_panda_joint6 * t101 + s_panda_joint6 * t79;
+    let t129 = c_panda_joint6 * t79 - s_panda_joint6 * t101;
+    let t130 = c_panda_joint6 * t104 - s_panda_joint6 * t82;
+    let t131 = c_panda_joint6 * t82 + s_panda_joint6 * t104;
+    let t132 = c_panda_joint6 * t107 - t14 * s_panda_joint6;
+    let t133 = t14 * c_panda_joint6 + s_panda_joint6 * t107;
+    let t134 = t26 * c_panda_joint6;
+    let t135 = t26 * s_panda_joint6;
+    let t136 = c_panda_joint6 * t110 + s_panda_joint6 * t85;
+    let t137 = c_panda_joint6 * t85 - s_panda_joint6 * t110;
+    let t138 = c_panda_joint6 * t113 - s_panda_joint6 * t88;
+    let t139 = c_panda_joint6 * t88 + s_panda_joint6 * t113;
+    let t140 = c_panda_joint6 * t116 + s_panda_joint6 * t89;
+    let t141 = c_panda_joint6 * t89 - s_panda_joint6 * t116;
+    let t142 = t28 * c_panda_joint6;
+    let t143 = t28 * s_panda_joint6;
+    let t144 = t90 + T::lit(0.088) * t118;
+    let t145 = t42 + c_panda_joint7 * t118;
+    let t146 = t44 - s_panda_joint7 * t118;
+    let t147 = t91 + T::lit(0.088) * t120;
+    let t148 = c_panda_joint7 * t120 + s_panda_joint7 * t93;
+    let t149 = c_panda_joint7 * t93 - s_panda_joint7 * t120;
+    let t150 = t94 + T::lit(0.088) * t122;
+    let t151 = c_panda_joint7 * t122 + s_panda_joint7 * t96;
+    let t152 = c_panda_joint7 * t96 - s_panda_joint7 * t122;
+    let t153 = t97 + T::lit(0.088) * t124;
+    let t154 = c_panda_joint7 * t124 + s_panda_joint7 * t99;
+    let t155 = c_panda_joint7 * t99 - s_panda_joint7 * t124;
+    let t156 = (-T::lit(0.088)) * t126;
+    let t157 = t23 * s_panda_joint7 - c_panda_joint7 * t126;
+    let t158 = t23 * c_panda_joint7 + s_panda_joint7 * t126;
+    let t159 = T::lit(0.088) * t30;
+    let t160 = t30 * c_panda_joint7;
+    let t161 = t30 * s_panda_joint7;
+    let t162 = t39 - t40;
+    let t163 = t100 + T::lit(0.088) * t128;
+    let t164 = c_panda_joint7 * t128 + s_panda_joint7 * t102;
+    let t165 = s_panda_joint7 * t128 - c_panda_joint7 * t102;
+    let t166 = t103 + T::lit(0.088) * t130;
+    let t167 = c_panda_joint7 * t130 + s_panda_joint7 * t105;
+    let t168 = s_panda_joint7 * t130 - c_panda_joint7 * t105;
+    let t169 = t106 + T::lit(0.088) * t132;
+    let t170 = c_panda_joint7 * t132 + s_panda_joint7 * t108;
+    let t171 = s_panda_joint7 * t132 - c_panda_joint7 * t108;
+    let t172 = T::lit(0.088) * t134;
+    let t173 = c_panda_joint7 * t134 + t25 * s_panda_joint7;
+    let t174 = s_panda_joint7 * t134 - t25 * c_panda_joint7;
+    let t175 = T::lit(0.088) * t34;
+    let t176 = t34 * c_panda_joint7;
+    let t177 = t34 * s_panda_joint7;
+    let t178 = t109 + T::lit(0.088) * t136;
+    let t179 = c_panda_joint7 * t136 - s_panda_joint7 * t111;
+    let t180 = s_panda_joint7 * t136 + c_panda_joint7 * t111;
+    let t181 = t112 + T::lit(0.088) * t138;
+    let t182 = c_panda_joint7 * t138 - s_panda_joint7 * t114;
+    let t183 = s_panda_joint7 * t138 + c_panda_joint7 * t114;
+    let t184 = t115 + T::lit(0.088) * t140;
+    let t185 = c_panda_joint7 * t140 + s_panda_joint7 * t117;
+    let t186 = s_panda_joint7 * t140 - c_panda_joint7 * t117;
+    let t187 = T::lit(0.088) * t142;
+    let t188 = c_panda_joint7 * t142 + t27 * s_panda_joint7;
+    let t189 = s_panda_joint7 * t142 - t27 * c_panda_joint7;
+    let t190 = T::lit(0.088) * t36;
+    let t191 = t36 * c_panda_joint7;
+    let t192 = t36 * s_panda_joint7;
+    let t193 = t144 + (-T::lit(0.107)) * t119;
+    let t194 = t147 + (-T::lit(0.107)) * t121;
+    let t195 = t150 + (-T::lit(0.107)) * t123;
+    let t196 = t153 + T::lit(0.107) * t125;
+    let t197 = t156 + (-T::lit(0.107)) * t127;
+    let t198 = t159 + T::lit(0.107) * t29;
+    let t199 = t163 + (-T::lit(0.107)) * t129;
+    let t200 = t166 + T::lit(0.107) * t131;
+    let t201 = t169 + T::lit(0.107) * t133;
+    let t202 = t172 + T::lit(0.107) * t135;
+    let t203 = t175 + T::lit(0.107) * t32;
+    let t204 = t178 + (-T::lit(0.107)) * t137;
+    let t205 = t181 + T::lit(0.107) * t139;
+    let t206 = t184 + (-T::lit(0.107)) * t141;
+    let t207 = t187 + T::lit(0.107) * t143;
+    let t208 = t190 + T::lit(0.107) * t35;
+    let t209 = t51 + c_7 * t162;
+    let t210 = c_7 * t146 - s_7 * t145;
+    let t211 = t34 * t209 - t30 * t210;
+    let t212 = s_7 * t179 + c_7 * t180;
+    let t213 = s_7 * t164 + c_7 * t165;
+    let t214 = c_7 * t149 - s_7 * t148;
+    let t215 = t36 * t212 + (t34 * t213 - t30 * t214);
+    let t216 = s_7 * t182 + c_7 * t183;
+    let t217 = s_7 * t167 + c_7 * t168;
+    let t218 = c_7 * t152 - s_7 * t151;
+    let t219 = t36 * t216 + (t34 * t217 - t30 * t218);
+    let t220 = s_7 * t185 + c_7 * t186;
+    let t221 = s_7 * t170 + c_7 * t171;
+    let t222 = c_7 * t155 - s_7 * t154;
+    let t223 = t36 * t220 + (t34 * t221 - t30 * t222);
+    let t224 = s_7 * t188 + c_7 * t189;
+    let t225 = s_7 * t173 + c_7 * t174;
+    let t226 = c_7 * t158 - s_7 * t157;
+    let t227 = t36 * t224 + (t34 * t225 - t30 * t226);
+    let t228 = s_7 * t191 + c_7 * t192;
+    let t229 = s_7 * t176 + c_7 * t177;
+    let t230 = c_7 * t161 + s_7 * t160;
+    let t231 = t36 * t228 + (t34 * t229 + t30 * t230);
+    let t232 = -(t50 * t119 + t30 * t53);
+    let t233 = -(t55 * t137 + (t50 * t121 + t53 * t129));
+    let t234 = -(t50 * t123 - t53 * t131 - t55 * t139);
+    let t235 = -(t55 * t141 - (t50 * t125 + t53 * t133));
+    let t236 = -(t50 * t127 - t53 * t135 - t55 * t143);
+    let t237 = t35 * t55 + (t29 * t50 + t32 * t53);
+    let t238 = t52 * (c_7 * t145 + s_7 * t146) - t54 * (t49 - s_7 * t162);
+    let t239 = t52 * (c_7 * t148 + s_7 * t149) - t54 * (c_7 * t164 - s_7 * t165)
+        - t56 * (c_7 * t179 - s_7 * t180);
+    let t240 = t52 * (c_7 * t151 + s_7 * t152) - t54 * (c_7 * t167 - s_7 * t168)
+        - t56 * (c_7 * t182 - s_7 * t183);
+    let t241 = t52 * (c_7 * t154 + s_7 * t155) - t54 * (c_7 * t170 - s_7 * t171)
+        - t56 * (c_7 * t185 - s_7 * t186);
+    let t242 = t52 * (c_7 * t157 + s_7 * t158) - t54 * (c_7 * t173 - s_7 * t174)
+        - t56 * (c_7 * t188 - s_7 * t189);
+    let t243 = t193 + (-T::lit(0.0584)) * t119;
+    let t244 = (-T::lit(0.025)) * t119;
+    let t245 = t194 + (-T::lit(0.0584)) * t121;
+    let t246 = (-T::lit(0.025)) * t121;
+    let t247 = t195 + (-T::lit(0.0584)) * t123;
+    let t248 = (-T::lit(0.025)) * t123;
+    let t249 = t196 + T::lit(0.0584) * t125;
+    let t250 = T::lit(0.025) * t125;
+    let t251 = t197 + (-T::lit(0.0584)) * t127;
+    let t252 = (-T::lit(0.025)) * t127;
+    let t253 = t198 + T::lit(0.0584) * t29;
+    let t254 = T::lit(0.025) * t29;
+    let t255 = t199 + (-T::lit(0.0584)) * t129;
+    let t256 = (-T::lit(0.025)) * t129;
+    let t257 = t200 + T::lit(0.0584) * t131;
+    let t258 = T::lit(0.025) * t131;
+    let t259 = t201 + T::lit(0.0584) * t133;
+    let t260 = T::lit(0.025) * t133;
+    let t261 = t202 + T::lit(0.0584) * t135;
+    let t262 = T::lit(0.025) * t135;
+    let t263 = t203 + T::lit(0.0584) * t32;
+    let t264 = T::lit(0.025) * t32;
+    let t265 = t204 + (-T::lit(0.0584)) * t137;
+    let t266 = (-T::lit(0.025)) * t137;
+    let t267 = t205 + T::lit(0.0584) * t139;
+    let t268 = T::lit(0.025) * t139;
+    let t269 = t206 + (-T::lit(0.0584)) * t141;
+    let t270 = (-T::lit(0.025)) * t141;
+    let t271 = t207 + T::lit(0.0584) * t143;
+    let t272 = T::lit(0.025) * t143;
+    let t273 = t208 + T::lit(0.0584) * t35;
+    let t274 = T::lit(0.025) * t35;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -4441,76 +4381,82 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.003141) * t1 + (-T::lit(0.02872)) * t2
-                    + (-T::lit(0.003495)) * c_panda_joint1,
-                T::lit(0.02872) * t3 + (-T::lit(0.003495)) * s_panda_joint1
-                    + (-T::lit(0.003141)) * t0,
+                (-T::lit(0.003495)) * c_panda_joint1
+                    + (T::lit(0.003141) * t2 + (-T::lit(0.02872)) * t3),
+                (-T::lit(0.003495)) * s_panda_joint1
+                    + ((-T::lit(0.003141)) * t0 + T::lit(0.02872) * t1),
                 T::lit(0.0),
-                -(s_panda_joint1 * t2 + c_panda_joint1 * t3),
-                -(c_panda_joint1 * t0 + s_panda_joint1 * t1),
+                -(s_panda_joint1 * t3 + c_panda_joint1 * t1),
+                -(c_panda_joint1 * t0 + s_panda_joint1 * t2),
                 T::lit(0.0),
-                T::lit(0.066502) * t2
-                    + (t10 + (-T::lit(0.027518)) * t12 + (-T::lit(0.039252)) * t13),
-                T::lit(0.027518) * t5 + t18 + (-T::lit(0.039252)) * t19
-                    + (-T::lit(0.066502)) * t3,
+                t59
+                    + (T::lit(0.066502) * t3
+                        + ((-T::lit(0.027518)) * t7 + (-T::lit(0.039252)) * t8)),
+                t4
+                    + ((-T::lit(0.066502)) * t1
+                        + (T::lit(0.027518) * t5 + (-T::lit(0.039252)) * t6)),
                 T::lit(0.0),
-                -(t2 * t19 + t3 * t13),
-                t3 * t12 - t2 * t5,
-                t5 * t13 + t12 * t19,
-                t31 + T::lit(0.104419) * t33 + T::lit(0.05317) * t35
-                    + T::lit(0.027454) * t13,
-                t47 + T::lit(0.104419) * t48 + (-T::lit(0.05317)) * t49
-                    + T::lit(0.027454) * t19,
+                -(t1 * t8 + t3 * t6),
+                t1 * t7 - t3 * t5,
+                t6 * t7 + t5 * t8,
+                t69
+                    + (T::lit(0.027454) * t8
+                        + (T::lit(0.05317) * t14 + T::lit(0.104419) * t70)),
+                t11
+                    + (T::lit(0.027454) * t6
+                        + ((-T::lit(0.05317)) * t12 + T::lit(0.104419) * t13)),
                 T::lit(0.0),
-                -(t13 * t48 - t19 * t33),
-                t13 * t64 + t19 * t65,
-                t49 * t68 - t35 * t48,
-                t69 + (-T::lit(0.041065)) * t71 + t72 + T::lit(0.011953) * t74
-                    + (-T::lit(0.038437)) * t33,
-                t84 + (-T::lit(0.041065)) * t86 + t87 + (-T::lit(0.011953)) * t89
-                    + (-T::lit(0.038437)) * t48,
+                t6 * t70 - t8 * t13,
+                t8 * t12 + t6 * t14,
+                t12 * t17 - t13 * t14,
+                t90
+                    + ((-T::lit(0.038437)) * t70
+                        + (T::lit(0.011953) * t25 + (-T::lit(0.041065)) * t26)),
+                t22
+                    + ((-T::lit(0.038437)) * t13
+                        + ((-T::lit(0.011953)) * t23 + (-T::lit(0.041065)) * t24)),
                 T::lit(0.0),
-                -(t48 * t71 + t68 * t86),
-                t33 * t111 + t48 * t112,
-                t89 * t115 + t74 * t114,
-                t72 + (t69 + T::lit(0.060149) * t116 + (-T::lit(0.010517)) * t71)
-                    + (-T::lit(0.014117)) * t117,
-                t87 + (t84 + T::lit(0.060149) * t121 + (-T::lit(0.010517)) * t86)
-                    + (-T::lit(0.014117)) * t123,
+                -(t13 * t26 + t17 * t24),
+                t23 * t70 + t13 * t25,
+                t23 * t26 + t24 * t25,
+                t90
+                    + ((-T::lit(0.010517)) * t26
+                        + (T::lit(0.060149) * t118 + (-T::lit(0.014117)) * t119)),
+                t22
+                    + ((-T::lit(0.010517)) * t24
+                        + (T::lit(0.060149) * t29 + (-T::lit(0.014117)) * t30)),
                 T::lit(0.0),
-                -(t115 * t123 - t114 * t117),
-                t71 * t134 + t86 * t135,
-                t116 * t138 + t121 * t139,
-                t72 + (t140 + T::lit(0.010517) * t141) + (-T::lit(0.004252)) * t142
-                    + (-T::lit(0.061597)) * t117,
-                t87 + (t146 + T::lit(0.010517) * t147) + (-T::lit(0.004252)) * t148
-                    + (-T::lit(0.061597)) * t123,
+                t24 * t119 - t26 * t30,
+                t26 * t29 + t24 * t32,
+                t30 * t118 + t29 * t34,
+                t144
+                    + ((-T::lit(0.061597)) * t119
+                        + (T::lit(0.010517) * t145 + (-T::lit(0.004252)) * t146)),
+                t37
+                    + ((-T::lit(0.061597)) * t30
+                        + (T::lit(0.010517) * t38 + T::lit(0.004252) * t162)),
                 T::lit(0.0),
-                -(t138 * t142 + t139 * t148),
-                -(t117 * t165 + t123 * t168),
-                t141 * t172 - t147 * t173,
-                t175 + (-T::lit(0.04)) * t117,
-                t179 + (-T::lit(0.04)) * t123,
+                t34 * t162 - t30 * t146,
+                -(t38 * t119 + t30 * t43),
+                t41 * t145 - t38 * t45,
+                t193 + (-T::lit(0.04)) * t119,
+                t48 + (-T::lit(0.04)) * t30,
                 T::lit(0.0),
-                t330,
-                t331,
-                t222,
-                t174 + (t72 + (t140 + t190 * panda_finger_joint1 + T::lit(0.01) * t190))
-                    + t206 + t207,
-                t178 + (t87 + (t146 + t191 * panda_finger_joint1 + T::lit(0.01) * t191))
-                    + t210 + t211,
+                t211,
+                t232,
+                t238,
+                t243 + panda_finger_joint1 * t210 + (T::lit(0.01) * t210 + t244),
+                t57 - panda_finger_joint1 * t209 + (t58 + (-T::lit(0.01)) * t209),
                 T::lit(0.0),
-                t330,
-                t331,
-                t222,
-                t207 + (t175 + t206 + (-T::lit(0.01)) * t190)
-                    - t190 * panda_finger_joint2,
-                t211 + (t179 + t210 + (-T::lit(0.01)) * t191)
-                    - t191 * panda_finger_joint2,
+                t211,
+                t232,
+                t238,
+                t243 - panda_finger_joint2 * t210 + (t244 + (-T::lit(0.01)) * t210),
+                t57 + panda_finger_joint2 * t209 + (t58 + T::lit(0.01) * t209),
                 T::lit(0.0),
-                t330,
-                t331,
-                t222,
+                t211,
+                t232,
+                t238,
             ],
             [
                 T::lit(0.0),
@@ -4519,384 +4465,394 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                T::lit(0.02872) * t0 + T::lit(0.003141) * t3,
-                T::lit(0.02872) * t1 + T::lit(0.003141) * t2,
+                T::lit(0.003141) * t1 + T::lit(0.02872) * t0,
+                T::lit(0.003141) * t3 + T::lit(0.02872) * t2,
                 T::lit(0.003141) * c_panda_joint2 + (-T::lit(0.02872)) * s_panda_joint2,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.066502)) * t0
-                    + (t14 + (-T::lit(0.027518)) * t15 + T::lit(0.039252) * t223),
-                t20 + (-T::lit(0.027518)) * t21 + T::lit(0.039252) * t22
-                    + (-T::lit(0.066502)) * t1,
-                t25 + T::lit(0.039252) * t26 + (-T::lit(0.027518)) * t27
-                    + T::lit(0.066502) * s_panda_joint2,
-                c_panda_joint2 * t26 + (t2 * t22 + t3 * t223),
-                s_panda_joint2 * t8 + (t0 * t5 + t1 * t12),
+                t60
+                    + ((-T::lit(0.066502)) * t0
+                        + ((-T::lit(0.027518)) * t61 + T::lit(0.039252) * t62)),
+                t63
+                    + ((-T::lit(0.066502)) * t2
+                        + ((-T::lit(0.027518)) * t64 + T::lit(0.039252) * t65)),
+                t66
+                    + (T::lit(0.066502) * s_panda_joint2
+                        + ((-T::lit(0.027518)) * t67 + T::lit(0.039252) * t68)),
+                c_panda_joint2 * t68 + (t1 * t62 + t3 * t65),
+                s_panda_joint2 * t9 + (t0 * t5 + t2 * t7),
                 T::lit(0.0),
-                t36 + T::lit(0.104419) * t37 + (-T::lit(0.05317)) * t39
-                    + (-T::lit(0.027454)) * t223,
-                t50 + T::lit(0.104419) * t51 + (-T::lit(0.05317)) * t52
-                    + (-T::lit(0.027454)) * t22,
-                t25 + T::lit(0.104419) * t56 + t57 + T::lit(0.05317) * t58
-                    + (-T::lit(0.027454)) * t26,
-                -(t9 * t56 + (t13 * t51 - t19 * t37)),
-                -(t64 * t223 + t22 * t65 + t26 * t66),
-                t39 * t48 + t52 * t68 - t58 * t67,
-                (-T::lit(0.038437)) * t37
-                    + (t76 + (t75 + (-T::lit(0.041065)) * t225)
-                        + (-T::lit(0.011953)) * t224),
-                t90 + (-T::lit(0.041065)) * t91 + t92 + (-T::lit(0.011953)) * t93
-                    + (-T::lit(0.038437)) * t51,
-                t57 + (t98 + T::lit(0.041065) * t99) + t100 + (-T::lit(0.011953)) * t101
-                    + (-T::lit(0.038437)) * t56,
-                t67 * t99 - (t48 * t225 + t68 * t91),
-                t56 * t110 + (t37 * t111 + t51 * t112),
-                t101 * t113 + (t93 * t115 - t114 * t224),
-                t76 + (t75 + T::lit(0.060149) * t226 + (-T::lit(0.010517)) * t225)
-                    + (-T::lit(0.014117)) * t227,
-                t92 + (t90 + T::lit(0.060149) * t124 + (-T::lit(0.010517)) * t91)
-                    + (-T::lit(0.014117)) * t125,
-                t100 + (t57 + (t98 + T::lit(0.060149) * t128 + T::lit(0.010517) * t99))
-                    + (-T::lit(0.014117)) * t129,
-                -(t113 * t129 + (t115 * t125 - t114 * t227)),
-                t134 * t225 + t91 * t135 - t99 * t136,
-                t128 * t137 + (t138 * t226 + t124 * t139),
-                t76 + (t230 + T::lit(0.010517) * t228) + (-T::lit(0.004252)) * t229
-                    + (-T::lit(0.061597)) * t227,
-                t92 + (t149 + T::lit(0.010517) * t150) + (-T::lit(0.004252)) * t151
-                    + (-T::lit(0.061597)) * t125,
-                t100 + (t57 + (t155 + T::lit(0.010517) * t156)) + T::lit(0.004252) * t157
-                    + (-T::lit(0.061597)) * t129,
-                t137 * t157 - (t138 * t229 + t139 * t151),
-                -(t129 * t164 + (t165 * t227 + t125 * t168)),
-                t172 * t228 - t150 * t173 - t156 * t169,
-                t235 + (-T::lit(0.04)) * t227,
-                t181 + (-T::lit(0.04)) * t125,
-                t185 + (-T::lit(0.04)) * t129,
+                t71
+                    + ((-T::lit(0.027454)) * t62
+                        + ((-T::lit(0.05317)) * t72 + T::lit(0.104419) * t73)),
+                t77
+                    + ((-T::lit(0.027454)) * t65
+                        + ((-T::lit(0.05317)) * t78 + T::lit(0.104419) * t79)),
+                t83
+                    + ((-T::lit(0.027454)) * t68
+                        + (T::lit(0.05317) * t84 + T::lit(0.104419) * t85)),
+                t6 * t73 - t8 * t79 - t10 * t85,
+                -(t12 * t62 + t14 * t65 + t20 * t68),
+                t13 * t72 + t17 * t78 - t21 * t84,
+                t91
+                    + ((-T::lit(0.038437)) * t73
+                        + ((-T::lit(0.011953)) * t92 + (-T::lit(0.041065)) * t93)),
+                t100
+                    + ((-T::lit(0.038437)) * t79
+                        + ((-T::lit(0.011953)) * t101 + (-T::lit(0.041065)) * t102)),
+                t109
+                    + ((-T::lit(0.038437)) * t85
+                        + ((-T::lit(0.011953)) * t110 + T::lit(0.041065) * t111)),
+                t21 * t111 - (t13 * t93 + t17 * t102),
+                t27 * t85 + (t23 * t73 + t25 * t79),
+                t28 * t110 + (t26 * t101 - t24 * t92),
+                t91
+                    + ((-T::lit(0.010517)) * t93
+                        + (T::lit(0.060149) * t120 + (-T::lit(0.014117)) * t121)),
+                t100
+                    + ((-T::lit(0.010517)) * t102
+                        + (T::lit(0.060149) * t128 + (-T::lit(0.014117)) * t129)),
+                t109
+                    + (T::lit(0.010517) * t111
+                        + (T::lit(0.060149) * t136 + (-T::lit(0.014117)) * t137)),
+                t24 * t121 - t26 * t129 - t28 * t137,
+                t29 * t93 + t32 * t102 - t35 * t111,
+                t36 * t136 + (t30 * t120 + t34 * t128),
+                t147
+                    + ((-T::lit(0.061597)) * t121
+                        + (T::lit(0.010517) * t148 + (-T::lit(0.004252)) * t149)),
+                t163
+                    + ((-T::lit(0.061597)) * t129
+                        + (T::lit(0.010517) * t164 + T::lit(0.004252) * t165)),
+                t178
+                    + ((-T::lit(0.061597)) * t137
+                        + (T::lit(0.010517) * t179 + T::lit(0.004252) * t180)),
+                t36 * t180 + (t34 * t165 - t30 * t149),
+                -(t46 * t137 + (t38 * t121 + t43 * t129)),
+                t41 * t148 - t45 * t164 - t47 * t179,
+                t194 + (-T::lit(0.04)) * t121,
+                t199 + (-T::lit(0.04)) * t129,
+                t204 + (-T::lit(0.04)) * t137,
+                t215,
                 t233,
-                t332,
-                t231,
-                t234 + (t76 + (t230 + panda_finger_joint1 * t232 + T::lit(0.01) * t232))
-                    + t236 + t237,
-                t180 + (t92 + (t149 + t193 * panda_finger_joint1 + T::lit(0.01) * t193))
-                    + t212 + t213,
+                t239,
+                t245 + panda_finger_joint1 * t214 + (T::lit(0.01) * t214 + t246),
+                t255 - panda_finger_joint1 * t213 + ((-T::lit(0.01)) * t213 + t256),
+                t265 - panda_finger_joint1 * t212 + ((-T::lit(0.01)) * t212 + t266),
+                t215,
+                t233,
+                t239,
+                t245 - panda_finger_joint2 * t214 + (t246 + (-T::lit(0.01)) * t214),
+                t255 + panda_finger_joint2 * t213 + (t256 + T::lit(0.01) * t213),
+                t265 + panda_finger_joint2 * t212 + (t266 + T::lit(0.01) * t212),
+                t215,
+                t233,
+                t239,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                (-T::lit(0.027518)) * t6 + (-T::lit(0.039252)) * t5,
+                T::lit(0.027518) * t8 + (-T::lit(0.039252)) * t7,
+                T::lit(0.027518) * t10 + T::lit(0.039252) * t9,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t74
+                    + (T::lit(0.027454) * t5
+                        + (T::lit(0.05317) * t75 + T::lit(0.104419) * t76)),
+                t80
+                    + (T::lit(0.027454) * t7
+                        + ((-T::lit(0.05317)) * t81 + (-T::lit(0.104419)) * t82)),
+                t86
+                    + ((-T::lit(0.027454)) * t9
+                        + ((-T::lit(0.05317)) * t87 + (-T::lit(0.104419)) * t88)),
+                t6 * t76 + t8 * t82 + t10 * t88,
+                t5 * t12 + t7 * t14 - t9 * t20,
+                T::lit(0.0),
+                t94
+                    + ((-T::lit(0.038437)) * t76
+                        + (T::lit(0.011953) * t95 + (-T::lit(0.041065)) * t96)),
+                t103
+                    + (T::lit(0.038437) * t82
+                        + ((-T::lit(0.011953)) * t104 + (-T::lit(0.041065)) * t105)),
+                t112
+                    + (T::lit(0.038437) * t88
+                        + ((-T::lit(0.011953)) * t113 + T::lit(0.041065) * t114)),
+                t21 * t114 - (t13 * t96 + t17 * t105),
+                t23 * t76 - t25 * t82 - t27 * t88,
+                t28 * t113 + (t26 * t104 + t24 * t95),
+                t94
+                    + ((-T::lit(0.010517)) * t96
+                        + (T::lit(0.060149) * t122 + (-T::lit(0.014117)) * t123)),
+                t103
+                    + ((-T::lit(0.010517)) * t105
+                        + (T::lit(0.060149) * t130 + T::lit(0.014117) * t131)),
+                t112
+                    + (T::lit(0.010517) * t114
+                        + (T::lit(0.060149) * t138 + T::lit(0.014117) * t139)),
+                t24 * t123 + t26 * t131 + t28 * t139,
+                t29 * t96 + t32 * t105 - t35 * t114,
+                t36 * t138 + (t30 * t122 + t34 * t130),
+                t150
+                    + ((-T::lit(0.061597)) * t123
+                        + (T::lit(0.010517) * t151 + (-T::lit(0.004252)) * t152)),
+                t166
+                    + (T::lit(0.061597) * t131
+                        + (T::lit(0.010517) * t167 + T::lit(0.004252) * t168)),
+                t181
+                    + (T::lit(0.061597) * t139
+                        + (T::lit(0.010517) * t182 + T::lit(0.004252) * t183)),
+                t36 * t183 + (t34 * t168 - t30 * t152),
+                -(t38 * t123 - t43 * t131 - t46 * t139),
+                t41 * t151 - t45 * t167 - t47 * t182,
+                t195 + (-T::lit(0.04)) * t123,
+                t200 + T::lit(0.04) * t131,
+                t205 + T::lit(0.04) * t139,
+                t219,
+                t234,
+                t240,
+                t247 + panda_finger_joint1 * t218 + (T::lit(0.01) * t218 + t248),
+                t257 - panda_finger_joint1 * t217 + ((-T::lit(0.01)) * t217 + t258),
+                t267 - panda_finger_joint1 * t216 + ((-T::lit(0.01)) * t216 + t268),
+                t219,
+                t234,
+                t240,
+                t247 - panda_finger_joint2 * t218 + (t248 + (-T::lit(0.01)) * t218),
+                t257 + panda_finger_joint2 * t217 + (t258 + T::lit(0.01) * t217),
+                t267 + panda_finger_joint2 * t216 + (t268 + T::lit(0.01) * t216),
+                t219,
+                t234,
+                t240,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                (-T::lit(0.05317)) * t13 + (-T::lit(0.104419)) * t12,
+                (-T::lit(0.05317)) * t17 + (-T::lit(0.104419)) * t14,
+                (-T::lit(0.05317)) * t21 + T::lit(0.104419) * t89,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t97
+                    + (T::lit(0.038437) * t12
+                        + ((-T::lit(0.011953)) * t98 + (-T::lit(0.041065)) * t99)),
+                t106
+                    + (T::lit(0.038437) * t14
+                        + ((-T::lit(0.011953)) * t107 + (-T::lit(0.041065)) * t108)),
+                t115
+                    + ((-T::lit(0.038437)) * t89
+                        + ((-T::lit(0.011953)) * t116 + (-T::lit(0.041065)) * t117)),
+                -(t21 * t117 + (t13 * t99 + t17 * t108)),
+                t27 * t89 - (t12 * t23 + t14 * t25),
+                T::lit(0.0),
+                t97
+                    + ((-T::lit(0.010517)) * t99
+                        + (T::lit(0.060149) * t124 + T::lit(0.014117) * t125)),
+                t106
+                    + ((-T::lit(0.010517)) * t108
+                        + (T::lit(0.060149) * t132 + T::lit(0.014117) * t133)),
+                t115
+                    + ((-T::lit(0.010517)) * t117
+                        + (T::lit(0.060149) * t140 + (-T::lit(0.014117)) * t141)),
+                t26 * t133 - t24 * t125 - t28 * t141,
+                t29 * t99 + t32 * t108 + t35 * t117,
+                t36 * t140 + (t30 * t124 + t34 * t132),
+                t153
+                    + (T::lit(0.061597) * t125
+                        + (T::lit(0.010517) * t154 + (-T::lit(0.004252)) * t155)),
+                t169
+                    + (T::lit(0.061597) * t133
+                        + (T::lit(0.010517) * t170 + T::lit(0.004252) * t171)),
                 t184
-                    + (t100
-                        + (t57
-                            + (t155 - t192 * panda_finger_joint1
-                                + (-T::lit(0.01)) * t192))) + t216 + t217,
-                t233,
-                t332,
+                    + ((-T::lit(0.061597)) * t141
+                        + (T::lit(0.010517) * t185 + T::lit(0.004252) * t186)),
+                t36 * t186 + (t34 * t171 - t30 * t155),
+                -(t46 * t141 - (t38 * t125 + t43 * t133)),
+                t41 * t154 - t45 * t170 - t47 * t185,
+                t196 + T::lit(0.04) * t125,
+                t201 + T::lit(0.04) * t133,
+                t206 + (-T::lit(0.04)) * t141,
+                t223,
+                t235,
+                t241,
+                t249 + panda_finger_joint1 * t222 + (T::lit(0.01) * t222 + t250),
+                t259 - panda_finger_joint1 * t221 + ((-T::lit(0.01)) * t221 + t260),
+                t269 - panda_finger_joint1 * t220 + ((-T::lit(0.01)) * t220 + t270),
+                t223,
+                t235,
+                t241,
+                t249 - panda_finger_joint2 * t222 + (t250 + (-T::lit(0.01)) * t222),
+                t259 + panda_finger_joint2 * t221 + (t260 + T::lit(0.01) * t221),
+                t269 + panda_finger_joint2 * t220 + (t270 + T::lit(0.01) * t220),
+                t223,
+                t235,
+                t241,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.011953) * t24 + (-T::lit(0.041065)) * t23,
+                (-T::lit(0.011953)) * t26 + (-T::lit(0.041065)) * t25,
+                (-T::lit(0.011953)) * t28 + (-T::lit(0.041065)) * t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                (-T::lit(0.010517)) * t23
+                    + ((-T::lit(0.060149)) * t126 + (-T::lit(0.014117)) * t127),
+                (-T::lit(0.010517)) * t25
+                    + (T::lit(0.060149) * t134 + T::lit(0.014117) * t135),
+                (-T::lit(0.010517)) * t27
+                    + (T::lit(0.060149) * t142 + T::lit(0.014117) * t143),
+                t24 * t127 + t26 * t135 + t28 * t143,
+                t23 * t29 + t25 * t32 + t27 * t35,
+                T::lit(0.0),
+                t156
+                    + ((-T::lit(0.061597)) * t127
+                        + (T::lit(0.010517) * t157 + (-T::lit(0.004252)) * t158)),
+                t172
+                    + (T::lit(0.061597) * t135
+                        + (T::lit(0.010517) * t173 + T::lit(0.004252) * t174)),
+                t187
+                    + (T::lit(0.061597) * t143
+                        + (T::lit(0.010517) * t188 + T::lit(0.004252) * t189)),
+                t36 * t189 + (t34 * t174 - t30 * t158),
+                -(t38 * t127 - t43 * t135 - t46 * t143),
+                t41 * t157 - t45 * t173 - t47 * t188,
+                t197 + (-T::lit(0.04)) * t127,
+                t202 + T::lit(0.04) * t135,
+                t207 + T::lit(0.04) * t143,
+                t227,
+                t236,
+                t242,
+                t251 + panda_finger_joint1 * t226 + (T::lit(0.01) * t226 + t252),
+                t261 - panda_finger_joint1 * t225 + ((-T::lit(0.01)) * t225 + t262),
+                t271 - panda_finger_joint1 * t224 + ((-T::lit(0.01)) * t224 + t272),
+                t227,
+                t236,
+                t242,
+                t251 - panda_finger_joint2 * t226 + (t252 + (-T::lit(0.01)) * t226),
+                t261 + panda_finger_joint2 * t225 + (t262 + T::lit(0.01) * t225),
+                t271 + panda_finger_joint2 * t224 + (t272 + T::lit(0.01) * t224),
+                t227,
+                t236,
+                t242,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.060149) * t30 + T::lit(0.014117) * t29,
+                T::lit(0.060149) * t34 + T::lit(0.014117) * t32,
+                T::lit(0.060149) * t36 + T::lit(0.014117) * t35,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t159
+                    + (T::lit(0.061597) * t29
+                        + (T::lit(0.010517) * t160 + T::lit(0.004252) * t161)),
+                t175
+                    + (T::lit(0.061597) * t32
+                        + (T::lit(0.010517) * t176 + T::lit(0.004252) * t177)),
+                t190
+                    + (T::lit(0.061597) * t35
+                        + (T::lit(0.010517) * t191 + T::lit(0.004252) * t192)),
+                t36 * t192 + (t34 * t177 + t30 * t161),
+                t35 * t46 + (t29 * t38 + t32 * t43),
+                T::lit(0.0),
+                t198 + T::lit(0.04) * t29,
+                t203 + T::lit(0.04) * t32,
+                t208 + T::lit(0.04) * t35,
                 t231,
-                t237 + (t235 + t236 + (-T::lit(0.01)) * t232)
-                    - panda_finger_joint2 * t232,
-                t213 + (t181 + t212 + (-T::lit(0.01)) * t193)
-                    - t193 * panda_finger_joint2,
-                t217 + (t185 + t216 + T::lit(0.01) * t192) + t192 * panda_finger_joint2,
-                t233,
-                t332,
+                t237,
+                T::lit(0.0),
+                t253 - panda_finger_joint1 * t230 + ((-T::lit(0.01)) * t230 + t254),
+                t263 - panda_finger_joint1 * t229 + ((-T::lit(0.01)) * t229 + t264),
+                t273 - panda_finger_joint1 * t228 + ((-T::lit(0.01)) * t228 + t274),
                 t231,
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                (-T::lit(0.027518)) * t16 + (-T::lit(0.039252)) * t17,
-                T::lit(0.027518) * t23 + (-T::lit(0.039252)) * t24,
-                T::lit(0.039252) * t8 + T::lit(0.027518) * t9,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t40 + T::lit(0.104419) * t41 + T::lit(0.05317) * t42
-                    + T::lit(0.027454) * t17,
-                t53 + (-T::lit(0.104419)) * t54 + (-T::lit(0.05317)) * t55
-                    + T::lit(0.027454) * t24,
-                (-T::lit(0.104419)) * t59 + t60 + (-T::lit(0.05317)) * t61
-                    + (-T::lit(0.027454)) * t8,
-                t9 * t59 + (t19 * t41 + t13 * t54),
-                t17 * t64 + t24 * t65 - t8 * t66,
-                T::lit(0.0),
-                t77 + (-T::lit(0.041065)) * t78 + t79 + T::lit(0.011953) * t80
-                    + (-T::lit(0.038437)) * t41,
-                t94 + (-T::lit(0.041065)) * t95 + t96 + (-T::lit(0.011953)) * t97
-                    + T::lit(0.038437) * t54,
-                t60 + (t102 + T::lit(0.041065) * t103) + t104
-                    + (-T::lit(0.011953)) * t105 + T::lit(0.038437) * t59,
-                t67 * t103 - (t48 * t78 + t68 * t95),
-                t41 * t111 - t54 * t112 - t59 * t110,
-                t105 * t113 + (t97 * t115 + t80 * t114),
-                t79 + (t77 + T::lit(0.060149) * t118 + (-T::lit(0.010517)) * t78)
-                    + (-T::lit(0.014117)) * t119,
-                t96 + (t94 + T::lit(0.060149) * t126 + (-T::lit(0.010517)) * t95)
-                    + T::lit(0.014117) * t127,
-                t104 + (t60 + (t102 + T::lit(0.060149) * t130 + T::lit(0.010517) * t103))
-                    + T::lit(0.014117) * t131,
-                t114 * t119 + t115 * t127 + t113 * t131,
-                t78 * t134 + t95 * t135 - t103 * t136,
-                t130 * t137 + (t118 * t138 + t126 * t139),
-                t79 + (t143 + T::lit(0.010517) * t144) + (-T::lit(0.004252)) * t145
-                    + (-T::lit(0.061597)) * t119,
-                t96 + (t152 + T::lit(0.010517) * t153) + (-T::lit(0.004252)) * t154
-                    + T::lit(0.061597) * t127,
-                t104 + (t60 + (t158 + T::lit(0.010517) * t159)) + T::lit(0.004252) * t160
-                    + T::lit(0.061597) * t131,
-                t137 * t160 - (t138 * t145 + t139 * t154),
-                -(t119 * t165 - t127 * t168 - t131 * t164),
-                t144 * t172 - t153 * t173 - t159 * t169,
-                t177 + (-T::lit(0.04)) * t119,
-                t183 + T::lit(0.04) * t127,
-                t187 + T::lit(0.04) * t131,
-                t239,
-                t333,
-                t238,
-                t176 + (t79 + (t143 + t195 * panda_finger_joint1 + T::lit(0.01) * t195))
-                    + t208 + t209,
-                t182 + (t96 + (t152 + t196 * panda_finger_joint1 + T::lit(0.01) * t196))
-                    + t214 + t215,
-                t186
-                    + (t104
-                        + (t60
-                            + (t158 - t194 * panda_finger_joint1
-                                + (-T::lit(0.01)) * t194))) + t218 + t219,
-                t239,
-                t333,
-                t238,
-                t209 + (t177 + t208 + (-T::lit(0.01)) * t195)
-                    - t195 * panda_finger_joint2,
-                t215 + (t183 + t214 + (-T::lit(0.01)) * t196)
-                    - t196 * panda_finger_joint2,
-                t219 + (t187 + t218 + T::lit(0.01) * t194) + t194 * panda_finger_joint2,
-                t239,
-                t333,
-                t238,
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                (-T::lit(0.05317)) * t46 + (-T::lit(0.104419)) * t49,
-                (-T::lit(0.104419)) * t65 + (-T::lit(0.05317)) * t68,
-                T::lit(0.104419) * t62 + (-T::lit(0.05317)) * t63,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                (-T::lit(0.011953)) * t83 + (t82 + ((-T::lit(0.041065)) * t81 + t240))
-                    + T::lit(0.038437) * t49,
-                t241 + (-T::lit(0.041065)) * t242 + t243 + (-T::lit(0.011953)) * t244
-                    + T::lit(0.038437) * t65,
-                t106 + (-T::lit(0.041065)) * t107 + t108 + (-T::lit(0.011953)) * t109
-                    + (-T::lit(0.038437)) * t62,
-                -(t67 * t107 + (t48 * t81 + t68 * t242)),
-                t62 * t110 - (t49 * t111 + t65 * t112),
-                T::lit(0.0),
-                t82 + ((-T::lit(0.010517)) * t81 + (t240 + T::lit(0.060149) * t245))
-                    + T::lit(0.014117) * t247,
-                t243 + (t241 + T::lit(0.060149) * t246 + (-T::lit(0.010517)) * t242)
-                    + T::lit(0.014117) * t248,
-                t108 + (t106 + T::lit(0.060149) * t132 + (-T::lit(0.010517)) * t107)
-                    + (-T::lit(0.014117)) * t133,
-                -(t113 * t133 - (t115 * t248 - t114 * t247)),
-                t81 * t134 + t135 * t242 + t107 * t136,
-                t132 * t137 + (t138 * t245 + t139 * t246),
-                t82 + (t253 + T::lit(0.010517) * t249) + (-T::lit(0.004252)) * t251
-                    + T::lit(0.061597) * t247,
-                t243 + (t254 + T::lit(0.010517) * t250) + (-T::lit(0.004252)) * t252
-                    + T::lit(0.061597) * t248,
-                t108 + (t161 + T::lit(0.010517) * t162) + T::lit(0.004252) * t163
-                    + (-T::lit(0.061597)) * t133,
-                t137 * t163 - (t138 * t251 + t139 * t252),
-                -(t133 * t164 - (t165 * t247 + t168 * t248)),
-                t172 * t249 - t173 * t250 - t162 * t169,
-                t260 + T::lit(0.04) * t247,
-                t262 + T::lit(0.04) * t248,
-                t189 + (-T::lit(0.04)) * t133,
-                t258,
-                t334,
-                t255,
-                t259 + (t82 + (t253 + panda_finger_joint1 * t256 + T::lit(0.01) * t256))
-                    + t263 + t264,
-                t261 + (t243 + (t254 + panda_finger_joint1 * t257 + T::lit(0.01) * t257))
-                    + t265 + t266,
-                t188
-                    + (t108
-                        + (t161 - t197 * panda_finger_joint1 + (-T::lit(0.01)) * t197))
-                    + t220 + t221,
-                t258,
-                t334,
-                t255,
-                t264 + (t260 + t263 + (-T::lit(0.01)) * t256)
-                    - panda_finger_joint2 * t256,
-                t266 + (t262 + t265 + (-T::lit(0.01)) * t257)
-                    - panda_finger_joint2 * t257,
-                t221 + (t189 + t220 + T::lit(0.01) * t197) + t197 * panda_finger_joint2,
-                t258,
-                t334,
-                t255,
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                (-T::lit(0.041065)) * t111 + T::lit(0.011953) * t114,
-                (-T::lit(0.041065)) * t112 + (-T::lit(0.011953)) * t115,
-                (-T::lit(0.041065)) * t110 + (-T::lit(0.011953)) * t113,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                (-T::lit(0.060149)) * t270 + (-T::lit(0.010517)) * t111
-                    + (-T::lit(0.014117)) * t268,
-                T::lit(0.060149) * t271 + (-T::lit(0.010517)) * t112
-                    + T::lit(0.014117) * t269,
-                T::lit(0.060149) * t272 + (-T::lit(0.010517)) * t110
-                    + T::lit(0.014117) * t267,
-                t113 * t267 + (t114 * t268 + t115 * t269),
-                t111 * t134 + t112 * t135 + t110 * t136,
-                T::lit(0.0),
-                t279 + T::lit(0.010517) * t274 + (-T::lit(0.004252)) * t277
-                    + (-T::lit(0.061597)) * t268,
-                t280 + T::lit(0.010517) * t275 + (-T::lit(0.004252)) * t278
-                    + T::lit(0.061597) * t269,
-                t320 + T::lit(0.010517) * t273 + T::lit(0.004252) * t276
-                    + T::lit(0.061597) * t267,
-                t137 * t276 - (t138 * t277 + t139 * t278),
-                t164 * t267 + (t168 * t269 - t165 * t268),
-                t172 * t274 - t173 * t275 - t169 * t273,
-                t288 + (-T::lit(0.04)) * t268,
-                t290 + T::lit(0.04) * t269,
-                t322 + T::lit(0.04) * t267,
-                t286,
-                t282,
-                t281,
-                t287 + (t279 + panda_finger_joint1 * t284 + T::lit(0.01) * t284) + t291
-                    + t292,
-                t289 + (t280 + panda_finger_joint1 * t285 + T::lit(0.01) * t285) + t293
-                    + t294,
-                t321 + (t320 - panda_finger_joint1 * t283 + (-T::lit(0.01)) * t283)
-                    + t323 + t324,
-                t286,
-                t282,
-                t281,
-                t292 + (t288 + t291 + (-T::lit(0.01)) * t284)
-                    - panda_finger_joint2 * t284,
-                t294 + (t290 + t293 + (-T::lit(0.01)) * t285)
-                    - panda_finger_joint2 * t285,
-                t324 + (t322 + t323 + T::lit(0.01) * t283) + panda_finger_joint2 * t283,
-                t286,
-                t282,
-                t281,
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.060149) * t138 + T::lit(0.014117) * t134,
-                T::lit(0.060149) * t139 + T::lit(0.014117) * t135,
-                T::lit(0.060149) * t137 + T::lit(0.014117) * t136,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t298 + T::lit(0.010517) * t299 + T::lit(0.004252) * t296
-                    + T::lit(0.061597) * t134,
-                t300 + T::lit(0.010517) * t301 + T::lit(0.004252) * t297
-                    + T::lit(0.061597) * t135,
-                t325 + T::lit(0.010517) * t303 + T::lit(0.004252) * t295
-                    + T::lit(0.061597) * t136,
-                t137 * t295 + (t138 * t296 + t139 * t297),
-                t136 * t164 + (t134 * t165 + t135 * t168),
-                T::lit(0.0),
-                t309 + T::lit(0.04) * t134,
-                t311 + T::lit(0.04) * t135,
-                t327 + T::lit(0.04) * t136,
-                t307,
-                t302,
-                T::lit(0.0),
-                t308 + (t298 - panda_finger_joint1 * t305 + (-T::lit(0.01)) * t305)
-                    + t312 + t313,
-                t310 + (t300 - panda_finger_joint1 * t306 + (-T::lit(0.01)) * t306)
-                    + t314 + t315,
-                t326 + (t325 - panda_finger_joint1 * t304 + (-T::lit(0.01)) * t304)
-                    + t328 + t329,
-                t307,
-                t302,
-                T::lit(0.0),
-                t313 + (t309 + t312 + T::lit(0.01) * t305) + panda_finger_joint2 * t305,
-                t315 + (t311 + t314 + T::lit(0.01) * t306) + panda_finger_joint2 * t306,
-                t329 + (t327 + t328 + T::lit(0.01) * t304) + panda_finger_joint2 * t304,
-                t307,
-                t302,
+                t237,
+                T::lit(0.0),
+                t253 + panda_finger_joint2 * t230 + (t254 + T::lit(0.01) * t230),
+                t263 + panda_finger_joint2 * t229 + (t264 + T::lit(0.01) * t229),
+                t273 + panda_finger_joint2 * t228 + (t274 + T::lit(0.01) * t228),
+                t231,
+                t237,
                 T::lit(0.0),
             ],
             [
@@ -4936,9 +4892,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                (-T::lit(0.010517)) * t316 + T::lit(0.004252) * t165,
-                (-T::lit(0.010517)) * t173 + (-T::lit(0.004252)) * t317,
-                (-T::lit(0.010517)) * t169 + T::lit(0.004252) * t164,
+                T::lit(0.010517) * t41 + T::lit(0.004252) * t38,
+                (-T::lit(0.010517)) * t45 + T::lit(0.004252) * t43,
+                (-T::lit(0.010517)) * t47 + T::lit(0.004252) * t46,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
@@ -4948,15 +4904,15 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                panda_finger_joint1 * t318 + T::lit(0.01) * t318,
-                panda_finger_joint1 * t319 + T::lit(0.01) * t319,
-                (-T::lit(0.01)) * t198 - t198 * panda_finger_joint1,
+                (-T::lit(0.01)) * t50 - t50 * panda_finger_joint1,
+                (-T::lit(0.01)) * t53 - t53 * panda_finger_joint1,
+                (-T::lit(0.01)) * t55 - t55 * panda_finger_joint1,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.01)) * t318 - panda_finger_joint2 * t318,
-                (-T::lit(0.01)) * t319 - panda_finger_joint2 * t319,
-                T::lit(0.01) * t198 + t198 * panda_finger_joint2,
+                t50 * panda_finger_joint2 + T::lit(0.01) * t50,
+                t53 * panda_finger_joint2 + T::lit(0.01) * t53,
+                t55 * panda_finger_joint2 + T::lit(0.01) * t55,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
@@ -5010,9 +4966,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                t204,
-                -t205,
-                -t203,
+                t52,
+                -t54,
+                -t56,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5078,9 +5034,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                -t204,
-                t205,
-                t203,
+                -t52,
+                t54,
+                t56,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5090,7 +5046,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 402 additions, 561 multiplications, 0 divisions, 8 sin_cos calls (971 operations). Built from the structured form.
+/// Cost: 378 additions, 558 multiplications, 0 divisions, 8 sin_cos calls (944 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -5104,352 +5060,341 @@ pub fn kinetic_energy<T: crate::Real>(
         .data
         .0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = (-T::lit(0.003875)) * t0 + (-T::lit(0.002081)) * t1;
-    let t3 = T::lit(0.003875) * t1 + (-T::lit(0.002081)) * t0;
-    let t4 = s_panda_joint1 * t0 + c_panda_joint1 * t1;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t5 = c_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * c_panda_joint2;
-    let t7 = s_panda_joint1 * s_panda_joint2;
-    let t8 = c_panda_joint2 * dpanda_joint2;
-    let t9 = c_panda_joint1 * t8 - t0 * s_panda_joint2;
-    let t10 = s_panda_joint2 * dpanda_joint2;
-    let t11 = t0 * c_panda_joint2 + c_panda_joint1 * t10;
-    let t12 = T::lit(0.02872) * t9 + T::lit(0.003141) * t11 + (-T::lit(0.003495)) * t1;
-    let t13 = t1 * s_panda_joint2 + s_panda_joint1 * t8;
-    let t14 = t1 * c_panda_joint2 - s_panda_joint1 * t10;
-    let t15 = T::lit(0.02872) * t13 + (-T::lit(0.003495)) * t0
-        + (-T::lit(0.003141)) * t14;
-    let t16 = T::lit(0.003141) * t8 + (-T::lit(0.02872)) * t10;
-    let t17 = s_panda_joint1 * t9 - c_panda_joint1 * t13;
-    let t18 = t1 * t5 + t0 * t6;
-    let t19 = c_panda_joint1 * s_panda_joint2;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t20 = s_panda_joint1 * s_panda_joint3;
-    let t21 = t5 * c_panda_joint3 - t20;
-    let t22 = s_panda_joint2 * c_panda_joint3;
-    let t23 = s_panda_joint2 * s_panda_joint3;
-    let t24 = T::lit(0.316) * t9;
-    let t25 = s_panda_joint3 * dpanda_joint3;
-    let t26 = c_panda_joint3 * dpanda_joint3;
-    let t27 = t1 * s_panda_joint3 + s_panda_joint1 * t26;
-    let t28 = t11 * c_panda_joint3 + t5 * t25 + t27;
-    let t29 = c_panda_joint1 * t26 - t0 * s_panda_joint3;
-    let t30 = T::lit(0.316) * t13;
-    let t31 = t29 + (t14 * c_panda_joint3 - t6 * t25);
-    let t32 = t0 * c_panda_joint3 + c_panda_joint1 * t25
-        + (c_panda_joint2 * t27 - t10 * t20);
-    let t33 = t30 + T::lit(0.027518) * t31 + (-T::lit(0.039252)) * t32
-        + (-T::lit(0.066502)) * t13;
-    let t34 = (-T::lit(0.316)) * t10;
-    let t35 = t8 * s_panda_joint3 + s_panda_joint2 * t26;
-    let t36 = t8 * c_panda_joint3 - s_panda_joint2 * t25;
-    let t37 = t34 + T::lit(0.039252) * t35 + (-T::lit(0.027518)) * t36
-        + T::lit(0.066502) * t10;
-    let t38 = c_panda_joint1 * s_panda_joint3;
-    let t39 = t6 * c_panda_joint3 + t38;
-    let t40 = c_panda_joint1 * c_panda_joint3 - c_panda_joint2 * t20;
-    let t41 = s_panda_joint1 * c_panda_joint3 + c_panda_joint2 * t38;
-    let t42 = t1 * c_panda_joint3 - s_panda_joint1 * t25
-        + (c_panda_joint2 * t29 - t10 * t38);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t43 = s_panda_joint2 * s_panda_joint4;
-    let t44 = t24 + (-T::lit(0.0825)) * t28;
-    let t45 = s_panda_joint4 * dpanda_joint4;
-    let t46 = c_panda_joint4 * dpanda_joint4;
-    let t47 = t8 * s_panda_joint4 + s_panda_joint2 * t46;
-    let t48 = c_panda_joint1 * t47 - t0 * t43 - (t21 * t45 + t28 * c_panda_joint4);
-    let t49 = t30 + T::lit(0.0825) * t31;
-    let t50 = c_panda_joint3 * t47 - t25 * t43
-        - (t10 * c_panda_joint4 + c_panda_joint2 * t45);
-    let t51 = (-T::lit(0.0825)) * t36;
-    let t52 = c_panda_joint2 * t46 - t10 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t22 * t45);
-    let t53 = t34 + T::lit(0.104419) * t50 + t51 + (-T::lit(0.05317)) * t52
-        + (-T::lit(0.027454)) * t35;
-    let t54 = t19 * c_panda_joint4 - t21 * s_panda_joint4;
-    let t55 = t9 * c_panda_joint4 - t19 * t45 - (t21 * t46 - t28 * s_panda_joint4);
-    let t56 = t13 * c_panda_joint4 - t7 * t45 - (t31 * s_panda_joint4 + t39 * t46);
-    let t57 = t21 * c_panda_joint4 + c_panda_joint1 * t43;
-    let t58 = t7 * s_panda_joint4 + t39 * c_panda_joint4;
-    let t59 = t13 * s_panda_joint4 + t7 * t46 + (t31 * c_panda_joint4 - t39 * t45);
-    let t60 = c_panda_joint2 * s_panda_joint4 - t22 * c_panda_joint4;
-    let t61 = c_panda_joint2 * c_panda_joint4 + c_panda_joint3 * t43;
-    let t62 = t7 * c_panda_joint4 - t39 * s_panda_joint4;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t3 * c_panda_joint4 - t6 * s_panda_joint4;
+    let t14 = c_panda_joint2 * s_panda_joint4 - t8 * c_panda_joint4;
+    let t15 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t63 = s_panda_joint5 * dpanda_joint5;
-    let t64 = c_panda_joint5 * dpanda_joint5;
-    let t65 = (-T::lit(0.0825)) * t48;
-    let t66 = t34 + T::lit(0.384) * t50;
-    let t67 = (-T::lit(0.0825)) * t52;
-    let t68 = t35 * c_panda_joint5 - t23 * t63 - (t52 * s_panda_joint5 + t60 * t64);
-    let t69 = t42 * c_panda_joint5 - t41 * t63 + (t48 * s_panda_joint5 + t57 * t64);
-    let t70 = t32 * c_panda_joint5 + t40 * t63 + (t58 * t64 + t59 * s_panda_joint5);
-    let t71 = t23 * s_panda_joint5 + t60 * c_panda_joint5;
-    let t72 = t35 * s_panda_joint5 + t23 * t64 + (t52 * c_panda_joint5 - t60 * t63);
-    let t73 = t57 * c_panda_joint5 - t41 * s_panda_joint5;
-    let t74 = t48 * c_panda_joint5 - t57 * t63 - (t41 * t64 + t42 * s_panda_joint5);
-    let t75 = t40 * s_panda_joint5 + t58 * c_panda_joint5;
-    let t76 = t59 * c_panda_joint5 - t58 * t63 + (t40 * t64 - t32 * s_panda_joint5);
-    let t77 = t23 * c_panda_joint5 - t60 * s_panda_joint5;
-    let t78 = t41 * c_panda_joint5 + t57 * s_panda_joint5;
-    let t79 = t40 * c_panda_joint5 - t58 * s_panda_joint5;
+    let t16 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t17 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t18 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t19 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t20 = t14 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t21 = t9 * c_panda_joint5 - t14 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t80 = s_panda_joint6 * dpanda_joint6;
-    let t81 = c_panda_joint6 * dpanda_joint6;
-    let t82 = t50 * c_panda_joint6 - t61 * t80 - (t71 * t81 + t72 * s_panda_joint6);
-    let t83 = t55 * c_panda_joint6 - t54 * t80 - (t73 * t81 + t74 * s_panda_joint6);
-    let t84 = t56 * c_panda_joint6 - t62 * t80 - (t75 * t81 + t76 * s_panda_joint6);
-    let t85 = t54 * s_panda_joint6 + t73 * c_panda_joint6;
-    let t86 = t74 * c_panda_joint6 - t73 * t80 + (t54 * t81 + t55 * s_panda_joint6);
-    let t87 = t75 * c_panda_joint6 + t62 * s_panda_joint6;
-    let t88 = t76 * c_panda_joint6 - t75 * t80 + (t62 * t81 + t56 * s_panda_joint6);
-    let t89 = t71 * c_panda_joint6 + t61 * s_panda_joint6;
-    let t90 = t72 * c_panda_joint6 - t71 * t80 + (t50 * s_panda_joint6 + t61 * t81);
-    let t91 = t61 * c_panda_joint6 - t71 * s_panda_joint6;
-    let t92 = t54 * c_panda_joint6 - t73 * s_panda_joint6;
-    let t93 = t62 * c_panda_joint6 - t75 * s_panda_joint6;
+    let t22 = t16 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t23 = t11 * c_panda_joint6 - t16 * s_panda_joint6;
+    let t24 = t18 * c_panda_joint6 + t13 * s_panda_joint6;
+    let t25 = t13 * c_panda_joint6 - t18 * s_panda_joint6;
+    let t26 = t20 * c_panda_joint6 + t15 * s_panda_joint6;
+    let t27 = t15 * c_panda_joint6 - t20 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t94 = s_panda_joint7 * dpanda_joint7;
-    let t95 = c_panda_joint7 * dpanda_joint7;
-    let t96 = t89 * t95 + t90 * s_panda_joint7 + (t68 * c_panda_joint7 - t77 * t94);
-    let t97 = t69 * c_panda_joint7 - t78 * t94 - (t85 * t95 + t86 * s_panda_joint7);
-    let t98 = t79 * t94 + t70 * c_panda_joint7 - (t87 * t95 + t88 * s_panda_joint7);
-    let t99 = t89 * c_panda_joint7 - t77 * s_panda_joint7;
-    let t100 = t90 * c_panda_joint7 - t89 * t94 - (t77 * t95 + t68 * s_panda_joint7);
-    let t101 = t85 * c_panda_joint7 + t78 * s_panda_joint7;
-    let t102 = t86 * c_panda_joint7 - t85 * t94 + (t78 * t95 + t69 * s_panda_joint7);
-    let t103 = t87 * c_panda_joint7 - t79 * s_panda_joint7;
-    let t104 = t88 * c_panda_joint7 - t87 * t94 - (t79 * t95 - t70 * s_panda_joint7);
-    let t105 = t89 * s_panda_joint7 + t77 * c_panda_joint7;
-    let t106 = t78 * c_panda_joint7 - t85 * s_panda_joint7;
-    let t107 = t87 * s_panda_joint7 + t79 * c_panda_joint7;
+    let t28 = t22 * c_panda_joint7 + t17 * s_panda_joint7;
+    let t29 = t17 * c_panda_joint7 - t22 * s_panda_joint7;
+    let t30 = t24 * c_panda_joint7 - t19 * s_panda_joint7;
+    let t31 = t24 * s_panda_joint7 + t19 * c_panda_joint7;
+    let t32 = t26 * c_panda_joint7 - t21 * s_panda_joint7;
+    let t33 = t26 * s_panda_joint7 + t21 * c_panda_joint7;
     let (s_7, c_7) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t108 = t96 * c_7 + t100 * s_7;
-    let t109 = t97 * c_7 - t102 * s_7;
-    let t110 = t98 * c_7 - t104 * s_7;
-    let t111 = t105 * c_7 + t99 * s_7;
-    let t112 = t106 * c_7 - t101 * s_7;
-    let t113 = t107 * c_7 + t103 * s_7;
-    let t114 = c_panda_joint2 * t8 + (t11 * t19 - t7 * t14);
-    let t115 = c_panda_joint2 * t35 - (t7 * t32 + t19 * t42);
-    let t116 = t31 * t40 + t28 * t41 - t23 * t36;
-    let t117 = t10 * t22 + (t9 * t21 + t13 * t39);
-    let t118 = t23 * t50 + (t40 * t56 - t41 * t55);
-    let t119 = t52 * t61 + (t48 * t54 + t59 * t62);
-    let t120 = t42 * t57 + t32 * t58 - t35 * t60;
-    let t121 = t61 * t68 - (t54 * t69 + t62 * t70);
-    let t122 = t72 * t77 + (t76 * t79 - t74 * t78);
-    let t123 = t50 * t71 + (t55 * t73 + t56 * t75);
-    let t124 = t77 * t82 + (t79 * t84 - t78 * t83);
-    let t125 = t90 * t91 + (t86 * t92 + t88 * t93);
-    let t126 = t69 * t85 + t70 * t87 - t68 * t89;
-    let t127 = t91 * t96 - (t92 * t97 + t93 * t98);
-    let t128 = t102 * t106 - t104 * t107 - t100 * t105;
-    let t129 = t82 * t99 + (t83 * t101 + t84 * t103);
-    let t130 = t91 * t108 - (t92 * t109 + t93 * t110);
-    let t131 = (t102 * c_7 + t97 * s_7) * t112 - (t104 * c_7 + t98 * s_7) * t113
-        - (t100 * c_7 - t96 * s_7) * t111;
-    let t132 = t82 * (t99 * c_7 - t105 * s_7)
-        + (t83 * (t101 * c_7 + t106 * s_7) + t84 * (t103 * c_7 - t107 * s_7));
-    let t133 = (-T::lit(0.025)) * t82;
-    let t134 = t66 + T::lit(0.088) * t90;
-    let t135 = (-T::lit(0.107)) * t82;
-    let t136 = t67 + (t51 + t134) + t135;
-    let t137 = (-T::lit(0.0584)) * t82;
-    let t138 = t133 + (t136 + t137 + T::lit(0.01) * t108)
-        + (t111 * dpanda_finger_joint2 + t108 * panda_finger_joint2);
-    let t139 = (-T::lit(0.025)) * t83;
-    let t140 = t44 + T::lit(0.384) * t55;
-    let t141 = t140 + T::lit(0.088) * t86;
-    let t142 = (-T::lit(0.107)) * t83;
-    let t143 = t65 + t141 + t142;
-    let t144 = (-T::lit(0.0584)) * t83;
-    let t145 = t139 + (t143 + t144 + (-T::lit(0.01)) * t109)
-        - (t112 * dpanda_finger_joint2 + t109 * panda_finger_joint2);
-    let t146 = (-T::lit(0.025)) * t84;
-    let t147 = (-T::lit(0.0825)) * t59;
-    let t148 = t49 + T::lit(0.384) * t56;
-    let t149 = t148 + T::lit(0.088) * t88;
-    let t150 = (-T::lit(0.107)) * t84;
-    let t151 = t147 + t149 + t150;
-    let t152 = (-T::lit(0.0584)) * t84;
-    let t153 = t146 + (t151 + t152 + (-T::lit(0.01)) * t110)
-        - (t110 * panda_finger_joint2 - t113 * dpanda_finger_joint2);
-    let t154 = t133
-        + (t137
-            + (t135
-                + (t67
-                    + (t51
-                        + (t134
-                            - (t111 * dpanda_finger_joint1 + t108 * panda_finger_joint1)
-                            + (-T::lit(0.01)) * t108)))));
-    let t155 = t139
-        + (t144
-            + (t142
-                + (t65
-                    + (t141 + (t112 * dpanda_finger_joint1 + t109 * panda_finger_joint1)
-                        + T::lit(0.01) * t109))));
-    let t156 = t146
-        + (t152
-            + (t150
-                + (t147
-                    + (t149 + (t110 * panda_finger_joint1 - t113 * dpanda_finger_joint1)
-                        + T::lit(0.01) * t110))));
-    let t157 = t136 + (-T::lit(0.04)) * t82;
-    let t158 = t143 + (-T::lit(0.04)) * t83;
-    let t159 = t151 + (-T::lit(0.04)) * t84;
-    let t160 = t67 + (t51 + (t134 + T::lit(0.010517) * t100)) + T::lit(0.004252) * t96
-        + (-T::lit(0.061597)) * t82;
-    let t161 = t65 + (t141 + T::lit(0.010517) * t102) + (-T::lit(0.004252)) * t97
-        + (-T::lit(0.061597)) * t83;
-    let t162 = t147 + (t149 + T::lit(0.010517) * t104) + (-T::lit(0.004252)) * t98
-        + (-T::lit(0.061597)) * t84;
-    let t163 = t67 + (t51 + (t66 + T::lit(0.060149) * t90 + T::lit(0.010517) * t68))
-        + (-T::lit(0.014117)) * t82;
-    let t164 = t65 + (t140 + T::lit(0.060149) * t86 + (-T::lit(0.010517)) * t69)
-        + (-T::lit(0.014117)) * t83;
-    let t165 = t147 + (t148 + T::lit(0.060149) * t88 + (-T::lit(0.010517)) * t70)
-        + (-T::lit(0.014117)) * t84;
-    let t166 = (-T::lit(0.038437)) * t50
-        + (t67 + (t51 + (t66 + T::lit(0.041065) * t68)) + (-T::lit(0.011953)) * t72);
-    let t167 = t65 + (t140 + (-T::lit(0.041065)) * t69) + (-T::lit(0.011953)) * t74
-        + (-T::lit(0.038437)) * t55;
-    let t168 = t147 + (t148 + (-T::lit(0.041065)) * t70) + (-T::lit(0.011953)) * t76
-        + (-T::lit(0.038437)) * t56;
-    let t169 = (-T::lit(0.05317)) * t48 + (t44 + T::lit(0.104419) * t55)
-        + T::lit(0.027454) * t42;
-    let t170 = T::lit(0.027454) * t32
-        + (t49 + T::lit(0.104419) * t56 + (-T::lit(0.05317)) * t59);
-    let t171 = (-T::lit(0.066502)) * t9
-        + (t24 + (-T::lit(0.027518)) * t28 + (-T::lit(0.039252)) * t42);
+    let t34 = t29 * c_7 - t28 * s_7;
+    let t35 = t30 * s_7 + t31 * c_7;
+    let t36 = t32 * s_7 + t33 * c_7;
+    let t37 = s_panda_joint1 * dpanda_joint1;
+    let t38 = c_panda_joint1 * dpanda_joint1;
+    let t39 = (-T::lit(0.003875)) * t37 + (-T::lit(0.002081)) * t38;
+    let t40 = T::lit(0.003875) * t38 + (-T::lit(0.002081)) * t37;
+    let t41 = s_panda_joint1 * t37 + c_panda_joint1 * t38;
+    let t42 = s_panda_joint2 * dpanda_joint2;
+    let t43 = c_panda_joint2 * t37 + c_panda_joint1 * t42;
+    let t44 = c_panda_joint2 * dpanda_joint2;
+    let t45 = c_panda_joint1 * t44 - s_panda_joint2 * t37;
+    let t46 = (-T::lit(0.003495)) * t38
+        + (T::lit(0.003141) * t43 + T::lit(0.02872) * t45);
+    let t47 = c_panda_joint2 * t38 - s_panda_joint1 * t42;
+    let t48 = s_panda_joint2 * t38 + s_panda_joint1 * t44;
+    let t49 = (-T::lit(0.003495)) * t37
+        + ((-T::lit(0.003141)) * t47 + T::lit(0.02872) * t48);
+    let t50 = T::lit(0.003141) * t44 + (-T::lit(0.02872)) * t42;
+    let t51 = s_panda_joint1 * t45 - c_panda_joint1 * t48;
+    let t52 = t0 * t38 + t2 * t37;
+    let t53 = c_panda_joint2 * t44 + (t1 * t43 - t3 * t47);
+    let t54 = T::lit(0.316) * t45;
+    let t55 = s_panda_joint3 * dpanda_joint3;
+    let t56 = c_panda_joint3 * dpanda_joint3;
+    let t57 = c_panda_joint3 * t43 + t0 * t55
+        + (s_panda_joint3 * t38 + s_panda_joint1 * t56);
+    let t58 = t0 * t56 - s_panda_joint3 * t43
+        + (c_panda_joint3 * t38 - s_panda_joint1 * t55);
+    let t59 = t54
+        + ((-T::lit(0.066502)) * t45
+            + ((-T::lit(0.027518)) * t57 + (-T::lit(0.039252)) * t58));
+    let t60 = T::lit(0.316) * t48;
+    let t61 = c_panda_joint3 * t47 - t2 * t55
+        + (c_panda_joint1 * t56 - s_panda_joint3 * t37);
+    let t62 = c_panda_joint3 * t37 + c_panda_joint1 * t55
+        + (s_panda_joint3 * t47 + t2 * t56);
+    let t63 = t60
+        + ((-T::lit(0.066502)) * t48
+            + (T::lit(0.027518) * t61 + (-T::lit(0.039252)) * t62));
+    let t64 = (-T::lit(0.316)) * t42;
+    let t65 = c_panda_joint3 * t44 - s_panda_joint2 * t55;
+    let t66 = s_panda_joint3 * t44 + s_panda_joint2 * t56;
+    let t67 = t64
+        + (T::lit(0.066502) * t42
+            + ((-T::lit(0.027518)) * t65 + T::lit(0.039252) * t66));
+    let t68 = c_panda_joint2 * t66 - (t1 * t58 + t3 * t62);
+    let t69 = t8 * t42 + (t4 * t45 + t6 * t48);
+    let t70 = t5 * t57 + t7 * t61 - t9 * t65;
+    let t71 = t54 + (-T::lit(0.0825)) * t57;
+    let t72 = s_panda_joint4 * dpanda_joint4;
+    let t73 = c_panda_joint4 * dpanda_joint4;
+    let t74 = s_panda_joint4 * t45 + t1 * t73 - (c_panda_joint4 * t57 + t4 * t72);
+    let t75 = c_panda_joint4 * t45 - t1 * t72 - (t4 * t73 - s_panda_joint4 * t57);
+    let t76 = t71
+        + (T::lit(0.027454) * t58 + ((-T::lit(0.05317)) * t74 + T::lit(0.104419) * t75));
+    let t77 = t60 + T::lit(0.0825) * t61;
+    let t78 = c_panda_joint4 * t61 - t6 * t72 + (s_panda_joint4 * t48 + t3 * t73);
+    let t79 = c_panda_joint4 * t48 - t3 * t72 - (s_panda_joint4 * t61 + t6 * t73);
+    let t80 = t77
+        + (T::lit(0.027454) * t62 + ((-T::lit(0.05317)) * t78 + T::lit(0.104419) * t79));
+    let t81 = t64 + (-T::lit(0.0825)) * t65;
+    let t82 = c_panda_joint2 * t73 - s_panda_joint4 * t42
+        - (c_panda_joint4 * t65 - t8 * t72);
+    let t83 = s_panda_joint4 * t65 + t8 * t73
+        - (c_panda_joint4 * t42 + c_panda_joint2 * t72);
+    let t84 = t81
+        + ((-T::lit(0.027454)) * t66
+            + ((-T::lit(0.05317)) * t82 + T::lit(0.104419) * t83));
+    let t85 = t5 * t75 - t7 * t79 - t9 * t83;
+    let t86 = t10 * t58 + t12 * t62 - t14 * t66;
+    let t87 = t15 * t82 + (t11 * t74 + t13 * t78);
+    let t88 = t71 + ((-T::lit(0.0825)) * t74 + T::lit(0.384) * t75);
+    let t89 = s_panda_joint5 * dpanda_joint5;
+    let t90 = c_panda_joint5 * dpanda_joint5;
+    let t91 = c_panda_joint5 * t74 - t10 * t89 - (s_panda_joint5 * t58 + t5 * t90);
+    let t92 = s_panda_joint5 * t74 + t10 * t90 + (c_panda_joint5 * t58 - t5 * t89);
+    let t93 = t88
+        + ((-T::lit(0.038437)) * t75
+            + ((-T::lit(0.011953)) * t91 + (-T::lit(0.041065)) * t92));
+    let t94 = t77 + ((-T::lit(0.0825)) * t78 + T::lit(0.384) * t79);
+    let t95 = c_panda_joint5 * t78 - t12 * t89 + (t7 * t90 - s_panda_joint5 * t62);
+    let t96 = c_panda_joint5 * t62 + t7 * t89 + (s_panda_joint5 * t78 + t12 * t90);
+    let t97 = t94
+        + ((-T::lit(0.038437)) * t79
+            + ((-T::lit(0.011953)) * t95 + (-T::lit(0.041065)) * t96));
+    let t98 = t81 + ((-T::lit(0.0825)) * t82 + T::lit(0.384) * t83);
+    let t99 = c_panda_joint5 * t82 - t14 * t89 + (s_panda_joint5 * t66 + t9 * t90);
+    let t100 = c_panda_joint5 * t66 - t9 * t89 - (s_panda_joint5 * t82 + t14 * t90);
+    let t101 = t98
+        + ((-T::lit(0.038437)) * t83
+            + ((-T::lit(0.011953)) * t99 + T::lit(0.041065) * t100));
+    let t102 = t15 * t100 - (t11 * t92 + t13 * t96);
+    let t103 = t20 * t83 + (t16 * t75 + t18 * t79);
+    let t104 = t21 * t99 + (t19 * t95 - t17 * t91);
+    let t105 = s_panda_joint6 * dpanda_joint6;
+    let t106 = c_panda_joint6 * dpanda_joint6;
+    let t107 = c_panda_joint6 * t91 - t16 * t105 + (s_panda_joint6 * t75 + t11 * t106);
+    let t108 = c_panda_joint6 * t75 - t11 * t105 - (s_panda_joint6 * t91 + t16 * t106);
+    let t109 = t88
+        + ((-T::lit(0.010517)) * t92
+            + (T::lit(0.060149) * t107 + (-T::lit(0.014117)) * t108));
+    let t110 = c_panda_joint6 * t95 - t18 * t105 + (s_panda_joint6 * t79 + t13 * t106);
+    let t111 = c_panda_joint6 * t79 - t13 * t105 - (s_panda_joint6 * t95 + t18 * t106);
+    let t112 = t94
+        + ((-T::lit(0.010517)) * t96
+            + (T::lit(0.060149) * t110 + (-T::lit(0.014117)) * t111));
+    let t113 = c_panda_joint6 * t99 - t20 * t105 + (s_panda_joint6 * t83 + t15 * t106);
+    let t114 = c_panda_joint6 * t83 - t15 * t105 - (s_panda_joint6 * t99 + t20 * t106);
+    let t115 = t98
+        + (T::lit(0.010517) * t100
+            + (T::lit(0.060149) * t113 + (-T::lit(0.014117)) * t114));
+    let t116 = t17 * t108 - t19 * t111 - t21 * t114;
+    let t117 = t22 * t92 + t24 * t96 - t26 * t100;
+    let t118 = t27 * t113 + (t23 * t107 + t25 * t110);
+    let t119 = t88 + T::lit(0.088) * t107;
+    let t120 = s_panda_joint7 * dpanda_joint7;
+    let t121 = c_panda_joint7 * dpanda_joint7;
+    let t122 = c_panda_joint7 * t107 - t22 * t120 + (s_panda_joint7 * t92 + t17 * t121);
+    let t123 = c_panda_joint7 * t92 - t17 * t120 - (s_panda_joint7 * t107 + t22 * t121);
+    let t124 = t119
+        + ((-T::lit(0.061597)) * t108
+            + (T::lit(0.010517) * t122 + (-T::lit(0.004252)) * t123));
+    let t125 = t94 + T::lit(0.088) * t110;
+    let t126 = c_panda_joint7 * t110 - t24 * t120 - (t19 * t121 - s_panda_joint7 * t96);
+    let t127 = s_panda_joint7 * t110 + t24 * t121 - (c_panda_joint7 * t96 + t19 * t120);
+    let t128 = t125
+        + ((-T::lit(0.061597)) * t111
+            + (T::lit(0.010517) * t126 + T::lit(0.004252) * t127));
+    let t129 = t98 + T::lit(0.088) * t113;
+    let t130 = c_panda_joint7 * t113 - t26 * t120 - (s_panda_joint7 * t100 + t21 * t121);
+    let t131 = s_panda_joint7 * t113 + t26 * t121 + (c_panda_joint7 * t100 - t21 * t120);
+    let t132 = t129
+        + ((-T::lit(0.061597)) * t114
+            + (T::lit(0.010517) * t130 + T::lit(0.004252) * t131));
+    let t133 = t27 * t131 + (t25 * t127 - t23 * t123);
+    let t134 = t32 * t114 + (t28 * t108 + t30 * t111);
+    let t135 = t29 * t122 - t31 * t126 - t33 * t130;
+    let t136 = t119 + (-T::lit(0.107)) * t108;
+    let t137 = t136 + (-T::lit(0.04)) * t108;
+    let t138 = t125 + (-T::lit(0.107)) * t111;
+    let t139 = t138 + (-T::lit(0.04)) * t111;
+    let t140 = t129 + (-T::lit(0.107)) * t114;
+    let t141 = t140 + (-T::lit(0.04)) * t114;
+    let t142 = c_7 * t123 - s_7 * t122;
+    let t143 = s_7 * t126 + c_7 * t127;
+    let t144 = s_7 * t130 + c_7 * t131;
+    let t145 = t27 * t144 + (t25 * t143 - t23 * t142);
+    let t146 = (t32 * c_7 - t33 * s_7) * t114
+        + ((t28 * c_7 + t29 * s_7) * t108 + (t30 * c_7 - t31 * s_7) * t111);
+    let t147 = t34 * (c_7 * t122 + s_7 * t123) - t35 * (c_7 * t126 - s_7 * t127)
+        - t36 * (c_7 * t130 - s_7 * t131);
+    let t148 = t136 + (-T::lit(0.0584)) * t108;
+    let t149 = (-T::lit(0.025)) * t108;
+    let t150 = t148 + (panda_finger_joint1 * t142 + t34 * dpanda_finger_joint1)
+        + (T::lit(0.01) * t142 + t149);
+    let t151 = t138 + (-T::lit(0.0584)) * t111;
+    let t152 = (-T::lit(0.025)) * t111;
+    let t153 = t151 - (panda_finger_joint1 * t143 + t35 * dpanda_finger_joint1)
+        + ((-T::lit(0.01)) * t143 + t152);
+    let t154 = t140 + (-T::lit(0.0584)) * t114;
+    let t155 = (-T::lit(0.025)) * t114;
+    let t156 = t154 - (panda_finger_joint1 * t144 + t36 * dpanda_finger_joint1)
+        + ((-T::lit(0.01)) * t144 + t155);
+    let t157 = t148 - (panda_finger_joint2 * t142 + t34 * dpanda_finger_joint2)
+        + (t149 + (-T::lit(0.01)) * t142);
+    let t158 = t151 + (panda_finger_joint2 * t143 + t35 * dpanda_finger_joint2)
+        + (t152 + T::lit(0.01) * t143);
+    let t159 = t154 + (panda_finger_joint2 * t144 + t36 * dpanda_finger_joint2)
+        + (t155 + T::lit(0.01) * t144);
     T::lit(0.5)
-        * (t131
-            * (p.izz_panda_rightfinger * t131
-                + (p.ixz_panda_rightfinger * t130 - p.iyz_panda_rightfinger * t132))
-            + (t130
-                * (p.ixz_panda_rightfinger * t131
-                    + (p.ixx_panda_rightfinger * t130 - p.ixy_panda_rightfinger * t132))
-                - t132
-                    * (p.iyz_panda_rightfinger * t131
-                        + (p.ixy_panda_rightfinger * t130
-                            - p.iyy_panda_rightfinger * t132))))
+        * (t147
+            * (t147 * p.izz_panda_rightfinger
+                + (t145 * p.ixz_panda_rightfinger - t146 * p.iyz_panda_rightfinger))
+            + (t145
+                * (t147 * p.ixz_panda_rightfinger
+                    + (t145 * p.ixx_panda_rightfinger - t146 * p.ixy_panda_rightfinger))
+                - t146
+                    * (t147 * p.iyz_panda_rightfinger
+                        + (t145 * p.ixy_panda_rightfinger
+                            - t146 * p.iyy_panda_rightfinger))))
         + (T::lit(0.5)
-            * (p.m_panda_rightfinger * (t138 * t138 + (t145 * t145 + t153 * t153)))
+            * (p.m_panda_rightfinger * (t159 * t159 + (t157 * t157 + t158 * t158)))
             + (T::lit(0.5)
-                * (t131
-                    * (p.izz_panda_leftfinger * t131
-                        + (p.ixz_panda_leftfinger * t130
-                            - p.iyz_panda_leftfinger * t132))
-                    + (t130
-                        * (p.ixz_panda_leftfinger * t131
-                            + (p.ixx_panda_leftfinger * t130
-                                - p.ixy_panda_leftfinger * t132))
-                        - t132
-                            * (p.iyz_panda_leftfinger * t131
-                                + (p.ixy_panda_leftfinger * t130
-                                    - p.iyy_panda_leftfinger * t132))))
+                * (t147
+                    * (t147 * p.izz_panda_leftfinger
+                        + (t145 * p.ixz_panda_leftfinger
+                            - t146 * p.iyz_panda_leftfinger))
+                    + (t145
+                        * (t147 * p.ixz_panda_leftfinger
+                            + (t145 * p.ixx_panda_leftfinger
+                                - t146 * p.ixy_panda_leftfinger))
+                        - t146
+                            * (t147 * p.iyz_panda_leftfinger
+                                + (t145 * p.ixy_panda_leftfinger
+                                    - t146 * p.iyy_panda_leftfinger))))
                 + (T::lit(0.5)
                     * (p.m_panda_leftfinger
-                        * (t154 * t154 + (t155 * t155 + t156 * t156)))
+                        * (t156 * t156 + (t150 * t150 + t153 * t153)))
                     + (T::lit(0.5)
-                        * (t131
-                            * (p.izz_panda_hand * t131
-                                + (p.ixz_panda_hand * t130 - p.iyz_panda_hand * t132))
-                            + (t130
-                                * (p.ixz_panda_hand * t131
-                                    + (p.ixx_panda_hand * t130 - p.ixy_panda_hand * t132))
-                                - t132
-                                    * (p.iyz_panda_hand * t131
-                                        + (p.ixy_panda_hand * t130 - p.iyy_panda_hand * t132))))
+                        * (t147
+                            * (t147 * p.izz_panda_hand
+                                + (t145 * p.ixz_panda_hand - t146 * p.iyz_panda_hand))
+                            + (t145
+                                * (t147 * p.ixz_panda_hand
+                                    + (t145 * p.ixx_panda_hand - t146 * p.ixy_panda_hand))
+                                - t146
+                                    * (t147 * p.iyz_panda_hand
+                                        + (t145 * p.ixy_panda_hand - t146 * p.iyy_panda_hand))))
                         + (T::lit(0.5)
                             * (p.m_panda_hand
-                                * (t157 * t157 + (t158 * t158 + t159 * t159)))
+                                * (t141 * t141 + (t137 * t137 + t139 * t139)))
                             + (T::lit(0.5)
-                                * (t128
-                                    * (p.izz_panda_link7 * t128
-                                        + (p.ixz_panda_link7 * t127 - p.iyz_panda_link7 * t129))
-                                    + (t127
-                                        * (p.ixz_panda_link7 * t128
-                                            + (p.ixx_panda_link7 * t127 - p.ixy_panda_link7 * t129))
-                                        - t129
-                                            * (p.iyz_panda_link7 * t128
-                                                + (p.ixy_panda_link7 * t127 - p.iyy_panda_link7 * t129))))
+                                * (t135
+                                    * (t135 * p.izz_panda_link7
+                                        + (t133 * p.ixz_panda_link7 - t134 * p.iyz_panda_link7))
+                                    + (t133
+                                        * (t135 * p.ixz_panda_link7
+                                            + (t133 * p.ixx_panda_link7 - t134 * p.ixy_panda_link7))
+                                        - t134
+                                            * (t135 * p.iyz_panda_link7
+                                                + (t133 * p.ixy_panda_link7 - t134 * p.iyy_panda_link7))))
                                 + (T::lit(0.5)
                                     * (p.m_panda_link7
-                                        * (t160 * t160 + (t161 * t161 + t162 * t162)))
+                                        * (t132 * t132 + (t124 * t124 + t128 * t128)))
                                     + (T::lit(0.5)
-                                        * (t125
-                                            * (p.izz_panda_link6 * t125
-                                                + (p.iyz_panda_link6 * t126 - p.ixz_panda_link6 * t124))
-                                            + (t126
-                                                * (p.iyz_panda_link6 * t125
-                                                    + (p.iyy_panda_link6 * t126 - p.ixy_panda_link6 * t124))
-                                                - t124
-                                                    * (p.ixz_panda_link6 * t125
-                                                        + (p.ixy_panda_link6 * t126 - p.ixx_panda_link6 * t124))))
+                                        * (t118
+                                            * (t118 * p.izz_panda_link6
+                                                + (t116 * p.ixz_panda_link6 + t117 * p.iyz_panda_link6))
+                                            + (t116
+                                                * (t118 * p.ixz_panda_link6
+                                                    + (t116 * p.ixx_panda_link6 + t117 * p.ixy_panda_link6))
+                                                + t117
+                                                    * (t118 * p.iyz_panda_link6
+                                                        + (t116 * p.ixy_panda_link6 + t117 * p.iyy_panda_link6))))
                                         + (T::lit(0.5)
                                             * (p.m_panda_link6
-                                                * (t163 * t163 + (t164 * t164 + t165 * t165)))
+                                                * (t115 * t115 + (t109 * t109 + t112 * t112)))
                                             + (T::lit(0.5)
-                                                * (t122
-                                                    * (p.izz_panda_link5 * t122
-                                                        + (p.ixz_panda_link5 * t121 + p.iyz_panda_link5 * t123))
-                                                    + (t121
-                                                        * (p.ixz_panda_link5 * t122
-                                                            + (p.ixx_panda_link5 * t121 + p.ixy_panda_link5 * t123))
-                                                        + t123
-                                                            * (p.iyz_panda_link5 * t122
-                                                                + (p.ixy_panda_link5 * t121 + p.iyy_panda_link5 * t123))))
+                                                * (t104
+                                                    * (t104 * p.izz_panda_link5
+                                                        + (t102 * p.ixz_panda_link5 + t103 * p.iyz_panda_link5))
+                                                    + (t102
+                                                        * (t104 * p.ixz_panda_link5
+                                                            + (t102 * p.ixx_panda_link5 + t103 * p.ixy_panda_link5))
+                                                        + t103
+                                                            * (t104 * p.iyz_panda_link5
+                                                                + (t102 * p.ixy_panda_link5 + t103 * p.iyy_panda_link5))))
                                                 + (T::lit(0.5)
                                                     * (p.m_panda_link5
-                                                        * (t166 * t166 + (t167 * t167 + t168 * t168)))
+                                                        * (t101 * t101 + (t93 * t93 + t97 * t97)))
                                                     + (T::lit(0.5)
-                                                        * (t119
-                                                            * (p.izz_panda_link4 * t119
-                                                                + (p.iyz_panda_link4 * t120 - p.ixz_panda_link4 * t118))
-                                                            + (t120
-                                                                * (p.iyz_panda_link4 * t119
-                                                                    + (p.iyy_panda_link4 * t120 - p.ixy_panda_link4 * t118))
-                                                                - t118
-                                                                    * (p.ixz_panda_link4 * t119
-                                                                        + (p.ixy_panda_link4 * t120 - p.ixx_panda_link4 * t118))))
+                                                        * (t87
+                                                            * (t87 * p.izz_panda_link4
+                                                                + (t85 * p.ixz_panda_link4 + t86 * p.iyz_panda_link4))
+                                                            + (t85
+                                                                * (t87 * p.ixz_panda_link4
+                                                                    + (t85 * p.ixx_panda_link4 + t86 * p.ixy_panda_link4))
+                                                                + t86
+                                                                    * (t87 * p.iyz_panda_link4
+                                                                        + (t85 * p.ixy_panda_link4 + t86 * p.iyy_panda_link4))))
                                                         + (T::lit(0.5)
-                                                            * (p.m_panda_link4
-                                                                * (t53 * t53 + (t169 * t169 + t170 * t170)))
+                                                            * (p.m_panda_link4 * (t84 * t84 + (t76 * t76 + t80 * t80)))
                                                             + (T::lit(0.5)
-                                                                * (t116
-                                                                    * (p.izz_panda_link3 * t116
-                                                                        + (p.ixz_panda_link3 * t115 + p.iyz_panda_link3 * t117))
-                                                                    + (t115
-                                                                        * (p.ixz_panda_link3 * t116
-                                                                            + (p.ixx_panda_link3 * t115 + p.ixy_panda_link3 * t117))
-                                                                        + t117
-                                                                            * (p.iyz_panda_link3 * t116
-                                                                                + (p.ixy_panda_link3 * t115 + p.iyy_panda_link3 * t117))))
+                                                                * (t70
+                                                                    * (t70 * p.izz_panda_link3
+                                                                        + (t68 * p.ixz_panda_link3 + t69 * p.iyz_panda_link3))
+                                                                    + (t68
+                                                                        * (t70 * p.ixz_panda_link3
+                                                                            + (t68 * p.ixx_panda_link3 + t69 * p.ixy_panda_link3))
+                                                                        + t69
+                                                                            * (t70 * p.iyz_panda_link3
+                                                                                + (t68 * p.ixy_panda_link3 + t69 * p.iyy_panda_link3))))
                                                                 + (T::lit(0.5)
-                                                                    * (p.m_panda_link3
-                                                                        * (t37 * t37 + (t33 * t33 + t171 * t171)))
+                                                                    * (p.m_panda_link3 * (t67 * t67 + (t59 * t59 + t63 * t63)))
                                                                     + (T::lit(0.5)
-                                                                        * (p.m_panda_link2 * (t16 * t16 + (t12 * t12 + t15 * t15)))
-                                                                        + (T::lit(0.5) * (p.m_panda_link1 * (t2 * t2 + t3 * t3))
-                                                                            + T::lit(0.5) * (t4 * (t4 * p.izz_panda_link1)))
-                                                                        + T::lit(0.5)
-                                                                            * (t114
-                                                                                * (t17 * p.ixz_panda_link2 - t18 * p.iyz_panda_link2
-                                                                                    + p.izz_panda_link2 * t114)
-                                                                                + (t17
-                                                                                    * (t17 * p.ixx_panda_link2 - t18 * p.ixy_panda_link2
-                                                                                        + p.ixz_panda_link2 * t114)
-                                                                                    - t18
-                                                                                        * (t17 * p.ixy_panda_link2 - t18 * p.iyy_panda_link2
-                                                                                            + p.iyz_panda_link2 * t114)))))))))))))))))))
+                                                                        * (t53
+                                                                            * (t53 * p.izz_panda_link2
+                                                                                + (t51 * p.ixz_panda_link2 - t52 * p.iyz_panda_link2))
+                                                                            + (t51
+                                                                                * (t53 * p.ixz_panda_link2
+                                                                                    + (t51 * p.ixx_panda_link2 - t52 * p.ixy_panda_link2))
+                                                                                - t52
+                                                                                    * (t53 * p.iyz_panda_link2
+                                                                                        + (t51 * p.ixy_panda_link2 - t52 * p.iyy_panda_link2))))
+                                                                        + (T::lit(0.5)
+                                                                            * (p.m_panda_link2 * (t50 * t50 + (t46 * t46 + t49 * t49)))
+                                                                            + (T::lit(0.5) * (p.m_panda_link1 * (t39 * t39 + t40 * t40))
+                                                                                + T::lit(0.5)
+                                                                                    * (t41 * (t41 * p.izz_panda_link1))))))))))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 60 additions, 71 multiplications, 0 divisions, 7 sin_cos calls (138 operations). Built from the structured form.
+/// Cost: 49 additions, 70 multiplications, 0 divisions, 7 sin_cos calls (126 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -5458,73 +5403,63 @@ pub fn potential_energy<T: crate::Real>(
     let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
     panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let t0 = T::lit(0.333) + T::lit(0.316) * c_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t0 = s_panda_joint2 * c_panda_joint3;
-    let t1 = s_panda_joint2 * s_panda_joint3;
+    let t1 = s_panda_joint2 * c_panda_joint3;
+    let t2 = s_panda_joint2 * s_panda_joint3;
+    let t3 = t0 + (-T::lit(0.0825)) * t1;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t2 = c_panda_joint2 * s_panda_joint4 - t0 * c_panda_joint4;
-    let t3 = c_panda_joint2 * c_panda_joint4
-        + c_panda_joint3 * (s_panda_joint2 * s_panda_joint4);
+    let t4 = c_panda_joint2 * s_panda_joint4 - t1 * c_panda_joint4;
+    let t5 = t1 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
+    let t6 = t3 + ((-T::lit(0.0825)) * t4 + T::lit(0.384) * t5);
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t4 = t1 * s_panda_joint5 + t2 * c_panda_joint5;
-    let t5 = t1 * c_panda_joint5 - t2 * s_panda_joint5;
+    let t7 = t4 * c_panda_joint5 + t2 * s_panda_joint5;
+    let t8 = t2 * c_panda_joint5 - t4 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t6 = t4 * c_panda_joint6 + t3 * s_panda_joint6;
-    let t7 = t3 * c_panda_joint6 - t4 * s_panda_joint6;
+    let t9 = t7 * c_panda_joint6 + t5 * s_panda_joint6;
+    let t10 = t5 * c_panda_joint6 - t7 * s_panda_joint6;
+    let t11 = t6 + T::lit(0.088) * t9;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t8 = t6 * c_panda_joint7 - t5 * s_panda_joint7;
-    let t9 = t6 * s_panda_joint7 + t5 * c_panda_joint7;
+    let t12 = t9 * c_panda_joint7 - t8 * s_panda_joint7;
+    let t13 = t9 * s_panda_joint7 + t8 * c_panda_joint7;
+    let t14 = t11 + (-T::lit(0.107)) * t10;
     let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t10 = t9 * c_6 + t8 * s_6;
-    let t11 = T::lit(0.333) + T::lit(0.316) * c_panda_joint2;
-    let t12 = t11 + T::lit(0.384) * t3;
-    let t13 = t12 + T::lit(0.088) * t6;
-    let t14 = (-T::lit(0.0825)) * t0;
-    let t15 = (-T::lit(0.0825)) * t2;
-    let t16 = (-T::lit(0.107)) * t7;
-    let t17 = t13 + t14 + t15 + t16;
-    let t18 = (-T::lit(0.0584)) * t7;
-    let t19 = (-T::lit(0.025)) * t7;
+    let t15 = t12 * s_6 + t13 * c_6;
+    let t16 = t14 + (-T::lit(0.0584)) * t10;
+    let t17 = (-T::lit(0.025)) * t10;
     p.m_panda_rightfinger
-        * (p.g * (t17 + t18 + T::lit(0.01) * t10 + t19 + t10 * panda_finger_joint2))
+        * ((t16 + t15 * panda_finger_joint2 + (t17 + T::lit(0.01) * t15)) * p.g)
         + (p.m_panda_leftfinger
-            * (p.g
-                * (t19
-                    + (t18
-                        + (t16
-                            + (t15
-                                + (t14
-                                    + ((-T::lit(0.01)) * t10
-                                        + (t13 - t10 * panda_finger_joint1))))))))
-            + (p.m_panda_hand * (p.g * (t17 + (-T::lit(0.04)) * t7))
+            * ((t16 - t15 * panda_finger_joint1 + ((-T::lit(0.01)) * t15 + t17)) * p.g)
+            + (p.m_panda_hand * ((t14 + (-T::lit(0.04)) * t10) * p.g)
                 + (p.m_panda_link7
-                    * (p.g
-                        * (t15 + (t14 + (t13 + T::lit(0.010517) * t8))
-                            + T::lit(0.004252) * t9 + (-T::lit(0.061597)) * t7))
+                    * ((t11
+                        + ((-T::lit(0.061597)) * t10
+                            + (T::lit(0.010517) * t12 + T::lit(0.004252) * t13))) * p.g)
                     + (p.m_panda_link6
-                        * (p.g
-                            * (t15
-                                + (t14
-                                    + (t12 + T::lit(0.060149) * t6 + T::lit(0.010517) * t5))
-                                + (-T::lit(0.014117)) * t7))
+                        * ((t6
+                            + (T::lit(0.010517) * t8
+                                + (T::lit(0.060149) * t9 + (-T::lit(0.014117)) * t10)))
+                            * p.g)
                         + (p.m_panda_link5
-                            * (p.g
-                                * (t15 + (t14 + (t12 + T::lit(0.041065) * t5))
-                                    + (-T::lit(0.011953)) * t4 + (-T::lit(0.038437)) * t3))
+                            * ((t6
+                                + ((-T::lit(0.038437)) * t5
+                                    + ((-T::lit(0.011953)) * t7 + T::lit(0.041065) * t8)))
+                                * p.g)
                             + (p.m_panda_link4
-                                * (p.g
-                                    * (t14 + (t11 + T::lit(0.104419) * t3)
-                                        + (-T::lit(0.05317)) * t2 + (-T::lit(0.027454)) * t1))
+                                * ((t3
+                                    + ((-T::lit(0.027454)) * t2
+                                        + ((-T::lit(0.05317)) * t4 + T::lit(0.104419) * t5))) * p.g)
                                 + (p.m_panda_link3
-                                    * (p.g
-                                        * (T::lit(0.039252) * t1 + t11 + (-T::lit(0.027518)) * t0
-                                            + (-T::lit(0.066502)) * c_panda_joint2))
+                                    * ((t0
+                                        + ((-T::lit(0.066502)) * c_panda_joint2
+                                            + ((-T::lit(0.027518)) * t1 + T::lit(0.039252) * t2)))
+                                        * p.g)
                                     + (T::lit(0.333) * (p.m_panda_link1 * p.g)
                                         + p.m_panda_link2
-                                            * (p.g
-                                                * (T::lit(0.02872) * c_panda_joint2
-                                                    + (T::lit(0.333)
-                                                        + T::lit(0.003141) * s_panda_joint2)))))))))))
+                                            * ((T::lit(0.333)
+                                                + (T::lit(0.003141) * s_panda_joint2
+                                                    + T::lit(0.02872) * c_panda_joint2)) * p.g)))))))))
 }
 /// The contribution C_kᵀ f_k of body `panda_link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -5555,12 +5490,12 @@ pub fn contribution_panda_link1<T: crate::Real>(
                         * p.izz_panda_link1
                     - (((-T::lit(0.003875)) * s_panda_joint1
                         + (-T::lit(0.002081)) * c_panda_joint1)
-                        * (((-T::lit(0.003875)) * t2 + (-T::lit(0.002081)) * t3)
-                            * p.m_panda_link1)
+                        * (p.m_panda_link1
+                            * ((-T::lit(0.003875)) * t2 + (-T::lit(0.002081)) * t3))
                         + (T::lit(0.003875) * c_panda_joint1
                             + (-T::lit(0.002081)) * s_panda_joint1)
-                            * ((T::lit(0.003875) * t3 + (-T::lit(0.002081)) * t2)
-                                * p.m_panda_link1)),
+                            * (p.m_panda_link1
+                                * (T::lit(0.003875) * t3 + (-T::lit(0.002081)) * t2))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5589,73 +5524,76 @@ pub fn contribution_panda_link2<T: crate::Real>(
     let [[ddpanda_joint1, ddpanda_joint2, _, _, _, _, _, _, _]] = qdd.data.0;
     let [[_, tau_panda_joint2, tau_panda_joint3, _, _, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = s_panda_joint1 * t8 - c_panda_joint1 * t11;
-    let t14 = t1 * t4 + t0 * t5;
-    let t15 = c_panda_joint1 * s_panda_joint2;
-    let t16 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t17 = t0 * t7;
-    let t18 = c_panda_joint1 * t16 - t17 - (t17 + t2 * s_panda_joint2);
-    let t19 = t0 * t9;
-    let t20 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t21 = t2 * c_panda_joint2 - t19 + (c_panda_joint1 * t20 - t19);
-    let t22 = t1 * t7;
-    let t23 = t3 * s_panda_joint2 + t22 + (t22 + s_panda_joint1 * t16);
-    let t24 = t1 * t9;
-    let t25 = t3 * c_panda_joint2 - t24 - (t24 + s_panda_joint1 * t20);
-    let t26 = t1 * t8 + s_panda_joint1 * t18 - (c_panda_joint1 * t23 - t0 * t11);
-    let t27 = t3 * t4 - t1 * t10 + (t2 * t5 + t0 * t12);
-    let t28 = (T::lit(0.02872) * t18 + T::lit(0.003141) * t21 + (-T::lit(0.003495)) * t3)
-        * p.m_panda_link2;
-    let t29 = (T::lit(0.02872) * t23 + (-T::lit(0.003495)) * t2
-        + (-T::lit(0.003141)) * t25) * p.m_panda_link2;
-    let t30 = c_panda_joint2 * t7 + (t10 * t15 - t6 * t12);
-    let t31 = t13 * p.ixz_panda_link2 - t14 * p.iyz_panda_link2
-        + p.izz_panda_link2 * t30;
-    let t32 = t13 * p.ixy_panda_link2 - t14 * p.iyy_panda_link2
-        + p.iyz_panda_link2 * t30;
-    let t33 = t13 * p.ixx_panda_link2 - t14 * p.ixy_panda_link2
-        + p.ixz_panda_link2 * t30;
-    let t34 = c_panda_joint2 * t16 - t7 * t9
-        + (t8 * t10 + t15 * t21 - (t11 * t12 + t6 * t25));
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
+    let t4 = s_panda_joint1 * dpanda_joint1;
+    let t5 = c_panda_joint1 * dpanda_joint1;
+    let t6 = dpanda_joint1 * t5 + s_panda_joint1 * ddpanda_joint1;
+    let t7 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t4;
+    let t8 = s_panda_joint2 * dpanda_joint2;
+    let t9 = c_panda_joint2 * t4 + c_panda_joint1 * t8;
+    let t10 = c_panda_joint2 * dpanda_joint2;
+    let t11 = c_panda_joint1 * t10 - s_panda_joint2 * t4;
+    let t12 = c_panda_joint2 * t5 - s_panda_joint1 * t8;
+    let t13 = s_panda_joint2 * t5 + s_panda_joint1 * t10;
+    let t14 = s_panda_joint1 * t11 - c_panda_joint1 * t13;
+    let t15 = t0 * t5 + t2 * t4;
+    let t16 = c_panda_joint2 * t10 + (t1 * t9 - t3 * t12);
+    let t17 = t4 * t8;
+    let t18 = dpanda_joint2 * t10 + s_panda_joint2 * ddpanda_joint2;
+    let t19 = c_panda_joint2 * t6 - t17 + (c_panda_joint1 * t18 - t17);
+    let t20 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t8;
+    let t21 = t4 * t10;
+    let t22 = c_panda_joint1 * t20 - t21 - (t21 + s_panda_joint2 * t6);
+    let t23 = t5 * t8;
+    let t24 = c_panda_joint2 * t7 - t23 - (t23 + s_panda_joint1 * t18);
+    let t25 = t5 * t10;
+    let t26 = t25 + s_panda_joint2 * t7 + (t25 + s_panda_joint1 * t20);
+    let t27 = t5 * t11 + s_panda_joint1 * t22 - (c_panda_joint1 * t26 - t4 * t13);
+    let t28 = t0 * t7 - t5 * t9 + (t4 * t12 + t2 * t6);
+    let t29 = c_panda_joint2 * t20 - t8 * t10
+        + (t9 * t11 + t1 * t19 - (t12 * t13 + t3 * t24));
+    let t30 = p.m_panda_link2
+        * ((-T::lit(0.003495)) * t7 + (T::lit(0.003141) * t19 + T::lit(0.02872) * t22));
+    let t31 = p.m_panda_link2
+        * ((-T::lit(0.003495)) * t6
+            + ((-T::lit(0.003141)) * t24 + T::lit(0.02872) * t26));
+    let t32 = t16 * p.ixz_panda_link2
+        + (t14 * p.ixx_panda_link2 - t15 * p.ixy_panda_link2);
+    let t33 = t16 * p.iyz_panda_link2
+        + (t14 * p.ixy_panda_link2 - t15 * p.iyy_panda_link2);
+    let t34 = t16 * p.izz_panda_link2
+        + (t14 * p.ixz_panda_link2 - t15 * p.iyz_panda_link2);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((T::lit(0.003141) * t5 + (-T::lit(0.02872)) * t6
-                    + (-T::lit(0.003495)) * c_panda_joint1) * t28
-                    + (T::lit(0.02872) * t15 + (-T::lit(0.003495)) * s_panda_joint1
-                        + (-T::lit(0.003141)) * t4) * t29
-                    - (s_panda_joint1 * t6 + c_panda_joint1 * t15)
-                        * (t26 * p.ixx_panda_link2 - t27 * p.ixy_panda_link2
-                            + p.ixz_panda_link2 * t34 - (t14 * t31 + t30 * t32))
-                    + (c_panda_joint1 * t4 + s_panda_joint1 * t5)
+                -(((-T::lit(0.003495)) * c_panda_joint1
+                    + (T::lit(0.003141) * t2 + (-T::lit(0.02872)) * t3)) * t30
+                    + ((-T::lit(0.003495)) * s_panda_joint1
+                        + ((-T::lit(0.003141)) * t0 + T::lit(0.02872) * t1)) * t31
+                    - (s_panda_joint1 * t3 + c_panda_joint1 * t1)
+                        * (t29 * p.ixz_panda_link2
+                            + (t27 * p.ixx_panda_link2 - t28 * p.ixy_panda_link2)
+                            - (t15 * t34 + t16 * t33))
+                    + (c_panda_joint1 * t0 + s_panda_joint1 * t2)
                         * (tau_panda_joint3
-                            - (t30 * t33 - t13 * t31
-                                + (t26 * p.ixy_panda_link2 - t27 * p.iyy_panda_link2
-                                    + p.iyz_panda_link2 * t34)))),
+                            - (t29 * p.iyz_panda_link2
+                                + (t27 * p.ixy_panda_link2 - t28 * p.iyy_panda_link2)
+                                + (t16 * t32 - t14 * t34)))),
                 tau_panda_joint2
-                    - (t13 * t32 + t14 * t33
-                        + (t26 * p.ixz_panda_link2 - t27 * p.iyz_panda_link2
-                            + p.izz_panda_link2 * t34))
+                    - (t29 * p.izz_panda_link2
+                        + (t27 * p.ixz_panda_link2 - t28 * p.iyz_panda_link2)
+                        + (t14 * t33 + t15 * t32))
                     - ((T::lit(0.003141) * c_panda_joint2
                         + (-T::lit(0.02872)) * s_panda_joint2)
-                        * ((T::lit(0.003141) * t16 + (-T::lit(0.02872)) * t20)
-                            * p.m_panda_link2 + p.g * p.m_panda_link2)
-                        + ((T::lit(0.02872) * t4 + T::lit(0.003141) * t15) * t28
-                            + (T::lit(0.02872) * t5 + T::lit(0.003141) * t6) * t29)),
+                        * (p.m_panda_link2
+                            * (T::lit(0.003141) * t20 + (-T::lit(0.02872)) * t18)
+                            + p.g * p.m_panda_link2)
+                        + ((T::lit(0.003141) * t1 + T::lit(0.02872) * t0) * t30
+                            + (T::lit(0.003141) * t3 + T::lit(0.02872) * t2) * t31)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5669,7 +5607,7 @@ pub fn contribution_panda_link2<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_link3` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 165 additions, 230 multiplications, 0 divisions, 3 sin_cos calls (398 operations). Built from the structured form.
+/// Cost: 161 additions, 226 multiplications, 0 divisions, 3 sin_cos calls (390 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_link3<T: crate::Real>(
     p: &Params<T>,
@@ -5685,144 +5623,140 @@ pub fn contribution_panda_link3<T: crate::Real>(
         .0;
     let [[_, _, tau_panda_joint3, tau_panda_joint4, _, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t24 + c_panda_joint2 * t37;
-    let t41 = s_panda_joint2 * t22;
-    let t42 = c_panda_joint2 * s_panda_joint3;
-    let t43 = t10 * t28;
-    let t44 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t45 = t1 * t29;
-    let t46 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t47 = t3 * s_panda_joint3 + t45 + (t45 + s_panda_joint1 * t46);
-    let t48 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t43 + (t4 * t44 - t43) + t47;
-    let t49 = t0 * t29;
-    let t50 = c_panda_joint1 * t46 - t49 - (t49 + t2 * s_panda_joint3);
-    let t51 = t9 * t32;
-    let t52 = t1 * t28;
-    let t53 = t12 * t28;
-    let t54 = t50
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t53 - (t53 + t5 * t44));
-    let t55 = t0 * t28;
-    let t56 = t9 * t30;
-    let t57 = t2 * c_panda_joint3 - t55 + (c_panda_joint1 * t44 - t55)
-        + (c_panda_joint2 * t47 - t56 - (t56 + t18 * t22));
-    let t58 = t7 * t29;
-    let t59 = t14 * s_panda_joint3 + t58 + (t58 + s_panda_joint2 * t46);
-    let t60 = t7 * t28;
-    let t61 = t14 * c_panda_joint3 - t60 - (t60 + s_panda_joint2 * t44);
-    let t62 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
-    let t63 = (T::lit(0.316) * t20 + T::lit(0.027518) * t54 + (-T::lit(0.039252)) * t57
-        + (-T::lit(0.066502)) * t20) * p.m_panda_link3;
-    let t64 = ((-T::lit(0.316)) * t18 + T::lit(0.039252) * t59
-        + (-T::lit(0.027518)) * t61 + T::lit(0.066502) * t18) * p.m_panda_link3
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
+    let t10 = s_panda_joint1 * dpanda_joint1;
+    let t11 = c_panda_joint1 * dpanda_joint1;
+    let t12 = dpanda_joint1 * t11 + s_panda_joint1 * ddpanda_joint1;
+    let t13 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t10;
+    let t14 = s_panda_joint2 * dpanda_joint2;
+    let t15 = c_panda_joint2 * t10 + c_panda_joint1 * t14;
+    let t16 = c_panda_joint2 * dpanda_joint2;
+    let t17 = c_panda_joint1 * t16 - s_panda_joint2 * t10;
+    let t18 = c_panda_joint2 * t11 - s_panda_joint1 * t14;
+    let t19 = s_panda_joint2 * t11 + s_panda_joint1 * t16;
+    let t20 = t10 * t14;
+    let t21 = dpanda_joint2 * t16 + s_panda_joint2 * ddpanda_joint2;
+    let t22 = c_panda_joint2 * t12 - t20 + (c_panda_joint1 * t21 - t20);
+    let t23 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t14;
+    let t24 = t10 * t16;
+    let t25 = c_panda_joint1 * t23 - t24 - (t24 + s_panda_joint2 * t12);
+    let t26 = t11 * t14;
+    let t27 = c_panda_joint2 * t13 - t26 - (t26 + s_panda_joint1 * t21);
+    let t28 = t11 * t16;
+    let t29 = t28 + s_panda_joint2 * t13 + (t28 + s_panda_joint1 * t23);
+    let t30 = s_panda_joint3 * dpanda_joint3;
+    let t31 = c_panda_joint3 * dpanda_joint3;
+    let t32 = c_panda_joint3 * t15 + t0 * t30
+        + (s_panda_joint3 * t11 + s_panda_joint1 * t31);
+    let t33 = t0 * t31 - s_panda_joint3 * t15
+        + (c_panda_joint3 * t11 - s_panda_joint1 * t30);
+    let t34 = c_panda_joint3 * t18 - t2 * t30
+        + (c_panda_joint1 * t31 - s_panda_joint3 * t10);
+    let t35 = c_panda_joint3 * t10 + c_panda_joint1 * t30
+        + (s_panda_joint3 * t18 + t2 * t31);
+    let t36 = c_panda_joint3 * t16 - s_panda_joint2 * t30;
+    let t37 = s_panda_joint3 * t16 + s_panda_joint2 * t31;
+    let t38 = c_panda_joint2 * t37 - (t1 * t33 + t3 * t35);
+    let t39 = t8 * t14 + (t4 * t17 + t6 * t19);
+    let t40 = t5 * t32 + t7 * t34 - t9 * t36;
+    let t41 = t1 * s_panda_joint3;
+    let t42 = t3 * s_panda_joint3;
+    let t43 = c_panda_joint2 * s_panda_joint3;
+    let t44 = t15 * t30;
+    let t45 = dpanda_joint3 * t31 + s_panda_joint3 * ddpanda_joint3;
+    let t46 = t11 * t31;
+    let t47 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t30;
+    let t48 = c_panda_joint3 * t22 - t44 + (t0 * t45 - t44)
+        + (t46 + s_panda_joint3 * t13 + (t46 + s_panda_joint1 * t47));
+    let t49 = t15 * t31;
+    let t50 = t11 * t30;
+    let t51 = t0 * t47 - t49 - (t49 + s_panda_joint3 * t22)
+        + (c_panda_joint3 * t13 - t50 - (t50 + s_panda_joint1 * t45));
+    let t52 = t18 * t30;
+    let t53 = t10 * t31;
+    let t54 = c_panda_joint3 * t27 - t52 - (t52 + t2 * t45)
+        + (c_panda_joint1 * t47 - t53 - (t53 + s_panda_joint3 * t12));
+    let t55 = t10 * t30;
+    let t56 = t18 * t31;
+    let t57 = c_panda_joint3 * t12 - t55 + (c_panda_joint1 * t45 - t55)
+        + (t56 + s_panda_joint3 * t27 + (t56 + t2 * t47));
+    let t58 = t16 * t30;
+    let t59 = c_panda_joint3 * t23 - t58 - (t58 + s_panda_joint2 * t45);
+    let t60 = t16 * t31;
+    let t61 = t60 + s_panda_joint3 * t23 + (t60 + s_panda_joint2 * t47);
+    let t62 = c_panda_joint2 * t61 - t14 * t37
+        - (t17 * t33 + t1 * t51 + (t19 * t35 + t3 * t57));
+    let t63 = t14 * t36 + t8 * t21 + (t4 * t25 - t17 * t32 + (t19 * t34 + t6 * t29));
+    let t64 = t32 * t33 + t5 * t48 + (t7 * t54 - t34 * t35) - (t36 * t37 + t9 * t59);
+    let t65 = p.m_panda_link3
+        * (T::lit(0.316) * t25
+            + ((-T::lit(0.066502)) * t25
+                + ((-T::lit(0.027518)) * t48 + (-T::lit(0.039252)) * t51)));
+    let t66 = p.m_panda_link3
+        * (T::lit(0.316) * t29
+            + ((-T::lit(0.066502)) * t29
+                + (T::lit(0.027518) * t54 + (-T::lit(0.039252)) * t57)));
+    let t67 = t40 * p.ixz_panda_link3
+        + (t38 * p.ixx_panda_link3 + t39 * p.ixy_panda_link3);
+    let t68 = t40 * p.iyz_panda_link3
+        + (t38 * p.ixy_panda_link3 + t39 * p.iyy_panda_link3);
+    let t69 = t40 * p.izz_panda_link3
+        + (t38 * p.ixz_panda_link3 + t39 * p.iyz_panda_link3);
+    let t70 = t64 * p.ixz_panda_link3
+        + (t62 * p.ixx_panda_link3 + t63 * p.ixy_panda_link3) + (t39 * t69 - t40 * t68);
+    let t71 = p.m_panda_link3
+        * ((-T::lit(0.316)) * t21
+            + (T::lit(0.066502) * t21
+                + ((-T::lit(0.027518)) * t59 + T::lit(0.039252) * t61)))
         + p.g * p.m_panda_link3;
-    let t65 = s_panda_joint2 * t37;
-    let t66 = c_panda_joint2 * t35 - (t6 * t34 + t13 * t62);
-    let t67 = t33 * t39 + t31 * t40 - t27 * t36;
-    let t68 = t9 * t26 + (t8 * t23 + t11 * t38);
-    let t69 = p.iyz_panda_link3 * t67
-        + (p.ixy_panda_link3 * t66 + p.iyy_panda_link3 * t68);
-    let t70 = p.ixz_panda_link3 * t67
-        + (p.ixx_panda_link3 * t66 + p.ixy_panda_link3 * t68);
-    let t71 = p.izz_panda_link3 * t67
-        + (p.ixz_panda_link3 * t66 + p.iyz_panda_link3 * t68);
-    let t72 = t39 * t54 - t33 * t34 + (t31 * t62 + t40 * t48) - (t35 * t36 + t27 * t61);
-    let t73 = t3 * c_panda_joint3 - t52 - (t52 + s_panda_joint1 * t44)
-        + (c_panda_joint2 * t50 - t51 - (t51 + t18 * t37));
-    let t74 = c_panda_joint2 * t59 - t9 * t35
-        - (t11 * t34 + t6 * t57 + (t8 * t62 + t13 * t73));
-    let t75 = t18 * t26 + t9 * t36 + (t16 * t23 - t8 * t31 + (t11 * t33 + t20 * t38));
-    let t76 = p.m_panda_link3
-        * ((-T::lit(0.066502)) * t16
-            + (T::lit(0.316) * t16 + (-T::lit(0.027518)) * t48
-                + (-T::lit(0.039252)) * t73));
-    let t77 = t68 * t71 - t67 * t69
-        + (p.ixz_panda_link3 * t72
-            + (p.ixx_panda_link3 * t74 + p.ixy_panda_link3 * t75));
-    let t78 = tau_panda_joint3
-        - (t66 * t69 - t68 * t70
-            + (p.izz_panda_link3 * t72
-                + (p.ixz_panda_link3 * t74 + p.iyz_panda_link3 * t75)));
-    let t79 = tau_panda_joint4
-        - (t67 * t70 - t66 * t71
-            + (p.iyz_panda_link3 * t72
-                + (p.ixy_panda_link3 * t74 + p.iyy_panda_link3 * t75)));
+    let t72 = tau_panda_joint3
+        - (t64 * p.izz_panda_link3 + (t62 * p.ixz_panda_link3 + t63 * p.iyz_panda_link3)
+            + (t38 * t68 - t39 * t67));
+    let t73 = tau_panda_joint4
+        - (t64 * p.iyz_panda_link3 + (t62 * p.ixy_panda_link3 + t63 * p.iyy_panda_link3)
+            + (t40 * t67 - t38 * t69));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t23 * t39 + t38 * t40) * t78
-                    + ((t13 * t38 - t6 * t23) * t79
-                        - ((T::lit(0.027518) * t23 + T::lit(0.316) * t13
-                            + (-T::lit(0.039252)) * t40 + (-T::lit(0.066502)) * t13)
-                            * t63
-                            + (T::lit(0.066502) * t6
-                                + ((-T::lit(0.316)) * t6 + (-T::lit(0.027518)) * t38
-                                    + (-T::lit(0.039252)) * t39)) * t76
-                            - (t6 * t40 + t13 * t39) * t77)),
-                (s_panda_joint2 * t26 + (t4 * t23 + t5 * t38)) * t79
-                    - ((c_panda_joint2 * t42 + (t6 * t41 + t13 * t65)) * t77
-                        + (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.039252) * t42
-                            + (-T::lit(0.027518)) * (c_panda_joint2 * c_panda_joint3)
-                            + T::lit(0.066502) * s_panda_joint2) * t64
-                            + ((T::lit(0.316) * t5
-                                + (-T::lit(0.027518)) * (t6 * c_panda_joint3)
-                                + T::lit(0.039252) * t41 + (-T::lit(0.066502)) * t5) * t63
-                                + ((-T::lit(0.066502)) * t4
-                                    + (T::lit(0.316) * t4
-                                        + (-T::lit(0.027518)) * (t13 * c_panda_joint3)
-                                        + T::lit(0.039252) * t65)) * t76))),
-                t78
-                    - ((T::lit(0.039252) * t26 + T::lit(0.027518) * t27) * t64
-                        + ((T::lit(0.027518) * (t25 - t5 * s_panda_joint3)
-                            + (-T::lit(0.039252)) * (t37 + c_panda_joint2 * t24)) * t63
-                            + ((-T::lit(0.027518)) * (t24 + t4 * s_panda_joint3)
-                                + (-T::lit(0.039252)) * (c_panda_joint2 * t25 - t22))
-                                * t76)),
+                (t5 * t6 + t4 * t7) * t72
+                    + ((t1 * t6 - t3 * t4) * t73
+                        - (((-T::lit(0.316)) * t3
+                            + (T::lit(0.066502) * t3
+                                + ((-T::lit(0.027518)) * t6 + (-T::lit(0.039252)) * t7)))
+                            * t65
+                            + (T::lit(0.316) * t1
+                                + ((-T::lit(0.066502)) * t1
+                                    + (T::lit(0.027518) * t4 + (-T::lit(0.039252)) * t5))) * t66
+                            - (t1 * t7 + t3 * t5) * t70)),
+                (s_panda_joint2 * t8 + (t0 * t4 + t2 * t6)) * t73
+                    - ((c_panda_joint2 * t43 + (t1 * t41 + t3 * t42)) * t70
+                        + (((-T::lit(0.316)) * s_panda_joint2
+                            + (T::lit(0.066502) * s_panda_joint2
+                                + ((-T::lit(0.027518)) * (c_panda_joint2 * c_panda_joint3)
+                                    + T::lit(0.039252) * t43))) * t71
+                            + ((T::lit(0.316) * t0
+                                + ((-T::lit(0.066502)) * t0
+                                    + ((-T::lit(0.027518)) * (t1 * c_panda_joint3)
+                                        + T::lit(0.039252) * t41))) * t65
+                                + (T::lit(0.316) * t2
+                                    + ((-T::lit(0.066502)) * t2
+                                        + ((-T::lit(0.027518)) * (t3 * c_panda_joint3)
+                                            + T::lit(0.039252) * t42))) * t66))),
+                t72
+                    - ((T::lit(0.027518) * t9 + T::lit(0.039252) * t8) * t71
+                        + (((-T::lit(0.027518)) * t5 + (-T::lit(0.039252)) * t4) * t65
+                            + (T::lit(0.027518) * t7 + (-T::lit(0.039252)) * t6) * t66)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -5835,7 +5769,7 @@ pub fn contribution_panda_link3<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_link4` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 277 additions, 371 multiplications, 0 divisions, 4 sin_cos calls (652 operations). Built from the structured form.
+/// Cost: 265 additions, 357 multiplications, 0 divisions, 4 sin_cos calls (626 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_link4<T: crate::Real>(
     p: &Params<T>,
@@ -5854,233 +5788,218 @@ pub fn contribution_panda_link4<T: crate::Real>(
     ] = qdd.data.0;
     let [[_, _, _, tau_panda_joint4, tau_panda_joint5, _, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t23 * c_panda_joint4;
-    let t88 = s_panda_joint2 * c_panda_joint4;
-    let t89 = t23 * s_panda_joint4;
-    let t90 = t13 * c_panda_joint4 - t89;
-    let t91 = t87 + t13 * s_panda_joint4;
-    let t92 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t93 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t94 = t46 * s_panda_joint4;
-    let t95 = c_panda_joint3 * t84 - t88;
-    let t96 = t70 + t49 * c_panda_joint4;
-    let t97 = s_panda_joint3 * t70;
-    let t98 = t8 * t73;
-    let t99 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t100 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t101 = t31 * t74;
-    let t102 = t7 * t74;
-    let t103 = t14 * s_panda_joint4 + t102 + (t102 + s_panda_joint2 * t100);
-    let t104 = t0 * t75;
-    let t105 = t31 * t73;
-    let t106 = c_panda_joint1 * t103 - t104 - (t104 + t2 * t70)
-        - (t23 * t99 - t105 + (t55 * c_panda_joint4 - t105));
-    let t107 = t11 * t73;
-    let t108 = t33 * t74;
-    let t109 = t33 * t73;
-    let t110 = t11 * t74;
-    let t111 = t28 * t75;
-    let t112 = t9 * t73;
-    let t113 = c_panda_joint3 * t103 - t111 - (t111 + t51 * t70)
-        - (t18 * c_panda_joint4 - t112 + (c_panda_joint2 * t99 - t112));
-    let t114 = t9 * t74;
-    let t115 = t36 * t73;
-    let t116 = c_panda_joint2 * t100 - t114 - (t114 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t115 - (t115 + t26 * t99));
-    let t117 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t118 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t119 = t87 + c_panda_joint1 * t70;
-    let t120 = t6 * s_panda_joint4 + t81;
-    let t121 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t122 = t84 - t26 * c_panda_joint4;
-    let t123 = t72 + c_panda_joint3 * t70;
-    let t124 = t71 - t79;
-    let t125 = ((-T::lit(0.316)) * t18 + T::lit(0.104419) * t113
-        + (-T::lit(0.0825)) * t68 + (-T::lit(0.05317)) * t116
-        + (-T::lit(0.027454)) * t66) * p.m_panda_link4 + p.g * p.m_panda_link4;
-    let t126 = s_panda_joint2 * t37;
-    let t127 = t27 * t77 + (t39 * t118 - t43 * t117);
-    let t128 = t78 * t123 + (t76 * t90 + t121 * t124);
-    let t129 = t69 * t119 + t34 * t120 - t35 * t122;
-    let t130 = p.iyz_panda_link4 * t128
-        + (p.iyy_panda_link4 * t129 - p.ixy_panda_link4 * t127);
-    let t131 = p.ixz_panda_link4 * t128
-        + (p.ixy_panda_link4 * t129 - p.ixx_panda_link4 * t127);
-    let t132 = p.izz_panda_link4 * t128
-        + (p.iyz_panda_link4 * t129 - p.ixz_panda_link4 * t127);
-    let t133 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t134 = t20 * s_panda_joint4 + t110 + (t110 + t6 * t100)
-        + (t61 * c_panda_joint4 - t109 - (t109 + t38 * t99));
-    let t135 = t77 * t78 + t116 * t123
-        + (t76 * t117 + t90 * t106 + (t118 * t121 + t124 * t134));
-    let t136 = t69 * t76 + t119 * t133 + (t34 * t121 + t64 * t120)
-        - (t35 * t78 + t66 * t122);
-    let t137 = t16 * c_panda_joint4 - t98 - (t98 + t13 * t99)
-        - (t23 * t100 - t101 - (t101 + t55 * s_panda_joint4));
-    let t138 = t20 * c_panda_joint4 - t107 - (t107 + t6 * t99)
-        - (t108 + t61 * s_panda_joint4 + (t108 + t38 * t100));
-    let t139 = t35 * t77 + t27 * t113
-        + (t39 * t138 - t34 * t118 - (t69 * t117 + t43 * t137));
-    let t140 = p.m_panda_link4
-        * ((-T::lit(0.05317)) * t106
-            + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.104419) * t137)
-            + T::lit(0.027454) * t133);
-    let t141 = p.m_panda_link4
-        * (T::lit(0.027454) * t64
-            + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.104419) * t138
-                + (-T::lit(0.05317)) * t134));
-    let t142 = t129 * t132 - t128 * t130
-        + (p.ixz_panda_link4 * t135
-            + (p.ixy_panda_link4 * t136 - p.ixx_panda_link4 * t139));
-    let t143 = tau_panda_joint4
-        - (p.izz_panda_link4 * t135
-            + (p.iyz_panda_link4 * t136 - p.ixz_panda_link4 * t139)
-            - (t127 * t130 + t129 * t131));
-    let t144 = tau_panda_joint5
-        + (t128 * t131 + t127 * t132
-            + (p.iyz_panda_link4 * t135
-                + (p.iyy_panda_link4 * t136 - p.ixy_panda_link4 * t139)));
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
+    let t20 = s_panda_joint1 * dpanda_joint1;
+    let t21 = c_panda_joint1 * dpanda_joint1;
+    let t22 = dpanda_joint1 * t21 + s_panda_joint1 * ddpanda_joint1;
+    let t23 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t20;
+    let t24 = s_panda_joint2 * dpanda_joint2;
+    let t25 = c_panda_joint2 * t20 + c_panda_joint1 * t24;
+    let t26 = c_panda_joint2 * dpanda_joint2;
+    let t27 = c_panda_joint1 * t26 - s_panda_joint2 * t20;
+    let t28 = c_panda_joint2 * t21 - s_panda_joint1 * t24;
+    let t29 = s_panda_joint2 * t21 + s_panda_joint1 * t26;
+    let t30 = t20 * t24;
+    let t31 = dpanda_joint2 * t26 + s_panda_joint2 * ddpanda_joint2;
+    let t32 = c_panda_joint2 * t22 - t30 + (c_panda_joint1 * t31 - t30);
+    let t33 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t24;
+    let t34 = t20 * t26;
+    let t35 = c_panda_joint1 * t33 - t34 - (t34 + s_panda_joint2 * t22);
+    let t36 = t21 * t24;
+    let t37 = c_panda_joint2 * t23 - t36 - (t36 + s_panda_joint1 * t31);
+    let t38 = t21 * t26;
+    let t39 = t38 + s_panda_joint2 * t23 + (t38 + s_panda_joint1 * t33);
+    let t40 = s_panda_joint3 * dpanda_joint3;
+    let t41 = c_panda_joint3 * dpanda_joint3;
+    let t42 = c_panda_joint3 * t25 + t0 * t40
+        + (s_panda_joint3 * t21 + s_panda_joint1 * t41);
+    let t43 = t0 * t41 - s_panda_joint3 * t25
+        + (c_panda_joint3 * t21 - s_panda_joint1 * t40);
+    let t44 = c_panda_joint3 * t28 - t2 * t40
+        + (c_panda_joint1 * t41 - s_panda_joint3 * t20);
+    let t45 = c_panda_joint3 * t20 + c_panda_joint1 * t40
+        + (s_panda_joint3 * t28 + t2 * t41);
+    let t46 = c_panda_joint3 * t26 - s_panda_joint2 * t40;
+    let t47 = s_panda_joint3 * t26 + s_panda_joint2 * t41;
+    let t48 = t1 * c_panda_joint3;
+    let t49 = t1 * s_panda_joint3;
+    let t50 = t3 * c_panda_joint3;
+    let t51 = t3 * s_panda_joint3;
+    let t52 = c_panda_joint2 * c_panda_joint3;
+    let t53 = c_panda_joint2 * s_panda_joint3;
+    let t54 = t25 * t40;
+    let t55 = dpanda_joint3 * t41 + s_panda_joint3 * ddpanda_joint3;
+    let t56 = t21 * t41;
+    let t57 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t40;
+    let t58 = c_panda_joint3 * t32 - t54 + (t0 * t55 - t54)
+        + (t56 + s_panda_joint3 * t23 + (t56 + s_panda_joint1 * t57));
+    let t59 = t25 * t41;
+    let t60 = t21 * t40;
+    let t61 = t0 * t57 - t59 - (t59 + s_panda_joint3 * t32)
+        + (c_panda_joint3 * t23 - t60 - (t60 + s_panda_joint1 * t55));
+    let t62 = t28 * t40;
+    let t63 = t20 * t41;
+    let t64 = c_panda_joint3 * t37 - t62 - (t62 + t2 * t55)
+        + (c_panda_joint1 * t57 - t63 - (t63 + s_panda_joint3 * t22));
+    let t65 = t20 * t40;
+    let t66 = t28 * t41;
+    let t67 = c_panda_joint3 * t22 - t65 + (c_panda_joint1 * t55 - t65)
+        + (t66 + s_panda_joint3 * t37 + (t66 + t2 * t57));
+    let t68 = t26 * t40;
+    let t69 = c_panda_joint3 * t33 - t68 - (t68 + s_panda_joint2 * t55);
+    let t70 = t26 * t41;
+    let t71 = t70 + s_panda_joint3 * t33 + (t70 + s_panda_joint2 * t57);
+    let t72 = s_panda_joint4 * dpanda_joint4;
+    let t73 = c_panda_joint4 * dpanda_joint4;
+    let t74 = s_panda_joint4 * t27 + t1 * t73 - (c_panda_joint4 * t42 + t4 * t72);
+    let t75 = c_panda_joint4 * t27 - t1 * t72 - (t4 * t73 - s_panda_joint4 * t42);
+    let t76 = c_panda_joint4 * t44 - t6 * t72 + (s_panda_joint4 * t29 + t3 * t73);
+    let t77 = c_panda_joint4 * t29 - t3 * t72 - (s_panda_joint4 * t44 + t6 * t73);
+    let t78 = c_panda_joint2 * t73 - s_panda_joint4 * t24
+        - (c_panda_joint4 * t46 - t8 * t72);
+    let t79 = s_panda_joint4 * t46 + t8 * t73
+        - (c_panda_joint4 * t24 + c_panda_joint2 * t72);
+    let t80 = t5 * t75 - t7 * t77 - t9 * t79;
+    let t81 = t10 * t43 + t12 * t45 - t18 * t47;
+    let t82 = t19 * t78 + (t11 * t74 + t15 * t76);
+    let t83 = t13 - t14;
+    let t84 = t0 * s_panda_joint4 - c_panda_joint4 * t48;
+    let t85 = t0 * c_panda_joint4 + s_panda_joint4 * t48;
+    let t86 = t5 * s_panda_joint4;
+    let t87 = t2 * s_panda_joint4 - c_panda_joint4 * t50;
+    let t88 = t2 * c_panda_joint4 + s_panda_joint4 * t50;
+    let t89 = t7 * s_panda_joint4;
+    let t90 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t52;
+    let t91 = s_panda_joint4 * t52 - s_panda_joint2 * c_panda_joint4;
+    let t92 = t9 * s_panda_joint4;
+    let t93 = t27 * t73;
+    let t94 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t72;
+    let t95 = t42 * t72;
+    let t96 = dpanda_joint4 * t73 + s_panda_joint4 * ddpanda_joint4;
+    let t97 = t93 + s_panda_joint4 * t35 + (t93 + t1 * t94)
+        - (c_panda_joint4 * t58 - t95 + (t4 * t96 - t95));
+    let t98 = t27 * t72;
+    let t99 = t42 * t73;
+    let t100 = c_panda_joint4 * t35 - t98 - (t98 + t1 * t96)
+        - (t4 * t94 - t99 - (t99 + s_panda_joint4 * t58));
+    let t101 = t44 * t72;
+    let t102 = t29 * t73;
+    let t103 = c_panda_joint4 * t64 - t101 - (t101 + t6 * t96)
+        + (t102 + s_panda_joint4 * t39 + (t102 + t3 * t94));
+    let t104 = t29 * t72;
+    let t105 = t44 * t73;
+    let t106 = c_panda_joint4 * t39 - t104 - (t104 + t3 * t96)
+        - (t105 + s_panda_joint4 * t64 + (t105 + t6 * t94));
+    let t107 = t24 * t73;
+    let t108 = t46 * t72;
+    let t109 = c_panda_joint2 * t94 - t107 - (t107 + s_panda_joint4 * t31)
+        - (c_panda_joint4 * t69 - t108 - (t108 + t8 * t96));
+    let t110 = t46 * t73;
+    let t111 = t24 * t72;
+    let t112 = t110 + s_panda_joint4 * t69 + (t110 + t8 * t94)
+        - (c_panda_joint4 * t31 - t111 + (c_panda_joint2 * t96 - t111));
+    let t113 = t43 * t75 + t5 * t100 - (t7 * t106 - t45 * t77) - (t47 * t79 + t9 * t112);
+    let t114 = t43 * t74 + t10 * t61 + (t45 * t76 + t12 * t67) - (t47 * t78 + t18 * t71);
+    let t115 = t78 * t79 + t19 * t109
+        + (t74 * t75 + t11 * t97 + (t76 * t77 + t15 * t103));
+    let t116 = p.m_panda_link4
+        * (T::lit(0.316) * t35 + (-T::lit(0.0825)) * t58
+            + (T::lit(0.027454) * t61
+                + ((-T::lit(0.05317)) * t97 + T::lit(0.104419) * t100)));
+    let t117 = p.m_panda_link4
+        * (T::lit(0.316) * t39 + T::lit(0.0825) * t64
+            + (T::lit(0.027454) * t67
+                + ((-T::lit(0.05317)) * t103 + T::lit(0.104419) * t106)));
+    let t118 = t82 * p.ixz_panda_link4
+        + (t80 * p.ixx_panda_link4 + t81 * p.ixy_panda_link4);
+    let t119 = t82 * p.iyz_panda_link4
+        + (t80 * p.ixy_panda_link4 + t81 * p.iyy_panda_link4);
+    let t120 = t82 * p.izz_panda_link4
+        + (t80 * p.ixz_panda_link4 + t81 * p.iyz_panda_link4);
+    let t121 = t115 * p.ixz_panda_link4
+        + (t113 * p.ixx_panda_link4 + t114 * p.ixy_panda_link4)
+        + (t81 * t120 - t82 * t119);
+    let t122 = p.m_panda_link4
+        * ((-T::lit(0.316)) * t31 + (-T::lit(0.0825)) * t69
+            + ((-T::lit(0.027454)) * t71
+                + ((-T::lit(0.05317)) * t109 + T::lit(0.104419) * t112)))
+        + p.g * p.m_panda_link4;
+    let t123 = tau_panda_joint4
+        - (t115 * p.izz_panda_link4
+            + (t113 * p.ixz_panda_link4 + t114 * p.iyz_panda_link4)
+            + (t80 * t119 - t81 * t118));
+    let t124 = tau_panda_joint5
+        + (t115 * p.iyz_panda_link4
+            + (t113 * p.ixy_panda_link4 + t114 * p.iyy_panda_link4)
+            + (t82 * t118 - t80 * t120));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t91 * t124 - t82 * t90) * t143
-                    - (((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                        + T::lit(0.104419) * t80 + T::lit(0.05317) * t82
-                        + T::lit(0.027454) * t39) * t140
-                        + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                            + T::lit(0.104419) * t90 + (-T::lit(0.05317)) * t91
-                            + T::lit(0.027454) * t43) * t141
-                        - (t39 * t90 - t43 * t80) * t142
-                        + (t39 * t119 + t43 * t120) * t144),
-                (t85 * t90 + t93 * t124 - t96 * t123) * t143
-                    - (((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.104419) * t95
-                        + (-T::lit(0.0825)) * t49 + T::lit(0.05317) * t96
-                        + (-T::lit(0.027454)) * t48) * t125
-                        + ((T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                            + T::lit(0.104419) * t83 + (-T::lit(0.05317)) * t85
-                            + (-T::lit(0.027454)) * t126) * t140
-                            + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                + T::lit(0.104419) * t92 + (-T::lit(0.05317)) * t93
-                                + (-T::lit(0.027454)) * t45) * t141)
-                        - (t27 * t95 + (t39 * t92 - t43 * t83)) * t142
-                        - (t119 * t126 + t45 * t120 + t48 * t122) * t144),
-                -(((-T::lit(0.104419)) * t97 + T::lit(0.0825) * t27
-                    + (-T::lit(0.05317)) * (t27 * c_panda_joint4)
-                    + (-T::lit(0.027454)) * t26) * t125
-                    + (((-T::lit(0.0825)) * t41 + T::lit(0.104419) * t86
-                        + T::lit(0.05317) * (t41 * c_panda_joint4)
-                        + T::lit(0.027454) * t42) * t140
-                        + (T::lit(0.0825) * t46 + (-T::lit(0.104419)) * t94
-                            + (-T::lit(0.05317)) * (t46 * c_panda_joint4)
-                            + T::lit(0.027454) * t47) * t141)
-                    + (t27 * t97 + (t43 * t86 + t39 * t94)) * t142
-                    + (t42 * t119 + t47 * t120 - t26 * t122) * t144),
-                t143
-                    - ((T::lit(0.104419) * (c_panda_joint3 * t88 - t84)
-                        + (-T::lit(0.05317)) * (t72 + t26 * s_panda_joint4)) * t125
-                        + (((-T::lit(0.05317)) * (c_panda_joint1 * t88 - t89)
-                            + (-T::lit(0.104419)) * t91) * t140
-                            + ((-T::lit(0.104419)) * t120 + (-T::lit(0.05317)) * t124)
-                                * t141)),
+                (t10 * t15 - t11 * t12) * t123
+                    - ((t5 * t83 - t7 * t11) * t121
+                        + (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                            + (T::lit(0.027454) * t7
+                                + (T::lit(0.05317) * t12 + T::lit(0.104419) * t83))) * t116
+                            + (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                + (T::lit(0.027454) * t5
+                                    + ((-T::lit(0.05317)) * t10 + T::lit(0.104419) * t11)))
+                                * t117) + (t7 * t10 + t5 * t12) * t124),
+                (t11 * t84 + t15 * t87 - t19 * t90) * t123
+                    + ((t10 * t49 + t12 * t51 + t18 * t53) * t124
+                        - ((t5 * t85 - t7 * t88 - t9 * t91) * t121
+                            + (((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t52
+                                + ((-T::lit(0.027454)) * t53
+                                    + (T::lit(0.05317) * t90 + T::lit(0.104419) * t91))) * t122
+                                + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t48
+                                    + ((-T::lit(0.027454)) * t49
+                                        + ((-T::lit(0.05317)) * t84 + T::lit(0.104419) * t85)))
+                                    * t116
+                                    + (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t50
+                                        + ((-T::lit(0.027454)) * t51
+                                            + ((-T::lit(0.05317)) * t87 + T::lit(0.104419) * t88)))
+                                        * t117)))),
+                -((t5 * t86 + t7 * t89 + t9 * t92) * t121
+                    + ((T::lit(0.0825) * t9
+                        + ((-T::lit(0.027454)) * t8
+                            + ((-T::lit(0.05317)) * (t9 * c_panda_joint4)
+                                + (-T::lit(0.104419)) * t92))) * t122
+                        + (((-T::lit(0.0825)) * t5
+                            + (T::lit(0.027454) * t4
+                                + (T::lit(0.05317) * (t5 * c_panda_joint4)
+                                    + T::lit(0.104419) * t86))) * t116
+                            + (T::lit(0.0825) * t7
+                                + (T::lit(0.027454) * t6
+                                    + ((-T::lit(0.05317)) * (t7 * c_panda_joint4)
+                                        + (-T::lit(0.104419)) * t89))) * t117))
+                    + (t4 * t10 + t6 * t12 - t8 * t18) * t124),
+                t123
+                    - (((-T::lit(0.05317)) * t19 + T::lit(0.104419) * (t16 - t17)) * t122
+                        + (((-T::lit(0.05317)) * t11 + (-T::lit(0.104419)) * t10) * t116
+                            + ((-T::lit(0.05317)) * t15 + (-T::lit(0.104419)) * t12)
+                                * t117)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6092,7 +6011,7 @@ pub fn contribution_panda_link4<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_link5` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 406 additions, 535 multiplications, 0 divisions, 5 sin_cos calls (946 operations). Built from the structured form.
+/// Cost: 390 additions, 517 multiplications, 0 divisions, 5 sin_cos calls (912 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_link5<T: crate::Real>(
     p: &Params<T>,
@@ -6109,331 +6028,308 @@ pub fn contribution_panda_link5<T: crate::Real>(
     _, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, tau_panda_joint5, tau_panda_joint6, _, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t43 * c_panda_joint5;
-    let t141 = t140 + t93 * s_panda_joint5;
-    let t142 = t43 * s_panda_joint5;
-    let t143 = t93 * c_panda_joint5 - t142;
-    let t144 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t145 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t146 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t147 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t148 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t149 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t150 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t151 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t152 = t103 * s_panda_joint5;
-    let t153 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t154 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t155 = t76 * t132;
-    let t156 = t76 * t131;
-    let t157 = t34 * t131;
-    let t158 = t34 * t132;
-    let t159 = t35 * t131;
-    let t160 = t78 * t132;
-    let t161 = t78 * t131;
-    let t162 = t35 * t132;
-    let t163 = t69 * t131;
-    let t164 = t69 * t132;
-    let t165 = t127 * t132;
-    let t166 = t127 * t131;
-    let t167 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t168 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t169 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t170 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t171 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t172 = t125 * c_panda_joint5 - t142;
-    let t173 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t174 = t135 + t126 * c_panda_joint5;
-    let t175 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t176 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t177 = t140 + t125 * s_panda_joint5;
-    let t178 = t133 - t126 * s_panda_joint5;
-    let t179 = s_panda_joint2 * t37;
-    let t180 = t85 * c_panda_joint5 + s_panda_joint5 * t179;
-    let t181 = t85 * s_panda_joint5 - c_panda_joint5 * t179;
-    let t182 = t130 * s_panda_joint5;
-    let t183 = t129 * t167 - (t92 * t168 + t130 * t169);
-    let t184 = t171 * t176 + (t175 * t178 - t173 * t177);
-    let t185 = t77 * t170 + (t123 * t172 + t124 * t174);
-    let t186 = p.iyz_panda_link5 * t184
-        + (p.ixy_panda_link5 * t183 + p.iyy_panda_link5 * t185);
-    let t187 = p.ixz_panda_link5 * t184
-        + (p.ixx_panda_link5 * t183 + p.ixy_panda_link5 * t185);
-    let t188 = p.izz_panda_link5 * t184
-        + (p.ixz_panda_link5 * t183 + p.iyz_panda_link5 * t185);
-    let t189 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t190 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t191 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t192 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t193 = t66 * s_panda_joint5 + t162 + (t162 + t27 * t154)
-        + (t122 * c_panda_joint5 - t161 - (t161 + t128 * t153));
-    let t194 = t112 * c_panda_joint5 - t156 - (t156 + t125 * t153)
-        - (t164 + t43 * t154 + (t164 + s_panda_joint5 * t189));
-    let t195 = c_panda_joint5 * t190 - t166 - (t166 + t126 * t153)
-        + (t39 * t154 - t158 - (t158 + t64 * s_panda_joint5));
-    let t196 = t167 * t171 + t176 * t193
-        + (t178 * t195 - t169 * t175 - (t168 * t173 + t177 * t194));
-    let t197 = t66 * c_panda_joint5 - t159 - (t159 + t27 * t153)
-        - (t160 + t122 * s_panda_joint5 + (t160 + t128 * t154));
-    let t198 = c_panda_joint5 * t189 - t163 - (t163 + t43 * t153)
-        + (t155 + t112 * s_panda_joint5 + (t155 + t125 * t154));
-    let t199 = t64 * c_panda_joint5 - t157 + (t39 * t153 - t157)
-        + (t165 + t126 * t154 + (t165 + s_panda_joint5 * t190));
-    let t200 = t77 * t167 + t129 * t197
-        - (t123 * t168 + t92 * t198 + (t124 * t169 + t130 * t199));
-    let t201 = t77 * t171 + t119 * t170
-        + (t123 * t173 + t172 * t191 + (t124 * t175 + t174 * t192));
-    let t202 = p.m_panda_link5
-        * ((-T::lit(0.0825)) * t112
-            + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.384) * t191
-                + (-T::lit(0.041065)) * t198) + (-T::lit(0.011953)) * t194
-            + (-T::lit(0.038437)) * t191);
-    let t203 = p.m_panda_link5
-        * (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t192
-            + (-T::lit(0.041065)) * t199 + (-T::lit(0.0825)) * t190
-            + (-T::lit(0.011953)) * t195 + (-T::lit(0.038437)) * t192);
-    let t204 = t185 * t188 - t184 * t186
-        + (p.ixz_panda_link5 * t196
-            + (p.ixx_panda_link5 * t200 + p.ixy_panda_link5 * t201));
-    let t205 = p.g * p.m_panda_link5
-        + p.m_panda_link5
-            * ((-T::lit(0.038437)) * t119
-                + ((-T::lit(0.0825)) * t122
-                    + ((-T::lit(0.0825)) * t68
-                        + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                            + T::lit(0.041065) * t197)) + (-T::lit(0.011953)) * t193));
-    let t206 = tau_panda_joint5
-        - (t183 * t186 - t185 * t187
-            + (p.izz_panda_link5 * t196
-                + (p.ixz_panda_link5 * t200 + p.iyz_panda_link5 * t201)));
-    let t207 = tau_panda_joint6
-        - (t184 * t187 - t183 * t188
-            + (p.iyz_panda_link5 * t196
-                + (p.ixy_panda_link5 * t200 + p.iyy_panda_link5 * t201)));
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
+    let t26 = s_panda_joint1 * dpanda_joint1;
+    let t27 = c_panda_joint1 * dpanda_joint1;
+    let t28 = dpanda_joint1 * t27 + s_panda_joint1 * ddpanda_joint1;
+    let t29 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t26;
+    let t30 = s_panda_joint2 * dpanda_joint2;
+    let t31 = c_panda_joint2 * t26 + c_panda_joint1 * t30;
+    let t32 = c_panda_joint2 * dpanda_joint2;
+    let t33 = c_panda_joint1 * t32 - s_panda_joint2 * t26;
+    let t34 = c_panda_joint2 * t27 - s_panda_joint1 * t30;
+    let t35 = s_panda_joint2 * t27 + s_panda_joint1 * t32;
+    let t36 = t26 * t30;
+    let t37 = dpanda_joint2 * t32 + s_panda_joint2 * ddpanda_joint2;
+    let t38 = c_panda_joint2 * t28 - t36 + (c_panda_joint1 * t37 - t36);
+    let t39 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t30;
+    let t40 = t26 * t32;
+    let t41 = c_panda_joint1 * t39 - t40 - (t40 + s_panda_joint2 * t28);
+    let t42 = t27 * t30;
+    let t43 = c_panda_joint2 * t29 - t42 - (t42 + s_panda_joint1 * t37);
+    let t44 = t27 * t32;
+    let t45 = t44 + s_panda_joint2 * t29 + (t44 + s_panda_joint1 * t39);
+    let t46 = s_panda_joint3 * dpanda_joint3;
+    let t47 = c_panda_joint3 * dpanda_joint3;
+    let t48 = c_panda_joint3 * t31 + t0 * t46
+        + (s_panda_joint3 * t27 + s_panda_joint1 * t47);
+    let t49 = t0 * t47 - s_panda_joint3 * t31
+        + (c_panda_joint3 * t27 - s_panda_joint1 * t46);
+    let t50 = c_panda_joint3 * t34 - t2 * t46
+        + (c_panda_joint1 * t47 - s_panda_joint3 * t26);
+    let t51 = c_panda_joint3 * t26 + c_panda_joint1 * t46
+        + (s_panda_joint3 * t34 + t2 * t47);
+    let t52 = c_panda_joint3 * t32 - s_panda_joint2 * t46;
+    let t53 = s_panda_joint3 * t32 + s_panda_joint2 * t47;
+    let t54 = t1 * c_panda_joint3;
+    let t55 = t1 * s_panda_joint3;
+    let t56 = t3 * c_panda_joint3;
+    let t57 = t3 * s_panda_joint3;
+    let t58 = c_panda_joint2 * c_panda_joint3;
+    let t59 = c_panda_joint2 * s_panda_joint3;
+    let t60 = t31 * t46;
+    let t61 = dpanda_joint3 * t47 + s_panda_joint3 * ddpanda_joint3;
+    let t62 = t27 * t47;
+    let t63 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t46;
+    let t64 = c_panda_joint3 * t38 - t60 + (t0 * t61 - t60)
+        + (t62 + s_panda_joint3 * t29 + (t62 + s_panda_joint1 * t63));
+    let t65 = t31 * t47;
+    let t66 = t27 * t46;
+    let t67 = t0 * t63 - t65 - (t65 + s_panda_joint3 * t38)
+        + (c_panda_joint3 * t29 - t66 - (t66 + s_panda_joint1 * t61));
+    let t68 = t34 * t46;
+    let t69 = t26 * t47;
+    let t70 = c_panda_joint3 * t43 - t68 - (t68 + t2 * t61)
+        + (c_panda_joint1 * t63 - t69 - (t69 + s_panda_joint3 * t28));
+    let t71 = t26 * t46;
+    let t72 = t34 * t47;
+    let t73 = c_panda_joint3 * t28 - t71 + (c_panda_joint1 * t61 - t71)
+        + (t72 + s_panda_joint3 * t43 + (t72 + t2 * t63));
+    let t74 = t32 * t46;
+    let t75 = c_panda_joint3 * t39 - t74 - (t74 + s_panda_joint2 * t61);
+    let t76 = t32 * t47;
+    let t77 = t76 + s_panda_joint3 * t39 + (t76 + s_panda_joint2 * t63);
+    let t78 = s_panda_joint4 * dpanda_joint4;
+    let t79 = c_panda_joint4 * dpanda_joint4;
+    let t80 = s_panda_joint4 * t33 + t1 * t79 - (c_panda_joint4 * t48 + t4 * t78);
+    let t81 = c_panda_joint4 * t33 - t1 * t78 - (t4 * t79 - s_panda_joint4 * t48);
+    let t82 = c_panda_joint4 * t50 - t6 * t78 + (s_panda_joint4 * t35 + t3 * t79);
+    let t83 = c_panda_joint4 * t35 - t3 * t78 - (s_panda_joint4 * t50 + t6 * t79);
+    let t84 = c_panda_joint2 * t79 - s_panda_joint4 * t30
+        - (c_panda_joint4 * t52 - t8 * t78);
+    let t85 = s_panda_joint4 * t52 + t8 * t79
+        - (c_panda_joint4 * t30 + c_panda_joint2 * t78);
+    let t86 = t13 - t14;
+    let t87 = t0 * s_panda_joint4 - c_panda_joint4 * t54;
+    let t88 = t0 * c_panda_joint4 + s_panda_joint4 * t54;
+    let t89 = t5 * c_panda_joint4;
+    let t90 = t5 * s_panda_joint4;
+    let t91 = t2 * s_panda_joint4 - c_panda_joint4 * t56;
+    let t92 = t2 * c_panda_joint4 + s_panda_joint4 * t56;
+    let t93 = t7 * c_panda_joint4;
+    let t94 = t7 * s_panda_joint4;
+    let t95 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t58;
+    let t96 = s_panda_joint4 * t58 - s_panda_joint2 * c_panda_joint4;
+    let t97 = t9 * c_panda_joint4;
+    let t98 = t9 * s_panda_joint4;
+    let t99 = t16 - t17;
+    let t100 = t33 * t79;
+    let t101 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t78;
+    let t102 = t48 * t78;
+    let t103 = dpanda_joint4 * t79 + s_panda_joint4 * ddpanda_joint4;
+    let t104 = t100 + s_panda_joint4 * t41 + (t100 + t1 * t101)
+        - (c_panda_joint4 * t64 - t102 + (t4 * t103 - t102));
+    let t105 = t33 * t78;
+    let t106 = t48 * t79;
+    let t107 = c_panda_joint4 * t41 - t105 - (t105 + t1 * t103)
+        - (t4 * t101 - t106 - (t106 + s_panda_joint4 * t64));
+    let t108 = t50 * t78;
+    let t109 = t35 * t79;
+    let t110 = c_panda_joint4 * t70 - t108 - (t108 + t6 * t103)
+        + (t109 + s_panda_joint4 * t45 + (t109 + t3 * t101));
+    let t111 = t35 * t78;
+    let t112 = t50 * t79;
+    let t113 = c_panda_joint4 * t45 - t111 - (t111 + t3 * t103)
+        - (t112 + s_panda_joint4 * t70 + (t112 + t6 * t101));
+    let t114 = t30 * t79;
+    let t115 = t52 * t78;
+    let t116 = c_panda_joint2 * t101 - t114 - (t114 + s_panda_joint4 * t37)
+        - (c_panda_joint4 * t75 - t115 - (t115 + t8 * t103));
+    let t117 = t52 * t79;
+    let t118 = t30 * t78;
+    let t119 = t117 + s_panda_joint4 * t75 + (t117 + t8 * t101)
+        - (c_panda_joint4 * t37 - t118 + (c_panda_joint2 * t103 - t118));
+    let t120 = s_panda_joint5 * dpanda_joint5;
+    let t121 = c_panda_joint5 * dpanda_joint5;
+    let t122 = c_panda_joint5 * t80 - t10 * t120 - (s_panda_joint5 * t49 + t5 * t121);
+    let t123 = s_panda_joint5 * t80 + t10 * t121 + (c_panda_joint5 * t49 - t5 * t120);
+    let t124 = c_panda_joint5 * t82 - t12 * t120 + (t7 * t121 - s_panda_joint5 * t51);
+    let t125 = c_panda_joint5 * t51 + t7 * t120 + (s_panda_joint5 * t82 + t12 * t121);
+    let t126 = c_panda_joint5 * t84 - t18 * t120 + (s_panda_joint5 * t53 + t9 * t121);
+    let t127 = c_panda_joint5 * t53 - t9 * t120 - (s_panda_joint5 * t84 + t18 * t121);
+    let t128 = t19 * t127 - (t11 * t123 + t15 * t125);
+    let t129 = t24 * t85 + (t20 * t81 + t22 * t83);
+    let t130 = t25 * t126 + (t23 * t124 - t21 * t122);
+    let t131 = c_panda_joint5 * t87 + s_panda_joint5 * t55;
+    let t132 = s_panda_joint5 * t87 - c_panda_joint5 * t55;
+    let t133 = c_panda_joint5 * t89 + t4 * s_panda_joint5;
+    let t134 = t4 * c_panda_joint5 - s_panda_joint5 * t89;
+    let t135 = t11 * s_panda_joint5;
+    let t136 = c_panda_joint5 * t91 + s_panda_joint5 * t57;
+    let t137 = s_panda_joint5 * t91 - c_panda_joint5 * t57;
+    let t138 = c_panda_joint5 * t93 - t6 * s_panda_joint5;
+    let t139 = t6 * c_panda_joint5 + s_panda_joint5 * t93;
+    let t140 = t15 * s_panda_joint5;
+    let t141 = s_panda_joint5 * t59 - c_panda_joint5 * t95;
+    let t142 = c_panda_joint5 * t59 + s_panda_joint5 * t95;
+    let t143 = c_panda_joint5 * t97 + t8 * s_panda_joint5;
+    let t144 = t8 * c_panda_joint5 - s_panda_joint5 * t97;
+    let t145 = t19 * s_panda_joint5;
+    let t146 = t80 * t120;
+    let t147 = dpanda_joint5 * t121 + s_panda_joint5 * ddpanda_joint5;
+    let t148 = t49 * t121;
+    let t149 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t120;
+    let t150 = c_panda_joint5 * t104 - t146 - (t146 + t10 * t147)
+        - (t148 + s_panda_joint5 * t67 + (t148 + t5 * t149));
+    let t151 = t80 * t121;
+    let t152 = t49 * t120;
+    let t153 = t151 + s_panda_joint5 * t104 + (t151 + t10 * t149)
+        + (c_panda_joint5 * t67 - t152 - (t152 + t5 * t147));
+    let t154 = t82 * t120;
+    let t155 = t51 * t121;
+    let t156 = c_panda_joint5 * t110 - t154 - (t154 + t12 * t147)
+        + (t7 * t149 - t155 - (t155 + s_panda_joint5 * t73));
+    let t157 = t51 * t120;
+    let t158 = t82 * t121;
+    let t159 = c_panda_joint5 * t73 - t157 + (t7 * t147 - t157)
+        + (t158 + s_panda_joint5 * t110 + (t158 + t12 * t149));
+    let t160 = t84 * t120;
+    let t161 = t53 * t121;
+    let t162 = c_panda_joint5 * t116 - t160 - (t160 + t18 * t147)
+        + (t161 + s_panda_joint5 * t77 + (t161 + t9 * t149));
+    let t163 = t53 * t120;
+    let t164 = t84 * t121;
+    let t165 = c_panda_joint5 * t77 - t163 - (t163 + t9 * t147)
+        - (t164 + s_panda_joint5 * t116 + (t164 + t18 * t149));
+    let t166 = t85 * t127 + t19 * t165
+        - (t81 * t123 + t11 * t153 + (t83 * t125 + t15 * t159));
+    let t167 = t85 * t126 + t24 * t119
+        + (t81 * t122 + t20 * t107 + (t83 * t124 + t22 * t113));
+    let t168 = t126 * t127 + t25 * t162
+        + (t23 * t156 - t124 * t125 - (t122 * t123 + t21 * t150));
+    let t169 = p.m_panda_link5
+        * (T::lit(0.316) * t41 + (-T::lit(0.0825)) * t64
+            + ((-T::lit(0.0825)) * t104 + T::lit(0.384) * t107)
+            + ((-T::lit(0.038437)) * t107
+                + ((-T::lit(0.011953)) * t150 + (-T::lit(0.041065)) * t153)));
+    let t170 = p.m_panda_link5
+        * (T::lit(0.316) * t45 + T::lit(0.0825) * t70
+            + ((-T::lit(0.0825)) * t110 + T::lit(0.384) * t113)
+            + ((-T::lit(0.038437)) * t113
+                + ((-T::lit(0.011953)) * t156 + (-T::lit(0.041065)) * t159)));
+    let t171 = t130 * p.ixz_panda_link5
+        + (t128 * p.ixx_panda_link5 + t129 * p.ixy_panda_link5);
+    let t172 = t130 * p.iyz_panda_link5
+        + (t128 * p.ixy_panda_link5 + t129 * p.iyy_panda_link5);
+    let t173 = t130 * p.izz_panda_link5
+        + (t128 * p.ixz_panda_link5 + t129 * p.iyz_panda_link5);
+    let t174 = t168 * p.ixz_panda_link5
+        + (t166 * p.ixx_panda_link5 + t167 * p.ixy_panda_link5)
+        + (t129 * t173 - t130 * t172);
+    let t175 = p.m_panda_link5
+        * ((-T::lit(0.316)) * t37 + (-T::lit(0.0825)) * t75
+            + ((-T::lit(0.0825)) * t116 + T::lit(0.384) * t119)
+            + ((-T::lit(0.038437)) * t119
+                + ((-T::lit(0.011953)) * t162 + T::lit(0.041065) * t165)))
+        + p.g * p.m_panda_link5;
+    let t176 = tau_panda_joint5
+        - (t168 * p.izz_panda_link5
+            + (t166 * p.ixz_panda_link5 + t167 * p.iyz_panda_link5)
+            + (t128 * t172 - t129 * t171));
+    let t177 = tau_panda_joint6
+        - (t168 * p.iyz_panda_link5
+            + (t166 * p.ixy_panda_link5 + t167 * p.iyy_panda_link5)
+            + (t130 * t171 - t128 * t173));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t143 * t178 + t136 * t177) * t206
-                    + ((t80 * t172 + t92 * t174) * t207
-                        - (((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                            + T::lit(0.384) * t80 + (-T::lit(0.041065)) * t134
-                            + T::lit(0.0825) * t82 + T::lit(0.011953) * t136
-                            + (-T::lit(0.038437)) * t80) * t202
-                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                + T::lit(0.384) * t92 + (-T::lit(0.041065)) * t141
-                                + (-T::lit(0.0825)) * t93 + (-T::lit(0.011953)) * t143
-                                + (-T::lit(0.038437)) * t92) * t203
-                            - (t92 * t134 + t130 * t141) * t204)),
-                (t149 * t176 + (t145 * t178 - t177 * t180)) * t206
-                    + ((t98 * t170 + (t83 * t172 + t94 * t174)) * t207
-                        - ((t129 * t148 - (t92 * t181 + t130 * t144)) * t204
-                            + (((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.041065) * t148) + T::lit(0.0825) * t99
-                                + (-T::lit(0.011953)) * t149 + (-T::lit(0.038437)) * t98)
-                                * t205
-                                + (((-T::lit(0.038437)) * t83
-                                    + ((-T::lit(0.0825)) * t85
-                                        + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                            + T::lit(0.384) * t83 + (-T::lit(0.041065)) * t181)
-                                        + (-T::lit(0.011953)) * t180)) * t202
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + (-T::lit(0.041065)) * t144
-                                        + (-T::lit(0.0825)) * t95 + (-T::lit(0.011953)) * t145
-                                        + (-T::lit(0.038437)) * t94) * t203)))),
-                (t151 * t176 + (t147 * t178 + t138 * t177)) * t206
-                    + ((t86 * t172 - t96 * t174 - t100 * t170) * t207
-                        - ((t129 * t150 - (t92 * t137 + t130 * t146)) * t204
-                            + ((T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.041065) * t150)
-                                + (-T::lit(0.0825)) * t101 + (-T::lit(0.011953)) * t151
-                                + T::lit(0.038437) * t100) * t205
-                                + (((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + (-T::lit(0.041065)) * t137 + T::lit(0.0825) * t87
-                                    + T::lit(0.011953) * t138 + (-T::lit(0.038437)) * t86)
-                                    * t202
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + (-T::lit(0.041065)) * t146 + (-T::lit(0.0825)) * t97
-                                        + (-T::lit(0.011953)) * t147 + T::lit(0.038437) * t96)
-                                        * t203)))),
-                (t102 * t170 - (t93 * t172 + t126 * t174)) * t207
-                    - ((T::lit(0.384) * t102 + (-T::lit(0.041065)) * t152
-                        + (-T::lit(0.0825)) * t103
-                        + (-T::lit(0.011953)) * (t103 * c_panda_joint5)
-                        + (-T::lit(0.038437)) * t102) * t205
-                        + (((-T::lit(0.011953)) * (t91 * c_panda_joint5)
-                            + ((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.041065)) * t139 + (-T::lit(0.384)) * t93))
-                            + T::lit(0.038437) * t93) * t202
-                            + ((-T::lit(0.384)) * t126 + (-T::lit(0.041065)) * t182
-                                + (-T::lit(0.0825)) * t130
-                                + (-T::lit(0.011953)) * (t130 * c_panda_joint5)
-                                + T::lit(0.038437) * t126) * t203)
-                        - (t129 * t152 + (t92 * t139 + t130 * t182)) * t204),
-                t206
-                    - (((-T::lit(0.041065)) * t170 + (-T::lit(0.011953)) * t176) * t205
-                        + (((-T::lit(0.041065)) * t172 + T::lit(0.011953) * t177) * t202
-                            + ((-T::lit(0.041065)) * t174 + (-T::lit(0.011953)) * t178)
-                                * t203)),
+                (t20 * t23 + t21 * t22) * t176
+                    + ((t20 * t86 + t11 * t22) * t177
+                        - (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                            + (T::lit(0.0825) * t12 + T::lit(0.384) * t86)
+                            + ((-T::lit(0.038437)) * t86
+                                + (T::lit(0.011953) * t22 + (-T::lit(0.041065)) * t23)))
+                            * t169
+                            + (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                                + ((-T::lit(0.038437)) * t11
+                                    + ((-T::lit(0.011953)) * t20 + (-T::lit(0.041065)) * t21)))
+                                * t170 - (t11 * t23 + t15 * t21) * t174)),
+                (t25 * t141 + (t23 * t136 - t21 * t131)) * t176
+                    + ((t24 * t96 + (t20 * t88 + t22 * t92)) * t177
+                        - ((t19 * t142 - (t11 * t132 + t15 * t137)) * t174
+                            + (((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t58
+                                + (T::lit(0.0825) * t95 + T::lit(0.384) * t96)
+                                + ((-T::lit(0.038437)) * t96
+                                    + ((-T::lit(0.011953)) * t141 + T::lit(0.041065) * t142)))
+                                * t175
+                                + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t54
+                                    + ((-T::lit(0.0825)) * t87 + T::lit(0.384) * t88)
+                                    + ((-T::lit(0.038437)) * t88
+                                        + ((-T::lit(0.011953)) * t131
+                                            + (-T::lit(0.041065)) * t132))) * t169
+                                    + (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t56
+                                        + ((-T::lit(0.0825)) * t91 + T::lit(0.384) * t92)
+                                        + ((-T::lit(0.038437)) * t92
+                                            + ((-T::lit(0.011953)) * t136
+                                                + (-T::lit(0.041065)) * t137))) * t170)))),
+                (t25 * t143 + (t23 * t138 + t21 * t133)) * t176
+                    + ((t20 * t90 - t22 * t94 - t24 * t98) * t177
+                        - ((t19 * t144 - (t11 * t134 + t15 * t139)) * t174
+                            + ((T::lit(0.0825) * t9
+                                + ((-T::lit(0.0825)) * t97 + (-T::lit(0.384)) * t98)
+                                + (T::lit(0.038437) * t98
+                                    + ((-T::lit(0.011953)) * t143 + T::lit(0.041065) * t144)))
+                                * t175
+                                + (((-T::lit(0.0825)) * t5
+                                    + (T::lit(0.0825) * t89 + T::lit(0.384) * t90)
+                                    + ((-T::lit(0.038437)) * t90
+                                        + (T::lit(0.011953) * t133 + (-T::lit(0.041065)) * t134)))
+                                    * t169
+                                    + (T::lit(0.0825) * t7
+                                        + ((-T::lit(0.0825)) * t93 + (-T::lit(0.384)) * t94)
+                                        + (T::lit(0.038437) * t94
+                                            + ((-T::lit(0.011953)) * t138
+                                                + (-T::lit(0.041065)) * t139))) * t170)))),
+                (t24 * t99 - (t10 * t20 + t12 * t22)) * t177
+                    - (((-T::lit(0.0825)) * t19 + T::lit(0.384) * t99
+                        + ((-T::lit(0.038437)) * t99
+                            + ((-T::lit(0.011953)) * (t19 * c_panda_joint5)
+                                + (-T::lit(0.041065)) * t145))) * t175
+                        + (((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                            + (T::lit(0.038437) * t10
+                                + ((-T::lit(0.011953)) * (t11 * c_panda_joint5)
+                                    + (-T::lit(0.041065)) * t135))) * t169
+                            + ((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                                + (T::lit(0.038437) * t12
+                                    + ((-T::lit(0.011953)) * (t15 * c_panda_joint5)
+                                        + (-T::lit(0.041065)) * t140))) * t170)
+                        - (t19 * t145 + (t11 * t135 + t15 * t140)) * t174),
+                t176
+                    - (((-T::lit(0.011953)) * t25 + (-T::lit(0.041065)) * t24) * t175
+                        + ((T::lit(0.011953) * t21 + (-T::lit(0.041065)) * t20) * t169
+                            + ((-T::lit(0.011953)) * t23 + (-T::lit(0.041065)) * t22)
+                                * t170)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6444,7 +6340,7 @@ pub fn contribution_panda_link5<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_link6` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 513 additions, 685 multiplications, 0 divisions, 6 sin_cos calls (1204 operations). Built from the structured form.
+/// Cost: 495 additions, 663 multiplications, 0 divisions, 6 sin_cos calls (1164 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_link6<T: crate::Real>(
     p: &Params<T>,
@@ -6461,424 +6357,389 @@ pub fn contribution_panda_link6<T: crate::Real>(
     ddpanda_joint6, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, tau_panda_joint6, tau_panda_joint7, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t91 * c_panda_joint5;
-    let t141 = t43 * c_panda_joint5;
-    let t142 = t141 + t93 * s_panda_joint5;
-    let t143 = t43 * s_panda_joint5;
-    let t144 = t93 * c_panda_joint5 - t143;
-    let t145 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t146 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t147 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t148 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t149 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t150 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t151 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t153 = t103 * s_panda_joint5;
-    let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t157 = t76 * t132;
-    let t158 = t76 * t131;
-    let t159 = t34 * t131;
-    let t160 = t34 * t132;
-    let t161 = t35 * t131;
-    let t162 = t78 * t132;
-    let t163 = t78 * t131;
-    let t164 = t35 * t132;
-    let t165 = t69 * t131;
-    let t166 = t69 * t132;
-    let t167 = t127 * t132;
-    let t168 = t127 * t131;
-    let t169 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t170 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t171 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t172 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t173 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t174 = t125 * c_panda_joint5 - t143;
-    let t175 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t176 = t135 + t126 * c_panda_joint5;
-    let t177 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t178 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t179 = t141 + t125 * s_panda_joint5;
-    let t180 = t133 - t126 * s_panda_joint5;
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
-    let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
-    let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
-    let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
-    let t186 = t86 * c_panda_joint6 + t138 * s_panda_joint6;
-    let t187 = t92 * s_panda_joint6;
-    let t188 = t144 * c_panda_joint6 + t187;
-    let t189 = t92 * c_panda_joint6;
-    let t190 = t189 - t144 * s_panda_joint6;
-    let t191 = t146 * c_panda_joint6 + t94 * s_panda_joint6;
-    let t192 = t94 * c_panda_joint6 - t146 * s_panda_joint6;
-    let t193 = t148 * c_panda_joint6 - t96 * s_panda_joint6;
-    let t194 = t96 * c_panda_joint6 + t148 * s_panda_joint6;
-    let t195 = t150 * c_panda_joint6 + t98 * s_panda_joint6;
-    let t196 = t98 * c_panda_joint6 - t150 * s_panda_joint6;
-    let t197 = t152 * c_panda_joint6 - t100 * s_panda_joint6;
-    let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
-    let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
-    let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
-    let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
-    let t203 = t77 * t182;
-    let t204 = t77 * t181;
-    let t205 = t175 * t181;
-    let t206 = t123 * t182;
-    let t207 = t123 * t181;
-    let t208 = t175 * t182;
-    let t209 = t177 * t181;
-    let t210 = t124 * t182;
-    let t211 = t124 * t181;
-    let t212 = t177 * t182;
-    let t213 = t173 * t181;
-    let t214 = t173 * t182;
-    let t215 = t77 * c_panda_joint6 - t129 * t181
-        - (t172 * t182 + t173 * s_panda_joint6);
-    let t216 = t123 * c_panda_joint6 - t92 * t181
-        - (t174 * t182 + t175 * s_panda_joint6);
-    let t217 = t124 * c_panda_joint6 - t130 * t181
-        - (t176 * t182 + t177 * s_panda_joint6);
-    let t218 = t187 + t174 * c_panda_joint6;
-    let t219 = t175 * c_panda_joint6 - t174 * t181
-        + (t92 * t182 + t123 * s_panda_joint6);
-    let t220 = t176 * c_panda_joint6 + t130 * s_panda_joint6;
-    let t221 = t177 * c_panda_joint6 - t176 * t181
-        + (t130 * t182 + t124 * s_panda_joint6);
-    let t222 = t172 * c_panda_joint6 + t129 * s_panda_joint6;
-    let t223 = t173 * c_panda_joint6 - t172 * t181
-        + (t77 * s_panda_joint6 + t129 * t182);
-    let t224 = t129 * c_panda_joint6 - t172 * s_panda_joint6;
-    let t225 = t189 - t174 * s_panda_joint6;
-    let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
-    let t227 = s_panda_joint2 * t37;
-    let t228 = t85 * c_panda_joint5 + s_panda_joint5 * t227;
-    let t229 = t85 * s_panda_joint5 - c_panda_joint5 * t227;
-    let t230 = t83 * s_panda_joint6 + c_panda_joint6 * t228;
-    let t231 = t83 * c_panda_joint6 - s_panda_joint6 * t228;
-    let t232 = t130 * s_panda_joint5;
-    let t233 = t130 * c_panda_joint5;
-    let t234 = t140 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t235 = c_panda_joint6 * t233 - t126 * s_panda_joint6;
-    let t236 = t140 * s_panda_joint6 + t93 * c_panda_joint6;
-    let t237 = t126 * c_panda_joint6 + s_panda_joint6 * t233;
-    let t238 = t178 * s_panda_joint6;
-    let t239 = t179 * s_panda_joint6;
-    let t240 = t180 * s_panda_joint6;
-    let t241 = t178 * t215 + (t180 * t217 - t179 * t216);
-    let t242 = t223 * t224 + (t219 * t225 + t221 * t226);
-    let t243 = t170 * t218 + t171 * t220 - t169 * t222;
-    let t244 = p.iyz_panda_link6 * t242
-        + (p.iyy_panda_link6 * t243 - p.ixy_panda_link6 * t241);
-    let t245 = p.ixz_panda_link6 * t242
-        + (p.ixy_panda_link6 * t243 - p.ixx_panda_link6 * t241);
-    let t246 = p.izz_panda_link6 * t242
-        + (p.iyz_panda_link6 * t243 - p.ixz_panda_link6 * t241);
-    let t247 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t248 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t249 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t250 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t251 = t66 * s_panda_joint5 + t164 + (t164 + t27 * t156)
-        + (t122 * c_panda_joint5 - t163 - (t163 + t128 * t155));
-    let t252 = t112 * c_panda_joint5 - t158 - (t158 + t125 * t155)
-        - (t166 + t43 * t156 + (t166 + s_panda_joint5 * t247));
-    let t253 = c_panda_joint5 * t248 - t168 - (t168 + t126 * t155)
-        + (t39 * t156 - t160 - (t160 + t64 * s_panda_joint5));
-    let t254 = t66 * c_panda_joint5 - t161 - (t161 + t27 * t155)
-        - (t162 + t122 * s_panda_joint5 + (t162 + t128 * t156));
-    let t255 = c_panda_joint5 * t247 - t165 - (t165 + t43 * t155)
-        + (t157 + t112 * s_panda_joint5 + (t157 + t125 * t156));
-    let t256 = t64 * c_panda_joint5 - t159 + (t39 * t155 - t159)
-        + (t167 + t126 * t156 + (t167 + s_panda_joint5 * t248));
-    let t257 = c_panda_joint6 * t251 - t213 - (t213 + t172 * t201)
-        + (t203 + t119 * s_panda_joint6 + (t203 + t129 * t202));
-    let t258 = c_panda_joint6 * t252 - t205 - (t205 + t174 * t201)
-        + (t206 + t92 * t202 + (t206 + s_panda_joint6 * t249));
-    let t259 = c_panda_joint6 * t253 - t209 - (t209 + t176 * t201)
-        + (t210 + t130 * t202 + (t210 + s_panda_joint6 * t250));
-    let t260 = t215 * t223 + t224 * t257
-        + (t216 * t219 + t225 * t258 + (t217 * t221 + t226 * t259));
-    let t261 = t170 * t219 + t218 * t255 + (t171 * t221 + t220 * t256)
-        - (t169 * t223 + t222 * t254);
-    let t262 = t119 * c_panda_joint6 - t204 - (t204 + t129 * t201)
-        - (t214 + t172 * t202 + (t214 + s_panda_joint6 * t251));
-    let t263 = c_panda_joint6 * t249 - t207 - (t207 + t92 * t201)
-        - (t208 + t174 * t202 + (t208 + s_panda_joint6 * t252));
-    let t264 = c_panda_joint6 * t250 - t211 - (t211 + t130 * t201)
-        - (t212 + t176 * t202 + (t212 + s_panda_joint6 * t253));
-    let t265 = t169 * t215 + t178 * t262
-        + (t180 * t264 - t171 * t217 - (t170 * t216 + t179 * t263));
-    let t266 = p.m_panda_link6
-        * ((-T::lit(0.0825)) * t112
-            + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.384) * t249
-                + T::lit(0.060149) * t258 + (-T::lit(0.010517)) * t255)
-            + (-T::lit(0.014117)) * t263);
-    let t267 = p.m_panda_link6
-        * ((-T::lit(0.0825)) * t248
-            + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t250
-                + T::lit(0.060149) * t259 + (-T::lit(0.010517)) * t256)
-            + (-T::lit(0.014117)) * t264);
-    let t268 = t243 * t246 - t242 * t244
-        + (p.ixz_panda_link6 * t260
-            + (p.ixy_panda_link6 * t261 - p.ixx_panda_link6 * t265));
-    let t269 = p.g * p.m_panda_link6
-        + p.m_panda_link6
-            * ((-T::lit(0.0825)) * t122
-                + ((-T::lit(0.0825)) * t68
-                    + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                        + T::lit(0.060149) * t257 + T::lit(0.010517) * t254))
-                + (-T::lit(0.014117)) * t262);
-    let t270 = tau_panda_joint6
-        - (p.izz_panda_link6 * t260
-            + (p.iyz_panda_link6 * t261 - p.ixz_panda_link6 * t265)
-            - (t241 * t244 + t243 * t245));
-    let t271 = tau_panda_joint7
-        - (t242 * t245 + t241 * t246
-            + (p.iyz_panda_link6 * t260
-                + (p.iyy_panda_link6 * t261 - p.ixy_panda_link6 * t265)));
+    let t26 = t20 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t27 = t11 * c_panda_joint6 - t20 * s_panda_joint6;
+    let t28 = t22 * c_panda_joint6;
+    let t29 = t28 + t15 * s_panda_joint6;
+    let t30 = t22 * s_panda_joint6;
+    let t31 = t15 * c_panda_joint6 - t30;
+    let t32 = t24 * c_panda_joint6 + t19 * s_panda_joint6;
+    let t33 = t19 * c_panda_joint6 - t24 * s_panda_joint6;
+    let t34 = s_panda_joint1 * dpanda_joint1;
+    let t35 = c_panda_joint1 * dpanda_joint1;
+    let t36 = dpanda_joint1 * t35 + s_panda_joint1 * ddpanda_joint1;
+    let t37 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t34;
+    let t38 = s_panda_joint2 * dpanda_joint2;
+    let t39 = c_panda_joint2 * t34 + c_panda_joint1 * t38;
+    let t40 = c_panda_joint2 * dpanda_joint2;
+    let t41 = c_panda_joint1 * t40 - s_panda_joint2 * t34;
+    let t42 = c_panda_joint2 * t35 - s_panda_joint1 * t38;
+    let t43 = s_panda_joint2 * t35 + s_panda_joint1 * t40;
+    let t44 = t34 * t38;
+    let t45 = dpanda_joint2 * t40 + s_panda_joint2 * ddpanda_joint2;
+    let t46 = c_panda_joint2 * t36 - t44 + (c_panda_joint1 * t45 - t44);
+    let t47 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t38;
+    let t48 = t34 * t40;
+    let t49 = c_panda_joint1 * t47 - t48 - (t48 + s_panda_joint2 * t36);
+    let t50 = t35 * t38;
+    let t51 = c_panda_joint2 * t37 - t50 - (t50 + s_panda_joint1 * t45);
+    let t52 = t35 * t40;
+    let t53 = t52 + s_panda_joint2 * t37 + (t52 + s_panda_joint1 * t47);
+    let t54 = s_panda_joint3 * dpanda_joint3;
+    let t55 = c_panda_joint3 * dpanda_joint3;
+    let t56 = c_panda_joint3 * t39 + t0 * t54
+        + (s_panda_joint3 * t35 + s_panda_joint1 * t55);
+    let t57 = t0 * t55 - s_panda_joint3 * t39
+        + (c_panda_joint3 * t35 - s_panda_joint1 * t54);
+    let t58 = c_panda_joint3 * t42 - t2 * t54
+        + (c_panda_joint1 * t55 - s_panda_joint3 * t34);
+    let t59 = c_panda_joint3 * t34 + c_panda_joint1 * t54
+        + (s_panda_joint3 * t42 + t2 * t55);
+    let t60 = c_panda_joint3 * t40 - s_panda_joint2 * t54;
+    let t61 = s_panda_joint3 * t40 + s_panda_joint2 * t55;
+    let t62 = t1 * c_panda_joint3;
+    let t63 = t1 * s_panda_joint3;
+    let t64 = t3 * c_panda_joint3;
+    let t65 = t3 * s_panda_joint3;
+    let t66 = c_panda_joint2 * c_panda_joint3;
+    let t67 = c_panda_joint2 * s_panda_joint3;
+    let t68 = t39 * t54;
+    let t69 = dpanda_joint3 * t55 + s_panda_joint3 * ddpanda_joint3;
+    let t70 = t35 * t55;
+    let t71 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t54;
+    let t72 = c_panda_joint3 * t46 - t68 + (t0 * t69 - t68)
+        + (t70 + s_panda_joint3 * t37 + (t70 + s_panda_joint1 * t71));
+    let t73 = t39 * t55;
+    let t74 = t35 * t54;
+    let t75 = t0 * t71 - t73 - (t73 + s_panda_joint3 * t46)
+        + (c_panda_joint3 * t37 - t74 - (t74 + s_panda_joint1 * t69));
+    let t76 = t42 * t54;
+    let t77 = t34 * t55;
+    let t78 = c_panda_joint3 * t51 - t76 - (t76 + t2 * t69)
+        + (c_panda_joint1 * t71 - t77 - (t77 + s_panda_joint3 * t36));
+    let t79 = t34 * t54;
+    let t80 = t42 * t55;
+    let t81 = c_panda_joint3 * t36 - t79 + (c_panda_joint1 * t69 - t79)
+        + (t80 + s_panda_joint3 * t51 + (t80 + t2 * t71));
+    let t82 = t40 * t54;
+    let t83 = c_panda_joint3 * t47 - t82 - (t82 + s_panda_joint2 * t69);
+    let t84 = t40 * t55;
+    let t85 = t84 + s_panda_joint3 * t47 + (t84 + s_panda_joint2 * t71);
+    let t86 = s_panda_joint4 * dpanda_joint4;
+    let t87 = c_panda_joint4 * dpanda_joint4;
+    let t88 = s_panda_joint4 * t41 + t1 * t87 - (c_panda_joint4 * t56 + t4 * t86);
+    let t89 = c_panda_joint4 * t41 - t1 * t86 - (t4 * t87 - s_panda_joint4 * t56);
+    let t90 = c_panda_joint4 * t58 - t6 * t86 + (s_panda_joint4 * t43 + t3 * t87);
+    let t91 = c_panda_joint4 * t43 - t3 * t86 - (s_panda_joint4 * t58 + t6 * t87);
+    let t92 = c_panda_joint2 * t87 - s_panda_joint4 * t38
+        - (c_panda_joint4 * t60 - t8 * t86);
+    let t93 = s_panda_joint4 * t60 + t8 * t87
+        - (c_panda_joint4 * t38 + c_panda_joint2 * t86);
+    let t94 = t13 - t14;
+    let t95 = t0 * s_panda_joint4 - c_panda_joint4 * t62;
+    let t96 = t0 * c_panda_joint4 + s_panda_joint4 * t62;
+    let t97 = t5 * c_panda_joint4;
+    let t98 = t5 * s_panda_joint4;
+    let t99 = t2 * s_panda_joint4 - c_panda_joint4 * t64;
+    let t100 = t2 * c_panda_joint4 + s_panda_joint4 * t64;
+    let t101 = t7 * c_panda_joint4;
+    let t102 = t7 * s_panda_joint4;
+    let t103 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t66;
+    let t104 = s_panda_joint4 * t66 - s_panda_joint2 * c_panda_joint4;
+    let t105 = t9 * c_panda_joint4;
+    let t106 = t9 * s_panda_joint4;
+    let t107 = t16 - t17;
+    let t108 = t41 * t87;
+    let t109 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t86;
+    let t110 = t56 * t86;
+    let t111 = dpanda_joint4 * t87 + s_panda_joint4 * ddpanda_joint4;
+    let t112 = t108 + s_panda_joint4 * t49 + (t108 + t1 * t109)
+        - (c_panda_joint4 * t72 - t110 + (t4 * t111 - t110));
+    let t113 = t41 * t86;
+    let t114 = t56 * t87;
+    let t115 = c_panda_joint4 * t49 - t113 - (t113 + t1 * t111)
+        - (t4 * t109 - t114 - (t114 + s_panda_joint4 * t72));
+    let t116 = t58 * t86;
+    let t117 = t43 * t87;
+    let t118 = c_panda_joint4 * t78 - t116 - (t116 + t6 * t111)
+        + (t117 + s_panda_joint4 * t53 + (t117 + t3 * t109));
+    let t119 = t43 * t86;
+    let t120 = t58 * t87;
+    let t121 = c_panda_joint4 * t53 - t119 - (t119 + t3 * t111)
+        - (t120 + s_panda_joint4 * t78 + (t120 + t6 * t109));
+    let t122 = t38 * t87;
+    let t123 = t60 * t86;
+    let t124 = c_panda_joint2 * t109 - t122 - (t122 + s_panda_joint4 * t45)
+        - (c_panda_joint4 * t83 - t123 - (t123 + t8 * t111));
+    let t125 = t60 * t87;
+    let t126 = t38 * t86;
+    let t127 = t125 + s_panda_joint4 * t83 + (t125 + t8 * t109)
+        - (c_panda_joint4 * t45 - t126 + (c_panda_joint2 * t111 - t126));
+    let t128 = s_panda_joint5 * dpanda_joint5;
+    let t129 = c_panda_joint5 * dpanda_joint5;
+    let t130 = c_panda_joint5 * t88 - t10 * t128 - (s_panda_joint5 * t57 + t5 * t129);
+    let t131 = s_panda_joint5 * t88 + t10 * t129 + (c_panda_joint5 * t57 - t5 * t128);
+    let t132 = c_panda_joint5 * t90 - t12 * t128 + (t7 * t129 - s_panda_joint5 * t59);
+    let t133 = c_panda_joint5 * t59 + t7 * t128 + (s_panda_joint5 * t90 + t12 * t129);
+    let t134 = c_panda_joint5 * t92 - t18 * t128 + (s_panda_joint5 * t61 + t9 * t129);
+    let t135 = c_panda_joint5 * t61 - t9 * t128 - (s_panda_joint5 * t92 + t18 * t129);
+    let t136 = c_panda_joint5 * t95 + s_panda_joint5 * t63;
+    let t137 = s_panda_joint5 * t95 - c_panda_joint5 * t63;
+    let t138 = c_panda_joint5 * t97 + t4 * s_panda_joint5;
+    let t139 = t4 * c_panda_joint5 - s_panda_joint5 * t97;
+    let t140 = t11 * c_panda_joint5;
+    let t141 = t11 * s_panda_joint5;
+    let t142 = c_panda_joint5 * t99 + s_panda_joint5 * t65;
+    let t143 = s_panda_joint5 * t99 - c_panda_joint5 * t65;
+    let t144 = c_panda_joint5 * t101 - t6 * s_panda_joint5;
+    let t145 = t6 * c_panda_joint5 + s_panda_joint5 * t101;
+    let t146 = t15 * c_panda_joint5;
+    let t147 = t15 * s_panda_joint5;
+    let t148 = s_panda_joint5 * t67 - c_panda_joint5 * t103;
+    let t149 = c_panda_joint5 * t67 + s_panda_joint5 * t103;
+    let t150 = c_panda_joint5 * t105 + t8 * s_panda_joint5;
+    let t151 = t8 * c_panda_joint5 - s_panda_joint5 * t105;
+    let t152 = t19 * c_panda_joint5;
+    let t153 = t19 * s_panda_joint5;
+    let t154 = t88 * t128;
+    let t155 = dpanda_joint5 * t129 + s_panda_joint5 * ddpanda_joint5;
+    let t156 = t57 * t129;
+    let t157 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t128;
+    let t158 = c_panda_joint5 * t112 - t154 - (t154 + t10 * t155)
+        - (t156 + s_panda_joint5 * t75 + (t156 + t5 * t157));
+    let t159 = t88 * t129;
+    let t160 = t57 * t128;
+    let t161 = t159 + s_panda_joint5 * t112 + (t159 + t10 * t157)
+        + (c_panda_joint5 * t75 - t160 - (t160 + t5 * t155));
+    let t162 = t90 * t128;
+    let t163 = t59 * t129;
+    let t164 = c_panda_joint5 * t118 - t162 - (t162 + t12 * t155)
+        + (t7 * t157 - t163 - (t163 + s_panda_joint5 * t81));
+    let t165 = t59 * t128;
+    let t166 = t90 * t129;
+    let t167 = c_panda_joint5 * t81 - t165 + (t7 * t155 - t165)
+        + (t166 + s_panda_joint5 * t118 + (t166 + t12 * t157));
+    let t168 = t92 * t128;
+    let t169 = t61 * t129;
+    let t170 = c_panda_joint5 * t124 - t168 - (t168 + t18 * t155)
+        + (t169 + s_panda_joint5 * t85 + (t169 + t9 * t157));
+    let t171 = t61 * t128;
+    let t172 = t92 * t129;
+    let t173 = c_panda_joint5 * t85 - t171 - (t171 + t9 * t155)
+        - (t172 + s_panda_joint5 * t124 + (t172 + t18 * t157));
+    let t174 = s_panda_joint6 * dpanda_joint6;
+    let t175 = c_panda_joint6 * dpanda_joint6;
+    let t176 = c_panda_joint6 * t130 - t20 * t174 + (s_panda_joint6 * t89 + t11 * t175);
+    let t177 = c_panda_joint6 * t89 - t11 * t174 - (s_panda_joint6 * t130 + t20 * t175);
+    let t178 = c_panda_joint6 * t132 - t22 * t174 + (s_panda_joint6 * t91 + t15 * t175);
+    let t179 = c_panda_joint6 * t91 - t15 * t174 - (s_panda_joint6 * t132 + t22 * t175);
+    let t180 = c_panda_joint6 * t134 - t24 * t174 + (s_panda_joint6 * t93 + t19 * t175);
+    let t181 = c_panda_joint6 * t93 - t19 * t174 - (s_panda_joint6 * t134 + t24 * t175);
+    let t182 = t21 * t177 - t23 * t179 - t25 * t181;
+    let t183 = t26 * t131 + t29 * t133 - t32 * t135;
+    let t184 = t33 * t180 + (t27 * t176 + t31 * t178);
+    let t185 = s_panda_joint6 * t94 - t28;
+    let t186 = t30 + c_panda_joint6 * t94;
+    let t187 = c_panda_joint6 * t136 + s_panda_joint6 * t96;
+    let t188 = c_panda_joint6 * t96 - s_panda_joint6 * t136;
+    let t189 = s_panda_joint6 * t98 - c_panda_joint6 * t138;
+    let t190 = c_panda_joint6 * t98 + s_panda_joint6 * t138;
+    let t191 = c_panda_joint6 * t140 - t10 * s_panda_joint6;
+    let t192 = t10 * c_panda_joint6 + s_panda_joint6 * t140;
+    let t193 = t21 * s_panda_joint6;
+    let t194 = c_panda_joint6 * t142 + s_panda_joint6 * t100;
+    let t195 = c_panda_joint6 * t100 - s_panda_joint6 * t142;
+    let t196 = c_panda_joint6 * t144 - s_panda_joint6 * t102;
+    let t197 = c_panda_joint6 * t102 + s_panda_joint6 * t144;
+    let t198 = c_panda_joint6 * t146 - t12 * s_panda_joint6;
+    let t199 = t12 * c_panda_joint6 + s_panda_joint6 * t146;
+    let t200 = t23 * s_panda_joint6;
+    let t201 = c_panda_joint6 * t148 + s_panda_joint6 * t104;
+    let t202 = c_panda_joint6 * t104 - s_panda_joint6 * t148;
+    let t203 = c_panda_joint6 * t150 - s_panda_joint6 * t106;
+    let t204 = c_panda_joint6 * t106 + s_panda_joint6 * t150;
+    let t205 = c_panda_joint6 * t152 + s_panda_joint6 * t107;
+    let t206 = c_panda_joint6 * t107 - s_panda_joint6 * t152;
+    let t207 = t25 * s_panda_joint6;
+    let t208 = t130 * t174;
+    let t209 = dpanda_joint6 * t175 + s_panda_joint6 * ddpanda_joint6;
+    let t210 = t89 * t175;
+    let t211 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t174;
+    let t212 = c_panda_joint6 * t158 - t208 - (t208 + t20 * t209)
+        + (t210 + s_panda_joint6 * t115 + (t210 + t11 * t211));
+    let t213 = t89 * t174;
+    let t214 = t130 * t175;
+    let t215 = c_panda_joint6 * t115 - t213 - (t213 + t11 * t209)
+        - (t214 + s_panda_joint6 * t158 + (t214 + t20 * t211));
+    let t216 = t132 * t174;
+    let t217 = t91 * t175;
+    let t218 = c_panda_joint6 * t164 - t216 - (t216 + t22 * t209)
+        + (t217 + s_panda_joint6 * t121 + (t217 + t15 * t211));
+    let t219 = t91 * t174;
+    let t220 = t132 * t175;
+    let t221 = c_panda_joint6 * t121 - t219 - (t219 + t15 * t209)
+        - (t220 + s_panda_joint6 * t164 + (t220 + t22 * t211));
+    let t222 = t134 * t174;
+    let t223 = t93 * t175;
+    let t224 = c_panda_joint6 * t170 - t222 - (t222 + t24 * t209)
+        + (t223 + s_panda_joint6 * t127 + (t223 + t19 * t211));
+    let t225 = t93 * t174;
+    let t226 = t134 * t175;
+    let t227 = c_panda_joint6 * t127 - t225 - (t225 + t19 * t209)
+        - (t226 + s_panda_joint6 * t170 + (t226 + t24 * t211));
+    let t228 = t131 * t177 + t21 * t215 - (t23 * t221 - t133 * t179)
+        - (t135 * t181 + t25 * t227);
+    let t229 = t131 * t176 + t26 * t161 + (t133 * t178 + t29 * t167)
+        - (t135 * t180 + t32 * t173);
+    let t230 = t180 * t181 + t33 * t224
+        + (t176 * t177 + t27 * t212 + (t178 * t179 + t31 * t218));
+    let t231 = p.m_panda_link6
+        * (T::lit(0.316) * t49 + (-T::lit(0.0825)) * t72
+            + ((-T::lit(0.0825)) * t112 + T::lit(0.384) * t115)
+            + ((-T::lit(0.010517)) * t161
+                + (T::lit(0.060149) * t212 + (-T::lit(0.014117)) * t215)));
+    let t232 = p.m_panda_link6
+        * (T::lit(0.316) * t53 + T::lit(0.0825) * t78
+            + ((-T::lit(0.0825)) * t118 + T::lit(0.384) * t121)
+            + ((-T::lit(0.010517)) * t167
+                + (T::lit(0.060149) * t218 + (-T::lit(0.014117)) * t221)));
+    let t233 = t184 * p.ixz_panda_link6
+        + (t182 * p.ixx_panda_link6 + t183 * p.ixy_panda_link6);
+    let t234 = t184 * p.iyz_panda_link6
+        + (t182 * p.ixy_panda_link6 + t183 * p.iyy_panda_link6);
+    let t235 = t184 * p.izz_panda_link6
+        + (t182 * p.ixz_panda_link6 + t183 * p.iyz_panda_link6);
+    let t236 = t230 * p.ixz_panda_link6
+        + (t228 * p.ixx_panda_link6 + t229 * p.ixy_panda_link6)
+        + (t183 * t235 - t184 * t234);
+    let t237 = p.m_panda_link6
+        * ((-T::lit(0.316)) * t45 + (-T::lit(0.0825)) * t83
+            + ((-T::lit(0.0825)) * t124 + T::lit(0.384) * t127)
+            + (T::lit(0.010517) * t173
+                + (T::lit(0.060149) * t224 + (-T::lit(0.014117)) * t227)))
+        + p.g * p.m_panda_link6;
+    let t238 = tau_panda_joint6
+        - (t230 * p.izz_panda_link6
+            + (t228 * p.ixz_panda_link6 + t229 * p.iyz_panda_link6)
+            + (t182 * t234 - t183 * t233));
+    let t239 = tau_panda_joint7
+        - (t230 * p.iyz_panda_link6
+            + (t228 * p.ixy_panda_link6 + t229 * p.iyy_panda_link6)
+            + (t184 * t233 - t182 * t235));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t183 * t225 + t188 * t226) * t270
-                    + ((t134 * t218 + t142 * t220) * t271
-                        - ((T::lit(0.0825) * t82
-                            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                                + T::lit(0.384) * t80 + T::lit(0.060149) * t183
-                                + (-T::lit(0.010517)) * t134) + (-T::lit(0.014117)) * t184)
-                            * t266
-                            + ((-T::lit(0.0825)) * t93
-                                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                    + T::lit(0.384) * t92 + T::lit(0.060149) * t188
-                                    + (-T::lit(0.010517)) * t142) + (-T::lit(0.014117)) * t190)
-                                * t267 - (t180 * t190 - t179 * t184) * t268)),
-                (t195 * t224 + (t225 * t230 + t191 * t226)) * t270
-                    + ((t218 * t229 + t145 * t220 - t149 * t222) * t271
-                        - ((T::lit(0.0825) * t99
-                            + ((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.060149) * t195 + T::lit(0.010517) * t149))
-                            + (-T::lit(0.014117)) * t196) * t269
-                            + (((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.060149) * t230
-                                    + (-T::lit(0.010517)) * t229) + (-T::lit(0.014117)) * t231)
-                                * t266
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.060149) * t191
-                                        + (-T::lit(0.010517)) * t145) + (-T::lit(0.014117)) * t192)
-                                    * t267)
-                            - (t178 * t196 + (t180 * t192 - t179 * t231)) * t268)),
-                (t197 * t224 + (t185 * t225 + t193 * t226)) * t270
-                    + ((t137 * t218 + t147 * t220 - t151 * t222) * t271
-                        - (((-T::lit(0.0825)) * t101
-                            + (T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.060149) * t197
-                                    + T::lit(0.010517) * t151)) + T::lit(0.014117) * t198)
-                            * t269
-                            + ((T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.060149) * t185 + (-T::lit(0.010517)) * t137)
-                                + (-T::lit(0.014117)) * t186) * t266
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.060149) * t193 + (-T::lit(0.010517)) * t147)
-                                    + T::lit(0.014117) * t194) * t267)
-                            + (t179 * t186 + t180 * t194 + t178 * t198) * t268)),
-                (t199 * t224 + (t225 * t234 + t226 * t235)) * t270
-                    + ((t139 * t218 + t220 * t232 + t153 * t222) * t271
-                        - (((-T::lit(0.0825)) * t103
-                            + (T::lit(0.384) * t102 + T::lit(0.060149) * t199
-                                + (-T::lit(0.010517)) * t153) + (-T::lit(0.014117)) * t200)
-                            * t269
-                            + (((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.010517)) * t139
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.060149) * t234))
-                                + T::lit(0.014117) * t236) * t266
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.060149) * t235
-                                        + (-T::lit(0.010517)) * t232) + T::lit(0.014117) * t237)
-                                    * t267)
-                            - (t178 * t200 - (t180 * t237 - t179 * t236)) * t268)),
-                (t174 * t218 + t176 * t220 + t172 * t222) * t271
-                    - ((t178 * t238 + (t179 * t239 + t180 * t240)) * t268
-                        + ((T::lit(0.060149) * (t178 * c_panda_joint6)
-                            + (-T::lit(0.010517)) * t172 + T::lit(0.014117) * t238)
-                            * t269
-                            + (((-T::lit(0.060149)) * (t179 * c_panda_joint6)
-                                + (-T::lit(0.010517)) * t174 + (-T::lit(0.014117)) * t239)
-                                * t266
-                                + (T::lit(0.060149) * (t180 * c_panda_joint6)
-                                    + (-T::lit(0.010517)) * t176 + T::lit(0.014117) * t240)
-                                    * t267))),
-                t270
-                    - ((T::lit(0.060149) * t224 + T::lit(0.014117) * t222) * t269
-                        + ((T::lit(0.060149) * t225 + T::lit(0.014117) * t218) * t266
-                            + (T::lit(0.060149) * t226 + T::lit(0.014117) * t220)
-                                * t267)),
+                (t27 * t185 + t26 * t31) * t238
+                    + ((t23 * t26 + t21 * t29) * t239
+                        - ((t21 * t186 - t23 * t27) * t236
+                            + (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                                + (T::lit(0.0825) * t12 + T::lit(0.384) * t94)
+                                + ((-T::lit(0.010517)) * t23
+                                    + (T::lit(0.060149) * t185 + (-T::lit(0.014117)) * t186)))
+                                * t231
+                                + (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                    + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                                    + ((-T::lit(0.010517)) * t21
+                                        + (T::lit(0.060149) * t26 + (-T::lit(0.014117)) * t27)))
+                                    * t232))),
+                (t33 * t201 + (t27 * t187 + t31 * t194)) * t238
+                    + ((t26 * t137 + t29 * t143 - t32 * t149) * t239
+                        - ((t21 * t188 - t23 * t195 - t25 * t202) * t236
+                            + (((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t66
+                                + (T::lit(0.0825) * t103 + T::lit(0.384) * t104)
+                                + (T::lit(0.010517) * t149
+                                    + (T::lit(0.060149) * t201 + (-T::lit(0.014117)) * t202)))
+                                * t237
+                                + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t62
+                                    + ((-T::lit(0.0825)) * t95 + T::lit(0.384) * t96)
+                                    + ((-T::lit(0.010517)) * t137
+                                        + (T::lit(0.060149) * t187 + (-T::lit(0.014117)) * t188)))
+                                    * t231
+                                    + (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t64
+                                        + ((-T::lit(0.0825)) * t99 + T::lit(0.384) * t100)
+                                        + ((-T::lit(0.010517)) * t143
+                                            + (T::lit(0.060149) * t194 + (-T::lit(0.014117)) * t195)))
+                                        * t232)))),
+                (t33 * t203 + (t27 * t189 + t31 * t196)) * t238
+                    + ((t26 * t139 + t29 * t145 - t32 * t151) * t239
+                        - ((t21 * t190 + t23 * t197 + t25 * t204) * t236
+                            + ((T::lit(0.0825) * t9
+                                + ((-T::lit(0.0825)) * t105 + (-T::lit(0.384)) * t106)
+                                + (T::lit(0.010517) * t151
+                                    + (T::lit(0.060149) * t203 + T::lit(0.014117) * t204)))
+                                * t237
+                                + (((-T::lit(0.0825)) * t5
+                                    + (T::lit(0.0825) * t97 + T::lit(0.384) * t98)
+                                    + ((-T::lit(0.010517)) * t139
+                                        + (T::lit(0.060149) * t189 + (-T::lit(0.014117)) * t190)))
+                                    * t231
+                                    + (T::lit(0.0825) * t7
+                                        + ((-T::lit(0.0825)) * t101 + (-T::lit(0.384)) * t102)
+                                        + ((-T::lit(0.010517)) * t145
+                                            + (T::lit(0.060149) * t196 + T::lit(0.014117) * t197)))
+                                        * t232)))),
+                (t33 * t205 + (t27 * t191 + t31 * t198)) * t238
+                    + ((t26 * t141 + t29 * t147 + t32 * t153) * t239
+                        - ((t23 * t199 - t21 * t192 - t25 * t206) * t236
+                            + (((-T::lit(0.0825)) * t19 + T::lit(0.384) * t107
+                                + ((-T::lit(0.010517)) * t153
+                                    + (T::lit(0.060149) * t205 + (-T::lit(0.014117)) * t206)))
+                                * t237
+                                + (((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                                    + ((-T::lit(0.010517)) * t141
+                                        + (T::lit(0.060149) * t191 + T::lit(0.014117) * t192)))
+                                    * t231
+                                    + ((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                                        + ((-T::lit(0.010517)) * t147
+                                            + (T::lit(0.060149) * t198 + T::lit(0.014117) * t199)))
+                                        * t232)))),
+                (t20 * t26 + t22 * t29 + t24 * t32) * t239
+                    - ((t21 * t193 + t23 * t200 + t25 * t207) * t236
+                        + (((-T::lit(0.010517)) * t24
+                            + (T::lit(0.060149) * (t25 * c_panda_joint6)
+                                + T::lit(0.014117) * t207)) * t237
+                            + (((-T::lit(0.010517)) * t20
+                                + ((-T::lit(0.060149)) * (t21 * c_panda_joint6)
+                                    + (-T::lit(0.014117)) * t193)) * t231
+                                + ((-T::lit(0.010517)) * t22
+                                    + (T::lit(0.060149) * (t23 * c_panda_joint6)
+                                        + T::lit(0.014117) * t200)) * t232))),
+                t238
+                    - ((T::lit(0.060149) * t33 + T::lit(0.014117) * t32) * t237
+                        + ((T::lit(0.060149) * t27 + T::lit(0.014117) * t26) * t231
+                            + (T::lit(0.060149) * t31 + T::lit(0.014117) * t29) * t232)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -6888,7 +6749,7 @@ pub fn contribution_panda_link6<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_link7` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 647 additions, 869 multiplications, 0 divisions, 7 sin_cos calls (1523 operations). Built from the structured form.
+/// Cost: 626 additions, 841 multiplications, 0 divisions, 7 sin_cos calls (1474 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_link7<T: crate::Real>(
     p: &Params<T>,
@@ -6905,525 +6766,490 @@ pub fn contribution_panda_link7<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, tau_panda_joint7, _, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t91 * c_panda_joint5;
-    let t141 = t43 * c_panda_joint5;
-    let t142 = t141 + t93 * s_panda_joint5;
-    let t143 = t43 * s_panda_joint5;
-    let t144 = t93 * c_panda_joint5 - t143;
-    let t145 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t146 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t147 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t148 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t149 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t150 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t151 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t153 = t103 * s_panda_joint5;
-    let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t157 = t76 * t132;
-    let t158 = t76 * t131;
-    let t159 = t34 * t131;
-    let t160 = t34 * t132;
-    let t161 = t35 * t131;
-    let t162 = t78 * t132;
-    let t163 = t78 * t131;
-    let t164 = t35 * t132;
-    let t165 = t69 * t131;
-    let t166 = t69 * t132;
-    let t167 = t127 * t132;
-    let t168 = t127 * t131;
-    let t169 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t170 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t171 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t172 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t173 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t174 = t125 * c_panda_joint5 - t143;
-    let t175 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t176 = t135 + t126 * c_panda_joint5;
-    let t177 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t178 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t179 = t141 + t125 * s_panda_joint5;
-    let t180 = t133 - t126 * s_panda_joint5;
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
-    let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
-    let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
-    let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
-    let t186 = t86 * c_panda_joint6 + t138 * s_panda_joint6;
-    let t187 = t92 * s_panda_joint6;
-    let t188 = t144 * c_panda_joint6 + t187;
-    let t189 = t92 * c_panda_joint6;
-    let t190 = t189 - t144 * s_panda_joint6;
-    let t191 = t146 * c_panda_joint6 + t94 * s_panda_joint6;
-    let t192 = t94 * c_panda_joint6 - t146 * s_panda_joint6;
-    let t193 = t148 * c_panda_joint6 - t96 * s_panda_joint6;
-    let t194 = t96 * c_panda_joint6 + t148 * s_panda_joint6;
-    let t195 = t150 * c_panda_joint6 + t98 * s_panda_joint6;
-    let t196 = t98 * c_panda_joint6 - t150 * s_panda_joint6;
-    let t197 = t152 * c_panda_joint6 - t100 * s_panda_joint6;
-    let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
-    let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
-    let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
-    let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
-    let t203 = t77 * t182;
-    let t204 = t77 * t181;
-    let t205 = t175 * t181;
-    let t206 = t123 * t182;
-    let t207 = t123 * t181;
-    let t208 = t175 * t182;
-    let t209 = t177 * t181;
-    let t210 = t124 * t182;
-    let t211 = t124 * t181;
-    let t212 = t177 * t182;
-    let t213 = t173 * t181;
-    let t214 = t173 * t182;
-    let t215 = t77 * c_panda_joint6 - t129 * t181
-        - (t172 * t182 + t173 * s_panda_joint6);
-    let t216 = t123 * c_panda_joint6 - t92 * t181
-        - (t174 * t182 + t175 * s_panda_joint6);
-    let t217 = t124 * c_panda_joint6 - t130 * t181
-        - (t176 * t182 + t177 * s_panda_joint6);
-    let t218 = t187 + t174 * c_panda_joint6;
-    let t219 = t175 * c_panda_joint6 - t174 * t181
-        + (t92 * t182 + t123 * s_panda_joint6);
-    let t220 = t176 * c_panda_joint6 + t130 * s_panda_joint6;
-    let t221 = t177 * c_panda_joint6 - t176 * t181
-        + (t130 * t182 + t124 * s_panda_joint6);
-    let t222 = t172 * c_panda_joint6 + t129 * s_panda_joint6;
-    let t223 = t173 * c_panda_joint6 - t172 * t181
-        + (t77 * s_panda_joint6 + t129 * t182);
-    let t224 = t129 * c_panda_joint6 - t172 * s_panda_joint6;
-    let t225 = t189 - t174 * s_panda_joint6;
-    let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
+    let t26 = t20 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t27 = t11 * c_panda_joint6 - t20 * s_panda_joint6;
+    let t28 = t22 * c_panda_joint6;
+    let t29 = t28 + t15 * s_panda_joint6;
+    let t30 = t22 * s_panda_joint6;
+    let t31 = t15 * c_panda_joint6 - t30;
+    let t32 = t24 * c_panda_joint6 + t19 * s_panda_joint6;
+    let t33 = t19 * c_panda_joint6 - t24 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
-    let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
-    let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
-    let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
-    let t232 = t137 * c_panda_joint7 - t185 * s_panda_joint7;
-    let t233 = t188 * c_panda_joint7 + t142 * s_panda_joint7;
-    let t234 = t142 * c_panda_joint7 - t188 * s_panda_joint7;
-    let t235 = t191 * c_panda_joint7 + t145 * s_panda_joint7;
-    let t236 = t145 * c_panda_joint7 - t191 * s_panda_joint7;
-    let t237 = t193 * c_panda_joint7 + t147 * s_panda_joint7;
-    let t238 = t147 * c_panda_joint7 - t193 * s_panda_joint7;
-    let t239 = t195 * c_panda_joint7 - t149 * s_panda_joint7;
-    let t240 = t195 * s_panda_joint7 + t149 * c_panda_joint7;
-    let t241 = t197 * c_panda_joint7 - t151 * s_panda_joint7;
-    let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
-    let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
-    let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
-    let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
-    let t247 = t219 * t227;
-    let t248 = t170 * t228;
-    let t249 = t170 * t227;
-    let t250 = t219 * t228;
-    let t251 = t221 * t227;
-    let t252 = t171 * t228;
-    let t253 = t171 * t227;
-    let t254 = t221 * t228;
-    let t255 = t223 * t227;
-    let t256 = t169 * t228;
-    let t257 = t223 * t228;
-    let t258 = t169 * t227;
-    let t259 = t222 * t228 + t223 * s_panda_joint7
-        + (t169 * c_panda_joint7 - t178 * t227);
-    let t260 = t170 * c_panda_joint7 - t179 * t227
-        - (t218 * t228 + t219 * s_panda_joint7);
-    let t261 = t180 * t227 + t171 * c_panda_joint7
-        - (t220 * t228 + t221 * s_panda_joint7);
-    let t262 = t222 * c_panda_joint7 - t178 * s_panda_joint7;
-    let t263 = t223 * c_panda_joint7 - t222 * t227
-        - (t178 * t228 + t169 * s_panda_joint7);
-    let t264 = t218 * c_panda_joint7 + t179 * s_panda_joint7;
-    let t265 = t219 * c_panda_joint7 - t218 * t227
-        + (t179 * t228 + t170 * s_panda_joint7);
-    let t266 = t220 * c_panda_joint7;
-    let t267 = t180 * s_panda_joint7;
-    let t268 = t266 - t267;
-    let t269 = t221 * c_panda_joint7 - t220 * t227
-        - (t180 * t228 - t171 * s_panda_joint7);
-    let t270 = t222 * s_panda_joint7 + t178 * c_panda_joint7;
-    let t271 = t218 * s_panda_joint7;
-    let t272 = t179 * c_panda_joint7;
-    let t273 = t272 - t271;
-    let t274 = t220 * s_panda_joint7 + t180 * c_panda_joint7;
-    let t275 = s_panda_joint2 * t37;
-    let t276 = t85 * c_panda_joint5 + s_panda_joint5 * t275;
-    let t277 = t85 * s_panda_joint5 - c_panda_joint5 * t275;
-    let t278 = t83 * s_panda_joint6 + c_panda_joint6 * t276;
-    let t279 = t83 * c_panda_joint6 - s_panda_joint6 * t276;
-    let t280 = c_panda_joint7 * t278 + s_panda_joint7 * t277;
-    let t281 = c_panda_joint7 * t277 - s_panda_joint7 * t278;
-    let t282 = t130 * s_panda_joint5;
-    let t283 = t130 * c_panda_joint5;
-    let t284 = t140 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t285 = c_panda_joint6 * t283 - t126 * s_panda_joint6;
-    let t286 = t140 * s_panda_joint6 + t93 * c_panda_joint6;
-    let t287 = t126 * c_panda_joint6 + s_panda_joint6 * t283;
-    let t288 = t139 * s_panda_joint7 + c_panda_joint7 * t284;
-    let t289 = c_panda_joint7 * t285 + s_panda_joint7 * t282;
-    let t290 = t139 * c_panda_joint7 - s_panda_joint7 * t284;
-    let t291 = c_panda_joint7 * t282 - s_panda_joint7 * t285;
-    let t292 = t178 * s_panda_joint6;
-    let t293 = t179 * s_panda_joint6;
-    let t294 = t180 * s_panda_joint6;
-    let t295 = t179 * c_panda_joint6;
-    let t296 = t180 * c_panda_joint6;
-    let t297 = t178 * c_panda_joint6;
-    let t298 = c_panda_joint7 * t297 + t172 * s_panda_joint7;
-    let t299 = t174 * s_panda_joint7 - c_panda_joint7 * t295;
-    let t300 = c_panda_joint7 * t296 + t176 * s_panda_joint7;
-    let t301 = s_panda_joint7 * t297 - t172 * c_panda_joint7;
-    let t302 = t174 * c_panda_joint7 + s_panda_joint7 * t295;
-    let t303 = t176 * c_panda_joint7 - s_panda_joint7 * t296;
-    let t304 = t224 * s_panda_joint7;
-    let t305 = t225 * s_panda_joint7;
-    let t306 = t226 * s_panda_joint7;
-    let t307 = t224 * t259 - (t225 * t260 + t226 * t261);
-    let t308 = t265 * t273 - t269 * t274 - t263 * t270;
-    let t309 = t215 * t262 + (t216 * t264 + t217 * t268);
-    let t310 = p.iyz_panda_link7 * t308
-        + (p.ixy_panda_link7 * t307 - p.iyy_panda_link7 * t309);
-    let t311 = p.ixz_panda_link7 * t308
-        + (p.ixx_panda_link7 * t307 - p.ixy_panda_link7 * t309);
-    let t312 = p.izz_panda_link7 * t308
-        + (p.ixz_panda_link7 * t307 - p.iyz_panda_link7 * t309);
-    let t313 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t314 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t315 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t316 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t317 = t66 * s_panda_joint5 + t164 + (t164 + t27 * t156)
-        + (t122 * c_panda_joint5 - t163 - (t163 + t128 * t155));
-    let t318 = t112 * c_panda_joint5 - t158 - (t158 + t125 * t155)
-        - (t166 + t43 * t156 + (t166 + s_panda_joint5 * t313));
-    let t319 = c_panda_joint5 * t314 - t168 - (t168 + t126 * t155)
-        + (t39 * t156 - t160 - (t160 + t64 * s_panda_joint5));
-    let t320 = t66 * c_panda_joint5 - t161 - (t161 + t27 * t155)
-        - (t162 + t122 * s_panda_joint5 + (t162 + t128 * t156));
-    let t321 = c_panda_joint5 * t313 - t165 - (t165 + t43 * t155)
-        + (t157 + t112 * s_panda_joint5 + (t157 + t125 * t156));
-    let t322 = t64 * c_panda_joint5 - t159 + (t39 * t155 - t159)
-        + (t167 + t126 * t156 + (t167 + s_panda_joint5 * t314));
-    let t323 = c_panda_joint6 * t317 - t213 - (t213 + t172 * t201)
-        + (t203 + t119 * s_panda_joint6 + (t203 + t129 * t202));
-    let t324 = c_panda_joint6 * t318 - t205 - (t205 + t174 * t201)
-        + (t206 + t92 * t202 + (t206 + s_panda_joint6 * t315));
-    let t325 = c_panda_joint6 * t319 - t209 - (t209 + t176 * t201)
-        + (t210 + t130 * t202 + (t210 + s_panda_joint6 * t316));
-    let t326 = t119 * c_panda_joint6 - t204 - (t204 + t129 * t201)
-        - (t214 + t172 * t202 + (t214 + s_panda_joint6 * t317));
-    let t327 = c_panda_joint6 * t315 - t207 - (t207 + t92 * t201)
-        - (t208 + t174 * t202 + (t208 + s_panda_joint6 * t318));
-    let t328 = c_panda_joint6 * t316 - t211 - (t211 + t130 * t201)
-        - (t212 + t176 * t202 + (t212 + s_panda_joint6 * t319));
-    let t329 = c_panda_joint7 * t323 - t255 - (t255 + t222 * t245)
-        - (t256 + t178 * t246 + (t256 + s_panda_joint7 * t320));
-    let t330 = c_panda_joint7 * t324 - t247 - (t247 + t218 * t245)
-        + (t248 + t179 * t246 + (t248 + s_panda_joint7 * t321));
-    let t331 = c_panda_joint7 * t325 - t251 - (t251 + t220 * t245)
-        - (t180 * t246 - t252 - (t252 + s_panda_joint7 * t322));
-    let t332 = t260 * t265 + t273 * t330 + (t261 * t269 - t274 * t331)
-        - (t259 * t263 + t270 * t329);
-    let t333 = t257 + t222 * t246 + (t257 + s_panda_joint7 * t323)
-        + (c_panda_joint7 * t320 - t258 - (t258 + t178 * t245));
-    let t334 = c_panda_joint7 * t321 - t249 - (t249 + t179 * t245)
-        - (t250 + t218 * t246 + (t250 + s_panda_joint7 * t324));
-    let t335 = t180 * t245 - t253 + (c_panda_joint7 * t322 - t253)
-        - (t254 + t220 * t246 + (t254 + s_panda_joint7 * t325));
-    let t336 = t215 * t259 + t224 * t333
-        - (t216 * t260 + t225 * t334 + (t217 * t261 + t226 * t335));
-    let t337 = t215 * t263 + t262 * t326
-        + (t216 * t265 + t264 * t327 + (t217 * t269 + t268 * t328));
-    let t338 = p.m_panda_link7
-        * ((-T::lit(0.0825)) * t112
-            + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.384) * t315
-                + T::lit(0.088) * t324 + T::lit(0.010517) * t330)
-            + (-T::lit(0.004252)) * t334 + (-T::lit(0.061597)) * t327);
-    let t339 = p.m_panda_link7
-        * ((-T::lit(0.0825)) * t314
-            + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t316
-                + T::lit(0.088) * t325 + T::lit(0.010517) * t331)
-            + (-T::lit(0.004252)) * t335 + (-T::lit(0.061597)) * t328);
-    let t340 = p.ixz_panda_link7 * t332
-        + (p.ixx_panda_link7 * t336 - p.ixy_panda_link7 * t337)
-        - (t309 * t312 + t308 * t310);
-    let t341 = t308 * t311 - t307 * t312
-        + (p.iyz_panda_link7 * t332
-            + (p.ixy_panda_link7 * t336 - p.iyy_panda_link7 * t337));
-    let t342 = p.g * p.m_panda_link7
-        + p.m_panda_link7
-            * ((-T::lit(0.0825)) * t122
-                + ((-T::lit(0.0825)) * t68
-                    + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                        + T::lit(0.088) * t323 + T::lit(0.010517) * t329))
-                + T::lit(0.004252) * t333 + (-T::lit(0.061597)) * t326);
-    let t343 = tau_panda_joint7
-        - (t307 * t310 + t309 * t311
-            + (p.izz_panda_link7 * t332
-                + (p.ixz_panda_link7 * t336 - p.iyz_panda_link7 * t337)));
+    let t34 = t26 * c_panda_joint7 + t21 * s_panda_joint7;
+    let t35 = t26 * s_panda_joint7;
+    let t36 = t21 * c_panda_joint7;
+    let t37 = t36 - t35;
+    let t38 = t23 * s_panda_joint7;
+    let t39 = t29 * c_panda_joint7 - t38;
+    let t40 = t23 * c_panda_joint7;
+    let t41 = t29 * s_panda_joint7 + t40;
+    let t42 = t32 * c_panda_joint7 - t25 * s_panda_joint7;
+    let t43 = t32 * s_panda_joint7 + t25 * c_panda_joint7;
+    let t44 = s_panda_joint1 * dpanda_joint1;
+    let t45 = c_panda_joint1 * dpanda_joint1;
+    let t46 = dpanda_joint1 * t45 + s_panda_joint1 * ddpanda_joint1;
+    let t47 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t44;
+    let t48 = s_panda_joint2 * dpanda_joint2;
+    let t49 = c_panda_joint2 * t44 + c_panda_joint1 * t48;
+    let t50 = c_panda_joint2 * dpanda_joint2;
+    let t51 = c_panda_joint1 * t50 - s_panda_joint2 * t44;
+    let t52 = c_panda_joint2 * t45 - s_panda_joint1 * t48;
+    let t53 = s_panda_joint2 * t45 + s_panda_joint1 * t50;
+    let t54 = t44 * t48;
+    let t55 = dpanda_joint2 * t50 + s_panda_joint2 * ddpanda_joint2;
+    let t56 = c_panda_joint2 * t46 - t54 + (c_panda_joint1 * t55 - t54);
+    let t57 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t48;
+    let t58 = t44 * t50;
+    let t59 = c_panda_joint1 * t57 - t58 - (t58 + s_panda_joint2 * t46);
+    let t60 = t45 * t48;
+    let t61 = c_panda_joint2 * t47 - t60 - (t60 + s_panda_joint1 * t55);
+    let t62 = t45 * t50;
+    let t63 = t62 + s_panda_joint2 * t47 + (t62 + s_panda_joint1 * t57);
+    let t64 = s_panda_joint3 * dpanda_joint3;
+    let t65 = c_panda_joint3 * dpanda_joint3;
+    let t66 = c_panda_joint3 * t49 + t0 * t64
+        + (s_panda_joint3 * t45 + s_panda_joint1 * t65);
+    let t67 = t0 * t65 - s_panda_joint3 * t49
+        + (c_panda_joint3 * t45 - s_panda_joint1 * t64);
+    let t68 = c_panda_joint3 * t52 - t2 * t64
+        + (c_panda_joint1 * t65 - s_panda_joint3 * t44);
+    let t69 = c_panda_joint3 * t44 + c_panda_joint1 * t64
+        + (s_panda_joint3 * t52 + t2 * t65);
+    let t70 = c_panda_joint3 * t50 - s_panda_joint2 * t64;
+    let t71 = s_panda_joint3 * t50 + s_panda_joint2 * t65;
+    let t72 = t1 * c_panda_joint3;
+    let t73 = t1 * s_panda_joint3;
+    let t74 = t3 * c_panda_joint3;
+    let t75 = t3 * s_panda_joint3;
+    let t76 = c_panda_joint2 * c_panda_joint3;
+    let t77 = c_panda_joint2 * s_panda_joint3;
+    let t78 = t49 * t64;
+    let t79 = dpanda_joint3 * t65 + s_panda_joint3 * ddpanda_joint3;
+    let t80 = t45 * t65;
+    let t81 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t64;
+    let t82 = c_panda_joint3 * t56 - t78 + (t0 * t79 - t78)
+        + (t80 + s_panda_joint3 * t47 + (t80 + s_panda_joint1 * t81));
+    let t83 = t49 * t65;
+    let t84 = t45 * t64;
+    let t85 = t0 * t81 - t83 - (t83 + s_panda_joint3 * t56)
+        + (c_panda_joint3 * t47 - t84 - (t84 + s_panda_joint1 * t79));
+    let t86 = t52 * t64;
+    let t87 = t44 * t65;
+    let t88 = c_panda_joint3 * t61 - t86 - (t86 + t2 * t79)
+        + (c_panda_joint1 * t81 - t87 - (t87 + s_panda_joint3 * t46));
+    let t89 = t44 * t64;
+    let t90 = t52 * t65;
+    let t91 = c_panda_joint3 * t46 - t89 + (c_panda_joint1 * t79 - t89)
+        + (t90 + s_panda_joint3 * t61 + (t90 + t2 * t81));
+    let t92 = t50 * t64;
+    let t93 = c_panda_joint3 * t57 - t92 - (t92 + s_panda_joint2 * t79);
+    let t94 = t50 * t65;
+    let t95 = t94 + s_panda_joint3 * t57 + (t94 + s_panda_joint2 * t81);
+    let t96 = s_panda_joint4 * dpanda_joint4;
+    let t97 = c_panda_joint4 * dpanda_joint4;
+    let t98 = s_panda_joint4 * t51 + t1 * t97 - (c_panda_joint4 * t66 + t4 * t96);
+    let t99 = c_panda_joint4 * t51 - t1 * t96 - (t4 * t97 - s_panda_joint4 * t66);
+    let t100 = c_panda_joint4 * t68 - t6 * t96 + (s_panda_joint4 * t53 + t3 * t97);
+    let t101 = c_panda_joint4 * t53 - t3 * t96 - (s_panda_joint4 * t68 + t6 * t97);
+    let t102 = c_panda_joint2 * t97 - s_panda_joint4 * t48
+        - (c_panda_joint4 * t70 - t8 * t96);
+    let t103 = s_panda_joint4 * t70 + t8 * t97
+        - (c_panda_joint4 * t48 + c_panda_joint2 * t96);
+    let t104 = t13 - t14;
+    let t105 = t0 * s_panda_joint4 - c_panda_joint4 * t72;
+    let t106 = t0 * c_panda_joint4 + s_panda_joint4 * t72;
+    let t107 = t5 * c_panda_joint4;
+    let t108 = t5 * s_panda_joint4;
+    let t109 = t2 * s_panda_joint4 - c_panda_joint4 * t74;
+    let t110 = t2 * c_panda_joint4 + s_panda_joint4 * t74;
+    let t111 = t7 * c_panda_joint4;
+    let t112 = t7 * s_panda_joint4;
+    let t113 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t76;
+    let t114 = s_panda_joint4 * t76 - s_panda_joint2 * c_panda_joint4;
+    let t115 = t9 * c_panda_joint4;
+    let t116 = t9 * s_panda_joint4;
+    let t117 = t16 - t17;
+    let t118 = t51 * t97;
+    let t119 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t96;
+    let t120 = t66 * t96;
+    let t121 = dpanda_joint4 * t97 + s_panda_joint4 * ddpanda_joint4;
+    let t122 = t118 + s_panda_joint4 * t59 + (t118 + t1 * t119)
+        - (c_panda_joint4 * t82 - t120 + (t4 * t121 - t120));
+    let t123 = t51 * t96;
+    let t124 = t66 * t97;
+    let t125 = c_panda_joint4 * t59 - t123 - (t123 + t1 * t121)
+        - (t4 * t119 - t124 - (t124 + s_panda_joint4 * t82));
+    let t126 = t68 * t96;
+    let t127 = t53 * t97;
+    let t128 = c_panda_joint4 * t88 - t126 - (t126 + t6 * t121)
+        + (t127 + s_panda_joint4 * t63 + (t127 + t3 * t119));
+    let t129 = t53 * t96;
+    let t130 = t68 * t97;
+    let t131 = c_panda_joint4 * t63 - t129 - (t129 + t3 * t121)
+        - (t130 + s_panda_joint4 * t88 + (t130 + t6 * t119));
+    let t132 = t48 * t97;
+    let t133 = t70 * t96;
+    let t134 = c_panda_joint2 * t119 - t132 - (t132 + s_panda_joint4 * t55)
+        - (c_panda_joint4 * t93 - t133 - (t133 + t8 * t121));
+    let t135 = t70 * t97;
+    let t136 = t48 * t96;
+    let t137 = t135 + s_panda_joint4 * t93 + (t135 + t8 * t119)
+        - (c_panda_joint4 * t55 - t136 + (c_panda_joint2 * t121 - t136));
+    let t138 = s_panda_joint5 * dpanda_joint5;
+    let t139 = c_panda_joint5 * dpanda_joint5;
+    let t140 = c_panda_joint5 * t98 - t10 * t138 - (s_panda_joint5 * t67 + t5 * t139);
+    let t141 = s_panda_joint5 * t98 + t10 * t139 + (c_panda_joint5 * t67 - t5 * t138);
+    let t142 = c_panda_joint5 * t100 - t12 * t138 + (t7 * t139 - s_panda_joint5 * t69);
+    let t143 = c_panda_joint5 * t69 + t7 * t138 + (s_panda_joint5 * t100 + t12 * t139);
+    let t144 = c_panda_joint5 * t102 - t18 * t138 + (s_panda_joint5 * t71 + t9 * t139);
+    let t145 = c_panda_joint5 * t71 - t9 * t138 - (s_panda_joint5 * t102 + t18 * t139);
+    let t146 = c_panda_joint5 * t105 + s_panda_joint5 * t73;
+    let t147 = s_panda_joint5 * t105 - c_panda_joint5 * t73;
+    let t148 = c_panda_joint5 * t107 + t4 * s_panda_joint5;
+    let t149 = t4 * c_panda_joint5 - s_panda_joint5 * t107;
+    let t150 = t11 * c_panda_joint5;
+    let t151 = t11 * s_panda_joint5;
+    let t152 = c_panda_joint5 * t109 + s_panda_joint5 * t75;
+    let t153 = s_panda_joint5 * t109 - c_panda_joint5 * t75;
+    let t154 = c_panda_joint5 * t111 - t6 * s_panda_joint5;
+    let t155 = t6 * c_panda_joint5 + s_panda_joint5 * t111;
+    let t156 = t15 * c_panda_joint5;
+    let t157 = t15 * s_panda_joint5;
+    let t158 = s_panda_joint5 * t77 - c_panda_joint5 * t113;
+    let t159 = c_panda_joint5 * t77 + s_panda_joint5 * t113;
+    let t160 = c_panda_joint5 * t115 + t8 * s_panda_joint5;
+    let t161 = t8 * c_panda_joint5 - s_panda_joint5 * t115;
+    let t162 = t19 * c_panda_joint5;
+    let t163 = t19 * s_panda_joint5;
+    let t164 = t98 * t138;
+    let t165 = dpanda_joint5 * t139 + s_panda_joint5 * ddpanda_joint5;
+    let t166 = t67 * t139;
+    let t167 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t138;
+    let t168 = c_panda_joint5 * t122 - t164 - (t164 + t10 * t165)
+        - (t166 + s_panda_joint5 * t85 + (t166 + t5 * t167));
+    let t169 = t98 * t139;
+    let t170 = t67 * t138;
+    let t171 = t169 + s_panda_joint5 * t122 + (t169 + t10 * t167)
+        + (c_panda_joint5 * t85 - t170 - (t170 + t5 * t165));
+    let t172 = t100 * t138;
+    let t173 = t69 * t139;
+    let t174 = c_panda_joint5 * t128 - t172 - (t172 + t12 * t165)
+        + (t7 * t167 - t173 - (t173 + s_panda_joint5 * t91));
+    let t175 = t69 * t138;
+    let t176 = t100 * t139;
+    let t177 = c_panda_joint5 * t91 - t175 + (t7 * t165 - t175)
+        + (t176 + s_panda_joint5 * t128 + (t176 + t12 * t167));
+    let t178 = t102 * t138;
+    let t179 = t71 * t139;
+    let t180 = c_panda_joint5 * t134 - t178 - (t178 + t18 * t165)
+        + (t179 + s_panda_joint5 * t95 + (t179 + t9 * t167));
+    let t181 = t71 * t138;
+    let t182 = t102 * t139;
+    let t183 = c_panda_joint5 * t95 - t181 - (t181 + t9 * t165)
+        - (t182 + s_panda_joint5 * t134 + (t182 + t18 * t167));
+    let t184 = s_panda_joint6 * dpanda_joint6;
+    let t185 = c_panda_joint6 * dpanda_joint6;
+    let t186 = c_panda_joint6 * t140 - t20 * t184 + (s_panda_joint6 * t99 + t11 * t185);
+    let t187 = c_panda_joint6 * t99 - t11 * t184 - (s_panda_joint6 * t140 + t20 * t185);
+    let t188 = c_panda_joint6 * t142 - t22 * t184 + (s_panda_joint6 * t101 + t15 * t185);
+    let t189 = c_panda_joint6 * t101 - t15 * t184 - (s_panda_joint6 * t142 + t22 * t185);
+    let t190 = c_panda_joint6 * t144 - t24 * t184 + (s_panda_joint6 * t103 + t19 * t185);
+    let t191 = c_panda_joint6 * t103 - t19 * t184 - (s_panda_joint6 * t144 + t24 * t185);
+    let t192 = s_panda_joint6 * t104 - t28;
+    let t193 = t30 + c_panda_joint6 * t104;
+    let t194 = c_panda_joint6 * t146 + s_panda_joint6 * t106;
+    let t195 = c_panda_joint6 * t106 - s_panda_joint6 * t146;
+    let t196 = s_panda_joint6 * t108 - c_panda_joint6 * t148;
+    let t197 = c_panda_joint6 * t108 + s_panda_joint6 * t148;
+    let t198 = c_panda_joint6 * t150 - t10 * s_panda_joint6;
+    let t199 = t10 * c_panda_joint6 + s_panda_joint6 * t150;
+    let t200 = t21 * c_panda_joint6;
+    let t201 = t21 * s_panda_joint6;
+    let t202 = c_panda_joint6 * t152 + s_panda_joint6 * t110;
+    let t203 = c_panda_joint6 * t110 - s_panda_joint6 * t152;
+    let t204 = c_panda_joint6 * t154 - s_panda_joint6 * t112;
+    let t205 = c_panda_joint6 * t112 + s_panda_joint6 * t154;
+    let t206 = c_panda_joint6 * t156 - t12 * s_panda_joint6;
+    let t207 = t12 * c_panda_joint6 + s_panda_joint6 * t156;
+    let t208 = t23 * c_panda_joint6;
+    let t209 = t23 * s_panda_joint6;
+    let t210 = c_panda_joint6 * t158 + s_panda_joint6 * t114;
+    let t211 = c_panda_joint6 * t114 - s_panda_joint6 * t158;
+    let t212 = c_panda_joint6 * t160 - s_panda_joint6 * t116;
+    let t213 = c_panda_joint6 * t116 + s_panda_joint6 * t160;
+    let t214 = c_panda_joint6 * t162 + s_panda_joint6 * t117;
+    let t215 = c_panda_joint6 * t117 - s_panda_joint6 * t162;
+    let t216 = t25 * c_panda_joint6;
+    let t217 = t25 * s_panda_joint6;
+    let t218 = t140 * t184;
+    let t219 = dpanda_joint6 * t185 + s_panda_joint6 * ddpanda_joint6;
+    let t220 = t99 * t185;
+    let t221 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t184;
+    let t222 = c_panda_joint6 * t168 - t218 - (t218 + t20 * t219)
+        + (t220 + s_panda_joint6 * t125 + (t220 + t11 * t221));
+    let t223 = t99 * t184;
+    let t224 = t140 * t185;
+    let t225 = c_panda_joint6 * t125 - t223 - (t223 + t11 * t219)
+        - (t224 + s_panda_joint6 * t168 + (t224 + t20 * t221));
+    let t226 = t142 * t184;
+    let t227 = t101 * t185;
+    let t228 = c_panda_joint6 * t174 - t226 - (t226 + t22 * t219)
+        + (t227 + s_panda_joint6 * t131 + (t227 + t15 * t221));
+    let t229 = t101 * t184;
+    let t230 = t142 * t185;
+    let t231 = c_panda_joint6 * t131 - t229 - (t229 + t15 * t219)
+        - (t230 + s_panda_joint6 * t174 + (t230 + t22 * t221));
+    let t232 = t144 * t184;
+    let t233 = t103 * t185;
+    let t234 = c_panda_joint6 * t180 - t232 - (t232 + t24 * t219)
+        + (t233 + s_panda_joint6 * t137 + (t233 + t19 * t221));
+    let t235 = t103 * t184;
+    let t236 = t144 * t185;
+    let t237 = c_panda_joint6 * t137 - t235 - (t235 + t19 * t219)
+        - (t236 + s_panda_joint6 * t180 + (t236 + t24 * t221));
+    let t238 = s_panda_joint7 * dpanda_joint7;
+    let t239 = c_panda_joint7 * dpanda_joint7;
+    let t240 = c_panda_joint7 * t186 - t26 * t238 + (s_panda_joint7 * t141 + t21 * t239);
+    let t241 = c_panda_joint7 * t141 - t21 * t238 - (s_panda_joint7 * t186 + t26 * t239);
+    let t242 = c_panda_joint7 * t188 - t29 * t238 - (t23 * t239 - s_panda_joint7 * t143);
+    let t243 = s_panda_joint7 * t188 + t29 * t239 - (c_panda_joint7 * t143 + t23 * t238);
+    let t244 = c_panda_joint7 * t190 - t32 * t238 - (s_panda_joint7 * t145 + t25 * t239);
+    let t245 = s_panda_joint7 * t190 + t32 * t239 + (c_panda_joint7 * t145 - t25 * t238);
+    let t246 = t33 * t245 + (t31 * t243 - t27 * t241);
+    let t247 = t42 * t191 + (t34 * t187 + t39 * t189);
+    let t248 = t37 * t240 - t41 * t242 - t43 * t244;
+    let t249 = t38 + c_panda_joint7 * t192;
+    let t250 = t40 - s_panda_joint7 * t192;
+    let t251 = c_panda_joint7 * t194 + s_panda_joint7 * t147;
+    let t252 = c_panda_joint7 * t147 - s_panda_joint7 * t194;
+    let t253 = c_panda_joint7 * t196 + s_panda_joint7 * t149;
+    let t254 = c_panda_joint7 * t149 - s_panda_joint7 * t196;
+    let t255 = c_panda_joint7 * t198 + s_panda_joint7 * t151;
+    let t256 = c_panda_joint7 * t151 - s_panda_joint7 * t198;
+    let t257 = t20 * s_panda_joint7 - c_panda_joint7 * t200;
+    let t258 = t20 * c_panda_joint7 + s_panda_joint7 * t200;
+    let t259 = t27 * s_panda_joint7;
+    let t260 = t35 - t36;
+    let t261 = c_panda_joint7 * t202 + s_panda_joint7 * t153;
+    let t262 = s_panda_joint7 * t202 - c_panda_joint7 * t153;
+    let t263 = c_panda_joint7 * t204 + s_panda_joint7 * t155;
+    let t264 = s_panda_joint7 * t204 - c_panda_joint7 * t155;
+    let t265 = c_panda_joint7 * t206 + s_panda_joint7 * t157;
+    let t266 = s_panda_joint7 * t206 - c_panda_joint7 * t157;
+    let t267 = c_panda_joint7 * t208 + t22 * s_panda_joint7;
+    let t268 = s_panda_joint7 * t208 - t22 * c_panda_joint7;
+    let t269 = t31 * s_panda_joint7;
+    let t270 = c_panda_joint7 * t210 - s_panda_joint7 * t159;
+    let t271 = s_panda_joint7 * t210 + c_panda_joint7 * t159;
+    let t272 = c_panda_joint7 * t212 - s_panda_joint7 * t161;
+    let t273 = s_panda_joint7 * t212 + c_panda_joint7 * t161;
+    let t274 = c_panda_joint7 * t214 + s_panda_joint7 * t163;
+    let t275 = s_panda_joint7 * t214 - c_panda_joint7 * t163;
+    let t276 = c_panda_joint7 * t216 + t24 * s_panda_joint7;
+    let t277 = s_panda_joint7 * t216 - t24 * c_panda_joint7;
+    let t278 = t33 * s_panda_joint7;
+    let t279 = t186 * t238;
+    let t280 = dpanda_joint7 * t239 + s_panda_joint7 * ddpanda_joint7;
+    let t281 = t141 * t239;
+    let t282 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t238;
+    let t283 = c_panda_joint7 * t222 - t279 - (t279 + t26 * t280)
+        + (t281 + s_panda_joint7 * t171 + (t281 + t21 * t282));
+    let t284 = t141 * t238;
+    let t285 = t186 * t239;
+    let t286 = c_panda_joint7 * t171 - t284 - (t284 + t21 * t280)
+        - (t285 + s_panda_joint7 * t222 + (t285 + t26 * t282));
+    let t287 = t188 * t238;
+    let t288 = t143 * t239;
+    let t289 = c_panda_joint7 * t228 - t287 - (t287 + t29 * t280)
+        - (t23 * t282 - t288 - (t288 + s_panda_joint7 * t177));
+    let t290 = t188 * t239;
+    let t291 = t143 * t238;
+    let t292 = t290 + s_panda_joint7 * t228 + (t290 + t29 * t282)
+        - (c_panda_joint7 * t177 - t291 + (t23 * t280 - t291));
+    let t293 = t190 * t238;
+    let t294 = t145 * t239;
+    let t295 = c_panda_joint7 * t234 - t293 - (t293 + t32 * t280)
+        - (t294 + s_panda_joint7 * t183 + (t294 + t25 * t282));
+    let t296 = t190 * t239;
+    let t297 = t145 * t238;
+    let t298 = t296 + s_panda_joint7 * t234 + (t296 + t32 * t282)
+        + (c_panda_joint7 * t183 - t297 - (t297 + t25 * t280));
+    let t299 = t191 * t245 + t33 * t298
+        + (t189 * t243 + t31 * t292 - (t187 * t241 + t27 * t286));
+    let t300 = t191 * t244 + t42 * t237
+        + (t187 * t240 + t34 * t225 + (t189 * t242 + t39 * t231));
+    let t301 = t240 * t241 + t37 * t283 - (t242 * t243 + t41 * t289)
+        - (t244 * t245 + t43 * t295);
+    let t302 = p.m_panda_link7
+        * (T::lit(0.316) * t59 + (-T::lit(0.0825)) * t82
+            + ((-T::lit(0.0825)) * t122 + T::lit(0.384) * t125) + T::lit(0.088) * t222
+            + ((-T::lit(0.061597)) * t225
+                + (T::lit(0.010517) * t283 + (-T::lit(0.004252)) * t286)));
+    let t303 = p.m_panda_link7
+        * (T::lit(0.316) * t63 + T::lit(0.0825) * t88
+            + ((-T::lit(0.0825)) * t128 + T::lit(0.384) * t131) + T::lit(0.088) * t228
+            + ((-T::lit(0.061597)) * t231
+                + (T::lit(0.010517) * t289 + T::lit(0.004252) * t292)));
+    let t304 = t248 * p.ixz_panda_link7
+        + (t246 * p.ixx_panda_link7 - t247 * p.ixy_panda_link7);
+    let t305 = t248 * p.iyz_panda_link7
+        + (t246 * p.ixy_panda_link7 - t247 * p.iyy_panda_link7);
+    let t306 = t248 * p.izz_panda_link7
+        + (t246 * p.ixz_panda_link7 - t247 * p.iyz_panda_link7);
+    let t307 = t301 * p.ixz_panda_link7
+        + (t299 * p.ixx_panda_link7 - t300 * p.ixy_panda_link7)
+        - (t247 * t306 + t248 * t305);
+    let t308 = t301 * p.iyz_panda_link7
+        + (t299 * p.ixy_panda_link7 - t300 * p.iyy_panda_link7)
+        + (t248 * t304 - t246 * t306);
+    let t309 = p.m_panda_link7
+        * ((-T::lit(0.316)) * t55 + (-T::lit(0.0825)) * t93
+            + ((-T::lit(0.0825)) * t134 + T::lit(0.384) * t137) + T::lit(0.088) * t234
+            + ((-T::lit(0.061597)) * t237
+                + (T::lit(0.010517) * t295 + T::lit(0.004252) * t298)))
+        + p.g * p.m_panda_link7;
+    let t310 = tau_panda_joint7
+        - (t301 * p.izz_panda_link7
+            + (t299 * p.ixz_panda_link7 - t300 * p.iyz_panda_link7)
+            + (t246 * t305 + t247 * t304));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t229 * t273 - t233 * t274) * t343
-                    - ((T::lit(0.0825) * t82
-                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                            + T::lit(0.384) * t80 + T::lit(0.088) * t183
-                            + T::lit(0.010517) * t229) + (-T::lit(0.004252)) * t230
-                        + (-T::lit(0.061597)) * t184) * t338
-                        + ((-T::lit(0.0825)) * t93
-                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                + T::lit(0.384) * t92 + T::lit(0.088) * t188
-                                + T::lit(0.010517) * t233) + (-T::lit(0.004252)) * t234
-                            + (-T::lit(0.061597)) * t190) * t339
-                        - (t225 * t230 + t226 * t234) * t340
-                        - (t184 * t264 + t190 * t268) * t341),
-                (t273 * t280 - t235 * t274 - t239 * t270) * t343
-                    + ((t196 * t262 + (t264 * t279 + t192 * t268)) * t341
-                        - ((t224 * t240 - (t225 * t281 + t226 * t236)) * t340
-                            + ((T::lit(0.0825) * t99
-                                + ((-T::lit(0.0825)) * t49
-                                    + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                        + T::lit(0.088) * t195 + T::lit(0.010517) * t239))
-                                + T::lit(0.004252) * t240 + (-T::lit(0.061597)) * t196)
-                                * t342
-                                + (((-T::lit(0.0825)) * t85
-                                    + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                        + T::lit(0.384) * t83 + T::lit(0.088) * t278
-                                        + T::lit(0.010517) * t280) + (-T::lit(0.004252)) * t281
-                                    + (-T::lit(0.061597)) * t279) * t338
-                                    + ((-T::lit(0.0825)) * t95
-                                        + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                            + T::lit(0.384) * t94 + T::lit(0.088) * t191
-                                            + T::lit(0.010517) * t235) + (-T::lit(0.004252)) * t236
-                                        + (-T::lit(0.061597)) * t192) * t339)))),
-                (t231 * t273 - t237 * t274 - t241 * t270) * t343
-                    + ((t186 * t264 - t194 * t268 - t198 * t262) * t341
-                        - ((t224 * t242 - (t225 * t232 + t226 * t238)) * t340
-                            + (((-T::lit(0.0825)) * t101
-                                + (T::lit(0.0825) * t27
-                                    + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
-                                        + T::lit(0.010517) * t241)) + T::lit(0.004252) * t242
-                                + T::lit(0.061597) * t198) * t342
-                                + ((T::lit(0.0825) * t87
-                                    + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                        + T::lit(0.088) * t185 + T::lit(0.010517) * t231)
-                                    + (-T::lit(0.004252)) * t232 + (-T::lit(0.061597)) * t186)
-                                    * t338
-                                    + ((-T::lit(0.0825)) * t97
-                                        + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                            + T::lit(0.088) * t193 + T::lit(0.010517) * t237)
-                                        + (-T::lit(0.004252)) * t238 + T::lit(0.061597) * t194)
-                                        * t339)))),
-                (t273 * t288 - t274 * t289 - t243 * t270) * t343
-                    + ((t200 * t262 - (t264 * t286 + t268 * t287)) * t341
-                        - ((t224 * t244 - (t225 * t290 + t226 * t291)) * t340
-                            + (((-T::lit(0.0825)) * t103
-                                + (T::lit(0.384) * t102 + T::lit(0.088) * t199
-                                    + T::lit(0.010517) * t243) + T::lit(0.004252) * t244
-                                + (-T::lit(0.061597)) * t200) * t342
-                                + (((-T::lit(0.0825)) * t91
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t284
-                                        + T::lit(0.010517) * t288) + (-T::lit(0.004252)) * t290
-                                    + T::lit(0.061597) * t286) * t338
-                                    + ((-T::lit(0.0825)) * t130
-                                        + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t285
-                                            + T::lit(0.010517) * t289) + (-T::lit(0.004252)) * t291
-                                        + T::lit(0.061597) * t287) * t339)))),
-                (t273 * t299 - t274 * t300 - t270 * t298) * t343
-                    - ((t262 * t292 + (t268 * t294 - t264 * t293)) * t341
-                        + ((t224 * t301 - (t225 * t302 + t226 * t303)) * t340
-                            + ((T::lit(0.088) * t297 + T::lit(0.010517) * t298
-                                + T::lit(0.004252) * t301 + T::lit(0.061597) * t292) * t342
-                                + (((-T::lit(0.088)) * t295 + T::lit(0.010517) * t299
-                                    + (-T::lit(0.004252)) * t302 + (-T::lit(0.061597)) * t293)
-                                    * t338
-                                    + (T::lit(0.088) * t296 + T::lit(0.010517) * t300
-                                        + (-T::lit(0.004252)) * t303 + T::lit(0.061597) * t294)
-                                        * t339)))),
-                -((t222 * t262 + (t218 * t264 + t220 * t268)) * t341
-                    + ((t224 * t304 + (t225 * t305 + t226 * t306)) * t340
-                        + ((T::lit(0.088) * t224
-                            + T::lit(0.010517) * (t224 * c_panda_joint7)
-                            + T::lit(0.004252) * t304 + T::lit(0.061597) * t222) * t342
-                            + ((T::lit(0.088) * t225
-                                + T::lit(0.010517) * (t225 * c_panda_joint7)
-                                + T::lit(0.004252) * t305 + T::lit(0.061597) * t218) * t338
-                                + (T::lit(0.088) * t226
-                                    + T::lit(0.010517) * (t226 * c_panda_joint7)
-                                    + T::lit(0.004252) * t306 + T::lit(0.061597) * t220)
-                                    * t339)))),
-                t343
-                    - (((-T::lit(0.010517)) * t270 + T::lit(0.004252) * t262) * t342
-                        + (((-T::lit(0.010517)) * (t271 - t272)
-                            + T::lit(0.004252) * t264) * t338
-                            + ((-T::lit(0.010517)) * t274
-                                + (-T::lit(0.004252)) * (t267 - t266)) * t339)),
+                (t37 * t249 - t34 * t41) * t310
+                    - ((t31 * t260 - t27 * t250) * t307
+                        + (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                            + (T::lit(0.0825) * t12 + T::lit(0.384) * t104)
+                            + T::lit(0.088) * t192
+                            + ((-T::lit(0.061597)) * t193
+                                + (T::lit(0.010517) * t249 + (-T::lit(0.004252)) * t250)))
+                            * t302
+                            + (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                                + T::lit(0.088) * t26
+                                + ((-T::lit(0.061597)) * t27
+                                    + (T::lit(0.010517) * t34 + T::lit(0.004252) * t260)))
+                                * t303) - (t34 * t193 + t27 * t39) * t308),
+                (t37 * t251 - t41 * t261 - t43 * t270) * t310
+                    - ((t33 * t271 + (t31 * t262 - t27 * t252)) * t307
+                        + (((-T::lit(0.316)) * s_panda_joint2 + (-T::lit(0.0825)) * t76
+                            + (T::lit(0.0825) * t113 + T::lit(0.384) * t114)
+                            + T::lit(0.088) * t210
+                            + ((-T::lit(0.061597)) * t211
+                                + (T::lit(0.010517) * t270 + T::lit(0.004252) * t271)))
+                            * t309
+                            + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t72
+                                + ((-T::lit(0.0825)) * t105 + T::lit(0.384) * t106)
+                                + T::lit(0.088) * t194
+                                + ((-T::lit(0.061597)) * t195
+                                    + (T::lit(0.010517) * t251 + (-T::lit(0.004252)) * t252)))
+                                * t302
+                                + (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t74
+                                    + ((-T::lit(0.0825)) * t109 + T::lit(0.384) * t110)
+                                    + T::lit(0.088) * t202
+                                    + ((-T::lit(0.061597)) * t203
+                                        + (T::lit(0.010517) * t261 + T::lit(0.004252) * t262)))
+                                    * t303)) - (t42 * t211 + (t34 * t195 + t39 * t203)) * t308),
+                (t37 * t253 - t41 * t263 - t43 * t272) * t310
+                    - ((t33 * t273 + (t31 * t264 - t27 * t254)) * t307
+                        + ((T::lit(0.0825) * t9
+                            + ((-T::lit(0.0825)) * t115 + (-T::lit(0.384)) * t116)
+                            + T::lit(0.088) * t212
+                            + (T::lit(0.061597) * t213
+                                + (T::lit(0.010517) * t272 + T::lit(0.004252) * t273)))
+                            * t309
+                            + (((-T::lit(0.0825)) * t5
+                                + (T::lit(0.0825) * t107 + T::lit(0.384) * t108)
+                                + T::lit(0.088) * t196
+                                + ((-T::lit(0.061597)) * t197
+                                    + (T::lit(0.010517) * t253 + (-T::lit(0.004252)) * t254)))
+                                * t302
+                                + (T::lit(0.0825) * t7
+                                    + ((-T::lit(0.0825)) * t111 + (-T::lit(0.384)) * t112)
+                                    + T::lit(0.088) * t204
+                                    + (T::lit(0.061597) * t205
+                                        + (T::lit(0.010517) * t263 + T::lit(0.004252) * t264)))
+                                    * t303)) - (t34 * t197 - t39 * t205 - t42 * t213) * t308),
+                (t37 * t255 - t41 * t265 - t43 * t274) * t310
+                    - ((t33 * t275 + (t31 * t266 - t27 * t256)) * t307
+                        + (((-T::lit(0.0825)) * t19 + T::lit(0.384) * t117
+                            + T::lit(0.088) * t214
+                            + ((-T::lit(0.061597)) * t215
+                                + (T::lit(0.010517) * t274 + T::lit(0.004252) * t275)))
+                            * t309
+                            + (((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                                + T::lit(0.088) * t198
+                                + (T::lit(0.061597) * t199
+                                    + (T::lit(0.010517) * t255 + (-T::lit(0.004252)) * t256)))
+                                * t302
+                                + ((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                                    + T::lit(0.088) * t206
+                                    + (T::lit(0.061597) * t207
+                                        + (T::lit(0.010517) * t265 + T::lit(0.004252) * t266)))
+                                    * t303)) - (t42 * t215 - (t34 * t199 + t39 * t207)) * t308),
+                (t37 * t257 - t41 * t267 - t43 * t276) * t310
+                    - ((t33 * t277 + (t31 * t268 - t27 * t258)) * t307
+                        + ((T::lit(0.088) * t216
+                            + (T::lit(0.061597) * t217
+                                + (T::lit(0.010517) * t276 + T::lit(0.004252) * t277)))
+                            * t309
+                            + (((-T::lit(0.088)) * t200
+                                + ((-T::lit(0.061597)) * t201
+                                    + (T::lit(0.010517) * t257 + (-T::lit(0.004252)) * t258)))
+                                * t302
+                                + (T::lit(0.088) * t208
+                                    + (T::lit(0.061597) * t209
+                                        + (T::lit(0.010517) * t267 + T::lit(0.004252) * t268)))
+                                    * t303)) - (t34 * t201 - t39 * t209 - t42 * t217) * t308),
+                -((t32 * t42 + (t26 * t34 + t29 * t39)) * t308
+                    + ((t33 * t278 + (t31 * t269 + t27 * t259)) * t307
+                        + ((T::lit(0.088) * t33
+                            + (T::lit(0.061597) * t32
+                                + (T::lit(0.010517) * (t33 * c_panda_joint7)
+                                    + T::lit(0.004252) * t278))) * t309
+                            + ((T::lit(0.088) * t27
+                                + (T::lit(0.061597) * t26
+                                    + (T::lit(0.010517) * (t27 * c_panda_joint7)
+                                        + T::lit(0.004252) * t259))) * t302
+                                + (T::lit(0.088) * t31
+                                    + (T::lit(0.061597) * t29
+                                        + (T::lit(0.010517) * (t31 * c_panda_joint7)
+                                            + T::lit(0.004252) * t269))) * t303)))),
+                t310
+                    - (((-T::lit(0.010517)) * t43 + T::lit(0.004252) * t42) * t309
+                        + ((T::lit(0.010517) * t37 + T::lit(0.004252) * t34) * t302
+                            + ((-T::lit(0.010517)) * t41 + T::lit(0.004252) * t39)
+                                * t303)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -7432,7 +7258,7 @@ pub fn contribution_panda_link7<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_hand` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 675 additions, 946 multiplications, 0 divisions, 8 sin_cos calls (1629 operations). Built from the structured form.
+/// Cost: 656 additions, 916 multiplications, 0 divisions, 8 sin_cos calls (1580 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_hand<T: crate::Real>(
     p: &Params<T>,
@@ -7451,538 +7277,494 @@ pub fn contribution_panda_hand<T: crate::Real>(
         .data
         .0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t91 * c_panda_joint5;
-    let t141 = t43 * c_panda_joint5;
-    let t142 = t141 + t93 * s_panda_joint5;
-    let t143 = t43 * s_panda_joint5;
-    let t144 = t93 * c_panda_joint5 - t143;
-    let t145 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t146 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t147 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t148 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t149 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t150 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t151 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t153 = t103 * s_panda_joint5;
-    let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t157 = t76 * t132;
-    let t158 = t76 * t131;
-    let t159 = t34 * t131;
-    let t160 = t34 * t132;
-    let t161 = t35 * t131;
-    let t162 = t78 * t132;
-    let t163 = t78 * t131;
-    let t164 = t35 * t132;
-    let t165 = t69 * t131;
-    let t166 = t69 * t132;
-    let t167 = t127 * t132;
-    let t168 = t127 * t131;
-    let t169 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t170 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t171 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t172 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t173 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t174 = t125 * c_panda_joint5 - t143;
-    let t175 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t176 = t135 + t126 * c_panda_joint5;
-    let t177 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t178 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t179 = t141 + t125 * s_panda_joint5;
-    let t180 = t133 - t126 * s_panda_joint5;
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
-    let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
-    let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
-    let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
-    let t186 = t86 * c_panda_joint6 + t138 * s_panda_joint6;
-    let t187 = t92 * s_panda_joint6;
-    let t188 = t144 * c_panda_joint6 + t187;
-    let t189 = t92 * c_panda_joint6;
-    let t190 = t189 - t144 * s_panda_joint6;
-    let t191 = t146 * c_panda_joint6 + t94 * s_panda_joint6;
-    let t192 = t94 * c_panda_joint6 - t146 * s_panda_joint6;
-    let t193 = t148 * c_panda_joint6 - t96 * s_panda_joint6;
-    let t194 = t96 * c_panda_joint6 + t148 * s_panda_joint6;
-    let t195 = t150 * c_panda_joint6 + t98 * s_panda_joint6;
-    let t196 = t98 * c_panda_joint6 - t150 * s_panda_joint6;
-    let t197 = t152 * c_panda_joint6 - t100 * s_panda_joint6;
-    let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
-    let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
-    let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
-    let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
-    let t203 = t77 * t182;
-    let t204 = t77 * t181;
-    let t205 = t175 * t181;
-    let t206 = t123 * t182;
-    let t207 = t123 * t181;
-    let t208 = t175 * t182;
-    let t209 = t177 * t181;
-    let t210 = t124 * t182;
-    let t211 = t124 * t181;
-    let t212 = t177 * t182;
-    let t213 = t173 * t181;
-    let t214 = t173 * t182;
-    let t215 = t77 * c_panda_joint6 - t129 * t181
-        - (t172 * t182 + t173 * s_panda_joint6);
-    let t216 = t123 * c_panda_joint6 - t92 * t181
-        - (t174 * t182 + t175 * s_panda_joint6);
-    let t217 = t124 * c_panda_joint6 - t130 * t181
-        - (t176 * t182 + t177 * s_panda_joint6);
-    let t218 = t187 + t174 * c_panda_joint6;
-    let t219 = t175 * c_panda_joint6 - t174 * t181
-        + (t92 * t182 + t123 * s_panda_joint6);
-    let t220 = t176 * c_panda_joint6 + t130 * s_panda_joint6;
-    let t221 = t177 * c_panda_joint6 - t176 * t181
-        + (t130 * t182 + t124 * s_panda_joint6);
-    let t222 = t172 * c_panda_joint6 + t129 * s_panda_joint6;
-    let t223 = t173 * c_panda_joint6 - t172 * t181
-        + (t77 * s_panda_joint6 + t129 * t182);
-    let t224 = t129 * c_panda_joint6 - t172 * s_panda_joint6;
-    let t225 = t189 - t174 * s_panda_joint6;
-    let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
+    let t26 = t20 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t27 = t11 * c_panda_joint6 - t20 * s_panda_joint6;
+    let t28 = t22 * c_panda_joint6;
+    let t29 = t28 + t15 * s_panda_joint6;
+    let t30 = t22 * s_panda_joint6;
+    let t31 = t15 * c_panda_joint6 - t30;
+    let t32 = t24 * c_panda_joint6 + t19 * s_panda_joint6;
+    let t33 = t19 * c_panda_joint6 - t24 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
-    let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
-    let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
-    let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
-    let t232 = t137 * c_panda_joint7 - t185 * s_panda_joint7;
-    let t233 = t188 * c_panda_joint7 + t142 * s_panda_joint7;
-    let t234 = t142 * c_panda_joint7 - t188 * s_panda_joint7;
-    let t235 = t191 * c_panda_joint7 + t145 * s_panda_joint7;
-    let t236 = t145 * c_panda_joint7 - t191 * s_panda_joint7;
-    let t237 = t193 * c_panda_joint7 + t147 * s_panda_joint7;
-    let t238 = t147 * c_panda_joint7 - t193 * s_panda_joint7;
-    let t239 = t195 * c_panda_joint7 - t149 * s_panda_joint7;
-    let t240 = t195 * s_panda_joint7 + t149 * c_panda_joint7;
-    let t241 = t197 * c_panda_joint7 - t151 * s_panda_joint7;
-    let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
-    let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
-    let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
-    let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
-    let t247 = t219 * t227;
-    let t248 = t170 * t228;
-    let t249 = t170 * t227;
-    let t250 = t219 * t228;
-    let t251 = t221 * t227;
-    let t252 = t171 * t228;
-    let t253 = t171 * t227;
-    let t254 = t221 * t228;
-    let t255 = t223 * t227;
-    let t256 = t169 * t228;
-    let t257 = t223 * t228;
-    let t258 = t169 * t227;
-    let t259 = t222 * t228 + t223 * s_panda_joint7
-        + (t169 * c_panda_joint7 - t178 * t227);
-    let t260 = t170 * c_panda_joint7 - t179 * t227
-        - (t218 * t228 + t219 * s_panda_joint7);
-    let t261 = t180 * t227 + t171 * c_panda_joint7
-        - (t220 * t228 + t221 * s_panda_joint7);
-    let t262 = t222 * c_panda_joint7 - t178 * s_panda_joint7;
-    let t263 = t223 * c_panda_joint7 - t222 * t227
-        - (t178 * t228 + t169 * s_panda_joint7);
-    let t264 = t218 * c_panda_joint7 + t179 * s_panda_joint7;
-    let t265 = t219 * c_panda_joint7 - t218 * t227
-        + (t179 * t228 + t170 * s_panda_joint7);
-    let t266 = t220 * c_panda_joint7 - t180 * s_panda_joint7;
-    let t267 = t221 * c_panda_joint7 - t220 * t227
-        - (t180 * t228 - t171 * s_panda_joint7);
-    let t268 = t222 * s_panda_joint7 + t178 * c_panda_joint7;
-    let t269 = t179 * c_panda_joint7 - t218 * s_panda_joint7;
-    let t270 = t220 * s_panda_joint7 + t180 * c_panda_joint7;
+    let t34 = t26 * c_panda_joint7 + t21 * s_panda_joint7;
+    let t35 = t26 * s_panda_joint7;
+    let t36 = t21 * c_panda_joint7;
+    let t37 = t36 - t35;
+    let t38 = t23 * s_panda_joint7;
+    let t39 = t29 * c_panda_joint7 - t38;
+    let t40 = t23 * c_panda_joint7;
+    let t41 = t29 * s_panda_joint7 + t40;
+    let t42 = t32 * c_panda_joint7 - t25 * s_panda_joint7;
+    let t43 = t32 * s_panda_joint7 + t25 * c_panda_joint7;
     let (s_7, c_7) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t271 = t259 * c_7 + t263 * s_7;
-    let t272 = t260 * c_7 - t265 * s_7;
-    let t273 = t261 * c_7 - t267 * s_7;
-    let t274 = t262 * c_7 - t268 * s_7;
-    let t275 = t263 * c_7 - t259 * s_7;
-    let t276 = t264 * c_7 + t269 * s_7;
-    let t277 = t265 * c_7 + t260 * s_7;
-    let t278 = t266 * c_7 - t270 * s_7;
-    let t279 = t267 * c_7 + t261 * s_7;
-    let t280 = t268 * c_7 + t262 * s_7;
-    let t281 = t269 * c_7 - t264 * s_7;
-    let t282 = t270 * c_7 + t266 * s_7;
-    let t283 = s_panda_joint2 * t37;
-    let t284 = t85 * c_panda_joint5 + s_panda_joint5 * t283;
-    let t285 = t85 * s_panda_joint5 - c_panda_joint5 * t283;
-    let t286 = t83 * s_panda_joint6 + c_panda_joint6 * t284;
-    let t287 = t83 * c_panda_joint6 - s_panda_joint6 * t284;
-    let t288 = c_panda_joint7 * t286 + s_panda_joint7 * t285;
-    let t289 = c_panda_joint7 * t285 - s_panda_joint7 * t286;
-    let t290 = t130 * s_panda_joint5;
-    let t291 = t130 * c_panda_joint5;
-    let t292 = t140 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t293 = c_panda_joint6 * t291 - t126 * s_panda_joint6;
-    let t294 = t140 * s_panda_joint6 + t93 * c_panda_joint6;
-    let t295 = t126 * c_panda_joint6 + s_panda_joint6 * t291;
-    let t296 = t139 * s_panda_joint7 + c_panda_joint7 * t292;
-    let t297 = c_panda_joint7 * t293 + s_panda_joint7 * t290;
-    let t298 = t139 * c_panda_joint7 - s_panda_joint7 * t292;
-    let t299 = c_panda_joint7 * t290 - s_panda_joint7 * t293;
-    let t300 = t178 * s_panda_joint6;
-    let t301 = t179 * s_panda_joint6;
-    let t302 = t180 * s_panda_joint6;
-    let t303 = t179 * c_panda_joint6;
-    let t304 = t180 * c_panda_joint6;
-    let t305 = t178 * c_panda_joint6;
-    let t306 = c_panda_joint7 * t305 + t172 * s_panda_joint7;
-    let t307 = t174 * s_panda_joint7 - c_panda_joint7 * t303;
-    let t308 = c_panda_joint7 * t304 + t176 * s_panda_joint7;
-    let t309 = s_panda_joint7 * t305 - t172 * c_panda_joint7;
-    let t310 = t174 * c_panda_joint7 + s_panda_joint7 * t303;
-    let t311 = t176 * c_panda_joint7 - s_panda_joint7 * t304;
-    let t312 = t224 * t271 - (t225 * t272 + t226 * t273);
-    let t313 = t277 * t281 - t279 * t282 - t275 * t280;
-    let t314 = t215 * t274 + (t216 * t276 + t217 * t278);
-    let t315 = p.iyz_panda_hand * t313
-        + (p.ixy_panda_hand * t312 - p.iyy_panda_hand * t314);
-    let t316 = p.ixz_panda_hand * t313
-        + (p.ixx_panda_hand * t312 - p.ixy_panda_hand * t314);
-    let t317 = p.izz_panda_hand * t313
-        + (p.ixz_panda_hand * t312 - p.iyz_panda_hand * t314);
-    let t318 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t319 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t320 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t321 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t322 = t66 * s_panda_joint5 + t164 + (t164 + t27 * t156)
-        + (t122 * c_panda_joint5 - t163 - (t163 + t128 * t155));
-    let t323 = t112 * c_panda_joint5 - t158 - (t158 + t125 * t155)
-        - (t166 + t43 * t156 + (t166 + s_panda_joint5 * t318));
-    let t324 = c_panda_joint5 * t319 - t168 - (t168 + t126 * t155)
-        + (t39 * t156 - t160 - (t160 + t64 * s_panda_joint5));
-    let t325 = t66 * c_panda_joint5 - t161 - (t161 + t27 * t155)
-        - (t162 + t122 * s_panda_joint5 + (t162 + t128 * t156));
-    let t326 = c_panda_joint5 * t318 - t165 - (t165 + t43 * t155)
-        + (t157 + t112 * s_panda_joint5 + (t157 + t125 * t156));
-    let t327 = t64 * c_panda_joint5 - t159 + (t39 * t155 - t159)
-        + (t167 + t126 * t156 + (t167 + s_panda_joint5 * t319));
-    let t328 = c_panda_joint6 * t322 - t213 - (t213 + t172 * t201)
-        + (t203 + t119 * s_panda_joint6 + (t203 + t129 * t202));
-    let t329 = c_panda_joint6 * t323 - t205 - (t205 + t174 * t201)
-        + (t206 + t92 * t202 + (t206 + s_panda_joint6 * t320));
-    let t330 = c_panda_joint6 * t324 - t209 - (t209 + t176 * t201)
-        + (t210 + t130 * t202 + (t210 + s_panda_joint6 * t321));
-    let t331 = t119 * c_panda_joint6 - t204 - (t204 + t129 * t201)
-        - (t214 + t172 * t202 + (t214 + s_panda_joint6 * t322));
-    let t332 = c_panda_joint6 * t320 - t207 - (t207 + t92 * t201)
-        - (t208 + t174 * t202 + (t208 + s_panda_joint6 * t323));
-    let t333 = c_panda_joint6 * t321 - t211 - (t211 + t130 * t201)
-        - (t212 + t176 * t202 + (t212 + s_panda_joint6 * t324));
-    let t334 = c_panda_joint7 * t328 - t255 - (t255 + t222 * t245)
-        - (t256 + t178 * t246 + (t256 + s_panda_joint7 * t325));
-    let t335 = c_panda_joint7 * t329 - t247 - (t247 + t218 * t245)
-        + (t248 + t179 * t246 + (t248 + s_panda_joint7 * t326));
-    let t336 = c_panda_joint7 * t330 - t251 - (t251 + t220 * t245)
-        - (t180 * t246 - t252 - (t252 + s_panda_joint7 * t327));
-    let t337 = t257 + t222 * t246 + (t257 + s_panda_joint7 * t328)
-        + (c_panda_joint7 * t325 - t258 - (t258 + t178 * t245));
-    let t338 = c_panda_joint7 * t326 - t249 - (t249 + t179 * t245)
-        - (t250 + t218 * t246 + (t250 + s_panda_joint7 * t329));
-    let t339 = t180 * t245 - t253 + (c_panda_joint7 * t327 - t253)
-        - (t254 + t220 * t246 + (t254 + s_panda_joint7 * t330));
-    let t340 = t272 * t277 + t281 * (c_7 * t335 + s_7 * t338)
-        + (t273 * t279 - t282 * (c_7 * t336 + s_7 * t339))
-        - (t271 * t275 + t280 * (c_7 * t334 - s_7 * t337));
-    let t341 = t215 * t271 + t224 * (c_7 * t337 + s_7 * t334)
-        - (t216 * t272 + t225 * (c_7 * t338 - s_7 * t335)
-            + (t217 * t273 + t226 * (c_7 * t339 - s_7 * t336)));
-    let t342 = t215 * t275 + t274 * t331
-        + (t216 * t277 + t276 * t332 + (t217 * t279 + t278 * t333));
-    let t343 = t312 * t315 + t314 * t316
-        + (p.izz_panda_hand * t340
-            + (p.ixz_panda_hand * t341 - p.iyz_panda_hand * t342));
-    let t344 = t313 * t316 - t312 * t317
-        + (p.iyz_panda_hand * t340
-            + (p.ixy_panda_hand * t341 - p.iyy_panda_hand * t342));
-    let t345 = t281 * tau_panda_finger_joint2 - t281 * tau_panda_finger_joint1
+    let t44 = t34 * c_7;
+    let t45 = t44 + t37 * s_7;
+    let t46 = t34 * s_7;
+    let t47 = t37 * c_7 - t46;
+    let t48 = t39 * c_7 - t41 * s_7;
+    let t49 = t39 * s_7 + t41 * c_7;
+    let t50 = t42 * c_7 - t43 * s_7;
+    let t51 = t42 * s_7 + t43 * c_7;
+    let t52 = s_panda_joint1 * dpanda_joint1;
+    let t53 = c_panda_joint1 * dpanda_joint1;
+    let t54 = dpanda_joint1 * t53 + s_panda_joint1 * ddpanda_joint1;
+    let t55 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t52;
+    let t56 = s_panda_joint2 * dpanda_joint2;
+    let t57 = c_panda_joint2 * t52 + c_panda_joint1 * t56;
+    let t58 = c_panda_joint2 * dpanda_joint2;
+    let t59 = c_panda_joint1 * t58 - s_panda_joint2 * t52;
+    let t60 = c_panda_joint2 * t53 - s_panda_joint1 * t56;
+    let t61 = s_panda_joint2 * t53 + s_panda_joint1 * t58;
+    let t62 = t52 * t56;
+    let t63 = dpanda_joint2 * t58 + s_panda_joint2 * ddpanda_joint2;
+    let t64 = c_panda_joint2 * t54 - t62 + (c_panda_joint1 * t63 - t62);
+    let t65 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t56;
+    let t66 = t52 * t58;
+    let t67 = c_panda_joint1 * t65 - t66 - (t66 + s_panda_joint2 * t54);
+    let t68 = t53 * t56;
+    let t69 = c_panda_joint2 * t55 - t68 - (t68 + s_panda_joint1 * t63);
+    let t70 = t53 * t58;
+    let t71 = t70 + s_panda_joint2 * t55 + (t70 + s_panda_joint1 * t65);
+    let t72 = s_panda_joint3 * dpanda_joint3;
+    let t73 = c_panda_joint3 * dpanda_joint3;
+    let t74 = c_panda_joint3 * t57 + t0 * t72
+        + (s_panda_joint3 * t53 + s_panda_joint1 * t73);
+    let t75 = t0 * t73 - s_panda_joint3 * t57
+        + (c_panda_joint3 * t53 - s_panda_joint1 * t72);
+    let t76 = c_panda_joint3 * t60 - t2 * t72
+        + (c_panda_joint1 * t73 - s_panda_joint3 * t52);
+    let t77 = c_panda_joint3 * t52 + c_panda_joint1 * t72
+        + (s_panda_joint3 * t60 + t2 * t73);
+    let t78 = c_panda_joint3 * t58 - s_panda_joint2 * t72;
+    let t79 = s_panda_joint3 * t58 + s_panda_joint2 * t73;
+    let t80 = t1 * c_panda_joint3;
+    let t81 = t1 * s_panda_joint3;
+    let t82 = t3 * c_panda_joint3;
+    let t83 = t3 * s_panda_joint3;
+    let t84 = c_panda_joint2 * c_panda_joint3;
+    let t85 = c_panda_joint2 * s_panda_joint3;
+    let t86 = t57 * t72;
+    let t87 = dpanda_joint3 * t73 + s_panda_joint3 * ddpanda_joint3;
+    let t88 = t53 * t73;
+    let t89 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t72;
+    let t90 = c_panda_joint3 * t64 - t86 + (t0 * t87 - t86)
+        + (t88 + s_panda_joint3 * t55 + (t88 + s_panda_joint1 * t89));
+    let t91 = t57 * t73;
+    let t92 = t53 * t72;
+    let t93 = t0 * t89 - t91 - (t91 + s_panda_joint3 * t64)
+        + (c_panda_joint3 * t55 - t92 - (t92 + s_panda_joint1 * t87));
+    let t94 = t60 * t72;
+    let t95 = t52 * t73;
+    let t96 = c_panda_joint3 * t69 - t94 - (t94 + t2 * t87)
+        + (c_panda_joint1 * t89 - t95 - (t95 + s_panda_joint3 * t54));
+    let t97 = t52 * t72;
+    let t98 = t60 * t73;
+    let t99 = c_panda_joint3 * t54 - t97 + (c_panda_joint1 * t87 - t97)
+        + (t98 + s_panda_joint3 * t69 + (t98 + t2 * t89));
+    let t100 = t58 * t72;
+    let t101 = c_panda_joint3 * t65 - t100 - (t100 + s_panda_joint2 * t87);
+    let t102 = t58 * t73;
+    let t103 = t102 + s_panda_joint3 * t65 + (t102 + s_panda_joint2 * t89);
+    let t104 = s_panda_joint4 * dpanda_joint4;
+    let t105 = c_panda_joint4 * dpanda_joint4;
+    let t106 = s_panda_joint4 * t59 + t1 * t105 - (c_panda_joint4 * t74 + t4 * t104);
+    let t107 = c_panda_joint4 * t59 - t1 * t104 - (t4 * t105 - s_panda_joint4 * t74);
+    let t108 = c_panda_joint4 * t76 - t6 * t104 + (s_panda_joint4 * t61 + t3 * t105);
+    let t109 = c_panda_joint4 * t61 - t3 * t104 - (s_panda_joint4 * t76 + t6 * t105);
+    let t110 = c_panda_joint2 * t105 - s_panda_joint4 * t56
+        - (c_panda_joint4 * t78 - t8 * t104);
+    let t111 = s_panda_joint4 * t78 + t8 * t105
+        - (c_panda_joint4 * t56 + c_panda_joint2 * t104);
+    let t112 = t13 - t14;
+    let t113 = t0 * s_panda_joint4 - c_panda_joint4 * t80;
+    let t114 = t0 * c_panda_joint4 + s_panda_joint4 * t80;
+    let t115 = t5 * c_panda_joint4;
+    let t116 = t5 * s_panda_joint4;
+    let t117 = t2 * s_panda_joint4 - c_panda_joint4 * t82;
+    let t118 = t2 * c_panda_joint4 + s_panda_joint4 * t82;
+    let t119 = t7 * c_panda_joint4;
+    let t120 = t7 * s_panda_joint4;
+    let t121 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t84;
+    let t122 = s_panda_joint4 * t84 - s_panda_joint2 * c_panda_joint4;
+    let t123 = t9 * c_panda_joint4;
+    let t124 = t9 * s_panda_joint4;
+    let t125 = t16 - t17;
+    let t126 = t59 * t105;
+    let t127 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t104;
+    let t128 = t74 * t104;
+    let t129 = dpanda_joint4 * t105 + s_panda_joint4 * ddpanda_joint4;
+    let t130 = t126 + s_panda_joint4 * t67 + (t126 + t1 * t127)
+        - (c_panda_joint4 * t90 - t128 + (t4 * t129 - t128));
+    let t131 = t59 * t104;
+    let t132 = t74 * t105;
+    let t133 = c_panda_joint4 * t67 - t131 - (t131 + t1 * t129)
+        - (t4 * t127 - t132 - (t132 + s_panda_joint4 * t90));
+    let t134 = t76 * t104;
+    let t135 = t61 * t105;
+    let t136 = c_panda_joint4 * t96 - t134 - (t134 + t6 * t129)
+        + (t135 + s_panda_joint4 * t71 + (t135 + t3 * t127));
+    let t137 = t61 * t104;
+    let t138 = t76 * t105;
+    let t139 = c_panda_joint4 * t71 - t137 - (t137 + t3 * t129)
+        - (t138 + s_panda_joint4 * t96 + (t138 + t6 * t127));
+    let t140 = t56 * t105;
+    let t141 = t78 * t104;
+    let t142 = c_panda_joint2 * t127 - t140 - (t140 + s_panda_joint4 * t63)
+        - (c_panda_joint4 * t101 - t141 - (t141 + t8 * t129));
+    let t143 = t78 * t105;
+    let t144 = t56 * t104;
+    let t145 = t143 + s_panda_joint4 * t101 + (t143 + t8 * t127)
+        - (c_panda_joint4 * t63 - t144 + (c_panda_joint2 * t129 - t144));
+    let t146 = s_panda_joint5 * dpanda_joint5;
+    let t147 = c_panda_joint5 * dpanda_joint5;
+    let t148 = c_panda_joint5 * t106 - t10 * t146 - (s_panda_joint5 * t75 + t5 * t147);
+    let t149 = s_panda_joint5 * t106 + t10 * t147 + (c_panda_joint5 * t75 - t5 * t146);
+    let t150 = c_panda_joint5 * t108 - t12 * t146 + (t7 * t147 - s_panda_joint5 * t77);
+    let t151 = c_panda_joint5 * t77 + t7 * t146 + (s_panda_joint5 * t108 + t12 * t147);
+    let t152 = c_panda_joint5 * t110 - t18 * t146 + (s_panda_joint5 * t79 + t9 * t147);
+    let t153 = c_panda_joint5 * t79 - t9 * t146 - (s_panda_joint5 * t110 + t18 * t147);
+    let t154 = c_panda_joint5 * t113 + s_panda_joint5 * t81;
+    let t155 = s_panda_joint5 * t113 - c_panda_joint5 * t81;
+    let t156 = c_panda_joint5 * t115 + t4 * s_panda_joint5;
+    let t157 = t4 * c_panda_joint5 - s_panda_joint5 * t115;
+    let t158 = t11 * c_panda_joint5;
+    let t159 = t11 * s_panda_joint5;
+    let t160 = c_panda_joint5 * t117 + s_panda_joint5 * t83;
+    let t161 = s_panda_joint5 * t117 - c_panda_joint5 * t83;
+    let t162 = c_panda_joint5 * t119 - t6 * s_panda_joint5;
+    let t163 = t6 * c_panda_joint5 + s_panda_joint5 * t119;
+    let t164 = t15 * c_panda_joint5;
+    let t165 = t15 * s_panda_joint5;
+    let t166 = s_panda_joint5 * t85 - c_panda_joint5 * t121;
+    let t167 = c_panda_joint5 * t85 + s_panda_joint5 * t121;
+    let t168 = c_panda_joint5 * t123 + t8 * s_panda_joint5;
+    let t169 = t8 * c_panda_joint5 - s_panda_joint5 * t123;
+    let t170 = t19 * c_panda_joint5;
+    let t171 = t19 * s_panda_joint5;
+    let t172 = t106 * t146;
+    let t173 = dpanda_joint5 * t147 + s_panda_joint5 * ddpanda_joint5;
+    let t174 = t75 * t147;
+    let t175 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t146;
+    let t176 = c_panda_joint5 * t130 - t172 - (t172 + t10 * t173)
+        - (t174 + s_panda_joint5 * t93 + (t174 + t5 * t175));
+    let t177 = t106 * t147;
+    let t178 = t75 * t146;
+    let t179 = t177 + s_panda_joint5 * t130 + (t177 + t10 * t175)
+        + (c_panda_joint5 * t93 - t178 - (t178 + t5 * t173));
+    let t180 = t108 * t146;
+    let t181 = t77 * t147;
+    let t182 = c_panda_joint5 * t136 - t180 - (t180 + t12 * t173)
+        + (t7 * t175 - t181 - (t181 + s_panda_joint5 * t99));
+    let t183 = t77 * t146;
+    let t184 = t108 * t147;
+    let t185 = c_panda_joint5 * t99 - t183 + (t7 * t173 - t183)
+        + (t184 + s_panda_joint5 * t136 + (t184 + t12 * t175));
+    let t186 = t110 * t146;
+    let t187 = t79 * t147;
+    let t188 = c_panda_joint5 * t142 - t186 - (t186 + t18 * t173)
+        + (t187 + s_panda_joint5 * t103 + (t187 + t9 * t175));
+    let t189 = t79 * t146;
+    let t190 = t110 * t147;
+    let t191 = c_panda_joint5 * t103 - t189 - (t189 + t9 * t173)
+        - (t190 + s_panda_joint5 * t142 + (t190 + t18 * t175));
+    let t192 = s_panda_joint6 * dpanda_joint6;
+    let t193 = c_panda_joint6 * dpanda_joint6;
+    let t194 = c_panda_joint6 * t148 - t20 * t192 + (s_panda_joint6 * t107 + t11 * t193);
+    let t195 = c_panda_joint6 * t107 - t11 * t192 - (s_panda_joint6 * t148 + t20 * t193);
+    let t196 = c_panda_joint6 * t150 - t22 * t192 + (s_panda_joint6 * t109 + t15 * t193);
+    let t197 = c_panda_joint6 * t109 - t15 * t192 - (s_panda_joint6 * t150 + t22 * t193);
+    let t198 = c_panda_joint6 * t152 - t24 * t192 + (s_panda_joint6 * t111 + t19 * t193);
+    let t199 = c_panda_joint6 * t111 - t19 * t192 - (s_panda_joint6 * t152 + t24 * t193);
+    let t200 = s_panda_joint6 * t112 - t28;
+    let t201 = t30 + c_panda_joint6 * t112;
+    let t202 = c_panda_joint6 * t154 + s_panda_joint6 * t114;
+    let t203 = c_panda_joint6 * t114 - s_panda_joint6 * t154;
+    let t204 = s_panda_joint6 * t116 - c_panda_joint6 * t156;
+    let t205 = c_panda_joint6 * t116 + s_panda_joint6 * t156;
+    let t206 = c_panda_joint6 * t158 - t10 * s_panda_joint6;
+    let t207 = t10 * c_panda_joint6 + s_panda_joint6 * t158;
+    let t208 = t21 * c_panda_joint6;
+    let t209 = t21 * s_panda_joint6;
+    let t210 = c_panda_joint6 * t160 + s_panda_joint6 * t118;
+    let t211 = c_panda_joint6 * t118 - s_panda_joint6 * t160;
+    let t212 = c_panda_joint6 * t162 - s_panda_joint6 * t120;
+    let t213 = c_panda_joint6 * t120 + s_panda_joint6 * t162;
+    let t214 = c_panda_joint6 * t164 - t12 * s_panda_joint6;
+    let t215 = t12 * c_panda_joint6 + s_panda_joint6 * t164;
+    let t216 = t23 * c_panda_joint6;
+    let t217 = t23 * s_panda_joint6;
+    let t218 = c_panda_joint6 * t166 + s_panda_joint6 * t122;
+    let t219 = c_panda_joint6 * t122 - s_panda_joint6 * t166;
+    let t220 = c_panda_joint6 * t168 - s_panda_joint6 * t124;
+    let t221 = c_panda_joint6 * t124 + s_panda_joint6 * t168;
+    let t222 = c_panda_joint6 * t170 + s_panda_joint6 * t125;
+    let t223 = c_panda_joint6 * t125 - s_panda_joint6 * t170;
+    let t224 = t25 * c_panda_joint6;
+    let t225 = t25 * s_panda_joint6;
+    let t226 = t148 * t192;
+    let t227 = dpanda_joint6 * t193 + s_panda_joint6 * ddpanda_joint6;
+    let t228 = t107 * t193;
+    let t229 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t192;
+    let t230 = c_panda_joint6 * t176 - t226 - (t226 + t20 * t227)
+        + (t228 + s_panda_joint6 * t133 + (t228 + t11 * t229));
+    let t231 = t107 * t192;
+    let t232 = t148 * t193;
+    let t233 = c_panda_joint6 * t133 - t231 - (t231 + t11 * t227)
+        - (t232 + s_panda_joint6 * t176 + (t232 + t20 * t229));
+    let t234 = t150 * t192;
+    let t235 = t109 * t193;
+    let t236 = c_panda_joint6 * t182 - t234 - (t234 + t22 * t227)
+        + (t235 + s_panda_joint6 * t139 + (t235 + t15 * t229));
+    let t237 = t109 * t192;
+    let t238 = t150 * t193;
+    let t239 = c_panda_joint6 * t139 - t237 - (t237 + t15 * t227)
+        - (t238 + s_panda_joint6 * t182 + (t238 + t22 * t229));
+    let t240 = t152 * t192;
+    let t241 = t111 * t193;
+    let t242 = c_panda_joint6 * t188 - t240 - (t240 + t24 * t227)
+        + (t241 + s_panda_joint6 * t145 + (t241 + t19 * t229));
+    let t243 = t111 * t192;
+    let t244 = t152 * t193;
+    let t245 = c_panda_joint6 * t145 - t243 - (t243 + t19 * t227)
+        - (t244 + s_panda_joint6 * t188 + (t244 + t24 * t229));
+    let t246 = s_panda_joint7 * dpanda_joint7;
+    let t247 = c_panda_joint7 * dpanda_joint7;
+    let t248 = c_panda_joint7 * t194 - t26 * t246 + (s_panda_joint7 * t149 + t21 * t247);
+    let t249 = c_panda_joint7 * t149 - t21 * t246 - (s_panda_joint7 * t194 + t26 * t247);
+    let t250 = c_panda_joint7 * t196 - t29 * t246 - (t23 * t247 - s_panda_joint7 * t151);
+    let t251 = s_panda_joint7 * t196 + t29 * t247 - (c_panda_joint7 * t151 + t23 * t246);
+    let t252 = c_panda_joint7 * t198 - t32 * t246 - (s_panda_joint7 * t153 + t25 * t247);
+    let t253 = s_panda_joint7 * t198 + t32 * t247 + (c_panda_joint7 * t153 - t25 * t246);
+    let t254 = t38 + c_panda_joint7 * t200;
+    let t255 = t40 - s_panda_joint7 * t200;
+    let t256 = c_panda_joint7 * t202 + s_panda_joint7 * t155;
+    let t257 = c_panda_joint7 * t155 - s_panda_joint7 * t202;
+    let t258 = c_panda_joint7 * t204 + s_panda_joint7 * t157;
+    let t259 = c_panda_joint7 * t157 - s_panda_joint7 * t204;
+    let t260 = c_panda_joint7 * t206 + s_panda_joint7 * t159;
+    let t261 = c_panda_joint7 * t159 - s_panda_joint7 * t206;
+    let t262 = t20 * s_panda_joint7 - c_panda_joint7 * t208;
+    let t263 = t20 * c_panda_joint7 + s_panda_joint7 * t208;
+    let t264 = t35 - t36;
+    let t265 = c_panda_joint7 * t210 + s_panda_joint7 * t161;
+    let t266 = s_panda_joint7 * t210 - c_panda_joint7 * t161;
+    let t267 = c_panda_joint7 * t212 + s_panda_joint7 * t163;
+    let t268 = s_panda_joint7 * t212 - c_panda_joint7 * t163;
+    let t269 = c_panda_joint7 * t214 + s_panda_joint7 * t165;
+    let t270 = s_panda_joint7 * t214 - c_panda_joint7 * t165;
+    let t271 = c_panda_joint7 * t216 + t22 * s_panda_joint7;
+    let t272 = s_panda_joint7 * t216 - t22 * c_panda_joint7;
+    let t273 = c_panda_joint7 * t218 - s_panda_joint7 * t167;
+    let t274 = s_panda_joint7 * t218 + c_panda_joint7 * t167;
+    let t275 = c_panda_joint7 * t220 - s_panda_joint7 * t169;
+    let t276 = s_panda_joint7 * t220 + c_panda_joint7 * t169;
+    let t277 = c_panda_joint7 * t222 + s_panda_joint7 * t171;
+    let t278 = s_panda_joint7 * t222 - c_panda_joint7 * t171;
+    let t279 = c_panda_joint7 * t224 + t24 * s_panda_joint7;
+    let t280 = s_panda_joint7 * t224 - t24 * c_panda_joint7;
+    let t281 = t194 * t246;
+    let t282 = dpanda_joint7 * t247 + s_panda_joint7 * ddpanda_joint7;
+    let t283 = t149 * t247;
+    let t284 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t246;
+    let t285 = c_panda_joint7 * t230 - t281 - (t281 + t26 * t282)
+        + (t283 + s_panda_joint7 * t179 + (t283 + t21 * t284));
+    let t286 = t149 * t246;
+    let t287 = t194 * t247;
+    let t288 = c_panda_joint7 * t179 - t286 - (t286 + t21 * t282)
+        - (t287 + s_panda_joint7 * t230 + (t287 + t26 * t284));
+    let t289 = t196 * t246;
+    let t290 = t151 * t247;
+    let t291 = c_panda_joint7 * t236 - t289 - (t289 + t29 * t282)
+        - (t23 * t284 - t290 - (t290 + s_panda_joint7 * t185));
+    let t292 = t196 * t247;
+    let t293 = t151 * t246;
+    let t294 = t292 + s_panda_joint7 * t236 + (t292 + t29 * t284)
+        - (c_panda_joint7 * t185 - t293 + (t23 * t282 - t293));
+    let t295 = t198 * t246;
+    let t296 = t153 * t247;
+    let t297 = c_panda_joint7 * t242 - t295 - (t295 + t32 * t282)
+        - (t296 + s_panda_joint7 * t191 + (t296 + t25 * t284));
+    let t298 = t198 * t247;
+    let t299 = t153 * t246;
+    let t300 = t298 + s_panda_joint7 * t242 + (t298 + t32 * t284)
+        + (c_panda_joint7 * t191 - t299 - (t299 + t25 * t282));
+    let t301 = c_7 * t248 + s_7 * t249;
+    let t302 = c_7 * t249 - s_7 * t248;
+    let t303 = c_7 * t250 - s_7 * t251;
+    let t304 = s_7 * t250 + c_7 * t251;
+    let t305 = c_7 * t252 - s_7 * t253;
+    let t306 = s_7 * t252 + c_7 * t253;
+    let t307 = t33 * t306 + (t31 * t304 - t27 * t302);
+    let t308 = t50 * t199 + (t45 * t195 + t48 * t197);
+    let t309 = t47 * t301 - t49 * t303 - t51 * t305;
+    let t310 = t199 * t306 + t33 * (s_7 * t297 + c_7 * t300)
+        + (t197 * t304 + t31 * (s_7 * t291 + c_7 * t294)
+            - (t195 * t302 + t27 * (c_7 * t288 - s_7 * t285)));
+    let t311 = t199 * t305 + t50 * t245
+        + (t195 * t301 + t45 * t233 + (t197 * t303 + t48 * t239));
+    let t312 = t301 * t302 + t47 * (c_7 * t285 + s_7 * t288)
+        - (t303 * t304 + t49 * (c_7 * t291 - s_7 * t294))
+        - (t305 * t306 + t51 * (c_7 * t297 - s_7 * t300));
+    let t313 = t309 * p.ixz_panda_hand
+        + (t307 * p.ixx_panda_hand - t308 * p.ixy_panda_hand);
+    let t314 = t309 * p.iyz_panda_hand
+        + (t307 * p.ixy_panda_hand - t308 * p.iyy_panda_hand);
+    let t315 = t309 * p.izz_panda_hand
+        + (t307 * p.ixz_panda_hand - t308 * p.iyz_panda_hand);
+    let t316 = t312 * p.iyz_panda_hand
+        + (t310 * p.ixy_panda_hand - t311 * p.iyy_panda_hand)
+        + (t309 * t313 - t307 * t315);
+    let t317 = t312 * p.izz_panda_hand
+        + (t310 * p.ixz_panda_hand - t311 * p.iyz_panda_hand)
+        + (t307 * t314 + t308 * t313);
+    let t318 = t47 * tau_panda_finger_joint2 - t47 * tau_panda_finger_joint1
         - p.m_panda_hand
-            * ((-T::lit(0.0825)) * t112
-                + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.384) * t320
-                    + T::lit(0.088) * t329) + (-T::lit(0.107)) * t332
-                + (-T::lit(0.04)) * t332);
-    let t346 = t282 * tau_panda_finger_joint1 - t282 * tau_panda_finger_joint2
+            * (T::lit(0.316) * t67 + (-T::lit(0.0825)) * t90
+                + ((-T::lit(0.0825)) * t130 + T::lit(0.384) * t133)
+                + T::lit(0.088) * t230 + (-T::lit(0.107)) * t233
+                + (-T::lit(0.04)) * t233);
+    let t319 = t49 * tau_panda_finger_joint1 - t49 * tau_panda_finger_joint2
         - p.m_panda_hand
-            * ((-T::lit(0.0825)) * t319
-                + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t321
-                    + T::lit(0.088) * t330) + (-T::lit(0.107)) * t333
-                + (-T::lit(0.04)) * t333);
-    let t347 = T::lit(0.0184) * tau_panda_finger_joint1
+            * (T::lit(0.316) * t71 + T::lit(0.0825) * t96
+                + ((-T::lit(0.0825)) * t136 + T::lit(0.384) * t139)
+                + T::lit(0.088) * t236 + (-T::lit(0.107)) * t239
+                + (-T::lit(0.04)) * t239);
+    let t320 = T::lit(0.0184) * tau_panda_finger_joint1
         + (-T::lit(0.0184)) * tau_panda_finger_joint2
-        - (p.ixz_panda_hand * t340 + (p.ixx_panda_hand * t341 - p.ixy_panda_hand * t342)
-            - (t314 * t317 + t313 * t315));
-    let t348 = t280 * tau_panda_finger_joint1
-        - (p.g * p.m_panda_hand + t280 * tau_panda_finger_joint2)
+        - (t312 * p.ixz_panda_hand + (t310 * p.ixx_panda_hand - t311 * p.ixy_panda_hand)
+            - (t308 * t315 + t309 * t314));
+    let t321 = t51 * tau_panda_finger_joint1 - p.g * p.m_panda_hand
+        - t51 * tau_panda_finger_joint2
         - p.m_panda_hand
-            * ((-T::lit(0.0825)) * t122
-                + ((-T::lit(0.0825)) * t68
-                    + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                        + T::lit(0.088) * t328)) + (-T::lit(0.107)) * t331
-                + (-T::lit(0.04)) * t331);
+            * ((-T::lit(0.316)) * t63 + (-T::lit(0.0825)) * t101
+                + ((-T::lit(0.0825)) * t142 + T::lit(0.384) * t145)
+                + T::lit(0.088) * t242 + (-T::lit(0.107)) * t245
+                + (-T::lit(0.04)) * t245);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t276 + t190 * t278) * t344
-                    + ((T::lit(0.0825) * t82
-                        + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                            + T::lit(0.384) * t80 + T::lit(0.088) * t183)
-                        + (-T::lit(0.107)) * t184 + (-T::lit(0.04)) * t184) * t345
-                        + ((-T::lit(0.0825)) * t93
-                            + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                + T::lit(0.384) * t92 + T::lit(0.088) * t188)
-                            + (-T::lit(0.107)) * t190 + (-T::lit(0.04)) * t190) * t346
-                        - (t225 * (t230 * c_7 - t229 * s_7)
-                            + t226 * (t234 * c_7 - t233 * s_7)) * t347)
-                    - ((t229 * c_7 + t230 * s_7) * t281
-                        - (t233 * c_7 + t234 * s_7) * t282) * t343,
-                (t196 * t274 + (t276 * t287 + t192 * t278)) * t344
-                    + ((t224 * (t240 * c_7 + t239 * s_7)
-                        - (t225 * (c_7 * t289 - s_7 * t288)
-                            + t226 * (t236 * c_7 - t235 * s_7))) * t347
-                        + ((T::lit(0.0825) * t99
-                            + ((-T::lit(0.0825)) * t49
-                                + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                    + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
-                            + (-T::lit(0.04)) * t196) * t348
-                            + (((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.088) * t286)
-                                + (-T::lit(0.107)) * t287 + (-T::lit(0.04)) * t287) * t345
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.088) * t191)
-                                    + (-T::lit(0.107)) * t192 + (-T::lit(0.04)) * t192)
-                                    * t346)))
-                    - (t281 * (c_7 * t288 + s_7 * t289)
-                        - (t235 * c_7 + t236 * s_7) * t282
-                        - (t239 * c_7 - t240 * s_7) * t280) * t343,
-                (t186 * t276 - t194 * t278 - t198 * t274) * t344
-                    + ((t224 * (t242 * c_7 + t241 * s_7)
-                        - (t225 * (t232 * c_7 - t231 * s_7)
-                            + t226 * (t238 * c_7 - t237 * s_7))) * t347
-                        + (((-T::lit(0.0825)) * t101
-                            + (T::lit(0.0825) * t27
-                                + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
-                            + T::lit(0.107) * t198 + T::lit(0.04) * t198) * t348
-                            + ((T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.088) * t185) + (-T::lit(0.107)) * t186
-                                + (-T::lit(0.04)) * t186) * t345
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.088) * t193) + T::lit(0.107) * t194
-                                    + T::lit(0.04) * t194) * t346)))
-                    - ((t231 * c_7 + t232 * s_7) * t281
-                        - (t237 * c_7 + t238 * s_7) * t282
-                        - (t241 * c_7 - t242 * s_7) * t280) * t343,
-                (t200 * t274 - (t276 * t294 + t278 * t295)) * t344
-                    + ((t224 * (t244 * c_7 + t243 * s_7)
-                        - (t225 * (c_7 * t298 - s_7 * t296)
-                            + t226 * (c_7 * t299 - s_7 * t297))) * t347
-                        + (((-T::lit(0.0825)) * t103
-                            + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
-                            + (-T::lit(0.107)) * t200 + (-T::lit(0.04)) * t200) * t348
-                            + (((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t292)
-                                + T::lit(0.107) * t294 + T::lit(0.04) * t294) * t345
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t293)
-                                    + T::lit(0.107) * t295 + T::lit(0.04) * t295) * t346)))
-                    - (t281 * (c_7 * t296 + s_7 * t298)
-                        - t282 * (c_7 * t297 + s_7 * t299)
-                        - (t243 * c_7 - t244 * s_7) * t280) * t343,
-                (t224 * (c_7 * t309 + s_7 * t306)
-                    - (t225 * (c_7 * t310 - s_7 * t307)
-                        + t226 * (c_7 * t311 - s_7 * t308))) * t347
-                    + ((T::lit(0.088) * t305 + T::lit(0.107) * t300
-                        + T::lit(0.04) * t300) * t348
-                        + (((-T::lit(0.088)) * t303 + (-T::lit(0.107)) * t301
-                            + (-T::lit(0.04)) * t301) * t345
-                            + (T::lit(0.088) * t304 + T::lit(0.107) * t302
-                                + T::lit(0.04) * t302) * t346))
-                    - (t274 * t300 + (t278 * t302 - t276 * t301)) * t344
-                    - (t281 * (c_7 * t307 + s_7 * t310)
-                        - t282 * (c_7 * t308 + s_7 * t311)
-                        - t280 * (c_7 * t306 - s_7 * t309)) * t343,
-                (t224 * (c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7))
-                    + (t225
-                        * (c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7))
-                        + t226
-                            * (c_7 * (t226 * s_panda_joint7)
-                                + s_7 * (t226 * c_panda_joint7)))) * t347
-                    + ((T::lit(0.088) * t224 + T::lit(0.107) * t222
-                        + T::lit(0.04) * t222) * t348
-                        + ((T::lit(0.088) * t225 + T::lit(0.107) * t218
-                            + T::lit(0.04) * t218) * t345
-                            + (T::lit(0.088) * t226 + T::lit(0.107) * t220
-                                + T::lit(0.04) * t220) * t346))
-                    - (t222 * t274 + (t218 * t276 + t220 * t278)) * t344,
-                -t343,
+                (t45 * t201 + t27 * t48) * t316
+                    + ((t31 * (t46 + c_7 * t264) - t27 * (c_7 * t255 - s_7 * t254))
+                        * t320
+                        + (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                            + (T::lit(0.0825) * t12 + T::lit(0.384) * t112)
+                            + T::lit(0.088) * t200 + (-T::lit(0.107)) * t201
+                            + (-T::lit(0.04)) * t201) * t318
+                            + (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                                + T::lit(0.088) * t26 + (-T::lit(0.107)) * t27
+                                + (-T::lit(0.04)) * t27) * t319))
+                    - (t47 * (c_7 * t254 + s_7 * t255) - t49 * (t44 - s_7 * t264))
+                        * t317,
+                (t50 * t219 + (t45 * t203 + t48 * t211)) * t316
+                    + ((t33 * (s_7 * t273 + c_7 * t274)
+                        + (t31 * (s_7 * t265 + c_7 * t266)
+                            - t27 * (c_7 * t257 - s_7 * t256))) * t320
+                        + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t80
+                            + ((-T::lit(0.0825)) * t113 + T::lit(0.384) * t114)
+                            + T::lit(0.088) * t202 + (-T::lit(0.107)) * t203
+                            + (-T::lit(0.04)) * t203) * t318
+                            + (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t82
+                                + ((-T::lit(0.0825)) * t117 + T::lit(0.384) * t118)
+                                + T::lit(0.088) * t210 + (-T::lit(0.107)) * t211
+                                + (-T::lit(0.04)) * t211) * t319
+                            + ((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t84
+                                + (T::lit(0.0825) * t121 + T::lit(0.384) * t122)
+                                + T::lit(0.088) * t218 + (-T::lit(0.107)) * t219
+                                + (-T::lit(0.04)) * t219) * t321))
+                    - (t47 * (c_7 * t256 + s_7 * t257) - t49 * (c_7 * t265 - s_7 * t266)
+                        - t51 * (c_7 * t273 - s_7 * t274)) * t317,
+                (t45 * t205 - t48 * t213 - t50 * t221) * t316
+                    + ((t33 * (s_7 * t275 + c_7 * t276)
+                        + (t31 * (s_7 * t267 + c_7 * t268)
+                            - t27 * (c_7 * t259 - s_7 * t258))) * t320
+                        + (((-T::lit(0.0825)) * t5
+                            + (T::lit(0.0825) * t115 + T::lit(0.384) * t116)
+                            + T::lit(0.088) * t204 + (-T::lit(0.107)) * t205
+                            + (-T::lit(0.04)) * t205) * t318
+                            + (T::lit(0.0825) * t7
+                                + ((-T::lit(0.0825)) * t119 + (-T::lit(0.384)) * t120)
+                                + T::lit(0.088) * t212 + T::lit(0.107) * t213
+                                + T::lit(0.04) * t213) * t319
+                            + (T::lit(0.0825) * t9
+                                + ((-T::lit(0.0825)) * t123 + (-T::lit(0.384)) * t124)
+                                + T::lit(0.088) * t220 + T::lit(0.107) * t221
+                                + T::lit(0.04) * t221) * t321))
+                    - (t47 * (c_7 * t258 + s_7 * t259) - t49 * (c_7 * t267 - s_7 * t268)
+                        - t51 * (c_7 * t275 - s_7 * t276)) * t317,
+                (t50 * t223 - (t45 * t207 + t48 * t215)) * t316
+                    + ((t33 * (s_7 * t277 + c_7 * t278)
+                        + (t31 * (s_7 * t269 + c_7 * t270)
+                            - t27 * (c_7 * t261 - s_7 * t260))) * t320
+                        + (((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                            + T::lit(0.088) * t206 + T::lit(0.107) * t207
+                            + T::lit(0.04) * t207) * t318
+                            + ((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                                + T::lit(0.088) * t214 + T::lit(0.107) * t215
+                                + T::lit(0.04) * t215) * t319
+                            + ((-T::lit(0.0825)) * t19 + T::lit(0.384) * t125
+                                + T::lit(0.088) * t222 + (-T::lit(0.107)) * t223
+                                + (-T::lit(0.04)) * t223) * t321))
+                    - (t47 * (c_7 * t260 + s_7 * t261) - t49 * (c_7 * t269 - s_7 * t270)
+                        - t51 * (c_7 * t277 - s_7 * t278)) * t317,
+                (t45 * t209 - t48 * t217 - t50 * t225) * t316
+                    + ((t33 * (s_7 * t279 + c_7 * t280)
+                        + (t31 * (s_7 * t271 + c_7 * t272)
+                            - t27 * (c_7 * t263 - s_7 * t262))) * t320
+                        + (((-T::lit(0.088)) * t208 + (-T::lit(0.107)) * t209
+                            + (-T::lit(0.04)) * t209) * t318
+                            + (T::lit(0.088) * t216 + T::lit(0.107) * t217
+                                + T::lit(0.04) * t217) * t319
+                            + (T::lit(0.088) * t224 + T::lit(0.107) * t225
+                                + T::lit(0.04) * t225) * t321))
+                    - (t47 * (c_7 * t262 + s_7 * t263) - t49 * (c_7 * t271 - s_7 * t272)
+                        - t51 * (c_7 * t279 - s_7 * t280)) * t317,
+                (t33 * (s_7 * (t33 * c_panda_joint7) + c_7 * (t33 * s_panda_joint7))
+                    + (t31
+                        * (s_7 * (t31 * c_panda_joint7) + c_7 * (t31 * s_panda_joint7))
+                        + t27
+                            * (c_7 * (t27 * s_panda_joint7)
+                                + s_7 * (t27 * c_panda_joint7)))) * t320
+                    + ((T::lit(0.088) * t27 + T::lit(0.107) * t26 + T::lit(0.04) * t26)
+                        * t318
+                        + (T::lit(0.088) * t31 + T::lit(0.107) * t29
+                            + T::lit(0.04) * t29) * t319
+                        + (T::lit(0.088) * t33 + T::lit(0.107) * t32
+                            + T::lit(0.04) * t32) * t321)
+                    - (t32 * t50 + (t26 * t45 + t29 * t48)) * t316,
+                -t317,
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -7991,7 +7773,7 @@ pub fn contribution_panda_hand<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_leftfinger` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 752 additions, 1022 multiplications, 0 divisions, 8 sin_cos calls (1782 operations). Built from the structured form.
+/// Cost: 729 additions, 990 multiplications, 0 divisions, 8 sin_cos calls (1727 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_leftfinger<T: crate::Real>(
     p: &Params<T>,
@@ -8008,602 +7790,531 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, tau_panda_finger_joint1, _]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t91 * c_panda_joint5;
-    let t141 = t43 * c_panda_joint5;
-    let t142 = t141 + t93 * s_panda_joint5;
-    let t143 = t43 * s_panda_joint5;
-    let t144 = t93 * c_panda_joint5 - t143;
-    let t145 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t146 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t147 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t148 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t149 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t150 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t151 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t153 = t103 * s_panda_joint5;
-    let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t157 = t76 * t132;
-    let t158 = t76 * t131;
-    let t159 = t34 * t131;
-    let t160 = t34 * t132;
-    let t161 = t35 * t131;
-    let t162 = t78 * t132;
-    let t163 = t78 * t131;
-    let t164 = t35 * t132;
-    let t165 = t69 * t131;
-    let t166 = t69 * t132;
-    let t167 = t127 * t132;
-    let t168 = t127 * t131;
-    let t169 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t170 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t171 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t172 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t173 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t174 = t125 * c_panda_joint5 - t143;
-    let t175 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t176 = t135 + t126 * c_panda_joint5;
-    let t177 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t178 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t179 = t141 + t125 * s_panda_joint5;
-    let t180 = t133 - t126 * s_panda_joint5;
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
-    let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
-    let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
-    let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
-    let t186 = t86 * c_panda_joint6 + t138 * s_panda_joint6;
-    let t187 = t92 * s_panda_joint6;
-    let t188 = t144 * c_panda_joint6 + t187;
-    let t189 = t92 * c_panda_joint6;
-    let t190 = t189 - t144 * s_panda_joint6;
-    let t191 = t146 * c_panda_joint6 + t94 * s_panda_joint6;
-    let t192 = t94 * c_panda_joint6 - t146 * s_panda_joint6;
-    let t193 = t148 * c_panda_joint6 - t96 * s_panda_joint6;
-    let t194 = t96 * c_panda_joint6 + t148 * s_panda_joint6;
-    let t195 = t150 * c_panda_joint6 + t98 * s_panda_joint6;
-    let t196 = t98 * c_panda_joint6 - t150 * s_panda_joint6;
-    let t197 = t152 * c_panda_joint6 - t100 * s_panda_joint6;
-    let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
-    let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
-    let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
-    let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
-    let t203 = t77 * t182;
-    let t204 = t77 * t181;
-    let t205 = t175 * t181;
-    let t206 = t123 * t182;
-    let t207 = t123 * t181;
-    let t208 = t175 * t182;
-    let t209 = t177 * t181;
-    let t210 = t124 * t182;
-    let t211 = t124 * t181;
-    let t212 = t177 * t182;
-    let t213 = t173 * t181;
-    let t214 = t173 * t182;
-    let t215 = t77 * c_panda_joint6 - t129 * t181
-        - (t172 * t182 + t173 * s_panda_joint6);
-    let t216 = t123 * c_panda_joint6 - t92 * t181
-        - (t174 * t182 + t175 * s_panda_joint6);
-    let t217 = t124 * c_panda_joint6 - t130 * t181
-        - (t176 * t182 + t177 * s_panda_joint6);
-    let t218 = t187 + t174 * c_panda_joint6;
-    let t219 = t175 * c_panda_joint6 - t174 * t181
-        + (t92 * t182 + t123 * s_panda_joint6);
-    let t220 = t176 * c_panda_joint6 + t130 * s_panda_joint6;
-    let t221 = t177 * c_panda_joint6 - t176 * t181
-        + (t130 * t182 + t124 * s_panda_joint6);
-    let t222 = t172 * c_panda_joint6 + t129 * s_panda_joint6;
-    let t223 = t173 * c_panda_joint6 - t172 * t181
-        + (t77 * s_panda_joint6 + t129 * t182);
-    let t224 = t129 * c_panda_joint6 - t172 * s_panda_joint6;
-    let t225 = t189 - t174 * s_panda_joint6;
-    let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
+    let t26 = t20 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t27 = t11 * c_panda_joint6 - t20 * s_panda_joint6;
+    let t28 = t22 * c_panda_joint6;
+    let t29 = t28 + t15 * s_panda_joint6;
+    let t30 = t22 * s_panda_joint6;
+    let t31 = t15 * c_panda_joint6 - t30;
+    let t32 = t24 * c_panda_joint6 + t19 * s_panda_joint6;
+    let t33 = t19 * c_panda_joint6 - t24 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
-    let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
-    let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
-    let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
-    let t232 = t137 * c_panda_joint7 - t185 * s_panda_joint7;
-    let t233 = t188 * c_panda_joint7 + t142 * s_panda_joint7;
-    let t234 = t142 * c_panda_joint7 - t188 * s_panda_joint7;
-    let t235 = t191 * c_panda_joint7 + t145 * s_panda_joint7;
-    let t236 = t145 * c_panda_joint7 - t191 * s_panda_joint7;
-    let t237 = t193 * c_panda_joint7 + t147 * s_panda_joint7;
-    let t238 = t147 * c_panda_joint7 - t193 * s_panda_joint7;
-    let t239 = t195 * c_panda_joint7 - t149 * s_panda_joint7;
-    let t240 = t195 * s_panda_joint7 + t149 * c_panda_joint7;
-    let t241 = t197 * c_panda_joint7 - t151 * s_panda_joint7;
-    let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
-    let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
-    let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
-    let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
-    let t247 = t219 * t227;
-    let t248 = t170 * t228;
-    let t249 = t170 * t227;
-    let t250 = t219 * t228;
-    let t251 = t221 * t227;
-    let t252 = t171 * t228;
-    let t253 = t171 * t227;
-    let t254 = t221 * t228;
-    let t255 = t223 * t227;
-    let t256 = t169 * t228;
-    let t257 = t223 * t228;
-    let t258 = t169 * t227;
-    let t259 = t222 * t228 + t223 * s_panda_joint7
-        + (t169 * c_panda_joint7 - t178 * t227);
-    let t260 = t170 * c_panda_joint7 - t179 * t227
-        - (t218 * t228 + t219 * s_panda_joint7);
-    let t261 = t180 * t227 + t171 * c_panda_joint7
-        - (t220 * t228 + t221 * s_panda_joint7);
-    let t262 = t222 * c_panda_joint7 - t178 * s_panda_joint7;
-    let t263 = t223 * c_panda_joint7 - t222 * t227
-        - (t178 * t228 + t169 * s_panda_joint7);
-    let t264 = t218 * c_panda_joint7 + t179 * s_panda_joint7;
-    let t265 = t219 * c_panda_joint7 - t218 * t227
-        + (t179 * t228 + t170 * s_panda_joint7);
-    let t266 = t220 * c_panda_joint7;
-    let t267 = t180 * s_panda_joint7;
-    let t268 = t266 - t267;
-    let t269 = t221 * c_panda_joint7 - t220 * t227
-        - (t180 * t228 - t171 * s_panda_joint7);
-    let t270 = t222 * s_panda_joint7 + t178 * c_panda_joint7;
-    let t271 = t218 * s_panda_joint7;
-    let t272 = t179 * c_panda_joint7;
-    let t273 = t272 - t271;
-    let t274 = t220 * s_panda_joint7 + t180 * c_panda_joint7;
+    let t34 = t26 * c_panda_joint7 + t21 * s_panda_joint7;
+    let t35 = t26 * s_panda_joint7;
+    let t36 = t21 * c_panda_joint7;
+    let t37 = t36 - t35;
+    let t38 = t23 * s_panda_joint7;
+    let t39 = t29 * c_panda_joint7 - t38;
+    let t40 = t23 * c_panda_joint7;
+    let t41 = t29 * s_panda_joint7 + t40;
+    let t42 = t32 * c_panda_joint7 - t25 * s_panda_joint7;
+    let t43 = t32 * s_panda_joint7 + t25 * c_panda_joint7;
     let (s_7, c_7) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t275 = t230 * c_7 - t229 * s_7;
-    let t276 = t234 * c_7 - t233 * s_7;
-    let t277 = t240 * c_7 + t239 * s_7;
-    let t278 = t236 * c_7 - t235 * s_7;
-    let t279 = t242 * c_7 + t241 * s_7;
-    let t280 = t232 * c_7 - t231 * s_7;
-    let t281 = t238 * c_7 - t237 * s_7;
-    let t282 = t244 * c_7 + t243 * s_7;
-    let t283 = t259 * c_7 + t263 * s_7;
-    let t284 = t260 * c_7 - t265 * s_7;
-    let t285 = t261 * c_7 - t269 * s_7;
-    let t286 = t262 * c_7 - t270 * s_7;
-    let t287 = t263 * c_7 - t259 * s_7;
-    let t288 = t264 * c_7;
-    let t289 = t288 + t273 * s_7;
-    let t290 = t265 * c_7 + t260 * s_7;
-    let t291 = t274 * s_7;
-    let t292 = t268 * c_7 - t291;
-    let t293 = t269 * c_7 + t261 * s_7;
-    let t294 = t270 * c_7 + t262 * s_7;
-    let t295 = t273 * c_7 - t264 * s_7;
-    let t296 = t274 * c_7 + t268 * s_7;
-    let t297 = t284 * dpanda_finger_joint1;
-    let t298 = t285 * dpanda_finger_joint1;
-    let t299 = t283 * dpanda_finger_joint1;
-    let t300 = s_panda_joint2 * t37;
-    let t301 = t85 * c_panda_joint5 + s_panda_joint5 * t300;
-    let t302 = t85 * s_panda_joint5 - c_panda_joint5 * t300;
-    let t303 = t83 * s_panda_joint6 + c_panda_joint6 * t301;
-    let t304 = t83 * c_panda_joint6 - s_panda_joint6 * t301;
-    let t305 = c_panda_joint7 * t303 + s_panda_joint7 * t302;
-    let t306 = c_panda_joint7 * t302 - s_panda_joint7 * t303;
-    let t307 = c_7 * t306 - s_7 * t305;
-    let t308 = t130 * s_panda_joint5;
-    let t309 = t130 * c_panda_joint5;
-    let t310 = t140 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t311 = c_panda_joint6 * t309 - t126 * s_panda_joint6;
-    let t312 = t140 * s_panda_joint6 + t93 * c_panda_joint6;
-    let t313 = t126 * c_panda_joint6 + s_panda_joint6 * t309;
-    let t314 = t139 * s_panda_joint7 + c_panda_joint7 * t310;
-    let t315 = c_panda_joint7 * t311 + s_panda_joint7 * t308;
-    let t316 = t139 * c_panda_joint7 - s_panda_joint7 * t310;
-    let t317 = c_panda_joint7 * t308 - s_panda_joint7 * t311;
-    let t318 = c_7 * t316 - s_7 * t314;
-    let t319 = c_7 * t317 - s_7 * t315;
-    let t320 = t178 * s_panda_joint6;
-    let t321 = t179 * s_panda_joint6;
-    let t322 = t180 * s_panda_joint6;
-    let t323 = t179 * c_panda_joint6;
-    let t324 = t180 * c_panda_joint6;
-    let t325 = t178 * c_panda_joint6;
-    let t326 = c_panda_joint7 * t325 + t172 * s_panda_joint7;
-    let t327 = t174 * s_panda_joint7 - c_panda_joint7 * t323;
-    let t328 = c_panda_joint7 * t324 + t176 * s_panda_joint7;
-    let t329 = s_panda_joint7 * t325 - t172 * c_panda_joint7;
-    let t330 = t174 * c_panda_joint7 + s_panda_joint7 * t323;
-    let t331 = t176 * c_panda_joint7 - s_panda_joint7 * t324;
-    let t332 = c_7 * t329 + s_7 * t326;
-    let t333 = c_7 * t330 - s_7 * t327;
-    let t334 = c_7 * t331 - s_7 * t328;
-    let t335 = c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7);
-    let t336 = c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7);
-    let t337 = c_7 * (t226 * s_panda_joint7) + s_7 * (t226 * c_panda_joint7);
-    let t338 = s_7 * (t271 - t272) - t288;
-    let t339 = t291 + c_7 * (t267 - t266);
-    let t340 = t224 * t283 - (t225 * t284 + t226 * t285);
-    let t341 = t290 * t295 - t293 * t296 - t287 * t294;
-    let t342 = t215 * t286 + (t216 * t289 + t217 * t292);
-    let t343 = p.iyz_panda_leftfinger * t341
-        + (p.ixy_panda_leftfinger * t340 - p.iyy_panda_leftfinger * t342);
-    let t344 = p.ixz_panda_leftfinger * t341
-        + (p.ixx_panda_leftfinger * t340 - p.ixy_panda_leftfinger * t342);
-    let t345 = p.izz_panda_leftfinger * t341
-        + (p.ixz_panda_leftfinger * t340 - p.iyz_panda_leftfinger * t342);
-    let t346 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t347 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t348 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t349 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t350 = t66 * s_panda_joint5 + t164 + (t164 + t27 * t156)
-        + (t122 * c_panda_joint5 - t163 - (t163 + t128 * t155));
-    let t351 = t112 * c_panda_joint5 - t158 - (t158 + t125 * t155)
-        - (t166 + t43 * t156 + (t166 + s_panda_joint5 * t346));
-    let t352 = c_panda_joint5 * t347 - t168 - (t168 + t126 * t155)
-        + (t39 * t156 - t160 - (t160 + t64 * s_panda_joint5));
-    let t353 = t66 * c_panda_joint5 - t161 - (t161 + t27 * t155)
-        - (t162 + t122 * s_panda_joint5 + (t162 + t128 * t156));
-    let t354 = c_panda_joint5 * t346 - t165 - (t165 + t43 * t155)
-        + (t157 + t112 * s_panda_joint5 + (t157 + t125 * t156));
-    let t355 = t64 * c_panda_joint5 - t159 + (t39 * t155 - t159)
-        + (t167 + t126 * t156 + (t167 + s_panda_joint5 * t347));
-    let t356 = c_panda_joint6 * t350 - t213 - (t213 + t172 * t201)
-        + (t203 + t119 * s_panda_joint6 + (t203 + t129 * t202));
-    let t357 = c_panda_joint6 * t351 - t205 - (t205 + t174 * t201)
-        + (t206 + t92 * t202 + (t206 + s_panda_joint6 * t348));
-    let t358 = c_panda_joint6 * t352 - t209 - (t209 + t176 * t201)
-        + (t210 + t130 * t202 + (t210 + s_panda_joint6 * t349));
-    let t359 = t119 * c_panda_joint6 - t204 - (t204 + t129 * t201)
-        - (t214 + t172 * t202 + (t214 + s_panda_joint6 * t350));
-    let t360 = c_panda_joint6 * t348 - t207 - (t207 + t92 * t201)
-        - (t208 + t174 * t202 + (t208 + s_panda_joint6 * t351));
-    let t361 = c_panda_joint6 * t349 - t211 - (t211 + t130 * t201)
-        - (t212 + t176 * t202 + (t212 + s_panda_joint6 * t352));
-    let t362 = c_panda_joint7 * t356 - t255 - (t255 + t222 * t245)
-        - (t256 + t178 * t246 + (t256 + s_panda_joint7 * t353));
-    let t363 = c_panda_joint7 * t357 - t247 - (t247 + t218 * t245)
-        + (t248 + t179 * t246 + (t248 + s_panda_joint7 * t354));
-    let t364 = c_panda_joint7 * t358 - t251 - (t251 + t220 * t245)
-        - (t180 * t246 - t252 - (t252 + s_panda_joint7 * t355));
-    let t365 = t257 + t222 * t246 + (t257 + s_panda_joint7 * t356)
-        + (c_panda_joint7 * t353 - t258 - (t258 + t178 * t245));
-    let t366 = c_panda_joint7 * t354 - t249 - (t249 + t179 * t245)
-        - (t250 + t218 * t246 + (t250 + s_panda_joint7 * t357));
-    let t367 = t180 * t245 - t253 + (c_panda_joint7 * t355 - t253)
-        - (t254 + t220 * t246 + (t254 + s_panda_joint7 * t358));
-    let t368 = t284 * t290 + t295 * (c_7 * t363 + s_7 * t366)
-        + (t285 * t293 - t296 * (c_7 * t364 + s_7 * t367))
-        - (t283 * t287 + t294 * (c_7 * t362 - s_7 * t365));
-    let t369 = c_7 * t365 + s_7 * t362;
-    let t370 = c_7 * t366 - s_7 * t363;
-    let t371 = c_7 * t367 - s_7 * t364;
-    let t372 = t215 * t283 + t224 * t369
-        - (t216 * t284 + t225 * t370 + (t217 * t285 + t226 * t371));
-    let t373 = t215 * t287 + t286 * t359
-        + (t216 * t290 + t289 * t360 + (t217 * t293 + t292 * t361));
-    let t374 = t340 * t343 + t342 * t344
-        + (p.izz_panda_leftfinger * t368
-            + (p.ixz_panda_leftfinger * t372 - p.iyz_panda_leftfinger * t373));
-    let t375 = t341 * t344 - t340 * t345
-        + (p.iyz_panda_leftfinger * t368
-            + (p.ixy_panda_leftfinger * t372 - p.iyy_panda_leftfinger * t373));
-    let t376 = t295 * tau_panda_finger_joint1
+    let t44 = t34 * c_7;
+    let t45 = t44 + t37 * s_7;
+    let t46 = t34 * s_7;
+    let t47 = t37 * c_7 - t46;
+    let t48 = t39 * c_7 - t41 * s_7;
+    let t49 = t39 * s_7 + t41 * c_7;
+    let t50 = t42 * c_7 - t43 * s_7;
+    let t51 = t42 * s_7 + t43 * c_7;
+    let t52 = s_panda_joint1 * dpanda_joint1;
+    let t53 = c_panda_joint1 * dpanda_joint1;
+    let t54 = dpanda_joint1 * t53 + s_panda_joint1 * ddpanda_joint1;
+    let t55 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t52;
+    let t56 = s_panda_joint2 * dpanda_joint2;
+    let t57 = c_panda_joint2 * t52 + c_panda_joint1 * t56;
+    let t58 = c_panda_joint2 * dpanda_joint2;
+    let t59 = c_panda_joint1 * t58 - s_panda_joint2 * t52;
+    let t60 = c_panda_joint2 * t53 - s_panda_joint1 * t56;
+    let t61 = s_panda_joint2 * t53 + s_panda_joint1 * t58;
+    let t62 = t52 * t56;
+    let t63 = dpanda_joint2 * t58 + s_panda_joint2 * ddpanda_joint2;
+    let t64 = c_panda_joint2 * t54 - t62 + (c_panda_joint1 * t63 - t62);
+    let t65 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t56;
+    let t66 = t52 * t58;
+    let t67 = c_panda_joint1 * t65 - t66 - (t66 + s_panda_joint2 * t54);
+    let t68 = t53 * t56;
+    let t69 = c_panda_joint2 * t55 - t68 - (t68 + s_panda_joint1 * t63);
+    let t70 = t53 * t58;
+    let t71 = t70 + s_panda_joint2 * t55 + (t70 + s_panda_joint1 * t65);
+    let t72 = s_panda_joint3 * dpanda_joint3;
+    let t73 = c_panda_joint3 * dpanda_joint3;
+    let t74 = c_panda_joint3 * t57 + t0 * t72
+        + (s_panda_joint3 * t53 + s_panda_joint1 * t73);
+    let t75 = t0 * t73 - s_panda_joint3 * t57
+        + (c_panda_joint3 * t53 - s_panda_joint1 * t72);
+    let t76 = c_panda_joint3 * t60 - t2 * t72
+        + (c_panda_joint1 * t73 - s_panda_joint3 * t52);
+    let t77 = c_panda_joint3 * t52 + c_panda_joint1 * t72
+        + (s_panda_joint3 * t60 + t2 * t73);
+    let t78 = c_panda_joint3 * t58 - s_panda_joint2 * t72;
+    let t79 = s_panda_joint3 * t58 + s_panda_joint2 * t73;
+    let t80 = t1 * c_panda_joint3;
+    let t81 = t1 * s_panda_joint3;
+    let t82 = t3 * c_panda_joint3;
+    let t83 = t3 * s_panda_joint3;
+    let t84 = c_panda_joint2 * c_panda_joint3;
+    let t85 = c_panda_joint2 * s_panda_joint3;
+    let t86 = t57 * t72;
+    let t87 = dpanda_joint3 * t73 + s_panda_joint3 * ddpanda_joint3;
+    let t88 = t53 * t73;
+    let t89 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t72;
+    let t90 = c_panda_joint3 * t64 - t86 + (t0 * t87 - t86)
+        + (t88 + s_panda_joint3 * t55 + (t88 + s_panda_joint1 * t89));
+    let t91 = t57 * t73;
+    let t92 = t53 * t72;
+    let t93 = t0 * t89 - t91 - (t91 + s_panda_joint3 * t64)
+        + (c_panda_joint3 * t55 - t92 - (t92 + s_panda_joint1 * t87));
+    let t94 = t60 * t72;
+    let t95 = t52 * t73;
+    let t96 = c_panda_joint3 * t69 - t94 - (t94 + t2 * t87)
+        + (c_panda_joint1 * t89 - t95 - (t95 + s_panda_joint3 * t54));
+    let t97 = t52 * t72;
+    let t98 = t60 * t73;
+    let t99 = c_panda_joint3 * t54 - t97 + (c_panda_joint1 * t87 - t97)
+        + (t98 + s_panda_joint3 * t69 + (t98 + t2 * t89));
+    let t100 = t58 * t72;
+    let t101 = c_panda_joint3 * t65 - t100 - (t100 + s_panda_joint2 * t87);
+    let t102 = t58 * t73;
+    let t103 = t102 + s_panda_joint3 * t65 + (t102 + s_panda_joint2 * t89);
+    let t104 = s_panda_joint4 * dpanda_joint4;
+    let t105 = c_panda_joint4 * dpanda_joint4;
+    let t106 = s_panda_joint4 * t59 + t1 * t105 - (c_panda_joint4 * t74 + t4 * t104);
+    let t107 = c_panda_joint4 * t59 - t1 * t104 - (t4 * t105 - s_panda_joint4 * t74);
+    let t108 = c_panda_joint4 * t76 - t6 * t104 + (s_panda_joint4 * t61 + t3 * t105);
+    let t109 = c_panda_joint4 * t61 - t3 * t104 - (s_panda_joint4 * t76 + t6 * t105);
+    let t110 = c_panda_joint2 * t105 - s_panda_joint4 * t56
+        - (c_panda_joint4 * t78 - t8 * t104);
+    let t111 = s_panda_joint4 * t78 + t8 * t105
+        - (c_panda_joint4 * t56 + c_panda_joint2 * t104);
+    let t112 = t13 - t14;
+    let t113 = t0 * s_panda_joint4 - c_panda_joint4 * t80;
+    let t114 = t0 * c_panda_joint4 + s_panda_joint4 * t80;
+    let t115 = t5 * c_panda_joint4;
+    let t116 = t5 * s_panda_joint4;
+    let t117 = t2 * s_panda_joint4 - c_panda_joint4 * t82;
+    let t118 = t2 * c_panda_joint4 + s_panda_joint4 * t82;
+    let t119 = t7 * c_panda_joint4;
+    let t120 = t7 * s_panda_joint4;
+    let t121 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t84;
+    let t122 = s_panda_joint4 * t84 - s_panda_joint2 * c_panda_joint4;
+    let t123 = t9 * c_panda_joint4;
+    let t124 = t9 * s_panda_joint4;
+    let t125 = t16 - t17;
+    let t126 = t59 * t105;
+    let t127 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t104;
+    let t128 = t74 * t104;
+    let t129 = dpanda_joint4 * t105 + s_panda_joint4 * ddpanda_joint4;
+    let t130 = t126 + s_panda_joint4 * t67 + (t126 + t1 * t127)
+        - (c_panda_joint4 * t90 - t128 + (t4 * t129 - t128));
+    let t131 = t59 * t104;
+    let t132 = t74 * t105;
+    let t133 = c_panda_joint4 * t67 - t131 - (t131 + t1 * t129)
+        - (t4 * t127 - t132 - (t132 + s_panda_joint4 * t90));
+    let t134 = t76 * t104;
+    let t135 = t61 * t105;
+    let t136 = c_panda_joint4 * t96 - t134 - (t134 + t6 * t129)
+        + (t135 + s_panda_joint4 * t71 + (t135 + t3 * t127));
+    let t137 = t61 * t104;
+    let t138 = t76 * t105;
+    let t139 = c_panda_joint4 * t71 - t137 - (t137 + t3 * t129)
+        - (t138 + s_panda_joint4 * t96 + (t138 + t6 * t127));
+    let t140 = t56 * t105;
+    let t141 = t78 * t104;
+    let t142 = c_panda_joint2 * t127 - t140 - (t140 + s_panda_joint4 * t63)
+        - (c_panda_joint4 * t101 - t141 - (t141 + t8 * t129));
+    let t143 = t78 * t105;
+    let t144 = t56 * t104;
+    let t145 = t143 + s_panda_joint4 * t101 + (t143 + t8 * t127)
+        - (c_panda_joint4 * t63 - t144 + (c_panda_joint2 * t129 - t144));
+    let t146 = s_panda_joint5 * dpanda_joint5;
+    let t147 = c_panda_joint5 * dpanda_joint5;
+    let t148 = c_panda_joint5 * t106 - t10 * t146 - (s_panda_joint5 * t75 + t5 * t147);
+    let t149 = s_panda_joint5 * t106 + t10 * t147 + (c_panda_joint5 * t75 - t5 * t146);
+    let t150 = c_panda_joint5 * t108 - t12 * t146 + (t7 * t147 - s_panda_joint5 * t77);
+    let t151 = c_panda_joint5 * t77 + t7 * t146 + (s_panda_joint5 * t108 + t12 * t147);
+    let t152 = c_panda_joint5 * t110 - t18 * t146 + (s_panda_joint5 * t79 + t9 * t147);
+    let t153 = c_panda_joint5 * t79 - t9 * t146 - (s_panda_joint5 * t110 + t18 * t147);
+    let t154 = c_panda_joint5 * t113 + s_panda_joint5 * t81;
+    let t155 = s_panda_joint5 * t113 - c_panda_joint5 * t81;
+    let t156 = c_panda_joint5 * t115 + t4 * s_panda_joint5;
+    let t157 = t4 * c_panda_joint5 - s_panda_joint5 * t115;
+    let t158 = t11 * c_panda_joint5;
+    let t159 = t11 * s_panda_joint5;
+    let t160 = c_panda_joint5 * t117 + s_panda_joint5 * t83;
+    let t161 = s_panda_joint5 * t117 - c_panda_joint5 * t83;
+    let t162 = c_panda_joint5 * t119 - t6 * s_panda_joint5;
+    let t163 = t6 * c_panda_joint5 + s_panda_joint5 * t119;
+    let t164 = t15 * c_panda_joint5;
+    let t165 = t15 * s_panda_joint5;
+    let t166 = s_panda_joint5 * t85 - c_panda_joint5 * t121;
+    let t167 = c_panda_joint5 * t85 + s_panda_joint5 * t121;
+    let t168 = c_panda_joint5 * t123 + t8 * s_panda_joint5;
+    let t169 = t8 * c_panda_joint5 - s_panda_joint5 * t123;
+    let t170 = t19 * c_panda_joint5;
+    let t171 = t19 * s_panda_joint5;
+    let t172 = t106 * t146;
+    let t173 = dpanda_joint5 * t147 + s_panda_joint5 * ddpanda_joint5;
+    let t174 = t75 * t147;
+    let t175 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t146;
+    let t176 = c_panda_joint5 * t130 - t172 - (t172 + t10 * t173)
+        - (t174 + s_panda_joint5 * t93 + (t174 + t5 * t175));
+    let t177 = t106 * t147;
+    let t178 = t75 * t146;
+    let t179 = t177 + s_panda_joint5 * t130 + (t177 + t10 * t175)
+        + (c_panda_joint5 * t93 - t178 - (t178 + t5 * t173));
+    let t180 = t108 * t146;
+    let t181 = t77 * t147;
+    let t182 = c_panda_joint5 * t136 - t180 - (t180 + t12 * t173)
+        + (t7 * t175 - t181 - (t181 + s_panda_joint5 * t99));
+    let t183 = t77 * t146;
+    let t184 = t108 * t147;
+    let t185 = c_panda_joint5 * t99 - t183 + (t7 * t173 - t183)
+        + (t184 + s_panda_joint5 * t136 + (t184 + t12 * t175));
+    let t186 = t110 * t146;
+    let t187 = t79 * t147;
+    let t188 = c_panda_joint5 * t142 - t186 - (t186 + t18 * t173)
+        + (t187 + s_panda_joint5 * t103 + (t187 + t9 * t175));
+    let t189 = t79 * t146;
+    let t190 = t110 * t147;
+    let t191 = c_panda_joint5 * t103 - t189 - (t189 + t9 * t173)
+        - (t190 + s_panda_joint5 * t142 + (t190 + t18 * t175));
+    let t192 = s_panda_joint6 * dpanda_joint6;
+    let t193 = c_panda_joint6 * dpanda_joint6;
+    let t194 = c_panda_joint6 * t148 - t20 * t192 + (s_panda_joint6 * t107 + t11 * t193);
+    let t195 = c_panda_joint6 * t107 - t11 * t192 - (s_panda_joint6 * t148 + t20 * t193);
+    let t196 = c_panda_joint6 * t150 - t22 * t192 + (s_panda_joint6 * t109 + t15 * t193);
+    let t197 = c_panda_joint6 * t109 - t15 * t192 - (s_panda_joint6 * t150 + t22 * t193);
+    let t198 = c_panda_joint6 * t152 - t24 * t192 + (s_panda_joint6 * t111 + t19 * t193);
+    let t199 = c_panda_joint6 * t111 - t19 * t192 - (s_panda_joint6 * t152 + t24 * t193);
+    let t200 = s_panda_joint6 * t112 - t28;
+    let t201 = t30 + c_panda_joint6 * t112;
+    let t202 = c_panda_joint6 * t154 + s_panda_joint6 * t114;
+    let t203 = c_panda_joint6 * t114 - s_panda_joint6 * t154;
+    let t204 = s_panda_joint6 * t116 - c_panda_joint6 * t156;
+    let t205 = c_panda_joint6 * t116 + s_panda_joint6 * t156;
+    let t206 = c_panda_joint6 * t158 - t10 * s_panda_joint6;
+    let t207 = t10 * c_panda_joint6 + s_panda_joint6 * t158;
+    let t208 = t21 * c_panda_joint6;
+    let t209 = t21 * s_panda_joint6;
+    let t210 = c_panda_joint6 * t160 + s_panda_joint6 * t118;
+    let t211 = c_panda_joint6 * t118 - s_panda_joint6 * t160;
+    let t212 = c_panda_joint6 * t162 - s_panda_joint6 * t120;
+    let t213 = c_panda_joint6 * t120 + s_panda_joint6 * t162;
+    let t214 = c_panda_joint6 * t164 - t12 * s_panda_joint6;
+    let t215 = t12 * c_panda_joint6 + s_panda_joint6 * t164;
+    let t216 = t23 * c_panda_joint6;
+    let t217 = t23 * s_panda_joint6;
+    let t218 = c_panda_joint6 * t166 + s_panda_joint6 * t122;
+    let t219 = c_panda_joint6 * t122 - s_panda_joint6 * t166;
+    let t220 = c_panda_joint6 * t168 - s_panda_joint6 * t124;
+    let t221 = c_panda_joint6 * t124 + s_panda_joint6 * t168;
+    let t222 = c_panda_joint6 * t170 + s_panda_joint6 * t125;
+    let t223 = c_panda_joint6 * t125 - s_panda_joint6 * t170;
+    let t224 = t25 * c_panda_joint6;
+    let t225 = t25 * s_panda_joint6;
+    let t226 = t148 * t192;
+    let t227 = dpanda_joint6 * t193 + s_panda_joint6 * ddpanda_joint6;
+    let t228 = t107 * t193;
+    let t229 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t192;
+    let t230 = c_panda_joint6 * t176 - t226 - (t226 + t20 * t227)
+        + (t228 + s_panda_joint6 * t133 + (t228 + t11 * t229));
+    let t231 = t107 * t192;
+    let t232 = t148 * t193;
+    let t233 = c_panda_joint6 * t133 - t231 - (t231 + t11 * t227)
+        - (t232 + s_panda_joint6 * t176 + (t232 + t20 * t229));
+    let t234 = t150 * t192;
+    let t235 = t109 * t193;
+    let t236 = c_panda_joint6 * t182 - t234 - (t234 + t22 * t227)
+        + (t235 + s_panda_joint6 * t139 + (t235 + t15 * t229));
+    let t237 = t109 * t192;
+    let t238 = t150 * t193;
+    let t239 = c_panda_joint6 * t139 - t237 - (t237 + t15 * t227)
+        - (t238 + s_panda_joint6 * t182 + (t238 + t22 * t229));
+    let t240 = t152 * t192;
+    let t241 = t111 * t193;
+    let t242 = c_panda_joint6 * t188 - t240 - (t240 + t24 * t227)
+        + (t241 + s_panda_joint6 * t145 + (t241 + t19 * t229));
+    let t243 = t111 * t192;
+    let t244 = t152 * t193;
+    let t245 = c_panda_joint6 * t145 - t243 - (t243 + t19 * t227)
+        - (t244 + s_panda_joint6 * t188 + (t244 + t24 * t229));
+    let t246 = s_panda_joint7 * dpanda_joint7;
+    let t247 = c_panda_joint7 * dpanda_joint7;
+    let t248 = c_panda_joint7 * t194 - t26 * t246 + (s_panda_joint7 * t149 + t21 * t247);
+    let t249 = c_panda_joint7 * t149 - t21 * t246 - (s_panda_joint7 * t194 + t26 * t247);
+    let t250 = c_panda_joint7 * t196 - t29 * t246 - (t23 * t247 - s_panda_joint7 * t151);
+    let t251 = s_panda_joint7 * t196 + t29 * t247 - (c_panda_joint7 * t151 + t23 * t246);
+    let t252 = c_panda_joint7 * t198 - t32 * t246 - (s_panda_joint7 * t153 + t25 * t247);
+    let t253 = s_panda_joint7 * t198 + t32 * t247 + (c_panda_joint7 * t153 - t25 * t246);
+    let t254 = t38 + c_panda_joint7 * t200;
+    let t255 = t40 - s_panda_joint7 * t200;
+    let t256 = c_panda_joint7 * t202 + s_panda_joint7 * t155;
+    let t257 = c_panda_joint7 * t155 - s_panda_joint7 * t202;
+    let t258 = c_panda_joint7 * t204 + s_panda_joint7 * t157;
+    let t259 = c_panda_joint7 * t157 - s_panda_joint7 * t204;
+    let t260 = c_panda_joint7 * t206 + s_panda_joint7 * t159;
+    let t261 = c_panda_joint7 * t159 - s_panda_joint7 * t206;
+    let t262 = t20 * s_panda_joint7 - c_panda_joint7 * t208;
+    let t263 = t20 * c_panda_joint7 + s_panda_joint7 * t208;
+    let t264 = t35 - t36;
+    let t265 = c_panda_joint7 * t210 + s_panda_joint7 * t161;
+    let t266 = s_panda_joint7 * t210 - c_panda_joint7 * t161;
+    let t267 = c_panda_joint7 * t212 + s_panda_joint7 * t163;
+    let t268 = s_panda_joint7 * t212 - c_panda_joint7 * t163;
+    let t269 = c_panda_joint7 * t214 + s_panda_joint7 * t165;
+    let t270 = s_panda_joint7 * t214 - c_panda_joint7 * t165;
+    let t271 = c_panda_joint7 * t216 + t22 * s_panda_joint7;
+    let t272 = s_panda_joint7 * t216 - t22 * c_panda_joint7;
+    let t273 = c_panda_joint7 * t218 - s_panda_joint7 * t167;
+    let t274 = s_panda_joint7 * t218 + c_panda_joint7 * t167;
+    let t275 = c_panda_joint7 * t220 - s_panda_joint7 * t169;
+    let t276 = s_panda_joint7 * t220 + c_panda_joint7 * t169;
+    let t277 = c_panda_joint7 * t222 + s_panda_joint7 * t171;
+    let t278 = s_panda_joint7 * t222 - c_panda_joint7 * t171;
+    let t279 = c_panda_joint7 * t224 + t24 * s_panda_joint7;
+    let t280 = s_panda_joint7 * t224 - t24 * c_panda_joint7;
+    let t281 = t194 * t246;
+    let t282 = dpanda_joint7 * t247 + s_panda_joint7 * ddpanda_joint7;
+    let t283 = t149 * t247;
+    let t284 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t246;
+    let t285 = c_panda_joint7 * t230 - t281 - (t281 + t26 * t282)
+        + (t283 + s_panda_joint7 * t179 + (t283 + t21 * t284));
+    let t286 = t149 * t246;
+    let t287 = t194 * t247;
+    let t288 = c_panda_joint7 * t179 - t286 - (t286 + t21 * t282)
+        - (t287 + s_panda_joint7 * t230 + (t287 + t26 * t284));
+    let t289 = t196 * t246;
+    let t290 = t151 * t247;
+    let t291 = c_panda_joint7 * t236 - t289 - (t289 + t29 * t282)
+        - (t23 * t284 - t290 - (t290 + s_panda_joint7 * t185));
+    let t292 = t196 * t247;
+    let t293 = t151 * t246;
+    let t294 = t292 + s_panda_joint7 * t236 + (t292 + t29 * t284)
+        - (c_panda_joint7 * t185 - t293 + (t23 * t282 - t293));
+    let t295 = t198 * t246;
+    let t296 = t153 * t247;
+    let t297 = c_panda_joint7 * t242 - t295 - (t295 + t32 * t282)
+        - (t296 + s_panda_joint7 * t191 + (t296 + t25 * t284));
+    let t298 = t198 * t247;
+    let t299 = t153 * t246;
+    let t300 = t298 + s_panda_joint7 * t242 + (t298 + t32 * t284)
+        + (c_panda_joint7 * t191 - t299 - (t299 + t25 * t282));
+    let t301 = c_7 * t248 + s_7 * t249;
+    let t302 = c_7 * t249 - s_7 * t248;
+    let t303 = c_7 * t250 - s_7 * t251;
+    let t304 = s_7 * t250 + c_7 * t251;
+    let t305 = c_7 * t252 - s_7 * t253;
+    let t306 = s_7 * t252 + c_7 * t253;
+    let t307 = t33 * t306 + (t31 * t304 - t27 * t302);
+    let t308 = t50 * t199 + (t45 * t195 + t48 * t197);
+    let t309 = t47 * t301 - t49 * t303 - t51 * t305;
+    let t310 = t46 + c_7 * t264;
+    let t311 = c_7 * t255 - s_7 * t254;
+    let t312 = s_7 * t273 + c_7 * t274;
+    let t313 = s_7 * t265 + c_7 * t266;
+    let t314 = c_7 * t257 - s_7 * t256;
+    let t315 = s_7 * t275 + c_7 * t276;
+    let t316 = s_7 * t267 + c_7 * t268;
+    let t317 = c_7 * t259 - s_7 * t258;
+    let t318 = s_7 * t277 + c_7 * t278;
+    let t319 = s_7 * t269 + c_7 * t270;
+    let t320 = c_7 * t261 - s_7 * t260;
+    let t321 = s_7 * t279 + c_7 * t280;
+    let t322 = s_7 * t271 + c_7 * t272;
+    let t323 = c_7 * t263 - s_7 * t262;
+    let t324 = s_7 * (t33 * c_panda_joint7) + c_7 * (t33 * s_panda_joint7);
+    let t325 = s_7 * (t31 * c_panda_joint7) + c_7 * (t31 * s_panda_joint7);
+    let t326 = c_7 * (t27 * s_panda_joint7) + s_7 * (t27 * c_panda_joint7);
+    let t327 = s_7 * t297 + c_7 * t300;
+    let t328 = s_7 * t291 + c_7 * t294;
+    let t329 = c_7 * t288 - s_7 * t285;
+    let t330 = t199 * t306 + t33 * t327
+        + (t197 * t304 + t31 * t328 - (t195 * t302 + t27 * t329));
+    let t331 = t199 * t305 + t50 * t245
+        + (t195 * t301 + t45 * t233 + (t197 * t303 + t48 * t239));
+    let t332 = t301 * t302 + t47 * (c_7 * t285 + s_7 * t288)
+        - (t303 * t304 + t49 * (c_7 * t291 - s_7 * t294))
+        - (t305 * t306 + t51 * (c_7 * t297 - s_7 * t300));
+    let t333 = t302 * dpanda_finger_joint1;
+    let t334 = t304 * dpanda_finger_joint1;
+    let t335 = t306 * dpanda_finger_joint1;
+    let t336 = t309 * p.ixz_panda_leftfinger
+        + (t307 * p.ixx_panda_leftfinger - t308 * p.ixy_panda_leftfinger);
+    let t337 = t309 * p.iyz_panda_leftfinger
+        + (t307 * p.ixy_panda_leftfinger - t308 * p.iyy_panda_leftfinger);
+    let t338 = t309 * p.izz_panda_leftfinger
+        + (t307 * p.ixz_panda_leftfinger - t308 * p.iyz_panda_leftfinger);
+    let t339 = t332 * p.iyz_panda_leftfinger
+        + (t330 * p.ixy_panda_leftfinger - t331 * p.iyy_panda_leftfinger)
+        + (t309 * t336 - t307 * t338);
+    let t340 = t332 * p.izz_panda_leftfinger
+        + (t330 * p.ixz_panda_leftfinger - t331 * p.iyz_panda_leftfinger)
+        + (t307 * t337 + t308 * t336);
+    let t341 = t47 * tau_panda_finger_joint1
         - p.m_panda_leftfinger
-            * ((-T::lit(0.107)) * t360
-                + ((-T::lit(0.0825)) * t112
-                    + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55
-                        + T::lit(0.384) * t348 + T::lit(0.088) * t357
-                        + (t297 + t295 * ddpanda_finger_joint1
-                            + (t297 + panda_finger_joint1 * t370))
-                        + T::lit(0.01) * t370)) + (-T::lit(0.0584)) * t360
-                + (-T::lit(0.025)) * t360);
-    let t377 = p.m_panda_leftfinger
-        * ((-T::lit(0.107)) * t361
-            + ((-T::lit(0.0825)) * t347
-                + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t349
-                    + T::lit(0.088) * t358
-                    + (t298 - t296 * ddpanda_finger_joint1
-                        + (t298 + panda_finger_joint1 * t371)) + T::lit(0.01) * t371))
-            + (-T::lit(0.0584)) * t361 + (-T::lit(0.025)) * t361)
-        + t296 * tau_panda_finger_joint1;
-    let t378 = T::lit(0.025) * tau_panda_finger_joint1
-        - (p.ixz_panda_leftfinger * t368
-            + (p.ixx_panda_leftfinger * t372 - p.ixy_panda_leftfinger * t373)
-            - (t342 * t345 + t341 * t343));
-    let t379 = p.m_panda_leftfinger
-        * ((-T::lit(0.107)) * t359
-            + ((-T::lit(0.0825)) * t122
-                + ((-T::lit(0.0825)) * t68
-                    + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                        + T::lit(0.088) * t356
-                        - (t299 + t294 * ddpanda_finger_joint1
-                            + (t299 + panda_finger_joint1 * t369))
-                        + (-T::lit(0.01)) * t369))) + (-T::lit(0.0584)) * t359
-            + (-T::lit(0.025)) * t359)
-        + (p.g * p.m_panda_leftfinger + t294 * tau_panda_finger_joint1);
+            * (T::lit(0.316) * t67 + (-T::lit(0.0825)) * t90
+                + ((-T::lit(0.0825)) * t130 + T::lit(0.384) * t133)
+                + T::lit(0.088) * t230 + (-T::lit(0.107)) * t233
+                + (-T::lit(0.0584)) * t233
+                + (t333 + panda_finger_joint1 * t329
+                    + (t333 + t47 * ddpanda_finger_joint1))
+                + (T::lit(0.01) * t329 + (-T::lit(0.025)) * t233));
+    let t342 = t49 * tau_panda_finger_joint1
+        + p.m_panda_leftfinger
+            * (T::lit(0.316) * t71 + T::lit(0.0825) * t96
+                + ((-T::lit(0.0825)) * t136 + T::lit(0.384) * t139)
+                + T::lit(0.088) * t236 + (-T::lit(0.107)) * t239
+                + (-T::lit(0.0584)) * t239
+                - (t334 + panda_finger_joint1 * t328
+                    + (t334 + t49 * ddpanda_finger_joint1))
+                + ((-T::lit(0.01)) * t328 + (-T::lit(0.025)) * t239));
+    let t343 = T::lit(0.025) * tau_panda_finger_joint1
+        - (t332 * p.ixz_panda_leftfinger
+            + (t330 * p.ixx_panda_leftfinger - t331 * p.ixy_panda_leftfinger)
+            - (t308 * t338 + t309 * t337));
+    let t344 = p.m_panda_leftfinger
+        * ((-T::lit(0.316)) * t63 + (-T::lit(0.0825)) * t101
+            + ((-T::lit(0.0825)) * t142 + T::lit(0.384) * t145) + T::lit(0.088) * t242
+            + (-T::lit(0.107)) * t245 + (-T::lit(0.0584)) * t245
+            - (t335 + panda_finger_joint1 * t327 + (t335 + t51 * ddpanda_finger_joint1))
+            + ((-T::lit(0.01)) * t327 + (-T::lit(0.025)) * t245))
+        + (t51 * tau_panda_finger_joint1 + p.g * p.m_panda_leftfinger);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t289 + t190 * t292) * t375
-                    + (((-T::lit(0.107)) * t184
-                        + (T::lit(0.0825) * t82
-                            + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                                + T::lit(0.384) * t80 + T::lit(0.088) * t183
-                                + t275 * panda_finger_joint1 + T::lit(0.01) * t275))
-                        + (-T::lit(0.0584)) * t184 + (-T::lit(0.025)) * t184) * t376
-                        - ((-T::lit(0.107)) * t190
-                            + ((-T::lit(0.0825)) * t93
-                                + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                    + T::lit(0.384) * t92 + T::lit(0.088) * t188
-                                    + t276 * panda_finger_joint1 + T::lit(0.01) * t276))
-                            + (-T::lit(0.0584)) * t190 + (-T::lit(0.025)) * t190) * t377
-                        - (t225 * t275 + t226 * t276) * t378)
-                    - ((t229 * c_7 + t230 * s_7) * t295
-                        - (t233 * c_7 + t234 * s_7) * t296) * t374,
-                (t196 * t286 + (t289 * t304 + t192 * t292)) * t375
-                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t378
-                        + (((-T::lit(0.107)) * t304
-                            + ((-T::lit(0.0825)) * t85
-                                + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                    + T::lit(0.384) * t83 + T::lit(0.088) * t303
-                                    + panda_finger_joint1 * t307 + T::lit(0.01) * t307))
-                            + (-T::lit(0.0584)) * t304 + (-T::lit(0.025)) * t304) * t376
-                            - ((-T::lit(0.107)) * t192
-                                + ((-T::lit(0.0825)) * t95
-                                    + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                        + T::lit(0.384) * t94 + T::lit(0.088) * t191
-                                        + t278 * panda_finger_joint1 + T::lit(0.01) * t278))
-                                + (-T::lit(0.0584)) * t192 + (-T::lit(0.025)) * t192) * t377
-                            - ((-T::lit(0.107)) * t196
-                                + (T::lit(0.0825) * t99
-                                    + ((-T::lit(0.0825)) * t49
-                                        + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                            + T::lit(0.088) * t195 - t277 * panda_finger_joint1
-                                            + (-T::lit(0.01)) * t277))) + (-T::lit(0.0584)) * t196
-                                + (-T::lit(0.025)) * t196) * t379))
-                    - (t295 * (c_7 * t305 + s_7 * t306)
-                        - (t235 * c_7 + t236 * s_7) * t296
-                        - (t239 * c_7 - t240 * s_7) * t294) * t374,
-                (t186 * t289 - t194 * t292 - t198 * t286) * t375
-                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t378
-                        + (((-T::lit(0.107)) * t186
-                            + (T::lit(0.0825) * t87
-                                + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                    + T::lit(0.088) * t185 + t280 * panda_finger_joint1
-                                    + T::lit(0.01) * t280)) + (-T::lit(0.0584)) * t186
-                            + (-T::lit(0.025)) * t186) * t376
-                            - (T::lit(0.107) * t194
-                                + ((-T::lit(0.0825)) * t97
-                                    + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                        + T::lit(0.088) * t193 + t281 * panda_finger_joint1
-                                        + T::lit(0.01) * t281)) + T::lit(0.0584) * t194
-                                + T::lit(0.025) * t194) * t377
-                            - (T::lit(0.107) * t198
-                                + ((-T::lit(0.0825)) * t101
-                                    + (T::lit(0.0825) * t27
-                                        + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197
-                                            - t279 * panda_finger_joint1 + (-T::lit(0.01)) * t279)))
-                                + T::lit(0.0584) * t198 + T::lit(0.025) * t198) * t379))
-                    - ((t231 * c_7 + t232 * s_7) * t295
-                        - (t237 * c_7 + t238 * s_7) * t296
-                        - (t241 * c_7 - t242 * s_7) * t294) * t374,
-                (t200 * t286 - (t289 * t312 + t292 * t313)) * t375
-                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t378
-                        + ((T::lit(0.107) * t312
-                            + ((-T::lit(0.0825)) * t91
-                                + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310
-                                    + panda_finger_joint1 * t318 + T::lit(0.01) * t318))
-                            + T::lit(0.0584) * t312 + T::lit(0.025) * t312) * t376
-                            - (T::lit(0.107) * t313
-                                + ((-T::lit(0.0825)) * t130
-                                    + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311
-                                        + panda_finger_joint1 * t319 + T::lit(0.01) * t319))
-                                + T::lit(0.0584) * t313 + T::lit(0.025) * t313) * t377
-                            - ((-T::lit(0.107)) * t200
-                                + ((-T::lit(0.0825)) * t103
-                                    + (T::lit(0.384) * t102 + T::lit(0.088) * t199
-                                        - t282 * panda_finger_joint1 + (-T::lit(0.01)) * t282))
-                                + (-T::lit(0.0584)) * t200 + (-T::lit(0.025)) * t200)
-                                * t379))
-                    - (t295 * (c_7 * t314 + s_7 * t316)
-                        - t296 * (c_7 * t315 + s_7 * t317)
-                        - (t243 * c_7 - t244 * s_7) * t294) * t374,
-                (t224 * t332 - (t225 * t333 + t226 * t334)) * t378
-                    + (((-T::lit(0.107)) * t321
-                        + ((-T::lit(0.088)) * t323 + panda_finger_joint1 * t333
-                            + T::lit(0.01) * t333) + (-T::lit(0.0584)) * t321
-                        + (-T::lit(0.025)) * t321) * t376
-                        - (T::lit(0.107) * t322
-                            + (T::lit(0.088) * t324 + panda_finger_joint1 * t334
-                                + T::lit(0.01) * t334) + T::lit(0.0584) * t322
-                            + T::lit(0.025) * t322) * t377
-                        - (T::lit(0.107) * t320
-                            + (T::lit(0.088) * t325 - panda_finger_joint1 * t332
-                                + (-T::lit(0.01)) * t332) + T::lit(0.0584) * t320
-                            + T::lit(0.025) * t320) * t379)
-                    - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375
-                    - (t295 * (c_7 * t327 + s_7 * t330)
-                        - t296 * (c_7 * t328 + s_7 * t331)
-                        - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                (t224 * t335 + (t225 * t336 + t226 * t337)) * t378
-                    + ((T::lit(0.107) * t218
-                        + (T::lit(0.088) * t225 - panda_finger_joint1 * t336
-                            + (-T::lit(0.01)) * t336) + T::lit(0.0584) * t218
-                        + T::lit(0.025) * t218) * t376
-                        - (T::lit(0.107) * t220
-                            + (T::lit(0.088) * t226 - panda_finger_joint1 * t337
-                                + (-T::lit(0.01)) * t337) + T::lit(0.0584) * t220
-                            + T::lit(0.025) * t220) * t377
-                        - (T::lit(0.107) * t222
-                            + (T::lit(0.088) * t224 - panda_finger_joint1 * t335
-                                + (-T::lit(0.01)) * t335) + T::lit(0.0584) * t222
-                            + T::lit(0.025) * t222) * t379)
-                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
-                (panda_finger_joint1 * t338 + T::lit(0.01) * t338) * t376
-                    - (panda_finger_joint1 * t339 + T::lit(0.01) * t339) * t377
-                    - ((-T::lit(0.01)) * t286 - t286 * panda_finger_joint1) * t379
-                    - t374,
-                t294 * t379 + (t295 * t376 + t296 * t377),
+                (t45 * t201 + t27 * t48) * t339
+                    + ((t31 * t310 - t27 * t311) * t343
+                        + (((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                            + (T::lit(0.0825) * t12 + T::lit(0.384) * t112)
+                            + T::lit(0.088) * t200 + (-T::lit(0.107)) * t201
+                            + (-T::lit(0.0584)) * t201 + panda_finger_joint1 * t311
+                            + (T::lit(0.01) * t311 + (-T::lit(0.025)) * t201)) * t341
+                            - (T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                                + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                                + T::lit(0.088) * t26 + (-T::lit(0.107)) * t27
+                                + (-T::lit(0.0584)) * t27 - panda_finger_joint1 * t310
+                                + ((-T::lit(0.025)) * t27 + (-T::lit(0.01)) * t310))
+                                * t342))
+                    - (t47 * (c_7 * t254 + s_7 * t255) - t49 * (t44 - s_7 * t264))
+                        * t340,
+                (t50 * t219 + (t45 * t203 + t48 * t211)) * t339
+                    + ((t33 * t312 + (t31 * t313 - t27 * t314)) * t343
+                        + ((T::lit(0.316) * t0 + (-T::lit(0.0825)) * t80
+                            + ((-T::lit(0.0825)) * t113 + T::lit(0.384) * t114)
+                            + T::lit(0.088) * t202 + (-T::lit(0.107)) * t203
+                            + (-T::lit(0.0584)) * t203 + panda_finger_joint1 * t314
+                            + (T::lit(0.01) * t314 + (-T::lit(0.025)) * t203)) * t341
+                            - (T::lit(0.316) * t2 + (-T::lit(0.0825)) * t82
+                                + ((-T::lit(0.0825)) * t117 + T::lit(0.384) * t118)
+                                + T::lit(0.088) * t210 + (-T::lit(0.107)) * t211
+                                + (-T::lit(0.0584)) * t211 - panda_finger_joint1 * t313
+                                + ((-T::lit(0.01)) * t313 + (-T::lit(0.025)) * t211)) * t342
+                            - ((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t84
+                                + (T::lit(0.0825) * t121 + T::lit(0.384) * t122)
+                                + T::lit(0.088) * t218 + (-T::lit(0.107)) * t219
+                                + (-T::lit(0.0584)) * t219 - panda_finger_joint1 * t312
+                                + ((-T::lit(0.01)) * t312 + (-T::lit(0.025)) * t219))
+                                * t344))
+                    - (t47 * (c_7 * t256 + s_7 * t257) - t49 * (c_7 * t265 - s_7 * t266)
+                        - t51 * (c_7 * t273 - s_7 * t274)) * t340,
+                (t45 * t205 - t48 * t213 - t50 * t221) * t339
+                    + ((t33 * t315 + (t31 * t316 - t27 * t317)) * t343
+                        + (((-T::lit(0.0825)) * t5
+                            + (T::lit(0.0825) * t115 + T::lit(0.384) * t116)
+                            + T::lit(0.088) * t204 + (-T::lit(0.107)) * t205
+                            + (-T::lit(0.0584)) * t205 + panda_finger_joint1 * t317
+                            + (T::lit(0.01) * t317 + (-T::lit(0.025)) * t205)) * t341
+                            - (T::lit(0.0825) * t7
+                                + ((-T::lit(0.0825)) * t119 + (-T::lit(0.384)) * t120)
+                                + T::lit(0.088) * t212 + T::lit(0.107) * t213
+                                + T::lit(0.0584) * t213 - panda_finger_joint1 * t316
+                                + ((-T::lit(0.01)) * t316 + T::lit(0.025) * t213)) * t342
+                            - (T::lit(0.0825) * t9
+                                + ((-T::lit(0.0825)) * t123 + (-T::lit(0.384)) * t124)
+                                + T::lit(0.088) * t220 + T::lit(0.107) * t221
+                                + T::lit(0.0584) * t221 - panda_finger_joint1 * t315
+                                + ((-T::lit(0.01)) * t315 + T::lit(0.025) * t221)) * t344))
+                    - (t47 * (c_7 * t258 + s_7 * t259) - t49 * (c_7 * t267 - s_7 * t268)
+                        - t51 * (c_7 * t275 - s_7 * t276)) * t340,
+                (t50 * t223 - (t45 * t207 + t48 * t215)) * t339
+                    + ((t33 * t318 + (t31 * t319 - t27 * t320)) * t343
+                        + (((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                            + T::lit(0.088) * t206 + T::lit(0.107) * t207
+                            + T::lit(0.0584) * t207 + panda_finger_joint1 * t320
+                            + (T::lit(0.01) * t320 + T::lit(0.025) * t207)) * t341
+                            - ((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                                + T::lit(0.088) * t214 + T::lit(0.107) * t215
+                                + T::lit(0.0584) * t215 - panda_finger_joint1 * t319
+                                + ((-T::lit(0.01)) * t319 + T::lit(0.025) * t215)) * t342
+                            - ((-T::lit(0.0825)) * t19 + T::lit(0.384) * t125
+                                + T::lit(0.088) * t222 + (-T::lit(0.107)) * t223
+                                + (-T::lit(0.0584)) * t223 - panda_finger_joint1 * t318
+                                + ((-T::lit(0.01)) * t318 + (-T::lit(0.025)) * t223))
+                                * t344))
+                    - (t47 * (c_7 * t260 + s_7 * t261) - t49 * (c_7 * t269 - s_7 * t270)
+                        - t51 * (c_7 * t277 - s_7 * t278)) * t340,
+                (t45 * t209 - t48 * t217 - t50 * t225) * t339
+                    + ((t33 * t321 + (t31 * t322 - t27 * t323)) * t343
+                        + (((-T::lit(0.088)) * t208 + (-T::lit(0.107)) * t209
+                            + (-T::lit(0.0584)) * t209 + panda_finger_joint1 * t323
+                            + (T::lit(0.01) * t323 + (-T::lit(0.025)) * t209)) * t341
+                            - (T::lit(0.088) * t216 + T::lit(0.107) * t217
+                                + T::lit(0.0584) * t217 - panda_finger_joint1 * t322
+                                + ((-T::lit(0.01)) * t322 + T::lit(0.025) * t217)) * t342
+                            - (T::lit(0.088) * t224 + T::lit(0.107) * t225
+                                + T::lit(0.0584) * t225 - panda_finger_joint1 * t321
+                                + ((-T::lit(0.01)) * t321 + T::lit(0.025) * t225)) * t344))
+                    - (t47 * (c_7 * t262 + s_7 * t263) - t49 * (c_7 * t271 - s_7 * t272)
+                        - t51 * (c_7 * t279 - s_7 * t280)) * t340,
+                (t33 * t324 + (t31 * t325 + t27 * t326)) * t343
+                    + ((T::lit(0.088) * t27 + T::lit(0.107) * t26 + T::lit(0.0584) * t26
+                        - panda_finger_joint1 * t326
+                        + ((-T::lit(0.01)) * t326 + T::lit(0.025) * t26)) * t341
+                        - (T::lit(0.088) * t31 + T::lit(0.107) * t29
+                            + T::lit(0.0584) * t29 - panda_finger_joint1 * t325
+                            + ((-T::lit(0.01)) * t325 + T::lit(0.025) * t29)) * t342
+                        - (T::lit(0.088) * t33 + T::lit(0.107) * t32
+                            + T::lit(0.0584) * t32 - panda_finger_joint1 * t324
+                            + ((-T::lit(0.01)) * t324 + T::lit(0.025) * t32)) * t344)
+                    - (t32 * t50 + (t26 * t45 + t29 * t48)) * t339,
+                ((-T::lit(0.01)) * t45 - t45 * panda_finger_joint1) * t341
+                    - ((-T::lit(0.01)) * t48 - t48 * panda_finger_joint1) * t342
+                    - ((-T::lit(0.01)) * t50 - t50 * panda_finger_joint1) * t344 - t340,
+                t47 * t341 + t49 * t342 + t51 * t344,
                 T::lit(0.0),
             ],
         ]),
@@ -8611,7 +8322,7 @@ pub fn contribution_panda_leftfinger<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `panda_rightfinger` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 752 additions, 1022 multiplications, 0 divisions, 8 sin_cos calls (1782 operations). Built from the structured form.
+/// Cost: 729 additions, 990 multiplications, 0 divisions, 8 sin_cos calls (1727 operations). Built from the structured form.
 #[inline]
 pub fn contribution_panda_rightfinger<T: crate::Real>(
     p: &Params<T>,
@@ -8628,604 +8339,532 @@ pub fn contribution_panda_rightfinger<T: crate::Real>(
     ddpanda_joint6, ddpanda_joint7, _, ddpanda_finger_joint2]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, _, tau_panda_finger_joint2]] = tau.data.0;
     let (s_panda_joint1, c_panda_joint1) = crate::sin_cos(panda_joint1);
-    let t0 = s_panda_joint1 * dpanda_joint1;
-    let t1 = c_panda_joint1 * dpanda_joint1;
-    let t2 = dpanda_joint1 * t1 + s_panda_joint1 * ddpanda_joint1;
-    let t3 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t0;
     let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
-    let t4 = c_panda_joint1 * c_panda_joint2;
-    let t5 = s_panda_joint1 * c_panda_joint2;
-    let t6 = s_panda_joint1 * s_panda_joint2;
-    let t7 = c_panda_joint2 * dpanda_joint2;
-    let t8 = c_panda_joint1 * t7 - t0 * s_panda_joint2;
-    let t9 = s_panda_joint2 * dpanda_joint2;
-    let t10 = t0 * c_panda_joint2 + c_panda_joint1 * t9;
-    let t11 = t1 * s_panda_joint2 + s_panda_joint1 * t7;
-    let t12 = t1 * c_panda_joint2 - s_panda_joint1 * t9;
-    let t13 = c_panda_joint1 * s_panda_joint2;
-    let t14 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t9;
-    let t15 = t0 * t7;
-    let t16 = c_panda_joint1 * t14 - t15 - (t15 + t2 * s_panda_joint2);
-    let t17 = t0 * t9;
-    let t18 = dpanda_joint2 * t7 + s_panda_joint2 * ddpanda_joint2;
-    let t19 = t1 * t7;
-    let t20 = t3 * s_panda_joint2 + t19 + (t19 + s_panda_joint1 * t14);
-    let t21 = t1 * t9;
+    let t0 = c_panda_joint1 * c_panda_joint2;
+    let t1 = c_panda_joint1 * s_panda_joint2;
+    let t2 = s_panda_joint1 * c_panda_joint2;
+    let t3 = s_panda_joint1 * s_panda_joint2;
     let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
-    let t22 = s_panda_joint1 * s_panda_joint3;
-    let t23 = t4 * c_panda_joint3 - t22;
-    let t24 = s_panda_joint1 * c_panda_joint3;
-    let t25 = c_panda_joint1 * c_panda_joint3;
-    let t26 = s_panda_joint2 * c_panda_joint3;
-    let t27 = s_panda_joint2 * s_panda_joint3;
-    let t28 = s_panda_joint3 * dpanda_joint3;
-    let t29 = c_panda_joint3 * dpanda_joint3;
-    let t30 = t1 * s_panda_joint3 + s_panda_joint1 * t29;
-    let t31 = t10 * c_panda_joint3 + t4 * t28 + t30;
-    let t32 = c_panda_joint1 * t29 - t0 * s_panda_joint3;
-    let t33 = t32 + (t12 * c_panda_joint3 - t5 * t28);
-    let t34 = t0 * c_panda_joint3 + c_panda_joint1 * t28
-        + (c_panda_joint2 * t30 - t9 * t22);
-    let t35 = t7 * s_panda_joint3 + s_panda_joint2 * t29;
-    let t36 = t7 * c_panda_joint3 - s_panda_joint2 * t28;
-    let t37 = c_panda_joint1 * s_panda_joint3;
-    let t38 = t5 * c_panda_joint3 + t37;
-    let t39 = t25 - c_panda_joint2 * t22;
-    let t40 = t13 * c_panda_joint3;
-    let t41 = t24 + t4 * s_panda_joint3;
-    let t42 = c_panda_joint2 * t25 - t22;
-    let t43 = t24 + c_panda_joint2 * t37;
-    let t44 = t6 * c_panda_joint3;
-    let t45 = s_panda_joint2 * t22;
-    let t46 = t25 - t5 * s_panda_joint3;
-    let t47 = t37 + c_panda_joint2 * t24;
-    let t48 = c_panda_joint2 * s_panda_joint3;
-    let t49 = c_panda_joint2 * c_panda_joint3;
-    let t50 = t10 * t28;
-    let t51 = dpanda_joint3 * t29 + s_panda_joint3 * ddpanda_joint3;
-    let t52 = t1 * t29;
-    let t53 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t28;
-    let t54 = t3 * s_panda_joint3 + t52 + (t52 + s_panda_joint1 * t53);
-    let t55 = (t2 * c_panda_joint2 - t17 + (c_panda_joint1 * t18 - t17)) * c_panda_joint3
-        - t50 + (t4 * t51 - t50) + t54;
-    let t56 = t0 * t29;
-    let t57 = c_panda_joint1 * t53 - t56 - (t56 + t2 * s_panda_joint3);
-    let t58 = t9 * t32;
-    let t59 = t1 * t28;
-    let t60 = t12 * t28;
-    let t61 = t57
-        + ((t3 * c_panda_joint2 - t21 - (t21 + s_panda_joint1 * t18)) * c_panda_joint3
-            - t60 - (t60 + t5 * t51));
-    let t62 = t0 * t28;
-    let t63 = t9 * t30;
-    let t64 = t2 * c_panda_joint3 - t62 + (c_panda_joint1 * t51 - t62)
-        + (c_panda_joint2 * t54 - t63 - (t63 + t18 * t22));
-    let t65 = t7 * t29;
-    let t66 = t14 * s_panda_joint3 + t65 + (t65 + s_panda_joint2 * t53);
-    let t67 = t7 * t28;
-    let t68 = t14 * c_panda_joint3 - t67 - (t67 + s_panda_joint2 * t51);
-    let t69 = t1 * c_panda_joint3 - s_panda_joint1 * t28
-        + (c_panda_joint2 * t32 - t9 * t37);
+    let t4 = t0 * c_panda_joint3 - s_panda_joint1 * s_panda_joint3;
+    let t5 = t0 * s_panda_joint3 + s_panda_joint1 * c_panda_joint3;
+    let t6 = t2 * c_panda_joint3 + c_panda_joint1 * s_panda_joint3;
+    let t7 = c_panda_joint1 * c_panda_joint3 - t2 * s_panda_joint3;
+    let t8 = s_panda_joint2 * c_panda_joint3;
+    let t9 = s_panda_joint2 * s_panda_joint3;
     let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
-    let t70 = s_panda_joint2 * s_panda_joint4;
-    let t71 = t6 * c_panda_joint4;
-    let t72 = c_panda_joint2 * c_panda_joint4;
-    let t73 = s_panda_joint4 * dpanda_joint4;
-    let t74 = c_panda_joint4 * dpanda_joint4;
-    let t75 = t7 * s_panda_joint4 + s_panda_joint2 * t74;
-    let t76 = c_panda_joint1 * t75 - t0 * t70 - (t23 * t73 + t31 * c_panda_joint4);
-    let t77 = c_panda_joint3 * t75 - t28 * t70
-        - (t9 * c_panda_joint4 + c_panda_joint2 * t73);
-    let t78 = c_panda_joint2 * t74 - t9 * s_panda_joint4
-        - (t36 * c_panda_joint4 - t26 * t73);
-    let t79 = t38 * s_panda_joint4;
-    let t80 = t79 - t71;
-    let t81 = t38 * c_panda_joint4;
-    let t82 = s_panda_joint1 * t70 + t81;
-    let t83 = t4 * c_panda_joint4 + t40 * s_panda_joint4;
-    let t84 = c_panda_joint2 * s_panda_joint4;
-    let t85 = c_panda_joint1 * t84 - t40 * c_panda_joint4;
-    let t86 = t41 * s_panda_joint4;
-    let t87 = t41 * c_panda_joint4;
-    let t88 = t23 * c_panda_joint4;
-    let t89 = s_panda_joint2 * c_panda_joint4;
-    let t90 = t23 * s_panda_joint4;
-    let t91 = c_panda_joint1 * t89 - t90;
-    let t92 = t13 * c_panda_joint4 - t90;
-    let t93 = t88 + t13 * s_panda_joint4;
-    let t94 = t5 * c_panda_joint4 + t44 * s_panda_joint4;
-    let t95 = t5 * s_panda_joint4 - t44 * c_panda_joint4;
-    let t96 = t46 * s_panda_joint4;
-    let t97 = t46 * c_panda_joint4;
-    let t98 = c_panda_joint3 * t84 - t89;
-    let t99 = t70 + t49 * c_panda_joint4;
-    let t100 = s_panda_joint3 * t70;
-    let t101 = t27 * c_panda_joint4;
-    let t102 = c_panda_joint3 * t89 - t84;
-    let t103 = t72 + t26 * s_panda_joint4;
-    let t104 = t8 * t73;
-    let t105 = dpanda_joint4 * t74 + s_panda_joint4 * ddpanda_joint4;
-    let t106 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t73;
-    let t107 = t31 * t74;
-    let t108 = t7 * t74;
-    let t109 = t14 * s_panda_joint4 + t108 + (t108 + s_panda_joint2 * t106);
-    let t110 = t0 * t75;
-    let t111 = t31 * t73;
-    let t112 = c_panda_joint1 * t109 - t110 - (t110 + t2 * t70)
-        - (t23 * t105 - t111 + (t55 * c_panda_joint4 - t111));
-    let t113 = t11 * t73;
-    let t114 = t33 * t74;
-    let t115 = t33 * t73;
-    let t116 = t11 * t74;
-    let t117 = t28 * t75;
-    let t118 = t9 * t73;
-    let t119 = c_panda_joint3 * t109 - t117 - (t117 + t51 * t70)
-        - (t18 * c_panda_joint4 - t118 + (c_panda_joint2 * t105 - t118));
-    let t120 = t9 * t74;
-    let t121 = t36 * t73;
-    let t122 = c_panda_joint2 * t106 - t120 - (t120 + t18 * s_panda_joint4)
-        - (t68 * c_panda_joint4 - t121 - (t121 + t26 * t105));
-    let t123 = t8 * c_panda_joint4 - t13 * t73 - (t23 * t74 - t31 * s_panda_joint4);
-    let t124 = t11 * c_panda_joint4 - t6 * t73 - (t33 * s_panda_joint4 + t38 * t74);
-    let t125 = t88 + c_panda_joint1 * t70;
-    let t126 = t6 * s_panda_joint4 + t81;
-    let t127 = t11 * s_panda_joint4 + t6 * t74 + (t33 * c_panda_joint4 - t38 * t73);
-    let t128 = t84 - t26 * c_panda_joint4;
-    let t129 = t72 + c_panda_joint3 * t70;
-    let t130 = t71 - t79;
+    let t10 = t4 * c_panda_joint4 + t1 * s_panda_joint4;
+    let t11 = t1 * c_panda_joint4 - t4 * s_panda_joint4;
+    let t12 = t6 * c_panda_joint4 + t3 * s_panda_joint4;
+    let t13 = t6 * s_panda_joint4;
+    let t14 = t3 * c_panda_joint4;
+    let t15 = t14 - t13;
+    let t16 = t8 * c_panda_joint4;
+    let t17 = c_panda_joint2 * s_panda_joint4;
+    let t18 = t17 - t16;
+    let t19 = t8 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
     let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
-    let t131 = s_panda_joint5 * dpanda_joint5;
-    let t132 = c_panda_joint5 * dpanda_joint5;
-    let t133 = t39 * c_panda_joint5;
-    let t134 = t133 - t82 * s_panda_joint5;
-    let t135 = t39 * s_panda_joint5;
-    let t136 = t82 * c_panda_joint5 + t135;
-    let t137 = t42 * c_panda_joint5 - t87 * s_panda_joint5;
-    let t138 = t87 * c_panda_joint5 + t42 * s_panda_joint5;
-    let t139 = t91 * s_panda_joint5;
-    let t140 = t91 * c_panda_joint5;
-    let t141 = t43 * c_panda_joint5;
-    let t142 = t141 + t93 * s_panda_joint5;
-    let t143 = t43 * s_panda_joint5;
-    let t144 = t93 * c_panda_joint5 - t143;
-    let t145 = t95 * s_panda_joint5 - t45 * c_panda_joint5;
-    let t146 = t95 * c_panda_joint5 + t45 * s_panda_joint5;
-    let t147 = t47 * c_panda_joint5 + t97 * s_panda_joint5;
-    let t148 = t97 * c_panda_joint5 - t47 * s_panda_joint5;
-    let t149 = t48 * c_panda_joint5 + t99 * s_panda_joint5;
-    let t150 = t48 * s_panda_joint5 - t99 * c_panda_joint5;
-    let t151 = t26 * c_panda_joint5 - t101 * s_panda_joint5;
-    let t152 = t101 * c_panda_joint5 + t26 * s_panda_joint5;
-    let t153 = t103 * s_panda_joint5;
-    let t154 = t103 * c_panda_joint5;
-    let t155 = dpanda_joint5 * t132 + s_panda_joint5 * ddpanda_joint5;
-    let t156 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t131;
-    let t157 = t76 * t132;
-    let t158 = t76 * t131;
-    let t159 = t34 * t131;
-    let t160 = t34 * t132;
-    let t161 = t35 * t131;
-    let t162 = t78 * t132;
-    let t163 = t78 * t131;
-    let t164 = t35 * t132;
-    let t165 = t69 * t131;
-    let t166 = t69 * t132;
-    let t167 = t127 * t132;
-    let t168 = t127 * t131;
-    let t169 = t35 * c_panda_joint5 - t27 * t131 - (t78 * s_panda_joint5 + t128 * t132);
-    let t170 = t69 * c_panda_joint5 - t43 * t131 + (t76 * s_panda_joint5 + t125 * t132);
-    let t171 = t34 * c_panda_joint5 + t39 * t131 + (t126 * t132 + t127 * s_panda_joint5);
-    let t172 = t27 * s_panda_joint5 + t128 * c_panda_joint5;
-    let t173 = t35 * s_panda_joint5 + t27 * t132 + (t78 * c_panda_joint5 - t128 * t131);
-    let t174 = t125 * c_panda_joint5 - t143;
-    let t175 = t76 * c_panda_joint5 - t125 * t131 - (t43 * t132 + t69 * s_panda_joint5);
-    let t176 = t135 + t126 * c_panda_joint5;
-    let t177 = t127 * c_panda_joint5 - t126 * t131 + (t39 * t132 - t34 * s_panda_joint5);
-    let t178 = t27 * c_panda_joint5 - t128 * s_panda_joint5;
-    let t179 = t141 + t125 * s_panda_joint5;
-    let t180 = t133 - t126 * s_panda_joint5;
+    let t20 = t10 * c_panda_joint5 - t5 * s_panda_joint5;
+    let t21 = t10 * s_panda_joint5 + t5 * c_panda_joint5;
+    let t22 = t12 * c_panda_joint5 + t7 * s_panda_joint5;
+    let t23 = t7 * c_panda_joint5 - t12 * s_panda_joint5;
+    let t24 = t18 * c_panda_joint5 + t9 * s_panda_joint5;
+    let t25 = t9 * c_panda_joint5 - t18 * s_panda_joint5;
     let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
-    let t181 = s_panda_joint6 * dpanda_joint6;
-    let t182 = c_panda_joint6 * dpanda_joint6;
-    let t183 = t80 * s_panda_joint6 - t136 * c_panda_joint6;
-    let t184 = t80 * c_panda_joint6 + t136 * s_panda_joint6;
-    let t185 = t86 * s_panda_joint6 - t138 * c_panda_joint6;
-    let t186 = t86 * c_panda_joint6 + t138 * s_panda_joint6;
-    let t187 = t92 * s_panda_joint6;
-    let t188 = t144 * c_panda_joint6 + t187;
-    let t189 = t92 * c_panda_joint6;
-    let t190 = t189 - t144 * s_panda_joint6;
-    let t191 = t146 * c_panda_joint6 + t94 * s_panda_joint6;
-    let t192 = t94 * c_panda_joint6 - t146 * s_panda_joint6;
-    let t193 = t148 * c_panda_joint6 - t96 * s_panda_joint6;
-    let t194 = t96 * c_panda_joint6 + t148 * s_panda_joint6;
-    let t195 = t150 * c_panda_joint6 + t98 * s_panda_joint6;
-    let t196 = t98 * c_panda_joint6 - t150 * s_panda_joint6;
-    let t197 = t152 * c_panda_joint6 - t100 * s_panda_joint6;
-    let t198 = t100 * c_panda_joint6 + t152 * s_panda_joint6;
-    let t199 = t154 * c_panda_joint6 + t102 * s_panda_joint6;
-    let t200 = t102 * c_panda_joint6 - t154 * s_panda_joint6;
-    let t201 = dpanda_joint6 * t182 + s_panda_joint6 * ddpanda_joint6;
-    let t202 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t181;
-    let t203 = t77 * t182;
-    let t204 = t77 * t181;
-    let t205 = t175 * t181;
-    let t206 = t123 * t182;
-    let t207 = t123 * t181;
-    let t208 = t175 * t182;
-    let t209 = t177 * t181;
-    let t210 = t124 * t182;
-    let t211 = t124 * t181;
-    let t212 = t177 * t182;
-    let t213 = t173 * t181;
-    let t214 = t173 * t182;
-    let t215 = t77 * c_panda_joint6 - t129 * t181
-        - (t172 * t182 + t173 * s_panda_joint6);
-    let t216 = t123 * c_panda_joint6 - t92 * t181
-        - (t174 * t182 + t175 * s_panda_joint6);
-    let t217 = t124 * c_panda_joint6 - t130 * t181
-        - (t176 * t182 + t177 * s_panda_joint6);
-    let t218 = t187 + t174 * c_panda_joint6;
-    let t219 = t175 * c_panda_joint6 - t174 * t181
-        + (t92 * t182 + t123 * s_panda_joint6);
-    let t220 = t176 * c_panda_joint6 + t130 * s_panda_joint6;
-    let t221 = t177 * c_panda_joint6 - t176 * t181
-        + (t130 * t182 + t124 * s_panda_joint6);
-    let t222 = t172 * c_panda_joint6 + t129 * s_panda_joint6;
-    let t223 = t173 * c_panda_joint6 - t172 * t181
-        + (t77 * s_panda_joint6 + t129 * t182);
-    let t224 = t129 * c_panda_joint6 - t172 * s_panda_joint6;
-    let t225 = t189 - t174 * s_panda_joint6;
-    let t226 = t130 * c_panda_joint6 - t176 * s_panda_joint6;
+    let t26 = t20 * c_panda_joint6 + t11 * s_panda_joint6;
+    let t27 = t11 * c_panda_joint6 - t20 * s_panda_joint6;
+    let t28 = t22 * c_panda_joint6;
+    let t29 = t28 + t15 * s_panda_joint6;
+    let t30 = t22 * s_panda_joint6;
+    let t31 = t15 * c_panda_joint6 - t30;
+    let t32 = t24 * c_panda_joint6 + t19 * s_panda_joint6;
+    let t33 = t19 * c_panda_joint6 - t24 * s_panda_joint6;
     let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
-    let t227 = s_panda_joint7 * dpanda_joint7;
-    let t228 = c_panda_joint7 * dpanda_joint7;
-    let t229 = t183 * c_panda_joint7 + t134 * s_panda_joint7;
-    let t230 = t134 * c_panda_joint7 - t183 * s_panda_joint7;
-    let t231 = t185 * c_panda_joint7 + t137 * s_panda_joint7;
-    let t232 = t137 * c_panda_joint7 - t185 * s_panda_joint7;
-    let t233 = t188 * c_panda_joint7 + t142 * s_panda_joint7;
-    let t234 = t142 * c_panda_joint7 - t188 * s_panda_joint7;
-    let t235 = t191 * c_panda_joint7 + t145 * s_panda_joint7;
-    let t236 = t145 * c_panda_joint7 - t191 * s_panda_joint7;
-    let t237 = t193 * c_panda_joint7 + t147 * s_panda_joint7;
-    let t238 = t147 * c_panda_joint7 - t193 * s_panda_joint7;
-    let t239 = t195 * c_panda_joint7 - t149 * s_panda_joint7;
-    let t240 = t195 * s_panda_joint7 + t149 * c_panda_joint7;
-    let t241 = t197 * c_panda_joint7 - t151 * s_panda_joint7;
-    let t242 = t197 * s_panda_joint7 + t151 * c_panda_joint7;
-    let t243 = t199 * c_panda_joint7 + t153 * s_panda_joint7;
-    let t244 = t199 * s_panda_joint7 - t153 * c_panda_joint7;
-    let t245 = dpanda_joint7 * t228 + s_panda_joint7 * ddpanda_joint7;
-    let t246 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t227;
-    let t247 = t219 * t227;
-    let t248 = t170 * t228;
-    let t249 = t170 * t227;
-    let t250 = t219 * t228;
-    let t251 = t221 * t227;
-    let t252 = t171 * t228;
-    let t253 = t171 * t227;
-    let t254 = t221 * t228;
-    let t255 = t223 * t227;
-    let t256 = t169 * t228;
-    let t257 = t223 * t228;
-    let t258 = t169 * t227;
-    let t259 = t222 * t228 + t223 * s_panda_joint7
-        + (t169 * c_panda_joint7 - t178 * t227);
-    let t260 = t170 * c_panda_joint7 - t179 * t227
-        - (t218 * t228 + t219 * s_panda_joint7);
-    let t261 = t180 * t227 + t171 * c_panda_joint7
-        - (t220 * t228 + t221 * s_panda_joint7);
-    let t262 = t222 * c_panda_joint7 - t178 * s_panda_joint7;
-    let t263 = t223 * c_panda_joint7 - t222 * t227
-        - (t178 * t228 + t169 * s_panda_joint7);
-    let t264 = t218 * c_panda_joint7 + t179 * s_panda_joint7;
-    let t265 = t219 * c_panda_joint7 - t218 * t227
-        + (t179 * t228 + t170 * s_panda_joint7);
-    let t266 = t220 * c_panda_joint7;
-    let t267 = t180 * s_panda_joint7;
-    let t268 = t266 - t267;
-    let t269 = t221 * c_panda_joint7 - t220 * t227
-        - (t180 * t228 - t171 * s_panda_joint7);
-    let t270 = t222 * s_panda_joint7 + t178 * c_panda_joint7;
-    let t271 = t218 * s_panda_joint7;
-    let t272 = t179 * c_panda_joint7;
-    let t273 = t272 - t271;
-    let t274 = t220 * s_panda_joint7 + t180 * c_panda_joint7;
+    let t34 = t26 * c_panda_joint7 + t21 * s_panda_joint7;
+    let t35 = t26 * s_panda_joint7;
+    let t36 = t21 * c_panda_joint7;
+    let t37 = t36 - t35;
+    let t38 = t23 * s_panda_joint7;
+    let t39 = t29 * c_panda_joint7 - t38;
+    let t40 = t23 * c_panda_joint7;
+    let t41 = t29 * s_panda_joint7 + t40;
+    let t42 = t32 * c_panda_joint7 - t25 * s_panda_joint7;
+    let t43 = t32 * s_panda_joint7 + t25 * c_panda_joint7;
     let (s_7, c_7) = crate::sin_cos(-T::lit(0.7853981633974483));
-    let t275 = t230 * c_7 - t229 * s_7;
-    let t276 = t234 * c_7 - t233 * s_7;
-    let t277 = t240 * c_7 + t239 * s_7;
-    let t278 = t236 * c_7 - t235 * s_7;
-    let t279 = t242 * c_7 + t241 * s_7;
-    let t280 = t232 * c_7 - t231 * s_7;
-    let t281 = t238 * c_7 - t237 * s_7;
-    let t282 = t244 * c_7 + t243 * s_7;
-    let t283 = t259 * c_7 + t263 * s_7;
-    let t284 = t260 * c_7 - t265 * s_7;
-    let t285 = t261 * c_7 - t269 * s_7;
-    let t286 = t262 * c_7 - t270 * s_7;
-    let t287 = t263 * c_7 - t259 * s_7;
-    let t288 = t264 * c_7;
-    let t289 = t288 + t273 * s_7;
-    let t290 = t265 * c_7 + t260 * s_7;
-    let t291 = t274 * s_7;
-    let t292 = t268 * c_7 - t291;
-    let t293 = t269 * c_7 + t261 * s_7;
-    let t294 = t270 * c_7 + t262 * s_7;
-    let t295 = t273 * c_7 - t264 * s_7;
-    let t296 = t274 * c_7 + t268 * s_7;
-    let t297 = t284 * dpanda_finger_joint2;
-    let t298 = t285 * dpanda_finger_joint2;
-    let t299 = t283 * dpanda_finger_joint2;
-    let t300 = s_panda_joint2 * t37;
-    let t301 = t85 * c_panda_joint5 + s_panda_joint5 * t300;
-    let t302 = t85 * s_panda_joint5 - c_panda_joint5 * t300;
-    let t303 = t83 * s_panda_joint6 + c_panda_joint6 * t301;
-    let t304 = t83 * c_panda_joint6 - s_panda_joint6 * t301;
-    let t305 = c_panda_joint7 * t303 + s_panda_joint7 * t302;
-    let t306 = c_panda_joint7 * t302 - s_panda_joint7 * t303;
-    let t307 = c_7 * t306 - s_7 * t305;
-    let t308 = t130 * s_panda_joint5;
-    let t309 = t130 * c_panda_joint5;
-    let t310 = t140 * c_panda_joint6 - t93 * s_panda_joint6;
-    let t311 = c_panda_joint6 * t309 - t126 * s_panda_joint6;
-    let t312 = t140 * s_panda_joint6 + t93 * c_panda_joint6;
-    let t313 = t126 * c_panda_joint6 + s_panda_joint6 * t309;
-    let t314 = t139 * s_panda_joint7 + c_panda_joint7 * t310;
-    let t315 = c_panda_joint7 * t311 + s_panda_joint7 * t308;
-    let t316 = t139 * c_panda_joint7 - s_panda_joint7 * t310;
-    let t317 = c_panda_joint7 * t308 - s_panda_joint7 * t311;
-    let t318 = c_7 * t316 - s_7 * t314;
-    let t319 = c_7 * t317 - s_7 * t315;
-    let t320 = t178 * s_panda_joint6;
-    let t321 = t179 * s_panda_joint6;
-    let t322 = t180 * s_panda_joint6;
-    let t323 = t179 * c_panda_joint6;
-    let t324 = t180 * c_panda_joint6;
-    let t325 = t178 * c_panda_joint6;
-    let t326 = c_panda_joint7 * t325 + t172 * s_panda_joint7;
-    let t327 = t174 * s_panda_joint7 - c_panda_joint7 * t323;
-    let t328 = c_panda_joint7 * t324 + t176 * s_panda_joint7;
-    let t329 = s_panda_joint7 * t325 - t172 * c_panda_joint7;
-    let t330 = t174 * c_panda_joint7 + s_panda_joint7 * t323;
-    let t331 = t176 * c_panda_joint7 - s_panda_joint7 * t324;
-    let t332 = c_7 * t329 + s_7 * t326;
-    let t333 = c_7 * t330 - s_7 * t327;
-    let t334 = c_7 * t331 - s_7 * t328;
-    let t335 = c_7 * (t224 * s_panda_joint7) + s_7 * (t224 * c_panda_joint7);
-    let t336 = c_7 * (t225 * s_panda_joint7) + s_7 * (t225 * c_panda_joint7);
-    let t337 = c_7 * (t226 * s_panda_joint7) + s_7 * (t226 * c_panda_joint7);
-    let t338 = s_7 * (t271 - t272) - t288;
-    let t339 = t291 + c_7 * (t267 - t266);
-    let t340 = t224 * t283 - (t225 * t284 + t226 * t285);
-    let t341 = t290 * t295 - t293 * t296 - t287 * t294;
-    let t342 = t215 * t286 + (t216 * t289 + t217 * t292);
-    let t343 = p.iyz_panda_rightfinger * t341
-        + (p.ixy_panda_rightfinger * t340 - p.iyy_panda_rightfinger * t342);
-    let t344 = p.ixz_panda_rightfinger * t341
-        + (p.ixx_panda_rightfinger * t340 - p.ixy_panda_rightfinger * t342);
-    let t345 = p.izz_panda_rightfinger * t341
-        + (p.ixz_panda_rightfinger * t340 - p.iyz_panda_rightfinger * t342);
-    let t346 = t3 * c_panda_joint3 - t59 - (t59 + s_panda_joint1 * t51)
-        + (c_panda_joint2 * t57 - t58 - (t58 + t18 * t37));
-    let t347 = t20 * s_panda_joint4 + t116 + (t116 + t6 * t106)
-        + (t61 * c_panda_joint4 - t115 - (t115 + t38 * t105));
-    let t348 = t16 * c_panda_joint4 - t104 - (t104 + t13 * t105)
-        - (t23 * t106 - t107 - (t107 + t55 * s_panda_joint4));
-    let t349 = t20 * c_panda_joint4 - t113 - (t113 + t6 * t105)
-        - (t114 + t61 * s_panda_joint4 + (t114 + t38 * t106));
-    let t350 = t66 * s_panda_joint5 + t164 + (t164 + t27 * t156)
-        + (t122 * c_panda_joint5 - t163 - (t163 + t128 * t155));
-    let t351 = t112 * c_panda_joint5 - t158 - (t158 + t125 * t155)
-        - (t166 + t43 * t156 + (t166 + s_panda_joint5 * t346));
-    let t352 = c_panda_joint5 * t347 - t168 - (t168 + t126 * t155)
-        + (t39 * t156 - t160 - (t160 + t64 * s_panda_joint5));
-    let t353 = t66 * c_panda_joint5 - t161 - (t161 + t27 * t155)
-        - (t162 + t122 * s_panda_joint5 + (t162 + t128 * t156));
-    let t354 = c_panda_joint5 * t346 - t165 - (t165 + t43 * t155)
-        + (t157 + t112 * s_panda_joint5 + (t157 + t125 * t156));
-    let t355 = t64 * c_panda_joint5 - t159 + (t39 * t155 - t159)
-        + (t167 + t126 * t156 + (t167 + s_panda_joint5 * t347));
-    let t356 = c_panda_joint6 * t350 - t213 - (t213 + t172 * t201)
-        + (t203 + t119 * s_panda_joint6 + (t203 + t129 * t202));
-    let t357 = c_panda_joint6 * t351 - t205 - (t205 + t174 * t201)
-        + (t206 + t92 * t202 + (t206 + s_panda_joint6 * t348));
-    let t358 = c_panda_joint6 * t352 - t209 - (t209 + t176 * t201)
-        + (t210 + t130 * t202 + (t210 + s_panda_joint6 * t349));
-    let t359 = t119 * c_panda_joint6 - t204 - (t204 + t129 * t201)
-        - (t214 + t172 * t202 + (t214 + s_panda_joint6 * t350));
-    let t360 = c_panda_joint6 * t348 - t207 - (t207 + t92 * t201)
-        - (t208 + t174 * t202 + (t208 + s_panda_joint6 * t351));
-    let t361 = c_panda_joint6 * t349 - t211 - (t211 + t130 * t201)
-        - (t212 + t176 * t202 + (t212 + s_panda_joint6 * t352));
-    let t362 = c_panda_joint7 * t356 - t255 - (t255 + t222 * t245)
-        - (t256 + t178 * t246 + (t256 + s_panda_joint7 * t353));
-    let t363 = c_panda_joint7 * t357 - t247 - (t247 + t218 * t245)
-        + (t248 + t179 * t246 + (t248 + s_panda_joint7 * t354));
-    let t364 = c_panda_joint7 * t358 - t251 - (t251 + t220 * t245)
-        - (t180 * t246 - t252 - (t252 + s_panda_joint7 * t355));
-    let t365 = t257 + t222 * t246 + (t257 + s_panda_joint7 * t356)
-        + (c_panda_joint7 * t353 - t258 - (t258 + t178 * t245));
-    let t366 = c_panda_joint7 * t354 - t249 - (t249 + t179 * t245)
-        - (t250 + t218 * t246 + (t250 + s_panda_joint7 * t357));
-    let t367 = t180 * t245 - t253 + (c_panda_joint7 * t355 - t253)
-        - (t254 + t220 * t246 + (t254 + s_panda_joint7 * t358));
-    let t368 = t284 * t290 + t295 * (c_7 * t363 + s_7 * t366)
-        + (t285 * t293 - t296 * (c_7 * t364 + s_7 * t367))
-        - (t283 * t287 + t294 * (c_7 * t362 - s_7 * t365));
-    let t369 = c_7 * t365 + s_7 * t362;
-    let t370 = c_7 * t366 - s_7 * t363;
-    let t371 = c_7 * t367 - s_7 * t364;
-    let t372 = t215 * t283 + t224 * t369
-        - (t216 * t284 + t225 * t370 + (t217 * t285 + t226 * t371));
-    let t373 = t215 * t287 + t286 * t359
-        + (t216 * t290 + t289 * t360 + (t217 * t293 + t292 * t361));
-    let t374 = t340 * t343 + t342 * t344
-        + (p.izz_panda_rightfinger * t368
-            + (p.ixz_panda_rightfinger * t372 - p.iyz_panda_rightfinger * t373));
-    let t375 = t341 * t344 - t340 * t345
-        + (p.iyz_panda_rightfinger * t368
-            + (p.ixy_panda_rightfinger * t372 - p.iyy_panda_rightfinger * t373));
-    let t376 = (-T::lit(0.025)) * tau_panda_finger_joint2
-        - (p.ixz_panda_rightfinger * t368
-            + (p.ixx_panda_rightfinger * t372 - p.ixy_panda_rightfinger * t373)
-            - (t342 * t345 + t341 * t343));
-    let t377 = p.m_panda_rightfinger
-        * ((-T::lit(0.025)) * t360
-            + ((-T::lit(0.0825)) * t112
-                + (T::lit(0.316) * t16 + (-T::lit(0.0825)) * t55 + T::lit(0.384) * t348
-                    + T::lit(0.088) * t357) + (-T::lit(0.107)) * t360
-                + (-T::lit(0.0584)) * t360 + (-T::lit(0.01)) * t370)
-            - (t297 + t295 * ddpanda_finger_joint2
-                + (t297 + panda_finger_joint2 * t370))) + t295 * tau_panda_finger_joint2;
-    let t378 = p.m_panda_rightfinger
-        * ((-T::lit(0.025)) * t361
-            + ((-T::lit(0.0825)) * t347
-                + (T::lit(0.316) * t20 + T::lit(0.0825) * t61 + T::lit(0.384) * t349
-                    + T::lit(0.088) * t358) + (-T::lit(0.107)) * t361
-                + (-T::lit(0.0584)) * t361 + (-T::lit(0.01)) * t371)
-            - (t298 - t296 * ddpanda_finger_joint2
-                + (t298 + panda_finger_joint2 * t371))) - t296 * tau_panda_finger_joint2;
-    let t379 = t294 * tau_panda_finger_joint2 - p.g * p.m_panda_rightfinger
+    let t44 = t34 * c_7;
+    let t45 = t44 + t37 * s_7;
+    let t46 = t34 * s_7;
+    let t47 = t37 * c_7 - t46;
+    let t48 = t39 * c_7 - t41 * s_7;
+    let t49 = t39 * s_7 + t41 * c_7;
+    let t50 = t42 * c_7 - t43 * s_7;
+    let t51 = t42 * s_7 + t43 * c_7;
+    let t52 = s_panda_joint1 * dpanda_joint1;
+    let t53 = c_panda_joint1 * dpanda_joint1;
+    let t54 = dpanda_joint1 * t53 + s_panda_joint1 * ddpanda_joint1;
+    let t55 = c_panda_joint1 * ddpanda_joint1 - dpanda_joint1 * t52;
+    let t56 = s_panda_joint2 * dpanda_joint2;
+    let t57 = c_panda_joint2 * t52 + c_panda_joint1 * t56;
+    let t58 = c_panda_joint2 * dpanda_joint2;
+    let t59 = c_panda_joint1 * t58 - s_panda_joint2 * t52;
+    let t60 = c_panda_joint2 * t53 - s_panda_joint1 * t56;
+    let t61 = s_panda_joint2 * t53 + s_panda_joint1 * t58;
+    let t62 = t52 * t56;
+    let t63 = dpanda_joint2 * t58 + s_panda_joint2 * ddpanda_joint2;
+    let t64 = c_panda_joint2 * t54 - t62 + (c_panda_joint1 * t63 - t62);
+    let t65 = c_panda_joint2 * ddpanda_joint2 - dpanda_joint2 * t56;
+    let t66 = t52 * t58;
+    let t67 = c_panda_joint1 * t65 - t66 - (t66 + s_panda_joint2 * t54);
+    let t68 = t53 * t56;
+    let t69 = c_panda_joint2 * t55 - t68 - (t68 + s_panda_joint1 * t63);
+    let t70 = t53 * t58;
+    let t71 = t70 + s_panda_joint2 * t55 + (t70 + s_panda_joint1 * t65);
+    let t72 = s_panda_joint3 * dpanda_joint3;
+    let t73 = c_panda_joint3 * dpanda_joint3;
+    let t74 = c_panda_joint3 * t57 + t0 * t72
+        + (s_panda_joint3 * t53 + s_panda_joint1 * t73);
+    let t75 = t0 * t73 - s_panda_joint3 * t57
+        + (c_panda_joint3 * t53 - s_panda_joint1 * t72);
+    let t76 = c_panda_joint3 * t60 - t2 * t72
+        + (c_panda_joint1 * t73 - s_panda_joint3 * t52);
+    let t77 = c_panda_joint3 * t52 + c_panda_joint1 * t72
+        + (s_panda_joint3 * t60 + t2 * t73);
+    let t78 = c_panda_joint3 * t58 - s_panda_joint2 * t72;
+    let t79 = s_panda_joint3 * t58 + s_panda_joint2 * t73;
+    let t80 = t1 * c_panda_joint3;
+    let t81 = t1 * s_panda_joint3;
+    let t82 = t3 * c_panda_joint3;
+    let t83 = t3 * s_panda_joint3;
+    let t84 = c_panda_joint2 * c_panda_joint3;
+    let t85 = c_panda_joint2 * s_panda_joint3;
+    let t86 = t57 * t72;
+    let t87 = dpanda_joint3 * t73 + s_panda_joint3 * ddpanda_joint3;
+    let t88 = t53 * t73;
+    let t89 = c_panda_joint3 * ddpanda_joint3 - dpanda_joint3 * t72;
+    let t90 = c_panda_joint3 * t64 - t86 + (t0 * t87 - t86)
+        + (t88 + s_panda_joint3 * t55 + (t88 + s_panda_joint1 * t89));
+    let t91 = t57 * t73;
+    let t92 = t53 * t72;
+    let t93 = t0 * t89 - t91 - (t91 + s_panda_joint3 * t64)
+        + (c_panda_joint3 * t55 - t92 - (t92 + s_panda_joint1 * t87));
+    let t94 = t60 * t72;
+    let t95 = t52 * t73;
+    let t96 = c_panda_joint3 * t69 - t94 - (t94 + t2 * t87)
+        + (c_panda_joint1 * t89 - t95 - (t95 + s_panda_joint3 * t54));
+    let t97 = t52 * t72;
+    let t98 = t60 * t73;
+    let t99 = c_panda_joint3 * t54 - t97 + (c_panda_joint1 * t87 - t97)
+        + (t98 + s_panda_joint3 * t69 + (t98 + t2 * t89));
+    let t100 = t58 * t72;
+    let t101 = c_panda_joint3 * t65 - t100 - (t100 + s_panda_joint2 * t87);
+    let t102 = t58 * t73;
+    let t103 = t102 + s_panda_joint3 * t65 + (t102 + s_panda_joint2 * t89);
+    let t104 = s_panda_joint4 * dpanda_joint4;
+    let t105 = c_panda_joint4 * dpanda_joint4;
+    let t106 = s_panda_joint4 * t59 + t1 * t105 - (c_panda_joint4 * t74 + t4 * t104);
+    let t107 = c_panda_joint4 * t59 - t1 * t104 - (t4 * t105 - s_panda_joint4 * t74);
+    let t108 = c_panda_joint4 * t76 - t6 * t104 + (s_panda_joint4 * t61 + t3 * t105);
+    let t109 = c_panda_joint4 * t61 - t3 * t104 - (s_panda_joint4 * t76 + t6 * t105);
+    let t110 = c_panda_joint2 * t105 - s_panda_joint4 * t56
+        - (c_panda_joint4 * t78 - t8 * t104);
+    let t111 = s_panda_joint4 * t78 + t8 * t105
+        - (c_panda_joint4 * t56 + c_panda_joint2 * t104);
+    let t112 = t13 - t14;
+    let t113 = t0 * s_panda_joint4 - c_panda_joint4 * t80;
+    let t114 = t0 * c_panda_joint4 + s_panda_joint4 * t80;
+    let t115 = t5 * c_panda_joint4;
+    let t116 = t5 * s_panda_joint4;
+    let t117 = t2 * s_panda_joint4 - c_panda_joint4 * t82;
+    let t118 = t2 * c_panda_joint4 + s_panda_joint4 * t82;
+    let t119 = t7 * c_panda_joint4;
+    let t120 = t7 * s_panda_joint4;
+    let t121 = s_panda_joint2 * s_panda_joint4 + c_panda_joint4 * t84;
+    let t122 = s_panda_joint4 * t84 - s_panda_joint2 * c_panda_joint4;
+    let t123 = t9 * c_panda_joint4;
+    let t124 = t9 * s_panda_joint4;
+    let t125 = t16 - t17;
+    let t126 = t59 * t105;
+    let t127 = c_panda_joint4 * ddpanda_joint4 - dpanda_joint4 * t104;
+    let t128 = t74 * t104;
+    let t129 = dpanda_joint4 * t105 + s_panda_joint4 * ddpanda_joint4;
+    let t130 = t126 + s_panda_joint4 * t67 + (t126 + t1 * t127)
+        - (c_panda_joint4 * t90 - t128 + (t4 * t129 - t128));
+    let t131 = t59 * t104;
+    let t132 = t74 * t105;
+    let t133 = c_panda_joint4 * t67 - t131 - (t131 + t1 * t129)
+        - (t4 * t127 - t132 - (t132 + s_panda_joint4 * t90));
+    let t134 = t76 * t104;
+    let t135 = t61 * t105;
+    let t136 = c_panda_joint4 * t96 - t134 - (t134 + t6 * t129)
+        + (t135 + s_panda_joint4 * t71 + (t135 + t3 * t127));
+    let t137 = t61 * t104;
+    let t138 = t76 * t105;
+    let t139 = c_panda_joint4 * t71 - t137 - (t137 + t3 * t129)
+        - (t138 + s_panda_joint4 * t96 + (t138 + t6 * t127));
+    let t140 = t56 * t105;
+    let t141 = t78 * t104;
+    let t142 = c_panda_joint2 * t127 - t140 - (t140 + s_panda_joint4 * t63)
+        - (c_panda_joint4 * t101 - t141 - (t141 + t8 * t129));
+    let t143 = t78 * t105;
+    let t144 = t56 * t104;
+    let t145 = t143 + s_panda_joint4 * t101 + (t143 + t8 * t127)
+        - (c_panda_joint4 * t63 - t144 + (c_panda_joint2 * t129 - t144));
+    let t146 = s_panda_joint5 * dpanda_joint5;
+    let t147 = c_panda_joint5 * dpanda_joint5;
+    let t148 = c_panda_joint5 * t106 - t10 * t146 - (s_panda_joint5 * t75 + t5 * t147);
+    let t149 = s_panda_joint5 * t106 + t10 * t147 + (c_panda_joint5 * t75 - t5 * t146);
+    let t150 = c_panda_joint5 * t108 - t12 * t146 + (t7 * t147 - s_panda_joint5 * t77);
+    let t151 = c_panda_joint5 * t77 + t7 * t146 + (s_panda_joint5 * t108 + t12 * t147);
+    let t152 = c_panda_joint5 * t110 - t18 * t146 + (s_panda_joint5 * t79 + t9 * t147);
+    let t153 = c_panda_joint5 * t79 - t9 * t146 - (s_panda_joint5 * t110 + t18 * t147);
+    let t154 = c_panda_joint5 * t113 + s_panda_joint5 * t81;
+    let t155 = s_panda_joint5 * t113 - c_panda_joint5 * t81;
+    let t156 = c_panda_joint5 * t115 + t4 * s_panda_joint5;
+    let t157 = t4 * c_panda_joint5 - s_panda_joint5 * t115;
+    let t158 = t11 * c_panda_joint5;
+    let t159 = t11 * s_panda_joint5;
+    let t160 = c_panda_joint5 * t117 + s_panda_joint5 * t83;
+    let t161 = s_panda_joint5 * t117 - c_panda_joint5 * t83;
+    let t162 = c_panda_joint5 * t119 - t6 * s_panda_joint5;
+    let t163 = t6 * c_panda_joint5 + s_panda_joint5 * t119;
+    let t164 = t15 * c_panda_joint5;
+    let t165 = t15 * s_panda_joint5;
+    let t166 = s_panda_joint5 * t85 - c_panda_joint5 * t121;
+    let t167 = c_panda_joint5 * t85 + s_panda_joint5 * t121;
+    let t168 = c_panda_joint5 * t123 + t8 * s_panda_joint5;
+    let t169 = t8 * c_panda_joint5 - s_panda_joint5 * t123;
+    let t170 = t19 * c_panda_joint5;
+    let t171 = t19 * s_panda_joint5;
+    let t172 = t106 * t146;
+    let t173 = dpanda_joint5 * t147 + s_panda_joint5 * ddpanda_joint5;
+    let t174 = t75 * t147;
+    let t175 = c_panda_joint5 * ddpanda_joint5 - dpanda_joint5 * t146;
+    let t176 = c_panda_joint5 * t130 - t172 - (t172 + t10 * t173)
+        - (t174 + s_panda_joint5 * t93 + (t174 + t5 * t175));
+    let t177 = t106 * t147;
+    let t178 = t75 * t146;
+    let t179 = t177 + s_panda_joint5 * t130 + (t177 + t10 * t175)
+        + (c_panda_joint5 * t93 - t178 - (t178 + t5 * t173));
+    let t180 = t108 * t146;
+    let t181 = t77 * t147;
+    let t182 = c_panda_joint5 * t136 - t180 - (t180 + t12 * t173)
+        + (t7 * t175 - t181 - (t181 + s_panda_joint5 * t99));
+    let t183 = t77 * t146;
+    let t184 = t108 * t147;
+    let t185 = c_panda_joint5 * t99 - t183 + (t7 * t173 - t183)
+        + (t184 + s_panda_joint5 * t136 + (t184 + t12 * t175));
+    let t186 = t110 * t146;
+    let t187 = t79 * t147;
+    let t188 = c_panda_joint5 * t142 - t186 - (t186 + t18 * t173)
+        + (t187 + s_panda_joint5 * t103 + (t187 + t9 * t175));
+    let t189 = t79 * t146;
+    let t190 = t110 * t147;
+    let t191 = c_panda_joint5 * t103 - t189 - (t189 + t9 * t173)
+        - (t190 + s_panda_joint5 * t142 + (t190 + t18 * t175));
+    let t192 = s_panda_joint6 * dpanda_joint6;
+    let t193 = c_panda_joint6 * dpanda_joint6;
+    let t194 = c_panda_joint6 * t148 - t20 * t192 + (s_panda_joint6 * t107 + t11 * t193);
+    let t195 = c_panda_joint6 * t107 - t11 * t192 - (s_panda_joint6 * t148 + t20 * t193);
+    let t196 = c_panda_joint6 * t150 - t22 * t192 + (s_panda_joint6 * t109 + t15 * t193);
+    let t197 = c_panda_joint6 * t109 - t15 * t192 - (s_panda_joint6 * t150 + t22 * t193);
+    let t198 = c_panda_joint6 * t152 - t24 * t192 + (s_panda_joint6 * t111 + t19 * t193);
+    let t199 = c_panda_joint6 * t111 - t19 * t192 - (s_panda_joint6 * t152 + t24 * t193);
+    let t200 = s_panda_joint6 * t112 - t28;
+    let t201 = t30 + c_panda_joint6 * t112;
+    let t202 = c_panda_joint6 * t154 + s_panda_joint6 * t114;
+    let t203 = c_panda_joint6 * t114 - s_panda_joint6 * t154;
+    let t204 = s_panda_joint6 * t116 - c_panda_joint6 * t156;
+    let t205 = c_panda_joint6 * t116 + s_panda_joint6 * t156;
+    let t206 = c_panda_joint6 * t158 - t10 * s_panda_joint6;
+    let t207 = t10 * c_panda_joint6 + s_panda_joint6 * t158;
+    let t208 = t21 * c_panda_joint6;
+    let t209 = t21 * s_panda_joint6;
+    let t210 = c_panda_joint6 * t160 + s_panda_joint6 * t118;
+    let t211 = c_panda_joint6 * t118 - s_panda_joint6 * t160;
+    let t212 = c_panda_joint6 * t162 - s_panda_joint6 * t120;
+    let t213 = c_panda_joint6 * t120 + s_panda_joint6 * t162;
+    let t214 = c_panda_joint6 * t164 - t12 * s_panda_joint6;
+    let t215 = t12 * c_panda_joint6 + s_panda_joint6 * t164;
+    let t216 = t23 * c_panda_joint6;
+    let t217 = t23 * s_panda_joint6;
+    let t218 = c_panda_joint6 * t166 + s_panda_joint6 * t122;
+    let t219 = c_panda_joint6 * t122 - s_panda_joint6 * t166;
+    let t220 = c_panda_joint6 * t168 - s_panda_joint6 * t124;
+    let t221 = c_panda_joint6 * t124 + s_panda_joint6 * t168;
+    let t222 = c_panda_joint6 * t170 + s_panda_joint6 * t125;
+    let t223 = c_panda_joint6 * t125 - s_panda_joint6 * t170;
+    let t224 = t25 * c_panda_joint6;
+    let t225 = t25 * s_panda_joint6;
+    let t226 = t148 * t192;
+    let t227 = dpanda_joint6 * t193 + s_panda_joint6 * ddpanda_joint6;
+    let t228 = t107 * t193;
+    let t229 = c_panda_joint6 * ddpanda_joint6 - dpanda_joint6 * t192;
+    let t230 = c_panda_joint6 * t176 - t226 - (t226 + t20 * t227)
+        + (t228 + s_panda_joint6 * t133 + (t228 + t11 * t229));
+    let t231 = t107 * t192;
+    let t232 = t148 * t193;
+    let t233 = c_panda_joint6 * t133 - t231 - (t231 + t11 * t227)
+        - (t232 + s_panda_joint6 * t176 + (t232 + t20 * t229));
+    let t234 = t150 * t192;
+    let t235 = t109 * t193;
+    let t236 = c_panda_joint6 * t182 - t234 - (t234 + t22 * t227)
+        + (t235 + s_panda_joint6 * t139 + (t235 + t15 * t229));
+    let t237 = t109 * t192;
+    let t238 = t150 * t193;
+    let t239 = c_panda_joint6 * t139 - t237 - (t237 + t15 * t227)
+        - (t238 + s_panda_joint6 * t182 + (t238 + t22 * t229));
+    let t240 = t152 * t192;
+    let t241 = t111 * t193;
+    let t242 = c_panda_joint6 * t188 - t240 - (t240 + t24 * t227)
+        + (t241 + s_panda_joint6 * t145 + (t241 + t19 * t229));
+    let t243 = t111 * t192;
+    let t244 = t152 * t193;
+    let t245 = c_panda_joint6 * t145 - t243 - (t243 + t19 * t227)
+        - (t244 + s_panda_joint6 * t188 + (t244 + t24 * t229));
+    let t246 = s_panda_joint7 * dpanda_joint7;
+    let t247 = c_panda_joint7 * dpanda_joint7;
+    let t248 = c_panda_joint7 * t194 - t26 * t246 + (s_panda_joint7 * t149 + t21 * t247);
+    let t249 = c_panda_joint7 * t149 - t21 * t246 - (s_panda_joint7 * t194 + t26 * t247);
+    let t250 = c_panda_joint7 * t196 - t29 * t246 - (t23 * t247 - s_panda_joint7 * t151);
+    let t251 = s_panda_joint7 * t196 + t29 * t247 - (c_panda_joint7 * t151 + t23 * t246);
+    let t252 = c_panda_joint7 * t198 - t32 * t246 - (s_panda_joint7 * t153 + t25 * t247);
+    let t253 = s_panda_joint7 * t198 + t32 * t247 + (c_panda_joint7 * t153 - t25 * t246);
+    let t254 = t38 + c_panda_joint7 * t200;
+    let t255 = t40 - s_panda_joint7 * t200;
+    let t256 = c_panda_joint7 * t202 + s_panda_joint7 * t155;
+    let t257 = c_panda_joint7 * t155 - s_panda_joint7 * t202;
+    let t258 = c_panda_joint7 * t204 + s_panda_joint7 * t157;
+    let t259 = c_panda_joint7 * t157 - s_panda_joint7 * t204;
+    let t260 = c_panda_joint7 * t206 + s_panda_joint7 * t159;
+    let t261 = c_panda_joint7 * t159 - s_panda_joint7 * t206;
+    let t262 = t20 * s_panda_joint7 - c_panda_joint7 * t208;
+    let t263 = t20 * c_panda_joint7 + s_panda_joint7 * t208;
+    let t264 = t35 - t36;
+    let t265 = c_panda_joint7 * t210 + s_panda_joint7 * t161;
+    let t266 = s_panda_joint7 * t210 - c_panda_joint7 * t161;
+    let t267 = c_panda_joint7 * t212 + s_panda_joint7 * t163;
+    let t268 = s_panda_joint7 * t212 - c_panda_joint7 * t163;
+    let t269 = c_panda_joint7 * t214 + s_panda_joint7 * t165;
+    let t270 = s_panda_joint7 * t214 - c_panda_joint7 * t165;
+    let t271 = c_panda_joint7 * t216 + t22 * s_panda_joint7;
+    let t272 = s_panda_joint7 * t216 - t22 * c_panda_joint7;
+    let t273 = c_panda_joint7 * t218 - s_panda_joint7 * t167;
+    let t274 = s_panda_joint7 * t218 + c_panda_joint7 * t167;
+    let t275 = c_panda_joint7 * t220 - s_panda_joint7 * t169;
+    let t276 = s_panda_joint7 * t220 + c_panda_joint7 * t169;
+    let t277 = c_panda_joint7 * t222 + s_panda_joint7 * t171;
+    let t278 = s_panda_joint7 * t222 - c_panda_joint7 * t171;
+    let t279 = c_panda_joint7 * t224 + t24 * s_panda_joint7;
+    let t280 = s_panda_joint7 * t224 - t24 * c_panda_joint7;
+    let t281 = t194 * t246;
+    let t282 = dpanda_joint7 * t247 + s_panda_joint7 * ddpanda_joint7;
+    let t283 = t149 * t247;
+    let t284 = c_panda_joint7 * ddpanda_joint7 - dpanda_joint7 * t246;
+    let t285 = c_panda_joint7 * t230 - t281 - (t281 + t26 * t282)
+        + (t283 + s_panda_joint7 * t179 + (t283 + t21 * t284));
+    let t286 = t149 * t246;
+    let t287 = t194 * t247;
+    let t288 = c_panda_joint7 * t179 - t286 - (t286 + t21 * t282)
+        - (t287 + s_panda_joint7 * t230 + (t287 + t26 * t284));
+    let t289 = t196 * t246;
+    let t290 = t151 * t247;
+    let t291 = c_panda_joint7 * t236 - t289 - (t289 + t29 * t282)
+        - (t23 * t284 - t290 - (t290 + s_panda_joint7 * t185));
+    let t292 = t196 * t247;
+    let t293 = t151 * t246;
+    let t294 = t292 + s_panda_joint7 * t236 + (t292 + t29 * t284)
+        - (c_panda_joint7 * t185 - t293 + (t23 * t282 - t293));
+    let t295 = t198 * t246;
+    let t296 = t153 * t247;
+    let t297 = c_panda_joint7 * t242 - t295 - (t295 + t32 * t282)
+        - (t296 + s_panda_joint7 * t191 + (t296 + t25 * t284));
+    let t298 = t198 * t247;
+    let t299 = t153 * t246;
+    let t300 = t298 + s_panda_joint7 * t242 + (t298 + t32 * t284)
+        + (c_panda_joint7 * t191 - t299 - (t299 + t25 * t282));
+    let t301 = c_7 * t248 + s_7 * t249;
+    let t302 = c_7 * t249 - s_7 * t248;
+    let t303 = c_7 * t250 - s_7 * t251;
+    let t304 = s_7 * t250 + c_7 * t251;
+    let t305 = c_7 * t252 - s_7 * t253;
+    let t306 = s_7 * t252 + c_7 * t253;
+    let t307 = t33 * t306 + (t31 * t304 - t27 * t302);
+    let t308 = t50 * t199 + (t45 * t195 + t48 * t197);
+    let t309 = t47 * t301 - t49 * t303 - t51 * t305;
+    let t310 = t46 + c_7 * t264;
+    let t311 = c_7 * t255 - s_7 * t254;
+    let t312 = s_7 * t273 + c_7 * t274;
+    let t313 = s_7 * t265 + c_7 * t266;
+    let t314 = c_7 * t257 - s_7 * t256;
+    let t315 = s_7 * t275 + c_7 * t276;
+    let t316 = s_7 * t267 + c_7 * t268;
+    let t317 = c_7 * t259 - s_7 * t258;
+    let t318 = s_7 * t277 + c_7 * t278;
+    let t319 = s_7 * t269 + c_7 * t270;
+    let t320 = c_7 * t261 - s_7 * t260;
+    let t321 = s_7 * t279 + c_7 * t280;
+    let t322 = s_7 * t271 + c_7 * t272;
+    let t323 = c_7 * t263 - s_7 * t262;
+    let t324 = s_7 * (t33 * c_panda_joint7) + c_7 * (t33 * s_panda_joint7);
+    let t325 = s_7 * (t31 * c_panda_joint7) + c_7 * (t31 * s_panda_joint7);
+    let t326 = c_7 * (t27 * s_panda_joint7) + s_7 * (t27 * c_panda_joint7);
+    let t327 = s_7 * t297 + c_7 * t300;
+    let t328 = s_7 * t291 + c_7 * t294;
+    let t329 = c_7 * t288 - s_7 * t285;
+    let t330 = t199 * t306 + t33 * t327
+        + (t197 * t304 + t31 * t328 - (t195 * t302 + t27 * t329));
+    let t331 = t199 * t305 + t50 * t245
+        + (t195 * t301 + t45 * t233 + (t197 * t303 + t48 * t239));
+    let t332 = t301 * t302 + t47 * (c_7 * t285 + s_7 * t288)
+        - (t303 * t304 + t49 * (c_7 * t291 - s_7 * t294))
+        - (t305 * t306 + t51 * (c_7 * t297 - s_7 * t300));
+    let t333 = t302 * dpanda_finger_joint2;
+    let t334 = t304 * dpanda_finger_joint2;
+    let t335 = t306 * dpanda_finger_joint2;
+    let t336 = t309 * p.ixz_panda_rightfinger
+        + (t307 * p.ixx_panda_rightfinger - t308 * p.ixy_panda_rightfinger);
+    let t337 = t309 * p.iyz_panda_rightfinger
+        + (t307 * p.ixy_panda_rightfinger - t308 * p.iyy_panda_rightfinger);
+    let t338 = t309 * p.izz_panda_rightfinger
+        + (t307 * p.ixz_panda_rightfinger - t308 * p.iyz_panda_rightfinger);
+    let t339 = t332 * p.iyz_panda_rightfinger
+        + (t330 * p.ixy_panda_rightfinger - t331 * p.iyy_panda_rightfinger)
+        + (t309 * t336 - t307 * t338);
+    let t340 = t332 * p.izz_panda_rightfinger
+        + (t330 * p.ixz_panda_rightfinger - t331 * p.iyz_panda_rightfinger)
+        + (t307 * t337 + t308 * t336);
+    let t341 = t47 * tau_panda_finger_joint2
+        + p.m_panda_rightfinger
+            * (T::lit(0.316) * t67 + (-T::lit(0.0825)) * t90
+                + ((-T::lit(0.0825)) * t130 + T::lit(0.384) * t133)
+                + T::lit(0.088) * t230 + (-T::lit(0.107)) * t233
+                + (-T::lit(0.0584)) * t233
+                - (t333 + panda_finger_joint2 * t329
+                    + (t333 + t47 * ddpanda_finger_joint2))
+                + ((-T::lit(0.025)) * t233 + (-T::lit(0.01)) * t329));
+    let t342 = t49 * tau_panda_finger_joint2
         - p.m_panda_rightfinger
-            * ((-T::lit(0.025)) * t359
-                + ((-T::lit(0.0825)) * t122
-                    + ((-T::lit(0.0825)) * t68
-                        + ((-T::lit(0.316)) * t18 + T::lit(0.384) * t119
-                            + T::lit(0.088) * t356)) + (-T::lit(0.107)) * t359
-                    + (-T::lit(0.0584)) * t359 + T::lit(0.01) * t369)
-                + (t299 + t294 * ddpanda_finger_joint2
-                    + (t299 + panda_finger_joint2 * t369)));
+            * (T::lit(0.316) * t71 + T::lit(0.0825) * t96
+                + ((-T::lit(0.0825)) * t136 + T::lit(0.384) * t139)
+                + T::lit(0.088) * t236 + (-T::lit(0.107)) * t239
+                + (-T::lit(0.0584)) * t239
+                + (t334 + panda_finger_joint2 * t328
+                    + (t334 + t49 * ddpanda_finger_joint2))
+                + ((-T::lit(0.025)) * t239 + T::lit(0.01) * t328));
+    let t343 = (-T::lit(0.025)) * tau_panda_finger_joint2
+        - (t332 * p.ixz_panda_rightfinger
+            + (t330 * p.ixx_panda_rightfinger - t331 * p.ixy_panda_rightfinger)
+            - (t308 * t338 + t309 * t337));
+    let t344 = t51 * tau_panda_finger_joint2 - p.g * p.m_panda_rightfinger
+        - p.m_panda_rightfinger
+            * ((-T::lit(0.316)) * t63 + (-T::lit(0.0825)) * t101
+                + ((-T::lit(0.0825)) * t142 + T::lit(0.384) * t145)
+                + T::lit(0.088) * t242 + (-T::lit(0.107)) * t245
+                + (-T::lit(0.0584)) * t245
+                + (t335 + panda_finger_joint2 * t327
+                    + (t335 + t51 * ddpanda_finger_joint2))
+                + ((-T::lit(0.025)) * t245 + T::lit(0.01) * t327));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t184 * t289 + t190 * t292) * t375
-                    - ((t225 * t275 + t226 * t276) * t376
-                        + (((-T::lit(0.025)) * t184
-                            + (T::lit(0.0825) * t82
-                                + ((-T::lit(0.316)) * t6 + (-T::lit(0.0825)) * t38
-                                    + T::lit(0.384) * t80 + T::lit(0.088) * t183)
-                                + (-T::lit(0.107)) * t184 + (-T::lit(0.0584)) * t184
-                                + (-T::lit(0.01)) * t275) - t275 * panda_finger_joint2)
-                            * t377
-                            + ((-T::lit(0.025)) * t190
-                                + ((-T::lit(0.0825)) * t93
-                                    + (T::lit(0.316) * t13 + T::lit(0.0825) * t23
-                                        + T::lit(0.384) * t92 + T::lit(0.088) * t188)
-                                    + (-T::lit(0.107)) * t190 + (-T::lit(0.0584)) * t190
-                                    + (-T::lit(0.01)) * t276) - t276 * panda_finger_joint2)
-                                * t378))
-                    - ((t229 * c_7 + t230 * s_7) * t295
-                        - (t233 * c_7 + t234 * s_7) * t296) * t374,
-                (t196 * t286 + (t289 * t304 + t192 * t292)) * t375
-                    + ((t224 * t277 - (t225 * t307 + t226 * t278)) * t376
-                        + (((-T::lit(0.025)) * t196
-                            + (T::lit(0.0825) * t99
-                                + ((-T::lit(0.0825)) * t49
-                                    + ((-T::lit(0.316)) * s_panda_joint2 + T::lit(0.384) * t98
-                                        + T::lit(0.088) * t195)) + (-T::lit(0.107)) * t196
-                                + (-T::lit(0.0584)) * t196 + T::lit(0.01) * t277)
-                            + t277 * panda_finger_joint2) * t379
-                            - (((-T::lit(0.025)) * t304
-                                + ((-T::lit(0.0825)) * t85
-                                    + (T::lit(0.316) * t4 + (-T::lit(0.0825)) * t40
-                                        + T::lit(0.384) * t83 + T::lit(0.088) * t303)
-                                    + (-T::lit(0.107)) * t304 + (-T::lit(0.0584)) * t304
-                                    + (-T::lit(0.01)) * t307) - panda_finger_joint2 * t307)
-                                * t377
-                                + ((-T::lit(0.025)) * t192
-                                    + ((-T::lit(0.0825)) * t95
-                                        + (T::lit(0.316) * t5 + (-T::lit(0.0825)) * t44
-                                            + T::lit(0.384) * t94 + T::lit(0.088) * t191)
-                                        + (-T::lit(0.107)) * t192 + (-T::lit(0.0584)) * t192
-                                        + (-T::lit(0.01)) * t278) - t278 * panda_finger_joint2)
-                                    * t378)))
-                    - (t295 * (c_7 * t305 + s_7 * t306)
-                        - (t235 * c_7 + t236 * s_7) * t296
-                        - (t239 * c_7 - t240 * s_7) * t294) * t374,
-                (t186 * t289 - t194 * t292 - t198 * t286) * t375
-                    + ((t224 * t279 - (t225 * t280 + t226 * t281)) * t376
-                        + ((T::lit(0.025) * t198
-                            + ((-T::lit(0.0825)) * t101
-                                + (T::lit(0.0825) * t27
-                                    + ((-T::lit(0.384)) * t100 + T::lit(0.088) * t197))
-                                + T::lit(0.107) * t198 + T::lit(0.0584) * t198
-                                + T::lit(0.01) * t279) + t279 * panda_finger_joint2) * t379
-                            - (((-T::lit(0.025)) * t186
-                                + (T::lit(0.0825) * t87
-                                    + ((-T::lit(0.0825)) * t41 + T::lit(0.384) * t86
-                                        + T::lit(0.088) * t185) + (-T::lit(0.107)) * t186
-                                    + (-T::lit(0.0584)) * t186 + (-T::lit(0.01)) * t280)
-                                - t280 * panda_finger_joint2) * t377
-                                + (T::lit(0.025) * t194
-                                    + ((-T::lit(0.0825)) * t97
-                                        + (T::lit(0.0825) * t46 + (-T::lit(0.384)) * t96
-                                            + T::lit(0.088) * t193) + T::lit(0.107) * t194
-                                        + T::lit(0.0584) * t194 + (-T::lit(0.01)) * t281)
-                                    - t281 * panda_finger_joint2) * t378)))
-                    - ((t231 * c_7 + t232 * s_7) * t295
-                        - (t237 * c_7 + t238 * s_7) * t296
-                        - (t241 * c_7 - t242 * s_7) * t294) * t374,
-                (t200 * t286 - (t289 * t312 + t292 * t313)) * t375
-                    + ((t224 * t282 - (t225 * t318 + t226 * t319)) * t376
-                        + (((-T::lit(0.025)) * t200
-                            + ((-T::lit(0.0825)) * t103
-                                + (T::lit(0.384) * t102 + T::lit(0.088) * t199)
-                                + (-T::lit(0.107)) * t200 + (-T::lit(0.0584)) * t200
-                                + T::lit(0.01) * t282) + t282 * panda_finger_joint2) * t379
-                            - ((T::lit(0.025) * t312
-                                + ((-T::lit(0.0825)) * t91
-                                    + ((-T::lit(0.384)) * t93 + T::lit(0.088) * t310)
-                                    + T::lit(0.107) * t312 + T::lit(0.0584) * t312
-                                    + (-T::lit(0.01)) * t318) - panda_finger_joint2 * t318)
-                                * t377
-                                + (T::lit(0.025) * t313
-                                    + ((-T::lit(0.0825)) * t130
-                                        + ((-T::lit(0.384)) * t126 + T::lit(0.088) * t311)
-                                        + T::lit(0.107) * t313 + T::lit(0.0584) * t313
-                                        + (-T::lit(0.01)) * t319) - panda_finger_joint2 * t319)
-                                    * t378)))
-                    - (t295 * (c_7 * t314 + s_7 * t316)
-                        - t296 * (c_7 * t315 + s_7 * t317)
-                        - (t243 * c_7 - t244 * s_7) * t294) * t374,
-                (t224 * t332 - (t225 * t333 + t226 * t334)) * t376
-                    + ((T::lit(0.025) * t320
-                        + (T::lit(0.088) * t325 + T::lit(0.107) * t320
-                            + T::lit(0.0584) * t320 + T::lit(0.01) * t332)
-                        + panda_finger_joint2 * t332) * t379
-                        - (((-T::lit(0.025)) * t321
-                            + ((-T::lit(0.088)) * t323 + (-T::lit(0.107)) * t321
-                                + (-T::lit(0.0584)) * t321 + (-T::lit(0.01)) * t333)
-                            - panda_finger_joint2 * t333) * t377
-                            + (T::lit(0.025) * t322
-                                + (T::lit(0.088) * t324 + T::lit(0.107) * t322
-                                    + T::lit(0.0584) * t322 + (-T::lit(0.01)) * t334)
-                                - panda_finger_joint2 * t334) * t378))
-                    - (t286 * t320 + (t292 * t322 - t289 * t321)) * t375
-                    - (t295 * (c_7 * t327 + s_7 * t330)
-                        - t296 * (c_7 * t328 + s_7 * t331)
-                        - t294 * (c_7 * t326 - s_7 * t329)) * t374,
-                (t224 * t335 + (t225 * t336 + t226 * t337)) * t376
-                    + ((T::lit(0.025) * t222
-                        + (T::lit(0.088) * t224 + T::lit(0.107) * t222
-                            + T::lit(0.0584) * t222 + T::lit(0.01) * t335)
-                        + panda_finger_joint2 * t335) * t379
-                        - ((T::lit(0.025) * t218
-                            + (T::lit(0.088) * t225 + T::lit(0.107) * t218
-                                + T::lit(0.0584) * t218 + T::lit(0.01) * t336)
-                            + panda_finger_joint2 * t336) * t377
-                            + (T::lit(0.025) * t220
-                                + (T::lit(0.088) * t226 + T::lit(0.107) * t220
-                                    + T::lit(0.0584) * t220 + T::lit(0.01) * t337)
-                                + panda_finger_joint2 * t337) * t378))
-                    - (t222 * t286 + (t218 * t289 + t220 * t292)) * t375,
-                (T::lit(0.01) * t286 + t286 * panda_finger_joint2) * t379
-                    - (((-T::lit(0.01)) * t338 - panda_finger_joint2 * t338) * t377
-                        + ((-T::lit(0.01)) * t339 - panda_finger_joint2 * t339) * t378)
-                    - t374,
+                (t45 * t201 + t27 * t48) * t339
+                    + ((t31 * t310 - t27 * t311) * t343
+                        + ((T::lit(0.316) * t1 + T::lit(0.0825) * t4
+                            + ((-T::lit(0.0825)) * t10 + T::lit(0.384) * t11)
+                            + T::lit(0.088) * t26 + (-T::lit(0.107)) * t27
+                            + (-T::lit(0.0584)) * t27 + panda_finger_joint2 * t310
+                            + ((-T::lit(0.025)) * t27 + T::lit(0.01) * t310)) * t342
+                            - ((-T::lit(0.316)) * t3 + (-T::lit(0.0825)) * t6
+                                + (T::lit(0.0825) * t12 + T::lit(0.384) * t112)
+                                + T::lit(0.088) * t200 + (-T::lit(0.107)) * t201
+                                + (-T::lit(0.0584)) * t201 - panda_finger_joint2 * t311
+                                + ((-T::lit(0.025)) * t201 + (-T::lit(0.01)) * t311))
+                                * t341))
+                    - (t47 * (c_7 * t254 + s_7 * t255) - t49 * (t44 - s_7 * t264))
+                        * t340,
+                (t50 * t219 + (t45 * t203 + t48 * t211)) * t339
+                    + ((t33 * t312 + (t31 * t313 - t27 * t314)) * t343
+                        + ((T::lit(0.316) * t2 + (-T::lit(0.0825)) * t82
+                            + ((-T::lit(0.0825)) * t117 + T::lit(0.384) * t118)
+                            + T::lit(0.088) * t210 + (-T::lit(0.107)) * t211
+                            + (-T::lit(0.0584)) * t211 + panda_finger_joint2 * t313
+                            + ((-T::lit(0.025)) * t211 + T::lit(0.01) * t313)) * t342
+                            - (T::lit(0.316) * t0 + (-T::lit(0.0825)) * t80
+                                + ((-T::lit(0.0825)) * t113 + T::lit(0.384) * t114)
+                                + T::lit(0.088) * t202 + (-T::lit(0.107)) * t203
+                                + (-T::lit(0.0584)) * t203 - panda_finger_joint2 * t314
+                                + ((-T::lit(0.025)) * t203 + (-T::lit(0.01)) * t314)) * t341
+                            + ((-T::lit(0.316)) * s_panda_joint2
+                                + (-T::lit(0.0825)) * t84
+                                + (T::lit(0.0825) * t121 + T::lit(0.384) * t122)
+                                + T::lit(0.088) * t218 + (-T::lit(0.107)) * t219
+                                + (-T::lit(0.0584)) * t219 + panda_finger_joint2 * t312
+                                + ((-T::lit(0.025)) * t219 + T::lit(0.01) * t312)) * t344))
+                    - (t47 * (c_7 * t256 + s_7 * t257) - t49 * (c_7 * t265 - s_7 * t266)
+                        - t51 * (c_7 * t273 - s_7 * t274)) * t340,
+                (t45 * t205 - t48 * t213 - t50 * t221) * t339
+                    + ((t33 * t315 + (t31 * t316 - t27 * t317)) * t343
+                        + ((T::lit(0.0825) * t7
+                            + ((-T::lit(0.0825)) * t119 + (-T::lit(0.384)) * t120)
+                            + T::lit(0.088) * t212 + T::lit(0.107) * t213
+                            + T::lit(0.0584) * t213 + panda_finger_joint2 * t316
+                            + (T::lit(0.025) * t213 + T::lit(0.01) * t316)) * t342
+                            - ((-T::lit(0.0825)) * t5
+                                + (T::lit(0.0825) * t115 + T::lit(0.384) * t116)
+                                + T::lit(0.088) * t204 + (-T::lit(0.107)) * t205
+                                + (-T::lit(0.0584)) * t205 - panda_finger_joint2 * t317
+                                + ((-T::lit(0.025)) * t205 + (-T::lit(0.01)) * t317)) * t341
+                            + (T::lit(0.0825) * t9
+                                + ((-T::lit(0.0825)) * t123 + (-T::lit(0.384)) * t124)
+                                + T::lit(0.088) * t220 + T::lit(0.107) * t221
+                                + T::lit(0.0584) * t221 + panda_finger_joint2 * t315
+                                + (T::lit(0.025) * t221 + T::lit(0.01) * t315)) * t344))
+                    - (t47 * (c_7 * t258 + s_7 * t259) - t49 * (c_7 * t267 - s_7 * t268)
+                        - t51 * (c_7 * t275 - s_7 * t276)) * t340,
+                (t50 * t223 - (t45 * t207 + t48 * t215)) * t339
+                    + ((t33 * t318 + (t31 * t319 - t27 * t320)) * t343
+                        + (((-T::lit(0.0825)) * t15 + (-T::lit(0.384)) * t12
+                            + T::lit(0.088) * t214 + T::lit(0.107) * t215
+                            + T::lit(0.0584) * t215 + panda_finger_joint2 * t319
+                            + (T::lit(0.025) * t215 + T::lit(0.01) * t319)) * t342
+                            - ((-T::lit(0.0825)) * t11 + (-T::lit(0.384)) * t10
+                                + T::lit(0.088) * t206 + T::lit(0.107) * t207
+                                + T::lit(0.0584) * t207 - panda_finger_joint2 * t320
+                                + (T::lit(0.025) * t207 + (-T::lit(0.01)) * t320)) * t341
+                            + ((-T::lit(0.0825)) * t19 + T::lit(0.384) * t125
+                                + T::lit(0.088) * t222 + (-T::lit(0.107)) * t223
+                                + (-T::lit(0.0584)) * t223 + panda_finger_joint2 * t318
+                                + ((-T::lit(0.025)) * t223 + T::lit(0.01) * t318)) * t344))
+                    - (t47 * (c_7 * t260 + s_7 * t261) - t49 * (c_7 * t269 - s_7 * t270)
+                        - t51 * (c_7 * t277 - s_7 * t278)) * t340,
+                (t45 * t209 - t48 * t217 - t50 * t225) * t339
+                    + ((t33 * t321 + (t31 * t322 - t27 * t323)) * t343
+                        + ((T::lit(0.088) * t216 + T::lit(0.107) * t217
+                            + T::lit(0.0584) * t217 + panda_finger_joint2 * t322
+                            + (T::lit(0.025) * t217 + T::lit(0.01) * t322)) * t342
+                            - ((-T::lit(0.088)) * t208 + (-T::lit(0.107)) * t209
+                                + (-T::lit(0.0584)) * t209 - panda_finger_joint2 * t323
+                                + ((-T::lit(0.025)) * t209 + (-T::lit(0.01)) * t323)) * t341
+                            + (T::lit(0.088) * t224 + T::lit(0.107) * t225
+                                + T::lit(0.0584) * t225 + panda_finger_joint2 * t321
+                                + (T::lit(0.025) * t225 + T::lit(0.01) * t321)) * t344))
+                    - (t47 * (c_7 * t262 + s_7 * t263) - t49 * (c_7 * t271 - s_7 * t272)
+                        - t51 * (c_7 * t279 - s_7 * t280)) * t340,
+                (t33 * t324 + (t31 * t325 + t27 * t326)) * t343
+                    + ((T::lit(0.088) * t31 + T::lit(0.107) * t29 + T::lit(0.0584) * t29
+                        + panda_finger_joint2 * t325
+                        + (T::lit(0.025) * t29 + T::lit(0.01) * t325)) * t342
+                        - (T::lit(0.088) * t27 + T::lit(0.107) * t26
+                            + T::lit(0.0584) * t26 + panda_finger_joint2 * t326
+                            + (T::lit(0.025) * t26 + T::lit(0.01) * t326)) * t341
+                        + (T::lit(0.088) * t33 + T::lit(0.107) * t32
+                            + T::lit(0.0584) * t32 + panda_finger_joint2 * t324
+                            + (T::lit(0.025) * t32 + T::lit(0.01) * t324)) * t344)
+                    - (t32 * t50 + (t26 * t45 + t29 * t48)) * t339,
+                (t48 * panda_finger_joint2 + T::lit(0.01) * t48) * t342
+                    - (t45 * panda_finger_joint2 + T::lit(0.01) * t45) * t341
+                    + (t50 * panda_finger_joint2 + T::lit(0.01) * t50) * t344 - t340,
                 T::lit(0.0),
-                t295 * t377 - t296 * t378 + t294 * t379,
+                t47 * t341 + t49 * t342 + t51 * t344,
             ],
         ]),
     )
@@ -9481,17 +9120,17 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("inverse_dynamics", 1225, 7),
     ("mass_matrix_and_rhs", 2079, 7),
     ("mass_matrix_bias_gravity", 2330, 7),
-    ("coupling_matrix", 1682, 8),
-    ("kinetic_energy", 971, 8),
-    ("potential_energy", 138, 7),
+    ("coupling_matrix", 1549, 8),
+    ("kinetic_energy", 944, 8),
+    ("potential_energy", 126, 7),
     ("contribution_panda_link1", 35, 1),
     ("contribution_panda_link2", 194, 2),
-    ("contribution_panda_link3", 398, 3),
-    ("contribution_panda_link4", 652, 4),
-    ("contribution_panda_link5", 946, 5),
-    ("contribution_panda_link6", 1204, 6),
-    ("contribution_panda_link7", 1523, 7),
-    ("contribution_panda_hand", 1629, 8),
-    ("contribution_panda_leftfinger", 1782, 8),
-    ("contribution_panda_rightfinger", 1782, 8),
+    ("contribution_panda_link3", 390, 3),
+    ("contribution_panda_link4", 626, 4),
+    ("contribution_panda_link5", 912, 5),
+    ("contribution_panda_link6", 1164, 6),
+    ("contribution_panda_link7", 1474, 7),
+    ("contribution_panda_hand", 1580, 8),
+    ("contribution_panda_leftfinger", 1727, 8),
+    ("contribution_panda_rightfinger", 1727, 8),
 ];

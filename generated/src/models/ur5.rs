@@ -300,7 +300,7 @@ pub const URDF: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("urdf", URDF)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 239 additions, 242 multiplications, 0 divisions, 6 sin_cos calls (487 operations). Built from the recursive form (2001 with the structured form).
+/// Cost: 239 additions, 242 multiplications, 0 divisions, 6 sin_cos calls (487 operations). Built from the recursive form (1497 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -542,7 +542,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 344 additions, 459 multiplications, 0 divisions, 6 sin_cos calls (809 operations). Built from the recursive form (2345 with the structured form).
+/// Cost: 344 additions, 459 multiplications, 0 divisions, 6 sin_cos calls (809 operations). Built from the recursive form (1960 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -561,8 +561,8 @@ pub fn bias<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
@@ -831,7 +831,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 56 additions, 88 multiplications, 0 divisions, 6 sin_cos calls (150 operations). Built from the recursive form (175 with the structured form).
+/// Cost: 56 additions, 88 multiplications, 0 divisions, 6 sin_cos calls (150 operations). Built from the recursive form (161 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -847,8 +847,8 @@ pub fn gravity<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = p.g * s_shoulder_lift_joint;
-    let t1 = p.g * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * p.g;
+    let t1 = c_shoulder_lift_joint * p.g;
     let t2 = c_elbow_joint * t0 + s_elbow_joint * t1;
     let t3 = c_elbow_joint * t1 - s_elbow_joint * t0;
     let t4 = p.m_forearm_link * t3;
@@ -982,7 +982,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2451 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2066 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -1004,14 +1004,14 @@ pub fn generalized_forces<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
-    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
-    let t6 = p.g * s_shoulder_lift_joint;
-    let t7 = p.g * c_shoulder_lift_joint;
+    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
+    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t6 = s_shoulder_lift_joint * p.g;
+    let t7 = c_shoulder_lift_joint * p.g;
     let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
     let t9 = t1 * t1;
     let t10 = t0 * t1;
@@ -1255,7 +1255,7 @@ pub fn generalized_forces<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
+                    + T::lit(0.0000037249) * (p.m_shoulder_link * ddshoulder_pan_joint)
                     + (s_shoulder_lift_joint
                         * ((-T::lit(0.11336)) * t11
                             + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
@@ -1295,7 +1295,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2451 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2066 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1317,14 +1317,14 @@ pub fn inverse_dynamics<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
-    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
-    let t6 = p.g * s_shoulder_lift_joint;
-    let t7 = p.g * c_shoulder_lift_joint;
+    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
+    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t6 = s_shoulder_lift_joint * p.g;
+    let t7 = c_shoulder_lift_joint * p.g;
     let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
     let t9 = t1 * t1;
     let t10 = t0 * t1;
@@ -1568,7 +1568,7 @@ pub fn inverse_dynamics<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
+                    + T::lit(0.0000037249) * (p.m_shoulder_link * ddshoulder_pan_joint)
                     + (s_shoulder_lift_joint
                         * ((-T::lit(0.11336)) * t11
                             + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
@@ -1608,7 +1608,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 593 additions, 702 multiplications, 0 divisions, 6 sin_cos calls (1301 operations). Built from the recursive form (3552 with the structured form).
+/// Cost: 593 additions, 702 multiplications, 0 divisions, 6 sin_cos calls (1301 operations). Built from the recursive form (2968 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -1630,12 +1630,12 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = p.g * s_shoulder_lift_joint;
-    let t5 = p.g * c_shoulder_lift_joint;
+    let t4 = s_shoulder_lift_joint * p.g;
+    let t5 = c_shoulder_lift_joint * p.g;
     let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
     let t7 = t1 * t1;
     let t8 = t0 * t1;
@@ -2133,7 +2133,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 639 additions, 789 multiplications, 0 divisions, 6 sin_cos calls (1434 operations). Built from the recursive form (3580 with the structured form).
+/// Cost: 639 additions, 789 multiplications, 0 divisions, 6 sin_cos calls (1434 operations). Built from the recursive form (2996 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -2156,12 +2156,12 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
-    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = p.g * s_shoulder_lift_joint;
-    let t5 = p.g * c_shoulder_lift_joint;
+    let t4 = s_shoulder_lift_joint * p.g;
+    let t5 = c_shoulder_lift_joint * p.g;
     let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
     let t7 = t1 * t1;
     let t8 = t0 * t1;
@@ -2727,7 +2727,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 362 additions, 464 multiplications, 0 divisions, 7 sin_cos calls (833 operations). Built from the structured form.
+/// Cost: 221 additions, 297 multiplications, 0 divisions, 7 sin_cos calls (525 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -2743,222 +2743,162 @@ pub fn coupling_matrix<T: crate::Real>(
         shoulder_lift_joint,
     );
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t1 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t2 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t3 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t4 = (-T::lit(0.425)) * t0;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t4 = t0 * c_elbow_joint;
-    let t5 = s_shoulder_lift_joint * s_elbow_joint;
-    let t6 = T::lit(0.425) * t1;
-    let t7 = t1 * c_elbow_joint;
-    let t8 = t2 * s_elbow_joint;
-    let t9 = t7 - t8;
-    let t10 = s_shoulder_lift_joint * c_elbow_joint;
-    let t11 = s_shoulder_pan_joint * s_elbow_joint;
-    let t12 = t2 * c_elbow_joint;
-    let t13 = c_shoulder_lift_joint * c_elbow_joint - t5;
-    let t14 = t7 - s_shoulder_pan_joint * t5;
-    let t15 = T::lit(0.425) * t3;
-    let t16 = t3 * c_elbow_joint;
-    let t17 = c_shoulder_lift_joint * s_elbow_joint;
-    let t18 = t16 + c_shoulder_pan_joint * t17;
-    let t19 = t0 * s_elbow_joint + c_shoulder_pan_joint * t10;
-    let t20 = (-T::lit(0.425)) * t0;
-    let t21 = t3 * s_elbow_joint;
-    let t22 = t4 - t21;
-    let t23 = T::lit(0.425) * t2;
-    let t24 = t12 + t1 * s_elbow_joint;
-    let t25 = T::lit(0.24225) * t24;
-    let t26 = (-T::lit(0.425)) * c_shoulder_lift_joint;
-    let t27 = (-T::lit(0.24225)) * t13;
-    let t28 = c_shoulder_pan_joint * s_elbow_joint;
-    let t29 = t16 + c_shoulder_lift_joint * t28;
-    let t30 = t12 + c_shoulder_lift_joint * t11;
-    let t31 = t7 - s_shoulder_lift_joint * t11;
-    let t32 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t8;
-    let t33 = t4 - c_shoulder_pan_joint * t5;
+    let t5 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t6 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t7 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t8 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t9 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t10 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let t11 = t4 + (-T::lit(0.39225)) * t5;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t34 = T::lit(0.39225) * t14;
-    let t35 = t30 * c_wrist_1_joint;
-    let t36 = t35 + t14 * s_wrist_1_joint;
-    let t37 = T::lit(0.39225) * t18;
-    let t38 = T::lit(0.39225) * t19;
-    let t39 = (-T::lit(0.39225)) * t22;
-    let t40 = t29 * c_wrist_1_joint;
-    let t41 = t40 + t22 * s_wrist_1_joint;
-    let t42 = T::lit(0.39225) * t24;
-    let t43 = t24 * s_wrist_1_joint;
-    let t44 = t31 * c_wrist_1_joint - t43;
-    let t45 = t32 * c_wrist_1_joint - t43;
-    let t46 = (-T::lit(0.39225)) * t13;
-    let t47 = t26 + t46;
-    let t48 = t10 + t17;
-    let t49 = c_wrist_1_joint * t48 + t13 * s_wrist_1_joint;
-    let t50 = T::lit(0.01634) * t49;
-    let t51 = t30 * s_wrist_1_joint;
-    let t52 = t51 - t14 * c_wrist_1_joint;
-    let t53 = t29 * s_wrist_1_joint;
-    let t54 = t22 * c_wrist_1_joint - t53;
-    let t55 = t13 * c_wrist_1_joint - s_wrist_1_joint * t48;
-    let t56 = t24 * c_wrist_1_joint;
-    let t57 = t56 + t31 * s_wrist_1_joint;
-    let t58 = t56 + t32 * s_wrist_1_joint;
-    let t59 = t33 * c_wrist_1_joint - t53;
-    let t60 = t9 * c_wrist_1_joint - t51;
-    let t61 = t40 + t33 * s_wrist_1_joint;
-    let t62 = t35 + t9 * s_wrist_1_joint;
-    let t63 = T::lit(0.10915) * s_shoulder_pan_joint;
+    let t12 = t5 * c_wrist_1_joint - t6 * s_wrist_1_joint;
+    let t13 = t5 * s_wrist_1_joint + t6 * c_wrist_1_joint;
+    let t14 = t7 * c_wrist_1_joint - t8 * s_wrist_1_joint;
+    let t15 = t7 * s_wrist_1_joint + t8 * c_wrist_1_joint;
+    let t16 = t9 * c_wrist_1_joint + t10 * s_wrist_1_joint;
+    let t17 = t10 * c_wrist_1_joint - t9 * s_wrist_1_joint;
+    let t18 = t11 + T::lit(0.10915) * s_shoulder_pan_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t64 = s_shoulder_pan_joint * c_wrist_2_joint;
-    let t65 = T::lit(0.10915) * c_shoulder_pan_joint;
-    let t66 = c_shoulder_pan_joint * c_wrist_2_joint;
-    let t67 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t68 = t66 - t52 * s_wrist_2_joint;
-    let t69 = t64 - t54 * s_wrist_2_joint;
-    let t70 = t57 * s_wrist_2_joint;
-    let t71 = t58 * s_wrist_2_joint;
-    let t72 = c_shoulder_pan_joint * s_wrist_2_joint;
-    let t73 = t55 * s_wrist_2_joint;
-    let t74 = (-T::lit(0.01634)) * t73;
-    let t75 = T::lit(0.09285) * t49;
-    let t76 = t72 + t52 * c_wrist_2_joint;
-    let t77 = t67 + t54 * c_wrist_2_joint;
-    let t78 = t57 * c_wrist_2_joint;
-    let t79 = t58 * c_wrist_2_joint;
-    let t80 = t49 * c_wrist_2_joint;
-    let t81 = t67 + t59 * c_wrist_2_joint;
-    let t82 = t60 * c_wrist_2_joint;
-    let t83 = t82 - t72;
-    let t84 = t64 - t59 * s_wrist_2_joint;
-    let t85 = t66 + t60 * s_wrist_2_joint;
-    let t86 = t49 * s_wrist_2_joint;
+    let t19 = t12 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t20 = t12 * s_wrist_2_joint;
+    let t21 = s_shoulder_pan_joint * c_wrist_2_joint;
+    let t22 = t21 - t20;
+    let t23 = t14 * c_wrist_2_joint;
+    let t24 = c_shoulder_pan_joint * s_wrist_2_joint;
+    let t25 = t23 - t24;
+    let t26 = t14 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t27 = t16 * c_wrist_2_joint;
+    let t28 = t16 * s_wrist_2_joint;
+    let t29 = t18 + T::lit(0.09465) * t13;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t87 = c_wrist_2_joint * c_wrist_3_joint;
-    let t88 = (-T::lit(0.09465)) * t36;
-    let t89 = T::lit(0.09465) * t41;
-    let t90 = T::lit(0.09465) * t44;
-    let t91 = T::lit(0.09465) * t45;
-    let t92 = T::lit(0.09465) * t49;
-    let t93 = t47 + t92;
-    let t94 = (-T::lit(0.081141)) * t73;
-    let t95 = t46 + t92;
-    let t96 = t76 * s_wrist_3_joint - t36 * c_wrist_3_joint;
-    let t97 = t41 * c_wrist_3_joint + t77 * s_wrist_3_joint;
-    let t98 = t44 * c_wrist_3_joint - t78 * s_wrist_3_joint;
-    let t99 = t45 * c_wrist_3_joint - t79 * s_wrist_3_joint;
-    let t100 = t76 * c_wrist_3_joint + t36 * s_wrist_3_joint;
-    let t101 = t77 * c_wrist_3_joint - t41 * s_wrist_3_joint;
-    let t102 = t55 * t87 - t49 * s_wrist_3_joint;
-    let t103 = t78 * c_wrist_3_joint + t44 * s_wrist_3_joint;
-    let t104 = t79 * c_wrist_3_joint + t45 * s_wrist_3_joint;
-    let t105 = c_wrist_2_joint * s_wrist_3_joint;
-    let t106 = t81 * c_wrist_3_joint - t61 * s_wrist_3_joint;
-    let t107 = t83 * c_wrist_3_joint - t62 * s_wrist_3_joint;
-    let t108 = t49 * t87 + t55 * s_wrist_3_joint;
-    let t109 = t55 * c_wrist_3_joint - t49 * t105;
-    let t110 = t61 * c_wrist_3_joint + t81 * s_wrist_3_joint;
-    let t111 = t62 * c_wrist_3_joint + t83 * s_wrist_3_joint;
-    let t112 = t65 + T::lit(0.0823) * t68;
-    let t113 = T::lit(0.0823) * t69;
-    let t114 = T::lit(0.0823) * t70;
-    let t115 = T::lit(0.0823) * t71;
-    let t116 = (-T::lit(0.0823)) * t73;
-    let t117 = (-T::lit(0.017)) * t73;
+    let t30 = t19 * c_wrist_3_joint - t13 * s_wrist_3_joint;
+    let t31 = t19 * s_wrist_3_joint + t13 * c_wrist_3_joint;
+    let t32 = t15 * s_wrist_3_joint;
+    let t33 = t25 * c_wrist_3_joint - t32;
+    let t34 = t15 * c_wrist_3_joint;
+    let t35 = t25 * s_wrist_3_joint + t34;
+    let t36 = t27 * c_wrist_3_joint + t17 * s_wrist_3_joint;
+    let t37 = t17 * c_wrist_3_joint - t27 * s_wrist_3_joint;
     let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t118 = t100 * c_6 - t96 * s_6;
-    let t119 = t96 * c_6 + t100 * s_6;
-    let t120 = t101 * c_6 - t97 * s_6;
-    let t121 = t97 * c_6 + t101 * s_6;
-    let t122 = t103 * c_6 + t98 * s_6;
-    let t123 = t98 * c_6 - t103 * s_6;
-    let t124 = t104 * c_6 + t99 * s_6;
-    let t125 = t99 * c_6 - t104 * s_6;
-    let t126 = (-T::lit(0.0375)) * t73;
-    let t127 = (-T::lit(0.06)) * t73;
-    let t128 = t106 * c_6 - t110 * s_6;
-    let t129 = t107 * c_6 - t111 * s_6;
-    let t130 = t108 * c_6 + t109 * s_6;
-    let t131 = t109 * c_6 - t108 * s_6;
-    let t132 = t110 * c_6 + t106 * s_6;
-    let t133 = t111 * c_6 + t107 * s_6;
-    let t134 = -(t100 * t110 + t101 * t111);
-    let t135 = t68 * t106 + t69 * t107;
-    let t136 = t4 - s_shoulder_lift_joint * t28;
-    let t137 = c_wrist_1_joint * t136 - t18 * s_wrist_1_joint;
-    let t138 = t49 * t80;
-    let t139 = t55 * t73;
-    let t140 = t18 * c_wrist_1_joint + s_wrist_1_joint * t136;
-    let t141 = s_wrist_2_joint * t140;
-    let t142 = t102 * t109;
-    let t143 = c_wrist_2_joint * t140;
-    let t144 = c_wrist_3_joint * t143 + s_wrist_3_joint * t137;
-    let t145 = t142 + (t110 * t144 + t103 * t111);
-    let t146 = t73 * t108;
-    let t147 = t106 * t141 + t70 * t107 - t146;
-    let t148 = t49 * c_wrist_3_joint + t55 * t105;
-    let t149 = t86 * t148;
-    let t150 = c_wrist_3_joint * t137 - s_wrist_3_joint * t143;
-    let t151 = t149 - (t84 * t150 - t85 * t98);
-    let t152 = T::lit(0.09465) * t137;
-    let t153 = T::lit(0.0823) * t141;
-    let t154 = t102 * c_6 - s_6 * t148;
-    let t155 = t131 * t154;
-    let t156 = c_6 * t144 + s_6 * t150;
-    let t157 = t73 * t130;
-    let t158 = t102 * s_6 + c_6 * t148;
-    let t159 = t86 * t158;
-    let t160 = c_6 * t150 - s_6 * t144;
-    let t161 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t21;
-    let t162 = c_wrist_1_joint * t161 - t19 * s_wrist_1_joint;
-    let t163 = t19 * c_wrist_1_joint + s_wrist_1_joint * t161;
-    let t164 = s_wrist_2_joint * t163;
-    let t165 = c_wrist_2_joint * t163;
-    let t166 = c_wrist_3_joint * t165 + s_wrist_3_joint * t162;
-    let t167 = t142 + (t110 * t166 + t104 * t111);
-    let t168 = t106 * t164 + t71 * t107 - t146;
-    let t169 = c_wrist_3_joint * t162 - s_wrist_3_joint * t165;
-    let t170 = t149 - (t84 * t169 - t85 * t99);
-    let t171 = T::lit(0.09465) * t162;
-    let t172 = T::lit(0.0823) * t164;
-    let t173 = c_6 * t166 + s_6 * t169;
-    let t174 = c_6 * t169 - s_6 * t166;
-    let t175 = t61 * s_wrist_2_joint;
-    let t176 = t62 * s_wrist_2_joint;
-    let t177 = t61 * c_wrist_2_joint;
-    let t178 = c_wrist_3_joint * t177 + t59 * s_wrist_3_joint;
-    let t179 = t62 * c_wrist_2_joint;
-    let t180 = c_wrist_3_joint * t179 + t60 * s_wrist_3_joint;
-    let t181 = t142 + (t110 * t178 + t111 * t180);
-    let t182 = t59 * c_wrist_3_joint - s_wrist_3_joint * t177;
-    let t183 = t60 * c_wrist_3_joint - s_wrist_3_joint * t179;
-    let t184 = t149 - (t84 * t182 - t85 * t183);
-    let t185 = T::lit(0.09465) * t59;
-    let t186 = T::lit(0.09465) * t60;
-    let t187 = T::lit(0.0823) * t175;
-    let t188 = T::lit(0.0823) * t176;
-    let t189 = c_6 * t178 + s_6 * t182;
-    let t190 = c_6 * t180 + s_6 * t183;
-    let t191 = c_6 * t182 - s_6 * t178;
-    let t192 = c_6 * t183 - s_6 * t180;
-    let t193 = t72 - t82;
-    let t194 = t107 * t193 - t81 * t106 - t80 * t108;
-    let t195 = t49 * (s_wrist_2_joint * s_wrist_3_joint);
-    let t196 = t84 * s_wrist_3_joint;
-    let t197 = t85 * s_wrist_3_joint;
-    let t198 = (-T::lit(0.0823)) * t81;
-    let t199 = T::lit(0.0823) * t193;
-    let t200 = t84 * c_wrist_3_joint;
-    let t201 = c_6 * t196 + s_6 * t200;
-    let t202 = t85 * c_wrist_3_joint;
-    let t203 = c_6 * t197 + s_6 * t202;
-    let t204 = t49 * (s_wrist_2_joint * c_wrist_3_joint);
-    let t205 = c_6 * t195 + s_6 * t204;
-    let t206 = T::lit(0.004) * t154;
-    let t207 = T::lit(0.003) * t158;
-    let t208 = (-T::lit(0.0823)) * t80;
-    let t209 = -(t84 * t96 - t85 * t97);
-    let t210 = -(t86 * t195 + (t84 * t196 + t85 * t197));
-    let t211 = -(t146 - (t106 * t175 + t107 * t176));
+    let t38 = t30 * c_6 - t31 * s_6;
+    let t39 = t30 * s_6 + t31 * c_6;
+    let t40 = t33 * c_6 - t35 * s_6;
+    let t41 = t33 * s_6 + t35 * c_6;
+    let t42 = t36 * c_6 + t37 * s_6;
+    let t43 = t37 * c_6 - t36 * s_6;
+    let t44 = T::lit(0.425) * t2;
+    let t45 = T::lit(0.425) * t1;
+    let t46 = T::lit(0.24225) * t6;
+    let t47 = T::lit(0.425) * t3;
+    let t48 = T::lit(0.24225) * t8;
+    let t49 = (-T::lit(0.425)) * c_shoulder_lift_joint;
+    let t50 = (-T::lit(0.24225)) * t10;
+    let t51 = t44 + T::lit(0.39225) * t7;
+    let t52 = T::lit(0.39225) * t6;
+    let t53 = t45 + t52;
+    let t54 = T::lit(0.01634) * t12;
+    let t55 = T::lit(0.39225) * t8;
+    let t56 = t47 + t55;
+    let t57 = T::lit(0.01634) * t14;
+    let t58 = (-T::lit(0.39225)) * t10;
+    let t59 = t49 + t58;
+    let t60 = T::lit(0.01634) * t16;
+    let t61 = t51 + T::lit(0.10915) * c_shoulder_pan_joint;
+    let t62 = t13 * s_wrist_2_joint;
+    let t63 = T::lit(0.01634) * t62 + T::lit(0.09285) * t12;
+    let t64 = t20 - t21;
+    let t65 = t15 * s_wrist_2_joint;
+    let t66 = T::lit(0.01634) * t65 + T::lit(0.09285) * t14;
+    let t67 = t17 * s_wrist_2_joint;
+    let t68 = (-T::lit(0.01634)) * t67 + T::lit(0.09285) * t16;
+    let t69 = t17 * t67 + (t13 * t62 + t15 * t65);
+    let t70 = t16 * t27 + (t12 * t19 + t14 * t25);
+    let t71 = t24 - t23;
+    let t72 = t13 * c_wrist_2_joint;
+    let t73 = t15 * c_wrist_2_joint;
+    let t74 = t17 * c_wrist_2_joint;
+    let t75 = t61 + (-T::lit(0.09465)) * t15;
+    let t76 = T::lit(0.09465) * t12;
+    let t77 = t53 + t76;
+    let t78 = T::lit(0.081141) * t62;
+    let t79 = t52 + t76;
+    let t80 = T::lit(0.09465) * t14;
+    let t81 = t56 + t80;
+    let t82 = T::lit(0.081141) * t65;
+    let t83 = t55 + t80;
+    let t84 = T::lit(0.09465) * t16;
+    let t85 = t59 + t84;
+    let t86 = (-T::lit(0.081141)) * t67;
+    let t87 = t58 + t84;
+    let t88 = s_wrist_3_joint * t71 - t34;
+    let t89 = t26 * t31 - t22 * t88;
+    let t90 = t16 * c_wrist_3_joint + s_wrist_3_joint * t74;
+    let t91 = t14 * c_wrist_3_joint - s_wrist_3_joint * t73;
+    let t92 = t12 * c_wrist_3_joint - s_wrist_3_joint * t72;
+    let t93 = t28 * t90 + (t26 * t91 - t22 * t92);
+    let t94 = t28 * s_wrist_3_joint;
+    let t95 = t26 * s_wrist_3_joint;
+    let t96 = t22 * s_wrist_3_joint;
+    let t97 = -(t28 * t94 + (t26 * t95 + t22 * t96));
+    let t98 = t26 * t30 - t33 * t64;
+    let t99 = t30 * t62 + t33 * t65 - t36 * t67;
+    let t100 = -(t19 * t30 + t25 * t33 + t27 * t36);
+    let t101 = t32 + c_wrist_3_joint * t71;
+    let t102 = -(t31 * t101 + t30 * t35);
+    let t103 = c_wrist_3_joint * t74 - t16 * s_wrist_3_joint;
+    let t104 = c_wrist_3_joint * t72 + t12 * s_wrist_3_joint;
+    let t105 = c_wrist_3_joint * t73 + t14 * s_wrist_3_joint;
+    let t106 = t37 * t103 + (t31 * t104 + t35 * t105);
+    let t107 = t28 * c_wrist_3_joint;
+    let t108 = t22 * c_wrist_3_joint;
+    let t109 = t26 * c_wrist_3_joint;
+    let t110 = t75 + T::lit(0.0823) * t26;
+    let t111 = T::lit(0.0823) * t62;
+    let t112 = t77 + t111;
+    let t113 = T::lit(0.017) * t62;
+    let t114 = t79 + t111;
+    let t115 = t76 + t111;
+    let t116 = (-T::lit(0.0823)) * t19;
+    let t117 = t29 + (-T::lit(0.0823)) * t64;
+    let t118 = T::lit(0.0823) * t65;
+    let t119 = t81 + t118;
+    let t120 = T::lit(0.017) * t65;
+    let t121 = t83 + t118;
+    let t122 = t80 + t118;
+    let t123 = (-T::lit(0.0823)) * t25;
+    let t124 = (-T::lit(0.0823)) * t67;
+    let t125 = t85 + t124;
+    let t126 = (-T::lit(0.017)) * t67;
+    let t127 = t87 + t124;
+    let t128 = t84 + t124;
+    let t129 = (-T::lit(0.0823)) * t27;
+    let t130 = c_6 * t101 - s_6 * t88;
+    let t131 = s_6 * t101 + c_6 * t88;
+    let t132 = T::lit(0.0375) * t62;
+    let t133 = c_6 * t104 + s_6 * t92;
+    let t134 = c_6 * t92 - s_6 * t104;
+    let t135 = T::lit(0.06) * t62 + ((-T::lit(0.004)) * t133 + T::lit(0.003) * t134);
+    let t136 = s_6 * t108 + c_6 * t96;
+    let t137 = T::lit(0.0375) * t65;
+    let t138 = c_6 * t105 + s_6 * t91;
+    let t139 = c_6 * t91 - s_6 * t105;
+    let t140 = T::lit(0.06) * t65 + ((-T::lit(0.004)) * t138 + T::lit(0.003) * t139);
+    let t141 = s_6 * t109 + c_6 * t95;
+    let t142 = (-T::lit(0.0375)) * t67;
+    let t143 = c_6 * t103 - s_6 * t90;
+    let t144 = c_6 * t90 + s_6 * t103;
+    let t145 = (-T::lit(0.06)) * t67 + (T::lit(0.004) * t143 + T::lit(0.003) * t144);
+    let t146 = c_6 * t94 + s_6 * t107;
+    let t147 = t28 * t144 + (t26 * t139 - t22 * t134);
+    let t148 = t38 * t62 + t40 * t65 - t42 * t67;
+    let t149 = t43 * t143 + (t39 * t133 + t41 * t138);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2968,59 +2908,54 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.2125) * t1 + T::lit(0.11336) * c_shoulder_pan_joint,
-                T::lit(0.11336) * s_shoulder_pan_joint + (-T::lit(0.2125)) * t0,
+                T::lit(0.2125) * t2 + T::lit(0.11336) * c_shoulder_pan_joint,
+                (-T::lit(0.2125)) * t0 + T::lit(0.11336) * s_shoulder_pan_joint,
                 T::lit(0.0),
-                c_shoulder_pan_joint * t3 + s_shoulder_pan_joint * t2,
-                c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t1,
+                c_shoulder_pan_joint * t1 + s_shoulder_pan_joint * t3,
+                c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t2,
                 T::lit(0.0),
-                t6 + T::lit(0.0265) * c_shoulder_pan_joint + T::lit(0.24225) * t14,
-                T::lit(0.0265) * s_shoulder_pan_joint + (t20 + (-T::lit(0.24225)) * t22),
+                t44 + (T::lit(0.24225) * t7 + T::lit(0.0265) * c_shoulder_pan_joint),
+                t4 + ((-T::lit(0.24225)) * t5 + T::lit(0.0265) * s_shoulder_pan_joint),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t29 + s_shoulder_pan_joint * t30,
-                s_shoulder_pan_joint * t9 + c_shoulder_pan_joint * t33,
+                c_shoulder_pan_joint * t6 + s_shoulder_pan_joint * t8,
+                c_shoulder_pan_joint * t5 + s_shoulder_pan_joint * t7,
                 T::lit(0.0),
-                t6 + T::lit(0.10735) * c_shoulder_pan_joint + t34
-                    + (-T::lit(0.01634)) * t36,
-                T::lit(0.10735) * s_shoulder_pan_joint
-                    + (t20 + t39 + T::lit(0.01634) * t41),
+                t51
+                    + ((-T::lit(0.01634)) * t15
+                        + T::lit(0.10735) * c_shoulder_pan_joint),
+                t11 + (T::lit(0.01634) * t13 + T::lit(0.10735) * s_shoulder_pan_joint),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t41 + s_shoulder_pan_joint * t36,
-                c_shoulder_pan_joint * t59 + s_shoulder_pan_joint * t60,
+                c_shoulder_pan_joint * t13 + s_shoulder_pan_joint * t15,
+                c_shoulder_pan_joint * t12 + s_shoulder_pan_joint * t14,
                 T::lit(0.0),
-                t34 + (t6 + (t65 + T::lit(0.01634) * t68)) + (-T::lit(0.09285)) * t36,
-                t63 + (t39 + (t20 + T::lit(0.01634) * t69)) + T::lit(0.09285) * t41,
+                t61 + (T::lit(0.01634) * t26 + (-T::lit(0.09285)) * t15),
+                t18 + (T::lit(0.09285) * t13 + (-T::lit(0.01634)) * t64),
                 T::lit(0.0),
-                t61 * t68 + t62 * t69,
-                t41 * t83 - t36 * t81,
-                t76 * t84 - t77 * t85,
-                t34 + (t6 + (t65 + T::lit(0.081141) * t68)) + t88,
-                t63 + (t39 + (t20 + T::lit(0.081141) * t69)) + t89,
+                t13 * t26 - t15 * t64,
+                t13 * t25 - t15 * t19,
+                t22 * t71 - t19 * t26,
+                t75 + T::lit(0.081141) * t26,
+                t29 + (-T::lit(0.081141)) * t64,
                 T::lit(0.0),
-                t209,
-                t135,
-                t134,
-                t88 + (t34 + (t6 + (t112 + T::lit(0.017) * t68))),
-                t89 + (t63 + (t39 + (t20 + (t113 + T::lit(0.017) * t69)))),
+                t89,
+                t98,
+                t102,
+                t110 + T::lit(0.017) * t26,
+                t117 + (-T::lit(0.017)) * t64,
                 T::lit(0.0),
-                t209,
-                t135,
-                t134,
-                t88
-                    + (t34
-                        + (t6
-                            + (t112 + T::lit(0.0375) * t68 + T::lit(0.004) * t118
-                                + T::lit(0.06) * t68))) + T::lit(0.003) * t119,
-                t89
-                    + (t63
-                        + (t39
-                            + (t20
-                                + (t113 + T::lit(0.0375) * t69 + T::lit(0.004) * t120
-                                    + T::lit(0.06) * t69)))) + T::lit(0.003) * t121,
+                t89,
+                t98,
+                t102,
+                t110 + T::lit(0.0375) * t26
+                    + (T::lit(0.06) * t26
+                        + (T::lit(0.004) * t130 + T::lit(0.003) * t131)),
+                t117 + (-T::lit(0.0375)) * t64
+                    + (T::lit(0.004) * t38 + T::lit(0.003) * t39
+                        + (-T::lit(0.06)) * t64),
                 T::lit(0.0),
-                -(t84 * t119 - t85 * t121),
-                t68 * t128 + t69 * t129,
-                -(t118 * t132 + t120 * t133),
+                t26 * t39 - t22 * t131,
+                t26 * t38 - t40 * t64,
+                -(t39 * t130 + t38 * t41),
             ],
             [
                 T::lit(0.0),
@@ -3029,56 +2964,48 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
+                T::lit(0.2125) * t1,
                 T::lit(0.2125) * t3,
-                T::lit(0.2125) * t2,
                 (-T::lit(0.2125)) * c_shoulder_lift_joint,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t15 + T::lit(0.24225) * t18,
-                t23 + t25,
-                t26 + t27,
+                t45 + t46,
+                t47 + t48,
+                t49 + t50,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t15 + t37 + T::lit(0.01634) * t137,
-                t23 + t42 + T::lit(0.01634) * t44,
-                t47 + t50,
+                t53 + t54,
+                t56 + t57,
+                t59 + t60,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t37 + (t15 + T::lit(0.01634) * t141) + T::lit(0.09285) * t137,
-                t42 + (t23 + T::lit(0.01634) * t70) + T::lit(0.09285) * t44,
-                t47 + t74 + t75,
-                t139 + (t61 * t141 + t62 * t70),
-                t138 + (t81 * t137 + t44 * t83),
+                t53 + t63,
+                t56 + t66,
+                t59 + t68,
+                t69,
+                t70,
                 T::lit(0.0),
-                t37 + (t15 + T::lit(0.081141) * t141) + t152,
-                t42 + (t23 + T::lit(0.081141) * t70) + t90,
-                t93 + t94,
-                t151,
+                t77 + t78,
+                t81 + t82,
+                t85 + t86,
+                t93,
+                t99,
+                t106,
+                t112 + t113,
+                t119 + t120,
+                t125 + t126,
+                t93,
+                t99,
+                t106,
+                t112 + t132 + t135,
+                t119 + t137 + t140,
+                t125 + t142 + t145,
                 t147,
-                t145,
-                t152 + (t37 + (t15 + (t153 + T::lit(0.017) * t141))),
-                t90 + (t42 + (t23 + (t114 + T::lit(0.017) * t70))),
-                t93 + t116 + t117,
-                t151,
-                t147,
-                t145,
-                t152
-                    + (t37
-                        + (t15
-                            + (t153 + T::lit(0.0375) * t141 + (-T::lit(0.004)) * t156
-                                + T::lit(0.06) * t141))) + T::lit(0.003) * t160,
-                t90
-                    + (t42
-                        + (t23
-                            + (t114 + T::lit(0.0375) * t70 + (-T::lit(0.004)) * t122
-                                + T::lit(0.06) * t70))) + T::lit(0.003) * t123,
-                t127 + (t126 + (t116 + (t92 + (t46 + (t26 + t206)))) + t207),
-                t159 - (t84 * t160 - t85 * t123),
-                t128 * t141 + t70 * t129 - t157,
-                t155 + (t132 * t156 + t122 * t133),
+                t148,
+                t149,
             ],
             [
                 T::lit(0.0),
@@ -3093,102 +3020,92 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                T::lit(0.24225) * t19,
-                t25,
-                t27,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t38 + T::lit(0.01634) * t162,
-                t42 + T::lit(0.01634) * t45,
-                t46 + t50,
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(1.0),
-                t38 + T::lit(0.01634) * t164 + T::lit(0.09285) * t162,
-                t42 + T::lit(0.01634) * t71 + T::lit(0.09285) * t45,
-                t75 + (t46 + t74),
-                t139 + (t61 * t164 + t62 * t71),
-                t138 + (t81 * t162 + t45 * t83),
-                T::lit(0.0),
-                t38 + T::lit(0.081141) * t164 + t171,
-                t42 + T::lit(0.081141) * t71 + t91,
-                t94 + t95,
-                t170,
-                t168,
-                t167,
-                t171 + (t38 + (t172 + T::lit(0.017) * t164)),
-                t91 + (t42 + (t115 + T::lit(0.017) * t71)),
-                t117 + (t95 + t116),
-                t170,
-                t168,
-                t167,
-                t171
-                    + (t38
-                        + (t172 + T::lit(0.0375) * t164 + (-T::lit(0.004)) * t173
-                            + T::lit(0.06) * t164)) + T::lit(0.003) * t174,
-                t91
-                    + (t42
-                        + (t115 + T::lit(0.0375) * t71 + (-T::lit(0.004)) * t124
-                            + T::lit(0.06) * t71)) + T::lit(0.003) * t125,
-                t127 + (t207 + (t126 + (t116 + (t92 + (t46 + t206))))),
-                t159 - (t84 * t174 - t85 * t125),
-                t128 * t164 + t71 * t129 - t157,
-                t155 + (t132 * t173 + t124 * t133),
-            ],
-            [
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.0),
-                T::lit(0.01634) * t59,
-                T::lit(0.01634) * t60,
+                t46,
+                t48,
                 t50,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.01634) * t175 + T::lit(0.09285) * t59,
-                T::lit(0.01634) * t176 + T::lit(0.09285) * t60,
-                t74 + t75,
-                t139 + (t61 * t175 + t62 * t176),
-                t138 + (t59 * t81 + t60 * t83),
+                t52 + t54,
+                t55 + t57,
+                t58 + t60,
                 T::lit(0.0),
-                T::lit(0.081141) * t175 + t185,
-                T::lit(0.081141) * t176 + t186,
-                t92 + t94,
-                t184,
-                t211,
-                t181,
-                t185 + (t187 + T::lit(0.017) * t175),
-                t186 + (t188 + T::lit(0.017) * t176),
-                t117 + (t92 + t116),
-                t184,
-                t211,
-                t181,
-                t185
-                    + (t187 + T::lit(0.0375) * t175 + (-T::lit(0.004)) * t189
-                        + T::lit(0.06) * t175) + T::lit(0.003) * t191,
-                t186
-                    + (t188 + T::lit(0.0375) * t176 + (-T::lit(0.004)) * t190
-                        + T::lit(0.06) * t176) + T::lit(0.003) * t192,
-                t127 + (t207 + (t126 + (t116 + (t92 + t206)))),
-                t159 - (t84 * t191 - t85 * t192),
-                -(t157 - (t128 * t175 + t129 * t176)),
-                t155 + (t132 * t189 + t133 * t190),
+                T::lit(0.0),
+                T::lit(1.0),
+                t52 + t63,
+                t55 + t66,
+                t58 + t68,
+                t69,
+                t70,
+                T::lit(0.0),
+                t78 + t79,
+                t82 + t83,
+                t86 + t87,
+                t93,
+                t99,
+                t106,
+                t113 + t114,
+                t120 + t121,
+                t126 + t127,
+                t93,
+                t99,
+                t106,
+                t135 + (t114 + t132),
+                t140 + (t121 + t137),
+                t145 + (t127 + t142),
+                t147,
+                t148,
+                t149,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                t54,
+                t57,
+                t60,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(1.0),
+                t63,
+                t66,
+                t68,
+                t69,
+                t70,
+                T::lit(0.0),
+                t76 + t78,
+                t80 + t82,
+                t84 + t86,
+                t93,
+                t99,
+                t106,
+                t113 + t115,
+                t120 + t122,
+                t126 + t128,
+                t93,
+                t99,
+                t106,
+                t135 + (t115 + t132),
+                t140 + (t122 + t137),
+                t145 + (t128 + t142),
+                t147,
+                t148,
+                t149,
             ],
             [
                 T::lit(0.0),
@@ -3215,34 +3132,38 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
-                (-T::lit(0.01634)) * t81,
-                T::lit(0.01634) * t193,
-                (-T::lit(0.01634)) * t80,
+                (-T::lit(0.01634)) * t19,
+                (-T::lit(0.01634)) * t25,
+                (-T::lit(0.01634)) * t27,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.081141)) * t81,
-                T::lit(0.081141) * t193,
-                (-T::lit(0.081141)) * t80,
-                t210,
-                t194,
+                (-T::lit(0.081141)) * t19,
+                (-T::lit(0.081141)) * t25,
+                (-T::lit(0.081141)) * t27,
+                t97,
+                t100,
                 T::lit(0.0),
-                t198 + (-T::lit(0.017)) * t81,
-                t199 + T::lit(0.017) * t193,
-                t208 + (-T::lit(0.017)) * t80,
-                t210,
-                t194,
+                t116 + (-T::lit(0.017)) * t19,
+                t123 + (-T::lit(0.017)) * t25,
+                t129 + (-T::lit(0.017)) * t27,
+                t97,
+                t100,
                 T::lit(0.0),
-                t198 + (-T::lit(0.0375)) * t81
-                    + T::lit(0.004) * (c_6 * t200 - s_6 * t196) + (-T::lit(0.06)) * t81
-                    + T::lit(0.003) * t201,
-                t199 + T::lit(0.0375) * t193 + T::lit(0.004) * (s_6 * t197 - c_6 * t202)
-                    + T::lit(0.06) * t193 + (-T::lit(0.003)) * t203,
-                t208 + T::lit(0.004) * (s_6 * t195 - c_6 * t204)
-                    + (-T::lit(0.0375)) * t80 + (-T::lit(0.003)) * t205
-                    + (-T::lit(0.06)) * t80,
-                -(t86 * t205 + (t84 * t201 + t85 * t203)),
-                t129 * t193 - t81 * t128 - t80 * t130,
+                t116 + (-T::lit(0.0375)) * t19
+                    + ((-T::lit(0.06)) * t19
+                        + (T::lit(0.004) * (c_6 * t108 - s_6 * t96)
+                            + T::lit(0.003) * t136)),
+                t123 + (-T::lit(0.0375)) * t25
+                    + ((-T::lit(0.06)) * t25
+                        + (T::lit(0.004) * (s_6 * t95 - c_6 * t109)
+                            + (-T::lit(0.003)) * t141)),
+                t129 + (-T::lit(0.0375)) * t27
+                    + ((-T::lit(0.06)) * t27
+                        + (T::lit(0.004) * (s_6 * t94 - c_6 * t107)
+                            + (-T::lit(0.003)) * t146)),
+                -(t28 * t146 + (t26 * t141 + t22 * t136)),
+                -(t19 * t38 + t25 * t40 + t27 * t42),
                 T::lit(0.0),
             ],
             [
@@ -3288,9 +3209,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.004)) * t132 + T::lit(0.003) * t128,
-                (-T::lit(0.004)) * t133 + T::lit(0.003) * t129,
-                T::lit(0.004) * t131 + T::lit(0.003) * t130,
+                (-T::lit(0.004)) * t39 + T::lit(0.003) * t38,
+                (-T::lit(0.004)) * t41 + T::lit(0.003) * t40,
+                T::lit(0.004) * t43 + T::lit(0.003) * t42,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
@@ -3300,7 +3221,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 296 additions, 436 multiplications, 0 divisions, 7 sin_cos calls (739 operations). Built from the structured form.
+/// Cost: 270 additions, 424 multiplications, 0 divisions, 7 sin_cos calls (701 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3314,260 +3235,243 @@ pub fn kinetic_energy<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = s_shoulder_pan_joint * t1 + c_shoulder_pan_joint * t0;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t3 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t4 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t6 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t7 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t6;
-    let t8 = T::lit(0.11336) * t0 + T::lit(0.2125) * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t6;
-    let t10 = (-T::lit(0.2125)) * t9 + T::lit(0.11336) * t1;
-    let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t12 = c_shoulder_pan_joint * t11 - t1 * s_shoulder_lift_joint;
-    let t13 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t11;
-    let t14 = c_shoulder_pan_joint * t13 - s_shoulder_pan_joint * t12;
-    let t15 = t0 * t3 + t1 * t4;
-    let t16 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t17 = s_shoulder_lift_joint * s_elbow_joint;
-    let t18 = t4 * c_elbow_joint - t5 * s_elbow_joint;
-    let t19 = s_shoulder_pan_joint * s_elbow_joint;
-    let t20 = c_shoulder_lift_joint * c_elbow_joint - t17;
-    let t21 = T::lit(0.425) * t7;
-    let t22 = s_elbow_joint * delbow_joint;
-    let t23 = c_elbow_joint * delbow_joint;
-    let t24 = t11 * s_elbow_joint + s_shoulder_lift_joint * t23;
-    let t25 = t7 * c_elbow_joint + t3 * t22 + (c_shoulder_pan_joint * t24 - t1 * t17);
-    let t26 = T::lit(0.0265) * t0 + t21 + T::lit(0.24225) * t25;
-    let t27 = (-T::lit(0.425)) * t9;
-    let t28 = t9 * c_elbow_joint - t4 * t22 - (t13 * s_elbow_joint + t5 * t23);
-    let t29 = t27 + (-T::lit(0.24225)) * t28 + T::lit(0.0265) * t1;
-    let t30 = (-T::lit(0.425)) * t11;
-    let t31 = t11 * c_elbow_joint - s_shoulder_lift_joint * t22
-        + (c_shoulder_lift_joint * t23 - t6 * s_elbow_joint);
-    let t32 = t30 + (-T::lit(0.24225)) * t31;
-    let t33 = c_shoulder_lift_joint * (t0 * s_elbow_joint + s_shoulder_pan_joint * t23)
-        - t6 * t19 + (t13 * c_elbow_joint - t5 * t22);
-    let t34 = t24 + (t6 * c_elbow_joint + c_shoulder_lift_joint * t22);
-    let t35 = c_shoulder_pan_joint * s_elbow_joint;
-    let t36 = t16 * c_elbow_joint + c_shoulder_lift_joint * t35;
-    let t37 = t5 * c_elbow_joint + c_shoulder_lift_joint * t19;
-    let t38 = c_shoulder_lift_joint * (c_shoulder_pan_joint * t23 - t1 * s_elbow_joint)
-        - t6 * t35 + (t12 * c_elbow_joint - t16 * t22);
-    let t39 = t3 * c_elbow_joint - c_shoulder_pan_joint * t17;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t40 = T::lit(0.39225) * t25;
-    let t41 = s_wrist_1_joint * dwrist_1_joint;
-    let t42 = c_wrist_1_joint * dwrist_1_joint;
-    let t43 = (-T::lit(0.39225)) * t28;
-    let t44 = (-T::lit(0.39225)) * t31;
-    let t45 = t30 + t44;
-    let t46 = s_shoulder_lift_joint * c_elbow_joint
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
         + c_shoulder_lift_joint * s_elbow_joint;
-    let t47 = c_wrist_1_joint * t46 + t20 * s_wrist_1_joint;
-    let t48 = t20 * c_wrist_1_joint - s_wrist_1_joint * t46;
-    let t49 = t18 * t42 + t28 * s_wrist_1_joint + (t33 * c_wrist_1_joint - t37 * t41);
-    let t50 = t38 * c_wrist_1_joint - t36 * t41 + (t39 * t42 - t25 * s_wrist_1_joint);
-    let t51 = t39 * c_wrist_1_joint - t36 * s_wrist_1_joint;
-    let t52 = t36 * t42 + t38 * s_wrist_1_joint + (t25 * c_wrist_1_joint + t39 * t41);
-    let t53 = t18 * c_wrist_1_joint - t37 * s_wrist_1_joint;
-    let t54 = t28 * c_wrist_1_joint - t18 * t41 - (t33 * s_wrist_1_joint + t37 * t42);
-    let t55 = t20 * t41 + t34 * c_wrist_1_joint + (t31 * s_wrist_1_joint + t42 * t46);
-    let t56 = t20 * t42 - t34 * s_wrist_1_joint + (t31 * c_wrist_1_joint - t41 * t46);
-    let t57 = t36 * c_wrist_1_joint + t39 * s_wrist_1_joint;
-    let t58 = t37 * c_wrist_1_joint + t18 * s_wrist_1_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t59 = T::lit(0.10915) * t0;
-    let t60 = s_wrist_2_joint * dwrist_2_joint;
-    let t61 = c_wrist_2_joint * dwrist_2_joint;
-    let t62 = T::lit(0.10915) * t1;
-    let t63 = t47 * t61 + t56 * s_wrist_2_joint;
-    let t64 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t60
-        - (t51 * t61 - t52 * s_wrist_2_joint);
-    let t65 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t60
-        - (t53 * t61 + t54 * s_wrist_2_joint);
-    let t66 = s_shoulder_pan_joint * s_wrist_2_joint + t51 * c_wrist_2_joint;
-    let t67 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t61
-        - (t52 * c_wrist_2_joint + t51 * t60);
-    let t68 = t53 * c_wrist_2_joint - c_shoulder_pan_joint * s_wrist_2_joint;
-    let t69 = t54 * c_wrist_2_joint - t53 * t60
-        - (c_shoulder_pan_joint * t61 - t1 * s_wrist_2_joint);
-    let t70 = s_shoulder_pan_joint * c_wrist_2_joint - t51 * s_wrist_2_joint;
-    let t71 = c_shoulder_pan_joint * c_wrist_2_joint + t53 * s_wrist_2_joint;
-    let t72 = t47 * s_wrist_2_joint;
+    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t17 = s_shoulder_pan_joint * c_wrist_2_joint - t10 * s_wrist_2_joint;
+    let t18 = t12 * c_wrist_2_joint - c_shoulder_pan_joint * s_wrist_2_joint;
+    let t19 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t20 = t14 * c_wrist_2_joint;
+    let t21 = t14 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t73 = c_wrist_2_joint * c_wrist_3_joint;
-    let t74 = s_wrist_3_joint * dwrist_3_joint;
-    let t75 = c_wrist_3_joint * dwrist_3_joint;
-    let t76 = c_wrist_2_joint * s_wrist_3_joint;
-    let t77 = t48 * t74 + t55 * c_wrist_3_joint
-        + (t47 * (c_wrist_2_joint * t75 - t60 * s_wrist_3_joint) + t56 * t76);
-    let t78 = t50 * c_wrist_3_joint - t57 * t74 + (t66 * t75 + t67 * s_wrist_3_joint);
-    let t79 = t49 * c_wrist_3_joint - t58 * t74 + (t68 * t75 + t69 * s_wrist_3_joint);
-    let t80 = t66 * c_wrist_3_joint - t57 * s_wrist_3_joint;
-    let t81 = t67 * c_wrist_3_joint - t66 * t74 - (t57 * t75 + t50 * s_wrist_3_joint);
-    let t82 = t68 * c_wrist_3_joint - t58 * s_wrist_3_joint;
-    let t83 = t69 * c_wrist_3_joint - t68 * t74 - (t58 * t75 + t49 * s_wrist_3_joint);
-    let t84 = t47 * t73 + t48 * s_wrist_3_joint;
-    let t85 = t56 * t73 - t47 * (t60 * c_wrist_3_joint + c_wrist_2_joint * t74)
-        + (t48 * t75 - t55 * s_wrist_3_joint);
-    let t86 = t48 * c_wrist_3_joint - t47 * t76;
-    let t87 = t57 * c_wrist_3_joint + t66 * s_wrist_3_joint;
-    let t88 = t58 * c_wrist_3_joint + t68 * s_wrist_3_joint;
+    let t22 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
+    let t23 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t24 = t18 * c_wrist_3_joint - t13 * s_wrist_3_joint;
+    let t25 = t18 * s_wrist_3_joint + t13 * c_wrist_3_joint;
+    let t26 = t20 * c_wrist_3_joint + t15 * s_wrist_3_joint;
+    let t27 = t15 * c_wrist_3_joint - t20 * s_wrist_3_joint;
     let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t89 = t77 * c_6 + t85 * s_6;
-    let t90 = t78 * c_6 + t81 * s_6;
-    let t91 = t79 * c_6 + t83 * s_6;
-    let t92 = t81 * c_6 - t78 * s_6;
-    let t93 = t83 * c_6 - t79 * s_6;
-    let t94 = t85 * c_6 - t77 * s_6;
-    let t95 = c_shoulder_lift_joint * t11 + (t7 * t16 - t5 * t9);
-    let t96 = t20 * t31 + (t25 * t36 - t28 * t37);
-    let t97 = c_shoulder_pan_joint * t33 - s_shoulder_pan_joint * t38;
-    let t98 = t1 * t18 + t0 * t39;
-    let t99 = t48 * t56 + (t52 * t57 - t54 * t58);
-    let t100 = c_shoulder_pan_joint * t49 - s_shoulder_pan_joint * t50;
-    let t101 = t0 * t51 + t1 * t53;
-    let t102 = t48 * t63 + (t57 * t64 + t58 * t65);
-    let t103 = t55 * (t47 * c_wrist_2_joint) + (t50 * t66 + t49 * t68);
-    let t104 = t67 * t70 - t69 * t71 - (t56 * c_wrist_2_joint - t47 * t60) * t72;
-    let t105 = t72 * t77 - (t70 * t78 - t71 * t79);
-    let t106 = t85 * t86 - (t81 * t87 + t83 * t88);
-    let t107 = t64 * t80 + t65 * t82 - t63 * t84;
-    let t108 = t72 * t89 - (t70 * t90 - t71 * t91);
-    let t109 = t94 * (t86 * c_6 - t84 * s_6)
-        - (t92 * (t87 * c_6 + t80 * s_6) + t93 * (t88 * c_6 + t82 * s_6));
-    let t110 = t64 * (t80 * c_6 - t87 * s_6) + t65 * (t82 * c_6 - t88 * s_6)
-        - t63 * (t84 * c_6 + t86 * s_6);
-    let t111 = (-T::lit(0.0823)) * t63;
-    let t112 = T::lit(0.09465) * t55;
-    let t113 = t111 + (t112 + (t44 + (t30 + T::lit(0.004) * t94)))
-        + (-T::lit(0.0375)) * t63 + T::lit(0.003) * t89 + (-T::lit(0.06)) * t63;
-    let t114 = T::lit(0.09465) * t50;
-    let t115 = t59 + T::lit(0.0823) * t64;
-    let t116 = t114
-        + (t40
-            + (t21
-                + (t115 + T::lit(0.0375) * t64 + T::lit(0.004) * t92
-                    + T::lit(0.06) * t64))) + T::lit(0.003) * t90;
-    let t117 = T::lit(0.09465) * t49;
-    let t118 = T::lit(0.0823) * t65;
-    let t119 = t117
-        + (t62
-            + (t43
-                + (t27
-                    + (t118 + T::lit(0.0375) * t65 + T::lit(0.004) * t93
-                        + T::lit(0.06) * t65)))) + T::lit(0.003) * t91;
-    let t120 = t45 + t112;
-    let t121 = t111 + t120 + (-T::lit(0.017)) * t63;
-    let t122 = t114 + (t40 + (t21 + (t115 + T::lit(0.017) * t64)));
-    let t123 = t117 + (t62 + (t43 + (t27 + (t118 + T::lit(0.017) * t65))));
-    let t124 = t120 + (-T::lit(0.081141)) * t63;
-    let t125 = t114 + (t40 + (t21 + (t59 + T::lit(0.081141) * t64)));
-    let t126 = t117 + (t62 + (t43 + (t27 + T::lit(0.081141) * t65)));
-    let t127 = t45 + (-T::lit(0.01634)) * t63 + T::lit(0.09285) * t55;
-    let t128 = t40 + (t21 + (t59 + T::lit(0.01634) * t64)) + T::lit(0.09285) * t50;
-    let t129 = t62 + (t43 + (t27 + T::lit(0.01634) * t65)) + T::lit(0.09285) * t49;
-    let t130 = t45 + T::lit(0.01634) * t55;
-    let t131 = t21 + T::lit(0.10735) * t0 + t40 + T::lit(0.01634) * t50;
-    let t132 = T::lit(0.10735) * t1 + (t27 + t43 + T::lit(0.01634) * t49);
+    let t28 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t29 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t30 = s_shoulder_pan_joint * t29 + c_shoulder_pan_joint * t28;
+    let t31 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t32 = c_shoulder_lift_joint * t29 + c_shoulder_pan_joint * t31;
+    let t33 = T::lit(0.2125) * t32 + T::lit(0.11336) * t28;
+    let t34 = c_shoulder_lift_joint * t28 - s_shoulder_pan_joint * t31;
+    let t35 = (-T::lit(0.2125)) * t34 + T::lit(0.11336) * t29;
+    let t36 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t37 = c_shoulder_pan_joint * t36 - s_shoulder_lift_joint * t29;
+    let t38 = s_shoulder_lift_joint * t28 + s_shoulder_pan_joint * t36;
+    let t39 = c_shoulder_pan_joint * t38 - s_shoulder_pan_joint * t37;
+    let t40 = t0 * t28 + t2 * t29;
+    let t41 = c_shoulder_lift_joint * t36 + (t1 * t32 - t3 * t34);
+    let t42 = T::lit(0.425) * t32;
+    let t43 = s_elbow_joint * delbow_joint;
+    let t44 = c_elbow_joint * delbow_joint;
+    let t45 = c_elbow_joint * t32 + t0 * t43 + (s_elbow_joint * t37 + t1 * t44);
+    let t46 = t42 + (T::lit(0.24225) * t45 + T::lit(0.0265) * t28);
+    let t47 = (-T::lit(0.425)) * t34;
+    let t48 = c_elbow_joint * t34 - t2 * t43 - (s_elbow_joint * t38 + t3 * t44);
+    let t49 = t47 + ((-T::lit(0.24225)) * t48 + T::lit(0.0265) * t29);
+    let t50 = (-T::lit(0.425)) * t36;
+    let t51 = c_elbow_joint * t36 - s_shoulder_lift_joint * t43
+        + (c_shoulder_lift_joint * t44 - s_elbow_joint * t31);
+    let t52 = t50 + (-T::lit(0.24225)) * t51;
+    let t53 = t0 * t44 - s_elbow_joint * t32 + (c_elbow_joint * t37 - t1 * t43);
+    let t54 = s_elbow_joint * t34 + t2 * t44 + (c_elbow_joint * t38 - t3 * t43);
+    let t55 = c_elbow_joint * t31 + c_shoulder_lift_joint * t43
+        + (s_elbow_joint * t36 + s_shoulder_lift_joint * t44);
+    let t56 = c_shoulder_pan_joint * t54 - s_shoulder_pan_joint * t53;
+    let t57 = t4 * t28 + t6 * t29;
+    let t58 = t9 * t51 + (t5 * t45 - t7 * t48);
+    let t59 = t42 + T::lit(0.39225) * t45;
+    let t60 = c_wrist_1_joint * dwrist_1_joint;
+    let t61 = s_wrist_1_joint * dwrist_1_joint;
+    let t62 = t4 * t60 - s_wrist_1_joint * t45 + (c_wrist_1_joint * t53 - t5 * t61);
+    let t63 = t59 + (T::lit(0.01634) * t62 + T::lit(0.10735) * t28);
+    let t64 = t47 + (-T::lit(0.39225)) * t48;
+    let t65 = s_wrist_1_joint * t48 + t6 * t60 + (c_wrist_1_joint * t54 - t7 * t61);
+    let t66 = t64 + (T::lit(0.01634) * t65 + T::lit(0.10735) * t29);
+    let t67 = t50 + (-T::lit(0.39225)) * t51;
+    let t68 = c_wrist_1_joint * t55 + t9 * t61 + (s_wrist_1_joint * t51 + t8 * t60);
+    let t69 = t67 + T::lit(0.01634) * t68;
+    let t70 = c_wrist_1_joint * t45 + t4 * t61 + (s_wrist_1_joint * t53 + t5 * t60);
+    let t71 = c_wrist_1_joint * t48 - t6 * t61 - (s_wrist_1_joint * t54 + t7 * t60);
+    let t72 = c_wrist_1_joint * t51 - t8 * t61 + (t9 * t60 - s_wrist_1_joint * t55);
+    let t73 = c_shoulder_pan_joint * t65 - s_shoulder_pan_joint * t62;
+    let t74 = t10 * t28 + t12 * t29;
+    let t75 = t15 * t72 + (t11 * t70 - t13 * t71);
+    let t76 = t59 + T::lit(0.10915) * t28;
+    let t77 = s_wrist_2_joint * dwrist_2_joint;
+    let t78 = c_wrist_2_joint * dwrist_2_joint;
+    let t79 = c_wrist_2_joint * t28 - s_shoulder_pan_joint * t77
+        - (t10 * t78 - s_wrist_2_joint * t70);
+    let t80 = t76 + (T::lit(0.01634) * t79 + T::lit(0.09285) * t62);
+    let t81 = t64 + T::lit(0.10915) * t29;
+    let t82 = s_wrist_2_joint * t71 + t12 * t78
+        - (c_wrist_2_joint * t29 + c_shoulder_pan_joint * t77);
+    let t83 = t81 + ((-T::lit(0.01634)) * t82 + T::lit(0.09285) * t65);
+    let t84 = s_wrist_2_joint * t72 + t14 * t78;
+    let t85 = t67 + ((-T::lit(0.01634)) * t84 + T::lit(0.09285) * t68);
+    let t86 = s_wrist_2_joint * t28 + s_shoulder_pan_joint * t78
+        - (c_wrist_2_joint * t70 + t10 * t77);
+    let t87 = c_wrist_2_joint * t71 - t12 * t77
+        - (c_shoulder_pan_joint * t78 - s_wrist_2_joint * t29);
+    let t88 = c_wrist_2_joint * t72 - t14 * t77;
+    let t89 = t15 * t84 + (t11 * t79 - t13 * t82);
+    let t90 = t20 * t68 + (t16 * t62 + t18 * t65);
+    let t91 = t17 * t86 - t19 * t87 - t21 * t88;
+    let t92 = t76 + T::lit(0.09465) * t62;
+    let t93 = t92 + T::lit(0.081141) * t79;
+    let t94 = t81 + T::lit(0.09465) * t65;
+    let t95 = t94 + (-T::lit(0.081141)) * t82;
+    let t96 = t67 + T::lit(0.09465) * t68;
+    let t97 = t96 + (-T::lit(0.081141)) * t84;
+    let t98 = s_wrist_3_joint * dwrist_3_joint;
+    let t99 = c_wrist_3_joint * dwrist_3_joint;
+    let t100 = c_wrist_3_joint * t86 - t16 * t98 - (s_wrist_3_joint * t62 + t11 * t99);
+    let t101 = s_wrist_3_joint * t86 + t16 * t99 + (c_wrist_3_joint * t62 - t11 * t98);
+    let t102 = c_wrist_3_joint * t87 - t18 * t98 - (s_wrist_3_joint * t65 + t13 * t99);
+    let t103 = s_wrist_3_joint * t87 + t18 * t99 + (c_wrist_3_joint * t65 - t13 * t98);
+    let t104 = c_wrist_3_joint * t88 - t20 * t98 + (t15 * t99 - s_wrist_3_joint * t68);
+    let t105 = c_wrist_3_joint * t68 + t15 * t98 + (s_wrist_3_joint * t88 + t20 * t99);
+    let t106 = t21 * t105 + (t19 * t103 - t17 * t101);
+    let t107 = t22 * t79 - t24 * t82 - t26 * t84;
+    let t108 = t27 * t104 - (t23 * t100 + t25 * t102);
+    let t109 = t92 + T::lit(0.0823) * t79;
+    let t110 = t109 + T::lit(0.017) * t79;
+    let t111 = t94 + (-T::lit(0.0823)) * t82;
+    let t112 = t111 + (-T::lit(0.017)) * t82;
+    let t113 = t96 + (-T::lit(0.0823)) * t84;
+    let t114 = t113 + (-T::lit(0.017)) * t84;
+    let t115 = c_6 * t100 - s_6 * t101;
+    let t116 = s_6 * t100 + c_6 * t101;
+    let t117 = t109 + T::lit(0.0375) * t79
+        + (T::lit(0.06) * t79 + (T::lit(0.004) * t115 + T::lit(0.003) * t116));
+    let t118 = c_6 * t102 - s_6 * t103;
+    let t119 = s_6 * t102 + c_6 * t103;
+    let t120 = t111 + (-T::lit(0.0375)) * t82
+        + ((-T::lit(0.06)) * t82 + (T::lit(0.004) * t118 + T::lit(0.003) * t119));
+    let t121 = c_6 * t104 - s_6 * t105;
+    let t122 = c_6 * t105 + s_6 * t104;
+    let t123 = t113 + (-T::lit(0.0375)) * t84
+        + ((-T::lit(0.06)) * t84 + (T::lit(0.004) * t121 + T::lit(0.003) * t122));
+    let t124 = t21 * t122 + (t19 * t119 - t17 * t116);
+    let t125 = (t22 * c_6 - t23 * s_6) * t79 - (t24 * c_6 - t25 * s_6) * t82
+        - (t26 * c_6 + t27 * s_6) * t84;
+    let t126 = (t27 * c_6 - t26 * s_6) * t121
+        - ((t22 * s_6 + t23 * c_6) * t115 + (t24 * s_6 + t25 * c_6) * t118);
     T::lit(0.5)
-        * (t109 * (p.izz_tool * t109 + (p.ixz_tool * t108 + p.iyz_tool * t110))
-            + (t108 * (p.ixz_tool * t109 + (p.ixx_tool * t108 + p.ixy_tool * t110))
-                + t110 * (p.iyz_tool * t109 + (p.ixy_tool * t108 + p.iyy_tool * t110))))
-        + (T::lit(0.5) * (p.m_tool * (t113 * t113 + (t116 * t116 + t119 * t119)))
+        * (t126 * (t126 * p.izz_tool + (t124 * p.ixz_tool + t125 * p.iyz_tool))
+            + (t124 * (t126 * p.ixz_tool + (t124 * p.ixx_tool + t125 * p.ixy_tool))
+                + t125 * (t126 * p.iyz_tool + (t124 * p.ixy_tool + t125 * p.iyy_tool))))
+        + (T::lit(0.5) * (p.m_tool * (t123 * t123 + (t117 * t117 + t120 * t120)))
             + (T::lit(0.5)
-                * (t106
-                    * (p.izz_ft_sensor * t106
-                        + (p.ixz_ft_sensor * t105 + p.iyz_ft_sensor * t107))
-                    + (t105
-                        * (p.ixz_ft_sensor * t106
-                            + (p.ixx_ft_sensor * t105 + p.ixy_ft_sensor * t107))
+                * (t108
+                    * (t108 * p.izz_ft_sensor
+                        + (t106 * p.ixz_ft_sensor + t107 * p.iyz_ft_sensor))
+                    + (t106
+                        * (t108 * p.ixz_ft_sensor
+                            + (t106 * p.ixx_ft_sensor + t107 * p.ixy_ft_sensor))
                         + t107
-                            * (p.iyz_ft_sensor * t106
-                                + (p.ixy_ft_sensor * t105 + p.iyy_ft_sensor * t107))))
+                            * (t108 * p.iyz_ft_sensor
+                                + (t106 * p.ixy_ft_sensor + t107 * p.iyy_ft_sensor))))
                 + (T::lit(0.5)
-                    * (p.m_ft_sensor * (t121 * t121 + (t122 * t122 + t123 * t123)))
+                    * (p.m_ft_sensor * (t114 * t114 + (t110 * t110 + t112 * t112)))
                     + (T::lit(0.5)
-                        * (t106
-                            * (p.izz_wrist_3_link * t106
-                                + (p.ixz_wrist_3_link * t105 + p.iyz_wrist_3_link * t107))
-                            + (t105
-                                * (p.ixz_wrist_3_link * t106
-                                    + (p.ixx_wrist_3_link * t105 + p.ixy_wrist_3_link * t107))
+                        * (t108
+                            * (t108 * p.izz_wrist_3_link
+                                + (t106 * p.ixz_wrist_3_link + t107 * p.iyz_wrist_3_link))
+                            + (t106
+                                * (t108 * p.ixz_wrist_3_link
+                                    + (t106 * p.ixx_wrist_3_link + t107 * p.ixy_wrist_3_link))
                                 + t107
-                                    * (p.iyz_wrist_3_link * t106
-                                        + (p.ixy_wrist_3_link * t105 + p.iyy_wrist_3_link * t107))))
+                                    * (t108 * p.iyz_wrist_3_link
+                                        + (t106 * p.ixy_wrist_3_link + t107 * p.iyy_wrist_3_link))))
                         + (T::lit(0.5)
-                            * (p.m_wrist_3_link
-                                * (t124 * t124 + (t125 * t125 + t126 * t126)))
+                            * (p.m_wrist_3_link * (t97 * t97 + (t93 * t93 + t95 * t95)))
                             + (T::lit(0.5)
-                                * (t104
-                                    * (p.iyy_wrist_2_link * t104
-                                        - (p.ixy_wrist_2_link * t102 + p.iyz_wrist_2_link * t103))
-                                    + (t102
-                                        * (p.ixx_wrist_2_link * t102 + p.ixz_wrist_2_link * t103
-                                            - p.ixy_wrist_2_link * t104)
-                                        + t103
-                                            * (p.ixz_wrist_2_link * t102 + p.izz_wrist_2_link * t103
-                                                - p.iyz_wrist_2_link * t104)))
+                                * (t91
+                                    * (t91 * p.iyy_wrist_2_link
+                                        - (t89 * p.ixy_wrist_2_link + t90 * p.iyz_wrist_2_link))
+                                    + (t89
+                                        * (t89 * p.ixx_wrist_2_link + t90 * p.ixz_wrist_2_link
+                                            - t91 * p.ixy_wrist_2_link)
+                                        + t90
+                                            * (t89 * p.ixz_wrist_2_link + t90 * p.izz_wrist_2_link
+                                                - t91 * p.iyz_wrist_2_link)))
                                 + (T::lit(0.5)
-                                    * (p.m_wrist_2_link
-                                        * (t127 * t127 + (t128 * t128 + t129 * t129)))
+                                    * (p.m_wrist_2_link * (t85 * t85 + (t80 * t80 + t83 * t83)))
                                     + (T::lit(0.5)
-                                        * (t99
-                                            * (p.iyy_wrist_1_link * t99
-                                                + (p.ixy_wrist_1_link * t100 - p.iyz_wrist_1_link * t101))
-                                            + (t100
-                                                * (p.ixy_wrist_1_link * t99
-                                                    + (p.ixx_wrist_1_link * t100 - p.ixz_wrist_1_link * t101))
-                                                + t101
-                                                    * (p.izz_wrist_1_link * t101 - p.ixz_wrist_1_link * t100
-                                                        - p.iyz_wrist_1_link * t99)))
+                                        * (t75
+                                            * (t75 * p.iyy_wrist_1_link
+                                                + (t73 * p.ixy_wrist_1_link - t74 * p.iyz_wrist_1_link))
+                                            + (t73
+                                                * (t75 * p.ixy_wrist_1_link
+                                                    + (t73 * p.ixx_wrist_1_link - t74 * p.ixz_wrist_1_link))
+                                                + t74
+                                                    * (t74 * p.izz_wrist_1_link - t73 * p.ixz_wrist_1_link
+                                                        - t75 * p.iyz_wrist_1_link)))
                                         + (T::lit(0.5)
-                                            * (p.m_wrist_1_link
-                                                * (t130 * t130 + (t131 * t131 + t132 * t132)))
+                                            * (p.m_wrist_1_link * (t69 * t69 + (t63 * t63 + t66 * t66)))
                                             + (T::lit(0.5)
-                                                * (t96
-                                                    * (p.ixx_forearm_link * t96
-                                                        - (p.ixz_forearm_link * t97 + p.ixy_forearm_link * t98))
-                                                    + (t97
-                                                        * (p.izz_forearm_link * t97 + p.iyz_forearm_link * t98
-                                                            - p.ixz_forearm_link * t96)
-                                                        + t98
-                                                            * (p.iyz_forearm_link * t97 + p.iyy_forearm_link * t98
-                                                                - p.ixy_forearm_link * t96)))
+                                                * (t58
+                                                    * (t58 * p.ixx_forearm_link
+                                                        - (t56 * p.ixz_forearm_link + t57 * p.ixy_forearm_link))
+                                                    + (t56
+                                                        * (t56 * p.izz_forearm_link + t57 * p.iyz_forearm_link
+                                                            - t58 * p.ixz_forearm_link)
+                                                        + t57
+                                                            * (t56 * p.iyz_forearm_link + t57 * p.iyy_forearm_link
+                                                                - t58 * p.ixy_forearm_link)))
                                                 + (T::lit(0.5)
-                                                    * (p.m_forearm_link * (t32 * t32 + (t26 * t26 + t29 * t29)))
+                                                    * (p.m_forearm_link * (t52 * t52 + (t46 * t46 + t49 * t49)))
                                                     + (T::lit(0.5)
-                                                        * (p.m_upper_arm_link
-                                                            * (T::lit(0.04515625) * (t11 * t11)
-                                                                + (t8 * t8 + t10 * t10)))
+                                                        * (t41
+                                                            * (t41 * p.ixx_upper_arm_link
+                                                                - (t39 * p.ixz_upper_arm_link + t40 * p.ixy_upper_arm_link))
+                                                            + (t39
+                                                                * (t39 * p.izz_upper_arm_link + t40 * p.iyz_upper_arm_link
+                                                                    - t41 * p.ixz_upper_arm_link)
+                                                                + t40
+                                                                    * (t39 * p.iyz_upper_arm_link + t40 * p.iyy_upper_arm_link
+                                                                        - t41 * p.ixy_upper_arm_link)))
                                                         + (T::lit(0.5)
-                                                            * (p.m_shoulder_link
-                                                                * (T::lit(0.0000037249) * (t0 * t0)
-                                                                    + T::lit(0.0000037249) * (t1 * t1)))
-                                                            + T::lit(0.5) * (t2 * (t2 * p.iyy_shoulder_link)))
-                                                        + T::lit(0.5)
-                                                            * (t95
-                                                                * (p.ixx_upper_arm_link * t95
-                                                                    - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link))
-                                                                + (t14
-                                                                    * (t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
-                                                                        - p.ixz_upper_arm_link * t95)
-                                                                    + t15
-                                                                        * (t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
-                                                                            - p.ixy_upper_arm_link * t95)))))))))))))))
+                                                            * (p.m_upper_arm_link
+                                                                * (T::lit(0.04515625) * (t36 * t36)
+                                                                    + (t33 * t33 + t35 * t35)))
+                                                            + (T::lit(0.5)
+                                                                * (p.m_shoulder_link
+                                                                    * (T::lit(0.0000037249) * (t28 * t28)
+                                                                        + T::lit(0.0000037249) * (t29 * t29)))
+                                                                + T::lit(0.5)
+                                                                    * (t30 * (t30 * p.iyy_shoulder_link))))))))))))))))
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 34 additions, 50 multiplications, 0 divisions, 6 sin_cos calls (90 operations). Built from the structured form.
+/// Cost: 30 additions, 49 multiplications, 0 divisions, 6 sin_cos calls (85 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3578,43 +3482,40 @@ pub fn potential_energy<T: crate::Real>(
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
+    let t0 = T::lit(0.089159) + (-T::lit(0.425)) * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t0 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
     let t1 = s_shoulder_lift_joint * c_elbow_joint
         + c_shoulder_lift_joint * s_elbow_joint;
-    let t2 = c_wrist_1_joint * t1 + t0 * s_wrist_1_joint;
-    let t3 = t0 * c_wrist_1_joint - s_wrist_1_joint * t1;
+    let t2 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let t3 = t0 + (-T::lit(0.39225)) * t1;
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t4 = t1 * c_wrist_1_joint + t2 * s_wrist_1_joint;
+    let t5 = t2 * c_wrist_1_joint - t1 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t4 = t2 * s_wrist_2_joint;
+    let t6 = t4 * c_wrist_2_joint;
+    let t7 = t4 * s_wrist_2_joint;
+    let t8 = t3 + (-T::lit(0.09465)) * t5;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t5 = t2 * (c_wrist_2_joint * c_wrist_3_joint) + t3 * s_wrist_3_joint;
-    let t6 = t3 * c_wrist_3_joint - t2 * (c_wrist_2_joint * s_wrist_3_joint);
+    let t9 = t6 * c_wrist_3_joint + t5 * s_wrist_3_joint;
+    let t10 = t5 * c_wrist_3_joint - t6 * s_wrist_3_joint;
+    let t11 = t8 + (-T::lit(0.0823)) * t7;
     let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t7 = (-T::lit(0.425)) * s_shoulder_lift_joint;
-    let t8 = (-T::lit(0.39225)) * t1;
-    let t9 = (-T::lit(0.09465)) * t3;
-    let t10 = (-T::lit(0.0823)) * t4;
-    let t11 = T::lit(0.089159) + t7;
-    let t12 = t8 + t11;
-    let t13 = t9 + t12;
     p.m_tool
-        * (p.g
-            * (T::lit(0.089159) + T::lit(0.004) * (t5 * c_5 + t6 * s_5) + t7 + t8 + t9
-                + t10 + (-T::lit(0.0375)) * t4 + (-T::lit(0.003)) * (t6 * c_5 - t5 * s_5)
-                + (-T::lit(0.06)) * t4))
-        + (p.m_ft_sensor * (p.g * (t10 + t13 + (-T::lit(0.017)) * t4))
-            + (p.m_wrist_3_link * (p.g * (t13 + (-T::lit(0.081141)) * t4))
+        * ((t11 + (-T::lit(0.0375)) * t7
+            + ((-T::lit(0.06)) * t7
+                + (T::lit(0.004) * (t9 * c_5 + t10 * s_5)
+                    + (-T::lit(0.003)) * (t10 * c_5 - t9 * s_5)))) * p.g)
+        + (p.m_ft_sensor * ((t11 + (-T::lit(0.017)) * t7) * p.g)
+            + (p.m_wrist_3_link * ((t8 + (-T::lit(0.081141)) * t7) * p.g)
                 + (p.m_wrist_2_link
-                    * (p.g * (t12 + (-T::lit(0.01634)) * t4 + (-T::lit(0.09285)) * t3))
-                    + (p.m_wrist_1_link * (p.g * (t12 + (-T::lit(0.01634)) * t3))
-                        + (p.m_forearm_link * (p.g * (t11 + (-T::lit(0.24225)) * t1))
+                    * ((t3 + ((-T::lit(0.01634)) * t7 + (-T::lit(0.09285)) * t5)) * p.g)
+                    + (p.m_wrist_1_link * ((t3 + (-T::lit(0.01634)) * t5) * p.g)
+                        + (p.m_forearm_link * ((t0 + (-T::lit(0.24225)) * t1) * p.g)
                             + (T::lit(0.063549) * (p.m_shoulder_link * p.g)
                                 + p.m_upper_arm_link
-                                    * (p.g
-                                        * (T::lit(0.089159)
-                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))))
+                                    * ((T::lit(0.089159)
+                                        + (-T::lit(0.2125)) * s_shoulder_lift_joint) * p.g)))))))
 }
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3646,9 +3547,9 @@ pub fn contribution_shoulder_link<T: crate::Real>(
                     - (t4 + s_shoulder_pan_joint * t3 + (c_shoulder_pan_joint * t2 - t4))
                         * p.iyy_shoulder_link
                     + ((-T::lit(0.0000037249))
-                        * (c_shoulder_pan_joint * (t2 * p.m_shoulder_link))
+                        * (c_shoulder_pan_joint * (p.m_shoulder_link * t2))
                         + (-T::lit(0.0000037249))
-                            * (s_shoulder_pan_joint * (t3 * p.m_shoulder_link))),
+                            * (s_shoulder_pan_joint * (p.m_shoulder_link * t3))),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3676,75 +3577,73 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * t12 - s_shoulder_pan_joint * t11;
-    let t14 = t0 * t4 + t1 * t5;
-    let t15 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t16 = t1 * t7;
-    let t17 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t18 = t3 * c_shoulder_lift_joint - t16 + (c_shoulder_pan_joint * t17 - t16);
-    let t19 = t0 * t7;
-    let t20 = t2 * c_shoulder_lift_joint - t19 - (t19 + s_shoulder_pan_joint * t17);
-    let t21 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t22 = t0 * t10;
-    let t23 = t1 * t10;
-    let t24 = c_shoulder_pan_joint
-        * (t2 * s_shoulder_lift_joint + t22 + (t22 + s_shoulder_pan_joint * t21))
-        - t1 * t12
-        - (t0 * t11
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t4 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t5 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t6 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t5;
+    let t7 = dshoulder_pan_joint * t4 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t8 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t9 = c_shoulder_lift_joint * t5 + c_shoulder_pan_joint * t8;
+    let t10 = c_shoulder_lift_joint * t4 - s_shoulder_pan_joint * t8;
+    let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t12 = c_shoulder_pan_joint * t11 - s_shoulder_lift_joint * t5;
+    let t13 = s_shoulder_lift_joint * t4 + s_shoulder_pan_joint * t11;
+    let t14 = c_shoulder_pan_joint * t13 - s_shoulder_pan_joint * t12;
+    let t15 = t0 * t4 + t2 * t5;
+    let t16 = c_shoulder_lift_joint * t11 + (t1 * t9 - t3 * t10);
+    let t17 = t5 * t8;
+    let t18 = dshoulder_lift_joint * t11 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t19 = c_shoulder_lift_joint * t7 - t17 + (c_shoulder_pan_joint * t18 - t17);
+    let t20 = t4 * t8;
+    let t21 = c_shoulder_lift_joint * t6 - t20 - (t20 + s_shoulder_pan_joint * t18);
+    let t22 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t8;
+    let t23 = t4 * t11;
+    let t24 = t5 * t11;
+    let t25 = c_shoulder_pan_joint
+        * (t23 + s_shoulder_lift_joint * t6 + (t23 + s_shoulder_pan_joint * t22))
+        - t5 * t13
+        - (t4 * t12
             + s_shoulder_pan_joint
-                * (c_shoulder_pan_joint * t21 - t23
-                    - (t23 + t3 * s_shoulder_lift_joint)));
-    let t25 = t2 * t4 - t0 * t8 + (t3 * t5 + t1 * t9);
-    let t26 = (T::lit(0.11336) * t2 + T::lit(0.2125) * t18) * p.m_upper_arm_link;
-    let t27 = ((-T::lit(0.2125)) * t20 + T::lit(0.11336) * t3) * p.m_upper_arm_link;
-    let t28 = c_shoulder_lift_joint * t10 + (t8 * t15 - t6 * t9);
-    let t29 = t13 * p.izz_upper_arm_link + t14 * p.iyz_upper_arm_link
-        - p.ixz_upper_arm_link * t28;
-    let t30 = p.ixx_upper_arm_link * t28
-        - (t13 * p.ixz_upper_arm_link + t14 * p.ixy_upper_arm_link);
-    let t31 = t13 * p.iyz_upper_arm_link + t14 * p.iyy_upper_arm_link
-        - p.ixy_upper_arm_link * t28;
-    let t32 = c_shoulder_lift_joint * t21 - t7 * t10
-        + (t8 * t11 + t15 * t18 - (t9 * t12 + t6 * t20));
+                * (c_shoulder_pan_joint * t22 - t24
+                    - (t24 + s_shoulder_lift_joint * t7)));
+    let t26 = t0 * t6 - t4 * t9 + (t5 * t10 + t2 * t7);
+    let t27 = c_shoulder_lift_joint * t22 - t8 * t11
+        + (t9 * t12 + t1 * t19 - (t10 * t13 + t3 * t21));
+    let t28 = p.m_upper_arm_link * (T::lit(0.2125) * t19 + T::lit(0.11336) * t6);
+    let t29 = p.m_upper_arm_link * ((-T::lit(0.2125)) * t21 + T::lit(0.11336) * t7);
+    let t30 = t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
+        - t16 * p.ixz_upper_arm_link;
+    let t31 = t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
+        - t16 * p.ixy_upper_arm_link;
+    let t32 = t16 * p.ixx_upper_arm_link
+        - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_shoulder_pan_joint * t4 + s_shoulder_pan_joint * t5)
-                    * (t28 * t29 - t13 * t30
-                        + (t24 * p.iyz_upper_arm_link + t25 * p.iyy_upper_arm_link
-                            - p.ixy_upper_arm_link * t32))
-                    + ((T::lit(0.2125) * t5 + T::lit(0.11336) * c_shoulder_pan_joint)
-                        * t26
-                        + (T::lit(0.11336) * s_shoulder_pan_joint
-                            + (-T::lit(0.2125)) * t4) * t27
-                        + (c_shoulder_pan_joint * t15 + s_shoulder_pan_joint * t6)
-                            * (t14 * t30 - t28 * t31
-                                + (t24 * p.izz_upper_arm_link + t25 * p.iyz_upper_arm_link
-                                    - p.ixz_upper_arm_link * t32)))),
+                -((c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t2)
+                    * (t25 * p.iyz_upper_arm_link + t26 * p.iyy_upper_arm_link
+                        - t27 * p.ixy_upper_arm_link + (t16 * t30 - t14 * t32))
+                    + ((c_shoulder_pan_joint * t1 + s_shoulder_pan_joint * t3)
+                        * (t25 * p.izz_upper_arm_link + t26 * p.iyz_upper_arm_link
+                            - t27 * p.ixz_upper_arm_link + (t15 * t32 - t16 * t31))
+                        + ((T::lit(0.2125) * t2 + T::lit(0.11336) * c_shoulder_pan_joint)
+                            * t28
+                            + ((-T::lit(0.2125)) * t0
+                                + T::lit(0.11336) * s_shoulder_pan_joint) * t29))),
                 tau_shoulder_lift_joint - tau_elbow_joint
-                    - (t13 * t31 - t14 * t29
-                        + (p.ixx_upper_arm_link * t32
-                            - (t24 * p.ixz_upper_arm_link + t25 * p.ixy_upper_arm_link)))
-                    + ((-T::lit(0.2125)) * (t15 * t26) + (-T::lit(0.2125)) * (t6 * t27)
+                    - (t27 * p.ixx_upper_arm_link
+                        - (t25 * p.ixz_upper_arm_link + t26 * p.ixy_upper_arm_link)
+                        + (t14 * t31 - t15 * t30))
+                    + ((-T::lit(0.2125)) * (t1 * t28) + (-T::lit(0.2125)) * (t3 * t29)
                         + (-T::lit(0.2125))
                             * (c_shoulder_lift_joint
-                                * (T::lit(0.2125) * (t21 * p.m_upper_arm_link)
+                                * (T::lit(0.2125) * (p.m_upper_arm_link * t22)
                                     - p.g * p.m_upper_arm_link))),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3756,7 +3655,7 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `forearm_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 155 additions, 215 multiplications, 0 divisions, 3 sin_cos calls (373 operations). Built from the structured form.
+/// Cost: 139 additions, 192 multiplications, 0 divisions, 3 sin_cos calls (334 operations). Built from the structured form.
 #[inline]
 pub fn contribution_forearm_link<T: crate::Real>(
     p: &Params<T>,
@@ -3774,148 +3673,121 @@ pub fn contribution_forearm_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t25 - t6 * s_elbow_joint;
-    let t27 = s_shoulder_pan_joint * s_elbow_joint;
-    let t28 = t6 * c_elbow_joint;
-    let t29 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t30 = s_elbow_joint * delbow_joint;
-    let t31 = c_elbow_joint * delbow_joint;
-    let t32 = t10 * s_elbow_joint + s_shoulder_lift_joint * t31;
-    let t33 = t8 * c_elbow_joint + t4 * t30 + (c_shoulder_pan_joint * t32 - t1 * t24);
-    let t34 = t9 * c_elbow_joint - t5 * t30 - (t12 * s_elbow_joint + t6 * t31);
-    let t35 = t10 * c_elbow_joint - s_shoulder_lift_joint * t30
-        + (c_shoulder_lift_joint * t31 - t7 * s_elbow_joint);
-    let t36 = c_shoulder_pan_joint * t31 - t1 * s_elbow_joint;
-    let t37 = t0 * s_elbow_joint + s_shoulder_pan_joint * t31;
-    let t38 = c_shoulder_lift_joint * t37 - t7 * t27 + (t12 * c_elbow_joint - t6 * t30);
-    let t39 = t13 * c_elbow_joint;
-    let t40 = t28 + t5 * s_elbow_joint;
-    let t41 = c_shoulder_pan_joint * s_elbow_joint;
-    let t42 = t39 + c_shoulder_lift_joint * t41;
-    let t43 = t28 + c_shoulder_lift_joint * t27;
-    let t44 = t8 * t30;
-    let t45 = delbow_joint * t31 + s_elbow_joint * ddelbow_joint;
-    let t46 = t10 * t31;
-    let t47 = c_elbow_joint * ddelbow_joint - delbow_joint * t30;
-    let t48 = t1 * t32;
-    let t49 = t16 * c_elbow_joint - t44 + (t4 * t45 - t44)
-        + (c_shoulder_pan_joint
-            * (t19 * s_elbow_joint + t46 + (t46 + s_shoulder_lift_joint * t47)) - t48
-            - (t48 + t3 * t24));
-    let t50 = t9 * t30;
-    let t51 = t12 * t31;
-    let t52 = t18 * c_elbow_joint - t50 - (t50 + t5 * t45)
-        - (t21 * s_elbow_joint + t51 + (t51 + t6 * t47));
-    let t53 = t10 * t30;
-    let t54 = t7 * t31;
-    let t55 = t19 * c_elbow_joint - t53 - (t53 + s_shoulder_lift_joint * t45)
-        + (c_shoulder_lift_joint * t47 - t54 - (t54 + t15 * s_elbow_joint));
-    let t56 = t0 * t31;
-    let t57 = t7 * t37;
-    let t58 = t12 * t30;
-    let t59 = t1 * t31;
-    let t60 = t7 * t36;
-    let t61 = t11 * t30;
-    let t62 = c_shoulder_lift_joint * t36 - t7 * t41 + (t11 * c_elbow_joint - t13 * t30);
-    let t63 = t23 - c_shoulder_pan_joint * t24;
-    let t64 = (T::lit(0.0265) * t2 + T::lit(0.425) * t16 + T::lit(0.24225) * t49)
-        * p.m_forearm_link;
-    let t65 = ((-T::lit(0.425)) * t18 + (-T::lit(0.24225)) * t52 + T::lit(0.0265) * t3)
-        * p.m_forearm_link;
-    let t66 = ((-T::lit(0.425)) * t19 + (-T::lit(0.24225)) * t55) * p.m_forearm_link
-        + p.g * p.m_forearm_link;
-    let t67 = t29 * t35 + (t33 * t42 - t34 * t43);
-    let t68 = c_shoulder_pan_joint * t38 - s_shoulder_pan_joint * t62;
-    let t69 = t1 * t26 + t0 * t63;
-    let t70 = p.izz_forearm_link * t68 + p.iyz_forearm_link * t69
-        - p.ixz_forearm_link * t67;
-    let t71 = p.ixx_forearm_link * t67
-        - (p.ixz_forearm_link * t68 + p.ixy_forearm_link * t69);
-    let t72 = p.iyz_forearm_link * t68 + p.iyy_forearm_link * t69
-        - p.ixy_forearm_link * t67;
-    let t73 = c_shoulder_pan_joint
-        * (c_shoulder_lift_joint
-            * (t2 * s_elbow_joint + t56 + (t56 + s_shoulder_pan_joint * t47)) - t57
-            - (t57 + t15 * t27) + (t21 * c_elbow_joint - t58 - (t58 + t6 * t45)))
-        - t1 * t38
-        - (t0 * t62
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t10 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t11 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t10;
+    let t12 = dshoulder_pan_joint * t9 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t13 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t14 = c_shoulder_lift_joint * t10 + c_shoulder_pan_joint * t13;
+    let t15 = c_shoulder_lift_joint * t9 - s_shoulder_pan_joint * t13;
+    let t16 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t17 = c_shoulder_pan_joint * t16 - s_shoulder_lift_joint * t10;
+    let t18 = s_shoulder_lift_joint * t9 + s_shoulder_pan_joint * t16;
+    let t19 = t10 * t13;
+    let t20 = dshoulder_lift_joint * t16 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t21 = c_shoulder_lift_joint * t12 - t19 + (c_shoulder_pan_joint * t20 - t19);
+    let t22 = t9 * t13;
+    let t23 = c_shoulder_lift_joint * t11 - t22 - (t22 + s_shoulder_pan_joint * t20);
+    let t24 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t13;
+    let t25 = t9 * t16;
+    let t26 = t25 + s_shoulder_lift_joint * t11 + (t25 + s_shoulder_pan_joint * t24);
+    let t27 = t10 * t16;
+    let t28 = c_shoulder_pan_joint * t24 - t27 - (t27 + s_shoulder_lift_joint * t12);
+    let t29 = s_elbow_joint * delbow_joint;
+    let t30 = c_elbow_joint * delbow_joint;
+    let t31 = c_elbow_joint * t14 + t0 * t29 + (s_elbow_joint * t17 + t1 * t30);
+    let t32 = c_elbow_joint * t15 - t2 * t29 - (s_elbow_joint * t18 + t3 * t30);
+    let t33 = c_elbow_joint * t16 - s_shoulder_lift_joint * t29
+        + (c_shoulder_lift_joint * t30 - s_elbow_joint * t13);
+    let t34 = t0 * t30 - s_elbow_joint * t14 + (c_elbow_joint * t17 - t1 * t29);
+    let t35 = s_elbow_joint * t15 + t2 * t30 + (c_elbow_joint * t18 - t3 * t29);
+    let t36 = c_shoulder_pan_joint * t35 - s_shoulder_pan_joint * t34;
+    let t37 = t4 * t9 + t6 * t10;
+    let t38 = t8 * t33 + (t5 * t31 - t7 * t32);
+    let t39 = t14 * t29;
+    let t40 = delbow_joint * t30 + s_elbow_joint * ddelbow_joint;
+    let t41 = t17 * t30;
+    let t42 = c_elbow_joint * ddelbow_joint - delbow_joint * t29;
+    let t43 = c_elbow_joint * t21 - t39 + (t0 * t40 - t39)
+        + (t41 + s_elbow_joint * t28 + (t41 + t1 * t42));
+    let t44 = t15 * t29;
+    let t45 = t18 * t30;
+    let t46 = c_elbow_joint * t23 - t44 - (t44 + t2 * t40)
+        - (t45 + s_elbow_joint * t26 + (t45 + t3 * t42));
+    let t47 = t16 * t29;
+    let t48 = t13 * t30;
+    let t49 = c_elbow_joint * t24 - t47 - (t47 + s_shoulder_lift_joint * t40)
+        + (c_shoulder_lift_joint * t42 - t48 - (t48 + s_elbow_joint * t20));
+    let t50 = t15 * t30;
+    let t51 = t18 * t29;
+    let t52 = t14 * t30;
+    let t53 = t17 * t29;
+    let t54 = c_shoulder_pan_joint
+        * (t50 + s_elbow_joint * t23 + (t50 + t2 * t42)
+            + (c_elbow_joint * t26 - t51 - (t51 + t3 * t40))) - t10 * t35
+        - (t9 * t34
             + s_shoulder_pan_joint
-                * (c_shoulder_lift_joint
-                    * (c_shoulder_pan_joint * t47 - t59 - (t59 + t3 * s_elbow_joint))
-                    - t60 - (t60 + t15 * t41)
-                    + ((c_shoulder_pan_joint * t19 - t22
-                        - (t22 + t3 * s_shoulder_lift_joint)) * c_elbow_joint - t61
-                        - (t61 + t13 * t45))));
-    let t74 = t3 * t26 + t1 * t34 + (t2 * t63 - t0 * t33);
-    let t75 = t29 * t55
-        - t35 * (t32 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t30))
-        + (t33 * t62 + t42 * t49 - (t34 * t38 + t43 * t52));
-    let t76 = tau_elbow_joint - tau_wrist_1_joint
-        - (t68 * t72 - t69 * t70
-            + (p.ixx_forearm_link * t75
-                - (p.ixz_forearm_link * t73 + p.ixy_forearm_link * t74)));
+                * (t0 * t42 - t52 - (t52 + s_elbow_joint * t21)
+                    + (c_elbow_joint * t28 - t53 - (t53 + t1 * t40))));
+    let t55 = t4 * t11 - t9 * t31 + (t10 * t32 + t6 * t12);
+    let t56 = t8 * t49
+        - t33
+            * (c_elbow_joint * t13 + c_shoulder_lift_joint * t29
+                + (s_elbow_joint * t16 + s_shoulder_lift_joint * t30))
+        + (t31 * t34 + t5 * t43 - (t32 * t35 + t7 * t46));
+    let t57 = p.m_forearm_link
+        * (T::lit(0.425) * t21 + (T::lit(0.24225) * t43 + T::lit(0.0265) * t11));
+    let t58 = p.m_forearm_link
+        * ((-T::lit(0.425)) * t23 + ((-T::lit(0.24225)) * t46 + T::lit(0.0265) * t12));
+    let t59 = t36 * p.izz_forearm_link + t37 * p.iyz_forearm_link
+        - t38 * p.ixz_forearm_link;
+    let t60 = t36 * p.iyz_forearm_link + t37 * p.iyy_forearm_link
+        - t38 * p.ixy_forearm_link;
+    let t61 = t38 * p.ixx_forearm_link
+        - (t36 * p.ixz_forearm_link + t37 * p.ixy_forearm_link);
+    let t62 = p.m_forearm_link * ((-T::lit(0.425)) * t24 + (-T::lit(0.24225)) * t49)
+        + p.g * p.m_forearm_link;
+    let t63 = tau_elbow_joint - tau_wrist_1_joint
+        - (t56 * p.ixx_forearm_link
+            - (t54 * p.ixz_forearm_link + t55 * p.ixy_forearm_link)
+            + (t36 * t60 - t37 * t59));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((s_shoulder_pan_joint * t26 + c_shoulder_pan_joint * t63)
-                    * (t67 * t70 - t68 * t71
-                        + (p.iyz_forearm_link * t73 + p.iyy_forearm_link * t74
-                            - p.ixy_forearm_link * t75))
-                    + ((T::lit(0.425) * t5 + T::lit(0.0265) * c_shoulder_pan_joint
-                        + T::lit(0.24225) * (t25 - s_shoulder_pan_joint * t24)) * t64
-                        + (T::lit(0.0265) * s_shoulder_pan_joint
-                            + ((-T::lit(0.425)) * t4
-                                + (-T::lit(0.24225)) * (t23 - t13 * s_elbow_joint))) * t65
-                        + (c_shoulder_pan_joint * t42 + s_shoulder_pan_joint * t43)
-                            * (t69 * t71 - t67 * t72
-                                + (p.izz_forearm_link * t73 + p.iyz_forearm_link * t74
-                                    - p.ixz_forearm_link * t75)))),
-                t76
+                -((c_shoulder_pan_joint * t4 + s_shoulder_pan_joint * t6)
+                    * (t54 * p.iyz_forearm_link + t55 * p.iyy_forearm_link
+                        - t56 * p.ixy_forearm_link + (t38 * t59 - t36 * t61))
+                    + ((c_shoulder_pan_joint * t5 + s_shoulder_pan_joint * t7)
+                        * (t54 * p.izz_forearm_link + t55 * p.iyz_forearm_link
+                            - t56 * p.ixz_forearm_link + (t37 * t61 - t38 * t60))
+                        + ((T::lit(0.425) * t2
+                            + (T::lit(0.24225) * t6
+                                + T::lit(0.0265) * c_shoulder_pan_joint)) * t57
+                            + ((-T::lit(0.425)) * t0
+                                + ((-T::lit(0.24225)) * t4
+                                    + T::lit(0.0265) * s_shoulder_pan_joint)) * t58))),
+                t63
                     - (((-T::lit(0.425)) * c_shoulder_lift_joint
-                        + (-T::lit(0.24225)) * t29) * t66
-                        + ((T::lit(0.425) * t13
-                            + T::lit(0.24225)
-                                * (t39
-                                    + c_shoulder_pan_joint
-                                        * (c_shoulder_lift_joint * s_elbow_joint))) * t64
-                            + (T::lit(0.425) * t6 + T::lit(0.24225) * t40) * t65)),
-                t76
-                    + ((-T::lit(0.24225))
-                        * ((t4 * s_elbow_joint
-                            + c_shoulder_pan_joint
-                                * (s_shoulder_lift_joint * c_elbow_joint)) * t64)
-                        + (-T::lit(0.24225)) * (t40 * t65)
-                        + T::lit(0.24225) * (t29 * t66)),
+                        + (-T::lit(0.24225)) * t8) * t62
+                        + ((T::lit(0.425) * t1 + T::lit(0.24225) * t5) * t57
+                            + (T::lit(0.425) * t3 + T::lit(0.24225) * t7) * t58)),
+                t63
+                    + ((-T::lit(0.24225)) * (t5 * t57) + (-T::lit(0.24225)) * (t7 * t58)
+                        + T::lit(0.24225) * (t8 * t62)),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3925,7 +3797,7 @@ pub fn contribution_forearm_link<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `wrist_1_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 252 additions, 325 multiplications, 0 divisions, 4 sin_cos calls (581 operations). Built from the structured form.
+/// Cost: 229 additions, 289 multiplications, 0 divisions, 4 sin_cos calls (522 operations). Built from the structured form.
 #[inline]
 pub fn contribution_wrist_1_link<T: crate::Real>(
     p: &Params<T>,
@@ -3945,225 +3817,182 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t6 * s_elbow_joint;
-    let t27 = t25 - t26;
-    let t28 = s_shoulder_lift_joint * c_elbow_joint;
-    let t29 = s_shoulder_pan_joint * s_elbow_joint;
-    let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
-    let t43 = t13 * c_elbow_joint;
-    let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
-    let t47 = t13 * s_elbow_joint;
-    let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
-    let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t8 * t32;
-    let t54 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
-    let t55 = t10 * t33;
-    let t56 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t57 = t19 * s_elbow_joint + t55 + (t55 + s_shoulder_lift_joint * t56);
-    let t58 = t1 * t34;
-    let t59 = t16 * c_elbow_joint - t53 + (t4 * t54 - t53)
-        + (c_shoulder_pan_joint * t57 - t58 - (t58 + t3 * t24));
-    let t60 = t9 * t32;
-    let t61 = t12 * t33;
-    let t62 = t18 * c_elbow_joint - t60 - (t60 + t5 * t54)
-        - (t21 * s_elbow_joint + t61 + (t61 + t6 * t56));
-    let t63 = t10 * t32;
-    let t64 = t7 * t33;
-    let t65 = t19 * c_elbow_joint - t63 - (t63 + s_shoulder_lift_joint * t54)
-        + (c_shoulder_lift_joint * t56 - t64 - (t64 + t15 * s_elbow_joint));
-    let t66 = t0 * t33;
-    let t67 = t7 * t39;
-    let t68 = t12 * t32;
-    let t69 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t66 + (t66 + s_shoulder_pan_joint * t56)) - t67
-        - (t67 + t15 * t29) + (t21 * c_elbow_joint - t68 - (t68 + t6 * t54));
-    let t70 = t1 * t33;
-    let t71 = t7 * t38;
-    let t72 = t11 * t32;
-    let t73 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t74 = t23 - c_shoulder_pan_joint * t24;
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t75 = s_wrist_1_joint * dwrist_1_joint;
-    let t76 = c_wrist_1_joint * dwrist_1_joint;
-    let t77 = t52 * c_wrist_1_joint;
-    let t78 = t77 + t42 * s_wrist_1_joint;
-    let t79 = t51 * c_wrist_1_joint;
-    let t80 = t79 + t48 * s_wrist_1_joint;
-    let t81 = T::lit(0.39225) * t49;
-    let t82 = t49 * s_wrist_1_joint;
-    let t83 = (-T::lit(0.39225)) * t31;
-    let t84 = t28 + t44;
-    let t85 = c_wrist_1_joint * t84 + t31 * s_wrist_1_joint;
-    let t86 = T::lit(0.01634) * t85;
-    let t87 = t31 * c_wrist_1_joint - s_wrist_1_joint * t84;
-    let t88 = dwrist_1_joint * t76 + s_wrist_1_joint * ddwrist_1_joint;
-    let t89 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t75;
-    let t90 = t35 * t76;
-    let t91 = t40 * t75;
-    let t92 = t36 * t76;
-    let t93 = t41 * t75;
-    let t94 = t7 * t32;
-    let t95 = t57 + (t15 * c_elbow_joint - t94 + (c_shoulder_lift_joint * t54 - t94));
-    let t96 = t37 * t76;
-    let t97 = t37 * t75;
-    let t98 = t41 * t76;
-    let t99 = t35 * t75;
-    let t100 = t36 * t75;
-    let t101 = t40 * t76;
-    let t102 = t73 * t75;
-    let t103 = t27 * t76 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t75);
-    let t104 = t73 * c_wrist_1_joint - t51 * t75 + (t74 * t76 - t35 * s_wrist_1_joint);
-    let t105 = t74 * c_wrist_1_joint - t51 * s_wrist_1_joint;
-    let t106 = t51 * t76 + t73 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t74 * t75);
-    let t107 = t27 * c_wrist_1_joint - t52 * s_wrist_1_joint;
-    let t108 = t36 * c_wrist_1_joint - t27 * t75 - (t40 * s_wrist_1_joint + t52 * t76);
-    let t109 = t31 * t76 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t75 * t84);
-    let t110 = t79 + t74 * s_wrist_1_joint;
-    let t111 = t73 * t76;
-    let t112 = t77 + t27 * s_wrist_1_joint;
-    let t113 = t87 * t109 + (t106 * t110 - t108 * t112);
-    let t114 = c_shoulder_pan_joint * t103 - s_shoulder_pan_joint * t104;
-    let t115 = t0 * t105 + t1 * t107;
-    let t116 = p.ixy_wrist_1_link * t113
-        + (p.ixx_wrist_1_link * t114 - p.ixz_wrist_1_link * t115);
-    let t117 = p.iyy_wrist_1_link * t113
-        + (p.ixy_wrist_1_link * t114 - p.iyz_wrist_1_link * t115);
-    let t118 = p.izz_wrist_1_link * t115 - p.ixz_wrist_1_link * t114
-        - p.iyz_wrist_1_link * t113;
-    let t119 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t56 - t70 - (t70 + t3 * s_elbow_joint)) - t71
-        - (t71 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t72 - (t72 + t13 * t54));
-    let t120 = t2 * t105 - t0 * t106 + (t1 * t108 + t3 * t107);
-    let t121 = t92 + t27 * t89 + (t92 + t62 * s_wrist_1_joint)
-        + (t69 * c_wrist_1_joint - t91 - (t91 + t52 * t88));
-    let t122 = c_wrist_1_joint * t119 - t102 - (t102 + t51 * t88)
-        + (t74 * t89 - t90 - (t90 + t59 * s_wrist_1_joint));
-    let t123 = c_shoulder_pan_joint * t121 - t1 * t103
-        - (t0 * t104 + s_shoulder_pan_joint * t122);
-    let t124 = t87
-        * (t31 * t89 - t98 - (t98 + s_wrist_1_joint * t95)
-            + (t65 * c_wrist_1_joint - t97 - (t97 + t84 * t88)))
-        - (t31 * t75 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t76 * t84))
-            * t109
-        + (t104 * t106
-            + t110
-                * (t111 + t51 * t89 + (t111 + s_wrist_1_joint * t119)
-                    + (t59 * c_wrist_1_joint - t99 + (t74 * t88 - t99)))
-            - (t103 * t108
-                + t112
-                    * (t62 * c_wrist_1_joint - t100 - (t100 + t27 * t88)
-                        - (t101 + t69 * s_wrist_1_joint + (t101 + t52 * t89)))));
-    let t125 = p.m_wrist_1_link
-        * (T::lit(0.425) * t16 + T::lit(0.10735) * t2 + T::lit(0.39225) * t59
-            + T::lit(0.01634) * t122);
-    let t126 = p.m_wrist_1_link
-        * (T::lit(0.10735) * t3
-            + ((-T::lit(0.425)) * t18 + (-T::lit(0.39225)) * t62
-                + T::lit(0.01634) * t121));
-    let t127 = p.g * p.m_wrist_1_link
-        + p.m_wrist_1_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t65
-                + T::lit(0.01634)
-                    * (t31 * t88 - t93 + (c_wrist_1_joint * t95 - t93)
-                        + (t96 + t65 * s_wrist_1_joint + (t96 + t84 * t89))));
-    let t128 = tau_wrist_1_joint
-        - (t114 * t118 - t115 * t116
-            + (p.iyy_wrist_1_link * t124
-                + (p.ixy_wrist_1_link * t123 - p.iyz_wrist_1_link * t120)));
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
+    let t16 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t17 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t18 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t17;
+    let t19 = dshoulder_pan_joint * t16 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t20 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t21 = c_shoulder_lift_joint * t17 + c_shoulder_pan_joint * t20;
+    let t22 = c_shoulder_lift_joint * t16 - s_shoulder_pan_joint * t20;
+    let t23 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t24 = c_shoulder_pan_joint * t23 - s_shoulder_lift_joint * t17;
+    let t25 = s_shoulder_lift_joint * t16 + s_shoulder_pan_joint * t23;
+    let t26 = t17 * t20;
+    let t27 = dshoulder_lift_joint * t23 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t28 = c_shoulder_lift_joint * t19 - t26 + (c_shoulder_pan_joint * t27 - t26);
+    let t29 = t16 * t20;
+    let t30 = c_shoulder_lift_joint * t18 - t29 - (t29 + s_shoulder_pan_joint * t27);
+    let t31 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t20;
+    let t32 = t16 * t23;
+    let t33 = t32 + s_shoulder_lift_joint * t18 + (t32 + s_shoulder_pan_joint * t31);
+    let t34 = t17 * t23;
+    let t35 = c_shoulder_pan_joint * t31 - t34 - (t34 + s_shoulder_lift_joint * t19);
+    let t36 = s_elbow_joint * delbow_joint;
+    let t37 = c_elbow_joint * delbow_joint;
+    let t38 = c_elbow_joint * t21 + t0 * t36 + (s_elbow_joint * t24 + t1 * t37);
+    let t39 = c_elbow_joint * t22 - t2 * t36 - (s_elbow_joint * t25 + t3 * t37);
+    let t40 = c_elbow_joint * t23 - s_shoulder_lift_joint * t36
+        + (c_shoulder_lift_joint * t37 - s_elbow_joint * t20);
+    let t41 = t0 * t37 - s_elbow_joint * t21 + (c_elbow_joint * t24 - t1 * t36);
+    let t42 = s_elbow_joint * t22 + t2 * t37 + (c_elbow_joint * t25 - t3 * t36);
+    let t43 = c_elbow_joint * t20 + c_shoulder_lift_joint * t36
+        + (s_elbow_joint * t23 + s_shoulder_lift_joint * t37);
+    let t44 = t21 * t36;
+    let t45 = delbow_joint * t37 + s_elbow_joint * ddelbow_joint;
+    let t46 = t24 * t37;
+    let t47 = c_elbow_joint * ddelbow_joint - delbow_joint * t36;
+    let t48 = c_elbow_joint * t28 - t44 + (t0 * t45 - t44)
+        + (t46 + s_elbow_joint * t35 + (t46 + t1 * t47));
+    let t49 = t22 * t36;
+    let t50 = t25 * t37;
+    let t51 = c_elbow_joint * t30 - t49 - (t49 + t2 * t45)
+        - (t50 + s_elbow_joint * t33 + (t50 + t3 * t47));
+    let t52 = t23 * t36;
+    let t53 = t20 * t37;
+    let t54 = c_elbow_joint * t31 - t52 - (t52 + s_shoulder_lift_joint * t45)
+        + (c_shoulder_lift_joint * t47 - t53 - (t53 + s_elbow_joint * t27));
+    let t55 = t22 * t37;
+    let t56 = t25 * t36;
+    let t57 = t55 + s_elbow_joint * t30 + (t55 + t2 * t47)
+        + (c_elbow_joint * t33 - t56 - (t56 + t3 * t45));
+    let t58 = t21 * t37;
+    let t59 = t24 * t36;
+    let t60 = t0 * t47 - t58 - (t58 + s_elbow_joint * t28)
+        + (c_elbow_joint * t35 - t59 - (t59 + t1 * t45));
+    let t61 = c_wrist_1_joint * dwrist_1_joint;
+    let t62 = s_wrist_1_joint * dwrist_1_joint;
+    let t63 = t4 * t61 - s_wrist_1_joint * t38 + (c_wrist_1_joint * t41 - t5 * t62);
+    let t64 = s_wrist_1_joint * t39 + t6 * t61 + (c_wrist_1_joint * t42 - t7 * t62);
+    let t65 = c_wrist_1_joint * t38 + t4 * t62 + (s_wrist_1_joint * t41 + t5 * t61);
+    let t66 = c_wrist_1_joint * t39 - t6 * t62 - (s_wrist_1_joint * t42 + t7 * t61);
+    let t67 = c_wrist_1_joint * t40 - t8 * t62 + (t9 * t61 - s_wrist_1_joint * t43);
+    let t68 = c_shoulder_pan_joint * t64 - s_shoulder_pan_joint * t63;
+    let t69 = t10 * t16 + t12 * t17;
+    let t70 = t15 * t67 + (t11 * t65 - t13 * t66);
+    let t71 = T::lit(0.39225) * t5;
+    let t72 = T::lit(0.01634) * t10;
+    let t73 = T::lit(0.39225) * t7;
+    let t74 = T::lit(0.01634) * t12;
+    let t75 = (-T::lit(0.39225)) * t9;
+    let t76 = T::lit(0.01634) * t14;
+    let t77 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t62;
+    let t78 = t38 * t61;
+    let t79 = t41 * t62;
+    let t80 = dwrist_1_joint * t61 + s_wrist_1_joint * ddwrist_1_joint;
+    let t81 = t4 * t77 - t78 - (t78 + s_wrist_1_joint * t48)
+        + (c_wrist_1_joint * t60 - t79 - (t79 + t5 * t80));
+    let t82 = t39 * t61;
+    let t83 = t42 * t62;
+    let t84 = t82 + s_wrist_1_joint * t51 + (t82 + t6 * t77)
+        + (c_wrist_1_joint * t57 - t83 - (t83 + t7 * t80));
+    let t85 = t20 * t36;
+    let t86 = t23 * t37;
+    let t87 = c_elbow_joint * t27 - t85 + (c_shoulder_lift_joint * t45 - t85)
+        + (t86 + s_elbow_joint * t31 + (t86 + s_shoulder_lift_joint * t47));
+    let t88 = t43 * t62;
+    let t89 = t40 * t61;
+    let t90 = c_shoulder_pan_joint * t84 - t17 * t64
+        - (t16 * t63 + s_shoulder_pan_joint * t81);
+    let t91 = t10 * t18 - t16 * t65 + (t17 * t66 + t12 * t19);
+    let t92 = t40 * t62;
+    let t93 = t43 * t61;
+    let t94 = t38 * t62;
+    let t95 = t41 * t61;
+    let t96 = t39 * t62;
+    let t97 = t42 * t61;
+    let t98 = t15
+        * (c_wrist_1_joint * t54 - t92 - (t92 + t8 * t80)
+            + (t9 * t77 - t93 - (t93 + s_wrist_1_joint * t87)))
+        - (c_wrist_1_joint * t43 + t9 * t62 + (s_wrist_1_joint * t40 + t8 * t61)) * t67
+        + (t63 * t65
+            + t11
+                * (c_wrist_1_joint * t48 - t94 + (t4 * t80 - t94)
+                    + (t95 + s_wrist_1_joint * t60 + (t95 + t5 * t77)))
+            - (t64 * t66
+                + t13
+                    * (c_wrist_1_joint * t51 - t96 - (t96 + t6 * t80)
+                        - (t97 + s_wrist_1_joint * t57 + (t97 + t7 * t77)))));
+    let t99 = p.m_wrist_1_link
+        * (T::lit(0.425) * t28 + T::lit(0.39225) * t48
+            + (T::lit(0.01634) * t81 + T::lit(0.10735) * t18));
+    let t100 = p.m_wrist_1_link
+        * ((-T::lit(0.425)) * t30 + (-T::lit(0.39225)) * t51
+            + (T::lit(0.01634) * t84 + T::lit(0.10735) * t19));
+    let t101 = t70 * p.ixy_wrist_1_link
+        + (t68 * p.ixx_wrist_1_link - t69 * p.ixz_wrist_1_link);
+    let t102 = t69 * p.izz_wrist_1_link - t68 * p.ixz_wrist_1_link
+        - t70 * p.iyz_wrist_1_link;
+    let t103 = t70 * p.iyy_wrist_1_link
+        + (t68 * p.ixy_wrist_1_link - t69 * p.iyz_wrist_1_link);
+    let t104 = p.m_wrist_1_link
+        * ((-T::lit(0.425)) * t31 + (-T::lit(0.39225)) * t54
+            + T::lit(0.01634)
+                * (c_wrist_1_joint * t87 - t88 + (t9 * t80 - t88)
+                    + (t89 + s_wrist_1_joint * t54 + (t89 + t8 * t77))))
+        + p.g * p.m_wrist_1_link;
+    let t105 = tau_wrist_1_joint
+        - (t98 * p.iyy_wrist_1_link
+            + (t90 * p.ixy_wrist_1_link - t91 * p.iyz_wrist_1_link)
+            + (t68 * t102 - t69 * t101));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (c_shoulder_pan_joint * t105 + s_shoulder_pan_joint * t107)
+                (c_shoulder_pan_joint * t10 + s_shoulder_pan_joint * t12)
                     * (tau_wrist_2_joint
-                        - (t113 * t116 - t114 * t117
-                            + (p.izz_wrist_1_link * t120 - p.ixz_wrist_1_link * t123
-                                - p.iyz_wrist_1_link * t124)))
-                    - ((c_shoulder_pan_joint * t80 + s_shoulder_pan_joint * t78)
-                        * (t115 * t117 - t113 * t118
-                            + (p.ixy_wrist_1_link * t124
-                                + (p.ixx_wrist_1_link * t123 - p.ixz_wrist_1_link * t120)))
-                        + ((T::lit(0.425) * t5 + T::lit(0.10735) * c_shoulder_pan_joint
-                            + T::lit(0.39225) * t42 + (-T::lit(0.01634)) * t78) * t125
-                            + (T::lit(0.10735) * s_shoulder_pan_joint
-                                + ((-T::lit(0.425)) * t4 + (-T::lit(0.39225)) * t48
-                                    + T::lit(0.01634) * t80)) * t126)),
-                t128
-                    - (((-T::lit(0.425)) * c_shoulder_lift_joint + t83 + t86) * t127
-                        + ((T::lit(0.425) * t13 + T::lit(0.39225) * t45
-                            + T::lit(0.01634)
-                                * (c_wrist_1_joint * (t23 - s_shoulder_lift_joint * t50)
-                                    - t45 * s_wrist_1_joint)) * t125
-                            + (T::lit(0.425) * t6 + t81
-                                + T::lit(0.01634)
-                                    * ((t25 - s_shoulder_lift_joint * t29) * c_wrist_1_joint
-                                        - t82)) * t126)),
-                t128
-                    - ((t83 + t86) * t127
-                        + ((T::lit(0.39225) * t46
-                            + T::lit(0.01634)
-                                * (c_wrist_1_joint
-                                    * (c_shoulder_lift_joint
-                                        * (c_shoulder_pan_joint * c_elbow_joint) - t47)
-                                    - t46 * s_wrist_1_joint)) * t125
-                            + (t81
-                                + T::lit(0.01634)
-                                    * ((c_shoulder_lift_joint
-                                        * (s_shoulder_pan_joint * c_elbow_joint) - t26)
-                                        * c_wrist_1_joint - t82)) * t126)),
-                t128
-                    + ((-T::lit(0.01634)) * (t85 * t127)
-                        + ((-T::lit(0.01634)) * (t105 * t125)
-                            + (-T::lit(0.01634)) * (t107 * t126))),
+                        - (t91 * p.izz_wrist_1_link - t90 * p.ixz_wrist_1_link
+                            - t98 * p.iyz_wrist_1_link + (t70 * t101 - t68 * t103)))
+                    - ((c_shoulder_pan_joint * t11 + s_shoulder_pan_joint * t13)
+                        * (t98 * p.ixy_wrist_1_link
+                            + (t90 * p.ixx_wrist_1_link - t91 * p.ixz_wrist_1_link)
+                            + (t69 * t103 - t70 * t102))
+                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
+                            + ((-T::lit(0.01634)) * t13
+                                + T::lit(0.10735) * c_shoulder_pan_joint)) * t99
+                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
+                                + (T::lit(0.01634) * t11
+                                    + T::lit(0.10735) * s_shoulder_pan_joint)) * t100)),
+                t105
+                    - (((-T::lit(0.425)) * c_shoulder_lift_joint + t75 + t76) * t104
+                        + ((T::lit(0.425) * t1 + t71 + t72) * t99
+                            + (T::lit(0.425) * t3 + t73 + t74) * t100)),
+                t105 - ((t75 + t76) * t104 + ((t71 + t72) * t99 + (t73 + t74) * t100)),
+                t105
+                    + ((-T::lit(0.01634)) * (t10 * t99)
+                        + (-T::lit(0.01634)) * (t12 * t100)
+                        + (-T::lit(0.01634)) * (t14 * t104)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4172,7 +4001,7 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `wrist_2_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 357 additions, 457 multiplications, 0 divisions, 5 sin_cos calls (819 operations). Built from the structured form.
+/// Cost: 311 additions, 386 multiplications, 0 divisions, 5 sin_cos calls (702 operations). Built from the structured form.
 #[inline]
 pub fn contribution_wrist_2_link<T: crate::Real>(
     p: &Params<T>,
@@ -4191,301 +4020,236 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t6 * s_elbow_joint;
-    let t27 = t25 - t26;
-    let t28 = s_shoulder_lift_joint * c_elbow_joint;
-    let t29 = s_shoulder_pan_joint * s_elbow_joint;
-    let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
-    let t43 = t13 * c_elbow_joint;
-    let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
-    let t47 = t13 * s_elbow_joint;
-    let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
-    let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
-    let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
-    let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
-    let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
-    let t62 = t9 * t32;
-    let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
-    let t65 = t10 * t32;
-    let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
-    let t68 = t0 * t33;
-    let t69 = t7 * t39;
-    let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
-    let t72 = t1 * t33;
-    let t73 = t7 * t38;
-    let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
-    let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
-    let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
-    let t83 = T::lit(0.39225) * t49;
-    let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
-    let t87 = (-T::lit(0.39225)) * t31;
-    let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
-    let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
-    let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
-    let t95 = t49 * c_wrist_1_joint;
-    let t96 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t97 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
-    let t98 = t35 * t78;
-    let t99 = t40 * t77;
-    let t100 = t36 * t78;
-    let t101 = t41 * t77;
-    let t102 = t7 * t32;
-    let t103 = t59 + (t15 * c_elbow_joint - t102 + (c_shoulder_lift_joint * t56 - t102));
-    let t104 = t37 * t78;
-    let t105 = t37 * t77;
-    let t106 = t41 * t78;
-    let t107 = t35 * t77;
-    let t108 = t36 * t77;
-    let t109 = t40 * t78;
-    let t110 = t75 * t77;
-    let t111 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t112 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t113 = t76 * c_wrist_1_joint - t92;
-    let t114 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t115 = t27 * c_wrist_1_joint - t90;
-    let t116 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t117 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t118 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t119 = t81 + t76 * s_wrist_1_joint;
-    let t120 = t75 * t78;
-    let t121 = t79 + t27 * s_wrist_1_joint;
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t122 = s_shoulder_pan_joint * c_wrist_2_joint;
-    let t123 = c_shoulder_pan_joint * c_wrist_2_joint;
-    let t124 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t125 = s_wrist_2_joint * dwrist_2_joint;
-    let t126 = c_wrist_2_joint * dwrist_2_joint;
-    let t127 = t123 - t91 * s_wrist_2_joint;
-    let t128 = t122 - t93 * s_wrist_2_joint;
-    let t129 = (t95 + t53 * s_wrist_1_joint) * s_wrist_2_joint;
-    let t130 = (t95 + t54 * s_wrist_1_joint) * s_wrist_2_joint;
-    let t131 = c_shoulder_pan_joint * s_wrist_2_joint;
-    let t132 = t94 * s_wrist_2_joint;
-    let t133 = (-T::lit(0.01634)) * t132;
-    let t134 = T::lit(0.09285) * t89;
-    let t135 = t0 * t125;
-    let t136 = dwrist_2_joint * t126 + s_wrist_2_joint * ddwrist_2_joint;
-    let t137 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t125;
-    let t138 = t1 * t125;
-    let t139 = t0 * t126;
-    let t140 = t1 * t126;
-    let t141 = t114 * t126;
-    let t142 = t116 * t126;
-    let t143 = t118 * t126;
-    let t144 = t89 * t126 + t118 * s_wrist_2_joint;
-    let t145 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t125
-        - (t113 * t126 - t114 * s_wrist_2_joint);
-    let t146 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t125
-        - (t115 * t126 + t116 * s_wrist_2_joint);
-    let t147 = t89 * c_wrist_2_joint;
-    let t148 = t118 * c_wrist_2_joint - t89 * t125;
-    let t149 = t124 + t113 * c_wrist_2_joint;
-    let t150 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t126
-        - (t114 * c_wrist_2_joint + t113 * t125);
-    let t151 = t115 * c_wrist_2_joint;
-    let t152 = t151 - t131;
-    let t153 = t116 * c_wrist_2_joint - t115 * t125
-        - (c_shoulder_pan_joint * t126 - t1 * s_wrist_2_joint);
-    let t154 = t122 - t113 * s_wrist_2_joint;
-    let t155 = t114 * t125;
-    let t156 = t123 + t115 * s_wrist_2_joint;
-    let t157 = t116 * t125;
-    let t158 = t89 * s_wrist_2_joint;
-    let t159 = t118 * t125;
-    let t160 = t23 - s_shoulder_lift_joint * t50;
-    let t161 = c_wrist_1_joint * t160 - t45 * s_wrist_1_joint;
-    let t162 = t89 * t147;
-    let t163 = t94 * t132;
-    let t164 = s_wrist_2_joint * (t45 * c_wrist_1_joint + s_wrist_1_joint * t160);
-    let t165 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t166 = c_wrist_1_joint * t165 - t46 * s_wrist_1_joint;
-    let t167 = s_wrist_2_joint * (t46 * c_wrist_1_joint + s_wrist_1_joint * t165);
-    let t168 = t119 * s_wrist_2_joint;
-    let t169 = t121 * s_wrist_2_joint;
-    let t170 = t94 * t144 + (t119 * t145 + t121 * t146);
-    let t171 = t117 * t147 + (t112 * t149 + t111 * t152);
-    let t172 = t150 * t154 - t153 * t156 - t148 * t158;
-    let t173 = p.ixz_wrist_2_link * t170 + p.izz_wrist_2_link * t171
-        - p.iyz_wrist_2_link * t172;
-    let t174 = p.ixx_wrist_2_link * t170 + p.ixz_wrist_2_link * t171
-        - p.ixy_wrist_2_link * t172;
-    let t175 = p.iyy_wrist_2_link * t172
-        - (p.ixy_wrist_2_link * t170 + p.iyz_wrist_2_link * t171);
-    let t176 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t177 = t100 + t27 * t97 + (t100 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t99 - (t99 + t52 * t96));
-    let t178 = c_wrist_1_joint * t176 - t110 - (t110 + t51 * t96)
-        + (t76 * t97 - t98 - (t98 + t61 * s_wrist_1_joint));
-    let t179 = t31 * t97 - t106 - (t106 + s_wrist_1_joint * t103)
-        + (t67 * c_wrist_1_joint - t105 - (t105 + t88 * t96));
-    let t180 = t120 + t51 * t97 + (t120 + s_wrist_1_joint * t176)
-        + (t61 * c_wrist_1_joint - t107 + (t76 * t96 - t107));
-    let t181 = t64 * c_wrist_1_joint - t108 - (t108 + t27 * t96)
-        - (t109 + t71 * s_wrist_1_joint + (t109 + t52 * t97));
-    let t182 = t145 * t150
-        + t154
-            * (t2 * s_wrist_2_joint + t139 + (t139 + s_shoulder_pan_joint * t137)
-                + (t155 - c_wrist_2_joint * t180 - (t113 * t136 - t155)))
-        + (t146 * t153
-            - t156
-                * (c_wrist_2_joint * t181 - t157 - (t157 + t115 * t136)
-                    - (c_shoulder_pan_joint * t137 - t140
-                        - (t140 + t3 * s_wrist_2_joint))))
-        - (t144 * t148 + t158 * (c_wrist_2_joint * t179 - t159 - (t159 + t89 * t136)));
-    let t183 = t143 + t89 * t137 + (t143 + s_wrist_2_joint * t179);
-    let t184 = t2 * c_wrist_2_joint - t135 - (t135 + s_shoulder_pan_joint * t136)
-        - (t113 * t137 - t141 - (t141 + s_wrist_2_joint * t180));
-    let t185 = t3 * c_wrist_2_joint - t138 + (c_shoulder_pan_joint * t136 - t138)
-        - (t142 + t115 * t137 + (t142 + s_wrist_2_joint * t181));
-    let t186 = t94 * t183 - t117 * t144
-        + (t112 * t145 + t119 * t184 + (t111 * t146 + t121 * t185));
-    let t187 = t31 * t96 - t101 + (c_wrist_1_joint * t103 - t101)
-        + (t104 + t67 * s_wrist_1_joint + (t104 + t88 * t97));
-    let t188 = t117 * t148 + t147 * t187
-        + (t112 * t150 + t149 * t178 + (t111 * t153 + t152 * t177));
-    let t189 = p.m_wrist_2_link
-        * (T::lit(0.39225) * t61
-            + (T::lit(0.425) * t16 + (T::lit(0.10915) * t2 + T::lit(0.01634) * t184))
-            + T::lit(0.09285) * t178);
-    let t190 = p.m_wrist_2_link
-        * (T::lit(0.10915) * t3
-            + ((-T::lit(0.39225)) * t64
-                + ((-T::lit(0.425)) * t18 + T::lit(0.01634) * t185))
-            + T::lit(0.09285) * t177);
-    let t191 = t171 * t175 - t172 * t173
-        + (p.ixx_wrist_2_link * t186 + p.ixz_wrist_2_link * t188
-            - p.ixy_wrist_2_link * t182);
-    let t192 = p.g * p.m_wrist_2_link
-        + p.m_wrist_2_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67
-                + (-T::lit(0.01634)) * t183 + T::lit(0.09285) * t187);
-    let t193 = tau_wrist_2_joint
-        - (t170 * t173 - t171 * t174
-            + (p.iyy_wrist_2_link * t182
-                - (p.ixy_wrist_2_link * t186 + p.iyz_wrist_2_link * t188)));
-    let t194 = tau_wrist_3_joint
-        + (t172 * t174 - t170 * t175
-            + (p.ixz_wrist_2_link * t186 + p.izz_wrist_2_link * t188
-                - p.iyz_wrist_2_link * t182));
+    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t17 = t10 * s_wrist_2_joint;
+    let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
+    let t19 = t18 - t17;
+    let t20 = t12 * c_wrist_2_joint;
+    let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
+    let t22 = t20 - t21;
+    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t24 = t14 * c_wrist_2_joint;
+    let t25 = t14 * s_wrist_2_joint;
+    let t26 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t27 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t28 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t27;
+    let t29 = dshoulder_pan_joint * t26 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t30 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t31 = c_shoulder_lift_joint * t27 + c_shoulder_pan_joint * t30;
+    let t32 = c_shoulder_lift_joint * t26 - s_shoulder_pan_joint * t30;
+    let t33 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t34 = c_shoulder_pan_joint * t33 - s_shoulder_lift_joint * t27;
+    let t35 = s_shoulder_lift_joint * t26 + s_shoulder_pan_joint * t33;
+    let t36 = t27 * t30;
+    let t37 = dshoulder_lift_joint * t33 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t38 = c_shoulder_lift_joint * t29 - t36 + (c_shoulder_pan_joint * t37 - t36);
+    let t39 = t26 * t30;
+    let t40 = c_shoulder_lift_joint * t28 - t39 - (t39 + s_shoulder_pan_joint * t37);
+    let t41 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t30;
+    let t42 = t26 * t33;
+    let t43 = t42 + s_shoulder_lift_joint * t28 + (t42 + s_shoulder_pan_joint * t41);
+    let t44 = t27 * t33;
+    let t45 = c_shoulder_pan_joint * t41 - t44 - (t44 + s_shoulder_lift_joint * t29);
+    let t46 = s_elbow_joint * delbow_joint;
+    let t47 = c_elbow_joint * delbow_joint;
+    let t48 = c_elbow_joint * t31 + t0 * t46 + (s_elbow_joint * t34 + t1 * t47);
+    let t49 = c_elbow_joint * t32 - t2 * t46 - (s_elbow_joint * t35 + t3 * t47);
+    let t50 = c_elbow_joint * t33 - s_shoulder_lift_joint * t46
+        + (c_shoulder_lift_joint * t47 - s_elbow_joint * t30);
+    let t51 = t0 * t47 - s_elbow_joint * t31 + (c_elbow_joint * t34 - t1 * t46);
+    let t52 = s_elbow_joint * t32 + t2 * t47 + (c_elbow_joint * t35 - t3 * t46);
+    let t53 = c_elbow_joint * t30 + c_shoulder_lift_joint * t46
+        + (s_elbow_joint * t33 + s_shoulder_lift_joint * t47);
+    let t54 = t31 * t46;
+    let t55 = delbow_joint * t47 + s_elbow_joint * ddelbow_joint;
+    let t56 = t34 * t47;
+    let t57 = c_elbow_joint * ddelbow_joint - delbow_joint * t46;
+    let t58 = c_elbow_joint * t38 - t54 + (t0 * t55 - t54)
+        + (t56 + s_elbow_joint * t45 + (t56 + t1 * t57));
+    let t59 = t32 * t46;
+    let t60 = t35 * t47;
+    let t61 = c_elbow_joint * t40 - t59 - (t59 + t2 * t55)
+        - (t60 + s_elbow_joint * t43 + (t60 + t3 * t57));
+    let t62 = t33 * t46;
+    let t63 = t30 * t47;
+    let t64 = c_elbow_joint * t41 - t62 - (t62 + s_shoulder_lift_joint * t55)
+        + (c_shoulder_lift_joint * t57 - t63 - (t63 + s_elbow_joint * t37));
+    let t65 = t32 * t47;
+    let t66 = t35 * t46;
+    let t67 = t65 + s_elbow_joint * t40 + (t65 + t2 * t57)
+        + (c_elbow_joint * t43 - t66 - (t66 + t3 * t55));
+    let t68 = t31 * t47;
+    let t69 = t34 * t46;
+    let t70 = t0 * t57 - t68 - (t68 + s_elbow_joint * t38)
+        + (c_elbow_joint * t45 - t69 - (t69 + t1 * t55));
+    let t71 = c_wrist_1_joint * dwrist_1_joint;
+    let t72 = s_wrist_1_joint * dwrist_1_joint;
+    let t73 = t4 * t71 - s_wrist_1_joint * t48 + (c_wrist_1_joint * t51 - t5 * t72);
+    let t74 = s_wrist_1_joint * t49 + t6 * t71 + (c_wrist_1_joint * t52 - t7 * t72);
+    let t75 = c_wrist_1_joint * t53 + t9 * t72 + (s_wrist_1_joint * t50 + t8 * t71);
+    let t76 = c_wrist_1_joint * t48 + t4 * t72 + (s_wrist_1_joint * t51 + t5 * t71);
+    let t77 = c_wrist_1_joint * t49 - t6 * t72 - (s_wrist_1_joint * t52 + t7 * t71);
+    let t78 = c_wrist_1_joint * t50 - t8 * t72 + (t9 * t71 - s_wrist_1_joint * t53);
+    let t79 = T::lit(0.39225) * t5;
+    let t80 = T::lit(0.39225) * t7;
+    let t81 = (-T::lit(0.39225)) * t9;
+    let t82 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t72;
+    let t83 = t48 * t71;
+    let t84 = t51 * t72;
+    let t85 = dwrist_1_joint * t71 + s_wrist_1_joint * ddwrist_1_joint;
+    let t86 = t4 * t82 - t83 - (t83 + s_wrist_1_joint * t58)
+        + (c_wrist_1_joint * t70 - t84 - (t84 + t5 * t85));
+    let t87 = t49 * t71;
+    let t88 = t52 * t72;
+    let t89 = t87 + s_wrist_1_joint * t61 + (t87 + t6 * t82)
+        + (c_wrist_1_joint * t67 - t88 - (t88 + t7 * t85));
+    let t90 = t30 * t46;
+    let t91 = t33 * t47;
+    let t92 = c_elbow_joint * t37 - t90 + (c_shoulder_lift_joint * t55 - t90)
+        + (t91 + s_elbow_joint * t41 + (t91 + s_shoulder_lift_joint * t57));
+    let t93 = t53 * t72;
+    let t94 = t50 * t71;
+    let t95 = c_wrist_1_joint * t92 - t93 + (t9 * t85 - t93)
+        + (t94 + s_wrist_1_joint * t64 + (t94 + t8 * t82));
+    let t96 = t50 * t72;
+    let t97 = t53 * t71;
+    let t98 = c_wrist_1_joint * t64 - t96 - (t96 + t8 * t85)
+        + (t9 * t82 - t97 - (t97 + s_wrist_1_joint * t92));
+    let t99 = t48 * t72;
+    let t100 = t51 * t71;
+    let t101 = c_wrist_1_joint * t58 - t99 + (t4 * t85 - t99)
+        + (t100 + s_wrist_1_joint * t70 + (t100 + t5 * t82));
+    let t102 = t49 * t72;
+    let t103 = t52 * t71;
+    let t104 = c_wrist_1_joint * t61 - t102 - (t102 + t6 * t85)
+        - (t103 + s_wrist_1_joint * t67 + (t103 + t7 * t82));
+    let t105 = s_wrist_2_joint * dwrist_2_joint;
+    let t106 = c_wrist_2_joint * dwrist_2_joint;
+    let t107 = c_wrist_2_joint * t26 - s_shoulder_pan_joint * t105
+        - (t10 * t106 - s_wrist_2_joint * t76);
+    let t108 = s_wrist_2_joint * t77 + t12 * t106
+        - (c_wrist_2_joint * t27 + c_shoulder_pan_joint * t105);
+    let t109 = s_wrist_2_joint * t78 + t14 * t106;
+    let t110 = s_wrist_2_joint * t26 + s_shoulder_pan_joint * t106
+        - (c_wrist_2_joint * t76 + t10 * t105);
+    let t111 = c_wrist_2_joint * t77 - t12 * t105
+        - (c_shoulder_pan_joint * t106 - s_wrist_2_joint * t27);
+    let t112 = c_wrist_2_joint * t78 - t14 * t105;
+    let t113 = t15 * t109 + (t11 * t107 - t13 * t108);
+    let t114 = t24 * t75 + (t16 * t73 + t22 * t74);
+    let t115 = t19 * t110 - t23 * t111 - t25 * t112;
+    let t116 = t11 * s_wrist_2_joint;
+    let t117 = T::lit(0.01634) * t116 + T::lit(0.09285) * t10;
+    let t118 = t17 - t18;
+    let t119 = t13 * s_wrist_2_joint;
+    let t120 = T::lit(0.01634) * t119 + T::lit(0.09285) * t12;
+    let t121 = t15 * s_wrist_2_joint;
+    let t122 = (-T::lit(0.01634)) * t121 + T::lit(0.09285) * t14;
+    let t123 = t26 * t105;
+    let t124 = dwrist_2_joint * t106 + s_wrist_2_joint * ddwrist_2_joint;
+    let t125 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t105;
+    let t126 = t76 * t106;
+    let t127 = c_wrist_2_joint * t28 - t123 - (t123 + s_shoulder_pan_joint * t124)
+        - (t10 * t125 - t126 - (t126 + s_wrist_2_joint * t101));
+    let t128 = t77 * t106;
+    let t129 = t27 * t105;
+    let t130 = t128 + s_wrist_2_joint * t104 + (t128 + t12 * t125)
+        - (c_wrist_2_joint * t29 - t129 + (c_shoulder_pan_joint * t124 - t129));
+    let t131 = t78 * t106;
+    let t132 = t131 + s_wrist_2_joint * t98 + (t131 + t14 * t125);
+    let t133 = t15 * t132 - t75 * t109
+        + (t73 * t107 + t11 * t127 - (t74 * t108 + t13 * t130));
+    let t134 = t75 * t112 + t24 * t95
+        + (t73 * t110 + t16 * t86 + (t74 * t111 + t22 * t89));
+    let t135 = t26 * t106;
+    let t136 = t76 * t105;
+    let t137 = t77 * t105;
+    let t138 = t27 * t106;
+    let t139 = t78 * t105;
+    let t140 = t107 * t110
+        + t19
+            * (t135 + s_wrist_2_joint * t28 + (t135 + s_shoulder_pan_joint * t125)
+                - (c_wrist_2_joint * t101 - t136 + (t10 * t124 - t136)))
+        - (t108 * t111
+            + t23
+                * (c_wrist_2_joint * t104 - t137 - (t137 + t12 * t124)
+                    - (c_shoulder_pan_joint * t125 - t138
+                        - (t138 + s_wrist_2_joint * t29))))
+        - (t109 * t112 + t25 * (c_wrist_2_joint * t98 - t139 - (t139 + t14 * t124)));
+    let t141 = p.m_wrist_2_link
+        * (T::lit(0.425) * t38 + T::lit(0.39225) * t58 + T::lit(0.10915) * t28
+            + (T::lit(0.01634) * t127 + T::lit(0.09285) * t86));
+    let t142 = p.m_wrist_2_link
+        * ((-T::lit(0.425)) * t40 + (-T::lit(0.39225)) * t61 + T::lit(0.10915) * t29
+            + ((-T::lit(0.01634)) * t130 + T::lit(0.09285) * t89));
+    let t143 = t113 * p.ixx_wrist_2_link + t114 * p.ixz_wrist_2_link
+        - t115 * p.ixy_wrist_2_link;
+    let t144 = t113 * p.ixz_wrist_2_link + t114 * p.izz_wrist_2_link
+        - t115 * p.iyz_wrist_2_link;
+    let t145 = t115 * p.iyy_wrist_2_link
+        - (t113 * p.ixy_wrist_2_link + t114 * p.iyz_wrist_2_link);
+    let t146 = t133 * p.ixx_wrist_2_link + t134 * p.ixz_wrist_2_link
+        - t140 * p.ixy_wrist_2_link + (t114 * t145 - t115 * t144);
+    let t147 = p.m_wrist_2_link
+        * ((-T::lit(0.425)) * t41 + (-T::lit(0.39225)) * t64
+            + ((-T::lit(0.01634)) * t132 + T::lit(0.09285) * t95))
+        + p.g * p.m_wrist_2_link;
+    let t148 = (t15 * t121 + (t11 * t116 + t13 * t119)) * t146;
+    let t149 = tau_wrist_2_joint
+        - (t140 * p.iyy_wrist_2_link
+            - (t133 * p.ixy_wrist_2_link + t134 * p.iyz_wrist_2_link)
+            + (t113 * t144 - t114 * t143));
+    let t150 = tau_wrist_3_joint
+        + (t133 * p.ixz_wrist_2_link + t134 * p.izz_wrist_2_link
+            - t140 * p.iyz_wrist_2_link + (t115 * t143 - t113 * t145));
+    let t151 = (t14 * t24 + (t10 * t16 + t12 * t22)) * t150;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t131 + t91 * c_wrist_2_joint) * t154
-                    - (t124 + t93 * c_wrist_2_joint) * t156) * t193
-                    - ((T::lit(0.39225) * t42
-                        + (T::lit(0.425) * t5
-                            + (T::lit(0.10915) * c_shoulder_pan_joint
-                                + T::lit(0.01634) * t127)) + (-T::lit(0.09285)) * t80)
-                        * t189
-                        + (T::lit(0.10915) * s_shoulder_pan_joint
-                            + ((-T::lit(0.39225)) * t48
-                                + ((-T::lit(0.425)) * t4 + T::lit(0.01634) * t128))
-                            + T::lit(0.09285) * t82) * t190
-                        + (t119 * t127 + t121 * t128) * t191
-                        + (t82 * t152 - t80 * t149) * t194),
-                -((t163 + (t119 * t164 + t121 * t129)) * t191
-                    + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t133 + t134)
-                        * t192
-                        + ((T::lit(0.39225) * t45
-                            + (T::lit(0.425) * t13 + T::lit(0.01634) * t164)
-                            + T::lit(0.09285) * t161) * t189
-                            + (t83 + (T::lit(0.425) * t6 + T::lit(0.01634) * t129)
-                                + T::lit(0.09285) * t85) * t190))
-                    + (t162 + (t149 * t161 + t85 * t152)) * t194),
-                -((t163 + (t119 * t167 + t121 * t130)) * t191
-                    + ((t134 + (t87 + t133)) * t192
-                        + ((T::lit(0.39225) * t46 + T::lit(0.01634) * t167
-                            + T::lit(0.09285) * t166) * t189
-                            + (t83 + T::lit(0.01634) * t130 + T::lit(0.09285) * t86)
-                                * t190)) + (t162 + (t149 * t166 + t86 * t152)) * t194),
-                -((t163 + (t119 * t168 + t121 * t169)) * t191
-                    + ((t133 + t134) * t192
-                        + ((T::lit(0.01634) * t168 + T::lit(0.09285) * t113) * t189
-                            + (T::lit(0.01634) * t169 + T::lit(0.09285) * t115) * t190))
-                    + (t162 + (t113 * t149 + t115 * t152)) * t194),
-                t193
-                    + (T::lit(0.01634) * (t147 * t192)
-                        + (T::lit(0.01634) * (t149 * t189)
-                            + (-T::lit(0.01634)) * ((t131 - t151) * t190))),
+                (t19 * (t21 - t20) - t16 * t23) * t149
+                    - ((t11 * t23 - t13 * t118) * t146
+                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
+                            + T::lit(0.10915) * c_shoulder_pan_joint
+                            + (T::lit(0.01634) * t23 + (-T::lit(0.09285)) * t13)) * t141
+                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
+                                + T::lit(0.10915) * s_shoulder_pan_joint
+                                + (T::lit(0.09285) * t11 + (-T::lit(0.01634)) * t118))
+                                * t142) + (t11 * t22 - t13 * t16) * t150),
+                -(t148
+                    + (((-T::lit(0.425)) * c_shoulder_lift_joint + t81 + t122) * t147
+                        + ((T::lit(0.425) * t1 + t79 + t117) * t141
+                            + (T::lit(0.425) * t3 + t80 + t120) * t142)) + t151),
+                -(t148
+                    + ((t81 + t122) * t147 + ((t79 + t117) * t141 + (t80 + t120) * t142))
+                    + t151),
+                -(t148 + (t122 * t147 + (t117 * t141 + t120 * t142)) + t151),
+                t149
+                    + (T::lit(0.01634) * (t16 * t141) + T::lit(0.01634) * (t22 * t142)
+                        + T::lit(0.01634) * (t24 * t147)),
                 T::lit(0.0),
             ],
         ]),
@@ -4493,7 +4257,7 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `wrist_3_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 460 additions, 606 multiplications, 0 divisions, 6 sin_cos calls (1072 operations). Built from the structured form.
+/// Cost: 402 additions, 496 multiplications, 0 divisions, 6 sin_cos calls (904 operations). Built from the structured form.
 #[inline]
 pub fn contribution_wrist_3_link<T: crate::Real>(
     p: &Params<T>,
@@ -4512,409 +4276,324 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t6 * s_elbow_joint;
-    let t27 = t25 - t26;
-    let t28 = s_shoulder_lift_joint * c_elbow_joint;
-    let t29 = s_shoulder_pan_joint * s_elbow_joint;
-    let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
-    let t43 = t13 * c_elbow_joint;
-    let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
-    let t47 = t13 * s_elbow_joint;
-    let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
-    let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
-    let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
-    let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
-    let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
-    let t62 = t9 * t32;
-    let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
-    let t65 = t10 * t32;
-    let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
-    let t68 = t0 * t33;
-    let t69 = t7 * t39;
-    let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
-    let t72 = t1 * t33;
-    let t73 = t7 * t38;
-    let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
-    let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
-    let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
-    let t83 = T::lit(0.39225) * t49;
-    let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
-    let t87 = (-T::lit(0.39225)) * t31;
-    let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
-    let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
-    let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
-    let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
-    let t100 = t35 * t78;
-    let t101 = t40 * t77;
-    let t102 = t36 * t78;
-    let t103 = t41 * t77;
-    let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
-    let t106 = t37 * t78;
-    let t107 = t37 * t77;
-    let t108 = t41 * t78;
-    let t109 = t35 * t77;
-    let t110 = t36 * t77;
-    let t111 = t40 * t78;
-    let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
-    let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
-    let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
-    let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
-    let t131 = t96 * s_wrist_2_joint;
-    let t132 = t97 * s_wrist_2_joint;
-    let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
-    let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
-    let t137 = t96 * c_wrist_2_joint;
-    let t138 = t97 * c_wrist_2_joint;
-    let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
-    let t142 = t1 * t127;
-    let t143 = t0 * t128;
-    let t144 = t1 * t128;
-    let t145 = t116 * t128;
-    let t146 = t118 * t128;
-    let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
-    let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
-    let t154 = t117 * c_wrist_2_joint;
-    let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
-    let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
-    let t160 = t118 * t127;
-    let t161 = t89 * s_wrist_2_joint;
+    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t17 = t10 * s_wrist_2_joint;
+    let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
+    let t19 = t18 - t17;
+    let t20 = t12 * c_wrist_2_joint;
+    let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
+    let t22 = t20 - t21;
+    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t24 = t14 * c_wrist_2_joint;
+    let t25 = t14 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
-    let t167 = T::lit(0.09465) * t89;
-    let t168 = (-T::lit(0.081141)) * t134;
-    let t169 = c_wrist_2_joint * s_wrist_3_joint;
-    let t170 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t171 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
-    let t172 = t127 * t164;
-    let t173 = t127 * t163;
-    let t174 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t169);
-    let t175 = t119 * t163;
-    let t176 = t120 * t166;
-    let t177 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
-    let t178 = t114 * t163;
-    let t179 = t153 * t164;
-    let t180 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
-    let t181 = t113 * t163;
-    let t182 = t156 * t164;
-    let t183 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t184 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t185 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t186 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t187 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t188 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t189 = t94 * c_wrist_3_joint - t89 * t169;
-    let t190 = t120 * t165;
-    let t191 = t119 * t164;
-    let t192 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
-    let t193 = t153 * t163;
-    let t194 = t114 * t164;
-    let t195 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
-    let t196 = t156 * t163;
-    let t197 = t113 * t164;
-    let t198 = t23 - s_shoulder_lift_joint * t50;
-    let t199 = c_wrist_1_joint * t198 - t45 * s_wrist_1_joint;
-    let t200 = t45 * c_wrist_1_joint + s_wrist_1_joint * t198;
-    let t201 = s_wrist_2_joint * t200;
-    let t202 = (t94 * t162 - t89 * s_wrist_3_joint) * t189;
-    let t203 = c_wrist_2_joint * t200;
-    let t204 = t134 * t187;
-    let t205 = t161 * (t89 * c_wrist_3_joint + t94 * t169);
-    let t206 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t207 = c_wrist_1_joint * t206 - t46 * s_wrist_1_joint;
-    let t208 = t46 * c_wrist_1_joint + s_wrist_1_joint * t206;
-    let t209 = s_wrist_2_joint * t208;
-    let t210 = c_wrist_2_joint * t208;
-    let t211 = t121 * s_wrist_2_joint;
-    let t212 = t123 * s_wrist_2_joint;
-    let t213 = t121 * c_wrist_2_joint;
-    let t214 = t123 * c_wrist_2_joint;
-    let t215 = t133 - t154;
-    let t216 = t161 * t174 - (t157 * t177 - t159 * t180);
-    let t217 = t188 * t189 - (t184 * t192 + t186 * t195);
-    let t218 = t149 * t183 + t150 * t185 - t148 * t187;
-    let t219 = p.iyz_wrist_3_link * t217
-        + (p.ixy_wrist_3_link * t216 + p.iyy_wrist_3_link * t218);
-    let t220 = p.ixz_wrist_3_link * t217
-        + (p.ixx_wrist_3_link * t216 + p.ixy_wrist_3_link * t218);
-    let t221 = p.izz_wrist_3_link * t217
-        + (p.ixz_wrist_3_link * t216 + p.iyz_wrist_3_link * t218);
-    let t222 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t223 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t224 = c_wrist_1_joint * t222 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t225 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t226 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t222)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t227 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t228 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t226 - (t115 * t140 - t158));
-    let t229 = c_wrist_2_joint * t227 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t230 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t225);
-    let t231 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t226));
-    let t232 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t227));
-    let t233 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t234 = t189
-        * (t162 * t225 - t190
-            - (t190
-                + t89
-                    * (t140 * c_wrist_3_joint - t173 + (c_wrist_2_joint * t170 - t173)))
-            + (t94 * t171 - t191 - (t191 + s_wrist_3_joint * t233))) - t174 * t188
-        - (t177 * t184
-            + t192
-                * (c_wrist_3_joint * t228 - t193 - (t193 + t152 * t170)
-                    - (t194 + t121 * t171 + (t194 + s_wrist_3_joint * t224)))
-            + (t180 * t186
-                + t195
-                    * (c_wrist_3_joint * t229 - t196 - (t196 + t155 * t170)
-                        - (t197 + t123 * t171 + (t197 + s_wrist_3_joint * t223)))));
-    let t235 = t148 * t174
-        + t161
-            * (t94 * t170 - t175 + (c_wrist_3_joint * t233 - t175)
-                + (t176
-                    + t89
-                        * (c_wrist_2_joint * t171 - t172
-                            - (t172 + t140 * s_wrist_3_joint)) + (t176 + t169 * t225)))
-        - (t149 * t177
-            + t157
-                * (c_wrist_3_joint * t224 - t178 - (t178 + t121 * t170)
-                    + (t179 + t152 * t171 + (t179 + s_wrist_3_joint * t228)))
-            + (t150 * t180
-                - t159
-                    * (c_wrist_3_joint * t223 - t181 - (t181 + t123 * t170)
-                        + (t182 + t155 * t171 + (t182 + s_wrist_3_joint * t229)))));
-    let t236 = t149 * t184 + t183 * t231 + (t150 * t186 + t185 * t232)
-        - (t148 * t188 + t187 * t230);
-    let t237 = t217 * t220 - t216 * t221
-        + (p.iyz_wrist_3_link * t234
-            + (p.ixy_wrist_3_link * t235 + p.iyy_wrist_3_link * t236));
-    let t238 = p.m_wrist_3_link
-        * (T::lit(0.39225) * t61
-            + (T::lit(0.425) * t16 + (T::lit(0.10915) * t2 + T::lit(0.081141) * t231))
-            + T::lit(0.09465) * t224);
-    let t239 = p.m_wrist_3_link
-        * (T::lit(0.10915) * t3
-            + ((-T::lit(0.39225)) * t64
-                + ((-T::lit(0.425)) * t18 + T::lit(0.081141) * t232))
-            + T::lit(0.09465) * t223);
-    let t240 = t218 * t221 - t217 * t219
-        + (p.ixz_wrist_3_link * t234
-            + (p.ixx_wrist_3_link * t235 + p.ixy_wrist_3_link * t236));
-    let t241 = p.g * p.m_wrist_3_link
-        + p.m_wrist_3_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67 + T::lit(0.09465) * t233
-                + (-T::lit(0.081141)) * t230);
-    let t242 = tau_wrist_3_joint
-        - (t216 * t219 - t218 * t220
-            + (p.izz_wrist_3_link * t234
-                + (p.ixz_wrist_3_link * t235 + p.iyz_wrist_3_link * t236)));
+    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
+    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t28 = t13 * s_wrist_3_joint;
+    let t29 = t22 * c_wrist_3_joint - t28;
+    let t30 = t13 * c_wrist_3_joint;
+    let t31 = t22 * s_wrist_3_joint + t30;
+    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
+    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
+    let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t36 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t35;
+    let t37 = dshoulder_pan_joint * t34 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t39 = c_shoulder_lift_joint * t35 + c_shoulder_pan_joint * t38;
+    let t40 = c_shoulder_lift_joint * t34 - s_shoulder_pan_joint * t38;
+    let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t42 = c_shoulder_pan_joint * t41 - s_shoulder_lift_joint * t35;
+    let t43 = s_shoulder_lift_joint * t34 + s_shoulder_pan_joint * t41;
+    let t44 = t35 * t38;
+    let t45 = dshoulder_lift_joint * t41 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t46 = c_shoulder_lift_joint * t37 - t44 + (c_shoulder_pan_joint * t45 - t44);
+    let t47 = t34 * t38;
+    let t48 = c_shoulder_lift_joint * t36 - t47 - (t47 + s_shoulder_pan_joint * t45);
+    let t49 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t38;
+    let t50 = t34 * t41;
+    let t51 = t50 + s_shoulder_lift_joint * t36 + (t50 + s_shoulder_pan_joint * t49);
+    let t52 = t35 * t41;
+    let t53 = c_shoulder_pan_joint * t49 - t52 - (t52 + s_shoulder_lift_joint * t37);
+    let t54 = s_elbow_joint * delbow_joint;
+    let t55 = c_elbow_joint * delbow_joint;
+    let t56 = c_elbow_joint * t39 + t0 * t54 + (s_elbow_joint * t42 + t1 * t55);
+    let t57 = c_elbow_joint * t40 - t2 * t54 - (s_elbow_joint * t43 + t3 * t55);
+    let t58 = c_elbow_joint * t41 - s_shoulder_lift_joint * t54
+        + (c_shoulder_lift_joint * t55 - s_elbow_joint * t38);
+    let t59 = t0 * t55 - s_elbow_joint * t39 + (c_elbow_joint * t42 - t1 * t54);
+    let t60 = s_elbow_joint * t40 + t2 * t55 + (c_elbow_joint * t43 - t3 * t54);
+    let t61 = c_elbow_joint * t38 + c_shoulder_lift_joint * t54
+        + (s_elbow_joint * t41 + s_shoulder_lift_joint * t55);
+    let t62 = t39 * t54;
+    let t63 = delbow_joint * t55 + s_elbow_joint * ddelbow_joint;
+    let t64 = t42 * t55;
+    let t65 = c_elbow_joint * ddelbow_joint - delbow_joint * t54;
+    let t66 = c_elbow_joint * t46 - t62 + (t0 * t63 - t62)
+        + (t64 + s_elbow_joint * t53 + (t64 + t1 * t65));
+    let t67 = t40 * t54;
+    let t68 = t43 * t55;
+    let t69 = c_elbow_joint * t48 - t67 - (t67 + t2 * t63)
+        - (t68 + s_elbow_joint * t51 + (t68 + t3 * t65));
+    let t70 = t41 * t54;
+    let t71 = t38 * t55;
+    let t72 = c_elbow_joint * t49 - t70 - (t70 + s_shoulder_lift_joint * t63)
+        + (c_shoulder_lift_joint * t65 - t71 - (t71 + s_elbow_joint * t45));
+    let t73 = t40 * t55;
+    let t74 = t43 * t54;
+    let t75 = t73 + s_elbow_joint * t48 + (t73 + t2 * t65)
+        + (c_elbow_joint * t51 - t74 - (t74 + t3 * t63));
+    let t76 = t39 * t55;
+    let t77 = t42 * t54;
+    let t78 = t0 * t65 - t76 - (t76 + s_elbow_joint * t46)
+        + (c_elbow_joint * t53 - t77 - (t77 + t1 * t63));
+    let t79 = c_wrist_1_joint * dwrist_1_joint;
+    let t80 = s_wrist_1_joint * dwrist_1_joint;
+    let t81 = t4 * t79 - s_wrist_1_joint * t56 + (c_wrist_1_joint * t59 - t5 * t80);
+    let t82 = s_wrist_1_joint * t57 + t6 * t79 + (c_wrist_1_joint * t60 - t7 * t80);
+    let t83 = c_wrist_1_joint * t61 + t9 * t80 + (s_wrist_1_joint * t58 + t8 * t79);
+    let t84 = c_wrist_1_joint * t56 + t4 * t80 + (s_wrist_1_joint * t59 + t5 * t79);
+    let t85 = c_wrist_1_joint * t57 - t6 * t80 - (s_wrist_1_joint * t60 + t7 * t79);
+    let t86 = c_wrist_1_joint * t58 - t8 * t80 + (t9 * t79 - s_wrist_1_joint * t61);
+    let t87 = T::lit(0.39225) * t5;
+    let t88 = T::lit(0.39225) * t7;
+    let t89 = (-T::lit(0.39225)) * t9;
+    let t90 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t80;
+    let t91 = t56 * t79;
+    let t92 = t59 * t80;
+    let t93 = dwrist_1_joint * t79 + s_wrist_1_joint * ddwrist_1_joint;
+    let t94 = t4 * t90 - t91 - (t91 + s_wrist_1_joint * t66)
+        + (c_wrist_1_joint * t78 - t92 - (t92 + t5 * t93));
+    let t95 = t57 * t79;
+    let t96 = t60 * t80;
+    let t97 = t95 + s_wrist_1_joint * t69 + (t95 + t6 * t90)
+        + (c_wrist_1_joint * t75 - t96 - (t96 + t7 * t93));
+    let t98 = t38 * t54;
+    let t99 = t41 * t55;
+    let t100 = c_elbow_joint * t45 - t98 + (c_shoulder_lift_joint * t63 - t98)
+        + (t99 + s_elbow_joint * t49 + (t99 + s_shoulder_lift_joint * t65));
+    let t101 = t61 * t80;
+    let t102 = t58 * t79;
+    let t103 = c_wrist_1_joint * t100 - t101 + (t9 * t93 - t101)
+        + (t102 + s_wrist_1_joint * t72 + (t102 + t8 * t90));
+    let t104 = t58 * t80;
+    let t105 = t61 * t79;
+    let t106 = c_wrist_1_joint * t72 - t104 - (t104 + t8 * t93)
+        + (t9 * t90 - t105 - (t105 + s_wrist_1_joint * t100));
+    let t107 = t56 * t80;
+    let t108 = t59 * t79;
+    let t109 = c_wrist_1_joint * t66 - t107 + (t4 * t93 - t107)
+        + (t108 + s_wrist_1_joint * t78 + (t108 + t5 * t90));
+    let t110 = t57 * t80;
+    let t111 = t60 * t79;
+    let t112 = c_wrist_1_joint * t69 - t110 - (t110 + t6 * t93)
+        - (t111 + s_wrist_1_joint * t75 + (t111 + t7 * t90));
+    let t113 = s_wrist_2_joint * dwrist_2_joint;
+    let t114 = c_wrist_2_joint * dwrist_2_joint;
+    let t115 = c_wrist_2_joint * t34 - s_shoulder_pan_joint * t113
+        - (t10 * t114 - s_wrist_2_joint * t84);
+    let t116 = s_wrist_2_joint * t85 + t12 * t114
+        - (c_wrist_2_joint * t35 + c_shoulder_pan_joint * t113);
+    let t117 = s_wrist_2_joint * t86 + t14 * t114;
+    let t118 = s_wrist_2_joint * t34 + s_shoulder_pan_joint * t114
+        - (c_wrist_2_joint * t84 + t10 * t113);
+    let t119 = c_wrist_2_joint * t85 - t12 * t113
+        - (c_shoulder_pan_joint * t114 - s_wrist_2_joint * t35);
+    let t120 = c_wrist_2_joint * t86 - t14 * t113;
+    let t121 = t11 * s_wrist_2_joint;
+    let t122 = t17 - t18;
+    let t123 = t13 * s_wrist_2_joint;
+    let t124 = t15 * s_wrist_2_joint;
+    let t125 = t21 - t20;
+    let t126 = t11 * c_wrist_2_joint;
+    let t127 = t13 * c_wrist_2_joint;
+    let t128 = t15 * c_wrist_2_joint;
+    let t129 = t34 * t113;
+    let t130 = dwrist_2_joint * t114 + s_wrist_2_joint * ddwrist_2_joint;
+    let t131 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t113;
+    let t132 = t84 * t114;
+    let t133 = c_wrist_2_joint * t36 - t129 - (t129 + s_shoulder_pan_joint * t130)
+        - (t10 * t131 - t132 - (t132 + s_wrist_2_joint * t109));
+    let t134 = t85 * t114;
+    let t135 = t35 * t113;
+    let t136 = t134 + s_wrist_2_joint * t112 + (t134 + t12 * t131)
+        - (c_wrist_2_joint * t37 - t135 + (c_shoulder_pan_joint * t130 - t135));
+    let t137 = t86 * t114;
+    let t138 = t137 + s_wrist_2_joint * t106 + (t137 + t14 * t131);
+    let t139 = t34 * t114;
+    let t140 = t84 * t113;
+    let t141 = t139 + s_wrist_2_joint * t36 + (t139 + s_shoulder_pan_joint * t131)
+        - (c_wrist_2_joint * t109 - t140 + (t10 * t130 - t140));
+    let t142 = t85 * t113;
+    let t143 = t35 * t114;
+    let t144 = c_wrist_2_joint * t112 - t142 - (t142 + t12 * t130)
+        - (c_shoulder_pan_joint * t131 - t143 - (t143 + s_wrist_2_joint * t37));
+    let t145 = t86 * t113;
+    let t146 = c_wrist_2_joint * t106 - t145 - (t145 + t14 * t130);
+    let t147 = s_wrist_3_joint * dwrist_3_joint;
+    let t148 = c_wrist_3_joint * dwrist_3_joint;
+    let t149 = c_wrist_3_joint * t118 - t16 * t147
+        - (s_wrist_3_joint * t81 + t11 * t148);
+    let t150 = s_wrist_3_joint * t118 + t16 * t148
+        + (c_wrist_3_joint * t81 - t11 * t147);
+    let t151 = c_wrist_3_joint * t119 - t22 * t147
+        - (s_wrist_3_joint * t82 + t13 * t148);
+    let t152 = s_wrist_3_joint * t119 + t22 * t148
+        + (c_wrist_3_joint * t82 - t13 * t147);
+    let t153 = c_wrist_3_joint * t120 - t24 * t147
+        + (t15 * t148 - s_wrist_3_joint * t83);
+    let t154 = c_wrist_3_joint * t83 + t15 * t147
+        + (s_wrist_3_joint * t120 + t24 * t148);
+    let t155 = t25 * t154 + (t23 * t152 - t19 * t150);
+    let t156 = t26 * t115 - t29 * t116 - t32 * t117;
+    let t157 = t33 * t153 - (t27 * t149 + t31 * t151);
+    let t158 = T::lit(0.09465) * t10;
+    let t159 = T::lit(0.081141) * t121;
+    let t160 = T::lit(0.09465) * t12;
+    let t161 = T::lit(0.081141) * t123;
+    let t162 = T::lit(0.09465) * t14;
+    let t163 = (-T::lit(0.081141)) * t124;
+    let t164 = t83 * t147;
+    let t165 = dwrist_3_joint * t148 + s_wrist_3_joint * ddwrist_3_joint;
+    let t166 = t120 * t148;
+    let t167 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t147;
+    let t168 = t119 * t148;
+    let t169 = t82 * t147;
+    let t170 = t118 * t148;
+    let t171 = t81 * t147;
+    let t172 = t117 * t154
+        + t25
+            * (c_wrist_3_joint * t103 - t164 + (t15 * t165 - t164)
+                + (t166 + s_wrist_3_joint * t146 + (t166 + t24 * t167)))
+        + (t116 * t152
+            + t23
+                * (t168 + s_wrist_3_joint * t144 + (t168 + t22 * t167)
+                    + (c_wrist_3_joint * t97 - t169 - (t169 + t13 * t165)))
+            - (t115 * t150
+                + t19
+                    * (t170 + s_wrist_3_joint * t141 + (t170 + t16 * t167)
+                        + (c_wrist_3_joint * t94 - t171 - (t171 + t11 * t165)))));
+    let t173 = t115 * t149 + t26 * t133 - (t116 * t151 + t29 * t136)
+        - (t117 * t153 + t32 * t138);
+    let t174 = t120 * t147;
+    let t175 = t83 * t148;
+    let t176 = t118 * t147;
+    let t177 = t81 * t148;
+    let t178 = t119 * t147;
+    let t179 = t82 * t148;
+    let t180 = t33
+        * (c_wrist_3_joint * t146 - t174 - (t174 + t24 * t165)
+            + (t15 * t167 - t175 - (t175 + s_wrist_3_joint * t103))) - t153 * t154
+        - (t149 * t150
+            + t27
+                * (c_wrist_3_joint * t141 - t176 - (t176 + t16 * t165)
+                    - (t177 + s_wrist_3_joint * t94 + (t177 + t11 * t167)))
+            + (t151 * t152
+                + t31
+                    * (c_wrist_3_joint * t144 - t178 - (t178 + t22 * t165)
+                        - (t179 + s_wrist_3_joint * t97 + (t179 + t13 * t167)))));
+    let t181 = p.m_wrist_3_link
+        * (T::lit(0.425) * t46 + T::lit(0.39225) * t66 + T::lit(0.10915) * t36
+            + T::lit(0.09465) * t94 + T::lit(0.081141) * t133);
+    let t182 = p.m_wrist_3_link
+        * ((-T::lit(0.425)) * t48 + (-T::lit(0.39225)) * t69 + T::lit(0.10915) * t37
+            + T::lit(0.09465) * t97 + (-T::lit(0.081141)) * t136);
+    let t183 = t157 * p.ixz_wrist_3_link
+        + (t155 * p.ixx_wrist_3_link + t156 * p.ixy_wrist_3_link);
+    let t184 = t157 * p.iyz_wrist_3_link
+        + (t155 * p.ixy_wrist_3_link + t156 * p.iyy_wrist_3_link);
+    let t185 = t157 * p.izz_wrist_3_link
+        + (t155 * p.ixz_wrist_3_link + t156 * p.iyz_wrist_3_link);
+    let t186 = t180 * p.ixz_wrist_3_link
+        + (t172 * p.ixx_wrist_3_link + t173 * p.ixy_wrist_3_link)
+        + (t156 * t185 - t157 * t184);
+    let t187 = t180 * p.iyz_wrist_3_link
+        + (t172 * p.ixy_wrist_3_link + t173 * p.iyy_wrist_3_link)
+        + (t157 * t183 - t155 * t185);
+    let t188 = p.m_wrist_3_link
+        * ((-T::lit(0.425)) * t49 + (-T::lit(0.39225)) * t72 + T::lit(0.09465) * t103
+            + (-T::lit(0.081141)) * t138) + p.g * p.m_wrist_3_link;
+    let t189 = (t25 * (t14 * c_wrist_3_joint + s_wrist_3_joint * t128)
+        + (t23 * (t12 * c_wrist_3_joint - s_wrist_3_joint * t127)
+            - t19 * (t10 * c_wrist_3_joint - s_wrist_3_joint * t126))) * t186;
+    let t190 = (t26 * t121 + t29 * t123 - t32 * t124) * t187;
+    let t191 = tau_wrist_3_joint
+        - (t180 * p.izz_wrist_3_link
+            + (t172 * p.ixz_wrist_3_link + t173 * p.iyz_wrist_3_link)
+            + (t155 * t184 - t156 * t183));
+    let t192 = (t33 * (c_wrist_3_joint * t128 - t14 * s_wrist_3_joint)
+        + (t27 * (c_wrist_3_joint * t126 + t10 * s_wrist_3_joint)
+            + t31 * (c_wrist_3_joint * t127 + t12 * s_wrist_3_joint))) * t191;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t129 * t183 + t130 * t185) * t237
-                    + ((T::lit(0.39225) * t42
-                        + (T::lit(0.425) * t5
-                            + (T::lit(0.10915) * c_shoulder_pan_joint
-                                + T::lit(0.081141) * t129)) + (-T::lit(0.09465)) * t80)
-                        * t238
-                        + (T::lit(0.10915) * s_shoulder_pan_joint
-                            + ((-T::lit(0.39225)) * t48
-                                + ((-T::lit(0.425)) * t4 + T::lit(0.081141) * t130))
-                            + T::lit(0.09465) * t82) * t239
-                        - (t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                            - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint))
-                            * t240)
-                    + ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t192
-                        + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t195)
-                        * t242),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195))
-                    * t242
-                    - ((t183 * t201 + t131 * t185 - t204) * t237
-                        + ((t205
-                            - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t240
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t168) * t241
-                                + ((T::lit(0.39225) * t45
-                                    + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
-                                    + T::lit(0.09465) * t199) * t238
-                                    + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
-                                        + T::lit(0.09465) * t85) * t239)))),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t210 + s_wrist_3_joint * t207)
-                        + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t195))
-                    * t242
-                    - ((t183 * t209 + t132 * t185 - t204) * t237
-                        + ((t205
-                            - (t157 * (c_wrist_3_joint * t207 - s_wrist_3_joint * t210)
-                                - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint)))
-                            * t240
-                            + ((t168 + (t87 + t167)) * t241
-                                + ((T::lit(0.39225) * t46 + T::lit(0.081141) * t209
-                                    + T::lit(0.09465) * t207) * t238
-                                    + (t83 + T::lit(0.081141) * t132 + T::lit(0.09465) * t86)
-                                        * t239)))),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t213 + t115 * s_wrist_3_joint)
-                        + t195 * (c_wrist_3_joint * t214 + t117 * s_wrist_3_joint)))
-                    * t242
-                    + ((t204 - (t183 * t211 + t185 * t212)) * t237
-                        - ((t205
-                            - (t157 * (t115 * c_wrist_3_joint - s_wrist_3_joint * t213)
-                                - t159 * (t117 * c_wrist_3_joint - s_wrist_3_joint * t214)))
-                            * t240
-                            + ((t167 + t168) * t241
-                                + ((T::lit(0.081141) * t211 + T::lit(0.09465) * t115) * t238
-                                    + (T::lit(0.081141) * t212 + T::lit(0.09465) * t117)
-                                        * t239)))),
-                (t161 * (t89 * (s_wrist_2_joint * s_wrist_3_joint))
-                    + (t157 * (t157 * s_wrist_3_joint)
-                        + t159 * (t159 * s_wrist_3_joint))) * t240
-                    + (T::lit(0.081141) * (t151 * t241)
-                        + (T::lit(0.081141) * (t152 * t238)
-                            + (-T::lit(0.081141)) * (t215 * t239)))
-                    - (t185 * t215 - t152 * t183 - t151 * t187) * t237,
-                t242,
+                -((t23 * t26 - t29 * t122) * t187
+                    + ((t23 * t27 - t19 * (s_wrist_3_joint * t125 - t30)) * t186
+                        + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
+                            + T::lit(0.10915) * c_shoulder_pan_joint
+                            + (-T::lit(0.09465)) * t13 + T::lit(0.081141) * t23) * t181
+                            + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
+                                + T::lit(0.10915) * s_shoulder_pan_joint
+                                + T::lit(0.09465) * t11 + (-T::lit(0.081141)) * t122)
+                                * t182))
+                    + (t27 * (t28 + c_wrist_3_joint * t125) + t26 * t31) * t191),
+                t192
+                    - (t190
+                        + (t189
+                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t89 + t162
+                                + t163) * t188
+                                + ((T::lit(0.425) * t1 + t87 + t158 + t159) * t181
+                                    + (T::lit(0.425) * t3 + t88 + t160 + t161) * t182)))),
+                t192
+                    - (t190
+                        + (t189
+                            + ((t163 + (t89 + t162)) * t188
+                                + ((t159 + (t87 + t158)) * t181
+                                    + (t161 + (t88 + t160)) * t182)))),
+                t192
+                    - (t190
+                        + (t189
+                            + ((t162 + t163) * t188
+                                + ((t158 + t159) * t181 + (t160 + t161) * t182)))),
+                (t16 * t26 + t22 * t29 + t24 * t32) * t187
+                    + ((t25 * (t25 * s_wrist_3_joint)
+                        + (t23 * (t23 * s_wrist_3_joint)
+                            + t19 * (t19 * s_wrist_3_joint))) * t186
+                        + (T::lit(0.081141) * (t16 * t181)
+                            + T::lit(0.081141) * (t22 * t182)
+                            + T::lit(0.081141) * (t24 * t188))),
+                t191,
             ],
         ]),
     )
 }
 /// The contribution C_kᵀ f_k of body `ft_sensor` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 476 additions, 621 multiplications, 0 divisions, 6 sin_cos calls (1103 operations). Built from the structured form.
+/// Cost: 418 additions, 507 multiplications, 0 divisions, 6 sin_cos calls (931 operations). Built from the structured form.
 #[inline]
 pub fn contribution_ft_sensor<T: crate::Real>(
     p: &Params<T>,
@@ -4933,415 +4612,328 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t6 * s_elbow_joint;
-    let t27 = t25 - t26;
-    let t28 = s_shoulder_lift_joint * c_elbow_joint;
-    let t29 = s_shoulder_pan_joint * s_elbow_joint;
-    let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
-    let t43 = t13 * c_elbow_joint;
-    let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
-    let t47 = t13 * s_elbow_joint;
-    let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
-    let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
-    let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
-    let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
-    let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
-    let t62 = t9 * t32;
-    let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
-    let t65 = t10 * t32;
-    let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
-    let t68 = t0 * t33;
-    let t69 = t7 * t39;
-    let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
-    let t72 = t1 * t33;
-    let t73 = t7 * t38;
-    let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
-    let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
-    let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
-    let t83 = T::lit(0.39225) * t49;
-    let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
-    let t87 = (-T::lit(0.39225)) * t31;
-    let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
-    let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
-    let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
-    let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
-    let t100 = t35 * t78;
-    let t101 = t40 * t77;
-    let t102 = t36 * t78;
-    let t103 = t41 * t77;
-    let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
-    let t106 = t37 * t78;
-    let t107 = t37 * t77;
-    let t108 = t41 * t78;
-    let t109 = t35 * t77;
-    let t110 = t36 * t77;
-    let t111 = t40 * t78;
-    let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
-    let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
-    let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
-    let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
-    let t131 = t96 * s_wrist_2_joint;
-    let t132 = t97 * s_wrist_2_joint;
-    let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
-    let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
-    let t137 = t96 * c_wrist_2_joint;
-    let t138 = t97 * c_wrist_2_joint;
-    let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
-    let t142 = t1 * t127;
-    let t143 = t0 * t128;
-    let t144 = t1 * t128;
-    let t145 = t116 * t128;
-    let t146 = t118 * t128;
-    let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
-    let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
-    let t154 = t117 * c_wrist_2_joint;
-    let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
-    let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
-    let t160 = t118 * t127;
-    let t161 = t89 * s_wrist_2_joint;
+    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t17 = t10 * s_wrist_2_joint;
+    let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
+    let t19 = t18 - t17;
+    let t20 = t12 * c_wrist_2_joint;
+    let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
+    let t22 = t20 - t21;
+    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t24 = t14 * c_wrist_2_joint;
+    let t25 = t14 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
-    let t167 = T::lit(0.09465) * t89;
-    let t168 = c_wrist_2_joint * s_wrist_3_joint;
-    let t169 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t170 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
-    let t171 = t127 * t164;
-    let t172 = t127 * t163;
-    let t173 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t168);
-    let t174 = t119 * t163;
-    let t175 = t120 * t166;
-    let t176 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
-    let t177 = t114 * t163;
-    let t178 = t153 * t164;
-    let t179 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
-    let t180 = t113 * t163;
-    let t181 = t156 * t164;
-    let t182 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t183 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t184 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t185 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t186 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t187 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t188 = t94 * c_wrist_3_joint - t89 * t168;
-    let t189 = t120 * t165;
-    let t190 = t119 * t164;
-    let t191 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
-    let t192 = t153 * t163;
-    let t193 = t114 * t164;
-    let t194 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
-    let t195 = t156 * t163;
-    let t196 = t113 * t164;
-    let t197 = (-T::lit(0.0823)) * t134;
-    let t198 = (-T::lit(0.017)) * t134;
-    let t199 = t23 - s_shoulder_lift_joint * t50;
-    let t200 = c_wrist_1_joint * t199 - t45 * s_wrist_1_joint;
-    let t201 = t45 * c_wrist_1_joint + s_wrist_1_joint * t199;
-    let t202 = s_wrist_2_joint * t201;
-    let t203 = (t94 * t162 - t89 * s_wrist_3_joint) * t188;
-    let t204 = c_wrist_2_joint * t201;
-    let t205 = t134 * t186;
-    let t206 = t161 * (t89 * c_wrist_3_joint + t94 * t168);
-    let t207 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t208 = c_wrist_1_joint * t207 - t46 * s_wrist_1_joint;
-    let t209 = t46 * c_wrist_1_joint + s_wrist_1_joint * t207;
-    let t210 = s_wrist_2_joint * t209;
-    let t211 = c_wrist_2_joint * t209;
-    let t212 = t121 * s_wrist_2_joint;
-    let t213 = t123 * s_wrist_2_joint;
-    let t214 = t121 * c_wrist_2_joint;
-    let t215 = t123 * c_wrist_2_joint;
-    let t216 = t133 - t154;
-    let t217 = t161 * t173 - (t157 * t176 - t159 * t179);
-    let t218 = t187 * t188 - (t183 * t191 + t185 * t194);
-    let t219 = t149 * t182 + t150 * t184 - t148 * t186;
-    let t220 = p.iyz_ft_sensor * t218
-        + (p.ixy_ft_sensor * t217 + p.iyy_ft_sensor * t219);
-    let t221 = p.ixz_ft_sensor * t218
-        + (p.ixx_ft_sensor * t217 + p.ixy_ft_sensor * t219);
-    let t222 = p.izz_ft_sensor * t218
-        + (p.ixz_ft_sensor * t217 + p.iyz_ft_sensor * t219);
-    let t223 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t224 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t225 = c_wrist_1_joint * t223 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t226 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t227 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t223)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t228 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t229 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t227 - (t115 * t140 - t158));
-    let t230 = c_wrist_2_joint * t228 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t231 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t226);
-    let t232 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t227));
-    let t233 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t228));
-    let t234 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t235 = t188
-        * (t162 * t226 - t189
-            - (t189
-                + t89
-                    * (t140 * c_wrist_3_joint - t172 + (c_wrist_2_joint * t169 - t172)))
-            + (t94 * t170 - t190 - (t190 + s_wrist_3_joint * t234))) - t173 * t187
-        - (t176 * t183
-            + t191
-                * (c_wrist_3_joint * t229 - t192 - (t192 + t152 * t169)
-                    - (t193 + t121 * t170 + (t193 + s_wrist_3_joint * t225)))
-            + (t179 * t185
-                + t194
-                    * (c_wrist_3_joint * t230 - t195 - (t195 + t155 * t169)
-                        - (t196 + t123 * t170 + (t196 + s_wrist_3_joint * t224)))));
-    let t236 = t148 * t173
-        + t161
-            * (t94 * t169 - t174 + (c_wrist_3_joint * t234 - t174)
-                + (t175
-                    + t89
-                        * (c_wrist_2_joint * t170 - t171
-                            - (t171 + t140 * s_wrist_3_joint)) + (t175 + t168 * t226)))
-        - (t149 * t176
-            + t157
-                * (c_wrist_3_joint * t225 - t177 - (t177 + t121 * t169)
-                    + (t178 + t152 * t170 + (t178 + s_wrist_3_joint * t229)))
-            + (t150 * t179
-                - t159
-                    * (c_wrist_3_joint * t224 - t180 - (t180 + t123 * t169)
-                        + (t181 + t155 * t170 + (t181 + s_wrist_3_joint * t230)))));
-    let t237 = t149 * t183 + t182 * t232 + (t150 * t185 + t184 * t233)
-        - (t148 * t187 + t186 * t231);
-    let t238 = t217 * t220 - t219 * t221
-        + (p.izz_ft_sensor * t235 + (p.ixz_ft_sensor * t236 + p.iyz_ft_sensor * t237));
-    let t239 = t218 * t221 - t217 * t222
-        + (p.iyz_ft_sensor * t235 + (p.ixy_ft_sensor * t236 + p.iyy_ft_sensor * t237));
-    let t240 = p.m_ft_sensor
-        * (T::lit(0.09465) * t225
-            + (T::lit(0.39225) * t61
-                + (T::lit(0.425) * t16
-                    + (T::lit(0.10915) * t2 + T::lit(0.0823) * t232
-                        + T::lit(0.017) * t232))));
-    let t241 = p.m_ft_sensor
-        * (T::lit(0.09465) * t224
-            + (T::lit(0.10915) * t3
-                + ((-T::lit(0.39225)) * t64
-                    + ((-T::lit(0.425)) * t18
-                        + (T::lit(0.0823) * t233 + T::lit(0.017) * t233)))));
-    let t242 = t219 * t222 - t218 * t220
-        + (p.ixz_ft_sensor * t235 + (p.ixx_ft_sensor * t236 + p.ixy_ft_sensor * t237));
-    let t243 = p.g * p.m_ft_sensor
-        + p.m_ft_sensor
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67 + T::lit(0.09465) * t234
-                + (-T::lit(0.0823)) * t231 + (-T::lit(0.017)) * t231);
+    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
+    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t28 = t13 * s_wrist_3_joint;
+    let t29 = t22 * c_wrist_3_joint - t28;
+    let t30 = t13 * c_wrist_3_joint;
+    let t31 = t22 * s_wrist_3_joint + t30;
+    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
+    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
+    let t34 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t35 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t36 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t35;
+    let t37 = dshoulder_pan_joint * t34 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t38 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t39 = c_shoulder_lift_joint * t35 + c_shoulder_pan_joint * t38;
+    let t40 = c_shoulder_lift_joint * t34 - s_shoulder_pan_joint * t38;
+    let t41 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t42 = c_shoulder_pan_joint * t41 - s_shoulder_lift_joint * t35;
+    let t43 = s_shoulder_lift_joint * t34 + s_shoulder_pan_joint * t41;
+    let t44 = t35 * t38;
+    let t45 = dshoulder_lift_joint * t41 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t46 = c_shoulder_lift_joint * t37 - t44 + (c_shoulder_pan_joint * t45 - t44);
+    let t47 = t34 * t38;
+    let t48 = c_shoulder_lift_joint * t36 - t47 - (t47 + s_shoulder_pan_joint * t45);
+    let t49 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t38;
+    let t50 = t34 * t41;
+    let t51 = t50 + s_shoulder_lift_joint * t36 + (t50 + s_shoulder_pan_joint * t49);
+    let t52 = t35 * t41;
+    let t53 = c_shoulder_pan_joint * t49 - t52 - (t52 + s_shoulder_lift_joint * t37);
+    let t54 = s_elbow_joint * delbow_joint;
+    let t55 = c_elbow_joint * delbow_joint;
+    let t56 = c_elbow_joint * t39 + t0 * t54 + (s_elbow_joint * t42 + t1 * t55);
+    let t57 = c_elbow_joint * t40 - t2 * t54 - (s_elbow_joint * t43 + t3 * t55);
+    let t58 = c_elbow_joint * t41 - s_shoulder_lift_joint * t54
+        + (c_shoulder_lift_joint * t55 - s_elbow_joint * t38);
+    let t59 = t0 * t55 - s_elbow_joint * t39 + (c_elbow_joint * t42 - t1 * t54);
+    let t60 = s_elbow_joint * t40 + t2 * t55 + (c_elbow_joint * t43 - t3 * t54);
+    let t61 = c_elbow_joint * t38 + c_shoulder_lift_joint * t54
+        + (s_elbow_joint * t41 + s_shoulder_lift_joint * t55);
+    let t62 = t39 * t54;
+    let t63 = delbow_joint * t55 + s_elbow_joint * ddelbow_joint;
+    let t64 = t42 * t55;
+    let t65 = c_elbow_joint * ddelbow_joint - delbow_joint * t54;
+    let t66 = c_elbow_joint * t46 - t62 + (t0 * t63 - t62)
+        + (t64 + s_elbow_joint * t53 + (t64 + t1 * t65));
+    let t67 = t40 * t54;
+    let t68 = t43 * t55;
+    let t69 = c_elbow_joint * t48 - t67 - (t67 + t2 * t63)
+        - (t68 + s_elbow_joint * t51 + (t68 + t3 * t65));
+    let t70 = t41 * t54;
+    let t71 = t38 * t55;
+    let t72 = c_elbow_joint * t49 - t70 - (t70 + s_shoulder_lift_joint * t63)
+        + (c_shoulder_lift_joint * t65 - t71 - (t71 + s_elbow_joint * t45));
+    let t73 = t40 * t55;
+    let t74 = t43 * t54;
+    let t75 = t73 + s_elbow_joint * t48 + (t73 + t2 * t65)
+        + (c_elbow_joint * t51 - t74 - (t74 + t3 * t63));
+    let t76 = t39 * t55;
+    let t77 = t42 * t54;
+    let t78 = t0 * t65 - t76 - (t76 + s_elbow_joint * t46)
+        + (c_elbow_joint * t53 - t77 - (t77 + t1 * t63));
+    let t79 = c_wrist_1_joint * dwrist_1_joint;
+    let t80 = s_wrist_1_joint * dwrist_1_joint;
+    let t81 = t4 * t79 - s_wrist_1_joint * t56 + (c_wrist_1_joint * t59 - t5 * t80);
+    let t82 = s_wrist_1_joint * t57 + t6 * t79 + (c_wrist_1_joint * t60 - t7 * t80);
+    let t83 = c_wrist_1_joint * t61 + t9 * t80 + (s_wrist_1_joint * t58 + t8 * t79);
+    let t84 = c_wrist_1_joint * t56 + t4 * t80 + (s_wrist_1_joint * t59 + t5 * t79);
+    let t85 = c_wrist_1_joint * t57 - t6 * t80 - (s_wrist_1_joint * t60 + t7 * t79);
+    let t86 = c_wrist_1_joint * t58 - t8 * t80 + (t9 * t79 - s_wrist_1_joint * t61);
+    let t87 = T::lit(0.39225) * t5;
+    let t88 = T::lit(0.39225) * t7;
+    let t89 = (-T::lit(0.39225)) * t9;
+    let t90 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t80;
+    let t91 = t56 * t79;
+    let t92 = t59 * t80;
+    let t93 = dwrist_1_joint * t79 + s_wrist_1_joint * ddwrist_1_joint;
+    let t94 = t4 * t90 - t91 - (t91 + s_wrist_1_joint * t66)
+        + (c_wrist_1_joint * t78 - t92 - (t92 + t5 * t93));
+    let t95 = t57 * t79;
+    let t96 = t60 * t80;
+    let t97 = t95 + s_wrist_1_joint * t69 + (t95 + t6 * t90)
+        + (c_wrist_1_joint * t75 - t96 - (t96 + t7 * t93));
+    let t98 = t38 * t54;
+    let t99 = t41 * t55;
+    let t100 = c_elbow_joint * t45 - t98 + (c_shoulder_lift_joint * t63 - t98)
+        + (t99 + s_elbow_joint * t49 + (t99 + s_shoulder_lift_joint * t65));
+    let t101 = t61 * t80;
+    let t102 = t58 * t79;
+    let t103 = c_wrist_1_joint * t100 - t101 + (t9 * t93 - t101)
+        + (t102 + s_wrist_1_joint * t72 + (t102 + t8 * t90));
+    let t104 = t58 * t80;
+    let t105 = t61 * t79;
+    let t106 = c_wrist_1_joint * t72 - t104 - (t104 + t8 * t93)
+        + (t9 * t90 - t105 - (t105 + s_wrist_1_joint * t100));
+    let t107 = t56 * t80;
+    let t108 = t59 * t79;
+    let t109 = c_wrist_1_joint * t66 - t107 + (t4 * t93 - t107)
+        + (t108 + s_wrist_1_joint * t78 + (t108 + t5 * t90));
+    let t110 = t57 * t80;
+    let t111 = t60 * t79;
+    let t112 = c_wrist_1_joint * t69 - t110 - (t110 + t6 * t93)
+        - (t111 + s_wrist_1_joint * t75 + (t111 + t7 * t90));
+    let t113 = s_wrist_2_joint * dwrist_2_joint;
+    let t114 = c_wrist_2_joint * dwrist_2_joint;
+    let t115 = c_wrist_2_joint * t34 - s_shoulder_pan_joint * t113
+        - (t10 * t114 - s_wrist_2_joint * t84);
+    let t116 = s_wrist_2_joint * t85 + t12 * t114
+        - (c_wrist_2_joint * t35 + c_shoulder_pan_joint * t113);
+    let t117 = s_wrist_2_joint * t86 + t14 * t114;
+    let t118 = s_wrist_2_joint * t34 + s_shoulder_pan_joint * t114
+        - (c_wrist_2_joint * t84 + t10 * t113);
+    let t119 = c_wrist_2_joint * t85 - t12 * t113
+        - (c_shoulder_pan_joint * t114 - s_wrist_2_joint * t35);
+    let t120 = c_wrist_2_joint * t86 - t14 * t113;
+    let t121 = t11 * s_wrist_2_joint;
+    let t122 = t17 - t18;
+    let t123 = t13 * s_wrist_2_joint;
+    let t124 = t15 * s_wrist_2_joint;
+    let t125 = t21 - t20;
+    let t126 = t11 * c_wrist_2_joint;
+    let t127 = t13 * c_wrist_2_joint;
+    let t128 = t15 * c_wrist_2_joint;
+    let t129 = t34 * t113;
+    let t130 = dwrist_2_joint * t114 + s_wrist_2_joint * ddwrist_2_joint;
+    let t131 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t113;
+    let t132 = t84 * t114;
+    let t133 = c_wrist_2_joint * t36 - t129 - (t129 + s_shoulder_pan_joint * t130)
+        - (t10 * t131 - t132 - (t132 + s_wrist_2_joint * t109));
+    let t134 = t85 * t114;
+    let t135 = t35 * t113;
+    let t136 = t134 + s_wrist_2_joint * t112 + (t134 + t12 * t131)
+        - (c_wrist_2_joint * t37 - t135 + (c_shoulder_pan_joint * t130 - t135));
+    let t137 = t86 * t114;
+    let t138 = t137 + s_wrist_2_joint * t106 + (t137 + t14 * t131);
+    let t139 = t34 * t114;
+    let t140 = t84 * t113;
+    let t141 = t139 + s_wrist_2_joint * t36 + (t139 + s_shoulder_pan_joint * t131)
+        - (c_wrist_2_joint * t109 - t140 + (t10 * t130 - t140));
+    let t142 = t85 * t113;
+    let t143 = t35 * t114;
+    let t144 = c_wrist_2_joint * t112 - t142 - (t142 + t12 * t130)
+        - (c_shoulder_pan_joint * t131 - t143 - (t143 + s_wrist_2_joint * t37));
+    let t145 = t86 * t113;
+    let t146 = c_wrist_2_joint * t106 - t145 - (t145 + t14 * t130);
+    let t147 = s_wrist_3_joint * dwrist_3_joint;
+    let t148 = c_wrist_3_joint * dwrist_3_joint;
+    let t149 = c_wrist_3_joint * t118 - t16 * t147
+        - (s_wrist_3_joint * t81 + t11 * t148);
+    let t150 = s_wrist_3_joint * t118 + t16 * t148
+        + (c_wrist_3_joint * t81 - t11 * t147);
+    let t151 = c_wrist_3_joint * t119 - t22 * t147
+        - (s_wrist_3_joint * t82 + t13 * t148);
+    let t152 = s_wrist_3_joint * t119 + t22 * t148
+        + (c_wrist_3_joint * t82 - t13 * t147);
+    let t153 = c_wrist_3_joint * t120 - t24 * t147
+        + (t15 * t148 - s_wrist_3_joint * t83);
+    let t154 = c_wrist_3_joint * t83 + t15 * t147
+        + (s_wrist_3_joint * t120 + t24 * t148);
+    let t155 = t25 * t154 + (t23 * t152 - t19 * t150);
+    let t156 = t26 * t115 - t29 * t116 - t32 * t117;
+    let t157 = t33 * t153 - (t27 * t149 + t31 * t151);
+    let t158 = T::lit(0.09465) * t10;
+    let t159 = T::lit(0.09465) * t12;
+    let t160 = T::lit(0.09465) * t14;
+    let t161 = t83 * t147;
+    let t162 = dwrist_3_joint * t148 + s_wrist_3_joint * ddwrist_3_joint;
+    let t163 = t120 * t148;
+    let t164 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t147;
+    let t165 = t119 * t148;
+    let t166 = t82 * t147;
+    let t167 = t118 * t148;
+    let t168 = t81 * t147;
+    let t169 = t117 * t154
+        + t25
+            * (c_wrist_3_joint * t103 - t161 + (t15 * t162 - t161)
+                + (t163 + s_wrist_3_joint * t146 + (t163 + t24 * t164)))
+        + (t116 * t152
+            + t23
+                * (t165 + s_wrist_3_joint * t144 + (t165 + t22 * t164)
+                    + (c_wrist_3_joint * t97 - t166 - (t166 + t13 * t162)))
+            - (t115 * t150
+                + t19
+                    * (t167 + s_wrist_3_joint * t141 + (t167 + t16 * t164)
+                        + (c_wrist_3_joint * t94 - t168 - (t168 + t11 * t162)))));
+    let t170 = t115 * t149 + t26 * t133 - (t116 * t151 + t29 * t136)
+        - (t117 * t153 + t32 * t138);
+    let t171 = t120 * t147;
+    let t172 = t83 * t148;
+    let t173 = t118 * t147;
+    let t174 = t81 * t148;
+    let t175 = t119 * t147;
+    let t176 = t82 * t148;
+    let t177 = t33
+        * (c_wrist_3_joint * t146 - t171 - (t171 + t24 * t162)
+            + (t15 * t164 - t172 - (t172 + s_wrist_3_joint * t103))) - t153 * t154
+        - (t149 * t150
+            + t27
+                * (c_wrist_3_joint * t141 - t173 - (t173 + t16 * t162)
+                    - (t174 + s_wrist_3_joint * t94 + (t174 + t11 * t164)))
+            + (t151 * t152
+                + t31
+                    * (c_wrist_3_joint * t144 - t175 - (t175 + t22 * t162)
+                        - (t176 + s_wrist_3_joint * t97 + (t176 + t13 * t164)))));
+    let t178 = T::lit(0.0823) * t121;
+    let t179 = T::lit(0.017) * t121;
+    let t180 = T::lit(0.0823) * t123;
+    let t181 = T::lit(0.017) * t123;
+    let t182 = (-T::lit(0.0823)) * t124;
+    let t183 = (-T::lit(0.017)) * t124;
+    let t184 = p.m_ft_sensor
+        * (T::lit(0.425) * t46 + T::lit(0.39225) * t66 + T::lit(0.10915) * t36
+            + T::lit(0.09465) * t94 + T::lit(0.0823) * t133 + T::lit(0.017) * t133);
+    let t185 = p.m_ft_sensor
+        * ((-T::lit(0.425)) * t48 + (-T::lit(0.39225)) * t69 + T::lit(0.10915) * t37
+            + T::lit(0.09465) * t97 + (-T::lit(0.0823)) * t136
+            + (-T::lit(0.017)) * t136);
+    let t186 = t157 * p.ixz_ft_sensor
+        + (t155 * p.ixx_ft_sensor + t156 * p.ixy_ft_sensor);
+    let t187 = t157 * p.iyz_ft_sensor
+        + (t155 * p.ixy_ft_sensor + t156 * p.iyy_ft_sensor);
+    let t188 = t157 * p.izz_ft_sensor
+        + (t155 * p.ixz_ft_sensor + t156 * p.iyz_ft_sensor);
+    let t189 = t177 * p.ixz_ft_sensor + (t169 * p.ixx_ft_sensor + t170 * p.ixy_ft_sensor)
+        + (t156 * t188 - t157 * t187);
+    let t190 = t177 * p.iyz_ft_sensor + (t169 * p.ixy_ft_sensor + t170 * p.iyy_ft_sensor)
+        + (t157 * t186 - t155 * t188);
+    let t191 = t177 * p.izz_ft_sensor + (t169 * p.ixz_ft_sensor + t170 * p.iyz_ft_sensor)
+        + (t155 * t187 - t156 * t186);
+    let t192 = p.m_ft_sensor
+        * ((-T::lit(0.425)) * t49 + (-T::lit(0.39225)) * t72 + T::lit(0.09465) * t103
+            + (-T::lit(0.0823)) * t138 + (-T::lit(0.017)) * t138) + p.g * p.m_ft_sensor;
+    let t193 = (t25 * (t14 * c_wrist_3_joint + s_wrist_3_joint * t128)
+        + (t23 * (t12 * c_wrist_3_joint - s_wrist_3_joint * t127)
+            - t19 * (t10 * c_wrist_3_joint - s_wrist_3_joint * t126))) * t189;
+    let t194 = (t26 * t121 + t29 * t123 - t32 * t124) * t190;
+    let t195 = (t33 * (c_wrist_3_joint * t128 - t14 * s_wrist_3_joint)
+        + (t27 * (c_wrist_3_joint * t126 + t10 * s_wrist_3_joint)
+            + t31 * (c_wrist_3_joint * t127 + t12 * s_wrist_3_joint))) * t191;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
-                    + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
-                    + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                        - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.017) * t129)))) * t240
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
-                        - (t129 * t182 + t130 * t184) * t239),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t204 + s_wrist_3_joint * t200)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t202 + t131 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t200 - s_wrist_3_joint * t204)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t242
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t197 + t198) * t243
-                                + ((T::lit(0.09465) * t200
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t202 + T::lit(0.017) * t202)))) * t240
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.017) * t131))))
-                                        * t241))))),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t211 + s_wrist_3_joint * t208)
-                        + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t210 + t132 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t208 - s_wrist_3_joint * t211)
-                                - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint)))
-                            * t242
-                            + ((t198 + (t87 + t167 + t197)) * t243
-                                + ((T::lit(0.09465) * t208
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t210 + T::lit(0.017) * t210))) * t240
-                                    + (T::lit(0.09465) * t86
-                                        + (t83 + (T::lit(0.0823) * t132 + T::lit(0.017) * t132)))
-                                        * t241))))),
-                (t205 - (t182 * t212 + t184 * t213)) * t239
-                    - ((t206
-                        - (t157 * (t115 * c_wrist_3_joint - s_wrist_3_joint * t214)
-                            - t159 * (t117 * c_wrist_3_joint - s_wrist_3_joint * t215)))
-                        * t242
-                        + ((t198 + (t167 + t197)) * t243
-                            + ((T::lit(0.09465) * t115
-                                + (T::lit(0.0823) * t212 + T::lit(0.017) * t212)) * t240
-                                + (T::lit(0.09465) * t117
-                                    + (T::lit(0.0823) * t213 + T::lit(0.017) * t213)) * t241)))
-                    - (t203
-                        + (t191 * (c_wrist_3_joint * t214 + t115 * s_wrist_3_joint)
-                            + t194 * (c_wrist_3_joint * t215 + t117 * s_wrist_3_joint)))
-                        * t238,
-                (t161 * (t89 * (s_wrist_2_joint * s_wrist_3_joint))
-                    + (t157 * (t157 * s_wrist_3_joint)
-                        + t159 * (t159 * s_wrist_3_joint))) * t242
-                    - (((-T::lit(0.0823)) * t151 + (-T::lit(0.017)) * t151) * t243
-                        + (((-T::lit(0.0823)) * t152 + (-T::lit(0.017)) * t152) * t240
-                            + (T::lit(0.0823) * t216 + T::lit(0.017) * t216) * t241))
-                    - (t184 * t216 - t152 * t182 - t151 * t186) * t239,
-                -t238,
+                (t27 * (t28 + c_wrist_3_joint * t125) + t26 * t31) * t191
+                    - ((t23 * t26 - t29 * t122) * t190
+                        + ((t23 * t27 - t19 * (s_wrist_3_joint * t125 - t30)) * t189
+                            + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
+                                + T::lit(0.10915) * c_shoulder_pan_joint
+                                + (-T::lit(0.09465)) * t13 + T::lit(0.0823) * t23
+                                + T::lit(0.017) * t23) * t184
+                                + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
+                                    + T::lit(0.10915) * s_shoulder_pan_joint
+                                    + T::lit(0.09465) * t11 + (-T::lit(0.0823)) * t122
+                                    + (-T::lit(0.017)) * t122) * t185))),
+                -(t195
+                    + (t194
+                        + (t193
+                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t89 + t160
+                                + t182 + t183) * t192
+                                + ((T::lit(0.425) * t1 + t87 + t158 + t178 + t179) * t184
+                                    + (T::lit(0.425) * t3 + t88 + t159 + t180 + t181)
+                                        * t185))))),
+                -(t195
+                    + (t194
+                        + (t193
+                            + ((t183 + (t89 + t160 + t182)) * t192
+                                + ((t179 + (t87 + t158 + t178)) * t184
+                                    + (t181 + (t88 + t159 + t180)) * t185))))),
+                -(t195
+                    + (t194
+                        + (t193
+                            + ((t183 + (t160 + t182)) * t192
+                                + ((t179 + (t158 + t178)) * t184
+                                    + (t181 + (t159 + t180)) * t185))))),
+                (t16 * t26 + t22 * t29 + t24 * t32) * t190
+                    + ((t25 * (t25 * s_wrist_3_joint)
+                        + (t23 * (t23 * s_wrist_3_joint)
+                            + t19 * (t19 * s_wrist_3_joint))) * t189
+                        - (((-T::lit(0.0823)) * t24 + (-T::lit(0.017)) * t24) * t192
+                            + (((-T::lit(0.0823)) * t16 + (-T::lit(0.017)) * t16) * t184
+                                + ((-T::lit(0.0823)) * t22 + (-T::lit(0.017)) * t22)
+                                    * t185))),
+                -t191,
             ],
         ]),
     )
 }
 /// The contribution C_kᵀ f_k of body `tool` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 575 additions, 763 multiplications, 0 divisions, 7 sin_cos calls (1345 operations). Built from the structured form.
+/// Cost: 495 additions, 616 multiplications, 0 divisions, 7 sin_cos calls (1118 operations). Built from the structured form.
 #[inline]
 pub fn contribution_tool<T: crate::Real>(
     p: &Params<T>,
@@ -5360,478 +4952,372 @@ pub fn contribution_tool<T: crate::Real>(
     let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
         shoulder_pan_joint,
     );
-    let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
-    let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
     let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
     );
-    let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
-    let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
-    let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
-    let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
-    let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
-    let t22 = t1 * t10;
+    let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t1 = c_shoulder_pan_joint * s_shoulder_lift_joint;
+    let t2 = s_shoulder_pan_joint * c_shoulder_lift_joint;
+    let t3 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t23 = t4 * c_elbow_joint;
-    let t24 = s_shoulder_lift_joint * s_elbow_joint;
-    let t25 = t5 * c_elbow_joint;
-    let t26 = t6 * s_elbow_joint;
-    let t27 = t25 - t26;
-    let t28 = s_shoulder_lift_joint * c_elbow_joint;
-    let t29 = s_shoulder_pan_joint * s_elbow_joint;
-    let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
-    let t32 = s_elbow_joint * delbow_joint;
-    let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
-    let t43 = t13 * c_elbow_joint;
-    let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
-    let t47 = t13 * s_elbow_joint;
-    let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
-    let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
-    let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
-    let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
-    let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
-    let t62 = t9 * t32;
-    let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
-    let t65 = t10 * t32;
-    let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
-    let t68 = t0 * t33;
-    let t69 = t7 * t39;
-    let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
-    let t72 = t1 * t33;
-    let t73 = t7 * t38;
-    let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
+    let t4 = t0 * c_elbow_joint - t1 * s_elbow_joint;
+    let t5 = t0 * s_elbow_joint + t1 * c_elbow_joint;
+    let t6 = t2 * c_elbow_joint - t3 * s_elbow_joint;
+    let t7 = t2 * s_elbow_joint + t3 * c_elbow_joint;
+    let t8 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t9 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
     let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t77 = s_wrist_1_joint * dwrist_1_joint;
-    let t78 = c_wrist_1_joint * dwrist_1_joint;
-    let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
-    let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
-    let t83 = T::lit(0.39225) * t49;
-    let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
-    let t87 = (-T::lit(0.39225)) * t31;
-    let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
-    let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
-    let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
-    let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
-    let t100 = t35 * t78;
-    let t101 = t40 * t77;
-    let t102 = t36 * t78;
-    let t103 = t41 * t77;
-    let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
-    let t106 = t37 * t78;
-    let t107 = t37 * t77;
-    let t108 = t41 * t78;
-    let t109 = t35 * t77;
-    let t110 = t36 * t77;
-    let t111 = t40 * t78;
-    let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
-    let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
+    let t10 = t4 * c_wrist_1_joint - t5 * s_wrist_1_joint;
+    let t11 = t4 * s_wrist_1_joint + t5 * c_wrist_1_joint;
+    let t12 = t6 * c_wrist_1_joint - t7 * s_wrist_1_joint;
+    let t13 = t6 * s_wrist_1_joint + t7 * c_wrist_1_joint;
+    let t14 = t8 * c_wrist_1_joint + t9 * s_wrist_1_joint;
+    let t15 = t9 * c_wrist_1_joint - t8 * s_wrist_1_joint;
     let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
-    let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
-    let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t127 = s_wrist_2_joint * dwrist_2_joint;
-    let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
-    let t131 = t96 * s_wrist_2_joint;
-    let t132 = t97 * s_wrist_2_joint;
-    let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
-    let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
-    let t137 = t96 * c_wrist_2_joint;
-    let t138 = t97 * c_wrist_2_joint;
-    let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
-    let t142 = t1 * t127;
-    let t143 = t0 * t128;
-    let t144 = t1 * t128;
-    let t145 = t116 * t128;
-    let t146 = t118 * t128;
-    let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
-    let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
-    let t154 = t117 * c_wrist_2_joint;
-    let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
-    let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
-    let t160 = t118 * t127;
-    let t161 = t89 * s_wrist_2_joint;
+    let t16 = t10 * c_wrist_2_joint + s_shoulder_pan_joint * s_wrist_2_joint;
+    let t17 = t10 * s_wrist_2_joint;
+    let t18 = s_shoulder_pan_joint * c_wrist_2_joint;
+    let t19 = t18 - t17;
+    let t20 = t12 * c_wrist_2_joint;
+    let t21 = c_shoulder_pan_joint * s_wrist_2_joint;
+    let t22 = t20 - t21;
+    let t23 = t12 * s_wrist_2_joint + c_shoulder_pan_joint * c_wrist_2_joint;
+    let t24 = t14 * c_wrist_2_joint;
+    let t25 = t14 * s_wrist_2_joint;
     let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t162 = c_wrist_2_joint * c_wrist_3_joint;
-    let t163 = s_wrist_3_joint * dwrist_3_joint;
-    let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
-    let t167 = T::lit(0.09465) * t89;
-    let t168 = t135 * s_wrist_3_joint - t80 * c_wrist_3_joint;
-    let t169 = t82 * c_wrist_3_joint + t136 * s_wrist_3_joint;
-    let t170 = t85 * c_wrist_3_joint - t137 * s_wrist_3_joint;
-    let t171 = t86 * c_wrist_3_joint - t138 * s_wrist_3_joint;
-    let t172 = t135 * c_wrist_3_joint + t80 * s_wrist_3_joint;
-    let t173 = t136 * c_wrist_3_joint - t82 * s_wrist_3_joint;
-    let t174 = t94 * t162 - t89 * s_wrist_3_joint;
-    let t175 = t137 * c_wrist_3_joint + t85 * s_wrist_3_joint;
-    let t176 = t138 * c_wrist_3_joint + t86 * s_wrist_3_joint;
-    let t177 = c_wrist_2_joint * s_wrist_3_joint;
-    let t178 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t179 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
-    let t180 = t127 * t164;
-    let t181 = t127 * t163;
-    let t182 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t177);
-    let t183 = t119 * t163;
-    let t184 = t120 * t166;
-    let t185 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
-    let t186 = t114 * t163;
-    let t187 = t153 * t164;
-    let t188 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
-    let t189 = t113 * t163;
-    let t190 = t156 * t164;
-    let t191 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t192 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t193 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t194 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t195 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t196 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t197 = t94 * c_wrist_3_joint - t89 * t177;
-    let t198 = t120 * t165;
-    let t199 = t119 * t164;
-    let t200 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
-    let t201 = t153 * t163;
-    let t202 = t114 * t164;
-    let t203 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
-    let t204 = t156 * t163;
-    let t205 = t113 * t164;
-    let t206 = (-T::lit(0.0823)) * t134;
+    let t26 = t16 * c_wrist_3_joint - t11 * s_wrist_3_joint;
+    let t27 = t16 * s_wrist_3_joint + t11 * c_wrist_3_joint;
+    let t28 = t13 * s_wrist_3_joint;
+    let t29 = t22 * c_wrist_3_joint - t28;
+    let t30 = t13 * c_wrist_3_joint;
+    let t31 = t22 * s_wrist_3_joint + t30;
+    let t32 = t24 * c_wrist_3_joint + t15 * s_wrist_3_joint;
+    let t33 = t15 * c_wrist_3_joint - t24 * s_wrist_3_joint;
     let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t207 = t172 * c_6 - t168 * s_6;
-    let t208 = t168 * c_6 + t172 * s_6;
-    let t209 = t173 * c_6 - t169 * s_6;
-    let t210 = t169 * c_6 + t173 * s_6;
-    let t211 = t175 * c_6 + t170 * s_6;
-    let t212 = t170 * c_6 - t175 * s_6;
-    let t213 = t176 * c_6 + t171 * s_6;
-    let t214 = t171 * c_6 - t176 * s_6;
-    let t215 = (-T::lit(0.0375)) * t134;
-    let t216 = (-T::lit(0.06)) * t134;
-    let t217 = t182 * c_6 + t196 * s_6;
-    let t218 = t185 * c_6 + t192 * s_6;
-    let t219 = t188 * c_6 + t194 * s_6;
-    let t220 = t191 * c_6 - t200 * s_6;
-    let t221 = t192 * c_6 - t185 * s_6;
-    let t222 = t193 * c_6 - t203 * s_6;
-    let t223 = t194 * c_6 - t188 * s_6;
-    let t224 = t195 * c_6 + t197 * s_6;
-    let t225 = t196 * c_6 - t182 * s_6;
-    let t226 = t197 * c_6 - t195 * s_6;
-    let t227 = t200 * c_6 + t191 * s_6;
-    let t228 = t203 * c_6 + t193 * s_6;
-    let t229 = t23 - s_shoulder_lift_joint * t50;
-    let t230 = c_wrist_1_joint * t229 - t45 * s_wrist_1_joint;
-    let t231 = t45 * c_wrist_1_joint + s_wrist_1_joint * t229;
-    let t232 = s_wrist_2_joint * t231;
-    let t233 = c_wrist_2_joint * t231;
-    let t234 = c_wrist_3_joint * t233 + s_wrist_3_joint * t230;
-    let t235 = t89 * c_wrist_3_joint + t94 * t177;
-    let t236 = c_wrist_3_joint * t230 - s_wrist_3_joint * t233;
-    let t237 = t174 * c_6 - s_6 * t235;
-    let t238 = t226 * t237;
-    let t239 = c_6 * t234 + s_6 * t236;
-    let t240 = t134 * t224;
-    let t241 = t174 * s_6 + c_6 * t235;
-    let t242 = t161 * t241;
-    let t243 = c_6 * t236 - s_6 * t234;
-    let t244 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t245 = c_wrist_1_joint * t244 - t46 * s_wrist_1_joint;
-    let t246 = t46 * c_wrist_1_joint + s_wrist_1_joint * t244;
-    let t247 = s_wrist_2_joint * t246;
-    let t248 = c_wrist_2_joint * t246;
-    let t249 = c_wrist_3_joint * t248 + s_wrist_3_joint * t245;
-    let t250 = c_wrist_3_joint * t245 - s_wrist_3_joint * t248;
-    let t251 = c_6 * t249 + s_6 * t250;
-    let t252 = c_6 * t250 - s_6 * t249;
-    let t253 = t121 * s_wrist_2_joint;
-    let t254 = t123 * s_wrist_2_joint;
-    let t255 = t121 * c_wrist_2_joint;
-    let t256 = c_wrist_3_joint * t255 + t115 * s_wrist_3_joint;
-    let t257 = t123 * c_wrist_2_joint;
-    let t258 = c_wrist_3_joint * t257 + t117 * s_wrist_3_joint;
-    let t259 = t115 * c_wrist_3_joint - s_wrist_3_joint * t255;
-    let t260 = t117 * c_wrist_3_joint - s_wrist_3_joint * t257;
-    let t261 = c_6 * t256 + s_6 * t259;
-    let t262 = c_6 * t258 + s_6 * t260;
-    let t263 = c_6 * t259 - s_6 * t256;
-    let t264 = c_6 * t260 - s_6 * t258;
-    let t265 = t133 - t154;
-    let t266 = t89 * (s_wrist_2_joint * s_wrist_3_joint);
-    let t267 = t157 * s_wrist_3_joint;
-    let t268 = t159 * s_wrist_3_joint;
-    let t269 = t157 * c_wrist_3_joint;
-    let t270 = c_6 * t267 + s_6 * t269;
-    let t271 = t159 * c_wrist_3_joint;
-    let t272 = c_6 * t268 + s_6 * t271;
-    let t273 = t89 * (s_wrist_2_joint * c_wrist_3_joint);
-    let t274 = c_6 * t266 + s_6 * t273;
-    let t275 = T::lit(0.004) * t237;
-    let t276 = T::lit(0.003) * t241;
-    let t277 = t161 * t217 - (t157 * t218 - t159 * t219);
-    let t278 = t225 * t226 - (t221 * t227 + t223 * t228);
-    let t279 = t149 * t220 + t150 * t222 - t148 * t224;
-    let t280 = p.iyz_tool * t278 + (p.ixy_tool * t277 + p.iyy_tool * t279);
-    let t281 = p.ixz_tool * t278 + (p.ixx_tool * t277 + p.ixy_tool * t279);
-    let t282 = p.izz_tool * t278 + (p.ixz_tool * t277 + p.iyz_tool * t279);
-    let t283 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t284 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t285 = c_wrist_1_joint * t283 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t286 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t287 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t283)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t288 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t289 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t287 - (t115 * t140 - t158));
-    let t290 = c_wrist_2_joint * t288 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t291 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t286);
-    let t292 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t287));
-    let t293 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t288));
-    let t294 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t295 = t162 * t286 - t198
-        - (t198
-            + t89 * (t140 * c_wrist_3_joint - t181 + (c_wrist_2_joint * t178 - t181)))
-        + (t94 * t179 - t199 - (t199 + s_wrist_3_joint * t294));
-    let t296 = c_wrist_3_joint * t289 - t201 - (t201 + t152 * t178)
-        - (t202 + t121 * t179 + (t202 + s_wrist_3_joint * t285));
-    let t297 = c_wrist_3_joint * t290 - t204 - (t204 + t155 * t178)
-        - (t205 + t123 * t179 + (t205 + s_wrist_3_joint * t284));
-    let t298 = t94 * t178 - t183 + (c_wrist_3_joint * t294 - t183)
-        + (t184 + t89 * (c_wrist_2_joint * t179 - t180 - (t180 + t140 * s_wrist_3_joint))
-            + (t184 + t177 * t286));
-    let t299 = c_wrist_3_joint * t285 - t186 - (t186 + t121 * t178)
-        + (t187 + t152 * t179 + (t187 + s_wrist_3_joint * t289));
-    let t300 = c_wrist_3_joint * t284 - t189 - (t189 + t123 * t178)
-        + (t190 + t155 * t179 + (t190 + s_wrist_3_joint * t290));
-    let t301 = c_6 * t295 - s_6 * t298;
-    let t302 = c_6 * t296 - s_6 * t299;
-    let t303 = c_6 * t297 - s_6 * t300;
-    let t304 = t226 * t301 - t217 * t225
-        - (t218 * t221 + t227 * t302 + (t219 * t223 + t228 * t303));
-    let t305 = c_6 * t298 + s_6 * t295;
-    let t306 = c_6 * t299 + s_6 * t296;
-    let t307 = c_6 * t300 + s_6 * t297;
-    let t308 = t148 * t217 + t161 * t305
-        - (t149 * t218 + t157 * t306 + (t150 * t219 - t159 * t307));
-    let t309 = t149 * t221 + t220 * t292 + (t150 * t223 + t222 * t293)
-        - (t148 * t225 + t224 * t291);
-    let t310 = t277 * t280 - t279 * t281
-        + (p.izz_tool * t304 + (p.ixz_tool * t308 + p.iyz_tool * t309));
-    let t311 = t278 * t281 - t277 * t282
-        + (p.iyz_tool * t304 + (p.ixy_tool * t308 + p.iyy_tool * t309));
-    let t312 = p.m_tool
-        * (T::lit(0.09465) * t285
-            + (T::lit(0.39225) * t61
-                + (T::lit(0.425) * t16
-                    + (T::lit(0.10915) * t2 + T::lit(0.0823) * t292
-                        + T::lit(0.0375) * t292 + T::lit(0.004) * t302
-                        + T::lit(0.06) * t292))) + T::lit(0.003) * t306);
-    let t313 = p.m_tool
-        * (T::lit(0.09465) * t284
-            + (T::lit(0.10915) * t3
-                + ((-T::lit(0.39225)) * t64
-                    + ((-T::lit(0.425)) * t18
-                        + (T::lit(0.0823) * t293 + T::lit(0.0375) * t293
-                            + T::lit(0.004) * t303 + T::lit(0.06) * t293))))
-            + T::lit(0.003) * t307);
-    let t314 = t279 * t282 - t278 * t280
-        + (p.ixz_tool * t304 + (p.ixx_tool * t308 + p.ixy_tool * t309));
-    let t315 = p.g * p.m_tool
-        + p.m_tool
-            * ((-T::lit(0.0823)) * t291
-                + (T::lit(0.09465) * t294
-                    + ((-T::lit(0.39225)) * t67
-                        + ((-T::lit(0.425)) * t19 + T::lit(0.004) * t301)))
-                + (-T::lit(0.0375)) * t291 + T::lit(0.003) * t305
-                + (-T::lit(0.06)) * t291);
+    let t34 = t26 * c_6 - t27 * s_6;
+    let t35 = t26 * s_6 + t27 * c_6;
+    let t36 = t29 * c_6 - t31 * s_6;
+    let t37 = t29 * s_6 + t31 * c_6;
+    let t38 = t32 * c_6 + t33 * s_6;
+    let t39 = t33 * c_6 - t32 * s_6;
+    let t40 = c_shoulder_pan_joint * dshoulder_pan_joint;
+    let t41 = s_shoulder_pan_joint * dshoulder_pan_joint;
+    let t42 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t41;
+    let t43 = dshoulder_pan_joint * t40 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t44 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t45 = c_shoulder_lift_joint * t41 + c_shoulder_pan_joint * t44;
+    let t46 = c_shoulder_lift_joint * t40 - s_shoulder_pan_joint * t44;
+    let t47 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t48 = c_shoulder_pan_joint * t47 - s_shoulder_lift_joint * t41;
+    let t49 = s_shoulder_lift_joint * t40 + s_shoulder_pan_joint * t47;
+    let t50 = t41 * t44;
+    let t51 = dshoulder_lift_joint * t47 + s_shoulder_lift_joint * ddshoulder_lift_joint;
+    let t52 = c_shoulder_lift_joint * t43 - t50 + (c_shoulder_pan_joint * t51 - t50);
+    let t53 = t40 * t44;
+    let t54 = c_shoulder_lift_joint * t42 - t53 - (t53 + s_shoulder_pan_joint * t51);
+    let t55 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t44;
+    let t56 = t40 * t47;
+    let t57 = t56 + s_shoulder_lift_joint * t42 + (t56 + s_shoulder_pan_joint * t55);
+    let t58 = t41 * t47;
+    let t59 = c_shoulder_pan_joint * t55 - t58 - (t58 + s_shoulder_lift_joint * t43);
+    let t60 = s_elbow_joint * delbow_joint;
+    let t61 = c_elbow_joint * delbow_joint;
+    let t62 = c_elbow_joint * t45 + t0 * t60 + (s_elbow_joint * t48 + t1 * t61);
+    let t63 = c_elbow_joint * t46 - t2 * t60 - (s_elbow_joint * t49 + t3 * t61);
+    let t64 = c_elbow_joint * t47 - s_shoulder_lift_joint * t60
+        + (c_shoulder_lift_joint * t61 - s_elbow_joint * t44);
+    let t65 = t0 * t61 - s_elbow_joint * t45 + (c_elbow_joint * t48 - t1 * t60);
+    let t66 = s_elbow_joint * t46 + t2 * t61 + (c_elbow_joint * t49 - t3 * t60);
+    let t67 = c_elbow_joint * t44 + c_shoulder_lift_joint * t60
+        + (s_elbow_joint * t47 + s_shoulder_lift_joint * t61);
+    let t68 = t45 * t60;
+    let t69 = delbow_joint * t61 + s_elbow_joint * ddelbow_joint;
+    let t70 = t48 * t61;
+    let t71 = c_elbow_joint * ddelbow_joint - delbow_joint * t60;
+    let t72 = c_elbow_joint * t52 - t68 + (t0 * t69 - t68)
+        + (t70 + s_elbow_joint * t59 + (t70 + t1 * t71));
+    let t73 = t46 * t60;
+    let t74 = t49 * t61;
+    let t75 = c_elbow_joint * t54 - t73 - (t73 + t2 * t69)
+        - (t74 + s_elbow_joint * t57 + (t74 + t3 * t71));
+    let t76 = t47 * t60;
+    let t77 = t44 * t61;
+    let t78 = c_elbow_joint * t55 - t76 - (t76 + s_shoulder_lift_joint * t69)
+        + (c_shoulder_lift_joint * t71 - t77 - (t77 + s_elbow_joint * t51));
+    let t79 = t46 * t61;
+    let t80 = t49 * t60;
+    let t81 = t79 + s_elbow_joint * t54 + (t79 + t2 * t71)
+        + (c_elbow_joint * t57 - t80 - (t80 + t3 * t69));
+    let t82 = t45 * t61;
+    let t83 = t48 * t60;
+    let t84 = t0 * t71 - t82 - (t82 + s_elbow_joint * t52)
+        + (c_elbow_joint * t59 - t83 - (t83 + t1 * t69));
+    let t85 = c_wrist_1_joint * dwrist_1_joint;
+    let t86 = s_wrist_1_joint * dwrist_1_joint;
+    let t87 = t4 * t85 - s_wrist_1_joint * t62 + (c_wrist_1_joint * t65 - t5 * t86);
+    let t88 = s_wrist_1_joint * t63 + t6 * t85 + (c_wrist_1_joint * t66 - t7 * t86);
+    let t89 = c_wrist_1_joint * t67 + t9 * t86 + (s_wrist_1_joint * t64 + t8 * t85);
+    let t90 = c_wrist_1_joint * t62 + t4 * t86 + (s_wrist_1_joint * t65 + t5 * t85);
+    let t91 = c_wrist_1_joint * t63 - t6 * t86 - (s_wrist_1_joint * t66 + t7 * t85);
+    let t92 = c_wrist_1_joint * t64 - t8 * t86 + (t9 * t85 - s_wrist_1_joint * t67);
+    let t93 = T::lit(0.39225) * t5;
+    let t94 = T::lit(0.39225) * t7;
+    let t95 = (-T::lit(0.39225)) * t9;
+    let t96 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t86;
+    let t97 = t62 * t85;
+    let t98 = t65 * t86;
+    let t99 = dwrist_1_joint * t85 + s_wrist_1_joint * ddwrist_1_joint;
+    let t100 = t4 * t96 - t97 - (t97 + s_wrist_1_joint * t72)
+        + (c_wrist_1_joint * t84 - t98 - (t98 + t5 * t99));
+    let t101 = t63 * t85;
+    let t102 = t66 * t86;
+    let t103 = t101 + s_wrist_1_joint * t75 + (t101 + t6 * t96)
+        + (c_wrist_1_joint * t81 - t102 - (t102 + t7 * t99));
+    let t104 = t44 * t60;
+    let t105 = t47 * t61;
+    let t106 = c_elbow_joint * t51 - t104 + (c_shoulder_lift_joint * t69 - t104)
+        + (t105 + s_elbow_joint * t55 + (t105 + s_shoulder_lift_joint * t71));
+    let t107 = t67 * t86;
+    let t108 = t64 * t85;
+    let t109 = c_wrist_1_joint * t106 - t107 + (t9 * t99 - t107)
+        + (t108 + s_wrist_1_joint * t78 + (t108 + t8 * t96));
+    let t110 = t64 * t86;
+    let t111 = t67 * t85;
+    let t112 = c_wrist_1_joint * t78 - t110 - (t110 + t8 * t99)
+        + (t9 * t96 - t111 - (t111 + s_wrist_1_joint * t106));
+    let t113 = t62 * t86;
+    let t114 = t65 * t85;
+    let t115 = c_wrist_1_joint * t72 - t113 + (t4 * t99 - t113)
+        + (t114 + s_wrist_1_joint * t84 + (t114 + t5 * t96));
+    let t116 = t63 * t86;
+    let t117 = t66 * t85;
+    let t118 = c_wrist_1_joint * t75 - t116 - (t116 + t6 * t99)
+        - (t117 + s_wrist_1_joint * t81 + (t117 + t7 * t96));
+    let t119 = s_wrist_2_joint * dwrist_2_joint;
+    let t120 = c_wrist_2_joint * dwrist_2_joint;
+    let t121 = c_wrist_2_joint * t40 - s_shoulder_pan_joint * t119
+        - (t10 * t120 - s_wrist_2_joint * t90);
+    let t122 = s_wrist_2_joint * t91 + t12 * t120
+        - (c_wrist_2_joint * t41 + c_shoulder_pan_joint * t119);
+    let t123 = s_wrist_2_joint * t92 + t14 * t120;
+    let t124 = s_wrist_2_joint * t40 + s_shoulder_pan_joint * t120
+        - (c_wrist_2_joint * t90 + t10 * t119);
+    let t125 = c_wrist_2_joint * t91 - t12 * t119
+        - (c_shoulder_pan_joint * t120 - s_wrist_2_joint * t41);
+    let t126 = c_wrist_2_joint * t92 - t14 * t119;
+    let t127 = t11 * s_wrist_2_joint;
+    let t128 = t17 - t18;
+    let t129 = t13 * s_wrist_2_joint;
+    let t130 = t15 * s_wrist_2_joint;
+    let t131 = t21 - t20;
+    let t132 = t11 * c_wrist_2_joint;
+    let t133 = t13 * c_wrist_2_joint;
+    let t134 = t15 * c_wrist_2_joint;
+    let t135 = t40 * t119;
+    let t136 = dwrist_2_joint * t120 + s_wrist_2_joint * ddwrist_2_joint;
+    let t137 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t119;
+    let t138 = t90 * t120;
+    let t139 = c_wrist_2_joint * t42 - t135 - (t135 + s_shoulder_pan_joint * t136)
+        - (t10 * t137 - t138 - (t138 + s_wrist_2_joint * t115));
+    let t140 = t91 * t120;
+    let t141 = t41 * t119;
+    let t142 = t140 + s_wrist_2_joint * t118 + (t140 + t12 * t137)
+        - (c_wrist_2_joint * t43 - t141 + (c_shoulder_pan_joint * t136 - t141));
+    let t143 = t92 * t120;
+    let t144 = t143 + s_wrist_2_joint * t112 + (t143 + t14 * t137);
+    let t145 = t40 * t120;
+    let t146 = t90 * t119;
+    let t147 = t145 + s_wrist_2_joint * t42 + (t145 + s_shoulder_pan_joint * t137)
+        - (c_wrist_2_joint * t115 - t146 + (t10 * t136 - t146));
+    let t148 = t91 * t119;
+    let t149 = t41 * t120;
+    let t150 = c_wrist_2_joint * t118 - t148 - (t148 + t12 * t136)
+        - (c_shoulder_pan_joint * t137 - t149 - (t149 + s_wrist_2_joint * t43));
+    let t151 = t92 * t119;
+    let t152 = c_wrist_2_joint * t112 - t151 - (t151 + t14 * t136);
+    let t153 = s_wrist_3_joint * dwrist_3_joint;
+    let t154 = c_wrist_3_joint * dwrist_3_joint;
+    let t155 = c_wrist_3_joint * t124 - t16 * t153
+        - (s_wrist_3_joint * t87 + t11 * t154);
+    let t156 = s_wrist_3_joint * t124 + t16 * t154
+        + (c_wrist_3_joint * t87 - t11 * t153);
+    let t157 = c_wrist_3_joint * t125 - t22 * t153
+        - (s_wrist_3_joint * t88 + t13 * t154);
+    let t158 = s_wrist_3_joint * t125 + t22 * t154
+        + (c_wrist_3_joint * t88 - t13 * t153);
+    let t159 = c_wrist_3_joint * t126 - t24 * t153
+        + (t15 * t154 - s_wrist_3_joint * t89);
+    let t160 = c_wrist_3_joint * t89 + t15 * t153
+        + (s_wrist_3_joint * t126 + t24 * t154);
+    let t161 = T::lit(0.09465) * t10;
+    let t162 = T::lit(0.09465) * t12;
+    let t163 = T::lit(0.09465) * t14;
+    let t164 = s_wrist_3_joint * t131 - t30;
+    let t165 = t14 * c_wrist_3_joint + s_wrist_3_joint * t134;
+    let t166 = t12 * c_wrist_3_joint - s_wrist_3_joint * t133;
+    let t167 = t10 * c_wrist_3_joint - s_wrist_3_joint * t132;
+    let t168 = t25 * s_wrist_3_joint;
+    let t169 = t23 * s_wrist_3_joint;
+    let t170 = t19 * s_wrist_3_joint;
+    let t171 = t28 + c_wrist_3_joint * t131;
+    let t172 = c_wrist_3_joint * t134 - t14 * s_wrist_3_joint;
+    let t173 = c_wrist_3_joint * t132 + t10 * s_wrist_3_joint;
+    let t174 = c_wrist_3_joint * t133 + t12 * s_wrist_3_joint;
+    let t175 = t25 * c_wrist_3_joint;
+    let t176 = t19 * c_wrist_3_joint;
+    let t177 = t23 * c_wrist_3_joint;
+    let t178 = t89 * t153;
+    let t179 = dwrist_3_joint * t154 + s_wrist_3_joint * ddwrist_3_joint;
+    let t180 = t126 * t154;
+    let t181 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t153;
+    let t182 = c_wrist_3_joint * t109 - t178 + (t15 * t179 - t178)
+        + (t180 + s_wrist_3_joint * t152 + (t180 + t24 * t181));
+    let t183 = t125 * t154;
+    let t184 = t88 * t153;
+    let t185 = t183 + s_wrist_3_joint * t150 + (t183 + t22 * t181)
+        + (c_wrist_3_joint * t103 - t184 - (t184 + t13 * t179));
+    let t186 = t124 * t154;
+    let t187 = t87 * t153;
+    let t188 = t186 + s_wrist_3_joint * t147 + (t186 + t16 * t181)
+        + (c_wrist_3_joint * t100 - t187 - (t187 + t11 * t179));
+    let t189 = t126 * t153;
+    let t190 = t89 * t154;
+    let t191 = c_wrist_3_joint * t152 - t189 - (t189 + t24 * t179)
+        + (t15 * t181 - t190 - (t190 + s_wrist_3_joint * t109));
+    let t192 = t124 * t153;
+    let t193 = t87 * t154;
+    let t194 = c_wrist_3_joint * t147 - t192 - (t192 + t16 * t179)
+        - (t193 + s_wrist_3_joint * t100 + (t193 + t11 * t181));
+    let t195 = t125 * t153;
+    let t196 = t88 * t154;
+    let t197 = c_wrist_3_joint * t150 - t195 - (t195 + t22 * t179)
+        - (t196 + s_wrist_3_joint * t103 + (t196 + t13 * t181));
+    let t198 = T::lit(0.0823) * t127;
+    let t199 = T::lit(0.0823) * t129;
+    let t200 = (-T::lit(0.0823)) * t130;
+    let t201 = c_6 * t155 - s_6 * t156;
+    let t202 = s_6 * t155 + c_6 * t156;
+    let t203 = c_6 * t157 - s_6 * t158;
+    let t204 = s_6 * t157 + c_6 * t158;
+    let t205 = c_6 * t159 - s_6 * t160;
+    let t206 = c_6 * t160 + s_6 * t159;
+    let t207 = t25 * t206 + (t23 * t204 - t19 * t202);
+    let t208 = t34 * t121 - t36 * t122 - t38 * t123;
+    let t209 = t39 * t205 - (t35 * t201 + t37 * t203);
+    let t210 = c_6 * t171 - s_6 * t164;
+    let t211 = s_6 * t171 + c_6 * t164;
+    let t212 = T::lit(0.0375) * t127;
+    let t213 = c_6 * t173 + s_6 * t167;
+    let t214 = c_6 * t167 - s_6 * t173;
+    let t215 = T::lit(0.06) * t127 + ((-T::lit(0.004)) * t213 + T::lit(0.003) * t214);
+    let t216 = s_6 * t176 + c_6 * t170;
+    let t217 = T::lit(0.0375) * t129;
+    let t218 = c_6 * t174 + s_6 * t166;
+    let t219 = c_6 * t166 - s_6 * t174;
+    let t220 = T::lit(0.06) * t129 + ((-T::lit(0.004)) * t218 + T::lit(0.003) * t219);
+    let t221 = s_6 * t177 + c_6 * t169;
+    let t222 = (-T::lit(0.0375)) * t130;
+    let t223 = c_6 * t172 - s_6 * t165;
+    let t224 = c_6 * t165 + s_6 * t172;
+    let t225 = (-T::lit(0.06)) * t130 + (T::lit(0.004) * t223 + T::lit(0.003) * t224);
+    let t226 = c_6 * t168 + s_6 * t175;
+    let t227 = c_6 * t194 - s_6 * t188;
+    let t228 = s_6 * t194 + c_6 * t188;
+    let t229 = c_6 * t197 - s_6 * t185;
+    let t230 = s_6 * t197 + c_6 * t185;
+    let t231 = c_6 * t191 - s_6 * t182;
+    let t232 = c_6 * t182 + s_6 * t191;
+    let t233 = t123 * t206 + t25 * t232
+        + (t122 * t204 + t23 * t230 - (t121 * t202 + t19 * t228));
+    let t234 = t121 * t201 + t34 * t139 - (t122 * t203 + t36 * t142)
+        - (t123 * t205 + t38 * t144);
+    let t235 = t39 * t231 - t205 * t206
+        - (t201 * t202 + t35 * t227 + (t203 * t204 + t37 * t229));
+    let t236 = p.m_tool
+        * (T::lit(0.425) * t52 + T::lit(0.39225) * t72 + T::lit(0.10915) * t42
+            + T::lit(0.09465) * t100 + T::lit(0.0823) * t139 + T::lit(0.0375) * t139
+            + (T::lit(0.06) * t139 + (T::lit(0.004) * t227 + T::lit(0.003) * t228)));
+    let t237 = p.m_tool
+        * ((-T::lit(0.425)) * t54 + (-T::lit(0.39225)) * t75 + T::lit(0.10915) * t43
+            + T::lit(0.09465) * t103 + (-T::lit(0.0823)) * t142
+            + (-T::lit(0.0375)) * t142
+            + ((-T::lit(0.06)) * t142 + (T::lit(0.004) * t229 + T::lit(0.003) * t230)));
+    let t238 = t209 * p.ixz_tool + (t207 * p.ixx_tool + t208 * p.ixy_tool);
+    let t239 = t209 * p.iyz_tool + (t207 * p.ixy_tool + t208 * p.iyy_tool);
+    let t240 = t209 * p.izz_tool + (t207 * p.ixz_tool + t208 * p.iyz_tool);
+    let t241 = t235 * p.ixz_tool + (t233 * p.ixx_tool + t234 * p.ixy_tool)
+        + (t208 * t240 - t209 * t239);
+    let t242 = t235 * p.iyz_tool + (t233 * p.ixy_tool + t234 * p.iyy_tool)
+        + (t209 * t238 - t207 * t240);
+    let t243 = t235 * p.izz_tool + (t233 * p.ixz_tool + t234 * p.iyz_tool)
+        + (t207 * t239 - t208 * t238);
+    let t244 = p.m_tool
+        * ((-T::lit(0.425)) * t55 + (-T::lit(0.39225)) * t78 + T::lit(0.09465) * t109
+            + (-T::lit(0.0823)) * t144 + (-T::lit(0.0375)) * t144
+            + ((-T::lit(0.06)) * t144 + (T::lit(0.004) * t231 + T::lit(0.003) * t232)))
+        + p.g * p.m_tool;
+    let t245 = (t25 * t224 + (t23 * t219 - t19 * t214)) * t241;
+    let t246 = (t34 * t127 + t36 * t129 - t38 * t130) * t242;
+    let t247 = (t39 * t223 + (t35 * t213 + t37 * t218)) * t243;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t207 * t227 + t209 * t228) * t310
-                    + ((t157 * t208 - t159 * t210) * t314
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.0375) * t129
-                                        + T::lit(0.004) * t207 + T::lit(0.06) * t129)))
-                            + T::lit(0.003) * t208) * t312
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
-                                                + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
-                                + T::lit(0.003) * t210) * t313)
-                        - (t129 * t220 + t130 * t222) * t311),
-                -((t238 + (t227 * t239 + t211 * t228)) * t310
-                    + ((t220 * t232 + t131 * t222 - t240) * t311
-                        + ((t242 - (t157 * t243 - t159 * t212)) * t314
-                            + ((t216
-                                + (t215
-                                    + (t206
-                                        + (t167
-                                            + (t87
-                                                + ((-T::lit(0.425)) * c_shoulder_lift_joint + t275))))
-                                    + t276)) * t315
-                                + ((T::lit(0.09465) * t230
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t232 + T::lit(0.0375) * t232
-                                                + (-T::lit(0.004)) * t239 + T::lit(0.06) * t232)))
-                                    + T::lit(0.003) * t243) * t312
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.0375) * t131
-                                                    + (-T::lit(0.004)) * t211 + T::lit(0.06) * t131)))
-                                        + T::lit(0.003) * t212) * t313))))),
-                -((t238 + (t227 * t251 + t213 * t228)) * t310
-                    + ((t220 * t247 + t132 * t222 - t240) * t311
-                        + ((t242 - (t157 * t252 - t159 * t214)) * t314
-                            + ((t216 + (t276 + (t215 + (t206 + (t167 + (t87 + t275))))))
-                                * t315
-                                + ((T::lit(0.09465) * t245
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t247 + T::lit(0.0375) * t247
-                                            + (-T::lit(0.004)) * t251 + T::lit(0.06) * t247))
-                                    + T::lit(0.003) * t252) * t312
-                                    + (T::lit(0.09465) * t86
-                                        + (t83
-                                            + (T::lit(0.0823) * t132 + T::lit(0.0375) * t132
-                                                + (-T::lit(0.004)) * t213 + T::lit(0.06) * t132))
-                                        + T::lit(0.003) * t214) * t313))))),
-                (t240 - (t220 * t253 + t222 * t254)) * t311
-                    - ((t242 - (t157 * t263 - t159 * t264)) * t314
-                        + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
-                            + ((T::lit(0.09465) * t115
-                                + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
-                                    + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
-                                + T::lit(0.003) * t263) * t312
-                                + (T::lit(0.09465) * t117
-                                    + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
-                                        + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
-                                    + T::lit(0.003) * t264) * t313)))
-                    - (t238 + (t227 * t261 + t228 * t262)) * t310,
-                (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
-                    - (((-T::lit(0.0823)) * t151
-                        + T::lit(0.004) * (s_6 * t266 - c_6 * t273)
-                        + (-T::lit(0.0375)) * t151 + (-T::lit(0.003)) * t274
-                        + (-T::lit(0.06)) * t151) * t315
-                        + (((-T::lit(0.0823)) * t152 + (-T::lit(0.0375)) * t152
-                            + T::lit(0.004) * (c_6 * t269 - s_6 * t267)
-                            + (-T::lit(0.06)) * t152 + T::lit(0.003) * t270) * t312
-                            + (T::lit(0.0823) * t265 + T::lit(0.0375) * t265
-                                + T::lit(0.004) * (s_6 * t268 - c_6 * t271)
-                                + T::lit(0.06) * t265 + (-T::lit(0.003)) * t272) * t313))
-                    - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
-                -(t310
-                    + ((T::lit(0.004) * t226 + T::lit(0.003) * t224) * t315
-                        + (((-T::lit(0.004)) * t227 + T::lit(0.003) * t220) * t312
-                            + ((-T::lit(0.004)) * t228 + T::lit(0.003) * t222) * t313))),
+                (t35 * t210 + t34 * t37) * t243
+                    - ((t23 * t34 - t36 * t128) * t242
+                        + ((t23 * t35 - t19 * t211) * t241
+                            + ((T::lit(0.425) * t2 + T::lit(0.39225) * t6
+                                + T::lit(0.10915) * c_shoulder_pan_joint
+                                + (-T::lit(0.09465)) * t13 + T::lit(0.0823) * t23
+                                + T::lit(0.0375) * t23
+                                + (T::lit(0.06) * t23
+                                    + (T::lit(0.004) * t210 + T::lit(0.003) * t211))) * t236
+                                + ((-T::lit(0.425)) * t0 + (-T::lit(0.39225)) * t4
+                                    + T::lit(0.10915) * s_shoulder_pan_joint
+                                    + T::lit(0.09465) * t11 + (-T::lit(0.0823)) * t128
+                                    + (-T::lit(0.0375)) * t128
+                                    + (T::lit(0.004) * t34 + T::lit(0.003) * t35
+                                        + (-T::lit(0.06)) * t128)) * t237))),
+                -(t247
+                    + (t246
+                        + (t245
+                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t95 + t163
+                                + t200 + t222 + t225) * t244
+                                + ((T::lit(0.425) * t1 + t93 + t161 + t198 + t212 + t215)
+                                    * t236
+                                    + (T::lit(0.425) * t3 + t94 + t162 + t199 + t217 + t220)
+                                        * t237))))),
+                -(t247
+                    + (t246
+                        + (t245
+                            + ((t225 + (t95 + t163 + t200 + t222)) * t244
+                                + ((t215 + (t93 + t161 + t198 + t212)) * t236
+                                    + (t220 + (t94 + t162 + t199 + t217)) * t237))))),
+                -(t247
+                    + (t246
+                        + (t245
+                            + ((t225 + (t163 + t200 + t222)) * t244
+                                + ((t215 + (t161 + t198 + t212)) * t236
+                                    + (t220 + (t162 + t199 + t217)) * t237))))),
+                (t16 * t34 + t22 * t36 + t24 * t38) * t242
+                    + ((t25 * t226 + (t23 * t221 + t19 * t216)) * t241
+                        - (((-T::lit(0.0823)) * t24 + (-T::lit(0.0375)) * t24
+                            + ((-T::lit(0.06)) * t24
+                                + (T::lit(0.004) * (s_6 * t168 - c_6 * t175)
+                                    + (-T::lit(0.003)) * t226))) * t244
+                            + (((-T::lit(0.0823)) * t16 + (-T::lit(0.0375)) * t16
+                                + ((-T::lit(0.06)) * t16
+                                    + (T::lit(0.004) * (c_6 * t176 - s_6 * t170)
+                                        + T::lit(0.003) * t216))) * t236
+                                + ((-T::lit(0.0823)) * t22 + (-T::lit(0.0375)) * t22
+                                    + ((-T::lit(0.06)) * t22
+                                        + (T::lit(0.004) * (s_6 * t169 - c_6 * t177)
+                                            + (-T::lit(0.003)) * t221))) * t237))),
+                -(t243
+                    + ((T::lit(0.004) * t39 + T::lit(0.003) * t38) * t244
+                        + (((-T::lit(0.004)) * t35 + T::lit(0.003) * t34) * t236
+                            + ((-T::lit(0.004)) * t37 + T::lit(0.003) * t36) * t237))),
             ],
         ]),
     )
@@ -5997,15 +5483,15 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("inverse_dynamics", 860, 6),
     ("mass_matrix_and_rhs", 1301, 6),
     ("mass_matrix_bias_gravity", 1434, 6),
-    ("coupling_matrix", 833, 7),
-    ("kinetic_energy", 739, 7),
-    ("potential_energy", 90, 6),
+    ("coupling_matrix", 525, 7),
+    ("kinetic_energy", 701, 7),
+    ("potential_energy", 85, 6),
     ("contribution_shoulder_link", 25, 1),
     ("contribution_upper_arm_link", 178, 2),
-    ("contribution_forearm_link", 373, 3),
-    ("contribution_wrist_1_link", 581, 4),
-    ("contribution_wrist_2_link", 819, 5),
-    ("contribution_wrist_3_link", 1072, 6),
-    ("contribution_ft_sensor", 1103, 6),
-    ("contribution_tool", 1345, 7),
+    ("contribution_forearm_link", 334, 3),
+    ("contribution_wrist_1_link", 522, 4),
+    ("contribution_wrist_2_link", 702, 5),
+    ("contribution_wrist_3_link", 904, 6),
+    ("contribution_ft_sensor", 931, 6),
+    ("contribution_tool", 1118, 7),
 ];
