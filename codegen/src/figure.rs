@@ -346,7 +346,9 @@ pub fn figure(model: &Model, closure: Option<&Closure>) -> String {
     const TOP: f64 = 64.0;
     let scale = (PANEL - 2.0 * MARGIN) / extent;
     let width = 3.0 * PANEL + 20.0;
-    let height = TOP + PANEL + 24.0;
+    let numbered = s.centres.len() > LABELLED_BODIES;
+    let legend = if numbered { legend_lines(&s.centres, width - 20.0) } else { Vec::new() };
+    let height = TOP + PANEL + 24.0 + 14.0 * legend.len() as f64;
     let mut o = String::new();
     let _ = writeln!(o, "<!-- {} -->", header(&model.file));
     let _ = writeln!(
@@ -476,22 +478,81 @@ pub fn figure(model: &Model, closure: Option<&Closure>) -> String {
                 num(y - 3.0)
             );
         }
-        // Labels that would fall on top of each other are stacked downwards.
-        let mut placed: Vec<(f64, f64)> = Vec::new();
-        for (p, name) in &s.centres {
+        // Each label goes to the first free place around its dot, inside the panel; a model with many bodies is
+        // labelled by numbers, listed under the views, so that names never pile up.
+        let panel = (x0 + 6.0, TOP + 20.0, x0 + PANEL - 6.0, TOP + PANEL - 2.0);
+        let mut placed: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for (k, (p, name)) in s.centres.iter().enumerate() {
             let (x, y) = map(*p);
             let _ = writeln!(o, r##"<circle cx="{}" cy="{}" r="4" fill="#c0392b"/>"##, num(x), num(y));
-            let (lx, mut ly) = (x + 7.0, y - 6.0);
-            while placed.iter().any(|(px, py)| (px - lx).abs() < 40.0 && (py - ly).abs() < 11.0) {
-                ly -= 12.0;
+            let text = if numbered { (k + 1).to_string() } else { name.clone() };
+            if let Some((lx, ly)) = label_place(x, y, text_width(&text), panel, &placed) {
+                placed.push((lx, ly - 9.0, lx + text_width(&text), ly + 2.0));
+                let _ = writeln!(o, r##"<text x="{}" y="{}">{}</text>"##, num(lx), num(ly), escape(&text));
             }
-            placed.push((lx, ly));
-            let _ = writeln!(o, r##"<text x="{}" y="{}">{}</text>"##, num(lx), num(ly), escape(name));
         }
         let _ = writeln!(o, "</g>");
     }
+    for (i, line) in legend.iter().enumerate() {
+        let y = TOP + PANEL + 18.0 + 14.0 * i as f64;
+        let _ = writeln!(o, r##"<text x="10" y="{}" fill="#333333">{}</text>"##, num(y), escape(line));
+    }
     let _ = writeln!(o, "</svg>");
     o
+}
+
+/// Up to this many bodies, the dots are labelled by name; beyond it, by number with a list under the views.
+const LABELLED_BODIES: usize = 10;
+
+/// The width of a label in the figure's 11-point sans-serif font, estimated from its length.
+fn text_width(text: &str) -> f64 {
+    6.2 * text.chars().count() as f64 + 2.0
+}
+
+/// Where a label of width `w` for the dot at (`x`, `y`) can go: the first place, going outwards from the dot,
+/// that stays inside `panel` (left, top, right, bottom) and overlaps none of the `placed` boxes; `None` if there
+/// is none near the dot (the label is left out of this view; the other views and the list still name it).
+fn label_place(
+    x: f64,
+    y: f64,
+    w: f64,
+    panel: (f64, f64, f64, f64),
+    placed: &[(f64, f64, f64, f64)],
+) -> Option<(f64, f64)> {
+    let free = |lx: f64, ly: f64| {
+        let (l, t, r, b) = (lx, ly - 9.0, lx + w, ly + 2.0);
+        l >= panel.0
+            && r <= panel.2
+            && t >= panel.1
+            && b <= panel.3
+            && placed.iter().all(|&(pl, pt, pr, pb)| r < pl || l > pr || b < pt || t > pb)
+    };
+    (0..6)
+        .flat_map(|step| {
+            let dy = 12.0 * step as f64;
+            [
+                (x + 7.0, y - 6.0 - dy),
+                (x + 7.0, y + 13.0 + dy),
+                (x - 7.0 - w, y - 6.0 - dy),
+                (x - 7.0 - w, y + 13.0 + dy),
+            ]
+        })
+        .find(|&(lx, ly)| free(lx, ly))
+}
+
+/// The list of numbered bodies, `1 name, 2 name, ...`, broken into lines that fit `width`.
+fn legend_lines(centres: &[(V3, String)], width: f64) -> Vec<String> {
+    let mut lines = vec![String::from("bodies:")];
+    for (k, (_, name)) in centres.iter().enumerate() {
+        let item = format!(" {} {name}{}", k + 1, if k + 1 < centres.len() { "," } else { "" });
+        let line = lines.last_mut().expect("the list has a first line");
+        if text_width(line) + text_width(&item) > width {
+            lines.push(item.trim_start().to_string());
+        } else {
+            line.push_str(&item);
+        }
+    }
+    lines
 }
 
 #[cfg(test)]
@@ -604,6 +665,65 @@ centre_of_mass = ["0", "-0.25", "0"]
         }
         assert!(!svg.contains("NaN") && !svg.contains("inf") && !svg.contains("-0.00"));
         assert_eq!(svg, figure(&model, None));
+    }
+
+    /// A chain of `n` links in tree form, each turning about z, one unit long along x.
+    fn chain(n: usize) -> String {
+        let mut t = String::from("[model]\nname = \"long\"\n[[parameters]]\nname = \"m\"\nunit = \"kg\"\n");
+        t.push_str("[[parameter_sets]]\nname = \"bench\"\nvalues = { m = 1.0 }\n");
+        for k in 0..n {
+            t.push_str(&format!("[[coordinates]]\nname = \"q{k}\"\n"));
+        }
+        for k in 0..n {
+            let parent = if k == 0 { "ground".to_string() } else { format!("link{}", k - 1) };
+            let origin = if k == 0 { "0" } else { "1" };
+            t.push_str(&format!(
+                "[[bodies]]\nname = \"link{k}\"\nmotion = \"spatial\"\nmass = \"m\"\ninertia = [\"m\", \"m\", \"m\"]\n\
+                 parent = \"{parent}\"\njoint = \"revolute\"\ncoordinate = \"q{k}\"\naxis = [\"0\", \"0\", \"1\"]\n\
+                 origin = [\"{origin}\", \"0\", \"0\"]\ncentre_of_mass = [\"0.5\", \"0\", \"0\"]\n"
+            ));
+        }
+        t
+    }
+
+    /// The (x, y) of every `<text>` element after the title lines.
+    fn label_positions(svg: &str) -> Vec<(f64, f64, String)> {
+        svg.lines()
+            .filter_map(|l| {
+                let rest = l.strip_prefix("<text x=\"")?;
+                let (x, rest) = rest.split_once("\" y=\"")?;
+                let (y, rest) = rest.split_once('"')?;
+                let text = rest.split_once('>')?.1.strip_suffix("</text>")?;
+                Some((x.parse().ok()?, y.parse().ok()?, text.to_string()))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn many_bodies_are_numbered_and_listed_and_labels_stay_in_their_panels() {
+        let model = crate::parse_model("long.toml", &chain(14)).expect("valid");
+        let svg = figure(&model, None);
+        let legend: String = label_positions(&svg)
+            .into_iter()
+            .filter(|(x, _, _)| *x == 10.0)
+            .map(|(_, _, t)| t)
+            .collect::<Vec<_>>()
+            .join(" ");
+        for k in 0..14 {
+            assert!(legend.contains(&format!("{} link{k}", k + 1)), "link{k} is not listed: {legend}");
+        }
+        // Every dot label is a number, lies inside the panels' band, and no two in one panel overlap.
+        let labels: Vec<(f64, f64, String)> = label_positions(&svg)
+            .into_iter()
+            .filter(|(x, y, _)| *x != 10.0 && *y > 64.0 && *y < 64.0 + 260.0)
+            .collect();
+        assert!(labels.iter().filter(|(_, _, t)| t.parse::<usize>().is_ok()).count() >= 14, "{labels:?}");
+        for (i, a) in labels.iter().enumerate() {
+            for b in &labels[i + 1..] {
+                let apart = (a.0 - b.0).abs() >= text_width(&a.2).min(text_width(&b.2)) || (a.1 - b.1).abs() >= 11.0;
+                assert!(apart, "labels {a:?} and {b:?} overlap");
+            }
+        }
     }
 
     #[test]
