@@ -32,6 +32,10 @@ pub struct Structured {
     pub potential_energy: usize,
     /// C_kᵀ f_k of each body.
     pub contributions: Vec<Vec<usize>>,
+    /// u_k of each body (λ_k entries: v_G in frame 0, then ω in the body frame).
+    pub velocities: Vec<Vec<usize>>,
+    /// f_k of each body (λ_k entries), as in `efforts::efforts`.
+    pub efforts: Vec<Vec<usize>>,
     /// The same terms by the recursive form (`crate::recursive`), for a model declared in tree form.
     pub tree: Option<Terms>,
 }
@@ -328,6 +332,8 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let mut rhs = vec![zero; n];
     let mut coupling = Vec::new();
     let mut contributions = Vec::new();
+    let mut velocities = Vec::new();
+    let mut efforts = Vec::new();
     let mut kinetic = Vec::new();
     let mut potential = Vec::new();
     for (k, body) in model.bodies.iter().enumerate() {
@@ -449,6 +455,8 @@ pub fn structured(model: &Model) -> Option<Structured> {
             contribution.push(dot(&mut p, &ci, &f));
         }
         contributions.push(contribution);
+        velocities.push(u.clone());
+        efforts.push(f);
         // Energies: T = ½ m v·v + ½ ωᵀ I ω, V = −m g·p (the constant forces are added below).
         let vv = dot(&mut p, &u[..dim], &u[..dim]);
         let mv = p.mul(m, vv);
@@ -501,6 +509,8 @@ pub fn structured(model: &Model) -> Option<Structured> {
         kinetic_energy,
         potential_energy,
         contributions,
+        velocities,
+        efforts,
         tree: None,
     };
     s.tree = crate::recursive::tree(&mut s.graph, model);
@@ -519,6 +529,10 @@ impl Structured {
         }
         if let Some(t) = &mut self.tree {
             v.extend(t.roots_mut());
+        }
+        // Last, so that the nodes the emitted functions use are rebuilt in the same order as without them.
+        for u in self.velocities.iter_mut().chain(self.efforts.iter_mut()) {
+            v.extend(u.iter_mut());
         }
         v
     }

@@ -17,13 +17,16 @@ use anyhow::{bail, Context, Result};
 
 mod bench;
 mod chains;
+mod diff;
 mod fingerprint;
 mod guard;
 mod import;
 mod root;
 
-const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check] | diff OLD NEW | diff FILE --rev REV | simulate [..]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW  print what changed in M, h, g and B from model file OLD to NEW
-  diff FILE --rev REV   the same, from FILE at git revision REV to FILE now
+pub(crate) const USAGE: &str = "usage: cargo xtask [--root DIR] gen [--check] | diff OLD NEW | diff FILE --rev REV | simulate [..]\n\n  gen           regenerate generated/ from models/*.toml\n  gen --check   write nothing; fail if generated/ is not what gen would write\n  diff OLD NEW [--format plain|markdown]   what changed from model file OLD to NEW: the bodies whose
+                declaration changed, the entries of M, h, g and B (with how much each moves) and the torque impact
+                along a reference motion; exit code 0 when M, h, g and B did not change, 1 when they did, 2 on error
+  diff FILE --rev REV [--format ..]   the same, from FILE at git revision REV to FILE now
   simulate [--model NAME]... [--out DIR]   reproduce the paper's Sec. 5 (default: every paper model)
   bench [--portable] [--batches K]   generation time, peak memory, operation counts and ns per call, per model
   chains        write the benchmark chains models/chain_<N>.toml (N = 2, 4, 6, 8, 12)
@@ -85,9 +88,14 @@ fn run() -> ExitCode {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e:#}");
-            return ExitCode::FAILURE;
+            // `diff` keeps 1 for "changed", so its errors are 2, as `git diff --exit-code` has them.
+            return if args[0] == "diff" { ExitCode::from(2) } else { ExitCode::FAILURE };
         }
     };
+    if args[0] == "diff" {
+        let rest: Vec<&str> = args[1..].iter().map(String::as_str).collect();
+        return diff::run(&root, &rest);
+    }
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["gen"] => gen(&root, false),
         ["gen", "--check"] => gen(&root, true),
@@ -97,8 +105,6 @@ fn run() -> ExitCode {
             let rest: Vec<String> = rest.iter().map(|s| s.to_string()).collect();
             bench::bench(&root, &rest)
         }
-        ["diff", old, new] if *new != "--rev" => diff(&root, old, None, Some(new)),
-        ["diff", file, "--rev", rev] => diff(&root, file, Some(rev), None),
         _ => {
             eprintln!("{USAGE}");
             return ExitCode::from(2);
@@ -155,65 +161,6 @@ fn generate(model: &codegen::Model, text: &str) -> Result<Option<codegen::Genera
 pub(crate) fn load_and_generate(label: &str, text: &str) -> Result<Option<(codegen::Model, codegen::Generated)>> {
     let Some(model) = load(label, text)? else { return Ok(None) };
     Ok(generate(&model, text)?.map(|g| (model, g)))
-}
-
-/// Reads and validates one model file for `diff`; `text` replaces the file's contents when given.
-fn read_model(root: &Path, file: &str, text: Option<String>) -> Result<Option<codegen::Model>> {
-    let label =
-        Path::new(file).strip_prefix(root).map(|p| p.display().to_string()).unwrap_or_else(|_| file.to_string());
-    let text = match text {
-        Some(t) => t,
-        None => fs::read_to_string(root.join(file))
-            .or_else(|_| fs::read_to_string(file))
-            .with_context(|| format!("cannot read {file}"))?,
-    };
-    load(&label, &text)
-}
-
-/// `cargo xtask diff`: what a design change did to the equations.
-fn diff(root: &Path, old: &str, rev: Option<&str>, new: Option<&str>) -> Result<bool> {
-    let old_text = match rev {
-        Some(rev) => {
-            let rel = Path::new(old).strip_prefix(root).map(Path::to_path_buf).unwrap_or_else(|_| PathBuf::from(old));
-            let out = std::process::Command::new("git")
-                .arg("-C")
-                .arg(root)
-                .arg("show")
-                .arg(format!("{rev}:{}", rel.display()))
-                .output()
-                .context("cannot run git")?;
-            if !out.status.success() {
-                bail!("git cannot show {} at {rev}: {}", rel.display(), String::from_utf8_lossy(&out.stderr).trim());
-            }
-            Some(String::from_utf8(out.stdout).context("the old model file is not UTF-8")?)
-        }
-        None => None,
-    };
-    let (Some(a), Some(b)) = (read_model(root, old, old_text)?, read_model(root, new.unwrap_or(old), None)?) else {
-        return Ok(false);
-    };
-    let old_label = match rev {
-        Some(rev) => format!("{} at {rev}", a.file),
-        None => a.file.clone(),
-    };
-    let compared = guard::catching(&format!("comparing {old_label} with {}", b.file), || {
-        codegen::diff::diff_labelled(&a, &old_label, &b, &b.file)
-    })?;
-    match compared {
-        Ok(report) => {
-            print!("{report}");
-            Ok(true)
-        }
-        Err(codegen::diff::DiffError::Old(e)) => {
-            eprintln!("error in the old model {}: {}", a.file, e.message);
-            Ok(false)
-        }
-        Err(codegen::diff::DiffError::New(e)) => {
-            eprintln!("error in the new model {}: {}", b.file, e.message);
-            Ok(false)
-        }
-        Err(codegen::diff::DiffError::Incompatible(why)) => bail!("{why}"),
-    }
 }
 
 /// `cargo xtask chains`: writes the benchmark chains `models/chain_<N>.toml` from [`chains::chain_model`].
