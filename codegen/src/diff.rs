@@ -639,6 +639,27 @@ fn symbolic_entries(
     report.blocks.extend(blocks);
 }
 
+/// Bodies (index, name, status), with three or more consecutive bodies of the same status as one run
+/// (`link5 … link12 (8 moved)`), so that a long chain's lists stay short.
+fn runs(bodies: &[(usize, &str, &str)]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < bodies.len() {
+        let (first, status) = (bodies[k].0, bodies[k].2);
+        let end = (k..bodies.len())
+            .take_while(|&j| bodies[j].2 == status && bodies[j].0 == first + j - k)
+            .last()
+            .unwrap_or(k);
+        if end >= k + 2 {
+            out.push(format!("{} … {} ({} {status})", bodies[k].1, bodies[end].1, end - k + 1));
+        } else {
+            out.extend((k..=end).map(|j| format!("{} ({status})", bodies[j].1)));
+        }
+        k = end + 1;
+    }
+    out
+}
+
 fn plural(n: usize, what: &str) -> String {
     if n == 1 {
         format!("1 {what}")
@@ -671,20 +692,21 @@ fn numeric_entries(report: &mut Report, old: &Model, declared: &[BodyChange], si
     let mut listed: Vec<usize> = by_size.iter().copied().take(LISTED).collect();
     listed.sort_unstable();
     for &e in &listed {
-        let from: Vec<String> = declared
+        let from: Vec<(usize, &str, &str)> = declared
             .iter()
             .enumerate()
             .filter(|(k, _)| sizes.shares[*k][e])
-            .map(|(_, b)| {
+            .map(|(k, b)| {
                 let status = match b.status {
                     Status::Added => "added",
                     Status::Removed => "removed",
                     Status::Both if b.fields.is_empty() => "moved",
                     Status::Both => "changed",
                 };
-                format!("{} ({status})", b.name)
+                (k, b.name.as_str(), status)
             })
             .collect();
+        let from = runs(&from);
         report.blocks.push(Block::Line(
             0,
             vec![

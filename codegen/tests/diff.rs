@@ -145,7 +145,7 @@ fn a_centre_of_mass_edit_in_a_chain_with_joint_frames_changes_that_body_only() {
     assert!(outcome.changed, "{report}");
     let declared = section(report, "bodies whose declaration changed");
     assert_eq!(declared[0], "link4 (changed)", "{report}");
-    assert!(declared[1].starts_with("centre_of_mass: was [0, -l4, 0], is [1/100, -l4, 0]"), "{report}");
+    assert!(declared[1].starts_with("centre_of_mass: was [0, -l4, 0], is [0.01, -l4, 0]"), "{report}");
     assert_eq!(declared.iter().filter(|l| l.starts_with("link")).count(), 1, "{report}");
     assert_eq!(section(report, "bodies whose share C_kᵀ f_k changed only through them"), vec!["none"], "{report}");
     let lines = changed_lines(report);

@@ -54,8 +54,41 @@ fn name_of(model: &Model) -> impl Fn(Sym) -> String + '_ {
     }
 }
 
+/// A number whose denominator divides a power of ten as a decimal (`0.027518`, as URDF files write them).
+fn decimal(r: &crate::expr::Rational) -> Option<String> {
+    let (num, mut den) = (r.numerator_text().parse::<i128>().ok()?, r.denominator_text().parse::<i128>().ok()?);
+    let mut digits = 0u32;
+    let mut scaled = num.checked_abs()?;
+    // Multiply the numerator by what makes the denominator a power of ten, one digit at a time.
+    while den != 1 {
+        let factor = if den % 10 == 0 {
+            den /= 10;
+            1
+        } else if den % 2 == 0 {
+            den /= 2;
+            5
+        } else if den % 5 == 0 {
+            den /= 5;
+            2
+        } else {
+            return None;
+        };
+        scaled = scaled.checked_mul(factor)?;
+        digits += 1;
+    }
+    let text = scaled.to_string();
+    let digits = digits as usize;
+    let padded = format!("{text:0>width$}", width = digits + 1);
+    let (int, frac) = padded.split_at(padded.len() - digits);
+    let sign = if r.is_negative() { "-" } else { "" };
+    Some(if digits == 0 { format!("{sign}{int}") } else { format!("{sign}{int}.{frac}") })
+}
+
 fn show(model: &Model, e: &Expr) -> String {
-    pretty(e, &name_of(model))
+    match e {
+        Expr::Num(r) => decimal(r).unwrap_or_else(|| pretty(e, &name_of(model))),
+        _ => pretty(e, &name_of(model)),
+    }
 }
 
 fn show_vec(model: &Model, v: &[Expr]) -> String {
@@ -156,9 +189,10 @@ fn fields(old: &Model, i: usize, new: &Model, j: usize, same: &impl Fn(&Expr, &E
     if a.motion != b.motion {
         return c.out;
     }
-    c.vector("mass", std::slice::from_ref(&a.mass), std::slice::from_ref(&b.mass));
+    let one = |m: &Model, v: &[Expr]| show(m, &v[0]);
+    c.exprs("mass", std::slice::from_ref(&a.mass), std::slice::from_ref(&b.mass), one);
     match a.motion {
-        Motion::Planar => c.vector("inertia", &a.inertia[2][2..], &b.inertia[2][2..]),
+        Motion::Planar => c.exprs("inertia", &a.inertia[2][2..], &b.inertia[2][2..], one),
         Motion::Spatial => c.matrix("inertia", &a.inertia, &b.inertia),
     }
     match (&a.joint, &b.joint) {
@@ -184,7 +218,7 @@ fn fields(old: &Model, i: usize, new: &Model, j: usize, same: &impl Fn(&Expr, &E
             match a.motion {
                 Motion::Planar => {
                     let angle = |x: &Body| vec![x.angle.clone().unwrap_or_else(Expr::zero)];
-                    c.vector("angle", &angle(a), &angle(b));
+                    c.exprs("angle", &angle(a), &angle(b), |m, v| show(m, &v[0]));
                 }
                 Motion::Spatial => c.matrix("orientation", &a.rotation, &b.rotation),
             }
