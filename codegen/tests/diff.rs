@@ -220,3 +220,39 @@ fn the_markdown_report_has_headings_code_spans_and_a_table() {
     assert!(report.contains("| parameter set | input | peak before |"), "{report}");
     assert!(report.contains("### torque impact\n\n- along the paper's Sec. 5.1 motion"), "{report}");
 }
+
+/// The text blocks of the README's diff section that start with `diff <old> (`, in order.
+fn readme_reports() -> Vec<String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md");
+    let readme = fs::read_to_string(path).expect("README exists");
+    let section = readme.split("## Comparing two designs").nth(1).expect("the diff section");
+    let section = section.split("\n## ").next().unwrap_or_default();
+    section
+        .split("```text\n")
+        .skip(1)
+        .filter_map(|b| b.split("```").next())
+        .filter(|b| b.starts_with("diff "))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn the_readme_examples_are_what_diff_prints() {
+    let blocks = readme_reports();
+    assert!(blocks.len() >= 2, "the README's diff section shows its examples");
+    let coupler = codegen::diff::diff(&model("exo_parallel"), &model("exo_parallel_coupler")).expect("both derive");
+    assert_eq!(blocks[0], coupler);
+    // The second example: link 3's centre of mass moved from l1 to a new parameter l3 = 0.1.
+    let text = text_of("exo_parallel")
+        .replace("position = [\"l1*cos(q3)\", \"l1*sin(q3)\"]", "position = [\"l3*cos(q3)\", \"l3*sin(q3)\"]")
+        .replace(
+            "[[parameters]]\nname = \"m4\"",
+            "[[parameters]]\nname = \"l3\"\nunit = \"m\"\n\n[[parameters]]\nname = \"m4\"",
+        )
+        .replace("l1 = 0.09,", "l1 = 0.09, l3 = 0.1,");
+    let new = parse("models/exo_parallel.toml", &text);
+    let old = model("exo_parallel");
+    let moved = codegen::diff::diff_labelled(&old, "models/exo_parallel.toml at HEAD", &new, "models/exo_parallel.toml")
+        .expect("both derive");
+    assert_eq!(blocks[1], moved);
+}
