@@ -185,6 +185,22 @@ fn paired_sets(old: &Model, new: &Model) -> Vec<(String, Vec<f64>, Vec<f64>)> {
         .collect()
 }
 
+/// Parameter values for models that share no parameter set: each parameter a value in [0.5, 1.5] drawn from its
+/// name (its old name, if it was renamed), so that both models get the same value for the same parameter.
+fn random_set(old: &Model, new: &Model, renamed: &[(String, String)]) -> (String, Vec<f64>, Vec<f64>) {
+    let value = |name: &str| {
+        let mut h =
+            name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3));
+        0.5 + crate::closure::next(&mut h)
+    };
+    let of_new = |name: &str| renamed.iter().find(|(n, _)| n == name).map_or(value(name), |(_, o)| value(o));
+    (
+        "random parameter values (no parameter set in common)".to_string(),
+        old.parameters.iter().map(|p| value(&p.name)).collect(),
+        new.parameters.iter().map(|p| of_new(&p.name)).collect(),
+    )
+}
+
 /// The parameters that were only renamed: one removed and one added with the same unit and the same value in
 /// every paired parameter set, where that pairing is unique. (new name, old name).
 fn renamings(old: &Model, new: &Model, sets: &[(String, Vec<f64>, Vec<f64>)]) -> Vec<(String, String)> {
@@ -267,8 +283,11 @@ pub fn compare(
             ib.join(", ")
         )));
     }
-    let sets = paired_sets(old, new);
+    let mut sets = paired_sets(old, new);
     let renamed = renamings(old, new, &sets);
+    if sets.is_empty() {
+        sets.push(random_set(old, new, &renamed));
+    }
     let symbolic = not_expanded(old).is_none() && not_expanded(new).is_none();
     let (da, db) = if symbolic {
         (Some(derive(old).map_err(DiffError::Old)?), Some(derive(new).map_err(DiffError::New)?))
@@ -296,6 +315,14 @@ pub fn compare(
     let names: Vec<String> = declared.iter().map(|b| b.name.clone()).collect();
     let set_values: Vec<(Vec<f64>, Vec<f64>)> = sets.iter().map(|(_, a, b)| (a.clone(), b.clone())).collect();
     let sizes = sizes::sizes(&na, &nb, &set_values, &names);
+    if sizes.states == 0 {
+        return Err(DiffError::Incompatible(format!(
+            "the loops of `{}` or `{}` close at none of the {} fixed states, so the models cannot be compared numerically",
+            old.name,
+            new.name,
+            numeric::STATES
+        )));
+    }
 
     let mut report = Report { blocks: Vec::new(), changed: false };
     let params = |m: &Model| -> Vec<String> { m.parameters.iter().map(|p| p.name.clone()).collect() };

@@ -9,7 +9,8 @@
 //!     ──regressor──▶ Y = ∂(M q̈ + h + g)/∂θ and the base parameters
 //!     ──emit::module──▶ straight-line programs (CSE) as tokens ──render──▶ formatted source
 //!     ──report──▶ the readable equations file
-//! diff::diff compares the Equations of two models entry by entry.
+//! diff::compare reports a design change body by body, then entry by entry (symbolic where the closed forms are
+//! expanded, numeric from the structured programs otherwise), with the torque impact along a reference motion.
 //! ```
 //!
 //! Only `cas` names symbolica; every other module speaks [`expr::Expr`]. The `xtask` crate writes files.

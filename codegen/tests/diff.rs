@@ -252,7 +252,8 @@ fn the_readme_examples_are_what_diff_prints() {
         .replace("l1 = 0.09,", "l1 = 0.09, l3 = 0.1,");
     let new = parse("models/exo_parallel.toml", &text);
     let old = model("exo_parallel");
-    let moved = codegen::diff::diff_labelled(&old, "models/exo_parallel.toml at HEAD", &new, "models/exo_parallel.toml")
-        .expect("both derive");
+    let moved =
+        codegen::diff::diff_labelled(&old, "models/exo_parallel.toml at HEAD", &new, "models/exo_parallel.toml")
+            .expect("both derive");
     assert_eq!(blocks[1], moved);
 }
