@@ -1,6 +1,6 @@
 // Times pinocchio::crba + pinocchio::nonLinearEffects on a model loaded from a URDF (models/urdf/*.urdf).
 //
-// Usage: pinocchio_urdf DESCRIPTION REPEATS
+// Usage: pinocchio_urdf DESCRIPTION REPEATS [derivatives STATE]
 // DESCRIPTION is the Pinocchio model that pinocchio.buildModelFromUrdf made, as plain numbers
 // (urdf_pinocchio.py, model_description): the first line is the joint count, then one line per joint:
 //   KIND parent ax ay az R00 R01 R02 R10 R11 R12 R20 R21 R22 tx ty tz mass cx cy cz I00 I01 ... I22
@@ -12,10 +12,20 @@
 // Prints one JSON object: ns per call of crba + nonLinearEffects together (median of REPEATS timed loops), the
 // test state (q_i = lo + (hi - lo)(0.5 + 0.4 sin(0.7 i + 0.3)) inside each joint's limits, qd_i = cos(1.1 i)), and
 // M (symmetrised) and nle at that state, which urdf_pinocchio.py compares with Python's Pinocchio.
+//
+// With `derivatives STATE` it times, at the state in the file STATE (four lines of nv numbers: q, v, a, tau in
+// Pinocchio's v order, then the gravity vector), computeRNEADerivatives, computeABADerivatives and computeJointTorqueRegressor, each
+// alone (median of REPEATS timed loops), and prints their values for derivatives.py to check against ours:
+// dtau_dq, dtau_dv, ddq_dq, ddq_dv (row-major), the regressor times the dynamic parameters (which is rnea), and
+// rnea itself.
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
+#include <pinocchio/algorithm/aba-derivatives.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -70,11 +80,119 @@ bool read_model(const char* path, pinocchio::Model& model, std::vector<std::pair
   return true;
 }
 
+
+// The median ns per call of `f` over REPEATS loops, each calibrated to about 0.2 s (starting from `iters0`
+// calls and doubling); `all` gets every loop's figure and `iters` the calls per loop.
+template <typename F>
+double median_ns(F f, long iters0, int repeats, std::vector<double>& all, long& iters) {
+  auto run = [&](long count) {
+    double acc = 0.0;
+    for (long k = 0; k < count; ++k) acc += f();
+    sink = acc;
+  };
+  iters = iters0;
+  for (;;) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run(iters);
+    const double s = seconds_since(t0);
+    if (s > 0.05) {
+      iters = std::max(1L, static_cast<long>(iters * 0.2 / s));
+      break;
+    }
+    iters *= 2;
+  }
+  all.clear();
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run(iters);
+    all.push_back(seconds_since(t0) * 1e9 / static_cast<double>(iters));
+  }
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  return sorted.size() % 2 ? sorted[sorted.size() / 2]
+                           : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+}
+
+void print_list(const char* key, const Eigen::MatrixXd& m, bool last = false) {
+  // Row-major, as the Rust side prints its matrices.
+  std::printf(" \"%s\": [", key);
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c) std::printf("%s%.17g", r || c ? ", " : "", m(r, c));
+  std::printf("]%s\n", last ? "" : ",");
+}
+
+// The derivatives mode (see the header).
+int derivatives(pinocchio::Model& model, pinocchio::Data& data, const char* state_path, int repeats) {
+  const int n = model.nv;
+  std::ifstream in(state_path);
+  Eigen::VectorXd q(n), v(n), a(n), tau(n);
+  for (Eigen::VectorXd* x : {&q, &v, &a, &tau})
+    for (int i = 0; i < n; ++i)
+      if (!(in >> (*x)[i])) {
+        std::fprintf(stderr, "cannot read the state %s (four lines of %d numbers, then gravity)\n", state_path, n);
+        return 2;
+      }
+  Eigen::Vector3d gravity;
+  for (int i = 0; i < 3; ++i)
+    if (!(in >> gravity[i])) {
+      std::fprintf(stderr, "cannot read the gravity vector after the state in %s\n", state_path);
+      return 2;
+    }
+  model.gravity.linear(gravity);
+  Eigen::MatrixXd dtau_dq = Eigen::MatrixXd::Zero(n, n), dtau_dv = Eigen::MatrixXd::Zero(n, n),
+                  dtau_da = Eigen::MatrixXd::Zero(n, n);
+  Eigen::MatrixXd ddq_dq = Eigen::MatrixXd::Zero(n, n), ddq_dv = Eigen::MatrixXd::Zero(n, n),
+                  ddq_dtau = Eigen::MatrixXd::Zero(n, n);
+  std::vector<double> all_rnea, all_aba, all_reg;
+  long it_rnea = 0, it_aba = 0, it_reg = 0;
+  const double ns_rnea = median_ns(
+      [&]() {
+        pinocchio::computeRNEADerivatives(model, data, q, v, a, dtau_dq, dtau_dv, dtau_da);
+        return dtau_dq(0, n - 1) + dtau_dv(n - 1, 0);
+      },
+      16, repeats, all_rnea, it_rnea);
+  const double ns_aba = median_ns(
+      [&]() {
+        pinocchio::computeABADerivatives(model, data, q, v, tau, ddq_dq, ddq_dv, ddq_dtau);
+        return ddq_dq(0, n - 1) + ddq_dv(n - 1, 0);
+      },
+      16, repeats, all_aba, it_aba);
+  const double ns_reg = median_ns(
+      [&]() {
+        pinocchio::computeJointTorqueRegressor(model, data, q, v, a);
+        return data.jointTorqueRegressor(0, 0) + data.jointTorqueRegressor(n - 1, 10 * n - 1);
+      },
+      16, repeats, all_reg, it_reg);
+  // The values, computed once more outside the timing.
+  pinocchio::computeRNEADerivatives(model, data, q, v, a, dtau_dq, dtau_dv, dtau_da);
+  const Eigen::MatrixXd rq = dtau_dq, rv = dtau_dv;
+  pinocchio::computeABADerivatives(model, data, q, v, tau, ddq_dq, ddq_dv, ddq_dtau);
+  const Eigen::MatrixXd aq = ddq_dq, av = ddq_dv;
+  const Eigen::VectorXd qdd = pinocchio::aba(model, data, q, v, tau);
+  pinocchio::computeJointTorqueRegressor(model, data, q, v, a);
+  Eigen::VectorXd pi(10 * model.njoints - 10);
+  for (int j = 1; j < model.njoints; ++j) pi.segment<10>(10 * (j - 1)) = model.inertias[j].toDynamicParameters();
+  const Eigen::VectorXd yp = data.jointTorqueRegressor * pi;
+  const Eigen::VectorXd rnea = pinocchio::rnea(model, data, q, v, a);
+  std::printf("{\"nv\": %d, \"ns_rnea_derivatives\": %.6g, \"ns_aba_derivatives\": %.6g, \"ns_regressor\": %.6g,\n",
+              n, ns_rnea, ns_aba, ns_reg);
+  std::printf(" \"iters\": [%ld, %ld, %ld],\n", it_rnea, it_aba, it_reg);
+  print_list("dtau_dq", rq);
+  print_list("dtau_dv", rv);
+  print_list("ddq_dq", aq);
+  print_list("ddq_dv", av);
+  print_list("qdd", qdd.transpose());
+  print_list("regressor_tau", yp.transpose());
+  print_list("rnea", rnea.transpose(), true);
+  std::printf("}\n");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s DESCRIPTION REPEATS\n", argv[0]);
+  if (argc != 3 && !(argc == 5 && std::string(argv[3]) == "derivatives")) {
+    std::fprintf(stderr, "usage: %s DESCRIPTION REPEATS [derivatives STATE]\n", argv[0]);
     return 2;
   }
   const int repeats = std::atoi(argv[2]);
@@ -96,38 +214,17 @@ int main(int argc, char** argv) {
     qd[i - 1] = std::cos(1.1 * i);
   }
 
-  auto run = [&](long iters) {
-    double acc = 0.0;
-    for (long k = 0; k < iters; ++k) {
-      pinocchio::crba(model, data, q);
-      pinocchio::nonLinearEffects(model, data, q, qd);
-      acc += data.M(0, n - 1) + data.nle[n - 1];
-    }
-    sink = acc;
-  };
+  if (argc == 5) return derivatives(model, data, argv[4], repeats);
 
-  // Calibrate the loop length to about 0.2 s, then time REPEATS loops.
-  long iters = 16;
-  for (;;) {
-    const auto t0 = std::chrono::steady_clock::now();
-    run(iters);
-    const double s = seconds_since(t0);
-    if (s > 0.05) {
-      iters = std::max(1L, static_cast<long>(iters * 0.2 / s));
-      break;
-    }
-    iters *= 2;
-  }
   std::vector<double> ns;
-  for (int r = 0; r < repeats; ++r) {
-    const auto t0 = std::chrono::steady_clock::now();
-    run(iters);
-    ns.push_back(seconds_since(t0) * 1e9 / static_cast<double>(iters));
-  }
-  std::vector<double> sorted = ns;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
-                                          : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  long iters = 0;
+  const double median = median_ns(
+      [&]() {
+        pinocchio::crba(model, data, q);
+        pinocchio::nonLinearEffects(model, data, q, qd);
+        return data.M(0, n - 1) + data.nle[n - 1];
+      },
+      16, repeats, ns, iters);
 
   pinocchio::crba(model, data, q);
   pinocchio::nonLinearEffects(model, data, q, qd);

@@ -2,7 +2,10 @@
 //! `benchmarks ns [--batches K]` prints `model<TAB>function<TAB>ns per call<TAB>operations<TAB>sin_cos calls`
 //! lines (the operations count each sin_cos call once; the last column says how many there are; a function
 //! name ending in `@const` is timed with the parameters known at compile time, as the peers' C has them), and
-//! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check.
+//! `benchmarks eval MODEL` prints M, h and g at the benchmark state as JSON, for the peers' oracle check, and
+//! `benchmarks derivatives MODEL [--batches K]` times `linearisation_terms`, `forward_dynamics_jacobians` and
+//! `regressor` at the benchmark state and prints the times and values as JSON, for `benchmarks/peers/derivatives.py`
+//! to set beside Pinocchio's `computeRNEADerivatives`, `computeABADerivatives` and `computeJointTorqueRegressor`.
 
 use std::hint::black_box;
 use std::process::ExitCode;
@@ -125,6 +128,57 @@ fn eval(model: &str) -> bool {
     found
 }
 
+/// A matrix's entries, row by row, as a JSON list.
+fn json_rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> String {
+    json_list((0..R).flat_map(|i| (0..C).map(move |j| m[(i, j)])))
+}
+
+/// The derivatives mode (see the module documentation); false when there is no such model.
+fn derivatives(model: &str, batches: usize) -> bool {
+    let mut found = false;
+    macro_rules! derivatives_of {
+        ($m:ident $($facts:tt)*) => {
+            if model == stringify!($m) {
+                use models::$m as m;
+                let p = m::PARAMETER_SETS[0].1;
+                let (q, qd, qdd, tau) = state::<{ m::NQ }, { m::DOF }, { m::NU }>();
+                let ns_lin = ns_per_call(batches, || {
+                    m::linearisation_terms(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd), black_box(&tau))
+                });
+                let ns_fd = ns_per_call(batches, || {
+                    m::forward_dynamics_jacobians(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))
+                });
+                let ns_reg =
+                    ns_per_call(batches, || m::regressor(black_box(&p), black_box(&q), black_box(&qd), black_box(&qdd)));
+                let (_, dq, dqd) = m::linearisation_terms(&p, &q, &qd, &qdd, &tau);
+                let Ok((acc, jq, jqd)) = m::forward_dynamics_jacobians(&p, &q, &qd, &tau) else { return false };
+                let y_theta = m::regressor(&p, &q, &qd, &qdd) * m::theta(&p);
+                let c = &m::OPERATION_COUNTS;
+                println!(
+                    "{{\"model\": \"{model}\", \"q\": {}, \"qd\": {}, \"qdd\": {}, \"tau\": {},\n \"ns_linearisation_terms\": {ns_lin:.1}, \"ns_forward_dynamics_jacobians\": {ns_fd:.1}, \"ns_regressor\": {ns_reg:.1},\n \"ops_linearisation_terms\": {}, \"ops_regressor\": {}, \"ops_mass_matrix_and_rhs\": {},\n \"dtau_dq\": {},\n \"dtau_dv\": {},\n \"ddq_dq\": {},\n \"ddq_dv\": {},\n \"qdd_forward\": {},\n \"regressor_tau\": {},\n \"generalized_forces\": {}}}",
+                    json_list(q.iter().copied()),
+                    json_list(qd.iter().copied()),
+                    json_list(qdd.iter().copied()),
+                    json_list(tau.iter().copied()),
+                    ops(c, "linearisation_terms").0,
+                    ops(c, "regressor").0,
+                    ops(c, "mass_matrix_and_rhs").0,
+                    json_rows(&(-dq)),
+                    json_rows(&(-dqd)),
+                    json_rows(&jq),
+                    json_rows(&jqd),
+                    json_list(acc.iter().copied()),
+                    json_list(y_theta.iter().copied()),
+                    json_list(m::generalized_forces(&p, &q, &qd, &qdd).iter().copied()),
+                );
+                found = true;
+            }
+        };
+    }
+    for_each_model!(derivatives_of);
+    found
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
@@ -145,8 +199,31 @@ fn main() -> ExitCode {
                 return ExitCode::from(2);
             }
         }
+        ["derivatives", model, rest @ ..] => {
+            let batches = match rest {
+                [] => 7,
+                ["--batches", k] => match k.parse::<usize>() {
+                    Ok(k) if k > 0 => k,
+                    _ => {
+                        eprintln!("error: --batches takes a positive integer, not `{k}`");
+                        return ExitCode::from(2);
+                    }
+                },
+                _ => {
+                    eprintln!("usage: benchmarks derivatives MODEL [--batches K]");
+                    return ExitCode::from(2);
+                }
+            };
+            if !derivatives(model, batches) {
+                eprintln!(
+                    "error: no generated model `{model}` with regular dynamics at the benchmark state; the models are {}",
+                    benchmarks::model_names().join(", ")
+                );
+                return ExitCode::from(2);
+            }
+        }
         _ => {
-            eprintln!("usage: benchmarks ns [--batches K] | eval MODEL");
+            eprintln!("usage: benchmarks ns [--batches K] | eval MODEL | derivatives MODEL [--batches K]");
             return ExitCode::from(2);
         }
     }

@@ -514,12 +514,12 @@ pub fn module(
                        ret: TokenStream,
                        candidates: Vec<(Form, Program)>,
                        wrap: &dyn Fn(Vec<TokenStream>) -> TokenStream| {
-        let mut built: Vec<(Body, Form)> = candidates.iter().map(|(f, p)| (program_body(model, p), *f)).collect();
-        // The cheapest form wins; on a tie the earlier one (the closed form first).
-        let Some(best) = (0..built.len()).min_by_key(|&i| (built[i].0.cost.total(), i)) else { return };
+        // The cheapest form wins; on a tie the earlier one (the closed form first). Only its body is built.
+        let costs: Vec<Cost> = candidates.iter().map(|(_, p)| p.cost()).collect();
+        let Some(best) = (0..costs.len()).min_by_key(|&i| (costs[i].total(), i)) else { return };
         let alternatives: Vec<(Form, Cost)> =
-            built.iter().enumerate().filter(|(i, _)| *i != best).map(|(_, (b, f))| (*f, b.cost)).collect();
-        let (body, form) = built.swap_remove(best);
+            candidates.iter().zip(&costs).enumerate().filter(|(i, _)| *i != best).map(|(_, ((f, _), c))| (*f, *c)).collect();
+        let (body, form) = (program_body(model, &candidates[best].1), candidates[best].0);
         let doc = format!(" {doc}");
         let others: Vec<String> =
             alternatives.iter().map(|(f, c)| format!("{} with the {} form", c.total(), f.label())).collect();
@@ -828,22 +828,32 @@ pub fn module(
             }
         });
     }
-    // The partial derivatives of Q for the linearisation of the forward dynamics.
-    if let Some(eqs) = eqs {
-        let mut partials = flat(&eqs.mass_matrix);
-        partials.extend(flat(&eqs.dq_dcoordinates));
-        partials.extend(flat(&eqs.dq_dvelocities));
-        emit("linearisation_terms", "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.",
+    // The partial derivatives of Q for the linearisation of the forward dynamics: symbolic where the closed
+    // forms are expanded, forward-mode derivatives of the structured and recursive programs otherwise.
+    let derived = structured.and_then(|s| s.derived.as_ref());
+    let lin_candidates = candidates(
+        eqs.map(|eqs| {
+            let mut partials = flat(&eqs.mass_matrix);
+            partials.extend(flat(&eqs.dq_dcoordinates));
+            partials.extend(flat(&eqs.dq_dvelocities));
+            partials
+        }),
+        derived.and_then(|d| d.linearisation.as_ref()).map(|l| l.outputs()),
+        derived.and_then(|d| d.tree_linearisation.as_ref()).map(|l| l.outputs()),
+    );
+    if !lin_candidates.is_empty() {
+        emit_choice("linearisation_terms", "M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.",
         quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>, tau: &nalgebra::SVector<T, NU>),
-        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>)), partials,
+        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>)), lin_candidates,
         &move |o: Vec<TokenStream>| {
             let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));
             quote!((nalgebra::SMatrix::from_data(#a), nalgebra::SMatrix::from_data(#b), nalgebra::SMatrix::from_data(#c)))
         });
         items.borrow_mut().extend(quote! {
             /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-            /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
-            /// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+            /// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+            /// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+            /// [`forward_dynamics`].
             pub fn forward_dynamics_jacobians<T: crate::Real>(
                 #q_arg,
                 #qd_arg,
@@ -859,65 +869,100 @@ pub fn module(
         });
     }
 
-    // The inertial-parameter regressor and the base parameters, where the model has them.
-    if let Some(Ok(reg)) = expanded.map(|d| &d.regressor) {
-        let nt = reg.theta.len();
-        let nb_base = reg.base.len();
-        let theta_names = reg.theta.iter().map(|&i| model.parameters[i].name.clone());
-        let theta_fields = reg.theta.iter().map(|&i| format_ident!("{}", model.parameters[i].name));
-        let base_names: Vec<String> = reg.base.iter().map(|b| base_name(model, reg, b)).collect();
-        let (nt_lit, nb_lit) = (Literal::usize_unsuffixed(nt), Literal::usize_unsuffixed(nb_base));
+    // The inertial-parameter regressor and the base parameters, where the model has them: Y from the closed
+    // forms or from the programs' derivatives (`crate::identification`), whichever is cheaper; the base
+    // parameters symbolic where the closed forms exist, numeric otherwise.
+    let symbolic = expanded.and_then(|d| d.regressor.as_ref().ok());
+    let numeric = derived.and_then(|d| d.regressor.as_ref().ok());
+    let theta: Option<Vec<usize>> = symbolic.map(|r| r.theta.clone()).or_else(|| numeric.map(|r| r.theta.clone()));
+    if let Some(theta) = theta {
+        let nt = theta.len();
+        let theta_names = theta.iter().map(|&i| model.parameters[i].name.clone());
+        let theta_fields = theta.iter().map(|&i| format_ident!("{}", model.parameters[i].name));
+        let nt_lit = Literal::usize_unsuffixed(nt);
         items.borrow_mut().extend(quote! {
             /// The number of inertial parameters θ (the masses and inertias the model declares).
             pub const NTHETA: usize = #nt_lit;
             /// The inertial parameters θ, in order.
             pub const THETA: [&str; NTHETA] = [#(#theta_names),*];
-            /// The number of base parameters: the combinations of θ the equations can identify.
-            pub const NBASE: usize = #nb_lit;
-            /// The base parameters, as combinations of θ (coefficients in the other parameters).
-            pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
             /// The inertial parameters θ of a parameter set.
             pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
                 let _ = p;
                 nalgebra::SVector::from_data(nalgebra::ArrayStorage([[#(p.#theta_fields),*]]))
             }
         });
-        let ycols: Vec<Expr> = (0..n).flat_map(|i| reg.columns.iter().map(move |c| c[i].clone())).collect();
-        emit(
+        // The entries of Y's columns `cols`, row by row, from Y's nodes `y` (row by row).
+        let pick = |y: &[usize], cols: &[usize]| -> Vec<usize> {
+            (0..n).flat_map(|i| cols.iter().map(move |&j| y[i * nt + j])).collect()
+        };
+        let all: Vec<usize> = (0..nt).collect();
+        emit_choice(
             "regressor",
             "The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.",
             quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>),
             quote!(nalgebra::SMatrix<T, DOF, NTHETA>),
-            ycols,
+            candidates(
+                symbolic.map(|reg| (0..n).flat_map(|i| reg.columns.iter().map(move |c| c[i].clone())).collect()),
+                numeric.and_then(|r| r.structured.as_ref()).map(|y| pick(y, &all)),
+                numeric.and_then(|r| r.recursive.as_ref()).map(|y| pick(y, &all)),
+            ),
             &matrix(n, nt),
         );
-        let bcols: Vec<Expr> = (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect();
-        emit(
-            "base_regressor",
-            "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.",
-            quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>),
-            quote!(nalgebra::SMatrix<T, DOF, NBASE>),
-            bcols,
-            &matrix(n, nb_base),
-        );
-        let bvals: Vec<Expr> = reg
-            .base
-            .iter()
-            .map(|b| {
-                simplify(vec![Expr::sum(
-                    b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))),
-                )])
-                .remove(0)
-            })
-            .collect();
-        emit(
-            "base_parameters",
-            "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
-            quote!(p: &Params<T>),
-            quote!(nalgebra::SVector<T, NBASE>),
-            bvals,
-            &matrix(nb_base, 1),
-        );
+        // (readable name, value, θ index of the base column) of every base parameter.
+        let base: Option<(Vec<String>, Vec<Expr>, Vec<usize>)> = match (symbolic, numeric.map(|r| &r.base)) {
+            (Some(reg), _) => Some((
+                reg.base.iter().map(|b| base_name(model, reg, b)).collect(),
+                reg.base
+                    .iter()
+                    .map(|b| {
+                        simplify(vec![Expr::sum(
+                            b.members.iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(reg.theta[*j])))),
+                        )])
+                        .remove(0)
+                    })
+                    .collect(),
+                reg.base.iter().map(|b| b.members[0].0).collect(),
+            )),
+            (None, Some(Ok(b))) => {
+                let values: Vec<Expr> = (0..b.groups.len()).map(|k| b.value(&theta, k)).collect();
+                Some((
+                    values.iter().map(|v| crate::simplify::pretty(&collect(v), &|s| model.sym_name(s))).collect(),
+                    values,
+                    b.groups.iter().map(|g| g[0].0).collect(),
+                ))
+            }
+            _ => None,
+        };
+        if let Some((base_names, base_values, kept)) = base {
+            let nb_base = kept.len();
+            let nb_lit = Literal::usize_unsuffixed(nb_base);
+            items.borrow_mut().extend(quote! {
+                /// The number of base parameters: the combinations of θ the equations can identify.
+                pub const NBASE: usize = #nb_lit;
+                /// The base parameters, as combinations of θ (coefficients in the other parameters).
+                pub const BASE_PARAMETERS: [&str; NBASE] = [#(#base_names),*];
+            });
+            emit_choice(
+                "base_regressor",
+                "The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.",
+                quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>),
+                quote!(nalgebra::SMatrix<T, DOF, NBASE>),
+                candidates(
+                    symbolic.map(|reg| (0..n).flat_map(|i| reg.base.iter().map(move |b| b.column[i].clone())).collect()),
+                    numeric.and_then(|r| r.structured.as_ref()).map(|y| pick(y, &kept)),
+                    numeric.and_then(|r| r.recursive.as_ref()).map(|y| pick(y, &kept)),
+                ),
+                &matrix(n, nb_base),
+            );
+            emit(
+                "base_parameters",
+                "The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).",
+                quote!(p: &Params<T>),
+                quote!(nalgebra::SVector<T, NBASE>),
+                base_values,
+                &matrix(nb_base, 1),
+            );
+        }
     }
 
     // Each body's contribution C_kᵀ f_k to Q = Cᵀ f, so that a user can see and test what one body adds.

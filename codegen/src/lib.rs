@@ -27,12 +27,16 @@ pub mod diff;
 #[cfg(feature = "cas")]
 pub mod efforts;
 #[cfg(feature = "cas")]
+pub mod derivative;
+#[cfg(feature = "cas")]
 pub mod emit;
 #[cfg(feature = "cas")]
 pub mod equations;
 pub mod expr;
 #[cfg(feature = "cas")]
 pub mod figure;
+#[cfg(feature = "cas")]
+pub mod identification;
 #[cfg(feature = "cas")]
 pub mod kinematics;
 pub mod model;
@@ -158,7 +162,10 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         timings.push((stage, clock.elapsed()));
         clock = Instant::now();
     };
-    let structured = structured::structured(model);
+    let mut structured = structured::structured(model);
+    if let Some(s) = structured.as_mut() {
+        derivative::extend(model, s);
+    }
     lap("structured", &mut timings);
     let (items, functions) = emit::module(model, derivation.as_ref(), structured.as_ref());
     lap("emission", &mut timings);
@@ -169,7 +176,7 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, derivation.as_ref(), why.as_deref().unwrap_or(""), &functions);
+    let equations = report::equations_file(model, derivation.as_ref(), structured.as_ref(), why.as_deref().unwrap_or(""), &functions);
     let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure));
     lap("rendering", &mut timings);
     Ok(Generated {

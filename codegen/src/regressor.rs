@@ -128,7 +128,7 @@ fn sample_columns(
 }
 
 /// The rational with a small denominator nearest `x`, if it is within `1e-9` of it.
-fn small_rational(x: f64) -> Option<Expr> {
+pub(crate) fn small_rational(x: f64) -> Option<Expr> {
     for den in 1..=12i128 {
         let num = (x * den as f64).round();
         // The numerator is a rounded float; one beyond i64 is no small rational (and `as` would saturate).
@@ -141,7 +141,7 @@ fn small_rational(x: f64) -> Option<Expr> {
 
 /// The least-squares coefficients of `sample ≈ Σ c_i kept_i` (modified Gram–Schmidt QR, which keeps the
 /// accuracy that normal equations would square away), if the fit is exact to rounding.
-fn fit(sample: &[f64], kept: &[&[f64]]) -> Option<Vec<f64>> {
+pub(crate) fn fit(sample: &[f64], kept: &[&[f64]]) -> Option<Vec<f64>> {
     let k = kept.len();
     let mut q: Vec<Vec<f64>> = kept.iter().map(|c| c.to_vec()).collect();
     let mut r = vec![vec![0.0; k]; k];
@@ -180,7 +180,7 @@ fn fit(sample: &[f64], kept: &[&[f64]]) -> Option<Vec<f64>> {
 
 /// A coefficient `r Π p^e` (small rational r, integer exponents) that matches `values[g]` for every draw
 /// of the parameters `params[g]`, found by a least-squares fit of the logarithms.
-fn monomial_fit(model: &Model, theta: &[usize], params: &[Vec<f64>], values: &[f64]) -> Option<Expr> {
+pub(crate) fn monomial_fit(model: &Model, theta: &[usize], params: &[Vec<f64>], values: &[f64]) -> Option<Expr> {
     if values.iter().all(|v| v.abs() < 1e-9) {
         return Some(Expr::zero());
     }

@@ -26,7 +26,13 @@ fn show(model: &Model, closure: &Closure, e: &Expr) -> String {
 
 /// The equations file of a model, as Markdown. Without a derivation (`expanded` is `None`, and `why` says
 /// why the closed forms were not expanded), it lists the model and the cost of each generated function.
-pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, functions: &[Function]) -> String {
+pub fn equations_file(
+    model: &Model,
+    expanded: Option<&Derivation>,
+    structured: Option<&crate::structured::Structured>,
+    why: &str,
+    functions: &[Function],
+) -> String {
     let empty = Closure::default();
     let closure = expanded.map(|d| &d.closure).unwrap_or(&empty);
     let mut o = String::new();
@@ -124,7 +130,10 @@ pub fn equations_file(model: &Model, expanded: Option<&Derivation>, why: &str, f
                 );
             }
             let _ = writeln!(o, "\nThe bodies' orientations and positions are as declared in `{}`.\n", model.file);
-            let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md). The linearisation and regressor functions need the closed forms and are not generated.\n");
+            let _ = writeln!(o, "## Closed forms\n\nThe equations are not expanded into closed forms for this model: {why}. Every function is generated from the structured MMM form, which keeps each body's u_k, C_k and f_k as intermediates and sums Cᵀ f body by body (see docs/performance.md). The linearisation (`linearisation_terms`, `forward_dynamics_jacobians`) and the regressor are forward-mode derivatives of the structured and recursive programs.\n");
+            if let Some(d) = structured.and_then(|s| s.derived.as_ref()) {
+                numeric_regressor_section(&mut o, model, &d.regressor);
+            }
         }
     }
     let _ = writeln!(o, "## Cost of the generated functions\n\nEach function is built from every form that applies (expanded closed forms, structured body-by-body sums, recursive composite-body sums) and emitted from the one with the fewest operations; the last column gives the counts of the forms not chosen.\n\n| function | form | additions | multiplications | divisions | sin_cos | total | other forms |\n|---|---|---|---|---|---|---|---|");
@@ -235,4 +244,47 @@ fn derived_sections(o: &mut String, model: &Model, d: &Derivation) {
         }
     }
     let _ = writeln!(o, "```\n");
+}
+
+/// The inertial and base parameters of a model without closed forms: θ, and the base parameters found by the
+/// numeric rank-revealing QR of `crate::identification`, or why there are none.
+fn numeric_regressor_section(
+    o: &mut String,
+    model: &Model,
+    reg: &Result<crate::identification::ProgramRegressor, String>,
+) {
+    let _ = writeln!(o, "## Inertial parameters and base parameters\n");
+    let reg = match reg {
+        Err(why) => {
+            let _ = writeln!(o, "No regressor is generated: {why}.\n");
+            return;
+        }
+        Ok(reg) => reg,
+    };
+    let theta: Vec<String> = reg.theta.iter().map(|&i| format!("`{}`", model.parameters[i].name)).collect();
+    let _ = writeln!(o, "M q̈ + h + g = Y(q, q̇, q̈) θ with θ = [{}]. Y's columns are the derivatives of the program for M q̈ + h + g with respect to θ.\n", theta.join(", "));
+    match &reg.base {
+        Err(why) => {
+            let _ = writeln!(o, "No base parameters are generated: {why}.\n");
+        }
+        Ok(b) => {
+            let _ = writeln!(
+                o,
+                "Base parameters by the numeric method: Y stacked over {} random states for each of {} draw(s) of the other parameters, a column-pivoted Householder QR for the rank (tolerance {:e} of the largest pivot, columns scaled to unit length), base columns chosen in θ order, and every other column written as a combination of them that is exact to 1e-9 at every sample (the symbolic regrouping needs the closed forms, which this model does not have). {} base parameters:\n",
+                b.states,
+                b.draws,
+                crate::identification::RANK_TOLERANCE,
+                b.groups.len()
+            );
+            let _ = writeln!(o, "```text");
+            for k in 0..b.groups.len() {
+                let v = b.value(&reg.theta, k);
+                let _ = writeln!(o, "theta_b{} = {}", k + 1, pretty(&collect(&v), &|s| model.sym_name(s)));
+            }
+            for &j in &b.unidentifiable {
+                let _ = writeln!(o, "{} does not affect the equations (unidentifiable)", model.parameters[reg.theta[j]].name);
+            }
+            let _ = writeln!(o, "```\n");
+        }
+    }
 }

@@ -34,6 +34,8 @@ pub struct Structured {
     pub contributions: Vec<Vec<usize>>,
     /// The same terms by the recursive form (`crate::recursive`), for a model declared in tree form.
     pub tree: Option<Terms>,
+    /// The derivatives and the regressor on the same node table (`crate::derivative::extend`).
+    pub derived: Option<crate::derivative::Derived>,
 }
 
 /// The output nodes of the equations' terms, in one form.
@@ -502,6 +504,7 @@ pub fn structured(model: &Model) -> Option<Structured> {
         potential_energy,
         contributions,
         tree: None,
+        derived: None,
     };
     s.tree = crate::recursive::tree(&mut s.graph, model);
     fold_identities(&mut s);

@@ -65,3 +65,80 @@ fn closed_loop_jacobians_match_finite_differences_along_the_manifold() {
         }
     }
 }
+
+/// Central differences of `f` at `x` along each coordinate, as the columns of a matrix.
+fn central_differences<const R: usize, const C: usize>(
+    x: &SVector<f64, C>,
+    step: f64,
+    f: impl Fn(&SVector<f64, C>) -> SVector<f64, R>,
+) -> nalgebra::SMatrix<f64, R, C> {
+    let mut out = nalgebra::SMatrix::<f64, R, C>::zeros();
+    for j in 0..C {
+        let mut e = SVector::<f64, C>::zeros();
+        e[j] = step;
+        out.set_column(j, &((f(&(x + e)) - f(&(x - e))) / (2.0 * step)));
+    }
+    out
+}
+
+/// Asserts that every entry of `actual` is within `1e-6` of `numeric`, relative to the larger of 1 and the
+/// largest entry of `numeric`.
+fn assert_relative<const R: usize, const C: usize>(
+    what: &str,
+    actual: &nalgebra::SMatrix<f64, R, C>,
+    numeric: &nalgebra::SMatrix<f64, R, C>,
+) {
+    let scale = 1.0f64.max(numeric.amax());
+    let err = (actual - numeric).amax();
+    assert!(err <= 1e-6 * scale, "{what}: largest difference {err:e} against a scale of {scale:e}");
+}
+
+/// For an open model: ∂Q/∂q and ∂Q/∂q̇ of `linearisation_terms` (Q = B τ − M q̈ − h − g, so −∂τ/∂q and −∂τ/∂q̇
+/// of the inverse dynamics when B is the identity) and the Jacobians of `forward_dynamics_jacobians` against
+/// central differences of the generated `generalized_forces`, `input_matrix` and `forward_dynamics`, at random
+/// states of every parameter set.
+macro_rules! check_derivatives {
+    ($m:ident) => {{
+        use generated::$m as m;
+        const N: usize = m::DOF;
+        let mut rng = SplitMix64::new(13);
+        for (name, p) in m::PARAMETER_SETS {
+            for _ in 0..4 {
+                let q: SVector<f64, N> = rng.vector(-3.0, 3.0);
+                let qd: SVector<f64, N> = rng.vector(-2.0, 2.0);
+                let qdd: SVector<f64, N> = rng.vector(-5.0, 5.0);
+                let tau: SVector<f64, { m::NU }> = rng.vector(-5.0, 5.0);
+                let big_q = |q: &SVector<f64, N>, qd: &SVector<f64, N>| {
+                    m::input_matrix(&p, q) * tau - m::generalized_forces(&p, q, qd, &qdd)
+                };
+                let (mass, dq, dqd) = m::linearisation_terms(&p, &q, &qd, &qdd, &tau);
+                let reference = m::mass_matrix(&p, &q);
+                assert!((mass - reference).amax() <= 1e-12 * reference.amax(), "{name}: M of linearisation_terms");
+                assert_relative(&format!("{name}: dQ/dq"), &dq, &central_differences(&q, 1e-5, |x| big_q(x, &qd)));
+                assert_relative(&format!("{name}: dQ/dqd"), &dqd, &central_differences(&qd, 1e-5, |x| big_q(&q, x)));
+                let (acc, jq, jqd) = m::forward_dynamics_jacobians(&p, &q, &qd, &tau).expect("regular state");
+                let f = |q: &SVector<f64, N>, qd: &SVector<f64, N>| m::forward_dynamics(&p, q, qd, &tau).expect("regular state");
+                assert_eq!(acc, f(&q, &qd), "{name}: qdd of forward_dynamics_jacobians");
+                assert_relative(&format!("{name}: dqdd/dq"), &jq, &central_differences(&q, 1e-5, |x| f(x, &qd)));
+                assert_relative(&format!("{name}: dqdd/dqd"), &jqd, &central_differences(&qd, 1e-5, |x| f(&q, x)));
+            }
+        }
+    }};
+}
+
+/// One test per open model (the loop models are checked along their manifold above).
+macro_rules! derivative_test {
+    ($m:ident { loops: false, $($facts:tt)* }) => {
+        #[test]
+        #[allow(non_snake_case)]
+        fn $m() {
+            check_derivatives!($m);
+        }
+    };
+    ($m:ident { loops: true, $($facts:tt)* }) => {};
+}
+
+mod every_open_model_derivatives_match_central_differences {
+    use super::*;
+    generated::for_each_model!(derivative_test);
+}

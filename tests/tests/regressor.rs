@@ -1,21 +1,24 @@
 //! The inertial-parameter regressor: M q̈ + h + g = Y θ = Y_b θ_b at random states, and the base parameters
-//! identified by least squares from simulated (noiseless) torques, as a user fitting a leg would do.
+//! identified by least squares from simulated (noiseless) torques, as a user fitting a leg would do; for the
+//! four paper models and for every open model (whose regressor comes from the structured or recursive
+//! programs when the closed forms are not expanded, and whose base parameters may be found numerically).
 
 use dynamics_tests::SplitMix64;
 use nalgebra::{DMatrix, DVector, SVector, Vector2};
 
 /// Checks Y θ and Y_b θ_b against the generated inverse dynamics and identifies θ_b from the stacked rows.
 macro_rules! regressor_checks {
-    ($m:ident, $nq:expr, $state:expr) => {{
+    ($m:ident, $nq:tt, $state:expr) => {{
+        const N: usize = generated::$m::DOF;
         use generated::$m as m;
         let mut rng = SplitMix64::new(21);
         for (name, p) in m::PARAMETER_SETS {
             let mut q: SVector<f64, $nq> = SVector::zeros();
-            let rows = 40;
+            let rows = 40.max(3 * m::NBASE / m::DOF + 2);
             let mut y = DMatrix::zeros(rows * m::DOF, m::NBASE);
             let mut t = DVector::zeros(rows * m::DOF);
             for r in 0..rows {
-                let (qq, qd, qdd): (SVector<f64, $nq>, Vector2<f64>, Vector2<f64>) = $state(&mut rng, &p, &q);
+                let (qq, qd, qdd): (SVector<f64, $nq>, SVector<f64, N>, SVector<f64, N>) = $state(&mut rng, &p, &q);
                 q = qq;
                 let forces = m::generalized_forces(&p, &q, &qd, &qdd);
                 let scale = 1.0 + forces.amax();
@@ -27,7 +30,7 @@ macro_rules! regressor_checks {
                     (base - forces).amax() <= 1e-12 * scale,
                     "{name}: Y_b θ_b = {base} but M qdd + h + g = {forces}"
                 );
-                let tau = m::inverse_dynamics(&p, &q, &qd, &qdd);
+                let tau = forces;
                 for i in 0..m::DOF {
                     for j in 0..m::NBASE {
                         y[(r * m::DOF + i, j)] = yb[(i, j)];
@@ -82,4 +85,29 @@ fn exo_four_bar_regressor_and_identification() {
 #[test]
 fn exo_four_bar_full_regressor_and_identification() {
     regressor_checks!(exo_four_bar_full, 4, dynamics_tests::four_bar_state!(exo_four_bar_full));
+}
+
+/// A random state of an open model: angles in ±3 rad, rates in ±2 rad/s, accelerations in ±5 rad/s².
+fn any_open_state<const N: usize, P>(
+    rng: &mut SplitMix64,
+    _p: &P,
+    _q: &SVector<f64, N>,
+) -> (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>) {
+    (rng.vector(-3.0, 3.0), rng.vector(-2.0, 2.0), rng.vector(-5.0, 5.0))
+}
+
+/// One test per open model, from `chain_2` to the imported robots.
+macro_rules! regressor_test {
+    ($m:ident { loops: false, $($facts:tt)* }) => {
+        #[test]
+        fn $m() {
+            regressor_checks!($m, { generated::$m::NQ }, any_open_state);
+        }
+    };
+    ($m:ident { loops: true, $($facts:tt)* }) => {};
+}
+
+mod every_open_model_regressor_and_identification {
+    use super::*;
+    generated::for_each_model!(regressor_test);
 }

@@ -6215,6 +6215,8962 @@ pub fn potential_energy<T: crate::Real>(
                                         + (p.m3 * (p.g * t6)
                                             + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 8211 additions, 10971 multiplications, 0 divisions, 12 sin_cos calls (19194 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = s_q2 * dq2;
+    let t1 = c_q2 * dq2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q2 * s_q3;
+    let t4 = p.l3 * t3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = c_q2 * c_q4 - t2 * s_q4;
+    let t6 = p.l4 * t5;
+    let t7 = t2 * c_q4 + c_q2 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t8 = t3 * c_q5 + t7 * s_q5;
+    let t9 = t7 * c_q5 - t3 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t10 = p.l1 + p.l1;
+    let t11 = p.l2 + p.l2;
+    let t12 = p.l3 + p.l3;
+    let t13 = p.l4 + p.l4;
+    let t14 = p.l5 + p.l5;
+    let t15 = p.l6 + p.l6;
+    let t16 = p.l7 + p.l7;
+    let t17 = p.l8 + p.l8;
+    let t18 = p.l9 + p.l9;
+    let t19 = p.l10 + p.l10;
+    let t20 = p.l11 + p.l11;
+    let t21 = s_q1 * p.g;
+    let t22 = c_q1 * p.g;
+    let t23 = dq1 * s_q2;
+    let t24 = dq1 * c_q2;
+    let t25 = ddq1 * s_q2 + dq2 * t24;
+    let t26 = ddq1 * c_q2 - dq2 * t23;
+    let t27 = dq1 * t10;
+    let t28 = t21 + ddq1 * t10;
+    let t29 = t22 + dq1 * t27;
+    let t30 = c_q2 * t29;
+    let t31 = s_q2 * t29;
+    let t32 = p.l2 * t24;
+    let t33 = p.l2 * dq2;
+    let t34 = dq2 * p.ixx2;
+    let t35 = p.iyy2 * t23;
+    let t36 = p.izz2 * t24;
+    let t37 = t24 * t34;
+    let t38 = t23 * t34;
+    let t39 = dq2 * c_q3 + s_q3 * t23;
+    let t40 = c_q3 * t23 - dq2 * s_q3;
+    let t41 = dq3 + t24;
+    let t42 = ddq2 * c_q3 + s_q3 * t25 + dq3 * t40;
+    let t43 = c_q3 * t25 - ddq2 * s_q3 - dq3 * t39;
+    let t44 = ddq3 + t26;
+    let t45 = t11 * t24;
+    let t46 = dq2 * t11;
+    let t47 = t24 * t45;
+    let t48 = t23 * t45;
+    let t49 = t28 + t11 * t26 - t23 * t46;
+    let t50 = t30 + (t47 + dq2 * t46);
+    let t51 = t48 + (t31 + ddq2 * t11);
+    let t52 = c_q3 * t49 + s_q3 * t50;
+    let t53 = c_q3 * t50 - s_q3 * t49;
+    let t54 = p.l3 * t41;
+    let t55 = p.l3 * t39;
+    let t56 = t40 * t55;
+    let t57 = t39 * t55;
+    let t58 = p.m3 * (t52 + p.l3 * t44 - t56);
+    let t59 = p.ixx3 * t39;
+    let t60 = p.iyy3 * t40;
+    let t61 = p.izz3 * t41;
+    let t62 = t40 * t61;
+    let t63 = t39 * t61;
+    let t64 = c_q4 * t40 + s_q4 * t41;
+    let t65 = c_q4 * t41 - s_q4 * t40;
+    let t66 = dq4 + t39;
+    let t67 = c_q4 * t43 + s_q4 * t44 + dq4 * t65;
+    let t68 = c_q4 * t44 - s_q4 * t43 - dq4 * t64;
+    let t69 = ddq4 + t42;
+    let t70 = t12 * t41;
+    let t71 = t12 * t39;
+    let t72 = t40 * t71;
+    let t73 = t39 * t71;
+    let t74 = t52 + t12 * t44 - t72;
+    let t75 = t53 + (t41 * t70 + t73);
+    let t76 = t40 * t70 + (t51 + t12 * t42);
+    let t77 = c_q4 * t75 - s_q4 * t76;
+    let t78 = s_q4 * t75 + c_q4 * t76;
+    let t79 = p.l4 * t65;
+    let t80 = p.l4 * t66;
+    let t81 = t65 * t79;
+    let t82 = t64 * t79;
+    let t83 = p.m4 * (t74 + p.l4 * t68 - t64 * t80);
+    let t84 = p.m4 * (t82 + (t78 + p.l4 * t69));
+    let t85 = p.ixx4 * t66;
+    let t86 = p.iyy4 * t64;
+    let t87 = p.izz4 * t65;
+    let t88 = t65 * t85;
+    let t89 = t64 * t85;
+    let t90 = c_q5 * t66 + s_q5 * t64;
+    let t91 = c_q5 * t64 - s_q5 * t66;
+    let t92 = dq5 + t65;
+    let t93 = c_q5 * t69 + s_q5 * t67 + dq5 * t91;
+    let t94 = c_q5 * t67 - s_q5 * t69 - dq5 * t90;
+    let t95 = ddq5 + t68;
+    let t96 = t13 * t65;
+    let t97 = t13 * t66;
+    let t98 = t65 * t96;
+    let t99 = t64 * t96;
+    let t100 = t74 + t13 * t68 - t64 * t97;
+    let t101 = t77 + (t98 + t66 * t97);
+    let t102 = t99 + (t78 + t13 * t69);
+    let t103 = c_q5 * t100 + s_q5 * t101;
+    let t104 = c_q5 * t101 - s_q5 * t100;
+    let t105 = p.l5 * t92;
+    let t106 = p.l5 * t90;
+    let t107 = t91 * t106;
+    let t108 = t90 * t106;
+    let t109 = p.m5 * (t103 + p.l5 * t95 - t107);
+    let t110 = p.m5 * (t91 * t105 + (t102 + p.l5 * t93));
+    let t111 = p.ixx5 * t90;
+    let t112 = p.iyy5 * t91;
+    let t113 = p.izz5 * t92;
+    let t114 = t91 * t113;
+    let t115 = t90 * t113;
+    let t116 = c_q6 * t91 + s_q6 * t92;
+    let t117 = c_q6 * t92 - s_q6 * t91;
+    let t118 = dq6 + t90;
+    let t119 = c_q6 * t94 + s_q6 * t95 + dq6 * t117;
+    let t120 = c_q6 * t95 - s_q6 * t94 - dq6 * t116;
+    let t121 = ddq6 + t93;
+    let t122 = t14 * t92;
+    let t123 = t14 * t90;
+    let t124 = t91 * t123;
+    let t125 = t90 * t123;
+    let t126 = t103 + t14 * t95 - t124;
+    let t127 = t104 + (t92 * t122 + t125);
+    let t128 = t91 * t122 + (t102 + t14 * t93);
+    let t129 = c_q6 * t127 - s_q6 * t128;
+    let t130 = s_q6 * t127 + c_q6 * t128;
+    let t131 = p.l6 * t117;
+    let t132 = p.l6 * t118;
+    let t133 = t117 * t131;
+    let t134 = t116 * t131;
+    let t135 = p.m6 * (t126 + p.l6 * t120 - t116 * t132);
+    let t136 = p.m6 * (t134 + (t130 + p.l6 * t121));
+    let t137 = p.ixx6 * t118;
+    let t138 = p.iyy6 * t116;
+    let t139 = p.izz6 * t117;
+    let t140 = t117 * t137;
+    let t141 = t116 * t137;
+    let t142 = c_q7 * t118 + s_q7 * t116;
+    let t143 = c_q7 * t116 - s_q7 * t118;
+    let t144 = dq7 + t117;
+    let t145 = c_q7 * t121 + s_q7 * t119 + dq7 * t143;
+    let t146 = c_q7 * t119 - s_q7 * t121 - dq7 * t142;
+    let t147 = ddq7 + t120;
+    let t148 = t15 * t117;
+    let t149 = t15 * t118;
+    let t150 = t117 * t148;
+    let t151 = t116 * t148;
+    let t152 = t126 + t15 * t120 - t116 * t149;
+    let t153 = t129 + (t150 + t118 * t149);
+    let t154 = t151 + (t130 + t15 * t121);
+    let t155 = c_q7 * t152 + s_q7 * t153;
+    let t156 = c_q7 * t153 - s_q7 * t152;
+    let t157 = p.l7 * t144;
+    let t158 = p.l7 * t142;
+    let t159 = t143 * t158;
+    let t160 = t142 * t158;
+    let t161 = p.m7 * (t155 + p.l7 * t147 - t159);
+    let t162 = p.m7 * (t143 * t157 + (t154 + p.l7 * t145));
+    let t163 = p.ixx7 * t142;
+    let t164 = p.iyy7 * t143;
+    let t165 = p.izz7 * t144;
+    let t166 = t143 * t165;
+    let t167 = t142 * t165;
+    let t168 = c_q8 * t143 + s_q8 * t144;
+    let t169 = c_q8 * t144 - s_q8 * t143;
+    let t170 = dq8 + t142;
+    let t171 = c_q8 * t146 + s_q8 * t147 + dq8 * t169;
+    let t172 = c_q8 * t147 - s_q8 * t146 - dq8 * t168;
+    let t173 = ddq8 + t145;
+    let t174 = t16 * t144;
+    let t175 = t16 * t142;
+    let t176 = t143 * t175;
+    let t177 = t142 * t175;
+    let t178 = t155 + t16 * t147 - t176;
+    let t179 = t156 + (t144 * t174 + t177);
+    let t180 = t143 * t174 + (t154 + t16 * t145);
+    let t181 = c_q8 * t179 - s_q8 * t180;
+    let t182 = s_q8 * t179 + c_q8 * t180;
+    let t183 = p.l8 * t169;
+    let t184 = p.l8 * t170;
+    let t185 = t169 * t183;
+    let t186 = t168 * t183;
+    let t187 = p.m8 * (t178 + p.l8 * t172 - t168 * t184);
+    let t188 = p.m8 * (t186 + (t182 + p.l8 * t173));
+    let t189 = p.ixx8 * t170;
+    let t190 = p.iyy8 * t168;
+    let t191 = p.izz8 * t169;
+    let t192 = t169 * t189;
+    let t193 = t168 * t189;
+    let t194 = c_q9 * t170 + s_q9 * t168;
+    let t195 = c_q9 * t168 - s_q9 * t170;
+    let t196 = dq9 + t169;
+    let t197 = c_q9 * t173 + s_q9 * t171 + dq9 * t195;
+    let t198 = c_q9 * t171 - s_q9 * t173 - dq9 * t194;
+    let t199 = ddq9 + t172;
+    let t200 = t17 * t169;
+    let t201 = t17 * t170;
+    let t202 = t169 * t200;
+    let t203 = t168 * t200;
+    let t204 = t178 + t17 * t172 - t168 * t201;
+    let t205 = t181 + (t202 + t170 * t201);
+    let t206 = t203 + (t182 + t17 * t173);
+    let t207 = c_q9 * t204 + s_q9 * t205;
+    let t208 = c_q9 * t205 - s_q9 * t204;
+    let t209 = p.l9 * t196;
+    let t210 = p.l9 * t194;
+    let t211 = t195 * t210;
+    let t212 = t194 * t210;
+    let t213 = p.m9 * (t207 + p.l9 * t199 - t211);
+    let t214 = p.m9 * (t195 * t209 + (t206 + p.l9 * t197));
+    let t215 = p.ixx9 * t194;
+    let t216 = p.iyy9 * t195;
+    let t217 = p.izz9 * t196;
+    let t218 = t195 * t217;
+    let t219 = t194 * t217;
+    let t220 = c_q10 * t195 + s_q10 * t196;
+    let t221 = c_q10 * t196 - s_q10 * t195;
+    let t222 = dq10 + t194;
+    let t223 = c_q10 * t198 + s_q10 * t199 + dq10 * t221;
+    let t224 = c_q10 * t199 - s_q10 * t198 - dq10 * t220;
+    let t225 = ddq10 + t197;
+    let t226 = t18 * t196;
+    let t227 = t18 * t194;
+    let t228 = t195 * t227;
+    let t229 = t194 * t227;
+    let t230 = t207 + t18 * t199 - t228;
+    let t231 = t208 + (t196 * t226 + t229);
+    let t232 = t195 * t226 + (t206 + t18 * t197);
+    let t233 = c_q10 * t231 - s_q10 * t232;
+    let t234 = s_q10 * t231 + c_q10 * t232;
+    let t235 = p.l10 * t221;
+    let t236 = p.l10 * t222;
+    let t237 = t221 * t235;
+    let t238 = t220 * t235;
+    let t239 = p.m10 * (t230 + p.l10 * t224 - t220 * t236);
+    let t240 = p.m10 * (t238 + (t234 + p.l10 * t225));
+    let t241 = p.ixx10 * t222;
+    let t242 = p.iyy10 * t220;
+    let t243 = p.izz10 * t221;
+    let t244 = t221 * t241;
+    let t245 = t220 * t241;
+    let t246 = c_q11 * t222 + s_q11 * t220;
+    let t247 = c_q11 * t220 - s_q11 * t222;
+    let t248 = dq11 + t221;
+    let t249 = c_q11 * t225 + s_q11 * t223 + dq11 * t247;
+    let t250 = c_q11 * t223 - s_q11 * t225 - dq11 * t246;
+    let t251 = ddq11 + t224;
+    let t252 = t19 * t221;
+    let t253 = t19 * t222;
+    let t254 = t221 * t252;
+    let t255 = t220 * t252;
+    let t256 = t230 + t19 * t224 - t220 * t253;
+    let t257 = t233 + (t254 + t222 * t253);
+    let t258 = t255 + (t234 + t19 * t225);
+    let t259 = c_q11 * t256 + s_q11 * t257;
+    let t260 = c_q11 * t257 - s_q11 * t256;
+    let t261 = p.l11 * t248;
+    let t262 = p.l11 * t246;
+    let t263 = t247 * t262;
+    let t264 = t246 * t262;
+    let t265 = p.m11 * (t259 + p.l11 * t251 - t263);
+    let t266 = p.m11 * (t247 * t261 + (t258 + p.l11 * t249));
+    let t267 = p.ixx11 * t246;
+    let t268 = p.iyy11 * t247;
+    let t269 = p.izz11 * t248;
+    let t270 = t247 * t269;
+    let t271 = t246 * t269;
+    let t272 = c_q12 * t247 + s_q12 * t248;
+    let t273 = c_q12 * t248 - s_q12 * t247;
+    let t274 = dq12 + t246;
+    let t275 = c_q12 * t250 + s_q12 * t251 + dq12 * t273;
+    let t276 = c_q12 * t251 - s_q12 * t250 - dq12 * t272;
+    let t277 = ddq12 + t249;
+    let t278 = t20 * t248;
+    let t279 = t20 * t246;
+    let t280 = t247 * t279;
+    let t281 = t246 * t279;
+    let t282 = t260 + (t248 * t278 + t281);
+    let t283 = t247 * t278 + (t258 + t20 * t249);
+    let t284 = c_q12 * t282 - s_q12 * t283;
+    let t285 = s_q12 * t282 + c_q12 * t283;
+    let t286 = p.l12 * t273;
+    let t287 = p.l12 * t274;
+    let t288 = t273 * t286;
+    let t289 = t272 * t286;
+    let t290 = p.m12 * (t259 + t20 * t251 - t280 + p.l12 * t276 - t272 * t287);
+    let t291 = p.m12 * (t284 + (t288 + t274 * t287));
+    let t292 = p.m12 * (t289 + (t285 + p.l12 * t277));
+    let t293 = p.ixx12 * t274;
+    let t294 = p.iyy12 * t272;
+    let t295 = p.izz12 * t273;
+    let t296 = t273 * t293;
+    let t297 = t272 * t293;
+    let t298 = p.iyy12 * t275 + (t296 - t274 * t295);
+    let t299 = p.l12 * t290 + (p.izz12 * t276 + (t274 * t294 - t297));
+    let t300 = c_q12 * t291;
+    let t301 = s_q12 * t292;
+    let t302 = s_q12 * t291;
+    let t303 = c_q12 * t292;
+    let t304 = t302 - t303;
+    let t305 = c_q12 * t298;
+    let t306 = s_q12 * t299;
+    let t307 = s_q12 * t298;
+    let t308 = c_q12 * t299;
+    let t309 = t265 + t290;
+    let t310 = p.m11 * (t260 + (t248 * t261 + t264)) + (t300 + t301);
+    let t311 = t304 - t266;
+    let t312 = p.l11 * t266 + (p.ixx11 * t249 + (t270 - t248 * t268))
+        + (p.l12 * t292 + (p.ixx12 * t277 + (t272 * t295 - t273 * t294)) - t20 * t304);
+    let t313 = p.iyy11 * t250 + (t248 * t267 - t271) + (t305 - t306);
+    let t314 = c_q11 * t309;
+    let t315 = s_q11 * t310;
+    let t316 = t314 - t315;
+    let t317 = s_q11 * t309;
+    let t318 = c_q11 * t310;
+    let t319 = c_q11 * t312;
+    let t320 = s_q11 * t313;
+    let t321 = s_q11 * t312;
+    let t322 = c_q11 * t313;
+    let t323 = t239 + t316;
+    let t324 = p.m10 * (t233 + (t237 + t222 * t236)) + (t317 + t318);
+    let t325 = t311 - t240;
+    let t326 = p.iyy10 * t223 + (t244 - t222 * t243) + (t321 + t322);
+    let t327 = p.l10 * t239 + (p.izz10 * t224 + (t222 * t242 - t245))
+        + (p.l11 * t265 + (p.izz11 * t251 + (t246 * t268 - t247 * t267))
+            + (t307 + t308 + t20 * t290) + t19 * t316);
+    let t328 = c_q10 * t324;
+    let t329 = s_q10 * t325;
+    let t330 = s_q10 * t324;
+    let t331 = c_q10 * t325;
+    let t332 = t330 + t331;
+    let t333 = c_q10 * t326;
+    let t334 = s_q10 * t327;
+    let t335 = s_q10 * t326;
+    let t336 = c_q10 * t327;
+    let t337 = t213 + t323;
+    let t338 = p.m9 * (t208 + (t196 * t209 + t212)) + (t328 - t329);
+    let t339 = t332 - t214;
+    let t340 = p.l9 * t214 + (p.ixx9 * t197 + (t218 - t196 * t216))
+        + (p.l10 * t240 + (p.ixx10 * t225 + (t220 * t243 - t221 * t242))
+            + (t319 - t320 - t19 * t311) - t18 * t332);
+    let t341 = p.iyy9 * t198 + (t196 * t215 - t219) + (t333 - t334);
+    let t342 = c_q9 * t337;
+    let t343 = s_q9 * t338;
+    let t344 = t342 - t343;
+    let t345 = s_q9 * t337;
+    let t346 = c_q9 * t338;
+    let t347 = c_q9 * t340;
+    let t348 = s_q9 * t341;
+    let t349 = s_q9 * t340;
+    let t350 = c_q9 * t341;
+    let t351 = t187 + t344;
+    let t352 = p.m8 * (t181 + (t185 + t170 * t184)) + (t345 + t346);
+    let t353 = t339 - t188;
+    let t354 = p.iyy8 * t171 + (t192 - t170 * t191) + (t349 + t350);
+    let t355 = p.l8 * t187 + (p.izz8 * t172 + (t170 * t190 - t193))
+        + (p.l9 * t213 + (p.izz9 * t199 + (t194 * t216 - t195 * t215))
+            + (t335 + t336 + t18 * t323) + t17 * t344);
+    let t356 = c_q8 * t352;
+    let t357 = s_q8 * t353;
+    let t358 = s_q8 * t352;
+    let t359 = c_q8 * t353;
+    let t360 = t358 + t359;
+    let t361 = c_q8 * t354;
+    let t362 = s_q8 * t355;
+    let t363 = s_q8 * t354;
+    let t364 = c_q8 * t355;
+    let t365 = t161 + t351;
+    let t366 = p.m7 * (t156 + (t144 * t157 + t160)) + (t356 - t357);
+    let t367 = t360 - t162;
+    let t368 = p.l7 * t162 + (p.ixx7 * t145 + (t166 - t144 * t164))
+        + (p.l8 * t188 + (p.ixx8 * t173 + (t168 * t191 - t169 * t190))
+            + (t347 - t348 - t17 * t339) - t16 * t360);
+    let t369 = p.iyy7 * t146 + (t144 * t163 - t167) + (t361 - t362);
+    let t370 = c_q7 * t365;
+    let t371 = s_q7 * t366;
+    let t372 = t370 - t371;
+    let t373 = s_q7 * t365;
+    let t374 = c_q7 * t366;
+    let t375 = c_q7 * t368;
+    let t376 = s_q7 * t369;
+    let t377 = s_q7 * t368;
+    let t378 = c_q7 * t369;
+    let t379 = t135 + t372;
+    let t380 = p.m6 * (t129 + (t133 + t118 * t132)) + (t373 + t374);
+    let t381 = t367 - t136;
+    let t382 = p.iyy6 * t119 + (t140 - t118 * t139) + (t377 + t378);
+    let t383 = p.l6 * t135 + (p.izz6 * t120 + (t118 * t138 - t141))
+        + (p.l7 * t161 + (p.izz7 * t147 + (t142 * t164 - t143 * t163))
+            + (t363 + t364 + t16 * t351) + t15 * t372);
+    let t384 = c_q6 * t380;
+    let t385 = s_q6 * t381;
+    let t386 = s_q6 * t380;
+    let t387 = c_q6 * t381;
+    let t388 = t386 + t387;
+    let t389 = c_q6 * t382;
+    let t390 = s_q6 * t383;
+    let t391 = s_q6 * t382;
+    let t392 = c_q6 * t383;
+    let t393 = t109 + t379;
+    let t394 = p.m5 * (t104 + (t92 * t105 + t108)) + (t384 - t385);
+    let t395 = t388 - t110;
+    let t396 = p.l5 * t110 + (p.ixx5 * t93 + (t114 - t92 * t112))
+        + (p.l6 * t136 + (p.ixx6 * t121 + (t116 * t139 - t117 * t138))
+            + (t375 - t376 - t15 * t367) - t14 * t388);
+    let t397 = p.iyy5 * t94 + (t92 * t111 - t115) + (t389 - t390);
+    let t398 = c_q5 * t393;
+    let t399 = s_q5 * t394;
+    let t400 = t398 - t399;
+    let t401 = s_q5 * t393;
+    let t402 = c_q5 * t394;
+    let t403 = c_q5 * t396;
+    let t404 = s_q5 * t397;
+    let t405 = s_q5 * t396;
+    let t406 = c_q5 * t397;
+    let t407 = t83 + t400;
+    let t408 = p.m4 * (t77 + (t81 + t66 * t80)) + (t401 + t402);
+    let t409 = t395 - t84;
+    let t410 = p.iyy4 * t67 + (t88 - t66 * t87) + (t405 + t406);
+    let t411 = p.l4 * t83 + (p.izz4 * t68 + (t66 * t86 - t89))
+        + (p.l5 * t109 + (p.izz5 * t95 + (t90 * t112 - t91 * t111))
+            + (t391 + t392 + t14 * t379) + t13 * t400);
+    let t412 = c_q4 * t408;
+    let t413 = s_q4 * t409;
+    let t414 = s_q4 * t408;
+    let t415 = c_q4 * t409;
+    let t416 = c_q4 * t410;
+    let t417 = s_q4 * t411;
+    let t418 = s_q4 * t410;
+    let t419 = c_q4 * t411;
+    let t420 = t58 + t407;
+    let t421 = p.m3 * (t53 + (t41 * t54 + t57)) + (t412 - t413);
+    let t422 = p.l3 * (p.m3 * (t40 * t54 + (t51 + p.l3 * t42)))
+        + (p.ixx3 * t42 + (t62 - t41 * t60))
+        + (p.l4 * t84 + (p.ixx4 * t69 + (t64 * t87 - t65 * t86))
+            + (t403 - t404 - t13 * t395) - t12 * (t414 + t415));
+    let t423 = p.iyy3 * t43 + (t41 * t59 - t63) + (t416 - t417);
+    let t424 = s_q3 * t422;
+    let t425 = c_q3 * t423;
+    let t426 = p.m2 * (p.l2 * p.l2);
+    let t427 = p.m3 * (p.l3 * p.l3);
+    let t428 = p.m4 * (p.l4 * p.l4);
+    let t429 = p.m5 * (p.l5 * p.l5);
+    let t430 = p.m6 * (p.l6 * p.l6);
+    let t431 = p.m7 * (p.l7 * p.l7);
+    let t432 = p.m8 * (p.l8 * p.l8);
+    let t433 = p.m9 * (p.l9 * p.l9);
+    let t434 = p.m10 * (p.l10 * p.l10);
+    let t435 = p.m11 * (p.l11 * p.l11);
+    let t436 = p.l12 * p.m12;
+    let t437 = p.m12 * (p.l12 * p.l12);
+    let t438 = p.ixx12 + t437;
+    let t439 = p.izz12 + t437;
+    let t440 = c_q12 * t436;
+    let t441 = s_q12 * t436;
+    let t442 = c_q12 * t439;
+    let t443 = t20 * t440;
+    let t444 = T::lit(2.0) * t443;
+    let t445 = p.m12 * (t20 * t20);
+    let t446 = p.m11 + p.m12;
+    let t447 = p.l11 * p.m11 + (t440 + p.m12 * t20);
+    let t448 = p.ixx11 + t435 + (t438 + t444 + t445);
+    let t449 = s_q11 * t447;
+    let t450 = c_q11 * t447;
+    let t451 = s_q11 * t448;
+    let t452 = t19 * t450;
+    let t453 = T::lit(2.0) * t452;
+    let t454 = t446 * (t19 * t19);
+    let t455 = p.m10 + t446;
+    let t456 = p.l10 * p.m10 + (t450 + t19 * t446);
+    let t457 = s_q10 * t441 - c_q10 * t456;
+    let t458 = s_q10 * t456 + c_q10 * t441;
+    let t459 = t18 * t457;
+    let t460 = (-T::lit(2.0)) * t459;
+    let t461 = t455 * (t18 * t18);
+    let t462 = p.m9 + t455;
+    let t463 = t457 - t18 * t455 - p.l9 * p.m9;
+    let t464 = c_q9 * t449 - s_q9 * t463;
+    let t465 = s_q9 * t449 + c_q9 * t463;
+    let t466 = t17 * t465;
+    let t467 = (-T::lit(2.0)) * t466;
+    let t468 = t462 * (t17 * t17);
+    let t469 = p.m8 + t462;
+    let t470 = t465 - t17 * t462 - p.l8 * p.m8;
+    let t471 = c_q8 * t470 + s_q8 * t458;
+    let t472 = s_q8 * t470;
+    let t473 = c_q8 * t458;
+    let t474 = t472 - t473;
+    let t475 = t16 * t471;
+    let t476 = (-T::lit(2.0)) * t475;
+    let t477 = t469 * (t16 * t16);
+    let t478 = p.m7 + t469;
+    let t479 = t471 - t16 * t469 - p.l7 * p.m7;
+    let t480 = c_q7 * t464 - s_q7 * t479;
+    let t481 = s_q7 * t464 + c_q7 * t479;
+    let t482 = t15 * t481;
+    let t483 = (-T::lit(2.0)) * t482;
+    let t484 = t478 * (t15 * t15);
+    let t485 = p.m6 + t478;
+    let t486 = t481 - t15 * t478 - p.l6 * p.m6;
+    let t487 = c_q6 * t486 - s_q6 * t474;
+    let t488 = s_q6 * t486 + c_q6 * t474;
+    let t489 = t14 * t487;
+    let t490 = (-T::lit(2.0)) * t489;
+    let t491 = t485 * (t14 * t14);
+    let t492 = p.m5 + t485;
+    let t493 = t487 - t14 * t485 - p.l5 * p.m5;
+    let t494 = c_q5 * t480 - s_q5 * t493;
+    let t495 = s_q5 * t480 + c_q5 * t493;
+    let t496 = t13 * t495;
+    let t497 = (-T::lit(2.0)) * t496;
+    let t498 = t492 * (t13 * t13);
+    let t499 = p.m4 + t492;
+    let t500 = t495 - t13 * t492 - p.l4 * p.m4;
+    let t501 = c_q4 * t500 - s_q4 * t488;
+    let t502 = s_q4 * t500 + c_q4 * t488;
+    let t503 = t12 * t501;
+    let t504 = (-T::lit(2.0)) * t503;
+    let t505 = t499 * (t12 * t12);
+    let t506 = p.m3 + t499;
+    let t507 = t501 - t12 * t499 - p.l3 * p.m3;
+    let t508 = s_q3 * t494 + c_q3 * t507;
+    let t509 = t11 * t508;
+    let t510 = (-T::lit(2.0)) * t509;
+    let t511 = t506 * (t11 * t11);
+    let t512 = s_q3 * t502;
+    let t513 = s_q4 * t494;
+    let t514 = c_q3 * t495 + s_q3 * (c_q4 * t494);
+    let t515 = s_q5 * t488;
+    let t516 = c_q5 * t488;
+    let t517 = c_q4 * t487 - s_q4 * t516;
+    let t518 = c_q3 * t515 + s_q3 * (c_q4 * t516 + s_q4 * t487);
+    let t519 = c_q6 * t480;
+    let t520 = s_q6 * t480;
+    let t521 = c_q5 * t481 + s_q5 * t519;
+    let t522 = c_q5 * t519 - s_q5 * t481;
+    let t523 = s_q4 * t522 + c_q4 * t520;
+    let t524 = c_q3 * t521 + s_q3 * (c_q4 * t522 - s_q4 * t520);
+    let t525 = t473 - t472;
+    let t526 = s_q7 * t525;
+    let t527 = c_q7 * t525;
+    let t528 = c_q6 * t527 - s_q6 * t471;
+    let t529 = s_q6 * t527 + c_q6 * t471;
+    let t530 = c_q5 * t526 + s_q5 * t528;
+    let t531 = c_q5 * t528 - s_q5 * t526;
+    let t532 = s_q4 * t531 + c_q4 * t529;
+    let t533 = c_q3 * t530 + s_q3 * (c_q4 * t531 - s_q4 * t529);
+    let t534 = c_q8 * t464;
+    let t535 = s_q8 * t464;
+    let t536 = c_q7 * t465 + s_q7 * t534;
+    let t537 = c_q7 * t534 - s_q7 * t465;
+    let t538 = c_q6 * t537 - s_q6 * t535;
+    let t539 = s_q6 * t537 + c_q6 * t535;
+    let t540 = c_q5 * t536 + s_q5 * t538;
+    let t541 = c_q5 * t538 - s_q5 * t536;
+    let t542 = s_q4 * t541 + c_q4 * t539;
+    let t543 = c_q3 * t540 + s_q3 * (c_q4 * t541 - s_q4 * t539);
+    let t544 = s_q9 * t458;
+    let t545 = c_q9 * t458;
+    let t546 = c_q8 * t545 - s_q8 * t457;
+    let t547 = s_q8 * t545 + c_q8 * t457;
+    let t548 = c_q7 * t544 + s_q7 * t546;
+    let t549 = c_q7 * t546 - s_q7 * t544;
+    let t550 = c_q6 * t549 - s_q6 * t547;
+    let t551 = s_q6 * t549 + c_q6 * t547;
+    let t552 = c_q5 * t548 + s_q5 * t550;
+    let t553 = c_q5 * t550 - s_q5 * t548;
+    let t554 = s_q4 * t553 + c_q4 * t551;
+    let t555 = c_q3 * t552 + s_q3 * (c_q4 * t553 - s_q4 * t551);
+    let t556 = c_q10 * t449;
+    let t557 = s_q10 * t449;
+    let t558 = c_q9 * t450 - s_q9 * t556;
+    let t559 = s_q9 * t450 + c_q9 * t556;
+    let t560 = c_q8 * t559 - s_q8 * t557;
+    let t561 = s_q8 * t559 + c_q8 * t557;
+    let t562 = c_q7 * t558 - s_q7 * t560;
+    let t563 = s_q7 * t558 + c_q7 * t560;
+    let t564 = c_q6 * t563 - s_q6 * t561;
+    let t565 = s_q6 * t563 + c_q6 * t561;
+    let t566 = c_q5 * t562 - s_q5 * t564;
+    let t567 = s_q5 * t562 + c_q5 * t564;
+    let t568 = s_q4 * t567 + c_q4 * t565;
+    let t569 = c_q3 * t566 - s_q3 * (c_q4 * t567 - s_q4 * t565);
+    let t570 = t438 + t443;
+    let t571 = s_q11 * t441;
+    let t572 = c_q11 * t441;
+    let t573 = s_q11 * t570;
+    let t574 = t19 * t571;
+    let t575 = c_q11 * t570 + t19 * t440;
+    let t576 = c_q10 * t572 + s_q10 * t440;
+    let t577 = s_q10 * t572 - c_q10 * t440;
+    let t578 = c_q10 * t573 + s_q10 * t574;
+    let t579 = t575 - t18 * t577;
+    let t580 = s_q10 * t573 - c_q10 * t574 - t18 * t571;
+    let t581 = c_q9 * t571 + s_q9 * t576;
+    let t582 = c_q9 * t576 - s_q9 * t571;
+    let t583 = s_q9 * t579 + c_q9 * t578;
+    let t584 = c_q9 * t579 - s_q9 * t578 - t17 * t577;
+    let t585 = t580 - t17 * t581;
+    let t586 = c_q8 * t582 - s_q8 * t577;
+    let t587 = s_q8 * t582 + c_q8 * t577;
+    let t588 = c_q8 * t583 - s_q8 * t585;
+    let t589 = t584 - t16 * t587;
+    let t590 = s_q8 * t583 + c_q8 * t585 - t16 * t581;
+    let t591 = c_q7 * t581 + s_q7 * t586;
+    let t592 = c_q7 * t586 - s_q7 * t581;
+    let t593 = s_q7 * t589 + c_q7 * t588;
+    let t594 = c_q7 * t589 - s_q7 * t588 - t15 * t587;
+    let t595 = t590 - t15 * t591;
+    let t596 = c_q6 * t592 - s_q6 * t587;
+    let t597 = s_q6 * t592 + c_q6 * t587;
+    let t598 = c_q6 * t593 - s_q6 * t595;
+    let t599 = t594 - t14 * t597;
+    let t600 = s_q6 * t593 + c_q6 * t595 - t14 * t591;
+    let t601 = c_q5 * t591 + s_q5 * t596;
+    let t602 = c_q5 * t596 - s_q5 * t591;
+    let t603 = s_q5 * t599 + c_q5 * t598;
+    let t604 = c_q5 * t599 - s_q5 * t598 - t13 * t597;
+    let t605 = t600 - t13 * t601;
+    let t606 = s_q4 * t602 + c_q4 * t597;
+    let t607 = c_q4 * t603 - s_q4 * t605;
+    let t608 = t604 - t12 * t606;
+    let t609 = s_q4 * t603 + c_q4 * t605 - t12 * t601;
+    let t610 = c_q3 * t601 + s_q3 * (c_q4 * t602 - s_q4 * t597);
+    let t611 = c_q3 * t608 - s_q3 * t607 - t11 * t606;
+    let t612 = s_q2 * (s_q3 * t608 + c_q3 * t607) + c_q2 * (t609 - t11 * t610)
+        - t10 * t610;
+    let t613 = p.l5 * t8;
+    let t614 = p.iyy11
+        + (t444 + (s_q12 * (s_q12 * t439) + c_q12 * (c_q12 * p.iyy12) - (t443 + t443)));
+    let t615 = p.ixx10 + t434
+        + (t454 + (t453 + (c_q11 * (c_q11 * t448) + s_q11 * (s_q11 * t614))));
+    let t616 = p.ixx9 + t433 + (t461 + (t460 + t615));
+    let t617 = c_q11 * t614;
+    let t618 = t19 * t449 + (c_q11 * t451 - s_q11 * t617);
+    let t619 = s_q12 * p.iyy12;
+    let t620 = c_q12 * t619 - s_q12 * t442 - t20 * t441;
+    let t621 = s_q11 * t620;
+    let t622 = c_q10 * t618 + s_q10 * t621;
+    let t623 = t18 * t449 + t622;
+    let t624 = s_q9 * t623;
+    let t625 = c_q9 * t623;
+    let t626 = p.iyy10 + (t453 + (s_q11 * t451 + c_q11 * t617 - (t452 + t452)));
+    let t627 = c_q11 * t620;
+    let t628 = t627 - t19 * t441;
+    let t629 = s_q10 * t628;
+    let t630 = c_q10 * t628;
+    let t631 = p.izz11 + t435 + (t445 + (t444 + (c_q12 * t442 + s_q12 * t619)));
+    let t632 = p.izz10 + t434 + (t454 + (t453 + t631));
+    let t633 = p.iyy9
+        + (t460
+            + (t459 + t459
+                + (c_q10 * (c_q10 * t626 - t629) - s_q10 * (t630 - s_q10 * t632))));
+    let t634 = p.ixx8 + t432
+        + (t468 + (t467 + (c_q9 * (c_q9 * t616 - t624) - s_q9 * (t625 - s_q9 * t633))));
+    let t635 = p.ixx7 + t431 + (t477 + (t476 + t634));
+    let t636 = t625 + s_q9 * t616;
+    let t637 = t624 + c_q9 * t633;
+    let t638 = t17 * t464 + (c_q9 * t636 - s_q9 * t637);
+    let t639 = s_q10 * t618 - c_q10 * t621;
+    let t640 = t630 + s_q10 * t626;
+    let t641 = t629 + c_q10 * t632;
+    let t642 = c_q10 * t640 - s_q10 * t641 - t18 * t458;
+    let t643 = c_q9 * t639 - s_q9 * t642;
+    let t644 = c_q8 * t638 - s_q8 * t643;
+    let t645 = t16 * t464 + t644;
+    let t646 = s_q7 * t645;
+    let t647 = c_q7 * t645;
+    let t648 = p.iyy8 + (t467 + (t466 + t466 + (s_q9 * t636 + c_q9 * t637)));
+    let t649 = s_q9 * t639 + c_q9 * t642;
+    let t650 = t649 - t17 * t458;
+    let t651 = s_q8 * t650;
+    let t652 = c_q8 * t650;
+    let t653 = p.izz9 + t433 + (t461 + (t460 + (s_q10 * t640 + c_q10 * t641)));
+    let t654 = p.izz8 + t432 + (t468 + (t467 + t653));
+    let t655 = p.iyy7
+        + (t476
+            + (t475 + t475
+                + (c_q8 * (c_q8 * t648 - t651) - s_q8 * (t652 - s_q8 * t654))));
+    let t656 = p.ixx6 + t430
+        + (t484 + (t483 + (c_q7 * (c_q7 * t635 - t646) - s_q7 * (t647 - s_q7 * t655))));
+    let t657 = p.ixx5 + t429 + (t491 + (t490 + t656));
+    let t658 = t647 + s_q7 * t635;
+    let t659 = t646 + c_q7 * t655;
+    let t660 = t15 * t480 + (c_q7 * t658 - s_q7 * t659);
+    let t661 = s_q8 * t638 + c_q8 * t643;
+    let t662 = t652 + s_q8 * t648;
+    let t663 = t651 + c_q8 * t654;
+    let t664 = t16 * t474 + (c_q8 * t662 - s_q8 * t663);
+    let t665 = c_q7 * t661 - s_q7 * t664;
+    let t666 = c_q6 * t660 - s_q6 * t665;
+    let t667 = t14 * t480 + t666;
+    let t668 = s_q5 * t667;
+    let t669 = c_q5 * t667;
+    let t670 = p.iyy6 + (t483 + (t482 + t482 + (s_q7 * t658 + c_q7 * t659)));
+    let t671 = s_q7 * t661 + c_q7 * t664;
+    let t672 = t15 * t474 + t671;
+    let t673 = s_q6 * t672;
+    let t674 = c_q6 * t672;
+    let t675 = p.izz7 + t431 + (t477 + (t476 + (s_q8 * t662 + c_q8 * t663)));
+    let t676 = p.izz6 + t430 + (t484 + (t483 + t675));
+    let t677 = p.iyy5
+        + (t490
+            + (t489 + t489
+                + (c_q6 * (c_q6 * t670 - t673) - s_q6 * (t674 - s_q6 * t676))));
+    let t678 = p.ixx4 + t428
+        + (t498 + (t497 + (c_q5 * (c_q5 * t657 - t668) - s_q5 * (t669 - s_q5 * t677))));
+    let t679 = p.ixx3 + t427 + (t505 + (t504 + t678));
+    let t680 = t669 + s_q5 * t657;
+    let t681 = t668 + c_q5 * t677;
+    let t682 = t13 * t494 + (c_q5 * t680 - s_q5 * t681);
+    let t683 = s_q6 * t660 + c_q6 * t665;
+    let t684 = t674 + s_q6 * t670;
+    let t685 = t673 + c_q6 * t676;
+    let t686 = t14 * t488 + (c_q6 * t684 - s_q6 * t685);
+    let t687 = c_q5 * t683 - s_q5 * t686;
+    let t688 = c_q4 * t682 - s_q4 * t687;
+    let t689 = t12 * t494 + t688;
+    let t690 = c_q3 * t689;
+    let t691 = s_q3 * t679 + t690;
+    let t692 = s_q3 * t689;
+    let t693 = p.iyy4 + (t497 + (t496 + t496 + (s_q5 * t680 + c_q5 * t681)));
+    let t694 = s_q5 * t683 + c_q5 * t686;
+    let t695 = t13 * t488 + t694;
+    let t696 = s_q4 * t695;
+    let t697 = c_q4 * t695;
+    let t698 = p.izz5 + t429 + (t491 + (t490 + (s_q6 * t684 + c_q6 * t685)));
+    let t699 = p.izz4 + t428 + (t498 + (t497 + t698));
+    let t700 = p.iyy3
+        + (t504
+            + (t503 + t503
+                + (c_q4 * (c_q4 * t693 - t696) - s_q4 * (t697 - s_q4 * t699))));
+    let t701 = t692 + c_q3 * t700;
+    let t702 = s_q4 * t682 + c_q4 * t687;
+    let t703 = t697 + s_q4 * t693;
+    let t704 = t696 + c_q4 * t699;
+    let t705 = t12 * t502 + (c_q4 * t703 - s_q4 * t704);
+    let t706 = s_q3 * t702 + c_q3 * t705;
+    let t707 = t11 * t502 + t706;
+    let t708 = p.izz3 + t427 + (t505 + (t504 + (s_q4 * t703 + c_q4 * t704)));
+    let t709 = c_q3 * t702 - s_q3 * t705;
+    let t710 = s_q2 * (t11 * (c_q3 * t494 - s_q3 * t507) + (c_q3 * t691 - s_q3 * t701))
+        + c_q2 * t709;
+    let t711 = s_q2 * t706 + c_q2 * (t708 - t509) - t10 * t508;
+    let t712 = t678 - t503;
+    let t713 = t10 * t512
+        + (s_q2 * (s_q3 * t712 + c_q3 * t688) + c_q2 * (t11 * t512 + t702));
+    let t714 = t687 - t12 * t513;
+    let t715 = t698 - t496;
+    let t716 = c_q4 * t694 - s_q4 * t715;
+    let t717 = s_q4 * t694 + c_q4 * t715 - t12 * t495;
+    let t718 = s_q2 * (s_q3 * t714 + c_q3 * t716) + c_q2 * (t717 - t11 * t514)
+        - t10 * t514;
+    let t719 = t656 - t489;
+    let t720 = c_q5 * t719 - s_q5 * t666 - t13 * t487;
+    let t721 = t720 - t12 * t517;
+    let t722 = s_q5 * t719 + c_q5 * t666;
+    let t723 = t13 * t515 + t683;
+    let t724 = c_q4 * t722 - s_q4 * t723;
+    let t725 = t12 * t515 + (s_q4 * t722 + c_q4 * t723);
+    let t726 = t10 * t518
+        + (s_q2 * (s_q3 * t721 + c_q3 * t724) + c_q2 * (t11 * t518 + t725));
+    let t727 = t665 - t14 * t520;
+    let t728 = t675 - t482;
+    let t729 = c_q6 * t671 - s_q6 * t728;
+    let t730 = c_q5 * t727 - s_q5 * t729 - t13 * t520;
+    let t731 = t730 - t12 * t523;
+    let t732 = s_q5 * t727 + c_q5 * t729;
+    let t733 = s_q6 * t671 + c_q6 * t728 - t14 * t481;
+    let t734 = t733 - t13 * t521;
+    let t735 = c_q4 * t732 - s_q4 * t734;
+    let t736 = s_q4 * t732 + c_q4 * t734 - t12 * t521;
+    let t737 = s_q2 * (s_q3 * t731 + c_q3 * t735) + c_q2 * (t736 - t11 * t524)
+        - t10 * t524;
+    let t738 = t634 - t475;
+    let t739 = c_q7 * t738 - s_q7 * t644 - t15 * t471;
+    let t740 = t739 - t14 * t529;
+    let t741 = s_q7 * t738 + c_q7 * t644;
+    let t742 = t661 - t15 * t526;
+    let t743 = c_q6 * t741 - s_q6 * t742;
+    let t744 = c_q5 * t740 - s_q5 * t743 - t13 * t529;
+    let t745 = t744 - t12 * t532;
+    let t746 = s_q5 * t740 + c_q5 * t743;
+    let t747 = s_q6 * t741 + c_q6 * t742 - t14 * t526;
+    let t748 = t747 - t13 * t530;
+    let t749 = c_q4 * t746 - s_q4 * t748;
+    let t750 = s_q4 * t746 + c_q4 * t748 - t12 * t530;
+    let t751 = s_q2 * (s_q3 * t745 + c_q3 * t749) + c_q2 * (t750 - t11 * t533)
+        - t10 * t533;
+    let t752 = t643 - t16 * t535;
+    let t753 = t653 - t466;
+    let t754 = c_q8 * t649 - s_q8 * t753;
+    let t755 = c_q7 * t752 - s_q7 * t754 - t15 * t535;
+    let t756 = t755 - t14 * t539;
+    let t757 = s_q7 * t752 + c_q7 * t754;
+    let t758 = s_q8 * t649 + c_q8 * t753 - t16 * t465;
+    let t759 = t758 - t15 * t536;
+    let t760 = c_q6 * t757 - s_q6 * t759;
+    let t761 = c_q5 * t756 - s_q5 * t760 - t13 * t539;
+    let t762 = t761 - t12 * t542;
+    let t763 = s_q5 * t756 + c_q5 * t760;
+    let t764 = s_q6 * t757 + c_q6 * t759 - t14 * t536;
+    let t765 = t764 - t13 * t540;
+    let t766 = c_q4 * t763 - s_q4 * t765;
+    let t767 = s_q4 * t763 + c_q4 * t765 - t12 * t540;
+    let t768 = s_q2 * (s_q3 * t762 + c_q3 * t766) + c_q2 * (t767 - t11 * t543)
+        - t10 * t543;
+    let t769 = t615 - t459;
+    let t770 = c_q9 * t769 - s_q9 * t622 - t17 * t457;
+    let t771 = t770 - t16 * t547;
+    let t772 = s_q9 * t769 + c_q9 * t622;
+    let t773 = t639 - t17 * t544;
+    let t774 = c_q8 * t772 - s_q8 * t773;
+    let t775 = c_q7 * t771 - s_q7 * t774 - t15 * t547;
+    let t776 = t775 - t14 * t551;
+    let t777 = s_q7 * t771 + c_q7 * t774;
+    let t778 = s_q8 * t772 + c_q8 * t773 - t16 * t544;
+    let t779 = t778 - t15 * t548;
+    let t780 = c_q6 * t777 - s_q6 * t779;
+    let t781 = c_q5 * t776 - s_q5 * t780 - t13 * t551;
+    let t782 = t781 - t12 * t554;
+    let t783 = s_q5 * t776 + c_q5 * t780;
+    let t784 = s_q6 * t777 + c_q6 * t779 - t14 * t548;
+    let t785 = t784 - t13 * t552;
+    let t786 = c_q4 * t783 - s_q4 * t785;
+    let t787 = s_q4 * t783 + c_q4 * t785 - t12 * t552;
+    let t788 = s_q2 * (s_q3 * t782 + c_q3 * t786) + c_q2 * (t787 - t11 * t555)
+        - t10 * t555;
+    let t789 = t452 + t631;
+    let t790 = c_q10 * t627 - s_q10 * t789;
+    let t791 = t18 * t557 + t621;
+    let t792 = c_q9 * t790 - s_q9 * t791;
+    let t793 = t18 * t450 + (s_q10 * t627 + c_q10 * t789);
+    let t794 = t17 * t558 + t793;
+    let t795 = c_q8 * t792 - s_q8 * t794;
+    let t796 = t17 * t557 + (c_q9 * t791 + s_q9 * t790);
+    let t797 = t16 * t561 + t796;
+    let t798 = c_q7 * t795 - s_q7 * t797;
+    let t799 = t16 * t558 + (s_q8 * t792 + c_q8 * t794);
+    let t800 = t15 * t562 + t799;
+    let t801 = c_q6 * t798 - s_q6 * t800;
+    let t802 = t15 * t561 + (c_q7 * t797 + s_q7 * t795);
+    let t803 = t14 * t565 + t802;
+    let t804 = c_q5 * t801 - s_q5 * t803;
+    let t805 = t14 * t562 + (s_q6 * t798 + c_q6 * t800);
+    let t806 = t13 * t566 + t805;
+    let t807 = c_q4 * t804 - s_q4 * t806;
+    let t808 = t13 * t565 + (c_q5 * t803 + s_q5 * t801);
+    let t809 = t12 * t568 + t808;
+    let t810 = t12 * t566 + (s_q4 * t804 + c_q4 * t806);
+    let t811 = t10 * t569
+        + (s_q2 * (c_q3 * t807 - s_q3 * t809) + c_q2 * (t11 * t569 + t810));
+    let t812 = c_q3 * t712 - s_q3 * t688 - t11 * t501;
+    let t813 = c_q3 * t714 - s_q3 * t716 - t11 * t513;
+    let t814 = c_q3 * t721 - s_q3 * t724 - t11 * t517;
+    let t815 = c_q3 * t731 - s_q3 * t735 - t11 * t523;
+    let t816 = c_q3 * t745 - s_q3 * t749 - t11 * t532;
+    let t817 = c_q3 * t762 - s_q3 * t766 - t11 * t542;
+    let t818 = c_q3 * t782 - s_q3 * t786 - t11 * t554;
+    let t819 = -(t11 * t568 + (c_q3 * t809 + s_q3 * t807));
+    let t820 = -t808;
+    let t821 = -t802;
+    let t822 = -t796;
+    let t823 = -t621;
+    let t824 = c_q2 * t21;
+    let t825 = s_q2 * t21;
+    let t826 = p.m2 * t22;
+    let t827 = c_q3 * t22 - s_q3 * t824;
+    let t828 = s_q3 * t22 + c_q3 * t824;
+    let t829 = p.m3 * t827;
+    let t830 = p.m3 * t825;
+    let t831 = s_q4 * t825 - c_q4 * t828;
+    let t832 = s_q4 * t828 + c_q4 * t825;
+    let t833 = p.m4 * t827;
+    let t834 = p.m4 * t832;
+    let t835 = c_q5 * t827 + s_q5 * t831;
+    let t836 = c_q5 * t831 - s_q5 * t827;
+    let t837 = p.m5 * t835;
+    let t838 = p.m5 * t832;
+    let t839 = c_q6 * t836 + s_q6 * t832;
+    let t840 = s_q6 * t836 - c_q6 * t832;
+    let t841 = p.m6 * t835;
+    let t842 = p.m6 * t840;
+    let t843 = c_q7 * t835 + s_q7 * t839;
+    let t844 = c_q7 * t839 - s_q7 * t835;
+    let t845 = p.m7 * t843;
+    let t846 = p.m7 * t840;
+    let t847 = c_q8 * t844 - s_q8 * t840;
+    let t848 = s_q8 * t844 + c_q8 * t840;
+    let t849 = p.m8 * t843;
+    let t850 = p.m8 * t848;
+    let t851 = c_q9 * t843 + s_q9 * t847;
+    let t852 = c_q9 * t847 - s_q9 * t843;
+    let t853 = p.m9 * t851;
+    let t854 = p.m9 * t848;
+    let t855 = c_q10 * t852 - s_q10 * t848;
+    let t856 = s_q10 * t852 + c_q10 * t848;
+    let t857 = p.m10 * t851;
+    let t858 = p.m10 * t856;
+    let t859 = c_q11 * t851 + s_q11 * t855;
+    let t860 = c_q11 * t855 - s_q11 * t851;
+    let t861 = p.m11 * t859;
+    let t862 = p.m11 * t856;
+    let t863 = p.m12 * t859;
+    let t864 = p.m12 * (c_q12 * t860 - s_q12 * t856);
+    let t865 = p.m12 * (s_q12 * t860 + c_q12 * t856);
+    let t866 = p.l12 * t865;
+    let t867 = p.l12 * t863;
+    let t868 = s_q12 * t864 - c_q12 * t865;
+    let t869 = s_q12 * t867;
+    let t870 = t861 + t863;
+    let t871 = p.m11 * t860 + (c_q12 * t864 + s_q12 * t865);
+    let t872 = t868 - t862;
+    let t873 = p.l11 * t862 + (t866 - t20 * t868);
+    let t874 = p.l11 * t861 + (c_q12 * t867 + t20 * t863);
+    let t875 = c_q11 * t870 - s_q11 * t871;
+    let t876 = s_q11 * t873 - c_q11 * t869;
+    let t877 = t857 + t875;
+    let t878 = p.m10 * t855 + (s_q11 * t870 + c_q11 * t871);
+    let t879 = t872 - t858;
+    let t880 = p.l10 * t858 + (c_q11 * t873 + s_q11 * t869 - t19 * t872);
+    let t881 = p.l10 * t857 + (t874 + t19 * t875);
+    let t882 = s_q10 * t878 + c_q10 * t879;
+    let t883 = c_q10 * t876 - s_q10 * t881;
+    let t884 = t853 + t877;
+    let t885 = p.m9 * t852 + (c_q10 * t878 - s_q10 * t879);
+    let t886 = t882 - t854;
+    let t887 = p.l9 * t854 + (t880 - t18 * t882);
+    let t888 = p.l9 * t853 + (s_q10 * t876 + c_q10 * t881 + t18 * t877);
+    let t889 = c_q9 * t884 - s_q9 * t885;
+    let t890 = s_q9 * t887 + c_q9 * t883;
+    let t891 = t849 + t889;
+    let t892 = p.m8 * t847 + (s_q9 * t884 + c_q9 * t885);
+    let t893 = t886 - t850;
+    let t894 = p.l8 * t850 + (c_q9 * t887 - s_q9 * t883 - t17 * t886);
+    let t895 = p.l8 * t849 + (t888 + t17 * t889);
+    let t896 = s_q8 * t892 + c_q8 * t893;
+    let t897 = c_q8 * t890 - s_q8 * t895;
+    let t898 = t845 + t891;
+    let t899 = p.m7 * t844 + (c_q8 * t892 - s_q8 * t893);
+    let t900 = t896 - t846;
+    let t901 = p.l7 * t846 + (t894 - t16 * t896);
+    let t902 = p.l7 * t845 + (s_q8 * t890 + c_q8 * t895 + t16 * t891);
+    let t903 = c_q7 * t898 - s_q7 * t899;
+    let t904 = s_q7 * t901 + c_q7 * t897;
+    let t905 = t841 + t903;
+    let t906 = p.m6 * t839 + (s_q7 * t898 + c_q7 * t899);
+    let t907 = t900 - t842;
+    let t908 = p.l6 * t842 + (c_q7 * t901 - s_q7 * t897 - t15 * t900);
+    let t909 = p.l6 * t841 + (t902 + t15 * t903);
+    let t910 = s_q6 * t906 + c_q6 * t907;
+    let t911 = c_q6 * t904 - s_q6 * t909;
+    let t912 = t837 + t905;
+    let t913 = p.m5 * t836 + (c_q6 * t906 - s_q6 * t907);
+    let t914 = t838 + t910;
+    let t915 = t908 - t14 * t910 - p.l5 * t838;
+    let t916 = p.l5 * t837 + (s_q6 * t904 + c_q6 * t909 + t14 * t905);
+    let t917 = c_q5 * t912 - s_q5 * t913;
+    let t918 = s_q5 * t915 + c_q5 * t911;
+    let t919 = t833 + t917;
+    let t920 = p.m4 * t831 + (s_q5 * t912 + c_q5 * t913);
+    let t921 = t834 + t914;
+    let t922 = c_q5 * t915 - s_q5 * t911 - t13 * t914 - p.l4 * t834;
+    let t923 = p.l4 * t833 + (t916 + t13 * t917);
+    let t924 = s_q4 * t920 + c_q4 * t921;
+    let t925 = c_q4 * t918 - s_q4 * t923;
+    let t926 = t922 - t12 * t924 - p.l3 * t830;
+    let t927 = p.l3 * t829 + (s_q4 * t918 + c_q4 * t923 + t12 * t919);
+    let t928 = c_q3 * (t829 + t919) - s_q3 * (c_q4 * t920 - s_q4 * t921 - p.m3 * t828);
+    let t929 = p.l2 * t23;
+    let t930 = p.m2 * (p.l2 * t25 + t24 * t33);
+    let t931 = p.iyy2 * t24;
+    let t932 = p.izz2 * t23;
+    let t933 = s_q3 * t24;
+    let t934 = c_q3 * t24;
+    let t935 = s_q3 * t26 + dq3 * t934;
+    let t936 = c_q3 * t26 - dq3 * t933;
+    let t937 = t11 * t23;
+    let t938 = t11 * t25 + t24 * t46;
+    let t939 = t31 + (t48 + t24 * t937);
+    let t940 = t30 + (t47 - t23 * t937);
+    let t941 = c_q3 * t938 + s_q3 * t939;
+    let t942 = s_q3 * t938 - c_q3 * t939;
+    let t943 = p.l3 * t23;
+    let t944 = p.l3 * t933;
+    let t945 = p.m3 * (t55 * t934 + t40 * t944 + (t941 + p.l3 * t25));
+    let t946 = p.m3 * (t54 * t934 - t40 * t943 + (t940 + p.l3 * t935));
+    let t947 = p.ixx3 * t933;
+    let t948 = p.iyy3 * t934;
+    let t949 = p.izz3 * t23;
+    let t950 = s_q4 * t23;
+    let t951 = c_q4 * t934 - t950;
+    let t952 = c_q4 * t23;
+    let t953 = s_q4 * t934 + t952;
+    let t954 = c_q4 * t936 - s_q4 * t25 - dq4 * t953;
+    let t955 = s_q4 * t936 + c_q4 * t25 + dq4 * t951;
+    let t956 = t12 * t23;
+    let t957 = t12 * t933;
+    let t958 = t71 * t934 + t40 * t957 + (t941 + t12 * t25);
+    let t959 = t942 + (t71 * t933 + t39 * t957 - (t23 * t70 + t41 * t956));
+    let t960 = t70 * t934 - t40 * t956 + (t940 + t12 * t935);
+    let t961 = c_q4 * t959 - s_q4 * t960;
+    let t962 = s_q4 * t959 + c_q4 * t960;
+    let t963 = p.l4 * t953;
+    let t964 = p.l4 * t933;
+    let t965 = p.m4 * (t80 * t951 + t64 * t964 + (t958 + p.l4 * t955));
+    let t966 = p.m4 * (t79 * t951 - t64 * t963 + (t962 + p.l4 * t935));
+    let t967 = p.ixx4 * t933;
+    let t968 = p.iyy4 * t951;
+    let t969 = p.izz4 * t953;
+    let t970 = c_q5 * t933 + s_q5 * t951;
+    let t971 = c_q5 * t951 - s_q5 * t933;
+    let t972 = c_q5 * t935 + s_q5 * t954 + dq5 * t971;
+    let t973 = c_q5 * t954 - s_q5 * t935 - dq5 * t970;
+    let t974 = t13 * t953;
+    let t975 = t13 * t933;
+    let t976 = t97 * t951 + t64 * t975 + (t958 + t13 * t955);
+    let t977 = t961 + (t97 * t933 + t66 * t975 - (t96 * t953 + t65 * t974));
+    let t978 = t96 * t951 - t64 * t974 + (t962 + t13 * t935);
+    let t979 = s_q5 * t977 - c_q5 * t976;
+    let t980 = s_q5 * t976 + c_q5 * t977;
+    let t981 = p.l5 * t953;
+    let t982 = p.l5 * t970;
+    let t983 = p.m5 * (t979 - p.l5 * t955 - (t106 * t971 + t91 * t982));
+    let t984 = p.m5 * (t105 * t971 - t91 * t981 + (t978 + p.l5 * t972));
+    let t985 = p.ixx5 * t970;
+    let t986 = p.iyy5 * t971;
+    let t987 = p.izz5 * t953;
+    let t988 = c_q6 * t971 - s_q6 * t953;
+    let t989 = s_q6 * t971 + c_q6 * t953;
+    let t990 = c_q6 * t973 - s_q6 * t955 - dq6 * t989;
+    let t991 = s_q6 * t973 + c_q6 * t955 + dq6 * t988;
+    let t992 = t14 * t953;
+    let t993 = t14 * t970;
+    let t994 = t979 - t14 * t955 - (t123 * t971 + t91 * t993);
+    let t995 = t980 + (t123 * t970 + t90 * t993 - (t122 * t953 + t92 * t992));
+    let t996 = t122 * t971 - t91 * t992 + (t978 + t14 * t972);
+    let t997 = c_q6 * t995 - s_q6 * t996;
+    let t998 = s_q6 * t995 + c_q6 * t996;
+    let t999 = p.l6 * t989;
+    let t1000 = p.l6 * t970;
+    let t1001 = p.m6 * (t994 - p.l6 * t991 - (t132 * t988 + t116 * t1000));
+    let t1002 = p.m6 * (t131 * t988 - t116 * t999 + (t998 + p.l6 * t972));
+    let t1003 = p.ixx6 * t970;
+    let t1004 = p.iyy6 * t988;
+    let t1005 = p.izz6 * t989;
+    let t1006 = c_q7 * t970 + s_q7 * t988;
+    let t1007 = c_q7 * t988 - s_q7 * t970;
+    let t1008 = c_q7 * t972 + s_q7 * t990 + dq7 * t1007;
+    let t1009 = c_q7 * t990 - s_q7 * t972 - dq7 * t1006;
+    let t1010 = t15 * t989;
+    let t1011 = t15 * t970;
+    let t1012 = t994 - t15 * t991 - (t149 * t988 + t116 * t1011);
+    let t1013 = t997 + (t149 * t970 + t118 * t1011 - (t148 * t989 + t117 * t1010));
+    let t1014 = t148 * t988 - t116 * t1010 + (t998 + t15 * t972);
+    let t1015 = c_q7 * t1012 + s_q7 * t1013;
+    let t1016 = c_q7 * t1013 - s_q7 * t1012;
+    let t1017 = p.l7 * t989;
+    let t1018 = p.l7 * t1006;
+    let t1019 = p.m7 * (t1015 - p.l7 * t991 - (t158 * t1007 + t143 * t1018));
+    let t1020 = p.m7 * (t157 * t1007 - t143 * t1017 + (t1014 + p.l7 * t1008));
+    let t1021 = p.ixx7 * t1006;
+    let t1022 = p.iyy7 * t1007;
+    let t1023 = p.izz7 * t989;
+    let t1024 = c_q8 * t1007 - s_q8 * t989;
+    let t1025 = s_q8 * t1007 + c_q8 * t989;
+    let t1026 = c_q8 * t1009 - s_q8 * t991 - dq8 * t1025;
+    let t1027 = s_q8 * t1009 + c_q8 * t991 + dq8 * t1024;
+    let t1028 = t16 * t989;
+    let t1029 = t16 * t1006;
+    let t1030 = t1015 - t16 * t991 - (t175 * t1007 + t143 * t1029);
+    let t1031 = t1016 + (t175 * t1006 + t142 * t1029 - (t174 * t989 + t144 * t1028));
+    let t1032 = t174 * t1007 - t143 * t1028 + (t1014 + t16 * t1008);
+    let t1033 = c_q8 * t1031 - s_q8 * t1032;
+    let t1034 = s_q8 * t1031 + c_q8 * t1032;
+    let t1035 = p.l8 * t1025;
+    let t1036 = p.l8 * t1006;
+    let t1037 = p.m8 * (t1030 - p.l8 * t1027 - (t184 * t1024 + t168 * t1036));
+    let t1038 = p.m8 * (t183 * t1024 - t168 * t1035 + (t1034 + p.l8 * t1008));
+    let t1039 = p.ixx8 * t1006;
+    let t1040 = p.iyy8 * t1024;
+    let t1041 = p.izz8 * t1025;
+    let t1042 = c_q9 * t1006 + s_q9 * t1024;
+    let t1043 = c_q9 * t1024 - s_q9 * t1006;
+    let t1044 = c_q9 * t1008 + s_q9 * t1026 + dq9 * t1043;
+    let t1045 = c_q9 * t1026 - s_q9 * t1008 - dq9 * t1042;
+    let t1046 = t17 * t1025;
+    let t1047 = t17 * t1006;
+    let t1048 = t1030 - t17 * t1027 - (t201 * t1024 + t168 * t1047);
+    let t1049 = t1033 + (t201 * t1006 + t170 * t1047 - (t200 * t1025 + t169 * t1046));
+    let t1050 = t200 * t1024 - t168 * t1046 + (t1034 + t17 * t1008);
+    let t1051 = c_q9 * t1048 + s_q9 * t1049;
+    let t1052 = c_q9 * t1049 - s_q9 * t1048;
+    let t1053 = p.l9 * t1025;
+    let t1054 = p.l9 * t1042;
+    let t1055 = p.m9 * (t1051 - p.l9 * t1027 - (t210 * t1043 + t195 * t1054));
+    let t1056 = p.m9 * (t209 * t1043 - t195 * t1053 + (t1050 + p.l9 * t1044));
+    let t1057 = p.ixx9 * t1042;
+    let t1058 = p.iyy9 * t1043;
+    let t1059 = p.izz9 * t1025;
+    let t1060 = c_q10 * t1043 - s_q10 * t1025;
+    let t1061 = s_q10 * t1043 + c_q10 * t1025;
+    let t1062 = c_q10 * t1045 - s_q10 * t1027 - dq10 * t1061;
+    let t1063 = s_q10 * t1045 + c_q10 * t1027 + dq10 * t1060;
+    let t1064 = t18 * t1025;
+    let t1065 = t18 * t1042;
+    let t1066 = t1051 - t18 * t1027 - (t227 * t1043 + t195 * t1065);
+    let t1067 = t1052 + (t227 * t1042 + t194 * t1065 - (t226 * t1025 + t196 * t1064));
+    let t1068 = t226 * t1043 - t195 * t1064 + (t1050 + t18 * t1044);
+    let t1069 = c_q10 * t1067 - s_q10 * t1068;
+    let t1070 = s_q10 * t1067 + c_q10 * t1068;
+    let t1071 = p.l10 * t1061;
+    let t1072 = p.l10 * t1042;
+    let t1073 = p.m10 * (t1066 - p.l10 * t1063 - (t236 * t1060 + t220 * t1072));
+    let t1074 = p.m10 * (t235 * t1060 - t220 * t1071 + (t1070 + p.l10 * t1044));
+    let t1075 = p.ixx10 * t1042;
+    let t1076 = p.iyy10 * t1060;
+    let t1077 = p.izz10 * t1061;
+    let t1078 = c_q11 * t1042 + s_q11 * t1060;
+    let t1079 = c_q11 * t1060 - s_q11 * t1042;
+    let t1080 = c_q11 * t1044 + s_q11 * t1062 + dq11 * t1079;
+    let t1081 = c_q11 * t1062 - s_q11 * t1044 - dq11 * t1078;
+    let t1082 = t19 * t1061;
+    let t1083 = t19 * t1042;
+    let t1084 = t1066 - t19 * t1063 - (t253 * t1060 + t220 * t1083);
+    let t1085 = t1069 + (t253 * t1042 + t222 * t1083 - (t252 * t1061 + t221 * t1082));
+    let t1086 = t252 * t1060 - t220 * t1082 + (t1070 + t19 * t1044);
+    let t1087 = c_q11 * t1084 + s_q11 * t1085;
+    let t1088 = c_q11 * t1085 - s_q11 * t1084;
+    let t1089 = p.l11 * t1061;
+    let t1090 = p.l11 * t1078;
+    let t1091 = p.m11 * (t1087 - p.l11 * t1063 - (t262 * t1079 + t247 * t1090));
+    let t1092 = p.m11 * (t261 * t1079 - t247 * t1089 + (t1086 + p.l11 * t1080));
+    let t1093 = p.ixx11 * t1078;
+    let t1094 = p.iyy11 * t1079;
+    let t1095 = p.izz11 * t1061;
+    let t1096 = c_q12 * t1079 - s_q12 * t1061;
+    let t1097 = s_q12 * t1079 + c_q12 * t1061;
+    let t1098 = s_q12 * t1081 + c_q12 * t1063 + dq12 * t1096;
+    let t1099 = t20 * t1061;
+    let t1100 = t20 * t1078;
+    let t1101 = t1088 + (t279 * t1078 + t246 * t1100 - (t278 * t1061 + t248 * t1099));
+    let t1102 = t278 * t1079 - t247 * t1099 + (t1086 + t20 * t1080);
+    let t1103 = p.l12 * t1097;
+    let t1104 = p.l12 * t1078;
+    let t1105 = p.m12
+        * (t1087 - t20 * t1063 - (t279 * t1079 + t247 * t1100) - p.l12 * t1098
+            - (t287 * t1096 + t272 * t1104));
+    let t1106 = p.m12
+        * (c_q12 * t1101 - s_q12 * t1102
+            + (t287 * t1078 + t274 * t1104 - (t286 * t1097 + t273 * t1103)));
+    let t1107 = p.m12
+        * (t286 * t1096 - t272 * t1103
+            + (s_q12 * t1101 + c_q12 * t1102 + p.l12 * t1080));
+    let t1108 = p.ixx12 * t1078;
+    let t1109 = p.iyy12 * t1096;
+    let t1110 = p.izz12 * t1097;
+    let t1111 = p.iyy12 * (c_q12 * t1081 - s_q12 * t1063 - dq12 * t1097)
+        + (t273 * t1108 - t293 * t1097 - (t295 * t1078 - t274 * t1110));
+    let t1112 = p.l12 * t1107
+        + (p.ixx12 * t1080
+            + (t295 * t1096 - t272 * t1110 - (t273 * t1109 - t294 * t1097)));
+    let t1113 = p.l12 * t1105
+        + (t294 * t1078 + t274 * t1109 - (t293 * t1096 + t272 * t1108)
+            - p.izz12 * t1098);
+    let t1114 = s_q12 * t1106 - c_q12 * t1107;
+    let t1115 = t1091 + t1105;
+    let t1116 = p.m11
+        * (t1088 + (t262 * t1078 + t246 * t1090 - (t261 * t1061 + t248 * t1089)))
+        + (c_q12 * t1106 + s_q12 * t1107);
+    let t1117 = t1114 - t1092;
+    let t1118 = p.l11 * t1092
+        + (p.ixx11 * t1080
+            + (t269 * t1079 - t247 * t1095 - (t248 * t1094 - t268 * t1061)))
+        + (t1112 - t20 * t1114);
+    let t1119 = p.iyy11 * t1081
+        + (t248 * t1093 - t267 * t1061 - (t269 * t1078 - t246 * t1095))
+        + (c_q12 * t1111 - s_q12 * t1113);
+    let t1120 = p.l11 * t1091
+        + (t268 * t1078 + t246 * t1094 - (t267 * t1079 + t247 * t1093) - p.izz11 * t1063)
+        + (s_q12 * t1111 + c_q12 * t1113 + t20 * t1105);
+    let t1121 = c_q11 * t1115 - s_q11 * t1116;
+    let t1122 = t1073 + t1121;
+    let t1123 = p.m10
+        * (t1069 + (t236 * t1042 + t222 * t1072 - (t235 * t1061 + t221 * t1071)))
+        + (s_q11 * t1115 + c_q11 * t1116);
+    let t1124 = t1117 - t1074;
+    let t1125 = p.l10 * t1074
+        + (p.ixx10 * t1044
+            + (t243 * t1060 - t220 * t1077 - (t221 * t1076 - t242 * t1061)))
+        + (c_q11 * t1118 - s_q11 * t1119 - t19 * t1117);
+    let t1126 = p.iyy10 * t1062
+        + (t221 * t1075 - t241 * t1061 - (t243 * t1042 - t222 * t1077))
+        + (s_q11 * t1118 + c_q11 * t1119);
+    let t1127 = p.l10 * t1073
+        + (t242 * t1042 + t222 * t1076 - (t241 * t1060 + t220 * t1075) - p.izz10 * t1063)
+        + (t1120 + t19 * t1121);
+    let t1128 = s_q10 * t1123 + c_q10 * t1124;
+    let t1129 = t1055 + t1122;
+    let t1130 = p.m9
+        * (t1052 + (t210 * t1042 + t194 * t1054 - (t209 * t1025 + t196 * t1053)))
+        + (c_q10 * t1123 - s_q10 * t1124);
+    let t1131 = t1128 - t1056;
+    let t1132 = p.l9 * t1056
+        + (p.ixx9 * t1044
+            + (t217 * t1043 - t195 * t1059 - (t196 * t1058 - t216 * t1025)))
+        + (t1125 - t18 * t1128);
+    let t1133 = p.iyy9 * t1045
+        + (t196 * t1057 - t215 * t1025 - (t217 * t1042 - t194 * t1059))
+        + (c_q10 * t1126 - s_q10 * t1127);
+    let t1134 = p.l9 * t1055
+        + (t216 * t1042 + t194 * t1058 - (t215 * t1043 + t195 * t1057) - p.izz9 * t1027)
+        + (s_q10 * t1126 + c_q10 * t1127 + t18 * t1122);
+    let t1135 = c_q9 * t1129 - s_q9 * t1130;
+    let t1136 = t1037 + t1135;
+    let t1137 = p.m8
+        * (t1033 + (t184 * t1006 + t170 * t1036 - (t183 * t1025 + t169 * t1035)))
+        + (s_q9 * t1129 + c_q9 * t1130);
+    let t1138 = t1131 - t1038;
+    let t1139 = p.l8 * t1038
+        + (p.ixx8 * t1008
+            + (t191 * t1024 - t168 * t1041 - (t169 * t1040 - t190 * t1025)))
+        + (c_q9 * t1132 - s_q9 * t1133 - t17 * t1131);
+    let t1140 = p.iyy8 * t1026
+        + (t169 * t1039 - t189 * t1025 - (t191 * t1006 - t170 * t1041))
+        + (s_q9 * t1132 + c_q9 * t1133);
+    let t1141 = p.l8 * t1037
+        + (t190 * t1006 + t170 * t1040 - (t189 * t1024 + t168 * t1039) - p.izz8 * t1027)
+        + (t1134 + t17 * t1135);
+    let t1142 = s_q8 * t1137 + c_q8 * t1138;
+    let t1143 = t1019 + t1136;
+    let t1144 = p.m7
+        * (t1016 + (t158 * t1006 + t142 * t1018 - (t157 * t989 + t144 * t1017)))
+        + (c_q8 * t1137 - s_q8 * t1138);
+    let t1145 = t1142 - t1020;
+    let t1146 = p.l7 * t1020
+        + (p.ixx7 * t1008 + (t165 * t1007 - t143 * t1023 - (t144 * t1022 - t164 * t989)))
+        + (t1139 - t16 * t1142);
+    let t1147 = p.iyy7 * t1009
+        + (t144 * t1021 - t163 * t989 - (t165 * t1006 - t142 * t1023))
+        + (c_q8 * t1140 - s_q8 * t1141);
+    let t1148 = p.l7 * t1019
+        + (t164 * t1006 + t142 * t1022 - (t163 * t1007 + t143 * t1021) - p.izz7 * t991)
+        + (s_q8 * t1140 + c_q8 * t1141 + t16 * t1136);
+    let t1149 = c_q7 * t1143 - s_q7 * t1144;
+    let t1150 = t1001 + t1149;
+    let t1151 = p.m6
+        * (t997 + (t132 * t970 + t118 * t1000 - (t131 * t989 + t117 * t999)))
+        + (s_q7 * t1143 + c_q7 * t1144);
+    let t1152 = t1145 - t1002;
+    let t1153 = p.l6 * t1002
+        + (p.ixx6 * t972 + (t139 * t988 - t116 * t1005 - (t117 * t1004 - t138 * t989)))
+        + (c_q7 * t1146 - s_q7 * t1147 - t15 * t1145);
+    let t1154 = p.iyy6 * t990
+        + (t117 * t1003 - t137 * t989 - (t139 * t970 - t118 * t1005))
+        + (s_q7 * t1146 + c_q7 * t1147);
+    let t1155 = p.l6 * t1001
+        + (t138 * t970 + t118 * t1004 - (t137 * t988 + t116 * t1003) - p.izz6 * t991)
+        + (t1148 + t15 * t1149);
+    let t1156 = s_q6 * t1151 + c_q6 * t1152;
+    let t1157 = t983 + t1150;
+    let t1158 = p.m5 * (t980 + (t106 * t970 + t90 * t982 - (t105 * t953 + t92 * t981)))
+        + (c_q6 * t1151 - s_q6 * t1152);
+    let t1159 = t1156 - t984;
+    let t1160 = p.l5 * t984
+        + (p.ixx5 * t972 + (t113 * t971 - t91 * t987 - (t92 * t986 - t112 * t953)))
+        + (t1153 - t14 * t1156);
+    let t1161 = p.iyy5 * t973 + (t92 * t985 - t111 * t953 - (t113 * t970 - t90 * t987))
+        + (c_q6 * t1154 - s_q6 * t1155);
+    let t1162 = p.l5 * t983
+        + (t112 * t970 + t90 * t986 - (t111 * t971 + t91 * t985) - p.izz5 * t955)
+        + (s_q6 * t1154 + c_q6 * t1155 + t14 * t1150);
+    let t1163 = c_q5 * t1157 - s_q5 * t1158;
+    let t1164 = t1163 - t965;
+    let t1165 = p.m4 * (t961 + (t80 * t933 + t66 * t964 - (t79 * t953 + t65 * t963)))
+        + (s_q5 * t1157 + c_q5 * t1158);
+    let t1166 = t1159 - t966;
+    let t1167 = p.l4 * t966
+        + (p.ixx4 * t935 + (t87 * t951 - t64 * t969 - (t65 * t968 - t86 * t953)))
+        + (c_q5 * t1160 - s_q5 * t1161 - t13 * t1159);
+    let t1168 = p.iyy4 * t954 + (t65 * t967 - t85 * t953 - (t87 * t933 - t66 * t969))
+        + (s_q5 * t1160 + c_q5 * t1161);
+    let t1169 = t86 * t933 + t66 * t968 - (t85 * t951 + t64 * t967) - p.izz4 * t955
+        - p.l4 * t965 + (t1162 + t13 * t1163);
+    let t1170 = s_q4 * t1165 + c_q4 * t1166;
+    let t1171 = p.l3 * t946
+        + (p.ixx3 * t935 + (t61 * t934 - t40 * t949 - (t41 * t948 - t23 * t60)))
+        + (t1167 - t12 * t1170);
+    let t1172 = p.iyy3 * t936 + (t41 * t947 - t23 * t59 - (t61 * t933 - t39 * t949))
+        + (c_q4 * t1168 - s_q4 * t1169);
+    let t1173 = t60 * t933 + t39 * t948 - (t59 * t934 + t40 * t947) - p.izz3 * t25
+        - p.l3 * t945 + (s_q4 * t1168 + c_q4 * t1169 + t12 * t1164);
+    let t1174 = c_q3 * (t1164 - t945)
+        - s_q3
+            * (p.m3 * (t942 + (t55 * t933 + t39 * t944 - (t23 * t54 + t41 * t943)))
+                + (c_q4 * t1165 - s_q4 * t1166));
+    let t1175 = p.l3 * t40;
+    let t1176 = p.m3 * (t53 - (t40 * t1175 - t57));
+    let t1177 = p.m3 * (p.l3 * t43 - t39 * t54);
+    let t1178 = p.ixx3 * t40;
+    let t1179 = p.iyy3 * t39;
+    let t1180 = c_q4 * t39;
+    let t1181 = s_q4 * t39;
+    let t1182 = dq4 * t1181 - c_q4 * t42;
+    let t1183 = s_q4 * t42 + dq4 * t1180;
+    let t1184 = t12 * t40;
+    let t1185 = t53 - (t40 * t1184 - t73);
+    let t1186 = t72 + t39 * t1184 - t52;
+    let t1187 = t12 * t43 - t39 * t70;
+    let t1188 = c_q4 * t1186 - s_q4 * t1187;
+    let t1189 = s_q4 * t1186 + c_q4 * t1187;
+    let t1190 = p.l4 * t1181;
+    let t1191 = p.l4 * t40;
+    let t1192 = p.m4 * (t1185 + p.l4 * t1183 - (t64 * t1191 - t80 * t1180));
+    let t1193 = p.m4 * (t64 * t1190 - t79 * t1180 + (t1189 + p.l4 * t43));
+    let t1194 = p.ixx4 * t40;
+    let t1195 = p.iyy4 * t1180;
+    let t1196 = p.izz4 * t1181;
+    let t1197 = c_q5 * t40;
+    let t1198 = t1197 - s_q5 * t1180;
+    let t1199 = s_q5 * t40;
+    let t1200 = t1199 + c_q5 * t1180;
+    let t1201 = c_q5 * t43 + s_q5 * t1182 - dq5 * t1200;
+    let t1202 = c_q5 * t1182 - s_q5 * t43 - dq5 * t1198;
+    let t1203 = t13 * t1181;
+    let t1204 = t13 * t40;
+    let t1205 = t1185 + t13 * t1183 - (t64 * t1204 - t97 * t1180);
+    let t1206 = t1188 + (t96 * t1181 + t65 * t1203 + (t40 * t97 + t66 * t1204));
+    let t1207 = t64 * t1203 - t96 * t1180 + (t1189 + t13 * t43);
+    let t1208 = c_q5 * t1205 + s_q5 * t1206;
+    let t1209 = c_q5 * t1206 - s_q5 * t1205;
+    let t1210 = p.l5 * t1181;
+    let t1211 = p.l5 * t1198;
+    let t1212 = p.m5 * (t1208 + p.l5 * t1183 - (t91 * t1211 - t106 * t1200));
+    let t1213 = p.m5 * (t91 * t1210 - t105 * t1200 + (t1207 + p.l5 * t1201));
+    let t1214 = p.ixx5 * t1198;
+    let t1215 = p.iyy5 * t1200;
+    let t1216 = p.izz5 * t1181;
+    let t1217 = s_q6 * t1181 - c_q6 * t1200;
+    let t1218 = s_q6 * t1200 + c_q6 * t1181;
+    let t1219 = c_q6 * t1202 + s_q6 * t1183 + dq6 * t1218;
+    let t1220 = c_q6 * t1183 - s_q6 * t1202 - dq6 * t1217;
+    let t1221 = t14 * t1181;
+    let t1222 = t14 * t1198;
+    let t1223 = t1208 + t14 * t1183 - (t91 * t1222 - t123 * t1200);
+    let t1224 = t1209 + (t122 * t1181 + t92 * t1221 + (t123 * t1198 + t90 * t1222));
+    let t1225 = t91 * t1221 - t122 * t1200 + (t1207 + t14 * t1201);
+    let t1226 = c_q6 * t1224 - s_q6 * t1225;
+    let t1227 = s_q6 * t1224 + c_q6 * t1225;
+    let t1228 = p.l6 * t1218;
+    let t1229 = p.l6 * t1198;
+    let t1230 = p.m6 * (t1223 + p.l6 * t1220 - (t132 * t1217 + t116 * t1229));
+    let t1231 = p.m6 * (t131 * t1217 + t116 * t1228 + (t1227 + p.l6 * t1201));
+    let t1232 = p.ixx6 * t1198;
+    let t1233 = p.iyy6 * t1217;
+    let t1234 = p.izz6 * t1218;
+    let t1235 = c_q7 * t1198 + s_q7 * t1217;
+    let t1236 = c_q7 * t1217 - s_q7 * t1198;
+    let t1237 = c_q7 * t1201 + s_q7 * t1219 + dq7 * t1236;
+    let t1238 = c_q7 * t1219 - s_q7 * t1201 - dq7 * t1235;
+    let t1239 = t15 * t1218;
+    let t1240 = t15 * t1198;
+    let t1241 = t1223 + t15 * t1220 - (t149 * t1217 + t116 * t1240);
+    let t1242 = t1226 + (t148 * t1218 + t117 * t1239 + (t149 * t1198 + t118 * t1240));
+    let t1243 = t148 * t1217 + t116 * t1239 + (t1227 + t15 * t1201);
+    let t1244 = c_q7 * t1241 + s_q7 * t1242;
+    let t1245 = c_q7 * t1242 - s_q7 * t1241;
+    let t1246 = p.l7 * t1218;
+    let t1247 = p.l7 * t1235;
+    let t1248 = p.m7 * (t1244 + p.l7 * t1220 - (t158 * t1236 + t143 * t1247));
+    let t1249 = p.m7 * (t157 * t1236 + t143 * t1246 + (t1243 + p.l7 * t1237));
+    let t1250 = p.ixx7 * t1235;
+    let t1251 = p.iyy7 * t1236;
+    let t1252 = p.izz7 * t1218;
+    let t1253 = c_q8 * t1236 + s_q8 * t1218;
+    let t1254 = c_q8 * t1218 - s_q8 * t1236;
+    let t1255 = c_q8 * t1238 + s_q8 * t1220 + dq8 * t1254;
+    let t1256 = c_q8 * t1220 - s_q8 * t1238 - dq8 * t1253;
+    let t1257 = t16 * t1218;
+    let t1258 = t16 * t1235;
+    let t1259 = t1244 + t16 * t1220 - (t175 * t1236 + t143 * t1258);
+    let t1260 = t1245 + (t174 * t1218 + t144 * t1257 + (t175 * t1235 + t142 * t1258));
+    let t1261 = t174 * t1236 + t143 * t1257 + (t1243 + t16 * t1237);
+    let t1262 = c_q8 * t1260 - s_q8 * t1261;
+    let t1263 = s_q8 * t1260 + c_q8 * t1261;
+    let t1264 = p.l8 * t1254;
+    let t1265 = p.l8 * t1235;
+    let t1266 = p.m8 * (t1259 + p.l8 * t1256 - (t184 * t1253 + t168 * t1265));
+    let t1267 = p.m8 * (t183 * t1253 + t168 * t1264 + (t1263 + p.l8 * t1237));
+    let t1268 = p.ixx8 * t1235;
+    let t1269 = p.iyy8 * t1253;
+    let t1270 = p.izz8 * t1254;
+    let t1271 = c_q9 * t1235 + s_q9 * t1253;
+    let t1272 = c_q9 * t1253 - s_q9 * t1235;
+    let t1273 = c_q9 * t1237 + s_q9 * t1255 + dq9 * t1272;
+    let t1274 = c_q9 * t1255 - s_q9 * t1237 - dq9 * t1271;
+    let t1275 = t17 * t1254;
+    let t1276 = t17 * t1235;
+    let t1277 = t1259 + t17 * t1256 - (t201 * t1253 + t168 * t1276);
+    let t1278 = t1262 + (t200 * t1254 + t169 * t1275 + (t201 * t1235 + t170 * t1276));
+    let t1279 = t200 * t1253 + t168 * t1275 + (t1263 + t17 * t1237);
+    let t1280 = c_q9 * t1277 + s_q9 * t1278;
+    let t1281 = c_q9 * t1278 - s_q9 * t1277;
+    let t1282 = p.l9 * t1254;
+    let t1283 = p.l9 * t1271;
+    let t1284 = p.m9 * (t1280 + p.l9 * t1256 - (t210 * t1272 + t195 * t1283));
+    let t1285 = p.m9 * (t209 * t1272 + t195 * t1282 + (t1279 + p.l9 * t1273));
+    let t1286 = p.ixx9 * t1271;
+    let t1287 = p.iyy9 * t1272;
+    let t1288 = p.izz9 * t1254;
+    let t1289 = c_q10 * t1272 + s_q10 * t1254;
+    let t1290 = c_q10 * t1254 - s_q10 * t1272;
+    let t1291 = c_q10 * t1274 + s_q10 * t1256 + dq10 * t1290;
+    let t1292 = c_q10 * t1256 - s_q10 * t1274 - dq10 * t1289;
+    let t1293 = t18 * t1254;
+    let t1294 = t18 * t1271;
+    let t1295 = t1280 + t18 * t1256 - (t227 * t1272 + t195 * t1294);
+    let t1296 = t1281 + (t226 * t1254 + t196 * t1293 + (t227 * t1271 + t194 * t1294));
+    let t1297 = t226 * t1272 + t195 * t1293 + (t1279 + t18 * t1273);
+    let t1298 = c_q10 * t1296 - s_q10 * t1297;
+    let t1299 = s_q10 * t1296 + c_q10 * t1297;
+    let t1300 = p.l10 * t1290;
+    let t1301 = p.l10 * t1271;
+    let t1302 = p.m10 * (t1295 + p.l10 * t1292 - (t236 * t1289 + t220 * t1301));
+    let t1303 = p.m10 * (t235 * t1289 + t220 * t1300 + (t1299 + p.l10 * t1273));
+    let t1304 = p.ixx10 * t1271;
+    let t1305 = p.iyy10 * t1289;
+    let t1306 = p.izz10 * t1290;
+    let t1307 = c_q11 * t1271 + s_q11 * t1289;
+    let t1308 = c_q11 * t1289 - s_q11 * t1271;
+    let t1309 = c_q11 * t1273 + s_q11 * t1291 + dq11 * t1308;
+    let t1310 = c_q11 * t1291 - s_q11 * t1273 - dq11 * t1307;
+    let t1311 = t19 * t1290;
+    let t1312 = t19 * t1271;
+    let t1313 = t1295 + t19 * t1292 - (t253 * t1289 + t220 * t1312);
+    let t1314 = t1298 + (t252 * t1290 + t221 * t1311 + (t253 * t1271 + t222 * t1312));
+    let t1315 = t252 * t1289 + t220 * t1311 + (t1299 + t19 * t1273);
+    let t1316 = c_q11 * t1313 + s_q11 * t1314;
+    let t1317 = c_q11 * t1314 - s_q11 * t1313;
+    let t1318 = p.l11 * t1290;
+    let t1319 = p.l11 * t1307;
+    let t1320 = p.m11 * (t1316 + p.l11 * t1292 - (t262 * t1308 + t247 * t1319));
+    let t1321 = p.m11 * (t261 * t1308 + t247 * t1318 + (t1315 + p.l11 * t1309));
+    let t1322 = p.ixx11 * t1307;
+    let t1323 = p.iyy11 * t1308;
+    let t1324 = p.izz11 * t1290;
+    let t1325 = c_q12 * t1308 + s_q12 * t1290;
+    let t1326 = c_q12 * t1290 - s_q12 * t1308;
+    let t1327 = c_q12 * t1292 - s_q12 * t1310 - dq12 * t1325;
+    let t1328 = t20 * t1290;
+    let t1329 = t20 * t1307;
+    let t1330 = t1317 + (t278 * t1290 + t248 * t1328 + (t279 * t1307 + t246 * t1329));
+    let t1331 = t278 * t1308 + t247 * t1328 + (t1315 + t20 * t1309);
+    let t1332 = p.l12 * t1326;
+    let t1333 = p.l12 * t1307;
+    let t1334 = p.m12
+        * (t1316 + t20 * t1292 - (t279 * t1308 + t247 * t1329) + p.l12 * t1327
+            - (t287 * t1325 + t272 * t1333));
+    let t1335 = p.m12
+        * (c_q12 * t1330 - s_q12 * t1331
+            + (t286 * t1326 + t273 * t1332 + (t287 * t1307 + t274 * t1333)));
+    let t1336 = p.m12
+        * (t286 * t1325 + t272 * t1332
+            + (s_q12 * t1330 + c_q12 * t1331 + p.l12 * t1309));
+    let t1337 = p.ixx12 * t1307;
+    let t1338 = p.iyy12 * t1325;
+    let t1339 = p.izz12 * t1326;
+    let t1340 = p.iyy12 * (c_q12 * t1310 + s_q12 * t1292 + dq12 * t1326)
+        + (t293 * t1326 + t273 * t1337 - (t295 * t1307 + t274 * t1339));
+    let t1341 = p.l12 * t1336
+        + (p.ixx12 * t1309
+            + (t295 * t1325 + t272 * t1339 - (t294 * t1326 + t273 * t1338)));
+    let t1342 = p.l12 * t1334
+        + (p.izz12 * t1327
+            + (t294 * t1307 + t274 * t1338 - (t293 * t1325 + t272 * t1337)));
+    let t1343 = s_q12 * t1335 - c_q12 * t1336;
+    let t1344 = t1320 + t1334;
+    let t1345 = p.m11
+        * (t1317 + (t261 * t1290 + t248 * t1318 + (t262 * t1307 + t246 * t1319)))
+        + (c_q12 * t1335 + s_q12 * t1336);
+    let t1346 = t1343 - t1321;
+    let t1347 = p.l11 * t1321
+        + (p.ixx11 * t1309
+            + (t269 * t1308 + t247 * t1324 - (t268 * t1290 + t248 * t1323)))
+        + (t1341 - t20 * t1343);
+    let t1348 = p.iyy11 * t1310
+        + (t267 * t1290 + t248 * t1322 - (t269 * t1307 + t246 * t1324))
+        + (c_q12 * t1340 - s_q12 * t1342);
+    let t1349 = p.l11 * t1320
+        + (p.izz11 * t1292
+            + (t268 * t1307 + t246 * t1323 - (t267 * t1308 + t247 * t1322)))
+        + (s_q12 * t1340 + c_q12 * t1342 + t20 * t1334);
+    let t1350 = c_q11 * t1344 - s_q11 * t1345;
+    let t1351 = t1302 + t1350;
+    let t1352 = p.m10
+        * (t1298 + (t235 * t1290 + t221 * t1300 + (t236 * t1271 + t222 * t1301)))
+        + (s_q11 * t1344 + c_q11 * t1345);
+    let t1353 = t1346 - t1303;
+    let t1354 = p.l10 * t1303
+        + (p.ixx10 * t1273
+            + (t243 * t1289 + t220 * t1306 - (t242 * t1290 + t221 * t1305)))
+        + (c_q11 * t1347 - s_q11 * t1348 - t19 * t1346);
+    let t1355 = p.iyy10 * t1291
+        + (t241 * t1290 + t221 * t1304 - (t243 * t1271 + t222 * t1306))
+        + (s_q11 * t1347 + c_q11 * t1348);
+    let t1356 = p.l10 * t1302
+        + (p.izz10 * t1292
+            + (t242 * t1271 + t222 * t1305 - (t241 * t1289 + t220 * t1304)))
+        + (t1349 + t19 * t1350);
+    let t1357 = s_q10 * t1352 + c_q10 * t1353;
+    let t1358 = t1284 + t1351;
+    let t1359 = p.m9
+        * (t1281 + (t209 * t1254 + t196 * t1282 + (t210 * t1271 + t194 * t1283)))
+        + (c_q10 * t1352 - s_q10 * t1353);
+    let t1360 = t1357 - t1285;
+    let t1361 = p.l9 * t1285
+        + (p.ixx9 * t1273
+            + (t217 * t1272 + t195 * t1288 - (t216 * t1254 + t196 * t1287)))
+        + (t1354 - t18 * t1357);
+    let t1362 = p.iyy9 * t1274
+        + (t215 * t1254 + t196 * t1286 - (t217 * t1271 + t194 * t1288))
+        + (c_q10 * t1355 - s_q10 * t1356);
+    let t1363 = p.l9 * t1284
+        + (p.izz9 * t1256
+            + (t216 * t1271 + t194 * t1287 - (t215 * t1272 + t195 * t1286)))
+        + (s_q10 * t1355 + c_q10 * t1356 + t18 * t1351);
+    let t1364 = c_q9 * t1358 - s_q9 * t1359;
+    let t1365 = t1266 + t1364;
+    let t1366 = p.m8
+        * (t1262 + (t183 * t1254 + t169 * t1264 + (t184 * t1235 + t170 * t1265)))
+        + (s_q9 * t1358 + c_q9 * t1359);
+    let t1367 = t1360 - t1267;
+    let t1368 = p.l8 * t1267
+        + (p.ixx8 * t1237
+            + (t191 * t1253 + t168 * t1270 - (t190 * t1254 + t169 * t1269)))
+        + (c_q9 * t1361 - s_q9 * t1362 - t17 * t1360);
+    let t1369 = p.iyy8 * t1255
+        + (t189 * t1254 + t169 * t1268 - (t191 * t1235 + t170 * t1270))
+        + (s_q9 * t1361 + c_q9 * t1362);
+    let t1370 = p.l8 * t1266
+        + (p.izz8 * t1256
+            + (t190 * t1235 + t170 * t1269 - (t189 * t1253 + t168 * t1268)))
+        + (t1363 + t17 * t1364);
+    let t1371 = s_q8 * t1366 + c_q8 * t1367;
+    let t1372 = t1248 + t1365;
+    let t1373 = p.m7
+        * (t1245 + (t157 * t1218 + t144 * t1246 + (t158 * t1235 + t142 * t1247)))
+        + (c_q8 * t1366 - s_q8 * t1367);
+    let t1374 = t1371 - t1249;
+    let t1375 = p.l7 * t1249
+        + (p.ixx7 * t1237
+            + (t165 * t1236 + t143 * t1252 - (t164 * t1218 + t144 * t1251)))
+        + (t1368 - t16 * t1371);
+    let t1376 = p.iyy7 * t1238
+        + (t163 * t1218 + t144 * t1250 - (t165 * t1235 + t142 * t1252))
+        + (c_q8 * t1369 - s_q8 * t1370);
+    let t1377 = p.l7 * t1248
+        + (p.izz7 * t1220
+            + (t164 * t1235 + t142 * t1251 - (t163 * t1236 + t143 * t1250)))
+        + (s_q8 * t1369 + c_q8 * t1370 + t16 * t1365);
+    let t1378 = c_q7 * t1372 - s_q7 * t1373;
+    let t1379 = t1230 + t1378;
+    let t1380 = p.m6
+        * (t1226 + (t131 * t1218 + t117 * t1228 + (t132 * t1198 + t118 * t1229)))
+        + (s_q7 * t1372 + c_q7 * t1373);
+    let t1381 = t1374 - t1231;
+    let t1382 = p.l6 * t1231
+        + (p.ixx6 * t1201
+            + (t139 * t1217 + t116 * t1234 - (t138 * t1218 + t117 * t1233)))
+        + (c_q7 * t1375 - s_q7 * t1376 - t15 * t1374);
+    let t1383 = p.iyy6 * t1219
+        + (t137 * t1218 + t117 * t1232 - (t139 * t1198 + t118 * t1234))
+        + (s_q7 * t1375 + c_q7 * t1376);
+    let t1384 = p.l6 * t1230
+        + (p.izz6 * t1220
+            + (t138 * t1198 + t118 * t1233 - (t137 * t1217 + t116 * t1232)))
+        + (t1377 + t15 * t1378);
+    let t1385 = s_q6 * t1380 + c_q6 * t1381;
+    let t1386 = t1212 + t1379;
+    let t1387 = p.m5
+        * (t1209 + (t105 * t1181 + t92 * t1210 + (t106 * t1198 + t90 * t1211)))
+        + (c_q6 * t1380 - s_q6 * t1381);
+    let t1388 = t1385 - t1213;
+    let t1389 = p.l5 * t1213
+        + (p.ixx5 * t1201 + (t91 * t1216 - t113 * t1200 - (t112 * t1181 - t92 * t1215)))
+        + (t1382 - t14 * t1385);
+    let t1390 = p.iyy5 * t1202
+        + (t111 * t1181 + t92 * t1214 - (t113 * t1198 + t90 * t1216))
+        + (c_q6 * t1383 - s_q6 * t1384);
+    let t1391 = p.l5 * t1212
+        + (p.izz5 * t1183 + (t112 * t1198 - t90 * t1215 - (t91 * t1214 - t111 * t1200)))
+        + (s_q6 * t1383 + c_q6 * t1384 + t14 * t1379);
+    let t1392 = c_q5 * t1386 - s_q5 * t1387;
+    let t1393 = t1192 + t1392;
+    let t1394 = p.m4 * (t1188 + (t79 * t1181 + t65 * t1190 + (t40 * t80 + t66 * t1191)))
+        + (s_q5 * t1386 + c_q5 * t1387);
+    let t1395 = t1388 - t1193;
+    let t1396 = p.l4 * t1193
+        + (p.ixx4 * t43 + (t64 * t1196 - t87 * t1180 - (t86 * t1181 - t65 * t1195)))
+        + (c_q5 * t1389 - s_q5 * t1390 - t13 * t1388);
+    let t1397 = p.iyy4 * t1182 + (t85 * t1181 + t65 * t1194 - (t40 * t87 + t66 * t1196))
+        + (s_q5 * t1389 + c_q5 * t1390);
+    let t1398 = p.l4 * t1192
+        + (p.izz4 * t1183 + (t40 * t86 - t66 * t1195 - (t64 * t1194 - t85 * t1180)))
+        + (t1391 + t13 * t1392);
+    let t1399 = s_q4 * t1394 + c_q4 * t1395;
+    let t1400 = p.l3 * t1177 + (p.ixx3 * t43 + (t41 * t1179 - t63))
+        + (t1396 - t12 * t1399);
+    let t1401 = t41 * t1178 - t62 - p.iyy3 * t42 + (c_q4 * t1397 - s_q4 * t1398);
+    let t1402 = t40 * t60 - t39 * t1179 - (t40 * t1178 - t39 * t59) + p.l3 * t1176
+        + (s_q4 * t1397 + c_q4 * t1398 + t12 * t1393);
+    let t1403 = c_q3 * (t1176 + t1393) - s_q3 * t420
+        - (c_q3 * t421
+            + s_q3 * (p.m3 * (t56 + t39 * t1175 - t52) + (c_q4 * t1394 - s_q4 * t1395)));
+    let t1404 = p.l4 * t64;
+    let t1405 = p.m4 * (p.l4 * t67 + t65 * t80);
+    let t1406 = p.m4 * (t77 + (t81 - t64 * t1404));
+    let t1407 = p.iyy4 * t65;
+    let t1408 = p.izz4 * t64;
+    let t1409 = s_q5 * t65;
+    let t1410 = c_q5 * t65;
+    let t1411 = s_q5 * t68 + dq5 * t1410;
+    let t1412 = c_q5 * t68 - dq5 * t1409;
+    let t1413 = t13 * t64;
+    let t1414 = t13 * t67 + t65 * t97;
+    let t1415 = t78 + (t99 + t65 * t1413);
+    let t1416 = t77 + (t98 - t64 * t1413);
+    let t1417 = c_q5 * t1414 + s_q5 * t1415;
+    let t1418 = s_q5 * t1414 - c_q5 * t1415;
+    let t1419 = p.l5 * t64;
+    let t1420 = p.l5 * t1409;
+    let t1421 = p.m5 * (t106 * t1410 + t91 * t1420 + (t1417 + p.l5 * t67));
+    let t1422 = p.m5 * (t105 * t1410 - t91 * t1419 + (t1416 + p.l5 * t1411));
+    let t1423 = p.ixx5 * t1409;
+    let t1424 = p.iyy5 * t1410;
+    let t1425 = p.izz5 * t64;
+    let t1426 = s_q6 * t64;
+    let t1427 = c_q6 * t1410 - t1426;
+    let t1428 = c_q6 * t64;
+    let t1429 = s_q6 * t1410 + t1428;
+    let t1430 = c_q6 * t1412 - s_q6 * t67 - dq6 * t1429;
+    let t1431 = s_q6 * t1412 + c_q6 * t67 + dq6 * t1427;
+    let t1432 = t14 * t64;
+    let t1433 = t14 * t1409;
+    let t1434 = t123 * t1410 + t91 * t1433 + (t1417 + t14 * t67);
+    let t1435 = t1418 + (t123 * t1409 + t90 * t1433 - (t64 * t122 + t92 * t1432));
+    let t1436 = t122 * t1410 - t91 * t1432 + (t1416 + t14 * t1411);
+    let t1437 = c_q6 * t1435 - s_q6 * t1436;
+    let t1438 = s_q6 * t1435 + c_q6 * t1436;
+    let t1439 = p.l6 * t1429;
+    let t1440 = p.l6 * t1409;
+    let t1441 = p.m6 * (t132 * t1427 + t116 * t1440 + (t1434 + p.l6 * t1431));
+    let t1442 = p.m6 * (t131 * t1427 - t116 * t1439 + (t1438 + p.l6 * t1411));
+    let t1443 = p.ixx6 * t1409;
+    let t1444 = p.iyy6 * t1427;
+    let t1445 = p.izz6 * t1429;
+    let t1446 = c_q7 * t1409 + s_q7 * t1427;
+    let t1447 = c_q7 * t1427 - s_q7 * t1409;
+    let t1448 = c_q7 * t1411 + s_q7 * t1430 + dq7 * t1447;
+    let t1449 = c_q7 * t1430 - s_q7 * t1411 - dq7 * t1446;
+    let t1450 = t15 * t1429;
+    let t1451 = t15 * t1409;
+    let t1452 = t149 * t1427 + t116 * t1451 + (t1434 + t15 * t1431);
+    let t1453 = t1437 + (t149 * t1409 + t118 * t1451 - (t148 * t1429 + t117 * t1450));
+    let t1454 = t148 * t1427 - t116 * t1450 + (t1438 + t15 * t1411);
+    let t1455 = s_q7 * t1453 - c_q7 * t1452;
+    let t1456 = s_q7 * t1452 + c_q7 * t1453;
+    let t1457 = p.l7 * t1429;
+    let t1458 = p.l7 * t1446;
+    let t1459 = p.m7 * (t1455 - p.l7 * t1431 - (t158 * t1447 + t143 * t1458));
+    let t1460 = p.m7 * (t157 * t1447 - t143 * t1457 + (t1454 + p.l7 * t1448));
+    let t1461 = p.ixx7 * t1446;
+    let t1462 = p.iyy7 * t1447;
+    let t1463 = p.izz7 * t1429;
+    let t1464 = c_q8 * t1447 - s_q8 * t1429;
+    let t1465 = s_q8 * t1447 + c_q8 * t1429;
+    let t1466 = c_q8 * t1449 - s_q8 * t1431 - dq8 * t1465;
+    let t1467 = s_q8 * t1449 + c_q8 * t1431 + dq8 * t1464;
+    let t1468 = t16 * t1429;
+    let t1469 = t16 * t1446;
+    let t1470 = t1455 - t16 * t1431 - (t175 * t1447 + t143 * t1469);
+    let t1471 = t1456 + (t175 * t1446 + t142 * t1469 - (t174 * t1429 + t144 * t1468));
+    let t1472 = t174 * t1447 - t143 * t1468 + (t1454 + t16 * t1448);
+    let t1473 = c_q8 * t1471 - s_q8 * t1472;
+    let t1474 = s_q8 * t1471 + c_q8 * t1472;
+    let t1475 = p.l8 * t1465;
+    let t1476 = p.l8 * t1446;
+    let t1477 = p.m8 * (t1470 - p.l8 * t1467 - (t184 * t1464 + t168 * t1476));
+    let t1478 = p.m8 * (t183 * t1464 - t168 * t1475 + (t1474 + p.l8 * t1448));
+    let t1479 = p.ixx8 * t1446;
+    let t1480 = p.iyy8 * t1464;
+    let t1481 = p.izz8 * t1465;
+    let t1482 = c_q9 * t1446 + s_q9 * t1464;
+    let t1483 = c_q9 * t1464 - s_q9 * t1446;
+    let t1484 = c_q9 * t1448 + s_q9 * t1466 + dq9 * t1483;
+    let t1485 = c_q9 * t1466 - s_q9 * t1448 - dq9 * t1482;
+    let t1486 = t17 * t1465;
+    let t1487 = t17 * t1446;
+    let t1488 = t1470 - t17 * t1467 - (t201 * t1464 + t168 * t1487);
+    let t1489 = t1473 + (t201 * t1446 + t170 * t1487 - (t200 * t1465 + t169 * t1486));
+    let t1490 = t200 * t1464 - t168 * t1486 + (t1474 + t17 * t1448);
+    let t1491 = c_q9 * t1488 + s_q9 * t1489;
+    let t1492 = c_q9 * t1489 - s_q9 * t1488;
+    let t1493 = p.l9 * t1465;
+    let t1494 = p.l9 * t1482;
+    let t1495 = p.m9 * (t1491 - p.l9 * t1467 - (t210 * t1483 + t195 * t1494));
+    let t1496 = p.m9 * (t209 * t1483 - t195 * t1493 + (t1490 + p.l9 * t1484));
+    let t1497 = p.ixx9 * t1482;
+    let t1498 = p.iyy9 * t1483;
+    let t1499 = p.izz9 * t1465;
+    let t1500 = c_q10 * t1483 - s_q10 * t1465;
+    let t1501 = s_q10 * t1483 + c_q10 * t1465;
+    let t1502 = c_q10 * t1485 - s_q10 * t1467 - dq10 * t1501;
+    let t1503 = s_q10 * t1485 + c_q10 * t1467 + dq10 * t1500;
+    let t1504 = t18 * t1465;
+    let t1505 = t18 * t1482;
+    let t1506 = t1491 - t18 * t1467 - (t227 * t1483 + t195 * t1505);
+    let t1507 = t1492 + (t227 * t1482 + t194 * t1505 - (t226 * t1465 + t196 * t1504));
+    let t1508 = t226 * t1483 - t195 * t1504 + (t1490 + t18 * t1484);
+    let t1509 = c_q10 * t1507 - s_q10 * t1508;
+    let t1510 = s_q10 * t1507 + c_q10 * t1508;
+    let t1511 = p.l10 * t1501;
+    let t1512 = p.l10 * t1482;
+    let t1513 = p.m10 * (t1506 - p.l10 * t1503 - (t236 * t1500 + t220 * t1512));
+    let t1514 = p.m10 * (t235 * t1500 - t220 * t1511 + (t1510 + p.l10 * t1484));
+    let t1515 = p.ixx10 * t1482;
+    let t1516 = p.iyy10 * t1500;
+    let t1517 = p.izz10 * t1501;
+    let t1518 = c_q11 * t1482 + s_q11 * t1500;
+    let t1519 = c_q11 * t1500 - s_q11 * t1482;
+    let t1520 = c_q11 * t1484 + s_q11 * t1502 + dq11 * t1519;
+    let t1521 = c_q11 * t1502 - s_q11 * t1484 - dq11 * t1518;
+    let t1522 = t19 * t1501;
+    let t1523 = t19 * t1482;
+    let t1524 = t1506 - t19 * t1503 - (t253 * t1500 + t220 * t1523);
+    let t1525 = t1509 + (t253 * t1482 + t222 * t1523 - (t252 * t1501 + t221 * t1522));
+    let t1526 = t252 * t1500 - t220 * t1522 + (t1510 + t19 * t1484);
+    let t1527 = c_q11 * t1524 + s_q11 * t1525;
+    let t1528 = c_q11 * t1525 - s_q11 * t1524;
+    let t1529 = p.l11 * t1501;
+    let t1530 = p.l11 * t1518;
+    let t1531 = p.m11 * (t1527 - p.l11 * t1503 - (t262 * t1519 + t247 * t1530));
+    let t1532 = p.m11 * (t261 * t1519 - t247 * t1529 + (t1526 + p.l11 * t1520));
+    let t1533 = p.ixx11 * t1518;
+    let t1534 = p.iyy11 * t1519;
+    let t1535 = p.izz11 * t1501;
+    let t1536 = c_q12 * t1519 - s_q12 * t1501;
+    let t1537 = s_q12 * t1519 + c_q12 * t1501;
+    let t1538 = s_q12 * t1521 + c_q12 * t1503 + dq12 * t1536;
+    let t1539 = t20 * t1501;
+    let t1540 = t20 * t1518;
+    let t1541 = t1528 + (t279 * t1518 + t246 * t1540 - (t278 * t1501 + t248 * t1539));
+    let t1542 = t278 * t1519 - t247 * t1539 + (t1526 + t20 * t1520);
+    let t1543 = p.l12 * t1537;
+    let t1544 = p.l12 * t1518;
+    let t1545 = p.m12
+        * (t1527 - t20 * t1503 - (t279 * t1519 + t247 * t1540) - p.l12 * t1538
+            - (t287 * t1536 + t272 * t1544));
+    let t1546 = p.m12
+        * (c_q12 * t1541 - s_q12 * t1542
+            + (t287 * t1518 + t274 * t1544 - (t286 * t1537 + t273 * t1543)));
+    let t1547 = p.m12
+        * (t286 * t1536 - t272 * t1543
+            + (s_q12 * t1541 + c_q12 * t1542 + p.l12 * t1520));
+    let t1548 = p.ixx12 * t1518;
+    let t1549 = p.iyy12 * t1536;
+    let t1550 = p.izz12 * t1537;
+    let t1551 = p.iyy12 * (c_q12 * t1521 - s_q12 * t1503 - dq12 * t1537)
+        + (t273 * t1548 - t293 * t1537 - (t295 * t1518 - t274 * t1550));
+    let t1552 = p.l12 * t1547
+        + (p.ixx12 * t1520
+            + (t295 * t1536 - t272 * t1550 - (t273 * t1549 - t294 * t1537)));
+    let t1553 = p.l12 * t1545
+        + (t294 * t1518 + t274 * t1549 - (t293 * t1536 + t272 * t1548)
+            - p.izz12 * t1538);
+    let t1554 = s_q12 * t1546 - c_q12 * t1547;
+    let t1555 = t1531 + t1545;
+    let t1556 = p.m11
+        * (t1528 + (t262 * t1518 + t246 * t1530 - (t261 * t1501 + t248 * t1529)))
+        + (c_q12 * t1546 + s_q12 * t1547);
+    let t1557 = t1554 - t1532;
+    let t1558 = p.l11 * t1532
+        + (p.ixx11 * t1520
+            + (t269 * t1519 - t247 * t1535 - (t248 * t1534 - t268 * t1501)))
+        + (t1552 - t20 * t1554);
+    let t1559 = p.iyy11 * t1521
+        + (t248 * t1533 - t267 * t1501 - (t269 * t1518 - t246 * t1535))
+        + (c_q12 * t1551 - s_q12 * t1553);
+    let t1560 = p.l11 * t1531
+        + (t268 * t1518 + t246 * t1534 - (t267 * t1519 + t247 * t1533) - p.izz11 * t1503)
+        + (s_q12 * t1551 + c_q12 * t1553 + t20 * t1545);
+    let t1561 = c_q11 * t1555 - s_q11 * t1556;
+    let t1562 = t1513 + t1561;
+    let t1563 = p.m10
+        * (t1509 + (t236 * t1482 + t222 * t1512 - (t235 * t1501 + t221 * t1511)))
+        + (s_q11 * t1555 + c_q11 * t1556);
+    let t1564 = t1557 - t1514;
+    let t1565 = p.l10 * t1514
+        + (p.ixx10 * t1484
+            + (t243 * t1500 - t220 * t1517 - (t221 * t1516 - t242 * t1501)))
+        + (c_q11 * t1558 - s_q11 * t1559 - t19 * t1557);
+    let t1566 = p.iyy10 * t1502
+        + (t221 * t1515 - t241 * t1501 - (t243 * t1482 - t222 * t1517))
+        + (s_q11 * t1558 + c_q11 * t1559);
+    let t1567 = p.l10 * t1513
+        + (t242 * t1482 + t222 * t1516 - (t241 * t1500 + t220 * t1515) - p.izz10 * t1503)
+        + (t1560 + t19 * t1561);
+    let t1568 = s_q10 * t1563 + c_q10 * t1564;
+    let t1569 = t1495 + t1562;
+    let t1570 = p.m9
+        * (t1492 + (t210 * t1482 + t194 * t1494 - (t209 * t1465 + t196 * t1493)))
+        + (c_q10 * t1563 - s_q10 * t1564);
+    let t1571 = t1568 - t1496;
+    let t1572 = p.l9 * t1496
+        + (p.ixx9 * t1484
+            + (t217 * t1483 - t195 * t1499 - (t196 * t1498 - t216 * t1465)))
+        + (t1565 - t18 * t1568);
+    let t1573 = p.iyy9 * t1485
+        + (t196 * t1497 - t215 * t1465 - (t217 * t1482 - t194 * t1499))
+        + (c_q10 * t1566 - s_q10 * t1567);
+    let t1574 = p.l9 * t1495
+        + (t216 * t1482 + t194 * t1498 - (t215 * t1483 + t195 * t1497) - p.izz9 * t1467)
+        + (s_q10 * t1566 + c_q10 * t1567 + t18 * t1562);
+    let t1575 = c_q9 * t1569 - s_q9 * t1570;
+    let t1576 = t1477 + t1575;
+    let t1577 = p.m8
+        * (t1473 + (t184 * t1446 + t170 * t1476 - (t183 * t1465 + t169 * t1475)))
+        + (s_q9 * t1569 + c_q9 * t1570);
+    let t1578 = t1571 - t1478;
+    let t1579 = p.l8 * t1478
+        + (p.ixx8 * t1448
+            + (t191 * t1464 - t168 * t1481 - (t169 * t1480 - t190 * t1465)))
+        + (c_q9 * t1572 - s_q9 * t1573 - t17 * t1571);
+    let t1580 = p.iyy8 * t1466
+        + (t169 * t1479 - t189 * t1465 - (t191 * t1446 - t170 * t1481))
+        + (s_q9 * t1572 + c_q9 * t1573);
+    let t1581 = p.l8 * t1477
+        + (t190 * t1446 + t170 * t1480 - (t189 * t1464 + t168 * t1479) - p.izz8 * t1467)
+        + (t1574 + t17 * t1575);
+    let t1582 = s_q8 * t1577 + c_q8 * t1578;
+    let t1583 = t1459 + t1576;
+    let t1584 = p.m7
+        * (t1456 + (t158 * t1446 + t142 * t1458 - (t157 * t1429 + t144 * t1457)))
+        + (c_q8 * t1577 - s_q8 * t1578);
+    let t1585 = t1582 - t1460;
+    let t1586 = p.l7 * t1460
+        + (p.ixx7 * t1448
+            + (t165 * t1447 - t143 * t1463 - (t144 * t1462 - t164 * t1429)))
+        + (t1579 - t16 * t1582);
+    let t1587 = p.iyy7 * t1449
+        + (t144 * t1461 - t163 * t1429 - (t165 * t1446 - t142 * t1463))
+        + (c_q8 * t1580 - s_q8 * t1581);
+    let t1588 = p.l7 * t1459
+        + (t164 * t1446 + t142 * t1462 - (t163 * t1447 + t143 * t1461) - p.izz7 * t1431)
+        + (s_q8 * t1580 + c_q8 * t1581 + t16 * t1576);
+    let t1589 = c_q7 * t1583 - s_q7 * t1584;
+    let t1590 = t1589 - t1441;
+    let t1591 = p.m6
+        * (t1437 + (t132 * t1409 + t118 * t1440 - (t131 * t1429 + t117 * t1439)))
+        + (s_q7 * t1583 + c_q7 * t1584);
+    let t1592 = t1585 - t1442;
+    let t1593 = p.l6 * t1442
+        + (p.ixx6 * t1411
+            + (t139 * t1427 - t116 * t1445 - (t117 * t1444 - t138 * t1429)))
+        + (c_q7 * t1586 - s_q7 * t1587 - t15 * t1585);
+    let t1594 = p.iyy6 * t1430
+        + (t117 * t1443 - t137 * t1429 - (t139 * t1409 - t118 * t1445))
+        + (s_q7 * t1586 + c_q7 * t1587);
+    let t1595 = t138 * t1409 + t118 * t1444 - (t137 * t1427 + t116 * t1443)
+        - p.izz6 * t1431 - p.l6 * t1441 + (t1588 + t15 * t1589);
+    let t1596 = s_q6 * t1591 + c_q6 * t1592;
+    let t1597 = t1590 - t1421;
+    let t1598 = p.m5
+        * (t1418 + (t106 * t1409 + t90 * t1420 - (t64 * t105 + t92 * t1419)))
+        + (c_q6 * t1591 - s_q6 * t1592);
+    let t1599 = t1596 - t1422;
+    let t1600 = p.l5 * t1422
+        + (p.ixx5 * t1411 + (t113 * t1410 - t91 * t1425 - (t92 * t1424 - t64 * t112)))
+        + (t1593 - t14 * t1596);
+    let t1601 = p.iyy5 * t1412
+        + (t92 * t1423 - t64 * t111 - (t113 * t1409 - t90 * t1425))
+        + (c_q6 * t1594 - s_q6 * t1595);
+    let t1602 = t112 * t1409 + t90 * t1424 - (t111 * t1410 + t91 * t1423) - p.izz5 * t67
+        - p.l5 * t1421 + (s_q6 * t1594 + c_q6 * t1595 + t14 * t1590);
+    let t1603 = c_q5 * t1597 - s_q5 * t1598;
+    let t1604 = t1603 - t1405;
+    let t1605 = s_q5 * t1597 + c_q5 * t1598 - p.m4 * (t78 + (t82 + t65 * t1404));
+    let t1606 = t1599 - t1406;
+    let t1607 = t65 * t87 - t64 * t1408 - (t65 * t1407 - t64 * t86) + p.l4 * t1406
+        + (c_q5 * t1600 - s_q5 * t1601 - t13 * t1599);
+    let t1608 = p.iyy4 * t68 + (t66 * t1408 - t89) + (s_q5 * t1600 + c_q5 * t1601);
+    let t1609 = t66 * t1407 - t88 - p.izz4 * t67 - p.l4 * t1405 + (t1602 + t13 * t1603);
+    let t1610 = t412 + s_q4 * t1605 + (c_q4 * t1606 - t413);
+    let t1611 = c_q4 * t1608 - t418 - (t419 + s_q4 * t1609);
+    let t1612 = t1607 - t12 * t1610;
+    let t1613 = t416 + s_q4 * t1608 + (c_q4 * t1609 - t417) + t12 * t1604;
+    let t1614 = c_q3 * t1604 - s_q3 * (c_q4 * t1605 - t414 - (t415 + s_q4 * t1606));
+    let t1615 = p.l5 * t91;
+    let t1616 = p.m5 * (t104 - (t91 * t1615 - t108));
+    let t1617 = p.m5 * (p.l5 * t94 - t90 * t105);
+    let t1618 = p.ixx5 * t91;
+    let t1619 = p.iyy5 * t90;
+    let t1620 = c_q6 * t90;
+    let t1621 = s_q6 * t90;
+    let t1622 = dq6 * t1621 - c_q6 * t93;
+    let t1623 = s_q6 * t93 + dq6 * t1620;
+    let t1624 = t14 * t91;
+    let t1625 = t104 - (t91 * t1624 - t125);
+    let t1626 = t124 + t90 * t1624 - t103;
+    let t1627 = t14 * t94 - t90 * t122;
+    let t1628 = c_q6 * t1626 - s_q6 * t1627;
+    let t1629 = s_q6 * t1626 + c_q6 * t1627;
+    let t1630 = p.l6 * t1621;
+    let t1631 = p.l6 * t91;
+    let t1632 = p.m6 * (t1625 + p.l6 * t1623 - (t116 * t1631 - t132 * t1620));
+    let t1633 = p.m6 * (t116 * t1630 - t131 * t1620 + (t1629 + p.l6 * t94));
+    let t1634 = p.ixx6 * t91;
+    let t1635 = p.iyy6 * t1620;
+    let t1636 = p.izz6 * t1621;
+    let t1637 = c_q7 * t91;
+    let t1638 = t1637 - s_q7 * t1620;
+    let t1639 = s_q7 * t91;
+    let t1640 = t1639 + c_q7 * t1620;
+    let t1641 = c_q7 * t94 + s_q7 * t1622 - dq7 * t1640;
+    let t1642 = c_q7 * t1622 - s_q7 * t94 - dq7 * t1638;
+    let t1643 = t15 * t1621;
+    let t1644 = t15 * t91;
+    let t1645 = t1625 + t15 * t1623 - (t116 * t1644 - t149 * t1620);
+    let t1646 = t1628 + (t148 * t1621 + t117 * t1643 + (t91 * t149 + t118 * t1644));
+    let t1647 = t116 * t1643 - t148 * t1620 + (t1629 + t15 * t94);
+    let t1648 = c_q7 * t1645 + s_q7 * t1646;
+    let t1649 = c_q7 * t1646 - s_q7 * t1645;
+    let t1650 = p.l7 * t1621;
+    let t1651 = p.l7 * t1638;
+    let t1652 = p.m7 * (t1648 + p.l7 * t1623 - (t143 * t1651 - t158 * t1640));
+    let t1653 = p.m7 * (t143 * t1650 - t157 * t1640 + (t1647 + p.l7 * t1641));
+    let t1654 = p.ixx7 * t1638;
+    let t1655 = p.iyy7 * t1640;
+    let t1656 = p.izz7 * t1621;
+    let t1657 = s_q8 * t1621 - c_q8 * t1640;
+    let t1658 = s_q8 * t1640 + c_q8 * t1621;
+    let t1659 = c_q8 * t1642 + s_q8 * t1623 + dq8 * t1658;
+    let t1660 = c_q8 * t1623 - s_q8 * t1642 - dq8 * t1657;
+    let t1661 = t16 * t1621;
+    let t1662 = t16 * t1638;
+    let t1663 = t1648 + t16 * t1623 - (t143 * t1662 - t175 * t1640);
+    let t1664 = t1649 + (t174 * t1621 + t144 * t1661 + (t175 * t1638 + t142 * t1662));
+    let t1665 = t143 * t1661 - t174 * t1640 + (t1647 + t16 * t1641);
+    let t1666 = c_q8 * t1664 - s_q8 * t1665;
+    let t1667 = s_q8 * t1664 + c_q8 * t1665;
+    let t1668 = p.l8 * t1658;
+    let t1669 = p.l8 * t1638;
+    let t1670 = p.m8 * (t1663 + p.l8 * t1660 - (t184 * t1657 + t168 * t1669));
+    let t1671 = p.m8 * (t183 * t1657 + t168 * t1668 + (t1667 + p.l8 * t1641));
+    let t1672 = p.ixx8 * t1638;
+    let t1673 = p.iyy8 * t1657;
+    let t1674 = p.izz8 * t1658;
+    let t1675 = c_q9 * t1638 + s_q9 * t1657;
+    let t1676 = c_q9 * t1657 - s_q9 * t1638;
+    let t1677 = c_q9 * t1641 + s_q9 * t1659 + dq9 * t1676;
+    let t1678 = c_q9 * t1659 - s_q9 * t1641 - dq9 * t1675;
+    let t1679 = t17 * t1658;
+    let t1680 = t17 * t1638;
+    let t1681 = t1663 + t17 * t1660 - (t201 * t1657 + t168 * t1680);
+    let t1682 = t1666 + (t200 * t1658 + t169 * t1679 + (t201 * t1638 + t170 * t1680));
+    let t1683 = t200 * t1657 + t168 * t1679 + (t1667 + t17 * t1641);
+    let t1684 = c_q9 * t1681 + s_q9 * t1682;
+    let t1685 = c_q9 * t1682 - s_q9 * t1681;
+    let t1686 = p.l9 * t1658;
+    let t1687 = p.l9 * t1675;
+    let t1688 = p.m9 * (t1684 + p.l9 * t1660 - (t210 * t1676 + t195 * t1687));
+    let t1689 = p.m9 * (t209 * t1676 + t195 * t1686 + (t1683 + p.l9 * t1677));
+    let t1690 = p.ixx9 * t1675;
+    let t1691 = p.iyy9 * t1676;
+    let t1692 = p.izz9 * t1658;
+    let t1693 = c_q10 * t1676 + s_q10 * t1658;
+    let t1694 = c_q10 * t1658 - s_q10 * t1676;
+    let t1695 = c_q10 * t1678 + s_q10 * t1660 + dq10 * t1694;
+    let t1696 = c_q10 * t1660 - s_q10 * t1678 - dq10 * t1693;
+    let t1697 = t18 * t1658;
+    let t1698 = t18 * t1675;
+    let t1699 = t1684 + t18 * t1660 - (t227 * t1676 + t195 * t1698);
+    let t1700 = t1685 + (t226 * t1658 + t196 * t1697 + (t227 * t1675 + t194 * t1698));
+    let t1701 = t226 * t1676 + t195 * t1697 + (t1683 + t18 * t1677);
+    let t1702 = c_q10 * t1700 - s_q10 * t1701;
+    let t1703 = s_q10 * t1700 + c_q10 * t1701;
+    let t1704 = p.l10 * t1694;
+    let t1705 = p.l10 * t1675;
+    let t1706 = p.m10 * (t1699 + p.l10 * t1696 - (t236 * t1693 + t220 * t1705));
+    let t1707 = p.m10 * (t235 * t1693 + t220 * t1704 + (t1703 + p.l10 * t1677));
+    let t1708 = p.ixx10 * t1675;
+    let t1709 = p.iyy10 * t1693;
+    let t1710 = p.izz10 * t1694;
+    let t1711 = c_q11 * t1675 + s_q11 * t1693;
+    let t1712 = c_q11 * t1693 - s_q11 * t1675;
+    let t1713 = c_q11 * t1677 + s_q11 * t1695 + dq11 * t1712;
+    let t1714 = c_q11 * t1695 - s_q11 * t1677 - dq11 * t1711;
+    let t1715 = t19 * t1694;
+    let t1716 = t19 * t1675;
+    let t1717 = t1699 + t19 * t1696 - (t253 * t1693 + t220 * t1716);
+    let t1718 = t1702 + (t252 * t1694 + t221 * t1715 + (t253 * t1675 + t222 * t1716));
+    let t1719 = t252 * t1693 + t220 * t1715 + (t1703 + t19 * t1677);
+    let t1720 = c_q11 * t1717 + s_q11 * t1718;
+    let t1721 = c_q11 * t1718 - s_q11 * t1717;
+    let t1722 = p.l11 * t1694;
+    let t1723 = p.l11 * t1711;
+    let t1724 = p.m11 * (t1720 + p.l11 * t1696 - (t262 * t1712 + t247 * t1723));
+    let t1725 = p.m11 * (t261 * t1712 + t247 * t1722 + (t1719 + p.l11 * t1713));
+    let t1726 = p.ixx11 * t1711;
+    let t1727 = p.iyy11 * t1712;
+    let t1728 = p.izz11 * t1694;
+    let t1729 = c_q12 * t1712 + s_q12 * t1694;
+    let t1730 = c_q12 * t1694 - s_q12 * t1712;
+    let t1731 = c_q12 * t1696 - s_q12 * t1714 - dq12 * t1729;
+    let t1732 = t20 * t1694;
+    let t1733 = t20 * t1711;
+    let t1734 = t1721 + (t278 * t1694 + t248 * t1732 + (t279 * t1711 + t246 * t1733));
+    let t1735 = t278 * t1712 + t247 * t1732 + (t1719 + t20 * t1713);
+    let t1736 = p.l12 * t1730;
+    let t1737 = p.l12 * t1711;
+    let t1738 = p.m12
+        * (t1720 + t20 * t1696 - (t279 * t1712 + t247 * t1733) + p.l12 * t1731
+            - (t287 * t1729 + t272 * t1737));
+    let t1739 = p.m12
+        * (c_q12 * t1734 - s_q12 * t1735
+            + (t286 * t1730 + t273 * t1736 + (t287 * t1711 + t274 * t1737)));
+    let t1740 = p.m12
+        * (t286 * t1729 + t272 * t1736
+            + (s_q12 * t1734 + c_q12 * t1735 + p.l12 * t1713));
+    let t1741 = p.ixx12 * t1711;
+    let t1742 = p.iyy12 * t1729;
+    let t1743 = p.izz12 * t1730;
+    let t1744 = p.iyy12 * (c_q12 * t1714 + s_q12 * t1696 + dq12 * t1730)
+        + (t293 * t1730 + t273 * t1741 - (t295 * t1711 + t274 * t1743));
+    let t1745 = p.l12 * t1740
+        + (p.ixx12 * t1713
+            + (t295 * t1729 + t272 * t1743 - (t294 * t1730 + t273 * t1742)));
+    let t1746 = p.l12 * t1738
+        + (p.izz12 * t1731
+            + (t294 * t1711 + t274 * t1742 - (t293 * t1729 + t272 * t1741)));
+    let t1747 = s_q12 * t1739 - c_q12 * t1740;
+    let t1748 = t1724 + t1738;
+    let t1749 = p.m11
+        * (t1721 + (t261 * t1694 + t248 * t1722 + (t262 * t1711 + t246 * t1723)))
+        + (c_q12 * t1739 + s_q12 * t1740);
+    let t1750 = t1747 - t1725;
+    let t1751 = p.l11 * t1725
+        + (p.ixx11 * t1713
+            + (t269 * t1712 + t247 * t1728 - (t268 * t1694 + t248 * t1727)))
+        + (t1745 - t20 * t1747);
+    let t1752 = p.iyy11 * t1714
+        + (t267 * t1694 + t248 * t1726 - (t269 * t1711 + t246 * t1728))
+        + (c_q12 * t1744 - s_q12 * t1746);
+    let t1753 = p.l11 * t1724
+        + (p.izz11 * t1696
+            + (t268 * t1711 + t246 * t1727 - (t267 * t1712 + t247 * t1726)))
+        + (s_q12 * t1744 + c_q12 * t1746 + t20 * t1738);
+    let t1754 = c_q11 * t1748 - s_q11 * t1749;
+    let t1755 = t1706 + t1754;
+    let t1756 = p.m10
+        * (t1702 + (t235 * t1694 + t221 * t1704 + (t236 * t1675 + t222 * t1705)))
+        + (s_q11 * t1748 + c_q11 * t1749);
+    let t1757 = t1750 - t1707;
+    let t1758 = p.l10 * t1707
+        + (p.ixx10 * t1677
+            + (t243 * t1693 + t220 * t1710 - (t242 * t1694 + t221 * t1709)))
+        + (c_q11 * t1751 - s_q11 * t1752 - t19 * t1750);
+    let t1759 = p.iyy10 * t1695
+        + (t241 * t1694 + t221 * t1708 - (t243 * t1675 + t222 * t1710))
+        + (s_q11 * t1751 + c_q11 * t1752);
+    let t1760 = p.l10 * t1706
+        + (p.izz10 * t1696
+            + (t242 * t1675 + t222 * t1709 - (t241 * t1693 + t220 * t1708)))
+        + (t1753 + t19 * t1754);
+    let t1761 = s_q10 * t1756 + c_q10 * t1757;
+    let t1762 = t1688 + t1755;
+    let t1763 = p.m9
+        * (t1685 + (t209 * t1658 + t196 * t1686 + (t210 * t1675 + t194 * t1687)))
+        + (c_q10 * t1756 - s_q10 * t1757);
+    let t1764 = t1761 - t1689;
+    let t1765 = p.l9 * t1689
+        + (p.ixx9 * t1677
+            + (t217 * t1676 + t195 * t1692 - (t216 * t1658 + t196 * t1691)))
+        + (t1758 - t18 * t1761);
+    let t1766 = p.iyy9 * t1678
+        + (t215 * t1658 + t196 * t1690 - (t217 * t1675 + t194 * t1692))
+        + (c_q10 * t1759 - s_q10 * t1760);
+    let t1767 = p.l9 * t1688
+        + (p.izz9 * t1660
+            + (t216 * t1675 + t194 * t1691 - (t215 * t1676 + t195 * t1690)))
+        + (s_q10 * t1759 + c_q10 * t1760 + t18 * t1755);
+    let t1768 = c_q9 * t1762 - s_q9 * t1763;
+    let t1769 = t1670 + t1768;
+    let t1770 = p.m8
+        * (t1666 + (t183 * t1658 + t169 * t1668 + (t184 * t1638 + t170 * t1669)))
+        + (s_q9 * t1762 + c_q9 * t1763);
+    let t1771 = t1764 - t1671;
+    let t1772 = p.l8 * t1671
+        + (p.ixx8 * t1641
+            + (t191 * t1657 + t168 * t1674 - (t190 * t1658 + t169 * t1673)))
+        + (c_q9 * t1765 - s_q9 * t1766 - t17 * t1764);
+    let t1773 = p.iyy8 * t1659
+        + (t189 * t1658 + t169 * t1672 - (t191 * t1638 + t170 * t1674))
+        + (s_q9 * t1765 + c_q9 * t1766);
+    let t1774 = p.l8 * t1670
+        + (p.izz8 * t1660
+            + (t190 * t1638 + t170 * t1673 - (t189 * t1657 + t168 * t1672)))
+        + (t1767 + t17 * t1768);
+    let t1775 = s_q8 * t1770 + c_q8 * t1771;
+    let t1776 = t1652 + t1769;
+    let t1777 = p.m7
+        * (t1649 + (t157 * t1621 + t144 * t1650 + (t158 * t1638 + t142 * t1651)))
+        + (c_q8 * t1770 - s_q8 * t1771);
+    let t1778 = t1775 - t1653;
+    let t1779 = p.l7 * t1653
+        + (p.ixx7 * t1641
+            + (t143 * t1656 - t165 * t1640 - (t164 * t1621 - t144 * t1655)))
+        + (t1772 - t16 * t1775);
+    let t1780 = p.iyy7 * t1642
+        + (t163 * t1621 + t144 * t1654 - (t165 * t1638 + t142 * t1656))
+        + (c_q8 * t1773 - s_q8 * t1774);
+    let t1781 = p.l7 * t1652
+        + (p.izz7 * t1623
+            + (t164 * t1638 - t142 * t1655 - (t143 * t1654 - t163 * t1640)))
+        + (s_q8 * t1773 + c_q8 * t1774 + t16 * t1769);
+    let t1782 = c_q7 * t1776 - s_q7 * t1777;
+    let t1783 = t1632 + t1782;
+    let t1784 = p.m6
+        * (t1628 + (t131 * t1621 + t117 * t1630 + (t91 * t132 + t118 * t1631)))
+        + (s_q7 * t1776 + c_q7 * t1777);
+    let t1785 = t1778 - t1633;
+    let t1786 = p.l6 * t1633
+        + (p.ixx6 * t94 + (t116 * t1636 - t139 * t1620 - (t138 * t1621 - t117 * t1635)))
+        + (c_q7 * t1779 - s_q7 * t1780 - t15 * t1778);
+    let t1787 = p.iyy6 * t1622
+        + (t137 * t1621 + t117 * t1634 - (t91 * t139 + t118 * t1636))
+        + (s_q7 * t1779 + c_q7 * t1780);
+    let t1788 = p.l6 * t1632
+        + (p.izz6 * t1623 + (t91 * t138 - t118 * t1635 - (t116 * t1634 - t137 * t1620)))
+        + (t1781 + t15 * t1782);
+    let t1789 = s_q6 * t1784 + c_q6 * t1785;
+    let t1790 = t1616 + t1783;
+    let t1791 = p.m5 * (t107 + t90 * t1615 - t103) + (c_q6 * t1784 - s_q6 * t1785);
+    let t1792 = t1789 - t1617;
+    let t1793 = p.l5 * t1617 + (p.ixx5 * t94 + (t92 * t1619 - t115))
+        + (t1786 - t14 * t1789);
+    let t1794 = t92 * t1618 - t114 - p.iyy5 * t93 + (c_q6 * t1787 - s_q6 * t1788);
+    let t1795 = t91 * t112 - t90 * t1619 - (t91 * t1618 - t90 * t111) + p.l5 * t1616
+        + (s_q6 * t1787 + c_q6 * t1788 + t14 * t1783);
+    let t1796 = c_q5 * t1790 - t401 - (t402 + s_q5 * t1791);
+    let t1797 = t398 + s_q5 * t1790 + (c_q5 * t1791 - t399);
+    let t1798 = t403 + s_q5 * t1793 + (c_q5 * t1794 - t404);
+    let t1799 = c_q5 * t1793 - t405 - (t406 + s_q5 * t1794) - t13 * t1792;
+    let t1800 = t1795 + t13 * t1796;
+    let t1801 = s_q4 * t1797 + c_q4 * t1792;
+    let t1802 = c_q4 * t1798 - s_q4 * t1800;
+    let t1803 = t1799 - t12 * t1801;
+    let t1804 = s_q4 * t1798 + c_q4 * t1800 + t12 * t1796;
+    let t1805 = c_q3 * t1796 - s_q3 * (c_q4 * t1797 - s_q4 * t1792);
+    let t1806 = p.l6 * t116;
+    let t1807 = p.m6 * (p.l6 * t119 + t117 * t132);
+    let t1808 = p.m6 * (t129 + (t133 - t116 * t1806));
+    let t1809 = p.iyy6 * t117;
+    let t1810 = p.izz6 * t116;
+    let t1811 = s_q7 * t117;
+    let t1812 = c_q7 * t117;
+    let t1813 = s_q7 * t120 + dq7 * t1812;
+    let t1814 = c_q7 * t120 - dq7 * t1811;
+    let t1815 = t15 * t116;
+    let t1816 = t15 * t119 + t117 * t149;
+    let t1817 = t130 + (t151 + t117 * t1815);
+    let t1818 = t129 + (t150 - t116 * t1815);
+    let t1819 = c_q7 * t1816 + s_q7 * t1817;
+    let t1820 = s_q7 * t1816 - c_q7 * t1817;
+    let t1821 = p.l7 * t116;
+    let t1822 = p.l7 * t1811;
+    let t1823 = p.m7 * (t158 * t1812 + t143 * t1822 + (t1819 + p.l7 * t119));
+    let t1824 = p.m7 * (t157 * t1812 - t143 * t1821 + (t1818 + p.l7 * t1813));
+    let t1825 = p.ixx7 * t1811;
+    let t1826 = p.iyy7 * t1812;
+    let t1827 = p.izz7 * t116;
+    let t1828 = s_q8 * t116;
+    let t1829 = c_q8 * t1812 - t1828;
+    let t1830 = c_q8 * t116;
+    let t1831 = s_q8 * t1812 + t1830;
+    let t1832 = c_q8 * t1814 - s_q8 * t119 - dq8 * t1831;
+    let t1833 = s_q8 * t1814 + c_q8 * t119 + dq8 * t1829;
+    let t1834 = t16 * t116;
+    let t1835 = t16 * t1811;
+    let t1836 = t175 * t1812 + t143 * t1835 + (t1819 + t16 * t119);
+    let t1837 = t1820 + (t175 * t1811 + t142 * t1835 - (t116 * t174 + t144 * t1834));
+    let t1838 = t174 * t1812 - t143 * t1834 + (t1818 + t16 * t1813);
+    let t1839 = c_q8 * t1837 - s_q8 * t1838;
+    let t1840 = s_q8 * t1837 + c_q8 * t1838;
+    let t1841 = p.l8 * t1831;
+    let t1842 = p.l8 * t1811;
+    let t1843 = p.m8 * (t184 * t1829 + t168 * t1842 + (t1836 + p.l8 * t1833));
+    let t1844 = p.m8 * (t183 * t1829 - t168 * t1841 + (t1840 + p.l8 * t1813));
+    let t1845 = p.ixx8 * t1811;
+    let t1846 = p.iyy8 * t1829;
+    let t1847 = p.izz8 * t1831;
+    let t1848 = c_q9 * t1811 + s_q9 * t1829;
+    let t1849 = c_q9 * t1829 - s_q9 * t1811;
+    let t1850 = c_q9 * t1813 + s_q9 * t1832 + dq9 * t1849;
+    let t1851 = c_q9 * t1832 - s_q9 * t1813 - dq9 * t1848;
+    let t1852 = t17 * t1831;
+    let t1853 = t17 * t1811;
+    let t1854 = t201 * t1829 + t168 * t1853 + (t1836 + t17 * t1833);
+    let t1855 = t1839 + (t201 * t1811 + t170 * t1853 - (t200 * t1831 + t169 * t1852));
+    let t1856 = t200 * t1829 - t168 * t1852 + (t1840 + t17 * t1813);
+    let t1857 = s_q9 * t1855 - c_q9 * t1854;
+    let t1858 = s_q9 * t1854 + c_q9 * t1855;
+    let t1859 = p.l9 * t1831;
+    let t1860 = p.l9 * t1848;
+    let t1861 = p.m9 * (t1857 - p.l9 * t1833 - (t210 * t1849 + t195 * t1860));
+    let t1862 = p.m9 * (t209 * t1849 - t195 * t1859 + (t1856 + p.l9 * t1850));
+    let t1863 = p.ixx9 * t1848;
+    let t1864 = p.iyy9 * t1849;
+    let t1865 = p.izz9 * t1831;
+    let t1866 = c_q10 * t1849 - s_q10 * t1831;
+    let t1867 = s_q10 * t1849 + c_q10 * t1831;
+    let t1868 = c_q10 * t1851 - s_q10 * t1833 - dq10 * t1867;
+    let t1869 = s_q10 * t1851 + c_q10 * t1833 + dq10 * t1866;
+    let t1870 = t18 * t1831;
+    let t1871 = t18 * t1848;
+    let t1872 = t1857 - t18 * t1833 - (t227 * t1849 + t195 * t1871);
+    let t1873 = t1858 + (t227 * t1848 + t194 * t1871 - (t226 * t1831 + t196 * t1870));
+    let t1874 = t226 * t1849 - t195 * t1870 + (t1856 + t18 * t1850);
+    let t1875 = c_q10 * t1873 - s_q10 * t1874;
+    let t1876 = s_q10 * t1873 + c_q10 * t1874;
+    let t1877 = p.l10 * t1867;
+    let t1878 = p.l10 * t1848;
+    let t1879 = p.m10 * (t1872 - p.l10 * t1869 - (t236 * t1866 + t220 * t1878));
+    let t1880 = p.m10 * (t235 * t1866 - t220 * t1877 + (t1876 + p.l10 * t1850));
+    let t1881 = p.ixx10 * t1848;
+    let t1882 = p.iyy10 * t1866;
+    let t1883 = p.izz10 * t1867;
+    let t1884 = c_q11 * t1848 + s_q11 * t1866;
+    let t1885 = c_q11 * t1866 - s_q11 * t1848;
+    let t1886 = c_q11 * t1850 + s_q11 * t1868 + dq11 * t1885;
+    let t1887 = c_q11 * t1868 - s_q11 * t1850 - dq11 * t1884;
+    let t1888 = t19 * t1867;
+    let t1889 = t19 * t1848;
+    let t1890 = t1872 - t19 * t1869 - (t253 * t1866 + t220 * t1889);
+    let t1891 = t1875 + (t253 * t1848 + t222 * t1889 - (t252 * t1867 + t221 * t1888));
+    let t1892 = t252 * t1866 - t220 * t1888 + (t1876 + t19 * t1850);
+    let t1893 = c_q11 * t1890 + s_q11 * t1891;
+    let t1894 = c_q11 * t1891 - s_q11 * t1890;
+    let t1895 = p.l11 * t1867;
+    let t1896 = p.l11 * t1884;
+    let t1897 = p.m11 * (t1893 - p.l11 * t1869 - (t262 * t1885 + t247 * t1896));
+    let t1898 = p.m11 * (t261 * t1885 - t247 * t1895 + (t1892 + p.l11 * t1886));
+    let t1899 = p.ixx11 * t1884;
+    let t1900 = p.iyy11 * t1885;
+    let t1901 = p.izz11 * t1867;
+    let t1902 = c_q12 * t1885 - s_q12 * t1867;
+    let t1903 = s_q12 * t1885 + c_q12 * t1867;
+    let t1904 = s_q12 * t1887 + c_q12 * t1869 + dq12 * t1902;
+    let t1905 = t20 * t1867;
+    let t1906 = t20 * t1884;
+    let t1907 = t1894 + (t279 * t1884 + t246 * t1906 - (t278 * t1867 + t248 * t1905));
+    let t1908 = t278 * t1885 - t247 * t1905 + (t1892 + t20 * t1886);
+    let t1909 = p.l12 * t1903;
+    let t1910 = p.l12 * t1884;
+    let t1911 = p.m12
+        * (t1893 - t20 * t1869 - (t279 * t1885 + t247 * t1906) - p.l12 * t1904
+            - (t287 * t1902 + t272 * t1910));
+    let t1912 = p.m12
+        * (c_q12 * t1907 - s_q12 * t1908
+            + (t287 * t1884 + t274 * t1910 - (t286 * t1903 + t273 * t1909)));
+    let t1913 = p.m12
+        * (t286 * t1902 - t272 * t1909
+            + (s_q12 * t1907 + c_q12 * t1908 + p.l12 * t1886));
+    let t1914 = p.ixx12 * t1884;
+    let t1915 = p.iyy12 * t1902;
+    let t1916 = p.izz12 * t1903;
+    let t1917 = p.iyy12 * (c_q12 * t1887 - s_q12 * t1869 - dq12 * t1903)
+        + (t273 * t1914 - t293 * t1903 - (t295 * t1884 - t274 * t1916));
+    let t1918 = p.l12 * t1913
+        + (p.ixx12 * t1886
+            + (t295 * t1902 - t272 * t1916 - (t273 * t1915 - t294 * t1903)));
+    let t1919 = p.l12 * t1911
+        + (t294 * t1884 + t274 * t1915 - (t293 * t1902 + t272 * t1914)
+            - p.izz12 * t1904);
+    let t1920 = s_q12 * t1912 - c_q12 * t1913;
+    let t1921 = t1897 + t1911;
+    let t1922 = p.m11
+        * (t1894 + (t262 * t1884 + t246 * t1896 - (t261 * t1867 + t248 * t1895)))
+        + (c_q12 * t1912 + s_q12 * t1913);
+    let t1923 = t1920 - t1898;
+    let t1924 = p.l11 * t1898
+        + (p.ixx11 * t1886
+            + (t269 * t1885 - t247 * t1901 - (t248 * t1900 - t268 * t1867)))
+        + (t1918 - t20 * t1920);
+    let t1925 = p.iyy11 * t1887
+        + (t248 * t1899 - t267 * t1867 - (t269 * t1884 - t246 * t1901))
+        + (c_q12 * t1917 - s_q12 * t1919);
+    let t1926 = p.l11 * t1897
+        + (t268 * t1884 + t246 * t1900 - (t267 * t1885 + t247 * t1899) - p.izz11 * t1869)
+        + (s_q12 * t1917 + c_q12 * t1919 + t20 * t1911);
+    let t1927 = c_q11 * t1921 - s_q11 * t1922;
+    let t1928 = t1879 + t1927;
+    let t1929 = p.m10
+        * (t1875 + (t236 * t1848 + t222 * t1878 - (t235 * t1867 + t221 * t1877)))
+        + (s_q11 * t1921 + c_q11 * t1922);
+    let t1930 = t1923 - t1880;
+    let t1931 = p.l10 * t1880
+        + (p.ixx10 * t1850
+            + (t243 * t1866 - t220 * t1883 - (t221 * t1882 - t242 * t1867)))
+        + (c_q11 * t1924 - s_q11 * t1925 - t19 * t1923);
+    let t1932 = p.iyy10 * t1868
+        + (t221 * t1881 - t241 * t1867 - (t243 * t1848 - t222 * t1883))
+        + (s_q11 * t1924 + c_q11 * t1925);
+    let t1933 = p.l10 * t1879
+        + (t242 * t1848 + t222 * t1882 - (t241 * t1866 + t220 * t1881) - p.izz10 * t1869)
+        + (t1926 + t19 * t1927);
+    let t1934 = s_q10 * t1929 + c_q10 * t1930;
+    let t1935 = t1861 + t1928;
+    let t1936 = p.m9
+        * (t1858 + (t210 * t1848 + t194 * t1860 - (t209 * t1831 + t196 * t1859)))
+        + (c_q10 * t1929 - s_q10 * t1930);
+    let t1937 = t1934 - t1862;
+    let t1938 = p.l9 * t1862
+        + (p.ixx9 * t1850
+            + (t217 * t1849 - t195 * t1865 - (t196 * t1864 - t216 * t1831)))
+        + (t1931 - t18 * t1934);
+    let t1939 = p.iyy9 * t1851
+        + (t196 * t1863 - t215 * t1831 - (t217 * t1848 - t194 * t1865))
+        + (c_q10 * t1932 - s_q10 * t1933);
+    let t1940 = p.l9 * t1861
+        + (t216 * t1848 + t194 * t1864 - (t215 * t1849 + t195 * t1863) - p.izz9 * t1833)
+        + (s_q10 * t1932 + c_q10 * t1933 + t18 * t1928);
+    let t1941 = c_q9 * t1935 - s_q9 * t1936;
+    let t1942 = t1941 - t1843;
+    let t1943 = p.m8
+        * (t1839 + (t184 * t1811 + t170 * t1842 - (t183 * t1831 + t169 * t1841)))
+        + (s_q9 * t1935 + c_q9 * t1936);
+    let t1944 = t1937 - t1844;
+    let t1945 = p.l8 * t1844
+        + (p.ixx8 * t1813
+            + (t191 * t1829 - t168 * t1847 - (t169 * t1846 - t190 * t1831)))
+        + (c_q9 * t1938 - s_q9 * t1939 - t17 * t1937);
+    let t1946 = p.iyy8 * t1832
+        + (t169 * t1845 - t189 * t1831 - (t191 * t1811 - t170 * t1847))
+        + (s_q9 * t1938 + c_q9 * t1939);
+    let t1947 = t190 * t1811 + t170 * t1846 - (t189 * t1829 + t168 * t1845)
+        - p.izz8 * t1833 - p.l8 * t1843 + (t1940 + t17 * t1941);
+    let t1948 = s_q8 * t1943 + c_q8 * t1944;
+    let t1949 = t1942 - t1823;
+    let t1950 = p.m7
+        * (t1820 + (t158 * t1811 + t142 * t1822 - (t116 * t157 + t144 * t1821)))
+        + (c_q8 * t1943 - s_q8 * t1944);
+    let t1951 = t1948 - t1824;
+    let t1952 = p.l7 * t1824
+        + (p.ixx7 * t1813 + (t165 * t1812 - t143 * t1827 - (t144 * t1826 - t116 * t164)))
+        + (t1945 - t16 * t1948);
+    let t1953 = p.iyy7 * t1814
+        + (t144 * t1825 - t116 * t163 - (t165 * t1811 - t142 * t1827))
+        + (c_q8 * t1946 - s_q8 * t1947);
+    let t1954 = t164 * t1811 + t142 * t1826 - (t163 * t1812 + t143 * t1825)
+        - p.izz7 * t119 - p.l7 * t1823 + (s_q8 * t1946 + c_q8 * t1947 + t16 * t1942);
+    let t1955 = c_q7 * t1949 - s_q7 * t1950;
+    let t1956 = t1955 - t1807;
+    let t1957 = s_q7 * t1949 + c_q7 * t1950 - p.m6 * (t130 + (t134 + t117 * t1806));
+    let t1958 = t1951 - t1808;
+    let t1959 = t117 * t139 - t116 * t1810 - (t117 * t1809 - t116 * t138) + p.l6 * t1808
+        + (c_q7 * t1952 - s_q7 * t1953 - t15 * t1951);
+    let t1960 = p.iyy6 * t120 + (t118 * t1810 - t141) + (s_q7 * t1952 + c_q7 * t1953);
+    let t1961 = t118 * t1809 - t140 - p.izz6 * t119 - p.l6 * t1807
+        + (t1954 + t15 * t1955);
+    let t1962 = c_q6 * t1957 - t386 - (t387 + s_q6 * t1958);
+    let t1963 = t384 + s_q6 * t1957 + (c_q6 * t1958 - t385);
+    let t1964 = c_q6 * t1960 - t391 - (t392 + s_q6 * t1961);
+    let t1965 = t1959 - t14 * t1963;
+    let t1966 = t389 + s_q6 * t1960 + (c_q6 * t1961 - t390) + t14 * t1956;
+    let t1967 = c_q5 * t1956 - s_q5 * t1962;
+    let t1968 = s_q5 * t1956 + c_q5 * t1962;
+    let t1969 = s_q5 * t1965 + c_q5 * t1964;
+    let t1970 = c_q5 * t1965 - s_q5 * t1964 - t13 * t1963;
+    let t1971 = t1966 + t13 * t1967;
+    let t1972 = s_q4 * t1968 + c_q4 * t1963;
+    let t1973 = c_q4 * t1969 - s_q4 * t1971;
+    let t1974 = t1970 - t12 * t1972;
+    let t1975 = s_q4 * t1969 + c_q4 * t1971 + t12 * t1967;
+    let t1976 = c_q3 * t1967 - s_q3 * (c_q4 * t1968 - s_q4 * t1963);
+    let t1977 = p.l7 * t143;
+    let t1978 = p.m7 * (t156 - (t143 * t1977 - t160));
+    let t1979 = p.m7 * (p.l7 * t146 - t142 * t157);
+    let t1980 = p.ixx7 * t143;
+    let t1981 = p.iyy7 * t142;
+    let t1982 = c_q8 * t142;
+    let t1983 = s_q8 * t142;
+    let t1984 = dq8 * t1983 - c_q8 * t145;
+    let t1985 = s_q8 * t145 + dq8 * t1982;
+    let t1986 = t16 * t143;
+    let t1987 = t156 - (t143 * t1986 - t177);
+    let t1988 = t176 + t142 * t1986 - t155;
+    let t1989 = t16 * t146 - t142 * t174;
+    let t1990 = c_q8 * t1988 - s_q8 * t1989;
+    let t1991 = s_q8 * t1988 + c_q8 * t1989;
+    let t1992 = p.l8 * t1983;
+    let t1993 = p.l8 * t143;
+    let t1994 = p.m8 * (t1987 + p.l8 * t1985 - (t168 * t1993 - t184 * t1982));
+    let t1995 = p.m8 * (t168 * t1992 - t183 * t1982 + (t1991 + p.l8 * t146));
+    let t1996 = p.ixx8 * t143;
+    let t1997 = p.iyy8 * t1982;
+    let t1998 = p.izz8 * t1983;
+    let t1999 = c_q9 * t143;
+    let t2000 = t1999 - s_q9 * t1982;
+    let t2001 = s_q9 * t143;
+    let t2002 = t2001 + c_q9 * t1982;
+    let t2003 = c_q9 * t146 + s_q9 * t1984 - dq9 * t2002;
+    let t2004 = c_q9 * t1984 - s_q9 * t146 - dq9 * t2000;
+    let t2005 = t17 * t1983;
+    let t2006 = t17 * t143;
+    let t2007 = t1987 + t17 * t1985 - (t168 * t2006 - t201 * t1982);
+    let t2008 = t1990 + (t200 * t1983 + t169 * t2005 + (t143 * t201 + t170 * t2006));
+    let t2009 = t168 * t2005 - t200 * t1982 + (t1991 + t17 * t146);
+    let t2010 = c_q9 * t2007 + s_q9 * t2008;
+    let t2011 = c_q9 * t2008 - s_q9 * t2007;
+    let t2012 = p.l9 * t1983;
+    let t2013 = p.l9 * t2000;
+    let t2014 = p.m9 * (t2010 + p.l9 * t1985 - (t195 * t2013 - t210 * t2002));
+    let t2015 = p.m9 * (t195 * t2012 - t209 * t2002 + (t2009 + p.l9 * t2003));
+    let t2016 = p.ixx9 * t2000;
+    let t2017 = p.iyy9 * t2002;
+    let t2018 = p.izz9 * t1983;
+    let t2019 = s_q10 * t1983 - c_q10 * t2002;
+    let t2020 = s_q10 * t2002 + c_q10 * t1983;
+    let t2021 = c_q10 * t2004 + s_q10 * t1985 + dq10 * t2020;
+    let t2022 = c_q10 * t1985 - s_q10 * t2004 - dq10 * t2019;
+    let t2023 = t18 * t1983;
+    let t2024 = t18 * t2000;
+    let t2025 = t2010 + t18 * t1985 - (t195 * t2024 - t227 * t2002);
+    let t2026 = t2011 + (t226 * t1983 + t196 * t2023 + (t227 * t2000 + t194 * t2024));
+    let t2027 = t195 * t2023 - t226 * t2002 + (t2009 + t18 * t2003);
+    let t2028 = c_q10 * t2026 - s_q10 * t2027;
+    let t2029 = s_q10 * t2026 + c_q10 * t2027;
+    let t2030 = p.l10 * t2020;
+    let t2031 = p.l10 * t2000;
+    let t2032 = p.m10 * (t2025 + p.l10 * t2022 - (t236 * t2019 + t220 * t2031));
+    let t2033 = p.m10 * (t235 * t2019 + t220 * t2030 + (t2029 + p.l10 * t2003));
+    let t2034 = p.ixx10 * t2000;
+    let t2035 = p.iyy10 * t2019;
+    let t2036 = p.izz10 * t2020;
+    let t2037 = c_q11 * t2000 + s_q11 * t2019;
+    let t2038 = c_q11 * t2019 - s_q11 * t2000;
+    let t2039 = c_q11 * t2003 + s_q11 * t2021 + dq11 * t2038;
+    let t2040 = c_q11 * t2021 - s_q11 * t2003 - dq11 * t2037;
+    let t2041 = t19 * t2020;
+    let t2042 = t19 * t2000;
+    let t2043 = t2025 + t19 * t2022 - (t253 * t2019 + t220 * t2042);
+    let t2044 = t2028 + (t252 * t2020 + t221 * t2041 + (t253 * t2000 + t222 * t2042));
+    let t2045 = t252 * t2019 + t220 * t2041 + (t2029 + t19 * t2003);
+    let t2046 = c_q11 * t2043 + s_q11 * t2044;
+    let t2047 = c_q11 * t2044 - s_q11 * t2043;
+    let t2048 = p.l11 * t2020;
+    let t2049 = p.l11 * t2037;
+    let t2050 = p.m11 * (t2046 + p.l11 * t2022 - (t262 * t2038 + t247 * t2049));
+    let t2051 = p.m11 * (t261 * t2038 + t247 * t2048 + (t2045 + p.l11 * t2039));
+    let t2052 = p.ixx11 * t2037;
+    let t2053 = p.iyy11 * t2038;
+    let t2054 = p.izz11 * t2020;
+    let t2055 = c_q12 * t2038 + s_q12 * t2020;
+    let t2056 = c_q12 * t2020 - s_q12 * t2038;
+    let t2057 = c_q12 * t2022 - s_q12 * t2040 - dq12 * t2055;
+    let t2058 = t20 * t2020;
+    let t2059 = t20 * t2037;
+    let t2060 = t2047 + (t278 * t2020 + t248 * t2058 + (t279 * t2037 + t246 * t2059));
+    let t2061 = t278 * t2038 + t247 * t2058 + (t2045 + t20 * t2039);
+    let t2062 = p.l12 * t2056;
+    let t2063 = p.l12 * t2037;
+    let t2064 = p.m12
+        * (t2046 + t20 * t2022 - (t279 * t2038 + t247 * t2059) + p.l12 * t2057
+            - (t287 * t2055 + t272 * t2063));
+    let t2065 = p.m12
+        * (c_q12 * t2060 - s_q12 * t2061
+            + (t286 * t2056 + t273 * t2062 + (t287 * t2037 + t274 * t2063)));
+    let t2066 = p.m12
+        * (t286 * t2055 + t272 * t2062
+            + (s_q12 * t2060 + c_q12 * t2061 + p.l12 * t2039));
+    let t2067 = p.ixx12 * t2037;
+    let t2068 = p.iyy12 * t2055;
+    let t2069 = p.izz12 * t2056;
+    let t2070 = p.iyy12 * (c_q12 * t2040 + s_q12 * t2022 + dq12 * t2056)
+        + (t293 * t2056 + t273 * t2067 - (t295 * t2037 + t274 * t2069));
+    let t2071 = p.l12 * t2066
+        + (p.ixx12 * t2039
+            + (t295 * t2055 + t272 * t2069 - (t294 * t2056 + t273 * t2068)));
+    let t2072 = p.l12 * t2064
+        + (p.izz12 * t2057
+            + (t294 * t2037 + t274 * t2068 - (t293 * t2055 + t272 * t2067)));
+    let t2073 = s_q12 * t2065 - c_q12 * t2066;
+    let t2074 = t2050 + t2064;
+    let t2075 = p.m11
+        * (t2047 + (t261 * t2020 + t248 * t2048 + (t262 * t2037 + t246 * t2049)))
+        + (c_q12 * t2065 + s_q12 * t2066);
+    let t2076 = t2073 - t2051;
+    let t2077 = p.l11 * t2051
+        + (p.ixx11 * t2039
+            + (t269 * t2038 + t247 * t2054 - (t268 * t2020 + t248 * t2053)))
+        + (t2071 - t20 * t2073);
+    let t2078 = p.iyy11 * t2040
+        + (t267 * t2020 + t248 * t2052 - (t269 * t2037 + t246 * t2054))
+        + (c_q12 * t2070 - s_q12 * t2072);
+    let t2079 = p.l11 * t2050
+        + (p.izz11 * t2022
+            + (t268 * t2037 + t246 * t2053 - (t267 * t2038 + t247 * t2052)))
+        + (s_q12 * t2070 + c_q12 * t2072 + t20 * t2064);
+    let t2080 = c_q11 * t2074 - s_q11 * t2075;
+    let t2081 = t2032 + t2080;
+    let t2082 = p.m10
+        * (t2028 + (t235 * t2020 + t221 * t2030 + (t236 * t2000 + t222 * t2031)))
+        + (s_q11 * t2074 + c_q11 * t2075);
+    let t2083 = t2076 - t2033;
+    let t2084 = p.l10 * t2033
+        + (p.ixx10 * t2003
+            + (t243 * t2019 + t220 * t2036 - (t242 * t2020 + t221 * t2035)))
+        + (c_q11 * t2077 - s_q11 * t2078 - t19 * t2076);
+    let t2085 = p.iyy10 * t2021
+        + (t241 * t2020 + t221 * t2034 - (t243 * t2000 + t222 * t2036))
+        + (s_q11 * t2077 + c_q11 * t2078);
+    let t2086 = p.l10 * t2032
+        + (p.izz10 * t2022
+            + (t242 * t2000 + t222 * t2035 - (t241 * t2019 + t220 * t2034)))
+        + (t2079 + t19 * t2080);
+    let t2087 = s_q10 * t2082 + c_q10 * t2083;
+    let t2088 = t2014 + t2081;
+    let t2089 = p.m9
+        * (t2011 + (t209 * t1983 + t196 * t2012 + (t210 * t2000 + t194 * t2013)))
+        + (c_q10 * t2082 - s_q10 * t2083);
+    let t2090 = t2087 - t2015;
+    let t2091 = p.l9 * t2015
+        + (p.ixx9 * t2003
+            + (t195 * t2018 - t217 * t2002 - (t216 * t1983 - t196 * t2017)))
+        + (t2084 - t18 * t2087);
+    let t2092 = p.iyy9 * t2004
+        + (t215 * t1983 + t196 * t2016 - (t217 * t2000 + t194 * t2018))
+        + (c_q10 * t2085 - s_q10 * t2086);
+    let t2093 = p.l9 * t2014
+        + (p.izz9 * t1985
+            + (t216 * t2000 - t194 * t2017 - (t195 * t2016 - t215 * t2002)))
+        + (s_q10 * t2085 + c_q10 * t2086 + t18 * t2081);
+    let t2094 = c_q9 * t2088 - s_q9 * t2089;
+    let t2095 = t1994 + t2094;
+    let t2096 = p.m8
+        * (t1990 + (t183 * t1983 + t169 * t1992 + (t143 * t184 + t170 * t1993)))
+        + (s_q9 * t2088 + c_q9 * t2089);
+    let t2097 = t2090 - t1995;
+    let t2098 = p.l8 * t1995
+        + (p.ixx8 * t146 + (t168 * t1998 - t191 * t1982 - (t190 * t1983 - t169 * t1997)))
+        + (c_q9 * t2091 - s_q9 * t2092 - t17 * t2090);
+    let t2099 = p.iyy8 * t1984
+        + (t189 * t1983 + t169 * t1996 - (t143 * t191 + t170 * t1998))
+        + (s_q9 * t2091 + c_q9 * t2092);
+    let t2100 = p.l8 * t1994
+        + (p.izz8 * t1985 + (t143 * t190 - t170 * t1997 - (t168 * t1996 - t189 * t1982)))
+        + (t2093 + t17 * t2094);
+    let t2101 = s_q8 * t2096 + c_q8 * t2097;
+    let t2102 = t1978 + t2095;
+    let t2103 = p.m7 * (t159 + t142 * t1977 - t155) + (c_q8 * t2096 - s_q8 * t2097);
+    let t2104 = t2101 - t1979;
+    let t2105 = p.l7 * t1979 + (p.ixx7 * t146 + (t144 * t1981 - t167))
+        + (t2098 - t16 * t2101);
+    let t2106 = t144 * t1980 - t166 - p.iyy7 * t145 + (c_q8 * t2099 - s_q8 * t2100);
+    let t2107 = t143 * t164 - t142 * t1981 - (t143 * t1980 - t142 * t163) + p.l7 * t1978
+        + (s_q8 * t2099 + c_q8 * t2100 + t16 * t2095);
+    let t2108 = c_q7 * t2102 - t373 - (t374 + s_q7 * t2103);
+    let t2109 = t370 + s_q7 * t2102 + (c_q7 * t2103 - t371);
+    let t2110 = t375 + s_q7 * t2105 + (c_q7 * t2106 - t376);
+    let t2111 = c_q7 * t2105 - t377 - (t378 + s_q7 * t2106) - t15 * t2104;
+    let t2112 = t2107 + t15 * t2108;
+    let t2113 = c_q6 * t2109 - s_q6 * t2104;
+    let t2114 = s_q6 * t2109 + c_q6 * t2104;
+    let t2115 = c_q6 * t2110 - s_q6 * t2112;
+    let t2116 = t2111 - t14 * t2114;
+    let t2117 = s_q6 * t2110 + c_q6 * t2112 + t14 * t2108;
+    let t2118 = c_q5 * t2108 - s_q5 * t2113;
+    let t2119 = s_q5 * t2108 + c_q5 * t2113;
+    let t2120 = s_q5 * t2116 + c_q5 * t2115;
+    let t2121 = c_q5 * t2116 - s_q5 * t2115 - t13 * t2114;
+    let t2122 = t2117 + t13 * t2118;
+    let t2123 = s_q4 * t2119 + c_q4 * t2114;
+    let t2124 = c_q4 * t2120 - s_q4 * t2122;
+    let t2125 = t2121 - t12 * t2123;
+    let t2126 = s_q4 * t2120 + c_q4 * t2122 + t12 * t2118;
+    let t2127 = c_q3 * t2118 - s_q3 * (c_q4 * t2119 - s_q4 * t2114);
+    let t2128 = p.l8 * t168;
+    let t2129 = p.m8 * (p.l8 * t171 + t169 * t184);
+    let t2130 = p.m8 * (t181 + (t185 - t168 * t2128));
+    let t2131 = p.iyy8 * t169;
+    let t2132 = p.izz8 * t168;
+    let t2133 = s_q9 * t169;
+    let t2134 = c_q9 * t169;
+    let t2135 = s_q9 * t172 + dq9 * t2134;
+    let t2136 = c_q9 * t172 - dq9 * t2133;
+    let t2137 = t17 * t168;
+    let t2138 = t17 * t171 + t169 * t201;
+    let t2139 = t182 + (t203 + t169 * t2137);
+    let t2140 = t181 + (t202 - t168 * t2137);
+    let t2141 = c_q9 * t2138 + s_q9 * t2139;
+    let t2142 = s_q9 * t2138 - c_q9 * t2139;
+    let t2143 = p.l9 * t168;
+    let t2144 = p.l9 * t2133;
+    let t2145 = p.m9 * (t210 * t2134 + t195 * t2144 + (t2141 + p.l9 * t171));
+    let t2146 = p.m9 * (t209 * t2134 - t195 * t2143 + (t2140 + p.l9 * t2135));
+    let t2147 = p.ixx9 * t2133;
+    let t2148 = p.iyy9 * t2134;
+    let t2149 = p.izz9 * t168;
+    let t2150 = s_q10 * t168;
+    let t2151 = c_q10 * t2134 - t2150;
+    let t2152 = c_q10 * t168;
+    let t2153 = s_q10 * t2134 + t2152;
+    let t2154 = c_q10 * t2136 - s_q10 * t171 - dq10 * t2153;
+    let t2155 = s_q10 * t2136 + c_q10 * t171 + dq10 * t2151;
+    let t2156 = t18 * t168;
+    let t2157 = t18 * t2133;
+    let t2158 = t227 * t2134 + t195 * t2157 + (t2141 + t18 * t171);
+    let t2159 = t2142 + (t227 * t2133 + t194 * t2157 - (t168 * t226 + t196 * t2156));
+    let t2160 = t226 * t2134 - t195 * t2156 + (t2140 + t18 * t2135);
+    let t2161 = c_q10 * t2159 - s_q10 * t2160;
+    let t2162 = s_q10 * t2159 + c_q10 * t2160;
+    let t2163 = p.l10 * t2153;
+    let t2164 = p.l10 * t2133;
+    let t2165 = p.m10 * (t236 * t2151 + t220 * t2164 + (t2158 + p.l10 * t2155));
+    let t2166 = p.m10 * (t235 * t2151 - t220 * t2163 + (t2162 + p.l10 * t2135));
+    let t2167 = p.ixx10 * t2133;
+    let t2168 = p.iyy10 * t2151;
+    let t2169 = p.izz10 * t2153;
+    let t2170 = c_q11 * t2133 + s_q11 * t2151;
+    let t2171 = c_q11 * t2151 - s_q11 * t2133;
+    let t2172 = c_q11 * t2135 + s_q11 * t2154 + dq11 * t2171;
+    let t2173 = c_q11 * t2154 - s_q11 * t2135 - dq11 * t2170;
+    let t2174 = t19 * t2153;
+    let t2175 = t19 * t2133;
+    let t2176 = t253 * t2151 + t220 * t2175 + (t2158 + t19 * t2155);
+    let t2177 = t2161 + (t253 * t2133 + t222 * t2175 - (t252 * t2153 + t221 * t2174));
+    let t2178 = t252 * t2151 - t220 * t2174 + (t2162 + t19 * t2135);
+    let t2179 = s_q11 * t2177 - c_q11 * t2176;
+    let t2180 = s_q11 * t2176 + c_q11 * t2177;
+    let t2181 = p.l11 * t2153;
+    let t2182 = p.l11 * t2170;
+    let t2183 = p.m11 * (t2179 - p.l11 * t2155 - (t262 * t2171 + t247 * t2182));
+    let t2184 = p.m11 * (t261 * t2171 - t247 * t2181 + (t2178 + p.l11 * t2172));
+    let t2185 = p.ixx11 * t2170;
+    let t2186 = p.iyy11 * t2171;
+    let t2187 = p.izz11 * t2153;
+    let t2188 = c_q12 * t2171 - s_q12 * t2153;
+    let t2189 = s_q12 * t2171 + c_q12 * t2153;
+    let t2190 = s_q12 * t2173 + c_q12 * t2155 + dq12 * t2188;
+    let t2191 = t20 * t2153;
+    let t2192 = t20 * t2170;
+    let t2193 = t2180 + (t279 * t2170 + t246 * t2192 - (t278 * t2153 + t248 * t2191));
+    let t2194 = t278 * t2171 - t247 * t2191 + (t2178 + t20 * t2172);
+    let t2195 = p.l12 * t2189;
+    let t2196 = p.l12 * t2170;
+    let t2197 = p.m12
+        * (t2179 - t20 * t2155 - (t279 * t2171 + t247 * t2192) - p.l12 * t2190
+            - (t287 * t2188 + t272 * t2196));
+    let t2198 = p.m12
+        * (c_q12 * t2193 - s_q12 * t2194
+            + (t287 * t2170 + t274 * t2196 - (t286 * t2189 + t273 * t2195)));
+    let t2199 = p.m12
+        * (t286 * t2188 - t272 * t2195
+            + (s_q12 * t2193 + c_q12 * t2194 + p.l12 * t2172));
+    let t2200 = p.ixx12 * t2170;
+    let t2201 = p.iyy12 * t2188;
+    let t2202 = p.izz12 * t2189;
+    let t2203 = p.iyy12 * (c_q12 * t2173 - s_q12 * t2155 - dq12 * t2189)
+        + (t273 * t2200 - t293 * t2189 - (t295 * t2170 - t274 * t2202));
+    let t2204 = p.l12 * t2199
+        + (p.ixx12 * t2172
+            + (t295 * t2188 - t272 * t2202 - (t273 * t2201 - t294 * t2189)));
+    let t2205 = p.l12 * t2197
+        + (t294 * t2170 + t274 * t2201 - (t293 * t2188 + t272 * t2200)
+            - p.izz12 * t2190);
+    let t2206 = s_q12 * t2198 - c_q12 * t2199;
+    let t2207 = t2183 + t2197;
+    let t2208 = p.m11
+        * (t2180 + (t262 * t2170 + t246 * t2182 - (t261 * t2153 + t248 * t2181)))
+        + (c_q12 * t2198 + s_q12 * t2199);
+    let t2209 = t2206 - t2184;
+    let t2210 = p.l11 * t2184
+        + (p.ixx11 * t2172
+            + (t269 * t2171 - t247 * t2187 - (t248 * t2186 - t268 * t2153)))
+        + (t2204 - t20 * t2206);
+    let t2211 = p.iyy11 * t2173
+        + (t248 * t2185 - t267 * t2153 - (t269 * t2170 - t246 * t2187))
+        + (c_q12 * t2203 - s_q12 * t2205);
+    let t2212 = p.l11 * t2183
+        + (t268 * t2170 + t246 * t2186 - (t267 * t2171 + t247 * t2185) - p.izz11 * t2155)
+        + (s_q12 * t2203 + c_q12 * t2205 + t20 * t2197);
+    let t2213 = c_q11 * t2207 - s_q11 * t2208;
+    let t2214 = t2213 - t2165;
+    let t2215 = p.m10
+        * (t2161 + (t236 * t2133 + t222 * t2164 - (t235 * t2153 + t221 * t2163)))
+        + (s_q11 * t2207 + c_q11 * t2208);
+    let t2216 = t2209 - t2166;
+    let t2217 = p.l10 * t2166
+        + (p.ixx10 * t2135
+            + (t243 * t2151 - t220 * t2169 - (t221 * t2168 - t242 * t2153)))
+        + (c_q11 * t2210 - s_q11 * t2211 - t19 * t2209);
+    let t2218 = p.iyy10 * t2154
+        + (t221 * t2167 - t241 * t2153 - (t243 * t2133 - t222 * t2169))
+        + (s_q11 * t2210 + c_q11 * t2211);
+    let t2219 = t242 * t2133 + t222 * t2168 - (t241 * t2151 + t220 * t2167)
+        - p.izz10 * t2155 - p.l10 * t2165 + (t2212 + t19 * t2213);
+    let t2220 = s_q10 * t2215 + c_q10 * t2216;
+    let t2221 = t2214 - t2145;
+    let t2222 = p.m9
+        * (t2142 + (t210 * t2133 + t194 * t2144 - (t168 * t209 + t196 * t2143)))
+        + (c_q10 * t2215 - s_q10 * t2216);
+    let t2223 = t2220 - t2146;
+    let t2224 = p.l9 * t2146
+        + (p.ixx9 * t2135 + (t217 * t2134 - t195 * t2149 - (t196 * t2148 - t168 * t216)))
+        + (t2217 - t18 * t2220);
+    let t2225 = p.iyy9 * t2136
+        + (t196 * t2147 - t168 * t215 - (t217 * t2133 - t194 * t2149))
+        + (c_q10 * t2218 - s_q10 * t2219);
+    let t2226 = t216 * t2133 + t194 * t2148 - (t215 * t2134 + t195 * t2147)
+        - p.izz9 * t171 - p.l9 * t2145 + (s_q10 * t2218 + c_q10 * t2219 + t18 * t2214);
+    let t2227 = c_q9 * t2221 - s_q9 * t2222;
+    let t2228 = t2227 - t2129;
+    let t2229 = s_q9 * t2221 + c_q9 * t2222 - p.m8 * (t182 + (t186 + t169 * t2128));
+    let t2230 = t2223 - t2130;
+    let t2231 = t169 * t191 - t168 * t2132 - (t169 * t2131 - t168 * t190) + p.l8 * t2130
+        + (c_q9 * t2224 - s_q9 * t2225 - t17 * t2223);
+    let t2232 = p.iyy8 * t172 + (t170 * t2132 - t193) + (s_q9 * t2224 + c_q9 * t2225);
+    let t2233 = t170 * t2131 - t192 - p.izz8 * t171 - p.l8 * t2129
+        + (t2226 + t17 * t2227);
+    let t2234 = c_q8 * t2229 - t358 - (t359 + s_q8 * t2230);
+    let t2235 = t356 + s_q8 * t2229 + (c_q8 * t2230 - t357);
+    let t2236 = c_q8 * t2232 - t363 - (t364 + s_q8 * t2233);
+    let t2237 = t2231 - t16 * t2235;
+    let t2238 = t361 + s_q8 * t2232 + (c_q8 * t2233 - t362) + t16 * t2228;
+    let t2239 = c_q7 * t2228 - s_q7 * t2234;
+    let t2240 = s_q7 * t2228 + c_q7 * t2234;
+    let t2241 = s_q7 * t2237 + c_q7 * t2236;
+    let t2242 = c_q7 * t2237 - s_q7 * t2236 - t15 * t2235;
+    let t2243 = t2238 + t15 * t2239;
+    let t2244 = c_q6 * t2240 - s_q6 * t2235;
+    let t2245 = s_q6 * t2240 + c_q6 * t2235;
+    let t2246 = c_q6 * t2241 - s_q6 * t2243;
+    let t2247 = t2242 - t14 * t2245;
+    let t2248 = s_q6 * t2241 + c_q6 * t2243 + t14 * t2239;
+    let t2249 = c_q5 * t2239 - s_q5 * t2244;
+    let t2250 = s_q5 * t2239 + c_q5 * t2244;
+    let t2251 = s_q5 * t2247 + c_q5 * t2246;
+    let t2252 = c_q5 * t2247 - s_q5 * t2246 - t13 * t2245;
+    let t2253 = t2248 + t13 * t2249;
+    let t2254 = s_q4 * t2250 + c_q4 * t2245;
+    let t2255 = c_q4 * t2251 - s_q4 * t2253;
+    let t2256 = t2252 - t12 * t2254;
+    let t2257 = s_q4 * t2251 + c_q4 * t2253 + t12 * t2249;
+    let t2258 = c_q3 * t2249 - s_q3 * (c_q4 * t2250 - s_q4 * t2245);
+    let t2259 = p.l9 * t195;
+    let t2260 = p.m9 * (t208 - (t195 * t2259 - t212));
+    let t2261 = p.m9 * (p.l9 * t198 - t194 * t209);
+    let t2262 = p.ixx9 * t195;
+    let t2263 = p.iyy9 * t194;
+    let t2264 = c_q10 * t194;
+    let t2265 = s_q10 * t194;
+    let t2266 = dq10 * t2265 - c_q10 * t197;
+    let t2267 = s_q10 * t197 + dq10 * t2264;
+    let t2268 = t18 * t195;
+    let t2269 = t208 - (t195 * t2268 - t229);
+    let t2270 = t228 + t194 * t2268 - t207;
+    let t2271 = t18 * t198 - t194 * t226;
+    let t2272 = c_q10 * t2270 - s_q10 * t2271;
+    let t2273 = s_q10 * t2270 + c_q10 * t2271;
+    let t2274 = p.l10 * t2265;
+    let t2275 = p.l10 * t195;
+    let t2276 = p.m10 * (t2269 + p.l10 * t2267 - (t220 * t2275 - t236 * t2264));
+    let t2277 = p.m10 * (t220 * t2274 - t235 * t2264 + (t2273 + p.l10 * t198));
+    let t2278 = p.ixx10 * t195;
+    let t2279 = p.iyy10 * t2264;
+    let t2280 = p.izz10 * t2265;
+    let t2281 = c_q11 * t195;
+    let t2282 = t2281 - s_q11 * t2264;
+    let t2283 = s_q11 * t195;
+    let t2284 = t2283 + c_q11 * t2264;
+    let t2285 = c_q11 * t198 + s_q11 * t2266 - dq11 * t2284;
+    let t2286 = c_q11 * t2266 - s_q11 * t198 - dq11 * t2282;
+    let t2287 = t19 * t2265;
+    let t2288 = t19 * t195;
+    let t2289 = t2269 + t19 * t2267 - (t220 * t2288 - t253 * t2264);
+    let t2290 = t2272 + (t252 * t2265 + t221 * t2287 + (t195 * t253 + t222 * t2288));
+    let t2291 = t220 * t2287 - t252 * t2264 + (t2273 + t19 * t198);
+    let t2292 = c_q11 * t2289 + s_q11 * t2290;
+    let t2293 = c_q11 * t2290 - s_q11 * t2289;
+    let t2294 = p.l11 * t2265;
+    let t2295 = p.l11 * t2282;
+    let t2296 = p.m11 * (t2292 + p.l11 * t2267 - (t247 * t2295 - t262 * t2284));
+    let t2297 = p.m11 * (t247 * t2294 - t261 * t2284 + (t2291 + p.l11 * t2285));
+    let t2298 = p.ixx11 * t2282;
+    let t2299 = p.iyy11 * t2284;
+    let t2300 = p.izz11 * t2265;
+    let t2301 = s_q12 * t2265 - c_q12 * t2284;
+    let t2302 = s_q12 * t2284 + c_q12 * t2265;
+    let t2303 = c_q12 * t2267 - s_q12 * t2286 - dq12 * t2301;
+    let t2304 = t20 * t2265;
+    let t2305 = t20 * t2282;
+    let t2306 = t2293 + (t278 * t2265 + t248 * t2304 + (t279 * t2282 + t246 * t2305));
+    let t2307 = t247 * t2304 - t278 * t2284 + (t2291 + t20 * t2285);
+    let t2308 = p.l12 * t2302;
+    let t2309 = p.l12 * t2282;
+    let t2310 = p.m12
+        * (t2292 + t20 * t2267 - (t247 * t2305 - t279 * t2284) + p.l12 * t2303
+            - (t287 * t2301 + t272 * t2309));
+    let t2311 = p.m12
+        * (c_q12 * t2306 - s_q12 * t2307
+            + (t286 * t2302 + t273 * t2308 + (t287 * t2282 + t274 * t2309)));
+    let t2312 = p.m12
+        * (t286 * t2301 + t272 * t2308
+            + (s_q12 * t2306 + c_q12 * t2307 + p.l12 * t2285));
+    let t2313 = p.ixx12 * t2282;
+    let t2314 = p.iyy12 * t2301;
+    let t2315 = p.izz12 * t2302;
+    let t2316 = p.iyy12 * (c_q12 * t2286 + s_q12 * t2267 + dq12 * t2302)
+        + (t293 * t2302 + t273 * t2313 - (t295 * t2282 + t274 * t2315));
+    let t2317 = p.l12 * t2312
+        + (p.ixx12 * t2285
+            + (t295 * t2301 + t272 * t2315 - (t294 * t2302 + t273 * t2314)));
+    let t2318 = p.l12 * t2310
+        + (p.izz12 * t2303
+            + (t294 * t2282 + t274 * t2314 - (t293 * t2301 + t272 * t2313)));
+    let t2319 = s_q12 * t2311 - c_q12 * t2312;
+    let t2320 = t2296 + t2310;
+    let t2321 = p.m11
+        * (t2293 + (t261 * t2265 + t248 * t2294 + (t262 * t2282 + t246 * t2295)))
+        + (c_q12 * t2311 + s_q12 * t2312);
+    let t2322 = t2319 - t2297;
+    let t2323 = p.l11 * t2297
+        + (p.ixx11 * t2285
+            + (t247 * t2300 - t269 * t2284 - (t268 * t2265 - t248 * t2299)))
+        + (t2317 - t20 * t2319);
+    let t2324 = p.iyy11 * t2286
+        + (t267 * t2265 + t248 * t2298 - (t269 * t2282 + t246 * t2300))
+        + (c_q12 * t2316 - s_q12 * t2318);
+    let t2325 = p.l11 * t2296
+        + (p.izz11 * t2267
+            + (t268 * t2282 - t246 * t2299 - (t247 * t2298 - t267 * t2284)))
+        + (s_q12 * t2316 + c_q12 * t2318 + t20 * t2310);
+    let t2326 = c_q11 * t2320 - s_q11 * t2321;
+    let t2327 = t2276 + t2326;
+    let t2328 = p.m10
+        * (t2272 + (t235 * t2265 + t221 * t2274 + (t195 * t236 + t222 * t2275)))
+        + (s_q11 * t2320 + c_q11 * t2321);
+    let t2329 = t2322 - t2277;
+    let t2330 = p.l10 * t2277
+        + (p.ixx10 * t198
+            + (t220 * t2280 - t243 * t2264 - (t242 * t2265 - t221 * t2279)))
+        + (c_q11 * t2323 - s_q11 * t2324 - t19 * t2322);
+    let t2331 = p.iyy10 * t2266
+        + (t241 * t2265 + t221 * t2278 - (t195 * t243 + t222 * t2280))
+        + (s_q11 * t2323 + c_q11 * t2324);
+    let t2332 = p.l10 * t2276
+        + (p.izz10 * t2267
+            + (t195 * t242 - t222 * t2279 - (t220 * t2278 - t241 * t2264)))
+        + (t2325 + t19 * t2326);
+    let t2333 = s_q10 * t2328 + c_q10 * t2329;
+    let t2334 = t2260 + t2327;
+    let t2335 = p.m9 * (t211 + t194 * t2259 - t207) + (c_q10 * t2328 - s_q10 * t2329);
+    let t2336 = t2333 - t2261;
+    let t2337 = p.l9 * t2261 + (p.ixx9 * t198 + (t196 * t2263 - t219))
+        + (t2330 - t18 * t2333);
+    let t2338 = t196 * t2262 - t218 - p.iyy9 * t197 + (c_q10 * t2331 - s_q10 * t2332);
+    let t2339 = t195 * t216 - t194 * t2263 - (t195 * t2262 - t194 * t215) + p.l9 * t2260
+        + (s_q10 * t2331 + c_q10 * t2332 + t18 * t2327);
+    let t2340 = c_q9 * t2334 - t345 - (t346 + s_q9 * t2335);
+    let t2341 = t342 + s_q9 * t2334 + (c_q9 * t2335 - t343);
+    let t2342 = t347 + s_q9 * t2337 + (c_q9 * t2338 - t348);
+    let t2343 = c_q9 * t2337 - t349 - (t350 + s_q9 * t2338) - t17 * t2336;
+    let t2344 = t2339 + t17 * t2340;
+    let t2345 = c_q8 * t2341 - s_q8 * t2336;
+    let t2346 = s_q8 * t2341 + c_q8 * t2336;
+    let t2347 = c_q8 * t2342 - s_q8 * t2344;
+    let t2348 = t2343 - t16 * t2346;
+    let t2349 = s_q8 * t2342 + c_q8 * t2344 + t16 * t2340;
+    let t2350 = c_q7 * t2340 - s_q7 * t2345;
+    let t2351 = s_q7 * t2340 + c_q7 * t2345;
+    let t2352 = s_q7 * t2348 + c_q7 * t2347;
+    let t2353 = c_q7 * t2348 - s_q7 * t2347 - t15 * t2346;
+    let t2354 = t2349 + t15 * t2350;
+    let t2355 = c_q6 * t2351 - s_q6 * t2346;
+    let t2356 = s_q6 * t2351 + c_q6 * t2346;
+    let t2357 = c_q6 * t2352 - s_q6 * t2354;
+    let t2358 = t2353 - t14 * t2356;
+    let t2359 = s_q6 * t2352 + c_q6 * t2354 + t14 * t2350;
+    let t2360 = c_q5 * t2350 - s_q5 * t2355;
+    let t2361 = s_q5 * t2350 + c_q5 * t2355;
+    let t2362 = s_q5 * t2358 + c_q5 * t2357;
+    let t2363 = c_q5 * t2358 - s_q5 * t2357 - t13 * t2356;
+    let t2364 = t2359 + t13 * t2360;
+    let t2365 = s_q4 * t2361 + c_q4 * t2356;
+    let t2366 = c_q4 * t2362 - s_q4 * t2364;
+    let t2367 = t2363 - t12 * t2365;
+    let t2368 = s_q4 * t2362 + c_q4 * t2364 + t12 * t2360;
+    let t2369 = c_q3 * t2360 - s_q3 * (c_q4 * t2361 - s_q4 * t2356);
+    let t2370 = p.l10 * t220;
+    let t2371 = p.m10 * (p.l10 * t223 + t221 * t236);
+    let t2372 = p.m10 * (t233 + (t237 - t220 * t2370));
+    let t2373 = p.iyy10 * t221;
+    let t2374 = p.izz10 * t220;
+    let t2375 = s_q11 * t221;
+    let t2376 = c_q11 * t221;
+    let t2377 = s_q11 * t224 + dq11 * t2376;
+    let t2378 = c_q11 * t224 - dq11 * t2375;
+    let t2379 = t19 * t220;
+    let t2380 = t19 * t223 + t221 * t253;
+    let t2381 = t234 + (t255 + t221 * t2379);
+    let t2382 = t233 + (t254 - t220 * t2379);
+    let t2383 = c_q11 * t2380 + s_q11 * t2381;
+    let t2384 = s_q11 * t2380 - c_q11 * t2381;
+    let t2385 = p.l11 * t220;
+    let t2386 = p.l11 * t2375;
+    let t2387 = p.m11 * (t262 * t2376 + t247 * t2386 + (t2383 + p.l11 * t223));
+    let t2388 = p.m11 * (t261 * t2376 - t247 * t2385 + (t2382 + p.l11 * t2377));
+    let t2389 = p.ixx11 * t2375;
+    let t2390 = p.iyy11 * t2376;
+    let t2391 = p.izz11 * t220;
+    let t2392 = s_q12 * t220;
+    let t2393 = c_q12 * t2376 - t2392;
+    let t2394 = c_q12 * t220;
+    let t2395 = s_q12 * t2376 + t2394;
+    let t2396 = s_q12 * t2378 + c_q12 * t223 + dq12 * t2393;
+    let t2397 = t20 * t220;
+    let t2398 = t20 * t2375;
+    let t2399 = t2384 + (t279 * t2375 + t246 * t2398 - (t220 * t278 + t248 * t2397));
+    let t2400 = t278 * t2376 - t247 * t2397 + (t2382 + t20 * t2377);
+    let t2401 = p.l12 * t2395;
+    let t2402 = p.l12 * t2375;
+    let t2403 = p.m12
+        * (t287 * t2393 + t272 * t2402
+            + (t279 * t2376 + t247 * t2398 + (t2383 + t20 * t223) + p.l12 * t2396));
+    let t2404 = p.m12
+        * (c_q12 * t2399 - s_q12 * t2400
+            + (t287 * t2375 + t274 * t2402 - (t286 * t2395 + t273 * t2401)));
+    let t2405 = p.m12
+        * (t286 * t2393 - t272 * t2401
+            + (s_q12 * t2399 + c_q12 * t2400 + p.l12 * t2377));
+    let t2406 = p.ixx12 * t2375;
+    let t2407 = p.iyy12 * t2393;
+    let t2408 = p.izz12 * t2395;
+    let t2409 = p.iyy12 * (c_q12 * t2378 - s_q12 * t223 - dq12 * t2395)
+        + (t273 * t2406 - t293 * t2395 - (t295 * t2375 - t274 * t2408));
+    let t2410 = p.l12 * t2405
+        + (p.ixx12 * t2377
+            + (t295 * t2393 - t272 * t2408 - (t273 * t2407 - t294 * t2395)));
+    let t2411 = t294 * t2375 + t274 * t2407 - (t293 * t2393 + t272 * t2406)
+        - p.izz12 * t2396 - p.l12 * t2403;
+    let t2412 = s_q12 * t2404 - c_q12 * t2405;
+    let t2413 = t2387 + t2403;
+    let t2414 = p.m11
+        * (t2384 + (t262 * t2375 + t246 * t2386 - (t220 * t261 + t248 * t2385)))
+        + (c_q12 * t2404 + s_q12 * t2405);
+    let t2415 = t2412 - t2388;
+    let t2416 = p.l11 * t2388
+        + (p.ixx11 * t2377
+            + (t269 * t2376 - t247 * t2391 - (t248 * t2390 - t220 * t268)))
+        + (t2410 - t20 * t2412);
+    let t2417 = p.iyy11 * t2378
+        + (t248 * t2389 - t220 * t267 - (t269 * t2375 - t246 * t2391))
+        + (c_q12 * t2409 - s_q12 * t2411);
+    let t2418 = t268 * t2375 + t246 * t2390 - (t267 * t2376 + t247 * t2389)
+        - p.izz11 * t223 - p.l11 * t2387 + (s_q12 * t2409 + c_q12 * t2411 - t20 * t2403);
+    let t2419 = c_q11 * t2413 + s_q11 * t2414;
+    let t2420 = t2371 + t2419;
+    let t2421 = c_q11 * t2414 - s_q11 * t2413 - p.m10 * (t234 + (t238 + t221 * t2370));
+    let t2422 = t2415 - t2372;
+    let t2423 = t221 * t243 - t220 * t2374 - (t221 * t2373 - t220 * t242) + p.l10 * t2372
+        + (c_q11 * t2416 - s_q11 * t2417 - t19 * t2415);
+    let t2424 = p.iyy10 * t224 + (t222 * t2374 - t245) + (s_q11 * t2416 + c_q11 * t2417);
+    let t2425 = t222 * t2373 - t244 - p.izz10 * t223 - p.l10 * t2371
+        + (t2418 - t19 * t2419);
+    let t2426 = c_q10 * t2421 - t330 - (t331 + s_q10 * t2422);
+    let t2427 = t328 + s_q10 * t2421 + (c_q10 * t2422 - t329);
+    let t2428 = c_q10 * t2424 - t335 - (t336 + s_q10 * t2425);
+    let t2429 = t2423 - t18 * t2427;
+    let t2430 = t333 + s_q10 * t2424 + (c_q10 * t2425 - t334) - t18 * t2420;
+    let t2431 = c_q9 * t2420 + s_q9 * t2426;
+    let t2432 = c_q9 * t2426 - s_q9 * t2420;
+    let t2433 = s_q9 * t2429 + c_q9 * t2428;
+    let t2434 = c_q9 * t2429 - s_q9 * t2428 - t17 * t2427;
+    let t2435 = t2430 - t17 * t2431;
+    let t2436 = c_q8 * t2432 - s_q8 * t2427;
+    let t2437 = s_q8 * t2432 + c_q8 * t2427;
+    let t2438 = c_q8 * t2433 - s_q8 * t2435;
+    let t2439 = t2434 - t16 * t2437;
+    let t2440 = s_q8 * t2433 + c_q8 * t2435 - t16 * t2431;
+    let t2441 = c_q7 * t2431 + s_q7 * t2436;
+    let t2442 = c_q7 * t2436 - s_q7 * t2431;
+    let t2443 = s_q7 * t2439 + c_q7 * t2438;
+    let t2444 = c_q7 * t2439 - s_q7 * t2438 - t15 * t2437;
+    let t2445 = t2440 - t15 * t2441;
+    let t2446 = c_q6 * t2442 - s_q6 * t2437;
+    let t2447 = s_q6 * t2442 + c_q6 * t2437;
+    let t2448 = c_q6 * t2443 - s_q6 * t2445;
+    let t2449 = t2444 - t14 * t2447;
+    let t2450 = s_q6 * t2443 + c_q6 * t2445 - t14 * t2441;
+    let t2451 = c_q5 * t2441 + s_q5 * t2446;
+    let t2452 = c_q5 * t2446 - s_q5 * t2441;
+    let t2453 = s_q5 * t2449 + c_q5 * t2448;
+    let t2454 = c_q5 * t2449 - s_q5 * t2448 - t13 * t2447;
+    let t2455 = t2450 - t13 * t2451;
+    let t2456 = s_q4 * t2452 + c_q4 * t2447;
+    let t2457 = c_q4 * t2453 - s_q4 * t2455;
+    let t2458 = t2454 - t12 * t2456;
+    let t2459 = s_q4 * t2453 + c_q4 * t2455 - t12 * t2451;
+    let t2460 = c_q3 * t2451 + s_q3 * (c_q4 * t2452 - s_q4 * t2447);
+    let t2461 = p.l11 * t247;
+    let t2462 = p.m11 * (t260 - (t247 * t2461 - t264));
+    let t2463 = p.m11 * (p.l11 * t250 - t246 * t261);
+    let t2464 = p.ixx11 * t247;
+    let t2465 = p.iyy11 * t246;
+    let t2466 = c_q12 * t246;
+    let t2467 = s_q12 * t246;
+    let t2468 = s_q12 * t249 + dq12 * t2466;
+    let t2469 = t20 * t247;
+    let t2470 = t280 + t246 * t2469 - t259;
+    let t2471 = t20 * t250 - t246 * t278;
+    let t2472 = p.l12 * t2467;
+    let t2473 = p.l12 * t247;
+    let t2474 = p.m12
+        * (t260 - (t247 * t2469 - t281) + p.l12 * t2468 - (t272 * t2473 - t287 * t2466));
+    let t2475 = p.m12
+        * (c_q12 * t2470 - s_q12 * t2471
+            + (t286 * t2467 + t273 * t2472 + (t247 * t287 + t274 * t2473)));
+    let t2476 = p.m12
+        * (t272 * t2472 - t286 * t2466 + (s_q12 * t2470 + c_q12 * t2471 + p.l12 * t250));
+    let t2477 = p.ixx12 * t247;
+    let t2478 = p.iyy12 * t2466;
+    let t2479 = p.izz12 * t2467;
+    let t2480 = p.iyy12 * (dq12 * t2467 - c_q12 * t249)
+        + (t293 * t2467 + t273 * t2477 - (t247 * t295 + t274 * t2479));
+    let t2481 = p.l12 * t2476
+        + (p.ixx12 * t250
+            + (t272 * t2479 - t295 * t2466 - (t294 * t2467 - t273 * t2478)));
+    let t2482 = p.l12 * t2474
+        + (p.izz12 * t2468
+            + (t247 * t294 - t274 * t2478 - (t272 * t2477 - t293 * t2466)));
+    let t2483 = s_q12 * t2475 - c_q12 * t2476;
+    let t2484 = t2462 + t2474;
+    let t2485 = p.m11 * (t263 + t246 * t2461 - t259) + (c_q12 * t2475 + s_q12 * t2476);
+    let t2486 = t2483 - t2463;
+    let t2487 = p.l11 * t2463 + (p.ixx11 * t250 + (t248 * t2465 - t271))
+        + (t2481 - t20 * t2483);
+    let t2488 = t248 * t2464 - t270 - p.iyy11 * t249 + (c_q12 * t2480 - s_q12 * t2482);
+    let t2489 = t247 * t268 - t246 * t2465 - (t247 * t2464 - t246 * t267) + p.l11 * t2462
+        + (s_q12 * t2480 + c_q12 * t2482 + t20 * t2474);
+    let t2490 = c_q11 * t2484 - t317 - (t318 + s_q11 * t2485);
+    let t2491 = t314 + s_q11 * t2484 + (c_q11 * t2485 - t315);
+    let t2492 = t319 + s_q11 * t2487 + (c_q11 * t2488 - t320);
+    let t2493 = c_q11 * t2487 - t321 - (t322 + s_q11 * t2488) - t19 * t2486;
+    let t2494 = t2489 + t19 * t2490;
+    let t2495 = c_q10 * t2491 - s_q10 * t2486;
+    let t2496 = s_q10 * t2491 + c_q10 * t2486;
+    let t2497 = c_q10 * t2492 - s_q10 * t2494;
+    let t2498 = t2493 - t18 * t2496;
+    let t2499 = s_q10 * t2492 + c_q10 * t2494 + t18 * t2490;
+    let t2500 = c_q9 * t2490 - s_q9 * t2495;
+    let t2501 = s_q9 * t2490 + c_q9 * t2495;
+    let t2502 = s_q9 * t2498 + c_q9 * t2497;
+    let t2503 = c_q9 * t2498 - s_q9 * t2497 - t17 * t2496;
+    let t2504 = t2499 + t17 * t2500;
+    let t2505 = c_q8 * t2501 - s_q8 * t2496;
+    let t2506 = s_q8 * t2501 + c_q8 * t2496;
+    let t2507 = c_q8 * t2502 - s_q8 * t2504;
+    let t2508 = t2503 - t16 * t2506;
+    let t2509 = s_q8 * t2502 + c_q8 * t2504 + t16 * t2500;
+    let t2510 = c_q7 * t2500 - s_q7 * t2505;
+    let t2511 = s_q7 * t2500 + c_q7 * t2505;
+    let t2512 = s_q7 * t2508 + c_q7 * t2507;
+    let t2513 = c_q7 * t2508 - s_q7 * t2507 - t15 * t2506;
+    let t2514 = t2509 + t15 * t2510;
+    let t2515 = c_q6 * t2511 - s_q6 * t2506;
+    let t2516 = s_q6 * t2511 + c_q6 * t2506;
+    let t2517 = c_q6 * t2512 - s_q6 * t2514;
+    let t2518 = t2513 - t14 * t2516;
+    let t2519 = s_q6 * t2512 + c_q6 * t2514 + t14 * t2510;
+    let t2520 = c_q5 * t2510 - s_q5 * t2515;
+    let t2521 = s_q5 * t2510 + c_q5 * t2515;
+    let t2522 = s_q5 * t2518 + c_q5 * t2517;
+    let t2523 = c_q5 * t2518 - s_q5 * t2517 - t13 * t2516;
+    let t2524 = t2519 + t13 * t2520;
+    let t2525 = s_q4 * t2521 + c_q4 * t2516;
+    let t2526 = c_q4 * t2522 - s_q4 * t2524;
+    let t2527 = t2523 - t12 * t2525;
+    let t2528 = s_q4 * t2522 + c_q4 * t2524 + t12 * t2520;
+    let t2529 = c_q3 * t2520 - s_q3 * (c_q4 * t2521 - s_q4 * t2516);
+    let t2530 = p.l12 * t272;
+    let t2531 = p.m12 * (p.l12 * t275 + t273 * t287);
+    let t2532 = p.m12 * (t285 + (t289 + t273 * t2530));
+    let t2533 = p.m12 * (t284 + (t288 - t272 * t2530));
+    let t2534 = p.iyy12 * t273;
+    let t2535 = p.izz12 * t272;
+    let t2536 = p.iyy12 * t276 + (t274 * t2535 - t297);
+    let t2537 = t273 * t295 - t272 * t2535 - (t273 * t2534 - t272 * t294)
+        + p.l12 * t2533;
+    let t2538 = t274 * t2534 - t296 - p.izz12 * t275 - p.l12 * t2531;
+    let t2539 = t303 + s_q12 * t2533 - (t302 + c_q12 * t2532);
+    let t2540 = t300 - s_q12 * t2532 - (c_q12 * t2533 - t301);
+    let t2541 = c_q12 * t2536 - t307 - (t308 + s_q12 * t2538);
+    let t2542 = t2537 - t20 * t2540;
+    let t2543 = t305 + s_q12 * t2536 + (c_q12 * t2538 - t306) - t20 * t2531;
+    let t2544 = c_q11 * t2531 + s_q11 * t2539;
+    let t2545 = c_q11 * t2539 - s_q11 * t2531;
+    let t2546 = s_q11 * t2542 + c_q11 * t2541;
+    let t2547 = c_q11 * t2542 - s_q11 * t2541 - t19 * t2540;
+    let t2548 = t2543 - t19 * t2544;
+    let t2549 = c_q10 * t2545 - s_q10 * t2540;
+    let t2550 = s_q10 * t2545 + c_q10 * t2540;
+    let t2551 = c_q10 * t2546 - s_q10 * t2548;
+    let t2552 = t2547 - t18 * t2550;
+    let t2553 = s_q10 * t2546 + c_q10 * t2548 - t18 * t2544;
+    let t2554 = c_q9 * t2544 + s_q9 * t2549;
+    let t2555 = c_q9 * t2549 - s_q9 * t2544;
+    let t2556 = s_q9 * t2552 + c_q9 * t2551;
+    let t2557 = c_q9 * t2552 - s_q9 * t2551 - t17 * t2550;
+    let t2558 = t2553 - t17 * t2554;
+    let t2559 = c_q8 * t2555 - s_q8 * t2550;
+    let t2560 = s_q8 * t2555 + c_q8 * t2550;
+    let t2561 = c_q8 * t2556 - s_q8 * t2558;
+    let t2562 = t2557 - t16 * t2560;
+    let t2563 = s_q8 * t2556 + c_q8 * t2558 - t16 * t2554;
+    let t2564 = c_q7 * t2554 + s_q7 * t2559;
+    let t2565 = c_q7 * t2559 - s_q7 * t2554;
+    let t2566 = s_q7 * t2562 + c_q7 * t2561;
+    let t2567 = c_q7 * t2562 - s_q7 * t2561 - t15 * t2560;
+    let t2568 = t2563 - t15 * t2564;
+    let t2569 = c_q6 * t2565 - s_q6 * t2560;
+    let t2570 = s_q6 * t2565 + c_q6 * t2560;
+    let t2571 = c_q6 * t2566 - s_q6 * t2568;
+    let t2572 = t2567 - t14 * t2570;
+    let t2573 = s_q6 * t2566 + c_q6 * t2568 - t14 * t2564;
+    let t2574 = c_q5 * t2564 + s_q5 * t2569;
+    let t2575 = c_q5 * t2569 - s_q5 * t2564;
+    let t2576 = s_q5 * t2572 + c_q5 * t2571;
+    let t2577 = c_q5 * t2572 - s_q5 * t2571 - t13 * t2570;
+    let t2578 = t2573 - t13 * t2574;
+    let t2579 = s_q4 * t2575 + c_q4 * t2570;
+    let t2580 = c_q4 * t2576 - s_q4 * t2578;
+    let t2581 = t2577 - t12 * t2579;
+    let t2582 = s_q4 * t2576 + c_q4 * t2578 - t12 * t2574;
+    let t2583 = c_q3 * t2574 + s_q3 * (c_q4 * t2575 - s_q4 * t2570);
+    let t2584 = t27 + t27;
+    let t2585 = s_q2 * t2584;
+    let t2586 = p.m2 * (p.l2 * t0 + s_q2 * t33);
+    let t2587 = s_q2 * p.iyy2;
+    let t2588 = c_q2 * p.izz2;
+    let t2589 = t1 * s_q3 + t2 * dq3;
+    let t2590 = t1 * c_q3 - t3 * dq3;
+    let t2591 = c_q2 * t11;
+    let t2592 = t0 * t11 + s_q2 * t46;
+    let t2593 = c_q2 * t2584 + (c_q2 * t45 + t24 * t2591);
+    let t2594 = t2585 + (s_q2 * t45 + t23 * t2591);
+    let t2595 = s_q3 * t2593 - c_q3 * t2592;
+    let t2596 = s_q3 * t2592 + c_q3 * t2593;
+    let t2597 = c_q2 * p.l3;
+    let t2598 = p.m3 * (t2595 - t0 * p.l3 - (t2 * t55 + t4 * t40));
+    let t2599 = p.m3 * (t2 * t54 + t40 * t2597 + (t2594 + p.l3 * t2589));
+    let t2600 = t3 * p.ixx3;
+    let t2601 = t2 * p.iyy3;
+    let t2602 = c_q2 * p.izz3;
+    let t2603 = c_q4 * t2590 - t0 * s_q4 + dq4 * t5;
+    let t2604 = t0 * c_q4 + s_q4 * t2590 + dq4 * t7;
+    let t2605 = c_q2 * t12;
+    let t2606 = t3 * t12;
+    let t2607 = t2595 - t0 * t12 - (t2 * t71 + t40 * t2606);
+    let t2608 = t2596 + (c_q2 * t70 + t41 * t2605 + (t3 * t71 + t39 * t2606));
+    let t2609 = t2 * t70 + t40 * t2605 + (t2594 + t12 * t2589);
+    let t2610 = c_q4 * t2608 - s_q4 * t2609;
+    let t2611 = s_q4 * t2608 + c_q4 * t2609;
+    let t2612 = t3 * p.l4;
+    let t2613 = p.m4 * (t2607 - p.l4 * t2604 - (t7 * t80 + t64 * t2612));
+    let t2614 = p.m4 * (t7 * t79 + t6 * t64 + (t2611 + p.l4 * t2589));
+    let t2615 = t3 * p.ixx4;
+    let t2616 = t7 * p.iyy4;
+    let t2617 = t5 * p.izz4;
+    let t2618 = c_q5 * t2589 + s_q5 * t2603 + dq5 * t9;
+    let t2619 = c_q5 * t2603 - s_q5 * t2589 - dq5 * t8;
+    let t2620 = t5 * t13;
+    let t2621 = t3 * t13;
+    let t2622 = t2607 - t13 * t2604 - (t7 * t97 + t64 * t2621);
+    let t2623 = t2610 + (t5 * t96 + t65 * t2620 + (t3 * t97 + t66 * t2621));
+    let t2624 = t7 * t96 + t64 * t2620 + (t2611 + t13 * t2589);
+    let t2625 = c_q5 * t2622 + s_q5 * t2623;
+    let t2626 = c_q5 * t2623 - s_q5 * t2622;
+    let t2627 = t5 * p.l5;
+    let t2628 = p.m5 * (t2625 - p.l5 * t2604 - (t9 * t106 + t91 * t613));
+    let t2629 = p.m5 * (t9 * t105 + t91 * t2627 + (t2624 + p.l5 * t2618));
+    let t2630 = t8 * p.ixx5;
+    let t2631 = t9 * p.iyy5;
+    let t2632 = t5 * p.izz5;
+    let t2633 = t9 * c_q6 + t5 * s_q6;
+    let t2634 = t5 * c_q6 - t9 * s_q6;
+    let t2635 = c_q6 * t2619 - s_q6 * t2604 + dq6 * t2634;
+    let t2636 = s_q6 * t2619 + c_q6 * t2604 + dq6 * t2633;
+    let t2637 = t5 * t14;
+    let t2638 = t8 * t14;
+    let t2639 = t2625 - t14 * t2604 - (t9 * t123 + t91 * t2638);
+    let t2640 = t2626 + (t5 * t122 + t92 * t2637 + (t8 * t123 + t90 * t2638));
+    let t2641 = t9 * t122 + t91 * t2637 + (t2624 + t14 * t2618);
+    let t2642 = c_q6 * t2640 - s_q6 * t2641;
+    let t2643 = s_q6 * t2640 + c_q6 * t2641;
+    let t2644 = p.l6 * t2634;
+    let t2645 = t8 * p.l6;
+    let t2646 = p.m6 * (t2639 - p.l6 * t2636 - (t132 * t2633 + t116 * t2645));
+    let t2647 = p.m6 * (t131 * t2633 + t116 * t2644 + (t2643 + p.l6 * t2618));
+    let t2648 = t8 * p.ixx6;
+    let t2649 = p.iyy6 * t2633;
+    let t2650 = p.izz6 * t2634;
+    let t2651 = t8 * c_q7 + s_q7 * t2633;
+    let t2652 = c_q7 * t2633 - t8 * s_q7;
+    let t2653 = c_q7 * t2618 + s_q7 * t2635 + dq7 * t2652;
+    let t2654 = c_q7 * t2635 - s_q7 * t2618 - dq7 * t2651;
+    let t2655 = t15 * t2634;
+    let t2656 = t8 * t15;
+    let t2657 = t2639 - t15 * t2636 - (t149 * t2633 + t116 * t2656);
+    let t2658 = t2642 + (t148 * t2634 + t117 * t2655 + (t8 * t149 + t118 * t2656));
+    let t2659 = t148 * t2633 + t116 * t2655 + (t2643 + t15 * t2618);
+    let t2660 = c_q7 * t2657 + s_q7 * t2658;
+    let t2661 = c_q7 * t2658 - s_q7 * t2657;
+    let t2662 = p.l7 * t2634;
+    let t2663 = p.l7 * t2651;
+    let t2664 = p.m7 * (t2660 - p.l7 * t2636 - (t158 * t2652 + t143 * t2663));
+    let t2665 = p.m7 * (t157 * t2652 + t143 * t2662 + (t2659 + p.l7 * t2653));
+    let t2666 = p.ixx7 * t2651;
+    let t2667 = p.iyy7 * t2652;
+    let t2668 = p.izz7 * t2634;
+    let t2669 = c_q8 * t2652 + s_q8 * t2634;
+    let t2670 = c_q8 * t2634 - s_q8 * t2652;
+    let t2671 = c_q8 * t2654 - s_q8 * t2636 + dq8 * t2670;
+    let t2672 = s_q8 * t2654 + c_q8 * t2636 + dq8 * t2669;
+    let t2673 = t16 * t2634;
+    let t2674 = t16 * t2651;
+    let t2675 = t2660 - t16 * t2636 - (t175 * t2652 + t143 * t2674);
+    let t2676 = t2661 + (t174 * t2634 + t144 * t2673 + (t175 * t2651 + t142 * t2674));
+    let t2677 = t174 * t2652 + t143 * t2673 + (t2659 + t16 * t2653);
+    let t2678 = c_q8 * t2676 - s_q8 * t2677;
+    let t2679 = s_q8 * t2676 + c_q8 * t2677;
+    let t2680 = p.l8 * t2670;
+    let t2681 = p.l8 * t2651;
+    let t2682 = p.m8 * (t2675 - p.l8 * t2672 - (t184 * t2669 + t168 * t2681));
+    let t2683 = p.m8 * (t183 * t2669 + t168 * t2680 + (t2679 + p.l8 * t2653));
+    let t2684 = p.ixx8 * t2651;
+    let t2685 = p.iyy8 * t2669;
+    let t2686 = p.izz8 * t2670;
+    let t2687 = c_q9 * t2651 + s_q9 * t2669;
+    let t2688 = c_q9 * t2669 - s_q9 * t2651;
+    let t2689 = c_q9 * t2653 + s_q9 * t2671 + dq9 * t2688;
+    let t2690 = c_q9 * t2671 - s_q9 * t2653 - dq9 * t2687;
+    let t2691 = t17 * t2670;
+    let t2692 = t17 * t2651;
+    let t2693 = t2675 - t17 * t2672 - (t201 * t2669 + t168 * t2692);
+    let t2694 = t2678 + (t200 * t2670 + t169 * t2691 + (t201 * t2651 + t170 * t2692));
+    let t2695 = t200 * t2669 + t168 * t2691 + (t2679 + t17 * t2653);
+    let t2696 = c_q9 * t2693 + s_q9 * t2694;
+    let t2697 = c_q9 * t2694 - s_q9 * t2693;
+    let t2698 = p.l9 * t2670;
+    let t2699 = p.l9 * t2687;
+    let t2700 = p.m9 * (t2696 - p.l9 * t2672 - (t210 * t2688 + t195 * t2699));
+    let t2701 = p.m9 * (t209 * t2688 + t195 * t2698 + (t2695 + p.l9 * t2689));
+    let t2702 = p.ixx9 * t2687;
+    let t2703 = p.iyy9 * t2688;
+    let t2704 = p.izz9 * t2670;
+    let t2705 = c_q10 * t2688 + s_q10 * t2670;
+    let t2706 = c_q10 * t2670 - s_q10 * t2688;
+    let t2707 = c_q10 * t2690 - s_q10 * t2672 + dq10 * t2706;
+    let t2708 = s_q10 * t2690 + c_q10 * t2672 + dq10 * t2705;
+    let t2709 = t18 * t2670;
+    let t2710 = t18 * t2687;
+    let t2711 = t2696 - t18 * t2672 - (t227 * t2688 + t195 * t2710);
+    let t2712 = t2697 + (t226 * t2670 + t196 * t2709 + (t227 * t2687 + t194 * t2710));
+    let t2713 = t226 * t2688 + t195 * t2709 + (t2695 + t18 * t2689);
+    let t2714 = c_q10 * t2712 - s_q10 * t2713;
+    let t2715 = s_q10 * t2712 + c_q10 * t2713;
+    let t2716 = p.l10 * t2706;
+    let t2717 = p.l10 * t2687;
+    let t2718 = p.m10 * (t2711 - p.l10 * t2708 - (t236 * t2705 + t220 * t2717));
+    let t2719 = p.m10 * (t235 * t2705 + t220 * t2716 + (t2715 + p.l10 * t2689));
+    let t2720 = p.ixx10 * t2687;
+    let t2721 = p.iyy10 * t2705;
+    let t2722 = p.izz10 * t2706;
+    let t2723 = c_q11 * t2687 + s_q11 * t2705;
+    let t2724 = c_q11 * t2705 - s_q11 * t2687;
+    let t2725 = c_q11 * t2689 + s_q11 * t2707 + dq11 * t2724;
+    let t2726 = c_q11 * t2707 - s_q11 * t2689 - dq11 * t2723;
+    let t2727 = t19 * t2706;
+    let t2728 = t19 * t2687;
+    let t2729 = t2711 - t19 * t2708 - (t253 * t2705 + t220 * t2728);
+    let t2730 = t2714 + (t252 * t2706 + t221 * t2727 + (t253 * t2687 + t222 * t2728));
+    let t2731 = t252 * t2705 + t220 * t2727 + (t2715 + t19 * t2689);
+    let t2732 = c_q11 * t2729 + s_q11 * t2730;
+    let t2733 = c_q11 * t2730 - s_q11 * t2729;
+    let t2734 = p.l11 * t2706;
+    let t2735 = p.l11 * t2723;
+    let t2736 = p.m11 * (t2732 - p.l11 * t2708 - (t262 * t2724 + t247 * t2735));
+    let t2737 = p.m11 * (t261 * t2724 + t247 * t2734 + (t2731 + p.l11 * t2725));
+    let t2738 = p.ixx11 * t2723;
+    let t2739 = p.iyy11 * t2724;
+    let t2740 = p.izz11 * t2706;
+    let t2741 = c_q12 * t2724 + s_q12 * t2706;
+    let t2742 = c_q12 * t2706 - s_q12 * t2724;
+    let t2743 = s_q12 * t2726 + c_q12 * t2708 + dq12 * t2741;
+    let t2744 = t20 * t2706;
+    let t2745 = t20 * t2723;
+    let t2746 = t2733 + (t278 * t2706 + t248 * t2744 + (t279 * t2723 + t246 * t2745));
+    let t2747 = t278 * t2724 + t247 * t2744 + (t2731 + t20 * t2725);
+    let t2748 = p.l12 * t2742;
+    let t2749 = p.l12 * t2723;
+    let t2750 = p.m12
+        * (t2732 - t20 * t2708 - (t279 * t2724 + t247 * t2745) - p.l12 * t2743
+            - (t287 * t2741 + t272 * t2749));
+    let t2751 = p.m12
+        * (c_q12 * t2746 - s_q12 * t2747
+            + (t286 * t2742 + t273 * t2748 + (t287 * t2723 + t274 * t2749)));
+    let t2752 = p.m12
+        * (t286 * t2741 + t272 * t2748
+            + (s_q12 * t2746 + c_q12 * t2747 + p.l12 * t2725));
+    let t2753 = p.ixx12 * t2723;
+    let t2754 = p.iyy12 * t2741;
+    let t2755 = p.izz12 * t2742;
+    let t2756 = p.iyy12 * (c_q12 * t2726 - s_q12 * t2708 + dq12 * t2742)
+        + (t293 * t2742 + t273 * t2753 - (t295 * t2723 + t274 * t2755));
+    let t2757 = p.l12 * t2752
+        + (p.ixx12 * t2725
+            + (t295 * t2741 + t272 * t2755 - (t294 * t2742 + t273 * t2754)));
+    let t2758 = p.l12 * t2750
+        + (t294 * t2723 + t274 * t2754 - (t293 * t2741 + t272 * t2753)
+            - p.izz12 * t2743);
+    let t2759 = s_q12 * t2751 - c_q12 * t2752;
+    let t2760 = t2736 + t2750;
+    let t2761 = p.m11
+        * (t2733 + (t261 * t2706 + t248 * t2734 + (t262 * t2723 + t246 * t2735)))
+        + (c_q12 * t2751 + s_q12 * t2752);
+    let t2762 = t2759 - t2737;
+    let t2763 = p.l11 * t2737
+        + (p.ixx11 * t2725
+            + (t269 * t2724 + t247 * t2740 - (t268 * t2706 + t248 * t2739)))
+        + (t2757 - t20 * t2759);
+    let t2764 = p.iyy11 * t2726
+        + (t267 * t2706 + t248 * t2738 - (t269 * t2723 + t246 * t2740))
+        + (c_q12 * t2756 - s_q12 * t2758);
+    let t2765 = p.l11 * t2736
+        + (t268 * t2723 + t246 * t2739 - (t267 * t2724 + t247 * t2738) - p.izz11 * t2708)
+        + (s_q12 * t2756 + c_q12 * t2758 + t20 * t2750);
+    let t2766 = c_q11 * t2760 - s_q11 * t2761;
+    let t2767 = t2718 + t2766;
+    let t2768 = p.m10
+        * (t2714 + (t235 * t2706 + t221 * t2716 + (t236 * t2687 + t222 * t2717)))
+        + (s_q11 * t2760 + c_q11 * t2761);
+    let t2769 = t2762 - t2719;
+    let t2770 = p.l10 * t2719
+        + (p.ixx10 * t2689
+            + (t243 * t2705 + t220 * t2722 - (t242 * t2706 + t221 * t2721)))
+        + (c_q11 * t2763 - s_q11 * t2764 - t19 * t2762);
+    let t2771 = p.iyy10 * t2707
+        + (t241 * t2706 + t221 * t2720 - (t243 * t2687 + t222 * t2722))
+        + (s_q11 * t2763 + c_q11 * t2764);
+    let t2772 = p.l10 * t2718
+        + (t242 * t2687 + t222 * t2721 - (t241 * t2705 + t220 * t2720) - p.izz10 * t2708)
+        + (t2765 + t19 * t2766);
+    let t2773 = s_q10 * t2768 + c_q10 * t2769;
+    let t2774 = t2700 + t2767;
+    let t2775 = p.m9
+        * (t2697 + (t209 * t2670 + t196 * t2698 + (t210 * t2687 + t194 * t2699)))
+        + (c_q10 * t2768 - s_q10 * t2769);
+    let t2776 = t2773 - t2701;
+    let t2777 = p.l9 * t2701
+        + (p.ixx9 * t2689
+            + (t217 * t2688 + t195 * t2704 - (t216 * t2670 + t196 * t2703)))
+        + (t2770 - t18 * t2773);
+    let t2778 = p.iyy9 * t2690
+        + (t215 * t2670 + t196 * t2702 - (t217 * t2687 + t194 * t2704))
+        + (c_q10 * t2771 - s_q10 * t2772);
+    let t2779 = p.l9 * t2700
+        + (t216 * t2687 + t194 * t2703 - (t215 * t2688 + t195 * t2702) - p.izz9 * t2672)
+        + (s_q10 * t2771 + c_q10 * t2772 + t18 * t2767);
+    let t2780 = c_q9 * t2774 - s_q9 * t2775;
+    let t2781 = t2682 + t2780;
+    let t2782 = p.m8
+        * (t2678 + (t183 * t2670 + t169 * t2680 + (t184 * t2651 + t170 * t2681)))
+        + (s_q9 * t2774 + c_q9 * t2775);
+    let t2783 = t2776 - t2683;
+    let t2784 = p.l8 * t2683
+        + (p.ixx8 * t2653
+            + (t191 * t2669 + t168 * t2686 - (t190 * t2670 + t169 * t2685)))
+        + (c_q9 * t2777 - s_q9 * t2778 - t17 * t2776);
+    let t2785 = p.iyy8 * t2671
+        + (t189 * t2670 + t169 * t2684 - (t191 * t2651 + t170 * t2686))
+        + (s_q9 * t2777 + c_q9 * t2778);
+    let t2786 = p.l8 * t2682
+        + (t190 * t2651 + t170 * t2685 - (t189 * t2669 + t168 * t2684) - p.izz8 * t2672)
+        + (t2779 + t17 * t2780);
+    let t2787 = s_q8 * t2782 + c_q8 * t2783;
+    let t2788 = t2664 + t2781;
+    let t2789 = p.m7
+        * (t2661 + (t157 * t2634 + t144 * t2662 + (t158 * t2651 + t142 * t2663)))
+        + (c_q8 * t2782 - s_q8 * t2783);
+    let t2790 = t2787 - t2665;
+    let t2791 = p.l7 * t2665
+        + (p.ixx7 * t2653
+            + (t165 * t2652 + t143 * t2668 - (t164 * t2634 + t144 * t2667)))
+        + (t2784 - t16 * t2787);
+    let t2792 = p.iyy7 * t2654
+        + (t163 * t2634 + t144 * t2666 - (t165 * t2651 + t142 * t2668))
+        + (c_q8 * t2785 - s_q8 * t2786);
+    let t2793 = p.l7 * t2664
+        + (t164 * t2651 + t142 * t2667 - (t163 * t2652 + t143 * t2666) - p.izz7 * t2636)
+        + (s_q8 * t2785 + c_q8 * t2786 + t16 * t2781);
+    let t2794 = c_q7 * t2788 - s_q7 * t2789;
+    let t2795 = t2646 + t2794;
+    let t2796 = p.m6
+        * (t2642 + (t131 * t2634 + t117 * t2644 + (t8 * t132 + t118 * t2645)))
+        + (s_q7 * t2788 + c_q7 * t2789);
+    let t2797 = t2790 - t2647;
+    let t2798 = p.l6 * t2647
+        + (p.ixx6 * t2618
+            + (t139 * t2633 + t116 * t2650 - (t138 * t2634 + t117 * t2649)))
+        + (c_q7 * t2791 - s_q7 * t2792 - t15 * t2790);
+    let t2799 = p.iyy6 * t2635
+        + (t137 * t2634 + t117 * t2648 - (t8 * t139 + t118 * t2650))
+        + (s_q7 * t2791 + c_q7 * t2792);
+    let t2800 = p.l6 * t2646
+        + (t8 * t138 + t118 * t2649 - (t137 * t2633 + t116 * t2648) - p.izz6 * t2636)
+        + (t2793 + t15 * t2794);
+    let t2801 = s_q6 * t2796 + c_q6 * t2797;
+    let t2802 = t2628 + t2795;
+    let t2803 = p.m5 * (t2626 + (t5 * t105 + t92 * t2627 + (t8 * t106 + t90 * t613)))
+        + (c_q6 * t2796 - s_q6 * t2797);
+    let t2804 = t2801 - t2629;
+    let t2805 = p.l5 * t2629
+        + (p.ixx5 * t2618 + (t9 * t113 + t91 * t2632 - (t5 * t112 + t92 * t2631)))
+        + (t2798 - t14 * t2801);
+    let t2806 = p.iyy5 * t2619 + (t5 * t111 + t92 * t2630 - (t8 * t113 + t90 * t2632))
+        + (c_q6 * t2799 - s_q6 * t2800);
+    let t2807 = p.l5 * t2628
+        + (t8 * t112 + t90 * t2631 - (t9 * t111 + t91 * t2630) - p.izz5 * t2604)
+        + (s_q6 * t2799 + c_q6 * t2800 + t14 * t2795);
+    let t2808 = c_q5 * t2802 - s_q5 * t2803;
+    let t2809 = t2613 + t2808;
+    let t2810 = p.m4 * (t2610 + (t5 * t79 + t6 * t65 + (t3 * t80 + t66 * t2612)))
+        + (s_q5 * t2802 + c_q5 * t2803);
+    let t2811 = t2804 - t2614;
+    let t2812 = p.l4 * t2614
+        + (p.ixx4 * t2589 + (t7 * t87 + t64 * t2617 - (t5 * t86 + t65 * t2616)))
+        + (c_q5 * t2805 - s_q5 * t2806 - t13 * t2804);
+    let t2813 = p.iyy4 * t2603 + (t5 * t85 + t65 * t2615 - (t3 * t87 + t66 * t2617))
+        + (s_q5 * t2805 + c_q5 * t2806);
+    let t2814 = p.l4 * t2613
+        + (t3 * t86 + t66 * t2616 - (t7 * t85 + t64 * t2615) - p.izz4 * t2604)
+        + (t2807 + t13 * t2808);
+    let t2815 = s_q4 * t2810 + c_q4 * t2811;
+    let t2816 = p.l3 * t2599
+        + (p.ixx3 * t2589 + (t2 * t61 + t40 * t2602 - (c_q2 * t60 + t41 * t2601)))
+        + (t2812 - t12 * t2815);
+    let t2817 = p.iyy3 * t2590 + (c_q2 * t59 + t41 * t2600 - (t3 * t61 + t39 * t2602))
+        + (c_q4 * t2813 - s_q4 * t2814);
+    let t2818 = p.l3 * t2598
+        + (t3 * t60 + t39 * t2601 - (t2 * t59 + t40 * t2600) - t0 * p.izz3)
+        + (s_q4 * t2813 + c_q4 * t2814 + t12 * t2809);
+    let t2819 = c_q3 * (t2598 + t2809)
+        - s_q3
+            * (p.m3 * (t2596 + (c_q2 * t54 + t41 * t2597 + (t3 * t55 + t4 * t39)))
+                + (c_q4 * t2810 - s_q4 * t2811));
+    let t2820 = p.m2 * (t929 + t929);
+    let t2821 = t933 - s_q3 * dq3;
+    let t2822 = t934 - c_q3 * dq3;
+    let t2823 = t46 + t46;
+    let t2824 = t937 + t937;
+    let t2825 = s_q3 * t2823 - c_q3 * t2824;
+    let t2826 = s_q3 * t2824 + c_q3 * t2823;
+    let t2827 = p.l3 * c_q3;
+    let t2828 = p.m3 * (t2825 - t943 - (t40 * t2827 - s_q3 * t55));
+    let t2829 = p.m3 * (p.l3 * t2821 - s_q3 * t54);
+    let t2830 = c_q3 * p.ixx3;
+    let t2831 = s_q3 * p.iyy3;
+    let t2832 = s_q3 * c_q4;
+    let t2833 = s_q3 * s_q4;
+    let t2834 = c_q4 * t2822 - t950 + dq4 * t2833;
+    let t2835 = dq4 * t2832 - (t952 + s_q4 * t2822);
+    let t2836 = c_q3 * t12;
+    let t2837 = t2825 - t956 - (t40 * t2836 - s_q3 * t71);
+    let t2838 = t2826 + (c_q3 * t71 + t39 * t2836);
+    let t2839 = t12 * t2821 - s_q3 * t70;
+    let t2840 = c_q4 * t2838 - s_q4 * t2839;
+    let t2841 = s_q4 * t2838 + c_q4 * t2839;
+    let t2842 = p.l4 * t2833;
+    let t2843 = c_q3 * p.l4;
+    let t2844 = p.m4 * (t2837 + p.l4 * t2835 - (t64 * t2843 - t80 * t2832));
+    let t2845 = p.m4 * (t64 * t2842 - t79 * t2832 + (t2841 + p.l4 * t2821));
+    let t2846 = c_q3 * p.ixx4;
+    let t2847 = p.iyy4 * t2832;
+    let t2848 = p.izz4 * t2833;
+    let t2849 = c_q3 * c_q5 - s_q5 * t2832;
+    let t2850 = c_q3 * s_q5 + c_q5 * t2832;
+    let t2851 = c_q5 * t2821 + s_q5 * t2834 - dq5 * t2850;
+    let t2852 = c_q5 * t2834 - s_q5 * t2821 - dq5 * t2849;
+    let t2853 = t13 * t2833;
+    let t2854 = c_q3 * t13;
+    let t2855 = t2837 + t13 * t2835 - (t64 * t2854 - t97 * t2832);
+    let t2856 = t2840 + (t96 * t2833 + t65 * t2853 + (c_q3 * t97 + t66 * t2854));
+    let t2857 = t64 * t2853 - t96 * t2832 + (t2841 + t13 * t2821);
+    let t2858 = c_q5 * t2855 + s_q5 * t2856;
+    let t2859 = c_q5 * t2856 - s_q5 * t2855;
+    let t2860 = p.l5 * t2833;
+    let t2861 = p.l5 * t2849;
+    let t2862 = p.m5 * (t2858 + p.l5 * t2835 - (t91 * t2861 - t106 * t2850));
+    let t2863 = p.m5 * (t91 * t2860 - t105 * t2850 + (t2857 + p.l5 * t2851));
+    let t2864 = p.ixx5 * t2849;
+    let t2865 = p.iyy5 * t2850;
+    let t2866 = p.izz5 * t2833;
+    let t2867 = s_q6 * t2833 - c_q6 * t2850;
+    let t2868 = s_q6 * t2850 + c_q6 * t2833;
+    let t2869 = c_q6 * t2852 + s_q6 * t2835 + dq6 * t2868;
+    let t2870 = c_q6 * t2835 - s_q6 * t2852 - dq6 * t2867;
+    let t2871 = t14 * t2833;
+    let t2872 = t14 * t2849;
+    let t2873 = t2858 + t14 * t2835 - (t91 * t2872 - t123 * t2850);
+    let t2874 = t2859 + (t122 * t2833 + t92 * t2871 + (t123 * t2849 + t90 * t2872));
+    let t2875 = t91 * t2871 - t122 * t2850 + (t2857 + t14 * t2851);
+    let t2876 = c_q6 * t2874 - s_q6 * t2875;
+    let t2877 = s_q6 * t2874 + c_q6 * t2875;
+    let t2878 = p.l6 * t2868;
+    let t2879 = p.l6 * t2849;
+    let t2880 = p.m6 * (t2873 + p.l6 * t2870 - (t132 * t2867 + t116 * t2879));
+    let t2881 = p.m6 * (t131 * t2867 + t116 * t2878 + (t2877 + p.l6 * t2851));
+    let t2882 = p.ixx6 * t2849;
+    let t2883 = p.iyy6 * t2867;
+    let t2884 = p.izz6 * t2868;
+    let t2885 = c_q7 * t2849 + s_q7 * t2867;
+    let t2886 = c_q7 * t2867 - s_q7 * t2849;
+    let t2887 = c_q7 * t2851 + s_q7 * t2869 + dq7 * t2886;
+    let t2888 = c_q7 * t2869 - s_q7 * t2851 - dq7 * t2885;
+    let t2889 = t15 * t2868;
+    let t2890 = t15 * t2849;
+    let t2891 = t2873 + t15 * t2870 - (t149 * t2867 + t116 * t2890);
+    let t2892 = t2876 + (t148 * t2868 + t117 * t2889 + (t149 * t2849 + t118 * t2890));
+    let t2893 = t148 * t2867 + t116 * t2889 + (t2877 + t15 * t2851);
+    let t2894 = c_q7 * t2891 + s_q7 * t2892;
+    let t2895 = c_q7 * t2892 - s_q7 * t2891;
+    let t2896 = p.l7 * t2868;
+    let t2897 = p.l7 * t2885;
+    let t2898 = p.m7 * (t2894 + p.l7 * t2870 - (t158 * t2886 + t143 * t2897));
+    let t2899 = p.m7 * (t157 * t2886 + t143 * t2896 + (t2893 + p.l7 * t2887));
+    let t2900 = p.ixx7 * t2885;
+    let t2901 = p.iyy7 * t2886;
+    let t2902 = p.izz7 * t2868;
+    let t2903 = c_q8 * t2886 + s_q8 * t2868;
+    let t2904 = c_q8 * t2868 - s_q8 * t2886;
+    let t2905 = c_q8 * t2888 + s_q8 * t2870 + dq8 * t2904;
+    let t2906 = c_q8 * t2870 - s_q8 * t2888 - dq8 * t2903;
+    let t2907 = t16 * t2868;
+    let t2908 = t16 * t2885;
+    let t2909 = t2894 + t16 * t2870 - (t175 * t2886 + t143 * t2908);
+    let t2910 = t2895 + (t174 * t2868 + t144 * t2907 + (t175 * t2885 + t142 * t2908));
+    let t2911 = t174 * t2886 + t143 * t2907 + (t2893 + t16 * t2887);
+    let t2912 = c_q8 * t2910 - s_q8 * t2911;
+    let t2913 = s_q8 * t2910 + c_q8 * t2911;
+    let t2914 = p.l8 * t2904;
+    let t2915 = p.l8 * t2885;
+    let t2916 = p.m8 * (t2909 + p.l8 * t2906 - (t184 * t2903 + t168 * t2915));
+    let t2917 = p.m8 * (t183 * t2903 + t168 * t2914 + (t2913 + p.l8 * t2887));
+    let t2918 = p.ixx8 * t2885;
+    let t2919 = p.iyy8 * t2903;
+    let t2920 = p.izz8 * t2904;
+    let t2921 = c_q9 * t2885 + s_q9 * t2903;
+    let t2922 = c_q9 * t2903 - s_q9 * t2885;
+    let t2923 = c_q9 * t2887 + s_q9 * t2905 + dq9 * t2922;
+    let t2924 = c_q9 * t2905 - s_q9 * t2887 - dq9 * t2921;
+    let t2925 = t17 * t2904;
+    let t2926 = t17 * t2885;
+    let t2927 = t2909 + t17 * t2906 - (t201 * t2903 + t168 * t2926);
+    let t2928 = t2912 + (t200 * t2904 + t169 * t2925 + (t201 * t2885 + t170 * t2926));
+    let t2929 = t200 * t2903 + t168 * t2925 + (t2913 + t17 * t2887);
+    let t2930 = c_q9 * t2927 + s_q9 * t2928;
+    let t2931 = c_q9 * t2928 - s_q9 * t2927;
+    let t2932 = p.l9 * t2904;
+    let t2933 = p.l9 * t2921;
+    let t2934 = p.m9 * (t2930 + p.l9 * t2906 - (t210 * t2922 + t195 * t2933));
+    let t2935 = p.m9 * (t209 * t2922 + t195 * t2932 + (t2929 + p.l9 * t2923));
+    let t2936 = p.ixx9 * t2921;
+    let t2937 = p.iyy9 * t2922;
+    let t2938 = p.izz9 * t2904;
+    let t2939 = c_q10 * t2922 + s_q10 * t2904;
+    let t2940 = c_q10 * t2904 - s_q10 * t2922;
+    let t2941 = c_q10 * t2924 + s_q10 * t2906 + dq10 * t2940;
+    let t2942 = c_q10 * t2906 - s_q10 * t2924 - dq10 * t2939;
+    let t2943 = t18 * t2904;
+    let t2944 = t18 * t2921;
+    let t2945 = t2930 + t18 * t2906 - (t227 * t2922 + t195 * t2944);
+    let t2946 = t2931 + (t226 * t2904 + t196 * t2943 + (t227 * t2921 + t194 * t2944));
+    let t2947 = t226 * t2922 + t195 * t2943 + (t2929 + t18 * t2923);
+    let t2948 = c_q10 * t2946 - s_q10 * t2947;
+    let t2949 = s_q10 * t2946 + c_q10 * t2947;
+    let t2950 = p.l10 * t2940;
+    let t2951 = p.l10 * t2921;
+    let t2952 = p.m10 * (t2945 + p.l10 * t2942 - (t236 * t2939 + t220 * t2951));
+    let t2953 = p.m10 * (t235 * t2939 + t220 * t2950 + (t2949 + p.l10 * t2923));
+    let t2954 = p.ixx10 * t2921;
+    let t2955 = p.iyy10 * t2939;
+    let t2956 = p.izz10 * t2940;
+    let t2957 = c_q11 * t2921 + s_q11 * t2939;
+    let t2958 = c_q11 * t2939 - s_q11 * t2921;
+    let t2959 = c_q11 * t2923 + s_q11 * t2941 + dq11 * t2958;
+    let t2960 = c_q11 * t2941 - s_q11 * t2923 - dq11 * t2957;
+    let t2961 = t19 * t2940;
+    let t2962 = t19 * t2921;
+    let t2963 = t2945 + t19 * t2942 - (t253 * t2939 + t220 * t2962);
+    let t2964 = t2948 + (t252 * t2940 + t221 * t2961 + (t253 * t2921 + t222 * t2962));
+    let t2965 = t252 * t2939 + t220 * t2961 + (t2949 + t19 * t2923);
+    let t2966 = c_q11 * t2963 + s_q11 * t2964;
+    let t2967 = c_q11 * t2964 - s_q11 * t2963;
+    let t2968 = p.l11 * t2940;
+    let t2969 = p.l11 * t2957;
+    let t2970 = p.m11 * (t2966 + p.l11 * t2942 - (t262 * t2958 + t247 * t2969));
+    let t2971 = p.m11 * (t261 * t2958 + t247 * t2968 + (t2965 + p.l11 * t2959));
+    let t2972 = p.ixx11 * t2957;
+    let t2973 = p.iyy11 * t2958;
+    let t2974 = p.izz11 * t2940;
+    let t2975 = c_q12 * t2958 + s_q12 * t2940;
+    let t2976 = c_q12 * t2940 - s_q12 * t2958;
+    let t2977 = c_q12 * t2942 - s_q12 * t2960 - dq12 * t2975;
+    let t2978 = t20 * t2940;
+    let t2979 = t20 * t2957;
+    let t2980 = t2967 + (t278 * t2940 + t248 * t2978 + (t279 * t2957 + t246 * t2979));
+    let t2981 = t278 * t2958 + t247 * t2978 + (t2965 + t20 * t2959);
+    let t2982 = p.l12 * t2976;
+    let t2983 = p.l12 * t2957;
+    let t2984 = p.m12
+        * (t2966 + t20 * t2942 - (t279 * t2958 + t247 * t2979) + p.l12 * t2977
+            - (t287 * t2975 + t272 * t2983));
+    let t2985 = p.m12
+        * (c_q12 * t2980 - s_q12 * t2981
+            + (t286 * t2976 + t273 * t2982 + (t287 * t2957 + t274 * t2983)));
+    let t2986 = p.m12
+        * (t286 * t2975 + t272 * t2982
+            + (s_q12 * t2980 + c_q12 * t2981 + p.l12 * t2959));
+    let t2987 = p.ixx12 * t2957;
+    let t2988 = p.iyy12 * t2975;
+    let t2989 = p.izz12 * t2976;
+    let t2990 = p.iyy12 * (c_q12 * t2960 + s_q12 * t2942 + dq12 * t2976)
+        + (t293 * t2976 + t273 * t2987 - (t295 * t2957 + t274 * t2989));
+    let t2991 = p.l12 * t2986
+        + (p.ixx12 * t2959
+            + (t295 * t2975 + t272 * t2989 - (t294 * t2976 + t273 * t2988)));
+    let t2992 = p.l12 * t2984
+        + (p.izz12 * t2977
+            + (t294 * t2957 + t274 * t2988 - (t293 * t2975 + t272 * t2987)));
+    let t2993 = s_q12 * t2985 - c_q12 * t2986;
+    let t2994 = t2970 + t2984;
+    let t2995 = p.m11
+        * (t2967 + (t261 * t2940 + t248 * t2968 + (t262 * t2957 + t246 * t2969)))
+        + (c_q12 * t2985 + s_q12 * t2986);
+    let t2996 = t2993 - t2971;
+    let t2997 = p.l11 * t2971
+        + (p.ixx11 * t2959
+            + (t269 * t2958 + t247 * t2974 - (t268 * t2940 + t248 * t2973)))
+        + (t2991 - t20 * t2993);
+    let t2998 = p.iyy11 * t2960
+        + (t267 * t2940 + t248 * t2972 - (t269 * t2957 + t246 * t2974))
+        + (c_q12 * t2990 - s_q12 * t2992);
+    let t2999 = p.l11 * t2970
+        + (p.izz11 * t2942
+            + (t268 * t2957 + t246 * t2973 - (t267 * t2958 + t247 * t2972)))
+        + (s_q12 * t2990 + c_q12 * t2992 + t20 * t2984);
+    let t3000 = c_q11 * t2994 - s_q11 * t2995;
+    let t3001 = t2952 + t3000;
+    let t3002 = p.m10
+        * (t2948 + (t235 * t2940 + t221 * t2950 + (t236 * t2921 + t222 * t2951)))
+        + (s_q11 * t2994 + c_q11 * t2995);
+    let t3003 = t2996 - t2953;
+    let t3004 = p.l10 * t2953
+        + (p.ixx10 * t2923
+            + (t243 * t2939 + t220 * t2956 - (t242 * t2940 + t221 * t2955)))
+        + (c_q11 * t2997 - s_q11 * t2998 - t19 * t2996);
+    let t3005 = p.iyy10 * t2941
+        + (t241 * t2940 + t221 * t2954 - (t243 * t2921 + t222 * t2956))
+        + (s_q11 * t2997 + c_q11 * t2998);
+    let t3006 = p.l10 * t2952
+        + (p.izz10 * t2942
+            + (t242 * t2921 + t222 * t2955 - (t241 * t2939 + t220 * t2954)))
+        + (t2999 + t19 * t3000);
+    let t3007 = s_q10 * t3002 + c_q10 * t3003;
+    let t3008 = t2934 + t3001;
+    let t3009 = p.m9
+        * (t2931 + (t209 * t2904 + t196 * t2932 + (t210 * t2921 + t194 * t2933)))
+        + (c_q10 * t3002 - s_q10 * t3003);
+    let t3010 = t3007 - t2935;
+    let t3011 = p.l9 * t2935
+        + (p.ixx9 * t2923
+            + (t217 * t2922 + t195 * t2938 - (t216 * t2904 + t196 * t2937)))
+        + (t3004 - t18 * t3007);
+    let t3012 = p.iyy9 * t2924
+        + (t215 * t2904 + t196 * t2936 - (t217 * t2921 + t194 * t2938))
+        + (c_q10 * t3005 - s_q10 * t3006);
+    let t3013 = p.l9 * t2934
+        + (p.izz9 * t2906
+            + (t216 * t2921 + t194 * t2937 - (t215 * t2922 + t195 * t2936)))
+        + (s_q10 * t3005 + c_q10 * t3006 + t18 * t3001);
+    let t3014 = c_q9 * t3008 - s_q9 * t3009;
+    let t3015 = t2916 + t3014;
+    let t3016 = p.m8
+        * (t2912 + (t183 * t2904 + t169 * t2914 + (t184 * t2885 + t170 * t2915)))
+        + (s_q9 * t3008 + c_q9 * t3009);
+    let t3017 = t3010 - t2917;
+    let t3018 = p.l8 * t2917
+        + (p.ixx8 * t2887
+            + (t191 * t2903 + t168 * t2920 - (t190 * t2904 + t169 * t2919)))
+        + (c_q9 * t3011 - s_q9 * t3012 - t17 * t3010);
+    let t3019 = p.iyy8 * t2905
+        + (t189 * t2904 + t169 * t2918 - (t191 * t2885 + t170 * t2920))
+        + (s_q9 * t3011 + c_q9 * t3012);
+    let t3020 = p.l8 * t2916
+        + (p.izz8 * t2906
+            + (t190 * t2885 + t170 * t2919 - (t189 * t2903 + t168 * t2918)))
+        + (t3013 + t17 * t3014);
+    let t3021 = s_q8 * t3016 + c_q8 * t3017;
+    let t3022 = t2898 + t3015;
+    let t3023 = p.m7
+        * (t2895 + (t157 * t2868 + t144 * t2896 + (t158 * t2885 + t142 * t2897)))
+        + (c_q8 * t3016 - s_q8 * t3017);
+    let t3024 = t3021 - t2899;
+    let t3025 = p.l7 * t2899
+        + (p.ixx7 * t2887
+            + (t165 * t2886 + t143 * t2902 - (t164 * t2868 + t144 * t2901)))
+        + (t3018 - t16 * t3021);
+    let t3026 = p.iyy7 * t2888
+        + (t163 * t2868 + t144 * t2900 - (t165 * t2885 + t142 * t2902))
+        + (c_q8 * t3019 - s_q8 * t3020);
+    let t3027 = p.l7 * t2898
+        + (p.izz7 * t2870
+            + (t164 * t2885 + t142 * t2901 - (t163 * t2886 + t143 * t2900)))
+        + (s_q8 * t3019 + c_q8 * t3020 + t16 * t3015);
+    let t3028 = c_q7 * t3022 - s_q7 * t3023;
+    let t3029 = t2880 + t3028;
+    let t3030 = p.m6
+        * (t2876 + (t131 * t2868 + t117 * t2878 + (t132 * t2849 + t118 * t2879)))
+        + (s_q7 * t3022 + c_q7 * t3023);
+    let t3031 = t3024 - t2881;
+    let t3032 = p.l6 * t2881
+        + (p.ixx6 * t2851
+            + (t139 * t2867 + t116 * t2884 - (t138 * t2868 + t117 * t2883)))
+        + (c_q7 * t3025 - s_q7 * t3026 - t15 * t3024);
+    let t3033 = p.iyy6 * t2869
+        + (t137 * t2868 + t117 * t2882 - (t139 * t2849 + t118 * t2884))
+        + (s_q7 * t3025 + c_q7 * t3026);
+    let t3034 = p.l6 * t2880
+        + (p.izz6 * t2870
+            + (t138 * t2849 + t118 * t2883 - (t137 * t2867 + t116 * t2882)))
+        + (t3027 + t15 * t3028);
+    let t3035 = s_q6 * t3030 + c_q6 * t3031;
+    let t3036 = t2862 + t3029;
+    let t3037 = p.m5
+        * (t2859 + (t105 * t2833 + t92 * t2860 + (t106 * t2849 + t90 * t2861)))
+        + (c_q6 * t3030 - s_q6 * t3031);
+    let t3038 = t3035 - t2863;
+    let t3039 = p.l5 * t2863
+        + (p.ixx5 * t2851 + (t91 * t2866 - t113 * t2850 - (t112 * t2833 - t92 * t2865)))
+        + (t3032 - t14 * t3035);
+    let t3040 = p.iyy5 * t2852
+        + (t111 * t2833 + t92 * t2864 - (t113 * t2849 + t90 * t2866))
+        + (c_q6 * t3033 - s_q6 * t3034);
+    let t3041 = p.l5 * t2862
+        + (p.izz5 * t2835 + (t112 * t2849 - t90 * t2865 - (t91 * t2864 - t111 * t2850)))
+        + (s_q6 * t3033 + c_q6 * t3034 + t14 * t3029);
+    let t3042 = c_q5 * t3036 - s_q5 * t3037;
+    let t3043 = t2844 + t3042;
+    let t3044 = p.m4 * (t2840 + (t79 * t2833 + t65 * t2842 + (c_q3 * t80 + t66 * t2843)))
+        + (s_q5 * t3036 + c_q5 * t3037);
+    let t3045 = t3038 - t2845;
+    let t3046 = p.l4 * t2845
+        + (p.ixx4 * t2821 + (t64 * t2848 - t87 * t2832 - (t86 * t2833 - t65 * t2847)))
+        + (c_q5 * t3039 - s_q5 * t3040 - t13 * t3038);
+    let t3047 = p.iyy4 * t2834 + (t85 * t2833 + t65 * t2846 - (c_q3 * t87 + t66 * t2848))
+        + (s_q5 * t3039 + c_q5 * t3040);
+    let t3048 = p.l4 * t2844
+        + (p.izz4 * t2835 + (c_q3 * t86 - t66 * t2847 - (t64 * t2846 - t85 * t2832)))
+        + (t3041 + t13 * t3042);
+    let t3049 = s_q4 * t3044 + c_q4 * t3045;
+    let t3050 = p.l3 * t2829 + (p.ixx3 * t2821 + (t41 * t2831 - s_q3 * t61))
+        + (t3046 - t12 * t3049);
+    let t3051 = p.iyy3 * t2822 + (t41 * t2830 - c_q3 * t61)
+        + (c_q4 * t3047 - s_q4 * t3048);
+    let t3052 = p.l3 * t2828
+        + (c_q3 * t60 - t39 * t2831 - (t40 * t2830 - s_q3 * t59) - t949)
+        + (s_q4 * t3047 + c_q4 * t3048 + t12 * t3043);
+    let t3053 = c_q3 * (t2828 + t3043)
+        - s_q3
+            * (p.m3 * (t2826 + (c_q3 * t55 + t39 * t2827))
+                + (c_q4 * t3044 - s_q4 * t3045));
+    let t3054 = p.m3 * (t1175 + t1175);
+    let t3055 = c_q4 * dq4 - t1180;
+    let t3056 = t1181 - s_q4 * dq4;
+    let t3057 = t70 + t70;
+    let t3058 = t1184 + t1184;
+    let t3059 = c_q4 * t3057 - s_q4 * t3058;
+    let t3060 = s_q4 * t3057 + c_q4 * t3058;
+    let t3061 = p.l4 * c_q4;
+    let t3062 = p.m4 * (p.l4 * t3056 - s_q4 * t80);
+    let t3063 = p.m4 * (s_q4 * t79 + t64 * t3061 + (t1191 + t3060));
+    let t3064 = s_q4 * p.iyy4;
+    let t3065 = c_q4 * p.izz4;
+    let t3066 = s_q4 * s_q5;
+    let t3067 = s_q4 * c_q5;
+    let t3068 = t1197 + s_q5 * t3055 + dq5 * t3067;
+    let t3069 = c_q5 * t3055 - t1199 - dq5 * t3066;
+    let t3070 = c_q4 * t13;
+    let t3071 = t13 * t3056 - s_q4 * t97;
+    let t3072 = t3059 + (c_q4 * t96 + t65 * t3070);
+    let t3073 = s_q4 * t96 + t64 * t3070 + (t1204 + t3060);
+    let t3074 = c_q5 * t3071 + s_q5 * t3072;
+    let t3075 = c_q5 * t3072 - s_q5 * t3071;
+    let t3076 = c_q4 * p.l5;
+    let t3077 = p.l5 * t3066;
+    let t3078 = p.m5 * (t3074 + p.l5 * t3056 - (t106 * t3067 + t91 * t3077));
+    let t3079 = p.m5 * (t105 * t3067 + t91 * t3076 + (t3073 + p.l5 * t3068));
+    let t3080 = p.ixx5 * t3066;
+    let t3081 = p.iyy5 * t3067;
+    let t3082 = c_q4 * p.izz5;
+    let t3083 = c_q6 * t3067 + c_q4 * s_q6;
+    let t3084 = c_q4 * c_q6 - s_q6 * t3067;
+    let t3085 = c_q6 * t3069 + s_q6 * t3056 + dq6 * t3084;
+    let t3086 = c_q6 * t3056 - s_q6 * t3069 - dq6 * t3083;
+    let t3087 = c_q4 * t14;
+    let t3088 = t14 * t3066;
+    let t3089 = t3074 + t14 * t3056 - (t123 * t3067 + t91 * t3088);
+    let t3090 = t3075 + (c_q4 * t122 + t92 * t3087 + (t123 * t3066 + t90 * t3088));
+    let t3091 = t122 * t3067 + t91 * t3087 + (t3073 + t14 * t3068);
+    let t3092 = c_q6 * t3090 - s_q6 * t3091;
+    let t3093 = s_q6 * t3090 + c_q6 * t3091;
+    let t3094 = p.l6 * t3084;
+    let t3095 = p.l6 * t3066;
+    let t3096 = p.m6 * (t3089 + p.l6 * t3086 - (t132 * t3083 + t116 * t3095));
+    let t3097 = p.m6 * (t131 * t3083 + t116 * t3094 + (t3093 + p.l6 * t3068));
+    let t3098 = p.ixx6 * t3066;
+    let t3099 = p.iyy6 * t3083;
+    let t3100 = p.izz6 * t3084;
+    let t3101 = c_q7 * t3066 + s_q7 * t3083;
+    let t3102 = c_q7 * t3083 - s_q7 * t3066;
+    let t3103 = c_q7 * t3068 + s_q7 * t3085 + dq7 * t3102;
+    let t3104 = c_q7 * t3085 - s_q7 * t3068 - dq7 * t3101;
+    let t3105 = t15 * t3084;
+    let t3106 = t15 * t3066;
+    let t3107 = t3089 + t15 * t3086 - (t149 * t3083 + t116 * t3106);
+    let t3108 = t3092 + (t148 * t3084 + t117 * t3105 + (t149 * t3066 + t118 * t3106));
+    let t3109 = t148 * t3083 + t116 * t3105 + (t3093 + t15 * t3068);
+    let t3110 = c_q7 * t3107 + s_q7 * t3108;
+    let t3111 = c_q7 * t3108 - s_q7 * t3107;
+    let t3112 = p.l7 * t3084;
+    let t3113 = p.l7 * t3101;
+    let t3114 = p.m7 * (t3110 + p.l7 * t3086 - (t158 * t3102 + t143 * t3113));
+    let t3115 = p.m7 * (t157 * t3102 + t143 * t3112 + (t3109 + p.l7 * t3103));
+    let t3116 = p.ixx7 * t3101;
+    let t3117 = p.iyy7 * t3102;
+    let t3118 = p.izz7 * t3084;
+    let t3119 = c_q8 * t3102 + s_q8 * t3084;
+    let t3120 = c_q8 * t3084 - s_q8 * t3102;
+    let t3121 = c_q8 * t3104 + s_q8 * t3086 + dq8 * t3120;
+    let t3122 = c_q8 * t3086 - s_q8 * t3104 - dq8 * t3119;
+    let t3123 = t16 * t3084;
+    let t3124 = t16 * t3101;
+    let t3125 = t3110 + t16 * t3086 - (t175 * t3102 + t143 * t3124);
+    let t3126 = t3111 + (t174 * t3084 + t144 * t3123 + (t175 * t3101 + t142 * t3124));
+    let t3127 = t174 * t3102 + t143 * t3123 + (t3109 + t16 * t3103);
+    let t3128 = c_q8 * t3126 - s_q8 * t3127;
+    let t3129 = s_q8 * t3126 + c_q8 * t3127;
+    let t3130 = p.l8 * t3120;
+    let t3131 = p.l8 * t3101;
+    let t3132 = p.m8 * (t3125 + p.l8 * t3122 - (t184 * t3119 + t168 * t3131));
+    let t3133 = p.m8 * (t183 * t3119 + t168 * t3130 + (t3129 + p.l8 * t3103));
+    let t3134 = p.ixx8 * t3101;
+    let t3135 = p.iyy8 * t3119;
+    let t3136 = p.izz8 * t3120;
+    let t3137 = c_q9 * t3101 + s_q9 * t3119;
+    let t3138 = c_q9 * t3119 - s_q9 * t3101;
+    let t3139 = c_q9 * t3103 + s_q9 * t3121 + dq9 * t3138;
+    let t3140 = c_q9 * t3121 - s_q9 * t3103 - dq9 * t3137;
+    let t3141 = t17 * t3120;
+    let t3142 = t17 * t3101;
+    let t3143 = t3125 + t17 * t3122 - (t201 * t3119 + t168 * t3142);
+    let t3144 = t3128 + (t200 * t3120 + t169 * t3141 + (t201 * t3101 + t170 * t3142));
+    let t3145 = t200 * t3119 + t168 * t3141 + (t3129 + t17 * t3103);
+    let t3146 = c_q9 * t3143 + s_q9 * t3144;
+    let t3147 = c_q9 * t3144 - s_q9 * t3143;
+    let t3148 = p.l9 * t3120;
+    let t3149 = p.l9 * t3137;
+    let t3150 = p.m9 * (t3146 + p.l9 * t3122 - (t210 * t3138 + t195 * t3149));
+    let t3151 = p.m9 * (t209 * t3138 + t195 * t3148 + (t3145 + p.l9 * t3139));
+    let t3152 = p.ixx9 * t3137;
+    let t3153 = p.iyy9 * t3138;
+    let t3154 = p.izz9 * t3120;
+    let t3155 = c_q10 * t3138 + s_q10 * t3120;
+    let t3156 = c_q10 * t3120 - s_q10 * t3138;
+    let t3157 = c_q10 * t3140 + s_q10 * t3122 + dq10 * t3156;
+    let t3158 = c_q10 * t3122 - s_q10 * t3140 - dq10 * t3155;
+    let t3159 = t18 * t3120;
+    let t3160 = t18 * t3137;
+    let t3161 = t3146 + t18 * t3122 - (t227 * t3138 + t195 * t3160);
+    let t3162 = t3147 + (t226 * t3120 + t196 * t3159 + (t227 * t3137 + t194 * t3160));
+    let t3163 = t226 * t3138 + t195 * t3159 + (t3145 + t18 * t3139);
+    let t3164 = c_q10 * t3162 - s_q10 * t3163;
+    let t3165 = s_q10 * t3162 + c_q10 * t3163;
+    let t3166 = p.l10 * t3156;
+    let t3167 = p.l10 * t3137;
+    let t3168 = p.m10 * (t3161 + p.l10 * t3158 - (t236 * t3155 + t220 * t3167));
+    let t3169 = p.m10 * (t235 * t3155 + t220 * t3166 + (t3165 + p.l10 * t3139));
+    let t3170 = p.ixx10 * t3137;
+    let t3171 = p.iyy10 * t3155;
+    let t3172 = p.izz10 * t3156;
+    let t3173 = c_q11 * t3137 + s_q11 * t3155;
+    let t3174 = c_q11 * t3155 - s_q11 * t3137;
+    let t3175 = c_q11 * t3139 + s_q11 * t3157 + dq11 * t3174;
+    let t3176 = c_q11 * t3157 - s_q11 * t3139 - dq11 * t3173;
+    let t3177 = t19 * t3156;
+    let t3178 = t19 * t3137;
+    let t3179 = t3161 + t19 * t3158 - (t253 * t3155 + t220 * t3178);
+    let t3180 = t3164 + (t252 * t3156 + t221 * t3177 + (t253 * t3137 + t222 * t3178));
+    let t3181 = t252 * t3155 + t220 * t3177 + (t3165 + t19 * t3139);
+    let t3182 = c_q11 * t3179 + s_q11 * t3180;
+    let t3183 = c_q11 * t3180 - s_q11 * t3179;
+    let t3184 = p.l11 * t3156;
+    let t3185 = p.l11 * t3173;
+    let t3186 = p.m11 * (t3182 + p.l11 * t3158 - (t262 * t3174 + t247 * t3185));
+    let t3187 = p.m11 * (t261 * t3174 + t247 * t3184 + (t3181 + p.l11 * t3175));
+    let t3188 = p.ixx11 * t3173;
+    let t3189 = p.iyy11 * t3174;
+    let t3190 = p.izz11 * t3156;
+    let t3191 = c_q12 * t3174 + s_q12 * t3156;
+    let t3192 = c_q12 * t3156 - s_q12 * t3174;
+    let t3193 = c_q12 * t3158 - s_q12 * t3176 - dq12 * t3191;
+    let t3194 = t20 * t3156;
+    let t3195 = t20 * t3173;
+    let t3196 = t3183 + (t278 * t3156 + t248 * t3194 + (t279 * t3173 + t246 * t3195));
+    let t3197 = t278 * t3174 + t247 * t3194 + (t3181 + t20 * t3175);
+    let t3198 = p.l12 * t3192;
+    let t3199 = p.l12 * t3173;
+    let t3200 = p.m12
+        * (t3182 + t20 * t3158 - (t279 * t3174 + t247 * t3195) + p.l12 * t3193
+            - (t287 * t3191 + t272 * t3199));
+    let t3201 = p.m12
+        * (c_q12 * t3196 - s_q12 * t3197
+            + (t286 * t3192 + t273 * t3198 + (t287 * t3173 + t274 * t3199)));
+    let t3202 = p.m12
+        * (t286 * t3191 + t272 * t3198
+            + (s_q12 * t3196 + c_q12 * t3197 + p.l12 * t3175));
+    let t3203 = p.ixx12 * t3173;
+    let t3204 = p.iyy12 * t3191;
+    let t3205 = p.izz12 * t3192;
+    let t3206 = p.iyy12 * (c_q12 * t3176 + s_q12 * t3158 + dq12 * t3192)
+        + (t293 * t3192 + t273 * t3203 - (t295 * t3173 + t274 * t3205));
+    let t3207 = p.l12 * t3202
+        + (p.ixx12 * t3175
+            + (t295 * t3191 + t272 * t3205 - (t294 * t3192 + t273 * t3204)));
+    let t3208 = p.l12 * t3200
+        + (p.izz12 * t3193
+            + (t294 * t3173 + t274 * t3204 - (t293 * t3191 + t272 * t3203)));
+    let t3209 = s_q12 * t3201 - c_q12 * t3202;
+    let t3210 = t3186 + t3200;
+    let t3211 = p.m11
+        * (t3183 + (t261 * t3156 + t248 * t3184 + (t262 * t3173 + t246 * t3185)))
+        + (c_q12 * t3201 + s_q12 * t3202);
+    let t3212 = t3209 - t3187;
+    let t3213 = p.l11 * t3187
+        + (p.ixx11 * t3175
+            + (t269 * t3174 + t247 * t3190 - (t268 * t3156 + t248 * t3189)))
+        + (t3207 - t20 * t3209);
+    let t3214 = p.iyy11 * t3176
+        + (t267 * t3156 + t248 * t3188 - (t269 * t3173 + t246 * t3190))
+        + (c_q12 * t3206 - s_q12 * t3208);
+    let t3215 = p.l11 * t3186
+        + (p.izz11 * t3158
+            + (t268 * t3173 + t246 * t3189 - (t267 * t3174 + t247 * t3188)))
+        + (s_q12 * t3206 + c_q12 * t3208 + t20 * t3200);
+    let t3216 = c_q11 * t3210 - s_q11 * t3211;
+    let t3217 = t3168 + t3216;
+    let t3218 = p.m10
+        * (t3164 + (t235 * t3156 + t221 * t3166 + (t236 * t3137 + t222 * t3167)))
+        + (s_q11 * t3210 + c_q11 * t3211);
+    let t3219 = t3212 - t3169;
+    let t3220 = p.l10 * t3169
+        + (p.ixx10 * t3139
+            + (t243 * t3155 + t220 * t3172 - (t242 * t3156 + t221 * t3171)))
+        + (c_q11 * t3213 - s_q11 * t3214 - t19 * t3212);
+    let t3221 = p.iyy10 * t3157
+        + (t241 * t3156 + t221 * t3170 - (t243 * t3137 + t222 * t3172))
+        + (s_q11 * t3213 + c_q11 * t3214);
+    let t3222 = p.l10 * t3168
+        + (p.izz10 * t3158
+            + (t242 * t3137 + t222 * t3171 - (t241 * t3155 + t220 * t3170)))
+        + (t3215 + t19 * t3216);
+    let t3223 = s_q10 * t3218 + c_q10 * t3219;
+    let t3224 = t3150 + t3217;
+    let t3225 = p.m9
+        * (t3147 + (t209 * t3120 + t196 * t3148 + (t210 * t3137 + t194 * t3149)))
+        + (c_q10 * t3218 - s_q10 * t3219);
+    let t3226 = t3223 - t3151;
+    let t3227 = p.l9 * t3151
+        + (p.ixx9 * t3139
+            + (t217 * t3138 + t195 * t3154 - (t216 * t3120 + t196 * t3153)))
+        + (t3220 - t18 * t3223);
+    let t3228 = p.iyy9 * t3140
+        + (t215 * t3120 + t196 * t3152 - (t217 * t3137 + t194 * t3154))
+        + (c_q10 * t3221 - s_q10 * t3222);
+    let t3229 = p.l9 * t3150
+        + (p.izz9 * t3122
+            + (t216 * t3137 + t194 * t3153 - (t215 * t3138 + t195 * t3152)))
+        + (s_q10 * t3221 + c_q10 * t3222 + t18 * t3217);
+    let t3230 = c_q9 * t3224 - s_q9 * t3225;
+    let t3231 = t3132 + t3230;
+    let t3232 = p.m8
+        * (t3128 + (t183 * t3120 + t169 * t3130 + (t184 * t3101 + t170 * t3131)))
+        + (s_q9 * t3224 + c_q9 * t3225);
+    let t3233 = t3226 - t3133;
+    let t3234 = p.l8 * t3133
+        + (p.ixx8 * t3103
+            + (t191 * t3119 + t168 * t3136 - (t190 * t3120 + t169 * t3135)))
+        + (c_q9 * t3227 - s_q9 * t3228 - t17 * t3226);
+    let t3235 = p.iyy8 * t3121
+        + (t189 * t3120 + t169 * t3134 - (t191 * t3101 + t170 * t3136))
+        + (s_q9 * t3227 + c_q9 * t3228);
+    let t3236 = p.l8 * t3132
+        + (p.izz8 * t3122
+            + (t190 * t3101 + t170 * t3135 - (t189 * t3119 + t168 * t3134)))
+        + (t3229 + t17 * t3230);
+    let t3237 = s_q8 * t3232 + c_q8 * t3233;
+    let t3238 = t3114 + t3231;
+    let t3239 = p.m7
+        * (t3111 + (t157 * t3084 + t144 * t3112 + (t158 * t3101 + t142 * t3113)))
+        + (c_q8 * t3232 - s_q8 * t3233);
+    let t3240 = t3237 - t3115;
+    let t3241 = p.l7 * t3115
+        + (p.ixx7 * t3103
+            + (t165 * t3102 + t143 * t3118 - (t164 * t3084 + t144 * t3117)))
+        + (t3234 - t16 * t3237);
+    let t3242 = p.iyy7 * t3104
+        + (t163 * t3084 + t144 * t3116 - (t165 * t3101 + t142 * t3118))
+        + (c_q8 * t3235 - s_q8 * t3236);
+    let t3243 = p.l7 * t3114
+        + (p.izz7 * t3086
+            + (t164 * t3101 + t142 * t3117 - (t163 * t3102 + t143 * t3116)))
+        + (s_q8 * t3235 + c_q8 * t3236 + t16 * t3231);
+    let t3244 = c_q7 * t3238 - s_q7 * t3239;
+    let t3245 = t3096 + t3244;
+    let t3246 = p.m6
+        * (t3092 + (t131 * t3084 + t117 * t3094 + (t132 * t3066 + t118 * t3095)))
+        + (s_q7 * t3238 + c_q7 * t3239);
+    let t3247 = t3240 - t3097;
+    let t3248 = p.l6 * t3097
+        + (p.ixx6 * t3068
+            + (t139 * t3083 + t116 * t3100 - (t138 * t3084 + t117 * t3099)))
+        + (c_q7 * t3241 - s_q7 * t3242 - t15 * t3240);
+    let t3249 = p.iyy6 * t3085
+        + (t137 * t3084 + t117 * t3098 - (t139 * t3066 + t118 * t3100))
+        + (s_q7 * t3241 + c_q7 * t3242);
+    let t3250 = p.l6 * t3096
+        + (p.izz6 * t3086
+            + (t138 * t3066 + t118 * t3099 - (t137 * t3083 + t116 * t3098)))
+        + (t3243 + t15 * t3244);
+    let t3251 = s_q6 * t3246 + c_q6 * t3247;
+    let t3252 = t3078 + t3245;
+    let t3253 = p.m5
+        * (t3075 + (c_q4 * t105 + t92 * t3076 + (t106 * t3066 + t90 * t3077)))
+        + (c_q6 * t3246 - s_q6 * t3247);
+    let t3254 = t3251 - t3079;
+    let t3255 = p.l5 * t3079
+        + (p.ixx5 * t3068 + (t113 * t3067 + t91 * t3082 - (c_q4 * t112 + t92 * t3081)))
+        + (t3248 - t14 * t3251);
+    let t3256 = p.iyy5 * t3069
+        + (c_q4 * t111 + t92 * t3080 - (t113 * t3066 + t90 * t3082))
+        + (c_q6 * t3249 - s_q6 * t3250);
+    let t3257 = p.l5 * t3078
+        + (p.izz5 * t3056 + (t112 * t3066 + t90 * t3081 - (t111 * t3067 + t91 * t3080)))
+        + (s_q6 * t3249 + c_q6 * t3250 + t14 * t3245);
+    let t3258 = c_q5 * t3252 - s_q5 * t3253;
+    let t3259 = t3062 + t3258;
+    let t3260 = p.m4 * (t3059 + (c_q4 * t79 + t65 * t3061))
+        + (s_q5 * t3252 + c_q5 * t3253);
+    let t3261 = t3254 - t3063;
+    let t3262 = p.l4 * t3063
+        + (t1194 + (s_q4 * t87 + t64 * t3065 - (c_q4 * t86 + t65 * t3064)))
+        + (c_q5 * t3255 - s_q5 * t3256 - t13 * t3254);
+    let t3263 = p.iyy4 * t3055 + (c_q4 * t85 - t66 * t3065)
+        + (s_q5 * t3255 + c_q5 * t3256);
+    let t3264 = p.l4 * t3062 + (p.izz4 * t3056 + (t66 * t3064 - s_q4 * t85))
+        + (t3257 + t13 * t3258);
+    let t3265 = s_q4 * t3260 + c_q4 * t3261;
+    let t3266 = s_q4 * t3263 + c_q4 * t3264 + t12 * t3259;
+    let t3267 = p.l3 * t3054 + (t1178 + (p.izz3 * t40 - t60)) + (t3262 - t12 * t3265);
+    let t3268 = t59 - p.izz3 * t39 - t1179 + (c_q4 * t3263 - s_q4 * t3264);
+    let t3269 = c_q3 * t3259
+        - s_q3 * (p.m3 * (t54 + t54) + (c_q4 * t3260 - s_q4 * t3261));
+    let t3270 = p.m4 * (t1404 + t1404);
+    let t3271 = t1409 - s_q5 * dq5;
+    let t3272 = t1410 - c_q5 * dq5;
+    let t3273 = t97 + t97;
+    let t3274 = t1413 + t1413;
+    let t3275 = s_q5 * t3273 - c_q5 * t3274;
+    let t3276 = s_q5 * t3274 + c_q5 * t3273;
+    let t3277 = p.l5 * c_q5;
+    let t3278 = p.m5 * (t3275 - t1419 - (t91 * t3277 - s_q5 * t106));
+    let t3279 = p.m5 * (p.l5 * t3271 - s_q5 * t105);
+    let t3280 = c_q5 * p.ixx5;
+    let t3281 = s_q5 * p.iyy5;
+    let t3282 = s_q5 * c_q6;
+    let t3283 = s_q5 * s_q6;
+    let t3284 = c_q6 * t3272 - t1426 + dq6 * t3283;
+    let t3285 = dq6 * t3282 - (t1428 + s_q6 * t3272);
+    let t3286 = c_q5 * t14;
+    let t3287 = t3275 - t1432 - (t91 * t3286 - s_q5 * t123);
+    let t3288 = t3276 + (c_q5 * t123 + t90 * t3286);
+    let t3289 = t14 * t3271 - s_q5 * t122;
+    let t3290 = c_q6 * t3288 - s_q6 * t3289;
+    let t3291 = s_q6 * t3288 + c_q6 * t3289;
+    let t3292 = p.l6 * t3283;
+    let t3293 = c_q5 * p.l6;
+    let t3294 = p.m6 * (t3287 + p.l6 * t3285 - (t116 * t3293 - t132 * t3282));
+    let t3295 = p.m6 * (t116 * t3292 - t131 * t3282 + (t3291 + p.l6 * t3271));
+    let t3296 = c_q5 * p.ixx6;
+    let t3297 = p.iyy6 * t3282;
+    let t3298 = p.izz6 * t3283;
+    let t3299 = c_q5 * c_q7 - s_q7 * t3282;
+    let t3300 = c_q5 * s_q7 + c_q7 * t3282;
+    let t3301 = c_q7 * t3271 + s_q7 * t3284 - dq7 * t3300;
+    let t3302 = c_q7 * t3284 - s_q7 * t3271 - dq7 * t3299;
+    let t3303 = t15 * t3283;
+    let t3304 = c_q5 * t15;
+    let t3305 = t3287 + t15 * t3285 - (t116 * t3304 - t149 * t3282);
+    let t3306 = t3290 + (t148 * t3283 + t117 * t3303 + (c_q5 * t149 + t118 * t3304));
+    let t3307 = t116 * t3303 - t148 * t3282 + (t3291 + t15 * t3271);
+    let t3308 = c_q7 * t3305 + s_q7 * t3306;
+    let t3309 = c_q7 * t3306 - s_q7 * t3305;
+    let t3310 = p.l7 * t3283;
+    let t3311 = p.l7 * t3299;
+    let t3312 = p.m7 * (t3308 + p.l7 * t3285 - (t143 * t3311 - t158 * t3300));
+    let t3313 = p.m7 * (t143 * t3310 - t157 * t3300 + (t3307 + p.l7 * t3301));
+    let t3314 = p.ixx7 * t3299;
+    let t3315 = p.iyy7 * t3300;
+    let t3316 = p.izz7 * t3283;
+    let t3317 = s_q8 * t3283 - c_q8 * t3300;
+    let t3318 = s_q8 * t3300 + c_q8 * t3283;
+    let t3319 = c_q8 * t3302 + s_q8 * t3285 + dq8 * t3318;
+    let t3320 = c_q8 * t3285 - s_q8 * t3302 - dq8 * t3317;
+    let t3321 = t16 * t3283;
+    let t3322 = t16 * t3299;
+    let t3323 = t3308 + t16 * t3285 - (t143 * t3322 - t175 * t3300);
+    let t3324 = t3309 + (t174 * t3283 + t144 * t3321 + (t175 * t3299 + t142 * t3322));
+    let t3325 = t143 * t3321 - t174 * t3300 + (t3307 + t16 * t3301);
+    let t3326 = c_q8 * t3324 - s_q8 * t3325;
+    let t3327 = s_q8 * t3324 + c_q8 * t3325;
+    let t3328 = p.l8 * t3318;
+    let t3329 = p.l8 * t3299;
+    let t3330 = p.m8 * (t3323 + p.l8 * t3320 - (t184 * t3317 + t168 * t3329));
+    let t3331 = p.m8 * (t183 * t3317 + t168 * t3328 + (t3327 + p.l8 * t3301));
+    let t3332 = p.ixx8 * t3299;
+    let t3333 = p.iyy8 * t3317;
+    let t3334 = p.izz8 * t3318;
+    let t3335 = c_q9 * t3299 + s_q9 * t3317;
+    let t3336 = c_q9 * t3317 - s_q9 * t3299;
+    let t3337 = c_q9 * t3301 + s_q9 * t3319 + dq9 * t3336;
+    let t3338 = c_q9 * t3319 - s_q9 * t3301 - dq9 * t3335;
+    let t3339 = t17 * t3318;
+    let t3340 = t17 * t3299;
+    let t3341 = t3323 + t17 * t3320 - (t201 * t3317 + t168 * t3340);
+    let t3342 = t3326 + (t200 * t3318 + t169 * t3339 + (t201 * t3299 + t170 * t3340));
+    let t3343 = t200 * t3317 + t168 * t3339 + (t3327 + t17 * t3301);
+    let t3344 = c_q9 * t3341 + s_q9 * t3342;
+    let t3345 = c_q9 * t3342 - s_q9 * t3341;
+    let t3346 = p.l9 * t3318;
+    let t3347 = p.l9 * t3335;
+    let t3348 = p.m9 * (t3344 + p.l9 * t3320 - (t210 * t3336 + t195 * t3347));
+    let t3349 = p.m9 * (t209 * t3336 + t195 * t3346 + (t3343 + p.l9 * t3337));
+    let t3350 = p.ixx9 * t3335;
+    let t3351 = p.iyy9 * t3336;
+    let t3352 = p.izz9 * t3318;
+    let t3353 = c_q10 * t3336 + s_q10 * t3318;
+    let t3354 = c_q10 * t3318 - s_q10 * t3336;
+    let t3355 = c_q10 * t3338 + s_q10 * t3320 + dq10 * t3354;
+    let t3356 = c_q10 * t3320 - s_q10 * t3338 - dq10 * t3353;
+    let t3357 = t18 * t3318;
+    let t3358 = t18 * t3335;
+    let t3359 = t3344 + t18 * t3320 - (t227 * t3336 + t195 * t3358);
+    let t3360 = t3345 + (t226 * t3318 + t196 * t3357 + (t227 * t3335 + t194 * t3358));
+    let t3361 = t226 * t3336 + t195 * t3357 + (t3343 + t18 * t3337);
+    let t3362 = c_q10 * t3360 - s_q10 * t3361;
+    let t3363 = s_q10 * t3360 + c_q10 * t3361;
+    let t3364 = p.l10 * t3354;
+    let t3365 = p.l10 * t3335;
+    let t3366 = p.m10 * (t3359 + p.l10 * t3356 - (t236 * t3353 + t220 * t3365));
+    let t3367 = p.m10 * (t235 * t3353 + t220 * t3364 + (t3363 + p.l10 * t3337));
+    let t3368 = p.ixx10 * t3335;
+    let t3369 = p.iyy10 * t3353;
+    let t3370 = p.izz10 * t3354;
+    let t3371 = c_q11 * t3335 + s_q11 * t3353;
+    let t3372 = c_q11 * t3353 - s_q11 * t3335;
+    let t3373 = c_q11 * t3337 + s_q11 * t3355 + dq11 * t3372;
+    let t3374 = c_q11 * t3355 - s_q11 * t3337 - dq11 * t3371;
+    let t3375 = t19 * t3354;
+    let t3376 = t19 * t3335;
+    let t3377 = t3359 + t19 * t3356 - (t253 * t3353 + t220 * t3376);
+    let t3378 = t3362 + (t252 * t3354 + t221 * t3375 + (t253 * t3335 + t222 * t3376));
+    let t3379 = t252 * t3353 + t220 * t3375 + (t3363 + t19 * t3337);
+    let t3380 = c_q11 * t3377 + s_q11 * t3378;
+    let t3381 = c_q11 * t3378 - s_q11 * t3377;
+    let t3382 = p.l11 * t3354;
+    let t3383 = p.l11 * t3371;
+    let t3384 = p.m11 * (t3380 + p.l11 * t3356 - (t262 * t3372 + t247 * t3383));
+    let t3385 = p.m11 * (t261 * t3372 + t247 * t3382 + (t3379 + p.l11 * t3373));
+    let t3386 = p.ixx11 * t3371;
+    let t3387 = p.iyy11 * t3372;
+    let t3388 = p.izz11 * t3354;
+    let t3389 = c_q12 * t3372 + s_q12 * t3354;
+    let t3390 = c_q12 * t3354 - s_q12 * t3372;
+    let t3391 = c_q12 * t3356 - s_q12 * t3374 - dq12 * t3389;
+    let t3392 = t20 * t3354;
+    let t3393 = t20 * t3371;
+    let t3394 = t3381 + (t278 * t3354 + t248 * t3392 + (t279 * t3371 + t246 * t3393));
+    let t3395 = t278 * t3372 + t247 * t3392 + (t3379 + t20 * t3373);
+    let t3396 = p.l12 * t3390;
+    let t3397 = p.l12 * t3371;
+    let t3398 = p.m12
+        * (t3380 + t20 * t3356 - (t279 * t3372 + t247 * t3393) + p.l12 * t3391
+            - (t287 * t3389 + t272 * t3397));
+    let t3399 = p.m12
+        * (c_q12 * t3394 - s_q12 * t3395
+            + (t286 * t3390 + t273 * t3396 + (t287 * t3371 + t274 * t3397)));
+    let t3400 = p.m12
+        * (t286 * t3389 + t272 * t3396
+            + (s_q12 * t3394 + c_q12 * t3395 + p.l12 * t3373));
+    let t3401 = p.ixx12 * t3371;
+    let t3402 = p.iyy12 * t3389;
+    let t3403 = p.izz12 * t3390;
+    let t3404 = p.iyy12 * (c_q12 * t3374 + s_q12 * t3356 + dq12 * t3390)
+        + (t293 * t3390 + t273 * t3401 - (t295 * t3371 + t274 * t3403));
+    let t3405 = p.l12 * t3400
+        + (p.ixx12 * t3373
+            + (t295 * t3389 + t272 * t3403 - (t294 * t3390 + t273 * t3402)));
+    let t3406 = p.l12 * t3398
+        + (p.izz12 * t3391
+            + (t294 * t3371 + t274 * t3402 - (t293 * t3389 + t272 * t3401)));
+    let t3407 = s_q12 * t3399 - c_q12 * t3400;
+    let t3408 = t3384 + t3398;
+    let t3409 = p.m11
+        * (t3381 + (t261 * t3354 + t248 * t3382 + (t262 * t3371 + t246 * t3383)))
+        + (c_q12 * t3399 + s_q12 * t3400);
+    let t3410 = t3407 - t3385;
+    let t3411 = p.l11 * t3385
+        + (p.ixx11 * t3373
+            + (t269 * t3372 + t247 * t3388 - (t268 * t3354 + t248 * t3387)))
+        + (t3405 - t20 * t3407);
+    let t3412 = p.iyy11 * t3374
+        + (t267 * t3354 + t248 * t3386 - (t269 * t3371 + t246 * t3388))
+        + (c_q12 * t3404 - s_q12 * t3406);
+    let t3413 = p.l11 * t3384
+        + (p.izz11 * t3356
+            + (t268 * t3371 + t246 * t3387 - (t267 * t3372 + t247 * t3386)))
+        + (s_q12 * t3404 + c_q12 * t3406 + t20 * t3398);
+    let t3414 = c_q11 * t3408 - s_q11 * t3409;
+    let t3415 = t3366 + t3414;
+    let t3416 = p.m10
+        * (t3362 + (t235 * t3354 + t221 * t3364 + (t236 * t3335 + t222 * t3365)))
+        + (s_q11 * t3408 + c_q11 * t3409);
+    let t3417 = t3410 - t3367;
+    let t3418 = p.l10 * t3367
+        + (p.ixx10 * t3337
+            + (t243 * t3353 + t220 * t3370 - (t242 * t3354 + t221 * t3369)))
+        + (c_q11 * t3411 - s_q11 * t3412 - t19 * t3410);
+    let t3419 = p.iyy10 * t3355
+        + (t241 * t3354 + t221 * t3368 - (t243 * t3335 + t222 * t3370))
+        + (s_q11 * t3411 + c_q11 * t3412);
+    let t3420 = p.l10 * t3366
+        + (p.izz10 * t3356
+            + (t242 * t3335 + t222 * t3369 - (t241 * t3353 + t220 * t3368)))
+        + (t3413 + t19 * t3414);
+    let t3421 = s_q10 * t3416 + c_q10 * t3417;
+    let t3422 = t3348 + t3415;
+    let t3423 = p.m9
+        * (t3345 + (t209 * t3318 + t196 * t3346 + (t210 * t3335 + t194 * t3347)))
+        + (c_q10 * t3416 - s_q10 * t3417);
+    let t3424 = t3421 - t3349;
+    let t3425 = p.l9 * t3349
+        + (p.ixx9 * t3337
+            + (t217 * t3336 + t195 * t3352 - (t216 * t3318 + t196 * t3351)))
+        + (t3418 - t18 * t3421);
+    let t3426 = p.iyy9 * t3338
+        + (t215 * t3318 + t196 * t3350 - (t217 * t3335 + t194 * t3352))
+        + (c_q10 * t3419 - s_q10 * t3420);
+    let t3427 = p.l9 * t3348
+        + (p.izz9 * t3320
+            + (t216 * t3335 + t194 * t3351 - (t215 * t3336 + t195 * t3350)))
+        + (s_q10 * t3419 + c_q10 * t3420 + t18 * t3415);
+    let t3428 = c_q9 * t3422 - s_q9 * t3423;
+    let t3429 = t3330 + t3428;
+    let t3430 = p.m8
+        * (t3326 + (t183 * t3318 + t169 * t3328 + (t184 * t3299 + t170 * t3329)))
+        + (s_q9 * t3422 + c_q9 * t3423);
+    let t3431 = t3424 - t3331;
+    let t3432 = p.l8 * t3331
+        + (p.ixx8 * t3301
+            + (t191 * t3317 + t168 * t3334 - (t190 * t3318 + t169 * t3333)))
+        + (c_q9 * t3425 - s_q9 * t3426 - t17 * t3424);
+    let t3433 = p.iyy8 * t3319
+        + (t189 * t3318 + t169 * t3332 - (t191 * t3299 + t170 * t3334))
+        + (s_q9 * t3425 + c_q9 * t3426);
+    let t3434 = p.l8 * t3330
+        + (p.izz8 * t3320
+            + (t190 * t3299 + t170 * t3333 - (t189 * t3317 + t168 * t3332)))
+        + (t3427 + t17 * t3428);
+    let t3435 = s_q8 * t3430 + c_q8 * t3431;
+    let t3436 = t3312 + t3429;
+    let t3437 = p.m7
+        * (t3309 + (t157 * t3283 + t144 * t3310 + (t158 * t3299 + t142 * t3311)))
+        + (c_q8 * t3430 - s_q8 * t3431);
+    let t3438 = t3435 - t3313;
+    let t3439 = p.l7 * t3313
+        + (p.ixx7 * t3301
+            + (t143 * t3316 - t165 * t3300 - (t164 * t3283 - t144 * t3315)))
+        + (t3432 - t16 * t3435);
+    let t3440 = p.iyy7 * t3302
+        + (t163 * t3283 + t144 * t3314 - (t165 * t3299 + t142 * t3316))
+        + (c_q8 * t3433 - s_q8 * t3434);
+    let t3441 = p.l7 * t3312
+        + (p.izz7 * t3285
+            + (t164 * t3299 - t142 * t3315 - (t143 * t3314 - t163 * t3300)))
+        + (s_q8 * t3433 + c_q8 * t3434 + t16 * t3429);
+    let t3442 = c_q7 * t3436 - s_q7 * t3437;
+    let t3443 = t3294 + t3442;
+    let t3444 = p.m6
+        * (t3290 + (t131 * t3283 + t117 * t3292 + (c_q5 * t132 + t118 * t3293)))
+        + (s_q7 * t3436 + c_q7 * t3437);
+    let t3445 = t3438 - t3295;
+    let t3446 = p.l6 * t3295
+        + (p.ixx6 * t3271
+            + (t116 * t3298 - t139 * t3282 - (t138 * t3283 - t117 * t3297)))
+        + (c_q7 * t3439 - s_q7 * t3440 - t15 * t3438);
+    let t3447 = p.iyy6 * t3284
+        + (t137 * t3283 + t117 * t3296 - (c_q5 * t139 + t118 * t3298))
+        + (s_q7 * t3439 + c_q7 * t3440);
+    let t3448 = p.l6 * t3294
+        + (p.izz6 * t3285 + (c_q5 * t138 - t118 * t3297 - (t116 * t3296 - t137 * t3282)))
+        + (t3441 + t15 * t3442);
+    let t3449 = s_q6 * t3444 + c_q6 * t3445;
+    let t3450 = t3278 + t3443;
+    let t3451 = p.m5 * (t3276 + (c_q5 * t106 + t90 * t3277))
+        + (c_q6 * t3444 - s_q6 * t3445);
+    let t3452 = t3449 - t3279;
+    let t3453 = p.l5 * t3279 + (p.ixx5 * t3271 + (t92 * t3281 - s_q5 * t113))
+        + (t3446 - t14 * t3449);
+    let t3454 = p.iyy5 * t3272 + (t92 * t3280 - c_q5 * t113)
+        + (c_q6 * t3447 - s_q6 * t3448);
+    let t3455 = p.l5 * t3278
+        + (c_q5 * t112 - t90 * t3281 - (t91 * t3280 - s_q5 * t111) - t1425)
+        + (s_q6 * t3447 + c_q6 * t3448 + t14 * t3443);
+    let t3456 = c_q5 * t3450 - s_q5 * t3451;
+    let t3457 = c_q5 * t3453 - s_q5 * t3454 - t13 * t3452;
+    let t3458 = t3456 - t3270;
+    let t3459 = p.m4 * (t80 + t80) + (s_q5 * t3450 + c_q5 * t3451);
+    let t3460 = t1407 + (p.ixx4 * t65 - t87) + (s_q5 * t3453 + c_q5 * t3454);
+    let t3461 = t86 - p.ixx4 * t64 - t1408 - p.l4 * t3270 + (t3455 + t13 * t3456);
+    let t3462 = s_q4 * t3459 + c_q4 * t3452;
+    let t3463 = c_q4 * t3460 - s_q4 * t3461;
+    let t3464 = t3457 - t12 * t3462;
+    let t3465 = s_q4 * t3460 + c_q4 * t3461 + t12 * t3458;
+    let t3466 = c_q3 * t3458 - s_q3 * (c_q4 * t3459 - s_q4 * t3452);
+    let t3467 = p.m5 * (t1615 + t1615);
+    let t3468 = c_q6 * dq6 - t1620;
+    let t3469 = t1621 - s_q6 * dq6;
+    let t3470 = t122 + t122;
+    let t3471 = t1624 + t1624;
+    let t3472 = c_q6 * t3470 - s_q6 * t3471;
+    let t3473 = s_q6 * t3470 + c_q6 * t3471;
+    let t3474 = p.l6 * c_q6;
+    let t3475 = p.m6 * (p.l6 * t3469 - s_q6 * t132);
+    let t3476 = p.m6 * (s_q6 * t131 + t116 * t3474 + (t1631 + t3473));
+    let t3477 = s_q6 * p.iyy6;
+    let t3478 = c_q6 * p.izz6;
+    let t3479 = s_q6 * s_q7;
+    let t3480 = s_q6 * c_q7;
+    let t3481 = t1637 + s_q7 * t3468 + dq7 * t3480;
+    let t3482 = c_q7 * t3468 - t1639 - dq7 * t3479;
+    let t3483 = c_q6 * t15;
+    let t3484 = t15 * t3469 - s_q6 * t149;
+    let t3485 = t3472 + (c_q6 * t148 + t117 * t3483);
+    let t3486 = s_q6 * t148 + t116 * t3483 + (t1644 + t3473);
+    let t3487 = c_q7 * t3484 + s_q7 * t3485;
+    let t3488 = c_q7 * t3485 - s_q7 * t3484;
+    let t3489 = c_q6 * p.l7;
+    let t3490 = p.l7 * t3479;
+    let t3491 = p.m7 * (t3487 + p.l7 * t3469 - (t158 * t3480 + t143 * t3490));
+    let t3492 = p.m7 * (t157 * t3480 + t143 * t3489 + (t3486 + p.l7 * t3481));
+    let t3493 = p.ixx7 * t3479;
+    let t3494 = p.iyy7 * t3480;
+    let t3495 = c_q6 * p.izz7;
+    let t3496 = c_q8 * t3480 + c_q6 * s_q8;
+    let t3497 = c_q6 * c_q8 - s_q8 * t3480;
+    let t3498 = c_q8 * t3482 + s_q8 * t3469 + dq8 * t3497;
+    let t3499 = c_q8 * t3469 - s_q8 * t3482 - dq8 * t3496;
+    let t3500 = c_q6 * t16;
+    let t3501 = t16 * t3479;
+    let t3502 = t3487 + t16 * t3469 - (t175 * t3480 + t143 * t3501);
+    let t3503 = t3488 + (c_q6 * t174 + t144 * t3500 + (t175 * t3479 + t142 * t3501));
+    let t3504 = t174 * t3480 + t143 * t3500 + (t3486 + t16 * t3481);
+    let t3505 = c_q8 * t3503 - s_q8 * t3504;
+    let t3506 = s_q8 * t3503 + c_q8 * t3504;
+    let t3507 = p.l8 * t3497;
+    let t3508 = p.l8 * t3479;
+    let t3509 = p.m8 * (t3502 + p.l8 * t3499 - (t184 * t3496 + t168 * t3508));
+    let t3510 = p.m8 * (t183 * t3496 + t168 * t3507 + (t3506 + p.l8 * t3481));
+    let t3511 = p.ixx8 * t3479;
+    let t3512 = p.iyy8 * t3496;
+    let t3513 = p.izz8 * t3497;
+    let t3514 = c_q9 * t3479 + s_q9 * t3496;
+    let t3515 = c_q9 * t3496 - s_q9 * t3479;
+    let t3516 = c_q9 * t3481 + s_q9 * t3498 + dq9 * t3515;
+    let t3517 = c_q9 * t3498 - s_q9 * t3481 - dq9 * t3514;
+    let t3518 = t17 * t3497;
+    let t3519 = t17 * t3479;
+    let t3520 = t3502 + t17 * t3499 - (t201 * t3496 + t168 * t3519);
+    let t3521 = t3505 + (t200 * t3497 + t169 * t3518 + (t201 * t3479 + t170 * t3519));
+    let t3522 = t200 * t3496 + t168 * t3518 + (t3506 + t17 * t3481);
+    let t3523 = c_q9 * t3520 + s_q9 * t3521;
+    let t3524 = c_q9 * t3521 - s_q9 * t3520;
+    let t3525 = p.l9 * t3497;
+    let t3526 = p.l9 * t3514;
+    let t3527 = p.m9 * (t3523 + p.l9 * t3499 - (t210 * t3515 + t195 * t3526));
+    let t3528 = p.m9 * (t209 * t3515 + t195 * t3525 + (t3522 + p.l9 * t3516));
+    let t3529 = p.ixx9 * t3514;
+    let t3530 = p.iyy9 * t3515;
+    let t3531 = p.izz9 * t3497;
+    let t3532 = c_q10 * t3515 + s_q10 * t3497;
+    let t3533 = c_q10 * t3497 - s_q10 * t3515;
+    let t3534 = c_q10 * t3517 + s_q10 * t3499 + dq10 * t3533;
+    let t3535 = c_q10 * t3499 - s_q10 * t3517 - dq10 * t3532;
+    let t3536 = t18 * t3497;
+    let t3537 = t18 * t3514;
+    let t3538 = t3523 + t18 * t3499 - (t227 * t3515 + t195 * t3537);
+    let t3539 = t3524 + (t226 * t3497 + t196 * t3536 + (t227 * t3514 + t194 * t3537));
+    let t3540 = t226 * t3515 + t195 * t3536 + (t3522 + t18 * t3516);
+    let t3541 = c_q10 * t3539 - s_q10 * t3540;
+    let t3542 = s_q10 * t3539 + c_q10 * t3540;
+    let t3543 = p.l10 * t3533;
+    let t3544 = p.l10 * t3514;
+    let t3545 = p.m10 * (t3538 + p.l10 * t3535 - (t236 * t3532 + t220 * t3544));
+    let t3546 = p.m10 * (t235 * t3532 + t220 * t3543 + (t3542 + p.l10 * t3516));
+    let t3547 = p.ixx10 * t3514;
+    let t3548 = p.iyy10 * t3532;
+    let t3549 = p.izz10 * t3533;
+    let t3550 = c_q11 * t3514 + s_q11 * t3532;
+    let t3551 = c_q11 * t3532 - s_q11 * t3514;
+    let t3552 = c_q11 * t3516 + s_q11 * t3534 + dq11 * t3551;
+    let t3553 = c_q11 * t3534 - s_q11 * t3516 - dq11 * t3550;
+    let t3554 = t19 * t3533;
+    let t3555 = t19 * t3514;
+    let t3556 = t3538 + t19 * t3535 - (t253 * t3532 + t220 * t3555);
+    let t3557 = t3541 + (t252 * t3533 + t221 * t3554 + (t253 * t3514 + t222 * t3555));
+    let t3558 = t252 * t3532 + t220 * t3554 + (t3542 + t19 * t3516);
+    let t3559 = c_q11 * t3556 + s_q11 * t3557;
+    let t3560 = c_q11 * t3557 - s_q11 * t3556;
+    let t3561 = p.l11 * t3533;
+    let t3562 = p.l11 * t3550;
+    let t3563 = p.m11 * (t3559 + p.l11 * t3535 - (t262 * t3551 + t247 * t3562));
+    let t3564 = p.m11 * (t261 * t3551 + t247 * t3561 + (t3558 + p.l11 * t3552));
+    let t3565 = p.ixx11 * t3550;
+    let t3566 = p.iyy11 * t3551;
+    let t3567 = p.izz11 * t3533;
+    let t3568 = c_q12 * t3551 + s_q12 * t3533;
+    let t3569 = c_q12 * t3533 - s_q12 * t3551;
+    let t3570 = c_q12 * t3535 - s_q12 * t3553 - dq12 * t3568;
+    let t3571 = t20 * t3533;
+    let t3572 = t20 * t3550;
+    let t3573 = t3560 + (t278 * t3533 + t248 * t3571 + (t279 * t3550 + t246 * t3572));
+    let t3574 = t278 * t3551 + t247 * t3571 + (t3558 + t20 * t3552);
+    let t3575 = p.l12 * t3569;
+    let t3576 = p.l12 * t3550;
+    let t3577 = p.m12
+        * (t3559 + t20 * t3535 - (t279 * t3551 + t247 * t3572) + p.l12 * t3570
+            - (t287 * t3568 + t272 * t3576));
+    let t3578 = p.m12
+        * (c_q12 * t3573 - s_q12 * t3574
+            + (t286 * t3569 + t273 * t3575 + (t287 * t3550 + t274 * t3576)));
+    let t3579 = p.m12
+        * (t286 * t3568 + t272 * t3575
+            + (s_q12 * t3573 + c_q12 * t3574 + p.l12 * t3552));
+    let t3580 = p.ixx12 * t3550;
+    let t3581 = p.iyy12 * t3568;
+    let t3582 = p.izz12 * t3569;
+    let t3583 = p.iyy12 * (c_q12 * t3553 + s_q12 * t3535 + dq12 * t3569)
+        + (t293 * t3569 + t273 * t3580 - (t295 * t3550 + t274 * t3582));
+    let t3584 = p.l12 * t3579
+        + (p.ixx12 * t3552
+            + (t295 * t3568 + t272 * t3582 - (t294 * t3569 + t273 * t3581)));
+    let t3585 = p.l12 * t3577
+        + (p.izz12 * t3570
+            + (t294 * t3550 + t274 * t3581 - (t293 * t3568 + t272 * t3580)));
+    let t3586 = s_q12 * t3578 - c_q12 * t3579;
+    let t3587 = t3563 + t3577;
+    let t3588 = p.m11
+        * (t3560 + (t261 * t3533 + t248 * t3561 + (t262 * t3550 + t246 * t3562)))
+        + (c_q12 * t3578 + s_q12 * t3579);
+    let t3589 = t3586 - t3564;
+    let t3590 = p.l11 * t3564
+        + (p.ixx11 * t3552
+            + (t269 * t3551 + t247 * t3567 - (t268 * t3533 + t248 * t3566)))
+        + (t3584 - t20 * t3586);
+    let t3591 = p.iyy11 * t3553
+        + (t267 * t3533 + t248 * t3565 - (t269 * t3550 + t246 * t3567))
+        + (c_q12 * t3583 - s_q12 * t3585);
+    let t3592 = p.l11 * t3563
+        + (p.izz11 * t3535
+            + (t268 * t3550 + t246 * t3566 - (t267 * t3551 + t247 * t3565)))
+        + (s_q12 * t3583 + c_q12 * t3585 + t20 * t3577);
+    let t3593 = c_q11 * t3587 - s_q11 * t3588;
+    let t3594 = t3545 + t3593;
+    let t3595 = p.m10
+        * (t3541 + (t235 * t3533 + t221 * t3543 + (t236 * t3514 + t222 * t3544)))
+        + (s_q11 * t3587 + c_q11 * t3588);
+    let t3596 = t3589 - t3546;
+    let t3597 = p.l10 * t3546
+        + (p.ixx10 * t3516
+            + (t243 * t3532 + t220 * t3549 - (t242 * t3533 + t221 * t3548)))
+        + (c_q11 * t3590 - s_q11 * t3591 - t19 * t3589);
+    let t3598 = p.iyy10 * t3534
+        + (t241 * t3533 + t221 * t3547 - (t243 * t3514 + t222 * t3549))
+        + (s_q11 * t3590 + c_q11 * t3591);
+    let t3599 = p.l10 * t3545
+        + (p.izz10 * t3535
+            + (t242 * t3514 + t222 * t3548 - (t241 * t3532 + t220 * t3547)))
+        + (t3592 + t19 * t3593);
+    let t3600 = s_q10 * t3595 + c_q10 * t3596;
+    let t3601 = t3527 + t3594;
+    let t3602 = p.m9
+        * (t3524 + (t209 * t3497 + t196 * t3525 + (t210 * t3514 + t194 * t3526)))
+        + (c_q10 * t3595 - s_q10 * t3596);
+    let t3603 = t3600 - t3528;
+    let t3604 = p.l9 * t3528
+        + (p.ixx9 * t3516
+            + (t217 * t3515 + t195 * t3531 - (t216 * t3497 + t196 * t3530)))
+        + (t3597 - t18 * t3600);
+    let t3605 = p.iyy9 * t3517
+        + (t215 * t3497 + t196 * t3529 - (t217 * t3514 + t194 * t3531))
+        + (c_q10 * t3598 - s_q10 * t3599);
+    let t3606 = p.l9 * t3527
+        + (p.izz9 * t3499
+            + (t216 * t3514 + t194 * t3530 - (t215 * t3515 + t195 * t3529)))
+        + (s_q10 * t3598 + c_q10 * t3599 + t18 * t3594);
+    let t3607 = c_q9 * t3601 - s_q9 * t3602;
+    let t3608 = t3509 + t3607;
+    let t3609 = p.m8
+        * (t3505 + (t183 * t3497 + t169 * t3507 + (t184 * t3479 + t170 * t3508)))
+        + (s_q9 * t3601 + c_q9 * t3602);
+    let t3610 = t3603 - t3510;
+    let t3611 = p.l8 * t3510
+        + (p.ixx8 * t3481
+            + (t191 * t3496 + t168 * t3513 - (t190 * t3497 + t169 * t3512)))
+        + (c_q9 * t3604 - s_q9 * t3605 - t17 * t3603);
+    let t3612 = p.iyy8 * t3498
+        + (t189 * t3497 + t169 * t3511 - (t191 * t3479 + t170 * t3513))
+        + (s_q9 * t3604 + c_q9 * t3605);
+    let t3613 = p.l8 * t3509
+        + (p.izz8 * t3499
+            + (t190 * t3479 + t170 * t3512 - (t189 * t3496 + t168 * t3511)))
+        + (t3606 + t17 * t3607);
+    let t3614 = s_q8 * t3609 + c_q8 * t3610;
+    let t3615 = t3491 + t3608;
+    let t3616 = p.m7
+        * (t3488 + (c_q6 * t157 + t144 * t3489 + (t158 * t3479 + t142 * t3490)))
+        + (c_q8 * t3609 - s_q8 * t3610);
+    let t3617 = t3614 - t3492;
+    let t3618 = p.l7 * t3492
+        + (p.ixx7 * t3481 + (t165 * t3480 + t143 * t3495 - (c_q6 * t164 + t144 * t3494)))
+        + (t3611 - t16 * t3614);
+    let t3619 = p.iyy7 * t3482
+        + (c_q6 * t163 + t144 * t3493 - (t165 * t3479 + t142 * t3495))
+        + (c_q8 * t3612 - s_q8 * t3613);
+    let t3620 = p.l7 * t3491
+        + (p.izz7 * t3469
+            + (t164 * t3479 + t142 * t3494 - (t163 * t3480 + t143 * t3493)))
+        + (s_q8 * t3612 + c_q8 * t3613 + t16 * t3608);
+    let t3621 = c_q7 * t3615 - s_q7 * t3616;
+    let t3622 = t3475 + t3621;
+    let t3623 = p.m6 * (t3472 + (c_q6 * t131 + t117 * t3474))
+        + (s_q7 * t3615 + c_q7 * t3616);
+    let t3624 = t3617 - t3476;
+    let t3625 = p.l6 * t3476
+        + (t1634 + (s_q6 * t139 + t116 * t3478 - (c_q6 * t138 + t117 * t3477)))
+        + (c_q7 * t3618 - s_q7 * t3619 - t15 * t3617);
+    let t3626 = p.iyy6 * t3468 + (c_q6 * t137 - t118 * t3478)
+        + (s_q7 * t3618 + c_q7 * t3619);
+    let t3627 = p.l6 * t3475 + (p.izz6 * t3469 + (t118 * t3477 - s_q6 * t137))
+        + (t3620 + t15 * t3621);
+    let t3628 = s_q6 * t3623 + c_q6 * t3624;
+    let t3629 = s_q6 * t3626 + c_q6 * t3627 + t14 * t3622;
+    let t3630 = p.m5 * (t105 + t105) + (c_q6 * t3623 - s_q6 * t3624);
+    let t3631 = t3628 - t3467;
+    let t3632 = p.l5 * t3467 + (t1618 + (p.izz5 * t91 - t112)) + (t3625 - t14 * t3628);
+    let t3633 = t111 - p.izz5 * t90 - t1619 + (c_q6 * t3626 - s_q6 * t3627);
+    let t3634 = c_q5 * t3622 - s_q5 * t3630;
+    let t3635 = s_q5 * t3622 + c_q5 * t3630;
+    let t3636 = s_q5 * t3632 + c_q5 * t3633;
+    let t3637 = c_q5 * t3632 - s_q5 * t3633 - t13 * t3631;
+    let t3638 = t3629 + t13 * t3634;
+    let t3639 = s_q4 * t3635 + c_q4 * t3631;
+    let t3640 = c_q4 * t3636 - s_q4 * t3638;
+    let t3641 = t3637 - t12 * t3639;
+    let t3642 = s_q4 * t3636 + c_q4 * t3638 + t12 * t3634;
+    let t3643 = c_q3 * t3634 - s_q3 * (c_q4 * t3635 - s_q4 * t3631);
+    let t3644 = p.m6 * (t1806 + t1806);
+    let t3645 = t1811 - s_q7 * dq7;
+    let t3646 = t1812 - c_q7 * dq7;
+    let t3647 = t149 + t149;
+    let t3648 = t1815 + t1815;
+    let t3649 = s_q7 * t3647 - c_q7 * t3648;
+    let t3650 = s_q7 * t3648 + c_q7 * t3647;
+    let t3651 = p.l7 * c_q7;
+    let t3652 = p.m7 * (t3649 - t1821 - (t143 * t3651 - s_q7 * t158));
+    let t3653 = p.m7 * (p.l7 * t3645 - s_q7 * t157);
+    let t3654 = c_q7 * p.ixx7;
+    let t3655 = s_q7 * p.iyy7;
+    let t3656 = s_q7 * c_q8;
+    let t3657 = s_q7 * s_q8;
+    let t3658 = c_q8 * t3646 - t1828 + dq8 * t3657;
+    let t3659 = dq8 * t3656 - (t1830 + s_q8 * t3646);
+    let t3660 = c_q7 * t16;
+    let t3661 = t3649 - t1834 - (t143 * t3660 - s_q7 * t175);
+    let t3662 = t3650 + (c_q7 * t175 + t142 * t3660);
+    let t3663 = t16 * t3645 - s_q7 * t174;
+    let t3664 = c_q8 * t3662 - s_q8 * t3663;
+    let t3665 = s_q8 * t3662 + c_q8 * t3663;
+    let t3666 = p.l8 * t3657;
+    let t3667 = c_q7 * p.l8;
+    let t3668 = p.m8 * (t3661 + p.l8 * t3659 - (t168 * t3667 - t184 * t3656));
+    let t3669 = p.m8 * (t168 * t3666 - t183 * t3656 + (t3665 + p.l8 * t3645));
+    let t3670 = c_q7 * p.ixx8;
+    let t3671 = p.iyy8 * t3656;
+    let t3672 = p.izz8 * t3657;
+    let t3673 = c_q7 * c_q9 - s_q9 * t3656;
+    let t3674 = c_q7 * s_q9 + c_q9 * t3656;
+    let t3675 = c_q9 * t3645 + s_q9 * t3658 - dq9 * t3674;
+    let t3676 = c_q9 * t3658 - s_q9 * t3645 - dq9 * t3673;
+    let t3677 = t17 * t3657;
+    let t3678 = c_q7 * t17;
+    let t3679 = t3661 + t17 * t3659 - (t168 * t3678 - t201 * t3656);
+    let t3680 = t3664 + (t200 * t3657 + t169 * t3677 + (c_q7 * t201 + t170 * t3678));
+    let t3681 = t168 * t3677 - t200 * t3656 + (t3665 + t17 * t3645);
+    let t3682 = c_q9 * t3679 + s_q9 * t3680;
+    let t3683 = c_q9 * t3680 - s_q9 * t3679;
+    let t3684 = p.l9 * t3657;
+    let t3685 = p.l9 * t3673;
+    let t3686 = p.m9 * (t3682 + p.l9 * t3659 - (t195 * t3685 - t210 * t3674));
+    let t3687 = p.m9 * (t195 * t3684 - t209 * t3674 + (t3681 + p.l9 * t3675));
+    let t3688 = p.ixx9 * t3673;
+    let t3689 = p.iyy9 * t3674;
+    let t3690 = p.izz9 * t3657;
+    let t3691 = s_q10 * t3657 - c_q10 * t3674;
+    let t3692 = s_q10 * t3674 + c_q10 * t3657;
+    let t3693 = c_q10 * t3676 + s_q10 * t3659 + dq10 * t3692;
+    let t3694 = c_q10 * t3659 - s_q10 * t3676 - dq10 * t3691;
+    let t3695 = t18 * t3657;
+    let t3696 = t18 * t3673;
+    let t3697 = t3682 + t18 * t3659 - (t195 * t3696 - t227 * t3674);
+    let t3698 = t3683 + (t226 * t3657 + t196 * t3695 + (t227 * t3673 + t194 * t3696));
+    let t3699 = t195 * t3695 - t226 * t3674 + (t3681 + t18 * t3675);
+    let t3700 = c_q10 * t3698 - s_q10 * t3699;
+    let t3701 = s_q10 * t3698 + c_q10 * t3699;
+    let t3702 = p.l10 * t3692;
+    let t3703 = p.l10 * t3673;
+    let t3704 = p.m10 * (t3697 + p.l10 * t3694 - (t236 * t3691 + t220 * t3703));
+    let t3705 = p.m10 * (t235 * t3691 + t220 * t3702 + (t3701 + p.l10 * t3675));
+    let t3706 = p.ixx10 * t3673;
+    let t3707 = p.iyy10 * t3691;
+    let t3708 = p.izz10 * t3692;
+    let t3709 = c_q11 * t3673 + s_q11 * t3691;
+    let t3710 = c_q11 * t3691 - s_q11 * t3673;
+    let t3711 = c_q11 * t3675 + s_q11 * t3693 + dq11 * t3710;
+    let t3712 = c_q11 * t3693 - s_q11 * t3675 - dq11 * t3709;
+    let t3713 = t19 * t3692;
+    let t3714 = t19 * t3673;
+    let t3715 = t3697 + t19 * t3694 - (t253 * t3691 + t220 * t3714);
+    let t3716 = t3700 + (t252 * t3692 + t221 * t3713 + (t253 * t3673 + t222 * t3714));
+    let t3717 = t252 * t3691 + t220 * t3713 + (t3701 + t19 * t3675);
+    let t3718 = c_q11 * t3715 + s_q11 * t3716;
+    let t3719 = c_q11 * t3716 - s_q11 * t3715;
+    let t3720 = p.l11 * t3692;
+    let t3721 = p.l11 * t3709;
+    let t3722 = p.m11 * (t3718 + p.l11 * t3694 - (t262 * t3710 + t247 * t3721));
+    let t3723 = p.m11 * (t261 * t3710 + t247 * t3720 + (t3717 + p.l11 * t3711));
+    let t3724 = p.ixx11 * t3709;
+    let t3725 = p.iyy11 * t3710;
+    let t3726 = p.izz11 * t3692;
+    let t3727 = c_q12 * t3710 + s_q12 * t3692;
+    let t3728 = c_q12 * t3692 - s_q12 * t3710;
+    let t3729 = c_q12 * t3694 - s_q12 * t3712 - dq12 * t3727;
+    let t3730 = t20 * t3692;
+    let t3731 = t20 * t3709;
+    let t3732 = t3719 + (t278 * t3692 + t248 * t3730 + (t279 * t3709 + t246 * t3731));
+    let t3733 = t278 * t3710 + t247 * t3730 + (t3717 + t20 * t3711);
+    let t3734 = p.l12 * t3728;
+    let t3735 = p.l12 * t3709;
+    let t3736 = p.m12
+        * (t3718 + t20 * t3694 - (t279 * t3710 + t247 * t3731) + p.l12 * t3729
+            - (t287 * t3727 + t272 * t3735));
+    let t3737 = p.m12
+        * (c_q12 * t3732 - s_q12 * t3733
+            + (t286 * t3728 + t273 * t3734 + (t287 * t3709 + t274 * t3735)));
+    let t3738 = p.m12
+        * (t286 * t3727 + t272 * t3734
+            + (s_q12 * t3732 + c_q12 * t3733 + p.l12 * t3711));
+    let t3739 = p.ixx12 * t3709;
+    let t3740 = p.iyy12 * t3727;
+    let t3741 = p.izz12 * t3728;
+    let t3742 = p.iyy12 * (c_q12 * t3712 + s_q12 * t3694 + dq12 * t3728)
+        + (t293 * t3728 + t273 * t3739 - (t295 * t3709 + t274 * t3741));
+    let t3743 = p.l12 * t3738
+        + (p.ixx12 * t3711
+            + (t295 * t3727 + t272 * t3741 - (t294 * t3728 + t273 * t3740)));
+    let t3744 = p.l12 * t3736
+        + (p.izz12 * t3729
+            + (t294 * t3709 + t274 * t3740 - (t293 * t3727 + t272 * t3739)));
+    let t3745 = s_q12 * t3737 - c_q12 * t3738;
+    let t3746 = t3722 + t3736;
+    let t3747 = p.m11
+        * (t3719 + (t261 * t3692 + t248 * t3720 + (t262 * t3709 + t246 * t3721)))
+        + (c_q12 * t3737 + s_q12 * t3738);
+    let t3748 = t3745 - t3723;
+    let t3749 = p.l11 * t3723
+        + (p.ixx11 * t3711
+            + (t269 * t3710 + t247 * t3726 - (t268 * t3692 + t248 * t3725)))
+        + (t3743 - t20 * t3745);
+    let t3750 = p.iyy11 * t3712
+        + (t267 * t3692 + t248 * t3724 - (t269 * t3709 + t246 * t3726))
+        + (c_q12 * t3742 - s_q12 * t3744);
+    let t3751 = p.l11 * t3722
+        + (p.izz11 * t3694
+            + (t268 * t3709 + t246 * t3725 - (t267 * t3710 + t247 * t3724)))
+        + (s_q12 * t3742 + c_q12 * t3744 + t20 * t3736);
+    let t3752 = c_q11 * t3746 - s_q11 * t3747;
+    let t3753 = t3704 + t3752;
+    let t3754 = p.m10
+        * (t3700 + (t235 * t3692 + t221 * t3702 + (t236 * t3673 + t222 * t3703)))
+        + (s_q11 * t3746 + c_q11 * t3747);
+    let t3755 = t3748 - t3705;
+    let t3756 = p.l10 * t3705
+        + (p.ixx10 * t3675
+            + (t243 * t3691 + t220 * t3708 - (t242 * t3692 + t221 * t3707)))
+        + (c_q11 * t3749 - s_q11 * t3750 - t19 * t3748);
+    let t3757 = p.iyy10 * t3693
+        + (t241 * t3692 + t221 * t3706 - (t243 * t3673 + t222 * t3708))
+        + (s_q11 * t3749 + c_q11 * t3750);
+    let t3758 = p.l10 * t3704
+        + (p.izz10 * t3694
+            + (t242 * t3673 + t222 * t3707 - (t241 * t3691 + t220 * t3706)))
+        + (t3751 + t19 * t3752);
+    let t3759 = s_q10 * t3754 + c_q10 * t3755;
+    let t3760 = t3686 + t3753;
+    let t3761 = p.m9
+        * (t3683 + (t209 * t3657 + t196 * t3684 + (t210 * t3673 + t194 * t3685)))
+        + (c_q10 * t3754 - s_q10 * t3755);
+    let t3762 = t3759 - t3687;
+    let t3763 = p.l9 * t3687
+        + (p.ixx9 * t3675
+            + (t195 * t3690 - t217 * t3674 - (t216 * t3657 - t196 * t3689)))
+        + (t3756 - t18 * t3759);
+    let t3764 = p.iyy9 * t3676
+        + (t215 * t3657 + t196 * t3688 - (t217 * t3673 + t194 * t3690))
+        + (c_q10 * t3757 - s_q10 * t3758);
+    let t3765 = p.l9 * t3686
+        + (p.izz9 * t3659
+            + (t216 * t3673 - t194 * t3689 - (t195 * t3688 - t215 * t3674)))
+        + (s_q10 * t3757 + c_q10 * t3758 + t18 * t3753);
+    let t3766 = c_q9 * t3760 - s_q9 * t3761;
+    let t3767 = t3668 + t3766;
+    let t3768 = p.m8
+        * (t3664 + (t183 * t3657 + t169 * t3666 + (c_q7 * t184 + t170 * t3667)))
+        + (s_q9 * t3760 + c_q9 * t3761);
+    let t3769 = t3762 - t3669;
+    let t3770 = p.l8 * t3669
+        + (p.ixx8 * t3645
+            + (t168 * t3672 - t191 * t3656 - (t190 * t3657 - t169 * t3671)))
+        + (c_q9 * t3763 - s_q9 * t3764 - t17 * t3762);
+    let t3771 = p.iyy8 * t3658
+        + (t189 * t3657 + t169 * t3670 - (c_q7 * t191 + t170 * t3672))
+        + (s_q9 * t3763 + c_q9 * t3764);
+    let t3772 = p.l8 * t3668
+        + (p.izz8 * t3659 + (c_q7 * t190 - t170 * t3671 - (t168 * t3670 - t189 * t3656)))
+        + (t3765 + t17 * t3766);
+    let t3773 = s_q8 * t3768 + c_q8 * t3769;
+    let t3774 = t3652 + t3767;
+    let t3775 = p.m7 * (t3650 + (c_q7 * t158 + t142 * t3651))
+        + (c_q8 * t3768 - s_q8 * t3769);
+    let t3776 = t3773 - t3653;
+    let t3777 = p.l7 * t3653 + (p.ixx7 * t3645 + (t144 * t3655 - s_q7 * t165))
+        + (t3770 - t16 * t3773);
+    let t3778 = p.iyy7 * t3646 + (t144 * t3654 - c_q7 * t165)
+        + (c_q8 * t3771 - s_q8 * t3772);
+    let t3779 = p.l7 * t3652
+        + (c_q7 * t164 - t142 * t3655 - (t143 * t3654 - s_q7 * t163) - t1827)
+        + (s_q8 * t3771 + c_q8 * t3772 + t16 * t3767);
+    let t3780 = c_q7 * t3774 - s_q7 * t3775;
+    let t3781 = c_q7 * t3777 - s_q7 * t3778 - t15 * t3776;
+    let t3782 = t3780 - t3644;
+    let t3783 = p.m6 * (t132 + t132) + (s_q7 * t3774 + c_q7 * t3775);
+    let t3784 = t1809 + (p.ixx6 * t117 - t139) + (s_q7 * t3777 + c_q7 * t3778);
+    let t3785 = t138 - p.ixx6 * t116 - t1810 - p.l6 * t3644 + (t3779 + t15 * t3780);
+    let t3786 = c_q6 * t3783 - s_q6 * t3776;
+    let t3787 = s_q6 * t3783 + c_q6 * t3776;
+    let t3788 = c_q6 * t3784 - s_q6 * t3785;
+    let t3789 = t3781 - t14 * t3787;
+    let t3790 = s_q6 * t3784 + c_q6 * t3785 + t14 * t3782;
+    let t3791 = c_q5 * t3782 - s_q5 * t3786;
+    let t3792 = s_q5 * t3782 + c_q5 * t3786;
+    let t3793 = s_q5 * t3789 + c_q5 * t3788;
+    let t3794 = c_q5 * t3789 - s_q5 * t3788 - t13 * t3787;
+    let t3795 = t3790 + t13 * t3791;
+    let t3796 = s_q4 * t3792 + c_q4 * t3787;
+    let t3797 = c_q4 * t3793 - s_q4 * t3795;
+    let t3798 = t3794 - t12 * t3796;
+    let t3799 = s_q4 * t3793 + c_q4 * t3795 + t12 * t3791;
+    let t3800 = c_q3 * t3791 - s_q3 * (c_q4 * t3792 - s_q4 * t3787);
+    let t3801 = p.m7 * (t1977 + t1977);
+    let t3802 = c_q8 * dq8 - t1982;
+    let t3803 = t1983 - s_q8 * dq8;
+    let t3804 = t174 + t174;
+    let t3805 = t1986 + t1986;
+    let t3806 = c_q8 * t3804 - s_q8 * t3805;
+    let t3807 = s_q8 * t3804 + c_q8 * t3805;
+    let t3808 = p.l8 * c_q8;
+    let t3809 = p.m8 * (p.l8 * t3803 - s_q8 * t184);
+    let t3810 = p.m8 * (s_q8 * t183 + t168 * t3808 + (t1993 + t3807));
+    let t3811 = s_q8 * p.iyy8;
+    let t3812 = c_q8 * p.izz8;
+    let t3813 = s_q8 * s_q9;
+    let t3814 = s_q8 * c_q9;
+    let t3815 = t1999 + s_q9 * t3802 + dq9 * t3814;
+    let t3816 = c_q9 * t3802 - t2001 - dq9 * t3813;
+    let t3817 = c_q8 * t17;
+    let t3818 = t17 * t3803 - s_q8 * t201;
+    let t3819 = t3806 + (c_q8 * t200 + t169 * t3817);
+    let t3820 = s_q8 * t200 + t168 * t3817 + (t2006 + t3807);
+    let t3821 = c_q9 * t3818 + s_q9 * t3819;
+    let t3822 = c_q9 * t3819 - s_q9 * t3818;
+    let t3823 = c_q8 * p.l9;
+    let t3824 = p.l9 * t3813;
+    let t3825 = p.m9 * (t3821 + p.l9 * t3803 - (t210 * t3814 + t195 * t3824));
+    let t3826 = p.m9 * (t209 * t3814 + t195 * t3823 + (t3820 + p.l9 * t3815));
+    let t3827 = p.ixx9 * t3813;
+    let t3828 = p.iyy9 * t3814;
+    let t3829 = c_q8 * p.izz9;
+    let t3830 = c_q10 * t3814 + c_q8 * s_q10;
+    let t3831 = c_q8 * c_q10 - s_q10 * t3814;
+    let t3832 = c_q10 * t3816 + s_q10 * t3803 + dq10 * t3831;
+    let t3833 = c_q10 * t3803 - s_q10 * t3816 - dq10 * t3830;
+    let t3834 = c_q8 * t18;
+    let t3835 = t18 * t3813;
+    let t3836 = t3821 + t18 * t3803 - (t227 * t3814 + t195 * t3835);
+    let t3837 = t3822 + (c_q8 * t226 + t196 * t3834 + (t227 * t3813 + t194 * t3835));
+    let t3838 = t226 * t3814 + t195 * t3834 + (t3820 + t18 * t3815);
+    let t3839 = c_q10 * t3837 - s_q10 * t3838;
+    let t3840 = s_q10 * t3837 + c_q10 * t3838;
+    let t3841 = p.l10 * t3831;
+    let t3842 = p.l10 * t3813;
+    let t3843 = p.m10 * (t3836 + p.l10 * t3833 - (t236 * t3830 + t220 * t3842));
+    let t3844 = p.m10 * (t235 * t3830 + t220 * t3841 + (t3840 + p.l10 * t3815));
+    let t3845 = p.ixx10 * t3813;
+    let t3846 = p.iyy10 * t3830;
+    let t3847 = p.izz10 * t3831;
+    let t3848 = c_q11 * t3813 + s_q11 * t3830;
+    let t3849 = c_q11 * t3830 - s_q11 * t3813;
+    let t3850 = c_q11 * t3815 + s_q11 * t3832 + dq11 * t3849;
+    let t3851 = c_q11 * t3832 - s_q11 * t3815 - dq11 * t3848;
+    let t3852 = t19 * t3831;
+    let t3853 = t19 * t3813;
+    let t3854 = t3836 + t19 * t3833 - (t253 * t3830 + t220 * t3853);
+    let t3855 = t3839 + (t252 * t3831 + t221 * t3852 + (t253 * t3813 + t222 * t3853));
+    let t3856 = t252 * t3830 + t220 * t3852 + (t3840 + t19 * t3815);
+    let t3857 = c_q11 * t3854 + s_q11 * t3855;
+    let t3858 = c_q11 * t3855 - s_q11 * t3854;
+    let t3859 = p.l11 * t3831;
+    let t3860 = p.l11 * t3848;
+    let t3861 = p.m11 * (t3857 + p.l11 * t3833 - (t262 * t3849 + t247 * t3860));
+    let t3862 = p.m11 * (t261 * t3849 + t247 * t3859 + (t3856 + p.l11 * t3850));
+    let t3863 = p.ixx11 * t3848;
+    let t3864 = p.iyy11 * t3849;
+    let t3865 = p.izz11 * t3831;
+    let t3866 = c_q12 * t3849 + s_q12 * t3831;
+    let t3867 = c_q12 * t3831 - s_q12 * t3849;
+    let t3868 = c_q12 * t3833 - s_q12 * t3851 - dq12 * t3866;
+    let t3869 = t20 * t3831;
+    let t3870 = t20 * t3848;
+    let t3871 = t3858 + (t278 * t3831 + t248 * t3869 + (t279 * t3848 + t246 * t3870));
+    let t3872 = t278 * t3849 + t247 * t3869 + (t3856 + t20 * t3850);
+    let t3873 = p.l12 * t3867;
+    let t3874 = p.l12 * t3848;
+    let t3875 = p.m12
+        * (t3857 + t20 * t3833 - (t279 * t3849 + t247 * t3870) + p.l12 * t3868
+            - (t287 * t3866 + t272 * t3874));
+    let t3876 = p.m12
+        * (c_q12 * t3871 - s_q12 * t3872
+            + (t286 * t3867 + t273 * t3873 + (t287 * t3848 + t274 * t3874)));
+    let t3877 = p.m12
+        * (t286 * t3866 + t272 * t3873
+            + (s_q12 * t3871 + c_q12 * t3872 + p.l12 * t3850));
+    let t3878 = p.ixx12 * t3848;
+    let t3879 = p.iyy12 * t3866;
+    let t3880 = p.izz12 * t3867;
+    let t3881 = p.iyy12 * (c_q12 * t3851 + s_q12 * t3833 + dq12 * t3867)
+        + (t293 * t3867 + t273 * t3878 - (t295 * t3848 + t274 * t3880));
+    let t3882 = p.l12 * t3877
+        + (p.ixx12 * t3850
+            + (t295 * t3866 + t272 * t3880 - (t294 * t3867 + t273 * t3879)));
+    let t3883 = p.l12 * t3875
+        + (p.izz12 * t3868
+            + (t294 * t3848 + t274 * t3879 - (t293 * t3866 + t272 * t3878)));
+    let t3884 = s_q12 * t3876 - c_q12 * t3877;
+    let t3885 = t3861 + t3875;
+    let t3886 = p.m11
+        * (t3858 + (t261 * t3831 + t248 * t3859 + (t262 * t3848 + t246 * t3860)))
+        + (c_q12 * t3876 + s_q12 * t3877);
+    let t3887 = t3884 - t3862;
+    let t3888 = p.l11 * t3862
+        + (p.ixx11 * t3850
+            + (t269 * t3849 + t247 * t3865 - (t268 * t3831 + t248 * t3864)))
+        + (t3882 - t20 * t3884);
+    let t3889 = p.iyy11 * t3851
+        + (t267 * t3831 + t248 * t3863 - (t269 * t3848 + t246 * t3865))
+        + (c_q12 * t3881 - s_q12 * t3883);
+    let t3890 = p.l11 * t3861
+        + (p.izz11 * t3833
+            + (t268 * t3848 + t246 * t3864 - (t267 * t3849 + t247 * t3863)))
+        + (s_q12 * t3881 + c_q12 * t3883 + t20 * t3875);
+    let t3891 = c_q11 * t3885 - s_q11 * t3886;
+    let t3892 = t3843 + t3891;
+    let t3893 = p.m10
+        * (t3839 + (t235 * t3831 + t221 * t3841 + (t236 * t3813 + t222 * t3842)))
+        + (s_q11 * t3885 + c_q11 * t3886);
+    let t3894 = t3887 - t3844;
+    let t3895 = p.l10 * t3844
+        + (p.ixx10 * t3815
+            + (t243 * t3830 + t220 * t3847 - (t242 * t3831 + t221 * t3846)))
+        + (c_q11 * t3888 - s_q11 * t3889 - t19 * t3887);
+    let t3896 = p.iyy10 * t3832
+        + (t241 * t3831 + t221 * t3845 - (t243 * t3813 + t222 * t3847))
+        + (s_q11 * t3888 + c_q11 * t3889);
+    let t3897 = p.l10 * t3843
+        + (p.izz10 * t3833
+            + (t242 * t3813 + t222 * t3846 - (t241 * t3830 + t220 * t3845)))
+        + (t3890 + t19 * t3891);
+    let t3898 = s_q10 * t3893 + c_q10 * t3894;
+    let t3899 = t3825 + t3892;
+    let t3900 = p.m9
+        * (t3822 + (c_q8 * t209 + t196 * t3823 + (t210 * t3813 + t194 * t3824)))
+        + (c_q10 * t3893 - s_q10 * t3894);
+    let t3901 = t3898 - t3826;
+    let t3902 = p.l9 * t3826
+        + (p.ixx9 * t3815 + (t217 * t3814 + t195 * t3829 - (c_q8 * t216 + t196 * t3828)))
+        + (t3895 - t18 * t3898);
+    let t3903 = p.iyy9 * t3816
+        + (c_q8 * t215 + t196 * t3827 - (t217 * t3813 + t194 * t3829))
+        + (c_q10 * t3896 - s_q10 * t3897);
+    let t3904 = p.l9 * t3825
+        + (p.izz9 * t3803
+            + (t216 * t3813 + t194 * t3828 - (t215 * t3814 + t195 * t3827)))
+        + (s_q10 * t3896 + c_q10 * t3897 + t18 * t3892);
+    let t3905 = c_q9 * t3899 - s_q9 * t3900;
+    let t3906 = t3809 + t3905;
+    let t3907 = p.m8 * (t3806 + (c_q8 * t183 + t169 * t3808))
+        + (s_q9 * t3899 + c_q9 * t3900);
+    let t3908 = t3901 - t3810;
+    let t3909 = p.l8 * t3810
+        + (t1996 + (s_q8 * t191 + t168 * t3812 - (c_q8 * t190 + t169 * t3811)))
+        + (c_q9 * t3902 - s_q9 * t3903 - t17 * t3901);
+    let t3910 = p.iyy8 * t3802 + (c_q8 * t189 - t170 * t3812)
+        + (s_q9 * t3902 + c_q9 * t3903);
+    let t3911 = p.l8 * t3809 + (p.izz8 * t3803 + (t170 * t3811 - s_q8 * t189))
+        + (t3904 + t17 * t3905);
+    let t3912 = s_q8 * t3907 + c_q8 * t3908;
+    let t3913 = s_q8 * t3910 + c_q8 * t3911 + t16 * t3906;
+    let t3914 = p.m7 * (t157 + t157) + (c_q8 * t3907 - s_q8 * t3908);
+    let t3915 = t3912 - t3801;
+    let t3916 = p.l7 * t3801 + (t1980 + (p.izz7 * t143 - t164)) + (t3909 - t16 * t3912);
+    let t3917 = t163 - p.izz7 * t142 - t1981 + (c_q8 * t3910 - s_q8 * t3911);
+    let t3918 = c_q7 * t3906 - s_q7 * t3914;
+    let t3919 = s_q7 * t3906 + c_q7 * t3914;
+    let t3920 = s_q7 * t3916 + c_q7 * t3917;
+    let t3921 = c_q7 * t3916 - s_q7 * t3917 - t15 * t3915;
+    let t3922 = t3913 + t15 * t3918;
+    let t3923 = c_q6 * t3919 - s_q6 * t3915;
+    let t3924 = s_q6 * t3919 + c_q6 * t3915;
+    let t3925 = c_q6 * t3920 - s_q6 * t3922;
+    let t3926 = t3921 - t14 * t3924;
+    let t3927 = s_q6 * t3920 + c_q6 * t3922 + t14 * t3918;
+    let t3928 = c_q5 * t3918 - s_q5 * t3923;
+    let t3929 = s_q5 * t3918 + c_q5 * t3923;
+    let t3930 = s_q5 * t3926 + c_q5 * t3925;
+    let t3931 = c_q5 * t3926 - s_q5 * t3925 - t13 * t3924;
+    let t3932 = t3927 + t13 * t3928;
+    let t3933 = s_q4 * t3929 + c_q4 * t3924;
+    let t3934 = c_q4 * t3930 - s_q4 * t3932;
+    let t3935 = t3931 - t12 * t3933;
+    let t3936 = s_q4 * t3930 + c_q4 * t3932 + t12 * t3928;
+    let t3937 = c_q3 * t3928 - s_q3 * (c_q4 * t3929 - s_q4 * t3924);
+    let t3938 = p.m8 * (t2128 + t2128);
+    let t3939 = t2133 - s_q9 * dq9;
+    let t3940 = t2134 - c_q9 * dq9;
+    let t3941 = t201 + t201;
+    let t3942 = t2137 + t2137;
+    let t3943 = s_q9 * t3941 - c_q9 * t3942;
+    let t3944 = s_q9 * t3942 + c_q9 * t3941;
+    let t3945 = p.l9 * c_q9;
+    let t3946 = p.m9 * (t3943 - t2143 - (t195 * t3945 - s_q9 * t210));
+    let t3947 = p.m9 * (p.l9 * t3939 - s_q9 * t209);
+    let t3948 = c_q9 * p.ixx9;
+    let t3949 = s_q9 * p.iyy9;
+    let t3950 = s_q9 * c_q10;
+    let t3951 = s_q9 * s_q10;
+    let t3952 = c_q10 * t3940 - t2150 + dq10 * t3951;
+    let t3953 = dq10 * t3950 - (t2152 + s_q10 * t3940);
+    let t3954 = c_q9 * t18;
+    let t3955 = t3943 - t2156 - (t195 * t3954 - s_q9 * t227);
+    let t3956 = t3944 + (c_q9 * t227 + t194 * t3954);
+    let t3957 = t18 * t3939 - s_q9 * t226;
+    let t3958 = c_q10 * t3956 - s_q10 * t3957;
+    let t3959 = s_q10 * t3956 + c_q10 * t3957;
+    let t3960 = p.l10 * t3951;
+    let t3961 = c_q9 * p.l10;
+    let t3962 = p.m10 * (t3955 + p.l10 * t3953 - (t220 * t3961 - t236 * t3950));
+    let t3963 = p.m10 * (t220 * t3960 - t235 * t3950 + (t3959 + p.l10 * t3939));
+    let t3964 = c_q9 * p.ixx10;
+    let t3965 = p.iyy10 * t3950;
+    let t3966 = p.izz10 * t3951;
+    let t3967 = c_q9 * c_q11 - s_q11 * t3950;
+    let t3968 = c_q9 * s_q11 + c_q11 * t3950;
+    let t3969 = c_q11 * t3939 + s_q11 * t3952 - dq11 * t3968;
+    let t3970 = c_q11 * t3952 - s_q11 * t3939 - dq11 * t3967;
+    let t3971 = t19 * t3951;
+    let t3972 = c_q9 * t19;
+    let t3973 = t3955 + t19 * t3953 - (t220 * t3972 - t253 * t3950);
+    let t3974 = t3958 + (t252 * t3951 + t221 * t3971 + (c_q9 * t253 + t222 * t3972));
+    let t3975 = t220 * t3971 - t252 * t3950 + (t3959 + t19 * t3939);
+    let t3976 = c_q11 * t3973 + s_q11 * t3974;
+    let t3977 = c_q11 * t3974 - s_q11 * t3973;
+    let t3978 = p.l11 * t3951;
+    let t3979 = p.l11 * t3967;
+    let t3980 = p.m11 * (t3976 + p.l11 * t3953 - (t247 * t3979 - t262 * t3968));
+    let t3981 = p.m11 * (t247 * t3978 - t261 * t3968 + (t3975 + p.l11 * t3969));
+    let t3982 = p.ixx11 * t3967;
+    let t3983 = p.iyy11 * t3968;
+    let t3984 = p.izz11 * t3951;
+    let t3985 = s_q12 * t3951 - c_q12 * t3968;
+    let t3986 = s_q12 * t3968 + c_q12 * t3951;
+    let t3987 = c_q12 * t3953 - s_q12 * t3970 - dq12 * t3985;
+    let t3988 = t20 * t3951;
+    let t3989 = t20 * t3967;
+    let t3990 = t3977 + (t278 * t3951 + t248 * t3988 + (t279 * t3967 + t246 * t3989));
+    let t3991 = t247 * t3988 - t278 * t3968 + (t3975 + t20 * t3969);
+    let t3992 = p.l12 * t3986;
+    let t3993 = p.l12 * t3967;
+    let t3994 = p.m12
+        * (t3976 + t20 * t3953 - (t247 * t3989 - t279 * t3968) + p.l12 * t3987
+            - (t287 * t3985 + t272 * t3993));
+    let t3995 = p.m12
+        * (c_q12 * t3990 - s_q12 * t3991
+            + (t286 * t3986 + t273 * t3992 + (t287 * t3967 + t274 * t3993)));
+    let t3996 = p.m12
+        * (t286 * t3985 + t272 * t3992
+            + (s_q12 * t3990 + c_q12 * t3991 + p.l12 * t3969));
+    let t3997 = p.ixx12 * t3967;
+    let t3998 = p.iyy12 * t3985;
+    let t3999 = p.izz12 * t3986;
+    let t4000 = p.iyy12 * (c_q12 * t3970 + s_q12 * t3953 + dq12 * t3986)
+        + (t293 * t3986 + t273 * t3997 - (t295 * t3967 + t274 * t3999));
+    let t4001 = p.l12 * t3996
+        + (p.ixx12 * t3969
+            + (t295 * t3985 + t272 * t3999 - (t294 * t3986 + t273 * t3998)));
+    let t4002 = p.l12 * t3994
+        + (p.izz12 * t3987
+            + (t294 * t3967 + t274 * t3998 - (t293 * t3985 + t272 * t3997)));
+    let t4003 = s_q12 * t3995 - c_q12 * t3996;
+    let t4004 = t3980 + t3994;
+    let t4005 = p.m11
+        * (t3977 + (t261 * t3951 + t248 * t3978 + (t262 * t3967 + t246 * t3979)))
+        + (c_q12 * t3995 + s_q12 * t3996);
+    let t4006 = t4003 - t3981;
+    let t4007 = p.l11 * t3981
+        + (p.ixx11 * t3969
+            + (t247 * t3984 - t269 * t3968 - (t268 * t3951 - t248 * t3983)))
+        + (t4001 - t20 * t4003);
+    let t4008 = p.iyy11 * t3970
+        + (t267 * t3951 + t248 * t3982 - (t269 * t3967 + t246 * t3984))
+        + (c_q12 * t4000 - s_q12 * t4002);
+    let t4009 = p.l11 * t3980
+        + (p.izz11 * t3953
+            + (t268 * t3967 - t246 * t3983 - (t247 * t3982 - t267 * t3968)))
+        + (s_q12 * t4000 + c_q12 * t4002 + t20 * t3994);
+    let t4010 = c_q11 * t4004 - s_q11 * t4005;
+    let t4011 = t3962 + t4010;
+    let t4012 = p.m10
+        * (t3958 + (t235 * t3951 + t221 * t3960 + (c_q9 * t236 + t222 * t3961)))
+        + (s_q11 * t4004 + c_q11 * t4005);
+    let t4013 = t4006 - t3963;
+    let t4014 = p.l10 * t3963
+        + (p.ixx10 * t3939
+            + (t220 * t3966 - t243 * t3950 - (t242 * t3951 - t221 * t3965)))
+        + (c_q11 * t4007 - s_q11 * t4008 - t19 * t4006);
+    let t4015 = p.iyy10 * t3952
+        + (t241 * t3951 + t221 * t3964 - (c_q9 * t243 + t222 * t3966))
+        + (s_q11 * t4007 + c_q11 * t4008);
+    let t4016 = p.l10 * t3962
+        + (p.izz10 * t3953
+            + (c_q9 * t242 - t222 * t3965 - (t220 * t3964 - t241 * t3950)))
+        + (t4009 + t19 * t4010);
+    let t4017 = s_q10 * t4012 + c_q10 * t4013;
+    let t4018 = t3946 + t4011;
+    let t4019 = p.m9 * (t3944 + (c_q9 * t210 + t194 * t3945))
+        + (c_q10 * t4012 - s_q10 * t4013);
+    let t4020 = t4017 - t3947;
+    let t4021 = p.l9 * t3947 + (p.ixx9 * t3939 + (t196 * t3949 - s_q9 * t217))
+        + (t4014 - t18 * t4017);
+    let t4022 = p.iyy9 * t3940 + (t196 * t3948 - c_q9 * t217)
+        + (c_q10 * t4015 - s_q10 * t4016);
+    let t4023 = p.l9 * t3946
+        + (c_q9 * t216 - t194 * t3949 - (t195 * t3948 - s_q9 * t215) - t2149)
+        + (s_q10 * t4015 + c_q10 * t4016 + t18 * t4011);
+    let t4024 = c_q9 * t4018 - s_q9 * t4019;
+    let t4025 = c_q9 * t4021 - s_q9 * t4022 - t17 * t4020;
+    let t4026 = t4024 - t3938;
+    let t4027 = p.m8 * (t184 + t184) + (s_q9 * t4018 + c_q9 * t4019);
+    let t4028 = t2131 + (p.ixx8 * t169 - t191) + (s_q9 * t4021 + c_q9 * t4022);
+    let t4029 = t190 - p.ixx8 * t168 - t2132 - p.l8 * t3938 + (t4023 + t17 * t4024);
+    let t4030 = c_q8 * t4027 - s_q8 * t4020;
+    let t4031 = s_q8 * t4027 + c_q8 * t4020;
+    let t4032 = c_q8 * t4028 - s_q8 * t4029;
+    let t4033 = t4025 - t16 * t4031;
+    let t4034 = s_q8 * t4028 + c_q8 * t4029 + t16 * t4026;
+    let t4035 = c_q7 * t4026 - s_q7 * t4030;
+    let t4036 = s_q7 * t4026 + c_q7 * t4030;
+    let t4037 = s_q7 * t4033 + c_q7 * t4032;
+    let t4038 = c_q7 * t4033 - s_q7 * t4032 - t15 * t4031;
+    let t4039 = t4034 + t15 * t4035;
+    let t4040 = c_q6 * t4036 - s_q6 * t4031;
+    let t4041 = s_q6 * t4036 + c_q6 * t4031;
+    let t4042 = c_q6 * t4037 - s_q6 * t4039;
+    let t4043 = t4038 - t14 * t4041;
+    let t4044 = s_q6 * t4037 + c_q6 * t4039 + t14 * t4035;
+    let t4045 = c_q5 * t4035 - s_q5 * t4040;
+    let t4046 = s_q5 * t4035 + c_q5 * t4040;
+    let t4047 = s_q5 * t4043 + c_q5 * t4042;
+    let t4048 = c_q5 * t4043 - s_q5 * t4042 - t13 * t4041;
+    let t4049 = t4044 + t13 * t4045;
+    let t4050 = s_q4 * t4046 + c_q4 * t4041;
+    let t4051 = c_q4 * t4047 - s_q4 * t4049;
+    let t4052 = t4048 - t12 * t4050;
+    let t4053 = s_q4 * t4047 + c_q4 * t4049 + t12 * t4045;
+    let t4054 = c_q3 * t4045 - s_q3 * (c_q4 * t4046 - s_q4 * t4041);
+    let t4055 = p.m9 * (t2259 + t2259);
+    let t4056 = c_q10 * dq10 - t2264;
+    let t4057 = t2265 - s_q10 * dq10;
+    let t4058 = t226 + t226;
+    let t4059 = t2268 + t2268;
+    let t4060 = c_q10 * t4058 - s_q10 * t4059;
+    let t4061 = s_q10 * t4058 + c_q10 * t4059;
+    let t4062 = p.l10 * c_q10;
+    let t4063 = p.m10 * (p.l10 * t4057 - s_q10 * t236);
+    let t4064 = p.m10 * (s_q10 * t235 + t220 * t4062 + (t2275 + t4061));
+    let t4065 = s_q10 * p.iyy10;
+    let t4066 = c_q10 * p.izz10;
+    let t4067 = s_q10 * s_q11;
+    let t4068 = s_q10 * c_q11;
+    let t4069 = t2281 + s_q11 * t4056 + dq11 * t4068;
+    let t4070 = c_q11 * t4056 - t2283 - dq11 * t4067;
+    let t4071 = c_q10 * t19;
+    let t4072 = t19 * t4057 - s_q10 * t253;
+    let t4073 = t4060 + (c_q10 * t252 + t221 * t4071);
+    let t4074 = s_q10 * t252 + t220 * t4071 + (t2288 + t4061);
+    let t4075 = c_q11 * t4072 + s_q11 * t4073;
+    let t4076 = c_q11 * t4073 - s_q11 * t4072;
+    let t4077 = c_q10 * p.l11;
+    let t4078 = p.l11 * t4067;
+    let t4079 = p.m11 * (t4075 + p.l11 * t4057 - (t262 * t4068 + t247 * t4078));
+    let t4080 = p.m11 * (t261 * t4068 + t247 * t4077 + (t4074 + p.l11 * t4069));
+    let t4081 = p.ixx11 * t4067;
+    let t4082 = p.iyy11 * t4068;
+    let t4083 = c_q10 * p.izz11;
+    let t4084 = c_q12 * t4068 + c_q10 * s_q12;
+    let t4085 = c_q10 * c_q12 - s_q12 * t4068;
+    let t4086 = c_q12 * t4057 - s_q12 * t4070 - dq12 * t4084;
+    let t4087 = c_q10 * t20;
+    let t4088 = t20 * t4067;
+    let t4089 = t4076 + (c_q10 * t278 + t248 * t4087 + (t279 * t4067 + t246 * t4088));
+    let t4090 = t278 * t4068 + t247 * t4087 + (t4074 + t20 * t4069);
+    let t4091 = p.l12 * t4085;
+    let t4092 = p.l12 * t4067;
+    let t4093 = p.m12
+        * (t4075 + t20 * t4057 - (t279 * t4068 + t247 * t4088) + p.l12 * t4086
+            - (t287 * t4084 + t272 * t4092));
+    let t4094 = p.m12
+        * (c_q12 * t4089 - s_q12 * t4090
+            + (t286 * t4085 + t273 * t4091 + (t287 * t4067 + t274 * t4092)));
+    let t4095 = p.m12
+        * (t286 * t4084 + t272 * t4091
+            + (s_q12 * t4089 + c_q12 * t4090 + p.l12 * t4069));
+    let t4096 = p.ixx12 * t4067;
+    let t4097 = p.iyy12 * t4084;
+    let t4098 = p.izz12 * t4085;
+    let t4099 = p.iyy12 * (c_q12 * t4070 + s_q12 * t4057 + dq12 * t4085)
+        + (t293 * t4085 + t273 * t4096 - (t295 * t4067 + t274 * t4098));
+    let t4100 = p.l12 * t4095
+        + (p.ixx12 * t4069
+            + (t295 * t4084 + t272 * t4098 - (t294 * t4085 + t273 * t4097)));
+    let t4101 = p.l12 * t4093
+        + (p.izz12 * t4086
+            + (t294 * t4067 + t274 * t4097 - (t293 * t4084 + t272 * t4096)));
+    let t4102 = s_q12 * t4094 - c_q12 * t4095;
+    let t4103 = t4079 + t4093;
+    let t4104 = p.m11
+        * (t4076 + (c_q10 * t261 + t248 * t4077 + (t262 * t4067 + t246 * t4078)))
+        + (c_q12 * t4094 + s_q12 * t4095);
+    let t4105 = t4102 - t4080;
+    let t4106 = p.l11 * t4080
+        + (p.ixx11 * t4069
+            + (t269 * t4068 + t247 * t4083 - (c_q10 * t268 + t248 * t4082)))
+        + (t4100 - t20 * t4102);
+    let t4107 = p.iyy11 * t4070
+        + (c_q10 * t267 + t248 * t4081 - (t269 * t4067 + t246 * t4083))
+        + (c_q12 * t4099 - s_q12 * t4101);
+    let t4108 = p.l11 * t4079
+        + (p.izz11 * t4057
+            + (t268 * t4067 + t246 * t4082 - (t267 * t4068 + t247 * t4081)))
+        + (s_q12 * t4099 + c_q12 * t4101 + t20 * t4093);
+    let t4109 = c_q11 * t4103 - s_q11 * t4104;
+    let t4110 = t4063 + t4109;
+    let t4111 = p.m10 * (t4060 + (c_q10 * t235 + t221 * t4062))
+        + (s_q11 * t4103 + c_q11 * t4104);
+    let t4112 = t4105 - t4064;
+    let t4113 = p.l10 * t4064
+        + (t2278 + (s_q10 * t243 + t220 * t4066 - (c_q10 * t242 + t221 * t4065)))
+        + (c_q11 * t4106 - s_q11 * t4107 - t19 * t4105);
+    let t4114 = p.iyy10 * t4056 + (c_q10 * t241 - t222 * t4066)
+        + (s_q11 * t4106 + c_q11 * t4107);
+    let t4115 = p.l10 * t4063 + (p.izz10 * t4057 + (t222 * t4065 - s_q10 * t241))
+        + (t4108 + t19 * t4109);
+    let t4116 = s_q10 * t4111 + c_q10 * t4112;
+    let t4117 = s_q10 * t4114 + c_q10 * t4115 + t18 * t4110;
+    let t4118 = p.m9 * (t209 + t209) + (c_q10 * t4111 - s_q10 * t4112);
+    let t4119 = t4116 - t4055;
+    let t4120 = p.l9 * t4055 + (t2262 + (p.izz9 * t195 - t216)) + (t4113 - t18 * t4116);
+    let t4121 = t215 - p.izz9 * t194 - t2263 + (c_q10 * t4114 - s_q10 * t4115);
+    let t4122 = c_q9 * t4110 - s_q9 * t4118;
+    let t4123 = s_q9 * t4110 + c_q9 * t4118;
+    let t4124 = s_q9 * t4120 + c_q9 * t4121;
+    let t4125 = c_q9 * t4120 - s_q9 * t4121 - t17 * t4119;
+    let t4126 = t4117 + t17 * t4122;
+    let t4127 = c_q8 * t4123 - s_q8 * t4119;
+    let t4128 = s_q8 * t4123 + c_q8 * t4119;
+    let t4129 = c_q8 * t4124 - s_q8 * t4126;
+    let t4130 = t4125 - t16 * t4128;
+    let t4131 = s_q8 * t4124 + c_q8 * t4126 + t16 * t4122;
+    let t4132 = c_q7 * t4122 - s_q7 * t4127;
+    let t4133 = s_q7 * t4122 + c_q7 * t4127;
+    let t4134 = s_q7 * t4130 + c_q7 * t4129;
+    let t4135 = c_q7 * t4130 - s_q7 * t4129 - t15 * t4128;
+    let t4136 = t4131 + t15 * t4132;
+    let t4137 = c_q6 * t4133 - s_q6 * t4128;
+    let t4138 = s_q6 * t4133 + c_q6 * t4128;
+    let t4139 = c_q6 * t4134 - s_q6 * t4136;
+    let t4140 = t4135 - t14 * t4138;
+    let t4141 = s_q6 * t4134 + c_q6 * t4136 + t14 * t4132;
+    let t4142 = c_q5 * t4132 - s_q5 * t4137;
+    let t4143 = s_q5 * t4132 + c_q5 * t4137;
+    let t4144 = s_q5 * t4140 + c_q5 * t4139;
+    let t4145 = c_q5 * t4140 - s_q5 * t4139 - t13 * t4138;
+    let t4146 = t4141 + t13 * t4142;
+    let t4147 = s_q4 * t4143 + c_q4 * t4138;
+    let t4148 = c_q4 * t4144 - s_q4 * t4146;
+    let t4149 = t4145 - t12 * t4147;
+    let t4150 = s_q4 * t4144 + c_q4 * t4146 + t12 * t4142;
+    let t4151 = c_q3 * t4142 - s_q3 * (c_q4 * t4143 - s_q4 * t4138);
+    let t4152 = p.m10 * (t2370 + t2370);
+    let t4153 = t2375 - s_q11 * dq11;
+    let t4154 = t2376 - c_q11 * dq11;
+    let t4155 = t253 + t253;
+    let t4156 = t2379 + t2379;
+    let t4157 = s_q11 * t4155 - c_q11 * t4156;
+    let t4158 = s_q11 * t4156 + c_q11 * t4155;
+    let t4159 = p.l11 * c_q11;
+    let t4160 = p.m11 * (t4157 - t2385 - (t247 * t4159 - s_q11 * t262));
+    let t4161 = p.m11 * (p.l11 * t4153 - s_q11 * t261);
+    let t4162 = c_q11 * p.ixx11;
+    let t4163 = s_q11 * p.iyy11;
+    let t4164 = s_q11 * c_q12;
+    let t4165 = s_q11 * s_q12;
+    let t4166 = dq12 * t4164 - (t2394 + s_q12 * t4154);
+    let t4167 = c_q11 * t20;
+    let t4168 = t4158 + (c_q11 * t279 + t246 * t4167);
+    let t4169 = t20 * t4153 - s_q11 * t278;
+    let t4170 = p.l12 * t4165;
+    let t4171 = c_q11 * p.l12;
+    let t4172 = p.m12
+        * (t4157 - t2397 - (t247 * t4167 - s_q11 * t279) + p.l12 * t4166
+            - (t272 * t4171 - t287 * t4164));
+    let t4173 = p.m12
+        * (c_q12 * t4168 - s_q12 * t4169
+            + (t286 * t4165 + t273 * t4170 + (c_q11 * t287 + t274 * t4171)));
+    let t4174 = p.m12
+        * (t272 * t4170 - t286 * t4164
+            + (s_q12 * t4168 + c_q12 * t4169 + p.l12 * t4153));
+    let t4175 = c_q11 * p.ixx12;
+    let t4176 = p.iyy12 * t4164;
+    let t4177 = p.izz12 * t4165;
+    let t4178 = p.iyy12 * (c_q12 * t4154 - t2392 + dq12 * t4165)
+        + (t293 * t4165 + t273 * t4175 - (c_q11 * t295 + t274 * t4177));
+    let t4179 = p.l12 * t4174
+        + (p.ixx12 * t4153
+            + (t272 * t4177 - t295 * t4164 - (t294 * t4165 - t273 * t4176)));
+    let t4180 = p.l12 * t4172
+        + (p.izz12 * t4166
+            + (c_q11 * t294 - t274 * t4176 - (t272 * t4175 - t293 * t4164)));
+    let t4181 = s_q12 * t4173 - c_q12 * t4174;
+    let t4182 = t4160 + t4172;
+    let t4183 = p.m11 * (t4158 + (c_q11 * t262 + t246 * t4159))
+        + (c_q12 * t4173 + s_q12 * t4174);
+    let t4184 = t4181 - t4161;
+    let t4185 = p.l11 * t4161 + (p.ixx11 * t4153 + (t248 * t4163 - s_q11 * t269))
+        + (t4179 - t20 * t4181);
+    let t4186 = p.iyy11 * t4154 + (t248 * t4162 - c_q11 * t269)
+        + (c_q12 * t4178 - s_q12 * t4180);
+    let t4187 = p.l11 * t4160
+        + (c_q11 * t268 - t246 * t4163 - (t247 * t4162 - s_q11 * t267) - t2391)
+        + (s_q12 * t4178 + c_q12 * t4180 + t20 * t4172);
+    let t4188 = c_q11 * t4182 - s_q11 * t4183;
+    let t4189 = c_q11 * t4185 - s_q11 * t4186 - t19 * t4184;
+    let t4190 = t4188 - t4152;
+    let t4191 = p.m10 * (t236 + t236) + (s_q11 * t4182 + c_q11 * t4183);
+    let t4192 = t2373 + (p.ixx10 * t221 - t243) + (s_q11 * t4185 + c_q11 * t4186);
+    let t4193 = t242 - p.ixx10 * t220 - t2374 - p.l10 * t4152 + (t4187 + t19 * t4188);
+    let t4194 = c_q10 * t4191 - s_q10 * t4184;
+    let t4195 = s_q10 * t4191 + c_q10 * t4184;
+    let t4196 = c_q10 * t4192 - s_q10 * t4193;
+    let t4197 = t4189 - t18 * t4195;
+    let t4198 = s_q10 * t4192 + c_q10 * t4193 + t18 * t4190;
+    let t4199 = c_q9 * t4190 - s_q9 * t4194;
+    let t4200 = s_q9 * t4190 + c_q9 * t4194;
+    let t4201 = s_q9 * t4197 + c_q9 * t4196;
+    let t4202 = c_q9 * t4197 - s_q9 * t4196 - t17 * t4195;
+    let t4203 = t4198 + t17 * t4199;
+    let t4204 = c_q8 * t4200 - s_q8 * t4195;
+    let t4205 = s_q8 * t4200 + c_q8 * t4195;
+    let t4206 = c_q8 * t4201 - s_q8 * t4203;
+    let t4207 = t4202 - t16 * t4205;
+    let t4208 = s_q8 * t4201 + c_q8 * t4203 + t16 * t4199;
+    let t4209 = c_q7 * t4199 - s_q7 * t4204;
+    let t4210 = s_q7 * t4199 + c_q7 * t4204;
+    let t4211 = s_q7 * t4207 + c_q7 * t4206;
+    let t4212 = c_q7 * t4207 - s_q7 * t4206 - t15 * t4205;
+    let t4213 = t4208 + t15 * t4209;
+    let t4214 = c_q6 * t4210 - s_q6 * t4205;
+    let t4215 = s_q6 * t4210 + c_q6 * t4205;
+    let t4216 = c_q6 * t4211 - s_q6 * t4213;
+    let t4217 = t4212 - t14 * t4215;
+    let t4218 = s_q6 * t4211 + c_q6 * t4213 + t14 * t4209;
+    let t4219 = c_q5 * t4209 - s_q5 * t4214;
+    let t4220 = s_q5 * t4209 + c_q5 * t4214;
+    let t4221 = s_q5 * t4217 + c_q5 * t4216;
+    let t4222 = c_q5 * t4217 - s_q5 * t4216 - t13 * t4215;
+    let t4223 = t4218 + t13 * t4219;
+    let t4224 = s_q4 * t4220 + c_q4 * t4215;
+    let t4225 = c_q4 * t4221 - s_q4 * t4223;
+    let t4226 = t4222 - t12 * t4224;
+    let t4227 = s_q4 * t4221 + c_q4 * t4223 + t12 * t4219;
+    let t4228 = c_q3 * t4219 - s_q3 * (c_q4 * t4220 - s_q4 * t4215);
+    let t4229 = p.m11 * (t2461 + t2461);
+    let t4230 = t2467 - s_q12 * dq12;
+    let t4231 = t278 + t278;
+    let t4232 = t2469 + t2469;
+    let t4233 = p.l12 * c_q12;
+    let t4234 = p.m12 * (p.l12 * t4230 - s_q12 * t287);
+    let t4235 = p.m12 * (c_q12 * t4231 - s_q12 * t4232 + (c_q12 * t286 + t273 * t4233));
+    let t4236 = p.m12
+        * (s_q12 * t286 + t272 * t4233 + (t2473 + (s_q12 * t4231 + c_q12 * t4232)));
+    let t4237 = c_q12 * p.izz12;
+    let t4238 = p.iyy12 * (c_q12 * dq12 - t2466) + (c_q12 * t293 - t274 * t4237);
+    let t4239 = p.l12 * t4236
+        + (t2477 + (s_q12 * t295 + t272 * t4237 - (c_q12 * t294 + t273 * t619)));
+    let t4240 = p.l12 * t4234 + (p.izz12 * t4230 + (t274 * t619 - s_q12 * t293));
+    let t4241 = s_q12 * t4235 - c_q12 * t4236;
+    let t4242 = s_q12 * t4238 + c_q12 * t4240 + t20 * t4234;
+    let t4243 = p.m11 * (t261 + t261) + (c_q12 * t4235 + s_q12 * t4236);
+    let t4244 = t4241 - t4229;
+    let t4245 = p.l11 * t4229 + (t2464 + (p.izz11 * t247 - t268))
+        + (t4239 - t20 * t4241);
+    let t4246 = t267 - p.izz11 * t246 - t2465 + (c_q12 * t4238 - s_q12 * t4240);
+    let t4247 = c_q11 * t4234 - s_q11 * t4243;
+    let t4248 = s_q11 * t4234 + c_q11 * t4243;
+    let t4249 = s_q11 * t4245 + c_q11 * t4246;
+    let t4250 = c_q11 * t4245 - s_q11 * t4246 - t19 * t4244;
+    let t4251 = t4242 + t19 * t4247;
+    let t4252 = c_q10 * t4248 - s_q10 * t4244;
+    let t4253 = s_q10 * t4248 + c_q10 * t4244;
+    let t4254 = c_q10 * t4249 - s_q10 * t4251;
+    let t4255 = t4250 - t18 * t4253;
+    let t4256 = s_q10 * t4249 + c_q10 * t4251 + t18 * t4247;
+    let t4257 = c_q9 * t4247 - s_q9 * t4252;
+    let t4258 = s_q9 * t4247 + c_q9 * t4252;
+    let t4259 = s_q9 * t4255 + c_q9 * t4254;
+    let t4260 = c_q9 * t4255 - s_q9 * t4254 - t17 * t4253;
+    let t4261 = t4256 + t17 * t4257;
+    let t4262 = c_q8 * t4258 - s_q8 * t4253;
+    let t4263 = s_q8 * t4258 + c_q8 * t4253;
+    let t4264 = c_q8 * t4259 - s_q8 * t4261;
+    let t4265 = t4260 - t16 * t4263;
+    let t4266 = s_q8 * t4259 + c_q8 * t4261 + t16 * t4257;
+    let t4267 = c_q7 * t4257 - s_q7 * t4262;
+    let t4268 = s_q7 * t4257 + c_q7 * t4262;
+    let t4269 = s_q7 * t4265 + c_q7 * t4264;
+    let t4270 = c_q7 * t4265 - s_q7 * t4264 - t15 * t4263;
+    let t4271 = t4266 + t15 * t4267;
+    let t4272 = c_q6 * t4268 - s_q6 * t4263;
+    let t4273 = s_q6 * t4268 + c_q6 * t4263;
+    let t4274 = c_q6 * t4269 - s_q6 * t4271;
+    let t4275 = t4270 - t14 * t4273;
+    let t4276 = s_q6 * t4269 + c_q6 * t4271 + t14 * t4267;
+    let t4277 = c_q5 * t4267 - s_q5 * t4272;
+    let t4278 = s_q5 * t4267 + c_q5 * t4272;
+    let t4279 = s_q5 * t4275 + c_q5 * t4274;
+    let t4280 = c_q5 * t4275 - s_q5 * t4274 - t13 * t4273;
+    let t4281 = t4276 + t13 * t4277;
+    let t4282 = s_q4 * t4278 + c_q4 * t4273;
+    let t4283 = c_q4 * t4279 - s_q4 * t4281;
+    let t4284 = t4280 - t12 * t4282;
+    let t4285 = s_q4 * t4279 + c_q4 * t4281 + t12 * t4277;
+    let t4286 = c_q3 * t4277 - s_q3 * (c_q4 * t4278 - s_q4 * t4273);
+    let t4287 = p.m12 * (t2530 + t2530);
+    let t4288 = p.m12 * (t287 + t287);
+    let t4289 = t2534 + (p.ixx12 * t273 - t295);
+    let t4290 = t294 - p.ixx12 * t272 - t2535 - p.l12 * t4287;
+    let t4291 = c_q12 * t4288;
+    let t4292 = s_q12 * t4288;
+    let t4293 = c_q12 * t4289 - s_q12 * t4290;
+    let t4294 = t20 * t4292;
+    let t4295 = s_q12 * t4289 + c_q12 * t4290 - t20 * t4287;
+    let t4296 = c_q11 * t4287 + s_q11 * t4291;
+    let t4297 = c_q11 * t4291 - s_q11 * t4287;
+    let t4298 = c_q11 * t4293 - s_q11 * t4294;
+    let t4299 = c_q11 * t4294 + s_q11 * t4293 + t19 * t4292;
+    let t4300 = t4295 - t19 * t4296;
+    let t4301 = c_q10 * t4297 - s_q10 * t4292;
+    let t4302 = s_q10 * t4297 + c_q10 * t4292;
+    let t4303 = c_q10 * t4298 - s_q10 * t4300;
+    let t4304 = t4299 + t18 * t4302;
+    let t4305 = s_q10 * t4298 + c_q10 * t4300 - t18 * t4296;
+    let t4306 = c_q9 * t4296 + s_q9 * t4301;
+    let t4307 = c_q9 * t4301 - s_q9 * t4296;
+    let t4308 = c_q9 * t4303 - s_q9 * t4304;
+    let t4309 = c_q9 * t4304 + s_q9 * t4303 + t17 * t4302;
+    let t4310 = t4305 - t17 * t4306;
+    let t4311 = c_q8 * t4307 - s_q8 * t4302;
+    let t4312 = s_q8 * t4307 + c_q8 * t4302;
+    let t4313 = c_q8 * t4308 - s_q8 * t4310;
+    let t4314 = t4309 + t16 * t4312;
+    let t4315 = s_q8 * t4308 + c_q8 * t4310 - t16 * t4306;
+    let t4316 = c_q7 * t4306 + s_q7 * t4311;
+    let t4317 = c_q7 * t4311 - s_q7 * t4306;
+    let t4318 = c_q7 * t4313 - s_q7 * t4314;
+    let t4319 = c_q7 * t4314 + s_q7 * t4313 + t15 * t4312;
+    let t4320 = t4315 - t15 * t4316;
+    let t4321 = c_q6 * t4317 - s_q6 * t4312;
+    let t4322 = s_q6 * t4317 + c_q6 * t4312;
+    let t4323 = c_q6 * t4318 - s_q6 * t4320;
+    let t4324 = t4319 + t14 * t4322;
+    let t4325 = s_q6 * t4318 + c_q6 * t4320 - t14 * t4316;
+    let t4326 = c_q5 * t4316 + s_q5 * t4321;
+    let t4327 = c_q5 * t4321 - s_q5 * t4316;
+    let t4328 = c_q5 * t4323 - s_q5 * t4324;
+    let t4329 = c_q5 * t4324 + s_q5 * t4323 + t13 * t4322;
+    let t4330 = t4325 - t13 * t4326;
+    let t4331 = s_q4 * t4327 + c_q4 * t4322;
+    let t4332 = c_q4 * t4328 - s_q4 * t4330;
+    let t4333 = t4329 + t12 * t4331;
+    let t4334 = s_q4 * t4328 + c_q4 * t4330 - t12 * t4326;
+    let t4335 = c_q3 * t4326 + s_q3 * (c_q4 * t4327 - s_q4 * t4322);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t506) * (t10 * t10)
+                            + ((-T::lit(2.0))
+                                * (t10
+                                    * (c_q2 * (t508 - t11 * t506 - p.l2 * p.m2) - s_q2 * t502))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t510 + (t509 + t509 + (s_q3 * t691 + c_q3 * t701))))
+                                        + c_q2 * t707)
+                                    + c_q2
+                                        * (s_q2 * t707
+                                            + c_q2 * (p.izz2 + t426 + (t511 + (t510 + t708))))))),
+                    t710,
+                    t711,
+                    t713,
+                    t718,
+                    t726,
+                    t737,
+                    t751,
+                    t768,
+                    t788,
+                    t811,
+                    t612,
+                ],
+                [
+                    t710,
+                    p.ixx2 + t426
+                        + (t511
+                            + (t510
+                                + (c_q3 * (c_q3 * t679 - t692)
+                                    - s_q3 * (t690 - s_q3 * t700)))),
+                    t709,
+                    t812,
+                    t813,
+                    t814,
+                    t815,
+                    t816,
+                    t817,
+                    t818,
+                    t819,
+                    t611,
+                ],
+                [t711, t709, t708, t702, t717, t725, t736, t750, t767, t787, t810, t609],
+                [t713, t812, t702, t678, t687, t720, t730, t744, t761, t781, t820, t604],
+                [t718, t813, t717, t687, t698, t683, t733, t747, t764, t784, t805, t600],
+                [t726, t814, t725, t720, t683, t656, t665, t739, t755, t775, t821, t594],
+                [t737, t815, t736, t730, t733, t665, t675, t661, t758, t778, t799, t590],
+                [t751, t816, t750, t744, t747, t739, t661, t634, t643, t770, t822, t584],
+                [t768, t817, t767, t761, t764, t755, t758, t643, t653, t639, t793, t580],
+                [t788, t818, t787, t781, t784, t775, t778, t770, t639, t615, t823, t575],
+                [
+                    t811,
+                    t819,
+                    t810,
+                    t820,
+                    t805,
+                    t821,
+                    t799,
+                    t822,
+                    t793,
+                    t823,
+                    t631,
+                    T::lit(0.0),
+                ],
+                [
+                    t612,
+                    t611,
+                    t609,
+                    t604,
+                    t600,
+                    t594,
+                    t590,
+                    t584,
+                    t580,
+                    t575,
+                    T::lit(0.0),
+                    t438,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t22)
+                        + (s_q2 * (s_q3 * t926 + c_q3 * t925)
+                            + c_q2 * (p.l2 * t826 + (t927 + t11 * t928))
+                            + t10 * (t826 + t928))),
+                    -(c_q3 * t926 - s_q3 * t925 - t11 * (t830 + t924)
+                        - p.l2 * (p.m2 * t825)),
+                    -t927,
+                    -t922,
+                    -t916,
+                    -t908,
+                    -t902,
+                    -t894,
+                    -t888,
+                    -t880,
+                    -t874,
+                    -t866,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t25 + (t37 - dq2 * t36) + (t424 + t425))
+                        + s_q2
+                            * (p.iyy2 * t26 + (dq2 * t932 - t38)
+                                + (s_q3 * t1171 + c_q3 * t1172))
+                        + (c_q2
+                            * (dq2 * t931 - t37 - p.izz2 * t25 - p.l2 * t930
+                                + (t1173 + t11 * t1174))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t28 + p.l2 * t26 - t23 * t33))
+                                    + (p.izz2 * t26 + (dq2 * t35 - t38))
+                                    + (p.l3 * t58 + (p.izz3 * t44 + (t39 * t60 - t40 * t59))
+                                        + (t418 + t419 + t12 * t407)
+                                        + t11 * (c_q3 * t420 - s_q3 * t421))))
+                        + t10 * (t1174 - t930)),
+                    -(t24 * t36 - t23 * t932 - (t24 * t931 - t23 * t35)
+                        + p.l2 * (p.m2 * (t30 + (t24 * t32 - t23 * t929)))
+                        + (c_q3 * t1171 - s_q3 * t1172 - t11 * (t1170 - t946))),
+                    -t1173,
+                    -t1167,
+                    -t1162,
+                    -t1153,
+                    -t1148,
+                    -t1139,
+                    -t1134,
+                    -t1125,
+                    -t1120,
+                    -t1112,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t422 + s_q3 * t1400 + (c_q3 * t1401 - s_q3 * t423))
+                        + c_q2 * (t1402 + t11 * t1403) + t10 * t1403),
+                    -(c_q3 * t1400 - t424 - (t425 + s_q3 * t1401)
+                        - t11 * (t1399 - t1177)),
+                    -t1402,
+                    -t1396,
+                    -t1391,
+                    -t1382,
+                    -t1377,
+                    -t1368,
+                    -t1363,
+                    -t1354,
+                    -t1349,
+                    -t1341,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1612 + c_q3 * t1611) + c_q2 * (t1613 + t11 * t1614)
+                        + t10 * t1614),
+                    -(c_q3 * t1612 - s_q3 * t1611 - t11 * t1610),
+                    -t1613,
+                    -t1607,
+                    -t1602,
+                    -t1593,
+                    -t1588,
+                    -t1579,
+                    -t1574,
+                    -t1565,
+                    -t1560,
+                    -t1552,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1803 + c_q3 * t1802) + c_q2 * (t1804 + t11 * t1805)
+                        + t10 * t1805),
+                    -(c_q3 * t1803 - s_q3 * t1802 - t11 * t1801),
+                    -t1804,
+                    -t1799,
+                    -t1795,
+                    -t1786,
+                    -t1781,
+                    -t1772,
+                    -t1767,
+                    -t1758,
+                    -t1753,
+                    -t1745,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1974 + c_q3 * t1973) + c_q2 * (t1975 + t11 * t1976)
+                        + t10 * t1976),
+                    -(c_q3 * t1974 - s_q3 * t1973 - t11 * t1972),
+                    -t1975,
+                    -t1970,
+                    -t1966,
+                    -t1959,
+                    -t1954,
+                    -t1945,
+                    -t1940,
+                    -t1931,
+                    -t1926,
+                    -t1918,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2125 + c_q3 * t2124) + c_q2 * (t2126 + t11 * t2127)
+                        + t10 * t2127),
+                    -(c_q3 * t2125 - s_q3 * t2124 - t11 * t2123),
+                    -t2126,
+                    -t2121,
+                    -t2117,
+                    -t2111,
+                    -t2107,
+                    -t2098,
+                    -t2093,
+                    -t2084,
+                    -t2079,
+                    -t2071,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2256 + c_q3 * t2255) + c_q2 * (t2257 + t11 * t2258)
+                        + t10 * t2258),
+                    -(c_q3 * t2256 - s_q3 * t2255 - t11 * t2254),
+                    -t2257,
+                    -t2252,
+                    -t2248,
+                    -t2242,
+                    -t2238,
+                    -t2231,
+                    -t2226,
+                    -t2217,
+                    -t2212,
+                    -t2204,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2367 + c_q3 * t2366) + c_q2 * (t2368 + t11 * t2369)
+                        + t10 * t2369),
+                    -(c_q3 * t2367 - s_q3 * t2366 - t11 * t2365),
+                    -t2368,
+                    -t2363,
+                    -t2359,
+                    -t2353,
+                    -t2349,
+                    -t2343,
+                    -t2339,
+                    -t2330,
+                    -t2325,
+                    -t2317,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2458 + c_q3 * t2457) + c_q2 * (t2459 - t11 * t2460)
+                        - t10 * t2460),
+                    -(c_q3 * t2458 - s_q3 * t2457 - t11 * t2456),
+                    -t2459,
+                    -t2454,
+                    -t2450,
+                    -t2444,
+                    -t2440,
+                    -t2434,
+                    -t2430,
+                    -t2423,
+                    -t2418,
+                    -t2410,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2527 + c_q3 * t2526) + c_q2 * (t2528 + t11 * t2529)
+                        + t10 * t2529),
+                    -(c_q3 * t2527 - s_q3 * t2526 - t11 * t2525),
+                    -t2528,
+                    -t2523,
+                    -t2519,
+                    -t2513,
+                    -t2509,
+                    -t2503,
+                    -t2499,
+                    -t2493,
+                    -t2489,
+                    -t2481,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2581 + c_q3 * t2580) + c_q2 * (t2582 - t11 * t2583)
+                        - t10 * t2583),
+                    -(c_q3 * t2581 - s_q3 * t2580 - t11 * t2579),
+                    -t2582,
+                    -t2577,
+                    -t2573,
+                    -t2567,
+                    -t2563,
+                    -t2557,
+                    -t2553,
+                    -t2547,
+                    -t2543,
+                    -t2537,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t1 * p.iyy2 + (c_q2 * t34 - dq2 * t2588)
+                            + (s_q3 * t2816 + c_q3 * t2817))
+                        + c_q2
+                            * (dq2 * t2587 - s_q2 * t34 - t0 * p.izz2 - p.l2 * t2586
+                                + (t2818 + t11 * t2819)) + t10 * (t2819 - t2586)),
+                    -(s_q2 * t36 + t23 * t2588 - (c_q2 * t35 + t24 * t2587)
+                        + p.l2 * (p.m2 * (t2585 + (s_q2 * t32 + c_q2 * p.l2 * t23)))
+                        + (c_q3 * t2816 - s_q3 * t2817 - t11 * (t2815 - t2599))),
+                    -t2818,
+                    -t2812,
+                    -t2807,
+                    -t2798,
+                    -t2793,
+                    -t2784,
+                    -t2779,
+                    -t2770,
+                    -t2765,
+                    -t2757,
+                ],
+                [
+                    -(s_q2
+                        * (t931 + (p.ixx2 * t24 - t36) + (s_q3 * t3050 + c_q3 * t3051))
+                        + c_q2
+                            * (t35 - p.ixx2 * t23 - t932 - p.l2 * t2820
+                                + (t3052 + t11 * t3053)) + t10 * (t3053 - t2820)),
+                    -(c_q3 * t3050 - s_q3 * t3051 - t11 * (t3049 - t2829)),
+                    -t3052,
+                    -t3046,
+                    -t3041,
+                    -t3032,
+                    -t3027,
+                    -t3018,
+                    -t3013,
+                    -t3004,
+                    -t2999,
+                    -t2991,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3267 + c_q3 * t3268) + c_q2 * (t3266 + t11 * t3269)
+                        + t10 * t3269),
+                    -(c_q3 * t3267 - s_q3 * t3268 - t11 * (t3265 - t3054)),
+                    -t3266,
+                    -t3262,
+                    -t3257,
+                    -t3248,
+                    -t3243,
+                    -t3234,
+                    -t3229,
+                    -t3220,
+                    -t3215,
+                    -t3207,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3464 + c_q3 * t3463) + c_q2 * (t3465 + t11 * t3466)
+                        + t10 * t3466),
+                    -(c_q3 * t3464 - s_q3 * t3463 - t11 * t3462),
+                    -t3465,
+                    -t3457,
+                    -t3455,
+                    -t3446,
+                    -t3441,
+                    -t3432,
+                    -t3427,
+                    -t3418,
+                    -t3413,
+                    -t3405,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3641 + c_q3 * t3640) + c_q2 * (t3642 + t11 * t3643)
+                        + t10 * t3643),
+                    -(c_q3 * t3641 - s_q3 * t3640 - t11 * t3639),
+                    -t3642,
+                    -t3637,
+                    -t3629,
+                    -t3625,
+                    -t3620,
+                    -t3611,
+                    -t3606,
+                    -t3597,
+                    -t3592,
+                    -t3584,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3798 + c_q3 * t3797) + c_q2 * (t3799 + t11 * t3800)
+                        + t10 * t3800),
+                    -(c_q3 * t3798 - s_q3 * t3797 - t11 * t3796),
+                    -t3799,
+                    -t3794,
+                    -t3790,
+                    -t3781,
+                    -t3779,
+                    -t3770,
+                    -t3765,
+                    -t3756,
+                    -t3751,
+                    -t3743,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3935 + c_q3 * t3934) + c_q2 * (t3936 + t11 * t3937)
+                        + t10 * t3937),
+                    -(c_q3 * t3935 - s_q3 * t3934 - t11 * t3933),
+                    -t3936,
+                    -t3931,
+                    -t3927,
+                    -t3921,
+                    -t3913,
+                    -t3909,
+                    -t3904,
+                    -t3895,
+                    -t3890,
+                    -t3882,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4052 + c_q3 * t4051) + c_q2 * (t4053 + t11 * t4054)
+                        + t10 * t4054),
+                    -(c_q3 * t4052 - s_q3 * t4051 - t11 * t4050),
+                    -t4053,
+                    -t4048,
+                    -t4044,
+                    -t4038,
+                    -t4034,
+                    -t4025,
+                    -t4023,
+                    -t4014,
+                    -t4009,
+                    -t4001,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4149 + c_q3 * t4148) + c_q2 * (t4150 + t11 * t4151)
+                        + t10 * t4151),
+                    -(c_q3 * t4149 - s_q3 * t4148 - t11 * t4147),
+                    -t4150,
+                    -t4145,
+                    -t4141,
+                    -t4135,
+                    -t4131,
+                    -t4125,
+                    -t4117,
+                    -t4113,
+                    -t4108,
+                    -t4100,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4226 + c_q3 * t4225) + c_q2 * (t4227 + t11 * t4228)
+                        + t10 * t4228),
+                    -(c_q3 * t4226 - s_q3 * t4225 - t11 * t4224),
+                    -t4227,
+                    -t4222,
+                    -t4218,
+                    -t4212,
+                    -t4208,
+                    -t4202,
+                    -t4198,
+                    -t4189,
+                    -t4187,
+                    -t4179,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4284 + c_q3 * t4283) + c_q2 * (t4285 + t11 * t4286)
+                        + t10 * t4286),
+                    -(c_q3 * t4284 - s_q3 * t4283 - t11 * t4282),
+                    -t4285,
+                    -t4280,
+                    -t4276,
+                    -t4270,
+                    -t4266,
+                    -t4260,
+                    -t4256,
+                    -t4250,
+                    -t4242,
+                    -t4239,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t4332 - s_q3 * t4333) + c_q2 * (t4334 - t11 * t4335)
+                        - t10 * t4335),
+                    c_q3 * t4333 + s_q3 * t4332 + t11 * t4331,
+                    -t4334,
+                    t4329,
+                    -t4325,
+                    t4319,
+                    -t4315,
+                    t4309,
+                    -t4305,
+                    t4299,
+                    -t4295,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 48;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "m9",
+    "m10",
+    "m11",
+    "m12",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "ixx7",
+    "ixx8",
+    "ixx9",
+    "ixx10",
+    "ixx11",
+    "ixx12",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "iyy7",
+    "iyy8",
+    "iyy9",
+    "iyy10",
+    "iyy11",
+    "iyy12",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+    "izz7",
+    "izz8",
+    "izz9",
+    "izz10",
+    "izz11",
+    "izz12",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.m9,
+                p.m10,
+                p.m11,
+                p.m12,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.ixx7,
+                p.ixx8,
+                p.ixx9,
+                p.ixx10,
+                p.ixx11,
+                p.ixx12,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.iyy7,
+                p.iyy8,
+                p.iyy9,
+                p.iyy10,
+                p.iyy11,
+                p.iyy12,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+                p.izz7,
+                p.izz8,
+                p.izz9,
+                p.izz10,
+                p.izz11,
+                p.izz12,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 924 additions, 1581 multiplications, 0 divisions, 12 sin_cos calls (2517 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = p.l8 + p.l8;
+    let t8 = p.l9 + p.l9;
+    let t9 = p.l10 + p.l10;
+    let t10 = p.l11 + p.l11;
+    let t11 = s_q1 * p.g;
+    let t12 = dq1 * s_q2;
+    let t13 = dq1 * c_q2;
+    let t14 = dq2 * t13;
+    let t15 = dq2 * t12;
+    let t16 = ddq1 * s_q2 + t14;
+    let t17 = ddq1 * c_q2 - t15;
+    let t18 = t11 + ddq1 * t0;
+    let t19 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t20 = s_q2 * t19;
+    let t21 = t18 + p.l2 * t17 - t12 * (p.l2 * dq2);
+    let t22 = dq2 * c_q3 + s_q3 * t12;
+    let t23 = c_q3 * t12 - dq2 * s_q3;
+    let t24 = dq3 + t13;
+    let t25 = ddq2 * c_q3 + s_q3 * t16 + dq3 * t23;
+    let t26 = c_q3 * t16 - ddq2 * s_q3 - dq3 * t22;
+    let t27 = ddq3 + t17;
+    let t28 = t1 * t13;
+    let t29 = dq2 * t1;
+    let t30 = t18 + t1 * t17 - t12 * t29;
+    let t31 = c_q2 * t19 + (t13 * t28 + dq2 * t29);
+    let t32 = t12 * t28 + (t20 + ddq2 * t1);
+    let t33 = c_q3 * t30 + s_q3 * t31;
+    let t34 = c_q3 * t31 - s_q3 * t30;
+    let t35 = p.l3 * t24;
+    let t36 = p.l3 * t22;
+    let t37 = t33 + p.l3 * t27 - t23 * t36;
+    let t38 = t23 * t35 + (t32 + p.l3 * t25);
+    let t39 = c_q4 * t23 + s_q4 * t24;
+    let t40 = c_q4 * t24 - s_q4 * t23;
+    let t41 = dq4 + t22;
+    let t42 = c_q4 * t26 + s_q4 * t27 + dq4 * t40;
+    let t43 = c_q4 * t27 - s_q4 * t26 - dq4 * t39;
+    let t44 = ddq4 + t25;
+    let t45 = t2 * t24;
+    let t46 = t2 * t22;
+    let t47 = t33 + t2 * t27 - t23 * t46;
+    let t48 = t34 + (t24 * t45 + t22 * t46);
+    let t49 = t23 * t45 + (t32 + t2 * t25);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = t47 + p.l4 * t43 - t39 * t53;
+    let t55 = t50 + (t40 * t52 + t41 * t53);
+    let t56 = t39 * t52 + (t51 + p.l4 * t44);
+    let t57 = c_q5 * t41 + s_q5 * t39;
+    let t58 = c_q5 * t39 - s_q5 * t41;
+    let t59 = dq5 + t40;
+    let t60 = c_q5 * t44 + s_q5 * t42 + dq5 * t58;
+    let t61 = c_q5 * t42 - s_q5 * t44 - dq5 * t57;
+    let t62 = ddq5 + t43;
+    let t63 = t3 * t40;
+    let t64 = t3 * t41;
+    let t65 = t47 + t3 * t43 - t39 * t64;
+    let t66 = t50 + (t40 * t63 + t41 * t64);
+    let t67 = t39 * t63 + (t51 + t3 * t44);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = t68 + p.l5 * t62 - t58 * t71;
+    let t73 = t69 + (t59 * t70 + t57 * t71);
+    let t74 = t58 * t70 + (t67 + p.l5 * t60);
+    let t75 = c_q6 * t58 + s_q6 * t59;
+    let t76 = c_q6 * t59 - s_q6 * t58;
+    let t77 = dq6 + t57;
+    let t78 = c_q6 * t61 + s_q6 * t62 + dq6 * t76;
+    let t79 = c_q6 * t62 - s_q6 * t61 - dq6 * t75;
+    let t80 = ddq6 + t60;
+    let t81 = t4 * t59;
+    let t82 = t4 * t57;
+    let t83 = t68 + t4 * t62 - t58 * t82;
+    let t84 = t69 + (t59 * t81 + t57 * t82);
+    let t85 = t58 * t81 + (t67 + t4 * t60);
+    let t86 = c_q6 * t84 - s_q6 * t85;
+    let t87 = s_q6 * t84 + c_q6 * t85;
+    let t88 = p.l6 * t76;
+    let t89 = p.l6 * t77;
+    let t90 = t83 + p.l6 * t79 - t75 * t89;
+    let t91 = t86 + (t76 * t88 + t77 * t89);
+    let t92 = t75 * t88 + (t87 + p.l6 * t80);
+    let t93 = c_q7 * t77 + s_q7 * t75;
+    let t94 = c_q7 * t75 - s_q7 * t77;
+    let t95 = dq7 + t76;
+    let t96 = c_q7 * t80 + s_q7 * t78 + dq7 * t94;
+    let t97 = c_q7 * t78 - s_q7 * t80 - dq7 * t93;
+    let t98 = ddq7 + t79;
+    let t99 = t5 * t76;
+    let t100 = t5 * t77;
+    let t101 = t83 + t5 * t79 - t75 * t100;
+    let t102 = t86 + (t76 * t99 + t77 * t100);
+    let t103 = t75 * t99 + (t87 + t5 * t80);
+    let t104 = c_q7 * t101 + s_q7 * t102;
+    let t105 = c_q7 * t102 - s_q7 * t101;
+    let t106 = p.l7 * t95;
+    let t107 = p.l7 * t93;
+    let t108 = t104 + p.l7 * t98 - t94 * t107;
+    let t109 = t105 + (t95 * t106 + t93 * t107);
+    let t110 = t94 * t106 + (t103 + p.l7 * t96);
+    let t111 = c_q8 * t94 + s_q8 * t95;
+    let t112 = c_q8 * t95 - s_q8 * t94;
+    let t113 = dq8 + t93;
+    let t114 = c_q8 * t97 + s_q8 * t98 + dq8 * t112;
+    let t115 = c_q8 * t98 - s_q8 * t97 - dq8 * t111;
+    let t116 = ddq8 + t96;
+    let t117 = t6 * t95;
+    let t118 = t6 * t93;
+    let t119 = t104 + t6 * t98 - t94 * t118;
+    let t120 = t105 + (t95 * t117 + t93 * t118);
+    let t121 = t94 * t117 + (t103 + t6 * t96);
+    let t122 = c_q8 * t120 - s_q8 * t121;
+    let t123 = s_q8 * t120 + c_q8 * t121;
+    let t124 = p.l8 * t112;
+    let t125 = p.l8 * t113;
+    let t126 = t119 + p.l8 * t115 - t111 * t125;
+    let t127 = t122 + (t112 * t124 + t113 * t125);
+    let t128 = t111 * t124 + (t123 + p.l8 * t116);
+    let t129 = c_q9 * t113 + s_q9 * t111;
+    let t130 = c_q9 * t111 - s_q9 * t113;
+    let t131 = dq9 + t112;
+    let t132 = c_q9 * t116 + s_q9 * t114 + dq9 * t130;
+    let t133 = c_q9 * t114 - s_q9 * t116 - dq9 * t129;
+    let t134 = ddq9 + t115;
+    let t135 = t7 * t112;
+    let t136 = t7 * t113;
+    let t137 = t119 + t7 * t115 - t111 * t136;
+    let t138 = t122 + (t112 * t135 + t113 * t136);
+    let t139 = t111 * t135 + (t123 + t7 * t116);
+    let t140 = c_q9 * t137 + s_q9 * t138;
+    let t141 = c_q9 * t138 - s_q9 * t137;
+    let t142 = p.l9 * t131;
+    let t143 = p.l9 * t129;
+    let t144 = t140 + p.l9 * t134 - t130 * t143;
+    let t145 = t141 + (t131 * t142 + t129 * t143);
+    let t146 = t130 * t142 + (t139 + p.l9 * t132);
+    let t147 = c_q10 * t130 + s_q10 * t131;
+    let t148 = c_q10 * t131 - s_q10 * t130;
+    let t149 = dq10 + t129;
+    let t150 = c_q10 * t133 + s_q10 * t134 + dq10 * t148;
+    let t151 = c_q10 * t134 - s_q10 * t133 - dq10 * t147;
+    let t152 = ddq10 + t132;
+    let t153 = t8 * t131;
+    let t154 = t8 * t129;
+    let t155 = t140 + t8 * t134 - t130 * t154;
+    let t156 = t141 + (t131 * t153 + t129 * t154);
+    let t157 = t130 * t153 + (t139 + t8 * t132);
+    let t158 = c_q10 * t156 - s_q10 * t157;
+    let t159 = s_q10 * t156 + c_q10 * t157;
+    let t160 = p.l10 * t148;
+    let t161 = p.l10 * t149;
+    let t162 = t155 + p.l10 * t151 - t147 * t161;
+    let t163 = t158 + (t148 * t160 + t149 * t161);
+    let t164 = t147 * t160 + (t159 + p.l10 * t152);
+    let t165 = c_q11 * t149 + s_q11 * t147;
+    let t166 = c_q11 * t147 - s_q11 * t149;
+    let t167 = dq11 + t148;
+    let t168 = c_q11 * t152 + s_q11 * t150 + dq11 * t166;
+    let t169 = c_q11 * t150 - s_q11 * t152 - dq11 * t165;
+    let t170 = ddq11 + t151;
+    let t171 = t9 * t148;
+    let t172 = t9 * t149;
+    let t173 = t155 + t9 * t151 - t147 * t172;
+    let t174 = t158 + (t148 * t171 + t149 * t172);
+    let t175 = t147 * t171 + (t159 + t9 * t152);
+    let t176 = c_q11 * t173 + s_q11 * t174;
+    let t177 = c_q11 * t174 - s_q11 * t173;
+    let t178 = p.l11 * t167;
+    let t179 = p.l11 * t165;
+    let t180 = t176 + p.l11 * t170 - t166 * t179;
+    let t181 = t177 + (t167 * t178 + t165 * t179);
+    let t182 = t166 * t178 + (t175 + p.l11 * t168);
+    let t183 = c_q12 * t166 + s_q12 * t167;
+    let t184 = c_q12 * t167 - s_q12 * t166;
+    let t185 = dq12 + t165;
+    let t186 = c_q12 * t169 + s_q12 * t170 + dq12 * t184;
+    let t187 = c_q12 * t170 - s_q12 * t169 - dq12 * t183;
+    let t188 = ddq12 + t168;
+    let t189 = t10 * t167;
+    let t190 = t10 * t165;
+    let t191 = t177 + (t167 * t189 + t165 * t190);
+    let t192 = t166 * t189 + (t175 + t10 * t168);
+    let t193 = p.l12 * t184;
+    let t194 = p.l12 * t185;
+    let t195 = t176 + t10 * t170 - t166 * t190 + p.l12 * t187 - t183 * t194;
+    let t196 = c_q12 * t191 - s_q12 * t192 + (t184 * t193 + t185 * t194);
+    let t197 = t183 * t193 + (s_q12 * t191 + c_q12 * t192 + p.l12 * t188);
+    let t198 = p.l3 * t38;
+    let t199 = p.l3 * t37;
+    let t200 = c_q3 * t37 - s_q3 * (t34 + (t24 * t35 + t22 * t36));
+    let t201 = p.l4 * t56;
+    let t202 = p.l4 * t54;
+    let t203 = s_q4 * t55 - c_q4 * t56;
+    let t204 = s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = c_q4 * t202 + t2 * t54;
+    let t207 = c_q3 * t54 - s_q3 * (c_q4 * t55 + s_q4 * t56);
+    let t208 = p.l5 * t74;
+    let t209 = p.l5 * t72;
+    let t210 = c_q5 * t72 - s_q5 * t73;
+    let t211 = s_q5 * t72 + c_q5 * t73;
+    let t212 = s_q5 * t208;
+    let t213 = c_q5 * t208 + t3 * t74;
+    let t214 = t209 + t3 * t210;
+    let t215 = s_q4 * t211 - c_q4 * t74;
+    let t216 = c_q4 * t212 - s_q4 * t214;
+    let t217 = t213 - t2 * t215;
+    let t218 = s_q4 * t212 + c_q4 * t214 + t2 * t210;
+    let t219 = c_q3 * t210 - s_q3 * (c_q4 * t211 + s_q4 * t74);
+    let t220 = p.l6 * t92;
+    let t221 = p.l6 * t90;
+    let t222 = c_q6 * t91 + s_q6 * t92;
+    let t223 = s_q6 * t91 - c_q6 * t92;
+    let t224 = s_q6 * t221;
+    let t225 = t220 - t4 * t223;
+    let t226 = c_q6 * t221 + t4 * t90;
+    let t227 = c_q5 * t90 - s_q5 * t222;
+    let t228 = s_q5 * t90 + c_q5 * t222;
+    let t229 = s_q5 * t225 - c_q5 * t224;
+    let t230 = c_q5 * t225 + s_q5 * t224 - t3 * t223;
+    let t231 = t226 + t3 * t227;
+    let t232 = s_q4 * t228 + c_q4 * t223;
+    let t233 = c_q4 * t229 - s_q4 * t231;
+    let t234 = t230 - t2 * t232;
+    let t235 = s_q4 * t229 + c_q4 * t231 + t2 * t227;
+    let t236 = c_q3 * t227 - s_q3 * (c_q4 * t228 - s_q4 * t223);
+    let t237 = p.l7 * t110;
+    let t238 = p.l7 * t108;
+    let t239 = c_q7 * t108 - s_q7 * t109;
+    let t240 = s_q7 * t108 + c_q7 * t109;
+    let t241 = s_q7 * t237;
+    let t242 = c_q7 * t237 + t5 * t110;
+    let t243 = t238 + t5 * t239;
+    let t244 = c_q6 * t240 + s_q6 * t110;
+    let t245 = s_q6 * t240 - c_q6 * t110;
+    let t246 = c_q6 * t241 - s_q6 * t243;
+    let t247 = t242 - t4 * t245;
+    let t248 = s_q6 * t241 + c_q6 * t243 + t4 * t239;
+    let t249 = c_q5 * t239 - s_q5 * t244;
+    let t250 = s_q5 * t239 + c_q5 * t244;
+    let t251 = s_q5 * t247 + c_q5 * t246;
+    let t252 = c_q5 * t247 - s_q5 * t246 - t3 * t245;
+    let t253 = t248 + t3 * t249;
+    let t254 = s_q4 * t250 + c_q4 * t245;
+    let t255 = c_q4 * t251 - s_q4 * t253;
+    let t256 = t252 - t2 * t254;
+    let t257 = s_q4 * t251 + c_q4 * t253 + t2 * t249;
+    let t258 = c_q3 * t249 - s_q3 * (c_q4 * t250 - s_q4 * t245);
+    let t259 = p.l8 * t128;
+    let t260 = p.l8 * t126;
+    let t261 = c_q8 * t127 + s_q8 * t128;
+    let t262 = s_q8 * t127 - c_q8 * t128;
+    let t263 = s_q8 * t260;
+    let t264 = t259 - t6 * t262;
+    let t265 = c_q8 * t260 + t6 * t126;
+    let t266 = c_q7 * t126 - s_q7 * t261;
+    let t267 = s_q7 * t126 + c_q7 * t261;
+    let t268 = s_q7 * t264 - c_q7 * t263;
+    let t269 = c_q7 * t264 + s_q7 * t263 - t5 * t262;
+    let t270 = t265 + t5 * t266;
+    let t271 = c_q6 * t267 - s_q6 * t262;
+    let t272 = s_q6 * t267 + c_q6 * t262;
+    let t273 = c_q6 * t268 - s_q6 * t270;
+    let t274 = t269 - t4 * t272;
+    let t275 = s_q6 * t268 + c_q6 * t270 + t4 * t266;
+    let t276 = c_q5 * t266 - s_q5 * t271;
+    let t277 = s_q5 * t266 + c_q5 * t271;
+    let t278 = s_q5 * t274 + c_q5 * t273;
+    let t279 = c_q5 * t274 - s_q5 * t273 - t3 * t272;
+    let t280 = t275 + t3 * t276;
+    let t281 = s_q4 * t277 + c_q4 * t272;
+    let t282 = c_q4 * t278 - s_q4 * t280;
+    let t283 = t279 - t2 * t281;
+    let t284 = s_q4 * t278 + c_q4 * t280 + t2 * t276;
+    let t285 = c_q3 * t276 - s_q3 * (c_q4 * t277 - s_q4 * t272);
+    let t286 = p.l9 * t146;
+    let t287 = p.l9 * t144;
+    let t288 = c_q9 * t144 - s_q9 * t145;
+    let t289 = s_q9 * t144 + c_q9 * t145;
+    let t290 = s_q9 * t286;
+    let t291 = c_q9 * t286 + t7 * t146;
+    let t292 = t287 + t7 * t288;
+    let t293 = c_q8 * t289 + s_q8 * t146;
+    let t294 = s_q8 * t289 - c_q8 * t146;
+    let t295 = c_q8 * t290 - s_q8 * t292;
+    let t296 = t291 - t6 * t294;
+    let t297 = s_q8 * t290 + c_q8 * t292 + t6 * t288;
+    let t298 = c_q7 * t288 - s_q7 * t293;
+    let t299 = s_q7 * t288 + c_q7 * t293;
+    let t300 = s_q7 * t296 + c_q7 * t295;
+    let t301 = c_q7 * t296 - s_q7 * t295 - t5 * t294;
+    let t302 = t297 + t5 * t298;
+    let t303 = c_q6 * t299 - s_q6 * t294;
+    let t304 = s_q6 * t299 + c_q6 * t294;
+    let t305 = c_q6 * t300 - s_q6 * t302;
+    let t306 = t301 - t4 * t304;
+    let t307 = s_q6 * t300 + c_q6 * t302 + t4 * t298;
+    let t308 = c_q5 * t298 - s_q5 * t303;
+    let t309 = s_q5 * t298 + c_q5 * t303;
+    let t310 = s_q5 * t306 + c_q5 * t305;
+    let t311 = c_q5 * t306 - s_q5 * t305 - t3 * t304;
+    let t312 = t307 + t3 * t308;
+    let t313 = s_q4 * t309 + c_q4 * t304;
+    let t314 = c_q4 * t310 - s_q4 * t312;
+    let t315 = t311 - t2 * t313;
+    let t316 = s_q4 * t310 + c_q4 * t312 + t2 * t308;
+    let t317 = c_q3 * t308 - s_q3 * (c_q4 * t309 - s_q4 * t304);
+    let t318 = p.l10 * t164;
+    let t319 = p.l10 * t162;
+    let t320 = c_q10 * t163 + s_q10 * t164;
+    let t321 = s_q10 * t163 - c_q10 * t164;
+    let t322 = s_q10 * t319;
+    let t323 = t318 - t8 * t321;
+    let t324 = c_q10 * t319 + t8 * t162;
+    let t325 = c_q9 * t162 - s_q9 * t320;
+    let t326 = s_q9 * t162 + c_q9 * t320;
+    let t327 = s_q9 * t323 - c_q9 * t322;
+    let t328 = c_q9 * t323 + s_q9 * t322 - t7 * t321;
+    let t329 = t324 + t7 * t325;
+    let t330 = c_q8 * t326 - s_q8 * t321;
+    let t331 = s_q8 * t326 + c_q8 * t321;
+    let t332 = c_q8 * t327 - s_q8 * t329;
+    let t333 = t328 - t6 * t331;
+    let t334 = s_q8 * t327 + c_q8 * t329 + t6 * t325;
+    let t335 = c_q7 * t325 - s_q7 * t330;
+    let t336 = s_q7 * t325 + c_q7 * t330;
+    let t337 = s_q7 * t333 + c_q7 * t332;
+    let t338 = c_q7 * t333 - s_q7 * t332 - t5 * t331;
+    let t339 = t334 + t5 * t335;
+    let t340 = c_q6 * t336 - s_q6 * t331;
+    let t341 = s_q6 * t336 + c_q6 * t331;
+    let t342 = c_q6 * t337 - s_q6 * t339;
+    let t343 = t338 - t4 * t341;
+    let t344 = s_q6 * t337 + c_q6 * t339 + t4 * t335;
+    let t345 = c_q5 * t335 - s_q5 * t340;
+    let t346 = s_q5 * t335 + c_q5 * t340;
+    let t347 = s_q5 * t343 + c_q5 * t342;
+    let t348 = c_q5 * t343 - s_q5 * t342 - t3 * t341;
+    let t349 = t344 + t3 * t345;
+    let t350 = s_q4 * t346 + c_q4 * t341;
+    let t351 = c_q4 * t347 - s_q4 * t349;
+    let t352 = t348 - t2 * t350;
+    let t353 = s_q4 * t347 + c_q4 * t349 + t2 * t345;
+    let t354 = c_q3 * t345 - s_q3 * (c_q4 * t346 - s_q4 * t341);
+    let t355 = p.l11 * t182;
+    let t356 = p.l11 * t180;
+    let t357 = c_q11 * t180 - s_q11 * t181;
+    let t358 = s_q11 * t180 + c_q11 * t181;
+    let t359 = s_q11 * t355;
+    let t360 = c_q11 * t355 + t9 * t182;
+    let t361 = t356 + t9 * t357;
+    let t362 = c_q10 * t358 + s_q10 * t182;
+    let t363 = s_q10 * t358 - c_q10 * t182;
+    let t364 = c_q10 * t359 - s_q10 * t361;
+    let t365 = t360 - t8 * t363;
+    let t366 = s_q10 * t359 + c_q10 * t361 + t8 * t357;
+    let t367 = c_q9 * t357 - s_q9 * t362;
+    let t368 = s_q9 * t357 + c_q9 * t362;
+    let t369 = s_q9 * t365 + c_q9 * t364;
+    let t370 = c_q9 * t365 - s_q9 * t364 - t7 * t363;
+    let t371 = t366 + t7 * t367;
+    let t372 = c_q8 * t368 - s_q8 * t363;
+    let t373 = s_q8 * t368 + c_q8 * t363;
+    let t374 = c_q8 * t369 - s_q8 * t371;
+    let t375 = t370 - t6 * t373;
+    let t376 = s_q8 * t369 + c_q8 * t371 + t6 * t367;
+    let t377 = c_q7 * t367 - s_q7 * t372;
+    let t378 = s_q7 * t367 + c_q7 * t372;
+    let t379 = s_q7 * t375 + c_q7 * t374;
+    let t380 = c_q7 * t375 - s_q7 * t374 - t5 * t373;
+    let t381 = t376 + t5 * t377;
+    let t382 = c_q6 * t378 - s_q6 * t373;
+    let t383 = s_q6 * t378 + c_q6 * t373;
+    let t384 = c_q6 * t379 - s_q6 * t381;
+    let t385 = t380 - t4 * t383;
+    let t386 = s_q6 * t379 + c_q6 * t381 + t4 * t377;
+    let t387 = c_q5 * t377 - s_q5 * t382;
+    let t388 = s_q5 * t377 + c_q5 * t382;
+    let t389 = s_q5 * t385 + c_q5 * t384;
+    let t390 = c_q5 * t385 - s_q5 * t384 - t3 * t383;
+    let t391 = t386 + t3 * t387;
+    let t392 = s_q4 * t388 + c_q4 * t383;
+    let t393 = c_q4 * t389 - s_q4 * t391;
+    let t394 = t390 - t2 * t392;
+    let t395 = s_q4 * t389 + c_q4 * t391 + t2 * t387;
+    let t396 = c_q3 * t387 - s_q3 * (c_q4 * t388 - s_q4 * t383);
+    let t397 = p.l12 * t197;
+    let t398 = p.l12 * t195;
+    let t399 = c_q12 * t196 + s_q12 * t197;
+    let t400 = s_q12 * t196 - c_q12 * t197;
+    let t401 = s_q12 * t398;
+    let t402 = t397 - t10 * t400;
+    let t403 = c_q12 * t398 + t10 * t195;
+    let t404 = c_q11 * t195 - s_q11 * t399;
+    let t405 = s_q11 * t195 + c_q11 * t399;
+    let t406 = s_q11 * t402 - c_q11 * t401;
+    let t407 = c_q11 * t402 + s_q11 * t401 - t9 * t400;
+    let t408 = t403 + t9 * t404;
+    let t409 = c_q10 * t405 - s_q10 * t400;
+    let t410 = s_q10 * t405 + c_q10 * t400;
+    let t411 = c_q10 * t406 - s_q10 * t408;
+    let t412 = t407 - t8 * t410;
+    let t413 = s_q10 * t406 + c_q10 * t408 + t8 * t404;
+    let t414 = c_q9 * t404 - s_q9 * t409;
+    let t415 = s_q9 * t404 + c_q9 * t409;
+    let t416 = s_q9 * t412 + c_q9 * t411;
+    let t417 = c_q9 * t412 - s_q9 * t411 - t7 * t410;
+    let t418 = t413 + t7 * t414;
+    let t419 = c_q8 * t415 - s_q8 * t410;
+    let t420 = s_q8 * t415 + c_q8 * t410;
+    let t421 = c_q8 * t416 - s_q8 * t418;
+    let t422 = t417 - t6 * t420;
+    let t423 = s_q8 * t416 + c_q8 * t418 + t6 * t414;
+    let t424 = c_q7 * t414 - s_q7 * t419;
+    let t425 = s_q7 * t414 + c_q7 * t419;
+    let t426 = s_q7 * t422 + c_q7 * t421;
+    let t427 = c_q7 * t422 - s_q7 * t421 - t5 * t420;
+    let t428 = t423 + t5 * t424;
+    let t429 = c_q6 * t425 - s_q6 * t420;
+    let t430 = s_q6 * t425 + c_q6 * t420;
+    let t431 = c_q6 * t426 - s_q6 * t428;
+    let t432 = t427 - t4 * t430;
+    let t433 = s_q6 * t426 + c_q6 * t428 + t4 * t424;
+    let t434 = c_q5 * t424 - s_q5 * t429;
+    let t435 = s_q5 * t424 + c_q5 * t429;
+    let t436 = s_q5 * t432 + c_q5 * t431;
+    let t437 = c_q5 * t432 - s_q5 * t431 - t3 * t430;
+    let t438 = t433 + t3 * t434;
+    let t439 = s_q4 * t435 + c_q4 * t430;
+    let t440 = c_q4 * t436 - s_q4 * t438;
+    let t441 = t437 - t2 * t439;
+    let t442 = s_q4 * t436 + c_q4 * t438 + t2 * t434;
+    let t443 = c_q3 * t434 - s_q3 * (c_q4 * t435 - s_q4 * t430);
+    let t444 = s_q2 * t14;
+    let t445 = c_q2 * t15;
+    let t446 = t22 * t24;
+    let t447 = t22 * t23;
+    let t448 = s_q3 * t446;
+    let t449 = c_q3 * t446;
+    let t450 = c_q2 * t447;
+    let t451 = t40 * t41;
+    let t452 = t39 * t41;
+    let t453 = c_q4 * t451;
+    let t454 = s_q4 * t452;
+    let t455 = t453 + t454;
+    let t456 = s_q4 * t451;
+    let t457 = c_q4 * t452;
+    let t458 = t456 - t457;
+    let t459 = t57 * t59;
+    let t460 = t57 * t58;
+    let t461 = s_q5 * t459;
+    let t462 = c_q5 * t60 - t461;
+    let t463 = c_q5 * t459;
+    let t464 = s_q5 * t60 + t463;
+    let t465 = s_q4 * t460;
+    let t466 = c_q4 * t464 + t465;
+    let t467 = c_q4 * t460;
+    let t468 = s_q4 * t464 - t467;
+    let t469 = t76 * t77;
+    let t470 = t75 * t77;
+    let t471 = c_q6 * t469;
+    let t472 = s_q6 * t470;
+    let t473 = t471 + t472;
+    let t474 = s_q6 * t469;
+    let t475 = c_q6 * t470;
+    let t476 = t474 - t475;
+    let t477 = c_q5 * t80 - s_q5 * t473;
+    let t478 = s_q5 * t80 + c_q5 * t473;
+    let t479 = c_q4 * t478 - s_q4 * t476;
+    let t480 = s_q4 * t478 + c_q4 * t476;
+    let t481 = t93 * t95;
+    let t482 = t93 * t94;
+    let t483 = s_q7 * t481;
+    let t484 = c_q7 * t96 - t483;
+    let t485 = c_q7 * t481;
+    let t486 = s_q7 * t96 + t485;
+    let t487 = s_q6 * t482;
+    let t488 = c_q6 * t486 + t487;
+    let t489 = c_q6 * t482;
+    let t490 = s_q6 * t486 - t489;
+    let t491 = c_q5 * t484 - s_q5 * t488;
+    let t492 = s_q5 * t484 + c_q5 * t488;
+    let t493 = c_q4 * t492 - s_q4 * t490;
+    let t494 = s_q4 * t492 + c_q4 * t490;
+    let t495 = t112 * t113;
+    let t496 = t111 * t113;
+    let t497 = c_q8 * t495;
+    let t498 = s_q8 * t496;
+    let t499 = t497 + t498;
+    let t500 = s_q8 * t495;
+    let t501 = c_q8 * t496;
+    let t502 = t500 - t501;
+    let t503 = c_q7 * t116 - s_q7 * t499;
+    let t504 = s_q7 * t116 + c_q7 * t499;
+    let t505 = c_q6 * t504 - s_q6 * t502;
+    let t506 = s_q6 * t504 + c_q6 * t502;
+    let t507 = c_q5 * t503 - s_q5 * t505;
+    let t508 = s_q5 * t503 + c_q5 * t505;
+    let t509 = c_q4 * t508 - s_q4 * t506;
+    let t510 = s_q4 * t508 + c_q4 * t506;
+    let t511 = t129 * t131;
+    let t512 = t129 * t130;
+    let t513 = s_q9 * t511;
+    let t514 = c_q9 * t132 - t513;
+    let t515 = c_q9 * t511;
+    let t516 = s_q9 * t132 + t515;
+    let t517 = s_q8 * t512;
+    let t518 = c_q8 * t516 + t517;
+    let t519 = c_q8 * t512;
+    let t520 = s_q8 * t516 - t519;
+    let t521 = c_q7 * t514 - s_q7 * t518;
+    let t522 = s_q7 * t514 + c_q7 * t518;
+    let t523 = c_q6 * t522 - s_q6 * t520;
+    let t524 = s_q6 * t522 + c_q6 * t520;
+    let t525 = c_q5 * t521 - s_q5 * t523;
+    let t526 = s_q5 * t521 + c_q5 * t523;
+    let t527 = c_q4 * t526 - s_q4 * t524;
+    let t528 = s_q4 * t526 + c_q4 * t524;
+    let t529 = t148 * t149;
+    let t530 = t147 * t149;
+    let t531 = c_q10 * t529;
+    let t532 = s_q10 * t530;
+    let t533 = t531 + t532;
+    let t534 = s_q10 * t529;
+    let t535 = c_q10 * t530;
+    let t536 = t534 - t535;
+    let t537 = c_q9 * t152 - s_q9 * t533;
+    let t538 = s_q9 * t152 + c_q9 * t533;
+    let t539 = c_q8 * t538 - s_q8 * t536;
+    let t540 = s_q8 * t538 + c_q8 * t536;
+    let t541 = c_q7 * t537 - s_q7 * t539;
+    let t542 = s_q7 * t537 + c_q7 * t539;
+    let t543 = c_q6 * t542 - s_q6 * t540;
+    let t544 = s_q6 * t542 + c_q6 * t540;
+    let t545 = c_q5 * t541 - s_q5 * t543;
+    let t546 = s_q5 * t541 + c_q5 * t543;
+    let t547 = c_q4 * t546 - s_q4 * t544;
+    let t548 = s_q4 * t546 + c_q4 * t544;
+    let t549 = t165 * t167;
+    let t550 = t165 * t166;
+    let t551 = s_q11 * t549;
+    let t552 = c_q11 * t168 - t551;
+    let t553 = c_q11 * t549;
+    let t554 = s_q11 * t168 + t553;
+    let t555 = s_q10 * t550;
+    let t556 = c_q10 * t554 + t555;
+    let t557 = c_q10 * t550;
+    let t558 = s_q10 * t554 - t557;
+    let t559 = c_q9 * t552 - s_q9 * t556;
+    let t560 = s_q9 * t552 + c_q9 * t556;
+    let t561 = c_q8 * t560 - s_q8 * t558;
+    let t562 = s_q8 * t560 + c_q8 * t558;
+    let t563 = c_q7 * t559 - s_q7 * t561;
+    let t564 = s_q7 * t559 + c_q7 * t561;
+    let t565 = c_q6 * t564 - s_q6 * t562;
+    let t566 = s_q6 * t564 + c_q6 * t562;
+    let t567 = c_q5 * t563 - s_q5 * t565;
+    let t568 = s_q5 * t563 + c_q5 * t565;
+    let t569 = c_q4 * t568 - s_q4 * t566;
+    let t570 = s_q4 * t568 + c_q4 * t566;
+    let t571 = t184 * t185;
+    let t572 = t183 * t185;
+    let t573 = c_q12 * t571;
+    let t574 = s_q12 * t572;
+    let t575 = t573 + t574;
+    let t576 = s_q12 * t571;
+    let t577 = c_q12 * t572;
+    let t578 = t576 - t577;
+    let t579 = c_q11 * t188 - s_q11 * t575;
+    let t580 = s_q11 * t188 + c_q11 * t575;
+    let t581 = c_q10 * t580 - s_q10 * t578;
+    let t582 = s_q10 * t580 + c_q10 * t578;
+    let t583 = c_q9 * t579 - s_q9 * t581;
+    let t584 = s_q9 * t579 + c_q9 * t581;
+    let t585 = c_q8 * t584 - s_q8 * t582;
+    let t586 = s_q8 * t584 + c_q8 * t582;
+    let t587 = c_q7 * t583 - s_q7 * t585;
+    let t588 = s_q7 * t583 + c_q7 * t585;
+    let t589 = c_q6 * t588 - s_q6 * t586;
+    let t590 = s_q6 * t588 + c_q6 * t586;
+    let t591 = c_q5 * t587 - s_q5 * t589;
+    let t592 = s_q5 * t587 + c_q5 * t589;
+    let t593 = c_q4 * t592 - s_q4 * t590;
+    let t594 = s_q4 * t592 + c_q4 * t590;
+    let t595 = t12 * t13;
+    let t596 = t23 * t24;
+    let t597 = c_q3 * t596;
+    let t598 = s_q3 * t596;
+    let t599 = t39 * t40;
+    let t600 = c_q4 * t42 - t454;
+    let t601 = t457 + s_q4 * t42;
+    let t602 = c_q3 * t599;
+    let t603 = s_q3 * t599;
+    let t604 = t58 * t59;
+    let t605 = c_q5 * t604;
+    let t606 = t605 + s_q5 * t61;
+    let t607 = s_q5 * t604;
+    let t608 = c_q5 * t61 - t607;
+    let t609 = c_q4 * t608 - t465;
+    let t610 = t467 + s_q4 * t608;
+    let t611 = t75 * t76;
+    let t612 = c_q6 * t78 - t472;
+    let t613 = t475 + s_q6 * t78;
+    let t614 = c_q5 * t611;
+    let t615 = t614 + s_q5 * t612;
+    let t616 = s_q5 * t611;
+    let t617 = c_q5 * t612 - t616;
+    let t618 = c_q4 * t617 - s_q4 * t613;
+    let t619 = s_q4 * t617 + c_q4 * t613;
+    let t620 = t94 * t95;
+    let t621 = c_q7 * t620;
+    let t622 = t621 + s_q7 * t97;
+    let t623 = s_q7 * t620;
+    let t624 = c_q7 * t97 - t623;
+    let t625 = c_q6 * t624 - t487;
+    let t626 = t489 + s_q6 * t624;
+    let t627 = c_q5 * t622 + s_q5 * t625;
+    let t628 = c_q5 * t625 - s_q5 * t622;
+    let t629 = c_q4 * t628 - s_q4 * t626;
+    let t630 = s_q4 * t628 + c_q4 * t626;
+    let t631 = t111 * t112;
+    let t632 = c_q8 * t114 - t498;
+    let t633 = t501 + s_q8 * t114;
+    let t634 = c_q7 * t631;
+    let t635 = t634 + s_q7 * t632;
+    let t636 = s_q7 * t631;
+    let t637 = c_q7 * t632 - t636;
+    let t638 = c_q6 * t637 - s_q6 * t633;
+    let t639 = s_q6 * t637 + c_q6 * t633;
+    let t640 = c_q5 * t635 + s_q5 * t638;
+    let t641 = c_q5 * t638 - s_q5 * t635;
+    let t642 = c_q4 * t641 - s_q4 * t639;
+    let t643 = s_q4 * t641 + c_q4 * t639;
+    let t644 = t130 * t131;
+    let t645 = c_q9 * t644;
+    let t646 = t645 + s_q9 * t133;
+    let t647 = s_q9 * t644;
+    let t648 = c_q9 * t133 - t647;
+    let t649 = c_q8 * t648 - t517;
+    let t650 = t519 + s_q8 * t648;
+    let t651 = c_q7 * t646 + s_q7 * t649;
+    let t652 = c_q7 * t649 - s_q7 * t646;
+    let t653 = c_q6 * t652 - s_q6 * t650;
+    let t654 = s_q6 * t652 + c_q6 * t650;
+    let t655 = c_q5 * t651 + s_q5 * t653;
+    let t656 = c_q5 * t653 - s_q5 * t651;
+    let t657 = c_q4 * t656 - s_q4 * t654;
+    let t658 = s_q4 * t656 + c_q4 * t654;
+    let t659 = t147 * t148;
+    let t660 = c_q10 * t150 - t532;
+    let t661 = t535 + s_q10 * t150;
+    let t662 = c_q9 * t659;
+    let t663 = t662 + s_q9 * t660;
+    let t664 = s_q9 * t659;
+    let t665 = c_q9 * t660 - t664;
+    let t666 = c_q8 * t665 - s_q8 * t661;
+    let t667 = s_q8 * t665 + c_q8 * t661;
+    let t668 = c_q7 * t663 + s_q7 * t666;
+    let t669 = c_q7 * t666 - s_q7 * t663;
+    let t670 = c_q6 * t669 - s_q6 * t667;
+    let t671 = s_q6 * t669 + c_q6 * t667;
+    let t672 = c_q5 * t668 + s_q5 * t670;
+    let t673 = c_q5 * t670 - s_q5 * t668;
+    let t674 = c_q4 * t673 - s_q4 * t671;
+    let t675 = s_q4 * t673 + c_q4 * t671;
+    let t676 = t166 * t167;
+    let t677 = c_q11 * t676;
+    let t678 = t677 + s_q11 * t169;
+    let t679 = s_q11 * t676;
+    let t680 = c_q11 * t169 - t679;
+    let t681 = c_q10 * t680 - t555;
+    let t682 = t557 + s_q10 * t680;
+    let t683 = c_q9 * t678 + s_q9 * t681;
+    let t684 = c_q9 * t681 - s_q9 * t678;
+    let t685 = c_q8 * t684 - s_q8 * t682;
+    let t686 = s_q8 * t684 + c_q8 * t682;
+    let t687 = c_q7 * t683 + s_q7 * t685;
+    let t688 = c_q7 * t685 - s_q7 * t683;
+    let t689 = c_q6 * t688 - s_q6 * t686;
+    let t690 = s_q6 * t688 + c_q6 * t686;
+    let t691 = c_q5 * t687 + s_q5 * t689;
+    let t692 = c_q5 * t689 - s_q5 * t687;
+    let t693 = c_q4 * t692 - s_q4 * t690;
+    let t694 = s_q4 * t692 + c_q4 * t690;
+    let t695 = t183 * t184;
+    let t696 = c_q12 * t186 - t574;
+    let t697 = t577 + s_q12 * t186;
+    let t698 = c_q11 * t695;
+    let t699 = t698 + s_q11 * t696;
+    let t700 = s_q11 * t695;
+    let t701 = c_q11 * t696 - t700;
+    let t702 = c_q10 * t701 - s_q10 * t697;
+    let t703 = s_q10 * t701 + c_q10 * t697;
+    let t704 = c_q9 * t699 + s_q9 * t702;
+    let t705 = c_q9 * t702 - s_q9 * t699;
+    let t706 = c_q8 * t705 - s_q8 * t703;
+    let t707 = s_q8 * t705 + c_q8 * t703;
+    let t708 = c_q7 * t704 + s_q7 * t706;
+    let t709 = c_q7 * t706 - s_q7 * t704;
+    let t710 = c_q6 * t709 - s_q6 * t707;
+    let t711 = s_q6 * t709 + c_q6 * t707;
+    let t712 = c_q5 * t708 + s_q5 * t710;
+    let t713 = c_q5 * t710 - s_q5 * t708;
+    let t714 = c_q4 * t713 - s_q4 * t711;
+    let t715 = s_q4 * t713 + c_q4 * t711;
+    let t716 = t453 + s_q4 * t43;
+    let t717 = c_q4 * t43 - t456;
+    let t718 = t461 + t605;
+    let t719 = t607 - t463;
+    let t720 = c_q4 * t719 - s_q4 * t62;
+    let t721 = s_q4 * t719 + c_q4 * t62;
+    let t722 = t471 + s_q6 * t79;
+    let t723 = c_q6 * t79 - t474;
+    let t724 = t614 + s_q5 * t722;
+    let t725 = t616 - c_q5 * t722;
+    let t726 = c_q4 * t725 - s_q4 * t723;
+    let t727 = s_q4 * t725 + c_q4 * t723;
+    let t728 = t483 + t621;
+    let t729 = t623 - t485;
+    let t730 = c_q6 * t729 - s_q6 * t98;
+    let t731 = s_q6 * t729 + c_q6 * t98;
+    let t732 = c_q5 * t728 - s_q5 * t730;
+    let t733 = s_q5 * t728 + c_q5 * t730;
+    let t734 = c_q4 * t733 - s_q4 * t731;
+    let t735 = s_q4 * t733 + c_q4 * t731;
+    let t736 = t497 + s_q8 * t115;
+    let t737 = c_q8 * t115 - t500;
+    let t738 = t634 + s_q7 * t736;
+    let t739 = t636 - c_q7 * t736;
+    let t740 = c_q6 * t739 - s_q6 * t737;
+    let t741 = s_q6 * t739 + c_q6 * t737;
+    let t742 = c_q5 * t738 - s_q5 * t740;
+    let t743 = s_q5 * t738 + c_q5 * t740;
+    let t744 = c_q4 * t743 - s_q4 * t741;
+    let t745 = s_q4 * t743 + c_q4 * t741;
+    let t746 = t513 + t645;
+    let t747 = t647 - t515;
+    let t748 = c_q8 * t747 - s_q8 * t134;
+    let t749 = s_q8 * t747 + c_q8 * t134;
+    let t750 = c_q7 * t746 - s_q7 * t748;
+    let t751 = s_q7 * t746 + c_q7 * t748;
+    let t752 = c_q6 * t751 - s_q6 * t749;
+    let t753 = s_q6 * t751 + c_q6 * t749;
+    let t754 = c_q5 * t750 - s_q5 * t752;
+    let t755 = s_q5 * t750 + c_q5 * t752;
+    let t756 = c_q4 * t755 - s_q4 * t753;
+    let t757 = s_q4 * t755 + c_q4 * t753;
+    let t758 = t531 + s_q10 * t151;
+    let t759 = c_q10 * t151 - t534;
+    let t760 = t662 + s_q9 * t758;
+    let t761 = t664 - c_q9 * t758;
+    let t762 = c_q8 * t761 - s_q8 * t759;
+    let t763 = s_q8 * t761 + c_q8 * t759;
+    let t764 = c_q7 * t760 - s_q7 * t762;
+    let t765 = s_q7 * t760 + c_q7 * t762;
+    let t766 = c_q6 * t765 - s_q6 * t763;
+    let t767 = s_q6 * t765 + c_q6 * t763;
+    let t768 = c_q5 * t764 - s_q5 * t766;
+    let t769 = s_q5 * t764 + c_q5 * t766;
+    let t770 = c_q4 * t769 - s_q4 * t767;
+    let t771 = s_q4 * t769 + c_q4 * t767;
+    let t772 = t551 + t677;
+    let t773 = t679 - t553;
+    let t774 = c_q10 * t773 - s_q10 * t170;
+    let t775 = s_q10 * t773 + c_q10 * t170;
+    let t776 = c_q9 * t772 - s_q9 * t774;
+    let t777 = s_q9 * t772 + c_q9 * t774;
+    let t778 = c_q8 * t777 - s_q8 * t775;
+    let t779 = s_q8 * t777 + c_q8 * t775;
+    let t780 = c_q7 * t776 - s_q7 * t778;
+    let t781 = s_q7 * t776 + c_q7 * t778;
+    let t782 = c_q6 * t781 - s_q6 * t779;
+    let t783 = s_q6 * t781 + c_q6 * t779;
+    let t784 = c_q5 * t780 - s_q5 * t782;
+    let t785 = s_q5 * t780 + c_q5 * t782;
+    let t786 = c_q4 * t785 - s_q4 * t783;
+    let t787 = s_q4 * t785 + c_q4 * t783;
+    let t788 = t573 + s_q12 * t187;
+    let t789 = c_q12 * t187 - t576;
+    let t790 = t698 + s_q11 * t788;
+    let t791 = t700 - c_q11 * t788;
+    let t792 = c_q10 * t791 - s_q10 * t789;
+    let t793 = s_q10 * t791 + c_q10 * t789;
+    let t794 = c_q9 * t790 - s_q9 * t792;
+    let t795 = s_q9 * t790 + c_q9 * t792;
+    let t796 = c_q8 * t795 - s_q8 * t793;
+    let t797 = s_q8 * t795 + c_q8 * t793;
+    let t798 = c_q7 * t794 - s_q7 * t796;
+    let t799 = s_q7 * t794 + c_q7 * t796;
+    let t800 = c_q6 * t799 - s_q6 * t797;
+    let t801 = s_q6 * t799 + c_q6 * t797;
+    let t802 = c_q5 * t798 - s_q5 * t800;
+    let t803 = s_q5 * t798 + c_q5 * t800;
+    let t804 = c_q4 * t803 - s_q4 * t801;
+    let t805 = s_q4 * t803 + c_q4 * t801;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t11 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t21) + t0 * t21,
+                p.l2 * (t12 * (p.l2 * t13) + (t20 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t198) + c_q2 * (t199 + t1 * t200) + t0 * t200,
+                c_q3 * t198 + t1 * t38,
+                t199,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 - c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 + s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t217 + c_q3 * t216) + c_q2 * (t218 + t1 * t219)
+                    + t0 * t219,
+                c_q3 * t217 - s_q3 * t216 - t1 * t215,
+                t218,
+                t213,
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t234 + c_q3 * t233) + c_q2 * (t235 + t1 * t236)
+                    + t0 * t236,
+                c_q3 * t234 - s_q3 * t233 - t1 * t232,
+                t235,
+                t230,
+                t226,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t256 + c_q3 * t255) + c_q2 * (t257 + t1 * t258)
+                    + t0 * t258,
+                c_q3 * t256 - s_q3 * t255 - t1 * t254,
+                t257,
+                t252,
+                t248,
+                t242,
+                t238,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t283 + c_q3 * t282) + c_q2 * (t284 + t1 * t285)
+                    + t0 * t285,
+                c_q3 * t283 - s_q3 * t282 - t1 * t281,
+                t284,
+                t279,
+                t275,
+                t269,
+                t265,
+                t259,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t315 + c_q3 * t314) + c_q2 * (t316 + t1 * t317)
+                    + t0 * t317,
+                c_q3 * t315 - s_q3 * t314 - t1 * t313,
+                t316,
+                t311,
+                t307,
+                t301,
+                t297,
+                t291,
+                t287,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t351) + c_q2 * (t353 + t1 * t354)
+                    + t0 * t354,
+                c_q3 * t352 - s_q3 * t351 - t1 * t350,
+                t353,
+                t348,
+                t344,
+                t338,
+                t334,
+                t328,
+                t324,
+                t318,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t394 + c_q3 * t393) + c_q2 * (t395 + t1 * t396)
+                    + t0 * t396,
+                c_q3 * t394 - s_q3 * t393 - t1 * t392,
+                t395,
+                t390,
+                t386,
+                t380,
+                t376,
+                t370,
+                t366,
+                t360,
+                t356,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t441 + c_q3 * t440) + c_q2 * (t442 + t1 * t443)
+                    + t0 * t443,
+                c_q3 * t441 - s_q3 * t440 - t1 * t439,
+                t442,
+                t437,
+                t433,
+                t427,
+                t423,
+                t417,
+                t413,
+                t407,
+                t403,
+                t397,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t444 - t445,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t25 + t449) - t450,
+                c_q3 * t25 - t448,
+                -t447,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t44 + c_q3 * t455) + c_q2 * t458,
+                c_q3 * t44 - s_q3 * t455,
+                t458,
+                t44,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t462 + c_q3 * t466) + c_q2 * t468,
+                c_q3 * t462 - s_q3 * t466,
+                t468,
+                t462,
+                -t460,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t477 + c_q3 * t479) + c_q2 * t480,
+                c_q3 * t477 - s_q3 * t479,
+                t480,
+                t477,
+                t476,
+                t80,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t491 + c_q3 * t493) + c_q2 * t494,
+                c_q3 * t491 - s_q3 * t493,
+                t494,
+                t491,
+                t490,
+                t484,
+                -t482,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t507 + c_q3 * t509) + c_q2 * t510,
+                c_q3 * t507 - s_q3 * t509,
+                t510,
+                t507,
+                t506,
+                t503,
+                t502,
+                t116,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t525 + c_q3 * t527) + c_q2 * t528,
+                c_q3 * t525 - s_q3 * t527,
+                t528,
+                t525,
+                t524,
+                t521,
+                t520,
+                t514,
+                -t512,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t545 + c_q3 * t547) + c_q2 * t548,
+                c_q3 * t545 - s_q3 * t547,
+                t548,
+                t545,
+                t544,
+                t541,
+                t540,
+                t537,
+                t536,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t567 + c_q3 * t569) + c_q2 * t570,
+                c_q3 * t567 - s_q3 * t569,
+                t570,
+                t567,
+                t566,
+                t563,
+                t562,
+                t559,
+                t558,
+                t552,
+                -t550,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t591 + c_q3 * t593) + c_q2 * t594,
+                c_q3 * t591 - s_q3 * t593,
+                t594,
+                t591,
+                t590,
+                t587,
+                t586,
+                t583,
+                t582,
+                t579,
+                t578,
+                t188,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t445 + s_q2 * t16,
+                -t595,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t450 + s_q2 * (c_q3 * t26 - t598),
+                -(t597 + s_q3 * t26),
+                t447,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t600 - t603) + c_q2 * t601,
+                -(t602 + s_q3 * t600),
+                t601,
+                -t599,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t609 - s_q3 * t606) + c_q2 * t610,
+                -(c_q3 * t606 + s_q3 * t609),
+                t610,
+                -t606,
+                t460,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t618 - s_q3 * t615) + c_q2 * t619,
+                -(c_q3 * t615 + s_q3 * t618),
+                t619,
+                -t615,
+                t613,
+                -t611,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t629 - s_q3 * t627) + c_q2 * t630,
+                -(c_q3 * t627 + s_q3 * t629),
+                t630,
+                -t627,
+                t626,
+                -t622,
+                t482,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t642 - s_q3 * t640) + c_q2 * t643,
+                -(c_q3 * t640 + s_q3 * t642),
+                t643,
+                -t640,
+                t639,
+                -t635,
+                t633,
+                -t631,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t657 - s_q3 * t655) + c_q2 * t658,
+                -(c_q3 * t655 + s_q3 * t657),
+                t658,
+                -t655,
+                t654,
+                -t651,
+                t650,
+                -t646,
+                t512,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t674 - s_q3 * t672) + c_q2 * t675,
+                -(c_q3 * t672 + s_q3 * t674),
+                t675,
+                -t672,
+                t671,
+                -t668,
+                t667,
+                -t663,
+                t661,
+                -t659,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t693 - s_q3 * t691) + c_q2 * t694,
+                -(c_q3 * t691 + s_q3 * t693),
+                t694,
+                -t691,
+                t690,
+                -t687,
+                t686,
+                -t683,
+                t682,
+                -t678,
+                t550,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t714 - s_q3 * t712) + c_q2 * t715,
+                -(c_q3 * t712 + s_q3 * t714),
+                t715,
+                -t712,
+                t711,
+                -t708,
+                t707,
+                -t704,
+                t703,
+                -t699,
+                t697,
+                -t695,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * t17 - t444,
+                t595,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t598 - t449) + c_q2 * t27,
+                t448 + t597,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t603 - c_q3 * t716) + c_q2 * t717,
+                t602 + s_q3 * t716,
+                t717,
+                t599,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t718 + c_q3 * t720) + c_q2 * t721,
+                c_q3 * t718 - s_q3 * t720,
+                t721,
+                t718,
+                t62,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t724 + c_q3 * t726) + c_q2 * t727,
+                c_q3 * t724 - s_q3 * t726,
+                t727,
+                t724,
+                t723,
+                t611,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t732 + c_q3 * t734) + c_q2 * t735,
+                c_q3 * t732 - s_q3 * t734,
+                t735,
+                t732,
+                t731,
+                t728,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t742 + c_q3 * t744) + c_q2 * t745,
+                c_q3 * t742 - s_q3 * t744,
+                t745,
+                t742,
+                t741,
+                t738,
+                t737,
+                t631,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t754 + c_q3 * t756) + c_q2 * t757,
+                c_q3 * t754 - s_q3 * t756,
+                t757,
+                t754,
+                t753,
+                t750,
+                t749,
+                t746,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t768 + c_q3 * t770) + c_q2 * t771,
+                c_q3 * t768 - s_q3 * t770,
+                t771,
+                t768,
+                t767,
+                t764,
+                t763,
+                t760,
+                t759,
+                t659,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t784 + c_q3 * t786) + c_q2 * t787,
+                c_q3 * t784 - s_q3 * t786,
+                t787,
+                t784,
+                t783,
+                t780,
+                t779,
+                t776,
+                t775,
+                t772,
+                t170,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t802 + c_q3 * t804) + c_q2 * t805,
+                c_q3 * t802 - s_q3 * t804,
+                t805,
+                t802,
+                t801,
+                t798,
+                t797,
+                t794,
+                t793,
+                t790,
+                t789,
+                t695,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 35;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "m9",
+    "m10",
+    "m11",
+    "m12",
+    "ixx2 - iyy2 + izz2",
+    "ixx3 + iyy2 - izz2",
+    "ixx4 + ixx5",
+    "-ixx4 + ixx6 - iyy5 - iyy6",
+    "ixx4 + ixx7 + iyy5 + iyy6",
+    "ixx8 + ixx9",
+    "ixx10 + ixx11",
+    "ixx12",
+    "iyy2 + iyy3 - izz2 + izz4",
+    "-ixx4 + iyy4 - izz4",
+    "ixx4 + iyy5 + iyy6 + iyy7 + izz8",
+    "ixx9 + iyy8 - izz8",
+    "-ixx9 + iyy9 + izz10",
+    "ixx11 + iyy10 - izz10",
+    "-ixx11 + iyy11 + iyy12",
+    "izz1 + izz2",
+    "izz3 + izz4",
+    "-ixx4 - iyy5 + izz5",
+    "ixx4 + iyy5 + izz6",
+    "izz7 + izz8",
+    "izz9 + izz10",
+    "ixx11 - iyy11 + izz11",
+    "-ixx11 + iyy11 + izz12",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 813 additions, 1390 multiplications, 0 divisions, 12 sin_cos calls (2215 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = p.l8 + p.l8;
+    let t8 = p.l9 + p.l9;
+    let t9 = p.l10 + p.l10;
+    let t10 = p.l11 + p.l11;
+    let t11 = s_q1 * p.g;
+    let t12 = dq1 * s_q2;
+    let t13 = dq1 * c_q2;
+    let t14 = dq2 * t13;
+    let t15 = dq2 * t12;
+    let t16 = ddq1 * s_q2 + t14;
+    let t17 = ddq1 * c_q2 - t15;
+    let t18 = t11 + ddq1 * t0;
+    let t19 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t20 = s_q2 * t19;
+    let t21 = t18 + p.l2 * t17 - t12 * (p.l2 * dq2);
+    let t22 = dq2 * c_q3 + s_q3 * t12;
+    let t23 = c_q3 * t12 - dq2 * s_q3;
+    let t24 = dq3 + t13;
+    let t25 = ddq2 * c_q3 + s_q3 * t16 + dq3 * t23;
+    let t26 = c_q3 * t16 - ddq2 * s_q3 - dq3 * t22;
+    let t27 = ddq3 + t17;
+    let t28 = t1 * t13;
+    let t29 = dq2 * t1;
+    let t30 = t18 + t1 * t17 - t12 * t29;
+    let t31 = c_q2 * t19 + (t13 * t28 + dq2 * t29);
+    let t32 = t12 * t28 + (t20 + ddq2 * t1);
+    let t33 = c_q3 * t30 + s_q3 * t31;
+    let t34 = c_q3 * t31 - s_q3 * t30;
+    let t35 = p.l3 * t24;
+    let t36 = p.l3 * t22;
+    let t37 = t33 + p.l3 * t27 - t23 * t36;
+    let t38 = t23 * t35 + (t32 + p.l3 * t25);
+    let t39 = c_q4 * t23 + s_q4 * t24;
+    let t40 = c_q4 * t24 - s_q4 * t23;
+    let t41 = dq4 + t22;
+    let t42 = c_q4 * t26 + s_q4 * t27 + dq4 * t40;
+    let t43 = c_q4 * t27 - s_q4 * t26 - dq4 * t39;
+    let t44 = ddq4 + t25;
+    let t45 = t2 * t24;
+    let t46 = t2 * t22;
+    let t47 = t33 + t2 * t27 - t23 * t46;
+    let t48 = t34 + (t24 * t45 + t22 * t46);
+    let t49 = t23 * t45 + (t32 + t2 * t25);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = t47 + p.l4 * t43 - t39 * t53;
+    let t55 = t50 + (t40 * t52 + t41 * t53);
+    let t56 = t39 * t52 + (t51 + p.l4 * t44);
+    let t57 = c_q5 * t41 + s_q5 * t39;
+    let t58 = c_q5 * t39 - s_q5 * t41;
+    let t59 = dq5 + t40;
+    let t60 = c_q5 * t44 + s_q5 * t42 + dq5 * t58;
+    let t61 = c_q5 * t42 - s_q5 * t44 - dq5 * t57;
+    let t62 = ddq5 + t43;
+    let t63 = t3 * t40;
+    let t64 = t3 * t41;
+    let t65 = t47 + t3 * t43 - t39 * t64;
+    let t66 = t50 + (t40 * t63 + t41 * t64);
+    let t67 = t39 * t63 + (t51 + t3 * t44);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = t68 + p.l5 * t62 - t58 * t71;
+    let t73 = t69 + (t59 * t70 + t57 * t71);
+    let t74 = t58 * t70 + (t67 + p.l5 * t60);
+    let t75 = c_q6 * t58 + s_q6 * t59;
+    let t76 = c_q6 * t59 - s_q6 * t58;
+    let t77 = dq6 + t57;
+    let t78 = c_q6 * t61 + s_q6 * t62 + dq6 * t76;
+    let t79 = c_q6 * t62 - s_q6 * t61 - dq6 * t75;
+    let t80 = ddq6 + t60;
+    let t81 = t4 * t59;
+    let t82 = t4 * t57;
+    let t83 = t68 + t4 * t62 - t58 * t82;
+    let t84 = t69 + (t59 * t81 + t57 * t82);
+    let t85 = t58 * t81 + (t67 + t4 * t60);
+    let t86 = c_q6 * t84 - s_q6 * t85;
+    let t87 = s_q6 * t84 + c_q6 * t85;
+    let t88 = p.l6 * t76;
+    let t89 = p.l6 * t77;
+    let t90 = t83 + p.l6 * t79 - t75 * t89;
+    let t91 = t86 + (t76 * t88 + t77 * t89);
+    let t92 = t75 * t88 + (t87 + p.l6 * t80);
+    let t93 = c_q7 * t77 + s_q7 * t75;
+    let t94 = c_q7 * t75 - s_q7 * t77;
+    let t95 = dq7 + t76;
+    let t96 = c_q7 * t80 + s_q7 * t78 + dq7 * t94;
+    let t97 = c_q7 * t78 - s_q7 * t80 - dq7 * t93;
+    let t98 = ddq7 + t79;
+    let t99 = t5 * t76;
+    let t100 = t5 * t77;
+    let t101 = t83 + t5 * t79 - t75 * t100;
+    let t102 = t86 + (t76 * t99 + t77 * t100);
+    let t103 = t75 * t99 + (t87 + t5 * t80);
+    let t104 = c_q7 * t101 + s_q7 * t102;
+    let t105 = c_q7 * t102 - s_q7 * t101;
+    let t106 = p.l7 * t95;
+    let t107 = p.l7 * t93;
+    let t108 = t104 + p.l7 * t98 - t94 * t107;
+    let t109 = t105 + (t95 * t106 + t93 * t107);
+    let t110 = t94 * t106 + (t103 + p.l7 * t96);
+    let t111 = c_q8 * t94 + s_q8 * t95;
+    let t112 = c_q8 * t95 - s_q8 * t94;
+    let t113 = dq8 + t93;
+    let t114 = c_q8 * t97 + s_q8 * t98 + dq8 * t112;
+    let t115 = c_q8 * t98 - s_q8 * t97 - dq8 * t111;
+    let t116 = ddq8 + t96;
+    let t117 = t6 * t95;
+    let t118 = t6 * t93;
+    let t119 = t104 + t6 * t98 - t94 * t118;
+    let t120 = t105 + (t95 * t117 + t93 * t118);
+    let t121 = t94 * t117 + (t103 + t6 * t96);
+    let t122 = c_q8 * t120 - s_q8 * t121;
+    let t123 = s_q8 * t120 + c_q8 * t121;
+    let t124 = p.l8 * t112;
+    let t125 = p.l8 * t113;
+    let t126 = t119 + p.l8 * t115 - t111 * t125;
+    let t127 = t122 + (t112 * t124 + t113 * t125);
+    let t128 = t111 * t124 + (t123 + p.l8 * t116);
+    let t129 = c_q9 * t113 + s_q9 * t111;
+    let t130 = c_q9 * t111 - s_q9 * t113;
+    let t131 = dq9 + t112;
+    let t132 = c_q9 * t116 + s_q9 * t114 + dq9 * t130;
+    let t133 = c_q9 * t114 - s_q9 * t116 - dq9 * t129;
+    let t134 = ddq9 + t115;
+    let t135 = t7 * t112;
+    let t136 = t7 * t113;
+    let t137 = t119 + t7 * t115 - t111 * t136;
+    let t138 = t122 + (t112 * t135 + t113 * t136);
+    let t139 = t111 * t135 + (t123 + t7 * t116);
+    let t140 = c_q9 * t137 + s_q9 * t138;
+    let t141 = c_q9 * t138 - s_q9 * t137;
+    let t142 = p.l9 * t131;
+    let t143 = p.l9 * t129;
+    let t144 = t140 + p.l9 * t134 - t130 * t143;
+    let t145 = t141 + (t131 * t142 + t129 * t143);
+    let t146 = t130 * t142 + (t139 + p.l9 * t132);
+    let t147 = c_q10 * t130 + s_q10 * t131;
+    let t148 = c_q10 * t131 - s_q10 * t130;
+    let t149 = dq10 + t129;
+    let t150 = c_q10 * t133 + s_q10 * t134 + dq10 * t148;
+    let t151 = c_q10 * t134 - s_q10 * t133 - dq10 * t147;
+    let t152 = ddq10 + t132;
+    let t153 = t8 * t131;
+    let t154 = t8 * t129;
+    let t155 = t140 + t8 * t134 - t130 * t154;
+    let t156 = t141 + (t131 * t153 + t129 * t154);
+    let t157 = t130 * t153 + (t139 + t8 * t132);
+    let t158 = c_q10 * t156 - s_q10 * t157;
+    let t159 = s_q10 * t156 + c_q10 * t157;
+    let t160 = p.l10 * t148;
+    let t161 = p.l10 * t149;
+    let t162 = t155 + p.l10 * t151 - t147 * t161;
+    let t163 = t158 + (t148 * t160 + t149 * t161);
+    let t164 = t147 * t160 + (t159 + p.l10 * t152);
+    let t165 = c_q11 * t149 + s_q11 * t147;
+    let t166 = c_q11 * t147 - s_q11 * t149;
+    let t167 = dq11 + t148;
+    let t168 = c_q11 * t152 + s_q11 * t150 + dq11 * t166;
+    let t169 = c_q11 * t150 - s_q11 * t152 - dq11 * t165;
+    let t170 = ddq11 + t151;
+    let t171 = t9 * t148;
+    let t172 = t9 * t149;
+    let t173 = t155 + t9 * t151 - t147 * t172;
+    let t174 = t158 + (t148 * t171 + t149 * t172);
+    let t175 = t147 * t171 + (t159 + t9 * t152);
+    let t176 = c_q11 * t173 + s_q11 * t174;
+    let t177 = c_q11 * t174 - s_q11 * t173;
+    let t178 = p.l11 * t167;
+    let t179 = p.l11 * t165;
+    let t180 = t176 + p.l11 * t170 - t166 * t179;
+    let t181 = t177 + (t167 * t178 + t165 * t179);
+    let t182 = t166 * t178 + (t175 + p.l11 * t168);
+    let t183 = c_q12 * t166 + s_q12 * t167;
+    let t184 = c_q12 * t167 - s_q12 * t166;
+    let t185 = dq12 + t165;
+    let t186 = c_q12 * t169 + s_q12 * t170 + dq12 * t184;
+    let t187 = c_q12 * t170 - s_q12 * t169 - dq12 * t183;
+    let t188 = ddq12 + t168;
+    let t189 = t10 * t167;
+    let t190 = t10 * t165;
+    let t191 = t177 + (t167 * t189 + t165 * t190);
+    let t192 = t166 * t189 + (t175 + t10 * t168);
+    let t193 = p.l12 * t184;
+    let t194 = p.l12 * t185;
+    let t195 = t176 + t10 * t170 - t166 * t190 + p.l12 * t187 - t183 * t194;
+    let t196 = c_q12 * t191 - s_q12 * t192 + (t184 * t193 + t185 * t194);
+    let t197 = t183 * t193 + (s_q12 * t191 + c_q12 * t192 + p.l12 * t188);
+    let t198 = p.l3 * t38;
+    let t199 = p.l3 * t37;
+    let t200 = c_q3 * t37 - s_q3 * (t34 + (t24 * t35 + t22 * t36));
+    let t201 = p.l4 * t56;
+    let t202 = p.l4 * t54;
+    let t203 = s_q4 * t55 - c_q4 * t56;
+    let t204 = s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = c_q4 * t202 + t2 * t54;
+    let t207 = c_q3 * t54 - s_q3 * (c_q4 * t55 + s_q4 * t56);
+    let t208 = p.l5 * t74;
+    let t209 = p.l5 * t72;
+    let t210 = c_q5 * t72 - s_q5 * t73;
+    let t211 = s_q5 * t72 + c_q5 * t73;
+    let t212 = s_q5 * t208;
+    let t213 = c_q5 * t208 + t3 * t74;
+    let t214 = t209 + t3 * t210;
+    let t215 = s_q4 * t211 - c_q4 * t74;
+    let t216 = c_q4 * t212 - s_q4 * t214;
+    let t217 = t213 - t2 * t215;
+    let t218 = s_q4 * t212 + c_q4 * t214 + t2 * t210;
+    let t219 = c_q3 * t210 - s_q3 * (c_q4 * t211 + s_q4 * t74);
+    let t220 = p.l6 * t92;
+    let t221 = p.l6 * t90;
+    let t222 = c_q6 * t91 + s_q6 * t92;
+    let t223 = s_q6 * t91 - c_q6 * t92;
+    let t224 = s_q6 * t221;
+    let t225 = t220 - t4 * t223;
+    let t226 = c_q6 * t221 + t4 * t90;
+    let t227 = c_q5 * t90 - s_q5 * t222;
+    let t228 = s_q5 * t90 + c_q5 * t222;
+    let t229 = s_q5 * t225 - c_q5 * t224;
+    let t230 = c_q5 * t225 + s_q5 * t224 - t3 * t223;
+    let t231 = t226 + t3 * t227;
+    let t232 = s_q4 * t228 + c_q4 * t223;
+    let t233 = c_q4 * t229 - s_q4 * t231;
+    let t234 = t230 - t2 * t232;
+    let t235 = s_q4 * t229 + c_q4 * t231 + t2 * t227;
+    let t236 = c_q3 * t227 - s_q3 * (c_q4 * t228 - s_q4 * t223);
+    let t237 = p.l7 * t110;
+    let t238 = p.l7 * t108;
+    let t239 = c_q7 * t108 - s_q7 * t109;
+    let t240 = s_q7 * t108 + c_q7 * t109;
+    let t241 = s_q7 * t237;
+    let t242 = c_q7 * t237 + t5 * t110;
+    let t243 = t238 + t5 * t239;
+    let t244 = c_q6 * t240 + s_q6 * t110;
+    let t245 = s_q6 * t240 - c_q6 * t110;
+    let t246 = c_q6 * t241 - s_q6 * t243;
+    let t247 = t242 - t4 * t245;
+    let t248 = s_q6 * t241 + c_q6 * t243 + t4 * t239;
+    let t249 = c_q5 * t239 - s_q5 * t244;
+    let t250 = s_q5 * t239 + c_q5 * t244;
+    let t251 = s_q5 * t247 + c_q5 * t246;
+    let t252 = c_q5 * t247 - s_q5 * t246 - t3 * t245;
+    let t253 = t248 + t3 * t249;
+    let t254 = s_q4 * t250 + c_q4 * t245;
+    let t255 = c_q4 * t251 - s_q4 * t253;
+    let t256 = t252 - t2 * t254;
+    let t257 = s_q4 * t251 + c_q4 * t253 + t2 * t249;
+    let t258 = c_q3 * t249 - s_q3 * (c_q4 * t250 - s_q4 * t245);
+    let t259 = p.l8 * t128;
+    let t260 = p.l8 * t126;
+    let t261 = c_q8 * t127 + s_q8 * t128;
+    let t262 = s_q8 * t127 - c_q8 * t128;
+    let t263 = s_q8 * t260;
+    let t264 = t259 - t6 * t262;
+    let t265 = c_q8 * t260 + t6 * t126;
+    let t266 = c_q7 * t126 - s_q7 * t261;
+    let t267 = s_q7 * t126 + c_q7 * t261;
+    let t268 = s_q7 * t264 - c_q7 * t263;
+    let t269 = c_q7 * t264 + s_q7 * t263 - t5 * t262;
+    let t270 = t265 + t5 * t266;
+    let t271 = c_q6 * t267 - s_q6 * t262;
+    let t272 = s_q6 * t267 + c_q6 * t262;
+    let t273 = c_q6 * t268 - s_q6 * t270;
+    let t274 = t269 - t4 * t272;
+    let t275 = s_q6 * t268 + c_q6 * t270 + t4 * t266;
+    let t276 = c_q5 * t266 - s_q5 * t271;
+    let t277 = s_q5 * t266 + c_q5 * t271;
+    let t278 = s_q5 * t274 + c_q5 * t273;
+    let t279 = c_q5 * t274 - s_q5 * t273 - t3 * t272;
+    let t280 = t275 + t3 * t276;
+    let t281 = s_q4 * t277 + c_q4 * t272;
+    let t282 = c_q4 * t278 - s_q4 * t280;
+    let t283 = t279 - t2 * t281;
+    let t284 = s_q4 * t278 + c_q4 * t280 + t2 * t276;
+    let t285 = c_q3 * t276 - s_q3 * (c_q4 * t277 - s_q4 * t272);
+    let t286 = p.l9 * t146;
+    let t287 = p.l9 * t144;
+    let t288 = c_q9 * t144 - s_q9 * t145;
+    let t289 = s_q9 * t144 + c_q9 * t145;
+    let t290 = s_q9 * t286;
+    let t291 = c_q9 * t286 + t7 * t146;
+    let t292 = t287 + t7 * t288;
+    let t293 = c_q8 * t289 + s_q8 * t146;
+    let t294 = s_q8 * t289 - c_q8 * t146;
+    let t295 = c_q8 * t290 - s_q8 * t292;
+    let t296 = t291 - t6 * t294;
+    let t297 = s_q8 * t290 + c_q8 * t292 + t6 * t288;
+    let t298 = c_q7 * t288 - s_q7 * t293;
+    let t299 = s_q7 * t288 + c_q7 * t293;
+    let t300 = s_q7 * t296 + c_q7 * t295;
+    let t301 = c_q7 * t296 - s_q7 * t295 - t5 * t294;
+    let t302 = t297 + t5 * t298;
+    let t303 = c_q6 * t299 - s_q6 * t294;
+    let t304 = s_q6 * t299 + c_q6 * t294;
+    let t305 = c_q6 * t300 - s_q6 * t302;
+    let t306 = t301 - t4 * t304;
+    let t307 = s_q6 * t300 + c_q6 * t302 + t4 * t298;
+    let t308 = c_q5 * t298 - s_q5 * t303;
+    let t309 = s_q5 * t298 + c_q5 * t303;
+    let t310 = s_q5 * t306 + c_q5 * t305;
+    let t311 = c_q5 * t306 - s_q5 * t305 - t3 * t304;
+    let t312 = t307 + t3 * t308;
+    let t313 = s_q4 * t309 + c_q4 * t304;
+    let t314 = c_q4 * t310 - s_q4 * t312;
+    let t315 = t311 - t2 * t313;
+    let t316 = s_q4 * t310 + c_q4 * t312 + t2 * t308;
+    let t317 = c_q3 * t308 - s_q3 * (c_q4 * t309 - s_q4 * t304);
+    let t318 = p.l10 * t164;
+    let t319 = p.l10 * t162;
+    let t320 = c_q10 * t163 + s_q10 * t164;
+    let t321 = s_q10 * t163 - c_q10 * t164;
+    let t322 = s_q10 * t319;
+    let t323 = t318 - t8 * t321;
+    let t324 = c_q10 * t319 + t8 * t162;
+    let t325 = c_q9 * t162 - s_q9 * t320;
+    let t326 = s_q9 * t162 + c_q9 * t320;
+    let t327 = s_q9 * t323 - c_q9 * t322;
+    let t328 = c_q9 * t323 + s_q9 * t322 - t7 * t321;
+    let t329 = t324 + t7 * t325;
+    let t330 = c_q8 * t326 - s_q8 * t321;
+    let t331 = s_q8 * t326 + c_q8 * t321;
+    let t332 = c_q8 * t327 - s_q8 * t329;
+    let t333 = t328 - t6 * t331;
+    let t334 = s_q8 * t327 + c_q8 * t329 + t6 * t325;
+    let t335 = c_q7 * t325 - s_q7 * t330;
+    let t336 = s_q7 * t325 + c_q7 * t330;
+    let t337 = s_q7 * t333 + c_q7 * t332;
+    let t338 = c_q7 * t333 - s_q7 * t332 - t5 * t331;
+    let t339 = t334 + t5 * t335;
+    let t340 = c_q6 * t336 - s_q6 * t331;
+    let t341 = s_q6 * t336 + c_q6 * t331;
+    let t342 = c_q6 * t337 - s_q6 * t339;
+    let t343 = t338 - t4 * t341;
+    let t344 = s_q6 * t337 + c_q6 * t339 + t4 * t335;
+    let t345 = c_q5 * t335 - s_q5 * t340;
+    let t346 = s_q5 * t335 + c_q5 * t340;
+    let t347 = s_q5 * t343 + c_q5 * t342;
+    let t348 = c_q5 * t343 - s_q5 * t342 - t3 * t341;
+    let t349 = t344 + t3 * t345;
+    let t350 = s_q4 * t346 + c_q4 * t341;
+    let t351 = c_q4 * t347 - s_q4 * t349;
+    let t352 = t348 - t2 * t350;
+    let t353 = s_q4 * t347 + c_q4 * t349 + t2 * t345;
+    let t354 = c_q3 * t345 - s_q3 * (c_q4 * t346 - s_q4 * t341);
+    let t355 = p.l11 * t182;
+    let t356 = p.l11 * t180;
+    let t357 = c_q11 * t180 - s_q11 * t181;
+    let t358 = s_q11 * t180 + c_q11 * t181;
+    let t359 = s_q11 * t355;
+    let t360 = c_q11 * t355 + t9 * t182;
+    let t361 = t356 + t9 * t357;
+    let t362 = c_q10 * t358 + s_q10 * t182;
+    let t363 = s_q10 * t358 - c_q10 * t182;
+    let t364 = c_q10 * t359 - s_q10 * t361;
+    let t365 = t360 - t8 * t363;
+    let t366 = s_q10 * t359 + c_q10 * t361 + t8 * t357;
+    let t367 = c_q9 * t357 - s_q9 * t362;
+    let t368 = s_q9 * t357 + c_q9 * t362;
+    let t369 = s_q9 * t365 + c_q9 * t364;
+    let t370 = c_q9 * t365 - s_q9 * t364 - t7 * t363;
+    let t371 = t366 + t7 * t367;
+    let t372 = c_q8 * t368 - s_q8 * t363;
+    let t373 = s_q8 * t368 + c_q8 * t363;
+    let t374 = c_q8 * t369 - s_q8 * t371;
+    let t375 = t370 - t6 * t373;
+    let t376 = s_q8 * t369 + c_q8 * t371 + t6 * t367;
+    let t377 = c_q7 * t367 - s_q7 * t372;
+    let t378 = s_q7 * t367 + c_q7 * t372;
+    let t379 = s_q7 * t375 + c_q7 * t374;
+    let t380 = c_q7 * t375 - s_q7 * t374 - t5 * t373;
+    let t381 = t376 + t5 * t377;
+    let t382 = c_q6 * t378 - s_q6 * t373;
+    let t383 = s_q6 * t378 + c_q6 * t373;
+    let t384 = c_q6 * t379 - s_q6 * t381;
+    let t385 = t380 - t4 * t383;
+    let t386 = s_q6 * t379 + c_q6 * t381 + t4 * t377;
+    let t387 = c_q5 * t377 - s_q5 * t382;
+    let t388 = s_q5 * t377 + c_q5 * t382;
+    let t389 = s_q5 * t385 + c_q5 * t384;
+    let t390 = c_q5 * t385 - s_q5 * t384 - t3 * t383;
+    let t391 = t386 + t3 * t387;
+    let t392 = s_q4 * t388 + c_q4 * t383;
+    let t393 = c_q4 * t389 - s_q4 * t391;
+    let t394 = t390 - t2 * t392;
+    let t395 = s_q4 * t389 + c_q4 * t391 + t2 * t387;
+    let t396 = c_q3 * t387 - s_q3 * (c_q4 * t388 - s_q4 * t383);
+    let t397 = p.l12 * t197;
+    let t398 = p.l12 * t195;
+    let t399 = c_q12 * t196 + s_q12 * t197;
+    let t400 = s_q12 * t196 - c_q12 * t197;
+    let t401 = s_q12 * t398;
+    let t402 = t397 - t10 * t400;
+    let t403 = c_q12 * t398 + t10 * t195;
+    let t404 = c_q11 * t195 - s_q11 * t399;
+    let t405 = s_q11 * t195 + c_q11 * t399;
+    let t406 = s_q11 * t402 - c_q11 * t401;
+    let t407 = c_q11 * t402 + s_q11 * t401 - t9 * t400;
+    let t408 = t403 + t9 * t404;
+    let t409 = c_q10 * t405 - s_q10 * t400;
+    let t410 = s_q10 * t405 + c_q10 * t400;
+    let t411 = c_q10 * t406 - s_q10 * t408;
+    let t412 = t407 - t8 * t410;
+    let t413 = s_q10 * t406 + c_q10 * t408 + t8 * t404;
+    let t414 = c_q9 * t404 - s_q9 * t409;
+    let t415 = s_q9 * t404 + c_q9 * t409;
+    let t416 = s_q9 * t412 + c_q9 * t411;
+    let t417 = c_q9 * t412 - s_q9 * t411 - t7 * t410;
+    let t418 = t413 + t7 * t414;
+    let t419 = c_q8 * t415 - s_q8 * t410;
+    let t420 = s_q8 * t415 + c_q8 * t410;
+    let t421 = c_q8 * t416 - s_q8 * t418;
+    let t422 = t417 - t6 * t420;
+    let t423 = s_q8 * t416 + c_q8 * t418 + t6 * t414;
+    let t424 = c_q7 * t414 - s_q7 * t419;
+    let t425 = s_q7 * t414 + c_q7 * t419;
+    let t426 = s_q7 * t422 + c_q7 * t421;
+    let t427 = c_q7 * t422 - s_q7 * t421 - t5 * t420;
+    let t428 = t423 + t5 * t424;
+    let t429 = c_q6 * t425 - s_q6 * t420;
+    let t430 = s_q6 * t425 + c_q6 * t420;
+    let t431 = c_q6 * t426 - s_q6 * t428;
+    let t432 = t427 - t4 * t430;
+    let t433 = s_q6 * t426 + c_q6 * t428 + t4 * t424;
+    let t434 = c_q5 * t424 - s_q5 * t429;
+    let t435 = s_q5 * t424 + c_q5 * t429;
+    let t436 = s_q5 * t432 + c_q5 * t431;
+    let t437 = c_q5 * t432 - s_q5 * t431 - t3 * t430;
+    let t438 = t433 + t3 * t434;
+    let t439 = s_q4 * t435 + c_q4 * t430;
+    let t440 = c_q4 * t436 - s_q4 * t438;
+    let t441 = t437 - t2 * t439;
+    let t442 = s_q4 * t436 + c_q4 * t438 + t2 * t434;
+    let t443 = c_q3 * t434 - s_q3 * (c_q4 * t435 - s_q4 * t430);
+    let t444 = t22 * t24;
+    let t445 = t22 * t23;
+    let t446 = s_q3 * t444;
+    let t447 = c_q3 * t444;
+    let t448 = c_q2 * t445;
+    let t449 = t39 * t41;
+    let t450 = t57 * t59;
+    let t451 = t57 * t58;
+    let t452 = s_q5 * t450;
+    let t453 = c_q5 * t60 - t452;
+    let t454 = c_q5 * t450;
+    let t455 = s_q5 * t60 + t454;
+    let t456 = c_q4 * t455 + s_q4 * t451;
+    let t457 = s_q4 * t455 - c_q4 * t451;
+    let t458 = t76 * t77;
+    let t459 = t75 * t77;
+    let t460 = c_q6 * t458;
+    let t461 = t460 + s_q6 * t459;
+    let t462 = s_q6 * t458;
+    let t463 = t462 - c_q6 * t459;
+    let t464 = c_q5 * t80 - s_q5 * t461;
+    let t465 = s_q5 * t80 + c_q5 * t461;
+    let t466 = c_q4 * t465 - s_q4 * t463;
+    let t467 = s_q4 * t465 + c_q4 * t463;
+    let t468 = t93 * t95;
+    let t469 = t93 * t94;
+    let t470 = s_q7 * t468;
+    let t471 = c_q7 * t96 - t470;
+    let t472 = c_q7 * t468;
+    let t473 = s_q7 * t96 + t472;
+    let t474 = s_q6 * t469;
+    let t475 = c_q6 * t473 + t474;
+    let t476 = c_q6 * t469;
+    let t477 = s_q6 * t473 - t476;
+    let t478 = c_q5 * t471 - s_q5 * t475;
+    let t479 = s_q5 * t471 + c_q5 * t475;
+    let t480 = c_q4 * t479 - s_q4 * t477;
+    let t481 = s_q4 * t479 + c_q4 * t477;
+    let t482 = t112 * t113;
+    let t483 = t111 * t113;
+    let t484 = s_q8 * t483;
+    let t485 = c_q8 * t482 + t484;
+    let t486 = c_q8 * t483;
+    let t487 = s_q8 * t482 - t486;
+    let t488 = c_q7 * t116 - s_q7 * t485;
+    let t489 = s_q7 * t116 + c_q7 * t485;
+    let t490 = c_q6 * t489 - s_q6 * t487;
+    let t491 = s_q6 * t489 + c_q6 * t487;
+    let t492 = c_q5 * t488 - s_q5 * t490;
+    let t493 = s_q5 * t488 + c_q5 * t490;
+    let t494 = c_q4 * t493 - s_q4 * t491;
+    let t495 = s_q4 * t493 + c_q4 * t491;
+    let t496 = t129 * t131;
+    let t497 = t129 * t130;
+    let t498 = t148 * t149;
+    let t499 = t147 * t149;
+    let t500 = s_q10 * t499;
+    let t501 = c_q10 * t498 + t500;
+    let t502 = c_q10 * t499;
+    let t503 = s_q10 * t498 - t502;
+    let t504 = c_q9 * t152 - s_q9 * t501;
+    let t505 = s_q9 * t152 + c_q9 * t501;
+    let t506 = c_q8 * t505 - s_q8 * t503;
+    let t507 = s_q8 * t505 + c_q8 * t503;
+    let t508 = c_q7 * t504 - s_q7 * t506;
+    let t509 = s_q7 * t504 + c_q7 * t506;
+    let t510 = c_q6 * t509 - s_q6 * t507;
+    let t511 = s_q6 * t509 + c_q6 * t507;
+    let t512 = c_q5 * t508 - s_q5 * t510;
+    let t513 = s_q5 * t508 + c_q5 * t510;
+    let t514 = c_q4 * t513 - s_q4 * t511;
+    let t515 = s_q4 * t513 + c_q4 * t511;
+    let t516 = t165 * t167;
+    let t517 = t184 * t185;
+    let t518 = t183 * t185;
+    let t519 = c_q12 * t517;
+    let t520 = s_q12 * t518;
+    let t521 = t519 + t520;
+    let t522 = s_q12 * t517;
+    let t523 = c_q12 * t518;
+    let t524 = t522 - t523;
+    let t525 = c_q11 * t188 - s_q11 * t521;
+    let t526 = s_q11 * t188 + c_q11 * t521;
+    let t527 = c_q10 * t526 - s_q10 * t524;
+    let t528 = s_q10 * t526 + c_q10 * t524;
+    let t529 = c_q9 * t525 - s_q9 * t527;
+    let t530 = s_q9 * t525 + c_q9 * t527;
+    let t531 = c_q8 * t530 - s_q8 * t528;
+    let t532 = s_q8 * t530 + c_q8 * t528;
+    let t533 = c_q7 * t529 - s_q7 * t531;
+    let t534 = s_q7 * t529 + c_q7 * t531;
+    let t535 = c_q6 * t534 - s_q6 * t532;
+    let t536 = s_q6 * t534 + c_q6 * t532;
+    let t537 = c_q5 * t533 - s_q5 * t535;
+    let t538 = s_q5 * t533 + c_q5 * t535;
+    let t539 = c_q4 * t538 - s_q4 * t536;
+    let t540 = s_q4 * t538 + c_q4 * t536;
+    let t541 = t23 * t24;
+    let t542 = c_q3 * t541;
+    let t543 = s_q3 * t541;
+    let t544 = t39 * t40;
+    let t545 = c_q4 * t42 - s_q4 * t449;
+    let t546 = c_q4 * t449 + s_q4 * t42;
+    let t547 = t58 * t59;
+    let t548 = t75 * t76;
+    let t549 = t94 * t95;
+    let t550 = c_q7 * t549;
+    let t551 = t550 + s_q7 * t97;
+    let t552 = s_q7 * t549;
+    let t553 = c_q7 * t97 - t552;
+    let t554 = c_q6 * t553 - t474;
+    let t555 = t476 + s_q6 * t553;
+    let t556 = c_q5 * t551 + s_q5 * t554;
+    let t557 = c_q5 * t554 - s_q5 * t551;
+    let t558 = c_q4 * t557 - s_q4 * t555;
+    let t559 = s_q4 * t557 + c_q4 * t555;
+    let t560 = t111 * t112;
+    let t561 = c_q8 * t114 - t484;
+    let t562 = t486 + s_q8 * t114;
+    let t563 = c_q7 * t560 + s_q7 * t561;
+    let t564 = c_q7 * t561 - s_q7 * t560;
+    let t565 = c_q6 * t564 - s_q6 * t562;
+    let t566 = s_q6 * t564 + c_q6 * t562;
+    let t567 = c_q5 * t563 + s_q5 * t565;
+    let t568 = c_q5 * t565 - s_q5 * t563;
+    let t569 = c_q4 * t568 - s_q4 * t566;
+    let t570 = s_q4 * t568 + c_q4 * t566;
+    let t571 = t130 * t131;
+    let t572 = c_q9 * t571;
+    let t573 = t572 + s_q9 * t133;
+    let t574 = s_q9 * t571;
+    let t575 = c_q9 * t133 - t574;
+    let t576 = c_q8 * t575 - s_q8 * t497;
+    let t577 = c_q8 * t497 + s_q8 * t575;
+    let t578 = c_q7 * t573 + s_q7 * t576;
+    let t579 = c_q7 * t576 - s_q7 * t573;
+    let t580 = c_q6 * t579 - s_q6 * t577;
+    let t581 = s_q6 * t579 + c_q6 * t577;
+    let t582 = c_q5 * t578 + s_q5 * t580;
+    let t583 = c_q5 * t580 - s_q5 * t578;
+    let t584 = c_q4 * t583 - s_q4 * t581;
+    let t585 = s_q4 * t583 + c_q4 * t581;
+    let t586 = t147 * t148;
+    let t587 = c_q10 * t150 - t500;
+    let t588 = t502 + s_q10 * t150;
+    let t589 = c_q9 * t586 + s_q9 * t587;
+    let t590 = c_q9 * t587 - s_q9 * t586;
+    let t591 = c_q8 * t590 - s_q8 * t588;
+    let t592 = s_q8 * t590 + c_q8 * t588;
+    let t593 = c_q7 * t589 + s_q7 * t591;
+    let t594 = c_q7 * t591 - s_q7 * t589;
+    let t595 = c_q6 * t594 - s_q6 * t592;
+    let t596 = s_q6 * t594 + c_q6 * t592;
+    let t597 = c_q5 * t593 + s_q5 * t595;
+    let t598 = c_q5 * t595 - s_q5 * t593;
+    let t599 = c_q4 * t598 - s_q4 * t596;
+    let t600 = s_q4 * t598 + c_q4 * t596;
+    let t601 = t166 * t167;
+    let t602 = t183 * t184;
+    let t603 = c_q12 * t186 - t520;
+    let t604 = t523 + s_q12 * t186;
+    let t605 = c_q11 * t602;
+    let t606 = t605 + s_q11 * t603;
+    let t607 = s_q11 * t602;
+    let t608 = c_q11 * t603 - t607;
+    let t609 = c_q10 * t608 - s_q10 * t604;
+    let t610 = s_q10 * t608 + c_q10 * t604;
+    let t611 = c_q9 * t606 + s_q9 * t609;
+    let t612 = c_q9 * t609 - s_q9 * t606;
+    let t613 = c_q8 * t612 - s_q8 * t610;
+    let t614 = s_q8 * t612 + c_q8 * t610;
+    let t615 = c_q7 * t611 + s_q7 * t613;
+    let t616 = c_q7 * t613 - s_q7 * t611;
+    let t617 = c_q6 * t616 - s_q6 * t614;
+    let t618 = s_q6 * t616 + c_q6 * t614;
+    let t619 = c_q5 * t615 + s_q5 * t617;
+    let t620 = c_q5 * t617 - s_q5 * t615;
+    let t621 = c_q4 * t620 - s_q4 * t618;
+    let t622 = s_q4 * t620 + c_q4 * t618;
+    let t623 = t452 + c_q5 * t547;
+    let t624 = s_q5 * t547 - t454;
+    let t625 = c_q4 * t624 - s_q4 * t62;
+    let t626 = s_q4 * t624 + c_q4 * t62;
+    let t627 = t460 + s_q6 * t79;
+    let t628 = c_q6 * t79 - t462;
+    let t629 = c_q5 * t548 + s_q5 * t627;
+    let t630 = s_q5 * t548 - c_q5 * t627;
+    let t631 = c_q4 * t630 - s_q4 * t628;
+    let t632 = s_q4 * t630 + c_q4 * t628;
+    let t633 = t470 + t550;
+    let t634 = t552 - t472;
+    let t635 = c_q6 * t634 - s_q6 * t98;
+    let t636 = s_q6 * t634 + c_q6 * t98;
+    let t637 = c_q5 * t633 - s_q5 * t635;
+    let t638 = s_q5 * t633 + c_q5 * t635;
+    let t639 = c_q4 * t638 - s_q4 * t636;
+    let t640 = s_q4 * t638 + c_q4 * t636;
+    let t641 = s_q9 * t496 + t572;
+    let t642 = t574 - c_q9 * t496;
+    let t643 = c_q8 * t642 - s_q8 * t134;
+    let t644 = s_q8 * t642 + c_q8 * t134;
+    let t645 = c_q7 * t641 - s_q7 * t643;
+    let t646 = s_q7 * t641 + c_q7 * t643;
+    let t647 = c_q6 * t646 - s_q6 * t644;
+    let t648 = s_q6 * t646 + c_q6 * t644;
+    let t649 = c_q5 * t645 - s_q5 * t647;
+    let t650 = s_q5 * t645 + c_q5 * t647;
+    let t651 = c_q4 * t650 - s_q4 * t648;
+    let t652 = s_q4 * t650 + c_q4 * t648;
+    let t653 = s_q11 * t516 + c_q11 * t601;
+    let t654 = s_q11 * t601 - c_q11 * t516;
+    let t655 = c_q10 * t654 - s_q10 * t170;
+    let t656 = s_q10 * t654 + c_q10 * t170;
+    let t657 = c_q9 * t653 - s_q9 * t655;
+    let t658 = s_q9 * t653 + c_q9 * t655;
+    let t659 = c_q8 * t658 - s_q8 * t656;
+    let t660 = s_q8 * t658 + c_q8 * t656;
+    let t661 = c_q7 * t657 - s_q7 * t659;
+    let t662 = s_q7 * t657 + c_q7 * t659;
+    let t663 = c_q6 * t662 - s_q6 * t660;
+    let t664 = s_q6 * t662 + c_q6 * t660;
+    let t665 = c_q5 * t661 - s_q5 * t663;
+    let t666 = s_q5 * t661 + c_q5 * t663;
+    let t667 = c_q4 * t666 - s_q4 * t664;
+    let t668 = s_q4 * t666 + c_q4 * t664;
+    let t669 = t519 + s_q12 * t187;
+    let t670 = c_q12 * t187 - t522;
+    let t671 = t605 + s_q11 * t669;
+    let t672 = t607 - c_q11 * t669;
+    let t673 = c_q10 * t672 - s_q10 * t670;
+    let t674 = s_q10 * t672 + c_q10 * t670;
+    let t675 = c_q9 * t671 - s_q9 * t673;
+    let t676 = s_q9 * t671 + c_q9 * t673;
+    let t677 = c_q8 * t676 - s_q8 * t674;
+    let t678 = s_q8 * t676 + c_q8 * t674;
+    let t679 = c_q7 * t675 - s_q7 * t677;
+    let t680 = s_q7 * t675 + c_q7 * t677;
+    let t681 = c_q6 * t680 - s_q6 * t678;
+    let t682 = s_q6 * t680 + c_q6 * t678;
+    let t683 = c_q5 * t679 - s_q5 * t681;
+    let t684 = s_q5 * t679 + c_q5 * t681;
+    let t685 = c_q4 * t684 - s_q4 * t682;
+    let t686 = s_q4 * t684 + c_q4 * t682;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t11 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t21) + t0 * t21,
+                p.l2 * (t12 * (p.l2 * t13) + (t20 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t198) + c_q2 * (t199 + t1 * t200) + t0 * t200,
+                c_q3 * t198 + t1 * t38,
+                t199,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 - c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 + s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t217 + c_q3 * t216) + c_q2 * (t218 + t1 * t219)
+                    + t0 * t219,
+                c_q3 * t217 - s_q3 * t216 - t1 * t215,
+                t218,
+                t213,
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t234 + c_q3 * t233) + c_q2 * (t235 + t1 * t236)
+                    + t0 * t236,
+                c_q3 * t234 - s_q3 * t233 - t1 * t232,
+                t235,
+                t230,
+                t226,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t256 + c_q3 * t255) + c_q2 * (t257 + t1 * t258)
+                    + t0 * t258,
+                c_q3 * t256 - s_q3 * t255 - t1 * t254,
+                t257,
+                t252,
+                t248,
+                t242,
+                t238,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t283 + c_q3 * t282) + c_q2 * (t284 + t1 * t285)
+                    + t0 * t285,
+                c_q3 * t283 - s_q3 * t282 - t1 * t281,
+                t284,
+                t279,
+                t275,
+                t269,
+                t265,
+                t259,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t315 + c_q3 * t314) + c_q2 * (t316 + t1 * t317)
+                    + t0 * t317,
+                c_q3 * t315 - s_q3 * t314 - t1 * t313,
+                t316,
+                t311,
+                t307,
+                t301,
+                t297,
+                t291,
+                t287,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t351) + c_q2 * (t353 + t1 * t354)
+                    + t0 * t354,
+                c_q3 * t352 - s_q3 * t351 - t1 * t350,
+                t353,
+                t348,
+                t344,
+                t338,
+                t334,
+                t328,
+                t324,
+                t318,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t394 + c_q3 * t393) + c_q2 * (t395 + t1 * t396)
+                    + t0 * t396,
+                c_q3 * t394 - s_q3 * t393 - t1 * t392,
+                t395,
+                t390,
+                t386,
+                t380,
+                t376,
+                t370,
+                t366,
+                t360,
+                t356,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t441 + c_q3 * t440) + c_q2 * (t442 + t1 * t443)
+                    + t0 * t443,
+                c_q3 * t441 - s_q3 * t440 - t1 * t439,
+                t442,
+                t437,
+                t433,
+                t427,
+                t423,
+                t417,
+                t413,
+                t407,
+                t403,
+                t397,
+            ],
+            [
+                s_q2 * t14 - c_q2 * t15,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t25 + t447) - t448,
+                c_q3 * t25 - t446,
+                -t445,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t453 + c_q3 * t456) + c_q2 * t457,
+                c_q3 * t453 - s_q3 * t456,
+                t457,
+                t453,
+                -t451,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t464 + c_q3 * t466) + c_q2 * t467,
+                c_q3 * t464 - s_q3 * t466,
+                t467,
+                t464,
+                t463,
+                t80,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t478 + c_q3 * t480) + c_q2 * t481,
+                c_q3 * t478 - s_q3 * t480,
+                t481,
+                t478,
+                t477,
+                t471,
+                -t469,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t492 + c_q3 * t494) + c_q2 * t495,
+                c_q3 * t492 - s_q3 * t494,
+                t495,
+                t492,
+                t491,
+                t488,
+                t487,
+                t116,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t512 + c_q3 * t514) + c_q2 * t515,
+                c_q3 * t512 - s_q3 * t514,
+                t515,
+                t512,
+                t511,
+                t508,
+                t507,
+                t504,
+                t503,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t537 + c_q3 * t539) + c_q2 * t540,
+                c_q3 * t537 - s_q3 * t539,
+                t540,
+                t537,
+                t536,
+                t533,
+                t532,
+                t529,
+                t528,
+                t525,
+                t524,
+                t188,
+            ],
+            [
+                t448 + s_q2 * (c_q3 * t26 - t543),
+                -(t542 + s_q3 * t26),
+                t445,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t545 - s_q3 * t544) + c_q2 * t546,
+                -(c_q3 * t544 + s_q3 * t545),
+                t546,
+                -t544,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t558 - s_q3 * t556) + c_q2 * t559,
+                -(c_q3 * t556 + s_q3 * t558),
+                t559,
+                -t556,
+                t555,
+                -t551,
+                t469,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t569 - s_q3 * t567) + c_q2 * t570,
+                -(c_q3 * t567 + s_q3 * t569),
+                t570,
+                -t567,
+                t566,
+                -t563,
+                t562,
+                -t560,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t584 - s_q3 * t582) + c_q2 * t585,
+                -(c_q3 * t582 + s_q3 * t584),
+                t585,
+                -t582,
+                t581,
+                -t578,
+                t577,
+                -t573,
+                t497,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t599 - s_q3 * t597) + c_q2 * t600,
+                -(c_q3 * t597 + s_q3 * t599),
+                t600,
+                -t597,
+                t596,
+                -t593,
+                t592,
+                -t589,
+                t588,
+                -t586,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t621 - s_q3 * t619) + c_q2 * t622,
+                -(c_q3 * t619 + s_q3 * t621),
+                t622,
+                -t619,
+                t618,
+                -t615,
+                t614,
+                -t611,
+                t610,
+                -t606,
+                t604,
+                -t602,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t543 - t447) + c_q2 * t27,
+                t446 + t542,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t623 + c_q3 * t625) + c_q2 * t626,
+                c_q3 * t623 - s_q3 * t625,
+                t626,
+                t623,
+                t62,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t629 + c_q3 * t631) + c_q2 * t632,
+                c_q3 * t629 - s_q3 * t631,
+                t632,
+                t629,
+                t628,
+                t548,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t637 + c_q3 * t639) + c_q2 * t640,
+                c_q3 * t637 - s_q3 * t639,
+                t640,
+                t637,
+                t636,
+                t633,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t649 + c_q3 * t651) + c_q2 * t652,
+                c_q3 * t649 - s_q3 * t651,
+                t652,
+                t649,
+                t648,
+                t645,
+                t644,
+                t641,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t665 + c_q3 * t667) + c_q2 * t668,
+                c_q3 * t665 - s_q3 * t667,
+                t668,
+                t665,
+                t664,
+                t661,
+                t660,
+                t657,
+                t656,
+                t653,
+                t170,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t683 + c_q3 * t685) + c_q2 * t686,
+                c_q3 * t683 - s_q3 * t685,
+                t686,
+                t683,
+                t682,
+                t679,
+                t678,
+                t675,
+                t674,
+                t671,
+                t670,
+                t602,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 42 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (42 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.m9,
+                p.m10,
+                p.m11,
+                p.m12,
+                p.ixx2 + p.izz2 - p.iyy2,
+                p.iyy2 + p.ixx3 - p.izz2,
+                p.ixx4 + p.ixx5,
+                p.ixx6 - p.ixx4 - p.iyy5 - p.iyy6,
+                p.ixx4 + p.iyy5 + p.iyy6 + p.ixx7,
+                p.ixx8 + p.ixx9,
+                p.ixx10 + p.ixx11,
+                p.ixx12,
+                p.iyy2 + p.iyy3 + p.izz4 - p.izz2,
+                p.iyy4 - p.ixx4 - p.izz4,
+                p.ixx4 + p.iyy5 + p.iyy6 + p.iyy7 + p.izz8,
+                p.ixx9 + p.iyy8 - p.izz8,
+                p.iyy9 + p.izz10 - p.ixx9,
+                p.ixx11 + p.iyy10 - p.izz10,
+                p.iyy11 + p.iyy12 - p.ixx11,
+                p.izz2 + p.izz1,
+                p.izz4 + p.izz3,
+                p.izz5 - p.ixx4 - p.iyy5,
+                p.ixx4 + p.iyy5 + p.izz6,
+                p.izz8 + p.izz7,
+                p.izz10 + p.izz9,
+                p.ixx11 + p.izz11 - p.iyy11,
+                p.iyy11 + p.izz12 - p.ixx11,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -13067,7 +22023,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
     ("mass_matrix", 1315, 11),
     ("bias", 1032, 11),
     ("gravity", 350, 12),
@@ -13079,6 +22035,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("coupling_matrix", 2636, 12),
     ("kinetic_energy", 1114, 12),
     ("potential_energy", 139, 12),
+    ("linearisation_terms", 19194, 12),
+    ("regressor", 2517, 12),
+    ("base_regressor", 2215, 12),
+    ("base_parameters", 42, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 349, 3),

@@ -423,7 +423,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 22 additions, 67 multiplications, 0 divisions, 2 sin_cos calls (91 operations). Built from the expanded form.
+/// Cost: 22 additions, 67 multiplications, 0 divisions, 2 sin_cos calls (91 operations). Built from the expanded form (169 with the recursive form).
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -491,8 +491,9 @@ pub fn linearisation_terms<T: crate::Real>(
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
-/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
 pub fn forward_dynamics_jacobians<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -523,16 +524,6 @@ pub const THETA: [&str; NTHETA] = [
     "izz1",
     "izz2",
 ];
-/// The number of base parameters: the combinations of θ the equations can identify.
-pub const NBASE: usize = 5;
-/// The base parameters, as combinations of θ (coefficients in the other parameters).
-pub const BASE_PARAMETERS: [&str; NBASE] = [
-    "m1",
-    "m2",
-    "ixx2",
-    "iyy2 - izz2",
-    "izz1 + izz2",
-];
 /// The inertial parameters θ of a parameter set.
 pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
@@ -544,7 +535,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 13 additions, 44 multiplications, 0 divisions, 2 sin_cos calls (59 operations). Built from the expanded form.
+/// Cost: 14 additions, 29 multiplications, 0 divisions, 2 sin_cos calls (45 operations). Built from the recursive form (59 with the expanded form).
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -557,38 +548,48 @@ pub fn regressor<T: crate::Real>(
     let [[ddq1, ddq2]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = c_q2 * ddq1;
-    let t1 = s_q2 * dq1 * dq2;
-    let t2 = c_q2 * c_q2 * ddq1;
-    let t3 = p.l2 * p.l2;
-    let t4 = s_q2 * c_q2;
-    let t5 = t4 * dq1 * dq2;
-    let t6 = dq1 * dq1;
-    let t7 = t4 * t6;
+    let t0 = p.l1 + p.l1;
+    let t1 = s_q1 * p.g;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
+    let t4 = dq2 * t3;
+    let t5 = dq2 * t2;
+    let t6 = ddq1 * c_q2 - t5;
+    let t7 = t1 + ddq1 * t0 + p.l2 * t6 - t2 * (p.l2 * dq2);
+    let t8 = s_q2 * t4;
+    let t9 = c_q2 * t5;
+    let t10 = t2 * t3;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0)],
+            [p.l1 * (t1 + p.l1 * ddq1), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * (p.l1 * p.l1)) + T::lit(2.0) * (s_q1 * p.l1 * p.g)
-                    + T::lit(4.0) * (t0 * p.l1 * p.l2) + s_q1 * c_q2 * p.l2 * p.g
-                    + t2 * t3 - T::lit(4.0) * (t1 * p.l1 * p.l2)
-                    - T::lit(2.0) * (t5 * t3),
+                c_q2 * (p.l2 * t7) + t0 * t7,
                 p.l2
-                    * (ddq2 * p.l2 + s_q2 * c_q1 * p.g + T::lit(2.0) * (s_q2 * p.l1 * t6)
-                        + t4 * p.l2 * t6),
+                    * (t2 * (p.l2 * t3)
+                        + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)),
             ],
             [T::lit(0.0), T::lit(0.0)],
-            [T::lit(0.0), ddq2],
+            [t8 - t9, ddq2],
             [T::lit(0.0), T::lit(0.0)],
-            [ddq1 + T::lit(2.0) * t5 - t2, -t7],
+            [t9 + s_q2 * (ddq1 * s_q2 + t4), -t10],
             [ddq1, T::lit(0.0)],
-            [c_q2 * (t0 - T::lit(2.0) * t1), t7],
+            [c_q2 * t6 - t8, t10],
         ]),
     )
 }
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 5;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "ixx2",
+    "iyy2 - izz2",
+    "izz1 + izz2",
+];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 12 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (56 operations). Built from the expanded form.
+/// Cost: 13 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (43 operations). Built from the recursive form (56 with the expanded form).
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -601,26 +602,25 @@ pub fn base_regressor<T: crate::Real>(
     let [[ddq1, ddq2]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = c_q2 * c_q2 * ddq1;
-    let t1 = p.l2 * p.l2;
-    let t2 = s_q2 * c_q2;
-    let t3 = t2 * dq1 * dq2;
-    let t4 = dq1 * dq1;
+    let t0 = p.l1 + p.l1;
+    let t1 = s_q1 * p.g;
+    let t2 = dq1 * s_q2;
+    let t3 = dq1 * c_q2;
+    let t4 = dq2 * t3;
+    let t5 = dq2 * t2;
+    let t6 = t1 + ddq1 * t0 + p.l2 * (ddq1 * c_q2 - t5) - t2 * (p.l2 * dq2);
+    let t7 = c_q2 * t5;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0)],
+            [p.l1 * (t1 + p.l1 * ddq1), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * (p.l1 * p.l1)) + T::lit(2.0) * (s_q1 * p.l1 * p.g)
-                    + T::lit(4.0) * (c_q2 * ddq1 * p.l1 * p.l2)
-                    + s_q1 * c_q2 * p.l2 * p.g + t0 * t1
-                    - T::lit(4.0) * (s_q2 * dq1 * dq2 * p.l1 * p.l2)
-                    - T::lit(2.0) * (t3 * t1),
+                c_q2 * (p.l2 * t6) + t0 * t6,
                 p.l2
-                    * (ddq2 * p.l2 + s_q2 * c_q1 * p.g + T::lit(2.0) * (s_q2 * p.l1 * t4)
-                        + t2 * p.l2 * t4),
+                    * (t2 * (p.l2 * t3)
+                        + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)),
             ],
-            [T::lit(0.0), ddq2],
-            [ddq1 + T::lit(2.0) * t3 - t0, -(t2 * t4)],
+            [s_q2 * t4 - t7, ddq2],
+            [t7 + s_q2 * (ddq1 * s_q2 + t4), -(t2 * t3)],
             [ddq1, T::lit(0.0)],
         ]),
     )
@@ -779,8 +779,8 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("kinetic_energy", 29, 1),
     ("potential_energy", 10, 2),
     ("linearisation_terms", 91, 2),
-    ("regressor", 59, 2),
-    ("base_regressor", 56, 2),
+    ("regressor", 45, 2),
+    ("base_regressor", 43, 2),
     ("base_parameters", 2, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 64, 2),

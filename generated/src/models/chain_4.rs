@@ -1192,7 +1192,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 1136 additions, 3300 multiplications, 0 divisions, 4 sin_cos calls (4440 operations). Built from the expanded form.
+/// Cost: 650 additions, 891 multiplications, 0 divisions, 4 sin_cos calls (1545 operations). Built from the recursive form (4440 with the expanded form).
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -1209,1267 +1209,515 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let _ = tau;
-    let t0 = p.l1 * p.l1;
-    let t1 = p.l3 * p.l3;
-    let t2 = p.m3 * t1;
-    let t3 = p.m4 * t1;
-    let t4 = T::lit(4.0) * t3;
-    let t5 = p.m4 * (p.l4 * p.l4);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t6 = c_q2 * p.l1 * p.l2;
-    let t7 = T::lit(2.0) * p.m3;
-    let t8 = T::lit(2.0) * p.m4;
-    let t9 = p.m2 + t7 + t8;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t10 = c_q4 * p.m4;
-    let t11 = t10 * p.l3 * p.l4;
-    let t12 = T::lit(4.0) * t11;
-    let t13 = s_q2 * s_q4;
-    let t14 = t13 * p.m4 * p.l1 * p.l4;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t15 = c_q2 * c_q3;
-    let t16 = t15 * p.l1 * p.l3;
-    let t17 = p.m3 + t8;
-    let t18 = c_q2 * c_q2;
-    let t19 = p.l2 * p.l2;
-    let t20 = p.m2 * t19;
-    let t21 = T::lit(4.0) * (p.m3 * t19);
-    let t22 = T::lit(4.0) * (p.m4 * t19);
-    let t23 = t20 + t21 + t22 + p.iyy4 + p.izz2 + p.izz3 - t5 - p.ixx3 - p.ixx4 - p.iyy2;
-    let t24 = c_q3 * c_q3;
-    let t25 = p.iyy3 + p.izz4 - t2 - t4 - p.ixx3 - p.ixx4;
-    let t26 = t13 * c_q2;
-    let t27 = t26 * p.m4 * p.l2 * p.l4;
-    let t28 = t15 * c_q4;
-    let t29 = t28 * p.m4;
-    let t30 = t29 * p.l1 * p.l4;
-    let t31 = c_q3 * t18;
-    let t32 = t31 * p.l2 * p.l3;
-    let t33 = c_q4 * t24;
-    let t34 = t33 * p.m4 * p.l3 * p.l4;
-    let t35 = T::lit(4.0) * t34;
-    let t36 = t26 * c_q3;
-    let t37 = t36 * p.m4;
-    let t38 = t37 * p.l3 * p.l4;
-    let t39 = c_q3 * c_q4;
-    let t40 = t39 * t18;
-    let t41 = t40 * p.m4;
-    let t42 = t41 * p.l2 * p.l4;
-    let t43 = t18 * t24;
-    let t44 = t2 + t4 + p.ixx3 + p.ixx4 - p.iyy3 - p.izz4;
-    let t45 = c_q4 * c_q4;
-    let t46 = t18 * t45;
-    let t47 = t5 + p.izz4 - p.iyy4;
-    let t48 = t24 * t45;
-    let t49 = p.iyy4 - t5 - p.izz4;
-    let t50 = t36 * c_q4;
-    let t51 = c_q4 * t18;
-    let t52 = t51 * t24;
-    let t53 = t52 * p.m4 * p.l3 * p.l4;
-    let t54 = t43 * t45;
-    let t55 = s_q2 * p.l2;
-    let t56 = s_q2 * c_q3;
-    let t57 = s_q2 * c_q4;
-    let t58 = t57 * p.m4;
-    let t59 = s_q4 * c_q2;
-    let t60 = t59 * p.m4;
-    let t61 = t56 * c_q4;
-    let t62 = t61 * p.m4;
-    let t63 = t59 * c_q4;
-    let t64 = t56 * t45;
-    let t65 = s_q3
-        * (T::lit(2.0) * (t55 * p.l3 * t17) + t56 * t44
-            + T::lit(2.0) * (t58 * p.l2 * p.l4) + T::lit(2.0) * (t60 * p.l3 * p.l4)
-            + T::lit(4.0) * (t62 * p.l3 * p.l4) + t63 * t47 + t64 * t47);
-    let t66 = t2 + t4 + p.iyy4 + p.izz3;
-    let t67 = c_q3 * p.l1 * p.l3;
-    let t68 = t15 * p.l2 * p.l3;
-    let t69 = c_q2 * c_q4;
-    let t70 = t69 * p.m4;
-    let t71 = t70 * p.l3 * p.l4;
-    let t72 = t39 * p.m4;
-    let t73 = t72 * p.l1 * p.l4;
-    let t74 = t13 * c_q3;
-    let t75 = t74 * p.m4;
-    let t76 = t75 * p.l3 * p.l4;
-    let t77 = t29 * p.l2 * p.l4;
-    let t78 = c_q2 * t45;
-    let t79 = t74 * c_q4;
-    let t80 = c_q2 * t66 + T::lit(2.0) * (t67 * t17) + T::lit(2.0) * (t68 * t17)
-        + T::lit(4.0) * t71 + T::lit(2.0) * t73 + T::lit(2.0) * t77 + t78 * t47
-        + t79 * t49 - T::lit(2.0) * t76;
-    let t81 = t5 + p.ixx4;
-    let t82 = s_q3
-        * (s_q2 * t81 + T::lit(2.0) * (t58 * p.l3 * p.l4)
-            - T::lit(2.0) * (s_q4 * p.m4 * p.l1 * p.l4)
-            - T::lit(2.0) * (t60 * p.l2 * p.l4));
-    let t83 = c_q3 * p.l2 * p.l3;
-    let t84 = t72 * p.l2 * p.l4;
-    let t85 = s_q3 * s_q4;
-    let t86 = T::lit(2.0) * (p.m4 * p.l3 * p.l4) + c_q4 * t47;
-    let t87 = t85 * t86;
-    let t88 = t10 * p.l2 * p.l4;
-    let t89 = t72 * p.l3 * p.l4;
-    let t90 = c_q3 * t81 + T::lit(2.0) * t88 + T::lit(2.0) * t89;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t91 = s_q1 * s_q3;
-    let t92 = t91 * p.l3;
-    let t93 = c_q1 * c_q2;
-    let t94 = t93 * p.l2;
-    let t95 = t91 * c_q4 * p.m4 * p.l4;
-    let t96 = t13 * c_q1;
-    let t97 = t96 * p.m4 * p.l4;
-    let t98 = t93 * c_q3;
-    let t99 = t98 * p.l3;
-    let t100 = t98 * c_q4 * p.m4 * p.l4;
-    let t101 = t5 + p.ixx3 + p.ixx4 + p.iyy2 - t20 - t21 - t22 - p.iyy4 - p.izz2
-        - p.izz3;
-    let t102 = s_q2 * ddq1;
-    let t103 = s_q4 * ddq1 * p.m4;
-    let t104 = s_q1 * s_q2;
-    let t105 = c_q2 * dq1;
-    let t106 = t105 * dq2;
-    let t107 = c_q3 * dq1;
-    let t108 = t107 * dq2;
-    let t109 = c_q4 * dq1;
-    let t110 = t109 * dq4 * p.m4;
-    let t111 = p.ixx3 + p.ixx4 + p.iyy4 + p.izz3 + T::lit(2.0) * t2 + T::lit(8.0) * t3
-        - p.iyy3 - p.izz4;
-    let t112 = s_q2 * c_q2;
-    let t113 = t56 * ddq1;
-    let t114 = t59 * ddq1 * p.m4;
-    let t115 = s_q4 * c_q3;
-    let t116 = t115 * ddq1 * p.m4;
-    let t117 = s_q3 * c_q2;
-    let t118 = t117 * ddq2;
-    let t119 = t56 * ddq3;
-    let t120 = t104 * c_q3;
-    let t121 = s_q1 * s_q4;
-    let t122 = t121 * c_q2;
-    let t123 = t13 * dq1;
-    let t124 = t123 * dq2 * p.m4;
-    let t125 = t15 * dq1;
-    let t126 = t125 * dq2;
-    let t127 = t18 * dq1;
-    let t128 = t39 * dq1;
-    let t129 = t128 * dq2 * p.m4;
-    let t130 = t24 * dq1;
-    let t131 = t45 * dq1;
-    let t132 = s_q2 * s_q3;
-    let t133 = t132 * dq1;
-    let t134 = t133 * dq3;
-    let t135 = t85 * dq1;
-    let t136 = t69 * dq1;
-    let t137 = t136 * dq4 * p.m4;
-    let t138 = p.ixx4 + p.iyy4 - p.izz4;
-    let t139 = t132 * p.l2 * p.l3;
-    let t140 = dq2 * dq2;
-    let t141 = T::lit(2.0) * t5;
-    let t142 = p.iyy4 - p.ixx4 - p.izz4 - t141;
-    let t143 = dq3 * dq3;
-    let t144 = t112 * c_q3;
-    let t145 = t144 * ddq1;
-    let t146 = t61 * ddq1 * p.m4;
-    let t147 = s_q4 * t18;
-    let t148 = t115 * c_q4;
-    let t149 = t132 * s_q4;
-    let t150 = t149 * ddq2 * p.m4;
-    let t151 = t117 * c_q3;
-    let t152 = t117 * c_q4;
-    let t153 = t152 * ddq2 * p.m4;
-    let t154 = t61 * ddq3 * p.m4;
-    let t155 = s_q2 * t45;
-    let t156 = t59 * c_q3;
-    let t157 = t156 * ddq3 * p.m4;
-    let t158 = t149 * ddq4 * p.m4;
-    let t159 = t152 * ddq4 * p.m4;
-    let t160 = t26 * dq1;
-    let t161 = t28 * dq1;
-    let t162 = t161 * dq2 * p.m4;
-    let t163 = t31 * dq1;
-    let t164 = t163 * dq2;
-    let t165 = t33 * dq1;
-    let t166 = t132 * c_q2;
-    let t167 = t166 * dq1;
-    let t168 = t167 * dq3;
-    let t169 = t132 * c_q4;
-    let t170 = t169 * dq1;
-    let t171 = t170 * dq3 * p.m4;
-    let t172 = t85 * c_q4;
-    let t173 = t172 * dq1;
-    let t174 = t74 * dq1;
-    let t175 = t174 * dq4 * p.m4;
-    let t176 = t51 * dq1;
-    let t177 = c_q3 * t45;
-    let t178 = t177 * dq1;
-    let t179 = c_q2 * t24;
-    let t180 = t132 * c_q3;
-    let t181 = t169 * p.m4;
-    let t182 = t181 * p.l2 * p.l4;
-    let t183 = t85 * c_q2;
-    let t184 = t183 * p.m4;
-    let t185 = t184 * p.l3 * p.l4;
-    let t186 = t13 * c_q4;
-    let t187 = dq4 * dq4;
-    let t188 = t144 * c_q4;
-    let t189 = t188 * ddq1 * p.m4;
-    let t190 = t112 * t24;
-    let t191 = t112 * t45;
-    let t192 = t115 * t18;
-    let t193 = t192 * ddq1 * p.m4;
-    let t194 = t149 * c_q4;
-    let t195 = t151 * c_q4;
-    let t196 = t156 * c_q4;
-    let t197 = t36 * dq1;
-    let t198 = t197 * dq2 * p.m4;
-    let t199 = t40 * dq1;
-    let t200 = t199 * dq2 * p.m4;
-    let t201 = t43 * dq1;
-    let t202 = t46 * dq1;
-    let t203 = t48 * dq1;
-    let t204 = t166 * c_q3;
-    let t205 = t204 * dq1;
-    let t206 = t166 * c_q4;
-    let t207 = t206 * dq1;
-    let t208 = t207 * dq3 * p.m4;
-    let t209 = t85 * t18;
-    let t210 = t209 * dq1;
-    let t211 = t210 * dq3 * p.m4;
-    let t212 = t197 * dq4 * p.m4;
-    let t213 = t26 * c_q4;
-    let t214 = t213 * dq1;
-    let t215 = t199 * dq4 * p.m4;
-    let t216 = t69 * t24;
-    let t217 = t132 * t45;
-    let t218 = t183 * c_q3;
-    let t219 = t180 * c_q4;
-    let t220 = t183 * c_q4;
-    let t221 = t15 * t45;
-    let t222 = t112 * c_q4;
-    let t223 = t222 * t24;
-    let t224 = t148 * t18;
-    let t225 = t151 * t45;
-    let t226 = t50 * dq1;
-    let t227 = t52 * dq1;
-    let t228 = t204 * c_q4;
-    let t229 = t228 * dq1;
-    let t230 = t172 * t18;
-    let t231 = t230 * dq1;
-    let t232 = t26 * t24;
-    let t233 = t232 * dq1;
-    let t234 = t31 * t45;
-    let t235 = t234 * dq1;
-    let t236 = t179 * t45;
-    let t237 = t218 * c_q4;
-    let t238 = t180 * t45;
-    let t239 = t190 * t45;
-    let t240 = t54 * dq1;
-    let t241 = t204 * t45;
-    let t242 = t241 * dq1;
-    let t243 = t213 * t24;
-    let t244 = t243 * dq1;
-    let t245 = s_q3 * ddq3;
-    let t246 = c_q1 * c_q3;
-    let t247 = t246 * p.l3;
-    let t248 = t117 * ddq1;
-    let t249 = s_q3 * c_q3;
-    let t250 = s_q3 * c_q4;
-    let t251 = t250 * ddq3 * p.m4;
-    let t252 = t115 * ddq4 * p.m4;
-    let t253 = t91 * c_q2;
-    let t254 = t253 * p.l3;
-    let t255 = t246 * c_q4 * p.m4 * p.l4;
-    let t256 = t133 * dq2;
-    let t257 = t125 * dq3;
-    let t258 = t13 * dq2;
-    let t259 = p.izz4 - p.ixx4 - p.iyy4;
-    let t260 = p.ixx4 + p.izz4 + t141 - p.iyy4;
-    let t261 = t152 * ddq1 * p.m4;
-    let t262 = s_q3 * t18;
-    let t263 = t249 * c_q4;
-    let t264 = s_q2 * t24;
-    let t265 = t253 * c_q4 * p.m4 * p.l4;
-    let t266 = t170 * dq2 * p.m4;
-    let t267 = t161 * dq3 * p.m4;
-    let t268 = t183 * dq1;
-    let t269 = t268 * dq4 * p.m4;
-    let t270 = t85 * c_q3;
-    let t271 = t270 * dq1;
-    let t272 = t180 * dq2;
-    let t273 = t186 * dq2;
-    let t274 = t149 * c_q2;
-    let t275 = t249 * t18;
-    let t276 = t250 * t18;
-    let t277 = t249 * t45;
-    let t278 = t57 * t24;
-    let t279 = t270 * c_q4;
-    let t280 = t279 * dq1;
-    let t281 = t219 * dq2;
-    let t282 = t13 * t24;
-    let t283 = t282 * dq2;
-    let t284 = t274 * c_q4;
-    let t285 = t263 * t18;
-    let t286 = t264 * t45;
-    let t287 = t166 * t45;
-    let t288 = t287 * dq1;
-    let t289 = t270 * t18;
-    let t290 = t289 * dq1;
-    let t291 = t238 * dq2;
-    let t292 = t186 * t24;
-    let t293 = t292 * dq2;
-    let t294 = t275 * t45;
-    let t295 = t279 * t18;
-    let t296 = t295 * dq1;
-    let t297 = t57 * ddq1 * p.m4;
-    let t298 = t115 * ddq3 * p.m4;
-    let t299 = t250 * ddq4 * p.m4;
-    let t300 = t104 * c_q4;
-    let t301 = t85 * c_q1;
-    let t302 = t123 * dq4 * p.m4;
-    let t303 = t85 * p.m4;
-    let t304 = t303 * p.l1 * p.l4;
-    let t305 = t156 * ddq1 * p.m4;
-    let t306 = s_q4 * t24;
-    let t307 = t122 * c_q3;
-    let t308 = t174 * dq2 * p.m4;
-    let t309 = t268 * dq3 * p.m4;
-    let t310 = t161 * dq4 * p.m4;
-    let t311 = t181 * p.l3 * p.l4;
-    let t312 = t184 * p.l2 * p.l4;
-    let t313 = s_q4 * c_q4;
-    let t314 = t313 * t18;
-    let t315 = t313 * t24;
-    let t316 = t149 * c_q3;
-    let t317 = t117 * t45;
-    let t318 = t144 * t45;
-    let t319 = t147 * t24;
-    let t320 = t316 * c_q4;
-    let t321 = t314 * t24;
-    let t322 = dq1 * dq1;
-    let t323 = t105 * dq3;
-    let t324 = p.ixx3 + p.ixx4 - p.iyy4 - p.izz3 - p.iyy3 - p.izz4;
-    let t325 = T::lit(2.0) * (t248 * p.l2 * p.l3 * t17);
-    let t326 = t97 * p.g;
-    let t327 = t99 * p.g * t17;
-    let t328 = t133 * dq4;
-    let t329 = T::lit(2.0) * (t14 * t322);
-    let t330 = T::lit(2.0) * (t16 * t322 * t17);
-    let t331 = t18 * t322;
-    let t332 = t24 * t322;
-    let t333 = t332 * t44;
-    let t334 = t45 * t322;
-    let t335 = t149 * ddq1 * p.m4;
-    let t336 = T::lit(2.0) * (t335 * p.l3 * p.l4);
-    let t337 = T::lit(2.0) * (t261 * p.l2 * p.l4);
-    let t338 = t100 * p.g;
-    let t339 = t174 * dq3 * p.m4;
-    let t340 = T::lit(4.0) * (t339 * p.l3 * p.l4);
-    let t341 = t179 * dq1;
-    let t342 = t27 * t322;
-    let t343 = T::lit(2.0) * (t30 * t322);
-    let t344 = t32 * t322 * t17;
-    let t345 = t34 * t322;
-    let t346 = t194 * ddq1;
-    let t347 = t79 * dq1;
-    let t348 = t347 * dq3 * t47;
-    let t349 = t216 * dq1;
-    let t350 = t217 * dq1;
-    let t351 = t350 * dq4;
-    let t352 = t218 * dq1;
-    let t353 = t38 * t322;
-    let t354 = t42 * t322;
-    let t355 = t43 * t322;
-    let t356 = T::lit(2.0) * (t355 * t25);
-    let t357 = t46 * t322;
-    let t358 = T::lit(2.0) * (t357 * t49);
-    let t359 = t48 * t322 * t47;
-    let t360 = t236 * dq1;
-    let t361 = t237 * dq1;
-    let t362 = t50 * t322 * t47;
-    let t363 = T::lit(4.0) * t362;
-    let t364 = t53 * t322;
-    let t365 = T::lit(8.0) * t364;
-    let t366 = T::lit(2.0) * (t54 * t322 * t49);
-    let t367 = s_q3 * ddq2;
-    let t368 = c_q3 * dq2;
-    let t369 = t368 * dq3;
-    let t370 = T::lit(2.0) * (t113 * p.l2 * p.l3 * t17);
-    let t371 = T::lit(4.0) * (t297 * p.l3 * p.l4);
-    let t372 = t250 * ddq2 * p.m4;
-    let t373 = t132 * c_q1;
-    let t374 = t373 * p.l3 * p.g * t17;
-    let t375 = T::lit(4.0) * (t302 * p.l3 * p.l4);
-    let t376 = t125 * dq4;
-    let t377 = T::lit(2.0) * (t132 * p.l1 * p.l3 * t322 * t17);
-    let t378 = t303 * p.l3 * p.l4;
-    let t379 = T::lit(2.0) * (t378 * t322);
-    let t380 = t39 * dq2;
-    let t381 = t380 * dq3 * p.m4;
-    let t382 = t24 * dq2;
-    let t383 = t45 * dq2;
-    let t384 = t85 * dq2;
-    let t385 = t384 * dq4 * p.m4;
-    let t386 = T::lit(2.0) * (t146 * p.l2 * p.l4);
-    let t387 = t155 * ddq1 * t47;
-    let t388 = T::lit(2.0) * (t305 * p.l3 * p.l4);
-    let t389 = t373 * c_q4 * p.m4 * p.l4 * p.g;
-    let t390 = t180 * dq1;
-    let t391 = t186 * dq1;
-    let t392 = T::lit(2.0) * (t391 * dq4 * t49);
-    let t393 = T::lit(4.0) * (t166 * p.l2 * p.l3 * t322 * t17);
-    let t394 = T::lit(2.0) * (t181 * p.l1 * p.l4 * t322);
-    let t395 = t172 * t322 * t49;
-    let t396 = t33 * dq2;
-    let t397 = t270 * dq2;
-    let t398 = t196 * ddq1;
-    let t399 = t219 * dq1;
-    let t400 = t220 * dq1;
-    let t401 = t282 * dq1;
-    let t402 = t221 * dq1;
-    let t403 = t402 * dq4;
-    let t404 = T::lit(2.0) * (t204 * t322 * t44);
-    let t405 = t206 * p.m4;
-    let t406 = T::lit(4.0) * (t405 * p.l2 * p.l4 * t322);
-    let t407 = t209 * p.m4;
-    let t408 = T::lit(4.0) * (t407 * p.l3 * p.l4 * t322);
-    let t409 = t48 * dq2;
-    let t410 = t279 * dq2;
-    let t411 = t238 * dq1;
-    let t412 = t292 * dq1;
-    let t413 = T::lit(8.0) * (t228 * p.m4 * p.l3 * p.l4 * t322);
-    let t414 = T::lit(2.0) * (t230 * t322 * t47);
-    let t415 = T::lit(2.0) * (t241 * t322 * t47);
-    let t416 = c_q3 * t322 * t49;
-    let t417 = T::lit(2.0) * (t88 * t322);
-    let t418 = t115 * ddq2 * p.m4;
-    let t419 = t93 * c_q4 * p.m4 * p.l4 * p.g;
-    let t420 = T::lit(2.0) * (t70 * p.l1 * p.l4 * t322);
-    let t421 = T::lit(2.0) * (t89 * t322);
-    let t422 = t384 * dq3 * p.m4;
-    let t423 = t380 * dq4 * p.m4;
-    let t424 = T::lit(2.0) * (t335 * p.l2 * p.l4);
-    let t425 = T::lit(2.0) * (t261 * p.l3 * p.l4);
-    let t426 = s_q3 * t45;
-    let t427 = t96 * c_q3 * p.m4 * p.l4 * p.g;
-    let t428 = T::lit(4.0) * (t267 * p.l3 * p.l4);
-    let t429 = t170 * dq4 * p.m4;
-    let t430 = T::lit(2.0) * (t75 * p.l1 * p.l4 * t322);
-    let t431 = T::lit(2.0) * (t31 * t322 * t47);
-    let t432 = t51 * p.m4;
-    let t433 = T::lit(4.0) * (t432 * p.l2 * p.l4 * t322);
-    let t434 = T::lit(2.0) * (t177 * t322 * t47);
-    let t435 = t402 * dq3 * t49;
-    let t436 = T::lit(4.0) * (t37 * p.l2 * p.l4 * t322);
-    let t437 = T::lit(2.0) * (t213 * t322 * t47);
-    let t438 = T::lit(4.0) * (t41 * p.l3 * p.l4 * t322);
-    let t439 = T::lit(4.0) * (t232 * p.m4 * p.l3 * p.l4 * t322);
-    let t440 = T::lit(4.0) * (t234 * t322 * t49);
-    let t441 = T::lit(2.0) * (t243 * t322 * t47);
-    let t442 = p.iyy4 + p.izz3 + p.iyy3 + p.izz4 - p.ixx3 - p.ixx4;
-    let t443 = t11 * t322;
-    let t444 = T::lit(2.0) * (t250 * ddq1 * p.m4 * p.l1 * p.l4);
-    let t445 = T::lit(2.0) * (t418 * p.l3 * p.l4);
-    let t446 = t95 * p.g;
-    let t447 = T::lit(2.0) * (t84 * t140);
-    let t448 = t24 * t140;
-    let t449 = t45 * t140 * t47;
-    let t450 = t390 * dq2;
-    let t451 = T::lit(4.0) * (t266 * p.l2 * p.l4);
-    let t452 = t268 * dq2 * p.m4;
-    let t453 = t177 * dq2;
-    let t454 = t34 * t140;
-    let t455 = t399 * dq2 * p.m4 * p.l3 * p.l4;
-    let t456 = t400 * dq2 * t49;
-    let t457 = T::lit(2.0) * t353;
-    let t458 = T::lit(2.0) * t354;
-    let t459 = T::lit(2.0) * t359;
-    let t460 = T::lit(2.0) * (t48 * t140 * t49);
-    let t461 = T::lit(4.0) * (t411 * dq2 * t49);
-    let t462 = T::lit(2.0) * (t116 * p.l1 * p.l4);
-    let t463 = T::lit(2.0) * (t372 * p.l3 * p.l4);
-    let t464 = t121 * c_q3 * p.m4 * p.l4 * p.g;
-    let t465 = T::lit(2.0) * (t303 * p.l2 * p.l4 * t140);
-    let t466 = T::lit(2.0) * (t146 * p.l3 * p.l4);
-    let t467 = T::lit(2.0) * (t305 * p.l2 * p.l4);
-    let t468 = t301 * c_q2 * p.m4 * p.l4 * p.g;
-    let t469 = T::lit(4.0) * (t308 * p.l2 * p.l4);
-    let t470 = t78 * dq1;
-    let t471 = t166 * t322 * t49;
-    let t472 = T::lit(2.0) * (t184 * p.l1 * p.l4 * t322);
-    let t473 = t270 * p.m4 * p.l3 * p.l4;
-    let t474 = T::lit(4.0) * (t473 * t322);
-    let t475 = t172 * dq2;
-    let t476 = T::lit(4.0) * (t473 * t140);
-    let t477 = T::lit(8.0) * (t401 * dq2 * p.m4 * p.l3 * p.l4);
-    let t478 = t402 * dq2 * t47;
-    let t479 = T::lit(2.0) * (t405 * p.l3 * p.l4 * t322);
-    let t480 = T::lit(2.0) * (t407 * p.l2 * p.l4 * t322);
-    let t481 = T::lit(2.0) * (t279 * t322 * t49);
-    let t482 = T::lit(2.0) * (t279 * t140 * t47);
-    let t483 = T::lit(4.0) * (t412 * dq2 * t49);
-    let t484 = T::lit(2.0) * (t287 * t322 * t47);
-    let t485 = T::lit(4.0) * (t289 * p.m4 * p.l3 * p.l4 * t322);
-    let t486 = T::lit(2.0) * (t295 * t322 * t47);
-    let t487 = s_q2 * dq2;
-    let t488 = s_q4 * dq4;
-    let t489 = t488 * p.m4;
-    let t490 = t56 * dq2;
-    let t491 = t115 * dq2 * p.m4;
-    let t492 = t117 * dq3;
-    let t493 = t249 * dq3;
-    let t494 = t61 * dq2 * p.m4;
-    let t495 = t152 * dq3 * p.m4;
-    let t496 = T::lit(4.0) * (t263 * dq3 * p.m4 * p.l3 * p.l4);
-    let t497 = t156 * dq4 * p.m4;
-    let t498 = T::lit(2.0) * (t306 * dq4 * p.m4 * p.l3 * p.l4);
-    let t499 = t277 * dq3;
-    let t500 = t315 * dq4;
-    let t501 = s_q2 * dq1;
-    let t502 = T::lit(4.0) * (t501 * p.l1 * p.l2 * t9);
-    let t503 = s_q4 * dq1 * p.m4;
-    let t504 = T::lit(4.0) * (t503 * p.l2 * p.l4);
-    let t505 = s_q2 * dq3;
-    let t506 = t112 * dq1;
-    let t507 = t56 * dq1;
-    let t508 = T::lit(4.0) * (t507 * p.l1 * p.l3 * t17);
-    let t509 = t59 * dq1 * p.m4;
-    let t510 = T::lit(4.0) * (t509 * p.l1 * p.l4);
-    let t511 = T::lit(4.0) * (t115 * dq1 * p.m4 * p.l3 * p.l4);
-    let t512 = t117 * dq2;
-    let t513 = t117 * dq4;
-    let t514 = t144 * dq1;
-    let t515 = T::lit(8.0) * (t514 * p.l2 * p.l3 * t17);
-    let t516 = t61 * dq1 * p.m4;
-    let t517 = T::lit(4.0) * (t516 * p.l1 * p.l4);
-    let t518 = T::lit(8.0) * (t147 * dq1 * p.m4 * p.l2 * p.l4);
-    let t519 = t148 * dq1;
-    let t520 = t149 * dq2 * p.m4;
-    let t521 = t152 * dq2 * p.m4;
-    let t522 = T::lit(2.0) * (t264 * dq3 * t25);
-    let t523 = t152 * dq4 * p.m4;
-    let t524 = t188 * dq1 * p.m4;
-    let t525 = T::lit(8.0) * (t524 * p.l2 * p.l4);
-    let t526 = t190 * dq1;
-    let t527 = t191 * dq1;
-    let t528 = t192 * dq1 * p.m4;
-    let t529 = T::lit(8.0) * (t528 * p.l3 * p.l4);
-    let t530 = T::lit(8.0) * (t278 * dq3 * p.m4 * p.l3 * p.l4);
-    let t531 = T::lit(4.0) * (t316 * dq4 * p.m4 * p.l3 * p.l4);
-    let t532 = T::lit(2.0) * (t317 * dq4 * t49);
-    let t533 = T::lit(8.0) * (t223 * dq1 * p.m4 * p.l3 * p.l4);
-    let t534 = t224 * dq1;
-    let t535 = T::lit(2.0) * (t286 * dq3 * t49);
-    let t536 = T::lit(2.0) * (t320 * dq4 * t47);
-    let t537 = t239 * dq1;
-    let t538 = s_q3 * dq3;
-    let t539 = t117 * dq1;
-    let t540 = T::lit(4.0) * (t539 * p.l1 * p.l3 * t17);
-    let t541 = t249 * dq1;
-    let t542 = t250 * dq3 * p.m4;
-    let t543 = t56 * dq4;
-    let t544 = T::lit(4.0) * (t59 * dq4 * p.m4 * p.l3 * p.l4);
-    let t545 = t115 * dq4 * p.m4;
-    let t546 = T::lit(4.0) * (t152 * dq1 * p.m4 * p.l1 * p.l4);
-    let t547 = T::lit(4.0) * (t262 * dq1 * p.l2 * p.l3 * t17);
-    let t548 = T::lit(8.0) * (t263 * dq1 * p.m4 * p.l3 * p.l4);
-    let t549 = t264 * dq2;
-    let t550 = T::lit(2.0) * (t63 * dq4 * t47);
-    let t551 = T::lit(4.0) * (t274 * dq1 * p.m4 * p.l3 * p.l4);
-    let t552 = t275 * dq1;
-    let t553 = T::lit(4.0) * (t276 * dq1 * p.m4 * p.l2 * p.l4);
-    let t554 = t277 * dq1;
-    let t555 = T::lit(8.0) * (t278 * dq2 * p.m4 * p.l3 * p.l4);
-    let t556 = T::lit(2.0) * (t64 * dq4 * t47);
-    let t557 = t284 * dq1;
-    let t558 = T::lit(8.0) * (t285 * dq1 * p.m4 * p.l3 * p.l4);
-    let t559 = t286 * dq2;
-    let t560 = t294 * dq1;
-    let t561 = T::lit(4.0) * (t503 * p.l3 * p.l4);
-    let t562 = T::lit(4.0) * (t57 * dq1 * p.m4 * p.l1 * p.l4);
-    let t563 = t56 * dq3;
-    let t564 = T::lit(4.0) * (t59 * dq3 * p.m4 * p.l3 * p.l4);
-    let t565 = t115 * dq3 * p.m4;
-    let t566 = t250 * dq4 * p.m4;
-    let t567 = T::lit(4.0) * (t222 * dq1 * p.m4 * p.l2 * p.l4);
-    let t568 = t156 * dq1 * p.m4;
-    let t569 = T::lit(4.0) * (t568 * p.l1 * p.l4);
-    let t570 = T::lit(4.0) * (t306 * dq1 * p.m4 * p.l3 * p.l4);
-    let t571 = t156 * dq3 * p.m4;
-    let t572 = t63 * dq3;
-    let t573 = t149 * dq4 * p.m4;
-    let t574 = T::lit(4.0) * (t524 * p.l3 * p.l4);
-    let t575 = T::lit(4.0) * (t528 * p.l2 * p.l4);
-    let t576 = t314 * dq1;
-    let t577 = t315 * dq1;
-    let t578 = T::lit(4.0) * (t316 * dq2 * p.m4 * p.l3 * p.l4);
-    let t579 = t317 * dq2;
-    let t580 = t64 * dq3;
-    let t581 = t318 * dq1;
-    let t582 = T::lit(4.0) * (t319 * dq1 * p.m4 * p.l3 * p.l4);
-    let t583 = t320 * dq2;
-    let t584 = t321 * dq1;
-    let t585 = t61 * dq3 * p.m4;
-    let t586 = s_q3 * dq2;
-    let t587 = T::lit(4.0) * (t586 * p.l2 * p.l3 * t17);
-    let t588 = s_q3 * dq4;
-    let t589 = T::lit(4.0) * (t507 * p.l2 * p.l3 * t17);
-    let t590 = t249 * dq2;
-    let t591 = t250 * dq2 * p.m4;
-    let t592 = T::lit(4.0) * (t591 * p.l2 * p.l4);
-    let t593 = T::lit(4.0) * (t516 * p.l2 * p.l4);
-    let t594 = t264 * dq1;
-    let t595 = T::lit(4.0) * (t568 * p.l3 * p.l4);
-    let t596 = T::lit(8.0) * (t263 * dq2 * p.m4 * p.l3 * p.l4);
-    let t597 = T::lit(2.0) * (t426 * dq4 * t49);
-    let t598 = T::lit(8.0) * (t278 * dq1 * p.m4 * p.l3 * p.l4);
-    let t599 = t196 * dq1;
-    let t600 = t277 * dq2;
-    let t601 = t286 * dq1;
-    let t602 = T::lit(4.0) * (t491 * p.l2 * p.l4);
-    let t603 = t313 * dq2;
-    let t604 = T::lit(4.0) * (t149 * dq1 * p.m4 * p.l2 * p.l4);
-    let t605 = T::lit(4.0) * (t306 * dq2 * p.m4 * p.l3 * p.l4);
-    let t606 = t426 * dq3;
-    let t607 = T::lit(4.0) * (t316 * dq1 * p.m4 * p.l3 * p.l4);
-    let t608 = t317 * dq1;
-    let t609 = t315 * dq2;
-    let t610 = t320 * dq1;
-    let t611 = T::lit(4.0) * (s_q4 * dq3 * p.m4 * p.l3 * p.l4);
-    let t612 = T::lit(4.0) * (t509 * p.l3 * p.l4);
-    let t613 = T::lit(4.0) * (t591 * p.l3 * p.l4);
-    let t614 = t313 * dq3;
-    let t615 = T::lit(4.0) * (t516 * p.l3 * p.l4);
-    let t616 = t63 * dq1;
-    let t617 = t426 * dq2;
-    let t618 = t64 * dq1;
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = s_q2 * dq2;
+    let t1 = c_q2 * dq2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q2 * s_q3;
+    let t4 = p.l3 * t3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = c_q2 * c_q4 - t2 * s_q4;
+    let t6 = p.l4 * t5;
+    let t7 = t2 * c_q4 + c_q2 * s_q4;
+    let t8 = p.l1 + p.l1;
+    let t9 = p.l2 + p.l2;
+    let t10 = p.l3 + p.l3;
+    let t11 = s_q1 * p.g;
+    let t12 = c_q1 * p.g;
+    let t13 = dq1 * s_q2;
+    let t14 = dq1 * c_q2;
+    let t15 = ddq1 * s_q2 + dq2 * t14;
+    let t16 = ddq1 * c_q2 - dq2 * t13;
+    let t17 = dq1 * t8;
+    let t18 = t11 + ddq1 * t8;
+    let t19 = t12 + dq1 * t17;
+    let t20 = c_q2 * t19;
+    let t21 = s_q2 * t19;
+    let t22 = p.l2 * t14;
+    let t23 = p.l2 * dq2;
+    let t24 = dq2 * p.ixx2;
+    let t25 = p.iyy2 * t13;
+    let t26 = p.izz2 * t14;
+    let t27 = t14 * t24;
+    let t28 = t13 * t24;
+    let t29 = dq2 * c_q3 + s_q3 * t13;
+    let t30 = c_q3 * t13 - dq2 * s_q3;
+    let t31 = dq3 + t14;
+    let t32 = ddq2 * c_q3 + s_q3 * t15 + dq3 * t30;
+    let t33 = c_q3 * t15 - ddq2 * s_q3 - dq3 * t29;
+    let t34 = ddq3 + t16;
+    let t35 = t9 * t14;
+    let t36 = dq2 * t9;
+    let t37 = t14 * t35;
+    let t38 = t13 * t35;
+    let t39 = t18 + t9 * t16 - t13 * t36;
+    let t40 = t20 + (t37 + dq2 * t36);
+    let t41 = t38 + (t21 + ddq2 * t9);
+    let t42 = c_q3 * t39 + s_q3 * t40;
+    let t43 = c_q3 * t40 - s_q3 * t39;
+    let t44 = p.l3 * t31;
+    let t45 = p.l3 * t29;
+    let t46 = t30 * t45;
+    let t47 = t29 * t45;
+    let t48 = p.m3 * (t42 + p.l3 * t34 - t46);
+    let t49 = p.ixx3 * t29;
+    let t50 = p.iyy3 * t30;
+    let t51 = p.izz3 * t31;
+    let t52 = t30 * t51;
+    let t53 = t29 * t51;
+    let t54 = c_q4 * t30 + s_q4 * t31;
+    let t55 = c_q4 * t31 - s_q4 * t30;
+    let t56 = dq4 + t29;
+    let t57 = c_q4 * t33 + s_q4 * t34 + dq4 * t55;
+    let t58 = c_q4 * t34 - s_q4 * t33 - dq4 * t54;
+    let t59 = ddq4 + t32;
+    let t60 = t10 * t31;
+    let t61 = t10 * t29;
+    let t62 = t30 * t61;
+    let t63 = t29 * t61;
+    let t64 = t43 + (t31 * t60 + t63);
+    let t65 = t30 * t60 + (t41 + t10 * t32);
+    let t66 = c_q4 * t64 - s_q4 * t65;
+    let t67 = s_q4 * t64 + c_q4 * t65;
+    let t68 = p.l4 * t55;
+    let t69 = p.l4 * t56;
+    let t70 = t55 * t68;
+    let t71 = t54 * t68;
+    let t72 = p.m4 * (t42 + t10 * t34 - t62 + p.l4 * t58 - t54 * t69);
+    let t73 = p.m4 * (t66 + (t70 + t56 * t69));
+    let t74 = p.m4 * (t71 + (t67 + p.l4 * t59));
+    let t75 = p.ixx4 * t56;
+    let t76 = p.iyy4 * t54;
+    let t77 = p.izz4 * t55;
+    let t78 = t55 * t75;
+    let t79 = t54 * t75;
+    let t80 = p.iyy4 * t57 + (t78 - t56 * t77);
+    let t81 = p.l4 * t72 + (p.izz4 * t58 + (t56 * t76 - t79));
+    let t82 = c_q4 * t73;
+    let t83 = s_q4 * t74;
+    let t84 = s_q4 * t73;
+    let t85 = c_q4 * t74;
+    let t86 = c_q4 * t80;
+    let t87 = s_q4 * t81;
+    let t88 = s_q4 * t80;
+    let t89 = c_q4 * t81;
+    let t90 = t48 + t72;
+    let t91 = p.m3 * (t43 + (t31 * t44 + t47)) + (t82 + t83);
+    let t92 = p.l3 * (p.m3 * (t30 * t44 + (t41 + p.l3 * t32)))
+        + (p.ixx3 * t32 + (t52 - t31 * t50))
+        + (p.l4 * t74 + (p.ixx4 * t59 + (t54 * t77 - t55 * t76)) - t10 * (t84 - t85));
+    let t93 = p.iyy3 * t33 + (t31 * t49 - t53) + (t86 - t87);
+    let t94 = s_q3 * t92;
+    let t95 = c_q3 * t93;
+    let t96 = p.m2 * (p.l2 * p.l2);
+    let t97 = p.m3 * (p.l3 * p.l3);
+    let t98 = p.l4 * p.m4;
+    let t99 = p.m4 * (p.l4 * p.l4);
+    let t100 = p.ixx4 + t99;
+    let t101 = p.izz4 + t99;
+    let t102 = c_q4 * t98;
+    let t103 = s_q4 * t98;
+    let t104 = c_q4 * t101;
+    let t105 = t10 * t102;
+    let t106 = T::lit(2.0) * t105;
+    let t107 = p.m4 * (t10 * t10);
+    let t108 = p.m3 + p.m4;
+    let t109 = p.l3 * p.m3 + (t102 + p.m4 * t10);
+    let t110 = p.ixx3 + t97 + (t100 + t106 + t107);
+    let t111 = c_q3 * t109;
+    let t112 = s_q3 * t110;
+    let t113 = t9 * t111;
+    let t114 = T::lit(2.0) * t113;
+    let t115 = t108 * (t9 * t9);
+    let t116 = t100 + t105;
+    let t117 = s_q3 * t103;
+    let t118 = c_q3 * t116 + t9 * t102;
+    let t119 = s_q2 * (s_q3 * t116) - c_q2 * (t9 * t117) - t8 * t117;
+    let t120 = p.iyy3
+        + (t106 + (s_q4 * (s_q4 * t101) + c_q4 * (c_q4 * p.iyy4) - (t105 + t105)));
+    let t121 = c_q3 * t120;
+    let t122 = s_q4 * p.iyy4;
+    let t123 = c_q4 * t122 - s_q4 * t104 - t10 * t103;
+    let t124 = c_q3 * t123;
+    let t125 = t124 - t9 * t103;
+    let t126 = p.izz3 + t97 + (t107 + (t106 + (c_q4 * t104 + s_q4 * t122)));
+    let t127 = s_q3 * t123;
+    let t128 = s_q2 * (t9 * (s_q3 * t109) + (c_q3 * t112 - s_q3 * t121)) - c_q2 * t127;
+    let t129 = t8 * t111 + (s_q2 * t124 + c_q2 * (t113 + t126));
+    let t130 = -t127;
+    let t131 = c_q2 * t11;
+    let t132 = s_q2 * t11;
+    let t133 = p.m2 * t12;
+    let t134 = c_q3 * t12 - s_q3 * t131;
+    let t135 = s_q3 * t12 + c_q3 * t131;
+    let t136 = p.m3 * t134;
+    let t137 = p.m3 * t132;
+    let t138 = p.m4 * t134;
+    let t139 = p.m4 * (s_q4 * t132 - c_q4 * t135);
+    let t140 = p.m4 * (s_q4 * t135 + c_q4 * t132);
+    let t141 = p.l4 * t140;
+    let t142 = p.l4 * t138;
+    let t143 = s_q4 * t139 + c_q4 * t140;
+    let t144 = s_q4 * t142;
+    let t145 = p.l3 * t137 + (t141 + t10 * t143);
+    let t146 = p.l3 * t136 + (c_q4 * t142 + t10 * t138);
+    let t147 = c_q3 * (t136 + t138) - s_q3 * (c_q4 * t139 - s_q4 * t140 - p.m3 * t135);
+    let t148 = p.l2 * t13;
+    let t149 = p.m2 * (p.l2 * t15 + t14 * t23);
+    let t150 = p.iyy2 * t14;
+    let t151 = p.izz2 * t13;
+    let t152 = s_q3 * t14;
+    let t153 = c_q3 * t14;
+    let t154 = s_q3 * t16 + dq3 * t153;
+    let t155 = c_q3 * t16 - dq3 * t152;
+    let t156 = t9 * t13;
+    let t157 = t9 * t15 + t14 * t36;
+    let t158 = t21 + (t38 + t14 * t156);
+    let t159 = t20 + (t37 - t13 * t156);
+    let t160 = c_q3 * t157 + s_q3 * t158;
+    let t161 = s_q3 * t157 - c_q3 * t158;
+    let t162 = p.l3 * t13;
+    let t163 = p.l3 * t152;
+    let t164 = p.m3 * (t45 * t153 + t30 * t163 + (t160 + p.l3 * t15));
+    let t165 = p.m3 * (t44 * t153 - t30 * t162 + (t159 + p.l3 * t154));
+    let t166 = p.ixx3 * t152;
+    let t167 = p.iyy3 * t153;
+    let t168 = p.izz3 * t13;
+    let t169 = s_q4 * t13;
+    let t170 = c_q4 * t153 - t169;
+    let t171 = c_q4 * t13;
+    let t172 = s_q4 * t153 + t171;
+    let t173 = s_q4 * t155 + c_q4 * t15 + dq4 * t170;
+    let t174 = t10 * t13;
+    let t175 = t10 * t152;
+    let t176 = t161 + (t61 * t152 + t29 * t175 - (t13 * t60 + t31 * t174));
+    let t177 = t60 * t153 - t30 * t174 + (t159 + t10 * t154);
+    let t178 = p.l4 * t172;
+    let t179 = p.l4 * t152;
+    let t180 = p.m4
+        * (t69 * t170 + t54 * t179
+            + (t61 * t153 + t30 * t175 + (t160 + t10 * t15) + p.l4 * t173));
+    let t181 = p.m4
+        * (c_q4 * t176 - s_q4 * t177
+            + (t69 * t152 + t56 * t179 - (t68 * t172 + t55 * t178)));
+    let t182 = p.m4
+        * (t68 * t170 - t54 * t178 + (s_q4 * t176 + c_q4 * t177 + p.l4 * t154));
+    let t183 = p.ixx4 * t152;
+    let t184 = p.iyy4 * t170;
+    let t185 = p.izz4 * t172;
+    let t186 = p.iyy4 * (c_q4 * t155 - s_q4 * t15 - dq4 * t172)
+        + (t55 * t183 - t75 * t172 - (t77 * t152 - t56 * t185));
+    let t187 = p.l4 * t182
+        + (p.ixx4 * t154 + (t77 * t170 - t54 * t185 - (t55 * t184 - t76 * t172)));
+    let t188 = t76 * t152 + t56 * t184 - (t75 * t170 + t54 * t183) - p.izz4 * t173
+        - p.l4 * t180;
+    let t189 = s_q4 * t181 - c_q4 * t182;
+    let t190 = p.l3 * t165
+        + (p.ixx3 * t154 + (t51 * t153 - t30 * t168 - (t31 * t167 - t13 * t50)))
+        + (t187 - t10 * t189);
+    let t191 = p.iyy3 * t155 + (t31 * t166 - t13 * t49 - (t51 * t152 - t29 * t168))
+        + (c_q4 * t186 - s_q4 * t188);
+    let t192 = t50 * t152 + t29 * t167 - (t49 * t153 + t30 * t166) - p.izz3 * t15
+        - p.l3 * t164 + (s_q4 * t186 + c_q4 * t188 - t10 * t180);
+    let t193 = c_q3 * (t164 + t180)
+        + s_q3
+            * (p.m3 * (t161 + (t45 * t152 + t29 * t163 - (t13 * t44 + t31 * t162)))
+                + (c_q4 * t181 + s_q4 * t182));
+    let t194 = p.l3 * t30;
+    let t195 = p.m3 * (t43 - (t30 * t194 - t47));
+    let t196 = p.m3 * (p.l3 * t33 - t29 * t44);
+    let t197 = p.ixx3 * t30;
+    let t198 = p.iyy3 * t29;
+    let t199 = c_q4 * t29;
+    let t200 = s_q4 * t29;
+    let t201 = s_q4 * t32 + dq4 * t199;
+    let t202 = t10 * t30;
+    let t203 = t62 + t29 * t202 - t42;
+    let t204 = t10 * t33 - t29 * t60;
+    let t205 = p.l4 * t200;
+    let t206 = p.l4 * t30;
+    let t207 = p.m4
+        * (t43 - (t30 * t202 - t63) + p.l4 * t201 - (t54 * t206 - t69 * t199));
+    let t208 = p.m4
+        * (c_q4 * t203 - s_q4 * t204
+            + (t68 * t200 + t55 * t205 + (t30 * t69 + t56 * t206)));
+    let t209 = p.m4
+        * (t54 * t205 - t68 * t199 + (s_q4 * t203 + c_q4 * t204 + p.l4 * t33));
+    let t210 = p.ixx4 * t30;
+    let t211 = p.iyy4 * t199;
+    let t212 = p.izz4 * t200;
+    let t213 = p.iyy4 * (dq4 * t200 - c_q4 * t32)
+        + (t75 * t200 + t55 * t210 - (t30 * t77 + t56 * t212));
+    let t214 = p.l4 * t209
+        + (p.ixx4 * t33 + (t54 * t212 - t77 * t199 - (t76 * t200 - t55 * t211)));
+    let t215 = p.l4 * t207
+        + (p.izz4 * t201 + (t30 * t76 - t56 * t211 - (t54 * t210 - t75 * t199)));
+    let t216 = s_q4 * t208 - c_q4 * t209;
+    let t217 = p.l3 * t196 + (p.ixx3 * t33 + (t31 * t198 - t53)) + (t214 - t10 * t216);
+    let t218 = t31 * t197 - t52 - p.iyy3 * t32 + (c_q4 * t213 - s_q4 * t215);
+    let t219 = t30 * t50 - t29 * t198 - (t30 * t197 - t29 * t49) + p.l3 * t195
+        + (s_q4 * t213 + c_q4 * t215 + t10 * t207);
+    let t220 = c_q3 * (t195 + t207) - s_q3 * t90
+        - (c_q3 * t91
+            + s_q3 * (p.m3 * (t46 + t29 * t194 - t42) + (c_q4 * t208 + s_q4 * t209)));
+    let t221 = p.l4 * t54;
+    let t222 = p.m4 * (p.l4 * t57 + t55 * t69);
+    let t223 = p.m4 * (t67 + (t71 + t55 * t221));
+    let t224 = p.m4 * (t66 + (t70 - t54 * t221));
+    let t225 = p.iyy4 * t55;
+    let t226 = p.izz4 * t54;
+    let t227 = p.iyy4 * t58 + (t56 * t226 - t79);
+    let t228 = t55 * t77 - t54 * t226 - (t55 * t225 - t54 * t76) + p.l4 * t224;
+    let t229 = t56 * t225 - t78 - p.izz4 * t57 - p.l4 * t222;
+    let t230 = t82 - s_q4 * t223 - (c_q4 * t224 - t83);
+    let t231 = c_q4 * t227 - t88 - (t89 + s_q4 * t229);
+    let t232 = t228 - t10 * t230;
+    let t233 = t86 + s_q4 * t227 + (c_q4 * t229 - t87) - t10 * t222;
+    let t234 = c_q3 * t222 + s_q3 * (t85 + s_q4 * t224 - (t84 + c_q4 * t223));
+    let t235 = t17 + t17;
+    let t236 = s_q2 * t235;
+    let t237 = p.m2 * (p.l2 * t0 + s_q2 * t23);
+    let t238 = s_q2 * p.iyy2;
+    let t239 = c_q2 * p.izz2;
+    let t240 = t1 * s_q3 + t2 * dq3;
+    let t241 = t1 * c_q3 - t3 * dq3;
+    let t242 = c_q2 * t9;
+    let t243 = t0 * t9 + s_q2 * t36;
+    let t244 = c_q2 * t235 + (c_q2 * t35 + t14 * t242);
+    let t245 = t236 + (s_q2 * t35 + t13 * t242);
+    let t246 = s_q3 * t244 - c_q3 * t243;
+    let t247 = s_q3 * t243 + c_q3 * t244;
+    let t248 = c_q2 * p.l3;
+    let t249 = p.m3 * (t246 - t0 * p.l3 - (t2 * t45 + t4 * t30));
+    let t250 = p.m3 * (t2 * t44 + t30 * t248 + (t245 + p.l3 * t240));
+    let t251 = t3 * p.ixx3;
+    let t252 = t2 * p.iyy3;
+    let t253 = c_q2 * p.izz3;
+    let t254 = t0 * c_q4 + s_q4 * t241 + dq4 * t7;
+    let t255 = c_q2 * t10;
+    let t256 = t3 * t10;
+    let t257 = t247 + (c_q2 * t60 + t31 * t255 + (t3 * t61 + t29 * t256));
+    let t258 = t2 * t60 + t30 * t255 + (t245 + t10 * t240);
+    let t259 = t3 * p.l4;
+    let t260 = p.m4
+        * (t246 - t0 * t10 - (t2 * t61 + t30 * t256) - p.l4 * t254
+            - (t7 * t69 + t54 * t259));
+    let t261 = p.m4
+        * (c_q4 * t257 - s_q4 * t258 + (t5 * t68 + t6 * t55 + (t3 * t69 + t56 * t259)));
+    let t262 = p.m4 * (t7 * t68 + t6 * t54 + (s_q4 * t257 + c_q4 * t258 + p.l4 * t240));
+    let t263 = t3 * p.ixx4;
+    let t264 = t7 * p.iyy4;
+    let t265 = t5 * p.izz4;
+    let t266 = p.iyy4 * (c_q4 * t241 - t0 * s_q4 + dq4 * t5)
+        + (t5 * t75 + t55 * t263 - (t3 * t77 + t56 * t265));
+    let t267 = p.l4 * t262
+        + (p.ixx4 * t240 + (t7 * t77 + t54 * t265 - (t5 * t76 + t55 * t264)));
+    let t268 = p.l4 * t260
+        + (t3 * t76 + t56 * t264 - (t7 * t75 + t54 * t263) - p.izz4 * t254);
+    let t269 = s_q4 * t261 - c_q4 * t262;
+    let t270 = p.l3 * t250
+        + (p.ixx3 * t240 + (t2 * t51 + t30 * t253 - (c_q2 * t50 + t31 * t252)))
+        + (t267 - t10 * t269);
+    let t271 = p.iyy3 * t241 + (c_q2 * t49 + t31 * t251 - (t3 * t51 + t29 * t253))
+        + (c_q4 * t266 - s_q4 * t268);
+    let t272 = p.l3 * t249
+        + (t3 * t50 + t29 * t252 - (t2 * t49 + t30 * t251) - t0 * p.izz3)
+        + (s_q4 * t266 + c_q4 * t268 + t10 * t260);
+    let t273 = c_q3 * (t249 + t260)
+        - s_q3
+            * (p.m3 * (t247 + (c_q2 * t44 + t31 * t248 + (t3 * t45 + t4 * t29)))
+                + (c_q4 * t261 + s_q4 * t262));
+    let t274 = p.m2 * (t148 + t148);
+    let t275 = t152 - s_q3 * dq3;
+    let t276 = t153 - c_q3 * dq3;
+    let t277 = t36 + t36;
+    let t278 = t156 + t156;
+    let t279 = s_q3 * t277 - c_q3 * t278;
+    let t280 = s_q3 * t278 + c_q3 * t277;
+    let t281 = p.l3 * c_q3;
+    let t282 = p.m3 * (t279 - t162 - (t30 * t281 - s_q3 * t45));
+    let t283 = p.m3 * (p.l3 * t275 - s_q3 * t44);
+    let t284 = c_q3 * p.ixx3;
+    let t285 = s_q3 * p.iyy3;
+    let t286 = s_q3 * c_q4;
+    let t287 = s_q3 * s_q4;
+    let t288 = dq4 * t286 - (t171 + s_q4 * t276);
+    let t289 = c_q3 * t10;
+    let t290 = t280 + (c_q3 * t61 + t29 * t289);
+    let t291 = t10 * t275 - s_q3 * t60;
+    let t292 = p.l4 * t287;
+    let t293 = c_q3 * p.l4;
+    let t294 = p.m4
+        * (t279 - t174 - (t30 * t289 - s_q3 * t61) + p.l4 * t288
+            - (t54 * t293 - t69 * t286));
+    let t295 = p.m4
+        * (c_q4 * t290 - s_q4 * t291
+            + (t68 * t287 + t55 * t292 + (c_q3 * t69 + t56 * t293)));
+    let t296 = p.m4
+        * (t54 * t292 - t68 * t286 + (s_q4 * t290 + c_q4 * t291 + p.l4 * t275));
+    let t297 = c_q3 * p.ixx4;
+    let t298 = p.iyy4 * t286;
+    let t299 = p.izz4 * t287;
+    let t300 = p.iyy4 * (c_q4 * t276 - t169 + dq4 * t287)
+        + (t75 * t287 + t55 * t297 - (c_q3 * t77 + t56 * t299));
+    let t301 = p.l4 * t296
+        + (p.ixx4 * t275 + (t54 * t299 - t77 * t286 - (t76 * t287 - t55 * t298)));
+    let t302 = p.l4 * t294
+        + (p.izz4 * t288 + (c_q3 * t76 - t56 * t298 - (t54 * t297 - t75 * t286)));
+    let t303 = s_q4 * t295 - c_q4 * t296;
+    let t304 = p.l3 * t283 + (p.ixx3 * t275 + (t31 * t285 - s_q3 * t51))
+        + (t301 - t10 * t303);
+    let t305 = p.iyy3 * t276 + (t31 * t284 - c_q3 * t51) + (c_q4 * t300 - s_q4 * t302);
+    let t306 = p.l3 * t282 + (c_q3 * t50 - t29 * t285 - (t30 * t284 - s_q3 * t49) - t168)
+        + (s_q4 * t300 + c_q4 * t302 + t10 * t294);
+    let t307 = c_q3 * (t282 + t294)
+        - s_q3
+            * (p.m3 * (t280 + (c_q3 * t45 + t29 * t281)) + (c_q4 * t295 + s_q4 * t296));
+    let t308 = p.m3 * (t194 + t194);
+    let t309 = t200 - s_q4 * dq4;
+    let t310 = t60 + t60;
+    let t311 = t202 + t202;
+    let t312 = p.l4 * c_q4;
+    let t313 = p.m4 * (p.l4 * t309 - s_q4 * t69);
+    let t314 = p.m4 * (c_q4 * t310 - s_q4 * t311 + (c_q4 * t68 + t55 * t312));
+    let t315 = p.m4 * (s_q4 * t68 + t54 * t312 + (t206 + (s_q4 * t310 + c_q4 * t311)));
+    let t316 = c_q4 * p.izz4;
+    let t317 = p.iyy4 * (c_q4 * dq4 - t199) + (c_q4 * t75 - t56 * t316);
+    let t318 = p.l4 * t315
+        + (t210 + (s_q4 * t77 + t54 * t316 - (c_q4 * t76 + t55 * t122)));
+    let t319 = p.l4 * t313 + (p.izz4 * t309 + (t56 * t122 - s_q4 * t75));
+    let t320 = s_q4 * t314 - c_q4 * t315;
+    let t321 = s_q4 * t317 + c_q4 * t319 + t10 * t313;
+    let t322 = p.l3 * t308 + (t197 + (p.izz3 * t30 - t50)) + (t318 - t10 * t320);
+    let t323 = t49 - p.izz3 * t29 - t198 + (c_q4 * t317 - s_q4 * t319);
+    let t324 = c_q3 * t313 - s_q3 * (p.m3 * (t44 + t44) + (c_q4 * t314 + s_q4 * t315));
+    let t325 = p.m4 * (t221 + t221);
+    let t326 = p.m4 * (t69 + t69);
+    let t327 = t225 + (p.ixx4 * t55 - t77);
+    let t328 = t76 - p.ixx4 * t54 - t226 - p.l4 * t325;
+    let t329 = s_q4 * t326;
+    let t330 = c_q4 * t327 - s_q4 * t328;
+    let t331 = t10 * t329;
+    let t332 = s_q4 * t327 + c_q4 * t328 - t10 * t325;
+    let t333 = c_q3 * t325 + s_q3 * (c_q4 * t326);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + T::lit(4.0) * (p.m3 * t0)
-                        + t2 + T::lit(4.0) * (p.m4 * t0) + t4 + t5 + p.ixx3 + p.ixx4
-                        + p.iyy2 + p.izz1 + T::lit(4.0) * (t6 * t9) + t12
-                        + T::lit(4.0) * (t16 * t17) + t18 * t23 + t24 * t25
-                        + T::lit(4.0) * t30 + T::lit(4.0) * (t32 * t17)
-                        + T::lit(4.0) * t42 + t43 * t44 + t46 * t47 + t48 * t49
-                        + T::lit(2.0) * (t50 * t49) + T::lit(4.0) * t53 + t54 * t47
-                        - T::lit(4.0) * t14 - T::lit(4.0) * t27 - t35
-                        - T::lit(4.0) * t38,
-                    t65,
-                    t80,
-                    t82,
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t108) * (t8 * t8)
+                            + ((-T::lit(2.0))
+                                * (t8
+                                    * (s_q2 * t103 - c_q2 * (p.l2 * p.m2 + (t111 + t9 * t108))))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t114 + (s_q3 * t112 + c_q3 * t121 - (t113 + t113))))
+                                        + c_q2 * t125)
+                                    + c_q2
+                                        * (s_q2 * t125
+                                            + c_q2 * (p.izz2 + t96 + (t115 + (t114 + t126))))))),
+                    t128,
+                    t129,
+                    t119,
                 ],
                 [
-                    t65,
-                    t5 + t20 + t21 + t22 + p.iyy3 + p.izz4 + t35 + p.ixx2
-                        + T::lit(4.0) * (t83 * t17) + T::lit(4.0) * t84 + t24 * t44
-                        + t45 * t49 + t48 * t47,
-                    t87,
-                    t90,
+                    t128,
+                    p.ixx2 + t96
+                        + (t115
+                            + (t114 + (c_q3 * (c_q3 * t110) + s_q3 * (s_q3 * t120)))),
+                    t130,
+                    t118,
                 ],
-                [t80, t87, t2 + t4 + t12 + p.iyy4 + p.izz3 + t45 * t47, T::lit(0.0)],
-                [t82, t90, T::lit(0.0), t81],
+                [t129, t130, t126, T::lit(0.0)],
+                [t119, t118, T::lit(0.0), t100],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.g
-                        * (t92 * t17 + t95 + t97
-                            - c_q1 * p.l1 * (p.m1 + t7 + t8 + T::lit(2.0) * p.m2)
-                            - t94 * t9 - t99 * t17 - t100),
-                    s_q1 * p.g * (t55 * t9 + t56 * p.l3 * t17 + t60 * p.l4 + t62 * p.l4),
-                    p.g * (t265 + t254 * t17 - t255 - t247 * t17),
-                    p.m4 * p.l4 * p.g * (t300 + t301 + t307),
+                    -(p.l1 * (p.m1 * t12)
+                        + (c_q2 * (p.l2 * t133 + (t146 + t9 * t147))
+                            - s_q2 * (s_q3 * t145 + c_q3 * t144) + t8 * (t133 + t147))),
+                    -(s_q3 * t144 - c_q3 * t145 - t9 * (t137 + t143)
+                        - p.l2 * (p.m2 * t132)),
+                    -t146,
+                    t141,
                 ],
                 [
-                    T::lit(2.0) * (dq1 * dq2 * t101)
-                        + T::lit(4.0) * (t102 * p.l1 * p.l2 * t9) + s_q2 * ddq3 * t66
-                        + t104 * p.l2 * p.g * t9
-                        + T::lit(4.0) * (t106 * p.l1 * p.l2 * t9)
-                        + T::lit(2.0) * (t107 * dq4 * t47) + c_q2 * dq2 * dq3 * t111
-                        + T::lit(2.0) * (t112 * ddq1 * t23)
-                        + T::lit(4.0) * (t113 * p.l1 * p.l3 * t17)
-                        + T::lit(4.0) * (t114 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t119 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t57 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + t120 * p.l3 * p.g * t17 + t122 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t126 * p.l1 * p.l3 * t17)
-                        + T::lit(4.0) * (t127 * dq2 * t23)
-                        + T::lit(2.0) * (t130 * dq2 * t25)
-                        + T::lit(2.0) * (t131 * dq2 * t49)
-                        + T::lit(4.0) * (t135 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t137 * p.l1 * p.l4)
-                        + T::lit(8.0) * (t69 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
-                        + t132 * dq2 * dq4 * t138 + T::lit(2.0) * (t139 * t140 * t17)
-                        + t15 * dq3 * dq4 * t142
-                        + T::lit(8.0) * (t145 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t146 * p.l1 * p.l4)
-                        + T::lit(8.0) * (t147 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t148 * ddq1 * t49)
-                        + T::lit(2.0) * (t150 * p.l3 * p.l4) + t151 * ddq2 * t25
-                        + T::lit(2.0) * (t154 * p.l2 * p.l4) + t155 * ddq3 * t47
-                        + T::lit(2.0) * (t157 * p.l3 * p.l4)
-                        + t120 * c_q4 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t162 * p.l1 * p.l4)
-                        + T::lit(16.0) * (t164 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t173 * dq3 * t47)
-                        + T::lit(4.0) * (t163 * dq4 * t49)
-                        + T::lit(8.0) * (t176 * dq4 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t178 * dq4 * t49)
-                        + T::lit(2.0) * (t179 * dq2 * dq3 * t25)
-                        + T::lit(2.0) * (t78 * dq2 * dq3 * t47)
-                        + T::lit(4.0) * (t169 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + t180 * t140 * t44 + T::lit(2.0) * (t182 * t140)
-                        + T::lit(2.0) * (t185 * t140)
-                        + T::lit(2.0) * (t186 * dq3 * dq4 * t49)
-                        + T::lit(2.0) * (t185 * t187)
-                        + T::lit(8.0) * (t189 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t190 * ddq1 * t44)
-                        + T::lit(2.0) * (t191 * ddq1 * t47)
-                        + T::lit(8.0) * (t193 * p.l3 * p.l4) + t194 * ddq2 * t47
-                        + t196 * ddq3 * t47 + T::lit(16.0) * (t200 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t201 * dq2 * t44)
-                        + T::lit(4.0) * (t202 * dq2 * t47)
-                        + T::lit(2.0) * (t203 * dq2 * t49)
-                        + T::lit(4.0) * (t205 * dq3 * t25)
-                        + T::lit(4.0) * (t214 * dq4 * t49)
-                        + T::lit(8.0) * (t215 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t217 * dq2 * dq4 * t47)
-                        + T::lit(4.0) * (t218 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t219 * p.m4 * p.l3 * p.l4 * t140)
-                        + t220 * t140 * t47 + T::lit(2.0) * (t221 * dq3 * dq4 * t47)
-                        + t220 * t143 * t49
-                        + T::lit(8.0) * (t223 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t224 * ddq1 * t47) + t225 * ddq2 * t49
-                        + T::lit(8.0) * (t226 * dq2 * t49)
-                        + T::lit(16.0) * (t227 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t231 * dq3 * t49)
-                        + T::lit(8.0) * (t235 * dq4 * t47)
-                        + T::lit(2.0) * (t236 * dq2 * dq3 * t49)
-                        + T::lit(2.0) * (t237 * dq2 * dq4 * t47) + t238 * t140 * t47
-                        + T::lit(2.0) * (t239 * ddq1 * t47)
-                        + T::lit(4.0) * (t240 * dq2 * t47)
-                        + T::lit(4.0) * (t242 * dq3 * t49)
-                        + T::lit(4.0) * (t244 * dq4 * t49)
-                        - T::lit(4.0) * (t103 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t108 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t110 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t116 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t118 * p.l2 * p.l3 * t17) - t117 * ddq4 * t81
-                        - T::lit(4.0) * (t124 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t129 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t134 * p.l1 * p.l3 * t17)
-                        - T::lit(4.0) * (t128 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t13 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t139 * t143 * t17)
-                        - T::lit(2.0) * (t153 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t158 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t159 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t160 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t165 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t168 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t171 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t175 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t74 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t182 * t143) - T::lit(2.0) * (t185 * t143)
-                        - T::lit(2.0) * (t182 * t187)
-                        - T::lit(4.0) * (t195 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t198 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t208 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t211 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t212 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t216 * dq2 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t229 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t233 * dq4 * p.m4 * p.l3 * p.l4),
-                    t322 * t23 + t323 * t324 + T::lit(4.0) * (t83 * t322 * t17) + t326
-                        + t328 * t142 + t329 + T::lit(2.0) * (t331 * t101)
-                        + T::lit(4.0) * (t84 * t322) + t333 + t334 * t47 + t336
-                        + t151 * ddq1 * t25 + t340 + T::lit(2.0) * (t341 * dq3 * t25)
-                        + T::lit(4.0) * (t269 * p.l2 * p.l4) + T::lit(8.0) * t342
-                        + T::lit(4.0) * t345 + t346 * t47 + T::lit(2.0) * t348
-                        + T::lit(2.0) * (t351 * t47)
-                        + T::lit(4.0) * (t352 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(8.0) * t353 + t356 + t358 + t359 + t225 * ddq1 * t49
-                        + T::lit(2.0) * (t360 * dq3 * t49)
-                        + T::lit(2.0) * (t361 * dq4 * t47) + t363 + t366 - t94 * p.g * t9
-                        - T::lit(2.0) * (t6 * t322 * t9) - t325 - t327
-                        - T::lit(4.0) * (t257 * p.l2 * p.l3 * t17) - t330 - t337 - t338
-                        - T::lit(4.0) * (t267 * p.l2 * p.l4) - t343 - T::lit(8.0) * t344
-                        - T::lit(4.0) * (t195 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t349 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * t354 - t365,
-                    t370 + t371 + t374 + t377 + t386 + t387 + t388 + t389 + t392 + t393
-                        + t394 + t395 + t404 + t406 + t408 + t413 + t414 + t415
-                        + t102 * t66 + t106 * t442
-                        + T::lit(4.0) * (t126 * p.l2 * p.l3 * t17) + t376 * t138
-                        + T::lit(4.0) * (t162 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t341 * dq2 * t44)
-                        + T::lit(4.0) * (t310 * p.l3 * p.l4) + t398 * t47
-                        + T::lit(2.0) * (t347 * dq2 * t49)
-                        + T::lit(8.0) * (t349 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t403 * t47) + T::lit(2.0) * (t360 * dq2 * t47)
-                        - t375 - t379 - T::lit(4.0) * (t308 * p.l3 * p.l4),
-                    t416 + t417 + t421 + t427 + t430 + t431 + t434 + t436 + t437 + t439
-                        + t440 + t441 + t256 * t260
-                        + T::lit(4.0) * (t123 * dq3 * p.m4 * p.l3 * p.l4) + t257 * t259
-                        + T::lit(2.0) * (t391 * dq3 * t47)
-                        + T::lit(2.0) * (t350 * dq2 * t49) + T::lit(2.0) * t435
-                        + T::lit(2.0) * (t361 * dq2 * t49) - t419 - t420 - t424 - t425
-                        - t428 - t433 - t438 - t248 * t81
-                        - T::lit(4.0) * (t452 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t352 * dq2 * p.m4 * p.l3 * p.l4),
+                    -(c_q2 * (p.iyy2 * t15 + (t27 - dq2 * t26) + (t94 + t95))
+                        + s_q2
+                            * (p.iyy2 * t16 + (dq2 * t151 - t28)
+                                + (s_q3 * t190 + c_q3 * t191))
+                        + (c_q2
+                            * (dq2 * t150 - t27 - p.izz2 * t15 - p.l2 * t149
+                                + (t192 - t9 * t193))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t18 + p.l2 * t16 - t13 * t23))
+                                    + (p.izz2 * t16 + (dq2 * t25 - t28))
+                                    + (p.l3 * t48 + (p.izz3 * t34 + (t29 * t50 - t30 * t49))
+                                        + (t88 + t89 + t10 * t72)
+                                        + t9 * (c_q3 * t90 - s_q3 * t91)))) - t8 * (t149 + t193)),
+                    -(t14 * t26 - t13 * t151 - (t14 * t150 - t13 * t25)
+                        + p.l2 * (p.m2 * (t20 + (t14 * t22 - t13 * t148)))
+                        + (c_q3 * t190 - s_q3 * t191 - t9 * (t189 - t165))),
+                    -t192,
+                    -t187,
                 ],
                 [
-                    T::lit(2.0) * (dq1 * dq3 * t44) + s_q2 * ddq2 * t44
-                        + T::lit(2.0) * (t245 * p.l1 * p.l3 * t17)
-                        + T::lit(8.0) * (t109 * dq3 * p.m4 * p.l3 * p.l4)
-                        + c_q2 * t140 * t44 + T::lit(2.0) * (t67 * t143 * t17)
-                        + T::lit(4.0) * (t248 * p.l1 * p.l3 * t17)
-                        + T::lit(2.0) * (t249 * ddq1 * t25)
-                        + T::lit(4.0) * (t57 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t117 * ddq3 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t251 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t252 * p.l1 * p.l4) + t254 * p.g * t17
-                        + T::lit(4.0) * (t135 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t257 * p.l1 * p.l3 * t17)
-                        + T::lit(2.0) * (t127 * dq3 * t25)
-                        + T::lit(4.0) * (t130 * dq3 * t25)
-                        + T::lit(2.0) * (t131 * dq3 * t47) + t15 * dq2 * dq4 * t259
-                        + T::lit(4.0) * (t71 * t140) + t132 * dq3 * dq4 * t260
-                        + T::lit(2.0) * (t68 * t143 * t17) + T::lit(2.0) * (t73 * t143)
-                        + T::lit(2.0) * (t73 * t187) + T::lit(4.0) * (t261 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t262 * ddq1 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t264 * ddq2 * t25) + t155 * ddq2 * t47
-                        + T::lit(2.0) * (t152 * ddq3 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t156 * ddq4 * p.m4 * p.l2 * p.l4) + t265 * p.g
-                        + T::lit(2.0) * (t173 * dq2 * t47)
-                        + T::lit(4.0) * (t267 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t163 * dq3 * p.l2 * p.l3 * t17)
-                        + T::lit(2.0) * (t167 * dq4 * t47)
-                        + T::lit(8.0) * (t271 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t272 * dq3 * t44)
-                        + T::lit(2.0) * (t273 * dq4 * t49) + T::lit(2.0) * (t76 * t140)
-                        + T::lit(2.0) * (t179 * t140 * t25) + t78 * t140 * t47
-                        + T::lit(2.0) * (t77 * t143) + T::lit(2.0) * (t76 * t187)
-                        + T::lit(2.0) * (t77 * t187) + T::lit(2.0) * (t275 * ddq1 * t44)
-                        + T::lit(4.0) * (t276 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t277 * ddq1 * t49) + t196 * ddq2 * t49
-                        + t194 * ddq3 * t49 + T::lit(4.0) * (t205 * dq2 * t25)
-                        + T::lit(4.0) * (t199 * dq3 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t201 * dq3 * t44)
-                        + T::lit(2.0) * (t202 * dq3 * t49)
-                        + T::lit(4.0) * (t203 * dq3 * t49)
-                        + T::lit(4.0) * (t280 * dq4 * t47)
-                        + T::lit(16.0) * (t281 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(8.0) * (t283 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t221 * dq2 * dq4 * t49) + t79 * t140 * t47
-                        + T::lit(2.0) * (t217 * dq3 * dq4 * t49) + t79 * t143 * t49
-                        + T::lit(2.0) * (t284 * ddq1 * t49)
-                        + T::lit(8.0) * (t285 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t286 * ddq2 * t49)
-                        + T::lit(4.0) * (t231 * dq2 * t49)
-                        + T::lit(2.0) * (t226 * dq3 * t49)
-                        + T::lit(16.0) * (t227 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t288 * dq4 * t49)
-                        + T::lit(4.0) * (t291 * dq3 * t47)
-                        + T::lit(4.0) * (t293 * dq4 * t47)
-                        + T::lit(2.0) * (t236 * t140 * t49)
-                        + T::lit(2.0) * (t294 * ddq1 * t47)
-                        + T::lit(4.0) * (t242 * dq2 * t49)
-                        + T::lit(4.0) * (t240 * dq3 * t47)
-                        + T::lit(4.0) * (t296 * dq4 * t49) - t247 * p.g * t17
-                        - T::lit(2.0) * (t56 * ddq2 * p.l2 * p.l3 * t17)
-                        - t56 * ddq4 * t81 - t255 * p.g
-                        - T::lit(4.0) * (t256 * p.l1 * p.l3 * t17)
-                        - T::lit(4.0) * (t258 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t68 * t140 * t17)
-                        - T::lit(4.0) * (t85 * dq3 * dq4 * p.m4 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t263 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t61 * ddq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t156 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t149 * ddq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t61 * ddq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t167 * dq2 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t266 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t176 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(16.0) * (t165 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t269 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t28 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t77 * t140)
-                        - T::lit(4.0) * (t183 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t76 * t143)
-                        - T::lit(4.0) * (t274 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t278 * ddq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t207 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t210 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t197 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t207 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t210 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(8.0) * (t216 * p.m4 * p.l3 * p.l4 * t140)
-                        - T::lit(16.0) * (t229 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t290 * dq4 * p.m4 * p.l3 * p.l4),
-                    T::lit(2.0) * (dq2 * dq3 * t25) + t102 * t44
-                        + T::lit(4.0) * (t367 * p.l2 * p.l3 * t17) + s_q3 * ddq4 * t81
-                        + T::lit(4.0) * (t369 * p.l2 * p.l3 * t17)
-                        + c_q3 * dq3 * dq4 * t260 + t371
-                        + T::lit(2.0) * (t249 * ddq2 * t44)
-                        + T::lit(4.0) * (t372 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t299 * p.l3 * p.l4) + t374
-                        + T::lit(4.0) * (t134 * p.l2 * p.l3 * t17) + t376 * t260 + t377
-                        + T::lit(4.0) * (t381 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t382 * dq3 * t44)
-                        + T::lit(2.0) * (t383 * dq3 * t49) + T::lit(2.0) * (t378 * t143)
-                        + T::lit(2.0) * (t264 * ddq1 * t25) + t387
-                        + T::lit(8.0) * (t263 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + t148 * ddq3 * t49 + t389 + T::lit(4.0) * (t390 * dq3 * t44)
-                        + T::lit(4.0) * (t171 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t309 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t175 * p.l2 * p.l4) + t392 + t393 + t394 + t395
-                        + T::lit(16.0) * (t396 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t177 * dq3 * dq4 * t49) + t172 * t143 * t47
-                        + t398 * t49 + T::lit(2.0) * (t277 * ddq2 * t47)
-                        + T::lit(16.0) * (t399 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t400 * dq3 * t47)
-                        + T::lit(8.0) * (t401 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t403 * t49) + t404 + t406 + t408
-                        + T::lit(4.0) * (t409 * dq3 * t47)
-                        + T::lit(4.0) * (t410 * dq4 * t49)
-                        + T::lit(2.0) * (t286 * ddq1 * t49)
-                        + T::lit(4.0) * (t411 * dq3 * t47)
-                        + T::lit(4.0) * (t412 * dq4 * t47) + t413 + t414 + t415
-                        - T::lit(8.0) * (c_q4 * dq2 * dq3 * p.m4 * p.l3 * p.l4) - t370
-                        - T::lit(2.0) * (t298 * p.l3 * p.l4) - t375 - t379
-                        - T::lit(4.0) * (t385 * p.l2 * p.l4)
-                        - T::lit(2.0) * (t378 * t187) - t386 - t388
-                        - T::lit(8.0) * (t397 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t278 * ddq1 * p.m4 * p.l3 * p.l4),
-                    t325 + t337 + t356 + t362 + t366 + t322 * t25 + t140 * t44
-                        + T::lit(2.0) * (s_q3 * ddq1 * p.l1 * p.l3 * t17)
-                        + t92 * p.g * t17 + t368 * dq4 * t259
-                        + T::lit(4.0) * (t11 * t140) + t444 + t446 + t328 * t259
-                        + t331 * t44 + T::lit(2.0) * t333 + t334 * t49
-                        + T::lit(2.0) * (t448 * t25) + t449 + t148 * ddq2 * t49
-                        + T::lit(4.0) * (t450 * t25)
-                        + T::lit(4.0) * (t432 * p.l3 * p.l4 * t322) + T::lit(8.0) * t345
-                        + T::lit(2.0) * (t453 * dq4 * t49) + t346 * t49
-                        + T::lit(2.0) * t456 + T::lit(2.0) * (t351 * t49) + t457
-                        + t357 * t47 + t459 + t460 + t461 - t327 - t330 - t336 - t338
-                        - t343 - t365 - T::lit(4.0) * t443
-                        - T::lit(2.0) * (t83 * t140 * t17) - t445
-                        - T::lit(4.0) * (t256 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t423 * p.l3 * p.l4) - t447 - t451
-                        - T::lit(4.0) * (t452 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t429 * p.l3 * p.l4) - T::lit(2.0) * t344
-                        - T::lit(8.0) * t454 - T::lit(16.0) * t455 - t458,
-                    t462 + t463 + t464 + t465 + t467 + t468 + t471 + t472 + t476 + t479
-                        + t480 + t481 + t482 + t483 + t484 + t485 + t486 + t367 * t81
-                        + t369 * t138 + T::lit(4.0) * (t124 * p.l3 * p.l4) + t126 * t142
-                        + t134 * t138 + T::lit(4.0) * (t381 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t391 * dq2 * t47)
-                        + T::lit(4.0) * (t171 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t453 * dq3 * t47) + T::lit(2.0) * t478
-                        + T::lit(2.0) * (t350 * dq3 * t47) - t466 - t469 - t474 - t477
-                        - t113 * t81,
+                    -(s_q2 * (c_q3 * t92 + s_q3 * t217 + (c_q3 * t218 - s_q3 * t93))
+                        + c_q2 * (t219 + t9 * t220) + t8 * t220),
+                    -(c_q3 * t217 - t94 - (t95 + s_q3 * t218) - t9 * (t216 - t196)),
+                    -t219,
+                    -t214,
                 ],
                 [
-                    T::lit(4.0) * (t103 * p.l3 * p.l4) + T::lit(2.0) * (t108 * t47)
-                        + T::lit(4.0) * (t110 * p.l3 * p.l4)
-                        + T::lit(2.0) * (c_q2 * dq3 * dq4 * t49)
-                        + T::lit(4.0) * (t297 * p.l1 * p.l4) + t118 * t47 + t119 * t49
-                        + T::lit(4.0) * (t59 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t298 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t299 * p.l1 * p.l4) + t300 * p.m4 * p.l4 * p.g
-                        + t301 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t136 * dq2 * p.m4 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t127 * dq4 * t49)
-                        + T::lit(2.0) * (t130 * dq4 * t47) + t132 * t140 * t49
-                        + T::lit(4.0) * (t69 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t39 * dq3 * dq4 * p.m4 * p.l1 * p.l4)
-                        + t132 * t143 * t47 + T::lit(2.0) * (t145 * t49)
-                        + T::lit(4.0) * (t222 * ddq1 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t305 * p.l1 * p.l4)
-                        + T::lit(2.0) * (t150 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t154 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t157 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t63 * ddq3 * t47)
-                        + T::lit(2.0) * (t158 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t159 * p.l2 * p.l4) + t307 * p.m4 * p.l4 * p.g
-                        + T::lit(4.0) * (t164 * t49)
-                        + T::lit(8.0) * (t176 * dq2 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t178 * dq2 * t49) + T::lit(2.0) * (t168 * t47)
-                        + T::lit(8.0) * (t271 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t310 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t273 * dq3 * t49)
-                        + T::lit(2.0) * (t272 * dq4 * t49)
-                        + T::lit(4.0) * (t183 * dq2 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t311 * t140) + T::lit(2.0) * (t312 * t140)
-                        + T::lit(4.0) * (t28 * dq3 * dq4 * p.m4 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t78 * dq3 * dq4 * t47)
-                        + T::lit(2.0) * (t311 * t187)
-                        + T::lit(4.0) * (t189 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t193 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t314 * ddq1 * t47)
-                        + T::lit(2.0) * (t315 * ddq1 * t49)
-                        + T::lit(4.0) * (t316 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t317 * ddq2 * t49)
-                        + T::lit(2.0) * (t64 * ddq3 * t47)
-                        + T::lit(4.0) * (t214 * dq2 * t49)
-                        + T::lit(8.0) * (t200 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t280 * dq3 * t47)
-                        + T::lit(4.0) * (t215 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t201 * dq4 * t49)
-                        + T::lit(4.0) * (t202 * dq4 * t47)
-                        + T::lit(4.0) * (t203 * dq4 * t49)
-                        + T::lit(8.0) * (t283 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t281 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t220 * dq2 * dq4 * t47)
-                        + T::lit(2.0) * (t217 * t140 * t47)
-                        + T::lit(4.0) * (t218 * p.m4 * p.l3 * p.l4 * t140)
-                        + T::lit(4.0) * (t79 * dq3 * dq4 * t49)
-                        + T::lit(2.0) * (t217 * t143 * t49)
-                        + T::lit(4.0) * (t318 * ddq1 * t47)
-                        + T::lit(4.0) * (t319 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t320 * ddq2 * t47)
-                        + T::lit(8.0) * (t235 * dq2 * t47)
-                        + T::lit(4.0) * (t288 * dq3 * t49)
-                        + T::lit(8.0) * (t226 * dq4 * t49)
-                        + T::lit(4.0) * (t227 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t293 * dq3 * t47)
-                        + T::lit(4.0) * (t291 * dq4 * t47)
-                        + T::lit(2.0) * (t237 * t140 * t47)
-                        + T::lit(2.0) * (t321 * ddq1 * t47)
-                        + T::lit(4.0) * (t244 * dq2 * t49)
-                        + T::lit(4.0) * (t296 * dq3 * t49)
-                        + T::lit(4.0) * (t240 * dq4 * t47)
-                        - T::lit(4.0) * (t109 * dq2 * p.m4 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t129 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t302 * p.l1 * p.l4)
-                        - T::lit(8.0) * (t258 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t304 * t143) - T::lit(2.0) * (t304 * t187)
-                        - T::lit(4.0) * (t306 * ddq1 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t153 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t308 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t309 * p.l1 * p.l4)
-                        - T::lit(4.0) * (t160 * dq4 * p.m4 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t165 * dq4 * p.m4 * p.l3 * p.l4)
-                        - T::lit(2.0) * (t311 * t143) - T::lit(2.0) * (t312 * t143)
-                        - T::lit(2.0) * (t312 * t187)
-                        - T::lit(8.0) * (t198 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t208 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t211 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t212 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t233 * dq2 * p.m4 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t290 * dq3 * p.m4 * p.l3 * p.l4),
-                    T::lit(2.0) * (dq2 * dq4 * t47) + t245 * t47
-                        + T::lit(2.0) * (s_q4 * ddq4 * p.m4 * p.l2 * p.l4) + t416 + t417
-                        + c_q3 * t143 * t47 + T::lit(2.0) * (t88 * t187) + t248 * t47
-                        + T::lit(4.0) * (t418 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t313 * ddq2 * t49)
-                        + T::lit(2.0) * (t252 * p.l3 * p.l4) + T::lit(2.0) * (t257 * t47)
-                        + t421 + T::lit(4.0) * (t423 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t382 * dq4 * t49)
-                        + T::lit(4.0) * (t383 * dq4 * t49) + T::lit(2.0) * (t89 * t187)
-                        + t424 + T::lit(4.0) * (t306 * ddq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t426 * ddq3 * t49) + t427
-                        + T::lit(4.0) * (t339 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t390 * dq4 * t49)
-                        + T::lit(4.0) * (t429 * p.l2 * p.l4) + t430 + t431 + t434
-                        + T::lit(4.0) * (t396 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t172 * dq3 * dq4 * t47)
-                        + T::lit(2.0) * (t177 * t143 * t49)
-                        + T::lit(4.0) * (t316 * ddq1 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t317 * ddq1 * t49)
-                        + T::lit(2.0) * (t315 * ddq2 * t47)
-                        + T::lit(8.0) * (t401 * dq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * t435
-                        + T::lit(4.0) * (t399 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t400 * dq4 * t47) + t436 + t437
-                        + T::lit(4.0) * (t410 * dq3 * t49)
-                        + T::lit(4.0) * (t409 * dq4 * t47)
-                        + T::lit(2.0) * (t320 * ddq1 * t47)
-                        + T::lit(4.0) * (t412 * dq3 * t47)
-                        + T::lit(4.0) * (t411 * dq4 * t47) + t439 + t440 + t441
-                        - T::lit(2.0) * (t251 * p.l3 * p.l4) - t419 - t420
-                        - T::lit(4.0) * (t422 * p.l2 * p.l4) - T::lit(2.0) * (t89 * t143)
-                        - t425 - t428 - t433
-                        - T::lit(8.0) * (t397 * dq3 * p.m4 * p.l3 * p.l4) - t438,
-                    T::lit(2.0) * (dq3 * dq4 * t49) + t367 * t47
-                        + T::lit(4.0) * (s_q4 * ddq3 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t105 * dq4 * t49)
-                        + T::lit(4.0) * (c_q4 * dq3 * dq4 * p.m4 * p.l3 * p.l4)
-                        + t113 * t49 + T::lit(4.0) * (t114 * p.l3 * p.l4) + t462
-                        + T::lit(2.0) * (t313 * ddq3 * t47) + t464
-                        + T::lit(2.0) * (t126 * t49) + T::lit(4.0) * (t137 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t385 * p.l3 * p.l4) + t465
-                        + T::lit(4.0) * (t45 * dq3 * dq4 * t47) + t466 + t467
-                        + T::lit(2.0) * (t63 * ddq1 * t47)
-                        + T::lit(2.0) * (t426 * ddq2 * t49) + t468
-                        + T::lit(4.0) * (t162 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t470 * dq4 * t47) + t471 + t472
-                        + T::lit(4.0) * (t475 * dq4 * t47) + t476
-                        + T::lit(2.0) * (t64 * ddq1 * t47) + T::lit(4.0) * t478
-                        + T::lit(4.0) * (t347 * dq4 * t49) + t479 + t480 + t481 + t482
-                        + t483 + t484 + t485 + t486 - t463 - t469
-                        - T::lit(4.0) * (t175 * p.l3 * p.l4) - t474 - t477,
-                    t326 + t329 + t336 + t337 + t340 + t358 + t363 + t366 + t444 + t445
-                        + t446 + t457 + t459 + t460 + t461 + t140 * t49 + t143 * t47
-                        + T::lit(2.0) * (s_q4 * ddq2 * p.m4 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t323 * t47) + t331 * t47 + t332 * t49
-                        + t448 * t47 + T::lit(2.0) * t449
-                        + T::lit(2.0) * (t45 * t143 * t49) + T::lit(2.0) * (t450 * t47)
-                        + T::lit(4.0) * (t470 * dq3 * t49) + T::lit(2.0) * t342
-                        + T::lit(2.0) * t345 + T::lit(4.0) * (t475 * dq3 * t49)
-                        + T::lit(4.0) * t456 + T::lit(4.0) * t348 + t355 * t47 - t338
-                        - t343 - t447 - t451 - t458 - T::lit(2.0) * t443
-                        - T::lit(2.0) * (t11 * t143)
-                        - T::lit(4.0) * (t136 * dq3 * p.m4 * p.l3 * p.l4)
-                        - T::lit(4.0) * (t422 * p.l3 * p.l4) - T::lit(2.0) * t454
-                        - T::lit(4.0) * t455 - T::lit(2.0) * t364,
+                    -(s_q2 * (s_q3 * t232 + c_q3 * t231) + c_q2 * (t233 - t9 * t234)
+                        - t8 * t234),
+                    -(c_q3 * t232 - s_q3 * t231 - t9 * t230),
+                    -t233,
+                    -t228,
                 ],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    T::lit(2.0)
-                        * (T::lit(2.0) * (t487 * p.l1 * p.l2 * t9)
-                            + T::lit(2.0) * (t489 * p.l3 * p.l4) + t112 * dq2 * t23
-                            + T::lit(2.0) * (t490 * p.l1 * p.l3 * t17)
-                            + T::lit(2.0) * (t59 * dq2 * p.m4 * p.l1 * p.l4)
-                            + T::lit(2.0) * (t492 * p.l1 * p.l3 * t17) + t493 * t25
-                            + T::lit(2.0) * (t57 * dq4 * p.m4 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t144 * dq2 * p.l2 * p.l3 * t17)
-                            + T::lit(2.0) * (t494 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t147 * dq2 * p.m4 * p.l2 * p.l4)
-                            + t148 * dq2 * t49 + T::lit(2.0) * (t495 * p.l1 * p.l4)
-                            + T::lit(2.0) * (t262 * dq3 * p.l2 * p.l3 * t17)
-                            + t144 * dq4 * t49
-                            + T::lit(2.0) * (t222 * dq4 * p.m4 * p.l2 * p.l4)
-                            + T::lit(2.0) * (t497 * p.l1 * p.l4)
-                            + T::lit(4.0) * (t188 * dq2 * p.m4 * p.l2 * p.l4)
-                            + t190 * dq2 * t44 + t191 * dq2 * t47
-                            + T::lit(4.0) * (t192 * dq2 * p.m4 * p.l3 * p.l4)
-                            + t275 * dq3 * t44
-                            + T::lit(2.0) * (t276 * dq3 * p.m4 * p.l2 * p.l4)
-                            + t499 * t49
-                            + T::lit(2.0) * (t188 * dq4 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t192 * dq4 * p.m4 * p.l2 * p.l4)
-                            + t314 * dq4 * t47 + t500 * t49
-                            + T::lit(4.0) * (t223 * dq2 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t224 * dq2 * t47) + t284 * dq3 * t49
-                            + T::lit(4.0) * (t285 * dq3 * p.m4 * p.l3 * p.l4)
-                            + T::lit(2.0) * (t318 * dq4 * t47)
-                            + T::lit(2.0) * (t319 * dq4 * p.m4 * p.l3 * p.l4)
-                            + t239 * dq2 * t47 + t294 * dq3 * t47 + t321 * dq4 * t47
-                            - T::lit(2.0) * (s_q4 * dq2 * p.m4 * p.l2 * p.l4)
-                            - T::lit(2.0) * (t491 * p.l3 * p.l4) - t496 - t498
-                            - T::lit(2.0) * (t274 * dq3 * p.m4 * p.l3 * p.l4)),
-                    t504 + t511 + t522 + t531 + t532 + t535 + t536 + t505 * t324
-                        + T::lit(2.0) * (t506 * t101) + t513 * t260
-                        + T::lit(2.0) * (t519 * t47) + T::lit(4.0) * (t573 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t526 * t25) + T::lit(2.0) * (t527 * t49)
-                        + T::lit(2.0) * (t196 * dq3 * t49) + T::lit(4.0) * (t534 * t49)
-                        + T::lit(2.0) * (t537 * t49) - t502 - t508 - t510 - t515 - t517
-                        - t518 - t525 - t529 - t530 - t533
-                        - T::lit(4.0) * (t563 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t585 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t571 * p.l3 * p.l4),
-                    t544 + t548 + t550 + t551 + t555 + t556 + t487 * t442
-                        + T::lit(2.0) * (t541 * t44)
-                        + T::lit(4.0) * (t490 * p.l2 * p.l3 * t17) + t543 * t138
-                        + T::lit(4.0) * (t494 * p.l2 * p.l4) + T::lit(2.0) * (t549 * t44)
-                        + T::lit(4.0) * (t156 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t61 * dq4 * p.m4 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t552 * t25) + T::lit(2.0) * (t554 * t47)
-                        + T::lit(2.0) * (t196 * dq2 * t47) + T::lit(2.0) * (t557 * t47)
-                        + T::lit(2.0) * (t559 * t47) + T::lit(2.0) * (t560 * t49) - t540
-                        - t546 - t547 - t553 - t558,
-                    t570 + t512 * t142 + t563 * t259 + T::lit(2.0) * (t514 * t47)
-                        + T::lit(2.0) * (t572 * t49) + T::lit(2.0) * (t576 * t49)
-                        + T::lit(2.0) * (t577 * t47) + T::lit(2.0) * (t579 * t47)
-                        + T::lit(2.0) * (t580 * t49) + T::lit(4.0) * (t581 * t49)
-                        + T::lit(2.0) * (t583 * t49) + T::lit(2.0) * (t584 * t49) - t561
-                        - t562 - t564 - t567 - t569 - t574 - t575 - t578 - t582
-                        - T::lit(4.0) * (t520 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t585 * p.l3 * p.l4),
+                    -(s_q2
+                        * (t1 * p.iyy2 + (c_q2 * t24 - dq2 * t239)
+                            + (s_q3 * t270 + c_q3 * t271))
+                        + c_q2
+                            * (dq2 * t238 - s_q2 * t24 - t0 * p.izz2 - p.l2 * t237
+                                + (t272 + t9 * t273)) + t8 * (t273 - t237)),
+                    -(s_q2 * t26 + t13 * t239 - (c_q2 * t25 + t14 * t238)
+                        + p.l2 * (p.m2 * (t236 + (s_q2 * t22 + c_q2 * p.l2 * t13)))
+                        + (c_q3 * t270 - s_q3 * t271 - t9 * (t269 - t250))),
+                    -t272,
+                    -t267,
                 ],
                 [
-                    t502 + t505 * t111 + T::lit(2.0) * (t506 * t23) + t508 + t510
-                        + T::lit(8.0) * (t57 * dq3 * p.m4 * p.l3 * p.l4) + t513 * t259
-                        + t515 + t517 + t518 + T::lit(2.0) * (t519 * t49)
-                        + T::lit(4.0) * (t520 * p.l3 * p.l4)
-                        + T::lit(2.0) * (t151 * dq2 * t25) + t522
-                        + T::lit(2.0) * (t155 * dq3 * t47) + t525
-                        + T::lit(2.0) * (t526 * t44) + T::lit(2.0) * (t527 * t47) + t529
-                        + T::lit(2.0) * (t194 * dq2 * t47) + t531 + t532 + t533
-                        + T::lit(4.0) * (t534 * t47) + T::lit(2.0) * (t225 * dq2 * t49)
-                        + t535 + t536 + T::lit(2.0) * (t537 * t47) - t504 - t511
-                        - T::lit(4.0) * (t512 * p.l2 * p.l3 * t17)
-                        - T::lit(4.0) * (t521 * p.l2 * p.l4)
-                        - T::lit(4.0) * (t523 * p.l3 * p.l4)
-                        - T::lit(8.0) * (t195 * dq2 * p.m4 * p.l3 * p.l4) - t530,
-                    T::lit(2.0)
-                        * (t496 + t498 + T::lit(2.0) * (t538 * p.l2 * p.l3 * t17)
-                            + t493 * t44 + T::lit(2.0) * (t542 * p.l2 * p.l4)
-                            + T::lit(2.0) * (t545 * p.l2 * p.l4) + t313 * dq4 * t49
-                            + t499 * t47 + t500 * t47),
-                    t589 + t593 + t595 + t597 + t598 + t501 * t442 + t588 * t259
-                        + T::lit(2.0) * (t590 * t25) + T::lit(2.0) * (t594 * t44)
-                        + T::lit(2.0) * (t599 * t47) + T::lit(2.0) * (t600 * t49)
-                        + T::lit(2.0) * (t601 * t47) - t587 - t592 - t596
-                        - T::lit(4.0) * (t566 * p.l3 * p.l4),
-                    t538 * t138 + t539 * t142 + T::lit(2.0) * (t603 * t47)
-                        + T::lit(4.0) * (t542 * p.l3 * p.l4) + T::lit(2.0) * (t606 * t47)
-                        + T::lit(2.0) * (t608 * t47) + T::lit(2.0) * (t609 * t49)
-                        + T::lit(2.0) * (t610 * t49) - t602 - t604 - t605 - t607,
+                    -(s_q2 * (t150 + (p.ixx2 * t14 - t26) + (s_q3 * t304 + c_q3 * t305))
+                        + c_q2
+                            * (t25 - p.ixx2 * t13 - t151 - p.l2 * t274
+                                + (t306 + t9 * t307)) + t8 * (t307 - t274)),
+                    -(c_q3 * t304 - s_q3 * t305 - t9 * (t303 - t283)),
+                    -t306,
+                    -t301,
                 ],
                 [
-                    t487 * t111 + T::lit(4.0) * (t538 * p.l1 * p.l3 * t17) + t540
-                        + T::lit(2.0) * (t541 * t25)
-                        + T::lit(8.0) * (t57 * dq2 * p.m4 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t492 * p.l2 * p.l3 * t17)
-                        + T::lit(4.0) * (t542 * p.l1 * p.l4) + t543 * t142 + t544
-                        + T::lit(4.0) * (t545 * p.l1 * p.l4) + t546 + t547
-                        + T::lit(2.0) * (t549 * t25) + T::lit(2.0) * (t155 * dq2 * t47)
-                        + T::lit(4.0) * (t495 * p.l2 * p.l4)
-                        + T::lit(4.0) * (t497 * p.l2 * p.l4) + t550
-                        + T::lit(2.0) * (t552 * t44) + t553 + T::lit(2.0) * (t554 * t49)
-                        + T::lit(2.0) * (t194 * dq3 * t49) + t556
-                        + T::lit(2.0) * (t557 * t49) + t558 + T::lit(2.0) * (t559 * t49)
-                        + T::lit(2.0) * (t560 * t47) - t548
-                        - T::lit(4.0) * (t149 * dq3 * p.m4 * p.l3 * p.l4) - t551 - t555,
-                    t501 * t324 + t587 + t588 * t260 + T::lit(2.0) * (t590 * t44) + t592
-                        + T::lit(2.0) * (t594 * t25) + t596
-                        + T::lit(2.0) * (t148 * dq3 * t49) + t597
-                        + T::lit(2.0) * (t599 * t49) + T::lit(2.0) * (t600 * t47)
-                        + T::lit(2.0) * (t601 * t49) - t589
-                        - T::lit(4.0) * (t565 * p.l3 * p.l4) - t593 - t595 - t598,
-                    T::lit(2.0) * (t488 * t86),
-                    t613 + t586 * t138 + t507 * t259 + T::lit(2.0) * (t614 * t49)
-                        + T::lit(2.0) * (t616 * t49) + T::lit(2.0) * (t617 * t47)
-                        + T::lit(2.0) * (t618 * t49) - t611 - t612 - t615,
+                    -(s_q2 * (s_q3 * t322 + c_q3 * t323) + c_q2 * (t321 + t9 * t324)
+                        + t8 * t324),
+                    -(c_q3 * t322 - s_q3 * t323 - t9 * (t320 - t308)),
+                    -t321,
+                    -t318,
                 ],
                 [
-                    t561 + t562 + t512 * t259 + t563 * t142 + t564
-                        + T::lit(4.0) * (t565 * p.l1 * p.l4)
-                        + T::lit(4.0) * (t566 * p.l1 * p.l4) + T::lit(2.0) * (t514 * t49)
-                        + t567 + t569 + T::lit(4.0) * (t571 * p.l2 * p.l4)
-                        + T::lit(2.0) * (t572 * t47) + T::lit(4.0) * (t573 * p.l3 * p.l4)
-                        + T::lit(4.0) * (t523 * p.l2 * p.l4) + t574 + t575
-                        + T::lit(2.0) * (t576 * t47) + T::lit(2.0) * (t577 * t49) + t578
-                        + T::lit(2.0) * (t579 * t49) + T::lit(2.0) * (t580 * t47)
-                        + T::lit(4.0) * (t581 * t47) + t582 + T::lit(2.0) * (t583 * t47)
-                        + T::lit(2.0) * (t584 * t47) - t570
-                        - T::lit(4.0) * (t521 * p.l3 * p.l4),
-                    t538 * t260 + T::lit(4.0) * (t489 * p.l2 * p.l4) + t539 * t260 + t602
-                        + T::lit(2.0) * (t603 * t49) + T::lit(4.0) * (t545 * p.l3 * p.l4)
-                        + t604 + t605 + T::lit(2.0) * (t606 * t49) + t607
-                        + T::lit(2.0) * (t608 * t49) + T::lit(2.0) * (t609 * t47)
-                        + T::lit(2.0) * (t610 * t47),
-                    t586 * t259 + t611 + t507 * t138 + t612 + T::lit(2.0) * (t614 * t47)
-                        + t615 + T::lit(2.0) * (t616 * t47) + T::lit(2.0) * (t617 * t49)
-                        + T::lit(2.0) * (t618 * t47) - t613,
+                    -(s_q2 * (c_q3 * t330 - s_q3 * t331) + c_q2 * (t332 - t9 * t333)
+                        - t8 * t333),
+                    c_q3 * t331 + s_q3 * t330 + t9 * t329,
+                    -t332,
                     T::lit(0.0),
                 ],
             ]),
@@ -2477,8 +1725,9 @@ pub fn linearisation_terms<T: crate::Real>(
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
-/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
 pub fn forward_dynamics_jacobians<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -2517,22 +1766,6 @@ pub const THETA: [&str; NTHETA] = [
     "izz3",
     "izz4",
 ];
-/// The number of base parameters: the combinations of θ the equations can identify.
-pub const NBASE: usize = 11;
-/// The base parameters, as combinations of θ (coefficients in the other parameters).
-pub const BASE_PARAMETERS: [&str; NBASE] = [
-    "m1",
-    "m2",
-    "m3",
-    "m4",
-    "ixx2 + iyy3 + izz4",
-    "ixx3 - iyy3 - izz4",
-    "ixx4",
-    "iyy2 + iyy3 - izz2 + izz4",
-    "iyy4 - izz4",
-    "izz1 + izz2",
-    "izz3 + izz4",
-];
 /// The inertial parameters θ of a parameter set.
 pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
@@ -2561,7 +1794,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 618 additions, 1213 multiplications, 0 divisions, 4 sin_cos calls (1835 operations). Built from the expanded form.
+/// Cost: 100 additions, 165 multiplications, 0 divisions, 4 sin_cos calls (269 operations). Built from the recursive form (1835 with the expanded form).
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -2573,631 +1806,151 @@ pub fn regressor<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * p.l1;
-    let t1 = T::lit(2.0) * (s_q1 * p.l1 * p.g);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * ddq1;
-    let t3 = t2 * p.l1 * p.l2;
-    let t4 = s_q1 * c_q2;
-    let t5 = t4 * p.l2 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = t6 * dq2;
-    let t8 = t7 * p.l1 * p.l2;
-    let t9 = c_q2 * c_q2;
-    let t10 = t9 * ddq1;
-    let t11 = p.l2 * p.l2;
-    let t12 = t10 * t11;
-    let t13 = s_q2 * c_q2;
-    let t14 = t13 * dq1 * dq2;
-    let t15 = t14 * t11;
-    let t16 = T::lit(4.0) * t0;
-    let t17 = p.l3 * p.l3;
-    let t18 = T::lit(8.0) * t3;
-    let t19 = c_q2 * ddq3;
-    let t20 = t19 * t17;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t21 = c_q3 * ddq3 * p.l1 * p.l3;
-    let t22 = T::lit(2.0) * t5;
-    let t23 = s_q3 * c_q1;
-    let t24 = t23 * p.l3 * p.g;
-    let t25 = T::lit(8.0) * t8;
-    let t26 = s_q2 * dq2 * dq3;
-    let t27 = t26 * t17;
-    let t28 = dq3 * dq3;
-    let t29 = s_q3 * p.l1 * p.l3 * t28;
-    let t30 = c_q2 * c_q3;
-    let t31 = t30 * ddq1;
-    let t32 = t31 * p.l1 * p.l3;
-    let t33 = c_q3 * c_q3;
-    let t34 = t33 * ddq1;
-    let t35 = t34 * t17;
-    let t36 = s_q2 * s_q3;
-    let t37 = t36 * ddq2 * p.l2 * p.l3;
-    let t38 = t30 * ddq3 * p.l2 * p.l3;
-    let t39 = t4 * c_q3;
-    let t40 = t39 * p.l3 * p.g;
-    let t41 = s_q2 * c_q3;
-    let t42 = t41 * dq1;
-    let t43 = t42 * dq2;
-    let t44 = t43 * p.l1 * p.l3;
-    let t45 = s_q3 * c_q2;
-    let t46 = t45 * dq1;
-    let t47 = t46 * dq3 * p.l1 * p.l3;
-    let t48 = s_q3 * c_q3;
-    let t49 = t48 * dq1 * dq3;
-    let t50 = t49 * t17;
-    let t51 = t45 * p.l2 * p.l3;
-    let t52 = dq2 * dq2;
-    let t53 = t51 * t52;
-    let t54 = t51 * t28;
-    let t55 = c_q3 * t9 * ddq1 * p.l2 * p.l3;
-    let t56 = t36 * c_q3;
-    let t57 = t56 * ddq2;
-    let t58 = t57 * t17;
-    let t59 = t13 * c_q3;
-    let t60 = t59 * dq1;
-    let t61 = t60 * dq2 * p.l2 * p.l3;
-    let t62 = s_q3 * t9;
-    let t63 = t62 * dq1 * dq3 * p.l2 * p.l3;
-    let t64 = s_q2 * t33;
-    let t65 = t64 * dq2 * dq3;
-    let t66 = t65 * t17;
-    let t67 = t45 * c_q3;
-    let t68 = t67 * t17 * t52;
-    let t69 = t9 * t33;
-    let t70 = t69 * ddq1;
-    let t71 = t70 * t17;
-    let t72 = t13 * t33;
-    let t73 = t72 * dq1 * dq2;
-    let t74 = t73 * t17;
-    let t75 = t48 * t9;
-    let t76 = t75 * dq1 * dq3;
-    let t77 = t76 * t17;
-    let t78 = p.l4 * p.l4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t79 = s_q4 * dq1;
-    let t80 = s_q2 * s_q4;
-    let t81 = T::lit(4.0) * t11;
-    let t82 = t81 - t78;
-    let t83 = c_q2 * c_q4;
-    let t84 = c_q3 * c_q4;
-    let t85 = t36 * ddq4;
-    let t86 = s_q3 * s_q4;
-    let t87 = s_q4 * c_q2;
-    let t88 = t87 * dq1;
-    let t89 = s_q4 * c_q3;
-    let t90 = s_q2 * c_q4;
-    let t91 = t41 * dq3 * dq4;
-    let t92 = s_q3 * c_q4;
-    let t93 = t92 * p.l1 * p.l4;
-    let t94 = dq4 * dq4;
-    let t95 = t80 * c_q2;
-    let t96 = t30 * c_q4;
-    let t97 = t96 * ddq1;
-    let t98 = c_q4 * t33;
-    let t99 = t36 * c_q4;
-    let t100 = t86 * c_q2;
-    let t101 = t80 * c_q3;
-    let t102 = c_q4 * c_q4;
-    let t103 = c_q2 * t102;
-    let t104 = t103 * ddq3;
-    let t105 = t41 * c_q4;
-    let t106 = t105 * dq1;
-    let t107 = t106 * dq2;
-    let t108 = s_q4 * t9;
-    let t109 = t89 * c_q4;
-    let t110 = t109 * dq1 * dq2;
-    let t111 = t45 * c_q4;
-    let t112 = t48 * c_q4;
-    let t113 = t60 * dq4;
-    let t114 = t13 * c_q4;
-    let t115 = t87 * c_q3;
-    let t116 = t115 * dq1;
-    let t117 = s_q4 * t33;
-    let t118 = s_q2 * t102 * dq2 * dq3;
-    let t119 = t36 * s_q4;
-    let t120 = t119 * p.l3 * p.l4;
-    let t121 = t111 * p.l2 * p.l4;
-    let t122 = t87 * c_q4;
-    let t123 = t122 * dq3 * dq4;
-    let t124 = t95 * c_q3;
-    let t125 = t9 * t102 * ddq1;
-    let t126 = t33 * t102;
-    let t127 = t126 * ddq1;
-    let t128 = t56 * c_q4;
-    let t129 = t100 * c_q4;
-    let t130 = t129 * ddq2;
-    let t131 = t101 * c_q4;
-    let t132 = t131 * ddq3;
-    let t133 = t59 * c_q4;
-    let t134 = t133 * dq1;
-    let t135 = t13 * t102;
-    let t136 = t135 * dq1 * dq2;
-    let t137 = t89 * t9;
-    let t138 = t137 * dq1;
-    let t139 = t119 * c_q2;
-    let t140 = t92 * t9;
-    let t141 = t48 * t102;
-    let t142 = t141 * dq1 * dq3;
-    let t143 = s_q4 * c_q4;
-    let t144 = t143 * t9;
-    let t145 = t144 * dq1 * dq4;
-    let t146 = t143 * t33;
-    let t147 = t146 * dq1 * dq4;
-    let t148 = t90 * t33;
-    let t149 = t119 * c_q3;
-    let t150 = t45 * t102;
-    let t151 = t150 * dq2 * dq4;
-    let t152 = t119 * c_q4;
-    let t153 = t152 * t78;
-    let t154 = t41 * t102;
-    let t155 = t154 * dq3 * dq4;
-    let t156 = t124 * c_q4 * ddq1;
-    let t157 = t56 * t102;
-    let t158 = t157 * ddq2;
-    let t159 = t114 * t33;
-    let t160 = t109 * t9;
-    let t161 = t160 * dq1 * dq2;
-    let t162 = t139 * c_q4;
-    let t163 = t162 * dq1 * dq3;
-    let t164 = t112 * t9;
-    let t165 = t59 * t102;
-    let t166 = t165 * dq1 * dq4;
-    let t167 = t108 * t33;
-    let t168 = t64 * t102;
-    let t169 = t168 * dq2 * dq3;
-    let t170 = t149 * c_q4;
-    let t171 = t170 * dq2 * dq4;
-    let t172 = t67 * t102;
-    let t173 = t69 * t102 * ddq1;
-    let t174 = t72 * t102;
-    let t175 = t174 * dq1 * dq2;
-    let t176 = t75 * t102;
-    let t177 = t176 * dq1 * dq3;
-    let t178 = t144 * t33;
-    let t179 = t178 * dq1 * dq4;
-    let t180 = T::lit(2.0) * t14;
-    let t181 = T::lit(2.0) * t49;
-    let t182 = T::lit(2.0) * t65;
-    let t183 = t67 * t52;
-    let t184 = T::lit(2.0) * t73;
-    let t185 = T::lit(2.0) * t76;
-    let t186 = t45 * dq2 * dq4;
-    let t187 = T::lit(2.0) * t110;
-    let t188 = T::lit(2.0) * t113;
-    let t189 = T::lit(2.0) * t118;
-    let t190 = T::lit(2.0) * t123;
-    let t191 = T::lit(2.0) * t136;
-    let t192 = T::lit(2.0) * t142;
-    let t193 = T::lit(2.0) * t145;
-    let t194 = T::lit(2.0) * t147;
-    let t195 = T::lit(2.0) * t151;
-    let t196 = t152 * t52;
-    let t197 = T::lit(2.0) * t155;
-    let t198 = t152 * t28;
-    let t199 = T::lit(2.0) * t156;
-    let t200 = T::lit(4.0) * t161;
-    let t201 = T::lit(2.0) * t163;
-    let t202 = T::lit(4.0) * t166;
-    let t203 = T::lit(2.0) * t169;
-    let t204 = T::lit(2.0) * t171;
-    let t205 = t172 * t52;
-    let t206 = T::lit(2.0) * t175;
-    let t207 = T::lit(2.0) * t177;
-    let t208 = T::lit(2.0) * t179;
-    let t209 = s_q2 * c_q1;
-    let t210 = s_q2 * p.l1;
-    let t211 = dq1 * dq1;
-    let t212 = c_q3 * ddq2;
-    let t213 = t212 * p.l2 * p.l3;
-    let t214 = T::lit(2.0) * (t209 * p.l2 * p.g);
-    let t215 = T::lit(4.0) * (t210 * p.l2 * t211);
-    let t216 = s_q3 * dq2;
-    let t217 = t216 * dq3;
-    let t218 = t217 * p.l2 * p.l3;
-    let t219 = t36 * ddq1;
-    let t220 = t219 * p.l2 * p.l3;
-    let t221 = t33 * ddq2;
-    let t222 = t221 * t17;
-    let t223 = t209 * c_q3;
-    let t224 = t223 * p.l3 * p.g;
-    let t225 = t42 * dq3;
-    let t226 = t225 * p.l2 * p.l3;
-    let t227 = t41 * p.l1 * p.l3 * t211;
-    let t228 = t48 * dq2 * dq3;
-    let t229 = t228 * t17;
-    let t230 = t56 * ddq1;
-    let t231 = t230 * t17;
-    let t232 = t64 * dq1;
-    let t233 = t232 * dq3;
-    let t234 = t233 * t17;
-    let t235 = t59 * p.l2 * p.l3 * t211;
-    let t236 = t72 * t17 * t211;
-    let t237 = c_q3 * ddq4;
-    let t238 = s_q4 * p.l2 * p.l4;
-    let t239 = s_q3 * dq3 * dq4;
-    let t240 = t84 * ddq2;
-    let t241 = t102 * ddq2;
-    let t242 = s_q4 * c_q1 * c_q2;
-    let t243 = t46 * dq4;
-    let t244 = t13 * t211;
-    let t245 = t89 * p.l3 * p.l4;
-    let t246 = t92 * dq2;
-    let t247 = t246 * dq3;
-    let t248 = t143 * dq2 * dq4;
-    let t249 = t99 * ddq1;
-    let t250 = t100 * ddq1;
-    let t251 = t86 * c_q4;
-    let t252 = t251 * ddq3;
-    let t253 = t106 * dq3;
-    let t254 = t119 * dq1;
-    let t255 = t109 * t78;
-    let t256 = s_q3 * t102;
-    let t257 = t256 * dq3 * dq4;
-    let t258 = t129 * ddq1;
-    let t259 = t126 * ddq2;
-    let t260 = t148 * dq1;
-    let t261 = t115 * c_q4 * dq1;
-    let t262 = t261 * dq3;
-    let t263 = t149 * dq1;
-    let t264 = t150 * dq1;
-    let t265 = t264 * dq4;
-    let t266 = t141 * dq2 * dq3;
-    let t267 = t146 * dq2 * dq4;
-    let t268 = t157 * ddq1;
-    let t269 = t168 * dq1;
-    let t270 = t269 * dq3;
-    let t271 = t170 * dq1;
-    let t272 = t271 * dq4;
-    let t273 = t6 * dq3;
-    let t274 = T::lit(2.0) * t228;
-    let t275 = T::lit(2.0) * t233;
-    let t276 = t72 * t211;
-    let t277 = T::lit(2.0) * t248;
-    let t278 = t109 * t211;
-    let t279 = T::lit(2.0) * t257;
-    let t280 = t109 * t28;
-    let t281 = T::lit(2.0) * t262;
-    let t282 = T::lit(2.0) * t265;
-    let t283 = t135 * t211;
-    let t284 = T::lit(2.0) * t266;
-    let t285 = T::lit(2.0) * t267;
-    let t286 = T::lit(2.0) * t270;
-    let t287 = T::lit(2.0) * t272;
-    let t288 = T::lit(2.0) * (t160 * t211);
-    let t289 = t174 * t211;
-    let t290 = c_q3 * ddq1 * p.l1;
-    let t291 = s_q1 * c_q3;
-    let t292 = s_q3 * p.l2;
-    let t293 = t31 * p.l2;
-    let t294 = t23 * c_q2;
-    let t295 = t43 * p.l2;
-    let t296 = t45 * p.l1;
-    let t297 = t48 * p.l3;
-    let t298 = t232 * dq2;
-    let t299 = t62 * p.l2;
-    let t300 = t102 * ddq3;
-    let t301 = t48 * t17;
-    let t302 = t143 * dq3 * dq4;
-    let t303 = t103 * ddq1;
-    let t304 = t251 * ddq2;
-    let t305 = t122 * dq1;
-    let t306 = t305 * dq4;
-    let t307 = t112 * p.l3 * p.l4;
-    let t308 = t256 * dq2;
-    let t309 = t308 * dq4;
-    let t310 = t131 * ddq1;
-    let t311 = t261 * dq2;
-    let t312 = t154 * dq1;
-    let t313 = t312 * dq4;
-    let t314 = t141 * t78;
-    let t315 = t269 * dq2;
-    let t316 = t48 * t211;
-    let t317 = t48 * t52;
-    let t318 = T::lit(2.0) * t298;
-    let t319 = t75 * t211;
-    let t320 = t216 * dq4;
-    let t321 = t42 * dq4;
-    let t322 = T::lit(2.0) * t302;
-    let t323 = T::lit(2.0) * t306;
-    let t324 = T::lit(2.0) * t309;
-    let t325 = T::lit(2.0) * t311;
-    let t326 = T::lit(2.0) * t313;
-    let t327 = t141 * t211;
-    let t328 = t141 * t52;
-    let t329 = T::lit(2.0) * t315;
-    let t330 = t162 * t211;
-    let t331 = t176 * t211;
-    let t332 = s_q4 * p.l3;
-    let t333 = t46 * dq2;
-    let t334 = t143 * p.l4;
-    let t335 = t305 * dq3;
-    let t336 = t117 * p.l3;
-    let t337 = t308 * dq3;
-    let t338 = t264 * dq2;
-    let t339 = t312 * dq3;
-    let t340 = t146 * p.l4;
-    let t341 = t271 * dq2;
-    let t342 = t143 * t52;
-    let t343 = t143 * t28;
-    let t344 = T::lit(2.0) * t335;
-    let t345 = t59 * t211;
-    let t346 = T::lit(2.0) * t337;
-    let t347 = T::lit(2.0) * t338;
-    let t348 = T::lit(2.0) * t339;
-    let t349 = t144 * t211;
-    let t350 = t146 * t211;
-    let t351 = t146 * t52;
-    let t352 = T::lit(2.0) * t341;
-    let t353 = T::lit(2.0) * (t165 * t211);
-    let t354 = t178 * t211;
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = dq2 * t5;
+    let t7 = dq2 * t4;
+    let t8 = ddq1 * s_q2 + t6;
+    let t9 = ddq1 * c_q2 - t7;
+    let t10 = t3 + ddq1 * t0;
+    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = s_q2 * t11;
+    let t13 = t10 + p.l2 * t9 - t4 * (p.l2 * dq2);
+    let t14 = dq2 * c_q3 + s_q3 * t4;
+    let t15 = c_q3 * t4 - dq2 * s_q3;
+    let t16 = dq3 + t5;
+    let t17 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t15;
+    let t18 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t14;
+    let t19 = ddq3 + t9;
+    let t20 = t1 * t5;
+    let t21 = dq2 * t1;
+    let t22 = t10 + t1 * t9 - t4 * t21;
+    let t23 = c_q2 * t11 + (t5 * t20 + dq2 * t21);
+    let t24 = t4 * t20 + (t12 + ddq2 * t1);
+    let t25 = c_q3 * t22 + s_q3 * t23;
+    let t26 = c_q3 * t23 - s_q3 * t22;
+    let t27 = p.l3 * t16;
+    let t28 = p.l3 * t14;
+    let t29 = t25 + p.l3 * t19 - t15 * t28;
+    let t30 = t15 * t27 + (t24 + p.l3 * t17);
+    let t31 = c_q4 * t15 + s_q4 * t16;
+    let t32 = c_q4 * t16 - s_q4 * t15;
+    let t33 = dq4 + t14;
+    let t34 = c_q4 * t18 + s_q4 * t19 + dq4 * t32;
+    let t35 = c_q4 * t19 - s_q4 * t18 - dq4 * t31;
+    let t36 = ddq4 + t17;
+    let t37 = t2 * t16;
+    let t38 = t2 * t14;
+    let t39 = t26 + (t16 * t37 + t14 * t38);
+    let t40 = t15 * t37 + (t24 + t2 * t17);
+    let t41 = p.l4 * t32;
+    let t42 = p.l4 * t33;
+    let t43 = t25 + t2 * t19 - t15 * t38 + p.l4 * t35 - t31 * t42;
+    let t44 = c_q4 * t39 - s_q4 * t40 + (t32 * t41 + t33 * t42);
+    let t45 = t31 * t41 + (s_q4 * t39 + c_q4 * t40 + p.l4 * t36);
+    let t46 = p.l3 * t30;
+    let t47 = p.l3 * t29;
+    let t48 = c_q3 * t29 - s_q3 * (t26 + (t16 * t27 + t14 * t28));
+    let t49 = p.l4 * t45;
+    let t50 = p.l4 * t43;
+    let t51 = s_q4 * t44 - c_q4 * t45;
+    let t52 = s_q4 * t50;
+    let t53 = t49 - t2 * t51;
+    let t54 = c_q4 * t50 + t2 * t43;
+    let t55 = c_q3 * t43 - s_q3 * (c_q4 * t44 + s_q4 * t45);
+    let t56 = s_q2 * t6;
+    let t57 = c_q2 * t7;
+    let t58 = t14 * t16;
+    let t59 = t14 * t15;
+    let t60 = s_q3 * t58;
+    let t61 = c_q3 * t58;
+    let t62 = c_q2 * t59;
+    let t63 = t32 * t33;
+    let t64 = t31 * t33;
+    let t65 = c_q4 * t63;
+    let t66 = s_q4 * t64;
+    let t67 = t65 + t66;
+    let t68 = s_q4 * t63;
+    let t69 = c_q4 * t64;
+    let t70 = t68 - t69;
+    let t71 = t4 * t5;
+    let t72 = t15 * t16;
+    let t73 = c_q3 * t72;
+    let t74 = s_q3 * t72;
+    let t75 = t31 * t32;
+    let t76 = c_q4 * t34 - t66;
+    let t77 = t69 + s_q4 * t34;
+    let t78 = c_q3 * t75;
+    let t79 = s_q3 * t75;
+    let t80 = t65 + s_q4 * t35;
+    let t81 = c_q4 * t35 - t68;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [p.l1 * (t3 + p.l1 * ddq1), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * t0) + t1 + T::lit(4.0) * t3 + t5 + t12
-                    - T::lit(4.0) * t8 - T::lit(2.0) * t15,
-                p.l2
-                    * (ddq2 * p.l2 + t209 * p.g + T::lit(2.0) * (t210 * t211)
-                        + t13 * p.l2 * t211),
+                c_q2 * (p.l2 * t13) + t0 * t13,
+                p.l2 * (t4 * (p.l2 * t5) + (t12 + p.l2 * ddq2)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
-                    + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37
-                    + T::lit(2.0) * t38 + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53
-                    + T::lit(4.0) * t55 + t58 + T::lit(2.0) * t66 + t68 + t71 - t25
-                    - T::lit(2.0) * t27 - T::lit(2.0) * t29 - t35 - T::lit(8.0) * t15
-                    - T::lit(4.0) * t44 - T::lit(4.0) * t47 - T::lit(2.0) * t54
-                    - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
-                    - T::lit(2.0) * t77,
-                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t213 + t214 + t215
-                    + T::lit(2.0) * t220 + t222 + t224 + T::lit(4.0) * t226
-                    + T::lit(4.0) * (t13 * t11 * t211) + T::lit(2.0) * t227 + t231
-                    + T::lit(2.0) * t234 + T::lit(4.0) * t235 + t236 - T::lit(4.0) * t218
-                    - T::lit(2.0) * t229,
-                p.l3
-                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t290 + t291 * p.g
-                        + T::lit(2.0) * (t292 * t52) + T::lit(2.0) * t293 + t294 * p.g
-                        + T::lit(2.0) * (t296 * t211) + t297 * t52
-                        + T::lit(2.0) * (t299 * t211) + t75 * p.l3 * t211
-                        - T::lit(4.0) * t295 - t297 * t211
-                        - T::lit(2.0) * (t298 * p.l3)),
+                s_q2 * (s_q3 * t46) + c_q2 * (t47 + t1 * t48) + t0 * t48,
+                c_q3 * t46 + t1 * t30,
+                t47,
                 T::lit(0.0),
             ],
             [
-                t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t78)
-                    + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
-                    + T::lit(4.0) * t21 + T::lit(2.0) * t24
-                    + T::lit(4.0) * (t79 * dq2 * p.l2 * p.l4) + T::lit(8.0) * t32
-                    + t10 * t82 + T::lit(4.0) * t37 + T::lit(4.0) * t38
-                    + T::lit(4.0) * (t83 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq3 * p.l1 * p.l4) + t85 * t78
-                    + T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t14 * (t78 - t81))
-                    + T::lit(4.0) * (t89 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
-                    + T::lit(4.0) * t53 + T::lit(2.0) * (t91 * t78)
-                    + T::lit(4.0) * (t97 * p.l1 * p.l4) + T::lit(8.0) * t55
-                    + T::lit(4.0) * t58 + T::lit(2.0) * (t99 * ddq2 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t100 * ddq2 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t96 * ddq3 * p.l2 * p.l4) + t104 * t78
-                    + T::lit(2.0) * (t99 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t110 * t78)
-                    + T::lit(8.0) * (t112 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t113 * t78)
-                    + T::lit(4.0) * (t117 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
-                    + T::lit(4.0) * (t111 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
-                    + T::lit(2.0) * (t121 * t52) + T::lit(2.0) * (t120 * t28)
-                    + T::lit(4.0) * (t84 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71
-                    + t125 * t78 + T::lit(4.0) * (t128 * ddq2 * p.l3 * p.l4) + t130 * t78
-                    + T::lit(4.0) * (t139 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t142 * t78) + T::lit(2.0) * (t147 * t78)
-                    + T::lit(8.0) * (t148 * dq2 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t151 * t78)
-                    + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t153 * t28
-                    + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t158 * t78
-                    + T::lit(2.0) * (t163 * t78) + T::lit(2.0) * (t169 * t78)
-                    + t172 * t78 * t52 + t173 * t78 - t25
-                    - T::lit(4.0) * (t79 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
-                    - T::lit(4.0) * t29 - T::lit(4.0) * (t80 * ddq1 * p.l1 * p.l4)
-                    - T::lit(4.0) * t35 - T::lit(2.0) * (t86 * ddq4 * p.l1 * p.l4)
-                    - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
-                    - T::lit(4.0) * (t88 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
-                    - T::lit(4.0) * (t90 * dq1 * dq4 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t90 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t87 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t89 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
-                    - T::lit(2.0) * (t93 * t28) - T::lit(2.0) * (t93 * t94)
-                    - T::lit(4.0) * (t95 * ddq1 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t98 * ddq1 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t101 * ddq3 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t100 * ddq4 * p.l2 * p.l4) - T::lit(16.0) * t61
-                    - T::lit(4.0) * (t107 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t108 * dq1 * dq2 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t111 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
-                    - T::lit(4.0) * (t114 * dq1 * dq4 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t116 * dq4 * p.l1 * p.l4)
-                    - T::lit(2.0) * (t118 * t78) - T::lit(2.0) * (t120 * t52)
-                    - T::lit(4.0) * (t115 * dq3 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t123 * t78) - T::lit(2.0) * (t121 * t28)
-                    - T::lit(2.0) * (t120 * t94) - T::lit(2.0) * (t121 * t94)
-                    - T::lit(4.0) * (t124 * ddq1 * p.l3 * p.l4) - t127 * t78 - t132 * t78
-                    - T::lit(8.0) * (t134 * dq2 * p.l2 * p.l4) - T::lit(8.0) * t74
-                    - T::lit(2.0) * (t136 * t78)
-                    - T::lit(8.0) * (t138 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
-                    - T::lit(4.0) * (t140 * dq1 * dq3 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t134 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t138 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t145 * t78)
-                    - T::lit(4.0) * (t149 * dq2 * dq4 * p.l3 * p.l4) - t153 * t52
-                    - T::lit(2.0) * (t155 * t78) - T::lit(2.0) * (t156 * t78)
-                    - T::lit(8.0) * (t159 * dq1 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t161 * t78)
-                    - T::lit(8.0) * (t164 * dq1 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t166 * t78)
-                    - T::lit(4.0) * (t167 * dq1 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t171 * t78) - T::lit(2.0) * (t175 * t78)
-                    - T::lit(2.0) * (t177 * t78) - T::lit(2.0) * (t179 * t78),
-                t214 + t215 + ddq2 * (t78 + t81) + T::lit(8.0) * t213 + t237 * t78
-                    + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t220
-                    + T::lit(4.0) * (t240 * p.l2 * p.l4) + T::lit(4.0) * t222
-                    + T::lit(2.0) * (t86 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t224
-                    + t242 * p.l4 * p.g + T::lit(8.0) * t226 + t244 * t82
-                    + T::lit(4.0) * t227 + T::lit(2.0) * (t87 * p.l1 * p.l4 * t211)
-                    + T::lit(2.0) * (t248 * t78) + T::lit(2.0) * (t245 * t28)
-                    + T::lit(4.0) * t231 + T::lit(2.0) * (t249 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t250 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t98 * ddq2 * p.l3 * p.l4) + t252 * t78
-                    + t223 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t253 * p.l2 * p.l4)
-                    + T::lit(8.0) * t234 + T::lit(4.0) * (t116 * dq3 * p.l3 * p.l4)
-                    + T::lit(8.0) * t235 + T::lit(2.0) * (t105 * p.l1 * p.l4 * t211)
-                    + T::lit(4.0) * (t108 * p.l2 * p.l4 * t211)
-                    + T::lit(2.0) * (t257 * t78) + t255 * t28
-                    + T::lit(4.0) * (t128 * ddq1 * p.l3 * p.l4) + t258 * t78 + t259 * t78
-                    + T::lit(8.0) * (t260 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t262 * t78) + T::lit(2.0) * (t265 * t78)
-                    + T::lit(4.0) * (t133 * p.l2 * p.l4 * t211) + T::lit(4.0) * t236
-                    + t135 * t78 * t211 + T::lit(4.0) * (t137 * p.l3 * p.l4 * t211)
-                    + t268 * t78 + T::lit(2.0) * (t270 * t78)
-                    + T::lit(4.0) * (t159 * p.l3 * p.l4 * t211)
-                    + T::lit(2.0) * (t160 * t78 * t211) + t174 * t78 * t211
-                    - T::lit(2.0) * (t238 * t211) - T::lit(8.0) * t218
-                    - T::lit(2.0) * (t239 * t78) - T::lit(2.0) * (t238 * t94)
-                    - t241 * t78 - T::lit(2.0) * (t243 * t78)
-                    - T::lit(2.0) * (t245 * t211) - T::lit(8.0) * t229
-                    - T::lit(4.0) * (t247 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t89 * dq2 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t245 * t94)
-                    - T::lit(4.0) * (t254 * dq4 * p.l2 * p.l4) - t255 * t211
-                    - T::lit(8.0) * (t112 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t117 * dq2 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t263 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t266 * t78) - T::lit(2.0) * (t267 * t78)
-                    - T::lit(2.0) * (t272 * t78),
-                T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
-                    + T::lit(4.0) * (t290 * p.l3)
-                    + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t291 * p.l3 * p.g)
-                    + T::lit(4.0) * (t292 * p.l3 * t52) + T::lit(4.0) * (t293 * p.l3)
-                    + T::lit(4.0) * (t83 * ddq1 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq1 * p.l1 * p.l4)
-                    + T::lit(2.0) * (t86 * ddq2 * p.l3 * p.l4) + t300 * t78
-                    + t291 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t294 * p.l3 * p.g)
-                    + T::lit(4.0) * (t296 * p.l3 * t211)
-                    + T::lit(4.0) * (t246 * dq4 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t301 * t52)
-                    + T::lit(2.0) * (t92 * p.l2 * p.l4 * t52)
-                    + T::lit(2.0) * (t97 * p.l2 * p.l4) + t303 * t78 + t304 * t78
-                    + t294 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t111 * p.l1 * p.l4 * t211)
-                    + T::lit(4.0) * (t299 * p.l3 * t211) + T::lit(2.0) * (t309 * t78)
-                    + T::lit(4.0) * (t307 * t52) + T::lit(4.0) * (t75 * t17 * t211)
-                    + T::lit(2.0) * (t140 * p.l2 * p.l4 * t211) + t314 * t52
-                    + T::lit(4.0) * (t164 * p.l3 * p.l4 * t211) + t176 * t78 * t211
-                    - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(8.0) * (t295 * p.l3)
-                    - T::lit(4.0) * (t88 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t301 * t211) - T::lit(2.0) * (t302 * t78)
-                    - T::lit(2.0) * (t101 * ddq1 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t107 * p.l2 * p.l4) - T::lit(8.0) * (t298 * t17)
-                    - T::lit(4.0) * (t116 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t106 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t306 * t78) - T::lit(4.0) * (t307 * t211)
-                    - t310 * t78 - T::lit(8.0) * (t260 * dq2 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t311 * t78) - T::lit(2.0) * (t313 * t78)
-                    - T::lit(2.0) * (t139 * p.l3 * p.l4 * t211) - t314 * t211
-                    - T::lit(2.0) * (t315 * t78) - t162 * t78 * t211,
-                p.l4
-                    * (ddq4 * p.l4 + t212 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
-                        + T::lit(2.0) * (t332 * t211) + T::lit(2.0) * (t332 * t28)
-                        + t219 * p.l4 + T::lit(2.0) * (t240 * p.l3) + t209 * c_q4 * p.g
-                        + T::lit(2.0) * (t333 * p.l4) + T::lit(4.0) * (t88 * dq3 * p.l3)
-                        + T::lit(2.0) * (t90 * p.l1 * t211)
-                        + T::lit(2.0) * (t89 * p.l2 * t52) + t334 * t28
-                        + T::lit(2.0) * (t249 * p.l3) + t242 * c_q3 * p.g
-                        + T::lit(4.0) * (t254 * dq2 * p.l2) + T::lit(4.0) * (t253 * p.l3)
-                        + T::lit(2.0) * (t335 * p.l4)
-                        + T::lit(2.0) * (t114 * p.l2 * t211)
-                        + T::lit(2.0) * (t115 * p.l1 * t211) + T::lit(2.0) * (t336 * t52)
-                        + T::lit(4.0) * (t263 * dq2 * p.l3) + T::lit(2.0) * (t339 * p.l4)
-                        + T::lit(2.0) * (t133 * p.l3 * t211)
-                        + T::lit(2.0) * (t137 * p.l2 * t211) + t144 * p.l4 * t211
-                        + t340 * t52 + T::lit(2.0) * (t341 * p.l4)
-                        + T::lit(2.0) * (t165 * p.l4 * t211)
-                        + T::lit(2.0) * (t167 * p.l3 * t211) + t178 * p.l4 * t211
-                        - T::lit(2.0) * (t86 * ddq1 * p.l1) - s_q1 * s_q3 * s_q4 * p.g
-                        - T::lit(4.0) * (t247 * p.l3) - t334 * t52
-                        - T::lit(2.0) * (t250 * p.l2) - t59 * p.l4 * t211
-                        - T::lit(2.0) * (t336 * t211) - T::lit(2.0) * (t337 * p.l4)
-                        - T::lit(2.0) * (t338 * p.l4) - t340 * t211),
+                s_q2 * (s_q3 * t53 - c_q3 * t52) + c_q2 * (t54 + t1 * t55) + t0 * t55,
+                c_q3 * t53 + s_q3 * t52 - t1 * t51,
+                t54,
+                t49,
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [T::lit(0.0), ddq2, T::lit(0.0), T::lit(0.0)],
+            [t56 - t57, ddq2, T::lit(0.0), T::lit(0.0)],
+            [s_q2 * (s_q3 * t17 + t61) - t62, c_q3 * t17 - t60, -t59, T::lit(0.0)],
             [
-                ddq1 + t57 + t70 + t180 + t181 + t182 + t183 - t10 - t26 - t34 - t184
-                    - t185,
-                t221 + t230 + t275 + t276 - t244 - t273 - t274,
-                t7 + t317 + t319 - t316 - t318,
-                T::lit(0.0),
-            ],
-            [
-                ddq1 + t57 + t70 + t85 + t91 + t180 + t181 + t182 + t183 + t186 - t10
-                    - t26 - t34 - t184 - t185,
-                t221 + t230 + t237 + t275 + t276 - t239 - t243 - t244 - t273 - t274,
-                t7 + t317 + t319 + t320 - t316 - t318 - t321,
-                ddq4 + t212 + t219 + t225 + t333 - t217,
+                s_q2 * (s_q3 * t36 + c_q3 * t67) + c_q2 * t70,
+                c_q3 * t36 - s_q3 * t67,
+                t70,
+                t36,
             ],
             [T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [ddq1 + t180 - t10, -t244, T::lit(0.0), T::lit(0.0)],
-            [
-                t26 + t34 + t184 + t185 - t57 - t70 - t181 - t182 - t183,
-                ddq2 + t273 + t274 - t221 - t230 - t275 - t276,
-                t316 + t318 - t7 - t317 - t319,
-                T::lit(0.0),
-            ],
-            [
-                t10 + t19 + t127 + t132 + t186 + t189 + t190 + t191 + t193 + t196 + t197
-                    + t199 + t200 + t202 + t204 + t206 + t207 + t208 - t26 - t91 - t104
-                    - t125 - t130 - t158 - t173 - t180 - t187 - t188 - t192 - t194 - t195
-                    - t198 - t201 - t203 - t205,
-                t239 + t241 + t243 + t244 + t273 + t278 + t284 + t285 + t287 - t252
-                    - t258 - t259 - t268 - t277 - t279 - t280 - t281 - t282 - t283 - t286
-                    - t288 - t289,
-                t2 + ddq3 + t310 + t320 + t322 + t323 + t325 + t326 + t327 + t329 + t330
-                    - t7 - t300 - t303 - t304 - t321 - t324 - t328 - t331,
-                t225 + t342 + t345 + t346 + t347 + t350 - t217 - t333 - t343 - t344
-                    - t348 - t349 - t351 - t352 - t353 - t354,
-            ],
+            [t57 + s_q2 * t8, -t71, T::lit(0.0), T::lit(0.0)],
+            [t62 + s_q2 * (c_q3 * t18 - t74), -(t73 + s_q3 * t18), t59, T::lit(0.0)],
+            [s_q2 * (c_q3 * t76 - t79) + c_q2 * t77, -(t78 + s_q3 * t76), t77, -t75],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [c_q2 * (t2 - T::lit(2.0) * t7), t244, T::lit(0.0), T::lit(0.0)],
-            [
-                t10 + t19 - t26 - t180,
-                t6 * (dq3 + c_q2 * dq1),
-                t2 + ddq3 - t7,
-                T::lit(0.0),
-            ],
-            [
-                t26 + t34 + t91 + t104 + t125 + t130 + t158 + t173 + t184 + t185 + t187
-                    + t188 + t192 + t194 + t195 + t198 + t201 + t203 + t205 - t57 - t70
-                    - t127 - t132 - t181 - t182 - t183 - t186 - t189 - t190 - t191 - t193
-                    - t196 - t197 - t199 - t200 - t202 - t204 - t206 - t207 - t208,
-                ddq2 + t252 + t258 + t259 + t268 + t273 + t274 + t277 + t279 + t280
-                    + t281 + t282 + t283 + t286 + t288 + t289 - t221 - t230 - t239 - t241
-                    - t243 - t275 - t276 - t278 - t284 - t285 - t287,
-                t300 + t303 + t304 + t316 + t318 + t321 + t324 + t328 + t331 - t7 - t310
-                    - t317 - t319 - t320 - t322 - t323 - t325 - t326 - t327 - t329
-                    - t330,
-                t217 + t333 + t343 + t344 + t348 + t349 + t351 + t352 + t353 + t354
-                    - t225 - t342 - t345 - t346 - t347 - t350,
-            ],
+            [c_q2 * t9 - t56, t71, T::lit(0.0), T::lit(0.0)],
+            [s_q2 * (t74 - t61) + c_q2 * t19, t60 + t73, t19, T::lit(0.0)],
+            [s_q2 * (t79 - c_q3 * t80) + c_q2 * t81, t78 + s_q3 * t80, t81, t75],
         ]),
     )
 }
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 11;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "ixx2 + iyy3 + izz4",
+    "ixx3 - iyy3 - izz4",
+    "ixx4",
+    "iyy2 + iyy3 - izz2 + izz4",
+    "iyy4 - izz4",
+    "izz1 + izz2",
+    "izz3 + izz4",
+];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 499 additions, 1211 multiplications, 0 divisions, 4 sin_cos calls (1714 operations). Built from the expanded form.
+/// Cost: 91 additions, 155 multiplications, 0 divisions, 4 sin_cos calls (250 operations). Built from the recursive form (1714 with the expanded form).
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,
@@ -3209,554 +1962,123 @@ pub fn base_regressor<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4]] = qdd.data.0;
     let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * p.l1;
-    let t1 = T::lit(2.0) * (s_q1 * p.l1 * p.g);
     let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t2 = c_q2 * ddq1;
-    let t3 = t2 * p.l1 * p.l2;
-    let t4 = s_q1 * c_q2;
-    let t5 = t4 * p.l2 * p.g;
-    let t6 = s_q2 * dq1;
-    let t7 = t6 * dq2;
-    let t8 = t7 * p.l1 * p.l2;
-    let t9 = c_q2 * c_q2;
-    let t10 = t9 * ddq1;
-    let t11 = p.l2 * p.l2;
-    let t12 = t10 * t11;
-    let t13 = s_q2 * c_q2;
-    let t14 = t13 * dq1 * dq2;
-    let t15 = t14 * t11;
-    let t16 = T::lit(4.0) * t0;
-    let t17 = p.l3 * p.l3;
-    let t18 = T::lit(8.0) * t3;
-    let t19 = c_q2 * ddq3;
-    let t20 = t19 * t17;
     let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t21 = c_q3 * ddq3 * p.l1 * p.l3;
-    let t22 = T::lit(2.0) * t5;
-    let t23 = s_q3 * c_q1;
-    let t24 = t23 * p.l3 * p.g;
-    let t25 = T::lit(8.0) * t8;
-    let t26 = s_q2 * dq2 * dq3;
-    let t27 = t26 * t17;
-    let t28 = dq3 * dq3;
-    let t29 = s_q3 * p.l1 * p.l3 * t28;
-    let t30 = c_q2 * c_q3;
-    let t31 = t30 * ddq1;
-    let t32 = t31 * p.l1 * p.l3;
-    let t33 = c_q3 * c_q3;
-    let t34 = t33 * ddq1;
-    let t35 = t34 * t17;
-    let t36 = s_q2 * s_q3;
-    let t37 = t36 * ddq2 * p.l2 * p.l3;
-    let t38 = t30 * ddq3 * p.l2 * p.l3;
-    let t39 = t4 * c_q3;
-    let t40 = t39 * p.l3 * p.g;
-    let t41 = s_q2 * c_q3;
-    let t42 = t41 * dq1;
-    let t43 = t42 * dq2;
-    let t44 = t43 * p.l1 * p.l3;
-    let t45 = s_q3 * c_q2;
-    let t46 = t45 * dq1;
-    let t47 = t46 * dq3 * p.l1 * p.l3;
-    let t48 = s_q3 * c_q3;
-    let t49 = t48 * dq1 * dq3;
-    let t50 = t49 * t17;
-    let t51 = t45 * p.l2 * p.l3;
-    let t52 = dq2 * dq2;
-    let t53 = t51 * t52;
-    let t54 = t51 * t28;
-    let t55 = c_q3 * t9 * ddq1 * p.l2 * p.l3;
-    let t56 = t36 * c_q3;
-    let t57 = t56 * ddq2;
-    let t58 = t57 * t17;
-    let t59 = t13 * c_q3;
-    let t60 = t59 * dq1;
-    let t61 = t60 * dq2 * p.l2 * p.l3;
-    let t62 = s_q3 * t9;
-    let t63 = t62 * dq1 * dq3 * p.l2 * p.l3;
-    let t64 = s_q2 * t33;
-    let t65 = t64 * dq2 * dq3;
-    let t66 = t65 * t17;
-    let t67 = t45 * c_q3;
-    let t68 = t67 * t17 * t52;
-    let t69 = t9 * t33;
-    let t70 = t69 * ddq1;
-    let t71 = t70 * t17;
-    let t72 = t13 * t33;
-    let t73 = t72 * dq1 * dq2;
-    let t74 = t73 * t17;
-    let t75 = t48 * t9;
-    let t76 = t75 * dq1 * dq3;
-    let t77 = t76 * t17;
-    let t78 = p.l4 * p.l4;
     let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t79 = s_q4 * dq1;
-    let t80 = s_q2 * s_q4;
-    let t81 = T::lit(4.0) * t11;
-    let t82 = t81 - t78;
-    let t83 = c_q2 * c_q4;
-    let t84 = c_q3 * c_q4;
-    let t85 = t36 * ddq4;
-    let t86 = s_q3 * s_q4;
-    let t87 = s_q4 * c_q2;
-    let t88 = t87 * dq1;
-    let t89 = s_q4 * c_q3;
-    let t90 = s_q2 * c_q4;
-    let t91 = t41 * dq3 * dq4;
-    let t92 = s_q3 * c_q4;
-    let t93 = t92 * p.l1 * p.l4;
-    let t94 = dq4 * dq4;
-    let t95 = t80 * c_q2;
-    let t96 = t30 * c_q4;
-    let t97 = t96 * ddq1;
-    let t98 = c_q4 * t33;
-    let t99 = t36 * c_q4;
-    let t100 = t86 * c_q2;
-    let t101 = t80 * c_q3;
-    let t102 = c_q4 * c_q4;
-    let t103 = c_q2 * t102;
-    let t104 = t103 * ddq3;
-    let t105 = t41 * c_q4;
-    let t106 = t105 * dq1;
-    let t107 = t106 * dq2;
-    let t108 = s_q4 * t9;
-    let t109 = t89 * c_q4;
-    let t110 = t109 * dq1 * dq2;
-    let t111 = t45 * c_q4;
-    let t112 = t48 * c_q4;
-    let t113 = t60 * dq4;
-    let t114 = t13 * c_q4;
-    let t115 = t87 * c_q3;
-    let t116 = t115 * dq1;
-    let t117 = s_q4 * t33;
-    let t118 = s_q2 * t102 * dq2 * dq3;
-    let t119 = t36 * s_q4;
-    let t120 = t119 * p.l3 * p.l4;
-    let t121 = t111 * p.l2 * p.l4;
-    let t122 = t87 * c_q4;
-    let t123 = t122 * dq3 * dq4;
-    let t124 = t95 * c_q3;
-    let t125 = t9 * t102 * ddq1;
-    let t126 = t33 * t102;
-    let t127 = t126 * ddq1;
-    let t128 = t56 * c_q4;
-    let t129 = t100 * c_q4;
-    let t130 = t129 * ddq2;
-    let t131 = t101 * c_q4;
-    let t132 = t131 * ddq3;
-    let t133 = t59 * c_q4;
-    let t134 = t133 * dq1;
-    let t135 = t13 * t102;
-    let t136 = t135 * dq1 * dq2;
-    let t137 = t89 * t9;
-    let t138 = t137 * dq1;
-    let t139 = t119 * c_q2;
-    let t140 = t92 * t9;
-    let t141 = t48 * t102;
-    let t142 = t141 * dq1 * dq3;
-    let t143 = s_q4 * c_q4;
-    let t144 = t143 * t9;
-    let t145 = t144 * dq1 * dq4;
-    let t146 = t143 * t33;
-    let t147 = t146 * dq1 * dq4;
-    let t148 = t90 * t33;
-    let t149 = t119 * c_q3;
-    let t150 = t45 * t102;
-    let t151 = t150 * dq2 * dq4;
-    let t152 = t119 * c_q4;
-    let t153 = t152 * t78;
-    let t154 = t41 * t102;
-    let t155 = t154 * dq3 * dq4;
-    let t156 = t124 * c_q4 * ddq1;
-    let t157 = t56 * t102;
-    let t158 = t157 * ddq2;
-    let t159 = t114 * t33;
-    let t160 = t109 * t9;
-    let t161 = t160 * dq1 * dq2;
-    let t162 = t139 * c_q4;
-    let t163 = t162 * dq1 * dq3;
-    let t164 = t112 * t9;
-    let t165 = t59 * t102;
-    let t166 = t165 * dq1 * dq4;
-    let t167 = t108 * t33;
-    let t168 = t64 * t102;
-    let t169 = t168 * dq2 * dq3;
-    let t170 = t149 * c_q4;
-    let t171 = t170 * dq2 * dq4;
-    let t172 = t67 * t102;
-    let t173 = t69 * t102 * ddq1;
-    let t174 = t72 * t102;
-    let t175 = t174 * dq1 * dq2;
-    let t176 = t75 * t102;
-    let t177 = t176 * dq1 * dq3;
-    let t178 = t144 * t33;
-    let t179 = t178 * dq1 * dq4;
-    let t180 = T::lit(2.0) * t14;
-    let t181 = T::lit(2.0) * t49;
-    let t182 = T::lit(2.0) * t65;
-    let t183 = t67 * t52;
-    let t184 = T::lit(2.0) * t73;
-    let t185 = T::lit(2.0) * t76;
-    let t186 = t45 * dq2 * dq4;
-    let t187 = s_q2 * c_q1;
-    let t188 = s_q2 * p.l1;
-    let t189 = dq1 * dq1;
-    let t190 = c_q3 * ddq2;
-    let t191 = t190 * p.l2 * p.l3;
-    let t192 = T::lit(2.0) * (t187 * p.l2 * p.g);
-    let t193 = T::lit(4.0) * (t188 * p.l2 * t189);
-    let t194 = s_q3 * dq2;
-    let t195 = t194 * dq3;
-    let t196 = t195 * p.l2 * p.l3;
-    let t197 = t36 * ddq1;
-    let t198 = t197 * p.l2 * p.l3;
-    let t199 = t33 * ddq2;
-    let t200 = t199 * t17;
-    let t201 = t187 * c_q3;
-    let t202 = t201 * p.l3 * p.g;
-    let t203 = t42 * dq3;
-    let t204 = t203 * p.l2 * p.l3;
-    let t205 = t41 * p.l1 * p.l3 * t189;
-    let t206 = t48 * dq2 * dq3;
-    let t207 = t206 * t17;
-    let t208 = t56 * ddq1;
-    let t209 = t208 * t17;
-    let t210 = t64 * dq1;
-    let t211 = t210 * dq3;
-    let t212 = t211 * t17;
-    let t213 = t59 * p.l2 * p.l3 * t189;
-    let t214 = t72 * t17 * t189;
-    let t215 = c_q3 * ddq4;
-    let t216 = s_q4 * p.l2 * p.l4;
-    let t217 = s_q3 * dq3 * dq4;
-    let t218 = t84 * ddq2;
-    let t219 = t102 * ddq2;
-    let t220 = s_q4 * c_q1 * c_q2;
-    let t221 = t46 * dq4;
-    let t222 = t13 * t189;
-    let t223 = t89 * p.l3 * p.l4;
-    let t224 = t92 * dq2;
-    let t225 = t224 * dq3;
-    let t226 = t143 * dq2 * dq4;
-    let t227 = t99 * ddq1;
-    let t228 = t100 * ddq1;
-    let t229 = t86 * c_q4;
-    let t230 = t229 * ddq3;
-    let t231 = t106 * dq3;
-    let t232 = t119 * dq1;
-    let t233 = t109 * t78;
-    let t234 = s_q3 * t102;
-    let t235 = t234 * dq3 * dq4;
-    let t236 = t129 * ddq1;
-    let t237 = t126 * ddq2;
-    let t238 = t148 * dq1;
-    let t239 = t115 * c_q4 * dq1;
-    let t240 = t239 * dq3;
-    let t241 = t149 * dq1;
-    let t242 = t150 * dq1;
-    let t243 = t242 * dq4;
-    let t244 = t141 * dq2 * dq3;
-    let t245 = t146 * dq2 * dq4;
-    let t246 = t157 * ddq1;
-    let t247 = t168 * dq1;
-    let t248 = t247 * dq3;
-    let t249 = t170 * dq1;
-    let t250 = t249 * dq4;
-    let t251 = t6 * dq3;
-    let t252 = T::lit(2.0) * t206;
-    let t253 = T::lit(2.0) * t211;
-    let t254 = t72 * t189;
-    let t255 = c_q3 * ddq1 * p.l1;
-    let t256 = s_q1 * c_q3;
-    let t257 = s_q3 * p.l2;
-    let t258 = t31 * p.l2;
-    let t259 = t23 * c_q2;
-    let t260 = t43 * p.l2;
-    let t261 = t45 * p.l1;
-    let t262 = t48 * p.l3;
-    let t263 = t210 * dq2;
-    let t264 = t62 * p.l2;
-    let t265 = t102 * ddq3;
-    let t266 = t48 * t17;
-    let t267 = t143 * dq3 * dq4;
-    let t268 = t103 * ddq1;
-    let t269 = t229 * ddq2;
-    let t270 = t122 * dq1;
-    let t271 = t270 * dq4;
-    let t272 = t112 * p.l3 * p.l4;
-    let t273 = t234 * dq2;
-    let t274 = t273 * dq4;
-    let t275 = t131 * ddq1;
-    let t276 = t239 * dq2;
-    let t277 = t154 * dq1;
-    let t278 = t277 * dq4;
-    let t279 = t141 * t78;
-    let t280 = t247 * dq2;
-    let t281 = t48 * t189;
-    let t282 = t48 * t52;
-    let t283 = T::lit(2.0) * t263;
-    let t284 = t75 * t189;
-    let t285 = t194 * dq4;
-    let t286 = t42 * dq4;
-    let t287 = s_q4 * p.l3;
-    let t288 = t46 * dq2;
-    let t289 = t143 * p.l4;
-    let t290 = t270 * dq3;
-    let t291 = t117 * p.l3;
-    let t292 = t273 * dq3;
-    let t293 = t242 * dq2;
-    let t294 = t277 * dq3;
-    let t295 = t146 * p.l4;
-    let t296 = t249 * dq2;
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = dq2 * t5;
+    let t7 = dq2 * t4;
+    let t8 = ddq1 * s_q2 + t6;
+    let t9 = ddq1 * c_q2 - t7;
+    let t10 = t3 + ddq1 * t0;
+    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = s_q2 * t11;
+    let t13 = t10 + p.l2 * t9 - t4 * (p.l2 * dq2);
+    let t14 = dq2 * c_q3 + s_q3 * t4;
+    let t15 = c_q3 * t4 - dq2 * s_q3;
+    let t16 = dq3 + t5;
+    let t17 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t15;
+    let t18 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t14;
+    let t19 = ddq3 + t9;
+    let t20 = t1 * t5;
+    let t21 = dq2 * t1;
+    let t22 = t10 + t1 * t9 - t4 * t21;
+    let t23 = c_q2 * t11 + (t5 * t20 + dq2 * t21);
+    let t24 = t4 * t20 + (t12 + ddq2 * t1);
+    let t25 = c_q3 * t22 + s_q3 * t23;
+    let t26 = c_q3 * t23 - s_q3 * t22;
+    let t27 = p.l3 * t16;
+    let t28 = p.l3 * t14;
+    let t29 = t25 + p.l3 * t19 - t15 * t28;
+    let t30 = t15 * t27 + (t24 + p.l3 * t17);
+    let t31 = c_q4 * t15 + s_q4 * t16;
+    let t32 = c_q4 * t16 - s_q4 * t15;
+    let t33 = dq4 + t14;
+    let t34 = c_q4 * t18 + s_q4 * t19 + dq4 * t32;
+    let t35 = ddq4 + t17;
+    let t36 = t2 * t16;
+    let t37 = t2 * t14;
+    let t38 = t26 + (t16 * t36 + t14 * t37);
+    let t39 = t15 * t36 + (t24 + t2 * t17);
+    let t40 = p.l4 * t32;
+    let t41 = p.l4 * t33;
+    let t42 = t25 + t2 * t19 - t15 * t37 + p.l4 * (c_q4 * t19 - s_q4 * t18 - dq4 * t31)
+        - t31 * t41;
+    let t43 = c_q4 * t38 - s_q4 * t39 + (t32 * t40 + t33 * t41);
+    let t44 = t31 * t40 + (s_q4 * t38 + c_q4 * t39 + p.l4 * t35);
+    let t45 = p.l3 * t30;
+    let t46 = p.l3 * t29;
+    let t47 = c_q3 * t29 - s_q3 * (t26 + (t16 * t27 + t14 * t28));
+    let t48 = p.l4 * t44;
+    let t49 = p.l4 * t42;
+    let t50 = s_q4 * t43 - c_q4 * t44;
+    let t51 = s_q4 * t49;
+    let t52 = t48 - t2 * t50;
+    let t53 = c_q4 * t49 + t2 * t42;
+    let t54 = c_q3 * t42 - s_q3 * (c_q4 * t43 + s_q4 * t44);
+    let t55 = c_q2 * t7;
+    let t56 = t14 * t16;
+    let t57 = t14 * t15;
+    let t58 = s_q3 * t56;
+    let t59 = c_q3 * t56;
+    let t60 = t32 * t33;
+    let t61 = t31 * t33;
+    let t62 = s_q4 * t61;
+    let t63 = c_q4 * t60 + t62;
+    let t64 = c_q4 * t61;
+    let t65 = s_q4 * t60 - t64;
+    let t66 = t15 * t16;
+    let t67 = t31 * t32;
+    let t68 = c_q4 * t34 - t62;
+    let t69 = t64 + s_q4 * t34;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [p.l1 * (t3 + p.l1 * ddq1), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * t0) + t1 + T::lit(4.0) * t3 + t5 + t12
-                    - T::lit(4.0) * t8 - T::lit(2.0) * t15,
-                p.l2
-                    * (ddq2 * p.l2 + t187 * p.g + T::lit(2.0) * (t188 * t189)
-                        + t13 * p.l2 * t189),
+                c_q2 * (p.l2 * t13) + t0 * t13,
+                p.l2 * (t4 * (p.l2 * t5) + (t12 + p.l2 * ddq2)),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
             [
-                t1 + ddq1 * (t16 + t17) + t18 + t20 + T::lit(2.0) * t21 + t22 + t24
-                    + T::lit(4.0) * t32 + T::lit(4.0) * t12 + T::lit(2.0) * t37
-                    + T::lit(2.0) * t38 + t40 + T::lit(2.0) * t50 + T::lit(2.0) * t53
-                    + T::lit(4.0) * t55 + t58 + T::lit(2.0) * t66 + t68 + t71 - t25
-                    - T::lit(2.0) * t27 - T::lit(2.0) * t29 - t35 - T::lit(8.0) * t15
-                    - T::lit(4.0) * t44 - T::lit(4.0) * t47 - T::lit(2.0) * t54
-                    - T::lit(8.0) * t61 - T::lit(4.0) * t63 - T::lit(2.0) * t74
-                    - T::lit(2.0) * t77,
-                T::lit(4.0) * (ddq2 * t11) + T::lit(4.0) * t191 + t192 + t193
-                    + T::lit(2.0) * t198 + t200 + t202 + T::lit(4.0) * t204
-                    + T::lit(4.0) * (t13 * t11 * t189) + T::lit(2.0) * t205 + t209
-                    + T::lit(2.0) * t212 + T::lit(4.0) * t213 + t214 - T::lit(4.0) * t196
-                    - T::lit(2.0) * t207,
-                p.l3
-                    * (ddq3 * p.l3 + t2 * p.l3 + T::lit(2.0) * t255 + t256 * p.g
-                        + T::lit(2.0) * (t257 * t52) + T::lit(2.0) * t258 + t259 * p.g
-                        + T::lit(2.0) * (t261 * t189) + t262 * t52
-                        + T::lit(2.0) * (t264 * t189) + t75 * p.l3 * t189
-                        - T::lit(4.0) * t260 - t262 * t189
-                        - T::lit(2.0) * (t263 * p.l3)),
+                s_q2 * (s_q3 * t45) + c_q2 * (t46 + t1 * t47) + t0 * t47,
+                c_q3 * t45 + t1 * t30,
+                t46,
                 T::lit(0.0),
             ],
             [
-                t1 + t18 + t22 + ddq1 * (t16 + T::lit(4.0) * t17 + t78)
-                    + T::lit(4.0) * (c_q4 * ddq1 * p.l3 * p.l4) + T::lit(4.0) * t20
-                    + T::lit(4.0) * t21 + T::lit(2.0) * t24
-                    + T::lit(4.0) * (t79 * dq2 * p.l2 * p.l4) + T::lit(8.0) * t32
-                    + t10 * t82 + T::lit(4.0) * t37 + T::lit(4.0) * t38
-                    + T::lit(4.0) * (t83 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq3 * p.l1 * p.l4) + t85 * t78
-                    + T::lit(2.0) * t40 + t23 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t14 * (t78 - t81))
-                    + T::lit(4.0) * (t89 * dq1 * dq2 * p.l3 * p.l4) + T::lit(8.0) * t50
-                    + T::lit(4.0) * t53 + T::lit(2.0) * (t91 * t78)
-                    + T::lit(4.0) * (t97 * p.l1 * p.l4) + T::lit(8.0) * t55
-                    + T::lit(4.0) * t58 + T::lit(2.0) * (t99 * ddq2 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t100 * ddq2 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t96 * ddq3 * p.l2 * p.l4) + t104 * t78
-                    + T::lit(2.0) * (t99 * ddq4 * p.l3 * p.l4) + t39 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t110 * t78)
-                    + T::lit(8.0) * (t112 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t113 * t78)
-                    + T::lit(4.0) * (t117 * dq1 * dq4 * p.l3 * p.l4) + T::lit(8.0) * t66
-                    + T::lit(4.0) * (t111 * dq2 * dq4 * p.l3 * p.l4) + T::lit(4.0) * t68
-                    + T::lit(2.0) * (t121 * t52) + T::lit(2.0) * (t120 * t28)
-                    + T::lit(4.0) * (t84 * t9 * ddq1 * p.l2 * p.l4) + T::lit(4.0) * t71
-                    + t125 * t78 + T::lit(4.0) * (t128 * ddq2 * p.l3 * p.l4) + t130 * t78
-                    + T::lit(4.0) * (t139 * dq1 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t142 * t78) + T::lit(2.0) * (t147 * t78)
-                    + T::lit(8.0) * (t148 * dq2 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t151 * t78)
-                    + T::lit(4.0) * (t67 * c_q4 * p.l3 * p.l4 * t52) + t153 * t28
-                    + T::lit(4.0) * (c_q4 * t9 * t33 * ddq1 * p.l3 * p.l4) + t158 * t78
-                    + T::lit(2.0) * (t163 * t78) + T::lit(2.0) * (t169 * t78)
-                    + t172 * t78 * t52 + t173 * t78 - t25
-                    - T::lit(4.0) * (t79 * dq4 * p.l3 * p.l4) - T::lit(8.0) * t27
-                    - T::lit(4.0) * t29 - T::lit(4.0) * (t80 * ddq1 * p.l1 * p.l4)
-                    - T::lit(4.0) * t35 - T::lit(2.0) * (t86 * ddq4 * p.l1 * p.l4)
-                    - s_q1 * s_q2 * s_q4 * p.l4 * p.g - T::lit(8.0) * t44
-                    - T::lit(4.0) * (t88 * dq2 * p.l1 * p.l4) - T::lit(8.0) * t47
-                    - T::lit(4.0) * (t90 * dq1 * dq4 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t90 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t87 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t89 * dq3 * dq4 * p.l1 * p.l4) - T::lit(4.0) * t54
-                    - T::lit(2.0) * (t93 * t28) - T::lit(2.0) * (t93 * t94)
-                    - T::lit(4.0) * (t95 * ddq1 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t98 * ddq1 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t101 * ddq3 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t100 * ddq4 * p.l2 * p.l4) - T::lit(16.0) * t61
-                    - T::lit(4.0) * (t107 * p.l1 * p.l4)
-                    - T::lit(8.0) * (t108 * dq1 * dq2 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t111 * dq1 * dq3 * p.l1 * p.l4) - T::lit(8.0) * t63
-                    - T::lit(4.0) * (t114 * dq1 * dq4 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t116 * dq4 * p.l1 * p.l4)
-                    - T::lit(2.0) * (t118 * t78) - T::lit(2.0) * (t120 * t52)
-                    - T::lit(4.0) * (t115 * dq3 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t123 * t78) - T::lit(2.0) * (t121 * t28)
-                    - T::lit(2.0) * (t120 * t94) - T::lit(2.0) * (t121 * t94)
-                    - T::lit(4.0) * (t124 * ddq1 * p.l3 * p.l4) - t127 * t78 - t132 * t78
-                    - T::lit(8.0) * (t134 * dq2 * p.l2 * p.l4) - T::lit(8.0) * t74
-                    - T::lit(2.0) * (t136 * t78)
-                    - T::lit(8.0) * (t138 * dq2 * p.l3 * p.l4) - T::lit(8.0) * t77
-                    - T::lit(4.0) * (t140 * dq1 * dq3 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t134 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t138 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t145 * t78)
-                    - T::lit(4.0) * (t149 * dq2 * dq4 * p.l3 * p.l4) - t153 * t52
-                    - T::lit(2.0) * (t155 * t78) - T::lit(2.0) * (t156 * t78)
-                    - T::lit(8.0) * (t159 * dq1 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t161 * t78)
-                    - T::lit(8.0) * (t164 * dq1 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t166 * t78)
-                    - T::lit(4.0) * (t167 * dq1 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t171 * t78) - T::lit(2.0) * (t175 * t78)
-                    - T::lit(2.0) * (t177 * t78) - T::lit(2.0) * (t179 * t78),
-                t192 + t193 + ddq2 * (t78 + t81) + T::lit(8.0) * t191 + t215 * t78
-                    + T::lit(2.0) * (c_q4 * ddq4 * p.l2 * p.l4) + T::lit(4.0) * t198
-                    + T::lit(4.0) * (t218 * p.l2 * p.l4) + T::lit(4.0) * t200
-                    + T::lit(2.0) * (t86 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq4 * p.l3 * p.l4) + T::lit(2.0) * t202
-                    + t220 * p.l4 * p.g + T::lit(8.0) * t204 + t222 * t82
-                    + T::lit(4.0) * t205 + T::lit(2.0) * (t87 * p.l1 * p.l4 * t189)
-                    + T::lit(2.0) * (t226 * t78) + T::lit(2.0) * (t223 * t28)
-                    + T::lit(4.0) * t209 + T::lit(2.0) * (t227 * p.l2 * p.l4)
-                    + T::lit(2.0) * (t228 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t98 * ddq2 * p.l3 * p.l4) + t230 * t78
-                    + t201 * c_q4 * p.l4 * p.g + T::lit(4.0) * (t231 * p.l2 * p.l4)
-                    + T::lit(8.0) * t212 + T::lit(4.0) * (t116 * dq3 * p.l3 * p.l4)
-                    + T::lit(8.0) * t213 + T::lit(2.0) * (t105 * p.l1 * p.l4 * t189)
-                    + T::lit(4.0) * (t108 * p.l2 * p.l4 * t189)
-                    + T::lit(2.0) * (t235 * t78) + t233 * t28
-                    + T::lit(4.0) * (t128 * ddq1 * p.l3 * p.l4) + t236 * t78 + t237 * t78
-                    + T::lit(8.0) * (t238 * dq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t240 * t78) + T::lit(2.0) * (t243 * t78)
-                    + T::lit(4.0) * (t133 * p.l2 * p.l4 * t189) + T::lit(4.0) * t214
-                    + t135 * t78 * t189 + T::lit(4.0) * (t137 * p.l3 * p.l4 * t189)
-                    + t246 * t78 + T::lit(2.0) * (t248 * t78)
-                    + T::lit(4.0) * (t159 * p.l3 * p.l4 * t189)
-                    + T::lit(2.0) * (t160 * t78 * t189) + t174 * t78 * t189
-                    - T::lit(2.0) * (t216 * t189) - T::lit(8.0) * t196
-                    - T::lit(2.0) * (t217 * t78) - T::lit(2.0) * (t216 * t94)
-                    - t219 * t78 - T::lit(2.0) * (t221 * t78)
-                    - T::lit(2.0) * (t223 * t189) - T::lit(8.0) * t207
-                    - T::lit(4.0) * (t225 * p.l2 * p.l4)
-                    - T::lit(4.0) * (t89 * dq2 * dq4 * p.l2 * p.l4)
-                    - T::lit(2.0) * (t223 * t94)
-                    - T::lit(4.0) * (t232 * dq4 * p.l2 * p.l4) - t233 * t189
-                    - T::lit(8.0) * (t112 * dq2 * dq3 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t117 * dq2 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t241 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t244 * t78) - T::lit(2.0) * (t245 * t78)
-                    - T::lit(2.0) * (t250 * t78),
-                T::lit(4.0) * (ddq3 * t17) + T::lit(4.0) * (t2 * t17)
-                    + T::lit(4.0) * (t255 * p.l3)
-                    + T::lit(4.0) * (c_q4 * ddq3 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t256 * p.l3 * p.g)
-                    + T::lit(4.0) * (t257 * p.l3 * t52) + T::lit(4.0) * (t258 * p.l3)
-                    + T::lit(4.0) * (t83 * ddq1 * p.l3 * p.l4)
-                    + T::lit(2.0) * (t84 * ddq1 * p.l1 * p.l4)
-                    + T::lit(2.0) * (t86 * ddq2 * p.l3 * p.l4) + t265 * t78
-                    + t256 * c_q4 * p.l4 * p.g + T::lit(2.0) * (t259 * p.l3 * p.g)
-                    + T::lit(4.0) * (t261 * p.l3 * t189)
-                    + T::lit(4.0) * (t224 * dq4 * p.l3 * p.l4)
-                    + T::lit(4.0) * (t266 * t52)
-                    + T::lit(2.0) * (t92 * p.l2 * p.l4 * t52)
-                    + T::lit(2.0) * (t97 * p.l2 * p.l4) + t268 * t78 + t269 * t78
-                    + t259 * c_q4 * p.l4 * p.g
-                    + T::lit(2.0) * (t111 * p.l1 * p.l4 * t189)
-                    + T::lit(4.0) * (t264 * p.l3 * t189) + T::lit(2.0) * (t274 * t78)
-                    + T::lit(4.0) * (t272 * t52) + T::lit(4.0) * (t75 * t17 * t189)
-                    + T::lit(2.0) * (t140 * p.l2 * p.l4 * t189) + t279 * t52
-                    + T::lit(4.0) * (t164 * p.l3 * p.l4 * t189) + t176 * t78 * t189
-                    - T::lit(4.0) * (s_q4 * dq3 * dq4 * p.l3 * p.l4)
-                    - T::lit(8.0) * (t260 * p.l3)
-                    - T::lit(4.0) * (t88 * dq4 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t266 * t189) - T::lit(2.0) * (t267 * t78)
-                    - T::lit(2.0) * (t101 * ddq1 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t107 * p.l2 * p.l4) - T::lit(8.0) * (t263 * t17)
-                    - T::lit(4.0) * (t116 * dq2 * p.l3 * p.l4)
-                    - T::lit(4.0) * (t106 * dq4 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t271 * t78) - T::lit(4.0) * (t272 * t189)
-                    - t275 * t78 - T::lit(8.0) * (t238 * dq2 * p.l3 * p.l4)
-                    - T::lit(2.0) * (t276 * t78) - T::lit(2.0) * (t278 * t78)
-                    - T::lit(2.0) * (t139 * p.l3 * p.l4 * t189) - t279 * t189
-                    - T::lit(2.0) * (t280 * t78) - t162 * t78 * t189,
-                p.l4
-                    * (ddq4 * p.l4 + t190 * p.l4 + T::lit(2.0) * (c_q4 * ddq2 * p.l2)
-                        + T::lit(2.0) * (t287 * t189) + T::lit(2.0) * (t287 * t28)
-                        + t197 * p.l4 + T::lit(2.0) * (t218 * p.l3) + t187 * c_q4 * p.g
-                        + T::lit(2.0) * (t288 * p.l4) + T::lit(4.0) * (t88 * dq3 * p.l3)
-                        + T::lit(2.0) * (t90 * p.l1 * t189)
-                        + T::lit(2.0) * (t89 * p.l2 * t52) + t289 * t28
-                        + T::lit(2.0) * (t227 * p.l3) + t220 * c_q3 * p.g
-                        + T::lit(4.0) * (t232 * dq2 * p.l2) + T::lit(4.0) * (t231 * p.l3)
-                        + T::lit(2.0) * (t290 * p.l4)
-                        + T::lit(2.0) * (t114 * p.l2 * t189)
-                        + T::lit(2.0) * (t115 * p.l1 * t189) + T::lit(2.0) * (t291 * t52)
-                        + T::lit(4.0) * (t241 * dq2 * p.l3) + T::lit(2.0) * (t294 * p.l4)
-                        + T::lit(2.0) * (t133 * p.l3 * t189)
-                        + T::lit(2.0) * (t137 * p.l2 * t189) + t144 * p.l4 * t189
-                        + t295 * t52 + T::lit(2.0) * (t296 * p.l4)
-                        + T::lit(2.0) * (t165 * p.l4 * t189)
-                        + T::lit(2.0) * (t167 * p.l3 * t189) + t178 * p.l4 * t189
-                        - T::lit(2.0) * (t86 * ddq1 * p.l1) - s_q1 * s_q3 * s_q4 * p.g
-                        - T::lit(4.0) * (t225 * p.l3) - t289 * t52
-                        - T::lit(2.0) * (t228 * p.l2) - t59 * p.l4 * t189
-                        - T::lit(2.0) * (t291 * t189) - T::lit(2.0) * (t292 * p.l4)
-                        - T::lit(2.0) * (t293 * p.l4) - t295 * t189),
+                s_q2 * (s_q3 * t52 - c_q3 * t51) + c_q2 * (t53 + t1 * t54) + t0 * t54,
+                c_q3 * t52 + s_q3 * t51 - t1 * t50,
+                t53,
+                t48,
             ],
-            [T::lit(0.0), ddq2, T::lit(0.0), T::lit(0.0)],
+            [s_q2 * t6 - t55, ddq2, T::lit(0.0), T::lit(0.0)],
             [
-                ddq1 + t57 + t70 + t180 + t181 + t182 + t183 - t10 - t26 - t34 - t184
-                    - t185,
-                t199 + t208 + t253 + t254 - t222 - t251 - t252,
-                t7 + t282 + t284 - t281 - t283,
+                s_q2 * (s_q3 * t17 + t59) - c_q2 * t57,
+                c_q3 * t17 - t58,
+                -t57,
                 T::lit(0.0),
             ],
             [
-                ddq1 + t57 + t70 + t85 + t91 + t180 + t181 + t182 + t183 + t186 - t10
-                    - t26 - t34 - t184 - t185,
-                t199 + t208 + t215 + t253 + t254 - t217 - t221 - t222 - t251 - t252,
-                t7 + t282 + t284 + t285 - t281 - t283 - t286,
-                ddq4 + t190 + t197 + t203 + t288 - t195,
+                s_q2 * (s_q3 * t35 + c_q3 * t63) + c_q2 * t65,
+                c_q3 * t35 - s_q3 * t63,
+                t65,
+                t35,
             ],
-            [ddq1 + t180 - t10, -t222, T::lit(0.0), T::lit(0.0)],
+            [t55 + s_q2 * t8, -(t4 * t5), T::lit(0.0), T::lit(0.0)],
             [
-                t10 + t19 + t127 + t132 + t186 + T::lit(2.0) * t118 + T::lit(2.0) * t123
-                    + T::lit(2.0) * t136 + T::lit(2.0) * t145 + t152 * t52
-                    + T::lit(2.0) * t155 + T::lit(2.0) * t156 + T::lit(4.0) * t161
-                    + T::lit(4.0) * t166 + T::lit(2.0) * t171 + T::lit(2.0) * t175
-                    + T::lit(2.0) * t177 + T::lit(2.0) * t179 - t26 - t91 - t104 - t125
-                    - t130 - t158 - t173 - t180 - T::lit(2.0) * t110 - T::lit(2.0) * t113
-                    - T::lit(2.0) * t142 - T::lit(2.0) * t147 - T::lit(2.0) * t151
-                    - t152 * t28 - T::lit(2.0) * t163 - T::lit(2.0) * t169 - t172 * t52,
-                t217 + t219 + t221 + t222 + t251 + t109 * t189 + T::lit(2.0) * t244
-                    + T::lit(2.0) * t245 + T::lit(2.0) * t250 - t230 - t236 - t237 - t246
-                    - T::lit(2.0) * t226 - T::lit(2.0) * t235 - t109 * t28
-                    - T::lit(2.0) * t240 - T::lit(2.0) * t243 - t135 * t189
-                    - T::lit(2.0) * t248 - T::lit(2.0) * (t160 * t189) - t174 * t189,
-                t2 + ddq3 + t275 + t285 + T::lit(2.0) * t267 + T::lit(2.0) * t271
-                    + T::lit(2.0) * t276 + T::lit(2.0) * t278 + t141 * t189
-                    + T::lit(2.0) * t280 + t162 * t189 - t7 - t265 - t268 - t269 - t286
-                    - T::lit(2.0) * t274 - t141 * t52 - t176 * t189,
-                t203 + t143 * t52 + t59 * t189 + T::lit(2.0) * t292 + T::lit(2.0) * t293
-                    + t146 * t189 - t195 - t288 - t143 * t28 - T::lit(2.0) * t290
-                    - T::lit(2.0) * t294 - t144 * t189 - t146 * t52 - T::lit(2.0) * t296
-                    - T::lit(2.0) * (t165 * t189) - t178 * t189,
+                s_q2 * (c_q3 * t68 - s_q3 * t67) + c_q2 * t69,
+                -(c_q3 * t67 + s_q3 * t68),
+                t69,
+                -t67,
             ],
             [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0)],
-            [
-                t10 + t19 - t26 - t180,
-                t6 * (dq3 + c_q2 * dq1),
-                t2 + ddq3 - t7,
-                T::lit(0.0),
-            ],
+            [s_q2 * (s_q3 * t66 - t59) + c_q2 * t19, t58 + c_q3 * t66, t19, T::lit(0.0)],
         ]),
     )
 }
@@ -4331,9 +2653,9 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("coupling_matrix", 156, 4),
     ("kinetic_energy", 274, 4),
     ("potential_energy", 33, 4),
-    ("linearisation_terms", 4440, 4),
-    ("regressor", 1835, 4),
-    ("base_regressor", 1714, 4),
+    ("linearisation_terms", 1545, 4),
+    ("regressor", 269, 4),
+    ("base_regressor", 250, 4),
     ("base_parameters", 10, 0),
     ("contribution_link1", 10, 1),
     ("contribution_link2", 66, 2),

@@ -2195,6 +2195,2180 @@ pub fn potential_energy<T: crate::Real>(
             + (p.m4 * (p.g * t10)
                 + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 1784 additions, 2379 multiplications, 0 divisions, 6 sin_cos calls (4169 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = s_q2 * dq2;
+    let t1 = c_q2 * dq2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q2 * s_q3;
+    let t4 = p.l3 * t3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = c_q2 * c_q4 - t2 * s_q4;
+    let t6 = p.l4 * t5;
+    let t7 = t2 * c_q4 + c_q2 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t8 = t3 * c_q5 + t7 * s_q5;
+    let t9 = t7 * c_q5 - t3 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t10 = p.l1 + p.l1;
+    let t11 = p.l2 + p.l2;
+    let t12 = p.l3 + p.l3;
+    let t13 = p.l4 + p.l4;
+    let t14 = p.l5 + p.l5;
+    let t15 = s_q1 * p.g;
+    let t16 = c_q1 * p.g;
+    let t17 = dq1 * s_q2;
+    let t18 = dq1 * c_q2;
+    let t19 = ddq1 * s_q2 + dq2 * t18;
+    let t20 = ddq1 * c_q2 - dq2 * t17;
+    let t21 = dq1 * t10;
+    let t22 = t15 + ddq1 * t10;
+    let t23 = t16 + dq1 * t21;
+    let t24 = c_q2 * t23;
+    let t25 = s_q2 * t23;
+    let t26 = p.l2 * t18;
+    let t27 = p.l2 * dq2;
+    let t28 = dq2 * p.ixx2;
+    let t29 = p.iyy2 * t17;
+    let t30 = p.izz2 * t18;
+    let t31 = t18 * t28;
+    let t32 = t17 * t28;
+    let t33 = dq2 * c_q3 + s_q3 * t17;
+    let t34 = c_q3 * t17 - dq2 * s_q3;
+    let t35 = dq3 + t18;
+    let t36 = ddq2 * c_q3 + s_q3 * t19 + dq3 * t34;
+    let t37 = c_q3 * t19 - ddq2 * s_q3 - dq3 * t33;
+    let t38 = ddq3 + t20;
+    let t39 = t11 * t18;
+    let t40 = dq2 * t11;
+    let t41 = t18 * t39;
+    let t42 = t17 * t39;
+    let t43 = t22 + t11 * t20 - t17 * t40;
+    let t44 = t24 + (t41 + dq2 * t40);
+    let t45 = t42 + (t25 + ddq2 * t11);
+    let t46 = c_q3 * t43 + s_q3 * t44;
+    let t47 = c_q3 * t44 - s_q3 * t43;
+    let t48 = p.l3 * t35;
+    let t49 = p.l3 * t33;
+    let t50 = t34 * t49;
+    let t51 = t33 * t49;
+    let t52 = p.m3 * (t46 + p.l3 * t38 - t50);
+    let t53 = p.ixx3 * t33;
+    let t54 = p.iyy3 * t34;
+    let t55 = p.izz3 * t35;
+    let t56 = t34 * t55;
+    let t57 = t33 * t55;
+    let t58 = c_q4 * t34 + s_q4 * t35;
+    let t59 = c_q4 * t35 - s_q4 * t34;
+    let t60 = dq4 + t33;
+    let t61 = c_q4 * t37 + s_q4 * t38 + dq4 * t59;
+    let t62 = c_q4 * t38 - s_q4 * t37 - dq4 * t58;
+    let t63 = ddq4 + t36;
+    let t64 = t12 * t35;
+    let t65 = t12 * t33;
+    let t66 = t34 * t65;
+    let t67 = t33 * t65;
+    let t68 = t46 + t12 * t38 - t66;
+    let t69 = t47 + (t35 * t64 + t67);
+    let t70 = t34 * t64 + (t45 + t12 * t36);
+    let t71 = c_q4 * t69 - s_q4 * t70;
+    let t72 = s_q4 * t69 + c_q4 * t70;
+    let t73 = p.l4 * t59;
+    let t74 = p.l4 * t60;
+    let t75 = t59 * t73;
+    let t76 = t58 * t73;
+    let t77 = p.m4 * (t68 + p.l4 * t62 - t58 * t74);
+    let t78 = p.m4 * (t76 + (t72 + p.l4 * t63));
+    let t79 = p.ixx4 * t60;
+    let t80 = p.iyy4 * t58;
+    let t81 = p.izz4 * t59;
+    let t82 = t59 * t79;
+    let t83 = t58 * t79;
+    let t84 = c_q5 * t60 + s_q5 * t58;
+    let t85 = c_q5 * t58 - s_q5 * t60;
+    let t86 = dq5 + t59;
+    let t87 = c_q5 * t63 + s_q5 * t61 + dq5 * t85;
+    let t88 = c_q5 * t61 - s_q5 * t63 - dq5 * t84;
+    let t89 = ddq5 + t62;
+    let t90 = t13 * t59;
+    let t91 = t13 * t60;
+    let t92 = t59 * t90;
+    let t93 = t58 * t90;
+    let t94 = t68 + t13 * t62 - t58 * t91;
+    let t95 = t71 + (t92 + t60 * t91);
+    let t96 = t93 + (t72 + t13 * t63);
+    let t97 = c_q5 * t94 + s_q5 * t95;
+    let t98 = c_q5 * t95 - s_q5 * t94;
+    let t99 = p.l5 * t86;
+    let t100 = p.l5 * t84;
+    let t101 = t85 * t100;
+    let t102 = t84 * t100;
+    let t103 = p.m5 * (t97 + p.l5 * t89 - t101);
+    let t104 = p.m5 * (t85 * t99 + (t96 + p.l5 * t87));
+    let t105 = p.ixx5 * t84;
+    let t106 = p.iyy5 * t85;
+    let t107 = p.izz5 * t86;
+    let t108 = t85 * t107;
+    let t109 = t84 * t107;
+    let t110 = c_q6 * t85 + s_q6 * t86;
+    let t111 = c_q6 * t86 - s_q6 * t85;
+    let t112 = dq6 + t84;
+    let t113 = c_q6 * t88 + s_q6 * t89 + dq6 * t111;
+    let t114 = c_q6 * t89 - s_q6 * t88 - dq6 * t110;
+    let t115 = ddq6 + t87;
+    let t116 = t14 * t86;
+    let t117 = t14 * t84;
+    let t118 = t85 * t117;
+    let t119 = t84 * t117;
+    let t120 = t98 + (t86 * t116 + t119);
+    let t121 = t85 * t116 + (t96 + t14 * t87);
+    let t122 = c_q6 * t120 - s_q6 * t121;
+    let t123 = s_q6 * t120 + c_q6 * t121;
+    let t124 = p.l6 * t111;
+    let t125 = p.l6 * t112;
+    let t126 = t111 * t124;
+    let t127 = t110 * t124;
+    let t128 = p.m6 * (t97 + t14 * t89 - t118 + p.l6 * t114 - t110 * t125);
+    let t129 = p.m6 * (t122 + (t126 + t112 * t125));
+    let t130 = p.m6 * (t127 + (t123 + p.l6 * t115));
+    let t131 = p.ixx6 * t112;
+    let t132 = p.iyy6 * t110;
+    let t133 = p.izz6 * t111;
+    let t134 = t111 * t131;
+    let t135 = t110 * t131;
+    let t136 = p.iyy6 * t113 + (t134 - t112 * t133);
+    let t137 = p.l6 * t128 + (p.izz6 * t114 + (t112 * t132 - t135));
+    let t138 = c_q6 * t129;
+    let t139 = s_q6 * t130;
+    let t140 = s_q6 * t129;
+    let t141 = c_q6 * t130;
+    let t142 = t140 - t141;
+    let t143 = c_q6 * t136;
+    let t144 = s_q6 * t137;
+    let t145 = s_q6 * t136;
+    let t146 = c_q6 * t137;
+    let t147 = t103 + t128;
+    let t148 = p.m5 * (t98 + (t86 * t99 + t102)) + (t138 + t139);
+    let t149 = t142 - t104;
+    let t150 = p.l5 * t104 + (p.ixx5 * t87 + (t108 - t86 * t106))
+        + (p.l6 * t130 + (p.ixx6 * t115 + (t110 * t133 - t111 * t132)) - t14 * t142);
+    let t151 = p.iyy5 * t88 + (t86 * t105 - t109) + (t143 - t144);
+    let t152 = c_q5 * t147;
+    let t153 = s_q5 * t148;
+    let t154 = t152 - t153;
+    let t155 = s_q5 * t147;
+    let t156 = c_q5 * t148;
+    let t157 = c_q5 * t150;
+    let t158 = s_q5 * t151;
+    let t159 = s_q5 * t150;
+    let t160 = c_q5 * t151;
+    let t161 = t77 + t154;
+    let t162 = p.m4 * (t71 + (t75 + t60 * t74)) + (t155 + t156);
+    let t163 = t149 - t78;
+    let t164 = p.iyy4 * t61 + (t82 - t60 * t81) + (t159 + t160);
+    let t165 = p.l4 * t77 + (p.izz4 * t62 + (t60 * t80 - t83))
+        + (p.l5 * t103 + (p.izz5 * t89 + (t84 * t106 - t85 * t105))
+            + (t145 + t146 + t14 * t128) + t13 * t154);
+    let t166 = c_q4 * t162;
+    let t167 = s_q4 * t163;
+    let t168 = s_q4 * t162;
+    let t169 = c_q4 * t163;
+    let t170 = c_q4 * t164;
+    let t171 = s_q4 * t165;
+    let t172 = s_q4 * t164;
+    let t173 = c_q4 * t165;
+    let t174 = t52 + t161;
+    let t175 = p.m3 * (t47 + (t35 * t48 + t51)) + (t166 - t167);
+    let t176 = p.l3 * (p.m3 * (t34 * t48 + (t45 + p.l3 * t36)))
+        + (p.ixx3 * t36 + (t56 - t35 * t54))
+        + (p.l4 * t78 + (p.ixx4 * t63 + (t58 * t81 - t59 * t80))
+            + (t157 - t158 - t13 * t149) - t12 * (t168 + t169));
+    let t177 = p.iyy3 * t37 + (t35 * t53 - t57) + (t170 - t171);
+    let t178 = s_q3 * t176;
+    let t179 = c_q3 * t177;
+    let t180 = p.m2 * (p.l2 * p.l2);
+    let t181 = p.m3 * (p.l3 * p.l3);
+    let t182 = p.m4 * (p.l4 * p.l4);
+    let t183 = p.m5 * (p.l5 * p.l5);
+    let t184 = p.l6 * p.m6;
+    let t185 = p.m6 * (p.l6 * p.l6);
+    let t186 = p.ixx6 + t185;
+    let t187 = p.izz6 + t185;
+    let t188 = c_q6 * t184;
+    let t189 = s_q6 * t184;
+    let t190 = c_q6 * t187;
+    let t191 = t14 * t188;
+    let t192 = T::lit(2.0) * t191;
+    let t193 = p.m6 * (t14 * t14);
+    let t194 = p.m5 + p.m6;
+    let t195 = p.l5 * p.m5 + (t188 + p.m6 * t14);
+    let t196 = p.ixx5 + t183 + (t186 + t192 + t193);
+    let t197 = s_q5 * t195;
+    let t198 = c_q5 * t195;
+    let t199 = s_q5 * t196;
+    let t200 = t13 * t198;
+    let t201 = T::lit(2.0) * t200;
+    let t202 = t194 * (t13 * t13);
+    let t203 = p.m4 + t194;
+    let t204 = p.l4 * p.m4 + (t198 + t13 * t194);
+    let t205 = s_q4 * t189 - c_q4 * t204;
+    let t206 = s_q4 * t204 + c_q4 * t189;
+    let t207 = t12 * t205;
+    let t208 = (-T::lit(2.0)) * t207;
+    let t209 = t203 * (t12 * t12);
+    let t210 = p.m3 + t203;
+    let t211 = t205 - t12 * t203 - p.l3 * p.m3;
+    let t212 = s_q3 * t197 + c_q3 * t211;
+    let t213 = t11 * t212;
+    let t214 = (-T::lit(2.0)) * t213;
+    let t215 = t210 * (t11 * t11);
+    let t216 = s_q3 * t206;
+    let t217 = s_q4 * t197;
+    let t218 = c_q3 * t198 - s_q3 * (c_q4 * t197);
+    let t219 = t186 + t191;
+    let t220 = s_q5 * t189;
+    let t221 = c_q5 * t189;
+    let t222 = s_q5 * t219;
+    let t223 = t13 * t220;
+    let t224 = c_q5 * t219 + t13 * t188;
+    let t225 = s_q4 * t221 - c_q4 * t188;
+    let t226 = c_q4 * t222 + s_q4 * t223;
+    let t227 = t224 - t12 * t225;
+    let t228 = s_q4 * t222 - c_q4 * t223 - t12 * t220;
+    let t229 = c_q3 * t220 + s_q3 * (c_q4 * t221 + s_q4 * t188);
+    let t230 = c_q3 * t227 - s_q3 * t226 - t11 * t225;
+    let t231 = s_q2 * (s_q3 * t227 + c_q3 * t226) + c_q2 * (t228 - t11 * t229)
+        - t10 * t229;
+    let t232 = p.l5 * t8;
+    let t233 = p.iyy5
+        + (t192 + (s_q6 * (s_q6 * t187) + c_q6 * (c_q6 * p.iyy6) - (t191 + t191)));
+    let t234 = p.ixx4 + t182
+        + (t202 + (t201 + (c_q5 * (c_q5 * t196) + s_q5 * (s_q5 * t233))));
+    let t235 = p.ixx3 + t181 + (t209 + (t208 + t234));
+    let t236 = c_q5 * t233;
+    let t237 = t13 * t197 + (c_q5 * t199 - s_q5 * t236);
+    let t238 = s_q6 * p.iyy6;
+    let t239 = c_q6 * t238 - s_q6 * t190 - t14 * t189;
+    let t240 = s_q5 * t239;
+    let t241 = c_q4 * t237 + s_q4 * t240;
+    let t242 = t12 * t197 + t241;
+    let t243 = c_q3 * t242;
+    let t244 = s_q3 * t235 + t243;
+    let t245 = s_q3 * t242;
+    let t246 = p.iyy4 + (t201 + (s_q5 * t199 + c_q5 * t236 - (t200 + t200)));
+    let t247 = c_q5 * t239;
+    let t248 = t247 - t13 * t189;
+    let t249 = s_q4 * t248;
+    let t250 = c_q4 * t248;
+    let t251 = p.izz5 + t183 + (t193 + (t192 + (c_q6 * t190 + s_q6 * t238)));
+    let t252 = p.izz4 + t182 + (t202 + (t201 + t251));
+    let t253 = p.iyy3
+        + (t208
+            + (t207 + t207
+                + (c_q4 * (c_q4 * t246 - t249) - s_q4 * (t250 - s_q4 * t252))));
+    let t254 = t245 + c_q3 * t253;
+    let t255 = s_q4 * t237 - c_q4 * t240;
+    let t256 = t250 + s_q4 * t246;
+    let t257 = t249 + c_q4 * t252;
+    let t258 = c_q4 * t256 - s_q4 * t257 - t12 * t206;
+    let t259 = s_q3 * t255 + c_q3 * t258;
+    let t260 = t259 - t11 * t206;
+    let t261 = p.izz3 + t181 + (t209 + (t208 + (s_q4 * t256 + c_q4 * t257)));
+    let t262 = c_q3 * t255 - s_q3 * t258;
+    let t263 = s_q2 * (t11 * (c_q3 * t197 - s_q3 * t211) + (c_q3 * t244 - s_q3 * t254))
+        + c_q2 * t262;
+    let t264 = s_q2 * t259 + c_q2 * (t261 - t213) - t10 * t212;
+    let t265 = t234 - t207;
+    let t266 = s_q2 * (s_q3 * t265 + c_q3 * t241) + c_q2 * (t255 - t11 * t216)
+        - t10 * t216;
+    let t267 = t200 + t251;
+    let t268 = c_q4 * t247 - s_q4 * t267;
+    let t269 = t12 * t217 + t240;
+    let t270 = t12 * t198 + (s_q4 * t247 + c_q4 * t267);
+    let t271 = t10 * t218
+        + (s_q2 * (c_q3 * t268 - s_q3 * t269) + c_q2 * (t11 * t218 + t270));
+    let t272 = c_q3 * t265 - s_q3 * t241 - t11 * t205;
+    let t273 = -(t11 * t217 + (c_q3 * t269 + s_q3 * t268));
+    let t274 = -t240;
+    let t275 = c_q2 * t15;
+    let t276 = s_q2 * t15;
+    let t277 = p.m2 * t16;
+    let t278 = c_q3 * t16 - s_q3 * t275;
+    let t279 = s_q3 * t16 + c_q3 * t275;
+    let t280 = p.m3 * t278;
+    let t281 = p.m3 * t276;
+    let t282 = s_q4 * t276 - c_q4 * t279;
+    let t283 = s_q4 * t279 + c_q4 * t276;
+    let t284 = p.m4 * t278;
+    let t285 = p.m4 * t283;
+    let t286 = c_q5 * t278 + s_q5 * t282;
+    let t287 = c_q5 * t282 - s_q5 * t278;
+    let t288 = p.m5 * t286;
+    let t289 = p.m5 * t283;
+    let t290 = p.m6 * t286;
+    let t291 = p.m6 * (c_q6 * t287 + s_q6 * t283);
+    let t292 = p.m6 * (s_q6 * t287 - c_q6 * t283);
+    let t293 = p.l6 * t292;
+    let t294 = p.l6 * t290;
+    let t295 = s_q6 * t291 - c_q6 * t292;
+    let t296 = s_q6 * t294;
+    let t297 = t288 + t290;
+    let t298 = p.m5 * t287 + (c_q6 * t291 + s_q6 * t292);
+    let t299 = t289 + t295;
+    let t300 = t293 - t14 * t295 - p.l5 * t289;
+    let t301 = p.l5 * t288 + (c_q6 * t294 + t14 * t290);
+    let t302 = c_q5 * t297 - s_q5 * t298;
+    let t303 = s_q5 * t300 - c_q5 * t296;
+    let t304 = t284 + t302;
+    let t305 = p.m4 * t282 + (s_q5 * t297 + c_q5 * t298);
+    let t306 = t285 + t299;
+    let t307 = c_q5 * t300 + s_q5 * t296 - t13 * t299 - p.l4 * t285;
+    let t308 = p.l4 * t284 + (t301 + t13 * t302);
+    let t309 = s_q4 * t305 + c_q4 * t306;
+    let t310 = c_q4 * t303 - s_q4 * t308;
+    let t311 = t307 - t12 * t309 - p.l3 * t281;
+    let t312 = p.l3 * t280 + (s_q4 * t303 + c_q4 * t308 + t12 * t304);
+    let t313 = c_q3 * (t280 + t304) - s_q3 * (c_q4 * t305 - s_q4 * t306 - p.m3 * t279);
+    let t314 = p.l2 * t17;
+    let t315 = p.m2 * (p.l2 * t19 + t18 * t27);
+    let t316 = p.iyy2 * t18;
+    let t317 = p.izz2 * t17;
+    let t318 = s_q3 * t18;
+    let t319 = c_q3 * t18;
+    let t320 = s_q3 * t20 + dq3 * t319;
+    let t321 = c_q3 * t20 - dq3 * t318;
+    let t322 = t11 * t17;
+    let t323 = t11 * t19 + t18 * t40;
+    let t324 = t25 + (t42 + t18 * t322);
+    let t325 = t24 + (t41 - t17 * t322);
+    let t326 = c_q3 * t323 + s_q3 * t324;
+    let t327 = s_q3 * t323 - c_q3 * t324;
+    let t328 = p.l3 * t17;
+    let t329 = p.l3 * t318;
+    let t330 = p.m3 * (t49 * t319 + t34 * t329 + (t326 + p.l3 * t19));
+    let t331 = p.m3 * (t48 * t319 - t34 * t328 + (t325 + p.l3 * t320));
+    let t332 = p.ixx3 * t318;
+    let t333 = p.iyy3 * t319;
+    let t334 = p.izz3 * t17;
+    let t335 = s_q4 * t17;
+    let t336 = c_q4 * t319 - t335;
+    let t337 = c_q4 * t17;
+    let t338 = s_q4 * t319 + t337;
+    let t339 = c_q4 * t321 - s_q4 * t19 - dq4 * t338;
+    let t340 = s_q4 * t321 + c_q4 * t19 + dq4 * t336;
+    let t341 = t12 * t17;
+    let t342 = t12 * t318;
+    let t343 = t65 * t319 + t34 * t342 + (t326 + t12 * t19);
+    let t344 = t327 + (t65 * t318 + t33 * t342 - (t17 * t64 + t35 * t341));
+    let t345 = t64 * t319 - t34 * t341 + (t325 + t12 * t320);
+    let t346 = c_q4 * t344 - s_q4 * t345;
+    let t347 = s_q4 * t344 + c_q4 * t345;
+    let t348 = p.l4 * t338;
+    let t349 = p.l4 * t318;
+    let t350 = p.m4 * (t74 * t336 + t58 * t349 + (t343 + p.l4 * t340));
+    let t351 = p.m4 * (t73 * t336 - t58 * t348 + (t347 + p.l4 * t320));
+    let t352 = p.ixx4 * t318;
+    let t353 = p.iyy4 * t336;
+    let t354 = p.izz4 * t338;
+    let t355 = c_q5 * t318 + s_q5 * t336;
+    let t356 = c_q5 * t336 - s_q5 * t318;
+    let t357 = c_q5 * t320 + s_q5 * t339 + dq5 * t356;
+    let t358 = c_q5 * t339 - s_q5 * t320 - dq5 * t355;
+    let t359 = t13 * t338;
+    let t360 = t13 * t318;
+    let t361 = t91 * t336 + t58 * t360 + (t343 + t13 * t340);
+    let t362 = t346 + (t91 * t318 + t60 * t360 - (t90 * t338 + t59 * t359));
+    let t363 = t90 * t336 - t58 * t359 + (t347 + t13 * t320);
+    let t364 = s_q5 * t362 - c_q5 * t361;
+    let t365 = s_q5 * t361 + c_q5 * t362;
+    let t366 = p.l5 * t338;
+    let t367 = p.l5 * t355;
+    let t368 = p.m5 * (t364 - p.l5 * t340 - (t100 * t356 + t85 * t367));
+    let t369 = p.m5 * (t99 * t356 - t85 * t366 + (t363 + p.l5 * t357));
+    let t370 = p.ixx5 * t355;
+    let t371 = p.iyy5 * t356;
+    let t372 = p.izz5 * t338;
+    let t373 = c_q6 * t356 - s_q6 * t338;
+    let t374 = s_q6 * t356 + c_q6 * t338;
+    let t375 = s_q6 * t358 + c_q6 * t340 + dq6 * t373;
+    let t376 = t14 * t338;
+    let t377 = t14 * t355;
+    let t378 = t365 + (t117 * t355 + t84 * t377 - (t116 * t338 + t86 * t376));
+    let t379 = t116 * t356 - t85 * t376 + (t363 + t14 * t357);
+    let t380 = p.l6 * t374;
+    let t381 = p.l6 * t355;
+    let t382 = p.m6
+        * (t364 - t14 * t340 - (t117 * t356 + t85 * t377) - p.l6 * t375
+            - (t125 * t373 + t110 * t381));
+    let t383 = p.m6
+        * (c_q6 * t378 - s_q6 * t379
+            + (t125 * t355 + t112 * t381 - (t124 * t374 + t111 * t380)));
+    let t384 = p.m6
+        * (t124 * t373 - t110 * t380 + (s_q6 * t378 + c_q6 * t379 + p.l6 * t357));
+    let t385 = p.ixx6 * t355;
+    let t386 = p.iyy6 * t373;
+    let t387 = p.izz6 * t374;
+    let t388 = p.iyy6 * (c_q6 * t358 - s_q6 * t340 - dq6 * t374)
+        + (t111 * t385 - t131 * t374 - (t133 * t355 - t112 * t387));
+    let t389 = p.l6 * t384
+        + (p.ixx6 * t357 + (t133 * t373 - t110 * t387 - (t111 * t386 - t132 * t374)));
+    let t390 = p.l6 * t382
+        + (t132 * t355 + t112 * t386 - (t131 * t373 + t110 * t385) - p.izz6 * t375);
+    let t391 = s_q6 * t383 - c_q6 * t384;
+    let t392 = t368 + t382;
+    let t393 = p.m5 * (t365 + (t100 * t355 + t84 * t367 - (t99 * t338 + t86 * t366)))
+        + (c_q6 * t383 + s_q6 * t384);
+    let t394 = t391 - t369;
+    let t395 = p.l5 * t369
+        + (p.ixx5 * t357 + (t107 * t356 - t85 * t372 - (t86 * t371 - t106 * t338)))
+        + (t389 - t14 * t391);
+    let t396 = p.iyy5 * t358 + (t86 * t370 - t105 * t338 - (t107 * t355 - t84 * t372))
+        + (c_q6 * t388 - s_q6 * t390);
+    let t397 = p.l5 * t368
+        + (t106 * t355 + t84 * t371 - (t105 * t356 + t85 * t370) - p.izz5 * t340)
+        + (s_q6 * t388 + c_q6 * t390 + t14 * t382);
+    let t398 = c_q5 * t392 - s_q5 * t393;
+    let t399 = t398 - t350;
+    let t400 = p.m4 * (t346 + (t74 * t318 + t60 * t349 - (t73 * t338 + t59 * t348)))
+        + (s_q5 * t392 + c_q5 * t393);
+    let t401 = t394 - t351;
+    let t402 = p.l4 * t351
+        + (p.ixx4 * t320 + (t81 * t336 - t58 * t354 - (t59 * t353 - t80 * t338)))
+        + (c_q5 * t395 - s_q5 * t396 - t13 * t394);
+    let t403 = p.iyy4 * t339 + (t59 * t352 - t79 * t338 - (t81 * t318 - t60 * t354))
+        + (s_q5 * t395 + c_q5 * t396);
+    let t404 = t80 * t318 + t60 * t353 - (t79 * t336 + t58 * t352) - p.izz4 * t340
+        - p.l4 * t350 + (t397 + t13 * t398);
+    let t405 = s_q4 * t400 + c_q4 * t401;
+    let t406 = p.l3 * t331
+        + (p.ixx3 * t320 + (t55 * t319 - t34 * t334 - (t35 * t333 - t17 * t54)))
+        + (t402 - t12 * t405);
+    let t407 = p.iyy3 * t321 + (t35 * t332 - t17 * t53 - (t55 * t318 - t33 * t334))
+        + (c_q4 * t403 - s_q4 * t404);
+    let t408 = t54 * t318 + t33 * t333 - (t53 * t319 + t34 * t332) - p.izz3 * t19
+        - p.l3 * t330 + (s_q4 * t403 + c_q4 * t404 + t12 * t399);
+    let t409 = c_q3 * (t399 - t330)
+        - s_q3
+            * (p.m3 * (t327 + (t49 * t318 + t33 * t329 - (t17 * t48 + t35 * t328)))
+                + (c_q4 * t400 - s_q4 * t401));
+    let t410 = p.l3 * t34;
+    let t411 = p.m3 * (t47 - (t34 * t410 - t51));
+    let t412 = p.m3 * (p.l3 * t37 - t33 * t48);
+    let t413 = p.ixx3 * t34;
+    let t414 = p.iyy3 * t33;
+    let t415 = c_q4 * t33;
+    let t416 = s_q4 * t33;
+    let t417 = dq4 * t416 - c_q4 * t36;
+    let t418 = s_q4 * t36 + dq4 * t415;
+    let t419 = t12 * t34;
+    let t420 = t47 - (t34 * t419 - t67);
+    let t421 = t66 + t33 * t419 - t46;
+    let t422 = t12 * t37 - t33 * t64;
+    let t423 = c_q4 * t421 - s_q4 * t422;
+    let t424 = s_q4 * t421 + c_q4 * t422;
+    let t425 = p.l4 * t416;
+    let t426 = p.l4 * t34;
+    let t427 = p.m4 * (t420 + p.l4 * t418 - (t58 * t426 - t74 * t415));
+    let t428 = p.m4 * (t58 * t425 - t73 * t415 + (t424 + p.l4 * t37));
+    let t429 = p.ixx4 * t34;
+    let t430 = p.iyy4 * t415;
+    let t431 = p.izz4 * t416;
+    let t432 = c_q5 * t34;
+    let t433 = t432 - s_q5 * t415;
+    let t434 = s_q5 * t34;
+    let t435 = t434 + c_q5 * t415;
+    let t436 = c_q5 * t37 + s_q5 * t417 - dq5 * t435;
+    let t437 = c_q5 * t417 - s_q5 * t37 - dq5 * t433;
+    let t438 = t13 * t416;
+    let t439 = t13 * t34;
+    let t440 = t420 + t13 * t418 - (t58 * t439 - t91 * t415);
+    let t441 = t423 + (t90 * t416 + t59 * t438 + (t34 * t91 + t60 * t439));
+    let t442 = t58 * t438 - t90 * t415 + (t424 + t13 * t37);
+    let t443 = c_q5 * t440 + s_q5 * t441;
+    let t444 = c_q5 * t441 - s_q5 * t440;
+    let t445 = p.l5 * t416;
+    let t446 = p.l5 * t433;
+    let t447 = p.m5 * (t443 + p.l5 * t418 - (t85 * t446 - t100 * t435));
+    let t448 = p.m5 * (t85 * t445 - t99 * t435 + (t442 + p.l5 * t436));
+    let t449 = p.ixx5 * t433;
+    let t450 = p.iyy5 * t435;
+    let t451 = p.izz5 * t416;
+    let t452 = s_q6 * t416 - c_q6 * t435;
+    let t453 = s_q6 * t435 + c_q6 * t416;
+    let t454 = c_q6 * t418 - s_q6 * t437 - dq6 * t452;
+    let t455 = t14 * t416;
+    let t456 = t14 * t433;
+    let t457 = t444 + (t116 * t416 + t86 * t455 + (t117 * t433 + t84 * t456));
+    let t458 = t85 * t455 - t116 * t435 + (t442 + t14 * t436);
+    let t459 = p.l6 * t453;
+    let t460 = p.l6 * t433;
+    let t461 = p.m6
+        * (t443 + t14 * t418 - (t85 * t456 - t117 * t435) + p.l6 * t454
+            - (t125 * t452 + t110 * t460));
+    let t462 = p.m6
+        * (c_q6 * t457 - s_q6 * t458
+            + (t124 * t453 + t111 * t459 + (t125 * t433 + t112 * t460)));
+    let t463 = p.m6
+        * (t124 * t452 + t110 * t459 + (s_q6 * t457 + c_q6 * t458 + p.l6 * t436));
+    let t464 = p.ixx6 * t433;
+    let t465 = p.iyy6 * t452;
+    let t466 = p.izz6 * t453;
+    let t467 = p.iyy6 * (c_q6 * t437 + s_q6 * t418 + dq6 * t453)
+        + (t131 * t453 + t111 * t464 - (t133 * t433 + t112 * t466));
+    let t468 = p.l6 * t463
+        + (p.ixx6 * t436 + (t133 * t452 + t110 * t466 - (t132 * t453 + t111 * t465)));
+    let t469 = p.l6 * t461
+        + (p.izz6 * t454 + (t132 * t433 + t112 * t465 - (t131 * t452 + t110 * t464)));
+    let t470 = s_q6 * t462 - c_q6 * t463;
+    let t471 = t447 + t461;
+    let t472 = p.m5 * (t444 + (t99 * t416 + t86 * t445 + (t100 * t433 + t84 * t446)))
+        + (c_q6 * t462 + s_q6 * t463);
+    let t473 = t470 - t448;
+    let t474 = p.l5 * t448
+        + (p.ixx5 * t436 + (t85 * t451 - t107 * t435 - (t106 * t416 - t86 * t450)))
+        + (t468 - t14 * t470);
+    let t475 = p.iyy5 * t437 + (t105 * t416 + t86 * t449 - (t107 * t433 + t84 * t451))
+        + (c_q6 * t467 - s_q6 * t469);
+    let t476 = p.l5 * t447
+        + (p.izz5 * t418 + (t106 * t433 - t84 * t450 - (t85 * t449 - t105 * t435)))
+        + (s_q6 * t467 + c_q6 * t469 + t14 * t461);
+    let t477 = c_q5 * t471 - s_q5 * t472;
+    let t478 = t427 + t477;
+    let t479 = p.m4 * (t423 + (t73 * t416 + t59 * t425 + (t34 * t74 + t60 * t426)))
+        + (s_q5 * t471 + c_q5 * t472);
+    let t480 = t473 - t428;
+    let t481 = p.l4 * t428
+        + (p.ixx4 * t37 + (t58 * t431 - t81 * t415 - (t80 * t416 - t59 * t430)))
+        + (c_q5 * t474 - s_q5 * t475 - t13 * t473);
+    let t482 = p.iyy4 * t417 + (t79 * t416 + t59 * t429 - (t34 * t81 + t60 * t431))
+        + (s_q5 * t474 + c_q5 * t475);
+    let t483 = p.l4 * t427
+        + (p.izz4 * t418 + (t34 * t80 - t60 * t430 - (t58 * t429 - t79 * t415)))
+        + (t476 + t13 * t477);
+    let t484 = s_q4 * t479 + c_q4 * t480;
+    let t485 = p.l3 * t412 + (p.ixx3 * t37 + (t35 * t414 - t57)) + (t481 - t12 * t484);
+    let t486 = t35 * t413 - t56 - p.iyy3 * t36 + (c_q4 * t482 - s_q4 * t483);
+    let t487 = t34 * t54 - t33 * t414 - (t34 * t413 - t33 * t53) + p.l3 * t411
+        + (s_q4 * t482 + c_q4 * t483 + t12 * t478);
+    let t488 = c_q3 * (t411 + t478) - s_q3 * t174
+        - (c_q3 * t175
+            + s_q3 * (p.m3 * (t50 + t33 * t410 - t46) + (c_q4 * t479 - s_q4 * t480)));
+    let t489 = p.l4 * t58;
+    let t490 = p.m4 * (p.l4 * t61 + t59 * t74);
+    let t491 = p.m4 * (t71 + (t75 - t58 * t489));
+    let t492 = p.iyy4 * t59;
+    let t493 = p.izz4 * t58;
+    let t494 = s_q5 * t59;
+    let t495 = c_q5 * t59;
+    let t496 = s_q5 * t62 + dq5 * t495;
+    let t497 = c_q5 * t62 - dq5 * t494;
+    let t498 = t13 * t58;
+    let t499 = t13 * t61 + t59 * t91;
+    let t500 = t72 + (t93 + t59 * t498);
+    let t501 = t71 + (t92 - t58 * t498);
+    let t502 = c_q5 * t499 + s_q5 * t500;
+    let t503 = s_q5 * t499 - c_q5 * t500;
+    let t504 = p.l5 * t58;
+    let t505 = p.l5 * t494;
+    let t506 = p.m5 * (t100 * t495 + t85 * t505 + (t502 + p.l5 * t61));
+    let t507 = p.m5 * (t99 * t495 - t85 * t504 + (t501 + p.l5 * t496));
+    let t508 = p.ixx5 * t494;
+    let t509 = p.iyy5 * t495;
+    let t510 = p.izz5 * t58;
+    let t511 = s_q6 * t58;
+    let t512 = c_q6 * t495 - t511;
+    let t513 = c_q6 * t58;
+    let t514 = s_q6 * t495 + t513;
+    let t515 = s_q6 * t497 + c_q6 * t61 + dq6 * t512;
+    let t516 = t14 * t58;
+    let t517 = t14 * t494;
+    let t518 = t503 + (t117 * t494 + t84 * t517 - (t58 * t116 + t86 * t516));
+    let t519 = t116 * t495 - t85 * t516 + (t501 + t14 * t496);
+    let t520 = p.l6 * t514;
+    let t521 = p.l6 * t494;
+    let t522 = p.m6
+        * (t125 * t512 + t110 * t521
+            + (t117 * t495 + t85 * t517 + (t502 + t14 * t61) + p.l6 * t515));
+    let t523 = p.m6
+        * (c_q6 * t518 - s_q6 * t519
+            + (t125 * t494 + t112 * t521 - (t124 * t514 + t111 * t520)));
+    let t524 = p.m6
+        * (t124 * t512 - t110 * t520 + (s_q6 * t518 + c_q6 * t519 + p.l6 * t496));
+    let t525 = p.ixx6 * t494;
+    let t526 = p.iyy6 * t512;
+    let t527 = p.izz6 * t514;
+    let t528 = p.iyy6 * (c_q6 * t497 - s_q6 * t61 - dq6 * t514)
+        + (t111 * t525 - t131 * t514 - (t133 * t494 - t112 * t527));
+    let t529 = p.l6 * t524
+        + (p.ixx6 * t496 + (t133 * t512 - t110 * t527 - (t111 * t526 - t132 * t514)));
+    let t530 = t132 * t494 + t112 * t526 - (t131 * t512 + t110 * t525) - p.izz6 * t515
+        - p.l6 * t522;
+    let t531 = s_q6 * t523 - c_q6 * t524;
+    let t532 = t506 + t522;
+    let t533 = p.m5 * (t503 + (t100 * t494 + t84 * t505 - (t58 * t99 + t86 * t504)))
+        + (c_q6 * t523 + s_q6 * t524);
+    let t534 = t531 - t507;
+    let t535 = p.l5 * t507
+        + (p.ixx5 * t496 + (t107 * t495 - t85 * t510 - (t86 * t509 - t58 * t106)))
+        + (t529 - t14 * t531);
+    let t536 = p.iyy5 * t497 + (t86 * t508 - t58 * t105 - (t107 * t494 - t84 * t510))
+        + (c_q6 * t528 - s_q6 * t530);
+    let t537 = t106 * t494 + t84 * t509 - (t105 * t495 + t85 * t508) - p.izz5 * t61
+        - p.l5 * t506 + (s_q6 * t528 + c_q6 * t530 - t14 * t522);
+    let t538 = c_q5 * t532 + s_q5 * t533;
+    let t539 = t490 + t538;
+    let t540 = c_q5 * t533 - s_q5 * t532 - p.m4 * (t72 + (t76 + t59 * t489));
+    let t541 = t534 - t491;
+    let t542 = t59 * t81 - t58 * t493 - (t59 * t492 - t58 * t80) + p.l4 * t491
+        + (c_q5 * t535 - s_q5 * t536 - t13 * t534);
+    let t543 = p.iyy4 * t62 + (t60 * t493 - t83) + (s_q5 * t535 + c_q5 * t536);
+    let t544 = t60 * t492 - t82 - p.izz4 * t61 - p.l4 * t490 + (t537 - t13 * t538);
+    let t545 = t166 + s_q4 * t540 + (c_q4 * t541 - t167);
+    let t546 = c_q4 * t543 - t172 - (t173 + s_q4 * t544);
+    let t547 = t542 - t12 * t545;
+    let t548 = t170 + s_q4 * t543 + (c_q4 * t544 - t171) - t12 * t539;
+    let t549 = c_q3 * t539 + s_q3 * (c_q4 * t540 - t168 - (t169 + s_q4 * t541));
+    let t550 = p.l5 * t85;
+    let t551 = p.m5 * (t98 - (t85 * t550 - t102));
+    let t552 = p.m5 * (p.l5 * t88 - t84 * t99);
+    let t553 = p.ixx5 * t85;
+    let t554 = p.iyy5 * t84;
+    let t555 = c_q6 * t84;
+    let t556 = s_q6 * t84;
+    let t557 = s_q6 * t87 + dq6 * t555;
+    let t558 = t14 * t85;
+    let t559 = t118 + t84 * t558 - t97;
+    let t560 = t14 * t88 - t84 * t116;
+    let t561 = p.l6 * t556;
+    let t562 = p.l6 * t85;
+    let t563 = p.m6
+        * (t98 - (t85 * t558 - t119) + p.l6 * t557 - (t110 * t562 - t125 * t555));
+    let t564 = p.m6
+        * (c_q6 * t559 - s_q6 * t560
+            + (t124 * t556 + t111 * t561 + (t85 * t125 + t112 * t562)));
+    let t565 = p.m6
+        * (t110 * t561 - t124 * t555 + (s_q6 * t559 + c_q6 * t560 + p.l6 * t88));
+    let t566 = p.ixx6 * t85;
+    let t567 = p.iyy6 * t555;
+    let t568 = p.izz6 * t556;
+    let t569 = p.iyy6 * (dq6 * t556 - c_q6 * t87)
+        + (t131 * t556 + t111 * t566 - (t85 * t133 + t112 * t568));
+    let t570 = p.l6 * t565
+        + (p.ixx6 * t88 + (t110 * t568 - t133 * t555 - (t132 * t556 - t111 * t567)));
+    let t571 = p.l6 * t563
+        + (p.izz6 * t557 + (t85 * t132 - t112 * t567 - (t110 * t566 - t131 * t555)));
+    let t572 = s_q6 * t564 - c_q6 * t565;
+    let t573 = t551 + t563;
+    let t574 = p.m5 * (t101 + t84 * t550 - t97) + (c_q6 * t564 + s_q6 * t565);
+    let t575 = t572 - t552;
+    let t576 = p.l5 * t552 + (p.ixx5 * t88 + (t86 * t554 - t109)) + (t570 - t14 * t572);
+    let t577 = t86 * t553 - t108 - p.iyy5 * t87 + (c_q6 * t569 - s_q6 * t571);
+    let t578 = t85 * t106 - t84 * t554 - (t85 * t553 - t84 * t105) + p.l5 * t551
+        + (s_q6 * t569 + c_q6 * t571 + t14 * t563);
+    let t579 = c_q5 * t573 - t155 - (t156 + s_q5 * t574);
+    let t580 = t152 + s_q5 * t573 + (c_q5 * t574 - t153);
+    let t581 = t157 + s_q5 * t576 + (c_q5 * t577 - t158);
+    let t582 = c_q5 * t576 - t159 - (t160 + s_q5 * t577) - t13 * t575;
+    let t583 = t578 + t13 * t579;
+    let t584 = s_q4 * t580 + c_q4 * t575;
+    let t585 = c_q4 * t581 - s_q4 * t583;
+    let t586 = t582 - t12 * t584;
+    let t587 = s_q4 * t581 + c_q4 * t583 + t12 * t579;
+    let t588 = c_q3 * t579 - s_q3 * (c_q4 * t580 - s_q4 * t575);
+    let t589 = p.l6 * t110;
+    let t590 = p.m6 * (p.l6 * t113 + t111 * t125);
+    let t591 = p.m6 * (t123 + (t127 + t111 * t589));
+    let t592 = p.m6 * (t122 + (t126 - t110 * t589));
+    let t593 = p.iyy6 * t111;
+    let t594 = p.izz6 * t110;
+    let t595 = p.iyy6 * t114 + (t112 * t594 - t135);
+    let t596 = t111 * t133 - t110 * t594 - (t111 * t593 - t110 * t132) + p.l6 * t592;
+    let t597 = t112 * t593 - t134 - p.izz6 * t113 - p.l6 * t590;
+    let t598 = t141 + s_q6 * t592 - (t140 + c_q6 * t591);
+    let t599 = t138 - s_q6 * t591 - (c_q6 * t592 - t139);
+    let t600 = c_q6 * t595 - t145 - (t146 + s_q6 * t597);
+    let t601 = t596 - t14 * t599;
+    let t602 = t143 + s_q6 * t595 + (c_q6 * t597 - t144) - t14 * t590;
+    let t603 = c_q5 * t590 + s_q5 * t598;
+    let t604 = c_q5 * t598 - s_q5 * t590;
+    let t605 = s_q5 * t601 + c_q5 * t600;
+    let t606 = c_q5 * t601 - s_q5 * t600 - t13 * t599;
+    let t607 = t602 - t13 * t603;
+    let t608 = s_q4 * t604 + c_q4 * t599;
+    let t609 = c_q4 * t605 - s_q4 * t607;
+    let t610 = t606 - t12 * t608;
+    let t611 = s_q4 * t605 + c_q4 * t607 - t12 * t603;
+    let t612 = c_q3 * t603 + s_q3 * (c_q4 * t604 - s_q4 * t599);
+    let t613 = t21 + t21;
+    let t614 = s_q2 * t613;
+    let t615 = p.m2 * (p.l2 * t0 + s_q2 * t27);
+    let t616 = s_q2 * p.iyy2;
+    let t617 = c_q2 * p.izz2;
+    let t618 = t1 * s_q3 + t2 * dq3;
+    let t619 = t1 * c_q3 - t3 * dq3;
+    let t620 = c_q2 * t11;
+    let t621 = t0 * t11 + s_q2 * t40;
+    let t622 = c_q2 * t613 + (c_q2 * t39 + t18 * t620);
+    let t623 = t614 + (s_q2 * t39 + t17 * t620);
+    let t624 = s_q3 * t622 - c_q3 * t621;
+    let t625 = s_q3 * t621 + c_q3 * t622;
+    let t626 = c_q2 * p.l3;
+    let t627 = p.m3 * (t624 - t0 * p.l3 - (t2 * t49 + t4 * t34));
+    let t628 = p.m3 * (t2 * t48 + t34 * t626 + (t623 + p.l3 * t618));
+    let t629 = t3 * p.ixx3;
+    let t630 = t2 * p.iyy3;
+    let t631 = c_q2 * p.izz3;
+    let t632 = c_q4 * t619 - t0 * s_q4 + dq4 * t5;
+    let t633 = t0 * c_q4 + s_q4 * t619 + dq4 * t7;
+    let t634 = c_q2 * t12;
+    let t635 = t3 * t12;
+    let t636 = t624 - t0 * t12 - (t2 * t65 + t34 * t635);
+    let t637 = t625 + (c_q2 * t64 + t35 * t634 + (t3 * t65 + t33 * t635));
+    let t638 = t2 * t64 + t34 * t634 + (t623 + t12 * t618);
+    let t639 = c_q4 * t637 - s_q4 * t638;
+    let t640 = s_q4 * t637 + c_q4 * t638;
+    let t641 = t3 * p.l4;
+    let t642 = p.m4 * (t636 - p.l4 * t633 - (t7 * t74 + t58 * t641));
+    let t643 = p.m4 * (t7 * t73 + t6 * t58 + (t640 + p.l4 * t618));
+    let t644 = t3 * p.ixx4;
+    let t645 = t7 * p.iyy4;
+    let t646 = t5 * p.izz4;
+    let t647 = c_q5 * t618 + s_q5 * t632 + dq5 * t9;
+    let t648 = c_q5 * t632 - s_q5 * t618 - dq5 * t8;
+    let t649 = t5 * t13;
+    let t650 = t3 * t13;
+    let t651 = t636 - t13 * t633 - (t7 * t91 + t58 * t650);
+    let t652 = t639 + (t5 * t90 + t59 * t649 + (t3 * t91 + t60 * t650));
+    let t653 = t7 * t90 + t58 * t649 + (t640 + t13 * t618);
+    let t654 = c_q5 * t651 + s_q5 * t652;
+    let t655 = c_q5 * t652 - s_q5 * t651;
+    let t656 = t5 * p.l5;
+    let t657 = p.m5 * (t654 - p.l5 * t633 - (t9 * t100 + t85 * t232));
+    let t658 = p.m5 * (t9 * t99 + t85 * t656 + (t653 + p.l5 * t647));
+    let t659 = t8 * p.ixx5;
+    let t660 = t9 * p.iyy5;
+    let t661 = t5 * p.izz5;
+    let t662 = t9 * c_q6 + t5 * s_q6;
+    let t663 = t5 * c_q6 - t9 * s_q6;
+    let t664 = s_q6 * t648 + c_q6 * t633 + dq6 * t662;
+    let t665 = t5 * t14;
+    let t666 = t8 * t14;
+    let t667 = t655 + (t5 * t116 + t86 * t665 + (t8 * t117 + t84 * t666));
+    let t668 = t9 * t116 + t85 * t665 + (t653 + t14 * t647);
+    let t669 = p.l6 * t663;
+    let t670 = t8 * p.l6;
+    let t671 = p.m6
+        * (t654 - t14 * t633 - (t9 * t117 + t85 * t666) - p.l6 * t664
+            - (t125 * t662 + t110 * t670));
+    let t672 = p.m6
+        * (c_q6 * t667 - s_q6 * t668
+            + (t124 * t663 + t111 * t669 + (t8 * t125 + t112 * t670)));
+    let t673 = p.m6
+        * (t124 * t662 + t110 * t669 + (s_q6 * t667 + c_q6 * t668 + p.l6 * t647));
+    let t674 = t8 * p.ixx6;
+    let t675 = p.iyy6 * t662;
+    let t676 = p.izz6 * t663;
+    let t677 = p.iyy6 * (c_q6 * t648 - s_q6 * t633 + dq6 * t663)
+        + (t131 * t663 + t111 * t674 - (t8 * t133 + t112 * t676));
+    let t678 = p.l6 * t673
+        + (p.ixx6 * t647 + (t133 * t662 + t110 * t676 - (t132 * t663 + t111 * t675)));
+    let t679 = p.l6 * t671
+        + (t8 * t132 + t112 * t675 - (t131 * t662 + t110 * t674) - p.izz6 * t664);
+    let t680 = s_q6 * t672 - c_q6 * t673;
+    let t681 = t657 + t671;
+    let t682 = p.m5 * (t655 + (t5 * t99 + t86 * t656 + (t8 * t100 + t84 * t232)))
+        + (c_q6 * t672 + s_q6 * t673);
+    let t683 = t680 - t658;
+    let t684 = p.l5 * t658
+        + (p.ixx5 * t647 + (t9 * t107 + t85 * t661 - (t5 * t106 + t86 * t660)))
+        + (t678 - t14 * t680);
+    let t685 = p.iyy5 * t648 + (t5 * t105 + t86 * t659 - (t8 * t107 + t84 * t661))
+        + (c_q6 * t677 - s_q6 * t679);
+    let t686 = p.l5 * t657
+        + (t8 * t106 + t84 * t660 - (t9 * t105 + t85 * t659) - p.izz5 * t633)
+        + (s_q6 * t677 + c_q6 * t679 + t14 * t671);
+    let t687 = c_q5 * t681 - s_q5 * t682;
+    let t688 = t642 + t687;
+    let t689 = p.m4 * (t639 + (t5 * t73 + t6 * t59 + (t3 * t74 + t60 * t641)))
+        + (s_q5 * t681 + c_q5 * t682);
+    let t690 = t683 - t643;
+    let t691 = p.l4 * t643
+        + (p.ixx4 * t618 + (t7 * t81 + t58 * t646 - (t5 * t80 + t59 * t645)))
+        + (c_q5 * t684 - s_q5 * t685 - t13 * t683);
+    let t692 = p.iyy4 * t632 + (t5 * t79 + t59 * t644 - (t3 * t81 + t60 * t646))
+        + (s_q5 * t684 + c_q5 * t685);
+    let t693 = p.l4 * t642
+        + (t3 * t80 + t60 * t645 - (t7 * t79 + t58 * t644) - p.izz4 * t633)
+        + (t686 + t13 * t687);
+    let t694 = s_q4 * t689 + c_q4 * t690;
+    let t695 = p.l3 * t628
+        + (p.ixx3 * t618 + (t2 * t55 + t34 * t631 - (c_q2 * t54 + t35 * t630)))
+        + (t691 - t12 * t694);
+    let t696 = p.iyy3 * t619 + (c_q2 * t53 + t35 * t629 - (t3 * t55 + t33 * t631))
+        + (c_q4 * t692 - s_q4 * t693);
+    let t697 = p.l3 * t627
+        + (t3 * t54 + t33 * t630 - (t2 * t53 + t34 * t629) - t0 * p.izz3)
+        + (s_q4 * t692 + c_q4 * t693 + t12 * t688);
+    let t698 = c_q3 * (t627 + t688)
+        - s_q3
+            * (p.m3 * (t625 + (c_q2 * t48 + t35 * t626 + (t3 * t49 + t4 * t33)))
+                + (c_q4 * t689 - s_q4 * t690));
+    let t699 = p.m2 * (t314 + t314);
+    let t700 = t318 - s_q3 * dq3;
+    let t701 = t319 - c_q3 * dq3;
+    let t702 = t40 + t40;
+    let t703 = t322 + t322;
+    let t704 = s_q3 * t702 - c_q3 * t703;
+    let t705 = s_q3 * t703 + c_q3 * t702;
+    let t706 = p.l3 * c_q3;
+    let t707 = p.m3 * (t704 - t328 - (t34 * t706 - s_q3 * t49));
+    let t708 = p.m3 * (p.l3 * t700 - s_q3 * t48);
+    let t709 = c_q3 * p.ixx3;
+    let t710 = s_q3 * p.iyy3;
+    let t711 = s_q3 * c_q4;
+    let t712 = s_q3 * s_q4;
+    let t713 = c_q4 * t701 - t335 + dq4 * t712;
+    let t714 = dq4 * t711 - (t337 + s_q4 * t701);
+    let t715 = c_q3 * t12;
+    let t716 = t704 - t341 - (t34 * t715 - s_q3 * t65);
+    let t717 = t705 + (c_q3 * t65 + t33 * t715);
+    let t718 = t12 * t700 - s_q3 * t64;
+    let t719 = c_q4 * t717 - s_q4 * t718;
+    let t720 = s_q4 * t717 + c_q4 * t718;
+    let t721 = p.l4 * t712;
+    let t722 = c_q3 * p.l4;
+    let t723 = p.m4 * (t716 + p.l4 * t714 - (t58 * t722 - t74 * t711));
+    let t724 = p.m4 * (t58 * t721 - t73 * t711 + (t720 + p.l4 * t700));
+    let t725 = c_q3 * p.ixx4;
+    let t726 = p.iyy4 * t711;
+    let t727 = p.izz4 * t712;
+    let t728 = c_q3 * c_q5 - s_q5 * t711;
+    let t729 = c_q3 * s_q5 + c_q5 * t711;
+    let t730 = c_q5 * t700 + s_q5 * t713 - dq5 * t729;
+    let t731 = c_q5 * t713 - s_q5 * t700 - dq5 * t728;
+    let t732 = t13 * t712;
+    let t733 = c_q3 * t13;
+    let t734 = t716 + t13 * t714 - (t58 * t733 - t91 * t711);
+    let t735 = t719 + (t90 * t712 + t59 * t732 + (c_q3 * t91 + t60 * t733));
+    let t736 = t58 * t732 - t90 * t711 + (t720 + t13 * t700);
+    let t737 = c_q5 * t734 + s_q5 * t735;
+    let t738 = c_q5 * t735 - s_q5 * t734;
+    let t739 = p.l5 * t712;
+    let t740 = p.l5 * t728;
+    let t741 = p.m5 * (t737 + p.l5 * t714 - (t85 * t740 - t100 * t729));
+    let t742 = p.m5 * (t85 * t739 - t99 * t729 + (t736 + p.l5 * t730));
+    let t743 = p.ixx5 * t728;
+    let t744 = p.iyy5 * t729;
+    let t745 = p.izz5 * t712;
+    let t746 = s_q6 * t712 - c_q6 * t729;
+    let t747 = s_q6 * t729 + c_q6 * t712;
+    let t748 = c_q6 * t714 - s_q6 * t731 - dq6 * t746;
+    let t749 = t14 * t712;
+    let t750 = t14 * t728;
+    let t751 = t738 + (t116 * t712 + t86 * t749 + (t117 * t728 + t84 * t750));
+    let t752 = t85 * t749 - t116 * t729 + (t736 + t14 * t730);
+    let t753 = p.l6 * t747;
+    let t754 = p.l6 * t728;
+    let t755 = p.m6
+        * (t737 + t14 * t714 - (t85 * t750 - t117 * t729) + p.l6 * t748
+            - (t125 * t746 + t110 * t754));
+    let t756 = p.m6
+        * (c_q6 * t751 - s_q6 * t752
+            + (t124 * t747 + t111 * t753 + (t125 * t728 + t112 * t754)));
+    let t757 = p.m6
+        * (t124 * t746 + t110 * t753 + (s_q6 * t751 + c_q6 * t752 + p.l6 * t730));
+    let t758 = p.ixx6 * t728;
+    let t759 = p.iyy6 * t746;
+    let t760 = p.izz6 * t747;
+    let t761 = p.iyy6 * (c_q6 * t731 + s_q6 * t714 + dq6 * t747)
+        + (t131 * t747 + t111 * t758 - (t133 * t728 + t112 * t760));
+    let t762 = p.l6 * t757
+        + (p.ixx6 * t730 + (t133 * t746 + t110 * t760 - (t132 * t747 + t111 * t759)));
+    let t763 = p.l6 * t755
+        + (p.izz6 * t748 + (t132 * t728 + t112 * t759 - (t131 * t746 + t110 * t758)));
+    let t764 = s_q6 * t756 - c_q6 * t757;
+    let t765 = t741 + t755;
+    let t766 = p.m5 * (t738 + (t99 * t712 + t86 * t739 + (t100 * t728 + t84 * t740)))
+        + (c_q6 * t756 + s_q6 * t757);
+    let t767 = t764 - t742;
+    let t768 = p.l5 * t742
+        + (p.ixx5 * t730 + (t85 * t745 - t107 * t729 - (t106 * t712 - t86 * t744)))
+        + (t762 - t14 * t764);
+    let t769 = p.iyy5 * t731 + (t105 * t712 + t86 * t743 - (t107 * t728 + t84 * t745))
+        + (c_q6 * t761 - s_q6 * t763);
+    let t770 = p.l5 * t741
+        + (p.izz5 * t714 + (t106 * t728 - t84 * t744 - (t85 * t743 - t105 * t729)))
+        + (s_q6 * t761 + c_q6 * t763 + t14 * t755);
+    let t771 = c_q5 * t765 - s_q5 * t766;
+    let t772 = t723 + t771;
+    let t773 = p.m4 * (t719 + (t73 * t712 + t59 * t721 + (c_q3 * t74 + t60 * t722)))
+        + (s_q5 * t765 + c_q5 * t766);
+    let t774 = t767 - t724;
+    let t775 = p.l4 * t724
+        + (p.ixx4 * t700 + (t58 * t727 - t81 * t711 - (t80 * t712 - t59 * t726)))
+        + (c_q5 * t768 - s_q5 * t769 - t13 * t767);
+    let t776 = p.iyy4 * t713 + (t79 * t712 + t59 * t725 - (c_q3 * t81 + t60 * t727))
+        + (s_q5 * t768 + c_q5 * t769);
+    let t777 = p.l4 * t723
+        + (p.izz4 * t714 + (c_q3 * t80 - t60 * t726 - (t58 * t725 - t79 * t711)))
+        + (t770 + t13 * t771);
+    let t778 = s_q4 * t773 + c_q4 * t774;
+    let t779 = p.l3 * t708 + (p.ixx3 * t700 + (t35 * t710 - s_q3 * t55))
+        + (t775 - t12 * t778);
+    let t780 = p.iyy3 * t701 + (t35 * t709 - c_q3 * t55) + (c_q4 * t776 - s_q4 * t777);
+    let t781 = p.l3 * t707 + (c_q3 * t54 - t33 * t710 - (t34 * t709 - s_q3 * t53) - t334)
+        + (s_q4 * t776 + c_q4 * t777 + t12 * t772);
+    let t782 = c_q3 * (t707 + t772)
+        - s_q3
+            * (p.m3 * (t705 + (c_q3 * t49 + t33 * t706)) + (c_q4 * t773 - s_q4 * t774));
+    let t783 = p.m3 * (t410 + t410);
+    let t784 = c_q4 * dq4 - t415;
+    let t785 = t416 - s_q4 * dq4;
+    let t786 = t64 + t64;
+    let t787 = t419 + t419;
+    let t788 = c_q4 * t786 - s_q4 * t787;
+    let t789 = s_q4 * t786 + c_q4 * t787;
+    let t790 = p.l4 * c_q4;
+    let t791 = p.m4 * (p.l4 * t785 - s_q4 * t74);
+    let t792 = p.m4 * (s_q4 * t73 + t58 * t790 + (t426 + t789));
+    let t793 = s_q4 * p.iyy4;
+    let t794 = c_q4 * p.izz4;
+    let t795 = s_q4 * s_q5;
+    let t796 = s_q4 * c_q5;
+    let t797 = t432 + s_q5 * t784 + dq5 * t796;
+    let t798 = c_q5 * t784 - t434 - dq5 * t795;
+    let t799 = c_q4 * t13;
+    let t800 = t13 * t785 - s_q4 * t91;
+    let t801 = t788 + (c_q4 * t90 + t59 * t799);
+    let t802 = s_q4 * t90 + t58 * t799 + (t439 + t789);
+    let t803 = c_q5 * t800 + s_q5 * t801;
+    let t804 = c_q5 * t801 - s_q5 * t800;
+    let t805 = c_q4 * p.l5;
+    let t806 = p.l5 * t795;
+    let t807 = p.m5 * (t803 + p.l5 * t785 - (t100 * t796 + t85 * t806));
+    let t808 = p.m5 * (t99 * t796 + t85 * t805 + (t802 + p.l5 * t797));
+    let t809 = p.ixx5 * t795;
+    let t810 = p.iyy5 * t796;
+    let t811 = c_q4 * p.izz5;
+    let t812 = c_q6 * t796 + c_q4 * s_q6;
+    let t813 = c_q4 * c_q6 - s_q6 * t796;
+    let t814 = c_q6 * t785 - s_q6 * t798 - dq6 * t812;
+    let t815 = c_q4 * t14;
+    let t816 = t14 * t795;
+    let t817 = t804 + (c_q4 * t116 + t86 * t815 + (t117 * t795 + t84 * t816));
+    let t818 = t116 * t796 + t85 * t815 + (t802 + t14 * t797);
+    let t819 = p.l6 * t813;
+    let t820 = p.l6 * t795;
+    let t821 = p.m6
+        * (t803 + t14 * t785 - (t117 * t796 + t85 * t816) + p.l6 * t814
+            - (t125 * t812 + t110 * t820));
+    let t822 = p.m6
+        * (c_q6 * t817 - s_q6 * t818
+            + (t124 * t813 + t111 * t819 + (t125 * t795 + t112 * t820)));
+    let t823 = p.m6
+        * (t124 * t812 + t110 * t819 + (s_q6 * t817 + c_q6 * t818 + p.l6 * t797));
+    let t824 = p.ixx6 * t795;
+    let t825 = p.iyy6 * t812;
+    let t826 = p.izz6 * t813;
+    let t827 = p.iyy6 * (c_q6 * t798 + s_q6 * t785 + dq6 * t813)
+        + (t131 * t813 + t111 * t824 - (t133 * t795 + t112 * t826));
+    let t828 = p.l6 * t823
+        + (p.ixx6 * t797 + (t133 * t812 + t110 * t826 - (t132 * t813 + t111 * t825)));
+    let t829 = p.l6 * t821
+        + (p.izz6 * t814 + (t132 * t795 + t112 * t825 - (t131 * t812 + t110 * t824)));
+    let t830 = s_q6 * t822 - c_q6 * t823;
+    let t831 = t807 + t821;
+    let t832 = p.m5 * (t804 + (c_q4 * t99 + t86 * t805 + (t100 * t795 + t84 * t806)))
+        + (c_q6 * t822 + s_q6 * t823);
+    let t833 = t830 - t808;
+    let t834 = p.l5 * t808
+        + (p.ixx5 * t797 + (t107 * t796 + t85 * t811 - (c_q4 * t106 + t86 * t810)))
+        + (t828 - t14 * t830);
+    let t835 = p.iyy5 * t798 + (c_q4 * t105 + t86 * t809 - (t107 * t795 + t84 * t811))
+        + (c_q6 * t827 - s_q6 * t829);
+    let t836 = p.l5 * t807
+        + (p.izz5 * t785 + (t106 * t795 + t84 * t810 - (t105 * t796 + t85 * t809)))
+        + (s_q6 * t827 + c_q6 * t829 + t14 * t821);
+    let t837 = c_q5 * t831 - s_q5 * t832;
+    let t838 = t791 + t837;
+    let t839 = p.m4 * (t788 + (c_q4 * t73 + t59 * t790)) + (s_q5 * t831 + c_q5 * t832);
+    let t840 = t833 - t792;
+    let t841 = p.l4 * t792
+        + (t429 + (s_q4 * t81 + t58 * t794 - (c_q4 * t80 + t59 * t793)))
+        + (c_q5 * t834 - s_q5 * t835 - t13 * t833);
+    let t842 = p.iyy4 * t784 + (c_q4 * t79 - t60 * t794) + (s_q5 * t834 + c_q5 * t835);
+    let t843 = p.l4 * t791 + (p.izz4 * t785 + (t60 * t793 - s_q4 * t79))
+        + (t836 + t13 * t837);
+    let t844 = s_q4 * t839 + c_q4 * t840;
+    let t845 = s_q4 * t842 + c_q4 * t843 + t12 * t838;
+    let t846 = p.l3 * t783 + (t413 + (p.izz3 * t34 - t54)) + (t841 - t12 * t844);
+    let t847 = t53 - p.izz3 * t33 - t414 + (c_q4 * t842 - s_q4 * t843);
+    let t848 = c_q3 * t838 - s_q3 * (p.m3 * (t48 + t48) + (c_q4 * t839 - s_q4 * t840));
+    let t849 = p.m4 * (t489 + t489);
+    let t850 = t494 - s_q5 * dq5;
+    let t851 = t495 - c_q5 * dq5;
+    let t852 = t91 + t91;
+    let t853 = t498 + t498;
+    let t854 = s_q5 * t852 - c_q5 * t853;
+    let t855 = s_q5 * t853 + c_q5 * t852;
+    let t856 = p.l5 * c_q5;
+    let t857 = p.m5 * (t854 - t504 - (t85 * t856 - s_q5 * t100));
+    let t858 = p.m5 * (p.l5 * t850 - s_q5 * t99);
+    let t859 = c_q5 * p.ixx5;
+    let t860 = s_q5 * p.iyy5;
+    let t861 = s_q5 * c_q6;
+    let t862 = s_q5 * s_q6;
+    let t863 = dq6 * t861 - (t513 + s_q6 * t851);
+    let t864 = c_q5 * t14;
+    let t865 = t855 + (c_q5 * t117 + t84 * t864);
+    let t866 = t14 * t850 - s_q5 * t116;
+    let t867 = p.l6 * t862;
+    let t868 = c_q5 * p.l6;
+    let t869 = p.m6
+        * (t854 - t516 - (t85 * t864 - s_q5 * t117) + p.l6 * t863
+            - (t110 * t868 - t125 * t861));
+    let t870 = p.m6
+        * (c_q6 * t865 - s_q6 * t866
+            + (t124 * t862 + t111 * t867 + (c_q5 * t125 + t112 * t868)));
+    let t871 = p.m6
+        * (t110 * t867 - t124 * t861 + (s_q6 * t865 + c_q6 * t866 + p.l6 * t850));
+    let t872 = c_q5 * p.ixx6;
+    let t873 = p.iyy6 * t861;
+    let t874 = p.izz6 * t862;
+    let t875 = p.iyy6 * (c_q6 * t851 - t511 + dq6 * t862)
+        + (t131 * t862 + t111 * t872 - (c_q5 * t133 + t112 * t874));
+    let t876 = p.l6 * t871
+        + (p.ixx6 * t850 + (t110 * t874 - t133 * t861 - (t132 * t862 - t111 * t873)));
+    let t877 = p.l6 * t869
+        + (p.izz6 * t863 + (c_q5 * t132 - t112 * t873 - (t110 * t872 - t131 * t861)));
+    let t878 = s_q6 * t870 - c_q6 * t871;
+    let t879 = t857 + t869;
+    let t880 = p.m5 * (t855 + (c_q5 * t100 + t84 * t856)) + (c_q6 * t870 + s_q6 * t871);
+    let t881 = t878 - t858;
+    let t882 = p.l5 * t858 + (p.ixx5 * t850 + (t86 * t860 - s_q5 * t107))
+        + (t876 - t14 * t878);
+    let t883 = p.iyy5 * t851 + (t86 * t859 - c_q5 * t107) + (c_q6 * t875 - s_q6 * t877);
+    let t884 = p.l5 * t857
+        + (c_q5 * t106 - t84 * t860 - (t85 * t859 - s_q5 * t105) - t510)
+        + (s_q6 * t875 + c_q6 * t877 + t14 * t869);
+    let t885 = c_q5 * t879 - s_q5 * t880;
+    let t886 = c_q5 * t882 - s_q5 * t883 - t13 * t881;
+    let t887 = t885 - t849;
+    let t888 = p.m4 * (t74 + t74) + (s_q5 * t879 + c_q5 * t880);
+    let t889 = t492 + (p.ixx4 * t59 - t81) + (s_q5 * t882 + c_q5 * t883);
+    let t890 = t80 - p.ixx4 * t58 - t493 - p.l4 * t849 + (t884 + t13 * t885);
+    let t891 = s_q4 * t888 + c_q4 * t881;
+    let t892 = c_q4 * t889 - s_q4 * t890;
+    let t893 = t886 - t12 * t891;
+    let t894 = s_q4 * t889 + c_q4 * t890 + t12 * t887;
+    let t895 = c_q3 * t887 - s_q3 * (c_q4 * t888 - s_q4 * t881);
+    let t896 = p.m5 * (t550 + t550);
+    let t897 = t556 - s_q6 * dq6;
+    let t898 = t116 + t116;
+    let t899 = t558 + t558;
+    let t900 = p.l6 * c_q6;
+    let t901 = p.m6 * (p.l6 * t897 - s_q6 * t125);
+    let t902 = p.m6 * (c_q6 * t898 - s_q6 * t899 + (c_q6 * t124 + t111 * t900));
+    let t903 = p.m6 * (s_q6 * t124 + t110 * t900 + (t562 + (s_q6 * t898 + c_q6 * t899)));
+    let t904 = c_q6 * p.izz6;
+    let t905 = p.iyy6 * (c_q6 * dq6 - t555) + (c_q6 * t131 - t112 * t904);
+    let t906 = p.l6 * t903
+        + (t566 + (s_q6 * t133 + t110 * t904 - (c_q6 * t132 + t111 * t238)));
+    let t907 = p.l6 * t901 + (p.izz6 * t897 + (t112 * t238 - s_q6 * t131));
+    let t908 = s_q6 * t902 - c_q6 * t903;
+    let t909 = s_q6 * t905 + c_q6 * t907 + t14 * t901;
+    let t910 = p.m5 * (t99 + t99) + (c_q6 * t902 + s_q6 * t903);
+    let t911 = t908 - t896;
+    let t912 = p.l5 * t896 + (t553 + (p.izz5 * t85 - t106)) + (t906 - t14 * t908);
+    let t913 = t105 - p.izz5 * t84 - t554 + (c_q6 * t905 - s_q6 * t907);
+    let t914 = c_q5 * t901 - s_q5 * t910;
+    let t915 = s_q5 * t901 + c_q5 * t910;
+    let t916 = s_q5 * t912 + c_q5 * t913;
+    let t917 = c_q5 * t912 - s_q5 * t913 - t13 * t911;
+    let t918 = t909 + t13 * t914;
+    let t919 = s_q4 * t915 + c_q4 * t911;
+    let t920 = c_q4 * t916 - s_q4 * t918;
+    let t921 = t917 - t12 * t919;
+    let t922 = s_q4 * t916 + c_q4 * t918 + t12 * t914;
+    let t923 = c_q3 * t914 - s_q3 * (c_q4 * t915 - s_q4 * t911);
+    let t924 = p.m6 * (t589 + t589);
+    let t925 = p.m6 * (t125 + t125);
+    let t926 = t593 + (p.ixx6 * t111 - t133);
+    let t927 = t132 - p.ixx6 * t110 - t594 - p.l6 * t924;
+    let t928 = c_q6 * t925;
+    let t929 = s_q6 * t925;
+    let t930 = c_q6 * t926 - s_q6 * t927;
+    let t931 = t14 * t929;
+    let t932 = s_q6 * t926 + c_q6 * t927 - t14 * t924;
+    let t933 = c_q5 * t924 + s_q5 * t928;
+    let t934 = c_q5 * t928 - s_q5 * t924;
+    let t935 = c_q5 * t930 - s_q5 * t931;
+    let t936 = c_q5 * t931 + s_q5 * t930 + t13 * t929;
+    let t937 = t932 - t13 * t933;
+    let t938 = s_q4 * t934 + c_q4 * t929;
+    let t939 = c_q4 * t935 - s_q4 * t937;
+    let t940 = t936 + t12 * t938;
+    let t941 = s_q4 * t935 + c_q4 * t937 - t12 * t933;
+    let t942 = c_q3 * t933 + s_q3 * (c_q4 * t934 - s_q4 * t929);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t210) * (t10 * t10)
+                            + ((-T::lit(2.0))
+                                * (t10
+                                    * (c_q2 * (t212 - t11 * t210 - p.l2 * p.m2) + s_q2 * t206))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t214 + (t213 + t213 + (s_q3 * t244 + c_q3 * t254))))
+                                        + c_q2 * t260)
+                                    + c_q2
+                                        * (s_q2 * t260
+                                            + c_q2 * (p.izz2 + t180 + (t215 + (t214 + t261))))))),
+                    t263,
+                    t264,
+                    t266,
+                    t271,
+                    t231,
+                ],
+                [
+                    t263,
+                    p.ixx2 + t180
+                        + (t215
+                            + (t214
+                                + (c_q3 * (c_q3 * t235 - t245)
+                                    - s_q3 * (t243 - s_q3 * t253)))),
+                    t262,
+                    t272,
+                    t273,
+                    t230,
+                ],
+                [t264, t262, t261, t255, t270, t228],
+                [t266, t272, t255, t234, t274, t224],
+                [t271, t273, t270, t274, t251, T::lit(0.0)],
+                [t231, t230, t228, t224, T::lit(0.0), t186],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t16)
+                        + (s_q2 * (s_q3 * t311 + c_q3 * t310)
+                            + c_q2 * (p.l2 * t277 + (t312 + t11 * t313))
+                            + t10 * (t277 + t313))),
+                    -(c_q3 * t311 - s_q3 * t310 - t11 * (t281 + t309)
+                        - p.l2 * (p.m2 * t276)),
+                    -t312,
+                    -t307,
+                    -t301,
+                    -t293,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t19 + (t31 - dq2 * t30) + (t178 + t179))
+                        + s_q2
+                            * (p.iyy2 * t20 + (dq2 * t317 - t32)
+                                + (s_q3 * t406 + c_q3 * t407))
+                        + (c_q2
+                            * (dq2 * t316 - t31 - p.izz2 * t19 - p.l2 * t315
+                                + (t408 + t11 * t409))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t22 + p.l2 * t20 - t17 * t27))
+                                    + (p.izz2 * t20 + (dq2 * t29 - t32))
+                                    + (p.l3 * t52 + (p.izz3 * t38 + (t33 * t54 - t34 * t53))
+                                        + (t172 + t173 + t12 * t161)
+                                        + t11 * (c_q3 * t174 - s_q3 * t175))))
+                        + t10 * (t409 - t315)),
+                    -(t18 * t30 - t17 * t317 - (t18 * t316 - t17 * t29)
+                        + p.l2 * (p.m2 * (t24 + (t18 * t26 - t17 * t314)))
+                        + (c_q3 * t406 - s_q3 * t407 - t11 * (t405 - t331))),
+                    -t408,
+                    -t402,
+                    -t397,
+                    -t389,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t176 + s_q3 * t485 + (c_q3 * t486 - s_q3 * t177))
+                        + c_q2 * (t487 + t11 * t488) + t10 * t488),
+                    -(c_q3 * t485 - t178 - (t179 + s_q3 * t486) - t11 * (t484 - t412)),
+                    -t487,
+                    -t481,
+                    -t476,
+                    -t468,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t547 + c_q3 * t546) + c_q2 * (t548 - t11 * t549)
+                        - t10 * t549),
+                    -(c_q3 * t547 - s_q3 * t546 - t11 * t545),
+                    -t548,
+                    -t542,
+                    -t537,
+                    -t529,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t586 + c_q3 * t585) + c_q2 * (t587 + t11 * t588)
+                        + t10 * t588),
+                    -(c_q3 * t586 - s_q3 * t585 - t11 * t584),
+                    -t587,
+                    -t582,
+                    -t578,
+                    -t570,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t610 + c_q3 * t609) + c_q2 * (t611 - t11 * t612)
+                        - t10 * t612),
+                    -(c_q3 * t610 - s_q3 * t609 - t11 * t608),
+                    -t611,
+                    -t606,
+                    -t602,
+                    -t596,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t1 * p.iyy2 + (c_q2 * t28 - dq2 * t617)
+                            + (s_q3 * t695 + c_q3 * t696))
+                        + c_q2
+                            * (dq2 * t616 - s_q2 * t28 - t0 * p.izz2 - p.l2 * t615
+                                + (t697 + t11 * t698)) + t10 * (t698 - t615)),
+                    -(s_q2 * t30 + t17 * t617 - (c_q2 * t29 + t18 * t616)
+                        + p.l2 * (p.m2 * (t614 + (s_q2 * t26 + c_q2 * p.l2 * t17)))
+                        + (c_q3 * t695 - s_q3 * t696 - t11 * (t694 - t628))),
+                    -t697,
+                    -t691,
+                    -t686,
+                    -t678,
+                ],
+                [
+                    -(s_q2 * (t316 + (p.ixx2 * t18 - t30) + (s_q3 * t779 + c_q3 * t780))
+                        + c_q2
+                            * (t29 - p.ixx2 * t17 - t317 - p.l2 * t699
+                                + (t781 + t11 * t782)) + t10 * (t782 - t699)),
+                    -(c_q3 * t779 - s_q3 * t780 - t11 * (t778 - t708)),
+                    -t781,
+                    -t775,
+                    -t770,
+                    -t762,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t846 + c_q3 * t847) + c_q2 * (t845 + t11 * t848)
+                        + t10 * t848),
+                    -(c_q3 * t846 - s_q3 * t847 - t11 * (t844 - t783)),
+                    -t845,
+                    -t841,
+                    -t836,
+                    -t828,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t893 + c_q3 * t892) + c_q2 * (t894 + t11 * t895)
+                        + t10 * t895),
+                    -(c_q3 * t893 - s_q3 * t892 - t11 * t891),
+                    -t894,
+                    -t886,
+                    -t884,
+                    -t876,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t921 + c_q3 * t920) + c_q2 * (t922 + t11 * t923)
+                        + t10 * t923),
+                    -(c_q3 * t921 - s_q3 * t920 - t11 * t919),
+                    -t922,
+                    -t917,
+                    -t909,
+                    -t906,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t939 - s_q3 * t940) + c_q2 * (t941 - t11 * t942)
+                        - t10 * t942),
+                    c_q3 * t940 + s_q3 * t939 + t11 * t938,
+                    -t941,
+                    t936,
+                    -t932,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 24;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 234 additions, 387 multiplications, 0 divisions, 6 sin_cos calls (627 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = ddq1 * s_q2 + t8;
+    let t11 = ddq1 * c_q2 - t9;
+    let t12 = t5 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
+    let t16 = dq2 * c_q3 + s_q3 * t6;
+    let t17 = c_q3 * t6 - dq2 * s_q3;
+    let t18 = dq3 + t7;
+    let t19 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t17;
+    let t20 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t16;
+    let t21 = ddq3 + t11;
+    let t22 = t1 * t7;
+    let t23 = dq2 * t1;
+    let t24 = t12 + t1 * t11 - t6 * t23;
+    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
+    let t26 = t6 * t22 + (t14 + ddq2 * t1);
+    let t27 = c_q3 * t24 + s_q3 * t25;
+    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t29 = p.l3 * t18;
+    let t30 = p.l3 * t16;
+    let t31 = t27 + p.l3 * t21 - t17 * t30;
+    let t32 = t17 * t29 + (t26 + p.l3 * t19);
+    let t33 = c_q4 * t17 + s_q4 * t18;
+    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t35 = dq4 + t16;
+    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
+    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t38 = ddq4 + t19;
+    let t39 = t2 * t18;
+    let t40 = t2 * t16;
+    let t41 = t27 + t2 * t21 - t17 * t40;
+    let t42 = t28 + (t18 * t39 + t16 * t40);
+    let t43 = t17 * t39 + (t26 + t2 * t19);
+    let t44 = c_q4 * t42 - s_q4 * t43;
+    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t46 = p.l4 * t34;
+    let t47 = p.l4 * t35;
+    let t48 = t41 + p.l4 * t37 - t33 * t47;
+    let t49 = t44 + (t34 * t46 + t35 * t47);
+    let t50 = t33 * t46 + (t45 + p.l4 * t38);
+    let t51 = c_q5 * t35 + s_q5 * t33;
+    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t53 = dq5 + t34;
+    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
+    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t56 = ddq5 + t37;
+    let t57 = t3 * t34;
+    let t58 = t3 * t35;
+    let t59 = t41 + t3 * t37 - t33 * t58;
+    let t60 = t44 + (t34 * t57 + t35 * t58);
+    let t61 = t33 * t57 + (t45 + t3 * t38);
+    let t62 = c_q5 * t59 + s_q5 * t60;
+    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t64 = p.l5 * t53;
+    let t65 = p.l5 * t51;
+    let t66 = t62 + p.l5 * t56 - t52 * t65;
+    let t67 = t63 + (t53 * t64 + t51 * t65);
+    let t68 = t52 * t64 + (t61 + p.l5 * t54);
+    let t69 = c_q6 * t52 + s_q6 * t53;
+    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t71 = dq6 + t51;
+    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
+    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t74 = ddq6 + t54;
+    let t75 = t4 * t53;
+    let t76 = t4 * t51;
+    let t77 = t63 + (t53 * t75 + t51 * t76);
+    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t79 = p.l6 * t70;
+    let t80 = p.l6 * t71;
+    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
+    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
+    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t84 = p.l3 * t32;
+    let t85 = p.l3 * t31;
+    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t87 = p.l4 * t50;
+    let t88 = p.l4 * t48;
+    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t90 = s_q4 * t88;
+    let t91 = t87 - t2 * t89;
+    let t92 = c_q4 * t88 + t2 * t48;
+    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t94 = p.l5 * t68;
+    let t95 = p.l5 * t66;
+    let t96 = c_q5 * t66 - s_q5 * t67;
+    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t98 = s_q5 * t94;
+    let t99 = c_q5 * t94 + t3 * t68;
+    let t100 = t95 + t3 * t96;
+    let t101 = s_q4 * t97 - c_q4 * t68;
+    let t102 = c_q4 * t98 - s_q4 * t100;
+    let t103 = t99 - t2 * t101;
+    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
+    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t106 = p.l6 * t83;
+    let t107 = p.l6 * t81;
+    let t108 = c_q6 * t82 + s_q6 * t83;
+    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t110 = s_q6 * t107;
+    let t111 = t106 - t4 * t109;
+    let t112 = c_q6 * t107 + t4 * t81;
+    let t113 = c_q5 * t81 - s_q5 * t108;
+    let t114 = s_q5 * t81 + c_q5 * t108;
+    let t115 = s_q5 * t111 - c_q5 * t110;
+    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
+    let t117 = t112 + t3 * t113;
+    let t118 = s_q4 * t114 + c_q4 * t109;
+    let t119 = c_q4 * t115 - s_q4 * t117;
+    let t120 = t116 - t2 * t118;
+    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
+    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t123 = s_q2 * t8;
+    let t124 = c_q2 * t9;
+    let t125 = t16 * t18;
+    let t126 = t16 * t17;
+    let t127 = s_q3 * t125;
+    let t128 = c_q3 * t125;
+    let t129 = c_q2 * t126;
+    let t130 = t34 * t35;
+    let t131 = t33 * t35;
+    let t132 = c_q4 * t130;
+    let t133 = s_q4 * t131;
+    let t134 = t132 + t133;
+    let t135 = s_q4 * t130;
+    let t136 = c_q4 * t131;
+    let t137 = t135 - t136;
+    let t138 = t51 * t53;
+    let t139 = t51 * t52;
+    let t140 = s_q5 * t138;
+    let t141 = c_q5 * t54 - t140;
+    let t142 = c_q5 * t138;
+    let t143 = s_q5 * t54 + t142;
+    let t144 = s_q4 * t139;
+    let t145 = c_q4 * t143 + t144;
+    let t146 = c_q4 * t139;
+    let t147 = s_q4 * t143 - t146;
+    let t148 = t70 * t71;
+    let t149 = t69 * t71;
+    let t150 = c_q6 * t148;
+    let t151 = s_q6 * t149;
+    let t152 = t150 + t151;
+    let t153 = s_q6 * t148;
+    let t154 = c_q6 * t149;
+    let t155 = t153 - t154;
+    let t156 = c_q5 * t74 - s_q5 * t152;
+    let t157 = s_q5 * t74 + c_q5 * t152;
+    let t158 = c_q4 * t157 - s_q4 * t155;
+    let t159 = s_q4 * t157 + c_q4 * t155;
+    let t160 = t6 * t7;
+    let t161 = t17 * t18;
+    let t162 = c_q3 * t161;
+    let t163 = s_q3 * t161;
+    let t164 = t33 * t34;
+    let t165 = c_q4 * t36 - t133;
+    let t166 = t136 + s_q4 * t36;
+    let t167 = c_q3 * t164;
+    let t168 = s_q3 * t164;
+    let t169 = t52 * t53;
+    let t170 = c_q5 * t169;
+    let t171 = t170 + s_q5 * t55;
+    let t172 = s_q5 * t169;
+    let t173 = c_q5 * t55 - t172;
+    let t174 = c_q4 * t173 - t144;
+    let t175 = t146 + s_q4 * t173;
+    let t176 = t69 * t70;
+    let t177 = c_q6 * t72 - t151;
+    let t178 = t154 + s_q6 * t72;
+    let t179 = c_q5 * t176;
+    let t180 = t179 + s_q5 * t177;
+    let t181 = s_q5 * t176;
+    let t182 = c_q5 * t177 - t181;
+    let t183 = c_q4 * t182 - s_q4 * t178;
+    let t184 = s_q4 * t182 + c_q4 * t178;
+    let t185 = t132 + s_q4 * t37;
+    let t186 = c_q4 * t37 - t135;
+    let t187 = t140 + t170;
+    let t188 = t172 - t142;
+    let t189 = c_q4 * t188 - s_q4 * t56;
+    let t190 = s_q4 * t188 + c_q4 * t56;
+    let t191 = t150 + s_q6 * t73;
+    let t192 = c_q6 * t73 - t153;
+    let t193 = t179 + s_q5 * t191;
+    let t194 = t181 - c_q5 * t191;
+    let t195 = c_q4 * t194 - s_q4 * t192;
+    let t196 = s_q4 * t194 + c_q4 * t192;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t5 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t15) + t0 * t15,
+                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
+                c_q3 * t84 + t1 * t32,
+                t85,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
+                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                t92,
+                t87,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
+                    + t0 * t105,
+                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                t104,
+                t99,
+                t95,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
+                    + t0 * t122,
+                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                t121,
+                t116,
+                t112,
+                t106,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [t123 - t124, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                s_q2 * (s_q3 * t19 + t128) - t129,
+                c_q3 * t19 - t127,
+                -t126,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t38 + c_q3 * t134) + c_q2 * t137,
+                c_q3 * t38 - s_q3 * t134,
+                t137,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t145) + c_q2 * t147,
+                c_q3 * t141 - s_q3 * t145,
+                t147,
+                t141,
+                -t139,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t156 + c_q3 * t158) + c_q2 * t159,
+                c_q3 * t156 - s_q3 * t158,
+                t159,
+                t156,
+                t155,
+                t74,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t124 + s_q2 * t10,
+                -t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t129 + s_q2 * (c_q3 * t20 - t163),
+                -(t162 + s_q3 * t20),
+                t126,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t165 - t168) + c_q2 * t166,
+                -(t167 + s_q3 * t165),
+                t166,
+                -t164,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t174 - s_q3 * t171) + c_q2 * t175,
+                -(c_q3 * t171 + s_q3 * t174),
+                t175,
+                -t171,
+                t139,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t183 - s_q3 * t180) + c_q2 * t184,
+                -(c_q3 * t180 + s_q3 * t183),
+                t184,
+                -t180,
+                t178,
+                -t176,
+            ],
+            [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                c_q2 * t11 - t123,
+                t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t163 - t128) + c_q2 * t21,
+                t127 + t162,
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t168 - c_q3 * t185) + c_q2 * t186,
+                t167 + s_q3 * t185,
+                t186,
+                t164,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t187 + c_q3 * t189) + c_q2 * t190,
+                c_q3 * t187 - s_q3 * t189,
+                t190,
+                t187,
+                t56,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t193 + c_q3 * t195) + c_q2 * t196,
+                c_q3 * t193 - s_q3 * t195,
+                t196,
+                t193,
+                t192,
+                t176,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 17;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "ixx2 + ixx3",
+    "ixx4 + ixx5",
+    "ixx6",
+    "-ixx3 + ixx5 + iyy3 + iyy4",
+    "-ixx5 + iyy5 - izz5",
+    "iyy6 + izz5",
+    "ixx3 + iyy2 + izz1",
+    "-ixx3 - iyy2 + izz2",
+    "ixx5 + iyy4 + izz3",
+    "-ixx5 - iyy4 + izz4",
+    "izz5 + izz6",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 211 additions, 354 multiplications, 0 divisions, 6 sin_cos calls (571 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = ddq1 * s_q2 + t8;
+    let t11 = ddq1 * c_q2 - t9;
+    let t12 = t5 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
+    let t16 = dq2 * c_q3 + s_q3 * t6;
+    let t17 = c_q3 * t6 - dq2 * s_q3;
+    let t18 = dq3 + t7;
+    let t19 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t17;
+    let t20 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t16;
+    let t21 = ddq3 + t11;
+    let t22 = t1 * t7;
+    let t23 = dq2 * t1;
+    let t24 = t12 + t1 * t11 - t6 * t23;
+    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
+    let t26 = t6 * t22 + (t14 + ddq2 * t1);
+    let t27 = c_q3 * t24 + s_q3 * t25;
+    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t29 = p.l3 * t18;
+    let t30 = p.l3 * t16;
+    let t31 = t27 + p.l3 * t21 - t17 * t30;
+    let t32 = t17 * t29 + (t26 + p.l3 * t19);
+    let t33 = c_q4 * t17 + s_q4 * t18;
+    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t35 = dq4 + t16;
+    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
+    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t38 = ddq4 + t19;
+    let t39 = t2 * t18;
+    let t40 = t2 * t16;
+    let t41 = t27 + t2 * t21 - t17 * t40;
+    let t42 = t28 + (t18 * t39 + t16 * t40);
+    let t43 = t17 * t39 + (t26 + t2 * t19);
+    let t44 = c_q4 * t42 - s_q4 * t43;
+    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t46 = p.l4 * t34;
+    let t47 = p.l4 * t35;
+    let t48 = t41 + p.l4 * t37 - t33 * t47;
+    let t49 = t44 + (t34 * t46 + t35 * t47);
+    let t50 = t33 * t46 + (t45 + p.l4 * t38);
+    let t51 = c_q5 * t35 + s_q5 * t33;
+    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t53 = dq5 + t34;
+    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
+    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t56 = ddq5 + t37;
+    let t57 = t3 * t34;
+    let t58 = t3 * t35;
+    let t59 = t41 + t3 * t37 - t33 * t58;
+    let t60 = t44 + (t34 * t57 + t35 * t58);
+    let t61 = t33 * t57 + (t45 + t3 * t38);
+    let t62 = c_q5 * t59 + s_q5 * t60;
+    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t64 = p.l5 * t53;
+    let t65 = p.l5 * t51;
+    let t66 = t62 + p.l5 * t56 - t52 * t65;
+    let t67 = t63 + (t53 * t64 + t51 * t65);
+    let t68 = t52 * t64 + (t61 + p.l5 * t54);
+    let t69 = c_q6 * t52 + s_q6 * t53;
+    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t71 = dq6 + t51;
+    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
+    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t74 = ddq6 + t54;
+    let t75 = t4 * t53;
+    let t76 = t4 * t51;
+    let t77 = t63 + (t53 * t75 + t51 * t76);
+    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t79 = p.l6 * t70;
+    let t80 = p.l6 * t71;
+    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
+    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
+    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t84 = p.l3 * t32;
+    let t85 = p.l3 * t31;
+    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t87 = p.l4 * t50;
+    let t88 = p.l4 * t48;
+    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t90 = s_q4 * t88;
+    let t91 = t87 - t2 * t89;
+    let t92 = c_q4 * t88 + t2 * t48;
+    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t94 = p.l5 * t68;
+    let t95 = p.l5 * t66;
+    let t96 = c_q5 * t66 - s_q5 * t67;
+    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t98 = s_q5 * t94;
+    let t99 = c_q5 * t94 + t3 * t68;
+    let t100 = t95 + t3 * t96;
+    let t101 = s_q4 * t97 - c_q4 * t68;
+    let t102 = c_q4 * t98 - s_q4 * t100;
+    let t103 = t99 - t2 * t101;
+    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
+    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t106 = p.l6 * t83;
+    let t107 = p.l6 * t81;
+    let t108 = c_q6 * t82 + s_q6 * t83;
+    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t110 = s_q6 * t107;
+    let t111 = t106 - t4 * t109;
+    let t112 = c_q6 * t107 + t4 * t81;
+    let t113 = c_q5 * t81 - s_q5 * t108;
+    let t114 = s_q5 * t81 + c_q5 * t108;
+    let t115 = s_q5 * t111 - c_q5 * t110;
+    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
+    let t117 = t112 + t3 * t113;
+    let t118 = s_q4 * t114 + c_q4 * t109;
+    let t119 = c_q4 * t115 - s_q4 * t117;
+    let t120 = t116 - t2 * t118;
+    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
+    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t123 = s_q2 * t8;
+    let t124 = t16 * t18;
+    let t125 = t16 * t17;
+    let t126 = t34 * t35;
+    let t127 = t33 * t35;
+    let t128 = c_q4 * t126;
+    let t129 = t128 + s_q4 * t127;
+    let t130 = s_q4 * t126;
+    let t131 = t130 - c_q4 * t127;
+    let t132 = t51 * t52;
+    let t133 = t70 * t71;
+    let t134 = t69 * t71;
+    let t135 = c_q6 * t133;
+    let t136 = s_q6 * t134;
+    let t137 = t135 + t136;
+    let t138 = s_q6 * t133;
+    let t139 = c_q6 * t134;
+    let t140 = t138 - t139;
+    let t141 = c_q5 * t74 - s_q5 * t137;
+    let t142 = s_q5 * t74 + c_q5 * t137;
+    let t143 = c_q4 * t142 - s_q4 * t140;
+    let t144 = s_q4 * t142 + c_q4 * t140;
+    let t145 = t17 * t18;
+    let t146 = c_q3 * t145;
+    let t147 = s_q3 * t145;
+    let t148 = t33 * t34;
+    let t149 = t52 * t53;
+    let t150 = c_q5 * t149 + s_q5 * t55;
+    let t151 = c_q5 * t55 - s_q5 * t149;
+    let t152 = c_q4 * t151 - s_q4 * t132;
+    let t153 = c_q4 * t132 + s_q4 * t151;
+    let t154 = t69 * t70;
+    let t155 = c_q6 * t72 - t136;
+    let t156 = t139 + s_q6 * t72;
+    let t157 = c_q5 * t154;
+    let t158 = t157 + s_q5 * t155;
+    let t159 = s_q5 * t154;
+    let t160 = c_q5 * t155 - t159;
+    let t161 = c_q4 * t160 - s_q4 * t156;
+    let t162 = s_q4 * t160 + c_q4 * t156;
+    let t163 = t128 + s_q4 * t37;
+    let t164 = c_q4 * t37 - t130;
+    let t165 = t135 + s_q6 * t73;
+    let t166 = c_q6 * t73 - t138;
+    let t167 = t157 + s_q5 * t165;
+    let t168 = t159 - c_q5 * t165;
+    let t169 = c_q4 * t168 - s_q4 * t166;
+    let t170 = s_q4 * t168 + c_q4 * t166;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t5 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t15) + t0 * t15,
+                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
+                c_q3 * t84 + t1 * t32,
+                t85,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
+                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                t92,
+                t87,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
+                    + t0 * t105,
+                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                t104,
+                t99,
+                t95,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
+                    + t0 * t122,
+                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                t121,
+                t116,
+                t112,
+                t106,
+            ],
+            [t123 - c_q2 * t9, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                s_q2 * (s_q3 * t38 + c_q3 * t129) + c_q2 * t131,
+                c_q3 * t38 - s_q3 * t129,
+                t131,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t143) + c_q2 * t144,
+                c_q3 * t141 - s_q3 * t143,
+                t144,
+                t141,
+                t140,
+                t74,
+            ],
+            [
+                c_q2 * t125 + s_q2 * (c_q3 * t20 - t147),
+                -(t146 + s_q3 * t20),
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t152 - s_q3 * t150) + c_q2 * t153,
+                -(c_q3 * t150 + s_q3 * t152),
+                t153,
+                -t150,
+                t132,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t161 - s_q3 * t158) + c_q2 * t162,
+                -(c_q3 * t158 + s_q3 * t161),
+                t162,
+                -t158,
+                t156,
+                -t154,
+            ],
+            [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                c_q2 * t11 - t123,
+                t6 * t7,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t147 - c_q3 * t124) + c_q2 * t21,
+                s_q3 * t124 + t146,
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t148 - c_q3 * t163) + c_q2 * t164,
+                c_q3 * t148 + s_q3 * t163,
+                t164,
+                t148,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t167 + c_q3 * t169) + c_q2 * t170,
+                c_q3 * t167 - s_q3 * t169,
+                t170,
+                t167,
+                t166,
+                t154,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 17 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (17 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.ixx2 + p.ixx3,
+                p.ixx4 + p.ixx5,
+                p.ixx6,
+                p.ixx5 + p.iyy3 + p.iyy4 - p.ixx3,
+                p.iyy5 - p.ixx5 - p.izz5,
+                p.izz5 + p.iyy6,
+                p.ixx3 + p.iyy2 + p.izz1,
+                p.izz2 - p.ixx3 - p.iyy2,
+                p.ixx5 + p.iyy4 + p.izz3,
+                p.izz4 - p.ixx5 - p.iyy4,
+                p.izz5 + p.izz6,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -3566,7 +5740,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("mass_matrix", 336, 5),
     ("bias", 432, 5),
     ("gravity", 146, 6),
@@ -3578,6 +5752,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("coupling_matrix", 554, 6),
     ("kinetic_energy", 484, 6),
     ("potential_energy", 61, 6),
+    ("linearisation_terms", 4169, 6),
+    ("regressor", 627, 6),
+    ("base_regressor", 571, 6),
+    ("base_parameters", 17, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 349, 3),

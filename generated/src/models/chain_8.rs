@@ -3339,6 +3339,3929 @@ pub fn potential_energy<T: crate::Real>(
                         + (p.m3 * (p.g * t6)
                             + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 3423 additions, 4555 multiplications, 0 divisions, 8 sin_cos calls (7986 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t0 = s_q2 * dq2;
+    let t1 = c_q2 * dq2;
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q2 * s_q3;
+    let t4 = p.l3 * t3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = c_q2 * c_q4 - t2 * s_q4;
+    let t6 = p.l4 * t5;
+    let t7 = t2 * c_q4 + c_q2 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t8 = t3 * c_q5 + t7 * s_q5;
+    let t9 = t7 * c_q5 - t3 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t10 = p.l1 + p.l1;
+    let t11 = p.l2 + p.l2;
+    let t12 = p.l3 + p.l3;
+    let t13 = p.l4 + p.l4;
+    let t14 = p.l5 + p.l5;
+    let t15 = p.l6 + p.l6;
+    let t16 = p.l7 + p.l7;
+    let t17 = s_q1 * p.g;
+    let t18 = c_q1 * p.g;
+    let t19 = dq1 * s_q2;
+    let t20 = dq1 * c_q2;
+    let t21 = ddq1 * s_q2 + dq2 * t20;
+    let t22 = ddq1 * c_q2 - dq2 * t19;
+    let t23 = dq1 * t10;
+    let t24 = t17 + ddq1 * t10;
+    let t25 = t18 + dq1 * t23;
+    let t26 = c_q2 * t25;
+    let t27 = s_q2 * t25;
+    let t28 = p.l2 * t20;
+    let t29 = p.l2 * dq2;
+    let t30 = dq2 * p.ixx2;
+    let t31 = p.iyy2 * t19;
+    let t32 = p.izz2 * t20;
+    let t33 = t20 * t30;
+    let t34 = t19 * t30;
+    let t35 = dq2 * c_q3 + s_q3 * t19;
+    let t36 = c_q3 * t19 - dq2 * s_q3;
+    let t37 = dq3 + t20;
+    let t38 = ddq2 * c_q3 + s_q3 * t21 + dq3 * t36;
+    let t39 = c_q3 * t21 - ddq2 * s_q3 - dq3 * t35;
+    let t40 = ddq3 + t22;
+    let t41 = t11 * t20;
+    let t42 = dq2 * t11;
+    let t43 = t20 * t41;
+    let t44 = t19 * t41;
+    let t45 = t24 + t11 * t22 - t19 * t42;
+    let t46 = t26 + (t43 + dq2 * t42);
+    let t47 = t44 + (t27 + ddq2 * t11);
+    let t48 = c_q3 * t45 + s_q3 * t46;
+    let t49 = c_q3 * t46 - s_q3 * t45;
+    let t50 = p.l3 * t37;
+    let t51 = p.l3 * t35;
+    let t52 = t36 * t51;
+    let t53 = t35 * t51;
+    let t54 = p.m3 * (t48 + p.l3 * t40 - t52);
+    let t55 = p.ixx3 * t35;
+    let t56 = p.iyy3 * t36;
+    let t57 = p.izz3 * t37;
+    let t58 = t36 * t57;
+    let t59 = t35 * t57;
+    let t60 = c_q4 * t36 + s_q4 * t37;
+    let t61 = c_q4 * t37 - s_q4 * t36;
+    let t62 = dq4 + t35;
+    let t63 = c_q4 * t39 + s_q4 * t40 + dq4 * t61;
+    let t64 = c_q4 * t40 - s_q4 * t39 - dq4 * t60;
+    let t65 = ddq4 + t38;
+    let t66 = t12 * t37;
+    let t67 = t12 * t35;
+    let t68 = t36 * t67;
+    let t69 = t35 * t67;
+    let t70 = t48 + t12 * t40 - t68;
+    let t71 = t49 + (t37 * t66 + t69);
+    let t72 = t36 * t66 + (t47 + t12 * t38);
+    let t73 = c_q4 * t71 - s_q4 * t72;
+    let t74 = s_q4 * t71 + c_q4 * t72;
+    let t75 = p.l4 * t61;
+    let t76 = p.l4 * t62;
+    let t77 = t61 * t75;
+    let t78 = t60 * t75;
+    let t79 = p.m4 * (t70 + p.l4 * t64 - t60 * t76);
+    let t80 = p.m4 * (t78 + (t74 + p.l4 * t65));
+    let t81 = p.ixx4 * t62;
+    let t82 = p.iyy4 * t60;
+    let t83 = p.izz4 * t61;
+    let t84 = t61 * t81;
+    let t85 = t60 * t81;
+    let t86 = c_q5 * t62 + s_q5 * t60;
+    let t87 = c_q5 * t60 - s_q5 * t62;
+    let t88 = dq5 + t61;
+    let t89 = c_q5 * t65 + s_q5 * t63 + dq5 * t87;
+    let t90 = c_q5 * t63 - s_q5 * t65 - dq5 * t86;
+    let t91 = ddq5 + t64;
+    let t92 = t13 * t61;
+    let t93 = t13 * t62;
+    let t94 = t61 * t92;
+    let t95 = t60 * t92;
+    let t96 = t70 + t13 * t64 - t60 * t93;
+    let t97 = t73 + (t94 + t62 * t93);
+    let t98 = t95 + (t74 + t13 * t65);
+    let t99 = c_q5 * t96 + s_q5 * t97;
+    let t100 = c_q5 * t97 - s_q5 * t96;
+    let t101 = p.l5 * t88;
+    let t102 = p.l5 * t86;
+    let t103 = t87 * t102;
+    let t104 = t86 * t102;
+    let t105 = p.m5 * (t99 + p.l5 * t91 - t103);
+    let t106 = p.m5 * (t87 * t101 + (t98 + p.l5 * t89));
+    let t107 = p.ixx5 * t86;
+    let t108 = p.iyy5 * t87;
+    let t109 = p.izz5 * t88;
+    let t110 = t87 * t109;
+    let t111 = t86 * t109;
+    let t112 = c_q6 * t87 + s_q6 * t88;
+    let t113 = c_q6 * t88 - s_q6 * t87;
+    let t114 = dq6 + t86;
+    let t115 = c_q6 * t90 + s_q6 * t91 + dq6 * t113;
+    let t116 = c_q6 * t91 - s_q6 * t90 - dq6 * t112;
+    let t117 = ddq6 + t89;
+    let t118 = t14 * t88;
+    let t119 = t14 * t86;
+    let t120 = t87 * t119;
+    let t121 = t86 * t119;
+    let t122 = t99 + t14 * t91 - t120;
+    let t123 = t100 + (t88 * t118 + t121);
+    let t124 = t87 * t118 + (t98 + t14 * t89);
+    let t125 = c_q6 * t123 - s_q6 * t124;
+    let t126 = s_q6 * t123 + c_q6 * t124;
+    let t127 = p.l6 * t113;
+    let t128 = p.l6 * t114;
+    let t129 = t113 * t127;
+    let t130 = t112 * t127;
+    let t131 = p.m6 * (t122 + p.l6 * t116 - t112 * t128);
+    let t132 = p.m6 * (t130 + (t126 + p.l6 * t117));
+    let t133 = p.ixx6 * t114;
+    let t134 = p.iyy6 * t112;
+    let t135 = p.izz6 * t113;
+    let t136 = t113 * t133;
+    let t137 = t112 * t133;
+    let t138 = c_q7 * t114 + s_q7 * t112;
+    let t139 = c_q7 * t112 - s_q7 * t114;
+    let t140 = dq7 + t113;
+    let t141 = c_q7 * t117 + s_q7 * t115 + dq7 * t139;
+    let t142 = c_q7 * t115 - s_q7 * t117 - dq7 * t138;
+    let t143 = ddq7 + t116;
+    let t144 = t15 * t113;
+    let t145 = t15 * t114;
+    let t146 = t113 * t144;
+    let t147 = t112 * t144;
+    let t148 = t122 + t15 * t116 - t112 * t145;
+    let t149 = t125 + (t146 + t114 * t145);
+    let t150 = t147 + (t126 + t15 * t117);
+    let t151 = c_q7 * t148 + s_q7 * t149;
+    let t152 = c_q7 * t149 - s_q7 * t148;
+    let t153 = p.l7 * t140;
+    let t154 = p.l7 * t138;
+    let t155 = t139 * t154;
+    let t156 = t138 * t154;
+    let t157 = p.m7 * (t151 + p.l7 * t143 - t155);
+    let t158 = p.m7 * (t139 * t153 + (t150 + p.l7 * t141));
+    let t159 = p.ixx7 * t138;
+    let t160 = p.iyy7 * t139;
+    let t161 = p.izz7 * t140;
+    let t162 = t139 * t161;
+    let t163 = t138 * t161;
+    let t164 = c_q8 * t139 + s_q8 * t140;
+    let t165 = c_q8 * t140 - s_q8 * t139;
+    let t166 = dq8 + t138;
+    let t167 = c_q8 * t142 + s_q8 * t143 + dq8 * t165;
+    let t168 = c_q8 * t143 - s_q8 * t142 - dq8 * t164;
+    let t169 = ddq8 + t141;
+    let t170 = t16 * t140;
+    let t171 = t16 * t138;
+    let t172 = t139 * t171;
+    let t173 = t138 * t171;
+    let t174 = t152 + (t140 * t170 + t173);
+    let t175 = t139 * t170 + (t150 + t16 * t141);
+    let t176 = c_q8 * t174 - s_q8 * t175;
+    let t177 = s_q8 * t174 + c_q8 * t175;
+    let t178 = p.l8 * t165;
+    let t179 = p.l8 * t166;
+    let t180 = t165 * t178;
+    let t181 = t164 * t178;
+    let t182 = p.m8 * (t151 + t16 * t143 - t172 + p.l8 * t168 - t164 * t179);
+    let t183 = p.m8 * (t176 + (t180 + t166 * t179));
+    let t184 = p.m8 * (t181 + (t177 + p.l8 * t169));
+    let t185 = p.ixx8 * t166;
+    let t186 = p.iyy8 * t164;
+    let t187 = p.izz8 * t165;
+    let t188 = t165 * t185;
+    let t189 = t164 * t185;
+    let t190 = p.iyy8 * t167 + (t188 - t166 * t187);
+    let t191 = p.l8 * t182 + (p.izz8 * t168 + (t166 * t186 - t189));
+    let t192 = c_q8 * t183;
+    let t193 = s_q8 * t184;
+    let t194 = s_q8 * t183;
+    let t195 = c_q8 * t184;
+    let t196 = t194 - t195;
+    let t197 = c_q8 * t190;
+    let t198 = s_q8 * t191;
+    let t199 = s_q8 * t190;
+    let t200 = c_q8 * t191;
+    let t201 = t157 + t182;
+    let t202 = p.m7 * (t152 + (t140 * t153 + t156)) + (t192 + t193);
+    let t203 = t196 - t158;
+    let t204 = p.l7 * t158 + (p.ixx7 * t141 + (t162 - t140 * t160))
+        + (p.l8 * t184 + (p.ixx8 * t169 + (t164 * t187 - t165 * t186)) - t16 * t196);
+    let t205 = p.iyy7 * t142 + (t140 * t159 - t163) + (t197 - t198);
+    let t206 = c_q7 * t201;
+    let t207 = s_q7 * t202;
+    let t208 = t206 - t207;
+    let t209 = s_q7 * t201;
+    let t210 = c_q7 * t202;
+    let t211 = c_q7 * t204;
+    let t212 = s_q7 * t205;
+    let t213 = s_q7 * t204;
+    let t214 = c_q7 * t205;
+    let t215 = t131 + t208;
+    let t216 = p.m6 * (t125 + (t129 + t114 * t128)) + (t209 + t210);
+    let t217 = t203 - t132;
+    let t218 = p.iyy6 * t115 + (t136 - t114 * t135) + (t213 + t214);
+    let t219 = p.l6 * t131 + (p.izz6 * t116 + (t114 * t134 - t137))
+        + (p.l7 * t157 + (p.izz7 * t143 + (t138 * t160 - t139 * t159))
+            + (t199 + t200 + t16 * t182) + t15 * t208);
+    let t220 = c_q6 * t216;
+    let t221 = s_q6 * t217;
+    let t222 = s_q6 * t216;
+    let t223 = c_q6 * t217;
+    let t224 = t222 + t223;
+    let t225 = c_q6 * t218;
+    let t226 = s_q6 * t219;
+    let t227 = s_q6 * t218;
+    let t228 = c_q6 * t219;
+    let t229 = t105 + t215;
+    let t230 = p.m5 * (t100 + (t88 * t101 + t104)) + (t220 - t221);
+    let t231 = t224 - t106;
+    let t232 = p.l5 * t106 + (p.ixx5 * t89 + (t110 - t88 * t108))
+        + (p.l6 * t132 + (p.ixx6 * t117 + (t112 * t135 - t113 * t134))
+            + (t211 - t212 - t15 * t203) - t14 * t224);
+    let t233 = p.iyy5 * t90 + (t88 * t107 - t111) + (t225 - t226);
+    let t234 = c_q5 * t229;
+    let t235 = s_q5 * t230;
+    let t236 = t234 - t235;
+    let t237 = s_q5 * t229;
+    let t238 = c_q5 * t230;
+    let t239 = c_q5 * t232;
+    let t240 = s_q5 * t233;
+    let t241 = s_q5 * t232;
+    let t242 = c_q5 * t233;
+    let t243 = t79 + t236;
+    let t244 = p.m4 * (t73 + (t77 + t62 * t76)) + (t237 + t238);
+    let t245 = t231 - t80;
+    let t246 = p.iyy4 * t63 + (t84 - t62 * t83) + (t241 + t242);
+    let t247 = p.l4 * t79 + (p.izz4 * t64 + (t62 * t82 - t85))
+        + (p.l5 * t105 + (p.izz5 * t91 + (t86 * t108 - t87 * t107))
+            + (t227 + t228 + t14 * t215) + t13 * t236);
+    let t248 = c_q4 * t244;
+    let t249 = s_q4 * t245;
+    let t250 = s_q4 * t244;
+    let t251 = c_q4 * t245;
+    let t252 = c_q4 * t246;
+    let t253 = s_q4 * t247;
+    let t254 = s_q4 * t246;
+    let t255 = c_q4 * t247;
+    let t256 = t54 + t243;
+    let t257 = p.m3 * (t49 + (t37 * t50 + t53)) + (t248 - t249);
+    let t258 = p.l3 * (p.m3 * (t36 * t50 + (t47 + p.l3 * t38)))
+        + (p.ixx3 * t38 + (t58 - t37 * t56))
+        + (p.l4 * t80 + (p.ixx4 * t65 + (t60 * t83 - t61 * t82))
+            + (t239 - t240 - t13 * t231) - t12 * (t250 + t251));
+    let t259 = p.iyy3 * t39 + (t37 * t55 - t59) + (t252 - t253);
+    let t260 = s_q3 * t258;
+    let t261 = c_q3 * t259;
+    let t262 = p.m2 * (p.l2 * p.l2);
+    let t263 = p.m3 * (p.l3 * p.l3);
+    let t264 = p.m4 * (p.l4 * p.l4);
+    let t265 = p.m5 * (p.l5 * p.l5);
+    let t266 = p.m6 * (p.l6 * p.l6);
+    let t267 = p.m7 * (p.l7 * p.l7);
+    let t268 = p.l8 * p.m8;
+    let t269 = p.m8 * (p.l8 * p.l8);
+    let t270 = p.ixx8 + t269;
+    let t271 = p.izz8 + t269;
+    let t272 = c_q8 * t268;
+    let t273 = s_q8 * t268;
+    let t274 = c_q8 * t271;
+    let t275 = t16 * t272;
+    let t276 = T::lit(2.0) * t275;
+    let t277 = p.m8 * (t16 * t16);
+    let t278 = p.m7 + p.m8;
+    let t279 = p.l7 * p.m7 + (t272 + p.m8 * t16);
+    let t280 = p.ixx7 + t267 + (t270 + t276 + t277);
+    let t281 = s_q7 * t279;
+    let t282 = c_q7 * t279;
+    let t283 = s_q7 * t280;
+    let t284 = t15 * t282;
+    let t285 = T::lit(2.0) * t284;
+    let t286 = t278 * (t15 * t15);
+    let t287 = p.m6 + t278;
+    let t288 = p.l6 * p.m6 + (t282 + t15 * t278);
+    let t289 = s_q6 * t273 - c_q6 * t288;
+    let t290 = s_q6 * t288 + c_q6 * t273;
+    let t291 = t14 * t289;
+    let t292 = (-T::lit(2.0)) * t291;
+    let t293 = t287 * (t14 * t14);
+    let t294 = p.m5 + t287;
+    let t295 = t289 - t14 * t287 - p.l5 * p.m5;
+    let t296 = c_q5 * t281 - s_q5 * t295;
+    let t297 = s_q5 * t281 + c_q5 * t295;
+    let t298 = t13 * t297;
+    let t299 = (-T::lit(2.0)) * t298;
+    let t300 = t294 * (t13 * t13);
+    let t301 = p.m4 + t294;
+    let t302 = t297 - t13 * t294 - p.l4 * p.m4;
+    let t303 = c_q4 * t302 + s_q4 * t290;
+    let t304 = s_q4 * t302;
+    let t305 = c_q4 * t290;
+    let t306 = t304 - t305;
+    let t307 = t12 * t303;
+    let t308 = (-T::lit(2.0)) * t307;
+    let t309 = t301 * (t12 * t12);
+    let t310 = p.m3 + t301;
+    let t311 = t303 - t12 * t301 - p.l3 * p.m3;
+    let t312 = s_q3 * t296 + c_q3 * t311;
+    let t313 = t11 * t312;
+    let t314 = (-T::lit(2.0)) * t313;
+    let t315 = t310 * (t11 * t11);
+    let t316 = s_q3 * (t305 - t304);
+    let t317 = s_q4 * t296;
+    let t318 = c_q3 * t297 + s_q3 * (c_q4 * t296);
+    let t319 = s_q5 * t290;
+    let t320 = c_q5 * t290;
+    let t321 = s_q4 * t320 + c_q4 * t289;
+    let t322 = c_q3 * t319 + s_q3 * (c_q4 * t320 - s_q4 * t289);
+    let t323 = c_q6 * t281;
+    let t324 = s_q6 * t281;
+    let t325 = c_q5 * t282 - s_q5 * t323;
+    let t326 = s_q5 * t282 + c_q5 * t323;
+    let t327 = s_q4 * t326 + c_q4 * t324;
+    let t328 = c_q3 * t325 - s_q3 * (c_q4 * t326 - s_q4 * t324);
+    let t329 = t270 + t275;
+    let t330 = s_q7 * t273;
+    let t331 = c_q7 * t273;
+    let t332 = s_q7 * t329;
+    let t333 = t15 * t330;
+    let t334 = c_q7 * t329 + t15 * t272;
+    let t335 = c_q6 * t331 + s_q6 * t272;
+    let t336 = s_q6 * t331 - c_q6 * t272;
+    let t337 = c_q6 * t332 + s_q6 * t333;
+    let t338 = t334 - t14 * t336;
+    let t339 = s_q6 * t332 - c_q6 * t333 - t14 * t330;
+    let t340 = c_q5 * t330 + s_q5 * t335;
+    let t341 = c_q5 * t335 - s_q5 * t330;
+    let t342 = s_q5 * t338 + c_q5 * t337;
+    let t343 = c_q5 * t338 - s_q5 * t337 - t13 * t336;
+    let t344 = t339 - t13 * t340;
+    let t345 = s_q4 * t341 + c_q4 * t336;
+    let t346 = c_q4 * t342 - s_q4 * t344;
+    let t347 = t343 - t12 * t345;
+    let t348 = s_q4 * t342 + c_q4 * t344 - t12 * t340;
+    let t349 = c_q3 * t340 + s_q3 * (c_q4 * t341 - s_q4 * t336);
+    let t350 = c_q3 * t347 - s_q3 * t346 - t11 * t345;
+    let t351 = s_q2 * (s_q3 * t347 + c_q3 * t346) + c_q2 * (t348 - t11 * t349)
+        - t10 * t349;
+    let t352 = p.l5 * t8;
+    let t353 = p.iyy7
+        + (t276 + (s_q8 * (s_q8 * t271) + c_q8 * (c_q8 * p.iyy8) - (t275 + t275)));
+    let t354 = p.ixx6 + t266
+        + (t286 + (t285 + (c_q7 * (c_q7 * t280) + s_q7 * (s_q7 * t353))));
+    let t355 = p.ixx5 + t265 + (t293 + (t292 + t354));
+    let t356 = c_q7 * t353;
+    let t357 = t15 * t281 + (c_q7 * t283 - s_q7 * t356);
+    let t358 = s_q8 * p.iyy8;
+    let t359 = c_q8 * t358 - s_q8 * t274 - t16 * t273;
+    let t360 = s_q7 * t359;
+    let t361 = c_q6 * t357 + s_q6 * t360;
+    let t362 = t14 * t281 + t361;
+    let t363 = s_q5 * t362;
+    let t364 = c_q5 * t362;
+    let t365 = p.iyy6 + (t285 + (s_q7 * t283 + c_q7 * t356 - (t284 + t284)));
+    let t366 = c_q7 * t359;
+    let t367 = t366 - t15 * t273;
+    let t368 = s_q6 * t367;
+    let t369 = c_q6 * t367;
+    let t370 = p.izz7 + t267 + (t277 + (t276 + (c_q8 * t274 + s_q8 * t358)));
+    let t371 = p.izz6 + t266 + (t286 + (t285 + t370));
+    let t372 = p.iyy5
+        + (t292
+            + (t291 + t291
+                + (c_q6 * (c_q6 * t365 - t368) - s_q6 * (t369 - s_q6 * t371))));
+    let t373 = p.ixx4 + t264
+        + (t300 + (t299 + (c_q5 * (c_q5 * t355 - t363) - s_q5 * (t364 - s_q5 * t372))));
+    let t374 = p.ixx3 + t263 + (t309 + (t308 + t373));
+    let t375 = t364 + s_q5 * t355;
+    let t376 = t363 + c_q5 * t372;
+    let t377 = t13 * t296 + (c_q5 * t375 - s_q5 * t376);
+    let t378 = s_q6 * t357 - c_q6 * t360;
+    let t379 = t369 + s_q6 * t365;
+    let t380 = t368 + c_q6 * t371;
+    let t381 = c_q6 * t379 - s_q6 * t380 - t14 * t290;
+    let t382 = c_q5 * t378 - s_q5 * t381;
+    let t383 = c_q4 * t377 - s_q4 * t382;
+    let t384 = t12 * t296 + t383;
+    let t385 = c_q3 * t384;
+    let t386 = s_q3 * t374 + t385;
+    let t387 = s_q3 * t384;
+    let t388 = p.iyy4 + (t299 + (t298 + t298 + (s_q5 * t375 + c_q5 * t376)));
+    let t389 = s_q5 * t378 + c_q5 * t381;
+    let t390 = t389 - t13 * t290;
+    let t391 = s_q4 * t390;
+    let t392 = c_q4 * t390;
+    let t393 = p.izz5 + t265 + (t293 + (t292 + (s_q6 * t379 + c_q6 * t380)));
+    let t394 = p.izz4 + t264 + (t300 + (t299 + t393));
+    let t395 = p.iyy3
+        + (t308
+            + (t307 + t307
+                + (c_q4 * (c_q4 * t388 - t391) - s_q4 * (t392 - s_q4 * t394))));
+    let t396 = t387 + c_q3 * t395;
+    let t397 = s_q4 * t377 + c_q4 * t382;
+    let t398 = t392 + s_q4 * t388;
+    let t399 = t391 + c_q4 * t394;
+    let t400 = t12 * t306 + (c_q4 * t398 - s_q4 * t399);
+    let t401 = s_q3 * t397 + c_q3 * t400;
+    let t402 = t11 * t306 + t401;
+    let t403 = p.izz3 + t263 + (t309 + (t308 + (s_q4 * t398 + c_q4 * t399)));
+    let t404 = c_q3 * t397 - s_q3 * t400;
+    let t405 = s_q2 * (t11 * (c_q3 * t296 - s_q3 * t311) + (c_q3 * t386 - s_q3 * t396))
+        + c_q2 * t404;
+    let t406 = s_q2 * t401 + c_q2 * (t403 - t313) - t10 * t312;
+    let t407 = t373 - t307;
+    let t408 = s_q2 * (s_q3 * t407 + c_q3 * t383) + c_q2 * (t397 - t11 * t316)
+        - t10 * t316;
+    let t409 = t382 - t12 * t317;
+    let t410 = t393 - t298;
+    let t411 = c_q4 * t389 - s_q4 * t410;
+    let t412 = s_q4 * t389 + c_q4 * t410 - t12 * t297;
+    let t413 = s_q2 * (s_q3 * t409 + c_q3 * t411) + c_q2 * (t412 - t11 * t318)
+        - t10 * t318;
+    let t414 = t354 - t291;
+    let t415 = c_q5 * t414 - s_q5 * t361 - t13 * t289;
+    let t416 = t415 - t12 * t321;
+    let t417 = s_q5 * t414 + c_q5 * t361;
+    let t418 = t378 - t13 * t319;
+    let t419 = c_q4 * t417 - s_q4 * t418;
+    let t420 = s_q4 * t417 + c_q4 * t418 - t12 * t319;
+    let t421 = s_q2 * (s_q3 * t416 + c_q3 * t419) + c_q2 * (t420 - t11 * t322)
+        - t10 * t322;
+    let t422 = t284 + t370;
+    let t423 = c_q6 * t366 - s_q6 * t422;
+    let t424 = t14 * t324 + t360;
+    let t425 = c_q5 * t423 - s_q5 * t424;
+    let t426 = t14 * t282 + (s_q6 * t366 + c_q6 * t422);
+    let t427 = t13 * t325 + t426;
+    let t428 = c_q4 * t425 - s_q4 * t427;
+    let t429 = t13 * t324 + (c_q5 * t424 + s_q5 * t423);
+    let t430 = t12 * t327 + t429;
+    let t431 = t12 * t325 + (s_q4 * t425 + c_q4 * t427);
+    let t432 = t10 * t328
+        + (s_q2 * (c_q3 * t428 - s_q3 * t430) + c_q2 * (t11 * t328 + t431));
+    let t433 = c_q3 * t407 - s_q3 * t383 - t11 * t303;
+    let t434 = c_q3 * t409 - s_q3 * t411 - t11 * t317;
+    let t435 = c_q3 * t416 - s_q3 * t419 - t11 * t321;
+    let t436 = -(t11 * t327 + (c_q3 * t430 + s_q3 * t428));
+    let t437 = -t429;
+    let t438 = -t360;
+    let t439 = c_q2 * t17;
+    let t440 = s_q2 * t17;
+    let t441 = p.m2 * t18;
+    let t442 = c_q3 * t18 - s_q3 * t439;
+    let t443 = s_q3 * t18 + c_q3 * t439;
+    let t444 = p.m3 * t442;
+    let t445 = p.m3 * t440;
+    let t446 = s_q4 * t440 - c_q4 * t443;
+    let t447 = s_q4 * t443 + c_q4 * t440;
+    let t448 = p.m4 * t442;
+    let t449 = p.m4 * t447;
+    let t450 = c_q5 * t442 + s_q5 * t446;
+    let t451 = c_q5 * t446 - s_q5 * t442;
+    let t452 = p.m5 * t450;
+    let t453 = p.m5 * t447;
+    let t454 = c_q6 * t451 + s_q6 * t447;
+    let t455 = s_q6 * t451 - c_q6 * t447;
+    let t456 = p.m6 * t450;
+    let t457 = p.m6 * t455;
+    let t458 = c_q7 * t450 + s_q7 * t454;
+    let t459 = c_q7 * t454 - s_q7 * t450;
+    let t460 = p.m7 * t458;
+    let t461 = p.m7 * t455;
+    let t462 = p.m8 * t458;
+    let t463 = p.m8 * (c_q8 * t459 - s_q8 * t455);
+    let t464 = p.m8 * (s_q8 * t459 + c_q8 * t455);
+    let t465 = p.l8 * t464;
+    let t466 = p.l8 * t462;
+    let t467 = s_q8 * t463 - c_q8 * t464;
+    let t468 = s_q8 * t466;
+    let t469 = t460 + t462;
+    let t470 = p.m7 * t459 + (c_q8 * t463 + s_q8 * t464);
+    let t471 = t467 - t461;
+    let t472 = p.l7 * t461 + (t465 - t16 * t467);
+    let t473 = p.l7 * t460 + (c_q8 * t466 + t16 * t462);
+    let t474 = c_q7 * t469 - s_q7 * t470;
+    let t475 = s_q7 * t472 - c_q7 * t468;
+    let t476 = t456 + t474;
+    let t477 = p.m6 * t454 + (s_q7 * t469 + c_q7 * t470);
+    let t478 = t471 - t457;
+    let t479 = p.l6 * t457 + (c_q7 * t472 + s_q7 * t468 - t15 * t471);
+    let t480 = p.l6 * t456 + (t473 + t15 * t474);
+    let t481 = s_q6 * t477 + c_q6 * t478;
+    let t482 = c_q6 * t475 - s_q6 * t480;
+    let t483 = t452 + t476;
+    let t484 = p.m5 * t451 + (c_q6 * t477 - s_q6 * t478);
+    let t485 = t453 + t481;
+    let t486 = t479 - t14 * t481 - p.l5 * t453;
+    let t487 = p.l5 * t452 + (s_q6 * t475 + c_q6 * t480 + t14 * t476);
+    let t488 = c_q5 * t483 - s_q5 * t484;
+    let t489 = s_q5 * t486 + c_q5 * t482;
+    let t490 = t448 + t488;
+    let t491 = p.m4 * t446 + (s_q5 * t483 + c_q5 * t484);
+    let t492 = t449 + t485;
+    let t493 = c_q5 * t486 - s_q5 * t482 - t13 * t485 - p.l4 * t449;
+    let t494 = p.l4 * t448 + (t487 + t13 * t488);
+    let t495 = s_q4 * t491 + c_q4 * t492;
+    let t496 = c_q4 * t489 - s_q4 * t494;
+    let t497 = t493 - t12 * t495 - p.l3 * t445;
+    let t498 = p.l3 * t444 + (s_q4 * t489 + c_q4 * t494 + t12 * t490);
+    let t499 = c_q3 * (t444 + t490) - s_q3 * (c_q4 * t491 - s_q4 * t492 - p.m3 * t443);
+    let t500 = p.l2 * t19;
+    let t501 = p.m2 * (p.l2 * t21 + t20 * t29);
+    let t502 = p.iyy2 * t20;
+    let t503 = p.izz2 * t19;
+    let t504 = s_q3 * t20;
+    let t505 = c_q3 * t20;
+    let t506 = s_q3 * t22 + dq3 * t505;
+    let t507 = c_q3 * t22 - dq3 * t504;
+    let t508 = t11 * t19;
+    let t509 = t11 * t21 + t20 * t42;
+    let t510 = t27 + (t44 + t20 * t508);
+    let t511 = t26 + (t43 - t19 * t508);
+    let t512 = c_q3 * t509 + s_q3 * t510;
+    let t513 = s_q3 * t509 - c_q3 * t510;
+    let t514 = p.l3 * t19;
+    let t515 = p.l3 * t504;
+    let t516 = p.m3 * (t51 * t505 + t36 * t515 + (t512 + p.l3 * t21));
+    let t517 = p.m3 * (t50 * t505 - t36 * t514 + (t511 + p.l3 * t506));
+    let t518 = p.ixx3 * t504;
+    let t519 = p.iyy3 * t505;
+    let t520 = p.izz3 * t19;
+    let t521 = s_q4 * t19;
+    let t522 = c_q4 * t505 - t521;
+    let t523 = c_q4 * t19;
+    let t524 = s_q4 * t505 + t523;
+    let t525 = c_q4 * t507 - s_q4 * t21 - dq4 * t524;
+    let t526 = s_q4 * t507 + c_q4 * t21 + dq4 * t522;
+    let t527 = t12 * t19;
+    let t528 = t12 * t504;
+    let t529 = t67 * t505 + t36 * t528 + (t512 + t12 * t21);
+    let t530 = t513 + (t67 * t504 + t35 * t528 - (t19 * t66 + t37 * t527));
+    let t531 = t66 * t505 - t36 * t527 + (t511 + t12 * t506);
+    let t532 = c_q4 * t530 - s_q4 * t531;
+    let t533 = s_q4 * t530 + c_q4 * t531;
+    let t534 = p.l4 * t524;
+    let t535 = p.l4 * t504;
+    let t536 = p.m4 * (t76 * t522 + t60 * t535 + (t529 + p.l4 * t526));
+    let t537 = p.m4 * (t75 * t522 - t60 * t534 + (t533 + p.l4 * t506));
+    let t538 = p.ixx4 * t504;
+    let t539 = p.iyy4 * t522;
+    let t540 = p.izz4 * t524;
+    let t541 = c_q5 * t504 + s_q5 * t522;
+    let t542 = c_q5 * t522 - s_q5 * t504;
+    let t543 = c_q5 * t506 + s_q5 * t525 + dq5 * t542;
+    let t544 = c_q5 * t525 - s_q5 * t506 - dq5 * t541;
+    let t545 = t13 * t524;
+    let t546 = t13 * t504;
+    let t547 = t93 * t522 + t60 * t546 + (t529 + t13 * t526);
+    let t548 = t532 + (t93 * t504 + t62 * t546 - (t92 * t524 + t61 * t545));
+    let t549 = t92 * t522 - t60 * t545 + (t533 + t13 * t506);
+    let t550 = s_q5 * t548 - c_q5 * t547;
+    let t551 = s_q5 * t547 + c_q5 * t548;
+    let t552 = p.l5 * t524;
+    let t553 = p.l5 * t541;
+    let t554 = p.m5 * (t550 - p.l5 * t526 - (t102 * t542 + t87 * t553));
+    let t555 = p.m5 * (t101 * t542 - t87 * t552 + (t549 + p.l5 * t543));
+    let t556 = p.ixx5 * t541;
+    let t557 = p.iyy5 * t542;
+    let t558 = p.izz5 * t524;
+    let t559 = c_q6 * t542 - s_q6 * t524;
+    let t560 = s_q6 * t542 + c_q6 * t524;
+    let t561 = c_q6 * t544 - s_q6 * t526 - dq6 * t560;
+    let t562 = s_q6 * t544 + c_q6 * t526 + dq6 * t559;
+    let t563 = t14 * t524;
+    let t564 = t14 * t541;
+    let t565 = t550 - t14 * t526 - (t119 * t542 + t87 * t564);
+    let t566 = t551 + (t119 * t541 + t86 * t564 - (t118 * t524 + t88 * t563));
+    let t567 = t118 * t542 - t87 * t563 + (t549 + t14 * t543);
+    let t568 = c_q6 * t566 - s_q6 * t567;
+    let t569 = s_q6 * t566 + c_q6 * t567;
+    let t570 = p.l6 * t560;
+    let t571 = p.l6 * t541;
+    let t572 = p.m6 * (t565 - p.l6 * t562 - (t128 * t559 + t112 * t571));
+    let t573 = p.m6 * (t127 * t559 - t112 * t570 + (t569 + p.l6 * t543));
+    let t574 = p.ixx6 * t541;
+    let t575 = p.iyy6 * t559;
+    let t576 = p.izz6 * t560;
+    let t577 = c_q7 * t541 + s_q7 * t559;
+    let t578 = c_q7 * t559 - s_q7 * t541;
+    let t579 = c_q7 * t543 + s_q7 * t561 + dq7 * t578;
+    let t580 = c_q7 * t561 - s_q7 * t543 - dq7 * t577;
+    let t581 = t15 * t560;
+    let t582 = t15 * t541;
+    let t583 = t565 - t15 * t562 - (t145 * t559 + t112 * t582);
+    let t584 = t568 + (t145 * t541 + t114 * t582 - (t144 * t560 + t113 * t581));
+    let t585 = t144 * t559 - t112 * t581 + (t569 + t15 * t543);
+    let t586 = c_q7 * t583 + s_q7 * t584;
+    let t587 = c_q7 * t584 - s_q7 * t583;
+    let t588 = p.l7 * t560;
+    let t589 = p.l7 * t577;
+    let t590 = p.m7 * (t586 - p.l7 * t562 - (t154 * t578 + t139 * t589));
+    let t591 = p.m7 * (t153 * t578 - t139 * t588 + (t585 + p.l7 * t579));
+    let t592 = p.ixx7 * t577;
+    let t593 = p.iyy7 * t578;
+    let t594 = p.izz7 * t560;
+    let t595 = c_q8 * t578 - s_q8 * t560;
+    let t596 = s_q8 * t578 + c_q8 * t560;
+    let t597 = s_q8 * t580 + c_q8 * t562 + dq8 * t595;
+    let t598 = t16 * t560;
+    let t599 = t16 * t577;
+    let t600 = t587 + (t171 * t577 + t138 * t599 - (t170 * t560 + t140 * t598));
+    let t601 = t170 * t578 - t139 * t598 + (t585 + t16 * t579);
+    let t602 = p.l8 * t596;
+    let t603 = p.l8 * t577;
+    let t604 = p.m8
+        * (t586 - t16 * t562 - (t171 * t578 + t139 * t599) - p.l8 * t597
+            - (t179 * t595 + t164 * t603));
+    let t605 = p.m8
+        * (c_q8 * t600 - s_q8 * t601
+            + (t179 * t577 + t166 * t603 - (t178 * t596 + t165 * t602)));
+    let t606 = p.m8
+        * (t178 * t595 - t164 * t602 + (s_q8 * t600 + c_q8 * t601 + p.l8 * t579));
+    let t607 = p.ixx8 * t577;
+    let t608 = p.iyy8 * t595;
+    let t609 = p.izz8 * t596;
+    let t610 = p.iyy8 * (c_q8 * t580 - s_q8 * t562 - dq8 * t596)
+        + (t165 * t607 - t185 * t596 - (t187 * t577 - t166 * t609));
+    let t611 = p.l8 * t606
+        + (p.ixx8 * t579 + (t187 * t595 - t164 * t609 - (t165 * t608 - t186 * t596)));
+    let t612 = p.l8 * t604
+        + (t186 * t577 + t166 * t608 - (t185 * t595 + t164 * t607) - p.izz8 * t597);
+    let t613 = s_q8 * t605 - c_q8 * t606;
+    let t614 = t590 + t604;
+    let t615 = p.m7 * (t587 + (t154 * t577 + t138 * t589 - (t153 * t560 + t140 * t588)))
+        + (c_q8 * t605 + s_q8 * t606);
+    let t616 = t613 - t591;
+    let t617 = p.l7 * t591
+        + (p.ixx7 * t579 + (t161 * t578 - t139 * t594 - (t140 * t593 - t160 * t560)))
+        + (t611 - t16 * t613);
+    let t618 = p.iyy7 * t580 + (t140 * t592 - t159 * t560 - (t161 * t577 - t138 * t594))
+        + (c_q8 * t610 - s_q8 * t612);
+    let t619 = p.l7 * t590
+        + (t160 * t577 + t138 * t593 - (t159 * t578 + t139 * t592) - p.izz7 * t562)
+        + (s_q8 * t610 + c_q8 * t612 + t16 * t604);
+    let t620 = c_q7 * t614 - s_q7 * t615;
+    let t621 = t572 + t620;
+    let t622 = p.m6 * (t568 + (t128 * t541 + t114 * t571 - (t127 * t560 + t113 * t570)))
+        + (s_q7 * t614 + c_q7 * t615);
+    let t623 = t616 - t573;
+    let t624 = p.l6 * t573
+        + (p.ixx6 * t543 + (t135 * t559 - t112 * t576 - (t113 * t575 - t134 * t560)))
+        + (c_q7 * t617 - s_q7 * t618 - t15 * t616);
+    let t625 = p.iyy6 * t561 + (t113 * t574 - t133 * t560 - (t135 * t541 - t114 * t576))
+        + (s_q7 * t617 + c_q7 * t618);
+    let t626 = p.l6 * t572
+        + (t134 * t541 + t114 * t575 - (t133 * t559 + t112 * t574) - p.izz6 * t562)
+        + (t619 + t15 * t620);
+    let t627 = s_q6 * t622 + c_q6 * t623;
+    let t628 = t554 + t621;
+    let t629 = p.m5 * (t551 + (t102 * t541 + t86 * t553 - (t101 * t524 + t88 * t552)))
+        + (c_q6 * t622 - s_q6 * t623);
+    let t630 = t627 - t555;
+    let t631 = p.l5 * t555
+        + (p.ixx5 * t543 + (t109 * t542 - t87 * t558 - (t88 * t557 - t108 * t524)))
+        + (t624 - t14 * t627);
+    let t632 = p.iyy5 * t544 + (t88 * t556 - t107 * t524 - (t109 * t541 - t86 * t558))
+        + (c_q6 * t625 - s_q6 * t626);
+    let t633 = p.l5 * t554
+        + (t108 * t541 + t86 * t557 - (t107 * t542 + t87 * t556) - p.izz5 * t526)
+        + (s_q6 * t625 + c_q6 * t626 + t14 * t621);
+    let t634 = c_q5 * t628 - s_q5 * t629;
+    let t635 = t634 - t536;
+    let t636 = p.m4 * (t532 + (t76 * t504 + t62 * t535 - (t75 * t524 + t61 * t534)))
+        + (s_q5 * t628 + c_q5 * t629);
+    let t637 = t630 - t537;
+    let t638 = p.l4 * t537
+        + (p.ixx4 * t506 + (t83 * t522 - t60 * t540 - (t61 * t539 - t82 * t524)))
+        + (c_q5 * t631 - s_q5 * t632 - t13 * t630);
+    let t639 = p.iyy4 * t525 + (t61 * t538 - t81 * t524 - (t83 * t504 - t62 * t540))
+        + (s_q5 * t631 + c_q5 * t632);
+    let t640 = t82 * t504 + t62 * t539 - (t81 * t522 + t60 * t538) - p.izz4 * t526
+        - p.l4 * t536 + (t633 + t13 * t634);
+    let t641 = s_q4 * t636 + c_q4 * t637;
+    let t642 = p.l3 * t517
+        + (p.ixx3 * t506 + (t57 * t505 - t36 * t520 - (t37 * t519 - t19 * t56)))
+        + (t638 - t12 * t641);
+    let t643 = p.iyy3 * t507 + (t37 * t518 - t19 * t55 - (t57 * t504 - t35 * t520))
+        + (c_q4 * t639 - s_q4 * t640);
+    let t644 = t56 * t504 + t35 * t519 - (t55 * t505 + t36 * t518) - p.izz3 * t21
+        - p.l3 * t516 + (s_q4 * t639 + c_q4 * t640 + t12 * t635);
+    let t645 = c_q3 * (t635 - t516)
+        - s_q3
+            * (p.m3 * (t513 + (t51 * t504 + t35 * t515 - (t19 * t50 + t37 * t514)))
+                + (c_q4 * t636 - s_q4 * t637));
+    let t646 = p.l3 * t36;
+    let t647 = p.m3 * (t49 - (t36 * t646 - t53));
+    let t648 = p.m3 * (p.l3 * t39 - t35 * t50);
+    let t649 = p.ixx3 * t36;
+    let t650 = p.iyy3 * t35;
+    let t651 = c_q4 * t35;
+    let t652 = s_q4 * t35;
+    let t653 = dq4 * t652 - c_q4 * t38;
+    let t654 = s_q4 * t38 + dq4 * t651;
+    let t655 = t12 * t36;
+    let t656 = t49 - (t36 * t655 - t69);
+    let t657 = t68 + t35 * t655 - t48;
+    let t658 = t12 * t39 - t35 * t66;
+    let t659 = c_q4 * t657 - s_q4 * t658;
+    let t660 = s_q4 * t657 + c_q4 * t658;
+    let t661 = p.l4 * t652;
+    let t662 = p.l4 * t36;
+    let t663 = p.m4 * (t656 + p.l4 * t654 - (t60 * t662 - t76 * t651));
+    let t664 = p.m4 * (t60 * t661 - t75 * t651 + (t660 + p.l4 * t39));
+    let t665 = p.ixx4 * t36;
+    let t666 = p.iyy4 * t651;
+    let t667 = p.izz4 * t652;
+    let t668 = c_q5 * t36;
+    let t669 = t668 - s_q5 * t651;
+    let t670 = s_q5 * t36;
+    let t671 = t670 + c_q5 * t651;
+    let t672 = c_q5 * t39 + s_q5 * t653 - dq5 * t671;
+    let t673 = c_q5 * t653 - s_q5 * t39 - dq5 * t669;
+    let t674 = t13 * t652;
+    let t675 = t13 * t36;
+    let t676 = t656 + t13 * t654 - (t60 * t675 - t93 * t651);
+    let t677 = t659 + (t92 * t652 + t61 * t674 + (t36 * t93 + t62 * t675));
+    let t678 = t60 * t674 - t92 * t651 + (t660 + t13 * t39);
+    let t679 = c_q5 * t676 + s_q5 * t677;
+    let t680 = c_q5 * t677 - s_q5 * t676;
+    let t681 = p.l5 * t652;
+    let t682 = p.l5 * t669;
+    let t683 = p.m5 * (t679 + p.l5 * t654 - (t87 * t682 - t102 * t671));
+    let t684 = p.m5 * (t87 * t681 - t101 * t671 + (t678 + p.l5 * t672));
+    let t685 = p.ixx5 * t669;
+    let t686 = p.iyy5 * t671;
+    let t687 = p.izz5 * t652;
+    let t688 = s_q6 * t652 - c_q6 * t671;
+    let t689 = s_q6 * t671 + c_q6 * t652;
+    let t690 = c_q6 * t673 + s_q6 * t654 + dq6 * t689;
+    let t691 = c_q6 * t654 - s_q6 * t673 - dq6 * t688;
+    let t692 = t14 * t652;
+    let t693 = t14 * t669;
+    let t694 = t679 + t14 * t654 - (t87 * t693 - t119 * t671);
+    let t695 = t680 + (t118 * t652 + t88 * t692 + (t119 * t669 + t86 * t693));
+    let t696 = t87 * t692 - t118 * t671 + (t678 + t14 * t672);
+    let t697 = c_q6 * t695 - s_q6 * t696;
+    let t698 = s_q6 * t695 + c_q6 * t696;
+    let t699 = p.l6 * t689;
+    let t700 = p.l6 * t669;
+    let t701 = p.m6 * (t694 + p.l6 * t691 - (t128 * t688 + t112 * t700));
+    let t702 = p.m6 * (t127 * t688 + t112 * t699 + (t698 + p.l6 * t672));
+    let t703 = p.ixx6 * t669;
+    let t704 = p.iyy6 * t688;
+    let t705 = p.izz6 * t689;
+    let t706 = c_q7 * t669 + s_q7 * t688;
+    let t707 = c_q7 * t688 - s_q7 * t669;
+    let t708 = c_q7 * t672 + s_q7 * t690 + dq7 * t707;
+    let t709 = c_q7 * t690 - s_q7 * t672 - dq7 * t706;
+    let t710 = t15 * t689;
+    let t711 = t15 * t669;
+    let t712 = t694 + t15 * t691 - (t145 * t688 + t112 * t711);
+    let t713 = t697 + (t144 * t689 + t113 * t710 + (t145 * t669 + t114 * t711));
+    let t714 = t144 * t688 + t112 * t710 + (t698 + t15 * t672);
+    let t715 = c_q7 * t712 + s_q7 * t713;
+    let t716 = c_q7 * t713 - s_q7 * t712;
+    let t717 = p.l7 * t689;
+    let t718 = p.l7 * t706;
+    let t719 = p.m7 * (t715 + p.l7 * t691 - (t154 * t707 + t139 * t718));
+    let t720 = p.m7 * (t153 * t707 + t139 * t717 + (t714 + p.l7 * t708));
+    let t721 = p.ixx7 * t706;
+    let t722 = p.iyy7 * t707;
+    let t723 = p.izz7 * t689;
+    let t724 = c_q8 * t707 + s_q8 * t689;
+    let t725 = c_q8 * t689 - s_q8 * t707;
+    let t726 = c_q8 * t691 - s_q8 * t709 - dq8 * t724;
+    let t727 = t16 * t689;
+    let t728 = t16 * t706;
+    let t729 = t716 + (t170 * t689 + t140 * t727 + (t171 * t706 + t138 * t728));
+    let t730 = t170 * t707 + t139 * t727 + (t714 + t16 * t708);
+    let t731 = p.l8 * t725;
+    let t732 = p.l8 * t706;
+    let t733 = p.m8
+        * (t715 + t16 * t691 - (t171 * t707 + t139 * t728) + p.l8 * t726
+            - (t179 * t724 + t164 * t732));
+    let t734 = p.m8
+        * (c_q8 * t729 - s_q8 * t730
+            + (t178 * t725 + t165 * t731 + (t179 * t706 + t166 * t732)));
+    let t735 = p.m8
+        * (t178 * t724 + t164 * t731 + (s_q8 * t729 + c_q8 * t730 + p.l8 * t708));
+    let t736 = p.ixx8 * t706;
+    let t737 = p.iyy8 * t724;
+    let t738 = p.izz8 * t725;
+    let t739 = p.iyy8 * (c_q8 * t709 + s_q8 * t691 + dq8 * t725)
+        + (t185 * t725 + t165 * t736 - (t187 * t706 + t166 * t738));
+    let t740 = p.l8 * t735
+        + (p.ixx8 * t708 + (t187 * t724 + t164 * t738 - (t186 * t725 + t165 * t737)));
+    let t741 = p.l8 * t733
+        + (p.izz8 * t726 + (t186 * t706 + t166 * t737 - (t185 * t724 + t164 * t736)));
+    let t742 = s_q8 * t734 - c_q8 * t735;
+    let t743 = t719 + t733;
+    let t744 = p.m7 * (t716 + (t153 * t689 + t140 * t717 + (t154 * t706 + t138 * t718)))
+        + (c_q8 * t734 + s_q8 * t735);
+    let t745 = t742 - t720;
+    let t746 = p.l7 * t720
+        + (p.ixx7 * t708 + (t161 * t707 + t139 * t723 - (t160 * t689 + t140 * t722)))
+        + (t740 - t16 * t742);
+    let t747 = p.iyy7 * t709 + (t159 * t689 + t140 * t721 - (t161 * t706 + t138 * t723))
+        + (c_q8 * t739 - s_q8 * t741);
+    let t748 = p.l7 * t719
+        + (p.izz7 * t691 + (t160 * t706 + t138 * t722 - (t159 * t707 + t139 * t721)))
+        + (s_q8 * t739 + c_q8 * t741 + t16 * t733);
+    let t749 = c_q7 * t743 - s_q7 * t744;
+    let t750 = t701 + t749;
+    let t751 = p.m6 * (t697 + (t127 * t689 + t113 * t699 + (t128 * t669 + t114 * t700)))
+        + (s_q7 * t743 + c_q7 * t744);
+    let t752 = t745 - t702;
+    let t753 = p.l6 * t702
+        + (p.ixx6 * t672 + (t135 * t688 + t112 * t705 - (t134 * t689 + t113 * t704)))
+        + (c_q7 * t746 - s_q7 * t747 - t15 * t745);
+    let t754 = p.iyy6 * t690 + (t133 * t689 + t113 * t703 - (t135 * t669 + t114 * t705))
+        + (s_q7 * t746 + c_q7 * t747);
+    let t755 = p.l6 * t701
+        + (p.izz6 * t691 + (t134 * t669 + t114 * t704 - (t133 * t688 + t112 * t703)))
+        + (t748 + t15 * t749);
+    let t756 = s_q6 * t751 + c_q6 * t752;
+    let t757 = t683 + t750;
+    let t758 = p.m5 * (t680 + (t101 * t652 + t88 * t681 + (t102 * t669 + t86 * t682)))
+        + (c_q6 * t751 - s_q6 * t752);
+    let t759 = t756 - t684;
+    let t760 = p.l5 * t684
+        + (p.ixx5 * t672 + (t87 * t687 - t109 * t671 - (t108 * t652 - t88 * t686)))
+        + (t753 - t14 * t756);
+    let t761 = p.iyy5 * t673 + (t107 * t652 + t88 * t685 - (t109 * t669 + t86 * t687))
+        + (c_q6 * t754 - s_q6 * t755);
+    let t762 = p.l5 * t683
+        + (p.izz5 * t654 + (t108 * t669 - t86 * t686 - (t87 * t685 - t107 * t671)))
+        + (s_q6 * t754 + c_q6 * t755 + t14 * t750);
+    let t763 = c_q5 * t757 - s_q5 * t758;
+    let t764 = t663 + t763;
+    let t765 = p.m4 * (t659 + (t75 * t652 + t61 * t661 + (t36 * t76 + t62 * t662)))
+        + (s_q5 * t757 + c_q5 * t758);
+    let t766 = t759 - t664;
+    let t767 = p.l4 * t664
+        + (p.ixx4 * t39 + (t60 * t667 - t83 * t651 - (t82 * t652 - t61 * t666)))
+        + (c_q5 * t760 - s_q5 * t761 - t13 * t759);
+    let t768 = p.iyy4 * t653 + (t81 * t652 + t61 * t665 - (t36 * t83 + t62 * t667))
+        + (s_q5 * t760 + c_q5 * t761);
+    let t769 = p.l4 * t663
+        + (p.izz4 * t654 + (t36 * t82 - t62 * t666 - (t60 * t665 - t81 * t651)))
+        + (t762 + t13 * t763);
+    let t770 = s_q4 * t765 + c_q4 * t766;
+    let t771 = p.l3 * t648 + (p.ixx3 * t39 + (t37 * t650 - t59)) + (t767 - t12 * t770);
+    let t772 = t37 * t649 - t58 - p.iyy3 * t38 + (c_q4 * t768 - s_q4 * t769);
+    let t773 = t36 * t56 - t35 * t650 - (t36 * t649 - t35 * t55) + p.l3 * t647
+        + (s_q4 * t768 + c_q4 * t769 + t12 * t764);
+    let t774 = c_q3 * (t647 + t764) - s_q3 * t256
+        - (c_q3 * t257
+            + s_q3 * (p.m3 * (t52 + t35 * t646 - t48) + (c_q4 * t765 - s_q4 * t766)));
+    let t775 = p.l4 * t60;
+    let t776 = p.m4 * (p.l4 * t63 + t61 * t76);
+    let t777 = p.m4 * (t73 + (t77 - t60 * t775));
+    let t778 = p.iyy4 * t61;
+    let t779 = p.izz4 * t60;
+    let t780 = s_q5 * t61;
+    let t781 = c_q5 * t61;
+    let t782 = s_q5 * t64 + dq5 * t781;
+    let t783 = c_q5 * t64 - dq5 * t780;
+    let t784 = t13 * t60;
+    let t785 = t13 * t63 + t61 * t93;
+    let t786 = t74 + (t95 + t61 * t784);
+    let t787 = t73 + (t94 - t60 * t784);
+    let t788 = c_q5 * t785 + s_q5 * t786;
+    let t789 = s_q5 * t785 - c_q5 * t786;
+    let t790 = p.l5 * t60;
+    let t791 = p.l5 * t780;
+    let t792 = p.m5 * (t102 * t781 + t87 * t791 + (t788 + p.l5 * t63));
+    let t793 = p.m5 * (t101 * t781 - t87 * t790 + (t787 + p.l5 * t782));
+    let t794 = p.ixx5 * t780;
+    let t795 = p.iyy5 * t781;
+    let t796 = p.izz5 * t60;
+    let t797 = s_q6 * t60;
+    let t798 = c_q6 * t781 - t797;
+    let t799 = c_q6 * t60;
+    let t800 = s_q6 * t781 + t799;
+    let t801 = c_q6 * t783 - s_q6 * t63 - dq6 * t800;
+    let t802 = s_q6 * t783 + c_q6 * t63 + dq6 * t798;
+    let t803 = t14 * t60;
+    let t804 = t14 * t780;
+    let t805 = t119 * t781 + t87 * t804 + (t788 + t14 * t63);
+    let t806 = t789 + (t119 * t780 + t86 * t804 - (t60 * t118 + t88 * t803));
+    let t807 = t118 * t781 - t87 * t803 + (t787 + t14 * t782);
+    let t808 = c_q6 * t806 - s_q6 * t807;
+    let t809 = s_q6 * t806 + c_q6 * t807;
+    let t810 = p.l6 * t800;
+    let t811 = p.l6 * t780;
+    let t812 = p.m6 * (t128 * t798 + t112 * t811 + (t805 + p.l6 * t802));
+    let t813 = p.m6 * (t127 * t798 - t112 * t810 + (t809 + p.l6 * t782));
+    let t814 = p.ixx6 * t780;
+    let t815 = p.iyy6 * t798;
+    let t816 = p.izz6 * t800;
+    let t817 = c_q7 * t780 + s_q7 * t798;
+    let t818 = c_q7 * t798 - s_q7 * t780;
+    let t819 = c_q7 * t782 + s_q7 * t801 + dq7 * t818;
+    let t820 = c_q7 * t801 - s_q7 * t782 - dq7 * t817;
+    let t821 = t15 * t800;
+    let t822 = t15 * t780;
+    let t823 = t145 * t798 + t112 * t822 + (t805 + t15 * t802);
+    let t824 = t808 + (t145 * t780 + t114 * t822 - (t144 * t800 + t113 * t821));
+    let t825 = t144 * t798 - t112 * t821 + (t809 + t15 * t782);
+    let t826 = s_q7 * t824 - c_q7 * t823;
+    let t827 = s_q7 * t823 + c_q7 * t824;
+    let t828 = p.l7 * t800;
+    let t829 = p.l7 * t817;
+    let t830 = p.m7 * (t826 - p.l7 * t802 - (t154 * t818 + t139 * t829));
+    let t831 = p.m7 * (t153 * t818 - t139 * t828 + (t825 + p.l7 * t819));
+    let t832 = p.ixx7 * t817;
+    let t833 = p.iyy7 * t818;
+    let t834 = p.izz7 * t800;
+    let t835 = c_q8 * t818 - s_q8 * t800;
+    let t836 = s_q8 * t818 + c_q8 * t800;
+    let t837 = s_q8 * t820 + c_q8 * t802 + dq8 * t835;
+    let t838 = t16 * t800;
+    let t839 = t16 * t817;
+    let t840 = t827 + (t171 * t817 + t138 * t839 - (t170 * t800 + t140 * t838));
+    let t841 = t170 * t818 - t139 * t838 + (t825 + t16 * t819);
+    let t842 = p.l8 * t836;
+    let t843 = p.l8 * t817;
+    let t844 = p.m8
+        * (t826 - t16 * t802 - (t171 * t818 + t139 * t839) - p.l8 * t837
+            - (t179 * t835 + t164 * t843));
+    let t845 = p.m8
+        * (c_q8 * t840 - s_q8 * t841
+            + (t179 * t817 + t166 * t843 - (t178 * t836 + t165 * t842)));
+    let t846 = p.m8
+        * (t178 * t835 - t164 * t842 + (s_q8 * t840 + c_q8 * t841 + p.l8 * t819));
+    let t847 = p.ixx8 * t817;
+    let t848 = p.iyy8 * t835;
+    let t849 = p.izz8 * t836;
+    let t850 = p.iyy8 * (c_q8 * t820 - s_q8 * t802 - dq8 * t836)
+        + (t165 * t847 - t185 * t836 - (t187 * t817 - t166 * t849));
+    let t851 = p.l8 * t846
+        + (p.ixx8 * t819 + (t187 * t835 - t164 * t849 - (t165 * t848 - t186 * t836)));
+    let t852 = p.l8 * t844
+        + (t186 * t817 + t166 * t848 - (t185 * t835 + t164 * t847) - p.izz8 * t837);
+    let t853 = s_q8 * t845 - c_q8 * t846;
+    let t854 = t830 + t844;
+    let t855 = p.m7 * (t827 + (t154 * t817 + t138 * t829 - (t153 * t800 + t140 * t828)))
+        + (c_q8 * t845 + s_q8 * t846);
+    let t856 = t853 - t831;
+    let t857 = p.l7 * t831
+        + (p.ixx7 * t819 + (t161 * t818 - t139 * t834 - (t140 * t833 - t160 * t800)))
+        + (t851 - t16 * t853);
+    let t858 = p.iyy7 * t820 + (t140 * t832 - t159 * t800 - (t161 * t817 - t138 * t834))
+        + (c_q8 * t850 - s_q8 * t852);
+    let t859 = p.l7 * t830
+        + (t160 * t817 + t138 * t833 - (t159 * t818 + t139 * t832) - p.izz7 * t802)
+        + (s_q8 * t850 + c_q8 * t852 + t16 * t844);
+    let t860 = c_q7 * t854 - s_q7 * t855;
+    let t861 = t860 - t812;
+    let t862 = p.m6 * (t808 + (t128 * t780 + t114 * t811 - (t127 * t800 + t113 * t810)))
+        + (s_q7 * t854 + c_q7 * t855);
+    let t863 = t856 - t813;
+    let t864 = p.l6 * t813
+        + (p.ixx6 * t782 + (t135 * t798 - t112 * t816 - (t113 * t815 - t134 * t800)))
+        + (c_q7 * t857 - s_q7 * t858 - t15 * t856);
+    let t865 = p.iyy6 * t801 + (t113 * t814 - t133 * t800 - (t135 * t780 - t114 * t816))
+        + (s_q7 * t857 + c_q7 * t858);
+    let t866 = t134 * t780 + t114 * t815 - (t133 * t798 + t112 * t814) - p.izz6 * t802
+        - p.l6 * t812 + (t859 + t15 * t860);
+    let t867 = s_q6 * t862 + c_q6 * t863;
+    let t868 = t861 - t792;
+    let t869 = p.m5 * (t789 + (t102 * t780 + t86 * t791 - (t60 * t101 + t88 * t790)))
+        + (c_q6 * t862 - s_q6 * t863);
+    let t870 = t867 - t793;
+    let t871 = p.l5 * t793
+        + (p.ixx5 * t782 + (t109 * t781 - t87 * t796 - (t88 * t795 - t60 * t108)))
+        + (t864 - t14 * t867);
+    let t872 = p.iyy5 * t783 + (t88 * t794 - t60 * t107 - (t109 * t780 - t86 * t796))
+        + (c_q6 * t865 - s_q6 * t866);
+    let t873 = t108 * t780 + t86 * t795 - (t107 * t781 + t87 * t794) - p.izz5 * t63
+        - p.l5 * t792 + (s_q6 * t865 + c_q6 * t866 + t14 * t861);
+    let t874 = c_q5 * t868 - s_q5 * t869;
+    let t875 = t874 - t776;
+    let t876 = s_q5 * t868 + c_q5 * t869 - p.m4 * (t74 + (t78 + t61 * t775));
+    let t877 = t870 - t777;
+    let t878 = t61 * t83 - t60 * t779 - (t61 * t778 - t60 * t82) + p.l4 * t777
+        + (c_q5 * t871 - s_q5 * t872 - t13 * t870);
+    let t879 = p.iyy4 * t64 + (t62 * t779 - t85) + (s_q5 * t871 + c_q5 * t872);
+    let t880 = t62 * t778 - t84 - p.izz4 * t63 - p.l4 * t776 + (t873 + t13 * t874);
+    let t881 = t248 + s_q4 * t876 + (c_q4 * t877 - t249);
+    let t882 = c_q4 * t879 - t254 - (t255 + s_q4 * t880);
+    let t883 = t878 - t12 * t881;
+    let t884 = t252 + s_q4 * t879 + (c_q4 * t880 - t253) + t12 * t875;
+    let t885 = c_q3 * t875 - s_q3 * (c_q4 * t876 - t250 - (t251 + s_q4 * t877));
+    let t886 = p.l5 * t87;
+    let t887 = p.m5 * (t100 - (t87 * t886 - t104));
+    let t888 = p.m5 * (p.l5 * t90 - t86 * t101);
+    let t889 = p.ixx5 * t87;
+    let t890 = p.iyy5 * t86;
+    let t891 = c_q6 * t86;
+    let t892 = s_q6 * t86;
+    let t893 = dq6 * t892 - c_q6 * t89;
+    let t894 = s_q6 * t89 + dq6 * t891;
+    let t895 = t14 * t87;
+    let t896 = t100 - (t87 * t895 - t121);
+    let t897 = t120 + t86 * t895 - t99;
+    let t898 = t14 * t90 - t86 * t118;
+    let t899 = c_q6 * t897 - s_q6 * t898;
+    let t900 = s_q6 * t897 + c_q6 * t898;
+    let t901 = p.l6 * t892;
+    let t902 = p.l6 * t87;
+    let t903 = p.m6 * (t896 + p.l6 * t894 - (t112 * t902 - t128 * t891));
+    let t904 = p.m6 * (t112 * t901 - t127 * t891 + (t900 + p.l6 * t90));
+    let t905 = p.ixx6 * t87;
+    let t906 = p.iyy6 * t891;
+    let t907 = p.izz6 * t892;
+    let t908 = c_q7 * t87;
+    let t909 = t908 - s_q7 * t891;
+    let t910 = s_q7 * t87;
+    let t911 = t910 + c_q7 * t891;
+    let t912 = c_q7 * t90 + s_q7 * t893 - dq7 * t911;
+    let t913 = c_q7 * t893 - s_q7 * t90 - dq7 * t909;
+    let t914 = t15 * t892;
+    let t915 = t15 * t87;
+    let t916 = t896 + t15 * t894 - (t112 * t915 - t145 * t891);
+    let t917 = t899 + (t144 * t892 + t113 * t914 + (t87 * t145 + t114 * t915));
+    let t918 = t112 * t914 - t144 * t891 + (t900 + t15 * t90);
+    let t919 = c_q7 * t916 + s_q7 * t917;
+    let t920 = c_q7 * t917 - s_q7 * t916;
+    let t921 = p.l7 * t892;
+    let t922 = p.l7 * t909;
+    let t923 = p.m7 * (t919 + p.l7 * t894 - (t139 * t922 - t154 * t911));
+    let t924 = p.m7 * (t139 * t921 - t153 * t911 + (t918 + p.l7 * t912));
+    let t925 = p.ixx7 * t909;
+    let t926 = p.iyy7 * t911;
+    let t927 = p.izz7 * t892;
+    let t928 = s_q8 * t892 - c_q8 * t911;
+    let t929 = s_q8 * t911 + c_q8 * t892;
+    let t930 = c_q8 * t894 - s_q8 * t913 - dq8 * t928;
+    let t931 = t16 * t892;
+    let t932 = t16 * t909;
+    let t933 = t920 + (t170 * t892 + t140 * t931 + (t171 * t909 + t138 * t932));
+    let t934 = t139 * t931 - t170 * t911 + (t918 + t16 * t912);
+    let t935 = p.l8 * t929;
+    let t936 = p.l8 * t909;
+    let t937 = p.m8
+        * (t919 + t16 * t894 - (t139 * t932 - t171 * t911) + p.l8 * t930
+            - (t179 * t928 + t164 * t936));
+    let t938 = p.m8
+        * (c_q8 * t933 - s_q8 * t934
+            + (t178 * t929 + t165 * t935 + (t179 * t909 + t166 * t936)));
+    let t939 = p.m8
+        * (t178 * t928 + t164 * t935 + (s_q8 * t933 + c_q8 * t934 + p.l8 * t912));
+    let t940 = p.ixx8 * t909;
+    let t941 = p.iyy8 * t928;
+    let t942 = p.izz8 * t929;
+    let t943 = p.iyy8 * (c_q8 * t913 + s_q8 * t894 + dq8 * t929)
+        + (t185 * t929 + t165 * t940 - (t187 * t909 + t166 * t942));
+    let t944 = p.l8 * t939
+        + (p.ixx8 * t912 + (t187 * t928 + t164 * t942 - (t186 * t929 + t165 * t941)));
+    let t945 = p.l8 * t937
+        + (p.izz8 * t930 + (t186 * t909 + t166 * t941 - (t185 * t928 + t164 * t940)));
+    let t946 = s_q8 * t938 - c_q8 * t939;
+    let t947 = t923 + t937;
+    let t948 = p.m7 * (t920 + (t153 * t892 + t140 * t921 + (t154 * t909 + t138 * t922)))
+        + (c_q8 * t938 + s_q8 * t939);
+    let t949 = t946 - t924;
+    let t950 = p.l7 * t924
+        + (p.ixx7 * t912 + (t139 * t927 - t161 * t911 - (t160 * t892 - t140 * t926)))
+        + (t944 - t16 * t946);
+    let t951 = p.iyy7 * t913 + (t159 * t892 + t140 * t925 - (t161 * t909 + t138 * t927))
+        + (c_q8 * t943 - s_q8 * t945);
+    let t952 = p.l7 * t923
+        + (p.izz7 * t894 + (t160 * t909 - t138 * t926 - (t139 * t925 - t159 * t911)))
+        + (s_q8 * t943 + c_q8 * t945 + t16 * t937);
+    let t953 = c_q7 * t947 - s_q7 * t948;
+    let t954 = t903 + t953;
+    let t955 = p.m6 * (t899 + (t127 * t892 + t113 * t901 + (t87 * t128 + t114 * t902)))
+        + (s_q7 * t947 + c_q7 * t948);
+    let t956 = t949 - t904;
+    let t957 = p.l6 * t904
+        + (p.ixx6 * t90 + (t112 * t907 - t135 * t891 - (t134 * t892 - t113 * t906)))
+        + (c_q7 * t950 - s_q7 * t951 - t15 * t949);
+    let t958 = p.iyy6 * t893 + (t133 * t892 + t113 * t905 - (t87 * t135 + t114 * t907))
+        + (s_q7 * t950 + c_q7 * t951);
+    let t959 = p.l6 * t903
+        + (p.izz6 * t894 + (t87 * t134 - t114 * t906 - (t112 * t905 - t133 * t891)))
+        + (t952 + t15 * t953);
+    let t960 = s_q6 * t955 + c_q6 * t956;
+    let t961 = t887 + t954;
+    let t962 = p.m5 * (t103 + t86 * t886 - t99) + (c_q6 * t955 - s_q6 * t956);
+    let t963 = t960 - t888;
+    let t964 = p.l5 * t888 + (p.ixx5 * t90 + (t88 * t890 - t111)) + (t957 - t14 * t960);
+    let t965 = t88 * t889 - t110 - p.iyy5 * t89 + (c_q6 * t958 - s_q6 * t959);
+    let t966 = t87 * t108 - t86 * t890 - (t87 * t889 - t86 * t107) + p.l5 * t887
+        + (s_q6 * t958 + c_q6 * t959 + t14 * t954);
+    let t967 = c_q5 * t961 - t237 - (t238 + s_q5 * t962);
+    let t968 = t234 + s_q5 * t961 + (c_q5 * t962 - t235);
+    let t969 = t239 + s_q5 * t964 + (c_q5 * t965 - t240);
+    let t970 = c_q5 * t964 - t241 - (t242 + s_q5 * t965) - t13 * t963;
+    let t971 = t966 + t13 * t967;
+    let t972 = s_q4 * t968 + c_q4 * t963;
+    let t973 = c_q4 * t969 - s_q4 * t971;
+    let t974 = t970 - t12 * t972;
+    let t975 = s_q4 * t969 + c_q4 * t971 + t12 * t967;
+    let t976 = c_q3 * t967 - s_q3 * (c_q4 * t968 - s_q4 * t963);
+    let t977 = p.l6 * t112;
+    let t978 = p.m6 * (p.l6 * t115 + t113 * t128);
+    let t979 = p.m6 * (t125 + (t129 - t112 * t977));
+    let t980 = p.iyy6 * t113;
+    let t981 = p.izz6 * t112;
+    let t982 = s_q7 * t113;
+    let t983 = c_q7 * t113;
+    let t984 = s_q7 * t116 + dq7 * t983;
+    let t985 = c_q7 * t116 - dq7 * t982;
+    let t986 = t15 * t112;
+    let t987 = t15 * t115 + t113 * t145;
+    let t988 = t126 + (t147 + t113 * t986);
+    let t989 = t125 + (t146 - t112 * t986);
+    let t990 = c_q7 * t987 + s_q7 * t988;
+    let t991 = s_q7 * t987 - c_q7 * t988;
+    let t992 = p.l7 * t112;
+    let t993 = p.l7 * t982;
+    let t994 = p.m7 * (t154 * t983 + t139 * t993 + (t990 + p.l7 * t115));
+    let t995 = p.m7 * (t153 * t983 - t139 * t992 + (t989 + p.l7 * t984));
+    let t996 = p.ixx7 * t982;
+    let t997 = p.iyy7 * t983;
+    let t998 = p.izz7 * t112;
+    let t999 = s_q8 * t112;
+    let t1000 = c_q8 * t983 - t999;
+    let t1001 = c_q8 * t112;
+    let t1002 = s_q8 * t983 + t1001;
+    let t1003 = s_q8 * t985 + c_q8 * t115 + dq8 * t1000;
+    let t1004 = t16 * t112;
+    let t1005 = t16 * t982;
+    let t1006 = t991 + (t171 * t982 + t138 * t1005 - (t112 * t170 + t140 * t1004));
+    let t1007 = t170 * t983 - t139 * t1004 + (t989 + t16 * t984);
+    let t1008 = p.l8 * t1002;
+    let t1009 = p.l8 * t982;
+    let t1010 = p.m8
+        * (t179 * t1000 + t164 * t1009
+            + (t171 * t983 + t139 * t1005 + (t990 + t16 * t115) + p.l8 * t1003));
+    let t1011 = p.m8
+        * (c_q8 * t1006 - s_q8 * t1007
+            + (t179 * t982 + t166 * t1009 - (t178 * t1002 + t165 * t1008)));
+    let t1012 = p.m8
+        * (t178 * t1000 - t164 * t1008 + (s_q8 * t1006 + c_q8 * t1007 + p.l8 * t984));
+    let t1013 = p.ixx8 * t982;
+    let t1014 = p.iyy8 * t1000;
+    let t1015 = p.izz8 * t1002;
+    let t1016 = p.iyy8 * (c_q8 * t985 - s_q8 * t115 - dq8 * t1002)
+        + (t165 * t1013 - t185 * t1002 - (t187 * t982 - t166 * t1015));
+    let t1017 = p.l8 * t1012
+        + (p.ixx8 * t984
+            + (t187 * t1000 - t164 * t1015 - (t165 * t1014 - t186 * t1002)));
+    let t1018 = t186 * t982 + t166 * t1014 - (t185 * t1000 + t164 * t1013)
+        - p.izz8 * t1003 - p.l8 * t1010;
+    let t1019 = s_q8 * t1011 - c_q8 * t1012;
+    let t1020 = t994 + t1010;
+    let t1021 = p.m7 * (t991 + (t154 * t982 + t138 * t993 - (t112 * t153 + t140 * t992)))
+        + (c_q8 * t1011 + s_q8 * t1012);
+    let t1022 = t1019 - t995;
+    let t1023 = p.l7 * t995
+        + (p.ixx7 * t984 + (t161 * t983 - t139 * t998 - (t140 * t997 - t112 * t160)))
+        + (t1017 - t16 * t1019);
+    let t1024 = p.iyy7 * t985 + (t140 * t996 - t112 * t159 - (t161 * t982 - t138 * t998))
+        + (c_q8 * t1016 - s_q8 * t1018);
+    let t1025 = t160 * t982 + t138 * t997 - (t159 * t983 + t139 * t996) - p.izz7 * t115
+        - p.l7 * t994 + (s_q8 * t1016 + c_q8 * t1018 - t16 * t1010);
+    let t1026 = c_q7 * t1020 + s_q7 * t1021;
+    let t1027 = t978 + t1026;
+    let t1028 = c_q7 * t1021 - s_q7 * t1020 - p.m6 * (t126 + (t130 + t113 * t977));
+    let t1029 = t1022 - t979;
+    let t1030 = t113 * t135 - t112 * t981 - (t113 * t980 - t112 * t134) + p.l6 * t979
+        + (c_q7 * t1023 - s_q7 * t1024 - t15 * t1022);
+    let t1031 = p.iyy6 * t116 + (t114 * t981 - t137) + (s_q7 * t1023 + c_q7 * t1024);
+    let t1032 = t114 * t980 - t136 - p.izz6 * t115 - p.l6 * t978 + (t1025 - t15 * t1026);
+    let t1033 = c_q6 * t1028 - t222 - (t223 + s_q6 * t1029);
+    let t1034 = t220 + s_q6 * t1028 + (c_q6 * t1029 - t221);
+    let t1035 = c_q6 * t1031 - t227 - (t228 + s_q6 * t1032);
+    let t1036 = t1030 - t14 * t1034;
+    let t1037 = t225 + s_q6 * t1031 + (c_q6 * t1032 - t226) - t14 * t1027;
+    let t1038 = c_q5 * t1027 + s_q5 * t1033;
+    let t1039 = c_q5 * t1033 - s_q5 * t1027;
+    let t1040 = s_q5 * t1036 + c_q5 * t1035;
+    let t1041 = c_q5 * t1036 - s_q5 * t1035 - t13 * t1034;
+    let t1042 = t1037 - t13 * t1038;
+    let t1043 = s_q4 * t1039 + c_q4 * t1034;
+    let t1044 = c_q4 * t1040 - s_q4 * t1042;
+    let t1045 = t1041 - t12 * t1043;
+    let t1046 = s_q4 * t1040 + c_q4 * t1042 - t12 * t1038;
+    let t1047 = c_q3 * t1038 + s_q3 * (c_q4 * t1039 - s_q4 * t1034);
+    let t1048 = p.l7 * t139;
+    let t1049 = p.m7 * (t152 - (t139 * t1048 - t156));
+    let t1050 = p.m7 * (p.l7 * t142 - t138 * t153);
+    let t1051 = p.ixx7 * t139;
+    let t1052 = p.iyy7 * t138;
+    let t1053 = c_q8 * t138;
+    let t1054 = s_q8 * t138;
+    let t1055 = s_q8 * t141 + dq8 * t1053;
+    let t1056 = t16 * t139;
+    let t1057 = t172 + t138 * t1056 - t151;
+    let t1058 = t16 * t142 - t138 * t170;
+    let t1059 = p.l8 * t1054;
+    let t1060 = p.l8 * t139;
+    let t1061 = p.m8
+        * (t152 - (t139 * t1056 - t173) + p.l8 * t1055 - (t164 * t1060 - t179 * t1053));
+    let t1062 = p.m8
+        * (c_q8 * t1057 - s_q8 * t1058
+            + (t178 * t1054 + t165 * t1059 + (t139 * t179 + t166 * t1060)));
+    let t1063 = p.m8
+        * (t164 * t1059 - t178 * t1053 + (s_q8 * t1057 + c_q8 * t1058 + p.l8 * t142));
+    let t1064 = p.ixx8 * t139;
+    let t1065 = p.iyy8 * t1053;
+    let t1066 = p.izz8 * t1054;
+    let t1067 = p.iyy8 * (dq8 * t1054 - c_q8 * t141)
+        + (t185 * t1054 + t165 * t1064 - (t139 * t187 + t166 * t1066));
+    let t1068 = p.l8 * t1063
+        + (p.ixx8 * t142
+            + (t164 * t1066 - t187 * t1053 - (t186 * t1054 - t165 * t1065)));
+    let t1069 = p.l8 * t1061
+        + (p.izz8 * t1055
+            + (t139 * t186 - t166 * t1065 - (t164 * t1064 - t185 * t1053)));
+    let t1070 = s_q8 * t1062 - c_q8 * t1063;
+    let t1071 = t1049 + t1061;
+    let t1072 = p.m7 * (t155 + t138 * t1048 - t151) + (c_q8 * t1062 + s_q8 * t1063);
+    let t1073 = t1070 - t1050;
+    let t1074 = p.l7 * t1050 + (p.ixx7 * t142 + (t140 * t1052 - t163))
+        + (t1068 - t16 * t1070);
+    let t1075 = t140 * t1051 - t162 - p.iyy7 * t141 + (c_q8 * t1067 - s_q8 * t1069);
+    let t1076 = t139 * t160 - t138 * t1052 - (t139 * t1051 - t138 * t159) + p.l7 * t1049
+        + (s_q8 * t1067 + c_q8 * t1069 + t16 * t1061);
+    let t1077 = c_q7 * t1071 - t209 - (t210 + s_q7 * t1072);
+    let t1078 = t206 + s_q7 * t1071 + (c_q7 * t1072 - t207);
+    let t1079 = t211 + s_q7 * t1074 + (c_q7 * t1075 - t212);
+    let t1080 = c_q7 * t1074 - t213 - (t214 + s_q7 * t1075) - t15 * t1073;
+    let t1081 = t1076 + t15 * t1077;
+    let t1082 = c_q6 * t1078 - s_q6 * t1073;
+    let t1083 = s_q6 * t1078 + c_q6 * t1073;
+    let t1084 = c_q6 * t1079 - s_q6 * t1081;
+    let t1085 = t1080 - t14 * t1083;
+    let t1086 = s_q6 * t1079 + c_q6 * t1081 + t14 * t1077;
+    let t1087 = c_q5 * t1077 - s_q5 * t1082;
+    let t1088 = s_q5 * t1077 + c_q5 * t1082;
+    let t1089 = s_q5 * t1085 + c_q5 * t1084;
+    let t1090 = c_q5 * t1085 - s_q5 * t1084 - t13 * t1083;
+    let t1091 = t1086 + t13 * t1087;
+    let t1092 = s_q4 * t1088 + c_q4 * t1083;
+    let t1093 = c_q4 * t1089 - s_q4 * t1091;
+    let t1094 = t1090 - t12 * t1092;
+    let t1095 = s_q4 * t1089 + c_q4 * t1091 + t12 * t1087;
+    let t1096 = c_q3 * t1087 - s_q3 * (c_q4 * t1088 - s_q4 * t1083);
+    let t1097 = p.l8 * t164;
+    let t1098 = p.m8 * (p.l8 * t167 + t165 * t179);
+    let t1099 = p.m8 * (t177 + (t181 + t165 * t1097));
+    let t1100 = p.m8 * (t176 + (t180 - t164 * t1097));
+    let t1101 = p.iyy8 * t165;
+    let t1102 = p.izz8 * t164;
+    let t1103 = p.iyy8 * t168 + (t166 * t1102 - t189);
+    let t1104 = t165 * t187 - t164 * t1102 - (t165 * t1101 - t164 * t186) + p.l8 * t1100;
+    let t1105 = t166 * t1101 - t188 - p.izz8 * t167 - p.l8 * t1098;
+    let t1106 = t195 + s_q8 * t1100 - (t194 + c_q8 * t1099);
+    let t1107 = t192 - s_q8 * t1099 - (c_q8 * t1100 - t193);
+    let t1108 = c_q8 * t1103 - t199 - (t200 + s_q8 * t1105);
+    let t1109 = t1104 - t16 * t1107;
+    let t1110 = t197 + s_q8 * t1103 + (c_q8 * t1105 - t198) - t16 * t1098;
+    let t1111 = c_q7 * t1098 + s_q7 * t1106;
+    let t1112 = c_q7 * t1106 - s_q7 * t1098;
+    let t1113 = s_q7 * t1109 + c_q7 * t1108;
+    let t1114 = c_q7 * t1109 - s_q7 * t1108 - t15 * t1107;
+    let t1115 = t1110 - t15 * t1111;
+    let t1116 = c_q6 * t1112 - s_q6 * t1107;
+    let t1117 = s_q6 * t1112 + c_q6 * t1107;
+    let t1118 = c_q6 * t1113 - s_q6 * t1115;
+    let t1119 = t1114 - t14 * t1117;
+    let t1120 = s_q6 * t1113 + c_q6 * t1115 - t14 * t1111;
+    let t1121 = c_q5 * t1111 + s_q5 * t1116;
+    let t1122 = c_q5 * t1116 - s_q5 * t1111;
+    let t1123 = s_q5 * t1119 + c_q5 * t1118;
+    let t1124 = c_q5 * t1119 - s_q5 * t1118 - t13 * t1117;
+    let t1125 = t1120 - t13 * t1121;
+    let t1126 = s_q4 * t1122 + c_q4 * t1117;
+    let t1127 = c_q4 * t1123 - s_q4 * t1125;
+    let t1128 = t1124 - t12 * t1126;
+    let t1129 = s_q4 * t1123 + c_q4 * t1125 - t12 * t1121;
+    let t1130 = c_q3 * t1121 + s_q3 * (c_q4 * t1122 - s_q4 * t1117);
+    let t1131 = t23 + t23;
+    let t1132 = s_q2 * t1131;
+    let t1133 = p.m2 * (p.l2 * t0 + s_q2 * t29);
+    let t1134 = s_q2 * p.iyy2;
+    let t1135 = c_q2 * p.izz2;
+    let t1136 = t1 * s_q3 + t2 * dq3;
+    let t1137 = t1 * c_q3 - t3 * dq3;
+    let t1138 = c_q2 * t11;
+    let t1139 = t0 * t11 + s_q2 * t42;
+    let t1140 = c_q2 * t1131 + (c_q2 * t41 + t20 * t1138);
+    let t1141 = t1132 + (s_q2 * t41 + t19 * t1138);
+    let t1142 = s_q3 * t1140 - c_q3 * t1139;
+    let t1143 = s_q3 * t1139 + c_q3 * t1140;
+    let t1144 = c_q2 * p.l3;
+    let t1145 = p.m3 * (t1142 - t0 * p.l3 - (t2 * t51 + t4 * t36));
+    let t1146 = p.m3 * (t2 * t50 + t36 * t1144 + (t1141 + p.l3 * t1136));
+    let t1147 = t3 * p.ixx3;
+    let t1148 = t2 * p.iyy3;
+    let t1149 = c_q2 * p.izz3;
+    let t1150 = c_q4 * t1137 - t0 * s_q4 + dq4 * t5;
+    let t1151 = t0 * c_q4 + s_q4 * t1137 + dq4 * t7;
+    let t1152 = c_q2 * t12;
+    let t1153 = t3 * t12;
+    let t1154 = t1142 - t0 * t12 - (t2 * t67 + t36 * t1153);
+    let t1155 = t1143 + (c_q2 * t66 + t37 * t1152 + (t3 * t67 + t35 * t1153));
+    let t1156 = t2 * t66 + t36 * t1152 + (t1141 + t12 * t1136);
+    let t1157 = c_q4 * t1155 - s_q4 * t1156;
+    let t1158 = s_q4 * t1155 + c_q4 * t1156;
+    let t1159 = t3 * p.l4;
+    let t1160 = p.m4 * (t1154 - p.l4 * t1151 - (t7 * t76 + t60 * t1159));
+    let t1161 = p.m4 * (t7 * t75 + t6 * t60 + (t1158 + p.l4 * t1136));
+    let t1162 = t3 * p.ixx4;
+    let t1163 = t7 * p.iyy4;
+    let t1164 = t5 * p.izz4;
+    let t1165 = c_q5 * t1136 + s_q5 * t1150 + dq5 * t9;
+    let t1166 = c_q5 * t1150 - s_q5 * t1136 - dq5 * t8;
+    let t1167 = t5 * t13;
+    let t1168 = t3 * t13;
+    let t1169 = t1154 - t13 * t1151 - (t7 * t93 + t60 * t1168);
+    let t1170 = t1157 + (t5 * t92 + t61 * t1167 + (t3 * t93 + t62 * t1168));
+    let t1171 = t7 * t92 + t60 * t1167 + (t1158 + t13 * t1136);
+    let t1172 = c_q5 * t1169 + s_q5 * t1170;
+    let t1173 = c_q5 * t1170 - s_q5 * t1169;
+    let t1174 = t5 * p.l5;
+    let t1175 = p.m5 * (t1172 - p.l5 * t1151 - (t9 * t102 + t87 * t352));
+    let t1176 = p.m5 * (t9 * t101 + t87 * t1174 + (t1171 + p.l5 * t1165));
+    let t1177 = t8 * p.ixx5;
+    let t1178 = t9 * p.iyy5;
+    let t1179 = t5 * p.izz5;
+    let t1180 = t9 * c_q6 + t5 * s_q6;
+    let t1181 = t5 * c_q6 - t9 * s_q6;
+    let t1182 = c_q6 * t1166 - s_q6 * t1151 + dq6 * t1181;
+    let t1183 = s_q6 * t1166 + c_q6 * t1151 + dq6 * t1180;
+    let t1184 = t5 * t14;
+    let t1185 = t8 * t14;
+    let t1186 = t1172 - t14 * t1151 - (t9 * t119 + t87 * t1185);
+    let t1187 = t1173 + (t5 * t118 + t88 * t1184 + (t8 * t119 + t86 * t1185));
+    let t1188 = t9 * t118 + t87 * t1184 + (t1171 + t14 * t1165);
+    let t1189 = c_q6 * t1187 - s_q6 * t1188;
+    let t1190 = s_q6 * t1187 + c_q6 * t1188;
+    let t1191 = p.l6 * t1181;
+    let t1192 = t8 * p.l6;
+    let t1193 = p.m6 * (t1186 - p.l6 * t1183 - (t128 * t1180 + t112 * t1192));
+    let t1194 = p.m6 * (t127 * t1180 + t112 * t1191 + (t1190 + p.l6 * t1165));
+    let t1195 = t8 * p.ixx6;
+    let t1196 = p.iyy6 * t1180;
+    let t1197 = p.izz6 * t1181;
+    let t1198 = t8 * c_q7 + s_q7 * t1180;
+    let t1199 = c_q7 * t1180 - t8 * s_q7;
+    let t1200 = c_q7 * t1165 + s_q7 * t1182 + dq7 * t1199;
+    let t1201 = c_q7 * t1182 - s_q7 * t1165 - dq7 * t1198;
+    let t1202 = t15 * t1181;
+    let t1203 = t8 * t15;
+    let t1204 = t1186 - t15 * t1183 - (t145 * t1180 + t112 * t1203);
+    let t1205 = t1189 + (t144 * t1181 + t113 * t1202 + (t8 * t145 + t114 * t1203));
+    let t1206 = t144 * t1180 + t112 * t1202 + (t1190 + t15 * t1165);
+    let t1207 = c_q7 * t1204 + s_q7 * t1205;
+    let t1208 = c_q7 * t1205 - s_q7 * t1204;
+    let t1209 = p.l7 * t1181;
+    let t1210 = p.l7 * t1198;
+    let t1211 = p.m7 * (t1207 - p.l7 * t1183 - (t154 * t1199 + t139 * t1210));
+    let t1212 = p.m7 * (t153 * t1199 + t139 * t1209 + (t1206 + p.l7 * t1200));
+    let t1213 = p.ixx7 * t1198;
+    let t1214 = p.iyy7 * t1199;
+    let t1215 = p.izz7 * t1181;
+    let t1216 = c_q8 * t1199 + s_q8 * t1181;
+    let t1217 = c_q8 * t1181 - s_q8 * t1199;
+    let t1218 = s_q8 * t1201 + c_q8 * t1183 + dq8 * t1216;
+    let t1219 = t16 * t1181;
+    let t1220 = t16 * t1198;
+    let t1221 = t1208 + (t170 * t1181 + t140 * t1219 + (t171 * t1198 + t138 * t1220));
+    let t1222 = t170 * t1199 + t139 * t1219 + (t1206 + t16 * t1200);
+    let t1223 = p.l8 * t1217;
+    let t1224 = p.l8 * t1198;
+    let t1225 = p.m8
+        * (t1207 - t16 * t1183 - (t171 * t1199 + t139 * t1220) - p.l8 * t1218
+            - (t179 * t1216 + t164 * t1224));
+    let t1226 = p.m8
+        * (c_q8 * t1221 - s_q8 * t1222
+            + (t178 * t1217 + t165 * t1223 + (t179 * t1198 + t166 * t1224)));
+    let t1227 = p.m8
+        * (t178 * t1216 + t164 * t1223 + (s_q8 * t1221 + c_q8 * t1222 + p.l8 * t1200));
+    let t1228 = p.ixx8 * t1198;
+    let t1229 = p.iyy8 * t1216;
+    let t1230 = p.izz8 * t1217;
+    let t1231 = p.iyy8 * (c_q8 * t1201 - s_q8 * t1183 + dq8 * t1217)
+        + (t185 * t1217 + t165 * t1228 - (t187 * t1198 + t166 * t1230));
+    let t1232 = p.l8 * t1227
+        + (p.ixx8 * t1200
+            + (t187 * t1216 + t164 * t1230 - (t186 * t1217 + t165 * t1229)));
+    let t1233 = p.l8 * t1225
+        + (t186 * t1198 + t166 * t1229 - (t185 * t1216 + t164 * t1228) - p.izz8 * t1218);
+    let t1234 = s_q8 * t1226 - c_q8 * t1227;
+    let t1235 = t1211 + t1225;
+    let t1236 = p.m7
+        * (t1208 + (t153 * t1181 + t140 * t1209 + (t154 * t1198 + t138 * t1210)))
+        + (c_q8 * t1226 + s_q8 * t1227);
+    let t1237 = t1234 - t1212;
+    let t1238 = p.l7 * t1212
+        + (p.ixx7 * t1200
+            + (t161 * t1199 + t139 * t1215 - (t160 * t1181 + t140 * t1214)))
+        + (t1232 - t16 * t1234);
+    let t1239 = p.iyy7 * t1201
+        + (t159 * t1181 + t140 * t1213 - (t161 * t1198 + t138 * t1215))
+        + (c_q8 * t1231 - s_q8 * t1233);
+    let t1240 = p.l7 * t1211
+        + (t160 * t1198 + t138 * t1214 - (t159 * t1199 + t139 * t1213) - p.izz7 * t1183)
+        + (s_q8 * t1231 + c_q8 * t1233 + t16 * t1225);
+    let t1241 = c_q7 * t1235 - s_q7 * t1236;
+    let t1242 = t1193 + t1241;
+    let t1243 = p.m6
+        * (t1189 + (t127 * t1181 + t113 * t1191 + (t8 * t128 + t114 * t1192)))
+        + (s_q7 * t1235 + c_q7 * t1236);
+    let t1244 = t1237 - t1194;
+    let t1245 = p.l6 * t1194
+        + (p.ixx6 * t1165
+            + (t135 * t1180 + t112 * t1197 - (t134 * t1181 + t113 * t1196)))
+        + (c_q7 * t1238 - s_q7 * t1239 - t15 * t1237);
+    let t1246 = p.iyy6 * t1182
+        + (t133 * t1181 + t113 * t1195 - (t8 * t135 + t114 * t1197))
+        + (s_q7 * t1238 + c_q7 * t1239);
+    let t1247 = p.l6 * t1193
+        + (t8 * t134 + t114 * t1196 - (t133 * t1180 + t112 * t1195) - p.izz6 * t1183)
+        + (t1240 + t15 * t1241);
+    let t1248 = s_q6 * t1243 + c_q6 * t1244;
+    let t1249 = t1175 + t1242;
+    let t1250 = p.m5 * (t1173 + (t5 * t101 + t88 * t1174 + (t8 * t102 + t86 * t352)))
+        + (c_q6 * t1243 - s_q6 * t1244);
+    let t1251 = t1248 - t1176;
+    let t1252 = p.l5 * t1176
+        + (p.ixx5 * t1165 + (t9 * t109 + t87 * t1179 - (t5 * t108 + t88 * t1178)))
+        + (t1245 - t14 * t1248);
+    let t1253 = p.iyy5 * t1166 + (t5 * t107 + t88 * t1177 - (t8 * t109 + t86 * t1179))
+        + (c_q6 * t1246 - s_q6 * t1247);
+    let t1254 = p.l5 * t1175
+        + (t8 * t108 + t86 * t1178 - (t9 * t107 + t87 * t1177) - p.izz5 * t1151)
+        + (s_q6 * t1246 + c_q6 * t1247 + t14 * t1242);
+    let t1255 = c_q5 * t1249 - s_q5 * t1250;
+    let t1256 = t1160 + t1255;
+    let t1257 = p.m4 * (t1157 + (t5 * t75 + t6 * t61 + (t3 * t76 + t62 * t1159)))
+        + (s_q5 * t1249 + c_q5 * t1250);
+    let t1258 = t1251 - t1161;
+    let t1259 = p.l4 * t1161
+        + (p.ixx4 * t1136 + (t7 * t83 + t60 * t1164 - (t5 * t82 + t61 * t1163)))
+        + (c_q5 * t1252 - s_q5 * t1253 - t13 * t1251);
+    let t1260 = p.iyy4 * t1150 + (t5 * t81 + t61 * t1162 - (t3 * t83 + t62 * t1164))
+        + (s_q5 * t1252 + c_q5 * t1253);
+    let t1261 = p.l4 * t1160
+        + (t3 * t82 + t62 * t1163 - (t7 * t81 + t60 * t1162) - p.izz4 * t1151)
+        + (t1254 + t13 * t1255);
+    let t1262 = s_q4 * t1257 + c_q4 * t1258;
+    let t1263 = p.l3 * t1146
+        + (p.ixx3 * t1136 + (t2 * t57 + t36 * t1149 - (c_q2 * t56 + t37 * t1148)))
+        + (t1259 - t12 * t1262);
+    let t1264 = p.iyy3 * t1137 + (c_q2 * t55 + t37 * t1147 - (t3 * t57 + t35 * t1149))
+        + (c_q4 * t1260 - s_q4 * t1261);
+    let t1265 = p.l3 * t1145
+        + (t3 * t56 + t35 * t1148 - (t2 * t55 + t36 * t1147) - t0 * p.izz3)
+        + (s_q4 * t1260 + c_q4 * t1261 + t12 * t1256);
+    let t1266 = c_q3 * (t1145 + t1256)
+        - s_q3
+            * (p.m3 * (t1143 + (c_q2 * t50 + t37 * t1144 + (t3 * t51 + t4 * t35)))
+                + (c_q4 * t1257 - s_q4 * t1258));
+    let t1267 = p.m2 * (t500 + t500);
+    let t1268 = t504 - s_q3 * dq3;
+    let t1269 = t505 - c_q3 * dq3;
+    let t1270 = t42 + t42;
+    let t1271 = t508 + t508;
+    let t1272 = s_q3 * t1270 - c_q3 * t1271;
+    let t1273 = s_q3 * t1271 + c_q3 * t1270;
+    let t1274 = p.l3 * c_q3;
+    let t1275 = p.m3 * (t1272 - t514 - (t36 * t1274 - s_q3 * t51));
+    let t1276 = p.m3 * (p.l3 * t1268 - s_q3 * t50);
+    let t1277 = c_q3 * p.ixx3;
+    let t1278 = s_q3 * p.iyy3;
+    let t1279 = s_q3 * c_q4;
+    let t1280 = s_q3 * s_q4;
+    let t1281 = c_q4 * t1269 - t521 + dq4 * t1280;
+    let t1282 = dq4 * t1279 - (t523 + s_q4 * t1269);
+    let t1283 = c_q3 * t12;
+    let t1284 = t1272 - t527 - (t36 * t1283 - s_q3 * t67);
+    let t1285 = t1273 + (c_q3 * t67 + t35 * t1283);
+    let t1286 = t12 * t1268 - s_q3 * t66;
+    let t1287 = c_q4 * t1285 - s_q4 * t1286;
+    let t1288 = s_q4 * t1285 + c_q4 * t1286;
+    let t1289 = p.l4 * t1280;
+    let t1290 = c_q3 * p.l4;
+    let t1291 = p.m4 * (t1284 + p.l4 * t1282 - (t60 * t1290 - t76 * t1279));
+    let t1292 = p.m4 * (t60 * t1289 - t75 * t1279 + (t1288 + p.l4 * t1268));
+    let t1293 = c_q3 * p.ixx4;
+    let t1294 = p.iyy4 * t1279;
+    let t1295 = p.izz4 * t1280;
+    let t1296 = c_q3 * c_q5 - s_q5 * t1279;
+    let t1297 = c_q3 * s_q5 + c_q5 * t1279;
+    let t1298 = c_q5 * t1268 + s_q5 * t1281 - dq5 * t1297;
+    let t1299 = c_q5 * t1281 - s_q5 * t1268 - dq5 * t1296;
+    let t1300 = t13 * t1280;
+    let t1301 = c_q3 * t13;
+    let t1302 = t1284 + t13 * t1282 - (t60 * t1301 - t93 * t1279);
+    let t1303 = t1287 + (t92 * t1280 + t61 * t1300 + (c_q3 * t93 + t62 * t1301));
+    let t1304 = t60 * t1300 - t92 * t1279 + (t1288 + t13 * t1268);
+    let t1305 = c_q5 * t1302 + s_q5 * t1303;
+    let t1306 = c_q5 * t1303 - s_q5 * t1302;
+    let t1307 = p.l5 * t1280;
+    let t1308 = p.l5 * t1296;
+    let t1309 = p.m5 * (t1305 + p.l5 * t1282 - (t87 * t1308 - t102 * t1297));
+    let t1310 = p.m5 * (t87 * t1307 - t101 * t1297 + (t1304 + p.l5 * t1298));
+    let t1311 = p.ixx5 * t1296;
+    let t1312 = p.iyy5 * t1297;
+    let t1313 = p.izz5 * t1280;
+    let t1314 = s_q6 * t1280 - c_q6 * t1297;
+    let t1315 = s_q6 * t1297 + c_q6 * t1280;
+    let t1316 = c_q6 * t1299 + s_q6 * t1282 + dq6 * t1315;
+    let t1317 = c_q6 * t1282 - s_q6 * t1299 - dq6 * t1314;
+    let t1318 = t14 * t1280;
+    let t1319 = t14 * t1296;
+    let t1320 = t1305 + t14 * t1282 - (t87 * t1319 - t119 * t1297);
+    let t1321 = t1306 + (t118 * t1280 + t88 * t1318 + (t119 * t1296 + t86 * t1319));
+    let t1322 = t87 * t1318 - t118 * t1297 + (t1304 + t14 * t1298);
+    let t1323 = c_q6 * t1321 - s_q6 * t1322;
+    let t1324 = s_q6 * t1321 + c_q6 * t1322;
+    let t1325 = p.l6 * t1315;
+    let t1326 = p.l6 * t1296;
+    let t1327 = p.m6 * (t1320 + p.l6 * t1317 - (t128 * t1314 + t112 * t1326));
+    let t1328 = p.m6 * (t127 * t1314 + t112 * t1325 + (t1324 + p.l6 * t1298));
+    let t1329 = p.ixx6 * t1296;
+    let t1330 = p.iyy6 * t1314;
+    let t1331 = p.izz6 * t1315;
+    let t1332 = c_q7 * t1296 + s_q7 * t1314;
+    let t1333 = c_q7 * t1314 - s_q7 * t1296;
+    let t1334 = c_q7 * t1298 + s_q7 * t1316 + dq7 * t1333;
+    let t1335 = c_q7 * t1316 - s_q7 * t1298 - dq7 * t1332;
+    let t1336 = t15 * t1315;
+    let t1337 = t15 * t1296;
+    let t1338 = t1320 + t15 * t1317 - (t145 * t1314 + t112 * t1337);
+    let t1339 = t1323 + (t144 * t1315 + t113 * t1336 + (t145 * t1296 + t114 * t1337));
+    let t1340 = t144 * t1314 + t112 * t1336 + (t1324 + t15 * t1298);
+    let t1341 = c_q7 * t1338 + s_q7 * t1339;
+    let t1342 = c_q7 * t1339 - s_q7 * t1338;
+    let t1343 = p.l7 * t1315;
+    let t1344 = p.l7 * t1332;
+    let t1345 = p.m7 * (t1341 + p.l7 * t1317 - (t154 * t1333 + t139 * t1344));
+    let t1346 = p.m7 * (t153 * t1333 + t139 * t1343 + (t1340 + p.l7 * t1334));
+    let t1347 = p.ixx7 * t1332;
+    let t1348 = p.iyy7 * t1333;
+    let t1349 = p.izz7 * t1315;
+    let t1350 = c_q8 * t1333 + s_q8 * t1315;
+    let t1351 = c_q8 * t1315 - s_q8 * t1333;
+    let t1352 = c_q8 * t1317 - s_q8 * t1335 - dq8 * t1350;
+    let t1353 = t16 * t1315;
+    let t1354 = t16 * t1332;
+    let t1355 = t1342 + (t170 * t1315 + t140 * t1353 + (t171 * t1332 + t138 * t1354));
+    let t1356 = t170 * t1333 + t139 * t1353 + (t1340 + t16 * t1334);
+    let t1357 = p.l8 * t1351;
+    let t1358 = p.l8 * t1332;
+    let t1359 = p.m8
+        * (t1341 + t16 * t1317 - (t171 * t1333 + t139 * t1354) + p.l8 * t1352
+            - (t179 * t1350 + t164 * t1358));
+    let t1360 = p.m8
+        * (c_q8 * t1355 - s_q8 * t1356
+            + (t178 * t1351 + t165 * t1357 + (t179 * t1332 + t166 * t1358)));
+    let t1361 = p.m8
+        * (t178 * t1350 + t164 * t1357 + (s_q8 * t1355 + c_q8 * t1356 + p.l8 * t1334));
+    let t1362 = p.ixx8 * t1332;
+    let t1363 = p.iyy8 * t1350;
+    let t1364 = p.izz8 * t1351;
+    let t1365 = p.iyy8 * (c_q8 * t1335 + s_q8 * t1317 + dq8 * t1351)
+        + (t185 * t1351 + t165 * t1362 - (t187 * t1332 + t166 * t1364));
+    let t1366 = p.l8 * t1361
+        + (p.ixx8 * t1334
+            + (t187 * t1350 + t164 * t1364 - (t186 * t1351 + t165 * t1363)));
+    let t1367 = p.l8 * t1359
+        + (p.izz8 * t1352
+            + (t186 * t1332 + t166 * t1363 - (t185 * t1350 + t164 * t1362)));
+    let t1368 = s_q8 * t1360 - c_q8 * t1361;
+    let t1369 = t1345 + t1359;
+    let t1370 = p.m7
+        * (t1342 + (t153 * t1315 + t140 * t1343 + (t154 * t1332 + t138 * t1344)))
+        + (c_q8 * t1360 + s_q8 * t1361);
+    let t1371 = t1368 - t1346;
+    let t1372 = p.l7 * t1346
+        + (p.ixx7 * t1334
+            + (t161 * t1333 + t139 * t1349 - (t160 * t1315 + t140 * t1348)))
+        + (t1366 - t16 * t1368);
+    let t1373 = p.iyy7 * t1335
+        + (t159 * t1315 + t140 * t1347 - (t161 * t1332 + t138 * t1349))
+        + (c_q8 * t1365 - s_q8 * t1367);
+    let t1374 = p.l7 * t1345
+        + (p.izz7 * t1317
+            + (t160 * t1332 + t138 * t1348 - (t159 * t1333 + t139 * t1347)))
+        + (s_q8 * t1365 + c_q8 * t1367 + t16 * t1359);
+    let t1375 = c_q7 * t1369 - s_q7 * t1370;
+    let t1376 = t1327 + t1375;
+    let t1377 = p.m6
+        * (t1323 + (t127 * t1315 + t113 * t1325 + (t128 * t1296 + t114 * t1326)))
+        + (s_q7 * t1369 + c_q7 * t1370);
+    let t1378 = t1371 - t1328;
+    let t1379 = p.l6 * t1328
+        + (p.ixx6 * t1298
+            + (t135 * t1314 + t112 * t1331 - (t134 * t1315 + t113 * t1330)))
+        + (c_q7 * t1372 - s_q7 * t1373 - t15 * t1371);
+    let t1380 = p.iyy6 * t1316
+        + (t133 * t1315 + t113 * t1329 - (t135 * t1296 + t114 * t1331))
+        + (s_q7 * t1372 + c_q7 * t1373);
+    let t1381 = p.l6 * t1327
+        + (p.izz6 * t1317
+            + (t134 * t1296 + t114 * t1330 - (t133 * t1314 + t112 * t1329)))
+        + (t1374 + t15 * t1375);
+    let t1382 = s_q6 * t1377 + c_q6 * t1378;
+    let t1383 = t1309 + t1376;
+    let t1384 = p.m5
+        * (t1306 + (t101 * t1280 + t88 * t1307 + (t102 * t1296 + t86 * t1308)))
+        + (c_q6 * t1377 - s_q6 * t1378);
+    let t1385 = t1382 - t1310;
+    let t1386 = p.l5 * t1310
+        + (p.ixx5 * t1298 + (t87 * t1313 - t109 * t1297 - (t108 * t1280 - t88 * t1312)))
+        + (t1379 - t14 * t1382);
+    let t1387 = p.iyy5 * t1299
+        + (t107 * t1280 + t88 * t1311 - (t109 * t1296 + t86 * t1313))
+        + (c_q6 * t1380 - s_q6 * t1381);
+    let t1388 = p.l5 * t1309
+        + (p.izz5 * t1282 + (t108 * t1296 - t86 * t1312 - (t87 * t1311 - t107 * t1297)))
+        + (s_q6 * t1380 + c_q6 * t1381 + t14 * t1376);
+    let t1389 = c_q5 * t1383 - s_q5 * t1384;
+    let t1390 = t1291 + t1389;
+    let t1391 = p.m4 * (t1287 + (t75 * t1280 + t61 * t1289 + (c_q3 * t76 + t62 * t1290)))
+        + (s_q5 * t1383 + c_q5 * t1384);
+    let t1392 = t1385 - t1292;
+    let t1393 = p.l4 * t1292
+        + (p.ixx4 * t1268 + (t60 * t1295 - t83 * t1279 - (t82 * t1280 - t61 * t1294)))
+        + (c_q5 * t1386 - s_q5 * t1387 - t13 * t1385);
+    let t1394 = p.iyy4 * t1281 + (t81 * t1280 + t61 * t1293 - (c_q3 * t83 + t62 * t1295))
+        + (s_q5 * t1386 + c_q5 * t1387);
+    let t1395 = p.l4 * t1291
+        + (p.izz4 * t1282 + (c_q3 * t82 - t62 * t1294 - (t60 * t1293 - t81 * t1279)))
+        + (t1388 + t13 * t1389);
+    let t1396 = s_q4 * t1391 + c_q4 * t1392;
+    let t1397 = p.l3 * t1276 + (p.ixx3 * t1268 + (t37 * t1278 - s_q3 * t57))
+        + (t1393 - t12 * t1396);
+    let t1398 = p.iyy3 * t1269 + (t37 * t1277 - c_q3 * t57)
+        + (c_q4 * t1394 - s_q4 * t1395);
+    let t1399 = p.l3 * t1275
+        + (c_q3 * t56 - t35 * t1278 - (t36 * t1277 - s_q3 * t55) - t520)
+        + (s_q4 * t1394 + c_q4 * t1395 + t12 * t1390);
+    let t1400 = c_q3 * (t1275 + t1390)
+        - s_q3
+            * (p.m3 * (t1273 + (c_q3 * t51 + t35 * t1274))
+                + (c_q4 * t1391 - s_q4 * t1392));
+    let t1401 = p.m3 * (t646 + t646);
+    let t1402 = c_q4 * dq4 - t651;
+    let t1403 = t652 - s_q4 * dq4;
+    let t1404 = t66 + t66;
+    let t1405 = t655 + t655;
+    let t1406 = c_q4 * t1404 - s_q4 * t1405;
+    let t1407 = s_q4 * t1404 + c_q4 * t1405;
+    let t1408 = p.l4 * c_q4;
+    let t1409 = p.m4 * (p.l4 * t1403 - s_q4 * t76);
+    let t1410 = p.m4 * (s_q4 * t75 + t60 * t1408 + (t662 + t1407));
+    let t1411 = s_q4 * p.iyy4;
+    let t1412 = c_q4 * p.izz4;
+    let t1413 = s_q4 * s_q5;
+    let t1414 = s_q4 * c_q5;
+    let t1415 = t668 + s_q5 * t1402 + dq5 * t1414;
+    let t1416 = c_q5 * t1402 - t670 - dq5 * t1413;
+    let t1417 = c_q4 * t13;
+    let t1418 = t13 * t1403 - s_q4 * t93;
+    let t1419 = t1406 + (c_q4 * t92 + t61 * t1417);
+    let t1420 = s_q4 * t92 + t60 * t1417 + (t675 + t1407);
+    let t1421 = c_q5 * t1418 + s_q5 * t1419;
+    let t1422 = c_q5 * t1419 - s_q5 * t1418;
+    let t1423 = c_q4 * p.l5;
+    let t1424 = p.l5 * t1413;
+    let t1425 = p.m5 * (t1421 + p.l5 * t1403 - (t102 * t1414 + t87 * t1424));
+    let t1426 = p.m5 * (t101 * t1414 + t87 * t1423 + (t1420 + p.l5 * t1415));
+    let t1427 = p.ixx5 * t1413;
+    let t1428 = p.iyy5 * t1414;
+    let t1429 = c_q4 * p.izz5;
+    let t1430 = c_q6 * t1414 + c_q4 * s_q6;
+    let t1431 = c_q4 * c_q6 - s_q6 * t1414;
+    let t1432 = c_q6 * t1416 + s_q6 * t1403 + dq6 * t1431;
+    let t1433 = c_q6 * t1403 - s_q6 * t1416 - dq6 * t1430;
+    let t1434 = c_q4 * t14;
+    let t1435 = t14 * t1413;
+    let t1436 = t1421 + t14 * t1403 - (t119 * t1414 + t87 * t1435);
+    let t1437 = t1422 + (c_q4 * t118 + t88 * t1434 + (t119 * t1413 + t86 * t1435));
+    let t1438 = t118 * t1414 + t87 * t1434 + (t1420 + t14 * t1415);
+    let t1439 = c_q6 * t1437 - s_q6 * t1438;
+    let t1440 = s_q6 * t1437 + c_q6 * t1438;
+    let t1441 = p.l6 * t1431;
+    let t1442 = p.l6 * t1413;
+    let t1443 = p.m6 * (t1436 + p.l6 * t1433 - (t128 * t1430 + t112 * t1442));
+    let t1444 = p.m6 * (t127 * t1430 + t112 * t1441 + (t1440 + p.l6 * t1415));
+    let t1445 = p.ixx6 * t1413;
+    let t1446 = p.iyy6 * t1430;
+    let t1447 = p.izz6 * t1431;
+    let t1448 = c_q7 * t1413 + s_q7 * t1430;
+    let t1449 = c_q7 * t1430 - s_q7 * t1413;
+    let t1450 = c_q7 * t1415 + s_q7 * t1432 + dq7 * t1449;
+    let t1451 = c_q7 * t1432 - s_q7 * t1415 - dq7 * t1448;
+    let t1452 = t15 * t1431;
+    let t1453 = t15 * t1413;
+    let t1454 = t1436 + t15 * t1433 - (t145 * t1430 + t112 * t1453);
+    let t1455 = t1439 + (t144 * t1431 + t113 * t1452 + (t145 * t1413 + t114 * t1453));
+    let t1456 = t144 * t1430 + t112 * t1452 + (t1440 + t15 * t1415);
+    let t1457 = c_q7 * t1454 + s_q7 * t1455;
+    let t1458 = c_q7 * t1455 - s_q7 * t1454;
+    let t1459 = p.l7 * t1431;
+    let t1460 = p.l7 * t1448;
+    let t1461 = p.m7 * (t1457 + p.l7 * t1433 - (t154 * t1449 + t139 * t1460));
+    let t1462 = p.m7 * (t153 * t1449 + t139 * t1459 + (t1456 + p.l7 * t1450));
+    let t1463 = p.ixx7 * t1448;
+    let t1464 = p.iyy7 * t1449;
+    let t1465 = p.izz7 * t1431;
+    let t1466 = c_q8 * t1449 + s_q8 * t1431;
+    let t1467 = c_q8 * t1431 - s_q8 * t1449;
+    let t1468 = c_q8 * t1433 - s_q8 * t1451 - dq8 * t1466;
+    let t1469 = t16 * t1431;
+    let t1470 = t16 * t1448;
+    let t1471 = t1458 + (t170 * t1431 + t140 * t1469 + (t171 * t1448 + t138 * t1470));
+    let t1472 = t170 * t1449 + t139 * t1469 + (t1456 + t16 * t1450);
+    let t1473 = p.l8 * t1467;
+    let t1474 = p.l8 * t1448;
+    let t1475 = p.m8
+        * (t1457 + t16 * t1433 - (t171 * t1449 + t139 * t1470) + p.l8 * t1468
+            - (t179 * t1466 + t164 * t1474));
+    let t1476 = p.m8
+        * (c_q8 * t1471 - s_q8 * t1472
+            + (t178 * t1467 + t165 * t1473 + (t179 * t1448 + t166 * t1474)));
+    let t1477 = p.m8
+        * (t178 * t1466 + t164 * t1473 + (s_q8 * t1471 + c_q8 * t1472 + p.l8 * t1450));
+    let t1478 = p.ixx8 * t1448;
+    let t1479 = p.iyy8 * t1466;
+    let t1480 = p.izz8 * t1467;
+    let t1481 = p.iyy8 * (c_q8 * t1451 + s_q8 * t1433 + dq8 * t1467)
+        + (t185 * t1467 + t165 * t1478 - (t187 * t1448 + t166 * t1480));
+    let t1482 = p.l8 * t1477
+        + (p.ixx8 * t1450
+            + (t187 * t1466 + t164 * t1480 - (t186 * t1467 + t165 * t1479)));
+    let t1483 = p.l8 * t1475
+        + (p.izz8 * t1468
+            + (t186 * t1448 + t166 * t1479 - (t185 * t1466 + t164 * t1478)));
+    let t1484 = s_q8 * t1476 - c_q8 * t1477;
+    let t1485 = t1461 + t1475;
+    let t1486 = p.m7
+        * (t1458 + (t153 * t1431 + t140 * t1459 + (t154 * t1448 + t138 * t1460)))
+        + (c_q8 * t1476 + s_q8 * t1477);
+    let t1487 = t1484 - t1462;
+    let t1488 = p.l7 * t1462
+        + (p.ixx7 * t1450
+            + (t161 * t1449 + t139 * t1465 - (t160 * t1431 + t140 * t1464)))
+        + (t1482 - t16 * t1484);
+    let t1489 = p.iyy7 * t1451
+        + (t159 * t1431 + t140 * t1463 - (t161 * t1448 + t138 * t1465))
+        + (c_q8 * t1481 - s_q8 * t1483);
+    let t1490 = p.l7 * t1461
+        + (p.izz7 * t1433
+            + (t160 * t1448 + t138 * t1464 - (t159 * t1449 + t139 * t1463)))
+        + (s_q8 * t1481 + c_q8 * t1483 + t16 * t1475);
+    let t1491 = c_q7 * t1485 - s_q7 * t1486;
+    let t1492 = t1443 + t1491;
+    let t1493 = p.m6
+        * (t1439 + (t127 * t1431 + t113 * t1441 + (t128 * t1413 + t114 * t1442)))
+        + (s_q7 * t1485 + c_q7 * t1486);
+    let t1494 = t1487 - t1444;
+    let t1495 = p.l6 * t1444
+        + (p.ixx6 * t1415
+            + (t135 * t1430 + t112 * t1447 - (t134 * t1431 + t113 * t1446)))
+        + (c_q7 * t1488 - s_q7 * t1489 - t15 * t1487);
+    let t1496 = p.iyy6 * t1432
+        + (t133 * t1431 + t113 * t1445 - (t135 * t1413 + t114 * t1447))
+        + (s_q7 * t1488 + c_q7 * t1489);
+    let t1497 = p.l6 * t1443
+        + (p.izz6 * t1433
+            + (t134 * t1413 + t114 * t1446 - (t133 * t1430 + t112 * t1445)))
+        + (t1490 + t15 * t1491);
+    let t1498 = s_q6 * t1493 + c_q6 * t1494;
+    let t1499 = t1425 + t1492;
+    let t1500 = p.m5
+        * (t1422 + (c_q4 * t101 + t88 * t1423 + (t102 * t1413 + t86 * t1424)))
+        + (c_q6 * t1493 - s_q6 * t1494);
+    let t1501 = t1498 - t1426;
+    let t1502 = p.l5 * t1426
+        + (p.ixx5 * t1415 + (t109 * t1414 + t87 * t1429 - (c_q4 * t108 + t88 * t1428)))
+        + (t1495 - t14 * t1498);
+    let t1503 = p.iyy5 * t1416
+        + (c_q4 * t107 + t88 * t1427 - (t109 * t1413 + t86 * t1429))
+        + (c_q6 * t1496 - s_q6 * t1497);
+    let t1504 = p.l5 * t1425
+        + (p.izz5 * t1403 + (t108 * t1413 + t86 * t1428 - (t107 * t1414 + t87 * t1427)))
+        + (s_q6 * t1496 + c_q6 * t1497 + t14 * t1492);
+    let t1505 = c_q5 * t1499 - s_q5 * t1500;
+    let t1506 = t1409 + t1505;
+    let t1507 = p.m4 * (t1406 + (c_q4 * t75 + t61 * t1408))
+        + (s_q5 * t1499 + c_q5 * t1500);
+    let t1508 = t1501 - t1410;
+    let t1509 = p.l4 * t1410
+        + (t665 + (s_q4 * t83 + t60 * t1412 - (c_q4 * t82 + t61 * t1411)))
+        + (c_q5 * t1502 - s_q5 * t1503 - t13 * t1501);
+    let t1510 = p.iyy4 * t1402 + (c_q4 * t81 - t62 * t1412)
+        + (s_q5 * t1502 + c_q5 * t1503);
+    let t1511 = p.l4 * t1409 + (p.izz4 * t1403 + (t62 * t1411 - s_q4 * t81))
+        + (t1504 + t13 * t1505);
+    let t1512 = s_q4 * t1507 + c_q4 * t1508;
+    let t1513 = s_q4 * t1510 + c_q4 * t1511 + t12 * t1506;
+    let t1514 = p.l3 * t1401 + (t649 + (p.izz3 * t36 - t56)) + (t1509 - t12 * t1512);
+    let t1515 = t55 - p.izz3 * t35 - t650 + (c_q4 * t1510 - s_q4 * t1511);
+    let t1516 = c_q3 * t1506
+        - s_q3 * (p.m3 * (t50 + t50) + (c_q4 * t1507 - s_q4 * t1508));
+    let t1517 = p.m4 * (t775 + t775);
+    let t1518 = t780 - s_q5 * dq5;
+    let t1519 = t781 - c_q5 * dq5;
+    let t1520 = t93 + t93;
+    let t1521 = t784 + t784;
+    let t1522 = s_q5 * t1520 - c_q5 * t1521;
+    let t1523 = s_q5 * t1521 + c_q5 * t1520;
+    let t1524 = p.l5 * c_q5;
+    let t1525 = p.m5 * (t1522 - t790 - (t87 * t1524 - s_q5 * t102));
+    let t1526 = p.m5 * (p.l5 * t1518 - s_q5 * t101);
+    let t1527 = c_q5 * p.ixx5;
+    let t1528 = s_q5 * p.iyy5;
+    let t1529 = s_q5 * c_q6;
+    let t1530 = s_q5 * s_q6;
+    let t1531 = c_q6 * t1519 - t797 + dq6 * t1530;
+    let t1532 = dq6 * t1529 - (t799 + s_q6 * t1519);
+    let t1533 = c_q5 * t14;
+    let t1534 = t1522 - t803 - (t87 * t1533 - s_q5 * t119);
+    let t1535 = t1523 + (c_q5 * t119 + t86 * t1533);
+    let t1536 = t14 * t1518 - s_q5 * t118;
+    let t1537 = c_q6 * t1535 - s_q6 * t1536;
+    let t1538 = s_q6 * t1535 + c_q6 * t1536;
+    let t1539 = p.l6 * t1530;
+    let t1540 = c_q5 * p.l6;
+    let t1541 = p.m6 * (t1534 + p.l6 * t1532 - (t112 * t1540 - t128 * t1529));
+    let t1542 = p.m6 * (t112 * t1539 - t127 * t1529 + (t1538 + p.l6 * t1518));
+    let t1543 = c_q5 * p.ixx6;
+    let t1544 = p.iyy6 * t1529;
+    let t1545 = p.izz6 * t1530;
+    let t1546 = c_q5 * c_q7 - s_q7 * t1529;
+    let t1547 = c_q5 * s_q7 + c_q7 * t1529;
+    let t1548 = c_q7 * t1518 + s_q7 * t1531 - dq7 * t1547;
+    let t1549 = c_q7 * t1531 - s_q7 * t1518 - dq7 * t1546;
+    let t1550 = t15 * t1530;
+    let t1551 = c_q5 * t15;
+    let t1552 = t1534 + t15 * t1532 - (t112 * t1551 - t145 * t1529);
+    let t1553 = t1537 + (t144 * t1530 + t113 * t1550 + (c_q5 * t145 + t114 * t1551));
+    let t1554 = t112 * t1550 - t144 * t1529 + (t1538 + t15 * t1518);
+    let t1555 = c_q7 * t1552 + s_q7 * t1553;
+    let t1556 = c_q7 * t1553 - s_q7 * t1552;
+    let t1557 = p.l7 * t1530;
+    let t1558 = p.l7 * t1546;
+    let t1559 = p.m7 * (t1555 + p.l7 * t1532 - (t139 * t1558 - t154 * t1547));
+    let t1560 = p.m7 * (t139 * t1557 - t153 * t1547 + (t1554 + p.l7 * t1548));
+    let t1561 = p.ixx7 * t1546;
+    let t1562 = p.iyy7 * t1547;
+    let t1563 = p.izz7 * t1530;
+    let t1564 = s_q8 * t1530 - c_q8 * t1547;
+    let t1565 = s_q8 * t1547 + c_q8 * t1530;
+    let t1566 = c_q8 * t1532 - s_q8 * t1549 - dq8 * t1564;
+    let t1567 = t16 * t1530;
+    let t1568 = t16 * t1546;
+    let t1569 = t1556 + (t170 * t1530 + t140 * t1567 + (t171 * t1546 + t138 * t1568));
+    let t1570 = t139 * t1567 - t170 * t1547 + (t1554 + t16 * t1548);
+    let t1571 = p.l8 * t1565;
+    let t1572 = p.l8 * t1546;
+    let t1573 = p.m8
+        * (t1555 + t16 * t1532 - (t139 * t1568 - t171 * t1547) + p.l8 * t1566
+            - (t179 * t1564 + t164 * t1572));
+    let t1574 = p.m8
+        * (c_q8 * t1569 - s_q8 * t1570
+            + (t178 * t1565 + t165 * t1571 + (t179 * t1546 + t166 * t1572)));
+    let t1575 = p.m8
+        * (t178 * t1564 + t164 * t1571 + (s_q8 * t1569 + c_q8 * t1570 + p.l8 * t1548));
+    let t1576 = p.ixx8 * t1546;
+    let t1577 = p.iyy8 * t1564;
+    let t1578 = p.izz8 * t1565;
+    let t1579 = p.iyy8 * (c_q8 * t1549 + s_q8 * t1532 + dq8 * t1565)
+        + (t185 * t1565 + t165 * t1576 - (t187 * t1546 + t166 * t1578));
+    let t1580 = p.l8 * t1575
+        + (p.ixx8 * t1548
+            + (t187 * t1564 + t164 * t1578 - (t186 * t1565 + t165 * t1577)));
+    let t1581 = p.l8 * t1573
+        + (p.izz8 * t1566
+            + (t186 * t1546 + t166 * t1577 - (t185 * t1564 + t164 * t1576)));
+    let t1582 = s_q8 * t1574 - c_q8 * t1575;
+    let t1583 = t1559 + t1573;
+    let t1584 = p.m7
+        * (t1556 + (t153 * t1530 + t140 * t1557 + (t154 * t1546 + t138 * t1558)))
+        + (c_q8 * t1574 + s_q8 * t1575);
+    let t1585 = t1582 - t1560;
+    let t1586 = p.l7 * t1560
+        + (p.ixx7 * t1548
+            + (t139 * t1563 - t161 * t1547 - (t160 * t1530 - t140 * t1562)))
+        + (t1580 - t16 * t1582);
+    let t1587 = p.iyy7 * t1549
+        + (t159 * t1530 + t140 * t1561 - (t161 * t1546 + t138 * t1563))
+        + (c_q8 * t1579 - s_q8 * t1581);
+    let t1588 = p.l7 * t1559
+        + (p.izz7 * t1532
+            + (t160 * t1546 - t138 * t1562 - (t139 * t1561 - t159 * t1547)))
+        + (s_q8 * t1579 + c_q8 * t1581 + t16 * t1573);
+    let t1589 = c_q7 * t1583 - s_q7 * t1584;
+    let t1590 = t1541 + t1589;
+    let t1591 = p.m6
+        * (t1537 + (t127 * t1530 + t113 * t1539 + (c_q5 * t128 + t114 * t1540)))
+        + (s_q7 * t1583 + c_q7 * t1584);
+    let t1592 = t1585 - t1542;
+    let t1593 = p.l6 * t1542
+        + (p.ixx6 * t1518
+            + (t112 * t1545 - t135 * t1529 - (t134 * t1530 - t113 * t1544)))
+        + (c_q7 * t1586 - s_q7 * t1587 - t15 * t1585);
+    let t1594 = p.iyy6 * t1531
+        + (t133 * t1530 + t113 * t1543 - (c_q5 * t135 + t114 * t1545))
+        + (s_q7 * t1586 + c_q7 * t1587);
+    let t1595 = p.l6 * t1541
+        + (p.izz6 * t1532 + (c_q5 * t134 - t114 * t1544 - (t112 * t1543 - t133 * t1529)))
+        + (t1588 + t15 * t1589);
+    let t1596 = s_q6 * t1591 + c_q6 * t1592;
+    let t1597 = t1525 + t1590;
+    let t1598 = p.m5 * (t1523 + (c_q5 * t102 + t86 * t1524))
+        + (c_q6 * t1591 - s_q6 * t1592);
+    let t1599 = t1596 - t1526;
+    let t1600 = p.l5 * t1526 + (p.ixx5 * t1518 + (t88 * t1528 - s_q5 * t109))
+        + (t1593 - t14 * t1596);
+    let t1601 = p.iyy5 * t1519 + (t88 * t1527 - c_q5 * t109)
+        + (c_q6 * t1594 - s_q6 * t1595);
+    let t1602 = p.l5 * t1525
+        + (c_q5 * t108 - t86 * t1528 - (t87 * t1527 - s_q5 * t107) - t796)
+        + (s_q6 * t1594 + c_q6 * t1595 + t14 * t1590);
+    let t1603 = c_q5 * t1597 - s_q5 * t1598;
+    let t1604 = c_q5 * t1600 - s_q5 * t1601 - t13 * t1599;
+    let t1605 = t1603 - t1517;
+    let t1606 = p.m4 * (t76 + t76) + (s_q5 * t1597 + c_q5 * t1598);
+    let t1607 = t778 + (p.ixx4 * t61 - t83) + (s_q5 * t1600 + c_q5 * t1601);
+    let t1608 = t82 - p.ixx4 * t60 - t779 - p.l4 * t1517 + (t1602 + t13 * t1603);
+    let t1609 = s_q4 * t1606 + c_q4 * t1599;
+    let t1610 = c_q4 * t1607 - s_q4 * t1608;
+    let t1611 = t1604 - t12 * t1609;
+    let t1612 = s_q4 * t1607 + c_q4 * t1608 + t12 * t1605;
+    let t1613 = c_q3 * t1605 - s_q3 * (c_q4 * t1606 - s_q4 * t1599);
+    let t1614 = p.m5 * (t886 + t886);
+    let t1615 = c_q6 * dq6 - t891;
+    let t1616 = t892 - s_q6 * dq6;
+    let t1617 = t118 + t118;
+    let t1618 = t895 + t895;
+    let t1619 = c_q6 * t1617 - s_q6 * t1618;
+    let t1620 = s_q6 * t1617 + c_q6 * t1618;
+    let t1621 = p.l6 * c_q6;
+    let t1622 = p.m6 * (p.l6 * t1616 - s_q6 * t128);
+    let t1623 = p.m6 * (s_q6 * t127 + t112 * t1621 + (t902 + t1620));
+    let t1624 = s_q6 * p.iyy6;
+    let t1625 = c_q6 * p.izz6;
+    let t1626 = s_q6 * s_q7;
+    let t1627 = s_q6 * c_q7;
+    let t1628 = t908 + s_q7 * t1615 + dq7 * t1627;
+    let t1629 = c_q7 * t1615 - t910 - dq7 * t1626;
+    let t1630 = c_q6 * t15;
+    let t1631 = t15 * t1616 - s_q6 * t145;
+    let t1632 = t1619 + (c_q6 * t144 + t113 * t1630);
+    let t1633 = s_q6 * t144 + t112 * t1630 + (t915 + t1620);
+    let t1634 = c_q7 * t1631 + s_q7 * t1632;
+    let t1635 = c_q7 * t1632 - s_q7 * t1631;
+    let t1636 = c_q6 * p.l7;
+    let t1637 = p.l7 * t1626;
+    let t1638 = p.m7 * (t1634 + p.l7 * t1616 - (t154 * t1627 + t139 * t1637));
+    let t1639 = p.m7 * (t153 * t1627 + t139 * t1636 + (t1633 + p.l7 * t1628));
+    let t1640 = p.ixx7 * t1626;
+    let t1641 = p.iyy7 * t1627;
+    let t1642 = c_q6 * p.izz7;
+    let t1643 = c_q8 * t1627 + c_q6 * s_q8;
+    let t1644 = c_q6 * c_q8 - s_q8 * t1627;
+    let t1645 = c_q8 * t1616 - s_q8 * t1629 - dq8 * t1643;
+    let t1646 = c_q6 * t16;
+    let t1647 = t16 * t1626;
+    let t1648 = t1635 + (c_q6 * t170 + t140 * t1646 + (t171 * t1626 + t138 * t1647));
+    let t1649 = t170 * t1627 + t139 * t1646 + (t1633 + t16 * t1628);
+    let t1650 = p.l8 * t1644;
+    let t1651 = p.l8 * t1626;
+    let t1652 = p.m8
+        * (t1634 + t16 * t1616 - (t171 * t1627 + t139 * t1647) + p.l8 * t1645
+            - (t179 * t1643 + t164 * t1651));
+    let t1653 = p.m8
+        * (c_q8 * t1648 - s_q8 * t1649
+            + (t178 * t1644 + t165 * t1650 + (t179 * t1626 + t166 * t1651)));
+    let t1654 = p.m8
+        * (t178 * t1643 + t164 * t1650 + (s_q8 * t1648 + c_q8 * t1649 + p.l8 * t1628));
+    let t1655 = p.ixx8 * t1626;
+    let t1656 = p.iyy8 * t1643;
+    let t1657 = p.izz8 * t1644;
+    let t1658 = p.iyy8 * (c_q8 * t1629 + s_q8 * t1616 + dq8 * t1644)
+        + (t185 * t1644 + t165 * t1655 - (t187 * t1626 + t166 * t1657));
+    let t1659 = p.l8 * t1654
+        + (p.ixx8 * t1628
+            + (t187 * t1643 + t164 * t1657 - (t186 * t1644 + t165 * t1656)));
+    let t1660 = p.l8 * t1652
+        + (p.izz8 * t1645
+            + (t186 * t1626 + t166 * t1656 - (t185 * t1643 + t164 * t1655)));
+    let t1661 = s_q8 * t1653 - c_q8 * t1654;
+    let t1662 = t1638 + t1652;
+    let t1663 = p.m7
+        * (t1635 + (c_q6 * t153 + t140 * t1636 + (t154 * t1626 + t138 * t1637)))
+        + (c_q8 * t1653 + s_q8 * t1654);
+    let t1664 = t1661 - t1639;
+    let t1665 = p.l7 * t1639
+        + (p.ixx7 * t1628 + (t161 * t1627 + t139 * t1642 - (c_q6 * t160 + t140 * t1641)))
+        + (t1659 - t16 * t1661);
+    let t1666 = p.iyy7 * t1629
+        + (c_q6 * t159 + t140 * t1640 - (t161 * t1626 + t138 * t1642))
+        + (c_q8 * t1658 - s_q8 * t1660);
+    let t1667 = p.l7 * t1638
+        + (p.izz7 * t1616
+            + (t160 * t1626 + t138 * t1641 - (t159 * t1627 + t139 * t1640)))
+        + (s_q8 * t1658 + c_q8 * t1660 + t16 * t1652);
+    let t1668 = c_q7 * t1662 - s_q7 * t1663;
+    let t1669 = t1622 + t1668;
+    let t1670 = p.m6 * (t1619 + (c_q6 * t127 + t113 * t1621))
+        + (s_q7 * t1662 + c_q7 * t1663);
+    let t1671 = t1664 - t1623;
+    let t1672 = p.l6 * t1623
+        + (t905 + (s_q6 * t135 + t112 * t1625 - (c_q6 * t134 + t113 * t1624)))
+        + (c_q7 * t1665 - s_q7 * t1666 - t15 * t1664);
+    let t1673 = p.iyy6 * t1615 + (c_q6 * t133 - t114 * t1625)
+        + (s_q7 * t1665 + c_q7 * t1666);
+    let t1674 = p.l6 * t1622 + (p.izz6 * t1616 + (t114 * t1624 - s_q6 * t133))
+        + (t1667 + t15 * t1668);
+    let t1675 = s_q6 * t1670 + c_q6 * t1671;
+    let t1676 = s_q6 * t1673 + c_q6 * t1674 + t14 * t1669;
+    let t1677 = p.m5 * (t101 + t101) + (c_q6 * t1670 - s_q6 * t1671);
+    let t1678 = t1675 - t1614;
+    let t1679 = p.l5 * t1614 + (t889 + (p.izz5 * t87 - t108)) + (t1672 - t14 * t1675);
+    let t1680 = t107 - p.izz5 * t86 - t890 + (c_q6 * t1673 - s_q6 * t1674);
+    let t1681 = c_q5 * t1669 - s_q5 * t1677;
+    let t1682 = s_q5 * t1669 + c_q5 * t1677;
+    let t1683 = s_q5 * t1679 + c_q5 * t1680;
+    let t1684 = c_q5 * t1679 - s_q5 * t1680 - t13 * t1678;
+    let t1685 = t1676 + t13 * t1681;
+    let t1686 = s_q4 * t1682 + c_q4 * t1678;
+    let t1687 = c_q4 * t1683 - s_q4 * t1685;
+    let t1688 = t1684 - t12 * t1686;
+    let t1689 = s_q4 * t1683 + c_q4 * t1685 + t12 * t1681;
+    let t1690 = c_q3 * t1681 - s_q3 * (c_q4 * t1682 - s_q4 * t1678);
+    let t1691 = p.m6 * (t977 + t977);
+    let t1692 = t982 - s_q7 * dq7;
+    let t1693 = t983 - c_q7 * dq7;
+    let t1694 = t145 + t145;
+    let t1695 = t986 + t986;
+    let t1696 = s_q7 * t1694 - c_q7 * t1695;
+    let t1697 = s_q7 * t1695 + c_q7 * t1694;
+    let t1698 = p.l7 * c_q7;
+    let t1699 = p.m7 * (t1696 - t992 - (t139 * t1698 - s_q7 * t154));
+    let t1700 = p.m7 * (p.l7 * t1692 - s_q7 * t153);
+    let t1701 = c_q7 * p.ixx7;
+    let t1702 = s_q7 * p.iyy7;
+    let t1703 = s_q7 * c_q8;
+    let t1704 = s_q7 * s_q8;
+    let t1705 = dq8 * t1703 - (t1001 + s_q8 * t1693);
+    let t1706 = c_q7 * t16;
+    let t1707 = t1697 + (c_q7 * t171 + t138 * t1706);
+    let t1708 = t16 * t1692 - s_q7 * t170;
+    let t1709 = p.l8 * t1704;
+    let t1710 = c_q7 * p.l8;
+    let t1711 = p.m8
+        * (t1696 - t1004 - (t139 * t1706 - s_q7 * t171) + p.l8 * t1705
+            - (t164 * t1710 - t179 * t1703));
+    let t1712 = p.m8
+        * (c_q8 * t1707 - s_q8 * t1708
+            + (t178 * t1704 + t165 * t1709 + (c_q7 * t179 + t166 * t1710)));
+    let t1713 = p.m8
+        * (t164 * t1709 - t178 * t1703 + (s_q8 * t1707 + c_q8 * t1708 + p.l8 * t1692));
+    let t1714 = c_q7 * p.ixx8;
+    let t1715 = p.iyy8 * t1703;
+    let t1716 = p.izz8 * t1704;
+    let t1717 = p.iyy8 * (c_q8 * t1693 - t999 + dq8 * t1704)
+        + (t185 * t1704 + t165 * t1714 - (c_q7 * t187 + t166 * t1716));
+    let t1718 = p.l8 * t1713
+        + (p.ixx8 * t1692
+            + (t164 * t1716 - t187 * t1703 - (t186 * t1704 - t165 * t1715)));
+    let t1719 = p.l8 * t1711
+        + (p.izz8 * t1705
+            + (c_q7 * t186 - t166 * t1715 - (t164 * t1714 - t185 * t1703)));
+    let t1720 = s_q8 * t1712 - c_q8 * t1713;
+    let t1721 = t1699 + t1711;
+    let t1722 = p.m7 * (t1697 + (c_q7 * t154 + t138 * t1698))
+        + (c_q8 * t1712 + s_q8 * t1713);
+    let t1723 = t1720 - t1700;
+    let t1724 = p.l7 * t1700 + (p.ixx7 * t1692 + (t140 * t1702 - s_q7 * t161))
+        + (t1718 - t16 * t1720);
+    let t1725 = p.iyy7 * t1693 + (t140 * t1701 - c_q7 * t161)
+        + (c_q8 * t1717 - s_q8 * t1719);
+    let t1726 = p.l7 * t1699
+        + (c_q7 * t160 - t138 * t1702 - (t139 * t1701 - s_q7 * t159) - t998)
+        + (s_q8 * t1717 + c_q8 * t1719 + t16 * t1711);
+    let t1727 = c_q7 * t1721 - s_q7 * t1722;
+    let t1728 = c_q7 * t1724 - s_q7 * t1725 - t15 * t1723;
+    let t1729 = t1727 - t1691;
+    let t1730 = p.m6 * (t128 + t128) + (s_q7 * t1721 + c_q7 * t1722);
+    let t1731 = t980 + (p.ixx6 * t113 - t135) + (s_q7 * t1724 + c_q7 * t1725);
+    let t1732 = t134 - p.ixx6 * t112 - t981 - p.l6 * t1691 + (t1726 + t15 * t1727);
+    let t1733 = c_q6 * t1730 - s_q6 * t1723;
+    let t1734 = s_q6 * t1730 + c_q6 * t1723;
+    let t1735 = c_q6 * t1731 - s_q6 * t1732;
+    let t1736 = t1728 - t14 * t1734;
+    let t1737 = s_q6 * t1731 + c_q6 * t1732 + t14 * t1729;
+    let t1738 = c_q5 * t1729 - s_q5 * t1733;
+    let t1739 = s_q5 * t1729 + c_q5 * t1733;
+    let t1740 = s_q5 * t1736 + c_q5 * t1735;
+    let t1741 = c_q5 * t1736 - s_q5 * t1735 - t13 * t1734;
+    let t1742 = t1737 + t13 * t1738;
+    let t1743 = s_q4 * t1739 + c_q4 * t1734;
+    let t1744 = c_q4 * t1740 - s_q4 * t1742;
+    let t1745 = t1741 - t12 * t1743;
+    let t1746 = s_q4 * t1740 + c_q4 * t1742 + t12 * t1738;
+    let t1747 = c_q3 * t1738 - s_q3 * (c_q4 * t1739 - s_q4 * t1734);
+    let t1748 = p.m7 * (t1048 + t1048);
+    let t1749 = t1054 - s_q8 * dq8;
+    let t1750 = t170 + t170;
+    let t1751 = t1056 + t1056;
+    let t1752 = p.l8 * c_q8;
+    let t1753 = p.m8 * (p.l8 * t1749 - s_q8 * t179);
+    let t1754 = p.m8 * (c_q8 * t1750 - s_q8 * t1751 + (c_q8 * t178 + t165 * t1752));
+    let t1755 = p.m8
+        * (s_q8 * t178 + t164 * t1752 + (t1060 + (s_q8 * t1750 + c_q8 * t1751)));
+    let t1756 = c_q8 * p.izz8;
+    let t1757 = p.iyy8 * (c_q8 * dq8 - t1053) + (c_q8 * t185 - t166 * t1756);
+    let t1758 = p.l8 * t1755
+        + (t1064 + (s_q8 * t187 + t164 * t1756 - (c_q8 * t186 + t165 * t358)));
+    let t1759 = p.l8 * t1753 + (p.izz8 * t1749 + (t166 * t358 - s_q8 * t185));
+    let t1760 = s_q8 * t1754 - c_q8 * t1755;
+    let t1761 = s_q8 * t1757 + c_q8 * t1759 + t16 * t1753;
+    let t1762 = p.m7 * (t153 + t153) + (c_q8 * t1754 + s_q8 * t1755);
+    let t1763 = t1760 - t1748;
+    let t1764 = p.l7 * t1748 + (t1051 + (p.izz7 * t139 - t160)) + (t1758 - t16 * t1760);
+    let t1765 = t159 - p.izz7 * t138 - t1052 + (c_q8 * t1757 - s_q8 * t1759);
+    let t1766 = c_q7 * t1753 - s_q7 * t1762;
+    let t1767 = s_q7 * t1753 + c_q7 * t1762;
+    let t1768 = s_q7 * t1764 + c_q7 * t1765;
+    let t1769 = c_q7 * t1764 - s_q7 * t1765 - t15 * t1763;
+    let t1770 = t1761 + t15 * t1766;
+    let t1771 = c_q6 * t1767 - s_q6 * t1763;
+    let t1772 = s_q6 * t1767 + c_q6 * t1763;
+    let t1773 = c_q6 * t1768 - s_q6 * t1770;
+    let t1774 = t1769 - t14 * t1772;
+    let t1775 = s_q6 * t1768 + c_q6 * t1770 + t14 * t1766;
+    let t1776 = c_q5 * t1766 - s_q5 * t1771;
+    let t1777 = s_q5 * t1766 + c_q5 * t1771;
+    let t1778 = s_q5 * t1774 + c_q5 * t1773;
+    let t1779 = c_q5 * t1774 - s_q5 * t1773 - t13 * t1772;
+    let t1780 = t1775 + t13 * t1776;
+    let t1781 = s_q4 * t1777 + c_q4 * t1772;
+    let t1782 = c_q4 * t1778 - s_q4 * t1780;
+    let t1783 = t1779 - t12 * t1781;
+    let t1784 = s_q4 * t1778 + c_q4 * t1780 + t12 * t1776;
+    let t1785 = c_q3 * t1776 - s_q3 * (c_q4 * t1777 - s_q4 * t1772);
+    let t1786 = p.m8 * (t1097 + t1097);
+    let t1787 = p.m8 * (t179 + t179);
+    let t1788 = t1101 + (p.ixx8 * t165 - t187);
+    let t1789 = t186 - p.ixx8 * t164 - t1102 - p.l8 * t1786;
+    let t1790 = c_q8 * t1787;
+    let t1791 = s_q8 * t1787;
+    let t1792 = c_q8 * t1788 - s_q8 * t1789;
+    let t1793 = t16 * t1791;
+    let t1794 = s_q8 * t1788 + c_q8 * t1789 - t16 * t1786;
+    let t1795 = c_q7 * t1786 + s_q7 * t1790;
+    let t1796 = c_q7 * t1790 - s_q7 * t1786;
+    let t1797 = c_q7 * t1792 - s_q7 * t1793;
+    let t1798 = c_q7 * t1793 + s_q7 * t1792 + t15 * t1791;
+    let t1799 = t1794 - t15 * t1795;
+    let t1800 = c_q6 * t1796 - s_q6 * t1791;
+    let t1801 = s_q6 * t1796 + c_q6 * t1791;
+    let t1802 = c_q6 * t1797 - s_q6 * t1799;
+    let t1803 = t1798 + t14 * t1801;
+    let t1804 = s_q6 * t1797 + c_q6 * t1799 - t14 * t1795;
+    let t1805 = c_q5 * t1795 + s_q5 * t1800;
+    let t1806 = c_q5 * t1800 - s_q5 * t1795;
+    let t1807 = c_q5 * t1802 - s_q5 * t1803;
+    let t1808 = c_q5 * t1803 + s_q5 * t1802 + t13 * t1801;
+    let t1809 = t1804 - t13 * t1805;
+    let t1810 = s_q4 * t1806 + c_q4 * t1801;
+    let t1811 = c_q4 * t1807 - s_q4 * t1809;
+    let t1812 = t1808 + t12 * t1810;
+    let t1813 = s_q4 * t1807 + c_q4 * t1809 - t12 * t1805;
+    let t1814 = c_q3 * t1805 + s_q3 * (c_q4 * t1806 - s_q4 * t1801);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t310) * (t10 * t10)
+                            + ((-T::lit(2.0))
+                                * (t10
+                                    * (c_q2 * (t312 - t11 * t310 - p.l2 * p.m2) - s_q2 * t306))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t314 + (t313 + t313 + (s_q3 * t386 + c_q3 * t396))))
+                                        + c_q2 * t402)
+                                    + c_q2
+                                        * (s_q2 * t402
+                                            + c_q2 * (p.izz2 + t262 + (t315 + (t314 + t403))))))),
+                    t405,
+                    t406,
+                    t408,
+                    t413,
+                    t421,
+                    t432,
+                    t351,
+                ],
+                [
+                    t405,
+                    p.ixx2 + t262
+                        + (t315
+                            + (t314
+                                + (c_q3 * (c_q3 * t374 - t387)
+                                    - s_q3 * (t385 - s_q3 * t395)))),
+                    t404,
+                    t433,
+                    t434,
+                    t435,
+                    t436,
+                    t350,
+                ],
+                [t406, t404, t403, t397, t412, t420, t431, t348],
+                [t408, t433, t397, t373, t382, t415, t437, t343],
+                [t413, t434, t412, t382, t393, t378, t426, t339],
+                [t421, t435, t420, t415, t378, t354, t438, t334],
+                [t432, t436, t431, t437, t426, t438, t370, T::lit(0.0)],
+                [t351, t350, t348, t343, t339, t334, T::lit(0.0), t270],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t18)
+                        + (s_q2 * (s_q3 * t497 + c_q3 * t496)
+                            + c_q2 * (p.l2 * t441 + (t498 + t11 * t499))
+                            + t10 * (t441 + t499))),
+                    -(c_q3 * t497 - s_q3 * t496 - t11 * (t445 + t495)
+                        - p.l2 * (p.m2 * t440)),
+                    -t498,
+                    -t493,
+                    -t487,
+                    -t479,
+                    -t473,
+                    -t465,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t21 + (t33 - dq2 * t32) + (t260 + t261))
+                        + s_q2
+                            * (p.iyy2 * t22 + (dq2 * t503 - t34)
+                                + (s_q3 * t642 + c_q3 * t643))
+                        + (c_q2
+                            * (dq2 * t502 - t33 - p.izz2 * t21 - p.l2 * t501
+                                + (t644 + t11 * t645))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t24 + p.l2 * t22 - t19 * t29))
+                                    + (p.izz2 * t22 + (dq2 * t31 - t34))
+                                    + (p.l3 * t54 + (p.izz3 * t40 + (t35 * t56 - t36 * t55))
+                                        + (t254 + t255 + t12 * t243)
+                                        + t11 * (c_q3 * t256 - s_q3 * t257))))
+                        + t10 * (t645 - t501)),
+                    -(t20 * t32 - t19 * t503 - (t20 * t502 - t19 * t31)
+                        + p.l2 * (p.m2 * (t26 + (t20 * t28 - t19 * t500)))
+                        + (c_q3 * t642 - s_q3 * t643 - t11 * (t641 - t517))),
+                    -t644,
+                    -t638,
+                    -t633,
+                    -t624,
+                    -t619,
+                    -t611,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t258 + s_q3 * t771 + (c_q3 * t772 - s_q3 * t259))
+                        + c_q2 * (t773 + t11 * t774) + t10 * t774),
+                    -(c_q3 * t771 - t260 - (t261 + s_q3 * t772) - t11 * (t770 - t648)),
+                    -t773,
+                    -t767,
+                    -t762,
+                    -t753,
+                    -t748,
+                    -t740,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t883 + c_q3 * t882) + c_q2 * (t884 + t11 * t885)
+                        + t10 * t885),
+                    -(c_q3 * t883 - s_q3 * t882 - t11 * t881),
+                    -t884,
+                    -t878,
+                    -t873,
+                    -t864,
+                    -t859,
+                    -t851,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t974 + c_q3 * t973) + c_q2 * (t975 + t11 * t976)
+                        + t10 * t976),
+                    -(c_q3 * t974 - s_q3 * t973 - t11 * t972),
+                    -t975,
+                    -t970,
+                    -t966,
+                    -t957,
+                    -t952,
+                    -t944,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1045 + c_q3 * t1044) + c_q2 * (t1046 - t11 * t1047)
+                        - t10 * t1047),
+                    -(c_q3 * t1045 - s_q3 * t1044 - t11 * t1043),
+                    -t1046,
+                    -t1041,
+                    -t1037,
+                    -t1030,
+                    -t1025,
+                    -t1017,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1094 + c_q3 * t1093) + c_q2 * (t1095 + t11 * t1096)
+                        + t10 * t1096),
+                    -(c_q3 * t1094 - s_q3 * t1093 - t11 * t1092),
+                    -t1095,
+                    -t1090,
+                    -t1086,
+                    -t1080,
+                    -t1076,
+                    -t1068,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1128 + c_q3 * t1127) + c_q2 * (t1129 - t11 * t1130)
+                        - t10 * t1130),
+                    -(c_q3 * t1128 - s_q3 * t1127 - t11 * t1126),
+                    -t1129,
+                    -t1124,
+                    -t1120,
+                    -t1114,
+                    -t1110,
+                    -t1104,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t1 * p.iyy2 + (c_q2 * t30 - dq2 * t1135)
+                            + (s_q3 * t1263 + c_q3 * t1264))
+                        + c_q2
+                            * (dq2 * t1134 - s_q2 * t30 - t0 * p.izz2 - p.l2 * t1133
+                                + (t1265 + t11 * t1266)) + t10 * (t1266 - t1133)),
+                    -(s_q2 * t32 + t19 * t1135 - (c_q2 * t31 + t20 * t1134)
+                        + p.l2 * (p.m2 * (t1132 + (s_q2 * t28 + c_q2 * p.l2 * t19)))
+                        + (c_q3 * t1263 - s_q3 * t1264 - t11 * (t1262 - t1146))),
+                    -t1265,
+                    -t1259,
+                    -t1254,
+                    -t1245,
+                    -t1240,
+                    -t1232,
+                ],
+                [
+                    -(s_q2
+                        * (t502 + (p.ixx2 * t20 - t32) + (s_q3 * t1397 + c_q3 * t1398))
+                        + c_q2
+                            * (t31 - p.ixx2 * t19 - t503 - p.l2 * t1267
+                                + (t1399 + t11 * t1400)) + t10 * (t1400 - t1267)),
+                    -(c_q3 * t1397 - s_q3 * t1398 - t11 * (t1396 - t1276)),
+                    -t1399,
+                    -t1393,
+                    -t1388,
+                    -t1379,
+                    -t1374,
+                    -t1366,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1514 + c_q3 * t1515) + c_q2 * (t1513 + t11 * t1516)
+                        + t10 * t1516),
+                    -(c_q3 * t1514 - s_q3 * t1515 - t11 * (t1512 - t1401)),
+                    -t1513,
+                    -t1509,
+                    -t1504,
+                    -t1495,
+                    -t1490,
+                    -t1482,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1611 + c_q3 * t1610) + c_q2 * (t1612 + t11 * t1613)
+                        + t10 * t1613),
+                    -(c_q3 * t1611 - s_q3 * t1610 - t11 * t1609),
+                    -t1612,
+                    -t1604,
+                    -t1602,
+                    -t1593,
+                    -t1588,
+                    -t1580,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1688 + c_q3 * t1687) + c_q2 * (t1689 + t11 * t1690)
+                        + t10 * t1690),
+                    -(c_q3 * t1688 - s_q3 * t1687 - t11 * t1686),
+                    -t1689,
+                    -t1684,
+                    -t1676,
+                    -t1672,
+                    -t1667,
+                    -t1659,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1745 + c_q3 * t1744) + c_q2 * (t1746 + t11 * t1747)
+                        + t10 * t1747),
+                    -(c_q3 * t1745 - s_q3 * t1744 - t11 * t1743),
+                    -t1746,
+                    -t1741,
+                    -t1737,
+                    -t1728,
+                    -t1726,
+                    -t1718,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1783 + c_q3 * t1782) + c_q2 * (t1784 + t11 * t1785)
+                        + t10 * t1785),
+                    -(c_q3 * t1783 - s_q3 * t1782 - t11 * t1781),
+                    -t1784,
+                    -t1779,
+                    -t1775,
+                    -t1769,
+                    -t1761,
+                    -t1758,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t1811 - s_q3 * t1812) + c_q2 * (t1813 - t11 * t1814)
+                        - t10 * t1814),
+                    c_q3 * t1812 + s_q3 * t1811 + t11 * t1810,
+                    -t1813,
+                    t1808,
+                    -t1804,
+                    t1798,
+                    -t1794,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 32;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "ixx7",
+    "ixx8",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "iyy7",
+    "iyy8",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+    "izz7",
+    "izz8",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.ixx7,
+                p.ixx8,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.iyy7,
+                p.iyy8,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+                p.izz7,
+                p.izz8,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 416 additions, 697 multiplications, 0 divisions, 8 sin_cos calls (1121 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = dq1 * s_q2;
+    let t9 = dq1 * c_q2;
+    let t10 = dq2 * t9;
+    let t11 = dq2 * t8;
+    let t12 = ddq1 * s_q2 + t10;
+    let t13 = ddq1 * c_q2 - t11;
+    let t14 = t7 + ddq1 * t0;
+    let t15 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t16 = s_q2 * t15;
+    let t17 = t14 + p.l2 * t13 - t8 * (p.l2 * dq2);
+    let t18 = dq2 * c_q3 + s_q3 * t8;
+    let t19 = c_q3 * t8 - dq2 * s_q3;
+    let t20 = dq3 + t9;
+    let t21 = ddq2 * c_q3 + s_q3 * t12 + dq3 * t19;
+    let t22 = c_q3 * t12 - ddq2 * s_q3 - dq3 * t18;
+    let t23 = ddq3 + t13;
+    let t24 = t1 * t9;
+    let t25 = dq2 * t1;
+    let t26 = t14 + t1 * t13 - t8 * t25;
+    let t27 = c_q2 * t15 + (t9 * t24 + dq2 * t25);
+    let t28 = t8 * t24 + (t16 + ddq2 * t1);
+    let t29 = c_q3 * t26 + s_q3 * t27;
+    let t30 = c_q3 * t27 - s_q3 * t26;
+    let t31 = p.l3 * t20;
+    let t32 = p.l3 * t18;
+    let t33 = t29 + p.l3 * t23 - t19 * t32;
+    let t34 = t19 * t31 + (t28 + p.l3 * t21);
+    let t35 = c_q4 * t19 + s_q4 * t20;
+    let t36 = c_q4 * t20 - s_q4 * t19;
+    let t37 = dq4 + t18;
+    let t38 = c_q4 * t22 + s_q4 * t23 + dq4 * t36;
+    let t39 = c_q4 * t23 - s_q4 * t22 - dq4 * t35;
+    let t40 = ddq4 + t21;
+    let t41 = t2 * t20;
+    let t42 = t2 * t18;
+    let t43 = t29 + t2 * t23 - t19 * t42;
+    let t44 = t30 + (t20 * t41 + t18 * t42);
+    let t45 = t19 * t41 + (t28 + t2 * t21);
+    let t46 = c_q4 * t44 - s_q4 * t45;
+    let t47 = s_q4 * t44 + c_q4 * t45;
+    let t48 = p.l4 * t36;
+    let t49 = p.l4 * t37;
+    let t50 = t43 + p.l4 * t39 - t35 * t49;
+    let t51 = t46 + (t36 * t48 + t37 * t49);
+    let t52 = t35 * t48 + (t47 + p.l4 * t40);
+    let t53 = c_q5 * t37 + s_q5 * t35;
+    let t54 = c_q5 * t35 - s_q5 * t37;
+    let t55 = dq5 + t36;
+    let t56 = c_q5 * t40 + s_q5 * t38 + dq5 * t54;
+    let t57 = c_q5 * t38 - s_q5 * t40 - dq5 * t53;
+    let t58 = ddq5 + t39;
+    let t59 = t3 * t36;
+    let t60 = t3 * t37;
+    let t61 = t43 + t3 * t39 - t35 * t60;
+    let t62 = t46 + (t36 * t59 + t37 * t60);
+    let t63 = t35 * t59 + (t47 + t3 * t40);
+    let t64 = c_q5 * t61 + s_q5 * t62;
+    let t65 = c_q5 * t62 - s_q5 * t61;
+    let t66 = p.l5 * t55;
+    let t67 = p.l5 * t53;
+    let t68 = t64 + p.l5 * t58 - t54 * t67;
+    let t69 = t65 + (t55 * t66 + t53 * t67);
+    let t70 = t54 * t66 + (t63 + p.l5 * t56);
+    let t71 = c_q6 * t54 + s_q6 * t55;
+    let t72 = c_q6 * t55 - s_q6 * t54;
+    let t73 = dq6 + t53;
+    let t74 = c_q6 * t57 + s_q6 * t58 + dq6 * t72;
+    let t75 = c_q6 * t58 - s_q6 * t57 - dq6 * t71;
+    let t76 = ddq6 + t56;
+    let t77 = t4 * t55;
+    let t78 = t4 * t53;
+    let t79 = t64 + t4 * t58 - t54 * t78;
+    let t80 = t65 + (t55 * t77 + t53 * t78);
+    let t81 = t54 * t77 + (t63 + t4 * t56);
+    let t82 = c_q6 * t80 - s_q6 * t81;
+    let t83 = s_q6 * t80 + c_q6 * t81;
+    let t84 = p.l6 * t72;
+    let t85 = p.l6 * t73;
+    let t86 = t79 + p.l6 * t75 - t71 * t85;
+    let t87 = t82 + (t72 * t84 + t73 * t85);
+    let t88 = t71 * t84 + (t83 + p.l6 * t76);
+    let t89 = c_q7 * t73 + s_q7 * t71;
+    let t90 = c_q7 * t71 - s_q7 * t73;
+    let t91 = dq7 + t72;
+    let t92 = c_q7 * t76 + s_q7 * t74 + dq7 * t90;
+    let t93 = c_q7 * t74 - s_q7 * t76 - dq7 * t89;
+    let t94 = ddq7 + t75;
+    let t95 = t5 * t72;
+    let t96 = t5 * t73;
+    let t97 = t79 + t5 * t75 - t71 * t96;
+    let t98 = t82 + (t72 * t95 + t73 * t96);
+    let t99 = t71 * t95 + (t83 + t5 * t76);
+    let t100 = c_q7 * t97 + s_q7 * t98;
+    let t101 = c_q7 * t98 - s_q7 * t97;
+    let t102 = p.l7 * t91;
+    let t103 = p.l7 * t89;
+    let t104 = t100 + p.l7 * t94 - t90 * t103;
+    let t105 = t101 + (t91 * t102 + t89 * t103);
+    let t106 = t90 * t102 + (t99 + p.l7 * t92);
+    let t107 = c_q8 * t90 + s_q8 * t91;
+    let t108 = c_q8 * t91 - s_q8 * t90;
+    let t109 = dq8 + t89;
+    let t110 = c_q8 * t93 + s_q8 * t94 + dq8 * t108;
+    let t111 = c_q8 * t94 - s_q8 * t93 - dq8 * t107;
+    let t112 = ddq8 + t92;
+    let t113 = t6 * t91;
+    let t114 = t6 * t89;
+    let t115 = t101 + (t91 * t113 + t89 * t114);
+    let t116 = t90 * t113 + (t99 + t6 * t92);
+    let t117 = p.l8 * t108;
+    let t118 = p.l8 * t109;
+    let t119 = t100 + t6 * t94 - t90 * t114 + p.l8 * t111 - t107 * t118;
+    let t120 = c_q8 * t115 - s_q8 * t116 + (t108 * t117 + t109 * t118);
+    let t121 = t107 * t117 + (s_q8 * t115 + c_q8 * t116 + p.l8 * t112);
+    let t122 = p.l3 * t34;
+    let t123 = p.l3 * t33;
+    let t124 = c_q3 * t33 - s_q3 * (t30 + (t20 * t31 + t18 * t32));
+    let t125 = p.l4 * t52;
+    let t126 = p.l4 * t50;
+    let t127 = s_q4 * t51 - c_q4 * t52;
+    let t128 = s_q4 * t126;
+    let t129 = t125 - t2 * t127;
+    let t130 = c_q4 * t126 + t2 * t50;
+    let t131 = c_q3 * t50 - s_q3 * (c_q4 * t51 + s_q4 * t52);
+    let t132 = p.l5 * t70;
+    let t133 = p.l5 * t68;
+    let t134 = c_q5 * t68 - s_q5 * t69;
+    let t135 = s_q5 * t68 + c_q5 * t69;
+    let t136 = s_q5 * t132;
+    let t137 = c_q5 * t132 + t3 * t70;
+    let t138 = t133 + t3 * t134;
+    let t139 = s_q4 * t135 - c_q4 * t70;
+    let t140 = c_q4 * t136 - s_q4 * t138;
+    let t141 = t137 - t2 * t139;
+    let t142 = s_q4 * t136 + c_q4 * t138 + t2 * t134;
+    let t143 = c_q3 * t134 - s_q3 * (c_q4 * t135 + s_q4 * t70);
+    let t144 = p.l6 * t88;
+    let t145 = p.l6 * t86;
+    let t146 = c_q6 * t87 + s_q6 * t88;
+    let t147 = s_q6 * t87 - c_q6 * t88;
+    let t148 = s_q6 * t145;
+    let t149 = t144 - t4 * t147;
+    let t150 = c_q6 * t145 + t4 * t86;
+    let t151 = c_q5 * t86 - s_q5 * t146;
+    let t152 = s_q5 * t86 + c_q5 * t146;
+    let t153 = s_q5 * t149 - c_q5 * t148;
+    let t154 = c_q5 * t149 + s_q5 * t148 - t3 * t147;
+    let t155 = t150 + t3 * t151;
+    let t156 = s_q4 * t152 + c_q4 * t147;
+    let t157 = c_q4 * t153 - s_q4 * t155;
+    let t158 = t154 - t2 * t156;
+    let t159 = s_q4 * t153 + c_q4 * t155 + t2 * t151;
+    let t160 = c_q3 * t151 - s_q3 * (c_q4 * t152 - s_q4 * t147);
+    let t161 = p.l7 * t106;
+    let t162 = p.l7 * t104;
+    let t163 = c_q7 * t104 - s_q7 * t105;
+    let t164 = s_q7 * t104 + c_q7 * t105;
+    let t165 = s_q7 * t161;
+    let t166 = c_q7 * t161 + t5 * t106;
+    let t167 = t162 + t5 * t163;
+    let t168 = c_q6 * t164 + s_q6 * t106;
+    let t169 = s_q6 * t164 - c_q6 * t106;
+    let t170 = c_q6 * t165 - s_q6 * t167;
+    let t171 = t166 - t4 * t169;
+    let t172 = s_q6 * t165 + c_q6 * t167 + t4 * t163;
+    let t173 = c_q5 * t163 - s_q5 * t168;
+    let t174 = s_q5 * t163 + c_q5 * t168;
+    let t175 = s_q5 * t171 + c_q5 * t170;
+    let t176 = c_q5 * t171 - s_q5 * t170 - t3 * t169;
+    let t177 = t172 + t3 * t173;
+    let t178 = s_q4 * t174 + c_q4 * t169;
+    let t179 = c_q4 * t175 - s_q4 * t177;
+    let t180 = t176 - t2 * t178;
+    let t181 = s_q4 * t175 + c_q4 * t177 + t2 * t173;
+    let t182 = c_q3 * t173 - s_q3 * (c_q4 * t174 - s_q4 * t169);
+    let t183 = p.l8 * t121;
+    let t184 = p.l8 * t119;
+    let t185 = c_q8 * t120 + s_q8 * t121;
+    let t186 = s_q8 * t120 - c_q8 * t121;
+    let t187 = s_q8 * t184;
+    let t188 = t183 - t6 * t186;
+    let t189 = c_q8 * t184 + t6 * t119;
+    let t190 = c_q7 * t119 - s_q7 * t185;
+    let t191 = s_q7 * t119 + c_q7 * t185;
+    let t192 = s_q7 * t188 - c_q7 * t187;
+    let t193 = c_q7 * t188 + s_q7 * t187 - t5 * t186;
+    let t194 = t189 + t5 * t190;
+    let t195 = c_q6 * t191 - s_q6 * t186;
+    let t196 = s_q6 * t191 + c_q6 * t186;
+    let t197 = c_q6 * t192 - s_q6 * t194;
+    let t198 = t193 - t4 * t196;
+    let t199 = s_q6 * t192 + c_q6 * t194 + t4 * t190;
+    let t200 = c_q5 * t190 - s_q5 * t195;
+    let t201 = s_q5 * t190 + c_q5 * t195;
+    let t202 = s_q5 * t198 + c_q5 * t197;
+    let t203 = c_q5 * t198 - s_q5 * t197 - t3 * t196;
+    let t204 = t199 + t3 * t200;
+    let t205 = s_q4 * t201 + c_q4 * t196;
+    let t206 = c_q4 * t202 - s_q4 * t204;
+    let t207 = t203 - t2 * t205;
+    let t208 = s_q4 * t202 + c_q4 * t204 + t2 * t200;
+    let t209 = c_q3 * t200 - s_q3 * (c_q4 * t201 - s_q4 * t196);
+    let t210 = s_q2 * t10;
+    let t211 = c_q2 * t11;
+    let t212 = t18 * t20;
+    let t213 = t18 * t19;
+    let t214 = s_q3 * t212;
+    let t215 = c_q3 * t212;
+    let t216 = c_q2 * t213;
+    let t217 = t36 * t37;
+    let t218 = t35 * t37;
+    let t219 = c_q4 * t217;
+    let t220 = s_q4 * t218;
+    let t221 = t219 + t220;
+    let t222 = s_q4 * t217;
+    let t223 = c_q4 * t218;
+    let t224 = t222 - t223;
+    let t225 = t53 * t55;
+    let t226 = t53 * t54;
+    let t227 = s_q5 * t225;
+    let t228 = c_q5 * t56 - t227;
+    let t229 = c_q5 * t225;
+    let t230 = s_q5 * t56 + t229;
+    let t231 = s_q4 * t226;
+    let t232 = c_q4 * t230 + t231;
+    let t233 = c_q4 * t226;
+    let t234 = s_q4 * t230 - t233;
+    let t235 = t72 * t73;
+    let t236 = t71 * t73;
+    let t237 = c_q6 * t235;
+    let t238 = s_q6 * t236;
+    let t239 = t237 + t238;
+    let t240 = s_q6 * t235;
+    let t241 = c_q6 * t236;
+    let t242 = t240 - t241;
+    let t243 = c_q5 * t76 - s_q5 * t239;
+    let t244 = s_q5 * t76 + c_q5 * t239;
+    let t245 = c_q4 * t244 - s_q4 * t242;
+    let t246 = s_q4 * t244 + c_q4 * t242;
+    let t247 = t89 * t91;
+    let t248 = t89 * t90;
+    let t249 = s_q7 * t247;
+    let t250 = c_q7 * t92 - t249;
+    let t251 = c_q7 * t247;
+    let t252 = s_q7 * t92 + t251;
+    let t253 = s_q6 * t248;
+    let t254 = c_q6 * t252 + t253;
+    let t255 = c_q6 * t248;
+    let t256 = s_q6 * t252 - t255;
+    let t257 = c_q5 * t250 - s_q5 * t254;
+    let t258 = s_q5 * t250 + c_q5 * t254;
+    let t259 = c_q4 * t258 - s_q4 * t256;
+    let t260 = s_q4 * t258 + c_q4 * t256;
+    let t261 = t108 * t109;
+    let t262 = t107 * t109;
+    let t263 = c_q8 * t261;
+    let t264 = s_q8 * t262;
+    let t265 = t263 + t264;
+    let t266 = s_q8 * t261;
+    let t267 = c_q8 * t262;
+    let t268 = t266 - t267;
+    let t269 = c_q7 * t112 - s_q7 * t265;
+    let t270 = s_q7 * t112 + c_q7 * t265;
+    let t271 = c_q6 * t270 - s_q6 * t268;
+    let t272 = s_q6 * t270 + c_q6 * t268;
+    let t273 = c_q5 * t269 - s_q5 * t271;
+    let t274 = s_q5 * t269 + c_q5 * t271;
+    let t275 = c_q4 * t274 - s_q4 * t272;
+    let t276 = s_q4 * t274 + c_q4 * t272;
+    let t277 = t8 * t9;
+    let t278 = t19 * t20;
+    let t279 = c_q3 * t278;
+    let t280 = s_q3 * t278;
+    let t281 = t35 * t36;
+    let t282 = c_q4 * t38 - t220;
+    let t283 = t223 + s_q4 * t38;
+    let t284 = c_q3 * t281;
+    let t285 = s_q3 * t281;
+    let t286 = t54 * t55;
+    let t287 = c_q5 * t286;
+    let t288 = t287 + s_q5 * t57;
+    let t289 = s_q5 * t286;
+    let t290 = c_q5 * t57 - t289;
+    let t291 = c_q4 * t290 - t231;
+    let t292 = t233 + s_q4 * t290;
+    let t293 = t71 * t72;
+    let t294 = c_q6 * t74 - t238;
+    let t295 = t241 + s_q6 * t74;
+    let t296 = c_q5 * t293;
+    let t297 = t296 + s_q5 * t294;
+    let t298 = s_q5 * t293;
+    let t299 = c_q5 * t294 - t298;
+    let t300 = c_q4 * t299 - s_q4 * t295;
+    let t301 = s_q4 * t299 + c_q4 * t295;
+    let t302 = t90 * t91;
+    let t303 = c_q7 * t302;
+    let t304 = t303 + s_q7 * t93;
+    let t305 = s_q7 * t302;
+    let t306 = c_q7 * t93 - t305;
+    let t307 = c_q6 * t306 - t253;
+    let t308 = t255 + s_q6 * t306;
+    let t309 = c_q5 * t304 + s_q5 * t307;
+    let t310 = c_q5 * t307 - s_q5 * t304;
+    let t311 = c_q4 * t310 - s_q4 * t308;
+    let t312 = s_q4 * t310 + c_q4 * t308;
+    let t313 = t107 * t108;
+    let t314 = c_q8 * t110 - t264;
+    let t315 = t267 + s_q8 * t110;
+    let t316 = c_q7 * t313;
+    let t317 = t316 + s_q7 * t314;
+    let t318 = s_q7 * t313;
+    let t319 = c_q7 * t314 - t318;
+    let t320 = c_q6 * t319 - s_q6 * t315;
+    let t321 = s_q6 * t319 + c_q6 * t315;
+    let t322 = c_q5 * t317 + s_q5 * t320;
+    let t323 = c_q5 * t320 - s_q5 * t317;
+    let t324 = c_q4 * t323 - s_q4 * t321;
+    let t325 = s_q4 * t323 + c_q4 * t321;
+    let t326 = t219 + s_q4 * t39;
+    let t327 = c_q4 * t39 - t222;
+    let t328 = t227 + t287;
+    let t329 = t289 - t229;
+    let t330 = c_q4 * t329 - s_q4 * t58;
+    let t331 = s_q4 * t329 + c_q4 * t58;
+    let t332 = t237 + s_q6 * t75;
+    let t333 = c_q6 * t75 - t240;
+    let t334 = t296 + s_q5 * t332;
+    let t335 = t298 - c_q5 * t332;
+    let t336 = c_q4 * t335 - s_q4 * t333;
+    let t337 = s_q4 * t335 + c_q4 * t333;
+    let t338 = t249 + t303;
+    let t339 = t305 - t251;
+    let t340 = c_q6 * t339 - s_q6 * t94;
+    let t341 = s_q6 * t339 + c_q6 * t94;
+    let t342 = c_q5 * t338 - s_q5 * t340;
+    let t343 = s_q5 * t338 + c_q5 * t340;
+    let t344 = c_q4 * t343 - s_q4 * t341;
+    let t345 = s_q4 * t343 + c_q4 * t341;
+    let t346 = t263 + s_q8 * t111;
+    let t347 = c_q8 * t111 - t266;
+    let t348 = t316 + s_q7 * t346;
+    let t349 = t318 - c_q7 * t346;
+    let t350 = c_q6 * t349 - s_q6 * t347;
+    let t351 = s_q6 * t349 + c_q6 * t347;
+    let t352 = c_q5 * t348 - s_q5 * t350;
+    let t353 = s_q5 * t348 + c_q5 * t350;
+    let t354 = c_q4 * t353 - s_q4 * t351;
+    let t355 = s_q4 * t353 + c_q4 * t351;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t7 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t17) + t0 * t17,
+                p.l2 * (t8 * (p.l2 * t9) + (t16 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t122) + c_q2 * (t123 + t1 * t124) + t0 * t124,
+                c_q3 * t122 + t1 * t34,
+                t123,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t129 - c_q3 * t128) + c_q2 * (t130 + t1 * t131)
+                    + t0 * t131,
+                c_q3 * t129 + s_q3 * t128 - t1 * t127,
+                t130,
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t140) + c_q2 * (t142 + t1 * t143)
+                    + t0 * t143,
+                c_q3 * t141 - s_q3 * t140 - t1 * t139,
+                t142,
+                t137,
+                t133,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 + t1 * t160)
+                    + t0 * t160,
+                c_q3 * t158 - s_q3 * t157 - t1 * t156,
+                t159,
+                t154,
+                t150,
+                t144,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t180 + c_q3 * t179) + c_q2 * (t181 + t1 * t182)
+                    + t0 * t182,
+                c_q3 * t180 - s_q3 * t179 - t1 * t178,
+                t181,
+                t176,
+                t172,
+                t166,
+                t162,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t207 + c_q3 * t206) + c_q2 * (t208 + t1 * t209)
+                    + t0 * t209,
+                c_q3 * t207 - s_q3 * t206 - t1 * t205,
+                t208,
+                t203,
+                t199,
+                t193,
+                t189,
+                t183,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t210 - t211,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t21 + t215) - t216,
+                c_q3 * t21 - t214,
+                -t213,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t40 + c_q3 * t221) + c_q2 * t224,
+                c_q3 * t40 - s_q3 * t221,
+                t224,
+                t40,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t228 + c_q3 * t232) + c_q2 * t234,
+                c_q3 * t228 - s_q3 * t232,
+                t234,
+                t228,
+                -t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t243 + c_q3 * t245) + c_q2 * t246,
+                c_q3 * t243 - s_q3 * t245,
+                t246,
+                t243,
+                t242,
+                t76,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t257 + c_q3 * t259) + c_q2 * t260,
+                c_q3 * t257 - s_q3 * t259,
+                t260,
+                t257,
+                t256,
+                t250,
+                -t248,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t273 + c_q3 * t275) + c_q2 * t276,
+                c_q3 * t273 - s_q3 * t275,
+                t276,
+                t273,
+                t272,
+                t269,
+                t268,
+                t112,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t211 + s_q2 * t12,
+                -t277,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t216 + s_q2 * (c_q3 * t22 - t280),
+                -(t279 + s_q3 * t22),
+                t213,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t282 - t285) + c_q2 * t283,
+                -(t284 + s_q3 * t282),
+                t283,
+                -t281,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t291 - s_q3 * t288) + c_q2 * t292,
+                -(c_q3 * t288 + s_q3 * t291),
+                t292,
+                -t288,
+                t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t300 - s_q3 * t297) + c_q2 * t301,
+                -(c_q3 * t297 + s_q3 * t300),
+                t301,
+                -t297,
+                t295,
+                -t293,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t311 - s_q3 * t309) + c_q2 * t312,
+                -(c_q3 * t309 + s_q3 * t311),
+                t312,
+                -t309,
+                t308,
+                -t304,
+                t248,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t324 - s_q3 * t322) + c_q2 * t325,
+                -(c_q3 * t322 + s_q3 * t324),
+                t325,
+                -t322,
+                t321,
+                -t317,
+                t315,
+                -t313,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * t13 - t210,
+                t277,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t280 - t215) + c_q2 * t23,
+                t214 + t279,
+                t23,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t285 - c_q3 * t326) + c_q2 * t327,
+                t284 + s_q3 * t326,
+                t327,
+                t281,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t328 + c_q3 * t330) + c_q2 * t331,
+                c_q3 * t328 - s_q3 * t330,
+                t331,
+                t328,
+                t58,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t334 + c_q3 * t336) + c_q2 * t337,
+                c_q3 * t334 - s_q3 * t336,
+                t337,
+                t334,
+                t333,
+                t293,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t342 + c_q3 * t344) + c_q2 * t345,
+                c_q3 * t342 - s_q3 * t344,
+                t345,
+                t342,
+                t341,
+                t338,
+                t94,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t354) + c_q2 * t355,
+                c_q3 * t352 - s_q3 * t354,
+                t355,
+                t352,
+                t351,
+                t348,
+                t347,
+                t313,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 23;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "ixx2 + ixx3",
+    "ixx4 + ixx5",
+    "ixx6 + iyy7 + izz8",
+    "ixx7 - iyy7 - izz8",
+    "ixx8",
+    "-ixx2 + iyy2 - izz2",
+    "ixx2 + iyy3 - izz3",
+    "ixx5 + iyy4 + izz3",
+    "-ixx5 + iyy5 + iyy6 + iyy7 + izz8",
+    "iyy8 - izz8",
+    "izz1 + izz2",
+    "izz3 + izz4",
+    "iyy6 + iyy7 + izz5 + izz8",
+    "-iyy6 - iyy7 + izz6 - izz8",
+    "izz7 + izz8",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 371 additions, 629 multiplications, 0 divisions, 8 sin_cos calls (1008 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = dq1 * s_q2;
+    let t9 = dq1 * c_q2;
+    let t10 = dq2 * t8;
+    let t11 = ddq1 * s_q2 + dq2 * t9;
+    let t12 = ddq1 * c_q2 - t10;
+    let t13 = t7 + ddq1 * t0;
+    let t14 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t15 = s_q2 * t14;
+    let t16 = t13 + p.l2 * t12 - t8 * (p.l2 * dq2);
+    let t17 = dq2 * c_q3 + s_q3 * t8;
+    let t18 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = dq3 + t9;
+    let t20 = ddq2 * c_q3 + s_q3 * t11 + dq3 * t18;
+    let t21 = c_q3 * t11 - ddq2 * s_q3 - dq3 * t17;
+    let t22 = ddq3 + t12;
+    let t23 = t1 * t9;
+    let t24 = dq2 * t1;
+    let t25 = t13 + t1 * t12 - t8 * t24;
+    let t26 = c_q2 * t14 + (t9 * t23 + dq2 * t24);
+    let t27 = t8 * t23 + (t15 + ddq2 * t1);
+    let t28 = c_q3 * t25 + s_q3 * t26;
+    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t30 = p.l3 * t19;
+    let t31 = p.l3 * t17;
+    let t32 = t28 + p.l3 * t22 - t18 * t31;
+    let t33 = t18 * t30 + (t27 + p.l3 * t20);
+    let t34 = c_q4 * t18 + s_q4 * t19;
+    let t35 = c_q4 * t19 - s_q4 * t18;
+    let t36 = dq4 + t17;
+    let t37 = c_q4 * t21 + s_q4 * t22 + dq4 * t35;
+    let t38 = c_q4 * t22 - s_q4 * t21 - dq4 * t34;
+    let t39 = ddq4 + t20;
+    let t40 = t2 * t19;
+    let t41 = t2 * t17;
+    let t42 = t28 + t2 * t22 - t18 * t41;
+    let t43 = t29 + (t19 * t40 + t17 * t41);
+    let t44 = t18 * t40 + (t27 + t2 * t20);
+    let t45 = c_q4 * t43 - s_q4 * t44;
+    let t46 = s_q4 * t43 + c_q4 * t44;
+    let t47 = p.l4 * t35;
+    let t48 = p.l4 * t36;
+    let t49 = t42 + p.l4 * t38 - t34 * t48;
+    let t50 = t45 + (t35 * t47 + t36 * t48);
+    let t51 = t34 * t47 + (t46 + p.l4 * t39);
+    let t52 = c_q5 * t36 + s_q5 * t34;
+    let t53 = c_q5 * t34 - s_q5 * t36;
+    let t54 = dq5 + t35;
+    let t55 = c_q5 * t39 + s_q5 * t37 + dq5 * t53;
+    let t56 = c_q5 * t37 - s_q5 * t39 - dq5 * t52;
+    let t57 = ddq5 + t38;
+    let t58 = t3 * t35;
+    let t59 = t3 * t36;
+    let t60 = t42 + t3 * t38 - t34 * t59;
+    let t61 = t45 + (t35 * t58 + t36 * t59);
+    let t62 = t34 * t58 + (t46 + t3 * t39);
+    let t63 = c_q5 * t60 + s_q5 * t61;
+    let t64 = c_q5 * t61 - s_q5 * t60;
+    let t65 = p.l5 * t54;
+    let t66 = p.l5 * t52;
+    let t67 = t63 + p.l5 * t57 - t53 * t66;
+    let t68 = t64 + (t54 * t65 + t52 * t66);
+    let t69 = t53 * t65 + (t62 + p.l5 * t55);
+    let t70 = c_q6 * t53 + s_q6 * t54;
+    let t71 = c_q6 * t54 - s_q6 * t53;
+    let t72 = dq6 + t52;
+    let t73 = c_q6 * t56 + s_q6 * t57 + dq6 * t71;
+    let t74 = c_q6 * t57 - s_q6 * t56 - dq6 * t70;
+    let t75 = ddq6 + t55;
+    let t76 = t4 * t54;
+    let t77 = t4 * t52;
+    let t78 = t63 + t4 * t57 - t53 * t77;
+    let t79 = t64 + (t54 * t76 + t52 * t77);
+    let t80 = t53 * t76 + (t62 + t4 * t55);
+    let t81 = c_q6 * t79 - s_q6 * t80;
+    let t82 = s_q6 * t79 + c_q6 * t80;
+    let t83 = p.l6 * t71;
+    let t84 = p.l6 * t72;
+    let t85 = t78 + p.l6 * t74 - t70 * t84;
+    let t86 = t81 + (t71 * t83 + t72 * t84);
+    let t87 = t70 * t83 + (t82 + p.l6 * t75);
+    let t88 = c_q7 * t72 + s_q7 * t70;
+    let t89 = c_q7 * t70 - s_q7 * t72;
+    let t90 = dq7 + t71;
+    let t91 = c_q7 * t75 + s_q7 * t73 + dq7 * t89;
+    let t92 = c_q7 * t73 - s_q7 * t75 - dq7 * t88;
+    let t93 = ddq7 + t74;
+    let t94 = t5 * t71;
+    let t95 = t5 * t72;
+    let t96 = t78 + t5 * t74 - t70 * t95;
+    let t97 = t81 + (t71 * t94 + t72 * t95);
+    let t98 = t70 * t94 + (t82 + t5 * t75);
+    let t99 = c_q7 * t96 + s_q7 * t97;
+    let t100 = c_q7 * t97 - s_q7 * t96;
+    let t101 = p.l7 * t90;
+    let t102 = p.l7 * t88;
+    let t103 = t99 + p.l7 * t93 - t89 * t102;
+    let t104 = t100 + (t90 * t101 + t88 * t102);
+    let t105 = t89 * t101 + (t98 + p.l7 * t91);
+    let t106 = c_q8 * t89 + s_q8 * t90;
+    let t107 = c_q8 * t90 - s_q8 * t89;
+    let t108 = dq8 + t88;
+    let t109 = c_q8 * t92 + s_q8 * t93 + dq8 * t107;
+    let t110 = ddq8 + t91;
+    let t111 = t6 * t90;
+    let t112 = t6 * t88;
+    let t113 = t100 + (t90 * t111 + t88 * t112);
+    let t114 = t89 * t111 + (t98 + t6 * t91);
+    let t115 = p.l8 * t107;
+    let t116 = p.l8 * t108;
+    let t117 = t99 + t6 * t93 - t89 * t112
+        + p.l8 * (c_q8 * t93 - s_q8 * t92 - dq8 * t106) - t106 * t116;
+    let t118 = c_q8 * t113 - s_q8 * t114 + (t107 * t115 + t108 * t116);
+    let t119 = t106 * t115 + (s_q8 * t113 + c_q8 * t114 + p.l8 * t110);
+    let t120 = p.l3 * t33;
+    let t121 = p.l3 * t32;
+    let t122 = c_q3 * t32 - s_q3 * (t29 + (t19 * t30 + t17 * t31));
+    let t123 = p.l4 * t51;
+    let t124 = p.l4 * t49;
+    let t125 = s_q4 * t50 - c_q4 * t51;
+    let t126 = s_q4 * t124;
+    let t127 = t123 - t2 * t125;
+    let t128 = c_q4 * t124 + t2 * t49;
+    let t129 = c_q3 * t49 - s_q3 * (c_q4 * t50 + s_q4 * t51);
+    let t130 = p.l5 * t69;
+    let t131 = p.l5 * t67;
+    let t132 = c_q5 * t67 - s_q5 * t68;
+    let t133 = s_q5 * t67 + c_q5 * t68;
+    let t134 = s_q5 * t130;
+    let t135 = c_q5 * t130 + t3 * t69;
+    let t136 = t131 + t3 * t132;
+    let t137 = s_q4 * t133 - c_q4 * t69;
+    let t138 = c_q4 * t134 - s_q4 * t136;
+    let t139 = t135 - t2 * t137;
+    let t140 = s_q4 * t134 + c_q4 * t136 + t2 * t132;
+    let t141 = c_q3 * t132 - s_q3 * (c_q4 * t133 + s_q4 * t69);
+    let t142 = p.l6 * t87;
+    let t143 = p.l6 * t85;
+    let t144 = c_q6 * t86 + s_q6 * t87;
+    let t145 = s_q6 * t86 - c_q6 * t87;
+    let t146 = s_q6 * t143;
+    let t147 = t142 - t4 * t145;
+    let t148 = c_q6 * t143 + t4 * t85;
+    let t149 = c_q5 * t85 - s_q5 * t144;
+    let t150 = s_q5 * t85 + c_q5 * t144;
+    let t151 = s_q5 * t147 - c_q5 * t146;
+    let t152 = c_q5 * t147 + s_q5 * t146 - t3 * t145;
+    let t153 = t148 + t3 * t149;
+    let t154 = s_q4 * t150 + c_q4 * t145;
+    let t155 = c_q4 * t151 - s_q4 * t153;
+    let t156 = t152 - t2 * t154;
+    let t157 = s_q4 * t151 + c_q4 * t153 + t2 * t149;
+    let t158 = c_q3 * t149 - s_q3 * (c_q4 * t150 - s_q4 * t145);
+    let t159 = p.l7 * t105;
+    let t160 = p.l7 * t103;
+    let t161 = c_q7 * t103 - s_q7 * t104;
+    let t162 = s_q7 * t103 + c_q7 * t104;
+    let t163 = s_q7 * t159;
+    let t164 = c_q7 * t159 + t5 * t105;
+    let t165 = t160 + t5 * t161;
+    let t166 = c_q6 * t162 + s_q6 * t105;
+    let t167 = s_q6 * t162 - c_q6 * t105;
+    let t168 = c_q6 * t163 - s_q6 * t165;
+    let t169 = t164 - t4 * t167;
+    let t170 = s_q6 * t163 + c_q6 * t165 + t4 * t161;
+    let t171 = c_q5 * t161 - s_q5 * t166;
+    let t172 = s_q5 * t161 + c_q5 * t166;
+    let t173 = s_q5 * t169 + c_q5 * t168;
+    let t174 = c_q5 * t169 - s_q5 * t168 - t3 * t167;
+    let t175 = t170 + t3 * t171;
+    let t176 = s_q4 * t172 + c_q4 * t167;
+    let t177 = c_q4 * t173 - s_q4 * t175;
+    let t178 = t174 - t2 * t176;
+    let t179 = s_q4 * t173 + c_q4 * t175 + t2 * t171;
+    let t180 = c_q3 * t171 - s_q3 * (c_q4 * t172 - s_q4 * t167);
+    let t181 = p.l8 * t119;
+    let t182 = p.l8 * t117;
+    let t183 = c_q8 * t118 + s_q8 * t119;
+    let t184 = s_q8 * t118 - c_q8 * t119;
+    let t185 = s_q8 * t182;
+    let t186 = t181 - t6 * t184;
+    let t187 = c_q8 * t182 + t6 * t117;
+    let t188 = c_q7 * t117 - s_q7 * t183;
+    let t189 = s_q7 * t117 + c_q7 * t183;
+    let t190 = s_q7 * t186 - c_q7 * t185;
+    let t191 = c_q7 * t186 + s_q7 * t185 - t5 * t184;
+    let t192 = t187 + t5 * t188;
+    let t193 = c_q6 * t189 - s_q6 * t184;
+    let t194 = s_q6 * t189 + c_q6 * t184;
+    let t195 = c_q6 * t190 - s_q6 * t192;
+    let t196 = t191 - t4 * t194;
+    let t197 = s_q6 * t190 + c_q6 * t192 + t4 * t188;
+    let t198 = c_q5 * t188 - s_q5 * t193;
+    let t199 = s_q5 * t188 + c_q5 * t193;
+    let t200 = s_q5 * t196 + c_q5 * t195;
+    let t201 = c_q5 * t196 - s_q5 * t195 - t3 * t194;
+    let t202 = t197 + t3 * t198;
+    let t203 = s_q4 * t199 + c_q4 * t194;
+    let t204 = c_q4 * t200 - s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = s_q4 * t200 + c_q4 * t202 + t2 * t198;
+    let t207 = c_q3 * t198 - s_q3 * (c_q4 * t199 - s_q4 * t194);
+    let t208 = t17 * t19;
+    let t209 = t17 * t18;
+    let t210 = c_q2 * t209;
+    let t211 = t35 * t36;
+    let t212 = t34 * t36;
+    let t213 = c_q4 * t211;
+    let t214 = s_q4 * t212;
+    let t215 = t213 + t214;
+    let t216 = s_q4 * t211;
+    let t217 = c_q4 * t212;
+    let t218 = t216 - t217;
+    let t219 = t52 * t54;
+    let t220 = t52 * t53;
+    let t221 = t71 * t72;
+    let t222 = t70 * t72;
+    let t223 = c_q6 * t221;
+    let t224 = t223 + s_q6 * t222;
+    let t225 = s_q6 * t221;
+    let t226 = t225 - c_q6 * t222;
+    let t227 = c_q5 * t75 - s_q5 * t224;
+    let t228 = s_q5 * t75 + c_q5 * t224;
+    let t229 = c_q4 * t228 - s_q4 * t226;
+    let t230 = s_q4 * t228 + c_q4 * t226;
+    let t231 = t88 * t90;
+    let t232 = t88 * t89;
+    let t233 = s_q7 * t231;
+    let t234 = c_q7 * t91 - t233;
+    let t235 = c_q7 * t231;
+    let t236 = s_q7 * t91 + t235;
+    let t237 = c_q6 * t236 + s_q6 * t232;
+    let t238 = s_q6 * t236 - c_q6 * t232;
+    let t239 = c_q5 * t234 - s_q5 * t237;
+    let t240 = s_q5 * t234 + c_q5 * t237;
+    let t241 = c_q4 * t240 - s_q4 * t238;
+    let t242 = s_q4 * t240 + c_q4 * t238;
+    let t243 = t107 * t108;
+    let t244 = t106 * t108;
+    let t245 = s_q8 * t244;
+    let t246 = c_q8 * t243 + t245;
+    let t247 = c_q8 * t244;
+    let t248 = s_q8 * t243 - t247;
+    let t249 = c_q7 * t110 - s_q7 * t246;
+    let t250 = s_q7 * t110 + c_q7 * t246;
+    let t251 = c_q6 * t250 - s_q6 * t248;
+    let t252 = s_q6 * t250 + c_q6 * t248;
+    let t253 = c_q5 * t249 - s_q5 * t251;
+    let t254 = s_q5 * t249 + c_q5 * t251;
+    let t255 = c_q4 * t254 - s_q4 * t252;
+    let t256 = s_q4 * t254 + c_q4 * t252;
+    let t257 = t18 * t19;
+    let t258 = t34 * t35;
+    let t259 = c_q4 * t37 - t214;
+    let t260 = t217 + s_q4 * t37;
+    let t261 = c_q3 * t258;
+    let t262 = s_q3 * t258;
+    let t263 = t53 * t54;
+    let t264 = c_q5 * t263;
+    let t265 = t264 + s_q5 * t56;
+    let t266 = s_q5 * t263;
+    let t267 = c_q5 * t56 - t266;
+    let t268 = c_q4 * t267 - s_q4 * t220;
+    let t269 = c_q4 * t220 + s_q4 * t267;
+    let t270 = t70 * t71;
+    let t271 = t89 * t90;
+    let t272 = t106 * t107;
+    let t273 = c_q8 * t109 - t245;
+    let t274 = t247 + s_q8 * t109;
+    let t275 = c_q7 * t272 + s_q7 * t273;
+    let t276 = c_q7 * t273 - s_q7 * t272;
+    let t277 = c_q6 * t276 - s_q6 * t274;
+    let t278 = s_q6 * t276 + c_q6 * t274;
+    let t279 = c_q5 * t275 + s_q5 * t277;
+    let t280 = c_q5 * t277 - s_q5 * t275;
+    let t281 = c_q4 * t280 - s_q4 * t278;
+    let t282 = s_q4 * t280 + c_q4 * t278;
+    let t283 = t213 + s_q4 * t38;
+    let t284 = c_q4 * t38 - t216;
+    let t285 = s_q5 * t219 + t264;
+    let t286 = t266 - c_q5 * t219;
+    let t287 = c_q4 * t286 - s_q4 * t57;
+    let t288 = s_q4 * t286 + c_q4 * t57;
+    let t289 = t223 + s_q6 * t74;
+    let t290 = c_q6 * t74 - t225;
+    let t291 = c_q5 * t270 + s_q5 * t289;
+    let t292 = s_q5 * t270 - c_q5 * t289;
+    let t293 = c_q4 * t292 - s_q4 * t290;
+    let t294 = s_q4 * t292 + c_q4 * t290;
+    let t295 = t233 + c_q7 * t271;
+    let t296 = s_q7 * t271 - t235;
+    let t297 = c_q6 * t296 - s_q6 * t93;
+    let t298 = s_q6 * t296 + c_q6 * t93;
+    let t299 = c_q5 * t295 - s_q5 * t297;
+    let t300 = s_q5 * t295 + c_q5 * t297;
+    let t301 = c_q4 * t300 - s_q4 * t298;
+    let t302 = s_q4 * t300 + c_q4 * t298;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t7 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t16) + t0 * t16,
+                p.l2 * (t8 * (p.l2 * t9) + (t15 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120) + c_q2 * (t121 + t1 * t122) + t0 * t122,
+                c_q3 * t120 + t1 * t33,
+                t121,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t127 - c_q3 * t126) + c_q2 * (t128 + t1 * t129)
+                    + t0 * t129,
+                c_q3 * t127 + s_q3 * t126 - t1 * t125,
+                t128,
+                t123,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t139 + c_q3 * t138) + c_q2 * (t140 + t1 * t141)
+                    + t0 * t141,
+                c_q3 * t139 - s_q3 * t138 - t1 * t137,
+                t140,
+                t135,
+                t131,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t156 + c_q3 * t155) + c_q2 * (t157 + t1 * t158)
+                    + t0 * t158,
+                c_q3 * t156 - s_q3 * t155 - t1 * t154,
+                t157,
+                t152,
+                t148,
+                t142,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t178 + c_q3 * t177) + c_q2 * (t179 + t1 * t180)
+                    + t0 * t180,
+                c_q3 * t178 - s_q3 * t177 - t1 * t176,
+                t179,
+                t174,
+                t170,
+                t164,
+                t160,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 + c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 - s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                t197,
+                t191,
+                t187,
+                t181,
+            ],
+            [
+                s_q2 * (s_q3 * t20 + c_q3 * t208) - t210,
+                c_q3 * t20 - s_q3 * t208,
+                -t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t39 + c_q3 * t215) + c_q2 * t218,
+                c_q3 * t39 - s_q3 * t215,
+                t218,
+                t39,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t227 + c_q3 * t229) + c_q2 * t230,
+                c_q3 * t227 - s_q3 * t229,
+                t230,
+                t227,
+                t226,
+                t75,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t239 + c_q3 * t241) + c_q2 * t242,
+                c_q3 * t239 - s_q3 * t241,
+                t242,
+                t239,
+                t238,
+                t234,
+                -t232,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t253 + c_q3 * t255) + c_q2 * t256,
+                c_q3 * t253 - s_q3 * t255,
+                t256,
+                t253,
+                t252,
+                t249,
+                t248,
+                t110,
+            ],
+            [
+                c_q2 * t10 + s_q2 * t11,
+                -(t8 * t9),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t210 + s_q2 * (c_q3 * t21 - s_q3 * t257),
+                -(c_q3 * t257 + s_q3 * t21),
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t259 - t262) + c_q2 * t260,
+                -(t261 + s_q3 * t259),
+                t260,
+                -t258,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t268 - s_q3 * t265) + c_q2 * t269,
+                -(c_q3 * t265 + s_q3 * t268),
+                t269,
+                -t265,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t281 - s_q3 * t279) + c_q2 * t282,
+                -(c_q3 * t279 + s_q3 * t281),
+                t282,
+                -t279,
+                t278,
+                -t275,
+                t274,
+                -t272,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t262 - c_q3 * t283) + c_q2 * t284,
+                t261 + s_q3 * t283,
+                t284,
+                t258,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t285 + c_q3 * t287) + c_q2 * t288,
+                c_q3 * t285 - s_q3 * t287,
+                t288,
+                t285,
+                t57,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t291 + c_q3 * t293) + c_q2 * t294,
+                c_q3 * t291 - s_q3 * t293,
+                t294,
+                t291,
+                t290,
+                t270,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t299 + c_q3 * t301) + c_q2 * t302,
+                c_q3 * t299 - s_q3 * t301,
+                t302,
+                t299,
+                t298,
+                t295,
+                t93,
+                T::lit(0.0),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 26 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (26 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.ixx2 + p.ixx3,
+                p.ixx4 + p.ixx5,
+                p.ixx6 + p.iyy7 + p.izz8,
+                p.ixx7 - p.iyy7 - p.izz8,
+                p.ixx8,
+                p.iyy2 - p.ixx2 - p.izz2,
+                p.ixx2 + p.iyy3 - p.izz3,
+                p.ixx5 + p.izz3 + p.iyy4,
+                p.iyy7 + p.izz8 + p.iyy5 + p.iyy6 - p.ixx5,
+                p.iyy8 - p.izz8,
+                p.izz2 + p.izz1,
+                p.izz3 + p.izz4,
+                p.iyy7 + p.izz8 + p.iyy6 + p.izz5,
+                p.izz6 - p.iyy7 - p.izz8 - p.iyy6,
+                p.izz8 + p.izz7,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -5961,7 +9884,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 599, 7),
     ("bias", 632, 7),
     ("gravity", 214, 8),
@@ -5973,6 +9896,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("coupling_matrix", 1080, 8),
     ("kinetic_energy", 694, 8),
     ("potential_energy", 87, 8),
+    ("linearisation_terms", 7986, 8),
+    ("regressor", 1121, 8),
+    ("base_regressor", 1008, 8),
+    ("base_parameters", 26, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 349, 3),

@@ -1900,8 +1900,9 @@ pub fn linearisation_terms<T: crate::Real>(
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
-/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
 pub fn forward_dynamics_jacobians<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -1933,19 +1934,6 @@ pub const THETA: [&str; NTHETA] = [
     "i4x",
     "i4y",
     "i4z",
-];
-/// The number of base parameters: the combinations of θ the equations can identify.
-pub const NBASE: usize = 8;
-/// The base parameters, as combinations of θ (coefficients in the other parameters).
-pub const BASE_PARAMETERS: [&str; NBASE] = [
-    "m1 + i2/l2^2",
-    "i1 + l1^2*i2/l2^2",
-    "m3 + i2/l2^2",
-    "i3 + i2*l3^2/l2^2 + i4z",
-    "m2 - i2/l2^2",
-    "m4",
-    "i4x",
-    "i4y - i4z",
 ];
 /// The inertial parameters θ of a parameter set.
 pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
@@ -2089,6 +2077,19 @@ pub fn regressor<T: crate::Real>(
         ]),
     )
 }
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 8;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1 + i2/l2^2",
+    "i1 + l1^2*i2/l2^2",
+    "m3 + i2/l2^2",
+    "i3 + i2*l3^2/l2^2 + i4z",
+    "m2 - i2/l2^2",
+    "m4",
+    "i4x",
+    "i4y - i4z",
+];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
 /// Cost: 57 additions, 275 multiplications, 4 divisions, 4 sin_cos calls (340 operations). Built from the expanded form.

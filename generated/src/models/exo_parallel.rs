@@ -430,7 +430,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 17 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (61 operations). Built from the expanded form.
+/// Cost: 17 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (61 operations). Built from the expanded form (562 with the structured form).
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -485,8 +485,9 @@ pub fn linearisation_terms<T: crate::Real>(
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
-/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the symbolic partial
-/// derivatives of Q: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as [`forward_dynamics`].
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
 pub fn forward_dynamics_jacobians<T: crate::Real>(
     p: &Params<T>,
     q: &nalgebra::SVector<T, NQ>,
@@ -508,16 +509,6 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
 pub const NTHETA: usize = 8;
 /// The inertial parameters θ, in order.
 pub const THETA: [&str; NTHETA] = ["m1", "i1", "m3", "i3", "m4", "i4x", "i4y", "i4z"];
-/// The number of base parameters: the combinations of θ the equations can identify.
-pub const NBASE: usize = 5;
-/// The base parameters, as combinations of θ (coefficients in the other parameters).
-pub const BASE_PARAMETERS: [&str; NBASE] = [
-    "m1 + m3",
-    "i1 + i3 + i4z",
-    "m4",
-    "i4x",
-    "i4y - i4z",
-];
 /// The inertial parameters θ of a parameter set.
 pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
     let _ = p;
@@ -527,7 +518,7 @@ pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
 }
 /// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
 ///
-/// Cost: 8 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (38 operations). Built from the expanded form.
+/// Cost: 8 additions, 28 multiplications, 0 divisions, 2 sin_cos calls (38 operations). Built from the expanded form (135 with the structured form).
 #[inline]
 pub fn regressor<T: crate::Real>(
     p: &Params<T>,
@@ -562,9 +553,19 @@ pub fn regressor<T: crate::Real>(
         ]),
     )
 }
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 5;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1 + m3",
+    "i1 + i3 + i4z",
+    "m4",
+    "i4x",
+    "i4y - i4z",
+];
 /// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
 ///
-/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations). Built from the expanded form.
+/// Cost: 7 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (35 operations). Built from the expanded form (126 with the structured form).
 #[inline]
 pub fn base_regressor<T: crate::Real>(
     p: &Params<T>,

@@ -5526,6 +5526,7755 @@ pub fn potential_energy<T: crate::Real>(
                                                     + (T::lit(0.333)
                                                         + T::lit(0.003141) * s_panda_joint2)))))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 6713 additions, 7894 multiplications, 0 divisions, 7 sin_cos calls (14614 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let _ = tau;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let t0 = c_panda_joint2 * dpanda_joint2;
+    let t1 = s_panda_joint2 * dpanda_joint2;
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let t2 = s_panda_joint2 * c_panda_joint3;
+    let t3 = s_panda_joint2 * s_panda_joint3;
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let t4 = c_panda_joint2 * c_panda_joint4 + t2 * s_panda_joint4;
+    let t5 = c_panda_joint2 * s_panda_joint4 - t2 * c_panda_joint4;
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let t6 = t3 * s_panda_joint5 + t5 * c_panda_joint5;
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t7 = dpanda_joint1 * s_panda_joint2;
+    let t8 = dpanda_joint1 * c_panda_joint2;
+    let t9 = ddpanda_joint1 * c_panda_joint2;
+    let t10 = dpanda_joint2 * t8;
+    let t11 = dpanda_joint2 * t7;
+    let t12 = ddpanda_joint1 * s_panda_joint2 + t10;
+    let t13 = t11 - t9;
+    let t14 = p.g * s_panda_joint2;
+    let t15 = p.g * c_panda_joint2;
+    let t16 = T::lit(0.003495) * t12;
+    let t17 = T::lit(0.02872) * dpanda_joint2;
+    let t18 = (-T::lit(0.003495)) * t8 + t17;
+    let t19 = (-T::lit(0.003141)) * dpanda_joint2;
+    let t20 = T::lit(0.003495) * t7;
+    let t21 = t19 + t20;
+    let t22 = T::lit(0.02872) * t7 + (-T::lit(0.003141)) * t8;
+    let t23 = t8 * t22;
+    let t24 = t7 * t22;
+    let t25 = p.m_panda_link2
+        * (T::lit(0.02872) * t12 + T::lit(0.003141) * t13 + (t8 * t18 - t7 * t21));
+    let t26 = p.ixy_panda_link2 * t8;
+    let t27 = dpanda_joint2 * p.ixz_panda_link2;
+    let t28 = t27 - (p.ixx_panda_link2 * t7 + t26);
+    let t29 = p.ixy_panda_link2 * t7;
+    let t30 = dpanda_joint2 * p.iyz_panda_link2;
+    let t31 = t30 - (t29 + p.iyy_panda_link2 * t8);
+    let t32 = dpanda_joint2 * p.izz_panda_link2
+        - (p.ixz_panda_link2 * t7 + p.iyz_panda_link2 * t8);
+    let t33 = p.ixy_panda_link2 * t12;
+    let t34 = t8 * t32;
+    let t35 = t7 * t32;
+    let t36 = c_panda_joint3 * t7;
+    let t37 = dpanda_joint2 * s_panda_joint3;
+    let t38 = t37 - t36;
+    let t39 = s_panda_joint3 * t7 + dpanda_joint2 * c_panda_joint3;
+    let t40 = dpanda_joint3 + t8;
+    let t41 = c_panda_joint3 * t12;
+    let t42 = ddpanda_joint2 * s_panda_joint3;
+    let t43 = s_panda_joint3 * t12 + ddpanda_joint2 * c_panda_joint3;
+    let t44 = dpanda_joint3 * t39;
+    let t45 = t42 - t41 + t44;
+    let t46 = t43 - dpanda_joint3 * t38;
+    let t47 = ddpanda_joint3 - t13;
+    let t48 = t7 * t8;
+    let t49 = t7 * t7;
+    let t50 = (-T::lit(0.316)) * t48 + (T::lit(0.316) * ddpanda_joint2 - t14);
+    let t51 = T::lit(0.316) * (dpanda_joint2 * dpanda_joint2) + T::lit(0.316) * t49
+        - t15;
+    let t52 = T::lit(0.316) * t12 + T::lit(0.316) * t10;
+    let t53 = c_panda_joint3 * t50 + s_panda_joint3 * t52;
+    let t54 = c_panda_joint3 * t52 - s_panda_joint3 * t50;
+    let t55 = (-T::lit(0.039252)) * t40;
+    let t56 = (-T::lit(0.066502)) * t39 + t55;
+    let t57 = T::lit(0.027518) * t40;
+    let t58 = T::lit(0.066502) * t38;
+    let t59 = t57 + t58;
+    let t60 = T::lit(0.039252) * t38 + (-T::lit(0.027518)) * t39;
+    let t61 = t39 * t60;
+    let t62 = p.m_panda_link3
+        * (t61 - t40 * t59
+            + (t53 + ((-T::lit(0.066502)) * t46 + (-T::lit(0.039252)) * t47)));
+    let t63 = p.m_panda_link3
+        * (t40 * t56 - t38 * t60
+            + (t54 + (T::lit(0.027518) * t47 + T::lit(0.066502) * t45)));
+    let t64 = p.m_panda_link3
+        * (t38 * t59 - t39 * t56
+            + (T::lit(0.039252) * t45 + (-T::lit(0.027518)) * t46 - t51));
+    let t65 = p.ixy_panda_link3 * t39;
+    let t66 = p.ixz_panda_link3 * t40;
+    let t67 = t66 + (p.ixx_panda_link3 * t38 + t65);
+    let t68 = p.ixy_panda_link3 * t38;
+    let t69 = p.iyz_panda_link3 * t40;
+    let t70 = t69 + (t68 + p.iyy_panda_link3 * t39);
+    let t71 = p.izz_panda_link3 * t40
+        + (p.ixz_panda_link3 * t38 + p.iyz_panda_link3 * t39);
+    let t72 = t39 * t71;
+    let t73 = c_panda_joint4 * t38 + s_panda_joint4 * t40;
+    let t74 = c_panda_joint4 * t40 - s_panda_joint4 * t38;
+    let t75 = dpanda_joint4 - t39;
+    let t76 = c_panda_joint4 * t45 + s_panda_joint4 * t47 + dpanda_joint4 * t74;
+    let t77 = c_panda_joint4 * t47 - s_panda_joint4 * t45 - dpanda_joint4 * t73;
+    let t78 = ddpanda_joint4 - t46;
+    let t79 = t39 * t39;
+    let t80 = t38 * t39;
+    let t81 = t53 + ((-T::lit(0.0825)) * t79 + (-T::lit(0.0825)) * (t40 * t40));
+    let t82 = T::lit(0.0825) * t80 + (t54 + T::lit(0.0825) * t47);
+    let t83 = T::lit(0.0825) * (t38 * t40) + ((-T::lit(0.0825)) * t46 - t51);
+    let t84 = c_panda_joint4 * t81 + s_panda_joint4 * t83;
+    let t85 = c_panda_joint4 * t83 - s_panda_joint4 * t81;
+    let t86 = (-T::lit(0.027454)) * t76;
+    let t87 = (-T::lit(0.104419)) * t75;
+    let t88 = T::lit(0.027454) * t74 + t87;
+    let t89 = (-T::lit(0.05317)) * t75;
+    let t90 = (-T::lit(0.027454)) * t73;
+    let t91 = t89 + t90;
+    let t92 = T::lit(0.104419) * t73 + T::lit(0.05317) * t74;
+    let t93 = t74 * t92;
+    let t94 = t73 * t92;
+    let t95 = p.m_panda_link4
+        * (t93 - t75 * t91
+            + (t84 + (T::lit(0.027454) * t77 + (-T::lit(0.104419)) * t78)));
+    let t96 = p.m_panda_link4
+        * (t75 * t88 - t94 + (t85 + ((-T::lit(0.05317)) * t78 + t86)));
+    let t97 = p.m_panda_link4
+        * (t73 * t91 - t74 * t88
+            + (T::lit(0.104419) * t76 + T::lit(0.05317) * t77 - t82));
+    let t98 = p.ixy_panda_link4 * t74;
+    let t99 = p.ixz_panda_link4 * t75;
+    let t100 = t99 + (p.ixx_panda_link4 * t73 + t98);
+    let t101 = p.ixy_panda_link4 * t73;
+    let t102 = p.iyz_panda_link4 * t75;
+    let t103 = t102 + (t101 + p.iyy_panda_link4 * t74);
+    let t104 = p.izz_panda_link4 * t75
+        + (p.ixz_panda_link4 * t73 + p.iyz_panda_link4 * t74);
+    let t105 = p.ixy_panda_link4 * t77;
+    let t106 = p.ixy_panda_link4 * t76;
+    let t107 = t74 * t104;
+    let t108 = t73 * t104;
+    let t109 = c_panda_joint5 * t73 - s_panda_joint5 * t75;
+    let t110 = s_panda_joint5 * t73 + c_panda_joint5 * t75;
+    let t111 = dpanda_joint5 + t74;
+    let t112 = c_panda_joint5 * t76 - s_panda_joint5 * t78 - dpanda_joint5 * t110;
+    let t113 = s_panda_joint5 * t76 + c_panda_joint5 * t78 + dpanda_joint5 * t109;
+    let t114 = ddpanda_joint5 + t77;
+    let t115 = T::lit(0.384) * t73 + T::lit(0.0825) * t74;
+    let t116 = t74 * t115;
+    let t117 = t75 * t75;
+    let t118 = t73 * t115;
+    let t119 = t73 * t75;
+    let t120 = t74 * t75;
+    let t121 = t116 + T::lit(0.0825) * t117 + (t84 + (-T::lit(0.384)) * t78);
+    let t122 = (-T::lit(0.384)) * t117 - t118 + (t85 + (-T::lit(0.0825)) * t78);
+    let t123 = (-T::lit(0.0825)) * t119 + T::lit(0.384) * t120
+        + (T::lit(0.384) * t76 + T::lit(0.0825) * t77 - t82);
+    let t124 = c_panda_joint5 * t121 - s_panda_joint5 * t123;
+    let t125 = s_panda_joint5 * t121 + c_panda_joint5 * t123;
+    let t126 = T::lit(0.038437) * t112;
+    let t127 = (-T::lit(0.041065)) * t111;
+    let t128 = T::lit(0.038437) * t110 + t127;
+    let t129 = (-T::lit(0.011953)) * t111;
+    let t130 = T::lit(0.038437) * t109;
+    let t131 = t129 + t130;
+    let t132 = T::lit(0.041065) * t109 + (-T::lit(0.011953)) * t110;
+    let t133 = t110 * t132;
+    let t134 = t109 * t132;
+    let t135 = p.m_panda_link5
+        * (t124 + (T::lit(0.038437) * t113 + (-T::lit(0.041065)) * t114)
+            - (t133 + t111 * t131));
+    let t136 = p.m_panda_link5
+        * (t111 * t128 - t134 + ((-T::lit(0.011953)) * t114 + t126 - t125));
+    let t137 = p.m_panda_link5
+        * (t109 * t131 + t110 * t128
+            + (t122 + (T::lit(0.041065) * t112 + (-T::lit(0.011953)) * t113)));
+    let t138 = p.ixy_panda_link5 * t110;
+    let t139 = p.ixz_panda_link5 * t111;
+    let t140 = t139 + (p.ixx_panda_link5 * t109 - t138);
+    let t141 = p.ixy_panda_link5 * t109;
+    let t142 = p.iyz_panda_link5 * t111;
+    let t143 = t142 + (t141 - p.iyy_panda_link5 * t110);
+    let t144 = p.izz_panda_link5 * t111
+        + (p.ixz_panda_link5 * t109 - p.iyz_panda_link5 * t110);
+    let t145 = p.ixy_panda_link5 * t113;
+    let t146 = p.ixy_panda_link5 * t112;
+    let t147 = t110 * t144;
+    let t148 = t109 * t144;
+    let t149 = c_panda_joint6 * t109 + s_panda_joint6 * t111;
+    let t150 = c_panda_joint6 * t111 - s_panda_joint6 * t109;
+    let t151 = dpanda_joint6 + t110;
+    let t152 = c_panda_joint6 * t112 + s_panda_joint6 * t114 + dpanda_joint6 * t150;
+    let t153 = c_panda_joint6 * t114 - s_panda_joint6 * t112 - dpanda_joint6 * t149;
+    let t154 = ddpanda_joint6 + t113;
+    let t155 = c_panda_joint6 * t124 + s_panda_joint6 * t122;
+    let t156 = c_panda_joint6 * t122 - s_panda_joint6 * t124;
+    let t157 = T::lit(0.010517) * t152;
+    let t158 = T::lit(0.014117) * t151;
+    let t159 = (-T::lit(0.010517)) * t150 + t158;
+    let t160 = T::lit(0.060149) * t151;
+    let t161 = T::lit(0.010517) * t149;
+    let t162 = t160 + t161;
+    let t163 = (-T::lit(0.014117)) * t149 + (-T::lit(0.060149)) * t150;
+    let t164 = t150 * t163;
+    let t165 = t149 * t163;
+    let t166 = p.m_panda_link6
+        * (t164 - t151 * t162
+            + (t155 + ((-T::lit(0.010517)) * t153 + T::lit(0.014117) * t154)));
+    let t167 = p.m_panda_link6
+        * (t151 * t159 - t165 + (t156 + (T::lit(0.060149) * t154 + t157)));
+    let t168 = p.m_panda_link6
+        * (t149 * t162 - t150 * t159
+            + (t125 + ((-T::lit(0.014117)) * t152 + (-T::lit(0.060149)) * t153)));
+    let t169 = p.ixy_panda_link6 * t150;
+    let t170 = p.ixz_panda_link6 * t151;
+    let t171 = t170 + (p.ixx_panda_link6 * t149 + t169);
+    let t172 = p.ixy_panda_link6 * t149;
+    let t173 = p.iyz_panda_link6 * t151;
+    let t174 = t173 + (t172 + p.iyy_panda_link6 * t150);
+    let t175 = p.izz_panda_link6 * t151
+        + (p.ixz_panda_link6 * t149 + p.iyz_panda_link6 * t150);
+    let t176 = p.ixy_panda_link6 * t153;
+    let t177 = p.ixy_panda_link6 * t152;
+    let t178 = t150 * t175;
+    let t179 = t149 * t175;
+    let t180 = c_panda_joint7 * t149 + s_panda_joint7 * t151;
+    let t181 = c_panda_joint7 * t151 - s_panda_joint7 * t149;
+    let t182 = dpanda_joint7 - t150;
+    let t183 = c_panda_joint7 * t152 + s_panda_joint7 * t154 + dpanda_joint7 * t181;
+    let t184 = c_panda_joint7 * t154 - s_panda_joint7 * t152 - dpanda_joint7 * t180;
+    let t185 = ddpanda_joint7 - t153;
+    let t186 = t150 * t150;
+    let t187 = t149 * t150;
+    let t188 = t149 * t151;
+    let t189 = t155 + ((-T::lit(0.088)) * t186 + (-T::lit(0.088)) * (t151 * t151));
+    let t190 = T::lit(0.088) * t187 + (t156 + T::lit(0.088) * t154);
+    let t191 = T::lit(0.088) * t188 + (t125 + (-T::lit(0.088)) * t153);
+    let t192 = c_panda_joint7 * t189 + s_panda_joint7 * t191;
+    let t193 = c_panda_joint7 * t191 - s_panda_joint7 * t189;
+    let t194 = (-T::lit(0.061597)) * t183;
+    let t195 = T::lit(0.004252) * t182;
+    let t196 = T::lit(0.061597) * t181 + t195;
+    let t197 = T::lit(0.010517) * t182;
+    let t198 = (-T::lit(0.061597)) * t180;
+    let t199 = t197 + t198;
+    let t200 = (-T::lit(0.004252)) * t180 + (-T::lit(0.010517)) * t181;
+    let t201 = t181 * t200;
+    let t202 = t180 * t200;
+    let t203 = p.m_panda_link7
+        * (t201 - t182 * t199
+            + (t192 + (T::lit(0.061597) * t184 + T::lit(0.004252) * t185)));
+    let t204 = p.m_panda_link7
+        * (t182 * t196 - t202 + (t193 + (T::lit(0.010517) * t185 + t194)));
+    let t205 = p.m_panda_link7
+        * (t180 * t199 - t181 * t196
+            + ((-T::lit(0.004252)) * t183 + (-T::lit(0.010517)) * t184 - t190));
+    let t206 = p.ixy_panda_link7 * t181;
+    let t207 = p.ixz_panda_link7 * t182;
+    let t208 = t207 + (p.ixx_panda_link7 * t180 + t206);
+    let t209 = p.ixy_panda_link7 * t180;
+    let t210 = p.iyz_panda_link7 * t182;
+    let t211 = t210 + (t209 + p.iyy_panda_link7 * t181);
+    let t212 = p.izz_panda_link7 * t182
+        + (p.ixz_panda_link7 * t180 + p.iyz_panda_link7 * t181);
+    let t213 = p.ixy_panda_link7 * t184;
+    let t214 = p.ixy_panda_link7 * t183;
+    let t215 = t181 * t212;
+    let t216 = t180 * t212;
+    let t217 = c_6 * t180 + s_6 * t181;
+    let t218 = c_6 * t181 - s_6 * t180;
+    let t219 = c_6 * t183 + s_6 * t184;
+    let t220 = c_6 * t184 - s_6 * t183;
+    let t221 = t180 * t182;
+    let t222 = t181 * t182;
+    let t223 = T::lit(0.107) * t221 + (t192 + T::lit(0.107) * t184);
+    let t224 = T::lit(0.107) * t222 + (t193 + (-T::lit(0.107)) * t183);
+    let t225 = (-T::lit(0.107)) * (t180 * t180) + (-T::lit(0.107)) * (t181 * t181)
+        - t190;
+    let t226 = s_6 * t224;
+    let t227 = c_6 * t223 + t226;
+    let t228 = c_6 * t224;
+    let t229 = t228 - s_6 * t223;
+    let t230 = (-T::lit(0.04)) * t219;
+    let t231 = t182 * t217;
+    let t232 = t182 * t218;
+    let t233 = T::lit(0.04) * t232;
+    let t234 = t217 * t217;
+    let t235 = t218 * t218;
+    let t236 = p.m_panda_hand * (T::lit(0.04) * t231 + (t227 + T::lit(0.04) * t220));
+    let t237 = p.m_panda_hand * (t233 + (t229 + t230));
+    let t238 = p.ixy_panda_hand * t218;
+    let t239 = p.ixz_panda_hand * t182;
+    let t240 = t239 + (p.ixx_panda_hand * t217 + t238);
+    let t241 = p.ixy_panda_hand * t217;
+    let t242 = p.iyz_panda_hand * t182;
+    let t243 = t242 + (t241 + p.iyy_panda_hand * t218);
+    let t244 = p.izz_panda_hand * t182
+        + (p.ixz_panda_hand * t217 + p.iyz_panda_hand * t218);
+    let t245 = p.ixy_panda_hand * t220;
+    let t246 = p.ixy_panda_hand * t219;
+    let t247 = t218 * t244;
+    let t248 = t217 * t244;
+    let t249 = T::lit(0.0584) * t220;
+    let t250 = (-T::lit(0.0584)) * t219;
+    let t251 = T::lit(0.0584) * t218;
+    let t252 = panda_finger_joint1 * t182;
+    let t253 = t251 - t252;
+    let t254 = panda_finger_joint1 * t217;
+    let t255 = t218 * t254;
+    let t256 = (-T::lit(0.0584)) * t231;
+    let t257 = T::lit(0.0584) * t231;
+    let t258 = t217 * t254;
+    let t259 = (-T::lit(0.0584)) * t234;
+    let t260 = t229 + t250;
+    let t261 = T::lit(0.025) * t220;
+    let t262 = (-T::lit(0.025)) * t219;
+    let t263 = T::lit(0.025) * t218;
+    let t264 = T::lit(0.01) * t182;
+    let t265 = (-T::lit(0.01)) * t182;
+    let t266 = t263 + t265;
+    let t267 = T::lit(0.025) * t217;
+    let t268 = (-T::lit(0.025)) * t217;
+    let t269 = t217 * t218;
+    let t270 = (-T::lit(0.025)) * t231;
+    let t271 = T::lit(0.025) * t231;
+    let t272 = (-T::lit(0.025)) * t234;
+    let t273 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t269 + t271
+            + (t255 + t257 + (t227 + (t249 - panda_finger_joint1 * t185))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t182)
+                + (t261 + (-T::lit(0.01)) * t185)));
+    let t274 = p.m_panda_leftfinger
+        * (t182 * t266 + (-T::lit(0.01)) * t234
+            + (ddpanda_finger_joint1 + (t182 * t253 - t258 + t260) + t262));
+    let t275 = p.m_panda_leftfinger
+        * (t272 - t218 * t266
+            + (t259 - t218 * t253 + (t225 + panda_finger_joint1 * t219)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t217) + T::lit(0.01) * t219));
+    let t276 = p.ixy_panda_leftfinger * t218;
+    let t277 = p.ixz_panda_leftfinger * t182;
+    let t278 = t277 + (p.ixx_panda_leftfinger * t217 + t276);
+    let t279 = p.ixy_panda_leftfinger * t217;
+    let t280 = p.iyz_panda_leftfinger * t182;
+    let t281 = t280 + (t279 + p.iyy_panda_leftfinger * t218);
+    let t282 = p.izz_panda_leftfinger * t182
+        + (p.ixz_panda_leftfinger * t217 + p.iyz_panda_leftfinger * t218);
+    let t283 = p.ixy_panda_leftfinger * t220;
+    let t284 = p.ixy_panda_leftfinger * t219;
+    let t285 = t218 * t282;
+    let t286 = t217 * t282;
+    let t287 = panda_finger_joint2 * t182;
+    let t288 = t251 + t287;
+    let t289 = panda_finger_joint2 * t217;
+    let t290 = t218 * t289;
+    let t291 = t217 * t289;
+    let t292 = t263 + t264;
+    let t293 = p.m_panda_rightfinger
+        * (t271 + (-T::lit(0.01)) * t269
+            + (t257 - t290 + (t227 + (t249 + panda_finger_joint2 * t185))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t182)
+                + (t261 + T::lit(0.01) * t185)));
+    let t294 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t234 + t182 * t292
+            + (t262 + (t260 + (t182 * t288 + t291) - ddpanda_finger_joint2)));
+    let t295 = p.m_panda_rightfinger
+        * (t272 - t218 * t292
+            + (t259 - t218 * t288 + (t225 - panda_finger_joint2 * t219)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t217)
+                + (-T::lit(0.01)) * t219));
+    let t296 = p.ixy_panda_rightfinger * t218;
+    let t297 = p.ixz_panda_rightfinger * t182;
+    let t298 = t297 + (p.ixx_panda_rightfinger * t217 + t296);
+    let t299 = p.ixy_panda_rightfinger * t217;
+    let t300 = p.iyz_panda_rightfinger * t182;
+    let t301 = t300 + (t299 + p.iyy_panda_rightfinger * t218);
+    let t302 = p.izz_panda_rightfinger * t182
+        + (p.ixz_panda_rightfinger * t217 + p.iyz_panda_rightfinger * t218);
+    let t303 = p.ixy_panda_rightfinger * t220;
+    let t304 = p.ixy_panda_rightfinger * t219;
+    let t305 = t218 * t302;
+    let t306 = t217 * t302;
+    let t307 = t273 + (t236 + t293);
+    let t308 = t274 + (t237 + t294);
+    let t309 = (-T::lit(0.04)) * t237
+        + (p.ixz_panda_hand * t185 + (p.ixx_panda_hand * t219 + t245)
+            + (t247 - t182 * t243))
+        + ((-T::lit(0.01)) * t295 + (-T::lit(0.025)) * t294
+            + (p.ixz_panda_rightfinger * t185 + (p.ixx_panda_rightfinger * t219 + t303)
+                + (t305 - t182 * t301))
+            + ((-T::lit(0.0584)) * t294 - panda_finger_joint2 * t295))
+        + (T::lit(0.01) * t275 + (-T::lit(0.025)) * t274
+            + (p.ixz_panda_leftfinger * t185 + (p.ixx_panda_leftfinger * t219 + t283)
+                + (t285 - t182 * t281))
+            + (panda_finger_joint1 * t275 + (-T::lit(0.0584)) * t274));
+    let t310 = T::lit(0.04) * t236
+        + (p.iyz_panda_hand * t185 + (t246 + p.iyy_panda_hand * t220)
+            + (t182 * t240 - t248))
+        + (T::lit(0.025) * t293
+            + (p.iyz_panda_rightfinger * t185 + (t304 + p.iyy_panda_rightfinger * t220)
+                + (t182 * t298 - t306)) + T::lit(0.0584) * t293)
+        + (T::lit(0.025) * t273
+            + (p.iyz_panda_leftfinger * t185 + (t284 + p.iyy_panda_leftfinger * t220)
+                + (t182 * t278 - t286)) + T::lit(0.0584) * t273);
+    let t311 = c_6 * t307 - s_6 * t308;
+    let t312 = s_6 * t307 + c_6 * t308;
+    let t313 = t203 + t311;
+    let t314 = t204 + t312;
+    let t315 = t205
+        + (t275
+            + (p.m_panda_hand
+                * (t225 + ((-T::lit(0.04)) * t234 + (-T::lit(0.04)) * t235)) + t295));
+    let t316 = (-T::lit(0.004252)) * t205 + (-T::lit(0.061597)) * t204
+        + (p.ixz_panda_link7 * t185 + (p.ixx_panda_link7 * t183 + t213)
+            + (t215 - t182 * t211))
+        + (c_6 * t309 - s_6 * t310 + (-T::lit(0.107)) * t312);
+    let t317 = T::lit(0.061597) * t203 + (-T::lit(0.010517)) * t205
+        + (p.iyz_panda_link7 * t185 + (t214 + p.iyy_panda_link7 * t184)
+            + (t182 * t208 - t216)) + (s_6 * t309 + c_6 * t310 + T::lit(0.107) * t311);
+    let t318 = c_panda_joint7 * t313;
+    let t319 = s_panda_joint7 * t314;
+    let t320 = s_panda_joint7 * t313;
+    let t321 = c_panda_joint7 * t314;
+    let t322 = t320 + t321;
+    let t323 = c_panda_joint7 * t316;
+    let t324 = s_panda_joint7 * t317;
+    let t325 = s_panda_joint7 * t316;
+    let t326 = c_panda_joint7 * t317;
+    let t327 = t166 + (t318 - t319);
+    let t328 = t167 - t315;
+    let t329 = (-T::lit(0.014117)) * t168 + T::lit(0.010517) * t167
+        + (p.ixz_panda_link6 * t154 + (p.ixx_panda_link6 * t152 + t176)
+            + (t178 - t151 * t174)) + (t323 - t324);
+    let t330 = (-T::lit(0.010517)) * t166 + (-T::lit(0.060149)) * t168
+        + (p.iyz_panda_link6 * t154 + (t177 + p.iyy_panda_link6 * t153)
+            + (t151 * t171 - t179))
+        + ((-T::lit(0.088)) * t322
+            - (T::lit(0.010517) * t204 + T::lit(0.004252) * t203
+                + (p.izz_panda_link7 * t185
+                    + (p.ixz_panda_link7 * t183 + p.iyz_panda_link7 * t184)
+                    + (t180 * t211 - t181 * t208))
+                + (p.izz_panda_hand * t185
+                    + (p.ixz_panda_hand * t219 + p.iyz_panda_hand * t220)
+                    + (t217 * t243 - t218 * t240)
+                    + (T::lit(0.01) * t293
+                        + (p.izz_panda_rightfinger * t185
+                            + (p.ixz_panda_rightfinger * t219
+                                + p.iyz_panda_rightfinger * t220)
+                            + (t217 * t301 - t218 * t298)) + panda_finger_joint2 * t293)
+                    + ((-T::lit(0.01)) * t273
+                        + (p.izz_panda_leftfinger * t185
+                            + (p.ixz_panda_leftfinger * t219
+                                + p.iyz_panda_leftfinger * t220)
+                            + (t217 * t281 - t218 * t278))
+                        - panda_finger_joint1 * t273))));
+    let t331 = c_panda_joint6 * t327;
+    let t332 = s_panda_joint6 * t328;
+    let t333 = s_panda_joint6 * t327;
+    let t334 = c_panda_joint6 * t328;
+    let t335 = c_panda_joint6 * t329;
+    let t336 = s_panda_joint6 * t330;
+    let t337 = s_panda_joint6 * t329;
+    let t338 = c_panda_joint6 * t330;
+    let t339 = t135 + (t331 - t332);
+    let t340 = t136 - (t168 + t322);
+    let t341 = t137 + (t333 + t334);
+    let t342 = T::lit(0.041065) * t137 + T::lit(0.038437) * t136
+        + (p.ixz_panda_link5 * t114 + (p.ixx_panda_link5 * t112 - t145)
+            - (t147 + t111 * t143)) + (t335 - t336);
+    let t343 = (-T::lit(0.038437)) * t135 + T::lit(0.011953) * t137
+        + (p.iyz_panda_link5 * t114 + (t146 - p.iyy_panda_link5 * t113)
+            + (t111 * t140 - t148))
+        - (T::lit(0.060149) * t167 + T::lit(0.014117) * t166
+            + (p.izz_panda_link6 * t154
+                + (p.ixz_panda_link6 * t152 + p.iyz_panda_link6 * t153)
+                + (t149 * t174 - t150 * t171))
+            + (t325 + t326 + (-T::lit(0.088)) * t315));
+    let t344 = c_panda_joint5 * t339;
+    let t345 = s_panda_joint5 * t340;
+    let t346 = t344 - t345;
+    let t347 = s_panda_joint5 * t339;
+    let t348 = c_panda_joint5 * t340;
+    let t349 = t347 + t348;
+    let t350 = c_panda_joint5 * t342;
+    let t351 = s_panda_joint5 * t343;
+    let t352 = s_panda_joint5 * t342;
+    let t353 = c_panda_joint5 * t343;
+    let t354 = t95 + t346;
+    let t355 = t96 + t341;
+    let t356 = t97 - t349;
+    let t357 = T::lit(0.104419) * t97 + (-T::lit(0.027454)) * t96
+        + (p.ixz_panda_link4 * t78 + (p.ixx_panda_link4 * t76 + t105)
+            + (t107 - t75 * t103)) + (t350 - t351 + (-T::lit(0.384)) * t349);
+    let t358 = T::lit(0.027454) * t95 + T::lit(0.05317) * t97
+        + (p.iyz_panda_link4 * t78 + (t106 + p.iyy_panda_link4 * t77)
+            + (t75 * t100 - t108))
+        + ((-T::lit(0.011953)) * t136 + (-T::lit(0.041065)) * t135
+            + (p.izz_panda_link5 * t114
+                + (p.ixz_panda_link5 * t112 - p.iyz_panda_link5 * t113)
+                + (t109 * t143 + t110 * t140)) + (t337 + t338)
+            + (-T::lit(0.0825)) * t349);
+    let t359 = c_panda_joint4 * t354;
+    let t360 = s_panda_joint4 * t355;
+    let t361 = s_panda_joint4 * t354;
+    let t362 = c_panda_joint4 * t355;
+    let t363 = c_panda_joint4 * t357;
+    let t364 = s_panda_joint4 * t358;
+    let t365 = s_panda_joint4 * t357;
+    let t366 = c_panda_joint4 * t358;
+    let t367 = t62 + (t359 - t360);
+    let t368 = t63 - t356;
+    let t369 = T::lit(0.039252) * t64 + T::lit(0.066502) * t63
+        + (p.ixz_panda_link3 * t47 + (p.ixx_panda_link3 * t45 + p.ixy_panda_link3 * t46)
+            + (t72 - t40 * t70)) + (t363 - t364);
+    let t370 = (-T::lit(0.066502)) * t62 + (-T::lit(0.027518)) * t64
+        + (p.iyz_panda_link3 * t47 + (p.ixy_panda_link3 * t45 + p.iyy_panda_link3 * t46)
+            + (t40 * t67 - t38 * t71))
+        + ((-T::lit(0.0825)) * (t361 + t362)
+            - ((-T::lit(0.05317)) * t96 + (-T::lit(0.104419)) * t95
+                + (p.izz_panda_link4 * t78
+                    + (p.ixz_panda_link4 * t76 + p.iyz_panda_link4 * t77)
+                    + (t73 * t103 - t74 * t100))
+                + ((-T::lit(0.0825)) * t341 + (-T::lit(0.384)) * t346 - (t352 + t353))));
+    let t371 = s_panda_joint3 * t367;
+    let t372 = c_panda_joint3 * t368;
+    let t373 = c_panda_joint3 * t369;
+    let t374 = s_panda_joint3 * t370;
+    let t375 = T::lit(0.0016) * p.m_panda_hand;
+    let t376 = panda_finger_joint2 * p.m_panda_rightfinger;
+    let t377 = T::lit(0.01) * t376;
+    let t378 = T::lit(0.00146) * p.m_panda_rightfinger;
+    let t379 = panda_finger_joint2 * panda_finger_joint2;
+    let t380 = t379 + T::lit(0.00341056);
+    let t381 = T::lit(2.0) * (t377 + t378);
+    let t382 = T::lit(0.025) * p.m_panda_rightfinger
+        + T::lit(0.0584) * p.m_panda_rightfinger;
+    let t383 = panda_finger_joint1 * p.m_panda_leftfinger;
+    let t384 = T::lit(0.01) * t383;
+    let t385 = T::lit(0.00146) * p.m_panda_leftfinger;
+    let t386 = panda_finger_joint1 * panda_finger_joint1;
+    let t387 = T::lit(0.00341056) + t386;
+    let t388 = T::lit(2.0) * (t384 + t385);
+    let t389 = p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger);
+    let t390 = (-T::lit(0.01)) * p.m_panda_rightfinger - t376
+        + (T::lit(0.01) * p.m_panda_leftfinger + t383);
+    let t391 = T::lit(0.04) * p.m_panda_hand + t382
+        + (T::lit(0.025) * p.m_panda_leftfinger + T::lit(0.0584) * p.m_panda_leftfinger);
+    let t392 = p.ixx_panda_hand + t375
+        + (p.ixx_panda_rightfinger + T::lit(0.000725) * p.m_panda_rightfinger + t381
+            + p.m_panda_rightfinger * t380)
+        + (p.ixx_panda_leftfinger + T::lit(0.000725) * p.m_panda_leftfinger + t388
+            + p.m_panda_leftfinger * t387);
+    let t393 = p.ixy_panda_leftfinger + (p.ixy_panda_hand + p.ixy_panda_rightfinger);
+    let t394 = p.ixz_panda_leftfinger + (p.ixz_panda_hand + p.ixz_panda_rightfinger);
+    let t395 = p.iyy_panda_hand + t375
+        + (t381
+            + (p.iyy_panda_rightfinger + T::lit(0.000625) * p.m_panda_rightfinger
+                - (t377 + t377)) + p.m_panda_rightfinger * (t380 - t379))
+        + (t388
+            + (p.iyy_panda_leftfinger + T::lit(0.000625) * p.m_panda_leftfinger
+                - (t384 + t384)) + p.m_panda_leftfinger * (t387 - t386));
+    let t396 = p.iyz_panda_hand
+        + (p.iyz_panda_rightfinger + T::lit(0.00025) * p.m_panda_rightfinger
+            - ((-T::lit(0.025)) * t376 + (-T::lit(0.000584)) * p.m_panda_rightfinger)
+            + T::lit(0.0584) * t376)
+        + (p.iyz_panda_leftfinger + (-T::lit(0.00025)) * p.m_panda_leftfinger
+            - (T::lit(0.025) * t383 + T::lit(0.000584) * p.m_panda_leftfinger)
+            + (-T::lit(0.0584)) * t383);
+    let t397 = s_6 * t390;
+    let t398 = c_6 * t390;
+    let t399 = s_6 * t393;
+    let t400 = c_6 * t393;
+    let t401 = s_6 * t392 + t400;
+    let t402 = t399 + c_6 * t395;
+    let t403 = T::lit(0.107) * t391;
+    let t404 = T::lit(0.214) * t391;
+    let t405 = T::lit(0.011449) * t389;
+    let t406 = p.m_panda_link7 + t389;
+    let t407 = T::lit(0.010517) * p.m_panda_link7 - t397;
+    let t408 = (-T::lit(0.004252)) * p.m_panda_link7 + t398;
+    let t409 = T::lit(0.061597) * p.m_panda_link7 + (t391 + T::lit(0.107) * t389);
+    let t410 = p.ixx_panda_link7 + T::lit(0.003812269913) * p.m_panda_link7
+        + (c_6 * (c_6 * t392 - t399) - s_6 * (t400 - s_6 * t395) + t404 + t405);
+    let t411 = p.ixy_panda_link7 + T::lit(0.000044718284) * p.m_panda_link7
+        + (c_6 * t401 - s_6 * t402);
+    let t412 = p.ixz_panda_link7 + (-T::lit(0.000647815649)) * p.m_panda_link7
+        + (c_6 * t394 - s_6 * t396 + T::lit(0.107) * t397);
+    let t413 = p.iyy_panda_link7 + T::lit(0.003904797698) * p.m_panda_link7
+        + (t405 + (s_6 * t401 + c_6 * t402 + t404));
+    let t414 = p.iyz_panda_link7 + T::lit(0.000261910444) * p.m_panda_link7
+        + (s_6 * t394 + c_6 * t396 + (-T::lit(0.107)) * t398);
+    let t415 = p.izz_panda_link7 + T::lit(0.000128686793) * p.m_panda_link7
+        + (t404
+            + (p.izz_panda_hand
+                + (t381
+                    + (p.izz_panda_rightfinger + T::lit(0.0001) * p.m_panda_rightfinger
+                        - (t378 + t378))
+                    + p.m_panda_rightfinger * (t380 + (-T::lit(0.00341056))))
+                + (t388
+                    + (p.izz_panda_leftfinger + T::lit(0.0001) * p.m_panda_leftfinger
+                        - (t385 + t385))
+                    + p.m_panda_leftfinger * ((-T::lit(0.00341056)) + t387))
+                - (t403 + t403)));
+    let t416 = c_panda_joint7 * t407 - s_panda_joint7 * t408;
+    let t417 = s_panda_joint7 * t407 + c_panda_joint7 * t408;
+    let t418 = s_panda_joint7 * t411;
+    let t419 = c_panda_joint7 * t411;
+    let t420 = s_panda_joint7 * t410 + t419;
+    let t421 = t418 + c_panda_joint7 * t413;
+    let t422 = c_panda_joint7 * t412;
+    let t423 = s_panda_joint7 * t414;
+    let t424 = t422 - t423;
+    let t425 = s_panda_joint7 * t412 + c_panda_joint7 * t414;
+    let t426 = T::lit(0.088) * t416;
+    let t427 = T::lit(0.176) * t416;
+    let t428 = T::lit(0.007744) * t406;
+    let t429 = T::lit(0.060149) * p.m_panda_link6 + (t416 + T::lit(0.088) * t406);
+    let t430 = (-T::lit(0.014117)) * p.m_panda_link6 - t409;
+    let t431 = p.ixx_panda_link6 + T::lit(0.000309896978) * p.m_panda_link6
+        + (c_panda_joint7 * (c_panda_joint7 * t410 - t418)
+            - s_panda_joint7 * (t419 - s_panda_joint7 * t413) - (t426 + t426) + t427);
+    let t432 = p.ixy_panda_link6 + T::lit(0.000849123433) * p.m_panda_link6
+        + (t423 - t422 + T::lit(0.088) * t409);
+    let t433 = p.ixz_panda_link6 + T::lit(0.000632587033) * p.m_panda_link6
+        + (c_panda_joint7 * t420 - s_panda_joint7 * t421 + (-T::lit(0.088)) * t417);
+    let t434 = p.iyy_panda_link6 + T::lit(0.00372850949) * p.m_panda_link6
+        + (t415 + t427 + t428);
+    let t435 = p.iyz_panda_link6 + (-T::lit(0.000148468489)) * p.m_panda_link6 - t425;
+    let t436 = p.izz_panda_link6 + T::lit(0.00381719189) * p.m_panda_link6
+        + (t428 + (s_panda_joint7 * t420 + c_panda_joint7 * t421 + t427));
+    let t437 = c_panda_joint6 * t429 - s_panda_joint6 * t430;
+    let t438 = s_panda_joint6 * t429 + c_panda_joint6 * t430;
+    let t439 = s_panda_joint6 * t432;
+    let t440 = c_panda_joint6 * t432;
+    let t441 = s_panda_joint6 * t431 + t440;
+    let t442 = t439 + c_panda_joint6 * t434;
+    let t443 = c_panda_joint6 * t433;
+    let t444 = s_panda_joint6 * t435;
+    let t445 = t443 - t444;
+    let t446 = s_panda_joint6 * t433 + c_panda_joint6 * t435;
+    let t447 = p.m_panda_link5 + (p.m_panda_link6 + t406);
+    let t448 = (-T::lit(0.011953)) * p.m_panda_link5 + t437;
+    let t449 = T::lit(0.041065) * p.m_panda_link5
+        - ((-T::lit(0.010517)) * p.m_panda_link6 + t417);
+    let t450 = (-T::lit(0.038437)) * p.m_panda_link5 + t438;
+    let t451 = p.ixx_panda_link5 + T::lit(0.003163737194) * p.m_panda_link5
+        + (c_panda_joint6 * (c_panda_joint6 * t431 - t439)
+            - s_panda_joint6 * (t440 - s_panda_joint6 * t434));
+    let t452 = p.ixy_panda_link5 + T::lit(0.000490849945) * p.m_panda_link5
+        + (t444 - t443);
+    let t453 = p.ixz_panda_link5 + (-T::lit(0.000459437461)) * p.m_panda_link5
+        + (c_panda_joint6 * t441 - s_panda_joint6 * t442);
+    let t454 = p.iyy_panda_link5 + T::lit(0.001620277178) * p.m_panda_link5 + t436;
+    let t455 = p.iyz_panda_link5 + T::lit(0.001578415405) * p.m_panda_link5 - t446;
+    let t456 = p.izz_panda_link5 + T::lit(0.001829208434) * p.m_panda_link5
+        + (s_panda_joint6 * t441 + c_panda_joint6 * t442);
+    let t457 = c_panda_joint5 * t448;
+    let t458 = s_panda_joint5 * t449;
+    let t459 = t457 - t458;
+    let t460 = s_panda_joint5 * t448 + c_panda_joint5 * t449;
+    let t461 = s_panda_joint5 * t452;
+    let t462 = c_panda_joint5 * t452;
+    let t463 = s_panda_joint5 * t451 + t462;
+    let t464 = t461 + c_panda_joint5 * t454;
+    let t465 = c_panda_joint5 * t453 - s_panda_joint5 * t455;
+    let t466 = (-T::lit(0.0825)) * t459;
+    let t467 = T::lit(0.384) * t450;
+    let t468 = T::lit(2.0) * (t466 + t467);
+    let t469 = T::lit(0.384) * t460 - (s_panda_joint5 * t453 + c_panda_joint5 * t455);
+    let t470 = p.m_panda_link4 + t447;
+    let t471 = (-T::lit(0.05317)) * p.m_panda_link4 + (t459 + (-T::lit(0.0825)) * t447);
+    let t472 = T::lit(0.104419) * p.m_panda_link4 + (t450 + T::lit(0.384) * t447);
+    let t473 = T::lit(0.027454) * p.m_panda_link4 - t460;
+    let t474 = p.ixx_panda_link4 + T::lit(0.011657049677) * p.m_panda_link4
+        + (c_panda_joint5 * (c_panda_joint5 * t451 - t461)
+            - s_panda_joint5 * (t462 - s_panda_joint5 * t454) - (t466 + t466) + t468
+            + T::lit(0.147456) * t447);
+    let t475 = p.ixy_panda_link4 + T::lit(0.00555195823) * p.m_panda_link4
+        + (t465 - ((-T::lit(0.0825)) * t450 + T::lit(0.384) * t459)
+            + T::lit(0.03168) * t447);
+    let t476 = p.ixz_panda_link4 + T::lit(0.00145972918) * p.m_panda_link4
+        + (s_panda_joint5 * t464 - c_panda_joint5 * t463 + (-T::lit(0.0825)) * t460);
+    let t477 = p.iyy_panda_link4 + T::lit(0.003580771016) * p.m_panda_link4
+        + (t468 + (t456 - (t467 + t467)) + T::lit(0.00680625) * t447);
+    let t478 = p.iyz_panda_link4 + (-T::lit(0.002866719226)) * p.m_panda_link4 + t469;
+    let t479 = p.izz_panda_link4 + T::lit(0.013730376461) * p.m_panda_link4
+        + (s_panda_joint5 * t463 + c_panda_joint5 * t464 + t468
+            + T::lit(0.15426225) * t447);
+    let t480 = c_panda_joint4 * t471 - s_panda_joint4 * t472;
+    let t481 = s_panda_joint4 * t471 + c_panda_joint4 * t472;
+    let t482 = s_panda_joint4 * t475;
+    let t483 = c_panda_joint4 * t475;
+    let t484 = s_panda_joint4 * t474 + t483;
+    let t485 = t482 + c_panda_joint4 * t477;
+    let t486 = c_panda_joint4 * t476;
+    let t487 = s_panda_joint4 * t478;
+    let t488 = t486 - t487;
+    let t489 = s_panda_joint4 * t476 + c_panda_joint4 * t478;
+    let t490 = T::lit(0.0825) * t480;
+    let t491 = T::lit(0.165) * t480;
+    let t492 = T::lit(0.00680625) * t470;
+    let t493 = T::lit(0.027518) * p.m_panda_link3 + (t480 + T::lit(0.0825) * t470);
+    let t494 = T::lit(0.039252) * p.m_panda_link3 - t473;
+    let t495 = (-T::lit(0.066502)) * p.m_panda_link3 + t481;
+    let t496 = p.ixx_panda_link3 + T::lit(0.005963235508) * p.m_panda_link3
+        + (c_panda_joint4 * (c_panda_joint4 * t474 - t482)
+            - s_panda_joint4 * (t483 - s_panda_joint4 * t477) - (t490 + t490) + t491);
+    let t497 = p.ixy_panda_link3 + (-T::lit(0.001080136536)) * p.m_panda_link3
+        + (t487 - t486 + T::lit(0.0825) * t473);
+    let t498 = p.ixz_panda_link3 + T::lit(0.001830002036) * p.m_panda_link3
+        + (c_panda_joint4 * t484 - s_panda_joint4 * t485 + (-T::lit(0.0825)) * t481);
+    let t499 = p.iyy_panda_link3 + T::lit(0.005179756328) * p.m_panda_link3
+        + (t479 + t491 + t492);
+    let t500 = p.iyz_panda_link3 + T::lit(0.002610336504) * p.m_panda_link3 - t489;
+    let t501 = p.izz_panda_link3 + T::lit(0.002297959828) * p.m_panda_link3
+        + (t492 + (s_panda_joint4 * t484 + c_panda_joint4 * t485 + t491));
+    let t502 = c_panda_joint3 * t493 - s_panda_joint3 * t494;
+    let t503 = s_panda_joint3 * t493 + c_panda_joint3 * t494;
+    let t504 = s_panda_joint3 * t497;
+    let t505 = c_panda_joint3 * t497;
+    let t506 = s_panda_joint3 * t496 + t505;
+    let t507 = t504 + c_panda_joint3 * t499;
+    let t508 = c_panda_joint3 * t498;
+    let t509 = s_panda_joint3 * t500;
+    let t510 = s_panda_joint3 * t498 + c_panda_joint3 * t500;
+    let t511 = T::lit(0.316) * t495;
+    let t512 = T::lit(0.632) * t495;
+    let t513 = T::lit(0.099856) * (p.m_panda_link3 + t470);
+    let t514 = p.ixy_panda_link2 + (-T::lit(0.00009020952)) * p.m_panda_link2
+        + (t509 - t508 + T::lit(0.316) * t502);
+    let t515 = -(s_panda_joint2
+        * (p.ixz_panda_link2 + T::lit(0.000010977795) * p.m_panda_link2
+            + (c_panda_joint3 * t506 - s_panda_joint3 * t507))
+        + c_panda_joint2
+            * (p.iyz_panda_link2 + T::lit(0.0001003764) * p.m_panda_link2
+                + (T::lit(0.316) * t503 - t510)));
+    let t516 = t510 + (-T::lit(0.316)) * t503;
+    let t517 = c_panda_joint2 * t501
+        - s_panda_joint2 * (t508 - t509 + (-T::lit(0.316)) * t502);
+    let t518 = (-T::lit(0.0825)) * t480 - t479;
+    let t519 = s_panda_joint3 * t488 + c_panda_joint3 * t518
+        + (-T::lit(0.316)) * (c_panda_joint3 * t481);
+    let t520 = c_panda_joint2 * t489
+        - s_panda_joint2
+            * (c_panda_joint3 * t488 - s_panda_joint3 * t518
+                + T::lit(0.316) * (s_panda_joint3 * t481));
+    let t521 = t458 - t457;
+    let t522 = t465 + T::lit(0.384) * t521;
+    let t523 = t456 + T::lit(0.0825) * t521;
+    let t524 = c_panda_joint4 * t460;
+    let t525 = c_panda_joint4 * t522 - s_panda_joint4 * t523;
+    let t526 = T::lit(0.0825) * (s_panda_joint4 * t460) - t469;
+    let t527 = (-T::lit(0.0825)) * t521
+        + (s_panda_joint4 * t522 + c_panda_joint4 * t523);
+    let t528 = s_panda_joint3 * t525 + c_panda_joint3 * t526
+        + T::lit(0.316) * (s_panda_joint3 * t521 - c_panda_joint3 * t524);
+    let t529 = c_panda_joint2 * t527
+        - s_panda_joint2
+            * (c_panda_joint3 * t525 - s_panda_joint3 * t526
+                + T::lit(0.316) * (s_panda_joint3 * t524 + c_panda_joint3 * t521));
+    let t530 = c_panda_joint5 * t438;
+    let t531 = s_panda_joint5 * t438;
+    let t532 = c_panda_joint5 * t445 + s_panda_joint5 * t436 + T::lit(0.384) * t531;
+    let t533 = t446 + T::lit(0.0825) * t531;
+    let t534 = c_panda_joint5 * t436 - s_panda_joint5 * t445
+        + ((-T::lit(0.0825)) * t437 + T::lit(0.384) * t530);
+    let t535 = c_panda_joint4 * t530 + s_panda_joint4 * t437;
+    let t536 = c_panda_joint4 * t532 - s_panda_joint4 * t533;
+    let t537 = (-T::lit(0.0825)) * (c_panda_joint4 * t437 - s_panda_joint4 * t530)
+        - t534;
+    let t538 = (-T::lit(0.0825)) * t531
+        + (s_panda_joint4 * t532 + c_panda_joint4 * t533);
+    let t539 = s_panda_joint3 * t536 + c_panda_joint3 * t537
+        + T::lit(0.316) * (s_panda_joint3 * t531 - c_panda_joint3 * t535);
+    let t540 = c_panda_joint2 * t538
+        - s_panda_joint2
+            * (c_panda_joint3 * t536 - s_panda_joint3 * t537
+                + T::lit(0.316) * (s_panda_joint3 * t535 + c_panda_joint3 * t531));
+    let t541 = (-T::lit(0.088)) * t416 - t415;
+    let t542 = c_panda_joint6 * t417;
+    let t543 = s_panda_joint6 * t417;
+    let t544 = c_panda_joint6 * t424 - s_panda_joint6 * t541;
+    let t545 = s_panda_joint6 * t424 + c_panda_joint6 * t541;
+    let t546 = s_panda_joint5 * t416 - c_panda_joint5 * t542;
+    let t547 = s_panda_joint5 * t542 + c_panda_joint5 * t416;
+    let t548 = c_panda_joint5 * t544 + s_panda_joint5 * t425 + T::lit(0.384) * t547;
+    let t549 = t545 + T::lit(0.0825) * t547;
+    let t550 = c_panda_joint5 * t425 - s_panda_joint5 * t544
+        + (T::lit(0.0825) * t543 + (-T::lit(0.384)) * t546);
+    let t551 = c_panda_joint4 * t546 + s_panda_joint4 * t543;
+    let t552 = c_panda_joint4 * t548 - s_panda_joint4 * t549;
+    let t553 = (-T::lit(0.0825)) * (s_panda_joint4 * t546 - c_panda_joint4 * t543)
+        - t550;
+    let t554 = (-T::lit(0.0825)) * t547
+        + (s_panda_joint4 * t548 + c_panda_joint4 * t549);
+    let t555 = s_panda_joint3 * t552 + c_panda_joint3 * t553
+        + T::lit(0.316) * (c_panda_joint3 * t551 + s_panda_joint3 * t547);
+    let t556 = c_panda_joint2 * t554
+        - s_panda_joint2
+            * (c_panda_joint3 * t552 - s_panda_joint3 * t553
+                + (-T::lit(0.316)) * (s_panda_joint3 * t551 - c_panda_joint3 * t547));
+    let t557 = (-T::lit(0.025)) * p.m_panda_leftfinger
+        + (-T::lit(0.0584)) * p.m_panda_leftfinger;
+    let t558 = s_6 * p.m_panda_leftfinger;
+    let t559 = c_6 * p.m_panda_leftfinger;
+    let t560 = c_6 * t557 + (-T::lit(0.107)) * t559;
+    let t561 = s_6 * t557 + (-T::lit(0.107)) * t558;
+    let t562 = c_panda_joint7 * t558 + s_panda_joint7 * t559;
+    let t563 = c_panda_joint7 * t559 - s_panda_joint7 * t558;
+    let t564 = c_panda_joint7 * t560 - s_panda_joint7 * t561;
+    let t565 = s_panda_joint7 * t560 + c_panda_joint7 * t561;
+    let t566 = c_panda_joint6 * t562;
+    let t567 = s_panda_joint6 * t562;
+    let t568 = c_panda_joint6 * t564 + T::lit(0.088) * (s_panda_joint6 * t563);
+    let t569 = s_panda_joint6 * t564 + (-T::lit(0.088)) * (c_panda_joint6 * t563);
+    let t570 = s_panda_joint5 * t563 - c_panda_joint5 * t566;
+    let t571 = s_panda_joint5 * t566 + c_panda_joint5 * t563;
+    let t572 = c_panda_joint5 * t568 + s_panda_joint5 * t565 + T::lit(0.384) * t571;
+    let t573 = t569 + T::lit(0.0825) * t571;
+    let t574 = c_panda_joint5 * t565 - s_panda_joint5 * t568
+        + (T::lit(0.0825) * t567 + (-T::lit(0.384)) * t570);
+    let t575 = c_panda_joint4 * t570 + s_panda_joint4 * t567;
+    let t576 = c_panda_joint4 * t572 - s_panda_joint4 * t573;
+    let t577 = (-T::lit(0.0825)) * (s_panda_joint4 * t570 - c_panda_joint4 * t567)
+        - t574;
+    let t578 = (-T::lit(0.0825)) * t571
+        + (s_panda_joint4 * t572 + c_panda_joint4 * t573);
+    let t579 = s_panda_joint3 * t576 + c_panda_joint3 * t577
+        + T::lit(0.316) * (c_panda_joint3 * t575 + s_panda_joint3 * t571);
+    let t580 = c_panda_joint2 * t578
+        - s_panda_joint2
+            * (c_panda_joint3 * t576 - s_panda_joint3 * t577
+                + (-T::lit(0.316)) * (s_panda_joint3 * t575 - c_panda_joint3 * t571));
+    let t581 = s_6 * p.m_panda_rightfinger;
+    let t582 = c_6 * p.m_panda_rightfinger;
+    let t583 = c_6 * t382 + T::lit(0.107) * t582;
+    let t584 = s_6 * t382 + T::lit(0.107) * t581;
+    let t585 = c_panda_joint7 * t581 + s_panda_joint7 * t582;
+    let t586 = s_panda_joint7 * t581 - c_panda_joint7 * t582;
+    let t587 = c_panda_joint7 * t583 - s_panda_joint7 * t584;
+    let t588 = s_panda_joint7 * t583 + c_panda_joint7 * t584;
+    let t589 = c_panda_joint6 * t585;
+    let t590 = s_panda_joint6 * t585;
+    let t591 = c_panda_joint6 * t587 + T::lit(0.088) * (s_panda_joint6 * t586);
+    let t592 = s_panda_joint6 * t587 + (-T::lit(0.088)) * (c_panda_joint6 * t586);
+    let t593 = c_panda_joint5 * t589 + s_panda_joint5 * t586;
+    let t594 = c_panda_joint5 * t586 - s_panda_joint5 * t589;
+    let t595 = c_panda_joint5 * t591 + s_panda_joint5 * t588 + T::lit(0.384) * t594;
+    let t596 = t592 + T::lit(0.0825) * t594;
+    let t597 = c_panda_joint5 * t588 - s_panda_joint5 * t591
+        + ((-T::lit(0.0825)) * t590 + (-T::lit(0.384)) * t593);
+    let t598 = c_panda_joint4 * t593 - s_panda_joint4 * t590;
+    let t599 = c_panda_joint4 * t595 - s_panda_joint4 * t596;
+    let t600 = (-T::lit(0.0825)) * (s_panda_joint4 * t593 + c_panda_joint4 * t590)
+        - t597;
+    let t601 = (-T::lit(0.0825)) * t594
+        + (s_panda_joint4 * t595 + c_panda_joint4 * t596);
+    let t602 = s_panda_joint3 * t599 + c_panda_joint3 * t600
+        + T::lit(0.316) * (c_panda_joint3 * t598 + s_panda_joint3 * t594);
+    let t603 = c_panda_joint2 * t601
+        - s_panda_joint2
+            * (c_panda_joint3 * t599 - s_panda_joint3 * t600
+                + (-T::lit(0.316)) * (s_panda_joint3 * t598 - c_panda_joint3 * t594));
+    let t604 = t9 - t11;
+    let t605 = T::lit(0.02872) * t8 + T::lit(0.003141) * t7;
+    let t606 = T::lit(0.003495) * t48;
+    let t607 = p.m_panda_link2
+        * (t16 - t15 - (T::lit(0.003495) * t10 + (t8 * t605 - t24)));
+    let t608 = p.m_panda_link2
+        * (T::lit(0.003495) * t11 + (t23 + t7 * t605) + (t14 + T::lit(0.003495) * t604));
+    let t609 = p.m_panda_link2
+        * (T::lit(0.02872) * t604 + T::lit(0.003141) * t12
+            + (t606 - t7 * t18 - (t8 * t21 + t606)));
+    let t610 = p.ixx_panda_link2 * t8;
+    let t611 = t610 - t29;
+    let t612 = p.iyy_panda_link2 * t7;
+    let t613 = t26 - t612;
+    let t614 = p.ixz_panda_link2 * t8;
+    let t615 = p.iyz_panda_link2 * t7;
+    let t616 = t614 - t615;
+    let t617 = c_panda_joint3 * t8;
+    let t618 = s_panda_joint3 * t8;
+    let t619 = dpanda_joint3 * t618 - c_panda_joint3 * t604;
+    let t620 = s_panda_joint3 * t604 + dpanda_joint3 * t617;
+    let t621 = (-T::lit(0.316)) * (t8 * t8 - t49) - t15;
+    let t622 = t14 + T::lit(0.316) * (t48 + t48);
+    let t623 = T::lit(0.316) * t604 + (-T::lit(0.316)) * t11;
+    let t624 = c_panda_joint3 * t621 + s_panda_joint3 * t623;
+    let t625 = c_panda_joint3 * t623 - s_panda_joint3 * t621;
+    let t626 = T::lit(0.039252) * t7;
+    let t627 = (-T::lit(0.066502)) * t618 + t626;
+    let t628 = (-T::lit(0.027518)) * t7;
+    let t629 = t628 + (-T::lit(0.066502)) * t617;
+    let t630 = (-T::lit(0.039252)) * t617 + (-T::lit(0.027518)) * t618;
+    let t631 = p.m_panda_link3
+        * (t60 * t618 + t39 * t630 - (t40 * t629 - t7 * t59)
+            + (t624 + ((-T::lit(0.066502)) * t620 + T::lit(0.039252) * t12)));
+    let t632 = p.m_panda_link3
+        * (t40 * t627 - t7 * t56 - (t38 * t630 - t60 * t617)
+            + (t625 + ((-T::lit(0.027518)) * t12 + T::lit(0.066502) * t619)));
+    let t633 = p.m_panda_link3
+        * (t38 * t629 - t59 * t617 - (t56 * t618 + t39 * t627)
+            + (T::lit(0.039252) * t619 + (-T::lit(0.027518)) * t620 - t622));
+    let t634 = p.ixz_panda_link3 * t7;
+    let t635 = p.ixy_panda_link3 * t618 - p.ixx_panda_link3 * t617 - t634;
+    let t636 = p.iyz_panda_link3 * t7;
+    let t637 = p.iyy_panda_link3 * t618 - p.ixy_panda_link3 * t617 - t636;
+    let t638 = p.izz_panda_link3 * t7;
+    let t639 = p.iyz_panda_link3 * t618 - p.ixz_panda_link3 * t617 - t638;
+    let t640 = s_panda_joint4 * t7;
+    let t641 = c_panda_joint4 * t617 + t640;
+    let t642 = c_panda_joint4 * t7;
+    let t643 = s_panda_joint4 * t617 - t642;
+    let t644 = c_panda_joint4 * t619 - s_panda_joint4 * t12 + dpanda_joint4 * t643;
+    let t645 = dpanda_joint4 * t641 - (s_panda_joint4 * t619 + c_panda_joint4 * t12);
+    let t646 = t39 * t618;
+    let t647 = t7 * t40;
+    let t648 = t624
+        + ((-T::lit(0.0825)) * (t646 + t646) + T::lit(0.0825) * (t647 + t647));
+    let t649 = T::lit(0.0825) * (t38 * t618 - t39 * t617)
+        + (t625 + (-T::lit(0.0825)) * t12);
+    let t650 = (-T::lit(0.0825)) * (t40 * t617 + t7 * t38)
+        + ((-T::lit(0.0825)) * t620 - t622);
+    let t651 = c_panda_joint4 * t648 + s_panda_joint4 * t650;
+    let t652 = c_panda_joint4 * t650 - s_panda_joint4 * t648;
+    let t653 = T::lit(0.027454) * t643 + T::lit(0.104419) * t618;
+    let t654 = T::lit(0.05317) * t618 + T::lit(0.027454) * t641;
+    let t655 = (-T::lit(0.104419)) * t641 + T::lit(0.05317) * t643;
+    let t656 = p.m_panda_link4
+        * (t92 * t643 + t74 * t655 - (t75 * t654 - t91 * t618)
+            + (t651 + (T::lit(0.027454) * t645 + T::lit(0.104419) * t620)));
+    let t657 = p.m_panda_link4
+        * (t75 * t653 - t88 * t618 - (t73 * t655 - t92 * t641)
+            + (t652 + (T::lit(0.05317) * t620 + (-T::lit(0.027454)) * t644)));
+    let t658 = p.m_panda_link4
+        * (t73 * t654 - t91 * t641 - (t88 * t643 + t74 * t653)
+            + (T::lit(0.104419) * t644 + T::lit(0.05317) * t645 - t649));
+    let t659 = p.ixy_panda_link4 * t643 - p.ixx_panda_link4 * t641
+        - p.ixz_panda_link4 * t618;
+    let t660 = p.iyy_panda_link4 * t643 - p.ixy_panda_link4 * t641
+        - p.iyz_panda_link4 * t618;
+    let t661 = p.iyz_panda_link4 * t643 - p.ixz_panda_link4 * t641
+        - p.izz_panda_link4 * t618;
+    let t662 = s_panda_joint5 * t618 - c_panda_joint5 * t641;
+    let t663 = s_panda_joint5 * t641 + c_panda_joint5 * t618;
+    let t664 = c_panda_joint5 * t644 + s_panda_joint5 * t620 + dpanda_joint5 * t663;
+    let t665 = s_panda_joint5 * t644 - c_panda_joint5 * t620 + dpanda_joint5 * t662;
+    let t666 = (-T::lit(0.384)) * t641 + T::lit(0.0825) * t643;
+    let t667 = t75 * t618;
+    let t668 = t667 + t667;
+    let t669 = t115 * t643 + t74 * t666 + (-T::lit(0.0825)) * t668
+        + (t651 + T::lit(0.384) * t620);
+    let t670 = T::lit(0.384) * t668 - (t73 * t666 - t115 * t641)
+        + (t652 + T::lit(0.0825) * t620);
+    let t671 = T::lit(0.0825) * (t75 * t641 + t73 * t618)
+        + T::lit(0.384) * (t75 * t643 - t74 * t618)
+        + (T::lit(0.384) * t644 + T::lit(0.0825) * t645 - t649);
+    let t672 = c_panda_joint5 * t669 - s_panda_joint5 * t671;
+    let t673 = s_panda_joint5 * t669 + c_panda_joint5 * t671;
+    let t674 = (-T::lit(0.038437)) * t663 + (-T::lit(0.041065)) * t643;
+    let t675 = (-T::lit(0.011953)) * t643 + T::lit(0.038437) * t662;
+    let t676 = T::lit(0.041065) * t662 + T::lit(0.011953) * t663;
+    let t677 = p.m_panda_link5
+        * (t672 + (T::lit(0.038437) * t665 + (-T::lit(0.041065)) * t645)
+            - (t110 * t676 - t132 * t663 + (t131 * t643 + t111 * t675)));
+    let t678 = p.m_panda_link5
+        * (t128 * t643 + t111 * t674 - (t132 * t662 + t109 * t676)
+            + ((-T::lit(0.011953)) * t645 + T::lit(0.038437) * t664 - t673));
+    let t679 = p.m_panda_link5
+        * (t131 * t662 + t109 * t675 + (t110 * t674 - t128 * t663)
+            + (t670 + (T::lit(0.041065) * t664 + (-T::lit(0.011953)) * t665)));
+    let t680 = p.ixz_panda_link5 * t643
+        + (p.ixx_panda_link5 * t662 + p.ixy_panda_link5 * t663);
+    let t681 = p.iyz_panda_link5 * t643
+        + (p.ixy_panda_link5 * t662 + p.iyy_panda_link5 * t663);
+    let t682 = p.izz_panda_link5 * t643
+        + (p.ixz_panda_link5 * t662 + p.iyz_panda_link5 * t663);
+    let t683 = c_panda_joint6 * t662 + s_panda_joint6 * t643;
+    let t684 = c_panda_joint6 * t643 - s_panda_joint6 * t662;
+    let t685 = c_panda_joint6 * t664 + s_panda_joint6 * t645 + dpanda_joint6 * t684;
+    let t686 = c_panda_joint6 * t645 - s_panda_joint6 * t664 - dpanda_joint6 * t683;
+    let t687 = c_panda_joint6 * t672 + s_panda_joint6 * t670;
+    let t688 = c_panda_joint6 * t670 - s_panda_joint6 * t672;
+    let t689 = (-T::lit(0.010517)) * t686;
+    let t690 = (-T::lit(0.010517)) * t684;
+    let t691 = t690 + (-T::lit(0.014117)) * t663;
+    let t692 = (-T::lit(0.060149)) * t663 + T::lit(0.010517) * t683;
+    let t693 = (-T::lit(0.014117)) * t683 + (-T::lit(0.060149)) * t684;
+    let t694 = p.m_panda_link6
+        * (t163 * t684 + t150 * t693 - (t151 * t692 - t162 * t663)
+            + (t687 + (t689 + T::lit(0.014117) * t665)));
+    let t695 = p.m_panda_link6
+        * (t151 * t691 - t159 * t663 - (t163 * t683 + t149 * t693)
+            + (t688 + (T::lit(0.060149) * t665 + T::lit(0.010517) * t685)));
+    let t696 = p.m_panda_link6
+        * (t162 * t683 + t149 * t692 - (t159 * t684 + t150 * t691)
+            + (t673 + ((-T::lit(0.014117)) * t685 + (-T::lit(0.060149)) * t686)));
+    let t697 = p.ixx_panda_link6 * t683 + p.ixy_panda_link6 * t684
+        - p.ixz_panda_link6 * t663;
+    let t698 = p.ixy_panda_link6 * t683 + p.iyy_panda_link6 * t684
+        - p.iyz_panda_link6 * t663;
+    let t699 = p.ixz_panda_link6 * t683 + p.iyz_panda_link6 * t684
+        - p.izz_panda_link6 * t663;
+    let t700 = c_panda_joint7 * t683 - s_panda_joint7 * t663;
+    let t701 = s_panda_joint7 * t683 + c_panda_joint7 * t663;
+    let t702 = c_panda_joint7 * t685 + s_panda_joint7 * t665 - dpanda_joint7 * t701;
+    let t703 = c_panda_joint7 * t665 - s_panda_joint7 * t685 - dpanda_joint7 * t700;
+    let t704 = t150 * t684;
+    let t705 = t151 * t663;
+    let t706 = t687 + ((-T::lit(0.088)) * (t704 + t704) + T::lit(0.088) * (t705 + t705));
+    let t707 = T::lit(0.088) * (t150 * t683 + t149 * t684)
+        + (t688 + T::lit(0.088) * t665);
+    let t708 = T::lit(0.088) * (t151 * t683 - t149 * t663)
+        + (t673 + (-T::lit(0.088)) * t686);
+    let t709 = c_panda_joint7 * t706 + s_panda_joint7 * t708;
+    let t710 = c_panda_joint7 * t708 - s_panda_joint7 * t706;
+    let t711 = (-T::lit(0.061597)) * t701 + (-T::lit(0.004252)) * t684;
+    let t712 = t690 + (-T::lit(0.061597)) * t700;
+    let t713 = (-T::lit(0.004252)) * t700 + T::lit(0.010517) * t701;
+    let t714 = p.m_panda_link7
+        * (t181 * t713 - t200 * t701 - (t182 * t712 - t199 * t684)
+            + (t709 + (T::lit(0.061597) * t703 + (-T::lit(0.004252)) * t686)));
+    let t715 = p.m_panda_link7
+        * (t182 * t711 - t196 * t684 - (t200 * t700 + t180 * t713)
+            + (t710 + (t689 + (-T::lit(0.061597)) * t702)));
+    let t716 = p.m_panda_link7
+        * (t199 * t700 + t180 * t712 - (t181 * t711 - t196 * t701)
+            + ((-T::lit(0.004252)) * t702 + (-T::lit(0.010517)) * t703 - t707));
+    let t717 = p.ixx_panda_link7 * t700 - p.ixy_panda_link7 * t701
+        - p.ixz_panda_link7 * t684;
+    let t718 = p.ixy_panda_link7 * t700 - p.iyy_panda_link7 * t701
+        - p.iyz_panda_link7 * t684;
+    let t719 = p.ixz_panda_link7 * t700 - p.iyz_panda_link7 * t701
+        - p.izz_panda_link7 * t684;
+    let t720 = c_6 * t700 - s_6 * t701;
+    let t721 = s_6 * t700 + c_6 * t701;
+    let t722 = c_6 * t702 + s_6 * t703;
+    let t723 = c_6 * t703 - s_6 * t702;
+    let t724 = t180 * t700;
+    let t725 = t181 * t701;
+    let t726 = T::lit(0.107) * (t182 * t700 - t180 * t684)
+        + (t709 + T::lit(0.107) * t703);
+    let t727 = (-T::lit(0.107)) * (t182 * t701 + t181 * t684)
+        + (t710 + (-T::lit(0.107)) * t702);
+    let t728 = (-T::lit(0.107)) * (t724 + t724) + T::lit(0.107) * (t725 + t725) - t707;
+    let t729 = c_6 * t726 + s_6 * t727;
+    let t730 = c_6 * t727 - s_6 * t726;
+    let t731 = t182 * t720 - t217 * t684;
+    let t732 = t217 * t720;
+    let t733 = t732 + t732;
+    let t734 = t218 * t721;
+    let t735 = p.m_panda_hand * (T::lit(0.04) * t731 + (t729 + T::lit(0.04) * t723));
+    let t736 = p.m_panda_hand
+        * ((-T::lit(0.04)) * (t218 * t684 + t182 * t721)
+            + (t730 + (-T::lit(0.04)) * t722));
+    let t737 = p.ixx_panda_hand * t720 - p.ixy_panda_hand * t721
+        - p.ixz_panda_hand * t684;
+    let t738 = p.ixy_panda_hand * t720 - p.iyy_panda_hand * t721
+        - p.iyz_panda_hand * t684;
+    let t739 = p.ixz_panda_hand * t720 - p.iyz_panda_hand * t721
+        - p.izz_panda_hand * t684;
+    let t740 = T::lit(0.0584) * t723;
+    let t741 = (-T::lit(0.0584)) * t721;
+    let t742 = t741 + panda_finger_joint1 * t684;
+    let t743 = panda_finger_joint1 * t720;
+    let t744 = T::lit(0.0584) * t731;
+    let t745 = (-T::lit(0.0584)) * t733;
+    let t746 = t730 + (-T::lit(0.0584)) * t722;
+    let t747 = T::lit(0.025) * t723;
+    let t748 = (-T::lit(0.025)) * t722;
+    let t749 = (-T::lit(0.025)) * t721;
+    let t750 = t749 + T::lit(0.01) * t684;
+    let t751 = t218 * t720 - t217 * t721;
+    let t752 = T::lit(0.025) * t731;
+    let t753 = (-T::lit(0.025)) * t733;
+    let t754 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t751 + t752
+            + (t218 * t743 - t254 * t721 + t744
+                + (t729 + (t740 + panda_finger_joint1 * t686))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t684)
+                + (t747 + T::lit(0.01) * t686)));
+    let t755 = p.m_panda_leftfinger
+        * (t182 * t750 - t266 * t684 + (-T::lit(0.01)) * t733
+            + (t182 * t742 - t253 * t684 - (t254 * t720 + t217 * t743) + t746 + t748));
+    let t756 = p.m_panda_leftfinger
+        * (t753 - (t218 * t750 - t266 * t721)
+            + (t745 - (t218 * t742 - t253 * t721) + (t728 + panda_finger_joint1 * t722)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t720) + T::lit(0.01) * t722));
+    let t757 = p.ixx_panda_leftfinger * t720 - p.ixy_panda_leftfinger * t721
+        - p.ixz_panda_leftfinger * t684;
+    let t758 = p.ixy_panda_leftfinger * t720 - p.iyy_panda_leftfinger * t721
+        - p.iyz_panda_leftfinger * t684;
+    let t759 = p.ixz_panda_leftfinger * t720 - p.iyz_panda_leftfinger * t721
+        - p.izz_panda_leftfinger * t684;
+    let t760 = t741 - panda_finger_joint2 * t684;
+    let t761 = panda_finger_joint2 * t720;
+    let t762 = t749 + (-T::lit(0.01)) * t684;
+    let t763 = p.m_panda_rightfinger
+        * (t752 + (-T::lit(0.01)) * t751
+            + (t744 - (t218 * t761 - t289 * t721)
+                + (t729 + (t740 - panda_finger_joint2 * t686))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t684)
+                + (t747 + (-T::lit(0.01)) * t686)));
+    let t764 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t733 + (t182 * t762 - t292 * t684)
+            + (t748
+                + (t746 + (t182 * t760 - t288 * t684 + (t289 * t720 + t217 * t761)))));
+    let t765 = p.m_panda_rightfinger
+        * (t753 - (t218 * t762 - t292 * t721)
+            + (t745 - (t218 * t760 - t288 * t721) + (t728 - panda_finger_joint2 * t722)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t720)
+                + (-T::lit(0.01)) * t722));
+    let t766 = p.ixx_panda_rightfinger * t720 - p.ixy_panda_rightfinger * t721
+        - p.ixz_panda_rightfinger * t684;
+    let t767 = p.ixy_panda_rightfinger * t720 - p.iyy_panda_rightfinger * t721
+        - p.iyz_panda_rightfinger * t684;
+    let t768 = p.ixz_panda_rightfinger * t720 - p.iyz_panda_rightfinger * t721
+        - p.izz_panda_rightfinger * t684;
+    let t769 = t754 + (t735 + t763);
+    let t770 = t755 + (t736 + t764);
+    let t771 = (-T::lit(0.04)) * t736
+        + (p.ixx_panda_hand * t722 + p.ixy_panda_hand * t723 - p.ixz_panda_hand * t686
+            + (t218 * t739 - t244 * t721 - (t182 * t738 - t243 * t684)))
+        + ((-T::lit(0.01)) * t765 + (-T::lit(0.025)) * t764
+            + (p.ixx_panda_rightfinger * t722 + p.ixy_panda_rightfinger * t723
+                - p.ixz_panda_rightfinger * t686
+                + (t218 * t768 - t302 * t721 - (t182 * t767 - t301 * t684)))
+            + ((-T::lit(0.0584)) * t764 - panda_finger_joint2 * t765))
+        + (T::lit(0.01) * t756 + (-T::lit(0.025)) * t755
+            + (p.ixx_panda_leftfinger * t722 + p.ixy_panda_leftfinger * t723
+                - p.ixz_panda_leftfinger * t686
+                + (t218 * t759 - t282 * t721 - (t182 * t758 - t281 * t684)))
+            + (panda_finger_joint1 * t756 + (-T::lit(0.0584)) * t755));
+    let t772 = T::lit(0.04) * t735
+        + (p.ixy_panda_hand * t722 + p.iyy_panda_hand * t723 - p.iyz_panda_hand * t686
+            + (t182 * t737 - t240 * t684 - (t244 * t720 + t217 * t739)))
+        + (T::lit(0.025) * t763
+            + (p.ixy_panda_rightfinger * t722 + p.iyy_panda_rightfinger * t723
+                - p.iyz_panda_rightfinger * t686
+                + (t182 * t766 - t298 * t684 - (t302 * t720 + t217 * t768)))
+            + T::lit(0.0584) * t763)
+        + (T::lit(0.025) * t754
+            + (p.ixy_panda_leftfinger * t722 + p.iyy_panda_leftfinger * t723
+                - p.iyz_panda_leftfinger * t686
+                + (t182 * t757 - t278 * t684 - (t282 * t720 + t217 * t759)))
+            + T::lit(0.0584) * t754);
+    let t773 = c_6 * t769 - s_6 * t770;
+    let t774 = s_6 * t769 + c_6 * t770;
+    let t775 = t714 + t773;
+    let t776 = t715 + t774;
+    let t777 = t716
+        + (t756
+            + (p.m_panda_hand
+                * (t728 + ((-T::lit(0.04)) * t733 + T::lit(0.04) * (t734 + t734)))
+                + t765));
+    let t778 = (-T::lit(0.004252)) * t716 + (-T::lit(0.061597)) * t715
+        + (p.ixx_panda_link7 * t702 + p.ixy_panda_link7 * t703 - p.ixz_panda_link7 * t686
+            + (t181 * t719 - t212 * t701 - (t182 * t718 - t211 * t684)))
+        + (c_6 * t771 - s_6 * t772 + (-T::lit(0.107)) * t774);
+    let t779 = T::lit(0.061597) * t714 + (-T::lit(0.010517)) * t716
+        + (p.ixy_panda_link7 * t702 + p.iyy_panda_link7 * t703 - p.iyz_panda_link7 * t686
+            + (t182 * t717 - t208 * t684 - (t212 * t700 + t180 * t719)))
+        + (s_6 * t771 + c_6 * t772 + T::lit(0.107) * t773);
+    let t780 = T::lit(0.010517) * t715 + T::lit(0.004252) * t714
+        + (p.ixz_panda_link7 * t702 + p.iyz_panda_link7 * t703 - p.izz_panda_link7 * t686
+            + (t211 * t700 + t180 * t718 - (t181 * t717 - t208 * t701)))
+        + (p.ixz_panda_hand * t722 + p.iyz_panda_hand * t723 - p.izz_panda_hand * t686
+            + (t243 * t720 + t217 * t738 - (t218 * t737 - t240 * t721))
+            + (T::lit(0.01) * t763
+                + (p.ixz_panda_rightfinger * t722 + p.iyz_panda_rightfinger * t723
+                    - p.izz_panda_rightfinger * t686
+                    + (t301 * t720 + t217 * t767 - (t218 * t766 - t298 * t721)))
+                + panda_finger_joint2 * t763)
+            + ((-T::lit(0.01)) * t754
+                + (p.ixz_panda_leftfinger * t722 + p.iyz_panda_leftfinger * t723
+                    - p.izz_panda_leftfinger * t686
+                    + (t281 * t720 + t217 * t758 - (t218 * t757 - t278 * t721)))
+                - panda_finger_joint1 * t754));
+    let t781 = s_panda_joint7 * t775 + c_panda_joint7 * t776;
+    let t782 = t694 + (c_panda_joint7 * t775 - s_panda_joint7 * t776);
+    let t783 = t695 - t777;
+    let t784 = (-T::lit(0.014117)) * t696 + T::lit(0.010517) * t695
+        + (p.ixz_panda_link6 * t665
+            + (p.ixx_panda_link6 * t685 + p.ixy_panda_link6 * t686)
+            + (t175 * t684 + t150 * t699 - (t151 * t698 - t174 * t663)))
+        + (c_panda_joint7 * t778 - s_panda_joint7 * t779);
+    let t785 = (-T::lit(0.010517)) * t694 + (-T::lit(0.060149)) * t696
+        + (p.iyz_panda_link6 * t665
+            + (p.ixy_panda_link6 * t685 + p.iyy_panda_link6 * t686)
+            + (t151 * t697 - t171 * t663 - (t175 * t683 + t149 * t699)))
+        + ((-T::lit(0.088)) * t781 - t780);
+    let t786 = T::lit(0.060149) * t695 + T::lit(0.014117) * t694
+        + (p.izz_panda_link6 * t665
+            + (p.ixz_panda_link6 * t685 + p.iyz_panda_link6 * t686)
+            + (t174 * t683 + t149 * t698 - (t171 * t684 + t150 * t697)))
+        + (s_panda_joint7 * t778 + c_panda_joint7 * t779 + (-T::lit(0.088)) * t777);
+    let t787 = t677 + (c_panda_joint6 * t782 - s_panda_joint6 * t783);
+    let t788 = t678 - (t696 + t781);
+    let t789 = t679 + (s_panda_joint6 * t782 + c_panda_joint6 * t783);
+    let t790 = T::lit(0.041065) * t679 + T::lit(0.038437) * t678
+        + (p.ixz_panda_link5 * t645
+            + (p.ixx_panda_link5 * t664 - p.ixy_panda_link5 * t665)
+            - (t110 * t682 - t144 * t663 + (t143 * t643 + t111 * t681)))
+        + (c_panda_joint6 * t784 - s_panda_joint6 * t785);
+    let t791 = (-T::lit(0.038437)) * t677 + T::lit(0.011953) * t679
+        + (p.iyz_panda_link5 * t645
+            + (p.ixy_panda_link5 * t664 - p.iyy_panda_link5 * t665)
+            + (t140 * t643 + t111 * t680 - (t144 * t662 + t109 * t682))) - t786;
+    let t792 = (-T::lit(0.011953)) * t678 + (-T::lit(0.041065)) * t677
+        + (p.izz_panda_link5 * t645
+            + (p.ixz_panda_link5 * t664 - p.iyz_panda_link5 * t665)
+            + (t143 * t662 + t109 * t681 + (t110 * t680 - t140 * t663)))
+        + (s_panda_joint6 * t784 + c_panda_joint6 * t785);
+    let t793 = c_panda_joint5 * t787 - s_panda_joint5 * t788;
+    let t794 = s_panda_joint5 * t787 + c_panda_joint5 * t788;
+    let t795 = t656 + t793;
+    let t796 = t657 + t789;
+    let t797 = t658 - t794;
+    let t798 = T::lit(0.104419) * t658 + (-T::lit(0.027454)) * t657
+        + (p.ixx_panda_link4 * t644 + p.ixy_panda_link4 * t645 - p.ixz_panda_link4 * t620
+            + (t104 * t643 + t74 * t661 - (t75 * t660 - t103 * t618)))
+        + (c_panda_joint5 * t790 - s_panda_joint5 * t791 + (-T::lit(0.384)) * t794);
+    let t799 = T::lit(0.027454) * t656 + T::lit(0.05317) * t658
+        + (p.ixy_panda_link4 * t644 + p.iyy_panda_link4 * t645 - p.iyz_panda_link4 * t620
+            + (t75 * t659 - t100 * t618 - (t73 * t661 - t104 * t641)))
+        + (t792 + (-T::lit(0.0825)) * t794);
+    let t800 = (-T::lit(0.05317)) * t657 + (-T::lit(0.104419)) * t656
+        + (p.ixz_panda_link4 * t644 + p.iyz_panda_link4 * t645 - p.izz_panda_link4 * t620
+            + (t73 * t660 - t103 * t641 - (t100 * t643 + t74 * t659)))
+        + ((-T::lit(0.0825)) * t789 + (-T::lit(0.384)) * t793
+            - (s_panda_joint5 * t790 + c_panda_joint5 * t791));
+    let t801 = t631 + (c_panda_joint4 * t795 - s_panda_joint4 * t796);
+    let t802 = t632 - t797;
+    let t803 = T::lit(0.039252) * t633 + T::lit(0.066502) * t632
+        + (p.ixx_panda_link3 * t619 + p.ixy_panda_link3 * t620 - p.ixz_panda_link3 * t12
+            + (t71 * t618 + t39 * t639 - (t40 * t637 - t7 * t70)))
+        + (c_panda_joint4 * t798 - s_panda_joint4 * t799);
+    let t804 = (-T::lit(0.066502)) * t631 + (-T::lit(0.027518)) * t633
+        + (p.ixy_panda_link3 * t619 + p.iyy_panda_link3 * t620 - p.iyz_panda_link3 * t12
+            + (t40 * t635 - t7 * t67 - (t38 * t639 - t71 * t617)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t795 + c_panda_joint4 * t796) - t800);
+    let t805 = T::lit(0.027518) * t632 + (-T::lit(0.039252)) * t631
+        + (p.ixz_panda_link3 * t619 + p.iyz_panda_link3 * t620 - p.izz_panda_link3 * t12
+            + (t38 * t637 - t70 * t617 - (t67 * t618 + t39 * t635)))
+        + (s_panda_joint4 * t798 + c_panda_joint4 * t799 + (-T::lit(0.0825)) * t797);
+    let t806 = t36 - t37;
+    let t807 = t43 + dpanda_joint3 * t806;
+    let t808 = t41 - t42 - t44;
+    let t809 = T::lit(0.039252) * t39;
+    let t810 = t809 + (-T::lit(0.027518)) * t806;
+    let t811 = t39 * t40;
+    let t812 = t39 * t806;
+    let t813 = p.m_panda_link3
+        * (t60 * t806 + t39 * t810 + (-T::lit(0.066502)) * t811
+            + (t54 + (-T::lit(0.066502)) * t808));
+    let t814 = p.m_panda_link3
+        * ((-T::lit(0.066502)) * (t40 * t806) - (t61 + t38 * t810)
+            + (T::lit(0.066502) * t807 - t53));
+    let t815 = p.m_panda_link3
+        * (T::lit(0.039252) * t807 + (-T::lit(0.027518)) * t808
+            + (t39 * t59 + T::lit(0.066502) * t80
+                - (t56 * t806 + (-T::lit(0.066502)) * t812)));
+    let t816 = p.ixx_panda_link3 * t39;
+    let t817 = t816 + p.ixy_panda_link3 * t806;
+    let t818 = t65 + p.iyy_panda_link3 * t806;
+    let t819 = p.ixz_panda_link3 * t39;
+    let t820 = t819 + p.iyz_panda_link3 * t806;
+    let t821 = c_panda_joint4 * t39;
+    let t822 = s_panda_joint4 * t39;
+    let t823 = c_panda_joint4 * t807 - dpanda_joint4 * t822;
+    let t824 = s_panda_joint4 * t807 + dpanda_joint4 * t821;
+    let t825 = t54 + (-T::lit(0.0825)) * (t812 + t812);
+    let t826 = T::lit(0.0825) * (t79 + t38 * t806) - t53;
+    let t827 = (-T::lit(0.0825)) * t808 + T::lit(0.0825) * t811;
+    let t828 = c_panda_joint4 * t825 + s_panda_joint4 * t827;
+    let t829 = c_panda_joint4 * t827 - s_panda_joint4 * t825;
+    let t830 = (-T::lit(0.027454)) * t822 + T::lit(0.104419) * t806;
+    let t831 = T::lit(0.05317) * t806 + (-T::lit(0.027454)) * t821;
+    let t832 = T::lit(0.104419) * t821 + (-T::lit(0.05317)) * t822;
+    let t833 = p.m_panda_link4
+        * (t74 * t832 - t92 * t822 - (t75 * t831 - t91 * t806)
+            + (t828 + ((-T::lit(0.027454)) * t824 + T::lit(0.104419) * t808)));
+    let t834 = p.m_panda_link4
+        * (t75 * t830 - t88 * t806 - (t92 * t821 + t73 * t832)
+            + (t829 + (T::lit(0.05317) * t808 + (-T::lit(0.027454)) * t823)));
+    let t835 = p.m_panda_link4
+        * (t91 * t821 + t73 * t831 - (t74 * t830 - t88 * t822)
+            + (T::lit(0.104419) * t823 + (-T::lit(0.05317)) * t824 - t826));
+    let t836 = p.ixx_panda_link4 * t821 - p.ixy_panda_link4 * t822
+        - p.ixz_panda_link4 * t806;
+    let t837 = p.ixy_panda_link4 * t821 - p.iyy_panda_link4 * t822
+        - p.iyz_panda_link4 * t806;
+    let t838 = p.ixz_panda_link4 * t821 - p.iyz_panda_link4 * t822
+        - p.izz_panda_link4 * t806;
+    let t839 = c_panda_joint5 * t821 + s_panda_joint5 * t806;
+    let t840 = s_panda_joint5 * t821 - c_panda_joint5 * t806;
+    let t841 = c_panda_joint5 * t823 + s_panda_joint5 * t808 - dpanda_joint5 * t840;
+    let t842 = s_panda_joint5 * t823 - c_panda_joint5 * t808 + dpanda_joint5 * t839;
+    let t843 = T::lit(0.384) * t821 + (-T::lit(0.0825)) * t822;
+    let t844 = t75 * t806;
+    let t845 = t844 + t844;
+    let t846 = t74 * t843 - t115 * t822 + (-T::lit(0.0825)) * t845
+        + (t828 + T::lit(0.384) * t808);
+    let t847 = T::lit(0.384) * t845 - (t115 * t821 + t73 * t843)
+        + (t829 + T::lit(0.0825) * t808);
+    let t848 = (-T::lit(0.0825)) * (t75 * t821 - t73 * t806)
+        + (-T::lit(0.384)) * (t75 * t822 + t74 * t806)
+        + (T::lit(0.384) * t823 + (-T::lit(0.0825)) * t824 - t826);
+    let t849 = c_panda_joint5 * t846 - s_panda_joint5 * t848;
+    let t850 = s_panda_joint5 * t846 + c_panda_joint5 * t848;
+    let t851 = T::lit(0.038437) * t840 + T::lit(0.041065) * t822;
+    let t852 = T::lit(0.011953) * t822 + T::lit(0.038437) * t839;
+    let t853 = T::lit(0.041065) * t839 + (-T::lit(0.011953)) * t840;
+    let t854 = p.m_panda_link5
+        * (t849 + (T::lit(0.038437) * t842 + T::lit(0.041065) * t824)
+            - (t132 * t840 + t110 * t853 + (t111 * t852 - t131 * t822)));
+    let t855 = p.m_panda_link5
+        * (t111 * t851 - t128 * t822 - (t132 * t839 + t109 * t853)
+            + (T::lit(0.011953) * t824 + T::lit(0.038437) * t841 - t850));
+    let t856 = p.m_panda_link5
+        * (t131 * t839 + t109 * t852 + (t128 * t840 + t110 * t851)
+            + (t847 + (T::lit(0.041065) * t841 + (-T::lit(0.011953)) * t842)));
+    let t857 = p.ixx_panda_link5 * t839 - p.ixy_panda_link5 * t840
+        - p.ixz_panda_link5 * t822;
+    let t858 = p.ixy_panda_link5 * t839 - p.iyy_panda_link5 * t840
+        - p.iyz_panda_link5 * t822;
+    let t859 = p.ixz_panda_link5 * t839 - p.iyz_panda_link5 * t840
+        - p.izz_panda_link5 * t822;
+    let t860 = c_panda_joint6 * t839 - s_panda_joint6 * t822;
+    let t861 = s_panda_joint6 * t839 + c_panda_joint6 * t822;
+    let t862 = c_panda_joint6 * t841 - s_panda_joint6 * t824 - dpanda_joint6 * t861;
+    let t863 = s_panda_joint6 * t841 + c_panda_joint6 * t824 + dpanda_joint6 * t860;
+    let t864 = c_panda_joint6 * t849 + s_panda_joint6 * t847;
+    let t865 = c_panda_joint6 * t847 - s_panda_joint6 * t849;
+    let t866 = T::lit(0.010517) * t863;
+    let t867 = T::lit(0.010517) * t861;
+    let t868 = t867 + T::lit(0.014117) * t840;
+    let t869 = T::lit(0.060149) * t840 + T::lit(0.010517) * t860;
+    let t870 = (-T::lit(0.014117)) * t860 + T::lit(0.060149) * t861;
+    let t871 = p.m_panda_link6
+        * (t150 * t870 - t163 * t861 - (t162 * t840 + t151 * t869)
+            + (t864 + (t866 + T::lit(0.014117) * t842)));
+    let t872 = p.m_panda_link6
+        * (t159 * t840 + t151 * t868 - (t163 * t860 + t149 * t870)
+            + (t865 + (T::lit(0.060149) * t842 + T::lit(0.010517) * t862)));
+    let t873 = p.m_panda_link6
+        * (t162 * t860 + t149 * t869 - (t150 * t868 - t159 * t861)
+            + (t850 + ((-T::lit(0.014117)) * t862 + T::lit(0.060149) * t863)));
+    let t874 = p.ixz_panda_link6 * t840
+        + (p.ixx_panda_link6 * t860 - p.ixy_panda_link6 * t861);
+    let t875 = p.iyz_panda_link6 * t840
+        + (p.ixy_panda_link6 * t860 - p.iyy_panda_link6 * t861);
+    let t876 = p.izz_panda_link6 * t840
+        + (p.ixz_panda_link6 * t860 - p.iyz_panda_link6 * t861);
+    let t877 = c_panda_joint7 * t860 + s_panda_joint7 * t840;
+    let t878 = c_panda_joint7 * t840 - s_panda_joint7 * t860;
+    let t879 = c_panda_joint7 * t862 + s_panda_joint7 * t842 + dpanda_joint7 * t878;
+    let t880 = c_panda_joint7 * t842 - s_panda_joint7 * t862 - dpanda_joint7 * t877;
+    let t881 = t150 * t861;
+    let t882 = t151 * t840;
+    let t883 = t864 + (T::lit(0.088) * (t881 + t881) + (-T::lit(0.088)) * (t882 + t882));
+    let t884 = T::lit(0.088) * (t150 * t860 - t149 * t861)
+        + (t865 + T::lit(0.088) * t842);
+    let t885 = T::lit(0.088) * (t151 * t860 + t149 * t840)
+        + (t850 + T::lit(0.088) * t863);
+    let t886 = c_panda_joint7 * t883 + s_panda_joint7 * t885;
+    let t887 = c_panda_joint7 * t885 - s_panda_joint7 * t883;
+    let t888 = T::lit(0.061597) * t878 + T::lit(0.004252) * t861;
+    let t889 = t867 + (-T::lit(0.061597)) * t877;
+    let t890 = (-T::lit(0.004252)) * t877 + (-T::lit(0.010517)) * t878;
+    let t891 = p.m_panda_link7
+        * (t200 * t878 + t181 * t890 - (t199 * t861 + t182 * t889)
+            + (t886 + (T::lit(0.061597) * t880 + T::lit(0.004252) * t863)));
+    let t892 = p.m_panda_link7
+        * (t196 * t861 + t182 * t888 - (t200 * t877 + t180 * t890)
+            + (t887 + (t866 + (-T::lit(0.061597)) * t879)));
+    let t893 = p.m_panda_link7
+        * (t199 * t877 + t180 * t889 - (t196 * t878 + t181 * t888)
+            + ((-T::lit(0.004252)) * t879 + (-T::lit(0.010517)) * t880 - t884));
+    let t894 = p.ixz_panda_link7 * t861
+        + (p.ixx_panda_link7 * t877 + p.ixy_panda_link7 * t878);
+    let t895 = p.iyz_panda_link7 * t861
+        + (p.ixy_panda_link7 * t877 + p.iyy_panda_link7 * t878);
+    let t896 = p.izz_panda_link7 * t861
+        + (p.ixz_panda_link7 * t877 + p.iyz_panda_link7 * t878);
+    let t897 = c_6 * t877 + s_6 * t878;
+    let t898 = c_6 * t878 - s_6 * t877;
+    let t899 = c_6 * t879 + s_6 * t880;
+    let t900 = c_6 * t880 - s_6 * t879;
+    let t901 = t180 * t877;
+    let t902 = t181 * t878;
+    let t903 = T::lit(0.107) * (t182 * t877 + t180 * t861)
+        + (t886 + T::lit(0.107) * t880);
+    let t904 = T::lit(0.107) * (t182 * t878 + t181 * t861)
+        + (t887 + (-T::lit(0.107)) * t879);
+    let t905 = (-T::lit(0.107)) * (t901 + t901) + (-T::lit(0.107)) * (t902 + t902)
+        - t884;
+    let t906 = c_6 * t903 + s_6 * t904;
+    let t907 = c_6 * t904 - s_6 * t903;
+    let t908 = t217 * t861 + t182 * t897;
+    let t909 = t217 * t897;
+    let t910 = t909 + t909;
+    let t911 = t218 * t898;
+    let t912 = p.m_panda_hand * (T::lit(0.04) * t908 + (t906 + T::lit(0.04) * t900));
+    let t913 = p.m_panda_hand
+        * (T::lit(0.04) * (t218 * t861 + t182 * t898) + (t907 + (-T::lit(0.04)) * t899));
+    let t914 = p.ixz_panda_hand * t861
+        + (p.ixx_panda_hand * t897 + p.ixy_panda_hand * t898);
+    let t915 = p.iyz_panda_hand * t861
+        + (p.ixy_panda_hand * t897 + p.iyy_panda_hand * t898);
+    let t916 = p.izz_panda_hand * t861
+        + (p.ixz_panda_hand * t897 + p.iyz_panda_hand * t898);
+    let t917 = T::lit(0.0584) * t900;
+    let t918 = T::lit(0.0584) * t898;
+    let t919 = t918 - panda_finger_joint1 * t861;
+    let t920 = panda_finger_joint1 * t897;
+    let t921 = T::lit(0.0584) * t908;
+    let t922 = (-T::lit(0.0584)) * t910;
+    let t923 = t907 + (-T::lit(0.0584)) * t899;
+    let t924 = T::lit(0.025) * t900;
+    let t925 = (-T::lit(0.025)) * t899;
+    let t926 = T::lit(0.025) * t898;
+    let t927 = t926 + (-T::lit(0.01)) * t861;
+    let t928 = t218 * t897 + t217 * t898;
+    let t929 = T::lit(0.025) * t908;
+    let t930 = (-T::lit(0.025)) * t910;
+    let t931 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t928 + t929
+            + (t254 * t898 + t218 * t920 + t921
+                + (t906 + (t917 - panda_finger_joint1 * t863))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t861)
+                + (t924 + (-T::lit(0.01)) * t863)));
+    let t932 = p.m_panda_leftfinger
+        * (t266 * t861 + t182 * t927 + (-T::lit(0.01)) * t910
+            + (t253 * t861 + t182 * t919 - (t254 * t897 + t217 * t920) + t923 + t925));
+    let t933 = p.m_panda_leftfinger
+        * (t930 - (t266 * t898 + t218 * t927)
+            + (t922 - (t253 * t898 + t218 * t919) + (t905 + panda_finger_joint1 * t899)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t897) + T::lit(0.01) * t899));
+    let t934 = p.ixz_panda_leftfinger * t861
+        + (p.ixx_panda_leftfinger * t897 + p.ixy_panda_leftfinger * t898);
+    let t935 = p.iyz_panda_leftfinger * t861
+        + (p.ixy_panda_leftfinger * t897 + p.iyy_panda_leftfinger * t898);
+    let t936 = p.izz_panda_leftfinger * t861
+        + (p.ixz_panda_leftfinger * t897 + p.iyz_panda_leftfinger * t898);
+    let t937 = t918 + panda_finger_joint2 * t861;
+    let t938 = panda_finger_joint2 * t897;
+    let t939 = t926 + T::lit(0.01) * t861;
+    let t940 = p.m_panda_rightfinger
+        * (t929 + (-T::lit(0.01)) * t928
+            + (t921 - (t289 * t898 + t218 * t938)
+                + (t906 + (t917 + panda_finger_joint2 * t863))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t861)
+                + (t924 + T::lit(0.01) * t863)));
+    let t941 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t910 + (t292 * t861 + t182 * t939)
+            + (t925
+                + (t923 + (t288 * t861 + t182 * t937 + (t289 * t897 + t217 * t938)))));
+    let t942 = p.m_panda_rightfinger
+        * (t930 - (t292 * t898 + t218 * t939)
+            + (t922 - (t288 * t898 + t218 * t937) + (t905 - panda_finger_joint2 * t899)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t897)
+                + (-T::lit(0.01)) * t899));
+    let t943 = p.ixz_panda_rightfinger * t861
+        + (p.ixx_panda_rightfinger * t897 + p.ixy_panda_rightfinger * t898);
+    let t944 = p.iyz_panda_rightfinger * t861
+        + (p.ixy_panda_rightfinger * t897 + p.iyy_panda_rightfinger * t898);
+    let t945 = p.izz_panda_rightfinger * t861
+        + (p.ixz_panda_rightfinger * t897 + p.iyz_panda_rightfinger * t898);
+    let t946 = t931 + (t912 + t940);
+    let t947 = t932 + (t913 + t941);
+    let t948 = (-T::lit(0.04)) * t913
+        + (p.ixz_panda_hand * t863 + (p.ixx_panda_hand * t899 + p.ixy_panda_hand * t900)
+            + (t244 * t898 + t218 * t916 - (t243 * t861 + t182 * t915)))
+        + ((-T::lit(0.01)) * t942 + (-T::lit(0.025)) * t941
+            + (p.ixz_panda_rightfinger * t863
+                + (p.ixx_panda_rightfinger * t899 + p.ixy_panda_rightfinger * t900)
+                + (t302 * t898 + t218 * t945 - (t301 * t861 + t182 * t944)))
+            + ((-T::lit(0.0584)) * t941 - panda_finger_joint2 * t942))
+        + (T::lit(0.01) * t933 + (-T::lit(0.025)) * t932
+            + (p.ixz_panda_leftfinger * t863
+                + (p.ixx_panda_leftfinger * t899 + p.ixy_panda_leftfinger * t900)
+                + (t282 * t898 + t218 * t936 - (t281 * t861 + t182 * t935)))
+            + (panda_finger_joint1 * t933 + (-T::lit(0.0584)) * t932));
+    let t949 = T::lit(0.04) * t912
+        + (p.iyz_panda_hand * t863 + (p.ixy_panda_hand * t899 + p.iyy_panda_hand * t900)
+            + (t240 * t861 + t182 * t914 - (t244 * t897 + t217 * t916)))
+        + (T::lit(0.025) * t940
+            + (p.iyz_panda_rightfinger * t863
+                + (p.ixy_panda_rightfinger * t899 + p.iyy_panda_rightfinger * t900)
+                + (t298 * t861 + t182 * t943 - (t302 * t897 + t217 * t945)))
+            + T::lit(0.0584) * t940)
+        + (T::lit(0.025) * t931
+            + (p.iyz_panda_leftfinger * t863
+                + (p.ixy_panda_leftfinger * t899 + p.iyy_panda_leftfinger * t900)
+                + (t278 * t861 + t182 * t934 - (t282 * t897 + t217 * t936)))
+            + T::lit(0.0584) * t931);
+    let t950 = c_6 * t946 - s_6 * t947;
+    let t951 = s_6 * t946 + c_6 * t947;
+    let t952 = t891 + t950;
+    let t953 = t892 + t951;
+    let t954 = t893
+        + (t933
+            + (p.m_panda_hand
+                * (t905 + ((-T::lit(0.04)) * t910 + (-T::lit(0.04)) * (t911 + t911)))
+                + t942));
+    let t955 = (-T::lit(0.004252)) * t893 + (-T::lit(0.061597)) * t892
+        + (p.ixz_panda_link7 * t863
+            + (p.ixx_panda_link7 * t879 + p.ixy_panda_link7 * t880)
+            + (t212 * t878 + t181 * t896 - (t211 * t861 + t182 * t895)))
+        + (c_6 * t948 - s_6 * t949 + (-T::lit(0.107)) * t951);
+    let t956 = T::lit(0.061597) * t891 + (-T::lit(0.010517)) * t893
+        + (p.iyz_panda_link7 * t863
+            + (p.ixy_panda_link7 * t879 + p.iyy_panda_link7 * t880)
+            + (t208 * t861 + t182 * t894 - (t212 * t877 + t180 * t896)))
+        + (s_6 * t948 + c_6 * t949 + T::lit(0.107) * t950);
+    let t957 = T::lit(0.010517) * t892 + T::lit(0.004252) * t891
+        + (p.izz_panda_link7 * t863
+            + (p.ixz_panda_link7 * t879 + p.iyz_panda_link7 * t880)
+            + (t211 * t877 + t180 * t895 - (t208 * t878 + t181 * t894)))
+        + (p.izz_panda_hand * t863 + (p.ixz_panda_hand * t899 + p.iyz_panda_hand * t900)
+            + (t243 * t897 + t217 * t915 - (t240 * t898 + t218 * t914))
+            + (T::lit(0.01) * t940
+                + (p.izz_panda_rightfinger * t863
+                    + (p.ixz_panda_rightfinger * t899 + p.iyz_panda_rightfinger * t900)
+                    + (t301 * t897 + t217 * t944 - (t298 * t898 + t218 * t943)))
+                + panda_finger_joint2 * t940)
+            + ((-T::lit(0.01)) * t931
+                + (p.izz_panda_leftfinger * t863
+                    + (p.ixz_panda_leftfinger * t899 + p.iyz_panda_leftfinger * t900)
+                    + (t281 * t897 + t217 * t935 - (t278 * t898 + t218 * t934)))
+                - panda_finger_joint1 * t931));
+    let t958 = s_panda_joint7 * t952 + c_panda_joint7 * t953;
+    let t959 = t871 + (c_panda_joint7 * t952 - s_panda_joint7 * t953);
+    let t960 = t872 - t954;
+    let t961 = (-T::lit(0.014117)) * t873 + T::lit(0.010517) * t872
+        + (p.ixz_panda_link6 * t842
+            + (p.ixx_panda_link6 * t862 - p.ixy_panda_link6 * t863)
+            + (t150 * t876 - t175 * t861 - (t174 * t840 + t151 * t875)))
+        + (c_panda_joint7 * t955 - s_panda_joint7 * t956);
+    let t962 = (-T::lit(0.010517)) * t871 + (-T::lit(0.060149)) * t873
+        + (p.iyz_panda_link6 * t842
+            + (p.ixy_panda_link6 * t862 - p.iyy_panda_link6 * t863)
+            + (t171 * t840 + t151 * t874 - (t175 * t860 + t149 * t876)))
+        + ((-T::lit(0.088)) * t958 - t957);
+    let t963 = T::lit(0.060149) * t872 + T::lit(0.014117) * t871
+        + (p.izz_panda_link6 * t842
+            + (p.ixz_panda_link6 * t862 - p.iyz_panda_link6 * t863)
+            + (t174 * t860 + t149 * t875 - (t150 * t874 - t171 * t861)))
+        + (s_panda_joint7 * t955 + c_panda_joint7 * t956 + (-T::lit(0.088)) * t954);
+    let t964 = t854 + (c_panda_joint6 * t959 - s_panda_joint6 * t960);
+    let t965 = t855 - (t873 + t958);
+    let t966 = t856 + (s_panda_joint6 * t959 + c_panda_joint6 * t960);
+    let t967 = T::lit(0.041065) * t856 + T::lit(0.038437) * t855
+        + (p.ixx_panda_link5 * t841 - p.ixy_panda_link5 * t842 - p.ixz_panda_link5 * t824
+            - (t144 * t840 + t110 * t859 + (t111 * t858 - t143 * t822)))
+        + (c_panda_joint6 * t961 - s_panda_joint6 * t962);
+    let t968 = (-T::lit(0.038437)) * t854 + T::lit(0.011953) * t856
+        + (p.ixy_panda_link5 * t841 - p.iyy_panda_link5 * t842 - p.iyz_panda_link5 * t824
+            + (t111 * t857 - t140 * t822 - (t144 * t839 + t109 * t859))) - t963;
+    let t969 = (-T::lit(0.011953)) * t855 + (-T::lit(0.041065)) * t854
+        + (p.ixz_panda_link5 * t841 - p.iyz_panda_link5 * t842 - p.izz_panda_link5 * t824
+            + (t143 * t839 + t109 * t858 + (t140 * t840 + t110 * t857)))
+        + (s_panda_joint6 * t961 + c_panda_joint6 * t962);
+    let t970 = c_panda_joint5 * t964 - s_panda_joint5 * t965;
+    let t971 = s_panda_joint5 * t964 + c_panda_joint5 * t965;
+    let t972 = t833 + t970;
+    let t973 = t834 + t966;
+    let t974 = t835 - t971;
+    let t975 = T::lit(0.104419) * t835 + (-T::lit(0.027454)) * t834
+        + (p.ixx_panda_link4 * t823 - p.ixy_panda_link4 * t824 - p.ixz_panda_link4 * t808
+            + (t74 * t838 - t104 * t822 - (t75 * t837 - t103 * t806)))
+        + (c_panda_joint5 * t967 - s_panda_joint5 * t968 + (-T::lit(0.384)) * t971);
+    let t976 = T::lit(0.027454) * t833 + T::lit(0.05317) * t835
+        + (p.ixy_panda_link4 * t823 - p.iyy_panda_link4 * t824 - p.iyz_panda_link4 * t808
+            + (t75 * t836 - t100 * t806 - (t104 * t821 + t73 * t838)))
+        + (t969 + (-T::lit(0.0825)) * t971);
+    let t977 = (-T::lit(0.05317)) * t834 + (-T::lit(0.104419)) * t833
+        + (p.ixz_panda_link4 * t823 - p.iyz_panda_link4 * t824 - p.izz_panda_link4 * t808
+            + (t103 * t821 + t73 * t837 - (t74 * t836 - t100 * t822)))
+        + ((-T::lit(0.0825)) * t966 + (-T::lit(0.384)) * t970
+            - (s_panda_joint5 * t967 + c_panda_joint5 * t968));
+    let t978 = t813 + (c_panda_joint4 * t972 - s_panda_joint4 * t973);
+    let t979 = t814 - t974;
+    let t980 = T::lit(0.039252) * t815 + T::lit(0.066502) * t814
+        + (p.ixx_panda_link3 * t807 + p.ixy_panda_link3 * t808
+            + (t71 * t806 + t39 * t820 - t40 * t818))
+        + (c_panda_joint4 * t975 - s_panda_joint4 * t976);
+    let t981 = (-T::lit(0.066502)) * t813 + (-T::lit(0.027518)) * t815
+        + (p.ixy_panda_link3 * t807 + p.iyy_panda_link3 * t808
+            + (t40 * t817 - (t72 + t38 * t820)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t972 + c_panda_joint4 * t973) - t977);
+    let t982 = T::lit(0.027518) * t814 + (-T::lit(0.039252)) * t813
+        + (p.ixz_panda_link3 * t807 + p.iyz_panda_link3 * t808
+            + (t39 * t70 + t38 * t818 - (t67 * t806 + t39 * t817)))
+        + (s_panda_joint4 * t975 + c_panda_joint4 * t976 + (-T::lit(0.0825)) * t974);
+    let t983 = T::lit(0.104419) * t74 + (-T::lit(0.05317)) * t73;
+    let t984 = (-T::lit(0.027454)) * (t73 * t74);
+    let t985 = p.m_panda_link4
+        * (t74 * t983 - t94 + T::lit(0.027454) * t120 + (t85 + t86));
+    let t986 = p.m_panda_link4
+        * ((-T::lit(0.027454)) * t119 - (t93 + t73 * t983)
+            + ((-T::lit(0.027454)) * t77 - t84));
+    let t987 = p.m_panda_link4
+        * (T::lit(0.104419) * t77 + (-T::lit(0.05317)) * t76
+            + (t74 * t91 + t984 - (t984 - t73 * t88)));
+    let t988 = p.ixx_panda_link4 * t74 - t101;
+    let t989 = t98 - p.iyy_panda_link4 * t73;
+    let t990 = p.ixz_panda_link4 * t74;
+    let t991 = p.iyz_panda_link4 * t73;
+    let t992 = t990 - t991;
+    let t993 = c_panda_joint5 * t74;
+    let t994 = s_panda_joint5 * t74;
+    let t995 = c_panda_joint5 * t77 - dpanda_joint5 * t994;
+    let t996 = s_panda_joint5 * t77 + dpanda_joint5 * t993;
+    let t997 = T::lit(0.384) * t74 + (-T::lit(0.0825)) * t73;
+    let t998 = t85 + (t74 * t997 - t118);
+    let t999 = t84 + (t116 + t73 * t997);
+    let t1000 = T::lit(0.384) * t77 + (-T::lit(0.0825)) * t76
+        + ((-T::lit(0.0825)) * t120 + (-T::lit(0.384)) * t119);
+    let t1001 = c_panda_joint5 * t998 - s_panda_joint5 * t1000;
+    let t1002 = s_panda_joint5 * t998 + c_panda_joint5 * t1000;
+    let t1003 = T::lit(0.041065) * t73;
+    let t1004 = T::lit(0.038437) * t994 + t1003;
+    let t1005 = T::lit(0.011953) * t73;
+    let t1006 = t1005 + T::lit(0.038437) * t993;
+    let t1007 = T::lit(0.041065) * t993 + (-T::lit(0.011953)) * t994;
+    let t1008 = p.m_panda_link5
+        * (t1001 + (T::lit(0.038437) * t996 + T::lit(0.041065) * t76)
+            - (t132 * t994 + t110 * t1007 + (t111 * t1006 - t73 * t131)));
+    let t1009 = p.m_panda_link5
+        * (t111 * t1004 - t73 * t128 - (t132 * t993 + t109 * t1007)
+            + (T::lit(0.011953) * t76 + T::lit(0.038437) * t995 - t1002));
+    let t1010 = p.m_panda_link5
+        * (t131 * t993 + t109 * t1006 + (t128 * t994 + t110 * t1004)
+            + (T::lit(0.041065) * t995 + (-T::lit(0.011953)) * t996 - t999));
+    let t1011 = p.ixz_panda_link5 * t73;
+    let t1012 = p.ixx_panda_link5 * t993 - p.ixy_panda_link5 * t994 - t1011;
+    let t1013 = p.iyz_panda_link5 * t73;
+    let t1014 = p.ixy_panda_link5 * t993 - p.iyy_panda_link5 * t994 - t1013;
+    let t1015 = p.izz_panda_link5 * t73;
+    let t1016 = p.ixz_panda_link5 * t993 - p.iyz_panda_link5 * t994 - t1015;
+    let t1017 = s_panda_joint6 * t73;
+    let t1018 = c_panda_joint6 * t993 - t1017;
+    let t1019 = c_panda_joint6 * t73;
+    let t1020 = s_panda_joint6 * t993 + t1019;
+    let t1021 = c_panda_joint6 * t995 - s_panda_joint6 * t76 - dpanda_joint6 * t1020;
+    let t1022 = s_panda_joint6 * t995 + c_panda_joint6 * t76 + dpanda_joint6 * t1018;
+    let t1023 = c_panda_joint6 * t1001 - s_panda_joint6 * t999;
+    let t1024 = s_panda_joint6 * t1001 + c_panda_joint6 * t999;
+    let t1025 = T::lit(0.010517) * t1022;
+    let t1026 = T::lit(0.010517) * t1020;
+    let t1027 = t1026 + T::lit(0.014117) * t994;
+    let t1028 = T::lit(0.060149) * t994 + T::lit(0.010517) * t1018;
+    let t1029 = (-T::lit(0.014117)) * t1018 + T::lit(0.060149) * t1020;
+    let t1030 = p.m_panda_link6
+        * (t150 * t1029 - t163 * t1020 - (t162 * t994 + t151 * t1028)
+            + (t1023 + (t1025 + T::lit(0.014117) * t996)));
+    let t1031 = p.m_panda_link6
+        * (t159 * t994 + t151 * t1027 - (t163 * t1018 + t149 * t1029)
+            + (T::lit(0.060149) * t996 + T::lit(0.010517) * t1021 - t1024));
+    let t1032 = p.m_panda_link6
+        * (t162 * t1018 + t149 * t1028 - (t150 * t1027 - t159 * t1020)
+            + (t1002 + ((-T::lit(0.014117)) * t1021 + T::lit(0.060149) * t1022)));
+    let t1033 = p.ixz_panda_link6 * t994
+        + (p.ixx_panda_link6 * t1018 - p.ixy_panda_link6 * t1020);
+    let t1034 = p.iyz_panda_link6 * t994
+        + (p.ixy_panda_link6 * t1018 - p.iyy_panda_link6 * t1020);
+    let t1035 = p.izz_panda_link6 * t994
+        + (p.ixz_panda_link6 * t1018 - p.iyz_panda_link6 * t1020);
+    let t1036 = c_panda_joint7 * t1018 + s_panda_joint7 * t994;
+    let t1037 = c_panda_joint7 * t994 - s_panda_joint7 * t1018;
+    let t1038 = c_panda_joint7 * t1021 + s_panda_joint7 * t996 + dpanda_joint7 * t1037;
+    let t1039 = c_panda_joint7 * t996 - s_panda_joint7 * t1021 - dpanda_joint7 * t1036;
+    let t1040 = t150 * t1020;
+    let t1041 = t151 * t994;
+    let t1042 = t1023
+        + (T::lit(0.088) * (t1040 + t1040) + (-T::lit(0.088)) * (t1041 + t1041));
+    let t1043 = T::lit(0.088) * (t150 * t1018 - t149 * t1020)
+        + (T::lit(0.088) * t996 - t1024);
+    let t1044 = T::lit(0.088) * (t151 * t1018 + t149 * t994)
+        + (t1002 + T::lit(0.088) * t1022);
+    let t1045 = c_panda_joint7 * t1042 + s_panda_joint7 * t1044;
+    let t1046 = c_panda_joint7 * t1044 - s_panda_joint7 * t1042;
+    let t1047 = T::lit(0.061597) * t1037 + T::lit(0.004252) * t1020;
+    let t1048 = t1026 + (-T::lit(0.061597)) * t1036;
+    let t1049 = (-T::lit(0.004252)) * t1036 + (-T::lit(0.010517)) * t1037;
+    let t1050 = p.m_panda_link7
+        * (t200 * t1037 + t181 * t1049 - (t199 * t1020 + t182 * t1048)
+            + (t1045 + (T::lit(0.061597) * t1039 + T::lit(0.004252) * t1022)));
+    let t1051 = p.m_panda_link7
+        * (t196 * t1020 + t182 * t1047 - (t200 * t1036 + t180 * t1049)
+            + (t1046 + (t1025 + (-T::lit(0.061597)) * t1038)));
+    let t1052 = p.m_panda_link7
+        * (t199 * t1036 + t180 * t1048 - (t196 * t1037 + t181 * t1047)
+            + ((-T::lit(0.004252)) * t1038 + (-T::lit(0.010517)) * t1039 - t1043));
+    let t1053 = p.ixz_panda_link7 * t1020
+        + (p.ixx_panda_link7 * t1036 + p.ixy_panda_link7 * t1037);
+    let t1054 = p.iyz_panda_link7 * t1020
+        + (p.ixy_panda_link7 * t1036 + p.iyy_panda_link7 * t1037);
+    let t1055 = p.izz_panda_link7 * t1020
+        + (p.ixz_panda_link7 * t1036 + p.iyz_panda_link7 * t1037);
+    let t1056 = c_6 * t1036 + s_6 * t1037;
+    let t1057 = c_6 * t1037 - s_6 * t1036;
+    let t1058 = c_6 * t1038 + s_6 * t1039;
+    let t1059 = c_6 * t1039 - s_6 * t1038;
+    let t1060 = t180 * t1036;
+    let t1061 = t181 * t1037;
+    let t1062 = T::lit(0.107) * (t182 * t1036 + t180 * t1020)
+        + (t1045 + T::lit(0.107) * t1039);
+    let t1063 = T::lit(0.107) * (t182 * t1037 + t181 * t1020)
+        + (t1046 + (-T::lit(0.107)) * t1038);
+    let t1064 = (-T::lit(0.107)) * (t1060 + t1060) + (-T::lit(0.107)) * (t1061 + t1061)
+        - t1043;
+    let t1065 = c_6 * t1062 + s_6 * t1063;
+    let t1066 = c_6 * t1063 - s_6 * t1062;
+    let t1067 = t217 * t1020 + t182 * t1056;
+    let t1068 = t217 * t1056;
+    let t1069 = t1068 + t1068;
+    let t1070 = t218 * t1057;
+    let t1071 = p.m_panda_hand * (T::lit(0.04) * t1067 + (t1065 + T::lit(0.04) * t1059));
+    let t1072 = p.m_panda_hand
+        * (T::lit(0.04) * (t218 * t1020 + t182 * t1057)
+            + (t1066 + (-T::lit(0.04)) * t1058));
+    let t1073 = p.ixz_panda_hand * t1020
+        + (p.ixx_panda_hand * t1056 + p.ixy_panda_hand * t1057);
+    let t1074 = p.iyz_panda_hand * t1020
+        + (p.ixy_panda_hand * t1056 + p.iyy_panda_hand * t1057);
+    let t1075 = p.izz_panda_hand * t1020
+        + (p.ixz_panda_hand * t1056 + p.iyz_panda_hand * t1057);
+    let t1076 = T::lit(0.0584) * t1059;
+    let t1077 = T::lit(0.0584) * t1057;
+    let t1078 = t1077 - panda_finger_joint1 * t1020;
+    let t1079 = panda_finger_joint1 * t1056;
+    let t1080 = T::lit(0.0584) * t1067;
+    let t1081 = (-T::lit(0.0584)) * t1069;
+    let t1082 = t1066 + (-T::lit(0.0584)) * t1058;
+    let t1083 = T::lit(0.025) * t1059;
+    let t1084 = (-T::lit(0.025)) * t1058;
+    let t1085 = T::lit(0.025) * t1057;
+    let t1086 = t1085 + (-T::lit(0.01)) * t1020;
+    let t1087 = t218 * t1056 + t217 * t1057;
+    let t1088 = T::lit(0.025) * t1067;
+    let t1089 = (-T::lit(0.025)) * t1069;
+    let t1090 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1087 + t1088
+            + (t254 * t1057 + t218 * t1079 + t1080
+                + (t1065 + (t1076 - panda_finger_joint1 * t1022))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t1020)
+                + (t1083 + (-T::lit(0.01)) * t1022)));
+    let t1091 = p.m_panda_leftfinger
+        * (t266 * t1020 + t182 * t1086 + (-T::lit(0.01)) * t1069
+            + (t253 * t1020 + t182 * t1078 - (t254 * t1056 + t217 * t1079) + t1082
+                + t1084));
+    let t1092 = p.m_panda_leftfinger
+        * (t1089 - (t266 * t1057 + t218 * t1086)
+            + (t1081 - (t253 * t1057 + t218 * t1078)
+                + (t1064 + panda_finger_joint1 * t1058)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1056) + T::lit(0.01) * t1058));
+    let t1093 = p.ixz_panda_leftfinger * t1020
+        + (p.ixx_panda_leftfinger * t1056 + p.ixy_panda_leftfinger * t1057);
+    let t1094 = p.iyz_panda_leftfinger * t1020
+        + (p.ixy_panda_leftfinger * t1056 + p.iyy_panda_leftfinger * t1057);
+    let t1095 = p.izz_panda_leftfinger * t1020
+        + (p.ixz_panda_leftfinger * t1056 + p.iyz_panda_leftfinger * t1057);
+    let t1096 = t1077 + panda_finger_joint2 * t1020;
+    let t1097 = panda_finger_joint2 * t1056;
+    let t1098 = t1085 + T::lit(0.01) * t1020;
+    let t1099 = p.m_panda_rightfinger
+        * (t1088 + (-T::lit(0.01)) * t1087
+            + (t1080 - (t289 * t1057 + t218 * t1097)
+                + (t1065 + (t1076 + panda_finger_joint2 * t1022))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t1020)
+                + (t1083 + T::lit(0.01) * t1022)));
+    let t1100 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1069 + (t292 * t1020 + t182 * t1098)
+            + (t1084
+                + (t1082
+                    + (t288 * t1020 + t182 * t1096 + (t289 * t1056 + t217 * t1097)))));
+    let t1101 = p.m_panda_rightfinger
+        * (t1089 - (t292 * t1057 + t218 * t1098)
+            + (t1081 - (t288 * t1057 + t218 * t1096)
+                + (t1064 - panda_finger_joint2 * t1058)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1056)
+                + (-T::lit(0.01)) * t1058));
+    let t1102 = p.ixz_panda_rightfinger * t1020
+        + (p.ixx_panda_rightfinger * t1056 + p.ixy_panda_rightfinger * t1057);
+    let t1103 = p.iyz_panda_rightfinger * t1020
+        + (p.ixy_panda_rightfinger * t1056 + p.iyy_panda_rightfinger * t1057);
+    let t1104 = p.izz_panda_rightfinger * t1020
+        + (p.ixz_panda_rightfinger * t1056 + p.iyz_panda_rightfinger * t1057);
+    let t1105 = t1090 + (t1071 + t1099);
+    let t1106 = t1091 + (t1072 + t1100);
+    let t1107 = (-T::lit(0.04)) * t1072
+        + (p.ixz_panda_hand * t1022
+            + (p.ixx_panda_hand * t1058 + p.ixy_panda_hand * t1059)
+            + (t244 * t1057 + t218 * t1075 - (t243 * t1020 + t182 * t1074)))
+        + ((-T::lit(0.01)) * t1101 + (-T::lit(0.025)) * t1100
+            + (p.ixz_panda_rightfinger * t1022
+                + (p.ixx_panda_rightfinger * t1058 + p.ixy_panda_rightfinger * t1059)
+                + (t302 * t1057 + t218 * t1104 - (t301 * t1020 + t182 * t1103)))
+            + ((-T::lit(0.0584)) * t1100 - panda_finger_joint2 * t1101))
+        + (T::lit(0.01) * t1092 + (-T::lit(0.025)) * t1091
+            + (p.ixz_panda_leftfinger * t1022
+                + (p.ixx_panda_leftfinger * t1058 + p.ixy_panda_leftfinger * t1059)
+                + (t282 * t1057 + t218 * t1095 - (t281 * t1020 + t182 * t1094)))
+            + (panda_finger_joint1 * t1092 + (-T::lit(0.0584)) * t1091));
+    let t1108 = T::lit(0.04) * t1071
+        + (p.iyz_panda_hand * t1022
+            + (p.ixy_panda_hand * t1058 + p.iyy_panda_hand * t1059)
+            + (t240 * t1020 + t182 * t1073 - (t244 * t1056 + t217 * t1075)))
+        + (T::lit(0.025) * t1099
+            + (p.iyz_panda_rightfinger * t1022
+                + (p.ixy_panda_rightfinger * t1058 + p.iyy_panda_rightfinger * t1059)
+                + (t298 * t1020 + t182 * t1102 - (t302 * t1056 + t217 * t1104)))
+            + T::lit(0.0584) * t1099)
+        + (T::lit(0.025) * t1090
+            + (p.iyz_panda_leftfinger * t1022
+                + (p.ixy_panda_leftfinger * t1058 + p.iyy_panda_leftfinger * t1059)
+                + (t278 * t1020 + t182 * t1093 - (t282 * t1056 + t217 * t1095)))
+            + T::lit(0.0584) * t1090);
+    let t1109 = c_6 * t1105 - s_6 * t1106;
+    let t1110 = s_6 * t1105 + c_6 * t1106;
+    let t1111 = t1050 + t1109;
+    let t1112 = t1051 + t1110;
+    let t1113 = t1052
+        + (t1092
+            + (p.m_panda_hand
+                * (t1064 + ((-T::lit(0.04)) * t1069 + (-T::lit(0.04)) * (t1070 + t1070)))
+                + t1101));
+    let t1114 = (-T::lit(0.004252)) * t1052 + (-T::lit(0.061597)) * t1051
+        + (p.ixz_panda_link7 * t1022
+            + (p.ixx_panda_link7 * t1038 + p.ixy_panda_link7 * t1039)
+            + (t212 * t1037 + t181 * t1055 - (t211 * t1020 + t182 * t1054)))
+        + (c_6 * t1107 - s_6 * t1108 + (-T::lit(0.107)) * t1110);
+    let t1115 = T::lit(0.061597) * t1050 + (-T::lit(0.010517)) * t1052
+        + (p.iyz_panda_link7 * t1022
+            + (p.ixy_panda_link7 * t1038 + p.iyy_panda_link7 * t1039)
+            + (t208 * t1020 + t182 * t1053 - (t212 * t1036 + t180 * t1055)))
+        + (s_6 * t1107 + c_6 * t1108 + T::lit(0.107) * t1109);
+    let t1116 = T::lit(0.010517) * t1051 + T::lit(0.004252) * t1050
+        + (p.izz_panda_link7 * t1022
+            + (p.ixz_panda_link7 * t1038 + p.iyz_panda_link7 * t1039)
+            + (t211 * t1036 + t180 * t1054 - (t208 * t1037 + t181 * t1053)))
+        + (p.izz_panda_hand * t1022
+            + (p.ixz_panda_hand * t1058 + p.iyz_panda_hand * t1059)
+            + (t243 * t1056 + t217 * t1074 - (t240 * t1057 + t218 * t1073))
+            + (T::lit(0.01) * t1099
+                + (p.izz_panda_rightfinger * t1022
+                    + (p.ixz_panda_rightfinger * t1058 + p.iyz_panda_rightfinger * t1059)
+                    + (t301 * t1056 + t217 * t1103 - (t298 * t1057 + t218 * t1102)))
+                + panda_finger_joint2 * t1099)
+            + ((-T::lit(0.01)) * t1090
+                + (p.izz_panda_leftfinger * t1022
+                    + (p.ixz_panda_leftfinger * t1058 + p.iyz_panda_leftfinger * t1059)
+                    + (t281 * t1056 + t217 * t1094 - (t278 * t1057 + t218 * t1093)))
+                - panda_finger_joint1 * t1090));
+    let t1117 = s_panda_joint7 * t1111 + c_panda_joint7 * t1112;
+    let t1118 = t1030 + (c_panda_joint7 * t1111 - s_panda_joint7 * t1112);
+    let t1119 = t1031 - t1113;
+    let t1120 = (-T::lit(0.014117)) * t1032 + T::lit(0.010517) * t1031
+        + (p.ixz_panda_link6 * t996
+            + (p.ixx_panda_link6 * t1021 - p.ixy_panda_link6 * t1022)
+            + (t150 * t1035 - t175 * t1020 - (t174 * t994 + t151 * t1034)))
+        + (c_panda_joint7 * t1114 - s_panda_joint7 * t1115);
+    let t1121 = (-T::lit(0.010517)) * t1030 + (-T::lit(0.060149)) * t1032
+        + (p.iyz_panda_link6 * t996
+            + (p.ixy_panda_link6 * t1021 - p.iyy_panda_link6 * t1022)
+            + (t171 * t994 + t151 * t1033 - (t175 * t1018 + t149 * t1035)))
+        + ((-T::lit(0.088)) * t1117 - t1116);
+    let t1122 = T::lit(0.060149) * t1031 + T::lit(0.014117) * t1030
+        + (p.izz_panda_link6 * t996
+            + (p.ixz_panda_link6 * t1021 - p.iyz_panda_link6 * t1022)
+            + (t174 * t1018 + t149 * t1034 - (t150 * t1033 - t171 * t1020)))
+        + (s_panda_joint7 * t1114 + c_panda_joint7 * t1115 + (-T::lit(0.088)) * t1113);
+    let t1123 = t1008 + (c_panda_joint6 * t1118 - s_panda_joint6 * t1119);
+    let t1124 = t1009 - (t1032 + t1117);
+    let t1125 = t1010 + (s_panda_joint6 * t1118 + c_panda_joint6 * t1119);
+    let t1126 = T::lit(0.041065) * t1010 + T::lit(0.038437) * t1009
+        + (p.ixx_panda_link5 * t995 - p.ixy_panda_link5 * t996 - p.ixz_panda_link5 * t76
+            - (t144 * t994 + t110 * t1016 + (t111 * t1014 - t73 * t143)))
+        + (c_panda_joint6 * t1120 - s_panda_joint6 * t1121);
+    let t1127 = (-T::lit(0.038437)) * t1008 + T::lit(0.011953) * t1010
+        + (p.ixy_panda_link5 * t995 - p.iyy_panda_link5 * t996 - p.iyz_panda_link5 * t76
+            + (t111 * t1012 - t73 * t140 - (t144 * t993 + t109 * t1016))) - t1122;
+    let t1128 = (-T::lit(0.011953)) * t1009 + (-T::lit(0.041065)) * t1008
+        + (p.ixz_panda_link5 * t995 - p.iyz_panda_link5 * t996 - p.izz_panda_link5 * t76
+            + (t143 * t993 + t109 * t1014 + (t140 * t994 + t110 * t1012)))
+        + (s_panda_joint6 * t1120 + c_panda_joint6 * t1121);
+    let t1129 = c_panda_joint5 * t1123 - s_panda_joint5 * t1124;
+    let t1130 = s_panda_joint5 * t1123 + c_panda_joint5 * t1124;
+    let t1131 = t985 + t1129;
+    let t1132 = t986 + t1125;
+    let t1133 = t987 - t1130;
+    let t1134 = T::lit(0.104419) * t987 + (-T::lit(0.027454)) * t986
+        + (p.ixx_panda_link4 * t77 - t106 + (t74 * t992 - t108 - t75 * t989))
+        + (c_panda_joint5 * t1126 - s_panda_joint5 * t1127 + (-T::lit(0.384)) * t1130);
+    let t1135 = T::lit(0.027454) * t985 + T::lit(0.05317) * t987
+        + (t105 - p.iyy_panda_link4 * t76 + (t75 * t988 - (t107 + t73 * t992)))
+        + (t1128 + (-T::lit(0.0825)) * t1130);
+    let t1136 = (-T::lit(0.05317)) * t986 + (-T::lit(0.104419)) * t985
+        + (p.ixz_panda_link4 * t77 - p.iyz_panda_link4 * t76
+            + (t74 * t103 + t73 * t989 - (t74 * t988 - t73 * t100)))
+        + ((-T::lit(0.0825)) * t1125 + (-T::lit(0.384)) * t1129
+            - (s_panda_joint5 * t1126 + c_panda_joint5 * t1127));
+    let t1137 = c_panda_joint4 * t1131 - t361 - (t362 + s_panda_joint4 * t1132);
+    let t1138 = c_panda_joint4 * t1134 - t365 - (t366 + s_panda_joint4 * t1135);
+    let t1139 = (-T::lit(0.0825))
+        * (t359 + s_panda_joint4 * t1131 + (c_panda_joint4 * t1132 - t360)) - t1136;
+    let t1140 = t363 + s_panda_joint4 * t1134 + (c_panda_joint4 * t1135 - t364)
+        + (-T::lit(0.0825)) * t1133;
+    let t1141 = (-T::lit(0.041065)) * t110 + (-T::lit(0.011953)) * t109;
+    let t1142 = t109 * t110;
+    let t1143 = p.m_panda_link5
+        * (t126 - t125 - (t134 + t110 * t1141 + (-T::lit(0.038437)) * (t110 * t111)));
+    let t1144 = p.m_panda_link5
+        * (T::lit(0.038437) * (t109 * t111) - (t109 * t1141 - t133)
+            + ((-T::lit(0.038437)) * t113 - t124));
+    let t1145 = p.m_panda_link5
+        * ((-T::lit(0.041065)) * t113 + (-T::lit(0.011953)) * t112
+            + ((-T::lit(0.038437)) * t1142 - t110 * t131
+                + (t109 * t128 + T::lit(0.038437) * t1142)));
+    let t1146 = t141 + p.ixx_panda_link5 * t110;
+    let t1147 = t138 + p.iyy_panda_link5 * t109;
+    let t1148 = p.ixz_panda_link5 * t110 + p.iyz_panda_link5 * t109;
+    let t1149 = c_panda_joint6 * t110;
+    let t1150 = s_panda_joint6 * t110;
+    let t1151 = dpanda_joint6 * t1150 - c_panda_joint6 * t113;
+    let t1152 = s_panda_joint6 * t113 + dpanda_joint6 * t1149;
+    let t1153 = c_panda_joint6 * t125;
+    let t1154 = s_panda_joint6 * t125;
+    let t1155 = (-T::lit(0.010517)) * t1152;
+    let t1156 = (-T::lit(0.010517)) * t1150;
+    let t1157 = T::lit(0.014117) * t109;
+    let t1158 = t1156 + t1157;
+    let t1159 = T::lit(0.060149) * t109;
+    let t1160 = t1159 + (-T::lit(0.010517)) * t1149;
+    let t1161 = T::lit(0.014117) * t1149 + (-T::lit(0.060149)) * t1150;
+    let t1162 = p.m_panda_link6
+        * (t163 * t1150 + t150 * t1161 - (t109 * t162 + t151 * t1160)
+            + (t1155 + T::lit(0.014117) * t112 - t1153));
+    let t1163 = p.m_panda_link6
+        * (t109 * t159 + t151 * t1158 - (t149 * t1161 - t163 * t1149)
+            + (t1154 + (T::lit(0.060149) * t112 + T::lit(0.010517) * t1151)));
+    let t1164 = p.m_panda_link6
+        * (t149 * t1160 - t162 * t1149 - (t159 * t1150 + t150 * t1158)
+            + (t124 + ((-T::lit(0.014117)) * t1151 + (-T::lit(0.060149)) * t1152)));
+    let t1165 = p.ixz_panda_link6 * t109;
+    let t1166 = t1165 + (p.ixy_panda_link6 * t1150 - p.ixx_panda_link6 * t1149);
+    let t1167 = p.iyz_panda_link6 * t109;
+    let t1168 = t1167 + (p.iyy_panda_link6 * t1150 - p.ixy_panda_link6 * t1149);
+    let t1169 = p.izz_panda_link6 * t109;
+    let t1170 = t1169 + (p.iyz_panda_link6 * t1150 - p.ixz_panda_link6 * t1149);
+    let t1171 = s_panda_joint7 * t109;
+    let t1172 = t1171 - c_panda_joint7 * t1149;
+    let t1173 = c_panda_joint7 * t109;
+    let t1174 = s_panda_joint7 * t1149 + t1173;
+    let t1175 = c_panda_joint7 * t1151 + s_panda_joint7 * t112 + dpanda_joint7 * t1174;
+    let t1176 = c_panda_joint7 * t112 - s_panda_joint7 * t1151 - dpanda_joint7 * t1172;
+    let t1177 = t150 * t1150;
+    let t1178 = t109 * t151;
+    let t1179 = (-T::lit(0.088)) * (t1177 + t1177) + (-T::lit(0.088)) * (t1178 + t1178)
+        - t1153;
+    let t1180 = T::lit(0.088) * (t149 * t1150 - t150 * t1149)
+        + (t1154 + T::lit(0.088) * t112);
+    let t1181 = T::lit(0.088) * (t109 * t149 - t151 * t1149)
+        + (t124 + (-T::lit(0.088)) * t1152);
+    let t1182 = c_panda_joint7 * t1179 + s_panda_joint7 * t1181;
+    let t1183 = c_panda_joint7 * t1181 - s_panda_joint7 * t1179;
+    let t1184 = T::lit(0.061597) * t1174 + (-T::lit(0.004252)) * t1150;
+    let t1185 = t1156 + (-T::lit(0.061597)) * t1172;
+    let t1186 = (-T::lit(0.004252)) * t1172 + (-T::lit(0.010517)) * t1174;
+    let t1187 = p.m_panda_link7
+        * (t200 * t1174 + t181 * t1186 - (t182 * t1185 - t199 * t1150)
+            + (t1182 + (T::lit(0.061597) * t1176 + (-T::lit(0.004252)) * t1152)));
+    let t1188 = p.m_panda_link7
+        * (t182 * t1184 - t196 * t1150 - (t200 * t1172 + t180 * t1186)
+            + (t1183 + (t1155 + (-T::lit(0.061597)) * t1175)));
+    let t1189 = p.m_panda_link7
+        * (t199 * t1172 + t180 * t1185 - (t196 * t1174 + t181 * t1184)
+            + ((-T::lit(0.004252)) * t1175 + (-T::lit(0.010517)) * t1176 - t1180));
+    let t1190 = p.ixx_panda_link7 * t1172 + p.ixy_panda_link7 * t1174
+        - p.ixz_panda_link7 * t1150;
+    let t1191 = p.ixy_panda_link7 * t1172 + p.iyy_panda_link7 * t1174
+        - p.iyz_panda_link7 * t1150;
+    let t1192 = p.ixz_panda_link7 * t1172 + p.iyz_panda_link7 * t1174
+        - p.izz_panda_link7 * t1150;
+    let t1193 = c_6 * t1172 + s_6 * t1174;
+    let t1194 = c_6 * t1174 - s_6 * t1172;
+    let t1195 = c_6 * t1175 + s_6 * t1176;
+    let t1196 = c_6 * t1176 - s_6 * t1175;
+    let t1197 = t180 * t1172;
+    let t1198 = t181 * t1174;
+    let t1199 = T::lit(0.107) * (t182 * t1172 - t180 * t1150)
+        + (t1182 + T::lit(0.107) * t1176);
+    let t1200 = T::lit(0.107) * (t182 * t1174 - t181 * t1150)
+        + (t1183 + (-T::lit(0.107)) * t1175);
+    let t1201 = (-T::lit(0.107)) * (t1197 + t1197) + (-T::lit(0.107)) * (t1198 + t1198)
+        - t1180;
+    let t1202 = c_6 * t1199 + s_6 * t1200;
+    let t1203 = c_6 * t1200 - s_6 * t1199;
+    let t1204 = t182 * t1193 - t217 * t1150;
+    let t1205 = t217 * t1193;
+    let t1206 = t1205 + t1205;
+    let t1207 = t218 * t1194;
+    let t1208 = p.m_panda_hand * (T::lit(0.04) * t1204 + (t1202 + T::lit(0.04) * t1196));
+    let t1209 = p.m_panda_hand
+        * (T::lit(0.04) * (t182 * t1194 - t218 * t1150)
+            + (t1203 + (-T::lit(0.04)) * t1195));
+    let t1210 = p.ixx_panda_hand * t1193 + p.ixy_panda_hand * t1194
+        - p.ixz_panda_hand * t1150;
+    let t1211 = p.ixy_panda_hand * t1193 + p.iyy_panda_hand * t1194
+        - p.iyz_panda_hand * t1150;
+    let t1212 = p.ixz_panda_hand * t1193 + p.iyz_panda_hand * t1194
+        - p.izz_panda_hand * t1150;
+    let t1213 = T::lit(0.0584) * t1196;
+    let t1214 = T::lit(0.0584) * t1194;
+    let t1215 = t1214 + panda_finger_joint1 * t1150;
+    let t1216 = panda_finger_joint1 * t1193;
+    let t1217 = T::lit(0.0584) * t1204;
+    let t1218 = (-T::lit(0.0584)) * t1206;
+    let t1219 = t1203 + (-T::lit(0.0584)) * t1195;
+    let t1220 = T::lit(0.025) * t1196;
+    let t1221 = (-T::lit(0.025)) * t1195;
+    let t1222 = T::lit(0.025) * t1194;
+    let t1223 = t1222 + T::lit(0.01) * t1150;
+    let t1224 = t218 * t1193 + t217 * t1194;
+    let t1225 = T::lit(0.025) * t1204;
+    let t1226 = (-T::lit(0.025)) * t1206;
+    let t1227 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1224 + t1225
+            + (t254 * t1194 + t218 * t1216 + t1217
+                + (t1202 + (t1213 + panda_finger_joint1 * t1152))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1150)
+                + (t1220 + T::lit(0.01) * t1152)));
+    let t1228 = p.m_panda_leftfinger
+        * (t182 * t1223 - t266 * t1150 + (-T::lit(0.01)) * t1206
+            + (t182 * t1215 - t253 * t1150 - (t254 * t1193 + t217 * t1216) + t1219
+                + t1221));
+    let t1229 = p.m_panda_leftfinger
+        * (t1226 - (t266 * t1194 + t218 * t1223)
+            + (t1218 - (t253 * t1194 + t218 * t1215)
+                + (t1201 + panda_finger_joint1 * t1195)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1193) + T::lit(0.01) * t1195));
+    let t1230 = p.ixx_panda_leftfinger * t1193 + p.ixy_panda_leftfinger * t1194
+        - p.ixz_panda_leftfinger * t1150;
+    let t1231 = p.ixy_panda_leftfinger * t1193 + p.iyy_panda_leftfinger * t1194
+        - p.iyz_panda_leftfinger * t1150;
+    let t1232 = p.ixz_panda_leftfinger * t1193 + p.iyz_panda_leftfinger * t1194
+        - p.izz_panda_leftfinger * t1150;
+    let t1233 = t1214 - panda_finger_joint2 * t1150;
+    let t1234 = panda_finger_joint2 * t1193;
+    let t1235 = t1222 + (-T::lit(0.01)) * t1150;
+    let t1236 = p.m_panda_rightfinger
+        * (t1225 + (-T::lit(0.01)) * t1224
+            + (t1217 - (t289 * t1194 + t218 * t1234)
+                + (t1202 + (t1213 - panda_finger_joint2 * t1152))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1150)
+                + (t1220 + (-T::lit(0.01)) * t1152)));
+    let t1237 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1206 + (t182 * t1235 - t292 * t1150)
+            + (t1221
+                + (t1219
+                    + (t182 * t1233 - t288 * t1150 + (t289 * t1193 + t217 * t1234)))));
+    let t1238 = p.m_panda_rightfinger
+        * (t1226 - (t292 * t1194 + t218 * t1235)
+            + (t1218 - (t288 * t1194 + t218 * t1233)
+                + (t1201 - panda_finger_joint2 * t1195)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1193)
+                + (-T::lit(0.01)) * t1195));
+    let t1239 = p.ixx_panda_rightfinger * t1193 + p.ixy_panda_rightfinger * t1194
+        - p.ixz_panda_rightfinger * t1150;
+    let t1240 = p.ixy_panda_rightfinger * t1193 + p.iyy_panda_rightfinger * t1194
+        - p.iyz_panda_rightfinger * t1150;
+    let t1241 = p.ixz_panda_rightfinger * t1193 + p.iyz_panda_rightfinger * t1194
+        - p.izz_panda_rightfinger * t1150;
+    let t1242 = t1227 + (t1208 + t1236);
+    let t1243 = t1228 + (t1209 + t1237);
+    let t1244 = (-T::lit(0.04)) * t1209
+        + (p.ixx_panda_hand * t1195 + p.ixy_panda_hand * t1196 - p.ixz_panda_hand * t1152
+            + (t244 * t1194 + t218 * t1212 - (t182 * t1211 - t243 * t1150)))
+        + ((-T::lit(0.01)) * t1238 + (-T::lit(0.025)) * t1237
+            + (p.ixx_panda_rightfinger * t1195 + p.ixy_panda_rightfinger * t1196
+                - p.ixz_panda_rightfinger * t1152
+                + (t302 * t1194 + t218 * t1241 - (t182 * t1240 - t301 * t1150)))
+            + ((-T::lit(0.0584)) * t1237 - panda_finger_joint2 * t1238))
+        + (T::lit(0.01) * t1229 + (-T::lit(0.025)) * t1228
+            + (p.ixx_panda_leftfinger * t1195 + p.ixy_panda_leftfinger * t1196
+                - p.ixz_panda_leftfinger * t1152
+                + (t282 * t1194 + t218 * t1232 - (t182 * t1231 - t281 * t1150)))
+            + (panda_finger_joint1 * t1229 + (-T::lit(0.0584)) * t1228));
+    let t1245 = T::lit(0.04) * t1208
+        + (p.ixy_panda_hand * t1195 + p.iyy_panda_hand * t1196 - p.iyz_panda_hand * t1152
+            + (t182 * t1210 - t240 * t1150 - (t244 * t1193 + t217 * t1212)))
+        + (T::lit(0.025) * t1236
+            + (p.ixy_panda_rightfinger * t1195 + p.iyy_panda_rightfinger * t1196
+                - p.iyz_panda_rightfinger * t1152
+                + (t182 * t1239 - t298 * t1150 - (t302 * t1193 + t217 * t1241)))
+            + T::lit(0.0584) * t1236)
+        + (T::lit(0.025) * t1227
+            + (p.ixy_panda_leftfinger * t1195 + p.iyy_panda_leftfinger * t1196
+                - p.iyz_panda_leftfinger * t1152
+                + (t182 * t1230 - t278 * t1150 - (t282 * t1193 + t217 * t1232)))
+            + T::lit(0.0584) * t1227);
+    let t1246 = c_6 * t1242 - s_6 * t1243;
+    let t1247 = s_6 * t1242 + c_6 * t1243;
+    let t1248 = t1187 + t1246;
+    let t1249 = t1188 + t1247;
+    let t1250 = t1189
+        + (t1229
+            + (p.m_panda_hand
+                * (t1201 + ((-T::lit(0.04)) * t1206 + (-T::lit(0.04)) * (t1207 + t1207)))
+                + t1238));
+    let t1251 = (-T::lit(0.004252)) * t1189 + (-T::lit(0.061597)) * t1188
+        + (p.ixx_panda_link7 * t1175 + p.ixy_panda_link7 * t1176
+            - p.ixz_panda_link7 * t1152
+            + (t212 * t1174 + t181 * t1192 - (t182 * t1191 - t211 * t1150)))
+        + (c_6 * t1244 - s_6 * t1245 + (-T::lit(0.107)) * t1247);
+    let t1252 = T::lit(0.061597) * t1187 + (-T::lit(0.010517)) * t1189
+        + (p.ixy_panda_link7 * t1175 + p.iyy_panda_link7 * t1176
+            - p.iyz_panda_link7 * t1152
+            + (t182 * t1190 - t208 * t1150 - (t212 * t1172 + t180 * t1192)))
+        + (s_6 * t1244 + c_6 * t1245 + T::lit(0.107) * t1246);
+    let t1253 = T::lit(0.010517) * t1188 + T::lit(0.004252) * t1187
+        + (p.ixz_panda_link7 * t1175 + p.iyz_panda_link7 * t1176
+            - p.izz_panda_link7 * t1152
+            + (t211 * t1172 + t180 * t1191 - (t208 * t1174 + t181 * t1190)))
+        + (p.ixz_panda_hand * t1195 + p.iyz_panda_hand * t1196 - p.izz_panda_hand * t1152
+            + (t243 * t1193 + t217 * t1211 - (t240 * t1194 + t218 * t1210))
+            + (T::lit(0.01) * t1236
+                + (p.ixz_panda_rightfinger * t1195 + p.iyz_panda_rightfinger * t1196
+                    - p.izz_panda_rightfinger * t1152
+                    + (t301 * t1193 + t217 * t1240 - (t298 * t1194 + t218 * t1239)))
+                + panda_finger_joint2 * t1236)
+            + ((-T::lit(0.01)) * t1227
+                + (p.ixz_panda_leftfinger * t1195 + p.iyz_panda_leftfinger * t1196
+                    - p.izz_panda_leftfinger * t1152
+                    + (t281 * t1193 + t217 * t1231 - (t278 * t1194 + t218 * t1230)))
+                - panda_finger_joint1 * t1227));
+    let t1254 = s_panda_joint7 * t1248 + c_panda_joint7 * t1249;
+    let t1255 = t1162 + (c_panda_joint7 * t1248 - s_panda_joint7 * t1249);
+    let t1256 = t1163 - t1250;
+    let t1257 = (-T::lit(0.014117)) * t1164 + T::lit(0.010517) * t1163
+        + (p.ixz_panda_link6 * t112
+            + (p.ixx_panda_link6 * t1151 + p.ixy_panda_link6 * t1152)
+            + (t175 * t1150 + t150 * t1170 - (t109 * t174 + t151 * t1168)))
+        + (c_panda_joint7 * t1251 - s_panda_joint7 * t1252);
+    let t1258 = (-T::lit(0.010517)) * t1162 + (-T::lit(0.060149)) * t1164
+        + (p.iyz_panda_link6 * t112
+            + (p.ixy_panda_link6 * t1151 + p.iyy_panda_link6 * t1152)
+            + (t109 * t171 + t151 * t1166 - (t149 * t1170 - t175 * t1149)))
+        + ((-T::lit(0.088)) * t1254 - t1253);
+    let t1259 = T::lit(0.060149) * t1163 + T::lit(0.014117) * t1162
+        + (p.izz_panda_link6 * t112
+            + (p.ixz_panda_link6 * t1151 + p.iyz_panda_link6 * t1152)
+            + (t149 * t1168 - t174 * t1149 - (t171 * t1150 + t150 * t1166)))
+        + (s_panda_joint7 * t1251 + c_panda_joint7 * t1252 + (-T::lit(0.088)) * t1250);
+    let t1260 = t1143 + (c_panda_joint6 * t1255 - s_panda_joint6 * t1256);
+    let t1261 = t1144 - (t1164 + t1254);
+    let t1262 = t1145 + (s_panda_joint6 * t1255 + c_panda_joint6 * t1256);
+    let t1263 = T::lit(0.041065) * t1145 + T::lit(0.038437) * t1144
+        - (t146 + p.ixx_panda_link5 * t113 + (t148 - t110 * t1148 - t111 * t1147))
+        + (c_panda_joint6 * t1257 - s_panda_joint6 * t1258);
+    let t1264 = (-T::lit(0.038437)) * t1143 + T::lit(0.011953) * t1145
+        + (t147 + t109 * t1148 - t111 * t1146 - (t145 + p.iyy_panda_link5 * t112))
+        - t1259;
+    let t1265 = (-T::lit(0.011953)) * t1144 + (-T::lit(0.041065)) * t1143
+        + (t109 * t140 - t110 * t1146 - (t110 * t143 + t109 * t1147)
+            - (p.ixz_panda_link5 * t113 + p.iyz_panda_link5 * t112))
+        + (s_panda_joint6 * t1257 + c_panda_joint6 * t1258);
+    let t1266 = c_panda_joint5 * t1260 - t347 - (t348 + s_panda_joint5 * t1261);
+    let t1267 = t344 + s_panda_joint5 * t1260 + (c_panda_joint5 * t1261 - t345);
+    let t1268 = c_panda_joint5 * t1263 - t352 - (t353 + s_panda_joint5 * t1264)
+        + (-T::lit(0.384)) * t1267;
+    let t1269 = t1265 + (-T::lit(0.0825)) * t1267;
+    let t1270 = (-T::lit(0.0825)) * t1262 + (-T::lit(0.384)) * t1266
+        - (t350 + s_panda_joint5 * t1263 + (c_panda_joint5 * t1264 - t351));
+    let t1271 = c_panda_joint4 * t1266 - s_panda_joint4 * t1262;
+    let t1272 = c_panda_joint4 * t1268 - s_panda_joint4 * t1269;
+    let t1273 = (-T::lit(0.0825)) * (s_panda_joint4 * t1266 + c_panda_joint4 * t1262)
+        - t1270;
+    let t1274 = s_panda_joint4 * t1268 + c_panda_joint4 * t1269 + T::lit(0.0825) * t1267;
+    let t1275 = (-T::lit(0.014117)) * t150 + T::lit(0.060149) * t149;
+    let t1276 = t150 * t151;
+    let t1277 = T::lit(0.010517) * t187;
+    let t1278 = p.m_panda_link6
+        * (t150 * t1275 - t165 + (-T::lit(0.010517)) * t1276 + (t156 + t157));
+    let t1279 = p.m_panda_link6
+        * (T::lit(0.010517) * t188 - (t164 + t149 * t1275)
+            + (T::lit(0.010517) * t153 - t155));
+    let t1280 = p.m_panda_link6
+        * ((-T::lit(0.014117)) * t153 + T::lit(0.060149) * t152
+            + (t150 * t162 + t1277 - (t1277 - t149 * t159)));
+    let t1281 = p.ixx_panda_link6 * t150 - t172;
+    let t1282 = t169 - p.iyy_panda_link6 * t149;
+    let t1283 = p.ixz_panda_link6 * t150;
+    let t1284 = p.iyz_panda_link6 * t149;
+    let t1285 = t1283 - t1284;
+    let t1286 = c_panda_joint7 * t150;
+    let t1287 = s_panda_joint7 * t150;
+    let t1288 = c_panda_joint7 * t153 - dpanda_joint7 * t1287;
+    let t1289 = s_panda_joint7 * t153 + dpanda_joint7 * t1286;
+    let t1290 = t156 + T::lit(0.088) * (t187 + t187);
+    let t1291 = T::lit(0.088) * (t186 - t149 * t149) - t155;
+    let t1292 = T::lit(0.088) * t152 + T::lit(0.088) * t1276;
+    let t1293 = c_panda_joint7 * t1290 + s_panda_joint7 * t1292;
+    let t1294 = c_panda_joint7 * t1292 - s_panda_joint7 * t1290;
+    let t1295 = T::lit(0.004252) * t149;
+    let t1296 = (-T::lit(0.061597)) * t1287 + t1295;
+    let t1297 = t161 + (-T::lit(0.061597)) * t1286;
+    let t1298 = (-T::lit(0.004252)) * t1286 + T::lit(0.010517) * t1287;
+    let t1299 = p.m_panda_link7
+        * (t181 * t1298 - t200 * t1287 - (t149 * t199 + t182 * t1297)
+            + (t1293 + ((-T::lit(0.061597)) * t1289 + T::lit(0.004252) * t152)));
+    let t1300 = p.m_panda_link7
+        * (t149 * t196 + t182 * t1296 - (t200 * t1286 + t180 * t1298)
+            + (t1294 + (t157 + (-T::lit(0.061597)) * t1288)));
+    let t1301 = p.m_panda_link7
+        * (t199 * t1286 + t180 * t1297 - (t181 * t1296 - t196 * t1287)
+            + ((-T::lit(0.004252)) * t1288 + T::lit(0.010517) * t1289 - t1291));
+    let t1302 = p.ixz_panda_link7 * t149;
+    let t1303 = t1302 + (p.ixx_panda_link7 * t1286 - p.ixy_panda_link7 * t1287);
+    let t1304 = p.iyz_panda_link7 * t149;
+    let t1305 = t1304 + (p.ixy_panda_link7 * t1286 - p.iyy_panda_link7 * t1287);
+    let t1306 = p.izz_panda_link7 * t149;
+    let t1307 = t1306 + (p.ixz_panda_link7 * t1286 - p.iyz_panda_link7 * t1287);
+    let t1308 = c_6 * t1286 - s_6 * t1287;
+    let t1309 = s_6 * t1286 + c_6 * t1287;
+    let t1310 = c_6 * t1288 - s_6 * t1289;
+    let t1311 = s_6 * t1288 + c_6 * t1289;
+    let t1312 = t180 * t1286;
+    let t1313 = t181 * t1287;
+    let t1314 = T::lit(0.107) * (t182 * t1286 + t149 * t180)
+        + (t1293 + (-T::lit(0.107)) * t1289);
+    let t1315 = T::lit(0.107) * (t149 * t181 - t182 * t1287)
+        + (t1294 + (-T::lit(0.107)) * t1288);
+    let t1316 = (-T::lit(0.107)) * (t1312 + t1312) + T::lit(0.107) * (t1313 + t1313)
+        - t1291;
+    let t1317 = c_6 * t1314 + s_6 * t1315;
+    let t1318 = c_6 * t1315 - s_6 * t1314;
+    let t1319 = t149 * t217 + t182 * t1308;
+    let t1320 = t217 * t1308;
+    let t1321 = t1320 + t1320;
+    let t1322 = t218 * t1309;
+    let t1323 = p.m_panda_hand
+        * (T::lit(0.04) * t1319 + (t1317 + (-T::lit(0.04)) * t1311));
+    let t1324 = p.m_panda_hand
+        * (T::lit(0.04) * (t149 * t218 - t182 * t1309)
+            + (t1318 + (-T::lit(0.04)) * t1310));
+    let t1325 = p.ixz_panda_hand * t149;
+    let t1326 = t1325 + (p.ixx_panda_hand * t1308 - p.ixy_panda_hand * t1309);
+    let t1327 = p.iyz_panda_hand * t149;
+    let t1328 = t1327 + (p.ixy_panda_hand * t1308 - p.iyy_panda_hand * t1309);
+    let t1329 = p.izz_panda_hand * t149;
+    let t1330 = t1329 + (p.ixz_panda_hand * t1308 - p.iyz_panda_hand * t1309);
+    let t1331 = (-T::lit(0.0584)) * t1311;
+    let t1332 = (-T::lit(0.0584)) * t1309;
+    let t1333 = panda_finger_joint1 * t149;
+    let t1334 = t1332 - t1333;
+    let t1335 = panda_finger_joint1 * t1308;
+    let t1336 = T::lit(0.0584) * t1319;
+    let t1337 = (-T::lit(0.0584)) * t1321;
+    let t1338 = t1318 + (-T::lit(0.0584)) * t1310;
+    let t1339 = (-T::lit(0.025)) * t1311;
+    let t1340 = (-T::lit(0.025)) * t1310;
+    let t1341 = (-T::lit(0.025)) * t1309;
+    let t1342 = T::lit(0.01) * t149;
+    let t1343 = (-T::lit(0.01)) * t149;
+    let t1344 = t1341 + t1343;
+    let t1345 = t218 * t1308 - t217 * t1309;
+    let t1346 = T::lit(0.025) * t1319;
+    let t1347 = (-T::lit(0.025)) * t1321;
+    let t1348 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1345 + t1346
+            + (t218 * t1335 - t254 * t1309 + t1336
+                + (t1317 + (t1331 - panda_finger_joint1 * t152))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t149)
+                + (t1339 + (-T::lit(0.01)) * t152)));
+    let t1349 = p.m_panda_leftfinger
+        * (t149 * t266 + t182 * t1344 + (-T::lit(0.01)) * t1321
+            + (t149 * t253 + t182 * t1334 - (t254 * t1308 + t217 * t1335) + t1338
+                + t1340));
+    let t1350 = p.m_panda_leftfinger
+        * (t1347 - (t218 * t1344 - t266 * t1309)
+            + (t1337 - (t218 * t1334 - t253 * t1309)
+                + (t1316 + panda_finger_joint1 * t1310)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1308) + T::lit(0.01) * t1310));
+    let t1351 = p.ixz_panda_leftfinger * t149;
+    let t1352 = t1351
+        + (p.ixx_panda_leftfinger * t1308 - p.ixy_panda_leftfinger * t1309);
+    let t1353 = p.iyz_panda_leftfinger * t149;
+    let t1354 = t1353
+        + (p.ixy_panda_leftfinger * t1308 - p.iyy_panda_leftfinger * t1309);
+    let t1355 = p.izz_panda_leftfinger * t149;
+    let t1356 = t1355
+        + (p.ixz_panda_leftfinger * t1308 - p.iyz_panda_leftfinger * t1309);
+    let t1357 = panda_finger_joint2 * t149;
+    let t1358 = t1332 + t1357;
+    let t1359 = panda_finger_joint2 * t1308;
+    let t1360 = t1341 + t1342;
+    let t1361 = p.m_panda_rightfinger
+        * (t1346 + (-T::lit(0.01)) * t1345
+            + (t1336 - (t218 * t1359 - t289 * t1309)
+                + (t1317 + (t1331 + panda_finger_joint2 * t152))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t149)
+                + (t1339 + T::lit(0.01) * t152)));
+    let t1362 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1321 + (t149 * t292 + t182 * t1360)
+            + (t1340
+                + (t1338
+                    + (t149 * t288 + t182 * t1358 + (t289 * t1308 + t217 * t1359)))));
+    let t1363 = p.m_panda_rightfinger
+        * (t1347 - (t218 * t1360 - t292 * t1309)
+            + (t1337 - (t218 * t1358 - t288 * t1309)
+                + (t1316 - panda_finger_joint2 * t1310)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1308)
+                + (-T::lit(0.01)) * t1310));
+    let t1364 = p.ixz_panda_rightfinger * t149;
+    let t1365 = t1364
+        + (p.ixx_panda_rightfinger * t1308 - p.ixy_panda_rightfinger * t1309);
+    let t1366 = p.iyz_panda_rightfinger * t149;
+    let t1367 = t1366
+        + (p.ixy_panda_rightfinger * t1308 - p.iyy_panda_rightfinger * t1309);
+    let t1368 = p.izz_panda_rightfinger * t149;
+    let t1369 = t1368
+        + (p.ixz_panda_rightfinger * t1308 - p.iyz_panda_rightfinger * t1309);
+    let t1370 = t1348 + (t1323 + t1361);
+    let t1371 = t1349 + (t1324 + t1362);
+    let t1372 = (-T::lit(0.04)) * t1324
+        + (p.ixz_panda_hand * t152
+            + (p.ixx_panda_hand * t1310 - p.ixy_panda_hand * t1311)
+            + (t218 * t1330 - t244 * t1309 - (t149 * t243 + t182 * t1328)))
+        + ((-T::lit(0.01)) * t1363 + (-T::lit(0.025)) * t1362
+            + (p.ixz_panda_rightfinger * t152
+                + (p.ixx_panda_rightfinger * t1310 - p.ixy_panda_rightfinger * t1311)
+                + (t218 * t1369 - t302 * t1309 - (t149 * t301 + t182 * t1367)))
+            + ((-T::lit(0.0584)) * t1362 - panda_finger_joint2 * t1363))
+        + (T::lit(0.01) * t1350 + (-T::lit(0.025)) * t1349
+            + (p.ixz_panda_leftfinger * t152
+                + (p.ixx_panda_leftfinger * t1310 - p.ixy_panda_leftfinger * t1311)
+                + (t218 * t1356 - t282 * t1309 - (t149 * t281 + t182 * t1354)))
+            + (panda_finger_joint1 * t1350 + (-T::lit(0.0584)) * t1349));
+    let t1373 = T::lit(0.04) * t1323
+        + (p.iyz_panda_hand * t152
+            + (p.ixy_panda_hand * t1310 - p.iyy_panda_hand * t1311)
+            + (t149 * t240 + t182 * t1326 - (t244 * t1308 + t217 * t1330)))
+        + (T::lit(0.025) * t1361
+            + (p.iyz_panda_rightfinger * t152
+                + (p.ixy_panda_rightfinger * t1310 - p.iyy_panda_rightfinger * t1311)
+                + (t149 * t298 + t182 * t1365 - (t302 * t1308 + t217 * t1369)))
+            + T::lit(0.0584) * t1361)
+        + (T::lit(0.025) * t1348
+            + (p.iyz_panda_leftfinger * t152
+                + (p.ixy_panda_leftfinger * t1310 - p.iyy_panda_leftfinger * t1311)
+                + (t149 * t278 + t182 * t1352 - (t282 * t1308 + t217 * t1356)))
+            + T::lit(0.0584) * t1348);
+    let t1374 = c_6 * t1370 - s_6 * t1371;
+    let t1375 = s_6 * t1370 + c_6 * t1371;
+    let t1376 = t1299 + t1374;
+    let t1377 = t1300 + t1375;
+    let t1378 = t1301
+        + (t1350
+            + (p.m_panda_hand
+                * (t1316 + ((-T::lit(0.04)) * t1321 + T::lit(0.04) * (t1322 + t1322)))
+                + t1363));
+    let t1379 = (-T::lit(0.004252)) * t1301 + (-T::lit(0.061597)) * t1300
+        + (p.ixz_panda_link7 * t152
+            + (p.ixx_panda_link7 * t1288 - p.ixy_panda_link7 * t1289)
+            + (t181 * t1307 - t212 * t1287 - (t149 * t211 + t182 * t1305)))
+        + (c_6 * t1372 - s_6 * t1373 + (-T::lit(0.107)) * t1375);
+    let t1380 = T::lit(0.061597) * t1299 + (-T::lit(0.010517)) * t1301
+        + (p.iyz_panda_link7 * t152
+            + (p.ixy_panda_link7 * t1288 - p.iyy_panda_link7 * t1289)
+            + (t149 * t208 + t182 * t1303 - (t212 * t1286 + t180 * t1307)))
+        + (s_6 * t1372 + c_6 * t1373 + T::lit(0.107) * t1374);
+    let t1381 = T::lit(0.010517) * t1300 + T::lit(0.004252) * t1299
+        + (p.izz_panda_link7 * t152
+            + (p.ixz_panda_link7 * t1288 - p.iyz_panda_link7 * t1289)
+            + (t211 * t1286 + t180 * t1305 - (t181 * t1303 - t208 * t1287)))
+        + (p.izz_panda_hand * t152
+            + (p.ixz_panda_hand * t1310 - p.iyz_panda_hand * t1311)
+            + (t243 * t1308 + t217 * t1328 - (t218 * t1326 - t240 * t1309))
+            + (T::lit(0.01) * t1361
+                + (p.izz_panda_rightfinger * t152
+                    + (p.ixz_panda_rightfinger * t1310 - p.iyz_panda_rightfinger * t1311)
+                    + (t301 * t1308 + t217 * t1367 - (t218 * t1365 - t298 * t1309)))
+                + panda_finger_joint2 * t1361)
+            + ((-T::lit(0.01)) * t1348
+                + (p.izz_panda_leftfinger * t152
+                    + (p.ixz_panda_leftfinger * t1310 - p.iyz_panda_leftfinger * t1311)
+                    + (t281 * t1308 + t217 * t1354 - (t218 * t1352 - t278 * t1309)))
+                - panda_finger_joint1 * t1348));
+    let t1382 = s_panda_joint7 * t1376 + c_panda_joint7 * t1377;
+    let t1383 = t1278 + (c_panda_joint7 * t1376 - s_panda_joint7 * t1377);
+    let t1384 = t1279 - t1378;
+    let t1385 = t1280 + t1382;
+    let t1386 = (-T::lit(0.014117)) * t1280 + T::lit(0.010517) * t1279
+        + (p.ixx_panda_link6 * t153 - t177 + (t150 * t1285 - t179 - t151 * t1282))
+        + (c_panda_joint7 * t1379 - s_panda_joint7 * t1380);
+    let t1387 = (-T::lit(0.010517)) * t1278 + (-T::lit(0.060149)) * t1280
+        + (t176 - p.iyy_panda_link6 * t152 + (t151 * t1281 - (t178 + t149 * t1285)))
+        + ((-T::lit(0.088)) * t1382 - t1381);
+    let t1388 = T::lit(0.060149) * t1279 + T::lit(0.014117) * t1278
+        + (p.ixz_panda_link6 * t153 - p.iyz_panda_link6 * t152
+            + (t150 * t174 + t149 * t1282 - (t150 * t1281 - t149 * t171)))
+        + (s_panda_joint7 * t1379 + c_panda_joint7 * t1380 + (-T::lit(0.088)) * t1378);
+    let t1389 = c_panda_joint6 * t1383 - t333 - (t334 + s_panda_joint6 * t1384);
+    let t1390 = t331 + s_panda_joint6 * t1383 + (c_panda_joint6 * t1384 - t332);
+    let t1391 = c_panda_joint6 * t1386 - t337 - (t338 + s_panda_joint6 * t1387);
+    let t1392 = t335 + s_panda_joint6 * t1386 + (c_panda_joint6 * t1387 - t336);
+    let t1393 = c_panda_joint5 * t1389 + s_panda_joint5 * t1385;
+    let t1394 = s_panda_joint5 * t1389 - c_panda_joint5 * t1385;
+    let t1395 = c_panda_joint5 * t1391 + s_panda_joint5 * t1388
+        + (-T::lit(0.384)) * t1394;
+    let t1396 = t1392 + (-T::lit(0.0825)) * t1394;
+    let t1397 = (-T::lit(0.0825)) * t1390 + (-T::lit(0.384)) * t1393
+        - (s_panda_joint5 * t1391 - c_panda_joint5 * t1388);
+    let t1398 = c_panda_joint4 * t1393 - s_panda_joint4 * t1390;
+    let t1399 = c_panda_joint4 * t1395 - s_panda_joint4 * t1396;
+    let t1400 = (-T::lit(0.0825)) * (s_panda_joint4 * t1393 + c_panda_joint4 * t1390)
+        - t1397;
+    let t1401 = s_panda_joint4 * t1395 + c_panda_joint4 * t1396 + T::lit(0.0825) * t1394;
+    let t1402 = (-T::lit(0.004252)) * t181 + T::lit(0.010517) * t180;
+    let t1403 = t180 * t181;
+    let t1404 = (-T::lit(0.061597)) * t1403;
+    let t1405 = p.m_panda_link7
+        * (t181 * t1402 - t202 + T::lit(0.061597) * t222 + (t193 + t194));
+    let t1406 = p.m_panda_link7
+        * ((-T::lit(0.061597)) * t221 - (t201 + t180 * t1402)
+            + ((-T::lit(0.061597)) * t184 - t192));
+    let t1407 = p.m_panda_link7
+        * ((-T::lit(0.004252)) * t184 + T::lit(0.010517) * t183
+            + (t181 * t199 + t1404 - (t1404 - t180 * t196)));
+    let t1408 = p.ixx_panda_link7 * t181 - t209;
+    let t1409 = t206 - p.iyy_panda_link7 * t180;
+    let t1410 = p.ixz_panda_link7 * t181;
+    let t1411 = p.iyz_panda_link7 * t180;
+    let t1412 = t1410 - t1411;
+    let t1413 = t1403 + t1403;
+    let t1414 = (-T::lit(0.107)) * t1413 + T::lit(0.107) * t1413;
+    let t1415 = (-T::lit(0.107)) * t221 + ((-T::lit(0.107)) * t184 - t192);
+    let t1416 = t228 + s_6 * t1415;
+    let t1417 = c_6 * t1415 - t226;
+    let t1418 = t269 + t269;
+    let t1419 = p.m_panda_hand * (t233 + (t230 + t1416));
+    let t1420 = p.m_panda_hand
+        * ((-T::lit(0.04)) * t231 + (t1417 + (-T::lit(0.04)) * t220));
+    let t1421 = p.ixx_panda_hand * t218 - t241;
+    let t1422 = t238 - p.iyy_panda_hand * t217;
+    let t1423 = p.ixz_panda_hand * t218;
+    let t1424 = p.iyz_panda_hand * t217;
+    let t1425 = t1423 - t1424;
+    let t1426 = panda_finger_joint1 * t218;
+    let t1427 = T::lit(0.0584) * t232;
+    let t1428 = (-T::lit(0.0584)) * t1418;
+    let t1429 = (-T::lit(0.0584)) * t269;
+    let t1430 = t250 + t1416;
+    let t1431 = t1417 + (-T::lit(0.0584)) * t220;
+    let t1432 = (-T::lit(0.025)) * t220;
+    let t1433 = t235 - t234;
+    let t1434 = T::lit(0.025) * t232;
+    let t1435 = (-T::lit(0.025)) * t1418;
+    let t1436 = (-T::lit(0.025)) * t269;
+    let t1437 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1433 + t1434
+            + (t262 + (t218 * t1426 - t258 + t1427 + t1430)));
+    let t1438 = p.m_panda_leftfinger
+        * (t270 + (-T::lit(0.01)) * t1418
+            + (t256 - (t255 + t217 * t1426) + t1431 + t1432));
+    let t1439 = p.m_panda_leftfinger
+        * (t1435 - (t1436 - t217 * t266)
+            + (t1428 - (t1429 - t217 * t253) + (t1414 + panda_finger_joint1 * t220)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t218) + T::lit(0.01) * t220));
+    let t1440 = p.ixx_panda_leftfinger * t218 - t279;
+    let t1441 = t276 - p.iyy_panda_leftfinger * t217;
+    let t1442 = p.ixz_panda_leftfinger * t218;
+    let t1443 = p.iyz_panda_leftfinger * t217;
+    let t1444 = t1442 - t1443;
+    let t1445 = panda_finger_joint2 * t218;
+    let t1446 = p.m_panda_rightfinger
+        * (t1434 + (-T::lit(0.01)) * t1433
+            + (t262 + (t1430 + (t1427 - (t218 * t1445 - t291)))));
+    let t1447 = p.m_panda_rightfinger
+        * (t270 + T::lit(0.01) * t1418
+            + (t1432 + (t1431 + (t256 + (t290 + t217 * t1445)))));
+    let t1448 = p.m_panda_rightfinger
+        * (t1435 - (t1436 - t217 * t292)
+            + (t1428 - (t1429 - t217 * t288) + (t1414 - panda_finger_joint2 * t220)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t218)
+                + (-T::lit(0.01)) * t220));
+    let t1449 = p.ixx_panda_rightfinger * t218 - t299;
+    let t1450 = t296 - p.iyy_panda_rightfinger * t217;
+    let t1451 = p.ixz_panda_rightfinger * t218;
+    let t1452 = p.iyz_panda_rightfinger * t217;
+    let t1453 = t1451 - t1452;
+    let t1454 = t1437 + (t1419 + t1446);
+    let t1455 = t1438 + (t1420 + t1447);
+    let t1456 = (-T::lit(0.04)) * t1420
+        + (p.ixx_panda_hand * t220 - t246 + (t218 * t1425 - t248 - t182 * t1422))
+        + ((-T::lit(0.01)) * t1448 + (-T::lit(0.025)) * t1447
+            + (p.ixx_panda_rightfinger * t220 - t304
+                + (t218 * t1453 - t306 - t182 * t1450))
+            + ((-T::lit(0.0584)) * t1447 - panda_finger_joint2 * t1448))
+        + (T::lit(0.01) * t1439 + (-T::lit(0.025)) * t1438
+            + (p.ixx_panda_leftfinger * t220 - t284
+                + (t218 * t1444 - t286 - t182 * t1441))
+            + (panda_finger_joint1 * t1439 + (-T::lit(0.0584)) * t1438));
+    let t1457 = T::lit(0.04) * t1419
+        + (t245 - p.iyy_panda_hand * t219 + (t182 * t1421 - (t247 + t217 * t1425)))
+        + (T::lit(0.025) * t1446
+            + (t303 - p.iyy_panda_rightfinger * t219
+                + (t182 * t1449 - (t305 + t217 * t1453))) + T::lit(0.0584) * t1446)
+        + (T::lit(0.025) * t1437
+            + (t283 - p.iyy_panda_leftfinger * t219
+                + (t182 * t1440 - (t285 + t217 * t1444))) + T::lit(0.0584) * t1437);
+    let t1458 = c_6 * t1454 - s_6 * t1455;
+    let t1459 = s_6 * t1454 + c_6 * t1455;
+    let t1460 = t1405 + t1458;
+    let t1461 = t1406 + t1459;
+    let t1462 = t1407
+        + (t1439
+            + (p.m_panda_hand
+                * (t1414 + ((-T::lit(0.04)) * t1418 + T::lit(0.04) * t1418)) + t1448));
+    let t1463 = (-T::lit(0.004252)) * t1407 + (-T::lit(0.061597)) * t1406
+        + (p.ixx_panda_link7 * t184 - t214 + (t181 * t1412 - t216 - t182 * t1409))
+        + (c_6 * t1456 - s_6 * t1457 + (-T::lit(0.107)) * t1459);
+    let t1464 = T::lit(0.061597) * t1405 + (-T::lit(0.010517)) * t1407
+        + (t213 - p.iyy_panda_link7 * t183 + (t182 * t1408 - (t215 + t180 * t1412)))
+        + (s_6 * t1456 + c_6 * t1457 + T::lit(0.107) * t1458);
+    let t1465 = T::lit(0.010517) * t1406 + T::lit(0.004252) * t1405
+        + (p.ixz_panda_link7 * t184 - p.iyz_panda_link7 * t183
+            + (t181 * t211 + t180 * t1409 - (t181 * t1408 - t180 * t208)))
+        + (p.ixz_panda_hand * t220 - p.iyz_panda_hand * t219
+            + (t218 * t243 + t217 * t1422 - (t218 * t1421 - t217 * t240))
+            + (T::lit(0.01) * t1446
+                + (p.ixz_panda_rightfinger * t220 - p.iyz_panda_rightfinger * t219
+                    + (t218 * t301 + t217 * t1450 - (t218 * t1449 - t217 * t298)))
+                + panda_finger_joint2 * t1446)
+            + ((-T::lit(0.01)) * t1437
+                + (p.ixz_panda_leftfinger * t220 - p.iyz_panda_leftfinger * t219
+                    + (t218 * t281 + t217 * t1441 - (t218 * t1440 - t217 * t278)))
+                - panda_finger_joint1 * t1437));
+    let t1466 = c_panda_joint7 * t1460 - t320 - (t321 + s_panda_joint7 * t1461);
+    let t1467 = t318 + s_panda_joint7 * t1460 + (c_panda_joint7 * t1461 - t319);
+    let t1468 = c_panda_joint7 * t1463 - t325 - (t326 + s_panda_joint7 * t1464);
+    let t1469 = (-T::lit(0.088)) * t1467 - t1465;
+    let t1470 = t323 + s_panda_joint7 * t1463 + (c_panda_joint7 * t1464 - t324)
+        + (-T::lit(0.088)) * t1462;
+    let t1471 = c_panda_joint6 * t1466 + s_panda_joint6 * t1462;
+    let t1472 = s_panda_joint6 * t1466 - c_panda_joint6 * t1462;
+    let t1473 = c_panda_joint6 * t1468 - s_panda_joint6 * t1469;
+    let t1474 = s_panda_joint6 * t1468 + c_panda_joint6 * t1469;
+    let t1475 = c_panda_joint5 * t1471 + s_panda_joint5 * t1467;
+    let t1476 = s_panda_joint5 * t1471 - c_panda_joint5 * t1467;
+    let t1477 = c_panda_joint5 * t1473 + s_panda_joint5 * t1470
+        + (-T::lit(0.384)) * t1476;
+    let t1478 = t1474 + (-T::lit(0.0825)) * t1476;
+    let t1479 = (-T::lit(0.0825)) * t1472 + (-T::lit(0.384)) * t1475
+        - (s_panda_joint5 * t1473 - c_panda_joint5 * t1470);
+    let t1480 = c_panda_joint4 * t1475 - s_panda_joint4 * t1472;
+    let t1481 = c_panda_joint4 * t1477 - s_panda_joint4 * t1478;
+    let t1482 = (-T::lit(0.0825)) * (s_panda_joint4 * t1475 + c_panda_joint4 * t1472)
+        - t1479;
+    let t1483 = s_panda_joint4 * t1477 + c_panda_joint4 * t1478 + T::lit(0.0825) * t1476;
+    let t1484 = t234 + t182 * t182;
+    let t1485 = t219 + t232;
+    let t1486 = p.m_panda_leftfinger * (t269 - t185);
+    let t1487 = p.m_panda_leftfinger * t1484;
+    let t1488 = p.m_panda_leftfinger * t1485;
+    let t1489 = T::lit(0.01) * t1488 + T::lit(0.025) * t1487
+        + (t275 + panda_finger_joint1 * t1488 + T::lit(0.0584) * t1487);
+    let t1490 = T::lit(0.025) * t1486 + T::lit(0.0584) * t1486;
+    let t1491 = (-T::lit(0.01)) * t1486 - (t273 + panda_finger_joint1 * t1486);
+    let t1492 = c_6 * t1486 + s_6 * t1487;
+    let t1493 = s_6 * t1486 - c_6 * t1487;
+    let t1494 = c_6 * t1489 - s_6 * t1490 + (-T::lit(0.107)) * t1493;
+    let t1495 = s_6 * t1489 + c_6 * t1490 + T::lit(0.107) * t1492;
+    let t1496 = c_panda_joint7 * t1492 - s_panda_joint7 * t1493;
+    let t1497 = s_panda_joint7 * t1492 + c_panda_joint7 * t1493;
+    let t1498 = c_panda_joint7 * t1494 - s_panda_joint7 * t1495;
+    let t1499 = (-T::lit(0.088)) * t1497 - t1491;
+    let t1500 = s_panda_joint7 * t1494 + c_panda_joint7 * t1495
+        + (-T::lit(0.088)) * t1488;
+    let t1501 = c_panda_joint6 * t1496 + s_panda_joint6 * t1488;
+    let t1502 = s_panda_joint6 * t1496 - c_panda_joint6 * t1488;
+    let t1503 = c_panda_joint6 * t1498 - s_panda_joint6 * t1499;
+    let t1504 = s_panda_joint6 * t1498 + c_panda_joint6 * t1499;
+    let t1505 = c_panda_joint5 * t1501 + s_panda_joint5 * t1497;
+    let t1506 = s_panda_joint5 * t1501 - c_panda_joint5 * t1497;
+    let t1507 = c_panda_joint5 * t1503 + s_panda_joint5 * t1500
+        + (-T::lit(0.384)) * t1506;
+    let t1508 = t1504 + (-T::lit(0.0825)) * t1506;
+    let t1509 = (-T::lit(0.0825)) * t1502 + (-T::lit(0.384)) * t1505
+        - (s_panda_joint5 * t1503 - c_panda_joint5 * t1500);
+    let t1510 = c_panda_joint4 * t1505 - s_panda_joint4 * t1502;
+    let t1511 = c_panda_joint4 * t1507 - s_panda_joint4 * t1508;
+    let t1512 = (-T::lit(0.0825)) * (s_panda_joint4 * t1505 + c_panda_joint4 * t1502)
+        - t1509;
+    let t1513 = s_panda_joint4 * t1507 + c_panda_joint4 * t1508 + T::lit(0.0825) * t1506;
+    let t1514 = p.m_panda_rightfinger * (t185 - t269);
+    let t1515 = p.m_panda_rightfinger * t1484;
+    let t1516 = p.m_panda_rightfinger * t1485;
+    let t1517 = T::lit(0.01) * t1516 + (-T::lit(0.025)) * t1515
+        + ((-T::lit(0.0584)) * t1515 - (t295 - panda_finger_joint2 * t1516));
+    let t1518 = T::lit(0.025) * t1514 + T::lit(0.0584) * t1514;
+    let t1519 = T::lit(0.01) * t1514 + (t293 + panda_finger_joint2 * t1514);
+    let t1520 = c_6 * t1514 - s_6 * t1515;
+    let t1521 = s_6 * t1514 + c_6 * t1515;
+    let t1522 = c_6 * t1517 - s_6 * t1518 + (-T::lit(0.107)) * t1521;
+    let t1523 = s_6 * t1517 + c_6 * t1518 + T::lit(0.107) * t1520;
+    let t1524 = c_panda_joint7 * t1520 - s_panda_joint7 * t1521;
+    let t1525 = s_panda_joint7 * t1520 + c_panda_joint7 * t1521;
+    let t1526 = c_panda_joint7 * t1522 - s_panda_joint7 * t1523;
+    let t1527 = (-T::lit(0.088)) * t1525 - t1519;
+    let t1528 = s_panda_joint7 * t1522 + c_panda_joint7 * t1523 + T::lit(0.088) * t1516;
+    let t1529 = c_panda_joint6 * t1524 - s_panda_joint6 * t1516;
+    let t1530 = s_panda_joint6 * t1524 + c_panda_joint6 * t1516;
+    let t1531 = c_panda_joint6 * t1526 - s_panda_joint6 * t1527;
+    let t1532 = s_panda_joint6 * t1526 + c_panda_joint6 * t1527;
+    let t1533 = c_panda_joint5 * t1529 + s_panda_joint5 * t1525;
+    let t1534 = s_panda_joint5 * t1529 - c_panda_joint5 * t1525;
+    let t1535 = c_panda_joint5 * t1531 + s_panda_joint5 * t1528
+        + (-T::lit(0.384)) * t1534;
+    let t1536 = t1532 + (-T::lit(0.0825)) * t1534;
+    let t1537 = (-T::lit(0.0825)) * t1530 + (-T::lit(0.384)) * t1533
+        - (s_panda_joint5 * t1531 - c_panda_joint5 * t1528);
+    let t1538 = c_panda_joint4 * t1533 - s_panda_joint4 * t1530;
+    let t1539 = c_panda_joint4 * t1535 - s_panda_joint4 * t1536;
+    let t1540 = (-T::lit(0.0825)) * (s_panda_joint4 * t1533 + c_panda_joint4 * t1530)
+        - t1537;
+    let t1541 = s_panda_joint4 * t1535 + c_panda_joint4 * t1536 + T::lit(0.0825) * t1534;
+    let t1542 = p.m_panda_link1 * (dpanda_joint1 + dpanda_joint1);
+    let t1543 = T::lit(0.003495) * t1;
+    let t1544 = T::lit(0.02872) * s_panda_joint2 + (-T::lit(0.003141)) * c_panda_joint2;
+    let t1545 = s_panda_joint2 * t7;
+    let t1546 = p.m_panda_link2
+        * (t1543 - (t1543 + (c_panda_joint2 * t22 + t8 * t1544)));
+    let t1547 = p.m_panda_link2
+        * (T::lit(0.003495) * t0
+            + ((-T::lit(0.003495)) * t0 + (s_panda_joint2 * t22 + t7 * t1544)));
+    let t1548 = p.m_panda_link2
+        * (T::lit(0.02872) * t0 + T::lit(0.003141) * t1
+            + (c_panda_joint2 * t18 + (-T::lit(0.003495)) * (c_panda_joint2 * t8)
+                - (s_panda_joint2 * t21 + T::lit(0.003495) * t1545)));
+    let t1549 = s_panda_joint2 * p.ixx_panda_link2 + c_panda_joint2 * p.ixy_panda_link2;
+    let t1550 = s_panda_joint2 * p.ixy_panda_link2 + c_panda_joint2 * p.iyy_panda_link2;
+    let t1551 = s_panda_joint2 * p.ixz_panda_link2 + c_panda_joint2 * p.iyz_panda_link2;
+    let t1552 = t3 * dpanda_joint3 - t0 * c_panda_joint3;
+    let t1553 = t0 * s_panda_joint3 + t2 * dpanda_joint3;
+    let t1554 = T::lit(0.316) * t0;
+    let t1555 = s_panda_joint2 * t8 + c_panda_joint2 * t7;
+    let t1556 = t1554 + t1554;
+    let t1557 = (-T::lit(0.316)) * (c_panda_joint3 * t1555) + s_panda_joint3 * t1556;
+    let t1558 = c_panda_joint3 * t1556 + T::lit(0.316) * (s_panda_joint3 * t1555);
+    let t1559 = (-T::lit(0.066502)) * t3 + (-T::lit(0.039252)) * c_panda_joint2;
+    let t1560 = T::lit(0.027518) * c_panda_joint2 + (-T::lit(0.066502)) * t2;
+    let t1561 = (-T::lit(0.039252)) * t2 + (-T::lit(0.027518)) * t3;
+    let t1562 = (-T::lit(0.316)) * (t1545 + t1545);
+    let t1563 = p.m_panda_link3
+        * (t3 * t60 + t39 * t1561 - (c_panda_joint2 * t59 + t40 * t1560)
+            + (t1557 + ((-T::lit(0.066502)) * t1553 + T::lit(0.039252) * t1)));
+    let t1564 = p.m_panda_link3
+        * (c_panda_joint2 * t56 + t40 * t1559 - (t38 * t1561 - t2 * t60)
+            + (t1558 + ((-T::lit(0.027518)) * t1 + T::lit(0.066502) * t1552)));
+    let t1565 = p.m_panda_link3
+        * (t38 * t1560 - t2 * t59 - (t3 * t56 + t39 * t1559)
+            + (T::lit(0.039252) * t1552 + (-T::lit(0.027518)) * t1553 + t1562));
+    let t1566 = c_panda_joint2 * p.ixz_panda_link3
+        + (t3 * p.ixy_panda_link3 - t2 * p.ixx_panda_link3);
+    let t1567 = c_panda_joint2 * p.iyz_panda_link3
+        + (t3 * p.iyy_panda_link3 - t2 * p.ixy_panda_link3);
+    let t1568 = c_panda_joint2 * p.izz_panda_link3
+        + (t3 * p.iyz_panda_link3 - t2 * p.ixz_panda_link3);
+    let t1569 = c_panda_joint4 * t1552 - t1 * s_panda_joint4 + dpanda_joint4 * t4;
+    let t1570 = t1 * c_panda_joint4 + s_panda_joint4 * t1552 + dpanda_joint4 * t5;
+    let t1571 = t3 * t39;
+    let t1572 = c_panda_joint2 * t40;
+    let t1573 = t1557
+        + ((-T::lit(0.0825)) * (t1571 + t1571) + (-T::lit(0.0825)) * (t1572 + t1572));
+    let t1574 = T::lit(0.0825) * (t3 * t38 - t2 * t39)
+        + (t1558 + (-T::lit(0.0825)) * t1);
+    let t1575 = T::lit(0.0825) * (c_panda_joint2 * t38 - t2 * t40)
+        + (t1562 + (-T::lit(0.0825)) * t1553);
+    let t1576 = c_panda_joint4 * t1573 + s_panda_joint4 * t1575;
+    let t1577 = c_panda_joint4 * t1575 - s_panda_joint4 * t1573;
+    let t1578 = T::lit(0.027454) * t4 + T::lit(0.104419) * t3;
+    let t1579 = T::lit(0.05317) * t3 + (-T::lit(0.027454)) * t5;
+    let t1580 = T::lit(0.104419) * t5 + T::lit(0.05317) * t4;
+    let t1581 = p.m_panda_link4
+        * (t4 * t92 + t74 * t1580 - (t75 * t1579 - t3 * t91)
+            + (t1576 + ((-T::lit(0.027454)) * t1570 + T::lit(0.104419) * t1553)));
+    let t1582 = p.m_panda_link4
+        * (t75 * t1578 - t3 * t88 - (t5 * t92 + t73 * t1580)
+            + (t1577 + (T::lit(0.05317) * t1553 + (-T::lit(0.027454)) * t1569)));
+    let t1583 = p.m_panda_link4
+        * (t5 * t91 + t73 * t1579 - (t4 * t88 + t74 * t1578)
+            + (T::lit(0.104419) * t1569 + (-T::lit(0.05317)) * t1570 - t1574));
+    let t1584 = t5 * p.ixx_panda_link4 + t4 * p.ixy_panda_link4 - t3 * p.ixz_panda_link4;
+    let t1585 = t5 * p.ixy_panda_link4 + t4 * p.iyy_panda_link4 - t3 * p.iyz_panda_link4;
+    let t1586 = t5 * p.ixz_panda_link4 + t4 * p.iyz_panda_link4 - t3 * p.izz_panda_link4;
+    let t1587 = t5 * s_panda_joint5 - t3 * c_panda_joint5;
+    let t1588 = c_panda_joint5 * t1569 + s_panda_joint5 * t1553 - dpanda_joint5 * t1587;
+    let t1589 = s_panda_joint5 * t1569 - c_panda_joint5 * t1553 + dpanda_joint5 * t6;
+    let t1590 = T::lit(0.384) * t5 + T::lit(0.0825) * t4;
+    let t1591 = t3 * t75;
+    let t1592 = t1591 + t1591;
+    let t1593 = t4 * t115 + t74 * t1590 + (-T::lit(0.0825)) * t1592
+        + (t1576 + T::lit(0.384) * t1553);
+    let t1594 = T::lit(0.384) * t1592 - (t5 * t115 + t73 * t1590)
+        + (t1577 + T::lit(0.0825) * t1553);
+    let t1595 = (-T::lit(0.0825)) * (t5 * t75 - t3 * t73)
+        + T::lit(0.384) * (t4 * t75 - t3 * t74)
+        + (T::lit(0.384) * t1569 + (-T::lit(0.0825)) * t1570 - t1574);
+    let t1596 = c_panda_joint5 * t1593 - s_panda_joint5 * t1595;
+    let t1597 = s_panda_joint5 * t1593 + c_panda_joint5 * t1595;
+    let t1598 = T::lit(0.038437) * t1587 + (-T::lit(0.041065)) * t4;
+    let t1599 = (-T::lit(0.011953)) * t4 + T::lit(0.038437) * t6;
+    let t1600 = T::lit(0.041065) * t6 + (-T::lit(0.011953)) * t1587;
+    let t1601 = p.m_panda_link5
+        * (t1596 + (T::lit(0.038437) * t1589 + T::lit(0.041065) * t1570)
+            - (t132 * t1587 + t110 * t1600 + (t4 * t131 + t111 * t1599)));
+    let t1602 = p.m_panda_link5
+        * (t4 * t128 + t111 * t1598 - (t6 * t132 + t109 * t1600)
+            + (T::lit(0.011953) * t1570 + T::lit(0.038437) * t1588 - t1597));
+    let t1603 = p.m_panda_link5
+        * (t6 * t131 + t109 * t1599 + (t128 * t1587 + t110 * t1598)
+            + (t1594 + (T::lit(0.041065) * t1588 + (-T::lit(0.011953)) * t1589)));
+    let t1604 = t4 * p.ixz_panda_link5
+        + (t6 * p.ixx_panda_link5 - p.ixy_panda_link5 * t1587);
+    let t1605 = t4 * p.iyz_panda_link5
+        + (t6 * p.ixy_panda_link5 - p.iyy_panda_link5 * t1587);
+    let t1606 = t4 * p.izz_panda_link5
+        + (t6 * p.ixz_panda_link5 - p.iyz_panda_link5 * t1587);
+    let t1607 = t6 * c_panda_joint6 + t4 * s_panda_joint6;
+    let t1608 = t4 * c_panda_joint6 - t6 * s_panda_joint6;
+    let t1609 = c_panda_joint6 * t1588 - s_panda_joint6 * t1570 + dpanda_joint6 * t1608;
+    let t1610 = s_panda_joint6 * t1588 + c_panda_joint6 * t1570 + dpanda_joint6 * t1607;
+    let t1611 = c_panda_joint6 * t1596 + s_panda_joint6 * t1594;
+    let t1612 = c_panda_joint6 * t1594 - s_panda_joint6 * t1596;
+    let t1613 = T::lit(0.010517) * t1610;
+    let t1614 = (-T::lit(0.010517)) * t1608;
+    let t1615 = t1614 + T::lit(0.014117) * t1587;
+    let t1616 = T::lit(0.060149) * t1587 + T::lit(0.010517) * t1607;
+    let t1617 = (-T::lit(0.014117)) * t1607 + (-T::lit(0.060149)) * t1608;
+    let t1618 = p.m_panda_link6
+        * (t163 * t1608 + t150 * t1617 - (t162 * t1587 + t151 * t1616)
+            + (t1611 + (t1613 + T::lit(0.014117) * t1589)));
+    let t1619 = p.m_panda_link6
+        * (t159 * t1587 + t151 * t1615 - (t163 * t1607 + t149 * t1617)
+            + (t1612 + (T::lit(0.060149) * t1589 + T::lit(0.010517) * t1609)));
+    let t1620 = p.m_panda_link6
+        * (t162 * t1607 + t149 * t1616 - (t159 * t1608 + t150 * t1615)
+            + (t1597 + ((-T::lit(0.014117)) * t1609 + T::lit(0.060149) * t1610)));
+    let t1621 = p.ixz_panda_link6 * t1587
+        + (p.ixx_panda_link6 * t1607 + p.ixy_panda_link6 * t1608);
+    let t1622 = p.iyz_panda_link6 * t1587
+        + (p.ixy_panda_link6 * t1607 + p.iyy_panda_link6 * t1608);
+    let t1623 = p.izz_panda_link6 * t1587
+        + (p.ixz_panda_link6 * t1607 + p.iyz_panda_link6 * t1608);
+    let t1624 = c_panda_joint7 * t1607 + s_panda_joint7 * t1587;
+    let t1625 = c_panda_joint7 * t1587 - s_panda_joint7 * t1607;
+    let t1626 = c_panda_joint7 * t1609 + s_panda_joint7 * t1589 + dpanda_joint7 * t1625;
+    let t1627 = c_panda_joint7 * t1589 - s_panda_joint7 * t1609 - dpanda_joint7 * t1624;
+    let t1628 = t150 * t1608;
+    let t1629 = t151 * t1587;
+    let t1630 = t1611
+        + ((-T::lit(0.088)) * (t1628 + t1628) + (-T::lit(0.088)) * (t1629 + t1629));
+    let t1631 = T::lit(0.088) * (t150 * t1607 + t149 * t1608)
+        + (t1612 + T::lit(0.088) * t1589);
+    let t1632 = T::lit(0.088) * (t151 * t1607 + t149 * t1587)
+        + (t1597 + T::lit(0.088) * t1610);
+    let t1633 = c_panda_joint7 * t1630 + s_panda_joint7 * t1632;
+    let t1634 = c_panda_joint7 * t1632 - s_panda_joint7 * t1630;
+    let t1635 = T::lit(0.061597) * t1625 + (-T::lit(0.004252)) * t1608;
+    let t1636 = t1614 + (-T::lit(0.061597)) * t1624;
+    let t1637 = (-T::lit(0.004252)) * t1624 + (-T::lit(0.010517)) * t1625;
+    let t1638 = p.m_panda_link7
+        * (t200 * t1625 + t181 * t1637 - (t182 * t1636 - t199 * t1608)
+            + (t1633 + (T::lit(0.061597) * t1627 + T::lit(0.004252) * t1610)));
+    let t1639 = p.m_panda_link7
+        * (t182 * t1635 - t196 * t1608 - (t200 * t1624 + t180 * t1637)
+            + (t1634 + (t1613 + (-T::lit(0.061597)) * t1626)));
+    let t1640 = p.m_panda_link7
+        * (t199 * t1624 + t180 * t1636 - (t196 * t1625 + t181 * t1635)
+            + ((-T::lit(0.004252)) * t1626 + (-T::lit(0.010517)) * t1627 - t1631));
+    let t1641 = p.ixx_panda_link7 * t1624 + p.ixy_panda_link7 * t1625
+        - p.ixz_panda_link7 * t1608;
+    let t1642 = p.ixy_panda_link7 * t1624 + p.iyy_panda_link7 * t1625
+        - p.iyz_panda_link7 * t1608;
+    let t1643 = p.ixz_panda_link7 * t1624 + p.iyz_panda_link7 * t1625
+        - p.izz_panda_link7 * t1608;
+    let t1644 = c_6 * t1624 + s_6 * t1625;
+    let t1645 = c_6 * t1625 - s_6 * t1624;
+    let t1646 = c_6 * t1626 + s_6 * t1627;
+    let t1647 = c_6 * t1627 - s_6 * t1626;
+    let t1648 = t180 * t1624;
+    let t1649 = t181 * t1625;
+    let t1650 = T::lit(0.107) * (t182 * t1624 - t180 * t1608)
+        + (t1633 + T::lit(0.107) * t1627);
+    let t1651 = T::lit(0.107) * (t182 * t1625 - t181 * t1608)
+        + (t1634 + (-T::lit(0.107)) * t1626);
+    let t1652 = (-T::lit(0.107)) * (t1648 + t1648) + (-T::lit(0.107)) * (t1649 + t1649)
+        - t1631;
+    let t1653 = c_6 * t1650 + s_6 * t1651;
+    let t1654 = c_6 * t1651 - s_6 * t1650;
+    let t1655 = t182 * t1644 - t217 * t1608;
+    let t1656 = t217 * t1644;
+    let t1657 = t1656 + t1656;
+    let t1658 = t218 * t1645;
+    let t1659 = p.m_panda_hand * (T::lit(0.04) * t1655 + (t1653 + T::lit(0.04) * t1647));
+    let t1660 = p.m_panda_hand
+        * (T::lit(0.04) * (t182 * t1645 - t218 * t1608)
+            + (t1654 + (-T::lit(0.04)) * t1646));
+    let t1661 = p.ixx_panda_hand * t1644 + p.ixy_panda_hand * t1645
+        - p.ixz_panda_hand * t1608;
+    let t1662 = p.ixy_panda_hand * t1644 + p.iyy_panda_hand * t1645
+        - p.iyz_panda_hand * t1608;
+    let t1663 = p.ixz_panda_hand * t1644 + p.iyz_panda_hand * t1645
+        - p.izz_panda_hand * t1608;
+    let t1664 = T::lit(0.0584) * t1647;
+    let t1665 = T::lit(0.0584) * t1645;
+    let t1666 = t1665 + panda_finger_joint1 * t1608;
+    let t1667 = panda_finger_joint1 * t1644;
+    let t1668 = T::lit(0.0584) * t1655;
+    let t1669 = (-T::lit(0.0584)) * t1657;
+    let t1670 = t1654 + (-T::lit(0.0584)) * t1646;
+    let t1671 = T::lit(0.025) * t1647;
+    let t1672 = (-T::lit(0.025)) * t1646;
+    let t1673 = T::lit(0.025) * t1645;
+    let t1674 = t1673 + T::lit(0.01) * t1608;
+    let t1675 = t218 * t1644 + t217 * t1645;
+    let t1676 = T::lit(0.025) * t1655;
+    let t1677 = (-T::lit(0.025)) * t1657;
+    let t1678 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1675 + t1676
+            + (t254 * t1645 + t218 * t1667 + t1668
+                + (t1653 + (t1664 - panda_finger_joint1 * t1610))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1608)
+                + (t1671 + (-T::lit(0.01)) * t1610)));
+    let t1679 = p.m_panda_leftfinger
+        * (t182 * t1674 - t266 * t1608 + (-T::lit(0.01)) * t1657
+            + (t182 * t1666 - t253 * t1608 - (t254 * t1644 + t217 * t1667) + t1670
+                + t1672));
+    let t1680 = p.m_panda_leftfinger
+        * (t1677 - (t266 * t1645 + t218 * t1674)
+            + (t1669 - (t253 * t1645 + t218 * t1666)
+                + (t1652 + panda_finger_joint1 * t1646)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1644) + T::lit(0.01) * t1646));
+    let t1681 = p.ixx_panda_leftfinger * t1644 + p.ixy_panda_leftfinger * t1645
+        - p.ixz_panda_leftfinger * t1608;
+    let t1682 = p.ixy_panda_leftfinger * t1644 + p.iyy_panda_leftfinger * t1645
+        - p.iyz_panda_leftfinger * t1608;
+    let t1683 = p.ixz_panda_leftfinger * t1644 + p.iyz_panda_leftfinger * t1645
+        - p.izz_panda_leftfinger * t1608;
+    let t1684 = t1665 - panda_finger_joint2 * t1608;
+    let t1685 = panda_finger_joint2 * t1644;
+    let t1686 = t1673 + (-T::lit(0.01)) * t1608;
+    let t1687 = p.m_panda_rightfinger
+        * (t1676 + (-T::lit(0.01)) * t1675
+            + (t1668 - (t289 * t1645 + t218 * t1685)
+                + (t1653 + (t1664 + panda_finger_joint2 * t1610))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1608)
+                + (t1671 + T::lit(0.01) * t1610)));
+    let t1688 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1657 + (t182 * t1686 - t292 * t1608)
+            + (t1672
+                + (t1670
+                    + (t182 * t1684 - t288 * t1608 + (t289 * t1644 + t217 * t1685)))));
+    let t1689 = p.m_panda_rightfinger
+        * (t1677 - (t292 * t1645 + t218 * t1686)
+            + (t1669 - (t288 * t1645 + t218 * t1684)
+                + (t1652 - panda_finger_joint2 * t1646)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1644)
+                + (-T::lit(0.01)) * t1646));
+    let t1690 = p.ixx_panda_rightfinger * t1644 + p.ixy_panda_rightfinger * t1645
+        - p.ixz_panda_rightfinger * t1608;
+    let t1691 = p.ixy_panda_rightfinger * t1644 + p.iyy_panda_rightfinger * t1645
+        - p.iyz_panda_rightfinger * t1608;
+    let t1692 = p.ixz_panda_rightfinger * t1644 + p.iyz_panda_rightfinger * t1645
+        - p.izz_panda_rightfinger * t1608;
+    let t1693 = t1678 + (t1659 + t1687);
+    let t1694 = t1679 + (t1660 + t1688);
+    let t1695 = (-T::lit(0.04)) * t1660
+        + (p.ixz_panda_hand * t1610
+            + (p.ixx_panda_hand * t1646 + p.ixy_panda_hand * t1647)
+            + (t244 * t1645 + t218 * t1663 - (t182 * t1662 - t243 * t1608)))
+        + ((-T::lit(0.01)) * t1689 + (-T::lit(0.025)) * t1688
+            + (p.ixz_panda_rightfinger * t1610
+                + (p.ixx_panda_rightfinger * t1646 + p.ixy_panda_rightfinger * t1647)
+                + (t302 * t1645 + t218 * t1692 - (t182 * t1691 - t301 * t1608)))
+            + ((-T::lit(0.0584)) * t1688 - panda_finger_joint2 * t1689))
+        + (T::lit(0.01) * t1680 + (-T::lit(0.025)) * t1679
+            + (p.ixz_panda_leftfinger * t1610
+                + (p.ixx_panda_leftfinger * t1646 + p.ixy_panda_leftfinger * t1647)
+                + (t282 * t1645 + t218 * t1683 - (t182 * t1682 - t281 * t1608)))
+            + (panda_finger_joint1 * t1680 + (-T::lit(0.0584)) * t1679));
+    let t1696 = T::lit(0.04) * t1659
+        + (p.iyz_panda_hand * t1610
+            + (p.ixy_panda_hand * t1646 + p.iyy_panda_hand * t1647)
+            + (t182 * t1661 - t240 * t1608 - (t244 * t1644 + t217 * t1663)))
+        + (T::lit(0.025) * t1687
+            + (p.iyz_panda_rightfinger * t1610
+                + (p.ixy_panda_rightfinger * t1646 + p.iyy_panda_rightfinger * t1647)
+                + (t182 * t1690 - t298 * t1608 - (t302 * t1644 + t217 * t1692)))
+            + T::lit(0.0584) * t1687)
+        + (T::lit(0.025) * t1678
+            + (p.iyz_panda_leftfinger * t1610
+                + (p.ixy_panda_leftfinger * t1646 + p.iyy_panda_leftfinger * t1647)
+                + (t182 * t1681 - t278 * t1608 - (t282 * t1644 + t217 * t1683)))
+            + T::lit(0.0584) * t1678);
+    let t1697 = c_6 * t1693 - s_6 * t1694;
+    let t1698 = s_6 * t1693 + c_6 * t1694;
+    let t1699 = t1638 + t1697;
+    let t1700 = t1639 + t1698;
+    let t1701 = t1640
+        + (t1680
+            + (p.m_panda_hand
+                * (t1652 + ((-T::lit(0.04)) * t1657 + (-T::lit(0.04)) * (t1658 + t1658)))
+                + t1689));
+    let t1702 = (-T::lit(0.004252)) * t1640 + (-T::lit(0.061597)) * t1639
+        + (p.ixz_panda_link7 * t1610
+            + (p.ixx_panda_link7 * t1626 + p.ixy_panda_link7 * t1627)
+            + (t212 * t1625 + t181 * t1643 - (t182 * t1642 - t211 * t1608)))
+        + (c_6 * t1695 - s_6 * t1696 + (-T::lit(0.107)) * t1698);
+    let t1703 = T::lit(0.061597) * t1638 + (-T::lit(0.010517)) * t1640
+        + (p.iyz_panda_link7 * t1610
+            + (p.ixy_panda_link7 * t1626 + p.iyy_panda_link7 * t1627)
+            + (t182 * t1641 - t208 * t1608 - (t212 * t1624 + t180 * t1643)))
+        + (s_6 * t1695 + c_6 * t1696 + T::lit(0.107) * t1697);
+    let t1704 = T::lit(0.010517) * t1639 + T::lit(0.004252) * t1638
+        + (p.izz_panda_link7 * t1610
+            + (p.ixz_panda_link7 * t1626 + p.iyz_panda_link7 * t1627)
+            + (t211 * t1624 + t180 * t1642 - (t208 * t1625 + t181 * t1641)))
+        + (p.izz_panda_hand * t1610
+            + (p.ixz_panda_hand * t1646 + p.iyz_panda_hand * t1647)
+            + (t243 * t1644 + t217 * t1662 - (t240 * t1645 + t218 * t1661))
+            + (T::lit(0.01) * t1687
+                + (p.izz_panda_rightfinger * t1610
+                    + (p.ixz_panda_rightfinger * t1646 + p.iyz_panda_rightfinger * t1647)
+                    + (t301 * t1644 + t217 * t1691 - (t298 * t1645 + t218 * t1690)))
+                + panda_finger_joint2 * t1687)
+            + ((-T::lit(0.01)) * t1678
+                + (p.izz_panda_leftfinger * t1610
+                    + (p.ixz_panda_leftfinger * t1646 + p.iyz_panda_leftfinger * t1647)
+                    + (t281 * t1644 + t217 * t1682 - (t278 * t1645 + t218 * t1681)))
+                - panda_finger_joint1 * t1678));
+    let t1705 = s_panda_joint7 * t1699 + c_panda_joint7 * t1700;
+    let t1706 = t1618 + (c_panda_joint7 * t1699 - s_panda_joint7 * t1700);
+    let t1707 = t1619 - t1701;
+    let t1708 = (-T::lit(0.014117)) * t1620 + T::lit(0.010517) * t1619
+        + (p.ixz_panda_link6 * t1589
+            + (p.ixx_panda_link6 * t1609 - p.ixy_panda_link6 * t1610)
+            + (t175 * t1608 + t150 * t1623 - (t174 * t1587 + t151 * t1622)))
+        + (c_panda_joint7 * t1702 - s_panda_joint7 * t1703);
+    let t1709 = (-T::lit(0.010517)) * t1618 + (-T::lit(0.060149)) * t1620
+        + (p.iyz_panda_link6 * t1589
+            + (p.ixy_panda_link6 * t1609 - p.iyy_panda_link6 * t1610)
+            + (t171 * t1587 + t151 * t1621 - (t175 * t1607 + t149 * t1623)))
+        + ((-T::lit(0.088)) * t1705 - t1704);
+    let t1710 = T::lit(0.060149) * t1619 + T::lit(0.014117) * t1618
+        + (p.izz_panda_link6 * t1589
+            + (p.ixz_panda_link6 * t1609 - p.iyz_panda_link6 * t1610)
+            + (t174 * t1607 + t149 * t1622 - (t171 * t1608 + t150 * t1621)))
+        + (s_panda_joint7 * t1702 + c_panda_joint7 * t1703 + (-T::lit(0.088)) * t1701);
+    let t1711 = t1601 + (c_panda_joint6 * t1706 - s_panda_joint6 * t1707);
+    let t1712 = t1602 - (t1620 + t1705);
+    let t1713 = t1603 + (s_panda_joint6 * t1706 + c_panda_joint6 * t1707);
+    let t1714 = T::lit(0.041065) * t1603 + T::lit(0.038437) * t1602
+        + (p.ixx_panda_link5 * t1588 - p.ixy_panda_link5 * t1589
+            - p.ixz_panda_link5 * t1570
+            - (t144 * t1587 + t110 * t1606 + (t4 * t143 + t111 * t1605)))
+        + (c_panda_joint6 * t1708 - s_panda_joint6 * t1709);
+    let t1715 = (-T::lit(0.038437)) * t1601 + T::lit(0.011953) * t1603
+        + (p.ixy_panda_link5 * t1588 - p.iyy_panda_link5 * t1589
+            - p.iyz_panda_link5 * t1570
+            + (t4 * t140 + t111 * t1604 - (t6 * t144 + t109 * t1606))) - t1710;
+    let t1716 = (-T::lit(0.011953)) * t1602 + (-T::lit(0.041065)) * t1601
+        + (p.ixz_panda_link5 * t1588 - p.iyz_panda_link5 * t1589
+            - p.izz_panda_link5 * t1570
+            + (t6 * t143 + t109 * t1605 + (t140 * t1587 + t110 * t1604)))
+        + (s_panda_joint6 * t1708 + c_panda_joint6 * t1709);
+    let t1717 = c_panda_joint5 * t1711 - s_panda_joint5 * t1712;
+    let t1718 = s_panda_joint5 * t1711 + c_panda_joint5 * t1712;
+    let t1719 = t1581 + t1717;
+    let t1720 = t1582 + t1713;
+    let t1721 = t1583 - t1718;
+    let t1722 = T::lit(0.104419) * t1583 + (-T::lit(0.027454)) * t1582
+        + (p.ixx_panda_link4 * t1569 - p.ixy_panda_link4 * t1570
+            - p.ixz_panda_link4 * t1553
+            + (t4 * t104 + t74 * t1586 - (t75 * t1585 - t3 * t103)))
+        + (c_panda_joint5 * t1714 - s_panda_joint5 * t1715 + (-T::lit(0.384)) * t1718);
+    let t1723 = T::lit(0.027454) * t1581 + T::lit(0.05317) * t1583
+        + (p.ixy_panda_link4 * t1569 - p.iyy_panda_link4 * t1570
+            - p.iyz_panda_link4 * t1553
+            + (t75 * t1584 - t3 * t100 - (t5 * t104 + t73 * t1586)))
+        + (t1716 + (-T::lit(0.0825)) * t1718);
+    let t1724 = (-T::lit(0.05317)) * t1582 + (-T::lit(0.104419)) * t1581
+        + (p.ixz_panda_link4 * t1569 - p.iyz_panda_link4 * t1570
+            - p.izz_panda_link4 * t1553
+            + (t5 * t103 + t73 * t1585 - (t4 * t100 + t74 * t1584)))
+        + ((-T::lit(0.0825)) * t1713 + (-T::lit(0.384)) * t1717
+            - (s_panda_joint5 * t1714 + c_panda_joint5 * t1715));
+    let t1725 = t1563 + (c_panda_joint4 * t1719 - s_panda_joint4 * t1720);
+    let t1726 = t1564 - t1721;
+    let t1727 = T::lit(0.039252) * t1565 + T::lit(0.066502) * t1564
+        + (p.ixx_panda_link3 * t1552 + p.ixy_panda_link3 * t1553 - t1 * p.ixz_panda_link3
+            + (t3 * t71 + t39 * t1568 - (c_panda_joint2 * t70 + t40 * t1567)))
+        + (c_panda_joint4 * t1722 - s_panda_joint4 * t1723);
+    let t1728 = (-T::lit(0.066502)) * t1563 + (-T::lit(0.027518)) * t1565
+        + (p.ixy_panda_link3 * t1552 + p.iyy_panda_link3 * t1553 - t1 * p.iyz_panda_link3
+            + (c_panda_joint2 * t67 + t40 * t1566 - (t38 * t1568 - t2 * t71)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t1719 + c_panda_joint4 * t1720)
+            - t1724);
+    let t1729 = T::lit(0.027518) * t1564 + (-T::lit(0.039252)) * t1563
+        + (p.ixz_panda_link3 * t1552 + p.iyz_panda_link3 * t1553 - t1 * p.izz_panda_link3
+            + (t38 * t1567 - t2 * t70 - (t3 * t67 + t39 * t1566)))
+        + (s_panda_joint4 * t1722 + c_panda_joint4 * t1723 + (-T::lit(0.0825)) * t1721);
+    let t1730 = p.m_panda_link2 * (t20 - (t19 + t21));
+    let t1731 = p.m_panda_link2 * (T::lit(0.003495) * t8 + (t17 + t18));
+    let t1732 = p.m_panda_link2 * (t605 + t605);
+    let t1733 = c_panda_joint3 * dpanda_joint3 - t617;
+    let t1734 = t618 - s_panda_joint3 * dpanda_joint3;
+    let t1735 = T::lit(0.316) * t8;
+    let t1736 = t1735 + t1735;
+    let t1737 = s_panda_joint3 * t1736;
+    let t1738 = c_panda_joint3 * t1736;
+    let t1739 = T::lit(0.039252) * s_panda_joint3 + (-T::lit(0.027518)) * c_panda_joint3;
+    let t1740 = s_panda_joint3 * t40;
+    let t1741 = c_panda_joint3 * t39;
+    let t1742 = (-T::lit(0.316)) * (dpanda_joint2 + dpanda_joint2);
+    let t1743 = p.m_panda_link3
+        * (c_panda_joint3 * t60 + t39 * t1739 + (-T::lit(0.066502)) * t1740
+            + (t1737 + (t626 + (-T::lit(0.066502)) * t1734)));
+    let t1744 = p.m_panda_link3
+        * ((-T::lit(0.066502)) * (c_panda_joint3 * t40)
+            - (s_panda_joint3 * t60 + t38 * t1739)
+            + (t1738 + (t628 + T::lit(0.066502) * t1733)));
+    let t1745 = p.m_panda_link3
+        * (s_panda_joint3 * t59 + T::lit(0.066502) * (s_panda_joint3 * t38)
+            - (c_panda_joint3 * t56 + (-T::lit(0.066502)) * t1741)
+            + (T::lit(0.039252) * t1733 + (-T::lit(0.027518)) * t1734 + t1742));
+    let t1746 = s_panda_joint3 * p.ixx_panda_link3 + c_panda_joint3 * p.ixy_panda_link3;
+    let t1747 = s_panda_joint3 * p.ixy_panda_link3 + c_panda_joint3 * p.iyy_panda_link3;
+    let t1748 = s_panda_joint3 * p.ixz_panda_link3 + c_panda_joint3 * p.iyz_panda_link3;
+    let t1749 = s_panda_joint3 * c_panda_joint4;
+    let t1750 = s_panda_joint3 * s_panda_joint4;
+    let t1751 = c_panda_joint4 * t1733 - t640 - dpanda_joint4 * t1750;
+    let t1752 = t642 + s_panda_joint4 * t1733 + dpanda_joint4 * t1749;
+    let t1753 = t1737 + (-T::lit(0.0825)) * (t1741 + t1741);
+    let t1754 = T::lit(0.0825) * (s_panda_joint3 * t39 + c_panda_joint3 * t38)
+        + (t1738 + (-T::lit(0.0825)) * t7);
+    let t1755 = T::lit(0.0825) * t1740 + (t1742 + (-T::lit(0.0825)) * t1734);
+    let t1756 = c_panda_joint4 * t1753 + s_panda_joint4 * t1755;
+    let t1757 = c_panda_joint4 * t1755 - s_panda_joint4 * t1753;
+    let t1758 = (-T::lit(0.027454)) * t1750 + T::lit(0.104419) * c_panda_joint3;
+    let t1759 = T::lit(0.05317) * c_panda_joint3 + (-T::lit(0.027454)) * t1749;
+    let t1760 = T::lit(0.104419) * t1749 + (-T::lit(0.05317)) * t1750;
+    let t1761 = p.m_panda_link4
+        * (t74 * t1760 - t92 * t1750 - (t75 * t1759 - c_panda_joint3 * t91)
+            + (t1756 + ((-T::lit(0.027454)) * t1752 + T::lit(0.104419) * t1734)));
+    let t1762 = p.m_panda_link4
+        * (t75 * t1758 - c_panda_joint3 * t88 - (t92 * t1749 + t73 * t1760)
+            + (t1757 + (T::lit(0.05317) * t1734 + (-T::lit(0.027454)) * t1751)));
+    let t1763 = p.m_panda_link4
+        * (t91 * t1749 + t73 * t1759 - (t74 * t1758 - t88 * t1750)
+            + (T::lit(0.104419) * t1751 + (-T::lit(0.05317)) * t1752 - t1754));
+    let t1764 = p.ixx_panda_link4 * t1749 - p.ixy_panda_link4 * t1750
+        - c_panda_joint3 * p.ixz_panda_link4;
+    let t1765 = p.ixy_panda_link4 * t1749 - p.iyy_panda_link4 * t1750
+        - c_panda_joint3 * p.iyz_panda_link4;
+    let t1766 = p.ixz_panda_link4 * t1749 - p.iyz_panda_link4 * t1750
+        - c_panda_joint3 * p.izz_panda_link4;
+    let t1767 = c_panda_joint5 * t1749 + c_panda_joint3 * s_panda_joint5;
+    let t1768 = s_panda_joint5 * t1749 - c_panda_joint3 * c_panda_joint5;
+    let t1769 = c_panda_joint5 * t1751 + s_panda_joint5 * t1734 - dpanda_joint5 * t1768;
+    let t1770 = s_panda_joint5 * t1751 - c_panda_joint5 * t1734 + dpanda_joint5 * t1767;
+    let t1771 = T::lit(0.384) * t1749 + (-T::lit(0.0825)) * t1750;
+    let t1772 = c_panda_joint3 * t75;
+    let t1773 = t1772 + t1772;
+    let t1774 = t74 * t1771 - t115 * t1750 + (-T::lit(0.0825)) * t1773
+        + (t1756 + T::lit(0.384) * t1734);
+    let t1775 = T::lit(0.384) * t1773 - (t115 * t1749 + t73 * t1771)
+        + (t1757 + T::lit(0.0825) * t1734);
+    let t1776 = (-T::lit(0.0825)) * (t75 * t1749 - c_panda_joint3 * t73)
+        + (-T::lit(0.384)) * (t75 * t1750 + c_panda_joint3 * t74)
+        + (T::lit(0.384) * t1751 + (-T::lit(0.0825)) * t1752 - t1754);
+    let t1777 = c_panda_joint5 * t1774 - s_panda_joint5 * t1776;
+    let t1778 = s_panda_joint5 * t1774 + c_panda_joint5 * t1776;
+    let t1779 = T::lit(0.038437) * t1768 + T::lit(0.041065) * t1750;
+    let t1780 = T::lit(0.011953) * t1750 + T::lit(0.038437) * t1767;
+    let t1781 = T::lit(0.041065) * t1767 + (-T::lit(0.011953)) * t1768;
+    let t1782 = p.m_panda_link5
+        * (t1777 + (T::lit(0.038437) * t1770 + T::lit(0.041065) * t1752)
+            - (t132 * t1768 + t110 * t1781 + (t111 * t1780 - t131 * t1750)));
+    let t1783 = p.m_panda_link5
+        * (t111 * t1779 - t128 * t1750 - (t132 * t1767 + t109 * t1781)
+            + (T::lit(0.011953) * t1752 + T::lit(0.038437) * t1769 - t1778));
+    let t1784 = p.m_panda_link5
+        * (t131 * t1767 + t109 * t1780 + (t128 * t1768 + t110 * t1779)
+            + (t1775 + (T::lit(0.041065) * t1769 + (-T::lit(0.011953)) * t1770)));
+    let t1785 = p.ixx_panda_link5 * t1767 - p.ixy_panda_link5 * t1768
+        - p.ixz_panda_link5 * t1750;
+    let t1786 = p.ixy_panda_link5 * t1767 - p.iyy_panda_link5 * t1768
+        - p.iyz_panda_link5 * t1750;
+    let t1787 = p.ixz_panda_link5 * t1767 - p.iyz_panda_link5 * t1768
+        - p.izz_panda_link5 * t1750;
+    let t1788 = c_panda_joint6 * t1767 - s_panda_joint6 * t1750;
+    let t1789 = s_panda_joint6 * t1767 + c_panda_joint6 * t1750;
+    let t1790 = c_panda_joint6 * t1769 - s_panda_joint6 * t1752 - dpanda_joint6 * t1789;
+    let t1791 = s_panda_joint6 * t1769 + c_panda_joint6 * t1752 + dpanda_joint6 * t1788;
+    let t1792 = c_panda_joint6 * t1777 + s_panda_joint6 * t1775;
+    let t1793 = c_panda_joint6 * t1775 - s_panda_joint6 * t1777;
+    let t1794 = T::lit(0.010517) * t1791;
+    let t1795 = T::lit(0.010517) * t1789;
+    let t1796 = t1795 + T::lit(0.014117) * t1768;
+    let t1797 = T::lit(0.060149) * t1768 + T::lit(0.010517) * t1788;
+    let t1798 = (-T::lit(0.014117)) * t1788 + T::lit(0.060149) * t1789;
+    let t1799 = p.m_panda_link6
+        * (t150 * t1798 - t163 * t1789 - (t162 * t1768 + t151 * t1797)
+            + (t1792 + (t1794 + T::lit(0.014117) * t1770)));
+    let t1800 = p.m_panda_link6
+        * (t159 * t1768 + t151 * t1796 - (t163 * t1788 + t149 * t1798)
+            + (t1793 + (T::lit(0.060149) * t1770 + T::lit(0.010517) * t1790)));
+    let t1801 = p.m_panda_link6
+        * (t162 * t1788 + t149 * t1797 - (t150 * t1796 - t159 * t1789)
+            + (t1778 + ((-T::lit(0.014117)) * t1790 + T::lit(0.060149) * t1791)));
+    let t1802 = p.ixz_panda_link6 * t1768
+        + (p.ixx_panda_link6 * t1788 - p.ixy_panda_link6 * t1789);
+    let t1803 = p.iyz_panda_link6 * t1768
+        + (p.ixy_panda_link6 * t1788 - p.iyy_panda_link6 * t1789);
+    let t1804 = p.izz_panda_link6 * t1768
+        + (p.ixz_panda_link6 * t1788 - p.iyz_panda_link6 * t1789);
+    let t1805 = c_panda_joint7 * t1788 + s_panda_joint7 * t1768;
+    let t1806 = c_panda_joint7 * t1768 - s_panda_joint7 * t1788;
+    let t1807 = c_panda_joint7 * t1790 + s_panda_joint7 * t1770 + dpanda_joint7 * t1806;
+    let t1808 = c_panda_joint7 * t1770 - s_panda_joint7 * t1790 - dpanda_joint7 * t1805;
+    let t1809 = t150 * t1789;
+    let t1810 = t151 * t1768;
+    let t1811 = t1792
+        + (T::lit(0.088) * (t1809 + t1809) + (-T::lit(0.088)) * (t1810 + t1810));
+    let t1812 = T::lit(0.088) * (t150 * t1788 - t149 * t1789)
+        + (t1793 + T::lit(0.088) * t1770);
+    let t1813 = T::lit(0.088) * (t151 * t1788 + t149 * t1768)
+        + (t1778 + T::lit(0.088) * t1791);
+    let t1814 = c_panda_joint7 * t1811 + s_panda_joint7 * t1813;
+    let t1815 = c_panda_joint7 * t1813 - s_panda_joint7 * t1811;
+    let t1816 = T::lit(0.061597) * t1806 + T::lit(0.004252) * t1789;
+    let t1817 = t1795 + (-T::lit(0.061597)) * t1805;
+    let t1818 = (-T::lit(0.004252)) * t1805 + (-T::lit(0.010517)) * t1806;
+    let t1819 = p.m_panda_link7
+        * (t200 * t1806 + t181 * t1818 - (t199 * t1789 + t182 * t1817)
+            + (t1814 + (T::lit(0.061597) * t1808 + T::lit(0.004252) * t1791)));
+    let t1820 = p.m_panda_link7
+        * (t196 * t1789 + t182 * t1816 - (t200 * t1805 + t180 * t1818)
+            + (t1815 + (t1794 + (-T::lit(0.061597)) * t1807)));
+    let t1821 = p.m_panda_link7
+        * (t199 * t1805 + t180 * t1817 - (t196 * t1806 + t181 * t1816)
+            + ((-T::lit(0.004252)) * t1807 + (-T::lit(0.010517)) * t1808 - t1812));
+    let t1822 = p.ixz_panda_link7 * t1789
+        + (p.ixx_panda_link7 * t1805 + p.ixy_panda_link7 * t1806);
+    let t1823 = p.iyz_panda_link7 * t1789
+        + (p.ixy_panda_link7 * t1805 + p.iyy_panda_link7 * t1806);
+    let t1824 = p.izz_panda_link7 * t1789
+        + (p.ixz_panda_link7 * t1805 + p.iyz_panda_link7 * t1806);
+    let t1825 = c_6 * t1805 + s_6 * t1806;
+    let t1826 = c_6 * t1806 - s_6 * t1805;
+    let t1827 = c_6 * t1807 + s_6 * t1808;
+    let t1828 = c_6 * t1808 - s_6 * t1807;
+    let t1829 = t180 * t1805;
+    let t1830 = t181 * t1806;
+    let t1831 = T::lit(0.107) * (t182 * t1805 + t180 * t1789)
+        + (t1814 + T::lit(0.107) * t1808);
+    let t1832 = T::lit(0.107) * (t182 * t1806 + t181 * t1789)
+        + (t1815 + (-T::lit(0.107)) * t1807);
+    let t1833 = (-T::lit(0.107)) * (t1829 + t1829) + (-T::lit(0.107)) * (t1830 + t1830)
+        - t1812;
+    let t1834 = c_6 * t1831 + s_6 * t1832;
+    let t1835 = c_6 * t1832 - s_6 * t1831;
+    let t1836 = t217 * t1789 + t182 * t1825;
+    let t1837 = t217 * t1825;
+    let t1838 = t1837 + t1837;
+    let t1839 = t218 * t1826;
+    let t1840 = p.m_panda_hand * (T::lit(0.04) * t1836 + (t1834 + T::lit(0.04) * t1828));
+    let t1841 = p.m_panda_hand
+        * (T::lit(0.04) * (t218 * t1789 + t182 * t1826)
+            + (t1835 + (-T::lit(0.04)) * t1827));
+    let t1842 = p.ixz_panda_hand * t1789
+        + (p.ixx_panda_hand * t1825 + p.ixy_panda_hand * t1826);
+    let t1843 = p.iyz_panda_hand * t1789
+        + (p.ixy_panda_hand * t1825 + p.iyy_panda_hand * t1826);
+    let t1844 = p.izz_panda_hand * t1789
+        + (p.ixz_panda_hand * t1825 + p.iyz_panda_hand * t1826);
+    let t1845 = T::lit(0.0584) * t1828;
+    let t1846 = T::lit(0.0584) * t1826;
+    let t1847 = t1846 - panda_finger_joint1 * t1789;
+    let t1848 = panda_finger_joint1 * t1825;
+    let t1849 = T::lit(0.0584) * t1836;
+    let t1850 = (-T::lit(0.0584)) * t1838;
+    let t1851 = t1835 + (-T::lit(0.0584)) * t1827;
+    let t1852 = T::lit(0.025) * t1828;
+    let t1853 = (-T::lit(0.025)) * t1827;
+    let t1854 = T::lit(0.025) * t1826;
+    let t1855 = t1854 + (-T::lit(0.01)) * t1789;
+    let t1856 = t218 * t1825 + t217 * t1826;
+    let t1857 = T::lit(0.025) * t1836;
+    let t1858 = (-T::lit(0.025)) * t1838;
+    let t1859 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1856 + t1857
+            + (t254 * t1826 + t218 * t1848 + t1849
+                + (t1834 + (t1845 - panda_finger_joint1 * t1791))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t1789)
+                + (t1852 + (-T::lit(0.01)) * t1791)));
+    let t1860 = p.m_panda_leftfinger
+        * (t266 * t1789 + t182 * t1855 + (-T::lit(0.01)) * t1838
+            + (t253 * t1789 + t182 * t1847 - (t254 * t1825 + t217 * t1848) + t1851
+                + t1853));
+    let t1861 = p.m_panda_leftfinger
+        * (t1858 - (t266 * t1826 + t218 * t1855)
+            + (t1850 - (t253 * t1826 + t218 * t1847)
+                + (t1833 + panda_finger_joint1 * t1827)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1825) + T::lit(0.01) * t1827));
+    let t1862 = p.ixz_panda_leftfinger * t1789
+        + (p.ixx_panda_leftfinger * t1825 + p.ixy_panda_leftfinger * t1826);
+    let t1863 = p.iyz_panda_leftfinger * t1789
+        + (p.ixy_panda_leftfinger * t1825 + p.iyy_panda_leftfinger * t1826);
+    let t1864 = p.izz_panda_leftfinger * t1789
+        + (p.ixz_panda_leftfinger * t1825 + p.iyz_panda_leftfinger * t1826);
+    let t1865 = t1846 + panda_finger_joint2 * t1789;
+    let t1866 = panda_finger_joint2 * t1825;
+    let t1867 = t1854 + T::lit(0.01) * t1789;
+    let t1868 = p.m_panda_rightfinger
+        * (t1857 + (-T::lit(0.01)) * t1856
+            + (t1849 - (t289 * t1826 + t218 * t1866)
+                + (t1834 + (t1845 + panda_finger_joint2 * t1791))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t1789)
+                + (t1852 + T::lit(0.01) * t1791)));
+    let t1869 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1838 + (t292 * t1789 + t182 * t1867)
+            + (t1853
+                + (t1851
+                    + (t288 * t1789 + t182 * t1865 + (t289 * t1825 + t217 * t1866)))));
+    let t1870 = p.m_panda_rightfinger
+        * (t1858 - (t292 * t1826 + t218 * t1867)
+            + (t1850 - (t288 * t1826 + t218 * t1865)
+                + (t1833 - panda_finger_joint2 * t1827)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1825)
+                + (-T::lit(0.01)) * t1827));
+    let t1871 = p.ixz_panda_rightfinger * t1789
+        + (p.ixx_panda_rightfinger * t1825 + p.ixy_panda_rightfinger * t1826);
+    let t1872 = p.iyz_panda_rightfinger * t1789
+        + (p.ixy_panda_rightfinger * t1825 + p.iyy_panda_rightfinger * t1826);
+    let t1873 = p.izz_panda_rightfinger * t1789
+        + (p.ixz_panda_rightfinger * t1825 + p.iyz_panda_rightfinger * t1826);
+    let t1874 = t1859 + (t1840 + t1868);
+    let t1875 = t1860 + (t1841 + t1869);
+    let t1876 = (-T::lit(0.04)) * t1841
+        + (p.ixz_panda_hand * t1791
+            + (p.ixx_panda_hand * t1827 + p.ixy_panda_hand * t1828)
+            + (t244 * t1826 + t218 * t1844 - (t243 * t1789 + t182 * t1843)))
+        + ((-T::lit(0.01)) * t1870 + (-T::lit(0.025)) * t1869
+            + (p.ixz_panda_rightfinger * t1791
+                + (p.ixx_panda_rightfinger * t1827 + p.ixy_panda_rightfinger * t1828)
+                + (t302 * t1826 + t218 * t1873 - (t301 * t1789 + t182 * t1872)))
+            + ((-T::lit(0.0584)) * t1869 - panda_finger_joint2 * t1870))
+        + (T::lit(0.01) * t1861 + (-T::lit(0.025)) * t1860
+            + (p.ixz_panda_leftfinger * t1791
+                + (p.ixx_panda_leftfinger * t1827 + p.ixy_panda_leftfinger * t1828)
+                + (t282 * t1826 + t218 * t1864 - (t281 * t1789 + t182 * t1863)))
+            + (panda_finger_joint1 * t1861 + (-T::lit(0.0584)) * t1860));
+    let t1877 = T::lit(0.04) * t1840
+        + (p.iyz_panda_hand * t1791
+            + (p.ixy_panda_hand * t1827 + p.iyy_panda_hand * t1828)
+            + (t240 * t1789 + t182 * t1842 - (t244 * t1825 + t217 * t1844)))
+        + (T::lit(0.025) * t1868
+            + (p.iyz_panda_rightfinger * t1791
+                + (p.ixy_panda_rightfinger * t1827 + p.iyy_panda_rightfinger * t1828)
+                + (t298 * t1789 + t182 * t1871 - (t302 * t1825 + t217 * t1873)))
+            + T::lit(0.0584) * t1868)
+        + (T::lit(0.025) * t1859
+            + (p.iyz_panda_leftfinger * t1791
+                + (p.ixy_panda_leftfinger * t1827 + p.iyy_panda_leftfinger * t1828)
+                + (t278 * t1789 + t182 * t1862 - (t282 * t1825 + t217 * t1864)))
+            + T::lit(0.0584) * t1859);
+    let t1878 = c_6 * t1874 - s_6 * t1875;
+    let t1879 = s_6 * t1874 + c_6 * t1875;
+    let t1880 = t1819 + t1878;
+    let t1881 = t1820 + t1879;
+    let t1882 = t1821
+        + (t1861
+            + (p.m_panda_hand
+                * (t1833 + ((-T::lit(0.04)) * t1838 + (-T::lit(0.04)) * (t1839 + t1839)))
+                + t1870));
+    let t1883 = (-T::lit(0.004252)) * t1821 + (-T::lit(0.061597)) * t1820
+        + (p.ixz_panda_link7 * t1791
+            + (p.ixx_panda_link7 * t1807 + p.ixy_panda_link7 * t1808)
+            + (t212 * t1806 + t181 * t1824 - (t211 * t1789 + t182 * t1823)))
+        + (c_6 * t1876 - s_6 * t1877 + (-T::lit(0.107)) * t1879);
+    let t1884 = T::lit(0.061597) * t1819 + (-T::lit(0.010517)) * t1821
+        + (p.iyz_panda_link7 * t1791
+            + (p.ixy_panda_link7 * t1807 + p.iyy_panda_link7 * t1808)
+            + (t208 * t1789 + t182 * t1822 - (t212 * t1805 + t180 * t1824)))
+        + (s_6 * t1876 + c_6 * t1877 + T::lit(0.107) * t1878);
+    let t1885 = T::lit(0.010517) * t1820 + T::lit(0.004252) * t1819
+        + (p.izz_panda_link7 * t1791
+            + (p.ixz_panda_link7 * t1807 + p.iyz_panda_link7 * t1808)
+            + (t211 * t1805 + t180 * t1823 - (t208 * t1806 + t181 * t1822)))
+        + (p.izz_panda_hand * t1791
+            + (p.ixz_panda_hand * t1827 + p.iyz_panda_hand * t1828)
+            + (t243 * t1825 + t217 * t1843 - (t240 * t1826 + t218 * t1842))
+            + (T::lit(0.01) * t1868
+                + (p.izz_panda_rightfinger * t1791
+                    + (p.ixz_panda_rightfinger * t1827 + p.iyz_panda_rightfinger * t1828)
+                    + (t301 * t1825 + t217 * t1872 - (t298 * t1826 + t218 * t1871)))
+                + panda_finger_joint2 * t1868)
+            + ((-T::lit(0.01)) * t1859
+                + (p.izz_panda_leftfinger * t1791
+                    + (p.ixz_panda_leftfinger * t1827 + p.iyz_panda_leftfinger * t1828)
+                    + (t281 * t1825 + t217 * t1863 - (t278 * t1826 + t218 * t1862)))
+                - panda_finger_joint1 * t1859));
+    let t1886 = s_panda_joint7 * t1880 + c_panda_joint7 * t1881;
+    let t1887 = t1799 + (c_panda_joint7 * t1880 - s_panda_joint7 * t1881);
+    let t1888 = t1800 - t1882;
+    let t1889 = (-T::lit(0.014117)) * t1801 + T::lit(0.010517) * t1800
+        + (p.ixz_panda_link6 * t1770
+            + (p.ixx_panda_link6 * t1790 - p.ixy_panda_link6 * t1791)
+            + (t150 * t1804 - t175 * t1789 - (t174 * t1768 + t151 * t1803)))
+        + (c_panda_joint7 * t1883 - s_panda_joint7 * t1884);
+    let t1890 = (-T::lit(0.010517)) * t1799 + (-T::lit(0.060149)) * t1801
+        + (p.iyz_panda_link6 * t1770
+            + (p.ixy_panda_link6 * t1790 - p.iyy_panda_link6 * t1791)
+            + (t171 * t1768 + t151 * t1802 - (t175 * t1788 + t149 * t1804)))
+        + ((-T::lit(0.088)) * t1886 - t1885);
+    let t1891 = T::lit(0.060149) * t1800 + T::lit(0.014117) * t1799
+        + (p.izz_panda_link6 * t1770
+            + (p.ixz_panda_link6 * t1790 - p.iyz_panda_link6 * t1791)
+            + (t174 * t1788 + t149 * t1803 - (t150 * t1802 - t171 * t1789)))
+        + (s_panda_joint7 * t1883 + c_panda_joint7 * t1884 + (-T::lit(0.088)) * t1882);
+    let t1892 = t1782 + (c_panda_joint6 * t1887 - s_panda_joint6 * t1888);
+    let t1893 = t1783 - (t1801 + t1886);
+    let t1894 = t1784 + (s_panda_joint6 * t1887 + c_panda_joint6 * t1888);
+    let t1895 = T::lit(0.041065) * t1784 + T::lit(0.038437) * t1783
+        + (p.ixx_panda_link5 * t1769 - p.ixy_panda_link5 * t1770
+            - p.ixz_panda_link5 * t1752
+            - (t144 * t1768 + t110 * t1787 + (t111 * t1786 - t143 * t1750)))
+        + (c_panda_joint6 * t1889 - s_panda_joint6 * t1890);
+    let t1896 = (-T::lit(0.038437)) * t1782 + T::lit(0.011953) * t1784
+        + (p.ixy_panda_link5 * t1769 - p.iyy_panda_link5 * t1770
+            - p.iyz_panda_link5 * t1752
+            + (t111 * t1785 - t140 * t1750 - (t144 * t1767 + t109 * t1787))) - t1891;
+    let t1897 = (-T::lit(0.011953)) * t1783 + (-T::lit(0.041065)) * t1782
+        + (p.ixz_panda_link5 * t1769 - p.iyz_panda_link5 * t1770
+            - p.izz_panda_link5 * t1752
+            + (t143 * t1767 + t109 * t1786 + (t140 * t1768 + t110 * t1785)))
+        + (s_panda_joint6 * t1889 + c_panda_joint6 * t1890);
+    let t1898 = c_panda_joint5 * t1892 - s_panda_joint5 * t1893;
+    let t1899 = s_panda_joint5 * t1892 + c_panda_joint5 * t1893;
+    let t1900 = t1761 + t1898;
+    let t1901 = t1762 + t1894;
+    let t1902 = t1763 - t1899;
+    let t1903 = T::lit(0.104419) * t1763 + (-T::lit(0.027454)) * t1762
+        + (p.ixx_panda_link4 * t1751 - p.ixy_panda_link4 * t1752
+            - p.ixz_panda_link4 * t1734
+            + (t74 * t1766 - t104 * t1750 - (t75 * t1765 - c_panda_joint3 * t103)))
+        + (c_panda_joint5 * t1895 - s_panda_joint5 * t1896 + (-T::lit(0.384)) * t1899);
+    let t1904 = T::lit(0.027454) * t1761 + T::lit(0.05317) * t1763
+        + (p.ixy_panda_link4 * t1751 - p.iyy_panda_link4 * t1752
+            - p.iyz_panda_link4 * t1734
+            + (t75 * t1764 - c_panda_joint3 * t100 - (t104 * t1749 + t73 * t1766)))
+        + (t1897 + (-T::lit(0.0825)) * t1899);
+    let t1905 = (-T::lit(0.05317)) * t1762 + (-T::lit(0.104419)) * t1761
+        + (p.ixz_panda_link4 * t1751 - p.iyz_panda_link4 * t1752
+            - p.izz_panda_link4 * t1734
+            + (t103 * t1749 + t73 * t1765 - (t74 * t1764 - t100 * t1750)))
+        + ((-T::lit(0.0825)) * t1894 + (-T::lit(0.384)) * t1898
+            - (s_panda_joint5 * t1895 + c_panda_joint5 * t1896));
+    let t1906 = t1743 + (c_panda_joint4 * t1900 - s_panda_joint4 * t1901);
+    let t1907 = t1744 - t1902;
+    let t1908 = T::lit(0.039252) * t1745 + T::lit(0.066502) * t1744
+        + (p.ixx_panda_link3 * t1733 + p.ixy_panda_link3 * t1734 - t634
+            + (c_panda_joint3 * t71 + t39 * t1748 - t40 * t1747))
+        + (c_panda_joint4 * t1903 - s_panda_joint4 * t1904);
+    let t1909 = (-T::lit(0.066502)) * t1743 + (-T::lit(0.027518)) * t1745
+        + (p.ixy_panda_link3 * t1733 + p.iyy_panda_link3 * t1734 - t636
+            + (t40 * t1746 - (s_panda_joint3 * t71 + t38 * t1748)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t1900 + c_panda_joint4 * t1901)
+            - t1905);
+    let t1910 = T::lit(0.027518) * t1744 + (-T::lit(0.039252)) * t1743
+        + (p.ixz_panda_link3 * t1733 + p.iyz_panda_link3 * t1734 - t638
+            + (s_panda_joint3 * t70 + t38 * t1747
+                - (c_panda_joint3 * t67 + t39 * t1746)))
+        + (s_panda_joint4 * t1903 + c_panda_joint4 * t1904 + (-T::lit(0.0825)) * t1902);
+    let t1911 = t809 + T::lit(0.027518) * t38;
+    let t1912 = p.m_panda_link3 * (t58 - (t57 + t59));
+    let t1913 = p.m_panda_link3 * (T::lit(0.066502) * t39 + (t55 + t56));
+    let t1914 = p.m_panda_link3 * (t1911 + t1911);
+    let t1915 = p.iyz_panda_link3 * t38;
+    let t1916 = c_panda_joint4 * dpanda_joint4 + t821;
+    let t1917 = s_panda_joint4 * dpanda_joint4 + t822;
+    let t1918 = T::lit(0.0825) * t38;
+    let t1919 = t40 + t40;
+    let t1920 = t1918 + t1918;
+    let t1921 = (-T::lit(0.0825)) * (c_panda_joint4 * t1919) + s_panda_joint4 * t1920;
+    let t1922 = c_panda_joint4 * t1920 + T::lit(0.0825) * (s_panda_joint4 * t1919);
+    let t1923 = T::lit(0.104419) * s_panda_joint4 + T::lit(0.05317) * c_panda_joint4;
+    let t1924 = s_panda_joint4 * t75;
+    let t1925 = c_panda_joint4 * t75;
+    let t1926 = p.m_panda_link4
+        * (c_panda_joint4 * t92 + t74 * t1923 + T::lit(0.027454) * t1924
+            + (t1921 + ((-T::lit(0.027454)) * t1917 + (-T::lit(0.104419)) * t38)));
+    let t1927 = p.m_panda_link4
+        * (T::lit(0.027454) * t1925 - (s_panda_joint4 * t92 + t73 * t1923)
+            + (t1922 + ((-T::lit(0.05317)) * t38 + (-T::lit(0.027454)) * t1916)));
+    let t1928 = p.m_panda_link4
+        * (T::lit(0.104419) * t1916 + (-T::lit(0.05317)) * t1917
+            + (s_panda_joint4 * t91 + (-T::lit(0.027454)) * (s_panda_joint4 * t73)
+                - (c_panda_joint4 * t88 + T::lit(0.027454) * (c_panda_joint4 * t74))));
+    let t1929 = s_panda_joint4 * p.ixx_panda_link4 + c_panda_joint4 * p.ixy_panda_link4;
+    let t1930 = s_panda_joint4 * p.ixy_panda_link4 + c_panda_joint4 * p.iyy_panda_link4;
+    let t1931 = s_panda_joint4 * p.ixz_panda_link4 + c_panda_joint4 * p.iyz_panda_link4;
+    let t1932 = s_panda_joint4 * c_panda_joint5;
+    let t1933 = s_panda_joint4 * s_panda_joint5;
+    let t1934 = c_panda_joint5 * t1916 - s_panda_joint5 * t38 - dpanda_joint5 * t1933;
+    let t1935 = s_panda_joint5 * t1916 + c_panda_joint5 * t38 + dpanda_joint5 * t1932;
+    let t1936 = T::lit(0.384) * s_panda_joint4 + T::lit(0.0825) * c_panda_joint4;
+    let t1937 = c_panda_joint4 * t115 + t74 * t1936 + (t1921 + (-T::lit(0.384)) * t38);
+    let t1938 = t1922 + (-T::lit(0.0825)) * t38 - (s_panda_joint4 * t115 + t73 * t1936);
+    let t1939 = T::lit(0.384) * t1916 + (-T::lit(0.0825)) * t1917
+        + ((-T::lit(0.0825)) * t1924 + T::lit(0.384) * t1925);
+    let t1940 = c_panda_joint5 * t1937 - s_panda_joint5 * t1939;
+    let t1941 = s_panda_joint5 * t1937 + c_panda_joint5 * t1939;
+    let t1942 = T::lit(0.038437) * t1933 + (-T::lit(0.041065)) * c_panda_joint4;
+    let t1943 = (-T::lit(0.011953)) * c_panda_joint4 + T::lit(0.038437) * t1932;
+    let t1944 = T::lit(0.041065) * t1932 + (-T::lit(0.011953)) * t1933;
+    let t1945 = p.m_panda_link5
+        * (t1940 + (T::lit(0.038437) * t1935 + T::lit(0.041065) * t1917)
+            - (t132 * t1933 + t110 * t1944 + (c_panda_joint4 * t131 + t111 * t1943)));
+    let t1946 = p.m_panda_link5
+        * (c_panda_joint4 * t128 + t111 * t1942 - (t132 * t1932 + t109 * t1944)
+            + (T::lit(0.011953) * t1917 + T::lit(0.038437) * t1934 - t1941));
+    let t1947 = p.m_panda_link5
+        * (t131 * t1932 + t109 * t1943 + (t128 * t1933 + t110 * t1942)
+            + (t1938 + (T::lit(0.041065) * t1934 + (-T::lit(0.011953)) * t1935)));
+    let t1948 = c_panda_joint4 * p.ixz_panda_link5
+        + (p.ixx_panda_link5 * t1932 - p.ixy_panda_link5 * t1933);
+    let t1949 = c_panda_joint4 * p.iyz_panda_link5
+        + (p.ixy_panda_link5 * t1932 - p.iyy_panda_link5 * t1933);
+    let t1950 = c_panda_joint4 * p.izz_panda_link5
+        + (p.ixz_panda_link5 * t1932 - p.iyz_panda_link5 * t1933);
+    let t1951 = c_panda_joint6 * t1932 + c_panda_joint4 * s_panda_joint6;
+    let t1952 = c_panda_joint4 * c_panda_joint6 - s_panda_joint6 * t1932;
+    let t1953 = c_panda_joint6 * t1934 - s_panda_joint6 * t1917 + dpanda_joint6 * t1952;
+    let t1954 = s_panda_joint6 * t1934 + c_panda_joint6 * t1917 + dpanda_joint6 * t1951;
+    let t1955 = c_panda_joint6 * t1940 + s_panda_joint6 * t1938;
+    let t1956 = c_panda_joint6 * t1938 - s_panda_joint6 * t1940;
+    let t1957 = T::lit(0.010517) * t1954;
+    let t1958 = (-T::lit(0.010517)) * t1952;
+    let t1959 = t1958 + T::lit(0.014117) * t1933;
+    let t1960 = T::lit(0.060149) * t1933 + T::lit(0.010517) * t1951;
+    let t1961 = (-T::lit(0.014117)) * t1951 + (-T::lit(0.060149)) * t1952;
+    let t1962 = p.m_panda_link6
+        * (t163 * t1952 + t150 * t1961 - (t162 * t1933 + t151 * t1960)
+            + (t1955 + (t1957 + T::lit(0.014117) * t1935)));
+    let t1963 = p.m_panda_link6
+        * (t159 * t1933 + t151 * t1959 - (t163 * t1951 + t149 * t1961)
+            + (t1956 + (T::lit(0.060149) * t1935 + T::lit(0.010517) * t1953)));
+    let t1964 = p.m_panda_link6
+        * (t162 * t1951 + t149 * t1960 - (t159 * t1952 + t150 * t1959)
+            + (t1941 + ((-T::lit(0.014117)) * t1953 + T::lit(0.060149) * t1954)));
+    let t1965 = p.ixz_panda_link6 * t1933
+        + (p.ixx_panda_link6 * t1951 + p.ixy_panda_link6 * t1952);
+    let t1966 = p.iyz_panda_link6 * t1933
+        + (p.ixy_panda_link6 * t1951 + p.iyy_panda_link6 * t1952);
+    let t1967 = p.izz_panda_link6 * t1933
+        + (p.ixz_panda_link6 * t1951 + p.iyz_panda_link6 * t1952);
+    let t1968 = c_panda_joint7 * t1951 + s_panda_joint7 * t1933;
+    let t1969 = c_panda_joint7 * t1933 - s_panda_joint7 * t1951;
+    let t1970 = c_panda_joint7 * t1953 + s_panda_joint7 * t1935 + dpanda_joint7 * t1969;
+    let t1971 = c_panda_joint7 * t1935 - s_panda_joint7 * t1953 - dpanda_joint7 * t1968;
+    let t1972 = t150 * t1952;
+    let t1973 = t151 * t1933;
+    let t1974 = t1955
+        + ((-T::lit(0.088)) * (t1972 + t1972) + (-T::lit(0.088)) * (t1973 + t1973));
+    let t1975 = T::lit(0.088) * (t150 * t1951 + t149 * t1952)
+        + (t1956 + T::lit(0.088) * t1935);
+    let t1976 = T::lit(0.088) * (t151 * t1951 + t149 * t1933)
+        + (t1941 + T::lit(0.088) * t1954);
+    let t1977 = c_panda_joint7 * t1974 + s_panda_joint7 * t1976;
+    let t1978 = c_panda_joint7 * t1976 - s_panda_joint7 * t1974;
+    let t1979 = T::lit(0.061597) * t1969 + (-T::lit(0.004252)) * t1952;
+    let t1980 = t1958 + (-T::lit(0.061597)) * t1968;
+    let t1981 = (-T::lit(0.004252)) * t1968 + (-T::lit(0.010517)) * t1969;
+    let t1982 = p.m_panda_link7
+        * (t200 * t1969 + t181 * t1981 - (t182 * t1980 - t199 * t1952)
+            + (t1977 + (T::lit(0.061597) * t1971 + T::lit(0.004252) * t1954)));
+    let t1983 = p.m_panda_link7
+        * (t182 * t1979 - t196 * t1952 - (t200 * t1968 + t180 * t1981)
+            + (t1978 + (t1957 + (-T::lit(0.061597)) * t1970)));
+    let t1984 = p.m_panda_link7
+        * (t199 * t1968 + t180 * t1980 - (t196 * t1969 + t181 * t1979)
+            + ((-T::lit(0.004252)) * t1970 + (-T::lit(0.010517)) * t1971 - t1975));
+    let t1985 = p.ixx_panda_link7 * t1968 + p.ixy_panda_link7 * t1969
+        - p.ixz_panda_link7 * t1952;
+    let t1986 = p.ixy_panda_link7 * t1968 + p.iyy_panda_link7 * t1969
+        - p.iyz_panda_link7 * t1952;
+    let t1987 = p.ixz_panda_link7 * t1968 + p.iyz_panda_link7 * t1969
+        - p.izz_panda_link7 * t1952;
+    let t1988 = c_6 * t1968 + s_6 * t1969;
+    let t1989 = c_6 * t1969 - s_6 * t1968;
+    let t1990 = c_6 * t1970 + s_6 * t1971;
+    let t1991 = c_6 * t1971 - s_6 * t1970;
+    let t1992 = t180 * t1968;
+    let t1993 = t181 * t1969;
+    let t1994 = T::lit(0.107) * (t182 * t1968 - t180 * t1952)
+        + (t1977 + T::lit(0.107) * t1971);
+    let t1995 = T::lit(0.107) * (t182 * t1969 - t181 * t1952)
+        + (t1978 + (-T::lit(0.107)) * t1970);
+    let t1996 = (-T::lit(0.107)) * (t1992 + t1992) + (-T::lit(0.107)) * (t1993 + t1993)
+        - t1975;
+    let t1997 = c_6 * t1994 + s_6 * t1995;
+    let t1998 = c_6 * t1995 - s_6 * t1994;
+    let t1999 = t182 * t1988 - t217 * t1952;
+    let t2000 = t217 * t1988;
+    let t2001 = t2000 + t2000;
+    let t2002 = t218 * t1989;
+    let t2003 = p.m_panda_hand * (T::lit(0.04) * t1999 + (t1997 + T::lit(0.04) * t1991));
+    let t2004 = p.m_panda_hand
+        * (T::lit(0.04) * (t182 * t1989 - t218 * t1952)
+            + (t1998 + (-T::lit(0.04)) * t1990));
+    let t2005 = p.ixx_panda_hand * t1988 + p.ixy_panda_hand * t1989
+        - p.ixz_panda_hand * t1952;
+    let t2006 = p.ixy_panda_hand * t1988 + p.iyy_panda_hand * t1989
+        - p.iyz_panda_hand * t1952;
+    let t2007 = p.ixz_panda_hand * t1988 + p.iyz_panda_hand * t1989
+        - p.izz_panda_hand * t1952;
+    let t2008 = T::lit(0.0584) * t1991;
+    let t2009 = T::lit(0.0584) * t1989;
+    let t2010 = t2009 + panda_finger_joint1 * t1952;
+    let t2011 = panda_finger_joint1 * t1988;
+    let t2012 = T::lit(0.0584) * t1999;
+    let t2013 = (-T::lit(0.0584)) * t2001;
+    let t2014 = t1998 + (-T::lit(0.0584)) * t1990;
+    let t2015 = T::lit(0.025) * t1991;
+    let t2016 = (-T::lit(0.025)) * t1990;
+    let t2017 = T::lit(0.025) * t1989;
+    let t2018 = t2017 + T::lit(0.01) * t1952;
+    let t2019 = t218 * t1988 + t217 * t1989;
+    let t2020 = T::lit(0.025) * t1999;
+    let t2021 = (-T::lit(0.025)) * t2001;
+    let t2022 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2019 + t2020
+            + (t254 * t1989 + t218 * t2011 + t2012
+                + (t1997 + (t2008 - panda_finger_joint1 * t1954))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1952)
+                + (t2015 + (-T::lit(0.01)) * t1954)));
+    let t2023 = p.m_panda_leftfinger
+        * (t182 * t2018 - t266 * t1952 + (-T::lit(0.01)) * t2001
+            + (t182 * t2010 - t253 * t1952 - (t254 * t1988 + t217 * t2011) + t2014
+                + t2016));
+    let t2024 = p.m_panda_leftfinger
+        * (t2021 - (t266 * t1989 + t218 * t2018)
+            + (t2013 - (t253 * t1989 + t218 * t2010)
+                + (t1996 + panda_finger_joint1 * t1990)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1988) + T::lit(0.01) * t1990));
+    let t2025 = p.ixx_panda_leftfinger * t1988 + p.ixy_panda_leftfinger * t1989
+        - p.ixz_panda_leftfinger * t1952;
+    let t2026 = p.ixy_panda_leftfinger * t1988 + p.iyy_panda_leftfinger * t1989
+        - p.iyz_panda_leftfinger * t1952;
+    let t2027 = p.ixz_panda_leftfinger * t1988 + p.iyz_panda_leftfinger * t1989
+        - p.izz_panda_leftfinger * t1952;
+    let t2028 = t2009 - panda_finger_joint2 * t1952;
+    let t2029 = panda_finger_joint2 * t1988;
+    let t2030 = t2017 + (-T::lit(0.01)) * t1952;
+    let t2031 = p.m_panda_rightfinger
+        * (t2020 + (-T::lit(0.01)) * t2019
+            + (t2012 - (t289 * t1989 + t218 * t2029)
+                + (t1997 + (t2008 + panda_finger_joint2 * t1954))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1952)
+                + (t2015 + T::lit(0.01) * t1954)));
+    let t2032 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2001 + (t182 * t2030 - t292 * t1952)
+            + (t2016
+                + (t2014
+                    + (t182 * t2028 - t288 * t1952 + (t289 * t1988 + t217 * t2029)))));
+    let t2033 = p.m_panda_rightfinger
+        * (t2021 - (t292 * t1989 + t218 * t2030)
+            + (t2013 - (t288 * t1989 + t218 * t2028)
+                + (t1996 - panda_finger_joint2 * t1990)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1988)
+                + (-T::lit(0.01)) * t1990));
+    let t2034 = p.ixx_panda_rightfinger * t1988 + p.ixy_panda_rightfinger * t1989
+        - p.ixz_panda_rightfinger * t1952;
+    let t2035 = p.ixy_panda_rightfinger * t1988 + p.iyy_panda_rightfinger * t1989
+        - p.iyz_panda_rightfinger * t1952;
+    let t2036 = p.ixz_panda_rightfinger * t1988 + p.iyz_panda_rightfinger * t1989
+        - p.izz_panda_rightfinger * t1952;
+    let t2037 = t2022 + (t2003 + t2031);
+    let t2038 = t2023 + (t2004 + t2032);
+    let t2039 = (-T::lit(0.04)) * t2004
+        + (p.ixz_panda_hand * t1954
+            + (p.ixx_panda_hand * t1990 + p.ixy_panda_hand * t1991)
+            + (t244 * t1989 + t218 * t2007 - (t182 * t2006 - t243 * t1952)))
+        + ((-T::lit(0.01)) * t2033 + (-T::lit(0.025)) * t2032
+            + (p.ixz_panda_rightfinger * t1954
+                + (p.ixx_panda_rightfinger * t1990 + p.ixy_panda_rightfinger * t1991)
+                + (t302 * t1989 + t218 * t2036 - (t182 * t2035 - t301 * t1952)))
+            + ((-T::lit(0.0584)) * t2032 - panda_finger_joint2 * t2033))
+        + (T::lit(0.01) * t2024 + (-T::lit(0.025)) * t2023
+            + (p.ixz_panda_leftfinger * t1954
+                + (p.ixx_panda_leftfinger * t1990 + p.ixy_panda_leftfinger * t1991)
+                + (t282 * t1989 + t218 * t2027 - (t182 * t2026 - t281 * t1952)))
+            + (panda_finger_joint1 * t2024 + (-T::lit(0.0584)) * t2023));
+    let t2040 = T::lit(0.04) * t2003
+        + (p.iyz_panda_hand * t1954
+            + (p.ixy_panda_hand * t1990 + p.iyy_panda_hand * t1991)
+            + (t182 * t2005 - t240 * t1952 - (t244 * t1988 + t217 * t2007)))
+        + (T::lit(0.025) * t2031
+            + (p.iyz_panda_rightfinger * t1954
+                + (p.ixy_panda_rightfinger * t1990 + p.iyy_panda_rightfinger * t1991)
+                + (t182 * t2034 - t298 * t1952 - (t302 * t1988 + t217 * t2036)))
+            + T::lit(0.0584) * t2031)
+        + (T::lit(0.025) * t2022
+            + (p.iyz_panda_leftfinger * t1954
+                + (p.ixy_panda_leftfinger * t1990 + p.iyy_panda_leftfinger * t1991)
+                + (t182 * t2025 - t278 * t1952 - (t282 * t1988 + t217 * t2027)))
+            + T::lit(0.0584) * t2022);
+    let t2041 = c_6 * t2037 - s_6 * t2038;
+    let t2042 = s_6 * t2037 + c_6 * t2038;
+    let t2043 = t1982 + t2041;
+    let t2044 = t1983 + t2042;
+    let t2045 = t1984
+        + (t2024
+            + (p.m_panda_hand
+                * (t1996 + ((-T::lit(0.04)) * t2001 + (-T::lit(0.04)) * (t2002 + t2002)))
+                + t2033));
+    let t2046 = (-T::lit(0.004252)) * t1984 + (-T::lit(0.061597)) * t1983
+        + (p.ixz_panda_link7 * t1954
+            + (p.ixx_panda_link7 * t1970 + p.ixy_panda_link7 * t1971)
+            + (t212 * t1969 + t181 * t1987 - (t182 * t1986 - t211 * t1952)))
+        + (c_6 * t2039 - s_6 * t2040 + (-T::lit(0.107)) * t2042);
+    let t2047 = T::lit(0.061597) * t1982 + (-T::lit(0.010517)) * t1984
+        + (p.iyz_panda_link7 * t1954
+            + (p.ixy_panda_link7 * t1970 + p.iyy_panda_link7 * t1971)
+            + (t182 * t1985 - t208 * t1952 - (t212 * t1968 + t180 * t1987)))
+        + (s_6 * t2039 + c_6 * t2040 + T::lit(0.107) * t2041);
+    let t2048 = T::lit(0.010517) * t1983 + T::lit(0.004252) * t1982
+        + (p.izz_panda_link7 * t1954
+            + (p.ixz_panda_link7 * t1970 + p.iyz_panda_link7 * t1971)
+            + (t211 * t1968 + t180 * t1986 - (t208 * t1969 + t181 * t1985)))
+        + (p.izz_panda_hand * t1954
+            + (p.ixz_panda_hand * t1990 + p.iyz_panda_hand * t1991)
+            + (t243 * t1988 + t217 * t2006 - (t240 * t1989 + t218 * t2005))
+            + (T::lit(0.01) * t2031
+                + (p.izz_panda_rightfinger * t1954
+                    + (p.ixz_panda_rightfinger * t1990 + p.iyz_panda_rightfinger * t1991)
+                    + (t301 * t1988 + t217 * t2035 - (t298 * t1989 + t218 * t2034)))
+                + panda_finger_joint2 * t2031)
+            + ((-T::lit(0.01)) * t2022
+                + (p.izz_panda_leftfinger * t1954
+                    + (p.ixz_panda_leftfinger * t1990 + p.iyz_panda_leftfinger * t1991)
+                    + (t281 * t1988 + t217 * t2026 - (t278 * t1989 + t218 * t2025)))
+                - panda_finger_joint1 * t2022));
+    let t2049 = s_panda_joint7 * t2043 + c_panda_joint7 * t2044;
+    let t2050 = t1962 + (c_panda_joint7 * t2043 - s_panda_joint7 * t2044);
+    let t2051 = t1963 - t2045;
+    let t2052 = (-T::lit(0.014117)) * t1964 + T::lit(0.010517) * t1963
+        + (p.ixz_panda_link6 * t1935
+            + (p.ixx_panda_link6 * t1953 - p.ixy_panda_link6 * t1954)
+            + (t175 * t1952 + t150 * t1967 - (t174 * t1933 + t151 * t1966)))
+        + (c_panda_joint7 * t2046 - s_panda_joint7 * t2047);
+    let t2053 = (-T::lit(0.010517)) * t1962 + (-T::lit(0.060149)) * t1964
+        + (p.iyz_panda_link6 * t1935
+            + (p.ixy_panda_link6 * t1953 - p.iyy_panda_link6 * t1954)
+            + (t171 * t1933 + t151 * t1965 - (t175 * t1951 + t149 * t1967)))
+        + ((-T::lit(0.088)) * t2049 - t2048);
+    let t2054 = T::lit(0.060149) * t1963 + T::lit(0.014117) * t1962
+        + (p.izz_panda_link6 * t1935
+            + (p.ixz_panda_link6 * t1953 - p.iyz_panda_link6 * t1954)
+            + (t174 * t1951 + t149 * t1966 - (t171 * t1952 + t150 * t1965)))
+        + (s_panda_joint7 * t2046 + c_panda_joint7 * t2047 + (-T::lit(0.088)) * t2045);
+    let t2055 = t1945 + (c_panda_joint6 * t2050 - s_panda_joint6 * t2051);
+    let t2056 = t1946 - (t1964 + t2049);
+    let t2057 = t1947 + (s_panda_joint6 * t2050 + c_panda_joint6 * t2051);
+    let t2058 = T::lit(0.041065) * t1947 + T::lit(0.038437) * t1946
+        + (p.ixx_panda_link5 * t1934 - p.ixy_panda_link5 * t1935
+            - p.ixz_panda_link5 * t1917
+            - (t144 * t1933 + t110 * t1950 + (c_panda_joint4 * t143 + t111 * t1949)))
+        + (c_panda_joint6 * t2052 - s_panda_joint6 * t2053);
+    let t2059 = (-T::lit(0.038437)) * t1945 + T::lit(0.011953) * t1947
+        + (p.ixy_panda_link5 * t1934 - p.iyy_panda_link5 * t1935
+            - p.iyz_panda_link5 * t1917
+            + (c_panda_joint4 * t140 + t111 * t1948 - (t144 * t1932 + t109 * t1950)))
+        - t2054;
+    let t2060 = (-T::lit(0.011953)) * t1946 + (-T::lit(0.041065)) * t1945
+        + (p.ixz_panda_link5 * t1934 - p.iyz_panda_link5 * t1935
+            - p.izz_panda_link5 * t1917
+            + (t143 * t1932 + t109 * t1949 + (t140 * t1933 + t110 * t1948)))
+        + (s_panda_joint6 * t2052 + c_panda_joint6 * t2053);
+    let t2061 = c_panda_joint5 * t2055 - s_panda_joint5 * t2056;
+    let t2062 = s_panda_joint5 * t2055 + c_panda_joint5 * t2056;
+    let t2063 = t1926 + t2061;
+    let t2064 = t1927 + t2057;
+    let t2065 = t1928 - t2062;
+    let t2066 = T::lit(0.104419) * t1928 + (-T::lit(0.027454)) * t1927
+        + (p.ixz_panda_link4 * t38
+            + (p.ixx_panda_link4 * t1916 - p.ixy_panda_link4 * t1917)
+            + (c_panda_joint4 * t104 + t74 * t1931 - t75 * t1930))
+        + (c_panda_joint5 * t2058 - s_panda_joint5 * t2059 + (-T::lit(0.384)) * t2062);
+    let t2067 = T::lit(0.027454) * t1926 + T::lit(0.05317) * t1928
+        + (p.iyz_panda_link4 * t38
+            + (p.ixy_panda_link4 * t1916 - p.iyy_panda_link4 * t1917)
+            + (t75 * t1929 - (s_panda_joint4 * t104 + t73 * t1931)))
+        + (t2060 + (-T::lit(0.0825)) * t2062);
+    let t2068 = (-T::lit(0.05317)) * t1927 + (-T::lit(0.104419)) * t1926
+        + (p.izz_panda_link4 * t38
+            + (p.ixz_panda_link4 * t1916 - p.iyz_panda_link4 * t1917)
+            + (s_panda_joint4 * t103 + t73 * t1930
+                - (c_panda_joint4 * t100 + t74 * t1929)))
+        + ((-T::lit(0.0825)) * t2057 + (-T::lit(0.384)) * t2061
+            - (s_panda_joint5 * t2058 + c_panda_joint5 * t2059));
+    let t2069 = t1912 + (c_panda_joint4 * t2063 - s_panda_joint4 * t2064);
+    let t2070 = t1913 - t2065;
+    let t2071 = T::lit(0.039252) * t1914 + T::lit(0.066502) * t1913
+        + (t816 - t68 + (p.izz_panda_link3 * t39 - (t69 + t70)))
+        + (c_panda_joint4 * t2066 - s_panda_joint4 * t2067);
+    let t2072 = (-T::lit(0.066502)) * t1912 + (-T::lit(0.027518)) * t1914
+        + (t65 - p.iyy_panda_link3 * t38 + (t66 + t67 - p.izz_panda_link3 * t38))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t2063 + c_panda_joint4 * t2064)
+            - t2068);
+    let t2073 = T::lit(0.027518) * t1913 + (-T::lit(0.039252)) * t1912
+        + (t819 - t1915 + (t1915 - t819))
+        + (s_panda_joint4 * t2066 + c_panda_joint4 * t2067 + (-T::lit(0.0825)) * t2065);
+    let t2074 = p.m_panda_link4 * (t90 - (t89 + t91));
+    let t2075 = p.m_panda_link4 * ((-T::lit(0.027454)) * t74 + (t87 + t88));
+    let t2076 = p.m_panda_link4 * (t983 + t983);
+    let t2077 = t993 - c_panda_joint5 * dpanda_joint5;
+    let t2078 = t994 - s_panda_joint5 * dpanda_joint5;
+    let t2079 = t75 + t75;
+    let t2080 = t997 + t997;
+    let t2081 = T::lit(0.0825) * (c_panda_joint5 * t2079) - s_panda_joint5 * t2080;
+    let t2082 = T::lit(0.0825) * (s_panda_joint5 * t2079) + c_panda_joint5 * t2080;
+    let t2083 = (-T::lit(0.041065)) * s_panda_joint5
+        + (-T::lit(0.011953)) * c_panda_joint5;
+    let t2084 = p.m_panda_link5
+        * (t2081 + (t1003 + T::lit(0.038437) * t2078)
+            - (c_panda_joint5 * t132 + t110 * t2083
+                + (-T::lit(0.038437)) * (s_panda_joint5 * t111)));
+    let t2085 = p.m_panda_link5
+        * (T::lit(0.038437) * (c_panda_joint5 * t111)
+            - (t109 * t2083 - s_panda_joint5 * t132)
+            + (t1005 + T::lit(0.038437) * t2077 - t2082));
+    let t2086 = p.m_panda_link5
+        * ((-T::lit(0.038437)) * (s_panda_joint5 * t109) - s_panda_joint5 * t131
+            + (c_panda_joint5 * t128 + T::lit(0.038437) * (c_panda_joint5 * t110))
+            + ((-T::lit(0.384)) * t2079
+                + (T::lit(0.041065) * t2077 + (-T::lit(0.011953)) * t2078)));
+    let t2087 = s_panda_joint5 * p.ixx_panda_link5 + c_panda_joint5 * p.ixy_panda_link5;
+    let t2088 = s_panda_joint5 * p.ixy_panda_link5 + c_panda_joint5 * p.iyy_panda_link5;
+    let t2089 = s_panda_joint5 * p.ixz_panda_link5 + c_panda_joint5 * p.iyz_panda_link5;
+    let t2090 = s_panda_joint5 * c_panda_joint6;
+    let t2091 = s_panda_joint5 * s_panda_joint6;
+    let t2092 = c_panda_joint6 * t2077 - t1017 + dpanda_joint6 * t2091;
+    let t2093 = dpanda_joint6 * t2090 - (t1019 + s_panda_joint6 * t2077);
+    let t2094 = c_panda_joint6 * t2081 + (-T::lit(0.384)) * (s_panda_joint6 * t2079);
+    let t2095 = (-T::lit(0.384)) * (c_panda_joint6 * t2079) - s_panda_joint6 * t2081;
+    let t2096 = (-T::lit(0.010517)) * t2093;
+    let t2097 = (-T::lit(0.010517)) * t2091;
+    let t2098 = t2097 + T::lit(0.014117) * c_panda_joint5;
+    let t2099 = T::lit(0.060149) * c_panda_joint5 + (-T::lit(0.010517)) * t2090;
+    let t2100 = T::lit(0.014117) * t2090 + (-T::lit(0.060149)) * t2091;
+    let t2101 = p.m_panda_link6
+        * (t163 * t2091 + t150 * t2100 - (c_panda_joint5 * t162 + t151 * t2099)
+            + (t2094 + (t2096 + T::lit(0.014117) * t2078)));
+    let t2102 = p.m_panda_link6
+        * (c_panda_joint5 * t159 + t151 * t2098 - (t149 * t2100 - t163 * t2090)
+            + (t2095 + (T::lit(0.060149) * t2078 + T::lit(0.010517) * t2092)));
+    let t2103 = p.m_panda_link6
+        * (t149 * t2099 - t162 * t2090 - (t159 * t2091 + t150 * t2098)
+            + (t2082 + ((-T::lit(0.014117)) * t2092 + (-T::lit(0.060149)) * t2093)));
+    let t2104 = c_panda_joint5 * p.ixz_panda_link6
+        + (p.ixy_panda_link6 * t2091 - p.ixx_panda_link6 * t2090);
+    let t2105 = c_panda_joint5 * p.iyz_panda_link6
+        + (p.iyy_panda_link6 * t2091 - p.ixy_panda_link6 * t2090);
+    let t2106 = c_panda_joint5 * p.izz_panda_link6
+        + (p.iyz_panda_link6 * t2091 - p.ixz_panda_link6 * t2090);
+    let t2107 = c_panda_joint5 * s_panda_joint7 - c_panda_joint7 * t2090;
+    let t2108 = s_panda_joint7 * t2090 + c_panda_joint5 * c_panda_joint7;
+    let t2109 = c_panda_joint7 * t2092 + s_panda_joint7 * t2078 + dpanda_joint7 * t2108;
+    let t2110 = c_panda_joint7 * t2078 - s_panda_joint7 * t2092 - dpanda_joint7 * t2107;
+    let t2111 = t150 * t2091;
+    let t2112 = c_panda_joint5 * t151;
+    let t2113 = t2094
+        + ((-T::lit(0.088)) * (t2111 + t2111) + (-T::lit(0.088)) * (t2112 + t2112));
+    let t2114 = T::lit(0.088) * (t149 * t2091 - t150 * t2090)
+        + (t2095 + T::lit(0.088) * t2078);
+    let t2115 = T::lit(0.088) * (c_panda_joint5 * t149 - t151 * t2090)
+        + (t2082 + (-T::lit(0.088)) * t2093);
+    let t2116 = c_panda_joint7 * t2113 + s_panda_joint7 * t2115;
+    let t2117 = c_panda_joint7 * t2115 - s_panda_joint7 * t2113;
+    let t2118 = T::lit(0.061597) * t2108 + (-T::lit(0.004252)) * t2091;
+    let t2119 = t2097 + (-T::lit(0.061597)) * t2107;
+    let t2120 = (-T::lit(0.004252)) * t2107 + (-T::lit(0.010517)) * t2108;
+    let t2121 = p.m_panda_link7
+        * (t200 * t2108 + t181 * t2120 - (t182 * t2119 - t199 * t2091)
+            + (t2116 + (T::lit(0.061597) * t2110 + (-T::lit(0.004252)) * t2093)));
+    let t2122 = p.m_panda_link7
+        * (t182 * t2118 - t196 * t2091 - (t200 * t2107 + t180 * t2120)
+            + (t2117 + (t2096 + (-T::lit(0.061597)) * t2109)));
+    let t2123 = p.m_panda_link7
+        * (t199 * t2107 + t180 * t2119 - (t196 * t2108 + t181 * t2118)
+            + ((-T::lit(0.004252)) * t2109 + (-T::lit(0.010517)) * t2110 - t2114));
+    let t2124 = p.ixx_panda_link7 * t2107 + p.ixy_panda_link7 * t2108
+        - p.ixz_panda_link7 * t2091;
+    let t2125 = p.ixy_panda_link7 * t2107 + p.iyy_panda_link7 * t2108
+        - p.iyz_panda_link7 * t2091;
+    let t2126 = p.ixz_panda_link7 * t2107 + p.iyz_panda_link7 * t2108
+        - p.izz_panda_link7 * t2091;
+    let t2127 = c_6 * t2107 + s_6 * t2108;
+    let t2128 = c_6 * t2108 - s_6 * t2107;
+    let t2129 = c_6 * t2109 + s_6 * t2110;
+    let t2130 = c_6 * t2110 - s_6 * t2109;
+    let t2131 = t180 * t2107;
+    let t2132 = t181 * t2108;
+    let t2133 = T::lit(0.107) * (t182 * t2107 - t180 * t2091)
+        + (t2116 + T::lit(0.107) * t2110);
+    let t2134 = T::lit(0.107) * (t182 * t2108 - t181 * t2091)
+        + (t2117 + (-T::lit(0.107)) * t2109);
+    let t2135 = (-T::lit(0.107)) * (t2131 + t2131) + (-T::lit(0.107)) * (t2132 + t2132)
+        - t2114;
+    let t2136 = c_6 * t2133 + s_6 * t2134;
+    let t2137 = c_6 * t2134 - s_6 * t2133;
+    let t2138 = t182 * t2127 - t217 * t2091;
+    let t2139 = t217 * t2127;
+    let t2140 = t2139 + t2139;
+    let t2141 = t218 * t2128;
+    let t2142 = p.m_panda_hand * (T::lit(0.04) * t2138 + (t2136 + T::lit(0.04) * t2130));
+    let t2143 = p.m_panda_hand
+        * (T::lit(0.04) * (t182 * t2128 - t218 * t2091)
+            + (t2137 + (-T::lit(0.04)) * t2129));
+    let t2144 = p.ixx_panda_hand * t2127 + p.ixy_panda_hand * t2128
+        - p.ixz_panda_hand * t2091;
+    let t2145 = p.ixy_panda_hand * t2127 + p.iyy_panda_hand * t2128
+        - p.iyz_panda_hand * t2091;
+    let t2146 = p.ixz_panda_hand * t2127 + p.iyz_panda_hand * t2128
+        - p.izz_panda_hand * t2091;
+    let t2147 = T::lit(0.0584) * t2130;
+    let t2148 = T::lit(0.0584) * t2128;
+    let t2149 = t2148 + panda_finger_joint1 * t2091;
+    let t2150 = panda_finger_joint1 * t2127;
+    let t2151 = T::lit(0.0584) * t2138;
+    let t2152 = (-T::lit(0.0584)) * t2140;
+    let t2153 = t2137 + (-T::lit(0.0584)) * t2129;
+    let t2154 = T::lit(0.025) * t2130;
+    let t2155 = (-T::lit(0.025)) * t2129;
+    let t2156 = T::lit(0.025) * t2128;
+    let t2157 = t2156 + T::lit(0.01) * t2091;
+    let t2158 = t218 * t2127 + t217 * t2128;
+    let t2159 = T::lit(0.025) * t2138;
+    let t2160 = (-T::lit(0.025)) * t2140;
+    let t2161 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2158 + t2159
+            + (t254 * t2128 + t218 * t2150 + t2151
+                + (t2136 + (t2147 + panda_finger_joint1 * t2093))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2091)
+                + (t2154 + T::lit(0.01) * t2093)));
+    let t2162 = p.m_panda_leftfinger
+        * (t182 * t2157 - t266 * t2091 + (-T::lit(0.01)) * t2140
+            + (t182 * t2149 - t253 * t2091 - (t254 * t2127 + t217 * t2150) + t2153
+                + t2155));
+    let t2163 = p.m_panda_leftfinger
+        * (t2160 - (t266 * t2128 + t218 * t2157)
+            + (t2152 - (t253 * t2128 + t218 * t2149)
+                + (t2135 + panda_finger_joint1 * t2129)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2127) + T::lit(0.01) * t2129));
+    let t2164 = p.ixx_panda_leftfinger * t2127 + p.ixy_panda_leftfinger * t2128
+        - p.ixz_panda_leftfinger * t2091;
+    let t2165 = p.ixy_panda_leftfinger * t2127 + p.iyy_panda_leftfinger * t2128
+        - p.iyz_panda_leftfinger * t2091;
+    let t2166 = p.ixz_panda_leftfinger * t2127 + p.iyz_panda_leftfinger * t2128
+        - p.izz_panda_leftfinger * t2091;
+    let t2167 = t2148 - panda_finger_joint2 * t2091;
+    let t2168 = panda_finger_joint2 * t2127;
+    let t2169 = t2156 + (-T::lit(0.01)) * t2091;
+    let t2170 = p.m_panda_rightfinger
+        * (t2159 + (-T::lit(0.01)) * t2158
+            + (t2151 - (t289 * t2128 + t218 * t2168)
+                + (t2136 + (t2147 - panda_finger_joint2 * t2093))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2091)
+                + (t2154 + (-T::lit(0.01)) * t2093)));
+    let t2171 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2140 + (t182 * t2169 - t292 * t2091)
+            + (t2155
+                + (t2153
+                    + (t182 * t2167 - t288 * t2091 + (t289 * t2127 + t217 * t2168)))));
+    let t2172 = p.m_panda_rightfinger
+        * (t2160 - (t292 * t2128 + t218 * t2169)
+            + (t2152 - (t288 * t2128 + t218 * t2167)
+                + (t2135 - panda_finger_joint2 * t2129)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2127)
+                + (-T::lit(0.01)) * t2129));
+    let t2173 = p.ixx_panda_rightfinger * t2127 + p.ixy_panda_rightfinger * t2128
+        - p.ixz_panda_rightfinger * t2091;
+    let t2174 = p.ixy_panda_rightfinger * t2127 + p.iyy_panda_rightfinger * t2128
+        - p.iyz_panda_rightfinger * t2091;
+    let t2175 = p.ixz_panda_rightfinger * t2127 + p.iyz_panda_rightfinger * t2128
+        - p.izz_panda_rightfinger * t2091;
+    let t2176 = t2161 + (t2142 + t2170);
+    let t2177 = t2162 + (t2143 + t2171);
+    let t2178 = (-T::lit(0.04)) * t2143
+        + (p.ixx_panda_hand * t2129 + p.ixy_panda_hand * t2130 - p.ixz_panda_hand * t2093
+            + (t244 * t2128 + t218 * t2146 - (t182 * t2145 - t243 * t2091)))
+        + ((-T::lit(0.01)) * t2172 + (-T::lit(0.025)) * t2171
+            + (p.ixx_panda_rightfinger * t2129 + p.ixy_panda_rightfinger * t2130
+                - p.ixz_panda_rightfinger * t2093
+                + (t302 * t2128 + t218 * t2175 - (t182 * t2174 - t301 * t2091)))
+            + ((-T::lit(0.0584)) * t2171 - panda_finger_joint2 * t2172))
+        + (T::lit(0.01) * t2163 + (-T::lit(0.025)) * t2162
+            + (p.ixx_panda_leftfinger * t2129 + p.ixy_panda_leftfinger * t2130
+                - p.ixz_panda_leftfinger * t2093
+                + (t282 * t2128 + t218 * t2166 - (t182 * t2165 - t281 * t2091)))
+            + (panda_finger_joint1 * t2163 + (-T::lit(0.0584)) * t2162));
+    let t2179 = T::lit(0.04) * t2142
+        + (p.ixy_panda_hand * t2129 + p.iyy_panda_hand * t2130 - p.iyz_panda_hand * t2093
+            + (t182 * t2144 - t240 * t2091 - (t244 * t2127 + t217 * t2146)))
+        + (T::lit(0.025) * t2170
+            + (p.ixy_panda_rightfinger * t2129 + p.iyy_panda_rightfinger * t2130
+                - p.iyz_panda_rightfinger * t2093
+                + (t182 * t2173 - t298 * t2091 - (t302 * t2127 + t217 * t2175)))
+            + T::lit(0.0584) * t2170)
+        + (T::lit(0.025) * t2161
+            + (p.ixy_panda_leftfinger * t2129 + p.iyy_panda_leftfinger * t2130
+                - p.iyz_panda_leftfinger * t2093
+                + (t182 * t2164 - t278 * t2091 - (t282 * t2127 + t217 * t2166)))
+            + T::lit(0.0584) * t2161);
+    let t2180 = c_6 * t2176 - s_6 * t2177;
+    let t2181 = s_6 * t2176 + c_6 * t2177;
+    let t2182 = t2121 + t2180;
+    let t2183 = t2122 + t2181;
+    let t2184 = t2123
+        + (t2163
+            + (p.m_panda_hand
+                * (t2135 + ((-T::lit(0.04)) * t2140 + (-T::lit(0.04)) * (t2141 + t2141)))
+                + t2172));
+    let t2185 = (-T::lit(0.004252)) * t2123 + (-T::lit(0.061597)) * t2122
+        + (p.ixx_panda_link7 * t2109 + p.ixy_panda_link7 * t2110
+            - p.ixz_panda_link7 * t2093
+            + (t212 * t2108 + t181 * t2126 - (t182 * t2125 - t211 * t2091)))
+        + (c_6 * t2178 - s_6 * t2179 + (-T::lit(0.107)) * t2181);
+    let t2186 = T::lit(0.061597) * t2121 + (-T::lit(0.010517)) * t2123
+        + (p.ixy_panda_link7 * t2109 + p.iyy_panda_link7 * t2110
+            - p.iyz_panda_link7 * t2093
+            + (t182 * t2124 - t208 * t2091 - (t212 * t2107 + t180 * t2126)))
+        + (s_6 * t2178 + c_6 * t2179 + T::lit(0.107) * t2180);
+    let t2187 = T::lit(0.010517) * t2122 + T::lit(0.004252) * t2121
+        + (p.ixz_panda_link7 * t2109 + p.iyz_panda_link7 * t2110
+            - p.izz_panda_link7 * t2093
+            + (t211 * t2107 + t180 * t2125 - (t208 * t2108 + t181 * t2124)))
+        + (p.ixz_panda_hand * t2129 + p.iyz_panda_hand * t2130 - p.izz_panda_hand * t2093
+            + (t243 * t2127 + t217 * t2145 - (t240 * t2128 + t218 * t2144))
+            + (T::lit(0.01) * t2170
+                + (p.ixz_panda_rightfinger * t2129 + p.iyz_panda_rightfinger * t2130
+                    - p.izz_panda_rightfinger * t2093
+                    + (t301 * t2127 + t217 * t2174 - (t298 * t2128 + t218 * t2173)))
+                + panda_finger_joint2 * t2170)
+            + ((-T::lit(0.01)) * t2161
+                + (p.ixz_panda_leftfinger * t2129 + p.iyz_panda_leftfinger * t2130
+                    - p.izz_panda_leftfinger * t2093
+                    + (t281 * t2127 + t217 * t2165 - (t278 * t2128 + t218 * t2164)))
+                - panda_finger_joint1 * t2161));
+    let t2188 = s_panda_joint7 * t2182 + c_panda_joint7 * t2183;
+    let t2189 = t2101 + (c_panda_joint7 * t2182 - s_panda_joint7 * t2183);
+    let t2190 = t2102 - t2184;
+    let t2191 = (-T::lit(0.014117)) * t2103 + T::lit(0.010517) * t2102
+        + (p.ixz_panda_link6 * t2078
+            + (p.ixx_panda_link6 * t2092 + p.ixy_panda_link6 * t2093)
+            + (t175 * t2091 + t150 * t2106 - (c_panda_joint5 * t174 + t151 * t2105)))
+        + (c_panda_joint7 * t2185 - s_panda_joint7 * t2186);
+    let t2192 = (-T::lit(0.010517)) * t2101 + (-T::lit(0.060149)) * t2103
+        + (p.iyz_panda_link6 * t2078
+            + (p.ixy_panda_link6 * t2092 + p.iyy_panda_link6 * t2093)
+            + (c_panda_joint5 * t171 + t151 * t2104 - (t149 * t2106 - t175 * t2090)))
+        + ((-T::lit(0.088)) * t2188 - t2187);
+    let t2193 = T::lit(0.060149) * t2102 + T::lit(0.014117) * t2101
+        + (p.izz_panda_link6 * t2078
+            + (p.ixz_panda_link6 * t2092 + p.iyz_panda_link6 * t2093)
+            + (t149 * t2105 - t174 * t2090 - (t171 * t2091 + t150 * t2104)))
+        + (s_panda_joint7 * t2185 + c_panda_joint7 * t2186 + (-T::lit(0.088)) * t2184);
+    let t2194 = t2084 + (c_panda_joint6 * t2189 - s_panda_joint6 * t2190);
+    let t2195 = t2085 - (t2103 + t2188);
+    let t2196 = t2086 + (s_panda_joint6 * t2189 + c_panda_joint6 * t2190);
+    let t2197 = T::lit(0.041065) * t2086 + T::lit(0.038437) * t2085
+        + (p.ixx_panda_link5 * t2077 - p.ixy_panda_link5 * t2078 - t1011
+            - (c_panda_joint5 * t144 - t110 * t2089 - t111 * t2088))
+        + (c_panda_joint6 * t2191 - s_panda_joint6 * t2192);
+    let t2198 = (-T::lit(0.038437)) * t2084 + T::lit(0.011953) * t2086
+        + (p.ixy_panda_link5 * t2077 - p.iyy_panda_link5 * t2078 - t1013
+            + (s_panda_joint5 * t144 + t109 * t2089 - t111 * t2087)) - t2193;
+    let t2199 = (-T::lit(0.011953)) * t2085 + (-T::lit(0.041065)) * t2084
+        + (p.ixz_panda_link5 * t2077 - p.iyz_panda_link5 * t2078 - t1015
+            + (c_panda_joint5 * t140 - t110 * t2087
+                - (s_panda_joint5 * t143 + t109 * t2088)))
+        + (s_panda_joint6 * t2191 + c_panda_joint6 * t2192);
+    let t2200 = c_panda_joint5 * t2194 - s_panda_joint5 * t2195;
+    let t2201 = s_panda_joint5 * t2194 + c_panda_joint5 * t2195;
+    let t2202 = t2074 + t2200;
+    let t2203 = t2075 + t2196;
+    let t2204 = t2076 - t2201;
+    let t2205 = T::lit(0.104419) * t2076 + (-T::lit(0.027454)) * t2075
+        + (t988 + (p.izz_panda_link4 * t74 - (t102 + t103)))
+        + (c_panda_joint5 * t2197 - s_panda_joint5 * t2198 + (-T::lit(0.384)) * t2201);
+    let t2206 = T::lit(0.027454) * t2074 + T::lit(0.05317) * t2076
+        + (t989 + (t99 + t100 - p.izz_panda_link4 * t73))
+        + (t2199 + (-T::lit(0.0825)) * t2201);
+    let t2207 = (-T::lit(0.05317)) * t2075 + (-T::lit(0.104419)) * t2074
+        + (t992 + (t991 - t990))
+        + ((-T::lit(0.0825)) * t2196 + (-T::lit(0.384)) * t2200
+            - (s_panda_joint5 * t2197 + c_panda_joint5 * t2198));
+    let t2208 = c_panda_joint4 * t2202 - s_panda_joint4 * t2203;
+    let t2209 = c_panda_joint4 * t2205 - s_panda_joint4 * t2206;
+    let t2210 = (-T::lit(0.0825)) * (s_panda_joint4 * t2202 + c_panda_joint4 * t2203)
+        - t2207;
+    let t2211 = s_panda_joint4 * t2205 + c_panda_joint4 * t2206
+        + (-T::lit(0.0825)) * t2204;
+    let t2212 = p.m_panda_link5 * (t130 - (t129 + t131));
+    let t2213 = p.m_panda_link5 * ((-T::lit(0.038437)) * t110 + (t127 + t128));
+    let t2214 = p.m_panda_link5 * (t1141 + t1141);
+    let t2215 = c_panda_joint6 * dpanda_joint6 - t1149;
+    let t2216 = t1150 - s_panda_joint6 * dpanda_joint6;
+    let t2217 = (-T::lit(0.010517)) * t2216;
+    let t2218 = (-T::lit(0.014117)) * s_panda_joint6
+        + (-T::lit(0.060149)) * c_panda_joint6;
+    let t2219 = s_panda_joint6 * t151;
+    let t2220 = c_panda_joint6 * t150;
+    let t2221 = p.m_panda_link6
+        * (t1157 + t2217
+            + (c_panda_joint6 * t163 + t150 * t2218 + (-T::lit(0.010517)) * t2219));
+    let t2222 = p.m_panda_link6
+        * (t1159 + T::lit(0.010517) * t2215
+            + ((-T::lit(0.010517)) * (c_panda_joint6 * t151)
+                - (s_panda_joint6 * t163 + t149 * t2218)));
+    let t2223 = p.m_panda_link6
+        * ((-T::lit(0.014117)) * t2215 + (-T::lit(0.060149)) * t2216
+            + (s_panda_joint6 * t162 + T::lit(0.010517) * (s_panda_joint6 * t149)
+                - (c_panda_joint6 * t159 + (-T::lit(0.010517)) * t2220)));
+    let t2224 = s_panda_joint6 * p.ixx_panda_link6 + c_panda_joint6 * p.ixy_panda_link6;
+    let t2225 = s_panda_joint6 * p.ixy_panda_link6 + c_panda_joint6 * p.iyy_panda_link6;
+    let t2226 = s_panda_joint6 * p.ixz_panda_link6 + c_panda_joint6 * p.iyz_panda_link6;
+    let t2227 = s_panda_joint6 * c_panda_joint7;
+    let t2228 = s_panda_joint6 * s_panda_joint7;
+    let t2229 = t1171 + c_panda_joint7 * t2215 - dpanda_joint7 * t2228;
+    let t2230 = t1173 - s_panda_joint7 * t2215 - dpanda_joint7 * t2227;
+    let t2231 = t2220 + t2220;
+    let t2232 = T::lit(0.088) * t109
+        + T::lit(0.088) * (s_panda_joint6 * t150 + c_panda_joint6 * t149);
+    let t2233 = (-T::lit(0.088)) * t2216 + T::lit(0.088) * t2219;
+    let t2234 = (-T::lit(0.088)) * (c_panda_joint7 * t2231) + s_panda_joint7 * t2233;
+    let t2235 = c_panda_joint7 * t2233 + T::lit(0.088) * (s_panda_joint7 * t2231);
+    let t2236 = (-T::lit(0.061597)) * t2228 + (-T::lit(0.004252)) * c_panda_joint6;
+    let t2237 = (-T::lit(0.010517)) * c_panda_joint6 + (-T::lit(0.061597)) * t2227;
+    let t2238 = (-T::lit(0.004252)) * t2227 + T::lit(0.010517) * t2228;
+    let t2239 = p.m_panda_link7
+        * (t181 * t2238 - t200 * t2228 - (t182 * t2237 - c_panda_joint6 * t199)
+            + (t2234 + (T::lit(0.061597) * t2230 + (-T::lit(0.004252)) * t2216)));
+    let t2240 = p.m_panda_link7
+        * (t182 * t2236 - c_panda_joint6 * t196 - (t200 * t2227 + t180 * t2238)
+            + (t2235 + (t2217 + (-T::lit(0.061597)) * t2229)));
+    let t2241 = p.m_panda_link7
+        * (t199 * t2227 + t180 * t2237 - (t181 * t2236 - t196 * t2228)
+            + ((-T::lit(0.004252)) * t2229 + (-T::lit(0.010517)) * t2230 - t2232));
+    let t2242 = p.ixx_panda_link7 * t2227 - p.ixy_panda_link7 * t2228
+        - c_panda_joint6 * p.ixz_panda_link7;
+    let t2243 = p.ixy_panda_link7 * t2227 - p.iyy_panda_link7 * t2228
+        - c_panda_joint6 * p.iyz_panda_link7;
+    let t2244 = p.ixz_panda_link7 * t2227 - p.iyz_panda_link7 * t2228
+        - c_panda_joint6 * p.izz_panda_link7;
+    let t2245 = c_6 * t2227 - s_6 * t2228;
+    let t2246 = s_6 * t2227 + c_6 * t2228;
+    let t2247 = c_6 * t2229 + s_6 * t2230;
+    let t2248 = c_6 * t2230 - s_6 * t2229;
+    let t2249 = t180 * t2227;
+    let t2250 = t181 * t2228;
+    let t2251 = T::lit(0.107) * (t182 * t2227 - c_panda_joint6 * t180)
+        + (t2234 + T::lit(0.107) * t2230);
+    let t2252 = (-T::lit(0.107)) * (t182 * t2228 + c_panda_joint6 * t181)
+        + (t2235 + (-T::lit(0.107)) * t2229);
+    let t2253 = (-T::lit(0.107)) * (t2249 + t2249) + T::lit(0.107) * (t2250 + t2250)
+        - t2232;
+    let t2254 = c_6 * t2251 + s_6 * t2252;
+    let t2255 = c_6 * t2252 - s_6 * t2251;
+    let t2256 = t182 * t2245 - c_panda_joint6 * t217;
+    let t2257 = t217 * t2245;
+    let t2258 = t2257 + t2257;
+    let t2259 = t218 * t2246;
+    let t2260 = p.m_panda_hand * (T::lit(0.04) * t2256 + (t2254 + T::lit(0.04) * t2248));
+    let t2261 = p.m_panda_hand
+        * ((-T::lit(0.04)) * (c_panda_joint6 * t218 + t182 * t2246)
+            + (t2255 + (-T::lit(0.04)) * t2247));
+    let t2262 = p.ixx_panda_hand * t2245 - p.ixy_panda_hand * t2246
+        - c_panda_joint6 * p.ixz_panda_hand;
+    let t2263 = p.ixy_panda_hand * t2245 - p.iyy_panda_hand * t2246
+        - c_panda_joint6 * p.iyz_panda_hand;
+    let t2264 = p.ixz_panda_hand * t2245 - p.iyz_panda_hand * t2246
+        - c_panda_joint6 * p.izz_panda_hand;
+    let t2265 = T::lit(0.0584) * t2248;
+    let t2266 = (-T::lit(0.0584)) * t2246;
+    let t2267 = t2266 + c_panda_joint6 * panda_finger_joint1;
+    let t2268 = panda_finger_joint1 * t2245;
+    let t2269 = T::lit(0.0584) * t2256;
+    let t2270 = (-T::lit(0.0584)) * t2258;
+    let t2271 = t2255 + (-T::lit(0.0584)) * t2247;
+    let t2272 = T::lit(0.025) * t2248;
+    let t2273 = (-T::lit(0.025)) * t2247;
+    let t2274 = (-T::lit(0.025)) * t2246;
+    let t2275 = t2274 + T::lit(0.01) * c_panda_joint6;
+    let t2276 = t218 * t2245 - t217 * t2246;
+    let t2277 = T::lit(0.025) * t2256;
+    let t2278 = (-T::lit(0.025)) * t2258;
+    let t2279 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2276 + t2277
+            + (t218 * t2268 - t254 * t2246 + t2269
+                + (t2254 + (t2265 + panda_finger_joint1 * t2216))
+                + T::lit(2.0) * (c_panda_joint6 * dpanda_finger_joint1)
+                + (t2272 + T::lit(0.01) * t2216)));
+    let t2280 = p.m_panda_leftfinger
+        * (t182 * t2275 - c_panda_joint6 * t266 + (-T::lit(0.01)) * t2258
+            + (t182 * t2267 - c_panda_joint6 * t253 - (t254 * t2245 + t217 * t2268)
+                + t2271 + t2273));
+    let t2281 = p.m_panda_leftfinger
+        * (t2278 - (t218 * t2275 - t266 * t2246)
+            + (t2270 - (t218 * t2267 - t253 * t2246)
+                + (t2253 + panda_finger_joint1 * t2247)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2245) + T::lit(0.01) * t2247));
+    let t2282 = p.ixx_panda_leftfinger * t2245 - p.ixy_panda_leftfinger * t2246
+        - c_panda_joint6 * p.ixz_panda_leftfinger;
+    let t2283 = p.ixy_panda_leftfinger * t2245 - p.iyy_panda_leftfinger * t2246
+        - c_panda_joint6 * p.iyz_panda_leftfinger;
+    let t2284 = p.ixz_panda_leftfinger * t2245 - p.iyz_panda_leftfinger * t2246
+        - c_panda_joint6 * p.izz_panda_leftfinger;
+    let t2285 = t2266 - c_panda_joint6 * panda_finger_joint2;
+    let t2286 = panda_finger_joint2 * t2245;
+    let t2287 = t2274 + (-T::lit(0.01)) * c_panda_joint6;
+    let t2288 = p.m_panda_rightfinger
+        * (t2277 + (-T::lit(0.01)) * t2276
+            + (t2269 - (t218 * t2286 - t289 * t2246)
+                + (t2254 + (t2265 - panda_finger_joint2 * t2216))
+                + (-T::lit(2.0)) * (c_panda_joint6 * dpanda_finger_joint2)
+                + (t2272 + (-T::lit(0.01)) * t2216)));
+    let t2289 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2258 + (t182 * t2287 - c_panda_joint6 * t292)
+            + (t2273
+                + (t2271
+                    + (t182 * t2285 - c_panda_joint6 * t288
+                        + (t289 * t2245 + t217 * t2286)))));
+    let t2290 = p.m_panda_rightfinger
+        * (t2278 - (t218 * t2287 - t292 * t2246)
+            + (t2270 - (t218 * t2285 - t288 * t2246)
+                + (t2253 - panda_finger_joint2 * t2247)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2245)
+                + (-T::lit(0.01)) * t2247));
+    let t2291 = p.ixx_panda_rightfinger * t2245 - p.ixy_panda_rightfinger * t2246
+        - c_panda_joint6 * p.ixz_panda_rightfinger;
+    let t2292 = p.ixy_panda_rightfinger * t2245 - p.iyy_panda_rightfinger * t2246
+        - c_panda_joint6 * p.iyz_panda_rightfinger;
+    let t2293 = p.ixz_panda_rightfinger * t2245 - p.iyz_panda_rightfinger * t2246
+        - c_panda_joint6 * p.izz_panda_rightfinger;
+    let t2294 = t2279 + (t2260 + t2288);
+    let t2295 = t2280 + (t2261 + t2289);
+    let t2296 = (-T::lit(0.04)) * t2261
+        + (p.ixx_panda_hand * t2247 + p.ixy_panda_hand * t2248 - p.ixz_panda_hand * t2216
+            + (t218 * t2264 - t244 * t2246 - (t182 * t2263 - c_panda_joint6 * t243)))
+        + ((-T::lit(0.01)) * t2290 + (-T::lit(0.025)) * t2289
+            + (p.ixx_panda_rightfinger * t2247 + p.ixy_panda_rightfinger * t2248
+                - p.ixz_panda_rightfinger * t2216
+                + (t218 * t2293 - t302 * t2246 - (t182 * t2292 - c_panda_joint6 * t301)))
+            + ((-T::lit(0.0584)) * t2289 - panda_finger_joint2 * t2290))
+        + (T::lit(0.01) * t2281 + (-T::lit(0.025)) * t2280
+            + (p.ixx_panda_leftfinger * t2247 + p.ixy_panda_leftfinger * t2248
+                - p.ixz_panda_leftfinger * t2216
+                + (t218 * t2284 - t282 * t2246 - (t182 * t2283 - c_panda_joint6 * t281)))
+            + (panda_finger_joint1 * t2281 + (-T::lit(0.0584)) * t2280));
+    let t2297 = T::lit(0.04) * t2260
+        + (p.ixy_panda_hand * t2247 + p.iyy_panda_hand * t2248 - p.iyz_panda_hand * t2216
+            + (t182 * t2262 - c_panda_joint6 * t240 - (t244 * t2245 + t217 * t2264)))
+        + (T::lit(0.025) * t2288
+            + (p.ixy_panda_rightfinger * t2247 + p.iyy_panda_rightfinger * t2248
+                - p.iyz_panda_rightfinger * t2216
+                + (t182 * t2291 - c_panda_joint6 * t298 - (t302 * t2245 + t217 * t2293)))
+            + T::lit(0.0584) * t2288)
+        + (T::lit(0.025) * t2279
+            + (p.ixy_panda_leftfinger * t2247 + p.iyy_panda_leftfinger * t2248
+                - p.iyz_panda_leftfinger * t2216
+                + (t182 * t2282 - c_panda_joint6 * t278 - (t282 * t2245 + t217 * t2284)))
+            + T::lit(0.0584) * t2279);
+    let t2298 = c_6 * t2294 - s_6 * t2295;
+    let t2299 = s_6 * t2294 + c_6 * t2295;
+    let t2300 = t2239 + t2298;
+    let t2301 = t2240 + t2299;
+    let t2302 = t2241
+        + (t2281
+            + (p.m_panda_hand
+                * (t2253 + ((-T::lit(0.04)) * t2258 + T::lit(0.04) * (t2259 + t2259)))
+                + t2290));
+    let t2303 = (-T::lit(0.004252)) * t2241 + (-T::lit(0.061597)) * t2240
+        + (p.ixx_panda_link7 * t2229 + p.ixy_panda_link7 * t2230
+            - p.ixz_panda_link7 * t2216
+            + (t181 * t2244 - t212 * t2228 - (t182 * t2243 - c_panda_joint6 * t211)))
+        + (c_6 * t2296 - s_6 * t2297 + (-T::lit(0.107)) * t2299);
+    let t2304 = T::lit(0.061597) * t2239 + (-T::lit(0.010517)) * t2241
+        + (p.ixy_panda_link7 * t2229 + p.iyy_panda_link7 * t2230
+            - p.iyz_panda_link7 * t2216
+            + (t182 * t2242 - c_panda_joint6 * t208 - (t212 * t2227 + t180 * t2244)))
+        + (s_6 * t2296 + c_6 * t2297 + T::lit(0.107) * t2298);
+    let t2305 = T::lit(0.010517) * t2240 + T::lit(0.004252) * t2239
+        + (p.ixz_panda_link7 * t2229 + p.iyz_panda_link7 * t2230
+            - p.izz_panda_link7 * t2216
+            + (t211 * t2227 + t180 * t2243 - (t181 * t2242 - t208 * t2228)))
+        + (p.ixz_panda_hand * t2247 + p.iyz_panda_hand * t2248 - p.izz_panda_hand * t2216
+            + (t243 * t2245 + t217 * t2263 - (t218 * t2262 - t240 * t2246))
+            + (T::lit(0.01) * t2288
+                + (p.ixz_panda_rightfinger * t2247 + p.iyz_panda_rightfinger * t2248
+                    - p.izz_panda_rightfinger * t2216
+                    + (t301 * t2245 + t217 * t2292 - (t218 * t2291 - t298 * t2246)))
+                + panda_finger_joint2 * t2288)
+            + ((-T::lit(0.01)) * t2279
+                + (p.ixz_panda_leftfinger * t2247 + p.iyz_panda_leftfinger * t2248
+                    - p.izz_panda_leftfinger * t2216
+                    + (t281 * t2245 + t217 * t2283 - (t218 * t2282 - t278 * t2246)))
+                - panda_finger_joint1 * t2279));
+    let t2306 = s_panda_joint7 * t2300 + c_panda_joint7 * t2301;
+    let t2307 = t2221 + (c_panda_joint7 * t2300 - s_panda_joint7 * t2301);
+    let t2308 = t2222 - t2302;
+    let t2309 = (-T::lit(0.014117)) * t2223 + T::lit(0.010517) * t2222
+        + (t1165 + (p.ixx_panda_link6 * t2215 + p.ixy_panda_link6 * t2216)
+            + (c_panda_joint6 * t175 + t150 * t2226 - t151 * t2225))
+        + (c_panda_joint7 * t2303 - s_panda_joint7 * t2304);
+    let t2310 = (-T::lit(0.010517)) * t2221 + (-T::lit(0.060149)) * t2223
+        + (t1167 + (p.ixy_panda_link6 * t2215 + p.iyy_panda_link6 * t2216)
+            + (t151 * t2224 - (s_panda_joint6 * t175 + t149 * t2226)))
+        + ((-T::lit(0.088)) * t2306 - t2305);
+    let t2311 = T::lit(0.060149) * t2222 + T::lit(0.014117) * t2221
+        + (t1169 + (p.ixz_panda_link6 * t2215 + p.iyz_panda_link6 * t2216)
+            + (s_panda_joint6 * t174 + t149 * t2225
+                - (c_panda_joint6 * t171 + t150 * t2224)))
+        + (s_panda_joint7 * t2303 + c_panda_joint7 * t2304 + (-T::lit(0.088)) * t2302);
+    let t2312 = t2212 + (c_panda_joint6 * t2307 - s_panda_joint6 * t2308);
+    let t2313 = t2213 - (t2223 + t2306);
+    let t2314 = t2214 + (s_panda_joint6 * t2307 + c_panda_joint6 * t2308);
+    let t2315 = T::lit(0.041065) * t2214 + T::lit(0.038437) * t2213
+        - (t1146 + (p.izz_panda_link5 * t110 + (t142 + t143)))
+        + (c_panda_joint6 * t2309 - s_panda_joint6 * t2310);
+    let t2316 = (-T::lit(0.038437)) * t2212 + T::lit(0.011953) * t2214
+        + (t139 + t140 - p.izz_panda_link5 * t109 - t1147) - t2311;
+    let t2317 = (-T::lit(0.011953)) * t2213 + (-T::lit(0.041065)) * t2212
+        + (t1148 - t1148) + (s_panda_joint6 * t2309 + c_panda_joint6 * t2310);
+    let t2318 = c_panda_joint5 * t2312 - s_panda_joint5 * t2313;
+    let t2319 = s_panda_joint5 * t2312 + c_panda_joint5 * t2313;
+    let t2320 = c_panda_joint5 * t2315 - s_panda_joint5 * t2316
+        + (-T::lit(0.384)) * t2319;
+    let t2321 = t2317 + (-T::lit(0.0825)) * t2319;
+    let t2322 = (-T::lit(0.0825)) * t2314 + (-T::lit(0.384)) * t2318
+        - (s_panda_joint5 * t2315 + c_panda_joint5 * t2316);
+    let t2323 = c_panda_joint4 * t2318 - s_panda_joint4 * t2314;
+    let t2324 = c_panda_joint4 * t2320 - s_panda_joint4 * t2321;
+    let t2325 = (-T::lit(0.0825)) * (s_panda_joint4 * t2318 + c_panda_joint4 * t2314)
+        - t2322;
+    let t2326 = s_panda_joint4 * t2320 + c_panda_joint4 * t2321 + T::lit(0.0825) * t2319;
+    let t2327 = p.m_panda_link6 * (t161 - (t160 + t162));
+    let t2328 = p.m_panda_link6 * (T::lit(0.010517) * t150 + (t158 + t159));
+    let t2329 = p.m_panda_link6 * (t1275 + t1275);
+    let t2330 = c_panda_joint7 * dpanda_joint7 + t1286;
+    let t2331 = s_panda_joint7 * dpanda_joint7 + t1287;
+    let t2332 = T::lit(0.088) * t149;
+    let t2333 = t151 + t151;
+    let t2334 = t2332 + t2332;
+    let t2335 = (-T::lit(0.088)) * (c_panda_joint7 * t2333) + s_panda_joint7 * t2334;
+    let t2336 = c_panda_joint7 * t2334 + T::lit(0.088) * (s_panda_joint7 * t2333);
+    let t2337 = (-T::lit(0.004252)) * s_panda_joint7
+        + (-T::lit(0.010517)) * c_panda_joint7;
+    let t2338 = s_panda_joint7 * t182;
+    let t2339 = c_panda_joint7 * t182;
+    let t2340 = s_panda_joint7 * t180;
+    let t2341 = c_panda_joint7 * t181;
+    let t2342 = p.m_panda_link7
+        * (c_panda_joint7 * t200 + t181 * t2337 + T::lit(0.061597) * t2338
+            + (t2335 + (t1295 + (-T::lit(0.061597)) * t2331)));
+    let t2343 = p.m_panda_link7
+        * (T::lit(0.061597) * t2339 - (s_panda_joint7 * t200 + t180 * t2337)
+            + (t2336 + (t161 + (-T::lit(0.061597)) * t2330)));
+    let t2344 = p.m_panda_link7
+        * ((-T::lit(0.004252)) * t2330 + T::lit(0.010517) * t2331
+            + (s_panda_joint7 * t199 + (-T::lit(0.061597)) * t2340
+                - (c_panda_joint7 * t196 + T::lit(0.061597) * t2341)));
+    let t2345 = s_panda_joint7 * p.ixx_panda_link7 + c_panda_joint7 * p.ixy_panda_link7;
+    let t2346 = s_panda_joint7 * p.ixy_panda_link7 + c_panda_joint7 * p.iyy_panda_link7;
+    let t2347 = s_panda_joint7 * p.ixz_panda_link7 + c_panda_joint7 * p.iyz_panda_link7;
+    let t2348 = s_panda_joint7 * c_6 + c_panda_joint7 * s_6;
+    let t2349 = c_panda_joint7 * c_6 - s_panda_joint7 * s_6;
+    let t2350 = c_6 * t2330 - s_6 * t2331;
+    let t2351 = s_6 * t2330 + c_6 * t2331;
+    let t2352 = (-T::lit(0.107)) * (t2340 + t2340) + (-T::lit(0.107)) * (t2341 + t2341);
+    let t2353 = T::lit(0.107) * t2338 + (t2335 + (-T::lit(0.107)) * t2331);
+    let t2354 = T::lit(0.107) * t2339 + (t2336 + (-T::lit(0.107)) * t2330);
+    let t2355 = c_6 * t2353 + s_6 * t2354;
+    let t2356 = c_6 * t2354 - s_6 * t2353;
+    let t2357 = t182 * t2348;
+    let t2358 = t182 * t2349;
+    let t2359 = t217 * t2348;
+    let t2360 = t2359 + t2359;
+    let t2361 = t218 * t2349;
+    let t2362 = p.m_panda_hand
+        * (T::lit(0.04) * t2357 + (t2355 + (-T::lit(0.04)) * t2351));
+    let t2363 = p.m_panda_hand
+        * (T::lit(0.04) * t2358 + (t2356 + (-T::lit(0.04)) * t2350));
+    let t2364 = p.ixx_panda_hand * t2348 + p.ixy_panda_hand * t2349;
+    let t2365 = p.ixy_panda_hand * t2348 + p.iyy_panda_hand * t2349;
+    let t2366 = p.ixz_panda_hand * t2348 + p.iyz_panda_hand * t2349;
+    let t2367 = (-T::lit(0.0584)) * t2351;
+    let t2368 = panda_finger_joint1 * t2348;
+    let t2369 = T::lit(0.0584) * t2357;
+    let t2370 = T::lit(0.0584) * t2358;
+    let t2371 = (-T::lit(0.0584)) * t2360;
+    let t2372 = T::lit(0.0584) * t2361;
+    let t2373 = t2356 + (-T::lit(0.0584)) * t2350;
+    let t2374 = (-T::lit(0.025)) * t2351;
+    let t2375 = (-T::lit(0.025)) * t2350;
+    let t2376 = t218 * t2348 + t217 * t2349;
+    let t2377 = T::lit(0.025) * t2357;
+    let t2378 = T::lit(0.025) * t2358;
+    let t2379 = (-T::lit(0.025)) * t2360;
+    let t2380 = T::lit(0.025) * t2361;
+    let t2381 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2376 + t2377
+            + (t254 * t2349 + t218 * t2368 + t2369 + (t2355 + (t2367 - t1333))
+                + (t1343 + t2374)));
+    let t2382 = p.m_panda_leftfinger
+        * (t2378 + (-T::lit(0.01)) * t2360
+            + (t2370 - (t254 * t2348 + t217 * t2368) + t2373 + t2375));
+    let t2383 = p.m_panda_leftfinger
+        * (t2379 - (t266 * t2349 + t2380)
+            + (t2371 - (t253 * t2349 + t2372) + (t2352 + panda_finger_joint1 * t2350)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2348) + T::lit(0.01) * t2350));
+    let t2384 = p.ixx_panda_leftfinger * t2348 + p.ixy_panda_leftfinger * t2349;
+    let t2385 = p.ixy_panda_leftfinger * t2348 + p.iyy_panda_leftfinger * t2349;
+    let t2386 = p.ixz_panda_leftfinger * t2348 + p.iyz_panda_leftfinger * t2349;
+    let t2387 = panda_finger_joint2 * t2348;
+    let t2388 = p.m_panda_rightfinger
+        * (t2377 + (-T::lit(0.01)) * t2376
+            + (t2369 - (t289 * t2349 + t218 * t2387) + (t2355 + (t1357 + t2367))
+                + (t1342 + t2374)));
+    let t2389 = p.m_panda_rightfinger
+        * (t2378 + T::lit(0.01) * t2360
+            + (t2375 + (t2373 + (t2370 + (t289 * t2348 + t217 * t2387)))));
+    let t2390 = p.m_panda_rightfinger
+        * (t2379 - (t2380 + t292 * t2349)
+            + (t2371 - (t2372 + t288 * t2349) + (t2352 - panda_finger_joint2 * t2350)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2348)
+                + (-T::lit(0.01)) * t2350));
+    let t2391 = p.ixx_panda_rightfinger * t2348 + p.ixy_panda_rightfinger * t2349;
+    let t2392 = p.ixy_panda_rightfinger * t2348 + p.iyy_panda_rightfinger * t2349;
+    let t2393 = p.ixz_panda_rightfinger * t2348 + p.iyz_panda_rightfinger * t2349;
+    let t2394 = t2381 + (t2362 + t2388);
+    let t2395 = t2382 + (t2363 + t2389);
+    let t2396 = (-T::lit(0.04)) * t2363
+        + (t1325 + (p.ixx_panda_hand * t2350 - p.ixy_panda_hand * t2351)
+            + (t244 * t2349 + t218 * t2366 - t182 * t2365))
+        + ((-T::lit(0.01)) * t2390 + (-T::lit(0.025)) * t2389
+            + (t1364
+                + (p.ixx_panda_rightfinger * t2350 - p.ixy_panda_rightfinger * t2351)
+                + (t302 * t2349 + t218 * t2393 - t182 * t2392))
+            + ((-T::lit(0.0584)) * t2389 - panda_finger_joint2 * t2390))
+        + (T::lit(0.01) * t2383 + (-T::lit(0.025)) * t2382
+            + (t1351 + (p.ixx_panda_leftfinger * t2350 - p.ixy_panda_leftfinger * t2351)
+                + (t282 * t2349 + t218 * t2386 - t182 * t2385))
+            + (panda_finger_joint1 * t2383 + (-T::lit(0.0584)) * t2382));
+    let t2397 = T::lit(0.04) * t2362
+        + (t1327 + (p.ixy_panda_hand * t2350 - p.iyy_panda_hand * t2351)
+            + (t182 * t2364 - (t244 * t2348 + t217 * t2366)))
+        + (T::lit(0.025) * t2388
+            + (t1366
+                + (p.ixy_panda_rightfinger * t2350 - p.iyy_panda_rightfinger * t2351)
+                + (t182 * t2391 - (t302 * t2348 + t217 * t2393)))
+            + T::lit(0.0584) * t2388)
+        + (T::lit(0.025) * t2381
+            + (t1353 + (p.ixy_panda_leftfinger * t2350 - p.iyy_panda_leftfinger * t2351)
+                + (t182 * t2384 - (t282 * t2348 + t217 * t2386)))
+            + T::lit(0.0584) * t2381);
+    let t2398 = c_6 * t2394 - s_6 * t2395;
+    let t2399 = s_6 * t2394 + c_6 * t2395;
+    let t2400 = t2342 + t2398;
+    let t2401 = t2343 + t2399;
+    let t2402 = t2344
+        + (t2383
+            + (p.m_panda_hand
+                * (t2352 + ((-T::lit(0.04)) * t2360 + (-T::lit(0.04)) * (t2361 + t2361)))
+                + t2390));
+    let t2403 = (-T::lit(0.004252)) * t2344 + (-T::lit(0.061597)) * t2343
+        + (t1302 + (p.ixx_panda_link7 * t2330 - p.ixy_panda_link7 * t2331)
+            + (c_panda_joint7 * t212 + t181 * t2347 - t182 * t2346))
+        + (c_6 * t2396 - s_6 * t2397 + (-T::lit(0.107)) * t2399);
+    let t2404 = T::lit(0.061597) * t2342 + (-T::lit(0.010517)) * t2344
+        + (t1304 + (p.ixy_panda_link7 * t2330 - p.iyy_panda_link7 * t2331)
+            + (t182 * t2345 - (s_panda_joint7 * t212 + t180 * t2347)))
+        + (s_6 * t2396 + c_6 * t2397 + T::lit(0.107) * t2398);
+    let t2405 = T::lit(0.010517) * t2343 + T::lit(0.004252) * t2342
+        + (t1306 + (p.ixz_panda_link7 * t2330 - p.iyz_panda_link7 * t2331)
+            + (s_panda_joint7 * t211 + t180 * t2346
+                - (c_panda_joint7 * t208 + t181 * t2345)))
+        + (t1329 + (p.ixz_panda_hand * t2350 - p.iyz_panda_hand * t2351)
+            + (t243 * t2348 + t217 * t2365 - (t240 * t2349 + t218 * t2364))
+            + (T::lit(0.01) * t2388
+                + (t1368
+                    + (p.ixz_panda_rightfinger * t2350 - p.iyz_panda_rightfinger * t2351)
+                    + (t301 * t2348 + t217 * t2392 - (t298 * t2349 + t218 * t2391)))
+                + panda_finger_joint2 * t2388)
+            + ((-T::lit(0.01)) * t2381
+                + (t1355
+                    + (p.ixz_panda_leftfinger * t2350 - p.iyz_panda_leftfinger * t2351)
+                    + (t281 * t2348 + t217 * t2385 - (t278 * t2349 + t218 * t2384)))
+                - panda_finger_joint1 * t2381));
+    let t2406 = s_panda_joint7 * t2400 + c_panda_joint7 * t2401;
+    let t2407 = t2327 + (c_panda_joint7 * t2400 - s_panda_joint7 * t2401);
+    let t2408 = t2328 - t2402;
+    let t2409 = t2329 + t2406;
+    let t2410 = (-T::lit(0.014117)) * t2329 + T::lit(0.010517) * t2328
+        + (t1281 + (p.izz_panda_link6 * t150 - (t173 + t174)))
+        + (c_panda_joint7 * t2403 - s_panda_joint7 * t2404);
+    let t2411 = (-T::lit(0.010517)) * t2327 + (-T::lit(0.060149)) * t2329
+        + (t1282 + (t170 + t171 - p.izz_panda_link6 * t149))
+        + ((-T::lit(0.088)) * t2406 - t2405);
+    let t2412 = T::lit(0.060149) * t2328 + T::lit(0.014117) * t2327
+        + (t1285 + (t1284 - t1283))
+        + (s_panda_joint7 * t2403 + c_panda_joint7 * t2404 + (-T::lit(0.088)) * t2402);
+    let t2413 = c_panda_joint6 * t2407 - s_panda_joint6 * t2408;
+    let t2414 = s_panda_joint6 * t2407 + c_panda_joint6 * t2408;
+    let t2415 = c_panda_joint6 * t2410 - s_panda_joint6 * t2411;
+    let t2416 = s_panda_joint6 * t2410 + c_panda_joint6 * t2411;
+    let t2417 = c_panda_joint5 * t2413 + s_panda_joint5 * t2409;
+    let t2418 = s_panda_joint5 * t2413 - c_panda_joint5 * t2409;
+    let t2419 = c_panda_joint5 * t2415 + s_panda_joint5 * t2412
+        + (-T::lit(0.384)) * t2418;
+    let t2420 = t2416 + (-T::lit(0.0825)) * t2418;
+    let t2421 = (-T::lit(0.0825)) * t2414 + (-T::lit(0.384)) * t2417
+        - (s_panda_joint5 * t2415 - c_panda_joint5 * t2412);
+    let t2422 = c_panda_joint4 * t2417 - s_panda_joint4 * t2414;
+    let t2423 = c_panda_joint4 * t2419 - s_panda_joint4 * t2420;
+    let t2424 = (-T::lit(0.0825)) * (s_panda_joint4 * t2417 + c_panda_joint4 * t2414)
+        - t2421;
+    let t2425 = s_panda_joint4 * t2419 + c_panda_joint4 * t2420 + T::lit(0.0825) * t2418;
+    let t2426 = p.m_panda_link7 * (t198 - (t197 + t199));
+    let t2427 = p.m_panda_link7 * ((-T::lit(0.061597)) * t181 + (t195 + t196));
+    let t2428 = p.m_panda_link7 * (t1402 + t1402);
+    let t2429 = T::lit(0.107) * t180 + (-T::lit(0.107)) * t180;
+    let t2430 = T::lit(0.107) * t181 + (-T::lit(0.107)) * t181;
+    let t2431 = c_6 * t2429 + s_6 * t2430;
+    let t2432 = c_6 * t2430 - s_6 * t2429;
+    let t2433 = p.m_panda_hand
+        * (T::lit(0.04) * t217 + ((-T::lit(0.04)) * t217 + t2431));
+    let t2434 = p.m_panda_hand
+        * (T::lit(0.04) * t218 + (t2432 + (-T::lit(0.04)) * t218));
+    let t2435 = t2432 + (-T::lit(0.0584)) * t218;
+    let t2436 = T::lit(0.0584) * t217 + ((-T::lit(0.0584)) * t217 + t2431);
+    let t2437 = (-T::lit(0.025)) * t218;
+    let t2438 = T::lit(0.01) * t218;
+    let t2439 = (-T::lit(0.01)) * t218;
+    let t2440 = p.m_panda_leftfinger
+        * (t267 + (t268 + (t2436 + (-T::lit(2.0)) * dpanda_finger_joint1)));
+    let t2441 = p.m_panda_leftfinger * (t265 + t266 + (t253 - t252 + t2435 + t2437));
+    let t2442 = p.m_panda_leftfinger * (t2438 + (t1426 + t1426 + t2438));
+    let t2443 = p.m_panda_rightfinger
+        * (t267 + (t268 + (t2436 + T::lit(2.0) * dpanda_finger_joint2)));
+    let t2444 = p.m_panda_rightfinger
+        * (t264 + t292 + (t2437 + (t2435 + (t287 + t288))));
+    let t2445 = p.m_panda_rightfinger * (t2439 + (t2439 - (t1445 + t1445)));
+    let t2446 = t2440 + (t2433 + t2443);
+    let t2447 = t2441 + (t2434 + t2444);
+    let t2448 = (-T::lit(0.04)) * t2434
+        + (t1421 + (p.izz_panda_hand * t218 - (t242 + t243)))
+        + ((-T::lit(0.01)) * t2445 + (-T::lit(0.025)) * t2444
+            + (t1449 + (p.izz_panda_rightfinger * t218 - (t300 + t301)))
+            + ((-T::lit(0.0584)) * t2444 - panda_finger_joint2 * t2445))
+        + (T::lit(0.01) * t2442 + (-T::lit(0.025)) * t2441
+            + (t1440 + (p.izz_panda_leftfinger * t218 - (t280 + t281)))
+            + (panda_finger_joint1 * t2442 + (-T::lit(0.0584)) * t2441));
+    let t2449 = T::lit(0.04) * t2433 + (t1422 + (t239 + t240 - p.izz_panda_hand * t217))
+        + (T::lit(0.025) * t2443
+            + (t1450 + (t297 + t298 - p.izz_panda_rightfinger * t217))
+            + T::lit(0.0584) * t2443)
+        + (T::lit(0.025) * t2440
+            + (t1441 + (t277 + t278 - p.izz_panda_leftfinger * t217))
+            + T::lit(0.0584) * t2440);
+    let t2450 = c_6 * t2446 - s_6 * t2447;
+    let t2451 = s_6 * t2446 + c_6 * t2447;
+    let t2452 = t2426 + t2450;
+    let t2453 = t2427 + t2451;
+    let t2454 = t2428 + (t2442 + t2445);
+    let t2455 = (-T::lit(0.004252)) * t2428 + (-T::lit(0.061597)) * t2427
+        + (t1408 + (p.izz_panda_link7 * t181 - (t210 + t211)))
+        + (c_6 * t2448 - s_6 * t2449 + (-T::lit(0.107)) * t2451);
+    let t2456 = T::lit(0.061597) * t2426 + (-T::lit(0.010517)) * t2428
+        + (t1409 + (t207 + t208 - p.izz_panda_link7 * t180))
+        + (s_6 * t2448 + c_6 * t2449 + T::lit(0.107) * t2450);
+    let t2457 = T::lit(0.010517) * t2427 + T::lit(0.004252) * t2426
+        + (t1412 + (t1411 - t1410))
+        + (t1425 + (t1424 - t1423)
+            + (T::lit(0.01) * t2443 + (t1453 + (t1452 - t1451))
+                + panda_finger_joint2 * t2443)
+            + ((-T::lit(0.01)) * t2440 + (t1444 + (t1443 - t1442))
+                - panda_finger_joint1 * t2440));
+    let t2458 = c_panda_joint7 * t2452 - s_panda_joint7 * t2453;
+    let t2459 = s_panda_joint7 * t2452 + c_panda_joint7 * t2453;
+    let t2460 = c_panda_joint7 * t2455 - s_panda_joint7 * t2456;
+    let t2461 = (-T::lit(0.088)) * t2459 - t2457;
+    let t2462 = s_panda_joint7 * t2455 + c_panda_joint7 * t2456
+        + (-T::lit(0.088)) * t2454;
+    let t2463 = c_panda_joint6 * t2458 + s_panda_joint6 * t2454;
+    let t2464 = s_panda_joint6 * t2458 - c_panda_joint6 * t2454;
+    let t2465 = c_panda_joint6 * t2460 - s_panda_joint6 * t2461;
+    let t2466 = s_panda_joint6 * t2460 + c_panda_joint6 * t2461;
+    let t2467 = c_panda_joint5 * t2463 + s_panda_joint5 * t2459;
+    let t2468 = s_panda_joint5 * t2463 - c_panda_joint5 * t2459;
+    let t2469 = c_panda_joint5 * t2465 + s_panda_joint5 * t2462
+        + (-T::lit(0.384)) * t2468;
+    let t2470 = t2466 + (-T::lit(0.0825)) * t2468;
+    let t2471 = (-T::lit(0.0825)) * t2464 + (-T::lit(0.384)) * t2467
+        - (s_panda_joint5 * t2465 - c_panda_joint5 * t2462);
+    let t2472 = c_panda_joint4 * t2467 - s_panda_joint4 * t2464;
+    let t2473 = c_panda_joint4 * t2469 - s_panda_joint4 * t2470;
+    let t2474 = (-T::lit(0.0825)) * (s_panda_joint4 * t2467 + c_panda_joint4 * t2464)
+        - t2471;
+    let t2475 = s_panda_joint4 * t2469 + c_panda_joint4 * t2470 + T::lit(0.0825) * t2468;
+    let t2476 = p.m_panda_leftfinger * t182;
+    let t2477 = p.m_panda_leftfinger * t217;
+    let t2478 = T::lit(0.02) * t2477 + T::lit(2.0) * (panda_finger_joint1 * t2477);
+    let t2479 = (-T::lit(0.05)) * t2476 + (-T::lit(0.1168)) * t2476;
+    let t2480 = T::lit(0.02) * t2476 + T::lit(2.0) * (panda_finger_joint1 * t2476);
+    let t2481 = c_6 * t2476;
+    let t2482 = s_6 * t2476;
+    let t2483 = c_6 * t2478 - s_6 * t2479 + T::lit(0.214) * t2482;
+    let t2484 = s_6 * t2478 + c_6 * t2479 + (-T::lit(0.214)) * t2481;
+    let t2485 = (-T::lit(2.0)) * (c_panda_joint7 * t2481)
+        + T::lit(2.0) * (s_panda_joint7 * t2482);
+    let t2486 = (-T::lit(2.0)) * (s_panda_joint7 * t2481)
+        + (-T::lit(2.0)) * (c_panda_joint7 * t2482);
+    let t2487 = c_panda_joint7 * t2483 - s_panda_joint7 * t2484;
+    let t2488 = (-T::lit(0.088)) * t2486 - t2480;
+    let t2489 = s_panda_joint7 * t2483 + c_panda_joint7 * t2484
+        + (-T::lit(0.176)) * t2477;
+    let t2490 = c_panda_joint6 * t2485 + T::lit(2.0) * (s_panda_joint6 * t2477);
+    let t2491 = s_panda_joint6 * t2485 + (-T::lit(2.0)) * (c_panda_joint6 * t2477);
+    let t2492 = c_panda_joint6 * t2487 - s_panda_joint6 * t2488;
+    let t2493 = s_panda_joint6 * t2487 + c_panda_joint6 * t2488;
+    let t2494 = c_panda_joint5 * t2490 + s_panda_joint5 * t2486;
+    let t2495 = s_panda_joint5 * t2490 - c_panda_joint5 * t2486;
+    let t2496 = c_panda_joint5 * t2492 + s_panda_joint5 * t2489
+        + (-T::lit(0.384)) * t2495;
+    let t2497 = t2493 + (-T::lit(0.0825)) * t2495;
+    let t2498 = (-T::lit(0.0825)) * t2491 + (-T::lit(0.384)) * t2494
+        - (s_panda_joint5 * t2492 - c_panda_joint5 * t2489);
+    let t2499 = c_panda_joint4 * t2494 - s_panda_joint4 * t2491;
+    let t2500 = c_panda_joint4 * t2496 - s_panda_joint4 * t2497;
+    let t2501 = (-T::lit(0.0825)) * (s_panda_joint4 * t2494 + c_panda_joint4 * t2491)
+        - t2498;
+    let t2502 = s_panda_joint4 * t2496 + c_panda_joint4 * t2497 + T::lit(0.0825) * t2495;
+    let t2503 = p.m_panda_rightfinger * t182;
+    let t2504 = p.m_panda_rightfinger * t217;
+    let t2505 = T::lit(0.02) * t2504 + T::lit(2.0) * (panda_finger_joint2 * t2504);
+    let t2506 = T::lit(0.05) * t2503 + T::lit(0.1168) * t2503;
+    let t2507 = T::lit(0.02) * t2503 + T::lit(2.0) * (panda_finger_joint2 * t2503);
+    let t2508 = c_6 * t2503;
+    let t2509 = s_6 * t2503;
+    let t2510 = c_6 * t2505 - s_6 * t2506 + (-T::lit(0.214)) * t2509;
+    let t2511 = s_6 * t2505 + c_6 * t2506 + T::lit(0.214) * t2508;
+    let t2512 = T::lit(2.0) * (c_panda_joint7 * t2508)
+        + (-T::lit(2.0)) * (s_panda_joint7 * t2509);
+    let t2513 = T::lit(2.0) * (s_panda_joint7 * t2508)
+        + T::lit(2.0) * (c_panda_joint7 * t2509);
+    let t2514 = c_panda_joint7 * t2510 - s_panda_joint7 * t2511;
+    let t2515 = (-T::lit(0.088)) * t2513 - t2507;
+    let t2516 = s_panda_joint7 * t2510 + c_panda_joint7 * t2511 + T::lit(0.176) * t2504;
+    let t2517 = c_panda_joint6 * t2512 + (-T::lit(2.0)) * (s_panda_joint6 * t2504);
+    let t2518 = s_panda_joint6 * t2512 + T::lit(2.0) * (c_panda_joint6 * t2504);
+    let t2519 = c_panda_joint6 * t2514 - s_panda_joint6 * t2515;
+    let t2520 = s_panda_joint6 * t2514 + c_panda_joint6 * t2515;
+    let t2521 = c_panda_joint5 * t2517 + s_panda_joint5 * t2513;
+    let t2522 = s_panda_joint5 * t2517 - c_panda_joint5 * t2513;
+    let t2523 = c_panda_joint5 * t2519 + s_panda_joint5 * t2516
+        + (-T::lit(0.384)) * t2522;
+    let t2524 = t2520 + (-T::lit(0.0825)) * t2522;
+    let t2525 = (-T::lit(0.0825)) * t2518 + (-T::lit(0.384)) * t2521
+        - (s_panda_joint5 * t2519 - c_panda_joint5 * t2516);
+    let t2526 = c_panda_joint4 * t2521 - s_panda_joint4 * t2518;
+    let t2527 = c_panda_joint4 * t2523 - s_panda_joint4 * t2524;
+    let t2528 = (-T::lit(0.0825)) * (s_panda_joint4 * t2521 + c_panda_joint4 * t2518)
+        - t2525;
+    let t2529 = s_panda_joint4 * t2523 + c_panda_joint4 * t2524 + T::lit(0.0825) * t2522;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz_panda_link1 + T::lit(0.000019346186) * p.m_panda_link1
+                        + (s_panda_joint2
+                            * (s_panda_joint2
+                                * (p.ixx_panda_link2
+                                    + T::lit(0.000837053425) * p.m_panda_link2
+                                    + (c_panda_joint3 * (c_panda_joint3 * t496 - t504)
+                                        - s_panda_joint3 * (t505 - s_panda_joint3 * t499) + t512
+                                        + t513)) + c_panda_joint2 * t514)
+                            + c_panda_joint2
+                                * (s_panda_joint2 * t514
+                                    + c_panda_joint2
+                                        * (p.iyy_panda_link2
+                                            + T::lit(0.000022080906) * p.m_panda_link2
+                                            + (t512 + (t501 - (t511 + t511)))))),
+                    t515,
+                    t517,
+                    t520,
+                    t529,
+                    t540,
+                    t556,
+                    t580,
+                    t603,
+                ],
+                [
+                    t515,
+                    p.izz_panda_link2 + T::lit(0.000834704281) * p.m_panda_link2
+                        + (t513
+                            + (s_panda_joint3 * t506 + c_panda_joint3 * t507 + t512)),
+                    t516,
+                    t519,
+                    t528,
+                    t539,
+                    t555,
+                    t579,
+                    t602,
+                ],
+                [t517, t516, t501, t489, t527, t538, t554, t578, t601],
+                [t520, t519, t489, t479, t469, t534, t550, t574, t597],
+                [t529, t528, t527, t469, t456, t446, t545, t569, t592],
+                [t540, t539, t538, t534, t446, t436, t425, t565, t588],
+                [t556, t555, t554, t550, t545, t425, t415, T::lit(0.0), T::lit(0.0)],
+                [
+                    t580,
+                    t579,
+                    t578,
+                    t574,
+                    t569,
+                    t565,
+                    T::lit(0.0),
+                    p.m_panda_leftfinger,
+                    T::lit(0.0),
+                ],
+                [
+                    t603,
+                    t602,
+                    t601,
+                    t597,
+                    t592,
+                    t588,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    p.m_panda_rightfinger,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    c_panda_joint2
+                        * ((-T::lit(0.02872)) * t25
+                            + (-T::lit(0.003495))
+                                * (p.m_panda_link2
+                                    * (dpanda_joint2 * t18 + t24
+                                        + ((-T::lit(0.003141)) * ddpanda_joint2 + t16 - t15)))
+                            + (ddpanda_joint2 * p.ixz_panda_link2
+                                + (p.ixy_panda_link2 * t13 - p.ixx_panda_link2 * t12)
+                                - (t34 + dpanda_joint2 * t31))
+                            + (t373 - t374 + (-T::lit(0.316)) * (t371 + t372)))
+                        + s_panda_joint2
+                            * ((-T::lit(0.02872)) * t609 + (-T::lit(0.003495)) * t608
+                                + (t33 - p.ixx_panda_link2 * t604
+                                    + (t35 + t8 * t616 + dpanda_joint2 * t613))
+                                + (c_panda_joint3 * t803 - s_panda_joint3 * t804
+                                    + (-T::lit(0.316))
+                                        * (s_panda_joint3 * t801 + c_panda_joint3 * t802)))
+                        + (c_panda_joint2
+                            * (T::lit(0.003495) * t607 + T::lit(0.003141) * t609
+                                + (p.iyy_panda_link2 * t12 - p.ixy_panda_link2 * t604
+                                    + (t34 - t7 * t616 - dpanda_joint2 * t611)) - t805)
+                            - s_panda_joint2
+                                * (T::lit(0.003495)
+                                    * (p.m_panda_link2
+                                        * (T::lit(0.003495) * t13 + T::lit(0.02872) * ddpanda_joint2
+                                            - t14 - (t23 + dpanda_joint2 * t21)))
+                                    + T::lit(0.003141) * t25
+                                    + (ddpanda_joint2 * p.iyz_panda_link2
+                                        + (p.iyy_panda_link2 * t13 - t33)
+                                        + (dpanda_joint2 * t28 + t35))
+                                    - (T::lit(0.027518) * t63 + (-T::lit(0.039252)) * t62
+                                        + (p.izz_panda_link3 * t47
+                                            + (p.ixz_panda_link3 * t45 + p.iyz_panda_link3 * t46)
+                                            + (t38 * t70 - t39 * t67))
+                                        + (t365 + t366 + (-T::lit(0.0825)) * t356)))),
+                    -((-T::lit(0.003141)) * t608 + T::lit(0.02872) * t607
+                        + (p.iyz_panda_link2 * t12 - p.ixz_panda_link2 * t604
+                            - (t8 * t31 - t7 * t613 + (t7 * t28 + t8 * t611)))
+                        + (s_panda_joint3 * t803 + c_panda_joint3 * t804
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t801 - s_panda_joint3 * t802))),
+                    -t805,
+                    -t800,
+                    -t792,
+                    -t786,
+                    -t780,
+                    -t755,
+                    t764,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t980 - s_panda_joint3 * t369
+                            - (c_panda_joint3 * t370 + s_panda_joint3 * t981)
+                            + (-T::lit(0.316))
+                                * (c_panda_joint3 * t367 + s_panda_joint3 * t978
+                                    + (c_panda_joint3 * t979 - s_panda_joint3 * t368)))
+                        - c_panda_joint2 * t982,
+                    -(t373 + s_panda_joint3 * t980 + (c_panda_joint3 * t981 - t374)
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t978 - t371
+                                - (t372 + s_panda_joint3 * t979))),
+                    -t982,
+                    -t977,
+                    -t969,
+                    -t963,
+                    -t957,
+                    -t932,
+                    t941,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1138 - s_panda_joint3 * t1139
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1137 - c_panda_joint3 * t1133))
+                        - c_panda_joint2 * t1140,
+                    -(s_panda_joint3 * t1138 + c_panda_joint3 * t1139
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1137 + s_panda_joint3 * t1133)),
+                    -t1140,
+                    -t1136,
+                    -t1128,
+                    -t1122,
+                    -t1116,
+                    -t1091,
+                    t1100,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1272 - s_panda_joint3 * t1273
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1271 + c_panda_joint3 * t1267))
+                        - c_panda_joint2 * t1274,
+                    -(s_panda_joint3 * t1272 + c_panda_joint3 * t1273
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1271 - s_panda_joint3 * t1267)),
+                    -t1274,
+                    -t1270,
+                    -t1265,
+                    -t1259,
+                    -t1253,
+                    -t1228,
+                    t1237,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1399 - s_panda_joint3 * t1400
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1398 + c_panda_joint3 * t1394))
+                        - c_panda_joint2 * t1401,
+                    -(s_panda_joint3 * t1399 + c_panda_joint3 * t1400
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1398 - s_panda_joint3 * t1394)),
+                    -t1401,
+                    -t1397,
+                    -t1392,
+                    -t1388,
+                    -t1381,
+                    -t1349,
+                    t1362,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1481 - s_panda_joint3 * t1482
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1480 + c_panda_joint3 * t1476))
+                        - c_panda_joint2 * t1483,
+                    -(s_panda_joint3 * t1481 + c_panda_joint3 * t1482
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1480 - s_panda_joint3 * t1476)),
+                    -t1483,
+                    -t1479,
+                    -t1474,
+                    -t1470,
+                    -t1465,
+                    -t1438,
+                    t1447,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1511 - s_panda_joint3 * t1512
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1510 + c_panda_joint3 * t1506))
+                        - c_panda_joint2 * t1513,
+                    -(s_panda_joint3 * t1511 + c_panda_joint3 * t1512
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1510 - s_panda_joint3 * t1506)),
+                    -t1513,
+                    -t1509,
+                    -t1504,
+                    -t1500,
+                    -t1491,
+                    t1487,
+                    T::lit(0.0),
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1539 - s_panda_joint3 * t1540
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1538 + c_panda_joint3 * t1534))
+                        - c_panda_joint2 * t1541,
+                    -(s_panda_joint3 * t1539 + c_panda_joint3 * t1540
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1538 - s_panda_joint3 * t1534)),
+                    -t1541,
+                    -t1537,
+                    -t1532,
+                    -t1528,
+                    -t1519,
+                    T::lit(0.0),
+                    t1515,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -((-T::lit(0.000008063875)) * t1542 + T::lit(0.000008063875) * t1542
+                        - (s_panda_joint2
+                            * ((-T::lit(0.02872)) * t1548 + (-T::lit(0.003495)) * t1547
+                                + (t1 * p.ixy_panda_link2 - t0 * p.ixx_panda_link2
+                                    - (c_panda_joint2 * t32 - t8 * t1551
+                                        - dpanda_joint2 * t1550))
+                                + (c_panda_joint3 * t1727 - s_panda_joint3 * t1728
+                                    + (-T::lit(0.316))
+                                        * (s_panda_joint3 * t1725 + c_panda_joint3 * t1726)))
+                            + c_panda_joint2
+                                * (T::lit(0.003495) * t1546 + T::lit(0.003141) * t1548
+                                    + (t1 * p.iyy_panda_link2 - t0 * p.ixy_panda_link2
+                                        + (s_panda_joint2 * t32 - t7 * t1551
+                                            - dpanda_joint2 * t1549)) - t1729))),
+                    -((-T::lit(0.003141)) * t1547 + T::lit(0.02872) * t1546
+                        + (t1 * p.iyz_panda_link2 - t0 * p.ixz_panda_link2
+                            + (c_panda_joint2 * t28 - t8 * t1549
+                                - (s_panda_joint2 * t31 - t7 * t1550)))
+                        + (s_panda_joint3 * t1727 + c_panda_joint3 * t1728
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t1725 - s_panda_joint3 * t1726))),
+                    -t1729,
+                    -t1724,
+                    -t1716,
+                    -t1710,
+                    -t1704,
+                    -t1679,
+                    t1688,
+                ],
+                [
+                    s_panda_joint2
+                        * ((-T::lit(0.02872)) * t1732 + (-T::lit(0.003495)) * t1731
+                            + (t29 - t610 - (p.izz_panda_link2 * t8 + (t30 + t31)))
+                            + (c_panda_joint3 * t1908 - s_panda_joint3 * t1909
+                                + (-T::lit(0.316))
+                                    * (s_panda_joint3 * t1906 + c_panda_joint3 * t1907)))
+                        + c_panda_joint2
+                            * (T::lit(0.003495) * t1730 + T::lit(0.003141) * t1732
+                                + (t612 - t26 + (t27 + t28 + p.izz_panda_link2 * t7))
+                                - t1910),
+                    -((-T::lit(0.003141)) * t1731 + T::lit(0.02872) * t1730
+                        + (t616 + (t615 - t614))
+                        + (s_panda_joint3 * t1908 + c_panda_joint3 * t1909
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t1906 - s_panda_joint3 * t1907))),
+                    -t1910,
+                    -t1905,
+                    -t1897,
+                    -t1891,
+                    -t1885,
+                    -t1860,
+                    t1869,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2071 - s_panda_joint3 * t2072
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2069 + c_panda_joint3 * t2070))
+                        - c_panda_joint2 * t2073,
+                    -(s_panda_joint3 * t2071 + c_panda_joint3 * t2072
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2069 - s_panda_joint3 * t2070)),
+                    -t2073,
+                    -t2068,
+                    -t2060,
+                    -t2054,
+                    -t2048,
+                    -t2023,
+                    t2032,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2209 - s_panda_joint3 * t2210
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2208 - c_panda_joint3 * t2204))
+                        - c_panda_joint2 * t2211,
+                    -(s_panda_joint3 * t2209 + c_panda_joint3 * t2210
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2208 + s_panda_joint3 * t2204)),
+                    -t2211,
+                    -t2207,
+                    -t2199,
+                    -t2193,
+                    -t2187,
+                    -t2162,
+                    t2171,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2324 - s_panda_joint3 * t2325
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2323 + c_panda_joint3 * t2319))
+                        - c_panda_joint2 * t2326,
+                    -(s_panda_joint3 * t2324 + c_panda_joint3 * t2325
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2323 - s_panda_joint3 * t2319)),
+                    -t2326,
+                    -t2322,
+                    -t2317,
+                    -t2311,
+                    -t2305,
+                    -t2280,
+                    t2289,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2423 - s_panda_joint3 * t2424
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2422 + c_panda_joint3 * t2418))
+                        - c_panda_joint2 * t2425,
+                    -(s_panda_joint3 * t2423 + c_panda_joint3 * t2424
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2422 - s_panda_joint3 * t2418)),
+                    -t2425,
+                    -t2421,
+                    -t2416,
+                    -t2412,
+                    -t2405,
+                    -t2382,
+                    t2389,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2473 - s_panda_joint3 * t2474
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2472 + c_panda_joint3 * t2468))
+                        - c_panda_joint2 * t2475,
+                    -(s_panda_joint3 * t2473 + c_panda_joint3 * t2474
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2472 - s_panda_joint3 * t2468)),
+                    -t2475,
+                    -t2471,
+                    -t2466,
+                    -t2462,
+                    -t2457,
+                    -t2441,
+                    t2444,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2500 - s_panda_joint3 * t2501
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2499 + c_panda_joint3 * t2495))
+                        - c_panda_joint2 * t2502,
+                    -(s_panda_joint3 * t2500 + c_panda_joint3 * t2501
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2499 - s_panda_joint3 * t2495)),
+                    -t2502,
+                    -t2498,
+                    -t2493,
+                    -t2489,
+                    -t2480,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2527 - s_panda_joint3 * t2528
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2526 + c_panda_joint3 * t2522))
+                        - c_panda_joint2 * t2529,
+                    -(s_panda_joint3 * t2527 + c_panda_joint3 * t2528
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2526 - s_panda_joint3 * t2522)),
+                    -t2529,
+                    -t2525,
+                    -t2520,
+                    -t2516,
+                    -t2507,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 70;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m_panda_link1",
+    "ixx_panda_link1",
+    "ixy_panda_link1",
+    "ixz_panda_link1",
+    "iyy_panda_link1",
+    "iyz_panda_link1",
+    "izz_panda_link1",
+    "m_panda_link2",
+    "ixx_panda_link2",
+    "ixy_panda_link2",
+    "ixz_panda_link2",
+    "iyy_panda_link2",
+    "iyz_panda_link2",
+    "izz_panda_link2",
+    "m_panda_link3",
+    "ixx_panda_link3",
+    "ixy_panda_link3",
+    "ixz_panda_link3",
+    "iyy_panda_link3",
+    "iyz_panda_link3",
+    "izz_panda_link3",
+    "m_panda_link4",
+    "ixx_panda_link4",
+    "ixy_panda_link4",
+    "ixz_panda_link4",
+    "iyy_panda_link4",
+    "iyz_panda_link4",
+    "izz_panda_link4",
+    "m_panda_link5",
+    "ixx_panda_link5",
+    "ixy_panda_link5",
+    "ixz_panda_link5",
+    "iyy_panda_link5",
+    "iyz_panda_link5",
+    "izz_panda_link5",
+    "m_panda_link6",
+    "ixx_panda_link6",
+    "ixy_panda_link6",
+    "ixz_panda_link6",
+    "iyy_panda_link6",
+    "iyz_panda_link6",
+    "izz_panda_link6",
+    "m_panda_link7",
+    "ixx_panda_link7",
+    "ixy_panda_link7",
+    "ixz_panda_link7",
+    "iyy_panda_link7",
+    "iyz_panda_link7",
+    "izz_panda_link7",
+    "m_panda_hand",
+    "ixx_panda_hand",
+    "ixy_panda_hand",
+    "ixz_panda_hand",
+    "iyy_panda_hand",
+    "iyz_panda_hand",
+    "izz_panda_hand",
+    "m_panda_leftfinger",
+    "ixx_panda_leftfinger",
+    "ixy_panda_leftfinger",
+    "ixz_panda_leftfinger",
+    "iyy_panda_leftfinger",
+    "iyz_panda_leftfinger",
+    "izz_panda_leftfinger",
+    "m_panda_rightfinger",
+    "ixx_panda_rightfinger",
+    "ixy_panda_rightfinger",
+    "ixz_panda_rightfinger",
+    "iyy_panda_rightfinger",
+    "iyz_panda_rightfinger",
+    "izz_panda_rightfinger",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m_panda_link1,
+                p.ixx_panda_link1,
+                p.ixy_panda_link1,
+                p.ixz_panda_link1,
+                p.iyy_panda_link1,
+                p.iyz_panda_link1,
+                p.izz_panda_link1,
+                p.m_panda_link2,
+                p.ixx_panda_link2,
+                p.ixy_panda_link2,
+                p.ixz_panda_link2,
+                p.iyy_panda_link2,
+                p.iyz_panda_link2,
+                p.izz_panda_link2,
+                p.m_panda_link3,
+                p.ixx_panda_link3,
+                p.ixy_panda_link3,
+                p.ixz_panda_link3,
+                p.iyy_panda_link3,
+                p.iyz_panda_link3,
+                p.izz_panda_link3,
+                p.m_panda_link4,
+                p.ixx_panda_link4,
+                p.ixy_panda_link4,
+                p.ixz_panda_link4,
+                p.iyy_panda_link4,
+                p.iyz_panda_link4,
+                p.izz_panda_link4,
+                p.m_panda_link5,
+                p.ixx_panda_link5,
+                p.ixy_panda_link5,
+                p.ixz_panda_link5,
+                p.iyy_panda_link5,
+                p.iyz_panda_link5,
+                p.izz_panda_link5,
+                p.m_panda_link6,
+                p.ixx_panda_link6,
+                p.ixy_panda_link6,
+                p.ixz_panda_link6,
+                p.iyy_panda_link6,
+                p.iyz_panda_link6,
+                p.izz_panda_link6,
+                p.m_panda_link7,
+                p.ixx_panda_link7,
+                p.ixy_panda_link7,
+                p.ixz_panda_link7,
+                p.iyy_panda_link7,
+                p.iyz_panda_link7,
+                p.izz_panda_link7,
+                p.m_panda_hand,
+                p.ixx_panda_hand,
+                p.ixy_panda_hand,
+                p.ixz_panda_hand,
+                p.iyy_panda_hand,
+                p.iyz_panda_hand,
+                p.izz_panda_hand,
+                p.m_panda_leftfinger,
+                p.ixx_panda_leftfinger,
+                p.ixy_panda_leftfinger,
+                p.ixz_panda_leftfinger,
+                p.iyy_panda_leftfinger,
+                p.iyz_panda_leftfinger,
+                p.izz_panda_leftfinger,
+                p.m_panda_rightfinger,
+                p.ixx_panda_rightfinger,
+                p.ixy_panda_rightfinger,
+                p.ixz_panda_rightfinger,
+                p.iyy_panda_rightfinger,
+                p.iyz_panda_rightfinger,
+                p.izz_panda_rightfinger,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 832 additions, 1286 multiplications, 0 divisions, 7 sin_cos calls (2125 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t0 = dpanda_joint1 * dpanda_joint1;
+    let t1 = dpanda_joint1 * s_panda_joint2;
+    let t2 = dpanda_joint1 * c_panda_joint2;
+    let t3 = dpanda_joint2 * t2;
+    let t4 = dpanda_joint2 * t1;
+    let t5 = ddpanda_joint1 * s_panda_joint2 + t3;
+    let t6 = t4 - ddpanda_joint1 * c_panda_joint2;
+    let t7 = p.g * s_panda_joint2;
+    let t8 = p.g * c_panda_joint2;
+    let t9 = (-T::lit(0.003495)) * t2 + T::lit(0.02872) * dpanda_joint2;
+    let t10 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t1;
+    let t11 = T::lit(0.02872) * t1 + (-T::lit(0.003141)) * t2;
+    let t12 = T::lit(0.003495) * t6 + T::lit(0.02872) * ddpanda_joint2 - t7
+        - (t2 * t11 + dpanda_joint2 * t10);
+    let t13 = dpanda_joint2 * t9 + t1 * t11
+        + ((-T::lit(0.003141)) * ddpanda_joint2 + T::lit(0.003495) * t5 - t8);
+    let t14 = T::lit(0.02872) * t5 + T::lit(0.003141) * t6 + (t2 * t9 - t1 * t10);
+    let t15 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t1;
+    let t16 = s_panda_joint3 * t1 + dpanda_joint2 * c_panda_joint3;
+    let t17 = dpanda_joint3 + t2;
+    let t18 = ddpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t5
+        + dpanda_joint3 * t16;
+    let t19 = s_panda_joint3 * t5 + ddpanda_joint2 * c_panda_joint3
+        - dpanda_joint3 * t15;
+    let t20 = ddpanda_joint3 - t6;
+    let t21 = t1 * t2;
+    let t22 = dpanda_joint2 * dpanda_joint2;
+    let t23 = t1 * t1;
+    let t24 = (-T::lit(0.316)) * t21 + (T::lit(0.316) * ddpanda_joint2 - t7);
+    let t25 = T::lit(0.316) * t22 + T::lit(0.316) * t23 - t8;
+    let t26 = T::lit(0.316) * t5 + T::lit(0.316) * t3;
+    let t27 = c_panda_joint3 * t24 + s_panda_joint3 * t26;
+    let t28 = c_panda_joint3 * t26 - s_panda_joint3 * t24;
+    let t29 = (-T::lit(0.066502)) * t16 + (-T::lit(0.039252)) * t17;
+    let t30 = T::lit(0.027518) * t17 + T::lit(0.066502) * t15;
+    let t31 = T::lit(0.039252) * t15 + (-T::lit(0.027518)) * t16;
+    let t32 = t16 * t31 - t17 * t30
+        + (t27 + ((-T::lit(0.066502)) * t19 + (-T::lit(0.039252)) * t20));
+    let t33 = t17 * t29 - t15 * t31
+        + (t28 + (T::lit(0.027518) * t20 + T::lit(0.066502) * t18));
+    let t34 = t15 * t30 - t16 * t29
+        + (T::lit(0.039252) * t18 + (-T::lit(0.027518)) * t19 - t25);
+    let t35 = c_panda_joint4 * t15 + s_panda_joint4 * t17;
+    let t36 = c_panda_joint4 * t17 - s_panda_joint4 * t15;
+    let t37 = dpanda_joint4 - t16;
+    let t38 = c_panda_joint4 * t18 + s_panda_joint4 * t20 + dpanda_joint4 * t36;
+    let t39 = c_panda_joint4 * t20 - s_panda_joint4 * t18 - dpanda_joint4 * t35;
+    let t40 = ddpanda_joint4 - t19;
+    let t41 = t16 * t16;
+    let t42 = t17 * t17;
+    let t43 = t15 * t16;
+    let t44 = t15 * t17;
+    let t45 = t27 + ((-T::lit(0.0825)) * t41 + (-T::lit(0.0825)) * t42);
+    let t46 = T::lit(0.0825) * t43 + (t28 + T::lit(0.0825) * t20);
+    let t47 = T::lit(0.0825) * t44 + ((-T::lit(0.0825)) * t19 - t25);
+    let t48 = c_panda_joint4 * t45 + s_panda_joint4 * t47;
+    let t49 = c_panda_joint4 * t47 - s_panda_joint4 * t45;
+    let t50 = T::lit(0.027454) * t36 + (-T::lit(0.104419)) * t37;
+    let t51 = (-T::lit(0.05317)) * t37 + (-T::lit(0.027454)) * t35;
+    let t52 = T::lit(0.104419) * t35 + T::lit(0.05317) * t36;
+    let t53 = t36 * t52 - t37 * t51
+        + (t48 + (T::lit(0.027454) * t39 + (-T::lit(0.104419)) * t40));
+    let t54 = t37 * t50 - t35 * t52
+        + (t49 + ((-T::lit(0.05317)) * t40 + (-T::lit(0.027454)) * t38));
+    let t55 = t35 * t51 - t36 * t50
+        + (T::lit(0.104419) * t38 + T::lit(0.05317) * t39 - t46);
+    let t56 = c_panda_joint5 * t35 - s_panda_joint5 * t37;
+    let t57 = s_panda_joint5 * t35 + c_panda_joint5 * t37;
+    let t58 = dpanda_joint5 + t36;
+    let t59 = c_panda_joint5 * t38 - s_panda_joint5 * t40 - dpanda_joint5 * t57;
+    let t60 = s_panda_joint5 * t38 + c_panda_joint5 * t40 + dpanda_joint5 * t56;
+    let t61 = ddpanda_joint5 + t39;
+    let t62 = T::lit(0.384) * t35 + T::lit(0.0825) * t36;
+    let t63 = t37 * t37;
+    let t64 = t35 * t37;
+    let t65 = t36 * t37;
+    let t66 = t36 * t62 + T::lit(0.0825) * t63 + (t48 + (-T::lit(0.384)) * t40);
+    let t67 = (-T::lit(0.384)) * t63 - t35 * t62 + (t49 + (-T::lit(0.0825)) * t40);
+    let t68 = (-T::lit(0.0825)) * t64 + T::lit(0.384) * t65
+        + (T::lit(0.384) * t38 + T::lit(0.0825) * t39 - t46);
+    let t69 = c_panda_joint5 * t66 - s_panda_joint5 * t68;
+    let t70 = s_panda_joint5 * t66 + c_panda_joint5 * t68;
+    let t71 = T::lit(0.038437) * t57 + (-T::lit(0.041065)) * t58;
+    let t72 = (-T::lit(0.011953)) * t58 + T::lit(0.038437) * t56;
+    let t73 = T::lit(0.041065) * t56 + (-T::lit(0.011953)) * t57;
+    let t74 = t69 + (T::lit(0.038437) * t60 + (-T::lit(0.041065)) * t61)
+        - (t57 * t73 + t58 * t72);
+    let t75 = t58 * t71 - t56 * t73
+        + ((-T::lit(0.011953)) * t61 + T::lit(0.038437) * t59 - t70);
+    let t76 = t56 * t72 + t57 * t71
+        + (t67 + (T::lit(0.041065) * t59 + (-T::lit(0.011953)) * t60));
+    let t77 = c_panda_joint6 * t56 + s_panda_joint6 * t58;
+    let t78 = c_panda_joint6 * t58 - s_panda_joint6 * t56;
+    let t79 = dpanda_joint6 + t57;
+    let t80 = c_panda_joint6 * t59 + s_panda_joint6 * t61 + dpanda_joint6 * t78;
+    let t81 = c_panda_joint6 * t61 - s_panda_joint6 * t59 - dpanda_joint6 * t77;
+    let t82 = ddpanda_joint6 + t60;
+    let t83 = c_panda_joint6 * t69 + s_panda_joint6 * t67;
+    let t84 = c_panda_joint6 * t67 - s_panda_joint6 * t69;
+    let t85 = (-T::lit(0.010517)) * t78 + T::lit(0.014117) * t79;
+    let t86 = T::lit(0.060149) * t79 + T::lit(0.010517) * t77;
+    let t87 = (-T::lit(0.014117)) * t77 + (-T::lit(0.060149)) * t78;
+    let t88 = t78 * t87 - t79 * t86
+        + (t83 + ((-T::lit(0.010517)) * t81 + T::lit(0.014117) * t82));
+    let t89 = t79 * t85 - t77 * t87
+        + (t84 + (T::lit(0.060149) * t82 + T::lit(0.010517) * t80));
+    let t90 = t77 * t86 - t78 * t85
+        + (t70 + ((-T::lit(0.014117)) * t80 + (-T::lit(0.060149)) * t81));
+    let t91 = c_panda_joint7 * t77 + s_panda_joint7 * t79;
+    let t92 = c_panda_joint7 * t79 - s_panda_joint7 * t77;
+    let t93 = dpanda_joint7 - t78;
+    let t94 = c_panda_joint7 * t80 + s_panda_joint7 * t82 + dpanda_joint7 * t92;
+    let t95 = c_panda_joint7 * t82 - s_panda_joint7 * t80 - dpanda_joint7 * t91;
+    let t96 = ddpanda_joint7 - t81;
+    let t97 = t78 * t78;
+    let t98 = t79 * t79;
+    let t99 = t77 * t78;
+    let t100 = t77 * t79;
+    let t101 = t83 + ((-T::lit(0.088)) * t97 + (-T::lit(0.088)) * t98);
+    let t102 = T::lit(0.088) * t99 + (t84 + T::lit(0.088) * t82);
+    let t103 = T::lit(0.088) * t100 + (t70 + (-T::lit(0.088)) * t81);
+    let t104 = c_panda_joint7 * t101 + s_panda_joint7 * t103;
+    let t105 = c_panda_joint7 * t103 - s_panda_joint7 * t101;
+    let t106 = T::lit(0.061597) * t92 + T::lit(0.004252) * t93;
+    let t107 = T::lit(0.010517) * t93 + (-T::lit(0.061597)) * t91;
+    let t108 = (-T::lit(0.004252)) * t91 + (-T::lit(0.010517)) * t92;
+    let t109 = t92 * t108 - t93 * t107
+        + (t104 + (T::lit(0.061597) * t95 + T::lit(0.004252) * t96));
+    let t110 = t93 * t106 - t91 * t108
+        + (t105 + (T::lit(0.010517) * t96 + (-T::lit(0.061597)) * t94));
+    let t111 = t91 * t107 - t92 * t106
+        + ((-T::lit(0.004252)) * t94 + (-T::lit(0.010517)) * t95 - t102);
+    let t112 = c_6 * t91 + s_6 * t92;
+    let t113 = c_6 * t92 - s_6 * t91;
+    let t114 = c_6 * t94 + s_6 * t95;
+    let t115 = c_6 * t95 - s_6 * t94;
+    let t116 = t91 * t93;
+    let t117 = t92 * t93;
+    let t118 = t91 * t91;
+    let t119 = t92 * t92;
+    let t120 = T::lit(0.107) * t116 + (t104 + T::lit(0.107) * t95);
+    let t121 = T::lit(0.107) * t117 + (t105 + (-T::lit(0.107)) * t94);
+    let t122 = (-T::lit(0.107)) * t118 + (-T::lit(0.107)) * t119 - t102;
+    let t123 = c_6 * t120 + s_6 * t121;
+    let t124 = c_6 * t121 - s_6 * t120;
+    let t125 = t93 * t112;
+    let t126 = t93 * t113;
+    let t127 = t112 * t112;
+    let t128 = t113 * t113;
+    let t129 = T::lit(0.04) * t125 + (t123 + T::lit(0.04) * t115);
+    let t130 = T::lit(0.04) * t126 + (t124 + (-T::lit(0.04)) * t114);
+    let t131 = t122 + ((-T::lit(0.04)) * t127 + (-T::lit(0.04)) * t128);
+    let t132 = T::lit(0.0584) * t115;
+    let t133 = T::lit(0.0584) * t113;
+    let t134 = t133 - panda_finger_joint1 * t93;
+    let t135 = panda_finger_joint1 * t112;
+    let t136 = T::lit(0.0584) * t125;
+    let t137 = (-T::lit(0.0584)) * t127;
+    let t138 = t124 + (-T::lit(0.0584)) * t114;
+    let t139 = T::lit(0.025) * t115;
+    let t140 = (-T::lit(0.025)) * t114;
+    let t141 = T::lit(0.025) * t113;
+    let t142 = t141 + (-T::lit(0.01)) * t93;
+    let t143 = t112 * t113;
+    let t144 = T::lit(0.025) * t125;
+    let t145 = (-T::lit(0.025)) * t127;
+    let t146 = T::lit(0.01) * t143 + t144
+        + (t113 * t135 + t136 + (t123 + (t132 - panda_finger_joint1 * t96))
+            + (-T::lit(2.0)) * (dpanda_finger_joint1 * t93)
+            + (t139 + (-T::lit(0.01)) * t96));
+    let t147 = t93 * t142 + (-T::lit(0.01)) * t127
+        + (ddpanda_finger_joint1 + (t93 * t134 - t112 * t135 + t138) + t140);
+    let t148 = t145 - t113 * t142
+        + (t137 - t113 * t134 + (t122 + panda_finger_joint1 * t114)
+            + T::lit(2.0) * (dpanda_finger_joint1 * t112) + T::lit(0.01) * t114);
+    let t149 = t133 + panda_finger_joint2 * t93;
+    let t150 = panda_finger_joint2 * t112;
+    let t151 = t141 + T::lit(0.01) * t93;
+    let t152 = t144 + (-T::lit(0.01)) * t143
+        + (t136 - t113 * t150 + (t123 + (t132 + panda_finger_joint2 * t96))
+            + T::lit(2.0) * (dpanda_finger_joint2 * t93) + (t139 + T::lit(0.01) * t96));
+    let t153 = T::lit(0.01) * t127 + t93 * t151
+        + (t140 + (t138 + (t93 * t149 + t112 * t150) - ddpanda_finger_joint2));
+    let t154 = t145 - t113 * t151
+        + (t137 - t113 * t149 + (t122 - panda_finger_joint2 * t114)
+            + (-T::lit(2.0)) * (dpanda_finger_joint2 * t112) + (-T::lit(0.01)) * t114);
+    let t155 = t2 * t2;
+    let t156 = t16 * t17;
+    let t157 = t35 * t36;
+    let t158 = t57 * t58;
+    let t159 = t56 * t58;
+    let t160 = t56 * t57;
+    let t161 = t78 * t79;
+    let t162 = t77 * t77;
+    let t163 = t91 * t92;
+    let t164 = -t143;
+    let t165 = t93 * t93;
+    let t166 = t114 + t126;
+    let t167 = t96 - t143;
+    let t168 = c_panda_joint2 * t4;
+    let t169 = s_panda_joint2 * t3;
+    let t170 = T::lit(0.039252) * t34 + T::lit(0.066502) * t33;
+    let t171 = (-T::lit(0.066502)) * t32 + (-T::lit(0.027518)) * t34;
+    let t172 = T::lit(0.027518) * t33 + (-T::lit(0.039252)) * t32;
+    let t173 = s_panda_joint3 * t44;
+    let t174 = c_panda_joint3 * t44;
+    let t175 = c_panda_joint2 * t43;
+    let t176 = t15 * t15;
+    let t177 = t176 - t41;
+    let t178 = t19 - t44;
+    let t179 = t18 + t156;
+    let t180 = t42 - t176;
+    let t181 = t20 + t43;
+    let t182 = t18 - t156;
+    let t183 = c_panda_joint3 * t156;
+    let t184 = s_panda_joint3 * t156;
+    let t185 = t41 - t42;
+    let t186 = t20 - t43;
+    let t187 = t19 + t44;
+    let t188 = T::lit(0.104419) * t55 + (-T::lit(0.027454)) * t54;
+    let t189 = T::lit(0.027454) * t53 + T::lit(0.05317) * t55;
+    let t190 = (-T::lit(0.05317)) * t54 + (-T::lit(0.104419)) * t53;
+    let t191 = c_panda_joint4 * t53 - s_panda_joint4 * t54;
+    let t192 = c_panda_joint4 * t188 - s_panda_joint4 * t189;
+    let t193 = (-T::lit(0.0825)) * (s_panda_joint4 * t53 + c_panda_joint4 * t54) - t190;
+    let t194 = s_panda_joint4 * t188 + c_panda_joint4 * t189 + (-T::lit(0.0825)) * t55;
+    let t195 = s_panda_joint4 * t64;
+    let t196 = c_panda_joint4 * t38 - t195;
+    let t197 = c_panda_joint4 * t64;
+    let t198 = s_panda_joint4 * t38 + t197;
+    let t199 = s_panda_joint3 * t157;
+    let t200 = c_panda_joint3 * t157;
+    let t201 = t35 * t35;
+    let t202 = t36 * t36;
+    let t203 = t201 - t202;
+    let t204 = t39 - t64;
+    let t205 = t38 + t65;
+    let t206 = c_panda_joint4 * t204 - s_panda_joint4 * t205;
+    let t207 = s_panda_joint4 * t204 + c_panda_joint4 * t205;
+    let t208 = t63 - t201;
+    let t209 = t40 + t157;
+    let t210 = t38 - t65;
+    let t211 = c_panda_joint4 * t209 - s_panda_joint4 * t208;
+    let t212 = s_panda_joint4 * t209 + c_panda_joint4 * t208;
+    let t213 = c_panda_joint4 * t65;
+    let t214 = t213 + s_panda_joint4 * t39;
+    let t215 = s_panda_joint4 * t65;
+    let t216 = c_panda_joint4 * t39 - t215;
+    let t217 = t202 - t63;
+    let t218 = t40 - t157;
+    let t219 = t39 + t64;
+    let t220 = c_panda_joint4 * t217 - s_panda_joint4 * t218;
+    let t221 = s_panda_joint4 * t217 + c_panda_joint4 * t218;
+    let t222 = t195 + t213;
+    let t223 = t215 - t197;
+    let t224 = T::lit(0.041065) * t76 + T::lit(0.038437) * t75;
+    let t225 = (-T::lit(0.038437)) * t74 + T::lit(0.011953) * t76;
+    let t226 = (-T::lit(0.011953)) * t75 + (-T::lit(0.041065)) * t74;
+    let t227 = c_panda_joint5 * t74 - s_panda_joint5 * t75;
+    let t228 = s_panda_joint5 * t74 + c_panda_joint5 * t75;
+    let t229 = c_panda_joint5 * t224 - s_panda_joint5 * t225 + (-T::lit(0.384)) * t228;
+    let t230 = t226 + (-T::lit(0.0825)) * t228;
+    let t231 = (-T::lit(0.0825)) * t76 + (-T::lit(0.384)) * t227
+        - (s_panda_joint5 * t224 + c_panda_joint5 * t225);
+    let t232 = c_panda_joint4 * t227 - s_panda_joint4 * t76;
+    let t233 = c_panda_joint4 * t229 - s_panda_joint4 * t230;
+    let t234 = (-T::lit(0.0825)) * (s_panda_joint4 * t227 + c_panda_joint4 * t76) - t231;
+    let t235 = s_panda_joint4 * t229 + c_panda_joint4 * t230 + T::lit(0.0825) * t228;
+    let t236 = s_panda_joint5 * t159;
+    let t237 = c_panda_joint5 * t59 - t236;
+    let t238 = c_panda_joint5 * t159;
+    let t239 = s_panda_joint5 * t59 + t238;
+    let t240 = s_panda_joint4 * t160;
+    let t241 = c_panda_joint4 * t237 - t240;
+    let t242 = c_panda_joint4 * t160;
+    let t243 = s_panda_joint4 * t237 + t242;
+    let t244 = t56 * t56;
+    let t245 = t57 * t57;
+    let t246 = t244 - t245;
+    let t247 = t60 + t159;
+    let t248 = t59 - t158;
+    let t249 = c_panda_joint5 * t247 + s_panda_joint5 * t248;
+    let t250 = c_panda_joint5 * t248 - s_panda_joint5 * t247;
+    let t251 = c_panda_joint4 * t249 + s_panda_joint4 * t246;
+    let t252 = c_panda_joint4 * t246 - s_panda_joint4 * t249;
+    let t253 = t58 * t58;
+    let t254 = t253 - t244;
+    let t255 = t61 - t160;
+    let t256 = t59 + t158;
+    let t257 = c_panda_joint5 * t255 - s_panda_joint5 * t254;
+    let t258 = s_panda_joint5 * t255 + c_panda_joint5 * t254;
+    let t259 = c_panda_joint4 * t257 - s_panda_joint4 * t256;
+    let t260 = s_panda_joint4 * t257 + c_panda_joint4 * t256;
+    let t261 = c_panda_joint5 * t158;
+    let t262 = t261 + s_panda_joint5 * t60;
+    let t263 = s_panda_joint5 * t158;
+    let t264 = t263 - c_panda_joint5 * t60;
+    let t265 = t240 + c_panda_joint4 * t262;
+    let t266 = s_panda_joint4 * t262 - t242;
+    let t267 = t253 - t245;
+    let t268 = t61 + t160;
+    let t269 = t159 - t60;
+    let t270 = c_panda_joint5 * t267 + s_panda_joint5 * t268;
+    let t271 = c_panda_joint5 * t268 - s_panda_joint5 * t267;
+    let t272 = c_panda_joint4 * t270 + s_panda_joint4 * t269;
+    let t273 = c_panda_joint4 * t269 - s_panda_joint4 * t270;
+    let t274 = t236 - t261;
+    let t275 = t238 + t263;
+    let t276 = c_panda_joint4 * t274 - s_panda_joint4 * t61;
+    let t277 = s_panda_joint4 * t274 + c_panda_joint4 * t61;
+    let t278 = (-T::lit(0.014117)) * t90 + T::lit(0.010517) * t89;
+    let t279 = (-T::lit(0.010517)) * t88 + (-T::lit(0.060149)) * t90;
+    let t280 = T::lit(0.060149) * t89 + T::lit(0.014117) * t88;
+    let t281 = c_panda_joint6 * t88 - s_panda_joint6 * t89;
+    let t282 = s_panda_joint6 * t88 + c_panda_joint6 * t89;
+    let t283 = c_panda_joint6 * t278 - s_panda_joint6 * t279;
+    let t284 = s_panda_joint6 * t278 + c_panda_joint6 * t279;
+    let t285 = c_panda_joint5 * t281 + s_panda_joint5 * t90;
+    let t286 = s_panda_joint5 * t281 - c_panda_joint5 * t90;
+    let t287 = c_panda_joint5 * t283 + s_panda_joint5 * t280 + (-T::lit(0.384)) * t286;
+    let t288 = t284 + (-T::lit(0.0825)) * t286;
+    let t289 = (-T::lit(0.0825)) * t282 + (-T::lit(0.384)) * t285
+        - (s_panda_joint5 * t283 - c_panda_joint5 * t280);
+    let t290 = c_panda_joint4 * t285 - s_panda_joint4 * t282;
+    let t291 = c_panda_joint4 * t287 - s_panda_joint4 * t288;
+    let t292 = (-T::lit(0.0825)) * (s_panda_joint4 * t285 + c_panda_joint4 * t282)
+        - t289;
+    let t293 = s_panda_joint4 * t287 + c_panda_joint4 * t288 + T::lit(0.0825) * t286;
+    let t294 = s_panda_joint6 * t100;
+    let t295 = c_panda_joint6 * t80 - t294;
+    let t296 = c_panda_joint6 * t100;
+    let t297 = s_panda_joint6 * t80 + t296;
+    let t298 = s_panda_joint5 * t99;
+    let t299 = c_panda_joint5 * t295 - t298;
+    let t300 = c_panda_joint5 * t99;
+    let t301 = s_panda_joint5 * t295 + t300;
+    let t302 = c_panda_joint4 * t299 - s_panda_joint4 * t297;
+    let t303 = s_panda_joint4 * t299 + c_panda_joint4 * t297;
+    let t304 = t162 - t97;
+    let t305 = t81 - t100;
+    let t306 = t80 + t161;
+    let t307 = c_panda_joint6 * t305 - s_panda_joint6 * t306;
+    let t308 = s_panda_joint6 * t305 + c_panda_joint6 * t306;
+    let t309 = c_panda_joint5 * t307 + s_panda_joint5 * t304;
+    let t310 = s_panda_joint5 * t307 - c_panda_joint5 * t304;
+    let t311 = c_panda_joint4 * t309 - s_panda_joint4 * t308;
+    let t312 = s_panda_joint4 * t309 + c_panda_joint4 * t308;
+    let t313 = t98 - t162;
+    let t314 = t82 + t99;
+    let t315 = t80 - t161;
+    let t316 = c_panda_joint6 * t314 - s_panda_joint6 * t313;
+    let t317 = s_panda_joint6 * t314 + c_panda_joint6 * t313;
+    let t318 = c_panda_joint5 * t316 + s_panda_joint5 * t315;
+    let t319 = s_panda_joint5 * t316 - c_panda_joint5 * t315;
+    let t320 = c_panda_joint4 * t318 - s_panda_joint4 * t317;
+    let t321 = s_panda_joint4 * t318 + c_panda_joint4 * t317;
+    let t322 = c_panda_joint6 * t161;
+    let t323 = t322 + s_panda_joint6 * t81;
+    let t324 = s_panda_joint6 * t161;
+    let t325 = c_panda_joint6 * t81 - t324;
+    let t326 = t298 - c_panda_joint5 * t323;
+    let t327 = t300 + s_panda_joint5 * t323;
+    let t328 = c_panda_joint4 * t326 - s_panda_joint4 * t325;
+    let t329 = s_panda_joint4 * t326 + c_panda_joint4 * t325;
+    let t330 = t97 - t98;
+    let t331 = t82 - t99;
+    let t332 = t81 + t100;
+    let t333 = c_panda_joint6 * t330 - s_panda_joint6 * t331;
+    let t334 = s_panda_joint6 * t330 + c_panda_joint6 * t331;
+    let t335 = c_panda_joint5 * t333 + s_panda_joint5 * t332;
+    let t336 = s_panda_joint5 * t333 - c_panda_joint5 * t332;
+    let t337 = c_panda_joint4 * t335 - s_panda_joint4 * t334;
+    let t338 = s_panda_joint4 * t335 + c_panda_joint4 * t334;
+    let t339 = t294 + t322;
+    let t340 = t324 - t296;
+    let t341 = c_panda_joint5 * t339 + s_panda_joint5 * t82;
+    let t342 = s_panda_joint5 * t339 - c_panda_joint5 * t82;
+    let t343 = c_panda_joint4 * t341 - s_panda_joint4 * t340;
+    let t344 = s_panda_joint4 * t341 + c_panda_joint4 * t340;
+    let t345 = (-T::lit(0.004252)) * t111 + (-T::lit(0.061597)) * t110;
+    let t346 = T::lit(0.061597) * t109 + (-T::lit(0.010517)) * t111;
+    let t347 = T::lit(0.010517) * t110 + T::lit(0.004252) * t109;
+    let t348 = c_panda_joint7 * t109 - s_panda_joint7 * t110;
+    let t349 = s_panda_joint7 * t109 + c_panda_joint7 * t110;
+    let t350 = c_panda_joint7 * t345 - s_panda_joint7 * t346;
+    let t351 = (-T::lit(0.088)) * t349 - t347;
+    let t352 = s_panda_joint7 * t345 + c_panda_joint7 * t346 + (-T::lit(0.088)) * t111;
+    let t353 = c_panda_joint6 * t348 + s_panda_joint6 * t111;
+    let t354 = s_panda_joint6 * t348 - c_panda_joint6 * t111;
+    let t355 = c_panda_joint6 * t350 - s_panda_joint6 * t351;
+    let t356 = s_panda_joint6 * t350 + c_panda_joint6 * t351;
+    let t357 = c_panda_joint5 * t353 + s_panda_joint5 * t349;
+    let t358 = s_panda_joint5 * t353 - c_panda_joint5 * t349;
+    let t359 = c_panda_joint5 * t355 + s_panda_joint5 * t352 + (-T::lit(0.384)) * t358;
+    let t360 = t356 + (-T::lit(0.0825)) * t358;
+    let t361 = (-T::lit(0.0825)) * t354 + (-T::lit(0.384)) * t357
+        - (s_panda_joint5 * t355 - c_panda_joint5 * t352);
+    let t362 = c_panda_joint4 * t357 - s_panda_joint4 * t354;
+    let t363 = c_panda_joint4 * t359 - s_panda_joint4 * t360;
+    let t364 = (-T::lit(0.0825)) * (s_panda_joint4 * t357 + c_panda_joint4 * t354)
+        - t361;
+    let t365 = s_panda_joint4 * t359 + c_panda_joint4 * t360 + T::lit(0.0825) * t358;
+    let t366 = s_panda_joint7 * t116;
+    let t367 = c_panda_joint7 * t94 - t366;
+    let t368 = c_panda_joint7 * t116;
+    let t369 = s_panda_joint7 * t94 + t368;
+    let t370 = s_panda_joint6 * t163;
+    let t371 = c_panda_joint6 * t367 - t370;
+    let t372 = c_panda_joint6 * t163;
+    let t373 = s_panda_joint6 * t367 + t372;
+    let t374 = c_panda_joint5 * t371 + s_panda_joint5 * t369;
+    let t375 = s_panda_joint5 * t371 - c_panda_joint5 * t369;
+    let t376 = c_panda_joint4 * t374 - s_panda_joint4 * t373;
+    let t377 = s_panda_joint4 * t374 + c_panda_joint4 * t373;
+    let t378 = t118 - t119;
+    let t379 = t95 - t116;
+    let t380 = t94 + t117;
+    let t381 = c_panda_joint7 * t379 - s_panda_joint7 * t380;
+    let t382 = s_panda_joint7 * t379 + c_panda_joint7 * t380;
+    let t383 = c_panda_joint6 * t381 + s_panda_joint6 * t378;
+    let t384 = s_panda_joint6 * t381 - c_panda_joint6 * t378;
+    let t385 = c_panda_joint5 * t383 + s_panda_joint5 * t382;
+    let t386 = s_panda_joint5 * t383 - c_panda_joint5 * t382;
+    let t387 = c_panda_joint4 * t385 - s_panda_joint4 * t384;
+    let t388 = s_panda_joint4 * t385 + c_panda_joint4 * t384;
+    let t389 = t165 - t118;
+    let t390 = t96 + t163;
+    let t391 = t94 - t117;
+    let t392 = c_panda_joint7 * t390 - s_panda_joint7 * t389;
+    let t393 = s_panda_joint7 * t390 + c_panda_joint7 * t389;
+    let t394 = c_panda_joint6 * t392 + s_panda_joint6 * t391;
+    let t395 = s_panda_joint6 * t392 - c_panda_joint6 * t391;
+    let t396 = c_panda_joint5 * t394 + s_panda_joint5 * t393;
+    let t397 = s_panda_joint5 * t394 - c_panda_joint5 * t393;
+    let t398 = c_panda_joint4 * t396 - s_panda_joint4 * t395;
+    let t399 = s_panda_joint4 * t396 + c_panda_joint4 * t395;
+    let t400 = c_panda_joint7 * t117;
+    let t401 = t400 + s_panda_joint7 * t95;
+    let t402 = s_panda_joint7 * t117;
+    let t403 = c_panda_joint7 * t95 - t402;
+    let t404 = t370 - c_panda_joint6 * t401;
+    let t405 = t372 + s_panda_joint6 * t401;
+    let t406 = c_panda_joint5 * t404 + s_panda_joint5 * t403;
+    let t407 = s_panda_joint5 * t404 - c_panda_joint5 * t403;
+    let t408 = c_panda_joint4 * t406 + s_panda_joint4 * t405;
+    let t409 = s_panda_joint4 * t406 - c_panda_joint4 * t405;
+    let t410 = t119 - t165;
+    let t411 = t96 - t163;
+    let t412 = t95 + t116;
+    let t413 = c_panda_joint7 * t410 - s_panda_joint7 * t411;
+    let t414 = s_panda_joint7 * t410 + c_panda_joint7 * t411;
+    let t415 = c_panda_joint6 * t413 + s_panda_joint6 * t412;
+    let t416 = s_panda_joint6 * t413 - c_panda_joint6 * t412;
+    let t417 = c_panda_joint5 * t415 + s_panda_joint5 * t414;
+    let t418 = s_panda_joint5 * t415 - c_panda_joint5 * t414;
+    let t419 = c_panda_joint4 * t417 - s_panda_joint4 * t416;
+    let t420 = s_panda_joint4 * t417 + c_panda_joint4 * t416;
+    let t421 = t366 + t400;
+    let t422 = t402 - t368;
+    let t423 = s_panda_joint6 * t96;
+    let t424 = c_panda_joint6 * t421 + t423;
+    let t425 = c_panda_joint6 * t96;
+    let t426 = s_panda_joint6 * t421 - t425;
+    let t427 = c_panda_joint5 * t424 + s_panda_joint5 * t422;
+    let t428 = s_panda_joint5 * t424 - c_panda_joint5 * t422;
+    let t429 = c_panda_joint4 * t427 - s_panda_joint4 * t426;
+    let t430 = s_panda_joint4 * t427 + c_panda_joint4 * t426;
+    let t431 = c_6 * t129;
+    let t432 = s_6 * t130;
+    let t433 = t431 - t432;
+    let t434 = s_6 * t129;
+    let t435 = c_6 * t130;
+    let t436 = t434 + t435;
+    let t437 = (-T::lit(0.04)) * t435 + (-T::lit(0.04)) * t434 + (-T::lit(0.107)) * t436;
+    let t438 = (-T::lit(0.04)) * t432 + T::lit(0.04) * t431 + T::lit(0.107) * t433;
+    let t439 = c_panda_joint7 * t433 - s_panda_joint7 * t436;
+    let t440 = s_panda_joint7 * t433 + c_panda_joint7 * t436;
+    let t441 = c_panda_joint7 * t437 - s_panda_joint7 * t438;
+    let t442 = s_panda_joint7 * t437 + c_panda_joint7 * t438 + (-T::lit(0.088)) * t131;
+    let t443 = c_panda_joint6 * t439 + s_panda_joint6 * t131;
+    let t444 = s_panda_joint6 * t439 - c_panda_joint6 * t131;
+    let t445 = c_panda_joint6 * t441 + T::lit(0.088) * (s_panda_joint6 * t440);
+    let t446 = s_panda_joint6 * t441 + (-T::lit(0.088)) * (c_panda_joint6 * t440);
+    let t447 = c_panda_joint5 * t443 + s_panda_joint5 * t440;
+    let t448 = s_panda_joint5 * t443 - c_panda_joint5 * t440;
+    let t449 = c_panda_joint5 * t445 + s_panda_joint5 * t442 + (-T::lit(0.384)) * t448;
+    let t450 = t446 + (-T::lit(0.0825)) * t448;
+    let t451 = (-T::lit(0.0825)) * t444 + (-T::lit(0.384)) * t447
+        - (s_panda_joint5 * t445 - c_panda_joint5 * t442);
+    let t452 = c_panda_joint4 * t447 - s_panda_joint4 * t444;
+    let t453 = c_panda_joint4 * t449 - s_panda_joint4 * t450;
+    let t454 = (-T::lit(0.0825)) * (s_panda_joint4 * t447 + c_panda_joint4 * t444)
+        - t451;
+    let t455 = s_panda_joint4 * t449 + c_panda_joint4 * t450 + T::lit(0.0825) * t448;
+    let t456 = s_6 * t125;
+    let t457 = c_6 * t114 - t456;
+    let t458 = c_6 * t125;
+    let t459 = s_6 * t114 + t458;
+    let t460 = c_panda_joint7 * t457 - s_panda_joint7 * t459;
+    let t461 = s_panda_joint7 * t457 + c_panda_joint7 * t459;
+    let t462 = s_panda_joint6 * t143;
+    let t463 = c_panda_joint6 * t460 - t462;
+    let t464 = c_panda_joint6 * t143;
+    let t465 = s_panda_joint6 * t460 + t464;
+    let t466 = c_panda_joint5 * t463 + s_panda_joint5 * t461;
+    let t467 = s_panda_joint5 * t463 - c_panda_joint5 * t461;
+    let t468 = -t467;
+    let t469 = c_panda_joint4 * t466 - s_panda_joint4 * t465;
+    let t470 = s_panda_joint4 * t466 + c_panda_joint4 * t465;
+    let t471 = s_panda_joint3 * t469 + c_panda_joint3 * t467;
+    let t472 = -(s_panda_joint2 * (c_panda_joint3 * t469 - s_panda_joint3 * t467)
+        - c_panda_joint2 * t470);
+    let t473 = t127 - t128;
+    let t474 = t115 - t125;
+    let t475 = c_6 * t474 - s_6 * t166;
+    let t476 = s_6 * t474 + c_6 * t166;
+    let t477 = c_panda_joint7 * t475 - s_panda_joint7 * t476;
+    let t478 = s_panda_joint7 * t475 + c_panda_joint7 * t476;
+    let t479 = c_panda_joint6 * t477 + s_panda_joint6 * t473;
+    let t480 = s_panda_joint6 * t477 - c_panda_joint6 * t473;
+    let t481 = c_panda_joint5 * t479 + s_panda_joint5 * t478;
+    let t482 = s_panda_joint5 * t479 - c_panda_joint5 * t478;
+    let t483 = -t482;
+    let t484 = c_panda_joint4 * t481 - s_panda_joint4 * t480;
+    let t485 = s_panda_joint4 * t481 + c_panda_joint4 * t480;
+    let t486 = s_panda_joint3 * t484 + c_panda_joint3 * t482;
+    let t487 = -(s_panda_joint2 * (c_panda_joint3 * t484 - s_panda_joint3 * t482)
+        - c_panda_joint2 * t485);
+    let t488 = t165 - t127;
+    let t489 = t96 + t143;
+    let t490 = t114 - t126;
+    let t491 = c_6 * t489 - s_6 * t488;
+    let t492 = s_6 * t489 + c_6 * t488;
+    let t493 = c_panda_joint7 * t491 - s_panda_joint7 * t492;
+    let t494 = s_panda_joint7 * t491 + c_panda_joint7 * t492;
+    let t495 = c_panda_joint6 * t493 + s_panda_joint6 * t490;
+    let t496 = s_panda_joint6 * t493 - c_panda_joint6 * t490;
+    let t497 = c_panda_joint5 * t495 + s_panda_joint5 * t494;
+    let t498 = s_panda_joint5 * t495 - c_panda_joint5 * t494;
+    let t499 = -t498;
+    let t500 = c_panda_joint4 * t497 - s_panda_joint4 * t496;
+    let t501 = s_panda_joint4 * t497 + c_panda_joint4 * t496;
+    let t502 = s_panda_joint3 * t500 + c_panda_joint3 * t498;
+    let t503 = -(s_panda_joint2 * (c_panda_joint3 * t500 - s_panda_joint3 * t498)
+        - c_panda_joint2 * t501);
+    let t504 = c_6 * t126;
+    let t505 = t504 + s_6 * t115;
+    let t506 = s_6 * t126;
+    let t507 = c_6 * t115 - t506;
+    let t508 = c_panda_joint7 * t505 + s_panda_joint7 * t507;
+    let t509 = c_panda_joint7 * t507 - s_panda_joint7 * t505;
+    let t510 = t462 - c_panda_joint6 * t508;
+    let t511 = t464 + s_panda_joint6 * t508;
+    let t512 = -t511;
+    let t513 = c_panda_joint5 * t510 + s_panda_joint5 * t509;
+    let t514 = s_panda_joint5 * t510 - c_panda_joint5 * t509;
+    let t515 = -t514;
+    let t516 = c_panda_joint4 * t513 + s_panda_joint4 * t511;
+    let t517 = s_panda_joint4 * t513 - c_panda_joint4 * t511;
+    let t518 = s_panda_joint3 * t516 + c_panda_joint3 * t514;
+    let t519 = -(s_panda_joint2 * (c_panda_joint3 * t516 - s_panda_joint3 * t514)
+        - c_panda_joint2 * t517);
+    let t520 = t128 - t165;
+    let t521 = t115 + t125;
+    let t522 = c_6 * t520 - s_6 * t167;
+    let t523 = s_6 * t520 + c_6 * t167;
+    let t524 = c_panda_joint7 * t522 - s_panda_joint7 * t523;
+    let t525 = s_panda_joint7 * t522 + c_panda_joint7 * t523;
+    let t526 = c_panda_joint6 * t524 + s_panda_joint6 * t521;
+    let t527 = s_panda_joint6 * t524 - c_panda_joint6 * t521;
+    let t528 = c_panda_joint5 * t526 + s_panda_joint5 * t525;
+    let t529 = s_panda_joint5 * t526 - c_panda_joint5 * t525;
+    let t530 = -t529;
+    let t531 = c_panda_joint4 * t528 - s_panda_joint4 * t527;
+    let t532 = s_panda_joint4 * t528 + c_panda_joint4 * t527;
+    let t533 = s_panda_joint3 * t531 + c_panda_joint3 * t529;
+    let t534 = -(s_panda_joint2 * (c_panda_joint3 * t531 - s_panda_joint3 * t529)
+        - c_panda_joint2 * t532);
+    let t535 = t456 + t504;
+    let t536 = t506 - t458;
+    let t537 = c_panda_joint7 * t535 - s_panda_joint7 * t536;
+    let t538 = s_panda_joint7 * t535 + c_panda_joint7 * t536;
+    let t539 = t423 + c_panda_joint6 * t537;
+    let t540 = s_panda_joint6 * t537 - t425;
+    let t541 = c_panda_joint5 * t539 + s_panda_joint5 * t538;
+    let t542 = s_panda_joint5 * t539 - c_panda_joint5 * t538;
+    let t543 = -t542;
+    let t544 = c_panda_joint4 * t541 - s_panda_joint4 * t540;
+    let t545 = s_panda_joint4 * t541 + c_panda_joint4 * t540;
+    let t546 = s_panda_joint3 * t544 + c_panda_joint3 * t542;
+    let t547 = -(s_panda_joint2 * (c_panda_joint3 * t544 - s_panda_joint3 * t542)
+        - c_panda_joint2 * t545);
+    let t548 = T::lit(0.01) * t148 + (-T::lit(0.025)) * t147
+        + (panda_finger_joint1 * t148 + (-T::lit(0.0584)) * t147);
+    let t549 = T::lit(0.025) * t146 + T::lit(0.0584) * t146;
+    let t550 = (-T::lit(0.01)) * t146 - panda_finger_joint1 * t146;
+    let t551 = c_6 * t146 - s_6 * t147;
+    let t552 = s_6 * t146 + c_6 * t147;
+    let t553 = c_6 * t548 - s_6 * t549 + (-T::lit(0.107)) * t552;
+    let t554 = s_6 * t548 + c_6 * t549 + T::lit(0.107) * t551;
+    let t555 = c_panda_joint7 * t551 - s_panda_joint7 * t552;
+    let t556 = s_panda_joint7 * t551 + c_panda_joint7 * t552;
+    let t557 = c_panda_joint7 * t553 - s_panda_joint7 * t554;
+    let t558 = (-T::lit(0.088)) * t556 - t550;
+    let t559 = s_panda_joint7 * t553 + c_panda_joint7 * t554 + (-T::lit(0.088)) * t148;
+    let t560 = c_panda_joint6 * t555 + s_panda_joint6 * t148;
+    let t561 = s_panda_joint6 * t555 - c_panda_joint6 * t148;
+    let t562 = c_panda_joint6 * t557 - s_panda_joint6 * t558;
+    let t563 = s_panda_joint6 * t557 + c_panda_joint6 * t558;
+    let t564 = c_panda_joint5 * t560 + s_panda_joint5 * t556;
+    let t565 = s_panda_joint5 * t560 - c_panda_joint5 * t556;
+    let t566 = c_panda_joint5 * t562 + s_panda_joint5 * t559 + (-T::lit(0.384)) * t565;
+    let t567 = t563 + (-T::lit(0.0825)) * t565;
+    let t568 = (-T::lit(0.0825)) * t561 + (-T::lit(0.384)) * t564
+        - (s_panda_joint5 * t562 - c_panda_joint5 * t559);
+    let t569 = c_panda_joint4 * t564 - s_panda_joint4 * t561;
+    let t570 = c_panda_joint4 * t566 - s_panda_joint4 * t567;
+    let t571 = (-T::lit(0.0825)) * (s_panda_joint4 * t564 + c_panda_joint4 * t561)
+        - t568;
+    let t572 = s_panda_joint4 * t566 + c_panda_joint4 * t567 + T::lit(0.0825) * t565;
+    let t573 = (-T::lit(0.01)) * t154 + (-T::lit(0.025)) * t153
+        + ((-T::lit(0.0584)) * t153 - panda_finger_joint2 * t154);
+    let t574 = T::lit(0.025) * t152 + T::lit(0.0584) * t152;
+    let t575 = T::lit(0.01) * t152 + panda_finger_joint2 * t152;
+    let t576 = c_6 * t152 - s_6 * t153;
+    let t577 = s_6 * t152 + c_6 * t153;
+    let t578 = c_6 * t573 - s_6 * t574 + (-T::lit(0.107)) * t577;
+    let t579 = s_6 * t573 + c_6 * t574 + T::lit(0.107) * t576;
+    let t580 = c_panda_joint7 * t576 - s_panda_joint7 * t577;
+    let t581 = s_panda_joint7 * t576 + c_panda_joint7 * t577;
+    let t582 = c_panda_joint7 * t578 - s_panda_joint7 * t579;
+    let t583 = (-T::lit(0.088)) * t581 - t575;
+    let t584 = s_panda_joint7 * t578 + c_panda_joint7 * t579 + (-T::lit(0.088)) * t154;
+    let t585 = c_panda_joint6 * t580 + s_panda_joint6 * t154;
+    let t586 = s_panda_joint6 * t580 - c_panda_joint6 * t154;
+    let t587 = c_panda_joint6 * t582 - s_panda_joint6 * t583;
+    let t588 = s_panda_joint6 * t582 + c_panda_joint6 * t583;
+    let t589 = c_panda_joint5 * t585 + s_panda_joint5 * t581;
+    let t590 = s_panda_joint5 * t585 - c_panda_joint5 * t581;
+    let t591 = c_panda_joint5 * t587 + s_panda_joint5 * t584 + (-T::lit(0.384)) * t590;
+    let t592 = t588 + (-T::lit(0.0825)) * t590;
+    let t593 = (-T::lit(0.0825)) * t586 + (-T::lit(0.384)) * t589
+        - (s_panda_joint5 * t587 - c_panda_joint5 * t584);
+    let t594 = c_panda_joint4 * t589 - s_panda_joint4 * t586;
+    let t595 = c_panda_joint4 * t591 - s_panda_joint4 * t592;
+    let t596 = (-T::lit(0.0825)) * (s_panda_joint4 * t589 + c_panda_joint4 * t586)
+        - t593;
+    let t597 = s_panda_joint4 * t591 + c_panda_joint4 * t592 + T::lit(0.0825) * t590;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.003875)
+                    * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0)
+                    + (-T::lit(0.002081))
+                        * ((-T::lit(0.002081)) * ddpanda_joint1
+                            + (-T::lit(0.003875)) * t0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                ddpanda_joint1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * ((-T::lit(0.02872)) * t14 + (-T::lit(0.003495)) * t13)
+                    + c_panda_joint2
+                        * (T::lit(0.003495) * t12 + T::lit(0.003141) * t14)),
+                (-T::lit(0.003141)) * t13 + T::lit(0.02872) * t12,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * t5 + t168,
+                -t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t4 + t6) - c_panda_joint2 * (t3 + t5)),
+                t23 - t155,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (ddpanda_joint2 + t21)
+                    + c_panda_joint2 * (t22 - t23)),
+                t3 - t5,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(t169 + c_panda_joint2 * t6),
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * (ddpanda_joint2 - t21)
+                    - s_panda_joint2 * (t22 - t155)),
+                t6 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(t168 - t169),
+                ddpanda_joint2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t170 - s_panda_joint3 * t171
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t32 + c_panda_joint3 * t33))
+                    - c_panda_joint2 * t172),
+                s_panda_joint3 * t170 + c_panda_joint3 * t171
+                    + T::lit(0.316) * (c_panda_joint3 * t32 - s_panda_joint3 * t33),
+                t172,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t18 - t173) + t175),
+                s_panda_joint3 * t18 + t174,
+                -t43,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t178 - s_panda_joint3 * t179)
+                    - c_panda_joint2 * t177),
+                s_panda_joint3 * t178 + c_panda_joint3 * t179,
+                t177,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t181 - s_panda_joint3 * t180)
+                    - c_panda_joint2 * t182),
+                s_panda_joint3 * t181 + c_panda_joint3 * t180,
+                t182,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t175 + s_panda_joint2 * (t183 + s_panda_joint3 * t19),
+                c_panda_joint3 * t19 - t184,
+                t43,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t185 - s_panda_joint3 * t186)
+                    - c_panda_joint2 * t187),
+                s_panda_joint3 * t185 + c_panda_joint3 * t186,
+                t187,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t173 + t183) - c_panda_joint2 * t20),
+                t184 - t174,
+                t20,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t192 - s_panda_joint3 * t193
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t191 - c_panda_joint3 * t55))
+                    - c_panda_joint2 * t194),
+                s_panda_joint3 * t192 + c_panda_joint3 * t193
+                    + T::lit(0.316) * (c_panda_joint3 * t191 + s_panda_joint3 * t55),
+                t194,
+                t190,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t196 - t199)
+                    - c_panda_joint2 * t198),
+                s_panda_joint3 * t196 + t200,
+                t198,
+                -t157,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t206 + s_panda_joint3 * t203)
+                    - c_panda_joint2 * t207),
+                s_panda_joint3 * t206 - c_panda_joint3 * t203,
+                t207,
+                t203,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t211 + s_panda_joint3 * t210)
+                    - c_panda_joint2 * t212),
+                s_panda_joint3 * t211 - c_panda_joint3 * t210,
+                t212,
+                t210,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t199 - c_panda_joint3 * t214)
+                    - c_panda_joint2 * t216),
+                -(t200 + s_panda_joint3 * t214),
+                t216,
+                t157,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t220 + s_panda_joint3 * t219)
+                    - c_panda_joint2 * t221),
+                s_panda_joint3 * t220 - c_panda_joint3 * t219,
+                t221,
+                t219,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t222 + s_panda_joint3 * t40)
+                    - c_panda_joint2 * t223),
+                s_panda_joint3 * t222 - c_panda_joint3 * t40,
+                t223,
+                t40,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t233 - s_panda_joint3 * t234
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t232 + c_panda_joint3 * t228))
+                    - c_panda_joint2 * t235),
+                s_panda_joint3 * t233 + c_panda_joint3 * t234
+                    + T::lit(0.316) * (c_panda_joint3 * t232 - s_panda_joint3 * t228),
+                t235,
+                t231,
+                t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t241 - s_panda_joint3 * t239)
+                    - c_panda_joint2 * t243),
+                s_panda_joint3 * t241 + c_panda_joint3 * t239,
+                t243,
+                -t239,
+                t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t251 + s_panda_joint3 * t250)
+                    + c_panda_joint2 * t252,
+                c_panda_joint3 * t250 - s_panda_joint3 * t251,
+                t252,
+                -t250,
+                t246,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t259 - s_panda_joint3 * t258)
+                    - c_panda_joint2 * t260),
+                s_panda_joint3 * t259 + c_panda_joint3 * t258,
+                t260,
+                -t258,
+                t256,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t265 - s_panda_joint3 * t264)
+                    - c_panda_joint2 * t266),
+                s_panda_joint3 * t265 + c_panda_joint3 * t264,
+                t266,
+                -t264,
+                -t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t272 + s_panda_joint3 * t271)
+                    + c_panda_joint2 * t273,
+                c_panda_joint3 * t271 - s_panda_joint3 * t272,
+                t273,
+                -t271,
+                t269,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t276 + s_panda_joint3 * t275)
+                    - c_panda_joint2 * t277),
+                s_panda_joint3 * t276 - c_panda_joint3 * t275,
+                t277,
+                t275,
+                t61,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t291 - s_panda_joint3 * t292
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t290 + c_panda_joint3 * t286))
+                    - c_panda_joint2 * t293),
+                s_panda_joint3 * t291 + c_panda_joint3 * t292
+                    + T::lit(0.316) * (c_panda_joint3 * t290 - s_panda_joint3 * t286),
+                t293,
+                t289,
+                t284,
+                t280,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t302 - s_panda_joint3 * t301)
+                    - c_panda_joint2 * t303),
+                s_panda_joint3 * t302 + c_panda_joint3 * t301,
+                t303,
+                -t301,
+                t297,
+                -t99,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t311 - s_panda_joint3 * t310)
+                    - c_panda_joint2 * t312),
+                s_panda_joint3 * t311 + c_panda_joint3 * t310,
+                t312,
+                -t310,
+                t308,
+                t304,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t320 - s_panda_joint3 * t319)
+                    - c_panda_joint2 * t321),
+                s_panda_joint3 * t320 + c_panda_joint3 * t319,
+                t321,
+                -t319,
+                t317,
+                t315,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t328 + s_panda_joint3 * t327)
+                    - c_panda_joint2 * t329),
+                s_panda_joint3 * t328 - c_panda_joint3 * t327,
+                t329,
+                t327,
+                t325,
+                t99,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t337 - s_panda_joint3 * t336)
+                    - c_panda_joint2 * t338),
+                s_panda_joint3 * t337 + c_panda_joint3 * t336,
+                t338,
+                -t336,
+                t334,
+                t332,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t343 - s_panda_joint3 * t342)
+                    - c_panda_joint2 * t344),
+                s_panda_joint3 * t343 + c_panda_joint3 * t342,
+                t344,
+                -t342,
+                t340,
+                t82,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t363 - s_panda_joint3 * t364
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t362 + c_panda_joint3 * t358))
+                    - c_panda_joint2 * t365),
+                s_panda_joint3 * t363 + c_panda_joint3 * t364
+                    + T::lit(0.316) * (c_panda_joint3 * t362 - s_panda_joint3 * t358),
+                t365,
+                t361,
+                t356,
+                t352,
+                t347,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t376 - s_panda_joint3 * t375)
+                    - c_panda_joint2 * t377),
+                s_panda_joint3 * t376 + c_panda_joint3 * t375,
+                t377,
+                -t375,
+                t373,
+                t369,
+                -t163,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t387 - s_panda_joint3 * t386)
+                    - c_panda_joint2 * t388),
+                s_panda_joint3 * t387 + c_panda_joint3 * t386,
+                t388,
+                -t386,
+                t384,
+                t382,
+                t378,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t398 - s_panda_joint3 * t397)
+                    - c_panda_joint2 * t399),
+                s_panda_joint3 * t398 + c_panda_joint3 * t397,
+                t399,
+                -t397,
+                t395,
+                t393,
+                t391,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t408 - s_panda_joint3 * t407)
+                    - c_panda_joint2 * t409),
+                s_panda_joint3 * t408 + c_panda_joint3 * t407,
+                t409,
+                -t407,
+                -t405,
+                t403,
+                t163,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t419 - s_panda_joint3 * t418)
+                    - c_panda_joint2 * t420),
+                s_panda_joint3 * t419 + c_panda_joint3 * t418,
+                t420,
+                -t418,
+                t416,
+                t414,
+                t412,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t429 - s_panda_joint3 * t428)
+                    - c_panda_joint2 * t430),
+                s_panda_joint3 * t429 + c_panda_joint3 * t428,
+                t430,
+                -t428,
+                t426,
+                t422,
+                t96,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t453 - s_panda_joint3 * t454
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t452 + c_panda_joint3 * t448))
+                    - c_panda_joint2 * t455),
+                s_panda_joint3 * t453 + c_panda_joint3 * t454
+                    + T::lit(0.316) * (c_panda_joint3 * t452 - s_panda_joint3 * t448),
+                t455,
+                t451,
+                t446,
+                t442,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t570 - s_panda_joint3 * t571
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t569 + c_panda_joint3 * t565))
+                    - c_panda_joint2 * t572),
+                s_panda_joint3 * t570 + c_panda_joint3 * t571
+                    + T::lit(0.316) * (c_panda_joint3 * t569 - s_panda_joint3 * t565),
+                t572,
+                t568,
+                t563,
+                t559,
+                t550,
+                t147,
+                T::lit(0.0),
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t595 - s_panda_joint3 * t596
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t594 + c_panda_joint3 * t590))
+                    - c_panda_joint2 * t597),
+                s_panda_joint3 * t595 + c_panda_joint3 * t596
+                    + T::lit(0.316) * (c_panda_joint3 * t594 - s_panda_joint3 * t590),
+                t597,
+                t593,
+                t588,
+                t584,
+                t575,
+                T::lit(0.0),
+                -t153,
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 40;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "(9673093*m_panda_link1 + 500000000000*izz_panda_link1 + 500000000000*iyy_panda_link2)/500000000000",
+    "m_panda_link2",
+    "ixy_panda_link2",
+    "ixz_panda_link2",
+    "iyz_panda_link2",
+    "-ixx_panda_link2 + iyy_panda_link2 + izz_panda_link2",
+    "m_panda_link3",
+    "ixx_panda_link2 - iyy_panda_link2 + ixx_panda_link3 + iyy_panda_link4",
+    "ixy_panda_link3",
+    "ixz_panda_link3",
+    "ixx_panda_link2 - iyy_panda_link2 + iyy_panda_link3",
+    "iyz_panda_link3",
+    "izz_panda_link3 + iyy_panda_link4",
+    "m_panda_link4",
+    "ixx_panda_link4 - iyy_panda_link4 + iyy_panda_link5",
+    "ixy_panda_link4",
+    "ixz_panda_link4",
+    "iyz_panda_link4",
+    "izz_panda_link4 + iyy_panda_link5",
+    "m_panda_link5",
+    "ixy_panda_link5",
+    "ixz_panda_link5",
+    "iyz_panda_link5",
+    "-ixx_panda_link5 + iyy_panda_link5 + izz_panda_link5",
+    "m_panda_link6",
+    "(2*ixx_panda_link5 - 2*iyy_panda_link5 + 2*ixx_panda_link6 + ixx_panda_link7 + iyy_panda_link7 + ixx_panda_hand + iyy_panda_hand + ixx_panda_leftfinger + iyy_panda_leftfinger + ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "ixy_panda_link6",
+    "ixz_panda_link6",
+    "ixx_panda_link5 - iyy_panda_link5 + iyy_panda_link6",
+    "iyz_panda_link6",
+    "(2*izz_panda_link6 + ixx_panda_link7 + iyy_panda_link7 + ixx_panda_hand + iyy_panda_hand + ixx_panda_leftfinger + iyy_panda_leftfinger + ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "m_panda_link7",
+    "(2*ixy_panda_link7 - ixx_panda_hand + iyy_panda_hand - ixx_panda_leftfinger + iyy_panda_leftfinger - ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "m_panda_hand",
+    "m_panda_leftfinger",
+    "m_panda_rightfinger",
+    "(ixx_panda_link7 - iyy_panda_link7 + 2*ixy_panda_hand + 2*ixy_panda_leftfinger + 2*ixy_panda_rightfinger)/2",
+    "(707106781187*ixz_panda_link7 - 707106781187*iyz_panda_link7 + 1000000000000*ixz_panda_hand + 1000000000000*ixz_panda_leftfinger + 1000000000000*ixz_panda_rightfinger)/1000000000000",
+    "(707106781187*ixz_panda_link7 + 707106781187*iyz_panda_link7 + 1000000000000*iyz_panda_hand + 1000000000000*iyz_panda_leftfinger + 1000000000000*iyz_panda_rightfinger)/1000000000000",
+    "izz_panda_link7 + izz_panda_hand + izz_panda_leftfinger + izz_panda_rightfinger",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 721 additions, 1100 multiplications, 0 divisions, 7 sin_cos calls (1828 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t0 = dpanda_joint1 * s_panda_joint2;
+    let t1 = dpanda_joint1 * c_panda_joint2;
+    let t2 = dpanda_joint2 * t1;
+    let t3 = dpanda_joint2 * t0;
+    let t4 = ddpanda_joint1 * s_panda_joint2 + t2;
+    let t5 = t3 - ddpanda_joint1 * c_panda_joint2;
+    let t6 = p.g * s_panda_joint2;
+    let t7 = p.g * c_panda_joint2;
+    let t8 = (-T::lit(0.003495)) * t1 + T::lit(0.02872) * dpanda_joint2;
+    let t9 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t0;
+    let t10 = T::lit(0.02872) * t0 + (-T::lit(0.003141)) * t1;
+    let t11 = T::lit(0.003495) * t5 + T::lit(0.02872) * ddpanda_joint2 - t6
+        - (t1 * t10 + dpanda_joint2 * t9);
+    let t12 = dpanda_joint2 * t8 + t0 * t10
+        + ((-T::lit(0.003141)) * ddpanda_joint2 + T::lit(0.003495) * t4 - t7);
+    let t13 = T::lit(0.02872) * t4 + T::lit(0.003141) * t5 + (t1 * t8 - t0 * t9);
+    let t14 = dpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t0;
+    let t15 = s_panda_joint3 * t0 + dpanda_joint2 * c_panda_joint3;
+    let t16 = dpanda_joint3 + t1;
+    let t17 = ddpanda_joint2 * s_panda_joint3 - c_panda_joint3 * t4
+        + dpanda_joint3 * t15;
+    let t18 = s_panda_joint3 * t4 + ddpanda_joint2 * c_panda_joint3
+        - dpanda_joint3 * t14;
+    let t19 = ddpanda_joint3 - t5;
+    let t20 = t0 * t1;
+    let t21 = dpanda_joint2 * dpanda_joint2;
+    let t22 = t0 * t0;
+    let t23 = (-T::lit(0.316)) * t20 + (T::lit(0.316) * ddpanda_joint2 - t6);
+    let t24 = T::lit(0.316) * t21 + T::lit(0.316) * t22 - t7;
+    let t25 = T::lit(0.316) * t4 + T::lit(0.316) * t2;
+    let t26 = c_panda_joint3 * t23 + s_panda_joint3 * t25;
+    let t27 = c_panda_joint3 * t25 - s_panda_joint3 * t23;
+    let t28 = (-T::lit(0.066502)) * t15 + (-T::lit(0.039252)) * t16;
+    let t29 = T::lit(0.027518) * t16 + T::lit(0.066502) * t14;
+    let t30 = T::lit(0.039252) * t14 + (-T::lit(0.027518)) * t15;
+    let t31 = t15 * t30 - t16 * t29
+        + (t26 + ((-T::lit(0.066502)) * t18 + (-T::lit(0.039252)) * t19));
+    let t32 = t16 * t28 - t14 * t30
+        + (t27 + (T::lit(0.027518) * t19 + T::lit(0.066502) * t17));
+    let t33 = t14 * t29 - t15 * t28
+        + (T::lit(0.039252) * t17 + (-T::lit(0.027518)) * t18 - t24);
+    let t34 = c_panda_joint4 * t14 + s_panda_joint4 * t16;
+    let t35 = c_panda_joint4 * t16 - s_panda_joint4 * t14;
+    let t36 = dpanda_joint4 - t15;
+    let t37 = c_panda_joint4 * t17 + s_panda_joint4 * t19 + dpanda_joint4 * t35;
+    let t38 = c_panda_joint4 * t19 - s_panda_joint4 * t17 - dpanda_joint4 * t34;
+    let t39 = ddpanda_joint4 - t18;
+    let t40 = t15 * t15;
+    let t41 = t16 * t16;
+    let t42 = t14 * t15;
+    let t43 = t14 * t16;
+    let t44 = t26 + ((-T::lit(0.0825)) * t40 + (-T::lit(0.0825)) * t41);
+    let t45 = T::lit(0.0825) * t42 + (t27 + T::lit(0.0825) * t19);
+    let t46 = T::lit(0.0825) * t43 + ((-T::lit(0.0825)) * t18 - t24);
+    let t47 = c_panda_joint4 * t44 + s_panda_joint4 * t46;
+    let t48 = c_panda_joint4 * t46 - s_panda_joint4 * t44;
+    let t49 = T::lit(0.027454) * t35 + (-T::lit(0.104419)) * t36;
+    let t50 = (-T::lit(0.05317)) * t36 + (-T::lit(0.027454)) * t34;
+    let t51 = T::lit(0.104419) * t34 + T::lit(0.05317) * t35;
+    let t52 = t35 * t51 - t36 * t50
+        + (t47 + (T::lit(0.027454) * t38 + (-T::lit(0.104419)) * t39));
+    let t53 = t36 * t49 - t34 * t51
+        + (t48 + ((-T::lit(0.05317)) * t39 + (-T::lit(0.027454)) * t37));
+    let t54 = t34 * t50 - t35 * t49
+        + (T::lit(0.104419) * t37 + T::lit(0.05317) * t38 - t45);
+    let t55 = c_panda_joint5 * t34 - s_panda_joint5 * t36;
+    let t56 = s_panda_joint5 * t34 + c_panda_joint5 * t36;
+    let t57 = dpanda_joint5 + t35;
+    let t58 = c_panda_joint5 * t37 - s_panda_joint5 * t39 - dpanda_joint5 * t56;
+    let t59 = s_panda_joint5 * t37 + c_panda_joint5 * t39 + dpanda_joint5 * t55;
+    let t60 = ddpanda_joint5 + t38;
+    let t61 = T::lit(0.384) * t34 + T::lit(0.0825) * t35;
+    let t62 = t36 * t36;
+    let t63 = t34 * t36;
+    let t64 = t35 * t36;
+    let t65 = t35 * t61 + T::lit(0.0825) * t62 + (t47 + (-T::lit(0.384)) * t39);
+    let t66 = (-T::lit(0.384)) * t62 - t34 * t61 + (t48 + (-T::lit(0.0825)) * t39);
+    let t67 = (-T::lit(0.0825)) * t63 + T::lit(0.384) * t64
+        + (T::lit(0.384) * t37 + T::lit(0.0825) * t38 - t45);
+    let t68 = c_panda_joint5 * t65 - s_panda_joint5 * t67;
+    let t69 = s_panda_joint5 * t65 + c_panda_joint5 * t67;
+    let t70 = T::lit(0.038437) * t56 + (-T::lit(0.041065)) * t57;
+    let t71 = (-T::lit(0.011953)) * t57 + T::lit(0.038437) * t55;
+    let t72 = T::lit(0.041065) * t55 + (-T::lit(0.011953)) * t56;
+    let t73 = t68 + (T::lit(0.038437) * t59 + (-T::lit(0.041065)) * t60)
+        - (t56 * t72 + t57 * t71);
+    let t74 = t57 * t70 - t55 * t72
+        + ((-T::lit(0.011953)) * t60 + T::lit(0.038437) * t58 - t69);
+    let t75 = t55 * t71 + t56 * t70
+        + (t66 + (T::lit(0.041065) * t58 + (-T::lit(0.011953)) * t59));
+    let t76 = c_panda_joint6 * t55 + s_panda_joint6 * t57;
+    let t77 = c_panda_joint6 * t57 - s_panda_joint6 * t55;
+    let t78 = dpanda_joint6 + t56;
+    let t79 = c_panda_joint6 * t58 + s_panda_joint6 * t60 + dpanda_joint6 * t77;
+    let t80 = c_panda_joint6 * t60 - s_panda_joint6 * t58 - dpanda_joint6 * t76;
+    let t81 = ddpanda_joint6 + t59;
+    let t82 = c_panda_joint6 * t68 + s_panda_joint6 * t66;
+    let t83 = c_panda_joint6 * t66 - s_panda_joint6 * t68;
+    let t84 = (-T::lit(0.010517)) * t77 + T::lit(0.014117) * t78;
+    let t85 = T::lit(0.060149) * t78 + T::lit(0.010517) * t76;
+    let t86 = (-T::lit(0.014117)) * t76 + (-T::lit(0.060149)) * t77;
+    let t87 = t77 * t86 - t78 * t85
+        + (t82 + ((-T::lit(0.010517)) * t80 + T::lit(0.014117) * t81));
+    let t88 = t78 * t84 - t76 * t86
+        + (t83 + (T::lit(0.060149) * t81 + T::lit(0.010517) * t79));
+    let t89 = t76 * t85 - t77 * t84
+        + (t69 + ((-T::lit(0.014117)) * t79 + (-T::lit(0.060149)) * t80));
+    let t90 = c_panda_joint7 * t76 + s_panda_joint7 * t78;
+    let t91 = c_panda_joint7 * t78 - s_panda_joint7 * t76;
+    let t92 = dpanda_joint7 - t77;
+    let t93 = c_panda_joint7 * t79 + s_panda_joint7 * t81 + dpanda_joint7 * t91;
+    let t94 = c_panda_joint7 * t81 - s_panda_joint7 * t79 - dpanda_joint7 * t90;
+    let t95 = ddpanda_joint7 - t80;
+    let t96 = t77 * t77;
+    let t97 = t78 * t78;
+    let t98 = t76 * t77;
+    let t99 = t76 * t78;
+    let t100 = t82 + ((-T::lit(0.088)) * t96 + (-T::lit(0.088)) * t97);
+    let t101 = T::lit(0.088) * t98 + (t83 + T::lit(0.088) * t81);
+    let t102 = T::lit(0.088) * t99 + (t69 + (-T::lit(0.088)) * t80);
+    let t103 = c_panda_joint7 * t100 + s_panda_joint7 * t102;
+    let t104 = c_panda_joint7 * t102 - s_panda_joint7 * t100;
+    let t105 = T::lit(0.061597) * t91 + T::lit(0.004252) * t92;
+    let t106 = T::lit(0.010517) * t92 + (-T::lit(0.061597)) * t90;
+    let t107 = (-T::lit(0.004252)) * t90 + (-T::lit(0.010517)) * t91;
+    let t108 = t91 * t107 - t92 * t106
+        + (t103 + (T::lit(0.061597) * t94 + T::lit(0.004252) * t95));
+    let t109 = t92 * t105 - t90 * t107
+        + (t104 + (T::lit(0.010517) * t95 + (-T::lit(0.061597)) * t93));
+    let t110 = t90 * t106 - t91 * t105
+        + ((-T::lit(0.004252)) * t93 + (-T::lit(0.010517)) * t94 - t101);
+    let t111 = c_6 * t90 + s_6 * t91;
+    let t112 = c_6 * t91 - s_6 * t90;
+    let t113 = c_6 * t93 + s_6 * t94;
+    let t114 = c_6 * t94 - s_6 * t93;
+    let t115 = t90 * t92;
+    let t116 = t91 * t92;
+    let t117 = t90 * t90;
+    let t118 = t91 * t91;
+    let t119 = T::lit(0.107) * t115 + (t103 + T::lit(0.107) * t94);
+    let t120 = T::lit(0.107) * t116 + (t104 + (-T::lit(0.107)) * t93);
+    let t121 = (-T::lit(0.107)) * t117 + (-T::lit(0.107)) * t118 - t101;
+    let t122 = c_6 * t119 + s_6 * t120;
+    let t123 = c_6 * t120 - s_6 * t119;
+    let t124 = t92 * t111;
+    let t125 = t92 * t112;
+    let t126 = t111 * t111;
+    let t127 = t112 * t112;
+    let t128 = T::lit(0.04) * t124 + (t122 + T::lit(0.04) * t114);
+    let t129 = T::lit(0.04) * t125 + (t123 + (-T::lit(0.04)) * t113);
+    let t130 = t121 + ((-T::lit(0.04)) * t126 + (-T::lit(0.04)) * t127);
+    let t131 = T::lit(0.0584) * t114;
+    let t132 = T::lit(0.0584) * t112;
+    let t133 = t132 - panda_finger_joint1 * t92;
+    let t134 = panda_finger_joint1 * t111;
+    let t135 = T::lit(0.0584) * t124;
+    let t136 = (-T::lit(0.0584)) * t126;
+    let t137 = t123 + (-T::lit(0.0584)) * t113;
+    let t138 = T::lit(0.025) * t114;
+    let t139 = (-T::lit(0.025)) * t113;
+    let t140 = T::lit(0.025) * t112;
+    let t141 = t140 + (-T::lit(0.01)) * t92;
+    let t142 = t111 * t112;
+    let t143 = T::lit(0.025) * t124;
+    let t144 = (-T::lit(0.025)) * t126;
+    let t145 = T::lit(0.01) * t142 + t143
+        + (t112 * t134 + t135 + (t122 + (t131 - panda_finger_joint1 * t95))
+            + (-T::lit(2.0)) * (dpanda_finger_joint1 * t92)
+            + (t138 + (-T::lit(0.01)) * t95));
+    let t146 = t92 * t141 + (-T::lit(0.01)) * t126
+        + (ddpanda_finger_joint1 + (t92 * t133 - t111 * t134 + t137) + t139);
+    let t147 = t144 - t112 * t141
+        + (t136 - t112 * t133 + (t121 + panda_finger_joint1 * t113)
+            + T::lit(2.0) * (dpanda_finger_joint1 * t111) + T::lit(0.01) * t113);
+    let t148 = t132 + panda_finger_joint2 * t92;
+    let t149 = panda_finger_joint2 * t111;
+    let t150 = t140 + T::lit(0.01) * t92;
+    let t151 = t143 + (-T::lit(0.01)) * t142
+        + (t135 - t112 * t149 + (t122 + (t131 + panda_finger_joint2 * t95))
+            + T::lit(2.0) * (dpanda_finger_joint2 * t92) + (t138 + T::lit(0.01) * t95));
+    let t152 = T::lit(0.01) * t126 + t92 * t150
+        + (t139 + (t137 + (t92 * t148 + t111 * t149) - ddpanda_finger_joint2));
+    let t153 = t144 - t112 * t150
+        + (t136 - t112 * t148 + (t121 - panda_finger_joint2 * t113)
+            + (-T::lit(2.0)) * (dpanda_finger_joint2 * t111) + (-T::lit(0.01)) * t113);
+    let t154 = t1 * t1;
+    let t155 = t15 * t16;
+    let t156 = t34 * t35;
+    let t157 = t56 * t57;
+    let t158 = t55 * t57;
+    let t159 = t55 * t56;
+    let t160 = t77 * t78;
+    let t161 = t76 * t76;
+    let t162 = t92 * t92;
+    let t163 = t113 + t125;
+    let t164 = t95 - t142;
+    let t165 = T::lit(0.039252) * t33 + T::lit(0.066502) * t32;
+    let t166 = (-T::lit(0.066502)) * t31 + (-T::lit(0.027518)) * t33;
+    let t167 = T::lit(0.027518) * t32 + (-T::lit(0.039252)) * t31;
+    let t168 = s_panda_joint3 * t43;
+    let t169 = c_panda_joint3 * t43;
+    let t170 = c_panda_joint2 * t42;
+    let t171 = t14 * t14;
+    let t172 = t171 - t40;
+    let t173 = t18 - t43;
+    let t174 = t17 + t155;
+    let t175 = t41 - t171;
+    let t176 = t19 + t42;
+    let t177 = t17 - t155;
+    let t178 = c_panda_joint3 * t155;
+    let t179 = s_panda_joint3 * t155;
+    let t180 = t40 - t41;
+    let t181 = t19 - t42;
+    let t182 = t18 + t43;
+    let t183 = T::lit(0.104419) * t54 + (-T::lit(0.027454)) * t53;
+    let t184 = T::lit(0.027454) * t52 + T::lit(0.05317) * t54;
+    let t185 = (-T::lit(0.05317)) * t53 + (-T::lit(0.104419)) * t52;
+    let t186 = c_panda_joint4 * t52 - s_panda_joint4 * t53;
+    let t187 = c_panda_joint4 * t183 - s_panda_joint4 * t184;
+    let t188 = (-T::lit(0.0825)) * (s_panda_joint4 * t52 + c_panda_joint4 * t53) - t185;
+    let t189 = s_panda_joint4 * t183 + c_panda_joint4 * t184 + (-T::lit(0.0825)) * t54;
+    let t190 = s_panda_joint4 * t63;
+    let t191 = c_panda_joint4 * t37 - t190;
+    let t192 = c_panda_joint4 * t63;
+    let t193 = s_panda_joint4 * t37 + t192;
+    let t194 = t34 * t34;
+    let t195 = t35 * t35;
+    let t196 = t194 - t195;
+    let t197 = t38 - t63;
+    let t198 = t37 + t64;
+    let t199 = c_panda_joint4 * t197 - s_panda_joint4 * t198;
+    let t200 = s_panda_joint4 * t197 + c_panda_joint4 * t198;
+    let t201 = t62 - t194;
+    let t202 = t39 + t156;
+    let t203 = t37 - t64;
+    let t204 = c_panda_joint4 * t202 - s_panda_joint4 * t201;
+    let t205 = s_panda_joint4 * t202 + c_panda_joint4 * t201;
+    let t206 = t195 - t62;
+    let t207 = t39 - t156;
+    let t208 = t38 + t63;
+    let t209 = c_panda_joint4 * t206 - s_panda_joint4 * t207;
+    let t210 = s_panda_joint4 * t206 + c_panda_joint4 * t207;
+    let t211 = t190 + c_panda_joint4 * t64;
+    let t212 = s_panda_joint4 * t64 - t192;
+    let t213 = T::lit(0.041065) * t75 + T::lit(0.038437) * t74;
+    let t214 = (-T::lit(0.038437)) * t73 + T::lit(0.011953) * t75;
+    let t215 = (-T::lit(0.011953)) * t74 + (-T::lit(0.041065)) * t73;
+    let t216 = c_panda_joint5 * t73 - s_panda_joint5 * t74;
+    let t217 = s_panda_joint5 * t73 + c_panda_joint5 * t74;
+    let t218 = c_panda_joint5 * t213 - s_panda_joint5 * t214 + (-T::lit(0.384)) * t217;
+    let t219 = t215 + (-T::lit(0.0825)) * t217;
+    let t220 = (-T::lit(0.0825)) * t75 + (-T::lit(0.384)) * t216
+        - (s_panda_joint5 * t213 + c_panda_joint5 * t214);
+    let t221 = c_panda_joint4 * t216 - s_panda_joint4 * t75;
+    let t222 = c_panda_joint4 * t218 - s_panda_joint4 * t219;
+    let t223 = (-T::lit(0.0825)) * (s_panda_joint4 * t216 + c_panda_joint4 * t75) - t220;
+    let t224 = s_panda_joint4 * t218 + c_panda_joint4 * t219 + T::lit(0.0825) * t217;
+    let t225 = t55 * t55;
+    let t226 = t56 * t56;
+    let t227 = t225 - t226;
+    let t228 = t59 + t158;
+    let t229 = t58 - t157;
+    let t230 = c_panda_joint5 * t228 + s_panda_joint5 * t229;
+    let t231 = c_panda_joint5 * t229 - s_panda_joint5 * t228;
+    let t232 = c_panda_joint4 * t230 + s_panda_joint4 * t227;
+    let t233 = c_panda_joint4 * t227 - s_panda_joint4 * t230;
+    let t234 = t57 * t57;
+    let t235 = t234 - t225;
+    let t236 = t60 - t159;
+    let t237 = t58 + t157;
+    let t238 = c_panda_joint5 * t236 - s_panda_joint5 * t235;
+    let t239 = s_panda_joint5 * t236 + c_panda_joint5 * t235;
+    let t240 = c_panda_joint4 * t238 - s_panda_joint4 * t237;
+    let t241 = s_panda_joint4 * t238 + c_panda_joint4 * t237;
+    let t242 = t234 - t226;
+    let t243 = t60 + t159;
+    let t244 = t158 - t59;
+    let t245 = c_panda_joint5 * t242 + s_panda_joint5 * t243;
+    let t246 = c_panda_joint5 * t243 - s_panda_joint5 * t242;
+    let t247 = c_panda_joint4 * t245 + s_panda_joint4 * t244;
+    let t248 = c_panda_joint4 * t244 - s_panda_joint4 * t245;
+    let t249 = s_panda_joint5 * t158 - c_panda_joint5 * t157;
+    let t250 = c_panda_joint5 * t158 + s_panda_joint5 * t157;
+    let t251 = c_panda_joint4 * t249 - s_panda_joint4 * t60;
+    let t252 = s_panda_joint4 * t249 + c_panda_joint4 * t60;
+    let t253 = (-T::lit(0.014117)) * t89 + T::lit(0.010517) * t88;
+    let t254 = (-T::lit(0.010517)) * t87 + (-T::lit(0.060149)) * t89;
+    let t255 = T::lit(0.060149) * t88 + T::lit(0.014117) * t87;
+    let t256 = c_panda_joint6 * t87 - s_panda_joint6 * t88;
+    let t257 = s_panda_joint6 * t87 + c_panda_joint6 * t88;
+    let t258 = c_panda_joint6 * t253 - s_panda_joint6 * t254;
+    let t259 = s_panda_joint6 * t253 + c_panda_joint6 * t254;
+    let t260 = c_panda_joint5 * t256 + s_panda_joint5 * t89;
+    let t261 = s_panda_joint5 * t256 - c_panda_joint5 * t89;
+    let t262 = c_panda_joint5 * t258 + s_panda_joint5 * t255 + (-T::lit(0.384)) * t261;
+    let t263 = t259 + (-T::lit(0.0825)) * t261;
+    let t264 = (-T::lit(0.0825)) * t257 + (-T::lit(0.384)) * t260
+        - (s_panda_joint5 * t258 - c_panda_joint5 * t255);
+    let t265 = c_panda_joint4 * t260 - s_panda_joint4 * t257;
+    let t266 = c_panda_joint4 * t262 - s_panda_joint4 * t263;
+    let t267 = (-T::lit(0.0825)) * (s_panda_joint4 * t260 + c_panda_joint4 * t257)
+        - t264;
+    let t268 = s_panda_joint4 * t262 + c_panda_joint4 * t263 + T::lit(0.0825) * t261;
+    let t269 = s_panda_joint6 * t99;
+    let t270 = c_panda_joint6 * t79 - t269;
+    let t271 = c_panda_joint6 * t99;
+    let t272 = s_panda_joint6 * t79 + t271;
+    let t273 = s_panda_joint5 * t98;
+    let t274 = c_panda_joint5 * t270 - t273;
+    let t275 = c_panda_joint5 * t98;
+    let t276 = s_panda_joint5 * t270 + t275;
+    let t277 = c_panda_joint4 * t274 - s_panda_joint4 * t272;
+    let t278 = s_panda_joint4 * t274 + c_panda_joint4 * t272;
+    let t279 = t161 - t96;
+    let t280 = t80 - t99;
+    let t281 = t79 + t160;
+    let t282 = c_panda_joint6 * t280 - s_panda_joint6 * t281;
+    let t283 = s_panda_joint6 * t280 + c_panda_joint6 * t281;
+    let t284 = c_panda_joint5 * t282 + s_panda_joint5 * t279;
+    let t285 = s_panda_joint5 * t282 - c_panda_joint5 * t279;
+    let t286 = c_panda_joint4 * t284 - s_panda_joint4 * t283;
+    let t287 = s_panda_joint4 * t284 + c_panda_joint4 * t283;
+    let t288 = t97 - t161;
+    let t289 = t81 + t98;
+    let t290 = t79 - t160;
+    let t291 = c_panda_joint6 * t289 - s_panda_joint6 * t288;
+    let t292 = s_panda_joint6 * t289 + c_panda_joint6 * t288;
+    let t293 = c_panda_joint5 * t291 + s_panda_joint5 * t290;
+    let t294 = s_panda_joint5 * t291 - c_panda_joint5 * t290;
+    let t295 = c_panda_joint4 * t293 - s_panda_joint4 * t292;
+    let t296 = s_panda_joint4 * t293 + c_panda_joint4 * t292;
+    let t297 = c_panda_joint6 * t160;
+    let t298 = t297 + s_panda_joint6 * t80;
+    let t299 = s_panda_joint6 * t160;
+    let t300 = c_panda_joint6 * t80 - t299;
+    let t301 = t273 - c_panda_joint5 * t298;
+    let t302 = t275 + s_panda_joint5 * t298;
+    let t303 = c_panda_joint4 * t301 - s_panda_joint4 * t300;
+    let t304 = s_panda_joint4 * t301 + c_panda_joint4 * t300;
+    let t305 = t96 - t97;
+    let t306 = t81 - t98;
+    let t307 = t80 + t99;
+    let t308 = c_panda_joint6 * t305 - s_panda_joint6 * t306;
+    let t309 = s_panda_joint6 * t305 + c_panda_joint6 * t306;
+    let t310 = c_panda_joint5 * t308 + s_panda_joint5 * t307;
+    let t311 = s_panda_joint5 * t308 - c_panda_joint5 * t307;
+    let t312 = c_panda_joint4 * t310 - s_panda_joint4 * t309;
+    let t313 = s_panda_joint4 * t310 + c_panda_joint4 * t309;
+    let t314 = t269 + t297;
+    let t315 = t299 - t271;
+    let t316 = c_panda_joint5 * t314 + s_panda_joint5 * t81;
+    let t317 = s_panda_joint5 * t314 - c_panda_joint5 * t81;
+    let t318 = c_panda_joint4 * t316 - s_panda_joint4 * t315;
+    let t319 = s_panda_joint4 * t316 + c_panda_joint4 * t315;
+    let t320 = (-T::lit(0.004252)) * t110 + (-T::lit(0.061597)) * t109;
+    let t321 = T::lit(0.061597) * t108 + (-T::lit(0.010517)) * t110;
+    let t322 = T::lit(0.010517) * t109 + T::lit(0.004252) * t108;
+    let t323 = c_panda_joint7 * t108 - s_panda_joint7 * t109;
+    let t324 = s_panda_joint7 * t108 + c_panda_joint7 * t109;
+    let t325 = c_panda_joint7 * t320 - s_panda_joint7 * t321;
+    let t326 = (-T::lit(0.088)) * t324 - t322;
+    let t327 = s_panda_joint7 * t320 + c_panda_joint7 * t321 + (-T::lit(0.088)) * t110;
+    let t328 = c_panda_joint6 * t323 + s_panda_joint6 * t110;
+    let t329 = s_panda_joint6 * t323 - c_panda_joint6 * t110;
+    let t330 = c_panda_joint6 * t325 - s_panda_joint6 * t326;
+    let t331 = s_panda_joint6 * t325 + c_panda_joint6 * t326;
+    let t332 = c_panda_joint5 * t328 + s_panda_joint5 * t324;
+    let t333 = s_panda_joint5 * t328 - c_panda_joint5 * t324;
+    let t334 = c_panda_joint5 * t330 + s_panda_joint5 * t327 + (-T::lit(0.384)) * t333;
+    let t335 = t331 + (-T::lit(0.0825)) * t333;
+    let t336 = (-T::lit(0.0825)) * t329 + (-T::lit(0.384)) * t332
+        - (s_panda_joint5 * t330 - c_panda_joint5 * t327);
+    let t337 = c_panda_joint4 * t332 - s_panda_joint4 * t329;
+    let t338 = c_panda_joint4 * t334 - s_panda_joint4 * t335;
+    let t339 = (-T::lit(0.0825)) * (s_panda_joint4 * t332 + c_panda_joint4 * t329)
+        - t336;
+    let t340 = s_panda_joint4 * t334 + c_panda_joint4 * t335 + T::lit(0.0825) * t333;
+    let t341 = t117 - t118;
+    let t342 = t94 - t115;
+    let t343 = t93 + t116;
+    let t344 = c_panda_joint7 * t342 - s_panda_joint7 * t343;
+    let t345 = s_panda_joint7 * t342 + c_panda_joint7 * t343;
+    let t346 = c_panda_joint6 * t344 + s_panda_joint6 * t341;
+    let t347 = s_panda_joint6 * t344 - c_panda_joint6 * t341;
+    let t348 = c_panda_joint5 * t346 + s_panda_joint5 * t345;
+    let t349 = s_panda_joint5 * t346 - c_panda_joint5 * t345;
+    let t350 = c_panda_joint4 * t348 - s_panda_joint4 * t347;
+    let t351 = s_panda_joint4 * t348 + c_panda_joint4 * t347;
+    let t352 = c_6 * t128;
+    let t353 = s_6 * t129;
+    let t354 = t352 - t353;
+    let t355 = s_6 * t128;
+    let t356 = c_6 * t129;
+    let t357 = t355 + t356;
+    let t358 = (-T::lit(0.04)) * t356 + (-T::lit(0.04)) * t355 + (-T::lit(0.107)) * t357;
+    let t359 = (-T::lit(0.04)) * t353 + T::lit(0.04) * t352 + T::lit(0.107) * t354;
+    let t360 = c_panda_joint7 * t354 - s_panda_joint7 * t357;
+    let t361 = s_panda_joint7 * t354 + c_panda_joint7 * t357;
+    let t362 = c_panda_joint7 * t358 - s_panda_joint7 * t359;
+    let t363 = s_panda_joint7 * t358 + c_panda_joint7 * t359 + (-T::lit(0.088)) * t130;
+    let t364 = c_panda_joint6 * t360 + s_panda_joint6 * t130;
+    let t365 = s_panda_joint6 * t360 - c_panda_joint6 * t130;
+    let t366 = c_panda_joint6 * t362 + T::lit(0.088) * (s_panda_joint6 * t361);
+    let t367 = s_panda_joint6 * t362 + (-T::lit(0.088)) * (c_panda_joint6 * t361);
+    let t368 = c_panda_joint5 * t364 + s_panda_joint5 * t361;
+    let t369 = s_panda_joint5 * t364 - c_panda_joint5 * t361;
+    let t370 = c_panda_joint5 * t366 + s_panda_joint5 * t363 + (-T::lit(0.384)) * t369;
+    let t371 = t367 + (-T::lit(0.0825)) * t369;
+    let t372 = (-T::lit(0.0825)) * t365 + (-T::lit(0.384)) * t368
+        - (s_panda_joint5 * t366 - c_panda_joint5 * t363);
+    let t373 = c_panda_joint4 * t368 - s_panda_joint4 * t365;
+    let t374 = c_panda_joint4 * t370 - s_panda_joint4 * t371;
+    let t375 = (-T::lit(0.0825)) * (s_panda_joint4 * t368 + c_panda_joint4 * t365)
+        - t372;
+    let t376 = s_panda_joint4 * t370 + c_panda_joint4 * t371 + T::lit(0.0825) * t369;
+    let t377 = t126 - t127;
+    let t378 = t114 - t124;
+    let t379 = c_6 * t378 - s_6 * t163;
+    let t380 = s_6 * t378 + c_6 * t163;
+    let t381 = c_panda_joint7 * t379 - s_panda_joint7 * t380;
+    let t382 = s_panda_joint7 * t379 + c_panda_joint7 * t380;
+    let t383 = c_panda_joint6 * t381 + s_panda_joint6 * t377;
+    let t384 = s_panda_joint6 * t381 - c_panda_joint6 * t377;
+    let t385 = c_panda_joint5 * t383 + s_panda_joint5 * t382;
+    let t386 = s_panda_joint5 * t383 - c_panda_joint5 * t382;
+    let t387 = c_panda_joint4 * t385 - s_panda_joint4 * t384;
+    let t388 = s_panda_joint4 * t385 + c_panda_joint4 * t384;
+    let t389 = t162 - t126;
+    let t390 = t95 + t142;
+    let t391 = t113 - t125;
+    let t392 = c_6 * t390 - s_6 * t389;
+    let t393 = s_6 * t390 + c_6 * t389;
+    let t394 = c_panda_joint7 * t392 - s_panda_joint7 * t393;
+    let t395 = s_panda_joint7 * t392 + c_panda_joint7 * t393;
+    let t396 = c_panda_joint6 * t394 + s_panda_joint6 * t391;
+    let t397 = s_panda_joint6 * t394 - c_panda_joint6 * t391;
+    let t398 = c_panda_joint5 * t396 + s_panda_joint5 * t395;
+    let t399 = s_panda_joint5 * t396 - c_panda_joint5 * t395;
+    let t400 = c_panda_joint4 * t398 - s_panda_joint4 * t397;
+    let t401 = s_panda_joint4 * t398 + c_panda_joint4 * t397;
+    let t402 = t127 - t162;
+    let t403 = t114 + t124;
+    let t404 = c_6 * t402 - s_6 * t164;
+    let t405 = s_6 * t402 + c_6 * t164;
+    let t406 = c_panda_joint7 * t404 - s_panda_joint7 * t405;
+    let t407 = s_panda_joint7 * t404 + c_panda_joint7 * t405;
+    let t408 = c_panda_joint6 * t406 + s_panda_joint6 * t403;
+    let t409 = s_panda_joint6 * t406 - c_panda_joint6 * t403;
+    let t410 = c_panda_joint5 * t408 + s_panda_joint5 * t407;
+    let t411 = s_panda_joint5 * t408 - c_panda_joint5 * t407;
+    let t412 = c_panda_joint4 * t410 - s_panda_joint4 * t409;
+    let t413 = s_panda_joint4 * t410 + c_panda_joint4 * t409;
+    let t414 = s_6 * t124 + c_6 * t125;
+    let t415 = s_6 * t125 - c_6 * t124;
+    let t416 = c_panda_joint7 * t414 - s_panda_joint7 * t415;
+    let t417 = s_panda_joint7 * t414 + c_panda_joint7 * t415;
+    let t418 = s_panda_joint6 * t95 + c_panda_joint6 * t416;
+    let t419 = s_panda_joint6 * t416 - c_panda_joint6 * t95;
+    let t420 = c_panda_joint5 * t418 + s_panda_joint5 * t417;
+    let t421 = s_panda_joint5 * t418 - c_panda_joint5 * t417;
+    let t422 = c_panda_joint4 * t420 - s_panda_joint4 * t419;
+    let t423 = s_panda_joint4 * t420 + c_panda_joint4 * t419;
+    let t424 = T::lit(0.01) * t147 + (-T::lit(0.025)) * t146
+        + (panda_finger_joint1 * t147 + (-T::lit(0.0584)) * t146);
+    let t425 = T::lit(0.025) * t145 + T::lit(0.0584) * t145;
+    let t426 = (-T::lit(0.01)) * t145 - panda_finger_joint1 * t145;
+    let t427 = c_6 * t145 - s_6 * t146;
+    let t428 = s_6 * t145 + c_6 * t146;
+    let t429 = c_6 * t424 - s_6 * t425 + (-T::lit(0.107)) * t428;
+    let t430 = s_6 * t424 + c_6 * t425 + T::lit(0.107) * t427;
+    let t431 = c_panda_joint7 * t427 - s_panda_joint7 * t428;
+    let t432 = s_panda_joint7 * t427 + c_panda_joint7 * t428;
+    let t433 = c_panda_joint7 * t429 - s_panda_joint7 * t430;
+    let t434 = (-T::lit(0.088)) * t432 - t426;
+    let t435 = s_panda_joint7 * t429 + c_panda_joint7 * t430 + (-T::lit(0.088)) * t147;
+    let t436 = c_panda_joint6 * t431 + s_panda_joint6 * t147;
+    let t437 = s_panda_joint6 * t431 - c_panda_joint6 * t147;
+    let t438 = c_panda_joint6 * t433 - s_panda_joint6 * t434;
+    let t439 = s_panda_joint6 * t433 + c_panda_joint6 * t434;
+    let t440 = c_panda_joint5 * t436 + s_panda_joint5 * t432;
+    let t441 = s_panda_joint5 * t436 - c_panda_joint5 * t432;
+    let t442 = c_panda_joint5 * t438 + s_panda_joint5 * t435 + (-T::lit(0.384)) * t441;
+    let t443 = t439 + (-T::lit(0.0825)) * t441;
+    let t444 = (-T::lit(0.0825)) * t437 + (-T::lit(0.384)) * t440
+        - (s_panda_joint5 * t438 - c_panda_joint5 * t435);
+    let t445 = c_panda_joint4 * t440 - s_panda_joint4 * t437;
+    let t446 = c_panda_joint4 * t442 - s_panda_joint4 * t443;
+    let t447 = (-T::lit(0.0825)) * (s_panda_joint4 * t440 + c_panda_joint4 * t437)
+        - t444;
+    let t448 = s_panda_joint4 * t442 + c_panda_joint4 * t443 + T::lit(0.0825) * t441;
+    let t449 = (-T::lit(0.01)) * t153 + (-T::lit(0.025)) * t152
+        + ((-T::lit(0.0584)) * t152 - panda_finger_joint2 * t153);
+    let t450 = T::lit(0.025) * t151 + T::lit(0.0584) * t151;
+    let t451 = T::lit(0.01) * t151 + panda_finger_joint2 * t151;
+    let t452 = c_6 * t151 - s_6 * t152;
+    let t453 = s_6 * t151 + c_6 * t152;
+    let t454 = c_6 * t449 - s_6 * t450 + (-T::lit(0.107)) * t453;
+    let t455 = s_6 * t449 + c_6 * t450 + T::lit(0.107) * t452;
+    let t456 = c_panda_joint7 * t452 - s_panda_joint7 * t453;
+    let t457 = s_panda_joint7 * t452 + c_panda_joint7 * t453;
+    let t458 = c_panda_joint7 * t454 - s_panda_joint7 * t455;
+    let t459 = (-T::lit(0.088)) * t457 - t451;
+    let t460 = s_panda_joint7 * t454 + c_panda_joint7 * t455 + (-T::lit(0.088)) * t153;
+    let t461 = c_panda_joint6 * t456 + s_panda_joint6 * t153;
+    let t462 = s_panda_joint6 * t456 - c_panda_joint6 * t153;
+    let t463 = c_panda_joint6 * t458 - s_panda_joint6 * t459;
+    let t464 = s_panda_joint6 * t458 + c_panda_joint6 * t459;
+    let t465 = c_panda_joint5 * t461 + s_panda_joint5 * t457;
+    let t466 = s_panda_joint5 * t461 - c_panda_joint5 * t457;
+    let t467 = c_panda_joint5 * t463 + s_panda_joint5 * t460 + (-T::lit(0.384)) * t466;
+    let t468 = t464 + (-T::lit(0.0825)) * t466;
+    let t469 = (-T::lit(0.0825)) * t462 + (-T::lit(0.384)) * t465
+        - (s_panda_joint5 * t463 - c_panda_joint5 * t460);
+    let t470 = c_panda_joint4 * t465 - s_panda_joint4 * t462;
+    let t471 = c_panda_joint4 * t467 - s_panda_joint4 * t468;
+    let t472 = (-T::lit(0.0825)) * (s_panda_joint4 * t465 + c_panda_joint4 * t462)
+        - t469;
+    let t473 = s_panda_joint4 * t467 + c_panda_joint4 * t468 + T::lit(0.0825) * t466;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                ddpanda_joint1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12)
+                    + c_panda_joint2
+                        * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13)),
+                (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t3 + t5) - c_panda_joint2 * (t2 + t4)),
+                t22 - t154,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (ddpanda_joint2 + t20)
+                    + c_panda_joint2 * (t21 - t22)),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * (ddpanda_joint2 - t20)
+                    - s_panda_joint2 * (t21 - t154)),
+                t5 - t3,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * t3 - s_panda_joint2 * t2),
+                ddpanda_joint2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t165 - s_panda_joint3 * t166
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t31 + c_panda_joint3 * t32))
+                    - c_panda_joint2 * t167),
+                s_panda_joint3 * t165 + c_panda_joint3 * t166
+                    + T::lit(0.316) * (c_panda_joint3 * t31 - s_panda_joint3 * t32),
+                t167,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t17 - t168) + t170),
+                s_panda_joint3 * t17 + t169,
+                -t42,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t173 - s_panda_joint3 * t174)
+                    - c_panda_joint2 * t172),
+                s_panda_joint3 * t173 + c_panda_joint3 * t174,
+                t172,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t176 - s_panda_joint3 * t175)
+                    - c_panda_joint2 * t177),
+                s_panda_joint3 * t176 + c_panda_joint3 * t175,
+                t177,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t170 + s_panda_joint2 * (t178 + s_panda_joint3 * t18),
+                c_panda_joint3 * t18 - t179,
+                t42,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t180 - s_panda_joint3 * t181)
+                    - c_panda_joint2 * t182),
+                s_panda_joint3 * t180 + c_panda_joint3 * t181,
+                t182,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t168 + t178) - c_panda_joint2 * t19),
+                t179 - t169,
+                t19,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t187 - s_panda_joint3 * t188
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t186 - c_panda_joint3 * t54))
+                    - c_panda_joint2 * t189),
+                s_panda_joint3 * t187 + c_panda_joint3 * t188
+                    + T::lit(0.316) * (c_panda_joint3 * t186 + s_panda_joint3 * t54),
+                t189,
+                t185,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t191 - s_panda_joint3 * t156)
+                    - c_panda_joint2 * t193),
+                s_panda_joint3 * t191 + c_panda_joint3 * t156,
+                t193,
+                -t156,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t199 + s_panda_joint3 * t196)
+                    - c_panda_joint2 * t200),
+                s_panda_joint3 * t199 - c_panda_joint3 * t196,
+                t200,
+                t196,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t204 + s_panda_joint3 * t203)
+                    - c_panda_joint2 * t205),
+                s_panda_joint3 * t204 - c_panda_joint3 * t203,
+                t205,
+                t203,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t209 + s_panda_joint3 * t208)
+                    - c_panda_joint2 * t210),
+                s_panda_joint3 * t209 - c_panda_joint3 * t208,
+                t210,
+                t208,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t211 + s_panda_joint3 * t39)
+                    - c_panda_joint2 * t212),
+                s_panda_joint3 * t211 - c_panda_joint3 * t39,
+                t212,
+                t39,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t222 - s_panda_joint3 * t223
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t221 + c_panda_joint3 * t217))
+                    - c_panda_joint2 * t224),
+                s_panda_joint3 * t222 + c_panda_joint3 * t223
+                    + T::lit(0.316) * (c_panda_joint3 * t221 - s_panda_joint3 * t217),
+                t224,
+                t220,
+                t215,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t232 + s_panda_joint3 * t231)
+                    + c_panda_joint2 * t233,
+                c_panda_joint3 * t231 - s_panda_joint3 * t232,
+                t233,
+                -t231,
+                t227,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t240 - s_panda_joint3 * t239)
+                    - c_panda_joint2 * t241),
+                s_panda_joint3 * t240 + c_panda_joint3 * t239,
+                t241,
+                -t239,
+                t237,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t247 + s_panda_joint3 * t246)
+                    + c_panda_joint2 * t248,
+                c_panda_joint3 * t246 - s_panda_joint3 * t247,
+                t248,
+                -t246,
+                t244,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t251 + s_panda_joint3 * t250)
+                    - c_panda_joint2 * t252),
+                s_panda_joint3 * t251 - c_panda_joint3 * t250,
+                t252,
+                t250,
+                t60,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t266 - s_panda_joint3 * t267
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t265 + c_panda_joint3 * t261))
+                    - c_panda_joint2 * t268),
+                s_panda_joint3 * t266 + c_panda_joint3 * t267
+                    + T::lit(0.316) * (c_panda_joint3 * t265 - s_panda_joint3 * t261),
+                t268,
+                t264,
+                t259,
+                t255,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t277 - s_panda_joint3 * t276)
+                    - c_panda_joint2 * t278),
+                s_panda_joint3 * t277 + c_panda_joint3 * t276,
+                t278,
+                -t276,
+                t272,
+                -t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t286 - s_panda_joint3 * t285)
+                    - c_panda_joint2 * t287),
+                s_panda_joint3 * t286 + c_panda_joint3 * t285,
+                t287,
+                -t285,
+                t283,
+                t279,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t295 - s_panda_joint3 * t294)
+                    - c_panda_joint2 * t296),
+                s_panda_joint3 * t295 + c_panda_joint3 * t294,
+                t296,
+                -t294,
+                t292,
+                t290,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t303 + s_panda_joint3 * t302)
+                    - c_panda_joint2 * t304),
+                s_panda_joint3 * t303 - c_panda_joint3 * t302,
+                t304,
+                t302,
+                t300,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t312 - s_panda_joint3 * t311)
+                    - c_panda_joint2 * t313),
+                s_panda_joint3 * t312 + c_panda_joint3 * t311,
+                t313,
+                -t311,
+                t309,
+                t307,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t318 - s_panda_joint3 * t317)
+                    - c_panda_joint2 * t319),
+                s_panda_joint3 * t318 + c_panda_joint3 * t317,
+                t319,
+                -t317,
+                t315,
+                t81,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t338 - s_panda_joint3 * t339
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t337 + c_panda_joint3 * t333))
+                    - c_panda_joint2 * t340),
+                s_panda_joint3 * t338 + c_panda_joint3 * t339
+                    + T::lit(0.316) * (c_panda_joint3 * t337 - s_panda_joint3 * t333),
+                t340,
+                t336,
+                t331,
+                t327,
+                t322,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t350 - s_panda_joint3 * t349)
+                    - c_panda_joint2 * t351),
+                s_panda_joint3 * t350 + c_panda_joint3 * t349,
+                t351,
+                -t349,
+                t347,
+                t345,
+                t341,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t374 - s_panda_joint3 * t375
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t373 + c_panda_joint3 * t369))
+                    - c_panda_joint2 * t376),
+                s_panda_joint3 * t374 + c_panda_joint3 * t375
+                    + T::lit(0.316) * (c_panda_joint3 * t373 - s_panda_joint3 * t369),
+                t376,
+                t372,
+                t367,
+                t363,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t446 - s_panda_joint3 * t447
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t445 + c_panda_joint3 * t441))
+                    - c_panda_joint2 * t448),
+                s_panda_joint3 * t446 + c_panda_joint3 * t447
+                    + T::lit(0.316) * (c_panda_joint3 * t445 - s_panda_joint3 * t441),
+                t448,
+                t444,
+                t439,
+                t435,
+                t426,
+                t146,
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t471 - s_panda_joint3 * t472
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t470 + c_panda_joint3 * t466))
+                    - c_panda_joint2 * t473),
+                s_panda_joint3 * t471 + c_panda_joint3 * t472
+                    + T::lit(0.316) * (c_panda_joint3 * t470 - s_panda_joint3 * t466),
+                t473,
+                t469,
+                t464,
+                t460,
+                t451,
+                T::lit(0.0),
+                -t152,
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t387 - s_panda_joint3 * t386)
+                    - c_panda_joint2 * t388),
+                s_panda_joint3 * t387 + c_panda_joint3 * t386,
+                t388,
+                -t386,
+                t384,
+                t382,
+                t377,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t400 - s_panda_joint3 * t399)
+                    - c_panda_joint2 * t401),
+                s_panda_joint3 * t400 + c_panda_joint3 * t399,
+                t401,
+                -t399,
+                t397,
+                t395,
+                t391,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t412 - s_panda_joint3 * t411)
+                    - c_panda_joint2 * t413),
+                s_panda_joint3 * t412 + c_panda_joint3 * t411,
+                t413,
+                -t411,
+                t409,
+                t407,
+                t403,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t422 - s_panda_joint3 * t421)
+                    - c_panda_joint2 * t423),
+                s_panda_joint3 * t422 + c_panda_joint3 * t421,
+                t423,
+                -t421,
+                t419,
+                t417,
+                t95,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 56 additions, 26 multiplications, 0 divisions, 0 sin_cos calls (82 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    let t0 = T::lit(707106781187.0) * p.ixz_panda_link7;
+    let t1 = T::lit(707106781187.0) * p.iyz_panda_link7;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.000000000002)
+                    * (T::lit(9673093.0) * p.m_panda_link1
+                        + T::lit(500000000000.0) * p.izz_panda_link1
+                        + T::lit(500000000000.0) * p.iyy_panda_link2),
+                p.m_panda_link2,
+                p.ixy_panda_link2,
+                p.ixz_panda_link2,
+                p.iyz_panda_link2,
+                p.iyy_panda_link2 + p.izz_panda_link2 - p.ixx_panda_link2,
+                p.m_panda_link3,
+                p.ixx_panda_link2 + p.ixx_panda_link3 + p.iyy_panda_link4
+                    - p.iyy_panda_link2,
+                p.ixy_panda_link3,
+                p.ixz_panda_link3,
+                p.ixx_panda_link2 + p.iyy_panda_link3 - p.iyy_panda_link2,
+                p.iyz_panda_link3,
+                p.iyy_panda_link4 + p.izz_panda_link3,
+                p.m_panda_link4,
+                p.ixx_panda_link4 + p.iyy_panda_link5 - p.iyy_panda_link4,
+                p.ixy_panda_link4,
+                p.ixz_panda_link4,
+                p.iyz_panda_link4,
+                p.iyy_panda_link5 + p.izz_panda_link4,
+                p.m_panda_link5,
+                p.ixy_panda_link5,
+                p.ixz_panda_link5,
+                p.iyz_panda_link5,
+                p.iyy_panda_link5 + p.izz_panda_link5 - p.ixx_panda_link5,
+                p.m_panda_link6,
+                T::lit(0.5)
+                    * (T::lit(2.0) * p.ixx_panda_link5 + T::lit(2.0) * p.ixx_panda_link6
+                        + p.ixx_panda_link7 + p.iyy_panda_link7 + p.ixx_panda_hand
+                        + p.iyy_panda_hand + p.ixx_panda_leftfinger
+                        + p.iyy_panda_leftfinger + p.ixx_panda_rightfinger
+                        + p.iyy_panda_rightfinger - T::lit(2.0) * p.iyy_panda_link5),
+                p.ixy_panda_link6,
+                p.ixz_panda_link6,
+                p.ixx_panda_link5 + p.iyy_panda_link6 - p.iyy_panda_link5,
+                p.iyz_panda_link6,
+                T::lit(0.5)
+                    * (p.ixx_panda_link7 + p.iyy_panda_link7 + p.ixx_panda_hand
+                        + p.iyy_panda_hand + p.ixx_panda_leftfinger
+                        + p.iyy_panda_leftfinger + p.ixx_panda_rightfinger
+                        + p.iyy_panda_rightfinger + T::lit(2.0) * p.izz_panda_link6),
+                p.m_panda_link7,
+                T::lit(0.5)
+                    * (p.iyy_panda_hand + p.iyy_panda_leftfinger
+                        + p.iyy_panda_rightfinger + T::lit(2.0) * p.ixy_panda_link7
+                        - p.ixx_panda_hand - p.ixx_panda_leftfinger
+                        - p.ixx_panda_rightfinger),
+                p.m_panda_hand,
+                p.m_panda_leftfinger,
+                p.m_panda_rightfinger,
+                T::lit(0.5)
+                    * (p.ixx_panda_link7 + T::lit(2.0) * p.ixy_panda_hand
+                        + T::lit(2.0) * p.ixy_panda_leftfinger
+                        + T::lit(2.0) * p.ixy_panda_rightfinger - p.iyy_panda_link7),
+                T::lit(0.000000000001)
+                    * (t0 + T::lit(1000000000000.0) * p.ixz_panda_hand
+                        + T::lit(1000000000000.0) * p.ixz_panda_leftfinger
+                        + T::lit(1000000000000.0) * p.ixz_panda_rightfinger - t1),
+                T::lit(0.000000000001)
+                    * (t0 + t1 + T::lit(1000000000000.0) * p.iyz_panda_hand
+                        + T::lit(1000000000000.0) * p.iyz_panda_leftfinger
+                        + T::lit(1000000000000.0) * p.iyz_panda_rightfinger),
+                p.izz_panda_link7 + p.izz_panda_hand + p.izz_panda_leftfinger
+                    + p.izz_panda_rightfinger,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `panda_link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 12 additions, 22 multiplications, 0 divisions, 1 sin_cos calls (35 operations). Built from the structured form.
@@ -9472,7 +17221,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("mass_matrix", 896, 7),
     ("bias", 1176, 7),
     ("gravity", 272, 7),
@@ -9484,6 +17233,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("coupling_matrix", 1682, 8),
     ("kinetic_energy", 971, 8),
     ("potential_energy", 138, 7),
+    ("linearisation_terms", 14614, 7),
+    ("regressor", 2125, 7),
+    ("base_regressor", 1828, 7),
+    ("base_parameters", 82, 0),
     ("contribution_panda_link1", 35, 1),
     ("contribution_panda_link2", 194, 2),
     ("contribution_panda_link3", 398, 3),

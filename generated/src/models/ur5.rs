@@ -3616,6 +3616,4109 @@ pub fn potential_energy<T: crate::Real>(
                                         * (T::lit(0.089159)
                                             + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 2870 additions, 3121 multiplications, 0 divisions, 6 sin_cos calls (5997 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let _ = tau;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let t0 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let t2 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t3 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t4 = c_wrist_1_joint * t3 + t2 * s_wrist_1_joint;
+    let t5 = t2 * c_wrist_1_joint - s_wrist_1_joint * t3;
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t6 = t4 * c_wrist_2_joint;
+    let t7 = t4 * s_wrist_2_joint;
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let t8 = s_wrist_2_joint * s_wrist_3_joint;
+    let t9 = s_wrist_2_joint * c_wrist_3_joint;
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t10 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t11 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t12 = dshoulder_lift_joint * t11;
+    let t13 = dshoulder_lift_joint * t10;
+    let t14 = ddshoulder_pan_joint * s_shoulder_lift_joint + t12;
+    let t15 = ddshoulder_pan_joint * c_shoulder_lift_joint - t13;
+    let t16 = p.g * s_shoulder_lift_joint;
+    let t17 = p.g * c_shoulder_lift_joint;
+    let t18 = (-T::lit(0.11336)) * t14;
+    let t19 = (-T::lit(0.2125)) * dshoulder_lift_joint;
+    let t20 = (-T::lit(0.11336)) * t10;
+    let t21 = t19 + t20;
+    let t22 = t11 * t11;
+    let t23 = T::lit(0.11336) * t12;
+    let t24 = t10 * t11;
+    let t25 = p.iyz_upper_arm_link * t11;
+    let t26 = dshoulder_lift_joint * p.ixz_upper_arm_link;
+    let t27 = p.izz_upper_arm_link * t10 + t25 - t26;
+    let t28 = p.iyz_upper_arm_link * t10;
+    let t29 = dshoulder_lift_joint * p.ixy_upper_arm_link;
+    let t30 = t28 + p.iyy_upper_arm_link * t11 - t29;
+    let t31 = dshoulder_lift_joint * p.ixx_upper_arm_link
+        - (p.ixz_upper_arm_link * t10 + p.ixy_upper_arm_link * t11);
+    let t32 = p.iyz_upper_arm_link * t15;
+    let t33 = p.iyz_upper_arm_link * t14;
+    let t34 = t11 * t31;
+    let t35 = t10 * t31;
+    let t36 = c_elbow_joint * t10 + s_elbow_joint * t11;
+    let t37 = c_elbow_joint * t11 - s_elbow_joint * t10;
+    let t38 = dshoulder_lift_joint + delbow_joint;
+    let t39 = c_elbow_joint * t14 + s_elbow_joint * t15 + delbow_joint * t37;
+    let t40 = c_elbow_joint * t15 - s_elbow_joint * t14 - delbow_joint * t36;
+    let t41 = ddshoulder_lift_joint + ddelbow_joint;
+    let t42 = t16
+        + (T::lit(0.425) * t22
+            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
+    let t43 = (-T::lit(0.425)) * t24 + (t17 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t44 = T::lit(0.425) * t15 + (-T::lit(0.425)) * t13;
+    let t45 = c_elbow_joint * t42 + s_elbow_joint * t43;
+    let t46 = c_elbow_joint * t43 - s_elbow_joint * t42;
+    let t47 = (-T::lit(0.0265)) * t39;
+    let t48 = T::lit(0.0265) * t37;
+    let t49 = (-T::lit(0.24225)) * t38;
+    let t50 = (-T::lit(0.0265)) * t36;
+    let t51 = t49 + t50;
+    let t52 = t37 * t37;
+    let t53 = t37 * t38;
+    let t54 = T::lit(0.0265) * t53;
+    let t55 = t36 * t37;
+    let t56 = p.m_forearm_link
+        * (T::lit(0.24225) * t52 - t38 * t51 + (t45 + T::lit(0.0265) * t40));
+    let t57 = p.m_forearm_link
+        * (t54 + (-T::lit(0.24225)) * t55 + (t46 + ((-T::lit(0.24225)) * t41 + t47)));
+    let t58 = p.m_forearm_link
+        * (t36 * t51 + (-T::lit(0.0265)) * t52 + (t44 + T::lit(0.24225) * t40));
+    let t59 = p.iyz_forearm_link * t37;
+    let t60 = p.ixz_forearm_link * t38;
+    let t61 = p.izz_forearm_link * t36 + t59 - t60;
+    let t62 = p.iyz_forearm_link * t36;
+    let t63 = p.ixy_forearm_link * t38;
+    let t64 = t62 + p.iyy_forearm_link * t37 - t63;
+    let t65 = p.ixx_forearm_link * t38
+        - (p.ixz_forearm_link * t36 + p.ixy_forearm_link * t37);
+    let t66 = p.iyz_forearm_link * t40;
+    let t67 = p.iyz_forearm_link * t39;
+    let t68 = t37 * t65;
+    let t69 = t36 * t65;
+    let t70 = c_wrist_1_joint * t36 + s_wrist_1_joint * t37;
+    let t71 = c_wrist_1_joint * t37 - s_wrist_1_joint * t36;
+    let t72 = dwrist_1_joint + t38;
+    let t73 = c_wrist_1_joint * t39 + s_wrist_1_joint * t40 + dwrist_1_joint * t71;
+    let t74 = c_wrist_1_joint * t40 - s_wrist_1_joint * t39 - dwrist_1_joint * t70;
+    let t75 = ddwrist_1_joint + t41;
+    let t76 = t36 * t38;
+    let t77 = t45 + (T::lit(0.39225) * t52 + T::lit(0.39225) * (t38 * t38));
+    let t78 = (-T::lit(0.39225)) * t55 + (t46 + (-T::lit(0.39225)) * t41);
+    let t79 = (-T::lit(0.39225)) * t76 + (t44 + T::lit(0.39225) * t40);
+    let t80 = c_wrist_1_joint * t77 + s_wrist_1_joint * t78;
+    let t81 = c_wrist_1_joint * t78 - s_wrist_1_joint * t77;
+    let t82 = (-T::lit(0.10735)) * t73;
+    let t83 = (-T::lit(0.01634)) * t73;
+    let t84 = T::lit(0.01634) * t72;
+    let t85 = T::lit(0.10735) * t71 + t84;
+    let t86 = T::lit(0.10735) * t70;
+    let t87 = (-T::lit(0.10735)) * t70;
+    let t88 = (-T::lit(0.01634)) * t70;
+    let t89 = t70 * t71;
+    let t90 = t70 * t72;
+    let t91 = t70 * t70;
+    let t92 = t81 + t82;
+    let t93 = p.m_wrist_1_link
+        * ((-T::lit(0.01634)) * t89 + T::lit(0.10735) * t90
+            + (t80 + (T::lit(0.10735) * t74 + T::lit(0.01634) * t75)));
+    let t94 = p.m_wrist_1_link * (t72 * t85 + T::lit(0.01634) * t91 + t92);
+    let t95 = p.m_wrist_1_link * ((-T::lit(0.10735)) * t91 - t71 * t85 + (t79 + t83));
+    let t96 = p.ixz_wrist_1_link * t71;
+    let t97 = p.ixy_wrist_1_link * t72;
+    let t98 = t97 + (p.ixx_wrist_1_link * t70 - t96);
+    let t99 = p.ixz_wrist_1_link * t70;
+    let t100 = p.iyz_wrist_1_link * t72;
+    let t101 = p.izz_wrist_1_link * t71 - t99 - t100;
+    let t102 = p.iyy_wrist_1_link * t72
+        + (p.ixy_wrist_1_link * t70 - p.iyz_wrist_1_link * t71);
+    let t103 = p.ixz_wrist_1_link * t74;
+    let t104 = p.ixz_wrist_1_link * t73;
+    let t105 = t71 * t102;
+    let t106 = t70 * t102;
+    let t107 = c_wrist_2_joint * t70 + s_wrist_2_joint * t72;
+    let t108 = c_wrist_2_joint * t72 - s_wrist_2_joint * t70;
+    let t109 = dwrist_2_joint - t71;
+    let t110 = c_wrist_2_joint * t73 + s_wrist_2_joint * t75 + dwrist_2_joint * t108;
+    let t111 = c_wrist_2_joint * t75 - s_wrist_2_joint * t73 - dwrist_2_joint * t107;
+    let t112 = ddwrist_2_joint - t74;
+    let t113 = (-T::lit(0.10915)) * t73;
+    let t114 = T::lit(0.10915) * t71;
+    let t115 = T::lit(0.10915) * t70;
+    let t116 = (-T::lit(0.10915)) * t70;
+    let t117 = (-T::lit(0.10915)) * t90;
+    let t118 = t71 * t72;
+    let t119 = T::lit(0.10915) * t118;
+    let t120 = t71 * t71;
+    let t121 = T::lit(0.10915) * t90 + (t80 + T::lit(0.10915) * t74);
+    let t122 = t119 + (t81 + t113);
+    let t123 = t79 + ((-T::lit(0.10915)) * t91 + (-T::lit(0.10915)) * t120);
+    let t124 = c_wrist_2_joint * t121 + s_wrist_2_joint * t123;
+    let t125 = c_wrist_2_joint * t123 - s_wrist_2_joint * t121;
+    let t126 = (-T::lit(0.01634)) * t109;
+    let t127 = T::lit(0.09285) * t108 + t126;
+    let t128 = t107 * t108;
+    let t129 = t107 * t109;
+    let t130 = t107 * t107;
+    let t131 = t125 + (-T::lit(0.09285)) * t110;
+    let t132 = p.m_wrist_2_link
+        * (T::lit(0.01634) * t128 + T::lit(0.09285) * t129
+            + (t124 + (T::lit(0.09285) * t111 + (-T::lit(0.01634)) * t112)));
+    let t133 = p.m_wrist_2_link * (t109 * t127 + (-T::lit(0.01634)) * t130 + t131);
+    let t134 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t130 - t108 * t127 + (T::lit(0.01634) * t110 - t122));
+    let t135 = p.ixz_wrist_2_link * t108;
+    let t136 = p.ixy_wrist_2_link * t109;
+    let t137 = p.ixx_wrist_2_link * t107 + t135 - t136;
+    let t138 = p.ixz_wrist_2_link * t107;
+    let t139 = p.iyz_wrist_2_link * t109;
+    let t140 = t138 + p.izz_wrist_2_link * t108 - t139;
+    let t141 = p.iyy_wrist_2_link * t109
+        - (p.ixy_wrist_2_link * t107 + p.iyz_wrist_2_link * t108);
+    let t142 = p.ixz_wrist_2_link * t111;
+    let t143 = p.ixz_wrist_2_link * t110;
+    let t144 = t108 * t141;
+    let t145 = t107 * t141;
+    let t146 = c_wrist_3_joint * t107 - s_wrist_3_joint * t109;
+    let t147 = s_wrist_3_joint * t107 + c_wrist_3_joint * t109;
+    let t148 = dwrist_3_joint + t108;
+    let t149 = c_wrist_3_joint * t110 - s_wrist_3_joint * t112 - dwrist_3_joint * t147;
+    let t150 = s_wrist_3_joint * t110 + c_wrist_3_joint * t112 + dwrist_3_joint * t146;
+    let t151 = ddwrist_3_joint + t111;
+    let t152 = t108 * t109;
+    let t153 = t108 * t108;
+    let t154 = T::lit(0.09465) * t129 + (t124 + T::lit(0.09465) * t111);
+    let t155 = T::lit(0.09465) * t152 + (t125 + (-T::lit(0.09465)) * t110);
+    let t156 = (-T::lit(0.09465)) * t130 + (-T::lit(0.09465)) * t153 - t122;
+    let t157 = c_wrist_3_joint * t154 - s_wrist_3_joint * t156;
+    let t158 = s_wrist_3_joint * t154 + c_wrist_3_joint * t156;
+    let t159 = t146 * t148;
+    let t160 = t147 * t148;
+    let t161 = t146 * t146;
+    let t162 = t147 * t147;
+    let t163 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t159 + (t157 + (-T::lit(0.081141)) * t150));
+    let t164 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t160 + ((-T::lit(0.081141)) * t149 - t158));
+    let t165 = p.ixy_wrist_3_link * t147;
+    let t166 = p.ixz_wrist_3_link * t148;
+    let t167 = t166 + (p.ixx_wrist_3_link * t146 - t165);
+    let t168 = p.ixy_wrist_3_link * t146;
+    let t169 = p.iyz_wrist_3_link * t148;
+    let t170 = t169 + (t168 - p.iyy_wrist_3_link * t147);
+    let t171 = p.izz_wrist_3_link * t148
+        + (p.ixz_wrist_3_link * t146 - p.iyz_wrist_3_link * t147);
+    let t172 = p.ixy_wrist_3_link * t150;
+    let t173 = p.ixy_wrist_3_link * t149;
+    let t174 = t147 * t171;
+    let t175 = t146 * t171;
+    let t176 = T::lit(0.0823) * t159 + (t157 + (-T::lit(0.0823)) * t150);
+    let t177 = (-T::lit(0.0823)) * t160 + ((-T::lit(0.0823)) * t149 - t158);
+    let t178 = t155 + ((-T::lit(0.0823)) * t161 + (-T::lit(0.0823)) * t162);
+    let t179 = p.m_ft_sensor * (T::lit(0.017) * t159 + (t176 + (-T::lit(0.017)) * t150));
+    let t180 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t160 + (t177 + (-T::lit(0.017)) * t149));
+    let t181 = p.ixy_ft_sensor * t147;
+    let t182 = p.ixz_ft_sensor * t148;
+    let t183 = t182 + (p.ixx_ft_sensor * t146 - t181);
+    let t184 = p.ixy_ft_sensor * t146;
+    let t185 = p.iyz_ft_sensor * t148;
+    let t186 = t185 + (t184 - p.iyy_ft_sensor * t147);
+    let t187 = p.izz_ft_sensor * t148
+        + (p.ixz_ft_sensor * t146 - p.iyz_ft_sensor * t147);
+    let t188 = p.ixy_ft_sensor * t150;
+    let t189 = p.ixy_ft_sensor * t149;
+    let t190 = t147 * t187;
+    let t191 = t146 * t187;
+    let t192 = c_5 * t146 - s_5 * t147;
+    let t193 = s_5 * t146 + c_5 * t147;
+    let t194 = c_5 * t149 - s_5 * t150;
+    let t195 = s_5 * t149 + c_5 * t150;
+    let t196 = T::lit(0.0375) * t159 + (t176 + (-T::lit(0.0375)) * t150);
+    let t197 = (-T::lit(0.0375)) * t160 + (t177 + (-T::lit(0.0375)) * t149);
+    let t198 = s_5 * t197;
+    let t199 = c_5 * t197;
+    let t200 = (-T::lit(0.06)) * t194;
+    let t201 = T::lit(0.003) * t148;
+    let t202 = (-T::lit(0.06)) * t193 + t201;
+    let t203 = T::lit(0.004) * t148;
+    let t204 = (-T::lit(0.06)) * t192;
+    let t205 = t203 + t204;
+    let t206 = (-T::lit(0.003)) * t192 + T::lit(0.004) * t193;
+    let t207 = t193 * t206;
+    let t208 = t192 * t206;
+    let t209 = p.m_tool
+        * (c_5 * t196 + t198 + ((-T::lit(0.06)) * t195 + T::lit(0.003) * t151)
+            - (t207 + t148 * t205));
+    let t210 = p.m_tool
+        * (t148 * t202 - t208 + (t199 - s_5 * t196 + (T::lit(0.004) * t151 + t200)));
+    let t211 = p.m_tool
+        * (t192 * t205 + t193 * t202
+            + (t178 + ((-T::lit(0.0375)) * t161 + (-T::lit(0.0375)) * t162)
+                + ((-T::lit(0.003)) * t194 + T::lit(0.004) * t195)));
+    let t212 = p.ixy_tool * t193;
+    let t213 = p.ixz_tool * t148;
+    let t214 = t213 + (p.ixx_tool * t192 - t212);
+    let t215 = p.ixy_tool * t192;
+    let t216 = p.iyz_tool * t148;
+    let t217 = t216 + (t215 - p.iyy_tool * t193);
+    let t218 = p.izz_tool * t148 + (p.ixz_tool * t192 - p.iyz_tool * t193);
+    let t219 = p.ixy_tool * t195;
+    let t220 = p.ixy_tool * t194;
+    let t221 = t193 * t218;
+    let t222 = t192 * t218;
+    let t223 = (-T::lit(0.003)) * t211 + (-T::lit(0.06)) * t210
+        + (p.ixz_tool * t151 + (p.ixx_tool * t194 - t219) - (t221 + t148 * t217));
+    let t224 = T::lit(0.06) * t209 + (-T::lit(0.004)) * t211
+        + (p.iyz_tool * t151 + (t220 - p.iyy_tool * t195) + (t148 * t214 - t222));
+    let t225 = c_5 * t209 - s_5 * t210;
+    let t226 = s_5 * t209 + c_5 * t210;
+    let t227 = t179 + t225;
+    let t228 = t180 + t226;
+    let t229 = t163 + t227;
+    let t230 = t164 + t228;
+    let t231 = p.m_wrist_3_link
+        * (t155 + ((-T::lit(0.081141)) * t161 + (-T::lit(0.081141)) * t162))
+        + (p.m_ft_sensor * (t178 + ((-T::lit(0.017)) * t161 + (-T::lit(0.017)) * t162))
+            + t211);
+    let t232 = (-T::lit(0.081141)) * t164
+        + (p.ixz_wrist_3_link * t151 + (p.ixx_wrist_3_link * t149 - t172)
+            - (t174 + t148 * t170))
+        + ((-T::lit(0.017)) * t180
+            + (p.ixz_ft_sensor * t151 + (p.ixx_ft_sensor * t149 - t188)
+                - (t190 + t148 * t186))
+            + (c_5 * t223 - s_5 * t224 + (-T::lit(0.0375)) * t226)
+            + (-T::lit(0.0823)) * t228);
+    let t233 = T::lit(0.081141) * t163
+        + (p.iyz_wrist_3_link * t151 + (t173 - p.iyy_wrist_3_link * t150)
+            + (t148 * t167 - t175))
+        + (T::lit(0.017) * t179
+            + (p.iyz_ft_sensor * t151 + (t189 - p.iyy_ft_sensor * t150)
+                + (t148 * t183 - t191))
+            + (s_5 * t223 + c_5 * t224 + T::lit(0.0375) * t225) + T::lit(0.0823) * t227);
+    let t234 = c_wrist_3_joint * t229;
+    let t235 = s_wrist_3_joint * t230;
+    let t236 = t234 - t235;
+    let t237 = s_wrist_3_joint * t229;
+    let t238 = c_wrist_3_joint * t230;
+    let t239 = c_wrist_3_joint * t232;
+    let t240 = s_wrist_3_joint * t233;
+    let t241 = s_wrist_3_joint * t232;
+    let t242 = c_wrist_3_joint * t233;
+    let t243 = t132 + t236;
+    let t244 = t133 + t231;
+    let t245 = t134 - (t237 + t238);
+    let t246 = T::lit(0.01634) * t134 + (-T::lit(0.09285)) * t133
+        + (p.ixx_wrist_2_link * t110 + t142 - p.ixy_wrist_2_link * t112
+            + (t144 - t109 * t140)) + (t239 - t240 + (-T::lit(0.09465)) * t231);
+    let t247 = T::lit(0.09285) * t132
+        + (t143 + p.izz_wrist_2_link * t111 - p.iyz_wrist_2_link * t112
+            + (t109 * t137 - t145))
+        + (p.izz_wrist_3_link * t151
+            + (p.ixz_wrist_3_link * t149 - p.iyz_wrist_3_link * t150)
+            + (t146 * t170 + t147 * t167)
+            + (p.izz_ft_sensor * t151 + (p.ixz_ft_sensor * t149 - p.iyz_ft_sensor * t150)
+                + (t146 * t186 + t147 * t183)
+                + (T::lit(0.004) * t210 + T::lit(0.003) * t209
+                    + (p.izz_tool * t151 + (p.ixz_tool * t194 - p.iyz_tool * t195)
+                        + (t192 * t217 + t193 * t214)))) + T::lit(0.09465) * t236);
+    let t248 = c_wrist_2_joint * t243;
+    let t249 = s_wrist_2_joint * t244;
+    let t250 = t248 - t249;
+    let t251 = s_wrist_2_joint * t243;
+    let t252 = c_wrist_2_joint * t244;
+    let t253 = c_wrist_2_joint * t246;
+    let t254 = s_wrist_2_joint * t247;
+    let t255 = t93 + t250;
+    let t256 = t94 - t245;
+    let t257 = t95 + (t251 + t252);
+    let t258 = (-T::lit(0.01634)) * t95 + (-T::lit(0.10735)) * t94
+        + (p.ixy_wrist_1_link * t75 + (p.ixx_wrist_1_link * t73 - t103)
+            + (t105 - t72 * t101)) + (t253 - t254 + T::lit(0.10915) * t245);
+    let t259 = T::lit(0.10735) * t93
+        + (p.izz_wrist_1_link * t74 - t104 - p.iyz_wrist_1_link * t75
+            + (t72 * t98 - t106))
+        + (T::lit(0.10915) * t250
+            - ((-T::lit(0.01634)) * t132
+                + (p.iyy_wrist_2_link * t112
+                    - (p.ixy_wrist_2_link * t110 + p.iyz_wrist_2_link * t111)
+                    + (t107 * t140 - t108 * t137)) - (t241 + t242)));
+    let t260 = c_wrist_1_joint * t255;
+    let t261 = s_wrist_1_joint * t256;
+    let t262 = s_wrist_1_joint * t255;
+    let t263 = c_wrist_1_joint * t256;
+    let t264 = c_wrist_1_joint * t258;
+    let t265 = s_wrist_1_joint * t259;
+    let t266 = s_wrist_1_joint * t258;
+    let t267 = c_wrist_1_joint * t259;
+    let t268 = (-T::lit(0.0265)) * t57
+        + (p.izz_forearm_link * t39 + t66 - p.ixz_forearm_link * t41 + (t68 - t38 * t64))
+        + (t264 - t265);
+    let t269 = T::lit(0.0265) * t56 + T::lit(0.24225) * t58
+        + (t67 + p.iyy_forearm_link * t40 - p.ixy_forearm_link * t41 + (t38 * t61 - t69))
+        + (t266 + t267 + T::lit(0.39225) * t257);
+    let t270 = c_elbow_joint * t268;
+    let t271 = s_elbow_joint * t269;
+    let t272 = s_elbow_joint * t268;
+    let t273 = c_elbow_joint * t269;
+    let t274 = T::lit(0.006583861881) * p.m_wrist_3_link;
+    let t275 = T::lit(0.000289) * p.m_ft_sensor;
+    let t276 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
+    let t277 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
+    let t278 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
+    let t279 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
+    let t280 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
+    let t281 = c_5 * p.m_tool;
+    let t282 = s_5 * p.m_tool;
+    let t283 = T::lit(0.004) * t281 + T::lit(0.003) * t282;
+    let t284 = T::lit(0.004) * t282 + (-T::lit(0.003)) * t281;
+    let t285 = s_5 * t277;
+    let t286 = c_5 * t277;
+    let t287 = s_5 * t276 + t286;
+    let t288 = t285 + c_5 * t279;
+    let t289 = T::lit(0.00225) * p.m_tool;
+    let t290 = T::lit(0.0045) * p.m_tool;
+    let t291 = T::lit(0.00140625) * p.m_tool;
+    let t292 = p.m_ft_sensor + p.m_tool;
+    let t293 = T::lit(0.017) * p.m_ft_sensor
+        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t294 = T::lit(0.0823) * t293;
+    let t295 = T::lit(0.1646) * t293;
+    let t296 = T::lit(0.00677329) * t292;
+    let t297 = p.m_wrist_3_link + t292;
+    let t298 = T::lit(0.081141) * p.m_wrist_3_link + (t293 + T::lit(0.0823) * t292);
+    let t299 = p.ixx_wrist_3_link + t274
+        + (p.ixx_ft_sensor + t275
+            + (c_5 * (c_5 * t276 - t285) - s_5 * (t286 - s_5 * t279) + t290 + t291)
+            + t295 + t296);
+    let t300 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t287 - s_5 * t288));
+    let t301 = p.ixz_wrist_3_link
+        + (p.ixz_ft_sensor + (c_5 * t278 - s_5 * t280 + (-T::lit(0.0375)) * t283)
+            + (-T::lit(0.0823)) * t283);
+    let t302 = p.iyy_wrist_3_link + t274
+        + (t296
+            + (p.iyy_ft_sensor + t275 + (t291 + (s_5 * t287 + c_5 * t288 + t290))
+                + t295));
+    let t303 = p.iyz_wrist_3_link
+        + (p.iyz_ft_sensor + (s_5 * t278 + c_5 * t280 + (-T::lit(0.0375)) * t284)
+            + (-T::lit(0.0823)) * t284);
+    let t304 = p.izz_wrist_3_link
+        + (t295
+            + (p.izz_ft_sensor
+                + (t290 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t289 + t289)))
+                - (t294 + t294)));
+    let t305 = c_wrist_3_joint * t283;
+    let t306 = s_wrist_3_joint * t284;
+    let t307 = t305 - t306;
+    let t308 = s_wrist_3_joint * t283 + c_wrist_3_joint * t284;
+    let t309 = s_wrist_3_joint * t300;
+    let t310 = c_wrist_3_joint * t300;
+    let t311 = s_wrist_3_joint * t299 + t310;
+    let t312 = t309 + c_wrist_3_joint * t302;
+    let t313 = c_wrist_3_joint * t301 - s_wrist_3_joint * t303;
+    let t314 = s_wrist_3_joint * t301 + c_wrist_3_joint * t303;
+    let t315 = -t314;
+    let t316 = (-T::lit(0.09465)) * t308;
+    let t317 = (-T::lit(0.1893)) * t308;
+    let t318 = T::lit(0.0089586225) * t297;
+    let t319 = p.m_wrist_2_link + t297;
+    let t320 = T::lit(0.01634) * p.m_wrist_2_link + t298;
+    let t321 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t297 - t308);
+    let t322 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
+        + (c_wrist_3_joint * (c_wrist_3_joint * t299 - t309)
+            - s_wrist_3_joint * (t310 - s_wrist_3_joint * t302) + t317 + t318);
+    let t323 = p.ixz_wrist_2_link + t313;
+    let t324 = s_wrist_3_joint * t312 - c_wrist_3_joint * t311
+        + (-T::lit(0.09465)) * t307 - p.ixy_wrist_2_link;
+    let t325 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+        + (t318 + (t304 + t317));
+    let t326 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
+        + ((-T::lit(0.09465)) * t298 - t314);
+    let t327 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
+        + (t317 + (s_wrist_3_joint * t311 + c_wrist_3_joint * t312 - (t316 + t316)));
+    let t328 = c_wrist_2_joint * t307 - s_wrist_2_joint * t320;
+    let t329 = s_wrist_2_joint * t307 + c_wrist_2_joint * t320;
+    let t330 = s_wrist_2_joint * t323;
+    let t331 = c_wrist_2_joint * t323;
+    let t332 = s_wrist_2_joint * t322 + t331;
+    let t333 = t330 + c_wrist_2_joint * t325;
+    let t334 = c_wrist_2_joint * t324;
+    let t335 = s_wrist_2_joint * t326;
+    let t336 = t334 - t335;
+    let t337 = s_wrist_2_joint * t324 + c_wrist_2_joint * t326;
+    let t338 = T::lit(0.10915) * t329;
+    let t339 = T::lit(0.2183) * t329;
+    let t340 = T::lit(0.0119137225) * t319;
+    let t341 = p.m_wrist_1_link + t319;
+    let t342 = (-T::lit(0.01634)) * p.m_wrist_1_link - t321;
+    let t343 = T::lit(0.10735) * p.m_wrist_1_link + (t329 + T::lit(0.10915) * t319);
+    let t344 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
+        + (c_wrist_2_joint * (c_wrist_2_joint * t322 - t330)
+            - s_wrist_2_joint * (t331 - s_wrist_2_joint * t325) + t339 + t340);
+    let t345 = t335 - t334 - p.ixz_wrist_1_link;
+    let t346 = p.ixy_wrist_1_link
+        + (c_wrist_2_joint * t332 - s_wrist_2_joint * t333 + (-T::lit(0.10915)) * t328);
+    let t347 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + (t340 + (t327 + t339));
+    let t348 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
+        + (T::lit(0.10915) * t321 - t337);
+    let t349 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
+        + (t339 + (s_wrist_2_joint * t332 + c_wrist_2_joint * t333 - (t338 + t338)));
+    let t350 = c_wrist_1_joint * t328 - s_wrist_1_joint * t342;
+    let t351 = s_wrist_1_joint * t328 + c_wrist_1_joint * t342;
+    let t352 = s_wrist_1_joint * t345;
+    let t353 = c_wrist_1_joint * t345;
+    let t354 = s_wrist_1_joint * t344 + t353;
+    let t355 = t352 + c_wrist_1_joint * t347;
+    let t356 = c_wrist_1_joint * t346 - s_wrist_1_joint * t348;
+    let t357 = s_wrist_1_joint * t346 + c_wrist_1_joint * t348;
+    let t358 = (-T::lit(0.39225)) * t350;
+    let t359 = (-T::lit(0.7845)) * t350;
+    let t360 = T::lit(0.1538600625) * t341;
+    let t361 = p.m_forearm_link + t341;
+    let t362 = (-T::lit(0.24225)) * p.m_forearm_link
+        + (t350 + (-T::lit(0.39225)) * t341);
+    let t363 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
+        + (c_wrist_1_joint * (c_wrist_1_joint * t344 - t352)
+            - s_wrist_1_joint * (t353 - s_wrist_1_joint * t347) - (t358 + t358) + t359);
+    let t364 = p.iyz_forearm_link
+        + (c_wrist_1_joint * t354 - s_wrist_1_joint * t355 + T::lit(0.39225) * t351);
+    let t365 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
+        + (t356 + T::lit(0.39225) * t343);
+    let t366 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
+        + (s_wrist_1_joint * t354 + c_wrist_1_joint * t355 + t359 + t360);
+    let t367 = t357 - p.ixy_forearm_link;
+    let t368 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+        + (t360 + (t349 + t359));
+    let t369 = s_elbow_joint * t351;
+    let t370 = c_elbow_joint * t362 - t369;
+    let t371 = s_elbow_joint * t362 + c_elbow_joint * t351;
+    let t372 = s_elbow_joint * t364;
+    let t373 = c_elbow_joint * t364;
+    let t374 = s_elbow_joint * t363 + t373;
+    let t375 = t372 + c_elbow_joint * t366;
+    let t376 = c_elbow_joint * t365 - s_elbow_joint * t367;
+    let t377 = s_elbow_joint * t365 + c_elbow_joint * t367;
+    let t378 = (-T::lit(0.425)) * t370;
+    let t379 = (-T::lit(0.85)) * t370;
+    let t380 = T::lit(0.180625) * t361;
+    let t381 = p.iyz_upper_arm_link
+        + (c_elbow_joint * t374 - s_elbow_joint * t375 + T::lit(0.425) * t371);
+    let t382 = s_shoulder_lift_joint
+        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t370 + (-T::lit(0.425)) * t361))
+        + c_shoulder_lift_joint * t371;
+    let t383 = s_shoulder_lift_joint
+        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
+            + (t376 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t343)))
+        + c_shoulder_lift_joint * (t377 - p.ixy_upper_arm_link);
+    let t384 = T::lit(0.089159) * t382;
+    let t385 = t368 + t378;
+    let t386 = s_shoulder_lift_joint * t376 + c_shoulder_lift_joint * t377;
+    let t387 = t349 + t358;
+    let t388 = t387 + (-T::lit(0.425)) * (c_elbow_joint * t350 - t369);
+    let t389 = s_shoulder_lift_joint * (c_elbow_joint * t356 - s_elbow_joint * t357)
+        + c_shoulder_lift_joint * (s_elbow_joint * t356 + c_elbow_joint * t357);
+    let t390 = (-T::lit(0.10915)) * t329 - t327;
+    let t391 = s_wrist_1_joint * t329;
+    let t392 = c_wrist_1_joint * t336 - s_wrist_1_joint * t390;
+    let t393 = s_wrist_1_joint * t336 + c_wrist_1_joint * t390 + T::lit(0.39225) * t328;
+    let t394 = t337 + T::lit(0.39225) * t391;
+    let t395 = t394
+        + T::lit(0.425)
+            * (s_elbow_joint * (c_wrist_1_joint * t329) + c_elbow_joint * t391);
+    let t396 = s_shoulder_lift_joint * (c_elbow_joint * t392 - s_elbow_joint * t393)
+        + c_shoulder_lift_joint
+            * (s_elbow_joint * t392 + c_elbow_joint * t393 + T::lit(0.425) * t328);
+    let t397 = t306 - t305;
+    let t398 = t304 + t316;
+    let t399 = c_wrist_2_joint * t308;
+    let t400 = s_wrist_2_joint * t308;
+    let t401 = s_wrist_2_joint * t313 + c_wrist_2_joint * t398;
+    let t402 = c_wrist_2_joint * t313 - s_wrist_2_joint * t398 + T::lit(0.10915) * t397;
+    let t403 = t314 + (-T::lit(0.10915)) * t399;
+    let t404 = s_wrist_1_joint * t399 + c_wrist_1_joint * t397;
+    let t405 = c_wrist_1_joint * t402 - s_wrist_1_joint * t403;
+    let t406 = s_wrist_1_joint * t402 + c_wrist_1_joint * t403
+        + (-T::lit(0.39225)) * t400;
+    let t407 = t401 + T::lit(0.39225) * t404;
+    let t408 = t407
+        + (-T::lit(0.425))
+            * (s_elbow_joint * (s_wrist_1_joint * t397 - c_wrist_1_joint * t399)
+                - c_elbow_joint * t404);
+    let t409 = s_shoulder_lift_joint * (c_elbow_joint * t405 - s_elbow_joint * t406)
+        + c_shoulder_lift_joint
+            * (s_elbow_joint * t405 + c_elbow_joint * t406 + (-T::lit(0.425)) * t400);
+    let t410 = t24 + t24;
+    let t411 = t22 - t10 * t10;
+    let t412 = p.m_upper_arm_link
+        * ((-T::lit(0.11336)) * t13 + (-T::lit(0.2125)) * t411
+            + ((-T::lit(0.11336)) * t15 - t16));
+    let t413 = p.izz_upper_arm_link * t11 - t28;
+    let t414 = t25 - p.iyy_upper_arm_link * t10;
+    let t415 = p.ixz_upper_arm_link * t11 - p.ixy_upper_arm_link * t10;
+    let t416 = t17 + (-T::lit(0.425)) * t410;
+    let t417 = (-T::lit(0.425)) * t411 - t16;
+    let t418 = (-T::lit(0.425)) * t14 + (-T::lit(0.425)) * t12;
+    let t419 = c_elbow_joint * t416 + s_elbow_joint * t417;
+    let t420 = c_elbow_joint * t417 - s_elbow_joint * t416;
+    let t421 = (-T::lit(0.0265)) * t40;
+    let t422 = (-T::lit(0.24225)) * t39;
+    let t423 = (-T::lit(0.0265)) * t37;
+    let t424 = t55 + t55;
+    let t425 = t54 + (-T::lit(0.24225)) * t424;
+    let t426 = t52 - t36 * t36;
+    let t427 = (-T::lit(0.0265)) * t76 + (-T::lit(0.24225)) * t426;
+    let t428 = t37 * t51 + (-T::lit(0.0265)) * t55 + T::lit(0.0265) * t424;
+    let t429 = p.m_forearm_link * (t425 + (t47 + t419));
+    let t430 = p.m_forearm_link * (t427 + (t420 + t421));
+    let t431 = p.m_forearm_link * (t428 + (t418 + t422));
+    let t432 = p.izz_forearm_link * t37 - t62;
+    let t433 = t59 - p.iyy_forearm_link * t36;
+    let t434 = p.ixz_forearm_link * t37 - p.ixy_forearm_link * t36;
+    let t435 = p.izz_forearm_link * t40 - t67 - (t69 + t37 * t434 + t38 * t433);
+    let t436 = t66 - p.iyy_forearm_link * t39 + (t38 * t432 - (t68 - t36 * t434));
+    let t437 = t37 * t64 + t36 * t433 - (t37 * t432 - t36 * t61)
+        - (p.ixz_forearm_link * t40 - p.ixy_forearm_link * t39);
+    let t438 = (-T::lit(0.39225)) * t39;
+    let t439 = (-T::lit(0.39225)) * t424;
+    let t440 = (-T::lit(0.39225)) * t426;
+    let t441 = (-T::lit(0.39225)) * t53;
+    let t442 = t419 + t439;
+    let t443 = t420 + t440;
+    let t444 = t441 + (t418 + t438);
+    let t445 = c_wrist_1_joint * t442 + s_wrist_1_joint * t443;
+    let t446 = c_wrist_1_joint * t443 - s_wrist_1_joint * t442;
+    let t447 = (-T::lit(0.10735)) * t74;
+    let t448 = (-T::lit(0.01634)) * t74;
+    let t449 = (-T::lit(0.01634)) * (t120 - t91) + T::lit(0.10735) * t118;
+    let t450 = t89 + t89;
+    let t451 = (-T::lit(0.10735)) * t90 + T::lit(0.01634) * t450;
+    let t452 = (-T::lit(0.10735)) * t450 - ((-T::lit(0.10735)) * t89 - t70 * t85);
+    let t453 = p.m_wrist_1_link * (t449 + (t82 + t445));
+    let t454 = p.m_wrist_1_link * (t451 + (t446 + t447));
+    let t455 = p.m_wrist_1_link * (t452 + (t444 + t448));
+    let t456 = t99 + p.ixx_wrist_1_link * t71;
+    let t457 = t96 + p.izz_wrist_1_link * t70;
+    let t458 = p.ixy_wrist_1_link * t71 + p.iyz_wrist_1_link * t70;
+    let t459 = t104 + p.ixx_wrist_1_link * t74 + (t71 * t458 - t106 + t72 * t457);
+    let t460 = t72 * t456 - (t105 + t70 * t458) - (t103 + p.izz_wrist_1_link * t73);
+    let t461 = p.ixy_wrist_1_link * t74 + p.iyz_wrist_1_link * t73
+        + (t71 * t101 - t70 * t457 - (t71 * t456 - t70 * t98));
+    let t462 = c_wrist_2_joint * t71;
+    let t463 = s_wrist_2_joint * t71;
+    let t464 = c_wrist_2_joint * t74 - dwrist_2_joint * t463;
+    let t465 = s_wrist_2_joint * t74 + dwrist_2_joint * t462;
+    let t466 = (-T::lit(0.10915)) * t74;
+    let t467 = (-T::lit(0.10915)) * t450 + T::lit(0.10915) * t450;
+    let t468 = t119 + (t113 + t445);
+    let t469 = t117 + (t446 + t466);
+    let t470 = t444 + t467;
+    let t471 = c_wrist_2_joint * t468 + s_wrist_2_joint * t470;
+    let t472 = c_wrist_2_joint * t470 - s_wrist_2_joint * t468;
+    let t473 = t83 + (-T::lit(0.09285)) * t465;
+    let t474 = (-T::lit(0.09285)) * t464;
+    let t475 = T::lit(0.01634) * t464;
+    let t476 = t88 + (-T::lit(0.09285)) * t463;
+    let t477 = t109 * t462 + t70 * t107;
+    let t478 = T::lit(0.01634) * (t108 * t462 - t107 * t463) + T::lit(0.09285) * t477;
+    let t479 = t107 * t462;
+    let t480 = t479 + t479;
+    let t481 = t70 * t127 + t109 * t476 + (-T::lit(0.01634)) * t480;
+    let t482 = (-T::lit(0.09285)) * t480 - (t108 * t476 - t127 * t463);
+    let t483 = p.m_wrist_2_link * (t478 + (t471 + t473));
+    let t484 = p.m_wrist_2_link * (t481 + (t472 + t474));
+    let t485 = p.m_wrist_2_link * (t482 + (t475 - t469));
+    let t486 = p.ixy_wrist_2_link * t70;
+    let t487 = p.ixx_wrist_2_link * t462 - p.ixz_wrist_2_link * t463 - t486;
+    let t488 = p.iyz_wrist_2_link * t70;
+    let t489 = p.ixz_wrist_2_link * t462 - p.izz_wrist_2_link * t463 - t488;
+    let t490 = p.iyy_wrist_2_link * t70;
+    let t491 = t490 - (p.ixy_wrist_2_link * t462 - p.iyz_wrist_2_link * t463);
+    let t492 = p.ixx_wrist_2_link * t464 - p.ixz_wrist_2_link * t465
+        - p.ixy_wrist_2_link * t73
+        + (t108 * t491 - t141 * t463 - (t70 * t140 + t109 * t489));
+    let t493 = p.ixz_wrist_2_link * t464 - p.izz_wrist_2_link * t465
+        - p.iyz_wrist_2_link * t73
+        + (t70 * t137 + t109 * t487 - (t141 * t462 + t107 * t491));
+    let t494 = p.iyy_wrist_2_link * t73
+        - (p.ixy_wrist_2_link * t464 - p.iyz_wrist_2_link * t465)
+        + (t140 * t462 + t107 * t489 - (t108 * t487 - t137 * t463));
+    let t495 = s_wrist_3_joint * t70;
+    let t496 = c_wrist_3_joint * t462 - t495;
+    let t497 = c_wrist_3_joint * t70;
+    let t498 = s_wrist_3_joint * t462 + t497;
+    let t499 = c_wrist_3_joint * t464 - s_wrist_3_joint * t73 - dwrist_3_joint * t498;
+    let t500 = s_wrist_3_joint * t464 + c_wrist_3_joint * t73 + dwrist_3_joint * t496;
+    let t501 = (-T::lit(0.09465)) * t465;
+    let t502 = (-T::lit(0.09465)) * t464;
+    let t503 = T::lit(0.09465) * t477;
+    let t504 = T::lit(0.09465) * (t70 * t108 - t109 * t463);
+    let t505 = t108 * t463;
+    let t506 = (-T::lit(0.09465)) * t480 + T::lit(0.09465) * (t505 + t505);
+    let t507 = t503 + (t471 + t501);
+    let t508 = t504 + (t472 + t502);
+    let t509 = t506 - t469;
+    let t510 = c_wrist_3_joint * t507 - s_wrist_3_joint * t509;
+    let t511 = s_wrist_3_joint * t507 + c_wrist_3_joint * t509;
+    let t512 = (-T::lit(0.081141)) * t500;
+    let t513 = (-T::lit(0.081141)) * t499;
+    let t514 = t148 * t496 - t146 * t463;
+    let t515 = T::lit(0.081141) * t514;
+    let t516 = t148 * t498 - t147 * t463;
+    let t517 = (-T::lit(0.081141)) * t516;
+    let t518 = t146 * t496;
+    let t519 = t518 + t518;
+    let t520 = t147 * t498;
+    let t521 = t520 + t520;
+    let t522 = (-T::lit(0.081141)) * t519 + (-T::lit(0.081141)) * t521;
+    let t523 = p.m_wrist_3_link * (t515 + (t510 + t512));
+    let t524 = p.m_wrist_3_link * (t517 + (t513 - t511));
+    let t525 = p.ixx_wrist_3_link * t496 - p.ixy_wrist_3_link * t498
+        - p.ixz_wrist_3_link * t463;
+    let t526 = p.ixy_wrist_3_link * t496 - p.iyy_wrist_3_link * t498
+        - p.iyz_wrist_3_link * t463;
+    let t527 = p.ixz_wrist_3_link * t496 - p.iyz_wrist_3_link * t498
+        - p.izz_wrist_3_link * t463;
+    let t528 = p.ixx_wrist_3_link * t499 - p.ixy_wrist_3_link * t500
+        - p.ixz_wrist_3_link * t465
+        - (t171 * t498 + t147 * t527 + (t148 * t526 - t170 * t463));
+    let t529 = p.ixy_wrist_3_link * t499 - p.iyy_wrist_3_link * t500
+        - p.iyz_wrist_3_link * t465
+        + (t148 * t525 - t167 * t463 - (t171 * t496 + t146 * t527));
+    let t530 = p.ixz_wrist_3_link * t499 - p.iyz_wrist_3_link * t500
+        - p.izz_wrist_3_link * t465
+        + (t170 * t496 + t146 * t526 + (t167 * t498 + t147 * t525));
+    let t531 = (-T::lit(0.0823)) * t500;
+    let t532 = (-T::lit(0.0823)) * t499;
+    let t533 = T::lit(0.0823) * t514;
+    let t534 = (-T::lit(0.0823)) * t516;
+    let t535 = (-T::lit(0.0823)) * t519 + (-T::lit(0.0823)) * t521;
+    let t536 = t533 + (t510 + t531);
+    let t537 = t534 + (t532 - t511);
+    let t538 = t508 + t535;
+    let t539 = (-T::lit(0.017)) * t500;
+    let t540 = (-T::lit(0.017)) * t499;
+    let t541 = T::lit(0.017) * t514;
+    let t542 = (-T::lit(0.017)) * t516;
+    let t543 = (-T::lit(0.017)) * t519 + (-T::lit(0.017)) * t521;
+    let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
+    let t545 = p.m_ft_sensor * (t542 + (t537 + t540));
+    let t546 = p.ixx_ft_sensor * t496 - p.ixy_ft_sensor * t498 - p.ixz_ft_sensor * t463;
+    let t547 = p.ixy_ft_sensor * t496 - p.iyy_ft_sensor * t498 - p.iyz_ft_sensor * t463;
+    let t548 = p.ixz_ft_sensor * t496 - p.iyz_ft_sensor * t498 - p.izz_ft_sensor * t463;
+    let t549 = p.ixx_ft_sensor * t499 - p.ixy_ft_sensor * t500 - p.ixz_ft_sensor * t465
+        - (t187 * t498 + t147 * t548 + (t148 * t547 - t186 * t463));
+    let t550 = p.ixy_ft_sensor * t499 - p.iyy_ft_sensor * t500 - p.iyz_ft_sensor * t465
+        + (t148 * t546 - t183 * t463 - (t187 * t496 + t146 * t548));
+    let t551 = p.ixz_ft_sensor * t499 - p.iyz_ft_sensor * t500 - p.izz_ft_sensor * t465
+        + (t186 * t496 + t146 * t547 + (t183 * t498 + t147 * t546));
+    let t552 = c_5 * t496 - s_5 * t498;
+    let t553 = s_5 * t496 + c_5 * t498;
+    let t554 = c_5 * t499 - s_5 * t500;
+    let t555 = s_5 * t499 + c_5 * t500;
+    let t556 = (-T::lit(0.0375)) * t500;
+    let t557 = (-T::lit(0.0375)) * t499;
+    let t558 = T::lit(0.0375) * t514;
+    let t559 = (-T::lit(0.0375)) * t516;
+    let t560 = (-T::lit(0.0375)) * t519 + (-T::lit(0.0375)) * t521;
+    let t561 = t558 + (t536 + t556);
+    let t562 = t559 + (t537 + t557);
+    let t563 = (-T::lit(0.06)) * t555 + (-T::lit(0.003)) * t465;
+    let t564 = (-T::lit(0.004)) * t465 + (-T::lit(0.06)) * t554;
+    let t565 = (-T::lit(0.003)) * t554 + T::lit(0.004) * t555;
+    let t566 = (-T::lit(0.06)) * t553 + (-T::lit(0.003)) * t463;
+    let t567 = (-T::lit(0.004)) * t463 + (-T::lit(0.06)) * t552;
+    let t568 = (-T::lit(0.003)) * t552 + T::lit(0.004) * t553;
+    let t569 = t206 * t553 + t193 * t568 + (t148 * t567 - t205 * t463);
+    let t570 = t148 * t566 - t202 * t463 - (t206 * t552 + t192 * t568);
+    let t571 = t205 * t552 + t192 * t567 + (t202 * t553 + t193 * t566);
+    let t572 = p.m_tool * (c_5 * t561 + s_5 * t562 + t563 - t569);
+    let t573 = p.m_tool * (t570 + (c_5 * t562 - s_5 * t561 + t564));
+    let t574 = p.m_tool * (t571 + (t538 + t560 + t565));
+    let t575 = p.ixx_tool * t552 - p.ixy_tool * t553 - p.ixz_tool * t463;
+    let t576 = p.ixy_tool * t552 - p.iyy_tool * t553 - p.iyz_tool * t463;
+    let t577 = p.ixz_tool * t552 - p.iyz_tool * t553 - p.izz_tool * t463;
+    let t578 = p.ixx_tool * t554 - p.ixy_tool * t555 - p.ixz_tool * t465
+        - (t218 * t553 + t193 * t577 + (t148 * t576 - t217 * t463));
+    let t579 = p.ixy_tool * t554 - p.iyy_tool * t555 - p.iyz_tool * t465
+        + (t148 * t575 - t214 * t463 - (t218 * t552 + t192 * t577));
+    let t580 = p.ixz_tool * t554 - p.iyz_tool * t555 - p.izz_tool * t465
+        + (t217 * t552 + t192 * t576 + (t214 * t553 + t193 * t575));
+    let t581 = (-T::lit(0.003)) * t574 + (-T::lit(0.06)) * t573 + t578;
+    let t582 = T::lit(0.06) * t572 + (-T::lit(0.004)) * t574 + t579;
+    let t583 = c_5 * t572 - s_5 * t573;
+    let t584 = s_5 * t572 + c_5 * t573;
+    let t585 = t544 + t583;
+    let t586 = t545 + t584;
+    let t587 = t523 + t585;
+    let t588 = t524 + t586;
+    let t589 = p.m_wrist_3_link * (t508 + t522) + (p.m_ft_sensor * (t538 + t543) + t574);
+    let t590 = (-T::lit(0.081141)) * t524 + t528
+        + ((-T::lit(0.017)) * t545 + t549
+            + (c_5 * t581 - s_5 * t582 + (-T::lit(0.0375)) * t584)
+            + (-T::lit(0.0823)) * t586);
+    let t591 = T::lit(0.081141) * t523 + t529
+        + (T::lit(0.017) * t544 + t550
+            + (s_5 * t581 + c_5 * t582 + T::lit(0.0375) * t583) + T::lit(0.0823) * t585);
+    let t592 = t530 + (t551 + (T::lit(0.004) * t573 + T::lit(0.003) * t572 + t580));
+    let t593 = c_wrist_3_joint * t587 - s_wrist_3_joint * t588;
+    let t594 = t483 + t593;
+    let t595 = t484 + t589;
+    let t596 = t485 - (s_wrist_3_joint * t587 + c_wrist_3_joint * t588);
+    let t597 = T::lit(0.01634) * t485 + (-T::lit(0.09285)) * t484 + t492
+        + (c_wrist_3_joint * t590 - s_wrist_3_joint * t591 + (-T::lit(0.09465)) * t589);
+    let t598 = T::lit(0.09285) * t483 + t493 + (t592 + T::lit(0.09465) * t593);
+    let t599 = (-T::lit(0.01634)) * t483 + t494
+        - (s_wrist_3_joint * t590 + c_wrist_3_joint * t591);
+    let t600 = c_wrist_2_joint * t594 - s_wrist_2_joint * t595;
+    let t601 = t453 + t600;
+    let t602 = t454 - t596;
+    let t603 = t455 + (s_wrist_2_joint * t594 + c_wrist_2_joint * t595);
+    let t604 = (-T::lit(0.01634)) * t455 + (-T::lit(0.10735)) * t454 + t459
+        + (c_wrist_2_joint * t597 - s_wrist_2_joint * t598 + T::lit(0.10915) * t596);
+    let t605 = T::lit(0.10735) * t453 + t460 + (T::lit(0.10915) * t600 - t599);
+    let t606 = T::lit(0.01634) * t453 + t461
+        + (s_wrist_2_joint * t597 + c_wrist_2_joint * t598);
+    let t607 = s_wrist_1_joint * t601 + c_wrist_1_joint * t602;
+    let t608 = (-T::lit(0.0265)) * t430 + t435
+        + (c_wrist_1_joint * t604 - s_wrist_1_joint * t605);
+    let t609 = T::lit(0.0265) * t429 + T::lit(0.24225) * t431 + t436
+        + (s_wrist_1_joint * t604 + c_wrist_1_joint * t605 + T::lit(0.39225) * t603);
+    let t610 = (-T::lit(0.24225)) * t430 + t437 + (t606 + (-T::lit(0.39225)) * t607);
+    let t611 = p.m_forearm_link * (t425 + (t46 + t47));
+    let t612 = p.m_forearm_link * (t427 + (t421 - t45));
+    let t613 = p.m_forearm_link * (t422 + t428);
+    let t614 = t46 + t439;
+    let t615 = t440 - t45;
+    let t616 = t438 + t441;
+    let t617 = c_wrist_1_joint * t614 + s_wrist_1_joint * t615;
+    let t618 = c_wrist_1_joint * t615 - s_wrist_1_joint * t614;
+    let t619 = p.m_wrist_1_link * (t449 + (t82 + t617));
+    let t620 = p.m_wrist_1_link * (t451 + (t447 + t618));
+    let t621 = p.m_wrist_1_link * (t452 + (t448 + t616));
+    let t622 = t119 + (t113 + t617);
+    let t623 = t117 + (t466 + t618);
+    let t624 = t467 + t616;
+    let t625 = c_wrist_2_joint * t622 + s_wrist_2_joint * t624;
+    let t626 = c_wrist_2_joint * t624 - s_wrist_2_joint * t622;
+    let t627 = p.m_wrist_2_link * (t478 + (t473 + t625));
+    let t628 = p.m_wrist_2_link * (t481 + (t474 + t626));
+    let t629 = p.m_wrist_2_link * (t482 + (t475 - t623));
+    let t630 = t503 + (t501 + t625);
+    let t631 = t504 + (t502 + t626);
+    let t632 = t506 - t623;
+    let t633 = c_wrist_3_joint * t630 - s_wrist_3_joint * t632;
+    let t634 = s_wrist_3_joint * t630 + c_wrist_3_joint * t632;
+    let t635 = p.m_wrist_3_link * (t515 + (t512 + t633));
+    let t636 = p.m_wrist_3_link * (t517 + (t513 - t634));
+    let t637 = t533 + (t531 + t633);
+    let t638 = t534 + (t532 - t634);
+    let t639 = t535 + t631;
+    let t640 = p.m_ft_sensor * (t541 + (t539 + t637));
+    let t641 = p.m_ft_sensor * (t542 + (t540 + t638));
+    let t642 = t558 + (t556 + t637);
+    let t643 = t559 + (t557 + t638);
+    let t644 = p.m_tool * (t563 + (c_5 * t642 + s_5 * t643) - t569);
+    let t645 = p.m_tool * (t570 + (t564 + (c_5 * t643 - s_5 * t642)));
+    let t646 = p.m_tool * (t571 + (t565 + (t560 + t639)));
+    let t647 = t578 + ((-T::lit(0.003)) * t646 + (-T::lit(0.06)) * t645);
+    let t648 = t579 + (T::lit(0.06) * t644 + (-T::lit(0.004)) * t646);
+    let t649 = c_5 * t644 - s_5 * t645;
+    let t650 = s_5 * t644 + c_5 * t645;
+    let t651 = t640 + t649;
+    let t652 = t641 + t650;
+    let t653 = t635 + t651;
+    let t654 = t636 + t652;
+    let t655 = p.m_wrist_3_link * (t522 + t631) + (p.m_ft_sensor * (t543 + t639) + t646);
+    let t656 = t528 + (-T::lit(0.081141)) * t636
+        + (t549 + (-T::lit(0.017)) * t641
+            + (c_5 * t647 - s_5 * t648 + (-T::lit(0.0375)) * t650)
+            + (-T::lit(0.0823)) * t652);
+    let t657 = t529 + T::lit(0.081141) * t635
+        + (t550 + T::lit(0.017) * t640
+            + (s_5 * t647 + c_5 * t648 + T::lit(0.0375) * t649) + T::lit(0.0823) * t651);
+    let t658 = t530 + (t551 + (t580 + (T::lit(0.004) * t645 + T::lit(0.003) * t644)));
+    let t659 = c_wrist_3_joint * t653 - s_wrist_3_joint * t654;
+    let t660 = t627 + t659;
+    let t661 = t628 + t655;
+    let t662 = t629 - (s_wrist_3_joint * t653 + c_wrist_3_joint * t654);
+    let t663 = t492 + (T::lit(0.01634) * t629 + (-T::lit(0.09285)) * t628)
+        + (c_wrist_3_joint * t656 - s_wrist_3_joint * t657 + (-T::lit(0.09465)) * t655);
+    let t664 = t493 + T::lit(0.09285) * t627 + (t658 + T::lit(0.09465) * t659);
+    let t665 = t494 + (-T::lit(0.01634)) * t627
+        - (s_wrist_3_joint * t656 + c_wrist_3_joint * t657);
+    let t666 = c_wrist_2_joint * t660 - s_wrist_2_joint * t661;
+    let t667 = t619 + t666;
+    let t668 = t620 - t662;
+    let t669 = t621 + (s_wrist_2_joint * t660 + c_wrist_2_joint * t661);
+    let t670 = t459 + ((-T::lit(0.01634)) * t621 + (-T::lit(0.10735)) * t620)
+        + (c_wrist_2_joint * t663 - s_wrist_2_joint * t664 + T::lit(0.10915) * t662);
+    let t671 = t460 + T::lit(0.10735) * t619 + (T::lit(0.10915) * t666 - t665);
+    let t672 = t461 + T::lit(0.01634) * t619
+        + (s_wrist_2_joint * t663 + c_wrist_2_joint * t664);
+    let t673 = s_wrist_1_joint * t667 + c_wrist_1_joint * t668;
+    let t674 = t435 + (-T::lit(0.0265)) * t612
+        + (c_wrist_1_joint * t670 - s_wrist_1_joint * t671);
+    let t675 = t436 + (T::lit(0.0265) * t611 + T::lit(0.24225) * t613)
+        + (s_wrist_1_joint * t670 + c_wrist_1_joint * t671 + T::lit(0.39225) * t669);
+    let t676 = t437 + (-T::lit(0.24225)) * t612 + (t672 + (-T::lit(0.39225)) * t673);
+    let t677 = p.m_wrist_1_link * (t92 + t449);
+    let t678 = p.m_wrist_1_link * (t451 + (t447 - t80));
+    let t679 = p.m_wrist_1_link * (t448 + t452);
+    let t680 = t117 + (t466 - t80);
+    let t681 = c_wrist_2_joint * t122 + s_wrist_2_joint * t467;
+    let t682 = c_wrist_2_joint * t467 - s_wrist_2_joint * t122;
+    let t683 = p.m_wrist_2_link * (t478 + (t473 + t681));
+    let t684 = p.m_wrist_2_link * (t481 + (t474 + t682));
+    let t685 = p.m_wrist_2_link * (t482 + (t475 - t680));
+    let t686 = t503 + (t501 + t681);
+    let t687 = t504 + (t502 + t682);
+    let t688 = t506 - t680;
+    let t689 = c_wrist_3_joint * t686 - s_wrist_3_joint * t688;
+    let t690 = s_wrist_3_joint * t686 + c_wrist_3_joint * t688;
+    let t691 = p.m_wrist_3_link * (t515 + (t512 + t689));
+    let t692 = p.m_wrist_3_link * (t517 + (t513 - t690));
+    let t693 = t533 + (t531 + t689);
+    let t694 = t534 + (t532 - t690);
+    let t695 = t535 + t687;
+    let t696 = p.m_ft_sensor * (t541 + (t539 + t693));
+    let t697 = p.m_ft_sensor * (t542 + (t540 + t694));
+    let t698 = t558 + (t556 + t693);
+    let t699 = t559 + (t557 + t694);
+    let t700 = p.m_tool * (t563 + (c_5 * t698 + s_5 * t699) - t569);
+    let t701 = p.m_tool * (t570 + (t564 + (c_5 * t699 - s_5 * t698)));
+    let t702 = p.m_tool * (t571 + (t565 + (t560 + t695)));
+    let t703 = t578 + ((-T::lit(0.003)) * t702 + (-T::lit(0.06)) * t701);
+    let t704 = t579 + (T::lit(0.06) * t700 + (-T::lit(0.004)) * t702);
+    let t705 = c_5 * t700 - s_5 * t701;
+    let t706 = s_5 * t700 + c_5 * t701;
+    let t707 = t696 + t705;
+    let t708 = t697 + t706;
+    let t709 = t691 + t707;
+    let t710 = t692 + t708;
+    let t711 = p.m_wrist_3_link * (t522 + t687) + (p.m_ft_sensor * (t543 + t695) + t702);
+    let t712 = t528 + (-T::lit(0.081141)) * t692
+        + (t549 + (-T::lit(0.017)) * t697
+            + (c_5 * t703 - s_5 * t704 + (-T::lit(0.0375)) * t706)
+            + (-T::lit(0.0823)) * t708);
+    let t713 = t529 + T::lit(0.081141) * t691
+        + (t550 + T::lit(0.017) * t696
+            + (s_5 * t703 + c_5 * t704 + T::lit(0.0375) * t705) + T::lit(0.0823) * t707);
+    let t714 = t530 + (t551 + (t580 + (T::lit(0.004) * t701 + T::lit(0.003) * t700)));
+    let t715 = c_wrist_3_joint * t709 - s_wrist_3_joint * t710;
+    let t716 = t683 + t715;
+    let t717 = t684 + t711;
+    let t718 = t685 - (s_wrist_3_joint * t709 + c_wrist_3_joint * t710);
+    let t719 = t492 + (T::lit(0.01634) * t685 + (-T::lit(0.09285)) * t684)
+        + (c_wrist_3_joint * t712 - s_wrist_3_joint * t713 + (-T::lit(0.09465)) * t711);
+    let t720 = t493 + T::lit(0.09285) * t683 + (t714 + T::lit(0.09465) * t715);
+    let t721 = t494 + (-T::lit(0.01634)) * t683
+        - (s_wrist_3_joint * t712 + c_wrist_3_joint * t713);
+    let t722 = c_wrist_2_joint * t716 - s_wrist_2_joint * t717;
+    let t723 = t677 + t722;
+    let t724 = t678 - t718;
+    let t725 = t679 + (s_wrist_2_joint * t716 + c_wrist_2_joint * t717);
+    let t726 = t459 + ((-T::lit(0.01634)) * t679 + (-T::lit(0.10735)) * t678)
+        + (c_wrist_2_joint * t719 - s_wrist_2_joint * t720 + T::lit(0.10915) * t718);
+    let t727 = t460 + T::lit(0.10735) * t677 + (T::lit(0.10915) * t722 - t721);
+    let t728 = t461 + T::lit(0.01634) * t677
+        + (s_wrist_2_joint * t719 + c_wrist_2_joint * t720);
+    let t729 = t260 + s_wrist_1_joint * t723 + (c_wrist_1_joint * t724 - t261);
+    let t730 = c_wrist_1_joint * t726 - t266 - (t267 + s_wrist_1_joint * t727);
+    let t731 = t264 + s_wrist_1_joint * t726 + (c_wrist_1_joint * t727 - t265)
+        + T::lit(0.39225) * t725;
+    let t732 = t728 + (-T::lit(0.39225)) * t729;
+    let t733 = t128 + t128;
+    let t734 = p.m_wrist_2_link
+        * (t131 + (T::lit(0.01634) * (t153 - t130) + T::lit(0.09285) * t152));
+    let t735 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t129 + (-T::lit(0.01634)) * t733
+            + ((-T::lit(0.09285)) * t111 - t124));
+    let t736 = p.m_wrist_2_link
+        * (T::lit(0.01634) * t111
+            + ((-T::lit(0.09285)) * t733 - ((-T::lit(0.09285)) * t128 - t107 * t127)));
+    let t737 = p.ixx_wrist_2_link * t108 - t138;
+    let t738 = t135 - p.izz_wrist_2_link * t107;
+    let t739 = p.ixy_wrist_2_link * t108 - p.iyz_wrist_2_link * t107;
+    let t740 = c_wrist_3_joint * t108;
+    let t741 = s_wrist_3_joint * t108;
+    let t742 = c_wrist_3_joint * t111 - dwrist_3_joint * t741;
+    let t743 = s_wrist_3_joint * t111 + dwrist_3_joint * t740;
+    let t744 = (-T::lit(0.09465)) * t733 + T::lit(0.09465) * t733;
+    let t745 = (-T::lit(0.09465)) * t129 + ((-T::lit(0.09465)) * t111 - t124);
+    let t746 = c_wrist_3_joint * t155 - s_wrist_3_joint * t744;
+    let t747 = s_wrist_3_joint * t155 + c_wrist_3_joint * t744;
+    let t748 = t148 * t740 - t107 * t146;
+    let t749 = t148 * t741 - t107 * t147;
+    let t750 = t146 * t740;
+    let t751 = t750 + t750;
+    let t752 = t147 * t741;
+    let t753 = t752 + t752;
+    let t754 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t748 + (t746 + (-T::lit(0.081141)) * t743));
+    let t755 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t749 + ((-T::lit(0.081141)) * t742 - t747));
+    let t756 = p.ixz_wrist_3_link * t107;
+    let t757 = p.ixx_wrist_3_link * t740 - p.ixy_wrist_3_link * t741 - t756;
+    let t758 = p.iyz_wrist_3_link * t107;
+    let t759 = p.ixy_wrist_3_link * t740 - p.iyy_wrist_3_link * t741 - t758;
+    let t760 = p.izz_wrist_3_link * t107;
+    let t761 = p.ixz_wrist_3_link * t740 - p.iyz_wrist_3_link * t741 - t760;
+    let t762 = T::lit(0.0823) * t748 + (t746 + (-T::lit(0.0823)) * t743);
+    let t763 = (-T::lit(0.0823)) * t749 + ((-T::lit(0.0823)) * t742 - t747);
+    let t764 = t745 + ((-T::lit(0.0823)) * t751 + (-T::lit(0.0823)) * t753);
+    let t765 = p.m_ft_sensor * (T::lit(0.017) * t748 + (t762 + (-T::lit(0.017)) * t743));
+    let t766 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t749 + (t763 + (-T::lit(0.017)) * t742));
+    let t767 = p.ixz_ft_sensor * t107;
+    let t768 = p.ixx_ft_sensor * t740 - p.ixy_ft_sensor * t741 - t767;
+    let t769 = p.iyz_ft_sensor * t107;
+    let t770 = p.ixy_ft_sensor * t740 - p.iyy_ft_sensor * t741 - t769;
+    let t771 = p.izz_ft_sensor * t107;
+    let t772 = p.ixz_ft_sensor * t740 - p.iyz_ft_sensor * t741 - t771;
+    let t773 = c_5 * t740 - s_5 * t741;
+    let t774 = s_5 * t740 + c_5 * t741;
+    let t775 = c_5 * t742 - s_5 * t743;
+    let t776 = s_5 * t742 + c_5 * t743;
+    let t777 = T::lit(0.0375) * t748 + (t762 + (-T::lit(0.0375)) * t743);
+    let t778 = (-T::lit(0.0375)) * t749 + (t763 + (-T::lit(0.0375)) * t742);
+    let t779 = (-T::lit(0.003)) * t107;
+    let t780 = (-T::lit(0.06)) * t774 + t779;
+    let t781 = (-T::lit(0.004)) * t107;
+    let t782 = t781 + (-T::lit(0.06)) * t773;
+    let t783 = (-T::lit(0.003)) * t773 + T::lit(0.004) * t774;
+    let t784 = p.m_tool
+        * (c_5 * t777 + s_5 * t778 + ((-T::lit(0.06)) * t776 + (-T::lit(0.003)) * t110)
+            - (t206 * t774 + t193 * t783 + (t148 * t782 - t107 * t205)));
+    let t785 = p.m_tool
+        * (t148 * t780 - t107 * t202 - (t206 * t773 + t192 * t783)
+            + (c_5 * t778 - s_5 * t777
+                + ((-T::lit(0.004)) * t110 + (-T::lit(0.06)) * t775)));
+    let t786 = p.m_tool
+        * (t205 * t773 + t192 * t782 + (t202 * t774 + t193 * t780)
+            + (t764 + ((-T::lit(0.0375)) * t751 + (-T::lit(0.0375)) * t753)
+                + ((-T::lit(0.003)) * t775 + T::lit(0.004) * t776)));
+    let t787 = p.ixz_tool * t107;
+    let t788 = p.ixx_tool * t773 - p.ixy_tool * t774 - t787;
+    let t789 = p.iyz_tool * t107;
+    let t790 = p.ixy_tool * t773 - p.iyy_tool * t774 - t789;
+    let t791 = p.izz_tool * t107;
+    let t792 = p.ixz_tool * t773 - p.iyz_tool * t774 - t791;
+    let t793 = (-T::lit(0.003)) * t786 + (-T::lit(0.06)) * t785
+        + (p.ixx_tool * t775 - p.ixy_tool * t776 - p.ixz_tool * t110
+            - (t218 * t774 + t193 * t792 + (t148 * t790 - t107 * t217)));
+    let t794 = T::lit(0.06) * t784 + (-T::lit(0.004)) * t786
+        + (p.ixy_tool * t775 - p.iyy_tool * t776 - p.iyz_tool * t110
+            + (t148 * t788 - t107 * t214 - (t218 * t773 + t192 * t792)));
+    let t795 = c_5 * t784 - s_5 * t785;
+    let t796 = s_5 * t784 + c_5 * t785;
+    let t797 = t765 + t795;
+    let t798 = t766 + t796;
+    let t799 = t754 + t797;
+    let t800 = t755 + t798;
+    let t801 = p.m_wrist_3_link
+        * (t745 + ((-T::lit(0.081141)) * t751 + (-T::lit(0.081141)) * t753))
+        + (p.m_ft_sensor * (t764 + ((-T::lit(0.017)) * t751 + (-T::lit(0.017)) * t753))
+            + t786);
+    let t802 = (-T::lit(0.081141)) * t755
+        + (p.ixx_wrist_3_link * t742 - p.ixy_wrist_3_link * t743
+            - p.ixz_wrist_3_link * t110
+            - (t171 * t741 + t147 * t761 + (t148 * t759 - t107 * t170)))
+        + ((-T::lit(0.017)) * t766
+            + (p.ixx_ft_sensor * t742 - p.ixy_ft_sensor * t743 - p.ixz_ft_sensor * t110
+                - (t187 * t741 + t147 * t772 + (t148 * t770 - t107 * t186)))
+            + (c_5 * t793 - s_5 * t794 + (-T::lit(0.0375)) * t796)
+            + (-T::lit(0.0823)) * t798);
+    let t803 = T::lit(0.081141) * t754
+        + (p.ixy_wrist_3_link * t742 - p.iyy_wrist_3_link * t743
+            - p.iyz_wrist_3_link * t110
+            + (t148 * t757 - t107 * t167 - (t171 * t740 + t146 * t761)))
+        + (T::lit(0.017) * t765
+            + (p.ixy_ft_sensor * t742 - p.iyy_ft_sensor * t743 - p.iyz_ft_sensor * t110
+                + (t148 * t768 - t107 * t183 - (t187 * t740 + t146 * t772)))
+            + (s_5 * t793 + c_5 * t794 + T::lit(0.0375) * t795) + T::lit(0.0823) * t797);
+    let t804 = p.ixz_wrist_3_link * t742 - p.iyz_wrist_3_link * t743
+        - p.izz_wrist_3_link * t110
+        + (t170 * t740 + t146 * t759 + (t167 * t741 + t147 * t757))
+        + (p.ixz_ft_sensor * t742 - p.iyz_ft_sensor * t743 - p.izz_ft_sensor * t110
+            + (t186 * t740 + t146 * t770 + (t183 * t741 + t147 * t768))
+            + (T::lit(0.004) * t785 + T::lit(0.003) * t784
+                + (p.ixz_tool * t775 - p.iyz_tool * t776 - p.izz_tool * t110
+                    + (t217 * t773 + t192 * t790 + (t214 * t774 + t193 * t788)))));
+    let t805 = c_wrist_3_joint * t799 - s_wrist_3_joint * t800;
+    let t806 = t734 + t805;
+    let t807 = t735 + t801;
+    let t808 = t736 - (s_wrist_3_joint * t799 + c_wrist_3_joint * t800);
+    let t809 = T::lit(0.01634) * t736 + (-T::lit(0.09285)) * t735
+        + (p.ixx_wrist_2_link * t111 - t143 - (t145 + t108 * t739 + t109 * t738))
+        + (c_wrist_3_joint * t802 - s_wrist_3_joint * t803 + (-T::lit(0.09465)) * t801);
+    let t810 = T::lit(0.09285) * t734
+        + (t142 - p.izz_wrist_2_link * t110 + (t109 * t737 - (t144 - t107 * t739)))
+        + (t804 + T::lit(0.09465) * t805);
+    let t811 = (-T::lit(0.01634)) * t734
+        + (t108 * t140 + t107 * t738 - (t108 * t737 - t107 * t137)
+            - (p.ixy_wrist_2_link * t111 - p.iyz_wrist_2_link * t110))
+        - (s_wrist_3_joint * t802 + c_wrist_3_joint * t803);
+    let t812 = c_wrist_2_joint * t806 - t251 - (t252 + s_wrist_2_joint * t807);
+    let t813 = t248 + s_wrist_2_joint * t806 + (c_wrist_2_joint * t807 - t249);
+    let t814 = t253 + s_wrist_2_joint * t809 + (c_wrist_2_joint * t810 - t254);
+    let t815 = c_wrist_2_joint * t809 - s_wrist_2_joint * t246
+        - (c_wrist_2_joint * t247 + s_wrist_2_joint * t810) + T::lit(0.10915) * t808;
+    let t816 = T::lit(0.10915) * t812 - t811;
+    let t817 = s_wrist_1_joint * t812 - c_wrist_1_joint * t808;
+    let t818 = c_wrist_1_joint * t815 - s_wrist_1_joint * t816;
+    let t819 = s_wrist_1_joint * t815 + c_wrist_1_joint * t816 + T::lit(0.39225) * t813;
+    let t820 = t814 + (-T::lit(0.39225)) * t817;
+    let t821 = t146 * t147;
+    let t822 = t821 + t821;
+    let t823 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t159 + (T::lit(0.081141) * t150 - t157));
+    let t824 = t168 + p.ixx_wrist_3_link * t147;
+    let t825 = t165 + p.iyy_wrist_3_link * t146;
+    let t826 = p.ixz_wrist_3_link * t147 + p.iyz_wrist_3_link * t146;
+    let t827 = T::lit(0.0823) * t822 + (-T::lit(0.0823)) * t822;
+    let t828 = (-T::lit(0.0823)) * t159 + (T::lit(0.0823) * t150 - t157);
+    let t829 = p.m_ft_sensor * ((-T::lit(0.017)) * t159 + (t828 + T::lit(0.017) * t150));
+    let t830 = t184 + p.ixx_ft_sensor * t147;
+    let t831 = t181 + p.iyy_ft_sensor * t146;
+    let t832 = p.ixz_ft_sensor * t147 + p.iyz_ft_sensor * t146;
+    let t833 = (-T::lit(0.0375)) * t159 + (t828 + T::lit(0.0375) * t150);
+    let t834 = T::lit(0.003) * t193 + T::lit(0.004) * t192;
+    let t835 = t192 * t193;
+    let t836 = p.m_tool
+        * (t200 + (t199 + s_5 * t833)
+            - (t208 + t193 * t834 + T::lit(0.06) * (t148 * t193)));
+    let t837 = p.m_tool
+        * ((-T::lit(0.06)) * (t148 * t192) - (t192 * t834 - t207)
+            + (c_5 * t833 - t198 + T::lit(0.06) * t195));
+    let t838 = p.m_tool
+        * (T::lit(0.06) * t835 - t193 * t205 + (t192 * t202 + (-T::lit(0.06)) * t835)
+            + (t827 + (T::lit(0.0375) * t822 + (-T::lit(0.0375)) * t822)
+                + (T::lit(0.003) * t195 + T::lit(0.004) * t194)));
+    let t839 = t215 + p.ixx_tool * t193;
+    let t840 = t212 + p.iyy_tool * t192;
+    let t841 = p.ixz_tool * t193 + p.iyz_tool * t192;
+    let t842 = (-T::lit(0.003)) * t838 + (-T::lit(0.06)) * t837
+        - (t220 + p.ixx_tool * t195 + (t222 - t193 * t841 - t148 * t840));
+    let t843 = T::lit(0.06) * t836 + (-T::lit(0.004)) * t838
+        + (t221 + t192 * t841 - t148 * t839 - (t219 + p.iyy_tool * t194));
+    let t844 = c_5 * t836 - s_5 * t837;
+    let t845 = s_5 * t836 + c_5 * t837;
+    let t846 = t180 + t844;
+    let t847 = t829 + t845;
+    let t848 = t164 + t846;
+    let t849 = t823 + t847;
+    let t850 = p.m_wrist_3_link * (T::lit(0.081141) * t822 + (-T::lit(0.081141)) * t822)
+        + (p.m_ft_sensor * (t827 + (T::lit(0.017) * t822 + (-T::lit(0.017)) * t822))
+            + t838);
+    let t851 = (-T::lit(0.081141)) * t823
+        - (t173 + p.ixx_wrist_3_link * t150 + (t175 - t147 * t826 - t148 * t825))
+        + ((-T::lit(0.017)) * t829
+            - (t189 + p.ixx_ft_sensor * t150 + (t191 - t147 * t832 - t148 * t831))
+            + (c_5 * t842 - s_5 * t843 + (-T::lit(0.0375)) * t845)
+            + (-T::lit(0.0823)) * t847);
+    let t852 = T::lit(0.081141) * t164
+        + (t174 + t146 * t826 - t148 * t824 - (t172 + p.iyy_wrist_3_link * t149))
+        + (T::lit(0.017) * t180
+            + (t190 + t146 * t832 - t148 * t830 - (t188 + p.iyy_ft_sensor * t149))
+            + (s_5 * t842 + c_5 * t843 + T::lit(0.0375) * t844) + T::lit(0.0823) * t846);
+    let t853 = t146 * t167 - t147 * t824 - (t147 * t170 + t146 * t825)
+        - (p.ixz_wrist_3_link * t150 + p.iyz_wrist_3_link * t149)
+        + (t146 * t183 - t147 * t830 - (t147 * t186 + t146 * t831)
+            - (p.ixz_ft_sensor * t150 + p.iyz_ft_sensor * t149)
+            + (T::lit(0.004) * t837 + T::lit(0.003) * t836
+                + (t192 * t214 - t193 * t839 - (t193 * t217 + t192 * t840)
+                    - (p.ixz_tool * t195 + p.iyz_tool * t194))));
+    let t854 = c_wrist_3_joint * t848 - t237 - (t238 + s_wrist_3_joint * t849);
+    let t855 = t234 + s_wrist_3_joint * t848 + (c_wrist_3_joint * t849 - t235);
+    let t856 = t239 + s_wrist_3_joint * t851 + (c_wrist_3_joint * t852 - t240);
+    let t857 = c_wrist_3_joint * t851 - t241 - (t242 + s_wrist_3_joint * t852)
+        + (-T::lit(0.09465)) * t850;
+    let t858 = t853 + T::lit(0.09465) * t854;
+    let t859 = c_wrist_2_joint * t854 - s_wrist_2_joint * t850;
+    let t860 = s_wrist_2_joint * t854 + c_wrist_2_joint * t850;
+    let t861 = s_wrist_2_joint * t857 + c_wrist_2_joint * t858;
+    let t862 = c_wrist_2_joint * t857 - s_wrist_2_joint * t858
+        + (-T::lit(0.10915)) * t855;
+    let t863 = t856 + T::lit(0.10915) * t859;
+    let t864 = s_wrist_1_joint * t859 + c_wrist_1_joint * t855;
+    let t865 = c_wrist_1_joint * t862 - s_wrist_1_joint * t863;
+    let t866 = s_wrist_1_joint * t862 + c_wrist_1_joint * t863 + T::lit(0.39225) * t860;
+    let t867 = t861 + (-T::lit(0.39225)) * t864;
+    let t868 = c_shoulder_lift_joint * t11;
+    let t869 = t868 + t868;
+    let t870 = s_shoulder_lift_joint * t11 + c_shoulder_lift_joint * t10;
+    let t871 = p.m_upper_arm_link
+        * ((-T::lit(0.11336)) * t1 + (T::lit(0.11336) * t1 + (-T::lit(0.2125)) * t870));
+    let t872 = s_shoulder_lift_joint * p.izz_upper_arm_link
+        + c_shoulder_lift_joint * p.iyz_upper_arm_link;
+    let t873 = s_shoulder_lift_joint * p.iyz_upper_arm_link
+        + c_shoulder_lift_joint * p.iyy_upper_arm_link;
+    let t874 = s_shoulder_lift_joint * p.ixz_upper_arm_link
+        + c_shoulder_lift_joint * p.ixy_upper_arm_link;
+    let t875 = t1 * c_elbow_joint - t0 * s_elbow_joint + t2 * delbow_joint;
+    let t876 = t1 * s_elbow_joint + t0 * c_elbow_joint + delbow_joint * t3;
+    let t877 = (-T::lit(0.425)) * t0;
+    let t878 = t877 + t877;
+    let t879 = T::lit(0.425) * (c_elbow_joint * t869)
+        + (-T::lit(0.425)) * (s_elbow_joint * t870);
+    let t880 = (-T::lit(0.425)) * (c_elbow_joint * t870)
+        + (-T::lit(0.425)) * (s_elbow_joint * t869);
+    let t881 = t2 * t37;
+    let t882 = t881 + t881;
+    let t883 = t3 * t38;
+    let t884 = t3 * t37 + t2 * t36;
+    let t885 = p.m_forearm_link
+        * (T::lit(0.24225) * t882 + T::lit(0.0265) * t883
+            + (t879 + (-T::lit(0.0265)) * t876));
+    let t886 = p.m_forearm_link
+        * (T::lit(0.0265) * (t2 * t38) + (-T::lit(0.24225)) * t884
+            + (t880 + (-T::lit(0.0265)) * t875));
+    let t887 = p.m_forearm_link
+        * (t3 * t51 + (-T::lit(0.0265)) * (t3 * t36) + (-T::lit(0.0265)) * t882
+            + (t878 + (-T::lit(0.24225)) * t876));
+    let t888 = p.izz_forearm_link * t3 + t2 * p.iyz_forearm_link;
+    let t889 = p.iyz_forearm_link * t3 + t2 * p.iyy_forearm_link;
+    let t890 = p.ixz_forearm_link * t3 + t2 * p.ixy_forearm_link;
+    let t891 = c_wrist_1_joint * t875 - s_wrist_1_joint * t876 + dwrist_1_joint * t5;
+    let t892 = s_wrist_1_joint * t875 + c_wrist_1_joint * t876 + dwrist_1_joint * t4;
+    let t893 = t879 + T::lit(0.39225) * t882;
+    let t894 = t880 + (-T::lit(0.39225)) * t884;
+    let t895 = (-T::lit(0.39225)) * t883 + (t878 + (-T::lit(0.39225)) * t876);
+    let t896 = c_wrist_1_joint * t893 + s_wrist_1_joint * t894;
+    let t897 = c_wrist_1_joint * t894 - s_wrist_1_joint * t893;
+    let t898 = t4 * t72;
+    let t899 = t5 * t72;
+    let t900 = t4 * t70;
+    let t901 = t900 + t900;
+    let t902 = t5 * t71;
+    let t903 = p.m_wrist_1_link
+        * ((-T::lit(0.01634)) * (t4 * t71 + t5 * t70) + T::lit(0.10735) * t898
+            + (t896 + (-T::lit(0.10735)) * t892));
+    let t904 = p.m_wrist_1_link
+        * (T::lit(0.10735) * t899 + T::lit(0.01634) * t901
+            + (t897 + (-T::lit(0.10735)) * t891));
+    let t905 = p.m_wrist_1_link
+        * ((-T::lit(0.10735)) * t901 - (t5 * t85 + T::lit(0.10735) * t902)
+            + (t895 + (-T::lit(0.01634)) * t891));
+    let t906 = t4 * p.ixx_wrist_1_link - t5 * p.ixz_wrist_1_link;
+    let t907 = t5 * p.izz_wrist_1_link - t4 * p.ixz_wrist_1_link;
+    let t908 = t4 * p.ixy_wrist_1_link - t5 * p.iyz_wrist_1_link;
+    let t909 = c_wrist_2_joint * t891 - dwrist_2_joint * t7;
+    let t910 = s_wrist_2_joint * t891 + dwrist_2_joint * t6;
+    let t911 = T::lit(0.10915) * t898 + (t896 + (-T::lit(0.10915)) * t892);
+    let t912 = T::lit(0.10915) * t899 + (t897 + (-T::lit(0.10915)) * t891);
+    let t913 = t895 + ((-T::lit(0.10915)) * t901 + (-T::lit(0.10915)) * (t902 + t902));
+    let t914 = c_wrist_2_joint * t911 + s_wrist_2_joint * t913;
+    let t915 = c_wrist_2_joint * t913 - s_wrist_2_joint * t911;
+    let t916 = T::lit(0.01634) * t5 + (-T::lit(0.09285)) * t7;
+    let t917 = t6 * t109 - t5 * t107;
+    let t918 = t6 * t107;
+    let t919 = t918 + t918;
+    let t920 = p.m_wrist_2_link
+        * (T::lit(0.01634) * (t6 * t108 - t7 * t107) + T::lit(0.09285) * t917
+            + (t914 + ((-T::lit(0.09285)) * t910 + (-T::lit(0.01634)) * t892)));
+    let t921 = p.m_wrist_2_link
+        * (t109 * t916 - t5 * t127 + (-T::lit(0.01634)) * t919
+            + (t915 + (-T::lit(0.09285)) * t909));
+    let t922 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t919 - (t108 * t916 - t7 * t127)
+            + (T::lit(0.01634) * t909 - t912));
+    let t923 = t5 * p.ixy_wrist_2_link
+        + (t6 * p.ixx_wrist_2_link - t7 * p.ixz_wrist_2_link);
+    let t924 = t5 * p.iyz_wrist_2_link
+        + (t6 * p.ixz_wrist_2_link - t7 * p.izz_wrist_2_link);
+    let t925 = t5 * p.iyy_wrist_2_link
+        + (t6 * p.ixy_wrist_2_link - t7 * p.iyz_wrist_2_link);
+    let t926 = t5 * s_wrist_3_joint + t6 * c_wrist_3_joint;
+    let t927 = t6 * s_wrist_3_joint - t5 * c_wrist_3_joint;
+    let t928 = c_wrist_3_joint * t909 - s_wrist_3_joint * t892 - dwrist_3_joint * t927;
+    let t929 = s_wrist_3_joint * t909 + c_wrist_3_joint * t892 + dwrist_3_joint * t926;
+    let t930 = t7 * t108;
+    let t931 = T::lit(0.09465) * t917 + (t914 + (-T::lit(0.09465)) * t910);
+    let t932 = (-T::lit(0.09465)) * (t7 * t109 + t5 * t108)
+        + (t915 + (-T::lit(0.09465)) * t909);
+    let t933 = (-T::lit(0.09465)) * t919 + T::lit(0.09465) * (t930 + t930) - t912;
+    let t934 = c_wrist_3_joint * t931 - s_wrist_3_joint * t933;
+    let t935 = s_wrist_3_joint * t931 + c_wrist_3_joint * t933;
+    let t936 = t148 * t926 - t7 * t146;
+    let t937 = t148 * t927 - t7 * t147;
+    let t938 = t146 * t926;
+    let t939 = t938 + t938;
+    let t940 = t147 * t927;
+    let t941 = t940 + t940;
+    let t942 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t936 + (t934 + (-T::lit(0.081141)) * t929));
+    let t943 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t937 + ((-T::lit(0.081141)) * t928 - t935));
+    let t944 = p.ixx_wrist_3_link * t926 - p.ixy_wrist_3_link * t927
+        - t7 * p.ixz_wrist_3_link;
+    let t945 = p.ixy_wrist_3_link * t926 - p.iyy_wrist_3_link * t927
+        - t7 * p.iyz_wrist_3_link;
+    let t946 = p.ixz_wrist_3_link * t926 - p.iyz_wrist_3_link * t927
+        - t7 * p.izz_wrist_3_link;
+    let t947 = T::lit(0.0823) * t936 + (t934 + (-T::lit(0.0823)) * t929);
+    let t948 = (-T::lit(0.0823)) * t937 + ((-T::lit(0.0823)) * t928 - t935);
+    let t949 = t932 + ((-T::lit(0.0823)) * t939 + (-T::lit(0.0823)) * t941);
+    let t950 = p.m_ft_sensor * (T::lit(0.017) * t936 + (t947 + (-T::lit(0.017)) * t929));
+    let t951 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t937 + (t948 + (-T::lit(0.017)) * t928));
+    let t952 = p.ixx_ft_sensor * t926 - p.ixy_ft_sensor * t927 - t7 * p.ixz_ft_sensor;
+    let t953 = p.ixy_ft_sensor * t926 - p.iyy_ft_sensor * t927 - t7 * p.iyz_ft_sensor;
+    let t954 = p.ixz_ft_sensor * t926 - p.iyz_ft_sensor * t927 - t7 * p.izz_ft_sensor;
+    let t955 = c_5 * t926 - s_5 * t927;
+    let t956 = s_5 * t926 + c_5 * t927;
+    let t957 = c_5 * t928 - s_5 * t929;
+    let t958 = s_5 * t928 + c_5 * t929;
+    let t959 = T::lit(0.0375) * t936 + (t947 + (-T::lit(0.0375)) * t929);
+    let t960 = (-T::lit(0.0375)) * t937 + (t948 + (-T::lit(0.0375)) * t928);
+    let t961 = (-T::lit(0.06)) * t956 + (-T::lit(0.003)) * t7;
+    let t962 = (-T::lit(0.004)) * t7 + (-T::lit(0.06)) * t955;
+    let t963 = (-T::lit(0.003)) * t955 + T::lit(0.004) * t956;
+    let t964 = p.m_tool
+        * (c_5 * t959 + s_5 * t960 + ((-T::lit(0.06)) * t958 + (-T::lit(0.003)) * t910)
+            - (t206 * t956 + t193 * t963 + (t148 * t962 - t7 * t205)));
+    let t965 = p.m_tool
+        * (t148 * t961 - t7 * t202 - (t206 * t955 + t192 * t963)
+            + (c_5 * t960 - s_5 * t959
+                + ((-T::lit(0.004)) * t910 + (-T::lit(0.06)) * t957)));
+    let t966 = p.m_tool
+        * (t205 * t955 + t192 * t962 + (t202 * t956 + t193 * t961)
+            + (t949 + ((-T::lit(0.0375)) * t939 + (-T::lit(0.0375)) * t941)
+                + ((-T::lit(0.003)) * t957 + T::lit(0.004) * t958)));
+    let t967 = p.ixx_tool * t955 - p.ixy_tool * t956 - t7 * p.ixz_tool;
+    let t968 = p.ixy_tool * t955 - p.iyy_tool * t956 - t7 * p.iyz_tool;
+    let t969 = p.ixz_tool * t955 - p.iyz_tool * t956 - t7 * p.izz_tool;
+    let t970 = (-T::lit(0.003)) * t966 + (-T::lit(0.06)) * t965
+        + (p.ixx_tool * t957 - p.ixy_tool * t958 - p.ixz_tool * t910
+            - (t218 * t956 + t193 * t969 + (t148 * t968 - t7 * t217)));
+    let t971 = T::lit(0.06) * t964 + (-T::lit(0.004)) * t966
+        + (p.ixy_tool * t957 - p.iyy_tool * t958 - p.iyz_tool * t910
+            + (t148 * t967 - t7 * t214 - (t218 * t955 + t192 * t969)));
+    let t972 = c_5 * t964 - s_5 * t965;
+    let t973 = s_5 * t964 + c_5 * t965;
+    let t974 = t950 + t972;
+    let t975 = t951 + t973;
+    let t976 = t942 + t974;
+    let t977 = t943 + t975;
+    let t978 = p.m_wrist_3_link
+        * (t932 + ((-T::lit(0.081141)) * t939 + (-T::lit(0.081141)) * t941))
+        + (p.m_ft_sensor * (t949 + ((-T::lit(0.017)) * t939 + (-T::lit(0.017)) * t941))
+            + t966);
+    let t979 = (-T::lit(0.081141)) * t943
+        + (p.ixx_wrist_3_link * t928 - p.ixy_wrist_3_link * t929
+            - p.ixz_wrist_3_link * t910
+            - (t171 * t927 + t147 * t946 + (t148 * t945 - t7 * t170)))
+        + ((-T::lit(0.017)) * t951
+            + (p.ixx_ft_sensor * t928 - p.ixy_ft_sensor * t929 - p.ixz_ft_sensor * t910
+                - (t187 * t927 + t147 * t954 + (t148 * t953 - t7 * t186)))
+            + (c_5 * t970 - s_5 * t971 + (-T::lit(0.0375)) * t973)
+            + (-T::lit(0.0823)) * t975);
+    let t980 = T::lit(0.081141) * t942
+        + (p.ixy_wrist_3_link * t928 - p.iyy_wrist_3_link * t929
+            - p.iyz_wrist_3_link * t910
+            + (t148 * t944 - t7 * t167 - (t171 * t926 + t146 * t946)))
+        + (T::lit(0.017) * t950
+            + (p.ixy_ft_sensor * t928 - p.iyy_ft_sensor * t929 - p.iyz_ft_sensor * t910
+                + (t148 * t952 - t7 * t183 - (t187 * t926 + t146 * t954)))
+            + (s_5 * t970 + c_5 * t971 + T::lit(0.0375) * t972) + T::lit(0.0823) * t974);
+    let t981 = p.ixz_wrist_3_link * t928 - p.iyz_wrist_3_link * t929
+        - p.izz_wrist_3_link * t910
+        + (t170 * t926 + t146 * t945 + (t167 * t927 + t147 * t944))
+        + (p.ixz_ft_sensor * t928 - p.iyz_ft_sensor * t929 - p.izz_ft_sensor * t910
+            + (t186 * t926 + t146 * t953 + (t183 * t927 + t147 * t952))
+            + (T::lit(0.004) * t965 + T::lit(0.003) * t964
+                + (p.ixz_tool * t957 - p.iyz_tool * t958 - p.izz_tool * t910
+                    + (t217 * t955 + t192 * t968 + (t214 * t956 + t193 * t967)))));
+    let t982 = c_wrist_3_joint * t976 - s_wrist_3_joint * t977;
+    let t983 = t920 + t982;
+    let t984 = t921 + t978;
+    let t985 = t922 - (s_wrist_3_joint * t976 + c_wrist_3_joint * t977);
+    let t986 = T::lit(0.01634) * t922 + (-T::lit(0.09285)) * t921
+        + (p.ixx_wrist_2_link * t909 - p.ixz_wrist_2_link * t910
+            - p.ixy_wrist_2_link * t892
+            - (t7 * t141 + t108 * t925 + (t109 * t924 - t5 * t140)))
+        + (c_wrist_3_joint * t979 - s_wrist_3_joint * t980 + (-T::lit(0.09465)) * t978);
+    let t987 = T::lit(0.09285) * t920
+        + (p.ixz_wrist_2_link * t909 - p.izz_wrist_2_link * t910
+            - p.iyz_wrist_2_link * t892
+            + (t109 * t923 - t5 * t137 - (t6 * t141 - t107 * t925)))
+        + (t981 + T::lit(0.09465) * t982);
+    let t988 = (-T::lit(0.01634)) * t920
+        + (p.iyy_wrist_2_link * t892
+            - (p.ixy_wrist_2_link * t909 - p.iyz_wrist_2_link * t910)
+            + (t6 * t140 + t107 * t924 - (t108 * t923 - t7 * t137)))
+        - (s_wrist_3_joint * t979 + c_wrist_3_joint * t980);
+    let t989 = c_wrist_2_joint * t983 - s_wrist_2_joint * t984;
+    let t990 = t903 + t989;
+    let t991 = t904 - t985;
+    let t992 = t905 + (s_wrist_2_joint * t983 + c_wrist_2_joint * t984);
+    let t993 = (-T::lit(0.01634)) * t905 + (-T::lit(0.10735)) * t904
+        + (p.ixx_wrist_1_link * t891 + p.ixz_wrist_1_link * t892
+            + (t5 * t102 + t71 * t908 - t72 * t907))
+        + (c_wrist_2_joint * t986 - s_wrist_2_joint * t987 + T::lit(0.10915) * t985);
+    let t994 = T::lit(0.10735) * t903
+        + (t72 * t906 - (t4 * t102 + t70 * t908)
+            - (p.ixz_wrist_1_link * t891 + p.izz_wrist_1_link * t892))
+        + (T::lit(0.10915) * t989 - t988);
+    let t995 = T::lit(0.01634) * t903
+        + (p.ixy_wrist_1_link * t891 + p.iyz_wrist_1_link * t892
+            + (t4 * t101 + t70 * t907 - (t5 * t98 + t71 * t906)))
+        + (s_wrist_2_joint * t986 + c_wrist_2_joint * t987);
+    let t996 = s_wrist_1_joint * t990 + c_wrist_1_joint * t991;
+    let t997 = (-T::lit(0.0265)) * t886
+        + (p.izz_forearm_link * t875 - p.iyz_forearm_link * t876
+            + (t2 * t65 - t37 * t890 - t38 * t889))
+        + (c_wrist_1_joint * t993 - s_wrist_1_joint * t994);
+    let t998 = T::lit(0.0265) * t885 + T::lit(0.24225) * t887
+        + (p.iyz_forearm_link * t875 - p.iyy_forearm_link * t876
+            + (t38 * t888 - (t3 * t65 - t36 * t890)))
+        + (s_wrist_1_joint * t993 + c_wrist_1_joint * t994 + T::lit(0.39225) * t992);
+    let t999 = (-T::lit(0.24225)) * t886
+        + (t3 * t64 + t36 * t889 - (t2 * t61 + t37 * t888)
+            - (p.ixz_forearm_link * t875 - p.ixy_forearm_link * t876))
+        + (t995 + (-T::lit(0.39225)) * t996);
+    let t1000 = (-T::lit(0.2125)) * t10;
+    let t1001 = p.m_upper_arm_link * (T::lit(0.11336) * t11 + (-T::lit(0.11336)) * t11);
+    let t1002 = (-T::lit(0.425)) * t10;
+    let t1003 = dshoulder_lift_joint + dshoulder_lift_joint;
+    let t1004 = t1002 + t1002;
+    let t1005 = T::lit(0.425) * (c_elbow_joint * t1003);
+    let t1006 = s_elbow_joint * t1003;
+    let t1007 = (-T::lit(0.24225)) * t36;
+    let t1008 = t49 + t51;
+    let t1009 = p.m_forearm_link * (t50 + t1005 - t1008);
+    let t1010 = p.m_forearm_link * (t48 + (t423 + (-T::lit(0.425)) * t1006));
+    let t1011 = p.m_forearm_link * (t1007 + (t1004 + t1007));
+    let t1012 = t432 + (p.ixx_forearm_link * t37 - (t64 - t63));
+    let t1013 = t433 + (t61 - t60 - p.ixx_forearm_link * t36);
+    let t1014 = t434 - t434;
+    let t1015 = (-T::lit(0.39225)) * t36;
+    let t1016 = t38 + t38;
+    let t1017 = t1005 + T::lit(0.39225) * t1016;
+    let t1018 = t1015 + (t1004 + t1015);
+    let t1019 = c_wrist_1_joint * t1017 + (-T::lit(0.425)) * (s_wrist_1_joint * t1006);
+    let t1020 = (-T::lit(0.425)) * (c_wrist_1_joint * t1006) - s_wrist_1_joint * t1017;
+    let t1021 = (-T::lit(0.10735)) * t71;
+    let t1022 = (-T::lit(0.01634)) * t71;
+    let t1023 = t84 + t85;
+    let t1024 = p.m_wrist_1_link * (t86 + (t87 + t1019));
+    let t1025 = p.m_wrist_1_link * (t1023 + (t1020 + t1021));
+    let t1026 = p.m_wrist_1_link * (t1022 + (t1018 + t1022));
+    let t1027 = t456 + (p.iyy_wrist_1_link * t71 - (t101 - t100));
+    let t1028 = t97 + t98 - p.iyy_wrist_1_link * t70 - t457;
+    let t1029 = t458 - t458;
+    let t1030 = c_wrist_2_joint * dwrist_2_joint + t462;
+    let t1031 = s_wrist_2_joint * dwrist_2_joint + t463;
+    let t1032 = (-T::lit(0.10915)) * t71;
+    let t1033 = t115 + (t116 + t1019);
+    let t1034 = t114 + (t1020 + t1032);
+    let t1035 = c_wrist_2_joint * t1033 + s_wrist_2_joint * t1018;
+    let t1036 = c_wrist_2_joint * t1018 - s_wrist_2_joint * t1033;
+    let t1037 = t88 + (-T::lit(0.09285)) * t1031;
+    let t1038 = (-T::lit(0.09285)) * t1030;
+    let t1039 = T::lit(0.01634) * t1030;
+    let t1040 = s_wrist_2_joint * t109;
+    let t1041 = T::lit(0.01634) * (s_wrist_2_joint * t108 + c_wrist_2_joint * t107)
+        + T::lit(0.09285) * t1040;
+    let t1042 = c_wrist_2_joint * t109;
+    let t1043 = s_wrist_2_joint * t107;
+    let t1044 = t1043 + t1043;
+    let t1045 = T::lit(0.09285) * t1042 + (-T::lit(0.01634)) * t1044;
+    let t1046 = c_wrist_2_joint * t108;
+    let t1047 = (-T::lit(0.09285)) * t1044
+        - (c_wrist_2_joint * t127 + T::lit(0.09285) * t1046);
+    let t1048 = p.m_wrist_2_link * (t1041 + (t1035 + t1037));
+    let t1049 = p.m_wrist_2_link * (t1045 + (t1036 + t1038));
+    let t1050 = p.m_wrist_2_link * (t1047 + (t1039 - t1034));
+    let t1051 = s_wrist_2_joint * p.ixx_wrist_2_link
+        + c_wrist_2_joint * p.ixz_wrist_2_link;
+    let t1052 = s_wrist_2_joint * p.ixz_wrist_2_link
+        + c_wrist_2_joint * p.izz_wrist_2_link;
+    let t1053 = s_wrist_2_joint * p.ixy_wrist_2_link
+        + c_wrist_2_joint * p.iyz_wrist_2_link;
+    let t1054 = p.ixx_wrist_2_link * t1030 - p.ixz_wrist_2_link * t1031 - t486
+        + (c_wrist_2_joint * t141 - t108 * t1053 - t109 * t1052);
+    let t1055 = p.ixz_wrist_2_link * t1030 - p.izz_wrist_2_link * t1031 - t488
+        + (t109 * t1051 - (s_wrist_2_joint * t141 - t107 * t1053));
+    let t1056 = t490 - (p.ixy_wrist_2_link * t1030 - p.iyz_wrist_2_link * t1031)
+        + (s_wrist_2_joint * t140 + t107 * t1052
+            - (c_wrist_2_joint * t137 + t108 * t1051));
+    let t1057 = c_wrist_3_joint * t1030 - t495 - dwrist_3_joint * t8;
+    let t1058 = t497 + s_wrist_3_joint * t1030 + dwrist_3_joint * t9;
+    let t1059 = (-T::lit(0.09465)) * t1031;
+    let t1060 = (-T::lit(0.09465)) * t1030;
+    let t1061 = T::lit(0.09465) * t1040;
+    let t1062 = T::lit(0.09465) * t1042;
+    let t1063 = (-T::lit(0.09465)) * t1044 + (-T::lit(0.09465)) * (t1046 + t1046);
+    let t1064 = t1061 + (t1035 + t1059);
+    let t1065 = t1062 + (t1036 + t1060);
+    let t1066 = t1063 - t1034;
+    let t1067 = c_wrist_3_joint * t1064 - s_wrist_3_joint * t1066;
+    let t1068 = s_wrist_3_joint * t1064 + c_wrist_3_joint * t1066;
+    let t1069 = (-T::lit(0.081141)) * t1058;
+    let t1070 = (-T::lit(0.081141)) * t1057;
+    let t1071 = t9 * t148 + c_wrist_2_joint * t146;
+    let t1072 = T::lit(0.081141) * t1071;
+    let t1073 = t8 * t148 + c_wrist_2_joint * t147;
+    let t1074 = (-T::lit(0.081141)) * t1073;
+    let t1075 = t9 * t146;
+    let t1076 = t1075 + t1075;
+    let t1077 = t8 * t147;
+    let t1078 = t1077 + t1077;
+    let t1079 = (-T::lit(0.081141)) * t1076 + (-T::lit(0.081141)) * t1078;
+    let t1080 = p.m_wrist_3_link * (t1072 + (t1067 + t1069));
+    let t1081 = p.m_wrist_3_link * (t1074 + (t1070 - t1068));
+    let t1082 = c_wrist_2_joint * p.ixz_wrist_3_link
+        + (t9 * p.ixx_wrist_3_link - t8 * p.ixy_wrist_3_link);
+    let t1083 = c_wrist_2_joint * p.iyz_wrist_3_link
+        + (t9 * p.ixy_wrist_3_link - t8 * p.iyy_wrist_3_link);
+    let t1084 = c_wrist_2_joint * p.izz_wrist_3_link
+        + (t9 * p.ixz_wrist_3_link - t8 * p.iyz_wrist_3_link);
+    let t1085 = p.ixx_wrist_3_link * t1057 - p.ixy_wrist_3_link * t1058
+        - p.ixz_wrist_3_link * t1031
+        - (t8 * t171 + t147 * t1084 + (c_wrist_2_joint * t170 + t148 * t1083));
+    let t1086 = p.ixy_wrist_3_link * t1057 - p.iyy_wrist_3_link * t1058
+        - p.iyz_wrist_3_link * t1031
+        + (c_wrist_2_joint * t167 + t148 * t1082 - (t9 * t171 + t146 * t1084));
+    let t1087 = p.ixz_wrist_3_link * t1057 - p.iyz_wrist_3_link * t1058
+        - p.izz_wrist_3_link * t1031
+        + (t9 * t170 + t146 * t1083 + (t8 * t167 + t147 * t1082));
+    let t1088 = (-T::lit(0.0823)) * t1058;
+    let t1089 = (-T::lit(0.0823)) * t1057;
+    let t1090 = T::lit(0.0823) * t1071;
+    let t1091 = (-T::lit(0.0823)) * t1073;
+    let t1092 = (-T::lit(0.0823)) * t1076 + (-T::lit(0.0823)) * t1078;
+    let t1093 = t1090 + (t1067 + t1088);
+    let t1094 = t1091 + (t1089 - t1068);
+    let t1095 = t1065 + t1092;
+    let t1096 = (-T::lit(0.017)) * t1058;
+    let t1097 = (-T::lit(0.017)) * t1057;
+    let t1098 = T::lit(0.017) * t1071;
+    let t1099 = (-T::lit(0.017)) * t1073;
+    let t1100 = (-T::lit(0.017)) * t1076 + (-T::lit(0.017)) * t1078;
+    let t1101 = p.m_ft_sensor * (t1098 + (t1093 + t1096));
+    let t1102 = p.m_ft_sensor * (t1099 + (t1094 + t1097));
+    let t1103 = c_wrist_2_joint * p.ixz_ft_sensor
+        + (t9 * p.ixx_ft_sensor - t8 * p.ixy_ft_sensor);
+    let t1104 = c_wrist_2_joint * p.iyz_ft_sensor
+        + (t9 * p.ixy_ft_sensor - t8 * p.iyy_ft_sensor);
+    let t1105 = c_wrist_2_joint * p.izz_ft_sensor
+        + (t9 * p.ixz_ft_sensor - t8 * p.iyz_ft_sensor);
+    let t1106 = p.ixx_ft_sensor * t1057 - p.ixy_ft_sensor * t1058
+        - p.ixz_ft_sensor * t1031
+        - (t8 * t187 + t147 * t1105 + (c_wrist_2_joint * t186 + t148 * t1104));
+    let t1107 = p.ixy_ft_sensor * t1057 - p.iyy_ft_sensor * t1058
+        - p.iyz_ft_sensor * t1031
+        + (c_wrist_2_joint * t183 + t148 * t1103 - (t9 * t187 + t146 * t1105));
+    let t1108 = p.ixz_ft_sensor * t1057 - p.iyz_ft_sensor * t1058
+        - p.izz_ft_sensor * t1031
+        + (t9 * t186 + t146 * t1104 + (t8 * t183 + t147 * t1103));
+    let t1109 = t9 * c_5 - t8 * s_5;
+    let t1110 = t9 * s_5 + t8 * c_5;
+    let t1111 = c_5 * t1057 - s_5 * t1058;
+    let t1112 = s_5 * t1057 + c_5 * t1058;
+    let t1113 = (-T::lit(0.0375)) * t1058;
+    let t1114 = (-T::lit(0.0375)) * t1057;
+    let t1115 = T::lit(0.0375) * t1071;
+    let t1116 = (-T::lit(0.0375)) * t1073;
+    let t1117 = (-T::lit(0.0375)) * t1076 + (-T::lit(0.0375)) * t1078;
+    let t1118 = t1115 + (t1093 + t1113);
+    let t1119 = t1116 + (t1094 + t1114);
+    let t1120 = (-T::lit(0.06)) * t1112 + (-T::lit(0.003)) * t1031;
+    let t1121 = (-T::lit(0.004)) * t1031 + (-T::lit(0.06)) * t1111;
+    let t1122 = (-T::lit(0.003)) * t1111 + T::lit(0.004) * t1112;
+    let t1123 = (-T::lit(0.06)) * t1110 + T::lit(0.003) * c_wrist_2_joint;
+    let t1124 = T::lit(0.004) * c_wrist_2_joint + (-T::lit(0.06)) * t1109;
+    let t1125 = (-T::lit(0.003)) * t1109 + T::lit(0.004) * t1110;
+    let t1126 = t206 * t1110 + t193 * t1125 + (c_wrist_2_joint * t205 + t148 * t1124);
+    let t1127 = c_wrist_2_joint * t202 + t148 * t1123 - (t206 * t1109 + t192 * t1125);
+    let t1128 = t205 * t1109 + t192 * t1124 + (t202 * t1110 + t193 * t1123);
+    let t1129 = p.m_tool * (c_5 * t1118 + s_5 * t1119 + t1120 - t1126);
+    let t1130 = p.m_tool * (t1127 + (c_5 * t1119 - s_5 * t1118 + t1121));
+    let t1131 = p.m_tool * (t1128 + (t1095 + t1117 + t1122));
+    let t1132 = c_wrist_2_joint * p.ixz_tool + (p.ixx_tool * t1109 - p.ixy_tool * t1110);
+    let t1133 = c_wrist_2_joint * p.iyz_tool + (p.ixy_tool * t1109 - p.iyy_tool * t1110);
+    let t1134 = c_wrist_2_joint * p.izz_tool + (p.ixz_tool * t1109 - p.iyz_tool * t1110);
+    let t1135 = p.ixx_tool * t1111 - p.ixy_tool * t1112 - p.ixz_tool * t1031
+        - (t218 * t1110 + t193 * t1134 + (c_wrist_2_joint * t217 + t148 * t1133));
+    let t1136 = p.ixy_tool * t1111 - p.iyy_tool * t1112 - p.iyz_tool * t1031
+        + (c_wrist_2_joint * t214 + t148 * t1132 - (t218 * t1109 + t192 * t1134));
+    let t1137 = p.ixz_tool * t1111 - p.iyz_tool * t1112 - p.izz_tool * t1031
+        + (t217 * t1109 + t192 * t1133 + (t214 * t1110 + t193 * t1132));
+    let t1138 = (-T::lit(0.003)) * t1131 + (-T::lit(0.06)) * t1130 + t1135;
+    let t1139 = T::lit(0.06) * t1129 + (-T::lit(0.004)) * t1131 + t1136;
+    let t1140 = c_5 * t1129 - s_5 * t1130;
+    let t1141 = s_5 * t1129 + c_5 * t1130;
+    let t1142 = t1101 + t1140;
+    let t1143 = t1102 + t1141;
+    let t1144 = t1080 + t1142;
+    let t1145 = t1081 + t1143;
+    let t1146 = p.m_wrist_3_link * (t1065 + t1079)
+        + (p.m_ft_sensor * (t1095 + t1100) + t1131);
+    let t1147 = (-T::lit(0.081141)) * t1081 + t1085
+        + ((-T::lit(0.017)) * t1102 + t1106
+            + (c_5 * t1138 - s_5 * t1139 + (-T::lit(0.0375)) * t1141)
+            + (-T::lit(0.0823)) * t1143);
+    let t1148 = T::lit(0.081141) * t1080 + t1086
+        + (T::lit(0.017) * t1101 + t1107
+            + (s_5 * t1138 + c_5 * t1139 + T::lit(0.0375) * t1140)
+            + T::lit(0.0823) * t1142);
+    let t1149 = t1087
+        + (t1108 + (T::lit(0.004) * t1130 + T::lit(0.003) * t1129 + t1137));
+    let t1150 = c_wrist_3_joint * t1144 - s_wrist_3_joint * t1145;
+    let t1151 = t1048 + t1150;
+    let t1152 = t1049 + t1146;
+    let t1153 = t1050 - (s_wrist_3_joint * t1144 + c_wrist_3_joint * t1145);
+    let t1154 = T::lit(0.01634) * t1050 + (-T::lit(0.09285)) * t1049 + t1054
+        + (c_wrist_3_joint * t1147 - s_wrist_3_joint * t1148
+            + (-T::lit(0.09465)) * t1146);
+    let t1155 = T::lit(0.09285) * t1048 + t1055 + (t1149 + T::lit(0.09465) * t1150);
+    let t1156 = (-T::lit(0.01634)) * t1048 + t1056
+        - (s_wrist_3_joint * t1147 + c_wrist_3_joint * t1148);
+    let t1157 = c_wrist_2_joint * t1151 - s_wrist_2_joint * t1152;
+    let t1158 = t1024 + t1157;
+    let t1159 = t1025 - t1153;
+    let t1160 = t1026 + (s_wrist_2_joint * t1151 + c_wrist_2_joint * t1152);
+    let t1161 = (-T::lit(0.01634)) * t1026 + (-T::lit(0.10735)) * t1025 + t1027
+        + (c_wrist_2_joint * t1154 - s_wrist_2_joint * t1155 + T::lit(0.10915) * t1153);
+    let t1162 = T::lit(0.10735) * t1024 + t1028 + (T::lit(0.10915) * t1157 - t1156);
+    let t1163 = T::lit(0.01634) * t1024 + t1029
+        + (s_wrist_2_joint * t1154 + c_wrist_2_joint * t1155);
+    let t1164 = s_wrist_1_joint * t1158 + c_wrist_1_joint * t1159;
+    let t1165 = (-T::lit(0.0265)) * t1010 + t1012
+        + (c_wrist_1_joint * t1161 - s_wrist_1_joint * t1162);
+    let t1166 = T::lit(0.0265) * t1009 + T::lit(0.24225) * t1011 + t1013
+        + (s_wrist_1_joint * t1161 + c_wrist_1_joint * t1162 + T::lit(0.39225) * t1160);
+    let t1167 = (-T::lit(0.24225)) * t1010 + t1014
+        + (t1163 + (-T::lit(0.39225)) * t1164);
+    let t1168 = p.m_forearm_link * (t50 - t1008);
+    let t1169 = p.m_forearm_link * (t48 + t423);
+    let t1170 = p.m_forearm_link * (t1007 + t1007);
+    let t1171 = t1015 + t1015;
+    let t1172 = T::lit(0.39225) * (c_wrist_1_joint * t1016);
+    let t1173 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1016);
+    let t1174 = p.m_wrist_1_link * (t86 + (t87 + t1172));
+    let t1175 = p.m_wrist_1_link * (t1023 + (t1021 + t1173));
+    let t1176 = p.m_wrist_1_link * (t1022 + (t1022 + t1171));
+    let t1177 = t115 + (t116 + t1172);
+    let t1178 = t114 + (t1032 + t1173);
+    let t1179 = c_wrist_2_joint * t1177 + s_wrist_2_joint * t1171;
+    let t1180 = c_wrist_2_joint * t1171 - s_wrist_2_joint * t1177;
+    let t1181 = p.m_wrist_2_link * (t1041 + (t1037 + t1179));
+    let t1182 = p.m_wrist_2_link * (t1045 + (t1038 + t1180));
+    let t1183 = p.m_wrist_2_link * (t1047 + (t1039 - t1178));
+    let t1184 = t1061 + (t1059 + t1179);
+    let t1185 = t1062 + (t1060 + t1180);
+    let t1186 = t1063 - t1178;
+    let t1187 = c_wrist_3_joint * t1184 - s_wrist_3_joint * t1186;
+    let t1188 = s_wrist_3_joint * t1184 + c_wrist_3_joint * t1186;
+    let t1189 = p.m_wrist_3_link * (t1072 + (t1069 + t1187));
+    let t1190 = p.m_wrist_3_link * (t1074 + (t1070 - t1188));
+    let t1191 = t1090 + (t1088 + t1187);
+    let t1192 = t1091 + (t1089 - t1188);
+    let t1193 = t1092 + t1185;
+    let t1194 = p.m_ft_sensor * (t1098 + (t1096 + t1191));
+    let t1195 = p.m_ft_sensor * (t1099 + (t1097 + t1192));
+    let t1196 = t1115 + (t1113 + t1191);
+    let t1197 = t1116 + (t1114 + t1192);
+    let t1198 = p.m_tool * (t1120 + (c_5 * t1196 + s_5 * t1197) - t1126);
+    let t1199 = p.m_tool * (t1127 + (t1121 + (c_5 * t1197 - s_5 * t1196)));
+    let t1200 = p.m_tool * (t1128 + (t1122 + (t1117 + t1193)));
+    let t1201 = t1135 + ((-T::lit(0.003)) * t1200 + (-T::lit(0.06)) * t1199);
+    let t1202 = t1136 + (T::lit(0.06) * t1198 + (-T::lit(0.004)) * t1200);
+    let t1203 = c_5 * t1198 - s_5 * t1199;
+    let t1204 = s_5 * t1198 + c_5 * t1199;
+    let t1205 = t1194 + t1203;
+    let t1206 = t1195 + t1204;
+    let t1207 = t1189 + t1205;
+    let t1208 = t1190 + t1206;
+    let t1209 = p.m_wrist_3_link * (t1079 + t1185)
+        + (p.m_ft_sensor * (t1100 + t1193) + t1200);
+    let t1210 = t1085 + (-T::lit(0.081141)) * t1190
+        + (t1106 + (-T::lit(0.017)) * t1195
+            + (c_5 * t1201 - s_5 * t1202 + (-T::lit(0.0375)) * t1204)
+            + (-T::lit(0.0823)) * t1206);
+    let t1211 = t1086 + T::lit(0.081141) * t1189
+        + (t1107 + T::lit(0.017) * t1194
+            + (s_5 * t1201 + c_5 * t1202 + T::lit(0.0375) * t1203)
+            + T::lit(0.0823) * t1205);
+    let t1212 = t1087
+        + (t1108 + (t1137 + (T::lit(0.004) * t1199 + T::lit(0.003) * t1198)));
+    let t1213 = c_wrist_3_joint * t1207 - s_wrist_3_joint * t1208;
+    let t1214 = t1181 + t1213;
+    let t1215 = t1182 + t1209;
+    let t1216 = t1183 - (s_wrist_3_joint * t1207 + c_wrist_3_joint * t1208);
+    let t1217 = t1054 + (T::lit(0.01634) * t1183 + (-T::lit(0.09285)) * t1182)
+        + (c_wrist_3_joint * t1210 - s_wrist_3_joint * t1211
+            + (-T::lit(0.09465)) * t1209);
+    let t1218 = t1055 + T::lit(0.09285) * t1181 + (t1212 + T::lit(0.09465) * t1213);
+    let t1219 = t1056 + (-T::lit(0.01634)) * t1181
+        - (s_wrist_3_joint * t1210 + c_wrist_3_joint * t1211);
+    let t1220 = c_wrist_2_joint * t1214 - s_wrist_2_joint * t1215;
+    let t1221 = t1174 + t1220;
+    let t1222 = t1175 - t1216;
+    let t1223 = t1176 + (s_wrist_2_joint * t1214 + c_wrist_2_joint * t1215);
+    let t1224 = t1027 + ((-T::lit(0.01634)) * t1176 + (-T::lit(0.10735)) * t1175)
+        + (c_wrist_2_joint * t1217 - s_wrist_2_joint * t1218 + T::lit(0.10915) * t1216);
+    let t1225 = t1028 + T::lit(0.10735) * t1174 + (T::lit(0.10915) * t1220 - t1219);
+    let t1226 = t1029 + T::lit(0.01634) * t1174
+        + (s_wrist_2_joint * t1217 + c_wrist_2_joint * t1218);
+    let t1227 = s_wrist_1_joint * t1221 + c_wrist_1_joint * t1222;
+    let t1228 = t1012 + (-T::lit(0.0265)) * t1169
+        + (c_wrist_1_joint * t1224 - s_wrist_1_joint * t1225);
+    let t1229 = t1013 + (T::lit(0.0265) * t1168 + T::lit(0.24225) * t1170)
+        + (s_wrist_1_joint * t1224 + c_wrist_1_joint * t1225 + T::lit(0.39225) * t1223);
+    let t1230 = t1014 + (-T::lit(0.24225)) * t1169
+        + (t1226 + (-T::lit(0.39225)) * t1227);
+    let t1231 = p.m_wrist_1_link * (t86 + t87);
+    let t1232 = p.m_wrist_1_link * (t1021 + t1023);
+    let t1233 = p.m_wrist_1_link * (t1022 + t1022);
+    let t1234 = t115 + t116;
+    let t1235 = t114 + t1032;
+    let t1236 = c_wrist_2_joint * t1234;
+    let t1237 = s_wrist_2_joint * t1234;
+    let t1238 = p.m_wrist_2_link * (t1041 + (t1037 + t1236));
+    let t1239 = p.m_wrist_2_link * (t1045 + (t1038 - t1237));
+    let t1240 = p.m_wrist_2_link * (t1047 + (t1039 - t1235));
+    let t1241 = t1061 + (t1059 + t1236);
+    let t1242 = t1062 + (t1060 - t1237);
+    let t1243 = t1063 - t1235;
+    let t1244 = c_wrist_3_joint * t1241 - s_wrist_3_joint * t1243;
+    let t1245 = s_wrist_3_joint * t1241 + c_wrist_3_joint * t1243;
+    let t1246 = p.m_wrist_3_link * (t1072 + (t1069 + t1244));
+    let t1247 = p.m_wrist_3_link * (t1074 + (t1070 - t1245));
+    let t1248 = t1090 + (t1088 + t1244);
+    let t1249 = t1091 + (t1089 - t1245);
+    let t1250 = t1092 + t1242;
+    let t1251 = p.m_ft_sensor * (t1098 + (t1096 + t1248));
+    let t1252 = p.m_ft_sensor * (t1099 + (t1097 + t1249));
+    let t1253 = t1115 + (t1113 + t1248);
+    let t1254 = t1116 + (t1114 + t1249);
+    let t1255 = p.m_tool * (t1120 + (c_5 * t1253 + s_5 * t1254) - t1126);
+    let t1256 = p.m_tool * (t1127 + (t1121 + (c_5 * t1254 - s_5 * t1253)));
+    let t1257 = p.m_tool * (t1128 + (t1122 + (t1117 + t1250)));
+    let t1258 = t1135 + ((-T::lit(0.003)) * t1257 + (-T::lit(0.06)) * t1256);
+    let t1259 = t1136 + (T::lit(0.06) * t1255 + (-T::lit(0.004)) * t1257);
+    let t1260 = c_5 * t1255 - s_5 * t1256;
+    let t1261 = s_5 * t1255 + c_5 * t1256;
+    let t1262 = t1251 + t1260;
+    let t1263 = t1252 + t1261;
+    let t1264 = t1246 + t1262;
+    let t1265 = t1247 + t1263;
+    let t1266 = p.m_wrist_3_link * (t1079 + t1242)
+        + (p.m_ft_sensor * (t1100 + t1250) + t1257);
+    let t1267 = t1085 + (-T::lit(0.081141)) * t1247
+        + (t1106 + (-T::lit(0.017)) * t1252
+            + (c_5 * t1258 - s_5 * t1259 + (-T::lit(0.0375)) * t1261)
+            + (-T::lit(0.0823)) * t1263);
+    let t1268 = t1086 + T::lit(0.081141) * t1246
+        + (t1107 + T::lit(0.017) * t1251
+            + (s_5 * t1258 + c_5 * t1259 + T::lit(0.0375) * t1260)
+            + T::lit(0.0823) * t1262);
+    let t1269 = t1087
+        + (t1108 + (t1137 + (T::lit(0.004) * t1256 + T::lit(0.003) * t1255)));
+    let t1270 = c_wrist_3_joint * t1264 - s_wrist_3_joint * t1265;
+    let t1271 = t1238 + t1270;
+    let t1272 = t1239 + t1266;
+    let t1273 = t1240 - (s_wrist_3_joint * t1264 + c_wrist_3_joint * t1265);
+    let t1274 = t1054 + (T::lit(0.01634) * t1240 + (-T::lit(0.09285)) * t1239)
+        + (c_wrist_3_joint * t1267 - s_wrist_3_joint * t1268
+            + (-T::lit(0.09465)) * t1266);
+    let t1275 = t1055 + T::lit(0.09285) * t1238 + (t1269 + T::lit(0.09465) * t1270);
+    let t1276 = t1056 + (-T::lit(0.01634)) * t1238
+        - (s_wrist_3_joint * t1267 + c_wrist_3_joint * t1268);
+    let t1277 = c_wrist_2_joint * t1271 - s_wrist_2_joint * t1272;
+    let t1278 = t1231 + t1277;
+    let t1279 = t1232 - t1273;
+    let t1280 = t1233 + (s_wrist_2_joint * t1271 + c_wrist_2_joint * t1272);
+    let t1281 = t1027 + ((-T::lit(0.01634)) * t1233 + (-T::lit(0.10735)) * t1232)
+        + (c_wrist_2_joint * t1274 - s_wrist_2_joint * t1275 + T::lit(0.10915) * t1273);
+    let t1282 = t1028 + T::lit(0.10735) * t1231 + (T::lit(0.10915) * t1277 - t1276);
+    let t1283 = t1029 + T::lit(0.01634) * t1231
+        + (s_wrist_2_joint * t1274 + c_wrist_2_joint * t1275);
+    let t1284 = s_wrist_1_joint * t1278 + c_wrist_1_joint * t1279;
+    let t1285 = c_wrist_1_joint * t1281 - s_wrist_1_joint * t1282;
+    let t1286 = s_wrist_1_joint * t1281 + c_wrist_1_joint * t1282
+        + T::lit(0.39225) * t1280;
+    let t1287 = t1283 + (-T::lit(0.39225)) * t1284;
+    let t1288 = T::lit(0.01634) * t108;
+    let t1289 = p.m_wrist_2_link * (T::lit(0.09285) * t107 + (-T::lit(0.09285)) * t107);
+    let t1290 = p.m_wrist_2_link * ((-T::lit(0.09285)) * t108 + (t126 + t127));
+    let t1291 = p.m_wrist_2_link * (t1288 + t1288);
+    let t1292 = t740 - c_wrist_3_joint * dwrist_3_joint;
+    let t1293 = t741 - s_wrist_3_joint * dwrist_3_joint;
+    let t1294 = T::lit(0.09465) * t107 + (-T::lit(0.09465)) * t107;
+    let t1295 = T::lit(0.09465) * t108 + (-T::lit(0.09465)) * t108;
+    let t1296 = c_wrist_3_joint * t1294;
+    let t1297 = s_wrist_3_joint * t1294;
+    let t1298 = s_wrist_3_joint * t148;
+    let t1299 = c_wrist_3_joint * t148;
+    let t1300 = s_wrist_3_joint * t146;
+    let t1301 = t1300 + t1300;
+    let t1302 = c_wrist_3_joint * t147;
+    let t1303 = t1302 + t1302;
+    let t1304 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1298 + (t1296 + (-T::lit(0.081141)) * t1293));
+    let t1305 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1299 + ((-T::lit(0.081141)) * t1292 - t1297));
+    let t1306 = s_wrist_3_joint * p.ixx_wrist_3_link
+        + c_wrist_3_joint * p.ixy_wrist_3_link;
+    let t1307 = s_wrist_3_joint * p.ixy_wrist_3_link
+        + c_wrist_3_joint * p.iyy_wrist_3_link;
+    let t1308 = s_wrist_3_joint * p.ixz_wrist_3_link
+        + c_wrist_3_joint * p.iyz_wrist_3_link;
+    let t1309 = (-T::lit(0.0823)) * t1298 + (t1296 + (-T::lit(0.0823)) * t1293);
+    let t1310 = (-T::lit(0.0823)) * t1299 + ((-T::lit(0.0823)) * t1292 - t1297);
+    let t1311 = t1295 + (T::lit(0.0823) * t1301 + (-T::lit(0.0823)) * t1303);
+    let t1312 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1298 + (t1309 + (-T::lit(0.017)) * t1293));
+    let t1313 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1299 + (t1310 + (-T::lit(0.017)) * t1292));
+    let t1314 = s_wrist_3_joint * p.ixx_ft_sensor + c_wrist_3_joint * p.ixy_ft_sensor;
+    let t1315 = s_wrist_3_joint * p.ixy_ft_sensor + c_wrist_3_joint * p.iyy_ft_sensor;
+    let t1316 = s_wrist_3_joint * p.ixz_ft_sensor + c_wrist_3_joint * p.iyz_ft_sensor;
+    let t1317 = s_wrist_3_joint * c_5 + c_wrist_3_joint * s_5;
+    let t1318 = c_wrist_3_joint * c_5 - s_wrist_3_joint * s_5;
+    let t1319 = c_5 * t1292 - s_5 * t1293;
+    let t1320 = s_5 * t1292 + c_5 * t1293;
+    let t1321 = (-T::lit(0.0375)) * t1298 + (t1309 + (-T::lit(0.0375)) * t1293);
+    let t1322 = (-T::lit(0.0375)) * t1299 + (t1310 + (-T::lit(0.0375)) * t1292);
+    let t1323 = T::lit(0.003) * t1317 + T::lit(0.004) * t1318;
+    let t1324 = p.m_tool
+        * (c_5 * t1321 + s_5 * t1322 + (t779 + (-T::lit(0.06)) * t1320)
+            - (t206 * t1318 + t193 * t1323 + T::lit(0.06) * (t148 * t1317)));
+    let t1325 = p.m_tool
+        * ((-T::lit(0.06)) * (t148 * t1318) - (t192 * t1323 - t206 * t1317)
+            + (c_5 * t1322 - s_5 * t1321 + (t781 + (-T::lit(0.06)) * t1319)));
+    let t1326 = p.m_tool
+        * (T::lit(0.06) * (t192 * t1317) - t205 * t1317
+            + (t202 * t1318 + (-T::lit(0.06)) * (t193 * t1318))
+            + (t1311 + (T::lit(0.0375) * t1301 + (-T::lit(0.0375)) * t1303)
+                + ((-T::lit(0.003)) * t1319 + T::lit(0.004) * t1320)));
+    let t1327 = p.ixx_tool * t1317 + p.ixy_tool * t1318;
+    let t1328 = p.ixy_tool * t1317 + p.iyy_tool * t1318;
+    let t1329 = p.ixz_tool * t1317 + p.iyz_tool * t1318;
+    let t1330 = (-T::lit(0.003)) * t1326 + (-T::lit(0.06)) * t1325
+        + (p.ixx_tool * t1319 - p.ixy_tool * t1320 - t787
+            - (t218 * t1318 - t193 * t1329 - t148 * t1328));
+    let t1331 = T::lit(0.06) * t1324 + (-T::lit(0.004)) * t1326
+        + (p.ixy_tool * t1319 - p.iyy_tool * t1320 - t789
+            + (t218 * t1317 + t192 * t1329 - t148 * t1327));
+    let t1332 = c_5 * t1324 - s_5 * t1325;
+    let t1333 = s_5 * t1324 + c_5 * t1325;
+    let t1334 = t1312 + t1332;
+    let t1335 = t1313 + t1333;
+    let t1336 = t1304 + t1334;
+    let t1337 = t1305 + t1335;
+    let t1338 = p.m_wrist_3_link
+        * (t1295 + (T::lit(0.081141) * t1301 + (-T::lit(0.081141)) * t1303))
+        + (p.m_ft_sensor * (t1311 + (T::lit(0.017) * t1301 + (-T::lit(0.017)) * t1303))
+            + t1326);
+    let t1339 = (-T::lit(0.081141)) * t1305
+        + (p.ixx_wrist_3_link * t1292 - p.ixy_wrist_3_link * t1293 - t756
+            - (c_wrist_3_joint * t171 - t147 * t1308 - t148 * t1307))
+        + ((-T::lit(0.017)) * t1313
+            + (p.ixx_ft_sensor * t1292 - p.ixy_ft_sensor * t1293 - t767
+                - (c_wrist_3_joint * t187 - t147 * t1316 - t148 * t1315))
+            + (c_5 * t1330 - s_5 * t1331 + (-T::lit(0.0375)) * t1333)
+            + (-T::lit(0.0823)) * t1335);
+    let t1340 = T::lit(0.081141) * t1304
+        + (p.ixy_wrist_3_link * t1292 - p.iyy_wrist_3_link * t1293 - t758
+            + (s_wrist_3_joint * t171 + t146 * t1308 - t148 * t1306))
+        + (T::lit(0.017) * t1312
+            + (p.ixy_ft_sensor * t1292 - p.iyy_ft_sensor * t1293 - t769
+                + (s_wrist_3_joint * t187 + t146 * t1316 - t148 * t1314))
+            + (s_5 * t1330 + c_5 * t1331 + T::lit(0.0375) * t1332)
+            + T::lit(0.0823) * t1334);
+    let t1341 = p.ixz_wrist_3_link * t1292 - p.iyz_wrist_3_link * t1293 - t760
+        + (c_wrist_3_joint * t167 - t147 * t1306
+            - (s_wrist_3_joint * t170 + t146 * t1307))
+        + (p.ixz_ft_sensor * t1292 - p.iyz_ft_sensor * t1293 - t771
+            + (c_wrist_3_joint * t183 - t147 * t1314
+                - (s_wrist_3_joint * t186 + t146 * t1315))
+            + (T::lit(0.004) * t1325 + T::lit(0.003) * t1324
+                + (p.ixz_tool * t1319 - p.iyz_tool * t1320 - t791
+                    + (t214 * t1318 - t193 * t1327 - (t217 * t1317 + t192 * t1328)))));
+    let t1342 = c_wrist_3_joint * t1336 - s_wrist_3_joint * t1337;
+    let t1343 = t1289 + t1342;
+    let t1344 = t1290 + t1338;
+    let t1345 = t1291 - (s_wrist_3_joint * t1336 + c_wrist_3_joint * t1337);
+    let t1346 = T::lit(0.01634) * t1291 + (-T::lit(0.09285)) * t1290
+        + (t737 + (p.iyy_wrist_2_link * t108 - (t140 - t139)))
+        + (c_wrist_3_joint * t1339 - s_wrist_3_joint * t1340
+            + (-T::lit(0.09465)) * t1338);
+    let t1347 = T::lit(0.09285) * t1289
+        + (t738 + (t137 - t136 - p.iyy_wrist_2_link * t107))
+        + (t1341 + T::lit(0.09465) * t1342);
+    let t1348 = (-T::lit(0.01634)) * t1289 + (t739 - t739)
+        - (s_wrist_3_joint * t1339 + c_wrist_3_joint * t1340);
+    let t1349 = c_wrist_2_joint * t1343 - s_wrist_2_joint * t1344;
+    let t1350 = s_wrist_2_joint * t1343 + c_wrist_2_joint * t1344;
+    let t1351 = s_wrist_2_joint * t1346 + c_wrist_2_joint * t1347;
+    let t1352 = c_wrist_2_joint * t1346 - s_wrist_2_joint * t1347
+        + T::lit(0.10915) * t1345;
+    let t1353 = T::lit(0.10915) * t1349 - t1348;
+    let t1354 = s_wrist_1_joint * t1349 - c_wrist_1_joint * t1345;
+    let t1355 = c_wrist_1_joint * t1352 - s_wrist_1_joint * t1353;
+    let t1356 = s_wrist_1_joint * t1352 + c_wrist_1_joint * t1353
+        + T::lit(0.39225) * t1350;
+    let t1357 = t1351 + (-T::lit(0.39225)) * t1354;
+    let t1358 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t146 + (-T::lit(0.081141)) * t146);
+    let t1359 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t147 + T::lit(0.081141) * t147);
+    let t1360 = T::lit(0.0823) * t146 + (-T::lit(0.0823)) * t146;
+    let t1361 = (-T::lit(0.0823)) * t147 + T::lit(0.0823) * t147;
+    let t1362 = p.m_ft_sensor
+        * (T::lit(0.017) * t146 + ((-T::lit(0.017)) * t146 + t1360));
+    let t1363 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t147 + (t1361 + T::lit(0.017) * t147));
+    let t1364 = T::lit(0.0375) * t146 + ((-T::lit(0.0375)) * t146 + t1360);
+    let t1365 = (-T::lit(0.0375)) * t147 + (t1361 + T::lit(0.0375) * t147);
+    let t1366 = p.m_tool * (t204 + (c_5 * t1364 + s_5 * t1365) - (t203 + t205));
+    let t1367 = p.m_tool
+        * (t201 + t202 + (T::lit(0.06) * t193 + (c_5 * t1365 - s_5 * t1364)));
+    let t1368 = p.m_tool * (t834 + t834);
+    let t1369 = (-T::lit(0.003)) * t1368 + (-T::lit(0.06)) * t1367
+        - (t839 + (p.izz_tool * t193 + (t216 + t217)));
+    let t1370 = T::lit(0.06) * t1366 + (-T::lit(0.004)) * t1368
+        + (t213 + t214 - p.izz_tool * t192 - t840);
+    let t1371 = c_5 * t1366 - s_5 * t1367;
+    let t1372 = s_5 * t1366 + c_5 * t1367;
+    let t1373 = t1362 + t1371;
+    let t1374 = t1363 + t1372;
+    let t1375 = t1358 + t1373;
+    let t1376 = t1359 + t1374;
+    let t1377 = (-T::lit(0.081141)) * t1359
+        - (t824 + (p.izz_wrist_3_link * t147 + (t169 + t170)))
+        + ((-T::lit(0.017)) * t1363 - (t830 + (p.izz_ft_sensor * t147 + (t185 + t186)))
+            + (c_5 * t1369 - s_5 * t1370 + (-T::lit(0.0375)) * t1372)
+            + (-T::lit(0.0823)) * t1374);
+    let t1378 = T::lit(0.081141) * t1358
+        + (t166 + t167 - p.izz_wrist_3_link * t146 - t825)
+        + (T::lit(0.017) * t1362 + (t182 + t183 - p.izz_ft_sensor * t146 - t831)
+            + (s_5 * t1369 + c_5 * t1370 + T::lit(0.0375) * t1371)
+            + T::lit(0.0823) * t1373);
+    let t1379 = t826 - t826
+        + (t832 - t832
+            + (T::lit(0.004) * t1367 + T::lit(0.003) * t1366 + (t841 - t841)));
+    let t1380 = c_wrist_3_joint * t1375 - s_wrist_3_joint * t1376;
+    let t1381 = s_wrist_3_joint * t1375 + c_wrist_3_joint * t1376;
+    let t1382 = s_wrist_3_joint * t1377 + c_wrist_3_joint * t1378;
+    let t1383 = c_wrist_3_joint * t1377 - s_wrist_3_joint * t1378
+        + (-T::lit(0.09465)) * t1368;
+    let t1384 = t1379 + T::lit(0.09465) * t1380;
+    let t1385 = c_wrist_2_joint * t1380 - s_wrist_2_joint * t1368;
+    let t1386 = s_wrist_2_joint * t1380 + c_wrist_2_joint * t1368;
+    let t1387 = s_wrist_2_joint * t1383 + c_wrist_2_joint * t1384;
+    let t1388 = c_wrist_2_joint * t1383 - s_wrist_2_joint * t1384
+        + (-T::lit(0.10915)) * t1381;
+    let t1389 = t1382 + T::lit(0.10915) * t1385;
+    let t1390 = s_wrist_1_joint * t1385 + c_wrist_1_joint * t1381;
+    let t1391 = c_wrist_1_joint * t1388 - s_wrist_1_joint * t1389;
+    let t1392 = s_wrist_1_joint * t1388 + c_wrist_1_joint * t1389
+        + T::lit(0.39225) * t1386;
+    let t1393 = t1387 + (-T::lit(0.39225)) * t1390;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
+                        + (T::lit(0.178318) * t382
+                            + (s_shoulder_lift_joint
+                                * (s_shoulder_lift_joint
+                                    * (p.izz_upper_arm_link
+                                        + T::lit(0.0128504896) * p.m_upper_arm_link
+                                        + (c_elbow_joint * (c_elbow_joint * t363 - t372)
+                                            - s_elbow_joint * (t373 - s_elbow_joint * t366)
+                                            - (t378 + t378) + t379)) + c_shoulder_lift_joint * t381)
+                                + c_shoulder_lift_joint
+                                    * (s_shoulder_lift_joint * t381
+                                        + c_shoulder_lift_joint
+                                            * (p.iyy_upper_arm_link
+                                                + T::lit(0.0580067396) * p.m_upper_arm_link
+                                                + (s_elbow_joint * t374 + c_elbow_joint * t375 + t379
+                                                    + t380))) - (t384 + t384))),
+                    t383,
+                    t386,
+                    t389,
+                    t396,
+                    t409,
+                ],
+                [
+                    t383,
+                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                        + (t380 + (t368 + t379)),
+                    t385,
+                    t388,
+                    t395,
+                    t408,
+                ],
+                [t386, t385, t368, t387, t394, t407],
+                [t389, t388, t387, t349, t337, t401],
+                [t396, t395, t394, t337, t327, t315],
+                [t409, t408, t407, t401, t315, t304],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    -(c_shoulder_lift_joint
+                        * ((-T::lit(0.11336))
+                            * (p.m_upper_arm_link
+                                * (t23 + (-T::lit(0.2125)) * t24
+                                    + (t17
+                                        + ((-T::lit(0.2125)) * ddshoulder_lift_joint + t18))))
+                            + (p.izz_upper_arm_link * t14 + t32
+                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
+                                + (t34 - dshoulder_lift_joint * t30)) + (t270 - t271))
+                        + s_shoulder_lift_joint
+                            * ((-T::lit(0.11336)) * t412
+                                + (p.izz_upper_arm_link * t15 - t33
+                                    - (t35 + t11 * t415 + dshoulder_lift_joint * t414))
+                                + (c_elbow_joint * t608 - s_elbow_joint * t609))
+                        + (c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link
+                                    * (t23 + (-T::lit(0.2125)) * t410 + (t17 + t18)))
+                                + T::lit(0.2125)
+                                    * (p.m_upper_arm_link
+                                        * ((-T::lit(0.2125)) * t14
+                                            + (t11 * t21 + (-T::lit(0.11336)) * t24
+                                                + T::lit(0.11336) * t410)))
+                                + (t32 - p.iyy_upper_arm_link * t14
+                                    + (dshoulder_lift_joint * t413 - (t34 - t10 * t415)))
+                                + (s_elbow_joint * t608 + c_elbow_joint * t609
+                                    + T::lit(0.425) * (t431 + t603)))
+                            - s_shoulder_lift_joint
+                                * (T::lit(0.11336)
+                                    * (p.m_upper_arm_link
+                                        * (T::lit(0.2125) * t22 - dshoulder_lift_joint * t21
+                                            + (t16 + T::lit(0.11336) * t15)))
+                                    + T::lit(0.2125)
+                                        * (p.m_upper_arm_link
+                                            * (T::lit(0.2125) * t15
+                                                + (t10 * t21 + (-T::lit(0.11336)) * t22)))
+                                    + (t33 + p.iyy_upper_arm_link * t15
+                                        - ddshoulder_lift_joint * p.ixy_upper_arm_link
+                                        + (dshoulder_lift_joint * t27 - t35))
+                                    + (t272 + t273 + T::lit(0.425) * (t58 + t257))))),
+                    -((-T::lit(0.2125)) * t412
+                        + (t11 * t30 + t10 * t414 - (t11 * t413 - t10 * t27)
+                            - (p.ixz_upper_arm_link * t15 - p.ixy_upper_arm_link * t14))
+                        + (t610
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t429 + (c_wrist_1_joint * t601 - s_wrist_1_joint * t602))
+                                    + c_elbow_joint * (t430 + t607)))),
+                    -t610,
+                    -t606,
+                    -t599,
+                    -t592,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t674 - t272 - (t273 + s_elbow_joint * t675))
+                        + c_shoulder_lift_joint
+                            * (t270 + s_elbow_joint * t674
+                                + (c_elbow_joint * t675 - t271)
+                                + T::lit(0.425) * (t613 + t669))),
+                    -(t676
+                        + (-T::lit(0.425))
+                            * (c_elbow_joint * (t56 + (t260 - t261))
+                                + s_elbow_joint
+                                    * (t611 + (c_wrist_1_joint * t667 - s_wrist_1_joint * t668))
+                                + (c_elbow_joint * (t612 + t673)
+                                    - s_elbow_joint * (t57 + (t262 + t263))))),
+                    -t676,
+                    -t672,
+                    -t665,
+                    -t658,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t730 - s_elbow_joint * t731)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t730 + c_elbow_joint * t731
+                                + T::lit(0.425) * t725)),
+                    -(t732
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t723 - t262
+                                    - (t263 + s_wrist_1_joint * t724)) + c_elbow_joint * t729)),
+                    -t732,
+                    -t728,
+                    -t721,
+                    -t714,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t818 - s_elbow_joint * t819)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t818 + c_elbow_joint * t819
+                                + T::lit(0.425) * t813)),
+                    -(t820
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t812 + s_wrist_1_joint * t808)
+                                + c_elbow_joint * t817)),
+                    -t820,
+                    -t814,
+                    -t811,
+                    -t804,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t865 - s_elbow_joint * t866)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t865 + c_elbow_joint * t866
+                                + T::lit(0.425) * t860)),
+                    -(t867
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t859 - s_wrist_1_joint * t855)
+                                + c_elbow_joint * t864)),
+                    -t867,
+                    -t861,
+                    t856,
+                    -t853,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_shoulder_lift_joint
+                        * ((-T::lit(0.11336)) * t871
+                            + (t1 * p.izz_upper_arm_link - t0 * p.iyz_upper_arm_link
+                                + (c_shoulder_lift_joint * t31 - t11 * t874
+                                    - dshoulder_lift_joint * t873))
+                            + (c_elbow_joint * t997 - s_elbow_joint * t998))
+                        + c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link
+                                    * ((-T::lit(0.11336)) * t0
+                                        + (T::lit(0.2125) * t869 + T::lit(0.11336) * t0)))
+                                + T::lit(0.2125)
+                                    * (p.m_upper_arm_link
+                                        * ((-T::lit(0.2125)) * t0
+                                            + (s_shoulder_lift_joint * t21
+                                                + (-T::lit(0.11336)) * (s_shoulder_lift_joint * t10)
+                                                + (-T::lit(0.11336)) * t869)))
+                                + (t1 * p.iyz_upper_arm_link - t0 * p.iyy_upper_arm_link
+                                    + (dshoulder_lift_joint * t872
+                                        - (s_shoulder_lift_joint * t31 - t10 * t874)))
+                                + (s_elbow_joint * t997 + c_elbow_joint * t998
+                                    + T::lit(0.425) * (t887 + t992)))),
+                    -((-T::lit(0.2125)) * t871
+                        + (s_shoulder_lift_joint * t30 + t10 * t873
+                            - (c_shoulder_lift_joint * t27 + t11 * t872)
+                            - (t1 * p.ixz_upper_arm_link - t0 * p.ixy_upper_arm_link))
+                        + (t999
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t885 + (c_wrist_1_joint * t990 - s_wrist_1_joint * t991))
+                                    + c_elbow_joint * (t886 + t996)))),
+                    -t999,
+                    -t995,
+                    -t988,
+                    -t981,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * ((-T::lit(0.11336)) * t1001
+                            + (t413 + (p.ixx_upper_arm_link * t11 - (t30 - t29)))
+                            + (c_elbow_joint * t1165 - s_elbow_joint * t1166))
+                        + c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link * (t20 - (t19 + t21)))
+                                + T::lit(0.2125) * (p.m_upper_arm_link * (t1000 + t1000))
+                                + (t414 + (t27 - t26 - p.ixx_upper_arm_link * t10))
+                                + (s_elbow_joint * t1165 + c_elbow_joint * t1166
+                                    + T::lit(0.425) * (t1011 + t1160)))),
+                    -((-T::lit(0.2125)) * t1001 + (t415 - t415)
+                        + (t1167
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t1009
+                                        + (c_wrist_1_joint * t1158 - s_wrist_1_joint * t1159))
+                                    + c_elbow_joint * (t1010 + t1164)))),
+                    -t1167,
+                    -t1163,
+                    -t1156,
+                    -t1149,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1228 - s_elbow_joint * t1229)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1228 + c_elbow_joint * t1229
+                                + T::lit(0.425) * (t1170 + t1223))),
+                    -(t1230
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (t1168
+                                    + (c_wrist_1_joint * t1221 - s_wrist_1_joint * t1222))
+                                + c_elbow_joint * (t1169 + t1227))),
+                    -t1230,
+                    -t1226,
+                    -t1219,
+                    -t1212,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1285 - s_elbow_joint * t1286)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1285 + c_elbow_joint * t1286
+                                + T::lit(0.425) * t1280)),
+                    -(t1287
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1278 - s_wrist_1_joint * t1279)
+                                + c_elbow_joint * t1284)),
+                    -t1287,
+                    -t1283,
+                    -t1276,
+                    -t1269,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1355 - s_elbow_joint * t1356)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1355 + c_elbow_joint * t1356
+                                + T::lit(0.425) * t1350)),
+                    -(t1357
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1349 + s_wrist_1_joint * t1345)
+                                + c_elbow_joint * t1354)),
+                    -t1357,
+                    -t1351,
+                    -t1348,
+                    -t1341,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1391 - s_elbow_joint * t1392)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1391 + c_elbow_joint * t1392
+                                + T::lit(0.425) * t1386)),
+                    -(t1393
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1385 - s_wrist_1_joint * t1381)
+                                + c_elbow_joint * t1390)),
+                    -t1393,
+                    -t1387,
+                    t1382,
+                    -t1379,
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 56;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m_shoulder_link",
+    "ixx_shoulder_link",
+    "ixy_shoulder_link",
+    "ixz_shoulder_link",
+    "iyy_shoulder_link",
+    "iyz_shoulder_link",
+    "izz_shoulder_link",
+    "m_upper_arm_link",
+    "ixx_upper_arm_link",
+    "ixy_upper_arm_link",
+    "ixz_upper_arm_link",
+    "iyy_upper_arm_link",
+    "iyz_upper_arm_link",
+    "izz_upper_arm_link",
+    "m_forearm_link",
+    "ixx_forearm_link",
+    "ixy_forearm_link",
+    "ixz_forearm_link",
+    "iyy_forearm_link",
+    "iyz_forearm_link",
+    "izz_forearm_link",
+    "m_wrist_1_link",
+    "ixx_wrist_1_link",
+    "ixy_wrist_1_link",
+    "ixz_wrist_1_link",
+    "iyy_wrist_1_link",
+    "iyz_wrist_1_link",
+    "izz_wrist_1_link",
+    "m_wrist_2_link",
+    "ixx_wrist_2_link",
+    "ixy_wrist_2_link",
+    "ixz_wrist_2_link",
+    "iyy_wrist_2_link",
+    "iyz_wrist_2_link",
+    "izz_wrist_2_link",
+    "m_wrist_3_link",
+    "ixx_wrist_3_link",
+    "ixy_wrist_3_link",
+    "ixz_wrist_3_link",
+    "iyy_wrist_3_link",
+    "iyz_wrist_3_link",
+    "izz_wrist_3_link",
+    "m_ft_sensor",
+    "ixx_ft_sensor",
+    "ixy_ft_sensor",
+    "ixz_ft_sensor",
+    "iyy_ft_sensor",
+    "iyz_ft_sensor",
+    "izz_ft_sensor",
+    "m_tool",
+    "ixx_tool",
+    "ixy_tool",
+    "ixz_tool",
+    "iyy_tool",
+    "iyz_tool",
+    "izz_tool",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m_shoulder_link,
+                p.ixx_shoulder_link,
+                p.ixy_shoulder_link,
+                p.ixz_shoulder_link,
+                p.iyy_shoulder_link,
+                p.iyz_shoulder_link,
+                p.izz_shoulder_link,
+                p.m_upper_arm_link,
+                p.ixx_upper_arm_link,
+                p.ixy_upper_arm_link,
+                p.ixz_upper_arm_link,
+                p.iyy_upper_arm_link,
+                p.iyz_upper_arm_link,
+                p.izz_upper_arm_link,
+                p.m_forearm_link,
+                p.ixx_forearm_link,
+                p.ixy_forearm_link,
+                p.ixz_forearm_link,
+                p.iyy_forearm_link,
+                p.iyz_forearm_link,
+                p.izz_forearm_link,
+                p.m_wrist_1_link,
+                p.ixx_wrist_1_link,
+                p.ixy_wrist_1_link,
+                p.ixz_wrist_1_link,
+                p.iyy_wrist_1_link,
+                p.iyz_wrist_1_link,
+                p.izz_wrist_1_link,
+                p.m_wrist_2_link,
+                p.ixx_wrist_2_link,
+                p.ixy_wrist_2_link,
+                p.ixz_wrist_2_link,
+                p.iyy_wrist_2_link,
+                p.iyz_wrist_2_link,
+                p.izz_wrist_2_link,
+                p.m_wrist_3_link,
+                p.ixx_wrist_3_link,
+                p.ixy_wrist_3_link,
+                p.ixz_wrist_3_link,
+                p.iyy_wrist_3_link,
+                p.iyz_wrist_3_link,
+                p.izz_wrist_3_link,
+                p.m_ft_sensor,
+                p.ixx_ft_sensor,
+                p.ixy_ft_sensor,
+                p.ixz_ft_sensor,
+                p.iyy_ft_sensor,
+                p.iyz_ft_sensor,
+                p.izz_ft_sensor,
+                p.m_tool,
+                p.ixx_tool,
+                p.ixy_tool,
+                p.ixz_tool,
+                p.iyy_tool,
+                p.iyz_tool,
+                p.izz_tool,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 547 additions, 843 multiplications, 0 divisions, 6 sin_cos calls (1396 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t2 = dshoulder_lift_joint * t1;
+    let t3 = dshoulder_lift_joint * t0;
+    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
+    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
+    let t6 = p.g * s_shoulder_lift_joint;
+    let t7 = p.g * c_shoulder_lift_joint;
+    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t9 = t1 * t1;
+    let t10 = t0 * t1;
+    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
+    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
+    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t14 = dshoulder_lift_joint + delbow_joint;
+    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
+    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t17 = ddshoulder_lift_joint + ddelbow_joint;
+    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
+    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t21 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
+    let t22 = c_elbow_joint * t19 + s_elbow_joint * t20;
+    let t23 = c_elbow_joint * t20 - s_elbow_joint * t19;
+    let t24 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+    let t25 = t13 * t13;
+    let t26 = t13 * t14;
+    let t27 = t12 * t13;
+    let t28 = T::lit(0.24225) * t25 - t14 * t24 + (t22 + T::lit(0.0265) * t16);
+    let t29 = T::lit(0.0265) * t26 + (-T::lit(0.24225)) * t27
+        + (t23 + ((-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15));
+    let t30 = t12 * t24 + (-T::lit(0.0265)) * t25 + (t21 + T::lit(0.24225) * t16);
+    let t31 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
+    let t32 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t33 = dwrist_1_joint + t14;
+    let t34 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t32;
+    let t35 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t31;
+    let t36 = ddwrist_1_joint + t17;
+    let t37 = t14 * t14;
+    let t38 = t12 * t14;
+    let t39 = t22 + (T::lit(0.39225) * t25 + T::lit(0.39225) * t37);
+    let t40 = (-T::lit(0.39225)) * t27 + (t23 + (-T::lit(0.39225)) * t17);
+    let t41 = (-T::lit(0.39225)) * t38 + (t21 + T::lit(0.39225) * t16);
+    let t42 = c_wrist_1_joint * t39 + s_wrist_1_joint * t40;
+    let t43 = c_wrist_1_joint * t40 - s_wrist_1_joint * t39;
+    let t44 = T::lit(0.10735) * t32 + T::lit(0.01634) * t33;
+    let t45 = t31 * t32;
+    let t46 = t31 * t33;
+    let t47 = t31 * t31;
+    let t48 = (-T::lit(0.01634)) * t45 + T::lit(0.10735) * t46
+        + (t42 + (T::lit(0.10735) * t35 + T::lit(0.01634) * t36));
+    let t49 = t33 * t44 + T::lit(0.01634) * t47 + (t43 + (-T::lit(0.10735)) * t34);
+    let t50 = (-T::lit(0.10735)) * t47 - t32 * t44 + (t41 + (-T::lit(0.01634)) * t34);
+    let t51 = c_wrist_2_joint * t31 + s_wrist_2_joint * t33;
+    let t52 = c_wrist_2_joint * t33 - s_wrist_2_joint * t31;
+    let t53 = dwrist_2_joint - t32;
+    let t54 = c_wrist_2_joint * t34 + s_wrist_2_joint * t36 + dwrist_2_joint * t52;
+    let t55 = c_wrist_2_joint * t36 - s_wrist_2_joint * t34 - dwrist_2_joint * t51;
+    let t56 = ddwrist_2_joint - t35;
+    let t57 = t32 * t33;
+    let t58 = t32 * t32;
+    let t59 = T::lit(0.10915) * t46 + (t42 + T::lit(0.10915) * t35);
+    let t60 = T::lit(0.10915) * t57 + (t43 + (-T::lit(0.10915)) * t34);
+    let t61 = t41 + ((-T::lit(0.10915)) * t47 + (-T::lit(0.10915)) * t58);
+    let t62 = c_wrist_2_joint * t59 + s_wrist_2_joint * t61;
+    let t63 = c_wrist_2_joint * t61 - s_wrist_2_joint * t59;
+    let t64 = T::lit(0.09285) * t52 + (-T::lit(0.01634)) * t53;
+    let t65 = t51 * t52;
+    let t66 = t51 * t53;
+    let t67 = t51 * t51;
+    let t68 = T::lit(0.01634) * t65 + T::lit(0.09285) * t66
+        + (t62 + (T::lit(0.09285) * t55 + (-T::lit(0.01634)) * t56));
+    let t69 = t53 * t64 + (-T::lit(0.01634)) * t67 + (t63 + (-T::lit(0.09285)) * t54);
+    let t70 = (-T::lit(0.09285)) * t67 - t52 * t64 + (T::lit(0.01634) * t54 - t60);
+    let t71 = c_wrist_3_joint * t51 - s_wrist_3_joint * t53;
+    let t72 = s_wrist_3_joint * t51 + c_wrist_3_joint * t53;
+    let t73 = dwrist_3_joint + t52;
+    let t74 = c_wrist_3_joint * t54 - s_wrist_3_joint * t56 - dwrist_3_joint * t72;
+    let t75 = s_wrist_3_joint * t54 + c_wrist_3_joint * t56 + dwrist_3_joint * t71;
+    let t76 = ddwrist_3_joint + t55;
+    let t77 = t52 * t53;
+    let t78 = t52 * t52;
+    let t79 = T::lit(0.09465) * t66 + (t62 + T::lit(0.09465) * t55);
+    let t80 = T::lit(0.09465) * t77 + (t63 + (-T::lit(0.09465)) * t54);
+    let t81 = (-T::lit(0.09465)) * t67 + (-T::lit(0.09465)) * t78 - t60;
+    let t82 = c_wrist_3_joint * t79 - s_wrist_3_joint * t81;
+    let t83 = s_wrist_3_joint * t79 + c_wrist_3_joint * t81;
+    let t84 = t71 * t73;
+    let t85 = t72 * t73;
+    let t86 = t71 * t71;
+    let t87 = t72 * t72;
+    let t88 = T::lit(0.081141) * t84 + (t82 + (-T::lit(0.081141)) * t75);
+    let t89 = (-T::lit(0.081141)) * t85 + ((-T::lit(0.081141)) * t74 - t83);
+    let t90 = t80 + ((-T::lit(0.081141)) * t86 + (-T::lit(0.081141)) * t87);
+    let t91 = T::lit(0.0823) * t84 + (t82 + (-T::lit(0.0823)) * t75);
+    let t92 = (-T::lit(0.0823)) * t85 + ((-T::lit(0.0823)) * t74 - t83);
+    let t93 = t80 + ((-T::lit(0.0823)) * t86 + (-T::lit(0.0823)) * t87);
+    let t94 = T::lit(0.017) * t84 + (t91 + (-T::lit(0.017)) * t75);
+    let t95 = (-T::lit(0.017)) * t85 + (t92 + (-T::lit(0.017)) * t74);
+    let t96 = t93 + ((-T::lit(0.017)) * t86 + (-T::lit(0.017)) * t87);
+    let t97 = c_5 * t71 - s_5 * t72;
+    let t98 = s_5 * t71 + c_5 * t72;
+    let t99 = c_5 * t74 - s_5 * t75;
+    let t100 = s_5 * t74 + c_5 * t75;
+    let t101 = T::lit(0.0375) * t84 + (t91 + (-T::lit(0.0375)) * t75);
+    let t102 = (-T::lit(0.0375)) * t85 + (t92 + (-T::lit(0.0375)) * t74);
+    let t103 = (-T::lit(0.06)) * t98 + T::lit(0.003) * t73;
+    let t104 = T::lit(0.004) * t73 + (-T::lit(0.06)) * t97;
+    let t105 = (-T::lit(0.003)) * t97 + T::lit(0.004) * t98;
+    let t106 = c_5 * t101 + s_5 * t102 + ((-T::lit(0.06)) * t100 + T::lit(0.003) * t76)
+        - (t98 * t105 + t73 * t104);
+    let t107 = t73 * t103 - t97 * t105
+        + (c_5 * t102 - s_5 * t101 + (T::lit(0.004) * t76 + (-T::lit(0.06)) * t99));
+    let t108 = t97 * t104 + t98 * t103
+        + (t93 + ((-T::lit(0.0375)) * t86 + (-T::lit(0.0375)) * t87)
+            + ((-T::lit(0.003)) * t99 + T::lit(0.004) * t100));
+    let t109 = t0 * t0;
+    let t110 = -t27;
+    let t111 = t12 * t12;
+    let t112 = t58 - t47;
+    let t113 = -t45;
+    let t114 = t71 * t72;
+    let t115 = -t114;
+    let t116 = t73 * t98;
+    let t117 = t73 * t97;
+    let t118 = t97 * t98;
+    let t119 = s_shoulder_lift_joint * t2;
+    let t120 = c_shoulder_lift_joint * t3;
+    let t121 = T::lit(0.0265) * t28 + T::lit(0.24225) * t30;
+    let t122 = (-T::lit(0.24225)) * t29;
+    let t123 = c_elbow_joint * t29;
+    let t124 = c_elbow_joint * t26;
+    let t125 = s_elbow_joint * t38;
+    let t126 = s_elbow_joint * t26;
+    let t127 = c_elbow_joint * t38;
+    let t128 = t37 - t25;
+    let t129 = t27 - t17;
+    let t130 = -(t16 + t38);
+    let t131 = t111 - t37;
+    let t132 = t17 + t27;
+    let t133 = t26 - t15;
+    let t134 = t111 - t25;
+    let t135 = t16 - t38;
+    let t136 = t15 + t26;
+    let t137 = (-T::lit(0.01634)) * t50 + (-T::lit(0.10735)) * t49;
+    let t138 = T::lit(0.01634) * t48;
+    let t139 = c_wrist_1_joint * t48;
+    let t140 = s_wrist_1_joint * t48;
+    let t141 = t140 + c_wrist_1_joint * t49;
+    let t142 = c_wrist_1_joint * t137 + (-T::lit(0.10735)) * t140;
+    let t143 = s_wrist_1_joint * t137 + T::lit(0.10735) * t139 + T::lit(0.39225) * t50;
+    let t144 = t138 + (-T::lit(0.39225)) * t141;
+    let t145 = s_wrist_1_joint * t46;
+    let t146 = c_wrist_1_joint * t34 - t145;
+    let t147 = c_wrist_1_joint * t46;
+    let t148 = s_wrist_1_joint * t34 + t147;
+    let t149 = t33 * t33;
+    let t150 = t149 - t47;
+    let t151 = t36 + t45;
+    let t152 = t34 - t57;
+    let t153 = c_wrist_1_joint * t151 - s_wrist_1_joint * t150;
+    let t154 = s_wrist_1_joint * t151 + c_wrist_1_joint * t150;
+    let t155 = t46 - t35;
+    let t156 = t34 + t57;
+    let t157 = c_wrist_1_joint * t155 + s_wrist_1_joint * t156;
+    let t158 = s_wrist_1_joint * t155 - c_wrist_1_joint * t156;
+    let t159 = c_wrist_1_joint * t57;
+    let t160 = t145 + t159;
+    let t161 = s_wrist_1_joint * t57;
+    let t162 = t161 - t147;
+    let t163 = t149 - t58;
+    let t164 = t45 - t36;
+    let t165 = -(t35 + t46);
+    let t166 = c_wrist_1_joint * t163 - s_wrist_1_joint * t164;
+    let t167 = s_wrist_1_joint * t163 + c_wrist_1_joint * t164;
+    let t168 = t159 + s_wrist_1_joint * t35;
+    let t169 = c_wrist_1_joint * t35 - t161;
+    let t170 = T::lit(0.01634) * t70 + (-T::lit(0.09285)) * t69;
+    let t171 = c_wrist_2_joint * t68;
+    let t172 = t171 - s_wrist_2_joint * t69;
+    let t173 = s_wrist_2_joint * t68;
+    let t174 = t173 + c_wrist_2_joint * t69;
+    let t175 = s_wrist_2_joint * t170 + T::lit(0.09285) * t171;
+    let t176 = c_wrist_2_joint * t170 + (-T::lit(0.09285)) * t173
+        + T::lit(0.10915) * t70;
+    let t177 = T::lit(0.10915) * t172 + T::lit(0.01634) * t68;
+    let t178 = s_wrist_1_joint * t172 - c_wrist_1_joint * t70;
+    let t179 = c_wrist_1_joint * t176 - s_wrist_1_joint * t177;
+    let t180 = s_wrist_1_joint * t176 + c_wrist_1_joint * t177 + T::lit(0.39225) * t174;
+    let t181 = t175 + (-T::lit(0.39225)) * t178;
+    let t182 = s_wrist_2_joint * t66;
+    let t183 = c_wrist_2_joint * t54 - t182;
+    let t184 = c_wrist_2_joint * t66;
+    let t185 = s_wrist_2_joint * t54 + t184;
+    let t186 = s_wrist_1_joint * t65;
+    let t187 = c_wrist_1_joint * t183 - t186;
+    let t188 = c_wrist_1_joint * t65;
+    let t189 = s_wrist_1_joint * t183 + t188;
+    let t190 = t53 * t53;
+    let t191 = t67 - t190;
+    let t192 = t56 + t65;
+    let t193 = t77 - t54;
+    let t194 = c_wrist_2_joint * t192 + s_wrist_2_joint * t191;
+    let t195 = c_wrist_2_joint * t191 - s_wrist_2_joint * t192;
+    let t196 = s_wrist_1_joint * t193 - c_wrist_1_joint * t194;
+    let t197 = s_wrist_1_joint * t194 + c_wrist_1_joint * t193;
+    let t198 = t67 - t78;
+    let t199 = t55 - t66;
+    let t200 = t54 + t77;
+    let t201 = c_wrist_2_joint * t199 - s_wrist_2_joint * t200;
+    let t202 = s_wrist_2_joint * t199 + c_wrist_2_joint * t200;
+    let t203 = c_wrist_1_joint * t201 + s_wrist_1_joint * t198;
+    let t204 = s_wrist_1_joint * t201 - c_wrist_1_joint * t198;
+    let t205 = c_wrist_2_joint * t77;
+    let t206 = t182 + t205;
+    let t207 = s_wrist_2_joint * t77;
+    let t208 = t207 - t184;
+    let t209 = c_wrist_1_joint * t206 + s_wrist_1_joint * t56;
+    let t210 = s_wrist_1_joint * t206 - c_wrist_1_joint * t56;
+    let t211 = t190 - t78;
+    let t212 = t65 - t56;
+    let t213 = t55 + t66;
+    let t214 = c_wrist_2_joint * t211 - s_wrist_2_joint * t212;
+    let t215 = s_wrist_2_joint * t211 + c_wrist_2_joint * t212;
+    let t216 = c_wrist_1_joint * t214 - s_wrist_1_joint * t213;
+    let t217 = s_wrist_1_joint * t214 + c_wrist_1_joint * t213;
+    let t218 = t205 + s_wrist_2_joint * t55;
+    let t219 = c_wrist_2_joint * t55 - t207;
+    let t220 = t186 - c_wrist_1_joint * t218;
+    let t221 = t188 + s_wrist_1_joint * t218;
+    let t222 = c_wrist_3_joint * t88;
+    let t223 = s_wrist_3_joint * t89;
+    let t224 = t222 - t223;
+    let t225 = s_wrist_3_joint * t88;
+    let t226 = c_wrist_3_joint * t89;
+    let t227 = t225 + t226;
+    let t228 = (-T::lit(0.081141)) * t223 + T::lit(0.081141) * t222;
+    let t229 = (-T::lit(0.081141)) * t226 + (-T::lit(0.081141)) * t225
+        + (-T::lit(0.09465)) * t90;
+    let t230 = c_wrist_2_joint * t224;
+    let t231 = t230 - s_wrist_2_joint * t90;
+    let t232 = s_wrist_2_joint * t224;
+    let t233 = t232 + c_wrist_2_joint * t90;
+    let t234 = s_wrist_2_joint * t229 + T::lit(0.09465) * t230;
+    let t235 = c_wrist_2_joint * t229 + (-T::lit(0.09465)) * t232
+        + (-T::lit(0.10915)) * t227;
+    let t236 = t228 + T::lit(0.10915) * t231;
+    let t237 = s_wrist_1_joint * t231 + c_wrist_1_joint * t227;
+    let t238 = c_wrist_1_joint * t235 - s_wrist_1_joint * t236;
+    let t239 = s_wrist_1_joint * t235 + c_wrist_1_joint * t236 + T::lit(0.39225) * t233;
+    let t240 = t234 + (-T::lit(0.39225)) * t237;
+    let t241 = s_wrist_3_joint * t84;
+    let t242 = c_wrist_3_joint * t74 - t241;
+    let t243 = c_wrist_3_joint * t84;
+    let t244 = s_wrist_3_joint * t74 + t243;
+    let t245 = -t244;
+    let t246 = s_wrist_2_joint * t114;
+    let t247 = c_wrist_2_joint * t242 - t246;
+    let t248 = c_wrist_2_joint * t114;
+    let t249 = s_wrist_2_joint * t242 + t248;
+    let t250 = c_wrist_1_joint * t247 - s_wrist_1_joint * t244;
+    let t251 = s_wrist_1_joint * t247 + c_wrist_1_joint * t244;
+    let t252 = s_shoulder_lift_joint * (c_elbow_joint * t250 - s_elbow_joint * t251)
+        + c_shoulder_lift_joint * (s_elbow_joint * t250 + c_elbow_joint * t251);
+    let t253 = t86 - t87;
+    let t254 = t75 + t84;
+    let t255 = t74 - t85;
+    let t256 = c_wrist_3_joint * t254 + s_wrist_3_joint * t255;
+    let t257 = c_wrist_3_joint * t255 - s_wrist_3_joint * t254;
+    let t258 = -t257;
+    let t259 = c_wrist_2_joint * t256 + s_wrist_2_joint * t253;
+    let t260 = c_wrist_2_joint * t253 - s_wrist_2_joint * t256;
+    let t261 = c_wrist_1_joint * t259 + s_wrist_1_joint * t257;
+    let t262 = c_wrist_1_joint * t257 - s_wrist_1_joint * t259;
+    let t263 = c_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t261)
+        - s_shoulder_lift_joint * (c_elbow_joint * t261 + s_elbow_joint * t262);
+    let t264 = t73 * t73;
+    let t265 = t264 - t86;
+    let t266 = t76 - t114;
+    let t267 = t74 + t85;
+    let t268 = c_wrist_3_joint * t266 - s_wrist_3_joint * t265;
+    let t269 = s_wrist_3_joint * t266 + c_wrist_3_joint * t265;
+    let t270 = -t269;
+    let t271 = c_wrist_2_joint * t268 - s_wrist_2_joint * t267;
+    let t272 = s_wrist_2_joint * t268 + c_wrist_2_joint * t267;
+    let t273 = c_wrist_1_joint * t271 - s_wrist_1_joint * t269;
+    let t274 = s_wrist_1_joint * t271 + c_wrist_1_joint * t269;
+    let t275 = s_shoulder_lift_joint * (c_elbow_joint * t273 - s_elbow_joint * t274)
+        + c_shoulder_lift_joint * (s_elbow_joint * t273 + c_elbow_joint * t274);
+    let t276 = c_wrist_3_joint * t85;
+    let t277 = t276 + s_wrist_3_joint * t75;
+    let t278 = s_wrist_3_joint * t85;
+    let t279 = t278 - c_wrist_3_joint * t75;
+    let t280 = -t279;
+    let t281 = t246 + c_wrist_2_joint * t277;
+    let t282 = s_wrist_2_joint * t277 - t248;
+    let t283 = c_wrist_1_joint * t281 - s_wrist_1_joint * t279;
+    let t284 = s_wrist_1_joint * t281 + c_wrist_1_joint * t279;
+    let t285 = s_shoulder_lift_joint * (c_elbow_joint * t283 - s_elbow_joint * t284)
+        + c_shoulder_lift_joint * (s_elbow_joint * t283 + c_elbow_joint * t284);
+    let t286 = t264 - t87;
+    let t287 = t76 + t114;
+    let t288 = t84 - t75;
+    let t289 = c_wrist_3_joint * t286 + s_wrist_3_joint * t287;
+    let t290 = c_wrist_3_joint * t287 - s_wrist_3_joint * t286;
+    let t291 = -t290;
+    let t292 = c_wrist_2_joint * t289 + s_wrist_2_joint * t288;
+    let t293 = c_wrist_2_joint * t288 - s_wrist_2_joint * t289;
+    let t294 = c_wrist_1_joint * t292 + s_wrist_1_joint * t290;
+    let t295 = c_wrist_1_joint * t290 - s_wrist_1_joint * t292;
+    let t296 = c_shoulder_lift_joint * (c_elbow_joint * t295 - s_elbow_joint * t294)
+        - s_shoulder_lift_joint * (c_elbow_joint * t294 + s_elbow_joint * t295);
+    let t297 = t241 - t276;
+    let t298 = t243 + t278;
+    let t299 = s_wrist_2_joint * t76;
+    let t300 = c_wrist_2_joint * t297 - t299;
+    let t301 = c_wrist_2_joint * t76;
+    let t302 = s_wrist_2_joint * t297 + t301;
+    let t303 = c_wrist_1_joint * t300 + s_wrist_1_joint * t298;
+    let t304 = s_wrist_1_joint * t300 - c_wrist_1_joint * t298;
+    let t305 = s_shoulder_lift_joint * (c_elbow_joint * t303 - s_elbow_joint * t304)
+        + c_shoulder_lift_joint * (s_elbow_joint * t303 + c_elbow_joint * t304);
+    let t306 = (-T::lit(0.017)) * t95 + (-T::lit(0.0823)) * t95;
+    let t307 = T::lit(0.017) * t94 + T::lit(0.0823) * t94;
+    let t308 = c_wrist_3_joint * t94 - s_wrist_3_joint * t95;
+    let t309 = s_wrist_3_joint * t94 + c_wrist_3_joint * t95;
+    let t310 = s_wrist_3_joint * t306 + c_wrist_3_joint * t307;
+    let t311 = c_wrist_3_joint * t306 - s_wrist_3_joint * t307
+        + (-T::lit(0.09465)) * t96;
+    let t312 = c_wrist_2_joint * t308;
+    let t313 = t312 - s_wrist_2_joint * t96;
+    let t314 = s_wrist_2_joint * t308;
+    let t315 = t314 + c_wrist_2_joint * t96;
+    let t316 = s_wrist_2_joint * t311 + T::lit(0.09465) * t312;
+    let t317 = c_wrist_2_joint * t311 + (-T::lit(0.09465)) * t314
+        + (-T::lit(0.10915)) * t309;
+    let t318 = t310 + T::lit(0.10915) * t313;
+    let t319 = s_wrist_1_joint * t313 + c_wrist_1_joint * t309;
+    let t320 = c_wrist_1_joint * t317 - s_wrist_1_joint * t318;
+    let t321 = s_wrist_1_joint * t317 + c_wrist_1_joint * t318 + T::lit(0.39225) * t315;
+    let t322 = t316 + (-T::lit(0.39225)) * t319;
+    let t323 = (-T::lit(0.003)) * t108 + (-T::lit(0.06)) * t107;
+    let t324 = T::lit(0.06) * t106 + (-T::lit(0.004)) * t108;
+    let t325 = T::lit(0.004) * t107 + T::lit(0.003) * t106;
+    let t326 = c_5 * t106 - s_5 * t107;
+    let t327 = s_5 * t106 + c_5 * t107;
+    let t328 = c_5 * t323 - s_5 * t324 + (-T::lit(0.0375)) * t327
+        + (-T::lit(0.0823)) * t327;
+    let t329 = s_5 * t323 + c_5 * t324 + T::lit(0.0375) * t326 + T::lit(0.0823) * t326;
+    let t330 = c_wrist_3_joint * t326 - s_wrist_3_joint * t327;
+    let t331 = s_wrist_3_joint * t326 + c_wrist_3_joint * t327;
+    let t332 = s_wrist_3_joint * t328 + c_wrist_3_joint * t329;
+    let t333 = c_wrist_3_joint * t328 - s_wrist_3_joint * t329
+        + (-T::lit(0.09465)) * t108;
+    let t334 = t325 + T::lit(0.09465) * t330;
+    let t335 = c_wrist_2_joint * t330 - s_wrist_2_joint * t108;
+    let t336 = s_wrist_2_joint * t330 + c_wrist_2_joint * t108;
+    let t337 = s_wrist_2_joint * t333 + c_wrist_2_joint * t334;
+    let t338 = c_wrist_2_joint * t333 - s_wrist_2_joint * t334
+        + (-T::lit(0.10915)) * t331;
+    let t339 = t332 + T::lit(0.10915) * t335;
+    let t340 = s_wrist_1_joint * t335 + c_wrist_1_joint * t331;
+    let t341 = c_wrist_1_joint * t338 - s_wrist_1_joint * t339;
+    let t342 = s_wrist_1_joint * t338 + c_wrist_1_joint * t339 + T::lit(0.39225) * t336;
+    let t343 = t337 + (-T::lit(0.39225)) * t340;
+    let t344 = s_5 * t117;
+    let t345 = c_5 * t99 - t344;
+    let t346 = c_5 * t117;
+    let t347 = s_5 * t99 + t346;
+    let t348 = c_wrist_3_joint * t345 - s_wrist_3_joint * t347;
+    let t349 = s_wrist_3_joint * t345 + c_wrist_3_joint * t347;
+    let t350 = s_wrist_2_joint * t118;
+    let t351 = c_wrist_2_joint * t348 - t350;
+    let t352 = c_wrist_2_joint * t118;
+    let t353 = s_wrist_2_joint * t348 + t352;
+    let t354 = c_wrist_1_joint * t351 - s_wrist_1_joint * t349;
+    let t355 = s_wrist_1_joint * t351 + c_wrist_1_joint * t349;
+    let t356 = t97 * t97;
+    let t357 = t98 * t98;
+    let t358 = t356 - t357;
+    let t359 = t100 + t117;
+    let t360 = t99 - t116;
+    let t361 = c_5 * t359 + s_5 * t360;
+    let t362 = c_5 * t360 - s_5 * t359;
+    let t363 = c_wrist_3_joint * t361 + s_wrist_3_joint * t362;
+    let t364 = c_wrist_3_joint * t362 - s_wrist_3_joint * t361;
+    let t365 = c_wrist_2_joint * t363 + s_wrist_2_joint * t358;
+    let t366 = c_wrist_2_joint * t358 - s_wrist_2_joint * t363;
+    let t367 = c_wrist_1_joint * t365 + s_wrist_1_joint * t364;
+    let t368 = c_wrist_1_joint * t364 - s_wrist_1_joint * t365;
+    let t369 = t264 - t356;
+    let t370 = t76 - t118;
+    let t371 = t99 + t116;
+    let t372 = c_5 * t370 - s_5 * t369;
+    let t373 = s_5 * t370 + c_5 * t369;
+    let t374 = c_wrist_3_joint * t372 - s_wrist_3_joint * t373;
+    let t375 = s_wrist_3_joint * t372 + c_wrist_3_joint * t373;
+    let t376 = c_wrist_2_joint * t374 - s_wrist_2_joint * t371;
+    let t377 = s_wrist_2_joint * t374 + c_wrist_2_joint * t371;
+    let t378 = c_wrist_1_joint * t376 - s_wrist_1_joint * t375;
+    let t379 = s_wrist_1_joint * t376 + c_wrist_1_joint * t375;
+    let t380 = c_5 * t116;
+    let t381 = t380 + s_5 * t100;
+    let t382 = s_5 * t116;
+    let t383 = t382 - c_5 * t100;
+    let t384 = c_wrist_3_joint * t381 - s_wrist_3_joint * t383;
+    let t385 = s_wrist_3_joint * t381 + c_wrist_3_joint * t383;
+    let t386 = t350 + c_wrist_2_joint * t384;
+    let t387 = s_wrist_2_joint * t384 - t352;
+    let t388 = c_wrist_1_joint * t386 - s_wrist_1_joint * t385;
+    let t389 = s_wrist_1_joint * t386 + c_wrist_1_joint * t385;
+    let t390 = t264 - t357;
+    let t391 = t76 + t118;
+    let t392 = t117 - t100;
+    let t393 = c_5 * t390 + s_5 * t391;
+    let t394 = c_5 * t391 - s_5 * t390;
+    let t395 = c_wrist_3_joint * t393 + s_wrist_3_joint * t394;
+    let t396 = c_wrist_3_joint * t394 - s_wrist_3_joint * t393;
+    let t397 = c_wrist_2_joint * t395 + s_wrist_2_joint * t392;
+    let t398 = c_wrist_2_joint * t392 - s_wrist_2_joint * t395;
+    let t399 = c_wrist_1_joint * t397 + s_wrist_1_joint * t396;
+    let t400 = c_wrist_1_joint * t396 - s_wrist_1_joint * t397;
+    let t401 = t344 - t380;
+    let t402 = t346 + t382;
+    let t403 = c_wrist_3_joint * t401 + s_wrist_3_joint * t402;
+    let t404 = s_wrist_3_joint * t401 - c_wrist_3_joint * t402;
+    let t405 = c_wrist_2_joint * t403 - t299;
+    let t406 = t301 + s_wrist_2_joint * t403;
+    let t407 = c_wrist_1_joint * t405 - s_wrist_1_joint * t404;
+    let t408 = s_wrist_1_joint * t405 + c_wrist_1_joint * t404;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.0000037249) * ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
+                    + c_shoulder_lift_joint
+                        * (T::lit(0.11336)
+                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                                + (t6 + T::lit(0.11336) * t5))
+                            + T::lit(0.2125)
+                                * (T::lit(0.2125) * t5
+                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                (-T::lit(0.2125)) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t119 - t120,
+                ddshoulder_lift_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t18 - t9)
+                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                -(t3 + t5),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (t109 - t18)
+                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * t5 - t119,
+                t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                t109 - t9,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t120 + s_shoulder_lift_joint * t4,
+                -t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * ((-T::lit(0.0265)) * t123 - s_elbow_joint * t121)
+                    + c_shoulder_lift_joint
+                        * ((-T::lit(0.0265)) * (s_elbow_joint * t29)
+                            + c_elbow_joint * t121 + T::lit(0.425) * t30),
+                t122 + (-T::lit(0.425)) * (s_elbow_joint * t28 + t123),
+                t122,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t124 + t125)
+                    + c_shoulder_lift_joint * (t126 - t127),
+                t17,
+                t17,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t128 - s_elbow_joint * t129)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t128 + c_elbow_joint * t129),
+                t130,
+                t130,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t131 - s_elbow_joint * t132)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t132 + s_elbow_joint * t131),
+                t133,
+                t133,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t16 - t126)
+                    - s_shoulder_lift_joint * (t124 + s_elbow_joint * t16),
+                t27,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t135 - s_elbow_joint * t136)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t135 + c_elbow_joint * t136),
+                t134,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t15 - t125)
+                    + c_shoulder_lift_joint * (t127 + s_elbow_joint * t15),
+                t110,
+                t110,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t143)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t142 + c_elbow_joint * t143
+                            + T::lit(0.425) * t50),
+                t144
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint * (t139 - s_wrist_1_joint * t49)
+                            + c_elbow_joint * t141),
+                t144,
+                t138,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t146 - s_elbow_joint * t148)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t146 + c_elbow_joint * t148),
+                t113,
+                t113,
+                t113,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t153 - s_elbow_joint * t154)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t153 + c_elbow_joint * t154),
+                t152,
+                t152,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t157 - s_elbow_joint * t158)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t157 + c_elbow_joint * t158),
+                t112,
+                t112,
+                t112,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t160 - s_elbow_joint * t162)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t160 + c_elbow_joint * t162),
+                t36,
+                t36,
+                t36,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t166 - s_elbow_joint * t167)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t166 + c_elbow_joint * t167),
+                t165,
+                t165,
+                t165,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t169 - s_elbow_joint * t168)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t168 + s_elbow_joint * t169),
+                t45,
+                t45,
+                t45,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t179 - s_elbow_joint * t180)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t179 + c_elbow_joint * t180
+                            + T::lit(0.425) * t174),
+                t181
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t172 + s_wrist_1_joint * t70)
+                            + c_elbow_joint * t178),
+                t181,
+                t175,
+                (-T::lit(0.01634)) * t68,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t187 - s_elbow_joint * t189)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t187 + c_elbow_joint * t189),
+                t185,
+                t185,
+                t185,
+                -t65,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t196 + s_elbow_joint * t197)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t196 - c_elbow_joint * t197),
+                t195,
+                t195,
+                t195,
+                t193,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t203 - s_elbow_joint * t204)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t203 + c_elbow_joint * t204),
+                t202,
+                t202,
+                t202,
+                t198,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t209 - s_elbow_joint * t210)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t209 + c_elbow_joint * t210),
+                t208,
+                t208,
+                t208,
+                t56,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t216 - s_elbow_joint * t217)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t216 + c_elbow_joint * t217),
+                t215,
+                t215,
+                t215,
+                -t213,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t220 + s_elbow_joint * t221)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t220 - c_elbow_joint * t221),
+                t219,
+                t219,
+                t219,
+                t65,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t238 - s_elbow_joint * t239)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t238 + c_elbow_joint * t239
+                            + T::lit(0.425) * t233),
+                t240
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t231 - s_wrist_1_joint * t227)
+                            + c_elbow_joint * t237),
+                t240,
+                t234,
+                -t228,
+                T::lit(0.0),
+            ],
+            [t252, t249, t249, t249, t245, t114],
+            [t263, t260, t260, t260, t258, t253],
+            [t275, t272, t272, t272, t270, t267],
+            [t285, t282, t282, t282, t280, t115],
+            [t296, t293, t293, t293, t291, t288],
+            [t305, t302, t302, t302, t298, t76],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t320 - s_elbow_joint * t321)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t320 + c_elbow_joint * t321
+                            + T::lit(0.425) * t315),
+                t322
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t313 - s_wrist_1_joint * t309)
+                            + c_elbow_joint * t319),
+                t322,
+                t316,
+                -t310,
+                T::lit(0.0),
+            ],
+            [t252, t249, t249, t249, t245, t114],
+            [t263, t260, t260, t260, t258, t253],
+            [t275, t272, t272, t272, t270, t267],
+            [t285, t282, t282, t282, t280, t115],
+            [t296, t293, t293, t293, t291, t288],
+            [t305, t302, t302, t302, t298, t76],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t341 - s_elbow_joint * t342)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t341 + c_elbow_joint * t342
+                            + T::lit(0.425) * t336),
+                t343
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t335 - s_wrist_1_joint * t331)
+                            + c_elbow_joint * t340),
+                t343,
+                t337,
+                -t332,
+                t325,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t354 - s_elbow_joint * t355)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t354 + c_elbow_joint * t355),
+                t353,
+                t353,
+                t353,
+                -t349,
+                t118,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t368 - s_elbow_joint * t367)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t367 + s_elbow_joint * t368),
+                t366,
+                t366,
+                t366,
+                -t364,
+                t358,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t378 - s_elbow_joint * t379)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t378 + c_elbow_joint * t379),
+                t377,
+                t377,
+                t377,
+                -t375,
+                t371,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t388 - s_elbow_joint * t389)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t388 + c_elbow_joint * t389),
+                t387,
+                t387,
+                t387,
+                -t385,
+                -t118,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t400 - s_elbow_joint * t399)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t399 + s_elbow_joint * t400),
+                t398,
+                t398,
+                t398,
+                -t396,
+                t392,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t407 - s_elbow_joint * t408)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t407 + c_elbow_joint * t408),
+                t406,
+                t406,
+                t406,
+                -t404,
+                t76,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 31;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "(1862450000*m_shoulder_link + 500000000000000*iyy_shoulder_link + 500000000000000*iyy_upper_arm_link + 9531550491375*m_forearm_link + 500000000000000*izz_forearm_link + 500000000000000*ixx_wrist_1_link + 500000000000000*ixx_wrist_2_link - 569672629369*m_wrist_3_link + 250000000000000*ixx_wrist_3_link + 250000000000000*iyy_wrist_3_link + 250000000000000*ixx_ft_sensor + 250000000000000*iyy_ft_sensor + 250000000000000*ixx_tool + 250000000000000*iyy_tool)/500000000000000",
+    "(25000000000*m_upper_arm_link + 19120458891*m_forearm_link)/25000000000",
+    "(10000000000000*ixx_upper_arm_link + 345363288719*m_forearm_link)/10000000000000",
+    "ixy_upper_arm_link",
+    "(10000000000000000*ixz_upper_arm_link + 352366477590400*m_forearm_link + 39578199737*m_wrist_3_link)/10000000000000000",
+    "iyz_upper_arm_link",
+    "(-10000000000000*iyy_upper_arm_link + 10000000000000*izz_upper_arm_link - 345363288719*m_forearm_link)/10000000000000",
+    "(-2907*m_forearm_link + 80000*ixx_forearm_link)/80000",
+    "ixy_forearm_link",
+    "(1949235313760000*m_forearm_link + 100000000000000000*ixz_forearm_link + 365283502273*m_wrist_3_link)/100000000000000000",
+    "(-2907*m_forearm_link + 80000*iyy_forearm_link - 80000*izz_forearm_link)/80000",
+    "iyz_forearm_link",
+    "(3750508904390*m_forearm_link + 5000000000000*m_wrist_1_link - 25868104403*m_wrist_3_link)/5000000000000",
+    "ixy_wrist_1_link",
+    "ixz_wrist_1_link",
+    "(359151722947*m_forearm_link + 500000000000000*iyy_wrist_1_link + 500000000000000*ixx_wrist_2_link - 568664549340*m_wrist_3_link + 250000000000000*ixx_wrist_3_link + 250000000000000*iyy_wrist_3_link + 250000000000000*ixx_ft_sensor + 250000000000000*iyy_ft_sensor + 250000000000000*ixx_tool + 250000000000000*iyy_tool)/500000000000000",
+    "(-882479743168*m_forearm_link + 40000000000000000*iyz_wrist_1_link + 6086661493*m_wrist_3_link)/40000000000000000",
+    "(-359151722947*m_forearm_link - 500000000000000*ixx_wrist_1_link + 500000000000000*izz_wrist_1_link - 500000000000000*ixx_wrist_2_link + 568664549340*m_wrist_3_link - 250000000000000*ixx_wrist_3_link - 250000000000000*iyy_wrist_3_link - 250000000000000*ixx_ft_sensor - 250000000000000*iyy_ft_sensor - 250000000000000*ixx_tool - 250000000000000*iyy_tool)/500000000000000",
+    "(-1586106340253*m_forearm_link + 10000000000000*m_wrist_2_link + 2250812506440*m_wrist_3_link)/10000000000000",
+    "ixy_wrist_2_link",
+    "ixz_wrist_2_link",
+    "(-1075036230837*m_forearm_link + 5000000000000000*iyy_wrist_2_link - 5841634191785*m_wrist_3_link + 2500000000000000*ixx_wrist_3_link + 2500000000000000*iyy_wrist_3_link + 2500000000000000*ixx_ft_sensor + 2500000000000000*iyy_ft_sensor + 2500000000000000*ixx_tool + 2500000000000000*iyy_tool)/5000000000000000",
+    "(-466505596796*m_forearm_link + 100000000000000000*iyz_wrist_2_link + 662008974393*m_wrist_3_link)/100000000000000000",
+    "(1075036230837*m_forearm_link - 5000000000000000*ixx_wrist_2_link + 5000000000000000*izz_wrist_2_link + 5841634191785*m_wrist_3_link - 2500000000000000*ixx_wrist_3_link - 2500000000000000*iyy_wrist_3_link - 2500000000000000*ixx_ft_sensor - 2500000000000000*iyy_ft_sensor - 2500000000000000*ixx_tool - 2500000000000000*iyy_tool)/5000000000000000",
+    "(2609967532703*m_forearm_link + 78009237023600*m_wrist_3_link + 100000000000000*m_ft_sensor)/100000000000000",
+    "(2*ixy_wrist_3_link + 2*ixy_ft_sensor + ixx_tool - iyy_tool)/2",
+    "m_tool",
+    "(-ixx_wrist_3_link + iyy_wrist_3_link - ixx_ft_sensor + iyy_ft_sensor + 2*ixy_tool)/2",
+    "(707106781187*ixz_wrist_3_link + 707106781187*iyz_wrist_3_link + 707106781187*ixz_ft_sensor + 707106781187*iyz_ft_sensor + 1000000000000*ixz_tool)/1000000000000",
+    "(-707106781187*ixz_wrist_3_link + 707106781187*iyz_wrist_3_link - 707106781187*ixz_ft_sensor + 707106781187*iyz_ft_sensor + 1000000000000*iyz_tool)/1000000000000",
+    "izz_wrist_3_link + izz_ft_sensor + izz_tool",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 411 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1044 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+    let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+    let t2 = dshoulder_lift_joint * t1;
+    let t3 = dshoulder_lift_joint * t0;
+    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
+    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
+    let t6 = p.g * s_shoulder_lift_joint;
+    let t7 = p.g * c_shoulder_lift_joint;
+    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t9 = t1 * t1;
+    let t10 = t0 * t1;
+    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
+    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
+    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t14 = dshoulder_lift_joint + delbow_joint;
+    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
+    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t17 = ddshoulder_lift_joint + ddelbow_joint;
+    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
+    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t21 = t13 * t13;
+    let t22 = t13 * t14;
+    let t23 = t12 * t13;
+    let t24 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
+    let t25 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t26 = dwrist_1_joint + t14;
+    let t27 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t25;
+    let t28 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t24;
+    let t29 = ddwrist_1_joint + t17;
+    let t30 = t14 * t14;
+    let t31 = t12 * t14;
+    let t32 = c_elbow_joint * t19 + s_elbow_joint * t20
+        + (T::lit(0.39225) * t21 + T::lit(0.39225) * t30);
+    let t33 = (-T::lit(0.39225)) * t23
+        + (c_elbow_joint * t20 - s_elbow_joint * t19 + (-T::lit(0.39225)) * t17);
+    let t34 = (-T::lit(0.39225)) * t31
+        + (T::lit(0.425) * t5 + (-T::lit(0.425)) * t3 + T::lit(0.39225) * t16);
+    let t35 = c_wrist_1_joint * t32 + s_wrist_1_joint * t33;
+    let t36 = c_wrist_1_joint * t33 - s_wrist_1_joint * t32;
+    let t37 = T::lit(0.10735) * t25 + T::lit(0.01634) * t26;
+    let t38 = t24 * t25;
+    let t39 = t24 * t26;
+    let t40 = t24 * t24;
+    let t41 = (-T::lit(0.01634)) * t38 + T::lit(0.10735) * t39
+        + (t35 + (T::lit(0.10735) * t28 + T::lit(0.01634) * t29));
+    let t42 = t26 * t37 + T::lit(0.01634) * t40 + (t36 + (-T::lit(0.10735)) * t27);
+    let t43 = (-T::lit(0.10735)) * t40 - t25 * t37 + (t34 + (-T::lit(0.01634)) * t27);
+    let t44 = c_wrist_2_joint * t24 + s_wrist_2_joint * t26;
+    let t45 = c_wrist_2_joint * t26 - s_wrist_2_joint * t24;
+    let t46 = dwrist_2_joint - t25;
+    let t47 = c_wrist_2_joint * t27 + s_wrist_2_joint * t29 + dwrist_2_joint * t45;
+    let t48 = c_wrist_2_joint * t29 - s_wrist_2_joint * t27 - dwrist_2_joint * t44;
+    let t49 = ddwrist_2_joint - t28;
+    let t50 = t25 * t26;
+    let t51 = t25 * t25;
+    let t52 = T::lit(0.10915) * t39 + (t35 + T::lit(0.10915) * t28);
+    let t53 = T::lit(0.10915) * t50 + (t36 + (-T::lit(0.10915)) * t27);
+    let t54 = t34 + ((-T::lit(0.10915)) * t40 + (-T::lit(0.10915)) * t51);
+    let t55 = c_wrist_2_joint * t52 + s_wrist_2_joint * t54;
+    let t56 = c_wrist_2_joint * t54 - s_wrist_2_joint * t52;
+    let t57 = T::lit(0.09285) * t45 + (-T::lit(0.01634)) * t46;
+    let t58 = t44 * t45;
+    let t59 = t44 * t46;
+    let t60 = t44 * t44;
+    let t61 = T::lit(0.01634) * t58 + T::lit(0.09285) * t59
+        + (t55 + (T::lit(0.09285) * t48 + (-T::lit(0.01634)) * t49));
+    let t62 = t46 * t57 + (-T::lit(0.01634)) * t60 + (t56 + (-T::lit(0.09285)) * t47);
+    let t63 = (-T::lit(0.09285)) * t60 - t45 * t57 + (T::lit(0.01634) * t47 - t53);
+    let t64 = c_wrist_3_joint * t44 - s_wrist_3_joint * t46;
+    let t65 = s_wrist_3_joint * t44 + c_wrist_3_joint * t46;
+    let t66 = dwrist_3_joint + t45;
+    let t67 = c_wrist_3_joint * t47 - s_wrist_3_joint * t49 - dwrist_3_joint * t65;
+    let t68 = s_wrist_3_joint * t47 + c_wrist_3_joint * t49 + dwrist_3_joint * t64;
+    let t69 = ddwrist_3_joint + t48;
+    let t70 = t45 * t46;
+    let t71 = t45 * t45;
+    let t72 = T::lit(0.09465) * t59 + (t55 + T::lit(0.09465) * t48);
+    let t73 = (-T::lit(0.09465)) * t60 + (-T::lit(0.09465)) * t71 - t53;
+    let t74 = t64 * t66;
+    let t75 = t65 * t66;
+    let t76 = t64 * t64;
+    let t77 = t65 * t65;
+    let t78 = T::lit(0.0823) * t74
+        + (c_wrist_3_joint * t72 - s_wrist_3_joint * t73 + (-T::lit(0.0823)) * t68);
+    let t79 = (-T::lit(0.0823)) * t75
+        + ((-T::lit(0.0823)) * t67 - (s_wrist_3_joint * t72 + c_wrist_3_joint * t73));
+    let t80 = T::lit(0.09465) * t70 + (t56 + (-T::lit(0.09465)) * t47)
+        + ((-T::lit(0.0823)) * t76 + (-T::lit(0.0823)) * t77);
+    let t81 = T::lit(0.017) * t74 + (t78 + (-T::lit(0.017)) * t68);
+    let t82 = (-T::lit(0.017)) * t75 + (t79 + (-T::lit(0.017)) * t67);
+    let t83 = t80 + ((-T::lit(0.017)) * t76 + (-T::lit(0.017)) * t77);
+    let t84 = c_5 * t64 - s_5 * t65;
+    let t85 = s_5 * t64 + c_5 * t65;
+    let t86 = c_5 * t67 - s_5 * t68;
+    let t87 = s_5 * t67 + c_5 * t68;
+    let t88 = T::lit(0.0375) * t74 + (t78 + (-T::lit(0.0375)) * t68);
+    let t89 = (-T::lit(0.0375)) * t75 + (t79 + (-T::lit(0.0375)) * t67);
+    let t90 = (-T::lit(0.06)) * t85 + T::lit(0.003) * t66;
+    let t91 = T::lit(0.004) * t66 + (-T::lit(0.06)) * t84;
+    let t92 = (-T::lit(0.003)) * t84 + T::lit(0.004) * t85;
+    let t93 = c_5 * t88 + s_5 * t89 + ((-T::lit(0.06)) * t87 + T::lit(0.003) * t69)
+        - (t85 * t92 + t66 * t91);
+    let t94 = t66 * t90 - t84 * t92
+        + (c_5 * t89 - s_5 * t88 + (T::lit(0.004) * t69 + (-T::lit(0.06)) * t86));
+    let t95 = t84 * t91 + t85 * t90
+        + (t80 + ((-T::lit(0.0375)) * t76 + (-T::lit(0.0375)) * t77)
+            + ((-T::lit(0.003)) * t86 + T::lit(0.004) * t87));
+    let t96 = t0 * t0;
+    let t97 = t12 * t12;
+    let t98 = t51 - t40;
+    let t99 = t66 * t85;
+    let t100 = t66 * t84;
+    let t101 = t84 * t85;
+    let t102 = c_shoulder_lift_joint * t3;
+    let t103 = c_elbow_joint * t22;
+    let t104 = s_elbow_joint * t22;
+    let t105 = t30 - t21;
+    let t106 = t23 - t17;
+    let t107 = -(t16 + t31);
+    let t108 = t97 - t30;
+    let t109 = t17 + t23;
+    let t110 = t22 - t15;
+    let t111 = t97 - t21;
+    let t112 = t16 - t31;
+    let t113 = t15 + t22;
+    let t114 = (-T::lit(0.01634)) * t43 + (-T::lit(0.10735)) * t42;
+    let t115 = T::lit(0.01634) * t41;
+    let t116 = c_wrist_1_joint * t41;
+    let t117 = s_wrist_1_joint * t41;
+    let t118 = t117 + c_wrist_1_joint * t42;
+    let t119 = c_wrist_1_joint * t114 + (-T::lit(0.10735)) * t117;
+    let t120 = s_wrist_1_joint * t114 + T::lit(0.10735) * t116 + T::lit(0.39225) * t43;
+    let t121 = t115 + (-T::lit(0.39225)) * t118;
+    let t122 = t26 * t26;
+    let t123 = t122 - t40;
+    let t124 = t29 + t38;
+    let t125 = t27 - t50;
+    let t126 = c_wrist_1_joint * t124 - s_wrist_1_joint * t123;
+    let t127 = s_wrist_1_joint * t124 + c_wrist_1_joint * t123;
+    let t128 = t39 - t28;
+    let t129 = t27 + t50;
+    let t130 = c_wrist_1_joint * t128 + s_wrist_1_joint * t129;
+    let t131 = s_wrist_1_joint * t128 - c_wrist_1_joint * t129;
+    let t132 = c_wrist_1_joint * t50;
+    let t133 = s_wrist_1_joint * t39 + t132;
+    let t134 = s_wrist_1_joint * t50;
+    let t135 = t134 - c_wrist_1_joint * t39;
+    let t136 = t122 - t51;
+    let t137 = t38 - t29;
+    let t138 = -(t28 + t39);
+    let t139 = c_wrist_1_joint * t136 - s_wrist_1_joint * t137;
+    let t140 = s_wrist_1_joint * t136 + c_wrist_1_joint * t137;
+    let t141 = t132 + s_wrist_1_joint * t28;
+    let t142 = c_wrist_1_joint * t28 - t134;
+    let t143 = T::lit(0.01634) * t63 + (-T::lit(0.09285)) * t62;
+    let t144 = c_wrist_2_joint * t61;
+    let t145 = t144 - s_wrist_2_joint * t62;
+    let t146 = s_wrist_2_joint * t61;
+    let t147 = t146 + c_wrist_2_joint * t62;
+    let t148 = s_wrist_2_joint * t143 + T::lit(0.09285) * t144;
+    let t149 = c_wrist_2_joint * t143 + (-T::lit(0.09285)) * t146
+        + T::lit(0.10915) * t63;
+    let t150 = T::lit(0.10915) * t145 + T::lit(0.01634) * t61;
+    let t151 = s_wrist_1_joint * t145 - c_wrist_1_joint * t63;
+    let t152 = c_wrist_1_joint * t149 - s_wrist_1_joint * t150;
+    let t153 = s_wrist_1_joint * t149 + c_wrist_1_joint * t150 + T::lit(0.39225) * t147;
+    let t154 = t148 + (-T::lit(0.39225)) * t151;
+    let t155 = t46 * t46;
+    let t156 = t60 - t155;
+    let t157 = t49 + t58;
+    let t158 = t70 - t47;
+    let t159 = c_wrist_2_joint * t157 + s_wrist_2_joint * t156;
+    let t160 = c_wrist_2_joint * t156 - s_wrist_2_joint * t157;
+    let t161 = s_wrist_1_joint * t158 - c_wrist_1_joint * t159;
+    let t162 = s_wrist_1_joint * t159 + c_wrist_1_joint * t158;
+    let t163 = t60 - t71;
+    let t164 = t48 - t59;
+    let t165 = t47 + t70;
+    let t166 = c_wrist_2_joint * t164 - s_wrist_2_joint * t165;
+    let t167 = s_wrist_2_joint * t164 + c_wrist_2_joint * t165;
+    let t168 = c_wrist_1_joint * t166 + s_wrist_1_joint * t163;
+    let t169 = s_wrist_1_joint * t166 - c_wrist_1_joint * t163;
+    let t170 = c_wrist_2_joint * t70;
+    let t171 = s_wrist_2_joint * t59 + t170;
+    let t172 = s_wrist_2_joint * t70;
+    let t173 = t172 - c_wrist_2_joint * t59;
+    let t174 = c_wrist_1_joint * t171 + s_wrist_1_joint * t49;
+    let t175 = s_wrist_1_joint * t171 - c_wrist_1_joint * t49;
+    let t176 = t155 - t71;
+    let t177 = t58 - t49;
+    let t178 = t48 + t59;
+    let t179 = c_wrist_2_joint * t176 - s_wrist_2_joint * t177;
+    let t180 = s_wrist_2_joint * t176 + c_wrist_2_joint * t177;
+    let t181 = c_wrist_1_joint * t179 - s_wrist_1_joint * t178;
+    let t182 = s_wrist_1_joint * t179 + c_wrist_1_joint * t178;
+    let t183 = t170 + s_wrist_2_joint * t48;
+    let t184 = c_wrist_2_joint * t48 - t172;
+    let t185 = s_wrist_1_joint * t58 - c_wrist_1_joint * t183;
+    let t186 = c_wrist_1_joint * t58 + s_wrist_1_joint * t183;
+    let t187 = t76 - t77;
+    let t188 = t68 + t74;
+    let t189 = t67 - t75;
+    let t190 = c_wrist_3_joint * t188 + s_wrist_3_joint * t189;
+    let t191 = c_wrist_3_joint * t189 - s_wrist_3_joint * t188;
+    let t192 = c_wrist_2_joint * t190 + s_wrist_2_joint * t187;
+    let t193 = c_wrist_2_joint * t187 - s_wrist_2_joint * t190;
+    let t194 = c_wrist_1_joint * t192 + s_wrist_1_joint * t191;
+    let t195 = c_wrist_1_joint * t191 - s_wrist_1_joint * t192;
+    let t196 = t66 * t66;
+    let t197 = (-T::lit(0.017)) * t82 + (-T::lit(0.0823)) * t82;
+    let t198 = T::lit(0.017) * t81 + T::lit(0.0823) * t81;
+    let t199 = c_wrist_3_joint * t81 - s_wrist_3_joint * t82;
+    let t200 = s_wrist_3_joint * t81 + c_wrist_3_joint * t82;
+    let t201 = s_wrist_3_joint * t197 + c_wrist_3_joint * t198;
+    let t202 = c_wrist_3_joint * t197 - s_wrist_3_joint * t198
+        + (-T::lit(0.09465)) * t83;
+    let t203 = c_wrist_2_joint * t199;
+    let t204 = t203 - s_wrist_2_joint * t83;
+    let t205 = s_wrist_2_joint * t199;
+    let t206 = t205 + c_wrist_2_joint * t83;
+    let t207 = s_wrist_2_joint * t202 + T::lit(0.09465) * t203;
+    let t208 = c_wrist_2_joint * t202 + (-T::lit(0.09465)) * t205
+        + (-T::lit(0.10915)) * t200;
+    let t209 = t201 + T::lit(0.10915) * t204;
+    let t210 = s_wrist_1_joint * t204 + c_wrist_1_joint * t200;
+    let t211 = c_wrist_1_joint * t208 - s_wrist_1_joint * t209;
+    let t212 = s_wrist_1_joint * t208 + c_wrist_1_joint * t209 + T::lit(0.39225) * t206;
+    let t213 = t207 + (-T::lit(0.39225)) * t210;
+    let t214 = (-T::lit(0.003)) * t95 + (-T::lit(0.06)) * t94;
+    let t215 = T::lit(0.06) * t93 + (-T::lit(0.004)) * t95;
+    let t216 = T::lit(0.004) * t94 + T::lit(0.003) * t93;
+    let t217 = c_5 * t93 - s_5 * t94;
+    let t218 = s_5 * t93 + c_5 * t94;
+    let t219 = c_5 * t214 - s_5 * t215 + (-T::lit(0.0375)) * t218
+        + (-T::lit(0.0823)) * t218;
+    let t220 = s_5 * t214 + c_5 * t215 + T::lit(0.0375) * t217 + T::lit(0.0823) * t217;
+    let t221 = c_wrist_3_joint * t217 - s_wrist_3_joint * t218;
+    let t222 = s_wrist_3_joint * t217 + c_wrist_3_joint * t218;
+    let t223 = s_wrist_3_joint * t219 + c_wrist_3_joint * t220;
+    let t224 = c_wrist_3_joint * t219 - s_wrist_3_joint * t220
+        + (-T::lit(0.09465)) * t95;
+    let t225 = t216 + T::lit(0.09465) * t221;
+    let t226 = c_wrist_2_joint * t221 - s_wrist_2_joint * t95;
+    let t227 = s_wrist_2_joint * t221 + c_wrist_2_joint * t95;
+    let t228 = s_wrist_2_joint * t224 + c_wrist_2_joint * t225;
+    let t229 = c_wrist_2_joint * t224 - s_wrist_2_joint * t225
+        + (-T::lit(0.10915)) * t222;
+    let t230 = t223 + T::lit(0.10915) * t226;
+    let t231 = s_wrist_1_joint * t226 + c_wrist_1_joint * t222;
+    let t232 = c_wrist_1_joint * t229 - s_wrist_1_joint * t230;
+    let t233 = s_wrist_1_joint * t229 + c_wrist_1_joint * t230 + T::lit(0.39225) * t227;
+    let t234 = t228 + (-T::lit(0.39225)) * t231;
+    let t235 = t84 * t84;
+    let t236 = t85 * t85;
+    let t237 = t235 - t236;
+    let t238 = t87 + t100;
+    let t239 = t86 - t99;
+    let t240 = c_5 * t238 + s_5 * t239;
+    let t241 = c_5 * t239 - s_5 * t238;
+    let t242 = c_wrist_3_joint * t240 + s_wrist_3_joint * t241;
+    let t243 = c_wrist_3_joint * t241 - s_wrist_3_joint * t240;
+    let t244 = c_wrist_2_joint * t242 + s_wrist_2_joint * t237;
+    let t245 = c_wrist_2_joint * t237 - s_wrist_2_joint * t242;
+    let t246 = c_wrist_1_joint * t244 + s_wrist_1_joint * t243;
+    let t247 = c_wrist_1_joint * t243 - s_wrist_1_joint * t244;
+    let t248 = t196 - t235;
+    let t249 = t69 - t101;
+    let t250 = t86 + t99;
+    let t251 = c_5 * t249 - s_5 * t248;
+    let t252 = s_5 * t249 + c_5 * t248;
+    let t253 = c_wrist_3_joint * t251 - s_wrist_3_joint * t252;
+    let t254 = s_wrist_3_joint * t251 + c_wrist_3_joint * t252;
+    let t255 = c_wrist_2_joint * t253 - s_wrist_2_joint * t250;
+    let t256 = s_wrist_2_joint * t253 + c_wrist_2_joint * t250;
+    let t257 = c_wrist_1_joint * t255 - s_wrist_1_joint * t254;
+    let t258 = s_wrist_1_joint * t255 + c_wrist_1_joint * t254;
+    let t259 = t196 - t236;
+    let t260 = t69 + t101;
+    let t261 = t100 - t87;
+    let t262 = c_5 * t259 + s_5 * t260;
+    let t263 = c_5 * t260 - s_5 * t259;
+    let t264 = c_wrist_3_joint * t262 + s_wrist_3_joint * t263;
+    let t265 = c_wrist_3_joint * t263 - s_wrist_3_joint * t262;
+    let t266 = c_wrist_2_joint * t264 + s_wrist_2_joint * t261;
+    let t267 = c_wrist_2_joint * t261 - s_wrist_2_joint * t264;
+    let t268 = c_wrist_1_joint * t266 + s_wrist_1_joint * t265;
+    let t269 = c_wrist_1_joint * t265 - s_wrist_1_joint * t266;
+    let t270 = s_5 * t100 - c_5 * t99;
+    let t271 = c_5 * t100 + s_5 * t99;
+    let t272 = c_wrist_3_joint * t270 + s_wrist_3_joint * t271;
+    let t273 = s_wrist_3_joint * t270 - c_wrist_3_joint * t271;
+    let t274 = c_wrist_2_joint * t272 - s_wrist_2_joint * t69;
+    let t275 = c_wrist_2_joint * t69 + s_wrist_2_joint * t272;
+    let t276 = c_wrist_1_joint * t274 - s_wrist_1_joint * t273;
+    let t277 = s_wrist_1_joint * t274 + c_wrist_1_joint * t273;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
+                    + c_shoulder_lift_joint
+                        * (T::lit(0.11336)
+                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                                + (t6 + T::lit(0.11336) * t5))
+                            + T::lit(0.2125)
+                                * (T::lit(0.2125) * t5
+                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                (-T::lit(0.2125)) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * t2 - t102,
+                ddshoulder_lift_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t18 - t9)
+                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                -(t3 + t5),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (t96 - t18)
+                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                t96 - t9,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t102 + s_shoulder_lift_joint * t4,
+                -t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t103 + s_elbow_joint * t31)
+                    + c_shoulder_lift_joint * (t104 - c_elbow_joint * t31),
+                t17,
+                t17,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t105 - s_elbow_joint * t106)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t105 + c_elbow_joint * t106),
+                t107,
+                t107,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t108 - s_elbow_joint * t109)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t109 + s_elbow_joint * t108),
+                t110,
+                t110,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t16 - t104)
+                    - s_shoulder_lift_joint * (t103 + s_elbow_joint * t16),
+                t23,
+                t23,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t112 - s_elbow_joint * t113)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t112 + c_elbow_joint * t113),
+                t111,
+                t111,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t119 - s_elbow_joint * t120)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t119 + c_elbow_joint * t120
+                            + T::lit(0.425) * t43),
+                t121
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint * (t116 - s_wrist_1_joint * t42)
+                            + c_elbow_joint * t118),
+                t121,
+                t115,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t126 - s_elbow_joint * t127)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t126 + c_elbow_joint * t127),
+                t125,
+                t125,
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t130 - s_elbow_joint * t131)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t130 + c_elbow_joint * t131),
+                t98,
+                t98,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t133 - s_elbow_joint * t135)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t133 + c_elbow_joint * t135),
+                t29,
+                t29,
+                t29,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t139 - s_elbow_joint * t140)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t139 + c_elbow_joint * t140),
+                t138,
+                t138,
+                t138,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t141)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t141 + s_elbow_joint * t142),
+                t38,
+                t38,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t152 - s_elbow_joint * t153)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t152 + c_elbow_joint * t153
+                            + T::lit(0.425) * t147),
+                t154
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t145 + s_wrist_1_joint * t63)
+                            + c_elbow_joint * t151),
+                t154,
+                t148,
+                (-T::lit(0.01634)) * t61,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t161 + s_elbow_joint * t162)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t161 - c_elbow_joint * t162),
+                t160,
+                t160,
+                t160,
+                t158,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t168 - s_elbow_joint * t169)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t168 + c_elbow_joint * t169),
+                t167,
+                t167,
+                t167,
+                t163,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t174 - s_elbow_joint * t175)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t174 + c_elbow_joint * t175),
+                t173,
+                t173,
+                t173,
+                t49,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t181 - s_elbow_joint * t182)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t181 + c_elbow_joint * t182),
+                t180,
+                t180,
+                t180,
+                -t178,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t185 + s_elbow_joint * t186)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t185 - c_elbow_joint * t186),
+                t184,
+                t184,
+                t184,
+                t58,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t211 - s_elbow_joint * t212)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t211 + c_elbow_joint * t212
+                            + T::lit(0.425) * t206),
+                t213
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t204 - s_wrist_1_joint * t200)
+                            + c_elbow_joint * t210),
+                t213,
+                t207,
+                -t201,
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t195 - s_elbow_joint * t194)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t194 + s_elbow_joint * t195),
+                t193,
+                t193,
+                t193,
+                -t191,
+                t187,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t232 - s_elbow_joint * t233)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t232 + c_elbow_joint * t233
+                            + T::lit(0.425) * t227),
+                t234
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t226 - s_wrist_1_joint * t222)
+                            + c_elbow_joint * t231),
+                t234,
+                t228,
+                -t223,
+                t216,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t247 - s_elbow_joint * t246)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t246 + s_elbow_joint * t247),
+                t245,
+                t245,
+                t245,
+                -t243,
+                t237,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t257 - s_elbow_joint * t258)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t257 + c_elbow_joint * t258),
+                t256,
+                t256,
+                t256,
+                -t254,
+                t250,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t269 - s_elbow_joint * t268)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t268 + s_elbow_joint * t269),
+                t267,
+                t267,
+                t267,
+                -t265,
+                t261,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t276 - s_elbow_joint * t277)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t276 + c_elbow_joint * t277),
+                t275,
+                t275,
+                t275,
+                -t273,
+                t69,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 87 additions, 90 multiplications, 0 divisions, 0 sin_cos calls (177 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    let t0 = T::lit(500000000000000.0) * p.ixx_wrist_1_link;
+    let t1 = T::lit(500000000000000.0) * p.ixx_wrist_2_link;
+    let t2 = T::lit(250000000000000.0) * p.ixx_wrist_3_link;
+    let t3 = T::lit(250000000000000.0) * p.iyy_wrist_3_link;
+    let t4 = T::lit(250000000000000.0) * p.ixx_ft_sensor;
+    let t5 = T::lit(250000000000000.0) * p.iyy_ft_sensor;
+    let t6 = T::lit(250000000000000.0) * p.ixx_tool;
+    let t7 = T::lit(250000000000000.0) * p.iyy_tool;
+    let t8 = T::lit(345363288719.0) * p.m_forearm_link;
+    let t9 = T::lit(2907.0) * p.m_forearm_link;
+    let t10 = T::lit(359151722947.0) * p.m_forearm_link;
+    let t11 = T::lit(568664549340.0) * p.m_wrist_3_link;
+    let t12 = T::lit(1075036230837.0) * p.m_forearm_link;
+    let t13 = T::lit(5841634191785.0) * p.m_wrist_3_link;
+    let t14 = T::lit(2500000000000000.0) * p.ixx_wrist_3_link;
+    let t15 = T::lit(2500000000000000.0) * p.iyy_wrist_3_link;
+    let t16 = T::lit(2500000000000000.0) * p.ixx_ft_sensor;
+    let t17 = T::lit(2500000000000000.0) * p.iyy_ft_sensor;
+    let t18 = T::lit(2500000000000000.0) * p.ixx_tool;
+    let t19 = T::lit(2500000000000000.0) * p.iyy_tool;
+    let t20 = T::lit(707106781187.0) * p.ixz_wrist_3_link;
+    let t21 = T::lit(707106781187.0) * p.iyz_wrist_3_link;
+    let t22 = T::lit(707106781187.0) * p.ixz_ft_sensor;
+    let t23 = T::lit(707106781187.0) * p.iyz_ft_sensor;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.000000000000002)
+                    * (T::lit(1862450000.0) * p.m_shoulder_link
+                        + T::lit(500000000000000.0) * p.iyy_shoulder_link
+                        + T::lit(500000000000000.0) * p.iyy_upper_arm_link
+                        + T::lit(9531550491375.0) * p.m_forearm_link
+                        + T::lit(500000000000000.0) * p.izz_forearm_link + t0 + t1 + t2
+                        + t3 + t4 + t5 + t6 + t7
+                        - T::lit(569672629369.0) * p.m_wrist_3_link),
+                T::lit(0.00000000004)
+                    * (T::lit(25000000000.0) * p.m_upper_arm_link
+                        + T::lit(19120458891.0) * p.m_forearm_link),
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.ixx_upper_arm_link + t8),
+                p.ixy_upper_arm_link,
+                T::lit(0.0000000000000001)
+                    * (T::lit(10000000000000000.0) * p.ixz_upper_arm_link
+                        + T::lit(352366477590400.0) * p.m_forearm_link
+                        + T::lit(39578199737.0) * p.m_wrist_3_link),
+                p.iyz_upper_arm_link,
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.izz_upper_arm_link - t8
+                        - T::lit(10000000000000.0) * p.iyy_upper_arm_link),
+                T::lit(0.0000125) * (T::lit(80000.0) * p.ixx_forearm_link - t9),
+                p.ixy_forearm_link,
+                T::lit(0.00000000000000001)
+                    * (T::lit(1949235313760000.0) * p.m_forearm_link
+                        + T::lit(100000000000000000.0) * p.ixz_forearm_link
+                        + T::lit(365283502273.0) * p.m_wrist_3_link),
+                T::lit(0.0000125)
+                    * (T::lit(80000.0) * p.iyy_forearm_link - t9
+                        - T::lit(80000.0) * p.izz_forearm_link),
+                p.iyz_forearm_link,
+                T::lit(0.0000000000002)
+                    * (T::lit(3750508904390.0) * p.m_forearm_link
+                        + T::lit(5000000000000.0) * p.m_wrist_1_link
+                        - T::lit(25868104403.0) * p.m_wrist_3_link),
+                p.ixy_wrist_1_link,
+                p.ixz_wrist_1_link,
+                T::lit(0.000000000000002)
+                    * (t1 + t2 + t3 + t4 + t5 + t6 + t7 + t10
+                        + T::lit(500000000000000.0) * p.iyy_wrist_1_link - t11),
+                T::lit(0.000000000000000025)
+                    * (T::lit(40000000000000000.0) * p.iyz_wrist_1_link
+                        + T::lit(6086661493.0) * p.m_wrist_3_link
+                        - T::lit(882479743168.0) * p.m_forearm_link),
+                T::lit(0.000000000000002)
+                    * (t11 + T::lit(500000000000000.0) * p.izz_wrist_1_link - t0 - t1
+                        - t2 - t3 - t4 - t5 - t6 - t7 - t10),
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.m_wrist_2_link
+                        + T::lit(2250812506440.0) * p.m_wrist_3_link
+                        - T::lit(1586106340253.0) * p.m_forearm_link),
+                p.ixy_wrist_2_link,
+                p.ixz_wrist_2_link,
+                T::lit(0.0000000000000002)
+                    * (T::lit(5000000000000000.0) * p.iyy_wrist_2_link + t14 + t15 + t16
+                        + t17 + t18 + t19 - t12 - t13),
+                T::lit(0.00000000000000001)
+                    * (T::lit(100000000000000000.0) * p.iyz_wrist_2_link
+                        + T::lit(662008974393.0) * p.m_wrist_3_link
+                        - T::lit(466505596796.0) * p.m_forearm_link),
+                T::lit(0.0000000000000002)
+                    * (t12 + t13 + T::lit(5000000000000000.0) * p.izz_wrist_2_link - t14
+                        - t15 - t16 - t17 - t18 - t19
+                        - T::lit(5000000000000000.0) * p.ixx_wrist_2_link),
+                T::lit(0.00000000000001)
+                    * (T::lit(2609967532703.0) * p.m_forearm_link
+                        + T::lit(78009237023600.0) * p.m_wrist_3_link
+                        + T::lit(100000000000000.0) * p.m_ft_sensor),
+                T::lit(0.5)
+                    * (p.ixx_tool + T::lit(2.0) * p.ixy_wrist_3_link
+                        + T::lit(2.0) * p.ixy_ft_sensor - p.iyy_tool),
+                p.m_tool,
+                T::lit(0.5)
+                    * (p.iyy_wrist_3_link + p.iyy_ft_sensor + T::lit(2.0) * p.ixy_tool
+                        - p.ixx_wrist_3_link - p.ixx_ft_sensor),
+                T::lit(0.000000000001)
+                    * (t20 + t21 + t22 + t23 + T::lit(1000000000000.0) * p.ixz_tool),
+                T::lit(0.000000000001)
+                    * (t21 + t23 + T::lit(1000000000000.0) * p.iyz_tool - t20 - t22),
+                p.izz_wrist_3_link + p.izz_ft_sensor + p.izz_tool,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 8 additions, 16 multiplications, 0 divisions, 1 sin_cos calls (25 operations). Built from the structured form.
@@ -5988,7 +10091,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 487, 6),
     ("bias", 809, 6),
     ("gravity", 150, 6),
@@ -6000,6 +10103,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("coupling_matrix", 833, 7),
     ("kinetic_energy", 739, 7),
     ("potential_energy", 90, 6),
+    ("linearisation_terms", 5997, 6),
+    ("regressor", 1396, 6),
+    ("base_regressor", 1044, 6),
+    ("base_parameters", 177, 0),
     ("contribution_shoulder_link", 25, 1),
     ("contribution_upper_arm_link", 178, 2),
     ("contribution_forearm_link", 373, 3),

@@ -1,0 +1,137 @@
+"""Ours against Pinocchio's analytical derivatives and regressor, side by side in one run.
+
+For chain_12 and the URDF robots (ur5, panda, human) it times, at the benchmark state of our `benchmarks`
+binary (q_i = sin(0.7 i + 0.3), qd_i = cos(1.1 i), qdd_i = cos(0.3 i), tau_i = sin(1.3 i), i from 1, in our
+coordinate order):
+
+- our `linearisation_terms` (M, dQ/dq, dQ/dqd, so -dtau/dq and -dtau/dqd of the inverse dynamics) against
+  `computeRNEADerivatives` (dtau/dq, dtau/dv, and M);
+- our `forward_dynamics_jacobians` (qdd and its Jacobians) against `computeABADerivatives`;
+- our `regressor` Y(q, qd, qdd) against `computeJointTorqueRegressor`.
+
+Pinocchio's side is pinocchio_urdf.cpp in its `derivatives` mode (the model rebuilt in C++ from the one
+`buildModelFromUrdf`, or the chain builder of urdf_pinocchio.py, made; compiled from the headers at -O3
+-march=native); ours is `benchmarks derivatives MODEL` built with -C target-cpu=native. Every value is checked
+against Pinocchio's to 1e-9 relative (to the largest entry of each matrix, at least 1): the derivative matrices
+entry by entry, and the regressors through what they multiply out to, Y theta for ours and Y pi (Pinocchio's
+dynamic parameters) for Pinocchio's, both against rnea, since the two regressors have different parameters.
+
+Run it through the peers' virtual environment: `benchmarks/peers/run derivatives [--repeats 5]`.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import peers  # noqa: E402  (the compiler flags, the wheel's layout and the run helper)
+import urdf_pinocchio as up  # noqa: E402  (the chain builder, the model description and the C++ timer)
+
+MODELS = ["chain_12", "ur5", "panda", "human"]
+TOLERANCE = 1e-9
+
+
+def pinocchio_model(name):
+    """(Pinocchio model, index: our coordinate k -> Pinocchio's v index, gravity) of one model."""
+    if name.startswith("chain_"):
+        model, order = up.chain_model(int(name.split("_")[1]))
+        gravity = [0.0, -9.81, 0.0]
+    else:
+        path = os.path.join(peers.ROOT, "models", "urdf", name + ".urdf")
+        model = pin.buildModelFromUrdf(path)
+        order = up.urdf_joint_order(path)
+        gravity = [0.0, 0.0, -9.81]
+    names = [model.names[j] for j in range(1, model.njoints)]
+    return model, [names.index(joint) for joint, _ in order], gravity
+
+
+def relative(ours, theirs):
+    ours, theirs = np.asarray(ours, dtype=float), np.asarray(theirs, dtype=float)
+    return float(np.abs(ours - theirs).max() / max(1.0, np.abs(theirs).max()))
+
+
+def compare(name, repeats, exe):
+    model, index, gravity = pinocchio_model(name)
+    n = model.nv
+    out = peers.cargo(["derivatives", name, "--batches", str(repeats)], f"ours (benchmarks derivatives {name})")
+    ours = json.loads(out[out.find("{"):])
+    state = []
+    for key in ("q", "qd", "qdd", "tau"):
+        v = np.empty(n)
+        v[index] = ours[key]
+        state.append(" ".join(repr(float(x)) for x in v))
+    state.append(" ".join(repr(g) for g in gravity))
+    desc = os.path.join(peers.BUILD, f"pinocchio_{name}.txt")
+    with open(desc, "w") as fh:
+        fh.write(up.model_description(model))
+    state_path = os.path.join(peers.BUILD, f"derivatives_state_{name}.txt")
+    with open(state_path, "w") as fh:
+        fh.write("\n".join(state) + "\n")
+    theirs = json.loads(peers.run([exe, desc, str(repeats), "derivatives", state_path], f"pinocchio derivatives, {name}"))
+    ix = np.ix_(index, index)
+    mat = lambda key: np.array(theirs[key]).reshape(n, n)[ix]  # noqa: E731  (Pinocchio's order -> ours)
+    vec = lambda key: np.array(theirs[key])[index]  # noqa: E731
+    ours_mat = lambda key: np.array(ours[key]).reshape(n, n)  # noqa: E731
+    errors = {
+        "dtau_dq": relative(ours_mat("dtau_dq"), mat("dtau_dq")),
+        "dtau_dv": relative(ours_mat("dtau_dv"), mat("dtau_dv")),
+        "ddq_dq": relative(ours_mat("ddq_dq"), mat("ddq_dq")),
+        "ddq_dv": relative(ours_mat("ddq_dv"), mat("ddq_dv")),
+        "qdd": relative(ours["qdd_forward"], vec("qdd")),
+        "Y theta against rnea": relative(ours["regressor_tau"], vec("rnea")),
+        "Pinocchio's Y pi against rnea": relative(vec("regressor_tau"), vec("rnea")),
+    }
+    worst = max(errors.values())
+    if worst > TOLERANCE:
+        raise peers.Failure(f"{name}: ours and Pinocchio differ: " + ", ".join(f"{k} {v:.1e}" for k, v in errors.items()))
+    return {
+        "dof": n,
+        "ours_ns": [ours["ns_linearisation_terms"], ours["ns_forward_dynamics_jacobians"], ours["ns_regressor"]],
+        "pinocchio_ns": [theirs["ns_rnea_derivatives"], theirs["ns_aba_derivatives"], theirs["ns_regressor"]],
+        "ours_ops": [ours["ops_linearisation_terms"], ours["ops_regressor"]],
+        "worst_relative_difference": worst,
+        "errors": errors,
+    }
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=5, help="timed loops per function (median reported)")
+    ap.add_argument("--models", default=",".join(MODELS), help="comma-separated models (default: %(default)s)")
+    a = ap.parse_args()
+    os.makedirs(peers.BUILD, exist_ok=True)
+    exe = up.build_timer()
+    load = os.getloadavg()[0]
+    results = {}
+    for name in a.models.split(","):
+        results[name] = compare(name, a.repeats, exe)
+        print(f"{name}: agrees with Pinocchio to {results[name]['worst_relative_difference']:.1e}", flush=True)
+    results["load_average_start"] = load
+    results["load_average_end"] = os.getloadavg()[0]
+    with open(os.path.join(peers.BUILD, "derivatives.json"), "w") as fh:
+        json.dump(results, fh, indent=1)
+    print()
+    print("| model | dof | ours `linearisation_terms` ns | Pinocchio `computeRNEADerivatives` ns | ratio "
+          "| ours `forward_dynamics_jacobians` ns | Pinocchio `computeABADerivatives` ns | ratio "
+          "| ours `regressor` ns | Pinocchio `computeJointTorqueRegressor` ns | ratio | ops ours (lin., Y) |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name in a.models.split(","):
+        r = results[name]
+        cells = []
+        for o, t in zip(r["ours_ns"], r["pinocchio_ns"]):
+            cells += [f"{o:.0f}", f"{t:.0f}", f"{o / t:.2f}"]
+        print(f"| {name} | {r['dof']} | " + " | ".join(cells) + f" | {r['ours_ops'][0]}, {r['ours_ops'][1]} |")
+    print(f"\nload average {load:.2f} at the start, {results['load_average_end']:.2f} at the end; raw numbers in "
+          "benchmarks/peers/build/derivatives.json")
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except peers.Failure as e:
+        print(f"derivatives: {e}", file=sys.stderr)
+        sys.exit(1)

@@ -1,0 +1,241 @@
+//! Forward-mode differentiation of straight-line programs: the derivatives of a program's output nodes along
+//! one direction (a symbol, or any seed of the symbols' derivatives) become nodes of the same node table.
+//!
+//! Each node's derivative is built from its operands' derivatives in node order (an operand always precedes the
+//! nodes that read it, so no recursion is needed however deep the program). Zeros propagate: a node that does not
+//! depend on the direction has the zero node as its derivative and costs nothing, so a direction that moves one
+//! joint of a tree touches only the nodes downstream of it. New nodes are interned like every other node, so a
+//! derivative shared by several outputs or directions is one node. This serves the linearisation
+//! (`linearisation_terms`: ∂Q/∂q and ∂Q/∂q̇ of the structured and recursive forms) and the regressor
+//! (`crate::identification`: Y = ∂(M q̈ + h + g)/∂θ), on any [`Program`] DAG.
+
+use crate::expr::{Expr, Rational, Sym};
+use crate::model::Model;
+use crate::program::{Leaf, Node, Program};
+use crate::structured::{Structured, Terms};
+
+/// The nodes reachable from `roots` (through the arguments of sines and cosines), in increasing order.
+fn reachable(p: &Program, roots: &[usize]) -> Vec<usize> {
+    let mut live = vec![false; p.nodes.len()];
+    let mut stack: Vec<usize> = roots.to_vec();
+    while let Some(n) = stack.pop() {
+        if live[n] {
+            continue;
+        }
+        live[n] = true;
+        match &p.nodes[n] {
+            Node::Add(ops) => stack.extend(ops.iter().map(|(_, i)| *i)),
+            Node::Mul(a, b) => stack.extend([*a, *b]),
+            Node::Scale(_, a) | Node::Pow(a, _) | Node::Recip(a) => stack.push(*a),
+            Node::Leaf(Leaf::Sin(k) | Leaf::Cos(k)) => stack.push(p.angles[*k]),
+            Node::Leaf(Leaf::Sym(_)) | Node::Num(_) => {}
+        }
+    }
+    (0..p.nodes.len()).filter(|&i| live[i]).collect()
+}
+
+/// Differentiates the outputs of one node table along many directions, sharing the traversal.
+pub struct Tangents {
+    order: Vec<usize>,
+    outputs: Vec<usize>,
+}
+
+impl Tangents {
+    /// Prepares the differentiation of `outputs` (nodes of `p`).
+    pub fn new(p: &Program, outputs: &[usize]) -> Tangents {
+        Tangents { order: reachable(p, outputs), outputs: outputs.to_vec() }
+    }
+
+    /// The derivatives of the outputs along the direction in which symbol `s` has derivative `seed(p, s)`
+    /// (`None`: zero). The derivative nodes are added to `p`.
+    pub fn along(&self, p: &mut Program, seed: &dyn Fn(&mut Program, Sym) -> Option<usize>) -> Vec<usize> {
+        let zero = p.num(Rational::ZERO);
+        let size = p.nodes.len();
+        let mut d = vec![zero; size];
+        for &n in &self.order {
+            let dn = match &p.nodes[n] {
+                Node::Num(_) => continue,
+                Node::Leaf(Leaf::Sym(s)) => {
+                    let s = *s;
+                    seed(p, s).unwrap_or(zero)
+                }
+                &Node::Leaf(Leaf::Sin(k)) => {
+                    let arg = p.angles[k];
+                    if d[arg] == zero {
+                        continue;
+                    }
+                    let c = p.cos(arg);
+                    p.mul(c, d[arg])
+                }
+                &Node::Leaf(Leaf::Cos(k)) => {
+                    let arg = p.angles[k];
+                    if d[arg] == zero {
+                        continue;
+                    }
+                    let s = p.sin(arg);
+                    let t = p.mul(s, d[arg]);
+                    p.neg(t)
+                }
+                Node::Add(ops) => {
+                    if ops.iter().all(|(_, i)| d[*i] == zero) {
+                        continue;
+                    }
+                    let ops = ops.clone();
+                    let mut acc = zero;
+                    for (neg, i) in ops {
+                        acc = if neg { p.sub(acc, d[i]) } else { p.add(acc, d[i]) };
+                    }
+                    acc
+                }
+                &Node::Mul(a, b) => {
+                    if d[a] == zero && d[b] == zero {
+                        continue;
+                    }
+                    let (x, y) = (p.mul(d[a], b), p.mul(a, d[b]));
+                    p.add(x, y)
+                }
+                Node::Scale(r, a) => {
+                    let a = *a;
+                    if d[a] == zero {
+                        continue;
+                    }
+                    let r = r.clone();
+                    p.scale(r, d[a])
+                }
+                &Node::Pow(a, k) => {
+                    if d[a] == zero {
+                        continue;
+                    }
+                    let lower = if k == 2 { a } else { p.node(Node::Pow(a, k - 1)) };
+                    let t = p.mul(lower, d[a]);
+                    p.scale(Rational::int(i128::from(k)), t)
+                }
+                &Node::Recip(a) => {
+                    if d[a] == zero {
+                        continue;
+                    }
+                    let sq = p.node(Node::Pow(n, 2));
+                    let t = p.mul(sq, d[a]);
+                    p.neg(t)
+                }
+            };
+            d[n] = dn;
+        }
+        self.outputs.iter().map(|&o| d[o]).collect()
+    }
+
+    /// The derivatives of the outputs with respect to symbol `s`.
+    pub fn partial(&self, p: &mut Program, s: Sym) -> Vec<usize> {
+        self.along(p, &|p: &mut Program, t: Sym| (t == s).then(|| p.num(Rational::ONE)))
+    }
+}
+
+/// The outputs of `linearisation_terms` in one form, each n × n row by row: M, ∂Q/∂q and ∂Q/∂q̇ with
+/// Q = B τ − M q̈ − h − g.
+#[derive(Clone, Debug)]
+pub struct Linearisation {
+    pub mass_matrix: Vec<usize>,
+    pub dq: Vec<usize>,
+    pub dqd: Vec<usize>,
+}
+
+impl Linearisation {
+    /// The output nodes in the order `linearisation_terms` returns them.
+    pub fn outputs(&self) -> Vec<usize> {
+        self.mass_matrix.iter().chain(&self.dq).chain(&self.dqd).copied().collect()
+    }
+}
+
+/// The linearisation of an open model's equations in one form (`terms`), by forward-mode derivatives of
+/// Q = B τ − (M q̈ + h + g) with respect to each independent coordinate and each rate.
+pub fn linearise(p: &mut Program, model: &Model, terms: &Terms) -> Linearisation {
+    let n = model.dof();
+    let nu = model.inputs();
+    let q: Vec<usize> = (0..n)
+        .map(|i| {
+            let products: Vec<usize> = (0..nu)
+                .map(|j| {
+                    let tau = p.expr(&Expr::sym(Sym::Input(j)));
+                    p.mul(terms.input_matrix[i * nu + j], tau)
+                })
+                .collect();
+            let applied = crate::structured::sum(p, products);
+            p.sub(applied, terms.generalized_forces[i])
+        })
+        .collect();
+    let tangents = Tangents::new(p, &q);
+    let independent = model.independent();
+    let by_coordinate: Vec<Vec<usize>> = independent.iter().map(|&c| tangents.partial(p, Sym::Coord(c))).collect();
+    let by_rate: Vec<Vec<usize>> = (0..n).map(|k| tangents.partial(p, Sym::Vel(k))).collect();
+    let entry = |cols: &[Vec<usize>], i: usize, j: usize| cols[j][i];
+    Linearisation {
+        mass_matrix: terms.mass_matrix.clone(),
+        dq: (0..n * n).map(|k| entry(&by_coordinate, k / n, k % n)).collect(),
+        dqd: (0..n * n).map(|k| entry(&by_rate, k / n, k % n)).collect(),
+    }
+}
+
+/// What this module and `crate::identification` add to a structured node table.
+#[derive(Clone, Debug)]
+pub struct Derived {
+    /// The linearisation by the structured form (for a model without a recursive form) or by the recursive form.
+    pub linearisation: Option<Linearisation>,
+    pub tree_linearisation: Option<Linearisation>,
+    /// The regressor and the base parameters, or why the model has none.
+    pub regressor: Result<crate::identification::ProgramRegressor, String>,
+}
+
+/// Adds the derivatives and the regressor to the structured node table `s`: of the recursive form where the
+/// model has one, else of the structured form. (Differentiating the structured form as well costs generation time
+/// and never won: its derivative programs are 2.5 to 4 times larger, e.g. 78,209 against 19,194 operations for
+/// `linearisation_terms` of `chain_12`, and 191,973 against 59,874 for `human`.)
+pub fn extend(model: &Model, s: &mut Structured) {
+    let (linearisation, tree_linearisation) = match &s.tree {
+        Some(t) => (None, Some(linearise(&mut s.graph, model, t))),
+        None => (Some(linearise(&mut s.graph, model, &s.sums)), None),
+    };
+    let regressor = crate::identification::regressor(&mut s.graph, model, &s.sums, s.tree.as_ref());
+    s.derived = Some(Derived { linearisation, tree_linearisation, regressor });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The derivative nodes of a small program against the derivative written out by hand, at a few points.
+    #[test]
+    fn forward_mode_matches_the_hand_derivative() {
+        let (q, a) = (Expr::sym(Sym::Coord(0)), Expr::sym(Sym::Param(0)));
+        // f = a q² sin(q) + 1/(2 + cos q) + q³.
+        let f = a
+            .clone()
+            .mul(q.clone().pow(2))
+            .mul(q.clone().sin())
+            .add(Expr::int(2).add(q.clone().cos()).pow(-1))
+            .add(q.clone().pow(3));
+        let mut p = Program::new(&[f]);
+        let out = p.outputs.clone();
+        let d = Tangents::new(&p, &out).partial(&mut p, Sym::Coord(0));
+        p.outputs = d;
+        for x in [-1.3f64, 0.2, 2.1] {
+            let value = |s: Sym| if s == Sym::Coord(0) { x } else { 0.7 };
+            let expected = 0.7 * (2.0 * x * x.sin() + x * x * x.cos())
+                + x.sin() / (2.0 + x.cos()).powi(2)
+                + 3.0 * x * x;
+            let got = p.eval(&value)[0];
+            assert!((got - expected).abs() <= 1e-12 * (1.0 + expected.abs()), "{got} against {expected}");
+        }
+    }
+
+    /// A direction the outputs do not depend on gives the zero node and adds no work.
+    #[test]
+    fn independent_directions_cost_nothing() {
+        let q = Expr::sym(Sym::Coord(0));
+        let mut p = Program::new(&[q.clone().sin().mul(Expr::sym(Sym::Param(1)))]);
+        let out = p.outputs.clone();
+        let before = p.nodes.len();
+        let d = Tangents::new(&p, &out).partial(&mut p, Sym::Coord(1));
+        assert_eq!(p.as_num(d[0]), Some(Rational::ZERO));
+        assert!(p.nodes.len() <= before + 1, "only the zero node may be added");
+    }
+}

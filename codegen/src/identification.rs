@@ -1,0 +1,300 @@
+//! The inertial-parameter regressor of the structured and recursive forms, and base parameters found
+//! numerically: what `regressor`, `base_regressor` and `base_parameters` are built from when the closed forms
+//! are not expanded.
+//!
+//! θ is the same as in `crate::regressor` (every parameter in kg or kg m², in declaration order). The equations
+//! are linear in θ, so Y's column j is the forward-mode derivative (`crate::derivative`) of the program for
+//! M q̈ + h + g with respect to θ_j; linearity is checked numerically (Y θ against M q̈ + h + g at random points).
+//!
+//! The base parameters come from Y sampled at random states: for each draw of the other parameters (lengths,
+//! gravity; varied by up to ±50 %), Y is stacked over random (q, q̇, q̈). A Householder QR with column pivoting of
+//! the first draw's stack picks the base columns: the pivots until the next diagonal entry of R falls to
+//! [`RANK_TOLERANCE`] of the first (so a column that is a tiny multiple of a larger one, such as the mass of a link
+//! whose centre of mass is near its axis, is not chosen over it). Every other column is written as a combination
+//! of the base columns, exact to 1e-9 at every state of every draw. A coefficient that is the same at
+//! every draw is a number (a small rational where one is within 1e-9, else the float's exact decimal); one that
+//! varies is fitted as r Π pⱼ^eⱼ across the draws, as `crate::regressor` does. If a column does not fit at some
+//! draw, or a coefficient fits no monomial, the model gets no base parameters and its equations file says why.
+
+use crate::derivative::Tangents;
+use crate::expr::{Expr, Rational, Sym};
+use crate::model::Model;
+use crate::program::Program;
+use crate::regressor::{fit, is_inertial, monomial_fit, small_rational};
+use crate::structured::Terms;
+
+/// A diagonal entry of the pivoted R at most this fraction of the largest one counts as zero in the rank.
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// The regressor built on a structured node table.
+#[derive(Clone, Debug)]
+pub struct ProgramRegressor {
+    /// The parameter index of every θ_j, in declaration order.
+    pub theta: Vec<usize>,
+    /// Y row by row (DOF × NTHETA), as nodes of the structured form, for a model without a recursive form.
+    pub structured: Option<Vec<usize>>,
+    /// The same by the recursive form, when the model has one.
+    pub recursive: Option<Vec<usize>>,
+    /// The base parameters, or why none were found.
+    pub base: Result<NumericBase, String>,
+}
+
+/// Base parameters found by the numeric rank-revealing QR.
+#[derive(Clone, Debug)]
+pub struct NumericBase {
+    /// Each base parameter as (index into θ, coefficient); the first member's column is the base column.
+    pub groups: Vec<Vec<(usize, Expr)>>,
+    /// θ entries whose column is zero at every sample: they do not affect the equations.
+    pub unidentifiable: Vec<usize>,
+    /// The number of random states per draw and the number of draws the base was found from.
+    pub states: usize,
+    pub draws: usize,
+}
+
+impl NumericBase {
+    /// The base parameter `k` as an expression in the parameters.
+    pub fn value(&self, theta: &[usize], k: usize) -> Expr {
+        Expr::sum(self.groups[k].iter().map(|(j, c)| c.clone().mul(Expr::sym(Sym::Param(theta[*j])))))
+    }
+}
+
+/// The columns of Y, row by row, for the generalised forces `forces` of one form.
+fn columns(p: &mut Program, forces: &[usize], theta: &[usize]) -> Vec<usize> {
+    let tangents = Tangents::new(p, forces);
+    let cols: Vec<Vec<usize>> = theta.iter().map(|&t| tangents.partial(p, Sym::Param(t))).collect();
+    (0..forces.len()).flat_map(|i| cols.iter().map(move |c| c[i])).collect()
+}
+
+/// A splitmix64 stream for the sample states (the same numbers on every machine).
+struct Stream(u64);
+
+impl Stream {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// The columns a Householder QR with column pivoting picks before the rest fall below [`RANK_TOLERANCE`] of the
+/// first pivot: as many as the rank of `cols` (equal-length columns), the best-conditioned ones first.
+fn pivoted_columns(cols: &[Vec<f64>]) -> Vec<usize> {
+    let mut a: Vec<Vec<f64>> = cols.to_vec();
+    let mut order: Vec<usize> = (0..cols.len()).collect();
+    let rows = a.first().map_or(0, Vec::len);
+    let mut first = 0.0;
+    let mut picked = Vec::new();
+    for k in 0..a.len().min(rows) {
+        // Pivot: the remaining column with the largest norm below row k.
+        let norm_below = |c: &Vec<f64>| c[k..].iter().map(|x| x * x).sum::<f64>().sqrt();
+        let Some(best) = (k..a.len()).max_by(|&i, &j| norm_below(&a[i]).total_cmp(&norm_below(&a[j]))) else { break };
+        a.swap(k, best);
+        order.swap(k, best);
+        let alpha = norm_below(&a[k]);
+        if k == 0 {
+            first = alpha;
+        }
+        if alpha <= RANK_TOLERANCE * first || alpha == 0.0 {
+            break;
+        }
+        picked.push(order[k]);
+        // The Householder reflection that maps column k below row k onto a multiple of e_k.
+        let sign = if a[k][k] >= 0.0 { 1.0 } else { -1.0 };
+        let mut v: Vec<f64> = a[k][k..].to_vec();
+        v[0] += sign * alpha;
+        let vv: f64 = v.iter().map(|x| x * x).sum();
+        for c in a.iter_mut().skip(k) {
+            let dot: f64 = v.iter().zip(&c[k..]).map(|(x, y)| x * y).sum();
+            let f = 2.0 * dot / vv;
+            c[k..].iter_mut().zip(&v).for_each(|(x, y)| *x -= f * y);
+        }
+    }
+    picked
+}
+
+/// A coefficient that is the same number at every draw, as an exact number: a small rational where one is within
+/// 1e-9, else the decimal with the fewest significant digits within 1e-12 of it (relative), which drops the
+/// rounding noise of the fit (the shortest decimal that gives the float back when none is).
+fn number(x: f64) -> Expr {
+    if let Some(r) = small_rational(x) {
+        return r;
+    }
+    let a = x.abs();
+    let text = (1..=16usize)
+        .map(|digits| format!("{:.*e}", digits - 1, a))
+        .find(|t| t.parse::<f64>().is_ok_and(|v| (v - a).abs() <= 1e-12 * a))
+        .unwrap_or_else(|| format!("{a:e}"));
+    let r = Rational::parse_decimal(&text).unwrap_or(Rational::ZERO);
+    Expr::Num(if x < 0.0 { r.neg() } else { r })
+}
+
+/// Y of an open model (by its recursive form where it has one, else by the structured form), with the numeric
+/// base parameters; an error says why the model has none.
+pub fn regressor(p: &mut Program, model: &Model, sums: &Terms, tree: Option<&Terms>) -> Result<ProgramRegressor, String> {
+    let theta: Vec<usize> = (0..model.parameters.len()).filter(|&i| is_inertial(model, i)).collect();
+    if theta.is_empty() {
+        return Err("the model declares no parameter in kg or kg m^2, so there is no inertial regressor".to_string());
+    }
+    let n = model.dof();
+    let nt = theta.len();
+    // One form is differentiated: the recursive one where it exists (cheaper to build and to run).
+    let forces = &tree.unwrap_or(sums).generalized_forces;
+    let y_nodes = columns(p, forces, &theta);
+    let (structured, recursive) =
+        if tree.is_some() { (None, Some(y_nodes.clone())) } else { (Some(y_nodes.clone()), None) };
+    let mut outputs = y_nodes.clone();
+    outputs.extend(forces.iter().copied());
+    let program = p.with_outputs(outputs);
+    let base_values: Vec<f64> = model
+        .parameter_sets
+        .first()
+        .map(|s| s.values.clone())
+        .unwrap_or_else(|| vec![1.0; model.parameters.len()]);
+    let free: Vec<usize> = (0..model.parameters.len()).filter(|i| !theta.contains(i)).collect();
+    let draws = if free.is_empty() { 1 } else { 8 };
+    let states = 12usize.max(2 * nt / n.max(1) + 2);
+    let mut rng = Stream(0x1d_e47_1f1ca);
+    // samples[draw][column], each the stacked entries over the draw's states.
+    let mut samples: Vec<Vec<Vec<f64>>> = Vec::new();
+    let mut params_of_draw: Vec<Vec<f64>> = Vec::new();
+    for draw in 0..draws {
+        let mut params = base_values.clone();
+        for &i in &free {
+            if draw > 0 {
+                params[i] *= 1.0 + rng.uniform(-0.5, 0.5);
+            }
+        }
+        for &t in &theta {
+            params[t] = rng.uniform(0.5, 1.5);
+        }
+        let mut cols = vec![Vec::with_capacity(states * n); nt];
+        for _ in 0..states {
+            let q: Vec<f64> = (0..model.nq()).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            let qdd: Vec<f64> = (0..n).map(|_| rng.uniform(-5.0, 5.0)).collect();
+            let value = |s: Sym| match s {
+                Sym::Param(i) => params[i],
+                Sym::Coord(i) => q[i],
+                Sym::Vel(k) => qd[k],
+                Sym::Acc(k) => qdd[k],
+                _ => 0.0,
+            };
+            let v = program.eval(&value);
+            // Linearity: Y θ gives back M q̈ + h + g.
+            for i in 0..n {
+                let forces = v[n * nt + i];
+                let rebuilt: f64 = (0..nt).map(|j| v[i * nt + j] * params[theta[j]]).sum();
+                if (rebuilt - forces).abs() > 1e-9 * (1.0 + forces.abs()) {
+                    return Err("the equations are not linear in the parameters declared in kg and kg m^2 (Y θ differs from M q̈ + h + g at a random point), so no inertial regressor is generated; declare every mass and inertia as a parameter in kg or kg m^2 to get one".to_string());
+                }
+                for (j, col) in cols.iter_mut().enumerate() {
+                    col.push(v[i * nt + j]);
+                }
+            }
+        }
+        samples.push(cols);
+        params_of_draw.push(params);
+    }
+    let base = base_parameters(model, &theta, &y_nodes, p, &samples, &params_of_draw, states);
+    Ok(ProgramRegressor { theta, structured, recursive, base })
+}
+
+/// The base parameters from the sampled columns (see the module documentation).
+fn base_parameters(
+    model: &Model,
+    theta: &[usize],
+    y_nodes: &[usize],
+    p: &Program,
+    samples: &[Vec<Vec<f64>>],
+    params: &[Vec<f64>],
+    states: usize,
+) -> Result<NumericBase, String> {
+    let nt = theta.len();
+    let zero_node = |j: usize| (0..y_nodes.len() / nt).all(|i| p.as_num(y_nodes[i * nt + j]) == Some(Rational::ZERO));
+    let norm = |c: &[f64]| c.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let largest = samples[0].iter().map(|c| norm(c)).fold(0.0, f64::max);
+    let mut unidentifiable = Vec::new();
+    let mut nonzero = Vec::new();
+    for j in 0..nt {
+        if zero_node(j) || samples.iter().all(|s| norm(&s[j]) <= 1e-12 * largest) {
+            unidentifiable.push(j);
+        } else {
+            nonzero.push(j);
+        }
+    }
+    // The base columns: those the pivoted QR of the first draw picks, in θ order.
+    let mut kept: Vec<usize> =
+        pivoted_columns(&nonzero.iter().map(|&j| samples[0][j].clone()).collect::<Vec<_>>()).into_iter().map(|k| nonzero[k]).collect();
+    kept.sort_unstable();
+    let mut groups: Vec<Vec<(usize, Expr)>> = kept.iter().map(|&j| vec![(j, Expr::one())]).collect();
+    for &j in nonzero.iter().filter(|j| !kept.contains(j)) {
+        let per_draw: Vec<Vec<f64>> = samples
+            .iter()
+            .map(|s| {
+                let basis: Vec<&[f64]> = kept.iter().map(|&k| s[k].as_slice()).collect();
+                fit(&s[j], &basis)
+            })
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                format!(
+                    "the column of `{}` is not a combination of the base columns at every draw of the other parameters (the rank changes with them)",
+                    model.parameters[theta[j]].name
+                )
+            })?;
+        for (g, &k) in kept.iter().enumerate() {
+            let values: Vec<f64> = per_draw.iter().map(|c| c[g]).collect();
+            let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if scale <= 1e-10 {
+                continue;
+            }
+            let c = if values.iter().all(|v| (v - values[0]).abs() <= 1e-9 * scale) {
+                number(values[0])
+            } else {
+                monomial_fit(model, theta, params, &values).ok_or_else(|| {
+                    format!(
+                        "the coefficient of `{}` in the base parameter of `{}` varies with the other parameters in a way that is not a monomial",
+                        model.parameters[theta[j]].name,
+                        model.parameters[theta[k]].name
+                    )
+                })?
+            };
+            if !c.is_zero() {
+                groups[g].push((j, c));
+            }
+        }
+    }
+    Ok(NumericBase { groups, unidentifiable, states, draws: samples.len() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pivoting_picks_the_independent_columns() {
+        let a = vec![1.0, 2.0, 3.0, 4.0];
+        let b = vec![0.0, 1.0, -1.0, 2.0];
+        let c: Vec<f64> = a.iter().zip(&b).map(|(x, y)| 2.0 * x - 3.0 * y).collect();
+        let tiny: Vec<f64> = a.iter().map(|x| 1e-6 * x).collect();
+        assert_eq!(pivoted_columns(&[a.clone(), b.clone()]).len(), 2);
+        // c is the largest and picked first; one of a and b completes the base, and the tiny multiple of a never
+        // joins it.
+        let picked = pivoted_columns(&[a, b, c, tiny]);
+        assert_eq!(picked.len(), 2);
+        assert_eq!(picked[0], 2);
+        assert!(!picked.contains(&3));
+    }
+
+    #[test]
+    fn numbers_are_exact_decimals_or_small_rationals() {
+        assert_eq!(number(0.5), Expr::Num(Rational::new(1, 2)));
+        assert_eq!(number(-0.00680625), Expr::Num(Rational::new(-680625, 100_000_000)));
+    }
+}
