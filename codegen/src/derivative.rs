@@ -181,6 +181,8 @@ pub struct Derived {
     /// The linearisation by the structured form (for a model without a recursive form) or by the recursive form.
     pub linearisation: Option<Linearisation>,
     pub tree_linearisation: Option<Linearisation>,
+    /// Why the linearisation is not emitted, when it is too large.
+    pub skipped: Option<String>,
     /// The regressor and the base parameters, or why the model has none.
     pub regressor: Result<crate::identification::ProgramRegressor, String>,
 }
@@ -189,14 +191,30 @@ pub struct Derived {
 /// model has one, else of the structured form. (Differentiating the structured form as well costs generation time
 /// and never won: its derivative programs are 2.5 to 4 times larger, e.g. 78,209 against 19,194 operations for
 /// `linearisation_terms` of `chain_12`, and 191,973 against 59,874 for `human`.)
+///
+/// A linearisation of more than [`OPERATION_LIMIT`] operations is dropped, and `skipped` says why.
 pub fn extend(model: &Model, s: &mut Structured) {
-    let (linearisation, tree_linearisation) = match &s.tree {
+    let (mut linearisation, mut tree_linearisation) = match &s.tree {
         Some(t) => (None, Some(linearise(&mut s.graph, model, t))),
         None => (Some(linearise(&mut s.graph, model, &s.sums)), None),
     };
+    let mut skipped = None;
+    if let Some(l) = linearisation.as_ref().or(tree_linearisation.as_ref()) {
+        let cost = s.graph.with_outputs(l.outputs()).cost().total();
+        if cost > OPERATION_LIMIT {
+            skipped = Some(format!(
+                "`linearisation_terms` and `forward_dynamics_jacobians` are not generated for this model: the forward-mode derivatives of its {} form take {cost} operations, more than the {OPERATION_LIMIT} up to which they are emitted (one straight-line function that long makes the release build of `generated` slow and memory-hungry, and overflows rustc's stack when a test instantiates it with debug information)",
+                if tree_linearisation.is_some() { "recursive" } else { "structured" }
+            ));
+            (linearisation, tree_linearisation) = (None, None);
+        }
+    }
     let regressor = crate::identification::regressor(&mut s.graph, model, &s.sums, s.tree.as_ref());
-    s.derived = Some(Derived { linearisation, tree_linearisation, regressor });
+    s.derived = Some(Derived { linearisation, tree_linearisation, skipped, regressor });
 }
+
+/// The most operations an emitted `linearisation_terms` may take (`human`'s would take about 60,000).
+pub const OPERATION_LIMIT: usize = 30_000;
 
 #[cfg(test)]
 mod tests {

@@ -126,8 +126,11 @@ macro_rules! check_derivatives {
     }};
 }
 
-/// One test per open model (the loop models are checked along their manifold above).
+/// One test per open model (the loop models are checked along their manifold above), except `human`, whose
+/// `linearisation_terms` would exceed `codegen::derivative::OPERATION_LIMIT` and is not generated.
 macro_rules! derivative_test {
+    // The human's linearisation is too large to emit (its equations file says so).
+    (human { $($facts:tt)* }) => {};
     ($m:ident { loops: false, $($facts:tt)* }) => {
         #[test]
         #[allow(non_snake_case)]
