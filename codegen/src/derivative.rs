@@ -34,6 +34,24 @@ fn reachable(p: &Program, roots: &[usize]) -> Vec<usize> {
     (0..p.nodes.len()).filter(|&i| live[i]).collect()
 }
 
+/// `a + b`, with `x + (−x)` folded to zero (which the product rule produces where two terms cancel).
+fn plus(p: &mut Program, a: usize, b: usize) -> usize {
+    let negation_of = |p: &Program, x: usize, y: usize| matches!(&p.nodes[x], Node::Scale(r, i) if *i == y && *r == Rational::int(-1));
+    if negation_of(p, a, b) || negation_of(p, b, a) {
+        return p.num(Rational::ZERO);
+    }
+    p.add(a, b)
+}
+
+/// `a − b`, with `x − x` folded to zero.
+fn minus(p: &mut Program, a: usize, b: usize) -> usize {
+    if a == b {
+        return p.num(Rational::ZERO);
+    }
+    let nb = p.neg(b);
+    plus(p, a, nb)
+}
+
 /// Differentiates the outputs of one node table along many directions, sharing the traversal.
 pub struct Tangents {
     order: Vec<usize>,
@@ -83,7 +101,7 @@ impl Tangents {
                     let ops = ops.clone();
                     let mut acc = zero;
                     for (neg, i) in ops {
-                        acc = if neg { p.sub(acc, d[i]) } else { p.add(acc, d[i]) };
+                        acc = if neg { minus(p, acc, d[i]) } else { plus(p, acc, d[i]) };
                     }
                     acc
                 }
@@ -92,7 +110,7 @@ impl Tangents {
                         continue;
                     }
                     let (x, y) = (p.mul(d[a], b), p.mul(a, d[b]));
-                    p.add(x, y)
+                    plus(p, x, y)
                 }
                 Node::Scale(r, a) => {
                     let a = *a;
@@ -237,9 +255,8 @@ mod tests {
         p.outputs = d;
         for x in [-1.3f64, 0.2, 2.1] {
             let value = |s: Sym| if s == Sym::Coord(0) { x } else { 0.7 };
-            let expected = 0.7 * (2.0 * x * x.sin() + x * x * x.cos())
-                + x.sin() / (2.0 + x.cos()).powi(2)
-                + 3.0 * x * x;
+            let expected =
+                0.7 * (2.0 * x * x.sin() + x * x * x.cos()) + x.sin() / (2.0 + x.cos()).powi(2) + 3.0 * x * x;
             let got = p.eval(&value)[0];
             assert!((got - expected).abs() <= 1e-12 * (1.0 + expected.abs()), "{got} against {expected}");
         }

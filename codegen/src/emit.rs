@@ -517,8 +517,13 @@ pub fn module(
         // The cheapest form wins; on a tie the earlier one (the closed form first). Only its body is built.
         let costs: Vec<Cost> = candidates.iter().map(|(_, p)| p.cost()).collect();
         let Some(best) = (0..costs.len()).min_by_key(|&i| (costs[i].total(), i)) else { return };
-        let alternatives: Vec<(Form, Cost)> =
-            candidates.iter().zip(&costs).enumerate().filter(|(i, _)| *i != best).map(|(_, ((f, _), c))| (*f, *c)).collect();
+        let alternatives: Vec<(Form, Cost)> = candidates
+            .iter()
+            .zip(&costs)
+            .enumerate()
+            .filter(|(i, _)| *i != best)
+            .map(|(_, ((f, _), c))| (*f, *c))
+            .collect();
         let (body, form) = (program_body(model, &candidates[best].1), candidates[best].0);
         let doc = format!(" {doc}");
         let others: Vec<String> =

@@ -137,7 +137,12 @@ fn number(x: f64) -> Expr {
 
 /// Y of an open model (by its recursive form where it has one, else by the structured form), with the numeric
 /// base parameters; an error says why the model has none.
-pub fn regressor(p: &mut Program, model: &Model, sums: &Terms, tree: Option<&Terms>) -> Result<ProgramRegressor, String> {
+pub fn regressor(
+    p: &mut Program,
+    model: &Model,
+    sums: &Terms,
+    tree: Option<&Terms>,
+) -> Result<ProgramRegressor, String> {
     let theta: Vec<usize> = (0..model.parameters.len()).filter(|&i| is_inertial(model, i)).collect();
     if theta.is_empty() {
         return Err("the model declares no parameter in kg or kg m^2, so there is no inertial regressor".to_string());
@@ -152,15 +157,12 @@ pub fn regressor(p: &mut Program, model: &Model, sums: &Terms, tree: Option<&Ter
     let mut outputs = y_nodes.clone();
     outputs.extend(forces.iter().copied());
     let program = p.with_outputs(outputs);
-    let base_values: Vec<f64> = model
-        .parameter_sets
-        .first()
-        .map(|s| s.values.clone())
-        .unwrap_or_else(|| vec![1.0; model.parameters.len()]);
+    let base_values: Vec<f64> =
+        model.parameter_sets.first().map(|s| s.values.clone()).unwrap_or_else(|| vec![1.0; model.parameters.len()]);
     let free: Vec<usize> = (0..model.parameters.len()).filter(|i| !theta.contains(i)).collect();
     let draws = if free.is_empty() { 1 } else { 8 };
     let states = 12usize.max(2 * nt / n.max(1) + 2);
-    let mut rng = Stream(0x1d_e47_1f1ca);
+    let mut rng = Stream(0x001d_e471_f1ca);
     // samples[draw][column], each the stacked entries over the draw's states.
     let mut samples: Vec<Vec<Vec<f64>>> = Vec::new();
     let mut params_of_draw: Vec<Vec<f64>> = Vec::new();
@@ -230,8 +232,10 @@ fn base_parameters(
         }
     }
     // The base columns: those the pivoted QR of the first draw picks, in θ order.
-    let mut kept: Vec<usize> =
-        pivoted_columns(&nonzero.iter().map(|&j| samples[0][j].clone()).collect::<Vec<_>>()).into_iter().map(|k| nonzero[k]).collect();
+    let mut kept: Vec<usize> = pivoted_columns(&nonzero.iter().map(|&j| samples[0][j].clone()).collect::<Vec<_>>())
+        .into_iter()
+        .map(|k| nonzero[k])
+        .collect();
     kept.sort_unstable();
     let mut groups: Vec<Vec<(usize, Expr)>> = kept.iter().map(|&j| vec![(j, Expr::one())]).collect();
     for &j in nonzero.iter().filter(|j| !kept.contains(j)) {

@@ -21,13 +21,13 @@
 pub mod cas;
 #[cfg(feature = "cas")]
 pub mod closure;
+#[cfg(feature = "cas")]
+pub mod derivative;
 pub mod diagnostics;
 #[cfg(feature = "cas")]
 pub mod diff;
 #[cfg(feature = "cas")]
 pub mod efforts;
-#[cfg(feature = "cas")]
-pub mod derivative;
 #[cfg(feature = "cas")]
 pub mod emit;
 #[cfg(feature = "cas")]
@@ -176,7 +176,13 @@ pub fn generate(model: &Model) -> Result<Generated, ModelError> {
         "Convention: M(q) q̈ + h(q, q̇) + g(q) = B(q) τ.".to_string(),
     ];
     let rust = render::rust_file(&model.file, &doc, items);
-    let equations = report::equations_file(model, derivation.as_ref(), structured.as_ref(), why.as_deref().unwrap_or(""), &functions);
+    let equations = report::equations_file(
+        model,
+        derivation.as_ref(),
+        structured.as_ref(),
+        why.as_deref().unwrap_or(""),
+        &functions,
+    );
     let figure = figure::figure(model, derivation.as_ref().map(|d| &d.closure));
     lap("rendering", &mut timings);
     Ok(Generated {

@@ -285,7 +285,11 @@ fn numeric_regressor_section(
                 let _ = writeln!(o, "theta_b{} = {}", k + 1, pretty(&collect(&v), &|s| model.sym_name(s)));
             }
             for &j in &b.unidentifiable {
-                let _ = writeln!(o, "{} does not affect the equations (unidentifiable)", model.parameters[reg.theta[j]].name);
+                let _ = writeln!(
+                    o,
+                    "{} does not affect the equations (unidentifiable)",
+                    model.parameters[reg.theta[j]].name
+                );
             }
             let _ = writeln!(o, "```\n");
         }

@@ -117,7 +117,9 @@ macro_rules! check_derivatives {
                 assert_relative(&format!("{name}: dQ/dq"), &dq, &central_differences(&q, 1e-5, |x| big_q(x, &qd)));
                 assert_relative(&format!("{name}: dQ/dqd"), &dqd, &central_differences(&qd, 1e-5, |x| big_q(&q, x)));
                 let (acc, jq, jqd) = m::forward_dynamics_jacobians(&p, &q, &qd, &tau).expect("regular state");
-                let f = |q: &SVector<f64, N>, qd: &SVector<f64, N>| m::forward_dynamics(&p, q, qd, &tau).expect("regular state");
+                let f = |q: &SVector<f64, N>, qd: &SVector<f64, N>| {
+                    m::forward_dynamics(&p, q, qd, &tau).expect("regular state")
+                };
                 assert_eq!(acc, f(&q, &qd), "{name}: qdd of forward_dynamics_jacobians");
                 assert_relative(&format!("{name}: dqdd/dq"), &jq, &central_differences(&q, 1e-5, |x| f(x, &qd)));
                 assert_relative(&format!("{name}: dqdd/dqd"), &jqd, &central_differences(&qd, 1e-5, |x| f(&q, x)));

@@ -448,7 +448,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (566 with the structured form).
+/// Cost: 18 additions, 43 multiplications, 0 divisions, 2 sin_cos calls (63 operations). Built from the expanded form (501 with the structured form).
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,

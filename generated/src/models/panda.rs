@@ -5528,7 +5528,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 6713 additions, 7894 multiplications, 0 divisions, 7 sin_cos calls (14614 operations). Built from the recursive form.
+/// Cost: 6711 additions, 7894 multiplications, 0 divisions, 7 sin_cos calls (14612 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -9794,7 +9794,7 @@ pub fn linearisation_terms<T: crate::Real>(
     let t2316 = (-T::lit(0.038437)) * t2212 + T::lit(0.011953) * t2214
         + (t139 + t140 - p.izz_panda_link5 * t109 - t1147) - t2311;
     let t2317 = (-T::lit(0.011953)) * t2213 + (-T::lit(0.041065)) * t2212
-        + (t1148 - t1148) + (s_panda_joint6 * t2309 + c_panda_joint6 * t2310);
+        + (s_panda_joint6 * t2309 + c_panda_joint6 * t2310);
     let t2318 = c_panda_joint5 * t2312 - s_panda_joint5 * t2313;
     let t2319 = s_panda_joint5 * t2312 + c_panda_joint5 * t2313;
     let t2320 = c_panda_joint5 * t2315 - s_panda_joint5 * t2316
@@ -17233,7 +17233,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("coupling_matrix", 1682, 8),
     ("kinetic_energy", 971, 8),
     ("potential_energy", 138, 7),
-    ("linearisation_terms", 14614, 7),
+    ("linearisation_terms", 14612, 7),
     ("regressor", 2125, 7),
     ("base_regressor", 1828, 7),
     ("base_parameters", 82, 0),

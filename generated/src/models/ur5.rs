@@ -3618,7 +3618,7 @@ pub fn potential_energy<T: crate::Real>(
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
-/// Cost: 2870 additions, 3121 multiplications, 0 divisions, 6 sin_cos calls (5997 operations). Built from the recursive form.
+/// Cost: 2853 additions, 3121 multiplications, 0 divisions, 6 sin_cos calls (5980 operations). Built from the recursive form.
 #[inline]
 pub fn linearisation_terms<T: crate::Real>(
     p: &Params<T>,
@@ -5021,534 +5021,528 @@ pub fn linearisation_terms<T: crate::Real>(
     let t1011 = p.m_forearm_link * (t1007 + (t1004 + t1007));
     let t1012 = t432 + (p.ixx_forearm_link * t37 - (t64 - t63));
     let t1013 = t433 + (t61 - t60 - p.ixx_forearm_link * t36);
-    let t1014 = t434 - t434;
-    let t1015 = (-T::lit(0.39225)) * t36;
-    let t1016 = t38 + t38;
-    let t1017 = t1005 + T::lit(0.39225) * t1016;
-    let t1018 = t1015 + (t1004 + t1015);
-    let t1019 = c_wrist_1_joint * t1017 + (-T::lit(0.425)) * (s_wrist_1_joint * t1006);
-    let t1020 = (-T::lit(0.425)) * (c_wrist_1_joint * t1006) - s_wrist_1_joint * t1017;
-    let t1021 = (-T::lit(0.10735)) * t71;
-    let t1022 = (-T::lit(0.01634)) * t71;
-    let t1023 = t84 + t85;
-    let t1024 = p.m_wrist_1_link * (t86 + (t87 + t1019));
-    let t1025 = p.m_wrist_1_link * (t1023 + (t1020 + t1021));
-    let t1026 = p.m_wrist_1_link * (t1022 + (t1018 + t1022));
-    let t1027 = t456 + (p.iyy_wrist_1_link * t71 - (t101 - t100));
-    let t1028 = t97 + t98 - p.iyy_wrist_1_link * t70 - t457;
-    let t1029 = t458 - t458;
-    let t1030 = c_wrist_2_joint * dwrist_2_joint + t462;
-    let t1031 = s_wrist_2_joint * dwrist_2_joint + t463;
-    let t1032 = (-T::lit(0.10915)) * t71;
-    let t1033 = t115 + (t116 + t1019);
-    let t1034 = t114 + (t1020 + t1032);
-    let t1035 = c_wrist_2_joint * t1033 + s_wrist_2_joint * t1018;
-    let t1036 = c_wrist_2_joint * t1018 - s_wrist_2_joint * t1033;
-    let t1037 = t88 + (-T::lit(0.09285)) * t1031;
-    let t1038 = (-T::lit(0.09285)) * t1030;
-    let t1039 = T::lit(0.01634) * t1030;
-    let t1040 = s_wrist_2_joint * t109;
-    let t1041 = T::lit(0.01634) * (s_wrist_2_joint * t108 + c_wrist_2_joint * t107)
-        + T::lit(0.09285) * t1040;
-    let t1042 = c_wrist_2_joint * t109;
-    let t1043 = s_wrist_2_joint * t107;
-    let t1044 = t1043 + t1043;
-    let t1045 = T::lit(0.09285) * t1042 + (-T::lit(0.01634)) * t1044;
-    let t1046 = c_wrist_2_joint * t108;
-    let t1047 = (-T::lit(0.09285)) * t1044
-        - (c_wrist_2_joint * t127 + T::lit(0.09285) * t1046);
-    let t1048 = p.m_wrist_2_link * (t1041 + (t1035 + t1037));
-    let t1049 = p.m_wrist_2_link * (t1045 + (t1036 + t1038));
-    let t1050 = p.m_wrist_2_link * (t1047 + (t1039 - t1034));
-    let t1051 = s_wrist_2_joint * p.ixx_wrist_2_link
+    let t1014 = (-T::lit(0.39225)) * t36;
+    let t1015 = t38 + t38;
+    let t1016 = t1005 + T::lit(0.39225) * t1015;
+    let t1017 = t1014 + (t1004 + t1014);
+    let t1018 = c_wrist_1_joint * t1016 + (-T::lit(0.425)) * (s_wrist_1_joint * t1006);
+    let t1019 = (-T::lit(0.425)) * (c_wrist_1_joint * t1006) - s_wrist_1_joint * t1016;
+    let t1020 = (-T::lit(0.10735)) * t71;
+    let t1021 = (-T::lit(0.01634)) * t71;
+    let t1022 = t84 + t85;
+    let t1023 = p.m_wrist_1_link * (t86 + (t87 + t1018));
+    let t1024 = p.m_wrist_1_link * (t1022 + (t1019 + t1020));
+    let t1025 = p.m_wrist_1_link * (t1021 + (t1017 + t1021));
+    let t1026 = t456 + (p.iyy_wrist_1_link * t71 - (t101 - t100));
+    let t1027 = t97 + t98 - p.iyy_wrist_1_link * t70 - t457;
+    let t1028 = c_wrist_2_joint * dwrist_2_joint + t462;
+    let t1029 = s_wrist_2_joint * dwrist_2_joint + t463;
+    let t1030 = (-T::lit(0.10915)) * t71;
+    let t1031 = t115 + (t116 + t1018);
+    let t1032 = t114 + (t1019 + t1030);
+    let t1033 = c_wrist_2_joint * t1031 + s_wrist_2_joint * t1017;
+    let t1034 = c_wrist_2_joint * t1017 - s_wrist_2_joint * t1031;
+    let t1035 = t88 + (-T::lit(0.09285)) * t1029;
+    let t1036 = (-T::lit(0.09285)) * t1028;
+    let t1037 = T::lit(0.01634) * t1028;
+    let t1038 = s_wrist_2_joint * t109;
+    let t1039 = T::lit(0.01634) * (s_wrist_2_joint * t108 + c_wrist_2_joint * t107)
+        + T::lit(0.09285) * t1038;
+    let t1040 = c_wrist_2_joint * t109;
+    let t1041 = s_wrist_2_joint * t107;
+    let t1042 = t1041 + t1041;
+    let t1043 = T::lit(0.09285) * t1040 + (-T::lit(0.01634)) * t1042;
+    let t1044 = c_wrist_2_joint * t108;
+    let t1045 = (-T::lit(0.09285)) * t1042
+        - (c_wrist_2_joint * t127 + T::lit(0.09285) * t1044);
+    let t1046 = p.m_wrist_2_link * (t1039 + (t1033 + t1035));
+    let t1047 = p.m_wrist_2_link * (t1043 + (t1034 + t1036));
+    let t1048 = p.m_wrist_2_link * (t1045 + (t1037 - t1032));
+    let t1049 = s_wrist_2_joint * p.ixx_wrist_2_link
         + c_wrist_2_joint * p.ixz_wrist_2_link;
-    let t1052 = s_wrist_2_joint * p.ixz_wrist_2_link
+    let t1050 = s_wrist_2_joint * p.ixz_wrist_2_link
         + c_wrist_2_joint * p.izz_wrist_2_link;
-    let t1053 = s_wrist_2_joint * p.ixy_wrist_2_link
+    let t1051 = s_wrist_2_joint * p.ixy_wrist_2_link
         + c_wrist_2_joint * p.iyz_wrist_2_link;
-    let t1054 = p.ixx_wrist_2_link * t1030 - p.ixz_wrist_2_link * t1031 - t486
-        + (c_wrist_2_joint * t141 - t108 * t1053 - t109 * t1052);
-    let t1055 = p.ixz_wrist_2_link * t1030 - p.izz_wrist_2_link * t1031 - t488
-        + (t109 * t1051 - (s_wrist_2_joint * t141 - t107 * t1053));
-    let t1056 = t490 - (p.ixy_wrist_2_link * t1030 - p.iyz_wrist_2_link * t1031)
-        + (s_wrist_2_joint * t140 + t107 * t1052
-            - (c_wrist_2_joint * t137 + t108 * t1051));
-    let t1057 = c_wrist_3_joint * t1030 - t495 - dwrist_3_joint * t8;
-    let t1058 = t497 + s_wrist_3_joint * t1030 + dwrist_3_joint * t9;
-    let t1059 = (-T::lit(0.09465)) * t1031;
-    let t1060 = (-T::lit(0.09465)) * t1030;
-    let t1061 = T::lit(0.09465) * t1040;
-    let t1062 = T::lit(0.09465) * t1042;
-    let t1063 = (-T::lit(0.09465)) * t1044 + (-T::lit(0.09465)) * (t1046 + t1046);
-    let t1064 = t1061 + (t1035 + t1059);
-    let t1065 = t1062 + (t1036 + t1060);
-    let t1066 = t1063 - t1034;
-    let t1067 = c_wrist_3_joint * t1064 - s_wrist_3_joint * t1066;
-    let t1068 = s_wrist_3_joint * t1064 + c_wrist_3_joint * t1066;
-    let t1069 = (-T::lit(0.081141)) * t1058;
-    let t1070 = (-T::lit(0.081141)) * t1057;
-    let t1071 = t9 * t148 + c_wrist_2_joint * t146;
-    let t1072 = T::lit(0.081141) * t1071;
-    let t1073 = t8 * t148 + c_wrist_2_joint * t147;
-    let t1074 = (-T::lit(0.081141)) * t1073;
-    let t1075 = t9 * t146;
+    let t1052 = p.ixx_wrist_2_link * t1028 - p.ixz_wrist_2_link * t1029 - t486
+        + (c_wrist_2_joint * t141 - t108 * t1051 - t109 * t1050);
+    let t1053 = p.ixz_wrist_2_link * t1028 - p.izz_wrist_2_link * t1029 - t488
+        + (t109 * t1049 - (s_wrist_2_joint * t141 - t107 * t1051));
+    let t1054 = t490 - (p.ixy_wrist_2_link * t1028 - p.iyz_wrist_2_link * t1029)
+        + (s_wrist_2_joint * t140 + t107 * t1050
+            - (c_wrist_2_joint * t137 + t108 * t1049));
+    let t1055 = c_wrist_3_joint * t1028 - t495 - dwrist_3_joint * t8;
+    let t1056 = t497 + s_wrist_3_joint * t1028 + dwrist_3_joint * t9;
+    let t1057 = (-T::lit(0.09465)) * t1029;
+    let t1058 = (-T::lit(0.09465)) * t1028;
+    let t1059 = T::lit(0.09465) * t1038;
+    let t1060 = T::lit(0.09465) * t1040;
+    let t1061 = (-T::lit(0.09465)) * t1042 + (-T::lit(0.09465)) * (t1044 + t1044);
+    let t1062 = t1059 + (t1033 + t1057);
+    let t1063 = t1060 + (t1034 + t1058);
+    let t1064 = t1061 - t1032;
+    let t1065 = c_wrist_3_joint * t1062 - s_wrist_3_joint * t1064;
+    let t1066 = s_wrist_3_joint * t1062 + c_wrist_3_joint * t1064;
+    let t1067 = (-T::lit(0.081141)) * t1056;
+    let t1068 = (-T::lit(0.081141)) * t1055;
+    let t1069 = t9 * t148 + c_wrist_2_joint * t146;
+    let t1070 = T::lit(0.081141) * t1069;
+    let t1071 = t8 * t148 + c_wrist_2_joint * t147;
+    let t1072 = (-T::lit(0.081141)) * t1071;
+    let t1073 = t9 * t146;
+    let t1074 = t1073 + t1073;
+    let t1075 = t8 * t147;
     let t1076 = t1075 + t1075;
-    let t1077 = t8 * t147;
-    let t1078 = t1077 + t1077;
-    let t1079 = (-T::lit(0.081141)) * t1076 + (-T::lit(0.081141)) * t1078;
-    let t1080 = p.m_wrist_3_link * (t1072 + (t1067 + t1069));
-    let t1081 = p.m_wrist_3_link * (t1074 + (t1070 - t1068));
-    let t1082 = c_wrist_2_joint * p.ixz_wrist_3_link
+    let t1077 = (-T::lit(0.081141)) * t1074 + (-T::lit(0.081141)) * t1076;
+    let t1078 = p.m_wrist_3_link * (t1070 + (t1065 + t1067));
+    let t1079 = p.m_wrist_3_link * (t1072 + (t1068 - t1066));
+    let t1080 = c_wrist_2_joint * p.ixz_wrist_3_link
         + (t9 * p.ixx_wrist_3_link - t8 * p.ixy_wrist_3_link);
-    let t1083 = c_wrist_2_joint * p.iyz_wrist_3_link
+    let t1081 = c_wrist_2_joint * p.iyz_wrist_3_link
         + (t9 * p.ixy_wrist_3_link - t8 * p.iyy_wrist_3_link);
-    let t1084 = c_wrist_2_joint * p.izz_wrist_3_link
+    let t1082 = c_wrist_2_joint * p.izz_wrist_3_link
         + (t9 * p.ixz_wrist_3_link - t8 * p.iyz_wrist_3_link);
-    let t1085 = p.ixx_wrist_3_link * t1057 - p.ixy_wrist_3_link * t1058
-        - p.ixz_wrist_3_link * t1031
-        - (t8 * t171 + t147 * t1084 + (c_wrist_2_joint * t170 + t148 * t1083));
-    let t1086 = p.ixy_wrist_3_link * t1057 - p.iyy_wrist_3_link * t1058
-        - p.iyz_wrist_3_link * t1031
-        + (c_wrist_2_joint * t167 + t148 * t1082 - (t9 * t171 + t146 * t1084));
-    let t1087 = p.ixz_wrist_3_link * t1057 - p.iyz_wrist_3_link * t1058
-        - p.izz_wrist_3_link * t1031
-        + (t9 * t170 + t146 * t1083 + (t8 * t167 + t147 * t1082));
-    let t1088 = (-T::lit(0.0823)) * t1058;
-    let t1089 = (-T::lit(0.0823)) * t1057;
-    let t1090 = T::lit(0.0823) * t1071;
-    let t1091 = (-T::lit(0.0823)) * t1073;
-    let t1092 = (-T::lit(0.0823)) * t1076 + (-T::lit(0.0823)) * t1078;
-    let t1093 = t1090 + (t1067 + t1088);
-    let t1094 = t1091 + (t1089 - t1068);
-    let t1095 = t1065 + t1092;
-    let t1096 = (-T::lit(0.017)) * t1058;
-    let t1097 = (-T::lit(0.017)) * t1057;
-    let t1098 = T::lit(0.017) * t1071;
-    let t1099 = (-T::lit(0.017)) * t1073;
-    let t1100 = (-T::lit(0.017)) * t1076 + (-T::lit(0.017)) * t1078;
-    let t1101 = p.m_ft_sensor * (t1098 + (t1093 + t1096));
-    let t1102 = p.m_ft_sensor * (t1099 + (t1094 + t1097));
-    let t1103 = c_wrist_2_joint * p.ixz_ft_sensor
+    let t1083 = p.ixx_wrist_3_link * t1055 - p.ixy_wrist_3_link * t1056
+        - p.ixz_wrist_3_link * t1029
+        - (t8 * t171 + t147 * t1082 + (c_wrist_2_joint * t170 + t148 * t1081));
+    let t1084 = p.ixy_wrist_3_link * t1055 - p.iyy_wrist_3_link * t1056
+        - p.iyz_wrist_3_link * t1029
+        + (c_wrist_2_joint * t167 + t148 * t1080 - (t9 * t171 + t146 * t1082));
+    let t1085 = p.ixz_wrist_3_link * t1055 - p.iyz_wrist_3_link * t1056
+        - p.izz_wrist_3_link * t1029
+        + (t9 * t170 + t146 * t1081 + (t8 * t167 + t147 * t1080));
+    let t1086 = (-T::lit(0.0823)) * t1056;
+    let t1087 = (-T::lit(0.0823)) * t1055;
+    let t1088 = T::lit(0.0823) * t1069;
+    let t1089 = (-T::lit(0.0823)) * t1071;
+    let t1090 = (-T::lit(0.0823)) * t1074 + (-T::lit(0.0823)) * t1076;
+    let t1091 = t1088 + (t1065 + t1086);
+    let t1092 = t1089 + (t1087 - t1066);
+    let t1093 = t1063 + t1090;
+    let t1094 = (-T::lit(0.017)) * t1056;
+    let t1095 = (-T::lit(0.017)) * t1055;
+    let t1096 = T::lit(0.017) * t1069;
+    let t1097 = (-T::lit(0.017)) * t1071;
+    let t1098 = (-T::lit(0.017)) * t1074 + (-T::lit(0.017)) * t1076;
+    let t1099 = p.m_ft_sensor * (t1096 + (t1091 + t1094));
+    let t1100 = p.m_ft_sensor * (t1097 + (t1092 + t1095));
+    let t1101 = c_wrist_2_joint * p.ixz_ft_sensor
         + (t9 * p.ixx_ft_sensor - t8 * p.ixy_ft_sensor);
-    let t1104 = c_wrist_2_joint * p.iyz_ft_sensor
+    let t1102 = c_wrist_2_joint * p.iyz_ft_sensor
         + (t9 * p.ixy_ft_sensor - t8 * p.iyy_ft_sensor);
-    let t1105 = c_wrist_2_joint * p.izz_ft_sensor
+    let t1103 = c_wrist_2_joint * p.izz_ft_sensor
         + (t9 * p.ixz_ft_sensor - t8 * p.iyz_ft_sensor);
-    let t1106 = p.ixx_ft_sensor * t1057 - p.ixy_ft_sensor * t1058
-        - p.ixz_ft_sensor * t1031
-        - (t8 * t187 + t147 * t1105 + (c_wrist_2_joint * t186 + t148 * t1104));
-    let t1107 = p.ixy_ft_sensor * t1057 - p.iyy_ft_sensor * t1058
-        - p.iyz_ft_sensor * t1031
-        + (c_wrist_2_joint * t183 + t148 * t1103 - (t9 * t187 + t146 * t1105));
-    let t1108 = p.ixz_ft_sensor * t1057 - p.iyz_ft_sensor * t1058
-        - p.izz_ft_sensor * t1031
-        + (t9 * t186 + t146 * t1104 + (t8 * t183 + t147 * t1103));
-    let t1109 = t9 * c_5 - t8 * s_5;
-    let t1110 = t9 * s_5 + t8 * c_5;
-    let t1111 = c_5 * t1057 - s_5 * t1058;
-    let t1112 = s_5 * t1057 + c_5 * t1058;
-    let t1113 = (-T::lit(0.0375)) * t1058;
-    let t1114 = (-T::lit(0.0375)) * t1057;
-    let t1115 = T::lit(0.0375) * t1071;
-    let t1116 = (-T::lit(0.0375)) * t1073;
-    let t1117 = (-T::lit(0.0375)) * t1076 + (-T::lit(0.0375)) * t1078;
-    let t1118 = t1115 + (t1093 + t1113);
-    let t1119 = t1116 + (t1094 + t1114);
-    let t1120 = (-T::lit(0.06)) * t1112 + (-T::lit(0.003)) * t1031;
-    let t1121 = (-T::lit(0.004)) * t1031 + (-T::lit(0.06)) * t1111;
-    let t1122 = (-T::lit(0.003)) * t1111 + T::lit(0.004) * t1112;
-    let t1123 = (-T::lit(0.06)) * t1110 + T::lit(0.003) * c_wrist_2_joint;
-    let t1124 = T::lit(0.004) * c_wrist_2_joint + (-T::lit(0.06)) * t1109;
-    let t1125 = (-T::lit(0.003)) * t1109 + T::lit(0.004) * t1110;
-    let t1126 = t206 * t1110 + t193 * t1125 + (c_wrist_2_joint * t205 + t148 * t1124);
-    let t1127 = c_wrist_2_joint * t202 + t148 * t1123 - (t206 * t1109 + t192 * t1125);
-    let t1128 = t205 * t1109 + t192 * t1124 + (t202 * t1110 + t193 * t1123);
-    let t1129 = p.m_tool * (c_5 * t1118 + s_5 * t1119 + t1120 - t1126);
-    let t1130 = p.m_tool * (t1127 + (c_5 * t1119 - s_5 * t1118 + t1121));
-    let t1131 = p.m_tool * (t1128 + (t1095 + t1117 + t1122));
-    let t1132 = c_wrist_2_joint * p.ixz_tool + (p.ixx_tool * t1109 - p.ixy_tool * t1110);
-    let t1133 = c_wrist_2_joint * p.iyz_tool + (p.ixy_tool * t1109 - p.iyy_tool * t1110);
-    let t1134 = c_wrist_2_joint * p.izz_tool + (p.ixz_tool * t1109 - p.iyz_tool * t1110);
-    let t1135 = p.ixx_tool * t1111 - p.ixy_tool * t1112 - p.ixz_tool * t1031
-        - (t218 * t1110 + t193 * t1134 + (c_wrist_2_joint * t217 + t148 * t1133));
-    let t1136 = p.ixy_tool * t1111 - p.iyy_tool * t1112 - p.iyz_tool * t1031
-        + (c_wrist_2_joint * t214 + t148 * t1132 - (t218 * t1109 + t192 * t1134));
-    let t1137 = p.ixz_tool * t1111 - p.iyz_tool * t1112 - p.izz_tool * t1031
-        + (t217 * t1109 + t192 * t1133 + (t214 * t1110 + t193 * t1132));
-    let t1138 = (-T::lit(0.003)) * t1131 + (-T::lit(0.06)) * t1130 + t1135;
-    let t1139 = T::lit(0.06) * t1129 + (-T::lit(0.004)) * t1131 + t1136;
-    let t1140 = c_5 * t1129 - s_5 * t1130;
-    let t1141 = s_5 * t1129 + c_5 * t1130;
-    let t1142 = t1101 + t1140;
-    let t1143 = t1102 + t1141;
-    let t1144 = t1080 + t1142;
-    let t1145 = t1081 + t1143;
-    let t1146 = p.m_wrist_3_link * (t1065 + t1079)
-        + (p.m_ft_sensor * (t1095 + t1100) + t1131);
-    let t1147 = (-T::lit(0.081141)) * t1081 + t1085
-        + ((-T::lit(0.017)) * t1102 + t1106
-            + (c_5 * t1138 - s_5 * t1139 + (-T::lit(0.0375)) * t1141)
-            + (-T::lit(0.0823)) * t1143);
-    let t1148 = T::lit(0.081141) * t1080 + t1086
-        + (T::lit(0.017) * t1101 + t1107
-            + (s_5 * t1138 + c_5 * t1139 + T::lit(0.0375) * t1140)
-            + T::lit(0.0823) * t1142);
-    let t1149 = t1087
-        + (t1108 + (T::lit(0.004) * t1130 + T::lit(0.003) * t1129 + t1137));
-    let t1150 = c_wrist_3_joint * t1144 - s_wrist_3_joint * t1145;
-    let t1151 = t1048 + t1150;
-    let t1152 = t1049 + t1146;
-    let t1153 = t1050 - (s_wrist_3_joint * t1144 + c_wrist_3_joint * t1145);
-    let t1154 = T::lit(0.01634) * t1050 + (-T::lit(0.09285)) * t1049 + t1054
-        + (c_wrist_3_joint * t1147 - s_wrist_3_joint * t1148
-            + (-T::lit(0.09465)) * t1146);
-    let t1155 = T::lit(0.09285) * t1048 + t1055 + (t1149 + T::lit(0.09465) * t1150);
-    let t1156 = (-T::lit(0.01634)) * t1048 + t1056
-        - (s_wrist_3_joint * t1147 + c_wrist_3_joint * t1148);
-    let t1157 = c_wrist_2_joint * t1151 - s_wrist_2_joint * t1152;
-    let t1158 = t1024 + t1157;
-    let t1159 = t1025 - t1153;
-    let t1160 = t1026 + (s_wrist_2_joint * t1151 + c_wrist_2_joint * t1152);
-    let t1161 = (-T::lit(0.01634)) * t1026 + (-T::lit(0.10735)) * t1025 + t1027
-        + (c_wrist_2_joint * t1154 - s_wrist_2_joint * t1155 + T::lit(0.10915) * t1153);
-    let t1162 = T::lit(0.10735) * t1024 + t1028 + (T::lit(0.10915) * t1157 - t1156);
-    let t1163 = T::lit(0.01634) * t1024 + t1029
-        + (s_wrist_2_joint * t1154 + c_wrist_2_joint * t1155);
-    let t1164 = s_wrist_1_joint * t1158 + c_wrist_1_joint * t1159;
-    let t1165 = (-T::lit(0.0265)) * t1010 + t1012
-        + (c_wrist_1_joint * t1161 - s_wrist_1_joint * t1162);
-    let t1166 = T::lit(0.0265) * t1009 + T::lit(0.24225) * t1011 + t1013
-        + (s_wrist_1_joint * t1161 + c_wrist_1_joint * t1162 + T::lit(0.39225) * t1160);
-    let t1167 = (-T::lit(0.24225)) * t1010 + t1014
-        + (t1163 + (-T::lit(0.39225)) * t1164);
-    let t1168 = p.m_forearm_link * (t50 - t1008);
-    let t1169 = p.m_forearm_link * (t48 + t423);
-    let t1170 = p.m_forearm_link * (t1007 + t1007);
-    let t1171 = t1015 + t1015;
-    let t1172 = T::lit(0.39225) * (c_wrist_1_joint * t1016);
-    let t1173 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1016);
-    let t1174 = p.m_wrist_1_link * (t86 + (t87 + t1172));
-    let t1175 = p.m_wrist_1_link * (t1023 + (t1021 + t1173));
-    let t1176 = p.m_wrist_1_link * (t1022 + (t1022 + t1171));
-    let t1177 = t115 + (t116 + t1172);
-    let t1178 = t114 + (t1032 + t1173);
-    let t1179 = c_wrist_2_joint * t1177 + s_wrist_2_joint * t1171;
-    let t1180 = c_wrist_2_joint * t1171 - s_wrist_2_joint * t1177;
-    let t1181 = p.m_wrist_2_link * (t1041 + (t1037 + t1179));
-    let t1182 = p.m_wrist_2_link * (t1045 + (t1038 + t1180));
-    let t1183 = p.m_wrist_2_link * (t1047 + (t1039 - t1178));
-    let t1184 = t1061 + (t1059 + t1179);
-    let t1185 = t1062 + (t1060 + t1180);
-    let t1186 = t1063 - t1178;
-    let t1187 = c_wrist_3_joint * t1184 - s_wrist_3_joint * t1186;
-    let t1188 = s_wrist_3_joint * t1184 + c_wrist_3_joint * t1186;
-    let t1189 = p.m_wrist_3_link * (t1072 + (t1069 + t1187));
-    let t1190 = p.m_wrist_3_link * (t1074 + (t1070 - t1188));
-    let t1191 = t1090 + (t1088 + t1187);
-    let t1192 = t1091 + (t1089 - t1188);
-    let t1193 = t1092 + t1185;
-    let t1194 = p.m_ft_sensor * (t1098 + (t1096 + t1191));
-    let t1195 = p.m_ft_sensor * (t1099 + (t1097 + t1192));
-    let t1196 = t1115 + (t1113 + t1191);
-    let t1197 = t1116 + (t1114 + t1192);
-    let t1198 = p.m_tool * (t1120 + (c_5 * t1196 + s_5 * t1197) - t1126);
-    let t1199 = p.m_tool * (t1127 + (t1121 + (c_5 * t1197 - s_5 * t1196)));
-    let t1200 = p.m_tool * (t1128 + (t1122 + (t1117 + t1193)));
-    let t1201 = t1135 + ((-T::lit(0.003)) * t1200 + (-T::lit(0.06)) * t1199);
-    let t1202 = t1136 + (T::lit(0.06) * t1198 + (-T::lit(0.004)) * t1200);
-    let t1203 = c_5 * t1198 - s_5 * t1199;
-    let t1204 = s_5 * t1198 + c_5 * t1199;
-    let t1205 = t1194 + t1203;
-    let t1206 = t1195 + t1204;
-    let t1207 = t1189 + t1205;
-    let t1208 = t1190 + t1206;
-    let t1209 = p.m_wrist_3_link * (t1079 + t1185)
-        + (p.m_ft_sensor * (t1100 + t1193) + t1200);
-    let t1210 = t1085 + (-T::lit(0.081141)) * t1190
-        + (t1106 + (-T::lit(0.017)) * t1195
-            + (c_5 * t1201 - s_5 * t1202 + (-T::lit(0.0375)) * t1204)
-            + (-T::lit(0.0823)) * t1206);
-    let t1211 = t1086 + T::lit(0.081141) * t1189
-        + (t1107 + T::lit(0.017) * t1194
-            + (s_5 * t1201 + c_5 * t1202 + T::lit(0.0375) * t1203)
-            + T::lit(0.0823) * t1205);
-    let t1212 = t1087
-        + (t1108 + (t1137 + (T::lit(0.004) * t1199 + T::lit(0.003) * t1198)));
-    let t1213 = c_wrist_3_joint * t1207 - s_wrist_3_joint * t1208;
-    let t1214 = t1181 + t1213;
-    let t1215 = t1182 + t1209;
-    let t1216 = t1183 - (s_wrist_3_joint * t1207 + c_wrist_3_joint * t1208);
-    let t1217 = t1054 + (T::lit(0.01634) * t1183 + (-T::lit(0.09285)) * t1182)
-        + (c_wrist_3_joint * t1210 - s_wrist_3_joint * t1211
-            + (-T::lit(0.09465)) * t1209);
-    let t1218 = t1055 + T::lit(0.09285) * t1181 + (t1212 + T::lit(0.09465) * t1213);
-    let t1219 = t1056 + (-T::lit(0.01634)) * t1181
-        - (s_wrist_3_joint * t1210 + c_wrist_3_joint * t1211);
-    let t1220 = c_wrist_2_joint * t1214 - s_wrist_2_joint * t1215;
-    let t1221 = t1174 + t1220;
-    let t1222 = t1175 - t1216;
-    let t1223 = t1176 + (s_wrist_2_joint * t1214 + c_wrist_2_joint * t1215);
-    let t1224 = t1027 + ((-T::lit(0.01634)) * t1176 + (-T::lit(0.10735)) * t1175)
-        + (c_wrist_2_joint * t1217 - s_wrist_2_joint * t1218 + T::lit(0.10915) * t1216);
-    let t1225 = t1028 + T::lit(0.10735) * t1174 + (T::lit(0.10915) * t1220 - t1219);
-    let t1226 = t1029 + T::lit(0.01634) * t1174
-        + (s_wrist_2_joint * t1217 + c_wrist_2_joint * t1218);
-    let t1227 = s_wrist_1_joint * t1221 + c_wrist_1_joint * t1222;
-    let t1228 = t1012 + (-T::lit(0.0265)) * t1169
-        + (c_wrist_1_joint * t1224 - s_wrist_1_joint * t1225);
-    let t1229 = t1013 + (T::lit(0.0265) * t1168 + T::lit(0.24225) * t1170)
-        + (s_wrist_1_joint * t1224 + c_wrist_1_joint * t1225 + T::lit(0.39225) * t1223);
-    let t1230 = t1014 + (-T::lit(0.24225)) * t1169
-        + (t1226 + (-T::lit(0.39225)) * t1227);
-    let t1231 = p.m_wrist_1_link * (t86 + t87);
-    let t1232 = p.m_wrist_1_link * (t1021 + t1023);
-    let t1233 = p.m_wrist_1_link * (t1022 + t1022);
-    let t1234 = t115 + t116;
-    let t1235 = t114 + t1032;
-    let t1236 = c_wrist_2_joint * t1234;
-    let t1237 = s_wrist_2_joint * t1234;
-    let t1238 = p.m_wrist_2_link * (t1041 + (t1037 + t1236));
-    let t1239 = p.m_wrist_2_link * (t1045 + (t1038 - t1237));
-    let t1240 = p.m_wrist_2_link * (t1047 + (t1039 - t1235));
-    let t1241 = t1061 + (t1059 + t1236);
-    let t1242 = t1062 + (t1060 - t1237);
-    let t1243 = t1063 - t1235;
-    let t1244 = c_wrist_3_joint * t1241 - s_wrist_3_joint * t1243;
-    let t1245 = s_wrist_3_joint * t1241 + c_wrist_3_joint * t1243;
-    let t1246 = p.m_wrist_3_link * (t1072 + (t1069 + t1244));
-    let t1247 = p.m_wrist_3_link * (t1074 + (t1070 - t1245));
-    let t1248 = t1090 + (t1088 + t1244);
-    let t1249 = t1091 + (t1089 - t1245);
-    let t1250 = t1092 + t1242;
-    let t1251 = p.m_ft_sensor * (t1098 + (t1096 + t1248));
-    let t1252 = p.m_ft_sensor * (t1099 + (t1097 + t1249));
-    let t1253 = t1115 + (t1113 + t1248);
-    let t1254 = t1116 + (t1114 + t1249);
-    let t1255 = p.m_tool * (t1120 + (c_5 * t1253 + s_5 * t1254) - t1126);
-    let t1256 = p.m_tool * (t1127 + (t1121 + (c_5 * t1254 - s_5 * t1253)));
-    let t1257 = p.m_tool * (t1128 + (t1122 + (t1117 + t1250)));
-    let t1258 = t1135 + ((-T::lit(0.003)) * t1257 + (-T::lit(0.06)) * t1256);
-    let t1259 = t1136 + (T::lit(0.06) * t1255 + (-T::lit(0.004)) * t1257);
-    let t1260 = c_5 * t1255 - s_5 * t1256;
-    let t1261 = s_5 * t1255 + c_5 * t1256;
-    let t1262 = t1251 + t1260;
-    let t1263 = t1252 + t1261;
-    let t1264 = t1246 + t1262;
-    let t1265 = t1247 + t1263;
-    let t1266 = p.m_wrist_3_link * (t1079 + t1242)
-        + (p.m_ft_sensor * (t1100 + t1250) + t1257);
-    let t1267 = t1085 + (-T::lit(0.081141)) * t1247
-        + (t1106 + (-T::lit(0.017)) * t1252
-            + (c_5 * t1258 - s_5 * t1259 + (-T::lit(0.0375)) * t1261)
-            + (-T::lit(0.0823)) * t1263);
-    let t1268 = t1086 + T::lit(0.081141) * t1246
-        + (t1107 + T::lit(0.017) * t1251
-            + (s_5 * t1258 + c_5 * t1259 + T::lit(0.0375) * t1260)
-            + T::lit(0.0823) * t1262);
-    let t1269 = t1087
-        + (t1108 + (t1137 + (T::lit(0.004) * t1256 + T::lit(0.003) * t1255)));
-    let t1270 = c_wrist_3_joint * t1264 - s_wrist_3_joint * t1265;
-    let t1271 = t1238 + t1270;
-    let t1272 = t1239 + t1266;
-    let t1273 = t1240 - (s_wrist_3_joint * t1264 + c_wrist_3_joint * t1265);
-    let t1274 = t1054 + (T::lit(0.01634) * t1240 + (-T::lit(0.09285)) * t1239)
-        + (c_wrist_3_joint * t1267 - s_wrist_3_joint * t1268
-            + (-T::lit(0.09465)) * t1266);
-    let t1275 = t1055 + T::lit(0.09285) * t1238 + (t1269 + T::lit(0.09465) * t1270);
-    let t1276 = t1056 + (-T::lit(0.01634)) * t1238
-        - (s_wrist_3_joint * t1267 + c_wrist_3_joint * t1268);
-    let t1277 = c_wrist_2_joint * t1271 - s_wrist_2_joint * t1272;
-    let t1278 = t1231 + t1277;
-    let t1279 = t1232 - t1273;
-    let t1280 = t1233 + (s_wrist_2_joint * t1271 + c_wrist_2_joint * t1272);
-    let t1281 = t1027 + ((-T::lit(0.01634)) * t1233 + (-T::lit(0.10735)) * t1232)
-        + (c_wrist_2_joint * t1274 - s_wrist_2_joint * t1275 + T::lit(0.10915) * t1273);
-    let t1282 = t1028 + T::lit(0.10735) * t1231 + (T::lit(0.10915) * t1277 - t1276);
-    let t1283 = t1029 + T::lit(0.01634) * t1231
-        + (s_wrist_2_joint * t1274 + c_wrist_2_joint * t1275);
-    let t1284 = s_wrist_1_joint * t1278 + c_wrist_1_joint * t1279;
-    let t1285 = c_wrist_1_joint * t1281 - s_wrist_1_joint * t1282;
-    let t1286 = s_wrist_1_joint * t1281 + c_wrist_1_joint * t1282
-        + T::lit(0.39225) * t1280;
-    let t1287 = t1283 + (-T::lit(0.39225)) * t1284;
-    let t1288 = T::lit(0.01634) * t108;
-    let t1289 = p.m_wrist_2_link * (T::lit(0.09285) * t107 + (-T::lit(0.09285)) * t107);
-    let t1290 = p.m_wrist_2_link * ((-T::lit(0.09285)) * t108 + (t126 + t127));
-    let t1291 = p.m_wrist_2_link * (t1288 + t1288);
-    let t1292 = t740 - c_wrist_3_joint * dwrist_3_joint;
-    let t1293 = t741 - s_wrist_3_joint * dwrist_3_joint;
-    let t1294 = T::lit(0.09465) * t107 + (-T::lit(0.09465)) * t107;
-    let t1295 = T::lit(0.09465) * t108 + (-T::lit(0.09465)) * t108;
-    let t1296 = c_wrist_3_joint * t1294;
-    let t1297 = s_wrist_3_joint * t1294;
-    let t1298 = s_wrist_3_joint * t148;
-    let t1299 = c_wrist_3_joint * t148;
-    let t1300 = s_wrist_3_joint * t146;
+    let t1104 = p.ixx_ft_sensor * t1055 - p.ixy_ft_sensor * t1056
+        - p.ixz_ft_sensor * t1029
+        - (t8 * t187 + t147 * t1103 + (c_wrist_2_joint * t186 + t148 * t1102));
+    let t1105 = p.ixy_ft_sensor * t1055 - p.iyy_ft_sensor * t1056
+        - p.iyz_ft_sensor * t1029
+        + (c_wrist_2_joint * t183 + t148 * t1101 - (t9 * t187 + t146 * t1103));
+    let t1106 = p.ixz_ft_sensor * t1055 - p.iyz_ft_sensor * t1056
+        - p.izz_ft_sensor * t1029
+        + (t9 * t186 + t146 * t1102 + (t8 * t183 + t147 * t1101));
+    let t1107 = t9 * c_5 - t8 * s_5;
+    let t1108 = t9 * s_5 + t8 * c_5;
+    let t1109 = c_5 * t1055 - s_5 * t1056;
+    let t1110 = s_5 * t1055 + c_5 * t1056;
+    let t1111 = (-T::lit(0.0375)) * t1056;
+    let t1112 = (-T::lit(0.0375)) * t1055;
+    let t1113 = T::lit(0.0375) * t1069;
+    let t1114 = (-T::lit(0.0375)) * t1071;
+    let t1115 = (-T::lit(0.0375)) * t1074 + (-T::lit(0.0375)) * t1076;
+    let t1116 = t1113 + (t1091 + t1111);
+    let t1117 = t1114 + (t1092 + t1112);
+    let t1118 = (-T::lit(0.06)) * t1110 + (-T::lit(0.003)) * t1029;
+    let t1119 = (-T::lit(0.004)) * t1029 + (-T::lit(0.06)) * t1109;
+    let t1120 = (-T::lit(0.003)) * t1109 + T::lit(0.004) * t1110;
+    let t1121 = (-T::lit(0.06)) * t1108 + T::lit(0.003) * c_wrist_2_joint;
+    let t1122 = T::lit(0.004) * c_wrist_2_joint + (-T::lit(0.06)) * t1107;
+    let t1123 = (-T::lit(0.003)) * t1107 + T::lit(0.004) * t1108;
+    let t1124 = t206 * t1108 + t193 * t1123 + (c_wrist_2_joint * t205 + t148 * t1122);
+    let t1125 = c_wrist_2_joint * t202 + t148 * t1121 - (t206 * t1107 + t192 * t1123);
+    let t1126 = t205 * t1107 + t192 * t1122 + (t202 * t1108 + t193 * t1121);
+    let t1127 = p.m_tool * (c_5 * t1116 + s_5 * t1117 + t1118 - t1124);
+    let t1128 = p.m_tool * (t1125 + (c_5 * t1117 - s_5 * t1116 + t1119));
+    let t1129 = p.m_tool * (t1126 + (t1093 + t1115 + t1120));
+    let t1130 = c_wrist_2_joint * p.ixz_tool + (p.ixx_tool * t1107 - p.ixy_tool * t1108);
+    let t1131 = c_wrist_2_joint * p.iyz_tool + (p.ixy_tool * t1107 - p.iyy_tool * t1108);
+    let t1132 = c_wrist_2_joint * p.izz_tool + (p.ixz_tool * t1107 - p.iyz_tool * t1108);
+    let t1133 = p.ixx_tool * t1109 - p.ixy_tool * t1110 - p.ixz_tool * t1029
+        - (t218 * t1108 + t193 * t1132 + (c_wrist_2_joint * t217 + t148 * t1131));
+    let t1134 = p.ixy_tool * t1109 - p.iyy_tool * t1110 - p.iyz_tool * t1029
+        + (c_wrist_2_joint * t214 + t148 * t1130 - (t218 * t1107 + t192 * t1132));
+    let t1135 = p.ixz_tool * t1109 - p.iyz_tool * t1110 - p.izz_tool * t1029
+        + (t217 * t1107 + t192 * t1131 + (t214 * t1108 + t193 * t1130));
+    let t1136 = (-T::lit(0.003)) * t1129 + (-T::lit(0.06)) * t1128 + t1133;
+    let t1137 = T::lit(0.06) * t1127 + (-T::lit(0.004)) * t1129 + t1134;
+    let t1138 = c_5 * t1127 - s_5 * t1128;
+    let t1139 = s_5 * t1127 + c_5 * t1128;
+    let t1140 = t1099 + t1138;
+    let t1141 = t1100 + t1139;
+    let t1142 = t1078 + t1140;
+    let t1143 = t1079 + t1141;
+    let t1144 = p.m_wrist_3_link * (t1063 + t1077)
+        + (p.m_ft_sensor * (t1093 + t1098) + t1129);
+    let t1145 = (-T::lit(0.081141)) * t1079 + t1083
+        + ((-T::lit(0.017)) * t1100 + t1104
+            + (c_5 * t1136 - s_5 * t1137 + (-T::lit(0.0375)) * t1139)
+            + (-T::lit(0.0823)) * t1141);
+    let t1146 = T::lit(0.081141) * t1078 + t1084
+        + (T::lit(0.017) * t1099 + t1105
+            + (s_5 * t1136 + c_5 * t1137 + T::lit(0.0375) * t1138)
+            + T::lit(0.0823) * t1140);
+    let t1147 = t1085
+        + (t1106 + (T::lit(0.004) * t1128 + T::lit(0.003) * t1127 + t1135));
+    let t1148 = c_wrist_3_joint * t1142 - s_wrist_3_joint * t1143;
+    let t1149 = t1046 + t1148;
+    let t1150 = t1047 + t1144;
+    let t1151 = t1048 - (s_wrist_3_joint * t1142 + c_wrist_3_joint * t1143);
+    let t1152 = T::lit(0.01634) * t1048 + (-T::lit(0.09285)) * t1047 + t1052
+        + (c_wrist_3_joint * t1145 - s_wrist_3_joint * t1146
+            + (-T::lit(0.09465)) * t1144);
+    let t1153 = T::lit(0.09285) * t1046 + t1053 + (t1147 + T::lit(0.09465) * t1148);
+    let t1154 = (-T::lit(0.01634)) * t1046 + t1054
+        - (s_wrist_3_joint * t1145 + c_wrist_3_joint * t1146);
+    let t1155 = c_wrist_2_joint * t1149 - s_wrist_2_joint * t1150;
+    let t1156 = t1023 + t1155;
+    let t1157 = t1024 - t1151;
+    let t1158 = t1025 + (s_wrist_2_joint * t1149 + c_wrist_2_joint * t1150);
+    let t1159 = (-T::lit(0.01634)) * t1025 + (-T::lit(0.10735)) * t1024 + t1026
+        + (c_wrist_2_joint * t1152 - s_wrist_2_joint * t1153 + T::lit(0.10915) * t1151);
+    let t1160 = T::lit(0.10735) * t1023 + t1027 + (T::lit(0.10915) * t1155 - t1154);
+    let t1161 = T::lit(0.01634) * t1023
+        + (s_wrist_2_joint * t1152 + c_wrist_2_joint * t1153);
+    let t1162 = s_wrist_1_joint * t1156 + c_wrist_1_joint * t1157;
+    let t1163 = (-T::lit(0.0265)) * t1010 + t1012
+        + (c_wrist_1_joint * t1159 - s_wrist_1_joint * t1160);
+    let t1164 = T::lit(0.0265) * t1009 + T::lit(0.24225) * t1011 + t1013
+        + (s_wrist_1_joint * t1159 + c_wrist_1_joint * t1160 + T::lit(0.39225) * t1158);
+    let t1165 = (-T::lit(0.24225)) * t1010 + (t1161 + (-T::lit(0.39225)) * t1162);
+    let t1166 = p.m_forearm_link * (t50 - t1008);
+    let t1167 = p.m_forearm_link * (t48 + t423);
+    let t1168 = p.m_forearm_link * (t1007 + t1007);
+    let t1169 = t1014 + t1014;
+    let t1170 = T::lit(0.39225) * (c_wrist_1_joint * t1015);
+    let t1171 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1015);
+    let t1172 = p.m_wrist_1_link * (t86 + (t87 + t1170));
+    let t1173 = p.m_wrist_1_link * (t1022 + (t1020 + t1171));
+    let t1174 = p.m_wrist_1_link * (t1021 + (t1021 + t1169));
+    let t1175 = t115 + (t116 + t1170);
+    let t1176 = t114 + (t1030 + t1171);
+    let t1177 = c_wrist_2_joint * t1175 + s_wrist_2_joint * t1169;
+    let t1178 = c_wrist_2_joint * t1169 - s_wrist_2_joint * t1175;
+    let t1179 = p.m_wrist_2_link * (t1039 + (t1035 + t1177));
+    let t1180 = p.m_wrist_2_link * (t1043 + (t1036 + t1178));
+    let t1181 = p.m_wrist_2_link * (t1045 + (t1037 - t1176));
+    let t1182 = t1059 + (t1057 + t1177);
+    let t1183 = t1060 + (t1058 + t1178);
+    let t1184 = t1061 - t1176;
+    let t1185 = c_wrist_3_joint * t1182 - s_wrist_3_joint * t1184;
+    let t1186 = s_wrist_3_joint * t1182 + c_wrist_3_joint * t1184;
+    let t1187 = p.m_wrist_3_link * (t1070 + (t1067 + t1185));
+    let t1188 = p.m_wrist_3_link * (t1072 + (t1068 - t1186));
+    let t1189 = t1088 + (t1086 + t1185);
+    let t1190 = t1089 + (t1087 - t1186);
+    let t1191 = t1090 + t1183;
+    let t1192 = p.m_ft_sensor * (t1096 + (t1094 + t1189));
+    let t1193 = p.m_ft_sensor * (t1097 + (t1095 + t1190));
+    let t1194 = t1113 + (t1111 + t1189);
+    let t1195 = t1114 + (t1112 + t1190);
+    let t1196 = p.m_tool * (t1118 + (c_5 * t1194 + s_5 * t1195) - t1124);
+    let t1197 = p.m_tool * (t1125 + (t1119 + (c_5 * t1195 - s_5 * t1194)));
+    let t1198 = p.m_tool * (t1126 + (t1120 + (t1115 + t1191)));
+    let t1199 = t1133 + ((-T::lit(0.003)) * t1198 + (-T::lit(0.06)) * t1197);
+    let t1200 = t1134 + (T::lit(0.06) * t1196 + (-T::lit(0.004)) * t1198);
+    let t1201 = c_5 * t1196 - s_5 * t1197;
+    let t1202 = s_5 * t1196 + c_5 * t1197;
+    let t1203 = t1192 + t1201;
+    let t1204 = t1193 + t1202;
+    let t1205 = t1187 + t1203;
+    let t1206 = t1188 + t1204;
+    let t1207 = p.m_wrist_3_link * (t1077 + t1183)
+        + (p.m_ft_sensor * (t1098 + t1191) + t1198);
+    let t1208 = t1083 + (-T::lit(0.081141)) * t1188
+        + (t1104 + (-T::lit(0.017)) * t1193
+            + (c_5 * t1199 - s_5 * t1200 + (-T::lit(0.0375)) * t1202)
+            + (-T::lit(0.0823)) * t1204);
+    let t1209 = t1084 + T::lit(0.081141) * t1187
+        + (t1105 + T::lit(0.017) * t1192
+            + (s_5 * t1199 + c_5 * t1200 + T::lit(0.0375) * t1201)
+            + T::lit(0.0823) * t1203);
+    let t1210 = t1085
+        + (t1106 + (t1135 + (T::lit(0.004) * t1197 + T::lit(0.003) * t1196)));
+    let t1211 = c_wrist_3_joint * t1205 - s_wrist_3_joint * t1206;
+    let t1212 = t1179 + t1211;
+    let t1213 = t1180 + t1207;
+    let t1214 = t1181 - (s_wrist_3_joint * t1205 + c_wrist_3_joint * t1206);
+    let t1215 = t1052 + (T::lit(0.01634) * t1181 + (-T::lit(0.09285)) * t1180)
+        + (c_wrist_3_joint * t1208 - s_wrist_3_joint * t1209
+            + (-T::lit(0.09465)) * t1207);
+    let t1216 = t1053 + T::lit(0.09285) * t1179 + (t1210 + T::lit(0.09465) * t1211);
+    let t1217 = t1054 + (-T::lit(0.01634)) * t1179
+        - (s_wrist_3_joint * t1208 + c_wrist_3_joint * t1209);
+    let t1218 = c_wrist_2_joint * t1212 - s_wrist_2_joint * t1213;
+    let t1219 = t1172 + t1218;
+    let t1220 = t1173 - t1214;
+    let t1221 = t1174 + (s_wrist_2_joint * t1212 + c_wrist_2_joint * t1213);
+    let t1222 = t1026 + ((-T::lit(0.01634)) * t1174 + (-T::lit(0.10735)) * t1173)
+        + (c_wrist_2_joint * t1215 - s_wrist_2_joint * t1216 + T::lit(0.10915) * t1214);
+    let t1223 = t1027 + T::lit(0.10735) * t1172 + (T::lit(0.10915) * t1218 - t1217);
+    let t1224 = T::lit(0.01634) * t1172
+        + (s_wrist_2_joint * t1215 + c_wrist_2_joint * t1216);
+    let t1225 = s_wrist_1_joint * t1219 + c_wrist_1_joint * t1220;
+    let t1226 = t1012 + (-T::lit(0.0265)) * t1167
+        + (c_wrist_1_joint * t1222 - s_wrist_1_joint * t1223);
+    let t1227 = t1013 + (T::lit(0.0265) * t1166 + T::lit(0.24225) * t1168)
+        + (s_wrist_1_joint * t1222 + c_wrist_1_joint * t1223 + T::lit(0.39225) * t1221);
+    let t1228 = (-T::lit(0.24225)) * t1167 + (t1224 + (-T::lit(0.39225)) * t1225);
+    let t1229 = p.m_wrist_1_link * (t86 + t87);
+    let t1230 = p.m_wrist_1_link * (t1020 + t1022);
+    let t1231 = p.m_wrist_1_link * (t1021 + t1021);
+    let t1232 = t115 + t116;
+    let t1233 = t114 + t1030;
+    let t1234 = c_wrist_2_joint * t1232;
+    let t1235 = s_wrist_2_joint * t1232;
+    let t1236 = p.m_wrist_2_link * (t1039 + (t1035 + t1234));
+    let t1237 = p.m_wrist_2_link * (t1043 + (t1036 - t1235));
+    let t1238 = p.m_wrist_2_link * (t1045 + (t1037 - t1233));
+    let t1239 = t1059 + (t1057 + t1234);
+    let t1240 = t1060 + (t1058 - t1235);
+    let t1241 = t1061 - t1233;
+    let t1242 = c_wrist_3_joint * t1239 - s_wrist_3_joint * t1241;
+    let t1243 = s_wrist_3_joint * t1239 + c_wrist_3_joint * t1241;
+    let t1244 = p.m_wrist_3_link * (t1070 + (t1067 + t1242));
+    let t1245 = p.m_wrist_3_link * (t1072 + (t1068 - t1243));
+    let t1246 = t1088 + (t1086 + t1242);
+    let t1247 = t1089 + (t1087 - t1243);
+    let t1248 = t1090 + t1240;
+    let t1249 = p.m_ft_sensor * (t1096 + (t1094 + t1246));
+    let t1250 = p.m_ft_sensor * (t1097 + (t1095 + t1247));
+    let t1251 = t1113 + (t1111 + t1246);
+    let t1252 = t1114 + (t1112 + t1247);
+    let t1253 = p.m_tool * (t1118 + (c_5 * t1251 + s_5 * t1252) - t1124);
+    let t1254 = p.m_tool * (t1125 + (t1119 + (c_5 * t1252 - s_5 * t1251)));
+    let t1255 = p.m_tool * (t1126 + (t1120 + (t1115 + t1248)));
+    let t1256 = t1133 + ((-T::lit(0.003)) * t1255 + (-T::lit(0.06)) * t1254);
+    let t1257 = t1134 + (T::lit(0.06) * t1253 + (-T::lit(0.004)) * t1255);
+    let t1258 = c_5 * t1253 - s_5 * t1254;
+    let t1259 = s_5 * t1253 + c_5 * t1254;
+    let t1260 = t1249 + t1258;
+    let t1261 = t1250 + t1259;
+    let t1262 = t1244 + t1260;
+    let t1263 = t1245 + t1261;
+    let t1264 = p.m_wrist_3_link * (t1077 + t1240)
+        + (p.m_ft_sensor * (t1098 + t1248) + t1255);
+    let t1265 = t1083 + (-T::lit(0.081141)) * t1245
+        + (t1104 + (-T::lit(0.017)) * t1250
+            + (c_5 * t1256 - s_5 * t1257 + (-T::lit(0.0375)) * t1259)
+            + (-T::lit(0.0823)) * t1261);
+    let t1266 = t1084 + T::lit(0.081141) * t1244
+        + (t1105 + T::lit(0.017) * t1249
+            + (s_5 * t1256 + c_5 * t1257 + T::lit(0.0375) * t1258)
+            + T::lit(0.0823) * t1260);
+    let t1267 = t1085
+        + (t1106 + (t1135 + (T::lit(0.004) * t1254 + T::lit(0.003) * t1253)));
+    let t1268 = c_wrist_3_joint * t1262 - s_wrist_3_joint * t1263;
+    let t1269 = t1236 + t1268;
+    let t1270 = t1237 + t1264;
+    let t1271 = t1238 - (s_wrist_3_joint * t1262 + c_wrist_3_joint * t1263);
+    let t1272 = t1052 + (T::lit(0.01634) * t1238 + (-T::lit(0.09285)) * t1237)
+        + (c_wrist_3_joint * t1265 - s_wrist_3_joint * t1266
+            + (-T::lit(0.09465)) * t1264);
+    let t1273 = t1053 + T::lit(0.09285) * t1236 + (t1267 + T::lit(0.09465) * t1268);
+    let t1274 = t1054 + (-T::lit(0.01634)) * t1236
+        - (s_wrist_3_joint * t1265 + c_wrist_3_joint * t1266);
+    let t1275 = c_wrist_2_joint * t1269 - s_wrist_2_joint * t1270;
+    let t1276 = t1229 + t1275;
+    let t1277 = t1230 - t1271;
+    let t1278 = t1231 + (s_wrist_2_joint * t1269 + c_wrist_2_joint * t1270);
+    let t1279 = t1026 + ((-T::lit(0.01634)) * t1231 + (-T::lit(0.10735)) * t1230)
+        + (c_wrist_2_joint * t1272 - s_wrist_2_joint * t1273 + T::lit(0.10915) * t1271);
+    let t1280 = t1027 + T::lit(0.10735) * t1229 + (T::lit(0.10915) * t1275 - t1274);
+    let t1281 = T::lit(0.01634) * t1229
+        + (s_wrist_2_joint * t1272 + c_wrist_2_joint * t1273);
+    let t1282 = s_wrist_1_joint * t1276 + c_wrist_1_joint * t1277;
+    let t1283 = c_wrist_1_joint * t1279 - s_wrist_1_joint * t1280;
+    let t1284 = s_wrist_1_joint * t1279 + c_wrist_1_joint * t1280
+        + T::lit(0.39225) * t1278;
+    let t1285 = t1281 + (-T::lit(0.39225)) * t1282;
+    let t1286 = T::lit(0.01634) * t108;
+    let t1287 = p.m_wrist_2_link * (T::lit(0.09285) * t107 + (-T::lit(0.09285)) * t107);
+    let t1288 = p.m_wrist_2_link * ((-T::lit(0.09285)) * t108 + (t126 + t127));
+    let t1289 = p.m_wrist_2_link * (t1286 + t1286);
+    let t1290 = t740 - c_wrist_3_joint * dwrist_3_joint;
+    let t1291 = t741 - s_wrist_3_joint * dwrist_3_joint;
+    let t1292 = T::lit(0.09465) * t107 + (-T::lit(0.09465)) * t107;
+    let t1293 = T::lit(0.09465) * t108 + (-T::lit(0.09465)) * t108;
+    let t1294 = c_wrist_3_joint * t1292;
+    let t1295 = s_wrist_3_joint * t1292;
+    let t1296 = s_wrist_3_joint * t148;
+    let t1297 = c_wrist_3_joint * t148;
+    let t1298 = s_wrist_3_joint * t146;
+    let t1299 = t1298 + t1298;
+    let t1300 = c_wrist_3_joint * t147;
     let t1301 = t1300 + t1300;
-    let t1302 = c_wrist_3_joint * t147;
-    let t1303 = t1302 + t1302;
-    let t1304 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t1298 + (t1296 + (-T::lit(0.081141)) * t1293));
-    let t1305 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t1299 + ((-T::lit(0.081141)) * t1292 - t1297));
-    let t1306 = s_wrist_3_joint * p.ixx_wrist_3_link
+    let t1302 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1296 + (t1294 + (-T::lit(0.081141)) * t1291));
+    let t1303 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1297 + ((-T::lit(0.081141)) * t1290 - t1295));
+    let t1304 = s_wrist_3_joint * p.ixx_wrist_3_link
         + c_wrist_3_joint * p.ixy_wrist_3_link;
-    let t1307 = s_wrist_3_joint * p.ixy_wrist_3_link
+    let t1305 = s_wrist_3_joint * p.ixy_wrist_3_link
         + c_wrist_3_joint * p.iyy_wrist_3_link;
-    let t1308 = s_wrist_3_joint * p.ixz_wrist_3_link
+    let t1306 = s_wrist_3_joint * p.ixz_wrist_3_link
         + c_wrist_3_joint * p.iyz_wrist_3_link;
-    let t1309 = (-T::lit(0.0823)) * t1298 + (t1296 + (-T::lit(0.0823)) * t1293);
-    let t1310 = (-T::lit(0.0823)) * t1299 + ((-T::lit(0.0823)) * t1292 - t1297);
-    let t1311 = t1295 + (T::lit(0.0823) * t1301 + (-T::lit(0.0823)) * t1303);
-    let t1312 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t1298 + (t1309 + (-T::lit(0.017)) * t1293));
-    let t1313 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t1299 + (t1310 + (-T::lit(0.017)) * t1292));
-    let t1314 = s_wrist_3_joint * p.ixx_ft_sensor + c_wrist_3_joint * p.ixy_ft_sensor;
-    let t1315 = s_wrist_3_joint * p.ixy_ft_sensor + c_wrist_3_joint * p.iyy_ft_sensor;
-    let t1316 = s_wrist_3_joint * p.ixz_ft_sensor + c_wrist_3_joint * p.iyz_ft_sensor;
-    let t1317 = s_wrist_3_joint * c_5 + c_wrist_3_joint * s_5;
-    let t1318 = c_wrist_3_joint * c_5 - s_wrist_3_joint * s_5;
-    let t1319 = c_5 * t1292 - s_5 * t1293;
-    let t1320 = s_5 * t1292 + c_5 * t1293;
-    let t1321 = (-T::lit(0.0375)) * t1298 + (t1309 + (-T::lit(0.0375)) * t1293);
-    let t1322 = (-T::lit(0.0375)) * t1299 + (t1310 + (-T::lit(0.0375)) * t1292);
-    let t1323 = T::lit(0.003) * t1317 + T::lit(0.004) * t1318;
+    let t1307 = (-T::lit(0.0823)) * t1296 + (t1294 + (-T::lit(0.0823)) * t1291);
+    let t1308 = (-T::lit(0.0823)) * t1297 + ((-T::lit(0.0823)) * t1290 - t1295);
+    let t1309 = t1293 + (T::lit(0.0823) * t1299 + (-T::lit(0.0823)) * t1301);
+    let t1310 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1296 + (t1307 + (-T::lit(0.017)) * t1291));
+    let t1311 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1297 + (t1308 + (-T::lit(0.017)) * t1290));
+    let t1312 = s_wrist_3_joint * p.ixx_ft_sensor + c_wrist_3_joint * p.ixy_ft_sensor;
+    let t1313 = s_wrist_3_joint * p.ixy_ft_sensor + c_wrist_3_joint * p.iyy_ft_sensor;
+    let t1314 = s_wrist_3_joint * p.ixz_ft_sensor + c_wrist_3_joint * p.iyz_ft_sensor;
+    let t1315 = s_wrist_3_joint * c_5 + c_wrist_3_joint * s_5;
+    let t1316 = c_wrist_3_joint * c_5 - s_wrist_3_joint * s_5;
+    let t1317 = c_5 * t1290 - s_5 * t1291;
+    let t1318 = s_5 * t1290 + c_5 * t1291;
+    let t1319 = (-T::lit(0.0375)) * t1296 + (t1307 + (-T::lit(0.0375)) * t1291);
+    let t1320 = (-T::lit(0.0375)) * t1297 + (t1308 + (-T::lit(0.0375)) * t1290);
+    let t1321 = T::lit(0.003) * t1315 + T::lit(0.004) * t1316;
+    let t1322 = p.m_tool
+        * (c_5 * t1319 + s_5 * t1320 + (t779 + (-T::lit(0.06)) * t1318)
+            - (t206 * t1316 + t193 * t1321 + T::lit(0.06) * (t148 * t1315)));
+    let t1323 = p.m_tool
+        * ((-T::lit(0.06)) * (t148 * t1316) - (t192 * t1321 - t206 * t1315)
+            + (c_5 * t1320 - s_5 * t1319 + (t781 + (-T::lit(0.06)) * t1317)));
     let t1324 = p.m_tool
-        * (c_5 * t1321 + s_5 * t1322 + (t779 + (-T::lit(0.06)) * t1320)
-            - (t206 * t1318 + t193 * t1323 + T::lit(0.06) * (t148 * t1317)));
-    let t1325 = p.m_tool
-        * ((-T::lit(0.06)) * (t148 * t1318) - (t192 * t1323 - t206 * t1317)
-            + (c_5 * t1322 - s_5 * t1321 + (t781 + (-T::lit(0.06)) * t1319)));
-    let t1326 = p.m_tool
-        * (T::lit(0.06) * (t192 * t1317) - t205 * t1317
-            + (t202 * t1318 + (-T::lit(0.06)) * (t193 * t1318))
-            + (t1311 + (T::lit(0.0375) * t1301 + (-T::lit(0.0375)) * t1303)
-                + ((-T::lit(0.003)) * t1319 + T::lit(0.004) * t1320)));
-    let t1327 = p.ixx_tool * t1317 + p.ixy_tool * t1318;
-    let t1328 = p.ixy_tool * t1317 + p.iyy_tool * t1318;
-    let t1329 = p.ixz_tool * t1317 + p.iyz_tool * t1318;
-    let t1330 = (-T::lit(0.003)) * t1326 + (-T::lit(0.06)) * t1325
-        + (p.ixx_tool * t1319 - p.ixy_tool * t1320 - t787
-            - (t218 * t1318 - t193 * t1329 - t148 * t1328));
-    let t1331 = T::lit(0.06) * t1324 + (-T::lit(0.004)) * t1326
-        + (p.ixy_tool * t1319 - p.iyy_tool * t1320 - t789
-            + (t218 * t1317 + t192 * t1329 - t148 * t1327));
-    let t1332 = c_5 * t1324 - s_5 * t1325;
-    let t1333 = s_5 * t1324 + c_5 * t1325;
-    let t1334 = t1312 + t1332;
-    let t1335 = t1313 + t1333;
-    let t1336 = t1304 + t1334;
-    let t1337 = t1305 + t1335;
-    let t1338 = p.m_wrist_3_link
-        * (t1295 + (T::lit(0.081141) * t1301 + (-T::lit(0.081141)) * t1303))
-        + (p.m_ft_sensor * (t1311 + (T::lit(0.017) * t1301 + (-T::lit(0.017)) * t1303))
-            + t1326);
-    let t1339 = (-T::lit(0.081141)) * t1305
-        + (p.ixx_wrist_3_link * t1292 - p.ixy_wrist_3_link * t1293 - t756
-            - (c_wrist_3_joint * t171 - t147 * t1308 - t148 * t1307))
-        + ((-T::lit(0.017)) * t1313
-            + (p.ixx_ft_sensor * t1292 - p.ixy_ft_sensor * t1293 - t767
-                - (c_wrist_3_joint * t187 - t147 * t1316 - t148 * t1315))
-            + (c_5 * t1330 - s_5 * t1331 + (-T::lit(0.0375)) * t1333)
-            + (-T::lit(0.0823)) * t1335);
-    let t1340 = T::lit(0.081141) * t1304
-        + (p.ixy_wrist_3_link * t1292 - p.iyy_wrist_3_link * t1293 - t758
-            + (s_wrist_3_joint * t171 + t146 * t1308 - t148 * t1306))
-        + (T::lit(0.017) * t1312
-            + (p.ixy_ft_sensor * t1292 - p.iyy_ft_sensor * t1293 - t769
-                + (s_wrist_3_joint * t187 + t146 * t1316 - t148 * t1314))
-            + (s_5 * t1330 + c_5 * t1331 + T::lit(0.0375) * t1332)
-            + T::lit(0.0823) * t1334);
-    let t1341 = p.ixz_wrist_3_link * t1292 - p.iyz_wrist_3_link * t1293 - t760
-        + (c_wrist_3_joint * t167 - t147 * t1306
-            - (s_wrist_3_joint * t170 + t146 * t1307))
-        + (p.ixz_ft_sensor * t1292 - p.iyz_ft_sensor * t1293 - t771
-            + (c_wrist_3_joint * t183 - t147 * t1314
-                - (s_wrist_3_joint * t186 + t146 * t1315))
-            + (T::lit(0.004) * t1325 + T::lit(0.003) * t1324
-                + (p.ixz_tool * t1319 - p.iyz_tool * t1320 - t791
-                    + (t214 * t1318 - t193 * t1327 - (t217 * t1317 + t192 * t1328)))));
-    let t1342 = c_wrist_3_joint * t1336 - s_wrist_3_joint * t1337;
-    let t1343 = t1289 + t1342;
-    let t1344 = t1290 + t1338;
-    let t1345 = t1291 - (s_wrist_3_joint * t1336 + c_wrist_3_joint * t1337);
-    let t1346 = T::lit(0.01634) * t1291 + (-T::lit(0.09285)) * t1290
+        * (T::lit(0.06) * (t192 * t1315) - t205 * t1315
+            + (t202 * t1316 + (-T::lit(0.06)) * (t193 * t1316))
+            + (t1309 + (T::lit(0.0375) * t1299 + (-T::lit(0.0375)) * t1301)
+                + ((-T::lit(0.003)) * t1317 + T::lit(0.004) * t1318)));
+    let t1325 = p.ixx_tool * t1315 + p.ixy_tool * t1316;
+    let t1326 = p.ixy_tool * t1315 + p.iyy_tool * t1316;
+    let t1327 = p.ixz_tool * t1315 + p.iyz_tool * t1316;
+    let t1328 = (-T::lit(0.003)) * t1324 + (-T::lit(0.06)) * t1323
+        + (p.ixx_tool * t1317 - p.ixy_tool * t1318 - t787
+            - (t218 * t1316 - t193 * t1327 - t148 * t1326));
+    let t1329 = T::lit(0.06) * t1322 + (-T::lit(0.004)) * t1324
+        + (p.ixy_tool * t1317 - p.iyy_tool * t1318 - t789
+            + (t218 * t1315 + t192 * t1327 - t148 * t1325));
+    let t1330 = c_5 * t1322 - s_5 * t1323;
+    let t1331 = s_5 * t1322 + c_5 * t1323;
+    let t1332 = t1310 + t1330;
+    let t1333 = t1311 + t1331;
+    let t1334 = t1302 + t1332;
+    let t1335 = t1303 + t1333;
+    let t1336 = p.m_wrist_3_link
+        * (t1293 + (T::lit(0.081141) * t1299 + (-T::lit(0.081141)) * t1301))
+        + (p.m_ft_sensor * (t1309 + (T::lit(0.017) * t1299 + (-T::lit(0.017)) * t1301))
+            + t1324);
+    let t1337 = (-T::lit(0.081141)) * t1303
+        + (p.ixx_wrist_3_link * t1290 - p.ixy_wrist_3_link * t1291 - t756
+            - (c_wrist_3_joint * t171 - t147 * t1306 - t148 * t1305))
+        + ((-T::lit(0.017)) * t1311
+            + (p.ixx_ft_sensor * t1290 - p.ixy_ft_sensor * t1291 - t767
+                - (c_wrist_3_joint * t187 - t147 * t1314 - t148 * t1313))
+            + (c_5 * t1328 - s_5 * t1329 + (-T::lit(0.0375)) * t1331)
+            + (-T::lit(0.0823)) * t1333);
+    let t1338 = T::lit(0.081141) * t1302
+        + (p.ixy_wrist_3_link * t1290 - p.iyy_wrist_3_link * t1291 - t758
+            + (s_wrist_3_joint * t171 + t146 * t1306 - t148 * t1304))
+        + (T::lit(0.017) * t1310
+            + (p.ixy_ft_sensor * t1290 - p.iyy_ft_sensor * t1291 - t769
+                + (s_wrist_3_joint * t187 + t146 * t1314 - t148 * t1312))
+            + (s_5 * t1328 + c_5 * t1329 + T::lit(0.0375) * t1330)
+            + T::lit(0.0823) * t1332);
+    let t1339 = p.ixz_wrist_3_link * t1290 - p.iyz_wrist_3_link * t1291 - t760
+        + (c_wrist_3_joint * t167 - t147 * t1304
+            - (s_wrist_3_joint * t170 + t146 * t1305))
+        + (p.ixz_ft_sensor * t1290 - p.iyz_ft_sensor * t1291 - t771
+            + (c_wrist_3_joint * t183 - t147 * t1312
+                - (s_wrist_3_joint * t186 + t146 * t1313))
+            + (T::lit(0.004) * t1323 + T::lit(0.003) * t1322
+                + (p.ixz_tool * t1317 - p.iyz_tool * t1318 - t791
+                    + (t214 * t1316 - t193 * t1325 - (t217 * t1315 + t192 * t1326)))));
+    let t1340 = c_wrist_3_joint * t1334 - s_wrist_3_joint * t1335;
+    let t1341 = t1287 + t1340;
+    let t1342 = t1288 + t1336;
+    let t1343 = t1289 - (s_wrist_3_joint * t1334 + c_wrist_3_joint * t1335);
+    let t1344 = T::lit(0.01634) * t1289 + (-T::lit(0.09285)) * t1288
         + (t737 + (p.iyy_wrist_2_link * t108 - (t140 - t139)))
-        + (c_wrist_3_joint * t1339 - s_wrist_3_joint * t1340
-            + (-T::lit(0.09465)) * t1338);
-    let t1347 = T::lit(0.09285) * t1289
+        + (c_wrist_3_joint * t1337 - s_wrist_3_joint * t1338
+            + (-T::lit(0.09465)) * t1336);
+    let t1345 = T::lit(0.09285) * t1287
         + (t738 + (t137 - t136 - p.iyy_wrist_2_link * t107))
-        + (t1341 + T::lit(0.09465) * t1342);
-    let t1348 = (-T::lit(0.01634)) * t1289 + (t739 - t739)
-        - (s_wrist_3_joint * t1339 + c_wrist_3_joint * t1340);
-    let t1349 = c_wrist_2_joint * t1343 - s_wrist_2_joint * t1344;
-    let t1350 = s_wrist_2_joint * t1343 + c_wrist_2_joint * t1344;
-    let t1351 = s_wrist_2_joint * t1346 + c_wrist_2_joint * t1347;
-    let t1352 = c_wrist_2_joint * t1346 - s_wrist_2_joint * t1347
-        + T::lit(0.10915) * t1345;
-    let t1353 = T::lit(0.10915) * t1349 - t1348;
-    let t1354 = s_wrist_1_joint * t1349 - c_wrist_1_joint * t1345;
-    let t1355 = c_wrist_1_joint * t1352 - s_wrist_1_joint * t1353;
-    let t1356 = s_wrist_1_joint * t1352 + c_wrist_1_joint * t1353
-        + T::lit(0.39225) * t1350;
-    let t1357 = t1351 + (-T::lit(0.39225)) * t1354;
-    let t1358 = p.m_wrist_3_link
+        + (t1339 + T::lit(0.09465) * t1340);
+    let t1346 = (-T::lit(0.01634)) * t1287
+        - (s_wrist_3_joint * t1337 + c_wrist_3_joint * t1338);
+    let t1347 = c_wrist_2_joint * t1341 - s_wrist_2_joint * t1342;
+    let t1348 = s_wrist_2_joint * t1341 + c_wrist_2_joint * t1342;
+    let t1349 = s_wrist_2_joint * t1344 + c_wrist_2_joint * t1345;
+    let t1350 = c_wrist_2_joint * t1344 - s_wrist_2_joint * t1345
+        + T::lit(0.10915) * t1343;
+    let t1351 = T::lit(0.10915) * t1347 - t1346;
+    let t1352 = s_wrist_1_joint * t1347 - c_wrist_1_joint * t1343;
+    let t1353 = c_wrist_1_joint * t1350 - s_wrist_1_joint * t1351;
+    let t1354 = s_wrist_1_joint * t1350 + c_wrist_1_joint * t1351
+        + T::lit(0.39225) * t1348;
+    let t1355 = t1349 + (-T::lit(0.39225)) * t1352;
+    let t1356 = p.m_wrist_3_link
         * (T::lit(0.081141) * t146 + (-T::lit(0.081141)) * t146);
-    let t1359 = p.m_wrist_3_link
+    let t1357 = p.m_wrist_3_link
         * ((-T::lit(0.081141)) * t147 + T::lit(0.081141) * t147);
-    let t1360 = T::lit(0.0823) * t146 + (-T::lit(0.0823)) * t146;
-    let t1361 = (-T::lit(0.0823)) * t147 + T::lit(0.0823) * t147;
-    let t1362 = p.m_ft_sensor
-        * (T::lit(0.017) * t146 + ((-T::lit(0.017)) * t146 + t1360));
-    let t1363 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t147 + (t1361 + T::lit(0.017) * t147));
-    let t1364 = T::lit(0.0375) * t146 + ((-T::lit(0.0375)) * t146 + t1360);
-    let t1365 = (-T::lit(0.0375)) * t147 + (t1361 + T::lit(0.0375) * t147);
-    let t1366 = p.m_tool * (t204 + (c_5 * t1364 + s_5 * t1365) - (t203 + t205));
-    let t1367 = p.m_tool
-        * (t201 + t202 + (T::lit(0.06) * t193 + (c_5 * t1365 - s_5 * t1364)));
-    let t1368 = p.m_tool * (t834 + t834);
-    let t1369 = (-T::lit(0.003)) * t1368 + (-T::lit(0.06)) * t1367
+    let t1358 = T::lit(0.0823) * t146 + (-T::lit(0.0823)) * t146;
+    let t1359 = (-T::lit(0.0823)) * t147 + T::lit(0.0823) * t147;
+    let t1360 = p.m_ft_sensor
+        * (T::lit(0.017) * t146 + ((-T::lit(0.017)) * t146 + t1358));
+    let t1361 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t147 + (t1359 + T::lit(0.017) * t147));
+    let t1362 = T::lit(0.0375) * t146 + ((-T::lit(0.0375)) * t146 + t1358);
+    let t1363 = (-T::lit(0.0375)) * t147 + (t1359 + T::lit(0.0375) * t147);
+    let t1364 = p.m_tool * (t204 + (c_5 * t1362 + s_5 * t1363) - (t203 + t205));
+    let t1365 = p.m_tool
+        * (t201 + t202 + (T::lit(0.06) * t193 + (c_5 * t1363 - s_5 * t1362)));
+    let t1366 = p.m_tool * (t834 + t834);
+    let t1367 = T::lit(0.004) * t1365 + T::lit(0.003) * t1364;
+    let t1368 = (-T::lit(0.003)) * t1366 + (-T::lit(0.06)) * t1365
         - (t839 + (p.izz_tool * t193 + (t216 + t217)));
-    let t1370 = T::lit(0.06) * t1366 + (-T::lit(0.004)) * t1368
+    let t1369 = T::lit(0.06) * t1364 + (-T::lit(0.004)) * t1366
         + (t213 + t214 - p.izz_tool * t192 - t840);
-    let t1371 = c_5 * t1366 - s_5 * t1367;
-    let t1372 = s_5 * t1366 + c_5 * t1367;
-    let t1373 = t1362 + t1371;
-    let t1374 = t1363 + t1372;
-    let t1375 = t1358 + t1373;
-    let t1376 = t1359 + t1374;
-    let t1377 = (-T::lit(0.081141)) * t1359
+    let t1370 = c_5 * t1364 - s_5 * t1365;
+    let t1371 = s_5 * t1364 + c_5 * t1365;
+    let t1372 = t1360 + t1370;
+    let t1373 = t1361 + t1371;
+    let t1374 = t1356 + t1372;
+    let t1375 = t1357 + t1373;
+    let t1376 = (-T::lit(0.081141)) * t1357
         - (t824 + (p.izz_wrist_3_link * t147 + (t169 + t170)))
-        + ((-T::lit(0.017)) * t1363 - (t830 + (p.izz_ft_sensor * t147 + (t185 + t186)))
-            + (c_5 * t1369 - s_5 * t1370 + (-T::lit(0.0375)) * t1372)
-            + (-T::lit(0.0823)) * t1374);
-    let t1378 = T::lit(0.081141) * t1358
+        + ((-T::lit(0.017)) * t1361 - (t830 + (p.izz_ft_sensor * t147 + (t185 + t186)))
+            + (c_5 * t1368 - s_5 * t1369 + (-T::lit(0.0375)) * t1371)
+            + (-T::lit(0.0823)) * t1373);
+    let t1377 = T::lit(0.081141) * t1356
         + (t166 + t167 - p.izz_wrist_3_link * t146 - t825)
-        + (T::lit(0.017) * t1362 + (t182 + t183 - p.izz_ft_sensor * t146 - t831)
-            + (s_5 * t1369 + c_5 * t1370 + T::lit(0.0375) * t1371)
-            + T::lit(0.0823) * t1373);
-    let t1379 = t826 - t826
-        + (t832 - t832
-            + (T::lit(0.004) * t1367 + T::lit(0.003) * t1366 + (t841 - t841)));
-    let t1380 = c_wrist_3_joint * t1375 - s_wrist_3_joint * t1376;
-    let t1381 = s_wrist_3_joint * t1375 + c_wrist_3_joint * t1376;
-    let t1382 = s_wrist_3_joint * t1377 + c_wrist_3_joint * t1378;
-    let t1383 = c_wrist_3_joint * t1377 - s_wrist_3_joint * t1378
-        + (-T::lit(0.09465)) * t1368;
-    let t1384 = t1379 + T::lit(0.09465) * t1380;
-    let t1385 = c_wrist_2_joint * t1380 - s_wrist_2_joint * t1368;
-    let t1386 = s_wrist_2_joint * t1380 + c_wrist_2_joint * t1368;
-    let t1387 = s_wrist_2_joint * t1383 + c_wrist_2_joint * t1384;
-    let t1388 = c_wrist_2_joint * t1383 - s_wrist_2_joint * t1384
-        + (-T::lit(0.10915)) * t1381;
-    let t1389 = t1382 + T::lit(0.10915) * t1385;
-    let t1390 = s_wrist_1_joint * t1385 + c_wrist_1_joint * t1381;
-    let t1391 = c_wrist_1_joint * t1388 - s_wrist_1_joint * t1389;
-    let t1392 = s_wrist_1_joint * t1388 + c_wrist_1_joint * t1389
-        + T::lit(0.39225) * t1386;
-    let t1393 = t1387 + (-T::lit(0.39225)) * t1390;
+        + (T::lit(0.017) * t1360 + (t182 + t183 - p.izz_ft_sensor * t146 - t831)
+            + (s_5 * t1368 + c_5 * t1369 + T::lit(0.0375) * t1370)
+            + T::lit(0.0823) * t1372);
+    let t1378 = c_wrist_3_joint * t1374 - s_wrist_3_joint * t1375;
+    let t1379 = s_wrist_3_joint * t1374 + c_wrist_3_joint * t1375;
+    let t1380 = s_wrist_3_joint * t1376 + c_wrist_3_joint * t1377;
+    let t1381 = c_wrist_3_joint * t1376 - s_wrist_3_joint * t1377
+        + (-T::lit(0.09465)) * t1366;
+    let t1382 = t1367 + T::lit(0.09465) * t1378;
+    let t1383 = c_wrist_2_joint * t1378 - s_wrist_2_joint * t1366;
+    let t1384 = s_wrist_2_joint * t1378 + c_wrist_2_joint * t1366;
+    let t1385 = s_wrist_2_joint * t1381 + c_wrist_2_joint * t1382;
+    let t1386 = c_wrist_2_joint * t1381 - s_wrist_2_joint * t1382
+        + (-T::lit(0.10915)) * t1379;
+    let t1387 = t1380 + T::lit(0.10915) * t1383;
+    let t1388 = s_wrist_1_joint * t1383 + c_wrist_1_joint * t1379;
+    let t1389 = c_wrist_1_joint * t1386 - s_wrist_1_joint * t1387;
+    let t1390 = s_wrist_1_joint * t1386 + c_wrist_1_joint * t1387
+        + T::lit(0.39225) * t1384;
+    let t1391 = t1385 + (-T::lit(0.39225)) * t1388;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
@@ -5766,90 +5760,90 @@ pub fn linearisation_terms<T: crate::Real>(
                     -(s_shoulder_lift_joint
                         * ((-T::lit(0.11336)) * t1001
                             + (t413 + (p.ixx_upper_arm_link * t11 - (t30 - t29)))
-                            + (c_elbow_joint * t1165 - s_elbow_joint * t1166))
+                            + (c_elbow_joint * t1163 - s_elbow_joint * t1164))
                         + c_shoulder_lift_joint
                             * (T::lit(0.11336)
                                 * (p.m_upper_arm_link * (t20 - (t19 + t21)))
                                 + T::lit(0.2125) * (p.m_upper_arm_link * (t1000 + t1000))
                                 + (t414 + (t27 - t26 - p.ixx_upper_arm_link * t10))
-                                + (s_elbow_joint * t1165 + c_elbow_joint * t1166
-                                    + T::lit(0.425) * (t1011 + t1160)))),
-                    -((-T::lit(0.2125)) * t1001 + (t415 - t415)
-                        + (t1167
+                                + (s_elbow_joint * t1163 + c_elbow_joint * t1164
+                                    + T::lit(0.425) * (t1011 + t1158)))),
+                    -((-T::lit(0.2125)) * t1001
+                        + (t1165
                             + (-T::lit(0.425))
                                 * (s_elbow_joint
                                     * (t1009
-                                        + (c_wrist_1_joint * t1158 - s_wrist_1_joint * t1159))
-                                    + c_elbow_joint * (t1010 + t1164)))),
-                    -t1167,
-                    -t1163,
-                    -t1156,
-                    -t1149,
+                                        + (c_wrist_1_joint * t1156 - s_wrist_1_joint * t1157))
+                                    + c_elbow_joint * (t1010 + t1162)))),
+                    -t1165,
+                    -t1161,
+                    -t1154,
+                    -t1147,
                 ],
                 [
                     -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1228 - s_elbow_joint * t1229)
+                        * (c_elbow_joint * t1226 - s_elbow_joint * t1227)
                         + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1228 + c_elbow_joint * t1229
-                                + T::lit(0.425) * (t1170 + t1223))),
-                    -(t1230
+                            * (s_elbow_joint * t1226 + c_elbow_joint * t1227
+                                + T::lit(0.425) * (t1168 + t1221))),
+                    -(t1228
                         + (-T::lit(0.425))
                             * (s_elbow_joint
-                                * (t1168
-                                    + (c_wrist_1_joint * t1221 - s_wrist_1_joint * t1222))
-                                + c_elbow_joint * (t1169 + t1227))),
-                    -t1230,
-                    -t1226,
-                    -t1219,
-                    -t1212,
+                                * (t1166
+                                    + (c_wrist_1_joint * t1219 - s_wrist_1_joint * t1220))
+                                + c_elbow_joint * (t1167 + t1225))),
+                    -t1228,
+                    -t1224,
+                    -t1217,
+                    -t1210,
                 ],
                 [
                     -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1285 - s_elbow_joint * t1286)
+                        * (c_elbow_joint * t1283 - s_elbow_joint * t1284)
                         + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1285 + c_elbow_joint * t1286
-                                + T::lit(0.425) * t1280)),
-                    -(t1287
+                            * (s_elbow_joint * t1283 + c_elbow_joint * t1284
+                                + T::lit(0.425) * t1278)),
+                    -(t1285
                         + (-T::lit(0.425))
                             * (s_elbow_joint
-                                * (c_wrist_1_joint * t1278 - s_wrist_1_joint * t1279)
-                                + c_elbow_joint * t1284)),
-                    -t1287,
-                    -t1283,
-                    -t1276,
-                    -t1269,
+                                * (c_wrist_1_joint * t1276 - s_wrist_1_joint * t1277)
+                                + c_elbow_joint * t1282)),
+                    -t1285,
+                    -t1281,
+                    -t1274,
+                    -t1267,
                 ],
                 [
                     -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1355 - s_elbow_joint * t1356)
+                        * (c_elbow_joint * t1353 - s_elbow_joint * t1354)
                         + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1355 + c_elbow_joint * t1356
-                                + T::lit(0.425) * t1350)),
-                    -(t1357
+                            * (s_elbow_joint * t1353 + c_elbow_joint * t1354
+                                + T::lit(0.425) * t1348)),
+                    -(t1355
                         + (-T::lit(0.425))
                             * (s_elbow_joint
-                                * (c_wrist_1_joint * t1349 + s_wrist_1_joint * t1345)
-                                + c_elbow_joint * t1354)),
-                    -t1357,
-                    -t1351,
-                    -t1348,
-                    -t1341,
+                                * (c_wrist_1_joint * t1347 + s_wrist_1_joint * t1343)
+                                + c_elbow_joint * t1352)),
+                    -t1355,
+                    -t1349,
+                    -t1346,
+                    -t1339,
                 ],
                 [
                     -(s_shoulder_lift_joint
-                        * (c_elbow_joint * t1391 - s_elbow_joint * t1392)
+                        * (c_elbow_joint * t1389 - s_elbow_joint * t1390)
                         + c_shoulder_lift_joint
-                            * (s_elbow_joint * t1391 + c_elbow_joint * t1392
-                                + T::lit(0.425) * t1386)),
-                    -(t1393
+                            * (s_elbow_joint * t1389 + c_elbow_joint * t1390
+                                + T::lit(0.425) * t1384)),
+                    -(t1391
                         + (-T::lit(0.425))
                             * (s_elbow_joint
-                                * (c_wrist_1_joint * t1385 - s_wrist_1_joint * t1381)
-                                + c_elbow_joint * t1390)),
-                    -t1393,
-                    -t1387,
-                    t1382,
-                    -t1379,
+                                * (c_wrist_1_joint * t1383 - s_wrist_1_joint * t1379)
+                                + c_elbow_joint * t1388)),
+                    -t1391,
+                    -t1385,
+                    t1380,
+                    -t1367,
                 ],
             ]),
         ),
@@ -10103,7 +10097,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("coupling_matrix", 833, 7),
     ("kinetic_energy", 739, 7),
     ("potential_energy", 90, 6),
-    ("linearisation_terms", 5997, 6),
+    ("linearisation_terms", 5980, 6),
     ("regressor", 1396, 6),
     ("base_regressor", 1044, 6),
     ("base_parameters", 177, 0),
