@@ -6186,6 +6186,8956 @@ pub fn potential_energy<T: crate::Real>(
                                         + (p.m3 * (t8 * p.g)
                                             + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 8211 additions, 10971 multiplications, 0 divisions, 12 sin_cos calls (19194 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = s_q2 * s_q3;
+    let t1 = s_q2 * c_q3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t2 = t1 * c_q4 + c_q2 * s_q4;
+    let t3 = c_q2 * c_q4 - t1 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t4 = t0 * c_q5 + t2 * s_q5;
+    let t5 = t2 * c_q5 - t0 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t6 = t5 * c_q6 + t3 * s_q6;
+    let t7 = t3 * c_q6 - t5 * s_q6;
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let t8 = t4 * c_q7 + t6 * s_q7;
+    let t9 = t6 * c_q7 - t4 * s_q7;
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t10 = t9 * c_q8 + t7 * s_q8;
+    let t11 = t7 * c_q8 - t9 * s_q8;
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let t12 = t8 * c_q9 + t10 * s_q9;
+    let t13 = t10 * c_q9 - t8 * s_q9;
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let t14 = t13 * c_q10 + t11 * s_q10;
+    let t15 = t11 * c_q10 - t13 * s_q10;
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let t16 = t12 * c_q11 + t14 * s_q11;
+    let t17 = t14 * c_q11 - t12 * s_q11;
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t18 = t17 * c_q12 + t15 * s_q12;
+    let t19 = t15 * c_q12 - t17 * s_q12;
+    let t20 = s_q2 * dq2;
+    let t21 = c_q2 * dq2;
+    let t22 = t0 * p.l3;
+    let t23 = t3 * p.l4;
+    let t24 = t4 * p.l5;
+    let t25 = t7 * p.l6;
+    let t26 = t8 * p.l7;
+    let t27 = t11 * p.l8;
+    let t28 = t12 * p.l9;
+    let t29 = t15 * p.l10;
+    let t30 = t16 * p.l11;
+    let t31 = t19 * p.l12;
+    let t32 = p.l1 + p.l1;
+    let t33 = p.l2 + p.l2;
+    let t34 = p.l3 + p.l3;
+    let t35 = p.l4 + p.l4;
+    let t36 = p.l5 + p.l5;
+    let t37 = p.l6 + p.l6;
+    let t38 = p.l7 + p.l7;
+    let t39 = p.l8 + p.l8;
+    let t40 = p.l9 + p.l9;
+    let t41 = p.l10 + p.l10;
+    let t42 = p.l11 + p.l11;
+    let t43 = s_q1 * p.g;
+    let t44 = c_q1 * p.g;
+    let t45 = s_q2 * dq1;
+    let t46 = c_q2 * dq1;
+    let t47 = s_q2 * ddq1 + dq2 * t46;
+    let t48 = c_q2 * ddq1 - dq2 * t45;
+    let t49 = dq1 * t32;
+    let t50 = t43 + ddq1 * t32;
+    let t51 = t44 + dq1 * t49;
+    let t52 = c_q2 * t51;
+    let t53 = s_q2 * t51;
+    let t54 = p.l2 * t46;
+    let t55 = p.l2 * dq2;
+    let t56 = dq2 * p.ixx2;
+    let t57 = p.iyy2 * t45;
+    let t58 = p.izz2 * t46;
+    let t59 = t46 * t56;
+    let t60 = t45 * t56;
+    let t61 = c_q3 * dq2 + s_q3 * t45;
+    let t62 = c_q3 * t45 - s_q3 * dq2;
+    let t63 = dq3 + t46;
+    let t64 = c_q3 * ddq2 + s_q3 * t47 + dq3 * t62;
+    let t65 = c_q3 * t47 - s_q3 * ddq2 - dq3 * t61;
+    let t66 = ddq3 + t48;
+    let t67 = t33 * t46;
+    let t68 = dq2 * t33;
+    let t69 = t46 * t67;
+    let t70 = t45 * t67;
+    let t71 = t50 + t33 * t48 - t45 * t68;
+    let t72 = t52 + (t69 + dq2 * t68);
+    let t73 = t70 + (t53 + ddq2 * t33);
+    let t74 = c_q3 * t71 + s_q3 * t72;
+    let t75 = c_q3 * t72 - s_q3 * t71;
+    let t76 = p.l3 * t63;
+    let t77 = p.l3 * t61;
+    let t78 = t62 * t77;
+    let t79 = t61 * t77;
+    let t80 = p.m3 * (t74 + p.l3 * t66 - t78);
+    let t81 = p.ixx3 * t61;
+    let t82 = p.iyy3 * t62;
+    let t83 = p.izz3 * t63;
+    let t84 = t62 * t83;
+    let t85 = t61 * t83;
+    let t86 = c_q4 * t62 + s_q4 * t63;
+    let t87 = c_q4 * t63 - s_q4 * t62;
+    let t88 = dq4 + t61;
+    let t89 = c_q4 * t65 + s_q4 * t66 + dq4 * t87;
+    let t90 = c_q4 * t66 - s_q4 * t65 - dq4 * t86;
+    let t91 = ddq4 + t64;
+    let t92 = t34 * t63;
+    let t93 = t34 * t61;
+    let t94 = t62 * t93;
+    let t95 = t61 * t93;
+    let t96 = t74 + t34 * t66 - t94;
+    let t97 = t75 + (t63 * t92 + t95);
+    let t98 = t62 * t92 + (t73 + t34 * t64);
+    let t99 = c_q4 * t97 - s_q4 * t98;
+    let t100 = s_q4 * t97 + c_q4 * t98;
+    let t101 = p.l4 * t87;
+    let t102 = p.l4 * t88;
+    let t103 = t87 * t101;
+    let t104 = t86 * t101;
+    let t105 = p.m4 * (t96 + p.l4 * t90 - t86 * t102);
+    let t106 = p.m4 * (t104 + (t100 + p.l4 * t91));
+    let t107 = p.ixx4 * t88;
+    let t108 = p.iyy4 * t86;
+    let t109 = p.izz4 * t87;
+    let t110 = t87 * t107;
+    let t111 = t86 * t107;
+    let t112 = c_q5 * t88 + s_q5 * t86;
+    let t113 = c_q5 * t86 - s_q5 * t88;
+    let t114 = dq5 + t87;
+    let t115 = c_q5 * t91 + s_q5 * t89 + dq5 * t113;
+    let t116 = c_q5 * t89 - s_q5 * t91 - dq5 * t112;
+    let t117 = ddq5 + t90;
+    let t118 = t35 * t87;
+    let t119 = t35 * t88;
+    let t120 = t87 * t118;
+    let t121 = t86 * t118;
+    let t122 = t96 + t35 * t90 - t86 * t119;
+    let t123 = t99 + (t120 + t88 * t119);
+    let t124 = t121 + (t100 + t35 * t91);
+    let t125 = c_q5 * t122 + s_q5 * t123;
+    let t126 = c_q5 * t123 - s_q5 * t122;
+    let t127 = p.l5 * t114;
+    let t128 = p.l5 * t112;
+    let t129 = t113 * t128;
+    let t130 = t112 * t128;
+    let t131 = p.m5 * (t125 + p.l5 * t117 - t129);
+    let t132 = p.m5 * (t113 * t127 + (t124 + p.l5 * t115));
+    let t133 = p.ixx5 * t112;
+    let t134 = p.iyy5 * t113;
+    let t135 = p.izz5 * t114;
+    let t136 = t113 * t135;
+    let t137 = t112 * t135;
+    let t138 = c_q6 * t113 + s_q6 * t114;
+    let t139 = c_q6 * t114 - s_q6 * t113;
+    let t140 = dq6 + t112;
+    let t141 = c_q6 * t116 + s_q6 * t117 + dq6 * t139;
+    let t142 = c_q6 * t117 - s_q6 * t116 - dq6 * t138;
+    let t143 = ddq6 + t115;
+    let t144 = t36 * t114;
+    let t145 = t36 * t112;
+    let t146 = t113 * t145;
+    let t147 = t112 * t145;
+    let t148 = t125 + t36 * t117 - t146;
+    let t149 = t126 + (t114 * t144 + t147);
+    let t150 = t113 * t144 + (t124 + t36 * t115);
+    let t151 = c_q6 * t149 - s_q6 * t150;
+    let t152 = s_q6 * t149 + c_q6 * t150;
+    let t153 = p.l6 * t139;
+    let t154 = p.l6 * t140;
+    let t155 = t139 * t153;
+    let t156 = t138 * t153;
+    let t157 = p.m6 * (t148 + p.l6 * t142 - t138 * t154);
+    let t158 = p.m6 * (t156 + (t152 + p.l6 * t143));
+    let t159 = p.ixx6 * t140;
+    let t160 = p.iyy6 * t138;
+    let t161 = p.izz6 * t139;
+    let t162 = t139 * t159;
+    let t163 = t138 * t159;
+    let t164 = c_q7 * t140 + s_q7 * t138;
+    let t165 = c_q7 * t138 - s_q7 * t140;
+    let t166 = dq7 + t139;
+    let t167 = c_q7 * t143 + s_q7 * t141 + dq7 * t165;
+    let t168 = c_q7 * t141 - s_q7 * t143 - dq7 * t164;
+    let t169 = ddq7 + t142;
+    let t170 = t37 * t139;
+    let t171 = t37 * t140;
+    let t172 = t139 * t170;
+    let t173 = t138 * t170;
+    let t174 = t148 + t37 * t142 - t138 * t171;
+    let t175 = t151 + (t172 + t140 * t171);
+    let t176 = t173 + (t152 + t37 * t143);
+    let t177 = c_q7 * t174 + s_q7 * t175;
+    let t178 = c_q7 * t175 - s_q7 * t174;
+    let t179 = p.l7 * t166;
+    let t180 = p.l7 * t164;
+    let t181 = t165 * t180;
+    let t182 = t164 * t180;
+    let t183 = p.m7 * (t177 + p.l7 * t169 - t181);
+    let t184 = p.m7 * (t165 * t179 + (t176 + p.l7 * t167));
+    let t185 = p.ixx7 * t164;
+    let t186 = p.iyy7 * t165;
+    let t187 = p.izz7 * t166;
+    let t188 = t165 * t187;
+    let t189 = t164 * t187;
+    let t190 = c_q8 * t165 + s_q8 * t166;
+    let t191 = c_q8 * t166 - s_q8 * t165;
+    let t192 = dq8 + t164;
+    let t193 = c_q8 * t168 + s_q8 * t169 + dq8 * t191;
+    let t194 = c_q8 * t169 - s_q8 * t168 - dq8 * t190;
+    let t195 = ddq8 + t167;
+    let t196 = t38 * t166;
+    let t197 = t38 * t164;
+    let t198 = t165 * t197;
+    let t199 = t164 * t197;
+    let t200 = t177 + t38 * t169 - t198;
+    let t201 = t178 + (t166 * t196 + t199);
+    let t202 = t165 * t196 + (t176 + t38 * t167);
+    let t203 = c_q8 * t201 - s_q8 * t202;
+    let t204 = s_q8 * t201 + c_q8 * t202;
+    let t205 = p.l8 * t191;
+    let t206 = p.l8 * t192;
+    let t207 = t191 * t205;
+    let t208 = t190 * t205;
+    let t209 = p.m8 * (t200 + p.l8 * t194 - t190 * t206);
+    let t210 = p.m8 * (t208 + (t204 + p.l8 * t195));
+    let t211 = p.ixx8 * t192;
+    let t212 = p.iyy8 * t190;
+    let t213 = p.izz8 * t191;
+    let t214 = t191 * t211;
+    let t215 = t190 * t211;
+    let t216 = c_q9 * t192 + s_q9 * t190;
+    let t217 = c_q9 * t190 - s_q9 * t192;
+    let t218 = dq9 + t191;
+    let t219 = c_q9 * t195 + s_q9 * t193 + dq9 * t217;
+    let t220 = c_q9 * t193 - s_q9 * t195 - dq9 * t216;
+    let t221 = ddq9 + t194;
+    let t222 = t39 * t191;
+    let t223 = t39 * t192;
+    let t224 = t191 * t222;
+    let t225 = t190 * t222;
+    let t226 = t200 + t39 * t194 - t190 * t223;
+    let t227 = t203 + (t224 + t192 * t223);
+    let t228 = t225 + (t204 + t39 * t195);
+    let t229 = c_q9 * t226 + s_q9 * t227;
+    let t230 = c_q9 * t227 - s_q9 * t226;
+    let t231 = p.l9 * t218;
+    let t232 = p.l9 * t216;
+    let t233 = t217 * t232;
+    let t234 = t216 * t232;
+    let t235 = p.m9 * (t229 + p.l9 * t221 - t233);
+    let t236 = p.m9 * (t217 * t231 + (t228 + p.l9 * t219));
+    let t237 = p.ixx9 * t216;
+    let t238 = p.iyy9 * t217;
+    let t239 = p.izz9 * t218;
+    let t240 = t217 * t239;
+    let t241 = t216 * t239;
+    let t242 = c_q10 * t217 + s_q10 * t218;
+    let t243 = c_q10 * t218 - s_q10 * t217;
+    let t244 = dq10 + t216;
+    let t245 = c_q10 * t220 + s_q10 * t221 + dq10 * t243;
+    let t246 = c_q10 * t221 - s_q10 * t220 - dq10 * t242;
+    let t247 = ddq10 + t219;
+    let t248 = t40 * t218;
+    let t249 = t40 * t216;
+    let t250 = t217 * t249;
+    let t251 = t216 * t249;
+    let t252 = t229 + t40 * t221 - t250;
+    let t253 = t230 + (t218 * t248 + t251);
+    let t254 = t217 * t248 + (t228 + t40 * t219);
+    let t255 = c_q10 * t253 - s_q10 * t254;
+    let t256 = s_q10 * t253 + c_q10 * t254;
+    let t257 = p.l10 * t243;
+    let t258 = p.l10 * t244;
+    let t259 = t243 * t257;
+    let t260 = t242 * t257;
+    let t261 = p.m10 * (t252 + p.l10 * t246 - t242 * t258);
+    let t262 = p.m10 * (t260 + (t256 + p.l10 * t247));
+    let t263 = p.ixx10 * t244;
+    let t264 = p.iyy10 * t242;
+    let t265 = p.izz10 * t243;
+    let t266 = t243 * t263;
+    let t267 = t242 * t263;
+    let t268 = c_q11 * t244 + s_q11 * t242;
+    let t269 = c_q11 * t242 - s_q11 * t244;
+    let t270 = dq11 + t243;
+    let t271 = c_q11 * t247 + s_q11 * t245 + dq11 * t269;
+    let t272 = c_q11 * t245 - s_q11 * t247 - dq11 * t268;
+    let t273 = ddq11 + t246;
+    let t274 = t41 * t243;
+    let t275 = t41 * t244;
+    let t276 = t243 * t274;
+    let t277 = t242 * t274;
+    let t278 = t252 + t41 * t246 - t242 * t275;
+    let t279 = t255 + (t276 + t244 * t275);
+    let t280 = t277 + (t256 + t41 * t247);
+    let t281 = c_q11 * t278 + s_q11 * t279;
+    let t282 = c_q11 * t279 - s_q11 * t278;
+    let t283 = p.l11 * t270;
+    let t284 = p.l11 * t268;
+    let t285 = t269 * t284;
+    let t286 = t268 * t284;
+    let t287 = p.m11 * (t281 + p.l11 * t273 - t285);
+    let t288 = p.m11 * (t269 * t283 + (t280 + p.l11 * t271));
+    let t289 = p.ixx11 * t268;
+    let t290 = p.iyy11 * t269;
+    let t291 = p.izz11 * t270;
+    let t292 = t269 * t291;
+    let t293 = t268 * t291;
+    let t294 = c_q12 * t269 + s_q12 * t270;
+    let t295 = c_q12 * t270 - s_q12 * t269;
+    let t296 = dq12 + t268;
+    let t297 = c_q12 * t272 + s_q12 * t273 + dq12 * t295;
+    let t298 = c_q12 * t273 - s_q12 * t272 - dq12 * t294;
+    let t299 = ddq12 + t271;
+    let t300 = t42 * t270;
+    let t301 = t42 * t268;
+    let t302 = t269 * t301;
+    let t303 = t268 * t301;
+    let t304 = t282 + (t270 * t300 + t303);
+    let t305 = t269 * t300 + (t280 + t42 * t271);
+    let t306 = c_q12 * t304 - s_q12 * t305;
+    let t307 = s_q12 * t304 + c_q12 * t305;
+    let t308 = p.l12 * t295;
+    let t309 = p.l12 * t296;
+    let t310 = t295 * t308;
+    let t311 = t294 * t308;
+    let t312 = p.m12 * (t281 + t42 * t273 - t302 + p.l12 * t298 - t294 * t309);
+    let t313 = p.m12 * (t306 + (t310 + t296 * t309));
+    let t314 = p.m12 * (t311 + (t307 + p.l12 * t299));
+    let t315 = p.ixx12 * t296;
+    let t316 = p.iyy12 * t294;
+    let t317 = p.izz12 * t295;
+    let t318 = t295 * t315;
+    let t319 = t294 * t315;
+    let t320 = p.iyy12 * t297 + (t318 - t296 * t317);
+    let t321 = p.l12 * t312 + (p.izz12 * t298 + (t296 * t316 - t319));
+    let t322 = c_q12 * t313;
+    let t323 = s_q12 * t314;
+    let t324 = s_q12 * t313;
+    let t325 = c_q12 * t314;
+    let t326 = t324 - t325;
+    let t327 = c_q12 * t320;
+    let t328 = s_q12 * t321;
+    let t329 = s_q12 * t320;
+    let t330 = c_q12 * t321;
+    let t331 = t287 + t312;
+    let t332 = p.m11 * (t282 + (t270 * t283 + t286)) + (t322 + t323);
+    let t333 = t326 - t288;
+    let t334 = p.l11 * t288 + (p.ixx11 * t271 + (t292 - t270 * t290))
+        + (p.l12 * t314 + (p.ixx12 * t299 + (t294 * t317 - t295 * t316)) - t42 * t326);
+    let t335 = p.iyy11 * t272 + (t270 * t289 - t293) + (t327 - t328);
+    let t336 = c_q11 * t331;
+    let t337 = s_q11 * t332;
+    let t338 = t336 - t337;
+    let t339 = s_q11 * t331;
+    let t340 = c_q11 * t332;
+    let t341 = c_q11 * t334;
+    let t342 = s_q11 * t335;
+    let t343 = s_q11 * t334;
+    let t344 = c_q11 * t335;
+    let t345 = t261 + t338;
+    let t346 = p.m10 * (t255 + (t259 + t244 * t258)) + (t339 + t340);
+    let t347 = t333 - t262;
+    let t348 = p.iyy10 * t245 + (t266 - t244 * t265) + (t343 + t344);
+    let t349 = p.l10 * t261 + (p.izz10 * t246 + (t244 * t264 - t267))
+        + (p.l11 * t287 + (p.izz11 * t273 + (t268 * t290 - t269 * t289))
+            + (t329 + t330 + t42 * t312) + t41 * t338);
+    let t350 = c_q10 * t346;
+    let t351 = s_q10 * t347;
+    let t352 = s_q10 * t346;
+    let t353 = c_q10 * t347;
+    let t354 = t352 + t353;
+    let t355 = c_q10 * t348;
+    let t356 = s_q10 * t349;
+    let t357 = s_q10 * t348;
+    let t358 = c_q10 * t349;
+    let t359 = t235 + t345;
+    let t360 = p.m9 * (t230 + (t218 * t231 + t234)) + (t350 - t351);
+    let t361 = t354 - t236;
+    let t362 = p.l9 * t236 + (p.ixx9 * t219 + (t240 - t218 * t238))
+        + (p.l10 * t262 + (p.ixx10 * t247 + (t242 * t265 - t243 * t264))
+            + (t341 - t342 - t41 * t333) - t40 * t354);
+    let t363 = p.iyy9 * t220 + (t218 * t237 - t241) + (t355 - t356);
+    let t364 = c_q9 * t359;
+    let t365 = s_q9 * t360;
+    let t366 = t364 - t365;
+    let t367 = s_q9 * t359;
+    let t368 = c_q9 * t360;
+    let t369 = c_q9 * t362;
+    let t370 = s_q9 * t363;
+    let t371 = s_q9 * t362;
+    let t372 = c_q9 * t363;
+    let t373 = t209 + t366;
+    let t374 = p.m8 * (t203 + (t207 + t192 * t206)) + (t367 + t368);
+    let t375 = t361 - t210;
+    let t376 = p.iyy8 * t193 + (t214 - t192 * t213) + (t371 + t372);
+    let t377 = p.l8 * t209 + (p.izz8 * t194 + (t192 * t212 - t215))
+        + (p.l9 * t235 + (p.izz9 * t221 + (t216 * t238 - t217 * t237))
+            + (t357 + t358 + t40 * t345) + t39 * t366);
+    let t378 = c_q8 * t374;
+    let t379 = s_q8 * t375;
+    let t380 = s_q8 * t374;
+    let t381 = c_q8 * t375;
+    let t382 = t380 + t381;
+    let t383 = c_q8 * t376;
+    let t384 = s_q8 * t377;
+    let t385 = s_q8 * t376;
+    let t386 = c_q8 * t377;
+    let t387 = t183 + t373;
+    let t388 = p.m7 * (t178 + (t166 * t179 + t182)) + (t378 - t379);
+    let t389 = t382 - t184;
+    let t390 = p.l7 * t184 + (p.ixx7 * t167 + (t188 - t166 * t186))
+        + (p.l8 * t210 + (p.ixx8 * t195 + (t190 * t213 - t191 * t212))
+            + (t369 - t370 - t39 * t361) - t38 * t382);
+    let t391 = p.iyy7 * t168 + (t166 * t185 - t189) + (t383 - t384);
+    let t392 = c_q7 * t387;
+    let t393 = s_q7 * t388;
+    let t394 = t392 - t393;
+    let t395 = s_q7 * t387;
+    let t396 = c_q7 * t388;
+    let t397 = c_q7 * t390;
+    let t398 = s_q7 * t391;
+    let t399 = s_q7 * t390;
+    let t400 = c_q7 * t391;
+    let t401 = t157 + t394;
+    let t402 = p.m6 * (t151 + (t155 + t140 * t154)) + (t395 + t396);
+    let t403 = t389 - t158;
+    let t404 = p.iyy6 * t141 + (t162 - t140 * t161) + (t399 + t400);
+    let t405 = p.l6 * t157 + (p.izz6 * t142 + (t140 * t160 - t163))
+        + (p.l7 * t183 + (p.izz7 * t169 + (t164 * t186 - t165 * t185))
+            + (t385 + t386 + t38 * t373) + t37 * t394);
+    let t406 = c_q6 * t402;
+    let t407 = s_q6 * t403;
+    let t408 = s_q6 * t402;
+    let t409 = c_q6 * t403;
+    let t410 = t408 + t409;
+    let t411 = c_q6 * t404;
+    let t412 = s_q6 * t405;
+    let t413 = s_q6 * t404;
+    let t414 = c_q6 * t405;
+    let t415 = t131 + t401;
+    let t416 = p.m5 * (t126 + (t114 * t127 + t130)) + (t406 - t407);
+    let t417 = t410 - t132;
+    let t418 = p.l5 * t132 + (p.ixx5 * t115 + (t136 - t114 * t134))
+        + (p.l6 * t158 + (p.ixx6 * t143 + (t138 * t161 - t139 * t160))
+            + (t397 - t398 - t37 * t389) - t36 * t410);
+    let t419 = p.iyy5 * t116 + (t114 * t133 - t137) + (t411 - t412);
+    let t420 = c_q5 * t415;
+    let t421 = s_q5 * t416;
+    let t422 = t420 - t421;
+    let t423 = s_q5 * t415;
+    let t424 = c_q5 * t416;
+    let t425 = c_q5 * t418;
+    let t426 = s_q5 * t419;
+    let t427 = s_q5 * t418;
+    let t428 = c_q5 * t419;
+    let t429 = t105 + t422;
+    let t430 = p.m4 * (t99 + (t103 + t88 * t102)) + (t423 + t424);
+    let t431 = t417 - t106;
+    let t432 = p.iyy4 * t89 + (t110 - t88 * t109) + (t427 + t428);
+    let t433 = p.l4 * t105 + (p.izz4 * t90 + (t88 * t108 - t111))
+        + (p.l5 * t131 + (p.izz5 * t117 + (t112 * t134 - t113 * t133))
+            + (t413 + t414 + t36 * t401) + t35 * t422);
+    let t434 = c_q4 * t430;
+    let t435 = s_q4 * t431;
+    let t436 = s_q4 * t430;
+    let t437 = c_q4 * t431;
+    let t438 = c_q4 * t432;
+    let t439 = s_q4 * t433;
+    let t440 = s_q4 * t432;
+    let t441 = c_q4 * t433;
+    let t442 = t80 + t429;
+    let t443 = p.m3 * (t75 + (t63 * t76 + t79)) + (t434 - t435);
+    let t444 = p.l3 * (p.m3 * (t62 * t76 + (t73 + p.l3 * t64)))
+        + (p.ixx3 * t64 + (t84 - t63 * t82))
+        + (p.l4 * t106 + (p.ixx4 * t91 + (t86 * t109 - t87 * t108))
+            + (t425 - t426 - t35 * t417) - t34 * (t436 + t437));
+    let t445 = p.iyy3 * t65 + (t63 * t81 - t85) + (t438 - t439);
+    let t446 = s_q3 * t444;
+    let t447 = c_q3 * t445;
+    let t448 = p.m2 * (p.l2 * p.l2);
+    let t449 = p.m3 * (p.l3 * p.l3);
+    let t450 = p.m4 * (p.l4 * p.l4);
+    let t451 = p.m5 * (p.l5 * p.l5);
+    let t452 = p.m6 * (p.l6 * p.l6);
+    let t453 = p.m7 * (p.l7 * p.l7);
+    let t454 = p.m8 * (p.l8 * p.l8);
+    let t455 = p.m9 * (p.l9 * p.l9);
+    let t456 = p.m10 * (p.l10 * p.l10);
+    let t457 = p.m11 * (p.l11 * p.l11);
+    let t458 = p.l12 * p.m12;
+    let t459 = p.m12 * (p.l12 * p.l12);
+    let t460 = p.ixx12 + t459;
+    let t461 = p.izz12 + t459;
+    let t462 = c_q12 * t458;
+    let t463 = s_q12 * t458;
+    let t464 = c_q12 * t461;
+    let t465 = t42 * t462;
+    let t466 = T::lit(2.0) * t465;
+    let t467 = p.m12 * (t42 * t42);
+    let t468 = p.m11 + p.m12;
+    let t469 = p.l11 * p.m11 + (t462 + p.m12 * t42);
+    let t470 = p.ixx11 + t457 + (t460 + t466 + t467);
+    let t471 = s_q11 * t469;
+    let t472 = c_q11 * t469;
+    let t473 = s_q11 * t470;
+    let t474 = t41 * t472;
+    let t475 = T::lit(2.0) * t474;
+    let t476 = t468 * (t41 * t41);
+    let t477 = p.m10 + t468;
+    let t478 = p.l10 * p.m10 + (t472 + t41 * t468);
+    let t479 = s_q10 * t463 - c_q10 * t478;
+    let t480 = s_q10 * t478 + c_q10 * t463;
+    let t481 = t40 * t479;
+    let t482 = (-T::lit(2.0)) * t481;
+    let t483 = t477 * (t40 * t40);
+    let t484 = p.m9 + t477;
+    let t485 = t479 - t40 * t477 - p.l9 * p.m9;
+    let t486 = c_q9 * t471 - s_q9 * t485;
+    let t487 = s_q9 * t471 + c_q9 * t485;
+    let t488 = t39 * t487;
+    let t489 = (-T::lit(2.0)) * t488;
+    let t490 = t484 * (t39 * t39);
+    let t491 = p.m8 + t484;
+    let t492 = t487 - t39 * t484 - p.l8 * p.m8;
+    let t493 = c_q8 * t492 + s_q8 * t480;
+    let t494 = s_q8 * t492;
+    let t495 = c_q8 * t480;
+    let t496 = t494 - t495;
+    let t497 = t38 * t493;
+    let t498 = (-T::lit(2.0)) * t497;
+    let t499 = t491 * (t38 * t38);
+    let t500 = p.m7 + t491;
+    let t501 = t493 - t38 * t491 - p.l7 * p.m7;
+    let t502 = c_q7 * t486 - s_q7 * t501;
+    let t503 = s_q7 * t486 + c_q7 * t501;
+    let t504 = t37 * t503;
+    let t505 = (-T::lit(2.0)) * t504;
+    let t506 = t500 * (t37 * t37);
+    let t507 = p.m6 + t500;
+    let t508 = t503 - t37 * t500 - p.l6 * p.m6;
+    let t509 = c_q6 * t508 - s_q6 * t496;
+    let t510 = s_q6 * t508 + c_q6 * t496;
+    let t511 = t36 * t509;
+    let t512 = (-T::lit(2.0)) * t511;
+    let t513 = t507 * (t36 * t36);
+    let t514 = p.m5 + t507;
+    let t515 = t509 - t36 * t507 - p.l5 * p.m5;
+    let t516 = c_q5 * t502 - s_q5 * t515;
+    let t517 = s_q5 * t502 + c_q5 * t515;
+    let t518 = t35 * t517;
+    let t519 = (-T::lit(2.0)) * t518;
+    let t520 = t514 * (t35 * t35);
+    let t521 = p.m4 + t514;
+    let t522 = t517 - t35 * t514 - p.l4 * p.m4;
+    let t523 = c_q4 * t522 - s_q4 * t510;
+    let t524 = s_q4 * t522 + c_q4 * t510;
+    let t525 = t34 * t523;
+    let t526 = (-T::lit(2.0)) * t525;
+    let t527 = t521 * (t34 * t34);
+    let t528 = p.m3 + t521;
+    let t529 = t523 - t34 * t521 - p.l3 * p.m3;
+    let t530 = s_q3 * t516 + c_q3 * t529;
+    let t531 = t33 * t530;
+    let t532 = (-T::lit(2.0)) * t531;
+    let t533 = t528 * (t33 * t33);
+    let t534 = s_q3 * t524;
+    let t535 = s_q4 * t516;
+    let t536 = c_q3 * t517 + s_q3 * (c_q4 * t516);
+    let t537 = s_q5 * t510;
+    let t538 = c_q5 * t510;
+    let t539 = c_q4 * t509 - s_q4 * t538;
+    let t540 = c_q3 * t537 + s_q3 * (c_q4 * t538 + s_q4 * t509);
+    let t541 = c_q6 * t502;
+    let t542 = s_q6 * t502;
+    let t543 = c_q5 * t503 + s_q5 * t541;
+    let t544 = c_q5 * t541 - s_q5 * t503;
+    let t545 = s_q4 * t544 + c_q4 * t542;
+    let t546 = c_q3 * t543 + s_q3 * (c_q4 * t544 - s_q4 * t542);
+    let t547 = t495 - t494;
+    let t548 = s_q7 * t547;
+    let t549 = c_q7 * t547;
+    let t550 = c_q6 * t549 - s_q6 * t493;
+    let t551 = s_q6 * t549 + c_q6 * t493;
+    let t552 = c_q5 * t548 + s_q5 * t550;
+    let t553 = c_q5 * t550 - s_q5 * t548;
+    let t554 = s_q4 * t553 + c_q4 * t551;
+    let t555 = c_q3 * t552 + s_q3 * (c_q4 * t553 - s_q4 * t551);
+    let t556 = c_q8 * t486;
+    let t557 = s_q8 * t486;
+    let t558 = c_q7 * t487 + s_q7 * t556;
+    let t559 = c_q7 * t556 - s_q7 * t487;
+    let t560 = c_q6 * t559 - s_q6 * t557;
+    let t561 = s_q6 * t559 + c_q6 * t557;
+    let t562 = c_q5 * t558 + s_q5 * t560;
+    let t563 = c_q5 * t560 - s_q5 * t558;
+    let t564 = s_q4 * t563 + c_q4 * t561;
+    let t565 = c_q3 * t562 + s_q3 * (c_q4 * t563 - s_q4 * t561);
+    let t566 = s_q9 * t480;
+    let t567 = c_q9 * t480;
+    let t568 = c_q8 * t567 - s_q8 * t479;
+    let t569 = s_q8 * t567 + c_q8 * t479;
+    let t570 = c_q7 * t566 + s_q7 * t568;
+    let t571 = c_q7 * t568 - s_q7 * t566;
+    let t572 = c_q6 * t571 - s_q6 * t569;
+    let t573 = s_q6 * t571 + c_q6 * t569;
+    let t574 = c_q5 * t570 + s_q5 * t572;
+    let t575 = c_q5 * t572 - s_q5 * t570;
+    let t576 = s_q4 * t575 + c_q4 * t573;
+    let t577 = c_q3 * t574 + s_q3 * (c_q4 * t575 - s_q4 * t573);
+    let t578 = c_q10 * t471;
+    let t579 = s_q10 * t471;
+    let t580 = c_q9 * t472 - s_q9 * t578;
+    let t581 = s_q9 * t472 + c_q9 * t578;
+    let t582 = c_q8 * t581 - s_q8 * t579;
+    let t583 = s_q8 * t581 + c_q8 * t579;
+    let t584 = c_q7 * t580 - s_q7 * t582;
+    let t585 = s_q7 * t580 + c_q7 * t582;
+    let t586 = c_q6 * t585 - s_q6 * t583;
+    let t587 = s_q6 * t585 + c_q6 * t583;
+    let t588 = c_q5 * t584 - s_q5 * t586;
+    let t589 = s_q5 * t584 + c_q5 * t586;
+    let t590 = s_q4 * t589 + c_q4 * t587;
+    let t591 = c_q3 * t588 - s_q3 * (c_q4 * t589 - s_q4 * t587);
+    let t592 = t460 + t465;
+    let t593 = s_q11 * t463;
+    let t594 = c_q11 * t463;
+    let t595 = s_q11 * t592;
+    let t596 = t41 * t593;
+    let t597 = c_q11 * t592 + t41 * t462;
+    let t598 = c_q10 * t594 + s_q10 * t462;
+    let t599 = s_q10 * t594 - c_q10 * t462;
+    let t600 = c_q10 * t595 + s_q10 * t596;
+    let t601 = t597 - t40 * t599;
+    let t602 = s_q10 * t595 - c_q10 * t596 - t40 * t593;
+    let t603 = c_q9 * t593 + s_q9 * t598;
+    let t604 = c_q9 * t598 - s_q9 * t593;
+    let t605 = s_q9 * t601 + c_q9 * t600;
+    let t606 = c_q9 * t601 - s_q9 * t600 - t39 * t599;
+    let t607 = t602 - t39 * t603;
+    let t608 = c_q8 * t604 - s_q8 * t599;
+    let t609 = s_q8 * t604 + c_q8 * t599;
+    let t610 = c_q8 * t605 - s_q8 * t607;
+    let t611 = t606 - t38 * t609;
+    let t612 = s_q8 * t605 + c_q8 * t607 - t38 * t603;
+    let t613 = c_q7 * t603 + s_q7 * t608;
+    let t614 = c_q7 * t608 - s_q7 * t603;
+    let t615 = s_q7 * t611 + c_q7 * t610;
+    let t616 = c_q7 * t611 - s_q7 * t610 - t37 * t609;
+    let t617 = t612 - t37 * t613;
+    let t618 = c_q6 * t614 - s_q6 * t609;
+    let t619 = s_q6 * t614 + c_q6 * t609;
+    let t620 = c_q6 * t615 - s_q6 * t617;
+    let t621 = t616 - t36 * t619;
+    let t622 = s_q6 * t615 + c_q6 * t617 - t36 * t613;
+    let t623 = c_q5 * t613 + s_q5 * t618;
+    let t624 = c_q5 * t618 - s_q5 * t613;
+    let t625 = s_q5 * t621 + c_q5 * t620;
+    let t626 = c_q5 * t621 - s_q5 * t620 - t35 * t619;
+    let t627 = t622 - t35 * t623;
+    let t628 = s_q4 * t624 + c_q4 * t619;
+    let t629 = c_q4 * t625 - s_q4 * t627;
+    let t630 = t626 - t34 * t628;
+    let t631 = s_q4 * t625 + c_q4 * t627 - t34 * t623;
+    let t632 = c_q3 * t623 + s_q3 * (c_q4 * t624 - s_q4 * t619);
+    let t633 = c_q3 * t630 - s_q3 * t629 - t33 * t628;
+    let t634 = s_q2 * (s_q3 * t630 + c_q3 * t629) + c_q2 * (t631 - t33 * t632)
+        - t32 * t632;
+    let t635 = p.iyy11
+        + (t466 + (s_q12 * (s_q12 * t461) + c_q12 * (c_q12 * p.iyy12) - (t465 + t465)));
+    let t636 = p.ixx10 + t456
+        + (t476 + (t475 + (c_q11 * (c_q11 * t470) + s_q11 * (s_q11 * t635))));
+    let t637 = p.ixx9 + t455 + (t483 + (t482 + t636));
+    let t638 = c_q11 * t635;
+    let t639 = t41 * t471 + (c_q11 * t473 - s_q11 * t638);
+    let t640 = s_q12 * p.iyy12;
+    let t641 = c_q12 * t640 - s_q12 * t464 - t42 * t463;
+    let t642 = s_q11 * t641;
+    let t643 = c_q10 * t639 + s_q10 * t642;
+    let t644 = t40 * t471 + t643;
+    let t645 = s_q9 * t644;
+    let t646 = c_q9 * t644;
+    let t647 = p.iyy10 + (t475 + (s_q11 * t473 + c_q11 * t638 - (t474 + t474)));
+    let t648 = c_q11 * t641;
+    let t649 = t648 - t41 * t463;
+    let t650 = s_q10 * t649;
+    let t651 = c_q10 * t649;
+    let t652 = p.izz11 + t457 + (t467 + (t466 + (c_q12 * t464 + s_q12 * t640)));
+    let t653 = p.izz10 + t456 + (t476 + (t475 + t652));
+    let t654 = p.iyy9
+        + (t482
+            + (t481 + t481
+                + (c_q10 * (c_q10 * t647 - t650) - s_q10 * (t651 - s_q10 * t653))));
+    let t655 = p.ixx8 + t454
+        + (t490 + (t489 + (c_q9 * (c_q9 * t637 - t645) - s_q9 * (t646 - s_q9 * t654))));
+    let t656 = p.ixx7 + t453 + (t499 + (t498 + t655));
+    let t657 = t646 + s_q9 * t637;
+    let t658 = t645 + c_q9 * t654;
+    let t659 = t39 * t486 + (c_q9 * t657 - s_q9 * t658);
+    let t660 = s_q10 * t639 - c_q10 * t642;
+    let t661 = t651 + s_q10 * t647;
+    let t662 = t650 + c_q10 * t653;
+    let t663 = c_q10 * t661 - s_q10 * t662 - t40 * t480;
+    let t664 = c_q9 * t660 - s_q9 * t663;
+    let t665 = c_q8 * t659 - s_q8 * t664;
+    let t666 = t38 * t486 + t665;
+    let t667 = s_q7 * t666;
+    let t668 = c_q7 * t666;
+    let t669 = p.iyy8 + (t489 + (t488 + t488 + (s_q9 * t657 + c_q9 * t658)));
+    let t670 = s_q9 * t660 + c_q9 * t663;
+    let t671 = t670 - t39 * t480;
+    let t672 = s_q8 * t671;
+    let t673 = c_q8 * t671;
+    let t674 = p.izz9 + t455 + (t483 + (t482 + (s_q10 * t661 + c_q10 * t662)));
+    let t675 = p.izz8 + t454 + (t490 + (t489 + t674));
+    let t676 = p.iyy7
+        + (t498
+            + (t497 + t497
+                + (c_q8 * (c_q8 * t669 - t672) - s_q8 * (t673 - s_q8 * t675))));
+    let t677 = p.ixx6 + t452
+        + (t506 + (t505 + (c_q7 * (c_q7 * t656 - t667) - s_q7 * (t668 - s_q7 * t676))));
+    let t678 = p.ixx5 + t451 + (t513 + (t512 + t677));
+    let t679 = t668 + s_q7 * t656;
+    let t680 = t667 + c_q7 * t676;
+    let t681 = t37 * t502 + (c_q7 * t679 - s_q7 * t680);
+    let t682 = s_q8 * t659 + c_q8 * t664;
+    let t683 = t673 + s_q8 * t669;
+    let t684 = t672 + c_q8 * t675;
+    let t685 = t38 * t496 + (c_q8 * t683 - s_q8 * t684);
+    let t686 = c_q7 * t682 - s_q7 * t685;
+    let t687 = c_q6 * t681 - s_q6 * t686;
+    let t688 = t36 * t502 + t687;
+    let t689 = s_q5 * t688;
+    let t690 = c_q5 * t688;
+    let t691 = p.iyy6 + (t505 + (t504 + t504 + (s_q7 * t679 + c_q7 * t680)));
+    let t692 = s_q7 * t682 + c_q7 * t685;
+    let t693 = t37 * t496 + t692;
+    let t694 = s_q6 * t693;
+    let t695 = c_q6 * t693;
+    let t696 = p.izz7 + t453 + (t499 + (t498 + (s_q8 * t683 + c_q8 * t684)));
+    let t697 = p.izz6 + t452 + (t506 + (t505 + t696));
+    let t698 = p.iyy5
+        + (t512
+            + (t511 + t511
+                + (c_q6 * (c_q6 * t691 - t694) - s_q6 * (t695 - s_q6 * t697))));
+    let t699 = p.ixx4 + t450
+        + (t520 + (t519 + (c_q5 * (c_q5 * t678 - t689) - s_q5 * (t690 - s_q5 * t698))));
+    let t700 = p.ixx3 + t449 + (t527 + (t526 + t699));
+    let t701 = t690 + s_q5 * t678;
+    let t702 = t689 + c_q5 * t698;
+    let t703 = t35 * t516 + (c_q5 * t701 - s_q5 * t702);
+    let t704 = s_q6 * t681 + c_q6 * t686;
+    let t705 = t695 + s_q6 * t691;
+    let t706 = t694 + c_q6 * t697;
+    let t707 = t36 * t510 + (c_q6 * t705 - s_q6 * t706);
+    let t708 = c_q5 * t704 - s_q5 * t707;
+    let t709 = c_q4 * t703 - s_q4 * t708;
+    let t710 = t34 * t516 + t709;
+    let t711 = c_q3 * t710;
+    let t712 = s_q3 * t700 + t711;
+    let t713 = s_q3 * t710;
+    let t714 = p.iyy4 + (t519 + (t518 + t518 + (s_q5 * t701 + c_q5 * t702)));
+    let t715 = s_q5 * t704 + c_q5 * t707;
+    let t716 = t35 * t510 + t715;
+    let t717 = s_q4 * t716;
+    let t718 = c_q4 * t716;
+    let t719 = p.izz5 + t451 + (t513 + (t512 + (s_q6 * t705 + c_q6 * t706)));
+    let t720 = p.izz4 + t450 + (t520 + (t519 + t719));
+    let t721 = p.iyy3
+        + (t526
+            + (t525 + t525
+                + (c_q4 * (c_q4 * t714 - t717) - s_q4 * (t718 - s_q4 * t720))));
+    let t722 = t713 + c_q3 * t721;
+    let t723 = s_q4 * t703 + c_q4 * t708;
+    let t724 = t718 + s_q4 * t714;
+    let t725 = t717 + c_q4 * t720;
+    let t726 = t34 * t524 + (c_q4 * t724 - s_q4 * t725);
+    let t727 = s_q3 * t723 + c_q3 * t726;
+    let t728 = t33 * t524 + t727;
+    let t729 = p.izz3 + t449 + (t527 + (t526 + (s_q4 * t724 + c_q4 * t725)));
+    let t730 = c_q3 * t723 - s_q3 * t726;
+    let t731 = s_q2 * (t33 * (c_q3 * t516 - s_q3 * t529) + (c_q3 * t712 - s_q3 * t722))
+        + c_q2 * t730;
+    let t732 = s_q2 * t727 + c_q2 * (t729 - t531) - t32 * t530;
+    let t733 = t699 - t525;
+    let t734 = t32 * t534
+        + (s_q2 * (s_q3 * t733 + c_q3 * t709) + c_q2 * (t33 * t534 + t723));
+    let t735 = t708 - t34 * t535;
+    let t736 = t719 - t518;
+    let t737 = c_q4 * t715 - s_q4 * t736;
+    let t738 = s_q4 * t715 + c_q4 * t736 - t34 * t517;
+    let t739 = s_q2 * (s_q3 * t735 + c_q3 * t737) + c_q2 * (t738 - t33 * t536)
+        - t32 * t536;
+    let t740 = t677 - t511;
+    let t741 = c_q5 * t740 - s_q5 * t687 - t35 * t509;
+    let t742 = t741 - t34 * t539;
+    let t743 = s_q5 * t740 + c_q5 * t687;
+    let t744 = t35 * t537 + t704;
+    let t745 = c_q4 * t743 - s_q4 * t744;
+    let t746 = t34 * t537 + (s_q4 * t743 + c_q4 * t744);
+    let t747 = t32 * t540
+        + (s_q2 * (s_q3 * t742 + c_q3 * t745) + c_q2 * (t33 * t540 + t746));
+    let t748 = t686 - t36 * t542;
+    let t749 = t696 - t504;
+    let t750 = c_q6 * t692 - s_q6 * t749;
+    let t751 = c_q5 * t748 - s_q5 * t750 - t35 * t542;
+    let t752 = t751 - t34 * t545;
+    let t753 = s_q5 * t748 + c_q5 * t750;
+    let t754 = s_q6 * t692 + c_q6 * t749 - t36 * t503;
+    let t755 = t754 - t35 * t543;
+    let t756 = c_q4 * t753 - s_q4 * t755;
+    let t757 = s_q4 * t753 + c_q4 * t755 - t34 * t543;
+    let t758 = s_q2 * (s_q3 * t752 + c_q3 * t756) + c_q2 * (t757 - t33 * t546)
+        - t32 * t546;
+    let t759 = t655 - t497;
+    let t760 = c_q7 * t759 - s_q7 * t665 - t37 * t493;
+    let t761 = t760 - t36 * t551;
+    let t762 = s_q7 * t759 + c_q7 * t665;
+    let t763 = t682 - t37 * t548;
+    let t764 = c_q6 * t762 - s_q6 * t763;
+    let t765 = c_q5 * t761 - s_q5 * t764 - t35 * t551;
+    let t766 = t765 - t34 * t554;
+    let t767 = s_q5 * t761 + c_q5 * t764;
+    let t768 = s_q6 * t762 + c_q6 * t763 - t36 * t548;
+    let t769 = t768 - t35 * t552;
+    let t770 = c_q4 * t767 - s_q4 * t769;
+    let t771 = s_q4 * t767 + c_q4 * t769 - t34 * t552;
+    let t772 = s_q2 * (s_q3 * t766 + c_q3 * t770) + c_q2 * (t771 - t33 * t555)
+        - t32 * t555;
+    let t773 = t664 - t38 * t557;
+    let t774 = t674 - t488;
+    let t775 = c_q8 * t670 - s_q8 * t774;
+    let t776 = c_q7 * t773 - s_q7 * t775 - t37 * t557;
+    let t777 = t776 - t36 * t561;
+    let t778 = s_q7 * t773 + c_q7 * t775;
+    let t779 = s_q8 * t670 + c_q8 * t774 - t38 * t487;
+    let t780 = t779 - t37 * t558;
+    let t781 = c_q6 * t778 - s_q6 * t780;
+    let t782 = c_q5 * t777 - s_q5 * t781 - t35 * t561;
+    let t783 = t782 - t34 * t564;
+    let t784 = s_q5 * t777 + c_q5 * t781;
+    let t785 = s_q6 * t778 + c_q6 * t780 - t36 * t558;
+    let t786 = t785 - t35 * t562;
+    let t787 = c_q4 * t784 - s_q4 * t786;
+    let t788 = s_q4 * t784 + c_q4 * t786 - t34 * t562;
+    let t789 = s_q2 * (s_q3 * t783 + c_q3 * t787) + c_q2 * (t788 - t33 * t565)
+        - t32 * t565;
+    let t790 = t636 - t481;
+    let t791 = c_q9 * t790 - s_q9 * t643 - t39 * t479;
+    let t792 = t791 - t38 * t569;
+    let t793 = s_q9 * t790 + c_q9 * t643;
+    let t794 = t660 - t39 * t566;
+    let t795 = c_q8 * t793 - s_q8 * t794;
+    let t796 = c_q7 * t792 - s_q7 * t795 - t37 * t569;
+    let t797 = t796 - t36 * t573;
+    let t798 = s_q7 * t792 + c_q7 * t795;
+    let t799 = s_q8 * t793 + c_q8 * t794 - t38 * t566;
+    let t800 = t799 - t37 * t570;
+    let t801 = c_q6 * t798 - s_q6 * t800;
+    let t802 = c_q5 * t797 - s_q5 * t801 - t35 * t573;
+    let t803 = t802 - t34 * t576;
+    let t804 = s_q5 * t797 + c_q5 * t801;
+    let t805 = s_q6 * t798 + c_q6 * t800 - t36 * t570;
+    let t806 = t805 - t35 * t574;
+    let t807 = c_q4 * t804 - s_q4 * t806;
+    let t808 = s_q4 * t804 + c_q4 * t806 - t34 * t574;
+    let t809 = s_q2 * (s_q3 * t803 + c_q3 * t807) + c_q2 * (t808 - t33 * t577)
+        - t32 * t577;
+    let t810 = t474 + t652;
+    let t811 = c_q10 * t648 - s_q10 * t810;
+    let t812 = t40 * t579 + t642;
+    let t813 = c_q9 * t811 - s_q9 * t812;
+    let t814 = t40 * t472 + (s_q10 * t648 + c_q10 * t810);
+    let t815 = t39 * t580 + t814;
+    let t816 = c_q8 * t813 - s_q8 * t815;
+    let t817 = t39 * t579 + (c_q9 * t812 + s_q9 * t811);
+    let t818 = t38 * t583 + t817;
+    let t819 = c_q7 * t816 - s_q7 * t818;
+    let t820 = t38 * t580 + (s_q8 * t813 + c_q8 * t815);
+    let t821 = t37 * t584 + t820;
+    let t822 = c_q6 * t819 - s_q6 * t821;
+    let t823 = t37 * t583 + (c_q7 * t818 + s_q7 * t816);
+    let t824 = t36 * t587 + t823;
+    let t825 = c_q5 * t822 - s_q5 * t824;
+    let t826 = t36 * t584 + (s_q6 * t819 + c_q6 * t821);
+    let t827 = t35 * t588 + t826;
+    let t828 = c_q4 * t825 - s_q4 * t827;
+    let t829 = t35 * t587 + (c_q5 * t824 + s_q5 * t822);
+    let t830 = t34 * t590 + t829;
+    let t831 = t34 * t588 + (s_q4 * t825 + c_q4 * t827);
+    let t832 = t32 * t591
+        + (s_q2 * (c_q3 * t828 - s_q3 * t830) + c_q2 * (t33 * t591 + t831));
+    let t833 = c_q3 * t733 - s_q3 * t709 - t33 * t523;
+    let t834 = c_q3 * t735 - s_q3 * t737 - t33 * t535;
+    let t835 = c_q3 * t742 - s_q3 * t745 - t33 * t539;
+    let t836 = c_q3 * t752 - s_q3 * t756 - t33 * t545;
+    let t837 = c_q3 * t766 - s_q3 * t770 - t33 * t554;
+    let t838 = c_q3 * t783 - s_q3 * t787 - t33 * t564;
+    let t839 = c_q3 * t803 - s_q3 * t807 - t33 * t576;
+    let t840 = -(t33 * t590 + (c_q3 * t830 + s_q3 * t828));
+    let t841 = -t829;
+    let t842 = -t823;
+    let t843 = -t817;
+    let t844 = -t642;
+    let t845 = c_q2 * t43;
+    let t846 = s_q2 * t43;
+    let t847 = p.m2 * t44;
+    let t848 = c_q3 * t44 - s_q3 * t845;
+    let t849 = s_q3 * t44 + c_q3 * t845;
+    let t850 = p.m3 * t848;
+    let t851 = p.m3 * t846;
+    let t852 = s_q4 * t846 - c_q4 * t849;
+    let t853 = s_q4 * t849 + c_q4 * t846;
+    let t854 = p.m4 * t848;
+    let t855 = p.m4 * t853;
+    let t856 = c_q5 * t848 + s_q5 * t852;
+    let t857 = c_q5 * t852 - s_q5 * t848;
+    let t858 = p.m5 * t856;
+    let t859 = p.m5 * t853;
+    let t860 = c_q6 * t857 + s_q6 * t853;
+    let t861 = s_q6 * t857 - c_q6 * t853;
+    let t862 = p.m6 * t856;
+    let t863 = p.m6 * t861;
+    let t864 = c_q7 * t856 + s_q7 * t860;
+    let t865 = c_q7 * t860 - s_q7 * t856;
+    let t866 = p.m7 * t864;
+    let t867 = p.m7 * t861;
+    let t868 = c_q8 * t865 - s_q8 * t861;
+    let t869 = s_q8 * t865 + c_q8 * t861;
+    let t870 = p.m8 * t864;
+    let t871 = p.m8 * t869;
+    let t872 = c_q9 * t864 + s_q9 * t868;
+    let t873 = c_q9 * t868 - s_q9 * t864;
+    let t874 = p.m9 * t872;
+    let t875 = p.m9 * t869;
+    let t876 = c_q10 * t873 - s_q10 * t869;
+    let t877 = s_q10 * t873 + c_q10 * t869;
+    let t878 = p.m10 * t872;
+    let t879 = p.m10 * t877;
+    let t880 = c_q11 * t872 + s_q11 * t876;
+    let t881 = c_q11 * t876 - s_q11 * t872;
+    let t882 = p.m11 * t880;
+    let t883 = p.m11 * t877;
+    let t884 = p.m12 * t880;
+    let t885 = p.m12 * (c_q12 * t881 - s_q12 * t877);
+    let t886 = p.m12 * (s_q12 * t881 + c_q12 * t877);
+    let t887 = p.l12 * t886;
+    let t888 = p.l12 * t884;
+    let t889 = s_q12 * t885 - c_q12 * t886;
+    let t890 = s_q12 * t888;
+    let t891 = t882 + t884;
+    let t892 = p.m11 * t881 + (c_q12 * t885 + s_q12 * t886);
+    let t893 = t889 - t883;
+    let t894 = p.l11 * t883 + (t887 - t42 * t889);
+    let t895 = p.l11 * t882 + (c_q12 * t888 + t42 * t884);
+    let t896 = c_q11 * t891 - s_q11 * t892;
+    let t897 = s_q11 * t894 - c_q11 * t890;
+    let t898 = t878 + t896;
+    let t899 = p.m10 * t876 + (s_q11 * t891 + c_q11 * t892);
+    let t900 = t893 - t879;
+    let t901 = p.l10 * t879 + (c_q11 * t894 + s_q11 * t890 - t41 * t893);
+    let t902 = p.l10 * t878 + (t895 + t41 * t896);
+    let t903 = s_q10 * t899 + c_q10 * t900;
+    let t904 = c_q10 * t897 - s_q10 * t902;
+    let t905 = t874 + t898;
+    let t906 = p.m9 * t873 + (c_q10 * t899 - s_q10 * t900);
+    let t907 = t903 - t875;
+    let t908 = p.l9 * t875 + (t901 - t40 * t903);
+    let t909 = p.l9 * t874 + (s_q10 * t897 + c_q10 * t902 + t40 * t898);
+    let t910 = c_q9 * t905 - s_q9 * t906;
+    let t911 = s_q9 * t908 + c_q9 * t904;
+    let t912 = t870 + t910;
+    let t913 = p.m8 * t868 + (s_q9 * t905 + c_q9 * t906);
+    let t914 = t907 - t871;
+    let t915 = p.l8 * t871 + (c_q9 * t908 - s_q9 * t904 - t39 * t907);
+    let t916 = p.l8 * t870 + (t909 + t39 * t910);
+    let t917 = s_q8 * t913 + c_q8 * t914;
+    let t918 = c_q8 * t911 - s_q8 * t916;
+    let t919 = t866 + t912;
+    let t920 = p.m7 * t865 + (c_q8 * t913 - s_q8 * t914);
+    let t921 = t917 - t867;
+    let t922 = p.l7 * t867 + (t915 - t38 * t917);
+    let t923 = p.l7 * t866 + (s_q8 * t911 + c_q8 * t916 + t38 * t912);
+    let t924 = c_q7 * t919 - s_q7 * t920;
+    let t925 = s_q7 * t922 + c_q7 * t918;
+    let t926 = t862 + t924;
+    let t927 = p.m6 * t860 + (s_q7 * t919 + c_q7 * t920);
+    let t928 = t921 - t863;
+    let t929 = p.l6 * t863 + (c_q7 * t922 - s_q7 * t918 - t37 * t921);
+    let t930 = p.l6 * t862 + (t923 + t37 * t924);
+    let t931 = s_q6 * t927 + c_q6 * t928;
+    let t932 = c_q6 * t925 - s_q6 * t930;
+    let t933 = t858 + t926;
+    let t934 = p.m5 * t857 + (c_q6 * t927 - s_q6 * t928);
+    let t935 = t859 + t931;
+    let t936 = t929 - t36 * t931 - p.l5 * t859;
+    let t937 = p.l5 * t858 + (s_q6 * t925 + c_q6 * t930 + t36 * t926);
+    let t938 = c_q5 * t933 - s_q5 * t934;
+    let t939 = s_q5 * t936 + c_q5 * t932;
+    let t940 = t854 + t938;
+    let t941 = p.m4 * t852 + (s_q5 * t933 + c_q5 * t934);
+    let t942 = t855 + t935;
+    let t943 = c_q5 * t936 - s_q5 * t932 - t35 * t935 - p.l4 * t855;
+    let t944 = p.l4 * t854 + (t937 + t35 * t938);
+    let t945 = s_q4 * t941 + c_q4 * t942;
+    let t946 = c_q4 * t939 - s_q4 * t944;
+    let t947 = t943 - t34 * t945 - p.l3 * t851;
+    let t948 = p.l3 * t850 + (s_q4 * t939 + c_q4 * t944 + t34 * t940);
+    let t949 = c_q3 * (t850 + t940) - s_q3 * (c_q4 * t941 - s_q4 * t942 - p.m3 * t849);
+    let t950 = p.l2 * t45;
+    let t951 = p.m2 * (p.l2 * t47 + t46 * t55);
+    let t952 = p.iyy2 * t46;
+    let t953 = p.izz2 * t45;
+    let t954 = s_q3 * t46;
+    let t955 = c_q3 * t46;
+    let t956 = s_q3 * t48 + dq3 * t955;
+    let t957 = c_q3 * t48 - dq3 * t954;
+    let t958 = t33 * t45;
+    let t959 = t33 * t47 + t46 * t68;
+    let t960 = t53 + (t70 + t46 * t958);
+    let t961 = t52 + (t69 - t45 * t958);
+    let t962 = c_q3 * t959 + s_q3 * t960;
+    let t963 = s_q3 * t959 - c_q3 * t960;
+    let t964 = p.l3 * t45;
+    let t965 = p.l3 * t954;
+    let t966 = p.m3 * (t77 * t955 + t62 * t965 + (t962 + p.l3 * t47));
+    let t967 = p.m3 * (t76 * t955 - t62 * t964 + (t961 + p.l3 * t956));
+    let t968 = p.ixx3 * t954;
+    let t969 = p.iyy3 * t955;
+    let t970 = p.izz3 * t45;
+    let t971 = s_q4 * t45;
+    let t972 = c_q4 * t955 - t971;
+    let t973 = c_q4 * t45;
+    let t974 = s_q4 * t955 + t973;
+    let t975 = c_q4 * t957 - s_q4 * t47 - dq4 * t974;
+    let t976 = s_q4 * t957 + c_q4 * t47 + dq4 * t972;
+    let t977 = t34 * t45;
+    let t978 = t34 * t954;
+    let t979 = t93 * t955 + t62 * t978 + (t962 + t34 * t47);
+    let t980 = t963 + (t93 * t954 + t61 * t978 - (t45 * t92 + t63 * t977));
+    let t981 = t92 * t955 - t62 * t977 + (t961 + t34 * t956);
+    let t982 = c_q4 * t980 - s_q4 * t981;
+    let t983 = s_q4 * t980 + c_q4 * t981;
+    let t984 = p.l4 * t974;
+    let t985 = p.l4 * t954;
+    let t986 = p.m4 * (t102 * t972 + t86 * t985 + (t979 + p.l4 * t976));
+    let t987 = p.m4 * (t101 * t972 - t86 * t984 + (t983 + p.l4 * t956));
+    let t988 = p.ixx4 * t954;
+    let t989 = p.iyy4 * t972;
+    let t990 = p.izz4 * t974;
+    let t991 = c_q5 * t954 + s_q5 * t972;
+    let t992 = c_q5 * t972 - s_q5 * t954;
+    let t993 = c_q5 * t956 + s_q5 * t975 + dq5 * t992;
+    let t994 = c_q5 * t975 - s_q5 * t956 - dq5 * t991;
+    let t995 = t35 * t974;
+    let t996 = t35 * t954;
+    let t997 = t119 * t972 + t86 * t996 + (t979 + t35 * t976);
+    let t998 = t982 + (t119 * t954 + t88 * t996 - (t118 * t974 + t87 * t995));
+    let t999 = t118 * t972 - t86 * t995 + (t983 + t35 * t956);
+    let t1000 = s_q5 * t998 - c_q5 * t997;
+    let t1001 = s_q5 * t997 + c_q5 * t998;
+    let t1002 = p.l5 * t974;
+    let t1003 = p.l5 * t991;
+    let t1004 = p.m5 * (t1000 - p.l5 * t976 - (t128 * t992 + t113 * t1003));
+    let t1005 = p.m5 * (t127 * t992 - t113 * t1002 + (t999 + p.l5 * t993));
+    let t1006 = p.ixx5 * t991;
+    let t1007 = p.iyy5 * t992;
+    let t1008 = p.izz5 * t974;
+    let t1009 = c_q6 * t992 - s_q6 * t974;
+    let t1010 = s_q6 * t992 + c_q6 * t974;
+    let t1011 = c_q6 * t994 - s_q6 * t976 - dq6 * t1010;
+    let t1012 = s_q6 * t994 + c_q6 * t976 + dq6 * t1009;
+    let t1013 = t36 * t974;
+    let t1014 = t36 * t991;
+    let t1015 = t1000 - t36 * t976 - (t145 * t992 + t113 * t1014);
+    let t1016 = t1001 + (t145 * t991 + t112 * t1014 - (t144 * t974 + t114 * t1013));
+    let t1017 = t144 * t992 - t113 * t1013 + (t999 + t36 * t993);
+    let t1018 = c_q6 * t1016 - s_q6 * t1017;
+    let t1019 = s_q6 * t1016 + c_q6 * t1017;
+    let t1020 = p.l6 * t1010;
+    let t1021 = p.l6 * t991;
+    let t1022 = p.m6 * (t1015 - p.l6 * t1012 - (t154 * t1009 + t138 * t1021));
+    let t1023 = p.m6 * (t153 * t1009 - t138 * t1020 + (t1019 + p.l6 * t993));
+    let t1024 = p.ixx6 * t991;
+    let t1025 = p.iyy6 * t1009;
+    let t1026 = p.izz6 * t1010;
+    let t1027 = c_q7 * t991 + s_q7 * t1009;
+    let t1028 = c_q7 * t1009 - s_q7 * t991;
+    let t1029 = c_q7 * t993 + s_q7 * t1011 + dq7 * t1028;
+    let t1030 = c_q7 * t1011 - s_q7 * t993 - dq7 * t1027;
+    let t1031 = t37 * t1010;
+    let t1032 = t37 * t991;
+    let t1033 = t1015 - t37 * t1012 - (t171 * t1009 + t138 * t1032);
+    let t1034 = t1018 + (t171 * t991 + t140 * t1032 - (t170 * t1010 + t139 * t1031));
+    let t1035 = t170 * t1009 - t138 * t1031 + (t1019 + t37 * t993);
+    let t1036 = c_q7 * t1033 + s_q7 * t1034;
+    let t1037 = c_q7 * t1034 - s_q7 * t1033;
+    let t1038 = p.l7 * t1010;
+    let t1039 = p.l7 * t1027;
+    let t1040 = p.m7 * (t1036 - p.l7 * t1012 - (t180 * t1028 + t165 * t1039));
+    let t1041 = p.m7 * (t179 * t1028 - t165 * t1038 + (t1035 + p.l7 * t1029));
+    let t1042 = p.ixx7 * t1027;
+    let t1043 = p.iyy7 * t1028;
+    let t1044 = p.izz7 * t1010;
+    let t1045 = c_q8 * t1028 - s_q8 * t1010;
+    let t1046 = s_q8 * t1028 + c_q8 * t1010;
+    let t1047 = c_q8 * t1030 - s_q8 * t1012 - dq8 * t1046;
+    let t1048 = s_q8 * t1030 + c_q8 * t1012 + dq8 * t1045;
+    let t1049 = t38 * t1010;
+    let t1050 = t38 * t1027;
+    let t1051 = t1036 - t38 * t1012 - (t197 * t1028 + t165 * t1050);
+    let t1052 = t1037 + (t197 * t1027 + t164 * t1050 - (t196 * t1010 + t166 * t1049));
+    let t1053 = t196 * t1028 - t165 * t1049 + (t1035 + t38 * t1029);
+    let t1054 = c_q8 * t1052 - s_q8 * t1053;
+    let t1055 = s_q8 * t1052 + c_q8 * t1053;
+    let t1056 = p.l8 * t1046;
+    let t1057 = p.l8 * t1027;
+    let t1058 = p.m8 * (t1051 - p.l8 * t1048 - (t206 * t1045 + t190 * t1057));
+    let t1059 = p.m8 * (t205 * t1045 - t190 * t1056 + (t1055 + p.l8 * t1029));
+    let t1060 = p.ixx8 * t1027;
+    let t1061 = p.iyy8 * t1045;
+    let t1062 = p.izz8 * t1046;
+    let t1063 = c_q9 * t1027 + s_q9 * t1045;
+    let t1064 = c_q9 * t1045 - s_q9 * t1027;
+    let t1065 = c_q9 * t1029 + s_q9 * t1047 + dq9 * t1064;
+    let t1066 = c_q9 * t1047 - s_q9 * t1029 - dq9 * t1063;
+    let t1067 = t39 * t1046;
+    let t1068 = t39 * t1027;
+    let t1069 = t1051 - t39 * t1048 - (t223 * t1045 + t190 * t1068);
+    let t1070 = t1054 + (t223 * t1027 + t192 * t1068 - (t222 * t1046 + t191 * t1067));
+    let t1071 = t222 * t1045 - t190 * t1067 + (t1055 + t39 * t1029);
+    let t1072 = c_q9 * t1069 + s_q9 * t1070;
+    let t1073 = c_q9 * t1070 - s_q9 * t1069;
+    let t1074 = p.l9 * t1046;
+    let t1075 = p.l9 * t1063;
+    let t1076 = p.m9 * (t1072 - p.l9 * t1048 - (t232 * t1064 + t217 * t1075));
+    let t1077 = p.m9 * (t231 * t1064 - t217 * t1074 + (t1071 + p.l9 * t1065));
+    let t1078 = p.ixx9 * t1063;
+    let t1079 = p.iyy9 * t1064;
+    let t1080 = p.izz9 * t1046;
+    let t1081 = c_q10 * t1064 - s_q10 * t1046;
+    let t1082 = s_q10 * t1064 + c_q10 * t1046;
+    let t1083 = c_q10 * t1066 - s_q10 * t1048 - dq10 * t1082;
+    let t1084 = s_q10 * t1066 + c_q10 * t1048 + dq10 * t1081;
+    let t1085 = t40 * t1046;
+    let t1086 = t40 * t1063;
+    let t1087 = t1072 - t40 * t1048 - (t249 * t1064 + t217 * t1086);
+    let t1088 = t1073 + (t249 * t1063 + t216 * t1086 - (t248 * t1046 + t218 * t1085));
+    let t1089 = t248 * t1064 - t217 * t1085 + (t1071 + t40 * t1065);
+    let t1090 = c_q10 * t1088 - s_q10 * t1089;
+    let t1091 = s_q10 * t1088 + c_q10 * t1089;
+    let t1092 = p.l10 * t1082;
+    let t1093 = p.l10 * t1063;
+    let t1094 = p.m10 * (t1087 - p.l10 * t1084 - (t258 * t1081 + t242 * t1093));
+    let t1095 = p.m10 * (t257 * t1081 - t242 * t1092 + (t1091 + p.l10 * t1065));
+    let t1096 = p.ixx10 * t1063;
+    let t1097 = p.iyy10 * t1081;
+    let t1098 = p.izz10 * t1082;
+    let t1099 = c_q11 * t1063 + s_q11 * t1081;
+    let t1100 = c_q11 * t1081 - s_q11 * t1063;
+    let t1101 = c_q11 * t1065 + s_q11 * t1083 + dq11 * t1100;
+    let t1102 = c_q11 * t1083 - s_q11 * t1065 - dq11 * t1099;
+    let t1103 = t41 * t1082;
+    let t1104 = t41 * t1063;
+    let t1105 = t1087 - t41 * t1084 - (t275 * t1081 + t242 * t1104);
+    let t1106 = t1090 + (t275 * t1063 + t244 * t1104 - (t274 * t1082 + t243 * t1103));
+    let t1107 = t274 * t1081 - t242 * t1103 + (t1091 + t41 * t1065);
+    let t1108 = c_q11 * t1105 + s_q11 * t1106;
+    let t1109 = c_q11 * t1106 - s_q11 * t1105;
+    let t1110 = p.l11 * t1082;
+    let t1111 = p.l11 * t1099;
+    let t1112 = p.m11 * (t1108 - p.l11 * t1084 - (t284 * t1100 + t269 * t1111));
+    let t1113 = p.m11 * (t283 * t1100 - t269 * t1110 + (t1107 + p.l11 * t1101));
+    let t1114 = p.ixx11 * t1099;
+    let t1115 = p.iyy11 * t1100;
+    let t1116 = p.izz11 * t1082;
+    let t1117 = c_q12 * t1100 - s_q12 * t1082;
+    let t1118 = s_q12 * t1100 + c_q12 * t1082;
+    let t1119 = s_q12 * t1102 + c_q12 * t1084 + dq12 * t1117;
+    let t1120 = t42 * t1082;
+    let t1121 = t42 * t1099;
+    let t1122 = t1109 + (t301 * t1099 + t268 * t1121 - (t300 * t1082 + t270 * t1120));
+    let t1123 = t300 * t1100 - t269 * t1120 + (t1107 + t42 * t1101);
+    let t1124 = p.l12 * t1118;
+    let t1125 = p.l12 * t1099;
+    let t1126 = p.m12
+        * (t1108 - t42 * t1084 - (t301 * t1100 + t269 * t1121) - p.l12 * t1119
+            - (t309 * t1117 + t294 * t1125));
+    let t1127 = p.m12
+        * (c_q12 * t1122 - s_q12 * t1123
+            + (t309 * t1099 + t296 * t1125 - (t308 * t1118 + t295 * t1124)));
+    let t1128 = p.m12
+        * (t308 * t1117 - t294 * t1124
+            + (s_q12 * t1122 + c_q12 * t1123 + p.l12 * t1101));
+    let t1129 = p.ixx12 * t1099;
+    let t1130 = p.iyy12 * t1117;
+    let t1131 = p.izz12 * t1118;
+    let t1132 = p.iyy12 * (c_q12 * t1102 - s_q12 * t1084 - dq12 * t1118)
+        + (t295 * t1129 - t315 * t1118 - (t317 * t1099 - t296 * t1131));
+    let t1133 = p.l12 * t1128
+        + (p.ixx12 * t1101
+            + (t317 * t1117 - t294 * t1131 - (t295 * t1130 - t316 * t1118)));
+    let t1134 = p.l12 * t1126
+        + (t316 * t1099 + t296 * t1130 - (t315 * t1117 + t294 * t1129)
+            - p.izz12 * t1119);
+    let t1135 = s_q12 * t1127 - c_q12 * t1128;
+    let t1136 = t1112 + t1126;
+    let t1137 = p.m11
+        * (t1109 + (t284 * t1099 + t268 * t1111 - (t283 * t1082 + t270 * t1110)))
+        + (c_q12 * t1127 + s_q12 * t1128);
+    let t1138 = t1135 - t1113;
+    let t1139 = p.l11 * t1113
+        + (p.ixx11 * t1101
+            + (t291 * t1100 - t269 * t1116 - (t270 * t1115 - t290 * t1082)))
+        + (t1133 - t42 * t1135);
+    let t1140 = p.iyy11 * t1102
+        + (t270 * t1114 - t289 * t1082 - (t291 * t1099 - t268 * t1116))
+        + (c_q12 * t1132 - s_q12 * t1134);
+    let t1141 = p.l11 * t1112
+        + (t290 * t1099 + t268 * t1115 - (t289 * t1100 + t269 * t1114) - p.izz11 * t1084)
+        + (s_q12 * t1132 + c_q12 * t1134 + t42 * t1126);
+    let t1142 = c_q11 * t1136 - s_q11 * t1137;
+    let t1143 = t1094 + t1142;
+    let t1144 = p.m10
+        * (t1090 + (t258 * t1063 + t244 * t1093 - (t257 * t1082 + t243 * t1092)))
+        + (s_q11 * t1136 + c_q11 * t1137);
+    let t1145 = t1138 - t1095;
+    let t1146 = p.l10 * t1095
+        + (p.ixx10 * t1065
+            + (t265 * t1081 - t242 * t1098 - (t243 * t1097 - t264 * t1082)))
+        + (c_q11 * t1139 - s_q11 * t1140 - t41 * t1138);
+    let t1147 = p.iyy10 * t1083
+        + (t243 * t1096 - t263 * t1082 - (t265 * t1063 - t244 * t1098))
+        + (s_q11 * t1139 + c_q11 * t1140);
+    let t1148 = p.l10 * t1094
+        + (t264 * t1063 + t244 * t1097 - (t263 * t1081 + t242 * t1096) - p.izz10 * t1084)
+        + (t1141 + t41 * t1142);
+    let t1149 = s_q10 * t1144 + c_q10 * t1145;
+    let t1150 = t1076 + t1143;
+    let t1151 = p.m9
+        * (t1073 + (t232 * t1063 + t216 * t1075 - (t231 * t1046 + t218 * t1074)))
+        + (c_q10 * t1144 - s_q10 * t1145);
+    let t1152 = t1149 - t1077;
+    let t1153 = p.l9 * t1077
+        + (p.ixx9 * t1065
+            + (t239 * t1064 - t217 * t1080 - (t218 * t1079 - t238 * t1046)))
+        + (t1146 - t40 * t1149);
+    let t1154 = p.iyy9 * t1066
+        + (t218 * t1078 - t237 * t1046 - (t239 * t1063 - t216 * t1080))
+        + (c_q10 * t1147 - s_q10 * t1148);
+    let t1155 = p.l9 * t1076
+        + (t238 * t1063 + t216 * t1079 - (t237 * t1064 + t217 * t1078) - p.izz9 * t1048)
+        + (s_q10 * t1147 + c_q10 * t1148 + t40 * t1143);
+    let t1156 = c_q9 * t1150 - s_q9 * t1151;
+    let t1157 = t1058 + t1156;
+    let t1158 = p.m8
+        * (t1054 + (t206 * t1027 + t192 * t1057 - (t205 * t1046 + t191 * t1056)))
+        + (s_q9 * t1150 + c_q9 * t1151);
+    let t1159 = t1152 - t1059;
+    let t1160 = p.l8 * t1059
+        + (p.ixx8 * t1029
+            + (t213 * t1045 - t190 * t1062 - (t191 * t1061 - t212 * t1046)))
+        + (c_q9 * t1153 - s_q9 * t1154 - t39 * t1152);
+    let t1161 = p.iyy8 * t1047
+        + (t191 * t1060 - t211 * t1046 - (t213 * t1027 - t192 * t1062))
+        + (s_q9 * t1153 + c_q9 * t1154);
+    let t1162 = p.l8 * t1058
+        + (t212 * t1027 + t192 * t1061 - (t211 * t1045 + t190 * t1060) - p.izz8 * t1048)
+        + (t1155 + t39 * t1156);
+    let t1163 = s_q8 * t1158 + c_q8 * t1159;
+    let t1164 = t1040 + t1157;
+    let t1165 = p.m7
+        * (t1037 + (t180 * t1027 + t164 * t1039 - (t179 * t1010 + t166 * t1038)))
+        + (c_q8 * t1158 - s_q8 * t1159);
+    let t1166 = t1163 - t1041;
+    let t1167 = p.l7 * t1041
+        + (p.ixx7 * t1029
+            + (t187 * t1028 - t165 * t1044 - (t166 * t1043 - t186 * t1010)))
+        + (t1160 - t38 * t1163);
+    let t1168 = p.iyy7 * t1030
+        + (t166 * t1042 - t185 * t1010 - (t187 * t1027 - t164 * t1044))
+        + (c_q8 * t1161 - s_q8 * t1162);
+    let t1169 = p.l7 * t1040
+        + (t186 * t1027 + t164 * t1043 - (t185 * t1028 + t165 * t1042) - p.izz7 * t1012)
+        + (s_q8 * t1161 + c_q8 * t1162 + t38 * t1157);
+    let t1170 = c_q7 * t1164 - s_q7 * t1165;
+    let t1171 = t1022 + t1170;
+    let t1172 = p.m6
+        * (t1018 + (t154 * t991 + t140 * t1021 - (t153 * t1010 + t139 * t1020)))
+        + (s_q7 * t1164 + c_q7 * t1165);
+    let t1173 = t1166 - t1023;
+    let t1174 = p.l6 * t1023
+        + (p.ixx6 * t993 + (t161 * t1009 - t138 * t1026 - (t139 * t1025 - t160 * t1010)))
+        + (c_q7 * t1167 - s_q7 * t1168 - t37 * t1166);
+    let t1175 = p.iyy6 * t1011
+        + (t139 * t1024 - t159 * t1010 - (t161 * t991 - t140 * t1026))
+        + (s_q7 * t1167 + c_q7 * t1168);
+    let t1176 = p.l6 * t1022
+        + (t160 * t991 + t140 * t1025 - (t159 * t1009 + t138 * t1024) - p.izz6 * t1012)
+        + (t1169 + t37 * t1170);
+    let t1177 = s_q6 * t1172 + c_q6 * t1173;
+    let t1178 = t1004 + t1171;
+    let t1179 = p.m5
+        * (t1001 + (t128 * t991 + t112 * t1003 - (t127 * t974 + t114 * t1002)))
+        + (c_q6 * t1172 - s_q6 * t1173);
+    let t1180 = t1177 - t1005;
+    let t1181 = p.l5 * t1005
+        + (p.ixx5 * t993 + (t135 * t992 - t113 * t1008 - (t114 * t1007 - t134 * t974)))
+        + (t1174 - t36 * t1177);
+    let t1182 = p.iyy5 * t994
+        + (t114 * t1006 - t133 * t974 - (t135 * t991 - t112 * t1008))
+        + (c_q6 * t1175 - s_q6 * t1176);
+    let t1183 = p.l5 * t1004
+        + (t134 * t991 + t112 * t1007 - (t133 * t992 + t113 * t1006) - p.izz5 * t976)
+        + (s_q6 * t1175 + c_q6 * t1176 + t36 * t1171);
+    let t1184 = c_q5 * t1178 - s_q5 * t1179;
+    let t1185 = t1184 - t986;
+    let t1186 = p.m4 * (t982 + (t102 * t954 + t88 * t985 - (t101 * t974 + t87 * t984)))
+        + (s_q5 * t1178 + c_q5 * t1179);
+    let t1187 = t1180 - t987;
+    let t1188 = p.l4 * t987
+        + (p.ixx4 * t956 + (t109 * t972 - t86 * t990 - (t87 * t989 - t108 * t974)))
+        + (c_q5 * t1181 - s_q5 * t1182 - t35 * t1180);
+    let t1189 = p.iyy4 * t975 + (t87 * t988 - t107 * t974 - (t109 * t954 - t88 * t990))
+        + (s_q5 * t1181 + c_q5 * t1182);
+    let t1190 = t108 * t954 + t88 * t989 - (t107 * t972 + t86 * t988) - p.izz4 * t976
+        - p.l4 * t986 + (t1183 + t35 * t1184);
+    let t1191 = s_q4 * t1186 + c_q4 * t1187;
+    let t1192 = p.l3 * t967
+        + (p.ixx3 * t956 + (t83 * t955 - t62 * t970 - (t63 * t969 - t45 * t82)))
+        + (t1188 - t34 * t1191);
+    let t1193 = p.iyy3 * t957 + (t63 * t968 - t45 * t81 - (t83 * t954 - t61 * t970))
+        + (c_q4 * t1189 - s_q4 * t1190);
+    let t1194 = t82 * t954 + t61 * t969 - (t81 * t955 + t62 * t968) - p.izz3 * t47
+        - p.l3 * t966 + (s_q4 * t1189 + c_q4 * t1190 + t34 * t1185);
+    let t1195 = c_q3 * (t1185 - t966)
+        - s_q3
+            * (p.m3 * (t963 + (t77 * t954 + t61 * t965 - (t45 * t76 + t63 * t964)))
+                + (c_q4 * t1186 - s_q4 * t1187));
+    let t1196 = p.l3 * t62;
+    let t1197 = p.m3 * (t75 - (t62 * t1196 - t79));
+    let t1198 = p.m3 * (p.l3 * t65 - t61 * t76);
+    let t1199 = p.ixx3 * t62;
+    let t1200 = p.iyy3 * t61;
+    let t1201 = c_q4 * t61;
+    let t1202 = s_q4 * t61;
+    let t1203 = dq4 * t1202 - c_q4 * t64;
+    let t1204 = s_q4 * t64 + dq4 * t1201;
+    let t1205 = t34 * t62;
+    let t1206 = t75 - (t62 * t1205 - t95);
+    let t1207 = t94 + t61 * t1205 - t74;
+    let t1208 = t34 * t65 - t61 * t92;
+    let t1209 = c_q4 * t1207 - s_q4 * t1208;
+    let t1210 = s_q4 * t1207 + c_q4 * t1208;
+    let t1211 = p.l4 * t1202;
+    let t1212 = p.l4 * t62;
+    let t1213 = p.m4 * (t1206 + p.l4 * t1204 - (t86 * t1212 - t102 * t1201));
+    let t1214 = p.m4 * (t86 * t1211 - t101 * t1201 + (t1210 + p.l4 * t65));
+    let t1215 = p.ixx4 * t62;
+    let t1216 = p.iyy4 * t1201;
+    let t1217 = p.izz4 * t1202;
+    let t1218 = c_q5 * t62;
+    let t1219 = t1218 - s_q5 * t1201;
+    let t1220 = s_q5 * t62;
+    let t1221 = t1220 + c_q5 * t1201;
+    let t1222 = c_q5 * t65 + s_q5 * t1203 - dq5 * t1221;
+    let t1223 = c_q5 * t1203 - s_q5 * t65 - dq5 * t1219;
+    let t1224 = t35 * t1202;
+    let t1225 = t35 * t62;
+    let t1226 = t1206 + t35 * t1204 - (t86 * t1225 - t119 * t1201);
+    let t1227 = t1209 + (t118 * t1202 + t87 * t1224 + (t62 * t119 + t88 * t1225));
+    let t1228 = t86 * t1224 - t118 * t1201 + (t1210 + t35 * t65);
+    let t1229 = c_q5 * t1226 + s_q5 * t1227;
+    let t1230 = c_q5 * t1227 - s_q5 * t1226;
+    let t1231 = p.l5 * t1202;
+    let t1232 = p.l5 * t1219;
+    let t1233 = p.m5 * (t1229 + p.l5 * t1204 - (t113 * t1232 - t128 * t1221));
+    let t1234 = p.m5 * (t113 * t1231 - t127 * t1221 + (t1228 + p.l5 * t1222));
+    let t1235 = p.ixx5 * t1219;
+    let t1236 = p.iyy5 * t1221;
+    let t1237 = p.izz5 * t1202;
+    let t1238 = s_q6 * t1202 - c_q6 * t1221;
+    let t1239 = s_q6 * t1221 + c_q6 * t1202;
+    let t1240 = c_q6 * t1223 + s_q6 * t1204 + dq6 * t1239;
+    let t1241 = c_q6 * t1204 - s_q6 * t1223 - dq6 * t1238;
+    let t1242 = t36 * t1202;
+    let t1243 = t36 * t1219;
+    let t1244 = t1229 + t36 * t1204 - (t113 * t1243 - t145 * t1221);
+    let t1245 = t1230 + (t144 * t1202 + t114 * t1242 + (t145 * t1219 + t112 * t1243));
+    let t1246 = t113 * t1242 - t144 * t1221 + (t1228 + t36 * t1222);
+    let t1247 = c_q6 * t1245 - s_q6 * t1246;
+    let t1248 = s_q6 * t1245 + c_q6 * t1246;
+    let t1249 = p.l6 * t1239;
+    let t1250 = p.l6 * t1219;
+    let t1251 = p.m6 * (t1244 + p.l6 * t1241 - (t154 * t1238 + t138 * t1250));
+    let t1252 = p.m6 * (t153 * t1238 + t138 * t1249 + (t1248 + p.l6 * t1222));
+    let t1253 = p.ixx6 * t1219;
+    let t1254 = p.iyy6 * t1238;
+    let t1255 = p.izz6 * t1239;
+    let t1256 = c_q7 * t1219 + s_q7 * t1238;
+    let t1257 = c_q7 * t1238 - s_q7 * t1219;
+    let t1258 = c_q7 * t1222 + s_q7 * t1240 + dq7 * t1257;
+    let t1259 = c_q7 * t1240 - s_q7 * t1222 - dq7 * t1256;
+    let t1260 = t37 * t1239;
+    let t1261 = t37 * t1219;
+    let t1262 = t1244 + t37 * t1241 - (t171 * t1238 + t138 * t1261);
+    let t1263 = t1247 + (t170 * t1239 + t139 * t1260 + (t171 * t1219 + t140 * t1261));
+    let t1264 = t170 * t1238 + t138 * t1260 + (t1248 + t37 * t1222);
+    let t1265 = c_q7 * t1262 + s_q7 * t1263;
+    let t1266 = c_q7 * t1263 - s_q7 * t1262;
+    let t1267 = p.l7 * t1239;
+    let t1268 = p.l7 * t1256;
+    let t1269 = p.m7 * (t1265 + p.l7 * t1241 - (t180 * t1257 + t165 * t1268));
+    let t1270 = p.m7 * (t179 * t1257 + t165 * t1267 + (t1264 + p.l7 * t1258));
+    let t1271 = p.ixx7 * t1256;
+    let t1272 = p.iyy7 * t1257;
+    let t1273 = p.izz7 * t1239;
+    let t1274 = c_q8 * t1257 + s_q8 * t1239;
+    let t1275 = c_q8 * t1239 - s_q8 * t1257;
+    let t1276 = c_q8 * t1259 + s_q8 * t1241 + dq8 * t1275;
+    let t1277 = c_q8 * t1241 - s_q8 * t1259 - dq8 * t1274;
+    let t1278 = t38 * t1239;
+    let t1279 = t38 * t1256;
+    let t1280 = t1265 + t38 * t1241 - (t197 * t1257 + t165 * t1279);
+    let t1281 = t1266 + (t196 * t1239 + t166 * t1278 + (t197 * t1256 + t164 * t1279));
+    let t1282 = t196 * t1257 + t165 * t1278 + (t1264 + t38 * t1258);
+    let t1283 = c_q8 * t1281 - s_q8 * t1282;
+    let t1284 = s_q8 * t1281 + c_q8 * t1282;
+    let t1285 = p.l8 * t1275;
+    let t1286 = p.l8 * t1256;
+    let t1287 = p.m8 * (t1280 + p.l8 * t1277 - (t206 * t1274 + t190 * t1286));
+    let t1288 = p.m8 * (t205 * t1274 + t190 * t1285 + (t1284 + p.l8 * t1258));
+    let t1289 = p.ixx8 * t1256;
+    let t1290 = p.iyy8 * t1274;
+    let t1291 = p.izz8 * t1275;
+    let t1292 = c_q9 * t1256 + s_q9 * t1274;
+    let t1293 = c_q9 * t1274 - s_q9 * t1256;
+    let t1294 = c_q9 * t1258 + s_q9 * t1276 + dq9 * t1293;
+    let t1295 = c_q9 * t1276 - s_q9 * t1258 - dq9 * t1292;
+    let t1296 = t39 * t1275;
+    let t1297 = t39 * t1256;
+    let t1298 = t1280 + t39 * t1277 - (t223 * t1274 + t190 * t1297);
+    let t1299 = t1283 + (t222 * t1275 + t191 * t1296 + (t223 * t1256 + t192 * t1297));
+    let t1300 = t222 * t1274 + t190 * t1296 + (t1284 + t39 * t1258);
+    let t1301 = c_q9 * t1298 + s_q9 * t1299;
+    let t1302 = c_q9 * t1299 - s_q9 * t1298;
+    let t1303 = p.l9 * t1275;
+    let t1304 = p.l9 * t1292;
+    let t1305 = p.m9 * (t1301 + p.l9 * t1277 - (t232 * t1293 + t217 * t1304));
+    let t1306 = p.m9 * (t231 * t1293 + t217 * t1303 + (t1300 + p.l9 * t1294));
+    let t1307 = p.ixx9 * t1292;
+    let t1308 = p.iyy9 * t1293;
+    let t1309 = p.izz9 * t1275;
+    let t1310 = c_q10 * t1293 + s_q10 * t1275;
+    let t1311 = c_q10 * t1275 - s_q10 * t1293;
+    let t1312 = c_q10 * t1295 + s_q10 * t1277 + dq10 * t1311;
+    let t1313 = c_q10 * t1277 - s_q10 * t1295 - dq10 * t1310;
+    let t1314 = t40 * t1275;
+    let t1315 = t40 * t1292;
+    let t1316 = t1301 + t40 * t1277 - (t249 * t1293 + t217 * t1315);
+    let t1317 = t1302 + (t248 * t1275 + t218 * t1314 + (t249 * t1292 + t216 * t1315));
+    let t1318 = t248 * t1293 + t217 * t1314 + (t1300 + t40 * t1294);
+    let t1319 = c_q10 * t1317 - s_q10 * t1318;
+    let t1320 = s_q10 * t1317 + c_q10 * t1318;
+    let t1321 = p.l10 * t1311;
+    let t1322 = p.l10 * t1292;
+    let t1323 = p.m10 * (t1316 + p.l10 * t1313 - (t258 * t1310 + t242 * t1322));
+    let t1324 = p.m10 * (t257 * t1310 + t242 * t1321 + (t1320 + p.l10 * t1294));
+    let t1325 = p.ixx10 * t1292;
+    let t1326 = p.iyy10 * t1310;
+    let t1327 = p.izz10 * t1311;
+    let t1328 = c_q11 * t1292 + s_q11 * t1310;
+    let t1329 = c_q11 * t1310 - s_q11 * t1292;
+    let t1330 = c_q11 * t1294 + s_q11 * t1312 + dq11 * t1329;
+    let t1331 = c_q11 * t1312 - s_q11 * t1294 - dq11 * t1328;
+    let t1332 = t41 * t1311;
+    let t1333 = t41 * t1292;
+    let t1334 = t1316 + t41 * t1313 - (t275 * t1310 + t242 * t1333);
+    let t1335 = t1319 + (t274 * t1311 + t243 * t1332 + (t275 * t1292 + t244 * t1333));
+    let t1336 = t274 * t1310 + t242 * t1332 + (t1320 + t41 * t1294);
+    let t1337 = c_q11 * t1334 + s_q11 * t1335;
+    let t1338 = c_q11 * t1335 - s_q11 * t1334;
+    let t1339 = p.l11 * t1311;
+    let t1340 = p.l11 * t1328;
+    let t1341 = p.m11 * (t1337 + p.l11 * t1313 - (t284 * t1329 + t269 * t1340));
+    let t1342 = p.m11 * (t283 * t1329 + t269 * t1339 + (t1336 + p.l11 * t1330));
+    let t1343 = p.ixx11 * t1328;
+    let t1344 = p.iyy11 * t1329;
+    let t1345 = p.izz11 * t1311;
+    let t1346 = c_q12 * t1329 + s_q12 * t1311;
+    let t1347 = c_q12 * t1311 - s_q12 * t1329;
+    let t1348 = c_q12 * t1313 - s_q12 * t1331 - dq12 * t1346;
+    let t1349 = t42 * t1311;
+    let t1350 = t42 * t1328;
+    let t1351 = t1338 + (t300 * t1311 + t270 * t1349 + (t301 * t1328 + t268 * t1350));
+    let t1352 = t300 * t1329 + t269 * t1349 + (t1336 + t42 * t1330);
+    let t1353 = p.l12 * t1347;
+    let t1354 = p.l12 * t1328;
+    let t1355 = p.m12
+        * (t1337 + t42 * t1313 - (t301 * t1329 + t269 * t1350) + p.l12 * t1348
+            - (t309 * t1346 + t294 * t1354));
+    let t1356 = p.m12
+        * (c_q12 * t1351 - s_q12 * t1352
+            + (t308 * t1347 + t295 * t1353 + (t309 * t1328 + t296 * t1354)));
+    let t1357 = p.m12
+        * (t308 * t1346 + t294 * t1353
+            + (s_q12 * t1351 + c_q12 * t1352 + p.l12 * t1330));
+    let t1358 = p.ixx12 * t1328;
+    let t1359 = p.iyy12 * t1346;
+    let t1360 = p.izz12 * t1347;
+    let t1361 = p.iyy12 * (c_q12 * t1331 + s_q12 * t1313 + dq12 * t1347)
+        + (t315 * t1347 + t295 * t1358 - (t317 * t1328 + t296 * t1360));
+    let t1362 = p.l12 * t1357
+        + (p.ixx12 * t1330
+            + (t317 * t1346 + t294 * t1360 - (t316 * t1347 + t295 * t1359)));
+    let t1363 = p.l12 * t1355
+        + (p.izz12 * t1348
+            + (t316 * t1328 + t296 * t1359 - (t315 * t1346 + t294 * t1358)));
+    let t1364 = s_q12 * t1356 - c_q12 * t1357;
+    let t1365 = t1341 + t1355;
+    let t1366 = p.m11
+        * (t1338 + (t283 * t1311 + t270 * t1339 + (t284 * t1328 + t268 * t1340)))
+        + (c_q12 * t1356 + s_q12 * t1357);
+    let t1367 = t1364 - t1342;
+    let t1368 = p.l11 * t1342
+        + (p.ixx11 * t1330
+            + (t291 * t1329 + t269 * t1345 - (t290 * t1311 + t270 * t1344)))
+        + (t1362 - t42 * t1364);
+    let t1369 = p.iyy11 * t1331
+        + (t289 * t1311 + t270 * t1343 - (t291 * t1328 + t268 * t1345))
+        + (c_q12 * t1361 - s_q12 * t1363);
+    let t1370 = p.l11 * t1341
+        + (p.izz11 * t1313
+            + (t290 * t1328 + t268 * t1344 - (t289 * t1329 + t269 * t1343)))
+        + (s_q12 * t1361 + c_q12 * t1363 + t42 * t1355);
+    let t1371 = c_q11 * t1365 - s_q11 * t1366;
+    let t1372 = t1323 + t1371;
+    let t1373 = p.m10
+        * (t1319 + (t257 * t1311 + t243 * t1321 + (t258 * t1292 + t244 * t1322)))
+        + (s_q11 * t1365 + c_q11 * t1366);
+    let t1374 = t1367 - t1324;
+    let t1375 = p.l10 * t1324
+        + (p.ixx10 * t1294
+            + (t265 * t1310 + t242 * t1327 - (t264 * t1311 + t243 * t1326)))
+        + (c_q11 * t1368 - s_q11 * t1369 - t41 * t1367);
+    let t1376 = p.iyy10 * t1312
+        + (t263 * t1311 + t243 * t1325 - (t265 * t1292 + t244 * t1327))
+        + (s_q11 * t1368 + c_q11 * t1369);
+    let t1377 = p.l10 * t1323
+        + (p.izz10 * t1313
+            + (t264 * t1292 + t244 * t1326 - (t263 * t1310 + t242 * t1325)))
+        + (t1370 + t41 * t1371);
+    let t1378 = s_q10 * t1373 + c_q10 * t1374;
+    let t1379 = t1305 + t1372;
+    let t1380 = p.m9
+        * (t1302 + (t231 * t1275 + t218 * t1303 + (t232 * t1292 + t216 * t1304)))
+        + (c_q10 * t1373 - s_q10 * t1374);
+    let t1381 = t1378 - t1306;
+    let t1382 = p.l9 * t1306
+        + (p.ixx9 * t1294
+            + (t239 * t1293 + t217 * t1309 - (t238 * t1275 + t218 * t1308)))
+        + (t1375 - t40 * t1378);
+    let t1383 = p.iyy9 * t1295
+        + (t237 * t1275 + t218 * t1307 - (t239 * t1292 + t216 * t1309))
+        + (c_q10 * t1376 - s_q10 * t1377);
+    let t1384 = p.l9 * t1305
+        + (p.izz9 * t1277
+            + (t238 * t1292 + t216 * t1308 - (t237 * t1293 + t217 * t1307)))
+        + (s_q10 * t1376 + c_q10 * t1377 + t40 * t1372);
+    let t1385 = c_q9 * t1379 - s_q9 * t1380;
+    let t1386 = t1287 + t1385;
+    let t1387 = p.m8
+        * (t1283 + (t205 * t1275 + t191 * t1285 + (t206 * t1256 + t192 * t1286)))
+        + (s_q9 * t1379 + c_q9 * t1380);
+    let t1388 = t1381 - t1288;
+    let t1389 = p.l8 * t1288
+        + (p.ixx8 * t1258
+            + (t213 * t1274 + t190 * t1291 - (t212 * t1275 + t191 * t1290)))
+        + (c_q9 * t1382 - s_q9 * t1383 - t39 * t1381);
+    let t1390 = p.iyy8 * t1276
+        + (t211 * t1275 + t191 * t1289 - (t213 * t1256 + t192 * t1291))
+        + (s_q9 * t1382 + c_q9 * t1383);
+    let t1391 = p.l8 * t1287
+        + (p.izz8 * t1277
+            + (t212 * t1256 + t192 * t1290 - (t211 * t1274 + t190 * t1289)))
+        + (t1384 + t39 * t1385);
+    let t1392 = s_q8 * t1387 + c_q8 * t1388;
+    let t1393 = t1269 + t1386;
+    let t1394 = p.m7
+        * (t1266 + (t179 * t1239 + t166 * t1267 + (t180 * t1256 + t164 * t1268)))
+        + (c_q8 * t1387 - s_q8 * t1388);
+    let t1395 = t1392 - t1270;
+    let t1396 = p.l7 * t1270
+        + (p.ixx7 * t1258
+            + (t187 * t1257 + t165 * t1273 - (t186 * t1239 + t166 * t1272)))
+        + (t1389 - t38 * t1392);
+    let t1397 = p.iyy7 * t1259
+        + (t185 * t1239 + t166 * t1271 - (t187 * t1256 + t164 * t1273))
+        + (c_q8 * t1390 - s_q8 * t1391);
+    let t1398 = p.l7 * t1269
+        + (p.izz7 * t1241
+            + (t186 * t1256 + t164 * t1272 - (t185 * t1257 + t165 * t1271)))
+        + (s_q8 * t1390 + c_q8 * t1391 + t38 * t1386);
+    let t1399 = c_q7 * t1393 - s_q7 * t1394;
+    let t1400 = t1251 + t1399;
+    let t1401 = p.m6
+        * (t1247 + (t153 * t1239 + t139 * t1249 + (t154 * t1219 + t140 * t1250)))
+        + (s_q7 * t1393 + c_q7 * t1394);
+    let t1402 = t1395 - t1252;
+    let t1403 = p.l6 * t1252
+        + (p.ixx6 * t1222
+            + (t161 * t1238 + t138 * t1255 - (t160 * t1239 + t139 * t1254)))
+        + (c_q7 * t1396 - s_q7 * t1397 - t37 * t1395);
+    let t1404 = p.iyy6 * t1240
+        + (t159 * t1239 + t139 * t1253 - (t161 * t1219 + t140 * t1255))
+        + (s_q7 * t1396 + c_q7 * t1397);
+    let t1405 = p.l6 * t1251
+        + (p.izz6 * t1241
+            + (t160 * t1219 + t140 * t1254 - (t159 * t1238 + t138 * t1253)))
+        + (t1398 + t37 * t1399);
+    let t1406 = s_q6 * t1401 + c_q6 * t1402;
+    let t1407 = t1233 + t1400;
+    let t1408 = p.m5
+        * (t1230 + (t127 * t1202 + t114 * t1231 + (t128 * t1219 + t112 * t1232)))
+        + (c_q6 * t1401 - s_q6 * t1402);
+    let t1409 = t1406 - t1234;
+    let t1410 = p.l5 * t1234
+        + (p.ixx5 * t1222
+            + (t113 * t1237 - t135 * t1221 - (t134 * t1202 - t114 * t1236)))
+        + (t1403 - t36 * t1406);
+    let t1411 = p.iyy5 * t1223
+        + (t133 * t1202 + t114 * t1235 - (t135 * t1219 + t112 * t1237))
+        + (c_q6 * t1404 - s_q6 * t1405);
+    let t1412 = p.l5 * t1233
+        + (p.izz5 * t1204
+            + (t134 * t1219 - t112 * t1236 - (t113 * t1235 - t133 * t1221)))
+        + (s_q6 * t1404 + c_q6 * t1405 + t36 * t1400);
+    let t1413 = c_q5 * t1407 - s_q5 * t1408;
+    let t1414 = t1213 + t1413;
+    let t1415 = p.m4
+        * (t1209 + (t101 * t1202 + t87 * t1211 + (t62 * t102 + t88 * t1212)))
+        + (s_q5 * t1407 + c_q5 * t1408);
+    let t1416 = t1409 - t1214;
+    let t1417 = p.l4 * t1214
+        + (p.ixx4 * t65 + (t86 * t1217 - t109 * t1201 - (t108 * t1202 - t87 * t1216)))
+        + (c_q5 * t1410 - s_q5 * t1411 - t35 * t1409);
+    let t1418 = p.iyy4 * t1203
+        + (t107 * t1202 + t87 * t1215 - (t62 * t109 + t88 * t1217))
+        + (s_q5 * t1410 + c_q5 * t1411);
+    let t1419 = p.l4 * t1213
+        + (p.izz4 * t1204 + (t62 * t108 - t88 * t1216 - (t86 * t1215 - t107 * t1201)))
+        + (t1412 + t35 * t1413);
+    let t1420 = s_q4 * t1415 + c_q4 * t1416;
+    let t1421 = p.l3 * t1198 + (p.ixx3 * t65 + (t63 * t1200 - t85))
+        + (t1417 - t34 * t1420);
+    let t1422 = t63 * t1199 - t84 - p.iyy3 * t64 + (c_q4 * t1418 - s_q4 * t1419);
+    let t1423 = t62 * t82 - t61 * t1200 - (t62 * t1199 - t61 * t81) + p.l3 * t1197
+        + (s_q4 * t1418 + c_q4 * t1419 + t34 * t1414);
+    let t1424 = c_q3 * (t1197 + t1414) - s_q3 * t442
+        - (c_q3 * t443
+            + s_q3 * (p.m3 * (t78 + t61 * t1196 - t74) + (c_q4 * t1415 - s_q4 * t1416)));
+    let t1425 = p.l4 * t86;
+    let t1426 = p.m4 * (p.l4 * t89 + t87 * t102);
+    let t1427 = p.m4 * (t99 + (t103 - t86 * t1425));
+    let t1428 = p.iyy4 * t87;
+    let t1429 = p.izz4 * t86;
+    let t1430 = s_q5 * t87;
+    let t1431 = c_q5 * t87;
+    let t1432 = s_q5 * t90 + dq5 * t1431;
+    let t1433 = c_q5 * t90 - dq5 * t1430;
+    let t1434 = t35 * t86;
+    let t1435 = t35 * t89 + t87 * t119;
+    let t1436 = t100 + (t121 + t87 * t1434);
+    let t1437 = t99 + (t120 - t86 * t1434);
+    let t1438 = c_q5 * t1435 + s_q5 * t1436;
+    let t1439 = s_q5 * t1435 - c_q5 * t1436;
+    let t1440 = p.l5 * t86;
+    let t1441 = p.l5 * t1430;
+    let t1442 = p.m5 * (t128 * t1431 + t113 * t1441 + (t1438 + p.l5 * t89));
+    let t1443 = p.m5 * (t127 * t1431 - t113 * t1440 + (t1437 + p.l5 * t1432));
+    let t1444 = p.ixx5 * t1430;
+    let t1445 = p.iyy5 * t1431;
+    let t1446 = p.izz5 * t86;
+    let t1447 = s_q6 * t86;
+    let t1448 = c_q6 * t1431 - t1447;
+    let t1449 = c_q6 * t86;
+    let t1450 = s_q6 * t1431 + t1449;
+    let t1451 = c_q6 * t1433 - s_q6 * t89 - dq6 * t1450;
+    let t1452 = s_q6 * t1433 + c_q6 * t89 + dq6 * t1448;
+    let t1453 = t36 * t86;
+    let t1454 = t36 * t1430;
+    let t1455 = t145 * t1431 + t113 * t1454 + (t1438 + t36 * t89);
+    let t1456 = t1439 + (t145 * t1430 + t112 * t1454 - (t86 * t144 + t114 * t1453));
+    let t1457 = t144 * t1431 - t113 * t1453 + (t1437 + t36 * t1432);
+    let t1458 = c_q6 * t1456 - s_q6 * t1457;
+    let t1459 = s_q6 * t1456 + c_q6 * t1457;
+    let t1460 = p.l6 * t1450;
+    let t1461 = p.l6 * t1430;
+    let t1462 = p.m6 * (t154 * t1448 + t138 * t1461 + (t1455 + p.l6 * t1452));
+    let t1463 = p.m6 * (t153 * t1448 - t138 * t1460 + (t1459 + p.l6 * t1432));
+    let t1464 = p.ixx6 * t1430;
+    let t1465 = p.iyy6 * t1448;
+    let t1466 = p.izz6 * t1450;
+    let t1467 = c_q7 * t1430 + s_q7 * t1448;
+    let t1468 = c_q7 * t1448 - s_q7 * t1430;
+    let t1469 = c_q7 * t1432 + s_q7 * t1451 + dq7 * t1468;
+    let t1470 = c_q7 * t1451 - s_q7 * t1432 - dq7 * t1467;
+    let t1471 = t37 * t1450;
+    let t1472 = t37 * t1430;
+    let t1473 = t171 * t1448 + t138 * t1472 + (t1455 + t37 * t1452);
+    let t1474 = t1458 + (t171 * t1430 + t140 * t1472 - (t170 * t1450 + t139 * t1471));
+    let t1475 = t170 * t1448 - t138 * t1471 + (t1459 + t37 * t1432);
+    let t1476 = s_q7 * t1474 - c_q7 * t1473;
+    let t1477 = s_q7 * t1473 + c_q7 * t1474;
+    let t1478 = p.l7 * t1450;
+    let t1479 = p.l7 * t1467;
+    let t1480 = p.m7 * (t1476 - p.l7 * t1452 - (t180 * t1468 + t165 * t1479));
+    let t1481 = p.m7 * (t179 * t1468 - t165 * t1478 + (t1475 + p.l7 * t1469));
+    let t1482 = p.ixx7 * t1467;
+    let t1483 = p.iyy7 * t1468;
+    let t1484 = p.izz7 * t1450;
+    let t1485 = c_q8 * t1468 - s_q8 * t1450;
+    let t1486 = s_q8 * t1468 + c_q8 * t1450;
+    let t1487 = c_q8 * t1470 - s_q8 * t1452 - dq8 * t1486;
+    let t1488 = s_q8 * t1470 + c_q8 * t1452 + dq8 * t1485;
+    let t1489 = t38 * t1450;
+    let t1490 = t38 * t1467;
+    let t1491 = t1476 - t38 * t1452 - (t197 * t1468 + t165 * t1490);
+    let t1492 = t1477 + (t197 * t1467 + t164 * t1490 - (t196 * t1450 + t166 * t1489));
+    let t1493 = t196 * t1468 - t165 * t1489 + (t1475 + t38 * t1469);
+    let t1494 = c_q8 * t1492 - s_q8 * t1493;
+    let t1495 = s_q8 * t1492 + c_q8 * t1493;
+    let t1496 = p.l8 * t1486;
+    let t1497 = p.l8 * t1467;
+    let t1498 = p.m8 * (t1491 - p.l8 * t1488 - (t206 * t1485 + t190 * t1497));
+    let t1499 = p.m8 * (t205 * t1485 - t190 * t1496 + (t1495 + p.l8 * t1469));
+    let t1500 = p.ixx8 * t1467;
+    let t1501 = p.iyy8 * t1485;
+    let t1502 = p.izz8 * t1486;
+    let t1503 = c_q9 * t1467 + s_q9 * t1485;
+    let t1504 = c_q9 * t1485 - s_q9 * t1467;
+    let t1505 = c_q9 * t1469 + s_q9 * t1487 + dq9 * t1504;
+    let t1506 = c_q9 * t1487 - s_q9 * t1469 - dq9 * t1503;
+    let t1507 = t39 * t1486;
+    let t1508 = t39 * t1467;
+    let t1509 = t1491 - t39 * t1488 - (t223 * t1485 + t190 * t1508);
+    let t1510 = t1494 + (t223 * t1467 + t192 * t1508 - (t222 * t1486 + t191 * t1507));
+    let t1511 = t222 * t1485 - t190 * t1507 + (t1495 + t39 * t1469);
+    let t1512 = c_q9 * t1509 + s_q9 * t1510;
+    let t1513 = c_q9 * t1510 - s_q9 * t1509;
+    let t1514 = p.l9 * t1486;
+    let t1515 = p.l9 * t1503;
+    let t1516 = p.m9 * (t1512 - p.l9 * t1488 - (t232 * t1504 + t217 * t1515));
+    let t1517 = p.m9 * (t231 * t1504 - t217 * t1514 + (t1511 + p.l9 * t1505));
+    let t1518 = p.ixx9 * t1503;
+    let t1519 = p.iyy9 * t1504;
+    let t1520 = p.izz9 * t1486;
+    let t1521 = c_q10 * t1504 - s_q10 * t1486;
+    let t1522 = s_q10 * t1504 + c_q10 * t1486;
+    let t1523 = c_q10 * t1506 - s_q10 * t1488 - dq10 * t1522;
+    let t1524 = s_q10 * t1506 + c_q10 * t1488 + dq10 * t1521;
+    let t1525 = t40 * t1486;
+    let t1526 = t40 * t1503;
+    let t1527 = t1512 - t40 * t1488 - (t249 * t1504 + t217 * t1526);
+    let t1528 = t1513 + (t249 * t1503 + t216 * t1526 - (t248 * t1486 + t218 * t1525));
+    let t1529 = t248 * t1504 - t217 * t1525 + (t1511 + t40 * t1505);
+    let t1530 = c_q10 * t1528 - s_q10 * t1529;
+    let t1531 = s_q10 * t1528 + c_q10 * t1529;
+    let t1532 = p.l10 * t1522;
+    let t1533 = p.l10 * t1503;
+    let t1534 = p.m10 * (t1527 - p.l10 * t1524 - (t258 * t1521 + t242 * t1533));
+    let t1535 = p.m10 * (t257 * t1521 - t242 * t1532 + (t1531 + p.l10 * t1505));
+    let t1536 = p.ixx10 * t1503;
+    let t1537 = p.iyy10 * t1521;
+    let t1538 = p.izz10 * t1522;
+    let t1539 = c_q11 * t1503 + s_q11 * t1521;
+    let t1540 = c_q11 * t1521 - s_q11 * t1503;
+    let t1541 = c_q11 * t1505 + s_q11 * t1523 + dq11 * t1540;
+    let t1542 = c_q11 * t1523 - s_q11 * t1505 - dq11 * t1539;
+    let t1543 = t41 * t1522;
+    let t1544 = t41 * t1503;
+    let t1545 = t1527 - t41 * t1524 - (t275 * t1521 + t242 * t1544);
+    let t1546 = t1530 + (t275 * t1503 + t244 * t1544 - (t274 * t1522 + t243 * t1543));
+    let t1547 = t274 * t1521 - t242 * t1543 + (t1531 + t41 * t1505);
+    let t1548 = c_q11 * t1545 + s_q11 * t1546;
+    let t1549 = c_q11 * t1546 - s_q11 * t1545;
+    let t1550 = p.l11 * t1522;
+    let t1551 = p.l11 * t1539;
+    let t1552 = p.m11 * (t1548 - p.l11 * t1524 - (t284 * t1540 + t269 * t1551));
+    let t1553 = p.m11 * (t283 * t1540 - t269 * t1550 + (t1547 + p.l11 * t1541));
+    let t1554 = p.ixx11 * t1539;
+    let t1555 = p.iyy11 * t1540;
+    let t1556 = p.izz11 * t1522;
+    let t1557 = c_q12 * t1540 - s_q12 * t1522;
+    let t1558 = s_q12 * t1540 + c_q12 * t1522;
+    let t1559 = s_q12 * t1542 + c_q12 * t1524 + dq12 * t1557;
+    let t1560 = t42 * t1522;
+    let t1561 = t42 * t1539;
+    let t1562 = t1549 + (t301 * t1539 + t268 * t1561 - (t300 * t1522 + t270 * t1560));
+    let t1563 = t300 * t1540 - t269 * t1560 + (t1547 + t42 * t1541);
+    let t1564 = p.l12 * t1558;
+    let t1565 = p.l12 * t1539;
+    let t1566 = p.m12
+        * (t1548 - t42 * t1524 - (t301 * t1540 + t269 * t1561) - p.l12 * t1559
+            - (t309 * t1557 + t294 * t1565));
+    let t1567 = p.m12
+        * (c_q12 * t1562 - s_q12 * t1563
+            + (t309 * t1539 + t296 * t1565 - (t308 * t1558 + t295 * t1564)));
+    let t1568 = p.m12
+        * (t308 * t1557 - t294 * t1564
+            + (s_q12 * t1562 + c_q12 * t1563 + p.l12 * t1541));
+    let t1569 = p.ixx12 * t1539;
+    let t1570 = p.iyy12 * t1557;
+    let t1571 = p.izz12 * t1558;
+    let t1572 = p.iyy12 * (c_q12 * t1542 - s_q12 * t1524 - dq12 * t1558)
+        + (t295 * t1569 - t315 * t1558 - (t317 * t1539 - t296 * t1571));
+    let t1573 = p.l12 * t1568
+        + (p.ixx12 * t1541
+            + (t317 * t1557 - t294 * t1571 - (t295 * t1570 - t316 * t1558)));
+    let t1574 = p.l12 * t1566
+        + (t316 * t1539 + t296 * t1570 - (t315 * t1557 + t294 * t1569)
+            - p.izz12 * t1559);
+    let t1575 = s_q12 * t1567 - c_q12 * t1568;
+    let t1576 = t1552 + t1566;
+    let t1577 = p.m11
+        * (t1549 + (t284 * t1539 + t268 * t1551 - (t283 * t1522 + t270 * t1550)))
+        + (c_q12 * t1567 + s_q12 * t1568);
+    let t1578 = t1575 - t1553;
+    let t1579 = p.l11 * t1553
+        + (p.ixx11 * t1541
+            + (t291 * t1540 - t269 * t1556 - (t270 * t1555 - t290 * t1522)))
+        + (t1573 - t42 * t1575);
+    let t1580 = p.iyy11 * t1542
+        + (t270 * t1554 - t289 * t1522 - (t291 * t1539 - t268 * t1556))
+        + (c_q12 * t1572 - s_q12 * t1574);
+    let t1581 = p.l11 * t1552
+        + (t290 * t1539 + t268 * t1555 - (t289 * t1540 + t269 * t1554) - p.izz11 * t1524)
+        + (s_q12 * t1572 + c_q12 * t1574 + t42 * t1566);
+    let t1582 = c_q11 * t1576 - s_q11 * t1577;
+    let t1583 = t1534 + t1582;
+    let t1584 = p.m10
+        * (t1530 + (t258 * t1503 + t244 * t1533 - (t257 * t1522 + t243 * t1532)))
+        + (s_q11 * t1576 + c_q11 * t1577);
+    let t1585 = t1578 - t1535;
+    let t1586 = p.l10 * t1535
+        + (p.ixx10 * t1505
+            + (t265 * t1521 - t242 * t1538 - (t243 * t1537 - t264 * t1522)))
+        + (c_q11 * t1579 - s_q11 * t1580 - t41 * t1578);
+    let t1587 = p.iyy10 * t1523
+        + (t243 * t1536 - t263 * t1522 - (t265 * t1503 - t244 * t1538))
+        + (s_q11 * t1579 + c_q11 * t1580);
+    let t1588 = p.l10 * t1534
+        + (t264 * t1503 + t244 * t1537 - (t263 * t1521 + t242 * t1536) - p.izz10 * t1524)
+        + (t1581 + t41 * t1582);
+    let t1589 = s_q10 * t1584 + c_q10 * t1585;
+    let t1590 = t1516 + t1583;
+    let t1591 = p.m9
+        * (t1513 + (t232 * t1503 + t216 * t1515 - (t231 * t1486 + t218 * t1514)))
+        + (c_q10 * t1584 - s_q10 * t1585);
+    let t1592 = t1589 - t1517;
+    let t1593 = p.l9 * t1517
+        + (p.ixx9 * t1505
+            + (t239 * t1504 - t217 * t1520 - (t218 * t1519 - t238 * t1486)))
+        + (t1586 - t40 * t1589);
+    let t1594 = p.iyy9 * t1506
+        + (t218 * t1518 - t237 * t1486 - (t239 * t1503 - t216 * t1520))
+        + (c_q10 * t1587 - s_q10 * t1588);
+    let t1595 = p.l9 * t1516
+        + (t238 * t1503 + t216 * t1519 - (t237 * t1504 + t217 * t1518) - p.izz9 * t1488)
+        + (s_q10 * t1587 + c_q10 * t1588 + t40 * t1583);
+    let t1596 = c_q9 * t1590 - s_q9 * t1591;
+    let t1597 = t1498 + t1596;
+    let t1598 = p.m8
+        * (t1494 + (t206 * t1467 + t192 * t1497 - (t205 * t1486 + t191 * t1496)))
+        + (s_q9 * t1590 + c_q9 * t1591);
+    let t1599 = t1592 - t1499;
+    let t1600 = p.l8 * t1499
+        + (p.ixx8 * t1469
+            + (t213 * t1485 - t190 * t1502 - (t191 * t1501 - t212 * t1486)))
+        + (c_q9 * t1593 - s_q9 * t1594 - t39 * t1592);
+    let t1601 = p.iyy8 * t1487
+        + (t191 * t1500 - t211 * t1486 - (t213 * t1467 - t192 * t1502))
+        + (s_q9 * t1593 + c_q9 * t1594);
+    let t1602 = p.l8 * t1498
+        + (t212 * t1467 + t192 * t1501 - (t211 * t1485 + t190 * t1500) - p.izz8 * t1488)
+        + (t1595 + t39 * t1596);
+    let t1603 = s_q8 * t1598 + c_q8 * t1599;
+    let t1604 = t1480 + t1597;
+    let t1605 = p.m7
+        * (t1477 + (t180 * t1467 + t164 * t1479 - (t179 * t1450 + t166 * t1478)))
+        + (c_q8 * t1598 - s_q8 * t1599);
+    let t1606 = t1603 - t1481;
+    let t1607 = p.l7 * t1481
+        + (p.ixx7 * t1469
+            + (t187 * t1468 - t165 * t1484 - (t166 * t1483 - t186 * t1450)))
+        + (t1600 - t38 * t1603);
+    let t1608 = p.iyy7 * t1470
+        + (t166 * t1482 - t185 * t1450 - (t187 * t1467 - t164 * t1484))
+        + (c_q8 * t1601 - s_q8 * t1602);
+    let t1609 = p.l7 * t1480
+        + (t186 * t1467 + t164 * t1483 - (t185 * t1468 + t165 * t1482) - p.izz7 * t1452)
+        + (s_q8 * t1601 + c_q8 * t1602 + t38 * t1597);
+    let t1610 = c_q7 * t1604 - s_q7 * t1605;
+    let t1611 = t1610 - t1462;
+    let t1612 = p.m6
+        * (t1458 + (t154 * t1430 + t140 * t1461 - (t153 * t1450 + t139 * t1460)))
+        + (s_q7 * t1604 + c_q7 * t1605);
+    let t1613 = t1606 - t1463;
+    let t1614 = p.l6 * t1463
+        + (p.ixx6 * t1432
+            + (t161 * t1448 - t138 * t1466 - (t139 * t1465 - t160 * t1450)))
+        + (c_q7 * t1607 - s_q7 * t1608 - t37 * t1606);
+    let t1615 = p.iyy6 * t1451
+        + (t139 * t1464 - t159 * t1450 - (t161 * t1430 - t140 * t1466))
+        + (s_q7 * t1607 + c_q7 * t1608);
+    let t1616 = t160 * t1430 + t140 * t1465 - (t159 * t1448 + t138 * t1464)
+        - p.izz6 * t1452 - p.l6 * t1462 + (t1609 + t37 * t1610);
+    let t1617 = s_q6 * t1612 + c_q6 * t1613;
+    let t1618 = t1611 - t1442;
+    let t1619 = p.m5
+        * (t1439 + (t128 * t1430 + t112 * t1441 - (t86 * t127 + t114 * t1440)))
+        + (c_q6 * t1612 - s_q6 * t1613);
+    let t1620 = t1617 - t1443;
+    let t1621 = p.l5 * t1443
+        + (p.ixx5 * t1432 + (t135 * t1431 - t113 * t1446 - (t114 * t1445 - t86 * t134)))
+        + (t1614 - t36 * t1617);
+    let t1622 = p.iyy5 * t1433
+        + (t114 * t1444 - t86 * t133 - (t135 * t1430 - t112 * t1446))
+        + (c_q6 * t1615 - s_q6 * t1616);
+    let t1623 = t134 * t1430 + t112 * t1445 - (t133 * t1431 + t113 * t1444)
+        - p.izz5 * t89 - p.l5 * t1442 + (s_q6 * t1615 + c_q6 * t1616 + t36 * t1611);
+    let t1624 = c_q5 * t1618 - s_q5 * t1619;
+    let t1625 = t1624 - t1426;
+    let t1626 = s_q5 * t1618 + c_q5 * t1619 - p.m4 * (t100 + (t104 + t87 * t1425));
+    let t1627 = t1620 - t1427;
+    let t1628 = t87 * t109 - t86 * t1429 - (t87 * t1428 - t86 * t108) + p.l4 * t1427
+        + (c_q5 * t1621 - s_q5 * t1622 - t35 * t1620);
+    let t1629 = p.iyy4 * t90 + (t88 * t1429 - t111) + (s_q5 * t1621 + c_q5 * t1622);
+    let t1630 = t88 * t1428 - t110 - p.izz4 * t89 - p.l4 * t1426 + (t1623 + t35 * t1624);
+    let t1631 = t434 + s_q4 * t1626 + (c_q4 * t1627 - t435);
+    let t1632 = c_q4 * t1629 - t440 - (t441 + s_q4 * t1630);
+    let t1633 = t1628 - t34 * t1631;
+    let t1634 = t438 + s_q4 * t1629 + (c_q4 * t1630 - t439) + t34 * t1625;
+    let t1635 = c_q3 * t1625 - s_q3 * (c_q4 * t1626 - t436 - (t437 + s_q4 * t1627));
+    let t1636 = p.l5 * t113;
+    let t1637 = p.m5 * (t126 - (t113 * t1636 - t130));
+    let t1638 = p.m5 * (p.l5 * t116 - t112 * t127);
+    let t1639 = p.ixx5 * t113;
+    let t1640 = p.iyy5 * t112;
+    let t1641 = c_q6 * t112;
+    let t1642 = s_q6 * t112;
+    let t1643 = dq6 * t1642 - c_q6 * t115;
+    let t1644 = s_q6 * t115 + dq6 * t1641;
+    let t1645 = t36 * t113;
+    let t1646 = t126 - (t113 * t1645 - t147);
+    let t1647 = t146 + t112 * t1645 - t125;
+    let t1648 = t36 * t116 - t112 * t144;
+    let t1649 = c_q6 * t1647 - s_q6 * t1648;
+    let t1650 = s_q6 * t1647 + c_q6 * t1648;
+    let t1651 = p.l6 * t1642;
+    let t1652 = p.l6 * t113;
+    let t1653 = p.m6 * (t1646 + p.l6 * t1644 - (t138 * t1652 - t154 * t1641));
+    let t1654 = p.m6 * (t138 * t1651 - t153 * t1641 + (t1650 + p.l6 * t116));
+    let t1655 = p.ixx6 * t113;
+    let t1656 = p.iyy6 * t1641;
+    let t1657 = p.izz6 * t1642;
+    let t1658 = c_q7 * t113;
+    let t1659 = t1658 - s_q7 * t1641;
+    let t1660 = s_q7 * t113;
+    let t1661 = t1660 + c_q7 * t1641;
+    let t1662 = c_q7 * t116 + s_q7 * t1643 - dq7 * t1661;
+    let t1663 = c_q7 * t1643 - s_q7 * t116 - dq7 * t1659;
+    let t1664 = t37 * t1642;
+    let t1665 = t37 * t113;
+    let t1666 = t1646 + t37 * t1644 - (t138 * t1665 - t171 * t1641);
+    let t1667 = t1649 + (t170 * t1642 + t139 * t1664 + (t113 * t171 + t140 * t1665));
+    let t1668 = t138 * t1664 - t170 * t1641 + (t1650 + t37 * t116);
+    let t1669 = c_q7 * t1666 + s_q7 * t1667;
+    let t1670 = c_q7 * t1667 - s_q7 * t1666;
+    let t1671 = p.l7 * t1642;
+    let t1672 = p.l7 * t1659;
+    let t1673 = p.m7 * (t1669 + p.l7 * t1644 - (t165 * t1672 - t180 * t1661));
+    let t1674 = p.m7 * (t165 * t1671 - t179 * t1661 + (t1668 + p.l7 * t1662));
+    let t1675 = p.ixx7 * t1659;
+    let t1676 = p.iyy7 * t1661;
+    let t1677 = p.izz7 * t1642;
+    let t1678 = s_q8 * t1642 - c_q8 * t1661;
+    let t1679 = s_q8 * t1661 + c_q8 * t1642;
+    let t1680 = c_q8 * t1663 + s_q8 * t1644 + dq8 * t1679;
+    let t1681 = c_q8 * t1644 - s_q8 * t1663 - dq8 * t1678;
+    let t1682 = t38 * t1642;
+    let t1683 = t38 * t1659;
+    let t1684 = t1669 + t38 * t1644 - (t165 * t1683 - t197 * t1661);
+    let t1685 = t1670 + (t196 * t1642 + t166 * t1682 + (t197 * t1659 + t164 * t1683));
+    let t1686 = t165 * t1682 - t196 * t1661 + (t1668 + t38 * t1662);
+    let t1687 = c_q8 * t1685 - s_q8 * t1686;
+    let t1688 = s_q8 * t1685 + c_q8 * t1686;
+    let t1689 = p.l8 * t1679;
+    let t1690 = p.l8 * t1659;
+    let t1691 = p.m8 * (t1684 + p.l8 * t1681 - (t206 * t1678 + t190 * t1690));
+    let t1692 = p.m8 * (t205 * t1678 + t190 * t1689 + (t1688 + p.l8 * t1662));
+    let t1693 = p.ixx8 * t1659;
+    let t1694 = p.iyy8 * t1678;
+    let t1695 = p.izz8 * t1679;
+    let t1696 = c_q9 * t1659 + s_q9 * t1678;
+    let t1697 = c_q9 * t1678 - s_q9 * t1659;
+    let t1698 = c_q9 * t1662 + s_q9 * t1680 + dq9 * t1697;
+    let t1699 = c_q9 * t1680 - s_q9 * t1662 - dq9 * t1696;
+    let t1700 = t39 * t1679;
+    let t1701 = t39 * t1659;
+    let t1702 = t1684 + t39 * t1681 - (t223 * t1678 + t190 * t1701);
+    let t1703 = t1687 + (t222 * t1679 + t191 * t1700 + (t223 * t1659 + t192 * t1701));
+    let t1704 = t222 * t1678 + t190 * t1700 + (t1688 + t39 * t1662);
+    let t1705 = c_q9 * t1702 + s_q9 * t1703;
+    let t1706 = c_q9 * t1703 - s_q9 * t1702;
+    let t1707 = p.l9 * t1679;
+    let t1708 = p.l9 * t1696;
+    let t1709 = p.m9 * (t1705 + p.l9 * t1681 - (t232 * t1697 + t217 * t1708));
+    let t1710 = p.m9 * (t231 * t1697 + t217 * t1707 + (t1704 + p.l9 * t1698));
+    let t1711 = p.ixx9 * t1696;
+    let t1712 = p.iyy9 * t1697;
+    let t1713 = p.izz9 * t1679;
+    let t1714 = c_q10 * t1697 + s_q10 * t1679;
+    let t1715 = c_q10 * t1679 - s_q10 * t1697;
+    let t1716 = c_q10 * t1699 + s_q10 * t1681 + dq10 * t1715;
+    let t1717 = c_q10 * t1681 - s_q10 * t1699 - dq10 * t1714;
+    let t1718 = t40 * t1679;
+    let t1719 = t40 * t1696;
+    let t1720 = t1705 + t40 * t1681 - (t249 * t1697 + t217 * t1719);
+    let t1721 = t1706 + (t248 * t1679 + t218 * t1718 + (t249 * t1696 + t216 * t1719));
+    let t1722 = t248 * t1697 + t217 * t1718 + (t1704 + t40 * t1698);
+    let t1723 = c_q10 * t1721 - s_q10 * t1722;
+    let t1724 = s_q10 * t1721 + c_q10 * t1722;
+    let t1725 = p.l10 * t1715;
+    let t1726 = p.l10 * t1696;
+    let t1727 = p.m10 * (t1720 + p.l10 * t1717 - (t258 * t1714 + t242 * t1726));
+    let t1728 = p.m10 * (t257 * t1714 + t242 * t1725 + (t1724 + p.l10 * t1698));
+    let t1729 = p.ixx10 * t1696;
+    let t1730 = p.iyy10 * t1714;
+    let t1731 = p.izz10 * t1715;
+    let t1732 = c_q11 * t1696 + s_q11 * t1714;
+    let t1733 = c_q11 * t1714 - s_q11 * t1696;
+    let t1734 = c_q11 * t1698 + s_q11 * t1716 + dq11 * t1733;
+    let t1735 = c_q11 * t1716 - s_q11 * t1698 - dq11 * t1732;
+    let t1736 = t41 * t1715;
+    let t1737 = t41 * t1696;
+    let t1738 = t1720 + t41 * t1717 - (t275 * t1714 + t242 * t1737);
+    let t1739 = t1723 + (t274 * t1715 + t243 * t1736 + (t275 * t1696 + t244 * t1737));
+    let t1740 = t274 * t1714 + t242 * t1736 + (t1724 + t41 * t1698);
+    let t1741 = c_q11 * t1738 + s_q11 * t1739;
+    let t1742 = c_q11 * t1739 - s_q11 * t1738;
+    let t1743 = p.l11 * t1715;
+    let t1744 = p.l11 * t1732;
+    let t1745 = p.m11 * (t1741 + p.l11 * t1717 - (t284 * t1733 + t269 * t1744));
+    let t1746 = p.m11 * (t283 * t1733 + t269 * t1743 + (t1740 + p.l11 * t1734));
+    let t1747 = p.ixx11 * t1732;
+    let t1748 = p.iyy11 * t1733;
+    let t1749 = p.izz11 * t1715;
+    let t1750 = c_q12 * t1733 + s_q12 * t1715;
+    let t1751 = c_q12 * t1715 - s_q12 * t1733;
+    let t1752 = c_q12 * t1717 - s_q12 * t1735 - dq12 * t1750;
+    let t1753 = t42 * t1715;
+    let t1754 = t42 * t1732;
+    let t1755 = t1742 + (t300 * t1715 + t270 * t1753 + (t301 * t1732 + t268 * t1754));
+    let t1756 = t300 * t1733 + t269 * t1753 + (t1740 + t42 * t1734);
+    let t1757 = p.l12 * t1751;
+    let t1758 = p.l12 * t1732;
+    let t1759 = p.m12
+        * (t1741 + t42 * t1717 - (t301 * t1733 + t269 * t1754) + p.l12 * t1752
+            - (t309 * t1750 + t294 * t1758));
+    let t1760 = p.m12
+        * (c_q12 * t1755 - s_q12 * t1756
+            + (t308 * t1751 + t295 * t1757 + (t309 * t1732 + t296 * t1758)));
+    let t1761 = p.m12
+        * (t308 * t1750 + t294 * t1757
+            + (s_q12 * t1755 + c_q12 * t1756 + p.l12 * t1734));
+    let t1762 = p.ixx12 * t1732;
+    let t1763 = p.iyy12 * t1750;
+    let t1764 = p.izz12 * t1751;
+    let t1765 = p.iyy12 * (c_q12 * t1735 + s_q12 * t1717 + dq12 * t1751)
+        + (t315 * t1751 + t295 * t1762 - (t317 * t1732 + t296 * t1764));
+    let t1766 = p.l12 * t1761
+        + (p.ixx12 * t1734
+            + (t317 * t1750 + t294 * t1764 - (t316 * t1751 + t295 * t1763)));
+    let t1767 = p.l12 * t1759
+        + (p.izz12 * t1752
+            + (t316 * t1732 + t296 * t1763 - (t315 * t1750 + t294 * t1762)));
+    let t1768 = s_q12 * t1760 - c_q12 * t1761;
+    let t1769 = t1745 + t1759;
+    let t1770 = p.m11
+        * (t1742 + (t283 * t1715 + t270 * t1743 + (t284 * t1732 + t268 * t1744)))
+        + (c_q12 * t1760 + s_q12 * t1761);
+    let t1771 = t1768 - t1746;
+    let t1772 = p.l11 * t1746
+        + (p.ixx11 * t1734
+            + (t291 * t1733 + t269 * t1749 - (t290 * t1715 + t270 * t1748)))
+        + (t1766 - t42 * t1768);
+    let t1773 = p.iyy11 * t1735
+        + (t289 * t1715 + t270 * t1747 - (t291 * t1732 + t268 * t1749))
+        + (c_q12 * t1765 - s_q12 * t1767);
+    let t1774 = p.l11 * t1745
+        + (p.izz11 * t1717
+            + (t290 * t1732 + t268 * t1748 - (t289 * t1733 + t269 * t1747)))
+        + (s_q12 * t1765 + c_q12 * t1767 + t42 * t1759);
+    let t1775 = c_q11 * t1769 - s_q11 * t1770;
+    let t1776 = t1727 + t1775;
+    let t1777 = p.m10
+        * (t1723 + (t257 * t1715 + t243 * t1725 + (t258 * t1696 + t244 * t1726)))
+        + (s_q11 * t1769 + c_q11 * t1770);
+    let t1778 = t1771 - t1728;
+    let t1779 = p.l10 * t1728
+        + (p.ixx10 * t1698
+            + (t265 * t1714 + t242 * t1731 - (t264 * t1715 + t243 * t1730)))
+        + (c_q11 * t1772 - s_q11 * t1773 - t41 * t1771);
+    let t1780 = p.iyy10 * t1716
+        + (t263 * t1715 + t243 * t1729 - (t265 * t1696 + t244 * t1731))
+        + (s_q11 * t1772 + c_q11 * t1773);
+    let t1781 = p.l10 * t1727
+        + (p.izz10 * t1717
+            + (t264 * t1696 + t244 * t1730 - (t263 * t1714 + t242 * t1729)))
+        + (t1774 + t41 * t1775);
+    let t1782 = s_q10 * t1777 + c_q10 * t1778;
+    let t1783 = t1709 + t1776;
+    let t1784 = p.m9
+        * (t1706 + (t231 * t1679 + t218 * t1707 + (t232 * t1696 + t216 * t1708)))
+        + (c_q10 * t1777 - s_q10 * t1778);
+    let t1785 = t1782 - t1710;
+    let t1786 = p.l9 * t1710
+        + (p.ixx9 * t1698
+            + (t239 * t1697 + t217 * t1713 - (t238 * t1679 + t218 * t1712)))
+        + (t1779 - t40 * t1782);
+    let t1787 = p.iyy9 * t1699
+        + (t237 * t1679 + t218 * t1711 - (t239 * t1696 + t216 * t1713))
+        + (c_q10 * t1780 - s_q10 * t1781);
+    let t1788 = p.l9 * t1709
+        + (p.izz9 * t1681
+            + (t238 * t1696 + t216 * t1712 - (t237 * t1697 + t217 * t1711)))
+        + (s_q10 * t1780 + c_q10 * t1781 + t40 * t1776);
+    let t1789 = c_q9 * t1783 - s_q9 * t1784;
+    let t1790 = t1691 + t1789;
+    let t1791 = p.m8
+        * (t1687 + (t205 * t1679 + t191 * t1689 + (t206 * t1659 + t192 * t1690)))
+        + (s_q9 * t1783 + c_q9 * t1784);
+    let t1792 = t1785 - t1692;
+    let t1793 = p.l8 * t1692
+        + (p.ixx8 * t1662
+            + (t213 * t1678 + t190 * t1695 - (t212 * t1679 + t191 * t1694)))
+        + (c_q9 * t1786 - s_q9 * t1787 - t39 * t1785);
+    let t1794 = p.iyy8 * t1680
+        + (t211 * t1679 + t191 * t1693 - (t213 * t1659 + t192 * t1695))
+        + (s_q9 * t1786 + c_q9 * t1787);
+    let t1795 = p.l8 * t1691
+        + (p.izz8 * t1681
+            + (t212 * t1659 + t192 * t1694 - (t211 * t1678 + t190 * t1693)))
+        + (t1788 + t39 * t1789);
+    let t1796 = s_q8 * t1791 + c_q8 * t1792;
+    let t1797 = t1673 + t1790;
+    let t1798 = p.m7
+        * (t1670 + (t179 * t1642 + t166 * t1671 + (t180 * t1659 + t164 * t1672)))
+        + (c_q8 * t1791 - s_q8 * t1792);
+    let t1799 = t1796 - t1674;
+    let t1800 = p.l7 * t1674
+        + (p.ixx7 * t1662
+            + (t165 * t1677 - t187 * t1661 - (t186 * t1642 - t166 * t1676)))
+        + (t1793 - t38 * t1796);
+    let t1801 = p.iyy7 * t1663
+        + (t185 * t1642 + t166 * t1675 - (t187 * t1659 + t164 * t1677))
+        + (c_q8 * t1794 - s_q8 * t1795);
+    let t1802 = p.l7 * t1673
+        + (p.izz7 * t1644
+            + (t186 * t1659 - t164 * t1676 - (t165 * t1675 - t185 * t1661)))
+        + (s_q8 * t1794 + c_q8 * t1795 + t38 * t1790);
+    let t1803 = c_q7 * t1797 - s_q7 * t1798;
+    let t1804 = t1653 + t1803;
+    let t1805 = p.m6
+        * (t1649 + (t153 * t1642 + t139 * t1651 + (t113 * t154 + t140 * t1652)))
+        + (s_q7 * t1797 + c_q7 * t1798);
+    let t1806 = t1799 - t1654;
+    let t1807 = p.l6 * t1654
+        + (p.ixx6 * t116 + (t138 * t1657 - t161 * t1641 - (t160 * t1642 - t139 * t1656)))
+        + (c_q7 * t1800 - s_q7 * t1801 - t37 * t1799);
+    let t1808 = p.iyy6 * t1643
+        + (t159 * t1642 + t139 * t1655 - (t113 * t161 + t140 * t1657))
+        + (s_q7 * t1800 + c_q7 * t1801);
+    let t1809 = p.l6 * t1653
+        + (p.izz6 * t1644 + (t113 * t160 - t140 * t1656 - (t138 * t1655 - t159 * t1641)))
+        + (t1802 + t37 * t1803);
+    let t1810 = s_q6 * t1805 + c_q6 * t1806;
+    let t1811 = t1637 + t1804;
+    let t1812 = p.m5 * (t129 + t112 * t1636 - t125) + (c_q6 * t1805 - s_q6 * t1806);
+    let t1813 = t1810 - t1638;
+    let t1814 = p.l5 * t1638 + (p.ixx5 * t116 + (t114 * t1640 - t137))
+        + (t1807 - t36 * t1810);
+    let t1815 = t114 * t1639 - t136 - p.iyy5 * t115 + (c_q6 * t1808 - s_q6 * t1809);
+    let t1816 = t113 * t134 - t112 * t1640 - (t113 * t1639 - t112 * t133) + p.l5 * t1637
+        + (s_q6 * t1808 + c_q6 * t1809 + t36 * t1804);
+    let t1817 = c_q5 * t1811 - t423 - (t424 + s_q5 * t1812);
+    let t1818 = t420 + s_q5 * t1811 + (c_q5 * t1812 - t421);
+    let t1819 = t425 + s_q5 * t1814 + (c_q5 * t1815 - t426);
+    let t1820 = c_q5 * t1814 - t427 - (t428 + s_q5 * t1815) - t35 * t1813;
+    let t1821 = t1816 + t35 * t1817;
+    let t1822 = s_q4 * t1818 + c_q4 * t1813;
+    let t1823 = c_q4 * t1819 - s_q4 * t1821;
+    let t1824 = t1820 - t34 * t1822;
+    let t1825 = s_q4 * t1819 + c_q4 * t1821 + t34 * t1817;
+    let t1826 = c_q3 * t1817 - s_q3 * (c_q4 * t1818 - s_q4 * t1813);
+    let t1827 = p.l6 * t138;
+    let t1828 = p.m6 * (p.l6 * t141 + t139 * t154);
+    let t1829 = p.m6 * (t151 + (t155 - t138 * t1827));
+    let t1830 = p.iyy6 * t139;
+    let t1831 = p.izz6 * t138;
+    let t1832 = s_q7 * t139;
+    let t1833 = c_q7 * t139;
+    let t1834 = s_q7 * t142 + dq7 * t1833;
+    let t1835 = c_q7 * t142 - dq7 * t1832;
+    let t1836 = t37 * t138;
+    let t1837 = t37 * t141 + t139 * t171;
+    let t1838 = t152 + (t173 + t139 * t1836);
+    let t1839 = t151 + (t172 - t138 * t1836);
+    let t1840 = c_q7 * t1837 + s_q7 * t1838;
+    let t1841 = s_q7 * t1837 - c_q7 * t1838;
+    let t1842 = p.l7 * t138;
+    let t1843 = p.l7 * t1832;
+    let t1844 = p.m7 * (t180 * t1833 + t165 * t1843 + (t1840 + p.l7 * t141));
+    let t1845 = p.m7 * (t179 * t1833 - t165 * t1842 + (t1839 + p.l7 * t1834));
+    let t1846 = p.ixx7 * t1832;
+    let t1847 = p.iyy7 * t1833;
+    let t1848 = p.izz7 * t138;
+    let t1849 = s_q8 * t138;
+    let t1850 = c_q8 * t1833 - t1849;
+    let t1851 = c_q8 * t138;
+    let t1852 = s_q8 * t1833 + t1851;
+    let t1853 = c_q8 * t1835 - s_q8 * t141 - dq8 * t1852;
+    let t1854 = s_q8 * t1835 + c_q8 * t141 + dq8 * t1850;
+    let t1855 = t38 * t138;
+    let t1856 = t38 * t1832;
+    let t1857 = t197 * t1833 + t165 * t1856 + (t1840 + t38 * t141);
+    let t1858 = t1841 + (t197 * t1832 + t164 * t1856 - (t138 * t196 + t166 * t1855));
+    let t1859 = t196 * t1833 - t165 * t1855 + (t1839 + t38 * t1834);
+    let t1860 = c_q8 * t1858 - s_q8 * t1859;
+    let t1861 = s_q8 * t1858 + c_q8 * t1859;
+    let t1862 = p.l8 * t1852;
+    let t1863 = p.l8 * t1832;
+    let t1864 = p.m8 * (t206 * t1850 + t190 * t1863 + (t1857 + p.l8 * t1854));
+    let t1865 = p.m8 * (t205 * t1850 - t190 * t1862 + (t1861 + p.l8 * t1834));
+    let t1866 = p.ixx8 * t1832;
+    let t1867 = p.iyy8 * t1850;
+    let t1868 = p.izz8 * t1852;
+    let t1869 = c_q9 * t1832 + s_q9 * t1850;
+    let t1870 = c_q9 * t1850 - s_q9 * t1832;
+    let t1871 = c_q9 * t1834 + s_q9 * t1853 + dq9 * t1870;
+    let t1872 = c_q9 * t1853 - s_q9 * t1834 - dq9 * t1869;
+    let t1873 = t39 * t1852;
+    let t1874 = t39 * t1832;
+    let t1875 = t223 * t1850 + t190 * t1874 + (t1857 + t39 * t1854);
+    let t1876 = t1860 + (t223 * t1832 + t192 * t1874 - (t222 * t1852 + t191 * t1873));
+    let t1877 = t222 * t1850 - t190 * t1873 + (t1861 + t39 * t1834);
+    let t1878 = s_q9 * t1876 - c_q9 * t1875;
+    let t1879 = s_q9 * t1875 + c_q9 * t1876;
+    let t1880 = p.l9 * t1852;
+    let t1881 = p.l9 * t1869;
+    let t1882 = p.m9 * (t1878 - p.l9 * t1854 - (t232 * t1870 + t217 * t1881));
+    let t1883 = p.m9 * (t231 * t1870 - t217 * t1880 + (t1877 + p.l9 * t1871));
+    let t1884 = p.ixx9 * t1869;
+    let t1885 = p.iyy9 * t1870;
+    let t1886 = p.izz9 * t1852;
+    let t1887 = c_q10 * t1870 - s_q10 * t1852;
+    let t1888 = s_q10 * t1870 + c_q10 * t1852;
+    let t1889 = c_q10 * t1872 - s_q10 * t1854 - dq10 * t1888;
+    let t1890 = s_q10 * t1872 + c_q10 * t1854 + dq10 * t1887;
+    let t1891 = t40 * t1852;
+    let t1892 = t40 * t1869;
+    let t1893 = t1878 - t40 * t1854 - (t249 * t1870 + t217 * t1892);
+    let t1894 = t1879 + (t249 * t1869 + t216 * t1892 - (t248 * t1852 + t218 * t1891));
+    let t1895 = t248 * t1870 - t217 * t1891 + (t1877 + t40 * t1871);
+    let t1896 = c_q10 * t1894 - s_q10 * t1895;
+    let t1897 = s_q10 * t1894 + c_q10 * t1895;
+    let t1898 = p.l10 * t1888;
+    let t1899 = p.l10 * t1869;
+    let t1900 = p.m10 * (t1893 - p.l10 * t1890 - (t258 * t1887 + t242 * t1899));
+    let t1901 = p.m10 * (t257 * t1887 - t242 * t1898 + (t1897 + p.l10 * t1871));
+    let t1902 = p.ixx10 * t1869;
+    let t1903 = p.iyy10 * t1887;
+    let t1904 = p.izz10 * t1888;
+    let t1905 = c_q11 * t1869 + s_q11 * t1887;
+    let t1906 = c_q11 * t1887 - s_q11 * t1869;
+    let t1907 = c_q11 * t1871 + s_q11 * t1889 + dq11 * t1906;
+    let t1908 = c_q11 * t1889 - s_q11 * t1871 - dq11 * t1905;
+    let t1909 = t41 * t1888;
+    let t1910 = t41 * t1869;
+    let t1911 = t1893 - t41 * t1890 - (t275 * t1887 + t242 * t1910);
+    let t1912 = t1896 + (t275 * t1869 + t244 * t1910 - (t274 * t1888 + t243 * t1909));
+    let t1913 = t274 * t1887 - t242 * t1909 + (t1897 + t41 * t1871);
+    let t1914 = c_q11 * t1911 + s_q11 * t1912;
+    let t1915 = c_q11 * t1912 - s_q11 * t1911;
+    let t1916 = p.l11 * t1888;
+    let t1917 = p.l11 * t1905;
+    let t1918 = p.m11 * (t1914 - p.l11 * t1890 - (t284 * t1906 + t269 * t1917));
+    let t1919 = p.m11 * (t283 * t1906 - t269 * t1916 + (t1913 + p.l11 * t1907));
+    let t1920 = p.ixx11 * t1905;
+    let t1921 = p.iyy11 * t1906;
+    let t1922 = p.izz11 * t1888;
+    let t1923 = c_q12 * t1906 - s_q12 * t1888;
+    let t1924 = s_q12 * t1906 + c_q12 * t1888;
+    let t1925 = s_q12 * t1908 + c_q12 * t1890 + dq12 * t1923;
+    let t1926 = t42 * t1888;
+    let t1927 = t42 * t1905;
+    let t1928 = t1915 + (t301 * t1905 + t268 * t1927 - (t300 * t1888 + t270 * t1926));
+    let t1929 = t300 * t1906 - t269 * t1926 + (t1913 + t42 * t1907);
+    let t1930 = p.l12 * t1924;
+    let t1931 = p.l12 * t1905;
+    let t1932 = p.m12
+        * (t1914 - t42 * t1890 - (t301 * t1906 + t269 * t1927) - p.l12 * t1925
+            - (t309 * t1923 + t294 * t1931));
+    let t1933 = p.m12
+        * (c_q12 * t1928 - s_q12 * t1929
+            + (t309 * t1905 + t296 * t1931 - (t308 * t1924 + t295 * t1930)));
+    let t1934 = p.m12
+        * (t308 * t1923 - t294 * t1930
+            + (s_q12 * t1928 + c_q12 * t1929 + p.l12 * t1907));
+    let t1935 = p.ixx12 * t1905;
+    let t1936 = p.iyy12 * t1923;
+    let t1937 = p.izz12 * t1924;
+    let t1938 = p.iyy12 * (c_q12 * t1908 - s_q12 * t1890 - dq12 * t1924)
+        + (t295 * t1935 - t315 * t1924 - (t317 * t1905 - t296 * t1937));
+    let t1939 = p.l12 * t1934
+        + (p.ixx12 * t1907
+            + (t317 * t1923 - t294 * t1937 - (t295 * t1936 - t316 * t1924)));
+    let t1940 = p.l12 * t1932
+        + (t316 * t1905 + t296 * t1936 - (t315 * t1923 + t294 * t1935)
+            - p.izz12 * t1925);
+    let t1941 = s_q12 * t1933 - c_q12 * t1934;
+    let t1942 = t1918 + t1932;
+    let t1943 = p.m11
+        * (t1915 + (t284 * t1905 + t268 * t1917 - (t283 * t1888 + t270 * t1916)))
+        + (c_q12 * t1933 + s_q12 * t1934);
+    let t1944 = t1941 - t1919;
+    let t1945 = p.l11 * t1919
+        + (p.ixx11 * t1907
+            + (t291 * t1906 - t269 * t1922 - (t270 * t1921 - t290 * t1888)))
+        + (t1939 - t42 * t1941);
+    let t1946 = p.iyy11 * t1908
+        + (t270 * t1920 - t289 * t1888 - (t291 * t1905 - t268 * t1922))
+        + (c_q12 * t1938 - s_q12 * t1940);
+    let t1947 = p.l11 * t1918
+        + (t290 * t1905 + t268 * t1921 - (t289 * t1906 + t269 * t1920) - p.izz11 * t1890)
+        + (s_q12 * t1938 + c_q12 * t1940 + t42 * t1932);
+    let t1948 = c_q11 * t1942 - s_q11 * t1943;
+    let t1949 = t1900 + t1948;
+    let t1950 = p.m10
+        * (t1896 + (t258 * t1869 + t244 * t1899 - (t257 * t1888 + t243 * t1898)))
+        + (s_q11 * t1942 + c_q11 * t1943);
+    let t1951 = t1944 - t1901;
+    let t1952 = p.l10 * t1901
+        + (p.ixx10 * t1871
+            + (t265 * t1887 - t242 * t1904 - (t243 * t1903 - t264 * t1888)))
+        + (c_q11 * t1945 - s_q11 * t1946 - t41 * t1944);
+    let t1953 = p.iyy10 * t1889
+        + (t243 * t1902 - t263 * t1888 - (t265 * t1869 - t244 * t1904))
+        + (s_q11 * t1945 + c_q11 * t1946);
+    let t1954 = p.l10 * t1900
+        + (t264 * t1869 + t244 * t1903 - (t263 * t1887 + t242 * t1902) - p.izz10 * t1890)
+        + (t1947 + t41 * t1948);
+    let t1955 = s_q10 * t1950 + c_q10 * t1951;
+    let t1956 = t1882 + t1949;
+    let t1957 = p.m9
+        * (t1879 + (t232 * t1869 + t216 * t1881 - (t231 * t1852 + t218 * t1880)))
+        + (c_q10 * t1950 - s_q10 * t1951);
+    let t1958 = t1955 - t1883;
+    let t1959 = p.l9 * t1883
+        + (p.ixx9 * t1871
+            + (t239 * t1870 - t217 * t1886 - (t218 * t1885 - t238 * t1852)))
+        + (t1952 - t40 * t1955);
+    let t1960 = p.iyy9 * t1872
+        + (t218 * t1884 - t237 * t1852 - (t239 * t1869 - t216 * t1886))
+        + (c_q10 * t1953 - s_q10 * t1954);
+    let t1961 = p.l9 * t1882
+        + (t238 * t1869 + t216 * t1885 - (t237 * t1870 + t217 * t1884) - p.izz9 * t1854)
+        + (s_q10 * t1953 + c_q10 * t1954 + t40 * t1949);
+    let t1962 = c_q9 * t1956 - s_q9 * t1957;
+    let t1963 = t1962 - t1864;
+    let t1964 = p.m8
+        * (t1860 + (t206 * t1832 + t192 * t1863 - (t205 * t1852 + t191 * t1862)))
+        + (s_q9 * t1956 + c_q9 * t1957);
+    let t1965 = t1958 - t1865;
+    let t1966 = p.l8 * t1865
+        + (p.ixx8 * t1834
+            + (t213 * t1850 - t190 * t1868 - (t191 * t1867 - t212 * t1852)))
+        + (c_q9 * t1959 - s_q9 * t1960 - t39 * t1958);
+    let t1967 = p.iyy8 * t1853
+        + (t191 * t1866 - t211 * t1852 - (t213 * t1832 - t192 * t1868))
+        + (s_q9 * t1959 + c_q9 * t1960);
+    let t1968 = t212 * t1832 + t192 * t1867 - (t211 * t1850 + t190 * t1866)
+        - p.izz8 * t1854 - p.l8 * t1864 + (t1961 + t39 * t1962);
+    let t1969 = s_q8 * t1964 + c_q8 * t1965;
+    let t1970 = t1963 - t1844;
+    let t1971 = p.m7
+        * (t1841 + (t180 * t1832 + t164 * t1843 - (t138 * t179 + t166 * t1842)))
+        + (c_q8 * t1964 - s_q8 * t1965);
+    let t1972 = t1969 - t1845;
+    let t1973 = p.l7 * t1845
+        + (p.ixx7 * t1834 + (t187 * t1833 - t165 * t1848 - (t166 * t1847 - t138 * t186)))
+        + (t1966 - t38 * t1969);
+    let t1974 = p.iyy7 * t1835
+        + (t166 * t1846 - t138 * t185 - (t187 * t1832 - t164 * t1848))
+        + (c_q8 * t1967 - s_q8 * t1968);
+    let t1975 = t186 * t1832 + t164 * t1847 - (t185 * t1833 + t165 * t1846)
+        - p.izz7 * t141 - p.l7 * t1844 + (s_q8 * t1967 + c_q8 * t1968 + t38 * t1963);
+    let t1976 = c_q7 * t1970 - s_q7 * t1971;
+    let t1977 = t1976 - t1828;
+    let t1978 = s_q7 * t1970 + c_q7 * t1971 - p.m6 * (t152 + (t156 + t139 * t1827));
+    let t1979 = t1972 - t1829;
+    let t1980 = t139 * t161 - t138 * t1831 - (t139 * t1830 - t138 * t160) + p.l6 * t1829
+        + (c_q7 * t1973 - s_q7 * t1974 - t37 * t1972);
+    let t1981 = p.iyy6 * t142 + (t140 * t1831 - t163) + (s_q7 * t1973 + c_q7 * t1974);
+    let t1982 = t140 * t1830 - t162 - p.izz6 * t141 - p.l6 * t1828
+        + (t1975 + t37 * t1976);
+    let t1983 = c_q6 * t1978 - t408 - (t409 + s_q6 * t1979);
+    let t1984 = t406 + s_q6 * t1978 + (c_q6 * t1979 - t407);
+    let t1985 = c_q6 * t1981 - t413 - (t414 + s_q6 * t1982);
+    let t1986 = t1980 - t36 * t1984;
+    let t1987 = t411 + s_q6 * t1981 + (c_q6 * t1982 - t412) + t36 * t1977;
+    let t1988 = c_q5 * t1977 - s_q5 * t1983;
+    let t1989 = s_q5 * t1977 + c_q5 * t1983;
+    let t1990 = s_q5 * t1986 + c_q5 * t1985;
+    let t1991 = c_q5 * t1986 - s_q5 * t1985 - t35 * t1984;
+    let t1992 = t1987 + t35 * t1988;
+    let t1993 = s_q4 * t1989 + c_q4 * t1984;
+    let t1994 = c_q4 * t1990 - s_q4 * t1992;
+    let t1995 = t1991 - t34 * t1993;
+    let t1996 = s_q4 * t1990 + c_q4 * t1992 + t34 * t1988;
+    let t1997 = c_q3 * t1988 - s_q3 * (c_q4 * t1989 - s_q4 * t1984);
+    let t1998 = p.l7 * t165;
+    let t1999 = p.m7 * (t178 - (t165 * t1998 - t182));
+    let t2000 = p.m7 * (p.l7 * t168 - t164 * t179);
+    let t2001 = p.ixx7 * t165;
+    let t2002 = p.iyy7 * t164;
+    let t2003 = c_q8 * t164;
+    let t2004 = s_q8 * t164;
+    let t2005 = dq8 * t2004 - c_q8 * t167;
+    let t2006 = s_q8 * t167 + dq8 * t2003;
+    let t2007 = t38 * t165;
+    let t2008 = t178 - (t165 * t2007 - t199);
+    let t2009 = t198 + t164 * t2007 - t177;
+    let t2010 = t38 * t168 - t164 * t196;
+    let t2011 = c_q8 * t2009 - s_q8 * t2010;
+    let t2012 = s_q8 * t2009 + c_q8 * t2010;
+    let t2013 = p.l8 * t2004;
+    let t2014 = p.l8 * t165;
+    let t2015 = p.m8 * (t2008 + p.l8 * t2006 - (t190 * t2014 - t206 * t2003));
+    let t2016 = p.m8 * (t190 * t2013 - t205 * t2003 + (t2012 + p.l8 * t168));
+    let t2017 = p.ixx8 * t165;
+    let t2018 = p.iyy8 * t2003;
+    let t2019 = p.izz8 * t2004;
+    let t2020 = c_q9 * t165;
+    let t2021 = t2020 - s_q9 * t2003;
+    let t2022 = s_q9 * t165;
+    let t2023 = t2022 + c_q9 * t2003;
+    let t2024 = c_q9 * t168 + s_q9 * t2005 - dq9 * t2023;
+    let t2025 = c_q9 * t2005 - s_q9 * t168 - dq9 * t2021;
+    let t2026 = t39 * t2004;
+    let t2027 = t39 * t165;
+    let t2028 = t2008 + t39 * t2006 - (t190 * t2027 - t223 * t2003);
+    let t2029 = t2011 + (t222 * t2004 + t191 * t2026 + (t165 * t223 + t192 * t2027));
+    let t2030 = t190 * t2026 - t222 * t2003 + (t2012 + t39 * t168);
+    let t2031 = c_q9 * t2028 + s_q9 * t2029;
+    let t2032 = c_q9 * t2029 - s_q9 * t2028;
+    let t2033 = p.l9 * t2004;
+    let t2034 = p.l9 * t2021;
+    let t2035 = p.m9 * (t2031 + p.l9 * t2006 - (t217 * t2034 - t232 * t2023));
+    let t2036 = p.m9 * (t217 * t2033 - t231 * t2023 + (t2030 + p.l9 * t2024));
+    let t2037 = p.ixx9 * t2021;
+    let t2038 = p.iyy9 * t2023;
+    let t2039 = p.izz9 * t2004;
+    let t2040 = s_q10 * t2004 - c_q10 * t2023;
+    let t2041 = s_q10 * t2023 + c_q10 * t2004;
+    let t2042 = c_q10 * t2025 + s_q10 * t2006 + dq10 * t2041;
+    let t2043 = c_q10 * t2006 - s_q10 * t2025 - dq10 * t2040;
+    let t2044 = t40 * t2004;
+    let t2045 = t40 * t2021;
+    let t2046 = t2031 + t40 * t2006 - (t217 * t2045 - t249 * t2023);
+    let t2047 = t2032 + (t248 * t2004 + t218 * t2044 + (t249 * t2021 + t216 * t2045));
+    let t2048 = t217 * t2044 - t248 * t2023 + (t2030 + t40 * t2024);
+    let t2049 = c_q10 * t2047 - s_q10 * t2048;
+    let t2050 = s_q10 * t2047 + c_q10 * t2048;
+    let t2051 = p.l10 * t2041;
+    let t2052 = p.l10 * t2021;
+    let t2053 = p.m10 * (t2046 + p.l10 * t2043 - (t258 * t2040 + t242 * t2052));
+    let t2054 = p.m10 * (t257 * t2040 + t242 * t2051 + (t2050 + p.l10 * t2024));
+    let t2055 = p.ixx10 * t2021;
+    let t2056 = p.iyy10 * t2040;
+    let t2057 = p.izz10 * t2041;
+    let t2058 = c_q11 * t2021 + s_q11 * t2040;
+    let t2059 = c_q11 * t2040 - s_q11 * t2021;
+    let t2060 = c_q11 * t2024 + s_q11 * t2042 + dq11 * t2059;
+    let t2061 = c_q11 * t2042 - s_q11 * t2024 - dq11 * t2058;
+    let t2062 = t41 * t2041;
+    let t2063 = t41 * t2021;
+    let t2064 = t2046 + t41 * t2043 - (t275 * t2040 + t242 * t2063);
+    let t2065 = t2049 + (t274 * t2041 + t243 * t2062 + (t275 * t2021 + t244 * t2063));
+    let t2066 = t274 * t2040 + t242 * t2062 + (t2050 + t41 * t2024);
+    let t2067 = c_q11 * t2064 + s_q11 * t2065;
+    let t2068 = c_q11 * t2065 - s_q11 * t2064;
+    let t2069 = p.l11 * t2041;
+    let t2070 = p.l11 * t2058;
+    let t2071 = p.m11 * (t2067 + p.l11 * t2043 - (t284 * t2059 + t269 * t2070));
+    let t2072 = p.m11 * (t283 * t2059 + t269 * t2069 + (t2066 + p.l11 * t2060));
+    let t2073 = p.ixx11 * t2058;
+    let t2074 = p.iyy11 * t2059;
+    let t2075 = p.izz11 * t2041;
+    let t2076 = c_q12 * t2059 + s_q12 * t2041;
+    let t2077 = c_q12 * t2041 - s_q12 * t2059;
+    let t2078 = c_q12 * t2043 - s_q12 * t2061 - dq12 * t2076;
+    let t2079 = t42 * t2041;
+    let t2080 = t42 * t2058;
+    let t2081 = t2068 + (t300 * t2041 + t270 * t2079 + (t301 * t2058 + t268 * t2080));
+    let t2082 = t300 * t2059 + t269 * t2079 + (t2066 + t42 * t2060);
+    let t2083 = p.l12 * t2077;
+    let t2084 = p.l12 * t2058;
+    let t2085 = p.m12
+        * (t2067 + t42 * t2043 - (t301 * t2059 + t269 * t2080) + p.l12 * t2078
+            - (t309 * t2076 + t294 * t2084));
+    let t2086 = p.m12
+        * (c_q12 * t2081 - s_q12 * t2082
+            + (t308 * t2077 + t295 * t2083 + (t309 * t2058 + t296 * t2084)));
+    let t2087 = p.m12
+        * (t308 * t2076 + t294 * t2083
+            + (s_q12 * t2081 + c_q12 * t2082 + p.l12 * t2060));
+    let t2088 = p.ixx12 * t2058;
+    let t2089 = p.iyy12 * t2076;
+    let t2090 = p.izz12 * t2077;
+    let t2091 = p.iyy12 * (c_q12 * t2061 + s_q12 * t2043 + dq12 * t2077)
+        + (t315 * t2077 + t295 * t2088 - (t317 * t2058 + t296 * t2090));
+    let t2092 = p.l12 * t2087
+        + (p.ixx12 * t2060
+            + (t317 * t2076 + t294 * t2090 - (t316 * t2077 + t295 * t2089)));
+    let t2093 = p.l12 * t2085
+        + (p.izz12 * t2078
+            + (t316 * t2058 + t296 * t2089 - (t315 * t2076 + t294 * t2088)));
+    let t2094 = s_q12 * t2086 - c_q12 * t2087;
+    let t2095 = t2071 + t2085;
+    let t2096 = p.m11
+        * (t2068 + (t283 * t2041 + t270 * t2069 + (t284 * t2058 + t268 * t2070)))
+        + (c_q12 * t2086 + s_q12 * t2087);
+    let t2097 = t2094 - t2072;
+    let t2098 = p.l11 * t2072
+        + (p.ixx11 * t2060
+            + (t291 * t2059 + t269 * t2075 - (t290 * t2041 + t270 * t2074)))
+        + (t2092 - t42 * t2094);
+    let t2099 = p.iyy11 * t2061
+        + (t289 * t2041 + t270 * t2073 - (t291 * t2058 + t268 * t2075))
+        + (c_q12 * t2091 - s_q12 * t2093);
+    let t2100 = p.l11 * t2071
+        + (p.izz11 * t2043
+            + (t290 * t2058 + t268 * t2074 - (t289 * t2059 + t269 * t2073)))
+        + (s_q12 * t2091 + c_q12 * t2093 + t42 * t2085);
+    let t2101 = c_q11 * t2095 - s_q11 * t2096;
+    let t2102 = t2053 + t2101;
+    let t2103 = p.m10
+        * (t2049 + (t257 * t2041 + t243 * t2051 + (t258 * t2021 + t244 * t2052)))
+        + (s_q11 * t2095 + c_q11 * t2096);
+    let t2104 = t2097 - t2054;
+    let t2105 = p.l10 * t2054
+        + (p.ixx10 * t2024
+            + (t265 * t2040 + t242 * t2057 - (t264 * t2041 + t243 * t2056)))
+        + (c_q11 * t2098 - s_q11 * t2099 - t41 * t2097);
+    let t2106 = p.iyy10 * t2042
+        + (t263 * t2041 + t243 * t2055 - (t265 * t2021 + t244 * t2057))
+        + (s_q11 * t2098 + c_q11 * t2099);
+    let t2107 = p.l10 * t2053
+        + (p.izz10 * t2043
+            + (t264 * t2021 + t244 * t2056 - (t263 * t2040 + t242 * t2055)))
+        + (t2100 + t41 * t2101);
+    let t2108 = s_q10 * t2103 + c_q10 * t2104;
+    let t2109 = t2035 + t2102;
+    let t2110 = p.m9
+        * (t2032 + (t231 * t2004 + t218 * t2033 + (t232 * t2021 + t216 * t2034)))
+        + (c_q10 * t2103 - s_q10 * t2104);
+    let t2111 = t2108 - t2036;
+    let t2112 = p.l9 * t2036
+        + (p.ixx9 * t2024
+            + (t217 * t2039 - t239 * t2023 - (t238 * t2004 - t218 * t2038)))
+        + (t2105 - t40 * t2108);
+    let t2113 = p.iyy9 * t2025
+        + (t237 * t2004 + t218 * t2037 - (t239 * t2021 + t216 * t2039))
+        + (c_q10 * t2106 - s_q10 * t2107);
+    let t2114 = p.l9 * t2035
+        + (p.izz9 * t2006
+            + (t238 * t2021 - t216 * t2038 - (t217 * t2037 - t237 * t2023)))
+        + (s_q10 * t2106 + c_q10 * t2107 + t40 * t2102);
+    let t2115 = c_q9 * t2109 - s_q9 * t2110;
+    let t2116 = t2015 + t2115;
+    let t2117 = p.m8
+        * (t2011 + (t205 * t2004 + t191 * t2013 + (t165 * t206 + t192 * t2014)))
+        + (s_q9 * t2109 + c_q9 * t2110);
+    let t2118 = t2111 - t2016;
+    let t2119 = p.l8 * t2016
+        + (p.ixx8 * t168 + (t190 * t2019 - t213 * t2003 - (t212 * t2004 - t191 * t2018)))
+        + (c_q9 * t2112 - s_q9 * t2113 - t39 * t2111);
+    let t2120 = p.iyy8 * t2005
+        + (t211 * t2004 + t191 * t2017 - (t165 * t213 + t192 * t2019))
+        + (s_q9 * t2112 + c_q9 * t2113);
+    let t2121 = p.l8 * t2015
+        + (p.izz8 * t2006 + (t165 * t212 - t192 * t2018 - (t190 * t2017 - t211 * t2003)))
+        + (t2114 + t39 * t2115);
+    let t2122 = s_q8 * t2117 + c_q8 * t2118;
+    let t2123 = t1999 + t2116;
+    let t2124 = p.m7 * (t181 + t164 * t1998 - t177) + (c_q8 * t2117 - s_q8 * t2118);
+    let t2125 = t2122 - t2000;
+    let t2126 = p.l7 * t2000 + (p.ixx7 * t168 + (t166 * t2002 - t189))
+        + (t2119 - t38 * t2122);
+    let t2127 = t166 * t2001 - t188 - p.iyy7 * t167 + (c_q8 * t2120 - s_q8 * t2121);
+    let t2128 = t165 * t186 - t164 * t2002 - (t165 * t2001 - t164 * t185) + p.l7 * t1999
+        + (s_q8 * t2120 + c_q8 * t2121 + t38 * t2116);
+    let t2129 = c_q7 * t2123 - t395 - (t396 + s_q7 * t2124);
+    let t2130 = t392 + s_q7 * t2123 + (c_q7 * t2124 - t393);
+    let t2131 = t397 + s_q7 * t2126 + (c_q7 * t2127 - t398);
+    let t2132 = c_q7 * t2126 - t399 - (t400 + s_q7 * t2127) - t37 * t2125;
+    let t2133 = t2128 + t37 * t2129;
+    let t2134 = c_q6 * t2130 - s_q6 * t2125;
+    let t2135 = s_q6 * t2130 + c_q6 * t2125;
+    let t2136 = c_q6 * t2131 - s_q6 * t2133;
+    let t2137 = t2132 - t36 * t2135;
+    let t2138 = s_q6 * t2131 + c_q6 * t2133 + t36 * t2129;
+    let t2139 = c_q5 * t2129 - s_q5 * t2134;
+    let t2140 = s_q5 * t2129 + c_q5 * t2134;
+    let t2141 = s_q5 * t2137 + c_q5 * t2136;
+    let t2142 = c_q5 * t2137 - s_q5 * t2136 - t35 * t2135;
+    let t2143 = t2138 + t35 * t2139;
+    let t2144 = s_q4 * t2140 + c_q4 * t2135;
+    let t2145 = c_q4 * t2141 - s_q4 * t2143;
+    let t2146 = t2142 - t34 * t2144;
+    let t2147 = s_q4 * t2141 + c_q4 * t2143 + t34 * t2139;
+    let t2148 = c_q3 * t2139 - s_q3 * (c_q4 * t2140 - s_q4 * t2135);
+    let t2149 = p.l8 * t190;
+    let t2150 = p.m8 * (p.l8 * t193 + t191 * t206);
+    let t2151 = p.m8 * (t203 + (t207 - t190 * t2149));
+    let t2152 = p.iyy8 * t191;
+    let t2153 = p.izz8 * t190;
+    let t2154 = s_q9 * t191;
+    let t2155 = c_q9 * t191;
+    let t2156 = s_q9 * t194 + dq9 * t2155;
+    let t2157 = c_q9 * t194 - dq9 * t2154;
+    let t2158 = t39 * t190;
+    let t2159 = t39 * t193 + t191 * t223;
+    let t2160 = t204 + (t225 + t191 * t2158);
+    let t2161 = t203 + (t224 - t190 * t2158);
+    let t2162 = c_q9 * t2159 + s_q9 * t2160;
+    let t2163 = s_q9 * t2159 - c_q9 * t2160;
+    let t2164 = p.l9 * t190;
+    let t2165 = p.l9 * t2154;
+    let t2166 = p.m9 * (t232 * t2155 + t217 * t2165 + (t2162 + p.l9 * t193));
+    let t2167 = p.m9 * (t231 * t2155 - t217 * t2164 + (t2161 + p.l9 * t2156));
+    let t2168 = p.ixx9 * t2154;
+    let t2169 = p.iyy9 * t2155;
+    let t2170 = p.izz9 * t190;
+    let t2171 = s_q10 * t190;
+    let t2172 = c_q10 * t2155 - t2171;
+    let t2173 = c_q10 * t190;
+    let t2174 = s_q10 * t2155 + t2173;
+    let t2175 = c_q10 * t2157 - s_q10 * t193 - dq10 * t2174;
+    let t2176 = s_q10 * t2157 + c_q10 * t193 + dq10 * t2172;
+    let t2177 = t40 * t190;
+    let t2178 = t40 * t2154;
+    let t2179 = t249 * t2155 + t217 * t2178 + (t2162 + t40 * t193);
+    let t2180 = t2163 + (t249 * t2154 + t216 * t2178 - (t190 * t248 + t218 * t2177));
+    let t2181 = t248 * t2155 - t217 * t2177 + (t2161 + t40 * t2156);
+    let t2182 = c_q10 * t2180 - s_q10 * t2181;
+    let t2183 = s_q10 * t2180 + c_q10 * t2181;
+    let t2184 = p.l10 * t2174;
+    let t2185 = p.l10 * t2154;
+    let t2186 = p.m10 * (t258 * t2172 + t242 * t2185 + (t2179 + p.l10 * t2176));
+    let t2187 = p.m10 * (t257 * t2172 - t242 * t2184 + (t2183 + p.l10 * t2156));
+    let t2188 = p.ixx10 * t2154;
+    let t2189 = p.iyy10 * t2172;
+    let t2190 = p.izz10 * t2174;
+    let t2191 = c_q11 * t2154 + s_q11 * t2172;
+    let t2192 = c_q11 * t2172 - s_q11 * t2154;
+    let t2193 = c_q11 * t2156 + s_q11 * t2175 + dq11 * t2192;
+    let t2194 = c_q11 * t2175 - s_q11 * t2156 - dq11 * t2191;
+    let t2195 = t41 * t2174;
+    let t2196 = t41 * t2154;
+    let t2197 = t275 * t2172 + t242 * t2196 + (t2179 + t41 * t2176);
+    let t2198 = t2182 + (t275 * t2154 + t244 * t2196 - (t274 * t2174 + t243 * t2195));
+    let t2199 = t274 * t2172 - t242 * t2195 + (t2183 + t41 * t2156);
+    let t2200 = s_q11 * t2198 - c_q11 * t2197;
+    let t2201 = s_q11 * t2197 + c_q11 * t2198;
+    let t2202 = p.l11 * t2174;
+    let t2203 = p.l11 * t2191;
+    let t2204 = p.m11 * (t2200 - p.l11 * t2176 - (t284 * t2192 + t269 * t2203));
+    let t2205 = p.m11 * (t283 * t2192 - t269 * t2202 + (t2199 + p.l11 * t2193));
+    let t2206 = p.ixx11 * t2191;
+    let t2207 = p.iyy11 * t2192;
+    let t2208 = p.izz11 * t2174;
+    let t2209 = c_q12 * t2192 - s_q12 * t2174;
+    let t2210 = s_q12 * t2192 + c_q12 * t2174;
+    let t2211 = s_q12 * t2194 + c_q12 * t2176 + dq12 * t2209;
+    let t2212 = t42 * t2174;
+    let t2213 = t42 * t2191;
+    let t2214 = t2201 + (t301 * t2191 + t268 * t2213 - (t300 * t2174 + t270 * t2212));
+    let t2215 = t300 * t2192 - t269 * t2212 + (t2199 + t42 * t2193);
+    let t2216 = p.l12 * t2210;
+    let t2217 = p.l12 * t2191;
+    let t2218 = p.m12
+        * (t2200 - t42 * t2176 - (t301 * t2192 + t269 * t2213) - p.l12 * t2211
+            - (t309 * t2209 + t294 * t2217));
+    let t2219 = p.m12
+        * (c_q12 * t2214 - s_q12 * t2215
+            + (t309 * t2191 + t296 * t2217 - (t308 * t2210 + t295 * t2216)));
+    let t2220 = p.m12
+        * (t308 * t2209 - t294 * t2216
+            + (s_q12 * t2214 + c_q12 * t2215 + p.l12 * t2193));
+    let t2221 = p.ixx12 * t2191;
+    let t2222 = p.iyy12 * t2209;
+    let t2223 = p.izz12 * t2210;
+    let t2224 = p.iyy12 * (c_q12 * t2194 - s_q12 * t2176 - dq12 * t2210)
+        + (t295 * t2221 - t315 * t2210 - (t317 * t2191 - t296 * t2223));
+    let t2225 = p.l12 * t2220
+        + (p.ixx12 * t2193
+            + (t317 * t2209 - t294 * t2223 - (t295 * t2222 - t316 * t2210)));
+    let t2226 = p.l12 * t2218
+        + (t316 * t2191 + t296 * t2222 - (t315 * t2209 + t294 * t2221)
+            - p.izz12 * t2211);
+    let t2227 = s_q12 * t2219 - c_q12 * t2220;
+    let t2228 = t2204 + t2218;
+    let t2229 = p.m11
+        * (t2201 + (t284 * t2191 + t268 * t2203 - (t283 * t2174 + t270 * t2202)))
+        + (c_q12 * t2219 + s_q12 * t2220);
+    let t2230 = t2227 - t2205;
+    let t2231 = p.l11 * t2205
+        + (p.ixx11 * t2193
+            + (t291 * t2192 - t269 * t2208 - (t270 * t2207 - t290 * t2174)))
+        + (t2225 - t42 * t2227);
+    let t2232 = p.iyy11 * t2194
+        + (t270 * t2206 - t289 * t2174 - (t291 * t2191 - t268 * t2208))
+        + (c_q12 * t2224 - s_q12 * t2226);
+    let t2233 = p.l11 * t2204
+        + (t290 * t2191 + t268 * t2207 - (t289 * t2192 + t269 * t2206) - p.izz11 * t2176)
+        + (s_q12 * t2224 + c_q12 * t2226 + t42 * t2218);
+    let t2234 = c_q11 * t2228 - s_q11 * t2229;
+    let t2235 = t2234 - t2186;
+    let t2236 = p.m10
+        * (t2182 + (t258 * t2154 + t244 * t2185 - (t257 * t2174 + t243 * t2184)))
+        + (s_q11 * t2228 + c_q11 * t2229);
+    let t2237 = t2230 - t2187;
+    let t2238 = p.l10 * t2187
+        + (p.ixx10 * t2156
+            + (t265 * t2172 - t242 * t2190 - (t243 * t2189 - t264 * t2174)))
+        + (c_q11 * t2231 - s_q11 * t2232 - t41 * t2230);
+    let t2239 = p.iyy10 * t2175
+        + (t243 * t2188 - t263 * t2174 - (t265 * t2154 - t244 * t2190))
+        + (s_q11 * t2231 + c_q11 * t2232);
+    let t2240 = t264 * t2154 + t244 * t2189 - (t263 * t2172 + t242 * t2188)
+        - p.izz10 * t2176 - p.l10 * t2186 + (t2233 + t41 * t2234);
+    let t2241 = s_q10 * t2236 + c_q10 * t2237;
+    let t2242 = t2235 - t2166;
+    let t2243 = p.m9
+        * (t2163 + (t232 * t2154 + t216 * t2165 - (t190 * t231 + t218 * t2164)))
+        + (c_q10 * t2236 - s_q10 * t2237);
+    let t2244 = t2241 - t2167;
+    let t2245 = p.l9 * t2167
+        + (p.ixx9 * t2156 + (t239 * t2155 - t217 * t2170 - (t218 * t2169 - t190 * t238)))
+        + (t2238 - t40 * t2241);
+    let t2246 = p.iyy9 * t2157
+        + (t218 * t2168 - t190 * t237 - (t239 * t2154 - t216 * t2170))
+        + (c_q10 * t2239 - s_q10 * t2240);
+    let t2247 = t238 * t2154 + t216 * t2169 - (t237 * t2155 + t217 * t2168)
+        - p.izz9 * t193 - p.l9 * t2166 + (s_q10 * t2239 + c_q10 * t2240 + t40 * t2235);
+    let t2248 = c_q9 * t2242 - s_q9 * t2243;
+    let t2249 = t2248 - t2150;
+    let t2250 = s_q9 * t2242 + c_q9 * t2243 - p.m8 * (t204 + (t208 + t191 * t2149));
+    let t2251 = t2244 - t2151;
+    let t2252 = t191 * t213 - t190 * t2153 - (t191 * t2152 - t190 * t212) + p.l8 * t2151
+        + (c_q9 * t2245 - s_q9 * t2246 - t39 * t2244);
+    let t2253 = p.iyy8 * t194 + (t192 * t2153 - t215) + (s_q9 * t2245 + c_q9 * t2246);
+    let t2254 = t192 * t2152 - t214 - p.izz8 * t193 - p.l8 * t2150
+        + (t2247 + t39 * t2248);
+    let t2255 = c_q8 * t2250 - t380 - (t381 + s_q8 * t2251);
+    let t2256 = t378 + s_q8 * t2250 + (c_q8 * t2251 - t379);
+    let t2257 = c_q8 * t2253 - t385 - (t386 + s_q8 * t2254);
+    let t2258 = t2252 - t38 * t2256;
+    let t2259 = t383 + s_q8 * t2253 + (c_q8 * t2254 - t384) + t38 * t2249;
+    let t2260 = c_q7 * t2249 - s_q7 * t2255;
+    let t2261 = s_q7 * t2249 + c_q7 * t2255;
+    let t2262 = s_q7 * t2258 + c_q7 * t2257;
+    let t2263 = c_q7 * t2258 - s_q7 * t2257 - t37 * t2256;
+    let t2264 = t2259 + t37 * t2260;
+    let t2265 = c_q6 * t2261 - s_q6 * t2256;
+    let t2266 = s_q6 * t2261 + c_q6 * t2256;
+    let t2267 = c_q6 * t2262 - s_q6 * t2264;
+    let t2268 = t2263 - t36 * t2266;
+    let t2269 = s_q6 * t2262 + c_q6 * t2264 + t36 * t2260;
+    let t2270 = c_q5 * t2260 - s_q5 * t2265;
+    let t2271 = s_q5 * t2260 + c_q5 * t2265;
+    let t2272 = s_q5 * t2268 + c_q5 * t2267;
+    let t2273 = c_q5 * t2268 - s_q5 * t2267 - t35 * t2266;
+    let t2274 = t2269 + t35 * t2270;
+    let t2275 = s_q4 * t2271 + c_q4 * t2266;
+    let t2276 = c_q4 * t2272 - s_q4 * t2274;
+    let t2277 = t2273 - t34 * t2275;
+    let t2278 = s_q4 * t2272 + c_q4 * t2274 + t34 * t2270;
+    let t2279 = c_q3 * t2270 - s_q3 * (c_q4 * t2271 - s_q4 * t2266);
+    let t2280 = p.l9 * t217;
+    let t2281 = p.m9 * (t230 - (t217 * t2280 - t234));
+    let t2282 = p.m9 * (p.l9 * t220 - t216 * t231);
+    let t2283 = p.ixx9 * t217;
+    let t2284 = p.iyy9 * t216;
+    let t2285 = c_q10 * t216;
+    let t2286 = s_q10 * t216;
+    let t2287 = dq10 * t2286 - c_q10 * t219;
+    let t2288 = s_q10 * t219 + dq10 * t2285;
+    let t2289 = t40 * t217;
+    let t2290 = t230 - (t217 * t2289 - t251);
+    let t2291 = t250 + t216 * t2289 - t229;
+    let t2292 = t40 * t220 - t216 * t248;
+    let t2293 = c_q10 * t2291 - s_q10 * t2292;
+    let t2294 = s_q10 * t2291 + c_q10 * t2292;
+    let t2295 = p.l10 * t2286;
+    let t2296 = p.l10 * t217;
+    let t2297 = p.m10 * (t2290 + p.l10 * t2288 - (t242 * t2296 - t258 * t2285));
+    let t2298 = p.m10 * (t242 * t2295 - t257 * t2285 + (t2294 + p.l10 * t220));
+    let t2299 = p.ixx10 * t217;
+    let t2300 = p.iyy10 * t2285;
+    let t2301 = p.izz10 * t2286;
+    let t2302 = c_q11 * t217;
+    let t2303 = t2302 - s_q11 * t2285;
+    let t2304 = s_q11 * t217;
+    let t2305 = t2304 + c_q11 * t2285;
+    let t2306 = c_q11 * t220 + s_q11 * t2287 - dq11 * t2305;
+    let t2307 = c_q11 * t2287 - s_q11 * t220 - dq11 * t2303;
+    let t2308 = t41 * t2286;
+    let t2309 = t41 * t217;
+    let t2310 = t2290 + t41 * t2288 - (t242 * t2309 - t275 * t2285);
+    let t2311 = t2293 + (t274 * t2286 + t243 * t2308 + (t217 * t275 + t244 * t2309));
+    let t2312 = t242 * t2308 - t274 * t2285 + (t2294 + t41 * t220);
+    let t2313 = c_q11 * t2310 + s_q11 * t2311;
+    let t2314 = c_q11 * t2311 - s_q11 * t2310;
+    let t2315 = p.l11 * t2286;
+    let t2316 = p.l11 * t2303;
+    let t2317 = p.m11 * (t2313 + p.l11 * t2288 - (t269 * t2316 - t284 * t2305));
+    let t2318 = p.m11 * (t269 * t2315 - t283 * t2305 + (t2312 + p.l11 * t2306));
+    let t2319 = p.ixx11 * t2303;
+    let t2320 = p.iyy11 * t2305;
+    let t2321 = p.izz11 * t2286;
+    let t2322 = s_q12 * t2286 - c_q12 * t2305;
+    let t2323 = s_q12 * t2305 + c_q12 * t2286;
+    let t2324 = c_q12 * t2288 - s_q12 * t2307 - dq12 * t2322;
+    let t2325 = t42 * t2286;
+    let t2326 = t42 * t2303;
+    let t2327 = t2314 + (t300 * t2286 + t270 * t2325 + (t301 * t2303 + t268 * t2326));
+    let t2328 = t269 * t2325 - t300 * t2305 + (t2312 + t42 * t2306);
+    let t2329 = p.l12 * t2323;
+    let t2330 = p.l12 * t2303;
+    let t2331 = p.m12
+        * (t2313 + t42 * t2288 - (t269 * t2326 - t301 * t2305) + p.l12 * t2324
+            - (t309 * t2322 + t294 * t2330));
+    let t2332 = p.m12
+        * (c_q12 * t2327 - s_q12 * t2328
+            + (t308 * t2323 + t295 * t2329 + (t309 * t2303 + t296 * t2330)));
+    let t2333 = p.m12
+        * (t308 * t2322 + t294 * t2329
+            + (s_q12 * t2327 + c_q12 * t2328 + p.l12 * t2306));
+    let t2334 = p.ixx12 * t2303;
+    let t2335 = p.iyy12 * t2322;
+    let t2336 = p.izz12 * t2323;
+    let t2337 = p.iyy12 * (c_q12 * t2307 + s_q12 * t2288 + dq12 * t2323)
+        + (t315 * t2323 + t295 * t2334 - (t317 * t2303 + t296 * t2336));
+    let t2338 = p.l12 * t2333
+        + (p.ixx12 * t2306
+            + (t317 * t2322 + t294 * t2336 - (t316 * t2323 + t295 * t2335)));
+    let t2339 = p.l12 * t2331
+        + (p.izz12 * t2324
+            + (t316 * t2303 + t296 * t2335 - (t315 * t2322 + t294 * t2334)));
+    let t2340 = s_q12 * t2332 - c_q12 * t2333;
+    let t2341 = t2317 + t2331;
+    let t2342 = p.m11
+        * (t2314 + (t283 * t2286 + t270 * t2315 + (t284 * t2303 + t268 * t2316)))
+        + (c_q12 * t2332 + s_q12 * t2333);
+    let t2343 = t2340 - t2318;
+    let t2344 = p.l11 * t2318
+        + (p.ixx11 * t2306
+            + (t269 * t2321 - t291 * t2305 - (t290 * t2286 - t270 * t2320)))
+        + (t2338 - t42 * t2340);
+    let t2345 = p.iyy11 * t2307
+        + (t289 * t2286 + t270 * t2319 - (t291 * t2303 + t268 * t2321))
+        + (c_q12 * t2337 - s_q12 * t2339);
+    let t2346 = p.l11 * t2317
+        + (p.izz11 * t2288
+            + (t290 * t2303 - t268 * t2320 - (t269 * t2319 - t289 * t2305)))
+        + (s_q12 * t2337 + c_q12 * t2339 + t42 * t2331);
+    let t2347 = c_q11 * t2341 - s_q11 * t2342;
+    let t2348 = t2297 + t2347;
+    let t2349 = p.m10
+        * (t2293 + (t257 * t2286 + t243 * t2295 + (t217 * t258 + t244 * t2296)))
+        + (s_q11 * t2341 + c_q11 * t2342);
+    let t2350 = t2343 - t2298;
+    let t2351 = p.l10 * t2298
+        + (p.ixx10 * t220
+            + (t242 * t2301 - t265 * t2285 - (t264 * t2286 - t243 * t2300)))
+        + (c_q11 * t2344 - s_q11 * t2345 - t41 * t2343);
+    let t2352 = p.iyy10 * t2287
+        + (t263 * t2286 + t243 * t2299 - (t217 * t265 + t244 * t2301))
+        + (s_q11 * t2344 + c_q11 * t2345);
+    let t2353 = p.l10 * t2297
+        + (p.izz10 * t2288
+            + (t217 * t264 - t244 * t2300 - (t242 * t2299 - t263 * t2285)))
+        + (t2346 + t41 * t2347);
+    let t2354 = s_q10 * t2349 + c_q10 * t2350;
+    let t2355 = t2281 + t2348;
+    let t2356 = p.m9 * (t233 + t216 * t2280 - t229) + (c_q10 * t2349 - s_q10 * t2350);
+    let t2357 = t2354 - t2282;
+    let t2358 = p.l9 * t2282 + (p.ixx9 * t220 + (t218 * t2284 - t241))
+        + (t2351 - t40 * t2354);
+    let t2359 = t218 * t2283 - t240 - p.iyy9 * t219 + (c_q10 * t2352 - s_q10 * t2353);
+    let t2360 = t217 * t238 - t216 * t2284 - (t217 * t2283 - t216 * t237) + p.l9 * t2281
+        + (s_q10 * t2352 + c_q10 * t2353 + t40 * t2348);
+    let t2361 = c_q9 * t2355 - t367 - (t368 + s_q9 * t2356);
+    let t2362 = t364 + s_q9 * t2355 + (c_q9 * t2356 - t365);
+    let t2363 = t369 + s_q9 * t2358 + (c_q9 * t2359 - t370);
+    let t2364 = c_q9 * t2358 - t371 - (t372 + s_q9 * t2359) - t39 * t2357;
+    let t2365 = t2360 + t39 * t2361;
+    let t2366 = c_q8 * t2362 - s_q8 * t2357;
+    let t2367 = s_q8 * t2362 + c_q8 * t2357;
+    let t2368 = c_q8 * t2363 - s_q8 * t2365;
+    let t2369 = t2364 - t38 * t2367;
+    let t2370 = s_q8 * t2363 + c_q8 * t2365 + t38 * t2361;
+    let t2371 = c_q7 * t2361 - s_q7 * t2366;
+    let t2372 = s_q7 * t2361 + c_q7 * t2366;
+    let t2373 = s_q7 * t2369 + c_q7 * t2368;
+    let t2374 = c_q7 * t2369 - s_q7 * t2368 - t37 * t2367;
+    let t2375 = t2370 + t37 * t2371;
+    let t2376 = c_q6 * t2372 - s_q6 * t2367;
+    let t2377 = s_q6 * t2372 + c_q6 * t2367;
+    let t2378 = c_q6 * t2373 - s_q6 * t2375;
+    let t2379 = t2374 - t36 * t2377;
+    let t2380 = s_q6 * t2373 + c_q6 * t2375 + t36 * t2371;
+    let t2381 = c_q5 * t2371 - s_q5 * t2376;
+    let t2382 = s_q5 * t2371 + c_q5 * t2376;
+    let t2383 = s_q5 * t2379 + c_q5 * t2378;
+    let t2384 = c_q5 * t2379 - s_q5 * t2378 - t35 * t2377;
+    let t2385 = t2380 + t35 * t2381;
+    let t2386 = s_q4 * t2382 + c_q4 * t2377;
+    let t2387 = c_q4 * t2383 - s_q4 * t2385;
+    let t2388 = t2384 - t34 * t2386;
+    let t2389 = s_q4 * t2383 + c_q4 * t2385 + t34 * t2381;
+    let t2390 = c_q3 * t2381 - s_q3 * (c_q4 * t2382 - s_q4 * t2377);
+    let t2391 = p.l10 * t242;
+    let t2392 = p.m10 * (p.l10 * t245 + t243 * t258);
+    let t2393 = p.m10 * (t255 + (t259 - t242 * t2391));
+    let t2394 = p.iyy10 * t243;
+    let t2395 = p.izz10 * t242;
+    let t2396 = s_q11 * t243;
+    let t2397 = c_q11 * t243;
+    let t2398 = s_q11 * t246 + dq11 * t2397;
+    let t2399 = c_q11 * t246 - dq11 * t2396;
+    let t2400 = t41 * t242;
+    let t2401 = t41 * t245 + t243 * t275;
+    let t2402 = t256 + (t277 + t243 * t2400);
+    let t2403 = t255 + (t276 - t242 * t2400);
+    let t2404 = c_q11 * t2401 + s_q11 * t2402;
+    let t2405 = s_q11 * t2401 - c_q11 * t2402;
+    let t2406 = p.l11 * t242;
+    let t2407 = p.l11 * t2396;
+    let t2408 = p.m11 * (t284 * t2397 + t269 * t2407 + (t2404 + p.l11 * t245));
+    let t2409 = p.m11 * (t283 * t2397 - t269 * t2406 + (t2403 + p.l11 * t2398));
+    let t2410 = p.ixx11 * t2396;
+    let t2411 = p.iyy11 * t2397;
+    let t2412 = p.izz11 * t242;
+    let t2413 = s_q12 * t242;
+    let t2414 = c_q12 * t2397 - t2413;
+    let t2415 = c_q12 * t242;
+    let t2416 = s_q12 * t2397 + t2415;
+    let t2417 = s_q12 * t2399 + c_q12 * t245 + dq12 * t2414;
+    let t2418 = t42 * t242;
+    let t2419 = t42 * t2396;
+    let t2420 = t2405 + (t301 * t2396 + t268 * t2419 - (t242 * t300 + t270 * t2418));
+    let t2421 = t300 * t2397 - t269 * t2418 + (t2403 + t42 * t2398);
+    let t2422 = p.l12 * t2416;
+    let t2423 = p.l12 * t2396;
+    let t2424 = p.m12
+        * (t309 * t2414 + t294 * t2423
+            + (t301 * t2397 + t269 * t2419 + (t2404 + t42 * t245) + p.l12 * t2417));
+    let t2425 = p.m12
+        * (c_q12 * t2420 - s_q12 * t2421
+            + (t309 * t2396 + t296 * t2423 - (t308 * t2416 + t295 * t2422)));
+    let t2426 = p.m12
+        * (t308 * t2414 - t294 * t2422
+            + (s_q12 * t2420 + c_q12 * t2421 + p.l12 * t2398));
+    let t2427 = p.ixx12 * t2396;
+    let t2428 = p.iyy12 * t2414;
+    let t2429 = p.izz12 * t2416;
+    let t2430 = p.iyy12 * (c_q12 * t2399 - s_q12 * t245 - dq12 * t2416)
+        + (t295 * t2427 - t315 * t2416 - (t317 * t2396 - t296 * t2429));
+    let t2431 = p.l12 * t2426
+        + (p.ixx12 * t2398
+            + (t317 * t2414 - t294 * t2429 - (t295 * t2428 - t316 * t2416)));
+    let t2432 = t316 * t2396 + t296 * t2428 - (t315 * t2414 + t294 * t2427)
+        - p.izz12 * t2417 - p.l12 * t2424;
+    let t2433 = s_q12 * t2425 - c_q12 * t2426;
+    let t2434 = t2408 + t2424;
+    let t2435 = p.m11
+        * (t2405 + (t284 * t2396 + t268 * t2407 - (t242 * t283 + t270 * t2406)))
+        + (c_q12 * t2425 + s_q12 * t2426);
+    let t2436 = t2433 - t2409;
+    let t2437 = p.l11 * t2409
+        + (p.ixx11 * t2398
+            + (t291 * t2397 - t269 * t2412 - (t270 * t2411 - t242 * t290)))
+        + (t2431 - t42 * t2433);
+    let t2438 = p.iyy11 * t2399
+        + (t270 * t2410 - t242 * t289 - (t291 * t2396 - t268 * t2412))
+        + (c_q12 * t2430 - s_q12 * t2432);
+    let t2439 = t290 * t2396 + t268 * t2411 - (t289 * t2397 + t269 * t2410)
+        - p.izz11 * t245 - p.l11 * t2408 + (s_q12 * t2430 + c_q12 * t2432 - t42 * t2424);
+    let t2440 = c_q11 * t2434 + s_q11 * t2435;
+    let t2441 = t2392 + t2440;
+    let t2442 = c_q11 * t2435 - s_q11 * t2434 - p.m10 * (t256 + (t260 + t243 * t2391));
+    let t2443 = t2436 - t2393;
+    let t2444 = t243 * t265 - t242 * t2395 - (t243 * t2394 - t242 * t264) + p.l10 * t2393
+        + (c_q11 * t2437 - s_q11 * t2438 - t41 * t2436);
+    let t2445 = p.iyy10 * t246 + (t244 * t2395 - t267) + (s_q11 * t2437 + c_q11 * t2438);
+    let t2446 = t244 * t2394 - t266 - p.izz10 * t245 - p.l10 * t2392
+        + (t2439 - t41 * t2440);
+    let t2447 = c_q10 * t2442 - t352 - (t353 + s_q10 * t2443);
+    let t2448 = t350 + s_q10 * t2442 + (c_q10 * t2443 - t351);
+    let t2449 = c_q10 * t2445 - t357 - (t358 + s_q10 * t2446);
+    let t2450 = t2444 - t40 * t2448;
+    let t2451 = t355 + s_q10 * t2445 + (c_q10 * t2446 - t356) - t40 * t2441;
+    let t2452 = c_q9 * t2441 + s_q9 * t2447;
+    let t2453 = c_q9 * t2447 - s_q9 * t2441;
+    let t2454 = s_q9 * t2450 + c_q9 * t2449;
+    let t2455 = c_q9 * t2450 - s_q9 * t2449 - t39 * t2448;
+    let t2456 = t2451 - t39 * t2452;
+    let t2457 = c_q8 * t2453 - s_q8 * t2448;
+    let t2458 = s_q8 * t2453 + c_q8 * t2448;
+    let t2459 = c_q8 * t2454 - s_q8 * t2456;
+    let t2460 = t2455 - t38 * t2458;
+    let t2461 = s_q8 * t2454 + c_q8 * t2456 - t38 * t2452;
+    let t2462 = c_q7 * t2452 + s_q7 * t2457;
+    let t2463 = c_q7 * t2457 - s_q7 * t2452;
+    let t2464 = s_q7 * t2460 + c_q7 * t2459;
+    let t2465 = c_q7 * t2460 - s_q7 * t2459 - t37 * t2458;
+    let t2466 = t2461 - t37 * t2462;
+    let t2467 = c_q6 * t2463 - s_q6 * t2458;
+    let t2468 = s_q6 * t2463 + c_q6 * t2458;
+    let t2469 = c_q6 * t2464 - s_q6 * t2466;
+    let t2470 = t2465 - t36 * t2468;
+    let t2471 = s_q6 * t2464 + c_q6 * t2466 - t36 * t2462;
+    let t2472 = c_q5 * t2462 + s_q5 * t2467;
+    let t2473 = c_q5 * t2467 - s_q5 * t2462;
+    let t2474 = s_q5 * t2470 + c_q5 * t2469;
+    let t2475 = c_q5 * t2470 - s_q5 * t2469 - t35 * t2468;
+    let t2476 = t2471 - t35 * t2472;
+    let t2477 = s_q4 * t2473 + c_q4 * t2468;
+    let t2478 = c_q4 * t2474 - s_q4 * t2476;
+    let t2479 = t2475 - t34 * t2477;
+    let t2480 = s_q4 * t2474 + c_q4 * t2476 - t34 * t2472;
+    let t2481 = c_q3 * t2472 + s_q3 * (c_q4 * t2473 - s_q4 * t2468);
+    let t2482 = p.l11 * t269;
+    let t2483 = p.m11 * (t282 - (t269 * t2482 - t286));
+    let t2484 = p.m11 * (p.l11 * t272 - t268 * t283);
+    let t2485 = p.ixx11 * t269;
+    let t2486 = p.iyy11 * t268;
+    let t2487 = c_q12 * t268;
+    let t2488 = s_q12 * t268;
+    let t2489 = s_q12 * t271 + dq12 * t2487;
+    let t2490 = t42 * t269;
+    let t2491 = t302 + t268 * t2490 - t281;
+    let t2492 = t42 * t272 - t268 * t300;
+    let t2493 = p.l12 * t2488;
+    let t2494 = p.l12 * t269;
+    let t2495 = p.m12
+        * (t282 - (t269 * t2490 - t303) + p.l12 * t2489 - (t294 * t2494 - t309 * t2487));
+    let t2496 = p.m12
+        * (c_q12 * t2491 - s_q12 * t2492
+            + (t308 * t2488 + t295 * t2493 + (t269 * t309 + t296 * t2494)));
+    let t2497 = p.m12
+        * (t294 * t2493 - t308 * t2487 + (s_q12 * t2491 + c_q12 * t2492 + p.l12 * t272));
+    let t2498 = p.ixx12 * t269;
+    let t2499 = p.iyy12 * t2487;
+    let t2500 = p.izz12 * t2488;
+    let t2501 = p.iyy12 * (dq12 * t2488 - c_q12 * t271)
+        + (t315 * t2488 + t295 * t2498 - (t269 * t317 + t296 * t2500));
+    let t2502 = p.l12 * t2497
+        + (p.ixx12 * t272
+            + (t294 * t2500 - t317 * t2487 - (t316 * t2488 - t295 * t2499)));
+    let t2503 = p.l12 * t2495
+        + (p.izz12 * t2489
+            + (t269 * t316 - t296 * t2499 - (t294 * t2498 - t315 * t2487)));
+    let t2504 = s_q12 * t2496 - c_q12 * t2497;
+    let t2505 = t2483 + t2495;
+    let t2506 = p.m11 * (t285 + t268 * t2482 - t281) + (c_q12 * t2496 + s_q12 * t2497);
+    let t2507 = t2504 - t2484;
+    let t2508 = p.l11 * t2484 + (p.ixx11 * t272 + (t270 * t2486 - t293))
+        + (t2502 - t42 * t2504);
+    let t2509 = t270 * t2485 - t292 - p.iyy11 * t271 + (c_q12 * t2501 - s_q12 * t2503);
+    let t2510 = t269 * t290 - t268 * t2486 - (t269 * t2485 - t268 * t289) + p.l11 * t2483
+        + (s_q12 * t2501 + c_q12 * t2503 + t42 * t2495);
+    let t2511 = c_q11 * t2505 - t339 - (t340 + s_q11 * t2506);
+    let t2512 = t336 + s_q11 * t2505 + (c_q11 * t2506 - t337);
+    let t2513 = t341 + s_q11 * t2508 + (c_q11 * t2509 - t342);
+    let t2514 = c_q11 * t2508 - t343 - (t344 + s_q11 * t2509) - t41 * t2507;
+    let t2515 = t2510 + t41 * t2511;
+    let t2516 = c_q10 * t2512 - s_q10 * t2507;
+    let t2517 = s_q10 * t2512 + c_q10 * t2507;
+    let t2518 = c_q10 * t2513 - s_q10 * t2515;
+    let t2519 = t2514 - t40 * t2517;
+    let t2520 = s_q10 * t2513 + c_q10 * t2515 + t40 * t2511;
+    let t2521 = c_q9 * t2511 - s_q9 * t2516;
+    let t2522 = s_q9 * t2511 + c_q9 * t2516;
+    let t2523 = s_q9 * t2519 + c_q9 * t2518;
+    let t2524 = c_q9 * t2519 - s_q9 * t2518 - t39 * t2517;
+    let t2525 = t2520 + t39 * t2521;
+    let t2526 = c_q8 * t2522 - s_q8 * t2517;
+    let t2527 = s_q8 * t2522 + c_q8 * t2517;
+    let t2528 = c_q8 * t2523 - s_q8 * t2525;
+    let t2529 = t2524 - t38 * t2527;
+    let t2530 = s_q8 * t2523 + c_q8 * t2525 + t38 * t2521;
+    let t2531 = c_q7 * t2521 - s_q7 * t2526;
+    let t2532 = s_q7 * t2521 + c_q7 * t2526;
+    let t2533 = s_q7 * t2529 + c_q7 * t2528;
+    let t2534 = c_q7 * t2529 - s_q7 * t2528 - t37 * t2527;
+    let t2535 = t2530 + t37 * t2531;
+    let t2536 = c_q6 * t2532 - s_q6 * t2527;
+    let t2537 = s_q6 * t2532 + c_q6 * t2527;
+    let t2538 = c_q6 * t2533 - s_q6 * t2535;
+    let t2539 = t2534 - t36 * t2537;
+    let t2540 = s_q6 * t2533 + c_q6 * t2535 + t36 * t2531;
+    let t2541 = c_q5 * t2531 - s_q5 * t2536;
+    let t2542 = s_q5 * t2531 + c_q5 * t2536;
+    let t2543 = s_q5 * t2539 + c_q5 * t2538;
+    let t2544 = c_q5 * t2539 - s_q5 * t2538 - t35 * t2537;
+    let t2545 = t2540 + t35 * t2541;
+    let t2546 = s_q4 * t2542 + c_q4 * t2537;
+    let t2547 = c_q4 * t2543 - s_q4 * t2545;
+    let t2548 = t2544 - t34 * t2546;
+    let t2549 = s_q4 * t2543 + c_q4 * t2545 + t34 * t2541;
+    let t2550 = c_q3 * t2541 - s_q3 * (c_q4 * t2542 - s_q4 * t2537);
+    let t2551 = p.l12 * t294;
+    let t2552 = p.m12 * (p.l12 * t297 + t295 * t309);
+    let t2553 = p.m12 * (t307 + (t311 + t295 * t2551));
+    let t2554 = p.m12 * (t306 + (t310 - t294 * t2551));
+    let t2555 = p.iyy12 * t295;
+    let t2556 = p.izz12 * t294;
+    let t2557 = p.iyy12 * t298 + (t296 * t2556 - t319);
+    let t2558 = t295 * t317 - t294 * t2556 - (t295 * t2555 - t294 * t316)
+        + p.l12 * t2554;
+    let t2559 = t296 * t2555 - t318 - p.izz12 * t297 - p.l12 * t2552;
+    let t2560 = t325 + s_q12 * t2554 - (t324 + c_q12 * t2553);
+    let t2561 = t322 - s_q12 * t2553 - (c_q12 * t2554 - t323);
+    let t2562 = c_q12 * t2557 - t329 - (t330 + s_q12 * t2559);
+    let t2563 = t2558 - t42 * t2561;
+    let t2564 = t327 + s_q12 * t2557 + (c_q12 * t2559 - t328) - t42 * t2552;
+    let t2565 = c_q11 * t2552 + s_q11 * t2560;
+    let t2566 = c_q11 * t2560 - s_q11 * t2552;
+    let t2567 = s_q11 * t2563 + c_q11 * t2562;
+    let t2568 = c_q11 * t2563 - s_q11 * t2562 - t41 * t2561;
+    let t2569 = t2564 - t41 * t2565;
+    let t2570 = c_q10 * t2566 - s_q10 * t2561;
+    let t2571 = s_q10 * t2566 + c_q10 * t2561;
+    let t2572 = c_q10 * t2567 - s_q10 * t2569;
+    let t2573 = t2568 - t40 * t2571;
+    let t2574 = s_q10 * t2567 + c_q10 * t2569 - t40 * t2565;
+    let t2575 = c_q9 * t2565 + s_q9 * t2570;
+    let t2576 = c_q9 * t2570 - s_q9 * t2565;
+    let t2577 = s_q9 * t2573 + c_q9 * t2572;
+    let t2578 = c_q9 * t2573 - s_q9 * t2572 - t39 * t2571;
+    let t2579 = t2574 - t39 * t2575;
+    let t2580 = c_q8 * t2576 - s_q8 * t2571;
+    let t2581 = s_q8 * t2576 + c_q8 * t2571;
+    let t2582 = c_q8 * t2577 - s_q8 * t2579;
+    let t2583 = t2578 - t38 * t2581;
+    let t2584 = s_q8 * t2577 + c_q8 * t2579 - t38 * t2575;
+    let t2585 = c_q7 * t2575 + s_q7 * t2580;
+    let t2586 = c_q7 * t2580 - s_q7 * t2575;
+    let t2587 = s_q7 * t2583 + c_q7 * t2582;
+    let t2588 = c_q7 * t2583 - s_q7 * t2582 - t37 * t2581;
+    let t2589 = t2584 - t37 * t2585;
+    let t2590 = c_q6 * t2586 - s_q6 * t2581;
+    let t2591 = s_q6 * t2586 + c_q6 * t2581;
+    let t2592 = c_q6 * t2587 - s_q6 * t2589;
+    let t2593 = t2588 - t36 * t2591;
+    let t2594 = s_q6 * t2587 + c_q6 * t2589 - t36 * t2585;
+    let t2595 = c_q5 * t2585 + s_q5 * t2590;
+    let t2596 = c_q5 * t2590 - s_q5 * t2585;
+    let t2597 = s_q5 * t2593 + c_q5 * t2592;
+    let t2598 = c_q5 * t2593 - s_q5 * t2592 - t35 * t2591;
+    let t2599 = t2594 - t35 * t2595;
+    let t2600 = s_q4 * t2596 + c_q4 * t2591;
+    let t2601 = c_q4 * t2597 - s_q4 * t2599;
+    let t2602 = t2598 - t34 * t2600;
+    let t2603 = s_q4 * t2597 + c_q4 * t2599 - t34 * t2595;
+    let t2604 = c_q3 * t2595 + s_q3 * (c_q4 * t2596 - s_q4 * t2591);
+    let t2605 = t49 + t49;
+    let t2606 = s_q2 * t2605;
+    let t2607 = p.m2 * (p.l2 * t20 + s_q2 * t55);
+    let t2608 = s_q2 * p.iyy2;
+    let t2609 = c_q2 * p.izz2;
+    let t2610 = s_q3 * t21 + t1 * dq3;
+    let t2611 = c_q3 * t21 - t0 * dq3;
+    let t2612 = c_q2 * t33;
+    let t2613 = t20 * t33 + s_q2 * t68;
+    let t2614 = c_q2 * t2605 + (c_q2 * t67 + t46 * t2612);
+    let t2615 = t2606 + (s_q2 * t67 + t45 * t2612);
+    let t2616 = s_q3 * t2614 - c_q3 * t2613;
+    let t2617 = s_q3 * t2613 + c_q3 * t2614;
+    let t2618 = c_q2 * p.l3;
+    let t2619 = p.m3 * (t2616 - p.l3 * t20 - (t1 * t77 + t22 * t62));
+    let t2620 = p.m3 * (t1 * t76 + t62 * t2618 + (t2615 + p.l3 * t2610));
+    let t2621 = t0 * p.ixx3;
+    let t2622 = t1 * p.iyy3;
+    let t2623 = c_q2 * p.izz3;
+    let t2624 = c_q4 * t2611 - s_q4 * t20 + t3 * dq4;
+    let t2625 = c_q4 * t20 + s_q4 * t2611 + t2 * dq4;
+    let t2626 = c_q2 * t34;
+    let t2627 = t0 * t34;
+    let t2628 = t2616 - t20 * t34 - (t1 * t93 + t62 * t2627);
+    let t2629 = t2617 + (c_q2 * t92 + t63 * t2626 + (t0 * t93 + t61 * t2627));
+    let t2630 = t1 * t92 + t62 * t2626 + (t2615 + t34 * t2610);
+    let t2631 = c_q4 * t2629 - s_q4 * t2630;
+    let t2632 = s_q4 * t2629 + c_q4 * t2630;
+    let t2633 = t0 * p.l4;
+    let t2634 = p.m4 * (t2628 - p.l4 * t2625 - (t2 * t102 + t86 * t2633));
+    let t2635 = p.m4 * (t2 * t101 + t23 * t86 + (t2632 + p.l4 * t2610));
+    let t2636 = t0 * p.ixx4;
+    let t2637 = t2 * p.iyy4;
+    let t2638 = t3 * p.izz4;
+    let t2639 = c_q5 * t2610 + s_q5 * t2624 + t5 * dq5;
+    let t2640 = c_q5 * t2624 - s_q5 * t2610 - t4 * dq5;
+    let t2641 = t3 * t35;
+    let t2642 = t0 * t35;
+    let t2643 = t2628 - t35 * t2625 - (t2 * t119 + t86 * t2642);
+    let t2644 = t2631 + (t3 * t118 + t87 * t2641 + (t0 * t119 + t88 * t2642));
+    let t2645 = t2 * t118 + t86 * t2641 + (t2632 + t35 * t2610);
+    let t2646 = c_q5 * t2643 + s_q5 * t2644;
+    let t2647 = c_q5 * t2644 - s_q5 * t2643;
+    let t2648 = t3 * p.l5;
+    let t2649 = p.m5 * (t2646 - p.l5 * t2625 - (t5 * t128 + t24 * t113));
+    let t2650 = p.m5 * (t5 * t127 + t113 * t2648 + (t2645 + p.l5 * t2639));
+    let t2651 = t4 * p.ixx5;
+    let t2652 = t5 * p.iyy5;
+    let t2653 = t3 * p.izz5;
+    let t2654 = c_q6 * t2640 - s_q6 * t2625 + t7 * dq6;
+    let t2655 = s_q6 * t2640 + c_q6 * t2625 + t6 * dq6;
+    let t2656 = t3 * t36;
+    let t2657 = t4 * t36;
+    let t2658 = t2646 - t36 * t2625 - (t5 * t145 + t113 * t2657);
+    let t2659 = t2647 + (t3 * t144 + t114 * t2656 + (t4 * t145 + t112 * t2657));
+    let t2660 = t5 * t144 + t113 * t2656 + (t2645 + t36 * t2639);
+    let t2661 = c_q6 * t2659 - s_q6 * t2660;
+    let t2662 = s_q6 * t2659 + c_q6 * t2660;
+    let t2663 = t4 * p.l6;
+    let t2664 = p.m6 * (t2658 - p.l6 * t2655 - (t6 * t154 + t138 * t2663));
+    let t2665 = p.m6 * (t6 * t153 + t25 * t138 + (t2662 + p.l6 * t2639));
+    let t2666 = t4 * p.ixx6;
+    let t2667 = t6 * p.iyy6;
+    let t2668 = t7 * p.izz6;
+    let t2669 = c_q7 * t2639 + s_q7 * t2654 + t9 * dq7;
+    let t2670 = c_q7 * t2654 - s_q7 * t2639 - t8 * dq7;
+    let t2671 = t7 * t37;
+    let t2672 = t4 * t37;
+    let t2673 = t2658 - t37 * t2655 - (t6 * t171 + t138 * t2672);
+    let t2674 = t2661 + (t7 * t170 + t139 * t2671 + (t4 * t171 + t140 * t2672));
+    let t2675 = t6 * t170 + t138 * t2671 + (t2662 + t37 * t2639);
+    let t2676 = c_q7 * t2673 + s_q7 * t2674;
+    let t2677 = c_q7 * t2674 - s_q7 * t2673;
+    let t2678 = t7 * p.l7;
+    let t2679 = p.m7 * (t2676 - p.l7 * t2655 - (t9 * t180 + t26 * t165));
+    let t2680 = p.m7 * (t9 * t179 + t165 * t2678 + (t2675 + p.l7 * t2669));
+    let t2681 = t8 * p.ixx7;
+    let t2682 = t9 * p.iyy7;
+    let t2683 = t7 * p.izz7;
+    let t2684 = c_q8 * t2670 - s_q8 * t2655 + t11 * dq8;
+    let t2685 = s_q8 * t2670 + c_q8 * t2655 + t10 * dq8;
+    let t2686 = t7 * t38;
+    let t2687 = t8 * t38;
+    let t2688 = t2676 - t38 * t2655 - (t9 * t197 + t165 * t2687);
+    let t2689 = t2677 + (t7 * t196 + t166 * t2686 + (t8 * t197 + t164 * t2687));
+    let t2690 = t9 * t196 + t165 * t2686 + (t2675 + t38 * t2669);
+    let t2691 = c_q8 * t2689 - s_q8 * t2690;
+    let t2692 = s_q8 * t2689 + c_q8 * t2690;
+    let t2693 = t8 * p.l8;
+    let t2694 = p.m8 * (t2688 - p.l8 * t2685 - (t10 * t206 + t190 * t2693));
+    let t2695 = p.m8 * (t10 * t205 + t27 * t190 + (t2692 + p.l8 * t2669));
+    let t2696 = t8 * p.ixx8;
+    let t2697 = t10 * p.iyy8;
+    let t2698 = t11 * p.izz8;
+    let t2699 = c_q9 * t2669 + s_q9 * t2684 + t13 * dq9;
+    let t2700 = c_q9 * t2684 - s_q9 * t2669 - t12 * dq9;
+    let t2701 = t11 * t39;
+    let t2702 = t8 * t39;
+    let t2703 = t2688 - t39 * t2685 - (t10 * t223 + t190 * t2702);
+    let t2704 = t2691 + (t11 * t222 + t191 * t2701 + (t8 * t223 + t192 * t2702));
+    let t2705 = t10 * t222 + t190 * t2701 + (t2692 + t39 * t2669);
+    let t2706 = c_q9 * t2703 + s_q9 * t2704;
+    let t2707 = c_q9 * t2704 - s_q9 * t2703;
+    let t2708 = t11 * p.l9;
+    let t2709 = p.m9 * (t2706 - p.l9 * t2685 - (t13 * t232 + t28 * t217));
+    let t2710 = p.m9 * (t13 * t231 + t217 * t2708 + (t2705 + p.l9 * t2699));
+    let t2711 = t12 * p.ixx9;
+    let t2712 = t13 * p.iyy9;
+    let t2713 = t11 * p.izz9;
+    let t2714 = c_q10 * t2700 - s_q10 * t2685 + t15 * dq10;
+    let t2715 = s_q10 * t2700 + c_q10 * t2685 + t14 * dq10;
+    let t2716 = t11 * t40;
+    let t2717 = t12 * t40;
+    let t2718 = t2706 - t40 * t2685 - (t13 * t249 + t217 * t2717);
+    let t2719 = t2707 + (t11 * t248 + t218 * t2716 + (t12 * t249 + t216 * t2717));
+    let t2720 = t13 * t248 + t217 * t2716 + (t2705 + t40 * t2699);
+    let t2721 = c_q10 * t2719 - s_q10 * t2720;
+    let t2722 = s_q10 * t2719 + c_q10 * t2720;
+    let t2723 = t12 * p.l10;
+    let t2724 = p.m10 * (t2718 - p.l10 * t2715 - (t14 * t258 + t242 * t2723));
+    let t2725 = p.m10 * (t14 * t257 + t29 * t242 + (t2722 + p.l10 * t2699));
+    let t2726 = t12 * p.ixx10;
+    let t2727 = t14 * p.iyy10;
+    let t2728 = t15 * p.izz10;
+    let t2729 = c_q11 * t2699 + s_q11 * t2714 + t17 * dq11;
+    let t2730 = c_q11 * t2714 - s_q11 * t2699 - t16 * dq11;
+    let t2731 = t15 * t41;
+    let t2732 = t12 * t41;
+    let t2733 = t2718 - t41 * t2715 - (t14 * t275 + t242 * t2732);
+    let t2734 = t2721 + (t15 * t274 + t243 * t2731 + (t12 * t275 + t244 * t2732));
+    let t2735 = t14 * t274 + t242 * t2731 + (t2722 + t41 * t2699);
+    let t2736 = c_q11 * t2733 + s_q11 * t2734;
+    let t2737 = c_q11 * t2734 - s_q11 * t2733;
+    let t2738 = t15 * p.l11;
+    let t2739 = p.m11 * (t2736 - p.l11 * t2715 - (t17 * t284 + t30 * t269));
+    let t2740 = p.m11 * (t17 * t283 + t269 * t2738 + (t2735 + p.l11 * t2729));
+    let t2741 = t16 * p.ixx11;
+    let t2742 = t17 * p.iyy11;
+    let t2743 = t15 * p.izz11;
+    let t2744 = s_q12 * t2730 + c_q12 * t2715 + t18 * dq12;
+    let t2745 = t15 * t42;
+    let t2746 = t16 * t42;
+    let t2747 = t2737 + (t15 * t300 + t270 * t2745 + (t16 * t301 + t268 * t2746));
+    let t2748 = t17 * t300 + t269 * t2745 + (t2735 + t42 * t2729);
+    let t2749 = t16 * p.l12;
+    let t2750 = p.m12
+        * (t2736 - t42 * t2715 - (t17 * t301 + t269 * t2746) - p.l12 * t2744
+            - (t18 * t309 + t294 * t2749));
+    let t2751 = p.m12
+        * (c_q12 * t2747 - s_q12 * t2748
+            + (t19 * t308 + t31 * t295 + (t16 * t309 + t296 * t2749)));
+    let t2752 = p.m12
+        * (t18 * t308 + t31 * t294 + (s_q12 * t2747 + c_q12 * t2748 + p.l12 * t2729));
+    let t2753 = t16 * p.ixx12;
+    let t2754 = t18 * p.iyy12;
+    let t2755 = t19 * p.izz12;
+    let t2756 = p.iyy12 * (c_q12 * t2730 - s_q12 * t2715 + t19 * dq12)
+        + (t19 * t315 + t295 * t2753 - (t16 * t317 + t296 * t2755));
+    let t2757 = p.l12 * t2752
+        + (p.ixx12 * t2729 + (t18 * t317 + t294 * t2755 - (t19 * t316 + t295 * t2754)));
+    let t2758 = p.l12 * t2750
+        + (t16 * t316 + t296 * t2754 - (t18 * t315 + t294 * t2753) - p.izz12 * t2744);
+    let t2759 = s_q12 * t2751 - c_q12 * t2752;
+    let t2760 = t2739 + t2750;
+    let t2761 = p.m11 * (t2737 + (t15 * t283 + t270 * t2738 + (t16 * t284 + t30 * t268)))
+        + (c_q12 * t2751 + s_q12 * t2752);
+    let t2762 = t2759 - t2740;
+    let t2763 = p.l11 * t2740
+        + (p.ixx11 * t2729 + (t17 * t291 + t269 * t2743 - (t15 * t290 + t270 * t2742)))
+        + (t2757 - t42 * t2759);
+    let t2764 = p.iyy11 * t2730
+        + (t15 * t289 + t270 * t2741 - (t16 * t291 + t268 * t2743))
+        + (c_q12 * t2756 - s_q12 * t2758);
+    let t2765 = p.l11 * t2739
+        + (t16 * t290 + t268 * t2742 - (t17 * t289 + t269 * t2741) - p.izz11 * t2715)
+        + (s_q12 * t2756 + c_q12 * t2758 + t42 * t2750);
+    let t2766 = c_q11 * t2760 - s_q11 * t2761;
+    let t2767 = t2724 + t2766;
+    let t2768 = p.m10 * (t2721 + (t15 * t257 + t29 * t243 + (t12 * t258 + t244 * t2723)))
+        + (s_q11 * t2760 + c_q11 * t2761);
+    let t2769 = t2762 - t2725;
+    let t2770 = p.l10 * t2725
+        + (p.ixx10 * t2699 + (t14 * t265 + t242 * t2728 - (t15 * t264 + t243 * t2727)))
+        + (c_q11 * t2763 - s_q11 * t2764 - t41 * t2762);
+    let t2771 = p.iyy10 * t2714
+        + (t15 * t263 + t243 * t2726 - (t12 * t265 + t244 * t2728))
+        + (s_q11 * t2763 + c_q11 * t2764);
+    let t2772 = p.l10 * t2724
+        + (t12 * t264 + t244 * t2727 - (t14 * t263 + t242 * t2726) - p.izz10 * t2715)
+        + (t2765 + t41 * t2766);
+    let t2773 = s_q10 * t2768 + c_q10 * t2769;
+    let t2774 = t2709 + t2767;
+    let t2775 = p.m9 * (t2707 + (t11 * t231 + t218 * t2708 + (t12 * t232 + t28 * t216)))
+        + (c_q10 * t2768 - s_q10 * t2769);
+    let t2776 = t2773 - t2710;
+    let t2777 = p.l9 * t2710
+        + (p.ixx9 * t2699 + (t13 * t239 + t217 * t2713 - (t11 * t238 + t218 * t2712)))
+        + (t2770 - t40 * t2773);
+    let t2778 = p.iyy9 * t2700
+        + (t11 * t237 + t218 * t2711 - (t12 * t239 + t216 * t2713))
+        + (c_q10 * t2771 - s_q10 * t2772);
+    let t2779 = p.l9 * t2709
+        + (t12 * t238 + t216 * t2712 - (t13 * t237 + t217 * t2711) - p.izz9 * t2685)
+        + (s_q10 * t2771 + c_q10 * t2772 + t40 * t2767);
+    let t2780 = c_q9 * t2774 - s_q9 * t2775;
+    let t2781 = t2694 + t2780;
+    let t2782 = p.m8 * (t2691 + (t11 * t205 + t27 * t191 + (t8 * t206 + t192 * t2693)))
+        + (s_q9 * t2774 + c_q9 * t2775);
+    let t2783 = t2776 - t2695;
+    let t2784 = p.l8 * t2695
+        + (p.ixx8 * t2669 + (t10 * t213 + t190 * t2698 - (t11 * t212 + t191 * t2697)))
+        + (c_q9 * t2777 - s_q9 * t2778 - t39 * t2776);
+    let t2785 = p.iyy8 * t2684 + (t11 * t211 + t191 * t2696 - (t8 * t213 + t192 * t2698))
+        + (s_q9 * t2777 + c_q9 * t2778);
+    let t2786 = p.l8 * t2694
+        + (t8 * t212 + t192 * t2697 - (t10 * t211 + t190 * t2696) - p.izz8 * t2685)
+        + (t2779 + t39 * t2780);
+    let t2787 = s_q8 * t2782 + c_q8 * t2783;
+    let t2788 = t2679 + t2781;
+    let t2789 = p.m7 * (t2677 + (t7 * t179 + t166 * t2678 + (t8 * t180 + t26 * t164)))
+        + (c_q8 * t2782 - s_q8 * t2783);
+    let t2790 = t2787 - t2680;
+    let t2791 = p.l7 * t2680
+        + (p.ixx7 * t2669 + (t9 * t187 + t165 * t2683 - (t7 * t186 + t166 * t2682)))
+        + (t2784 - t38 * t2787);
+    let t2792 = p.iyy7 * t2670 + (t7 * t185 + t166 * t2681 - (t8 * t187 + t164 * t2683))
+        + (c_q8 * t2785 - s_q8 * t2786);
+    let t2793 = p.l7 * t2679
+        + (t8 * t186 + t164 * t2682 - (t9 * t185 + t165 * t2681) - p.izz7 * t2655)
+        + (s_q8 * t2785 + c_q8 * t2786 + t38 * t2781);
+    let t2794 = c_q7 * t2788 - s_q7 * t2789;
+    let t2795 = t2664 + t2794;
+    let t2796 = p.m6 * (t2661 + (t7 * t153 + t25 * t139 + (t4 * t154 + t140 * t2663)))
+        + (s_q7 * t2788 + c_q7 * t2789);
+    let t2797 = t2790 - t2665;
+    let t2798 = p.l6 * t2665
+        + (p.ixx6 * t2639 + (t6 * t161 + t138 * t2668 - (t7 * t160 + t139 * t2667)))
+        + (c_q7 * t2791 - s_q7 * t2792 - t37 * t2790);
+    let t2799 = p.iyy6 * t2654 + (t7 * t159 + t139 * t2666 - (t4 * t161 + t140 * t2668))
+        + (s_q7 * t2791 + c_q7 * t2792);
+    let t2800 = p.l6 * t2664
+        + (t4 * t160 + t140 * t2667 - (t6 * t159 + t138 * t2666) - p.izz6 * t2655)
+        + (t2793 + t37 * t2794);
+    let t2801 = s_q6 * t2796 + c_q6 * t2797;
+    let t2802 = t2649 + t2795;
+    let t2803 = p.m5 * (t2647 + (t3 * t127 + t114 * t2648 + (t4 * t128 + t24 * t112)))
+        + (c_q6 * t2796 - s_q6 * t2797);
+    let t2804 = t2801 - t2650;
+    let t2805 = p.l5 * t2650
+        + (p.ixx5 * t2639 + (t5 * t135 + t113 * t2653 - (t3 * t134 + t114 * t2652)))
+        + (t2798 - t36 * t2801);
+    let t2806 = p.iyy5 * t2640 + (t3 * t133 + t114 * t2651 - (t4 * t135 + t112 * t2653))
+        + (c_q6 * t2799 - s_q6 * t2800);
+    let t2807 = p.l5 * t2649
+        + (t4 * t134 + t112 * t2652 - (t5 * t133 + t113 * t2651) - p.izz5 * t2625)
+        + (s_q6 * t2799 + c_q6 * t2800 + t36 * t2795);
+    let t2808 = c_q5 * t2802 - s_q5 * t2803;
+    let t2809 = t2634 + t2808;
+    let t2810 = p.m4 * (t2631 + (t3 * t101 + t23 * t87 + (t0 * t102 + t88 * t2633)))
+        + (s_q5 * t2802 + c_q5 * t2803);
+    let t2811 = t2804 - t2635;
+    let t2812 = p.l4 * t2635
+        + (p.ixx4 * t2610 + (t2 * t109 + t86 * t2638 - (t3 * t108 + t87 * t2637)))
+        + (c_q5 * t2805 - s_q5 * t2806 - t35 * t2804);
+    let t2813 = p.iyy4 * t2624 + (t3 * t107 + t87 * t2636 - (t0 * t109 + t88 * t2638))
+        + (s_q5 * t2805 + c_q5 * t2806);
+    let t2814 = p.l4 * t2634
+        + (t0 * t108 + t88 * t2637 - (t2 * t107 + t86 * t2636) - p.izz4 * t2625)
+        + (t2807 + t35 * t2808);
+    let t2815 = s_q4 * t2810 + c_q4 * t2811;
+    let t2816 = p.l3 * t2620
+        + (p.ixx3 * t2610 + (t1 * t83 + t62 * t2623 - (c_q2 * t82 + t63 * t2622)))
+        + (t2812 - t34 * t2815);
+    let t2817 = p.iyy3 * t2611 + (c_q2 * t81 + t63 * t2621 - (t0 * t83 + t61 * t2623))
+        + (c_q4 * t2813 - s_q4 * t2814);
+    let t2818 = p.l3 * t2619
+        + (t0 * t82 + t61 * t2622 - (t1 * t81 + t62 * t2621) - t20 * p.izz3)
+        + (s_q4 * t2813 + c_q4 * t2814 + t34 * t2809);
+    let t2819 = c_q3 * (t2619 + t2809)
+        - s_q3
+            * (p.m3 * (t2617 + (c_q2 * t76 + t63 * t2618 + (t0 * t77 + t22 * t61)))
+                + (c_q4 * t2810 - s_q4 * t2811));
+    let t2820 = p.m2 * (t950 + t950);
+    let t2821 = t954 - s_q3 * dq3;
+    let t2822 = t955 - c_q3 * dq3;
+    let t2823 = t68 + t68;
+    let t2824 = t958 + t958;
+    let t2825 = s_q3 * t2823 - c_q3 * t2824;
+    let t2826 = s_q3 * t2824 + c_q3 * t2823;
+    let t2827 = c_q3 * p.l3;
+    let t2828 = p.m3 * (t2825 - t964 - (t62 * t2827 - s_q3 * t77));
+    let t2829 = p.m3 * (p.l3 * t2821 - s_q3 * t76);
+    let t2830 = c_q3 * p.ixx3;
+    let t2831 = s_q3 * p.iyy3;
+    let t2832 = s_q3 * c_q4;
+    let t2833 = s_q3 * s_q4;
+    let t2834 = c_q4 * t2822 - t971 + dq4 * t2833;
+    let t2835 = dq4 * t2832 - (t973 + s_q4 * t2822);
+    let t2836 = c_q3 * t34;
+    let t2837 = t2825 - t977 - (t62 * t2836 - s_q3 * t93);
+    let t2838 = t2826 + (c_q3 * t93 + t61 * t2836);
+    let t2839 = t34 * t2821 - s_q3 * t92;
+    let t2840 = c_q4 * t2838 - s_q4 * t2839;
+    let t2841 = s_q4 * t2838 + c_q4 * t2839;
+    let t2842 = p.l4 * t2833;
+    let t2843 = c_q3 * p.l4;
+    let t2844 = p.m4 * (t2837 + p.l4 * t2835 - (t86 * t2843 - t102 * t2832));
+    let t2845 = p.m4 * (t86 * t2842 - t101 * t2832 + (t2841 + p.l4 * t2821));
+    let t2846 = c_q3 * p.ixx4;
+    let t2847 = p.iyy4 * t2832;
+    let t2848 = p.izz4 * t2833;
+    let t2849 = c_q3 * c_q5 - s_q5 * t2832;
+    let t2850 = c_q3 * s_q5 + c_q5 * t2832;
+    let t2851 = c_q5 * t2821 + s_q5 * t2834 - dq5 * t2850;
+    let t2852 = c_q5 * t2834 - s_q5 * t2821 - dq5 * t2849;
+    let t2853 = t35 * t2833;
+    let t2854 = c_q3 * t35;
+    let t2855 = t2837 + t35 * t2835 - (t86 * t2854 - t119 * t2832);
+    let t2856 = t2840 + (t118 * t2833 + t87 * t2853 + (c_q3 * t119 + t88 * t2854));
+    let t2857 = t86 * t2853 - t118 * t2832 + (t2841 + t35 * t2821);
+    let t2858 = c_q5 * t2855 + s_q5 * t2856;
+    let t2859 = c_q5 * t2856 - s_q5 * t2855;
+    let t2860 = p.l5 * t2833;
+    let t2861 = p.l5 * t2849;
+    let t2862 = p.m5 * (t2858 + p.l5 * t2835 - (t113 * t2861 - t128 * t2850));
+    let t2863 = p.m5 * (t113 * t2860 - t127 * t2850 + (t2857 + p.l5 * t2851));
+    let t2864 = p.ixx5 * t2849;
+    let t2865 = p.iyy5 * t2850;
+    let t2866 = p.izz5 * t2833;
+    let t2867 = s_q6 * t2833 - c_q6 * t2850;
+    let t2868 = s_q6 * t2850 + c_q6 * t2833;
+    let t2869 = c_q6 * t2852 + s_q6 * t2835 + dq6 * t2868;
+    let t2870 = c_q6 * t2835 - s_q6 * t2852 - dq6 * t2867;
+    let t2871 = t36 * t2833;
+    let t2872 = t36 * t2849;
+    let t2873 = t2858 + t36 * t2835 - (t113 * t2872 - t145 * t2850);
+    let t2874 = t2859 + (t144 * t2833 + t114 * t2871 + (t145 * t2849 + t112 * t2872));
+    let t2875 = t113 * t2871 - t144 * t2850 + (t2857 + t36 * t2851);
+    let t2876 = c_q6 * t2874 - s_q6 * t2875;
+    let t2877 = s_q6 * t2874 + c_q6 * t2875;
+    let t2878 = p.l6 * t2868;
+    let t2879 = p.l6 * t2849;
+    let t2880 = p.m6 * (t2873 + p.l6 * t2870 - (t154 * t2867 + t138 * t2879));
+    let t2881 = p.m6 * (t153 * t2867 + t138 * t2878 + (t2877 + p.l6 * t2851));
+    let t2882 = p.ixx6 * t2849;
+    let t2883 = p.iyy6 * t2867;
+    let t2884 = p.izz6 * t2868;
+    let t2885 = c_q7 * t2849 + s_q7 * t2867;
+    let t2886 = c_q7 * t2867 - s_q7 * t2849;
+    let t2887 = c_q7 * t2851 + s_q7 * t2869 + dq7 * t2886;
+    let t2888 = c_q7 * t2869 - s_q7 * t2851 - dq7 * t2885;
+    let t2889 = t37 * t2868;
+    let t2890 = t37 * t2849;
+    let t2891 = t2873 + t37 * t2870 - (t171 * t2867 + t138 * t2890);
+    let t2892 = t2876 + (t170 * t2868 + t139 * t2889 + (t171 * t2849 + t140 * t2890));
+    let t2893 = t170 * t2867 + t138 * t2889 + (t2877 + t37 * t2851);
+    let t2894 = c_q7 * t2891 + s_q7 * t2892;
+    let t2895 = c_q7 * t2892 - s_q7 * t2891;
+    let t2896 = p.l7 * t2868;
+    let t2897 = p.l7 * t2885;
+    let t2898 = p.m7 * (t2894 + p.l7 * t2870 - (t180 * t2886 + t165 * t2897));
+    let t2899 = p.m7 * (t179 * t2886 + t165 * t2896 + (t2893 + p.l7 * t2887));
+    let t2900 = p.ixx7 * t2885;
+    let t2901 = p.iyy7 * t2886;
+    let t2902 = p.izz7 * t2868;
+    let t2903 = c_q8 * t2886 + s_q8 * t2868;
+    let t2904 = c_q8 * t2868 - s_q8 * t2886;
+    let t2905 = c_q8 * t2888 + s_q8 * t2870 + dq8 * t2904;
+    let t2906 = c_q8 * t2870 - s_q8 * t2888 - dq8 * t2903;
+    let t2907 = t38 * t2868;
+    let t2908 = t38 * t2885;
+    let t2909 = t2894 + t38 * t2870 - (t197 * t2886 + t165 * t2908);
+    let t2910 = t2895 + (t196 * t2868 + t166 * t2907 + (t197 * t2885 + t164 * t2908));
+    let t2911 = t196 * t2886 + t165 * t2907 + (t2893 + t38 * t2887);
+    let t2912 = c_q8 * t2910 - s_q8 * t2911;
+    let t2913 = s_q8 * t2910 + c_q8 * t2911;
+    let t2914 = p.l8 * t2904;
+    let t2915 = p.l8 * t2885;
+    let t2916 = p.m8 * (t2909 + p.l8 * t2906 - (t206 * t2903 + t190 * t2915));
+    let t2917 = p.m8 * (t205 * t2903 + t190 * t2914 + (t2913 + p.l8 * t2887));
+    let t2918 = p.ixx8 * t2885;
+    let t2919 = p.iyy8 * t2903;
+    let t2920 = p.izz8 * t2904;
+    let t2921 = c_q9 * t2885 + s_q9 * t2903;
+    let t2922 = c_q9 * t2903 - s_q9 * t2885;
+    let t2923 = c_q9 * t2887 + s_q9 * t2905 + dq9 * t2922;
+    let t2924 = c_q9 * t2905 - s_q9 * t2887 - dq9 * t2921;
+    let t2925 = t39 * t2904;
+    let t2926 = t39 * t2885;
+    let t2927 = t2909 + t39 * t2906 - (t223 * t2903 + t190 * t2926);
+    let t2928 = t2912 + (t222 * t2904 + t191 * t2925 + (t223 * t2885 + t192 * t2926));
+    let t2929 = t222 * t2903 + t190 * t2925 + (t2913 + t39 * t2887);
+    let t2930 = c_q9 * t2927 + s_q9 * t2928;
+    let t2931 = c_q9 * t2928 - s_q9 * t2927;
+    let t2932 = p.l9 * t2904;
+    let t2933 = p.l9 * t2921;
+    let t2934 = p.m9 * (t2930 + p.l9 * t2906 - (t232 * t2922 + t217 * t2933));
+    let t2935 = p.m9 * (t231 * t2922 + t217 * t2932 + (t2929 + p.l9 * t2923));
+    let t2936 = p.ixx9 * t2921;
+    let t2937 = p.iyy9 * t2922;
+    let t2938 = p.izz9 * t2904;
+    let t2939 = c_q10 * t2922 + s_q10 * t2904;
+    let t2940 = c_q10 * t2904 - s_q10 * t2922;
+    let t2941 = c_q10 * t2924 + s_q10 * t2906 + dq10 * t2940;
+    let t2942 = c_q10 * t2906 - s_q10 * t2924 - dq10 * t2939;
+    let t2943 = t40 * t2904;
+    let t2944 = t40 * t2921;
+    let t2945 = t2930 + t40 * t2906 - (t249 * t2922 + t217 * t2944);
+    let t2946 = t2931 + (t248 * t2904 + t218 * t2943 + (t249 * t2921 + t216 * t2944));
+    let t2947 = t248 * t2922 + t217 * t2943 + (t2929 + t40 * t2923);
+    let t2948 = c_q10 * t2946 - s_q10 * t2947;
+    let t2949 = s_q10 * t2946 + c_q10 * t2947;
+    let t2950 = p.l10 * t2940;
+    let t2951 = p.l10 * t2921;
+    let t2952 = p.m10 * (t2945 + p.l10 * t2942 - (t258 * t2939 + t242 * t2951));
+    let t2953 = p.m10 * (t257 * t2939 + t242 * t2950 + (t2949 + p.l10 * t2923));
+    let t2954 = p.ixx10 * t2921;
+    let t2955 = p.iyy10 * t2939;
+    let t2956 = p.izz10 * t2940;
+    let t2957 = c_q11 * t2921 + s_q11 * t2939;
+    let t2958 = c_q11 * t2939 - s_q11 * t2921;
+    let t2959 = c_q11 * t2923 + s_q11 * t2941 + dq11 * t2958;
+    let t2960 = c_q11 * t2941 - s_q11 * t2923 - dq11 * t2957;
+    let t2961 = t41 * t2940;
+    let t2962 = t41 * t2921;
+    let t2963 = t2945 + t41 * t2942 - (t275 * t2939 + t242 * t2962);
+    let t2964 = t2948 + (t274 * t2940 + t243 * t2961 + (t275 * t2921 + t244 * t2962));
+    let t2965 = t274 * t2939 + t242 * t2961 + (t2949 + t41 * t2923);
+    let t2966 = c_q11 * t2963 + s_q11 * t2964;
+    let t2967 = c_q11 * t2964 - s_q11 * t2963;
+    let t2968 = p.l11 * t2940;
+    let t2969 = p.l11 * t2957;
+    let t2970 = p.m11 * (t2966 + p.l11 * t2942 - (t284 * t2958 + t269 * t2969));
+    let t2971 = p.m11 * (t283 * t2958 + t269 * t2968 + (t2965 + p.l11 * t2959));
+    let t2972 = p.ixx11 * t2957;
+    let t2973 = p.iyy11 * t2958;
+    let t2974 = p.izz11 * t2940;
+    let t2975 = c_q12 * t2958 + s_q12 * t2940;
+    let t2976 = c_q12 * t2940 - s_q12 * t2958;
+    let t2977 = c_q12 * t2942 - s_q12 * t2960 - dq12 * t2975;
+    let t2978 = t42 * t2940;
+    let t2979 = t42 * t2957;
+    let t2980 = t2967 + (t300 * t2940 + t270 * t2978 + (t301 * t2957 + t268 * t2979));
+    let t2981 = t300 * t2958 + t269 * t2978 + (t2965 + t42 * t2959);
+    let t2982 = p.l12 * t2976;
+    let t2983 = p.l12 * t2957;
+    let t2984 = p.m12
+        * (t2966 + t42 * t2942 - (t301 * t2958 + t269 * t2979) + p.l12 * t2977
+            - (t309 * t2975 + t294 * t2983));
+    let t2985 = p.m12
+        * (c_q12 * t2980 - s_q12 * t2981
+            + (t308 * t2976 + t295 * t2982 + (t309 * t2957 + t296 * t2983)));
+    let t2986 = p.m12
+        * (t308 * t2975 + t294 * t2982
+            + (s_q12 * t2980 + c_q12 * t2981 + p.l12 * t2959));
+    let t2987 = p.ixx12 * t2957;
+    let t2988 = p.iyy12 * t2975;
+    let t2989 = p.izz12 * t2976;
+    let t2990 = p.iyy12 * (c_q12 * t2960 + s_q12 * t2942 + dq12 * t2976)
+        + (t315 * t2976 + t295 * t2987 - (t317 * t2957 + t296 * t2989));
+    let t2991 = p.l12 * t2986
+        + (p.ixx12 * t2959
+            + (t317 * t2975 + t294 * t2989 - (t316 * t2976 + t295 * t2988)));
+    let t2992 = p.l12 * t2984
+        + (p.izz12 * t2977
+            + (t316 * t2957 + t296 * t2988 - (t315 * t2975 + t294 * t2987)));
+    let t2993 = s_q12 * t2985 - c_q12 * t2986;
+    let t2994 = t2970 + t2984;
+    let t2995 = p.m11
+        * (t2967 + (t283 * t2940 + t270 * t2968 + (t284 * t2957 + t268 * t2969)))
+        + (c_q12 * t2985 + s_q12 * t2986);
+    let t2996 = t2993 - t2971;
+    let t2997 = p.l11 * t2971
+        + (p.ixx11 * t2959
+            + (t291 * t2958 + t269 * t2974 - (t290 * t2940 + t270 * t2973)))
+        + (t2991 - t42 * t2993);
+    let t2998 = p.iyy11 * t2960
+        + (t289 * t2940 + t270 * t2972 - (t291 * t2957 + t268 * t2974))
+        + (c_q12 * t2990 - s_q12 * t2992);
+    let t2999 = p.l11 * t2970
+        + (p.izz11 * t2942
+            + (t290 * t2957 + t268 * t2973 - (t289 * t2958 + t269 * t2972)))
+        + (s_q12 * t2990 + c_q12 * t2992 + t42 * t2984);
+    let t3000 = c_q11 * t2994 - s_q11 * t2995;
+    let t3001 = t2952 + t3000;
+    let t3002 = p.m10
+        * (t2948 + (t257 * t2940 + t243 * t2950 + (t258 * t2921 + t244 * t2951)))
+        + (s_q11 * t2994 + c_q11 * t2995);
+    let t3003 = t2996 - t2953;
+    let t3004 = p.l10 * t2953
+        + (p.ixx10 * t2923
+            + (t265 * t2939 + t242 * t2956 - (t264 * t2940 + t243 * t2955)))
+        + (c_q11 * t2997 - s_q11 * t2998 - t41 * t2996);
+    let t3005 = p.iyy10 * t2941
+        + (t263 * t2940 + t243 * t2954 - (t265 * t2921 + t244 * t2956))
+        + (s_q11 * t2997 + c_q11 * t2998);
+    let t3006 = p.l10 * t2952
+        + (p.izz10 * t2942
+            + (t264 * t2921 + t244 * t2955 - (t263 * t2939 + t242 * t2954)))
+        + (t2999 + t41 * t3000);
+    let t3007 = s_q10 * t3002 + c_q10 * t3003;
+    let t3008 = t2934 + t3001;
+    let t3009 = p.m9
+        * (t2931 + (t231 * t2904 + t218 * t2932 + (t232 * t2921 + t216 * t2933)))
+        + (c_q10 * t3002 - s_q10 * t3003);
+    let t3010 = t3007 - t2935;
+    let t3011 = p.l9 * t2935
+        + (p.ixx9 * t2923
+            + (t239 * t2922 + t217 * t2938 - (t238 * t2904 + t218 * t2937)))
+        + (t3004 - t40 * t3007);
+    let t3012 = p.iyy9 * t2924
+        + (t237 * t2904 + t218 * t2936 - (t239 * t2921 + t216 * t2938))
+        + (c_q10 * t3005 - s_q10 * t3006);
+    let t3013 = p.l9 * t2934
+        + (p.izz9 * t2906
+            + (t238 * t2921 + t216 * t2937 - (t237 * t2922 + t217 * t2936)))
+        + (s_q10 * t3005 + c_q10 * t3006 + t40 * t3001);
+    let t3014 = c_q9 * t3008 - s_q9 * t3009;
+    let t3015 = t2916 + t3014;
+    let t3016 = p.m8
+        * (t2912 + (t205 * t2904 + t191 * t2914 + (t206 * t2885 + t192 * t2915)))
+        + (s_q9 * t3008 + c_q9 * t3009);
+    let t3017 = t3010 - t2917;
+    let t3018 = p.l8 * t2917
+        + (p.ixx8 * t2887
+            + (t213 * t2903 + t190 * t2920 - (t212 * t2904 + t191 * t2919)))
+        + (c_q9 * t3011 - s_q9 * t3012 - t39 * t3010);
+    let t3019 = p.iyy8 * t2905
+        + (t211 * t2904 + t191 * t2918 - (t213 * t2885 + t192 * t2920))
+        + (s_q9 * t3011 + c_q9 * t3012);
+    let t3020 = p.l8 * t2916
+        + (p.izz8 * t2906
+            + (t212 * t2885 + t192 * t2919 - (t211 * t2903 + t190 * t2918)))
+        + (t3013 + t39 * t3014);
+    let t3021 = s_q8 * t3016 + c_q8 * t3017;
+    let t3022 = t2898 + t3015;
+    let t3023 = p.m7
+        * (t2895 + (t179 * t2868 + t166 * t2896 + (t180 * t2885 + t164 * t2897)))
+        + (c_q8 * t3016 - s_q8 * t3017);
+    let t3024 = t3021 - t2899;
+    let t3025 = p.l7 * t2899
+        + (p.ixx7 * t2887
+            + (t187 * t2886 + t165 * t2902 - (t186 * t2868 + t166 * t2901)))
+        + (t3018 - t38 * t3021);
+    let t3026 = p.iyy7 * t2888
+        + (t185 * t2868 + t166 * t2900 - (t187 * t2885 + t164 * t2902))
+        + (c_q8 * t3019 - s_q8 * t3020);
+    let t3027 = p.l7 * t2898
+        + (p.izz7 * t2870
+            + (t186 * t2885 + t164 * t2901 - (t185 * t2886 + t165 * t2900)))
+        + (s_q8 * t3019 + c_q8 * t3020 + t38 * t3015);
+    let t3028 = c_q7 * t3022 - s_q7 * t3023;
+    let t3029 = t2880 + t3028;
+    let t3030 = p.m6
+        * (t2876 + (t153 * t2868 + t139 * t2878 + (t154 * t2849 + t140 * t2879)))
+        + (s_q7 * t3022 + c_q7 * t3023);
+    let t3031 = t3024 - t2881;
+    let t3032 = p.l6 * t2881
+        + (p.ixx6 * t2851
+            + (t161 * t2867 + t138 * t2884 - (t160 * t2868 + t139 * t2883)))
+        + (c_q7 * t3025 - s_q7 * t3026 - t37 * t3024);
+    let t3033 = p.iyy6 * t2869
+        + (t159 * t2868 + t139 * t2882 - (t161 * t2849 + t140 * t2884))
+        + (s_q7 * t3025 + c_q7 * t3026);
+    let t3034 = p.l6 * t2880
+        + (p.izz6 * t2870
+            + (t160 * t2849 + t140 * t2883 - (t159 * t2867 + t138 * t2882)))
+        + (t3027 + t37 * t3028);
+    let t3035 = s_q6 * t3030 + c_q6 * t3031;
+    let t3036 = t2862 + t3029;
+    let t3037 = p.m5
+        * (t2859 + (t127 * t2833 + t114 * t2860 + (t128 * t2849 + t112 * t2861)))
+        + (c_q6 * t3030 - s_q6 * t3031);
+    let t3038 = t3035 - t2863;
+    let t3039 = p.l5 * t2863
+        + (p.ixx5 * t2851
+            + (t113 * t2866 - t135 * t2850 - (t134 * t2833 - t114 * t2865)))
+        + (t3032 - t36 * t3035);
+    let t3040 = p.iyy5 * t2852
+        + (t133 * t2833 + t114 * t2864 - (t135 * t2849 + t112 * t2866))
+        + (c_q6 * t3033 - s_q6 * t3034);
+    let t3041 = p.l5 * t2862
+        + (p.izz5 * t2835
+            + (t134 * t2849 - t112 * t2865 - (t113 * t2864 - t133 * t2850)))
+        + (s_q6 * t3033 + c_q6 * t3034 + t36 * t3029);
+    let t3042 = c_q5 * t3036 - s_q5 * t3037;
+    let t3043 = t2844 + t3042;
+    let t3044 = p.m4
+        * (t2840 + (t101 * t2833 + t87 * t2842 + (c_q3 * t102 + t88 * t2843)))
+        + (s_q5 * t3036 + c_q5 * t3037);
+    let t3045 = t3038 - t2845;
+    let t3046 = p.l4 * t2845
+        + (p.ixx4 * t2821 + (t86 * t2848 - t109 * t2832 - (t108 * t2833 - t87 * t2847)))
+        + (c_q5 * t3039 - s_q5 * t3040 - t35 * t3038);
+    let t3047 = p.iyy4 * t2834
+        + (t107 * t2833 + t87 * t2846 - (c_q3 * t109 + t88 * t2848))
+        + (s_q5 * t3039 + c_q5 * t3040);
+    let t3048 = p.l4 * t2844
+        + (p.izz4 * t2835 + (c_q3 * t108 - t88 * t2847 - (t86 * t2846 - t107 * t2832)))
+        + (t3041 + t35 * t3042);
+    let t3049 = s_q4 * t3044 + c_q4 * t3045;
+    let t3050 = p.l3 * t2829 + (p.ixx3 * t2821 + (t63 * t2831 - s_q3 * t83))
+        + (t3046 - t34 * t3049);
+    let t3051 = p.iyy3 * t2822 + (t63 * t2830 - c_q3 * t83)
+        + (c_q4 * t3047 - s_q4 * t3048);
+    let t3052 = p.l3 * t2828
+        + (c_q3 * t82 - t61 * t2831 - (t62 * t2830 - s_q3 * t81) - t970)
+        + (s_q4 * t3047 + c_q4 * t3048 + t34 * t3043);
+    let t3053 = c_q3 * (t2828 + t3043)
+        - s_q3
+            * (p.m3 * (t2826 + (c_q3 * t77 + t61 * t2827))
+                + (c_q4 * t3044 - s_q4 * t3045));
+    let t3054 = p.m3 * (t1196 + t1196);
+    let t3055 = c_q4 * dq4 - t1201;
+    let t3056 = t1202 - s_q4 * dq4;
+    let t3057 = t92 + t92;
+    let t3058 = t1205 + t1205;
+    let t3059 = c_q4 * t3057 - s_q4 * t3058;
+    let t3060 = s_q4 * t3057 + c_q4 * t3058;
+    let t3061 = c_q4 * p.l4;
+    let t3062 = p.m4 * (p.l4 * t3056 - s_q4 * t102);
+    let t3063 = p.m4 * (s_q4 * t101 + t86 * t3061 + (t1212 + t3060));
+    let t3064 = s_q4 * p.iyy4;
+    let t3065 = c_q4 * p.izz4;
+    let t3066 = s_q4 * s_q5;
+    let t3067 = s_q4 * c_q5;
+    let t3068 = t1218 + s_q5 * t3055 + dq5 * t3067;
+    let t3069 = c_q5 * t3055 - t1220 - dq5 * t3066;
+    let t3070 = c_q4 * t35;
+    let t3071 = t35 * t3056 - s_q4 * t119;
+    let t3072 = t3059 + (c_q4 * t118 + t87 * t3070);
+    let t3073 = s_q4 * t118 + t86 * t3070 + (t1225 + t3060);
+    let t3074 = c_q5 * t3071 + s_q5 * t3072;
+    let t3075 = c_q5 * t3072 - s_q5 * t3071;
+    let t3076 = c_q4 * p.l5;
+    let t3077 = p.l5 * t3066;
+    let t3078 = p.m5 * (t3074 + p.l5 * t3056 - (t128 * t3067 + t113 * t3077));
+    let t3079 = p.m5 * (t127 * t3067 + t113 * t3076 + (t3073 + p.l5 * t3068));
+    let t3080 = p.ixx5 * t3066;
+    let t3081 = p.iyy5 * t3067;
+    let t3082 = c_q4 * p.izz5;
+    let t3083 = c_q6 * t3067 + c_q4 * s_q6;
+    let t3084 = c_q4 * c_q6 - s_q6 * t3067;
+    let t3085 = c_q6 * t3069 + s_q6 * t3056 + dq6 * t3084;
+    let t3086 = c_q6 * t3056 - s_q6 * t3069 - dq6 * t3083;
+    let t3087 = c_q4 * t36;
+    let t3088 = t36 * t3066;
+    let t3089 = t3074 + t36 * t3056 - (t145 * t3067 + t113 * t3088);
+    let t3090 = t3075 + (c_q4 * t144 + t114 * t3087 + (t145 * t3066 + t112 * t3088));
+    let t3091 = t144 * t3067 + t113 * t3087 + (t3073 + t36 * t3068);
+    let t3092 = c_q6 * t3090 - s_q6 * t3091;
+    let t3093 = s_q6 * t3090 + c_q6 * t3091;
+    let t3094 = p.l6 * t3084;
+    let t3095 = p.l6 * t3066;
+    let t3096 = p.m6 * (t3089 + p.l6 * t3086 - (t154 * t3083 + t138 * t3095));
+    let t3097 = p.m6 * (t153 * t3083 + t138 * t3094 + (t3093 + p.l6 * t3068));
+    let t3098 = p.ixx6 * t3066;
+    let t3099 = p.iyy6 * t3083;
+    let t3100 = p.izz6 * t3084;
+    let t3101 = c_q7 * t3066 + s_q7 * t3083;
+    let t3102 = c_q7 * t3083 - s_q7 * t3066;
+    let t3103 = c_q7 * t3068 + s_q7 * t3085 + dq7 * t3102;
+    let t3104 = c_q7 * t3085 - s_q7 * t3068 - dq7 * t3101;
+    let t3105 = t37 * t3084;
+    let t3106 = t37 * t3066;
+    let t3107 = t3089 + t37 * t3086 - (t171 * t3083 + t138 * t3106);
+    let t3108 = t3092 + (t170 * t3084 + t139 * t3105 + (t171 * t3066 + t140 * t3106));
+    let t3109 = t170 * t3083 + t138 * t3105 + (t3093 + t37 * t3068);
+    let t3110 = c_q7 * t3107 + s_q7 * t3108;
+    let t3111 = c_q7 * t3108 - s_q7 * t3107;
+    let t3112 = p.l7 * t3084;
+    let t3113 = p.l7 * t3101;
+    let t3114 = p.m7 * (t3110 + p.l7 * t3086 - (t180 * t3102 + t165 * t3113));
+    let t3115 = p.m7 * (t179 * t3102 + t165 * t3112 + (t3109 + p.l7 * t3103));
+    let t3116 = p.ixx7 * t3101;
+    let t3117 = p.iyy7 * t3102;
+    let t3118 = p.izz7 * t3084;
+    let t3119 = c_q8 * t3102 + s_q8 * t3084;
+    let t3120 = c_q8 * t3084 - s_q8 * t3102;
+    let t3121 = c_q8 * t3104 + s_q8 * t3086 + dq8 * t3120;
+    let t3122 = c_q8 * t3086 - s_q8 * t3104 - dq8 * t3119;
+    let t3123 = t38 * t3084;
+    let t3124 = t38 * t3101;
+    let t3125 = t3110 + t38 * t3086 - (t197 * t3102 + t165 * t3124);
+    let t3126 = t3111 + (t196 * t3084 + t166 * t3123 + (t197 * t3101 + t164 * t3124));
+    let t3127 = t196 * t3102 + t165 * t3123 + (t3109 + t38 * t3103);
+    let t3128 = c_q8 * t3126 - s_q8 * t3127;
+    let t3129 = s_q8 * t3126 + c_q8 * t3127;
+    let t3130 = p.l8 * t3120;
+    let t3131 = p.l8 * t3101;
+    let t3132 = p.m8 * (t3125 + p.l8 * t3122 - (t206 * t3119 + t190 * t3131));
+    let t3133 = p.m8 * (t205 * t3119 + t190 * t3130 + (t3129 + p.l8 * t3103));
+    let t3134 = p.ixx8 * t3101;
+    let t3135 = p.iyy8 * t3119;
+    let t3136 = p.izz8 * t3120;
+    let t3137 = c_q9 * t3101 + s_q9 * t3119;
+    let t3138 = c_q9 * t3119 - s_q9 * t3101;
+    let t3139 = c_q9 * t3103 + s_q9 * t3121 + dq9 * t3138;
+    let t3140 = c_q9 * t3121 - s_q9 * t3103 - dq9 * t3137;
+    let t3141 = t39 * t3120;
+    let t3142 = t39 * t3101;
+    let t3143 = t3125 + t39 * t3122 - (t223 * t3119 + t190 * t3142);
+    let t3144 = t3128 + (t222 * t3120 + t191 * t3141 + (t223 * t3101 + t192 * t3142));
+    let t3145 = t222 * t3119 + t190 * t3141 + (t3129 + t39 * t3103);
+    let t3146 = c_q9 * t3143 + s_q9 * t3144;
+    let t3147 = c_q9 * t3144 - s_q9 * t3143;
+    let t3148 = p.l9 * t3120;
+    let t3149 = p.l9 * t3137;
+    let t3150 = p.m9 * (t3146 + p.l9 * t3122 - (t232 * t3138 + t217 * t3149));
+    let t3151 = p.m9 * (t231 * t3138 + t217 * t3148 + (t3145 + p.l9 * t3139));
+    let t3152 = p.ixx9 * t3137;
+    let t3153 = p.iyy9 * t3138;
+    let t3154 = p.izz9 * t3120;
+    let t3155 = c_q10 * t3138 + s_q10 * t3120;
+    let t3156 = c_q10 * t3120 - s_q10 * t3138;
+    let t3157 = c_q10 * t3140 + s_q10 * t3122 + dq10 * t3156;
+    let t3158 = c_q10 * t3122 - s_q10 * t3140 - dq10 * t3155;
+    let t3159 = t40 * t3120;
+    let t3160 = t40 * t3137;
+    let t3161 = t3146 + t40 * t3122 - (t249 * t3138 + t217 * t3160);
+    let t3162 = t3147 + (t248 * t3120 + t218 * t3159 + (t249 * t3137 + t216 * t3160));
+    let t3163 = t248 * t3138 + t217 * t3159 + (t3145 + t40 * t3139);
+    let t3164 = c_q10 * t3162 - s_q10 * t3163;
+    let t3165 = s_q10 * t3162 + c_q10 * t3163;
+    let t3166 = p.l10 * t3156;
+    let t3167 = p.l10 * t3137;
+    let t3168 = p.m10 * (t3161 + p.l10 * t3158 - (t258 * t3155 + t242 * t3167));
+    let t3169 = p.m10 * (t257 * t3155 + t242 * t3166 + (t3165 + p.l10 * t3139));
+    let t3170 = p.ixx10 * t3137;
+    let t3171 = p.iyy10 * t3155;
+    let t3172 = p.izz10 * t3156;
+    let t3173 = c_q11 * t3137 + s_q11 * t3155;
+    let t3174 = c_q11 * t3155 - s_q11 * t3137;
+    let t3175 = c_q11 * t3139 + s_q11 * t3157 + dq11 * t3174;
+    let t3176 = c_q11 * t3157 - s_q11 * t3139 - dq11 * t3173;
+    let t3177 = t41 * t3156;
+    let t3178 = t41 * t3137;
+    let t3179 = t3161 + t41 * t3158 - (t275 * t3155 + t242 * t3178);
+    let t3180 = t3164 + (t274 * t3156 + t243 * t3177 + (t275 * t3137 + t244 * t3178));
+    let t3181 = t274 * t3155 + t242 * t3177 + (t3165 + t41 * t3139);
+    let t3182 = c_q11 * t3179 + s_q11 * t3180;
+    let t3183 = c_q11 * t3180 - s_q11 * t3179;
+    let t3184 = p.l11 * t3156;
+    let t3185 = p.l11 * t3173;
+    let t3186 = p.m11 * (t3182 + p.l11 * t3158 - (t284 * t3174 + t269 * t3185));
+    let t3187 = p.m11 * (t283 * t3174 + t269 * t3184 + (t3181 + p.l11 * t3175));
+    let t3188 = p.ixx11 * t3173;
+    let t3189 = p.iyy11 * t3174;
+    let t3190 = p.izz11 * t3156;
+    let t3191 = c_q12 * t3174 + s_q12 * t3156;
+    let t3192 = c_q12 * t3156 - s_q12 * t3174;
+    let t3193 = c_q12 * t3158 - s_q12 * t3176 - dq12 * t3191;
+    let t3194 = t42 * t3156;
+    let t3195 = t42 * t3173;
+    let t3196 = t3183 + (t300 * t3156 + t270 * t3194 + (t301 * t3173 + t268 * t3195));
+    let t3197 = t300 * t3174 + t269 * t3194 + (t3181 + t42 * t3175);
+    let t3198 = p.l12 * t3192;
+    let t3199 = p.l12 * t3173;
+    let t3200 = p.m12
+        * (t3182 + t42 * t3158 - (t301 * t3174 + t269 * t3195) + p.l12 * t3193
+            - (t309 * t3191 + t294 * t3199));
+    let t3201 = p.m12
+        * (c_q12 * t3196 - s_q12 * t3197
+            + (t308 * t3192 + t295 * t3198 + (t309 * t3173 + t296 * t3199)));
+    let t3202 = p.m12
+        * (t308 * t3191 + t294 * t3198
+            + (s_q12 * t3196 + c_q12 * t3197 + p.l12 * t3175));
+    let t3203 = p.ixx12 * t3173;
+    let t3204 = p.iyy12 * t3191;
+    let t3205 = p.izz12 * t3192;
+    let t3206 = p.iyy12 * (c_q12 * t3176 + s_q12 * t3158 + dq12 * t3192)
+        + (t315 * t3192 + t295 * t3203 - (t317 * t3173 + t296 * t3205));
+    let t3207 = p.l12 * t3202
+        + (p.ixx12 * t3175
+            + (t317 * t3191 + t294 * t3205 - (t316 * t3192 + t295 * t3204)));
+    let t3208 = p.l12 * t3200
+        + (p.izz12 * t3193
+            + (t316 * t3173 + t296 * t3204 - (t315 * t3191 + t294 * t3203)));
+    let t3209 = s_q12 * t3201 - c_q12 * t3202;
+    let t3210 = t3186 + t3200;
+    let t3211 = p.m11
+        * (t3183 + (t283 * t3156 + t270 * t3184 + (t284 * t3173 + t268 * t3185)))
+        + (c_q12 * t3201 + s_q12 * t3202);
+    let t3212 = t3209 - t3187;
+    let t3213 = p.l11 * t3187
+        + (p.ixx11 * t3175
+            + (t291 * t3174 + t269 * t3190 - (t290 * t3156 + t270 * t3189)))
+        + (t3207 - t42 * t3209);
+    let t3214 = p.iyy11 * t3176
+        + (t289 * t3156 + t270 * t3188 - (t291 * t3173 + t268 * t3190))
+        + (c_q12 * t3206 - s_q12 * t3208);
+    let t3215 = p.l11 * t3186
+        + (p.izz11 * t3158
+            + (t290 * t3173 + t268 * t3189 - (t289 * t3174 + t269 * t3188)))
+        + (s_q12 * t3206 + c_q12 * t3208 + t42 * t3200);
+    let t3216 = c_q11 * t3210 - s_q11 * t3211;
+    let t3217 = t3168 + t3216;
+    let t3218 = p.m10
+        * (t3164 + (t257 * t3156 + t243 * t3166 + (t258 * t3137 + t244 * t3167)))
+        + (s_q11 * t3210 + c_q11 * t3211);
+    let t3219 = t3212 - t3169;
+    let t3220 = p.l10 * t3169
+        + (p.ixx10 * t3139
+            + (t265 * t3155 + t242 * t3172 - (t264 * t3156 + t243 * t3171)))
+        + (c_q11 * t3213 - s_q11 * t3214 - t41 * t3212);
+    let t3221 = p.iyy10 * t3157
+        + (t263 * t3156 + t243 * t3170 - (t265 * t3137 + t244 * t3172))
+        + (s_q11 * t3213 + c_q11 * t3214);
+    let t3222 = p.l10 * t3168
+        + (p.izz10 * t3158
+            + (t264 * t3137 + t244 * t3171 - (t263 * t3155 + t242 * t3170)))
+        + (t3215 + t41 * t3216);
+    let t3223 = s_q10 * t3218 + c_q10 * t3219;
+    let t3224 = t3150 + t3217;
+    let t3225 = p.m9
+        * (t3147 + (t231 * t3120 + t218 * t3148 + (t232 * t3137 + t216 * t3149)))
+        + (c_q10 * t3218 - s_q10 * t3219);
+    let t3226 = t3223 - t3151;
+    let t3227 = p.l9 * t3151
+        + (p.ixx9 * t3139
+            + (t239 * t3138 + t217 * t3154 - (t238 * t3120 + t218 * t3153)))
+        + (t3220 - t40 * t3223);
+    let t3228 = p.iyy9 * t3140
+        + (t237 * t3120 + t218 * t3152 - (t239 * t3137 + t216 * t3154))
+        + (c_q10 * t3221 - s_q10 * t3222);
+    let t3229 = p.l9 * t3150
+        + (p.izz9 * t3122
+            + (t238 * t3137 + t216 * t3153 - (t237 * t3138 + t217 * t3152)))
+        + (s_q10 * t3221 + c_q10 * t3222 + t40 * t3217);
+    let t3230 = c_q9 * t3224 - s_q9 * t3225;
+    let t3231 = t3132 + t3230;
+    let t3232 = p.m8
+        * (t3128 + (t205 * t3120 + t191 * t3130 + (t206 * t3101 + t192 * t3131)))
+        + (s_q9 * t3224 + c_q9 * t3225);
+    let t3233 = t3226 - t3133;
+    let t3234 = p.l8 * t3133
+        + (p.ixx8 * t3103
+            + (t213 * t3119 + t190 * t3136 - (t212 * t3120 + t191 * t3135)))
+        + (c_q9 * t3227 - s_q9 * t3228 - t39 * t3226);
+    let t3235 = p.iyy8 * t3121
+        + (t211 * t3120 + t191 * t3134 - (t213 * t3101 + t192 * t3136))
+        + (s_q9 * t3227 + c_q9 * t3228);
+    let t3236 = p.l8 * t3132
+        + (p.izz8 * t3122
+            + (t212 * t3101 + t192 * t3135 - (t211 * t3119 + t190 * t3134)))
+        + (t3229 + t39 * t3230);
+    let t3237 = s_q8 * t3232 + c_q8 * t3233;
+    let t3238 = t3114 + t3231;
+    let t3239 = p.m7
+        * (t3111 + (t179 * t3084 + t166 * t3112 + (t180 * t3101 + t164 * t3113)))
+        + (c_q8 * t3232 - s_q8 * t3233);
+    let t3240 = t3237 - t3115;
+    let t3241 = p.l7 * t3115
+        + (p.ixx7 * t3103
+            + (t187 * t3102 + t165 * t3118 - (t186 * t3084 + t166 * t3117)))
+        + (t3234 - t38 * t3237);
+    let t3242 = p.iyy7 * t3104
+        + (t185 * t3084 + t166 * t3116 - (t187 * t3101 + t164 * t3118))
+        + (c_q8 * t3235 - s_q8 * t3236);
+    let t3243 = p.l7 * t3114
+        + (p.izz7 * t3086
+            + (t186 * t3101 + t164 * t3117 - (t185 * t3102 + t165 * t3116)))
+        + (s_q8 * t3235 + c_q8 * t3236 + t38 * t3231);
+    let t3244 = c_q7 * t3238 - s_q7 * t3239;
+    let t3245 = t3096 + t3244;
+    let t3246 = p.m6
+        * (t3092 + (t153 * t3084 + t139 * t3094 + (t154 * t3066 + t140 * t3095)))
+        + (s_q7 * t3238 + c_q7 * t3239);
+    let t3247 = t3240 - t3097;
+    let t3248 = p.l6 * t3097
+        + (p.ixx6 * t3068
+            + (t161 * t3083 + t138 * t3100 - (t160 * t3084 + t139 * t3099)))
+        + (c_q7 * t3241 - s_q7 * t3242 - t37 * t3240);
+    let t3249 = p.iyy6 * t3085
+        + (t159 * t3084 + t139 * t3098 - (t161 * t3066 + t140 * t3100))
+        + (s_q7 * t3241 + c_q7 * t3242);
+    let t3250 = p.l6 * t3096
+        + (p.izz6 * t3086
+            + (t160 * t3066 + t140 * t3099 - (t159 * t3083 + t138 * t3098)))
+        + (t3243 + t37 * t3244);
+    let t3251 = s_q6 * t3246 + c_q6 * t3247;
+    let t3252 = t3078 + t3245;
+    let t3253 = p.m5
+        * (t3075 + (c_q4 * t127 + t114 * t3076 + (t128 * t3066 + t112 * t3077)))
+        + (c_q6 * t3246 - s_q6 * t3247);
+    let t3254 = t3251 - t3079;
+    let t3255 = p.l5 * t3079
+        + (p.ixx5 * t3068 + (t135 * t3067 + t113 * t3082 - (c_q4 * t134 + t114 * t3081)))
+        + (t3248 - t36 * t3251);
+    let t3256 = p.iyy5 * t3069
+        + (c_q4 * t133 + t114 * t3080 - (t135 * t3066 + t112 * t3082))
+        + (c_q6 * t3249 - s_q6 * t3250);
+    let t3257 = p.l5 * t3078
+        + (p.izz5 * t3056
+            + (t134 * t3066 + t112 * t3081 - (t133 * t3067 + t113 * t3080)))
+        + (s_q6 * t3249 + c_q6 * t3250 + t36 * t3245);
+    let t3258 = c_q5 * t3252 - s_q5 * t3253;
+    let t3259 = t3062 + t3258;
+    let t3260 = p.m4 * (t3059 + (c_q4 * t101 + t87 * t3061))
+        + (s_q5 * t3252 + c_q5 * t3253);
+    let t3261 = t3254 - t3063;
+    let t3262 = p.l4 * t3063
+        + (t1215 + (s_q4 * t109 + t86 * t3065 - (c_q4 * t108 + t87 * t3064)))
+        + (c_q5 * t3255 - s_q5 * t3256 - t35 * t3254);
+    let t3263 = p.iyy4 * t3055 + (c_q4 * t107 - t88 * t3065)
+        + (s_q5 * t3255 + c_q5 * t3256);
+    let t3264 = p.l4 * t3062 + (p.izz4 * t3056 + (t88 * t3064 - s_q4 * t107))
+        + (t3257 + t35 * t3258);
+    let t3265 = s_q4 * t3260 + c_q4 * t3261;
+    let t3266 = s_q4 * t3263 + c_q4 * t3264 + t34 * t3259;
+    let t3267 = p.l3 * t3054 + (t1199 + (p.izz3 * t62 - t82)) + (t3262 - t34 * t3265);
+    let t3268 = t81 - p.izz3 * t61 - t1200 + (c_q4 * t3263 - s_q4 * t3264);
+    let t3269 = c_q3 * t3259
+        - s_q3 * (p.m3 * (t76 + t76) + (c_q4 * t3260 - s_q4 * t3261));
+    let t3270 = p.m4 * (t1425 + t1425);
+    let t3271 = t1430 - s_q5 * dq5;
+    let t3272 = t1431 - c_q5 * dq5;
+    let t3273 = t119 + t119;
+    let t3274 = t1434 + t1434;
+    let t3275 = s_q5 * t3273 - c_q5 * t3274;
+    let t3276 = s_q5 * t3274 + c_q5 * t3273;
+    let t3277 = c_q5 * p.l5;
+    let t3278 = p.m5 * (t3275 - t1440 - (t113 * t3277 - s_q5 * t128));
+    let t3279 = p.m5 * (p.l5 * t3271 - s_q5 * t127);
+    let t3280 = c_q5 * p.ixx5;
+    let t3281 = s_q5 * p.iyy5;
+    let t3282 = s_q5 * c_q6;
+    let t3283 = s_q5 * s_q6;
+    let t3284 = c_q6 * t3272 - t1447 + dq6 * t3283;
+    let t3285 = dq6 * t3282 - (t1449 + s_q6 * t3272);
+    let t3286 = c_q5 * t36;
+    let t3287 = t3275 - t1453 - (t113 * t3286 - s_q5 * t145);
+    let t3288 = t3276 + (c_q5 * t145 + t112 * t3286);
+    let t3289 = t36 * t3271 - s_q5 * t144;
+    let t3290 = c_q6 * t3288 - s_q6 * t3289;
+    let t3291 = s_q6 * t3288 + c_q6 * t3289;
+    let t3292 = p.l6 * t3283;
+    let t3293 = c_q5 * p.l6;
+    let t3294 = p.m6 * (t3287 + p.l6 * t3285 - (t138 * t3293 - t154 * t3282));
+    let t3295 = p.m6 * (t138 * t3292 - t153 * t3282 + (t3291 + p.l6 * t3271));
+    let t3296 = c_q5 * p.ixx6;
+    let t3297 = p.iyy6 * t3282;
+    let t3298 = p.izz6 * t3283;
+    let t3299 = c_q5 * c_q7 - s_q7 * t3282;
+    let t3300 = c_q5 * s_q7 + c_q7 * t3282;
+    let t3301 = c_q7 * t3271 + s_q7 * t3284 - dq7 * t3300;
+    let t3302 = c_q7 * t3284 - s_q7 * t3271 - dq7 * t3299;
+    let t3303 = t37 * t3283;
+    let t3304 = c_q5 * t37;
+    let t3305 = t3287 + t37 * t3285 - (t138 * t3304 - t171 * t3282);
+    let t3306 = t3290 + (t170 * t3283 + t139 * t3303 + (c_q5 * t171 + t140 * t3304));
+    let t3307 = t138 * t3303 - t170 * t3282 + (t3291 + t37 * t3271);
+    let t3308 = c_q7 * t3305 + s_q7 * t3306;
+    let t3309 = c_q7 * t3306 - s_q7 * t3305;
+    let t3310 = p.l7 * t3283;
+    let t3311 = p.l7 * t3299;
+    let t3312 = p.m7 * (t3308 + p.l7 * t3285 - (t165 * t3311 - t180 * t3300));
+    let t3313 = p.m7 * (t165 * t3310 - t179 * t3300 + (t3307 + p.l7 * t3301));
+    let t3314 = p.ixx7 * t3299;
+    let t3315 = p.iyy7 * t3300;
+    let t3316 = p.izz7 * t3283;
+    let t3317 = s_q8 * t3283 - c_q8 * t3300;
+    let t3318 = s_q8 * t3300 + c_q8 * t3283;
+    let t3319 = c_q8 * t3302 + s_q8 * t3285 + dq8 * t3318;
+    let t3320 = c_q8 * t3285 - s_q8 * t3302 - dq8 * t3317;
+    let t3321 = t38 * t3283;
+    let t3322 = t38 * t3299;
+    let t3323 = t3308 + t38 * t3285 - (t165 * t3322 - t197 * t3300);
+    let t3324 = t3309 + (t196 * t3283 + t166 * t3321 + (t197 * t3299 + t164 * t3322));
+    let t3325 = t165 * t3321 - t196 * t3300 + (t3307 + t38 * t3301);
+    let t3326 = c_q8 * t3324 - s_q8 * t3325;
+    let t3327 = s_q8 * t3324 + c_q8 * t3325;
+    let t3328 = p.l8 * t3318;
+    let t3329 = p.l8 * t3299;
+    let t3330 = p.m8 * (t3323 + p.l8 * t3320 - (t206 * t3317 + t190 * t3329));
+    let t3331 = p.m8 * (t205 * t3317 + t190 * t3328 + (t3327 + p.l8 * t3301));
+    let t3332 = p.ixx8 * t3299;
+    let t3333 = p.iyy8 * t3317;
+    let t3334 = p.izz8 * t3318;
+    let t3335 = c_q9 * t3299 + s_q9 * t3317;
+    let t3336 = c_q9 * t3317 - s_q9 * t3299;
+    let t3337 = c_q9 * t3301 + s_q9 * t3319 + dq9 * t3336;
+    let t3338 = c_q9 * t3319 - s_q9 * t3301 - dq9 * t3335;
+    let t3339 = t39 * t3318;
+    let t3340 = t39 * t3299;
+    let t3341 = t3323 + t39 * t3320 - (t223 * t3317 + t190 * t3340);
+    let t3342 = t3326 + (t222 * t3318 + t191 * t3339 + (t223 * t3299 + t192 * t3340));
+    let t3343 = t222 * t3317 + t190 * t3339 + (t3327 + t39 * t3301);
+    let t3344 = c_q9 * t3341 + s_q9 * t3342;
+    let t3345 = c_q9 * t3342 - s_q9 * t3341;
+    let t3346 = p.l9 * t3318;
+    let t3347 = p.l9 * t3335;
+    let t3348 = p.m9 * (t3344 + p.l9 * t3320 - (t232 * t3336 + t217 * t3347));
+    let t3349 = p.m9 * (t231 * t3336 + t217 * t3346 + (t3343 + p.l9 * t3337));
+    let t3350 = p.ixx9 * t3335;
+    let t3351 = p.iyy9 * t3336;
+    let t3352 = p.izz9 * t3318;
+    let t3353 = c_q10 * t3336 + s_q10 * t3318;
+    let t3354 = c_q10 * t3318 - s_q10 * t3336;
+    let t3355 = c_q10 * t3338 + s_q10 * t3320 + dq10 * t3354;
+    let t3356 = c_q10 * t3320 - s_q10 * t3338 - dq10 * t3353;
+    let t3357 = t40 * t3318;
+    let t3358 = t40 * t3335;
+    let t3359 = t3344 + t40 * t3320 - (t249 * t3336 + t217 * t3358);
+    let t3360 = t3345 + (t248 * t3318 + t218 * t3357 + (t249 * t3335 + t216 * t3358));
+    let t3361 = t248 * t3336 + t217 * t3357 + (t3343 + t40 * t3337);
+    let t3362 = c_q10 * t3360 - s_q10 * t3361;
+    let t3363 = s_q10 * t3360 + c_q10 * t3361;
+    let t3364 = p.l10 * t3354;
+    let t3365 = p.l10 * t3335;
+    let t3366 = p.m10 * (t3359 + p.l10 * t3356 - (t258 * t3353 + t242 * t3365));
+    let t3367 = p.m10 * (t257 * t3353 + t242 * t3364 + (t3363 + p.l10 * t3337));
+    let t3368 = p.ixx10 * t3335;
+    let t3369 = p.iyy10 * t3353;
+    let t3370 = p.izz10 * t3354;
+    let t3371 = c_q11 * t3335 + s_q11 * t3353;
+    let t3372 = c_q11 * t3353 - s_q11 * t3335;
+    let t3373 = c_q11 * t3337 + s_q11 * t3355 + dq11 * t3372;
+    let t3374 = c_q11 * t3355 - s_q11 * t3337 - dq11 * t3371;
+    let t3375 = t41 * t3354;
+    let t3376 = t41 * t3335;
+    let t3377 = t3359 + t41 * t3356 - (t275 * t3353 + t242 * t3376);
+    let t3378 = t3362 + (t274 * t3354 + t243 * t3375 + (t275 * t3335 + t244 * t3376));
+    let t3379 = t274 * t3353 + t242 * t3375 + (t3363 + t41 * t3337);
+    let t3380 = c_q11 * t3377 + s_q11 * t3378;
+    let t3381 = c_q11 * t3378 - s_q11 * t3377;
+    let t3382 = p.l11 * t3354;
+    let t3383 = p.l11 * t3371;
+    let t3384 = p.m11 * (t3380 + p.l11 * t3356 - (t284 * t3372 + t269 * t3383));
+    let t3385 = p.m11 * (t283 * t3372 + t269 * t3382 + (t3379 + p.l11 * t3373));
+    let t3386 = p.ixx11 * t3371;
+    let t3387 = p.iyy11 * t3372;
+    let t3388 = p.izz11 * t3354;
+    let t3389 = c_q12 * t3372 + s_q12 * t3354;
+    let t3390 = c_q12 * t3354 - s_q12 * t3372;
+    let t3391 = c_q12 * t3356 - s_q12 * t3374 - dq12 * t3389;
+    let t3392 = t42 * t3354;
+    let t3393 = t42 * t3371;
+    let t3394 = t3381 + (t300 * t3354 + t270 * t3392 + (t301 * t3371 + t268 * t3393));
+    let t3395 = t300 * t3372 + t269 * t3392 + (t3379 + t42 * t3373);
+    let t3396 = p.l12 * t3390;
+    let t3397 = p.l12 * t3371;
+    let t3398 = p.m12
+        * (t3380 + t42 * t3356 - (t301 * t3372 + t269 * t3393) + p.l12 * t3391
+            - (t309 * t3389 + t294 * t3397));
+    let t3399 = p.m12
+        * (c_q12 * t3394 - s_q12 * t3395
+            + (t308 * t3390 + t295 * t3396 + (t309 * t3371 + t296 * t3397)));
+    let t3400 = p.m12
+        * (t308 * t3389 + t294 * t3396
+            + (s_q12 * t3394 + c_q12 * t3395 + p.l12 * t3373));
+    let t3401 = p.ixx12 * t3371;
+    let t3402 = p.iyy12 * t3389;
+    let t3403 = p.izz12 * t3390;
+    let t3404 = p.iyy12 * (c_q12 * t3374 + s_q12 * t3356 + dq12 * t3390)
+        + (t315 * t3390 + t295 * t3401 - (t317 * t3371 + t296 * t3403));
+    let t3405 = p.l12 * t3400
+        + (p.ixx12 * t3373
+            + (t317 * t3389 + t294 * t3403 - (t316 * t3390 + t295 * t3402)));
+    let t3406 = p.l12 * t3398
+        + (p.izz12 * t3391
+            + (t316 * t3371 + t296 * t3402 - (t315 * t3389 + t294 * t3401)));
+    let t3407 = s_q12 * t3399 - c_q12 * t3400;
+    let t3408 = t3384 + t3398;
+    let t3409 = p.m11
+        * (t3381 + (t283 * t3354 + t270 * t3382 + (t284 * t3371 + t268 * t3383)))
+        + (c_q12 * t3399 + s_q12 * t3400);
+    let t3410 = t3407 - t3385;
+    let t3411 = p.l11 * t3385
+        + (p.ixx11 * t3373
+            + (t291 * t3372 + t269 * t3388 - (t290 * t3354 + t270 * t3387)))
+        + (t3405 - t42 * t3407);
+    let t3412 = p.iyy11 * t3374
+        + (t289 * t3354 + t270 * t3386 - (t291 * t3371 + t268 * t3388))
+        + (c_q12 * t3404 - s_q12 * t3406);
+    let t3413 = p.l11 * t3384
+        + (p.izz11 * t3356
+            + (t290 * t3371 + t268 * t3387 - (t289 * t3372 + t269 * t3386)))
+        + (s_q12 * t3404 + c_q12 * t3406 + t42 * t3398);
+    let t3414 = c_q11 * t3408 - s_q11 * t3409;
+    let t3415 = t3366 + t3414;
+    let t3416 = p.m10
+        * (t3362 + (t257 * t3354 + t243 * t3364 + (t258 * t3335 + t244 * t3365)))
+        + (s_q11 * t3408 + c_q11 * t3409);
+    let t3417 = t3410 - t3367;
+    let t3418 = p.l10 * t3367
+        + (p.ixx10 * t3337
+            + (t265 * t3353 + t242 * t3370 - (t264 * t3354 + t243 * t3369)))
+        + (c_q11 * t3411 - s_q11 * t3412 - t41 * t3410);
+    let t3419 = p.iyy10 * t3355
+        + (t263 * t3354 + t243 * t3368 - (t265 * t3335 + t244 * t3370))
+        + (s_q11 * t3411 + c_q11 * t3412);
+    let t3420 = p.l10 * t3366
+        + (p.izz10 * t3356
+            + (t264 * t3335 + t244 * t3369 - (t263 * t3353 + t242 * t3368)))
+        + (t3413 + t41 * t3414);
+    let t3421 = s_q10 * t3416 + c_q10 * t3417;
+    let t3422 = t3348 + t3415;
+    let t3423 = p.m9
+        * (t3345 + (t231 * t3318 + t218 * t3346 + (t232 * t3335 + t216 * t3347)))
+        + (c_q10 * t3416 - s_q10 * t3417);
+    let t3424 = t3421 - t3349;
+    let t3425 = p.l9 * t3349
+        + (p.ixx9 * t3337
+            + (t239 * t3336 + t217 * t3352 - (t238 * t3318 + t218 * t3351)))
+        + (t3418 - t40 * t3421);
+    let t3426 = p.iyy9 * t3338
+        + (t237 * t3318 + t218 * t3350 - (t239 * t3335 + t216 * t3352))
+        + (c_q10 * t3419 - s_q10 * t3420);
+    let t3427 = p.l9 * t3348
+        + (p.izz9 * t3320
+            + (t238 * t3335 + t216 * t3351 - (t237 * t3336 + t217 * t3350)))
+        + (s_q10 * t3419 + c_q10 * t3420 + t40 * t3415);
+    let t3428 = c_q9 * t3422 - s_q9 * t3423;
+    let t3429 = t3330 + t3428;
+    let t3430 = p.m8
+        * (t3326 + (t205 * t3318 + t191 * t3328 + (t206 * t3299 + t192 * t3329)))
+        + (s_q9 * t3422 + c_q9 * t3423);
+    let t3431 = t3424 - t3331;
+    let t3432 = p.l8 * t3331
+        + (p.ixx8 * t3301
+            + (t213 * t3317 + t190 * t3334 - (t212 * t3318 + t191 * t3333)))
+        + (c_q9 * t3425 - s_q9 * t3426 - t39 * t3424);
+    let t3433 = p.iyy8 * t3319
+        + (t211 * t3318 + t191 * t3332 - (t213 * t3299 + t192 * t3334))
+        + (s_q9 * t3425 + c_q9 * t3426);
+    let t3434 = p.l8 * t3330
+        + (p.izz8 * t3320
+            + (t212 * t3299 + t192 * t3333 - (t211 * t3317 + t190 * t3332)))
+        + (t3427 + t39 * t3428);
+    let t3435 = s_q8 * t3430 + c_q8 * t3431;
+    let t3436 = t3312 + t3429;
+    let t3437 = p.m7
+        * (t3309 + (t179 * t3283 + t166 * t3310 + (t180 * t3299 + t164 * t3311)))
+        + (c_q8 * t3430 - s_q8 * t3431);
+    let t3438 = t3435 - t3313;
+    let t3439 = p.l7 * t3313
+        + (p.ixx7 * t3301
+            + (t165 * t3316 - t187 * t3300 - (t186 * t3283 - t166 * t3315)))
+        + (t3432 - t38 * t3435);
+    let t3440 = p.iyy7 * t3302
+        + (t185 * t3283 + t166 * t3314 - (t187 * t3299 + t164 * t3316))
+        + (c_q8 * t3433 - s_q8 * t3434);
+    let t3441 = p.l7 * t3312
+        + (p.izz7 * t3285
+            + (t186 * t3299 - t164 * t3315 - (t165 * t3314 - t185 * t3300)))
+        + (s_q8 * t3433 + c_q8 * t3434 + t38 * t3429);
+    let t3442 = c_q7 * t3436 - s_q7 * t3437;
+    let t3443 = t3294 + t3442;
+    let t3444 = p.m6
+        * (t3290 + (t153 * t3283 + t139 * t3292 + (c_q5 * t154 + t140 * t3293)))
+        + (s_q7 * t3436 + c_q7 * t3437);
+    let t3445 = t3438 - t3295;
+    let t3446 = p.l6 * t3295
+        + (p.ixx6 * t3271
+            + (t138 * t3298 - t161 * t3282 - (t160 * t3283 - t139 * t3297)))
+        + (c_q7 * t3439 - s_q7 * t3440 - t37 * t3438);
+    let t3447 = p.iyy6 * t3284
+        + (t159 * t3283 + t139 * t3296 - (c_q5 * t161 + t140 * t3298))
+        + (s_q7 * t3439 + c_q7 * t3440);
+    let t3448 = p.l6 * t3294
+        + (p.izz6 * t3285 + (c_q5 * t160 - t140 * t3297 - (t138 * t3296 - t159 * t3282)))
+        + (t3441 + t37 * t3442);
+    let t3449 = s_q6 * t3444 + c_q6 * t3445;
+    let t3450 = t3278 + t3443;
+    let t3451 = p.m5 * (t3276 + (c_q5 * t128 + t112 * t3277))
+        + (c_q6 * t3444 - s_q6 * t3445);
+    let t3452 = t3449 - t3279;
+    let t3453 = p.l5 * t3279 + (p.ixx5 * t3271 + (t114 * t3281 - s_q5 * t135))
+        + (t3446 - t36 * t3449);
+    let t3454 = p.iyy5 * t3272 + (t114 * t3280 - c_q5 * t135)
+        + (c_q6 * t3447 - s_q6 * t3448);
+    let t3455 = p.l5 * t3278
+        + (c_q5 * t134 - t112 * t3281 - (t113 * t3280 - s_q5 * t133) - t1446)
+        + (s_q6 * t3447 + c_q6 * t3448 + t36 * t3443);
+    let t3456 = c_q5 * t3450 - s_q5 * t3451;
+    let t3457 = c_q5 * t3453 - s_q5 * t3454 - t35 * t3452;
+    let t3458 = t3456 - t3270;
+    let t3459 = p.m4 * (t102 + t102) + (s_q5 * t3450 + c_q5 * t3451);
+    let t3460 = t1428 + (p.ixx4 * t87 - t109) + (s_q5 * t3453 + c_q5 * t3454);
+    let t3461 = t108 - p.ixx4 * t86 - t1429 - p.l4 * t3270 + (t3455 + t35 * t3456);
+    let t3462 = s_q4 * t3459 + c_q4 * t3452;
+    let t3463 = c_q4 * t3460 - s_q4 * t3461;
+    let t3464 = t3457 - t34 * t3462;
+    let t3465 = s_q4 * t3460 + c_q4 * t3461 + t34 * t3458;
+    let t3466 = c_q3 * t3458 - s_q3 * (c_q4 * t3459 - s_q4 * t3452);
+    let t3467 = p.m5 * (t1636 + t1636);
+    let t3468 = c_q6 * dq6 - t1641;
+    let t3469 = t1642 - s_q6 * dq6;
+    let t3470 = t144 + t144;
+    let t3471 = t1645 + t1645;
+    let t3472 = c_q6 * t3470 - s_q6 * t3471;
+    let t3473 = s_q6 * t3470 + c_q6 * t3471;
+    let t3474 = c_q6 * p.l6;
+    let t3475 = p.m6 * (p.l6 * t3469 - s_q6 * t154);
+    let t3476 = p.m6 * (s_q6 * t153 + t138 * t3474 + (t1652 + t3473));
+    let t3477 = s_q6 * p.iyy6;
+    let t3478 = c_q6 * p.izz6;
+    let t3479 = s_q6 * s_q7;
+    let t3480 = s_q6 * c_q7;
+    let t3481 = t1658 + s_q7 * t3468 + dq7 * t3480;
+    let t3482 = c_q7 * t3468 - t1660 - dq7 * t3479;
+    let t3483 = c_q6 * t37;
+    let t3484 = t37 * t3469 - s_q6 * t171;
+    let t3485 = t3472 + (c_q6 * t170 + t139 * t3483);
+    let t3486 = s_q6 * t170 + t138 * t3483 + (t1665 + t3473);
+    let t3487 = c_q7 * t3484 + s_q7 * t3485;
+    let t3488 = c_q7 * t3485 - s_q7 * t3484;
+    let t3489 = c_q6 * p.l7;
+    let t3490 = p.l7 * t3479;
+    let t3491 = p.m7 * (t3487 + p.l7 * t3469 - (t180 * t3480 + t165 * t3490));
+    let t3492 = p.m7 * (t179 * t3480 + t165 * t3489 + (t3486 + p.l7 * t3481));
+    let t3493 = p.ixx7 * t3479;
+    let t3494 = p.iyy7 * t3480;
+    let t3495 = c_q6 * p.izz7;
+    let t3496 = c_q8 * t3480 + c_q6 * s_q8;
+    let t3497 = c_q6 * c_q8 - s_q8 * t3480;
+    let t3498 = c_q8 * t3482 + s_q8 * t3469 + dq8 * t3497;
+    let t3499 = c_q8 * t3469 - s_q8 * t3482 - dq8 * t3496;
+    let t3500 = c_q6 * t38;
+    let t3501 = t38 * t3479;
+    let t3502 = t3487 + t38 * t3469 - (t197 * t3480 + t165 * t3501);
+    let t3503 = t3488 + (c_q6 * t196 + t166 * t3500 + (t197 * t3479 + t164 * t3501));
+    let t3504 = t196 * t3480 + t165 * t3500 + (t3486 + t38 * t3481);
+    let t3505 = c_q8 * t3503 - s_q8 * t3504;
+    let t3506 = s_q8 * t3503 + c_q8 * t3504;
+    let t3507 = p.l8 * t3497;
+    let t3508 = p.l8 * t3479;
+    let t3509 = p.m8 * (t3502 + p.l8 * t3499 - (t206 * t3496 + t190 * t3508));
+    let t3510 = p.m8 * (t205 * t3496 + t190 * t3507 + (t3506 + p.l8 * t3481));
+    let t3511 = p.ixx8 * t3479;
+    let t3512 = p.iyy8 * t3496;
+    let t3513 = p.izz8 * t3497;
+    let t3514 = c_q9 * t3479 + s_q9 * t3496;
+    let t3515 = c_q9 * t3496 - s_q9 * t3479;
+    let t3516 = c_q9 * t3481 + s_q9 * t3498 + dq9 * t3515;
+    let t3517 = c_q9 * t3498 - s_q9 * t3481 - dq9 * t3514;
+    let t3518 = t39 * t3497;
+    let t3519 = t39 * t3479;
+    let t3520 = t3502 + t39 * t3499 - (t223 * t3496 + t190 * t3519);
+    let t3521 = t3505 + (t222 * t3497 + t191 * t3518 + (t223 * t3479 + t192 * t3519));
+    let t3522 = t222 * t3496 + t190 * t3518 + (t3506 + t39 * t3481);
+    let t3523 = c_q9 * t3520 + s_q9 * t3521;
+    let t3524 = c_q9 * t3521 - s_q9 * t3520;
+    let t3525 = p.l9 * t3497;
+    let t3526 = p.l9 * t3514;
+    let t3527 = p.m9 * (t3523 + p.l9 * t3499 - (t232 * t3515 + t217 * t3526));
+    let t3528 = p.m9 * (t231 * t3515 + t217 * t3525 + (t3522 + p.l9 * t3516));
+    let t3529 = p.ixx9 * t3514;
+    let t3530 = p.iyy9 * t3515;
+    let t3531 = p.izz9 * t3497;
+    let t3532 = c_q10 * t3515 + s_q10 * t3497;
+    let t3533 = c_q10 * t3497 - s_q10 * t3515;
+    let t3534 = c_q10 * t3517 + s_q10 * t3499 + dq10 * t3533;
+    let t3535 = c_q10 * t3499 - s_q10 * t3517 - dq10 * t3532;
+    let t3536 = t40 * t3497;
+    let t3537 = t40 * t3514;
+    let t3538 = t3523 + t40 * t3499 - (t249 * t3515 + t217 * t3537);
+    let t3539 = t3524 + (t248 * t3497 + t218 * t3536 + (t249 * t3514 + t216 * t3537));
+    let t3540 = t248 * t3515 + t217 * t3536 + (t3522 + t40 * t3516);
+    let t3541 = c_q10 * t3539 - s_q10 * t3540;
+    let t3542 = s_q10 * t3539 + c_q10 * t3540;
+    let t3543 = p.l10 * t3533;
+    let t3544 = p.l10 * t3514;
+    let t3545 = p.m10 * (t3538 + p.l10 * t3535 - (t258 * t3532 + t242 * t3544));
+    let t3546 = p.m10 * (t257 * t3532 + t242 * t3543 + (t3542 + p.l10 * t3516));
+    let t3547 = p.ixx10 * t3514;
+    let t3548 = p.iyy10 * t3532;
+    let t3549 = p.izz10 * t3533;
+    let t3550 = c_q11 * t3514 + s_q11 * t3532;
+    let t3551 = c_q11 * t3532 - s_q11 * t3514;
+    let t3552 = c_q11 * t3516 + s_q11 * t3534 + dq11 * t3551;
+    let t3553 = c_q11 * t3534 - s_q11 * t3516 - dq11 * t3550;
+    let t3554 = t41 * t3533;
+    let t3555 = t41 * t3514;
+    let t3556 = t3538 + t41 * t3535 - (t275 * t3532 + t242 * t3555);
+    let t3557 = t3541 + (t274 * t3533 + t243 * t3554 + (t275 * t3514 + t244 * t3555));
+    let t3558 = t274 * t3532 + t242 * t3554 + (t3542 + t41 * t3516);
+    let t3559 = c_q11 * t3556 + s_q11 * t3557;
+    let t3560 = c_q11 * t3557 - s_q11 * t3556;
+    let t3561 = p.l11 * t3533;
+    let t3562 = p.l11 * t3550;
+    let t3563 = p.m11 * (t3559 + p.l11 * t3535 - (t284 * t3551 + t269 * t3562));
+    let t3564 = p.m11 * (t283 * t3551 + t269 * t3561 + (t3558 + p.l11 * t3552));
+    let t3565 = p.ixx11 * t3550;
+    let t3566 = p.iyy11 * t3551;
+    let t3567 = p.izz11 * t3533;
+    let t3568 = c_q12 * t3551 + s_q12 * t3533;
+    let t3569 = c_q12 * t3533 - s_q12 * t3551;
+    let t3570 = c_q12 * t3535 - s_q12 * t3553 - dq12 * t3568;
+    let t3571 = t42 * t3533;
+    let t3572 = t42 * t3550;
+    let t3573 = t3560 + (t300 * t3533 + t270 * t3571 + (t301 * t3550 + t268 * t3572));
+    let t3574 = t300 * t3551 + t269 * t3571 + (t3558 + t42 * t3552);
+    let t3575 = p.l12 * t3569;
+    let t3576 = p.l12 * t3550;
+    let t3577 = p.m12
+        * (t3559 + t42 * t3535 - (t301 * t3551 + t269 * t3572) + p.l12 * t3570
+            - (t309 * t3568 + t294 * t3576));
+    let t3578 = p.m12
+        * (c_q12 * t3573 - s_q12 * t3574
+            + (t308 * t3569 + t295 * t3575 + (t309 * t3550 + t296 * t3576)));
+    let t3579 = p.m12
+        * (t308 * t3568 + t294 * t3575
+            + (s_q12 * t3573 + c_q12 * t3574 + p.l12 * t3552));
+    let t3580 = p.ixx12 * t3550;
+    let t3581 = p.iyy12 * t3568;
+    let t3582 = p.izz12 * t3569;
+    let t3583 = p.iyy12 * (c_q12 * t3553 + s_q12 * t3535 + dq12 * t3569)
+        + (t315 * t3569 + t295 * t3580 - (t317 * t3550 + t296 * t3582));
+    let t3584 = p.l12 * t3579
+        + (p.ixx12 * t3552
+            + (t317 * t3568 + t294 * t3582 - (t316 * t3569 + t295 * t3581)));
+    let t3585 = p.l12 * t3577
+        + (p.izz12 * t3570
+            + (t316 * t3550 + t296 * t3581 - (t315 * t3568 + t294 * t3580)));
+    let t3586 = s_q12 * t3578 - c_q12 * t3579;
+    let t3587 = t3563 + t3577;
+    let t3588 = p.m11
+        * (t3560 + (t283 * t3533 + t270 * t3561 + (t284 * t3550 + t268 * t3562)))
+        + (c_q12 * t3578 + s_q12 * t3579);
+    let t3589 = t3586 - t3564;
+    let t3590 = p.l11 * t3564
+        + (p.ixx11 * t3552
+            + (t291 * t3551 + t269 * t3567 - (t290 * t3533 + t270 * t3566)))
+        + (t3584 - t42 * t3586);
+    let t3591 = p.iyy11 * t3553
+        + (t289 * t3533 + t270 * t3565 - (t291 * t3550 + t268 * t3567))
+        + (c_q12 * t3583 - s_q12 * t3585);
+    let t3592 = p.l11 * t3563
+        + (p.izz11 * t3535
+            + (t290 * t3550 + t268 * t3566 - (t289 * t3551 + t269 * t3565)))
+        + (s_q12 * t3583 + c_q12 * t3585 + t42 * t3577);
+    let t3593 = c_q11 * t3587 - s_q11 * t3588;
+    let t3594 = t3545 + t3593;
+    let t3595 = p.m10
+        * (t3541 + (t257 * t3533 + t243 * t3543 + (t258 * t3514 + t244 * t3544)))
+        + (s_q11 * t3587 + c_q11 * t3588);
+    let t3596 = t3589 - t3546;
+    let t3597 = p.l10 * t3546
+        + (p.ixx10 * t3516
+            + (t265 * t3532 + t242 * t3549 - (t264 * t3533 + t243 * t3548)))
+        + (c_q11 * t3590 - s_q11 * t3591 - t41 * t3589);
+    let t3598 = p.iyy10 * t3534
+        + (t263 * t3533 + t243 * t3547 - (t265 * t3514 + t244 * t3549))
+        + (s_q11 * t3590 + c_q11 * t3591);
+    let t3599 = p.l10 * t3545
+        + (p.izz10 * t3535
+            + (t264 * t3514 + t244 * t3548 - (t263 * t3532 + t242 * t3547)))
+        + (t3592 + t41 * t3593);
+    let t3600 = s_q10 * t3595 + c_q10 * t3596;
+    let t3601 = t3527 + t3594;
+    let t3602 = p.m9
+        * (t3524 + (t231 * t3497 + t218 * t3525 + (t232 * t3514 + t216 * t3526)))
+        + (c_q10 * t3595 - s_q10 * t3596);
+    let t3603 = t3600 - t3528;
+    let t3604 = p.l9 * t3528
+        + (p.ixx9 * t3516
+            + (t239 * t3515 + t217 * t3531 - (t238 * t3497 + t218 * t3530)))
+        + (t3597 - t40 * t3600);
+    let t3605 = p.iyy9 * t3517
+        + (t237 * t3497 + t218 * t3529 - (t239 * t3514 + t216 * t3531))
+        + (c_q10 * t3598 - s_q10 * t3599);
+    let t3606 = p.l9 * t3527
+        + (p.izz9 * t3499
+            + (t238 * t3514 + t216 * t3530 - (t237 * t3515 + t217 * t3529)))
+        + (s_q10 * t3598 + c_q10 * t3599 + t40 * t3594);
+    let t3607 = c_q9 * t3601 - s_q9 * t3602;
+    let t3608 = t3509 + t3607;
+    let t3609 = p.m8
+        * (t3505 + (t205 * t3497 + t191 * t3507 + (t206 * t3479 + t192 * t3508)))
+        + (s_q9 * t3601 + c_q9 * t3602);
+    let t3610 = t3603 - t3510;
+    let t3611 = p.l8 * t3510
+        + (p.ixx8 * t3481
+            + (t213 * t3496 + t190 * t3513 - (t212 * t3497 + t191 * t3512)))
+        + (c_q9 * t3604 - s_q9 * t3605 - t39 * t3603);
+    let t3612 = p.iyy8 * t3498
+        + (t211 * t3497 + t191 * t3511 - (t213 * t3479 + t192 * t3513))
+        + (s_q9 * t3604 + c_q9 * t3605);
+    let t3613 = p.l8 * t3509
+        + (p.izz8 * t3499
+            + (t212 * t3479 + t192 * t3512 - (t211 * t3496 + t190 * t3511)))
+        + (t3606 + t39 * t3607);
+    let t3614 = s_q8 * t3609 + c_q8 * t3610;
+    let t3615 = t3491 + t3608;
+    let t3616 = p.m7
+        * (t3488 + (c_q6 * t179 + t166 * t3489 + (t180 * t3479 + t164 * t3490)))
+        + (c_q8 * t3609 - s_q8 * t3610);
+    let t3617 = t3614 - t3492;
+    let t3618 = p.l7 * t3492
+        + (p.ixx7 * t3481 + (t187 * t3480 + t165 * t3495 - (c_q6 * t186 + t166 * t3494)))
+        + (t3611 - t38 * t3614);
+    let t3619 = p.iyy7 * t3482
+        + (c_q6 * t185 + t166 * t3493 - (t187 * t3479 + t164 * t3495))
+        + (c_q8 * t3612 - s_q8 * t3613);
+    let t3620 = p.l7 * t3491
+        + (p.izz7 * t3469
+            + (t186 * t3479 + t164 * t3494 - (t185 * t3480 + t165 * t3493)))
+        + (s_q8 * t3612 + c_q8 * t3613 + t38 * t3608);
+    let t3621 = c_q7 * t3615 - s_q7 * t3616;
+    let t3622 = t3475 + t3621;
+    let t3623 = p.m6 * (t3472 + (c_q6 * t153 + t139 * t3474))
+        + (s_q7 * t3615 + c_q7 * t3616);
+    let t3624 = t3617 - t3476;
+    let t3625 = p.l6 * t3476
+        + (t1655 + (s_q6 * t161 + t138 * t3478 - (c_q6 * t160 + t139 * t3477)))
+        + (c_q7 * t3618 - s_q7 * t3619 - t37 * t3617);
+    let t3626 = p.iyy6 * t3468 + (c_q6 * t159 - t140 * t3478)
+        + (s_q7 * t3618 + c_q7 * t3619);
+    let t3627 = p.l6 * t3475 + (p.izz6 * t3469 + (t140 * t3477 - s_q6 * t159))
+        + (t3620 + t37 * t3621);
+    let t3628 = s_q6 * t3623 + c_q6 * t3624;
+    let t3629 = s_q6 * t3626 + c_q6 * t3627 + t36 * t3622;
+    let t3630 = p.m5 * (t127 + t127) + (c_q6 * t3623 - s_q6 * t3624);
+    let t3631 = t3628 - t3467;
+    let t3632 = p.l5 * t3467 + (t1639 + (p.izz5 * t113 - t134)) + (t3625 - t36 * t3628);
+    let t3633 = t133 - p.izz5 * t112 - t1640 + (c_q6 * t3626 - s_q6 * t3627);
+    let t3634 = c_q5 * t3622 - s_q5 * t3630;
+    let t3635 = s_q5 * t3622 + c_q5 * t3630;
+    let t3636 = s_q5 * t3632 + c_q5 * t3633;
+    let t3637 = c_q5 * t3632 - s_q5 * t3633 - t35 * t3631;
+    let t3638 = t3629 + t35 * t3634;
+    let t3639 = s_q4 * t3635 + c_q4 * t3631;
+    let t3640 = c_q4 * t3636 - s_q4 * t3638;
+    let t3641 = t3637 - t34 * t3639;
+    let t3642 = s_q4 * t3636 + c_q4 * t3638 + t34 * t3634;
+    let t3643 = c_q3 * t3634 - s_q3 * (c_q4 * t3635 - s_q4 * t3631);
+    let t3644 = p.m6 * (t1827 + t1827);
+    let t3645 = t1832 - s_q7 * dq7;
+    let t3646 = t1833 - c_q7 * dq7;
+    let t3647 = t171 + t171;
+    let t3648 = t1836 + t1836;
+    let t3649 = s_q7 * t3647 - c_q7 * t3648;
+    let t3650 = s_q7 * t3648 + c_q7 * t3647;
+    let t3651 = c_q7 * p.l7;
+    let t3652 = p.m7 * (t3649 - t1842 - (t165 * t3651 - s_q7 * t180));
+    let t3653 = p.m7 * (p.l7 * t3645 - s_q7 * t179);
+    let t3654 = c_q7 * p.ixx7;
+    let t3655 = s_q7 * p.iyy7;
+    let t3656 = s_q7 * c_q8;
+    let t3657 = s_q7 * s_q8;
+    let t3658 = c_q8 * t3646 - t1849 + dq8 * t3657;
+    let t3659 = dq8 * t3656 - (t1851 + s_q8 * t3646);
+    let t3660 = c_q7 * t38;
+    let t3661 = t3649 - t1855 - (t165 * t3660 - s_q7 * t197);
+    let t3662 = t3650 + (c_q7 * t197 + t164 * t3660);
+    let t3663 = t38 * t3645 - s_q7 * t196;
+    let t3664 = c_q8 * t3662 - s_q8 * t3663;
+    let t3665 = s_q8 * t3662 + c_q8 * t3663;
+    let t3666 = p.l8 * t3657;
+    let t3667 = c_q7 * p.l8;
+    let t3668 = p.m8 * (t3661 + p.l8 * t3659 - (t190 * t3667 - t206 * t3656));
+    let t3669 = p.m8 * (t190 * t3666 - t205 * t3656 + (t3665 + p.l8 * t3645));
+    let t3670 = c_q7 * p.ixx8;
+    let t3671 = p.iyy8 * t3656;
+    let t3672 = p.izz8 * t3657;
+    let t3673 = c_q7 * c_q9 - s_q9 * t3656;
+    let t3674 = c_q7 * s_q9 + c_q9 * t3656;
+    let t3675 = c_q9 * t3645 + s_q9 * t3658 - dq9 * t3674;
+    let t3676 = c_q9 * t3658 - s_q9 * t3645 - dq9 * t3673;
+    let t3677 = t39 * t3657;
+    let t3678 = c_q7 * t39;
+    let t3679 = t3661 + t39 * t3659 - (t190 * t3678 - t223 * t3656);
+    let t3680 = t3664 + (t222 * t3657 + t191 * t3677 + (c_q7 * t223 + t192 * t3678));
+    let t3681 = t190 * t3677 - t222 * t3656 + (t3665 + t39 * t3645);
+    let t3682 = c_q9 * t3679 + s_q9 * t3680;
+    let t3683 = c_q9 * t3680 - s_q9 * t3679;
+    let t3684 = p.l9 * t3657;
+    let t3685 = p.l9 * t3673;
+    let t3686 = p.m9 * (t3682 + p.l9 * t3659 - (t217 * t3685 - t232 * t3674));
+    let t3687 = p.m9 * (t217 * t3684 - t231 * t3674 + (t3681 + p.l9 * t3675));
+    let t3688 = p.ixx9 * t3673;
+    let t3689 = p.iyy9 * t3674;
+    let t3690 = p.izz9 * t3657;
+    let t3691 = s_q10 * t3657 - c_q10 * t3674;
+    let t3692 = s_q10 * t3674 + c_q10 * t3657;
+    let t3693 = c_q10 * t3676 + s_q10 * t3659 + dq10 * t3692;
+    let t3694 = c_q10 * t3659 - s_q10 * t3676 - dq10 * t3691;
+    let t3695 = t40 * t3657;
+    let t3696 = t40 * t3673;
+    let t3697 = t3682 + t40 * t3659 - (t217 * t3696 - t249 * t3674);
+    let t3698 = t3683 + (t248 * t3657 + t218 * t3695 + (t249 * t3673 + t216 * t3696));
+    let t3699 = t217 * t3695 - t248 * t3674 + (t3681 + t40 * t3675);
+    let t3700 = c_q10 * t3698 - s_q10 * t3699;
+    let t3701 = s_q10 * t3698 + c_q10 * t3699;
+    let t3702 = p.l10 * t3692;
+    let t3703 = p.l10 * t3673;
+    let t3704 = p.m10 * (t3697 + p.l10 * t3694 - (t258 * t3691 + t242 * t3703));
+    let t3705 = p.m10 * (t257 * t3691 + t242 * t3702 + (t3701 + p.l10 * t3675));
+    let t3706 = p.ixx10 * t3673;
+    let t3707 = p.iyy10 * t3691;
+    let t3708 = p.izz10 * t3692;
+    let t3709 = c_q11 * t3673 + s_q11 * t3691;
+    let t3710 = c_q11 * t3691 - s_q11 * t3673;
+    let t3711 = c_q11 * t3675 + s_q11 * t3693 + dq11 * t3710;
+    let t3712 = c_q11 * t3693 - s_q11 * t3675 - dq11 * t3709;
+    let t3713 = t41 * t3692;
+    let t3714 = t41 * t3673;
+    let t3715 = t3697 + t41 * t3694 - (t275 * t3691 + t242 * t3714);
+    let t3716 = t3700 + (t274 * t3692 + t243 * t3713 + (t275 * t3673 + t244 * t3714));
+    let t3717 = t274 * t3691 + t242 * t3713 + (t3701 + t41 * t3675);
+    let t3718 = c_q11 * t3715 + s_q11 * t3716;
+    let t3719 = c_q11 * t3716 - s_q11 * t3715;
+    let t3720 = p.l11 * t3692;
+    let t3721 = p.l11 * t3709;
+    let t3722 = p.m11 * (t3718 + p.l11 * t3694 - (t284 * t3710 + t269 * t3721));
+    let t3723 = p.m11 * (t283 * t3710 + t269 * t3720 + (t3717 + p.l11 * t3711));
+    let t3724 = p.ixx11 * t3709;
+    let t3725 = p.iyy11 * t3710;
+    let t3726 = p.izz11 * t3692;
+    let t3727 = c_q12 * t3710 + s_q12 * t3692;
+    let t3728 = c_q12 * t3692 - s_q12 * t3710;
+    let t3729 = c_q12 * t3694 - s_q12 * t3712 - dq12 * t3727;
+    let t3730 = t42 * t3692;
+    let t3731 = t42 * t3709;
+    let t3732 = t3719 + (t300 * t3692 + t270 * t3730 + (t301 * t3709 + t268 * t3731));
+    let t3733 = t300 * t3710 + t269 * t3730 + (t3717 + t42 * t3711);
+    let t3734 = p.l12 * t3728;
+    let t3735 = p.l12 * t3709;
+    let t3736 = p.m12
+        * (t3718 + t42 * t3694 - (t301 * t3710 + t269 * t3731) + p.l12 * t3729
+            - (t309 * t3727 + t294 * t3735));
+    let t3737 = p.m12
+        * (c_q12 * t3732 - s_q12 * t3733
+            + (t308 * t3728 + t295 * t3734 + (t309 * t3709 + t296 * t3735)));
+    let t3738 = p.m12
+        * (t308 * t3727 + t294 * t3734
+            + (s_q12 * t3732 + c_q12 * t3733 + p.l12 * t3711));
+    let t3739 = p.ixx12 * t3709;
+    let t3740 = p.iyy12 * t3727;
+    let t3741 = p.izz12 * t3728;
+    let t3742 = p.iyy12 * (c_q12 * t3712 + s_q12 * t3694 + dq12 * t3728)
+        + (t315 * t3728 + t295 * t3739 - (t317 * t3709 + t296 * t3741));
+    let t3743 = p.l12 * t3738
+        + (p.ixx12 * t3711
+            + (t317 * t3727 + t294 * t3741 - (t316 * t3728 + t295 * t3740)));
+    let t3744 = p.l12 * t3736
+        + (p.izz12 * t3729
+            + (t316 * t3709 + t296 * t3740 - (t315 * t3727 + t294 * t3739)));
+    let t3745 = s_q12 * t3737 - c_q12 * t3738;
+    let t3746 = t3722 + t3736;
+    let t3747 = p.m11
+        * (t3719 + (t283 * t3692 + t270 * t3720 + (t284 * t3709 + t268 * t3721)))
+        + (c_q12 * t3737 + s_q12 * t3738);
+    let t3748 = t3745 - t3723;
+    let t3749 = p.l11 * t3723
+        + (p.ixx11 * t3711
+            + (t291 * t3710 + t269 * t3726 - (t290 * t3692 + t270 * t3725)))
+        + (t3743 - t42 * t3745);
+    let t3750 = p.iyy11 * t3712
+        + (t289 * t3692 + t270 * t3724 - (t291 * t3709 + t268 * t3726))
+        + (c_q12 * t3742 - s_q12 * t3744);
+    let t3751 = p.l11 * t3722
+        + (p.izz11 * t3694
+            + (t290 * t3709 + t268 * t3725 - (t289 * t3710 + t269 * t3724)))
+        + (s_q12 * t3742 + c_q12 * t3744 + t42 * t3736);
+    let t3752 = c_q11 * t3746 - s_q11 * t3747;
+    let t3753 = t3704 + t3752;
+    let t3754 = p.m10
+        * (t3700 + (t257 * t3692 + t243 * t3702 + (t258 * t3673 + t244 * t3703)))
+        + (s_q11 * t3746 + c_q11 * t3747);
+    let t3755 = t3748 - t3705;
+    let t3756 = p.l10 * t3705
+        + (p.ixx10 * t3675
+            + (t265 * t3691 + t242 * t3708 - (t264 * t3692 + t243 * t3707)))
+        + (c_q11 * t3749 - s_q11 * t3750 - t41 * t3748);
+    let t3757 = p.iyy10 * t3693
+        + (t263 * t3692 + t243 * t3706 - (t265 * t3673 + t244 * t3708))
+        + (s_q11 * t3749 + c_q11 * t3750);
+    let t3758 = p.l10 * t3704
+        + (p.izz10 * t3694
+            + (t264 * t3673 + t244 * t3707 - (t263 * t3691 + t242 * t3706)))
+        + (t3751 + t41 * t3752);
+    let t3759 = s_q10 * t3754 + c_q10 * t3755;
+    let t3760 = t3686 + t3753;
+    let t3761 = p.m9
+        * (t3683 + (t231 * t3657 + t218 * t3684 + (t232 * t3673 + t216 * t3685)))
+        + (c_q10 * t3754 - s_q10 * t3755);
+    let t3762 = t3759 - t3687;
+    let t3763 = p.l9 * t3687
+        + (p.ixx9 * t3675
+            + (t217 * t3690 - t239 * t3674 - (t238 * t3657 - t218 * t3689)))
+        + (t3756 - t40 * t3759);
+    let t3764 = p.iyy9 * t3676
+        + (t237 * t3657 + t218 * t3688 - (t239 * t3673 + t216 * t3690))
+        + (c_q10 * t3757 - s_q10 * t3758);
+    let t3765 = p.l9 * t3686
+        + (p.izz9 * t3659
+            + (t238 * t3673 - t216 * t3689 - (t217 * t3688 - t237 * t3674)))
+        + (s_q10 * t3757 + c_q10 * t3758 + t40 * t3753);
+    let t3766 = c_q9 * t3760 - s_q9 * t3761;
+    let t3767 = t3668 + t3766;
+    let t3768 = p.m8
+        * (t3664 + (t205 * t3657 + t191 * t3666 + (c_q7 * t206 + t192 * t3667)))
+        + (s_q9 * t3760 + c_q9 * t3761);
+    let t3769 = t3762 - t3669;
+    let t3770 = p.l8 * t3669
+        + (p.ixx8 * t3645
+            + (t190 * t3672 - t213 * t3656 - (t212 * t3657 - t191 * t3671)))
+        + (c_q9 * t3763 - s_q9 * t3764 - t39 * t3762);
+    let t3771 = p.iyy8 * t3658
+        + (t211 * t3657 + t191 * t3670 - (c_q7 * t213 + t192 * t3672))
+        + (s_q9 * t3763 + c_q9 * t3764);
+    let t3772 = p.l8 * t3668
+        + (p.izz8 * t3659 + (c_q7 * t212 - t192 * t3671 - (t190 * t3670 - t211 * t3656)))
+        + (t3765 + t39 * t3766);
+    let t3773 = s_q8 * t3768 + c_q8 * t3769;
+    let t3774 = t3652 + t3767;
+    let t3775 = p.m7 * (t3650 + (c_q7 * t180 + t164 * t3651))
+        + (c_q8 * t3768 - s_q8 * t3769);
+    let t3776 = t3773 - t3653;
+    let t3777 = p.l7 * t3653 + (p.ixx7 * t3645 + (t166 * t3655 - s_q7 * t187))
+        + (t3770 - t38 * t3773);
+    let t3778 = p.iyy7 * t3646 + (t166 * t3654 - c_q7 * t187)
+        + (c_q8 * t3771 - s_q8 * t3772);
+    let t3779 = p.l7 * t3652
+        + (c_q7 * t186 - t164 * t3655 - (t165 * t3654 - s_q7 * t185) - t1848)
+        + (s_q8 * t3771 + c_q8 * t3772 + t38 * t3767);
+    let t3780 = c_q7 * t3774 - s_q7 * t3775;
+    let t3781 = c_q7 * t3777 - s_q7 * t3778 - t37 * t3776;
+    let t3782 = t3780 - t3644;
+    let t3783 = p.m6 * (t154 + t154) + (s_q7 * t3774 + c_q7 * t3775);
+    let t3784 = t1830 + (p.ixx6 * t139 - t161) + (s_q7 * t3777 + c_q7 * t3778);
+    let t3785 = t160 - p.ixx6 * t138 - t1831 - p.l6 * t3644 + (t3779 + t37 * t3780);
+    let t3786 = c_q6 * t3783 - s_q6 * t3776;
+    let t3787 = s_q6 * t3783 + c_q6 * t3776;
+    let t3788 = c_q6 * t3784 - s_q6 * t3785;
+    let t3789 = t3781 - t36 * t3787;
+    let t3790 = s_q6 * t3784 + c_q6 * t3785 + t36 * t3782;
+    let t3791 = c_q5 * t3782 - s_q5 * t3786;
+    let t3792 = s_q5 * t3782 + c_q5 * t3786;
+    let t3793 = s_q5 * t3789 + c_q5 * t3788;
+    let t3794 = c_q5 * t3789 - s_q5 * t3788 - t35 * t3787;
+    let t3795 = t3790 + t35 * t3791;
+    let t3796 = s_q4 * t3792 + c_q4 * t3787;
+    let t3797 = c_q4 * t3793 - s_q4 * t3795;
+    let t3798 = t3794 - t34 * t3796;
+    let t3799 = s_q4 * t3793 + c_q4 * t3795 + t34 * t3791;
+    let t3800 = c_q3 * t3791 - s_q3 * (c_q4 * t3792 - s_q4 * t3787);
+    let t3801 = p.m7 * (t1998 + t1998);
+    let t3802 = c_q8 * dq8 - t2003;
+    let t3803 = t2004 - s_q8 * dq8;
+    let t3804 = t196 + t196;
+    let t3805 = t2007 + t2007;
+    let t3806 = c_q8 * t3804 - s_q8 * t3805;
+    let t3807 = s_q8 * t3804 + c_q8 * t3805;
+    let t3808 = c_q8 * p.l8;
+    let t3809 = p.m8 * (p.l8 * t3803 - s_q8 * t206);
+    let t3810 = p.m8 * (s_q8 * t205 + t190 * t3808 + (t2014 + t3807));
+    let t3811 = s_q8 * p.iyy8;
+    let t3812 = c_q8 * p.izz8;
+    let t3813 = s_q8 * s_q9;
+    let t3814 = s_q8 * c_q9;
+    let t3815 = t2020 + s_q9 * t3802 + dq9 * t3814;
+    let t3816 = c_q9 * t3802 - t2022 - dq9 * t3813;
+    let t3817 = c_q8 * t39;
+    let t3818 = t39 * t3803 - s_q8 * t223;
+    let t3819 = t3806 + (c_q8 * t222 + t191 * t3817);
+    let t3820 = s_q8 * t222 + t190 * t3817 + (t2027 + t3807);
+    let t3821 = c_q9 * t3818 + s_q9 * t3819;
+    let t3822 = c_q9 * t3819 - s_q9 * t3818;
+    let t3823 = c_q8 * p.l9;
+    let t3824 = p.l9 * t3813;
+    let t3825 = p.m9 * (t3821 + p.l9 * t3803 - (t232 * t3814 + t217 * t3824));
+    let t3826 = p.m9 * (t231 * t3814 + t217 * t3823 + (t3820 + p.l9 * t3815));
+    let t3827 = p.ixx9 * t3813;
+    let t3828 = p.iyy9 * t3814;
+    let t3829 = c_q8 * p.izz9;
+    let t3830 = c_q10 * t3814 + c_q8 * s_q10;
+    let t3831 = c_q8 * c_q10 - s_q10 * t3814;
+    let t3832 = c_q10 * t3816 + s_q10 * t3803 + dq10 * t3831;
+    let t3833 = c_q10 * t3803 - s_q10 * t3816 - dq10 * t3830;
+    let t3834 = c_q8 * t40;
+    let t3835 = t40 * t3813;
+    let t3836 = t3821 + t40 * t3803 - (t249 * t3814 + t217 * t3835);
+    let t3837 = t3822 + (c_q8 * t248 + t218 * t3834 + (t249 * t3813 + t216 * t3835));
+    let t3838 = t248 * t3814 + t217 * t3834 + (t3820 + t40 * t3815);
+    let t3839 = c_q10 * t3837 - s_q10 * t3838;
+    let t3840 = s_q10 * t3837 + c_q10 * t3838;
+    let t3841 = p.l10 * t3831;
+    let t3842 = p.l10 * t3813;
+    let t3843 = p.m10 * (t3836 + p.l10 * t3833 - (t258 * t3830 + t242 * t3842));
+    let t3844 = p.m10 * (t257 * t3830 + t242 * t3841 + (t3840 + p.l10 * t3815));
+    let t3845 = p.ixx10 * t3813;
+    let t3846 = p.iyy10 * t3830;
+    let t3847 = p.izz10 * t3831;
+    let t3848 = c_q11 * t3813 + s_q11 * t3830;
+    let t3849 = c_q11 * t3830 - s_q11 * t3813;
+    let t3850 = c_q11 * t3815 + s_q11 * t3832 + dq11 * t3849;
+    let t3851 = c_q11 * t3832 - s_q11 * t3815 - dq11 * t3848;
+    let t3852 = t41 * t3831;
+    let t3853 = t41 * t3813;
+    let t3854 = t3836 + t41 * t3833 - (t275 * t3830 + t242 * t3853);
+    let t3855 = t3839 + (t274 * t3831 + t243 * t3852 + (t275 * t3813 + t244 * t3853));
+    let t3856 = t274 * t3830 + t242 * t3852 + (t3840 + t41 * t3815);
+    let t3857 = c_q11 * t3854 + s_q11 * t3855;
+    let t3858 = c_q11 * t3855 - s_q11 * t3854;
+    let t3859 = p.l11 * t3831;
+    let t3860 = p.l11 * t3848;
+    let t3861 = p.m11 * (t3857 + p.l11 * t3833 - (t284 * t3849 + t269 * t3860));
+    let t3862 = p.m11 * (t283 * t3849 + t269 * t3859 + (t3856 + p.l11 * t3850));
+    let t3863 = p.ixx11 * t3848;
+    let t3864 = p.iyy11 * t3849;
+    let t3865 = p.izz11 * t3831;
+    let t3866 = c_q12 * t3849 + s_q12 * t3831;
+    let t3867 = c_q12 * t3831 - s_q12 * t3849;
+    let t3868 = c_q12 * t3833 - s_q12 * t3851 - dq12 * t3866;
+    let t3869 = t42 * t3831;
+    let t3870 = t42 * t3848;
+    let t3871 = t3858 + (t300 * t3831 + t270 * t3869 + (t301 * t3848 + t268 * t3870));
+    let t3872 = t300 * t3849 + t269 * t3869 + (t3856 + t42 * t3850);
+    let t3873 = p.l12 * t3867;
+    let t3874 = p.l12 * t3848;
+    let t3875 = p.m12
+        * (t3857 + t42 * t3833 - (t301 * t3849 + t269 * t3870) + p.l12 * t3868
+            - (t309 * t3866 + t294 * t3874));
+    let t3876 = p.m12
+        * (c_q12 * t3871 - s_q12 * t3872
+            + (t308 * t3867 + t295 * t3873 + (t309 * t3848 + t296 * t3874)));
+    let t3877 = p.m12
+        * (t308 * t3866 + t294 * t3873
+            + (s_q12 * t3871 + c_q12 * t3872 + p.l12 * t3850));
+    let t3878 = p.ixx12 * t3848;
+    let t3879 = p.iyy12 * t3866;
+    let t3880 = p.izz12 * t3867;
+    let t3881 = p.iyy12 * (c_q12 * t3851 + s_q12 * t3833 + dq12 * t3867)
+        + (t315 * t3867 + t295 * t3878 - (t317 * t3848 + t296 * t3880));
+    let t3882 = p.l12 * t3877
+        + (p.ixx12 * t3850
+            + (t317 * t3866 + t294 * t3880 - (t316 * t3867 + t295 * t3879)));
+    let t3883 = p.l12 * t3875
+        + (p.izz12 * t3868
+            + (t316 * t3848 + t296 * t3879 - (t315 * t3866 + t294 * t3878)));
+    let t3884 = s_q12 * t3876 - c_q12 * t3877;
+    let t3885 = t3861 + t3875;
+    let t3886 = p.m11
+        * (t3858 + (t283 * t3831 + t270 * t3859 + (t284 * t3848 + t268 * t3860)))
+        + (c_q12 * t3876 + s_q12 * t3877);
+    let t3887 = t3884 - t3862;
+    let t3888 = p.l11 * t3862
+        + (p.ixx11 * t3850
+            + (t291 * t3849 + t269 * t3865 - (t290 * t3831 + t270 * t3864)))
+        + (t3882 - t42 * t3884);
+    let t3889 = p.iyy11 * t3851
+        + (t289 * t3831 + t270 * t3863 - (t291 * t3848 + t268 * t3865))
+        + (c_q12 * t3881 - s_q12 * t3883);
+    let t3890 = p.l11 * t3861
+        + (p.izz11 * t3833
+            + (t290 * t3848 + t268 * t3864 - (t289 * t3849 + t269 * t3863)))
+        + (s_q12 * t3881 + c_q12 * t3883 + t42 * t3875);
+    let t3891 = c_q11 * t3885 - s_q11 * t3886;
+    let t3892 = t3843 + t3891;
+    let t3893 = p.m10
+        * (t3839 + (t257 * t3831 + t243 * t3841 + (t258 * t3813 + t244 * t3842)))
+        + (s_q11 * t3885 + c_q11 * t3886);
+    let t3894 = t3887 - t3844;
+    let t3895 = p.l10 * t3844
+        + (p.ixx10 * t3815
+            + (t265 * t3830 + t242 * t3847 - (t264 * t3831 + t243 * t3846)))
+        + (c_q11 * t3888 - s_q11 * t3889 - t41 * t3887);
+    let t3896 = p.iyy10 * t3832
+        + (t263 * t3831 + t243 * t3845 - (t265 * t3813 + t244 * t3847))
+        + (s_q11 * t3888 + c_q11 * t3889);
+    let t3897 = p.l10 * t3843
+        + (p.izz10 * t3833
+            + (t264 * t3813 + t244 * t3846 - (t263 * t3830 + t242 * t3845)))
+        + (t3890 + t41 * t3891);
+    let t3898 = s_q10 * t3893 + c_q10 * t3894;
+    let t3899 = t3825 + t3892;
+    let t3900 = p.m9
+        * (t3822 + (c_q8 * t231 + t218 * t3823 + (t232 * t3813 + t216 * t3824)))
+        + (c_q10 * t3893 - s_q10 * t3894);
+    let t3901 = t3898 - t3826;
+    let t3902 = p.l9 * t3826
+        + (p.ixx9 * t3815 + (t239 * t3814 + t217 * t3829 - (c_q8 * t238 + t218 * t3828)))
+        + (t3895 - t40 * t3898);
+    let t3903 = p.iyy9 * t3816
+        + (c_q8 * t237 + t218 * t3827 - (t239 * t3813 + t216 * t3829))
+        + (c_q10 * t3896 - s_q10 * t3897);
+    let t3904 = p.l9 * t3825
+        + (p.izz9 * t3803
+            + (t238 * t3813 + t216 * t3828 - (t237 * t3814 + t217 * t3827)))
+        + (s_q10 * t3896 + c_q10 * t3897 + t40 * t3892);
+    let t3905 = c_q9 * t3899 - s_q9 * t3900;
+    let t3906 = t3809 + t3905;
+    let t3907 = p.m8 * (t3806 + (c_q8 * t205 + t191 * t3808))
+        + (s_q9 * t3899 + c_q9 * t3900);
+    let t3908 = t3901 - t3810;
+    let t3909 = p.l8 * t3810
+        + (t2017 + (s_q8 * t213 + t190 * t3812 - (c_q8 * t212 + t191 * t3811)))
+        + (c_q9 * t3902 - s_q9 * t3903 - t39 * t3901);
+    let t3910 = p.iyy8 * t3802 + (c_q8 * t211 - t192 * t3812)
+        + (s_q9 * t3902 + c_q9 * t3903);
+    let t3911 = p.l8 * t3809 + (p.izz8 * t3803 + (t192 * t3811 - s_q8 * t211))
+        + (t3904 + t39 * t3905);
+    let t3912 = s_q8 * t3907 + c_q8 * t3908;
+    let t3913 = s_q8 * t3910 + c_q8 * t3911 + t38 * t3906;
+    let t3914 = p.m7 * (t179 + t179) + (c_q8 * t3907 - s_q8 * t3908);
+    let t3915 = t3912 - t3801;
+    let t3916 = p.l7 * t3801 + (t2001 + (p.izz7 * t165 - t186)) + (t3909 - t38 * t3912);
+    let t3917 = t185 - p.izz7 * t164 - t2002 + (c_q8 * t3910 - s_q8 * t3911);
+    let t3918 = c_q7 * t3906 - s_q7 * t3914;
+    let t3919 = s_q7 * t3906 + c_q7 * t3914;
+    let t3920 = s_q7 * t3916 + c_q7 * t3917;
+    let t3921 = c_q7 * t3916 - s_q7 * t3917 - t37 * t3915;
+    let t3922 = t3913 + t37 * t3918;
+    let t3923 = c_q6 * t3919 - s_q6 * t3915;
+    let t3924 = s_q6 * t3919 + c_q6 * t3915;
+    let t3925 = c_q6 * t3920 - s_q6 * t3922;
+    let t3926 = t3921 - t36 * t3924;
+    let t3927 = s_q6 * t3920 + c_q6 * t3922 + t36 * t3918;
+    let t3928 = c_q5 * t3918 - s_q5 * t3923;
+    let t3929 = s_q5 * t3918 + c_q5 * t3923;
+    let t3930 = s_q5 * t3926 + c_q5 * t3925;
+    let t3931 = c_q5 * t3926 - s_q5 * t3925 - t35 * t3924;
+    let t3932 = t3927 + t35 * t3928;
+    let t3933 = s_q4 * t3929 + c_q4 * t3924;
+    let t3934 = c_q4 * t3930 - s_q4 * t3932;
+    let t3935 = t3931 - t34 * t3933;
+    let t3936 = s_q4 * t3930 + c_q4 * t3932 + t34 * t3928;
+    let t3937 = c_q3 * t3928 - s_q3 * (c_q4 * t3929 - s_q4 * t3924);
+    let t3938 = p.m8 * (t2149 + t2149);
+    let t3939 = t2154 - s_q9 * dq9;
+    let t3940 = t2155 - c_q9 * dq9;
+    let t3941 = t223 + t223;
+    let t3942 = t2158 + t2158;
+    let t3943 = s_q9 * t3941 - c_q9 * t3942;
+    let t3944 = s_q9 * t3942 + c_q9 * t3941;
+    let t3945 = c_q9 * p.l9;
+    let t3946 = p.m9 * (t3943 - t2164 - (t217 * t3945 - s_q9 * t232));
+    let t3947 = p.m9 * (p.l9 * t3939 - s_q9 * t231);
+    let t3948 = c_q9 * p.ixx9;
+    let t3949 = s_q9 * p.iyy9;
+    let t3950 = s_q9 * c_q10;
+    let t3951 = s_q9 * s_q10;
+    let t3952 = c_q10 * t3940 - t2171 + dq10 * t3951;
+    let t3953 = dq10 * t3950 - (t2173 + s_q10 * t3940);
+    let t3954 = c_q9 * t40;
+    let t3955 = t3943 - t2177 - (t217 * t3954 - s_q9 * t249);
+    let t3956 = t3944 + (c_q9 * t249 + t216 * t3954);
+    let t3957 = t40 * t3939 - s_q9 * t248;
+    let t3958 = c_q10 * t3956 - s_q10 * t3957;
+    let t3959 = s_q10 * t3956 + c_q10 * t3957;
+    let t3960 = p.l10 * t3951;
+    let t3961 = c_q9 * p.l10;
+    let t3962 = p.m10 * (t3955 + p.l10 * t3953 - (t242 * t3961 - t258 * t3950));
+    let t3963 = p.m10 * (t242 * t3960 - t257 * t3950 + (t3959 + p.l10 * t3939));
+    let t3964 = c_q9 * p.ixx10;
+    let t3965 = p.iyy10 * t3950;
+    let t3966 = p.izz10 * t3951;
+    let t3967 = c_q9 * c_q11 - s_q11 * t3950;
+    let t3968 = c_q9 * s_q11 + c_q11 * t3950;
+    let t3969 = c_q11 * t3939 + s_q11 * t3952 - dq11 * t3968;
+    let t3970 = c_q11 * t3952 - s_q11 * t3939 - dq11 * t3967;
+    let t3971 = t41 * t3951;
+    let t3972 = c_q9 * t41;
+    let t3973 = t3955 + t41 * t3953 - (t242 * t3972 - t275 * t3950);
+    let t3974 = t3958 + (t274 * t3951 + t243 * t3971 + (c_q9 * t275 + t244 * t3972));
+    let t3975 = t242 * t3971 - t274 * t3950 + (t3959 + t41 * t3939);
+    let t3976 = c_q11 * t3973 + s_q11 * t3974;
+    let t3977 = c_q11 * t3974 - s_q11 * t3973;
+    let t3978 = p.l11 * t3951;
+    let t3979 = p.l11 * t3967;
+    let t3980 = p.m11 * (t3976 + p.l11 * t3953 - (t269 * t3979 - t284 * t3968));
+    let t3981 = p.m11 * (t269 * t3978 - t283 * t3968 + (t3975 + p.l11 * t3969));
+    let t3982 = p.ixx11 * t3967;
+    let t3983 = p.iyy11 * t3968;
+    let t3984 = p.izz11 * t3951;
+    let t3985 = s_q12 * t3951 - c_q12 * t3968;
+    let t3986 = s_q12 * t3968 + c_q12 * t3951;
+    let t3987 = c_q12 * t3953 - s_q12 * t3970 - dq12 * t3985;
+    let t3988 = t42 * t3951;
+    let t3989 = t42 * t3967;
+    let t3990 = t3977 + (t300 * t3951 + t270 * t3988 + (t301 * t3967 + t268 * t3989));
+    let t3991 = t269 * t3988 - t300 * t3968 + (t3975 + t42 * t3969);
+    let t3992 = p.l12 * t3986;
+    let t3993 = p.l12 * t3967;
+    let t3994 = p.m12
+        * (t3976 + t42 * t3953 - (t269 * t3989 - t301 * t3968) + p.l12 * t3987
+            - (t309 * t3985 + t294 * t3993));
+    let t3995 = p.m12
+        * (c_q12 * t3990 - s_q12 * t3991
+            + (t308 * t3986 + t295 * t3992 + (t309 * t3967 + t296 * t3993)));
+    let t3996 = p.m12
+        * (t308 * t3985 + t294 * t3992
+            + (s_q12 * t3990 + c_q12 * t3991 + p.l12 * t3969));
+    let t3997 = p.ixx12 * t3967;
+    let t3998 = p.iyy12 * t3985;
+    let t3999 = p.izz12 * t3986;
+    let t4000 = p.iyy12 * (c_q12 * t3970 + s_q12 * t3953 + dq12 * t3986)
+        + (t315 * t3986 + t295 * t3997 - (t317 * t3967 + t296 * t3999));
+    let t4001 = p.l12 * t3996
+        + (p.ixx12 * t3969
+            + (t317 * t3985 + t294 * t3999 - (t316 * t3986 + t295 * t3998)));
+    let t4002 = p.l12 * t3994
+        + (p.izz12 * t3987
+            + (t316 * t3967 + t296 * t3998 - (t315 * t3985 + t294 * t3997)));
+    let t4003 = s_q12 * t3995 - c_q12 * t3996;
+    let t4004 = t3980 + t3994;
+    let t4005 = p.m11
+        * (t3977 + (t283 * t3951 + t270 * t3978 + (t284 * t3967 + t268 * t3979)))
+        + (c_q12 * t3995 + s_q12 * t3996);
+    let t4006 = t4003 - t3981;
+    let t4007 = p.l11 * t3981
+        + (p.ixx11 * t3969
+            + (t269 * t3984 - t291 * t3968 - (t290 * t3951 - t270 * t3983)))
+        + (t4001 - t42 * t4003);
+    let t4008 = p.iyy11 * t3970
+        + (t289 * t3951 + t270 * t3982 - (t291 * t3967 + t268 * t3984))
+        + (c_q12 * t4000 - s_q12 * t4002);
+    let t4009 = p.l11 * t3980
+        + (p.izz11 * t3953
+            + (t290 * t3967 - t268 * t3983 - (t269 * t3982 - t289 * t3968)))
+        + (s_q12 * t4000 + c_q12 * t4002 + t42 * t3994);
+    let t4010 = c_q11 * t4004 - s_q11 * t4005;
+    let t4011 = t3962 + t4010;
+    let t4012 = p.m10
+        * (t3958 + (t257 * t3951 + t243 * t3960 + (c_q9 * t258 + t244 * t3961)))
+        + (s_q11 * t4004 + c_q11 * t4005);
+    let t4013 = t4006 - t3963;
+    let t4014 = p.l10 * t3963
+        + (p.ixx10 * t3939
+            + (t242 * t3966 - t265 * t3950 - (t264 * t3951 - t243 * t3965)))
+        + (c_q11 * t4007 - s_q11 * t4008 - t41 * t4006);
+    let t4015 = p.iyy10 * t3952
+        + (t263 * t3951 + t243 * t3964 - (c_q9 * t265 + t244 * t3966))
+        + (s_q11 * t4007 + c_q11 * t4008);
+    let t4016 = p.l10 * t3962
+        + (p.izz10 * t3953
+            + (c_q9 * t264 - t244 * t3965 - (t242 * t3964 - t263 * t3950)))
+        + (t4009 + t41 * t4010);
+    let t4017 = s_q10 * t4012 + c_q10 * t4013;
+    let t4018 = t3946 + t4011;
+    let t4019 = p.m9 * (t3944 + (c_q9 * t232 + t216 * t3945))
+        + (c_q10 * t4012 - s_q10 * t4013);
+    let t4020 = t4017 - t3947;
+    let t4021 = p.l9 * t3947 + (p.ixx9 * t3939 + (t218 * t3949 - s_q9 * t239))
+        + (t4014 - t40 * t4017);
+    let t4022 = p.iyy9 * t3940 + (t218 * t3948 - c_q9 * t239)
+        + (c_q10 * t4015 - s_q10 * t4016);
+    let t4023 = p.l9 * t3946
+        + (c_q9 * t238 - t216 * t3949 - (t217 * t3948 - s_q9 * t237) - t2170)
+        + (s_q10 * t4015 + c_q10 * t4016 + t40 * t4011);
+    let t4024 = c_q9 * t4018 - s_q9 * t4019;
+    let t4025 = c_q9 * t4021 - s_q9 * t4022 - t39 * t4020;
+    let t4026 = t4024 - t3938;
+    let t4027 = p.m8 * (t206 + t206) + (s_q9 * t4018 + c_q9 * t4019);
+    let t4028 = t2152 + (p.ixx8 * t191 - t213) + (s_q9 * t4021 + c_q9 * t4022);
+    let t4029 = t212 - p.ixx8 * t190 - t2153 - p.l8 * t3938 + (t4023 + t39 * t4024);
+    let t4030 = c_q8 * t4027 - s_q8 * t4020;
+    let t4031 = s_q8 * t4027 + c_q8 * t4020;
+    let t4032 = c_q8 * t4028 - s_q8 * t4029;
+    let t4033 = t4025 - t38 * t4031;
+    let t4034 = s_q8 * t4028 + c_q8 * t4029 + t38 * t4026;
+    let t4035 = c_q7 * t4026 - s_q7 * t4030;
+    let t4036 = s_q7 * t4026 + c_q7 * t4030;
+    let t4037 = s_q7 * t4033 + c_q7 * t4032;
+    let t4038 = c_q7 * t4033 - s_q7 * t4032 - t37 * t4031;
+    let t4039 = t4034 + t37 * t4035;
+    let t4040 = c_q6 * t4036 - s_q6 * t4031;
+    let t4041 = s_q6 * t4036 + c_q6 * t4031;
+    let t4042 = c_q6 * t4037 - s_q6 * t4039;
+    let t4043 = t4038 - t36 * t4041;
+    let t4044 = s_q6 * t4037 + c_q6 * t4039 + t36 * t4035;
+    let t4045 = c_q5 * t4035 - s_q5 * t4040;
+    let t4046 = s_q5 * t4035 + c_q5 * t4040;
+    let t4047 = s_q5 * t4043 + c_q5 * t4042;
+    let t4048 = c_q5 * t4043 - s_q5 * t4042 - t35 * t4041;
+    let t4049 = t4044 + t35 * t4045;
+    let t4050 = s_q4 * t4046 + c_q4 * t4041;
+    let t4051 = c_q4 * t4047 - s_q4 * t4049;
+    let t4052 = t4048 - t34 * t4050;
+    let t4053 = s_q4 * t4047 + c_q4 * t4049 + t34 * t4045;
+    let t4054 = c_q3 * t4045 - s_q3 * (c_q4 * t4046 - s_q4 * t4041);
+    let t4055 = p.m9 * (t2280 + t2280);
+    let t4056 = c_q10 * dq10 - t2285;
+    let t4057 = t2286 - s_q10 * dq10;
+    let t4058 = t248 + t248;
+    let t4059 = t2289 + t2289;
+    let t4060 = c_q10 * t4058 - s_q10 * t4059;
+    let t4061 = s_q10 * t4058 + c_q10 * t4059;
+    let t4062 = c_q10 * p.l10;
+    let t4063 = p.m10 * (p.l10 * t4057 - s_q10 * t258);
+    let t4064 = p.m10 * (s_q10 * t257 + t242 * t4062 + (t2296 + t4061));
+    let t4065 = s_q10 * p.iyy10;
+    let t4066 = c_q10 * p.izz10;
+    let t4067 = s_q10 * s_q11;
+    let t4068 = s_q10 * c_q11;
+    let t4069 = t2302 + s_q11 * t4056 + dq11 * t4068;
+    let t4070 = c_q11 * t4056 - t2304 - dq11 * t4067;
+    let t4071 = c_q10 * t41;
+    let t4072 = t41 * t4057 - s_q10 * t275;
+    let t4073 = t4060 + (c_q10 * t274 + t243 * t4071);
+    let t4074 = s_q10 * t274 + t242 * t4071 + (t2309 + t4061);
+    let t4075 = c_q11 * t4072 + s_q11 * t4073;
+    let t4076 = c_q11 * t4073 - s_q11 * t4072;
+    let t4077 = c_q10 * p.l11;
+    let t4078 = p.l11 * t4067;
+    let t4079 = p.m11 * (t4075 + p.l11 * t4057 - (t284 * t4068 + t269 * t4078));
+    let t4080 = p.m11 * (t283 * t4068 + t269 * t4077 + (t4074 + p.l11 * t4069));
+    let t4081 = p.ixx11 * t4067;
+    let t4082 = p.iyy11 * t4068;
+    let t4083 = c_q10 * p.izz11;
+    let t4084 = c_q12 * t4068 + c_q10 * s_q12;
+    let t4085 = c_q10 * c_q12 - s_q12 * t4068;
+    let t4086 = c_q12 * t4057 - s_q12 * t4070 - dq12 * t4084;
+    let t4087 = c_q10 * t42;
+    let t4088 = t42 * t4067;
+    let t4089 = t4076 + (c_q10 * t300 + t270 * t4087 + (t301 * t4067 + t268 * t4088));
+    let t4090 = t300 * t4068 + t269 * t4087 + (t4074 + t42 * t4069);
+    let t4091 = p.l12 * t4085;
+    let t4092 = p.l12 * t4067;
+    let t4093 = p.m12
+        * (t4075 + t42 * t4057 - (t301 * t4068 + t269 * t4088) + p.l12 * t4086
+            - (t309 * t4084 + t294 * t4092));
+    let t4094 = p.m12
+        * (c_q12 * t4089 - s_q12 * t4090
+            + (t308 * t4085 + t295 * t4091 + (t309 * t4067 + t296 * t4092)));
+    let t4095 = p.m12
+        * (t308 * t4084 + t294 * t4091
+            + (s_q12 * t4089 + c_q12 * t4090 + p.l12 * t4069));
+    let t4096 = p.ixx12 * t4067;
+    let t4097 = p.iyy12 * t4084;
+    let t4098 = p.izz12 * t4085;
+    let t4099 = p.iyy12 * (c_q12 * t4070 + s_q12 * t4057 + dq12 * t4085)
+        + (t315 * t4085 + t295 * t4096 - (t317 * t4067 + t296 * t4098));
+    let t4100 = p.l12 * t4095
+        + (p.ixx12 * t4069
+            + (t317 * t4084 + t294 * t4098 - (t316 * t4085 + t295 * t4097)));
+    let t4101 = p.l12 * t4093
+        + (p.izz12 * t4086
+            + (t316 * t4067 + t296 * t4097 - (t315 * t4084 + t294 * t4096)));
+    let t4102 = s_q12 * t4094 - c_q12 * t4095;
+    let t4103 = t4079 + t4093;
+    let t4104 = p.m11
+        * (t4076 + (c_q10 * t283 + t270 * t4077 + (t284 * t4067 + t268 * t4078)))
+        + (c_q12 * t4094 + s_q12 * t4095);
+    let t4105 = t4102 - t4080;
+    let t4106 = p.l11 * t4080
+        + (p.ixx11 * t4069
+            + (t291 * t4068 + t269 * t4083 - (c_q10 * t290 + t270 * t4082)))
+        + (t4100 - t42 * t4102);
+    let t4107 = p.iyy11 * t4070
+        + (c_q10 * t289 + t270 * t4081 - (t291 * t4067 + t268 * t4083))
+        + (c_q12 * t4099 - s_q12 * t4101);
+    let t4108 = p.l11 * t4079
+        + (p.izz11 * t4057
+            + (t290 * t4067 + t268 * t4082 - (t289 * t4068 + t269 * t4081)))
+        + (s_q12 * t4099 + c_q12 * t4101 + t42 * t4093);
+    let t4109 = c_q11 * t4103 - s_q11 * t4104;
+    let t4110 = t4063 + t4109;
+    let t4111 = p.m10 * (t4060 + (c_q10 * t257 + t243 * t4062))
+        + (s_q11 * t4103 + c_q11 * t4104);
+    let t4112 = t4105 - t4064;
+    let t4113 = p.l10 * t4064
+        + (t2299 + (s_q10 * t265 + t242 * t4066 - (c_q10 * t264 + t243 * t4065)))
+        + (c_q11 * t4106 - s_q11 * t4107 - t41 * t4105);
+    let t4114 = p.iyy10 * t4056 + (c_q10 * t263 - t244 * t4066)
+        + (s_q11 * t4106 + c_q11 * t4107);
+    let t4115 = p.l10 * t4063 + (p.izz10 * t4057 + (t244 * t4065 - s_q10 * t263))
+        + (t4108 + t41 * t4109);
+    let t4116 = s_q10 * t4111 + c_q10 * t4112;
+    let t4117 = s_q10 * t4114 + c_q10 * t4115 + t40 * t4110;
+    let t4118 = p.m9 * (t231 + t231) + (c_q10 * t4111 - s_q10 * t4112);
+    let t4119 = t4116 - t4055;
+    let t4120 = p.l9 * t4055 + (t2283 + (p.izz9 * t217 - t238)) + (t4113 - t40 * t4116);
+    let t4121 = t237 - p.izz9 * t216 - t2284 + (c_q10 * t4114 - s_q10 * t4115);
+    let t4122 = c_q9 * t4110 - s_q9 * t4118;
+    let t4123 = s_q9 * t4110 + c_q9 * t4118;
+    let t4124 = s_q9 * t4120 + c_q9 * t4121;
+    let t4125 = c_q9 * t4120 - s_q9 * t4121 - t39 * t4119;
+    let t4126 = t4117 + t39 * t4122;
+    let t4127 = c_q8 * t4123 - s_q8 * t4119;
+    let t4128 = s_q8 * t4123 + c_q8 * t4119;
+    let t4129 = c_q8 * t4124 - s_q8 * t4126;
+    let t4130 = t4125 - t38 * t4128;
+    let t4131 = s_q8 * t4124 + c_q8 * t4126 + t38 * t4122;
+    let t4132 = c_q7 * t4122 - s_q7 * t4127;
+    let t4133 = s_q7 * t4122 + c_q7 * t4127;
+    let t4134 = s_q7 * t4130 + c_q7 * t4129;
+    let t4135 = c_q7 * t4130 - s_q7 * t4129 - t37 * t4128;
+    let t4136 = t4131 + t37 * t4132;
+    let t4137 = c_q6 * t4133 - s_q6 * t4128;
+    let t4138 = s_q6 * t4133 + c_q6 * t4128;
+    let t4139 = c_q6 * t4134 - s_q6 * t4136;
+    let t4140 = t4135 - t36 * t4138;
+    let t4141 = s_q6 * t4134 + c_q6 * t4136 + t36 * t4132;
+    let t4142 = c_q5 * t4132 - s_q5 * t4137;
+    let t4143 = s_q5 * t4132 + c_q5 * t4137;
+    let t4144 = s_q5 * t4140 + c_q5 * t4139;
+    let t4145 = c_q5 * t4140 - s_q5 * t4139 - t35 * t4138;
+    let t4146 = t4141 + t35 * t4142;
+    let t4147 = s_q4 * t4143 + c_q4 * t4138;
+    let t4148 = c_q4 * t4144 - s_q4 * t4146;
+    let t4149 = t4145 - t34 * t4147;
+    let t4150 = s_q4 * t4144 + c_q4 * t4146 + t34 * t4142;
+    let t4151 = c_q3 * t4142 - s_q3 * (c_q4 * t4143 - s_q4 * t4138);
+    let t4152 = p.m10 * (t2391 + t2391);
+    let t4153 = t2396 - s_q11 * dq11;
+    let t4154 = t2397 - c_q11 * dq11;
+    let t4155 = t275 + t275;
+    let t4156 = t2400 + t2400;
+    let t4157 = s_q11 * t4155 - c_q11 * t4156;
+    let t4158 = s_q11 * t4156 + c_q11 * t4155;
+    let t4159 = c_q11 * p.l11;
+    let t4160 = p.m11 * (t4157 - t2406 - (t269 * t4159 - s_q11 * t284));
+    let t4161 = p.m11 * (p.l11 * t4153 - s_q11 * t283);
+    let t4162 = c_q11 * p.ixx11;
+    let t4163 = s_q11 * p.iyy11;
+    let t4164 = s_q11 * c_q12;
+    let t4165 = s_q11 * s_q12;
+    let t4166 = dq12 * t4164 - (t2415 + s_q12 * t4154);
+    let t4167 = c_q11 * t42;
+    let t4168 = t4158 + (c_q11 * t301 + t268 * t4167);
+    let t4169 = t42 * t4153 - s_q11 * t300;
+    let t4170 = p.l12 * t4165;
+    let t4171 = c_q11 * p.l12;
+    let t4172 = p.m12
+        * (t4157 - t2418 - (t269 * t4167 - s_q11 * t301) + p.l12 * t4166
+            - (t294 * t4171 - t309 * t4164));
+    let t4173 = p.m12
+        * (c_q12 * t4168 - s_q12 * t4169
+            + (t308 * t4165 + t295 * t4170 + (c_q11 * t309 + t296 * t4171)));
+    let t4174 = p.m12
+        * (t294 * t4170 - t308 * t4164
+            + (s_q12 * t4168 + c_q12 * t4169 + p.l12 * t4153));
+    let t4175 = c_q11 * p.ixx12;
+    let t4176 = p.iyy12 * t4164;
+    let t4177 = p.izz12 * t4165;
+    let t4178 = p.iyy12 * (c_q12 * t4154 - t2413 + dq12 * t4165)
+        + (t315 * t4165 + t295 * t4175 - (c_q11 * t317 + t296 * t4177));
+    let t4179 = p.l12 * t4174
+        + (p.ixx12 * t4153
+            + (t294 * t4177 - t317 * t4164 - (t316 * t4165 - t295 * t4176)));
+    let t4180 = p.l12 * t4172
+        + (p.izz12 * t4166
+            + (c_q11 * t316 - t296 * t4176 - (t294 * t4175 - t315 * t4164)));
+    let t4181 = s_q12 * t4173 - c_q12 * t4174;
+    let t4182 = t4160 + t4172;
+    let t4183 = p.m11 * (t4158 + (c_q11 * t284 + t268 * t4159))
+        + (c_q12 * t4173 + s_q12 * t4174);
+    let t4184 = t4181 - t4161;
+    let t4185 = p.l11 * t4161 + (p.ixx11 * t4153 + (t270 * t4163 - s_q11 * t291))
+        + (t4179 - t42 * t4181);
+    let t4186 = p.iyy11 * t4154 + (t270 * t4162 - c_q11 * t291)
+        + (c_q12 * t4178 - s_q12 * t4180);
+    let t4187 = p.l11 * t4160
+        + (c_q11 * t290 - t268 * t4163 - (t269 * t4162 - s_q11 * t289) - t2412)
+        + (s_q12 * t4178 + c_q12 * t4180 + t42 * t4172);
+    let t4188 = c_q11 * t4182 - s_q11 * t4183;
+    let t4189 = c_q11 * t4185 - s_q11 * t4186 - t41 * t4184;
+    let t4190 = t4188 - t4152;
+    let t4191 = p.m10 * (t258 + t258) + (s_q11 * t4182 + c_q11 * t4183);
+    let t4192 = t2394 + (p.ixx10 * t243 - t265) + (s_q11 * t4185 + c_q11 * t4186);
+    let t4193 = t264 - p.ixx10 * t242 - t2395 - p.l10 * t4152 + (t4187 + t41 * t4188);
+    let t4194 = c_q10 * t4191 - s_q10 * t4184;
+    let t4195 = s_q10 * t4191 + c_q10 * t4184;
+    let t4196 = c_q10 * t4192 - s_q10 * t4193;
+    let t4197 = t4189 - t40 * t4195;
+    let t4198 = s_q10 * t4192 + c_q10 * t4193 + t40 * t4190;
+    let t4199 = c_q9 * t4190 - s_q9 * t4194;
+    let t4200 = s_q9 * t4190 + c_q9 * t4194;
+    let t4201 = s_q9 * t4197 + c_q9 * t4196;
+    let t4202 = c_q9 * t4197 - s_q9 * t4196 - t39 * t4195;
+    let t4203 = t4198 + t39 * t4199;
+    let t4204 = c_q8 * t4200 - s_q8 * t4195;
+    let t4205 = s_q8 * t4200 + c_q8 * t4195;
+    let t4206 = c_q8 * t4201 - s_q8 * t4203;
+    let t4207 = t4202 - t38 * t4205;
+    let t4208 = s_q8 * t4201 + c_q8 * t4203 + t38 * t4199;
+    let t4209 = c_q7 * t4199 - s_q7 * t4204;
+    let t4210 = s_q7 * t4199 + c_q7 * t4204;
+    let t4211 = s_q7 * t4207 + c_q7 * t4206;
+    let t4212 = c_q7 * t4207 - s_q7 * t4206 - t37 * t4205;
+    let t4213 = t4208 + t37 * t4209;
+    let t4214 = c_q6 * t4210 - s_q6 * t4205;
+    let t4215 = s_q6 * t4210 + c_q6 * t4205;
+    let t4216 = c_q6 * t4211 - s_q6 * t4213;
+    let t4217 = t4212 - t36 * t4215;
+    let t4218 = s_q6 * t4211 + c_q6 * t4213 + t36 * t4209;
+    let t4219 = c_q5 * t4209 - s_q5 * t4214;
+    let t4220 = s_q5 * t4209 + c_q5 * t4214;
+    let t4221 = s_q5 * t4217 + c_q5 * t4216;
+    let t4222 = c_q5 * t4217 - s_q5 * t4216 - t35 * t4215;
+    let t4223 = t4218 + t35 * t4219;
+    let t4224 = s_q4 * t4220 + c_q4 * t4215;
+    let t4225 = c_q4 * t4221 - s_q4 * t4223;
+    let t4226 = t4222 - t34 * t4224;
+    let t4227 = s_q4 * t4221 + c_q4 * t4223 + t34 * t4219;
+    let t4228 = c_q3 * t4219 - s_q3 * (c_q4 * t4220 - s_q4 * t4215);
+    let t4229 = p.m11 * (t2482 + t2482);
+    let t4230 = t2488 - s_q12 * dq12;
+    let t4231 = t300 + t300;
+    let t4232 = t2490 + t2490;
+    let t4233 = c_q12 * p.l12;
+    let t4234 = p.m12 * (p.l12 * t4230 - s_q12 * t309);
+    let t4235 = p.m12 * (c_q12 * t4231 - s_q12 * t4232 + (c_q12 * t308 + t295 * t4233));
+    let t4236 = p.m12
+        * (s_q12 * t308 + t294 * t4233 + (t2494 + (s_q12 * t4231 + c_q12 * t4232)));
+    let t4237 = c_q12 * p.izz12;
+    let t4238 = p.iyy12 * (c_q12 * dq12 - t2487) + (c_q12 * t315 - t296 * t4237);
+    let t4239 = p.l12 * t4236
+        + (t2498 + (s_q12 * t317 + t294 * t4237 - (c_q12 * t316 + t295 * t640)));
+    let t4240 = p.l12 * t4234 + (p.izz12 * t4230 + (t296 * t640 - s_q12 * t315));
+    let t4241 = s_q12 * t4235 - c_q12 * t4236;
+    let t4242 = s_q12 * t4238 + c_q12 * t4240 + t42 * t4234;
+    let t4243 = p.m11 * (t283 + t283) + (c_q12 * t4235 + s_q12 * t4236);
+    let t4244 = t4241 - t4229;
+    let t4245 = p.l11 * t4229 + (t2485 + (p.izz11 * t269 - t290))
+        + (t4239 - t42 * t4241);
+    let t4246 = t289 - p.izz11 * t268 - t2486 + (c_q12 * t4238 - s_q12 * t4240);
+    let t4247 = c_q11 * t4234 - s_q11 * t4243;
+    let t4248 = s_q11 * t4234 + c_q11 * t4243;
+    let t4249 = s_q11 * t4245 + c_q11 * t4246;
+    let t4250 = c_q11 * t4245 - s_q11 * t4246 - t41 * t4244;
+    let t4251 = t4242 + t41 * t4247;
+    let t4252 = c_q10 * t4248 - s_q10 * t4244;
+    let t4253 = s_q10 * t4248 + c_q10 * t4244;
+    let t4254 = c_q10 * t4249 - s_q10 * t4251;
+    let t4255 = t4250 - t40 * t4253;
+    let t4256 = s_q10 * t4249 + c_q10 * t4251 + t40 * t4247;
+    let t4257 = c_q9 * t4247 - s_q9 * t4252;
+    let t4258 = s_q9 * t4247 + c_q9 * t4252;
+    let t4259 = s_q9 * t4255 + c_q9 * t4254;
+    let t4260 = c_q9 * t4255 - s_q9 * t4254 - t39 * t4253;
+    let t4261 = t4256 + t39 * t4257;
+    let t4262 = c_q8 * t4258 - s_q8 * t4253;
+    let t4263 = s_q8 * t4258 + c_q8 * t4253;
+    let t4264 = c_q8 * t4259 - s_q8 * t4261;
+    let t4265 = t4260 - t38 * t4263;
+    let t4266 = s_q8 * t4259 + c_q8 * t4261 + t38 * t4257;
+    let t4267 = c_q7 * t4257 - s_q7 * t4262;
+    let t4268 = s_q7 * t4257 + c_q7 * t4262;
+    let t4269 = s_q7 * t4265 + c_q7 * t4264;
+    let t4270 = c_q7 * t4265 - s_q7 * t4264 - t37 * t4263;
+    let t4271 = t4266 + t37 * t4267;
+    let t4272 = c_q6 * t4268 - s_q6 * t4263;
+    let t4273 = s_q6 * t4268 + c_q6 * t4263;
+    let t4274 = c_q6 * t4269 - s_q6 * t4271;
+    let t4275 = t4270 - t36 * t4273;
+    let t4276 = s_q6 * t4269 + c_q6 * t4271 + t36 * t4267;
+    let t4277 = c_q5 * t4267 - s_q5 * t4272;
+    let t4278 = s_q5 * t4267 + c_q5 * t4272;
+    let t4279 = s_q5 * t4275 + c_q5 * t4274;
+    let t4280 = c_q5 * t4275 - s_q5 * t4274 - t35 * t4273;
+    let t4281 = t4276 + t35 * t4277;
+    let t4282 = s_q4 * t4278 + c_q4 * t4273;
+    let t4283 = c_q4 * t4279 - s_q4 * t4281;
+    let t4284 = t4280 - t34 * t4282;
+    let t4285 = s_q4 * t4279 + c_q4 * t4281 + t34 * t4277;
+    let t4286 = c_q3 * t4277 - s_q3 * (c_q4 * t4278 - s_q4 * t4273);
+    let t4287 = p.m12 * (t2551 + t2551);
+    let t4288 = p.m12 * (t309 + t309);
+    let t4289 = t2555 + (p.ixx12 * t295 - t317);
+    let t4290 = t316 - p.ixx12 * t294 - t2556 - p.l12 * t4287;
+    let t4291 = c_q12 * t4288;
+    let t4292 = s_q12 * t4288;
+    let t4293 = c_q12 * t4289 - s_q12 * t4290;
+    let t4294 = t42 * t4292;
+    let t4295 = s_q12 * t4289 + c_q12 * t4290 - t42 * t4287;
+    let t4296 = c_q11 * t4287 + s_q11 * t4291;
+    let t4297 = c_q11 * t4291 - s_q11 * t4287;
+    let t4298 = c_q11 * t4293 - s_q11 * t4294;
+    let t4299 = c_q11 * t4294 + s_q11 * t4293 + t41 * t4292;
+    let t4300 = t4295 - t41 * t4296;
+    let t4301 = c_q10 * t4297 - s_q10 * t4292;
+    let t4302 = s_q10 * t4297 + c_q10 * t4292;
+    let t4303 = c_q10 * t4298 - s_q10 * t4300;
+    let t4304 = t4299 + t40 * t4302;
+    let t4305 = s_q10 * t4298 + c_q10 * t4300 - t40 * t4296;
+    let t4306 = c_q9 * t4296 + s_q9 * t4301;
+    let t4307 = c_q9 * t4301 - s_q9 * t4296;
+    let t4308 = c_q9 * t4303 - s_q9 * t4304;
+    let t4309 = c_q9 * t4304 + s_q9 * t4303 + t39 * t4302;
+    let t4310 = t4305 - t39 * t4306;
+    let t4311 = c_q8 * t4307 - s_q8 * t4302;
+    let t4312 = s_q8 * t4307 + c_q8 * t4302;
+    let t4313 = c_q8 * t4308 - s_q8 * t4310;
+    let t4314 = t4309 + t38 * t4312;
+    let t4315 = s_q8 * t4308 + c_q8 * t4310 - t38 * t4306;
+    let t4316 = c_q7 * t4306 + s_q7 * t4311;
+    let t4317 = c_q7 * t4311 - s_q7 * t4306;
+    let t4318 = c_q7 * t4313 - s_q7 * t4314;
+    let t4319 = c_q7 * t4314 + s_q7 * t4313 + t37 * t4312;
+    let t4320 = t4315 - t37 * t4316;
+    let t4321 = c_q6 * t4317 - s_q6 * t4312;
+    let t4322 = s_q6 * t4317 + c_q6 * t4312;
+    let t4323 = c_q6 * t4318 - s_q6 * t4320;
+    let t4324 = t4319 + t36 * t4322;
+    let t4325 = s_q6 * t4318 + c_q6 * t4320 - t36 * t4316;
+    let t4326 = c_q5 * t4316 + s_q5 * t4321;
+    let t4327 = c_q5 * t4321 - s_q5 * t4316;
+    let t4328 = c_q5 * t4323 - s_q5 * t4324;
+    let t4329 = c_q5 * t4324 + s_q5 * t4323 + t35 * t4322;
+    let t4330 = t4325 - t35 * t4326;
+    let t4331 = s_q4 * t4327 + c_q4 * t4322;
+    let t4332 = c_q4 * t4328 - s_q4 * t4330;
+    let t4333 = t4329 + t34 * t4331;
+    let t4334 = s_q4 * t4328 + c_q4 * t4330 - t34 * t4326;
+    let t4335 = c_q3 * t4326 + s_q3 * (c_q4 * t4327 - s_q4 * t4322);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t528) * (t32 * t32)
+                            + ((-T::lit(2.0))
+                                * (t32
+                                    * (c_q2 * (t530 - t33 * t528 - p.l2 * p.m2) - s_q2 * t524))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t532 + (t531 + t531 + (s_q3 * t712 + c_q3 * t722))))
+                                        + c_q2 * t728)
+                                    + c_q2
+                                        * (s_q2 * t728
+                                            + c_q2 * (p.izz2 + t448 + (t533 + (t532 + t729))))))),
+                    t731,
+                    t732,
+                    t734,
+                    t739,
+                    t747,
+                    t758,
+                    t772,
+                    t789,
+                    t809,
+                    t832,
+                    t634,
+                ],
+                [
+                    t731,
+                    p.ixx2 + t448
+                        + (t533
+                            + (t532
+                                + (c_q3 * (c_q3 * t700 - t713)
+                                    - s_q3 * (t711 - s_q3 * t721)))),
+                    t730,
+                    t833,
+                    t834,
+                    t835,
+                    t836,
+                    t837,
+                    t838,
+                    t839,
+                    t840,
+                    t633,
+                ],
+                [t732, t730, t729, t723, t738, t746, t757, t771, t788, t808, t831, t631],
+                [t734, t833, t723, t699, t708, t741, t751, t765, t782, t802, t841, t626],
+                [t739, t834, t738, t708, t719, t704, t754, t768, t785, t805, t826, t622],
+                [t747, t835, t746, t741, t704, t677, t686, t760, t776, t796, t842, t616],
+                [t758, t836, t757, t751, t754, t686, t696, t682, t779, t799, t820, t612],
+                [t772, t837, t771, t765, t768, t760, t682, t655, t664, t791, t843, t606],
+                [t789, t838, t788, t782, t785, t776, t779, t664, t674, t660, t814, t602],
+                [t809, t839, t808, t802, t805, t796, t799, t791, t660, t636, t844, t597],
+                [
+                    t832,
+                    t840,
+                    t831,
+                    t841,
+                    t826,
+                    t842,
+                    t820,
+                    t843,
+                    t814,
+                    t844,
+                    t652,
+                    T::lit(0.0),
+                ],
+                [
+                    t634,
+                    t633,
+                    t631,
+                    t626,
+                    t622,
+                    t616,
+                    t612,
+                    t606,
+                    t602,
+                    t597,
+                    T::lit(0.0),
+                    t460,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t44)
+                        + (s_q2 * (s_q3 * t947 + c_q3 * t946)
+                            + c_q2 * (p.l2 * t847 + (t948 + t33 * t949))
+                            + t32 * (t847 + t949))),
+                    -(c_q3 * t947 - s_q3 * t946 - t33 * (t851 + t945)
+                        - p.l2 * (p.m2 * t846)),
+                    -t948,
+                    -t943,
+                    -t937,
+                    -t929,
+                    -t923,
+                    -t915,
+                    -t909,
+                    -t901,
+                    -t895,
+                    -t887,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t47 + (t59 - dq2 * t58) + (t446 + t447))
+                        + s_q2
+                            * (p.iyy2 * t48 + (dq2 * t953 - t60)
+                                + (s_q3 * t1192 + c_q3 * t1193))
+                        + (c_q2
+                            * (dq2 * t952 - t59 - p.izz2 * t47 - p.l2 * t951
+                                + (t1194 + t33 * t1195))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t50 + p.l2 * t48 - t45 * t55))
+                                    + (p.izz2 * t48 + (dq2 * t57 - t60))
+                                    + (p.l3 * t80 + (p.izz3 * t66 + (t61 * t82 - t62 * t81))
+                                        + (t440 + t441 + t34 * t429)
+                                        + t33 * (c_q3 * t442 - s_q3 * t443))))
+                        + t32 * (t1195 - t951)),
+                    -(t46 * t58 - t45 * t953 - (t46 * t952 - t45 * t57)
+                        + p.l2 * (p.m2 * (t52 + (t46 * t54 - t45 * t950)))
+                        + (c_q3 * t1192 - s_q3 * t1193 - t33 * (t1191 - t967))),
+                    -t1194,
+                    -t1188,
+                    -t1183,
+                    -t1174,
+                    -t1169,
+                    -t1160,
+                    -t1155,
+                    -t1146,
+                    -t1141,
+                    -t1133,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t444 + s_q3 * t1421 + (c_q3 * t1422 - s_q3 * t445))
+                        + c_q2 * (t1423 + t33 * t1424) + t32 * t1424),
+                    -(c_q3 * t1421 - t446 - (t447 + s_q3 * t1422)
+                        - t33 * (t1420 - t1198)),
+                    -t1423,
+                    -t1417,
+                    -t1412,
+                    -t1403,
+                    -t1398,
+                    -t1389,
+                    -t1384,
+                    -t1375,
+                    -t1370,
+                    -t1362,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1633 + c_q3 * t1632) + c_q2 * (t1634 + t33 * t1635)
+                        + t32 * t1635),
+                    -(c_q3 * t1633 - s_q3 * t1632 - t33 * t1631),
+                    -t1634,
+                    -t1628,
+                    -t1623,
+                    -t1614,
+                    -t1609,
+                    -t1600,
+                    -t1595,
+                    -t1586,
+                    -t1581,
+                    -t1573,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1824 + c_q3 * t1823) + c_q2 * (t1825 + t33 * t1826)
+                        + t32 * t1826),
+                    -(c_q3 * t1824 - s_q3 * t1823 - t33 * t1822),
+                    -t1825,
+                    -t1820,
+                    -t1816,
+                    -t1807,
+                    -t1802,
+                    -t1793,
+                    -t1788,
+                    -t1779,
+                    -t1774,
+                    -t1766,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1995 + c_q3 * t1994) + c_q2 * (t1996 + t33 * t1997)
+                        + t32 * t1997),
+                    -(c_q3 * t1995 - s_q3 * t1994 - t33 * t1993),
+                    -t1996,
+                    -t1991,
+                    -t1987,
+                    -t1980,
+                    -t1975,
+                    -t1966,
+                    -t1961,
+                    -t1952,
+                    -t1947,
+                    -t1939,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2146 + c_q3 * t2145) + c_q2 * (t2147 + t33 * t2148)
+                        + t32 * t2148),
+                    -(c_q3 * t2146 - s_q3 * t2145 - t33 * t2144),
+                    -t2147,
+                    -t2142,
+                    -t2138,
+                    -t2132,
+                    -t2128,
+                    -t2119,
+                    -t2114,
+                    -t2105,
+                    -t2100,
+                    -t2092,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2277 + c_q3 * t2276) + c_q2 * (t2278 + t33 * t2279)
+                        + t32 * t2279),
+                    -(c_q3 * t2277 - s_q3 * t2276 - t33 * t2275),
+                    -t2278,
+                    -t2273,
+                    -t2269,
+                    -t2263,
+                    -t2259,
+                    -t2252,
+                    -t2247,
+                    -t2238,
+                    -t2233,
+                    -t2225,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2388 + c_q3 * t2387) + c_q2 * (t2389 + t33 * t2390)
+                        + t32 * t2390),
+                    -(c_q3 * t2388 - s_q3 * t2387 - t33 * t2386),
+                    -t2389,
+                    -t2384,
+                    -t2380,
+                    -t2374,
+                    -t2370,
+                    -t2364,
+                    -t2360,
+                    -t2351,
+                    -t2346,
+                    -t2338,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2479 + c_q3 * t2478) + c_q2 * (t2480 - t33 * t2481)
+                        - t32 * t2481),
+                    -(c_q3 * t2479 - s_q3 * t2478 - t33 * t2477),
+                    -t2480,
+                    -t2475,
+                    -t2471,
+                    -t2465,
+                    -t2461,
+                    -t2455,
+                    -t2451,
+                    -t2444,
+                    -t2439,
+                    -t2431,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2548 + c_q3 * t2547) + c_q2 * (t2549 + t33 * t2550)
+                        + t32 * t2550),
+                    -(c_q3 * t2548 - s_q3 * t2547 - t33 * t2546),
+                    -t2549,
+                    -t2544,
+                    -t2540,
+                    -t2534,
+                    -t2530,
+                    -t2524,
+                    -t2520,
+                    -t2514,
+                    -t2510,
+                    -t2502,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t2602 + c_q3 * t2601) + c_q2 * (t2603 - t33 * t2604)
+                        - t32 * t2604),
+                    -(c_q3 * t2602 - s_q3 * t2601 - t33 * t2600),
+                    -t2603,
+                    -t2598,
+                    -t2594,
+                    -t2588,
+                    -t2584,
+                    -t2578,
+                    -t2574,
+                    -t2568,
+                    -t2564,
+                    -t2558,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t21 * p.iyy2 + (c_q2 * t56 - dq2 * t2609)
+                            + (s_q3 * t2816 + c_q3 * t2817))
+                        + c_q2
+                            * (dq2 * t2608 - s_q2 * t56 - t20 * p.izz2 - p.l2 * t2607
+                                + (t2818 + t33 * t2819)) + t32 * (t2819 - t2607)),
+                    -(s_q2 * t58 + t45 * t2609 - (c_q2 * t57 + t46 * t2608)
+                        + p.l2 * (p.m2 * (t2606 + (s_q2 * t54 + c_q2 * p.l2 * t45)))
+                        + (c_q3 * t2816 - s_q3 * t2817 - t33 * (t2815 - t2620))),
+                    -t2818,
+                    -t2812,
+                    -t2807,
+                    -t2798,
+                    -t2793,
+                    -t2784,
+                    -t2779,
+                    -t2770,
+                    -t2765,
+                    -t2757,
+                ],
+                [
+                    -(s_q2
+                        * (t952 + (p.ixx2 * t46 - t58) + (s_q3 * t3050 + c_q3 * t3051))
+                        + c_q2
+                            * (t57 - p.ixx2 * t45 - t953 - p.l2 * t2820
+                                + (t3052 + t33 * t3053)) + t32 * (t3053 - t2820)),
+                    -(c_q3 * t3050 - s_q3 * t3051 - t33 * (t3049 - t2829)),
+                    -t3052,
+                    -t3046,
+                    -t3041,
+                    -t3032,
+                    -t3027,
+                    -t3018,
+                    -t3013,
+                    -t3004,
+                    -t2999,
+                    -t2991,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3267 + c_q3 * t3268) + c_q2 * (t3266 + t33 * t3269)
+                        + t32 * t3269),
+                    -(c_q3 * t3267 - s_q3 * t3268 - t33 * (t3265 - t3054)),
+                    -t3266,
+                    -t3262,
+                    -t3257,
+                    -t3248,
+                    -t3243,
+                    -t3234,
+                    -t3229,
+                    -t3220,
+                    -t3215,
+                    -t3207,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3464 + c_q3 * t3463) + c_q2 * (t3465 + t33 * t3466)
+                        + t32 * t3466),
+                    -(c_q3 * t3464 - s_q3 * t3463 - t33 * t3462),
+                    -t3465,
+                    -t3457,
+                    -t3455,
+                    -t3446,
+                    -t3441,
+                    -t3432,
+                    -t3427,
+                    -t3418,
+                    -t3413,
+                    -t3405,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3641 + c_q3 * t3640) + c_q2 * (t3642 + t33 * t3643)
+                        + t32 * t3643),
+                    -(c_q3 * t3641 - s_q3 * t3640 - t33 * t3639),
+                    -t3642,
+                    -t3637,
+                    -t3629,
+                    -t3625,
+                    -t3620,
+                    -t3611,
+                    -t3606,
+                    -t3597,
+                    -t3592,
+                    -t3584,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3798 + c_q3 * t3797) + c_q2 * (t3799 + t33 * t3800)
+                        + t32 * t3800),
+                    -(c_q3 * t3798 - s_q3 * t3797 - t33 * t3796),
+                    -t3799,
+                    -t3794,
+                    -t3790,
+                    -t3781,
+                    -t3779,
+                    -t3770,
+                    -t3765,
+                    -t3756,
+                    -t3751,
+                    -t3743,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t3935 + c_q3 * t3934) + c_q2 * (t3936 + t33 * t3937)
+                        + t32 * t3937),
+                    -(c_q3 * t3935 - s_q3 * t3934 - t33 * t3933),
+                    -t3936,
+                    -t3931,
+                    -t3927,
+                    -t3921,
+                    -t3913,
+                    -t3909,
+                    -t3904,
+                    -t3895,
+                    -t3890,
+                    -t3882,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4052 + c_q3 * t4051) + c_q2 * (t4053 + t33 * t4054)
+                        + t32 * t4054),
+                    -(c_q3 * t4052 - s_q3 * t4051 - t33 * t4050),
+                    -t4053,
+                    -t4048,
+                    -t4044,
+                    -t4038,
+                    -t4034,
+                    -t4025,
+                    -t4023,
+                    -t4014,
+                    -t4009,
+                    -t4001,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4149 + c_q3 * t4148) + c_q2 * (t4150 + t33 * t4151)
+                        + t32 * t4151),
+                    -(c_q3 * t4149 - s_q3 * t4148 - t33 * t4147),
+                    -t4150,
+                    -t4145,
+                    -t4141,
+                    -t4135,
+                    -t4131,
+                    -t4125,
+                    -t4117,
+                    -t4113,
+                    -t4108,
+                    -t4100,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4226 + c_q3 * t4225) + c_q2 * (t4227 + t33 * t4228)
+                        + t32 * t4228),
+                    -(c_q3 * t4226 - s_q3 * t4225 - t33 * t4224),
+                    -t4227,
+                    -t4222,
+                    -t4218,
+                    -t4212,
+                    -t4208,
+                    -t4202,
+                    -t4198,
+                    -t4189,
+                    -t4187,
+                    -t4179,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t4284 + c_q3 * t4283) + c_q2 * (t4285 + t33 * t4286)
+                        + t32 * t4286),
+                    -(c_q3 * t4284 - s_q3 * t4283 - t33 * t4282),
+                    -t4285,
+                    -t4280,
+                    -t4276,
+                    -t4270,
+                    -t4266,
+                    -t4260,
+                    -t4256,
+                    -t4250,
+                    -t4242,
+                    -t4239,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t4332 - s_q3 * t4333) + c_q2 * (t4334 - t33 * t4335)
+                        - t32 * t4335),
+                    c_q3 * t4333 + s_q3 * t4332 + t33 * t4331,
+                    -t4334,
+                    t4329,
+                    -t4325,
+                    t4319,
+                    -t4315,
+                    t4309,
+                    -t4305,
+                    t4299,
+                    -t4295,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 48;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "m9",
+    "m10",
+    "m11",
+    "m12",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "ixx7",
+    "ixx8",
+    "ixx9",
+    "ixx10",
+    "ixx11",
+    "ixx12",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "iyy7",
+    "iyy8",
+    "iyy9",
+    "iyy10",
+    "iyy11",
+    "iyy12",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+    "izz7",
+    "izz8",
+    "izz9",
+    "izz10",
+    "izz11",
+    "izz12",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.m9,
+                p.m10,
+                p.m11,
+                p.m12,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.ixx7,
+                p.ixx8,
+                p.ixx9,
+                p.ixx10,
+                p.ixx11,
+                p.ixx12,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.iyy7,
+                p.iyy8,
+                p.iyy9,
+                p.iyy10,
+                p.iyy11,
+                p.iyy12,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+                p.izz7,
+                p.izz8,
+                p.izz9,
+                p.izz10,
+                p.izz11,
+                p.izz12,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 924 additions, 1581 multiplications, 0 divisions, 12 sin_cos calls (2517 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = p.l8 + p.l8;
+    let t8 = p.l9 + p.l9;
+    let t9 = p.l10 + p.l10;
+    let t10 = p.l11 + p.l11;
+    let t11 = s_q1 * p.g;
+    let t12 = s_q2 * dq1;
+    let t13 = c_q2 * dq1;
+    let t14 = dq2 * t13;
+    let t15 = dq2 * t12;
+    let t16 = s_q2 * ddq1 + t14;
+    let t17 = c_q2 * ddq1 - t15;
+    let t18 = t11 + ddq1 * t0;
+    let t19 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t20 = s_q2 * t19;
+    let t21 = t18 + p.l2 * t17 - t12 * (p.l2 * dq2);
+    let t22 = c_q3 * dq2 + s_q3 * t12;
+    let t23 = c_q3 * t12 - s_q3 * dq2;
+    let t24 = dq3 + t13;
+    let t25 = c_q3 * ddq2 + s_q3 * t16 + dq3 * t23;
+    let t26 = c_q3 * t16 - s_q3 * ddq2 - dq3 * t22;
+    let t27 = ddq3 + t17;
+    let t28 = t1 * t13;
+    let t29 = dq2 * t1;
+    let t30 = t18 + t1 * t17 - t12 * t29;
+    let t31 = c_q2 * t19 + (t13 * t28 + dq2 * t29);
+    let t32 = t12 * t28 + (t20 + ddq2 * t1);
+    let t33 = c_q3 * t30 + s_q3 * t31;
+    let t34 = c_q3 * t31 - s_q3 * t30;
+    let t35 = p.l3 * t24;
+    let t36 = p.l3 * t22;
+    let t37 = t33 + p.l3 * t27 - t23 * t36;
+    let t38 = t23 * t35 + (t32 + p.l3 * t25);
+    let t39 = c_q4 * t23 + s_q4 * t24;
+    let t40 = c_q4 * t24 - s_q4 * t23;
+    let t41 = dq4 + t22;
+    let t42 = c_q4 * t26 + s_q4 * t27 + dq4 * t40;
+    let t43 = c_q4 * t27 - s_q4 * t26 - dq4 * t39;
+    let t44 = ddq4 + t25;
+    let t45 = t2 * t24;
+    let t46 = t2 * t22;
+    let t47 = t33 + t2 * t27 - t23 * t46;
+    let t48 = t34 + (t24 * t45 + t22 * t46);
+    let t49 = t23 * t45 + (t32 + t2 * t25);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = t47 + p.l4 * t43 - t39 * t53;
+    let t55 = t50 + (t40 * t52 + t41 * t53);
+    let t56 = t39 * t52 + (t51 + p.l4 * t44);
+    let t57 = c_q5 * t41 + s_q5 * t39;
+    let t58 = c_q5 * t39 - s_q5 * t41;
+    let t59 = dq5 + t40;
+    let t60 = c_q5 * t44 + s_q5 * t42 + dq5 * t58;
+    let t61 = c_q5 * t42 - s_q5 * t44 - dq5 * t57;
+    let t62 = ddq5 + t43;
+    let t63 = t3 * t40;
+    let t64 = t3 * t41;
+    let t65 = t47 + t3 * t43 - t39 * t64;
+    let t66 = t50 + (t40 * t63 + t41 * t64);
+    let t67 = t39 * t63 + (t51 + t3 * t44);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = t68 + p.l5 * t62 - t58 * t71;
+    let t73 = t69 + (t59 * t70 + t57 * t71);
+    let t74 = t58 * t70 + (t67 + p.l5 * t60);
+    let t75 = c_q6 * t58 + s_q6 * t59;
+    let t76 = c_q6 * t59 - s_q6 * t58;
+    let t77 = dq6 + t57;
+    let t78 = c_q6 * t61 + s_q6 * t62 + dq6 * t76;
+    let t79 = c_q6 * t62 - s_q6 * t61 - dq6 * t75;
+    let t80 = ddq6 + t60;
+    let t81 = t4 * t59;
+    let t82 = t4 * t57;
+    let t83 = t68 + t4 * t62 - t58 * t82;
+    let t84 = t69 + (t59 * t81 + t57 * t82);
+    let t85 = t58 * t81 + (t67 + t4 * t60);
+    let t86 = c_q6 * t84 - s_q6 * t85;
+    let t87 = s_q6 * t84 + c_q6 * t85;
+    let t88 = p.l6 * t76;
+    let t89 = p.l6 * t77;
+    let t90 = t83 + p.l6 * t79 - t75 * t89;
+    let t91 = t86 + (t76 * t88 + t77 * t89);
+    let t92 = t75 * t88 + (t87 + p.l6 * t80);
+    let t93 = c_q7 * t77 + s_q7 * t75;
+    let t94 = c_q7 * t75 - s_q7 * t77;
+    let t95 = dq7 + t76;
+    let t96 = c_q7 * t80 + s_q7 * t78 + dq7 * t94;
+    let t97 = c_q7 * t78 - s_q7 * t80 - dq7 * t93;
+    let t98 = ddq7 + t79;
+    let t99 = t5 * t76;
+    let t100 = t5 * t77;
+    let t101 = t83 + t5 * t79 - t75 * t100;
+    let t102 = t86 + (t76 * t99 + t77 * t100);
+    let t103 = t75 * t99 + (t87 + t5 * t80);
+    let t104 = c_q7 * t101 + s_q7 * t102;
+    let t105 = c_q7 * t102 - s_q7 * t101;
+    let t106 = p.l7 * t95;
+    let t107 = p.l7 * t93;
+    let t108 = t104 + p.l7 * t98 - t94 * t107;
+    let t109 = t105 + (t95 * t106 + t93 * t107);
+    let t110 = t94 * t106 + (t103 + p.l7 * t96);
+    let t111 = c_q8 * t94 + s_q8 * t95;
+    let t112 = c_q8 * t95 - s_q8 * t94;
+    let t113 = dq8 + t93;
+    let t114 = c_q8 * t97 + s_q8 * t98 + dq8 * t112;
+    let t115 = c_q8 * t98 - s_q8 * t97 - dq8 * t111;
+    let t116 = ddq8 + t96;
+    let t117 = t6 * t95;
+    let t118 = t6 * t93;
+    let t119 = t104 + t6 * t98 - t94 * t118;
+    let t120 = t105 + (t95 * t117 + t93 * t118);
+    let t121 = t94 * t117 + (t103 + t6 * t96);
+    let t122 = c_q8 * t120 - s_q8 * t121;
+    let t123 = s_q8 * t120 + c_q8 * t121;
+    let t124 = p.l8 * t112;
+    let t125 = p.l8 * t113;
+    let t126 = t119 + p.l8 * t115 - t111 * t125;
+    let t127 = t122 + (t112 * t124 + t113 * t125);
+    let t128 = t111 * t124 + (t123 + p.l8 * t116);
+    let t129 = c_q9 * t113 + s_q9 * t111;
+    let t130 = c_q9 * t111 - s_q9 * t113;
+    let t131 = dq9 + t112;
+    let t132 = c_q9 * t116 + s_q9 * t114 + dq9 * t130;
+    let t133 = c_q9 * t114 - s_q9 * t116 - dq9 * t129;
+    let t134 = ddq9 + t115;
+    let t135 = t7 * t112;
+    let t136 = t7 * t113;
+    let t137 = t119 + t7 * t115 - t111 * t136;
+    let t138 = t122 + (t112 * t135 + t113 * t136);
+    let t139 = t111 * t135 + (t123 + t7 * t116);
+    let t140 = c_q9 * t137 + s_q9 * t138;
+    let t141 = c_q9 * t138 - s_q9 * t137;
+    let t142 = p.l9 * t131;
+    let t143 = p.l9 * t129;
+    let t144 = t140 + p.l9 * t134 - t130 * t143;
+    let t145 = t141 + (t131 * t142 + t129 * t143);
+    let t146 = t130 * t142 + (t139 + p.l9 * t132);
+    let t147 = c_q10 * t130 + s_q10 * t131;
+    let t148 = c_q10 * t131 - s_q10 * t130;
+    let t149 = dq10 + t129;
+    let t150 = c_q10 * t133 + s_q10 * t134 + dq10 * t148;
+    let t151 = c_q10 * t134 - s_q10 * t133 - dq10 * t147;
+    let t152 = ddq10 + t132;
+    let t153 = t8 * t131;
+    let t154 = t8 * t129;
+    let t155 = t140 + t8 * t134 - t130 * t154;
+    let t156 = t141 + (t131 * t153 + t129 * t154);
+    let t157 = t130 * t153 + (t139 + t8 * t132);
+    let t158 = c_q10 * t156 - s_q10 * t157;
+    let t159 = s_q10 * t156 + c_q10 * t157;
+    let t160 = p.l10 * t148;
+    let t161 = p.l10 * t149;
+    let t162 = t155 + p.l10 * t151 - t147 * t161;
+    let t163 = t158 + (t148 * t160 + t149 * t161);
+    let t164 = t147 * t160 + (t159 + p.l10 * t152);
+    let t165 = c_q11 * t149 + s_q11 * t147;
+    let t166 = c_q11 * t147 - s_q11 * t149;
+    let t167 = dq11 + t148;
+    let t168 = c_q11 * t152 + s_q11 * t150 + dq11 * t166;
+    let t169 = c_q11 * t150 - s_q11 * t152 - dq11 * t165;
+    let t170 = ddq11 + t151;
+    let t171 = t9 * t148;
+    let t172 = t9 * t149;
+    let t173 = t155 + t9 * t151 - t147 * t172;
+    let t174 = t158 + (t148 * t171 + t149 * t172);
+    let t175 = t147 * t171 + (t159 + t9 * t152);
+    let t176 = c_q11 * t173 + s_q11 * t174;
+    let t177 = c_q11 * t174 - s_q11 * t173;
+    let t178 = p.l11 * t167;
+    let t179 = p.l11 * t165;
+    let t180 = t176 + p.l11 * t170 - t166 * t179;
+    let t181 = t177 + (t167 * t178 + t165 * t179);
+    let t182 = t166 * t178 + (t175 + p.l11 * t168);
+    let t183 = c_q12 * t166 + s_q12 * t167;
+    let t184 = c_q12 * t167 - s_q12 * t166;
+    let t185 = dq12 + t165;
+    let t186 = c_q12 * t169 + s_q12 * t170 + dq12 * t184;
+    let t187 = c_q12 * t170 - s_q12 * t169 - dq12 * t183;
+    let t188 = ddq12 + t168;
+    let t189 = t10 * t167;
+    let t190 = t10 * t165;
+    let t191 = t177 + (t167 * t189 + t165 * t190);
+    let t192 = t166 * t189 + (t175 + t10 * t168);
+    let t193 = p.l12 * t184;
+    let t194 = p.l12 * t185;
+    let t195 = t176 + t10 * t170 - t166 * t190 + p.l12 * t187 - t183 * t194;
+    let t196 = c_q12 * t191 - s_q12 * t192 + (t184 * t193 + t185 * t194);
+    let t197 = t183 * t193 + (s_q12 * t191 + c_q12 * t192 + p.l12 * t188);
+    let t198 = p.l3 * t38;
+    let t199 = p.l3 * t37;
+    let t200 = c_q3 * t37 - s_q3 * (t34 + (t24 * t35 + t22 * t36));
+    let t201 = p.l4 * t56;
+    let t202 = p.l4 * t54;
+    let t203 = s_q4 * t55 - c_q4 * t56;
+    let t204 = s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = c_q4 * t202 + t2 * t54;
+    let t207 = c_q3 * t54 - s_q3 * (c_q4 * t55 + s_q4 * t56);
+    let t208 = p.l5 * t74;
+    let t209 = p.l5 * t72;
+    let t210 = c_q5 * t72 - s_q5 * t73;
+    let t211 = s_q5 * t72 + c_q5 * t73;
+    let t212 = s_q5 * t208;
+    let t213 = c_q5 * t208 + t3 * t74;
+    let t214 = t209 + t3 * t210;
+    let t215 = s_q4 * t211 - c_q4 * t74;
+    let t216 = c_q4 * t212 - s_q4 * t214;
+    let t217 = t213 - t2 * t215;
+    let t218 = s_q4 * t212 + c_q4 * t214 + t2 * t210;
+    let t219 = c_q3 * t210 - s_q3 * (c_q4 * t211 + s_q4 * t74);
+    let t220 = p.l6 * t92;
+    let t221 = p.l6 * t90;
+    let t222 = c_q6 * t91 + s_q6 * t92;
+    let t223 = s_q6 * t91 - c_q6 * t92;
+    let t224 = s_q6 * t221;
+    let t225 = t220 - t4 * t223;
+    let t226 = c_q6 * t221 + t4 * t90;
+    let t227 = c_q5 * t90 - s_q5 * t222;
+    let t228 = s_q5 * t90 + c_q5 * t222;
+    let t229 = s_q5 * t225 - c_q5 * t224;
+    let t230 = c_q5 * t225 + s_q5 * t224 - t3 * t223;
+    let t231 = t226 + t3 * t227;
+    let t232 = s_q4 * t228 + c_q4 * t223;
+    let t233 = c_q4 * t229 - s_q4 * t231;
+    let t234 = t230 - t2 * t232;
+    let t235 = s_q4 * t229 + c_q4 * t231 + t2 * t227;
+    let t236 = c_q3 * t227 - s_q3 * (c_q4 * t228 - s_q4 * t223);
+    let t237 = p.l7 * t110;
+    let t238 = p.l7 * t108;
+    let t239 = c_q7 * t108 - s_q7 * t109;
+    let t240 = s_q7 * t108 + c_q7 * t109;
+    let t241 = s_q7 * t237;
+    let t242 = c_q7 * t237 + t5 * t110;
+    let t243 = t238 + t5 * t239;
+    let t244 = c_q6 * t240 + s_q6 * t110;
+    let t245 = s_q6 * t240 - c_q6 * t110;
+    let t246 = c_q6 * t241 - s_q6 * t243;
+    let t247 = t242 - t4 * t245;
+    let t248 = s_q6 * t241 + c_q6 * t243 + t4 * t239;
+    let t249 = c_q5 * t239 - s_q5 * t244;
+    let t250 = s_q5 * t239 + c_q5 * t244;
+    let t251 = s_q5 * t247 + c_q5 * t246;
+    let t252 = c_q5 * t247 - s_q5 * t246 - t3 * t245;
+    let t253 = t248 + t3 * t249;
+    let t254 = s_q4 * t250 + c_q4 * t245;
+    let t255 = c_q4 * t251 - s_q4 * t253;
+    let t256 = t252 - t2 * t254;
+    let t257 = s_q4 * t251 + c_q4 * t253 + t2 * t249;
+    let t258 = c_q3 * t249 - s_q3 * (c_q4 * t250 - s_q4 * t245);
+    let t259 = p.l8 * t128;
+    let t260 = p.l8 * t126;
+    let t261 = c_q8 * t127 + s_q8 * t128;
+    let t262 = s_q8 * t127 - c_q8 * t128;
+    let t263 = s_q8 * t260;
+    let t264 = t259 - t6 * t262;
+    let t265 = c_q8 * t260 + t6 * t126;
+    let t266 = c_q7 * t126 - s_q7 * t261;
+    let t267 = s_q7 * t126 + c_q7 * t261;
+    let t268 = s_q7 * t264 - c_q7 * t263;
+    let t269 = c_q7 * t264 + s_q7 * t263 - t5 * t262;
+    let t270 = t265 + t5 * t266;
+    let t271 = c_q6 * t267 - s_q6 * t262;
+    let t272 = s_q6 * t267 + c_q6 * t262;
+    let t273 = c_q6 * t268 - s_q6 * t270;
+    let t274 = t269 - t4 * t272;
+    let t275 = s_q6 * t268 + c_q6 * t270 + t4 * t266;
+    let t276 = c_q5 * t266 - s_q5 * t271;
+    let t277 = s_q5 * t266 + c_q5 * t271;
+    let t278 = s_q5 * t274 + c_q5 * t273;
+    let t279 = c_q5 * t274 - s_q5 * t273 - t3 * t272;
+    let t280 = t275 + t3 * t276;
+    let t281 = s_q4 * t277 + c_q4 * t272;
+    let t282 = c_q4 * t278 - s_q4 * t280;
+    let t283 = t279 - t2 * t281;
+    let t284 = s_q4 * t278 + c_q4 * t280 + t2 * t276;
+    let t285 = c_q3 * t276 - s_q3 * (c_q4 * t277 - s_q4 * t272);
+    let t286 = p.l9 * t146;
+    let t287 = p.l9 * t144;
+    let t288 = c_q9 * t144 - s_q9 * t145;
+    let t289 = s_q9 * t144 + c_q9 * t145;
+    let t290 = s_q9 * t286;
+    let t291 = c_q9 * t286 + t7 * t146;
+    let t292 = t287 + t7 * t288;
+    let t293 = c_q8 * t289 + s_q8 * t146;
+    let t294 = s_q8 * t289 - c_q8 * t146;
+    let t295 = c_q8 * t290 - s_q8 * t292;
+    let t296 = t291 - t6 * t294;
+    let t297 = s_q8 * t290 + c_q8 * t292 + t6 * t288;
+    let t298 = c_q7 * t288 - s_q7 * t293;
+    let t299 = s_q7 * t288 + c_q7 * t293;
+    let t300 = s_q7 * t296 + c_q7 * t295;
+    let t301 = c_q7 * t296 - s_q7 * t295 - t5 * t294;
+    let t302 = t297 + t5 * t298;
+    let t303 = c_q6 * t299 - s_q6 * t294;
+    let t304 = s_q6 * t299 + c_q6 * t294;
+    let t305 = c_q6 * t300 - s_q6 * t302;
+    let t306 = t301 - t4 * t304;
+    let t307 = s_q6 * t300 + c_q6 * t302 + t4 * t298;
+    let t308 = c_q5 * t298 - s_q5 * t303;
+    let t309 = s_q5 * t298 + c_q5 * t303;
+    let t310 = s_q5 * t306 + c_q5 * t305;
+    let t311 = c_q5 * t306 - s_q5 * t305 - t3 * t304;
+    let t312 = t307 + t3 * t308;
+    let t313 = s_q4 * t309 + c_q4 * t304;
+    let t314 = c_q4 * t310 - s_q4 * t312;
+    let t315 = t311 - t2 * t313;
+    let t316 = s_q4 * t310 + c_q4 * t312 + t2 * t308;
+    let t317 = c_q3 * t308 - s_q3 * (c_q4 * t309 - s_q4 * t304);
+    let t318 = p.l10 * t164;
+    let t319 = p.l10 * t162;
+    let t320 = c_q10 * t163 + s_q10 * t164;
+    let t321 = s_q10 * t163 - c_q10 * t164;
+    let t322 = s_q10 * t319;
+    let t323 = t318 - t8 * t321;
+    let t324 = c_q10 * t319 + t8 * t162;
+    let t325 = c_q9 * t162 - s_q9 * t320;
+    let t326 = s_q9 * t162 + c_q9 * t320;
+    let t327 = s_q9 * t323 - c_q9 * t322;
+    let t328 = c_q9 * t323 + s_q9 * t322 - t7 * t321;
+    let t329 = t324 + t7 * t325;
+    let t330 = c_q8 * t326 - s_q8 * t321;
+    let t331 = s_q8 * t326 + c_q8 * t321;
+    let t332 = c_q8 * t327 - s_q8 * t329;
+    let t333 = t328 - t6 * t331;
+    let t334 = s_q8 * t327 + c_q8 * t329 + t6 * t325;
+    let t335 = c_q7 * t325 - s_q7 * t330;
+    let t336 = s_q7 * t325 + c_q7 * t330;
+    let t337 = s_q7 * t333 + c_q7 * t332;
+    let t338 = c_q7 * t333 - s_q7 * t332 - t5 * t331;
+    let t339 = t334 + t5 * t335;
+    let t340 = c_q6 * t336 - s_q6 * t331;
+    let t341 = s_q6 * t336 + c_q6 * t331;
+    let t342 = c_q6 * t337 - s_q6 * t339;
+    let t343 = t338 - t4 * t341;
+    let t344 = s_q6 * t337 + c_q6 * t339 + t4 * t335;
+    let t345 = c_q5 * t335 - s_q5 * t340;
+    let t346 = s_q5 * t335 + c_q5 * t340;
+    let t347 = s_q5 * t343 + c_q5 * t342;
+    let t348 = c_q5 * t343 - s_q5 * t342 - t3 * t341;
+    let t349 = t344 + t3 * t345;
+    let t350 = s_q4 * t346 + c_q4 * t341;
+    let t351 = c_q4 * t347 - s_q4 * t349;
+    let t352 = t348 - t2 * t350;
+    let t353 = s_q4 * t347 + c_q4 * t349 + t2 * t345;
+    let t354 = c_q3 * t345 - s_q3 * (c_q4 * t346 - s_q4 * t341);
+    let t355 = p.l11 * t182;
+    let t356 = p.l11 * t180;
+    let t357 = c_q11 * t180 - s_q11 * t181;
+    let t358 = s_q11 * t180 + c_q11 * t181;
+    let t359 = s_q11 * t355;
+    let t360 = c_q11 * t355 + t9 * t182;
+    let t361 = t356 + t9 * t357;
+    let t362 = c_q10 * t358 + s_q10 * t182;
+    let t363 = s_q10 * t358 - c_q10 * t182;
+    let t364 = c_q10 * t359 - s_q10 * t361;
+    let t365 = t360 - t8 * t363;
+    let t366 = s_q10 * t359 + c_q10 * t361 + t8 * t357;
+    let t367 = c_q9 * t357 - s_q9 * t362;
+    let t368 = s_q9 * t357 + c_q9 * t362;
+    let t369 = s_q9 * t365 + c_q9 * t364;
+    let t370 = c_q9 * t365 - s_q9 * t364 - t7 * t363;
+    let t371 = t366 + t7 * t367;
+    let t372 = c_q8 * t368 - s_q8 * t363;
+    let t373 = s_q8 * t368 + c_q8 * t363;
+    let t374 = c_q8 * t369 - s_q8 * t371;
+    let t375 = t370 - t6 * t373;
+    let t376 = s_q8 * t369 + c_q8 * t371 + t6 * t367;
+    let t377 = c_q7 * t367 - s_q7 * t372;
+    let t378 = s_q7 * t367 + c_q7 * t372;
+    let t379 = s_q7 * t375 + c_q7 * t374;
+    let t380 = c_q7 * t375 - s_q7 * t374 - t5 * t373;
+    let t381 = t376 + t5 * t377;
+    let t382 = c_q6 * t378 - s_q6 * t373;
+    let t383 = s_q6 * t378 + c_q6 * t373;
+    let t384 = c_q6 * t379 - s_q6 * t381;
+    let t385 = t380 - t4 * t383;
+    let t386 = s_q6 * t379 + c_q6 * t381 + t4 * t377;
+    let t387 = c_q5 * t377 - s_q5 * t382;
+    let t388 = s_q5 * t377 + c_q5 * t382;
+    let t389 = s_q5 * t385 + c_q5 * t384;
+    let t390 = c_q5 * t385 - s_q5 * t384 - t3 * t383;
+    let t391 = t386 + t3 * t387;
+    let t392 = s_q4 * t388 + c_q4 * t383;
+    let t393 = c_q4 * t389 - s_q4 * t391;
+    let t394 = t390 - t2 * t392;
+    let t395 = s_q4 * t389 + c_q4 * t391 + t2 * t387;
+    let t396 = c_q3 * t387 - s_q3 * (c_q4 * t388 - s_q4 * t383);
+    let t397 = p.l12 * t197;
+    let t398 = p.l12 * t195;
+    let t399 = c_q12 * t196 + s_q12 * t197;
+    let t400 = s_q12 * t196 - c_q12 * t197;
+    let t401 = s_q12 * t398;
+    let t402 = t397 - t10 * t400;
+    let t403 = c_q12 * t398 + t10 * t195;
+    let t404 = c_q11 * t195 - s_q11 * t399;
+    let t405 = s_q11 * t195 + c_q11 * t399;
+    let t406 = s_q11 * t402 - c_q11 * t401;
+    let t407 = c_q11 * t402 + s_q11 * t401 - t9 * t400;
+    let t408 = t403 + t9 * t404;
+    let t409 = c_q10 * t405 - s_q10 * t400;
+    let t410 = s_q10 * t405 + c_q10 * t400;
+    let t411 = c_q10 * t406 - s_q10 * t408;
+    let t412 = t407 - t8 * t410;
+    let t413 = s_q10 * t406 + c_q10 * t408 + t8 * t404;
+    let t414 = c_q9 * t404 - s_q9 * t409;
+    let t415 = s_q9 * t404 + c_q9 * t409;
+    let t416 = s_q9 * t412 + c_q9 * t411;
+    let t417 = c_q9 * t412 - s_q9 * t411 - t7 * t410;
+    let t418 = t413 + t7 * t414;
+    let t419 = c_q8 * t415 - s_q8 * t410;
+    let t420 = s_q8 * t415 + c_q8 * t410;
+    let t421 = c_q8 * t416 - s_q8 * t418;
+    let t422 = t417 - t6 * t420;
+    let t423 = s_q8 * t416 + c_q8 * t418 + t6 * t414;
+    let t424 = c_q7 * t414 - s_q7 * t419;
+    let t425 = s_q7 * t414 + c_q7 * t419;
+    let t426 = s_q7 * t422 + c_q7 * t421;
+    let t427 = c_q7 * t422 - s_q7 * t421 - t5 * t420;
+    let t428 = t423 + t5 * t424;
+    let t429 = c_q6 * t425 - s_q6 * t420;
+    let t430 = s_q6 * t425 + c_q6 * t420;
+    let t431 = c_q6 * t426 - s_q6 * t428;
+    let t432 = t427 - t4 * t430;
+    let t433 = s_q6 * t426 + c_q6 * t428 + t4 * t424;
+    let t434 = c_q5 * t424 - s_q5 * t429;
+    let t435 = s_q5 * t424 + c_q5 * t429;
+    let t436 = s_q5 * t432 + c_q5 * t431;
+    let t437 = c_q5 * t432 - s_q5 * t431 - t3 * t430;
+    let t438 = t433 + t3 * t434;
+    let t439 = s_q4 * t435 + c_q4 * t430;
+    let t440 = c_q4 * t436 - s_q4 * t438;
+    let t441 = t437 - t2 * t439;
+    let t442 = s_q4 * t436 + c_q4 * t438 + t2 * t434;
+    let t443 = c_q3 * t434 - s_q3 * (c_q4 * t435 - s_q4 * t430);
+    let t444 = s_q2 * t14;
+    let t445 = c_q2 * t15;
+    let t446 = t22 * t24;
+    let t447 = t22 * t23;
+    let t448 = s_q3 * t446;
+    let t449 = c_q3 * t446;
+    let t450 = c_q2 * t447;
+    let t451 = t40 * t41;
+    let t452 = t39 * t41;
+    let t453 = c_q4 * t451;
+    let t454 = s_q4 * t452;
+    let t455 = t453 + t454;
+    let t456 = s_q4 * t451;
+    let t457 = c_q4 * t452;
+    let t458 = t456 - t457;
+    let t459 = t57 * t59;
+    let t460 = t57 * t58;
+    let t461 = s_q5 * t459;
+    let t462 = c_q5 * t60 - t461;
+    let t463 = c_q5 * t459;
+    let t464 = s_q5 * t60 + t463;
+    let t465 = s_q4 * t460;
+    let t466 = c_q4 * t464 + t465;
+    let t467 = c_q4 * t460;
+    let t468 = s_q4 * t464 - t467;
+    let t469 = t76 * t77;
+    let t470 = t75 * t77;
+    let t471 = c_q6 * t469;
+    let t472 = s_q6 * t470;
+    let t473 = t471 + t472;
+    let t474 = s_q6 * t469;
+    let t475 = c_q6 * t470;
+    let t476 = t474 - t475;
+    let t477 = c_q5 * t80 - s_q5 * t473;
+    let t478 = s_q5 * t80 + c_q5 * t473;
+    let t479 = c_q4 * t478 - s_q4 * t476;
+    let t480 = s_q4 * t478 + c_q4 * t476;
+    let t481 = t93 * t95;
+    let t482 = t93 * t94;
+    let t483 = s_q7 * t481;
+    let t484 = c_q7 * t96 - t483;
+    let t485 = c_q7 * t481;
+    let t486 = s_q7 * t96 + t485;
+    let t487 = s_q6 * t482;
+    let t488 = c_q6 * t486 + t487;
+    let t489 = c_q6 * t482;
+    let t490 = s_q6 * t486 - t489;
+    let t491 = c_q5 * t484 - s_q5 * t488;
+    let t492 = s_q5 * t484 + c_q5 * t488;
+    let t493 = c_q4 * t492 - s_q4 * t490;
+    let t494 = s_q4 * t492 + c_q4 * t490;
+    let t495 = t112 * t113;
+    let t496 = t111 * t113;
+    let t497 = c_q8 * t495;
+    let t498 = s_q8 * t496;
+    let t499 = t497 + t498;
+    let t500 = s_q8 * t495;
+    let t501 = c_q8 * t496;
+    let t502 = t500 - t501;
+    let t503 = c_q7 * t116 - s_q7 * t499;
+    let t504 = s_q7 * t116 + c_q7 * t499;
+    let t505 = c_q6 * t504 - s_q6 * t502;
+    let t506 = s_q6 * t504 + c_q6 * t502;
+    let t507 = c_q5 * t503 - s_q5 * t505;
+    let t508 = s_q5 * t503 + c_q5 * t505;
+    let t509 = c_q4 * t508 - s_q4 * t506;
+    let t510 = s_q4 * t508 + c_q4 * t506;
+    let t511 = t129 * t131;
+    let t512 = t129 * t130;
+    let t513 = s_q9 * t511;
+    let t514 = c_q9 * t132 - t513;
+    let t515 = c_q9 * t511;
+    let t516 = s_q9 * t132 + t515;
+    let t517 = s_q8 * t512;
+    let t518 = c_q8 * t516 + t517;
+    let t519 = c_q8 * t512;
+    let t520 = s_q8 * t516 - t519;
+    let t521 = c_q7 * t514 - s_q7 * t518;
+    let t522 = s_q7 * t514 + c_q7 * t518;
+    let t523 = c_q6 * t522 - s_q6 * t520;
+    let t524 = s_q6 * t522 + c_q6 * t520;
+    let t525 = c_q5 * t521 - s_q5 * t523;
+    let t526 = s_q5 * t521 + c_q5 * t523;
+    let t527 = c_q4 * t526 - s_q4 * t524;
+    let t528 = s_q4 * t526 + c_q4 * t524;
+    let t529 = t148 * t149;
+    let t530 = t147 * t149;
+    let t531 = c_q10 * t529;
+    let t532 = s_q10 * t530;
+    let t533 = t531 + t532;
+    let t534 = s_q10 * t529;
+    let t535 = c_q10 * t530;
+    let t536 = t534 - t535;
+    let t537 = c_q9 * t152 - s_q9 * t533;
+    let t538 = s_q9 * t152 + c_q9 * t533;
+    let t539 = c_q8 * t538 - s_q8 * t536;
+    let t540 = s_q8 * t538 + c_q8 * t536;
+    let t541 = c_q7 * t537 - s_q7 * t539;
+    let t542 = s_q7 * t537 + c_q7 * t539;
+    let t543 = c_q6 * t542 - s_q6 * t540;
+    let t544 = s_q6 * t542 + c_q6 * t540;
+    let t545 = c_q5 * t541 - s_q5 * t543;
+    let t546 = s_q5 * t541 + c_q5 * t543;
+    let t547 = c_q4 * t546 - s_q4 * t544;
+    let t548 = s_q4 * t546 + c_q4 * t544;
+    let t549 = t165 * t167;
+    let t550 = t165 * t166;
+    let t551 = s_q11 * t549;
+    let t552 = c_q11 * t168 - t551;
+    let t553 = c_q11 * t549;
+    let t554 = s_q11 * t168 + t553;
+    let t555 = s_q10 * t550;
+    let t556 = c_q10 * t554 + t555;
+    let t557 = c_q10 * t550;
+    let t558 = s_q10 * t554 - t557;
+    let t559 = c_q9 * t552 - s_q9 * t556;
+    let t560 = s_q9 * t552 + c_q9 * t556;
+    let t561 = c_q8 * t560 - s_q8 * t558;
+    let t562 = s_q8 * t560 + c_q8 * t558;
+    let t563 = c_q7 * t559 - s_q7 * t561;
+    let t564 = s_q7 * t559 + c_q7 * t561;
+    let t565 = c_q6 * t564 - s_q6 * t562;
+    let t566 = s_q6 * t564 + c_q6 * t562;
+    let t567 = c_q5 * t563 - s_q5 * t565;
+    let t568 = s_q5 * t563 + c_q5 * t565;
+    let t569 = c_q4 * t568 - s_q4 * t566;
+    let t570 = s_q4 * t568 + c_q4 * t566;
+    let t571 = t184 * t185;
+    let t572 = t183 * t185;
+    let t573 = c_q12 * t571;
+    let t574 = s_q12 * t572;
+    let t575 = t573 + t574;
+    let t576 = s_q12 * t571;
+    let t577 = c_q12 * t572;
+    let t578 = t576 - t577;
+    let t579 = c_q11 * t188 - s_q11 * t575;
+    let t580 = s_q11 * t188 + c_q11 * t575;
+    let t581 = c_q10 * t580 - s_q10 * t578;
+    let t582 = s_q10 * t580 + c_q10 * t578;
+    let t583 = c_q9 * t579 - s_q9 * t581;
+    let t584 = s_q9 * t579 + c_q9 * t581;
+    let t585 = c_q8 * t584 - s_q8 * t582;
+    let t586 = s_q8 * t584 + c_q8 * t582;
+    let t587 = c_q7 * t583 - s_q7 * t585;
+    let t588 = s_q7 * t583 + c_q7 * t585;
+    let t589 = c_q6 * t588 - s_q6 * t586;
+    let t590 = s_q6 * t588 + c_q6 * t586;
+    let t591 = c_q5 * t587 - s_q5 * t589;
+    let t592 = s_q5 * t587 + c_q5 * t589;
+    let t593 = c_q4 * t592 - s_q4 * t590;
+    let t594 = s_q4 * t592 + c_q4 * t590;
+    let t595 = t12 * t13;
+    let t596 = t23 * t24;
+    let t597 = c_q3 * t596;
+    let t598 = s_q3 * t596;
+    let t599 = t39 * t40;
+    let t600 = c_q4 * t42 - t454;
+    let t601 = t457 + s_q4 * t42;
+    let t602 = c_q3 * t599;
+    let t603 = s_q3 * t599;
+    let t604 = t58 * t59;
+    let t605 = c_q5 * t604;
+    let t606 = t605 + s_q5 * t61;
+    let t607 = s_q5 * t604;
+    let t608 = c_q5 * t61 - t607;
+    let t609 = c_q4 * t608 - t465;
+    let t610 = t467 + s_q4 * t608;
+    let t611 = t75 * t76;
+    let t612 = c_q6 * t78 - t472;
+    let t613 = t475 + s_q6 * t78;
+    let t614 = c_q5 * t611;
+    let t615 = t614 + s_q5 * t612;
+    let t616 = s_q5 * t611;
+    let t617 = c_q5 * t612 - t616;
+    let t618 = c_q4 * t617 - s_q4 * t613;
+    let t619 = s_q4 * t617 + c_q4 * t613;
+    let t620 = t94 * t95;
+    let t621 = c_q7 * t620;
+    let t622 = t621 + s_q7 * t97;
+    let t623 = s_q7 * t620;
+    let t624 = c_q7 * t97 - t623;
+    let t625 = c_q6 * t624 - t487;
+    let t626 = t489 + s_q6 * t624;
+    let t627 = c_q5 * t622 + s_q5 * t625;
+    let t628 = c_q5 * t625 - s_q5 * t622;
+    let t629 = c_q4 * t628 - s_q4 * t626;
+    let t630 = s_q4 * t628 + c_q4 * t626;
+    let t631 = t111 * t112;
+    let t632 = c_q8 * t114 - t498;
+    let t633 = t501 + s_q8 * t114;
+    let t634 = c_q7 * t631;
+    let t635 = t634 + s_q7 * t632;
+    let t636 = s_q7 * t631;
+    let t637 = c_q7 * t632 - t636;
+    let t638 = c_q6 * t637 - s_q6 * t633;
+    let t639 = s_q6 * t637 + c_q6 * t633;
+    let t640 = c_q5 * t635 + s_q5 * t638;
+    let t641 = c_q5 * t638 - s_q5 * t635;
+    let t642 = c_q4 * t641 - s_q4 * t639;
+    let t643 = s_q4 * t641 + c_q4 * t639;
+    let t644 = t130 * t131;
+    let t645 = c_q9 * t644;
+    let t646 = t645 + s_q9 * t133;
+    let t647 = s_q9 * t644;
+    let t648 = c_q9 * t133 - t647;
+    let t649 = c_q8 * t648 - t517;
+    let t650 = t519 + s_q8 * t648;
+    let t651 = c_q7 * t646 + s_q7 * t649;
+    let t652 = c_q7 * t649 - s_q7 * t646;
+    let t653 = c_q6 * t652 - s_q6 * t650;
+    let t654 = s_q6 * t652 + c_q6 * t650;
+    let t655 = c_q5 * t651 + s_q5 * t653;
+    let t656 = c_q5 * t653 - s_q5 * t651;
+    let t657 = c_q4 * t656 - s_q4 * t654;
+    let t658 = s_q4 * t656 + c_q4 * t654;
+    let t659 = t147 * t148;
+    let t660 = c_q10 * t150 - t532;
+    let t661 = t535 + s_q10 * t150;
+    let t662 = c_q9 * t659;
+    let t663 = t662 + s_q9 * t660;
+    let t664 = s_q9 * t659;
+    let t665 = c_q9 * t660 - t664;
+    let t666 = c_q8 * t665 - s_q8 * t661;
+    let t667 = s_q8 * t665 + c_q8 * t661;
+    let t668 = c_q7 * t663 + s_q7 * t666;
+    let t669 = c_q7 * t666 - s_q7 * t663;
+    let t670 = c_q6 * t669 - s_q6 * t667;
+    let t671 = s_q6 * t669 + c_q6 * t667;
+    let t672 = c_q5 * t668 + s_q5 * t670;
+    let t673 = c_q5 * t670 - s_q5 * t668;
+    let t674 = c_q4 * t673 - s_q4 * t671;
+    let t675 = s_q4 * t673 + c_q4 * t671;
+    let t676 = t166 * t167;
+    let t677 = c_q11 * t676;
+    let t678 = t677 + s_q11 * t169;
+    let t679 = s_q11 * t676;
+    let t680 = c_q11 * t169 - t679;
+    let t681 = c_q10 * t680 - t555;
+    let t682 = t557 + s_q10 * t680;
+    let t683 = c_q9 * t678 + s_q9 * t681;
+    let t684 = c_q9 * t681 - s_q9 * t678;
+    let t685 = c_q8 * t684 - s_q8 * t682;
+    let t686 = s_q8 * t684 + c_q8 * t682;
+    let t687 = c_q7 * t683 + s_q7 * t685;
+    let t688 = c_q7 * t685 - s_q7 * t683;
+    let t689 = c_q6 * t688 - s_q6 * t686;
+    let t690 = s_q6 * t688 + c_q6 * t686;
+    let t691 = c_q5 * t687 + s_q5 * t689;
+    let t692 = c_q5 * t689 - s_q5 * t687;
+    let t693 = c_q4 * t692 - s_q4 * t690;
+    let t694 = s_q4 * t692 + c_q4 * t690;
+    let t695 = t183 * t184;
+    let t696 = c_q12 * t186 - t574;
+    let t697 = t577 + s_q12 * t186;
+    let t698 = c_q11 * t695;
+    let t699 = t698 + s_q11 * t696;
+    let t700 = s_q11 * t695;
+    let t701 = c_q11 * t696 - t700;
+    let t702 = c_q10 * t701 - s_q10 * t697;
+    let t703 = s_q10 * t701 + c_q10 * t697;
+    let t704 = c_q9 * t699 + s_q9 * t702;
+    let t705 = c_q9 * t702 - s_q9 * t699;
+    let t706 = c_q8 * t705 - s_q8 * t703;
+    let t707 = s_q8 * t705 + c_q8 * t703;
+    let t708 = c_q7 * t704 + s_q7 * t706;
+    let t709 = c_q7 * t706 - s_q7 * t704;
+    let t710 = c_q6 * t709 - s_q6 * t707;
+    let t711 = s_q6 * t709 + c_q6 * t707;
+    let t712 = c_q5 * t708 + s_q5 * t710;
+    let t713 = c_q5 * t710 - s_q5 * t708;
+    let t714 = c_q4 * t713 - s_q4 * t711;
+    let t715 = s_q4 * t713 + c_q4 * t711;
+    let t716 = t453 + s_q4 * t43;
+    let t717 = c_q4 * t43 - t456;
+    let t718 = t461 + t605;
+    let t719 = t607 - t463;
+    let t720 = c_q4 * t719 - s_q4 * t62;
+    let t721 = s_q4 * t719 + c_q4 * t62;
+    let t722 = t471 + s_q6 * t79;
+    let t723 = c_q6 * t79 - t474;
+    let t724 = t614 + s_q5 * t722;
+    let t725 = t616 - c_q5 * t722;
+    let t726 = c_q4 * t725 - s_q4 * t723;
+    let t727 = s_q4 * t725 + c_q4 * t723;
+    let t728 = t483 + t621;
+    let t729 = t623 - t485;
+    let t730 = c_q6 * t729 - s_q6 * t98;
+    let t731 = s_q6 * t729 + c_q6 * t98;
+    let t732 = c_q5 * t728 - s_q5 * t730;
+    let t733 = s_q5 * t728 + c_q5 * t730;
+    let t734 = c_q4 * t733 - s_q4 * t731;
+    let t735 = s_q4 * t733 + c_q4 * t731;
+    let t736 = t497 + s_q8 * t115;
+    let t737 = c_q8 * t115 - t500;
+    let t738 = t634 + s_q7 * t736;
+    let t739 = t636 - c_q7 * t736;
+    let t740 = c_q6 * t739 - s_q6 * t737;
+    let t741 = s_q6 * t739 + c_q6 * t737;
+    let t742 = c_q5 * t738 - s_q5 * t740;
+    let t743 = s_q5 * t738 + c_q5 * t740;
+    let t744 = c_q4 * t743 - s_q4 * t741;
+    let t745 = s_q4 * t743 + c_q4 * t741;
+    let t746 = t513 + t645;
+    let t747 = t647 - t515;
+    let t748 = c_q8 * t747 - s_q8 * t134;
+    let t749 = s_q8 * t747 + c_q8 * t134;
+    let t750 = c_q7 * t746 - s_q7 * t748;
+    let t751 = s_q7 * t746 + c_q7 * t748;
+    let t752 = c_q6 * t751 - s_q6 * t749;
+    let t753 = s_q6 * t751 + c_q6 * t749;
+    let t754 = c_q5 * t750 - s_q5 * t752;
+    let t755 = s_q5 * t750 + c_q5 * t752;
+    let t756 = c_q4 * t755 - s_q4 * t753;
+    let t757 = s_q4 * t755 + c_q4 * t753;
+    let t758 = t531 + s_q10 * t151;
+    let t759 = c_q10 * t151 - t534;
+    let t760 = t662 + s_q9 * t758;
+    let t761 = t664 - c_q9 * t758;
+    let t762 = c_q8 * t761 - s_q8 * t759;
+    let t763 = s_q8 * t761 + c_q8 * t759;
+    let t764 = c_q7 * t760 - s_q7 * t762;
+    let t765 = s_q7 * t760 + c_q7 * t762;
+    let t766 = c_q6 * t765 - s_q6 * t763;
+    let t767 = s_q6 * t765 + c_q6 * t763;
+    let t768 = c_q5 * t764 - s_q5 * t766;
+    let t769 = s_q5 * t764 + c_q5 * t766;
+    let t770 = c_q4 * t769 - s_q4 * t767;
+    let t771 = s_q4 * t769 + c_q4 * t767;
+    let t772 = t551 + t677;
+    let t773 = t679 - t553;
+    let t774 = c_q10 * t773 - s_q10 * t170;
+    let t775 = s_q10 * t773 + c_q10 * t170;
+    let t776 = c_q9 * t772 - s_q9 * t774;
+    let t777 = s_q9 * t772 + c_q9 * t774;
+    let t778 = c_q8 * t777 - s_q8 * t775;
+    let t779 = s_q8 * t777 + c_q8 * t775;
+    let t780 = c_q7 * t776 - s_q7 * t778;
+    let t781 = s_q7 * t776 + c_q7 * t778;
+    let t782 = c_q6 * t781 - s_q6 * t779;
+    let t783 = s_q6 * t781 + c_q6 * t779;
+    let t784 = c_q5 * t780 - s_q5 * t782;
+    let t785 = s_q5 * t780 + c_q5 * t782;
+    let t786 = c_q4 * t785 - s_q4 * t783;
+    let t787 = s_q4 * t785 + c_q4 * t783;
+    let t788 = t573 + s_q12 * t187;
+    let t789 = c_q12 * t187 - t576;
+    let t790 = t698 + s_q11 * t788;
+    let t791 = t700 - c_q11 * t788;
+    let t792 = c_q10 * t791 - s_q10 * t789;
+    let t793 = s_q10 * t791 + c_q10 * t789;
+    let t794 = c_q9 * t790 - s_q9 * t792;
+    let t795 = s_q9 * t790 + c_q9 * t792;
+    let t796 = c_q8 * t795 - s_q8 * t793;
+    let t797 = s_q8 * t795 + c_q8 * t793;
+    let t798 = c_q7 * t794 - s_q7 * t796;
+    let t799 = s_q7 * t794 + c_q7 * t796;
+    let t800 = c_q6 * t799 - s_q6 * t797;
+    let t801 = s_q6 * t799 + c_q6 * t797;
+    let t802 = c_q5 * t798 - s_q5 * t800;
+    let t803 = s_q5 * t798 + c_q5 * t800;
+    let t804 = c_q4 * t803 - s_q4 * t801;
+    let t805 = s_q4 * t803 + c_q4 * t801;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t11 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t21) + t0 * t21,
+                p.l2 * (t12 * (p.l2 * t13) + (t20 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t198) + c_q2 * (t199 + t1 * t200) + t0 * t200,
+                c_q3 * t198 + t1 * t38,
+                t199,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 - c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 + s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t217 + c_q3 * t216) + c_q2 * (t218 + t1 * t219)
+                    + t0 * t219,
+                c_q3 * t217 - s_q3 * t216 - t1 * t215,
+                t218,
+                t213,
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t234 + c_q3 * t233) + c_q2 * (t235 + t1 * t236)
+                    + t0 * t236,
+                c_q3 * t234 - s_q3 * t233 - t1 * t232,
+                t235,
+                t230,
+                t226,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t256 + c_q3 * t255) + c_q2 * (t257 + t1 * t258)
+                    + t0 * t258,
+                c_q3 * t256 - s_q3 * t255 - t1 * t254,
+                t257,
+                t252,
+                t248,
+                t242,
+                t238,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t283 + c_q3 * t282) + c_q2 * (t284 + t1 * t285)
+                    + t0 * t285,
+                c_q3 * t283 - s_q3 * t282 - t1 * t281,
+                t284,
+                t279,
+                t275,
+                t269,
+                t265,
+                t259,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t315 + c_q3 * t314) + c_q2 * (t316 + t1 * t317)
+                    + t0 * t317,
+                c_q3 * t315 - s_q3 * t314 - t1 * t313,
+                t316,
+                t311,
+                t307,
+                t301,
+                t297,
+                t291,
+                t287,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t351) + c_q2 * (t353 + t1 * t354)
+                    + t0 * t354,
+                c_q3 * t352 - s_q3 * t351 - t1 * t350,
+                t353,
+                t348,
+                t344,
+                t338,
+                t334,
+                t328,
+                t324,
+                t318,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t394 + c_q3 * t393) + c_q2 * (t395 + t1 * t396)
+                    + t0 * t396,
+                c_q3 * t394 - s_q3 * t393 - t1 * t392,
+                t395,
+                t390,
+                t386,
+                t380,
+                t376,
+                t370,
+                t366,
+                t360,
+                t356,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t441 + c_q3 * t440) + c_q2 * (t442 + t1 * t443)
+                    + t0 * t443,
+                c_q3 * t441 - s_q3 * t440 - t1 * t439,
+                t442,
+                t437,
+                t433,
+                t427,
+                t423,
+                t417,
+                t413,
+                t407,
+                t403,
+                t397,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t444 - t445,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t25 + t449) - t450,
+                c_q3 * t25 - t448,
+                -t447,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t44 + c_q3 * t455) + c_q2 * t458,
+                c_q3 * t44 - s_q3 * t455,
+                t458,
+                t44,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t462 + c_q3 * t466) + c_q2 * t468,
+                c_q3 * t462 - s_q3 * t466,
+                t468,
+                t462,
+                -t460,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t477 + c_q3 * t479) + c_q2 * t480,
+                c_q3 * t477 - s_q3 * t479,
+                t480,
+                t477,
+                t476,
+                t80,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t491 + c_q3 * t493) + c_q2 * t494,
+                c_q3 * t491 - s_q3 * t493,
+                t494,
+                t491,
+                t490,
+                t484,
+                -t482,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t507 + c_q3 * t509) + c_q2 * t510,
+                c_q3 * t507 - s_q3 * t509,
+                t510,
+                t507,
+                t506,
+                t503,
+                t502,
+                t116,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t525 + c_q3 * t527) + c_q2 * t528,
+                c_q3 * t525 - s_q3 * t527,
+                t528,
+                t525,
+                t524,
+                t521,
+                t520,
+                t514,
+                -t512,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t545 + c_q3 * t547) + c_q2 * t548,
+                c_q3 * t545 - s_q3 * t547,
+                t548,
+                t545,
+                t544,
+                t541,
+                t540,
+                t537,
+                t536,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t567 + c_q3 * t569) + c_q2 * t570,
+                c_q3 * t567 - s_q3 * t569,
+                t570,
+                t567,
+                t566,
+                t563,
+                t562,
+                t559,
+                t558,
+                t552,
+                -t550,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t591 + c_q3 * t593) + c_q2 * t594,
+                c_q3 * t591 - s_q3 * t593,
+                t594,
+                t591,
+                t590,
+                t587,
+                t586,
+                t583,
+                t582,
+                t579,
+                t578,
+                t188,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t445 + s_q2 * t16,
+                -t595,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t450 + s_q2 * (c_q3 * t26 - t598),
+                -(t597 + s_q3 * t26),
+                t447,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t600 - t603) + c_q2 * t601,
+                -(t602 + s_q3 * t600),
+                t601,
+                -t599,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t609 - s_q3 * t606) + c_q2 * t610,
+                -(c_q3 * t606 + s_q3 * t609),
+                t610,
+                -t606,
+                t460,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t618 - s_q3 * t615) + c_q2 * t619,
+                -(c_q3 * t615 + s_q3 * t618),
+                t619,
+                -t615,
+                t613,
+                -t611,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t629 - s_q3 * t627) + c_q2 * t630,
+                -(c_q3 * t627 + s_q3 * t629),
+                t630,
+                -t627,
+                t626,
+                -t622,
+                t482,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t642 - s_q3 * t640) + c_q2 * t643,
+                -(c_q3 * t640 + s_q3 * t642),
+                t643,
+                -t640,
+                t639,
+                -t635,
+                t633,
+                -t631,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t657 - s_q3 * t655) + c_q2 * t658,
+                -(c_q3 * t655 + s_q3 * t657),
+                t658,
+                -t655,
+                t654,
+                -t651,
+                t650,
+                -t646,
+                t512,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t674 - s_q3 * t672) + c_q2 * t675,
+                -(c_q3 * t672 + s_q3 * t674),
+                t675,
+                -t672,
+                t671,
+                -t668,
+                t667,
+                -t663,
+                t661,
+                -t659,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t693 - s_q3 * t691) + c_q2 * t694,
+                -(c_q3 * t691 + s_q3 * t693),
+                t694,
+                -t691,
+                t690,
+                -t687,
+                t686,
+                -t683,
+                t682,
+                -t678,
+                t550,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t714 - s_q3 * t712) + c_q2 * t715,
+                -(c_q3 * t712 + s_q3 * t714),
+                t715,
+                -t712,
+                t711,
+                -t708,
+                t707,
+                -t704,
+                t703,
+                -t699,
+                t697,
+                -t695,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * t17 - t444,
+                t595,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t598 - t449) + c_q2 * t27,
+                t448 + t597,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t603 - c_q3 * t716) + c_q2 * t717,
+                t602 + s_q3 * t716,
+                t717,
+                t599,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t718 + c_q3 * t720) + c_q2 * t721,
+                c_q3 * t718 - s_q3 * t720,
+                t721,
+                t718,
+                t62,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t724 + c_q3 * t726) + c_q2 * t727,
+                c_q3 * t724 - s_q3 * t726,
+                t727,
+                t724,
+                t723,
+                t611,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t732 + c_q3 * t734) + c_q2 * t735,
+                c_q3 * t732 - s_q3 * t734,
+                t735,
+                t732,
+                t731,
+                t728,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t742 + c_q3 * t744) + c_q2 * t745,
+                c_q3 * t742 - s_q3 * t744,
+                t745,
+                t742,
+                t741,
+                t738,
+                t737,
+                t631,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t754 + c_q3 * t756) + c_q2 * t757,
+                c_q3 * t754 - s_q3 * t756,
+                t757,
+                t754,
+                t753,
+                t750,
+                t749,
+                t746,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t768 + c_q3 * t770) + c_q2 * t771,
+                c_q3 * t768 - s_q3 * t770,
+                t771,
+                t768,
+                t767,
+                t764,
+                t763,
+                t760,
+                t759,
+                t659,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t784 + c_q3 * t786) + c_q2 * t787,
+                c_q3 * t784 - s_q3 * t786,
+                t787,
+                t784,
+                t783,
+                t780,
+                t779,
+                t776,
+                t775,
+                t772,
+                t170,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t802 + c_q3 * t804) + c_q2 * t805,
+                c_q3 * t802 - s_q3 * t804,
+                t805,
+                t802,
+                t801,
+                t798,
+                t797,
+                t794,
+                t793,
+                t790,
+                t789,
+                t695,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 35;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "m9",
+    "m10",
+    "m11",
+    "m12",
+    "ixx2 - iyy2 + izz2",
+    "ixx3 + iyy2 - izz2",
+    "ixx4 + ixx5",
+    "-ixx4 + ixx6 - iyy5 - iyy6",
+    "ixx4 + ixx7 + iyy5 + iyy6",
+    "ixx8 + ixx9",
+    "ixx10 + ixx11",
+    "ixx12",
+    "iyy2 + iyy3 - izz2 + izz4",
+    "-ixx4 + iyy4 - izz4",
+    "ixx4 + iyy5 + iyy6 + iyy7 + izz8",
+    "ixx9 + iyy8 - izz8",
+    "-ixx9 + iyy9 + izz10",
+    "ixx11 + iyy10 - izz10",
+    "-ixx11 + iyy11 + iyy12",
+    "izz1 + izz2",
+    "izz3 + izz4",
+    "-ixx4 - iyy5 + izz5",
+    "ixx4 + iyy5 + izz6",
+    "izz7 + izz8",
+    "izz9 + izz10",
+    "ixx11 - iyy11 + izz11",
+    "-ixx11 + iyy11 + izz12",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 813 additions, 1390 multiplications, 0 divisions, 12 sin_cos calls (2215 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
+        .data
+        .0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (s_q9, c_q9) = crate::sin_cos(q9);
+    let (s_q10, c_q10) = crate::sin_cos(q10);
+    let (s_q11, c_q11) = crate::sin_cos(q11);
+    let (s_q12, c_q12) = crate::sin_cos(q12);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = p.l8 + p.l8;
+    let t8 = p.l9 + p.l9;
+    let t9 = p.l10 + p.l10;
+    let t10 = p.l11 + p.l11;
+    let t11 = s_q1 * p.g;
+    let t12 = s_q2 * dq1;
+    let t13 = c_q2 * dq1;
+    let t14 = dq2 * t13;
+    let t15 = dq2 * t12;
+    let t16 = s_q2 * ddq1 + t14;
+    let t17 = c_q2 * ddq1 - t15;
+    let t18 = t11 + ddq1 * t0;
+    let t19 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t20 = s_q2 * t19;
+    let t21 = t18 + p.l2 * t17 - t12 * (p.l2 * dq2);
+    let t22 = c_q3 * dq2 + s_q3 * t12;
+    let t23 = c_q3 * t12 - s_q3 * dq2;
+    let t24 = dq3 + t13;
+    let t25 = c_q3 * ddq2 + s_q3 * t16 + dq3 * t23;
+    let t26 = c_q3 * t16 - s_q3 * ddq2 - dq3 * t22;
+    let t27 = ddq3 + t17;
+    let t28 = t1 * t13;
+    let t29 = dq2 * t1;
+    let t30 = t18 + t1 * t17 - t12 * t29;
+    let t31 = c_q2 * t19 + (t13 * t28 + dq2 * t29);
+    let t32 = t12 * t28 + (t20 + ddq2 * t1);
+    let t33 = c_q3 * t30 + s_q3 * t31;
+    let t34 = c_q3 * t31 - s_q3 * t30;
+    let t35 = p.l3 * t24;
+    let t36 = p.l3 * t22;
+    let t37 = t33 + p.l3 * t27 - t23 * t36;
+    let t38 = t23 * t35 + (t32 + p.l3 * t25);
+    let t39 = c_q4 * t23 + s_q4 * t24;
+    let t40 = c_q4 * t24 - s_q4 * t23;
+    let t41 = dq4 + t22;
+    let t42 = c_q4 * t26 + s_q4 * t27 + dq4 * t40;
+    let t43 = c_q4 * t27 - s_q4 * t26 - dq4 * t39;
+    let t44 = ddq4 + t25;
+    let t45 = t2 * t24;
+    let t46 = t2 * t22;
+    let t47 = t33 + t2 * t27 - t23 * t46;
+    let t48 = t34 + (t24 * t45 + t22 * t46);
+    let t49 = t23 * t45 + (t32 + t2 * t25);
+    let t50 = c_q4 * t48 - s_q4 * t49;
+    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t52 = p.l4 * t40;
+    let t53 = p.l4 * t41;
+    let t54 = t47 + p.l4 * t43 - t39 * t53;
+    let t55 = t50 + (t40 * t52 + t41 * t53);
+    let t56 = t39 * t52 + (t51 + p.l4 * t44);
+    let t57 = c_q5 * t41 + s_q5 * t39;
+    let t58 = c_q5 * t39 - s_q5 * t41;
+    let t59 = dq5 + t40;
+    let t60 = c_q5 * t44 + s_q5 * t42 + dq5 * t58;
+    let t61 = c_q5 * t42 - s_q5 * t44 - dq5 * t57;
+    let t62 = ddq5 + t43;
+    let t63 = t3 * t40;
+    let t64 = t3 * t41;
+    let t65 = t47 + t3 * t43 - t39 * t64;
+    let t66 = t50 + (t40 * t63 + t41 * t64);
+    let t67 = t39 * t63 + (t51 + t3 * t44);
+    let t68 = c_q5 * t65 + s_q5 * t66;
+    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t70 = p.l5 * t59;
+    let t71 = p.l5 * t57;
+    let t72 = t68 + p.l5 * t62 - t58 * t71;
+    let t73 = t69 + (t59 * t70 + t57 * t71);
+    let t74 = t58 * t70 + (t67 + p.l5 * t60);
+    let t75 = c_q6 * t58 + s_q6 * t59;
+    let t76 = c_q6 * t59 - s_q6 * t58;
+    let t77 = dq6 + t57;
+    let t78 = c_q6 * t61 + s_q6 * t62 + dq6 * t76;
+    let t79 = c_q6 * t62 - s_q6 * t61 - dq6 * t75;
+    let t80 = ddq6 + t60;
+    let t81 = t4 * t59;
+    let t82 = t4 * t57;
+    let t83 = t68 + t4 * t62 - t58 * t82;
+    let t84 = t69 + (t59 * t81 + t57 * t82);
+    let t85 = t58 * t81 + (t67 + t4 * t60);
+    let t86 = c_q6 * t84 - s_q6 * t85;
+    let t87 = s_q6 * t84 + c_q6 * t85;
+    let t88 = p.l6 * t76;
+    let t89 = p.l6 * t77;
+    let t90 = t83 + p.l6 * t79 - t75 * t89;
+    let t91 = t86 + (t76 * t88 + t77 * t89);
+    let t92 = t75 * t88 + (t87 + p.l6 * t80);
+    let t93 = c_q7 * t77 + s_q7 * t75;
+    let t94 = c_q7 * t75 - s_q7 * t77;
+    let t95 = dq7 + t76;
+    let t96 = c_q7 * t80 + s_q7 * t78 + dq7 * t94;
+    let t97 = c_q7 * t78 - s_q7 * t80 - dq7 * t93;
+    let t98 = ddq7 + t79;
+    let t99 = t5 * t76;
+    let t100 = t5 * t77;
+    let t101 = t83 + t5 * t79 - t75 * t100;
+    let t102 = t86 + (t76 * t99 + t77 * t100);
+    let t103 = t75 * t99 + (t87 + t5 * t80);
+    let t104 = c_q7 * t101 + s_q7 * t102;
+    let t105 = c_q7 * t102 - s_q7 * t101;
+    let t106 = p.l7 * t95;
+    let t107 = p.l7 * t93;
+    let t108 = t104 + p.l7 * t98 - t94 * t107;
+    let t109 = t105 + (t95 * t106 + t93 * t107);
+    let t110 = t94 * t106 + (t103 + p.l7 * t96);
+    let t111 = c_q8 * t94 + s_q8 * t95;
+    let t112 = c_q8 * t95 - s_q8 * t94;
+    let t113 = dq8 + t93;
+    let t114 = c_q8 * t97 + s_q8 * t98 + dq8 * t112;
+    let t115 = c_q8 * t98 - s_q8 * t97 - dq8 * t111;
+    let t116 = ddq8 + t96;
+    let t117 = t6 * t95;
+    let t118 = t6 * t93;
+    let t119 = t104 + t6 * t98 - t94 * t118;
+    let t120 = t105 + (t95 * t117 + t93 * t118);
+    let t121 = t94 * t117 + (t103 + t6 * t96);
+    let t122 = c_q8 * t120 - s_q8 * t121;
+    let t123 = s_q8 * t120 + c_q8 * t121;
+    let t124 = p.l8 * t112;
+    let t125 = p.l8 * t113;
+    let t126 = t119 + p.l8 * t115 - t111 * t125;
+    let t127 = t122 + (t112 * t124 + t113 * t125);
+    let t128 = t111 * t124 + (t123 + p.l8 * t116);
+    let t129 = c_q9 * t113 + s_q9 * t111;
+    let t130 = c_q9 * t111 - s_q9 * t113;
+    let t131 = dq9 + t112;
+    let t132 = c_q9 * t116 + s_q9 * t114 + dq9 * t130;
+    let t133 = c_q9 * t114 - s_q9 * t116 - dq9 * t129;
+    let t134 = ddq9 + t115;
+    let t135 = t7 * t112;
+    let t136 = t7 * t113;
+    let t137 = t119 + t7 * t115 - t111 * t136;
+    let t138 = t122 + (t112 * t135 + t113 * t136);
+    let t139 = t111 * t135 + (t123 + t7 * t116);
+    let t140 = c_q9 * t137 + s_q9 * t138;
+    let t141 = c_q9 * t138 - s_q9 * t137;
+    let t142 = p.l9 * t131;
+    let t143 = p.l9 * t129;
+    let t144 = t140 + p.l9 * t134 - t130 * t143;
+    let t145 = t141 + (t131 * t142 + t129 * t143);
+    let t146 = t130 * t142 + (t139 + p.l9 * t132);
+    let t147 = c_q10 * t130 + s_q10 * t131;
+    let t148 = c_q10 * t131 - s_q10 * t130;
+    let t149 = dq10 + t129;
+    let t150 = c_q10 * t133 + s_q10 * t134 + dq10 * t148;
+    let t151 = c_q10 * t134 - s_q10 * t133 - dq10 * t147;
+    let t152 = ddq10 + t132;
+    let t153 = t8 * t131;
+    let t154 = t8 * t129;
+    let t155 = t140 + t8 * t134 - t130 * t154;
+    let t156 = t141 + (t131 * t153 + t129 * t154);
+    let t157 = t130 * t153 + (t139 + t8 * t132);
+    let t158 = c_q10 * t156 - s_q10 * t157;
+    let t159 = s_q10 * t156 + c_q10 * t157;
+    let t160 = p.l10 * t148;
+    let t161 = p.l10 * t149;
+    let t162 = t155 + p.l10 * t151 - t147 * t161;
+    let t163 = t158 + (t148 * t160 + t149 * t161);
+    let t164 = t147 * t160 + (t159 + p.l10 * t152);
+    let t165 = c_q11 * t149 + s_q11 * t147;
+    let t166 = c_q11 * t147 - s_q11 * t149;
+    let t167 = dq11 + t148;
+    let t168 = c_q11 * t152 + s_q11 * t150 + dq11 * t166;
+    let t169 = c_q11 * t150 - s_q11 * t152 - dq11 * t165;
+    let t170 = ddq11 + t151;
+    let t171 = t9 * t148;
+    let t172 = t9 * t149;
+    let t173 = t155 + t9 * t151 - t147 * t172;
+    let t174 = t158 + (t148 * t171 + t149 * t172);
+    let t175 = t147 * t171 + (t159 + t9 * t152);
+    let t176 = c_q11 * t173 + s_q11 * t174;
+    let t177 = c_q11 * t174 - s_q11 * t173;
+    let t178 = p.l11 * t167;
+    let t179 = p.l11 * t165;
+    let t180 = t176 + p.l11 * t170 - t166 * t179;
+    let t181 = t177 + (t167 * t178 + t165 * t179);
+    let t182 = t166 * t178 + (t175 + p.l11 * t168);
+    let t183 = c_q12 * t166 + s_q12 * t167;
+    let t184 = c_q12 * t167 - s_q12 * t166;
+    let t185 = dq12 + t165;
+    let t186 = c_q12 * t169 + s_q12 * t170 + dq12 * t184;
+    let t187 = c_q12 * t170 - s_q12 * t169 - dq12 * t183;
+    let t188 = ddq12 + t168;
+    let t189 = t10 * t167;
+    let t190 = t10 * t165;
+    let t191 = t177 + (t167 * t189 + t165 * t190);
+    let t192 = t166 * t189 + (t175 + t10 * t168);
+    let t193 = p.l12 * t184;
+    let t194 = p.l12 * t185;
+    let t195 = t176 + t10 * t170 - t166 * t190 + p.l12 * t187 - t183 * t194;
+    let t196 = c_q12 * t191 - s_q12 * t192 + (t184 * t193 + t185 * t194);
+    let t197 = t183 * t193 + (s_q12 * t191 + c_q12 * t192 + p.l12 * t188);
+    let t198 = p.l3 * t38;
+    let t199 = p.l3 * t37;
+    let t200 = c_q3 * t37 - s_q3 * (t34 + (t24 * t35 + t22 * t36));
+    let t201 = p.l4 * t56;
+    let t202 = p.l4 * t54;
+    let t203 = s_q4 * t55 - c_q4 * t56;
+    let t204 = s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = c_q4 * t202 + t2 * t54;
+    let t207 = c_q3 * t54 - s_q3 * (c_q4 * t55 + s_q4 * t56);
+    let t208 = p.l5 * t74;
+    let t209 = p.l5 * t72;
+    let t210 = c_q5 * t72 - s_q5 * t73;
+    let t211 = s_q5 * t72 + c_q5 * t73;
+    let t212 = s_q5 * t208;
+    let t213 = c_q5 * t208 + t3 * t74;
+    let t214 = t209 + t3 * t210;
+    let t215 = s_q4 * t211 - c_q4 * t74;
+    let t216 = c_q4 * t212 - s_q4 * t214;
+    let t217 = t213 - t2 * t215;
+    let t218 = s_q4 * t212 + c_q4 * t214 + t2 * t210;
+    let t219 = c_q3 * t210 - s_q3 * (c_q4 * t211 + s_q4 * t74);
+    let t220 = p.l6 * t92;
+    let t221 = p.l6 * t90;
+    let t222 = c_q6 * t91 + s_q6 * t92;
+    let t223 = s_q6 * t91 - c_q6 * t92;
+    let t224 = s_q6 * t221;
+    let t225 = t220 - t4 * t223;
+    let t226 = c_q6 * t221 + t4 * t90;
+    let t227 = c_q5 * t90 - s_q5 * t222;
+    let t228 = s_q5 * t90 + c_q5 * t222;
+    let t229 = s_q5 * t225 - c_q5 * t224;
+    let t230 = c_q5 * t225 + s_q5 * t224 - t3 * t223;
+    let t231 = t226 + t3 * t227;
+    let t232 = s_q4 * t228 + c_q4 * t223;
+    let t233 = c_q4 * t229 - s_q4 * t231;
+    let t234 = t230 - t2 * t232;
+    let t235 = s_q4 * t229 + c_q4 * t231 + t2 * t227;
+    let t236 = c_q3 * t227 - s_q3 * (c_q4 * t228 - s_q4 * t223);
+    let t237 = p.l7 * t110;
+    let t238 = p.l7 * t108;
+    let t239 = c_q7 * t108 - s_q7 * t109;
+    let t240 = s_q7 * t108 + c_q7 * t109;
+    let t241 = s_q7 * t237;
+    let t242 = c_q7 * t237 + t5 * t110;
+    let t243 = t238 + t5 * t239;
+    let t244 = c_q6 * t240 + s_q6 * t110;
+    let t245 = s_q6 * t240 - c_q6 * t110;
+    let t246 = c_q6 * t241 - s_q6 * t243;
+    let t247 = t242 - t4 * t245;
+    let t248 = s_q6 * t241 + c_q6 * t243 + t4 * t239;
+    let t249 = c_q5 * t239 - s_q5 * t244;
+    let t250 = s_q5 * t239 + c_q5 * t244;
+    let t251 = s_q5 * t247 + c_q5 * t246;
+    let t252 = c_q5 * t247 - s_q5 * t246 - t3 * t245;
+    let t253 = t248 + t3 * t249;
+    let t254 = s_q4 * t250 + c_q4 * t245;
+    let t255 = c_q4 * t251 - s_q4 * t253;
+    let t256 = t252 - t2 * t254;
+    let t257 = s_q4 * t251 + c_q4 * t253 + t2 * t249;
+    let t258 = c_q3 * t249 - s_q3 * (c_q4 * t250 - s_q4 * t245);
+    let t259 = p.l8 * t128;
+    let t260 = p.l8 * t126;
+    let t261 = c_q8 * t127 + s_q8 * t128;
+    let t262 = s_q8 * t127 - c_q8 * t128;
+    let t263 = s_q8 * t260;
+    let t264 = t259 - t6 * t262;
+    let t265 = c_q8 * t260 + t6 * t126;
+    let t266 = c_q7 * t126 - s_q7 * t261;
+    let t267 = s_q7 * t126 + c_q7 * t261;
+    let t268 = s_q7 * t264 - c_q7 * t263;
+    let t269 = c_q7 * t264 + s_q7 * t263 - t5 * t262;
+    let t270 = t265 + t5 * t266;
+    let t271 = c_q6 * t267 - s_q6 * t262;
+    let t272 = s_q6 * t267 + c_q6 * t262;
+    let t273 = c_q6 * t268 - s_q6 * t270;
+    let t274 = t269 - t4 * t272;
+    let t275 = s_q6 * t268 + c_q6 * t270 + t4 * t266;
+    let t276 = c_q5 * t266 - s_q5 * t271;
+    let t277 = s_q5 * t266 + c_q5 * t271;
+    let t278 = s_q5 * t274 + c_q5 * t273;
+    let t279 = c_q5 * t274 - s_q5 * t273 - t3 * t272;
+    let t280 = t275 + t3 * t276;
+    let t281 = s_q4 * t277 + c_q4 * t272;
+    let t282 = c_q4 * t278 - s_q4 * t280;
+    let t283 = t279 - t2 * t281;
+    let t284 = s_q4 * t278 + c_q4 * t280 + t2 * t276;
+    let t285 = c_q3 * t276 - s_q3 * (c_q4 * t277 - s_q4 * t272);
+    let t286 = p.l9 * t146;
+    let t287 = p.l9 * t144;
+    let t288 = c_q9 * t144 - s_q9 * t145;
+    let t289 = s_q9 * t144 + c_q9 * t145;
+    let t290 = s_q9 * t286;
+    let t291 = c_q9 * t286 + t7 * t146;
+    let t292 = t287 + t7 * t288;
+    let t293 = c_q8 * t289 + s_q8 * t146;
+    let t294 = s_q8 * t289 - c_q8 * t146;
+    let t295 = c_q8 * t290 - s_q8 * t292;
+    let t296 = t291 - t6 * t294;
+    let t297 = s_q8 * t290 + c_q8 * t292 + t6 * t288;
+    let t298 = c_q7 * t288 - s_q7 * t293;
+    let t299 = s_q7 * t288 + c_q7 * t293;
+    let t300 = s_q7 * t296 + c_q7 * t295;
+    let t301 = c_q7 * t296 - s_q7 * t295 - t5 * t294;
+    let t302 = t297 + t5 * t298;
+    let t303 = c_q6 * t299 - s_q6 * t294;
+    let t304 = s_q6 * t299 + c_q6 * t294;
+    let t305 = c_q6 * t300 - s_q6 * t302;
+    let t306 = t301 - t4 * t304;
+    let t307 = s_q6 * t300 + c_q6 * t302 + t4 * t298;
+    let t308 = c_q5 * t298 - s_q5 * t303;
+    let t309 = s_q5 * t298 + c_q5 * t303;
+    let t310 = s_q5 * t306 + c_q5 * t305;
+    let t311 = c_q5 * t306 - s_q5 * t305 - t3 * t304;
+    let t312 = t307 + t3 * t308;
+    let t313 = s_q4 * t309 + c_q4 * t304;
+    let t314 = c_q4 * t310 - s_q4 * t312;
+    let t315 = t311 - t2 * t313;
+    let t316 = s_q4 * t310 + c_q4 * t312 + t2 * t308;
+    let t317 = c_q3 * t308 - s_q3 * (c_q4 * t309 - s_q4 * t304);
+    let t318 = p.l10 * t164;
+    let t319 = p.l10 * t162;
+    let t320 = c_q10 * t163 + s_q10 * t164;
+    let t321 = s_q10 * t163 - c_q10 * t164;
+    let t322 = s_q10 * t319;
+    let t323 = t318 - t8 * t321;
+    let t324 = c_q10 * t319 + t8 * t162;
+    let t325 = c_q9 * t162 - s_q9 * t320;
+    let t326 = s_q9 * t162 + c_q9 * t320;
+    let t327 = s_q9 * t323 - c_q9 * t322;
+    let t328 = c_q9 * t323 + s_q9 * t322 - t7 * t321;
+    let t329 = t324 + t7 * t325;
+    let t330 = c_q8 * t326 - s_q8 * t321;
+    let t331 = s_q8 * t326 + c_q8 * t321;
+    let t332 = c_q8 * t327 - s_q8 * t329;
+    let t333 = t328 - t6 * t331;
+    let t334 = s_q8 * t327 + c_q8 * t329 + t6 * t325;
+    let t335 = c_q7 * t325 - s_q7 * t330;
+    let t336 = s_q7 * t325 + c_q7 * t330;
+    let t337 = s_q7 * t333 + c_q7 * t332;
+    let t338 = c_q7 * t333 - s_q7 * t332 - t5 * t331;
+    let t339 = t334 + t5 * t335;
+    let t340 = c_q6 * t336 - s_q6 * t331;
+    let t341 = s_q6 * t336 + c_q6 * t331;
+    let t342 = c_q6 * t337 - s_q6 * t339;
+    let t343 = t338 - t4 * t341;
+    let t344 = s_q6 * t337 + c_q6 * t339 + t4 * t335;
+    let t345 = c_q5 * t335 - s_q5 * t340;
+    let t346 = s_q5 * t335 + c_q5 * t340;
+    let t347 = s_q5 * t343 + c_q5 * t342;
+    let t348 = c_q5 * t343 - s_q5 * t342 - t3 * t341;
+    let t349 = t344 + t3 * t345;
+    let t350 = s_q4 * t346 + c_q4 * t341;
+    let t351 = c_q4 * t347 - s_q4 * t349;
+    let t352 = t348 - t2 * t350;
+    let t353 = s_q4 * t347 + c_q4 * t349 + t2 * t345;
+    let t354 = c_q3 * t345 - s_q3 * (c_q4 * t346 - s_q4 * t341);
+    let t355 = p.l11 * t182;
+    let t356 = p.l11 * t180;
+    let t357 = c_q11 * t180 - s_q11 * t181;
+    let t358 = s_q11 * t180 + c_q11 * t181;
+    let t359 = s_q11 * t355;
+    let t360 = c_q11 * t355 + t9 * t182;
+    let t361 = t356 + t9 * t357;
+    let t362 = c_q10 * t358 + s_q10 * t182;
+    let t363 = s_q10 * t358 - c_q10 * t182;
+    let t364 = c_q10 * t359 - s_q10 * t361;
+    let t365 = t360 - t8 * t363;
+    let t366 = s_q10 * t359 + c_q10 * t361 + t8 * t357;
+    let t367 = c_q9 * t357 - s_q9 * t362;
+    let t368 = s_q9 * t357 + c_q9 * t362;
+    let t369 = s_q9 * t365 + c_q9 * t364;
+    let t370 = c_q9 * t365 - s_q9 * t364 - t7 * t363;
+    let t371 = t366 + t7 * t367;
+    let t372 = c_q8 * t368 - s_q8 * t363;
+    let t373 = s_q8 * t368 + c_q8 * t363;
+    let t374 = c_q8 * t369 - s_q8 * t371;
+    let t375 = t370 - t6 * t373;
+    let t376 = s_q8 * t369 + c_q8 * t371 + t6 * t367;
+    let t377 = c_q7 * t367 - s_q7 * t372;
+    let t378 = s_q7 * t367 + c_q7 * t372;
+    let t379 = s_q7 * t375 + c_q7 * t374;
+    let t380 = c_q7 * t375 - s_q7 * t374 - t5 * t373;
+    let t381 = t376 + t5 * t377;
+    let t382 = c_q6 * t378 - s_q6 * t373;
+    let t383 = s_q6 * t378 + c_q6 * t373;
+    let t384 = c_q6 * t379 - s_q6 * t381;
+    let t385 = t380 - t4 * t383;
+    let t386 = s_q6 * t379 + c_q6 * t381 + t4 * t377;
+    let t387 = c_q5 * t377 - s_q5 * t382;
+    let t388 = s_q5 * t377 + c_q5 * t382;
+    let t389 = s_q5 * t385 + c_q5 * t384;
+    let t390 = c_q5 * t385 - s_q5 * t384 - t3 * t383;
+    let t391 = t386 + t3 * t387;
+    let t392 = s_q4 * t388 + c_q4 * t383;
+    let t393 = c_q4 * t389 - s_q4 * t391;
+    let t394 = t390 - t2 * t392;
+    let t395 = s_q4 * t389 + c_q4 * t391 + t2 * t387;
+    let t396 = c_q3 * t387 - s_q3 * (c_q4 * t388 - s_q4 * t383);
+    let t397 = p.l12 * t197;
+    let t398 = p.l12 * t195;
+    let t399 = c_q12 * t196 + s_q12 * t197;
+    let t400 = s_q12 * t196 - c_q12 * t197;
+    let t401 = s_q12 * t398;
+    let t402 = t397 - t10 * t400;
+    let t403 = c_q12 * t398 + t10 * t195;
+    let t404 = c_q11 * t195 - s_q11 * t399;
+    let t405 = s_q11 * t195 + c_q11 * t399;
+    let t406 = s_q11 * t402 - c_q11 * t401;
+    let t407 = c_q11 * t402 + s_q11 * t401 - t9 * t400;
+    let t408 = t403 + t9 * t404;
+    let t409 = c_q10 * t405 - s_q10 * t400;
+    let t410 = s_q10 * t405 + c_q10 * t400;
+    let t411 = c_q10 * t406 - s_q10 * t408;
+    let t412 = t407 - t8 * t410;
+    let t413 = s_q10 * t406 + c_q10 * t408 + t8 * t404;
+    let t414 = c_q9 * t404 - s_q9 * t409;
+    let t415 = s_q9 * t404 + c_q9 * t409;
+    let t416 = s_q9 * t412 + c_q9 * t411;
+    let t417 = c_q9 * t412 - s_q9 * t411 - t7 * t410;
+    let t418 = t413 + t7 * t414;
+    let t419 = c_q8 * t415 - s_q8 * t410;
+    let t420 = s_q8 * t415 + c_q8 * t410;
+    let t421 = c_q8 * t416 - s_q8 * t418;
+    let t422 = t417 - t6 * t420;
+    let t423 = s_q8 * t416 + c_q8 * t418 + t6 * t414;
+    let t424 = c_q7 * t414 - s_q7 * t419;
+    let t425 = s_q7 * t414 + c_q7 * t419;
+    let t426 = s_q7 * t422 + c_q7 * t421;
+    let t427 = c_q7 * t422 - s_q7 * t421 - t5 * t420;
+    let t428 = t423 + t5 * t424;
+    let t429 = c_q6 * t425 - s_q6 * t420;
+    let t430 = s_q6 * t425 + c_q6 * t420;
+    let t431 = c_q6 * t426 - s_q6 * t428;
+    let t432 = t427 - t4 * t430;
+    let t433 = s_q6 * t426 + c_q6 * t428 + t4 * t424;
+    let t434 = c_q5 * t424 - s_q5 * t429;
+    let t435 = s_q5 * t424 + c_q5 * t429;
+    let t436 = s_q5 * t432 + c_q5 * t431;
+    let t437 = c_q5 * t432 - s_q5 * t431 - t3 * t430;
+    let t438 = t433 + t3 * t434;
+    let t439 = s_q4 * t435 + c_q4 * t430;
+    let t440 = c_q4 * t436 - s_q4 * t438;
+    let t441 = t437 - t2 * t439;
+    let t442 = s_q4 * t436 + c_q4 * t438 + t2 * t434;
+    let t443 = c_q3 * t434 - s_q3 * (c_q4 * t435 - s_q4 * t430);
+    let t444 = t22 * t24;
+    let t445 = t22 * t23;
+    let t446 = s_q3 * t444;
+    let t447 = c_q3 * t444;
+    let t448 = c_q2 * t445;
+    let t449 = t39 * t41;
+    let t450 = t57 * t59;
+    let t451 = t57 * t58;
+    let t452 = s_q5 * t450;
+    let t453 = c_q5 * t60 - t452;
+    let t454 = c_q5 * t450;
+    let t455 = s_q5 * t60 + t454;
+    let t456 = c_q4 * t455 + s_q4 * t451;
+    let t457 = s_q4 * t455 - c_q4 * t451;
+    let t458 = t76 * t77;
+    let t459 = t75 * t77;
+    let t460 = c_q6 * t458;
+    let t461 = t460 + s_q6 * t459;
+    let t462 = s_q6 * t458;
+    let t463 = t462 - c_q6 * t459;
+    let t464 = c_q5 * t80 - s_q5 * t461;
+    let t465 = s_q5 * t80 + c_q5 * t461;
+    let t466 = c_q4 * t465 - s_q4 * t463;
+    let t467 = s_q4 * t465 + c_q4 * t463;
+    let t468 = t93 * t95;
+    let t469 = t93 * t94;
+    let t470 = s_q7 * t468;
+    let t471 = c_q7 * t96 - t470;
+    let t472 = c_q7 * t468;
+    let t473 = s_q7 * t96 + t472;
+    let t474 = s_q6 * t469;
+    let t475 = c_q6 * t473 + t474;
+    let t476 = c_q6 * t469;
+    let t477 = s_q6 * t473 - t476;
+    let t478 = c_q5 * t471 - s_q5 * t475;
+    let t479 = s_q5 * t471 + c_q5 * t475;
+    let t480 = c_q4 * t479 - s_q4 * t477;
+    let t481 = s_q4 * t479 + c_q4 * t477;
+    let t482 = t112 * t113;
+    let t483 = t111 * t113;
+    let t484 = s_q8 * t483;
+    let t485 = c_q8 * t482 + t484;
+    let t486 = c_q8 * t483;
+    let t487 = s_q8 * t482 - t486;
+    let t488 = c_q7 * t116 - s_q7 * t485;
+    let t489 = s_q7 * t116 + c_q7 * t485;
+    let t490 = c_q6 * t489 - s_q6 * t487;
+    let t491 = s_q6 * t489 + c_q6 * t487;
+    let t492 = c_q5 * t488 - s_q5 * t490;
+    let t493 = s_q5 * t488 + c_q5 * t490;
+    let t494 = c_q4 * t493 - s_q4 * t491;
+    let t495 = s_q4 * t493 + c_q4 * t491;
+    let t496 = t129 * t131;
+    let t497 = t129 * t130;
+    let t498 = t148 * t149;
+    let t499 = t147 * t149;
+    let t500 = s_q10 * t499;
+    let t501 = c_q10 * t498 + t500;
+    let t502 = c_q10 * t499;
+    let t503 = s_q10 * t498 - t502;
+    let t504 = c_q9 * t152 - s_q9 * t501;
+    let t505 = s_q9 * t152 + c_q9 * t501;
+    let t506 = c_q8 * t505 - s_q8 * t503;
+    let t507 = s_q8 * t505 + c_q8 * t503;
+    let t508 = c_q7 * t504 - s_q7 * t506;
+    let t509 = s_q7 * t504 + c_q7 * t506;
+    let t510 = c_q6 * t509 - s_q6 * t507;
+    let t511 = s_q6 * t509 + c_q6 * t507;
+    let t512 = c_q5 * t508 - s_q5 * t510;
+    let t513 = s_q5 * t508 + c_q5 * t510;
+    let t514 = c_q4 * t513 - s_q4 * t511;
+    let t515 = s_q4 * t513 + c_q4 * t511;
+    let t516 = t165 * t167;
+    let t517 = t184 * t185;
+    let t518 = t183 * t185;
+    let t519 = c_q12 * t517;
+    let t520 = s_q12 * t518;
+    let t521 = t519 + t520;
+    let t522 = s_q12 * t517;
+    let t523 = c_q12 * t518;
+    let t524 = t522 - t523;
+    let t525 = c_q11 * t188 - s_q11 * t521;
+    let t526 = s_q11 * t188 + c_q11 * t521;
+    let t527 = c_q10 * t526 - s_q10 * t524;
+    let t528 = s_q10 * t526 + c_q10 * t524;
+    let t529 = c_q9 * t525 - s_q9 * t527;
+    let t530 = s_q9 * t525 + c_q9 * t527;
+    let t531 = c_q8 * t530 - s_q8 * t528;
+    let t532 = s_q8 * t530 + c_q8 * t528;
+    let t533 = c_q7 * t529 - s_q7 * t531;
+    let t534 = s_q7 * t529 + c_q7 * t531;
+    let t535 = c_q6 * t534 - s_q6 * t532;
+    let t536 = s_q6 * t534 + c_q6 * t532;
+    let t537 = c_q5 * t533 - s_q5 * t535;
+    let t538 = s_q5 * t533 + c_q5 * t535;
+    let t539 = c_q4 * t538 - s_q4 * t536;
+    let t540 = s_q4 * t538 + c_q4 * t536;
+    let t541 = t23 * t24;
+    let t542 = c_q3 * t541;
+    let t543 = s_q3 * t541;
+    let t544 = t39 * t40;
+    let t545 = c_q4 * t42 - s_q4 * t449;
+    let t546 = c_q4 * t449 + s_q4 * t42;
+    let t547 = t58 * t59;
+    let t548 = t75 * t76;
+    let t549 = t94 * t95;
+    let t550 = c_q7 * t549;
+    let t551 = t550 + s_q7 * t97;
+    let t552 = s_q7 * t549;
+    let t553 = c_q7 * t97 - t552;
+    let t554 = c_q6 * t553 - t474;
+    let t555 = t476 + s_q6 * t553;
+    let t556 = c_q5 * t551 + s_q5 * t554;
+    let t557 = c_q5 * t554 - s_q5 * t551;
+    let t558 = c_q4 * t557 - s_q4 * t555;
+    let t559 = s_q4 * t557 + c_q4 * t555;
+    let t560 = t111 * t112;
+    let t561 = c_q8 * t114 - t484;
+    let t562 = t486 + s_q8 * t114;
+    let t563 = c_q7 * t560 + s_q7 * t561;
+    let t564 = c_q7 * t561 - s_q7 * t560;
+    let t565 = c_q6 * t564 - s_q6 * t562;
+    let t566 = s_q6 * t564 + c_q6 * t562;
+    let t567 = c_q5 * t563 + s_q5 * t565;
+    let t568 = c_q5 * t565 - s_q5 * t563;
+    let t569 = c_q4 * t568 - s_q4 * t566;
+    let t570 = s_q4 * t568 + c_q4 * t566;
+    let t571 = t130 * t131;
+    let t572 = c_q9 * t571;
+    let t573 = t572 + s_q9 * t133;
+    let t574 = s_q9 * t571;
+    let t575 = c_q9 * t133 - t574;
+    let t576 = c_q8 * t575 - s_q8 * t497;
+    let t577 = c_q8 * t497 + s_q8 * t575;
+    let t578 = c_q7 * t573 + s_q7 * t576;
+    let t579 = c_q7 * t576 - s_q7 * t573;
+    let t580 = c_q6 * t579 - s_q6 * t577;
+    let t581 = s_q6 * t579 + c_q6 * t577;
+    let t582 = c_q5 * t578 + s_q5 * t580;
+    let t583 = c_q5 * t580 - s_q5 * t578;
+    let t584 = c_q4 * t583 - s_q4 * t581;
+    let t585 = s_q4 * t583 + c_q4 * t581;
+    let t586 = t147 * t148;
+    let t587 = c_q10 * t150 - t500;
+    let t588 = t502 + s_q10 * t150;
+    let t589 = c_q9 * t586 + s_q9 * t587;
+    let t590 = c_q9 * t587 - s_q9 * t586;
+    let t591 = c_q8 * t590 - s_q8 * t588;
+    let t592 = s_q8 * t590 + c_q8 * t588;
+    let t593 = c_q7 * t589 + s_q7 * t591;
+    let t594 = c_q7 * t591 - s_q7 * t589;
+    let t595 = c_q6 * t594 - s_q6 * t592;
+    let t596 = s_q6 * t594 + c_q6 * t592;
+    let t597 = c_q5 * t593 + s_q5 * t595;
+    let t598 = c_q5 * t595 - s_q5 * t593;
+    let t599 = c_q4 * t598 - s_q4 * t596;
+    let t600 = s_q4 * t598 + c_q4 * t596;
+    let t601 = t166 * t167;
+    let t602 = t183 * t184;
+    let t603 = c_q12 * t186 - t520;
+    let t604 = t523 + s_q12 * t186;
+    let t605 = c_q11 * t602;
+    let t606 = t605 + s_q11 * t603;
+    let t607 = s_q11 * t602;
+    let t608 = c_q11 * t603 - t607;
+    let t609 = c_q10 * t608 - s_q10 * t604;
+    let t610 = s_q10 * t608 + c_q10 * t604;
+    let t611 = c_q9 * t606 + s_q9 * t609;
+    let t612 = c_q9 * t609 - s_q9 * t606;
+    let t613 = c_q8 * t612 - s_q8 * t610;
+    let t614 = s_q8 * t612 + c_q8 * t610;
+    let t615 = c_q7 * t611 + s_q7 * t613;
+    let t616 = c_q7 * t613 - s_q7 * t611;
+    let t617 = c_q6 * t616 - s_q6 * t614;
+    let t618 = s_q6 * t616 + c_q6 * t614;
+    let t619 = c_q5 * t615 + s_q5 * t617;
+    let t620 = c_q5 * t617 - s_q5 * t615;
+    let t621 = c_q4 * t620 - s_q4 * t618;
+    let t622 = s_q4 * t620 + c_q4 * t618;
+    let t623 = t452 + c_q5 * t547;
+    let t624 = s_q5 * t547 - t454;
+    let t625 = c_q4 * t624 - s_q4 * t62;
+    let t626 = s_q4 * t624 + c_q4 * t62;
+    let t627 = t460 + s_q6 * t79;
+    let t628 = c_q6 * t79 - t462;
+    let t629 = c_q5 * t548 + s_q5 * t627;
+    let t630 = s_q5 * t548 - c_q5 * t627;
+    let t631 = c_q4 * t630 - s_q4 * t628;
+    let t632 = s_q4 * t630 + c_q4 * t628;
+    let t633 = t470 + t550;
+    let t634 = t552 - t472;
+    let t635 = c_q6 * t634 - s_q6 * t98;
+    let t636 = s_q6 * t634 + c_q6 * t98;
+    let t637 = c_q5 * t633 - s_q5 * t635;
+    let t638 = s_q5 * t633 + c_q5 * t635;
+    let t639 = c_q4 * t638 - s_q4 * t636;
+    let t640 = s_q4 * t638 + c_q4 * t636;
+    let t641 = s_q9 * t496 + t572;
+    let t642 = t574 - c_q9 * t496;
+    let t643 = c_q8 * t642 - s_q8 * t134;
+    let t644 = s_q8 * t642 + c_q8 * t134;
+    let t645 = c_q7 * t641 - s_q7 * t643;
+    let t646 = s_q7 * t641 + c_q7 * t643;
+    let t647 = c_q6 * t646 - s_q6 * t644;
+    let t648 = s_q6 * t646 + c_q6 * t644;
+    let t649 = c_q5 * t645 - s_q5 * t647;
+    let t650 = s_q5 * t645 + c_q5 * t647;
+    let t651 = c_q4 * t650 - s_q4 * t648;
+    let t652 = s_q4 * t650 + c_q4 * t648;
+    let t653 = s_q11 * t516 + c_q11 * t601;
+    let t654 = s_q11 * t601 - c_q11 * t516;
+    let t655 = c_q10 * t654 - s_q10 * t170;
+    let t656 = s_q10 * t654 + c_q10 * t170;
+    let t657 = c_q9 * t653 - s_q9 * t655;
+    let t658 = s_q9 * t653 + c_q9 * t655;
+    let t659 = c_q8 * t658 - s_q8 * t656;
+    let t660 = s_q8 * t658 + c_q8 * t656;
+    let t661 = c_q7 * t657 - s_q7 * t659;
+    let t662 = s_q7 * t657 + c_q7 * t659;
+    let t663 = c_q6 * t662 - s_q6 * t660;
+    let t664 = s_q6 * t662 + c_q6 * t660;
+    let t665 = c_q5 * t661 - s_q5 * t663;
+    let t666 = s_q5 * t661 + c_q5 * t663;
+    let t667 = c_q4 * t666 - s_q4 * t664;
+    let t668 = s_q4 * t666 + c_q4 * t664;
+    let t669 = t519 + s_q12 * t187;
+    let t670 = c_q12 * t187 - t522;
+    let t671 = t605 + s_q11 * t669;
+    let t672 = t607 - c_q11 * t669;
+    let t673 = c_q10 * t672 - s_q10 * t670;
+    let t674 = s_q10 * t672 + c_q10 * t670;
+    let t675 = c_q9 * t671 - s_q9 * t673;
+    let t676 = s_q9 * t671 + c_q9 * t673;
+    let t677 = c_q8 * t676 - s_q8 * t674;
+    let t678 = s_q8 * t676 + c_q8 * t674;
+    let t679 = c_q7 * t675 - s_q7 * t677;
+    let t680 = s_q7 * t675 + c_q7 * t677;
+    let t681 = c_q6 * t680 - s_q6 * t678;
+    let t682 = s_q6 * t680 + c_q6 * t678;
+    let t683 = c_q5 * t679 - s_q5 * t681;
+    let t684 = s_q5 * t679 + c_q5 * t681;
+    let t685 = c_q4 * t684 - s_q4 * t682;
+    let t686 = s_q4 * t684 + c_q4 * t682;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t11 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t21) + t0 * t21,
+                p.l2 * (t12 * (p.l2 * t13) + (t20 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t198) + c_q2 * (t199 + t1 * t200) + t0 * t200,
+                c_q3 * t198 + t1 * t38,
+                t199,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 - c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 + s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t217 + c_q3 * t216) + c_q2 * (t218 + t1 * t219)
+                    + t0 * t219,
+                c_q3 * t217 - s_q3 * t216 - t1 * t215,
+                t218,
+                t213,
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t234 + c_q3 * t233) + c_q2 * (t235 + t1 * t236)
+                    + t0 * t236,
+                c_q3 * t234 - s_q3 * t233 - t1 * t232,
+                t235,
+                t230,
+                t226,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t256 + c_q3 * t255) + c_q2 * (t257 + t1 * t258)
+                    + t0 * t258,
+                c_q3 * t256 - s_q3 * t255 - t1 * t254,
+                t257,
+                t252,
+                t248,
+                t242,
+                t238,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t283 + c_q3 * t282) + c_q2 * (t284 + t1 * t285)
+                    + t0 * t285,
+                c_q3 * t283 - s_q3 * t282 - t1 * t281,
+                t284,
+                t279,
+                t275,
+                t269,
+                t265,
+                t259,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t315 + c_q3 * t314) + c_q2 * (t316 + t1 * t317)
+                    + t0 * t317,
+                c_q3 * t315 - s_q3 * t314 - t1 * t313,
+                t316,
+                t311,
+                t307,
+                t301,
+                t297,
+                t291,
+                t287,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t351) + c_q2 * (t353 + t1 * t354)
+                    + t0 * t354,
+                c_q3 * t352 - s_q3 * t351 - t1 * t350,
+                t353,
+                t348,
+                t344,
+                t338,
+                t334,
+                t328,
+                t324,
+                t318,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t394 + c_q3 * t393) + c_q2 * (t395 + t1 * t396)
+                    + t0 * t396,
+                c_q3 * t394 - s_q3 * t393 - t1 * t392,
+                t395,
+                t390,
+                t386,
+                t380,
+                t376,
+                t370,
+                t366,
+                t360,
+                t356,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t441 + c_q3 * t440) + c_q2 * (t442 + t1 * t443)
+                    + t0 * t443,
+                c_q3 * t441 - s_q3 * t440 - t1 * t439,
+                t442,
+                t437,
+                t433,
+                t427,
+                t423,
+                t417,
+                t413,
+                t407,
+                t403,
+                t397,
+            ],
+            [
+                s_q2 * t14 - c_q2 * t15,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t25 + t447) - t448,
+                c_q3 * t25 - t446,
+                -t445,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t453 + c_q3 * t456) + c_q2 * t457,
+                c_q3 * t453 - s_q3 * t456,
+                t457,
+                t453,
+                -t451,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t464 + c_q3 * t466) + c_q2 * t467,
+                c_q3 * t464 - s_q3 * t466,
+                t467,
+                t464,
+                t463,
+                t80,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t478 + c_q3 * t480) + c_q2 * t481,
+                c_q3 * t478 - s_q3 * t480,
+                t481,
+                t478,
+                t477,
+                t471,
+                -t469,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t492 + c_q3 * t494) + c_q2 * t495,
+                c_q3 * t492 - s_q3 * t494,
+                t495,
+                t492,
+                t491,
+                t488,
+                t487,
+                t116,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t512 + c_q3 * t514) + c_q2 * t515,
+                c_q3 * t512 - s_q3 * t514,
+                t515,
+                t512,
+                t511,
+                t508,
+                t507,
+                t504,
+                t503,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t537 + c_q3 * t539) + c_q2 * t540,
+                c_q3 * t537 - s_q3 * t539,
+                t540,
+                t537,
+                t536,
+                t533,
+                t532,
+                t529,
+                t528,
+                t525,
+                t524,
+                t188,
+            ],
+            [
+                t448 + s_q2 * (c_q3 * t26 - t543),
+                -(t542 + s_q3 * t26),
+                t445,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t545 - s_q3 * t544) + c_q2 * t546,
+                -(c_q3 * t544 + s_q3 * t545),
+                t546,
+                -t544,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t558 - s_q3 * t556) + c_q2 * t559,
+                -(c_q3 * t556 + s_q3 * t558),
+                t559,
+                -t556,
+                t555,
+                -t551,
+                t469,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t569 - s_q3 * t567) + c_q2 * t570,
+                -(c_q3 * t567 + s_q3 * t569),
+                t570,
+                -t567,
+                t566,
+                -t563,
+                t562,
+                -t560,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t584 - s_q3 * t582) + c_q2 * t585,
+                -(c_q3 * t582 + s_q3 * t584),
+                t585,
+                -t582,
+                t581,
+                -t578,
+                t577,
+                -t573,
+                t497,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t599 - s_q3 * t597) + c_q2 * t600,
+                -(c_q3 * t597 + s_q3 * t599),
+                t600,
+                -t597,
+                t596,
+                -t593,
+                t592,
+                -t589,
+                t588,
+                -t586,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t621 - s_q3 * t619) + c_q2 * t622,
+                -(c_q3 * t619 + s_q3 * t621),
+                t622,
+                -t619,
+                t618,
+                -t615,
+                t614,
+                -t611,
+                t610,
+                -t606,
+                t604,
+                -t602,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t543 - t447) + c_q2 * t27,
+                t446 + t542,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t623 + c_q3 * t625) + c_q2 * t626,
+                c_q3 * t623 - s_q3 * t625,
+                t626,
+                t623,
+                t62,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t629 + c_q3 * t631) + c_q2 * t632,
+                c_q3 * t629 - s_q3 * t631,
+                t632,
+                t629,
+                t628,
+                t548,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t637 + c_q3 * t639) + c_q2 * t640,
+                c_q3 * t637 - s_q3 * t639,
+                t640,
+                t637,
+                t636,
+                t633,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t649 + c_q3 * t651) + c_q2 * t652,
+                c_q3 * t649 - s_q3 * t651,
+                t652,
+                t649,
+                t648,
+                t645,
+                t644,
+                t641,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t665 + c_q3 * t667) + c_q2 * t668,
+                c_q3 * t665 - s_q3 * t667,
+                t668,
+                t665,
+                t664,
+                t661,
+                t660,
+                t657,
+                t656,
+                t653,
+                t170,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t683 + c_q3 * t685) + c_q2 * t686,
+                c_q3 * t683 - s_q3 * t685,
+                t686,
+                t683,
+                t682,
+                t679,
+                t678,
+                t675,
+                t674,
+                t671,
+                t670,
+                t602,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 42 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (42 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.m9,
+                p.m10,
+                p.m11,
+                p.m12,
+                p.ixx2 + p.izz2 - p.iyy2,
+                p.iyy2 + p.ixx3 - p.izz2,
+                p.ixx4 + p.ixx5,
+                p.ixx6 - p.ixx4 - p.iyy5 - p.iyy6,
+                p.ixx4 + p.iyy5 + p.iyy6 + p.ixx7,
+                p.ixx8 + p.ixx9,
+                p.ixx10 + p.ixx11,
+                p.ixx12,
+                p.iyy2 + p.iyy3 + p.izz4 - p.izz2,
+                p.iyy4 - p.ixx4 - p.izz4,
+                p.ixx4 + p.iyy5 + p.iyy6 + p.iyy7 + p.izz8,
+                p.ixx9 + p.iyy8 - p.izz8,
+                p.iyy9 + p.izz10 - p.ixx9,
+                p.ixx11 + p.iyy10 - p.izz10,
+                p.iyy11 + p.iyy12 - p.ixx11,
+                p.izz2 + p.izz1,
+                p.izz4 + p.izz3,
+                p.izz5 - p.ixx4 - p.iyy5,
+                p.ixx4 + p.iyy5 + p.izz6,
+                p.izz8 + p.izz7,
+                p.izz10 + p.izz9,
+                p.ixx11 + p.izz11 - p.iyy11,
+                p.iyy11 + p.izz12 - p.ixx11,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -12889,7 +21839,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 27] = [
     ("mass_matrix", 1315, 11),
     ("bias", 1032, 11),
     ("gravity", 350, 12),
@@ -12901,6 +21851,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("coupling_matrix", 2619, 12),
     ("kinetic_energy", 1110, 12),
     ("potential_energy", 137, 12),
+    ("linearisation_terms", 19194, 12),
+    ("regressor", 2517, 12),
+    ("base_regressor", 2215, 12),
+    ("base_parameters", 42, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 345, 3),

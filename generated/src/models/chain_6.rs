@@ -2173,6 +2173,2180 @@ pub fn potential_energy<T: crate::Real>(
             + (p.m4 * (t10 * p.g)
                 + (p.m3 * (t7 * p.g) + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 1784 additions, 2379 multiplications, 0 divisions, 6 sin_cos calls (4169 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = s_q2 * s_q3;
+    let t1 = s_q2 * c_q3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t2 = t1 * c_q4 + c_q2 * s_q4;
+    let t3 = c_q2 * c_q4 - t1 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t4 = t0 * c_q5 + t2 * s_q5;
+    let t5 = t2 * c_q5 - t0 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t6 = t5 * c_q6 + t3 * s_q6;
+    let t7 = t3 * c_q6 - t5 * s_q6;
+    let t8 = s_q2 * dq2;
+    let t9 = c_q2 * dq2;
+    let t10 = t0 * p.l3;
+    let t11 = t3 * p.l4;
+    let t12 = t4 * p.l5;
+    let t13 = t7 * p.l6;
+    let t14 = p.l1 + p.l1;
+    let t15 = p.l2 + p.l2;
+    let t16 = p.l3 + p.l3;
+    let t17 = p.l4 + p.l4;
+    let t18 = p.l5 + p.l5;
+    let t19 = s_q1 * p.g;
+    let t20 = c_q1 * p.g;
+    let t21 = s_q2 * dq1;
+    let t22 = c_q2 * dq1;
+    let t23 = s_q2 * ddq1 + dq2 * t22;
+    let t24 = c_q2 * ddq1 - dq2 * t21;
+    let t25 = dq1 * t14;
+    let t26 = t19 + ddq1 * t14;
+    let t27 = t20 + dq1 * t25;
+    let t28 = c_q2 * t27;
+    let t29 = s_q2 * t27;
+    let t30 = p.l2 * t22;
+    let t31 = p.l2 * dq2;
+    let t32 = dq2 * p.ixx2;
+    let t33 = p.iyy2 * t21;
+    let t34 = p.izz2 * t22;
+    let t35 = t22 * t32;
+    let t36 = t21 * t32;
+    let t37 = c_q3 * dq2 + s_q3 * t21;
+    let t38 = c_q3 * t21 - s_q3 * dq2;
+    let t39 = dq3 + t22;
+    let t40 = c_q3 * ddq2 + s_q3 * t23 + dq3 * t38;
+    let t41 = c_q3 * t23 - s_q3 * ddq2 - dq3 * t37;
+    let t42 = ddq3 + t24;
+    let t43 = t15 * t22;
+    let t44 = dq2 * t15;
+    let t45 = t22 * t43;
+    let t46 = t21 * t43;
+    let t47 = t26 + t15 * t24 - t21 * t44;
+    let t48 = t28 + (t45 + dq2 * t44);
+    let t49 = t46 + (t29 + ddq2 * t15);
+    let t50 = c_q3 * t47 + s_q3 * t48;
+    let t51 = c_q3 * t48 - s_q3 * t47;
+    let t52 = p.l3 * t39;
+    let t53 = p.l3 * t37;
+    let t54 = t38 * t53;
+    let t55 = t37 * t53;
+    let t56 = p.m3 * (t50 + p.l3 * t42 - t54);
+    let t57 = p.ixx3 * t37;
+    let t58 = p.iyy3 * t38;
+    let t59 = p.izz3 * t39;
+    let t60 = t38 * t59;
+    let t61 = t37 * t59;
+    let t62 = c_q4 * t38 + s_q4 * t39;
+    let t63 = c_q4 * t39 - s_q4 * t38;
+    let t64 = dq4 + t37;
+    let t65 = c_q4 * t41 + s_q4 * t42 + dq4 * t63;
+    let t66 = c_q4 * t42 - s_q4 * t41 - dq4 * t62;
+    let t67 = ddq4 + t40;
+    let t68 = t16 * t39;
+    let t69 = t16 * t37;
+    let t70 = t38 * t69;
+    let t71 = t37 * t69;
+    let t72 = t50 + t16 * t42 - t70;
+    let t73 = t51 + (t39 * t68 + t71);
+    let t74 = t38 * t68 + (t49 + t16 * t40);
+    let t75 = c_q4 * t73 - s_q4 * t74;
+    let t76 = s_q4 * t73 + c_q4 * t74;
+    let t77 = p.l4 * t63;
+    let t78 = p.l4 * t64;
+    let t79 = t63 * t77;
+    let t80 = t62 * t77;
+    let t81 = p.m4 * (t72 + p.l4 * t66 - t62 * t78);
+    let t82 = p.m4 * (t80 + (t76 + p.l4 * t67));
+    let t83 = p.ixx4 * t64;
+    let t84 = p.iyy4 * t62;
+    let t85 = p.izz4 * t63;
+    let t86 = t63 * t83;
+    let t87 = t62 * t83;
+    let t88 = c_q5 * t64 + s_q5 * t62;
+    let t89 = c_q5 * t62 - s_q5 * t64;
+    let t90 = dq5 + t63;
+    let t91 = c_q5 * t67 + s_q5 * t65 + dq5 * t89;
+    let t92 = c_q5 * t65 - s_q5 * t67 - dq5 * t88;
+    let t93 = ddq5 + t66;
+    let t94 = t17 * t63;
+    let t95 = t17 * t64;
+    let t96 = t63 * t94;
+    let t97 = t62 * t94;
+    let t98 = t72 + t17 * t66 - t62 * t95;
+    let t99 = t75 + (t96 + t64 * t95);
+    let t100 = t97 + (t76 + t17 * t67);
+    let t101 = c_q5 * t98 + s_q5 * t99;
+    let t102 = c_q5 * t99 - s_q5 * t98;
+    let t103 = p.l5 * t90;
+    let t104 = p.l5 * t88;
+    let t105 = t89 * t104;
+    let t106 = t88 * t104;
+    let t107 = p.m5 * (t101 + p.l5 * t93 - t105);
+    let t108 = p.m5 * (t89 * t103 + (t100 + p.l5 * t91));
+    let t109 = p.ixx5 * t88;
+    let t110 = p.iyy5 * t89;
+    let t111 = p.izz5 * t90;
+    let t112 = t89 * t111;
+    let t113 = t88 * t111;
+    let t114 = c_q6 * t89 + s_q6 * t90;
+    let t115 = c_q6 * t90 - s_q6 * t89;
+    let t116 = dq6 + t88;
+    let t117 = c_q6 * t92 + s_q6 * t93 + dq6 * t115;
+    let t118 = c_q6 * t93 - s_q6 * t92 - dq6 * t114;
+    let t119 = ddq6 + t91;
+    let t120 = t18 * t90;
+    let t121 = t18 * t88;
+    let t122 = t89 * t121;
+    let t123 = t88 * t121;
+    let t124 = t102 + (t90 * t120 + t123);
+    let t125 = t89 * t120 + (t100 + t18 * t91);
+    let t126 = c_q6 * t124 - s_q6 * t125;
+    let t127 = s_q6 * t124 + c_q6 * t125;
+    let t128 = p.l6 * t115;
+    let t129 = p.l6 * t116;
+    let t130 = t115 * t128;
+    let t131 = t114 * t128;
+    let t132 = p.m6 * (t101 + t18 * t93 - t122 + p.l6 * t118 - t114 * t129);
+    let t133 = p.m6 * (t126 + (t130 + t116 * t129));
+    let t134 = p.m6 * (t131 + (t127 + p.l6 * t119));
+    let t135 = p.ixx6 * t116;
+    let t136 = p.iyy6 * t114;
+    let t137 = p.izz6 * t115;
+    let t138 = t115 * t135;
+    let t139 = t114 * t135;
+    let t140 = p.iyy6 * t117 + (t138 - t116 * t137);
+    let t141 = p.l6 * t132 + (p.izz6 * t118 + (t116 * t136 - t139));
+    let t142 = c_q6 * t133;
+    let t143 = s_q6 * t134;
+    let t144 = s_q6 * t133;
+    let t145 = c_q6 * t134;
+    let t146 = t144 - t145;
+    let t147 = c_q6 * t140;
+    let t148 = s_q6 * t141;
+    let t149 = s_q6 * t140;
+    let t150 = c_q6 * t141;
+    let t151 = t107 + t132;
+    let t152 = p.m5 * (t102 + (t90 * t103 + t106)) + (t142 + t143);
+    let t153 = t146 - t108;
+    let t154 = p.l5 * t108 + (p.ixx5 * t91 + (t112 - t90 * t110))
+        + (p.l6 * t134 + (p.ixx6 * t119 + (t114 * t137 - t115 * t136)) - t18 * t146);
+    let t155 = p.iyy5 * t92 + (t90 * t109 - t113) + (t147 - t148);
+    let t156 = c_q5 * t151;
+    let t157 = s_q5 * t152;
+    let t158 = t156 - t157;
+    let t159 = s_q5 * t151;
+    let t160 = c_q5 * t152;
+    let t161 = c_q5 * t154;
+    let t162 = s_q5 * t155;
+    let t163 = s_q5 * t154;
+    let t164 = c_q5 * t155;
+    let t165 = t81 + t158;
+    let t166 = p.m4 * (t75 + (t79 + t64 * t78)) + (t159 + t160);
+    let t167 = t153 - t82;
+    let t168 = p.iyy4 * t65 + (t86 - t64 * t85) + (t163 + t164);
+    let t169 = p.l4 * t81 + (p.izz4 * t66 + (t64 * t84 - t87))
+        + (p.l5 * t107 + (p.izz5 * t93 + (t88 * t110 - t89 * t109))
+            + (t149 + t150 + t18 * t132) + t17 * t158);
+    let t170 = c_q4 * t166;
+    let t171 = s_q4 * t167;
+    let t172 = s_q4 * t166;
+    let t173 = c_q4 * t167;
+    let t174 = c_q4 * t168;
+    let t175 = s_q4 * t169;
+    let t176 = s_q4 * t168;
+    let t177 = c_q4 * t169;
+    let t178 = t56 + t165;
+    let t179 = p.m3 * (t51 + (t39 * t52 + t55)) + (t170 - t171);
+    let t180 = p.l3 * (p.m3 * (t38 * t52 + (t49 + p.l3 * t40)))
+        + (p.ixx3 * t40 + (t60 - t39 * t58))
+        + (p.l4 * t82 + (p.ixx4 * t67 + (t62 * t85 - t63 * t84))
+            + (t161 - t162 - t17 * t153) - t16 * (t172 + t173));
+    let t181 = p.iyy3 * t41 + (t39 * t57 - t61) + (t174 - t175);
+    let t182 = s_q3 * t180;
+    let t183 = c_q3 * t181;
+    let t184 = p.m2 * (p.l2 * p.l2);
+    let t185 = p.m3 * (p.l3 * p.l3);
+    let t186 = p.m4 * (p.l4 * p.l4);
+    let t187 = p.m5 * (p.l5 * p.l5);
+    let t188 = p.l6 * p.m6;
+    let t189 = p.m6 * (p.l6 * p.l6);
+    let t190 = p.ixx6 + t189;
+    let t191 = p.izz6 + t189;
+    let t192 = c_q6 * t188;
+    let t193 = s_q6 * t188;
+    let t194 = c_q6 * t191;
+    let t195 = t18 * t192;
+    let t196 = T::lit(2.0) * t195;
+    let t197 = p.m6 * (t18 * t18);
+    let t198 = p.m5 + p.m6;
+    let t199 = p.l5 * p.m5 + (t192 + p.m6 * t18);
+    let t200 = p.ixx5 + t187 + (t190 + t196 + t197);
+    let t201 = s_q5 * t199;
+    let t202 = c_q5 * t199;
+    let t203 = s_q5 * t200;
+    let t204 = t17 * t202;
+    let t205 = T::lit(2.0) * t204;
+    let t206 = t198 * (t17 * t17);
+    let t207 = p.m4 + t198;
+    let t208 = p.l4 * p.m4 + (t202 + t17 * t198);
+    let t209 = s_q4 * t193 - c_q4 * t208;
+    let t210 = s_q4 * t208 + c_q4 * t193;
+    let t211 = t16 * t209;
+    let t212 = (-T::lit(2.0)) * t211;
+    let t213 = t207 * (t16 * t16);
+    let t214 = p.m3 + t207;
+    let t215 = t209 - t16 * t207 - p.l3 * p.m3;
+    let t216 = s_q3 * t201 + c_q3 * t215;
+    let t217 = t15 * t216;
+    let t218 = (-T::lit(2.0)) * t217;
+    let t219 = t214 * (t15 * t15);
+    let t220 = s_q3 * t210;
+    let t221 = s_q4 * t201;
+    let t222 = c_q3 * t202 - s_q3 * (c_q4 * t201);
+    let t223 = t190 + t195;
+    let t224 = s_q5 * t193;
+    let t225 = c_q5 * t193;
+    let t226 = s_q5 * t223;
+    let t227 = t17 * t224;
+    let t228 = c_q5 * t223 + t17 * t192;
+    let t229 = s_q4 * t225 - c_q4 * t192;
+    let t230 = c_q4 * t226 + s_q4 * t227;
+    let t231 = t228 - t16 * t229;
+    let t232 = s_q4 * t226 - c_q4 * t227 - t16 * t224;
+    let t233 = c_q3 * t224 + s_q3 * (c_q4 * t225 + s_q4 * t192);
+    let t234 = c_q3 * t231 - s_q3 * t230 - t15 * t229;
+    let t235 = s_q2 * (s_q3 * t231 + c_q3 * t230) + c_q2 * (t232 - t15 * t233)
+        - t14 * t233;
+    let t236 = p.iyy5
+        + (t196 + (s_q6 * (s_q6 * t191) + c_q6 * (c_q6 * p.iyy6) - (t195 + t195)));
+    let t237 = p.ixx4 + t186
+        + (t206 + (t205 + (c_q5 * (c_q5 * t200) + s_q5 * (s_q5 * t236))));
+    let t238 = p.ixx3 + t185 + (t213 + (t212 + t237));
+    let t239 = c_q5 * t236;
+    let t240 = t17 * t201 + (c_q5 * t203 - s_q5 * t239);
+    let t241 = s_q6 * p.iyy6;
+    let t242 = c_q6 * t241 - s_q6 * t194 - t18 * t193;
+    let t243 = s_q5 * t242;
+    let t244 = c_q4 * t240 + s_q4 * t243;
+    let t245 = t16 * t201 + t244;
+    let t246 = c_q3 * t245;
+    let t247 = s_q3 * t238 + t246;
+    let t248 = s_q3 * t245;
+    let t249 = p.iyy4 + (t205 + (s_q5 * t203 + c_q5 * t239 - (t204 + t204)));
+    let t250 = c_q5 * t242;
+    let t251 = t250 - t17 * t193;
+    let t252 = s_q4 * t251;
+    let t253 = c_q4 * t251;
+    let t254 = p.izz5 + t187 + (t197 + (t196 + (c_q6 * t194 + s_q6 * t241)));
+    let t255 = p.izz4 + t186 + (t206 + (t205 + t254));
+    let t256 = p.iyy3
+        + (t212
+            + (t211 + t211
+                + (c_q4 * (c_q4 * t249 - t252) - s_q4 * (t253 - s_q4 * t255))));
+    let t257 = t248 + c_q3 * t256;
+    let t258 = s_q4 * t240 - c_q4 * t243;
+    let t259 = t253 + s_q4 * t249;
+    let t260 = t252 + c_q4 * t255;
+    let t261 = c_q4 * t259 - s_q4 * t260 - t16 * t210;
+    let t262 = s_q3 * t258 + c_q3 * t261;
+    let t263 = t262 - t15 * t210;
+    let t264 = p.izz3 + t185 + (t213 + (t212 + (s_q4 * t259 + c_q4 * t260)));
+    let t265 = c_q3 * t258 - s_q3 * t261;
+    let t266 = s_q2 * (t15 * (c_q3 * t201 - s_q3 * t215) + (c_q3 * t247 - s_q3 * t257))
+        + c_q2 * t265;
+    let t267 = s_q2 * t262 + c_q2 * (t264 - t217) - t14 * t216;
+    let t268 = t237 - t211;
+    let t269 = s_q2 * (s_q3 * t268 + c_q3 * t244) + c_q2 * (t258 - t15 * t220)
+        - t14 * t220;
+    let t270 = t204 + t254;
+    let t271 = c_q4 * t250 - s_q4 * t270;
+    let t272 = t16 * t221 + t243;
+    let t273 = t16 * t202 + (s_q4 * t250 + c_q4 * t270);
+    let t274 = t14 * t222
+        + (s_q2 * (c_q3 * t271 - s_q3 * t272) + c_q2 * (t15 * t222 + t273));
+    let t275 = c_q3 * t268 - s_q3 * t244 - t15 * t209;
+    let t276 = -(t15 * t221 + (c_q3 * t272 + s_q3 * t271));
+    let t277 = -t243;
+    let t278 = c_q2 * t19;
+    let t279 = s_q2 * t19;
+    let t280 = p.m2 * t20;
+    let t281 = c_q3 * t20 - s_q3 * t278;
+    let t282 = s_q3 * t20 + c_q3 * t278;
+    let t283 = p.m3 * t281;
+    let t284 = p.m3 * t279;
+    let t285 = s_q4 * t279 - c_q4 * t282;
+    let t286 = s_q4 * t282 + c_q4 * t279;
+    let t287 = p.m4 * t281;
+    let t288 = p.m4 * t286;
+    let t289 = c_q5 * t281 + s_q5 * t285;
+    let t290 = c_q5 * t285 - s_q5 * t281;
+    let t291 = p.m5 * t289;
+    let t292 = p.m5 * t286;
+    let t293 = p.m6 * t289;
+    let t294 = p.m6 * (c_q6 * t290 + s_q6 * t286);
+    let t295 = p.m6 * (s_q6 * t290 - c_q6 * t286);
+    let t296 = p.l6 * t295;
+    let t297 = p.l6 * t293;
+    let t298 = s_q6 * t294 - c_q6 * t295;
+    let t299 = s_q6 * t297;
+    let t300 = t291 + t293;
+    let t301 = p.m5 * t290 + (c_q6 * t294 + s_q6 * t295);
+    let t302 = t292 + t298;
+    let t303 = t296 - t18 * t298 - p.l5 * t292;
+    let t304 = p.l5 * t291 + (c_q6 * t297 + t18 * t293);
+    let t305 = c_q5 * t300 - s_q5 * t301;
+    let t306 = s_q5 * t303 - c_q5 * t299;
+    let t307 = t287 + t305;
+    let t308 = p.m4 * t285 + (s_q5 * t300 + c_q5 * t301);
+    let t309 = t288 + t302;
+    let t310 = c_q5 * t303 + s_q5 * t299 - t17 * t302 - p.l4 * t288;
+    let t311 = p.l4 * t287 + (t304 + t17 * t305);
+    let t312 = s_q4 * t308 + c_q4 * t309;
+    let t313 = c_q4 * t306 - s_q4 * t311;
+    let t314 = t310 - t16 * t312 - p.l3 * t284;
+    let t315 = p.l3 * t283 + (s_q4 * t306 + c_q4 * t311 + t16 * t307);
+    let t316 = c_q3 * (t283 + t307) - s_q3 * (c_q4 * t308 - s_q4 * t309 - p.m3 * t282);
+    let t317 = p.l2 * t21;
+    let t318 = p.m2 * (p.l2 * t23 + t22 * t31);
+    let t319 = p.iyy2 * t22;
+    let t320 = p.izz2 * t21;
+    let t321 = s_q3 * t22;
+    let t322 = c_q3 * t22;
+    let t323 = s_q3 * t24 + dq3 * t322;
+    let t324 = c_q3 * t24 - dq3 * t321;
+    let t325 = t15 * t21;
+    let t326 = t15 * t23 + t22 * t44;
+    let t327 = t29 + (t46 + t22 * t325);
+    let t328 = t28 + (t45 - t21 * t325);
+    let t329 = c_q3 * t326 + s_q3 * t327;
+    let t330 = s_q3 * t326 - c_q3 * t327;
+    let t331 = p.l3 * t21;
+    let t332 = p.l3 * t321;
+    let t333 = p.m3 * (t53 * t322 + t38 * t332 + (t329 + p.l3 * t23));
+    let t334 = p.m3 * (t52 * t322 - t38 * t331 + (t328 + p.l3 * t323));
+    let t335 = p.ixx3 * t321;
+    let t336 = p.iyy3 * t322;
+    let t337 = p.izz3 * t21;
+    let t338 = s_q4 * t21;
+    let t339 = c_q4 * t322 - t338;
+    let t340 = c_q4 * t21;
+    let t341 = s_q4 * t322 + t340;
+    let t342 = c_q4 * t324 - s_q4 * t23 - dq4 * t341;
+    let t343 = s_q4 * t324 + c_q4 * t23 + dq4 * t339;
+    let t344 = t16 * t21;
+    let t345 = t16 * t321;
+    let t346 = t69 * t322 + t38 * t345 + (t329 + t16 * t23);
+    let t347 = t330 + (t69 * t321 + t37 * t345 - (t21 * t68 + t39 * t344));
+    let t348 = t68 * t322 - t38 * t344 + (t328 + t16 * t323);
+    let t349 = c_q4 * t347 - s_q4 * t348;
+    let t350 = s_q4 * t347 + c_q4 * t348;
+    let t351 = p.l4 * t341;
+    let t352 = p.l4 * t321;
+    let t353 = p.m4 * (t78 * t339 + t62 * t352 + (t346 + p.l4 * t343));
+    let t354 = p.m4 * (t77 * t339 - t62 * t351 + (t350 + p.l4 * t323));
+    let t355 = p.ixx4 * t321;
+    let t356 = p.iyy4 * t339;
+    let t357 = p.izz4 * t341;
+    let t358 = c_q5 * t321 + s_q5 * t339;
+    let t359 = c_q5 * t339 - s_q5 * t321;
+    let t360 = c_q5 * t323 + s_q5 * t342 + dq5 * t359;
+    let t361 = c_q5 * t342 - s_q5 * t323 - dq5 * t358;
+    let t362 = t17 * t341;
+    let t363 = t17 * t321;
+    let t364 = t95 * t339 + t62 * t363 + (t346 + t17 * t343);
+    let t365 = t349 + (t95 * t321 + t64 * t363 - (t94 * t341 + t63 * t362));
+    let t366 = t94 * t339 - t62 * t362 + (t350 + t17 * t323);
+    let t367 = s_q5 * t365 - c_q5 * t364;
+    let t368 = s_q5 * t364 + c_q5 * t365;
+    let t369 = p.l5 * t341;
+    let t370 = p.l5 * t358;
+    let t371 = p.m5 * (t367 - p.l5 * t343 - (t104 * t359 + t89 * t370));
+    let t372 = p.m5 * (t103 * t359 - t89 * t369 + (t366 + p.l5 * t360));
+    let t373 = p.ixx5 * t358;
+    let t374 = p.iyy5 * t359;
+    let t375 = p.izz5 * t341;
+    let t376 = c_q6 * t359 - s_q6 * t341;
+    let t377 = s_q6 * t359 + c_q6 * t341;
+    let t378 = s_q6 * t361 + c_q6 * t343 + dq6 * t376;
+    let t379 = t18 * t341;
+    let t380 = t18 * t358;
+    let t381 = t368 + (t121 * t358 + t88 * t380 - (t120 * t341 + t90 * t379));
+    let t382 = t120 * t359 - t89 * t379 + (t366 + t18 * t360);
+    let t383 = p.l6 * t377;
+    let t384 = p.l6 * t358;
+    let t385 = p.m6
+        * (t367 - t18 * t343 - (t121 * t359 + t89 * t380) - p.l6 * t378
+            - (t129 * t376 + t114 * t384));
+    let t386 = p.m6
+        * (c_q6 * t381 - s_q6 * t382
+            + (t129 * t358 + t116 * t384 - (t128 * t377 + t115 * t383)));
+    let t387 = p.m6
+        * (t128 * t376 - t114 * t383 + (s_q6 * t381 + c_q6 * t382 + p.l6 * t360));
+    let t388 = p.ixx6 * t358;
+    let t389 = p.iyy6 * t376;
+    let t390 = p.izz6 * t377;
+    let t391 = p.iyy6 * (c_q6 * t361 - s_q6 * t343 - dq6 * t377)
+        + (t115 * t388 - t135 * t377 - (t137 * t358 - t116 * t390));
+    let t392 = p.l6 * t387
+        + (p.ixx6 * t360 + (t137 * t376 - t114 * t390 - (t115 * t389 - t136 * t377)));
+    let t393 = p.l6 * t385
+        + (t136 * t358 + t116 * t389 - (t135 * t376 + t114 * t388) - p.izz6 * t378);
+    let t394 = s_q6 * t386 - c_q6 * t387;
+    let t395 = t371 + t385;
+    let t396 = p.m5 * (t368 + (t104 * t358 + t88 * t370 - (t103 * t341 + t90 * t369)))
+        + (c_q6 * t386 + s_q6 * t387);
+    let t397 = t394 - t372;
+    let t398 = p.l5 * t372
+        + (p.ixx5 * t360 + (t111 * t359 - t89 * t375 - (t90 * t374 - t110 * t341)))
+        + (t392 - t18 * t394);
+    let t399 = p.iyy5 * t361 + (t90 * t373 - t109 * t341 - (t111 * t358 - t88 * t375))
+        + (c_q6 * t391 - s_q6 * t393);
+    let t400 = p.l5 * t371
+        + (t110 * t358 + t88 * t374 - (t109 * t359 + t89 * t373) - p.izz5 * t343)
+        + (s_q6 * t391 + c_q6 * t393 + t18 * t385);
+    let t401 = c_q5 * t395 - s_q5 * t396;
+    let t402 = t401 - t353;
+    let t403 = p.m4 * (t349 + (t78 * t321 + t64 * t352 - (t77 * t341 + t63 * t351)))
+        + (s_q5 * t395 + c_q5 * t396);
+    let t404 = t397 - t354;
+    let t405 = p.l4 * t354
+        + (p.ixx4 * t323 + (t85 * t339 - t62 * t357 - (t63 * t356 - t84 * t341)))
+        + (c_q5 * t398 - s_q5 * t399 - t17 * t397);
+    let t406 = p.iyy4 * t342 + (t63 * t355 - t83 * t341 - (t85 * t321 - t64 * t357))
+        + (s_q5 * t398 + c_q5 * t399);
+    let t407 = t84 * t321 + t64 * t356 - (t83 * t339 + t62 * t355) - p.izz4 * t343
+        - p.l4 * t353 + (t400 + t17 * t401);
+    let t408 = s_q4 * t403 + c_q4 * t404;
+    let t409 = p.l3 * t334
+        + (p.ixx3 * t323 + (t59 * t322 - t38 * t337 - (t39 * t336 - t21 * t58)))
+        + (t405 - t16 * t408);
+    let t410 = p.iyy3 * t324 + (t39 * t335 - t21 * t57 - (t59 * t321 - t37 * t337))
+        + (c_q4 * t406 - s_q4 * t407);
+    let t411 = t58 * t321 + t37 * t336 - (t57 * t322 + t38 * t335) - p.izz3 * t23
+        - p.l3 * t333 + (s_q4 * t406 + c_q4 * t407 + t16 * t402);
+    let t412 = c_q3 * (t402 - t333)
+        - s_q3
+            * (p.m3 * (t330 + (t53 * t321 + t37 * t332 - (t21 * t52 + t39 * t331)))
+                + (c_q4 * t403 - s_q4 * t404));
+    let t413 = p.l3 * t38;
+    let t414 = p.m3 * (t51 - (t38 * t413 - t55));
+    let t415 = p.m3 * (p.l3 * t41 - t37 * t52);
+    let t416 = p.ixx3 * t38;
+    let t417 = p.iyy3 * t37;
+    let t418 = c_q4 * t37;
+    let t419 = s_q4 * t37;
+    let t420 = dq4 * t419 - c_q4 * t40;
+    let t421 = s_q4 * t40 + dq4 * t418;
+    let t422 = t16 * t38;
+    let t423 = t51 - (t38 * t422 - t71);
+    let t424 = t70 + t37 * t422 - t50;
+    let t425 = t16 * t41 - t37 * t68;
+    let t426 = c_q4 * t424 - s_q4 * t425;
+    let t427 = s_q4 * t424 + c_q4 * t425;
+    let t428 = p.l4 * t419;
+    let t429 = p.l4 * t38;
+    let t430 = p.m4 * (t423 + p.l4 * t421 - (t62 * t429 - t78 * t418));
+    let t431 = p.m4 * (t62 * t428 - t77 * t418 + (t427 + p.l4 * t41));
+    let t432 = p.ixx4 * t38;
+    let t433 = p.iyy4 * t418;
+    let t434 = p.izz4 * t419;
+    let t435 = c_q5 * t38;
+    let t436 = t435 - s_q5 * t418;
+    let t437 = s_q5 * t38;
+    let t438 = t437 + c_q5 * t418;
+    let t439 = c_q5 * t41 + s_q5 * t420 - dq5 * t438;
+    let t440 = c_q5 * t420 - s_q5 * t41 - dq5 * t436;
+    let t441 = t17 * t419;
+    let t442 = t17 * t38;
+    let t443 = t423 + t17 * t421 - (t62 * t442 - t95 * t418);
+    let t444 = t426 + (t94 * t419 + t63 * t441 + (t38 * t95 + t64 * t442));
+    let t445 = t62 * t441 - t94 * t418 + (t427 + t17 * t41);
+    let t446 = c_q5 * t443 + s_q5 * t444;
+    let t447 = c_q5 * t444 - s_q5 * t443;
+    let t448 = p.l5 * t419;
+    let t449 = p.l5 * t436;
+    let t450 = p.m5 * (t446 + p.l5 * t421 - (t89 * t449 - t104 * t438));
+    let t451 = p.m5 * (t89 * t448 - t103 * t438 + (t445 + p.l5 * t439));
+    let t452 = p.ixx5 * t436;
+    let t453 = p.iyy5 * t438;
+    let t454 = p.izz5 * t419;
+    let t455 = s_q6 * t419 - c_q6 * t438;
+    let t456 = s_q6 * t438 + c_q6 * t419;
+    let t457 = c_q6 * t421 - s_q6 * t440 - dq6 * t455;
+    let t458 = t18 * t419;
+    let t459 = t18 * t436;
+    let t460 = t447 + (t120 * t419 + t90 * t458 + (t121 * t436 + t88 * t459));
+    let t461 = t89 * t458 - t120 * t438 + (t445 + t18 * t439);
+    let t462 = p.l6 * t456;
+    let t463 = p.l6 * t436;
+    let t464 = p.m6
+        * (t446 + t18 * t421 - (t89 * t459 - t121 * t438) + p.l6 * t457
+            - (t129 * t455 + t114 * t463));
+    let t465 = p.m6
+        * (c_q6 * t460 - s_q6 * t461
+            + (t128 * t456 + t115 * t462 + (t129 * t436 + t116 * t463)));
+    let t466 = p.m6
+        * (t128 * t455 + t114 * t462 + (s_q6 * t460 + c_q6 * t461 + p.l6 * t439));
+    let t467 = p.ixx6 * t436;
+    let t468 = p.iyy6 * t455;
+    let t469 = p.izz6 * t456;
+    let t470 = p.iyy6 * (c_q6 * t440 + s_q6 * t421 + dq6 * t456)
+        + (t135 * t456 + t115 * t467 - (t137 * t436 + t116 * t469));
+    let t471 = p.l6 * t466
+        + (p.ixx6 * t439 + (t137 * t455 + t114 * t469 - (t136 * t456 + t115 * t468)));
+    let t472 = p.l6 * t464
+        + (p.izz6 * t457 + (t136 * t436 + t116 * t468 - (t135 * t455 + t114 * t467)));
+    let t473 = s_q6 * t465 - c_q6 * t466;
+    let t474 = t450 + t464;
+    let t475 = p.m5 * (t447 + (t103 * t419 + t90 * t448 + (t104 * t436 + t88 * t449)))
+        + (c_q6 * t465 + s_q6 * t466);
+    let t476 = t473 - t451;
+    let t477 = p.l5 * t451
+        + (p.ixx5 * t439 + (t89 * t454 - t111 * t438 - (t110 * t419 - t90 * t453)))
+        + (t471 - t18 * t473);
+    let t478 = p.iyy5 * t440 + (t109 * t419 + t90 * t452 - (t111 * t436 + t88 * t454))
+        + (c_q6 * t470 - s_q6 * t472);
+    let t479 = p.l5 * t450
+        + (p.izz5 * t421 + (t110 * t436 - t88 * t453 - (t89 * t452 - t109 * t438)))
+        + (s_q6 * t470 + c_q6 * t472 + t18 * t464);
+    let t480 = c_q5 * t474 - s_q5 * t475;
+    let t481 = t430 + t480;
+    let t482 = p.m4 * (t426 + (t77 * t419 + t63 * t428 + (t38 * t78 + t64 * t429)))
+        + (s_q5 * t474 + c_q5 * t475);
+    let t483 = t476 - t431;
+    let t484 = p.l4 * t431
+        + (p.ixx4 * t41 + (t62 * t434 - t85 * t418 - (t84 * t419 - t63 * t433)))
+        + (c_q5 * t477 - s_q5 * t478 - t17 * t476);
+    let t485 = p.iyy4 * t420 + (t83 * t419 + t63 * t432 - (t38 * t85 + t64 * t434))
+        + (s_q5 * t477 + c_q5 * t478);
+    let t486 = p.l4 * t430
+        + (p.izz4 * t421 + (t38 * t84 - t64 * t433 - (t62 * t432 - t83 * t418)))
+        + (t479 + t17 * t480);
+    let t487 = s_q4 * t482 + c_q4 * t483;
+    let t488 = p.l3 * t415 + (p.ixx3 * t41 + (t39 * t417 - t61)) + (t484 - t16 * t487);
+    let t489 = t39 * t416 - t60 - p.iyy3 * t40 + (c_q4 * t485 - s_q4 * t486);
+    let t490 = t38 * t58 - t37 * t417 - (t38 * t416 - t37 * t57) + p.l3 * t414
+        + (s_q4 * t485 + c_q4 * t486 + t16 * t481);
+    let t491 = c_q3 * (t414 + t481) - s_q3 * t178
+        - (c_q3 * t179
+            + s_q3 * (p.m3 * (t54 + t37 * t413 - t50) + (c_q4 * t482 - s_q4 * t483)));
+    let t492 = p.l4 * t62;
+    let t493 = p.m4 * (p.l4 * t65 + t63 * t78);
+    let t494 = p.m4 * (t75 + (t79 - t62 * t492));
+    let t495 = p.iyy4 * t63;
+    let t496 = p.izz4 * t62;
+    let t497 = s_q5 * t63;
+    let t498 = c_q5 * t63;
+    let t499 = s_q5 * t66 + dq5 * t498;
+    let t500 = c_q5 * t66 - dq5 * t497;
+    let t501 = t17 * t62;
+    let t502 = t17 * t65 + t63 * t95;
+    let t503 = t76 + (t97 + t63 * t501);
+    let t504 = t75 + (t96 - t62 * t501);
+    let t505 = c_q5 * t502 + s_q5 * t503;
+    let t506 = s_q5 * t502 - c_q5 * t503;
+    let t507 = p.l5 * t62;
+    let t508 = p.l5 * t497;
+    let t509 = p.m5 * (t104 * t498 + t89 * t508 + (t505 + p.l5 * t65));
+    let t510 = p.m5 * (t103 * t498 - t89 * t507 + (t504 + p.l5 * t499));
+    let t511 = p.ixx5 * t497;
+    let t512 = p.iyy5 * t498;
+    let t513 = p.izz5 * t62;
+    let t514 = s_q6 * t62;
+    let t515 = c_q6 * t498 - t514;
+    let t516 = c_q6 * t62;
+    let t517 = s_q6 * t498 + t516;
+    let t518 = s_q6 * t500 + c_q6 * t65 + dq6 * t515;
+    let t519 = t18 * t62;
+    let t520 = t18 * t497;
+    let t521 = t506 + (t121 * t497 + t88 * t520 - (t62 * t120 + t90 * t519));
+    let t522 = t120 * t498 - t89 * t519 + (t504 + t18 * t499);
+    let t523 = p.l6 * t517;
+    let t524 = p.l6 * t497;
+    let t525 = p.m6
+        * (t129 * t515 + t114 * t524
+            + (t121 * t498 + t89 * t520 + (t505 + t18 * t65) + p.l6 * t518));
+    let t526 = p.m6
+        * (c_q6 * t521 - s_q6 * t522
+            + (t129 * t497 + t116 * t524 - (t128 * t517 + t115 * t523)));
+    let t527 = p.m6
+        * (t128 * t515 - t114 * t523 + (s_q6 * t521 + c_q6 * t522 + p.l6 * t499));
+    let t528 = p.ixx6 * t497;
+    let t529 = p.iyy6 * t515;
+    let t530 = p.izz6 * t517;
+    let t531 = p.iyy6 * (c_q6 * t500 - s_q6 * t65 - dq6 * t517)
+        + (t115 * t528 - t135 * t517 - (t137 * t497 - t116 * t530));
+    let t532 = p.l6 * t527
+        + (p.ixx6 * t499 + (t137 * t515 - t114 * t530 - (t115 * t529 - t136 * t517)));
+    let t533 = t136 * t497 + t116 * t529 - (t135 * t515 + t114 * t528) - p.izz6 * t518
+        - p.l6 * t525;
+    let t534 = s_q6 * t526 - c_q6 * t527;
+    let t535 = t509 + t525;
+    let t536 = p.m5 * (t506 + (t104 * t497 + t88 * t508 - (t62 * t103 + t90 * t507)))
+        + (c_q6 * t526 + s_q6 * t527);
+    let t537 = t534 - t510;
+    let t538 = p.l5 * t510
+        + (p.ixx5 * t499 + (t111 * t498 - t89 * t513 - (t90 * t512 - t62 * t110)))
+        + (t532 - t18 * t534);
+    let t539 = p.iyy5 * t500 + (t90 * t511 - t62 * t109 - (t111 * t497 - t88 * t513))
+        + (c_q6 * t531 - s_q6 * t533);
+    let t540 = t110 * t497 + t88 * t512 - (t109 * t498 + t89 * t511) - p.izz5 * t65
+        - p.l5 * t509 + (s_q6 * t531 + c_q6 * t533 - t18 * t525);
+    let t541 = c_q5 * t535 + s_q5 * t536;
+    let t542 = t493 + t541;
+    let t543 = c_q5 * t536 - s_q5 * t535 - p.m4 * (t76 + (t80 + t63 * t492));
+    let t544 = t537 - t494;
+    let t545 = t63 * t85 - t62 * t496 - (t63 * t495 - t62 * t84) + p.l4 * t494
+        + (c_q5 * t538 - s_q5 * t539 - t17 * t537);
+    let t546 = p.iyy4 * t66 + (t64 * t496 - t87) + (s_q5 * t538 + c_q5 * t539);
+    let t547 = t64 * t495 - t86 - p.izz4 * t65 - p.l4 * t493 + (t540 - t17 * t541);
+    let t548 = t170 + s_q4 * t543 + (c_q4 * t544 - t171);
+    let t549 = c_q4 * t546 - t176 - (t177 + s_q4 * t547);
+    let t550 = t545 - t16 * t548;
+    let t551 = t174 + s_q4 * t546 + (c_q4 * t547 - t175) - t16 * t542;
+    let t552 = c_q3 * t542 + s_q3 * (c_q4 * t543 - t172 - (t173 + s_q4 * t544));
+    let t553 = p.l5 * t89;
+    let t554 = p.m5 * (t102 - (t89 * t553 - t106));
+    let t555 = p.m5 * (p.l5 * t92 - t88 * t103);
+    let t556 = p.ixx5 * t89;
+    let t557 = p.iyy5 * t88;
+    let t558 = c_q6 * t88;
+    let t559 = s_q6 * t88;
+    let t560 = s_q6 * t91 + dq6 * t558;
+    let t561 = t18 * t89;
+    let t562 = t122 + t88 * t561 - t101;
+    let t563 = t18 * t92 - t88 * t120;
+    let t564 = p.l6 * t559;
+    let t565 = p.l6 * t89;
+    let t566 = p.m6
+        * (t102 - (t89 * t561 - t123) + p.l6 * t560 - (t114 * t565 - t129 * t558));
+    let t567 = p.m6
+        * (c_q6 * t562 - s_q6 * t563
+            + (t128 * t559 + t115 * t564 + (t89 * t129 + t116 * t565)));
+    let t568 = p.m6
+        * (t114 * t564 - t128 * t558 + (s_q6 * t562 + c_q6 * t563 + p.l6 * t92));
+    let t569 = p.ixx6 * t89;
+    let t570 = p.iyy6 * t558;
+    let t571 = p.izz6 * t559;
+    let t572 = p.iyy6 * (dq6 * t559 - c_q6 * t91)
+        + (t135 * t559 + t115 * t569 - (t89 * t137 + t116 * t571));
+    let t573 = p.l6 * t568
+        + (p.ixx6 * t92 + (t114 * t571 - t137 * t558 - (t136 * t559 - t115 * t570)));
+    let t574 = p.l6 * t566
+        + (p.izz6 * t560 + (t89 * t136 - t116 * t570 - (t114 * t569 - t135 * t558)));
+    let t575 = s_q6 * t567 - c_q6 * t568;
+    let t576 = t554 + t566;
+    let t577 = p.m5 * (t105 + t88 * t553 - t101) + (c_q6 * t567 + s_q6 * t568);
+    let t578 = t575 - t555;
+    let t579 = p.l5 * t555 + (p.ixx5 * t92 + (t90 * t557 - t113)) + (t573 - t18 * t575);
+    let t580 = t90 * t556 - t112 - p.iyy5 * t91 + (c_q6 * t572 - s_q6 * t574);
+    let t581 = t89 * t110 - t88 * t557 - (t89 * t556 - t88 * t109) + p.l5 * t554
+        + (s_q6 * t572 + c_q6 * t574 + t18 * t566);
+    let t582 = c_q5 * t576 - t159 - (t160 + s_q5 * t577);
+    let t583 = t156 + s_q5 * t576 + (c_q5 * t577 - t157);
+    let t584 = t161 + s_q5 * t579 + (c_q5 * t580 - t162);
+    let t585 = c_q5 * t579 - t163 - (t164 + s_q5 * t580) - t17 * t578;
+    let t586 = t581 + t17 * t582;
+    let t587 = s_q4 * t583 + c_q4 * t578;
+    let t588 = c_q4 * t584 - s_q4 * t586;
+    let t589 = t585 - t16 * t587;
+    let t590 = s_q4 * t584 + c_q4 * t586 + t16 * t582;
+    let t591 = c_q3 * t582 - s_q3 * (c_q4 * t583 - s_q4 * t578);
+    let t592 = p.l6 * t114;
+    let t593 = p.m6 * (p.l6 * t117 + t115 * t129);
+    let t594 = p.m6 * (t127 + (t131 + t115 * t592));
+    let t595 = p.m6 * (t126 + (t130 - t114 * t592));
+    let t596 = p.iyy6 * t115;
+    let t597 = p.izz6 * t114;
+    let t598 = p.iyy6 * t118 + (t116 * t597 - t139);
+    let t599 = t115 * t137 - t114 * t597 - (t115 * t596 - t114 * t136) + p.l6 * t595;
+    let t600 = t116 * t596 - t138 - p.izz6 * t117 - p.l6 * t593;
+    let t601 = t145 + s_q6 * t595 - (t144 + c_q6 * t594);
+    let t602 = t142 - s_q6 * t594 - (c_q6 * t595 - t143);
+    let t603 = c_q6 * t598 - t149 - (t150 + s_q6 * t600);
+    let t604 = t599 - t18 * t602;
+    let t605 = t147 + s_q6 * t598 + (c_q6 * t600 - t148) - t18 * t593;
+    let t606 = c_q5 * t593 + s_q5 * t601;
+    let t607 = c_q5 * t601 - s_q5 * t593;
+    let t608 = s_q5 * t604 + c_q5 * t603;
+    let t609 = c_q5 * t604 - s_q5 * t603 - t17 * t602;
+    let t610 = t605 - t17 * t606;
+    let t611 = s_q4 * t607 + c_q4 * t602;
+    let t612 = c_q4 * t608 - s_q4 * t610;
+    let t613 = t609 - t16 * t611;
+    let t614 = s_q4 * t608 + c_q4 * t610 - t16 * t606;
+    let t615 = c_q3 * t606 + s_q3 * (c_q4 * t607 - s_q4 * t602);
+    let t616 = t25 + t25;
+    let t617 = s_q2 * t616;
+    let t618 = p.m2 * (p.l2 * t8 + s_q2 * t31);
+    let t619 = s_q2 * p.iyy2;
+    let t620 = c_q2 * p.izz2;
+    let t621 = s_q3 * t9 + t1 * dq3;
+    let t622 = c_q3 * t9 - t0 * dq3;
+    let t623 = c_q2 * t15;
+    let t624 = t8 * t15 + s_q2 * t44;
+    let t625 = c_q2 * t616 + (c_q2 * t43 + t22 * t623);
+    let t626 = t617 + (s_q2 * t43 + t21 * t623);
+    let t627 = s_q3 * t625 - c_q3 * t624;
+    let t628 = s_q3 * t624 + c_q3 * t625;
+    let t629 = c_q2 * p.l3;
+    let t630 = p.m3 * (t627 - p.l3 * t8 - (t1 * t53 + t10 * t38));
+    let t631 = p.m3 * (t1 * t52 + t38 * t629 + (t626 + p.l3 * t621));
+    let t632 = t0 * p.ixx3;
+    let t633 = t1 * p.iyy3;
+    let t634 = c_q2 * p.izz3;
+    let t635 = c_q4 * t622 - s_q4 * t8 + t3 * dq4;
+    let t636 = c_q4 * t8 + s_q4 * t622 + t2 * dq4;
+    let t637 = c_q2 * t16;
+    let t638 = t0 * t16;
+    let t639 = t627 - t8 * t16 - (t1 * t69 + t38 * t638);
+    let t640 = t628 + (c_q2 * t68 + t39 * t637 + (t0 * t69 + t37 * t638));
+    let t641 = t1 * t68 + t38 * t637 + (t626 + t16 * t621);
+    let t642 = c_q4 * t640 - s_q4 * t641;
+    let t643 = s_q4 * t640 + c_q4 * t641;
+    let t644 = t0 * p.l4;
+    let t645 = p.m4 * (t639 - p.l4 * t636 - (t2 * t78 + t62 * t644));
+    let t646 = p.m4 * (t2 * t77 + t11 * t62 + (t643 + p.l4 * t621));
+    let t647 = t0 * p.ixx4;
+    let t648 = t2 * p.iyy4;
+    let t649 = t3 * p.izz4;
+    let t650 = c_q5 * t621 + s_q5 * t635 + t5 * dq5;
+    let t651 = c_q5 * t635 - s_q5 * t621 - t4 * dq5;
+    let t652 = t3 * t17;
+    let t653 = t0 * t17;
+    let t654 = t639 - t17 * t636 - (t2 * t95 + t62 * t653);
+    let t655 = t642 + (t3 * t94 + t63 * t652 + (t0 * t95 + t64 * t653));
+    let t656 = t2 * t94 + t62 * t652 + (t643 + t17 * t621);
+    let t657 = c_q5 * t654 + s_q5 * t655;
+    let t658 = c_q5 * t655 - s_q5 * t654;
+    let t659 = t3 * p.l5;
+    let t660 = p.m5 * (t657 - p.l5 * t636 - (t5 * t104 + t12 * t89));
+    let t661 = p.m5 * (t5 * t103 + t89 * t659 + (t656 + p.l5 * t650));
+    let t662 = t4 * p.ixx5;
+    let t663 = t5 * p.iyy5;
+    let t664 = t3 * p.izz5;
+    let t665 = s_q6 * t651 + c_q6 * t636 + t6 * dq6;
+    let t666 = t3 * t18;
+    let t667 = t4 * t18;
+    let t668 = t658 + (t3 * t120 + t90 * t666 + (t4 * t121 + t88 * t667));
+    let t669 = t5 * t120 + t89 * t666 + (t656 + t18 * t650);
+    let t670 = t4 * p.l6;
+    let t671 = p.m6
+        * (t657 - t18 * t636 - (t5 * t121 + t89 * t667) - p.l6 * t665
+            - (t6 * t129 + t114 * t670));
+    let t672 = p.m6
+        * (c_q6 * t668 - s_q6 * t669
+            + (t7 * t128 + t13 * t115 + (t4 * t129 + t116 * t670)));
+    let t673 = p.m6
+        * (t6 * t128 + t13 * t114 + (s_q6 * t668 + c_q6 * t669 + p.l6 * t650));
+    let t674 = t4 * p.ixx6;
+    let t675 = t6 * p.iyy6;
+    let t676 = t7 * p.izz6;
+    let t677 = p.iyy6 * (c_q6 * t651 - s_q6 * t636 + t7 * dq6)
+        + (t7 * t135 + t115 * t674 - (t4 * t137 + t116 * t676));
+    let t678 = p.l6 * t673
+        + (p.ixx6 * t650 + (t6 * t137 + t114 * t676 - (t7 * t136 + t115 * t675)));
+    let t679 = p.l6 * t671
+        + (t4 * t136 + t116 * t675 - (t6 * t135 + t114 * t674) - p.izz6 * t665);
+    let t680 = s_q6 * t672 - c_q6 * t673;
+    let t681 = t660 + t671;
+    let t682 = p.m5 * (t658 + (t3 * t103 + t90 * t659 + (t4 * t104 + t12 * t88)))
+        + (c_q6 * t672 + s_q6 * t673);
+    let t683 = t680 - t661;
+    let t684 = p.l5 * t661
+        + (p.ixx5 * t650 + (t5 * t111 + t89 * t664 - (t3 * t110 + t90 * t663)))
+        + (t678 - t18 * t680);
+    let t685 = p.iyy5 * t651 + (t3 * t109 + t90 * t662 - (t4 * t111 + t88 * t664))
+        + (c_q6 * t677 - s_q6 * t679);
+    let t686 = p.l5 * t660
+        + (t4 * t110 + t88 * t663 - (t5 * t109 + t89 * t662) - p.izz5 * t636)
+        + (s_q6 * t677 + c_q6 * t679 + t18 * t671);
+    let t687 = c_q5 * t681 - s_q5 * t682;
+    let t688 = t645 + t687;
+    let t689 = p.m4 * (t642 + (t3 * t77 + t11 * t63 + (t0 * t78 + t64 * t644)))
+        + (s_q5 * t681 + c_q5 * t682);
+    let t690 = t683 - t646;
+    let t691 = p.l4 * t646
+        + (p.ixx4 * t621 + (t2 * t85 + t62 * t649 - (t3 * t84 + t63 * t648)))
+        + (c_q5 * t684 - s_q5 * t685 - t17 * t683);
+    let t692 = p.iyy4 * t635 + (t3 * t83 + t63 * t647 - (t0 * t85 + t64 * t649))
+        + (s_q5 * t684 + c_q5 * t685);
+    let t693 = p.l4 * t645
+        + (t0 * t84 + t64 * t648 - (t2 * t83 + t62 * t647) - p.izz4 * t636)
+        + (t686 + t17 * t687);
+    let t694 = s_q4 * t689 + c_q4 * t690;
+    let t695 = p.l3 * t631
+        + (p.ixx3 * t621 + (t1 * t59 + t38 * t634 - (c_q2 * t58 + t39 * t633)))
+        + (t691 - t16 * t694);
+    let t696 = p.iyy3 * t622 + (c_q2 * t57 + t39 * t632 - (t0 * t59 + t37 * t634))
+        + (c_q4 * t692 - s_q4 * t693);
+    let t697 = p.l3 * t630
+        + (t0 * t58 + t37 * t633 - (t1 * t57 + t38 * t632) - t8 * p.izz3)
+        + (s_q4 * t692 + c_q4 * t693 + t16 * t688);
+    let t698 = c_q3 * (t630 + t688)
+        - s_q3
+            * (p.m3 * (t628 + (c_q2 * t52 + t39 * t629 + (t0 * t53 + t10 * t37)))
+                + (c_q4 * t689 - s_q4 * t690));
+    let t699 = p.m2 * (t317 + t317);
+    let t700 = t321 - s_q3 * dq3;
+    let t701 = t322 - c_q3 * dq3;
+    let t702 = t44 + t44;
+    let t703 = t325 + t325;
+    let t704 = s_q3 * t702 - c_q3 * t703;
+    let t705 = s_q3 * t703 + c_q3 * t702;
+    let t706 = c_q3 * p.l3;
+    let t707 = p.m3 * (t704 - t331 - (t38 * t706 - s_q3 * t53));
+    let t708 = p.m3 * (p.l3 * t700 - s_q3 * t52);
+    let t709 = c_q3 * p.ixx3;
+    let t710 = s_q3 * p.iyy3;
+    let t711 = s_q3 * c_q4;
+    let t712 = s_q3 * s_q4;
+    let t713 = c_q4 * t701 - t338 + dq4 * t712;
+    let t714 = dq4 * t711 - (t340 + s_q4 * t701);
+    let t715 = c_q3 * t16;
+    let t716 = t704 - t344 - (t38 * t715 - s_q3 * t69);
+    let t717 = t705 + (c_q3 * t69 + t37 * t715);
+    let t718 = t16 * t700 - s_q3 * t68;
+    let t719 = c_q4 * t717 - s_q4 * t718;
+    let t720 = s_q4 * t717 + c_q4 * t718;
+    let t721 = p.l4 * t712;
+    let t722 = c_q3 * p.l4;
+    let t723 = p.m4 * (t716 + p.l4 * t714 - (t62 * t722 - t78 * t711));
+    let t724 = p.m4 * (t62 * t721 - t77 * t711 + (t720 + p.l4 * t700));
+    let t725 = c_q3 * p.ixx4;
+    let t726 = p.iyy4 * t711;
+    let t727 = p.izz4 * t712;
+    let t728 = c_q3 * c_q5 - s_q5 * t711;
+    let t729 = c_q3 * s_q5 + c_q5 * t711;
+    let t730 = c_q5 * t700 + s_q5 * t713 - dq5 * t729;
+    let t731 = c_q5 * t713 - s_q5 * t700 - dq5 * t728;
+    let t732 = t17 * t712;
+    let t733 = c_q3 * t17;
+    let t734 = t716 + t17 * t714 - (t62 * t733 - t95 * t711);
+    let t735 = t719 + (t94 * t712 + t63 * t732 + (c_q3 * t95 + t64 * t733));
+    let t736 = t62 * t732 - t94 * t711 + (t720 + t17 * t700);
+    let t737 = c_q5 * t734 + s_q5 * t735;
+    let t738 = c_q5 * t735 - s_q5 * t734;
+    let t739 = p.l5 * t712;
+    let t740 = p.l5 * t728;
+    let t741 = p.m5 * (t737 + p.l5 * t714 - (t89 * t740 - t104 * t729));
+    let t742 = p.m5 * (t89 * t739 - t103 * t729 + (t736 + p.l5 * t730));
+    let t743 = p.ixx5 * t728;
+    let t744 = p.iyy5 * t729;
+    let t745 = p.izz5 * t712;
+    let t746 = s_q6 * t712 - c_q6 * t729;
+    let t747 = s_q6 * t729 + c_q6 * t712;
+    let t748 = c_q6 * t714 - s_q6 * t731 - dq6 * t746;
+    let t749 = t18 * t712;
+    let t750 = t18 * t728;
+    let t751 = t738 + (t120 * t712 + t90 * t749 + (t121 * t728 + t88 * t750));
+    let t752 = t89 * t749 - t120 * t729 + (t736 + t18 * t730);
+    let t753 = p.l6 * t747;
+    let t754 = p.l6 * t728;
+    let t755 = p.m6
+        * (t737 + t18 * t714 - (t89 * t750 - t121 * t729) + p.l6 * t748
+            - (t129 * t746 + t114 * t754));
+    let t756 = p.m6
+        * (c_q6 * t751 - s_q6 * t752
+            + (t128 * t747 + t115 * t753 + (t129 * t728 + t116 * t754)));
+    let t757 = p.m6
+        * (t128 * t746 + t114 * t753 + (s_q6 * t751 + c_q6 * t752 + p.l6 * t730));
+    let t758 = p.ixx6 * t728;
+    let t759 = p.iyy6 * t746;
+    let t760 = p.izz6 * t747;
+    let t761 = p.iyy6 * (c_q6 * t731 + s_q6 * t714 + dq6 * t747)
+        + (t135 * t747 + t115 * t758 - (t137 * t728 + t116 * t760));
+    let t762 = p.l6 * t757
+        + (p.ixx6 * t730 + (t137 * t746 + t114 * t760 - (t136 * t747 + t115 * t759)));
+    let t763 = p.l6 * t755
+        + (p.izz6 * t748 + (t136 * t728 + t116 * t759 - (t135 * t746 + t114 * t758)));
+    let t764 = s_q6 * t756 - c_q6 * t757;
+    let t765 = t741 + t755;
+    let t766 = p.m5 * (t738 + (t103 * t712 + t90 * t739 + (t104 * t728 + t88 * t740)))
+        + (c_q6 * t756 + s_q6 * t757);
+    let t767 = t764 - t742;
+    let t768 = p.l5 * t742
+        + (p.ixx5 * t730 + (t89 * t745 - t111 * t729 - (t110 * t712 - t90 * t744)))
+        + (t762 - t18 * t764);
+    let t769 = p.iyy5 * t731 + (t109 * t712 + t90 * t743 - (t111 * t728 + t88 * t745))
+        + (c_q6 * t761 - s_q6 * t763);
+    let t770 = p.l5 * t741
+        + (p.izz5 * t714 + (t110 * t728 - t88 * t744 - (t89 * t743 - t109 * t729)))
+        + (s_q6 * t761 + c_q6 * t763 + t18 * t755);
+    let t771 = c_q5 * t765 - s_q5 * t766;
+    let t772 = t723 + t771;
+    let t773 = p.m4 * (t719 + (t77 * t712 + t63 * t721 + (c_q3 * t78 + t64 * t722)))
+        + (s_q5 * t765 + c_q5 * t766);
+    let t774 = t767 - t724;
+    let t775 = p.l4 * t724
+        + (p.ixx4 * t700 + (t62 * t727 - t85 * t711 - (t84 * t712 - t63 * t726)))
+        + (c_q5 * t768 - s_q5 * t769 - t17 * t767);
+    let t776 = p.iyy4 * t713 + (t83 * t712 + t63 * t725 - (c_q3 * t85 + t64 * t727))
+        + (s_q5 * t768 + c_q5 * t769);
+    let t777 = p.l4 * t723
+        + (p.izz4 * t714 + (c_q3 * t84 - t64 * t726 - (t62 * t725 - t83 * t711)))
+        + (t770 + t17 * t771);
+    let t778 = s_q4 * t773 + c_q4 * t774;
+    let t779 = p.l3 * t708 + (p.ixx3 * t700 + (t39 * t710 - s_q3 * t59))
+        + (t775 - t16 * t778);
+    let t780 = p.iyy3 * t701 + (t39 * t709 - c_q3 * t59) + (c_q4 * t776 - s_q4 * t777);
+    let t781 = p.l3 * t707 + (c_q3 * t58 - t37 * t710 - (t38 * t709 - s_q3 * t57) - t337)
+        + (s_q4 * t776 + c_q4 * t777 + t16 * t772);
+    let t782 = c_q3 * (t707 + t772)
+        - s_q3
+            * (p.m3 * (t705 + (c_q3 * t53 + t37 * t706)) + (c_q4 * t773 - s_q4 * t774));
+    let t783 = p.m3 * (t413 + t413);
+    let t784 = c_q4 * dq4 - t418;
+    let t785 = t419 - s_q4 * dq4;
+    let t786 = t68 + t68;
+    let t787 = t422 + t422;
+    let t788 = c_q4 * t786 - s_q4 * t787;
+    let t789 = s_q4 * t786 + c_q4 * t787;
+    let t790 = c_q4 * p.l4;
+    let t791 = p.m4 * (p.l4 * t785 - s_q4 * t78);
+    let t792 = p.m4 * (s_q4 * t77 + t62 * t790 + (t429 + t789));
+    let t793 = s_q4 * p.iyy4;
+    let t794 = c_q4 * p.izz4;
+    let t795 = s_q4 * s_q5;
+    let t796 = s_q4 * c_q5;
+    let t797 = t435 + s_q5 * t784 + dq5 * t796;
+    let t798 = c_q5 * t784 - t437 - dq5 * t795;
+    let t799 = c_q4 * t17;
+    let t800 = t17 * t785 - s_q4 * t95;
+    let t801 = t788 + (c_q4 * t94 + t63 * t799);
+    let t802 = s_q4 * t94 + t62 * t799 + (t442 + t789);
+    let t803 = c_q5 * t800 + s_q5 * t801;
+    let t804 = c_q5 * t801 - s_q5 * t800;
+    let t805 = c_q4 * p.l5;
+    let t806 = p.l5 * t795;
+    let t807 = p.m5 * (t803 + p.l5 * t785 - (t104 * t796 + t89 * t806));
+    let t808 = p.m5 * (t103 * t796 + t89 * t805 + (t802 + p.l5 * t797));
+    let t809 = p.ixx5 * t795;
+    let t810 = p.iyy5 * t796;
+    let t811 = c_q4 * p.izz5;
+    let t812 = c_q6 * t796 + c_q4 * s_q6;
+    let t813 = c_q4 * c_q6 - s_q6 * t796;
+    let t814 = c_q6 * t785 - s_q6 * t798 - dq6 * t812;
+    let t815 = c_q4 * t18;
+    let t816 = t18 * t795;
+    let t817 = t804 + (c_q4 * t120 + t90 * t815 + (t121 * t795 + t88 * t816));
+    let t818 = t120 * t796 + t89 * t815 + (t802 + t18 * t797);
+    let t819 = p.l6 * t813;
+    let t820 = p.l6 * t795;
+    let t821 = p.m6
+        * (t803 + t18 * t785 - (t121 * t796 + t89 * t816) + p.l6 * t814
+            - (t129 * t812 + t114 * t820));
+    let t822 = p.m6
+        * (c_q6 * t817 - s_q6 * t818
+            + (t128 * t813 + t115 * t819 + (t129 * t795 + t116 * t820)));
+    let t823 = p.m6
+        * (t128 * t812 + t114 * t819 + (s_q6 * t817 + c_q6 * t818 + p.l6 * t797));
+    let t824 = p.ixx6 * t795;
+    let t825 = p.iyy6 * t812;
+    let t826 = p.izz6 * t813;
+    let t827 = p.iyy6 * (c_q6 * t798 + s_q6 * t785 + dq6 * t813)
+        + (t135 * t813 + t115 * t824 - (t137 * t795 + t116 * t826));
+    let t828 = p.l6 * t823
+        + (p.ixx6 * t797 + (t137 * t812 + t114 * t826 - (t136 * t813 + t115 * t825)));
+    let t829 = p.l6 * t821
+        + (p.izz6 * t814 + (t136 * t795 + t116 * t825 - (t135 * t812 + t114 * t824)));
+    let t830 = s_q6 * t822 - c_q6 * t823;
+    let t831 = t807 + t821;
+    let t832 = p.m5 * (t804 + (c_q4 * t103 + t90 * t805 + (t104 * t795 + t88 * t806)))
+        + (c_q6 * t822 + s_q6 * t823);
+    let t833 = t830 - t808;
+    let t834 = p.l5 * t808
+        + (p.ixx5 * t797 + (t111 * t796 + t89 * t811 - (c_q4 * t110 + t90 * t810)))
+        + (t828 - t18 * t830);
+    let t835 = p.iyy5 * t798 + (c_q4 * t109 + t90 * t809 - (t111 * t795 + t88 * t811))
+        + (c_q6 * t827 - s_q6 * t829);
+    let t836 = p.l5 * t807
+        + (p.izz5 * t785 + (t110 * t795 + t88 * t810 - (t109 * t796 + t89 * t809)))
+        + (s_q6 * t827 + c_q6 * t829 + t18 * t821);
+    let t837 = c_q5 * t831 - s_q5 * t832;
+    let t838 = t791 + t837;
+    let t839 = p.m4 * (t788 + (c_q4 * t77 + t63 * t790)) + (s_q5 * t831 + c_q5 * t832);
+    let t840 = t833 - t792;
+    let t841 = p.l4 * t792
+        + (t432 + (s_q4 * t85 + t62 * t794 - (c_q4 * t84 + t63 * t793)))
+        + (c_q5 * t834 - s_q5 * t835 - t17 * t833);
+    let t842 = p.iyy4 * t784 + (c_q4 * t83 - t64 * t794) + (s_q5 * t834 + c_q5 * t835);
+    let t843 = p.l4 * t791 + (p.izz4 * t785 + (t64 * t793 - s_q4 * t83))
+        + (t836 + t17 * t837);
+    let t844 = s_q4 * t839 + c_q4 * t840;
+    let t845 = s_q4 * t842 + c_q4 * t843 + t16 * t838;
+    let t846 = p.l3 * t783 + (t416 + (p.izz3 * t38 - t58)) + (t841 - t16 * t844);
+    let t847 = t57 - p.izz3 * t37 - t417 + (c_q4 * t842 - s_q4 * t843);
+    let t848 = c_q3 * t838 - s_q3 * (p.m3 * (t52 + t52) + (c_q4 * t839 - s_q4 * t840));
+    let t849 = p.m4 * (t492 + t492);
+    let t850 = t497 - s_q5 * dq5;
+    let t851 = t498 - c_q5 * dq5;
+    let t852 = t95 + t95;
+    let t853 = t501 + t501;
+    let t854 = s_q5 * t852 - c_q5 * t853;
+    let t855 = s_q5 * t853 + c_q5 * t852;
+    let t856 = c_q5 * p.l5;
+    let t857 = p.m5 * (t854 - t507 - (t89 * t856 - s_q5 * t104));
+    let t858 = p.m5 * (p.l5 * t850 - s_q5 * t103);
+    let t859 = c_q5 * p.ixx5;
+    let t860 = s_q5 * p.iyy5;
+    let t861 = s_q5 * c_q6;
+    let t862 = s_q5 * s_q6;
+    let t863 = dq6 * t861 - (t516 + s_q6 * t851);
+    let t864 = c_q5 * t18;
+    let t865 = t855 + (c_q5 * t121 + t88 * t864);
+    let t866 = t18 * t850 - s_q5 * t120;
+    let t867 = p.l6 * t862;
+    let t868 = c_q5 * p.l6;
+    let t869 = p.m6
+        * (t854 - t519 - (t89 * t864 - s_q5 * t121) + p.l6 * t863
+            - (t114 * t868 - t129 * t861));
+    let t870 = p.m6
+        * (c_q6 * t865 - s_q6 * t866
+            + (t128 * t862 + t115 * t867 + (c_q5 * t129 + t116 * t868)));
+    let t871 = p.m6
+        * (t114 * t867 - t128 * t861 + (s_q6 * t865 + c_q6 * t866 + p.l6 * t850));
+    let t872 = c_q5 * p.ixx6;
+    let t873 = p.iyy6 * t861;
+    let t874 = p.izz6 * t862;
+    let t875 = p.iyy6 * (c_q6 * t851 - t514 + dq6 * t862)
+        + (t135 * t862 + t115 * t872 - (c_q5 * t137 + t116 * t874));
+    let t876 = p.l6 * t871
+        + (p.ixx6 * t850 + (t114 * t874 - t137 * t861 - (t136 * t862 - t115 * t873)));
+    let t877 = p.l6 * t869
+        + (p.izz6 * t863 + (c_q5 * t136 - t116 * t873 - (t114 * t872 - t135 * t861)));
+    let t878 = s_q6 * t870 - c_q6 * t871;
+    let t879 = t857 + t869;
+    let t880 = p.m5 * (t855 + (c_q5 * t104 + t88 * t856)) + (c_q6 * t870 + s_q6 * t871);
+    let t881 = t878 - t858;
+    let t882 = p.l5 * t858 + (p.ixx5 * t850 + (t90 * t860 - s_q5 * t111))
+        + (t876 - t18 * t878);
+    let t883 = p.iyy5 * t851 + (t90 * t859 - c_q5 * t111) + (c_q6 * t875 - s_q6 * t877);
+    let t884 = p.l5 * t857
+        + (c_q5 * t110 - t88 * t860 - (t89 * t859 - s_q5 * t109) - t513)
+        + (s_q6 * t875 + c_q6 * t877 + t18 * t869);
+    let t885 = c_q5 * t879 - s_q5 * t880;
+    let t886 = c_q5 * t882 - s_q5 * t883 - t17 * t881;
+    let t887 = t885 - t849;
+    let t888 = p.m4 * (t78 + t78) + (s_q5 * t879 + c_q5 * t880);
+    let t889 = t495 + (p.ixx4 * t63 - t85) + (s_q5 * t882 + c_q5 * t883);
+    let t890 = t84 - p.ixx4 * t62 - t496 - p.l4 * t849 + (t884 + t17 * t885);
+    let t891 = s_q4 * t888 + c_q4 * t881;
+    let t892 = c_q4 * t889 - s_q4 * t890;
+    let t893 = t886 - t16 * t891;
+    let t894 = s_q4 * t889 + c_q4 * t890 + t16 * t887;
+    let t895 = c_q3 * t887 - s_q3 * (c_q4 * t888 - s_q4 * t881);
+    let t896 = p.m5 * (t553 + t553);
+    let t897 = t559 - s_q6 * dq6;
+    let t898 = t120 + t120;
+    let t899 = t561 + t561;
+    let t900 = c_q6 * p.l6;
+    let t901 = p.m6 * (p.l6 * t897 - s_q6 * t129);
+    let t902 = p.m6 * (c_q6 * t898 - s_q6 * t899 + (c_q6 * t128 + t115 * t900));
+    let t903 = p.m6 * (s_q6 * t128 + t114 * t900 + (t565 + (s_q6 * t898 + c_q6 * t899)));
+    let t904 = c_q6 * p.izz6;
+    let t905 = p.iyy6 * (c_q6 * dq6 - t558) + (c_q6 * t135 - t116 * t904);
+    let t906 = p.l6 * t903
+        + (t569 + (s_q6 * t137 + t114 * t904 - (c_q6 * t136 + t115 * t241)));
+    let t907 = p.l6 * t901 + (p.izz6 * t897 + (t116 * t241 - s_q6 * t135));
+    let t908 = s_q6 * t902 - c_q6 * t903;
+    let t909 = s_q6 * t905 + c_q6 * t907 + t18 * t901;
+    let t910 = p.m5 * (t103 + t103) + (c_q6 * t902 + s_q6 * t903);
+    let t911 = t908 - t896;
+    let t912 = p.l5 * t896 + (t556 + (p.izz5 * t89 - t110)) + (t906 - t18 * t908);
+    let t913 = t109 - p.izz5 * t88 - t557 + (c_q6 * t905 - s_q6 * t907);
+    let t914 = c_q5 * t901 - s_q5 * t910;
+    let t915 = s_q5 * t901 + c_q5 * t910;
+    let t916 = s_q5 * t912 + c_q5 * t913;
+    let t917 = c_q5 * t912 - s_q5 * t913 - t17 * t911;
+    let t918 = t909 + t17 * t914;
+    let t919 = s_q4 * t915 + c_q4 * t911;
+    let t920 = c_q4 * t916 - s_q4 * t918;
+    let t921 = t917 - t16 * t919;
+    let t922 = s_q4 * t916 + c_q4 * t918 + t16 * t914;
+    let t923 = c_q3 * t914 - s_q3 * (c_q4 * t915 - s_q4 * t911);
+    let t924 = p.m6 * (t592 + t592);
+    let t925 = p.m6 * (t129 + t129);
+    let t926 = t596 + (p.ixx6 * t115 - t137);
+    let t927 = t136 - p.ixx6 * t114 - t597 - p.l6 * t924;
+    let t928 = c_q6 * t925;
+    let t929 = s_q6 * t925;
+    let t930 = c_q6 * t926 - s_q6 * t927;
+    let t931 = t18 * t929;
+    let t932 = s_q6 * t926 + c_q6 * t927 - t18 * t924;
+    let t933 = c_q5 * t924 + s_q5 * t928;
+    let t934 = c_q5 * t928 - s_q5 * t924;
+    let t935 = c_q5 * t930 - s_q5 * t931;
+    let t936 = c_q5 * t931 + s_q5 * t930 + t17 * t929;
+    let t937 = t932 - t17 * t933;
+    let t938 = s_q4 * t934 + c_q4 * t929;
+    let t939 = c_q4 * t935 - s_q4 * t937;
+    let t940 = t936 + t16 * t938;
+    let t941 = s_q4 * t935 + c_q4 * t937 - t16 * t933;
+    let t942 = c_q3 * t933 + s_q3 * (c_q4 * t934 - s_q4 * t929);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t214) * (t14 * t14)
+                            + ((-T::lit(2.0))
+                                * (t14
+                                    * (c_q2 * (t216 - t15 * t214 - p.l2 * p.m2) + s_q2 * t210))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t218 + (t217 + t217 + (s_q3 * t247 + c_q3 * t257))))
+                                        + c_q2 * t263)
+                                    + c_q2
+                                        * (s_q2 * t263
+                                            + c_q2 * (p.izz2 + t184 + (t219 + (t218 + t264))))))),
+                    t266,
+                    t267,
+                    t269,
+                    t274,
+                    t235,
+                ],
+                [
+                    t266,
+                    p.ixx2 + t184
+                        + (t219
+                            + (t218
+                                + (c_q3 * (c_q3 * t238 - t248)
+                                    - s_q3 * (t246 - s_q3 * t256)))),
+                    t265,
+                    t275,
+                    t276,
+                    t234,
+                ],
+                [t267, t265, t264, t258, t273, t232],
+                [t269, t275, t258, t237, t277, t228],
+                [t274, t276, t273, t277, t254, T::lit(0.0)],
+                [t235, t234, t232, t228, T::lit(0.0), t190],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t20)
+                        + (s_q2 * (s_q3 * t314 + c_q3 * t313)
+                            + c_q2 * (p.l2 * t280 + (t315 + t15 * t316))
+                            + t14 * (t280 + t316))),
+                    -(c_q3 * t314 - s_q3 * t313 - t15 * (t284 + t312)
+                        - p.l2 * (p.m2 * t279)),
+                    -t315,
+                    -t310,
+                    -t304,
+                    -t296,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t23 + (t35 - dq2 * t34) + (t182 + t183))
+                        + s_q2
+                            * (p.iyy2 * t24 + (dq2 * t320 - t36)
+                                + (s_q3 * t409 + c_q3 * t410))
+                        + (c_q2
+                            * (dq2 * t319 - t35 - p.izz2 * t23 - p.l2 * t318
+                                + (t411 + t15 * t412))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t26 + p.l2 * t24 - t21 * t31))
+                                    + (p.izz2 * t24 + (dq2 * t33 - t36))
+                                    + (p.l3 * t56 + (p.izz3 * t42 + (t37 * t58 - t38 * t57))
+                                        + (t176 + t177 + t16 * t165)
+                                        + t15 * (c_q3 * t178 - s_q3 * t179))))
+                        + t14 * (t412 - t318)),
+                    -(t22 * t34 - t21 * t320 - (t22 * t319 - t21 * t33)
+                        + p.l2 * (p.m2 * (t28 + (t22 * t30 - t21 * t317)))
+                        + (c_q3 * t409 - s_q3 * t410 - t15 * (t408 - t334))),
+                    -t411,
+                    -t405,
+                    -t400,
+                    -t392,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t180 + s_q3 * t488 + (c_q3 * t489 - s_q3 * t181))
+                        + c_q2 * (t490 + t15 * t491) + t14 * t491),
+                    -(c_q3 * t488 - t182 - (t183 + s_q3 * t489) - t15 * (t487 - t415)),
+                    -t490,
+                    -t484,
+                    -t479,
+                    -t471,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t550 + c_q3 * t549) + c_q2 * (t551 - t15 * t552)
+                        - t14 * t552),
+                    -(c_q3 * t550 - s_q3 * t549 - t15 * t548),
+                    -t551,
+                    -t545,
+                    -t540,
+                    -t532,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t589 + c_q3 * t588) + c_q2 * (t590 + t15 * t591)
+                        + t14 * t591),
+                    -(c_q3 * t589 - s_q3 * t588 - t15 * t587),
+                    -t590,
+                    -t585,
+                    -t581,
+                    -t573,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t613 + c_q3 * t612) + c_q2 * (t614 - t15 * t615)
+                        - t14 * t615),
+                    -(c_q3 * t613 - s_q3 * t612 - t15 * t611),
+                    -t614,
+                    -t609,
+                    -t605,
+                    -t599,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t9 * p.iyy2 + (c_q2 * t32 - dq2 * t620)
+                            + (s_q3 * t695 + c_q3 * t696))
+                        + c_q2
+                            * (dq2 * t619 - s_q2 * t32 - t8 * p.izz2 - p.l2 * t618
+                                + (t697 + t15 * t698)) + t14 * (t698 - t618)),
+                    -(s_q2 * t34 + t21 * t620 - (c_q2 * t33 + t22 * t619)
+                        + p.l2 * (p.m2 * (t617 + (s_q2 * t30 + c_q2 * p.l2 * t21)))
+                        + (c_q3 * t695 - s_q3 * t696 - t15 * (t694 - t631))),
+                    -t697,
+                    -t691,
+                    -t686,
+                    -t678,
+                ],
+                [
+                    -(s_q2 * (t319 + (p.ixx2 * t22 - t34) + (s_q3 * t779 + c_q3 * t780))
+                        + c_q2
+                            * (t33 - p.ixx2 * t21 - t320 - p.l2 * t699
+                                + (t781 + t15 * t782)) + t14 * (t782 - t699)),
+                    -(c_q3 * t779 - s_q3 * t780 - t15 * (t778 - t708)),
+                    -t781,
+                    -t775,
+                    -t770,
+                    -t762,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t846 + c_q3 * t847) + c_q2 * (t845 + t15 * t848)
+                        + t14 * t848),
+                    -(c_q3 * t846 - s_q3 * t847 - t15 * (t844 - t783)),
+                    -t845,
+                    -t841,
+                    -t836,
+                    -t828,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t893 + c_q3 * t892) + c_q2 * (t894 + t15 * t895)
+                        + t14 * t895),
+                    -(c_q3 * t893 - s_q3 * t892 - t15 * t891),
+                    -t894,
+                    -t886,
+                    -t884,
+                    -t876,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t921 + c_q3 * t920) + c_q2 * (t922 + t15 * t923)
+                        + t14 * t923),
+                    -(c_q3 * t921 - s_q3 * t920 - t15 * t919),
+                    -t922,
+                    -t917,
+                    -t909,
+                    -t906,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t939 - s_q3 * t940) + c_q2 * (t941 - t15 * t942)
+                        - t14 * t942),
+                    c_q3 * t940 + s_q3 * t939 + t15 * t938,
+                    -t941,
+                    t936,
+                    -t932,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 24;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 234 additions, 387 multiplications, 0 divisions, 6 sin_cos calls (627 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = s_q2 * dq1;
+    let t7 = c_q2 * dq1;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = s_q2 * ddq1 + t8;
+    let t11 = c_q2 * ddq1 - t9;
+    let t12 = t5 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
+    let t16 = c_q3 * dq2 + s_q3 * t6;
+    let t17 = c_q3 * t6 - s_q3 * dq2;
+    let t18 = dq3 + t7;
+    let t19 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t17;
+    let t20 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t16;
+    let t21 = ddq3 + t11;
+    let t22 = t1 * t7;
+    let t23 = dq2 * t1;
+    let t24 = t12 + t1 * t11 - t6 * t23;
+    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
+    let t26 = t6 * t22 + (t14 + ddq2 * t1);
+    let t27 = c_q3 * t24 + s_q3 * t25;
+    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t29 = p.l3 * t18;
+    let t30 = p.l3 * t16;
+    let t31 = t27 + p.l3 * t21 - t17 * t30;
+    let t32 = t17 * t29 + (t26 + p.l3 * t19);
+    let t33 = c_q4 * t17 + s_q4 * t18;
+    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t35 = dq4 + t16;
+    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
+    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t38 = ddq4 + t19;
+    let t39 = t2 * t18;
+    let t40 = t2 * t16;
+    let t41 = t27 + t2 * t21 - t17 * t40;
+    let t42 = t28 + (t18 * t39 + t16 * t40);
+    let t43 = t17 * t39 + (t26 + t2 * t19);
+    let t44 = c_q4 * t42 - s_q4 * t43;
+    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t46 = p.l4 * t34;
+    let t47 = p.l4 * t35;
+    let t48 = t41 + p.l4 * t37 - t33 * t47;
+    let t49 = t44 + (t34 * t46 + t35 * t47);
+    let t50 = t33 * t46 + (t45 + p.l4 * t38);
+    let t51 = c_q5 * t35 + s_q5 * t33;
+    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t53 = dq5 + t34;
+    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
+    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t56 = ddq5 + t37;
+    let t57 = t3 * t34;
+    let t58 = t3 * t35;
+    let t59 = t41 + t3 * t37 - t33 * t58;
+    let t60 = t44 + (t34 * t57 + t35 * t58);
+    let t61 = t33 * t57 + (t45 + t3 * t38);
+    let t62 = c_q5 * t59 + s_q5 * t60;
+    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t64 = p.l5 * t53;
+    let t65 = p.l5 * t51;
+    let t66 = t62 + p.l5 * t56 - t52 * t65;
+    let t67 = t63 + (t53 * t64 + t51 * t65);
+    let t68 = t52 * t64 + (t61 + p.l5 * t54);
+    let t69 = c_q6 * t52 + s_q6 * t53;
+    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t71 = dq6 + t51;
+    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
+    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t74 = ddq6 + t54;
+    let t75 = t4 * t53;
+    let t76 = t4 * t51;
+    let t77 = t63 + (t53 * t75 + t51 * t76);
+    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t79 = p.l6 * t70;
+    let t80 = p.l6 * t71;
+    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
+    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
+    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t84 = p.l3 * t32;
+    let t85 = p.l3 * t31;
+    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t87 = p.l4 * t50;
+    let t88 = p.l4 * t48;
+    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t90 = s_q4 * t88;
+    let t91 = t87 - t2 * t89;
+    let t92 = c_q4 * t88 + t2 * t48;
+    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t94 = p.l5 * t68;
+    let t95 = p.l5 * t66;
+    let t96 = c_q5 * t66 - s_q5 * t67;
+    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t98 = s_q5 * t94;
+    let t99 = c_q5 * t94 + t3 * t68;
+    let t100 = t95 + t3 * t96;
+    let t101 = s_q4 * t97 - c_q4 * t68;
+    let t102 = c_q4 * t98 - s_q4 * t100;
+    let t103 = t99 - t2 * t101;
+    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
+    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t106 = p.l6 * t83;
+    let t107 = p.l6 * t81;
+    let t108 = c_q6 * t82 + s_q6 * t83;
+    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t110 = s_q6 * t107;
+    let t111 = t106 - t4 * t109;
+    let t112 = c_q6 * t107 + t4 * t81;
+    let t113 = c_q5 * t81 - s_q5 * t108;
+    let t114 = s_q5 * t81 + c_q5 * t108;
+    let t115 = s_q5 * t111 - c_q5 * t110;
+    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
+    let t117 = t112 + t3 * t113;
+    let t118 = s_q4 * t114 + c_q4 * t109;
+    let t119 = c_q4 * t115 - s_q4 * t117;
+    let t120 = t116 - t2 * t118;
+    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
+    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t123 = s_q2 * t8;
+    let t124 = c_q2 * t9;
+    let t125 = t16 * t18;
+    let t126 = t16 * t17;
+    let t127 = s_q3 * t125;
+    let t128 = c_q3 * t125;
+    let t129 = c_q2 * t126;
+    let t130 = t34 * t35;
+    let t131 = t33 * t35;
+    let t132 = c_q4 * t130;
+    let t133 = s_q4 * t131;
+    let t134 = t132 + t133;
+    let t135 = s_q4 * t130;
+    let t136 = c_q4 * t131;
+    let t137 = t135 - t136;
+    let t138 = t51 * t53;
+    let t139 = t51 * t52;
+    let t140 = s_q5 * t138;
+    let t141 = c_q5 * t54 - t140;
+    let t142 = c_q5 * t138;
+    let t143 = s_q5 * t54 + t142;
+    let t144 = s_q4 * t139;
+    let t145 = c_q4 * t143 + t144;
+    let t146 = c_q4 * t139;
+    let t147 = s_q4 * t143 - t146;
+    let t148 = t70 * t71;
+    let t149 = t69 * t71;
+    let t150 = c_q6 * t148;
+    let t151 = s_q6 * t149;
+    let t152 = t150 + t151;
+    let t153 = s_q6 * t148;
+    let t154 = c_q6 * t149;
+    let t155 = t153 - t154;
+    let t156 = c_q5 * t74 - s_q5 * t152;
+    let t157 = s_q5 * t74 + c_q5 * t152;
+    let t158 = c_q4 * t157 - s_q4 * t155;
+    let t159 = s_q4 * t157 + c_q4 * t155;
+    let t160 = t6 * t7;
+    let t161 = t17 * t18;
+    let t162 = c_q3 * t161;
+    let t163 = s_q3 * t161;
+    let t164 = t33 * t34;
+    let t165 = c_q4 * t36 - t133;
+    let t166 = t136 + s_q4 * t36;
+    let t167 = c_q3 * t164;
+    let t168 = s_q3 * t164;
+    let t169 = t52 * t53;
+    let t170 = c_q5 * t169;
+    let t171 = t170 + s_q5 * t55;
+    let t172 = s_q5 * t169;
+    let t173 = c_q5 * t55 - t172;
+    let t174 = c_q4 * t173 - t144;
+    let t175 = t146 + s_q4 * t173;
+    let t176 = t69 * t70;
+    let t177 = c_q6 * t72 - t151;
+    let t178 = t154 + s_q6 * t72;
+    let t179 = c_q5 * t176;
+    let t180 = t179 + s_q5 * t177;
+    let t181 = s_q5 * t176;
+    let t182 = c_q5 * t177 - t181;
+    let t183 = c_q4 * t182 - s_q4 * t178;
+    let t184 = s_q4 * t182 + c_q4 * t178;
+    let t185 = t132 + s_q4 * t37;
+    let t186 = c_q4 * t37 - t135;
+    let t187 = t140 + t170;
+    let t188 = t172 - t142;
+    let t189 = c_q4 * t188 - s_q4 * t56;
+    let t190 = s_q4 * t188 + c_q4 * t56;
+    let t191 = t150 + s_q6 * t73;
+    let t192 = c_q6 * t73 - t153;
+    let t193 = t179 + s_q5 * t191;
+    let t194 = t181 - c_q5 * t191;
+    let t195 = c_q4 * t194 - s_q4 * t192;
+    let t196 = s_q4 * t194 + c_q4 * t192;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t5 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t15) + t0 * t15,
+                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
+                c_q3 * t84 + t1 * t32,
+                t85,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
+                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                t92,
+                t87,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
+                    + t0 * t105,
+                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                t104,
+                t99,
+                t95,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
+                    + t0 * t122,
+                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                t121,
+                t116,
+                t112,
+                t106,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [t123 - t124, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                s_q2 * (s_q3 * t19 + t128) - t129,
+                c_q3 * t19 - t127,
+                -t126,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t38 + c_q3 * t134) + c_q2 * t137,
+                c_q3 * t38 - s_q3 * t134,
+                t137,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t145) + c_q2 * t147,
+                c_q3 * t141 - s_q3 * t145,
+                t147,
+                t141,
+                -t139,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t156 + c_q3 * t158) + c_q2 * t159,
+                c_q3 * t156 - s_q3 * t158,
+                t159,
+                t156,
+                t155,
+                t74,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t124 + s_q2 * t10,
+                -t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t129 + s_q2 * (c_q3 * t20 - t163),
+                -(t162 + s_q3 * t20),
+                t126,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t165 - t168) + c_q2 * t166,
+                -(t167 + s_q3 * t165),
+                t166,
+                -t164,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t174 - s_q3 * t171) + c_q2 * t175,
+                -(c_q3 * t171 + s_q3 * t174),
+                t175,
+                -t171,
+                t139,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t183 - s_q3 * t180) + c_q2 * t184,
+                -(c_q3 * t180 + s_q3 * t183),
+                t184,
+                -t180,
+                t178,
+                -t176,
+            ],
+            [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                c_q2 * t11 - t123,
+                t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t163 - t128) + c_q2 * t21,
+                t127 + t162,
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t168 - c_q3 * t185) + c_q2 * t186,
+                t167 + s_q3 * t185,
+                t186,
+                t164,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t187 + c_q3 * t189) + c_q2 * t190,
+                c_q3 * t187 - s_q3 * t189,
+                t190,
+                t187,
+                t56,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t193 + c_q3 * t195) + c_q2 * t196,
+                c_q3 * t193 - s_q3 * t195,
+                t196,
+                t193,
+                t192,
+                t176,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 17;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "ixx2 + ixx3",
+    "ixx4 + ixx5",
+    "ixx6",
+    "-ixx3 + ixx5 + iyy3 + iyy4",
+    "-ixx5 + iyy5 - izz5",
+    "iyy6 + izz5",
+    "ixx3 + iyy2 + izz1",
+    "-ixx3 - iyy2 + izz2",
+    "ixx5 + iyy4 + izz3",
+    "-ixx5 - iyy4 + izz4",
+    "izz5 + izz6",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 211 additions, 354 multiplications, 0 divisions, 6 sin_cos calls (571 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = s_q2 * dq1;
+    let t7 = c_q2 * dq1;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = s_q2 * ddq1 + t8;
+    let t11 = c_q2 * ddq1 - t9;
+    let t12 = t5 + ddq1 * t0;
+    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t14 = s_q2 * t13;
+    let t15 = t12 + p.l2 * t11 - t6 * (p.l2 * dq2);
+    let t16 = c_q3 * dq2 + s_q3 * t6;
+    let t17 = c_q3 * t6 - s_q3 * dq2;
+    let t18 = dq3 + t7;
+    let t19 = c_q3 * ddq2 + s_q3 * t10 + dq3 * t17;
+    let t20 = c_q3 * t10 - s_q3 * ddq2 - dq3 * t16;
+    let t21 = ddq3 + t11;
+    let t22 = t1 * t7;
+    let t23 = dq2 * t1;
+    let t24 = t12 + t1 * t11 - t6 * t23;
+    let t25 = c_q2 * t13 + (t7 * t22 + dq2 * t23);
+    let t26 = t6 * t22 + (t14 + ddq2 * t1);
+    let t27 = c_q3 * t24 + s_q3 * t25;
+    let t28 = c_q3 * t25 - s_q3 * t24;
+    let t29 = p.l3 * t18;
+    let t30 = p.l3 * t16;
+    let t31 = t27 + p.l3 * t21 - t17 * t30;
+    let t32 = t17 * t29 + (t26 + p.l3 * t19);
+    let t33 = c_q4 * t17 + s_q4 * t18;
+    let t34 = c_q4 * t18 - s_q4 * t17;
+    let t35 = dq4 + t16;
+    let t36 = c_q4 * t20 + s_q4 * t21 + dq4 * t34;
+    let t37 = c_q4 * t21 - s_q4 * t20 - dq4 * t33;
+    let t38 = ddq4 + t19;
+    let t39 = t2 * t18;
+    let t40 = t2 * t16;
+    let t41 = t27 + t2 * t21 - t17 * t40;
+    let t42 = t28 + (t18 * t39 + t16 * t40);
+    let t43 = t17 * t39 + (t26 + t2 * t19);
+    let t44 = c_q4 * t42 - s_q4 * t43;
+    let t45 = s_q4 * t42 + c_q4 * t43;
+    let t46 = p.l4 * t34;
+    let t47 = p.l4 * t35;
+    let t48 = t41 + p.l4 * t37 - t33 * t47;
+    let t49 = t44 + (t34 * t46 + t35 * t47);
+    let t50 = t33 * t46 + (t45 + p.l4 * t38);
+    let t51 = c_q5 * t35 + s_q5 * t33;
+    let t52 = c_q5 * t33 - s_q5 * t35;
+    let t53 = dq5 + t34;
+    let t54 = c_q5 * t38 + s_q5 * t36 + dq5 * t52;
+    let t55 = c_q5 * t36 - s_q5 * t38 - dq5 * t51;
+    let t56 = ddq5 + t37;
+    let t57 = t3 * t34;
+    let t58 = t3 * t35;
+    let t59 = t41 + t3 * t37 - t33 * t58;
+    let t60 = t44 + (t34 * t57 + t35 * t58);
+    let t61 = t33 * t57 + (t45 + t3 * t38);
+    let t62 = c_q5 * t59 + s_q5 * t60;
+    let t63 = c_q5 * t60 - s_q5 * t59;
+    let t64 = p.l5 * t53;
+    let t65 = p.l5 * t51;
+    let t66 = t62 + p.l5 * t56 - t52 * t65;
+    let t67 = t63 + (t53 * t64 + t51 * t65);
+    let t68 = t52 * t64 + (t61 + p.l5 * t54);
+    let t69 = c_q6 * t52 + s_q6 * t53;
+    let t70 = c_q6 * t53 - s_q6 * t52;
+    let t71 = dq6 + t51;
+    let t72 = c_q6 * t55 + s_q6 * t56 + dq6 * t70;
+    let t73 = c_q6 * t56 - s_q6 * t55 - dq6 * t69;
+    let t74 = ddq6 + t54;
+    let t75 = t4 * t53;
+    let t76 = t4 * t51;
+    let t77 = t63 + (t53 * t75 + t51 * t76);
+    let t78 = t52 * t75 + (t61 + t4 * t54);
+    let t79 = p.l6 * t70;
+    let t80 = p.l6 * t71;
+    let t81 = t62 + t4 * t56 - t52 * t76 + p.l6 * t73 - t69 * t80;
+    let t82 = c_q6 * t77 - s_q6 * t78 + (t70 * t79 + t71 * t80);
+    let t83 = t69 * t79 + (s_q6 * t77 + c_q6 * t78 + p.l6 * t74);
+    let t84 = p.l3 * t32;
+    let t85 = p.l3 * t31;
+    let t86 = c_q3 * t31 - s_q3 * (t28 + (t18 * t29 + t16 * t30));
+    let t87 = p.l4 * t50;
+    let t88 = p.l4 * t48;
+    let t89 = s_q4 * t49 - c_q4 * t50;
+    let t90 = s_q4 * t88;
+    let t91 = t87 - t2 * t89;
+    let t92 = c_q4 * t88 + t2 * t48;
+    let t93 = c_q3 * t48 - s_q3 * (c_q4 * t49 + s_q4 * t50);
+    let t94 = p.l5 * t68;
+    let t95 = p.l5 * t66;
+    let t96 = c_q5 * t66 - s_q5 * t67;
+    let t97 = s_q5 * t66 + c_q5 * t67;
+    let t98 = s_q5 * t94;
+    let t99 = c_q5 * t94 + t3 * t68;
+    let t100 = t95 + t3 * t96;
+    let t101 = s_q4 * t97 - c_q4 * t68;
+    let t102 = c_q4 * t98 - s_q4 * t100;
+    let t103 = t99 - t2 * t101;
+    let t104 = s_q4 * t98 + c_q4 * t100 + t2 * t96;
+    let t105 = c_q3 * t96 - s_q3 * (c_q4 * t97 + s_q4 * t68);
+    let t106 = p.l6 * t83;
+    let t107 = p.l6 * t81;
+    let t108 = c_q6 * t82 + s_q6 * t83;
+    let t109 = s_q6 * t82 - c_q6 * t83;
+    let t110 = s_q6 * t107;
+    let t111 = t106 - t4 * t109;
+    let t112 = c_q6 * t107 + t4 * t81;
+    let t113 = c_q5 * t81 - s_q5 * t108;
+    let t114 = s_q5 * t81 + c_q5 * t108;
+    let t115 = s_q5 * t111 - c_q5 * t110;
+    let t116 = c_q5 * t111 + s_q5 * t110 - t3 * t109;
+    let t117 = t112 + t3 * t113;
+    let t118 = s_q4 * t114 + c_q4 * t109;
+    let t119 = c_q4 * t115 - s_q4 * t117;
+    let t120 = t116 - t2 * t118;
+    let t121 = s_q4 * t115 + c_q4 * t117 + t2 * t113;
+    let t122 = c_q3 * t113 - s_q3 * (c_q4 * t114 - s_q4 * t109);
+    let t123 = s_q2 * t8;
+    let t124 = t16 * t18;
+    let t125 = t16 * t17;
+    let t126 = t34 * t35;
+    let t127 = t33 * t35;
+    let t128 = c_q4 * t126;
+    let t129 = t128 + s_q4 * t127;
+    let t130 = s_q4 * t126;
+    let t131 = t130 - c_q4 * t127;
+    let t132 = t51 * t52;
+    let t133 = t70 * t71;
+    let t134 = t69 * t71;
+    let t135 = c_q6 * t133;
+    let t136 = s_q6 * t134;
+    let t137 = t135 + t136;
+    let t138 = s_q6 * t133;
+    let t139 = c_q6 * t134;
+    let t140 = t138 - t139;
+    let t141 = c_q5 * t74 - s_q5 * t137;
+    let t142 = s_q5 * t74 + c_q5 * t137;
+    let t143 = c_q4 * t142 - s_q4 * t140;
+    let t144 = s_q4 * t142 + c_q4 * t140;
+    let t145 = t17 * t18;
+    let t146 = c_q3 * t145;
+    let t147 = s_q3 * t145;
+    let t148 = t33 * t34;
+    let t149 = t52 * t53;
+    let t150 = c_q5 * t149 + s_q5 * t55;
+    let t151 = c_q5 * t55 - s_q5 * t149;
+    let t152 = c_q4 * t151 - s_q4 * t132;
+    let t153 = c_q4 * t132 + s_q4 * t151;
+    let t154 = t69 * t70;
+    let t155 = c_q6 * t72 - t136;
+    let t156 = t139 + s_q6 * t72;
+    let t157 = c_q5 * t154;
+    let t158 = t157 + s_q5 * t155;
+    let t159 = s_q5 * t154;
+    let t160 = c_q5 * t155 - t159;
+    let t161 = c_q4 * t160 - s_q4 * t156;
+    let t162 = s_q4 * t160 + c_q4 * t156;
+    let t163 = t128 + s_q4 * t37;
+    let t164 = c_q4 * t37 - t130;
+    let t165 = t135 + s_q6 * t73;
+    let t166 = c_q6 * t73 - t138;
+    let t167 = t157 + s_q5 * t165;
+    let t168 = t159 - c_q5 * t165;
+    let t169 = c_q4 * t168 - s_q4 * t166;
+    let t170 = s_q4 * t168 + c_q4 * t166;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t5 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t15) + t0 * t15,
+                p.l2 * (t6 * (p.l2 * t7) + (t14 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t84) + c_q2 * (t85 + t1 * t86) + t0 * t86,
+                c_q3 * t84 + t1 * t32,
+                t85,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t91 - c_q3 * t90) + c_q2 * (t92 + t1 * t93) + t0 * t93,
+                c_q3 * t91 + s_q3 * t90 - t1 * t89,
+                t92,
+                t87,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t103 + c_q3 * t102) + c_q2 * (t104 + t1 * t105)
+                    + t0 * t105,
+                c_q3 * t103 - s_q3 * t102 - t1 * t101,
+                t104,
+                t99,
+                t95,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120 + c_q3 * t119) + c_q2 * (t121 + t1 * t122)
+                    + t0 * t122,
+                c_q3 * t120 - s_q3 * t119 - t1 * t118,
+                t121,
+                t116,
+                t112,
+                t106,
+            ],
+            [t123 - c_q2 * t9, ddq2, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                s_q2 * (s_q3 * t38 + c_q3 * t129) + c_q2 * t131,
+                c_q3 * t38 - s_q3 * t129,
+                t131,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t143) + c_q2 * t144,
+                c_q3 * t141 - s_q3 * t143,
+                t144,
+                t141,
+                t140,
+                t74,
+            ],
+            [
+                c_q2 * t125 + s_q2 * (c_q3 * t20 - t147),
+                -(t146 + s_q3 * t20),
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t152 - s_q3 * t150) + c_q2 * t153,
+                -(c_q3 * t150 + s_q3 * t152),
+                t153,
+                -t150,
+                t132,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t161 - s_q3 * t158) + c_q2 * t162,
+                -(c_q3 * t158 + s_q3 * t161),
+                t162,
+                -t158,
+                t156,
+                -t154,
+            ],
+            [ddq1, T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0), T::lit(0.0)],
+            [
+                c_q2 * t11 - t123,
+                t6 * t7,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t147 - c_q3 * t124) + c_q2 * t21,
+                s_q3 * t124 + t146,
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t148 - c_q3 * t163) + c_q2 * t164,
+                c_q3 * t148 + s_q3 * t163,
+                t164,
+                t148,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t167 + c_q3 * t169) + c_q2 * t170,
+                c_q3 * t167 - s_q3 * t169,
+                t170,
+                t167,
+                t166,
+                t154,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 17 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (17 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.ixx2 + p.ixx3,
+                p.ixx4 + p.ixx5,
+                p.ixx6,
+                p.ixx5 + p.iyy3 + p.iyy4 - p.ixx3,
+                p.iyy5 - p.ixx5 - p.izz5,
+                p.izz5 + p.iyy6,
+                p.ixx3 + p.iyy2 + p.izz1,
+                p.izz2 - p.ixx3 - p.iyy2,
+                p.ixx5 + p.iyy4 + p.izz3,
+                p.izz4 - p.ixx5 - p.iyy4,
+                p.izz5 + p.izz6,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -3459,7 +5633,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("mass_matrix", 336, 5),
     ("bias", 432, 5),
     ("gravity", 146, 6),
@@ -3471,6 +5645,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("coupling_matrix", 537, 6),
     ("kinetic_energy", 480, 6),
     ("potential_energy", 59, 6),
+    ("linearisation_terms", 4169, 6),
+    ("regressor", 627, 6),
+    ("base_regressor", 571, 6),
+    ("base_parameters", 17, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 345, 3),

@@ -3317,6 +3317,3924 @@ pub fn potential_energy<T: crate::Real>(
                         + (p.m3 * (t8 * p.g)
                             + (p.m1 * (t0 * p.g) + p.m2 * (t4 * p.g))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 3423 additions, 4555 multiplications, 0 divisions, 8 sin_cos calls (7986 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let _ = tau;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let t0 = s_q2 * s_q3;
+    let t1 = s_q2 * c_q3;
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t2 = t1 * c_q4 + c_q2 * s_q4;
+    let t3 = c_q2 * c_q4 - t1 * s_q4;
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t4 = t0 * c_q5 + t2 * s_q5;
+    let t5 = t2 * c_q5 - t0 * s_q5;
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t6 = t5 * c_q6 + t3 * s_q6;
+    let t7 = t3 * c_q6 - t5 * s_q6;
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let t8 = t4 * c_q7 + t6 * s_q7;
+    let t9 = t6 * c_q7 - t4 * s_q7;
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t10 = t9 * c_q8 + t7 * s_q8;
+    let t11 = t7 * c_q8 - t9 * s_q8;
+    let t12 = s_q2 * dq2;
+    let t13 = c_q2 * dq2;
+    let t14 = t0 * p.l3;
+    let t15 = t3 * p.l4;
+    let t16 = t4 * p.l5;
+    let t17 = t7 * p.l6;
+    let t18 = t8 * p.l7;
+    let t19 = t11 * p.l8;
+    let t20 = p.l1 + p.l1;
+    let t21 = p.l2 + p.l2;
+    let t22 = p.l3 + p.l3;
+    let t23 = p.l4 + p.l4;
+    let t24 = p.l5 + p.l5;
+    let t25 = p.l6 + p.l6;
+    let t26 = p.l7 + p.l7;
+    let t27 = s_q1 * p.g;
+    let t28 = c_q1 * p.g;
+    let t29 = s_q2 * dq1;
+    let t30 = c_q2 * dq1;
+    let t31 = s_q2 * ddq1 + dq2 * t30;
+    let t32 = c_q2 * ddq1 - dq2 * t29;
+    let t33 = dq1 * t20;
+    let t34 = t27 + ddq1 * t20;
+    let t35 = t28 + dq1 * t33;
+    let t36 = c_q2 * t35;
+    let t37 = s_q2 * t35;
+    let t38 = p.l2 * t30;
+    let t39 = p.l2 * dq2;
+    let t40 = dq2 * p.ixx2;
+    let t41 = p.iyy2 * t29;
+    let t42 = p.izz2 * t30;
+    let t43 = t30 * t40;
+    let t44 = t29 * t40;
+    let t45 = c_q3 * dq2 + s_q3 * t29;
+    let t46 = c_q3 * t29 - s_q3 * dq2;
+    let t47 = dq3 + t30;
+    let t48 = c_q3 * ddq2 + s_q3 * t31 + dq3 * t46;
+    let t49 = c_q3 * t31 - s_q3 * ddq2 - dq3 * t45;
+    let t50 = ddq3 + t32;
+    let t51 = t21 * t30;
+    let t52 = dq2 * t21;
+    let t53 = t30 * t51;
+    let t54 = t29 * t51;
+    let t55 = t34 + t21 * t32 - t29 * t52;
+    let t56 = t36 + (t53 + dq2 * t52);
+    let t57 = t54 + (t37 + ddq2 * t21);
+    let t58 = c_q3 * t55 + s_q3 * t56;
+    let t59 = c_q3 * t56 - s_q3 * t55;
+    let t60 = p.l3 * t47;
+    let t61 = p.l3 * t45;
+    let t62 = t46 * t61;
+    let t63 = t45 * t61;
+    let t64 = p.m3 * (t58 + p.l3 * t50 - t62);
+    let t65 = p.ixx3 * t45;
+    let t66 = p.iyy3 * t46;
+    let t67 = p.izz3 * t47;
+    let t68 = t46 * t67;
+    let t69 = t45 * t67;
+    let t70 = c_q4 * t46 + s_q4 * t47;
+    let t71 = c_q4 * t47 - s_q4 * t46;
+    let t72 = dq4 + t45;
+    let t73 = c_q4 * t49 + s_q4 * t50 + dq4 * t71;
+    let t74 = c_q4 * t50 - s_q4 * t49 - dq4 * t70;
+    let t75 = ddq4 + t48;
+    let t76 = t22 * t47;
+    let t77 = t22 * t45;
+    let t78 = t46 * t77;
+    let t79 = t45 * t77;
+    let t80 = t58 + t22 * t50 - t78;
+    let t81 = t59 + (t47 * t76 + t79);
+    let t82 = t46 * t76 + (t57 + t22 * t48);
+    let t83 = c_q4 * t81 - s_q4 * t82;
+    let t84 = s_q4 * t81 + c_q4 * t82;
+    let t85 = p.l4 * t71;
+    let t86 = p.l4 * t72;
+    let t87 = t71 * t85;
+    let t88 = t70 * t85;
+    let t89 = p.m4 * (t80 + p.l4 * t74 - t70 * t86);
+    let t90 = p.m4 * (t88 + (t84 + p.l4 * t75));
+    let t91 = p.ixx4 * t72;
+    let t92 = p.iyy4 * t70;
+    let t93 = p.izz4 * t71;
+    let t94 = t71 * t91;
+    let t95 = t70 * t91;
+    let t96 = c_q5 * t72 + s_q5 * t70;
+    let t97 = c_q5 * t70 - s_q5 * t72;
+    let t98 = dq5 + t71;
+    let t99 = c_q5 * t75 + s_q5 * t73 + dq5 * t97;
+    let t100 = c_q5 * t73 - s_q5 * t75 - dq5 * t96;
+    let t101 = ddq5 + t74;
+    let t102 = t23 * t71;
+    let t103 = t23 * t72;
+    let t104 = t71 * t102;
+    let t105 = t70 * t102;
+    let t106 = t80 + t23 * t74 - t70 * t103;
+    let t107 = t83 + (t104 + t72 * t103);
+    let t108 = t105 + (t84 + t23 * t75);
+    let t109 = c_q5 * t106 + s_q5 * t107;
+    let t110 = c_q5 * t107 - s_q5 * t106;
+    let t111 = p.l5 * t98;
+    let t112 = p.l5 * t96;
+    let t113 = t97 * t112;
+    let t114 = t96 * t112;
+    let t115 = p.m5 * (t109 + p.l5 * t101 - t113);
+    let t116 = p.m5 * (t97 * t111 + (t108 + p.l5 * t99));
+    let t117 = p.ixx5 * t96;
+    let t118 = p.iyy5 * t97;
+    let t119 = p.izz5 * t98;
+    let t120 = t97 * t119;
+    let t121 = t96 * t119;
+    let t122 = c_q6 * t97 + s_q6 * t98;
+    let t123 = c_q6 * t98 - s_q6 * t97;
+    let t124 = dq6 + t96;
+    let t125 = c_q6 * t100 + s_q6 * t101 + dq6 * t123;
+    let t126 = c_q6 * t101 - s_q6 * t100 - dq6 * t122;
+    let t127 = ddq6 + t99;
+    let t128 = t24 * t98;
+    let t129 = t24 * t96;
+    let t130 = t97 * t129;
+    let t131 = t96 * t129;
+    let t132 = t109 + t24 * t101 - t130;
+    let t133 = t110 + (t98 * t128 + t131);
+    let t134 = t97 * t128 + (t108 + t24 * t99);
+    let t135 = c_q6 * t133 - s_q6 * t134;
+    let t136 = s_q6 * t133 + c_q6 * t134;
+    let t137 = p.l6 * t123;
+    let t138 = p.l6 * t124;
+    let t139 = t123 * t137;
+    let t140 = t122 * t137;
+    let t141 = p.m6 * (t132 + p.l6 * t126 - t122 * t138);
+    let t142 = p.m6 * (t140 + (t136 + p.l6 * t127));
+    let t143 = p.ixx6 * t124;
+    let t144 = p.iyy6 * t122;
+    let t145 = p.izz6 * t123;
+    let t146 = t123 * t143;
+    let t147 = t122 * t143;
+    let t148 = c_q7 * t124 + s_q7 * t122;
+    let t149 = c_q7 * t122 - s_q7 * t124;
+    let t150 = dq7 + t123;
+    let t151 = c_q7 * t127 + s_q7 * t125 + dq7 * t149;
+    let t152 = c_q7 * t125 - s_q7 * t127 - dq7 * t148;
+    let t153 = ddq7 + t126;
+    let t154 = t25 * t123;
+    let t155 = t25 * t124;
+    let t156 = t123 * t154;
+    let t157 = t122 * t154;
+    let t158 = t132 + t25 * t126 - t122 * t155;
+    let t159 = t135 + (t156 + t124 * t155);
+    let t160 = t157 + (t136 + t25 * t127);
+    let t161 = c_q7 * t158 + s_q7 * t159;
+    let t162 = c_q7 * t159 - s_q7 * t158;
+    let t163 = p.l7 * t150;
+    let t164 = p.l7 * t148;
+    let t165 = t149 * t164;
+    let t166 = t148 * t164;
+    let t167 = p.m7 * (t161 + p.l7 * t153 - t165);
+    let t168 = p.m7 * (t149 * t163 + (t160 + p.l7 * t151));
+    let t169 = p.ixx7 * t148;
+    let t170 = p.iyy7 * t149;
+    let t171 = p.izz7 * t150;
+    let t172 = t149 * t171;
+    let t173 = t148 * t171;
+    let t174 = c_q8 * t149 + s_q8 * t150;
+    let t175 = c_q8 * t150 - s_q8 * t149;
+    let t176 = dq8 + t148;
+    let t177 = c_q8 * t152 + s_q8 * t153 + dq8 * t175;
+    let t178 = c_q8 * t153 - s_q8 * t152 - dq8 * t174;
+    let t179 = ddq8 + t151;
+    let t180 = t26 * t150;
+    let t181 = t26 * t148;
+    let t182 = t149 * t181;
+    let t183 = t148 * t181;
+    let t184 = t162 + (t150 * t180 + t183);
+    let t185 = t149 * t180 + (t160 + t26 * t151);
+    let t186 = c_q8 * t184 - s_q8 * t185;
+    let t187 = s_q8 * t184 + c_q8 * t185;
+    let t188 = p.l8 * t175;
+    let t189 = p.l8 * t176;
+    let t190 = t175 * t188;
+    let t191 = t174 * t188;
+    let t192 = p.m8 * (t161 + t26 * t153 - t182 + p.l8 * t178 - t174 * t189);
+    let t193 = p.m8 * (t186 + (t190 + t176 * t189));
+    let t194 = p.m8 * (t191 + (t187 + p.l8 * t179));
+    let t195 = p.ixx8 * t176;
+    let t196 = p.iyy8 * t174;
+    let t197 = p.izz8 * t175;
+    let t198 = t175 * t195;
+    let t199 = t174 * t195;
+    let t200 = p.iyy8 * t177 + (t198 - t176 * t197);
+    let t201 = p.l8 * t192 + (p.izz8 * t178 + (t176 * t196 - t199));
+    let t202 = c_q8 * t193;
+    let t203 = s_q8 * t194;
+    let t204 = s_q8 * t193;
+    let t205 = c_q8 * t194;
+    let t206 = t204 - t205;
+    let t207 = c_q8 * t200;
+    let t208 = s_q8 * t201;
+    let t209 = s_q8 * t200;
+    let t210 = c_q8 * t201;
+    let t211 = t167 + t192;
+    let t212 = p.m7 * (t162 + (t150 * t163 + t166)) + (t202 + t203);
+    let t213 = t206 - t168;
+    let t214 = p.l7 * t168 + (p.ixx7 * t151 + (t172 - t150 * t170))
+        + (p.l8 * t194 + (p.ixx8 * t179 + (t174 * t197 - t175 * t196)) - t26 * t206);
+    let t215 = p.iyy7 * t152 + (t150 * t169 - t173) + (t207 - t208);
+    let t216 = c_q7 * t211;
+    let t217 = s_q7 * t212;
+    let t218 = t216 - t217;
+    let t219 = s_q7 * t211;
+    let t220 = c_q7 * t212;
+    let t221 = c_q7 * t214;
+    let t222 = s_q7 * t215;
+    let t223 = s_q7 * t214;
+    let t224 = c_q7 * t215;
+    let t225 = t141 + t218;
+    let t226 = p.m6 * (t135 + (t139 + t124 * t138)) + (t219 + t220);
+    let t227 = t213 - t142;
+    let t228 = p.iyy6 * t125 + (t146 - t124 * t145) + (t223 + t224);
+    let t229 = p.l6 * t141 + (p.izz6 * t126 + (t124 * t144 - t147))
+        + (p.l7 * t167 + (p.izz7 * t153 + (t148 * t170 - t149 * t169))
+            + (t209 + t210 + t26 * t192) + t25 * t218);
+    let t230 = c_q6 * t226;
+    let t231 = s_q6 * t227;
+    let t232 = s_q6 * t226;
+    let t233 = c_q6 * t227;
+    let t234 = t232 + t233;
+    let t235 = c_q6 * t228;
+    let t236 = s_q6 * t229;
+    let t237 = s_q6 * t228;
+    let t238 = c_q6 * t229;
+    let t239 = t115 + t225;
+    let t240 = p.m5 * (t110 + (t98 * t111 + t114)) + (t230 - t231);
+    let t241 = t234 - t116;
+    let t242 = p.l5 * t116 + (p.ixx5 * t99 + (t120 - t98 * t118))
+        + (p.l6 * t142 + (p.ixx6 * t127 + (t122 * t145 - t123 * t144))
+            + (t221 - t222 - t25 * t213) - t24 * t234);
+    let t243 = p.iyy5 * t100 + (t98 * t117 - t121) + (t235 - t236);
+    let t244 = c_q5 * t239;
+    let t245 = s_q5 * t240;
+    let t246 = t244 - t245;
+    let t247 = s_q5 * t239;
+    let t248 = c_q5 * t240;
+    let t249 = c_q5 * t242;
+    let t250 = s_q5 * t243;
+    let t251 = s_q5 * t242;
+    let t252 = c_q5 * t243;
+    let t253 = t89 + t246;
+    let t254 = p.m4 * (t83 + (t87 + t72 * t86)) + (t247 + t248);
+    let t255 = t241 - t90;
+    let t256 = p.iyy4 * t73 + (t94 - t72 * t93) + (t251 + t252);
+    let t257 = p.l4 * t89 + (p.izz4 * t74 + (t72 * t92 - t95))
+        + (p.l5 * t115 + (p.izz5 * t101 + (t96 * t118 - t97 * t117))
+            + (t237 + t238 + t24 * t225) + t23 * t246);
+    let t258 = c_q4 * t254;
+    let t259 = s_q4 * t255;
+    let t260 = s_q4 * t254;
+    let t261 = c_q4 * t255;
+    let t262 = c_q4 * t256;
+    let t263 = s_q4 * t257;
+    let t264 = s_q4 * t256;
+    let t265 = c_q4 * t257;
+    let t266 = t64 + t253;
+    let t267 = p.m3 * (t59 + (t47 * t60 + t63)) + (t258 - t259);
+    let t268 = p.l3 * (p.m3 * (t46 * t60 + (t57 + p.l3 * t48)))
+        + (p.ixx3 * t48 + (t68 - t47 * t66))
+        + (p.l4 * t90 + (p.ixx4 * t75 + (t70 * t93 - t71 * t92))
+            + (t249 - t250 - t23 * t241) - t22 * (t260 + t261));
+    let t269 = p.iyy3 * t49 + (t47 * t65 - t69) + (t262 - t263);
+    let t270 = s_q3 * t268;
+    let t271 = c_q3 * t269;
+    let t272 = p.m2 * (p.l2 * p.l2);
+    let t273 = p.m3 * (p.l3 * p.l3);
+    let t274 = p.m4 * (p.l4 * p.l4);
+    let t275 = p.m5 * (p.l5 * p.l5);
+    let t276 = p.m6 * (p.l6 * p.l6);
+    let t277 = p.m7 * (p.l7 * p.l7);
+    let t278 = p.l8 * p.m8;
+    let t279 = p.m8 * (p.l8 * p.l8);
+    let t280 = p.ixx8 + t279;
+    let t281 = p.izz8 + t279;
+    let t282 = c_q8 * t278;
+    let t283 = s_q8 * t278;
+    let t284 = c_q8 * t281;
+    let t285 = t26 * t282;
+    let t286 = T::lit(2.0) * t285;
+    let t287 = p.m8 * (t26 * t26);
+    let t288 = p.m7 + p.m8;
+    let t289 = p.l7 * p.m7 + (t282 + p.m8 * t26);
+    let t290 = p.ixx7 + t277 + (t280 + t286 + t287);
+    let t291 = s_q7 * t289;
+    let t292 = c_q7 * t289;
+    let t293 = s_q7 * t290;
+    let t294 = t25 * t292;
+    let t295 = T::lit(2.0) * t294;
+    let t296 = t288 * (t25 * t25);
+    let t297 = p.m6 + t288;
+    let t298 = p.l6 * p.m6 + (t292 + t25 * t288);
+    let t299 = s_q6 * t283 - c_q6 * t298;
+    let t300 = s_q6 * t298 + c_q6 * t283;
+    let t301 = t24 * t299;
+    let t302 = (-T::lit(2.0)) * t301;
+    let t303 = t297 * (t24 * t24);
+    let t304 = p.m5 + t297;
+    let t305 = t299 - t24 * t297 - p.l5 * p.m5;
+    let t306 = c_q5 * t291 - s_q5 * t305;
+    let t307 = s_q5 * t291 + c_q5 * t305;
+    let t308 = t23 * t307;
+    let t309 = (-T::lit(2.0)) * t308;
+    let t310 = t304 * (t23 * t23);
+    let t311 = p.m4 + t304;
+    let t312 = t307 - t23 * t304 - p.l4 * p.m4;
+    let t313 = c_q4 * t312 + s_q4 * t300;
+    let t314 = s_q4 * t312;
+    let t315 = c_q4 * t300;
+    let t316 = t314 - t315;
+    let t317 = t22 * t313;
+    let t318 = (-T::lit(2.0)) * t317;
+    let t319 = t311 * (t22 * t22);
+    let t320 = p.m3 + t311;
+    let t321 = t313 - t22 * t311 - p.l3 * p.m3;
+    let t322 = s_q3 * t306 + c_q3 * t321;
+    let t323 = t21 * t322;
+    let t324 = (-T::lit(2.0)) * t323;
+    let t325 = t320 * (t21 * t21);
+    let t326 = s_q3 * (t315 - t314);
+    let t327 = s_q4 * t306;
+    let t328 = c_q3 * t307 + s_q3 * (c_q4 * t306);
+    let t329 = s_q5 * t300;
+    let t330 = c_q5 * t300;
+    let t331 = s_q4 * t330 + c_q4 * t299;
+    let t332 = c_q3 * t329 + s_q3 * (c_q4 * t330 - s_q4 * t299);
+    let t333 = c_q6 * t291;
+    let t334 = s_q6 * t291;
+    let t335 = c_q5 * t292 - s_q5 * t333;
+    let t336 = s_q5 * t292 + c_q5 * t333;
+    let t337 = s_q4 * t336 + c_q4 * t334;
+    let t338 = c_q3 * t335 - s_q3 * (c_q4 * t336 - s_q4 * t334);
+    let t339 = t280 + t285;
+    let t340 = s_q7 * t283;
+    let t341 = c_q7 * t283;
+    let t342 = s_q7 * t339;
+    let t343 = t25 * t340;
+    let t344 = c_q7 * t339 + t25 * t282;
+    let t345 = c_q6 * t341 + s_q6 * t282;
+    let t346 = s_q6 * t341 - c_q6 * t282;
+    let t347 = c_q6 * t342 + s_q6 * t343;
+    let t348 = t344 - t24 * t346;
+    let t349 = s_q6 * t342 - c_q6 * t343 - t24 * t340;
+    let t350 = c_q5 * t340 + s_q5 * t345;
+    let t351 = c_q5 * t345 - s_q5 * t340;
+    let t352 = s_q5 * t348 + c_q5 * t347;
+    let t353 = c_q5 * t348 - s_q5 * t347 - t23 * t346;
+    let t354 = t349 - t23 * t350;
+    let t355 = s_q4 * t351 + c_q4 * t346;
+    let t356 = c_q4 * t352 - s_q4 * t354;
+    let t357 = t353 - t22 * t355;
+    let t358 = s_q4 * t352 + c_q4 * t354 - t22 * t350;
+    let t359 = c_q3 * t350 + s_q3 * (c_q4 * t351 - s_q4 * t346);
+    let t360 = c_q3 * t357 - s_q3 * t356 - t21 * t355;
+    let t361 = s_q2 * (s_q3 * t357 + c_q3 * t356) + c_q2 * (t358 - t21 * t359)
+        - t20 * t359;
+    let t362 = p.iyy7
+        + (t286 + (s_q8 * (s_q8 * t281) + c_q8 * (c_q8 * p.iyy8) - (t285 + t285)));
+    let t363 = p.ixx6 + t276
+        + (t296 + (t295 + (c_q7 * (c_q7 * t290) + s_q7 * (s_q7 * t362))));
+    let t364 = p.ixx5 + t275 + (t303 + (t302 + t363));
+    let t365 = c_q7 * t362;
+    let t366 = t25 * t291 + (c_q7 * t293 - s_q7 * t365);
+    let t367 = s_q8 * p.iyy8;
+    let t368 = c_q8 * t367 - s_q8 * t284 - t26 * t283;
+    let t369 = s_q7 * t368;
+    let t370 = c_q6 * t366 + s_q6 * t369;
+    let t371 = t24 * t291 + t370;
+    let t372 = s_q5 * t371;
+    let t373 = c_q5 * t371;
+    let t374 = p.iyy6 + (t295 + (s_q7 * t293 + c_q7 * t365 - (t294 + t294)));
+    let t375 = c_q7 * t368;
+    let t376 = t375 - t25 * t283;
+    let t377 = s_q6 * t376;
+    let t378 = c_q6 * t376;
+    let t379 = p.izz7 + t277 + (t287 + (t286 + (c_q8 * t284 + s_q8 * t367)));
+    let t380 = p.izz6 + t276 + (t296 + (t295 + t379));
+    let t381 = p.iyy5
+        + (t302
+            + (t301 + t301
+                + (c_q6 * (c_q6 * t374 - t377) - s_q6 * (t378 - s_q6 * t380))));
+    let t382 = p.ixx4 + t274
+        + (t310 + (t309 + (c_q5 * (c_q5 * t364 - t372) - s_q5 * (t373 - s_q5 * t381))));
+    let t383 = p.ixx3 + t273 + (t319 + (t318 + t382));
+    let t384 = t373 + s_q5 * t364;
+    let t385 = t372 + c_q5 * t381;
+    let t386 = t23 * t306 + (c_q5 * t384 - s_q5 * t385);
+    let t387 = s_q6 * t366 - c_q6 * t369;
+    let t388 = t378 + s_q6 * t374;
+    let t389 = t377 + c_q6 * t380;
+    let t390 = c_q6 * t388 - s_q6 * t389 - t24 * t300;
+    let t391 = c_q5 * t387 - s_q5 * t390;
+    let t392 = c_q4 * t386 - s_q4 * t391;
+    let t393 = t22 * t306 + t392;
+    let t394 = c_q3 * t393;
+    let t395 = s_q3 * t383 + t394;
+    let t396 = s_q3 * t393;
+    let t397 = p.iyy4 + (t309 + (t308 + t308 + (s_q5 * t384 + c_q5 * t385)));
+    let t398 = s_q5 * t387 + c_q5 * t390;
+    let t399 = t398 - t23 * t300;
+    let t400 = s_q4 * t399;
+    let t401 = c_q4 * t399;
+    let t402 = p.izz5 + t275 + (t303 + (t302 + (s_q6 * t388 + c_q6 * t389)));
+    let t403 = p.izz4 + t274 + (t310 + (t309 + t402));
+    let t404 = p.iyy3
+        + (t318
+            + (t317 + t317
+                + (c_q4 * (c_q4 * t397 - t400) - s_q4 * (t401 - s_q4 * t403))));
+    let t405 = t396 + c_q3 * t404;
+    let t406 = s_q4 * t386 + c_q4 * t391;
+    let t407 = t401 + s_q4 * t397;
+    let t408 = t400 + c_q4 * t403;
+    let t409 = t22 * t316 + (c_q4 * t407 - s_q4 * t408);
+    let t410 = s_q3 * t406 + c_q3 * t409;
+    let t411 = t21 * t316 + t410;
+    let t412 = p.izz3 + t273 + (t319 + (t318 + (s_q4 * t407 + c_q4 * t408)));
+    let t413 = c_q3 * t406 - s_q3 * t409;
+    let t414 = s_q2 * (t21 * (c_q3 * t306 - s_q3 * t321) + (c_q3 * t395 - s_q3 * t405))
+        + c_q2 * t413;
+    let t415 = s_q2 * t410 + c_q2 * (t412 - t323) - t20 * t322;
+    let t416 = t382 - t317;
+    let t417 = s_q2 * (s_q3 * t416 + c_q3 * t392) + c_q2 * (t406 - t21 * t326)
+        - t20 * t326;
+    let t418 = t391 - t22 * t327;
+    let t419 = t402 - t308;
+    let t420 = c_q4 * t398 - s_q4 * t419;
+    let t421 = s_q4 * t398 + c_q4 * t419 - t22 * t307;
+    let t422 = s_q2 * (s_q3 * t418 + c_q3 * t420) + c_q2 * (t421 - t21 * t328)
+        - t20 * t328;
+    let t423 = t363 - t301;
+    let t424 = c_q5 * t423 - s_q5 * t370 - t23 * t299;
+    let t425 = t424 - t22 * t331;
+    let t426 = s_q5 * t423 + c_q5 * t370;
+    let t427 = t387 - t23 * t329;
+    let t428 = c_q4 * t426 - s_q4 * t427;
+    let t429 = s_q4 * t426 + c_q4 * t427 - t22 * t329;
+    let t430 = s_q2 * (s_q3 * t425 + c_q3 * t428) + c_q2 * (t429 - t21 * t332)
+        - t20 * t332;
+    let t431 = t294 + t379;
+    let t432 = c_q6 * t375 - s_q6 * t431;
+    let t433 = t24 * t334 + t369;
+    let t434 = c_q5 * t432 - s_q5 * t433;
+    let t435 = t24 * t292 + (s_q6 * t375 + c_q6 * t431);
+    let t436 = t23 * t335 + t435;
+    let t437 = c_q4 * t434 - s_q4 * t436;
+    let t438 = t23 * t334 + (c_q5 * t433 + s_q5 * t432);
+    let t439 = t22 * t337 + t438;
+    let t440 = t22 * t335 + (s_q4 * t434 + c_q4 * t436);
+    let t441 = t20 * t338
+        + (s_q2 * (c_q3 * t437 - s_q3 * t439) + c_q2 * (t21 * t338 + t440));
+    let t442 = c_q3 * t416 - s_q3 * t392 - t21 * t313;
+    let t443 = c_q3 * t418 - s_q3 * t420 - t21 * t327;
+    let t444 = c_q3 * t425 - s_q3 * t428 - t21 * t331;
+    let t445 = -(t21 * t337 + (c_q3 * t439 + s_q3 * t437));
+    let t446 = -t438;
+    let t447 = -t369;
+    let t448 = c_q2 * t27;
+    let t449 = s_q2 * t27;
+    let t450 = p.m2 * t28;
+    let t451 = c_q3 * t28 - s_q3 * t448;
+    let t452 = s_q3 * t28 + c_q3 * t448;
+    let t453 = p.m3 * t451;
+    let t454 = p.m3 * t449;
+    let t455 = s_q4 * t449 - c_q4 * t452;
+    let t456 = s_q4 * t452 + c_q4 * t449;
+    let t457 = p.m4 * t451;
+    let t458 = p.m4 * t456;
+    let t459 = c_q5 * t451 + s_q5 * t455;
+    let t460 = c_q5 * t455 - s_q5 * t451;
+    let t461 = p.m5 * t459;
+    let t462 = p.m5 * t456;
+    let t463 = c_q6 * t460 + s_q6 * t456;
+    let t464 = s_q6 * t460 - c_q6 * t456;
+    let t465 = p.m6 * t459;
+    let t466 = p.m6 * t464;
+    let t467 = c_q7 * t459 + s_q7 * t463;
+    let t468 = c_q7 * t463 - s_q7 * t459;
+    let t469 = p.m7 * t467;
+    let t470 = p.m7 * t464;
+    let t471 = p.m8 * t467;
+    let t472 = p.m8 * (c_q8 * t468 - s_q8 * t464);
+    let t473 = p.m8 * (s_q8 * t468 + c_q8 * t464);
+    let t474 = p.l8 * t473;
+    let t475 = p.l8 * t471;
+    let t476 = s_q8 * t472 - c_q8 * t473;
+    let t477 = s_q8 * t475;
+    let t478 = t469 + t471;
+    let t479 = p.m7 * t468 + (c_q8 * t472 + s_q8 * t473);
+    let t480 = t476 - t470;
+    let t481 = p.l7 * t470 + (t474 - t26 * t476);
+    let t482 = p.l7 * t469 + (c_q8 * t475 + t26 * t471);
+    let t483 = c_q7 * t478 - s_q7 * t479;
+    let t484 = s_q7 * t481 - c_q7 * t477;
+    let t485 = t465 + t483;
+    let t486 = p.m6 * t463 + (s_q7 * t478 + c_q7 * t479);
+    let t487 = t480 - t466;
+    let t488 = p.l6 * t466 + (c_q7 * t481 + s_q7 * t477 - t25 * t480);
+    let t489 = p.l6 * t465 + (t482 + t25 * t483);
+    let t490 = s_q6 * t486 + c_q6 * t487;
+    let t491 = c_q6 * t484 - s_q6 * t489;
+    let t492 = t461 + t485;
+    let t493 = p.m5 * t460 + (c_q6 * t486 - s_q6 * t487);
+    let t494 = t462 + t490;
+    let t495 = t488 - t24 * t490 - p.l5 * t462;
+    let t496 = p.l5 * t461 + (s_q6 * t484 + c_q6 * t489 + t24 * t485);
+    let t497 = c_q5 * t492 - s_q5 * t493;
+    let t498 = s_q5 * t495 + c_q5 * t491;
+    let t499 = t457 + t497;
+    let t500 = p.m4 * t455 + (s_q5 * t492 + c_q5 * t493);
+    let t501 = t458 + t494;
+    let t502 = c_q5 * t495 - s_q5 * t491 - t23 * t494 - p.l4 * t458;
+    let t503 = p.l4 * t457 + (t496 + t23 * t497);
+    let t504 = s_q4 * t500 + c_q4 * t501;
+    let t505 = c_q4 * t498 - s_q4 * t503;
+    let t506 = t502 - t22 * t504 - p.l3 * t454;
+    let t507 = p.l3 * t453 + (s_q4 * t498 + c_q4 * t503 + t22 * t499);
+    let t508 = c_q3 * (t453 + t499) - s_q3 * (c_q4 * t500 - s_q4 * t501 - p.m3 * t452);
+    let t509 = p.l2 * t29;
+    let t510 = p.m2 * (p.l2 * t31 + t30 * t39);
+    let t511 = p.iyy2 * t30;
+    let t512 = p.izz2 * t29;
+    let t513 = s_q3 * t30;
+    let t514 = c_q3 * t30;
+    let t515 = s_q3 * t32 + dq3 * t514;
+    let t516 = c_q3 * t32 - dq3 * t513;
+    let t517 = t21 * t29;
+    let t518 = t21 * t31 + t30 * t52;
+    let t519 = t37 + (t54 + t30 * t517);
+    let t520 = t36 + (t53 - t29 * t517);
+    let t521 = c_q3 * t518 + s_q3 * t519;
+    let t522 = s_q3 * t518 - c_q3 * t519;
+    let t523 = p.l3 * t29;
+    let t524 = p.l3 * t513;
+    let t525 = p.m3 * (t61 * t514 + t46 * t524 + (t521 + p.l3 * t31));
+    let t526 = p.m3 * (t60 * t514 - t46 * t523 + (t520 + p.l3 * t515));
+    let t527 = p.ixx3 * t513;
+    let t528 = p.iyy3 * t514;
+    let t529 = p.izz3 * t29;
+    let t530 = s_q4 * t29;
+    let t531 = c_q4 * t514 - t530;
+    let t532 = c_q4 * t29;
+    let t533 = s_q4 * t514 + t532;
+    let t534 = c_q4 * t516 - s_q4 * t31 - dq4 * t533;
+    let t535 = s_q4 * t516 + c_q4 * t31 + dq4 * t531;
+    let t536 = t22 * t29;
+    let t537 = t22 * t513;
+    let t538 = t77 * t514 + t46 * t537 + (t521 + t22 * t31);
+    let t539 = t522 + (t77 * t513 + t45 * t537 - (t29 * t76 + t47 * t536));
+    let t540 = t76 * t514 - t46 * t536 + (t520 + t22 * t515);
+    let t541 = c_q4 * t539 - s_q4 * t540;
+    let t542 = s_q4 * t539 + c_q4 * t540;
+    let t543 = p.l4 * t533;
+    let t544 = p.l4 * t513;
+    let t545 = p.m4 * (t86 * t531 + t70 * t544 + (t538 + p.l4 * t535));
+    let t546 = p.m4 * (t85 * t531 - t70 * t543 + (t542 + p.l4 * t515));
+    let t547 = p.ixx4 * t513;
+    let t548 = p.iyy4 * t531;
+    let t549 = p.izz4 * t533;
+    let t550 = c_q5 * t513 + s_q5 * t531;
+    let t551 = c_q5 * t531 - s_q5 * t513;
+    let t552 = c_q5 * t515 + s_q5 * t534 + dq5 * t551;
+    let t553 = c_q5 * t534 - s_q5 * t515 - dq5 * t550;
+    let t554 = t23 * t533;
+    let t555 = t23 * t513;
+    let t556 = t103 * t531 + t70 * t555 + (t538 + t23 * t535);
+    let t557 = t541 + (t103 * t513 + t72 * t555 - (t102 * t533 + t71 * t554));
+    let t558 = t102 * t531 - t70 * t554 + (t542 + t23 * t515);
+    let t559 = s_q5 * t557 - c_q5 * t556;
+    let t560 = s_q5 * t556 + c_q5 * t557;
+    let t561 = p.l5 * t533;
+    let t562 = p.l5 * t550;
+    let t563 = p.m5 * (t559 - p.l5 * t535 - (t112 * t551 + t97 * t562));
+    let t564 = p.m5 * (t111 * t551 - t97 * t561 + (t558 + p.l5 * t552));
+    let t565 = p.ixx5 * t550;
+    let t566 = p.iyy5 * t551;
+    let t567 = p.izz5 * t533;
+    let t568 = c_q6 * t551 - s_q6 * t533;
+    let t569 = s_q6 * t551 + c_q6 * t533;
+    let t570 = c_q6 * t553 - s_q6 * t535 - dq6 * t569;
+    let t571 = s_q6 * t553 + c_q6 * t535 + dq6 * t568;
+    let t572 = t24 * t533;
+    let t573 = t24 * t550;
+    let t574 = t559 - t24 * t535 - (t129 * t551 + t97 * t573);
+    let t575 = t560 + (t129 * t550 + t96 * t573 - (t128 * t533 + t98 * t572));
+    let t576 = t128 * t551 - t97 * t572 + (t558 + t24 * t552);
+    let t577 = c_q6 * t575 - s_q6 * t576;
+    let t578 = s_q6 * t575 + c_q6 * t576;
+    let t579 = p.l6 * t569;
+    let t580 = p.l6 * t550;
+    let t581 = p.m6 * (t574 - p.l6 * t571 - (t138 * t568 + t122 * t580));
+    let t582 = p.m6 * (t137 * t568 - t122 * t579 + (t578 + p.l6 * t552));
+    let t583 = p.ixx6 * t550;
+    let t584 = p.iyy6 * t568;
+    let t585 = p.izz6 * t569;
+    let t586 = c_q7 * t550 + s_q7 * t568;
+    let t587 = c_q7 * t568 - s_q7 * t550;
+    let t588 = c_q7 * t552 + s_q7 * t570 + dq7 * t587;
+    let t589 = c_q7 * t570 - s_q7 * t552 - dq7 * t586;
+    let t590 = t25 * t569;
+    let t591 = t25 * t550;
+    let t592 = t574 - t25 * t571 - (t155 * t568 + t122 * t591);
+    let t593 = t577 + (t155 * t550 + t124 * t591 - (t154 * t569 + t123 * t590));
+    let t594 = t154 * t568 - t122 * t590 + (t578 + t25 * t552);
+    let t595 = c_q7 * t592 + s_q7 * t593;
+    let t596 = c_q7 * t593 - s_q7 * t592;
+    let t597 = p.l7 * t569;
+    let t598 = p.l7 * t586;
+    let t599 = p.m7 * (t595 - p.l7 * t571 - (t164 * t587 + t149 * t598));
+    let t600 = p.m7 * (t163 * t587 - t149 * t597 + (t594 + p.l7 * t588));
+    let t601 = p.ixx7 * t586;
+    let t602 = p.iyy7 * t587;
+    let t603 = p.izz7 * t569;
+    let t604 = c_q8 * t587 - s_q8 * t569;
+    let t605 = s_q8 * t587 + c_q8 * t569;
+    let t606 = s_q8 * t589 + c_q8 * t571 + dq8 * t604;
+    let t607 = t26 * t569;
+    let t608 = t26 * t586;
+    let t609 = t596 + (t181 * t586 + t148 * t608 - (t180 * t569 + t150 * t607));
+    let t610 = t180 * t587 - t149 * t607 + (t594 + t26 * t588);
+    let t611 = p.l8 * t605;
+    let t612 = p.l8 * t586;
+    let t613 = p.m8
+        * (t595 - t26 * t571 - (t181 * t587 + t149 * t608) - p.l8 * t606
+            - (t189 * t604 + t174 * t612));
+    let t614 = p.m8
+        * (c_q8 * t609 - s_q8 * t610
+            + (t189 * t586 + t176 * t612 - (t188 * t605 + t175 * t611)));
+    let t615 = p.m8
+        * (t188 * t604 - t174 * t611 + (s_q8 * t609 + c_q8 * t610 + p.l8 * t588));
+    let t616 = p.ixx8 * t586;
+    let t617 = p.iyy8 * t604;
+    let t618 = p.izz8 * t605;
+    let t619 = p.iyy8 * (c_q8 * t589 - s_q8 * t571 - dq8 * t605)
+        + (t175 * t616 - t195 * t605 - (t197 * t586 - t176 * t618));
+    let t620 = p.l8 * t615
+        + (p.ixx8 * t588 + (t197 * t604 - t174 * t618 - (t175 * t617 - t196 * t605)));
+    let t621 = p.l8 * t613
+        + (t196 * t586 + t176 * t617 - (t195 * t604 + t174 * t616) - p.izz8 * t606);
+    let t622 = s_q8 * t614 - c_q8 * t615;
+    let t623 = t599 + t613;
+    let t624 = p.m7 * (t596 + (t164 * t586 + t148 * t598 - (t163 * t569 + t150 * t597)))
+        + (c_q8 * t614 + s_q8 * t615);
+    let t625 = t622 - t600;
+    let t626 = p.l7 * t600
+        + (p.ixx7 * t588 + (t171 * t587 - t149 * t603 - (t150 * t602 - t170 * t569)))
+        + (t620 - t26 * t622);
+    let t627 = p.iyy7 * t589 + (t150 * t601 - t169 * t569 - (t171 * t586 - t148 * t603))
+        + (c_q8 * t619 - s_q8 * t621);
+    let t628 = p.l7 * t599
+        + (t170 * t586 + t148 * t602 - (t169 * t587 + t149 * t601) - p.izz7 * t571)
+        + (s_q8 * t619 + c_q8 * t621 + t26 * t613);
+    let t629 = c_q7 * t623 - s_q7 * t624;
+    let t630 = t581 + t629;
+    let t631 = p.m6 * (t577 + (t138 * t550 + t124 * t580 - (t137 * t569 + t123 * t579)))
+        + (s_q7 * t623 + c_q7 * t624);
+    let t632 = t625 - t582;
+    let t633 = p.l6 * t582
+        + (p.ixx6 * t552 + (t145 * t568 - t122 * t585 - (t123 * t584 - t144 * t569)))
+        + (c_q7 * t626 - s_q7 * t627 - t25 * t625);
+    let t634 = p.iyy6 * t570 + (t123 * t583 - t143 * t569 - (t145 * t550 - t124 * t585))
+        + (s_q7 * t626 + c_q7 * t627);
+    let t635 = p.l6 * t581
+        + (t144 * t550 + t124 * t584 - (t143 * t568 + t122 * t583) - p.izz6 * t571)
+        + (t628 + t25 * t629);
+    let t636 = s_q6 * t631 + c_q6 * t632;
+    let t637 = t563 + t630;
+    let t638 = p.m5 * (t560 + (t112 * t550 + t96 * t562 - (t111 * t533 + t98 * t561)))
+        + (c_q6 * t631 - s_q6 * t632);
+    let t639 = t636 - t564;
+    let t640 = p.l5 * t564
+        + (p.ixx5 * t552 + (t119 * t551 - t97 * t567 - (t98 * t566 - t118 * t533)))
+        + (t633 - t24 * t636);
+    let t641 = p.iyy5 * t553 + (t98 * t565 - t117 * t533 - (t119 * t550 - t96 * t567))
+        + (c_q6 * t634 - s_q6 * t635);
+    let t642 = p.l5 * t563
+        + (t118 * t550 + t96 * t566 - (t117 * t551 + t97 * t565) - p.izz5 * t535)
+        + (s_q6 * t634 + c_q6 * t635 + t24 * t630);
+    let t643 = c_q5 * t637 - s_q5 * t638;
+    let t644 = t643 - t545;
+    let t645 = p.m4 * (t541 + (t86 * t513 + t72 * t544 - (t85 * t533 + t71 * t543)))
+        + (s_q5 * t637 + c_q5 * t638);
+    let t646 = t639 - t546;
+    let t647 = p.l4 * t546
+        + (p.ixx4 * t515 + (t93 * t531 - t70 * t549 - (t71 * t548 - t92 * t533)))
+        + (c_q5 * t640 - s_q5 * t641 - t23 * t639);
+    let t648 = p.iyy4 * t534 + (t71 * t547 - t91 * t533 - (t93 * t513 - t72 * t549))
+        + (s_q5 * t640 + c_q5 * t641);
+    let t649 = t92 * t513 + t72 * t548 - (t91 * t531 + t70 * t547) - p.izz4 * t535
+        - p.l4 * t545 + (t642 + t23 * t643);
+    let t650 = s_q4 * t645 + c_q4 * t646;
+    let t651 = p.l3 * t526
+        + (p.ixx3 * t515 + (t67 * t514 - t46 * t529 - (t47 * t528 - t29 * t66)))
+        + (t647 - t22 * t650);
+    let t652 = p.iyy3 * t516 + (t47 * t527 - t29 * t65 - (t67 * t513 - t45 * t529))
+        + (c_q4 * t648 - s_q4 * t649);
+    let t653 = t66 * t513 + t45 * t528 - (t65 * t514 + t46 * t527) - p.izz3 * t31
+        - p.l3 * t525 + (s_q4 * t648 + c_q4 * t649 + t22 * t644);
+    let t654 = c_q3 * (t644 - t525)
+        - s_q3
+            * (p.m3 * (t522 + (t61 * t513 + t45 * t524 - (t29 * t60 + t47 * t523)))
+                + (c_q4 * t645 - s_q4 * t646));
+    let t655 = p.l3 * t46;
+    let t656 = p.m3 * (t59 - (t46 * t655 - t63));
+    let t657 = p.m3 * (p.l3 * t49 - t45 * t60);
+    let t658 = p.ixx3 * t46;
+    let t659 = p.iyy3 * t45;
+    let t660 = c_q4 * t45;
+    let t661 = s_q4 * t45;
+    let t662 = dq4 * t661 - c_q4 * t48;
+    let t663 = s_q4 * t48 + dq4 * t660;
+    let t664 = t22 * t46;
+    let t665 = t59 - (t46 * t664 - t79);
+    let t666 = t78 + t45 * t664 - t58;
+    let t667 = t22 * t49 - t45 * t76;
+    let t668 = c_q4 * t666 - s_q4 * t667;
+    let t669 = s_q4 * t666 + c_q4 * t667;
+    let t670 = p.l4 * t661;
+    let t671 = p.l4 * t46;
+    let t672 = p.m4 * (t665 + p.l4 * t663 - (t70 * t671 - t86 * t660));
+    let t673 = p.m4 * (t70 * t670 - t85 * t660 + (t669 + p.l4 * t49));
+    let t674 = p.ixx4 * t46;
+    let t675 = p.iyy4 * t660;
+    let t676 = p.izz4 * t661;
+    let t677 = c_q5 * t46;
+    let t678 = t677 - s_q5 * t660;
+    let t679 = s_q5 * t46;
+    let t680 = t679 + c_q5 * t660;
+    let t681 = c_q5 * t49 + s_q5 * t662 - dq5 * t680;
+    let t682 = c_q5 * t662 - s_q5 * t49 - dq5 * t678;
+    let t683 = t23 * t661;
+    let t684 = t23 * t46;
+    let t685 = t665 + t23 * t663 - (t70 * t684 - t103 * t660);
+    let t686 = t668 + (t102 * t661 + t71 * t683 + (t46 * t103 + t72 * t684));
+    let t687 = t70 * t683 - t102 * t660 + (t669 + t23 * t49);
+    let t688 = c_q5 * t685 + s_q5 * t686;
+    let t689 = c_q5 * t686 - s_q5 * t685;
+    let t690 = p.l5 * t661;
+    let t691 = p.l5 * t678;
+    let t692 = p.m5 * (t688 + p.l5 * t663 - (t97 * t691 - t112 * t680));
+    let t693 = p.m5 * (t97 * t690 - t111 * t680 + (t687 + p.l5 * t681));
+    let t694 = p.ixx5 * t678;
+    let t695 = p.iyy5 * t680;
+    let t696 = p.izz5 * t661;
+    let t697 = s_q6 * t661 - c_q6 * t680;
+    let t698 = s_q6 * t680 + c_q6 * t661;
+    let t699 = c_q6 * t682 + s_q6 * t663 + dq6 * t698;
+    let t700 = c_q6 * t663 - s_q6 * t682 - dq6 * t697;
+    let t701 = t24 * t661;
+    let t702 = t24 * t678;
+    let t703 = t688 + t24 * t663 - (t97 * t702 - t129 * t680);
+    let t704 = t689 + (t128 * t661 + t98 * t701 + (t129 * t678 + t96 * t702));
+    let t705 = t97 * t701 - t128 * t680 + (t687 + t24 * t681);
+    let t706 = c_q6 * t704 - s_q6 * t705;
+    let t707 = s_q6 * t704 + c_q6 * t705;
+    let t708 = p.l6 * t698;
+    let t709 = p.l6 * t678;
+    let t710 = p.m6 * (t703 + p.l6 * t700 - (t138 * t697 + t122 * t709));
+    let t711 = p.m6 * (t137 * t697 + t122 * t708 + (t707 + p.l6 * t681));
+    let t712 = p.ixx6 * t678;
+    let t713 = p.iyy6 * t697;
+    let t714 = p.izz6 * t698;
+    let t715 = c_q7 * t678 + s_q7 * t697;
+    let t716 = c_q7 * t697 - s_q7 * t678;
+    let t717 = c_q7 * t681 + s_q7 * t699 + dq7 * t716;
+    let t718 = c_q7 * t699 - s_q7 * t681 - dq7 * t715;
+    let t719 = t25 * t698;
+    let t720 = t25 * t678;
+    let t721 = t703 + t25 * t700 - (t155 * t697 + t122 * t720);
+    let t722 = t706 + (t154 * t698 + t123 * t719 + (t155 * t678 + t124 * t720));
+    let t723 = t154 * t697 + t122 * t719 + (t707 + t25 * t681);
+    let t724 = c_q7 * t721 + s_q7 * t722;
+    let t725 = c_q7 * t722 - s_q7 * t721;
+    let t726 = p.l7 * t698;
+    let t727 = p.l7 * t715;
+    let t728 = p.m7 * (t724 + p.l7 * t700 - (t164 * t716 + t149 * t727));
+    let t729 = p.m7 * (t163 * t716 + t149 * t726 + (t723 + p.l7 * t717));
+    let t730 = p.ixx7 * t715;
+    let t731 = p.iyy7 * t716;
+    let t732 = p.izz7 * t698;
+    let t733 = c_q8 * t716 + s_q8 * t698;
+    let t734 = c_q8 * t698 - s_q8 * t716;
+    let t735 = c_q8 * t700 - s_q8 * t718 - dq8 * t733;
+    let t736 = t26 * t698;
+    let t737 = t26 * t715;
+    let t738 = t725 + (t180 * t698 + t150 * t736 + (t181 * t715 + t148 * t737));
+    let t739 = t180 * t716 + t149 * t736 + (t723 + t26 * t717);
+    let t740 = p.l8 * t734;
+    let t741 = p.l8 * t715;
+    let t742 = p.m8
+        * (t724 + t26 * t700 - (t181 * t716 + t149 * t737) + p.l8 * t735
+            - (t189 * t733 + t174 * t741));
+    let t743 = p.m8
+        * (c_q8 * t738 - s_q8 * t739
+            + (t188 * t734 + t175 * t740 + (t189 * t715 + t176 * t741)));
+    let t744 = p.m8
+        * (t188 * t733 + t174 * t740 + (s_q8 * t738 + c_q8 * t739 + p.l8 * t717));
+    let t745 = p.ixx8 * t715;
+    let t746 = p.iyy8 * t733;
+    let t747 = p.izz8 * t734;
+    let t748 = p.iyy8 * (c_q8 * t718 + s_q8 * t700 + dq8 * t734)
+        + (t195 * t734 + t175 * t745 - (t197 * t715 + t176 * t747));
+    let t749 = p.l8 * t744
+        + (p.ixx8 * t717 + (t197 * t733 + t174 * t747 - (t196 * t734 + t175 * t746)));
+    let t750 = p.l8 * t742
+        + (p.izz8 * t735 + (t196 * t715 + t176 * t746 - (t195 * t733 + t174 * t745)));
+    let t751 = s_q8 * t743 - c_q8 * t744;
+    let t752 = t728 + t742;
+    let t753 = p.m7 * (t725 + (t163 * t698 + t150 * t726 + (t164 * t715 + t148 * t727)))
+        + (c_q8 * t743 + s_q8 * t744);
+    let t754 = t751 - t729;
+    let t755 = p.l7 * t729
+        + (p.ixx7 * t717 + (t171 * t716 + t149 * t732 - (t170 * t698 + t150 * t731)))
+        + (t749 - t26 * t751);
+    let t756 = p.iyy7 * t718 + (t169 * t698 + t150 * t730 - (t171 * t715 + t148 * t732))
+        + (c_q8 * t748 - s_q8 * t750);
+    let t757 = p.l7 * t728
+        + (p.izz7 * t700 + (t170 * t715 + t148 * t731 - (t169 * t716 + t149 * t730)))
+        + (s_q8 * t748 + c_q8 * t750 + t26 * t742);
+    let t758 = c_q7 * t752 - s_q7 * t753;
+    let t759 = t710 + t758;
+    let t760 = p.m6 * (t706 + (t137 * t698 + t123 * t708 + (t138 * t678 + t124 * t709)))
+        + (s_q7 * t752 + c_q7 * t753);
+    let t761 = t754 - t711;
+    let t762 = p.l6 * t711
+        + (p.ixx6 * t681 + (t145 * t697 + t122 * t714 - (t144 * t698 + t123 * t713)))
+        + (c_q7 * t755 - s_q7 * t756 - t25 * t754);
+    let t763 = p.iyy6 * t699 + (t143 * t698 + t123 * t712 - (t145 * t678 + t124 * t714))
+        + (s_q7 * t755 + c_q7 * t756);
+    let t764 = p.l6 * t710
+        + (p.izz6 * t700 + (t144 * t678 + t124 * t713 - (t143 * t697 + t122 * t712)))
+        + (t757 + t25 * t758);
+    let t765 = s_q6 * t760 + c_q6 * t761;
+    let t766 = t692 + t759;
+    let t767 = p.m5 * (t689 + (t111 * t661 + t98 * t690 + (t112 * t678 + t96 * t691)))
+        + (c_q6 * t760 - s_q6 * t761);
+    let t768 = t765 - t693;
+    let t769 = p.l5 * t693
+        + (p.ixx5 * t681 + (t97 * t696 - t119 * t680 - (t118 * t661 - t98 * t695)))
+        + (t762 - t24 * t765);
+    let t770 = p.iyy5 * t682 + (t117 * t661 + t98 * t694 - (t119 * t678 + t96 * t696))
+        + (c_q6 * t763 - s_q6 * t764);
+    let t771 = p.l5 * t692
+        + (p.izz5 * t663 + (t118 * t678 - t96 * t695 - (t97 * t694 - t117 * t680)))
+        + (s_q6 * t763 + c_q6 * t764 + t24 * t759);
+    let t772 = c_q5 * t766 - s_q5 * t767;
+    let t773 = t672 + t772;
+    let t774 = p.m4 * (t668 + (t85 * t661 + t71 * t670 + (t46 * t86 + t72 * t671)))
+        + (s_q5 * t766 + c_q5 * t767);
+    let t775 = t768 - t673;
+    let t776 = p.l4 * t673
+        + (p.ixx4 * t49 + (t70 * t676 - t93 * t660 - (t92 * t661 - t71 * t675)))
+        + (c_q5 * t769 - s_q5 * t770 - t23 * t768);
+    let t777 = p.iyy4 * t662 + (t91 * t661 + t71 * t674 - (t46 * t93 + t72 * t676))
+        + (s_q5 * t769 + c_q5 * t770);
+    let t778 = p.l4 * t672
+        + (p.izz4 * t663 + (t46 * t92 - t72 * t675 - (t70 * t674 - t91 * t660)))
+        + (t771 + t23 * t772);
+    let t779 = s_q4 * t774 + c_q4 * t775;
+    let t780 = p.l3 * t657 + (p.ixx3 * t49 + (t47 * t659 - t69)) + (t776 - t22 * t779);
+    let t781 = t47 * t658 - t68 - p.iyy3 * t48 + (c_q4 * t777 - s_q4 * t778);
+    let t782 = t46 * t66 - t45 * t659 - (t46 * t658 - t45 * t65) + p.l3 * t656
+        + (s_q4 * t777 + c_q4 * t778 + t22 * t773);
+    let t783 = c_q3 * (t656 + t773) - s_q3 * t266
+        - (c_q3 * t267
+            + s_q3 * (p.m3 * (t62 + t45 * t655 - t58) + (c_q4 * t774 - s_q4 * t775)));
+    let t784 = p.l4 * t70;
+    let t785 = p.m4 * (p.l4 * t73 + t71 * t86);
+    let t786 = p.m4 * (t83 + (t87 - t70 * t784));
+    let t787 = p.iyy4 * t71;
+    let t788 = p.izz4 * t70;
+    let t789 = s_q5 * t71;
+    let t790 = c_q5 * t71;
+    let t791 = s_q5 * t74 + dq5 * t790;
+    let t792 = c_q5 * t74 - dq5 * t789;
+    let t793 = t23 * t70;
+    let t794 = t23 * t73 + t71 * t103;
+    let t795 = t84 + (t105 + t71 * t793);
+    let t796 = t83 + (t104 - t70 * t793);
+    let t797 = c_q5 * t794 + s_q5 * t795;
+    let t798 = s_q5 * t794 - c_q5 * t795;
+    let t799 = p.l5 * t70;
+    let t800 = p.l5 * t789;
+    let t801 = p.m5 * (t112 * t790 + t97 * t800 + (t797 + p.l5 * t73));
+    let t802 = p.m5 * (t111 * t790 - t97 * t799 + (t796 + p.l5 * t791));
+    let t803 = p.ixx5 * t789;
+    let t804 = p.iyy5 * t790;
+    let t805 = p.izz5 * t70;
+    let t806 = s_q6 * t70;
+    let t807 = c_q6 * t790 - t806;
+    let t808 = c_q6 * t70;
+    let t809 = s_q6 * t790 + t808;
+    let t810 = c_q6 * t792 - s_q6 * t73 - dq6 * t809;
+    let t811 = s_q6 * t792 + c_q6 * t73 + dq6 * t807;
+    let t812 = t24 * t70;
+    let t813 = t24 * t789;
+    let t814 = t129 * t790 + t97 * t813 + (t797 + t24 * t73);
+    let t815 = t798 + (t129 * t789 + t96 * t813 - (t70 * t128 + t98 * t812));
+    let t816 = t128 * t790 - t97 * t812 + (t796 + t24 * t791);
+    let t817 = c_q6 * t815 - s_q6 * t816;
+    let t818 = s_q6 * t815 + c_q6 * t816;
+    let t819 = p.l6 * t809;
+    let t820 = p.l6 * t789;
+    let t821 = p.m6 * (t138 * t807 + t122 * t820 + (t814 + p.l6 * t811));
+    let t822 = p.m6 * (t137 * t807 - t122 * t819 + (t818 + p.l6 * t791));
+    let t823 = p.ixx6 * t789;
+    let t824 = p.iyy6 * t807;
+    let t825 = p.izz6 * t809;
+    let t826 = c_q7 * t789 + s_q7 * t807;
+    let t827 = c_q7 * t807 - s_q7 * t789;
+    let t828 = c_q7 * t791 + s_q7 * t810 + dq7 * t827;
+    let t829 = c_q7 * t810 - s_q7 * t791 - dq7 * t826;
+    let t830 = t25 * t809;
+    let t831 = t25 * t789;
+    let t832 = t155 * t807 + t122 * t831 + (t814 + t25 * t811);
+    let t833 = t817 + (t155 * t789 + t124 * t831 - (t154 * t809 + t123 * t830));
+    let t834 = t154 * t807 - t122 * t830 + (t818 + t25 * t791);
+    let t835 = s_q7 * t833 - c_q7 * t832;
+    let t836 = s_q7 * t832 + c_q7 * t833;
+    let t837 = p.l7 * t809;
+    let t838 = p.l7 * t826;
+    let t839 = p.m7 * (t835 - p.l7 * t811 - (t164 * t827 + t149 * t838));
+    let t840 = p.m7 * (t163 * t827 - t149 * t837 + (t834 + p.l7 * t828));
+    let t841 = p.ixx7 * t826;
+    let t842 = p.iyy7 * t827;
+    let t843 = p.izz7 * t809;
+    let t844 = c_q8 * t827 - s_q8 * t809;
+    let t845 = s_q8 * t827 + c_q8 * t809;
+    let t846 = s_q8 * t829 + c_q8 * t811 + dq8 * t844;
+    let t847 = t26 * t809;
+    let t848 = t26 * t826;
+    let t849 = t836 + (t181 * t826 + t148 * t848 - (t180 * t809 + t150 * t847));
+    let t850 = t180 * t827 - t149 * t847 + (t834 + t26 * t828);
+    let t851 = p.l8 * t845;
+    let t852 = p.l8 * t826;
+    let t853 = p.m8
+        * (t835 - t26 * t811 - (t181 * t827 + t149 * t848) - p.l8 * t846
+            - (t189 * t844 + t174 * t852));
+    let t854 = p.m8
+        * (c_q8 * t849 - s_q8 * t850
+            + (t189 * t826 + t176 * t852 - (t188 * t845 + t175 * t851)));
+    let t855 = p.m8
+        * (t188 * t844 - t174 * t851 + (s_q8 * t849 + c_q8 * t850 + p.l8 * t828));
+    let t856 = p.ixx8 * t826;
+    let t857 = p.iyy8 * t844;
+    let t858 = p.izz8 * t845;
+    let t859 = p.iyy8 * (c_q8 * t829 - s_q8 * t811 - dq8 * t845)
+        + (t175 * t856 - t195 * t845 - (t197 * t826 - t176 * t858));
+    let t860 = p.l8 * t855
+        + (p.ixx8 * t828 + (t197 * t844 - t174 * t858 - (t175 * t857 - t196 * t845)));
+    let t861 = p.l8 * t853
+        + (t196 * t826 + t176 * t857 - (t195 * t844 + t174 * t856) - p.izz8 * t846);
+    let t862 = s_q8 * t854 - c_q8 * t855;
+    let t863 = t839 + t853;
+    let t864 = p.m7 * (t836 + (t164 * t826 + t148 * t838 - (t163 * t809 + t150 * t837)))
+        + (c_q8 * t854 + s_q8 * t855);
+    let t865 = t862 - t840;
+    let t866 = p.l7 * t840
+        + (p.ixx7 * t828 + (t171 * t827 - t149 * t843 - (t150 * t842 - t170 * t809)))
+        + (t860 - t26 * t862);
+    let t867 = p.iyy7 * t829 + (t150 * t841 - t169 * t809 - (t171 * t826 - t148 * t843))
+        + (c_q8 * t859 - s_q8 * t861);
+    let t868 = p.l7 * t839
+        + (t170 * t826 + t148 * t842 - (t169 * t827 + t149 * t841) - p.izz7 * t811)
+        + (s_q8 * t859 + c_q8 * t861 + t26 * t853);
+    let t869 = c_q7 * t863 - s_q7 * t864;
+    let t870 = t869 - t821;
+    let t871 = p.m6 * (t817 + (t138 * t789 + t124 * t820 - (t137 * t809 + t123 * t819)))
+        + (s_q7 * t863 + c_q7 * t864);
+    let t872 = t865 - t822;
+    let t873 = p.l6 * t822
+        + (p.ixx6 * t791 + (t145 * t807 - t122 * t825 - (t123 * t824 - t144 * t809)))
+        + (c_q7 * t866 - s_q7 * t867 - t25 * t865);
+    let t874 = p.iyy6 * t810 + (t123 * t823 - t143 * t809 - (t145 * t789 - t124 * t825))
+        + (s_q7 * t866 + c_q7 * t867);
+    let t875 = t144 * t789 + t124 * t824 - (t143 * t807 + t122 * t823) - p.izz6 * t811
+        - p.l6 * t821 + (t868 + t25 * t869);
+    let t876 = s_q6 * t871 + c_q6 * t872;
+    let t877 = t870 - t801;
+    let t878 = p.m5 * (t798 + (t112 * t789 + t96 * t800 - (t70 * t111 + t98 * t799)))
+        + (c_q6 * t871 - s_q6 * t872);
+    let t879 = t876 - t802;
+    let t880 = p.l5 * t802
+        + (p.ixx5 * t791 + (t119 * t790 - t97 * t805 - (t98 * t804 - t70 * t118)))
+        + (t873 - t24 * t876);
+    let t881 = p.iyy5 * t792 + (t98 * t803 - t70 * t117 - (t119 * t789 - t96 * t805))
+        + (c_q6 * t874 - s_q6 * t875);
+    let t882 = t118 * t789 + t96 * t804 - (t117 * t790 + t97 * t803) - p.izz5 * t73
+        - p.l5 * t801 + (s_q6 * t874 + c_q6 * t875 + t24 * t870);
+    let t883 = c_q5 * t877 - s_q5 * t878;
+    let t884 = t883 - t785;
+    let t885 = s_q5 * t877 + c_q5 * t878 - p.m4 * (t84 + (t88 + t71 * t784));
+    let t886 = t879 - t786;
+    let t887 = t71 * t93 - t70 * t788 - (t71 * t787 - t70 * t92) + p.l4 * t786
+        + (c_q5 * t880 - s_q5 * t881 - t23 * t879);
+    let t888 = p.iyy4 * t74 + (t72 * t788 - t95) + (s_q5 * t880 + c_q5 * t881);
+    let t889 = t72 * t787 - t94 - p.izz4 * t73 - p.l4 * t785 + (t882 + t23 * t883);
+    let t890 = t258 + s_q4 * t885 + (c_q4 * t886 - t259);
+    let t891 = c_q4 * t888 - t264 - (t265 + s_q4 * t889);
+    let t892 = t887 - t22 * t890;
+    let t893 = t262 + s_q4 * t888 + (c_q4 * t889 - t263) + t22 * t884;
+    let t894 = c_q3 * t884 - s_q3 * (c_q4 * t885 - t260 - (t261 + s_q4 * t886));
+    let t895 = p.l5 * t97;
+    let t896 = p.m5 * (t110 - (t97 * t895 - t114));
+    let t897 = p.m5 * (p.l5 * t100 - t96 * t111);
+    let t898 = p.ixx5 * t97;
+    let t899 = p.iyy5 * t96;
+    let t900 = c_q6 * t96;
+    let t901 = s_q6 * t96;
+    let t902 = dq6 * t901 - c_q6 * t99;
+    let t903 = s_q6 * t99 + dq6 * t900;
+    let t904 = t24 * t97;
+    let t905 = t110 - (t97 * t904 - t131);
+    let t906 = t130 + t96 * t904 - t109;
+    let t907 = t24 * t100 - t96 * t128;
+    let t908 = c_q6 * t906 - s_q6 * t907;
+    let t909 = s_q6 * t906 + c_q6 * t907;
+    let t910 = p.l6 * t901;
+    let t911 = p.l6 * t97;
+    let t912 = p.m6 * (t905 + p.l6 * t903 - (t122 * t911 - t138 * t900));
+    let t913 = p.m6 * (t122 * t910 - t137 * t900 + (t909 + p.l6 * t100));
+    let t914 = p.ixx6 * t97;
+    let t915 = p.iyy6 * t900;
+    let t916 = p.izz6 * t901;
+    let t917 = c_q7 * t97;
+    let t918 = t917 - s_q7 * t900;
+    let t919 = s_q7 * t97;
+    let t920 = t919 + c_q7 * t900;
+    let t921 = c_q7 * t100 + s_q7 * t902 - dq7 * t920;
+    let t922 = c_q7 * t902 - s_q7 * t100 - dq7 * t918;
+    let t923 = t25 * t901;
+    let t924 = t25 * t97;
+    let t925 = t905 + t25 * t903 - (t122 * t924 - t155 * t900);
+    let t926 = t908 + (t154 * t901 + t123 * t923 + (t97 * t155 + t124 * t924));
+    let t927 = t122 * t923 - t154 * t900 + (t909 + t25 * t100);
+    let t928 = c_q7 * t925 + s_q7 * t926;
+    let t929 = c_q7 * t926 - s_q7 * t925;
+    let t930 = p.l7 * t901;
+    let t931 = p.l7 * t918;
+    let t932 = p.m7 * (t928 + p.l7 * t903 - (t149 * t931 - t164 * t920));
+    let t933 = p.m7 * (t149 * t930 - t163 * t920 + (t927 + p.l7 * t921));
+    let t934 = p.ixx7 * t918;
+    let t935 = p.iyy7 * t920;
+    let t936 = p.izz7 * t901;
+    let t937 = s_q8 * t901 - c_q8 * t920;
+    let t938 = s_q8 * t920 + c_q8 * t901;
+    let t939 = c_q8 * t903 - s_q8 * t922 - dq8 * t937;
+    let t940 = t26 * t901;
+    let t941 = t26 * t918;
+    let t942 = t929 + (t180 * t901 + t150 * t940 + (t181 * t918 + t148 * t941));
+    let t943 = t149 * t940 - t180 * t920 + (t927 + t26 * t921);
+    let t944 = p.l8 * t938;
+    let t945 = p.l8 * t918;
+    let t946 = p.m8
+        * (t928 + t26 * t903 - (t149 * t941 - t181 * t920) + p.l8 * t939
+            - (t189 * t937 + t174 * t945));
+    let t947 = p.m8
+        * (c_q8 * t942 - s_q8 * t943
+            + (t188 * t938 + t175 * t944 + (t189 * t918 + t176 * t945)));
+    let t948 = p.m8
+        * (t188 * t937 + t174 * t944 + (s_q8 * t942 + c_q8 * t943 + p.l8 * t921));
+    let t949 = p.ixx8 * t918;
+    let t950 = p.iyy8 * t937;
+    let t951 = p.izz8 * t938;
+    let t952 = p.iyy8 * (c_q8 * t922 + s_q8 * t903 + dq8 * t938)
+        + (t195 * t938 + t175 * t949 - (t197 * t918 + t176 * t951));
+    let t953 = p.l8 * t948
+        + (p.ixx8 * t921 + (t197 * t937 + t174 * t951 - (t196 * t938 + t175 * t950)));
+    let t954 = p.l8 * t946
+        + (p.izz8 * t939 + (t196 * t918 + t176 * t950 - (t195 * t937 + t174 * t949)));
+    let t955 = s_q8 * t947 - c_q8 * t948;
+    let t956 = t932 + t946;
+    let t957 = p.m7 * (t929 + (t163 * t901 + t150 * t930 + (t164 * t918 + t148 * t931)))
+        + (c_q8 * t947 + s_q8 * t948);
+    let t958 = t955 - t933;
+    let t959 = p.l7 * t933
+        + (p.ixx7 * t921 + (t149 * t936 - t171 * t920 - (t170 * t901 - t150 * t935)))
+        + (t953 - t26 * t955);
+    let t960 = p.iyy7 * t922 + (t169 * t901 + t150 * t934 - (t171 * t918 + t148 * t936))
+        + (c_q8 * t952 - s_q8 * t954);
+    let t961 = p.l7 * t932
+        + (p.izz7 * t903 + (t170 * t918 - t148 * t935 - (t149 * t934 - t169 * t920)))
+        + (s_q8 * t952 + c_q8 * t954 + t26 * t946);
+    let t962 = c_q7 * t956 - s_q7 * t957;
+    let t963 = t912 + t962;
+    let t964 = p.m6 * (t908 + (t137 * t901 + t123 * t910 + (t97 * t138 + t124 * t911)))
+        + (s_q7 * t956 + c_q7 * t957);
+    let t965 = t958 - t913;
+    let t966 = p.l6 * t913
+        + (p.ixx6 * t100 + (t122 * t916 - t145 * t900 - (t144 * t901 - t123 * t915)))
+        + (c_q7 * t959 - s_q7 * t960 - t25 * t958);
+    let t967 = p.iyy6 * t902 + (t143 * t901 + t123 * t914 - (t97 * t145 + t124 * t916))
+        + (s_q7 * t959 + c_q7 * t960);
+    let t968 = p.l6 * t912
+        + (p.izz6 * t903 + (t97 * t144 - t124 * t915 - (t122 * t914 - t143 * t900)))
+        + (t961 + t25 * t962);
+    let t969 = s_q6 * t964 + c_q6 * t965;
+    let t970 = t896 + t963;
+    let t971 = p.m5 * (t113 + t96 * t895 - t109) + (c_q6 * t964 - s_q6 * t965);
+    let t972 = t969 - t897;
+    let t973 = p.l5 * t897 + (p.ixx5 * t100 + (t98 * t899 - t121)) + (t966 - t24 * t969);
+    let t974 = t98 * t898 - t120 - p.iyy5 * t99 + (c_q6 * t967 - s_q6 * t968);
+    let t975 = t97 * t118 - t96 * t899 - (t97 * t898 - t96 * t117) + p.l5 * t896
+        + (s_q6 * t967 + c_q6 * t968 + t24 * t963);
+    let t976 = c_q5 * t970 - t247 - (t248 + s_q5 * t971);
+    let t977 = t244 + s_q5 * t970 + (c_q5 * t971 - t245);
+    let t978 = t249 + s_q5 * t973 + (c_q5 * t974 - t250);
+    let t979 = c_q5 * t973 - t251 - (t252 + s_q5 * t974) - t23 * t972;
+    let t980 = t975 + t23 * t976;
+    let t981 = s_q4 * t977 + c_q4 * t972;
+    let t982 = c_q4 * t978 - s_q4 * t980;
+    let t983 = t979 - t22 * t981;
+    let t984 = s_q4 * t978 + c_q4 * t980 + t22 * t976;
+    let t985 = c_q3 * t976 - s_q3 * (c_q4 * t977 - s_q4 * t972);
+    let t986 = p.l6 * t122;
+    let t987 = p.m6 * (p.l6 * t125 + t123 * t138);
+    let t988 = p.m6 * (t135 + (t139 - t122 * t986));
+    let t989 = p.iyy6 * t123;
+    let t990 = p.izz6 * t122;
+    let t991 = s_q7 * t123;
+    let t992 = c_q7 * t123;
+    let t993 = s_q7 * t126 + dq7 * t992;
+    let t994 = c_q7 * t126 - dq7 * t991;
+    let t995 = t25 * t122;
+    let t996 = t25 * t125 + t123 * t155;
+    let t997 = t136 + (t157 + t123 * t995);
+    let t998 = t135 + (t156 - t122 * t995);
+    let t999 = c_q7 * t996 + s_q7 * t997;
+    let t1000 = s_q7 * t996 - c_q7 * t997;
+    let t1001 = p.l7 * t122;
+    let t1002 = p.l7 * t991;
+    let t1003 = p.m7 * (t164 * t992 + t149 * t1002 + (t999 + p.l7 * t125));
+    let t1004 = p.m7 * (t163 * t992 - t149 * t1001 + (t998 + p.l7 * t993));
+    let t1005 = p.ixx7 * t991;
+    let t1006 = p.iyy7 * t992;
+    let t1007 = p.izz7 * t122;
+    let t1008 = s_q8 * t122;
+    let t1009 = c_q8 * t992 - t1008;
+    let t1010 = c_q8 * t122;
+    let t1011 = s_q8 * t992 + t1010;
+    let t1012 = s_q8 * t994 + c_q8 * t125 + dq8 * t1009;
+    let t1013 = t26 * t122;
+    let t1014 = t26 * t991;
+    let t1015 = t1000 + (t181 * t991 + t148 * t1014 - (t122 * t180 + t150 * t1013));
+    let t1016 = t180 * t992 - t149 * t1013 + (t998 + t26 * t993);
+    let t1017 = p.l8 * t1011;
+    let t1018 = p.l8 * t991;
+    let t1019 = p.m8
+        * (t189 * t1009 + t174 * t1018
+            + (t181 * t992 + t149 * t1014 + (t999 + t26 * t125) + p.l8 * t1012));
+    let t1020 = p.m8
+        * (c_q8 * t1015 - s_q8 * t1016
+            + (t189 * t991 + t176 * t1018 - (t188 * t1011 + t175 * t1017)));
+    let t1021 = p.m8
+        * (t188 * t1009 - t174 * t1017 + (s_q8 * t1015 + c_q8 * t1016 + p.l8 * t993));
+    let t1022 = p.ixx8 * t991;
+    let t1023 = p.iyy8 * t1009;
+    let t1024 = p.izz8 * t1011;
+    let t1025 = p.iyy8 * (c_q8 * t994 - s_q8 * t125 - dq8 * t1011)
+        + (t175 * t1022 - t195 * t1011 - (t197 * t991 - t176 * t1024));
+    let t1026 = p.l8 * t1021
+        + (p.ixx8 * t993
+            + (t197 * t1009 - t174 * t1024 - (t175 * t1023 - t196 * t1011)));
+    let t1027 = t196 * t991 + t176 * t1023 - (t195 * t1009 + t174 * t1022)
+        - p.izz8 * t1012 - p.l8 * t1019;
+    let t1028 = s_q8 * t1020 - c_q8 * t1021;
+    let t1029 = t1003 + t1019;
+    let t1030 = p.m7
+        * (t1000 + (t164 * t991 + t148 * t1002 - (t122 * t163 + t150 * t1001)))
+        + (c_q8 * t1020 + s_q8 * t1021);
+    let t1031 = t1028 - t1004;
+    let t1032 = p.l7 * t1004
+        + (p.ixx7 * t993 + (t171 * t992 - t149 * t1007 - (t150 * t1006 - t122 * t170)))
+        + (t1026 - t26 * t1028);
+    let t1033 = p.iyy7 * t994
+        + (t150 * t1005 - t122 * t169 - (t171 * t991 - t148 * t1007))
+        + (c_q8 * t1025 - s_q8 * t1027);
+    let t1034 = t170 * t991 + t148 * t1006 - (t169 * t992 + t149 * t1005) - p.izz7 * t125
+        - p.l7 * t1003 + (s_q8 * t1025 + c_q8 * t1027 - t26 * t1019);
+    let t1035 = c_q7 * t1029 + s_q7 * t1030;
+    let t1036 = t987 + t1035;
+    let t1037 = c_q7 * t1030 - s_q7 * t1029 - p.m6 * (t136 + (t140 + t123 * t986));
+    let t1038 = t1031 - t988;
+    let t1039 = t123 * t145 - t122 * t990 - (t123 * t989 - t122 * t144) + p.l6 * t988
+        + (c_q7 * t1032 - s_q7 * t1033 - t25 * t1031);
+    let t1040 = p.iyy6 * t126 + (t124 * t990 - t147) + (s_q7 * t1032 + c_q7 * t1033);
+    let t1041 = t124 * t989 - t146 - p.izz6 * t125 - p.l6 * t987 + (t1034 - t25 * t1035);
+    let t1042 = c_q6 * t1037 - t232 - (t233 + s_q6 * t1038);
+    let t1043 = t230 + s_q6 * t1037 + (c_q6 * t1038 - t231);
+    let t1044 = c_q6 * t1040 - t237 - (t238 + s_q6 * t1041);
+    let t1045 = t1039 - t24 * t1043;
+    let t1046 = t235 + s_q6 * t1040 + (c_q6 * t1041 - t236) - t24 * t1036;
+    let t1047 = c_q5 * t1036 + s_q5 * t1042;
+    let t1048 = c_q5 * t1042 - s_q5 * t1036;
+    let t1049 = s_q5 * t1045 + c_q5 * t1044;
+    let t1050 = c_q5 * t1045 - s_q5 * t1044 - t23 * t1043;
+    let t1051 = t1046 - t23 * t1047;
+    let t1052 = s_q4 * t1048 + c_q4 * t1043;
+    let t1053 = c_q4 * t1049 - s_q4 * t1051;
+    let t1054 = t1050 - t22 * t1052;
+    let t1055 = s_q4 * t1049 + c_q4 * t1051 - t22 * t1047;
+    let t1056 = c_q3 * t1047 + s_q3 * (c_q4 * t1048 - s_q4 * t1043);
+    let t1057 = p.l7 * t149;
+    let t1058 = p.m7 * (t162 - (t149 * t1057 - t166));
+    let t1059 = p.m7 * (p.l7 * t152 - t148 * t163);
+    let t1060 = p.ixx7 * t149;
+    let t1061 = p.iyy7 * t148;
+    let t1062 = c_q8 * t148;
+    let t1063 = s_q8 * t148;
+    let t1064 = s_q8 * t151 + dq8 * t1062;
+    let t1065 = t26 * t149;
+    let t1066 = t182 + t148 * t1065 - t161;
+    let t1067 = t26 * t152 - t148 * t180;
+    let t1068 = p.l8 * t1063;
+    let t1069 = p.l8 * t149;
+    let t1070 = p.m8
+        * (t162 - (t149 * t1065 - t183) + p.l8 * t1064 - (t174 * t1069 - t189 * t1062));
+    let t1071 = p.m8
+        * (c_q8 * t1066 - s_q8 * t1067
+            + (t188 * t1063 + t175 * t1068 + (t149 * t189 + t176 * t1069)));
+    let t1072 = p.m8
+        * (t174 * t1068 - t188 * t1062 + (s_q8 * t1066 + c_q8 * t1067 + p.l8 * t152));
+    let t1073 = p.ixx8 * t149;
+    let t1074 = p.iyy8 * t1062;
+    let t1075 = p.izz8 * t1063;
+    let t1076 = p.iyy8 * (dq8 * t1063 - c_q8 * t151)
+        + (t195 * t1063 + t175 * t1073 - (t149 * t197 + t176 * t1075));
+    let t1077 = p.l8 * t1072
+        + (p.ixx8 * t152
+            + (t174 * t1075 - t197 * t1062 - (t196 * t1063 - t175 * t1074)));
+    let t1078 = p.l8 * t1070
+        + (p.izz8 * t1064
+            + (t149 * t196 - t176 * t1074 - (t174 * t1073 - t195 * t1062)));
+    let t1079 = s_q8 * t1071 - c_q8 * t1072;
+    let t1080 = t1058 + t1070;
+    let t1081 = p.m7 * (t165 + t148 * t1057 - t161) + (c_q8 * t1071 + s_q8 * t1072);
+    let t1082 = t1079 - t1059;
+    let t1083 = p.l7 * t1059 + (p.ixx7 * t152 + (t150 * t1061 - t173))
+        + (t1077 - t26 * t1079);
+    let t1084 = t150 * t1060 - t172 - p.iyy7 * t151 + (c_q8 * t1076 - s_q8 * t1078);
+    let t1085 = t149 * t170 - t148 * t1061 - (t149 * t1060 - t148 * t169) + p.l7 * t1058
+        + (s_q8 * t1076 + c_q8 * t1078 + t26 * t1070);
+    let t1086 = c_q7 * t1080 - t219 - (t220 + s_q7 * t1081);
+    let t1087 = t216 + s_q7 * t1080 + (c_q7 * t1081 - t217);
+    let t1088 = t221 + s_q7 * t1083 + (c_q7 * t1084 - t222);
+    let t1089 = c_q7 * t1083 - t223 - (t224 + s_q7 * t1084) - t25 * t1082;
+    let t1090 = t1085 + t25 * t1086;
+    let t1091 = c_q6 * t1087 - s_q6 * t1082;
+    let t1092 = s_q6 * t1087 + c_q6 * t1082;
+    let t1093 = c_q6 * t1088 - s_q6 * t1090;
+    let t1094 = t1089 - t24 * t1092;
+    let t1095 = s_q6 * t1088 + c_q6 * t1090 + t24 * t1086;
+    let t1096 = c_q5 * t1086 - s_q5 * t1091;
+    let t1097 = s_q5 * t1086 + c_q5 * t1091;
+    let t1098 = s_q5 * t1094 + c_q5 * t1093;
+    let t1099 = c_q5 * t1094 - s_q5 * t1093 - t23 * t1092;
+    let t1100 = t1095 + t23 * t1096;
+    let t1101 = s_q4 * t1097 + c_q4 * t1092;
+    let t1102 = c_q4 * t1098 - s_q4 * t1100;
+    let t1103 = t1099 - t22 * t1101;
+    let t1104 = s_q4 * t1098 + c_q4 * t1100 + t22 * t1096;
+    let t1105 = c_q3 * t1096 - s_q3 * (c_q4 * t1097 - s_q4 * t1092);
+    let t1106 = p.l8 * t174;
+    let t1107 = p.m8 * (p.l8 * t177 + t175 * t189);
+    let t1108 = p.m8 * (t187 + (t191 + t175 * t1106));
+    let t1109 = p.m8 * (t186 + (t190 - t174 * t1106));
+    let t1110 = p.iyy8 * t175;
+    let t1111 = p.izz8 * t174;
+    let t1112 = p.iyy8 * t178 + (t176 * t1111 - t199);
+    let t1113 = t175 * t197 - t174 * t1111 - (t175 * t1110 - t174 * t196) + p.l8 * t1109;
+    let t1114 = t176 * t1110 - t198 - p.izz8 * t177 - p.l8 * t1107;
+    let t1115 = t205 + s_q8 * t1109 - (t204 + c_q8 * t1108);
+    let t1116 = t202 - s_q8 * t1108 - (c_q8 * t1109 - t203);
+    let t1117 = c_q8 * t1112 - t209 - (t210 + s_q8 * t1114);
+    let t1118 = t1113 - t26 * t1116;
+    let t1119 = t207 + s_q8 * t1112 + (c_q8 * t1114 - t208) - t26 * t1107;
+    let t1120 = c_q7 * t1107 + s_q7 * t1115;
+    let t1121 = c_q7 * t1115 - s_q7 * t1107;
+    let t1122 = s_q7 * t1118 + c_q7 * t1117;
+    let t1123 = c_q7 * t1118 - s_q7 * t1117 - t25 * t1116;
+    let t1124 = t1119 - t25 * t1120;
+    let t1125 = c_q6 * t1121 - s_q6 * t1116;
+    let t1126 = s_q6 * t1121 + c_q6 * t1116;
+    let t1127 = c_q6 * t1122 - s_q6 * t1124;
+    let t1128 = t1123 - t24 * t1126;
+    let t1129 = s_q6 * t1122 + c_q6 * t1124 - t24 * t1120;
+    let t1130 = c_q5 * t1120 + s_q5 * t1125;
+    let t1131 = c_q5 * t1125 - s_q5 * t1120;
+    let t1132 = s_q5 * t1128 + c_q5 * t1127;
+    let t1133 = c_q5 * t1128 - s_q5 * t1127 - t23 * t1126;
+    let t1134 = t1129 - t23 * t1130;
+    let t1135 = s_q4 * t1131 + c_q4 * t1126;
+    let t1136 = c_q4 * t1132 - s_q4 * t1134;
+    let t1137 = t1133 - t22 * t1135;
+    let t1138 = s_q4 * t1132 + c_q4 * t1134 - t22 * t1130;
+    let t1139 = c_q3 * t1130 + s_q3 * (c_q4 * t1131 - s_q4 * t1126);
+    let t1140 = t33 + t33;
+    let t1141 = s_q2 * t1140;
+    let t1142 = p.m2 * (p.l2 * t12 + s_q2 * t39);
+    let t1143 = s_q2 * p.iyy2;
+    let t1144 = c_q2 * p.izz2;
+    let t1145 = s_q3 * t13 + t1 * dq3;
+    let t1146 = c_q3 * t13 - t0 * dq3;
+    let t1147 = c_q2 * t21;
+    let t1148 = t12 * t21 + s_q2 * t52;
+    let t1149 = c_q2 * t1140 + (c_q2 * t51 + t30 * t1147);
+    let t1150 = t1141 + (s_q2 * t51 + t29 * t1147);
+    let t1151 = s_q3 * t1149 - c_q3 * t1148;
+    let t1152 = s_q3 * t1148 + c_q3 * t1149;
+    let t1153 = c_q2 * p.l3;
+    let t1154 = p.m3 * (t1151 - p.l3 * t12 - (t1 * t61 + t14 * t46));
+    let t1155 = p.m3 * (t1 * t60 + t46 * t1153 + (t1150 + p.l3 * t1145));
+    let t1156 = t0 * p.ixx3;
+    let t1157 = t1 * p.iyy3;
+    let t1158 = c_q2 * p.izz3;
+    let t1159 = c_q4 * t1146 - s_q4 * t12 + t3 * dq4;
+    let t1160 = c_q4 * t12 + s_q4 * t1146 + t2 * dq4;
+    let t1161 = c_q2 * t22;
+    let t1162 = t0 * t22;
+    let t1163 = t1151 - t12 * t22 - (t1 * t77 + t46 * t1162);
+    let t1164 = t1152 + (c_q2 * t76 + t47 * t1161 + (t0 * t77 + t45 * t1162));
+    let t1165 = t1 * t76 + t46 * t1161 + (t1150 + t22 * t1145);
+    let t1166 = c_q4 * t1164 - s_q4 * t1165;
+    let t1167 = s_q4 * t1164 + c_q4 * t1165;
+    let t1168 = t0 * p.l4;
+    let t1169 = p.m4 * (t1163 - p.l4 * t1160 - (t2 * t86 + t70 * t1168));
+    let t1170 = p.m4 * (t2 * t85 + t15 * t70 + (t1167 + p.l4 * t1145));
+    let t1171 = t0 * p.ixx4;
+    let t1172 = t2 * p.iyy4;
+    let t1173 = t3 * p.izz4;
+    let t1174 = c_q5 * t1145 + s_q5 * t1159 + t5 * dq5;
+    let t1175 = c_q5 * t1159 - s_q5 * t1145 - t4 * dq5;
+    let t1176 = t3 * t23;
+    let t1177 = t0 * t23;
+    let t1178 = t1163 - t23 * t1160 - (t2 * t103 + t70 * t1177);
+    let t1179 = t1166 + (t3 * t102 + t71 * t1176 + (t0 * t103 + t72 * t1177));
+    let t1180 = t2 * t102 + t70 * t1176 + (t1167 + t23 * t1145);
+    let t1181 = c_q5 * t1178 + s_q5 * t1179;
+    let t1182 = c_q5 * t1179 - s_q5 * t1178;
+    let t1183 = t3 * p.l5;
+    let t1184 = p.m5 * (t1181 - p.l5 * t1160 - (t5 * t112 + t16 * t97));
+    let t1185 = p.m5 * (t5 * t111 + t97 * t1183 + (t1180 + p.l5 * t1174));
+    let t1186 = t4 * p.ixx5;
+    let t1187 = t5 * p.iyy5;
+    let t1188 = t3 * p.izz5;
+    let t1189 = c_q6 * t1175 - s_q6 * t1160 + t7 * dq6;
+    let t1190 = s_q6 * t1175 + c_q6 * t1160 + t6 * dq6;
+    let t1191 = t3 * t24;
+    let t1192 = t4 * t24;
+    let t1193 = t1181 - t24 * t1160 - (t5 * t129 + t97 * t1192);
+    let t1194 = t1182 + (t3 * t128 + t98 * t1191 + (t4 * t129 + t96 * t1192));
+    let t1195 = t5 * t128 + t97 * t1191 + (t1180 + t24 * t1174);
+    let t1196 = c_q6 * t1194 - s_q6 * t1195;
+    let t1197 = s_q6 * t1194 + c_q6 * t1195;
+    let t1198 = t4 * p.l6;
+    let t1199 = p.m6 * (t1193 - p.l6 * t1190 - (t6 * t138 + t122 * t1198));
+    let t1200 = p.m6 * (t6 * t137 + t17 * t122 + (t1197 + p.l6 * t1174));
+    let t1201 = t4 * p.ixx6;
+    let t1202 = t6 * p.iyy6;
+    let t1203 = t7 * p.izz6;
+    let t1204 = c_q7 * t1174 + s_q7 * t1189 + t9 * dq7;
+    let t1205 = c_q7 * t1189 - s_q7 * t1174 - t8 * dq7;
+    let t1206 = t7 * t25;
+    let t1207 = t4 * t25;
+    let t1208 = t1193 - t25 * t1190 - (t6 * t155 + t122 * t1207);
+    let t1209 = t1196 + (t7 * t154 + t123 * t1206 + (t4 * t155 + t124 * t1207));
+    let t1210 = t6 * t154 + t122 * t1206 + (t1197 + t25 * t1174);
+    let t1211 = c_q7 * t1208 + s_q7 * t1209;
+    let t1212 = c_q7 * t1209 - s_q7 * t1208;
+    let t1213 = t7 * p.l7;
+    let t1214 = p.m7 * (t1211 - p.l7 * t1190 - (t9 * t164 + t18 * t149));
+    let t1215 = p.m7 * (t9 * t163 + t149 * t1213 + (t1210 + p.l7 * t1204));
+    let t1216 = t8 * p.ixx7;
+    let t1217 = t9 * p.iyy7;
+    let t1218 = t7 * p.izz7;
+    let t1219 = s_q8 * t1205 + c_q8 * t1190 + t10 * dq8;
+    let t1220 = t7 * t26;
+    let t1221 = t8 * t26;
+    let t1222 = t1212 + (t7 * t180 + t150 * t1220 + (t8 * t181 + t148 * t1221));
+    let t1223 = t9 * t180 + t149 * t1220 + (t1210 + t26 * t1204);
+    let t1224 = t8 * p.l8;
+    let t1225 = p.m8
+        * (t1211 - t26 * t1190 - (t9 * t181 + t149 * t1221) - p.l8 * t1219
+            - (t10 * t189 + t174 * t1224));
+    let t1226 = p.m8
+        * (c_q8 * t1222 - s_q8 * t1223
+            + (t11 * t188 + t19 * t175 + (t8 * t189 + t176 * t1224)));
+    let t1227 = p.m8
+        * (t10 * t188 + t19 * t174 + (s_q8 * t1222 + c_q8 * t1223 + p.l8 * t1204));
+    let t1228 = t8 * p.ixx8;
+    let t1229 = t10 * p.iyy8;
+    let t1230 = t11 * p.izz8;
+    let t1231 = p.iyy8 * (c_q8 * t1205 - s_q8 * t1190 + t11 * dq8)
+        + (t11 * t195 + t175 * t1228 - (t8 * t197 + t176 * t1230));
+    let t1232 = p.l8 * t1227
+        + (p.ixx8 * t1204 + (t10 * t197 + t174 * t1230 - (t11 * t196 + t175 * t1229)));
+    let t1233 = p.l8 * t1225
+        + (t8 * t196 + t176 * t1229 - (t10 * t195 + t174 * t1228) - p.izz8 * t1219);
+    let t1234 = s_q8 * t1226 - c_q8 * t1227;
+    let t1235 = t1214 + t1225;
+    let t1236 = p.m7 * (t1212 + (t7 * t163 + t150 * t1213 + (t8 * t164 + t18 * t148)))
+        + (c_q8 * t1226 + s_q8 * t1227);
+    let t1237 = t1234 - t1215;
+    let t1238 = p.l7 * t1215
+        + (p.ixx7 * t1204 + (t9 * t171 + t149 * t1218 - (t7 * t170 + t150 * t1217)))
+        + (t1232 - t26 * t1234);
+    let t1239 = p.iyy7 * t1205 + (t7 * t169 + t150 * t1216 - (t8 * t171 + t148 * t1218))
+        + (c_q8 * t1231 - s_q8 * t1233);
+    let t1240 = p.l7 * t1214
+        + (t8 * t170 + t148 * t1217 - (t9 * t169 + t149 * t1216) - p.izz7 * t1190)
+        + (s_q8 * t1231 + c_q8 * t1233 + t26 * t1225);
+    let t1241 = c_q7 * t1235 - s_q7 * t1236;
+    let t1242 = t1199 + t1241;
+    let t1243 = p.m6 * (t1196 + (t7 * t137 + t17 * t123 + (t4 * t138 + t124 * t1198)))
+        + (s_q7 * t1235 + c_q7 * t1236);
+    let t1244 = t1237 - t1200;
+    let t1245 = p.l6 * t1200
+        + (p.ixx6 * t1174 + (t6 * t145 + t122 * t1203 - (t7 * t144 + t123 * t1202)))
+        + (c_q7 * t1238 - s_q7 * t1239 - t25 * t1237);
+    let t1246 = p.iyy6 * t1189 + (t7 * t143 + t123 * t1201 - (t4 * t145 + t124 * t1203))
+        + (s_q7 * t1238 + c_q7 * t1239);
+    let t1247 = p.l6 * t1199
+        + (t4 * t144 + t124 * t1202 - (t6 * t143 + t122 * t1201) - p.izz6 * t1190)
+        + (t1240 + t25 * t1241);
+    let t1248 = s_q6 * t1243 + c_q6 * t1244;
+    let t1249 = t1184 + t1242;
+    let t1250 = p.m5 * (t1182 + (t3 * t111 + t98 * t1183 + (t4 * t112 + t16 * t96)))
+        + (c_q6 * t1243 - s_q6 * t1244);
+    let t1251 = t1248 - t1185;
+    let t1252 = p.l5 * t1185
+        + (p.ixx5 * t1174 + (t5 * t119 + t97 * t1188 - (t3 * t118 + t98 * t1187)))
+        + (t1245 - t24 * t1248);
+    let t1253 = p.iyy5 * t1175 + (t3 * t117 + t98 * t1186 - (t4 * t119 + t96 * t1188))
+        + (c_q6 * t1246 - s_q6 * t1247);
+    let t1254 = p.l5 * t1184
+        + (t4 * t118 + t96 * t1187 - (t5 * t117 + t97 * t1186) - p.izz5 * t1160)
+        + (s_q6 * t1246 + c_q6 * t1247 + t24 * t1242);
+    let t1255 = c_q5 * t1249 - s_q5 * t1250;
+    let t1256 = t1169 + t1255;
+    let t1257 = p.m4 * (t1166 + (t3 * t85 + t15 * t71 + (t0 * t86 + t72 * t1168)))
+        + (s_q5 * t1249 + c_q5 * t1250);
+    let t1258 = t1251 - t1170;
+    let t1259 = p.l4 * t1170
+        + (p.ixx4 * t1145 + (t2 * t93 + t70 * t1173 - (t3 * t92 + t71 * t1172)))
+        + (c_q5 * t1252 - s_q5 * t1253 - t23 * t1251);
+    let t1260 = p.iyy4 * t1159 + (t3 * t91 + t71 * t1171 - (t0 * t93 + t72 * t1173))
+        + (s_q5 * t1252 + c_q5 * t1253);
+    let t1261 = p.l4 * t1169
+        + (t0 * t92 + t72 * t1172 - (t2 * t91 + t70 * t1171) - p.izz4 * t1160)
+        + (t1254 + t23 * t1255);
+    let t1262 = s_q4 * t1257 + c_q4 * t1258;
+    let t1263 = p.l3 * t1155
+        + (p.ixx3 * t1145 + (t1 * t67 + t46 * t1158 - (c_q2 * t66 + t47 * t1157)))
+        + (t1259 - t22 * t1262);
+    let t1264 = p.iyy3 * t1146 + (c_q2 * t65 + t47 * t1156 - (t0 * t67 + t45 * t1158))
+        + (c_q4 * t1260 - s_q4 * t1261);
+    let t1265 = p.l3 * t1154
+        + (t0 * t66 + t45 * t1157 - (t1 * t65 + t46 * t1156) - t12 * p.izz3)
+        + (s_q4 * t1260 + c_q4 * t1261 + t22 * t1256);
+    let t1266 = c_q3 * (t1154 + t1256)
+        - s_q3
+            * (p.m3 * (t1152 + (c_q2 * t60 + t47 * t1153 + (t0 * t61 + t14 * t45)))
+                + (c_q4 * t1257 - s_q4 * t1258));
+    let t1267 = p.m2 * (t509 + t509);
+    let t1268 = t513 - s_q3 * dq3;
+    let t1269 = t514 - c_q3 * dq3;
+    let t1270 = t52 + t52;
+    let t1271 = t517 + t517;
+    let t1272 = s_q3 * t1270 - c_q3 * t1271;
+    let t1273 = s_q3 * t1271 + c_q3 * t1270;
+    let t1274 = c_q3 * p.l3;
+    let t1275 = p.m3 * (t1272 - t523 - (t46 * t1274 - s_q3 * t61));
+    let t1276 = p.m3 * (p.l3 * t1268 - s_q3 * t60);
+    let t1277 = c_q3 * p.ixx3;
+    let t1278 = s_q3 * p.iyy3;
+    let t1279 = s_q3 * c_q4;
+    let t1280 = s_q3 * s_q4;
+    let t1281 = c_q4 * t1269 - t530 + dq4 * t1280;
+    let t1282 = dq4 * t1279 - (t532 + s_q4 * t1269);
+    let t1283 = c_q3 * t22;
+    let t1284 = t1272 - t536 - (t46 * t1283 - s_q3 * t77);
+    let t1285 = t1273 + (c_q3 * t77 + t45 * t1283);
+    let t1286 = t22 * t1268 - s_q3 * t76;
+    let t1287 = c_q4 * t1285 - s_q4 * t1286;
+    let t1288 = s_q4 * t1285 + c_q4 * t1286;
+    let t1289 = p.l4 * t1280;
+    let t1290 = c_q3 * p.l4;
+    let t1291 = p.m4 * (t1284 + p.l4 * t1282 - (t70 * t1290 - t86 * t1279));
+    let t1292 = p.m4 * (t70 * t1289 - t85 * t1279 + (t1288 + p.l4 * t1268));
+    let t1293 = c_q3 * p.ixx4;
+    let t1294 = p.iyy4 * t1279;
+    let t1295 = p.izz4 * t1280;
+    let t1296 = c_q3 * c_q5 - s_q5 * t1279;
+    let t1297 = c_q3 * s_q5 + c_q5 * t1279;
+    let t1298 = c_q5 * t1268 + s_q5 * t1281 - dq5 * t1297;
+    let t1299 = c_q5 * t1281 - s_q5 * t1268 - dq5 * t1296;
+    let t1300 = t23 * t1280;
+    let t1301 = c_q3 * t23;
+    let t1302 = t1284 + t23 * t1282 - (t70 * t1301 - t103 * t1279);
+    let t1303 = t1287 + (t102 * t1280 + t71 * t1300 + (c_q3 * t103 + t72 * t1301));
+    let t1304 = t70 * t1300 - t102 * t1279 + (t1288 + t23 * t1268);
+    let t1305 = c_q5 * t1302 + s_q5 * t1303;
+    let t1306 = c_q5 * t1303 - s_q5 * t1302;
+    let t1307 = p.l5 * t1280;
+    let t1308 = p.l5 * t1296;
+    let t1309 = p.m5 * (t1305 + p.l5 * t1282 - (t97 * t1308 - t112 * t1297));
+    let t1310 = p.m5 * (t97 * t1307 - t111 * t1297 + (t1304 + p.l5 * t1298));
+    let t1311 = p.ixx5 * t1296;
+    let t1312 = p.iyy5 * t1297;
+    let t1313 = p.izz5 * t1280;
+    let t1314 = s_q6 * t1280 - c_q6 * t1297;
+    let t1315 = s_q6 * t1297 + c_q6 * t1280;
+    let t1316 = c_q6 * t1299 + s_q6 * t1282 + dq6 * t1315;
+    let t1317 = c_q6 * t1282 - s_q6 * t1299 - dq6 * t1314;
+    let t1318 = t24 * t1280;
+    let t1319 = t24 * t1296;
+    let t1320 = t1305 + t24 * t1282 - (t97 * t1319 - t129 * t1297);
+    let t1321 = t1306 + (t128 * t1280 + t98 * t1318 + (t129 * t1296 + t96 * t1319));
+    let t1322 = t97 * t1318 - t128 * t1297 + (t1304 + t24 * t1298);
+    let t1323 = c_q6 * t1321 - s_q6 * t1322;
+    let t1324 = s_q6 * t1321 + c_q6 * t1322;
+    let t1325 = p.l6 * t1315;
+    let t1326 = p.l6 * t1296;
+    let t1327 = p.m6 * (t1320 + p.l6 * t1317 - (t138 * t1314 + t122 * t1326));
+    let t1328 = p.m6 * (t137 * t1314 + t122 * t1325 + (t1324 + p.l6 * t1298));
+    let t1329 = p.ixx6 * t1296;
+    let t1330 = p.iyy6 * t1314;
+    let t1331 = p.izz6 * t1315;
+    let t1332 = c_q7 * t1296 + s_q7 * t1314;
+    let t1333 = c_q7 * t1314 - s_q7 * t1296;
+    let t1334 = c_q7 * t1298 + s_q7 * t1316 + dq7 * t1333;
+    let t1335 = c_q7 * t1316 - s_q7 * t1298 - dq7 * t1332;
+    let t1336 = t25 * t1315;
+    let t1337 = t25 * t1296;
+    let t1338 = t1320 + t25 * t1317 - (t155 * t1314 + t122 * t1337);
+    let t1339 = t1323 + (t154 * t1315 + t123 * t1336 + (t155 * t1296 + t124 * t1337));
+    let t1340 = t154 * t1314 + t122 * t1336 + (t1324 + t25 * t1298);
+    let t1341 = c_q7 * t1338 + s_q7 * t1339;
+    let t1342 = c_q7 * t1339 - s_q7 * t1338;
+    let t1343 = p.l7 * t1315;
+    let t1344 = p.l7 * t1332;
+    let t1345 = p.m7 * (t1341 + p.l7 * t1317 - (t164 * t1333 + t149 * t1344));
+    let t1346 = p.m7 * (t163 * t1333 + t149 * t1343 + (t1340 + p.l7 * t1334));
+    let t1347 = p.ixx7 * t1332;
+    let t1348 = p.iyy7 * t1333;
+    let t1349 = p.izz7 * t1315;
+    let t1350 = c_q8 * t1333 + s_q8 * t1315;
+    let t1351 = c_q8 * t1315 - s_q8 * t1333;
+    let t1352 = c_q8 * t1317 - s_q8 * t1335 - dq8 * t1350;
+    let t1353 = t26 * t1315;
+    let t1354 = t26 * t1332;
+    let t1355 = t1342 + (t180 * t1315 + t150 * t1353 + (t181 * t1332 + t148 * t1354));
+    let t1356 = t180 * t1333 + t149 * t1353 + (t1340 + t26 * t1334);
+    let t1357 = p.l8 * t1351;
+    let t1358 = p.l8 * t1332;
+    let t1359 = p.m8
+        * (t1341 + t26 * t1317 - (t181 * t1333 + t149 * t1354) + p.l8 * t1352
+            - (t189 * t1350 + t174 * t1358));
+    let t1360 = p.m8
+        * (c_q8 * t1355 - s_q8 * t1356
+            + (t188 * t1351 + t175 * t1357 + (t189 * t1332 + t176 * t1358)));
+    let t1361 = p.m8
+        * (t188 * t1350 + t174 * t1357 + (s_q8 * t1355 + c_q8 * t1356 + p.l8 * t1334));
+    let t1362 = p.ixx8 * t1332;
+    let t1363 = p.iyy8 * t1350;
+    let t1364 = p.izz8 * t1351;
+    let t1365 = p.iyy8 * (c_q8 * t1335 + s_q8 * t1317 + dq8 * t1351)
+        + (t195 * t1351 + t175 * t1362 - (t197 * t1332 + t176 * t1364));
+    let t1366 = p.l8 * t1361
+        + (p.ixx8 * t1334
+            + (t197 * t1350 + t174 * t1364 - (t196 * t1351 + t175 * t1363)));
+    let t1367 = p.l8 * t1359
+        + (p.izz8 * t1352
+            + (t196 * t1332 + t176 * t1363 - (t195 * t1350 + t174 * t1362)));
+    let t1368 = s_q8 * t1360 - c_q8 * t1361;
+    let t1369 = t1345 + t1359;
+    let t1370 = p.m7
+        * (t1342 + (t163 * t1315 + t150 * t1343 + (t164 * t1332 + t148 * t1344)))
+        + (c_q8 * t1360 + s_q8 * t1361);
+    let t1371 = t1368 - t1346;
+    let t1372 = p.l7 * t1346
+        + (p.ixx7 * t1334
+            + (t171 * t1333 + t149 * t1349 - (t170 * t1315 + t150 * t1348)))
+        + (t1366 - t26 * t1368);
+    let t1373 = p.iyy7 * t1335
+        + (t169 * t1315 + t150 * t1347 - (t171 * t1332 + t148 * t1349))
+        + (c_q8 * t1365 - s_q8 * t1367);
+    let t1374 = p.l7 * t1345
+        + (p.izz7 * t1317
+            + (t170 * t1332 + t148 * t1348 - (t169 * t1333 + t149 * t1347)))
+        + (s_q8 * t1365 + c_q8 * t1367 + t26 * t1359);
+    let t1375 = c_q7 * t1369 - s_q7 * t1370;
+    let t1376 = t1327 + t1375;
+    let t1377 = p.m6
+        * (t1323 + (t137 * t1315 + t123 * t1325 + (t138 * t1296 + t124 * t1326)))
+        + (s_q7 * t1369 + c_q7 * t1370);
+    let t1378 = t1371 - t1328;
+    let t1379 = p.l6 * t1328
+        + (p.ixx6 * t1298
+            + (t145 * t1314 + t122 * t1331 - (t144 * t1315 + t123 * t1330)))
+        + (c_q7 * t1372 - s_q7 * t1373 - t25 * t1371);
+    let t1380 = p.iyy6 * t1316
+        + (t143 * t1315 + t123 * t1329 - (t145 * t1296 + t124 * t1331))
+        + (s_q7 * t1372 + c_q7 * t1373);
+    let t1381 = p.l6 * t1327
+        + (p.izz6 * t1317
+            + (t144 * t1296 + t124 * t1330 - (t143 * t1314 + t122 * t1329)))
+        + (t1374 + t25 * t1375);
+    let t1382 = s_q6 * t1377 + c_q6 * t1378;
+    let t1383 = t1309 + t1376;
+    let t1384 = p.m5
+        * (t1306 + (t111 * t1280 + t98 * t1307 + (t112 * t1296 + t96 * t1308)))
+        + (c_q6 * t1377 - s_q6 * t1378);
+    let t1385 = t1382 - t1310;
+    let t1386 = p.l5 * t1310
+        + (p.ixx5 * t1298 + (t97 * t1313 - t119 * t1297 - (t118 * t1280 - t98 * t1312)))
+        + (t1379 - t24 * t1382);
+    let t1387 = p.iyy5 * t1299
+        + (t117 * t1280 + t98 * t1311 - (t119 * t1296 + t96 * t1313))
+        + (c_q6 * t1380 - s_q6 * t1381);
+    let t1388 = p.l5 * t1309
+        + (p.izz5 * t1282 + (t118 * t1296 - t96 * t1312 - (t97 * t1311 - t117 * t1297)))
+        + (s_q6 * t1380 + c_q6 * t1381 + t24 * t1376);
+    let t1389 = c_q5 * t1383 - s_q5 * t1384;
+    let t1390 = t1291 + t1389;
+    let t1391 = p.m4 * (t1287 + (t85 * t1280 + t71 * t1289 + (c_q3 * t86 + t72 * t1290)))
+        + (s_q5 * t1383 + c_q5 * t1384);
+    let t1392 = t1385 - t1292;
+    let t1393 = p.l4 * t1292
+        + (p.ixx4 * t1268 + (t70 * t1295 - t93 * t1279 - (t92 * t1280 - t71 * t1294)))
+        + (c_q5 * t1386 - s_q5 * t1387 - t23 * t1385);
+    let t1394 = p.iyy4 * t1281 + (t91 * t1280 + t71 * t1293 - (c_q3 * t93 + t72 * t1295))
+        + (s_q5 * t1386 + c_q5 * t1387);
+    let t1395 = p.l4 * t1291
+        + (p.izz4 * t1282 + (c_q3 * t92 - t72 * t1294 - (t70 * t1293 - t91 * t1279)))
+        + (t1388 + t23 * t1389);
+    let t1396 = s_q4 * t1391 + c_q4 * t1392;
+    let t1397 = p.l3 * t1276 + (p.ixx3 * t1268 + (t47 * t1278 - s_q3 * t67))
+        + (t1393 - t22 * t1396);
+    let t1398 = p.iyy3 * t1269 + (t47 * t1277 - c_q3 * t67)
+        + (c_q4 * t1394 - s_q4 * t1395);
+    let t1399 = p.l3 * t1275
+        + (c_q3 * t66 - t45 * t1278 - (t46 * t1277 - s_q3 * t65) - t529)
+        + (s_q4 * t1394 + c_q4 * t1395 + t22 * t1390);
+    let t1400 = c_q3 * (t1275 + t1390)
+        - s_q3
+            * (p.m3 * (t1273 + (c_q3 * t61 + t45 * t1274))
+                + (c_q4 * t1391 - s_q4 * t1392));
+    let t1401 = p.m3 * (t655 + t655);
+    let t1402 = c_q4 * dq4 - t660;
+    let t1403 = t661 - s_q4 * dq4;
+    let t1404 = t76 + t76;
+    let t1405 = t664 + t664;
+    let t1406 = c_q4 * t1404 - s_q4 * t1405;
+    let t1407 = s_q4 * t1404 + c_q4 * t1405;
+    let t1408 = c_q4 * p.l4;
+    let t1409 = p.m4 * (p.l4 * t1403 - s_q4 * t86);
+    let t1410 = p.m4 * (s_q4 * t85 + t70 * t1408 + (t671 + t1407));
+    let t1411 = s_q4 * p.iyy4;
+    let t1412 = c_q4 * p.izz4;
+    let t1413 = s_q4 * s_q5;
+    let t1414 = s_q4 * c_q5;
+    let t1415 = t677 + s_q5 * t1402 + dq5 * t1414;
+    let t1416 = c_q5 * t1402 - t679 - dq5 * t1413;
+    let t1417 = c_q4 * t23;
+    let t1418 = t23 * t1403 - s_q4 * t103;
+    let t1419 = t1406 + (c_q4 * t102 + t71 * t1417);
+    let t1420 = s_q4 * t102 + t70 * t1417 + (t684 + t1407);
+    let t1421 = c_q5 * t1418 + s_q5 * t1419;
+    let t1422 = c_q5 * t1419 - s_q5 * t1418;
+    let t1423 = c_q4 * p.l5;
+    let t1424 = p.l5 * t1413;
+    let t1425 = p.m5 * (t1421 + p.l5 * t1403 - (t112 * t1414 + t97 * t1424));
+    let t1426 = p.m5 * (t111 * t1414 + t97 * t1423 + (t1420 + p.l5 * t1415));
+    let t1427 = p.ixx5 * t1413;
+    let t1428 = p.iyy5 * t1414;
+    let t1429 = c_q4 * p.izz5;
+    let t1430 = c_q6 * t1414 + c_q4 * s_q6;
+    let t1431 = c_q4 * c_q6 - s_q6 * t1414;
+    let t1432 = c_q6 * t1416 + s_q6 * t1403 + dq6 * t1431;
+    let t1433 = c_q6 * t1403 - s_q6 * t1416 - dq6 * t1430;
+    let t1434 = c_q4 * t24;
+    let t1435 = t24 * t1413;
+    let t1436 = t1421 + t24 * t1403 - (t129 * t1414 + t97 * t1435);
+    let t1437 = t1422 + (c_q4 * t128 + t98 * t1434 + (t129 * t1413 + t96 * t1435));
+    let t1438 = t128 * t1414 + t97 * t1434 + (t1420 + t24 * t1415);
+    let t1439 = c_q6 * t1437 - s_q6 * t1438;
+    let t1440 = s_q6 * t1437 + c_q6 * t1438;
+    let t1441 = p.l6 * t1431;
+    let t1442 = p.l6 * t1413;
+    let t1443 = p.m6 * (t1436 + p.l6 * t1433 - (t138 * t1430 + t122 * t1442));
+    let t1444 = p.m6 * (t137 * t1430 + t122 * t1441 + (t1440 + p.l6 * t1415));
+    let t1445 = p.ixx6 * t1413;
+    let t1446 = p.iyy6 * t1430;
+    let t1447 = p.izz6 * t1431;
+    let t1448 = c_q7 * t1413 + s_q7 * t1430;
+    let t1449 = c_q7 * t1430 - s_q7 * t1413;
+    let t1450 = c_q7 * t1415 + s_q7 * t1432 + dq7 * t1449;
+    let t1451 = c_q7 * t1432 - s_q7 * t1415 - dq7 * t1448;
+    let t1452 = t25 * t1431;
+    let t1453 = t25 * t1413;
+    let t1454 = t1436 + t25 * t1433 - (t155 * t1430 + t122 * t1453);
+    let t1455 = t1439 + (t154 * t1431 + t123 * t1452 + (t155 * t1413 + t124 * t1453));
+    let t1456 = t154 * t1430 + t122 * t1452 + (t1440 + t25 * t1415);
+    let t1457 = c_q7 * t1454 + s_q7 * t1455;
+    let t1458 = c_q7 * t1455 - s_q7 * t1454;
+    let t1459 = p.l7 * t1431;
+    let t1460 = p.l7 * t1448;
+    let t1461 = p.m7 * (t1457 + p.l7 * t1433 - (t164 * t1449 + t149 * t1460));
+    let t1462 = p.m7 * (t163 * t1449 + t149 * t1459 + (t1456 + p.l7 * t1450));
+    let t1463 = p.ixx7 * t1448;
+    let t1464 = p.iyy7 * t1449;
+    let t1465 = p.izz7 * t1431;
+    let t1466 = c_q8 * t1449 + s_q8 * t1431;
+    let t1467 = c_q8 * t1431 - s_q8 * t1449;
+    let t1468 = c_q8 * t1433 - s_q8 * t1451 - dq8 * t1466;
+    let t1469 = t26 * t1431;
+    let t1470 = t26 * t1448;
+    let t1471 = t1458 + (t180 * t1431 + t150 * t1469 + (t181 * t1448 + t148 * t1470));
+    let t1472 = t180 * t1449 + t149 * t1469 + (t1456 + t26 * t1450);
+    let t1473 = p.l8 * t1467;
+    let t1474 = p.l8 * t1448;
+    let t1475 = p.m8
+        * (t1457 + t26 * t1433 - (t181 * t1449 + t149 * t1470) + p.l8 * t1468
+            - (t189 * t1466 + t174 * t1474));
+    let t1476 = p.m8
+        * (c_q8 * t1471 - s_q8 * t1472
+            + (t188 * t1467 + t175 * t1473 + (t189 * t1448 + t176 * t1474)));
+    let t1477 = p.m8
+        * (t188 * t1466 + t174 * t1473 + (s_q8 * t1471 + c_q8 * t1472 + p.l8 * t1450));
+    let t1478 = p.ixx8 * t1448;
+    let t1479 = p.iyy8 * t1466;
+    let t1480 = p.izz8 * t1467;
+    let t1481 = p.iyy8 * (c_q8 * t1451 + s_q8 * t1433 + dq8 * t1467)
+        + (t195 * t1467 + t175 * t1478 - (t197 * t1448 + t176 * t1480));
+    let t1482 = p.l8 * t1477
+        + (p.ixx8 * t1450
+            + (t197 * t1466 + t174 * t1480 - (t196 * t1467 + t175 * t1479)));
+    let t1483 = p.l8 * t1475
+        + (p.izz8 * t1468
+            + (t196 * t1448 + t176 * t1479 - (t195 * t1466 + t174 * t1478)));
+    let t1484 = s_q8 * t1476 - c_q8 * t1477;
+    let t1485 = t1461 + t1475;
+    let t1486 = p.m7
+        * (t1458 + (t163 * t1431 + t150 * t1459 + (t164 * t1448 + t148 * t1460)))
+        + (c_q8 * t1476 + s_q8 * t1477);
+    let t1487 = t1484 - t1462;
+    let t1488 = p.l7 * t1462
+        + (p.ixx7 * t1450
+            + (t171 * t1449 + t149 * t1465 - (t170 * t1431 + t150 * t1464)))
+        + (t1482 - t26 * t1484);
+    let t1489 = p.iyy7 * t1451
+        + (t169 * t1431 + t150 * t1463 - (t171 * t1448 + t148 * t1465))
+        + (c_q8 * t1481 - s_q8 * t1483);
+    let t1490 = p.l7 * t1461
+        + (p.izz7 * t1433
+            + (t170 * t1448 + t148 * t1464 - (t169 * t1449 + t149 * t1463)))
+        + (s_q8 * t1481 + c_q8 * t1483 + t26 * t1475);
+    let t1491 = c_q7 * t1485 - s_q7 * t1486;
+    let t1492 = t1443 + t1491;
+    let t1493 = p.m6
+        * (t1439 + (t137 * t1431 + t123 * t1441 + (t138 * t1413 + t124 * t1442)))
+        + (s_q7 * t1485 + c_q7 * t1486);
+    let t1494 = t1487 - t1444;
+    let t1495 = p.l6 * t1444
+        + (p.ixx6 * t1415
+            + (t145 * t1430 + t122 * t1447 - (t144 * t1431 + t123 * t1446)))
+        + (c_q7 * t1488 - s_q7 * t1489 - t25 * t1487);
+    let t1496 = p.iyy6 * t1432
+        + (t143 * t1431 + t123 * t1445 - (t145 * t1413 + t124 * t1447))
+        + (s_q7 * t1488 + c_q7 * t1489);
+    let t1497 = p.l6 * t1443
+        + (p.izz6 * t1433
+            + (t144 * t1413 + t124 * t1446 - (t143 * t1430 + t122 * t1445)))
+        + (t1490 + t25 * t1491);
+    let t1498 = s_q6 * t1493 + c_q6 * t1494;
+    let t1499 = t1425 + t1492;
+    let t1500 = p.m5
+        * (t1422 + (c_q4 * t111 + t98 * t1423 + (t112 * t1413 + t96 * t1424)))
+        + (c_q6 * t1493 - s_q6 * t1494);
+    let t1501 = t1498 - t1426;
+    let t1502 = p.l5 * t1426
+        + (p.ixx5 * t1415 + (t119 * t1414 + t97 * t1429 - (c_q4 * t118 + t98 * t1428)))
+        + (t1495 - t24 * t1498);
+    let t1503 = p.iyy5 * t1416
+        + (c_q4 * t117 + t98 * t1427 - (t119 * t1413 + t96 * t1429))
+        + (c_q6 * t1496 - s_q6 * t1497);
+    let t1504 = p.l5 * t1425
+        + (p.izz5 * t1403 + (t118 * t1413 + t96 * t1428 - (t117 * t1414 + t97 * t1427)))
+        + (s_q6 * t1496 + c_q6 * t1497 + t24 * t1492);
+    let t1505 = c_q5 * t1499 - s_q5 * t1500;
+    let t1506 = t1409 + t1505;
+    let t1507 = p.m4 * (t1406 + (c_q4 * t85 + t71 * t1408))
+        + (s_q5 * t1499 + c_q5 * t1500);
+    let t1508 = t1501 - t1410;
+    let t1509 = p.l4 * t1410
+        + (t674 + (s_q4 * t93 + t70 * t1412 - (c_q4 * t92 + t71 * t1411)))
+        + (c_q5 * t1502 - s_q5 * t1503 - t23 * t1501);
+    let t1510 = p.iyy4 * t1402 + (c_q4 * t91 - t72 * t1412)
+        + (s_q5 * t1502 + c_q5 * t1503);
+    let t1511 = p.l4 * t1409 + (p.izz4 * t1403 + (t72 * t1411 - s_q4 * t91))
+        + (t1504 + t23 * t1505);
+    let t1512 = s_q4 * t1507 + c_q4 * t1508;
+    let t1513 = s_q4 * t1510 + c_q4 * t1511 + t22 * t1506;
+    let t1514 = p.l3 * t1401 + (t658 + (p.izz3 * t46 - t66)) + (t1509 - t22 * t1512);
+    let t1515 = t65 - p.izz3 * t45 - t659 + (c_q4 * t1510 - s_q4 * t1511);
+    let t1516 = c_q3 * t1506
+        - s_q3 * (p.m3 * (t60 + t60) + (c_q4 * t1507 - s_q4 * t1508));
+    let t1517 = p.m4 * (t784 + t784);
+    let t1518 = t789 - s_q5 * dq5;
+    let t1519 = t790 - c_q5 * dq5;
+    let t1520 = t103 + t103;
+    let t1521 = t793 + t793;
+    let t1522 = s_q5 * t1520 - c_q5 * t1521;
+    let t1523 = s_q5 * t1521 + c_q5 * t1520;
+    let t1524 = c_q5 * p.l5;
+    let t1525 = p.m5 * (t1522 - t799 - (t97 * t1524 - s_q5 * t112));
+    let t1526 = p.m5 * (p.l5 * t1518 - s_q5 * t111);
+    let t1527 = c_q5 * p.ixx5;
+    let t1528 = s_q5 * p.iyy5;
+    let t1529 = s_q5 * c_q6;
+    let t1530 = s_q5 * s_q6;
+    let t1531 = c_q6 * t1519 - t806 + dq6 * t1530;
+    let t1532 = dq6 * t1529 - (t808 + s_q6 * t1519);
+    let t1533 = c_q5 * t24;
+    let t1534 = t1522 - t812 - (t97 * t1533 - s_q5 * t129);
+    let t1535 = t1523 + (c_q5 * t129 + t96 * t1533);
+    let t1536 = t24 * t1518 - s_q5 * t128;
+    let t1537 = c_q6 * t1535 - s_q6 * t1536;
+    let t1538 = s_q6 * t1535 + c_q6 * t1536;
+    let t1539 = p.l6 * t1530;
+    let t1540 = c_q5 * p.l6;
+    let t1541 = p.m6 * (t1534 + p.l6 * t1532 - (t122 * t1540 - t138 * t1529));
+    let t1542 = p.m6 * (t122 * t1539 - t137 * t1529 + (t1538 + p.l6 * t1518));
+    let t1543 = c_q5 * p.ixx6;
+    let t1544 = p.iyy6 * t1529;
+    let t1545 = p.izz6 * t1530;
+    let t1546 = c_q5 * c_q7 - s_q7 * t1529;
+    let t1547 = c_q5 * s_q7 + c_q7 * t1529;
+    let t1548 = c_q7 * t1518 + s_q7 * t1531 - dq7 * t1547;
+    let t1549 = c_q7 * t1531 - s_q7 * t1518 - dq7 * t1546;
+    let t1550 = t25 * t1530;
+    let t1551 = c_q5 * t25;
+    let t1552 = t1534 + t25 * t1532 - (t122 * t1551 - t155 * t1529);
+    let t1553 = t1537 + (t154 * t1530 + t123 * t1550 + (c_q5 * t155 + t124 * t1551));
+    let t1554 = t122 * t1550 - t154 * t1529 + (t1538 + t25 * t1518);
+    let t1555 = c_q7 * t1552 + s_q7 * t1553;
+    let t1556 = c_q7 * t1553 - s_q7 * t1552;
+    let t1557 = p.l7 * t1530;
+    let t1558 = p.l7 * t1546;
+    let t1559 = p.m7 * (t1555 + p.l7 * t1532 - (t149 * t1558 - t164 * t1547));
+    let t1560 = p.m7 * (t149 * t1557 - t163 * t1547 + (t1554 + p.l7 * t1548));
+    let t1561 = p.ixx7 * t1546;
+    let t1562 = p.iyy7 * t1547;
+    let t1563 = p.izz7 * t1530;
+    let t1564 = s_q8 * t1530 - c_q8 * t1547;
+    let t1565 = s_q8 * t1547 + c_q8 * t1530;
+    let t1566 = c_q8 * t1532 - s_q8 * t1549 - dq8 * t1564;
+    let t1567 = t26 * t1530;
+    let t1568 = t26 * t1546;
+    let t1569 = t1556 + (t180 * t1530 + t150 * t1567 + (t181 * t1546 + t148 * t1568));
+    let t1570 = t149 * t1567 - t180 * t1547 + (t1554 + t26 * t1548);
+    let t1571 = p.l8 * t1565;
+    let t1572 = p.l8 * t1546;
+    let t1573 = p.m8
+        * (t1555 + t26 * t1532 - (t149 * t1568 - t181 * t1547) + p.l8 * t1566
+            - (t189 * t1564 + t174 * t1572));
+    let t1574 = p.m8
+        * (c_q8 * t1569 - s_q8 * t1570
+            + (t188 * t1565 + t175 * t1571 + (t189 * t1546 + t176 * t1572)));
+    let t1575 = p.m8
+        * (t188 * t1564 + t174 * t1571 + (s_q8 * t1569 + c_q8 * t1570 + p.l8 * t1548));
+    let t1576 = p.ixx8 * t1546;
+    let t1577 = p.iyy8 * t1564;
+    let t1578 = p.izz8 * t1565;
+    let t1579 = p.iyy8 * (c_q8 * t1549 + s_q8 * t1532 + dq8 * t1565)
+        + (t195 * t1565 + t175 * t1576 - (t197 * t1546 + t176 * t1578));
+    let t1580 = p.l8 * t1575
+        + (p.ixx8 * t1548
+            + (t197 * t1564 + t174 * t1578 - (t196 * t1565 + t175 * t1577)));
+    let t1581 = p.l8 * t1573
+        + (p.izz8 * t1566
+            + (t196 * t1546 + t176 * t1577 - (t195 * t1564 + t174 * t1576)));
+    let t1582 = s_q8 * t1574 - c_q8 * t1575;
+    let t1583 = t1559 + t1573;
+    let t1584 = p.m7
+        * (t1556 + (t163 * t1530 + t150 * t1557 + (t164 * t1546 + t148 * t1558)))
+        + (c_q8 * t1574 + s_q8 * t1575);
+    let t1585 = t1582 - t1560;
+    let t1586 = p.l7 * t1560
+        + (p.ixx7 * t1548
+            + (t149 * t1563 - t171 * t1547 - (t170 * t1530 - t150 * t1562)))
+        + (t1580 - t26 * t1582);
+    let t1587 = p.iyy7 * t1549
+        + (t169 * t1530 + t150 * t1561 - (t171 * t1546 + t148 * t1563))
+        + (c_q8 * t1579 - s_q8 * t1581);
+    let t1588 = p.l7 * t1559
+        + (p.izz7 * t1532
+            + (t170 * t1546 - t148 * t1562 - (t149 * t1561 - t169 * t1547)))
+        + (s_q8 * t1579 + c_q8 * t1581 + t26 * t1573);
+    let t1589 = c_q7 * t1583 - s_q7 * t1584;
+    let t1590 = t1541 + t1589;
+    let t1591 = p.m6
+        * (t1537 + (t137 * t1530 + t123 * t1539 + (c_q5 * t138 + t124 * t1540)))
+        + (s_q7 * t1583 + c_q7 * t1584);
+    let t1592 = t1585 - t1542;
+    let t1593 = p.l6 * t1542
+        + (p.ixx6 * t1518
+            + (t122 * t1545 - t145 * t1529 - (t144 * t1530 - t123 * t1544)))
+        + (c_q7 * t1586 - s_q7 * t1587 - t25 * t1585);
+    let t1594 = p.iyy6 * t1531
+        + (t143 * t1530 + t123 * t1543 - (c_q5 * t145 + t124 * t1545))
+        + (s_q7 * t1586 + c_q7 * t1587);
+    let t1595 = p.l6 * t1541
+        + (p.izz6 * t1532 + (c_q5 * t144 - t124 * t1544 - (t122 * t1543 - t143 * t1529)))
+        + (t1588 + t25 * t1589);
+    let t1596 = s_q6 * t1591 + c_q6 * t1592;
+    let t1597 = t1525 + t1590;
+    let t1598 = p.m5 * (t1523 + (c_q5 * t112 + t96 * t1524))
+        + (c_q6 * t1591 - s_q6 * t1592);
+    let t1599 = t1596 - t1526;
+    let t1600 = p.l5 * t1526 + (p.ixx5 * t1518 + (t98 * t1528 - s_q5 * t119))
+        + (t1593 - t24 * t1596);
+    let t1601 = p.iyy5 * t1519 + (t98 * t1527 - c_q5 * t119)
+        + (c_q6 * t1594 - s_q6 * t1595);
+    let t1602 = p.l5 * t1525
+        + (c_q5 * t118 - t96 * t1528 - (t97 * t1527 - s_q5 * t117) - t805)
+        + (s_q6 * t1594 + c_q6 * t1595 + t24 * t1590);
+    let t1603 = c_q5 * t1597 - s_q5 * t1598;
+    let t1604 = c_q5 * t1600 - s_q5 * t1601 - t23 * t1599;
+    let t1605 = t1603 - t1517;
+    let t1606 = p.m4 * (t86 + t86) + (s_q5 * t1597 + c_q5 * t1598);
+    let t1607 = t787 + (p.ixx4 * t71 - t93) + (s_q5 * t1600 + c_q5 * t1601);
+    let t1608 = t92 - p.ixx4 * t70 - t788 - p.l4 * t1517 + (t1602 + t23 * t1603);
+    let t1609 = s_q4 * t1606 + c_q4 * t1599;
+    let t1610 = c_q4 * t1607 - s_q4 * t1608;
+    let t1611 = t1604 - t22 * t1609;
+    let t1612 = s_q4 * t1607 + c_q4 * t1608 + t22 * t1605;
+    let t1613 = c_q3 * t1605 - s_q3 * (c_q4 * t1606 - s_q4 * t1599);
+    let t1614 = p.m5 * (t895 + t895);
+    let t1615 = c_q6 * dq6 - t900;
+    let t1616 = t901 - s_q6 * dq6;
+    let t1617 = t128 + t128;
+    let t1618 = t904 + t904;
+    let t1619 = c_q6 * t1617 - s_q6 * t1618;
+    let t1620 = s_q6 * t1617 + c_q6 * t1618;
+    let t1621 = c_q6 * p.l6;
+    let t1622 = p.m6 * (p.l6 * t1616 - s_q6 * t138);
+    let t1623 = p.m6 * (s_q6 * t137 + t122 * t1621 + (t911 + t1620));
+    let t1624 = s_q6 * p.iyy6;
+    let t1625 = c_q6 * p.izz6;
+    let t1626 = s_q6 * s_q7;
+    let t1627 = s_q6 * c_q7;
+    let t1628 = t917 + s_q7 * t1615 + dq7 * t1627;
+    let t1629 = c_q7 * t1615 - t919 - dq7 * t1626;
+    let t1630 = c_q6 * t25;
+    let t1631 = t25 * t1616 - s_q6 * t155;
+    let t1632 = t1619 + (c_q6 * t154 + t123 * t1630);
+    let t1633 = s_q6 * t154 + t122 * t1630 + (t924 + t1620);
+    let t1634 = c_q7 * t1631 + s_q7 * t1632;
+    let t1635 = c_q7 * t1632 - s_q7 * t1631;
+    let t1636 = c_q6 * p.l7;
+    let t1637 = p.l7 * t1626;
+    let t1638 = p.m7 * (t1634 + p.l7 * t1616 - (t164 * t1627 + t149 * t1637));
+    let t1639 = p.m7 * (t163 * t1627 + t149 * t1636 + (t1633 + p.l7 * t1628));
+    let t1640 = p.ixx7 * t1626;
+    let t1641 = p.iyy7 * t1627;
+    let t1642 = c_q6 * p.izz7;
+    let t1643 = c_q8 * t1627 + c_q6 * s_q8;
+    let t1644 = c_q6 * c_q8 - s_q8 * t1627;
+    let t1645 = c_q8 * t1616 - s_q8 * t1629 - dq8 * t1643;
+    let t1646 = c_q6 * t26;
+    let t1647 = t26 * t1626;
+    let t1648 = t1635 + (c_q6 * t180 + t150 * t1646 + (t181 * t1626 + t148 * t1647));
+    let t1649 = t180 * t1627 + t149 * t1646 + (t1633 + t26 * t1628);
+    let t1650 = p.l8 * t1644;
+    let t1651 = p.l8 * t1626;
+    let t1652 = p.m8
+        * (t1634 + t26 * t1616 - (t181 * t1627 + t149 * t1647) + p.l8 * t1645
+            - (t189 * t1643 + t174 * t1651));
+    let t1653 = p.m8
+        * (c_q8 * t1648 - s_q8 * t1649
+            + (t188 * t1644 + t175 * t1650 + (t189 * t1626 + t176 * t1651)));
+    let t1654 = p.m8
+        * (t188 * t1643 + t174 * t1650 + (s_q8 * t1648 + c_q8 * t1649 + p.l8 * t1628));
+    let t1655 = p.ixx8 * t1626;
+    let t1656 = p.iyy8 * t1643;
+    let t1657 = p.izz8 * t1644;
+    let t1658 = p.iyy8 * (c_q8 * t1629 + s_q8 * t1616 + dq8 * t1644)
+        + (t195 * t1644 + t175 * t1655 - (t197 * t1626 + t176 * t1657));
+    let t1659 = p.l8 * t1654
+        + (p.ixx8 * t1628
+            + (t197 * t1643 + t174 * t1657 - (t196 * t1644 + t175 * t1656)));
+    let t1660 = p.l8 * t1652
+        + (p.izz8 * t1645
+            + (t196 * t1626 + t176 * t1656 - (t195 * t1643 + t174 * t1655)));
+    let t1661 = s_q8 * t1653 - c_q8 * t1654;
+    let t1662 = t1638 + t1652;
+    let t1663 = p.m7
+        * (t1635 + (c_q6 * t163 + t150 * t1636 + (t164 * t1626 + t148 * t1637)))
+        + (c_q8 * t1653 + s_q8 * t1654);
+    let t1664 = t1661 - t1639;
+    let t1665 = p.l7 * t1639
+        + (p.ixx7 * t1628 + (t171 * t1627 + t149 * t1642 - (c_q6 * t170 + t150 * t1641)))
+        + (t1659 - t26 * t1661);
+    let t1666 = p.iyy7 * t1629
+        + (c_q6 * t169 + t150 * t1640 - (t171 * t1626 + t148 * t1642))
+        + (c_q8 * t1658 - s_q8 * t1660);
+    let t1667 = p.l7 * t1638
+        + (p.izz7 * t1616
+            + (t170 * t1626 + t148 * t1641 - (t169 * t1627 + t149 * t1640)))
+        + (s_q8 * t1658 + c_q8 * t1660 + t26 * t1652);
+    let t1668 = c_q7 * t1662 - s_q7 * t1663;
+    let t1669 = t1622 + t1668;
+    let t1670 = p.m6 * (t1619 + (c_q6 * t137 + t123 * t1621))
+        + (s_q7 * t1662 + c_q7 * t1663);
+    let t1671 = t1664 - t1623;
+    let t1672 = p.l6 * t1623
+        + (t914 + (s_q6 * t145 + t122 * t1625 - (c_q6 * t144 + t123 * t1624)))
+        + (c_q7 * t1665 - s_q7 * t1666 - t25 * t1664);
+    let t1673 = p.iyy6 * t1615 + (c_q6 * t143 - t124 * t1625)
+        + (s_q7 * t1665 + c_q7 * t1666);
+    let t1674 = p.l6 * t1622 + (p.izz6 * t1616 + (t124 * t1624 - s_q6 * t143))
+        + (t1667 + t25 * t1668);
+    let t1675 = s_q6 * t1670 + c_q6 * t1671;
+    let t1676 = s_q6 * t1673 + c_q6 * t1674 + t24 * t1669;
+    let t1677 = p.m5 * (t111 + t111) + (c_q6 * t1670 - s_q6 * t1671);
+    let t1678 = t1675 - t1614;
+    let t1679 = p.l5 * t1614 + (t898 + (p.izz5 * t97 - t118)) + (t1672 - t24 * t1675);
+    let t1680 = t117 - p.izz5 * t96 - t899 + (c_q6 * t1673 - s_q6 * t1674);
+    let t1681 = c_q5 * t1669 - s_q5 * t1677;
+    let t1682 = s_q5 * t1669 + c_q5 * t1677;
+    let t1683 = s_q5 * t1679 + c_q5 * t1680;
+    let t1684 = c_q5 * t1679 - s_q5 * t1680 - t23 * t1678;
+    let t1685 = t1676 + t23 * t1681;
+    let t1686 = s_q4 * t1682 + c_q4 * t1678;
+    let t1687 = c_q4 * t1683 - s_q4 * t1685;
+    let t1688 = t1684 - t22 * t1686;
+    let t1689 = s_q4 * t1683 + c_q4 * t1685 + t22 * t1681;
+    let t1690 = c_q3 * t1681 - s_q3 * (c_q4 * t1682 - s_q4 * t1678);
+    let t1691 = p.m6 * (t986 + t986);
+    let t1692 = t991 - s_q7 * dq7;
+    let t1693 = t992 - c_q7 * dq7;
+    let t1694 = t155 + t155;
+    let t1695 = t995 + t995;
+    let t1696 = s_q7 * t1694 - c_q7 * t1695;
+    let t1697 = s_q7 * t1695 + c_q7 * t1694;
+    let t1698 = c_q7 * p.l7;
+    let t1699 = p.m7 * (t1696 - t1001 - (t149 * t1698 - s_q7 * t164));
+    let t1700 = p.m7 * (p.l7 * t1692 - s_q7 * t163);
+    let t1701 = c_q7 * p.ixx7;
+    let t1702 = s_q7 * p.iyy7;
+    let t1703 = s_q7 * c_q8;
+    let t1704 = s_q7 * s_q8;
+    let t1705 = dq8 * t1703 - (t1010 + s_q8 * t1693);
+    let t1706 = c_q7 * t26;
+    let t1707 = t1697 + (c_q7 * t181 + t148 * t1706);
+    let t1708 = t26 * t1692 - s_q7 * t180;
+    let t1709 = p.l8 * t1704;
+    let t1710 = c_q7 * p.l8;
+    let t1711 = p.m8
+        * (t1696 - t1013 - (t149 * t1706 - s_q7 * t181) + p.l8 * t1705
+            - (t174 * t1710 - t189 * t1703));
+    let t1712 = p.m8
+        * (c_q8 * t1707 - s_q8 * t1708
+            + (t188 * t1704 + t175 * t1709 + (c_q7 * t189 + t176 * t1710)));
+    let t1713 = p.m8
+        * (t174 * t1709 - t188 * t1703 + (s_q8 * t1707 + c_q8 * t1708 + p.l8 * t1692));
+    let t1714 = c_q7 * p.ixx8;
+    let t1715 = p.iyy8 * t1703;
+    let t1716 = p.izz8 * t1704;
+    let t1717 = p.iyy8 * (c_q8 * t1693 - t1008 + dq8 * t1704)
+        + (t195 * t1704 + t175 * t1714 - (c_q7 * t197 + t176 * t1716));
+    let t1718 = p.l8 * t1713
+        + (p.ixx8 * t1692
+            + (t174 * t1716 - t197 * t1703 - (t196 * t1704 - t175 * t1715)));
+    let t1719 = p.l8 * t1711
+        + (p.izz8 * t1705
+            + (c_q7 * t196 - t176 * t1715 - (t174 * t1714 - t195 * t1703)));
+    let t1720 = s_q8 * t1712 - c_q8 * t1713;
+    let t1721 = t1699 + t1711;
+    let t1722 = p.m7 * (t1697 + (c_q7 * t164 + t148 * t1698))
+        + (c_q8 * t1712 + s_q8 * t1713);
+    let t1723 = t1720 - t1700;
+    let t1724 = p.l7 * t1700 + (p.ixx7 * t1692 + (t150 * t1702 - s_q7 * t171))
+        + (t1718 - t26 * t1720);
+    let t1725 = p.iyy7 * t1693 + (t150 * t1701 - c_q7 * t171)
+        + (c_q8 * t1717 - s_q8 * t1719);
+    let t1726 = p.l7 * t1699
+        + (c_q7 * t170 - t148 * t1702 - (t149 * t1701 - s_q7 * t169) - t1007)
+        + (s_q8 * t1717 + c_q8 * t1719 + t26 * t1711);
+    let t1727 = c_q7 * t1721 - s_q7 * t1722;
+    let t1728 = c_q7 * t1724 - s_q7 * t1725 - t25 * t1723;
+    let t1729 = t1727 - t1691;
+    let t1730 = p.m6 * (t138 + t138) + (s_q7 * t1721 + c_q7 * t1722);
+    let t1731 = t989 + (p.ixx6 * t123 - t145) + (s_q7 * t1724 + c_q7 * t1725);
+    let t1732 = t144 - p.ixx6 * t122 - t990 - p.l6 * t1691 + (t1726 + t25 * t1727);
+    let t1733 = c_q6 * t1730 - s_q6 * t1723;
+    let t1734 = s_q6 * t1730 + c_q6 * t1723;
+    let t1735 = c_q6 * t1731 - s_q6 * t1732;
+    let t1736 = t1728 - t24 * t1734;
+    let t1737 = s_q6 * t1731 + c_q6 * t1732 + t24 * t1729;
+    let t1738 = c_q5 * t1729 - s_q5 * t1733;
+    let t1739 = s_q5 * t1729 + c_q5 * t1733;
+    let t1740 = s_q5 * t1736 + c_q5 * t1735;
+    let t1741 = c_q5 * t1736 - s_q5 * t1735 - t23 * t1734;
+    let t1742 = t1737 + t23 * t1738;
+    let t1743 = s_q4 * t1739 + c_q4 * t1734;
+    let t1744 = c_q4 * t1740 - s_q4 * t1742;
+    let t1745 = t1741 - t22 * t1743;
+    let t1746 = s_q4 * t1740 + c_q4 * t1742 + t22 * t1738;
+    let t1747 = c_q3 * t1738 - s_q3 * (c_q4 * t1739 - s_q4 * t1734);
+    let t1748 = p.m7 * (t1057 + t1057);
+    let t1749 = t1063 - s_q8 * dq8;
+    let t1750 = t180 + t180;
+    let t1751 = t1065 + t1065;
+    let t1752 = c_q8 * p.l8;
+    let t1753 = p.m8 * (p.l8 * t1749 - s_q8 * t189);
+    let t1754 = p.m8 * (c_q8 * t1750 - s_q8 * t1751 + (c_q8 * t188 + t175 * t1752));
+    let t1755 = p.m8
+        * (s_q8 * t188 + t174 * t1752 + (t1069 + (s_q8 * t1750 + c_q8 * t1751)));
+    let t1756 = c_q8 * p.izz8;
+    let t1757 = p.iyy8 * (c_q8 * dq8 - t1062) + (c_q8 * t195 - t176 * t1756);
+    let t1758 = p.l8 * t1755
+        + (t1073 + (s_q8 * t197 + t174 * t1756 - (c_q8 * t196 + t175 * t367)));
+    let t1759 = p.l8 * t1753 + (p.izz8 * t1749 + (t176 * t367 - s_q8 * t195));
+    let t1760 = s_q8 * t1754 - c_q8 * t1755;
+    let t1761 = s_q8 * t1757 + c_q8 * t1759 + t26 * t1753;
+    let t1762 = p.m7 * (t163 + t163) + (c_q8 * t1754 + s_q8 * t1755);
+    let t1763 = t1760 - t1748;
+    let t1764 = p.l7 * t1748 + (t1060 + (p.izz7 * t149 - t170)) + (t1758 - t26 * t1760);
+    let t1765 = t169 - p.izz7 * t148 - t1061 + (c_q8 * t1757 - s_q8 * t1759);
+    let t1766 = c_q7 * t1753 - s_q7 * t1762;
+    let t1767 = s_q7 * t1753 + c_q7 * t1762;
+    let t1768 = s_q7 * t1764 + c_q7 * t1765;
+    let t1769 = c_q7 * t1764 - s_q7 * t1765 - t25 * t1763;
+    let t1770 = t1761 + t25 * t1766;
+    let t1771 = c_q6 * t1767 - s_q6 * t1763;
+    let t1772 = s_q6 * t1767 + c_q6 * t1763;
+    let t1773 = c_q6 * t1768 - s_q6 * t1770;
+    let t1774 = t1769 - t24 * t1772;
+    let t1775 = s_q6 * t1768 + c_q6 * t1770 + t24 * t1766;
+    let t1776 = c_q5 * t1766 - s_q5 * t1771;
+    let t1777 = s_q5 * t1766 + c_q5 * t1771;
+    let t1778 = s_q5 * t1774 + c_q5 * t1773;
+    let t1779 = c_q5 * t1774 - s_q5 * t1773 - t23 * t1772;
+    let t1780 = t1775 + t23 * t1776;
+    let t1781 = s_q4 * t1777 + c_q4 * t1772;
+    let t1782 = c_q4 * t1778 - s_q4 * t1780;
+    let t1783 = t1779 - t22 * t1781;
+    let t1784 = s_q4 * t1778 + c_q4 * t1780 + t22 * t1776;
+    let t1785 = c_q3 * t1776 - s_q3 * (c_q4 * t1777 - s_q4 * t1772);
+    let t1786 = p.m8 * (t1106 + t1106);
+    let t1787 = p.m8 * (t189 + t189);
+    let t1788 = t1110 + (p.ixx8 * t175 - t197);
+    let t1789 = t196 - p.ixx8 * t174 - t1111 - p.l8 * t1786;
+    let t1790 = c_q8 * t1787;
+    let t1791 = s_q8 * t1787;
+    let t1792 = c_q8 * t1788 - s_q8 * t1789;
+    let t1793 = t26 * t1791;
+    let t1794 = s_q8 * t1788 + c_q8 * t1789 - t26 * t1786;
+    let t1795 = c_q7 * t1786 + s_q7 * t1790;
+    let t1796 = c_q7 * t1790 - s_q7 * t1786;
+    let t1797 = c_q7 * t1792 - s_q7 * t1793;
+    let t1798 = c_q7 * t1793 + s_q7 * t1792 + t25 * t1791;
+    let t1799 = t1794 - t25 * t1795;
+    let t1800 = c_q6 * t1796 - s_q6 * t1791;
+    let t1801 = s_q6 * t1796 + c_q6 * t1791;
+    let t1802 = c_q6 * t1797 - s_q6 * t1799;
+    let t1803 = t1798 + t24 * t1801;
+    let t1804 = s_q6 * t1797 + c_q6 * t1799 - t24 * t1795;
+    let t1805 = c_q5 * t1795 + s_q5 * t1800;
+    let t1806 = c_q5 * t1800 - s_q5 * t1795;
+    let t1807 = c_q5 * t1802 - s_q5 * t1803;
+    let t1808 = c_q5 * t1803 + s_q5 * t1802 + t23 * t1801;
+    let t1809 = t1804 - t23 * t1805;
+    let t1810 = s_q4 * t1806 + c_q4 * t1801;
+    let t1811 = c_q4 * t1807 - s_q4 * t1809;
+    let t1812 = t1808 + t22 * t1810;
+    let t1813 = s_q4 * t1807 + c_q4 * t1809 - t22 * t1805;
+    let t1814 = c_q3 * t1805 + s_q3 * (c_q4 * t1806 - s_q4 * t1801);
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz1 + p.m1 * (p.l1 * p.l1)
+                        + ((p.m2 + t320) * (t20 * t20)
+                            + ((-T::lit(2.0))
+                                * (t20
+                                    * (c_q2 * (t322 - t21 * t320 - p.l2 * p.m2) - s_q2 * t316))
+                                + (s_q2
+                                    * (s_q2
+                                        * (p.iyy2
+                                            + (t324 + (t323 + t323 + (s_q3 * t395 + c_q3 * t405))))
+                                        + c_q2 * t411)
+                                    + c_q2
+                                        * (s_q2 * t411
+                                            + c_q2 * (p.izz2 + t272 + (t325 + (t324 + t412))))))),
+                    t414,
+                    t415,
+                    t417,
+                    t422,
+                    t430,
+                    t441,
+                    t361,
+                ],
+                [
+                    t414,
+                    p.ixx2 + t272
+                        + (t325
+                            + (t324
+                                + (c_q3 * (c_q3 * t383 - t396)
+                                    - s_q3 * (t394 - s_q3 * t404)))),
+                    t413,
+                    t442,
+                    t443,
+                    t444,
+                    t445,
+                    t360,
+                ],
+                [t415, t413, t412, t406, t421, t429, t440, t358],
+                [t417, t442, t406, t382, t391, t424, t446, t353],
+                [t422, t443, t421, t391, t402, t387, t435, t349],
+                [t430, t444, t429, t424, t387, t363, t447, t344],
+                [t441, t445, t440, t446, t435, t447, t379, T::lit(0.0)],
+                [t361, t360, t358, t353, t349, t344, T::lit(0.0), t280],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(p.l1 * (p.m1 * t28)
+                        + (s_q2 * (s_q3 * t506 + c_q3 * t505)
+                            + c_q2 * (p.l2 * t450 + (t507 + t21 * t508))
+                            + t20 * (t450 + t508))),
+                    -(c_q3 * t506 - s_q3 * t505 - t21 * (t454 + t504)
+                        - p.l2 * (p.m2 * t449)),
+                    -t507,
+                    -t502,
+                    -t496,
+                    -t488,
+                    -t482,
+                    -t474,
+                ],
+                [
+                    -(c_q2 * (p.iyy2 * t31 + (t43 - dq2 * t42) + (t270 + t271))
+                        + s_q2
+                            * (p.iyy2 * t32 + (dq2 * t512 - t44)
+                                + (s_q3 * t651 + c_q3 * t652))
+                        + (c_q2
+                            * (dq2 * t511 - t43 - p.izz2 * t31 - p.l2 * t510
+                                + (t653 + t21 * t654))
+                            - s_q2
+                                * (p.l2 * (p.m2 * (t34 + p.l2 * t32 - t29 * t39))
+                                    + (p.izz2 * t32 + (dq2 * t41 - t44))
+                                    + (p.l3 * t64 + (p.izz3 * t50 + (t45 * t66 - t46 * t65))
+                                        + (t264 + t265 + t22 * t253)
+                                        + t21 * (c_q3 * t266 - s_q3 * t267))))
+                        + t20 * (t654 - t510)),
+                    -(t30 * t42 - t29 * t512 - (t30 * t511 - t29 * t41)
+                        + p.l2 * (p.m2 * (t36 + (t30 * t38 - t29 * t509)))
+                        + (c_q3 * t651 - s_q3 * t652 - t21 * (t650 - t526))),
+                    -t653,
+                    -t647,
+                    -t642,
+                    -t633,
+                    -t628,
+                    -t620,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t268 + s_q3 * t780 + (c_q3 * t781 - s_q3 * t269))
+                        + c_q2 * (t782 + t21 * t783) + t20 * t783),
+                    -(c_q3 * t780 - t270 - (t271 + s_q3 * t781) - t21 * (t779 - t657)),
+                    -t782,
+                    -t776,
+                    -t771,
+                    -t762,
+                    -t757,
+                    -t749,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t892 + c_q3 * t891) + c_q2 * (t893 + t21 * t894)
+                        + t20 * t894),
+                    -(c_q3 * t892 - s_q3 * t891 - t21 * t890),
+                    -t893,
+                    -t887,
+                    -t882,
+                    -t873,
+                    -t868,
+                    -t860,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t983 + c_q3 * t982) + c_q2 * (t984 + t21 * t985)
+                        + t20 * t985),
+                    -(c_q3 * t983 - s_q3 * t982 - t21 * t981),
+                    -t984,
+                    -t979,
+                    -t975,
+                    -t966,
+                    -t961,
+                    -t953,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1054 + c_q3 * t1053) + c_q2 * (t1055 - t21 * t1056)
+                        - t20 * t1056),
+                    -(c_q3 * t1054 - s_q3 * t1053 - t21 * t1052),
+                    -t1055,
+                    -t1050,
+                    -t1046,
+                    -t1039,
+                    -t1034,
+                    -t1026,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1103 + c_q3 * t1102) + c_q2 * (t1104 + t21 * t1105)
+                        + t20 * t1105),
+                    -(c_q3 * t1103 - s_q3 * t1102 - t21 * t1101),
+                    -t1104,
+                    -t1099,
+                    -t1095,
+                    -t1089,
+                    -t1085,
+                    -t1077,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1137 + c_q3 * t1136) + c_q2 * (t1138 - t21 * t1139)
+                        - t20 * t1139),
+                    -(c_q3 * t1137 - s_q3 * t1136 - t21 * t1135),
+                    -t1138,
+                    -t1133,
+                    -t1129,
+                    -t1123,
+                    -t1119,
+                    -t1113,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_q2
+                        * (t13 * p.iyy2 + (c_q2 * t40 - dq2 * t1144)
+                            + (s_q3 * t1263 + c_q3 * t1264))
+                        + c_q2
+                            * (dq2 * t1143 - s_q2 * t40 - t12 * p.izz2 - p.l2 * t1142
+                                + (t1265 + t21 * t1266)) + t20 * (t1266 - t1142)),
+                    -(s_q2 * t42 + t29 * t1144 - (c_q2 * t41 + t30 * t1143)
+                        + p.l2 * (p.m2 * (t1141 + (s_q2 * t38 + c_q2 * p.l2 * t29)))
+                        + (c_q3 * t1263 - s_q3 * t1264 - t21 * (t1262 - t1155))),
+                    -t1265,
+                    -t1259,
+                    -t1254,
+                    -t1245,
+                    -t1240,
+                    -t1232,
+                ],
+                [
+                    -(s_q2
+                        * (t511 + (p.ixx2 * t30 - t42) + (s_q3 * t1397 + c_q3 * t1398))
+                        + c_q2
+                            * (t41 - p.ixx2 * t29 - t512 - p.l2 * t1267
+                                + (t1399 + t21 * t1400)) + t20 * (t1400 - t1267)),
+                    -(c_q3 * t1397 - s_q3 * t1398 - t21 * (t1396 - t1276)),
+                    -t1399,
+                    -t1393,
+                    -t1388,
+                    -t1379,
+                    -t1374,
+                    -t1366,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1514 + c_q3 * t1515) + c_q2 * (t1513 + t21 * t1516)
+                        + t20 * t1516),
+                    -(c_q3 * t1514 - s_q3 * t1515 - t21 * (t1512 - t1401)),
+                    -t1513,
+                    -t1509,
+                    -t1504,
+                    -t1495,
+                    -t1490,
+                    -t1482,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1611 + c_q3 * t1610) + c_q2 * (t1612 + t21 * t1613)
+                        + t20 * t1613),
+                    -(c_q3 * t1611 - s_q3 * t1610 - t21 * t1609),
+                    -t1612,
+                    -t1604,
+                    -t1602,
+                    -t1593,
+                    -t1588,
+                    -t1580,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1688 + c_q3 * t1687) + c_q2 * (t1689 + t21 * t1690)
+                        + t20 * t1690),
+                    -(c_q3 * t1688 - s_q3 * t1687 - t21 * t1686),
+                    -t1689,
+                    -t1684,
+                    -t1676,
+                    -t1672,
+                    -t1667,
+                    -t1659,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1745 + c_q3 * t1744) + c_q2 * (t1746 + t21 * t1747)
+                        + t20 * t1747),
+                    -(c_q3 * t1745 - s_q3 * t1744 - t21 * t1743),
+                    -t1746,
+                    -t1741,
+                    -t1737,
+                    -t1728,
+                    -t1726,
+                    -t1718,
+                ],
+                [
+                    -(s_q2 * (s_q3 * t1783 + c_q3 * t1782) + c_q2 * (t1784 + t21 * t1785)
+                        + t20 * t1785),
+                    -(c_q3 * t1783 - s_q3 * t1782 - t21 * t1781),
+                    -t1784,
+                    -t1779,
+                    -t1775,
+                    -t1769,
+                    -t1761,
+                    -t1758,
+                ],
+                [
+                    -(s_q2 * (c_q3 * t1811 - s_q3 * t1812) + c_q2 * (t1813 - t21 * t1814)
+                        - t20 * t1814),
+                    c_q3 * t1812 + s_q3 * t1811 + t21 * t1810,
+                    -t1813,
+                    t1808,
+                    -t1804,
+                    t1798,
+                    -t1794,
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 32;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "ixx1",
+    "ixx2",
+    "ixx3",
+    "ixx4",
+    "ixx5",
+    "ixx6",
+    "ixx7",
+    "ixx8",
+    "iyy1",
+    "iyy2",
+    "iyy3",
+    "iyy4",
+    "iyy5",
+    "iyy6",
+    "iyy7",
+    "iyy8",
+    "izz1",
+    "izz2",
+    "izz3",
+    "izz4",
+    "izz5",
+    "izz6",
+    "izz7",
+    "izz8",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.ixx1,
+                p.ixx2,
+                p.ixx3,
+                p.ixx4,
+                p.ixx5,
+                p.ixx6,
+                p.ixx7,
+                p.ixx8,
+                p.iyy1,
+                p.iyy2,
+                p.iyy3,
+                p.iyy4,
+                p.iyy5,
+                p.iyy6,
+                p.iyy7,
+                p.iyy8,
+                p.izz1,
+                p.izz2,
+                p.izz3,
+                p.izz4,
+                p.izz5,
+                p.izz6,
+                p.izz7,
+                p.izz8,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 416 additions, 697 multiplications, 0 divisions, 8 sin_cos calls (1121 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = s_q2 * dq1;
+    let t9 = c_q2 * dq1;
+    let t10 = dq2 * t9;
+    let t11 = dq2 * t8;
+    let t12 = s_q2 * ddq1 + t10;
+    let t13 = c_q2 * ddq1 - t11;
+    let t14 = t7 + ddq1 * t0;
+    let t15 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t16 = s_q2 * t15;
+    let t17 = t14 + p.l2 * t13 - t8 * (p.l2 * dq2);
+    let t18 = c_q3 * dq2 + s_q3 * t8;
+    let t19 = c_q3 * t8 - s_q3 * dq2;
+    let t20 = dq3 + t9;
+    let t21 = c_q3 * ddq2 + s_q3 * t12 + dq3 * t19;
+    let t22 = c_q3 * t12 - s_q3 * ddq2 - dq3 * t18;
+    let t23 = ddq3 + t13;
+    let t24 = t1 * t9;
+    let t25 = dq2 * t1;
+    let t26 = t14 + t1 * t13 - t8 * t25;
+    let t27 = c_q2 * t15 + (t9 * t24 + dq2 * t25);
+    let t28 = t8 * t24 + (t16 + ddq2 * t1);
+    let t29 = c_q3 * t26 + s_q3 * t27;
+    let t30 = c_q3 * t27 - s_q3 * t26;
+    let t31 = p.l3 * t20;
+    let t32 = p.l3 * t18;
+    let t33 = t29 + p.l3 * t23 - t19 * t32;
+    let t34 = t19 * t31 + (t28 + p.l3 * t21);
+    let t35 = c_q4 * t19 + s_q4 * t20;
+    let t36 = c_q4 * t20 - s_q4 * t19;
+    let t37 = dq4 + t18;
+    let t38 = c_q4 * t22 + s_q4 * t23 + dq4 * t36;
+    let t39 = c_q4 * t23 - s_q4 * t22 - dq4 * t35;
+    let t40 = ddq4 + t21;
+    let t41 = t2 * t20;
+    let t42 = t2 * t18;
+    let t43 = t29 + t2 * t23 - t19 * t42;
+    let t44 = t30 + (t20 * t41 + t18 * t42);
+    let t45 = t19 * t41 + (t28 + t2 * t21);
+    let t46 = c_q4 * t44 - s_q4 * t45;
+    let t47 = s_q4 * t44 + c_q4 * t45;
+    let t48 = p.l4 * t36;
+    let t49 = p.l4 * t37;
+    let t50 = t43 + p.l4 * t39 - t35 * t49;
+    let t51 = t46 + (t36 * t48 + t37 * t49);
+    let t52 = t35 * t48 + (t47 + p.l4 * t40);
+    let t53 = c_q5 * t37 + s_q5 * t35;
+    let t54 = c_q5 * t35 - s_q5 * t37;
+    let t55 = dq5 + t36;
+    let t56 = c_q5 * t40 + s_q5 * t38 + dq5 * t54;
+    let t57 = c_q5 * t38 - s_q5 * t40 - dq5 * t53;
+    let t58 = ddq5 + t39;
+    let t59 = t3 * t36;
+    let t60 = t3 * t37;
+    let t61 = t43 + t3 * t39 - t35 * t60;
+    let t62 = t46 + (t36 * t59 + t37 * t60);
+    let t63 = t35 * t59 + (t47 + t3 * t40);
+    let t64 = c_q5 * t61 + s_q5 * t62;
+    let t65 = c_q5 * t62 - s_q5 * t61;
+    let t66 = p.l5 * t55;
+    let t67 = p.l5 * t53;
+    let t68 = t64 + p.l5 * t58 - t54 * t67;
+    let t69 = t65 + (t55 * t66 + t53 * t67);
+    let t70 = t54 * t66 + (t63 + p.l5 * t56);
+    let t71 = c_q6 * t54 + s_q6 * t55;
+    let t72 = c_q6 * t55 - s_q6 * t54;
+    let t73 = dq6 + t53;
+    let t74 = c_q6 * t57 + s_q6 * t58 + dq6 * t72;
+    let t75 = c_q6 * t58 - s_q6 * t57 - dq6 * t71;
+    let t76 = ddq6 + t56;
+    let t77 = t4 * t55;
+    let t78 = t4 * t53;
+    let t79 = t64 + t4 * t58 - t54 * t78;
+    let t80 = t65 + (t55 * t77 + t53 * t78);
+    let t81 = t54 * t77 + (t63 + t4 * t56);
+    let t82 = c_q6 * t80 - s_q6 * t81;
+    let t83 = s_q6 * t80 + c_q6 * t81;
+    let t84 = p.l6 * t72;
+    let t85 = p.l6 * t73;
+    let t86 = t79 + p.l6 * t75 - t71 * t85;
+    let t87 = t82 + (t72 * t84 + t73 * t85);
+    let t88 = t71 * t84 + (t83 + p.l6 * t76);
+    let t89 = c_q7 * t73 + s_q7 * t71;
+    let t90 = c_q7 * t71 - s_q7 * t73;
+    let t91 = dq7 + t72;
+    let t92 = c_q7 * t76 + s_q7 * t74 + dq7 * t90;
+    let t93 = c_q7 * t74 - s_q7 * t76 - dq7 * t89;
+    let t94 = ddq7 + t75;
+    let t95 = t5 * t72;
+    let t96 = t5 * t73;
+    let t97 = t79 + t5 * t75 - t71 * t96;
+    let t98 = t82 + (t72 * t95 + t73 * t96);
+    let t99 = t71 * t95 + (t83 + t5 * t76);
+    let t100 = c_q7 * t97 + s_q7 * t98;
+    let t101 = c_q7 * t98 - s_q7 * t97;
+    let t102 = p.l7 * t91;
+    let t103 = p.l7 * t89;
+    let t104 = t100 + p.l7 * t94 - t90 * t103;
+    let t105 = t101 + (t91 * t102 + t89 * t103);
+    let t106 = t90 * t102 + (t99 + p.l7 * t92);
+    let t107 = c_q8 * t90 + s_q8 * t91;
+    let t108 = c_q8 * t91 - s_q8 * t90;
+    let t109 = dq8 + t89;
+    let t110 = c_q8 * t93 + s_q8 * t94 + dq8 * t108;
+    let t111 = c_q8 * t94 - s_q8 * t93 - dq8 * t107;
+    let t112 = ddq8 + t92;
+    let t113 = t6 * t91;
+    let t114 = t6 * t89;
+    let t115 = t101 + (t91 * t113 + t89 * t114);
+    let t116 = t90 * t113 + (t99 + t6 * t92);
+    let t117 = p.l8 * t108;
+    let t118 = p.l8 * t109;
+    let t119 = t100 + t6 * t94 - t90 * t114 + p.l8 * t111 - t107 * t118;
+    let t120 = c_q8 * t115 - s_q8 * t116 + (t108 * t117 + t109 * t118);
+    let t121 = t107 * t117 + (s_q8 * t115 + c_q8 * t116 + p.l8 * t112);
+    let t122 = p.l3 * t34;
+    let t123 = p.l3 * t33;
+    let t124 = c_q3 * t33 - s_q3 * (t30 + (t20 * t31 + t18 * t32));
+    let t125 = p.l4 * t52;
+    let t126 = p.l4 * t50;
+    let t127 = s_q4 * t51 - c_q4 * t52;
+    let t128 = s_q4 * t126;
+    let t129 = t125 - t2 * t127;
+    let t130 = c_q4 * t126 + t2 * t50;
+    let t131 = c_q3 * t50 - s_q3 * (c_q4 * t51 + s_q4 * t52);
+    let t132 = p.l5 * t70;
+    let t133 = p.l5 * t68;
+    let t134 = c_q5 * t68 - s_q5 * t69;
+    let t135 = s_q5 * t68 + c_q5 * t69;
+    let t136 = s_q5 * t132;
+    let t137 = c_q5 * t132 + t3 * t70;
+    let t138 = t133 + t3 * t134;
+    let t139 = s_q4 * t135 - c_q4 * t70;
+    let t140 = c_q4 * t136 - s_q4 * t138;
+    let t141 = t137 - t2 * t139;
+    let t142 = s_q4 * t136 + c_q4 * t138 + t2 * t134;
+    let t143 = c_q3 * t134 - s_q3 * (c_q4 * t135 + s_q4 * t70);
+    let t144 = p.l6 * t88;
+    let t145 = p.l6 * t86;
+    let t146 = c_q6 * t87 + s_q6 * t88;
+    let t147 = s_q6 * t87 - c_q6 * t88;
+    let t148 = s_q6 * t145;
+    let t149 = t144 - t4 * t147;
+    let t150 = c_q6 * t145 + t4 * t86;
+    let t151 = c_q5 * t86 - s_q5 * t146;
+    let t152 = s_q5 * t86 + c_q5 * t146;
+    let t153 = s_q5 * t149 - c_q5 * t148;
+    let t154 = c_q5 * t149 + s_q5 * t148 - t3 * t147;
+    let t155 = t150 + t3 * t151;
+    let t156 = s_q4 * t152 + c_q4 * t147;
+    let t157 = c_q4 * t153 - s_q4 * t155;
+    let t158 = t154 - t2 * t156;
+    let t159 = s_q4 * t153 + c_q4 * t155 + t2 * t151;
+    let t160 = c_q3 * t151 - s_q3 * (c_q4 * t152 - s_q4 * t147);
+    let t161 = p.l7 * t106;
+    let t162 = p.l7 * t104;
+    let t163 = c_q7 * t104 - s_q7 * t105;
+    let t164 = s_q7 * t104 + c_q7 * t105;
+    let t165 = s_q7 * t161;
+    let t166 = c_q7 * t161 + t5 * t106;
+    let t167 = t162 + t5 * t163;
+    let t168 = c_q6 * t164 + s_q6 * t106;
+    let t169 = s_q6 * t164 - c_q6 * t106;
+    let t170 = c_q6 * t165 - s_q6 * t167;
+    let t171 = t166 - t4 * t169;
+    let t172 = s_q6 * t165 + c_q6 * t167 + t4 * t163;
+    let t173 = c_q5 * t163 - s_q5 * t168;
+    let t174 = s_q5 * t163 + c_q5 * t168;
+    let t175 = s_q5 * t171 + c_q5 * t170;
+    let t176 = c_q5 * t171 - s_q5 * t170 - t3 * t169;
+    let t177 = t172 + t3 * t173;
+    let t178 = s_q4 * t174 + c_q4 * t169;
+    let t179 = c_q4 * t175 - s_q4 * t177;
+    let t180 = t176 - t2 * t178;
+    let t181 = s_q4 * t175 + c_q4 * t177 + t2 * t173;
+    let t182 = c_q3 * t173 - s_q3 * (c_q4 * t174 - s_q4 * t169);
+    let t183 = p.l8 * t121;
+    let t184 = p.l8 * t119;
+    let t185 = c_q8 * t120 + s_q8 * t121;
+    let t186 = s_q8 * t120 - c_q8 * t121;
+    let t187 = s_q8 * t184;
+    let t188 = t183 - t6 * t186;
+    let t189 = c_q8 * t184 + t6 * t119;
+    let t190 = c_q7 * t119 - s_q7 * t185;
+    let t191 = s_q7 * t119 + c_q7 * t185;
+    let t192 = s_q7 * t188 - c_q7 * t187;
+    let t193 = c_q7 * t188 + s_q7 * t187 - t5 * t186;
+    let t194 = t189 + t5 * t190;
+    let t195 = c_q6 * t191 - s_q6 * t186;
+    let t196 = s_q6 * t191 + c_q6 * t186;
+    let t197 = c_q6 * t192 - s_q6 * t194;
+    let t198 = t193 - t4 * t196;
+    let t199 = s_q6 * t192 + c_q6 * t194 + t4 * t190;
+    let t200 = c_q5 * t190 - s_q5 * t195;
+    let t201 = s_q5 * t190 + c_q5 * t195;
+    let t202 = s_q5 * t198 + c_q5 * t197;
+    let t203 = c_q5 * t198 - s_q5 * t197 - t3 * t196;
+    let t204 = t199 + t3 * t200;
+    let t205 = s_q4 * t201 + c_q4 * t196;
+    let t206 = c_q4 * t202 - s_q4 * t204;
+    let t207 = t203 - t2 * t205;
+    let t208 = s_q4 * t202 + c_q4 * t204 + t2 * t200;
+    let t209 = c_q3 * t200 - s_q3 * (c_q4 * t201 - s_q4 * t196);
+    let t210 = s_q2 * t10;
+    let t211 = c_q2 * t11;
+    let t212 = t18 * t20;
+    let t213 = t18 * t19;
+    let t214 = s_q3 * t212;
+    let t215 = c_q3 * t212;
+    let t216 = c_q2 * t213;
+    let t217 = t36 * t37;
+    let t218 = t35 * t37;
+    let t219 = c_q4 * t217;
+    let t220 = s_q4 * t218;
+    let t221 = t219 + t220;
+    let t222 = s_q4 * t217;
+    let t223 = c_q4 * t218;
+    let t224 = t222 - t223;
+    let t225 = t53 * t55;
+    let t226 = t53 * t54;
+    let t227 = s_q5 * t225;
+    let t228 = c_q5 * t56 - t227;
+    let t229 = c_q5 * t225;
+    let t230 = s_q5 * t56 + t229;
+    let t231 = s_q4 * t226;
+    let t232 = c_q4 * t230 + t231;
+    let t233 = c_q4 * t226;
+    let t234 = s_q4 * t230 - t233;
+    let t235 = t72 * t73;
+    let t236 = t71 * t73;
+    let t237 = c_q6 * t235;
+    let t238 = s_q6 * t236;
+    let t239 = t237 + t238;
+    let t240 = s_q6 * t235;
+    let t241 = c_q6 * t236;
+    let t242 = t240 - t241;
+    let t243 = c_q5 * t76 - s_q5 * t239;
+    let t244 = s_q5 * t76 + c_q5 * t239;
+    let t245 = c_q4 * t244 - s_q4 * t242;
+    let t246 = s_q4 * t244 + c_q4 * t242;
+    let t247 = t89 * t91;
+    let t248 = t89 * t90;
+    let t249 = s_q7 * t247;
+    let t250 = c_q7 * t92 - t249;
+    let t251 = c_q7 * t247;
+    let t252 = s_q7 * t92 + t251;
+    let t253 = s_q6 * t248;
+    let t254 = c_q6 * t252 + t253;
+    let t255 = c_q6 * t248;
+    let t256 = s_q6 * t252 - t255;
+    let t257 = c_q5 * t250 - s_q5 * t254;
+    let t258 = s_q5 * t250 + c_q5 * t254;
+    let t259 = c_q4 * t258 - s_q4 * t256;
+    let t260 = s_q4 * t258 + c_q4 * t256;
+    let t261 = t108 * t109;
+    let t262 = t107 * t109;
+    let t263 = c_q8 * t261;
+    let t264 = s_q8 * t262;
+    let t265 = t263 + t264;
+    let t266 = s_q8 * t261;
+    let t267 = c_q8 * t262;
+    let t268 = t266 - t267;
+    let t269 = c_q7 * t112 - s_q7 * t265;
+    let t270 = s_q7 * t112 + c_q7 * t265;
+    let t271 = c_q6 * t270 - s_q6 * t268;
+    let t272 = s_q6 * t270 + c_q6 * t268;
+    let t273 = c_q5 * t269 - s_q5 * t271;
+    let t274 = s_q5 * t269 + c_q5 * t271;
+    let t275 = c_q4 * t274 - s_q4 * t272;
+    let t276 = s_q4 * t274 + c_q4 * t272;
+    let t277 = t8 * t9;
+    let t278 = t19 * t20;
+    let t279 = c_q3 * t278;
+    let t280 = s_q3 * t278;
+    let t281 = t35 * t36;
+    let t282 = c_q4 * t38 - t220;
+    let t283 = t223 + s_q4 * t38;
+    let t284 = c_q3 * t281;
+    let t285 = s_q3 * t281;
+    let t286 = t54 * t55;
+    let t287 = c_q5 * t286;
+    let t288 = t287 + s_q5 * t57;
+    let t289 = s_q5 * t286;
+    let t290 = c_q5 * t57 - t289;
+    let t291 = c_q4 * t290 - t231;
+    let t292 = t233 + s_q4 * t290;
+    let t293 = t71 * t72;
+    let t294 = c_q6 * t74 - t238;
+    let t295 = t241 + s_q6 * t74;
+    let t296 = c_q5 * t293;
+    let t297 = t296 + s_q5 * t294;
+    let t298 = s_q5 * t293;
+    let t299 = c_q5 * t294 - t298;
+    let t300 = c_q4 * t299 - s_q4 * t295;
+    let t301 = s_q4 * t299 + c_q4 * t295;
+    let t302 = t90 * t91;
+    let t303 = c_q7 * t302;
+    let t304 = t303 + s_q7 * t93;
+    let t305 = s_q7 * t302;
+    let t306 = c_q7 * t93 - t305;
+    let t307 = c_q6 * t306 - t253;
+    let t308 = t255 + s_q6 * t306;
+    let t309 = c_q5 * t304 + s_q5 * t307;
+    let t310 = c_q5 * t307 - s_q5 * t304;
+    let t311 = c_q4 * t310 - s_q4 * t308;
+    let t312 = s_q4 * t310 + c_q4 * t308;
+    let t313 = t107 * t108;
+    let t314 = c_q8 * t110 - t264;
+    let t315 = t267 + s_q8 * t110;
+    let t316 = c_q7 * t313;
+    let t317 = t316 + s_q7 * t314;
+    let t318 = s_q7 * t313;
+    let t319 = c_q7 * t314 - t318;
+    let t320 = c_q6 * t319 - s_q6 * t315;
+    let t321 = s_q6 * t319 + c_q6 * t315;
+    let t322 = c_q5 * t317 + s_q5 * t320;
+    let t323 = c_q5 * t320 - s_q5 * t317;
+    let t324 = c_q4 * t323 - s_q4 * t321;
+    let t325 = s_q4 * t323 + c_q4 * t321;
+    let t326 = t219 + s_q4 * t39;
+    let t327 = c_q4 * t39 - t222;
+    let t328 = t227 + t287;
+    let t329 = t289 - t229;
+    let t330 = c_q4 * t329 - s_q4 * t58;
+    let t331 = s_q4 * t329 + c_q4 * t58;
+    let t332 = t237 + s_q6 * t75;
+    let t333 = c_q6 * t75 - t240;
+    let t334 = t296 + s_q5 * t332;
+    let t335 = t298 - c_q5 * t332;
+    let t336 = c_q4 * t335 - s_q4 * t333;
+    let t337 = s_q4 * t335 + c_q4 * t333;
+    let t338 = t249 + t303;
+    let t339 = t305 - t251;
+    let t340 = c_q6 * t339 - s_q6 * t94;
+    let t341 = s_q6 * t339 + c_q6 * t94;
+    let t342 = c_q5 * t338 - s_q5 * t340;
+    let t343 = s_q5 * t338 + c_q5 * t340;
+    let t344 = c_q4 * t343 - s_q4 * t341;
+    let t345 = s_q4 * t343 + c_q4 * t341;
+    let t346 = t263 + s_q8 * t111;
+    let t347 = c_q8 * t111 - t266;
+    let t348 = t316 + s_q7 * t346;
+    let t349 = t318 - c_q7 * t346;
+    let t350 = c_q6 * t349 - s_q6 * t347;
+    let t351 = s_q6 * t349 + c_q6 * t347;
+    let t352 = c_q5 * t348 - s_q5 * t350;
+    let t353 = s_q5 * t348 + c_q5 * t350;
+    let t354 = c_q4 * t353 - s_q4 * t351;
+    let t355 = s_q4 * t353 + c_q4 * t351;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t7 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t17) + t0 * t17,
+                p.l2 * (t8 * (p.l2 * t9) + (t16 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t122) + c_q2 * (t123 + t1 * t124) + t0 * t124,
+                c_q3 * t122 + t1 * t34,
+                t123,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t129 - c_q3 * t128) + c_q2 * (t130 + t1 * t131)
+                    + t0 * t131,
+                c_q3 * t129 + s_q3 * t128 - t1 * t127,
+                t130,
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t141 + c_q3 * t140) + c_q2 * (t142 + t1 * t143)
+                    + t0 * t143,
+                c_q3 * t141 - s_q3 * t140 - t1 * t139,
+                t142,
+                t137,
+                t133,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 + t1 * t160)
+                    + t0 * t160,
+                c_q3 * t158 - s_q3 * t157 - t1 * t156,
+                t159,
+                t154,
+                t150,
+                t144,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t180 + c_q3 * t179) + c_q2 * (t181 + t1 * t182)
+                    + t0 * t182,
+                c_q3 * t180 - s_q3 * t179 - t1 * t178,
+                t181,
+                t176,
+                t172,
+                t166,
+                t162,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t207 + c_q3 * t206) + c_q2 * (t208 + t1 * t209)
+                    + t0 * t209,
+                c_q3 * t207 - s_q3 * t206 - t1 * t205,
+                t208,
+                t203,
+                t199,
+                t193,
+                t189,
+                t183,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t210 - t211,
+                ddq2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t21 + t215) - t216,
+                c_q3 * t21 - t214,
+                -t213,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t40 + c_q3 * t221) + c_q2 * t224,
+                c_q3 * t40 - s_q3 * t221,
+                t224,
+                t40,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t228 + c_q3 * t232) + c_q2 * t234,
+                c_q3 * t228 - s_q3 * t232,
+                t234,
+                t228,
+                -t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t243 + c_q3 * t245) + c_q2 * t246,
+                c_q3 * t243 - s_q3 * t245,
+                t246,
+                t243,
+                t242,
+                t76,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t257 + c_q3 * t259) + c_q2 * t260,
+                c_q3 * t257 - s_q3 * t259,
+                t260,
+                t257,
+                t256,
+                t250,
+                -t248,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t273 + c_q3 * t275) + c_q2 * t276,
+                c_q3 * t273 - s_q3 * t275,
+                t276,
+                t273,
+                t272,
+                t269,
+                t268,
+                t112,
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t211 + s_q2 * t12,
+                -t277,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t216 + s_q2 * (c_q3 * t22 - t280),
+                -(t279 + s_q3 * t22),
+                t213,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t282 - t285) + c_q2 * t283,
+                -(t284 + s_q3 * t282),
+                t283,
+                -t281,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t291 - s_q3 * t288) + c_q2 * t292,
+                -(c_q3 * t288 + s_q3 * t291),
+                t292,
+                -t288,
+                t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t300 - s_q3 * t297) + c_q2 * t301,
+                -(c_q3 * t297 + s_q3 * t300),
+                t301,
+                -t297,
+                t295,
+                -t293,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t311 - s_q3 * t309) + c_q2 * t312,
+                -(c_q3 * t309 + s_q3 * t311),
+                t312,
+                -t309,
+                t308,
+                -t304,
+                t248,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t324 - s_q3 * t322) + c_q2 * t325,
+                -(c_q3 * t322 + s_q3 * t324),
+                t325,
+                -t322,
+                t321,
+                -t317,
+                t315,
+                -t313,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * t13 - t210,
+                t277,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t280 - t215) + c_q2 * t23,
+                t214 + t279,
+                t23,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t285 - c_q3 * t326) + c_q2 * t327,
+                t284 + s_q3 * t326,
+                t327,
+                t281,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t328 + c_q3 * t330) + c_q2 * t331,
+                c_q3 * t328 - s_q3 * t330,
+                t331,
+                t328,
+                t58,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t334 + c_q3 * t336) + c_q2 * t337,
+                c_q3 * t334 - s_q3 * t336,
+                t337,
+                t334,
+                t333,
+                t293,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t342 + c_q3 * t344) + c_q2 * t345,
+                c_q3 * t342 - s_q3 * t344,
+                t345,
+                t342,
+                t341,
+                t338,
+                t94,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t352 + c_q3 * t354) + c_q2 * t355,
+                c_q3 * t352 - s_q3 * t354,
+                t355,
+                t352,
+                t351,
+                t348,
+                t347,
+                t313,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 23;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "m1",
+    "m2",
+    "m3",
+    "m4",
+    "m5",
+    "m6",
+    "m7",
+    "m8",
+    "ixx2 + ixx3",
+    "ixx4 + ixx5",
+    "ixx6 + iyy7 + izz8",
+    "ixx7 - iyy7 - izz8",
+    "ixx8",
+    "-ixx2 + iyy2 - izz2",
+    "ixx2 + iyy3 - izz3",
+    "ixx5 + iyy4 + izz3",
+    "-ixx5 + iyy5 + iyy6 + iyy7 + izz8",
+    "iyy8 - izz8",
+    "izz1 + izz2",
+    "izz3 + izz4",
+    "iyy6 + iyy7 + izz5 + izz8",
+    "-iyy6 - iyy7 + izz6 - izz8",
+    "izz7 + izz8",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 371 additions, 629 multiplications, 0 divisions, 8 sin_cos calls (1008 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
+    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = p.l6 + p.l6;
+    let t6 = p.l7 + p.l7;
+    let t7 = s_q1 * p.g;
+    let t8 = s_q2 * dq1;
+    let t9 = c_q2 * dq1;
+    let t10 = dq2 * t8;
+    let t11 = s_q2 * ddq1 + dq2 * t9;
+    let t12 = c_q2 * ddq1 - t10;
+    let t13 = t7 + ddq1 * t0;
+    let t14 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t15 = s_q2 * t14;
+    let t16 = t13 + p.l2 * t12 - t8 * (p.l2 * dq2);
+    let t17 = c_q3 * dq2 + s_q3 * t8;
+    let t18 = c_q3 * t8 - s_q3 * dq2;
+    let t19 = dq3 + t9;
+    let t20 = c_q3 * ddq2 + s_q3 * t11 + dq3 * t18;
+    let t21 = c_q3 * t11 - s_q3 * ddq2 - dq3 * t17;
+    let t22 = ddq3 + t12;
+    let t23 = t1 * t9;
+    let t24 = dq2 * t1;
+    let t25 = t13 + t1 * t12 - t8 * t24;
+    let t26 = c_q2 * t14 + (t9 * t23 + dq2 * t24);
+    let t27 = t8 * t23 + (t15 + ddq2 * t1);
+    let t28 = c_q3 * t25 + s_q3 * t26;
+    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t30 = p.l3 * t19;
+    let t31 = p.l3 * t17;
+    let t32 = t28 + p.l3 * t22 - t18 * t31;
+    let t33 = t18 * t30 + (t27 + p.l3 * t20);
+    let t34 = c_q4 * t18 + s_q4 * t19;
+    let t35 = c_q4 * t19 - s_q4 * t18;
+    let t36 = dq4 + t17;
+    let t37 = c_q4 * t21 + s_q4 * t22 + dq4 * t35;
+    let t38 = c_q4 * t22 - s_q4 * t21 - dq4 * t34;
+    let t39 = ddq4 + t20;
+    let t40 = t2 * t19;
+    let t41 = t2 * t17;
+    let t42 = t28 + t2 * t22 - t18 * t41;
+    let t43 = t29 + (t19 * t40 + t17 * t41);
+    let t44 = t18 * t40 + (t27 + t2 * t20);
+    let t45 = c_q4 * t43 - s_q4 * t44;
+    let t46 = s_q4 * t43 + c_q4 * t44;
+    let t47 = p.l4 * t35;
+    let t48 = p.l4 * t36;
+    let t49 = t42 + p.l4 * t38 - t34 * t48;
+    let t50 = t45 + (t35 * t47 + t36 * t48);
+    let t51 = t34 * t47 + (t46 + p.l4 * t39);
+    let t52 = c_q5 * t36 + s_q5 * t34;
+    let t53 = c_q5 * t34 - s_q5 * t36;
+    let t54 = dq5 + t35;
+    let t55 = c_q5 * t39 + s_q5 * t37 + dq5 * t53;
+    let t56 = c_q5 * t37 - s_q5 * t39 - dq5 * t52;
+    let t57 = ddq5 + t38;
+    let t58 = t3 * t35;
+    let t59 = t3 * t36;
+    let t60 = t42 + t3 * t38 - t34 * t59;
+    let t61 = t45 + (t35 * t58 + t36 * t59);
+    let t62 = t34 * t58 + (t46 + t3 * t39);
+    let t63 = c_q5 * t60 + s_q5 * t61;
+    let t64 = c_q5 * t61 - s_q5 * t60;
+    let t65 = p.l5 * t54;
+    let t66 = p.l5 * t52;
+    let t67 = t63 + p.l5 * t57 - t53 * t66;
+    let t68 = t64 + (t54 * t65 + t52 * t66);
+    let t69 = t53 * t65 + (t62 + p.l5 * t55);
+    let t70 = c_q6 * t53 + s_q6 * t54;
+    let t71 = c_q6 * t54 - s_q6 * t53;
+    let t72 = dq6 + t52;
+    let t73 = c_q6 * t56 + s_q6 * t57 + dq6 * t71;
+    let t74 = c_q6 * t57 - s_q6 * t56 - dq6 * t70;
+    let t75 = ddq6 + t55;
+    let t76 = t4 * t54;
+    let t77 = t4 * t52;
+    let t78 = t63 + t4 * t57 - t53 * t77;
+    let t79 = t64 + (t54 * t76 + t52 * t77);
+    let t80 = t53 * t76 + (t62 + t4 * t55);
+    let t81 = c_q6 * t79 - s_q6 * t80;
+    let t82 = s_q6 * t79 + c_q6 * t80;
+    let t83 = p.l6 * t71;
+    let t84 = p.l6 * t72;
+    let t85 = t78 + p.l6 * t74 - t70 * t84;
+    let t86 = t81 + (t71 * t83 + t72 * t84);
+    let t87 = t70 * t83 + (t82 + p.l6 * t75);
+    let t88 = c_q7 * t72 + s_q7 * t70;
+    let t89 = c_q7 * t70 - s_q7 * t72;
+    let t90 = dq7 + t71;
+    let t91 = c_q7 * t75 + s_q7 * t73 + dq7 * t89;
+    let t92 = c_q7 * t73 - s_q7 * t75 - dq7 * t88;
+    let t93 = ddq7 + t74;
+    let t94 = t5 * t71;
+    let t95 = t5 * t72;
+    let t96 = t78 + t5 * t74 - t70 * t95;
+    let t97 = t81 + (t71 * t94 + t72 * t95);
+    let t98 = t70 * t94 + (t82 + t5 * t75);
+    let t99 = c_q7 * t96 + s_q7 * t97;
+    let t100 = c_q7 * t97 - s_q7 * t96;
+    let t101 = p.l7 * t90;
+    let t102 = p.l7 * t88;
+    let t103 = t99 + p.l7 * t93 - t89 * t102;
+    let t104 = t100 + (t90 * t101 + t88 * t102);
+    let t105 = t89 * t101 + (t98 + p.l7 * t91);
+    let t106 = c_q8 * t89 + s_q8 * t90;
+    let t107 = c_q8 * t90 - s_q8 * t89;
+    let t108 = dq8 + t88;
+    let t109 = c_q8 * t92 + s_q8 * t93 + dq8 * t107;
+    let t110 = ddq8 + t91;
+    let t111 = t6 * t90;
+    let t112 = t6 * t88;
+    let t113 = t100 + (t90 * t111 + t88 * t112);
+    let t114 = t89 * t111 + (t98 + t6 * t91);
+    let t115 = p.l8 * t107;
+    let t116 = p.l8 * t108;
+    let t117 = t99 + t6 * t93 - t89 * t112
+        + p.l8 * (c_q8 * t93 - s_q8 * t92 - dq8 * t106) - t106 * t116;
+    let t118 = c_q8 * t113 - s_q8 * t114 + (t107 * t115 + t108 * t116);
+    let t119 = t106 * t115 + (s_q8 * t113 + c_q8 * t114 + p.l8 * t110);
+    let t120 = p.l3 * t33;
+    let t121 = p.l3 * t32;
+    let t122 = c_q3 * t32 - s_q3 * (t29 + (t19 * t30 + t17 * t31));
+    let t123 = p.l4 * t51;
+    let t124 = p.l4 * t49;
+    let t125 = s_q4 * t50 - c_q4 * t51;
+    let t126 = s_q4 * t124;
+    let t127 = t123 - t2 * t125;
+    let t128 = c_q4 * t124 + t2 * t49;
+    let t129 = c_q3 * t49 - s_q3 * (c_q4 * t50 + s_q4 * t51);
+    let t130 = p.l5 * t69;
+    let t131 = p.l5 * t67;
+    let t132 = c_q5 * t67 - s_q5 * t68;
+    let t133 = s_q5 * t67 + c_q5 * t68;
+    let t134 = s_q5 * t130;
+    let t135 = c_q5 * t130 + t3 * t69;
+    let t136 = t131 + t3 * t132;
+    let t137 = s_q4 * t133 - c_q4 * t69;
+    let t138 = c_q4 * t134 - s_q4 * t136;
+    let t139 = t135 - t2 * t137;
+    let t140 = s_q4 * t134 + c_q4 * t136 + t2 * t132;
+    let t141 = c_q3 * t132 - s_q3 * (c_q4 * t133 + s_q4 * t69);
+    let t142 = p.l6 * t87;
+    let t143 = p.l6 * t85;
+    let t144 = c_q6 * t86 + s_q6 * t87;
+    let t145 = s_q6 * t86 - c_q6 * t87;
+    let t146 = s_q6 * t143;
+    let t147 = t142 - t4 * t145;
+    let t148 = c_q6 * t143 + t4 * t85;
+    let t149 = c_q5 * t85 - s_q5 * t144;
+    let t150 = s_q5 * t85 + c_q5 * t144;
+    let t151 = s_q5 * t147 - c_q5 * t146;
+    let t152 = c_q5 * t147 + s_q5 * t146 - t3 * t145;
+    let t153 = t148 + t3 * t149;
+    let t154 = s_q4 * t150 + c_q4 * t145;
+    let t155 = c_q4 * t151 - s_q4 * t153;
+    let t156 = t152 - t2 * t154;
+    let t157 = s_q4 * t151 + c_q4 * t153 + t2 * t149;
+    let t158 = c_q3 * t149 - s_q3 * (c_q4 * t150 - s_q4 * t145);
+    let t159 = p.l7 * t105;
+    let t160 = p.l7 * t103;
+    let t161 = c_q7 * t103 - s_q7 * t104;
+    let t162 = s_q7 * t103 + c_q7 * t104;
+    let t163 = s_q7 * t159;
+    let t164 = c_q7 * t159 + t5 * t105;
+    let t165 = t160 + t5 * t161;
+    let t166 = c_q6 * t162 + s_q6 * t105;
+    let t167 = s_q6 * t162 - c_q6 * t105;
+    let t168 = c_q6 * t163 - s_q6 * t165;
+    let t169 = t164 - t4 * t167;
+    let t170 = s_q6 * t163 + c_q6 * t165 + t4 * t161;
+    let t171 = c_q5 * t161 - s_q5 * t166;
+    let t172 = s_q5 * t161 + c_q5 * t166;
+    let t173 = s_q5 * t169 + c_q5 * t168;
+    let t174 = c_q5 * t169 - s_q5 * t168 - t3 * t167;
+    let t175 = t170 + t3 * t171;
+    let t176 = s_q4 * t172 + c_q4 * t167;
+    let t177 = c_q4 * t173 - s_q4 * t175;
+    let t178 = t174 - t2 * t176;
+    let t179 = s_q4 * t173 + c_q4 * t175 + t2 * t171;
+    let t180 = c_q3 * t171 - s_q3 * (c_q4 * t172 - s_q4 * t167);
+    let t181 = p.l8 * t119;
+    let t182 = p.l8 * t117;
+    let t183 = c_q8 * t118 + s_q8 * t119;
+    let t184 = s_q8 * t118 - c_q8 * t119;
+    let t185 = s_q8 * t182;
+    let t186 = t181 - t6 * t184;
+    let t187 = c_q8 * t182 + t6 * t117;
+    let t188 = c_q7 * t117 - s_q7 * t183;
+    let t189 = s_q7 * t117 + c_q7 * t183;
+    let t190 = s_q7 * t186 - c_q7 * t185;
+    let t191 = c_q7 * t186 + s_q7 * t185 - t5 * t184;
+    let t192 = t187 + t5 * t188;
+    let t193 = c_q6 * t189 - s_q6 * t184;
+    let t194 = s_q6 * t189 + c_q6 * t184;
+    let t195 = c_q6 * t190 - s_q6 * t192;
+    let t196 = t191 - t4 * t194;
+    let t197 = s_q6 * t190 + c_q6 * t192 + t4 * t188;
+    let t198 = c_q5 * t188 - s_q5 * t193;
+    let t199 = s_q5 * t188 + c_q5 * t193;
+    let t200 = s_q5 * t196 + c_q5 * t195;
+    let t201 = c_q5 * t196 - s_q5 * t195 - t3 * t194;
+    let t202 = t197 + t3 * t198;
+    let t203 = s_q4 * t199 + c_q4 * t194;
+    let t204 = c_q4 * t200 - s_q4 * t202;
+    let t205 = t201 - t2 * t203;
+    let t206 = s_q4 * t200 + c_q4 * t202 + t2 * t198;
+    let t207 = c_q3 * t198 - s_q3 * (c_q4 * t199 - s_q4 * t194);
+    let t208 = t17 * t19;
+    let t209 = t17 * t18;
+    let t210 = c_q2 * t209;
+    let t211 = t35 * t36;
+    let t212 = t34 * t36;
+    let t213 = c_q4 * t211;
+    let t214 = s_q4 * t212;
+    let t215 = t213 + t214;
+    let t216 = s_q4 * t211;
+    let t217 = c_q4 * t212;
+    let t218 = t216 - t217;
+    let t219 = t52 * t54;
+    let t220 = t52 * t53;
+    let t221 = t71 * t72;
+    let t222 = t70 * t72;
+    let t223 = c_q6 * t221;
+    let t224 = t223 + s_q6 * t222;
+    let t225 = s_q6 * t221;
+    let t226 = t225 - c_q6 * t222;
+    let t227 = c_q5 * t75 - s_q5 * t224;
+    let t228 = s_q5 * t75 + c_q5 * t224;
+    let t229 = c_q4 * t228 - s_q4 * t226;
+    let t230 = s_q4 * t228 + c_q4 * t226;
+    let t231 = t88 * t90;
+    let t232 = t88 * t89;
+    let t233 = s_q7 * t231;
+    let t234 = c_q7 * t91 - t233;
+    let t235 = c_q7 * t231;
+    let t236 = s_q7 * t91 + t235;
+    let t237 = c_q6 * t236 + s_q6 * t232;
+    let t238 = s_q6 * t236 - c_q6 * t232;
+    let t239 = c_q5 * t234 - s_q5 * t237;
+    let t240 = s_q5 * t234 + c_q5 * t237;
+    let t241 = c_q4 * t240 - s_q4 * t238;
+    let t242 = s_q4 * t240 + c_q4 * t238;
+    let t243 = t107 * t108;
+    let t244 = t106 * t108;
+    let t245 = s_q8 * t244;
+    let t246 = c_q8 * t243 + t245;
+    let t247 = c_q8 * t244;
+    let t248 = s_q8 * t243 - t247;
+    let t249 = c_q7 * t110 - s_q7 * t246;
+    let t250 = s_q7 * t110 + c_q7 * t246;
+    let t251 = c_q6 * t250 - s_q6 * t248;
+    let t252 = s_q6 * t250 + c_q6 * t248;
+    let t253 = c_q5 * t249 - s_q5 * t251;
+    let t254 = s_q5 * t249 + c_q5 * t251;
+    let t255 = c_q4 * t254 - s_q4 * t252;
+    let t256 = s_q4 * t254 + c_q4 * t252;
+    let t257 = t18 * t19;
+    let t258 = t34 * t35;
+    let t259 = c_q4 * t37 - t214;
+    let t260 = t217 + s_q4 * t37;
+    let t261 = c_q3 * t258;
+    let t262 = s_q3 * t258;
+    let t263 = t53 * t54;
+    let t264 = c_q5 * t263;
+    let t265 = t264 + s_q5 * t56;
+    let t266 = s_q5 * t263;
+    let t267 = c_q5 * t56 - t266;
+    let t268 = c_q4 * t267 - s_q4 * t220;
+    let t269 = c_q4 * t220 + s_q4 * t267;
+    let t270 = t70 * t71;
+    let t271 = t89 * t90;
+    let t272 = t106 * t107;
+    let t273 = c_q8 * t109 - t245;
+    let t274 = t247 + s_q8 * t109;
+    let t275 = c_q7 * t272 + s_q7 * t273;
+    let t276 = c_q7 * t273 - s_q7 * t272;
+    let t277 = c_q6 * t276 - s_q6 * t274;
+    let t278 = s_q6 * t276 + c_q6 * t274;
+    let t279 = c_q5 * t275 + s_q5 * t277;
+    let t280 = c_q5 * t277 - s_q5 * t275;
+    let t281 = c_q4 * t280 - s_q4 * t278;
+    let t282 = s_q4 * t280 + c_q4 * t278;
+    let t283 = t213 + s_q4 * t38;
+    let t284 = c_q4 * t38 - t216;
+    let t285 = s_q5 * t219 + t264;
+    let t286 = t266 - c_q5 * t219;
+    let t287 = c_q4 * t286 - s_q4 * t57;
+    let t288 = s_q4 * t286 + c_q4 * t57;
+    let t289 = t223 + s_q6 * t74;
+    let t290 = c_q6 * t74 - t225;
+    let t291 = c_q5 * t270 + s_q5 * t289;
+    let t292 = s_q5 * t270 - c_q5 * t289;
+    let t293 = c_q4 * t292 - s_q4 * t290;
+    let t294 = s_q4 * t292 + c_q4 * t290;
+    let t295 = t233 + c_q7 * t271;
+    let t296 = s_q7 * t271 - t235;
+    let t297 = c_q6 * t296 - s_q6 * t93;
+    let t298 = s_q6 * t296 + c_q6 * t93;
+    let t299 = c_q5 * t295 - s_q5 * t297;
+    let t300 = s_q5 * t295 + c_q5 * t297;
+    let t301 = c_q4 * t300 - s_q4 * t298;
+    let t302 = s_q4 * t300 + c_q4 * t298;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.l1 * (t7 + p.l1 * ddq1),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_q2 * (p.l2 * t16) + t0 * t16,
+                p.l2 * (t8 * (p.l2 * t9) + (t15 + p.l2 * ddq2)),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t120) + c_q2 * (t121 + t1 * t122) + t0 * t122,
+                c_q3 * t120 + t1 * t33,
+                t121,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t127 - c_q3 * t126) + c_q2 * (t128 + t1 * t129)
+                    + t0 * t129,
+                c_q3 * t127 + s_q3 * t126 - t1 * t125,
+                t128,
+                t123,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t139 + c_q3 * t138) + c_q2 * (t140 + t1 * t141)
+                    + t0 * t141,
+                c_q3 * t139 - s_q3 * t138 - t1 * t137,
+                t140,
+                t135,
+                t131,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t156 + c_q3 * t155) + c_q2 * (t157 + t1 * t158)
+                    + t0 * t158,
+                c_q3 * t156 - s_q3 * t155 - t1 * t154,
+                t157,
+                t152,
+                t148,
+                t142,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t178 + c_q3 * t177) + c_q2 * (t179 + t1 * t180)
+                    + t0 * t180,
+                c_q3 * t178 - s_q3 * t177 - t1 * t176,
+                t179,
+                t174,
+                t170,
+                t164,
+                t160,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t205 + c_q3 * t204) + c_q2 * (t206 + t1 * t207)
+                    + t0 * t207,
+                c_q3 * t205 - s_q3 * t204 - t1 * t203,
+                t206,
+                t201,
+                t197,
+                t191,
+                t187,
+                t181,
+            ],
+            [
+                s_q2 * (s_q3 * t20 + c_q3 * t208) - t210,
+                c_q3 * t20 - s_q3 * t208,
+                -t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t39 + c_q3 * t215) + c_q2 * t218,
+                c_q3 * t39 - s_q3 * t215,
+                t218,
+                t39,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t227 + c_q3 * t229) + c_q2 * t230,
+                c_q3 * t227 - s_q3 * t229,
+                t230,
+                t227,
+                t226,
+                t75,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t239 + c_q3 * t241) + c_q2 * t242,
+                c_q3 * t239 - s_q3 * t241,
+                t242,
+                t239,
+                t238,
+                t234,
+                -t232,
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t253 + c_q3 * t255) + c_q2 * t256,
+                c_q3 * t253 - s_q3 * t255,
+                t256,
+                t253,
+                t252,
+                t249,
+                t248,
+                t110,
+            ],
+            [
+                c_q2 * t10 + s_q2 * t11,
+                -(t8 * t9),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t210 + s_q2 * (c_q3 * t21 - s_q3 * t257),
+                -(c_q3 * t257 + s_q3 * t21),
+                t209,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t259 - t262) + c_q2 * t260,
+                -(t261 + s_q3 * t259),
+                t260,
+                -t258,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t268 - s_q3 * t265) + c_q2 * t269,
+                -(c_q3 * t265 + s_q3 * t268),
+                t269,
+                -t265,
+                t220,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (c_q3 * t281 - s_q3 * t279) + c_q2 * t282,
+                -(c_q3 * t279 + s_q3 * t281),
+                t282,
+                -t279,
+                t278,
+                -t275,
+                t274,
+                -t272,
+            ],
+            [
+                ddq1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (t262 - c_q3 * t283) + c_q2 * t284,
+                t261 + s_q3 * t283,
+                t284,
+                t258,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t285 + c_q3 * t287) + c_q2 * t288,
+                c_q3 * t285 - s_q3 * t287,
+                t288,
+                t285,
+                t57,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t291 + c_q3 * t293) + c_q2 * t294,
+                c_q3 * t291 - s_q3 * t293,
+                t294,
+                t291,
+                t290,
+                t270,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_q2 * (s_q3 * t299 + c_q3 * t301) + c_q2 * t302,
+                c_q3 * t299 - s_q3 * t301,
+                t302,
+                t299,
+                t298,
+                t295,
+                t93,
+                T::lit(0.0),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 26 additions, 0 multiplications, 0 divisions, 0 sin_cos calls (26 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m1,
+                p.m2,
+                p.m3,
+                p.m4,
+                p.m5,
+                p.m6,
+                p.m7,
+                p.m8,
+                p.ixx2 + p.ixx3,
+                p.ixx4 + p.ixx5,
+                p.ixx6 + p.iyy7 + p.izz8,
+                p.ixx7 - p.iyy7 - p.izz8,
+                p.ixx8,
+                p.iyy2 - p.ixx2 - p.izz2,
+                p.ixx2 + p.iyy3 - p.izz3,
+                p.ixx5 + p.izz3 + p.iyy4,
+                p.iyy7 + p.izz8 + p.iyy5 + p.iyy6 - p.ixx5,
+                p.iyy8 - p.izz8,
+                p.izz2 + p.izz1,
+                p.izz3 + p.izz4,
+                p.iyy7 + p.izz8 + p.iyy6 + p.izz5,
+                p.izz6 - p.iyy7 - p.izz8 - p.iyy6,
+                p.izz8 + p.izz7,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 9 additions, 19 multiplications, 0 divisions, 1 sin_cos calls (29 operations). Built from the structured form.
@@ -5808,7 +9726,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 599, 7),
     ("bias", 632, 7),
     ("gravity", 214, 8),
@@ -5820,6 +9738,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("coupling_matrix", 1063, 8),
     ("kinetic_energy", 690, 8),
     ("potential_energy", 85, 8),
+    ("linearisation_terms", 7986, 8),
+    ("regressor", 1121, 8),
+    ("base_regressor", 1008, 8),
+    ("base_parameters", 26, 0),
     ("contribution_link1", 29, 1),
     ("contribution_link2", 158, 2),
     ("contribution_link3", 345, 3),

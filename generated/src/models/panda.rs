@@ -5461,6 +5461,7754 @@ pub fn potential_energy<T: crate::Real>(
                                                 + (T::lit(0.003141) * s_panda_joint2
                                                     + T::lit(0.02872) * c_panda_joint2)) * p.g)))))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 6711 additions, 7894 multiplications, 0 divisions, 7 sin_cos calls (14612 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let _ = tau;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let t0 = s_panda_joint2 * c_panda_joint3;
+    let t1 = s_panda_joint2 * s_panda_joint3;
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let t2 = c_panda_joint2 * s_panda_joint4 - t0 * c_panda_joint4;
+    let t3 = t0 * s_panda_joint4 + c_panda_joint2 * c_panda_joint4;
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let t4 = t2 * c_panda_joint5 + t1 * s_panda_joint5;
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let t5 = t4 * c_panda_joint6 + t3 * s_panda_joint6;
+    let t6 = t3 * c_panda_joint6 - t4 * s_panda_joint6;
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t7 = s_panda_joint2 * dpanda_joint2;
+    let t8 = c_panda_joint2 * dpanda_joint2;
+    let t9 = s_panda_joint2 * dpanda_joint1;
+    let t10 = c_panda_joint2 * dpanda_joint1;
+    let t11 = c_panda_joint2 * ddpanda_joint1;
+    let t12 = dpanda_joint2 * t10;
+    let t13 = dpanda_joint2 * t9;
+    let t14 = s_panda_joint2 * ddpanda_joint1 + t12;
+    let t15 = t13 - t11;
+    let t16 = s_panda_joint2 * p.g;
+    let t17 = c_panda_joint2 * p.g;
+    let t18 = T::lit(0.003495) * t14;
+    let t19 = T::lit(0.02872) * dpanda_joint2;
+    let t20 = (-T::lit(0.003495)) * t10 + t19;
+    let t21 = (-T::lit(0.003141)) * dpanda_joint2;
+    let t22 = T::lit(0.003495) * t9;
+    let t23 = t21 + t22;
+    let t24 = T::lit(0.02872) * t9 + (-T::lit(0.003141)) * t10;
+    let t25 = t10 * t24;
+    let t26 = t9 * t24;
+    let t27 = p.m_panda_link2
+        * (T::lit(0.02872) * t14 + T::lit(0.003141) * t15 + (t10 * t20 - t9 * t23));
+    let t28 = p.ixy_panda_link2 * t10;
+    let t29 = dpanda_joint2 * p.ixz_panda_link2;
+    let t30 = t29 - (p.ixx_panda_link2 * t9 + t28);
+    let t31 = p.ixy_panda_link2 * t9;
+    let t32 = dpanda_joint2 * p.iyz_panda_link2;
+    let t33 = t32 - (t31 + p.iyy_panda_link2 * t10);
+    let t34 = dpanda_joint2 * p.izz_panda_link2
+        - (p.ixz_panda_link2 * t9 + p.iyz_panda_link2 * t10);
+    let t35 = p.ixy_panda_link2 * t14;
+    let t36 = t10 * t34;
+    let t37 = t9 * t34;
+    let t38 = c_panda_joint3 * t9;
+    let t39 = s_panda_joint3 * dpanda_joint2;
+    let t40 = t39 - t38;
+    let t41 = s_panda_joint3 * t9 + c_panda_joint3 * dpanda_joint2;
+    let t42 = dpanda_joint3 + t10;
+    let t43 = c_panda_joint3 * t14;
+    let t44 = s_panda_joint3 * ddpanda_joint2;
+    let t45 = s_panda_joint3 * t14 + c_panda_joint3 * ddpanda_joint2;
+    let t46 = dpanda_joint3 * t41;
+    let t47 = t44 - t43 + t46;
+    let t48 = t45 - dpanda_joint3 * t40;
+    let t49 = ddpanda_joint3 - t15;
+    let t50 = t9 * t10;
+    let t51 = t9 * t9;
+    let t52 = (-T::lit(0.316)) * t50 + (T::lit(0.316) * ddpanda_joint2 - t16);
+    let t53 = T::lit(0.316) * (dpanda_joint2 * dpanda_joint2) + T::lit(0.316) * t51
+        - t17;
+    let t54 = T::lit(0.316) * t14 + T::lit(0.316) * t12;
+    let t55 = c_panda_joint3 * t52 + s_panda_joint3 * t54;
+    let t56 = c_panda_joint3 * t54 - s_panda_joint3 * t52;
+    let t57 = (-T::lit(0.039252)) * t42;
+    let t58 = (-T::lit(0.066502)) * t41 + t57;
+    let t59 = T::lit(0.027518) * t42;
+    let t60 = T::lit(0.066502) * t40;
+    let t61 = t59 + t60;
+    let t62 = T::lit(0.039252) * t40 + (-T::lit(0.027518)) * t41;
+    let t63 = t41 * t62;
+    let t64 = p.m_panda_link3
+        * (t63 - t42 * t61
+            + (t55 + ((-T::lit(0.066502)) * t48 + (-T::lit(0.039252)) * t49)));
+    let t65 = p.m_panda_link3
+        * (t42 * t58 - t40 * t62
+            + (t56 + (T::lit(0.027518) * t49 + T::lit(0.066502) * t47)));
+    let t66 = p.m_panda_link3
+        * (t40 * t61 - t41 * t58
+            + (T::lit(0.039252) * t47 + (-T::lit(0.027518)) * t48 - t53));
+    let t67 = p.ixy_panda_link3 * t41;
+    let t68 = p.ixz_panda_link3 * t42;
+    let t69 = t68 + (p.ixx_panda_link3 * t40 + t67);
+    let t70 = p.ixy_panda_link3 * t40;
+    let t71 = p.iyz_panda_link3 * t42;
+    let t72 = t71 + (t70 + p.iyy_panda_link3 * t41);
+    let t73 = p.izz_panda_link3 * t42
+        + (p.ixz_panda_link3 * t40 + p.iyz_panda_link3 * t41);
+    let t74 = t41 * t73;
+    let t75 = c_panda_joint4 * t40 + s_panda_joint4 * t42;
+    let t76 = c_panda_joint4 * t42 - s_panda_joint4 * t40;
+    let t77 = dpanda_joint4 - t41;
+    let t78 = c_panda_joint4 * t47 + s_panda_joint4 * t49 + dpanda_joint4 * t76;
+    let t79 = c_panda_joint4 * t49 - s_panda_joint4 * t47 - dpanda_joint4 * t75;
+    let t80 = ddpanda_joint4 - t48;
+    let t81 = t41 * t41;
+    let t82 = t40 * t41;
+    let t83 = t55 + ((-T::lit(0.0825)) * t81 + (-T::lit(0.0825)) * (t42 * t42));
+    let t84 = T::lit(0.0825) * t82 + (t56 + T::lit(0.0825) * t49);
+    let t85 = T::lit(0.0825) * (t40 * t42) + ((-T::lit(0.0825)) * t48 - t53);
+    let t86 = c_panda_joint4 * t83 + s_panda_joint4 * t85;
+    let t87 = c_panda_joint4 * t85 - s_panda_joint4 * t83;
+    let t88 = (-T::lit(0.027454)) * t78;
+    let t89 = (-T::lit(0.104419)) * t77;
+    let t90 = T::lit(0.027454) * t76 + t89;
+    let t91 = (-T::lit(0.05317)) * t77;
+    let t92 = (-T::lit(0.027454)) * t75;
+    let t93 = t91 + t92;
+    let t94 = T::lit(0.104419) * t75 + T::lit(0.05317) * t76;
+    let t95 = t76 * t94;
+    let t96 = t75 * t94;
+    let t97 = p.m_panda_link4
+        * (t95 - t77 * t93
+            + (t86 + (T::lit(0.027454) * t79 + (-T::lit(0.104419)) * t80)));
+    let t98 = p.m_panda_link4
+        * (t77 * t90 - t96 + (t87 + ((-T::lit(0.05317)) * t80 + t88)));
+    let t99 = p.m_panda_link4
+        * (t75 * t93 - t76 * t90
+            + (T::lit(0.104419) * t78 + T::lit(0.05317) * t79 - t84));
+    let t100 = p.ixy_panda_link4 * t76;
+    let t101 = p.ixz_panda_link4 * t77;
+    let t102 = t101 + (p.ixx_panda_link4 * t75 + t100);
+    let t103 = p.ixy_panda_link4 * t75;
+    let t104 = p.iyz_panda_link4 * t77;
+    let t105 = t104 + (t103 + p.iyy_panda_link4 * t76);
+    let t106 = p.izz_panda_link4 * t77
+        + (p.ixz_panda_link4 * t75 + p.iyz_panda_link4 * t76);
+    let t107 = p.ixy_panda_link4 * t79;
+    let t108 = p.ixy_panda_link4 * t78;
+    let t109 = t76 * t106;
+    let t110 = t75 * t106;
+    let t111 = c_panda_joint5 * t75 - s_panda_joint5 * t77;
+    let t112 = s_panda_joint5 * t75 + c_panda_joint5 * t77;
+    let t113 = dpanda_joint5 + t76;
+    let t114 = c_panda_joint5 * t78 - s_panda_joint5 * t80 - dpanda_joint5 * t112;
+    let t115 = s_panda_joint5 * t78 + c_panda_joint5 * t80 + dpanda_joint5 * t111;
+    let t116 = ddpanda_joint5 + t79;
+    let t117 = T::lit(0.384) * t75 + T::lit(0.0825) * t76;
+    let t118 = t76 * t117;
+    let t119 = t77 * t77;
+    let t120 = t75 * t117;
+    let t121 = t75 * t77;
+    let t122 = t76 * t77;
+    let t123 = t118 + T::lit(0.0825) * t119 + (t86 + (-T::lit(0.384)) * t80);
+    let t124 = (-T::lit(0.384)) * t119 - t120 + (t87 + (-T::lit(0.0825)) * t80);
+    let t125 = (-T::lit(0.0825)) * t121 + T::lit(0.384) * t122
+        + (T::lit(0.384) * t78 + T::lit(0.0825) * t79 - t84);
+    let t126 = c_panda_joint5 * t123 - s_panda_joint5 * t125;
+    let t127 = s_panda_joint5 * t123 + c_panda_joint5 * t125;
+    let t128 = T::lit(0.038437) * t114;
+    let t129 = (-T::lit(0.041065)) * t113;
+    let t130 = T::lit(0.038437) * t112 + t129;
+    let t131 = (-T::lit(0.011953)) * t113;
+    let t132 = T::lit(0.038437) * t111;
+    let t133 = t131 + t132;
+    let t134 = T::lit(0.041065) * t111 + (-T::lit(0.011953)) * t112;
+    let t135 = t112 * t134;
+    let t136 = t111 * t134;
+    let t137 = p.m_panda_link5
+        * (t126 + (T::lit(0.038437) * t115 + (-T::lit(0.041065)) * t116)
+            - (t135 + t113 * t133));
+    let t138 = p.m_panda_link5
+        * (t113 * t130 - t136 + ((-T::lit(0.011953)) * t116 + t128 - t127));
+    let t139 = p.m_panda_link5
+        * (t111 * t133 + t112 * t130
+            + (t124 + (T::lit(0.041065) * t114 + (-T::lit(0.011953)) * t115)));
+    let t140 = p.ixy_panda_link5 * t112;
+    let t141 = p.ixz_panda_link5 * t113;
+    let t142 = t141 + (p.ixx_panda_link5 * t111 - t140);
+    let t143 = p.ixy_panda_link5 * t111;
+    let t144 = p.iyz_panda_link5 * t113;
+    let t145 = t144 + (t143 - p.iyy_panda_link5 * t112);
+    let t146 = p.izz_panda_link5 * t113
+        + (p.ixz_panda_link5 * t111 - p.iyz_panda_link5 * t112);
+    let t147 = p.ixy_panda_link5 * t115;
+    let t148 = p.ixy_panda_link5 * t114;
+    let t149 = t112 * t146;
+    let t150 = t111 * t146;
+    let t151 = c_panda_joint6 * t111 + s_panda_joint6 * t113;
+    let t152 = c_panda_joint6 * t113 - s_panda_joint6 * t111;
+    let t153 = dpanda_joint6 + t112;
+    let t154 = c_panda_joint6 * t114 + s_panda_joint6 * t116 + dpanda_joint6 * t152;
+    let t155 = c_panda_joint6 * t116 - s_panda_joint6 * t114 - dpanda_joint6 * t151;
+    let t156 = ddpanda_joint6 + t115;
+    let t157 = c_panda_joint6 * t126 + s_panda_joint6 * t124;
+    let t158 = c_panda_joint6 * t124 - s_panda_joint6 * t126;
+    let t159 = T::lit(0.010517) * t154;
+    let t160 = T::lit(0.014117) * t153;
+    let t161 = (-T::lit(0.010517)) * t152 + t160;
+    let t162 = T::lit(0.060149) * t153;
+    let t163 = T::lit(0.010517) * t151;
+    let t164 = t162 + t163;
+    let t165 = (-T::lit(0.014117)) * t151 + (-T::lit(0.060149)) * t152;
+    let t166 = t152 * t165;
+    let t167 = t151 * t165;
+    let t168 = p.m_panda_link6
+        * (t166 - t153 * t164
+            + (t157 + ((-T::lit(0.010517)) * t155 + T::lit(0.014117) * t156)));
+    let t169 = p.m_panda_link6
+        * (t153 * t161 - t167 + (t158 + (T::lit(0.060149) * t156 + t159)));
+    let t170 = p.m_panda_link6
+        * (t151 * t164 - t152 * t161
+            + (t127 + ((-T::lit(0.014117)) * t154 + (-T::lit(0.060149)) * t155)));
+    let t171 = p.ixy_panda_link6 * t152;
+    let t172 = p.ixz_panda_link6 * t153;
+    let t173 = t172 + (p.ixx_panda_link6 * t151 + t171);
+    let t174 = p.ixy_panda_link6 * t151;
+    let t175 = p.iyz_panda_link6 * t153;
+    let t176 = t175 + (t174 + p.iyy_panda_link6 * t152);
+    let t177 = p.izz_panda_link6 * t153
+        + (p.ixz_panda_link6 * t151 + p.iyz_panda_link6 * t152);
+    let t178 = p.ixy_panda_link6 * t155;
+    let t179 = p.ixy_panda_link6 * t154;
+    let t180 = t152 * t177;
+    let t181 = t151 * t177;
+    let t182 = c_panda_joint7 * t151 + s_panda_joint7 * t153;
+    let t183 = c_panda_joint7 * t153 - s_panda_joint7 * t151;
+    let t184 = dpanda_joint7 - t152;
+    let t185 = c_panda_joint7 * t154 + s_panda_joint7 * t156 + dpanda_joint7 * t183;
+    let t186 = c_panda_joint7 * t156 - s_panda_joint7 * t154 - dpanda_joint7 * t182;
+    let t187 = ddpanda_joint7 - t155;
+    let t188 = t152 * t152;
+    let t189 = t151 * t152;
+    let t190 = t151 * t153;
+    let t191 = t157 + ((-T::lit(0.088)) * t188 + (-T::lit(0.088)) * (t153 * t153));
+    let t192 = T::lit(0.088) * t189 + (t158 + T::lit(0.088) * t156);
+    let t193 = T::lit(0.088) * t190 + (t127 + (-T::lit(0.088)) * t155);
+    let t194 = c_panda_joint7 * t191 + s_panda_joint7 * t193;
+    let t195 = c_panda_joint7 * t193 - s_panda_joint7 * t191;
+    let t196 = (-T::lit(0.061597)) * t185;
+    let t197 = T::lit(0.004252) * t184;
+    let t198 = T::lit(0.061597) * t183 + t197;
+    let t199 = T::lit(0.010517) * t184;
+    let t200 = (-T::lit(0.061597)) * t182;
+    let t201 = t199 + t200;
+    let t202 = (-T::lit(0.004252)) * t182 + (-T::lit(0.010517)) * t183;
+    let t203 = t183 * t202;
+    let t204 = t182 * t202;
+    let t205 = p.m_panda_link7
+        * (t203 - t184 * t201
+            + (t194 + (T::lit(0.061597) * t186 + T::lit(0.004252) * t187)));
+    let t206 = p.m_panda_link7
+        * (t184 * t198 - t204 + (t195 + (T::lit(0.010517) * t187 + t196)));
+    let t207 = p.m_panda_link7
+        * (t182 * t201 - t183 * t198
+            + ((-T::lit(0.004252)) * t185 + (-T::lit(0.010517)) * t186 - t192));
+    let t208 = p.ixy_panda_link7 * t183;
+    let t209 = p.ixz_panda_link7 * t184;
+    let t210 = t209 + (p.ixx_panda_link7 * t182 + t208);
+    let t211 = p.ixy_panda_link7 * t182;
+    let t212 = p.iyz_panda_link7 * t184;
+    let t213 = t212 + (t211 + p.iyy_panda_link7 * t183);
+    let t214 = p.izz_panda_link7 * t184
+        + (p.ixz_panda_link7 * t182 + p.iyz_panda_link7 * t183);
+    let t215 = p.ixy_panda_link7 * t186;
+    let t216 = p.ixy_panda_link7 * t185;
+    let t217 = t183 * t214;
+    let t218 = t182 * t214;
+    let t219 = c_6 * t182 + s_6 * t183;
+    let t220 = c_6 * t183 - s_6 * t182;
+    let t221 = c_6 * t185 + s_6 * t186;
+    let t222 = c_6 * t186 - s_6 * t185;
+    let t223 = t182 * t184;
+    let t224 = t183 * t184;
+    let t225 = T::lit(0.107) * t223 + (t194 + T::lit(0.107) * t186);
+    let t226 = T::lit(0.107) * t224 + (t195 + (-T::lit(0.107)) * t185);
+    let t227 = (-T::lit(0.107)) * (t182 * t182) + (-T::lit(0.107)) * (t183 * t183)
+        - t192;
+    let t228 = s_6 * t226;
+    let t229 = c_6 * t225 + t228;
+    let t230 = c_6 * t226;
+    let t231 = t230 - s_6 * t225;
+    let t232 = (-T::lit(0.04)) * t221;
+    let t233 = t184 * t219;
+    let t234 = t184 * t220;
+    let t235 = T::lit(0.04) * t234;
+    let t236 = t219 * t219;
+    let t237 = t220 * t220;
+    let t238 = p.m_panda_hand * (T::lit(0.04) * t233 + (t229 + T::lit(0.04) * t222));
+    let t239 = p.m_panda_hand * (t235 + (t231 + t232));
+    let t240 = p.ixy_panda_hand * t220;
+    let t241 = p.ixz_panda_hand * t184;
+    let t242 = t241 + (p.ixx_panda_hand * t219 + t240);
+    let t243 = p.ixy_panda_hand * t219;
+    let t244 = p.iyz_panda_hand * t184;
+    let t245 = t244 + (t243 + p.iyy_panda_hand * t220);
+    let t246 = p.izz_panda_hand * t184
+        + (p.ixz_panda_hand * t219 + p.iyz_panda_hand * t220);
+    let t247 = p.ixy_panda_hand * t222;
+    let t248 = p.ixy_panda_hand * t221;
+    let t249 = t220 * t246;
+    let t250 = t219 * t246;
+    let t251 = T::lit(0.0584) * t222;
+    let t252 = (-T::lit(0.0584)) * t221;
+    let t253 = T::lit(0.0584) * t220;
+    let t254 = panda_finger_joint1 * t184;
+    let t255 = t253 - t254;
+    let t256 = panda_finger_joint1 * t219;
+    let t257 = t220 * t256;
+    let t258 = (-T::lit(0.0584)) * t233;
+    let t259 = T::lit(0.0584) * t233;
+    let t260 = t219 * t256;
+    let t261 = (-T::lit(0.0584)) * t236;
+    let t262 = t231 + t252;
+    let t263 = T::lit(0.025) * t222;
+    let t264 = (-T::lit(0.025)) * t221;
+    let t265 = T::lit(0.025) * t220;
+    let t266 = T::lit(0.01) * t184;
+    let t267 = (-T::lit(0.01)) * t184;
+    let t268 = t265 + t267;
+    let t269 = T::lit(0.025) * t219;
+    let t270 = (-T::lit(0.025)) * t219;
+    let t271 = t219 * t220;
+    let t272 = (-T::lit(0.025)) * t233;
+    let t273 = T::lit(0.025) * t233;
+    let t274 = (-T::lit(0.025)) * t236;
+    let t275 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t271 + t273
+            + (t257 + t259 + (t229 + (t251 - panda_finger_joint1 * t187))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t184)
+                + (t263 + (-T::lit(0.01)) * t187)));
+    let t276 = p.m_panda_leftfinger
+        * (t184 * t268 + (-T::lit(0.01)) * t236
+            + (ddpanda_finger_joint1 + (t184 * t255 - t260 + t262) + t264));
+    let t277 = p.m_panda_leftfinger
+        * (t274 - t220 * t268
+            + (t261 - t220 * t255 + (t227 + panda_finger_joint1 * t221)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t219) + T::lit(0.01) * t221));
+    let t278 = p.ixy_panda_leftfinger * t220;
+    let t279 = p.ixz_panda_leftfinger * t184;
+    let t280 = t279 + (p.ixx_panda_leftfinger * t219 + t278);
+    let t281 = p.ixy_panda_leftfinger * t219;
+    let t282 = p.iyz_panda_leftfinger * t184;
+    let t283 = t282 + (t281 + p.iyy_panda_leftfinger * t220);
+    let t284 = p.izz_panda_leftfinger * t184
+        + (p.ixz_panda_leftfinger * t219 + p.iyz_panda_leftfinger * t220);
+    let t285 = p.ixy_panda_leftfinger * t222;
+    let t286 = p.ixy_panda_leftfinger * t221;
+    let t287 = t220 * t284;
+    let t288 = t219 * t284;
+    let t289 = panda_finger_joint2 * t184;
+    let t290 = t253 + t289;
+    let t291 = panda_finger_joint2 * t219;
+    let t292 = t220 * t291;
+    let t293 = t219 * t291;
+    let t294 = t265 + t266;
+    let t295 = p.m_panda_rightfinger
+        * (t273 + (-T::lit(0.01)) * t271
+            + (t259 - t292 + (t229 + (t251 + panda_finger_joint2 * t187))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t184)
+                + (t263 + T::lit(0.01) * t187)));
+    let t296 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t236 + t184 * t294
+            + (t264 + (t262 + (t184 * t290 + t293) - ddpanda_finger_joint2)));
+    let t297 = p.m_panda_rightfinger
+        * (t274 - t220 * t294
+            + (t261 - t220 * t290 + (t227 - panda_finger_joint2 * t221)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t219)
+                + (-T::lit(0.01)) * t221));
+    let t298 = p.ixy_panda_rightfinger * t220;
+    let t299 = p.ixz_panda_rightfinger * t184;
+    let t300 = t299 + (p.ixx_panda_rightfinger * t219 + t298);
+    let t301 = p.ixy_panda_rightfinger * t219;
+    let t302 = p.iyz_panda_rightfinger * t184;
+    let t303 = t302 + (t301 + p.iyy_panda_rightfinger * t220);
+    let t304 = p.izz_panda_rightfinger * t184
+        + (p.ixz_panda_rightfinger * t219 + p.iyz_panda_rightfinger * t220);
+    let t305 = p.ixy_panda_rightfinger * t222;
+    let t306 = p.ixy_panda_rightfinger * t221;
+    let t307 = t220 * t304;
+    let t308 = t219 * t304;
+    let t309 = t275 + (t238 + t295);
+    let t310 = t276 + (t239 + t296);
+    let t311 = (-T::lit(0.04)) * t239
+        + (p.ixz_panda_hand * t187 + (p.ixx_panda_hand * t221 + t247)
+            + (t249 - t184 * t245))
+        + ((-T::lit(0.01)) * t297 + (-T::lit(0.025)) * t296
+            + (p.ixz_panda_rightfinger * t187 + (p.ixx_panda_rightfinger * t221 + t305)
+                + (t307 - t184 * t303))
+            + ((-T::lit(0.0584)) * t296 - panda_finger_joint2 * t297))
+        + (T::lit(0.01) * t277 + (-T::lit(0.025)) * t276
+            + (p.ixz_panda_leftfinger * t187 + (p.ixx_panda_leftfinger * t221 + t285)
+                + (t287 - t184 * t283))
+            + (panda_finger_joint1 * t277 + (-T::lit(0.0584)) * t276));
+    let t312 = T::lit(0.04) * t238
+        + (p.iyz_panda_hand * t187 + (t248 + p.iyy_panda_hand * t222)
+            + (t184 * t242 - t250))
+        + (T::lit(0.025) * t295
+            + (p.iyz_panda_rightfinger * t187 + (t306 + p.iyy_panda_rightfinger * t222)
+                + (t184 * t300 - t308)) + T::lit(0.0584) * t295)
+        + (T::lit(0.025) * t275
+            + (p.iyz_panda_leftfinger * t187 + (t286 + p.iyy_panda_leftfinger * t222)
+                + (t184 * t280 - t288)) + T::lit(0.0584) * t275);
+    let t313 = c_6 * t309 - s_6 * t310;
+    let t314 = s_6 * t309 + c_6 * t310;
+    let t315 = t205 + t313;
+    let t316 = t206 + t314;
+    let t317 = t207
+        + (t277
+            + (p.m_panda_hand
+                * (t227 + ((-T::lit(0.04)) * t236 + (-T::lit(0.04)) * t237)) + t297));
+    let t318 = (-T::lit(0.004252)) * t207 + (-T::lit(0.061597)) * t206
+        + (p.ixz_panda_link7 * t187 + (p.ixx_panda_link7 * t185 + t215)
+            + (t217 - t184 * t213))
+        + (c_6 * t311 - s_6 * t312 + (-T::lit(0.107)) * t314);
+    let t319 = T::lit(0.061597) * t205 + (-T::lit(0.010517)) * t207
+        + (p.iyz_panda_link7 * t187 + (t216 + p.iyy_panda_link7 * t186)
+            + (t184 * t210 - t218)) + (s_6 * t311 + c_6 * t312 + T::lit(0.107) * t313);
+    let t320 = c_panda_joint7 * t315;
+    let t321 = s_panda_joint7 * t316;
+    let t322 = s_panda_joint7 * t315;
+    let t323 = c_panda_joint7 * t316;
+    let t324 = t322 + t323;
+    let t325 = c_panda_joint7 * t318;
+    let t326 = s_panda_joint7 * t319;
+    let t327 = s_panda_joint7 * t318;
+    let t328 = c_panda_joint7 * t319;
+    let t329 = t168 + (t320 - t321);
+    let t330 = t169 - t317;
+    let t331 = (-T::lit(0.014117)) * t170 + T::lit(0.010517) * t169
+        + (p.ixz_panda_link6 * t156 + (p.ixx_panda_link6 * t154 + t178)
+            + (t180 - t153 * t176)) + (t325 - t326);
+    let t332 = (-T::lit(0.010517)) * t168 + (-T::lit(0.060149)) * t170
+        + (p.iyz_panda_link6 * t156 + (t179 + p.iyy_panda_link6 * t155)
+            + (t153 * t173 - t181))
+        + ((-T::lit(0.088)) * t324
+            - (T::lit(0.010517) * t206 + T::lit(0.004252) * t205
+                + (p.izz_panda_link7 * t187
+                    + (p.ixz_panda_link7 * t185 + p.iyz_panda_link7 * t186)
+                    + (t182 * t213 - t183 * t210))
+                + (p.izz_panda_hand * t187
+                    + (p.ixz_panda_hand * t221 + p.iyz_panda_hand * t222)
+                    + (t219 * t245 - t220 * t242)
+                    + (T::lit(0.01) * t295
+                        + (p.izz_panda_rightfinger * t187
+                            + (p.ixz_panda_rightfinger * t221
+                                + p.iyz_panda_rightfinger * t222)
+                            + (t219 * t303 - t220 * t300)) + panda_finger_joint2 * t295)
+                    + ((-T::lit(0.01)) * t275
+                        + (p.izz_panda_leftfinger * t187
+                            + (p.ixz_panda_leftfinger * t221
+                                + p.iyz_panda_leftfinger * t222)
+                            + (t219 * t283 - t220 * t280))
+                        - panda_finger_joint1 * t275))));
+    let t333 = c_panda_joint6 * t329;
+    let t334 = s_panda_joint6 * t330;
+    let t335 = s_panda_joint6 * t329;
+    let t336 = c_panda_joint6 * t330;
+    let t337 = c_panda_joint6 * t331;
+    let t338 = s_panda_joint6 * t332;
+    let t339 = s_panda_joint6 * t331;
+    let t340 = c_panda_joint6 * t332;
+    let t341 = t137 + (t333 - t334);
+    let t342 = t138 - (t170 + t324);
+    let t343 = t139 + (t335 + t336);
+    let t344 = T::lit(0.041065) * t139 + T::lit(0.038437) * t138
+        + (p.ixz_panda_link5 * t116 + (p.ixx_panda_link5 * t114 - t147)
+            - (t149 + t113 * t145)) + (t337 - t338);
+    let t345 = (-T::lit(0.038437)) * t137 + T::lit(0.011953) * t139
+        + (p.iyz_panda_link5 * t116 + (t148 - p.iyy_panda_link5 * t115)
+            + (t113 * t142 - t150))
+        - (T::lit(0.060149) * t169 + T::lit(0.014117) * t168
+            + (p.izz_panda_link6 * t156
+                + (p.ixz_panda_link6 * t154 + p.iyz_panda_link6 * t155)
+                + (t151 * t176 - t152 * t173))
+            + (t327 + t328 + (-T::lit(0.088)) * t317));
+    let t346 = c_panda_joint5 * t341;
+    let t347 = s_panda_joint5 * t342;
+    let t348 = t346 - t347;
+    let t349 = s_panda_joint5 * t341;
+    let t350 = c_panda_joint5 * t342;
+    let t351 = t349 + t350;
+    let t352 = c_panda_joint5 * t344;
+    let t353 = s_panda_joint5 * t345;
+    let t354 = s_panda_joint5 * t344;
+    let t355 = c_panda_joint5 * t345;
+    let t356 = t97 + t348;
+    let t357 = t98 + t343;
+    let t358 = t99 - t351;
+    let t359 = T::lit(0.104419) * t99 + (-T::lit(0.027454)) * t98
+        + (p.ixz_panda_link4 * t80 + (p.ixx_panda_link4 * t78 + t107)
+            + (t109 - t77 * t105)) + (t352 - t353 + (-T::lit(0.384)) * t351);
+    let t360 = T::lit(0.027454) * t97 + T::lit(0.05317) * t99
+        + (p.iyz_panda_link4 * t80 + (t108 + p.iyy_panda_link4 * t79)
+            + (t77 * t102 - t110))
+        + ((-T::lit(0.011953)) * t138 + (-T::lit(0.041065)) * t137
+            + (p.izz_panda_link5 * t116
+                + (p.ixz_panda_link5 * t114 - p.iyz_panda_link5 * t115)
+                + (t111 * t145 + t112 * t142)) + (t339 + t340)
+            + (-T::lit(0.0825)) * t351);
+    let t361 = c_panda_joint4 * t356;
+    let t362 = s_panda_joint4 * t357;
+    let t363 = s_panda_joint4 * t356;
+    let t364 = c_panda_joint4 * t357;
+    let t365 = c_panda_joint4 * t359;
+    let t366 = s_panda_joint4 * t360;
+    let t367 = s_panda_joint4 * t359;
+    let t368 = c_panda_joint4 * t360;
+    let t369 = t64 + (t361 - t362);
+    let t370 = t65 - t358;
+    let t371 = T::lit(0.039252) * t66 + T::lit(0.066502) * t65
+        + (p.ixz_panda_link3 * t49 + (p.ixx_panda_link3 * t47 + p.ixy_panda_link3 * t48)
+            + (t74 - t42 * t72)) + (t365 - t366);
+    let t372 = (-T::lit(0.066502)) * t64 + (-T::lit(0.027518)) * t66
+        + (p.iyz_panda_link3 * t49 + (p.ixy_panda_link3 * t47 + p.iyy_panda_link3 * t48)
+            + (t42 * t69 - t40 * t73))
+        + ((-T::lit(0.0825)) * (t363 + t364)
+            - ((-T::lit(0.05317)) * t98 + (-T::lit(0.104419)) * t97
+                + (p.izz_panda_link4 * t80
+                    + (p.ixz_panda_link4 * t78 + p.iyz_panda_link4 * t79)
+                    + (t75 * t105 - t76 * t102))
+                + ((-T::lit(0.0825)) * t343 + (-T::lit(0.384)) * t348 - (t354 + t355))));
+    let t373 = s_panda_joint3 * t369;
+    let t374 = c_panda_joint3 * t370;
+    let t375 = c_panda_joint3 * t371;
+    let t376 = s_panda_joint3 * t372;
+    let t377 = T::lit(0.0016) * p.m_panda_hand;
+    let t378 = panda_finger_joint2 * p.m_panda_rightfinger;
+    let t379 = T::lit(0.01) * t378;
+    let t380 = T::lit(0.00146) * p.m_panda_rightfinger;
+    let t381 = panda_finger_joint2 * panda_finger_joint2;
+    let t382 = t381 + T::lit(0.00341056);
+    let t383 = T::lit(2.0) * (t379 + t380);
+    let t384 = T::lit(0.025) * p.m_panda_rightfinger
+        + T::lit(0.0584) * p.m_panda_rightfinger;
+    let t385 = panda_finger_joint1 * p.m_panda_leftfinger;
+    let t386 = T::lit(0.01) * t385;
+    let t387 = T::lit(0.00146) * p.m_panda_leftfinger;
+    let t388 = panda_finger_joint1 * panda_finger_joint1;
+    let t389 = T::lit(0.00341056) + t388;
+    let t390 = T::lit(2.0) * (t386 + t387);
+    let t391 = p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger);
+    let t392 = (-T::lit(0.01)) * p.m_panda_rightfinger - t378
+        + (T::lit(0.01) * p.m_panda_leftfinger + t385);
+    let t393 = T::lit(0.04) * p.m_panda_hand + t384
+        + (T::lit(0.025) * p.m_panda_leftfinger + T::lit(0.0584) * p.m_panda_leftfinger);
+    let t394 = p.ixx_panda_hand + t377
+        + (p.ixx_panda_rightfinger + T::lit(0.000725) * p.m_panda_rightfinger + t383
+            + p.m_panda_rightfinger * t382)
+        + (p.ixx_panda_leftfinger + T::lit(0.000725) * p.m_panda_leftfinger + t390
+            + p.m_panda_leftfinger * t389);
+    let t395 = p.ixy_panda_leftfinger + (p.ixy_panda_hand + p.ixy_panda_rightfinger);
+    let t396 = p.ixz_panda_leftfinger + (p.ixz_panda_hand + p.ixz_panda_rightfinger);
+    let t397 = p.iyy_panda_hand + t377
+        + (t383
+            + (p.iyy_panda_rightfinger + T::lit(0.000625) * p.m_panda_rightfinger
+                - (t379 + t379)) + p.m_panda_rightfinger * (t382 - t381))
+        + (t390
+            + (p.iyy_panda_leftfinger + T::lit(0.000625) * p.m_panda_leftfinger
+                - (t386 + t386)) + p.m_panda_leftfinger * (t389 - t388));
+    let t398 = p.iyz_panda_hand
+        + (p.iyz_panda_rightfinger + T::lit(0.00025) * p.m_panda_rightfinger
+            - ((-T::lit(0.025)) * t378 + (-T::lit(0.000584)) * p.m_panda_rightfinger)
+            + T::lit(0.0584) * t378)
+        + (p.iyz_panda_leftfinger + (-T::lit(0.00025)) * p.m_panda_leftfinger
+            - (T::lit(0.025) * t385 + T::lit(0.000584) * p.m_panda_leftfinger)
+            + (-T::lit(0.0584)) * t385);
+    let t399 = s_6 * t392;
+    let t400 = c_6 * t392;
+    let t401 = s_6 * t395;
+    let t402 = c_6 * t395;
+    let t403 = s_6 * t394 + t402;
+    let t404 = t401 + c_6 * t397;
+    let t405 = T::lit(0.107) * t393;
+    let t406 = T::lit(0.214) * t393;
+    let t407 = T::lit(0.011449) * t391;
+    let t408 = p.m_panda_link7 + t391;
+    let t409 = T::lit(0.010517) * p.m_panda_link7 - t399;
+    let t410 = (-T::lit(0.004252)) * p.m_panda_link7 + t400;
+    let t411 = T::lit(0.061597) * p.m_panda_link7 + (t393 + T::lit(0.107) * t391);
+    let t412 = p.ixx_panda_link7 + T::lit(0.003812269913) * p.m_panda_link7
+        + (c_6 * (c_6 * t394 - t401) - s_6 * (t402 - s_6 * t397) + t406 + t407);
+    let t413 = p.ixy_panda_link7 + T::lit(0.000044718284) * p.m_panda_link7
+        + (c_6 * t403 - s_6 * t404);
+    let t414 = p.ixz_panda_link7 + (-T::lit(0.000647815649)) * p.m_panda_link7
+        + (c_6 * t396 - s_6 * t398 + T::lit(0.107) * t399);
+    let t415 = p.iyy_panda_link7 + T::lit(0.003904797698) * p.m_panda_link7
+        + (t407 + (s_6 * t403 + c_6 * t404 + t406));
+    let t416 = p.iyz_panda_link7 + T::lit(0.000261910444) * p.m_panda_link7
+        + (s_6 * t396 + c_6 * t398 + (-T::lit(0.107)) * t400);
+    let t417 = p.izz_panda_link7 + T::lit(0.000128686793) * p.m_panda_link7
+        + (t406
+            + (p.izz_panda_hand
+                + (t383
+                    + (p.izz_panda_rightfinger + T::lit(0.0001) * p.m_panda_rightfinger
+                        - (t380 + t380))
+                    + p.m_panda_rightfinger * (t382 + (-T::lit(0.00341056))))
+                + (t390
+                    + (p.izz_panda_leftfinger + T::lit(0.0001) * p.m_panda_leftfinger
+                        - (t387 + t387))
+                    + p.m_panda_leftfinger * ((-T::lit(0.00341056)) + t389))
+                - (t405 + t405)));
+    let t418 = c_panda_joint7 * t409 - s_panda_joint7 * t410;
+    let t419 = s_panda_joint7 * t409 + c_panda_joint7 * t410;
+    let t420 = s_panda_joint7 * t413;
+    let t421 = c_panda_joint7 * t413;
+    let t422 = s_panda_joint7 * t412 + t421;
+    let t423 = t420 + c_panda_joint7 * t415;
+    let t424 = c_panda_joint7 * t414;
+    let t425 = s_panda_joint7 * t416;
+    let t426 = t424 - t425;
+    let t427 = s_panda_joint7 * t414 + c_panda_joint7 * t416;
+    let t428 = T::lit(0.088) * t418;
+    let t429 = T::lit(0.176) * t418;
+    let t430 = T::lit(0.007744) * t408;
+    let t431 = T::lit(0.060149) * p.m_panda_link6 + (t418 + T::lit(0.088) * t408);
+    let t432 = (-T::lit(0.014117)) * p.m_panda_link6 - t411;
+    let t433 = p.ixx_panda_link6 + T::lit(0.000309896978) * p.m_panda_link6
+        + (c_panda_joint7 * (c_panda_joint7 * t412 - t420)
+            - s_panda_joint7 * (t421 - s_panda_joint7 * t415) - (t428 + t428) + t429);
+    let t434 = p.ixy_panda_link6 + T::lit(0.000849123433) * p.m_panda_link6
+        + (t425 - t424 + T::lit(0.088) * t411);
+    let t435 = p.ixz_panda_link6 + T::lit(0.000632587033) * p.m_panda_link6
+        + (c_panda_joint7 * t422 - s_panda_joint7 * t423 + (-T::lit(0.088)) * t419);
+    let t436 = p.iyy_panda_link6 + T::lit(0.00372850949) * p.m_panda_link6
+        + (t417 + t429 + t430);
+    let t437 = p.iyz_panda_link6 + (-T::lit(0.000148468489)) * p.m_panda_link6 - t427;
+    let t438 = p.izz_panda_link6 + T::lit(0.00381719189) * p.m_panda_link6
+        + (t430 + (s_panda_joint7 * t422 + c_panda_joint7 * t423 + t429));
+    let t439 = c_panda_joint6 * t431 - s_panda_joint6 * t432;
+    let t440 = s_panda_joint6 * t431 + c_panda_joint6 * t432;
+    let t441 = s_panda_joint6 * t434;
+    let t442 = c_panda_joint6 * t434;
+    let t443 = s_panda_joint6 * t433 + t442;
+    let t444 = t441 + c_panda_joint6 * t436;
+    let t445 = c_panda_joint6 * t435;
+    let t446 = s_panda_joint6 * t437;
+    let t447 = t445 - t446;
+    let t448 = s_panda_joint6 * t435 + c_panda_joint6 * t437;
+    let t449 = p.m_panda_link5 + (p.m_panda_link6 + t408);
+    let t450 = (-T::lit(0.011953)) * p.m_panda_link5 + t439;
+    let t451 = T::lit(0.041065) * p.m_panda_link5
+        - ((-T::lit(0.010517)) * p.m_panda_link6 + t419);
+    let t452 = (-T::lit(0.038437)) * p.m_panda_link5 + t440;
+    let t453 = p.ixx_panda_link5 + T::lit(0.003163737194) * p.m_panda_link5
+        + (c_panda_joint6 * (c_panda_joint6 * t433 - t441)
+            - s_panda_joint6 * (t442 - s_panda_joint6 * t436));
+    let t454 = p.ixy_panda_link5 + T::lit(0.000490849945) * p.m_panda_link5
+        + (t446 - t445);
+    let t455 = p.ixz_panda_link5 + (-T::lit(0.000459437461)) * p.m_panda_link5
+        + (c_panda_joint6 * t443 - s_panda_joint6 * t444);
+    let t456 = p.iyy_panda_link5 + T::lit(0.001620277178) * p.m_panda_link5 + t438;
+    let t457 = p.iyz_panda_link5 + T::lit(0.001578415405) * p.m_panda_link5 - t448;
+    let t458 = p.izz_panda_link5 + T::lit(0.001829208434) * p.m_panda_link5
+        + (s_panda_joint6 * t443 + c_panda_joint6 * t444);
+    let t459 = c_panda_joint5 * t450;
+    let t460 = s_panda_joint5 * t451;
+    let t461 = t459 - t460;
+    let t462 = s_panda_joint5 * t450 + c_panda_joint5 * t451;
+    let t463 = s_panda_joint5 * t454;
+    let t464 = c_panda_joint5 * t454;
+    let t465 = s_panda_joint5 * t453 + t464;
+    let t466 = t463 + c_panda_joint5 * t456;
+    let t467 = c_panda_joint5 * t455 - s_panda_joint5 * t457;
+    let t468 = (-T::lit(0.0825)) * t461;
+    let t469 = T::lit(0.384) * t452;
+    let t470 = T::lit(2.0) * (t468 + t469);
+    let t471 = T::lit(0.384) * t462 - (s_panda_joint5 * t455 + c_panda_joint5 * t457);
+    let t472 = p.m_panda_link4 + t449;
+    let t473 = (-T::lit(0.05317)) * p.m_panda_link4 + (t461 + (-T::lit(0.0825)) * t449);
+    let t474 = T::lit(0.104419) * p.m_panda_link4 + (t452 + T::lit(0.384) * t449);
+    let t475 = T::lit(0.027454) * p.m_panda_link4 - t462;
+    let t476 = p.ixx_panda_link4 + T::lit(0.011657049677) * p.m_panda_link4
+        + (c_panda_joint5 * (c_panda_joint5 * t453 - t463)
+            - s_panda_joint5 * (t464 - s_panda_joint5 * t456) - (t468 + t468) + t470
+            + T::lit(0.147456) * t449);
+    let t477 = p.ixy_panda_link4 + T::lit(0.00555195823) * p.m_panda_link4
+        + (t467 - ((-T::lit(0.0825)) * t452 + T::lit(0.384) * t461)
+            + T::lit(0.03168) * t449);
+    let t478 = p.ixz_panda_link4 + T::lit(0.00145972918) * p.m_panda_link4
+        + (s_panda_joint5 * t466 - c_panda_joint5 * t465 + (-T::lit(0.0825)) * t462);
+    let t479 = p.iyy_panda_link4 + T::lit(0.003580771016) * p.m_panda_link4
+        + (t470 + (t458 - (t469 + t469)) + T::lit(0.00680625) * t449);
+    let t480 = p.iyz_panda_link4 + (-T::lit(0.002866719226)) * p.m_panda_link4 + t471;
+    let t481 = p.izz_panda_link4 + T::lit(0.013730376461) * p.m_panda_link4
+        + (s_panda_joint5 * t465 + c_panda_joint5 * t466 + t470
+            + T::lit(0.15426225) * t449);
+    let t482 = c_panda_joint4 * t473 - s_panda_joint4 * t474;
+    let t483 = s_panda_joint4 * t473 + c_panda_joint4 * t474;
+    let t484 = s_panda_joint4 * t477;
+    let t485 = c_panda_joint4 * t477;
+    let t486 = s_panda_joint4 * t476 + t485;
+    let t487 = t484 + c_panda_joint4 * t479;
+    let t488 = c_panda_joint4 * t478;
+    let t489 = s_panda_joint4 * t480;
+    let t490 = t488 - t489;
+    let t491 = s_panda_joint4 * t478 + c_panda_joint4 * t480;
+    let t492 = T::lit(0.0825) * t482;
+    let t493 = T::lit(0.165) * t482;
+    let t494 = T::lit(0.00680625) * t472;
+    let t495 = T::lit(0.027518) * p.m_panda_link3 + (t482 + T::lit(0.0825) * t472);
+    let t496 = T::lit(0.039252) * p.m_panda_link3 - t475;
+    let t497 = (-T::lit(0.066502)) * p.m_panda_link3 + t483;
+    let t498 = p.ixx_panda_link3 + T::lit(0.005963235508) * p.m_panda_link3
+        + (c_panda_joint4 * (c_panda_joint4 * t476 - t484)
+            - s_panda_joint4 * (t485 - s_panda_joint4 * t479) - (t492 + t492) + t493);
+    let t499 = p.ixy_panda_link3 + (-T::lit(0.001080136536)) * p.m_panda_link3
+        + (t489 - t488 + T::lit(0.0825) * t475);
+    let t500 = p.ixz_panda_link3 + T::lit(0.001830002036) * p.m_panda_link3
+        + (c_panda_joint4 * t486 - s_panda_joint4 * t487 + (-T::lit(0.0825)) * t483);
+    let t501 = p.iyy_panda_link3 + T::lit(0.005179756328) * p.m_panda_link3
+        + (t481 + t493 + t494);
+    let t502 = p.iyz_panda_link3 + T::lit(0.002610336504) * p.m_panda_link3 - t491;
+    let t503 = p.izz_panda_link3 + T::lit(0.002297959828) * p.m_panda_link3
+        + (t494 + (s_panda_joint4 * t486 + c_panda_joint4 * t487 + t493));
+    let t504 = c_panda_joint3 * t495 - s_panda_joint3 * t496;
+    let t505 = s_panda_joint3 * t495 + c_panda_joint3 * t496;
+    let t506 = s_panda_joint3 * t499;
+    let t507 = c_panda_joint3 * t499;
+    let t508 = s_panda_joint3 * t498 + t507;
+    let t509 = t506 + c_panda_joint3 * t501;
+    let t510 = c_panda_joint3 * t500;
+    let t511 = s_panda_joint3 * t502;
+    let t512 = s_panda_joint3 * t500 + c_panda_joint3 * t502;
+    let t513 = T::lit(0.316) * t497;
+    let t514 = T::lit(0.632) * t497;
+    let t515 = T::lit(0.099856) * (p.m_panda_link3 + t472);
+    let t516 = p.ixy_panda_link2 + (-T::lit(0.00009020952)) * p.m_panda_link2
+        + (t511 - t510 + T::lit(0.316) * t504);
+    let t517 = -(s_panda_joint2
+        * (p.ixz_panda_link2 + T::lit(0.000010977795) * p.m_panda_link2
+            + (c_panda_joint3 * t508 - s_panda_joint3 * t509))
+        + c_panda_joint2
+            * (p.iyz_panda_link2 + T::lit(0.0001003764) * p.m_panda_link2
+                + (T::lit(0.316) * t505 - t512)));
+    let t518 = t512 + (-T::lit(0.316)) * t505;
+    let t519 = c_panda_joint2 * t503
+        - s_panda_joint2 * (t510 - t511 + (-T::lit(0.316)) * t504);
+    let t520 = (-T::lit(0.0825)) * t482 - t481;
+    let t521 = s_panda_joint3 * t490 + c_panda_joint3 * t520
+        + (-T::lit(0.316)) * (c_panda_joint3 * t483);
+    let t522 = c_panda_joint2 * t491
+        - s_panda_joint2
+            * (c_panda_joint3 * t490 - s_panda_joint3 * t520
+                + T::lit(0.316) * (s_panda_joint3 * t483));
+    let t523 = t460 - t459;
+    let t524 = t467 + T::lit(0.384) * t523;
+    let t525 = t458 + T::lit(0.0825) * t523;
+    let t526 = c_panda_joint4 * t462;
+    let t527 = c_panda_joint4 * t524 - s_panda_joint4 * t525;
+    let t528 = T::lit(0.0825) * (s_panda_joint4 * t462) - t471;
+    let t529 = (-T::lit(0.0825)) * t523
+        + (s_panda_joint4 * t524 + c_panda_joint4 * t525);
+    let t530 = s_panda_joint3 * t527 + c_panda_joint3 * t528
+        + T::lit(0.316) * (s_panda_joint3 * t523 - c_panda_joint3 * t526);
+    let t531 = c_panda_joint2 * t529
+        - s_panda_joint2
+            * (c_panda_joint3 * t527 - s_panda_joint3 * t528
+                + T::lit(0.316) * (s_panda_joint3 * t526 + c_panda_joint3 * t523));
+    let t532 = c_panda_joint5 * t440;
+    let t533 = s_panda_joint5 * t440;
+    let t534 = c_panda_joint5 * t447 + s_panda_joint5 * t438 + T::lit(0.384) * t533;
+    let t535 = t448 + T::lit(0.0825) * t533;
+    let t536 = c_panda_joint5 * t438 - s_panda_joint5 * t447
+        + ((-T::lit(0.0825)) * t439 + T::lit(0.384) * t532);
+    let t537 = c_panda_joint4 * t532 + s_panda_joint4 * t439;
+    let t538 = c_panda_joint4 * t534 - s_panda_joint4 * t535;
+    let t539 = (-T::lit(0.0825)) * (c_panda_joint4 * t439 - s_panda_joint4 * t532)
+        - t536;
+    let t540 = (-T::lit(0.0825)) * t533
+        + (s_panda_joint4 * t534 + c_panda_joint4 * t535);
+    let t541 = s_panda_joint3 * t538 + c_panda_joint3 * t539
+        + T::lit(0.316) * (s_panda_joint3 * t533 - c_panda_joint3 * t537);
+    let t542 = c_panda_joint2 * t540
+        - s_panda_joint2
+            * (c_panda_joint3 * t538 - s_panda_joint3 * t539
+                + T::lit(0.316) * (s_panda_joint3 * t537 + c_panda_joint3 * t533));
+    let t543 = (-T::lit(0.088)) * t418 - t417;
+    let t544 = c_panda_joint6 * t419;
+    let t545 = s_panda_joint6 * t419;
+    let t546 = c_panda_joint6 * t426 - s_panda_joint6 * t543;
+    let t547 = s_panda_joint6 * t426 + c_panda_joint6 * t543;
+    let t548 = s_panda_joint5 * t418 - c_panda_joint5 * t544;
+    let t549 = s_panda_joint5 * t544 + c_panda_joint5 * t418;
+    let t550 = c_panda_joint5 * t546 + s_panda_joint5 * t427 + T::lit(0.384) * t549;
+    let t551 = t547 + T::lit(0.0825) * t549;
+    let t552 = c_panda_joint5 * t427 - s_panda_joint5 * t546
+        + (T::lit(0.0825) * t545 + (-T::lit(0.384)) * t548);
+    let t553 = c_panda_joint4 * t548 + s_panda_joint4 * t545;
+    let t554 = c_panda_joint4 * t550 - s_panda_joint4 * t551;
+    let t555 = (-T::lit(0.0825)) * (s_panda_joint4 * t548 - c_panda_joint4 * t545)
+        - t552;
+    let t556 = (-T::lit(0.0825)) * t549
+        + (s_panda_joint4 * t550 + c_panda_joint4 * t551);
+    let t557 = s_panda_joint3 * t554 + c_panda_joint3 * t555
+        + T::lit(0.316) * (c_panda_joint3 * t553 + s_panda_joint3 * t549);
+    let t558 = c_panda_joint2 * t556
+        - s_panda_joint2
+            * (c_panda_joint3 * t554 - s_panda_joint3 * t555
+                + (-T::lit(0.316)) * (s_panda_joint3 * t553 - c_panda_joint3 * t549));
+    let t559 = (-T::lit(0.025)) * p.m_panda_leftfinger
+        + (-T::lit(0.0584)) * p.m_panda_leftfinger;
+    let t560 = s_6 * p.m_panda_leftfinger;
+    let t561 = c_6 * p.m_panda_leftfinger;
+    let t562 = c_6 * t559 + (-T::lit(0.107)) * t561;
+    let t563 = s_6 * t559 + (-T::lit(0.107)) * t560;
+    let t564 = c_panda_joint7 * t560 + s_panda_joint7 * t561;
+    let t565 = c_panda_joint7 * t561 - s_panda_joint7 * t560;
+    let t566 = c_panda_joint7 * t562 - s_panda_joint7 * t563;
+    let t567 = s_panda_joint7 * t562 + c_panda_joint7 * t563;
+    let t568 = c_panda_joint6 * t564;
+    let t569 = s_panda_joint6 * t564;
+    let t570 = c_panda_joint6 * t566 + T::lit(0.088) * (s_panda_joint6 * t565);
+    let t571 = s_panda_joint6 * t566 + (-T::lit(0.088)) * (c_panda_joint6 * t565);
+    let t572 = s_panda_joint5 * t565 - c_panda_joint5 * t568;
+    let t573 = s_panda_joint5 * t568 + c_panda_joint5 * t565;
+    let t574 = c_panda_joint5 * t570 + s_panda_joint5 * t567 + T::lit(0.384) * t573;
+    let t575 = t571 + T::lit(0.0825) * t573;
+    let t576 = c_panda_joint5 * t567 - s_panda_joint5 * t570
+        + (T::lit(0.0825) * t569 + (-T::lit(0.384)) * t572);
+    let t577 = c_panda_joint4 * t572 + s_panda_joint4 * t569;
+    let t578 = c_panda_joint4 * t574 - s_panda_joint4 * t575;
+    let t579 = (-T::lit(0.0825)) * (s_panda_joint4 * t572 - c_panda_joint4 * t569)
+        - t576;
+    let t580 = (-T::lit(0.0825)) * t573
+        + (s_panda_joint4 * t574 + c_panda_joint4 * t575);
+    let t581 = s_panda_joint3 * t578 + c_panda_joint3 * t579
+        + T::lit(0.316) * (c_panda_joint3 * t577 + s_panda_joint3 * t573);
+    let t582 = c_panda_joint2 * t580
+        - s_panda_joint2
+            * (c_panda_joint3 * t578 - s_panda_joint3 * t579
+                + (-T::lit(0.316)) * (s_panda_joint3 * t577 - c_panda_joint3 * t573));
+    let t583 = s_6 * p.m_panda_rightfinger;
+    let t584 = c_6 * p.m_panda_rightfinger;
+    let t585 = c_6 * t384 + T::lit(0.107) * t584;
+    let t586 = s_6 * t384 + T::lit(0.107) * t583;
+    let t587 = c_panda_joint7 * t583 + s_panda_joint7 * t584;
+    let t588 = s_panda_joint7 * t583 - c_panda_joint7 * t584;
+    let t589 = c_panda_joint7 * t585 - s_panda_joint7 * t586;
+    let t590 = s_panda_joint7 * t585 + c_panda_joint7 * t586;
+    let t591 = c_panda_joint6 * t587;
+    let t592 = s_panda_joint6 * t587;
+    let t593 = c_panda_joint6 * t589 + T::lit(0.088) * (s_panda_joint6 * t588);
+    let t594 = s_panda_joint6 * t589 + (-T::lit(0.088)) * (c_panda_joint6 * t588);
+    let t595 = c_panda_joint5 * t591 + s_panda_joint5 * t588;
+    let t596 = c_panda_joint5 * t588 - s_panda_joint5 * t591;
+    let t597 = c_panda_joint5 * t593 + s_panda_joint5 * t590 + T::lit(0.384) * t596;
+    let t598 = t594 + T::lit(0.0825) * t596;
+    let t599 = c_panda_joint5 * t590 - s_panda_joint5 * t593
+        + ((-T::lit(0.0825)) * t592 + (-T::lit(0.384)) * t595);
+    let t600 = c_panda_joint4 * t595 - s_panda_joint4 * t592;
+    let t601 = c_panda_joint4 * t597 - s_panda_joint4 * t598;
+    let t602 = (-T::lit(0.0825)) * (s_panda_joint4 * t595 + c_panda_joint4 * t592)
+        - t599;
+    let t603 = (-T::lit(0.0825)) * t596
+        + (s_panda_joint4 * t597 + c_panda_joint4 * t598);
+    let t604 = s_panda_joint3 * t601 + c_panda_joint3 * t602
+        + T::lit(0.316) * (c_panda_joint3 * t600 + s_panda_joint3 * t596);
+    let t605 = c_panda_joint2 * t603
+        - s_panda_joint2
+            * (c_panda_joint3 * t601 - s_panda_joint3 * t602
+                + (-T::lit(0.316)) * (s_panda_joint3 * t600 - c_panda_joint3 * t596));
+    let t606 = t11 - t13;
+    let t607 = T::lit(0.02872) * t10 + T::lit(0.003141) * t9;
+    let t608 = T::lit(0.003495) * t50;
+    let t609 = p.m_panda_link2
+        * (t18 - t17 - (T::lit(0.003495) * t12 + (t10 * t607 - t26)));
+    let t610 = p.m_panda_link2
+        * (T::lit(0.003495) * t13 + (t25 + t9 * t607) + (t16 + T::lit(0.003495) * t606));
+    let t611 = p.m_panda_link2
+        * (T::lit(0.02872) * t606 + T::lit(0.003141) * t14
+            + (t608 - t9 * t20 - (t10 * t23 + t608)));
+    let t612 = p.ixx_panda_link2 * t10;
+    let t613 = t612 - t31;
+    let t614 = p.iyy_panda_link2 * t9;
+    let t615 = t28 - t614;
+    let t616 = p.ixz_panda_link2 * t10;
+    let t617 = p.iyz_panda_link2 * t9;
+    let t618 = t616 - t617;
+    let t619 = c_panda_joint3 * t10;
+    let t620 = s_panda_joint3 * t10;
+    let t621 = dpanda_joint3 * t620 - c_panda_joint3 * t606;
+    let t622 = s_panda_joint3 * t606 + dpanda_joint3 * t619;
+    let t623 = (-T::lit(0.316)) * (t10 * t10 - t51) - t17;
+    let t624 = t16 + T::lit(0.316) * (t50 + t50);
+    let t625 = T::lit(0.316) * t606 + (-T::lit(0.316)) * t13;
+    let t626 = c_panda_joint3 * t623 + s_panda_joint3 * t625;
+    let t627 = c_panda_joint3 * t625 - s_panda_joint3 * t623;
+    let t628 = T::lit(0.039252) * t9;
+    let t629 = (-T::lit(0.066502)) * t620 + t628;
+    let t630 = (-T::lit(0.027518)) * t9;
+    let t631 = t630 + (-T::lit(0.066502)) * t619;
+    let t632 = (-T::lit(0.039252)) * t619 + (-T::lit(0.027518)) * t620;
+    let t633 = p.m_panda_link3
+        * (t62 * t620 + t41 * t632 - (t42 * t631 - t9 * t61)
+            + (t626 + ((-T::lit(0.066502)) * t622 + T::lit(0.039252) * t14)));
+    let t634 = p.m_panda_link3
+        * (t42 * t629 - t9 * t58 - (t40 * t632 - t62 * t619)
+            + (t627 + ((-T::lit(0.027518)) * t14 + T::lit(0.066502) * t621)));
+    let t635 = p.m_panda_link3
+        * (t40 * t631 - t61 * t619 - (t58 * t620 + t41 * t629)
+            + (T::lit(0.039252) * t621 + (-T::lit(0.027518)) * t622 - t624));
+    let t636 = p.ixz_panda_link3 * t9;
+    let t637 = p.ixy_panda_link3 * t620 - p.ixx_panda_link3 * t619 - t636;
+    let t638 = p.iyz_panda_link3 * t9;
+    let t639 = p.iyy_panda_link3 * t620 - p.ixy_panda_link3 * t619 - t638;
+    let t640 = p.izz_panda_link3 * t9;
+    let t641 = p.iyz_panda_link3 * t620 - p.ixz_panda_link3 * t619 - t640;
+    let t642 = s_panda_joint4 * t9;
+    let t643 = c_panda_joint4 * t619 + t642;
+    let t644 = c_panda_joint4 * t9;
+    let t645 = s_panda_joint4 * t619 - t644;
+    let t646 = c_panda_joint4 * t621 - s_panda_joint4 * t14 + dpanda_joint4 * t645;
+    let t647 = dpanda_joint4 * t643 - (s_panda_joint4 * t621 + c_panda_joint4 * t14);
+    let t648 = t41 * t620;
+    let t649 = t9 * t42;
+    let t650 = t626
+        + ((-T::lit(0.0825)) * (t648 + t648) + T::lit(0.0825) * (t649 + t649));
+    let t651 = T::lit(0.0825) * (t40 * t620 - t41 * t619)
+        + (t627 + (-T::lit(0.0825)) * t14);
+    let t652 = (-T::lit(0.0825)) * (t42 * t619 + t9 * t40)
+        + ((-T::lit(0.0825)) * t622 - t624);
+    let t653 = c_panda_joint4 * t650 + s_panda_joint4 * t652;
+    let t654 = c_panda_joint4 * t652 - s_panda_joint4 * t650;
+    let t655 = T::lit(0.027454) * t645 + T::lit(0.104419) * t620;
+    let t656 = T::lit(0.05317) * t620 + T::lit(0.027454) * t643;
+    let t657 = (-T::lit(0.104419)) * t643 + T::lit(0.05317) * t645;
+    let t658 = p.m_panda_link4
+        * (t94 * t645 + t76 * t657 - (t77 * t656 - t93 * t620)
+            + (t653 + (T::lit(0.027454) * t647 + T::lit(0.104419) * t622)));
+    let t659 = p.m_panda_link4
+        * (t77 * t655 - t90 * t620 - (t75 * t657 - t94 * t643)
+            + (t654 + (T::lit(0.05317) * t622 + (-T::lit(0.027454)) * t646)));
+    let t660 = p.m_panda_link4
+        * (t75 * t656 - t93 * t643 - (t90 * t645 + t76 * t655)
+            + (T::lit(0.104419) * t646 + T::lit(0.05317) * t647 - t651));
+    let t661 = p.ixy_panda_link4 * t645 - p.ixx_panda_link4 * t643
+        - p.ixz_panda_link4 * t620;
+    let t662 = p.iyy_panda_link4 * t645 - p.ixy_panda_link4 * t643
+        - p.iyz_panda_link4 * t620;
+    let t663 = p.iyz_panda_link4 * t645 - p.ixz_panda_link4 * t643
+        - p.izz_panda_link4 * t620;
+    let t664 = s_panda_joint5 * t620 - c_panda_joint5 * t643;
+    let t665 = s_panda_joint5 * t643 + c_panda_joint5 * t620;
+    let t666 = c_panda_joint5 * t646 + s_panda_joint5 * t622 + dpanda_joint5 * t665;
+    let t667 = s_panda_joint5 * t646 - c_panda_joint5 * t622 + dpanda_joint5 * t664;
+    let t668 = (-T::lit(0.384)) * t643 + T::lit(0.0825) * t645;
+    let t669 = t77 * t620;
+    let t670 = t669 + t669;
+    let t671 = t117 * t645 + t76 * t668 + (-T::lit(0.0825)) * t670
+        + (t653 + T::lit(0.384) * t622);
+    let t672 = T::lit(0.384) * t670 - (t75 * t668 - t117 * t643)
+        + (t654 + T::lit(0.0825) * t622);
+    let t673 = T::lit(0.0825) * (t77 * t643 + t75 * t620)
+        + T::lit(0.384) * (t77 * t645 - t76 * t620)
+        + (T::lit(0.384) * t646 + T::lit(0.0825) * t647 - t651);
+    let t674 = c_panda_joint5 * t671 - s_panda_joint5 * t673;
+    let t675 = s_panda_joint5 * t671 + c_panda_joint5 * t673;
+    let t676 = (-T::lit(0.038437)) * t665 + (-T::lit(0.041065)) * t645;
+    let t677 = (-T::lit(0.011953)) * t645 + T::lit(0.038437) * t664;
+    let t678 = T::lit(0.041065) * t664 + T::lit(0.011953) * t665;
+    let t679 = p.m_panda_link5
+        * (t674 + (T::lit(0.038437) * t667 + (-T::lit(0.041065)) * t647)
+            - (t112 * t678 - t134 * t665 + (t133 * t645 + t113 * t677)));
+    let t680 = p.m_panda_link5
+        * (t130 * t645 + t113 * t676 - (t134 * t664 + t111 * t678)
+            + ((-T::lit(0.011953)) * t647 + T::lit(0.038437) * t666 - t675));
+    let t681 = p.m_panda_link5
+        * (t133 * t664 + t111 * t677 + (t112 * t676 - t130 * t665)
+            + (t672 + (T::lit(0.041065) * t666 + (-T::lit(0.011953)) * t667)));
+    let t682 = p.ixz_panda_link5 * t645
+        + (p.ixx_panda_link5 * t664 + p.ixy_panda_link5 * t665);
+    let t683 = p.iyz_panda_link5 * t645
+        + (p.ixy_panda_link5 * t664 + p.iyy_panda_link5 * t665);
+    let t684 = p.izz_panda_link5 * t645
+        + (p.ixz_panda_link5 * t664 + p.iyz_panda_link5 * t665);
+    let t685 = c_panda_joint6 * t664 + s_panda_joint6 * t645;
+    let t686 = c_panda_joint6 * t645 - s_panda_joint6 * t664;
+    let t687 = c_panda_joint6 * t666 + s_panda_joint6 * t647 + dpanda_joint6 * t686;
+    let t688 = c_panda_joint6 * t647 - s_panda_joint6 * t666 - dpanda_joint6 * t685;
+    let t689 = c_panda_joint6 * t674 + s_panda_joint6 * t672;
+    let t690 = c_panda_joint6 * t672 - s_panda_joint6 * t674;
+    let t691 = (-T::lit(0.010517)) * t688;
+    let t692 = (-T::lit(0.010517)) * t686;
+    let t693 = t692 + (-T::lit(0.014117)) * t665;
+    let t694 = (-T::lit(0.060149)) * t665 + T::lit(0.010517) * t685;
+    let t695 = (-T::lit(0.014117)) * t685 + (-T::lit(0.060149)) * t686;
+    let t696 = p.m_panda_link6
+        * (t165 * t686 + t152 * t695 - (t153 * t694 - t164 * t665)
+            + (t689 + (t691 + T::lit(0.014117) * t667)));
+    let t697 = p.m_panda_link6
+        * (t153 * t693 - t161 * t665 - (t165 * t685 + t151 * t695)
+            + (t690 + (T::lit(0.060149) * t667 + T::lit(0.010517) * t687)));
+    let t698 = p.m_panda_link6
+        * (t164 * t685 + t151 * t694 - (t161 * t686 + t152 * t693)
+            + (t675 + ((-T::lit(0.014117)) * t687 + (-T::lit(0.060149)) * t688)));
+    let t699 = p.ixx_panda_link6 * t685 + p.ixy_panda_link6 * t686
+        - p.ixz_panda_link6 * t665;
+    let t700 = p.ixy_panda_link6 * t685 + p.iyy_panda_link6 * t686
+        - p.iyz_panda_link6 * t665;
+    let t701 = p.ixz_panda_link6 * t685 + p.iyz_panda_link6 * t686
+        - p.izz_panda_link6 * t665;
+    let t702 = c_panda_joint7 * t685 - s_panda_joint7 * t665;
+    let t703 = s_panda_joint7 * t685 + c_panda_joint7 * t665;
+    let t704 = c_panda_joint7 * t687 + s_panda_joint7 * t667 - dpanda_joint7 * t703;
+    let t705 = c_panda_joint7 * t667 - s_panda_joint7 * t687 - dpanda_joint7 * t702;
+    let t706 = t152 * t686;
+    let t707 = t153 * t665;
+    let t708 = t689 + ((-T::lit(0.088)) * (t706 + t706) + T::lit(0.088) * (t707 + t707));
+    let t709 = T::lit(0.088) * (t152 * t685 + t151 * t686)
+        + (t690 + T::lit(0.088) * t667);
+    let t710 = T::lit(0.088) * (t153 * t685 - t151 * t665)
+        + (t675 + (-T::lit(0.088)) * t688);
+    let t711 = c_panda_joint7 * t708 + s_panda_joint7 * t710;
+    let t712 = c_panda_joint7 * t710 - s_panda_joint7 * t708;
+    let t713 = (-T::lit(0.061597)) * t703 + (-T::lit(0.004252)) * t686;
+    let t714 = t692 + (-T::lit(0.061597)) * t702;
+    let t715 = (-T::lit(0.004252)) * t702 + T::lit(0.010517) * t703;
+    let t716 = p.m_panda_link7
+        * (t183 * t715 - t202 * t703 - (t184 * t714 - t201 * t686)
+            + (t711 + (T::lit(0.061597) * t705 + (-T::lit(0.004252)) * t688)));
+    let t717 = p.m_panda_link7
+        * (t184 * t713 - t198 * t686 - (t202 * t702 + t182 * t715)
+            + (t712 + (t691 + (-T::lit(0.061597)) * t704)));
+    let t718 = p.m_panda_link7
+        * (t201 * t702 + t182 * t714 - (t183 * t713 - t198 * t703)
+            + ((-T::lit(0.004252)) * t704 + (-T::lit(0.010517)) * t705 - t709));
+    let t719 = p.ixx_panda_link7 * t702 - p.ixy_panda_link7 * t703
+        - p.ixz_panda_link7 * t686;
+    let t720 = p.ixy_panda_link7 * t702 - p.iyy_panda_link7 * t703
+        - p.iyz_panda_link7 * t686;
+    let t721 = p.ixz_panda_link7 * t702 - p.iyz_panda_link7 * t703
+        - p.izz_panda_link7 * t686;
+    let t722 = c_6 * t702 - s_6 * t703;
+    let t723 = s_6 * t702 + c_6 * t703;
+    let t724 = c_6 * t704 + s_6 * t705;
+    let t725 = c_6 * t705 - s_6 * t704;
+    let t726 = t182 * t702;
+    let t727 = t183 * t703;
+    let t728 = T::lit(0.107) * (t184 * t702 - t182 * t686)
+        + (t711 + T::lit(0.107) * t705);
+    let t729 = (-T::lit(0.107)) * (t184 * t703 + t183 * t686)
+        + (t712 + (-T::lit(0.107)) * t704);
+    let t730 = (-T::lit(0.107)) * (t726 + t726) + T::lit(0.107) * (t727 + t727) - t709;
+    let t731 = c_6 * t728 + s_6 * t729;
+    let t732 = c_6 * t729 - s_6 * t728;
+    let t733 = t184 * t722 - t219 * t686;
+    let t734 = t219 * t722;
+    let t735 = t734 + t734;
+    let t736 = t220 * t723;
+    let t737 = p.m_panda_hand * (T::lit(0.04) * t733 + (t731 + T::lit(0.04) * t725));
+    let t738 = p.m_panda_hand
+        * ((-T::lit(0.04)) * (t220 * t686 + t184 * t723)
+            + (t732 + (-T::lit(0.04)) * t724));
+    let t739 = p.ixx_panda_hand * t722 - p.ixy_panda_hand * t723
+        - p.ixz_panda_hand * t686;
+    let t740 = p.ixy_panda_hand * t722 - p.iyy_panda_hand * t723
+        - p.iyz_panda_hand * t686;
+    let t741 = p.ixz_panda_hand * t722 - p.iyz_panda_hand * t723
+        - p.izz_panda_hand * t686;
+    let t742 = T::lit(0.0584) * t725;
+    let t743 = (-T::lit(0.0584)) * t723;
+    let t744 = t743 + panda_finger_joint1 * t686;
+    let t745 = panda_finger_joint1 * t722;
+    let t746 = T::lit(0.0584) * t733;
+    let t747 = (-T::lit(0.0584)) * t735;
+    let t748 = t732 + (-T::lit(0.0584)) * t724;
+    let t749 = T::lit(0.025) * t725;
+    let t750 = (-T::lit(0.025)) * t724;
+    let t751 = (-T::lit(0.025)) * t723;
+    let t752 = t751 + T::lit(0.01) * t686;
+    let t753 = t220 * t722 - t219 * t723;
+    let t754 = T::lit(0.025) * t733;
+    let t755 = (-T::lit(0.025)) * t735;
+    let t756 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t753 + t754
+            + (t220 * t745 - t256 * t723 + t746
+                + (t731 + (t742 + panda_finger_joint1 * t688))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t686)
+                + (t749 + T::lit(0.01) * t688)));
+    let t757 = p.m_panda_leftfinger
+        * (t184 * t752 - t268 * t686 + (-T::lit(0.01)) * t735
+            + (t184 * t744 - t255 * t686 - (t256 * t722 + t219 * t745) + t748 + t750));
+    let t758 = p.m_panda_leftfinger
+        * (t755 - (t220 * t752 - t268 * t723)
+            + (t747 - (t220 * t744 - t255 * t723) + (t730 + panda_finger_joint1 * t724)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t722) + T::lit(0.01) * t724));
+    let t759 = p.ixx_panda_leftfinger * t722 - p.ixy_panda_leftfinger * t723
+        - p.ixz_panda_leftfinger * t686;
+    let t760 = p.ixy_panda_leftfinger * t722 - p.iyy_panda_leftfinger * t723
+        - p.iyz_panda_leftfinger * t686;
+    let t761 = p.ixz_panda_leftfinger * t722 - p.iyz_panda_leftfinger * t723
+        - p.izz_panda_leftfinger * t686;
+    let t762 = t743 - panda_finger_joint2 * t686;
+    let t763 = panda_finger_joint2 * t722;
+    let t764 = t751 + (-T::lit(0.01)) * t686;
+    let t765 = p.m_panda_rightfinger
+        * (t754 + (-T::lit(0.01)) * t753
+            + (t746 - (t220 * t763 - t291 * t723)
+                + (t731 + (t742 - panda_finger_joint2 * t688))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t686)
+                + (t749 + (-T::lit(0.01)) * t688)));
+    let t766 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t735 + (t184 * t764 - t294 * t686)
+            + (t750
+                + (t748 + (t184 * t762 - t290 * t686 + (t291 * t722 + t219 * t763)))));
+    let t767 = p.m_panda_rightfinger
+        * (t755 - (t220 * t764 - t294 * t723)
+            + (t747 - (t220 * t762 - t290 * t723) + (t730 - panda_finger_joint2 * t724)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t722)
+                + (-T::lit(0.01)) * t724));
+    let t768 = p.ixx_panda_rightfinger * t722 - p.ixy_panda_rightfinger * t723
+        - p.ixz_panda_rightfinger * t686;
+    let t769 = p.ixy_panda_rightfinger * t722 - p.iyy_panda_rightfinger * t723
+        - p.iyz_panda_rightfinger * t686;
+    let t770 = p.ixz_panda_rightfinger * t722 - p.iyz_panda_rightfinger * t723
+        - p.izz_panda_rightfinger * t686;
+    let t771 = t756 + (t737 + t765);
+    let t772 = t757 + (t738 + t766);
+    let t773 = (-T::lit(0.04)) * t738
+        + (p.ixx_panda_hand * t724 + p.ixy_panda_hand * t725 - p.ixz_panda_hand * t688
+            + (t220 * t741 - t246 * t723 - (t184 * t740 - t245 * t686)))
+        + ((-T::lit(0.01)) * t767 + (-T::lit(0.025)) * t766
+            + (p.ixx_panda_rightfinger * t724 + p.ixy_panda_rightfinger * t725
+                - p.ixz_panda_rightfinger * t688
+                + (t220 * t770 - t304 * t723 - (t184 * t769 - t303 * t686)))
+            + ((-T::lit(0.0584)) * t766 - panda_finger_joint2 * t767))
+        + (T::lit(0.01) * t758 + (-T::lit(0.025)) * t757
+            + (p.ixx_panda_leftfinger * t724 + p.ixy_panda_leftfinger * t725
+                - p.ixz_panda_leftfinger * t688
+                + (t220 * t761 - t284 * t723 - (t184 * t760 - t283 * t686)))
+            + (panda_finger_joint1 * t758 + (-T::lit(0.0584)) * t757));
+    let t774 = T::lit(0.04) * t737
+        + (p.ixy_panda_hand * t724 + p.iyy_panda_hand * t725 - p.iyz_panda_hand * t688
+            + (t184 * t739 - t242 * t686 - (t246 * t722 + t219 * t741)))
+        + (T::lit(0.025) * t765
+            + (p.ixy_panda_rightfinger * t724 + p.iyy_panda_rightfinger * t725
+                - p.iyz_panda_rightfinger * t688
+                + (t184 * t768 - t300 * t686 - (t304 * t722 + t219 * t770)))
+            + T::lit(0.0584) * t765)
+        + (T::lit(0.025) * t756
+            + (p.ixy_panda_leftfinger * t724 + p.iyy_panda_leftfinger * t725
+                - p.iyz_panda_leftfinger * t688
+                + (t184 * t759 - t280 * t686 - (t284 * t722 + t219 * t761)))
+            + T::lit(0.0584) * t756);
+    let t775 = c_6 * t771 - s_6 * t772;
+    let t776 = s_6 * t771 + c_6 * t772;
+    let t777 = t716 + t775;
+    let t778 = t717 + t776;
+    let t779 = t718
+        + (t758
+            + (p.m_panda_hand
+                * (t730 + ((-T::lit(0.04)) * t735 + T::lit(0.04) * (t736 + t736)))
+                + t767));
+    let t780 = (-T::lit(0.004252)) * t718 + (-T::lit(0.061597)) * t717
+        + (p.ixx_panda_link7 * t704 + p.ixy_panda_link7 * t705 - p.ixz_panda_link7 * t688
+            + (t183 * t721 - t214 * t703 - (t184 * t720 - t213 * t686)))
+        + (c_6 * t773 - s_6 * t774 + (-T::lit(0.107)) * t776);
+    let t781 = T::lit(0.061597) * t716 + (-T::lit(0.010517)) * t718
+        + (p.ixy_panda_link7 * t704 + p.iyy_panda_link7 * t705 - p.iyz_panda_link7 * t688
+            + (t184 * t719 - t210 * t686 - (t214 * t702 + t182 * t721)))
+        + (s_6 * t773 + c_6 * t774 + T::lit(0.107) * t775);
+    let t782 = T::lit(0.010517) * t717 + T::lit(0.004252) * t716
+        + (p.ixz_panda_link7 * t704 + p.iyz_panda_link7 * t705 - p.izz_panda_link7 * t688
+            + (t213 * t702 + t182 * t720 - (t183 * t719 - t210 * t703)))
+        + (p.ixz_panda_hand * t724 + p.iyz_panda_hand * t725 - p.izz_panda_hand * t688
+            + (t245 * t722 + t219 * t740 - (t220 * t739 - t242 * t723))
+            + (T::lit(0.01) * t765
+                + (p.ixz_panda_rightfinger * t724 + p.iyz_panda_rightfinger * t725
+                    - p.izz_panda_rightfinger * t688
+                    + (t303 * t722 + t219 * t769 - (t220 * t768 - t300 * t723)))
+                + panda_finger_joint2 * t765)
+            + ((-T::lit(0.01)) * t756
+                + (p.ixz_panda_leftfinger * t724 + p.iyz_panda_leftfinger * t725
+                    - p.izz_panda_leftfinger * t688
+                    + (t283 * t722 + t219 * t760 - (t220 * t759 - t280 * t723)))
+                - panda_finger_joint1 * t756));
+    let t783 = s_panda_joint7 * t777 + c_panda_joint7 * t778;
+    let t784 = t696 + (c_panda_joint7 * t777 - s_panda_joint7 * t778);
+    let t785 = t697 - t779;
+    let t786 = (-T::lit(0.014117)) * t698 + T::lit(0.010517) * t697
+        + (p.ixz_panda_link6 * t667
+            + (p.ixx_panda_link6 * t687 + p.ixy_panda_link6 * t688)
+            + (t177 * t686 + t152 * t701 - (t153 * t700 - t176 * t665)))
+        + (c_panda_joint7 * t780 - s_panda_joint7 * t781);
+    let t787 = (-T::lit(0.010517)) * t696 + (-T::lit(0.060149)) * t698
+        + (p.iyz_panda_link6 * t667
+            + (p.ixy_panda_link6 * t687 + p.iyy_panda_link6 * t688)
+            + (t153 * t699 - t173 * t665 - (t177 * t685 + t151 * t701)))
+        + ((-T::lit(0.088)) * t783 - t782);
+    let t788 = T::lit(0.060149) * t697 + T::lit(0.014117) * t696
+        + (p.izz_panda_link6 * t667
+            + (p.ixz_panda_link6 * t687 + p.iyz_panda_link6 * t688)
+            + (t176 * t685 + t151 * t700 - (t173 * t686 + t152 * t699)))
+        + (s_panda_joint7 * t780 + c_panda_joint7 * t781 + (-T::lit(0.088)) * t779);
+    let t789 = t679 + (c_panda_joint6 * t784 - s_panda_joint6 * t785);
+    let t790 = t680 - (t698 + t783);
+    let t791 = t681 + (s_panda_joint6 * t784 + c_panda_joint6 * t785);
+    let t792 = T::lit(0.041065) * t681 + T::lit(0.038437) * t680
+        + (p.ixz_panda_link5 * t647
+            + (p.ixx_panda_link5 * t666 - p.ixy_panda_link5 * t667)
+            - (t112 * t684 - t146 * t665 + (t145 * t645 + t113 * t683)))
+        + (c_panda_joint6 * t786 - s_panda_joint6 * t787);
+    let t793 = (-T::lit(0.038437)) * t679 + T::lit(0.011953) * t681
+        + (p.iyz_panda_link5 * t647
+            + (p.ixy_panda_link5 * t666 - p.iyy_panda_link5 * t667)
+            + (t142 * t645 + t113 * t682 - (t146 * t664 + t111 * t684))) - t788;
+    let t794 = (-T::lit(0.011953)) * t680 + (-T::lit(0.041065)) * t679
+        + (p.izz_panda_link5 * t647
+            + (p.ixz_panda_link5 * t666 - p.iyz_panda_link5 * t667)
+            + (t145 * t664 + t111 * t683 + (t112 * t682 - t142 * t665)))
+        + (s_panda_joint6 * t786 + c_panda_joint6 * t787);
+    let t795 = c_panda_joint5 * t789 - s_panda_joint5 * t790;
+    let t796 = s_panda_joint5 * t789 + c_panda_joint5 * t790;
+    let t797 = t658 + t795;
+    let t798 = t659 + t791;
+    let t799 = t660 - t796;
+    let t800 = T::lit(0.104419) * t660 + (-T::lit(0.027454)) * t659
+        + (p.ixx_panda_link4 * t646 + p.ixy_panda_link4 * t647 - p.ixz_panda_link4 * t622
+            + (t106 * t645 + t76 * t663 - (t77 * t662 - t105 * t620)))
+        + (c_panda_joint5 * t792 - s_panda_joint5 * t793 + (-T::lit(0.384)) * t796);
+    let t801 = T::lit(0.027454) * t658 + T::lit(0.05317) * t660
+        + (p.ixy_panda_link4 * t646 + p.iyy_panda_link4 * t647 - p.iyz_panda_link4 * t622
+            + (t77 * t661 - t102 * t620 - (t75 * t663 - t106 * t643)))
+        + (t794 + (-T::lit(0.0825)) * t796);
+    let t802 = (-T::lit(0.05317)) * t659 + (-T::lit(0.104419)) * t658
+        + (p.ixz_panda_link4 * t646 + p.iyz_panda_link4 * t647 - p.izz_panda_link4 * t622
+            + (t75 * t662 - t105 * t643 - (t102 * t645 + t76 * t661)))
+        + ((-T::lit(0.0825)) * t791 + (-T::lit(0.384)) * t795
+            - (s_panda_joint5 * t792 + c_panda_joint5 * t793));
+    let t803 = t633 + (c_panda_joint4 * t797 - s_panda_joint4 * t798);
+    let t804 = t634 - t799;
+    let t805 = T::lit(0.039252) * t635 + T::lit(0.066502) * t634
+        + (p.ixx_panda_link3 * t621 + p.ixy_panda_link3 * t622 - p.ixz_panda_link3 * t14
+            + (t73 * t620 + t41 * t641 - (t42 * t639 - t9 * t72)))
+        + (c_panda_joint4 * t800 - s_panda_joint4 * t801);
+    let t806 = (-T::lit(0.066502)) * t633 + (-T::lit(0.027518)) * t635
+        + (p.ixy_panda_link3 * t621 + p.iyy_panda_link3 * t622 - p.iyz_panda_link3 * t14
+            + (t42 * t637 - t9 * t69 - (t40 * t641 - t73 * t619)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t797 + c_panda_joint4 * t798) - t802);
+    let t807 = T::lit(0.027518) * t634 + (-T::lit(0.039252)) * t633
+        + (p.ixz_panda_link3 * t621 + p.iyz_panda_link3 * t622 - p.izz_panda_link3 * t14
+            + (t40 * t639 - t72 * t619 - (t69 * t620 + t41 * t637)))
+        + (s_panda_joint4 * t800 + c_panda_joint4 * t801 + (-T::lit(0.0825)) * t799);
+    let t808 = t38 - t39;
+    let t809 = t45 + dpanda_joint3 * t808;
+    let t810 = t43 - t44 - t46;
+    let t811 = T::lit(0.039252) * t41;
+    let t812 = t811 + (-T::lit(0.027518)) * t808;
+    let t813 = t41 * t42;
+    let t814 = t41 * t808;
+    let t815 = p.m_panda_link3
+        * (t62 * t808 + t41 * t812 + (-T::lit(0.066502)) * t813
+            + (t56 + (-T::lit(0.066502)) * t810));
+    let t816 = p.m_panda_link3
+        * ((-T::lit(0.066502)) * (t42 * t808) - (t63 + t40 * t812)
+            + (T::lit(0.066502) * t809 - t55));
+    let t817 = p.m_panda_link3
+        * (T::lit(0.039252) * t809 + (-T::lit(0.027518)) * t810
+            + (t41 * t61 + T::lit(0.066502) * t82
+                - (t58 * t808 + (-T::lit(0.066502)) * t814)));
+    let t818 = p.ixx_panda_link3 * t41;
+    let t819 = t818 + p.ixy_panda_link3 * t808;
+    let t820 = t67 + p.iyy_panda_link3 * t808;
+    let t821 = p.ixz_panda_link3 * t41;
+    let t822 = t821 + p.iyz_panda_link3 * t808;
+    let t823 = c_panda_joint4 * t41;
+    let t824 = s_panda_joint4 * t41;
+    let t825 = c_panda_joint4 * t809 - dpanda_joint4 * t824;
+    let t826 = s_panda_joint4 * t809 + dpanda_joint4 * t823;
+    let t827 = t56 + (-T::lit(0.0825)) * (t814 + t814);
+    let t828 = T::lit(0.0825) * (t81 + t40 * t808) - t55;
+    let t829 = (-T::lit(0.0825)) * t810 + T::lit(0.0825) * t813;
+    let t830 = c_panda_joint4 * t827 + s_panda_joint4 * t829;
+    let t831 = c_panda_joint4 * t829 - s_panda_joint4 * t827;
+    let t832 = (-T::lit(0.027454)) * t824 + T::lit(0.104419) * t808;
+    let t833 = T::lit(0.05317) * t808 + (-T::lit(0.027454)) * t823;
+    let t834 = T::lit(0.104419) * t823 + (-T::lit(0.05317)) * t824;
+    let t835 = p.m_panda_link4
+        * (t76 * t834 - t94 * t824 - (t77 * t833 - t93 * t808)
+            + (t830 + ((-T::lit(0.027454)) * t826 + T::lit(0.104419) * t810)));
+    let t836 = p.m_panda_link4
+        * (t77 * t832 - t90 * t808 - (t94 * t823 + t75 * t834)
+            + (t831 + (T::lit(0.05317) * t810 + (-T::lit(0.027454)) * t825)));
+    let t837 = p.m_panda_link4
+        * (t93 * t823 + t75 * t833 - (t76 * t832 - t90 * t824)
+            + (T::lit(0.104419) * t825 + (-T::lit(0.05317)) * t826 - t828));
+    let t838 = p.ixx_panda_link4 * t823 - p.ixy_panda_link4 * t824
+        - p.ixz_panda_link4 * t808;
+    let t839 = p.ixy_panda_link4 * t823 - p.iyy_panda_link4 * t824
+        - p.iyz_panda_link4 * t808;
+    let t840 = p.ixz_panda_link4 * t823 - p.iyz_panda_link4 * t824
+        - p.izz_panda_link4 * t808;
+    let t841 = c_panda_joint5 * t823 + s_panda_joint5 * t808;
+    let t842 = s_panda_joint5 * t823 - c_panda_joint5 * t808;
+    let t843 = c_panda_joint5 * t825 + s_panda_joint5 * t810 - dpanda_joint5 * t842;
+    let t844 = s_panda_joint5 * t825 - c_panda_joint5 * t810 + dpanda_joint5 * t841;
+    let t845 = T::lit(0.384) * t823 + (-T::lit(0.0825)) * t824;
+    let t846 = t77 * t808;
+    let t847 = t846 + t846;
+    let t848 = t76 * t845 - t117 * t824 + (-T::lit(0.0825)) * t847
+        + (t830 + T::lit(0.384) * t810);
+    let t849 = T::lit(0.384) * t847 - (t117 * t823 + t75 * t845)
+        + (t831 + T::lit(0.0825) * t810);
+    let t850 = (-T::lit(0.0825)) * (t77 * t823 - t75 * t808)
+        + (-T::lit(0.384)) * (t77 * t824 + t76 * t808)
+        + (T::lit(0.384) * t825 + (-T::lit(0.0825)) * t826 - t828);
+    let t851 = c_panda_joint5 * t848 - s_panda_joint5 * t850;
+    let t852 = s_panda_joint5 * t848 + c_panda_joint5 * t850;
+    let t853 = T::lit(0.038437) * t842 + T::lit(0.041065) * t824;
+    let t854 = T::lit(0.011953) * t824 + T::lit(0.038437) * t841;
+    let t855 = T::lit(0.041065) * t841 + (-T::lit(0.011953)) * t842;
+    let t856 = p.m_panda_link5
+        * (t851 + (T::lit(0.038437) * t844 + T::lit(0.041065) * t826)
+            - (t134 * t842 + t112 * t855 + (t113 * t854 - t133 * t824)));
+    let t857 = p.m_panda_link5
+        * (t113 * t853 - t130 * t824 - (t134 * t841 + t111 * t855)
+            + (T::lit(0.011953) * t826 + T::lit(0.038437) * t843 - t852));
+    let t858 = p.m_panda_link5
+        * (t133 * t841 + t111 * t854 + (t130 * t842 + t112 * t853)
+            + (t849 + (T::lit(0.041065) * t843 + (-T::lit(0.011953)) * t844)));
+    let t859 = p.ixx_panda_link5 * t841 - p.ixy_panda_link5 * t842
+        - p.ixz_panda_link5 * t824;
+    let t860 = p.ixy_panda_link5 * t841 - p.iyy_panda_link5 * t842
+        - p.iyz_panda_link5 * t824;
+    let t861 = p.ixz_panda_link5 * t841 - p.iyz_panda_link5 * t842
+        - p.izz_panda_link5 * t824;
+    let t862 = c_panda_joint6 * t841 - s_panda_joint6 * t824;
+    let t863 = s_panda_joint6 * t841 + c_panda_joint6 * t824;
+    let t864 = c_panda_joint6 * t843 - s_panda_joint6 * t826 - dpanda_joint6 * t863;
+    let t865 = s_panda_joint6 * t843 + c_panda_joint6 * t826 + dpanda_joint6 * t862;
+    let t866 = c_panda_joint6 * t851 + s_panda_joint6 * t849;
+    let t867 = c_panda_joint6 * t849 - s_panda_joint6 * t851;
+    let t868 = T::lit(0.010517) * t865;
+    let t869 = T::lit(0.010517) * t863;
+    let t870 = t869 + T::lit(0.014117) * t842;
+    let t871 = T::lit(0.060149) * t842 + T::lit(0.010517) * t862;
+    let t872 = (-T::lit(0.014117)) * t862 + T::lit(0.060149) * t863;
+    let t873 = p.m_panda_link6
+        * (t152 * t872 - t165 * t863 - (t164 * t842 + t153 * t871)
+            + (t866 + (t868 + T::lit(0.014117) * t844)));
+    let t874 = p.m_panda_link6
+        * (t161 * t842 + t153 * t870 - (t165 * t862 + t151 * t872)
+            + (t867 + (T::lit(0.060149) * t844 + T::lit(0.010517) * t864)));
+    let t875 = p.m_panda_link6
+        * (t164 * t862 + t151 * t871 - (t152 * t870 - t161 * t863)
+            + (t852 + ((-T::lit(0.014117)) * t864 + T::lit(0.060149) * t865)));
+    let t876 = p.ixz_panda_link6 * t842
+        + (p.ixx_panda_link6 * t862 - p.ixy_panda_link6 * t863);
+    let t877 = p.iyz_panda_link6 * t842
+        + (p.ixy_panda_link6 * t862 - p.iyy_panda_link6 * t863);
+    let t878 = p.izz_panda_link6 * t842
+        + (p.ixz_panda_link6 * t862 - p.iyz_panda_link6 * t863);
+    let t879 = c_panda_joint7 * t862 + s_panda_joint7 * t842;
+    let t880 = c_panda_joint7 * t842 - s_panda_joint7 * t862;
+    let t881 = c_panda_joint7 * t864 + s_panda_joint7 * t844 + dpanda_joint7 * t880;
+    let t882 = c_panda_joint7 * t844 - s_panda_joint7 * t864 - dpanda_joint7 * t879;
+    let t883 = t152 * t863;
+    let t884 = t153 * t842;
+    let t885 = t866 + (T::lit(0.088) * (t883 + t883) + (-T::lit(0.088)) * (t884 + t884));
+    let t886 = T::lit(0.088) * (t152 * t862 - t151 * t863)
+        + (t867 + T::lit(0.088) * t844);
+    let t887 = T::lit(0.088) * (t153 * t862 + t151 * t842)
+        + (t852 + T::lit(0.088) * t865);
+    let t888 = c_panda_joint7 * t885 + s_panda_joint7 * t887;
+    let t889 = c_panda_joint7 * t887 - s_panda_joint7 * t885;
+    let t890 = T::lit(0.061597) * t880 + T::lit(0.004252) * t863;
+    let t891 = t869 + (-T::lit(0.061597)) * t879;
+    let t892 = (-T::lit(0.004252)) * t879 + (-T::lit(0.010517)) * t880;
+    let t893 = p.m_panda_link7
+        * (t202 * t880 + t183 * t892 - (t201 * t863 + t184 * t891)
+            + (t888 + (T::lit(0.061597) * t882 + T::lit(0.004252) * t865)));
+    let t894 = p.m_panda_link7
+        * (t198 * t863 + t184 * t890 - (t202 * t879 + t182 * t892)
+            + (t889 + (t868 + (-T::lit(0.061597)) * t881)));
+    let t895 = p.m_panda_link7
+        * (t201 * t879 + t182 * t891 - (t198 * t880 + t183 * t890)
+            + ((-T::lit(0.004252)) * t881 + (-T::lit(0.010517)) * t882 - t886));
+    let t896 = p.ixz_panda_link7 * t863
+        + (p.ixx_panda_link7 * t879 + p.ixy_panda_link7 * t880);
+    let t897 = p.iyz_panda_link7 * t863
+        + (p.ixy_panda_link7 * t879 + p.iyy_panda_link7 * t880);
+    let t898 = p.izz_panda_link7 * t863
+        + (p.ixz_panda_link7 * t879 + p.iyz_panda_link7 * t880);
+    let t899 = c_6 * t879 + s_6 * t880;
+    let t900 = c_6 * t880 - s_6 * t879;
+    let t901 = c_6 * t881 + s_6 * t882;
+    let t902 = c_6 * t882 - s_6 * t881;
+    let t903 = t182 * t879;
+    let t904 = t183 * t880;
+    let t905 = T::lit(0.107) * (t184 * t879 + t182 * t863)
+        + (t888 + T::lit(0.107) * t882);
+    let t906 = T::lit(0.107) * (t184 * t880 + t183 * t863)
+        + (t889 + (-T::lit(0.107)) * t881);
+    let t907 = (-T::lit(0.107)) * (t903 + t903) + (-T::lit(0.107)) * (t904 + t904)
+        - t886;
+    let t908 = c_6 * t905 + s_6 * t906;
+    let t909 = c_6 * t906 - s_6 * t905;
+    let t910 = t219 * t863 + t184 * t899;
+    let t911 = t219 * t899;
+    let t912 = t911 + t911;
+    let t913 = t220 * t900;
+    let t914 = p.m_panda_hand * (T::lit(0.04) * t910 + (t908 + T::lit(0.04) * t902));
+    let t915 = p.m_panda_hand
+        * (T::lit(0.04) * (t220 * t863 + t184 * t900) + (t909 + (-T::lit(0.04)) * t901));
+    let t916 = p.ixz_panda_hand * t863
+        + (p.ixx_panda_hand * t899 + p.ixy_panda_hand * t900);
+    let t917 = p.iyz_panda_hand * t863
+        + (p.ixy_panda_hand * t899 + p.iyy_panda_hand * t900);
+    let t918 = p.izz_panda_hand * t863
+        + (p.ixz_panda_hand * t899 + p.iyz_panda_hand * t900);
+    let t919 = T::lit(0.0584) * t902;
+    let t920 = T::lit(0.0584) * t900;
+    let t921 = t920 - panda_finger_joint1 * t863;
+    let t922 = panda_finger_joint1 * t899;
+    let t923 = T::lit(0.0584) * t910;
+    let t924 = (-T::lit(0.0584)) * t912;
+    let t925 = t909 + (-T::lit(0.0584)) * t901;
+    let t926 = T::lit(0.025) * t902;
+    let t927 = (-T::lit(0.025)) * t901;
+    let t928 = T::lit(0.025) * t900;
+    let t929 = t928 + (-T::lit(0.01)) * t863;
+    let t930 = t220 * t899 + t219 * t900;
+    let t931 = T::lit(0.025) * t910;
+    let t932 = (-T::lit(0.025)) * t912;
+    let t933 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t930 + t931
+            + (t256 * t900 + t220 * t922 + t923
+                + (t908 + (t919 - panda_finger_joint1 * t865))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t863)
+                + (t926 + (-T::lit(0.01)) * t865)));
+    let t934 = p.m_panda_leftfinger
+        * (t268 * t863 + t184 * t929 + (-T::lit(0.01)) * t912
+            + (t255 * t863 + t184 * t921 - (t256 * t899 + t219 * t922) + t925 + t927));
+    let t935 = p.m_panda_leftfinger
+        * (t932 - (t268 * t900 + t220 * t929)
+            + (t924 - (t255 * t900 + t220 * t921) + (t907 + panda_finger_joint1 * t901)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t899) + T::lit(0.01) * t901));
+    let t936 = p.ixz_panda_leftfinger * t863
+        + (p.ixx_panda_leftfinger * t899 + p.ixy_panda_leftfinger * t900);
+    let t937 = p.iyz_panda_leftfinger * t863
+        + (p.ixy_panda_leftfinger * t899 + p.iyy_panda_leftfinger * t900);
+    let t938 = p.izz_panda_leftfinger * t863
+        + (p.ixz_panda_leftfinger * t899 + p.iyz_panda_leftfinger * t900);
+    let t939 = t920 + panda_finger_joint2 * t863;
+    let t940 = panda_finger_joint2 * t899;
+    let t941 = t928 + T::lit(0.01) * t863;
+    let t942 = p.m_panda_rightfinger
+        * (t931 + (-T::lit(0.01)) * t930
+            + (t923 - (t291 * t900 + t220 * t940)
+                + (t908 + (t919 + panda_finger_joint2 * t865))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t863)
+                + (t926 + T::lit(0.01) * t865)));
+    let t943 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t912 + (t294 * t863 + t184 * t941)
+            + (t927
+                + (t925 + (t290 * t863 + t184 * t939 + (t291 * t899 + t219 * t940)))));
+    let t944 = p.m_panda_rightfinger
+        * (t932 - (t294 * t900 + t220 * t941)
+            + (t924 - (t290 * t900 + t220 * t939) + (t907 - panda_finger_joint2 * t901)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t899)
+                + (-T::lit(0.01)) * t901));
+    let t945 = p.ixz_panda_rightfinger * t863
+        + (p.ixx_panda_rightfinger * t899 + p.ixy_panda_rightfinger * t900);
+    let t946 = p.iyz_panda_rightfinger * t863
+        + (p.ixy_panda_rightfinger * t899 + p.iyy_panda_rightfinger * t900);
+    let t947 = p.izz_panda_rightfinger * t863
+        + (p.ixz_panda_rightfinger * t899 + p.iyz_panda_rightfinger * t900);
+    let t948 = t933 + (t914 + t942);
+    let t949 = t934 + (t915 + t943);
+    let t950 = (-T::lit(0.04)) * t915
+        + (p.ixz_panda_hand * t865 + (p.ixx_panda_hand * t901 + p.ixy_panda_hand * t902)
+            + (t246 * t900 + t220 * t918 - (t245 * t863 + t184 * t917)))
+        + ((-T::lit(0.01)) * t944 + (-T::lit(0.025)) * t943
+            + (p.ixz_panda_rightfinger * t865
+                + (p.ixx_panda_rightfinger * t901 + p.ixy_panda_rightfinger * t902)
+                + (t304 * t900 + t220 * t947 - (t303 * t863 + t184 * t946)))
+            + ((-T::lit(0.0584)) * t943 - panda_finger_joint2 * t944))
+        + (T::lit(0.01) * t935 + (-T::lit(0.025)) * t934
+            + (p.ixz_panda_leftfinger * t865
+                + (p.ixx_panda_leftfinger * t901 + p.ixy_panda_leftfinger * t902)
+                + (t284 * t900 + t220 * t938 - (t283 * t863 + t184 * t937)))
+            + (panda_finger_joint1 * t935 + (-T::lit(0.0584)) * t934));
+    let t951 = T::lit(0.04) * t914
+        + (p.iyz_panda_hand * t865 + (p.ixy_panda_hand * t901 + p.iyy_panda_hand * t902)
+            + (t242 * t863 + t184 * t916 - (t246 * t899 + t219 * t918)))
+        + (T::lit(0.025) * t942
+            + (p.iyz_panda_rightfinger * t865
+                + (p.ixy_panda_rightfinger * t901 + p.iyy_panda_rightfinger * t902)
+                + (t300 * t863 + t184 * t945 - (t304 * t899 + t219 * t947)))
+            + T::lit(0.0584) * t942)
+        + (T::lit(0.025) * t933
+            + (p.iyz_panda_leftfinger * t865
+                + (p.ixy_panda_leftfinger * t901 + p.iyy_panda_leftfinger * t902)
+                + (t280 * t863 + t184 * t936 - (t284 * t899 + t219 * t938)))
+            + T::lit(0.0584) * t933);
+    let t952 = c_6 * t948 - s_6 * t949;
+    let t953 = s_6 * t948 + c_6 * t949;
+    let t954 = t893 + t952;
+    let t955 = t894 + t953;
+    let t956 = t895
+        + (t935
+            + (p.m_panda_hand
+                * (t907 + ((-T::lit(0.04)) * t912 + (-T::lit(0.04)) * (t913 + t913)))
+                + t944));
+    let t957 = (-T::lit(0.004252)) * t895 + (-T::lit(0.061597)) * t894
+        + (p.ixz_panda_link7 * t865
+            + (p.ixx_panda_link7 * t881 + p.ixy_panda_link7 * t882)
+            + (t214 * t880 + t183 * t898 - (t213 * t863 + t184 * t897)))
+        + (c_6 * t950 - s_6 * t951 + (-T::lit(0.107)) * t953);
+    let t958 = T::lit(0.061597) * t893 + (-T::lit(0.010517)) * t895
+        + (p.iyz_panda_link7 * t865
+            + (p.ixy_panda_link7 * t881 + p.iyy_panda_link7 * t882)
+            + (t210 * t863 + t184 * t896 - (t214 * t879 + t182 * t898)))
+        + (s_6 * t950 + c_6 * t951 + T::lit(0.107) * t952);
+    let t959 = T::lit(0.010517) * t894 + T::lit(0.004252) * t893
+        + (p.izz_panda_link7 * t865
+            + (p.ixz_panda_link7 * t881 + p.iyz_panda_link7 * t882)
+            + (t213 * t879 + t182 * t897 - (t210 * t880 + t183 * t896)))
+        + (p.izz_panda_hand * t865 + (p.ixz_panda_hand * t901 + p.iyz_panda_hand * t902)
+            + (t245 * t899 + t219 * t917 - (t242 * t900 + t220 * t916))
+            + (T::lit(0.01) * t942
+                + (p.izz_panda_rightfinger * t865
+                    + (p.ixz_panda_rightfinger * t901 + p.iyz_panda_rightfinger * t902)
+                    + (t303 * t899 + t219 * t946 - (t300 * t900 + t220 * t945)))
+                + panda_finger_joint2 * t942)
+            + ((-T::lit(0.01)) * t933
+                + (p.izz_panda_leftfinger * t865
+                    + (p.ixz_panda_leftfinger * t901 + p.iyz_panda_leftfinger * t902)
+                    + (t283 * t899 + t219 * t937 - (t280 * t900 + t220 * t936)))
+                - panda_finger_joint1 * t933));
+    let t960 = s_panda_joint7 * t954 + c_panda_joint7 * t955;
+    let t961 = t873 + (c_panda_joint7 * t954 - s_panda_joint7 * t955);
+    let t962 = t874 - t956;
+    let t963 = (-T::lit(0.014117)) * t875 + T::lit(0.010517) * t874
+        + (p.ixz_panda_link6 * t844
+            + (p.ixx_panda_link6 * t864 - p.ixy_panda_link6 * t865)
+            + (t152 * t878 - t177 * t863 - (t176 * t842 + t153 * t877)))
+        + (c_panda_joint7 * t957 - s_panda_joint7 * t958);
+    let t964 = (-T::lit(0.010517)) * t873 + (-T::lit(0.060149)) * t875
+        + (p.iyz_panda_link6 * t844
+            + (p.ixy_panda_link6 * t864 - p.iyy_panda_link6 * t865)
+            + (t173 * t842 + t153 * t876 - (t177 * t862 + t151 * t878)))
+        + ((-T::lit(0.088)) * t960 - t959);
+    let t965 = T::lit(0.060149) * t874 + T::lit(0.014117) * t873
+        + (p.izz_panda_link6 * t844
+            + (p.ixz_panda_link6 * t864 - p.iyz_panda_link6 * t865)
+            + (t176 * t862 + t151 * t877 - (t152 * t876 - t173 * t863)))
+        + (s_panda_joint7 * t957 + c_panda_joint7 * t958 + (-T::lit(0.088)) * t956);
+    let t966 = t856 + (c_panda_joint6 * t961 - s_panda_joint6 * t962);
+    let t967 = t857 - (t875 + t960);
+    let t968 = t858 + (s_panda_joint6 * t961 + c_panda_joint6 * t962);
+    let t969 = T::lit(0.041065) * t858 + T::lit(0.038437) * t857
+        + (p.ixx_panda_link5 * t843 - p.ixy_panda_link5 * t844 - p.ixz_panda_link5 * t826
+            - (t146 * t842 + t112 * t861 + (t113 * t860 - t145 * t824)))
+        + (c_panda_joint6 * t963 - s_panda_joint6 * t964);
+    let t970 = (-T::lit(0.038437)) * t856 + T::lit(0.011953) * t858
+        + (p.ixy_panda_link5 * t843 - p.iyy_panda_link5 * t844 - p.iyz_panda_link5 * t826
+            + (t113 * t859 - t142 * t824 - (t146 * t841 + t111 * t861))) - t965;
+    let t971 = (-T::lit(0.011953)) * t857 + (-T::lit(0.041065)) * t856
+        + (p.ixz_panda_link5 * t843 - p.iyz_panda_link5 * t844 - p.izz_panda_link5 * t826
+            + (t145 * t841 + t111 * t860 + (t142 * t842 + t112 * t859)))
+        + (s_panda_joint6 * t963 + c_panda_joint6 * t964);
+    let t972 = c_panda_joint5 * t966 - s_panda_joint5 * t967;
+    let t973 = s_panda_joint5 * t966 + c_panda_joint5 * t967;
+    let t974 = t835 + t972;
+    let t975 = t836 + t968;
+    let t976 = t837 - t973;
+    let t977 = T::lit(0.104419) * t837 + (-T::lit(0.027454)) * t836
+        + (p.ixx_panda_link4 * t825 - p.ixy_panda_link4 * t826 - p.ixz_panda_link4 * t810
+            + (t76 * t840 - t106 * t824 - (t77 * t839 - t105 * t808)))
+        + (c_panda_joint5 * t969 - s_panda_joint5 * t970 + (-T::lit(0.384)) * t973);
+    let t978 = T::lit(0.027454) * t835 + T::lit(0.05317) * t837
+        + (p.ixy_panda_link4 * t825 - p.iyy_panda_link4 * t826 - p.iyz_panda_link4 * t810
+            + (t77 * t838 - t102 * t808 - (t106 * t823 + t75 * t840)))
+        + (t971 + (-T::lit(0.0825)) * t973);
+    let t979 = (-T::lit(0.05317)) * t836 + (-T::lit(0.104419)) * t835
+        + (p.ixz_panda_link4 * t825 - p.iyz_panda_link4 * t826 - p.izz_panda_link4 * t810
+            + (t105 * t823 + t75 * t839 - (t76 * t838 - t102 * t824)))
+        + ((-T::lit(0.0825)) * t968 + (-T::lit(0.384)) * t972
+            - (s_panda_joint5 * t969 + c_panda_joint5 * t970));
+    let t980 = t815 + (c_panda_joint4 * t974 - s_panda_joint4 * t975);
+    let t981 = t816 - t976;
+    let t982 = T::lit(0.039252) * t817 + T::lit(0.066502) * t816
+        + (p.ixx_panda_link3 * t809 + p.ixy_panda_link3 * t810
+            + (t73 * t808 + t41 * t822 - t42 * t820))
+        + (c_panda_joint4 * t977 - s_panda_joint4 * t978);
+    let t983 = (-T::lit(0.066502)) * t815 + (-T::lit(0.027518)) * t817
+        + (p.ixy_panda_link3 * t809 + p.iyy_panda_link3 * t810
+            + (t42 * t819 - (t74 + t40 * t822)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t974 + c_panda_joint4 * t975) - t979);
+    let t984 = T::lit(0.027518) * t816 + (-T::lit(0.039252)) * t815
+        + (p.ixz_panda_link3 * t809 + p.iyz_panda_link3 * t810
+            + (t41 * t72 + t40 * t820 - (t69 * t808 + t41 * t819)))
+        + (s_panda_joint4 * t977 + c_panda_joint4 * t978 + (-T::lit(0.0825)) * t976);
+    let t985 = T::lit(0.104419) * t76 + (-T::lit(0.05317)) * t75;
+    let t986 = (-T::lit(0.027454)) * (t75 * t76);
+    let t987 = p.m_panda_link4
+        * (t76 * t985 - t96 + T::lit(0.027454) * t122 + (t87 + t88));
+    let t988 = p.m_panda_link4
+        * ((-T::lit(0.027454)) * t121 - (t95 + t75 * t985)
+            + ((-T::lit(0.027454)) * t79 - t86));
+    let t989 = p.m_panda_link4
+        * (T::lit(0.104419) * t79 + (-T::lit(0.05317)) * t78
+            + (t76 * t93 + t986 - (t986 - t75 * t90)));
+    let t990 = p.ixx_panda_link4 * t76 - t103;
+    let t991 = t100 - p.iyy_panda_link4 * t75;
+    let t992 = p.ixz_panda_link4 * t76;
+    let t993 = p.iyz_panda_link4 * t75;
+    let t994 = t992 - t993;
+    let t995 = c_panda_joint5 * t76;
+    let t996 = s_panda_joint5 * t76;
+    let t997 = c_panda_joint5 * t79 - dpanda_joint5 * t996;
+    let t998 = s_panda_joint5 * t79 + dpanda_joint5 * t995;
+    let t999 = T::lit(0.384) * t76 + (-T::lit(0.0825)) * t75;
+    let t1000 = t87 + (t76 * t999 - t120);
+    let t1001 = t86 + (t118 + t75 * t999);
+    let t1002 = T::lit(0.384) * t79 + (-T::lit(0.0825)) * t78
+        + ((-T::lit(0.0825)) * t122 + (-T::lit(0.384)) * t121);
+    let t1003 = c_panda_joint5 * t1000 - s_panda_joint5 * t1002;
+    let t1004 = s_panda_joint5 * t1000 + c_panda_joint5 * t1002;
+    let t1005 = T::lit(0.041065) * t75;
+    let t1006 = T::lit(0.038437) * t996 + t1005;
+    let t1007 = T::lit(0.011953) * t75;
+    let t1008 = t1007 + T::lit(0.038437) * t995;
+    let t1009 = T::lit(0.041065) * t995 + (-T::lit(0.011953)) * t996;
+    let t1010 = p.m_panda_link5
+        * (t1003 + (T::lit(0.038437) * t998 + T::lit(0.041065) * t78)
+            - (t134 * t996 + t112 * t1009 + (t113 * t1008 - t75 * t133)));
+    let t1011 = p.m_panda_link5
+        * (t113 * t1006 - t75 * t130 - (t134 * t995 + t111 * t1009)
+            + (T::lit(0.011953) * t78 + T::lit(0.038437) * t997 - t1004));
+    let t1012 = p.m_panda_link5
+        * (t133 * t995 + t111 * t1008 + (t130 * t996 + t112 * t1006)
+            + (T::lit(0.041065) * t997 + (-T::lit(0.011953)) * t998 - t1001));
+    let t1013 = p.ixz_panda_link5 * t75;
+    let t1014 = p.ixx_panda_link5 * t995 - p.ixy_panda_link5 * t996 - t1013;
+    let t1015 = p.iyz_panda_link5 * t75;
+    let t1016 = p.ixy_panda_link5 * t995 - p.iyy_panda_link5 * t996 - t1015;
+    let t1017 = p.izz_panda_link5 * t75;
+    let t1018 = p.ixz_panda_link5 * t995 - p.iyz_panda_link5 * t996 - t1017;
+    let t1019 = s_panda_joint6 * t75;
+    let t1020 = c_panda_joint6 * t995 - t1019;
+    let t1021 = c_panda_joint6 * t75;
+    let t1022 = s_panda_joint6 * t995 + t1021;
+    let t1023 = c_panda_joint6 * t997 - s_panda_joint6 * t78 - dpanda_joint6 * t1022;
+    let t1024 = s_panda_joint6 * t997 + c_panda_joint6 * t78 + dpanda_joint6 * t1020;
+    let t1025 = c_panda_joint6 * t1003 - s_panda_joint6 * t1001;
+    let t1026 = s_panda_joint6 * t1003 + c_panda_joint6 * t1001;
+    let t1027 = T::lit(0.010517) * t1024;
+    let t1028 = T::lit(0.010517) * t1022;
+    let t1029 = t1028 + T::lit(0.014117) * t996;
+    let t1030 = T::lit(0.060149) * t996 + T::lit(0.010517) * t1020;
+    let t1031 = (-T::lit(0.014117)) * t1020 + T::lit(0.060149) * t1022;
+    let t1032 = p.m_panda_link6
+        * (t152 * t1031 - t165 * t1022 - (t164 * t996 + t153 * t1030)
+            + (t1025 + (t1027 + T::lit(0.014117) * t998)));
+    let t1033 = p.m_panda_link6
+        * (t161 * t996 + t153 * t1029 - (t165 * t1020 + t151 * t1031)
+            + (T::lit(0.060149) * t998 + T::lit(0.010517) * t1023 - t1026));
+    let t1034 = p.m_panda_link6
+        * (t164 * t1020 + t151 * t1030 - (t152 * t1029 - t161 * t1022)
+            + (t1004 + ((-T::lit(0.014117)) * t1023 + T::lit(0.060149) * t1024)));
+    let t1035 = p.ixz_panda_link6 * t996
+        + (p.ixx_panda_link6 * t1020 - p.ixy_panda_link6 * t1022);
+    let t1036 = p.iyz_panda_link6 * t996
+        + (p.ixy_panda_link6 * t1020 - p.iyy_panda_link6 * t1022);
+    let t1037 = p.izz_panda_link6 * t996
+        + (p.ixz_panda_link6 * t1020 - p.iyz_panda_link6 * t1022);
+    let t1038 = c_panda_joint7 * t1020 + s_panda_joint7 * t996;
+    let t1039 = c_panda_joint7 * t996 - s_panda_joint7 * t1020;
+    let t1040 = c_panda_joint7 * t1023 + s_panda_joint7 * t998 + dpanda_joint7 * t1039;
+    let t1041 = c_panda_joint7 * t998 - s_panda_joint7 * t1023 - dpanda_joint7 * t1038;
+    let t1042 = t152 * t1022;
+    let t1043 = t153 * t996;
+    let t1044 = t1025
+        + (T::lit(0.088) * (t1042 + t1042) + (-T::lit(0.088)) * (t1043 + t1043));
+    let t1045 = T::lit(0.088) * (t152 * t1020 - t151 * t1022)
+        + (T::lit(0.088) * t998 - t1026);
+    let t1046 = T::lit(0.088) * (t153 * t1020 + t151 * t996)
+        + (t1004 + T::lit(0.088) * t1024);
+    let t1047 = c_panda_joint7 * t1044 + s_panda_joint7 * t1046;
+    let t1048 = c_panda_joint7 * t1046 - s_panda_joint7 * t1044;
+    let t1049 = T::lit(0.061597) * t1039 + T::lit(0.004252) * t1022;
+    let t1050 = t1028 + (-T::lit(0.061597)) * t1038;
+    let t1051 = (-T::lit(0.004252)) * t1038 + (-T::lit(0.010517)) * t1039;
+    let t1052 = p.m_panda_link7
+        * (t202 * t1039 + t183 * t1051 - (t201 * t1022 + t184 * t1050)
+            + (t1047 + (T::lit(0.061597) * t1041 + T::lit(0.004252) * t1024)));
+    let t1053 = p.m_panda_link7
+        * (t198 * t1022 + t184 * t1049 - (t202 * t1038 + t182 * t1051)
+            + (t1048 + (t1027 + (-T::lit(0.061597)) * t1040)));
+    let t1054 = p.m_panda_link7
+        * (t201 * t1038 + t182 * t1050 - (t198 * t1039 + t183 * t1049)
+            + ((-T::lit(0.004252)) * t1040 + (-T::lit(0.010517)) * t1041 - t1045));
+    let t1055 = p.ixz_panda_link7 * t1022
+        + (p.ixx_panda_link7 * t1038 + p.ixy_panda_link7 * t1039);
+    let t1056 = p.iyz_panda_link7 * t1022
+        + (p.ixy_panda_link7 * t1038 + p.iyy_panda_link7 * t1039);
+    let t1057 = p.izz_panda_link7 * t1022
+        + (p.ixz_panda_link7 * t1038 + p.iyz_panda_link7 * t1039);
+    let t1058 = c_6 * t1038 + s_6 * t1039;
+    let t1059 = c_6 * t1039 - s_6 * t1038;
+    let t1060 = c_6 * t1040 + s_6 * t1041;
+    let t1061 = c_6 * t1041 - s_6 * t1040;
+    let t1062 = t182 * t1038;
+    let t1063 = t183 * t1039;
+    let t1064 = T::lit(0.107) * (t184 * t1038 + t182 * t1022)
+        + (t1047 + T::lit(0.107) * t1041);
+    let t1065 = T::lit(0.107) * (t184 * t1039 + t183 * t1022)
+        + (t1048 + (-T::lit(0.107)) * t1040);
+    let t1066 = (-T::lit(0.107)) * (t1062 + t1062) + (-T::lit(0.107)) * (t1063 + t1063)
+        - t1045;
+    let t1067 = c_6 * t1064 + s_6 * t1065;
+    let t1068 = c_6 * t1065 - s_6 * t1064;
+    let t1069 = t219 * t1022 + t184 * t1058;
+    let t1070 = t219 * t1058;
+    let t1071 = t1070 + t1070;
+    let t1072 = t220 * t1059;
+    let t1073 = p.m_panda_hand * (T::lit(0.04) * t1069 + (t1067 + T::lit(0.04) * t1061));
+    let t1074 = p.m_panda_hand
+        * (T::lit(0.04) * (t220 * t1022 + t184 * t1059)
+            + (t1068 + (-T::lit(0.04)) * t1060));
+    let t1075 = p.ixz_panda_hand * t1022
+        + (p.ixx_panda_hand * t1058 + p.ixy_panda_hand * t1059);
+    let t1076 = p.iyz_panda_hand * t1022
+        + (p.ixy_panda_hand * t1058 + p.iyy_panda_hand * t1059);
+    let t1077 = p.izz_panda_hand * t1022
+        + (p.ixz_panda_hand * t1058 + p.iyz_panda_hand * t1059);
+    let t1078 = T::lit(0.0584) * t1061;
+    let t1079 = T::lit(0.0584) * t1059;
+    let t1080 = t1079 - panda_finger_joint1 * t1022;
+    let t1081 = panda_finger_joint1 * t1058;
+    let t1082 = T::lit(0.0584) * t1069;
+    let t1083 = (-T::lit(0.0584)) * t1071;
+    let t1084 = t1068 + (-T::lit(0.0584)) * t1060;
+    let t1085 = T::lit(0.025) * t1061;
+    let t1086 = (-T::lit(0.025)) * t1060;
+    let t1087 = T::lit(0.025) * t1059;
+    let t1088 = t1087 + (-T::lit(0.01)) * t1022;
+    let t1089 = t220 * t1058 + t219 * t1059;
+    let t1090 = T::lit(0.025) * t1069;
+    let t1091 = (-T::lit(0.025)) * t1071;
+    let t1092 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1089 + t1090
+            + (t256 * t1059 + t220 * t1081 + t1082
+                + (t1067 + (t1078 - panda_finger_joint1 * t1024))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t1022)
+                + (t1085 + (-T::lit(0.01)) * t1024)));
+    let t1093 = p.m_panda_leftfinger
+        * (t268 * t1022 + t184 * t1088 + (-T::lit(0.01)) * t1071
+            + (t255 * t1022 + t184 * t1080 - (t256 * t1058 + t219 * t1081) + t1084
+                + t1086));
+    let t1094 = p.m_panda_leftfinger
+        * (t1091 - (t268 * t1059 + t220 * t1088)
+            + (t1083 - (t255 * t1059 + t220 * t1080)
+                + (t1066 + panda_finger_joint1 * t1060)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1058) + T::lit(0.01) * t1060));
+    let t1095 = p.ixz_panda_leftfinger * t1022
+        + (p.ixx_panda_leftfinger * t1058 + p.ixy_panda_leftfinger * t1059);
+    let t1096 = p.iyz_panda_leftfinger * t1022
+        + (p.ixy_panda_leftfinger * t1058 + p.iyy_panda_leftfinger * t1059);
+    let t1097 = p.izz_panda_leftfinger * t1022
+        + (p.ixz_panda_leftfinger * t1058 + p.iyz_panda_leftfinger * t1059);
+    let t1098 = t1079 + panda_finger_joint2 * t1022;
+    let t1099 = panda_finger_joint2 * t1058;
+    let t1100 = t1087 + T::lit(0.01) * t1022;
+    let t1101 = p.m_panda_rightfinger
+        * (t1090 + (-T::lit(0.01)) * t1089
+            + (t1082 - (t291 * t1059 + t220 * t1099)
+                + (t1067 + (t1078 + panda_finger_joint2 * t1024))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t1022)
+                + (t1085 + T::lit(0.01) * t1024)));
+    let t1102 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1071 + (t294 * t1022 + t184 * t1100)
+            + (t1086
+                + (t1084
+                    + (t290 * t1022 + t184 * t1098 + (t291 * t1058 + t219 * t1099)))));
+    let t1103 = p.m_panda_rightfinger
+        * (t1091 - (t294 * t1059 + t220 * t1100)
+            + (t1083 - (t290 * t1059 + t220 * t1098)
+                + (t1066 - panda_finger_joint2 * t1060)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1058)
+                + (-T::lit(0.01)) * t1060));
+    let t1104 = p.ixz_panda_rightfinger * t1022
+        + (p.ixx_panda_rightfinger * t1058 + p.ixy_panda_rightfinger * t1059);
+    let t1105 = p.iyz_panda_rightfinger * t1022
+        + (p.ixy_panda_rightfinger * t1058 + p.iyy_panda_rightfinger * t1059);
+    let t1106 = p.izz_panda_rightfinger * t1022
+        + (p.ixz_panda_rightfinger * t1058 + p.iyz_panda_rightfinger * t1059);
+    let t1107 = t1092 + (t1073 + t1101);
+    let t1108 = t1093 + (t1074 + t1102);
+    let t1109 = (-T::lit(0.04)) * t1074
+        + (p.ixz_panda_hand * t1024
+            + (p.ixx_panda_hand * t1060 + p.ixy_panda_hand * t1061)
+            + (t246 * t1059 + t220 * t1077 - (t245 * t1022 + t184 * t1076)))
+        + ((-T::lit(0.01)) * t1103 + (-T::lit(0.025)) * t1102
+            + (p.ixz_panda_rightfinger * t1024
+                + (p.ixx_panda_rightfinger * t1060 + p.ixy_panda_rightfinger * t1061)
+                + (t304 * t1059 + t220 * t1106 - (t303 * t1022 + t184 * t1105)))
+            + ((-T::lit(0.0584)) * t1102 - panda_finger_joint2 * t1103))
+        + (T::lit(0.01) * t1094 + (-T::lit(0.025)) * t1093
+            + (p.ixz_panda_leftfinger * t1024
+                + (p.ixx_panda_leftfinger * t1060 + p.ixy_panda_leftfinger * t1061)
+                + (t284 * t1059 + t220 * t1097 - (t283 * t1022 + t184 * t1096)))
+            + (panda_finger_joint1 * t1094 + (-T::lit(0.0584)) * t1093));
+    let t1110 = T::lit(0.04) * t1073
+        + (p.iyz_panda_hand * t1024
+            + (p.ixy_panda_hand * t1060 + p.iyy_panda_hand * t1061)
+            + (t242 * t1022 + t184 * t1075 - (t246 * t1058 + t219 * t1077)))
+        + (T::lit(0.025) * t1101
+            + (p.iyz_panda_rightfinger * t1024
+                + (p.ixy_panda_rightfinger * t1060 + p.iyy_panda_rightfinger * t1061)
+                + (t300 * t1022 + t184 * t1104 - (t304 * t1058 + t219 * t1106)))
+            + T::lit(0.0584) * t1101)
+        + (T::lit(0.025) * t1092
+            + (p.iyz_panda_leftfinger * t1024
+                + (p.ixy_panda_leftfinger * t1060 + p.iyy_panda_leftfinger * t1061)
+                + (t280 * t1022 + t184 * t1095 - (t284 * t1058 + t219 * t1097)))
+            + T::lit(0.0584) * t1092);
+    let t1111 = c_6 * t1107 - s_6 * t1108;
+    let t1112 = s_6 * t1107 + c_6 * t1108;
+    let t1113 = t1052 + t1111;
+    let t1114 = t1053 + t1112;
+    let t1115 = t1054
+        + (t1094
+            + (p.m_panda_hand
+                * (t1066 + ((-T::lit(0.04)) * t1071 + (-T::lit(0.04)) * (t1072 + t1072)))
+                + t1103));
+    let t1116 = (-T::lit(0.004252)) * t1054 + (-T::lit(0.061597)) * t1053
+        + (p.ixz_panda_link7 * t1024
+            + (p.ixx_panda_link7 * t1040 + p.ixy_panda_link7 * t1041)
+            + (t214 * t1039 + t183 * t1057 - (t213 * t1022 + t184 * t1056)))
+        + (c_6 * t1109 - s_6 * t1110 + (-T::lit(0.107)) * t1112);
+    let t1117 = T::lit(0.061597) * t1052 + (-T::lit(0.010517)) * t1054
+        + (p.iyz_panda_link7 * t1024
+            + (p.ixy_panda_link7 * t1040 + p.iyy_panda_link7 * t1041)
+            + (t210 * t1022 + t184 * t1055 - (t214 * t1038 + t182 * t1057)))
+        + (s_6 * t1109 + c_6 * t1110 + T::lit(0.107) * t1111);
+    let t1118 = T::lit(0.010517) * t1053 + T::lit(0.004252) * t1052
+        + (p.izz_panda_link7 * t1024
+            + (p.ixz_panda_link7 * t1040 + p.iyz_panda_link7 * t1041)
+            + (t213 * t1038 + t182 * t1056 - (t210 * t1039 + t183 * t1055)))
+        + (p.izz_panda_hand * t1024
+            + (p.ixz_panda_hand * t1060 + p.iyz_panda_hand * t1061)
+            + (t245 * t1058 + t219 * t1076 - (t242 * t1059 + t220 * t1075))
+            + (T::lit(0.01) * t1101
+                + (p.izz_panda_rightfinger * t1024
+                    + (p.ixz_panda_rightfinger * t1060 + p.iyz_panda_rightfinger * t1061)
+                    + (t303 * t1058 + t219 * t1105 - (t300 * t1059 + t220 * t1104)))
+                + panda_finger_joint2 * t1101)
+            + ((-T::lit(0.01)) * t1092
+                + (p.izz_panda_leftfinger * t1024
+                    + (p.ixz_panda_leftfinger * t1060 + p.iyz_panda_leftfinger * t1061)
+                    + (t283 * t1058 + t219 * t1096 - (t280 * t1059 + t220 * t1095)))
+                - panda_finger_joint1 * t1092));
+    let t1119 = s_panda_joint7 * t1113 + c_panda_joint7 * t1114;
+    let t1120 = t1032 + (c_panda_joint7 * t1113 - s_panda_joint7 * t1114);
+    let t1121 = t1033 - t1115;
+    let t1122 = (-T::lit(0.014117)) * t1034 + T::lit(0.010517) * t1033
+        + (p.ixz_panda_link6 * t998
+            + (p.ixx_panda_link6 * t1023 - p.ixy_panda_link6 * t1024)
+            + (t152 * t1037 - t177 * t1022 - (t176 * t996 + t153 * t1036)))
+        + (c_panda_joint7 * t1116 - s_panda_joint7 * t1117);
+    let t1123 = (-T::lit(0.010517)) * t1032 + (-T::lit(0.060149)) * t1034
+        + (p.iyz_panda_link6 * t998
+            + (p.ixy_panda_link6 * t1023 - p.iyy_panda_link6 * t1024)
+            + (t173 * t996 + t153 * t1035 - (t177 * t1020 + t151 * t1037)))
+        + ((-T::lit(0.088)) * t1119 - t1118);
+    let t1124 = T::lit(0.060149) * t1033 + T::lit(0.014117) * t1032
+        + (p.izz_panda_link6 * t998
+            + (p.ixz_panda_link6 * t1023 - p.iyz_panda_link6 * t1024)
+            + (t176 * t1020 + t151 * t1036 - (t152 * t1035 - t173 * t1022)))
+        + (s_panda_joint7 * t1116 + c_panda_joint7 * t1117 + (-T::lit(0.088)) * t1115);
+    let t1125 = t1010 + (c_panda_joint6 * t1120 - s_panda_joint6 * t1121);
+    let t1126 = t1011 - (t1034 + t1119);
+    let t1127 = t1012 + (s_panda_joint6 * t1120 + c_panda_joint6 * t1121);
+    let t1128 = T::lit(0.041065) * t1012 + T::lit(0.038437) * t1011
+        + (p.ixx_panda_link5 * t997 - p.ixy_panda_link5 * t998 - p.ixz_panda_link5 * t78
+            - (t146 * t996 + t112 * t1018 + (t113 * t1016 - t75 * t145)))
+        + (c_panda_joint6 * t1122 - s_panda_joint6 * t1123);
+    let t1129 = (-T::lit(0.038437)) * t1010 + T::lit(0.011953) * t1012
+        + (p.ixy_panda_link5 * t997 - p.iyy_panda_link5 * t998 - p.iyz_panda_link5 * t78
+            + (t113 * t1014 - t75 * t142 - (t146 * t995 + t111 * t1018))) - t1124;
+    let t1130 = (-T::lit(0.011953)) * t1011 + (-T::lit(0.041065)) * t1010
+        + (p.ixz_panda_link5 * t997 - p.iyz_panda_link5 * t998 - p.izz_panda_link5 * t78
+            + (t145 * t995 + t111 * t1016 + (t142 * t996 + t112 * t1014)))
+        + (s_panda_joint6 * t1122 + c_panda_joint6 * t1123);
+    let t1131 = c_panda_joint5 * t1125 - s_panda_joint5 * t1126;
+    let t1132 = s_panda_joint5 * t1125 + c_panda_joint5 * t1126;
+    let t1133 = t987 + t1131;
+    let t1134 = t988 + t1127;
+    let t1135 = t989 - t1132;
+    let t1136 = T::lit(0.104419) * t989 + (-T::lit(0.027454)) * t988
+        + (p.ixx_panda_link4 * t79 - t108 + (t76 * t994 - t110 - t77 * t991))
+        + (c_panda_joint5 * t1128 - s_panda_joint5 * t1129 + (-T::lit(0.384)) * t1132);
+    let t1137 = T::lit(0.027454) * t987 + T::lit(0.05317) * t989
+        + (t107 - p.iyy_panda_link4 * t78 + (t77 * t990 - (t109 + t75 * t994)))
+        + (t1130 + (-T::lit(0.0825)) * t1132);
+    let t1138 = (-T::lit(0.05317)) * t988 + (-T::lit(0.104419)) * t987
+        + (p.ixz_panda_link4 * t79 - p.iyz_panda_link4 * t78
+            + (t76 * t105 + t75 * t991 - (t76 * t990 - t75 * t102)))
+        + ((-T::lit(0.0825)) * t1127 + (-T::lit(0.384)) * t1131
+            - (s_panda_joint5 * t1128 + c_panda_joint5 * t1129));
+    let t1139 = c_panda_joint4 * t1133 - t363 - (t364 + s_panda_joint4 * t1134);
+    let t1140 = c_panda_joint4 * t1136 - t367 - (t368 + s_panda_joint4 * t1137);
+    let t1141 = (-T::lit(0.0825))
+        * (t361 + s_panda_joint4 * t1133 + (c_panda_joint4 * t1134 - t362)) - t1138;
+    let t1142 = t365 + s_panda_joint4 * t1136 + (c_panda_joint4 * t1137 - t366)
+        + (-T::lit(0.0825)) * t1135;
+    let t1143 = (-T::lit(0.041065)) * t112 + (-T::lit(0.011953)) * t111;
+    let t1144 = t111 * t112;
+    let t1145 = p.m_panda_link5
+        * (t128 - t127 - (t136 + t112 * t1143 + (-T::lit(0.038437)) * (t112 * t113)));
+    let t1146 = p.m_panda_link5
+        * (T::lit(0.038437) * (t111 * t113) - (t111 * t1143 - t135)
+            + ((-T::lit(0.038437)) * t115 - t126));
+    let t1147 = p.m_panda_link5
+        * ((-T::lit(0.041065)) * t115 + (-T::lit(0.011953)) * t114
+            + ((-T::lit(0.038437)) * t1144 - t112 * t133
+                + (t111 * t130 + T::lit(0.038437) * t1144)));
+    let t1148 = t143 + p.ixx_panda_link5 * t112;
+    let t1149 = t140 + p.iyy_panda_link5 * t111;
+    let t1150 = p.ixz_panda_link5 * t112 + p.iyz_panda_link5 * t111;
+    let t1151 = c_panda_joint6 * t112;
+    let t1152 = s_panda_joint6 * t112;
+    let t1153 = dpanda_joint6 * t1152 - c_panda_joint6 * t115;
+    let t1154 = s_panda_joint6 * t115 + dpanda_joint6 * t1151;
+    let t1155 = c_panda_joint6 * t127;
+    let t1156 = s_panda_joint6 * t127;
+    let t1157 = (-T::lit(0.010517)) * t1154;
+    let t1158 = (-T::lit(0.010517)) * t1152;
+    let t1159 = T::lit(0.014117) * t111;
+    let t1160 = t1158 + t1159;
+    let t1161 = T::lit(0.060149) * t111;
+    let t1162 = t1161 + (-T::lit(0.010517)) * t1151;
+    let t1163 = T::lit(0.014117) * t1151 + (-T::lit(0.060149)) * t1152;
+    let t1164 = p.m_panda_link6
+        * (t165 * t1152 + t152 * t1163 - (t111 * t164 + t153 * t1162)
+            + (t1157 + T::lit(0.014117) * t114 - t1155));
+    let t1165 = p.m_panda_link6
+        * (t111 * t161 + t153 * t1160 - (t151 * t1163 - t165 * t1151)
+            + (t1156 + (T::lit(0.060149) * t114 + T::lit(0.010517) * t1153)));
+    let t1166 = p.m_panda_link6
+        * (t151 * t1162 - t164 * t1151 - (t161 * t1152 + t152 * t1160)
+            + (t126 + ((-T::lit(0.014117)) * t1153 + (-T::lit(0.060149)) * t1154)));
+    let t1167 = p.ixz_panda_link6 * t111;
+    let t1168 = t1167 + (p.ixy_panda_link6 * t1152 - p.ixx_panda_link6 * t1151);
+    let t1169 = p.iyz_panda_link6 * t111;
+    let t1170 = t1169 + (p.iyy_panda_link6 * t1152 - p.ixy_panda_link6 * t1151);
+    let t1171 = p.izz_panda_link6 * t111;
+    let t1172 = t1171 + (p.iyz_panda_link6 * t1152 - p.ixz_panda_link6 * t1151);
+    let t1173 = s_panda_joint7 * t111;
+    let t1174 = t1173 - c_panda_joint7 * t1151;
+    let t1175 = c_panda_joint7 * t111;
+    let t1176 = s_panda_joint7 * t1151 + t1175;
+    let t1177 = c_panda_joint7 * t1153 + s_panda_joint7 * t114 + dpanda_joint7 * t1176;
+    let t1178 = c_panda_joint7 * t114 - s_panda_joint7 * t1153 - dpanda_joint7 * t1174;
+    let t1179 = t152 * t1152;
+    let t1180 = t111 * t153;
+    let t1181 = (-T::lit(0.088)) * (t1179 + t1179) + (-T::lit(0.088)) * (t1180 + t1180)
+        - t1155;
+    let t1182 = T::lit(0.088) * (t151 * t1152 - t152 * t1151)
+        + (t1156 + T::lit(0.088) * t114);
+    let t1183 = T::lit(0.088) * (t111 * t151 - t153 * t1151)
+        + (t126 + (-T::lit(0.088)) * t1154);
+    let t1184 = c_panda_joint7 * t1181 + s_panda_joint7 * t1183;
+    let t1185 = c_panda_joint7 * t1183 - s_panda_joint7 * t1181;
+    let t1186 = T::lit(0.061597) * t1176 + (-T::lit(0.004252)) * t1152;
+    let t1187 = t1158 + (-T::lit(0.061597)) * t1174;
+    let t1188 = (-T::lit(0.004252)) * t1174 + (-T::lit(0.010517)) * t1176;
+    let t1189 = p.m_panda_link7
+        * (t202 * t1176 + t183 * t1188 - (t184 * t1187 - t201 * t1152)
+            + (t1184 + (T::lit(0.061597) * t1178 + (-T::lit(0.004252)) * t1154)));
+    let t1190 = p.m_panda_link7
+        * (t184 * t1186 - t198 * t1152 - (t202 * t1174 + t182 * t1188)
+            + (t1185 + (t1157 + (-T::lit(0.061597)) * t1177)));
+    let t1191 = p.m_panda_link7
+        * (t201 * t1174 + t182 * t1187 - (t198 * t1176 + t183 * t1186)
+            + ((-T::lit(0.004252)) * t1177 + (-T::lit(0.010517)) * t1178 - t1182));
+    let t1192 = p.ixx_panda_link7 * t1174 + p.ixy_panda_link7 * t1176
+        - p.ixz_panda_link7 * t1152;
+    let t1193 = p.ixy_panda_link7 * t1174 + p.iyy_panda_link7 * t1176
+        - p.iyz_panda_link7 * t1152;
+    let t1194 = p.ixz_panda_link7 * t1174 + p.iyz_panda_link7 * t1176
+        - p.izz_panda_link7 * t1152;
+    let t1195 = c_6 * t1174 + s_6 * t1176;
+    let t1196 = c_6 * t1176 - s_6 * t1174;
+    let t1197 = c_6 * t1177 + s_6 * t1178;
+    let t1198 = c_6 * t1178 - s_6 * t1177;
+    let t1199 = t182 * t1174;
+    let t1200 = t183 * t1176;
+    let t1201 = T::lit(0.107) * (t184 * t1174 - t182 * t1152)
+        + (t1184 + T::lit(0.107) * t1178);
+    let t1202 = T::lit(0.107) * (t184 * t1176 - t183 * t1152)
+        + (t1185 + (-T::lit(0.107)) * t1177);
+    let t1203 = (-T::lit(0.107)) * (t1199 + t1199) + (-T::lit(0.107)) * (t1200 + t1200)
+        - t1182;
+    let t1204 = c_6 * t1201 + s_6 * t1202;
+    let t1205 = c_6 * t1202 - s_6 * t1201;
+    let t1206 = t184 * t1195 - t219 * t1152;
+    let t1207 = t219 * t1195;
+    let t1208 = t1207 + t1207;
+    let t1209 = t220 * t1196;
+    let t1210 = p.m_panda_hand * (T::lit(0.04) * t1206 + (t1204 + T::lit(0.04) * t1198));
+    let t1211 = p.m_panda_hand
+        * (T::lit(0.04) * (t184 * t1196 - t220 * t1152)
+            + (t1205 + (-T::lit(0.04)) * t1197));
+    let t1212 = p.ixx_panda_hand * t1195 + p.ixy_panda_hand * t1196
+        - p.ixz_panda_hand * t1152;
+    let t1213 = p.ixy_panda_hand * t1195 + p.iyy_panda_hand * t1196
+        - p.iyz_panda_hand * t1152;
+    let t1214 = p.ixz_panda_hand * t1195 + p.iyz_panda_hand * t1196
+        - p.izz_panda_hand * t1152;
+    let t1215 = T::lit(0.0584) * t1198;
+    let t1216 = T::lit(0.0584) * t1196;
+    let t1217 = t1216 + panda_finger_joint1 * t1152;
+    let t1218 = panda_finger_joint1 * t1195;
+    let t1219 = T::lit(0.0584) * t1206;
+    let t1220 = (-T::lit(0.0584)) * t1208;
+    let t1221 = t1205 + (-T::lit(0.0584)) * t1197;
+    let t1222 = T::lit(0.025) * t1198;
+    let t1223 = (-T::lit(0.025)) * t1197;
+    let t1224 = T::lit(0.025) * t1196;
+    let t1225 = t1224 + T::lit(0.01) * t1152;
+    let t1226 = t220 * t1195 + t219 * t1196;
+    let t1227 = T::lit(0.025) * t1206;
+    let t1228 = (-T::lit(0.025)) * t1208;
+    let t1229 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1226 + t1227
+            + (t256 * t1196 + t220 * t1218 + t1219
+                + (t1204 + (t1215 + panda_finger_joint1 * t1154))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1152)
+                + (t1222 + T::lit(0.01) * t1154)));
+    let t1230 = p.m_panda_leftfinger
+        * (t184 * t1225 - t268 * t1152 + (-T::lit(0.01)) * t1208
+            + (t184 * t1217 - t255 * t1152 - (t256 * t1195 + t219 * t1218) + t1221
+                + t1223));
+    let t1231 = p.m_panda_leftfinger
+        * (t1228 - (t268 * t1196 + t220 * t1225)
+            + (t1220 - (t255 * t1196 + t220 * t1217)
+                + (t1203 + panda_finger_joint1 * t1197)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1195) + T::lit(0.01) * t1197));
+    let t1232 = p.ixx_panda_leftfinger * t1195 + p.ixy_panda_leftfinger * t1196
+        - p.ixz_panda_leftfinger * t1152;
+    let t1233 = p.ixy_panda_leftfinger * t1195 + p.iyy_panda_leftfinger * t1196
+        - p.iyz_panda_leftfinger * t1152;
+    let t1234 = p.ixz_panda_leftfinger * t1195 + p.iyz_panda_leftfinger * t1196
+        - p.izz_panda_leftfinger * t1152;
+    let t1235 = t1216 - panda_finger_joint2 * t1152;
+    let t1236 = panda_finger_joint2 * t1195;
+    let t1237 = t1224 + (-T::lit(0.01)) * t1152;
+    let t1238 = p.m_panda_rightfinger
+        * (t1227 + (-T::lit(0.01)) * t1226
+            + (t1219 - (t291 * t1196 + t220 * t1236)
+                + (t1204 + (t1215 - panda_finger_joint2 * t1154))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1152)
+                + (t1222 + (-T::lit(0.01)) * t1154)));
+    let t1239 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1208 + (t184 * t1237 - t294 * t1152)
+            + (t1223
+                + (t1221
+                    + (t184 * t1235 - t290 * t1152 + (t291 * t1195 + t219 * t1236)))));
+    let t1240 = p.m_panda_rightfinger
+        * (t1228 - (t294 * t1196 + t220 * t1237)
+            + (t1220 - (t290 * t1196 + t220 * t1235)
+                + (t1203 - panda_finger_joint2 * t1197)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1195)
+                + (-T::lit(0.01)) * t1197));
+    let t1241 = p.ixx_panda_rightfinger * t1195 + p.ixy_panda_rightfinger * t1196
+        - p.ixz_panda_rightfinger * t1152;
+    let t1242 = p.ixy_panda_rightfinger * t1195 + p.iyy_panda_rightfinger * t1196
+        - p.iyz_panda_rightfinger * t1152;
+    let t1243 = p.ixz_panda_rightfinger * t1195 + p.iyz_panda_rightfinger * t1196
+        - p.izz_panda_rightfinger * t1152;
+    let t1244 = t1229 + (t1210 + t1238);
+    let t1245 = t1230 + (t1211 + t1239);
+    let t1246 = (-T::lit(0.04)) * t1211
+        + (p.ixx_panda_hand * t1197 + p.ixy_panda_hand * t1198 - p.ixz_panda_hand * t1154
+            + (t246 * t1196 + t220 * t1214 - (t184 * t1213 - t245 * t1152)))
+        + ((-T::lit(0.01)) * t1240 + (-T::lit(0.025)) * t1239
+            + (p.ixx_panda_rightfinger * t1197 + p.ixy_panda_rightfinger * t1198
+                - p.ixz_panda_rightfinger * t1154
+                + (t304 * t1196 + t220 * t1243 - (t184 * t1242 - t303 * t1152)))
+            + ((-T::lit(0.0584)) * t1239 - panda_finger_joint2 * t1240))
+        + (T::lit(0.01) * t1231 + (-T::lit(0.025)) * t1230
+            + (p.ixx_panda_leftfinger * t1197 + p.ixy_panda_leftfinger * t1198
+                - p.ixz_panda_leftfinger * t1154
+                + (t284 * t1196 + t220 * t1234 - (t184 * t1233 - t283 * t1152)))
+            + (panda_finger_joint1 * t1231 + (-T::lit(0.0584)) * t1230));
+    let t1247 = T::lit(0.04) * t1210
+        + (p.ixy_panda_hand * t1197 + p.iyy_panda_hand * t1198 - p.iyz_panda_hand * t1154
+            + (t184 * t1212 - t242 * t1152 - (t246 * t1195 + t219 * t1214)))
+        + (T::lit(0.025) * t1238
+            + (p.ixy_panda_rightfinger * t1197 + p.iyy_panda_rightfinger * t1198
+                - p.iyz_panda_rightfinger * t1154
+                + (t184 * t1241 - t300 * t1152 - (t304 * t1195 + t219 * t1243)))
+            + T::lit(0.0584) * t1238)
+        + (T::lit(0.025) * t1229
+            + (p.ixy_panda_leftfinger * t1197 + p.iyy_panda_leftfinger * t1198
+                - p.iyz_panda_leftfinger * t1154
+                + (t184 * t1232 - t280 * t1152 - (t284 * t1195 + t219 * t1234)))
+            + T::lit(0.0584) * t1229);
+    let t1248 = c_6 * t1244 - s_6 * t1245;
+    let t1249 = s_6 * t1244 + c_6 * t1245;
+    let t1250 = t1189 + t1248;
+    let t1251 = t1190 + t1249;
+    let t1252 = t1191
+        + (t1231
+            + (p.m_panda_hand
+                * (t1203 + ((-T::lit(0.04)) * t1208 + (-T::lit(0.04)) * (t1209 + t1209)))
+                + t1240));
+    let t1253 = (-T::lit(0.004252)) * t1191 + (-T::lit(0.061597)) * t1190
+        + (p.ixx_panda_link7 * t1177 + p.ixy_panda_link7 * t1178
+            - p.ixz_panda_link7 * t1154
+            + (t214 * t1176 + t183 * t1194 - (t184 * t1193 - t213 * t1152)))
+        + (c_6 * t1246 - s_6 * t1247 + (-T::lit(0.107)) * t1249);
+    let t1254 = T::lit(0.061597) * t1189 + (-T::lit(0.010517)) * t1191
+        + (p.ixy_panda_link7 * t1177 + p.iyy_panda_link7 * t1178
+            - p.iyz_panda_link7 * t1154
+            + (t184 * t1192 - t210 * t1152 - (t214 * t1174 + t182 * t1194)))
+        + (s_6 * t1246 + c_6 * t1247 + T::lit(0.107) * t1248);
+    let t1255 = T::lit(0.010517) * t1190 + T::lit(0.004252) * t1189
+        + (p.ixz_panda_link7 * t1177 + p.iyz_panda_link7 * t1178
+            - p.izz_panda_link7 * t1154
+            + (t213 * t1174 + t182 * t1193 - (t210 * t1176 + t183 * t1192)))
+        + (p.ixz_panda_hand * t1197 + p.iyz_panda_hand * t1198 - p.izz_panda_hand * t1154
+            + (t245 * t1195 + t219 * t1213 - (t242 * t1196 + t220 * t1212))
+            + (T::lit(0.01) * t1238
+                + (p.ixz_panda_rightfinger * t1197 + p.iyz_panda_rightfinger * t1198
+                    - p.izz_panda_rightfinger * t1154
+                    + (t303 * t1195 + t219 * t1242 - (t300 * t1196 + t220 * t1241)))
+                + panda_finger_joint2 * t1238)
+            + ((-T::lit(0.01)) * t1229
+                + (p.ixz_panda_leftfinger * t1197 + p.iyz_panda_leftfinger * t1198
+                    - p.izz_panda_leftfinger * t1154
+                    + (t283 * t1195 + t219 * t1233 - (t280 * t1196 + t220 * t1232)))
+                - panda_finger_joint1 * t1229));
+    let t1256 = s_panda_joint7 * t1250 + c_panda_joint7 * t1251;
+    let t1257 = t1164 + (c_panda_joint7 * t1250 - s_panda_joint7 * t1251);
+    let t1258 = t1165 - t1252;
+    let t1259 = (-T::lit(0.014117)) * t1166 + T::lit(0.010517) * t1165
+        + (p.ixz_panda_link6 * t114
+            + (p.ixx_panda_link6 * t1153 + p.ixy_panda_link6 * t1154)
+            + (t177 * t1152 + t152 * t1172 - (t111 * t176 + t153 * t1170)))
+        + (c_panda_joint7 * t1253 - s_panda_joint7 * t1254);
+    let t1260 = (-T::lit(0.010517)) * t1164 + (-T::lit(0.060149)) * t1166
+        + (p.iyz_panda_link6 * t114
+            + (p.ixy_panda_link6 * t1153 + p.iyy_panda_link6 * t1154)
+            + (t111 * t173 + t153 * t1168 - (t151 * t1172 - t177 * t1151)))
+        + ((-T::lit(0.088)) * t1256 - t1255);
+    let t1261 = T::lit(0.060149) * t1165 + T::lit(0.014117) * t1164
+        + (p.izz_panda_link6 * t114
+            + (p.ixz_panda_link6 * t1153 + p.iyz_panda_link6 * t1154)
+            + (t151 * t1170 - t176 * t1151 - (t173 * t1152 + t152 * t1168)))
+        + (s_panda_joint7 * t1253 + c_panda_joint7 * t1254 + (-T::lit(0.088)) * t1252);
+    let t1262 = t1145 + (c_panda_joint6 * t1257 - s_panda_joint6 * t1258);
+    let t1263 = t1146 - (t1166 + t1256);
+    let t1264 = t1147 + (s_panda_joint6 * t1257 + c_panda_joint6 * t1258);
+    let t1265 = T::lit(0.041065) * t1147 + T::lit(0.038437) * t1146
+        - (t148 + p.ixx_panda_link5 * t115 + (t150 - t112 * t1150 - t113 * t1149))
+        + (c_panda_joint6 * t1259 - s_panda_joint6 * t1260);
+    let t1266 = (-T::lit(0.038437)) * t1145 + T::lit(0.011953) * t1147
+        + (t149 + t111 * t1150 - t113 * t1148 - (t147 + p.iyy_panda_link5 * t114))
+        - t1261;
+    let t1267 = (-T::lit(0.011953)) * t1146 + (-T::lit(0.041065)) * t1145
+        + (t111 * t142 - t112 * t1148 - (t112 * t145 + t111 * t1149)
+            - (p.ixz_panda_link5 * t115 + p.iyz_panda_link5 * t114))
+        + (s_panda_joint6 * t1259 + c_panda_joint6 * t1260);
+    let t1268 = c_panda_joint5 * t1262 - t349 - (t350 + s_panda_joint5 * t1263);
+    let t1269 = t346 + s_panda_joint5 * t1262 + (c_panda_joint5 * t1263 - t347);
+    let t1270 = c_panda_joint5 * t1265 - t354 - (t355 + s_panda_joint5 * t1266)
+        + (-T::lit(0.384)) * t1269;
+    let t1271 = t1267 + (-T::lit(0.0825)) * t1269;
+    let t1272 = (-T::lit(0.0825)) * t1264 + (-T::lit(0.384)) * t1268
+        - (t352 + s_panda_joint5 * t1265 + (c_panda_joint5 * t1266 - t353));
+    let t1273 = c_panda_joint4 * t1268 - s_panda_joint4 * t1264;
+    let t1274 = c_panda_joint4 * t1270 - s_panda_joint4 * t1271;
+    let t1275 = (-T::lit(0.0825)) * (s_panda_joint4 * t1268 + c_panda_joint4 * t1264)
+        - t1272;
+    let t1276 = s_panda_joint4 * t1270 + c_panda_joint4 * t1271 + T::lit(0.0825) * t1269;
+    let t1277 = (-T::lit(0.014117)) * t152 + T::lit(0.060149) * t151;
+    let t1278 = t152 * t153;
+    let t1279 = T::lit(0.010517) * t189;
+    let t1280 = p.m_panda_link6
+        * (t152 * t1277 - t167 + (-T::lit(0.010517)) * t1278 + (t158 + t159));
+    let t1281 = p.m_panda_link6
+        * (T::lit(0.010517) * t190 - (t166 + t151 * t1277)
+            + (T::lit(0.010517) * t155 - t157));
+    let t1282 = p.m_panda_link6
+        * ((-T::lit(0.014117)) * t155 + T::lit(0.060149) * t154
+            + (t152 * t164 + t1279 - (t1279 - t151 * t161)));
+    let t1283 = p.ixx_panda_link6 * t152 - t174;
+    let t1284 = t171 - p.iyy_panda_link6 * t151;
+    let t1285 = p.ixz_panda_link6 * t152;
+    let t1286 = p.iyz_panda_link6 * t151;
+    let t1287 = t1285 - t1286;
+    let t1288 = c_panda_joint7 * t152;
+    let t1289 = s_panda_joint7 * t152;
+    let t1290 = c_panda_joint7 * t155 - dpanda_joint7 * t1289;
+    let t1291 = s_panda_joint7 * t155 + dpanda_joint7 * t1288;
+    let t1292 = t158 + T::lit(0.088) * (t189 + t189);
+    let t1293 = T::lit(0.088) * (t188 - t151 * t151) - t157;
+    let t1294 = T::lit(0.088) * t154 + T::lit(0.088) * t1278;
+    let t1295 = c_panda_joint7 * t1292 + s_panda_joint7 * t1294;
+    let t1296 = c_panda_joint7 * t1294 - s_panda_joint7 * t1292;
+    let t1297 = T::lit(0.004252) * t151;
+    let t1298 = (-T::lit(0.061597)) * t1289 + t1297;
+    let t1299 = t163 + (-T::lit(0.061597)) * t1288;
+    let t1300 = (-T::lit(0.004252)) * t1288 + T::lit(0.010517) * t1289;
+    let t1301 = p.m_panda_link7
+        * (t183 * t1300 - t202 * t1289 - (t151 * t201 + t184 * t1299)
+            + (t1295 + ((-T::lit(0.061597)) * t1291 + T::lit(0.004252) * t154)));
+    let t1302 = p.m_panda_link7
+        * (t151 * t198 + t184 * t1298 - (t202 * t1288 + t182 * t1300)
+            + (t1296 + (t159 + (-T::lit(0.061597)) * t1290)));
+    let t1303 = p.m_panda_link7
+        * (t201 * t1288 + t182 * t1299 - (t183 * t1298 - t198 * t1289)
+            + ((-T::lit(0.004252)) * t1290 + T::lit(0.010517) * t1291 - t1293));
+    let t1304 = p.ixz_panda_link7 * t151;
+    let t1305 = t1304 + (p.ixx_panda_link7 * t1288 - p.ixy_panda_link7 * t1289);
+    let t1306 = p.iyz_panda_link7 * t151;
+    let t1307 = t1306 + (p.ixy_panda_link7 * t1288 - p.iyy_panda_link7 * t1289);
+    let t1308 = p.izz_panda_link7 * t151;
+    let t1309 = t1308 + (p.ixz_panda_link7 * t1288 - p.iyz_panda_link7 * t1289);
+    let t1310 = c_6 * t1288 - s_6 * t1289;
+    let t1311 = s_6 * t1288 + c_6 * t1289;
+    let t1312 = c_6 * t1290 - s_6 * t1291;
+    let t1313 = s_6 * t1290 + c_6 * t1291;
+    let t1314 = t182 * t1288;
+    let t1315 = t183 * t1289;
+    let t1316 = T::lit(0.107) * (t184 * t1288 + t151 * t182)
+        + (t1295 + (-T::lit(0.107)) * t1291);
+    let t1317 = T::lit(0.107) * (t151 * t183 - t184 * t1289)
+        + (t1296 + (-T::lit(0.107)) * t1290);
+    let t1318 = (-T::lit(0.107)) * (t1314 + t1314) + T::lit(0.107) * (t1315 + t1315)
+        - t1293;
+    let t1319 = c_6 * t1316 + s_6 * t1317;
+    let t1320 = c_6 * t1317 - s_6 * t1316;
+    let t1321 = t151 * t219 + t184 * t1310;
+    let t1322 = t219 * t1310;
+    let t1323 = t1322 + t1322;
+    let t1324 = t220 * t1311;
+    let t1325 = p.m_panda_hand
+        * (T::lit(0.04) * t1321 + (t1319 + (-T::lit(0.04)) * t1313));
+    let t1326 = p.m_panda_hand
+        * (T::lit(0.04) * (t151 * t220 - t184 * t1311)
+            + (t1320 + (-T::lit(0.04)) * t1312));
+    let t1327 = p.ixz_panda_hand * t151;
+    let t1328 = t1327 + (p.ixx_panda_hand * t1310 - p.ixy_panda_hand * t1311);
+    let t1329 = p.iyz_panda_hand * t151;
+    let t1330 = t1329 + (p.ixy_panda_hand * t1310 - p.iyy_panda_hand * t1311);
+    let t1331 = p.izz_panda_hand * t151;
+    let t1332 = t1331 + (p.ixz_panda_hand * t1310 - p.iyz_panda_hand * t1311);
+    let t1333 = (-T::lit(0.0584)) * t1313;
+    let t1334 = (-T::lit(0.0584)) * t1311;
+    let t1335 = panda_finger_joint1 * t151;
+    let t1336 = t1334 - t1335;
+    let t1337 = panda_finger_joint1 * t1310;
+    let t1338 = T::lit(0.0584) * t1321;
+    let t1339 = (-T::lit(0.0584)) * t1323;
+    let t1340 = t1320 + (-T::lit(0.0584)) * t1312;
+    let t1341 = (-T::lit(0.025)) * t1313;
+    let t1342 = (-T::lit(0.025)) * t1312;
+    let t1343 = (-T::lit(0.025)) * t1311;
+    let t1344 = T::lit(0.01) * t151;
+    let t1345 = (-T::lit(0.01)) * t151;
+    let t1346 = t1343 + t1345;
+    let t1347 = t220 * t1310 - t219 * t1311;
+    let t1348 = T::lit(0.025) * t1321;
+    let t1349 = (-T::lit(0.025)) * t1323;
+    let t1350 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1347 + t1348
+            + (t220 * t1337 - t256 * t1311 + t1338
+                + (t1319 + (t1333 - panda_finger_joint1 * t154))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t151)
+                + (t1341 + (-T::lit(0.01)) * t154)));
+    let t1351 = p.m_panda_leftfinger
+        * (t151 * t268 + t184 * t1346 + (-T::lit(0.01)) * t1323
+            + (t151 * t255 + t184 * t1336 - (t256 * t1310 + t219 * t1337) + t1340
+                + t1342));
+    let t1352 = p.m_panda_leftfinger
+        * (t1349 - (t220 * t1346 - t268 * t1311)
+            + (t1339 - (t220 * t1336 - t255 * t1311)
+                + (t1318 + panda_finger_joint1 * t1312)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1310) + T::lit(0.01) * t1312));
+    let t1353 = p.ixz_panda_leftfinger * t151;
+    let t1354 = t1353
+        + (p.ixx_panda_leftfinger * t1310 - p.ixy_panda_leftfinger * t1311);
+    let t1355 = p.iyz_panda_leftfinger * t151;
+    let t1356 = t1355
+        + (p.ixy_panda_leftfinger * t1310 - p.iyy_panda_leftfinger * t1311);
+    let t1357 = p.izz_panda_leftfinger * t151;
+    let t1358 = t1357
+        + (p.ixz_panda_leftfinger * t1310 - p.iyz_panda_leftfinger * t1311);
+    let t1359 = panda_finger_joint2 * t151;
+    let t1360 = t1334 + t1359;
+    let t1361 = panda_finger_joint2 * t1310;
+    let t1362 = t1343 + t1344;
+    let t1363 = p.m_panda_rightfinger
+        * (t1348 + (-T::lit(0.01)) * t1347
+            + (t1338 - (t220 * t1361 - t291 * t1311)
+                + (t1319 + (t1333 + panda_finger_joint2 * t154))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t151)
+                + (t1341 + T::lit(0.01) * t154)));
+    let t1364 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1323 + (t151 * t294 + t184 * t1362)
+            + (t1342
+                + (t1340
+                    + (t151 * t290 + t184 * t1360 + (t291 * t1310 + t219 * t1361)))));
+    let t1365 = p.m_panda_rightfinger
+        * (t1349 - (t220 * t1362 - t294 * t1311)
+            + (t1339 - (t220 * t1360 - t290 * t1311)
+                + (t1318 - panda_finger_joint2 * t1312)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1310)
+                + (-T::lit(0.01)) * t1312));
+    let t1366 = p.ixz_panda_rightfinger * t151;
+    let t1367 = t1366
+        + (p.ixx_panda_rightfinger * t1310 - p.ixy_panda_rightfinger * t1311);
+    let t1368 = p.iyz_panda_rightfinger * t151;
+    let t1369 = t1368
+        + (p.ixy_panda_rightfinger * t1310 - p.iyy_panda_rightfinger * t1311);
+    let t1370 = p.izz_panda_rightfinger * t151;
+    let t1371 = t1370
+        + (p.ixz_panda_rightfinger * t1310 - p.iyz_panda_rightfinger * t1311);
+    let t1372 = t1350 + (t1325 + t1363);
+    let t1373 = t1351 + (t1326 + t1364);
+    let t1374 = (-T::lit(0.04)) * t1326
+        + (p.ixz_panda_hand * t154
+            + (p.ixx_panda_hand * t1312 - p.ixy_panda_hand * t1313)
+            + (t220 * t1332 - t246 * t1311 - (t151 * t245 + t184 * t1330)))
+        + ((-T::lit(0.01)) * t1365 + (-T::lit(0.025)) * t1364
+            + (p.ixz_panda_rightfinger * t154
+                + (p.ixx_panda_rightfinger * t1312 - p.ixy_panda_rightfinger * t1313)
+                + (t220 * t1371 - t304 * t1311 - (t151 * t303 + t184 * t1369)))
+            + ((-T::lit(0.0584)) * t1364 - panda_finger_joint2 * t1365))
+        + (T::lit(0.01) * t1352 + (-T::lit(0.025)) * t1351
+            + (p.ixz_panda_leftfinger * t154
+                + (p.ixx_panda_leftfinger * t1312 - p.ixy_panda_leftfinger * t1313)
+                + (t220 * t1358 - t284 * t1311 - (t151 * t283 + t184 * t1356)))
+            + (panda_finger_joint1 * t1352 + (-T::lit(0.0584)) * t1351));
+    let t1375 = T::lit(0.04) * t1325
+        + (p.iyz_panda_hand * t154
+            + (p.ixy_panda_hand * t1312 - p.iyy_panda_hand * t1313)
+            + (t151 * t242 + t184 * t1328 - (t246 * t1310 + t219 * t1332)))
+        + (T::lit(0.025) * t1363
+            + (p.iyz_panda_rightfinger * t154
+                + (p.ixy_panda_rightfinger * t1312 - p.iyy_panda_rightfinger * t1313)
+                + (t151 * t300 + t184 * t1367 - (t304 * t1310 + t219 * t1371)))
+            + T::lit(0.0584) * t1363)
+        + (T::lit(0.025) * t1350
+            + (p.iyz_panda_leftfinger * t154
+                + (p.ixy_panda_leftfinger * t1312 - p.iyy_panda_leftfinger * t1313)
+                + (t151 * t280 + t184 * t1354 - (t284 * t1310 + t219 * t1358)))
+            + T::lit(0.0584) * t1350);
+    let t1376 = c_6 * t1372 - s_6 * t1373;
+    let t1377 = s_6 * t1372 + c_6 * t1373;
+    let t1378 = t1301 + t1376;
+    let t1379 = t1302 + t1377;
+    let t1380 = t1303
+        + (t1352
+            + (p.m_panda_hand
+                * (t1318 + ((-T::lit(0.04)) * t1323 + T::lit(0.04) * (t1324 + t1324)))
+                + t1365));
+    let t1381 = (-T::lit(0.004252)) * t1303 + (-T::lit(0.061597)) * t1302
+        + (p.ixz_panda_link7 * t154
+            + (p.ixx_panda_link7 * t1290 - p.ixy_panda_link7 * t1291)
+            + (t183 * t1309 - t214 * t1289 - (t151 * t213 + t184 * t1307)))
+        + (c_6 * t1374 - s_6 * t1375 + (-T::lit(0.107)) * t1377);
+    let t1382 = T::lit(0.061597) * t1301 + (-T::lit(0.010517)) * t1303
+        + (p.iyz_panda_link7 * t154
+            + (p.ixy_panda_link7 * t1290 - p.iyy_panda_link7 * t1291)
+            + (t151 * t210 + t184 * t1305 - (t214 * t1288 + t182 * t1309)))
+        + (s_6 * t1374 + c_6 * t1375 + T::lit(0.107) * t1376);
+    let t1383 = T::lit(0.010517) * t1302 + T::lit(0.004252) * t1301
+        + (p.izz_panda_link7 * t154
+            + (p.ixz_panda_link7 * t1290 - p.iyz_panda_link7 * t1291)
+            + (t213 * t1288 + t182 * t1307 - (t183 * t1305 - t210 * t1289)))
+        + (p.izz_panda_hand * t154
+            + (p.ixz_panda_hand * t1312 - p.iyz_panda_hand * t1313)
+            + (t245 * t1310 + t219 * t1330 - (t220 * t1328 - t242 * t1311))
+            + (T::lit(0.01) * t1363
+                + (p.izz_panda_rightfinger * t154
+                    + (p.ixz_panda_rightfinger * t1312 - p.iyz_panda_rightfinger * t1313)
+                    + (t303 * t1310 + t219 * t1369 - (t220 * t1367 - t300 * t1311)))
+                + panda_finger_joint2 * t1363)
+            + ((-T::lit(0.01)) * t1350
+                + (p.izz_panda_leftfinger * t154
+                    + (p.ixz_panda_leftfinger * t1312 - p.iyz_panda_leftfinger * t1313)
+                    + (t283 * t1310 + t219 * t1356 - (t220 * t1354 - t280 * t1311)))
+                - panda_finger_joint1 * t1350));
+    let t1384 = s_panda_joint7 * t1378 + c_panda_joint7 * t1379;
+    let t1385 = t1280 + (c_panda_joint7 * t1378 - s_panda_joint7 * t1379);
+    let t1386 = t1281 - t1380;
+    let t1387 = t1282 + t1384;
+    let t1388 = (-T::lit(0.014117)) * t1282 + T::lit(0.010517) * t1281
+        + (p.ixx_panda_link6 * t155 - t179 + (t152 * t1287 - t181 - t153 * t1284))
+        + (c_panda_joint7 * t1381 - s_panda_joint7 * t1382);
+    let t1389 = (-T::lit(0.010517)) * t1280 + (-T::lit(0.060149)) * t1282
+        + (t178 - p.iyy_panda_link6 * t154 + (t153 * t1283 - (t180 + t151 * t1287)))
+        + ((-T::lit(0.088)) * t1384 - t1383);
+    let t1390 = T::lit(0.060149) * t1281 + T::lit(0.014117) * t1280
+        + (p.ixz_panda_link6 * t155 - p.iyz_panda_link6 * t154
+            + (t152 * t176 + t151 * t1284 - (t152 * t1283 - t151 * t173)))
+        + (s_panda_joint7 * t1381 + c_panda_joint7 * t1382 + (-T::lit(0.088)) * t1380);
+    let t1391 = c_panda_joint6 * t1385 - t335 - (t336 + s_panda_joint6 * t1386);
+    let t1392 = t333 + s_panda_joint6 * t1385 + (c_panda_joint6 * t1386 - t334);
+    let t1393 = c_panda_joint6 * t1388 - t339 - (t340 + s_panda_joint6 * t1389);
+    let t1394 = t337 + s_panda_joint6 * t1388 + (c_panda_joint6 * t1389 - t338);
+    let t1395 = c_panda_joint5 * t1391 + s_panda_joint5 * t1387;
+    let t1396 = s_panda_joint5 * t1391 - c_panda_joint5 * t1387;
+    let t1397 = c_panda_joint5 * t1393 + s_panda_joint5 * t1390
+        + (-T::lit(0.384)) * t1396;
+    let t1398 = t1394 + (-T::lit(0.0825)) * t1396;
+    let t1399 = (-T::lit(0.0825)) * t1392 + (-T::lit(0.384)) * t1395
+        - (s_panda_joint5 * t1393 - c_panda_joint5 * t1390);
+    let t1400 = c_panda_joint4 * t1395 - s_panda_joint4 * t1392;
+    let t1401 = c_panda_joint4 * t1397 - s_panda_joint4 * t1398;
+    let t1402 = (-T::lit(0.0825)) * (s_panda_joint4 * t1395 + c_panda_joint4 * t1392)
+        - t1399;
+    let t1403 = s_panda_joint4 * t1397 + c_panda_joint4 * t1398 + T::lit(0.0825) * t1396;
+    let t1404 = (-T::lit(0.004252)) * t183 + T::lit(0.010517) * t182;
+    let t1405 = t182 * t183;
+    let t1406 = (-T::lit(0.061597)) * t1405;
+    let t1407 = p.m_panda_link7
+        * (t183 * t1404 - t204 + T::lit(0.061597) * t224 + (t195 + t196));
+    let t1408 = p.m_panda_link7
+        * ((-T::lit(0.061597)) * t223 - (t203 + t182 * t1404)
+            + ((-T::lit(0.061597)) * t186 - t194));
+    let t1409 = p.m_panda_link7
+        * ((-T::lit(0.004252)) * t186 + T::lit(0.010517) * t185
+            + (t183 * t201 + t1406 - (t1406 - t182 * t198)));
+    let t1410 = p.ixx_panda_link7 * t183 - t211;
+    let t1411 = t208 - p.iyy_panda_link7 * t182;
+    let t1412 = p.ixz_panda_link7 * t183;
+    let t1413 = p.iyz_panda_link7 * t182;
+    let t1414 = t1412 - t1413;
+    let t1415 = t1405 + t1405;
+    let t1416 = (-T::lit(0.107)) * t1415 + T::lit(0.107) * t1415;
+    let t1417 = (-T::lit(0.107)) * t223 + ((-T::lit(0.107)) * t186 - t194);
+    let t1418 = t230 + s_6 * t1417;
+    let t1419 = c_6 * t1417 - t228;
+    let t1420 = t271 + t271;
+    let t1421 = p.m_panda_hand * (t235 + (t232 + t1418));
+    let t1422 = p.m_panda_hand
+        * ((-T::lit(0.04)) * t233 + (t1419 + (-T::lit(0.04)) * t222));
+    let t1423 = p.ixx_panda_hand * t220 - t243;
+    let t1424 = t240 - p.iyy_panda_hand * t219;
+    let t1425 = p.ixz_panda_hand * t220;
+    let t1426 = p.iyz_panda_hand * t219;
+    let t1427 = t1425 - t1426;
+    let t1428 = panda_finger_joint1 * t220;
+    let t1429 = T::lit(0.0584) * t234;
+    let t1430 = (-T::lit(0.0584)) * t1420;
+    let t1431 = (-T::lit(0.0584)) * t271;
+    let t1432 = t252 + t1418;
+    let t1433 = t1419 + (-T::lit(0.0584)) * t222;
+    let t1434 = (-T::lit(0.025)) * t222;
+    let t1435 = t237 - t236;
+    let t1436 = T::lit(0.025) * t234;
+    let t1437 = (-T::lit(0.025)) * t1420;
+    let t1438 = (-T::lit(0.025)) * t271;
+    let t1439 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1435 + t1436
+            + (t264 + (t220 * t1428 - t260 + t1429 + t1432)));
+    let t1440 = p.m_panda_leftfinger
+        * (t272 + (-T::lit(0.01)) * t1420
+            + (t258 - (t257 + t219 * t1428) + t1433 + t1434));
+    let t1441 = p.m_panda_leftfinger
+        * (t1437 - (t1438 - t219 * t268)
+            + (t1430 - (t1431 - t219 * t255) + (t1416 + panda_finger_joint1 * t222)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t220) + T::lit(0.01) * t222));
+    let t1442 = p.ixx_panda_leftfinger * t220 - t281;
+    let t1443 = t278 - p.iyy_panda_leftfinger * t219;
+    let t1444 = p.ixz_panda_leftfinger * t220;
+    let t1445 = p.iyz_panda_leftfinger * t219;
+    let t1446 = t1444 - t1445;
+    let t1447 = panda_finger_joint2 * t220;
+    let t1448 = p.m_panda_rightfinger
+        * (t1436 + (-T::lit(0.01)) * t1435
+            + (t264 + (t1432 + (t1429 - (t220 * t1447 - t293)))));
+    let t1449 = p.m_panda_rightfinger
+        * (t272 + T::lit(0.01) * t1420
+            + (t1434 + (t1433 + (t258 + (t292 + t219 * t1447)))));
+    let t1450 = p.m_panda_rightfinger
+        * (t1437 - (t1438 - t219 * t294)
+            + (t1430 - (t1431 - t219 * t290) + (t1416 - panda_finger_joint2 * t222)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t220)
+                + (-T::lit(0.01)) * t222));
+    let t1451 = p.ixx_panda_rightfinger * t220 - t301;
+    let t1452 = t298 - p.iyy_panda_rightfinger * t219;
+    let t1453 = p.ixz_panda_rightfinger * t220;
+    let t1454 = p.iyz_panda_rightfinger * t219;
+    let t1455 = t1453 - t1454;
+    let t1456 = t1439 + (t1421 + t1448);
+    let t1457 = t1440 + (t1422 + t1449);
+    let t1458 = (-T::lit(0.04)) * t1422
+        + (p.ixx_panda_hand * t222 - t248 + (t220 * t1427 - t250 - t184 * t1424))
+        + ((-T::lit(0.01)) * t1450 + (-T::lit(0.025)) * t1449
+            + (p.ixx_panda_rightfinger * t222 - t306
+                + (t220 * t1455 - t308 - t184 * t1452))
+            + ((-T::lit(0.0584)) * t1449 - panda_finger_joint2 * t1450))
+        + (T::lit(0.01) * t1441 + (-T::lit(0.025)) * t1440
+            + (p.ixx_panda_leftfinger * t222 - t286
+                + (t220 * t1446 - t288 - t184 * t1443))
+            + (panda_finger_joint1 * t1441 + (-T::lit(0.0584)) * t1440));
+    let t1459 = T::lit(0.04) * t1421
+        + (t247 - p.iyy_panda_hand * t221 + (t184 * t1423 - (t249 + t219 * t1427)))
+        + (T::lit(0.025) * t1448
+            + (t305 - p.iyy_panda_rightfinger * t221
+                + (t184 * t1451 - (t307 + t219 * t1455))) + T::lit(0.0584) * t1448)
+        + (T::lit(0.025) * t1439
+            + (t285 - p.iyy_panda_leftfinger * t221
+                + (t184 * t1442 - (t287 + t219 * t1446))) + T::lit(0.0584) * t1439);
+    let t1460 = c_6 * t1456 - s_6 * t1457;
+    let t1461 = s_6 * t1456 + c_6 * t1457;
+    let t1462 = t1407 + t1460;
+    let t1463 = t1408 + t1461;
+    let t1464 = t1409
+        + (t1441
+            + (p.m_panda_hand
+                * (t1416 + ((-T::lit(0.04)) * t1420 + T::lit(0.04) * t1420)) + t1450));
+    let t1465 = (-T::lit(0.004252)) * t1409 + (-T::lit(0.061597)) * t1408
+        + (p.ixx_panda_link7 * t186 - t216 + (t183 * t1414 - t218 - t184 * t1411))
+        + (c_6 * t1458 - s_6 * t1459 + (-T::lit(0.107)) * t1461);
+    let t1466 = T::lit(0.061597) * t1407 + (-T::lit(0.010517)) * t1409
+        + (t215 - p.iyy_panda_link7 * t185 + (t184 * t1410 - (t217 + t182 * t1414)))
+        + (s_6 * t1458 + c_6 * t1459 + T::lit(0.107) * t1460);
+    let t1467 = T::lit(0.010517) * t1408 + T::lit(0.004252) * t1407
+        + (p.ixz_panda_link7 * t186 - p.iyz_panda_link7 * t185
+            + (t183 * t213 + t182 * t1411 - (t183 * t1410 - t182 * t210)))
+        + (p.ixz_panda_hand * t222 - p.iyz_panda_hand * t221
+            + (t220 * t245 + t219 * t1424 - (t220 * t1423 - t219 * t242))
+            + (T::lit(0.01) * t1448
+                + (p.ixz_panda_rightfinger * t222 - p.iyz_panda_rightfinger * t221
+                    + (t220 * t303 + t219 * t1452 - (t220 * t1451 - t219 * t300)))
+                + panda_finger_joint2 * t1448)
+            + ((-T::lit(0.01)) * t1439
+                + (p.ixz_panda_leftfinger * t222 - p.iyz_panda_leftfinger * t221
+                    + (t220 * t283 + t219 * t1443 - (t220 * t1442 - t219 * t280)))
+                - panda_finger_joint1 * t1439));
+    let t1468 = c_panda_joint7 * t1462 - t322 - (t323 + s_panda_joint7 * t1463);
+    let t1469 = t320 + s_panda_joint7 * t1462 + (c_panda_joint7 * t1463 - t321);
+    let t1470 = c_panda_joint7 * t1465 - t327 - (t328 + s_panda_joint7 * t1466);
+    let t1471 = (-T::lit(0.088)) * t1469 - t1467;
+    let t1472 = t325 + s_panda_joint7 * t1465 + (c_panda_joint7 * t1466 - t326)
+        + (-T::lit(0.088)) * t1464;
+    let t1473 = c_panda_joint6 * t1468 + s_panda_joint6 * t1464;
+    let t1474 = s_panda_joint6 * t1468 - c_panda_joint6 * t1464;
+    let t1475 = c_panda_joint6 * t1470 - s_panda_joint6 * t1471;
+    let t1476 = s_panda_joint6 * t1470 + c_panda_joint6 * t1471;
+    let t1477 = c_panda_joint5 * t1473 + s_panda_joint5 * t1469;
+    let t1478 = s_panda_joint5 * t1473 - c_panda_joint5 * t1469;
+    let t1479 = c_panda_joint5 * t1475 + s_panda_joint5 * t1472
+        + (-T::lit(0.384)) * t1478;
+    let t1480 = t1476 + (-T::lit(0.0825)) * t1478;
+    let t1481 = (-T::lit(0.0825)) * t1474 + (-T::lit(0.384)) * t1477
+        - (s_panda_joint5 * t1475 - c_panda_joint5 * t1472);
+    let t1482 = c_panda_joint4 * t1477 - s_panda_joint4 * t1474;
+    let t1483 = c_panda_joint4 * t1479 - s_panda_joint4 * t1480;
+    let t1484 = (-T::lit(0.0825)) * (s_panda_joint4 * t1477 + c_panda_joint4 * t1474)
+        - t1481;
+    let t1485 = s_panda_joint4 * t1479 + c_panda_joint4 * t1480 + T::lit(0.0825) * t1478;
+    let t1486 = t236 + t184 * t184;
+    let t1487 = t221 + t234;
+    let t1488 = p.m_panda_leftfinger * (t271 - t187);
+    let t1489 = p.m_panda_leftfinger * t1486;
+    let t1490 = p.m_panda_leftfinger * t1487;
+    let t1491 = T::lit(0.01) * t1490 + T::lit(0.025) * t1489
+        + (t277 + panda_finger_joint1 * t1490 + T::lit(0.0584) * t1489);
+    let t1492 = T::lit(0.025) * t1488 + T::lit(0.0584) * t1488;
+    let t1493 = (-T::lit(0.01)) * t1488 - (t275 + panda_finger_joint1 * t1488);
+    let t1494 = c_6 * t1488 + s_6 * t1489;
+    let t1495 = s_6 * t1488 - c_6 * t1489;
+    let t1496 = c_6 * t1491 - s_6 * t1492 + (-T::lit(0.107)) * t1495;
+    let t1497 = s_6 * t1491 + c_6 * t1492 + T::lit(0.107) * t1494;
+    let t1498 = c_panda_joint7 * t1494 - s_panda_joint7 * t1495;
+    let t1499 = s_panda_joint7 * t1494 + c_panda_joint7 * t1495;
+    let t1500 = c_panda_joint7 * t1496 - s_panda_joint7 * t1497;
+    let t1501 = (-T::lit(0.088)) * t1499 - t1493;
+    let t1502 = s_panda_joint7 * t1496 + c_panda_joint7 * t1497
+        + (-T::lit(0.088)) * t1490;
+    let t1503 = c_panda_joint6 * t1498 + s_panda_joint6 * t1490;
+    let t1504 = s_panda_joint6 * t1498 - c_panda_joint6 * t1490;
+    let t1505 = c_panda_joint6 * t1500 - s_panda_joint6 * t1501;
+    let t1506 = s_panda_joint6 * t1500 + c_panda_joint6 * t1501;
+    let t1507 = c_panda_joint5 * t1503 + s_panda_joint5 * t1499;
+    let t1508 = s_panda_joint5 * t1503 - c_panda_joint5 * t1499;
+    let t1509 = c_panda_joint5 * t1505 + s_panda_joint5 * t1502
+        + (-T::lit(0.384)) * t1508;
+    let t1510 = t1506 + (-T::lit(0.0825)) * t1508;
+    let t1511 = (-T::lit(0.0825)) * t1504 + (-T::lit(0.384)) * t1507
+        - (s_panda_joint5 * t1505 - c_panda_joint5 * t1502);
+    let t1512 = c_panda_joint4 * t1507 - s_panda_joint4 * t1504;
+    let t1513 = c_panda_joint4 * t1509 - s_panda_joint4 * t1510;
+    let t1514 = (-T::lit(0.0825)) * (s_panda_joint4 * t1507 + c_panda_joint4 * t1504)
+        - t1511;
+    let t1515 = s_panda_joint4 * t1509 + c_panda_joint4 * t1510 + T::lit(0.0825) * t1508;
+    let t1516 = p.m_panda_rightfinger * (t187 - t271);
+    let t1517 = p.m_panda_rightfinger * t1486;
+    let t1518 = p.m_panda_rightfinger * t1487;
+    let t1519 = T::lit(0.01) * t1518 + (-T::lit(0.025)) * t1517
+        + ((-T::lit(0.0584)) * t1517 - (t297 - panda_finger_joint2 * t1518));
+    let t1520 = T::lit(0.025) * t1516 + T::lit(0.0584) * t1516;
+    let t1521 = T::lit(0.01) * t1516 + (t295 + panda_finger_joint2 * t1516);
+    let t1522 = c_6 * t1516 - s_6 * t1517;
+    let t1523 = s_6 * t1516 + c_6 * t1517;
+    let t1524 = c_6 * t1519 - s_6 * t1520 + (-T::lit(0.107)) * t1523;
+    let t1525 = s_6 * t1519 + c_6 * t1520 + T::lit(0.107) * t1522;
+    let t1526 = c_panda_joint7 * t1522 - s_panda_joint7 * t1523;
+    let t1527 = s_panda_joint7 * t1522 + c_panda_joint7 * t1523;
+    let t1528 = c_panda_joint7 * t1524 - s_panda_joint7 * t1525;
+    let t1529 = (-T::lit(0.088)) * t1527 - t1521;
+    let t1530 = s_panda_joint7 * t1524 + c_panda_joint7 * t1525 + T::lit(0.088) * t1518;
+    let t1531 = c_panda_joint6 * t1526 - s_panda_joint6 * t1518;
+    let t1532 = s_panda_joint6 * t1526 + c_panda_joint6 * t1518;
+    let t1533 = c_panda_joint6 * t1528 - s_panda_joint6 * t1529;
+    let t1534 = s_panda_joint6 * t1528 + c_panda_joint6 * t1529;
+    let t1535 = c_panda_joint5 * t1531 + s_panda_joint5 * t1527;
+    let t1536 = s_panda_joint5 * t1531 - c_panda_joint5 * t1527;
+    let t1537 = c_panda_joint5 * t1533 + s_panda_joint5 * t1530
+        + (-T::lit(0.384)) * t1536;
+    let t1538 = t1534 + (-T::lit(0.0825)) * t1536;
+    let t1539 = (-T::lit(0.0825)) * t1532 + (-T::lit(0.384)) * t1535
+        - (s_panda_joint5 * t1533 - c_panda_joint5 * t1530);
+    let t1540 = c_panda_joint4 * t1535 - s_panda_joint4 * t1532;
+    let t1541 = c_panda_joint4 * t1537 - s_panda_joint4 * t1538;
+    let t1542 = (-T::lit(0.0825)) * (s_panda_joint4 * t1535 + c_panda_joint4 * t1532)
+        - t1539;
+    let t1543 = s_panda_joint4 * t1537 + c_panda_joint4 * t1538 + T::lit(0.0825) * t1536;
+    let t1544 = p.m_panda_link1 * (dpanda_joint1 + dpanda_joint1);
+    let t1545 = T::lit(0.003495) * t7;
+    let t1546 = T::lit(0.02872) * s_panda_joint2 + (-T::lit(0.003141)) * c_panda_joint2;
+    let t1547 = s_panda_joint2 * t9;
+    let t1548 = p.m_panda_link2
+        * (t1545 - (t1545 + (c_panda_joint2 * t24 + t10 * t1546)));
+    let t1549 = p.m_panda_link2
+        * (T::lit(0.003495) * t8
+            + ((-T::lit(0.003495)) * t8 + (s_panda_joint2 * t24 + t9 * t1546)));
+    let t1550 = p.m_panda_link2
+        * (T::lit(0.02872) * t8 + T::lit(0.003141) * t7
+            + (c_panda_joint2 * t20 + (-T::lit(0.003495)) * (c_panda_joint2 * t10)
+                - (s_panda_joint2 * t23 + T::lit(0.003495) * t1547)));
+    let t1551 = s_panda_joint2 * p.ixx_panda_link2 + c_panda_joint2 * p.ixy_panda_link2;
+    let t1552 = s_panda_joint2 * p.ixy_panda_link2 + c_panda_joint2 * p.iyy_panda_link2;
+    let t1553 = s_panda_joint2 * p.ixz_panda_link2 + c_panda_joint2 * p.iyz_panda_link2;
+    let t1554 = t1 * dpanda_joint3 - c_panda_joint3 * t8;
+    let t1555 = s_panda_joint3 * t8 + t0 * dpanda_joint3;
+    let t1556 = T::lit(0.316) * t8;
+    let t1557 = s_panda_joint2 * t10 + c_panda_joint2 * t9;
+    let t1558 = t1556 + t1556;
+    let t1559 = (-T::lit(0.316)) * (c_panda_joint3 * t1557) + s_panda_joint3 * t1558;
+    let t1560 = c_panda_joint3 * t1558 + T::lit(0.316) * (s_panda_joint3 * t1557);
+    let t1561 = (-T::lit(0.066502)) * t1 + (-T::lit(0.039252)) * c_panda_joint2;
+    let t1562 = T::lit(0.027518) * c_panda_joint2 + (-T::lit(0.066502)) * t0;
+    let t1563 = (-T::lit(0.039252)) * t0 + (-T::lit(0.027518)) * t1;
+    let t1564 = (-T::lit(0.316)) * (t1547 + t1547);
+    let t1565 = p.m_panda_link3
+        * (t1 * t62 + t41 * t1563 - (c_panda_joint2 * t61 + t42 * t1562)
+            + (t1559 + ((-T::lit(0.066502)) * t1555 + T::lit(0.039252) * t7)));
+    let t1566 = p.m_panda_link3
+        * (c_panda_joint2 * t58 + t42 * t1561 - (t40 * t1563 - t0 * t62)
+            + (t1560 + ((-T::lit(0.027518)) * t7 + T::lit(0.066502) * t1554)));
+    let t1567 = p.m_panda_link3
+        * (t40 * t1562 - t0 * t61 - (t1 * t58 + t41 * t1561)
+            + (T::lit(0.039252) * t1554 + (-T::lit(0.027518)) * t1555 + t1564));
+    let t1568 = c_panda_joint2 * p.ixz_panda_link3
+        + (t1 * p.ixy_panda_link3 - t0 * p.ixx_panda_link3);
+    let t1569 = c_panda_joint2 * p.iyz_panda_link3
+        + (t1 * p.iyy_panda_link3 - t0 * p.ixy_panda_link3);
+    let t1570 = c_panda_joint2 * p.izz_panda_link3
+        + (t1 * p.iyz_panda_link3 - t0 * p.ixz_panda_link3);
+    let t1571 = c_panda_joint4 * t1554 - s_panda_joint4 * t7 + t3 * dpanda_joint4;
+    let t1572 = c_panda_joint4 * t7 + s_panda_joint4 * t1554 + t2 * dpanda_joint4;
+    let t1573 = t1 * t41;
+    let t1574 = c_panda_joint2 * t42;
+    let t1575 = t1559
+        + ((-T::lit(0.0825)) * (t1573 + t1573) + (-T::lit(0.0825)) * (t1574 + t1574));
+    let t1576 = T::lit(0.0825) * (t1 * t40 - t0 * t41)
+        + (t1560 + (-T::lit(0.0825)) * t7);
+    let t1577 = T::lit(0.0825) * (c_panda_joint2 * t40 - t0 * t42)
+        + (t1564 + (-T::lit(0.0825)) * t1555);
+    let t1578 = c_panda_joint4 * t1575 + s_panda_joint4 * t1577;
+    let t1579 = c_panda_joint4 * t1577 - s_panda_joint4 * t1575;
+    let t1580 = T::lit(0.027454) * t3 + T::lit(0.104419) * t1;
+    let t1581 = T::lit(0.05317) * t1 + (-T::lit(0.027454)) * t2;
+    let t1582 = T::lit(0.104419) * t2 + T::lit(0.05317) * t3;
+    let t1583 = p.m_panda_link4
+        * (t3 * t94 + t76 * t1582 - (t77 * t1581 - t1 * t93)
+            + (t1578 + ((-T::lit(0.027454)) * t1572 + T::lit(0.104419) * t1555)));
+    let t1584 = p.m_panda_link4
+        * (t77 * t1580 - t1 * t90 - (t2 * t94 + t75 * t1582)
+            + (t1579 + (T::lit(0.05317) * t1555 + (-T::lit(0.027454)) * t1571)));
+    let t1585 = p.m_panda_link4
+        * (t2 * t93 + t75 * t1581 - (t3 * t90 + t76 * t1580)
+            + (T::lit(0.104419) * t1571 + (-T::lit(0.05317)) * t1572 - t1576));
+    let t1586 = t2 * p.ixx_panda_link4 + t3 * p.ixy_panda_link4 - t1 * p.ixz_panda_link4;
+    let t1587 = t2 * p.ixy_panda_link4 + t3 * p.iyy_panda_link4 - t1 * p.iyz_panda_link4;
+    let t1588 = t2 * p.ixz_panda_link4 + t3 * p.iyz_panda_link4 - t1 * p.izz_panda_link4;
+    let t1589 = t2 * s_panda_joint5 - t1 * c_panda_joint5;
+    let t1590 = c_panda_joint5 * t1571 + s_panda_joint5 * t1555 - dpanda_joint5 * t1589;
+    let t1591 = s_panda_joint5 * t1571 - c_panda_joint5 * t1555 + t4 * dpanda_joint5;
+    let t1592 = T::lit(0.384) * t2 + T::lit(0.0825) * t3;
+    let t1593 = t1 * t77;
+    let t1594 = t1593 + t1593;
+    let t1595 = t3 * t117 + t76 * t1592 + (-T::lit(0.0825)) * t1594
+        + (t1578 + T::lit(0.384) * t1555);
+    let t1596 = T::lit(0.384) * t1594 - (t2 * t117 + t75 * t1592)
+        + (t1579 + T::lit(0.0825) * t1555);
+    let t1597 = (-T::lit(0.0825)) * (t2 * t77 - t1 * t75)
+        + T::lit(0.384) * (t3 * t77 - t1 * t76)
+        + (T::lit(0.384) * t1571 + (-T::lit(0.0825)) * t1572 - t1576);
+    let t1598 = c_panda_joint5 * t1595 - s_panda_joint5 * t1597;
+    let t1599 = s_panda_joint5 * t1595 + c_panda_joint5 * t1597;
+    let t1600 = T::lit(0.038437) * t1589 + (-T::lit(0.041065)) * t3;
+    let t1601 = (-T::lit(0.011953)) * t3 + T::lit(0.038437) * t4;
+    let t1602 = T::lit(0.041065) * t4 + (-T::lit(0.011953)) * t1589;
+    let t1603 = p.m_panda_link5
+        * (t1598 + (T::lit(0.038437) * t1591 + T::lit(0.041065) * t1572)
+            - (t134 * t1589 + t112 * t1602 + (t3 * t133 + t113 * t1601)));
+    let t1604 = p.m_panda_link5
+        * (t3 * t130 + t113 * t1600 - (t4 * t134 + t111 * t1602)
+            + (T::lit(0.011953) * t1572 + T::lit(0.038437) * t1590 - t1599));
+    let t1605 = p.m_panda_link5
+        * (t4 * t133 + t111 * t1601 + (t130 * t1589 + t112 * t1600)
+            + (t1596 + (T::lit(0.041065) * t1590 + (-T::lit(0.011953)) * t1591)));
+    let t1606 = t3 * p.ixz_panda_link5
+        + (t4 * p.ixx_panda_link5 - p.ixy_panda_link5 * t1589);
+    let t1607 = t3 * p.iyz_panda_link5
+        + (t4 * p.ixy_panda_link5 - p.iyy_panda_link5 * t1589);
+    let t1608 = t3 * p.izz_panda_link5
+        + (t4 * p.ixz_panda_link5 - p.iyz_panda_link5 * t1589);
+    let t1609 = c_panda_joint6 * t1590 - s_panda_joint6 * t1572 + t6 * dpanda_joint6;
+    let t1610 = s_panda_joint6 * t1590 + c_panda_joint6 * t1572 + t5 * dpanda_joint6;
+    let t1611 = c_panda_joint6 * t1598 + s_panda_joint6 * t1596;
+    let t1612 = c_panda_joint6 * t1596 - s_panda_joint6 * t1598;
+    let t1613 = T::lit(0.010517) * t1610;
+    let t1614 = (-T::lit(0.010517)) * t6;
+    let t1615 = t1614 + T::lit(0.014117) * t1589;
+    let t1616 = T::lit(0.060149) * t1589 + T::lit(0.010517) * t5;
+    let t1617 = (-T::lit(0.014117)) * t5 + (-T::lit(0.060149)) * t6;
+    let t1618 = p.m_panda_link6
+        * (t6 * t165 + t152 * t1617 - (t164 * t1589 + t153 * t1616)
+            + (t1611 + (t1613 + T::lit(0.014117) * t1591)));
+    let t1619 = p.m_panda_link6
+        * (t161 * t1589 + t153 * t1615 - (t5 * t165 + t151 * t1617)
+            + (t1612 + (T::lit(0.060149) * t1591 + T::lit(0.010517) * t1609)));
+    let t1620 = p.m_panda_link6
+        * (t5 * t164 + t151 * t1616 - (t6 * t161 + t152 * t1615)
+            + (t1599 + ((-T::lit(0.014117)) * t1609 + T::lit(0.060149) * t1610)));
+    let t1621 = p.ixz_panda_link6 * t1589
+        + (t5 * p.ixx_panda_link6 + t6 * p.ixy_panda_link6);
+    let t1622 = p.iyz_panda_link6 * t1589
+        + (t5 * p.ixy_panda_link6 + t6 * p.iyy_panda_link6);
+    let t1623 = p.izz_panda_link6 * t1589
+        + (t5 * p.ixz_panda_link6 + t6 * p.iyz_panda_link6);
+    let t1624 = t5 * c_panda_joint7 + s_panda_joint7 * t1589;
+    let t1625 = c_panda_joint7 * t1589 - t5 * s_panda_joint7;
+    let t1626 = c_panda_joint7 * t1609 + s_panda_joint7 * t1591 + dpanda_joint7 * t1625;
+    let t1627 = c_panda_joint7 * t1591 - s_panda_joint7 * t1609 - dpanda_joint7 * t1624;
+    let t1628 = t6 * t152;
+    let t1629 = t153 * t1589;
+    let t1630 = t1611
+        + ((-T::lit(0.088)) * (t1628 + t1628) + (-T::lit(0.088)) * (t1629 + t1629));
+    let t1631 = T::lit(0.088) * (t5 * t152 + t6 * t151)
+        + (t1612 + T::lit(0.088) * t1591);
+    let t1632 = T::lit(0.088) * (t5 * t153 + t151 * t1589)
+        + (t1599 + T::lit(0.088) * t1610);
+    let t1633 = c_panda_joint7 * t1630 + s_panda_joint7 * t1632;
+    let t1634 = c_panda_joint7 * t1632 - s_panda_joint7 * t1630;
+    let t1635 = T::lit(0.061597) * t1625 + (-T::lit(0.004252)) * t6;
+    let t1636 = t1614 + (-T::lit(0.061597)) * t1624;
+    let t1637 = (-T::lit(0.004252)) * t1624 + (-T::lit(0.010517)) * t1625;
+    let t1638 = p.m_panda_link7
+        * (t202 * t1625 + t183 * t1637 - (t184 * t1636 - t6 * t201)
+            + (t1633 + (T::lit(0.061597) * t1627 + T::lit(0.004252) * t1610)));
+    let t1639 = p.m_panda_link7
+        * (t184 * t1635 - t6 * t198 - (t202 * t1624 + t182 * t1637)
+            + (t1634 + (t1613 + (-T::lit(0.061597)) * t1626)));
+    let t1640 = p.m_panda_link7
+        * (t201 * t1624 + t182 * t1636 - (t198 * t1625 + t183 * t1635)
+            + ((-T::lit(0.004252)) * t1626 + (-T::lit(0.010517)) * t1627 - t1631));
+    let t1641 = p.ixx_panda_link7 * t1624 + p.ixy_panda_link7 * t1625
+        - t6 * p.ixz_panda_link7;
+    let t1642 = p.ixy_panda_link7 * t1624 + p.iyy_panda_link7 * t1625
+        - t6 * p.iyz_panda_link7;
+    let t1643 = p.ixz_panda_link7 * t1624 + p.iyz_panda_link7 * t1625
+        - t6 * p.izz_panda_link7;
+    let t1644 = c_6 * t1624 + s_6 * t1625;
+    let t1645 = c_6 * t1625 - s_6 * t1624;
+    let t1646 = c_6 * t1626 + s_6 * t1627;
+    let t1647 = c_6 * t1627 - s_6 * t1626;
+    let t1648 = t182 * t1624;
+    let t1649 = t183 * t1625;
+    let t1650 = T::lit(0.107) * (t184 * t1624 - t6 * t182)
+        + (t1633 + T::lit(0.107) * t1627);
+    let t1651 = T::lit(0.107) * (t184 * t1625 - t6 * t183)
+        + (t1634 + (-T::lit(0.107)) * t1626);
+    let t1652 = (-T::lit(0.107)) * (t1648 + t1648) + (-T::lit(0.107)) * (t1649 + t1649)
+        - t1631;
+    let t1653 = c_6 * t1650 + s_6 * t1651;
+    let t1654 = c_6 * t1651 - s_6 * t1650;
+    let t1655 = t184 * t1644 - t6 * t219;
+    let t1656 = t219 * t1644;
+    let t1657 = t1656 + t1656;
+    let t1658 = t220 * t1645;
+    let t1659 = p.m_panda_hand * (T::lit(0.04) * t1655 + (t1653 + T::lit(0.04) * t1647));
+    let t1660 = p.m_panda_hand
+        * (T::lit(0.04) * (t184 * t1645 - t6 * t220)
+            + (t1654 + (-T::lit(0.04)) * t1646));
+    let t1661 = p.ixx_panda_hand * t1644 + p.ixy_panda_hand * t1645
+        - t6 * p.ixz_panda_hand;
+    let t1662 = p.ixy_panda_hand * t1644 + p.iyy_panda_hand * t1645
+        - t6 * p.iyz_panda_hand;
+    let t1663 = p.ixz_panda_hand * t1644 + p.iyz_panda_hand * t1645
+        - t6 * p.izz_panda_hand;
+    let t1664 = T::lit(0.0584) * t1647;
+    let t1665 = T::lit(0.0584) * t1645;
+    let t1666 = t1665 + t6 * panda_finger_joint1;
+    let t1667 = panda_finger_joint1 * t1644;
+    let t1668 = T::lit(0.0584) * t1655;
+    let t1669 = (-T::lit(0.0584)) * t1657;
+    let t1670 = t1654 + (-T::lit(0.0584)) * t1646;
+    let t1671 = T::lit(0.025) * t1647;
+    let t1672 = (-T::lit(0.025)) * t1646;
+    let t1673 = T::lit(0.025) * t1645;
+    let t1674 = t1673 + T::lit(0.01) * t6;
+    let t1675 = t220 * t1644 + t219 * t1645;
+    let t1676 = T::lit(0.025) * t1655;
+    let t1677 = (-T::lit(0.025)) * t1657;
+    let t1678 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1675 + t1676
+            + (t256 * t1645 + t220 * t1667 + t1668
+                + (t1653 + (t1664 - panda_finger_joint1 * t1610))
+                + T::lit(2.0) * (t6 * dpanda_finger_joint1)
+                + (t1671 + (-T::lit(0.01)) * t1610)));
+    let t1679 = p.m_panda_leftfinger
+        * (t184 * t1674 - t6 * t268 + (-T::lit(0.01)) * t1657
+            + (t184 * t1666 - t6 * t255 - (t256 * t1644 + t219 * t1667) + t1670
+                + t1672));
+    let t1680 = p.m_panda_leftfinger
+        * (t1677 - (t268 * t1645 + t220 * t1674)
+            + (t1669 - (t255 * t1645 + t220 * t1666)
+                + (t1652 + panda_finger_joint1 * t1646)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1644) + T::lit(0.01) * t1646));
+    let t1681 = p.ixx_panda_leftfinger * t1644 + p.ixy_panda_leftfinger * t1645
+        - t6 * p.ixz_panda_leftfinger;
+    let t1682 = p.ixy_panda_leftfinger * t1644 + p.iyy_panda_leftfinger * t1645
+        - t6 * p.iyz_panda_leftfinger;
+    let t1683 = p.ixz_panda_leftfinger * t1644 + p.iyz_panda_leftfinger * t1645
+        - t6 * p.izz_panda_leftfinger;
+    let t1684 = t1665 - t6 * panda_finger_joint2;
+    let t1685 = panda_finger_joint2 * t1644;
+    let t1686 = t1673 + (-T::lit(0.01)) * t6;
+    let t1687 = p.m_panda_rightfinger
+        * (t1676 + (-T::lit(0.01)) * t1675
+            + (t1668 - (t291 * t1645 + t220 * t1685)
+                + (t1653 + (t1664 + panda_finger_joint2 * t1610))
+                + (-T::lit(2.0)) * (t6 * dpanda_finger_joint2)
+                + (t1671 + T::lit(0.01) * t1610)));
+    let t1688 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1657 + (t184 * t1686 - t6 * t294)
+            + (t1672
+                + (t1670 + (t184 * t1684 - t6 * t290 + (t291 * t1644 + t219 * t1685)))));
+    let t1689 = p.m_panda_rightfinger
+        * (t1677 - (t294 * t1645 + t220 * t1686)
+            + (t1669 - (t290 * t1645 + t220 * t1684)
+                + (t1652 - panda_finger_joint2 * t1646)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1644)
+                + (-T::lit(0.01)) * t1646));
+    let t1690 = p.ixx_panda_rightfinger * t1644 + p.ixy_panda_rightfinger * t1645
+        - t6 * p.ixz_panda_rightfinger;
+    let t1691 = p.ixy_panda_rightfinger * t1644 + p.iyy_panda_rightfinger * t1645
+        - t6 * p.iyz_panda_rightfinger;
+    let t1692 = p.ixz_panda_rightfinger * t1644 + p.iyz_panda_rightfinger * t1645
+        - t6 * p.izz_panda_rightfinger;
+    let t1693 = t1678 + (t1659 + t1687);
+    let t1694 = t1679 + (t1660 + t1688);
+    let t1695 = (-T::lit(0.04)) * t1660
+        + (p.ixz_panda_hand * t1610
+            + (p.ixx_panda_hand * t1646 + p.ixy_panda_hand * t1647)
+            + (t246 * t1645 + t220 * t1663 - (t184 * t1662 - t6 * t245)))
+        + ((-T::lit(0.01)) * t1689 + (-T::lit(0.025)) * t1688
+            + (p.ixz_panda_rightfinger * t1610
+                + (p.ixx_panda_rightfinger * t1646 + p.ixy_panda_rightfinger * t1647)
+                + (t304 * t1645 + t220 * t1692 - (t184 * t1691 - t6 * t303)))
+            + ((-T::lit(0.0584)) * t1688 - panda_finger_joint2 * t1689))
+        + (T::lit(0.01) * t1680 + (-T::lit(0.025)) * t1679
+            + (p.ixz_panda_leftfinger * t1610
+                + (p.ixx_panda_leftfinger * t1646 + p.ixy_panda_leftfinger * t1647)
+                + (t284 * t1645 + t220 * t1683 - (t184 * t1682 - t6 * t283)))
+            + (panda_finger_joint1 * t1680 + (-T::lit(0.0584)) * t1679));
+    let t1696 = T::lit(0.04) * t1659
+        + (p.iyz_panda_hand * t1610
+            + (p.ixy_panda_hand * t1646 + p.iyy_panda_hand * t1647)
+            + (t184 * t1661 - t6 * t242 - (t246 * t1644 + t219 * t1663)))
+        + (T::lit(0.025) * t1687
+            + (p.iyz_panda_rightfinger * t1610
+                + (p.ixy_panda_rightfinger * t1646 + p.iyy_panda_rightfinger * t1647)
+                + (t184 * t1690 - t6 * t300 - (t304 * t1644 + t219 * t1692)))
+            + T::lit(0.0584) * t1687)
+        + (T::lit(0.025) * t1678
+            + (p.iyz_panda_leftfinger * t1610
+                + (p.ixy_panda_leftfinger * t1646 + p.iyy_panda_leftfinger * t1647)
+                + (t184 * t1681 - t6 * t280 - (t284 * t1644 + t219 * t1683)))
+            + T::lit(0.0584) * t1678);
+    let t1697 = c_6 * t1693 - s_6 * t1694;
+    let t1698 = s_6 * t1693 + c_6 * t1694;
+    let t1699 = t1638 + t1697;
+    let t1700 = t1639 + t1698;
+    let t1701 = t1640
+        + (t1680
+            + (p.m_panda_hand
+                * (t1652 + ((-T::lit(0.04)) * t1657 + (-T::lit(0.04)) * (t1658 + t1658)))
+                + t1689));
+    let t1702 = (-T::lit(0.004252)) * t1640 + (-T::lit(0.061597)) * t1639
+        + (p.ixz_panda_link7 * t1610
+            + (p.ixx_panda_link7 * t1626 + p.ixy_panda_link7 * t1627)
+            + (t214 * t1625 + t183 * t1643 - (t184 * t1642 - t6 * t213)))
+        + (c_6 * t1695 - s_6 * t1696 + (-T::lit(0.107)) * t1698);
+    let t1703 = T::lit(0.061597) * t1638 + (-T::lit(0.010517)) * t1640
+        + (p.iyz_panda_link7 * t1610
+            + (p.ixy_panda_link7 * t1626 + p.iyy_panda_link7 * t1627)
+            + (t184 * t1641 - t6 * t210 - (t214 * t1624 + t182 * t1643)))
+        + (s_6 * t1695 + c_6 * t1696 + T::lit(0.107) * t1697);
+    let t1704 = T::lit(0.010517) * t1639 + T::lit(0.004252) * t1638
+        + (p.izz_panda_link7 * t1610
+            + (p.ixz_panda_link7 * t1626 + p.iyz_panda_link7 * t1627)
+            + (t213 * t1624 + t182 * t1642 - (t210 * t1625 + t183 * t1641)))
+        + (p.izz_panda_hand * t1610
+            + (p.ixz_panda_hand * t1646 + p.iyz_panda_hand * t1647)
+            + (t245 * t1644 + t219 * t1662 - (t242 * t1645 + t220 * t1661))
+            + (T::lit(0.01) * t1687
+                + (p.izz_panda_rightfinger * t1610
+                    + (p.ixz_panda_rightfinger * t1646 + p.iyz_panda_rightfinger * t1647)
+                    + (t303 * t1644 + t219 * t1691 - (t300 * t1645 + t220 * t1690)))
+                + panda_finger_joint2 * t1687)
+            + ((-T::lit(0.01)) * t1678
+                + (p.izz_panda_leftfinger * t1610
+                    + (p.ixz_panda_leftfinger * t1646 + p.iyz_panda_leftfinger * t1647)
+                    + (t283 * t1644 + t219 * t1682 - (t280 * t1645 + t220 * t1681)))
+                - panda_finger_joint1 * t1678));
+    let t1705 = s_panda_joint7 * t1699 + c_panda_joint7 * t1700;
+    let t1706 = t1618 + (c_panda_joint7 * t1699 - s_panda_joint7 * t1700);
+    let t1707 = t1619 - t1701;
+    let t1708 = (-T::lit(0.014117)) * t1620 + T::lit(0.010517) * t1619
+        + (p.ixz_panda_link6 * t1591
+            + (p.ixx_panda_link6 * t1609 - p.ixy_panda_link6 * t1610)
+            + (t6 * t177 + t152 * t1623 - (t176 * t1589 + t153 * t1622)))
+        + (c_panda_joint7 * t1702 - s_panda_joint7 * t1703);
+    let t1709 = (-T::lit(0.010517)) * t1618 + (-T::lit(0.060149)) * t1620
+        + (p.iyz_panda_link6 * t1591
+            + (p.ixy_panda_link6 * t1609 - p.iyy_panda_link6 * t1610)
+            + (t173 * t1589 + t153 * t1621 - (t5 * t177 + t151 * t1623)))
+        + ((-T::lit(0.088)) * t1705 - t1704);
+    let t1710 = T::lit(0.060149) * t1619 + T::lit(0.014117) * t1618
+        + (p.izz_panda_link6 * t1591
+            + (p.ixz_panda_link6 * t1609 - p.iyz_panda_link6 * t1610)
+            + (t5 * t176 + t151 * t1622 - (t6 * t173 + t152 * t1621)))
+        + (s_panda_joint7 * t1702 + c_panda_joint7 * t1703 + (-T::lit(0.088)) * t1701);
+    let t1711 = t1603 + (c_panda_joint6 * t1706 - s_panda_joint6 * t1707);
+    let t1712 = t1604 - (t1620 + t1705);
+    let t1713 = t1605 + (s_panda_joint6 * t1706 + c_panda_joint6 * t1707);
+    let t1714 = T::lit(0.041065) * t1605 + T::lit(0.038437) * t1604
+        + (p.ixx_panda_link5 * t1590 - p.ixy_panda_link5 * t1591
+            - p.ixz_panda_link5 * t1572
+            - (t146 * t1589 + t112 * t1608 + (t3 * t145 + t113 * t1607)))
+        + (c_panda_joint6 * t1708 - s_panda_joint6 * t1709);
+    let t1715 = (-T::lit(0.038437)) * t1603 + T::lit(0.011953) * t1605
+        + (p.ixy_panda_link5 * t1590 - p.iyy_panda_link5 * t1591
+            - p.iyz_panda_link5 * t1572
+            + (t3 * t142 + t113 * t1606 - (t4 * t146 + t111 * t1608))) - t1710;
+    let t1716 = (-T::lit(0.011953)) * t1604 + (-T::lit(0.041065)) * t1603
+        + (p.ixz_panda_link5 * t1590 - p.iyz_panda_link5 * t1591
+            - p.izz_panda_link5 * t1572
+            + (t4 * t145 + t111 * t1607 + (t142 * t1589 + t112 * t1606)))
+        + (s_panda_joint6 * t1708 + c_panda_joint6 * t1709);
+    let t1717 = c_panda_joint5 * t1711 - s_panda_joint5 * t1712;
+    let t1718 = s_panda_joint5 * t1711 + c_panda_joint5 * t1712;
+    let t1719 = t1583 + t1717;
+    let t1720 = t1584 + t1713;
+    let t1721 = t1585 - t1718;
+    let t1722 = T::lit(0.104419) * t1585 + (-T::lit(0.027454)) * t1584
+        + (p.ixx_panda_link4 * t1571 - p.ixy_panda_link4 * t1572
+            - p.ixz_panda_link4 * t1555
+            + (t3 * t106 + t76 * t1588 - (t77 * t1587 - t1 * t105)))
+        + (c_panda_joint5 * t1714 - s_panda_joint5 * t1715 + (-T::lit(0.384)) * t1718);
+    let t1723 = T::lit(0.027454) * t1583 + T::lit(0.05317) * t1585
+        + (p.ixy_panda_link4 * t1571 - p.iyy_panda_link4 * t1572
+            - p.iyz_panda_link4 * t1555
+            + (t77 * t1586 - t1 * t102 - (t2 * t106 + t75 * t1588)))
+        + (t1716 + (-T::lit(0.0825)) * t1718);
+    let t1724 = (-T::lit(0.05317)) * t1584 + (-T::lit(0.104419)) * t1583
+        + (p.ixz_panda_link4 * t1571 - p.iyz_panda_link4 * t1572
+            - p.izz_panda_link4 * t1555
+            + (t2 * t105 + t75 * t1587 - (t3 * t102 + t76 * t1586)))
+        + ((-T::lit(0.0825)) * t1713 + (-T::lit(0.384)) * t1717
+            - (s_panda_joint5 * t1714 + c_panda_joint5 * t1715));
+    let t1725 = t1565 + (c_panda_joint4 * t1719 - s_panda_joint4 * t1720);
+    let t1726 = t1566 - t1721;
+    let t1727 = T::lit(0.039252) * t1567 + T::lit(0.066502) * t1566
+        + (p.ixx_panda_link3 * t1554 + p.ixy_panda_link3 * t1555 - t7 * p.ixz_panda_link3
+            + (t1 * t73 + t41 * t1570 - (c_panda_joint2 * t72 + t42 * t1569)))
+        + (c_panda_joint4 * t1722 - s_panda_joint4 * t1723);
+    let t1728 = (-T::lit(0.066502)) * t1565 + (-T::lit(0.027518)) * t1567
+        + (p.ixy_panda_link3 * t1554 + p.iyy_panda_link3 * t1555 - t7 * p.iyz_panda_link3
+            + (c_panda_joint2 * t69 + t42 * t1568 - (t40 * t1570 - t0 * t73)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t1719 + c_panda_joint4 * t1720)
+            - t1724);
+    let t1729 = T::lit(0.027518) * t1566 + (-T::lit(0.039252)) * t1565
+        + (p.ixz_panda_link3 * t1554 + p.iyz_panda_link3 * t1555 - t7 * p.izz_panda_link3
+            + (t40 * t1569 - t0 * t72 - (t1 * t69 + t41 * t1568)))
+        + (s_panda_joint4 * t1722 + c_panda_joint4 * t1723 + (-T::lit(0.0825)) * t1721);
+    let t1730 = p.m_panda_link2 * (t22 - (t21 + t23));
+    let t1731 = p.m_panda_link2 * (T::lit(0.003495) * t10 + (t19 + t20));
+    let t1732 = p.m_panda_link2 * (t607 + t607);
+    let t1733 = c_panda_joint3 * dpanda_joint3 - t619;
+    let t1734 = t620 - s_panda_joint3 * dpanda_joint3;
+    let t1735 = T::lit(0.316) * t10;
+    let t1736 = t1735 + t1735;
+    let t1737 = s_panda_joint3 * t1736;
+    let t1738 = c_panda_joint3 * t1736;
+    let t1739 = T::lit(0.039252) * s_panda_joint3 + (-T::lit(0.027518)) * c_panda_joint3;
+    let t1740 = s_panda_joint3 * t42;
+    let t1741 = c_panda_joint3 * t41;
+    let t1742 = (-T::lit(0.316)) * (dpanda_joint2 + dpanda_joint2);
+    let t1743 = p.m_panda_link3
+        * (c_panda_joint3 * t62 + t41 * t1739 + (-T::lit(0.066502)) * t1740
+            + (t1737 + (t628 + (-T::lit(0.066502)) * t1734)));
+    let t1744 = p.m_panda_link3
+        * ((-T::lit(0.066502)) * (c_panda_joint3 * t42)
+            - (s_panda_joint3 * t62 + t40 * t1739)
+            + (t1738 + (t630 + T::lit(0.066502) * t1733)));
+    let t1745 = p.m_panda_link3
+        * (s_panda_joint3 * t61 + T::lit(0.066502) * (s_panda_joint3 * t40)
+            - (c_panda_joint3 * t58 + (-T::lit(0.066502)) * t1741)
+            + (T::lit(0.039252) * t1733 + (-T::lit(0.027518)) * t1734 + t1742));
+    let t1746 = s_panda_joint3 * p.ixx_panda_link3 + c_panda_joint3 * p.ixy_panda_link3;
+    let t1747 = s_panda_joint3 * p.ixy_panda_link3 + c_panda_joint3 * p.iyy_panda_link3;
+    let t1748 = s_panda_joint3 * p.ixz_panda_link3 + c_panda_joint3 * p.iyz_panda_link3;
+    let t1749 = s_panda_joint3 * c_panda_joint4;
+    let t1750 = s_panda_joint3 * s_panda_joint4;
+    let t1751 = c_panda_joint4 * t1733 - t642 - dpanda_joint4 * t1750;
+    let t1752 = t644 + s_panda_joint4 * t1733 + dpanda_joint4 * t1749;
+    let t1753 = t1737 + (-T::lit(0.0825)) * (t1741 + t1741);
+    let t1754 = T::lit(0.0825) * (s_panda_joint3 * t41 + c_panda_joint3 * t40)
+        + (t1738 + (-T::lit(0.0825)) * t9);
+    let t1755 = T::lit(0.0825) * t1740 + (t1742 + (-T::lit(0.0825)) * t1734);
+    let t1756 = c_panda_joint4 * t1753 + s_panda_joint4 * t1755;
+    let t1757 = c_panda_joint4 * t1755 - s_panda_joint4 * t1753;
+    let t1758 = (-T::lit(0.027454)) * t1750 + T::lit(0.104419) * c_panda_joint3;
+    let t1759 = T::lit(0.05317) * c_panda_joint3 + (-T::lit(0.027454)) * t1749;
+    let t1760 = T::lit(0.104419) * t1749 + (-T::lit(0.05317)) * t1750;
+    let t1761 = p.m_panda_link4
+        * (t76 * t1760 - t94 * t1750 - (t77 * t1759 - c_panda_joint3 * t93)
+            + (t1756 + ((-T::lit(0.027454)) * t1752 + T::lit(0.104419) * t1734)));
+    let t1762 = p.m_panda_link4
+        * (t77 * t1758 - c_panda_joint3 * t90 - (t94 * t1749 + t75 * t1760)
+            + (t1757 + (T::lit(0.05317) * t1734 + (-T::lit(0.027454)) * t1751)));
+    let t1763 = p.m_panda_link4
+        * (t93 * t1749 + t75 * t1759 - (t76 * t1758 - t90 * t1750)
+            + (T::lit(0.104419) * t1751 + (-T::lit(0.05317)) * t1752 - t1754));
+    let t1764 = p.ixx_panda_link4 * t1749 - p.ixy_panda_link4 * t1750
+        - c_panda_joint3 * p.ixz_panda_link4;
+    let t1765 = p.ixy_panda_link4 * t1749 - p.iyy_panda_link4 * t1750
+        - c_panda_joint3 * p.iyz_panda_link4;
+    let t1766 = p.ixz_panda_link4 * t1749 - p.iyz_panda_link4 * t1750
+        - c_panda_joint3 * p.izz_panda_link4;
+    let t1767 = c_panda_joint5 * t1749 + c_panda_joint3 * s_panda_joint5;
+    let t1768 = s_panda_joint5 * t1749 - c_panda_joint3 * c_panda_joint5;
+    let t1769 = c_panda_joint5 * t1751 + s_panda_joint5 * t1734 - dpanda_joint5 * t1768;
+    let t1770 = s_panda_joint5 * t1751 - c_panda_joint5 * t1734 + dpanda_joint5 * t1767;
+    let t1771 = T::lit(0.384) * t1749 + (-T::lit(0.0825)) * t1750;
+    let t1772 = c_panda_joint3 * t77;
+    let t1773 = t1772 + t1772;
+    let t1774 = t76 * t1771 - t117 * t1750 + (-T::lit(0.0825)) * t1773
+        + (t1756 + T::lit(0.384) * t1734);
+    let t1775 = T::lit(0.384) * t1773 - (t117 * t1749 + t75 * t1771)
+        + (t1757 + T::lit(0.0825) * t1734);
+    let t1776 = (-T::lit(0.0825)) * (t77 * t1749 - c_panda_joint3 * t75)
+        + (-T::lit(0.384)) * (t77 * t1750 + c_panda_joint3 * t76)
+        + (T::lit(0.384) * t1751 + (-T::lit(0.0825)) * t1752 - t1754);
+    let t1777 = c_panda_joint5 * t1774 - s_panda_joint5 * t1776;
+    let t1778 = s_panda_joint5 * t1774 + c_panda_joint5 * t1776;
+    let t1779 = T::lit(0.038437) * t1768 + T::lit(0.041065) * t1750;
+    let t1780 = T::lit(0.011953) * t1750 + T::lit(0.038437) * t1767;
+    let t1781 = T::lit(0.041065) * t1767 + (-T::lit(0.011953)) * t1768;
+    let t1782 = p.m_panda_link5
+        * (t1777 + (T::lit(0.038437) * t1770 + T::lit(0.041065) * t1752)
+            - (t134 * t1768 + t112 * t1781 + (t113 * t1780 - t133 * t1750)));
+    let t1783 = p.m_panda_link5
+        * (t113 * t1779 - t130 * t1750 - (t134 * t1767 + t111 * t1781)
+            + (T::lit(0.011953) * t1752 + T::lit(0.038437) * t1769 - t1778));
+    let t1784 = p.m_panda_link5
+        * (t133 * t1767 + t111 * t1780 + (t130 * t1768 + t112 * t1779)
+            + (t1775 + (T::lit(0.041065) * t1769 + (-T::lit(0.011953)) * t1770)));
+    let t1785 = p.ixx_panda_link5 * t1767 - p.ixy_panda_link5 * t1768
+        - p.ixz_panda_link5 * t1750;
+    let t1786 = p.ixy_panda_link5 * t1767 - p.iyy_panda_link5 * t1768
+        - p.iyz_panda_link5 * t1750;
+    let t1787 = p.ixz_panda_link5 * t1767 - p.iyz_panda_link5 * t1768
+        - p.izz_panda_link5 * t1750;
+    let t1788 = c_panda_joint6 * t1767 - s_panda_joint6 * t1750;
+    let t1789 = s_panda_joint6 * t1767 + c_panda_joint6 * t1750;
+    let t1790 = c_panda_joint6 * t1769 - s_panda_joint6 * t1752 - dpanda_joint6 * t1789;
+    let t1791 = s_panda_joint6 * t1769 + c_panda_joint6 * t1752 + dpanda_joint6 * t1788;
+    let t1792 = c_panda_joint6 * t1777 + s_panda_joint6 * t1775;
+    let t1793 = c_panda_joint6 * t1775 - s_panda_joint6 * t1777;
+    let t1794 = T::lit(0.010517) * t1791;
+    let t1795 = T::lit(0.010517) * t1789;
+    let t1796 = t1795 + T::lit(0.014117) * t1768;
+    let t1797 = T::lit(0.060149) * t1768 + T::lit(0.010517) * t1788;
+    let t1798 = (-T::lit(0.014117)) * t1788 + T::lit(0.060149) * t1789;
+    let t1799 = p.m_panda_link6
+        * (t152 * t1798 - t165 * t1789 - (t164 * t1768 + t153 * t1797)
+            + (t1792 + (t1794 + T::lit(0.014117) * t1770)));
+    let t1800 = p.m_panda_link6
+        * (t161 * t1768 + t153 * t1796 - (t165 * t1788 + t151 * t1798)
+            + (t1793 + (T::lit(0.060149) * t1770 + T::lit(0.010517) * t1790)));
+    let t1801 = p.m_panda_link6
+        * (t164 * t1788 + t151 * t1797 - (t152 * t1796 - t161 * t1789)
+            + (t1778 + ((-T::lit(0.014117)) * t1790 + T::lit(0.060149) * t1791)));
+    let t1802 = p.ixz_panda_link6 * t1768
+        + (p.ixx_panda_link6 * t1788 - p.ixy_panda_link6 * t1789);
+    let t1803 = p.iyz_panda_link6 * t1768
+        + (p.ixy_panda_link6 * t1788 - p.iyy_panda_link6 * t1789);
+    let t1804 = p.izz_panda_link6 * t1768
+        + (p.ixz_panda_link6 * t1788 - p.iyz_panda_link6 * t1789);
+    let t1805 = c_panda_joint7 * t1788 + s_panda_joint7 * t1768;
+    let t1806 = c_panda_joint7 * t1768 - s_panda_joint7 * t1788;
+    let t1807 = c_panda_joint7 * t1790 + s_panda_joint7 * t1770 + dpanda_joint7 * t1806;
+    let t1808 = c_panda_joint7 * t1770 - s_panda_joint7 * t1790 - dpanda_joint7 * t1805;
+    let t1809 = t152 * t1789;
+    let t1810 = t153 * t1768;
+    let t1811 = t1792
+        + (T::lit(0.088) * (t1809 + t1809) + (-T::lit(0.088)) * (t1810 + t1810));
+    let t1812 = T::lit(0.088) * (t152 * t1788 - t151 * t1789)
+        + (t1793 + T::lit(0.088) * t1770);
+    let t1813 = T::lit(0.088) * (t153 * t1788 + t151 * t1768)
+        + (t1778 + T::lit(0.088) * t1791);
+    let t1814 = c_panda_joint7 * t1811 + s_panda_joint7 * t1813;
+    let t1815 = c_panda_joint7 * t1813 - s_panda_joint7 * t1811;
+    let t1816 = T::lit(0.061597) * t1806 + T::lit(0.004252) * t1789;
+    let t1817 = t1795 + (-T::lit(0.061597)) * t1805;
+    let t1818 = (-T::lit(0.004252)) * t1805 + (-T::lit(0.010517)) * t1806;
+    let t1819 = p.m_panda_link7
+        * (t202 * t1806 + t183 * t1818 - (t201 * t1789 + t184 * t1817)
+            + (t1814 + (T::lit(0.061597) * t1808 + T::lit(0.004252) * t1791)));
+    let t1820 = p.m_panda_link7
+        * (t198 * t1789 + t184 * t1816 - (t202 * t1805 + t182 * t1818)
+            + (t1815 + (t1794 + (-T::lit(0.061597)) * t1807)));
+    let t1821 = p.m_panda_link7
+        * (t201 * t1805 + t182 * t1817 - (t198 * t1806 + t183 * t1816)
+            + ((-T::lit(0.004252)) * t1807 + (-T::lit(0.010517)) * t1808 - t1812));
+    let t1822 = p.ixz_panda_link7 * t1789
+        + (p.ixx_panda_link7 * t1805 + p.ixy_panda_link7 * t1806);
+    let t1823 = p.iyz_panda_link7 * t1789
+        + (p.ixy_panda_link7 * t1805 + p.iyy_panda_link7 * t1806);
+    let t1824 = p.izz_panda_link7 * t1789
+        + (p.ixz_panda_link7 * t1805 + p.iyz_panda_link7 * t1806);
+    let t1825 = c_6 * t1805 + s_6 * t1806;
+    let t1826 = c_6 * t1806 - s_6 * t1805;
+    let t1827 = c_6 * t1807 + s_6 * t1808;
+    let t1828 = c_6 * t1808 - s_6 * t1807;
+    let t1829 = t182 * t1805;
+    let t1830 = t183 * t1806;
+    let t1831 = T::lit(0.107) * (t184 * t1805 + t182 * t1789)
+        + (t1814 + T::lit(0.107) * t1808);
+    let t1832 = T::lit(0.107) * (t184 * t1806 + t183 * t1789)
+        + (t1815 + (-T::lit(0.107)) * t1807);
+    let t1833 = (-T::lit(0.107)) * (t1829 + t1829) + (-T::lit(0.107)) * (t1830 + t1830)
+        - t1812;
+    let t1834 = c_6 * t1831 + s_6 * t1832;
+    let t1835 = c_6 * t1832 - s_6 * t1831;
+    let t1836 = t219 * t1789 + t184 * t1825;
+    let t1837 = t219 * t1825;
+    let t1838 = t1837 + t1837;
+    let t1839 = t220 * t1826;
+    let t1840 = p.m_panda_hand * (T::lit(0.04) * t1836 + (t1834 + T::lit(0.04) * t1828));
+    let t1841 = p.m_panda_hand
+        * (T::lit(0.04) * (t220 * t1789 + t184 * t1826)
+            + (t1835 + (-T::lit(0.04)) * t1827));
+    let t1842 = p.ixz_panda_hand * t1789
+        + (p.ixx_panda_hand * t1825 + p.ixy_panda_hand * t1826);
+    let t1843 = p.iyz_panda_hand * t1789
+        + (p.ixy_panda_hand * t1825 + p.iyy_panda_hand * t1826);
+    let t1844 = p.izz_panda_hand * t1789
+        + (p.ixz_panda_hand * t1825 + p.iyz_panda_hand * t1826);
+    let t1845 = T::lit(0.0584) * t1828;
+    let t1846 = T::lit(0.0584) * t1826;
+    let t1847 = t1846 - panda_finger_joint1 * t1789;
+    let t1848 = panda_finger_joint1 * t1825;
+    let t1849 = T::lit(0.0584) * t1836;
+    let t1850 = (-T::lit(0.0584)) * t1838;
+    let t1851 = t1835 + (-T::lit(0.0584)) * t1827;
+    let t1852 = T::lit(0.025) * t1828;
+    let t1853 = (-T::lit(0.025)) * t1827;
+    let t1854 = T::lit(0.025) * t1826;
+    let t1855 = t1854 + (-T::lit(0.01)) * t1789;
+    let t1856 = t220 * t1825 + t219 * t1826;
+    let t1857 = T::lit(0.025) * t1836;
+    let t1858 = (-T::lit(0.025)) * t1838;
+    let t1859 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t1856 + t1857
+            + (t256 * t1826 + t220 * t1848 + t1849
+                + (t1834 + (t1845 - panda_finger_joint1 * t1791))
+                + (-T::lit(2.0)) * (dpanda_finger_joint1 * t1789)
+                + (t1852 + (-T::lit(0.01)) * t1791)));
+    let t1860 = p.m_panda_leftfinger
+        * (t268 * t1789 + t184 * t1855 + (-T::lit(0.01)) * t1838
+            + (t255 * t1789 + t184 * t1847 - (t256 * t1825 + t219 * t1848) + t1851
+                + t1853));
+    let t1861 = p.m_panda_leftfinger
+        * (t1858 - (t268 * t1826 + t220 * t1855)
+            + (t1850 - (t255 * t1826 + t220 * t1847)
+                + (t1833 + panda_finger_joint1 * t1827)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1825) + T::lit(0.01) * t1827));
+    let t1862 = p.ixz_panda_leftfinger * t1789
+        + (p.ixx_panda_leftfinger * t1825 + p.ixy_panda_leftfinger * t1826);
+    let t1863 = p.iyz_panda_leftfinger * t1789
+        + (p.ixy_panda_leftfinger * t1825 + p.iyy_panda_leftfinger * t1826);
+    let t1864 = p.izz_panda_leftfinger * t1789
+        + (p.ixz_panda_leftfinger * t1825 + p.iyz_panda_leftfinger * t1826);
+    let t1865 = t1846 + panda_finger_joint2 * t1789;
+    let t1866 = panda_finger_joint2 * t1825;
+    let t1867 = t1854 + T::lit(0.01) * t1789;
+    let t1868 = p.m_panda_rightfinger
+        * (t1857 + (-T::lit(0.01)) * t1856
+            + (t1849 - (t291 * t1826 + t220 * t1866)
+                + (t1834 + (t1845 + panda_finger_joint2 * t1791))
+                + T::lit(2.0) * (dpanda_finger_joint2 * t1789)
+                + (t1852 + T::lit(0.01) * t1791)));
+    let t1869 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t1838 + (t294 * t1789 + t184 * t1867)
+            + (t1853
+                + (t1851
+                    + (t290 * t1789 + t184 * t1865 + (t291 * t1825 + t219 * t1866)))));
+    let t1870 = p.m_panda_rightfinger
+        * (t1858 - (t294 * t1826 + t220 * t1867)
+            + (t1850 - (t290 * t1826 + t220 * t1865)
+                + (t1833 - panda_finger_joint2 * t1827)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1825)
+                + (-T::lit(0.01)) * t1827));
+    let t1871 = p.ixz_panda_rightfinger * t1789
+        + (p.ixx_panda_rightfinger * t1825 + p.ixy_panda_rightfinger * t1826);
+    let t1872 = p.iyz_panda_rightfinger * t1789
+        + (p.ixy_panda_rightfinger * t1825 + p.iyy_panda_rightfinger * t1826);
+    let t1873 = p.izz_panda_rightfinger * t1789
+        + (p.ixz_panda_rightfinger * t1825 + p.iyz_panda_rightfinger * t1826);
+    let t1874 = t1859 + (t1840 + t1868);
+    let t1875 = t1860 + (t1841 + t1869);
+    let t1876 = (-T::lit(0.04)) * t1841
+        + (p.ixz_panda_hand * t1791
+            + (p.ixx_panda_hand * t1827 + p.ixy_panda_hand * t1828)
+            + (t246 * t1826 + t220 * t1844 - (t245 * t1789 + t184 * t1843)))
+        + ((-T::lit(0.01)) * t1870 + (-T::lit(0.025)) * t1869
+            + (p.ixz_panda_rightfinger * t1791
+                + (p.ixx_panda_rightfinger * t1827 + p.ixy_panda_rightfinger * t1828)
+                + (t304 * t1826 + t220 * t1873 - (t303 * t1789 + t184 * t1872)))
+            + ((-T::lit(0.0584)) * t1869 - panda_finger_joint2 * t1870))
+        + (T::lit(0.01) * t1861 + (-T::lit(0.025)) * t1860
+            + (p.ixz_panda_leftfinger * t1791
+                + (p.ixx_panda_leftfinger * t1827 + p.ixy_panda_leftfinger * t1828)
+                + (t284 * t1826 + t220 * t1864 - (t283 * t1789 + t184 * t1863)))
+            + (panda_finger_joint1 * t1861 + (-T::lit(0.0584)) * t1860));
+    let t1877 = T::lit(0.04) * t1840
+        + (p.iyz_panda_hand * t1791
+            + (p.ixy_panda_hand * t1827 + p.iyy_panda_hand * t1828)
+            + (t242 * t1789 + t184 * t1842 - (t246 * t1825 + t219 * t1844)))
+        + (T::lit(0.025) * t1868
+            + (p.iyz_panda_rightfinger * t1791
+                + (p.ixy_panda_rightfinger * t1827 + p.iyy_panda_rightfinger * t1828)
+                + (t300 * t1789 + t184 * t1871 - (t304 * t1825 + t219 * t1873)))
+            + T::lit(0.0584) * t1868)
+        + (T::lit(0.025) * t1859
+            + (p.iyz_panda_leftfinger * t1791
+                + (p.ixy_panda_leftfinger * t1827 + p.iyy_panda_leftfinger * t1828)
+                + (t280 * t1789 + t184 * t1862 - (t284 * t1825 + t219 * t1864)))
+            + T::lit(0.0584) * t1859);
+    let t1878 = c_6 * t1874 - s_6 * t1875;
+    let t1879 = s_6 * t1874 + c_6 * t1875;
+    let t1880 = t1819 + t1878;
+    let t1881 = t1820 + t1879;
+    let t1882 = t1821
+        + (t1861
+            + (p.m_panda_hand
+                * (t1833 + ((-T::lit(0.04)) * t1838 + (-T::lit(0.04)) * (t1839 + t1839)))
+                + t1870));
+    let t1883 = (-T::lit(0.004252)) * t1821 + (-T::lit(0.061597)) * t1820
+        + (p.ixz_panda_link7 * t1791
+            + (p.ixx_panda_link7 * t1807 + p.ixy_panda_link7 * t1808)
+            + (t214 * t1806 + t183 * t1824 - (t213 * t1789 + t184 * t1823)))
+        + (c_6 * t1876 - s_6 * t1877 + (-T::lit(0.107)) * t1879);
+    let t1884 = T::lit(0.061597) * t1819 + (-T::lit(0.010517)) * t1821
+        + (p.iyz_panda_link7 * t1791
+            + (p.ixy_panda_link7 * t1807 + p.iyy_panda_link7 * t1808)
+            + (t210 * t1789 + t184 * t1822 - (t214 * t1805 + t182 * t1824)))
+        + (s_6 * t1876 + c_6 * t1877 + T::lit(0.107) * t1878);
+    let t1885 = T::lit(0.010517) * t1820 + T::lit(0.004252) * t1819
+        + (p.izz_panda_link7 * t1791
+            + (p.ixz_panda_link7 * t1807 + p.iyz_panda_link7 * t1808)
+            + (t213 * t1805 + t182 * t1823 - (t210 * t1806 + t183 * t1822)))
+        + (p.izz_panda_hand * t1791
+            + (p.ixz_panda_hand * t1827 + p.iyz_panda_hand * t1828)
+            + (t245 * t1825 + t219 * t1843 - (t242 * t1826 + t220 * t1842))
+            + (T::lit(0.01) * t1868
+                + (p.izz_panda_rightfinger * t1791
+                    + (p.ixz_panda_rightfinger * t1827 + p.iyz_panda_rightfinger * t1828)
+                    + (t303 * t1825 + t219 * t1872 - (t300 * t1826 + t220 * t1871)))
+                + panda_finger_joint2 * t1868)
+            + ((-T::lit(0.01)) * t1859
+                + (p.izz_panda_leftfinger * t1791
+                    + (p.ixz_panda_leftfinger * t1827 + p.iyz_panda_leftfinger * t1828)
+                    + (t283 * t1825 + t219 * t1863 - (t280 * t1826 + t220 * t1862)))
+                - panda_finger_joint1 * t1859));
+    let t1886 = s_panda_joint7 * t1880 + c_panda_joint7 * t1881;
+    let t1887 = t1799 + (c_panda_joint7 * t1880 - s_panda_joint7 * t1881);
+    let t1888 = t1800 - t1882;
+    let t1889 = (-T::lit(0.014117)) * t1801 + T::lit(0.010517) * t1800
+        + (p.ixz_panda_link6 * t1770
+            + (p.ixx_panda_link6 * t1790 - p.ixy_panda_link6 * t1791)
+            + (t152 * t1804 - t177 * t1789 - (t176 * t1768 + t153 * t1803)))
+        + (c_panda_joint7 * t1883 - s_panda_joint7 * t1884);
+    let t1890 = (-T::lit(0.010517)) * t1799 + (-T::lit(0.060149)) * t1801
+        + (p.iyz_panda_link6 * t1770
+            + (p.ixy_panda_link6 * t1790 - p.iyy_panda_link6 * t1791)
+            + (t173 * t1768 + t153 * t1802 - (t177 * t1788 + t151 * t1804)))
+        + ((-T::lit(0.088)) * t1886 - t1885);
+    let t1891 = T::lit(0.060149) * t1800 + T::lit(0.014117) * t1799
+        + (p.izz_panda_link6 * t1770
+            + (p.ixz_panda_link6 * t1790 - p.iyz_panda_link6 * t1791)
+            + (t176 * t1788 + t151 * t1803 - (t152 * t1802 - t173 * t1789)))
+        + (s_panda_joint7 * t1883 + c_panda_joint7 * t1884 + (-T::lit(0.088)) * t1882);
+    let t1892 = t1782 + (c_panda_joint6 * t1887 - s_panda_joint6 * t1888);
+    let t1893 = t1783 - (t1801 + t1886);
+    let t1894 = t1784 + (s_panda_joint6 * t1887 + c_panda_joint6 * t1888);
+    let t1895 = T::lit(0.041065) * t1784 + T::lit(0.038437) * t1783
+        + (p.ixx_panda_link5 * t1769 - p.ixy_panda_link5 * t1770
+            - p.ixz_panda_link5 * t1752
+            - (t146 * t1768 + t112 * t1787 + (t113 * t1786 - t145 * t1750)))
+        + (c_panda_joint6 * t1889 - s_panda_joint6 * t1890);
+    let t1896 = (-T::lit(0.038437)) * t1782 + T::lit(0.011953) * t1784
+        + (p.ixy_panda_link5 * t1769 - p.iyy_panda_link5 * t1770
+            - p.iyz_panda_link5 * t1752
+            + (t113 * t1785 - t142 * t1750 - (t146 * t1767 + t111 * t1787))) - t1891;
+    let t1897 = (-T::lit(0.011953)) * t1783 + (-T::lit(0.041065)) * t1782
+        + (p.ixz_panda_link5 * t1769 - p.iyz_panda_link5 * t1770
+            - p.izz_panda_link5 * t1752
+            + (t145 * t1767 + t111 * t1786 + (t142 * t1768 + t112 * t1785)))
+        + (s_panda_joint6 * t1889 + c_panda_joint6 * t1890);
+    let t1898 = c_panda_joint5 * t1892 - s_panda_joint5 * t1893;
+    let t1899 = s_panda_joint5 * t1892 + c_panda_joint5 * t1893;
+    let t1900 = t1761 + t1898;
+    let t1901 = t1762 + t1894;
+    let t1902 = t1763 - t1899;
+    let t1903 = T::lit(0.104419) * t1763 + (-T::lit(0.027454)) * t1762
+        + (p.ixx_panda_link4 * t1751 - p.ixy_panda_link4 * t1752
+            - p.ixz_panda_link4 * t1734
+            + (t76 * t1766 - t106 * t1750 - (t77 * t1765 - c_panda_joint3 * t105)))
+        + (c_panda_joint5 * t1895 - s_panda_joint5 * t1896 + (-T::lit(0.384)) * t1899);
+    let t1904 = T::lit(0.027454) * t1761 + T::lit(0.05317) * t1763
+        + (p.ixy_panda_link4 * t1751 - p.iyy_panda_link4 * t1752
+            - p.iyz_panda_link4 * t1734
+            + (t77 * t1764 - c_panda_joint3 * t102 - (t106 * t1749 + t75 * t1766)))
+        + (t1897 + (-T::lit(0.0825)) * t1899);
+    let t1905 = (-T::lit(0.05317)) * t1762 + (-T::lit(0.104419)) * t1761
+        + (p.ixz_panda_link4 * t1751 - p.iyz_panda_link4 * t1752
+            - p.izz_panda_link4 * t1734
+            + (t105 * t1749 + t75 * t1765 - (t76 * t1764 - t102 * t1750)))
+        + ((-T::lit(0.0825)) * t1894 + (-T::lit(0.384)) * t1898
+            - (s_panda_joint5 * t1895 + c_panda_joint5 * t1896));
+    let t1906 = t1743 + (c_panda_joint4 * t1900 - s_panda_joint4 * t1901);
+    let t1907 = t1744 - t1902;
+    let t1908 = T::lit(0.039252) * t1745 + T::lit(0.066502) * t1744
+        + (p.ixx_panda_link3 * t1733 + p.ixy_panda_link3 * t1734 - t636
+            + (c_panda_joint3 * t73 + t41 * t1748 - t42 * t1747))
+        + (c_panda_joint4 * t1903 - s_panda_joint4 * t1904);
+    let t1909 = (-T::lit(0.066502)) * t1743 + (-T::lit(0.027518)) * t1745
+        + (p.ixy_panda_link3 * t1733 + p.iyy_panda_link3 * t1734 - t638
+            + (t42 * t1746 - (s_panda_joint3 * t73 + t40 * t1748)))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t1900 + c_panda_joint4 * t1901)
+            - t1905);
+    let t1910 = T::lit(0.027518) * t1744 + (-T::lit(0.039252)) * t1743
+        + (p.ixz_panda_link3 * t1733 + p.iyz_panda_link3 * t1734 - t640
+            + (s_panda_joint3 * t72 + t40 * t1747
+                - (c_panda_joint3 * t69 + t41 * t1746)))
+        + (s_panda_joint4 * t1903 + c_panda_joint4 * t1904 + (-T::lit(0.0825)) * t1902);
+    let t1911 = t811 + T::lit(0.027518) * t40;
+    let t1912 = p.m_panda_link3 * (t60 - (t59 + t61));
+    let t1913 = p.m_panda_link3 * (T::lit(0.066502) * t41 + (t57 + t58));
+    let t1914 = p.m_panda_link3 * (t1911 + t1911);
+    let t1915 = p.iyz_panda_link3 * t40;
+    let t1916 = c_panda_joint4 * dpanda_joint4 + t823;
+    let t1917 = s_panda_joint4 * dpanda_joint4 + t824;
+    let t1918 = T::lit(0.0825) * t40;
+    let t1919 = t42 + t42;
+    let t1920 = t1918 + t1918;
+    let t1921 = (-T::lit(0.0825)) * (c_panda_joint4 * t1919) + s_panda_joint4 * t1920;
+    let t1922 = c_panda_joint4 * t1920 + T::lit(0.0825) * (s_panda_joint4 * t1919);
+    let t1923 = T::lit(0.104419) * s_panda_joint4 + T::lit(0.05317) * c_panda_joint4;
+    let t1924 = s_panda_joint4 * t77;
+    let t1925 = c_panda_joint4 * t77;
+    let t1926 = p.m_panda_link4
+        * (c_panda_joint4 * t94 + t76 * t1923 + T::lit(0.027454) * t1924
+            + (t1921 + ((-T::lit(0.027454)) * t1917 + (-T::lit(0.104419)) * t40)));
+    let t1927 = p.m_panda_link4
+        * (T::lit(0.027454) * t1925 - (s_panda_joint4 * t94 + t75 * t1923)
+            + (t1922 + ((-T::lit(0.05317)) * t40 + (-T::lit(0.027454)) * t1916)));
+    let t1928 = p.m_panda_link4
+        * (T::lit(0.104419) * t1916 + (-T::lit(0.05317)) * t1917
+            + (s_panda_joint4 * t93 + (-T::lit(0.027454)) * (s_panda_joint4 * t75)
+                - (c_panda_joint4 * t90 + T::lit(0.027454) * (c_panda_joint4 * t76))));
+    let t1929 = s_panda_joint4 * p.ixx_panda_link4 + c_panda_joint4 * p.ixy_panda_link4;
+    let t1930 = s_panda_joint4 * p.ixy_panda_link4 + c_panda_joint4 * p.iyy_panda_link4;
+    let t1931 = s_panda_joint4 * p.ixz_panda_link4 + c_panda_joint4 * p.iyz_panda_link4;
+    let t1932 = s_panda_joint4 * c_panda_joint5;
+    let t1933 = s_panda_joint4 * s_panda_joint5;
+    let t1934 = c_panda_joint5 * t1916 - s_panda_joint5 * t40 - dpanda_joint5 * t1933;
+    let t1935 = s_panda_joint5 * t1916 + c_panda_joint5 * t40 + dpanda_joint5 * t1932;
+    let t1936 = T::lit(0.384) * s_panda_joint4 + T::lit(0.0825) * c_panda_joint4;
+    let t1937 = c_panda_joint4 * t117 + t76 * t1936 + (t1921 + (-T::lit(0.384)) * t40);
+    let t1938 = t1922 + (-T::lit(0.0825)) * t40 - (s_panda_joint4 * t117 + t75 * t1936);
+    let t1939 = T::lit(0.384) * t1916 + (-T::lit(0.0825)) * t1917
+        + ((-T::lit(0.0825)) * t1924 + T::lit(0.384) * t1925);
+    let t1940 = c_panda_joint5 * t1937 - s_panda_joint5 * t1939;
+    let t1941 = s_panda_joint5 * t1937 + c_panda_joint5 * t1939;
+    let t1942 = T::lit(0.038437) * t1933 + (-T::lit(0.041065)) * c_panda_joint4;
+    let t1943 = (-T::lit(0.011953)) * c_panda_joint4 + T::lit(0.038437) * t1932;
+    let t1944 = T::lit(0.041065) * t1932 + (-T::lit(0.011953)) * t1933;
+    let t1945 = p.m_panda_link5
+        * (t1940 + (T::lit(0.038437) * t1935 + T::lit(0.041065) * t1917)
+            - (t134 * t1933 + t112 * t1944 + (c_panda_joint4 * t133 + t113 * t1943)));
+    let t1946 = p.m_panda_link5
+        * (c_panda_joint4 * t130 + t113 * t1942 - (t134 * t1932 + t111 * t1944)
+            + (T::lit(0.011953) * t1917 + T::lit(0.038437) * t1934 - t1941));
+    let t1947 = p.m_panda_link5
+        * (t133 * t1932 + t111 * t1943 + (t130 * t1933 + t112 * t1942)
+            + (t1938 + (T::lit(0.041065) * t1934 + (-T::lit(0.011953)) * t1935)));
+    let t1948 = c_panda_joint4 * p.ixz_panda_link5
+        + (p.ixx_panda_link5 * t1932 - p.ixy_panda_link5 * t1933);
+    let t1949 = c_panda_joint4 * p.iyz_panda_link5
+        + (p.ixy_panda_link5 * t1932 - p.iyy_panda_link5 * t1933);
+    let t1950 = c_panda_joint4 * p.izz_panda_link5
+        + (p.ixz_panda_link5 * t1932 - p.iyz_panda_link5 * t1933);
+    let t1951 = c_panda_joint6 * t1932 + c_panda_joint4 * s_panda_joint6;
+    let t1952 = c_panda_joint4 * c_panda_joint6 - s_panda_joint6 * t1932;
+    let t1953 = c_panda_joint6 * t1934 - s_panda_joint6 * t1917 + dpanda_joint6 * t1952;
+    let t1954 = s_panda_joint6 * t1934 + c_panda_joint6 * t1917 + dpanda_joint6 * t1951;
+    let t1955 = c_panda_joint6 * t1940 + s_panda_joint6 * t1938;
+    let t1956 = c_panda_joint6 * t1938 - s_panda_joint6 * t1940;
+    let t1957 = T::lit(0.010517) * t1954;
+    let t1958 = (-T::lit(0.010517)) * t1952;
+    let t1959 = t1958 + T::lit(0.014117) * t1933;
+    let t1960 = T::lit(0.060149) * t1933 + T::lit(0.010517) * t1951;
+    let t1961 = (-T::lit(0.014117)) * t1951 + (-T::lit(0.060149)) * t1952;
+    let t1962 = p.m_panda_link6
+        * (t165 * t1952 + t152 * t1961 - (t164 * t1933 + t153 * t1960)
+            + (t1955 + (t1957 + T::lit(0.014117) * t1935)));
+    let t1963 = p.m_panda_link6
+        * (t161 * t1933 + t153 * t1959 - (t165 * t1951 + t151 * t1961)
+            + (t1956 + (T::lit(0.060149) * t1935 + T::lit(0.010517) * t1953)));
+    let t1964 = p.m_panda_link6
+        * (t164 * t1951 + t151 * t1960 - (t161 * t1952 + t152 * t1959)
+            + (t1941 + ((-T::lit(0.014117)) * t1953 + T::lit(0.060149) * t1954)));
+    let t1965 = p.ixz_panda_link6 * t1933
+        + (p.ixx_panda_link6 * t1951 + p.ixy_panda_link6 * t1952);
+    let t1966 = p.iyz_panda_link6 * t1933
+        + (p.ixy_panda_link6 * t1951 + p.iyy_panda_link6 * t1952);
+    let t1967 = p.izz_panda_link6 * t1933
+        + (p.ixz_panda_link6 * t1951 + p.iyz_panda_link6 * t1952);
+    let t1968 = c_panda_joint7 * t1951 + s_panda_joint7 * t1933;
+    let t1969 = c_panda_joint7 * t1933 - s_panda_joint7 * t1951;
+    let t1970 = c_panda_joint7 * t1953 + s_panda_joint7 * t1935 + dpanda_joint7 * t1969;
+    let t1971 = c_panda_joint7 * t1935 - s_panda_joint7 * t1953 - dpanda_joint7 * t1968;
+    let t1972 = t152 * t1952;
+    let t1973 = t153 * t1933;
+    let t1974 = t1955
+        + ((-T::lit(0.088)) * (t1972 + t1972) + (-T::lit(0.088)) * (t1973 + t1973));
+    let t1975 = T::lit(0.088) * (t152 * t1951 + t151 * t1952)
+        + (t1956 + T::lit(0.088) * t1935);
+    let t1976 = T::lit(0.088) * (t153 * t1951 + t151 * t1933)
+        + (t1941 + T::lit(0.088) * t1954);
+    let t1977 = c_panda_joint7 * t1974 + s_panda_joint7 * t1976;
+    let t1978 = c_panda_joint7 * t1976 - s_panda_joint7 * t1974;
+    let t1979 = T::lit(0.061597) * t1969 + (-T::lit(0.004252)) * t1952;
+    let t1980 = t1958 + (-T::lit(0.061597)) * t1968;
+    let t1981 = (-T::lit(0.004252)) * t1968 + (-T::lit(0.010517)) * t1969;
+    let t1982 = p.m_panda_link7
+        * (t202 * t1969 + t183 * t1981 - (t184 * t1980 - t201 * t1952)
+            + (t1977 + (T::lit(0.061597) * t1971 + T::lit(0.004252) * t1954)));
+    let t1983 = p.m_panda_link7
+        * (t184 * t1979 - t198 * t1952 - (t202 * t1968 + t182 * t1981)
+            + (t1978 + (t1957 + (-T::lit(0.061597)) * t1970)));
+    let t1984 = p.m_panda_link7
+        * (t201 * t1968 + t182 * t1980 - (t198 * t1969 + t183 * t1979)
+            + ((-T::lit(0.004252)) * t1970 + (-T::lit(0.010517)) * t1971 - t1975));
+    let t1985 = p.ixx_panda_link7 * t1968 + p.ixy_panda_link7 * t1969
+        - p.ixz_panda_link7 * t1952;
+    let t1986 = p.ixy_panda_link7 * t1968 + p.iyy_panda_link7 * t1969
+        - p.iyz_panda_link7 * t1952;
+    let t1987 = p.ixz_panda_link7 * t1968 + p.iyz_panda_link7 * t1969
+        - p.izz_panda_link7 * t1952;
+    let t1988 = c_6 * t1968 + s_6 * t1969;
+    let t1989 = c_6 * t1969 - s_6 * t1968;
+    let t1990 = c_6 * t1970 + s_6 * t1971;
+    let t1991 = c_6 * t1971 - s_6 * t1970;
+    let t1992 = t182 * t1968;
+    let t1993 = t183 * t1969;
+    let t1994 = T::lit(0.107) * (t184 * t1968 - t182 * t1952)
+        + (t1977 + T::lit(0.107) * t1971);
+    let t1995 = T::lit(0.107) * (t184 * t1969 - t183 * t1952)
+        + (t1978 + (-T::lit(0.107)) * t1970);
+    let t1996 = (-T::lit(0.107)) * (t1992 + t1992) + (-T::lit(0.107)) * (t1993 + t1993)
+        - t1975;
+    let t1997 = c_6 * t1994 + s_6 * t1995;
+    let t1998 = c_6 * t1995 - s_6 * t1994;
+    let t1999 = t184 * t1988 - t219 * t1952;
+    let t2000 = t219 * t1988;
+    let t2001 = t2000 + t2000;
+    let t2002 = t220 * t1989;
+    let t2003 = p.m_panda_hand * (T::lit(0.04) * t1999 + (t1997 + T::lit(0.04) * t1991));
+    let t2004 = p.m_panda_hand
+        * (T::lit(0.04) * (t184 * t1989 - t220 * t1952)
+            + (t1998 + (-T::lit(0.04)) * t1990));
+    let t2005 = p.ixx_panda_hand * t1988 + p.ixy_panda_hand * t1989
+        - p.ixz_panda_hand * t1952;
+    let t2006 = p.ixy_panda_hand * t1988 + p.iyy_panda_hand * t1989
+        - p.iyz_panda_hand * t1952;
+    let t2007 = p.ixz_panda_hand * t1988 + p.iyz_panda_hand * t1989
+        - p.izz_panda_hand * t1952;
+    let t2008 = T::lit(0.0584) * t1991;
+    let t2009 = T::lit(0.0584) * t1989;
+    let t2010 = t2009 + panda_finger_joint1 * t1952;
+    let t2011 = panda_finger_joint1 * t1988;
+    let t2012 = T::lit(0.0584) * t1999;
+    let t2013 = (-T::lit(0.0584)) * t2001;
+    let t2014 = t1998 + (-T::lit(0.0584)) * t1990;
+    let t2015 = T::lit(0.025) * t1991;
+    let t2016 = (-T::lit(0.025)) * t1990;
+    let t2017 = T::lit(0.025) * t1989;
+    let t2018 = t2017 + T::lit(0.01) * t1952;
+    let t2019 = t220 * t1988 + t219 * t1989;
+    let t2020 = T::lit(0.025) * t1999;
+    let t2021 = (-T::lit(0.025)) * t2001;
+    let t2022 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2019 + t2020
+            + (t256 * t1989 + t220 * t2011 + t2012
+                + (t1997 + (t2008 - panda_finger_joint1 * t1954))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1952)
+                + (t2015 + (-T::lit(0.01)) * t1954)));
+    let t2023 = p.m_panda_leftfinger
+        * (t184 * t2018 - t268 * t1952 + (-T::lit(0.01)) * t2001
+            + (t184 * t2010 - t255 * t1952 - (t256 * t1988 + t219 * t2011) + t2014
+                + t2016));
+    let t2024 = p.m_panda_leftfinger
+        * (t2021 - (t268 * t1989 + t220 * t2018)
+            + (t2013 - (t255 * t1989 + t220 * t2010)
+                + (t1996 + panda_finger_joint1 * t1990)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t1988) + T::lit(0.01) * t1990));
+    let t2025 = p.ixx_panda_leftfinger * t1988 + p.ixy_panda_leftfinger * t1989
+        - p.ixz_panda_leftfinger * t1952;
+    let t2026 = p.ixy_panda_leftfinger * t1988 + p.iyy_panda_leftfinger * t1989
+        - p.iyz_panda_leftfinger * t1952;
+    let t2027 = p.ixz_panda_leftfinger * t1988 + p.iyz_panda_leftfinger * t1989
+        - p.izz_panda_leftfinger * t1952;
+    let t2028 = t2009 - panda_finger_joint2 * t1952;
+    let t2029 = panda_finger_joint2 * t1988;
+    let t2030 = t2017 + (-T::lit(0.01)) * t1952;
+    let t2031 = p.m_panda_rightfinger
+        * (t2020 + (-T::lit(0.01)) * t2019
+            + (t2012 - (t291 * t1989 + t220 * t2029)
+                + (t1997 + (t2008 + panda_finger_joint2 * t1954))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1952)
+                + (t2015 + T::lit(0.01) * t1954)));
+    let t2032 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2001 + (t184 * t2030 - t294 * t1952)
+            + (t2016
+                + (t2014
+                    + (t184 * t2028 - t290 * t1952 + (t291 * t1988 + t219 * t2029)))));
+    let t2033 = p.m_panda_rightfinger
+        * (t2021 - (t294 * t1989 + t220 * t2030)
+            + (t2013 - (t290 * t1989 + t220 * t2028)
+                + (t1996 - panda_finger_joint2 * t1990)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t1988)
+                + (-T::lit(0.01)) * t1990));
+    let t2034 = p.ixx_panda_rightfinger * t1988 + p.ixy_panda_rightfinger * t1989
+        - p.ixz_panda_rightfinger * t1952;
+    let t2035 = p.ixy_panda_rightfinger * t1988 + p.iyy_panda_rightfinger * t1989
+        - p.iyz_panda_rightfinger * t1952;
+    let t2036 = p.ixz_panda_rightfinger * t1988 + p.iyz_panda_rightfinger * t1989
+        - p.izz_panda_rightfinger * t1952;
+    let t2037 = t2022 + (t2003 + t2031);
+    let t2038 = t2023 + (t2004 + t2032);
+    let t2039 = (-T::lit(0.04)) * t2004
+        + (p.ixz_panda_hand * t1954
+            + (p.ixx_panda_hand * t1990 + p.ixy_panda_hand * t1991)
+            + (t246 * t1989 + t220 * t2007 - (t184 * t2006 - t245 * t1952)))
+        + ((-T::lit(0.01)) * t2033 + (-T::lit(0.025)) * t2032
+            + (p.ixz_panda_rightfinger * t1954
+                + (p.ixx_panda_rightfinger * t1990 + p.ixy_panda_rightfinger * t1991)
+                + (t304 * t1989 + t220 * t2036 - (t184 * t2035 - t303 * t1952)))
+            + ((-T::lit(0.0584)) * t2032 - panda_finger_joint2 * t2033))
+        + (T::lit(0.01) * t2024 + (-T::lit(0.025)) * t2023
+            + (p.ixz_panda_leftfinger * t1954
+                + (p.ixx_panda_leftfinger * t1990 + p.ixy_panda_leftfinger * t1991)
+                + (t284 * t1989 + t220 * t2027 - (t184 * t2026 - t283 * t1952)))
+            + (panda_finger_joint1 * t2024 + (-T::lit(0.0584)) * t2023));
+    let t2040 = T::lit(0.04) * t2003
+        + (p.iyz_panda_hand * t1954
+            + (p.ixy_panda_hand * t1990 + p.iyy_panda_hand * t1991)
+            + (t184 * t2005 - t242 * t1952 - (t246 * t1988 + t219 * t2007)))
+        + (T::lit(0.025) * t2031
+            + (p.iyz_panda_rightfinger * t1954
+                + (p.ixy_panda_rightfinger * t1990 + p.iyy_panda_rightfinger * t1991)
+                + (t184 * t2034 - t300 * t1952 - (t304 * t1988 + t219 * t2036)))
+            + T::lit(0.0584) * t2031)
+        + (T::lit(0.025) * t2022
+            + (p.iyz_panda_leftfinger * t1954
+                + (p.ixy_panda_leftfinger * t1990 + p.iyy_panda_leftfinger * t1991)
+                + (t184 * t2025 - t280 * t1952 - (t284 * t1988 + t219 * t2027)))
+            + T::lit(0.0584) * t2022);
+    let t2041 = c_6 * t2037 - s_6 * t2038;
+    let t2042 = s_6 * t2037 + c_6 * t2038;
+    let t2043 = t1982 + t2041;
+    let t2044 = t1983 + t2042;
+    let t2045 = t1984
+        + (t2024
+            + (p.m_panda_hand
+                * (t1996 + ((-T::lit(0.04)) * t2001 + (-T::lit(0.04)) * (t2002 + t2002)))
+                + t2033));
+    let t2046 = (-T::lit(0.004252)) * t1984 + (-T::lit(0.061597)) * t1983
+        + (p.ixz_panda_link7 * t1954
+            + (p.ixx_panda_link7 * t1970 + p.ixy_panda_link7 * t1971)
+            + (t214 * t1969 + t183 * t1987 - (t184 * t1986 - t213 * t1952)))
+        + (c_6 * t2039 - s_6 * t2040 + (-T::lit(0.107)) * t2042);
+    let t2047 = T::lit(0.061597) * t1982 + (-T::lit(0.010517)) * t1984
+        + (p.iyz_panda_link7 * t1954
+            + (p.ixy_panda_link7 * t1970 + p.iyy_panda_link7 * t1971)
+            + (t184 * t1985 - t210 * t1952 - (t214 * t1968 + t182 * t1987)))
+        + (s_6 * t2039 + c_6 * t2040 + T::lit(0.107) * t2041);
+    let t2048 = T::lit(0.010517) * t1983 + T::lit(0.004252) * t1982
+        + (p.izz_panda_link7 * t1954
+            + (p.ixz_panda_link7 * t1970 + p.iyz_panda_link7 * t1971)
+            + (t213 * t1968 + t182 * t1986 - (t210 * t1969 + t183 * t1985)))
+        + (p.izz_panda_hand * t1954
+            + (p.ixz_panda_hand * t1990 + p.iyz_panda_hand * t1991)
+            + (t245 * t1988 + t219 * t2006 - (t242 * t1989 + t220 * t2005))
+            + (T::lit(0.01) * t2031
+                + (p.izz_panda_rightfinger * t1954
+                    + (p.ixz_panda_rightfinger * t1990 + p.iyz_panda_rightfinger * t1991)
+                    + (t303 * t1988 + t219 * t2035 - (t300 * t1989 + t220 * t2034)))
+                + panda_finger_joint2 * t2031)
+            + ((-T::lit(0.01)) * t2022
+                + (p.izz_panda_leftfinger * t1954
+                    + (p.ixz_panda_leftfinger * t1990 + p.iyz_panda_leftfinger * t1991)
+                    + (t283 * t1988 + t219 * t2026 - (t280 * t1989 + t220 * t2025)))
+                - panda_finger_joint1 * t2022));
+    let t2049 = s_panda_joint7 * t2043 + c_panda_joint7 * t2044;
+    let t2050 = t1962 + (c_panda_joint7 * t2043 - s_panda_joint7 * t2044);
+    let t2051 = t1963 - t2045;
+    let t2052 = (-T::lit(0.014117)) * t1964 + T::lit(0.010517) * t1963
+        + (p.ixz_panda_link6 * t1935
+            + (p.ixx_panda_link6 * t1953 - p.ixy_panda_link6 * t1954)
+            + (t177 * t1952 + t152 * t1967 - (t176 * t1933 + t153 * t1966)))
+        + (c_panda_joint7 * t2046 - s_panda_joint7 * t2047);
+    let t2053 = (-T::lit(0.010517)) * t1962 + (-T::lit(0.060149)) * t1964
+        + (p.iyz_panda_link6 * t1935
+            + (p.ixy_panda_link6 * t1953 - p.iyy_panda_link6 * t1954)
+            + (t173 * t1933 + t153 * t1965 - (t177 * t1951 + t151 * t1967)))
+        + ((-T::lit(0.088)) * t2049 - t2048);
+    let t2054 = T::lit(0.060149) * t1963 + T::lit(0.014117) * t1962
+        + (p.izz_panda_link6 * t1935
+            + (p.ixz_panda_link6 * t1953 - p.iyz_panda_link6 * t1954)
+            + (t176 * t1951 + t151 * t1966 - (t173 * t1952 + t152 * t1965)))
+        + (s_panda_joint7 * t2046 + c_panda_joint7 * t2047 + (-T::lit(0.088)) * t2045);
+    let t2055 = t1945 + (c_panda_joint6 * t2050 - s_panda_joint6 * t2051);
+    let t2056 = t1946 - (t1964 + t2049);
+    let t2057 = t1947 + (s_panda_joint6 * t2050 + c_panda_joint6 * t2051);
+    let t2058 = T::lit(0.041065) * t1947 + T::lit(0.038437) * t1946
+        + (p.ixx_panda_link5 * t1934 - p.ixy_panda_link5 * t1935
+            - p.ixz_panda_link5 * t1917
+            - (t146 * t1933 + t112 * t1950 + (c_panda_joint4 * t145 + t113 * t1949)))
+        + (c_panda_joint6 * t2052 - s_panda_joint6 * t2053);
+    let t2059 = (-T::lit(0.038437)) * t1945 + T::lit(0.011953) * t1947
+        + (p.ixy_panda_link5 * t1934 - p.iyy_panda_link5 * t1935
+            - p.iyz_panda_link5 * t1917
+            + (c_panda_joint4 * t142 + t113 * t1948 - (t146 * t1932 + t111 * t1950)))
+        - t2054;
+    let t2060 = (-T::lit(0.011953)) * t1946 + (-T::lit(0.041065)) * t1945
+        + (p.ixz_panda_link5 * t1934 - p.iyz_panda_link5 * t1935
+            - p.izz_panda_link5 * t1917
+            + (t145 * t1932 + t111 * t1949 + (t142 * t1933 + t112 * t1948)))
+        + (s_panda_joint6 * t2052 + c_panda_joint6 * t2053);
+    let t2061 = c_panda_joint5 * t2055 - s_panda_joint5 * t2056;
+    let t2062 = s_panda_joint5 * t2055 + c_panda_joint5 * t2056;
+    let t2063 = t1926 + t2061;
+    let t2064 = t1927 + t2057;
+    let t2065 = t1928 - t2062;
+    let t2066 = T::lit(0.104419) * t1928 + (-T::lit(0.027454)) * t1927
+        + (p.ixz_panda_link4 * t40
+            + (p.ixx_panda_link4 * t1916 - p.ixy_panda_link4 * t1917)
+            + (c_panda_joint4 * t106 + t76 * t1931 - t77 * t1930))
+        + (c_panda_joint5 * t2058 - s_panda_joint5 * t2059 + (-T::lit(0.384)) * t2062);
+    let t2067 = T::lit(0.027454) * t1926 + T::lit(0.05317) * t1928
+        + (p.iyz_panda_link4 * t40
+            + (p.ixy_panda_link4 * t1916 - p.iyy_panda_link4 * t1917)
+            + (t77 * t1929 - (s_panda_joint4 * t106 + t75 * t1931)))
+        + (t2060 + (-T::lit(0.0825)) * t2062);
+    let t2068 = (-T::lit(0.05317)) * t1927 + (-T::lit(0.104419)) * t1926
+        + (p.izz_panda_link4 * t40
+            + (p.ixz_panda_link4 * t1916 - p.iyz_panda_link4 * t1917)
+            + (s_panda_joint4 * t105 + t75 * t1930
+                - (c_panda_joint4 * t102 + t76 * t1929)))
+        + ((-T::lit(0.0825)) * t2057 + (-T::lit(0.384)) * t2061
+            - (s_panda_joint5 * t2058 + c_panda_joint5 * t2059));
+    let t2069 = t1912 + (c_panda_joint4 * t2063 - s_panda_joint4 * t2064);
+    let t2070 = t1913 - t2065;
+    let t2071 = T::lit(0.039252) * t1914 + T::lit(0.066502) * t1913
+        + (t818 - t70 + (p.izz_panda_link3 * t41 - (t71 + t72)))
+        + (c_panda_joint4 * t2066 - s_panda_joint4 * t2067);
+    let t2072 = (-T::lit(0.066502)) * t1912 + (-T::lit(0.027518)) * t1914
+        + (t67 - p.iyy_panda_link3 * t40 + (t68 + t69 - p.izz_panda_link3 * t40))
+        + ((-T::lit(0.0825)) * (s_panda_joint4 * t2063 + c_panda_joint4 * t2064)
+            - t2068);
+    let t2073 = T::lit(0.027518) * t1913 + (-T::lit(0.039252)) * t1912
+        + (t821 - t1915 + (t1915 - t821))
+        + (s_panda_joint4 * t2066 + c_panda_joint4 * t2067 + (-T::lit(0.0825)) * t2065);
+    let t2074 = p.m_panda_link4 * (t92 - (t91 + t93));
+    let t2075 = p.m_panda_link4 * ((-T::lit(0.027454)) * t76 + (t89 + t90));
+    let t2076 = p.m_panda_link4 * (t985 + t985);
+    let t2077 = t995 - c_panda_joint5 * dpanda_joint5;
+    let t2078 = t996 - s_panda_joint5 * dpanda_joint5;
+    let t2079 = t77 + t77;
+    let t2080 = t999 + t999;
+    let t2081 = T::lit(0.0825) * (c_panda_joint5 * t2079) - s_panda_joint5 * t2080;
+    let t2082 = T::lit(0.0825) * (s_panda_joint5 * t2079) + c_panda_joint5 * t2080;
+    let t2083 = (-T::lit(0.041065)) * s_panda_joint5
+        + (-T::lit(0.011953)) * c_panda_joint5;
+    let t2084 = p.m_panda_link5
+        * (t2081 + (t1005 + T::lit(0.038437) * t2078)
+            - (c_panda_joint5 * t134 + t112 * t2083
+                + (-T::lit(0.038437)) * (s_panda_joint5 * t113)));
+    let t2085 = p.m_panda_link5
+        * (T::lit(0.038437) * (c_panda_joint5 * t113)
+            - (t111 * t2083 - s_panda_joint5 * t134)
+            + (t1007 + T::lit(0.038437) * t2077 - t2082));
+    let t2086 = p.m_panda_link5
+        * ((-T::lit(0.038437)) * (s_panda_joint5 * t111) - s_panda_joint5 * t133
+            + (c_panda_joint5 * t130 + T::lit(0.038437) * (c_panda_joint5 * t112))
+            + ((-T::lit(0.384)) * t2079
+                + (T::lit(0.041065) * t2077 + (-T::lit(0.011953)) * t2078)));
+    let t2087 = s_panda_joint5 * p.ixx_panda_link5 + c_panda_joint5 * p.ixy_panda_link5;
+    let t2088 = s_panda_joint5 * p.ixy_panda_link5 + c_panda_joint5 * p.iyy_panda_link5;
+    let t2089 = s_panda_joint5 * p.ixz_panda_link5 + c_panda_joint5 * p.iyz_panda_link5;
+    let t2090 = s_panda_joint5 * c_panda_joint6;
+    let t2091 = s_panda_joint5 * s_panda_joint6;
+    let t2092 = c_panda_joint6 * t2077 - t1019 + dpanda_joint6 * t2091;
+    let t2093 = dpanda_joint6 * t2090 - (t1021 + s_panda_joint6 * t2077);
+    let t2094 = c_panda_joint6 * t2081 + (-T::lit(0.384)) * (s_panda_joint6 * t2079);
+    let t2095 = (-T::lit(0.384)) * (c_panda_joint6 * t2079) - s_panda_joint6 * t2081;
+    let t2096 = (-T::lit(0.010517)) * t2093;
+    let t2097 = (-T::lit(0.010517)) * t2091;
+    let t2098 = t2097 + T::lit(0.014117) * c_panda_joint5;
+    let t2099 = T::lit(0.060149) * c_panda_joint5 + (-T::lit(0.010517)) * t2090;
+    let t2100 = T::lit(0.014117) * t2090 + (-T::lit(0.060149)) * t2091;
+    let t2101 = p.m_panda_link6
+        * (t165 * t2091 + t152 * t2100 - (c_panda_joint5 * t164 + t153 * t2099)
+            + (t2094 + (t2096 + T::lit(0.014117) * t2078)));
+    let t2102 = p.m_panda_link6
+        * (c_panda_joint5 * t161 + t153 * t2098 - (t151 * t2100 - t165 * t2090)
+            + (t2095 + (T::lit(0.060149) * t2078 + T::lit(0.010517) * t2092)));
+    let t2103 = p.m_panda_link6
+        * (t151 * t2099 - t164 * t2090 - (t161 * t2091 + t152 * t2098)
+            + (t2082 + ((-T::lit(0.014117)) * t2092 + (-T::lit(0.060149)) * t2093)));
+    let t2104 = c_panda_joint5 * p.ixz_panda_link6
+        + (p.ixy_panda_link6 * t2091 - p.ixx_panda_link6 * t2090);
+    let t2105 = c_panda_joint5 * p.iyz_panda_link6
+        + (p.iyy_panda_link6 * t2091 - p.ixy_panda_link6 * t2090);
+    let t2106 = c_panda_joint5 * p.izz_panda_link6
+        + (p.iyz_panda_link6 * t2091 - p.ixz_panda_link6 * t2090);
+    let t2107 = c_panda_joint5 * s_panda_joint7 - c_panda_joint7 * t2090;
+    let t2108 = s_panda_joint7 * t2090 + c_panda_joint5 * c_panda_joint7;
+    let t2109 = c_panda_joint7 * t2092 + s_panda_joint7 * t2078 + dpanda_joint7 * t2108;
+    let t2110 = c_panda_joint7 * t2078 - s_panda_joint7 * t2092 - dpanda_joint7 * t2107;
+    let t2111 = t152 * t2091;
+    let t2112 = c_panda_joint5 * t153;
+    let t2113 = t2094
+        + ((-T::lit(0.088)) * (t2111 + t2111) + (-T::lit(0.088)) * (t2112 + t2112));
+    let t2114 = T::lit(0.088) * (t151 * t2091 - t152 * t2090)
+        + (t2095 + T::lit(0.088) * t2078);
+    let t2115 = T::lit(0.088) * (c_panda_joint5 * t151 - t153 * t2090)
+        + (t2082 + (-T::lit(0.088)) * t2093);
+    let t2116 = c_panda_joint7 * t2113 + s_panda_joint7 * t2115;
+    let t2117 = c_panda_joint7 * t2115 - s_panda_joint7 * t2113;
+    let t2118 = T::lit(0.061597) * t2108 + (-T::lit(0.004252)) * t2091;
+    let t2119 = t2097 + (-T::lit(0.061597)) * t2107;
+    let t2120 = (-T::lit(0.004252)) * t2107 + (-T::lit(0.010517)) * t2108;
+    let t2121 = p.m_panda_link7
+        * (t202 * t2108 + t183 * t2120 - (t184 * t2119 - t201 * t2091)
+            + (t2116 + (T::lit(0.061597) * t2110 + (-T::lit(0.004252)) * t2093)));
+    let t2122 = p.m_panda_link7
+        * (t184 * t2118 - t198 * t2091 - (t202 * t2107 + t182 * t2120)
+            + (t2117 + (t2096 + (-T::lit(0.061597)) * t2109)));
+    let t2123 = p.m_panda_link7
+        * (t201 * t2107 + t182 * t2119 - (t198 * t2108 + t183 * t2118)
+            + ((-T::lit(0.004252)) * t2109 + (-T::lit(0.010517)) * t2110 - t2114));
+    let t2124 = p.ixx_panda_link7 * t2107 + p.ixy_panda_link7 * t2108
+        - p.ixz_panda_link7 * t2091;
+    let t2125 = p.ixy_panda_link7 * t2107 + p.iyy_panda_link7 * t2108
+        - p.iyz_panda_link7 * t2091;
+    let t2126 = p.ixz_panda_link7 * t2107 + p.iyz_panda_link7 * t2108
+        - p.izz_panda_link7 * t2091;
+    let t2127 = c_6 * t2107 + s_6 * t2108;
+    let t2128 = c_6 * t2108 - s_6 * t2107;
+    let t2129 = c_6 * t2109 + s_6 * t2110;
+    let t2130 = c_6 * t2110 - s_6 * t2109;
+    let t2131 = t182 * t2107;
+    let t2132 = t183 * t2108;
+    let t2133 = T::lit(0.107) * (t184 * t2107 - t182 * t2091)
+        + (t2116 + T::lit(0.107) * t2110);
+    let t2134 = T::lit(0.107) * (t184 * t2108 - t183 * t2091)
+        + (t2117 + (-T::lit(0.107)) * t2109);
+    let t2135 = (-T::lit(0.107)) * (t2131 + t2131) + (-T::lit(0.107)) * (t2132 + t2132)
+        - t2114;
+    let t2136 = c_6 * t2133 + s_6 * t2134;
+    let t2137 = c_6 * t2134 - s_6 * t2133;
+    let t2138 = t184 * t2127 - t219 * t2091;
+    let t2139 = t219 * t2127;
+    let t2140 = t2139 + t2139;
+    let t2141 = t220 * t2128;
+    let t2142 = p.m_panda_hand * (T::lit(0.04) * t2138 + (t2136 + T::lit(0.04) * t2130));
+    let t2143 = p.m_panda_hand
+        * (T::lit(0.04) * (t184 * t2128 - t220 * t2091)
+            + (t2137 + (-T::lit(0.04)) * t2129));
+    let t2144 = p.ixx_panda_hand * t2127 + p.ixy_panda_hand * t2128
+        - p.ixz_panda_hand * t2091;
+    let t2145 = p.ixy_panda_hand * t2127 + p.iyy_panda_hand * t2128
+        - p.iyz_panda_hand * t2091;
+    let t2146 = p.ixz_panda_hand * t2127 + p.iyz_panda_hand * t2128
+        - p.izz_panda_hand * t2091;
+    let t2147 = T::lit(0.0584) * t2130;
+    let t2148 = T::lit(0.0584) * t2128;
+    let t2149 = t2148 + panda_finger_joint1 * t2091;
+    let t2150 = panda_finger_joint1 * t2127;
+    let t2151 = T::lit(0.0584) * t2138;
+    let t2152 = (-T::lit(0.0584)) * t2140;
+    let t2153 = t2137 + (-T::lit(0.0584)) * t2129;
+    let t2154 = T::lit(0.025) * t2130;
+    let t2155 = (-T::lit(0.025)) * t2129;
+    let t2156 = T::lit(0.025) * t2128;
+    let t2157 = t2156 + T::lit(0.01) * t2091;
+    let t2158 = t220 * t2127 + t219 * t2128;
+    let t2159 = T::lit(0.025) * t2138;
+    let t2160 = (-T::lit(0.025)) * t2140;
+    let t2161 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2158 + t2159
+            + (t256 * t2128 + t220 * t2150 + t2151
+                + (t2136 + (t2147 + panda_finger_joint1 * t2093))
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2091)
+                + (t2154 + T::lit(0.01) * t2093)));
+    let t2162 = p.m_panda_leftfinger
+        * (t184 * t2157 - t268 * t2091 + (-T::lit(0.01)) * t2140
+            + (t184 * t2149 - t255 * t2091 - (t256 * t2127 + t219 * t2150) + t2153
+                + t2155));
+    let t2163 = p.m_panda_leftfinger
+        * (t2160 - (t268 * t2128 + t220 * t2157)
+            + (t2152 - (t255 * t2128 + t220 * t2149)
+                + (t2135 + panda_finger_joint1 * t2129)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2127) + T::lit(0.01) * t2129));
+    let t2164 = p.ixx_panda_leftfinger * t2127 + p.ixy_panda_leftfinger * t2128
+        - p.ixz_panda_leftfinger * t2091;
+    let t2165 = p.ixy_panda_leftfinger * t2127 + p.iyy_panda_leftfinger * t2128
+        - p.iyz_panda_leftfinger * t2091;
+    let t2166 = p.ixz_panda_leftfinger * t2127 + p.iyz_panda_leftfinger * t2128
+        - p.izz_panda_leftfinger * t2091;
+    let t2167 = t2148 - panda_finger_joint2 * t2091;
+    let t2168 = panda_finger_joint2 * t2127;
+    let t2169 = t2156 + (-T::lit(0.01)) * t2091;
+    let t2170 = p.m_panda_rightfinger
+        * (t2159 + (-T::lit(0.01)) * t2158
+            + (t2151 - (t291 * t2128 + t220 * t2168)
+                + (t2136 + (t2147 - panda_finger_joint2 * t2093))
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2091)
+                + (t2154 + (-T::lit(0.01)) * t2093)));
+    let t2171 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2140 + (t184 * t2169 - t294 * t2091)
+            + (t2155
+                + (t2153
+                    + (t184 * t2167 - t290 * t2091 + (t291 * t2127 + t219 * t2168)))));
+    let t2172 = p.m_panda_rightfinger
+        * (t2160 - (t294 * t2128 + t220 * t2169)
+            + (t2152 - (t290 * t2128 + t220 * t2167)
+                + (t2135 - panda_finger_joint2 * t2129)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2127)
+                + (-T::lit(0.01)) * t2129));
+    let t2173 = p.ixx_panda_rightfinger * t2127 + p.ixy_panda_rightfinger * t2128
+        - p.ixz_panda_rightfinger * t2091;
+    let t2174 = p.ixy_panda_rightfinger * t2127 + p.iyy_panda_rightfinger * t2128
+        - p.iyz_panda_rightfinger * t2091;
+    let t2175 = p.ixz_panda_rightfinger * t2127 + p.iyz_panda_rightfinger * t2128
+        - p.izz_panda_rightfinger * t2091;
+    let t2176 = t2161 + (t2142 + t2170);
+    let t2177 = t2162 + (t2143 + t2171);
+    let t2178 = (-T::lit(0.04)) * t2143
+        + (p.ixx_panda_hand * t2129 + p.ixy_panda_hand * t2130 - p.ixz_panda_hand * t2093
+            + (t246 * t2128 + t220 * t2146 - (t184 * t2145 - t245 * t2091)))
+        + ((-T::lit(0.01)) * t2172 + (-T::lit(0.025)) * t2171
+            + (p.ixx_panda_rightfinger * t2129 + p.ixy_panda_rightfinger * t2130
+                - p.ixz_panda_rightfinger * t2093
+                + (t304 * t2128 + t220 * t2175 - (t184 * t2174 - t303 * t2091)))
+            + ((-T::lit(0.0584)) * t2171 - panda_finger_joint2 * t2172))
+        + (T::lit(0.01) * t2163 + (-T::lit(0.025)) * t2162
+            + (p.ixx_panda_leftfinger * t2129 + p.ixy_panda_leftfinger * t2130
+                - p.ixz_panda_leftfinger * t2093
+                + (t284 * t2128 + t220 * t2166 - (t184 * t2165 - t283 * t2091)))
+            + (panda_finger_joint1 * t2163 + (-T::lit(0.0584)) * t2162));
+    let t2179 = T::lit(0.04) * t2142
+        + (p.ixy_panda_hand * t2129 + p.iyy_panda_hand * t2130 - p.iyz_panda_hand * t2093
+            + (t184 * t2144 - t242 * t2091 - (t246 * t2127 + t219 * t2146)))
+        + (T::lit(0.025) * t2170
+            + (p.ixy_panda_rightfinger * t2129 + p.iyy_panda_rightfinger * t2130
+                - p.iyz_panda_rightfinger * t2093
+                + (t184 * t2173 - t300 * t2091 - (t304 * t2127 + t219 * t2175)))
+            + T::lit(0.0584) * t2170)
+        + (T::lit(0.025) * t2161
+            + (p.ixy_panda_leftfinger * t2129 + p.iyy_panda_leftfinger * t2130
+                - p.iyz_panda_leftfinger * t2093
+                + (t184 * t2164 - t280 * t2091 - (t284 * t2127 + t219 * t2166)))
+            + T::lit(0.0584) * t2161);
+    let t2180 = c_6 * t2176 - s_6 * t2177;
+    let t2181 = s_6 * t2176 + c_6 * t2177;
+    let t2182 = t2121 + t2180;
+    let t2183 = t2122 + t2181;
+    let t2184 = t2123
+        + (t2163
+            + (p.m_panda_hand
+                * (t2135 + ((-T::lit(0.04)) * t2140 + (-T::lit(0.04)) * (t2141 + t2141)))
+                + t2172));
+    let t2185 = (-T::lit(0.004252)) * t2123 + (-T::lit(0.061597)) * t2122
+        + (p.ixx_panda_link7 * t2109 + p.ixy_panda_link7 * t2110
+            - p.ixz_panda_link7 * t2093
+            + (t214 * t2108 + t183 * t2126 - (t184 * t2125 - t213 * t2091)))
+        + (c_6 * t2178 - s_6 * t2179 + (-T::lit(0.107)) * t2181);
+    let t2186 = T::lit(0.061597) * t2121 + (-T::lit(0.010517)) * t2123
+        + (p.ixy_panda_link7 * t2109 + p.iyy_panda_link7 * t2110
+            - p.iyz_panda_link7 * t2093
+            + (t184 * t2124 - t210 * t2091 - (t214 * t2107 + t182 * t2126)))
+        + (s_6 * t2178 + c_6 * t2179 + T::lit(0.107) * t2180);
+    let t2187 = T::lit(0.010517) * t2122 + T::lit(0.004252) * t2121
+        + (p.ixz_panda_link7 * t2109 + p.iyz_panda_link7 * t2110
+            - p.izz_panda_link7 * t2093
+            + (t213 * t2107 + t182 * t2125 - (t210 * t2108 + t183 * t2124)))
+        + (p.ixz_panda_hand * t2129 + p.iyz_panda_hand * t2130 - p.izz_panda_hand * t2093
+            + (t245 * t2127 + t219 * t2145 - (t242 * t2128 + t220 * t2144))
+            + (T::lit(0.01) * t2170
+                + (p.ixz_panda_rightfinger * t2129 + p.iyz_panda_rightfinger * t2130
+                    - p.izz_panda_rightfinger * t2093
+                    + (t303 * t2127 + t219 * t2174 - (t300 * t2128 + t220 * t2173)))
+                + panda_finger_joint2 * t2170)
+            + ((-T::lit(0.01)) * t2161
+                + (p.ixz_panda_leftfinger * t2129 + p.iyz_panda_leftfinger * t2130
+                    - p.izz_panda_leftfinger * t2093
+                    + (t283 * t2127 + t219 * t2165 - (t280 * t2128 + t220 * t2164)))
+                - panda_finger_joint1 * t2161));
+    let t2188 = s_panda_joint7 * t2182 + c_panda_joint7 * t2183;
+    let t2189 = t2101 + (c_panda_joint7 * t2182 - s_panda_joint7 * t2183);
+    let t2190 = t2102 - t2184;
+    let t2191 = (-T::lit(0.014117)) * t2103 + T::lit(0.010517) * t2102
+        + (p.ixz_panda_link6 * t2078
+            + (p.ixx_panda_link6 * t2092 + p.ixy_panda_link6 * t2093)
+            + (t177 * t2091 + t152 * t2106 - (c_panda_joint5 * t176 + t153 * t2105)))
+        + (c_panda_joint7 * t2185 - s_panda_joint7 * t2186);
+    let t2192 = (-T::lit(0.010517)) * t2101 + (-T::lit(0.060149)) * t2103
+        + (p.iyz_panda_link6 * t2078
+            + (p.ixy_panda_link6 * t2092 + p.iyy_panda_link6 * t2093)
+            + (c_panda_joint5 * t173 + t153 * t2104 - (t151 * t2106 - t177 * t2090)))
+        + ((-T::lit(0.088)) * t2188 - t2187);
+    let t2193 = T::lit(0.060149) * t2102 + T::lit(0.014117) * t2101
+        + (p.izz_panda_link6 * t2078
+            + (p.ixz_panda_link6 * t2092 + p.iyz_panda_link6 * t2093)
+            + (t151 * t2105 - t176 * t2090 - (t173 * t2091 + t152 * t2104)))
+        + (s_panda_joint7 * t2185 + c_panda_joint7 * t2186 + (-T::lit(0.088)) * t2184);
+    let t2194 = t2084 + (c_panda_joint6 * t2189 - s_panda_joint6 * t2190);
+    let t2195 = t2085 - (t2103 + t2188);
+    let t2196 = t2086 + (s_panda_joint6 * t2189 + c_panda_joint6 * t2190);
+    let t2197 = T::lit(0.041065) * t2086 + T::lit(0.038437) * t2085
+        + (p.ixx_panda_link5 * t2077 - p.ixy_panda_link5 * t2078 - t1013
+            - (c_panda_joint5 * t146 - t112 * t2089 - t113 * t2088))
+        + (c_panda_joint6 * t2191 - s_panda_joint6 * t2192);
+    let t2198 = (-T::lit(0.038437)) * t2084 + T::lit(0.011953) * t2086
+        + (p.ixy_panda_link5 * t2077 - p.iyy_panda_link5 * t2078 - t1015
+            + (s_panda_joint5 * t146 + t111 * t2089 - t113 * t2087)) - t2193;
+    let t2199 = (-T::lit(0.011953)) * t2085 + (-T::lit(0.041065)) * t2084
+        + (p.ixz_panda_link5 * t2077 - p.iyz_panda_link5 * t2078 - t1017
+            + (c_panda_joint5 * t142 - t112 * t2087
+                - (s_panda_joint5 * t145 + t111 * t2088)))
+        + (s_panda_joint6 * t2191 + c_panda_joint6 * t2192);
+    let t2200 = c_panda_joint5 * t2194 - s_panda_joint5 * t2195;
+    let t2201 = s_panda_joint5 * t2194 + c_panda_joint5 * t2195;
+    let t2202 = t2074 + t2200;
+    let t2203 = t2075 + t2196;
+    let t2204 = t2076 - t2201;
+    let t2205 = T::lit(0.104419) * t2076 + (-T::lit(0.027454)) * t2075
+        + (t990 + (p.izz_panda_link4 * t76 - (t104 + t105)))
+        + (c_panda_joint5 * t2197 - s_panda_joint5 * t2198 + (-T::lit(0.384)) * t2201);
+    let t2206 = T::lit(0.027454) * t2074 + T::lit(0.05317) * t2076
+        + (t991 + (t101 + t102 - p.izz_panda_link4 * t75))
+        + (t2199 + (-T::lit(0.0825)) * t2201);
+    let t2207 = (-T::lit(0.05317)) * t2075 + (-T::lit(0.104419)) * t2074
+        + (t994 + (t993 - t992))
+        + ((-T::lit(0.0825)) * t2196 + (-T::lit(0.384)) * t2200
+            - (s_panda_joint5 * t2197 + c_panda_joint5 * t2198));
+    let t2208 = c_panda_joint4 * t2202 - s_panda_joint4 * t2203;
+    let t2209 = c_panda_joint4 * t2205 - s_panda_joint4 * t2206;
+    let t2210 = (-T::lit(0.0825)) * (s_panda_joint4 * t2202 + c_panda_joint4 * t2203)
+        - t2207;
+    let t2211 = s_panda_joint4 * t2205 + c_panda_joint4 * t2206
+        + (-T::lit(0.0825)) * t2204;
+    let t2212 = p.m_panda_link5 * (t132 - (t131 + t133));
+    let t2213 = p.m_panda_link5 * ((-T::lit(0.038437)) * t112 + (t129 + t130));
+    let t2214 = p.m_panda_link5 * (t1143 + t1143);
+    let t2215 = c_panda_joint6 * dpanda_joint6 - t1151;
+    let t2216 = t1152 - s_panda_joint6 * dpanda_joint6;
+    let t2217 = (-T::lit(0.010517)) * t2216;
+    let t2218 = (-T::lit(0.014117)) * s_panda_joint6
+        + (-T::lit(0.060149)) * c_panda_joint6;
+    let t2219 = s_panda_joint6 * t153;
+    let t2220 = c_panda_joint6 * t152;
+    let t2221 = p.m_panda_link6
+        * (t1159 + t2217
+            + (c_panda_joint6 * t165 + t152 * t2218 + (-T::lit(0.010517)) * t2219));
+    let t2222 = p.m_panda_link6
+        * (t1161 + T::lit(0.010517) * t2215
+            + ((-T::lit(0.010517)) * (c_panda_joint6 * t153)
+                - (s_panda_joint6 * t165 + t151 * t2218)));
+    let t2223 = p.m_panda_link6
+        * ((-T::lit(0.014117)) * t2215 + (-T::lit(0.060149)) * t2216
+            + (s_panda_joint6 * t164 + T::lit(0.010517) * (s_panda_joint6 * t151)
+                - (c_panda_joint6 * t161 + (-T::lit(0.010517)) * t2220)));
+    let t2224 = s_panda_joint6 * p.ixx_panda_link6 + c_panda_joint6 * p.ixy_panda_link6;
+    let t2225 = s_panda_joint6 * p.ixy_panda_link6 + c_panda_joint6 * p.iyy_panda_link6;
+    let t2226 = s_panda_joint6 * p.ixz_panda_link6 + c_panda_joint6 * p.iyz_panda_link6;
+    let t2227 = s_panda_joint6 * c_panda_joint7;
+    let t2228 = s_panda_joint6 * s_panda_joint7;
+    let t2229 = t1173 + c_panda_joint7 * t2215 - dpanda_joint7 * t2228;
+    let t2230 = t1175 - s_panda_joint7 * t2215 - dpanda_joint7 * t2227;
+    let t2231 = t2220 + t2220;
+    let t2232 = T::lit(0.088) * t111
+        + T::lit(0.088) * (s_panda_joint6 * t152 + c_panda_joint6 * t151);
+    let t2233 = (-T::lit(0.088)) * t2216 + T::lit(0.088) * t2219;
+    let t2234 = (-T::lit(0.088)) * (c_panda_joint7 * t2231) + s_panda_joint7 * t2233;
+    let t2235 = c_panda_joint7 * t2233 + T::lit(0.088) * (s_panda_joint7 * t2231);
+    let t2236 = (-T::lit(0.061597)) * t2228 + (-T::lit(0.004252)) * c_panda_joint6;
+    let t2237 = (-T::lit(0.010517)) * c_panda_joint6 + (-T::lit(0.061597)) * t2227;
+    let t2238 = (-T::lit(0.004252)) * t2227 + T::lit(0.010517) * t2228;
+    let t2239 = p.m_panda_link7
+        * (t183 * t2238 - t202 * t2228 - (t184 * t2237 - c_panda_joint6 * t201)
+            + (t2234 + (T::lit(0.061597) * t2230 + (-T::lit(0.004252)) * t2216)));
+    let t2240 = p.m_panda_link7
+        * (t184 * t2236 - c_panda_joint6 * t198 - (t202 * t2227 + t182 * t2238)
+            + (t2235 + (t2217 + (-T::lit(0.061597)) * t2229)));
+    let t2241 = p.m_panda_link7
+        * (t201 * t2227 + t182 * t2237 - (t183 * t2236 - t198 * t2228)
+            + ((-T::lit(0.004252)) * t2229 + (-T::lit(0.010517)) * t2230 - t2232));
+    let t2242 = p.ixx_panda_link7 * t2227 - p.ixy_panda_link7 * t2228
+        - c_panda_joint6 * p.ixz_panda_link7;
+    let t2243 = p.ixy_panda_link7 * t2227 - p.iyy_panda_link7 * t2228
+        - c_panda_joint6 * p.iyz_panda_link7;
+    let t2244 = p.ixz_panda_link7 * t2227 - p.iyz_panda_link7 * t2228
+        - c_panda_joint6 * p.izz_panda_link7;
+    let t2245 = c_6 * t2227 - s_6 * t2228;
+    let t2246 = s_6 * t2227 + c_6 * t2228;
+    let t2247 = c_6 * t2229 + s_6 * t2230;
+    let t2248 = c_6 * t2230 - s_6 * t2229;
+    let t2249 = t182 * t2227;
+    let t2250 = t183 * t2228;
+    let t2251 = T::lit(0.107) * (t184 * t2227 - c_panda_joint6 * t182)
+        + (t2234 + T::lit(0.107) * t2230);
+    let t2252 = (-T::lit(0.107)) * (t184 * t2228 + c_panda_joint6 * t183)
+        + (t2235 + (-T::lit(0.107)) * t2229);
+    let t2253 = (-T::lit(0.107)) * (t2249 + t2249) + T::lit(0.107) * (t2250 + t2250)
+        - t2232;
+    let t2254 = c_6 * t2251 + s_6 * t2252;
+    let t2255 = c_6 * t2252 - s_6 * t2251;
+    let t2256 = t184 * t2245 - c_panda_joint6 * t219;
+    let t2257 = t219 * t2245;
+    let t2258 = t2257 + t2257;
+    let t2259 = t220 * t2246;
+    let t2260 = p.m_panda_hand * (T::lit(0.04) * t2256 + (t2254 + T::lit(0.04) * t2248));
+    let t2261 = p.m_panda_hand
+        * ((-T::lit(0.04)) * (c_panda_joint6 * t220 + t184 * t2246)
+            + (t2255 + (-T::lit(0.04)) * t2247));
+    let t2262 = p.ixx_panda_hand * t2245 - p.ixy_panda_hand * t2246
+        - c_panda_joint6 * p.ixz_panda_hand;
+    let t2263 = p.ixy_panda_hand * t2245 - p.iyy_panda_hand * t2246
+        - c_panda_joint6 * p.iyz_panda_hand;
+    let t2264 = p.ixz_panda_hand * t2245 - p.iyz_panda_hand * t2246
+        - c_panda_joint6 * p.izz_panda_hand;
+    let t2265 = T::lit(0.0584) * t2248;
+    let t2266 = (-T::lit(0.0584)) * t2246;
+    let t2267 = t2266 + c_panda_joint6 * panda_finger_joint1;
+    let t2268 = panda_finger_joint1 * t2245;
+    let t2269 = T::lit(0.0584) * t2256;
+    let t2270 = (-T::lit(0.0584)) * t2258;
+    let t2271 = t2255 + (-T::lit(0.0584)) * t2247;
+    let t2272 = T::lit(0.025) * t2248;
+    let t2273 = (-T::lit(0.025)) * t2247;
+    let t2274 = (-T::lit(0.025)) * t2246;
+    let t2275 = t2274 + T::lit(0.01) * c_panda_joint6;
+    let t2276 = t220 * t2245 - t219 * t2246;
+    let t2277 = T::lit(0.025) * t2256;
+    let t2278 = (-T::lit(0.025)) * t2258;
+    let t2279 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2276 + t2277
+            + (t220 * t2268 - t256 * t2246 + t2269
+                + (t2254 + (t2265 + panda_finger_joint1 * t2216))
+                + T::lit(2.0) * (c_panda_joint6 * dpanda_finger_joint1)
+                + (t2272 + T::lit(0.01) * t2216)));
+    let t2280 = p.m_panda_leftfinger
+        * (t184 * t2275 - c_panda_joint6 * t268 + (-T::lit(0.01)) * t2258
+            + (t184 * t2267 - c_panda_joint6 * t255 - (t256 * t2245 + t219 * t2268)
+                + t2271 + t2273));
+    let t2281 = p.m_panda_leftfinger
+        * (t2278 - (t220 * t2275 - t268 * t2246)
+            + (t2270 - (t220 * t2267 - t255 * t2246)
+                + (t2253 + panda_finger_joint1 * t2247)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2245) + T::lit(0.01) * t2247));
+    let t2282 = p.ixx_panda_leftfinger * t2245 - p.ixy_panda_leftfinger * t2246
+        - c_panda_joint6 * p.ixz_panda_leftfinger;
+    let t2283 = p.ixy_panda_leftfinger * t2245 - p.iyy_panda_leftfinger * t2246
+        - c_panda_joint6 * p.iyz_panda_leftfinger;
+    let t2284 = p.ixz_panda_leftfinger * t2245 - p.iyz_panda_leftfinger * t2246
+        - c_panda_joint6 * p.izz_panda_leftfinger;
+    let t2285 = t2266 - c_panda_joint6 * panda_finger_joint2;
+    let t2286 = panda_finger_joint2 * t2245;
+    let t2287 = t2274 + (-T::lit(0.01)) * c_panda_joint6;
+    let t2288 = p.m_panda_rightfinger
+        * (t2277 + (-T::lit(0.01)) * t2276
+            + (t2269 - (t220 * t2286 - t291 * t2246)
+                + (t2254 + (t2265 - panda_finger_joint2 * t2216))
+                + (-T::lit(2.0)) * (c_panda_joint6 * dpanda_finger_joint2)
+                + (t2272 + (-T::lit(0.01)) * t2216)));
+    let t2289 = p.m_panda_rightfinger
+        * (T::lit(0.01) * t2258 + (t184 * t2287 - c_panda_joint6 * t294)
+            + (t2273
+                + (t2271
+                    + (t184 * t2285 - c_panda_joint6 * t290
+                        + (t291 * t2245 + t219 * t2286)))));
+    let t2290 = p.m_panda_rightfinger
+        * (t2278 - (t220 * t2287 - t294 * t2246)
+            + (t2270 - (t220 * t2285 - t290 * t2246)
+                + (t2253 - panda_finger_joint2 * t2247)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2245)
+                + (-T::lit(0.01)) * t2247));
+    let t2291 = p.ixx_panda_rightfinger * t2245 - p.ixy_panda_rightfinger * t2246
+        - c_panda_joint6 * p.ixz_panda_rightfinger;
+    let t2292 = p.ixy_panda_rightfinger * t2245 - p.iyy_panda_rightfinger * t2246
+        - c_panda_joint6 * p.iyz_panda_rightfinger;
+    let t2293 = p.ixz_panda_rightfinger * t2245 - p.iyz_panda_rightfinger * t2246
+        - c_panda_joint6 * p.izz_panda_rightfinger;
+    let t2294 = t2279 + (t2260 + t2288);
+    let t2295 = t2280 + (t2261 + t2289);
+    let t2296 = (-T::lit(0.04)) * t2261
+        + (p.ixx_panda_hand * t2247 + p.ixy_panda_hand * t2248 - p.ixz_panda_hand * t2216
+            + (t220 * t2264 - t246 * t2246 - (t184 * t2263 - c_panda_joint6 * t245)))
+        + ((-T::lit(0.01)) * t2290 + (-T::lit(0.025)) * t2289
+            + (p.ixx_panda_rightfinger * t2247 + p.ixy_panda_rightfinger * t2248
+                - p.ixz_panda_rightfinger * t2216
+                + (t220 * t2293 - t304 * t2246 - (t184 * t2292 - c_panda_joint6 * t303)))
+            + ((-T::lit(0.0584)) * t2289 - panda_finger_joint2 * t2290))
+        + (T::lit(0.01) * t2281 + (-T::lit(0.025)) * t2280
+            + (p.ixx_panda_leftfinger * t2247 + p.ixy_panda_leftfinger * t2248
+                - p.ixz_panda_leftfinger * t2216
+                + (t220 * t2284 - t284 * t2246 - (t184 * t2283 - c_panda_joint6 * t283)))
+            + (panda_finger_joint1 * t2281 + (-T::lit(0.0584)) * t2280));
+    let t2297 = T::lit(0.04) * t2260
+        + (p.ixy_panda_hand * t2247 + p.iyy_panda_hand * t2248 - p.iyz_panda_hand * t2216
+            + (t184 * t2262 - c_panda_joint6 * t242 - (t246 * t2245 + t219 * t2264)))
+        + (T::lit(0.025) * t2288
+            + (p.ixy_panda_rightfinger * t2247 + p.iyy_panda_rightfinger * t2248
+                - p.iyz_panda_rightfinger * t2216
+                + (t184 * t2291 - c_panda_joint6 * t300 - (t304 * t2245 + t219 * t2293)))
+            + T::lit(0.0584) * t2288)
+        + (T::lit(0.025) * t2279
+            + (p.ixy_panda_leftfinger * t2247 + p.iyy_panda_leftfinger * t2248
+                - p.iyz_panda_leftfinger * t2216
+                + (t184 * t2282 - c_panda_joint6 * t280 - (t284 * t2245 + t219 * t2284)))
+            + T::lit(0.0584) * t2279);
+    let t2298 = c_6 * t2294 - s_6 * t2295;
+    let t2299 = s_6 * t2294 + c_6 * t2295;
+    let t2300 = t2239 + t2298;
+    let t2301 = t2240 + t2299;
+    let t2302 = t2241
+        + (t2281
+            + (p.m_panda_hand
+                * (t2253 + ((-T::lit(0.04)) * t2258 + T::lit(0.04) * (t2259 + t2259)))
+                + t2290));
+    let t2303 = (-T::lit(0.004252)) * t2241 + (-T::lit(0.061597)) * t2240
+        + (p.ixx_panda_link7 * t2229 + p.ixy_panda_link7 * t2230
+            - p.ixz_panda_link7 * t2216
+            + (t183 * t2244 - t214 * t2228 - (t184 * t2243 - c_panda_joint6 * t213)))
+        + (c_6 * t2296 - s_6 * t2297 + (-T::lit(0.107)) * t2299);
+    let t2304 = T::lit(0.061597) * t2239 + (-T::lit(0.010517)) * t2241
+        + (p.ixy_panda_link7 * t2229 + p.iyy_panda_link7 * t2230
+            - p.iyz_panda_link7 * t2216
+            + (t184 * t2242 - c_panda_joint6 * t210 - (t214 * t2227 + t182 * t2244)))
+        + (s_6 * t2296 + c_6 * t2297 + T::lit(0.107) * t2298);
+    let t2305 = T::lit(0.010517) * t2240 + T::lit(0.004252) * t2239
+        + (p.ixz_panda_link7 * t2229 + p.iyz_panda_link7 * t2230
+            - p.izz_panda_link7 * t2216
+            + (t213 * t2227 + t182 * t2243 - (t183 * t2242 - t210 * t2228)))
+        + (p.ixz_panda_hand * t2247 + p.iyz_panda_hand * t2248 - p.izz_panda_hand * t2216
+            + (t245 * t2245 + t219 * t2263 - (t220 * t2262 - t242 * t2246))
+            + (T::lit(0.01) * t2288
+                + (p.ixz_panda_rightfinger * t2247 + p.iyz_panda_rightfinger * t2248
+                    - p.izz_panda_rightfinger * t2216
+                    + (t303 * t2245 + t219 * t2292 - (t220 * t2291 - t300 * t2246)))
+                + panda_finger_joint2 * t2288)
+            + ((-T::lit(0.01)) * t2279
+                + (p.ixz_panda_leftfinger * t2247 + p.iyz_panda_leftfinger * t2248
+                    - p.izz_panda_leftfinger * t2216
+                    + (t283 * t2245 + t219 * t2283 - (t220 * t2282 - t280 * t2246)))
+                - panda_finger_joint1 * t2279));
+    let t2306 = s_panda_joint7 * t2300 + c_panda_joint7 * t2301;
+    let t2307 = t2221 + (c_panda_joint7 * t2300 - s_panda_joint7 * t2301);
+    let t2308 = t2222 - t2302;
+    let t2309 = (-T::lit(0.014117)) * t2223 + T::lit(0.010517) * t2222
+        + (t1167 + (p.ixx_panda_link6 * t2215 + p.ixy_panda_link6 * t2216)
+            + (c_panda_joint6 * t177 + t152 * t2226 - t153 * t2225))
+        + (c_panda_joint7 * t2303 - s_panda_joint7 * t2304);
+    let t2310 = (-T::lit(0.010517)) * t2221 + (-T::lit(0.060149)) * t2223
+        + (t1169 + (p.ixy_panda_link6 * t2215 + p.iyy_panda_link6 * t2216)
+            + (t153 * t2224 - (s_panda_joint6 * t177 + t151 * t2226)))
+        + ((-T::lit(0.088)) * t2306 - t2305);
+    let t2311 = T::lit(0.060149) * t2222 + T::lit(0.014117) * t2221
+        + (t1171 + (p.ixz_panda_link6 * t2215 + p.iyz_panda_link6 * t2216)
+            + (s_panda_joint6 * t176 + t151 * t2225
+                - (c_panda_joint6 * t173 + t152 * t2224)))
+        + (s_panda_joint7 * t2303 + c_panda_joint7 * t2304 + (-T::lit(0.088)) * t2302);
+    let t2312 = t2212 + (c_panda_joint6 * t2307 - s_panda_joint6 * t2308);
+    let t2313 = t2213 - (t2223 + t2306);
+    let t2314 = t2214 + (s_panda_joint6 * t2307 + c_panda_joint6 * t2308);
+    let t2315 = T::lit(0.041065) * t2214 + T::lit(0.038437) * t2213
+        - (t1148 + (p.izz_panda_link5 * t112 + (t144 + t145)))
+        + (c_panda_joint6 * t2309 - s_panda_joint6 * t2310);
+    let t2316 = (-T::lit(0.038437)) * t2212 + T::lit(0.011953) * t2214
+        + (t141 + t142 - p.izz_panda_link5 * t111 - t1149) - t2311;
+    let t2317 = (-T::lit(0.011953)) * t2213 + (-T::lit(0.041065)) * t2212
+        + (s_panda_joint6 * t2309 + c_panda_joint6 * t2310);
+    let t2318 = c_panda_joint5 * t2312 - s_panda_joint5 * t2313;
+    let t2319 = s_panda_joint5 * t2312 + c_panda_joint5 * t2313;
+    let t2320 = c_panda_joint5 * t2315 - s_panda_joint5 * t2316
+        + (-T::lit(0.384)) * t2319;
+    let t2321 = t2317 + (-T::lit(0.0825)) * t2319;
+    let t2322 = (-T::lit(0.0825)) * t2314 + (-T::lit(0.384)) * t2318
+        - (s_panda_joint5 * t2315 + c_panda_joint5 * t2316);
+    let t2323 = c_panda_joint4 * t2318 - s_panda_joint4 * t2314;
+    let t2324 = c_panda_joint4 * t2320 - s_panda_joint4 * t2321;
+    let t2325 = (-T::lit(0.0825)) * (s_panda_joint4 * t2318 + c_panda_joint4 * t2314)
+        - t2322;
+    let t2326 = s_panda_joint4 * t2320 + c_panda_joint4 * t2321 + T::lit(0.0825) * t2319;
+    let t2327 = p.m_panda_link6 * (t163 - (t162 + t164));
+    let t2328 = p.m_panda_link6 * (T::lit(0.010517) * t152 + (t160 + t161));
+    let t2329 = p.m_panda_link6 * (t1277 + t1277);
+    let t2330 = c_panda_joint7 * dpanda_joint7 + t1288;
+    let t2331 = s_panda_joint7 * dpanda_joint7 + t1289;
+    let t2332 = T::lit(0.088) * t151;
+    let t2333 = t153 + t153;
+    let t2334 = t2332 + t2332;
+    let t2335 = (-T::lit(0.088)) * (c_panda_joint7 * t2333) + s_panda_joint7 * t2334;
+    let t2336 = c_panda_joint7 * t2334 + T::lit(0.088) * (s_panda_joint7 * t2333);
+    let t2337 = (-T::lit(0.004252)) * s_panda_joint7
+        + (-T::lit(0.010517)) * c_panda_joint7;
+    let t2338 = s_panda_joint7 * t184;
+    let t2339 = c_panda_joint7 * t184;
+    let t2340 = s_panda_joint7 * t182;
+    let t2341 = c_panda_joint7 * t183;
+    let t2342 = p.m_panda_link7
+        * (c_panda_joint7 * t202 + t183 * t2337 + T::lit(0.061597) * t2338
+            + (t2335 + (t1297 + (-T::lit(0.061597)) * t2331)));
+    let t2343 = p.m_panda_link7
+        * (T::lit(0.061597) * t2339 - (s_panda_joint7 * t202 + t182 * t2337)
+            + (t2336 + (t163 + (-T::lit(0.061597)) * t2330)));
+    let t2344 = p.m_panda_link7
+        * ((-T::lit(0.004252)) * t2330 + T::lit(0.010517) * t2331
+            + (s_panda_joint7 * t201 + (-T::lit(0.061597)) * t2340
+                - (c_panda_joint7 * t198 + T::lit(0.061597) * t2341)));
+    let t2345 = s_panda_joint7 * p.ixx_panda_link7 + c_panda_joint7 * p.ixy_panda_link7;
+    let t2346 = s_panda_joint7 * p.ixy_panda_link7 + c_panda_joint7 * p.iyy_panda_link7;
+    let t2347 = s_panda_joint7 * p.ixz_panda_link7 + c_panda_joint7 * p.iyz_panda_link7;
+    let t2348 = s_panda_joint7 * c_6 + c_panda_joint7 * s_6;
+    let t2349 = c_panda_joint7 * c_6 - s_panda_joint7 * s_6;
+    let t2350 = c_6 * t2330 - s_6 * t2331;
+    let t2351 = s_6 * t2330 + c_6 * t2331;
+    let t2352 = (-T::lit(0.107)) * (t2340 + t2340) + (-T::lit(0.107)) * (t2341 + t2341);
+    let t2353 = T::lit(0.107) * t2338 + (t2335 + (-T::lit(0.107)) * t2331);
+    let t2354 = T::lit(0.107) * t2339 + (t2336 + (-T::lit(0.107)) * t2330);
+    let t2355 = c_6 * t2353 + s_6 * t2354;
+    let t2356 = c_6 * t2354 - s_6 * t2353;
+    let t2357 = t184 * t2348;
+    let t2358 = t184 * t2349;
+    let t2359 = t219 * t2348;
+    let t2360 = t2359 + t2359;
+    let t2361 = t220 * t2349;
+    let t2362 = p.m_panda_hand
+        * (T::lit(0.04) * t2357 + (t2355 + (-T::lit(0.04)) * t2351));
+    let t2363 = p.m_panda_hand
+        * (T::lit(0.04) * t2358 + (t2356 + (-T::lit(0.04)) * t2350));
+    let t2364 = p.ixx_panda_hand * t2348 + p.ixy_panda_hand * t2349;
+    let t2365 = p.ixy_panda_hand * t2348 + p.iyy_panda_hand * t2349;
+    let t2366 = p.ixz_panda_hand * t2348 + p.iyz_panda_hand * t2349;
+    let t2367 = (-T::lit(0.0584)) * t2351;
+    let t2368 = panda_finger_joint1 * t2348;
+    let t2369 = T::lit(0.0584) * t2357;
+    let t2370 = T::lit(0.0584) * t2358;
+    let t2371 = (-T::lit(0.0584)) * t2360;
+    let t2372 = T::lit(0.0584) * t2361;
+    let t2373 = t2356 + (-T::lit(0.0584)) * t2350;
+    let t2374 = (-T::lit(0.025)) * t2351;
+    let t2375 = (-T::lit(0.025)) * t2350;
+    let t2376 = t220 * t2348 + t219 * t2349;
+    let t2377 = T::lit(0.025) * t2357;
+    let t2378 = T::lit(0.025) * t2358;
+    let t2379 = (-T::lit(0.025)) * t2360;
+    let t2380 = T::lit(0.025) * t2361;
+    let t2381 = p.m_panda_leftfinger
+        * (T::lit(0.01) * t2376 + t2377
+            + (t256 * t2349 + t220 * t2368 + t2369 + (t2355 + (t2367 - t1335))
+                + (t1345 + t2374)));
+    let t2382 = p.m_panda_leftfinger
+        * (t2378 + (-T::lit(0.01)) * t2360
+            + (t2370 - (t256 * t2348 + t219 * t2368) + t2373 + t2375));
+    let t2383 = p.m_panda_leftfinger
+        * (t2379 - (t268 * t2349 + t2380)
+            + (t2371 - (t255 * t2349 + t2372) + (t2352 + panda_finger_joint1 * t2350)
+                + T::lit(2.0) * (dpanda_finger_joint1 * t2348) + T::lit(0.01) * t2350));
+    let t2384 = p.ixx_panda_leftfinger * t2348 + p.ixy_panda_leftfinger * t2349;
+    let t2385 = p.ixy_panda_leftfinger * t2348 + p.iyy_panda_leftfinger * t2349;
+    let t2386 = p.ixz_panda_leftfinger * t2348 + p.iyz_panda_leftfinger * t2349;
+    let t2387 = panda_finger_joint2 * t2348;
+    let t2388 = p.m_panda_rightfinger
+        * (t2377 + (-T::lit(0.01)) * t2376
+            + (t2369 - (t291 * t2349 + t220 * t2387) + (t2355 + (t1359 + t2367))
+                + (t1344 + t2374)));
+    let t2389 = p.m_panda_rightfinger
+        * (t2378 + T::lit(0.01) * t2360
+            + (t2375 + (t2373 + (t2370 + (t291 * t2348 + t219 * t2387)))));
+    let t2390 = p.m_panda_rightfinger
+        * (t2379 - (t2380 + t294 * t2349)
+            + (t2371 - (t2372 + t290 * t2349) + (t2352 - panda_finger_joint2 * t2350)
+                + (-T::lit(2.0)) * (dpanda_finger_joint2 * t2348)
+                + (-T::lit(0.01)) * t2350));
+    let t2391 = p.ixx_panda_rightfinger * t2348 + p.ixy_panda_rightfinger * t2349;
+    let t2392 = p.ixy_panda_rightfinger * t2348 + p.iyy_panda_rightfinger * t2349;
+    let t2393 = p.ixz_panda_rightfinger * t2348 + p.iyz_panda_rightfinger * t2349;
+    let t2394 = t2381 + (t2362 + t2388);
+    let t2395 = t2382 + (t2363 + t2389);
+    let t2396 = (-T::lit(0.04)) * t2363
+        + (t1327 + (p.ixx_panda_hand * t2350 - p.ixy_panda_hand * t2351)
+            + (t246 * t2349 + t220 * t2366 - t184 * t2365))
+        + ((-T::lit(0.01)) * t2390 + (-T::lit(0.025)) * t2389
+            + (t1366
+                + (p.ixx_panda_rightfinger * t2350 - p.ixy_panda_rightfinger * t2351)
+                + (t304 * t2349 + t220 * t2393 - t184 * t2392))
+            + ((-T::lit(0.0584)) * t2389 - panda_finger_joint2 * t2390))
+        + (T::lit(0.01) * t2383 + (-T::lit(0.025)) * t2382
+            + (t1353 + (p.ixx_panda_leftfinger * t2350 - p.ixy_panda_leftfinger * t2351)
+                + (t284 * t2349 + t220 * t2386 - t184 * t2385))
+            + (panda_finger_joint1 * t2383 + (-T::lit(0.0584)) * t2382));
+    let t2397 = T::lit(0.04) * t2362
+        + (t1329 + (p.ixy_panda_hand * t2350 - p.iyy_panda_hand * t2351)
+            + (t184 * t2364 - (t246 * t2348 + t219 * t2366)))
+        + (T::lit(0.025) * t2388
+            + (t1368
+                + (p.ixy_panda_rightfinger * t2350 - p.iyy_panda_rightfinger * t2351)
+                + (t184 * t2391 - (t304 * t2348 + t219 * t2393)))
+            + T::lit(0.0584) * t2388)
+        + (T::lit(0.025) * t2381
+            + (t1355 + (p.ixy_panda_leftfinger * t2350 - p.iyy_panda_leftfinger * t2351)
+                + (t184 * t2384 - (t284 * t2348 + t219 * t2386)))
+            + T::lit(0.0584) * t2381);
+    let t2398 = c_6 * t2394 - s_6 * t2395;
+    let t2399 = s_6 * t2394 + c_6 * t2395;
+    let t2400 = t2342 + t2398;
+    let t2401 = t2343 + t2399;
+    let t2402 = t2344
+        + (t2383
+            + (p.m_panda_hand
+                * (t2352 + ((-T::lit(0.04)) * t2360 + (-T::lit(0.04)) * (t2361 + t2361)))
+                + t2390));
+    let t2403 = (-T::lit(0.004252)) * t2344 + (-T::lit(0.061597)) * t2343
+        + (t1304 + (p.ixx_panda_link7 * t2330 - p.ixy_panda_link7 * t2331)
+            + (c_panda_joint7 * t214 + t183 * t2347 - t184 * t2346))
+        + (c_6 * t2396 - s_6 * t2397 + (-T::lit(0.107)) * t2399);
+    let t2404 = T::lit(0.061597) * t2342 + (-T::lit(0.010517)) * t2344
+        + (t1306 + (p.ixy_panda_link7 * t2330 - p.iyy_panda_link7 * t2331)
+            + (t184 * t2345 - (s_panda_joint7 * t214 + t182 * t2347)))
+        + (s_6 * t2396 + c_6 * t2397 + T::lit(0.107) * t2398);
+    let t2405 = T::lit(0.010517) * t2343 + T::lit(0.004252) * t2342
+        + (t1308 + (p.ixz_panda_link7 * t2330 - p.iyz_panda_link7 * t2331)
+            + (s_panda_joint7 * t213 + t182 * t2346
+                - (c_panda_joint7 * t210 + t183 * t2345)))
+        + (t1331 + (p.ixz_panda_hand * t2350 - p.iyz_panda_hand * t2351)
+            + (t245 * t2348 + t219 * t2365 - (t242 * t2349 + t220 * t2364))
+            + (T::lit(0.01) * t2388
+                + (t1370
+                    + (p.ixz_panda_rightfinger * t2350 - p.iyz_panda_rightfinger * t2351)
+                    + (t303 * t2348 + t219 * t2392 - (t300 * t2349 + t220 * t2391)))
+                + panda_finger_joint2 * t2388)
+            + ((-T::lit(0.01)) * t2381
+                + (t1357
+                    + (p.ixz_panda_leftfinger * t2350 - p.iyz_panda_leftfinger * t2351)
+                    + (t283 * t2348 + t219 * t2385 - (t280 * t2349 + t220 * t2384)))
+                - panda_finger_joint1 * t2381));
+    let t2406 = s_panda_joint7 * t2400 + c_panda_joint7 * t2401;
+    let t2407 = t2327 + (c_panda_joint7 * t2400 - s_panda_joint7 * t2401);
+    let t2408 = t2328 - t2402;
+    let t2409 = t2329 + t2406;
+    let t2410 = (-T::lit(0.014117)) * t2329 + T::lit(0.010517) * t2328
+        + (t1283 + (p.izz_panda_link6 * t152 - (t175 + t176)))
+        + (c_panda_joint7 * t2403 - s_panda_joint7 * t2404);
+    let t2411 = (-T::lit(0.010517)) * t2327 + (-T::lit(0.060149)) * t2329
+        + (t1284 + (t172 + t173 - p.izz_panda_link6 * t151))
+        + ((-T::lit(0.088)) * t2406 - t2405);
+    let t2412 = T::lit(0.060149) * t2328 + T::lit(0.014117) * t2327
+        + (t1287 + (t1286 - t1285))
+        + (s_panda_joint7 * t2403 + c_panda_joint7 * t2404 + (-T::lit(0.088)) * t2402);
+    let t2413 = c_panda_joint6 * t2407 - s_panda_joint6 * t2408;
+    let t2414 = s_panda_joint6 * t2407 + c_panda_joint6 * t2408;
+    let t2415 = c_panda_joint6 * t2410 - s_panda_joint6 * t2411;
+    let t2416 = s_panda_joint6 * t2410 + c_panda_joint6 * t2411;
+    let t2417 = c_panda_joint5 * t2413 + s_panda_joint5 * t2409;
+    let t2418 = s_panda_joint5 * t2413 - c_panda_joint5 * t2409;
+    let t2419 = c_panda_joint5 * t2415 + s_panda_joint5 * t2412
+        + (-T::lit(0.384)) * t2418;
+    let t2420 = t2416 + (-T::lit(0.0825)) * t2418;
+    let t2421 = (-T::lit(0.0825)) * t2414 + (-T::lit(0.384)) * t2417
+        - (s_panda_joint5 * t2415 - c_panda_joint5 * t2412);
+    let t2422 = c_panda_joint4 * t2417 - s_panda_joint4 * t2414;
+    let t2423 = c_panda_joint4 * t2419 - s_panda_joint4 * t2420;
+    let t2424 = (-T::lit(0.0825)) * (s_panda_joint4 * t2417 + c_panda_joint4 * t2414)
+        - t2421;
+    let t2425 = s_panda_joint4 * t2419 + c_panda_joint4 * t2420 + T::lit(0.0825) * t2418;
+    let t2426 = p.m_panda_link7 * (t200 - (t199 + t201));
+    let t2427 = p.m_panda_link7 * ((-T::lit(0.061597)) * t183 + (t197 + t198));
+    let t2428 = p.m_panda_link7 * (t1404 + t1404);
+    let t2429 = T::lit(0.107) * t182 + (-T::lit(0.107)) * t182;
+    let t2430 = T::lit(0.107) * t183 + (-T::lit(0.107)) * t183;
+    let t2431 = c_6 * t2429 + s_6 * t2430;
+    let t2432 = c_6 * t2430 - s_6 * t2429;
+    let t2433 = p.m_panda_hand
+        * (T::lit(0.04) * t219 + ((-T::lit(0.04)) * t219 + t2431));
+    let t2434 = p.m_panda_hand
+        * (T::lit(0.04) * t220 + (t2432 + (-T::lit(0.04)) * t220));
+    let t2435 = t2432 + (-T::lit(0.0584)) * t220;
+    let t2436 = T::lit(0.0584) * t219 + ((-T::lit(0.0584)) * t219 + t2431);
+    let t2437 = (-T::lit(0.025)) * t220;
+    let t2438 = T::lit(0.01) * t220;
+    let t2439 = (-T::lit(0.01)) * t220;
+    let t2440 = p.m_panda_leftfinger
+        * (t269 + (t270 + (t2436 + (-T::lit(2.0)) * dpanda_finger_joint1)));
+    let t2441 = p.m_panda_leftfinger * (t267 + t268 + (t255 - t254 + t2435 + t2437));
+    let t2442 = p.m_panda_leftfinger * (t2438 + (t1428 + t1428 + t2438));
+    let t2443 = p.m_panda_rightfinger
+        * (t269 + (t270 + (t2436 + T::lit(2.0) * dpanda_finger_joint2)));
+    let t2444 = p.m_panda_rightfinger
+        * (t266 + t294 + (t2437 + (t2435 + (t289 + t290))));
+    let t2445 = p.m_panda_rightfinger * (t2439 + (t2439 - (t1447 + t1447)));
+    let t2446 = t2440 + (t2433 + t2443);
+    let t2447 = t2441 + (t2434 + t2444);
+    let t2448 = (-T::lit(0.04)) * t2434
+        + (t1423 + (p.izz_panda_hand * t220 - (t244 + t245)))
+        + ((-T::lit(0.01)) * t2445 + (-T::lit(0.025)) * t2444
+            + (t1451 + (p.izz_panda_rightfinger * t220 - (t302 + t303)))
+            + ((-T::lit(0.0584)) * t2444 - panda_finger_joint2 * t2445))
+        + (T::lit(0.01) * t2442 + (-T::lit(0.025)) * t2441
+            + (t1442 + (p.izz_panda_leftfinger * t220 - (t282 + t283)))
+            + (panda_finger_joint1 * t2442 + (-T::lit(0.0584)) * t2441));
+    let t2449 = T::lit(0.04) * t2433 + (t1424 + (t241 + t242 - p.izz_panda_hand * t219))
+        + (T::lit(0.025) * t2443
+            + (t1452 + (t299 + t300 - p.izz_panda_rightfinger * t219))
+            + T::lit(0.0584) * t2443)
+        + (T::lit(0.025) * t2440
+            + (t1443 + (t279 + t280 - p.izz_panda_leftfinger * t219))
+            + T::lit(0.0584) * t2440);
+    let t2450 = c_6 * t2446 - s_6 * t2447;
+    let t2451 = s_6 * t2446 + c_6 * t2447;
+    let t2452 = t2426 + t2450;
+    let t2453 = t2427 + t2451;
+    let t2454 = t2428 + (t2442 + t2445);
+    let t2455 = (-T::lit(0.004252)) * t2428 + (-T::lit(0.061597)) * t2427
+        + (t1410 + (p.izz_panda_link7 * t183 - (t212 + t213)))
+        + (c_6 * t2448 - s_6 * t2449 + (-T::lit(0.107)) * t2451);
+    let t2456 = T::lit(0.061597) * t2426 + (-T::lit(0.010517)) * t2428
+        + (t1411 + (t209 + t210 - p.izz_panda_link7 * t182))
+        + (s_6 * t2448 + c_6 * t2449 + T::lit(0.107) * t2450);
+    let t2457 = T::lit(0.010517) * t2427 + T::lit(0.004252) * t2426
+        + (t1414 + (t1413 - t1412))
+        + (t1427 + (t1426 - t1425)
+            + (T::lit(0.01) * t2443 + (t1455 + (t1454 - t1453))
+                + panda_finger_joint2 * t2443)
+            + ((-T::lit(0.01)) * t2440 + (t1446 + (t1445 - t1444))
+                - panda_finger_joint1 * t2440));
+    let t2458 = c_panda_joint7 * t2452 - s_panda_joint7 * t2453;
+    let t2459 = s_panda_joint7 * t2452 + c_panda_joint7 * t2453;
+    let t2460 = c_panda_joint7 * t2455 - s_panda_joint7 * t2456;
+    let t2461 = (-T::lit(0.088)) * t2459 - t2457;
+    let t2462 = s_panda_joint7 * t2455 + c_panda_joint7 * t2456
+        + (-T::lit(0.088)) * t2454;
+    let t2463 = c_panda_joint6 * t2458 + s_panda_joint6 * t2454;
+    let t2464 = s_panda_joint6 * t2458 - c_panda_joint6 * t2454;
+    let t2465 = c_panda_joint6 * t2460 - s_panda_joint6 * t2461;
+    let t2466 = s_panda_joint6 * t2460 + c_panda_joint6 * t2461;
+    let t2467 = c_panda_joint5 * t2463 + s_panda_joint5 * t2459;
+    let t2468 = s_panda_joint5 * t2463 - c_panda_joint5 * t2459;
+    let t2469 = c_panda_joint5 * t2465 + s_panda_joint5 * t2462
+        + (-T::lit(0.384)) * t2468;
+    let t2470 = t2466 + (-T::lit(0.0825)) * t2468;
+    let t2471 = (-T::lit(0.0825)) * t2464 + (-T::lit(0.384)) * t2467
+        - (s_panda_joint5 * t2465 - c_panda_joint5 * t2462);
+    let t2472 = c_panda_joint4 * t2467 - s_panda_joint4 * t2464;
+    let t2473 = c_panda_joint4 * t2469 - s_panda_joint4 * t2470;
+    let t2474 = (-T::lit(0.0825)) * (s_panda_joint4 * t2467 + c_panda_joint4 * t2464)
+        - t2471;
+    let t2475 = s_panda_joint4 * t2469 + c_panda_joint4 * t2470 + T::lit(0.0825) * t2468;
+    let t2476 = p.m_panda_leftfinger * t184;
+    let t2477 = p.m_panda_leftfinger * t219;
+    let t2478 = T::lit(0.02) * t2477 + T::lit(2.0) * (panda_finger_joint1 * t2477);
+    let t2479 = (-T::lit(0.05)) * t2476 + (-T::lit(0.1168)) * t2476;
+    let t2480 = T::lit(0.02) * t2476 + T::lit(2.0) * (panda_finger_joint1 * t2476);
+    let t2481 = c_6 * t2476;
+    let t2482 = s_6 * t2476;
+    let t2483 = c_6 * t2478 - s_6 * t2479 + T::lit(0.214) * t2482;
+    let t2484 = s_6 * t2478 + c_6 * t2479 + (-T::lit(0.214)) * t2481;
+    let t2485 = (-T::lit(2.0)) * (c_panda_joint7 * t2481)
+        + T::lit(2.0) * (s_panda_joint7 * t2482);
+    let t2486 = (-T::lit(2.0)) * (s_panda_joint7 * t2481)
+        + (-T::lit(2.0)) * (c_panda_joint7 * t2482);
+    let t2487 = c_panda_joint7 * t2483 - s_panda_joint7 * t2484;
+    let t2488 = (-T::lit(0.088)) * t2486 - t2480;
+    let t2489 = s_panda_joint7 * t2483 + c_panda_joint7 * t2484
+        + (-T::lit(0.176)) * t2477;
+    let t2490 = c_panda_joint6 * t2485 + T::lit(2.0) * (s_panda_joint6 * t2477);
+    let t2491 = s_panda_joint6 * t2485 + (-T::lit(2.0)) * (c_panda_joint6 * t2477);
+    let t2492 = c_panda_joint6 * t2487 - s_panda_joint6 * t2488;
+    let t2493 = s_panda_joint6 * t2487 + c_panda_joint6 * t2488;
+    let t2494 = c_panda_joint5 * t2490 + s_panda_joint5 * t2486;
+    let t2495 = s_panda_joint5 * t2490 - c_panda_joint5 * t2486;
+    let t2496 = c_panda_joint5 * t2492 + s_panda_joint5 * t2489
+        + (-T::lit(0.384)) * t2495;
+    let t2497 = t2493 + (-T::lit(0.0825)) * t2495;
+    let t2498 = (-T::lit(0.0825)) * t2491 + (-T::lit(0.384)) * t2494
+        - (s_panda_joint5 * t2492 - c_panda_joint5 * t2489);
+    let t2499 = c_panda_joint4 * t2494 - s_panda_joint4 * t2491;
+    let t2500 = c_panda_joint4 * t2496 - s_panda_joint4 * t2497;
+    let t2501 = (-T::lit(0.0825)) * (s_panda_joint4 * t2494 + c_panda_joint4 * t2491)
+        - t2498;
+    let t2502 = s_panda_joint4 * t2496 + c_panda_joint4 * t2497 + T::lit(0.0825) * t2495;
+    let t2503 = p.m_panda_rightfinger * t184;
+    let t2504 = p.m_panda_rightfinger * t219;
+    let t2505 = T::lit(0.02) * t2504 + T::lit(2.0) * (panda_finger_joint2 * t2504);
+    let t2506 = T::lit(0.05) * t2503 + T::lit(0.1168) * t2503;
+    let t2507 = T::lit(0.02) * t2503 + T::lit(2.0) * (panda_finger_joint2 * t2503);
+    let t2508 = c_6 * t2503;
+    let t2509 = s_6 * t2503;
+    let t2510 = c_6 * t2505 - s_6 * t2506 + (-T::lit(0.214)) * t2509;
+    let t2511 = s_6 * t2505 + c_6 * t2506 + T::lit(0.214) * t2508;
+    let t2512 = T::lit(2.0) * (c_panda_joint7 * t2508)
+        + (-T::lit(2.0)) * (s_panda_joint7 * t2509);
+    let t2513 = T::lit(2.0) * (s_panda_joint7 * t2508)
+        + T::lit(2.0) * (c_panda_joint7 * t2509);
+    let t2514 = c_panda_joint7 * t2510 - s_panda_joint7 * t2511;
+    let t2515 = (-T::lit(0.088)) * t2513 - t2507;
+    let t2516 = s_panda_joint7 * t2510 + c_panda_joint7 * t2511 + T::lit(0.176) * t2504;
+    let t2517 = c_panda_joint6 * t2512 + (-T::lit(2.0)) * (s_panda_joint6 * t2504);
+    let t2518 = s_panda_joint6 * t2512 + T::lit(2.0) * (c_panda_joint6 * t2504);
+    let t2519 = c_panda_joint6 * t2514 - s_panda_joint6 * t2515;
+    let t2520 = s_panda_joint6 * t2514 + c_panda_joint6 * t2515;
+    let t2521 = c_panda_joint5 * t2517 + s_panda_joint5 * t2513;
+    let t2522 = s_panda_joint5 * t2517 - c_panda_joint5 * t2513;
+    let t2523 = c_panda_joint5 * t2519 + s_panda_joint5 * t2516
+        + (-T::lit(0.384)) * t2522;
+    let t2524 = t2520 + (-T::lit(0.0825)) * t2522;
+    let t2525 = (-T::lit(0.0825)) * t2518 + (-T::lit(0.384)) * t2521
+        - (s_panda_joint5 * t2519 - c_panda_joint5 * t2516);
+    let t2526 = c_panda_joint4 * t2521 - s_panda_joint4 * t2518;
+    let t2527 = c_panda_joint4 * t2523 - s_panda_joint4 * t2524;
+    let t2528 = (-T::lit(0.0825)) * (s_panda_joint4 * t2521 + c_panda_joint4 * t2518)
+        - t2525;
+    let t2529 = s_panda_joint4 * t2523 + c_panda_joint4 * t2524 + T::lit(0.0825) * t2522;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.izz_panda_link1 + T::lit(0.000019346186) * p.m_panda_link1
+                        + (s_panda_joint2
+                            * (s_panda_joint2
+                                * (p.ixx_panda_link2
+                                    + T::lit(0.000837053425) * p.m_panda_link2
+                                    + (c_panda_joint3 * (c_panda_joint3 * t498 - t506)
+                                        - s_panda_joint3 * (t507 - s_panda_joint3 * t501) + t514
+                                        + t515)) + c_panda_joint2 * t516)
+                            + c_panda_joint2
+                                * (s_panda_joint2 * t516
+                                    + c_panda_joint2
+                                        * (p.iyy_panda_link2
+                                            + T::lit(0.000022080906) * p.m_panda_link2
+                                            + (t514 + (t503 - (t513 + t513)))))),
+                    t517,
+                    t519,
+                    t522,
+                    t531,
+                    t542,
+                    t558,
+                    t582,
+                    t605,
+                ],
+                [
+                    t517,
+                    p.izz_panda_link2 + T::lit(0.000834704281) * p.m_panda_link2
+                        + (t515
+                            + (s_panda_joint3 * t508 + c_panda_joint3 * t509 + t514)),
+                    t518,
+                    t521,
+                    t530,
+                    t541,
+                    t557,
+                    t581,
+                    t604,
+                ],
+                [t519, t518, t503, t491, t529, t540, t556, t580, t603],
+                [t522, t521, t491, t481, t471, t536, t552, t576, t599],
+                [t531, t530, t529, t471, t458, t448, t547, t571, t594],
+                [t542, t541, t540, t536, t448, t438, t427, t567, t590],
+                [t558, t557, t556, t552, t547, t427, t417, T::lit(0.0), T::lit(0.0)],
+                [
+                    t582,
+                    t581,
+                    t580,
+                    t576,
+                    t571,
+                    t567,
+                    T::lit(0.0),
+                    p.m_panda_leftfinger,
+                    T::lit(0.0),
+                ],
+                [
+                    t605,
+                    t604,
+                    t603,
+                    t599,
+                    t594,
+                    t590,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    p.m_panda_rightfinger,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    c_panda_joint2
+                        * ((-T::lit(0.02872)) * t27
+                            + (-T::lit(0.003495))
+                                * (p.m_panda_link2
+                                    * (dpanda_joint2 * t20 + t26
+                                        + ((-T::lit(0.003141)) * ddpanda_joint2 + t18 - t17)))
+                            + (ddpanda_joint2 * p.ixz_panda_link2
+                                + (p.ixy_panda_link2 * t15 - p.ixx_panda_link2 * t14)
+                                - (t36 + dpanda_joint2 * t33))
+                            + (t375 - t376 + (-T::lit(0.316)) * (t373 + t374)))
+                        + s_panda_joint2
+                            * ((-T::lit(0.02872)) * t611 + (-T::lit(0.003495)) * t610
+                                + (t35 - p.ixx_panda_link2 * t606
+                                    + (t37 + t10 * t618 + dpanda_joint2 * t615))
+                                + (c_panda_joint3 * t805 - s_panda_joint3 * t806
+                                    + (-T::lit(0.316))
+                                        * (s_panda_joint3 * t803 + c_panda_joint3 * t804)))
+                        + (c_panda_joint2
+                            * (T::lit(0.003495) * t609 + T::lit(0.003141) * t611
+                                + (p.iyy_panda_link2 * t14 - p.ixy_panda_link2 * t606
+                                    + (t36 - t9 * t618 - dpanda_joint2 * t613)) - t807)
+                            - s_panda_joint2
+                                * (T::lit(0.003495)
+                                    * (p.m_panda_link2
+                                        * (T::lit(0.003495) * t15 + T::lit(0.02872) * ddpanda_joint2
+                                            - t16 - (t25 + dpanda_joint2 * t23)))
+                                    + T::lit(0.003141) * t27
+                                    + (ddpanda_joint2 * p.iyz_panda_link2
+                                        + (p.iyy_panda_link2 * t15 - t35)
+                                        + (dpanda_joint2 * t30 + t37))
+                                    - (T::lit(0.027518) * t65 + (-T::lit(0.039252)) * t64
+                                        + (p.izz_panda_link3 * t49
+                                            + (p.ixz_panda_link3 * t47 + p.iyz_panda_link3 * t48)
+                                            + (t40 * t72 - t41 * t69))
+                                        + (t367 + t368 + (-T::lit(0.0825)) * t358)))),
+                    -((-T::lit(0.003141)) * t610 + T::lit(0.02872) * t609
+                        + (p.iyz_panda_link2 * t14 - p.ixz_panda_link2 * t606
+                            - (t10 * t33 - t9 * t615 + (t9 * t30 + t10 * t613)))
+                        + (s_panda_joint3 * t805 + c_panda_joint3 * t806
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t803 - s_panda_joint3 * t804))),
+                    -t807,
+                    -t802,
+                    -t794,
+                    -t788,
+                    -t782,
+                    -t757,
+                    t766,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t982 - s_panda_joint3 * t371
+                            - (c_panda_joint3 * t372 + s_panda_joint3 * t983)
+                            + (-T::lit(0.316))
+                                * (c_panda_joint3 * t369 + s_panda_joint3 * t980
+                                    + (c_panda_joint3 * t981 - s_panda_joint3 * t370)))
+                        - c_panda_joint2 * t984,
+                    -(t375 + s_panda_joint3 * t982 + (c_panda_joint3 * t983 - t376)
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t980 - t373
+                                - (t374 + s_panda_joint3 * t981))),
+                    -t984,
+                    -t979,
+                    -t971,
+                    -t965,
+                    -t959,
+                    -t934,
+                    t943,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1140 - s_panda_joint3 * t1141
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1139 - c_panda_joint3 * t1135))
+                        - c_panda_joint2 * t1142,
+                    -(s_panda_joint3 * t1140 + c_panda_joint3 * t1141
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1139 + s_panda_joint3 * t1135)),
+                    -t1142,
+                    -t1138,
+                    -t1130,
+                    -t1124,
+                    -t1118,
+                    -t1093,
+                    t1102,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1274 - s_panda_joint3 * t1275
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1273 + c_panda_joint3 * t1269))
+                        - c_panda_joint2 * t1276,
+                    -(s_panda_joint3 * t1274 + c_panda_joint3 * t1275
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1273 - s_panda_joint3 * t1269)),
+                    -t1276,
+                    -t1272,
+                    -t1267,
+                    -t1261,
+                    -t1255,
+                    -t1230,
+                    t1239,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1401 - s_panda_joint3 * t1402
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1400 + c_panda_joint3 * t1396))
+                        - c_panda_joint2 * t1403,
+                    -(s_panda_joint3 * t1401 + c_panda_joint3 * t1402
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1400 - s_panda_joint3 * t1396)),
+                    -t1403,
+                    -t1399,
+                    -t1394,
+                    -t1390,
+                    -t1383,
+                    -t1351,
+                    t1364,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1483 - s_panda_joint3 * t1484
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1482 + c_panda_joint3 * t1478))
+                        - c_panda_joint2 * t1485,
+                    -(s_panda_joint3 * t1483 + c_panda_joint3 * t1484
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1482 - s_panda_joint3 * t1478)),
+                    -t1485,
+                    -t1481,
+                    -t1476,
+                    -t1472,
+                    -t1467,
+                    -t1440,
+                    t1449,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1513 - s_panda_joint3 * t1514
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1512 + c_panda_joint3 * t1508))
+                        - c_panda_joint2 * t1515,
+                    -(s_panda_joint3 * t1513 + c_panda_joint3 * t1514
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1512 - s_panda_joint3 * t1508)),
+                    -t1515,
+                    -t1511,
+                    -t1506,
+                    -t1502,
+                    -t1493,
+                    t1489,
+                    T::lit(0.0),
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t1541 - s_panda_joint3 * t1542
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t1540 + c_panda_joint3 * t1536))
+                        - c_panda_joint2 * t1543,
+                    -(s_panda_joint3 * t1541 + c_panda_joint3 * t1542
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t1540 - s_panda_joint3 * t1536)),
+                    -t1543,
+                    -t1539,
+                    -t1534,
+                    -t1530,
+                    -t1521,
+                    T::lit(0.0),
+                    t1517,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -((-T::lit(0.000008063875)) * t1544 + T::lit(0.000008063875) * t1544
+                        - (s_panda_joint2
+                            * ((-T::lit(0.02872)) * t1550 + (-T::lit(0.003495)) * t1549
+                                + (t7 * p.ixy_panda_link2 - t8 * p.ixx_panda_link2
+                                    - (c_panda_joint2 * t34 - t10 * t1553
+                                        - dpanda_joint2 * t1552))
+                                + (c_panda_joint3 * t1727 - s_panda_joint3 * t1728
+                                    + (-T::lit(0.316))
+                                        * (s_panda_joint3 * t1725 + c_panda_joint3 * t1726)))
+                            + c_panda_joint2
+                                * (T::lit(0.003495) * t1548 + T::lit(0.003141) * t1550
+                                    + (t7 * p.iyy_panda_link2 - t8 * p.ixy_panda_link2
+                                        + (s_panda_joint2 * t34 - t9 * t1553
+                                            - dpanda_joint2 * t1551)) - t1729))),
+                    -((-T::lit(0.003141)) * t1549 + T::lit(0.02872) * t1548
+                        + (t7 * p.iyz_panda_link2 - t8 * p.ixz_panda_link2
+                            + (c_panda_joint2 * t30 - t10 * t1551
+                                - (s_panda_joint2 * t33 - t9 * t1552)))
+                        + (s_panda_joint3 * t1727 + c_panda_joint3 * t1728
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t1725 - s_panda_joint3 * t1726))),
+                    -t1729,
+                    -t1724,
+                    -t1716,
+                    -t1710,
+                    -t1704,
+                    -t1679,
+                    t1688,
+                ],
+                [
+                    s_panda_joint2
+                        * ((-T::lit(0.02872)) * t1732 + (-T::lit(0.003495)) * t1731
+                            + (t31 - t612 - (p.izz_panda_link2 * t10 + (t32 + t33)))
+                            + (c_panda_joint3 * t1908 - s_panda_joint3 * t1909
+                                + (-T::lit(0.316))
+                                    * (s_panda_joint3 * t1906 + c_panda_joint3 * t1907)))
+                        + c_panda_joint2
+                            * (T::lit(0.003495) * t1730 + T::lit(0.003141) * t1732
+                                + (t614 - t28 + (t29 + t30 + p.izz_panda_link2 * t9))
+                                - t1910),
+                    -((-T::lit(0.003141)) * t1731 + T::lit(0.02872) * t1730
+                        + (t618 + (t617 - t616))
+                        + (s_panda_joint3 * t1908 + c_panda_joint3 * t1909
+                            + T::lit(0.316)
+                                * (c_panda_joint3 * t1906 - s_panda_joint3 * t1907))),
+                    -t1910,
+                    -t1905,
+                    -t1897,
+                    -t1891,
+                    -t1885,
+                    -t1860,
+                    t1869,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2071 - s_panda_joint3 * t2072
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2069 + c_panda_joint3 * t2070))
+                        - c_panda_joint2 * t2073,
+                    -(s_panda_joint3 * t2071 + c_panda_joint3 * t2072
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2069 - s_panda_joint3 * t2070)),
+                    -t2073,
+                    -t2068,
+                    -t2060,
+                    -t2054,
+                    -t2048,
+                    -t2023,
+                    t2032,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2209 - s_panda_joint3 * t2210
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2208 - c_panda_joint3 * t2204))
+                        - c_panda_joint2 * t2211,
+                    -(s_panda_joint3 * t2209 + c_panda_joint3 * t2210
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2208 + s_panda_joint3 * t2204)),
+                    -t2211,
+                    -t2207,
+                    -t2199,
+                    -t2193,
+                    -t2187,
+                    -t2162,
+                    t2171,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2324 - s_panda_joint3 * t2325
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2323 + c_panda_joint3 * t2319))
+                        - c_panda_joint2 * t2326,
+                    -(s_panda_joint3 * t2324 + c_panda_joint3 * t2325
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2323 - s_panda_joint3 * t2319)),
+                    -t2326,
+                    -t2322,
+                    -t2317,
+                    -t2311,
+                    -t2305,
+                    -t2280,
+                    t2289,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2423 - s_panda_joint3 * t2424
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2422 + c_panda_joint3 * t2418))
+                        - c_panda_joint2 * t2425,
+                    -(s_panda_joint3 * t2423 + c_panda_joint3 * t2424
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2422 - s_panda_joint3 * t2418)),
+                    -t2425,
+                    -t2421,
+                    -t2416,
+                    -t2412,
+                    -t2405,
+                    -t2382,
+                    t2389,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2473 - s_panda_joint3 * t2474
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2472 + c_panda_joint3 * t2468))
+                        - c_panda_joint2 * t2475,
+                    -(s_panda_joint3 * t2473 + c_panda_joint3 * t2474
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2472 - s_panda_joint3 * t2468)),
+                    -t2475,
+                    -t2471,
+                    -t2466,
+                    -t2462,
+                    -t2457,
+                    -t2441,
+                    t2444,
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2500 - s_panda_joint3 * t2501
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2499 + c_panda_joint3 * t2495))
+                        - c_panda_joint2 * t2502,
+                    -(s_panda_joint3 * t2500 + c_panda_joint3 * t2501
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2499 - s_panda_joint3 * t2495)),
+                    -t2502,
+                    -t2498,
+                    -t2493,
+                    -t2489,
+                    -t2480,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    s_panda_joint2
+                        * (c_panda_joint3 * t2527 - s_panda_joint3 * t2528
+                            + (-T::lit(0.316))
+                                * (s_panda_joint3 * t2526 + c_panda_joint3 * t2522))
+                        - c_panda_joint2 * t2529,
+                    -(s_panda_joint3 * t2527 + c_panda_joint3 * t2528
+                        + T::lit(0.316)
+                            * (c_panda_joint3 * t2526 - s_panda_joint3 * t2522)),
+                    -t2529,
+                    -t2525,
+                    -t2520,
+                    -t2516,
+                    -t2507,
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 70;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m_panda_link1",
+    "ixx_panda_link1",
+    "ixy_panda_link1",
+    "ixz_panda_link1",
+    "iyy_panda_link1",
+    "iyz_panda_link1",
+    "izz_panda_link1",
+    "m_panda_link2",
+    "ixx_panda_link2",
+    "ixy_panda_link2",
+    "ixz_panda_link2",
+    "iyy_panda_link2",
+    "iyz_panda_link2",
+    "izz_panda_link2",
+    "m_panda_link3",
+    "ixx_panda_link3",
+    "ixy_panda_link3",
+    "ixz_panda_link3",
+    "iyy_panda_link3",
+    "iyz_panda_link3",
+    "izz_panda_link3",
+    "m_panda_link4",
+    "ixx_panda_link4",
+    "ixy_panda_link4",
+    "ixz_panda_link4",
+    "iyy_panda_link4",
+    "iyz_panda_link4",
+    "izz_panda_link4",
+    "m_panda_link5",
+    "ixx_panda_link5",
+    "ixy_panda_link5",
+    "ixz_panda_link5",
+    "iyy_panda_link5",
+    "iyz_panda_link5",
+    "izz_panda_link5",
+    "m_panda_link6",
+    "ixx_panda_link6",
+    "ixy_panda_link6",
+    "ixz_panda_link6",
+    "iyy_panda_link6",
+    "iyz_panda_link6",
+    "izz_panda_link6",
+    "m_panda_link7",
+    "ixx_panda_link7",
+    "ixy_panda_link7",
+    "ixz_panda_link7",
+    "iyy_panda_link7",
+    "iyz_panda_link7",
+    "izz_panda_link7",
+    "m_panda_hand",
+    "ixx_panda_hand",
+    "ixy_panda_hand",
+    "ixz_panda_hand",
+    "iyy_panda_hand",
+    "iyz_panda_hand",
+    "izz_panda_hand",
+    "m_panda_leftfinger",
+    "ixx_panda_leftfinger",
+    "ixy_panda_leftfinger",
+    "ixz_panda_leftfinger",
+    "iyy_panda_leftfinger",
+    "iyz_panda_leftfinger",
+    "izz_panda_leftfinger",
+    "m_panda_rightfinger",
+    "ixx_panda_rightfinger",
+    "ixy_panda_rightfinger",
+    "ixz_panda_rightfinger",
+    "iyy_panda_rightfinger",
+    "iyz_panda_rightfinger",
+    "izz_panda_rightfinger",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m_panda_link1,
+                p.ixx_panda_link1,
+                p.ixy_panda_link1,
+                p.ixz_panda_link1,
+                p.iyy_panda_link1,
+                p.iyz_panda_link1,
+                p.izz_panda_link1,
+                p.m_panda_link2,
+                p.ixx_panda_link2,
+                p.ixy_panda_link2,
+                p.ixz_panda_link2,
+                p.iyy_panda_link2,
+                p.iyz_panda_link2,
+                p.izz_panda_link2,
+                p.m_panda_link3,
+                p.ixx_panda_link3,
+                p.ixy_panda_link3,
+                p.ixz_panda_link3,
+                p.iyy_panda_link3,
+                p.iyz_panda_link3,
+                p.izz_panda_link3,
+                p.m_panda_link4,
+                p.ixx_panda_link4,
+                p.ixy_panda_link4,
+                p.ixz_panda_link4,
+                p.iyy_panda_link4,
+                p.iyz_panda_link4,
+                p.izz_panda_link4,
+                p.m_panda_link5,
+                p.ixx_panda_link5,
+                p.ixy_panda_link5,
+                p.ixz_panda_link5,
+                p.iyy_panda_link5,
+                p.iyz_panda_link5,
+                p.izz_panda_link5,
+                p.m_panda_link6,
+                p.ixx_panda_link6,
+                p.ixy_panda_link6,
+                p.ixz_panda_link6,
+                p.iyy_panda_link6,
+                p.iyz_panda_link6,
+                p.izz_panda_link6,
+                p.m_panda_link7,
+                p.ixx_panda_link7,
+                p.ixy_panda_link7,
+                p.ixz_panda_link7,
+                p.iyy_panda_link7,
+                p.iyz_panda_link7,
+                p.izz_panda_link7,
+                p.m_panda_hand,
+                p.ixx_panda_hand,
+                p.ixy_panda_hand,
+                p.ixz_panda_hand,
+                p.iyy_panda_hand,
+                p.iyz_panda_hand,
+                p.izz_panda_hand,
+                p.m_panda_leftfinger,
+                p.ixx_panda_leftfinger,
+                p.ixy_panda_leftfinger,
+                p.ixz_panda_leftfinger,
+                p.iyy_panda_leftfinger,
+                p.iyz_panda_leftfinger,
+                p.izz_panda_leftfinger,
+                p.m_panda_rightfinger,
+                p.ixx_panda_rightfinger,
+                p.ixy_panda_rightfinger,
+                p.ixz_panda_rightfinger,
+                p.iyy_panda_rightfinger,
+                p.iyz_panda_rightfinger,
+                p.izz_panda_rightfinger,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 832 additions, 1286 multiplications, 0 divisions, 7 sin_cos calls (2125 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t0 = dpanda_joint1 * dpanda_joint1;
+    let t1 = s_panda_joint2 * dpanda_joint1;
+    let t2 = c_panda_joint2 * dpanda_joint1;
+    let t3 = dpanda_joint2 * t2;
+    let t4 = dpanda_joint2 * t1;
+    let t5 = s_panda_joint2 * ddpanda_joint1 + t3;
+    let t6 = t4 - c_panda_joint2 * ddpanda_joint1;
+    let t7 = s_panda_joint2 * p.g;
+    let t8 = c_panda_joint2 * p.g;
+    let t9 = (-T::lit(0.003495)) * t2 + T::lit(0.02872) * dpanda_joint2;
+    let t10 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t1;
+    let t11 = T::lit(0.02872) * t1 + (-T::lit(0.003141)) * t2;
+    let t12 = T::lit(0.003495) * t6 + T::lit(0.02872) * ddpanda_joint2 - t7
+        - (t2 * t11 + dpanda_joint2 * t10);
+    let t13 = dpanda_joint2 * t9 + t1 * t11
+        + ((-T::lit(0.003141)) * ddpanda_joint2 + T::lit(0.003495) * t5 - t8);
+    let t14 = T::lit(0.02872) * t5 + T::lit(0.003141) * t6 + (t2 * t9 - t1 * t10);
+    let t15 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t1;
+    let t16 = s_panda_joint3 * t1 + c_panda_joint3 * dpanda_joint2;
+    let t17 = dpanda_joint3 + t2;
+    let t18 = s_panda_joint3 * ddpanda_joint2 - c_panda_joint3 * t5
+        + dpanda_joint3 * t16;
+    let t19 = s_panda_joint3 * t5 + c_panda_joint3 * ddpanda_joint2
+        - dpanda_joint3 * t15;
+    let t20 = ddpanda_joint3 - t6;
+    let t21 = t1 * t2;
+    let t22 = dpanda_joint2 * dpanda_joint2;
+    let t23 = t1 * t1;
+    let t24 = (-T::lit(0.316)) * t21 + (T::lit(0.316) * ddpanda_joint2 - t7);
+    let t25 = T::lit(0.316) * t22 + T::lit(0.316) * t23 - t8;
+    let t26 = T::lit(0.316) * t5 + T::lit(0.316) * t3;
+    let t27 = c_panda_joint3 * t24 + s_panda_joint3 * t26;
+    let t28 = c_panda_joint3 * t26 - s_panda_joint3 * t24;
+    let t29 = (-T::lit(0.066502)) * t16 + (-T::lit(0.039252)) * t17;
+    let t30 = T::lit(0.027518) * t17 + T::lit(0.066502) * t15;
+    let t31 = T::lit(0.039252) * t15 + (-T::lit(0.027518)) * t16;
+    let t32 = t16 * t31 - t17 * t30
+        + (t27 + ((-T::lit(0.066502)) * t19 + (-T::lit(0.039252)) * t20));
+    let t33 = t17 * t29 - t15 * t31
+        + (t28 + (T::lit(0.027518) * t20 + T::lit(0.066502) * t18));
+    let t34 = t15 * t30 - t16 * t29
+        + (T::lit(0.039252) * t18 + (-T::lit(0.027518)) * t19 - t25);
+    let t35 = c_panda_joint4 * t15 + s_panda_joint4 * t17;
+    let t36 = c_panda_joint4 * t17 - s_panda_joint4 * t15;
+    let t37 = dpanda_joint4 - t16;
+    let t38 = c_panda_joint4 * t18 + s_panda_joint4 * t20 + dpanda_joint4 * t36;
+    let t39 = c_panda_joint4 * t20 - s_panda_joint4 * t18 - dpanda_joint4 * t35;
+    let t40 = ddpanda_joint4 - t19;
+    let t41 = t16 * t16;
+    let t42 = t17 * t17;
+    let t43 = t15 * t16;
+    let t44 = t15 * t17;
+    let t45 = t27 + ((-T::lit(0.0825)) * t41 + (-T::lit(0.0825)) * t42);
+    let t46 = T::lit(0.0825) * t43 + (t28 + T::lit(0.0825) * t20);
+    let t47 = T::lit(0.0825) * t44 + ((-T::lit(0.0825)) * t19 - t25);
+    let t48 = c_panda_joint4 * t45 + s_panda_joint4 * t47;
+    let t49 = c_panda_joint4 * t47 - s_panda_joint4 * t45;
+    let t50 = T::lit(0.027454) * t36 + (-T::lit(0.104419)) * t37;
+    let t51 = (-T::lit(0.05317)) * t37 + (-T::lit(0.027454)) * t35;
+    let t52 = T::lit(0.104419) * t35 + T::lit(0.05317) * t36;
+    let t53 = t36 * t52 - t37 * t51
+        + (t48 + (T::lit(0.027454) * t39 + (-T::lit(0.104419)) * t40));
+    let t54 = t37 * t50 - t35 * t52
+        + (t49 + ((-T::lit(0.05317)) * t40 + (-T::lit(0.027454)) * t38));
+    let t55 = t35 * t51 - t36 * t50
+        + (T::lit(0.104419) * t38 + T::lit(0.05317) * t39 - t46);
+    let t56 = c_panda_joint5 * t35 - s_panda_joint5 * t37;
+    let t57 = s_panda_joint5 * t35 + c_panda_joint5 * t37;
+    let t58 = dpanda_joint5 + t36;
+    let t59 = c_panda_joint5 * t38 - s_panda_joint5 * t40 - dpanda_joint5 * t57;
+    let t60 = s_panda_joint5 * t38 + c_panda_joint5 * t40 + dpanda_joint5 * t56;
+    let t61 = ddpanda_joint5 + t39;
+    let t62 = T::lit(0.384) * t35 + T::lit(0.0825) * t36;
+    let t63 = t37 * t37;
+    let t64 = t35 * t37;
+    let t65 = t36 * t37;
+    let t66 = t36 * t62 + T::lit(0.0825) * t63 + (t48 + (-T::lit(0.384)) * t40);
+    let t67 = (-T::lit(0.384)) * t63 - t35 * t62 + (t49 + (-T::lit(0.0825)) * t40);
+    let t68 = (-T::lit(0.0825)) * t64 + T::lit(0.384) * t65
+        + (T::lit(0.384) * t38 + T::lit(0.0825) * t39 - t46);
+    let t69 = c_panda_joint5 * t66 - s_panda_joint5 * t68;
+    let t70 = s_panda_joint5 * t66 + c_panda_joint5 * t68;
+    let t71 = T::lit(0.038437) * t57 + (-T::lit(0.041065)) * t58;
+    let t72 = (-T::lit(0.011953)) * t58 + T::lit(0.038437) * t56;
+    let t73 = T::lit(0.041065) * t56 + (-T::lit(0.011953)) * t57;
+    let t74 = t69 + (T::lit(0.038437) * t60 + (-T::lit(0.041065)) * t61)
+        - (t57 * t73 + t58 * t72);
+    let t75 = t58 * t71 - t56 * t73
+        + ((-T::lit(0.011953)) * t61 + T::lit(0.038437) * t59 - t70);
+    let t76 = t56 * t72 + t57 * t71
+        + (t67 + (T::lit(0.041065) * t59 + (-T::lit(0.011953)) * t60));
+    let t77 = c_panda_joint6 * t56 + s_panda_joint6 * t58;
+    let t78 = c_panda_joint6 * t58 - s_panda_joint6 * t56;
+    let t79 = dpanda_joint6 + t57;
+    let t80 = c_panda_joint6 * t59 + s_panda_joint6 * t61 + dpanda_joint6 * t78;
+    let t81 = c_panda_joint6 * t61 - s_panda_joint6 * t59 - dpanda_joint6 * t77;
+    let t82 = ddpanda_joint6 + t60;
+    let t83 = c_panda_joint6 * t69 + s_panda_joint6 * t67;
+    let t84 = c_panda_joint6 * t67 - s_panda_joint6 * t69;
+    let t85 = (-T::lit(0.010517)) * t78 + T::lit(0.014117) * t79;
+    let t86 = T::lit(0.060149) * t79 + T::lit(0.010517) * t77;
+    let t87 = (-T::lit(0.014117)) * t77 + (-T::lit(0.060149)) * t78;
+    let t88 = t78 * t87 - t79 * t86
+        + (t83 + ((-T::lit(0.010517)) * t81 + T::lit(0.014117) * t82));
+    let t89 = t79 * t85 - t77 * t87
+        + (t84 + (T::lit(0.060149) * t82 + T::lit(0.010517) * t80));
+    let t90 = t77 * t86 - t78 * t85
+        + (t70 + ((-T::lit(0.014117)) * t80 + (-T::lit(0.060149)) * t81));
+    let t91 = c_panda_joint7 * t77 + s_panda_joint7 * t79;
+    let t92 = c_panda_joint7 * t79 - s_panda_joint7 * t77;
+    let t93 = dpanda_joint7 - t78;
+    let t94 = c_panda_joint7 * t80 + s_panda_joint7 * t82 + dpanda_joint7 * t92;
+    let t95 = c_panda_joint7 * t82 - s_panda_joint7 * t80 - dpanda_joint7 * t91;
+    let t96 = ddpanda_joint7 - t81;
+    let t97 = t78 * t78;
+    let t98 = t79 * t79;
+    let t99 = t77 * t78;
+    let t100 = t77 * t79;
+    let t101 = t83 + ((-T::lit(0.088)) * t97 + (-T::lit(0.088)) * t98);
+    let t102 = T::lit(0.088) * t99 + (t84 + T::lit(0.088) * t82);
+    let t103 = T::lit(0.088) * t100 + (t70 + (-T::lit(0.088)) * t81);
+    let t104 = c_panda_joint7 * t101 + s_panda_joint7 * t103;
+    let t105 = c_panda_joint7 * t103 - s_panda_joint7 * t101;
+    let t106 = T::lit(0.061597) * t92 + T::lit(0.004252) * t93;
+    let t107 = T::lit(0.010517) * t93 + (-T::lit(0.061597)) * t91;
+    let t108 = (-T::lit(0.004252)) * t91 + (-T::lit(0.010517)) * t92;
+    let t109 = t92 * t108 - t93 * t107
+        + (t104 + (T::lit(0.061597) * t95 + T::lit(0.004252) * t96));
+    let t110 = t93 * t106 - t91 * t108
+        + (t105 + (T::lit(0.010517) * t96 + (-T::lit(0.061597)) * t94));
+    let t111 = t91 * t107 - t92 * t106
+        + ((-T::lit(0.004252)) * t94 + (-T::lit(0.010517)) * t95 - t102);
+    let t112 = c_6 * t91 + s_6 * t92;
+    let t113 = c_6 * t92 - s_6 * t91;
+    let t114 = c_6 * t94 + s_6 * t95;
+    let t115 = c_6 * t95 - s_6 * t94;
+    let t116 = t91 * t93;
+    let t117 = t92 * t93;
+    let t118 = t91 * t91;
+    let t119 = t92 * t92;
+    let t120 = T::lit(0.107) * t116 + (t104 + T::lit(0.107) * t95);
+    let t121 = T::lit(0.107) * t117 + (t105 + (-T::lit(0.107)) * t94);
+    let t122 = (-T::lit(0.107)) * t118 + (-T::lit(0.107)) * t119 - t102;
+    let t123 = c_6 * t120 + s_6 * t121;
+    let t124 = c_6 * t121 - s_6 * t120;
+    let t125 = t93 * t112;
+    let t126 = t93 * t113;
+    let t127 = t112 * t112;
+    let t128 = t113 * t113;
+    let t129 = T::lit(0.04) * t125 + (t123 + T::lit(0.04) * t115);
+    let t130 = T::lit(0.04) * t126 + (t124 + (-T::lit(0.04)) * t114);
+    let t131 = t122 + ((-T::lit(0.04)) * t127 + (-T::lit(0.04)) * t128);
+    let t132 = T::lit(0.0584) * t115;
+    let t133 = T::lit(0.0584) * t113;
+    let t134 = t133 - panda_finger_joint1 * t93;
+    let t135 = panda_finger_joint1 * t112;
+    let t136 = T::lit(0.0584) * t125;
+    let t137 = (-T::lit(0.0584)) * t127;
+    let t138 = t124 + (-T::lit(0.0584)) * t114;
+    let t139 = T::lit(0.025) * t115;
+    let t140 = (-T::lit(0.025)) * t114;
+    let t141 = T::lit(0.025) * t113;
+    let t142 = t141 + (-T::lit(0.01)) * t93;
+    let t143 = t112 * t113;
+    let t144 = T::lit(0.025) * t125;
+    let t145 = (-T::lit(0.025)) * t127;
+    let t146 = T::lit(0.01) * t143 + t144
+        + (t113 * t135 + t136 + (t123 + (t132 - panda_finger_joint1 * t96))
+            + (-T::lit(2.0)) * (dpanda_finger_joint1 * t93)
+            + (t139 + (-T::lit(0.01)) * t96));
+    let t147 = t93 * t142 + (-T::lit(0.01)) * t127
+        + (ddpanda_finger_joint1 + (t93 * t134 - t112 * t135 + t138) + t140);
+    let t148 = t145 - t113 * t142
+        + (t137 - t113 * t134 + (t122 + panda_finger_joint1 * t114)
+            + T::lit(2.0) * (dpanda_finger_joint1 * t112) + T::lit(0.01) * t114);
+    let t149 = t133 + panda_finger_joint2 * t93;
+    let t150 = panda_finger_joint2 * t112;
+    let t151 = t141 + T::lit(0.01) * t93;
+    let t152 = t144 + (-T::lit(0.01)) * t143
+        + (t136 - t113 * t150 + (t123 + (t132 + panda_finger_joint2 * t96))
+            + T::lit(2.0) * (dpanda_finger_joint2 * t93) + (t139 + T::lit(0.01) * t96));
+    let t153 = T::lit(0.01) * t127 + t93 * t151
+        + (t140 + (t138 + (t93 * t149 + t112 * t150) - ddpanda_finger_joint2));
+    let t154 = t145 - t113 * t151
+        + (t137 - t113 * t149 + (t122 - panda_finger_joint2 * t114)
+            + (-T::lit(2.0)) * (dpanda_finger_joint2 * t112) + (-T::lit(0.01)) * t114);
+    let t155 = t2 * t2;
+    let t156 = t16 * t17;
+    let t157 = t35 * t36;
+    let t158 = t57 * t58;
+    let t159 = t56 * t58;
+    let t160 = t56 * t57;
+    let t161 = t78 * t79;
+    let t162 = t77 * t77;
+    let t163 = t91 * t92;
+    let t164 = -t143;
+    let t165 = t93 * t93;
+    let t166 = t114 + t126;
+    let t167 = t96 - t143;
+    let t168 = c_panda_joint2 * t4;
+    let t169 = s_panda_joint2 * t3;
+    let t170 = T::lit(0.039252) * t34 + T::lit(0.066502) * t33;
+    let t171 = (-T::lit(0.066502)) * t32 + (-T::lit(0.027518)) * t34;
+    let t172 = T::lit(0.027518) * t33 + (-T::lit(0.039252)) * t32;
+    let t173 = s_panda_joint3 * t44;
+    let t174 = c_panda_joint3 * t44;
+    let t175 = c_panda_joint2 * t43;
+    let t176 = t15 * t15;
+    let t177 = t176 - t41;
+    let t178 = t19 - t44;
+    let t179 = t18 + t156;
+    let t180 = t42 - t176;
+    let t181 = t20 + t43;
+    let t182 = t18 - t156;
+    let t183 = c_panda_joint3 * t156;
+    let t184 = s_panda_joint3 * t156;
+    let t185 = t41 - t42;
+    let t186 = t20 - t43;
+    let t187 = t19 + t44;
+    let t188 = T::lit(0.104419) * t55 + (-T::lit(0.027454)) * t54;
+    let t189 = T::lit(0.027454) * t53 + T::lit(0.05317) * t55;
+    let t190 = (-T::lit(0.05317)) * t54 + (-T::lit(0.104419)) * t53;
+    let t191 = c_panda_joint4 * t53 - s_panda_joint4 * t54;
+    let t192 = c_panda_joint4 * t188 - s_panda_joint4 * t189;
+    let t193 = (-T::lit(0.0825)) * (s_panda_joint4 * t53 + c_panda_joint4 * t54) - t190;
+    let t194 = s_panda_joint4 * t188 + c_panda_joint4 * t189 + (-T::lit(0.0825)) * t55;
+    let t195 = s_panda_joint4 * t64;
+    let t196 = c_panda_joint4 * t38 - t195;
+    let t197 = c_panda_joint4 * t64;
+    let t198 = s_panda_joint4 * t38 + t197;
+    let t199 = s_panda_joint3 * t157;
+    let t200 = c_panda_joint3 * t157;
+    let t201 = t35 * t35;
+    let t202 = t36 * t36;
+    let t203 = t201 - t202;
+    let t204 = t39 - t64;
+    let t205 = t38 + t65;
+    let t206 = c_panda_joint4 * t204 - s_panda_joint4 * t205;
+    let t207 = s_panda_joint4 * t204 + c_panda_joint4 * t205;
+    let t208 = t63 - t201;
+    let t209 = t40 + t157;
+    let t210 = t38 - t65;
+    let t211 = c_panda_joint4 * t209 - s_panda_joint4 * t208;
+    let t212 = s_panda_joint4 * t209 + c_panda_joint4 * t208;
+    let t213 = c_panda_joint4 * t65;
+    let t214 = t213 + s_panda_joint4 * t39;
+    let t215 = s_panda_joint4 * t65;
+    let t216 = c_panda_joint4 * t39 - t215;
+    let t217 = t202 - t63;
+    let t218 = t40 - t157;
+    let t219 = t39 + t64;
+    let t220 = c_panda_joint4 * t217 - s_panda_joint4 * t218;
+    let t221 = s_panda_joint4 * t217 + c_panda_joint4 * t218;
+    let t222 = t195 + t213;
+    let t223 = t215 - t197;
+    let t224 = T::lit(0.041065) * t76 + T::lit(0.038437) * t75;
+    let t225 = (-T::lit(0.038437)) * t74 + T::lit(0.011953) * t76;
+    let t226 = (-T::lit(0.011953)) * t75 + (-T::lit(0.041065)) * t74;
+    let t227 = c_panda_joint5 * t74 - s_panda_joint5 * t75;
+    let t228 = s_panda_joint5 * t74 + c_panda_joint5 * t75;
+    let t229 = c_panda_joint5 * t224 - s_panda_joint5 * t225 + (-T::lit(0.384)) * t228;
+    let t230 = t226 + (-T::lit(0.0825)) * t228;
+    let t231 = (-T::lit(0.0825)) * t76 + (-T::lit(0.384)) * t227
+        - (s_panda_joint5 * t224 + c_panda_joint5 * t225);
+    let t232 = c_panda_joint4 * t227 - s_panda_joint4 * t76;
+    let t233 = c_panda_joint4 * t229 - s_panda_joint4 * t230;
+    let t234 = (-T::lit(0.0825)) * (s_panda_joint4 * t227 + c_panda_joint4 * t76) - t231;
+    let t235 = s_panda_joint4 * t229 + c_panda_joint4 * t230 + T::lit(0.0825) * t228;
+    let t236 = s_panda_joint5 * t159;
+    let t237 = c_panda_joint5 * t59 - t236;
+    let t238 = c_panda_joint5 * t159;
+    let t239 = s_panda_joint5 * t59 + t238;
+    let t240 = s_panda_joint4 * t160;
+    let t241 = c_panda_joint4 * t237 - t240;
+    let t242 = c_panda_joint4 * t160;
+    let t243 = s_panda_joint4 * t237 + t242;
+    let t244 = t56 * t56;
+    let t245 = t57 * t57;
+    let t246 = t244 - t245;
+    let t247 = t60 + t159;
+    let t248 = t59 - t158;
+    let t249 = c_panda_joint5 * t247 + s_panda_joint5 * t248;
+    let t250 = c_panda_joint5 * t248 - s_panda_joint5 * t247;
+    let t251 = c_panda_joint4 * t249 + s_panda_joint4 * t246;
+    let t252 = c_panda_joint4 * t246 - s_panda_joint4 * t249;
+    let t253 = t58 * t58;
+    let t254 = t253 - t244;
+    let t255 = t61 - t160;
+    let t256 = t59 + t158;
+    let t257 = c_panda_joint5 * t255 - s_panda_joint5 * t254;
+    let t258 = s_panda_joint5 * t255 + c_panda_joint5 * t254;
+    let t259 = c_panda_joint4 * t257 - s_panda_joint4 * t256;
+    let t260 = s_panda_joint4 * t257 + c_panda_joint4 * t256;
+    let t261 = c_panda_joint5 * t158;
+    let t262 = t261 + s_panda_joint5 * t60;
+    let t263 = s_panda_joint5 * t158;
+    let t264 = t263 - c_panda_joint5 * t60;
+    let t265 = t240 + c_panda_joint4 * t262;
+    let t266 = s_panda_joint4 * t262 - t242;
+    let t267 = t253 - t245;
+    let t268 = t61 + t160;
+    let t269 = t159 - t60;
+    let t270 = c_panda_joint5 * t267 + s_panda_joint5 * t268;
+    let t271 = c_panda_joint5 * t268 - s_panda_joint5 * t267;
+    let t272 = c_panda_joint4 * t270 + s_panda_joint4 * t269;
+    let t273 = c_panda_joint4 * t269 - s_panda_joint4 * t270;
+    let t274 = t236 - t261;
+    let t275 = t238 + t263;
+    let t276 = c_panda_joint4 * t274 - s_panda_joint4 * t61;
+    let t277 = s_panda_joint4 * t274 + c_panda_joint4 * t61;
+    let t278 = (-T::lit(0.014117)) * t90 + T::lit(0.010517) * t89;
+    let t279 = (-T::lit(0.010517)) * t88 + (-T::lit(0.060149)) * t90;
+    let t280 = T::lit(0.060149) * t89 + T::lit(0.014117) * t88;
+    let t281 = c_panda_joint6 * t88 - s_panda_joint6 * t89;
+    let t282 = s_panda_joint6 * t88 + c_panda_joint6 * t89;
+    let t283 = c_panda_joint6 * t278 - s_panda_joint6 * t279;
+    let t284 = s_panda_joint6 * t278 + c_panda_joint6 * t279;
+    let t285 = c_panda_joint5 * t281 + s_panda_joint5 * t90;
+    let t286 = s_panda_joint5 * t281 - c_panda_joint5 * t90;
+    let t287 = c_panda_joint5 * t283 + s_panda_joint5 * t280 + (-T::lit(0.384)) * t286;
+    let t288 = t284 + (-T::lit(0.0825)) * t286;
+    let t289 = (-T::lit(0.0825)) * t282 + (-T::lit(0.384)) * t285
+        - (s_panda_joint5 * t283 - c_panda_joint5 * t280);
+    let t290 = c_panda_joint4 * t285 - s_panda_joint4 * t282;
+    let t291 = c_panda_joint4 * t287 - s_panda_joint4 * t288;
+    let t292 = (-T::lit(0.0825)) * (s_panda_joint4 * t285 + c_panda_joint4 * t282)
+        - t289;
+    let t293 = s_panda_joint4 * t287 + c_panda_joint4 * t288 + T::lit(0.0825) * t286;
+    let t294 = s_panda_joint6 * t100;
+    let t295 = c_panda_joint6 * t80 - t294;
+    let t296 = c_panda_joint6 * t100;
+    let t297 = s_panda_joint6 * t80 + t296;
+    let t298 = s_panda_joint5 * t99;
+    let t299 = c_panda_joint5 * t295 - t298;
+    let t300 = c_panda_joint5 * t99;
+    let t301 = s_panda_joint5 * t295 + t300;
+    let t302 = c_panda_joint4 * t299 - s_panda_joint4 * t297;
+    let t303 = s_panda_joint4 * t299 + c_panda_joint4 * t297;
+    let t304 = t162 - t97;
+    let t305 = t81 - t100;
+    let t306 = t80 + t161;
+    let t307 = c_panda_joint6 * t305 - s_panda_joint6 * t306;
+    let t308 = s_panda_joint6 * t305 + c_panda_joint6 * t306;
+    let t309 = c_panda_joint5 * t307 + s_panda_joint5 * t304;
+    let t310 = s_panda_joint5 * t307 - c_panda_joint5 * t304;
+    let t311 = c_panda_joint4 * t309 - s_panda_joint4 * t308;
+    let t312 = s_panda_joint4 * t309 + c_panda_joint4 * t308;
+    let t313 = t98 - t162;
+    let t314 = t82 + t99;
+    let t315 = t80 - t161;
+    let t316 = c_panda_joint6 * t314 - s_panda_joint6 * t313;
+    let t317 = s_panda_joint6 * t314 + c_panda_joint6 * t313;
+    let t318 = c_panda_joint5 * t316 + s_panda_joint5 * t315;
+    let t319 = s_panda_joint5 * t316 - c_panda_joint5 * t315;
+    let t320 = c_panda_joint4 * t318 - s_panda_joint4 * t317;
+    let t321 = s_panda_joint4 * t318 + c_panda_joint4 * t317;
+    let t322 = c_panda_joint6 * t161;
+    let t323 = t322 + s_panda_joint6 * t81;
+    let t324 = s_panda_joint6 * t161;
+    let t325 = c_panda_joint6 * t81 - t324;
+    let t326 = t298 - c_panda_joint5 * t323;
+    let t327 = t300 + s_panda_joint5 * t323;
+    let t328 = c_panda_joint4 * t326 - s_panda_joint4 * t325;
+    let t329 = s_panda_joint4 * t326 + c_panda_joint4 * t325;
+    let t330 = t97 - t98;
+    let t331 = t82 - t99;
+    let t332 = t81 + t100;
+    let t333 = c_panda_joint6 * t330 - s_panda_joint6 * t331;
+    let t334 = s_panda_joint6 * t330 + c_panda_joint6 * t331;
+    let t335 = c_panda_joint5 * t333 + s_panda_joint5 * t332;
+    let t336 = s_panda_joint5 * t333 - c_panda_joint5 * t332;
+    let t337 = c_panda_joint4 * t335 - s_panda_joint4 * t334;
+    let t338 = s_panda_joint4 * t335 + c_panda_joint4 * t334;
+    let t339 = t294 + t322;
+    let t340 = t324 - t296;
+    let t341 = c_panda_joint5 * t339 + s_panda_joint5 * t82;
+    let t342 = s_panda_joint5 * t339 - c_panda_joint5 * t82;
+    let t343 = c_panda_joint4 * t341 - s_panda_joint4 * t340;
+    let t344 = s_panda_joint4 * t341 + c_panda_joint4 * t340;
+    let t345 = (-T::lit(0.004252)) * t111 + (-T::lit(0.061597)) * t110;
+    let t346 = T::lit(0.061597) * t109 + (-T::lit(0.010517)) * t111;
+    let t347 = T::lit(0.010517) * t110 + T::lit(0.004252) * t109;
+    let t348 = c_panda_joint7 * t109 - s_panda_joint7 * t110;
+    let t349 = s_panda_joint7 * t109 + c_panda_joint7 * t110;
+    let t350 = c_panda_joint7 * t345 - s_panda_joint7 * t346;
+    let t351 = (-T::lit(0.088)) * t349 - t347;
+    let t352 = s_panda_joint7 * t345 + c_panda_joint7 * t346 + (-T::lit(0.088)) * t111;
+    let t353 = c_panda_joint6 * t348 + s_panda_joint6 * t111;
+    let t354 = s_panda_joint6 * t348 - c_panda_joint6 * t111;
+    let t355 = c_panda_joint6 * t350 - s_panda_joint6 * t351;
+    let t356 = s_panda_joint6 * t350 + c_panda_joint6 * t351;
+    let t357 = c_panda_joint5 * t353 + s_panda_joint5 * t349;
+    let t358 = s_panda_joint5 * t353 - c_panda_joint5 * t349;
+    let t359 = c_panda_joint5 * t355 + s_panda_joint5 * t352 + (-T::lit(0.384)) * t358;
+    let t360 = t356 + (-T::lit(0.0825)) * t358;
+    let t361 = (-T::lit(0.0825)) * t354 + (-T::lit(0.384)) * t357
+        - (s_panda_joint5 * t355 - c_panda_joint5 * t352);
+    let t362 = c_panda_joint4 * t357 - s_panda_joint4 * t354;
+    let t363 = c_panda_joint4 * t359 - s_panda_joint4 * t360;
+    let t364 = (-T::lit(0.0825)) * (s_panda_joint4 * t357 + c_panda_joint4 * t354)
+        - t361;
+    let t365 = s_panda_joint4 * t359 + c_panda_joint4 * t360 + T::lit(0.0825) * t358;
+    let t366 = s_panda_joint7 * t116;
+    let t367 = c_panda_joint7 * t94 - t366;
+    let t368 = c_panda_joint7 * t116;
+    let t369 = s_panda_joint7 * t94 + t368;
+    let t370 = s_panda_joint6 * t163;
+    let t371 = c_panda_joint6 * t367 - t370;
+    let t372 = c_panda_joint6 * t163;
+    let t373 = s_panda_joint6 * t367 + t372;
+    let t374 = c_panda_joint5 * t371 + s_panda_joint5 * t369;
+    let t375 = s_panda_joint5 * t371 - c_panda_joint5 * t369;
+    let t376 = c_panda_joint4 * t374 - s_panda_joint4 * t373;
+    let t377 = s_panda_joint4 * t374 + c_panda_joint4 * t373;
+    let t378 = t118 - t119;
+    let t379 = t95 - t116;
+    let t380 = t94 + t117;
+    let t381 = c_panda_joint7 * t379 - s_panda_joint7 * t380;
+    let t382 = s_panda_joint7 * t379 + c_panda_joint7 * t380;
+    let t383 = c_panda_joint6 * t381 + s_panda_joint6 * t378;
+    let t384 = s_panda_joint6 * t381 - c_panda_joint6 * t378;
+    let t385 = c_panda_joint5 * t383 + s_panda_joint5 * t382;
+    let t386 = s_panda_joint5 * t383 - c_panda_joint5 * t382;
+    let t387 = c_panda_joint4 * t385 - s_panda_joint4 * t384;
+    let t388 = s_panda_joint4 * t385 + c_panda_joint4 * t384;
+    let t389 = t165 - t118;
+    let t390 = t96 + t163;
+    let t391 = t94 - t117;
+    let t392 = c_panda_joint7 * t390 - s_panda_joint7 * t389;
+    let t393 = s_panda_joint7 * t390 + c_panda_joint7 * t389;
+    let t394 = c_panda_joint6 * t392 + s_panda_joint6 * t391;
+    let t395 = s_panda_joint6 * t392 - c_panda_joint6 * t391;
+    let t396 = c_panda_joint5 * t394 + s_panda_joint5 * t393;
+    let t397 = s_panda_joint5 * t394 - c_panda_joint5 * t393;
+    let t398 = c_panda_joint4 * t396 - s_panda_joint4 * t395;
+    let t399 = s_panda_joint4 * t396 + c_panda_joint4 * t395;
+    let t400 = c_panda_joint7 * t117;
+    let t401 = t400 + s_panda_joint7 * t95;
+    let t402 = s_panda_joint7 * t117;
+    let t403 = c_panda_joint7 * t95 - t402;
+    let t404 = t370 - c_panda_joint6 * t401;
+    let t405 = t372 + s_panda_joint6 * t401;
+    let t406 = c_panda_joint5 * t404 + s_panda_joint5 * t403;
+    let t407 = s_panda_joint5 * t404 - c_panda_joint5 * t403;
+    let t408 = c_panda_joint4 * t406 + s_panda_joint4 * t405;
+    let t409 = s_panda_joint4 * t406 - c_panda_joint4 * t405;
+    let t410 = t119 - t165;
+    let t411 = t96 - t163;
+    let t412 = t95 + t116;
+    let t413 = c_panda_joint7 * t410 - s_panda_joint7 * t411;
+    let t414 = s_panda_joint7 * t410 + c_panda_joint7 * t411;
+    let t415 = c_panda_joint6 * t413 + s_panda_joint6 * t412;
+    let t416 = s_panda_joint6 * t413 - c_panda_joint6 * t412;
+    let t417 = c_panda_joint5 * t415 + s_panda_joint5 * t414;
+    let t418 = s_panda_joint5 * t415 - c_panda_joint5 * t414;
+    let t419 = c_panda_joint4 * t417 - s_panda_joint4 * t416;
+    let t420 = s_panda_joint4 * t417 + c_panda_joint4 * t416;
+    let t421 = t366 + t400;
+    let t422 = t402 - t368;
+    let t423 = s_panda_joint6 * t96;
+    let t424 = c_panda_joint6 * t421 + t423;
+    let t425 = c_panda_joint6 * t96;
+    let t426 = s_panda_joint6 * t421 - t425;
+    let t427 = c_panda_joint5 * t424 + s_panda_joint5 * t422;
+    let t428 = s_panda_joint5 * t424 - c_panda_joint5 * t422;
+    let t429 = c_panda_joint4 * t427 - s_panda_joint4 * t426;
+    let t430 = s_panda_joint4 * t427 + c_panda_joint4 * t426;
+    let t431 = c_6 * t129;
+    let t432 = s_6 * t130;
+    let t433 = t431 - t432;
+    let t434 = s_6 * t129;
+    let t435 = c_6 * t130;
+    let t436 = t434 + t435;
+    let t437 = (-T::lit(0.04)) * t435 + (-T::lit(0.04)) * t434 + (-T::lit(0.107)) * t436;
+    let t438 = (-T::lit(0.04)) * t432 + T::lit(0.04) * t431 + T::lit(0.107) * t433;
+    let t439 = c_panda_joint7 * t433 - s_panda_joint7 * t436;
+    let t440 = s_panda_joint7 * t433 + c_panda_joint7 * t436;
+    let t441 = c_panda_joint7 * t437 - s_panda_joint7 * t438;
+    let t442 = s_panda_joint7 * t437 + c_panda_joint7 * t438 + (-T::lit(0.088)) * t131;
+    let t443 = c_panda_joint6 * t439 + s_panda_joint6 * t131;
+    let t444 = s_panda_joint6 * t439 - c_panda_joint6 * t131;
+    let t445 = c_panda_joint6 * t441 + T::lit(0.088) * (s_panda_joint6 * t440);
+    let t446 = s_panda_joint6 * t441 + (-T::lit(0.088)) * (c_panda_joint6 * t440);
+    let t447 = c_panda_joint5 * t443 + s_panda_joint5 * t440;
+    let t448 = s_panda_joint5 * t443 - c_panda_joint5 * t440;
+    let t449 = c_panda_joint5 * t445 + s_panda_joint5 * t442 + (-T::lit(0.384)) * t448;
+    let t450 = t446 + (-T::lit(0.0825)) * t448;
+    let t451 = (-T::lit(0.0825)) * t444 + (-T::lit(0.384)) * t447
+        - (s_panda_joint5 * t445 - c_panda_joint5 * t442);
+    let t452 = c_panda_joint4 * t447 - s_panda_joint4 * t444;
+    let t453 = c_panda_joint4 * t449 - s_panda_joint4 * t450;
+    let t454 = (-T::lit(0.0825)) * (s_panda_joint4 * t447 + c_panda_joint4 * t444)
+        - t451;
+    let t455 = s_panda_joint4 * t449 + c_panda_joint4 * t450 + T::lit(0.0825) * t448;
+    let t456 = s_6 * t125;
+    let t457 = c_6 * t114 - t456;
+    let t458 = c_6 * t125;
+    let t459 = s_6 * t114 + t458;
+    let t460 = c_panda_joint7 * t457 - s_panda_joint7 * t459;
+    let t461 = s_panda_joint7 * t457 + c_panda_joint7 * t459;
+    let t462 = s_panda_joint6 * t143;
+    let t463 = c_panda_joint6 * t460 - t462;
+    let t464 = c_panda_joint6 * t143;
+    let t465 = s_panda_joint6 * t460 + t464;
+    let t466 = c_panda_joint5 * t463 + s_panda_joint5 * t461;
+    let t467 = s_panda_joint5 * t463 - c_panda_joint5 * t461;
+    let t468 = -t467;
+    let t469 = c_panda_joint4 * t466 - s_panda_joint4 * t465;
+    let t470 = s_panda_joint4 * t466 + c_panda_joint4 * t465;
+    let t471 = s_panda_joint3 * t469 + c_panda_joint3 * t467;
+    let t472 = -(s_panda_joint2 * (c_panda_joint3 * t469 - s_panda_joint3 * t467)
+        - c_panda_joint2 * t470);
+    let t473 = t127 - t128;
+    let t474 = t115 - t125;
+    let t475 = c_6 * t474 - s_6 * t166;
+    let t476 = s_6 * t474 + c_6 * t166;
+    let t477 = c_panda_joint7 * t475 - s_panda_joint7 * t476;
+    let t478 = s_panda_joint7 * t475 + c_panda_joint7 * t476;
+    let t479 = c_panda_joint6 * t477 + s_panda_joint6 * t473;
+    let t480 = s_panda_joint6 * t477 - c_panda_joint6 * t473;
+    let t481 = c_panda_joint5 * t479 + s_panda_joint5 * t478;
+    let t482 = s_panda_joint5 * t479 - c_panda_joint5 * t478;
+    let t483 = -t482;
+    let t484 = c_panda_joint4 * t481 - s_panda_joint4 * t480;
+    let t485 = s_panda_joint4 * t481 + c_panda_joint4 * t480;
+    let t486 = s_panda_joint3 * t484 + c_panda_joint3 * t482;
+    let t487 = -(s_panda_joint2 * (c_panda_joint3 * t484 - s_panda_joint3 * t482)
+        - c_panda_joint2 * t485);
+    let t488 = t165 - t127;
+    let t489 = t96 + t143;
+    let t490 = t114 - t126;
+    let t491 = c_6 * t489 - s_6 * t488;
+    let t492 = s_6 * t489 + c_6 * t488;
+    let t493 = c_panda_joint7 * t491 - s_panda_joint7 * t492;
+    let t494 = s_panda_joint7 * t491 + c_panda_joint7 * t492;
+    let t495 = c_panda_joint6 * t493 + s_panda_joint6 * t490;
+    let t496 = s_panda_joint6 * t493 - c_panda_joint6 * t490;
+    let t497 = c_panda_joint5 * t495 + s_panda_joint5 * t494;
+    let t498 = s_panda_joint5 * t495 - c_panda_joint5 * t494;
+    let t499 = -t498;
+    let t500 = c_panda_joint4 * t497 - s_panda_joint4 * t496;
+    let t501 = s_panda_joint4 * t497 + c_panda_joint4 * t496;
+    let t502 = s_panda_joint3 * t500 + c_panda_joint3 * t498;
+    let t503 = -(s_panda_joint2 * (c_panda_joint3 * t500 - s_panda_joint3 * t498)
+        - c_panda_joint2 * t501);
+    let t504 = c_6 * t126;
+    let t505 = t504 + s_6 * t115;
+    let t506 = s_6 * t126;
+    let t507 = c_6 * t115 - t506;
+    let t508 = c_panda_joint7 * t505 + s_panda_joint7 * t507;
+    let t509 = c_panda_joint7 * t507 - s_panda_joint7 * t505;
+    let t510 = t462 - c_panda_joint6 * t508;
+    let t511 = t464 + s_panda_joint6 * t508;
+    let t512 = -t511;
+    let t513 = c_panda_joint5 * t510 + s_panda_joint5 * t509;
+    let t514 = s_panda_joint5 * t510 - c_panda_joint5 * t509;
+    let t515 = -t514;
+    let t516 = c_panda_joint4 * t513 + s_panda_joint4 * t511;
+    let t517 = s_panda_joint4 * t513 - c_panda_joint4 * t511;
+    let t518 = s_panda_joint3 * t516 + c_panda_joint3 * t514;
+    let t519 = -(s_panda_joint2 * (c_panda_joint3 * t516 - s_panda_joint3 * t514)
+        - c_panda_joint2 * t517);
+    let t520 = t128 - t165;
+    let t521 = t115 + t125;
+    let t522 = c_6 * t520 - s_6 * t167;
+    let t523 = s_6 * t520 + c_6 * t167;
+    let t524 = c_panda_joint7 * t522 - s_panda_joint7 * t523;
+    let t525 = s_panda_joint7 * t522 + c_panda_joint7 * t523;
+    let t526 = c_panda_joint6 * t524 + s_panda_joint6 * t521;
+    let t527 = s_panda_joint6 * t524 - c_panda_joint6 * t521;
+    let t528 = c_panda_joint5 * t526 + s_panda_joint5 * t525;
+    let t529 = s_panda_joint5 * t526 - c_panda_joint5 * t525;
+    let t530 = -t529;
+    let t531 = c_panda_joint4 * t528 - s_panda_joint4 * t527;
+    let t532 = s_panda_joint4 * t528 + c_panda_joint4 * t527;
+    let t533 = s_panda_joint3 * t531 + c_panda_joint3 * t529;
+    let t534 = -(s_panda_joint2 * (c_panda_joint3 * t531 - s_panda_joint3 * t529)
+        - c_panda_joint2 * t532);
+    let t535 = t456 + t504;
+    let t536 = t506 - t458;
+    let t537 = c_panda_joint7 * t535 - s_panda_joint7 * t536;
+    let t538 = s_panda_joint7 * t535 + c_panda_joint7 * t536;
+    let t539 = t423 + c_panda_joint6 * t537;
+    let t540 = s_panda_joint6 * t537 - t425;
+    let t541 = c_panda_joint5 * t539 + s_panda_joint5 * t538;
+    let t542 = s_panda_joint5 * t539 - c_panda_joint5 * t538;
+    let t543 = -t542;
+    let t544 = c_panda_joint4 * t541 - s_panda_joint4 * t540;
+    let t545 = s_panda_joint4 * t541 + c_panda_joint4 * t540;
+    let t546 = s_panda_joint3 * t544 + c_panda_joint3 * t542;
+    let t547 = -(s_panda_joint2 * (c_panda_joint3 * t544 - s_panda_joint3 * t542)
+        - c_panda_joint2 * t545);
+    let t548 = T::lit(0.01) * t148 + (-T::lit(0.025)) * t147
+        + (panda_finger_joint1 * t148 + (-T::lit(0.0584)) * t147);
+    let t549 = T::lit(0.025) * t146 + T::lit(0.0584) * t146;
+    let t550 = (-T::lit(0.01)) * t146 - panda_finger_joint1 * t146;
+    let t551 = c_6 * t146 - s_6 * t147;
+    let t552 = s_6 * t146 + c_6 * t147;
+    let t553 = c_6 * t548 - s_6 * t549 + (-T::lit(0.107)) * t552;
+    let t554 = s_6 * t548 + c_6 * t549 + T::lit(0.107) * t551;
+    let t555 = c_panda_joint7 * t551 - s_panda_joint7 * t552;
+    let t556 = s_panda_joint7 * t551 + c_panda_joint7 * t552;
+    let t557 = c_panda_joint7 * t553 - s_panda_joint7 * t554;
+    let t558 = (-T::lit(0.088)) * t556 - t550;
+    let t559 = s_panda_joint7 * t553 + c_panda_joint7 * t554 + (-T::lit(0.088)) * t148;
+    let t560 = c_panda_joint6 * t555 + s_panda_joint6 * t148;
+    let t561 = s_panda_joint6 * t555 - c_panda_joint6 * t148;
+    let t562 = c_panda_joint6 * t557 - s_panda_joint6 * t558;
+    let t563 = s_panda_joint6 * t557 + c_panda_joint6 * t558;
+    let t564 = c_panda_joint5 * t560 + s_panda_joint5 * t556;
+    let t565 = s_panda_joint5 * t560 - c_panda_joint5 * t556;
+    let t566 = c_panda_joint5 * t562 + s_panda_joint5 * t559 + (-T::lit(0.384)) * t565;
+    let t567 = t563 + (-T::lit(0.0825)) * t565;
+    let t568 = (-T::lit(0.0825)) * t561 + (-T::lit(0.384)) * t564
+        - (s_panda_joint5 * t562 - c_panda_joint5 * t559);
+    let t569 = c_panda_joint4 * t564 - s_panda_joint4 * t561;
+    let t570 = c_panda_joint4 * t566 - s_panda_joint4 * t567;
+    let t571 = (-T::lit(0.0825)) * (s_panda_joint4 * t564 + c_panda_joint4 * t561)
+        - t568;
+    let t572 = s_panda_joint4 * t566 + c_panda_joint4 * t567 + T::lit(0.0825) * t565;
+    let t573 = (-T::lit(0.01)) * t154 + (-T::lit(0.025)) * t153
+        + ((-T::lit(0.0584)) * t153 - panda_finger_joint2 * t154);
+    let t574 = T::lit(0.025) * t152 + T::lit(0.0584) * t152;
+    let t575 = T::lit(0.01) * t152 + panda_finger_joint2 * t152;
+    let t576 = c_6 * t152 - s_6 * t153;
+    let t577 = s_6 * t152 + c_6 * t153;
+    let t578 = c_6 * t573 - s_6 * t574 + (-T::lit(0.107)) * t577;
+    let t579 = s_6 * t573 + c_6 * t574 + T::lit(0.107) * t576;
+    let t580 = c_panda_joint7 * t576 - s_panda_joint7 * t577;
+    let t581 = s_panda_joint7 * t576 + c_panda_joint7 * t577;
+    let t582 = c_panda_joint7 * t578 - s_panda_joint7 * t579;
+    let t583 = (-T::lit(0.088)) * t581 - t575;
+    let t584 = s_panda_joint7 * t578 + c_panda_joint7 * t579 + (-T::lit(0.088)) * t154;
+    let t585 = c_panda_joint6 * t580 + s_panda_joint6 * t154;
+    let t586 = s_panda_joint6 * t580 - c_panda_joint6 * t154;
+    let t587 = c_panda_joint6 * t582 - s_panda_joint6 * t583;
+    let t588 = s_panda_joint6 * t582 + c_panda_joint6 * t583;
+    let t589 = c_panda_joint5 * t585 + s_panda_joint5 * t581;
+    let t590 = s_panda_joint5 * t585 - c_panda_joint5 * t581;
+    let t591 = c_panda_joint5 * t587 + s_panda_joint5 * t584 + (-T::lit(0.384)) * t590;
+    let t592 = t588 + (-T::lit(0.0825)) * t590;
+    let t593 = (-T::lit(0.0825)) * t586 + (-T::lit(0.384)) * t589
+        - (s_panda_joint5 * t587 - c_panda_joint5 * t584);
+    let t594 = c_panda_joint4 * t589 - s_panda_joint4 * t586;
+    let t595 = c_panda_joint4 * t591 - s_panda_joint4 * t592;
+    let t596 = (-T::lit(0.0825)) * (s_panda_joint4 * t589 + c_panda_joint4 * t586)
+        - t593;
+    let t597 = s_panda_joint4 * t591 + c_panda_joint4 * t592 + T::lit(0.0825) * t590;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.003875)
+                    * (T::lit(0.003875) * ddpanda_joint1 + (-T::lit(0.002081)) * t0)
+                    + (-T::lit(0.002081))
+                        * ((-T::lit(0.002081)) * ddpanda_joint1
+                            + (-T::lit(0.003875)) * t0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                ddpanda_joint1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * ((-T::lit(0.02872)) * t14 + (-T::lit(0.003495)) * t13)
+                    + c_panda_joint2
+                        * (T::lit(0.003495) * t12 + T::lit(0.003141) * t14)),
+                (-T::lit(0.003141)) * t13 + T::lit(0.02872) * t12,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * t5 + t168,
+                -t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t4 + t6) - c_panda_joint2 * (t3 + t5)),
+                t23 - t155,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (ddpanda_joint2 + t21)
+                    + c_panda_joint2 * (t22 - t23)),
+                t3 - t5,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(t169 + c_panda_joint2 * t6),
+                t21,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * (ddpanda_joint2 - t21)
+                    - s_panda_joint2 * (t22 - t155)),
+                t6 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(t168 - t169),
+                ddpanda_joint2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t170 - s_panda_joint3 * t171
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t32 + c_panda_joint3 * t33))
+                    - c_panda_joint2 * t172),
+                s_panda_joint3 * t170 + c_panda_joint3 * t171
+                    + T::lit(0.316) * (c_panda_joint3 * t32 - s_panda_joint3 * t33),
+                t172,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t18 - t173) + t175),
+                s_panda_joint3 * t18 + t174,
+                -t43,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t178 - s_panda_joint3 * t179)
+                    - c_panda_joint2 * t177),
+                s_panda_joint3 * t178 + c_panda_joint3 * t179,
+                t177,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t181 - s_panda_joint3 * t180)
+                    - c_panda_joint2 * t182),
+                s_panda_joint3 * t181 + c_panda_joint3 * t180,
+                t182,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t175 + s_panda_joint2 * (t183 + s_panda_joint3 * t19),
+                c_panda_joint3 * t19 - t184,
+                t43,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t185 - s_panda_joint3 * t186)
+                    - c_panda_joint2 * t187),
+                s_panda_joint3 * t185 + c_panda_joint3 * t186,
+                t187,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t173 + t183) - c_panda_joint2 * t20),
+                t184 - t174,
+                t20,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t192 - s_panda_joint3 * t193
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t191 - c_panda_joint3 * t55))
+                    - c_panda_joint2 * t194),
+                s_panda_joint3 * t192 + c_panda_joint3 * t193
+                    + T::lit(0.316) * (c_panda_joint3 * t191 + s_panda_joint3 * t55),
+                t194,
+                t190,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t196 - t199)
+                    - c_panda_joint2 * t198),
+                s_panda_joint3 * t196 + t200,
+                t198,
+                -t157,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t206 + s_panda_joint3 * t203)
+                    - c_panda_joint2 * t207),
+                s_panda_joint3 * t206 - c_panda_joint3 * t203,
+                t207,
+                t203,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t211 + s_panda_joint3 * t210)
+                    - c_panda_joint2 * t212),
+                s_panda_joint3 * t211 - c_panda_joint3 * t210,
+                t212,
+                t210,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t199 - c_panda_joint3 * t214)
+                    - c_panda_joint2 * t216),
+                -(t200 + s_panda_joint3 * t214),
+                t216,
+                t157,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t220 + s_panda_joint3 * t219)
+                    - c_panda_joint2 * t221),
+                s_panda_joint3 * t220 - c_panda_joint3 * t219,
+                t221,
+                t219,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t222 + s_panda_joint3 * t40)
+                    - c_panda_joint2 * t223),
+                s_panda_joint3 * t222 - c_panda_joint3 * t40,
+                t223,
+                t40,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t233 - s_panda_joint3 * t234
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t232 + c_panda_joint3 * t228))
+                    - c_panda_joint2 * t235),
+                s_panda_joint3 * t233 + c_panda_joint3 * t234
+                    + T::lit(0.316) * (c_panda_joint3 * t232 - s_panda_joint3 * t228),
+                t235,
+                t231,
+                t226,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t241 - s_panda_joint3 * t239)
+                    - c_panda_joint2 * t243),
+                s_panda_joint3 * t241 + c_panda_joint3 * t239,
+                t243,
+                -t239,
+                t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t251 + s_panda_joint3 * t250)
+                    + c_panda_joint2 * t252,
+                c_panda_joint3 * t250 - s_panda_joint3 * t251,
+                t252,
+                -t250,
+                t246,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t259 - s_panda_joint3 * t258)
+                    - c_panda_joint2 * t260),
+                s_panda_joint3 * t259 + c_panda_joint3 * t258,
+                t260,
+                -t258,
+                t256,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t265 - s_panda_joint3 * t264)
+                    - c_panda_joint2 * t266),
+                s_panda_joint3 * t265 + c_panda_joint3 * t264,
+                t266,
+                -t264,
+                -t160,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t272 + s_panda_joint3 * t271)
+                    + c_panda_joint2 * t273,
+                c_panda_joint3 * t271 - s_panda_joint3 * t272,
+                t273,
+                -t271,
+                t269,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t276 + s_panda_joint3 * t275)
+                    - c_panda_joint2 * t277),
+                s_panda_joint3 * t276 - c_panda_joint3 * t275,
+                t277,
+                t275,
+                t61,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t291 - s_panda_joint3 * t292
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t290 + c_panda_joint3 * t286))
+                    - c_panda_joint2 * t293),
+                s_panda_joint3 * t291 + c_panda_joint3 * t292
+                    + T::lit(0.316) * (c_panda_joint3 * t290 - s_panda_joint3 * t286),
+                t293,
+                t289,
+                t284,
+                t280,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t302 - s_panda_joint3 * t301)
+                    - c_panda_joint2 * t303),
+                s_panda_joint3 * t302 + c_panda_joint3 * t301,
+                t303,
+                -t301,
+                t297,
+                -t99,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t311 - s_panda_joint3 * t310)
+                    - c_panda_joint2 * t312),
+                s_panda_joint3 * t311 + c_panda_joint3 * t310,
+                t312,
+                -t310,
+                t308,
+                t304,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t320 - s_panda_joint3 * t319)
+                    - c_panda_joint2 * t321),
+                s_panda_joint3 * t320 + c_panda_joint3 * t319,
+                t321,
+                -t319,
+                t317,
+                t315,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t328 + s_panda_joint3 * t327)
+                    - c_panda_joint2 * t329),
+                s_panda_joint3 * t328 - c_panda_joint3 * t327,
+                t329,
+                t327,
+                t325,
+                t99,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t337 - s_panda_joint3 * t336)
+                    - c_panda_joint2 * t338),
+                s_panda_joint3 * t337 + c_panda_joint3 * t336,
+                t338,
+                -t336,
+                t334,
+                t332,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t343 - s_panda_joint3 * t342)
+                    - c_panda_joint2 * t344),
+                s_panda_joint3 * t343 + c_panda_joint3 * t342,
+                t344,
+                -t342,
+                t340,
+                t82,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t363 - s_panda_joint3 * t364
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t362 + c_panda_joint3 * t358))
+                    - c_panda_joint2 * t365),
+                s_panda_joint3 * t363 + c_panda_joint3 * t364
+                    + T::lit(0.316) * (c_panda_joint3 * t362 - s_panda_joint3 * t358),
+                t365,
+                t361,
+                t356,
+                t352,
+                t347,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t376 - s_panda_joint3 * t375)
+                    - c_panda_joint2 * t377),
+                s_panda_joint3 * t376 + c_panda_joint3 * t375,
+                t377,
+                -t375,
+                t373,
+                t369,
+                -t163,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t387 - s_panda_joint3 * t386)
+                    - c_panda_joint2 * t388),
+                s_panda_joint3 * t387 + c_panda_joint3 * t386,
+                t388,
+                -t386,
+                t384,
+                t382,
+                t378,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t398 - s_panda_joint3 * t397)
+                    - c_panda_joint2 * t399),
+                s_panda_joint3 * t398 + c_panda_joint3 * t397,
+                t399,
+                -t397,
+                t395,
+                t393,
+                t391,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t408 - s_panda_joint3 * t407)
+                    - c_panda_joint2 * t409),
+                s_panda_joint3 * t408 + c_panda_joint3 * t407,
+                t409,
+                -t407,
+                -t405,
+                t403,
+                t163,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t419 - s_panda_joint3 * t418)
+                    - c_panda_joint2 * t420),
+                s_panda_joint3 * t419 + c_panda_joint3 * t418,
+                t420,
+                -t418,
+                t416,
+                t414,
+                t412,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t429 - s_panda_joint3 * t428)
+                    - c_panda_joint2 * t430),
+                s_panda_joint3 * t429 + c_panda_joint3 * t428,
+                t430,
+                -t428,
+                t426,
+                t422,
+                t96,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t453 - s_panda_joint3 * t454
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t452 + c_panda_joint3 * t448))
+                    - c_panda_joint2 * t455),
+                s_panda_joint3 * t453 + c_panda_joint3 * t454
+                    + T::lit(0.316) * (c_panda_joint3 * t452 - s_panda_joint3 * t448),
+                t455,
+                t451,
+                t446,
+                t442,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t570 - s_panda_joint3 * t571
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t569 + c_panda_joint3 * t565))
+                    - c_panda_joint2 * t572),
+                s_panda_joint3 * t570 + c_panda_joint3 * t571
+                    + T::lit(0.316) * (c_panda_joint3 * t569 - s_panda_joint3 * t565),
+                t572,
+                t568,
+                t563,
+                t559,
+                t550,
+                t147,
+                T::lit(0.0),
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t595 - s_panda_joint3 * t596
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t594 + c_panda_joint3 * t590))
+                    - c_panda_joint2 * t597),
+                s_panda_joint3 * t595 + c_panda_joint3 * t596
+                    + T::lit(0.316) * (c_panda_joint3 * t594 - s_panda_joint3 * t590),
+                t597,
+                t593,
+                t588,
+                t584,
+                t575,
+                T::lit(0.0),
+                -t153,
+            ],
+            [t472, t471, t470, t468, t465, t461, t164, T::lit(0.0), T::lit(0.0)],
+            [t487, t486, t485, t483, t480, t478, t473, T::lit(0.0), T::lit(0.0)],
+            [t503, t502, t501, t499, t496, t494, t490, T::lit(0.0), T::lit(0.0)],
+            [t519, t518, t517, t515, t512, t509, t143, T::lit(0.0), T::lit(0.0)],
+            [t534, t533, t532, t530, t527, t525, t521, T::lit(0.0), T::lit(0.0)],
+            [t547, t546, t545, t543, t540, t538, t96, T::lit(0.0), T::lit(0.0)],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 40;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "(9673093*m_panda_link1 + 500000000000*izz_panda_link1 + 500000000000*iyy_panda_link2)/500000000000",
+    "m_panda_link2",
+    "ixy_panda_link2",
+    "ixz_panda_link2",
+    "iyz_panda_link2",
+    "-ixx_panda_link2 + iyy_panda_link2 + izz_panda_link2",
+    "m_panda_link3",
+    "ixx_panda_link2 - iyy_panda_link2 + ixx_panda_link3 + iyy_panda_link4",
+    "ixy_panda_link3",
+    "ixz_panda_link3",
+    "ixx_panda_link2 - iyy_panda_link2 + iyy_panda_link3",
+    "iyz_panda_link3",
+    "izz_panda_link3 + iyy_panda_link4",
+    "m_panda_link4",
+    "ixx_panda_link4 - iyy_panda_link4 + iyy_panda_link5",
+    "ixy_panda_link4",
+    "ixz_panda_link4",
+    "iyz_panda_link4",
+    "izz_panda_link4 + iyy_panda_link5",
+    "m_panda_link5",
+    "ixy_panda_link5",
+    "ixz_panda_link5",
+    "iyz_panda_link5",
+    "-ixx_panda_link5 + iyy_panda_link5 + izz_panda_link5",
+    "m_panda_link6",
+    "(2*ixx_panda_link5 - 2*iyy_panda_link5 + 2*ixx_panda_link6 + ixx_panda_link7 + iyy_panda_link7 + ixx_panda_hand + iyy_panda_hand + ixx_panda_leftfinger + iyy_panda_leftfinger + ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "ixy_panda_link6",
+    "ixz_panda_link6",
+    "ixx_panda_link5 - iyy_panda_link5 + iyy_panda_link6",
+    "iyz_panda_link6",
+    "(2*izz_panda_link6 + ixx_panda_link7 + iyy_panda_link7 + ixx_panda_hand + iyy_panda_hand + ixx_panda_leftfinger + iyy_panda_leftfinger + ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "m_panda_link7",
+    "(2*ixy_panda_link7 - ixx_panda_hand + iyy_panda_hand - ixx_panda_leftfinger + iyy_panda_leftfinger - ixx_panda_rightfinger + iyy_panda_rightfinger)/2",
+    "m_panda_hand",
+    "m_panda_leftfinger",
+    "m_panda_rightfinger",
+    "(ixx_panda_link7 - iyy_panda_link7 + 2*ixy_panda_hand + 2*ixy_panda_leftfinger + 2*ixy_panda_rightfinger)/2",
+    "(707106781187*ixz_panda_link7 - 707106781187*iyz_panda_link7 + 1000000000000*ixz_panda_hand + 1000000000000*ixz_panda_leftfinger + 1000000000000*ixz_panda_rightfinger)/1000000000000",
+    "(707106781187*ixz_panda_link7 + 707106781187*iyz_panda_link7 + 1000000000000*iyz_panda_hand + 1000000000000*iyz_panda_leftfinger + 1000000000000*iyz_panda_rightfinger)/1000000000000",
+    "izz_panda_link7 + izz_panda_hand + izz_panda_leftfinger + izz_panda_rightfinger",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 721 additions, 1100 multiplications, 0 divisions, 7 sin_cos calls (1828 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let [[ddpanda_joint1, ddpanda_joint2, ddpanda_joint3, ddpanda_joint4, ddpanda_joint5,
+    ddpanda_joint6, ddpanda_joint7, ddpanda_finger_joint1, ddpanda_finger_joint2]] = qdd
+        .data
+        .0;
+    let (s_panda_joint2, c_panda_joint2) = crate::sin_cos(panda_joint2);
+    let (s_panda_joint3, c_panda_joint3) = crate::sin_cos(panda_joint3);
+    let (s_panda_joint4, c_panda_joint4) = crate::sin_cos(panda_joint4);
+    let (s_panda_joint5, c_panda_joint5) = crate::sin_cos(panda_joint5);
+    let (s_panda_joint6, c_panda_joint6) = crate::sin_cos(panda_joint6);
+    let (s_panda_joint7, c_panda_joint7) = crate::sin_cos(panda_joint7);
+    let (s_6, c_6) = crate::sin_cos(-T::lit(0.7853981633974483));
+    let t0 = s_panda_joint2 * dpanda_joint1;
+    let t1 = c_panda_joint2 * dpanda_joint1;
+    let t2 = dpanda_joint2 * t1;
+    let t3 = dpanda_joint2 * t0;
+    let t4 = s_panda_joint2 * ddpanda_joint1 + t2;
+    let t5 = t3 - c_panda_joint2 * ddpanda_joint1;
+    let t6 = s_panda_joint2 * p.g;
+    let t7 = c_panda_joint2 * p.g;
+    let t8 = (-T::lit(0.003495)) * t1 + T::lit(0.02872) * dpanda_joint2;
+    let t9 = (-T::lit(0.003141)) * dpanda_joint2 + T::lit(0.003495) * t0;
+    let t10 = T::lit(0.02872) * t0 + (-T::lit(0.003141)) * t1;
+    let t11 = T::lit(0.003495) * t5 + T::lit(0.02872) * ddpanda_joint2 - t6
+        - (t1 * t10 + dpanda_joint2 * t9);
+    let t12 = dpanda_joint2 * t8 + t0 * t10
+        + ((-T::lit(0.003141)) * ddpanda_joint2 + T::lit(0.003495) * t4 - t7);
+    let t13 = T::lit(0.02872) * t4 + T::lit(0.003141) * t5 + (t1 * t8 - t0 * t9);
+    let t14 = s_panda_joint3 * dpanda_joint2 - c_panda_joint3 * t0;
+    let t15 = s_panda_joint3 * t0 + c_panda_joint3 * dpanda_joint2;
+    let t16 = dpanda_joint3 + t1;
+    let t17 = s_panda_joint3 * ddpanda_joint2 - c_panda_joint3 * t4
+        + dpanda_joint3 * t15;
+    let t18 = s_panda_joint3 * t4 + c_panda_joint3 * ddpanda_joint2
+        - dpanda_joint3 * t14;
+    let t19 = ddpanda_joint3 - t5;
+    let t20 = t0 * t1;
+    let t21 = dpanda_joint2 * dpanda_joint2;
+    let t22 = t0 * t0;
+    let t23 = (-T::lit(0.316)) * t20 + (T::lit(0.316) * ddpanda_joint2 - t6);
+    let t24 = T::lit(0.316) * t21 + T::lit(0.316) * t22 - t7;
+    let t25 = T::lit(0.316) * t4 + T::lit(0.316) * t2;
+    let t26 = c_panda_joint3 * t23 + s_panda_joint3 * t25;
+    let t27 = c_panda_joint3 * t25 - s_panda_joint3 * t23;
+    let t28 = (-T::lit(0.066502)) * t15 + (-T::lit(0.039252)) * t16;
+    let t29 = T::lit(0.027518) * t16 + T::lit(0.066502) * t14;
+    let t30 = T::lit(0.039252) * t14 + (-T::lit(0.027518)) * t15;
+    let t31 = t15 * t30 - t16 * t29
+        + (t26 + ((-T::lit(0.066502)) * t18 + (-T::lit(0.039252)) * t19));
+    let t32 = t16 * t28 - t14 * t30
+        + (t27 + (T::lit(0.027518) * t19 + T::lit(0.066502) * t17));
+    let t33 = t14 * t29 - t15 * t28
+        + (T::lit(0.039252) * t17 + (-T::lit(0.027518)) * t18 - t24);
+    let t34 = c_panda_joint4 * t14 + s_panda_joint4 * t16;
+    let t35 = c_panda_joint4 * t16 - s_panda_joint4 * t14;
+    let t36 = dpanda_joint4 - t15;
+    let t37 = c_panda_joint4 * t17 + s_panda_joint4 * t19 + dpanda_joint4 * t35;
+    let t38 = c_panda_joint4 * t19 - s_panda_joint4 * t17 - dpanda_joint4 * t34;
+    let t39 = ddpanda_joint4 - t18;
+    let t40 = t15 * t15;
+    let t41 = t16 * t16;
+    let t42 = t14 * t15;
+    let t43 = t14 * t16;
+    let t44 = t26 + ((-T::lit(0.0825)) * t40 + (-T::lit(0.0825)) * t41);
+    let t45 = T::lit(0.0825) * t42 + (t27 + T::lit(0.0825) * t19);
+    let t46 = T::lit(0.0825) * t43 + ((-T::lit(0.0825)) * t18 - t24);
+    let t47 = c_panda_joint4 * t44 + s_panda_joint4 * t46;
+    let t48 = c_panda_joint4 * t46 - s_panda_joint4 * t44;
+    let t49 = T::lit(0.027454) * t35 + (-T::lit(0.104419)) * t36;
+    let t50 = (-T::lit(0.05317)) * t36 + (-T::lit(0.027454)) * t34;
+    let t51 = T::lit(0.104419) * t34 + T::lit(0.05317) * t35;
+    let t52 = t35 * t51 - t36 * t50
+        + (t47 + (T::lit(0.027454) * t38 + (-T::lit(0.104419)) * t39));
+    let t53 = t36 * t49 - t34 * t51
+        + (t48 + ((-T::lit(0.05317)) * t39 + (-T::lit(0.027454)) * t37));
+    let t54 = t34 * t50 - t35 * t49
+        + (T::lit(0.104419) * t37 + T::lit(0.05317) * t38 - t45);
+    let t55 = c_panda_joint5 * t34 - s_panda_joint5 * t36;
+    let t56 = s_panda_joint5 * t34 + c_panda_joint5 * t36;
+    let t57 = dpanda_joint5 + t35;
+    let t58 = c_panda_joint5 * t37 - s_panda_joint5 * t39 - dpanda_joint5 * t56;
+    let t59 = s_panda_joint5 * t37 + c_panda_joint5 * t39 + dpanda_joint5 * t55;
+    let t60 = ddpanda_joint5 + t38;
+    let t61 = T::lit(0.384) * t34 + T::lit(0.0825) * t35;
+    let t62 = t36 * t36;
+    let t63 = t34 * t36;
+    let t64 = t35 * t36;
+    let t65 = t35 * t61 + T::lit(0.0825) * t62 + (t47 + (-T::lit(0.384)) * t39);
+    let t66 = (-T::lit(0.384)) * t62 - t34 * t61 + (t48 + (-T::lit(0.0825)) * t39);
+    let t67 = (-T::lit(0.0825)) * t63 + T::lit(0.384) * t64
+        + (T::lit(0.384) * t37 + T::lit(0.0825) * t38 - t45);
+    let t68 = c_panda_joint5 * t65 - s_panda_joint5 * t67;
+    let t69 = s_panda_joint5 * t65 + c_panda_joint5 * t67;
+    let t70 = T::lit(0.038437) * t56 + (-T::lit(0.041065)) * t57;
+    let t71 = (-T::lit(0.011953)) * t57 + T::lit(0.038437) * t55;
+    let t72 = T::lit(0.041065) * t55 + (-T::lit(0.011953)) * t56;
+    let t73 = t68 + (T::lit(0.038437) * t59 + (-T::lit(0.041065)) * t60)
+        - (t56 * t72 + t57 * t71);
+    let t74 = t57 * t70 - t55 * t72
+        + ((-T::lit(0.011953)) * t60 + T::lit(0.038437) * t58 - t69);
+    let t75 = t55 * t71 + t56 * t70
+        + (t66 + (T::lit(0.041065) * t58 + (-T::lit(0.011953)) * t59));
+    let t76 = c_panda_joint6 * t55 + s_panda_joint6 * t57;
+    let t77 = c_panda_joint6 * t57 - s_panda_joint6 * t55;
+    let t78 = dpanda_joint6 + t56;
+    let t79 = c_panda_joint6 * t58 + s_panda_joint6 * t60 + dpanda_joint6 * t77;
+    let t80 = c_panda_joint6 * t60 - s_panda_joint6 * t58 - dpanda_joint6 * t76;
+    let t81 = ddpanda_joint6 + t59;
+    let t82 = c_panda_joint6 * t68 + s_panda_joint6 * t66;
+    let t83 = c_panda_joint6 * t66 - s_panda_joint6 * t68;
+    let t84 = (-T::lit(0.010517)) * t77 + T::lit(0.014117) * t78;
+    let t85 = T::lit(0.060149) * t78 + T::lit(0.010517) * t76;
+    let t86 = (-T::lit(0.014117)) * t76 + (-T::lit(0.060149)) * t77;
+    let t87 = t77 * t86 - t78 * t85
+        + (t82 + ((-T::lit(0.010517)) * t80 + T::lit(0.014117) * t81));
+    let t88 = t78 * t84 - t76 * t86
+        + (t83 + (T::lit(0.060149) * t81 + T::lit(0.010517) * t79));
+    let t89 = t76 * t85 - t77 * t84
+        + (t69 + ((-T::lit(0.014117)) * t79 + (-T::lit(0.060149)) * t80));
+    let t90 = c_panda_joint7 * t76 + s_panda_joint7 * t78;
+    let t91 = c_panda_joint7 * t78 - s_panda_joint7 * t76;
+    let t92 = dpanda_joint7 - t77;
+    let t93 = c_panda_joint7 * t79 + s_panda_joint7 * t81 + dpanda_joint7 * t91;
+    let t94 = c_panda_joint7 * t81 - s_panda_joint7 * t79 - dpanda_joint7 * t90;
+    let t95 = ddpanda_joint7 - t80;
+    let t96 = t77 * t77;
+    let t97 = t78 * t78;
+    let t98 = t76 * t77;
+    let t99 = t76 * t78;
+    let t100 = t82 + ((-T::lit(0.088)) * t96 + (-T::lit(0.088)) * t97);
+    let t101 = T::lit(0.088) * t98 + (t83 + T::lit(0.088) * t81);
+    let t102 = T::lit(0.088) * t99 + (t69 + (-T::lit(0.088)) * t80);
+    let t103 = c_panda_joint7 * t100 + s_panda_joint7 * t102;
+    let t104 = c_panda_joint7 * t102 - s_panda_joint7 * t100;
+    let t105 = T::lit(0.061597) * t91 + T::lit(0.004252) * t92;
+    let t106 = T::lit(0.010517) * t92 + (-T::lit(0.061597)) * t90;
+    let t107 = (-T::lit(0.004252)) * t90 + (-T::lit(0.010517)) * t91;
+    let t108 = t91 * t107 - t92 * t106
+        + (t103 + (T::lit(0.061597) * t94 + T::lit(0.004252) * t95));
+    let t109 = t92 * t105 - t90 * t107
+        + (t104 + (T::lit(0.010517) * t95 + (-T::lit(0.061597)) * t93));
+    let t110 = t90 * t106 - t91 * t105
+        + ((-T::lit(0.004252)) * t93 + (-T::lit(0.010517)) * t94 - t101);
+    let t111 = c_6 * t90 + s_6 * t91;
+    let t112 = c_6 * t91 - s_6 * t90;
+    let t113 = c_6 * t93 + s_6 * t94;
+    let t114 = c_6 * t94 - s_6 * t93;
+    let t115 = t90 * t92;
+    let t116 = t91 * t92;
+    let t117 = t90 * t90;
+    let t118 = t91 * t91;
+    let t119 = T::lit(0.107) * t115 + (t103 + T::lit(0.107) * t94);
+    let t120 = T::lit(0.107) * t116 + (t104 + (-T::lit(0.107)) * t93);
+    let t121 = (-T::lit(0.107)) * t117 + (-T::lit(0.107)) * t118 - t101;
+    let t122 = c_6 * t119 + s_6 * t120;
+    let t123 = c_6 * t120 - s_6 * t119;
+    let t124 = t92 * t111;
+    let t125 = t92 * t112;
+    let t126 = t111 * t111;
+    let t127 = t112 * t112;
+    let t128 = T::lit(0.04) * t124 + (t122 + T::lit(0.04) * t114);
+    let t129 = T::lit(0.04) * t125 + (t123 + (-T::lit(0.04)) * t113);
+    let t130 = t121 + ((-T::lit(0.04)) * t126 + (-T::lit(0.04)) * t127);
+    let t131 = T::lit(0.0584) * t114;
+    let t132 = T::lit(0.0584) * t112;
+    let t133 = t132 - panda_finger_joint1 * t92;
+    let t134 = panda_finger_joint1 * t111;
+    let t135 = T::lit(0.0584) * t124;
+    let t136 = (-T::lit(0.0584)) * t126;
+    let t137 = t123 + (-T::lit(0.0584)) * t113;
+    let t138 = T::lit(0.025) * t114;
+    let t139 = (-T::lit(0.025)) * t113;
+    let t140 = T::lit(0.025) * t112;
+    let t141 = t140 + (-T::lit(0.01)) * t92;
+    let t142 = t111 * t112;
+    let t143 = T::lit(0.025) * t124;
+    let t144 = (-T::lit(0.025)) * t126;
+    let t145 = T::lit(0.01) * t142 + t143
+        + (t112 * t134 + t135 + (t122 + (t131 - panda_finger_joint1 * t95))
+            + (-T::lit(2.0)) * (dpanda_finger_joint1 * t92)
+            + (t138 + (-T::lit(0.01)) * t95));
+    let t146 = t92 * t141 + (-T::lit(0.01)) * t126
+        + (ddpanda_finger_joint1 + (t92 * t133 - t111 * t134 + t137) + t139);
+    let t147 = t144 - t112 * t141
+        + (t136 - t112 * t133 + (t121 + panda_finger_joint1 * t113)
+            + T::lit(2.0) * (dpanda_finger_joint1 * t111) + T::lit(0.01) * t113);
+    let t148 = t132 + panda_finger_joint2 * t92;
+    let t149 = panda_finger_joint2 * t111;
+    let t150 = t140 + T::lit(0.01) * t92;
+    let t151 = t143 + (-T::lit(0.01)) * t142
+        + (t135 - t112 * t149 + (t122 + (t131 + panda_finger_joint2 * t95))
+            + T::lit(2.0) * (dpanda_finger_joint2 * t92) + (t138 + T::lit(0.01) * t95));
+    let t152 = T::lit(0.01) * t126 + t92 * t150
+        + (t139 + (t137 + (t92 * t148 + t111 * t149) - ddpanda_finger_joint2));
+    let t153 = t144 - t112 * t150
+        + (t136 - t112 * t148 + (t121 - panda_finger_joint2 * t113)
+            + (-T::lit(2.0)) * (dpanda_finger_joint2 * t111) + (-T::lit(0.01)) * t113);
+    let t154 = t1 * t1;
+    let t155 = t15 * t16;
+    let t156 = t34 * t35;
+    let t157 = t56 * t57;
+    let t158 = t55 * t57;
+    let t159 = t55 * t56;
+    let t160 = t77 * t78;
+    let t161 = t76 * t76;
+    let t162 = t92 * t92;
+    let t163 = t113 + t125;
+    let t164 = t95 - t142;
+    let t165 = T::lit(0.039252) * t33 + T::lit(0.066502) * t32;
+    let t166 = (-T::lit(0.066502)) * t31 + (-T::lit(0.027518)) * t33;
+    let t167 = T::lit(0.027518) * t32 + (-T::lit(0.039252)) * t31;
+    let t168 = s_panda_joint3 * t43;
+    let t169 = c_panda_joint3 * t43;
+    let t170 = c_panda_joint2 * t42;
+    let t171 = t14 * t14;
+    let t172 = t171 - t40;
+    let t173 = t18 - t43;
+    let t174 = t17 + t155;
+    let t175 = t41 - t171;
+    let t176 = t19 + t42;
+    let t177 = t17 - t155;
+    let t178 = c_panda_joint3 * t155;
+    let t179 = s_panda_joint3 * t155;
+    let t180 = t40 - t41;
+    let t181 = t19 - t42;
+    let t182 = t18 + t43;
+    let t183 = T::lit(0.104419) * t54 + (-T::lit(0.027454)) * t53;
+    let t184 = T::lit(0.027454) * t52 + T::lit(0.05317) * t54;
+    let t185 = (-T::lit(0.05317)) * t53 + (-T::lit(0.104419)) * t52;
+    let t186 = c_panda_joint4 * t52 - s_panda_joint4 * t53;
+    let t187 = c_panda_joint4 * t183 - s_panda_joint4 * t184;
+    let t188 = (-T::lit(0.0825)) * (s_panda_joint4 * t52 + c_panda_joint4 * t53) - t185;
+    let t189 = s_panda_joint4 * t183 + c_panda_joint4 * t184 + (-T::lit(0.0825)) * t54;
+    let t190 = s_panda_joint4 * t63;
+    let t191 = c_panda_joint4 * t37 - t190;
+    let t192 = c_panda_joint4 * t63;
+    let t193 = s_panda_joint4 * t37 + t192;
+    let t194 = t34 * t34;
+    let t195 = t35 * t35;
+    let t196 = t194 - t195;
+    let t197 = t38 - t63;
+    let t198 = t37 + t64;
+    let t199 = c_panda_joint4 * t197 - s_panda_joint4 * t198;
+    let t200 = s_panda_joint4 * t197 + c_panda_joint4 * t198;
+    let t201 = t62 - t194;
+    let t202 = t39 + t156;
+    let t203 = t37 - t64;
+    let t204 = c_panda_joint4 * t202 - s_panda_joint4 * t201;
+    let t205 = s_panda_joint4 * t202 + c_panda_joint4 * t201;
+    let t206 = t195 - t62;
+    let t207 = t39 - t156;
+    let t208 = t38 + t63;
+    let t209 = c_panda_joint4 * t206 - s_panda_joint4 * t207;
+    let t210 = s_panda_joint4 * t206 + c_panda_joint4 * t207;
+    let t211 = t190 + c_panda_joint4 * t64;
+    let t212 = s_panda_joint4 * t64 - t192;
+    let t213 = T::lit(0.041065) * t75 + T::lit(0.038437) * t74;
+    let t214 = (-T::lit(0.038437)) * t73 + T::lit(0.011953) * t75;
+    let t215 = (-T::lit(0.011953)) * t74 + (-T::lit(0.041065)) * t73;
+    let t216 = c_panda_joint5 * t73 - s_panda_joint5 * t74;
+    let t217 = s_panda_joint5 * t73 + c_panda_joint5 * t74;
+    let t218 = c_panda_joint5 * t213 - s_panda_joint5 * t214 + (-T::lit(0.384)) * t217;
+    let t219 = t215 + (-T::lit(0.0825)) * t217;
+    let t220 = (-T::lit(0.0825)) * t75 + (-T::lit(0.384)) * t216
+        - (s_panda_joint5 * t213 + c_panda_joint5 * t214);
+    let t221 = c_panda_joint4 * t216 - s_panda_joint4 * t75;
+    let t222 = c_panda_joint4 * t218 - s_panda_joint4 * t219;
+    let t223 = (-T::lit(0.0825)) * (s_panda_joint4 * t216 + c_panda_joint4 * t75) - t220;
+    let t224 = s_panda_joint4 * t218 + c_panda_joint4 * t219 + T::lit(0.0825) * t217;
+    let t225 = t55 * t55;
+    let t226 = t56 * t56;
+    let t227 = t225 - t226;
+    let t228 = t59 + t158;
+    let t229 = t58 - t157;
+    let t230 = c_panda_joint5 * t228 + s_panda_joint5 * t229;
+    let t231 = c_panda_joint5 * t229 - s_panda_joint5 * t228;
+    let t232 = c_panda_joint4 * t230 + s_panda_joint4 * t227;
+    let t233 = c_panda_joint4 * t227 - s_panda_joint4 * t230;
+    let t234 = t57 * t57;
+    let t235 = t234 - t225;
+    let t236 = t60 - t159;
+    let t237 = t58 + t157;
+    let t238 = c_panda_joint5 * t236 - s_panda_joint5 * t235;
+    let t239 = s_panda_joint5 * t236 + c_panda_joint5 * t235;
+    let t240 = c_panda_joint4 * t238 - s_panda_joint4 * t237;
+    let t241 = s_panda_joint4 * t238 + c_panda_joint4 * t237;
+    let t242 = t234 - t226;
+    let t243 = t60 + t159;
+    let t244 = t158 - t59;
+    let t245 = c_panda_joint5 * t242 + s_panda_joint5 * t243;
+    let t246 = c_panda_joint5 * t243 - s_panda_joint5 * t242;
+    let t247 = c_panda_joint4 * t245 + s_panda_joint4 * t244;
+    let t248 = c_panda_joint4 * t244 - s_panda_joint4 * t245;
+    let t249 = s_panda_joint5 * t158 - c_panda_joint5 * t157;
+    let t250 = c_panda_joint5 * t158 + s_panda_joint5 * t157;
+    let t251 = c_panda_joint4 * t249 - s_panda_joint4 * t60;
+    let t252 = s_panda_joint4 * t249 + c_panda_joint4 * t60;
+    let t253 = (-T::lit(0.014117)) * t89 + T::lit(0.010517) * t88;
+    let t254 = (-T::lit(0.010517)) * t87 + (-T::lit(0.060149)) * t89;
+    let t255 = T::lit(0.060149) * t88 + T::lit(0.014117) * t87;
+    let t256 = c_panda_joint6 * t87 - s_panda_joint6 * t88;
+    let t257 = s_panda_joint6 * t87 + c_panda_joint6 * t88;
+    let t258 = c_panda_joint6 * t253 - s_panda_joint6 * t254;
+    let t259 = s_panda_joint6 * t253 + c_panda_joint6 * t254;
+    let t260 = c_panda_joint5 * t256 + s_panda_joint5 * t89;
+    let t261 = s_panda_joint5 * t256 - c_panda_joint5 * t89;
+    let t262 = c_panda_joint5 * t258 + s_panda_joint5 * t255 + (-T::lit(0.384)) * t261;
+    let t263 = t259 + (-T::lit(0.0825)) * t261;
+    let t264 = (-T::lit(0.0825)) * t257 + (-T::lit(0.384)) * t260
+        - (s_panda_joint5 * t258 - c_panda_joint5 * t255);
+    let t265 = c_panda_joint4 * t260 - s_panda_joint4 * t257;
+    let t266 = c_panda_joint4 * t262 - s_panda_joint4 * t263;
+    let t267 = (-T::lit(0.0825)) * (s_panda_joint4 * t260 + c_panda_joint4 * t257)
+        - t264;
+    let t268 = s_panda_joint4 * t262 + c_panda_joint4 * t263 + T::lit(0.0825) * t261;
+    let t269 = s_panda_joint6 * t99;
+    let t270 = c_panda_joint6 * t79 - t269;
+    let t271 = c_panda_joint6 * t99;
+    let t272 = s_panda_joint6 * t79 + t271;
+    let t273 = s_panda_joint5 * t98;
+    let t274 = c_panda_joint5 * t270 - t273;
+    let t275 = c_panda_joint5 * t98;
+    let t276 = s_panda_joint5 * t270 + t275;
+    let t277 = c_panda_joint4 * t274 - s_panda_joint4 * t272;
+    let t278 = s_panda_joint4 * t274 + c_panda_joint4 * t272;
+    let t279 = t161 - t96;
+    let t280 = t80 - t99;
+    let t281 = t79 + t160;
+    let t282 = c_panda_joint6 * t280 - s_panda_joint6 * t281;
+    let t283 = s_panda_joint6 * t280 + c_panda_joint6 * t281;
+    let t284 = c_panda_joint5 * t282 + s_panda_joint5 * t279;
+    let t285 = s_panda_joint5 * t282 - c_panda_joint5 * t279;
+    let t286 = c_panda_joint4 * t284 - s_panda_joint4 * t283;
+    let t287 = s_panda_joint4 * t284 + c_panda_joint4 * t283;
+    let t288 = t97 - t161;
+    let t289 = t81 + t98;
+    let t290 = t79 - t160;
+    let t291 = c_panda_joint6 * t289 - s_panda_joint6 * t288;
+    let t292 = s_panda_joint6 * t289 + c_panda_joint6 * t288;
+    let t293 = c_panda_joint5 * t291 + s_panda_joint5 * t290;
+    let t294 = s_panda_joint5 * t291 - c_panda_joint5 * t290;
+    let t295 = c_panda_joint4 * t293 - s_panda_joint4 * t292;
+    let t296 = s_panda_joint4 * t293 + c_panda_joint4 * t292;
+    let t297 = c_panda_joint6 * t160;
+    let t298 = t297 + s_panda_joint6 * t80;
+    let t299 = s_panda_joint6 * t160;
+    let t300 = c_panda_joint6 * t80 - t299;
+    let t301 = t273 - c_panda_joint5 * t298;
+    let t302 = t275 + s_panda_joint5 * t298;
+    let t303 = c_panda_joint4 * t301 - s_panda_joint4 * t300;
+    let t304 = s_panda_joint4 * t301 + c_panda_joint4 * t300;
+    let t305 = t96 - t97;
+    let t306 = t81 - t98;
+    let t307 = t80 + t99;
+    let t308 = c_panda_joint6 * t305 - s_panda_joint6 * t306;
+    let t309 = s_panda_joint6 * t305 + c_panda_joint6 * t306;
+    let t310 = c_panda_joint5 * t308 + s_panda_joint5 * t307;
+    let t311 = s_panda_joint5 * t308 - c_panda_joint5 * t307;
+    let t312 = c_panda_joint4 * t310 - s_panda_joint4 * t309;
+    let t313 = s_panda_joint4 * t310 + c_panda_joint4 * t309;
+    let t314 = t269 + t297;
+    let t315 = t299 - t271;
+    let t316 = c_panda_joint5 * t314 + s_panda_joint5 * t81;
+    let t317 = s_panda_joint5 * t314 - c_panda_joint5 * t81;
+    let t318 = c_panda_joint4 * t316 - s_panda_joint4 * t315;
+    let t319 = s_panda_joint4 * t316 + c_panda_joint4 * t315;
+    let t320 = (-T::lit(0.004252)) * t110 + (-T::lit(0.061597)) * t109;
+    let t321 = T::lit(0.061597) * t108 + (-T::lit(0.010517)) * t110;
+    let t322 = T::lit(0.010517) * t109 + T::lit(0.004252) * t108;
+    let t323 = c_panda_joint7 * t108 - s_panda_joint7 * t109;
+    let t324 = s_panda_joint7 * t108 + c_panda_joint7 * t109;
+    let t325 = c_panda_joint7 * t320 - s_panda_joint7 * t321;
+    let t326 = (-T::lit(0.088)) * t324 - t322;
+    let t327 = s_panda_joint7 * t320 + c_panda_joint7 * t321 + (-T::lit(0.088)) * t110;
+    let t328 = c_panda_joint6 * t323 + s_panda_joint6 * t110;
+    let t329 = s_panda_joint6 * t323 - c_panda_joint6 * t110;
+    let t330 = c_panda_joint6 * t325 - s_panda_joint6 * t326;
+    let t331 = s_panda_joint6 * t325 + c_panda_joint6 * t326;
+    let t332 = c_panda_joint5 * t328 + s_panda_joint5 * t324;
+    let t333 = s_panda_joint5 * t328 - c_panda_joint5 * t324;
+    let t334 = c_panda_joint5 * t330 + s_panda_joint5 * t327 + (-T::lit(0.384)) * t333;
+    let t335 = t331 + (-T::lit(0.0825)) * t333;
+    let t336 = (-T::lit(0.0825)) * t329 + (-T::lit(0.384)) * t332
+        - (s_panda_joint5 * t330 - c_panda_joint5 * t327);
+    let t337 = c_panda_joint4 * t332 - s_panda_joint4 * t329;
+    let t338 = c_panda_joint4 * t334 - s_panda_joint4 * t335;
+    let t339 = (-T::lit(0.0825)) * (s_panda_joint4 * t332 + c_panda_joint4 * t329)
+        - t336;
+    let t340 = s_panda_joint4 * t334 + c_panda_joint4 * t335 + T::lit(0.0825) * t333;
+    let t341 = t117 - t118;
+    let t342 = t94 - t115;
+    let t343 = t93 + t116;
+    let t344 = c_panda_joint7 * t342 - s_panda_joint7 * t343;
+    let t345 = s_panda_joint7 * t342 + c_panda_joint7 * t343;
+    let t346 = c_panda_joint6 * t344 + s_panda_joint6 * t341;
+    let t347 = s_panda_joint6 * t344 - c_panda_joint6 * t341;
+    let t348 = c_panda_joint5 * t346 + s_panda_joint5 * t345;
+    let t349 = s_panda_joint5 * t346 - c_panda_joint5 * t345;
+    let t350 = c_panda_joint4 * t348 - s_panda_joint4 * t347;
+    let t351 = s_panda_joint4 * t348 + c_panda_joint4 * t347;
+    let t352 = c_6 * t128;
+    let t353 = s_6 * t129;
+    let t354 = t352 - t353;
+    let t355 = s_6 * t128;
+    let t356 = c_6 * t129;
+    let t357 = t355 + t356;
+    let t358 = (-T::lit(0.04)) * t356 + (-T::lit(0.04)) * t355 + (-T::lit(0.107)) * t357;
+    let t359 = (-T::lit(0.04)) * t353 + T::lit(0.04) * t352 + T::lit(0.107) * t354;
+    let t360 = c_panda_joint7 * t354 - s_panda_joint7 * t357;
+    let t361 = s_panda_joint7 * t354 + c_panda_joint7 * t357;
+    let t362 = c_panda_joint7 * t358 - s_panda_joint7 * t359;
+    let t363 = s_panda_joint7 * t358 + c_panda_joint7 * t359 + (-T::lit(0.088)) * t130;
+    let t364 = c_panda_joint6 * t360 + s_panda_joint6 * t130;
+    let t365 = s_panda_joint6 * t360 - c_panda_joint6 * t130;
+    let t366 = c_panda_joint6 * t362 + T::lit(0.088) * (s_panda_joint6 * t361);
+    let t367 = s_panda_joint6 * t362 + (-T::lit(0.088)) * (c_panda_joint6 * t361);
+    let t368 = c_panda_joint5 * t364 + s_panda_joint5 * t361;
+    let t369 = s_panda_joint5 * t364 - c_panda_joint5 * t361;
+    let t370 = c_panda_joint5 * t366 + s_panda_joint5 * t363 + (-T::lit(0.384)) * t369;
+    let t371 = t367 + (-T::lit(0.0825)) * t369;
+    let t372 = (-T::lit(0.0825)) * t365 + (-T::lit(0.384)) * t368
+        - (s_panda_joint5 * t366 - c_panda_joint5 * t363);
+    let t373 = c_panda_joint4 * t368 - s_panda_joint4 * t365;
+    let t374 = c_panda_joint4 * t370 - s_panda_joint4 * t371;
+    let t375 = (-T::lit(0.0825)) * (s_panda_joint4 * t368 + c_panda_joint4 * t365)
+        - t372;
+    let t376 = s_panda_joint4 * t370 + c_panda_joint4 * t371 + T::lit(0.0825) * t369;
+    let t377 = t126 - t127;
+    let t378 = t114 - t124;
+    let t379 = c_6 * t378 - s_6 * t163;
+    let t380 = s_6 * t378 + c_6 * t163;
+    let t381 = c_panda_joint7 * t379 - s_panda_joint7 * t380;
+    let t382 = s_panda_joint7 * t379 + c_panda_joint7 * t380;
+    let t383 = c_panda_joint6 * t381 + s_panda_joint6 * t377;
+    let t384 = s_panda_joint6 * t381 - c_panda_joint6 * t377;
+    let t385 = c_panda_joint5 * t383 + s_panda_joint5 * t382;
+    let t386 = s_panda_joint5 * t383 - c_panda_joint5 * t382;
+    let t387 = c_panda_joint4 * t385 - s_panda_joint4 * t384;
+    let t388 = s_panda_joint4 * t385 + c_panda_joint4 * t384;
+    let t389 = t162 - t126;
+    let t390 = t95 + t142;
+    let t391 = t113 - t125;
+    let t392 = c_6 * t390 - s_6 * t389;
+    let t393 = s_6 * t390 + c_6 * t389;
+    let t394 = c_panda_joint7 * t392 - s_panda_joint7 * t393;
+    let t395 = s_panda_joint7 * t392 + c_panda_joint7 * t393;
+    let t396 = c_panda_joint6 * t394 + s_panda_joint6 * t391;
+    let t397 = s_panda_joint6 * t394 - c_panda_joint6 * t391;
+    let t398 = c_panda_joint5 * t396 + s_panda_joint5 * t395;
+    let t399 = s_panda_joint5 * t396 - c_panda_joint5 * t395;
+    let t400 = c_panda_joint4 * t398 - s_panda_joint4 * t397;
+    let t401 = s_panda_joint4 * t398 + c_panda_joint4 * t397;
+    let t402 = t127 - t162;
+    let t403 = t114 + t124;
+    let t404 = c_6 * t402 - s_6 * t164;
+    let t405 = s_6 * t402 + c_6 * t164;
+    let t406 = c_panda_joint7 * t404 - s_panda_joint7 * t405;
+    let t407 = s_panda_joint7 * t404 + c_panda_joint7 * t405;
+    let t408 = c_panda_joint6 * t406 + s_panda_joint6 * t403;
+    let t409 = s_panda_joint6 * t406 - c_panda_joint6 * t403;
+    let t410 = c_panda_joint5 * t408 + s_panda_joint5 * t407;
+    let t411 = s_panda_joint5 * t408 - c_panda_joint5 * t407;
+    let t412 = c_panda_joint4 * t410 - s_panda_joint4 * t409;
+    let t413 = s_panda_joint4 * t410 + c_panda_joint4 * t409;
+    let t414 = s_6 * t124 + c_6 * t125;
+    let t415 = s_6 * t125 - c_6 * t124;
+    let t416 = c_panda_joint7 * t414 - s_panda_joint7 * t415;
+    let t417 = s_panda_joint7 * t414 + c_panda_joint7 * t415;
+    let t418 = s_panda_joint6 * t95 + c_panda_joint6 * t416;
+    let t419 = s_panda_joint6 * t416 - c_panda_joint6 * t95;
+    let t420 = c_panda_joint5 * t418 + s_panda_joint5 * t417;
+    let t421 = s_panda_joint5 * t418 - c_panda_joint5 * t417;
+    let t422 = c_panda_joint4 * t420 - s_panda_joint4 * t419;
+    let t423 = s_panda_joint4 * t420 + c_panda_joint4 * t419;
+    let t424 = T::lit(0.01) * t147 + (-T::lit(0.025)) * t146
+        + (panda_finger_joint1 * t147 + (-T::lit(0.0584)) * t146);
+    let t425 = T::lit(0.025) * t145 + T::lit(0.0584) * t145;
+    let t426 = (-T::lit(0.01)) * t145 - panda_finger_joint1 * t145;
+    let t427 = c_6 * t145 - s_6 * t146;
+    let t428 = s_6 * t145 + c_6 * t146;
+    let t429 = c_6 * t424 - s_6 * t425 + (-T::lit(0.107)) * t428;
+    let t430 = s_6 * t424 + c_6 * t425 + T::lit(0.107) * t427;
+    let t431 = c_panda_joint7 * t427 - s_panda_joint7 * t428;
+    let t432 = s_panda_joint7 * t427 + c_panda_joint7 * t428;
+    let t433 = c_panda_joint7 * t429 - s_panda_joint7 * t430;
+    let t434 = (-T::lit(0.088)) * t432 - t426;
+    let t435 = s_panda_joint7 * t429 + c_panda_joint7 * t430 + (-T::lit(0.088)) * t147;
+    let t436 = c_panda_joint6 * t431 + s_panda_joint6 * t147;
+    let t437 = s_panda_joint6 * t431 - c_panda_joint6 * t147;
+    let t438 = c_panda_joint6 * t433 - s_panda_joint6 * t434;
+    let t439 = s_panda_joint6 * t433 + c_panda_joint6 * t434;
+    let t440 = c_panda_joint5 * t436 + s_panda_joint5 * t432;
+    let t441 = s_panda_joint5 * t436 - c_panda_joint5 * t432;
+    let t442 = c_panda_joint5 * t438 + s_panda_joint5 * t435 + (-T::lit(0.384)) * t441;
+    let t443 = t439 + (-T::lit(0.0825)) * t441;
+    let t444 = (-T::lit(0.0825)) * t437 + (-T::lit(0.384)) * t440
+        - (s_panda_joint5 * t438 - c_panda_joint5 * t435);
+    let t445 = c_panda_joint4 * t440 - s_panda_joint4 * t437;
+    let t446 = c_panda_joint4 * t442 - s_panda_joint4 * t443;
+    let t447 = (-T::lit(0.0825)) * (s_panda_joint4 * t440 + c_panda_joint4 * t437)
+        - t444;
+    let t448 = s_panda_joint4 * t442 + c_panda_joint4 * t443 + T::lit(0.0825) * t441;
+    let t449 = (-T::lit(0.01)) * t153 + (-T::lit(0.025)) * t152
+        + ((-T::lit(0.0584)) * t152 - panda_finger_joint2 * t153);
+    let t450 = T::lit(0.025) * t151 + T::lit(0.0584) * t151;
+    let t451 = T::lit(0.01) * t151 + panda_finger_joint2 * t151;
+    let t452 = c_6 * t151 - s_6 * t152;
+    let t453 = s_6 * t151 + c_6 * t152;
+    let t454 = c_6 * t449 - s_6 * t450 + (-T::lit(0.107)) * t453;
+    let t455 = s_6 * t449 + c_6 * t450 + T::lit(0.107) * t452;
+    let t456 = c_panda_joint7 * t452 - s_panda_joint7 * t453;
+    let t457 = s_panda_joint7 * t452 + c_panda_joint7 * t453;
+    let t458 = c_panda_joint7 * t454 - s_panda_joint7 * t455;
+    let t459 = (-T::lit(0.088)) * t457 - t451;
+    let t460 = s_panda_joint7 * t454 + c_panda_joint7 * t455 + (-T::lit(0.088)) * t153;
+    let t461 = c_panda_joint6 * t456 + s_panda_joint6 * t153;
+    let t462 = s_panda_joint6 * t456 - c_panda_joint6 * t153;
+    let t463 = c_panda_joint6 * t458 - s_panda_joint6 * t459;
+    let t464 = s_panda_joint6 * t458 + c_panda_joint6 * t459;
+    let t465 = c_panda_joint5 * t461 + s_panda_joint5 * t457;
+    let t466 = s_panda_joint5 * t461 - c_panda_joint5 * t457;
+    let t467 = c_panda_joint5 * t463 + s_panda_joint5 * t460 + (-T::lit(0.384)) * t466;
+    let t468 = t464 + (-T::lit(0.0825)) * t466;
+    let t469 = (-T::lit(0.0825)) * t462 + (-T::lit(0.384)) * t465
+        - (s_panda_joint5 * t463 - c_panda_joint5 * t460);
+    let t470 = c_panda_joint4 * t465 - s_panda_joint4 * t462;
+    let t471 = c_panda_joint4 * t467 - s_panda_joint4 * t468;
+    let t472 = (-T::lit(0.0825)) * (s_panda_joint4 * t465 + c_panda_joint4 * t462)
+        - t469;
+    let t473 = s_panda_joint4 * t467 + c_panda_joint4 * t468 + T::lit(0.0825) * t466;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                ddpanda_joint1,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * ((-T::lit(0.02872)) * t13 + (-T::lit(0.003495)) * t12)
+                    + c_panda_joint2
+                        * (T::lit(0.003495) * t11 + T::lit(0.003141) * t13)),
+                (-T::lit(0.003141)) * t12 + T::lit(0.02872) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t3 + t5) - c_panda_joint2 * (t2 + t4)),
+                t22 - t154,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (ddpanda_joint2 + t20)
+                    + c_panda_joint2 * (t21 - t22)),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * (ddpanda_joint2 - t20)
+                    - s_panda_joint2 * (t21 - t154)),
+                t5 - t3,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(c_panda_joint2 * t3 - s_panda_joint2 * t2),
+                ddpanda_joint2,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t165 - s_panda_joint3 * t166
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t31 + c_panda_joint3 * t32))
+                    - c_panda_joint2 * t167),
+                s_panda_joint3 * t165 + c_panda_joint3 * t166
+                    + T::lit(0.316) * (c_panda_joint3 * t31 - s_panda_joint3 * t32),
+                t167,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t17 - t168) + t170),
+                s_panda_joint3 * t17 + t169,
+                -t42,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t173 - s_panda_joint3 * t174)
+                    - c_panda_joint2 * t172),
+                s_panda_joint3 * t173 + c_panda_joint3 * t174,
+                t172,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t176 - s_panda_joint3 * t175)
+                    - c_panda_joint2 * t177),
+                s_panda_joint3 * t176 + c_panda_joint3 * t175,
+                t177,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t170 + s_panda_joint2 * (t178 + s_panda_joint3 * t18),
+                c_panda_joint3 * t18 - t179,
+                t42,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t180 - s_panda_joint3 * t181)
+                    - c_panda_joint2 * t182),
+                s_panda_joint3 * t180 + c_panda_joint3 * t181,
+                t182,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (t168 + t178) - c_panda_joint2 * t19),
+                t179 - t169,
+                t19,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t187 - s_panda_joint3 * t188
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t186 - c_panda_joint3 * t54))
+                    - c_panda_joint2 * t189),
+                s_panda_joint3 * t187 + c_panda_joint3 * t188
+                    + T::lit(0.316) * (c_panda_joint3 * t186 + s_panda_joint3 * t54),
+                t189,
+                t185,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t191 - s_panda_joint3 * t156)
+                    - c_panda_joint2 * t193),
+                s_panda_joint3 * t191 + c_panda_joint3 * t156,
+                t193,
+                -t156,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t199 + s_panda_joint3 * t196)
+                    - c_panda_joint2 * t200),
+                s_panda_joint3 * t199 - c_panda_joint3 * t196,
+                t200,
+                t196,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t204 + s_panda_joint3 * t203)
+                    - c_panda_joint2 * t205),
+                s_panda_joint3 * t204 - c_panda_joint3 * t203,
+                t205,
+                t203,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t209 + s_panda_joint3 * t208)
+                    - c_panda_joint2 * t210),
+                s_panda_joint3 * t209 - c_panda_joint3 * t208,
+                t210,
+                t208,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t211 + s_panda_joint3 * t39)
+                    - c_panda_joint2 * t212),
+                s_panda_joint3 * t211 - c_panda_joint3 * t39,
+                t212,
+                t39,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t222 - s_panda_joint3 * t223
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t221 + c_panda_joint3 * t217))
+                    - c_panda_joint2 * t224),
+                s_panda_joint3 * t222 + c_panda_joint3 * t223
+                    + T::lit(0.316) * (c_panda_joint3 * t221 - s_panda_joint3 * t217),
+                t224,
+                t220,
+                t215,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t232 + s_panda_joint3 * t231)
+                    + c_panda_joint2 * t233,
+                c_panda_joint3 * t231 - s_panda_joint3 * t232,
+                t233,
+                -t231,
+                t227,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t240 - s_panda_joint3 * t239)
+                    - c_panda_joint2 * t241),
+                s_panda_joint3 * t240 + c_panda_joint3 * t239,
+                t241,
+                -t239,
+                t237,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_panda_joint2 * (c_panda_joint3 * t247 + s_panda_joint3 * t246)
+                    + c_panda_joint2 * t248,
+                c_panda_joint3 * t246 - s_panda_joint3 * t247,
+                t248,
+                -t246,
+                t244,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t251 + s_panda_joint3 * t250)
+                    - c_panda_joint2 * t252),
+                s_panda_joint3 * t251 - c_panda_joint3 * t250,
+                t252,
+                t250,
+                t60,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t266 - s_panda_joint3 * t267
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t265 + c_panda_joint3 * t261))
+                    - c_panda_joint2 * t268),
+                s_panda_joint3 * t266 + c_panda_joint3 * t267
+                    + T::lit(0.316) * (c_panda_joint3 * t265 - s_panda_joint3 * t261),
+                t268,
+                t264,
+                t259,
+                t255,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t277 - s_panda_joint3 * t276)
+                    - c_panda_joint2 * t278),
+                s_panda_joint3 * t277 + c_panda_joint3 * t276,
+                t278,
+                -t276,
+                t272,
+                -t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t286 - s_panda_joint3 * t285)
+                    - c_panda_joint2 * t287),
+                s_panda_joint3 * t286 + c_panda_joint3 * t285,
+                t287,
+                -t285,
+                t283,
+                t279,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t295 - s_panda_joint3 * t294)
+                    - c_panda_joint2 * t296),
+                s_panda_joint3 * t295 + c_panda_joint3 * t294,
+                t296,
+                -t294,
+                t292,
+                t290,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t303 + s_panda_joint3 * t302)
+                    - c_panda_joint2 * t304),
+                s_panda_joint3 * t303 - c_panda_joint3 * t302,
+                t304,
+                t302,
+                t300,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t312 - s_panda_joint3 * t311)
+                    - c_panda_joint2 * t313),
+                s_panda_joint3 * t312 + c_panda_joint3 * t311,
+                t313,
+                -t311,
+                t309,
+                t307,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t318 - s_panda_joint3 * t317)
+                    - c_panda_joint2 * t319),
+                s_panda_joint3 * t318 + c_panda_joint3 * t317,
+                t319,
+                -t317,
+                t315,
+                t81,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t338 - s_panda_joint3 * t339
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t337 + c_panda_joint3 * t333))
+                    - c_panda_joint2 * t340),
+                s_panda_joint3 * t338 + c_panda_joint3 * t339
+                    + T::lit(0.316) * (c_panda_joint3 * t337 - s_panda_joint3 * t333),
+                t340,
+                t336,
+                t331,
+                t327,
+                t322,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t350 - s_panda_joint3 * t349)
+                    - c_panda_joint2 * t351),
+                s_panda_joint3 * t350 + c_panda_joint3 * t349,
+                t351,
+                -t349,
+                t347,
+                t345,
+                t341,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t374 - s_panda_joint3 * t375
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t373 + c_panda_joint3 * t369))
+                    - c_panda_joint2 * t376),
+                s_panda_joint3 * t374 + c_panda_joint3 * t375
+                    + T::lit(0.316) * (c_panda_joint3 * t373 - s_panda_joint3 * t369),
+                t376,
+                t372,
+                t367,
+                t363,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t446 - s_panda_joint3 * t447
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t445 + c_panda_joint3 * t441))
+                    - c_panda_joint2 * t448),
+                s_panda_joint3 * t446 + c_panda_joint3 * t447
+                    + T::lit(0.316) * (c_panda_joint3 * t445 - s_panda_joint3 * t441),
+                t448,
+                t444,
+                t439,
+                t435,
+                t426,
+                t146,
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2
+                    * (c_panda_joint3 * t471 - s_panda_joint3 * t472
+                        + (-T::lit(0.316))
+                            * (s_panda_joint3 * t470 + c_panda_joint3 * t466))
+                    - c_panda_joint2 * t473),
+                s_panda_joint3 * t471 + c_panda_joint3 * t472
+                    + T::lit(0.316) * (c_panda_joint3 * t470 - s_panda_joint3 * t466),
+                t473,
+                t469,
+                t464,
+                t460,
+                t451,
+                T::lit(0.0),
+                -t152,
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t387 - s_panda_joint3 * t386)
+                    - c_panda_joint2 * t388),
+                s_panda_joint3 * t387 + c_panda_joint3 * t386,
+                t388,
+                -t386,
+                t384,
+                t382,
+                t377,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t400 - s_panda_joint3 * t399)
+                    - c_panda_joint2 * t401),
+                s_panda_joint3 * t400 + c_panda_joint3 * t399,
+                t401,
+                -t399,
+                t397,
+                t395,
+                t391,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t412 - s_panda_joint3 * t411)
+                    - c_panda_joint2 * t413),
+                s_panda_joint3 * t412 + c_panda_joint3 * t411,
+                t413,
+                -t411,
+                t409,
+                t407,
+                t403,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                -(s_panda_joint2 * (c_panda_joint3 * t422 - s_panda_joint3 * t421)
+                    - c_panda_joint2 * t423),
+                s_panda_joint3 * t422 + c_panda_joint3 * t421,
+                t423,
+                -t421,
+                t419,
+                t417,
+                t95,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 56 additions, 26 multiplications, 0 divisions, 0 sin_cos calls (82 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    let t0 = T::lit(707106781187.0) * p.ixz_panda_link7;
+    let t1 = T::lit(707106781187.0) * p.iyz_panda_link7;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.000000000002)
+                    * (T::lit(9673093.0) * p.m_panda_link1
+                        + T::lit(500000000000.0) * p.izz_panda_link1
+                        + T::lit(500000000000.0) * p.iyy_panda_link2),
+                p.m_panda_link2,
+                p.ixy_panda_link2,
+                p.ixz_panda_link2,
+                p.iyz_panda_link2,
+                p.iyy_panda_link2 + p.izz_panda_link2 - p.ixx_panda_link2,
+                p.m_panda_link3,
+                p.ixx_panda_link2 + p.ixx_panda_link3 + p.iyy_panda_link4
+                    - p.iyy_panda_link2,
+                p.ixy_panda_link3,
+                p.ixz_panda_link3,
+                p.ixx_panda_link2 + p.iyy_panda_link3 - p.iyy_panda_link2,
+                p.iyz_panda_link3,
+                p.iyy_panda_link4 + p.izz_panda_link3,
+                p.m_panda_link4,
+                p.ixx_panda_link4 + p.iyy_panda_link5 - p.iyy_panda_link4,
+                p.ixy_panda_link4,
+                p.ixz_panda_link4,
+                p.iyz_panda_link4,
+                p.iyy_panda_link5 + p.izz_panda_link4,
+                p.m_panda_link5,
+                p.ixy_panda_link5,
+                p.ixz_panda_link5,
+                p.iyz_panda_link5,
+                p.iyy_panda_link5 + p.izz_panda_link5 - p.ixx_panda_link5,
+                p.m_panda_link6,
+                T::lit(0.5)
+                    * (T::lit(2.0) * p.ixx_panda_link5 + T::lit(2.0) * p.ixx_panda_link6
+                        + p.ixx_panda_link7 + p.iyy_panda_link7 + p.ixx_panda_hand
+                        + p.iyy_panda_hand + p.ixx_panda_leftfinger
+                        + p.iyy_panda_leftfinger + p.ixx_panda_rightfinger
+                        + p.iyy_panda_rightfinger - T::lit(2.0) * p.iyy_panda_link5),
+                p.ixy_panda_link6,
+                p.ixz_panda_link6,
+                p.ixx_panda_link5 + p.iyy_panda_link6 - p.iyy_panda_link5,
+                p.iyz_panda_link6,
+                T::lit(0.5)
+                    * (p.ixx_panda_link7 + p.iyy_panda_link7 + p.ixx_panda_hand
+                        + p.iyy_panda_hand + p.ixx_panda_leftfinger
+                        + p.iyy_panda_leftfinger + p.ixx_panda_rightfinger
+                        + p.iyy_panda_rightfinger + T::lit(2.0) * p.izz_panda_link6),
+                p.m_panda_link7,
+                T::lit(0.5)
+                    * (p.iyy_panda_hand + p.iyy_panda_leftfinger
+                        + p.iyy_panda_rightfinger + T::lit(2.0) * p.ixy_panda_link7
+                        - p.ixx_panda_hand - p.ixx_panda_leftfinger
+                        - p.ixx_panda_rightfinger),
+                p.m_panda_hand,
+                p.m_panda_leftfinger,
+                p.m_panda_rightfinger,
+                T::lit(0.5)
+                    * (p.ixx_panda_link7 + T::lit(2.0) * p.ixy_panda_hand
+                        + T::lit(2.0) * p.ixy_panda_leftfinger
+                        + T::lit(2.0) * p.ixy_panda_rightfinger - p.iyy_panda_link7),
+                T::lit(0.000000000001)
+                    * (t0 + T::lit(1000000000000.0) * p.ixz_panda_hand
+                        + T::lit(1000000000000.0) * p.ixz_panda_leftfinger
+                        + T::lit(1000000000000.0) * p.ixz_panda_rightfinger - t1),
+                T::lit(0.000000000001)
+                    * (t0 + t1 + T::lit(1000000000000.0) * p.iyz_panda_hand
+                        + T::lit(1000000000000.0) * p.iyz_panda_leftfinger
+                        + T::lit(1000000000000.0) * p.iyz_panda_rightfinger),
+                p.izz_panda_link7 + p.izz_panda_hand + p.izz_panda_leftfinger
+                    + p.izz_panda_rightfinger,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `panda_link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 12 additions, 22 multiplications, 0 divisions, 1 sin_cos calls (35 operations). Built from the structured form.
@@ -9111,7 +16859,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("mass_matrix", 896, 7),
     ("bias", 1176, 7),
     ("gravity", 272, 7),
@@ -9123,6 +16871,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("coupling_matrix", 1549, 8),
     ("kinetic_energy", 944, 8),
     ("potential_energy", 126, 7),
+    ("linearisation_terms", 14612, 7),
+    ("regressor", 2125, 7),
+    ("base_regressor", 1828, 7),
+    ("base_parameters", 82, 0),
     ("contribution_panda_link1", 35, 1),
     ("contribution_panda_link2", 194, 2),
     ("contribution_panda_link3", 390, 3),

@@ -3517,6 +3517,4103 @@ pub fn potential_energy<T: crate::Real>(
                                     * ((T::lit(0.089159)
                                         + (-T::lit(0.2125)) * s_shoulder_lift_joint) * p.g)))))))
 }
+/// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
+///
+/// Cost: 2853 additions, 3121 multiplications, 0 divisions, 6 sin_cos calls (5980 operations). Built from the recursive form.
+#[inline]
+pub fn linearisation_terms<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> (
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+    nalgebra::SMatrix<T, DOF, DOF>,
+) {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let _ = tau;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let t0 = s_shoulder_lift_joint * c_elbow_joint
+        + c_shoulder_lift_joint * s_elbow_joint;
+    let t1 = c_shoulder_lift_joint * c_elbow_joint
+        - s_shoulder_lift_joint * s_elbow_joint;
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t2 = t0 * c_wrist_1_joint + t1 * s_wrist_1_joint;
+    let t3 = t1 * c_wrist_1_joint - t0 * s_wrist_1_joint;
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t4 = t2 * c_wrist_2_joint;
+    let t5 = t2 * s_wrist_2_joint;
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let t6 = t4 * c_wrist_3_joint + t3 * s_wrist_3_joint;
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
+    let t8 = c_shoulder_lift_joint * dshoulder_lift_joint;
+    let t9 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t10 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t11 = dshoulder_lift_joint * t10;
+    let t12 = dshoulder_lift_joint * t9;
+    let t13 = s_shoulder_lift_joint * ddshoulder_pan_joint + t11;
+    let t14 = c_shoulder_lift_joint * ddshoulder_pan_joint - t12;
+    let t15 = s_shoulder_lift_joint * p.g;
+    let t16 = c_shoulder_lift_joint * p.g;
+    let t17 = (-T::lit(0.11336)) * t13;
+    let t18 = (-T::lit(0.2125)) * dshoulder_lift_joint;
+    let t19 = (-T::lit(0.11336)) * t9;
+    let t20 = t18 + t19;
+    let t21 = t10 * t10;
+    let t22 = T::lit(0.11336) * t11;
+    let t23 = t9 * t10;
+    let t24 = p.iyz_upper_arm_link * t10;
+    let t25 = dshoulder_lift_joint * p.ixz_upper_arm_link;
+    let t26 = p.izz_upper_arm_link * t9 + t24 - t25;
+    let t27 = p.iyz_upper_arm_link * t9;
+    let t28 = dshoulder_lift_joint * p.ixy_upper_arm_link;
+    let t29 = t27 + p.iyy_upper_arm_link * t10 - t28;
+    let t30 = dshoulder_lift_joint * p.ixx_upper_arm_link
+        - (p.ixz_upper_arm_link * t9 + p.ixy_upper_arm_link * t10);
+    let t31 = p.iyz_upper_arm_link * t14;
+    let t32 = p.iyz_upper_arm_link * t13;
+    let t33 = t10 * t30;
+    let t34 = t9 * t30;
+    let t35 = c_elbow_joint * t9 + s_elbow_joint * t10;
+    let t36 = c_elbow_joint * t10 - s_elbow_joint * t9;
+    let t37 = dshoulder_lift_joint + delbow_joint;
+    let t38 = c_elbow_joint * t13 + s_elbow_joint * t14 + delbow_joint * t36;
+    let t39 = c_elbow_joint * t14 - s_elbow_joint * t13 - delbow_joint * t35;
+    let t40 = ddshoulder_lift_joint + ddelbow_joint;
+    let t41 = t15
+        + (T::lit(0.425) * t21
+            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
+    let t42 = (-T::lit(0.425)) * t23 + (t16 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t43 = T::lit(0.425) * t14 + (-T::lit(0.425)) * t12;
+    let t44 = c_elbow_joint * t41 + s_elbow_joint * t42;
+    let t45 = c_elbow_joint * t42 - s_elbow_joint * t41;
+    let t46 = (-T::lit(0.0265)) * t38;
+    let t47 = T::lit(0.0265) * t36;
+    let t48 = (-T::lit(0.24225)) * t37;
+    let t49 = (-T::lit(0.0265)) * t35;
+    let t50 = t48 + t49;
+    let t51 = t36 * t36;
+    let t52 = t36 * t37;
+    let t53 = T::lit(0.0265) * t52;
+    let t54 = t35 * t36;
+    let t55 = p.m_forearm_link
+        * (T::lit(0.24225) * t51 - t37 * t50 + (t44 + T::lit(0.0265) * t39));
+    let t56 = p.m_forearm_link
+        * (t53 + (-T::lit(0.24225)) * t54 + (t45 + ((-T::lit(0.24225)) * t40 + t46)));
+    let t57 = p.m_forearm_link
+        * (t35 * t50 + (-T::lit(0.0265)) * t51 + (t43 + T::lit(0.24225) * t39));
+    let t58 = p.iyz_forearm_link * t36;
+    let t59 = p.ixz_forearm_link * t37;
+    let t60 = p.izz_forearm_link * t35 + t58 - t59;
+    let t61 = p.iyz_forearm_link * t35;
+    let t62 = p.ixy_forearm_link * t37;
+    let t63 = t61 + p.iyy_forearm_link * t36 - t62;
+    let t64 = p.ixx_forearm_link * t37
+        - (p.ixz_forearm_link * t35 + p.ixy_forearm_link * t36);
+    let t65 = p.iyz_forearm_link * t39;
+    let t66 = p.iyz_forearm_link * t38;
+    let t67 = t36 * t64;
+    let t68 = t35 * t64;
+    let t69 = c_wrist_1_joint * t35 + s_wrist_1_joint * t36;
+    let t70 = c_wrist_1_joint * t36 - s_wrist_1_joint * t35;
+    let t71 = dwrist_1_joint + t37;
+    let t72 = c_wrist_1_joint * t38 + s_wrist_1_joint * t39 + dwrist_1_joint * t70;
+    let t73 = c_wrist_1_joint * t39 - s_wrist_1_joint * t38 - dwrist_1_joint * t69;
+    let t74 = ddwrist_1_joint + t40;
+    let t75 = t35 * t37;
+    let t76 = t44 + (T::lit(0.39225) * t51 + T::lit(0.39225) * (t37 * t37));
+    let t77 = (-T::lit(0.39225)) * t54 + (t45 + (-T::lit(0.39225)) * t40);
+    let t78 = (-T::lit(0.39225)) * t75 + (t43 + T::lit(0.39225) * t39);
+    let t79 = c_wrist_1_joint * t76 + s_wrist_1_joint * t77;
+    let t80 = c_wrist_1_joint * t77 - s_wrist_1_joint * t76;
+    let t81 = (-T::lit(0.10735)) * t72;
+    let t82 = (-T::lit(0.01634)) * t72;
+    let t83 = T::lit(0.01634) * t71;
+    let t84 = T::lit(0.10735) * t70 + t83;
+    let t85 = T::lit(0.10735) * t69;
+    let t86 = (-T::lit(0.10735)) * t69;
+    let t87 = (-T::lit(0.01634)) * t69;
+    let t88 = t69 * t70;
+    let t89 = t69 * t71;
+    let t90 = t69 * t69;
+    let t91 = t80 + t81;
+    let t92 = p.m_wrist_1_link
+        * ((-T::lit(0.01634)) * t88 + T::lit(0.10735) * t89
+            + (t79 + (T::lit(0.10735) * t73 + T::lit(0.01634) * t74)));
+    let t93 = p.m_wrist_1_link * (t71 * t84 + T::lit(0.01634) * t90 + t91);
+    let t94 = p.m_wrist_1_link * ((-T::lit(0.10735)) * t90 - t70 * t84 + (t78 + t82));
+    let t95 = p.ixz_wrist_1_link * t70;
+    let t96 = p.ixy_wrist_1_link * t71;
+    let t97 = t96 + (p.ixx_wrist_1_link * t69 - t95);
+    let t98 = p.ixz_wrist_1_link * t69;
+    let t99 = p.iyz_wrist_1_link * t71;
+    let t100 = p.izz_wrist_1_link * t70 - t98 - t99;
+    let t101 = p.iyy_wrist_1_link * t71
+        + (p.ixy_wrist_1_link * t69 - p.iyz_wrist_1_link * t70);
+    let t102 = p.ixz_wrist_1_link * t73;
+    let t103 = p.ixz_wrist_1_link * t72;
+    let t104 = t70 * t101;
+    let t105 = t69 * t101;
+    let t106 = c_wrist_2_joint * t69 + s_wrist_2_joint * t71;
+    let t107 = c_wrist_2_joint * t71 - s_wrist_2_joint * t69;
+    let t108 = dwrist_2_joint - t70;
+    let t109 = c_wrist_2_joint * t72 + s_wrist_2_joint * t74 + dwrist_2_joint * t107;
+    let t110 = c_wrist_2_joint * t74 - s_wrist_2_joint * t72 - dwrist_2_joint * t106;
+    let t111 = ddwrist_2_joint - t73;
+    let t112 = (-T::lit(0.10915)) * t72;
+    let t113 = T::lit(0.10915) * t70;
+    let t114 = T::lit(0.10915) * t69;
+    let t115 = (-T::lit(0.10915)) * t69;
+    let t116 = (-T::lit(0.10915)) * t89;
+    let t117 = t70 * t71;
+    let t118 = T::lit(0.10915) * t117;
+    let t119 = t70 * t70;
+    let t120 = T::lit(0.10915) * t89 + (t79 + T::lit(0.10915) * t73);
+    let t121 = t118 + (t80 + t112);
+    let t122 = t78 + ((-T::lit(0.10915)) * t90 + (-T::lit(0.10915)) * t119);
+    let t123 = c_wrist_2_joint * t120 + s_wrist_2_joint * t122;
+    let t124 = c_wrist_2_joint * t122 - s_wrist_2_joint * t120;
+    let t125 = (-T::lit(0.01634)) * t108;
+    let t126 = T::lit(0.09285) * t107 + t125;
+    let t127 = t106 * t107;
+    let t128 = t106 * t108;
+    let t129 = t106 * t106;
+    let t130 = t124 + (-T::lit(0.09285)) * t109;
+    let t131 = p.m_wrist_2_link
+        * (T::lit(0.01634) * t127 + T::lit(0.09285) * t128
+            + (t123 + (T::lit(0.09285) * t110 + (-T::lit(0.01634)) * t111)));
+    let t132 = p.m_wrist_2_link * (t108 * t126 + (-T::lit(0.01634)) * t129 + t130);
+    let t133 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t129 - t107 * t126 + (T::lit(0.01634) * t109 - t121));
+    let t134 = p.ixz_wrist_2_link * t107;
+    let t135 = p.ixy_wrist_2_link * t108;
+    let t136 = p.ixx_wrist_2_link * t106 + t134 - t135;
+    let t137 = p.ixz_wrist_2_link * t106;
+    let t138 = p.iyz_wrist_2_link * t108;
+    let t139 = t137 + p.izz_wrist_2_link * t107 - t138;
+    let t140 = p.iyy_wrist_2_link * t108
+        - (p.ixy_wrist_2_link * t106 + p.iyz_wrist_2_link * t107);
+    let t141 = p.ixz_wrist_2_link * t110;
+    let t142 = p.ixz_wrist_2_link * t109;
+    let t143 = t107 * t140;
+    let t144 = t106 * t140;
+    let t145 = c_wrist_3_joint * t106 - s_wrist_3_joint * t108;
+    let t146 = s_wrist_3_joint * t106 + c_wrist_3_joint * t108;
+    let t147 = dwrist_3_joint + t107;
+    let t148 = c_wrist_3_joint * t109 - s_wrist_3_joint * t111 - dwrist_3_joint * t146;
+    let t149 = s_wrist_3_joint * t109 + c_wrist_3_joint * t111 + dwrist_3_joint * t145;
+    let t150 = ddwrist_3_joint + t110;
+    let t151 = t107 * t108;
+    let t152 = t107 * t107;
+    let t153 = T::lit(0.09465) * t128 + (t123 + T::lit(0.09465) * t110);
+    let t154 = T::lit(0.09465) * t151 + (t124 + (-T::lit(0.09465)) * t109);
+    let t155 = (-T::lit(0.09465)) * t129 + (-T::lit(0.09465)) * t152 - t121;
+    let t156 = c_wrist_3_joint * t153 - s_wrist_3_joint * t155;
+    let t157 = s_wrist_3_joint * t153 + c_wrist_3_joint * t155;
+    let t158 = t145 * t147;
+    let t159 = t146 * t147;
+    let t160 = t145 * t145;
+    let t161 = t146 * t146;
+    let t162 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t158 + (t156 + (-T::lit(0.081141)) * t149));
+    let t163 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t159 + ((-T::lit(0.081141)) * t148 - t157));
+    let t164 = p.ixy_wrist_3_link * t146;
+    let t165 = p.ixz_wrist_3_link * t147;
+    let t166 = t165 + (p.ixx_wrist_3_link * t145 - t164);
+    let t167 = p.ixy_wrist_3_link * t145;
+    let t168 = p.iyz_wrist_3_link * t147;
+    let t169 = t168 + (t167 - p.iyy_wrist_3_link * t146);
+    let t170 = p.izz_wrist_3_link * t147
+        + (p.ixz_wrist_3_link * t145 - p.iyz_wrist_3_link * t146);
+    let t171 = p.ixy_wrist_3_link * t149;
+    let t172 = p.ixy_wrist_3_link * t148;
+    let t173 = t146 * t170;
+    let t174 = t145 * t170;
+    let t175 = T::lit(0.0823) * t158 + (t156 + (-T::lit(0.0823)) * t149);
+    let t176 = (-T::lit(0.0823)) * t159 + ((-T::lit(0.0823)) * t148 - t157);
+    let t177 = t154 + ((-T::lit(0.0823)) * t160 + (-T::lit(0.0823)) * t161);
+    let t178 = p.m_ft_sensor * (T::lit(0.017) * t158 + (t175 + (-T::lit(0.017)) * t149));
+    let t179 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t159 + (t176 + (-T::lit(0.017)) * t148));
+    let t180 = p.ixy_ft_sensor * t146;
+    let t181 = p.ixz_ft_sensor * t147;
+    let t182 = t181 + (p.ixx_ft_sensor * t145 - t180);
+    let t183 = p.ixy_ft_sensor * t145;
+    let t184 = p.iyz_ft_sensor * t147;
+    let t185 = t184 + (t183 - p.iyy_ft_sensor * t146);
+    let t186 = p.izz_ft_sensor * t147
+        + (p.ixz_ft_sensor * t145 - p.iyz_ft_sensor * t146);
+    let t187 = p.ixy_ft_sensor * t149;
+    let t188 = p.ixy_ft_sensor * t148;
+    let t189 = t146 * t186;
+    let t190 = t145 * t186;
+    let t191 = c_5 * t145 - s_5 * t146;
+    let t192 = s_5 * t145 + c_5 * t146;
+    let t193 = c_5 * t148 - s_5 * t149;
+    let t194 = s_5 * t148 + c_5 * t149;
+    let t195 = T::lit(0.0375) * t158 + (t175 + (-T::lit(0.0375)) * t149);
+    let t196 = (-T::lit(0.0375)) * t159 + (t176 + (-T::lit(0.0375)) * t148);
+    let t197 = s_5 * t196;
+    let t198 = c_5 * t196;
+    let t199 = (-T::lit(0.06)) * t193;
+    let t200 = T::lit(0.003) * t147;
+    let t201 = (-T::lit(0.06)) * t192 + t200;
+    let t202 = T::lit(0.004) * t147;
+    let t203 = (-T::lit(0.06)) * t191;
+    let t204 = t202 + t203;
+    let t205 = (-T::lit(0.003)) * t191 + T::lit(0.004) * t192;
+    let t206 = t192 * t205;
+    let t207 = t191 * t205;
+    let t208 = p.m_tool
+        * (c_5 * t195 + t197 + ((-T::lit(0.06)) * t194 + T::lit(0.003) * t150)
+            - (t206 + t147 * t204));
+    let t209 = p.m_tool
+        * (t147 * t201 - t207 + (t198 - s_5 * t195 + (T::lit(0.004) * t150 + t199)));
+    let t210 = p.m_tool
+        * (t191 * t204 + t192 * t201
+            + (t177 + ((-T::lit(0.0375)) * t160 + (-T::lit(0.0375)) * t161)
+                + ((-T::lit(0.003)) * t193 + T::lit(0.004) * t194)));
+    let t211 = p.ixy_tool * t192;
+    let t212 = p.ixz_tool * t147;
+    let t213 = t212 + (p.ixx_tool * t191 - t211);
+    let t214 = p.ixy_tool * t191;
+    let t215 = p.iyz_tool * t147;
+    let t216 = t215 + (t214 - p.iyy_tool * t192);
+    let t217 = p.izz_tool * t147 + (p.ixz_tool * t191 - p.iyz_tool * t192);
+    let t218 = p.ixy_tool * t194;
+    let t219 = p.ixy_tool * t193;
+    let t220 = t192 * t217;
+    let t221 = t191 * t217;
+    let t222 = (-T::lit(0.003)) * t210 + (-T::lit(0.06)) * t209
+        + (p.ixz_tool * t150 + (p.ixx_tool * t193 - t218) - (t220 + t147 * t216));
+    let t223 = T::lit(0.06) * t208 + (-T::lit(0.004)) * t210
+        + (p.iyz_tool * t150 + (t219 - p.iyy_tool * t194) + (t147 * t213 - t221));
+    let t224 = c_5 * t208 - s_5 * t209;
+    let t225 = s_5 * t208 + c_5 * t209;
+    let t226 = t178 + t224;
+    let t227 = t179 + t225;
+    let t228 = t162 + t226;
+    let t229 = t163 + t227;
+    let t230 = p.m_wrist_3_link
+        * (t154 + ((-T::lit(0.081141)) * t160 + (-T::lit(0.081141)) * t161))
+        + (p.m_ft_sensor * (t177 + ((-T::lit(0.017)) * t160 + (-T::lit(0.017)) * t161))
+            + t210);
+    let t231 = (-T::lit(0.081141)) * t163
+        + (p.ixz_wrist_3_link * t150 + (p.ixx_wrist_3_link * t148 - t171)
+            - (t173 + t147 * t169))
+        + ((-T::lit(0.017)) * t179
+            + (p.ixz_ft_sensor * t150 + (p.ixx_ft_sensor * t148 - t187)
+                - (t189 + t147 * t185))
+            + (c_5 * t222 - s_5 * t223 + (-T::lit(0.0375)) * t225)
+            + (-T::lit(0.0823)) * t227);
+    let t232 = T::lit(0.081141) * t162
+        + (p.iyz_wrist_3_link * t150 + (t172 - p.iyy_wrist_3_link * t149)
+            + (t147 * t166 - t174))
+        + (T::lit(0.017) * t178
+            + (p.iyz_ft_sensor * t150 + (t188 - p.iyy_ft_sensor * t149)
+                + (t147 * t182 - t190))
+            + (s_5 * t222 + c_5 * t223 + T::lit(0.0375) * t224) + T::lit(0.0823) * t226);
+    let t233 = c_wrist_3_joint * t228;
+    let t234 = s_wrist_3_joint * t229;
+    let t235 = t233 - t234;
+    let t236 = s_wrist_3_joint * t228;
+    let t237 = c_wrist_3_joint * t229;
+    let t238 = c_wrist_3_joint * t231;
+    let t239 = s_wrist_3_joint * t232;
+    let t240 = s_wrist_3_joint * t231;
+    let t241 = c_wrist_3_joint * t232;
+    let t242 = t131 + t235;
+    let t243 = t132 + t230;
+    let t244 = t133 - (t236 + t237);
+    let t245 = T::lit(0.01634) * t133 + (-T::lit(0.09285)) * t132
+        + (p.ixx_wrist_2_link * t109 + t141 - p.ixy_wrist_2_link * t111
+            + (t143 - t108 * t139)) + (t238 - t239 + (-T::lit(0.09465)) * t230);
+    let t246 = T::lit(0.09285) * t131
+        + (t142 + p.izz_wrist_2_link * t110 - p.iyz_wrist_2_link * t111
+            + (t108 * t136 - t144))
+        + (p.izz_wrist_3_link * t150
+            + (p.ixz_wrist_3_link * t148 - p.iyz_wrist_3_link * t149)
+            + (t145 * t169 + t146 * t166)
+            + (p.izz_ft_sensor * t150 + (p.ixz_ft_sensor * t148 - p.iyz_ft_sensor * t149)
+                + (t145 * t185 + t146 * t182)
+                + (T::lit(0.004) * t209 + T::lit(0.003) * t208
+                    + (p.izz_tool * t150 + (p.ixz_tool * t193 - p.iyz_tool * t194)
+                        + (t191 * t216 + t192 * t213)))) + T::lit(0.09465) * t235);
+    let t247 = c_wrist_2_joint * t242;
+    let t248 = s_wrist_2_joint * t243;
+    let t249 = t247 - t248;
+    let t250 = s_wrist_2_joint * t242;
+    let t251 = c_wrist_2_joint * t243;
+    let t252 = c_wrist_2_joint * t245;
+    let t253 = s_wrist_2_joint * t246;
+    let t254 = t92 + t249;
+    let t255 = t93 - t244;
+    let t256 = t94 + (t250 + t251);
+    let t257 = (-T::lit(0.01634)) * t94 + (-T::lit(0.10735)) * t93
+        + (p.ixy_wrist_1_link * t74 + (p.ixx_wrist_1_link * t72 - t102)
+            + (t104 - t71 * t100)) + (t252 - t253 + T::lit(0.10915) * t244);
+    let t258 = T::lit(0.10735) * t92
+        + (p.izz_wrist_1_link * t73 - t103 - p.iyz_wrist_1_link * t74
+            + (t71 * t97 - t105))
+        + (T::lit(0.10915) * t249
+            - ((-T::lit(0.01634)) * t131
+                + (p.iyy_wrist_2_link * t111
+                    - (p.ixy_wrist_2_link * t109 + p.iyz_wrist_2_link * t110)
+                    + (t106 * t139 - t107 * t136)) - (t240 + t241)));
+    let t259 = c_wrist_1_joint * t254;
+    let t260 = s_wrist_1_joint * t255;
+    let t261 = s_wrist_1_joint * t254;
+    let t262 = c_wrist_1_joint * t255;
+    let t263 = c_wrist_1_joint * t257;
+    let t264 = s_wrist_1_joint * t258;
+    let t265 = s_wrist_1_joint * t257;
+    let t266 = c_wrist_1_joint * t258;
+    let t267 = (-T::lit(0.0265)) * t56
+        + (p.izz_forearm_link * t38 + t65 - p.ixz_forearm_link * t40 + (t67 - t37 * t63))
+        + (t263 - t264);
+    let t268 = T::lit(0.0265) * t55 + T::lit(0.24225) * t57
+        + (t66 + p.iyy_forearm_link * t39 - p.ixy_forearm_link * t40 + (t37 * t60 - t68))
+        + (t265 + t266 + T::lit(0.39225) * t256);
+    let t269 = c_elbow_joint * t267;
+    let t270 = s_elbow_joint * t268;
+    let t271 = s_elbow_joint * t267;
+    let t272 = c_elbow_joint * t268;
+    let t273 = T::lit(0.006583861881) * p.m_wrist_3_link;
+    let t274 = T::lit(0.000289) * p.m_ft_sensor;
+    let t275 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
+    let t276 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
+    let t277 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
+    let t278 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
+    let t279 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
+    let t280 = c_5 * p.m_tool;
+    let t281 = s_5 * p.m_tool;
+    let t282 = T::lit(0.004) * t280 + T::lit(0.003) * t281;
+    let t283 = T::lit(0.004) * t281 + (-T::lit(0.003)) * t280;
+    let t284 = s_5 * t276;
+    let t285 = c_5 * t276;
+    let t286 = s_5 * t275 + t285;
+    let t287 = t284 + c_5 * t278;
+    let t288 = T::lit(0.00225) * p.m_tool;
+    let t289 = T::lit(0.0045) * p.m_tool;
+    let t290 = T::lit(0.00140625) * p.m_tool;
+    let t291 = p.m_ft_sensor + p.m_tool;
+    let t292 = T::lit(0.017) * p.m_ft_sensor
+        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t293 = T::lit(0.0823) * t292;
+    let t294 = T::lit(0.1646) * t292;
+    let t295 = T::lit(0.00677329) * t291;
+    let t296 = p.m_wrist_3_link + t291;
+    let t297 = T::lit(0.081141) * p.m_wrist_3_link + (t292 + T::lit(0.0823) * t291);
+    let t298 = p.ixx_wrist_3_link + t273
+        + (p.ixx_ft_sensor + t274
+            + (c_5 * (c_5 * t275 - t284) - s_5 * (t285 - s_5 * t278) + t289 + t290)
+            + t294 + t295);
+    let t299 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t286 - s_5 * t287));
+    let t300 = p.ixz_wrist_3_link
+        + (p.ixz_ft_sensor + (c_5 * t277 - s_5 * t279 + (-T::lit(0.0375)) * t282)
+            + (-T::lit(0.0823)) * t282);
+    let t301 = p.iyy_wrist_3_link + t273
+        + (t295
+            + (p.iyy_ft_sensor + t274 + (t290 + (s_5 * t286 + c_5 * t287 + t289))
+                + t294));
+    let t302 = p.iyz_wrist_3_link
+        + (p.iyz_ft_sensor + (s_5 * t277 + c_5 * t279 + (-T::lit(0.0375)) * t283)
+            + (-T::lit(0.0823)) * t283);
+    let t303 = p.izz_wrist_3_link
+        + (t294
+            + (p.izz_ft_sensor
+                + (t289 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t288 + t288)))
+                - (t293 + t293)));
+    let t304 = c_wrist_3_joint * t282;
+    let t305 = s_wrist_3_joint * t283;
+    let t306 = t304 - t305;
+    let t307 = s_wrist_3_joint * t282 + c_wrist_3_joint * t283;
+    let t308 = s_wrist_3_joint * t299;
+    let t309 = c_wrist_3_joint * t299;
+    let t310 = s_wrist_3_joint * t298 + t309;
+    let t311 = t308 + c_wrist_3_joint * t301;
+    let t312 = c_wrist_3_joint * t300 - s_wrist_3_joint * t302;
+    let t313 = s_wrist_3_joint * t300 + c_wrist_3_joint * t302;
+    let t314 = -t313;
+    let t315 = (-T::lit(0.09465)) * t307;
+    let t316 = (-T::lit(0.1893)) * t307;
+    let t317 = T::lit(0.0089586225) * t296;
+    let t318 = p.m_wrist_2_link + t296;
+    let t319 = T::lit(0.01634) * p.m_wrist_2_link + t297;
+    let t320 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t296 - t307);
+    let t321 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
+        + (c_wrist_3_joint * (c_wrist_3_joint * t298 - t308)
+            - s_wrist_3_joint * (t309 - s_wrist_3_joint * t301) + t316 + t317);
+    let t322 = p.ixz_wrist_2_link + t312;
+    let t323 = s_wrist_3_joint * t311 - c_wrist_3_joint * t310
+        + (-T::lit(0.09465)) * t306 - p.ixy_wrist_2_link;
+    let t324 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+        + (t317 + (t303 + t316));
+    let t325 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
+        + ((-T::lit(0.09465)) * t297 - t313);
+    let t326 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
+        + (t316 + (s_wrist_3_joint * t310 + c_wrist_3_joint * t311 - (t315 + t315)));
+    let t327 = c_wrist_2_joint * t306 - s_wrist_2_joint * t319;
+    let t328 = s_wrist_2_joint * t306 + c_wrist_2_joint * t319;
+    let t329 = s_wrist_2_joint * t322;
+    let t330 = c_wrist_2_joint * t322;
+    let t331 = s_wrist_2_joint * t321 + t330;
+    let t332 = t329 + c_wrist_2_joint * t324;
+    let t333 = c_wrist_2_joint * t323;
+    let t334 = s_wrist_2_joint * t325;
+    let t335 = t333 - t334;
+    let t336 = s_wrist_2_joint * t323 + c_wrist_2_joint * t325;
+    let t337 = T::lit(0.10915) * t328;
+    let t338 = T::lit(0.2183) * t328;
+    let t339 = T::lit(0.0119137225) * t318;
+    let t340 = p.m_wrist_1_link + t318;
+    let t341 = (-T::lit(0.01634)) * p.m_wrist_1_link - t320;
+    let t342 = T::lit(0.10735) * p.m_wrist_1_link + (t328 + T::lit(0.10915) * t318);
+    let t343 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
+        + (c_wrist_2_joint * (c_wrist_2_joint * t321 - t329)
+            - s_wrist_2_joint * (t330 - s_wrist_2_joint * t324) + t338 + t339);
+    let t344 = t334 - t333 - p.ixz_wrist_1_link;
+    let t345 = p.ixy_wrist_1_link
+        + (c_wrist_2_joint * t331 - s_wrist_2_joint * t332 + (-T::lit(0.10915)) * t327);
+    let t346 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + (t339 + (t326 + t338));
+    let t347 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
+        + (T::lit(0.10915) * t320 - t336);
+    let t348 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
+        + (t338 + (s_wrist_2_joint * t331 + c_wrist_2_joint * t332 - (t337 + t337)));
+    let t349 = c_wrist_1_joint * t327 - s_wrist_1_joint * t341;
+    let t350 = s_wrist_1_joint * t327 + c_wrist_1_joint * t341;
+    let t351 = s_wrist_1_joint * t344;
+    let t352 = c_wrist_1_joint * t344;
+    let t353 = s_wrist_1_joint * t343 + t352;
+    let t354 = t351 + c_wrist_1_joint * t346;
+    let t355 = c_wrist_1_joint * t345 - s_wrist_1_joint * t347;
+    let t356 = s_wrist_1_joint * t345 + c_wrist_1_joint * t347;
+    let t357 = (-T::lit(0.39225)) * t349;
+    let t358 = (-T::lit(0.7845)) * t349;
+    let t359 = T::lit(0.1538600625) * t340;
+    let t360 = p.m_forearm_link + t340;
+    let t361 = (-T::lit(0.24225)) * p.m_forearm_link
+        + (t349 + (-T::lit(0.39225)) * t340);
+    let t362 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
+        + (c_wrist_1_joint * (c_wrist_1_joint * t343 - t351)
+            - s_wrist_1_joint * (t352 - s_wrist_1_joint * t346) - (t357 + t357) + t358);
+    let t363 = p.iyz_forearm_link
+        + (c_wrist_1_joint * t353 - s_wrist_1_joint * t354 + T::lit(0.39225) * t350);
+    let t364 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
+        + (t355 + T::lit(0.39225) * t342);
+    let t365 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
+        + (s_wrist_1_joint * t353 + c_wrist_1_joint * t354 + t358 + t359);
+    let t366 = t356 - p.ixy_forearm_link;
+    let t367 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+        + (t359 + (t348 + t358));
+    let t368 = s_elbow_joint * t350;
+    let t369 = c_elbow_joint * t361 - t368;
+    let t370 = s_elbow_joint * t361 + c_elbow_joint * t350;
+    let t371 = s_elbow_joint * t363;
+    let t372 = c_elbow_joint * t363;
+    let t373 = s_elbow_joint * t362 + t372;
+    let t374 = t371 + c_elbow_joint * t365;
+    let t375 = c_elbow_joint * t364 - s_elbow_joint * t366;
+    let t376 = s_elbow_joint * t364 + c_elbow_joint * t366;
+    let t377 = (-T::lit(0.425)) * t369;
+    let t378 = (-T::lit(0.85)) * t369;
+    let t379 = T::lit(0.180625) * t360;
+    let t380 = p.iyz_upper_arm_link
+        + (c_elbow_joint * t373 - s_elbow_joint * t374 + T::lit(0.425) * t370);
+    let t381 = s_shoulder_lift_joint
+        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t369 + (-T::lit(0.425)) * t360))
+        + c_shoulder_lift_joint * t370;
+    let t382 = s_shoulder_lift_joint
+        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
+            + (t375 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t342)))
+        + c_shoulder_lift_joint * (t376 - p.ixy_upper_arm_link);
+    let t383 = T::lit(0.089159) * t381;
+    let t384 = t367 + t377;
+    let t385 = s_shoulder_lift_joint * t375 + c_shoulder_lift_joint * t376;
+    let t386 = t348 + t357;
+    let t387 = t386 + (-T::lit(0.425)) * (c_elbow_joint * t349 - t368);
+    let t388 = s_shoulder_lift_joint * (c_elbow_joint * t355 - s_elbow_joint * t356)
+        + c_shoulder_lift_joint * (s_elbow_joint * t355 + c_elbow_joint * t356);
+    let t389 = (-T::lit(0.10915)) * t328 - t326;
+    let t390 = s_wrist_1_joint * t328;
+    let t391 = c_wrist_1_joint * t335 - s_wrist_1_joint * t389;
+    let t392 = s_wrist_1_joint * t335 + c_wrist_1_joint * t389 + T::lit(0.39225) * t327;
+    let t393 = t336 + T::lit(0.39225) * t390;
+    let t394 = t393
+        + T::lit(0.425)
+            * (s_elbow_joint * (c_wrist_1_joint * t328) + c_elbow_joint * t390);
+    let t395 = s_shoulder_lift_joint * (c_elbow_joint * t391 - s_elbow_joint * t392)
+        + c_shoulder_lift_joint
+            * (s_elbow_joint * t391 + c_elbow_joint * t392 + T::lit(0.425) * t327);
+    let t396 = t305 - t304;
+    let t397 = t303 + t315;
+    let t398 = c_wrist_2_joint * t307;
+    let t399 = s_wrist_2_joint * t307;
+    let t400 = s_wrist_2_joint * t312 + c_wrist_2_joint * t397;
+    let t401 = c_wrist_2_joint * t312 - s_wrist_2_joint * t397 + T::lit(0.10915) * t396;
+    let t402 = t313 + (-T::lit(0.10915)) * t398;
+    let t403 = s_wrist_1_joint * t398 + c_wrist_1_joint * t396;
+    let t404 = c_wrist_1_joint * t401 - s_wrist_1_joint * t402;
+    let t405 = s_wrist_1_joint * t401 + c_wrist_1_joint * t402
+        + (-T::lit(0.39225)) * t399;
+    let t406 = t400 + T::lit(0.39225) * t403;
+    let t407 = t406
+        + (-T::lit(0.425))
+            * (s_elbow_joint * (s_wrist_1_joint * t396 - c_wrist_1_joint * t398)
+                - c_elbow_joint * t403);
+    let t408 = s_shoulder_lift_joint * (c_elbow_joint * t404 - s_elbow_joint * t405)
+        + c_shoulder_lift_joint
+            * (s_elbow_joint * t404 + c_elbow_joint * t405 + (-T::lit(0.425)) * t399);
+    let t409 = t23 + t23;
+    let t410 = t21 - t9 * t9;
+    let t411 = p.m_upper_arm_link
+        * ((-T::lit(0.11336)) * t12 + (-T::lit(0.2125)) * t410
+            + ((-T::lit(0.11336)) * t14 - t15));
+    let t412 = p.izz_upper_arm_link * t10 - t27;
+    let t413 = t24 - p.iyy_upper_arm_link * t9;
+    let t414 = p.ixz_upper_arm_link * t10 - p.ixy_upper_arm_link * t9;
+    let t415 = t16 + (-T::lit(0.425)) * t409;
+    let t416 = (-T::lit(0.425)) * t410 - t15;
+    let t417 = (-T::lit(0.425)) * t13 + (-T::lit(0.425)) * t11;
+    let t418 = c_elbow_joint * t415 + s_elbow_joint * t416;
+    let t419 = c_elbow_joint * t416 - s_elbow_joint * t415;
+    let t420 = (-T::lit(0.0265)) * t39;
+    let t421 = (-T::lit(0.24225)) * t38;
+    let t422 = (-T::lit(0.0265)) * t36;
+    let t423 = t54 + t54;
+    let t424 = t53 + (-T::lit(0.24225)) * t423;
+    let t425 = t51 - t35 * t35;
+    let t426 = (-T::lit(0.0265)) * t75 + (-T::lit(0.24225)) * t425;
+    let t427 = t36 * t50 + (-T::lit(0.0265)) * t54 + T::lit(0.0265) * t423;
+    let t428 = p.m_forearm_link * (t424 + (t46 + t418));
+    let t429 = p.m_forearm_link * (t426 + (t419 + t420));
+    let t430 = p.m_forearm_link * (t427 + (t417 + t421));
+    let t431 = p.izz_forearm_link * t36 - t61;
+    let t432 = t58 - p.iyy_forearm_link * t35;
+    let t433 = p.ixz_forearm_link * t36 - p.ixy_forearm_link * t35;
+    let t434 = p.izz_forearm_link * t39 - t66 - (t68 + t36 * t433 + t37 * t432);
+    let t435 = t65 - p.iyy_forearm_link * t38 + (t37 * t431 - (t67 - t35 * t433));
+    let t436 = t36 * t63 + t35 * t432 - (t36 * t431 - t35 * t60)
+        - (p.ixz_forearm_link * t39 - p.ixy_forearm_link * t38);
+    let t437 = (-T::lit(0.39225)) * t38;
+    let t438 = (-T::lit(0.39225)) * t423;
+    let t439 = (-T::lit(0.39225)) * t425;
+    let t440 = (-T::lit(0.39225)) * t52;
+    let t441 = t418 + t438;
+    let t442 = t419 + t439;
+    let t443 = t440 + (t417 + t437);
+    let t444 = c_wrist_1_joint * t441 + s_wrist_1_joint * t442;
+    let t445 = c_wrist_1_joint * t442 - s_wrist_1_joint * t441;
+    let t446 = (-T::lit(0.10735)) * t73;
+    let t447 = (-T::lit(0.01634)) * t73;
+    let t448 = (-T::lit(0.01634)) * (t119 - t90) + T::lit(0.10735) * t117;
+    let t449 = t88 + t88;
+    let t450 = (-T::lit(0.10735)) * t89 + T::lit(0.01634) * t449;
+    let t451 = (-T::lit(0.10735)) * t449 - ((-T::lit(0.10735)) * t88 - t69 * t84);
+    let t452 = p.m_wrist_1_link * (t448 + (t81 + t444));
+    let t453 = p.m_wrist_1_link * (t450 + (t445 + t446));
+    let t454 = p.m_wrist_1_link * (t451 + (t443 + t447));
+    let t455 = t98 + p.ixx_wrist_1_link * t70;
+    let t456 = t95 + p.izz_wrist_1_link * t69;
+    let t457 = p.ixy_wrist_1_link * t70 + p.iyz_wrist_1_link * t69;
+    let t458 = t103 + p.ixx_wrist_1_link * t73 + (t70 * t457 - t105 + t71 * t456);
+    let t459 = t71 * t455 - (t104 + t69 * t457) - (t102 + p.izz_wrist_1_link * t72);
+    let t460 = p.ixy_wrist_1_link * t73 + p.iyz_wrist_1_link * t72
+        + (t70 * t100 - t69 * t456 - (t70 * t455 - t69 * t97));
+    let t461 = c_wrist_2_joint * t70;
+    let t462 = s_wrist_2_joint * t70;
+    let t463 = c_wrist_2_joint * t73 - dwrist_2_joint * t462;
+    let t464 = s_wrist_2_joint * t73 + dwrist_2_joint * t461;
+    let t465 = (-T::lit(0.10915)) * t73;
+    let t466 = (-T::lit(0.10915)) * t449 + T::lit(0.10915) * t449;
+    let t467 = t118 + (t112 + t444);
+    let t468 = t116 + (t445 + t465);
+    let t469 = t443 + t466;
+    let t470 = c_wrist_2_joint * t467 + s_wrist_2_joint * t469;
+    let t471 = c_wrist_2_joint * t469 - s_wrist_2_joint * t467;
+    let t472 = t82 + (-T::lit(0.09285)) * t464;
+    let t473 = (-T::lit(0.09285)) * t463;
+    let t474 = T::lit(0.01634) * t463;
+    let t475 = t87 + (-T::lit(0.09285)) * t462;
+    let t476 = t108 * t461 + t69 * t106;
+    let t477 = T::lit(0.01634) * (t107 * t461 - t106 * t462) + T::lit(0.09285) * t476;
+    let t478 = t106 * t461;
+    let t479 = t478 + t478;
+    let t480 = t69 * t126 + t108 * t475 + (-T::lit(0.01634)) * t479;
+    let t481 = (-T::lit(0.09285)) * t479 - (t107 * t475 - t126 * t462);
+    let t482 = p.m_wrist_2_link * (t477 + (t470 + t472));
+    let t483 = p.m_wrist_2_link * (t480 + (t471 + t473));
+    let t484 = p.m_wrist_2_link * (t481 + (t474 - t468));
+    let t485 = p.ixy_wrist_2_link * t69;
+    let t486 = p.ixx_wrist_2_link * t461 - p.ixz_wrist_2_link * t462 - t485;
+    let t487 = p.iyz_wrist_2_link * t69;
+    let t488 = p.ixz_wrist_2_link * t461 - p.izz_wrist_2_link * t462 - t487;
+    let t489 = p.iyy_wrist_2_link * t69;
+    let t490 = t489 - (p.ixy_wrist_2_link * t461 - p.iyz_wrist_2_link * t462);
+    let t491 = p.ixx_wrist_2_link * t463 - p.ixz_wrist_2_link * t464
+        - p.ixy_wrist_2_link * t72
+        + (t107 * t490 - t140 * t462 - (t69 * t139 + t108 * t488));
+    let t492 = p.ixz_wrist_2_link * t463 - p.izz_wrist_2_link * t464
+        - p.iyz_wrist_2_link * t72
+        + (t69 * t136 + t108 * t486 - (t140 * t461 + t106 * t490));
+    let t493 = p.iyy_wrist_2_link * t72
+        - (p.ixy_wrist_2_link * t463 - p.iyz_wrist_2_link * t464)
+        + (t139 * t461 + t106 * t488 - (t107 * t486 - t136 * t462));
+    let t494 = s_wrist_3_joint * t69;
+    let t495 = c_wrist_3_joint * t461 - t494;
+    let t496 = c_wrist_3_joint * t69;
+    let t497 = s_wrist_3_joint * t461 + t496;
+    let t498 = c_wrist_3_joint * t463 - s_wrist_3_joint * t72 - dwrist_3_joint * t497;
+    let t499 = s_wrist_3_joint * t463 + c_wrist_3_joint * t72 + dwrist_3_joint * t495;
+    let t500 = (-T::lit(0.09465)) * t464;
+    let t501 = (-T::lit(0.09465)) * t463;
+    let t502 = T::lit(0.09465) * t476;
+    let t503 = T::lit(0.09465) * (t69 * t107 - t108 * t462);
+    let t504 = t107 * t462;
+    let t505 = (-T::lit(0.09465)) * t479 + T::lit(0.09465) * (t504 + t504);
+    let t506 = t502 + (t470 + t500);
+    let t507 = t503 + (t471 + t501);
+    let t508 = t505 - t468;
+    let t509 = c_wrist_3_joint * t506 - s_wrist_3_joint * t508;
+    let t510 = s_wrist_3_joint * t506 + c_wrist_3_joint * t508;
+    let t511 = (-T::lit(0.081141)) * t499;
+    let t512 = (-T::lit(0.081141)) * t498;
+    let t513 = t147 * t495 - t145 * t462;
+    let t514 = T::lit(0.081141) * t513;
+    let t515 = t147 * t497 - t146 * t462;
+    let t516 = (-T::lit(0.081141)) * t515;
+    let t517 = t145 * t495;
+    let t518 = t517 + t517;
+    let t519 = t146 * t497;
+    let t520 = t519 + t519;
+    let t521 = (-T::lit(0.081141)) * t518 + (-T::lit(0.081141)) * t520;
+    let t522 = p.m_wrist_3_link * (t514 + (t509 + t511));
+    let t523 = p.m_wrist_3_link * (t516 + (t512 - t510));
+    let t524 = p.ixx_wrist_3_link * t495 - p.ixy_wrist_3_link * t497
+        - p.ixz_wrist_3_link * t462;
+    let t525 = p.ixy_wrist_3_link * t495 - p.iyy_wrist_3_link * t497
+        - p.iyz_wrist_3_link * t462;
+    let t526 = p.ixz_wrist_3_link * t495 - p.iyz_wrist_3_link * t497
+        - p.izz_wrist_3_link * t462;
+    let t527 = p.ixx_wrist_3_link * t498 - p.ixy_wrist_3_link * t499
+        - p.ixz_wrist_3_link * t464
+        - (t170 * t497 + t146 * t526 + (t147 * t525 - t169 * t462));
+    let t528 = p.ixy_wrist_3_link * t498 - p.iyy_wrist_3_link * t499
+        - p.iyz_wrist_3_link * t464
+        + (t147 * t524 - t166 * t462 - (t170 * t495 + t145 * t526));
+    let t529 = p.ixz_wrist_3_link * t498 - p.iyz_wrist_3_link * t499
+        - p.izz_wrist_3_link * t464
+        + (t169 * t495 + t145 * t525 + (t166 * t497 + t146 * t524));
+    let t530 = (-T::lit(0.0823)) * t499;
+    let t531 = (-T::lit(0.0823)) * t498;
+    let t532 = T::lit(0.0823) * t513;
+    let t533 = (-T::lit(0.0823)) * t515;
+    let t534 = (-T::lit(0.0823)) * t518 + (-T::lit(0.0823)) * t520;
+    let t535 = t532 + (t509 + t530);
+    let t536 = t533 + (t531 - t510);
+    let t537 = t507 + t534;
+    let t538 = (-T::lit(0.017)) * t499;
+    let t539 = (-T::lit(0.017)) * t498;
+    let t540 = T::lit(0.017) * t513;
+    let t541 = (-T::lit(0.017)) * t515;
+    let t542 = (-T::lit(0.017)) * t518 + (-T::lit(0.017)) * t520;
+    let t543 = p.m_ft_sensor * (t540 + (t535 + t538));
+    let t544 = p.m_ft_sensor * (t541 + (t536 + t539));
+    let t545 = p.ixx_ft_sensor * t495 - p.ixy_ft_sensor * t497 - p.ixz_ft_sensor * t462;
+    let t546 = p.ixy_ft_sensor * t495 - p.iyy_ft_sensor * t497 - p.iyz_ft_sensor * t462;
+    let t547 = p.ixz_ft_sensor * t495 - p.iyz_ft_sensor * t497 - p.izz_ft_sensor * t462;
+    let t548 = p.ixx_ft_sensor * t498 - p.ixy_ft_sensor * t499 - p.ixz_ft_sensor * t464
+        - (t186 * t497 + t146 * t547 + (t147 * t546 - t185 * t462));
+    let t549 = p.ixy_ft_sensor * t498 - p.iyy_ft_sensor * t499 - p.iyz_ft_sensor * t464
+        + (t147 * t545 - t182 * t462 - (t186 * t495 + t145 * t547));
+    let t550 = p.ixz_ft_sensor * t498 - p.iyz_ft_sensor * t499 - p.izz_ft_sensor * t464
+        + (t185 * t495 + t145 * t546 + (t182 * t497 + t146 * t545));
+    let t551 = c_5 * t495 - s_5 * t497;
+    let t552 = s_5 * t495 + c_5 * t497;
+    let t553 = c_5 * t498 - s_5 * t499;
+    let t554 = s_5 * t498 + c_5 * t499;
+    let t555 = (-T::lit(0.0375)) * t499;
+    let t556 = (-T::lit(0.0375)) * t498;
+    let t557 = T::lit(0.0375) * t513;
+    let t558 = (-T::lit(0.0375)) * t515;
+    let t559 = (-T::lit(0.0375)) * t518 + (-T::lit(0.0375)) * t520;
+    let t560 = t557 + (t535 + t555);
+    let t561 = t558 + (t536 + t556);
+    let t562 = (-T::lit(0.06)) * t554 + (-T::lit(0.003)) * t464;
+    let t563 = (-T::lit(0.004)) * t464 + (-T::lit(0.06)) * t553;
+    let t564 = (-T::lit(0.003)) * t553 + T::lit(0.004) * t554;
+    let t565 = (-T::lit(0.06)) * t552 + (-T::lit(0.003)) * t462;
+    let t566 = (-T::lit(0.004)) * t462 + (-T::lit(0.06)) * t551;
+    let t567 = (-T::lit(0.003)) * t551 + T::lit(0.004) * t552;
+    let t568 = t205 * t552 + t192 * t567 + (t147 * t566 - t204 * t462);
+    let t569 = t147 * t565 - t201 * t462 - (t205 * t551 + t191 * t567);
+    let t570 = t204 * t551 + t191 * t566 + (t201 * t552 + t192 * t565);
+    let t571 = p.m_tool * (c_5 * t560 + s_5 * t561 + t562 - t568);
+    let t572 = p.m_tool * (t569 + (c_5 * t561 - s_5 * t560 + t563));
+    let t573 = p.m_tool * (t570 + (t537 + t559 + t564));
+    let t574 = p.ixx_tool * t551 - p.ixy_tool * t552 - p.ixz_tool * t462;
+    let t575 = p.ixy_tool * t551 - p.iyy_tool * t552 - p.iyz_tool * t462;
+    let t576 = p.ixz_tool * t551 - p.iyz_tool * t552 - p.izz_tool * t462;
+    let t577 = p.ixx_tool * t553 - p.ixy_tool * t554 - p.ixz_tool * t464
+        - (t217 * t552 + t192 * t576 + (t147 * t575 - t216 * t462));
+    let t578 = p.ixy_tool * t553 - p.iyy_tool * t554 - p.iyz_tool * t464
+        + (t147 * t574 - t213 * t462 - (t217 * t551 + t191 * t576));
+    let t579 = p.ixz_tool * t553 - p.iyz_tool * t554 - p.izz_tool * t464
+        + (t216 * t551 + t191 * t575 + (t213 * t552 + t192 * t574));
+    let t580 = (-T::lit(0.003)) * t573 + (-T::lit(0.06)) * t572 + t577;
+    let t581 = T::lit(0.06) * t571 + (-T::lit(0.004)) * t573 + t578;
+    let t582 = c_5 * t571 - s_5 * t572;
+    let t583 = s_5 * t571 + c_5 * t572;
+    let t584 = t543 + t582;
+    let t585 = t544 + t583;
+    let t586 = t522 + t584;
+    let t587 = t523 + t585;
+    let t588 = p.m_wrist_3_link * (t507 + t521) + (p.m_ft_sensor * (t537 + t542) + t573);
+    let t589 = (-T::lit(0.081141)) * t523 + t527
+        + ((-T::lit(0.017)) * t544 + t548
+            + (c_5 * t580 - s_5 * t581 + (-T::lit(0.0375)) * t583)
+            + (-T::lit(0.0823)) * t585);
+    let t590 = T::lit(0.081141) * t522 + t528
+        + (T::lit(0.017) * t543 + t549
+            + (s_5 * t580 + c_5 * t581 + T::lit(0.0375) * t582) + T::lit(0.0823) * t584);
+    let t591 = t529 + (t550 + (T::lit(0.004) * t572 + T::lit(0.003) * t571 + t579));
+    let t592 = c_wrist_3_joint * t586 - s_wrist_3_joint * t587;
+    let t593 = t482 + t592;
+    let t594 = t483 + t588;
+    let t595 = t484 - (s_wrist_3_joint * t586 + c_wrist_3_joint * t587);
+    let t596 = T::lit(0.01634) * t484 + (-T::lit(0.09285)) * t483 + t491
+        + (c_wrist_3_joint * t589 - s_wrist_3_joint * t590 + (-T::lit(0.09465)) * t588);
+    let t597 = T::lit(0.09285) * t482 + t492 + (t591 + T::lit(0.09465) * t592);
+    let t598 = (-T::lit(0.01634)) * t482 + t493
+        - (s_wrist_3_joint * t589 + c_wrist_3_joint * t590);
+    let t599 = c_wrist_2_joint * t593 - s_wrist_2_joint * t594;
+    let t600 = t452 + t599;
+    let t601 = t453 - t595;
+    let t602 = t454 + (s_wrist_2_joint * t593 + c_wrist_2_joint * t594);
+    let t603 = (-T::lit(0.01634)) * t454 + (-T::lit(0.10735)) * t453 + t458
+        + (c_wrist_2_joint * t596 - s_wrist_2_joint * t597 + T::lit(0.10915) * t595);
+    let t604 = T::lit(0.10735) * t452 + t459 + (T::lit(0.10915) * t599 - t598);
+    let t605 = T::lit(0.01634) * t452 + t460
+        + (s_wrist_2_joint * t596 + c_wrist_2_joint * t597);
+    let t606 = s_wrist_1_joint * t600 + c_wrist_1_joint * t601;
+    let t607 = (-T::lit(0.0265)) * t429 + t434
+        + (c_wrist_1_joint * t603 - s_wrist_1_joint * t604);
+    let t608 = T::lit(0.0265) * t428 + T::lit(0.24225) * t430 + t435
+        + (s_wrist_1_joint * t603 + c_wrist_1_joint * t604 + T::lit(0.39225) * t602);
+    let t609 = (-T::lit(0.24225)) * t429 + t436 + (t605 + (-T::lit(0.39225)) * t606);
+    let t610 = p.m_forearm_link * (t424 + (t45 + t46));
+    let t611 = p.m_forearm_link * (t426 + (t420 - t44));
+    let t612 = p.m_forearm_link * (t421 + t427);
+    let t613 = t45 + t438;
+    let t614 = t439 - t44;
+    let t615 = t437 + t440;
+    let t616 = c_wrist_1_joint * t613 + s_wrist_1_joint * t614;
+    let t617 = c_wrist_1_joint * t614 - s_wrist_1_joint * t613;
+    let t618 = p.m_wrist_1_link * (t448 + (t81 + t616));
+    let t619 = p.m_wrist_1_link * (t450 + (t446 + t617));
+    let t620 = p.m_wrist_1_link * (t451 + (t447 + t615));
+    let t621 = t118 + (t112 + t616);
+    let t622 = t116 + (t465 + t617);
+    let t623 = t466 + t615;
+    let t624 = c_wrist_2_joint * t621 + s_wrist_2_joint * t623;
+    let t625 = c_wrist_2_joint * t623 - s_wrist_2_joint * t621;
+    let t626 = p.m_wrist_2_link * (t477 + (t472 + t624));
+    let t627 = p.m_wrist_2_link * (t480 + (t473 + t625));
+    let t628 = p.m_wrist_2_link * (t481 + (t474 - t622));
+    let t629 = t502 + (t500 + t624);
+    let t630 = t503 + (t501 + t625);
+    let t631 = t505 - t622;
+    let t632 = c_wrist_3_joint * t629 - s_wrist_3_joint * t631;
+    let t633 = s_wrist_3_joint * t629 + c_wrist_3_joint * t631;
+    let t634 = p.m_wrist_3_link * (t514 + (t511 + t632));
+    let t635 = p.m_wrist_3_link * (t516 + (t512 - t633));
+    let t636 = t532 + (t530 + t632);
+    let t637 = t533 + (t531 - t633);
+    let t638 = t534 + t630;
+    let t639 = p.m_ft_sensor * (t540 + (t538 + t636));
+    let t640 = p.m_ft_sensor * (t541 + (t539 + t637));
+    let t641 = t557 + (t555 + t636);
+    let t642 = t558 + (t556 + t637);
+    let t643 = p.m_tool * (t562 + (c_5 * t641 + s_5 * t642) - t568);
+    let t644 = p.m_tool * (t569 + (t563 + (c_5 * t642 - s_5 * t641)));
+    let t645 = p.m_tool * (t570 + (t564 + (t559 + t638)));
+    let t646 = t577 + ((-T::lit(0.003)) * t645 + (-T::lit(0.06)) * t644);
+    let t647 = t578 + (T::lit(0.06) * t643 + (-T::lit(0.004)) * t645);
+    let t648 = c_5 * t643 - s_5 * t644;
+    let t649 = s_5 * t643 + c_5 * t644;
+    let t650 = t639 + t648;
+    let t651 = t640 + t649;
+    let t652 = t634 + t650;
+    let t653 = t635 + t651;
+    let t654 = p.m_wrist_3_link * (t521 + t630) + (p.m_ft_sensor * (t542 + t638) + t645);
+    let t655 = t527 + (-T::lit(0.081141)) * t635
+        + (t548 + (-T::lit(0.017)) * t640
+            + (c_5 * t646 - s_5 * t647 + (-T::lit(0.0375)) * t649)
+            + (-T::lit(0.0823)) * t651);
+    let t656 = t528 + T::lit(0.081141) * t634
+        + (t549 + T::lit(0.017) * t639
+            + (s_5 * t646 + c_5 * t647 + T::lit(0.0375) * t648) + T::lit(0.0823) * t650);
+    let t657 = t529 + (t550 + (t579 + (T::lit(0.004) * t644 + T::lit(0.003) * t643)));
+    let t658 = c_wrist_3_joint * t652 - s_wrist_3_joint * t653;
+    let t659 = t626 + t658;
+    let t660 = t627 + t654;
+    let t661 = t628 - (s_wrist_3_joint * t652 + c_wrist_3_joint * t653);
+    let t662 = t491 + (T::lit(0.01634) * t628 + (-T::lit(0.09285)) * t627)
+        + (c_wrist_3_joint * t655 - s_wrist_3_joint * t656 + (-T::lit(0.09465)) * t654);
+    let t663 = t492 + T::lit(0.09285) * t626 + (t657 + T::lit(0.09465) * t658);
+    let t664 = t493 + (-T::lit(0.01634)) * t626
+        - (s_wrist_3_joint * t655 + c_wrist_3_joint * t656);
+    let t665 = c_wrist_2_joint * t659 - s_wrist_2_joint * t660;
+    let t666 = t618 + t665;
+    let t667 = t619 - t661;
+    let t668 = t620 + (s_wrist_2_joint * t659 + c_wrist_2_joint * t660);
+    let t669 = t458 + ((-T::lit(0.01634)) * t620 + (-T::lit(0.10735)) * t619)
+        + (c_wrist_2_joint * t662 - s_wrist_2_joint * t663 + T::lit(0.10915) * t661);
+    let t670 = t459 + T::lit(0.10735) * t618 + (T::lit(0.10915) * t665 - t664);
+    let t671 = t460 + T::lit(0.01634) * t618
+        + (s_wrist_2_joint * t662 + c_wrist_2_joint * t663);
+    let t672 = s_wrist_1_joint * t666 + c_wrist_1_joint * t667;
+    let t673 = t434 + (-T::lit(0.0265)) * t611
+        + (c_wrist_1_joint * t669 - s_wrist_1_joint * t670);
+    let t674 = t435 + (T::lit(0.0265) * t610 + T::lit(0.24225) * t612)
+        + (s_wrist_1_joint * t669 + c_wrist_1_joint * t670 + T::lit(0.39225) * t668);
+    let t675 = t436 + (-T::lit(0.24225)) * t611 + (t671 + (-T::lit(0.39225)) * t672);
+    let t676 = p.m_wrist_1_link * (t91 + t448);
+    let t677 = p.m_wrist_1_link * (t450 + (t446 - t79));
+    let t678 = p.m_wrist_1_link * (t447 + t451);
+    let t679 = t116 + (t465 - t79);
+    let t680 = c_wrist_2_joint * t121 + s_wrist_2_joint * t466;
+    let t681 = c_wrist_2_joint * t466 - s_wrist_2_joint * t121;
+    let t682 = p.m_wrist_2_link * (t477 + (t472 + t680));
+    let t683 = p.m_wrist_2_link * (t480 + (t473 + t681));
+    let t684 = p.m_wrist_2_link * (t481 + (t474 - t679));
+    let t685 = t502 + (t500 + t680);
+    let t686 = t503 + (t501 + t681);
+    let t687 = t505 - t679;
+    let t688 = c_wrist_3_joint * t685 - s_wrist_3_joint * t687;
+    let t689 = s_wrist_3_joint * t685 + c_wrist_3_joint * t687;
+    let t690 = p.m_wrist_3_link * (t514 + (t511 + t688));
+    let t691 = p.m_wrist_3_link * (t516 + (t512 - t689));
+    let t692 = t532 + (t530 + t688);
+    let t693 = t533 + (t531 - t689);
+    let t694 = t534 + t686;
+    let t695 = p.m_ft_sensor * (t540 + (t538 + t692));
+    let t696 = p.m_ft_sensor * (t541 + (t539 + t693));
+    let t697 = t557 + (t555 + t692);
+    let t698 = t558 + (t556 + t693);
+    let t699 = p.m_tool * (t562 + (c_5 * t697 + s_5 * t698) - t568);
+    let t700 = p.m_tool * (t569 + (t563 + (c_5 * t698 - s_5 * t697)));
+    let t701 = p.m_tool * (t570 + (t564 + (t559 + t694)));
+    let t702 = t577 + ((-T::lit(0.003)) * t701 + (-T::lit(0.06)) * t700);
+    let t703 = t578 + (T::lit(0.06) * t699 + (-T::lit(0.004)) * t701);
+    let t704 = c_5 * t699 - s_5 * t700;
+    let t705 = s_5 * t699 + c_5 * t700;
+    let t706 = t695 + t704;
+    let t707 = t696 + t705;
+    let t708 = t690 + t706;
+    let t709 = t691 + t707;
+    let t710 = p.m_wrist_3_link * (t521 + t686) + (p.m_ft_sensor * (t542 + t694) + t701);
+    let t711 = t527 + (-T::lit(0.081141)) * t691
+        + (t548 + (-T::lit(0.017)) * t696
+            + (c_5 * t702 - s_5 * t703 + (-T::lit(0.0375)) * t705)
+            + (-T::lit(0.0823)) * t707);
+    let t712 = t528 + T::lit(0.081141) * t690
+        + (t549 + T::lit(0.017) * t695
+            + (s_5 * t702 + c_5 * t703 + T::lit(0.0375) * t704) + T::lit(0.0823) * t706);
+    let t713 = t529 + (t550 + (t579 + (T::lit(0.004) * t700 + T::lit(0.003) * t699)));
+    let t714 = c_wrist_3_joint * t708 - s_wrist_3_joint * t709;
+    let t715 = t682 + t714;
+    let t716 = t683 + t710;
+    let t717 = t684 - (s_wrist_3_joint * t708 + c_wrist_3_joint * t709);
+    let t718 = t491 + (T::lit(0.01634) * t684 + (-T::lit(0.09285)) * t683)
+        + (c_wrist_3_joint * t711 - s_wrist_3_joint * t712 + (-T::lit(0.09465)) * t710);
+    let t719 = t492 + T::lit(0.09285) * t682 + (t713 + T::lit(0.09465) * t714);
+    let t720 = t493 + (-T::lit(0.01634)) * t682
+        - (s_wrist_3_joint * t711 + c_wrist_3_joint * t712);
+    let t721 = c_wrist_2_joint * t715 - s_wrist_2_joint * t716;
+    let t722 = t676 + t721;
+    let t723 = t677 - t717;
+    let t724 = t678 + (s_wrist_2_joint * t715 + c_wrist_2_joint * t716);
+    let t725 = t458 + ((-T::lit(0.01634)) * t678 + (-T::lit(0.10735)) * t677)
+        + (c_wrist_2_joint * t718 - s_wrist_2_joint * t719 + T::lit(0.10915) * t717);
+    let t726 = t459 + T::lit(0.10735) * t676 + (T::lit(0.10915) * t721 - t720);
+    let t727 = t460 + T::lit(0.01634) * t676
+        + (s_wrist_2_joint * t718 + c_wrist_2_joint * t719);
+    let t728 = t259 + s_wrist_1_joint * t722 + (c_wrist_1_joint * t723 - t260);
+    let t729 = c_wrist_1_joint * t725 - t265 - (t266 + s_wrist_1_joint * t726);
+    let t730 = t263 + s_wrist_1_joint * t725 + (c_wrist_1_joint * t726 - t264)
+        + T::lit(0.39225) * t724;
+    let t731 = t727 + (-T::lit(0.39225)) * t728;
+    let t732 = t127 + t127;
+    let t733 = p.m_wrist_2_link
+        * (t130 + (T::lit(0.01634) * (t152 - t129) + T::lit(0.09285) * t151));
+    let t734 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t128 + (-T::lit(0.01634)) * t732
+            + ((-T::lit(0.09285)) * t110 - t123));
+    let t735 = p.m_wrist_2_link
+        * (T::lit(0.01634) * t110
+            + ((-T::lit(0.09285)) * t732 - ((-T::lit(0.09285)) * t127 - t106 * t126)));
+    let t736 = p.ixx_wrist_2_link * t107 - t137;
+    let t737 = t134 - p.izz_wrist_2_link * t106;
+    let t738 = p.ixy_wrist_2_link * t107 - p.iyz_wrist_2_link * t106;
+    let t739 = c_wrist_3_joint * t107;
+    let t740 = s_wrist_3_joint * t107;
+    let t741 = c_wrist_3_joint * t110 - dwrist_3_joint * t740;
+    let t742 = s_wrist_3_joint * t110 + dwrist_3_joint * t739;
+    let t743 = (-T::lit(0.09465)) * t732 + T::lit(0.09465) * t732;
+    let t744 = (-T::lit(0.09465)) * t128 + ((-T::lit(0.09465)) * t110 - t123);
+    let t745 = c_wrist_3_joint * t154 - s_wrist_3_joint * t743;
+    let t746 = s_wrist_3_joint * t154 + c_wrist_3_joint * t743;
+    let t747 = t147 * t739 - t106 * t145;
+    let t748 = t147 * t740 - t106 * t146;
+    let t749 = t145 * t739;
+    let t750 = t749 + t749;
+    let t751 = t146 * t740;
+    let t752 = t751 + t751;
+    let t753 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t747 + (t745 + (-T::lit(0.081141)) * t742));
+    let t754 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t748 + ((-T::lit(0.081141)) * t741 - t746));
+    let t755 = p.ixz_wrist_3_link * t106;
+    let t756 = p.ixx_wrist_3_link * t739 - p.ixy_wrist_3_link * t740 - t755;
+    let t757 = p.iyz_wrist_3_link * t106;
+    let t758 = p.ixy_wrist_3_link * t739 - p.iyy_wrist_3_link * t740 - t757;
+    let t759 = p.izz_wrist_3_link * t106;
+    let t760 = p.ixz_wrist_3_link * t739 - p.iyz_wrist_3_link * t740 - t759;
+    let t761 = T::lit(0.0823) * t747 + (t745 + (-T::lit(0.0823)) * t742);
+    let t762 = (-T::lit(0.0823)) * t748 + ((-T::lit(0.0823)) * t741 - t746);
+    let t763 = t744 + ((-T::lit(0.0823)) * t750 + (-T::lit(0.0823)) * t752);
+    let t764 = p.m_ft_sensor * (T::lit(0.017) * t747 + (t761 + (-T::lit(0.017)) * t742));
+    let t765 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t748 + (t762 + (-T::lit(0.017)) * t741));
+    let t766 = p.ixz_ft_sensor * t106;
+    let t767 = p.ixx_ft_sensor * t739 - p.ixy_ft_sensor * t740 - t766;
+    let t768 = p.iyz_ft_sensor * t106;
+    let t769 = p.ixy_ft_sensor * t739 - p.iyy_ft_sensor * t740 - t768;
+    let t770 = p.izz_ft_sensor * t106;
+    let t771 = p.ixz_ft_sensor * t739 - p.iyz_ft_sensor * t740 - t770;
+    let t772 = c_5 * t739 - s_5 * t740;
+    let t773 = s_5 * t739 + c_5 * t740;
+    let t774 = c_5 * t741 - s_5 * t742;
+    let t775 = s_5 * t741 + c_5 * t742;
+    let t776 = T::lit(0.0375) * t747 + (t761 + (-T::lit(0.0375)) * t742);
+    let t777 = (-T::lit(0.0375)) * t748 + (t762 + (-T::lit(0.0375)) * t741);
+    let t778 = (-T::lit(0.003)) * t106;
+    let t779 = (-T::lit(0.06)) * t773 + t778;
+    let t780 = (-T::lit(0.004)) * t106;
+    let t781 = t780 + (-T::lit(0.06)) * t772;
+    let t782 = (-T::lit(0.003)) * t772 + T::lit(0.004) * t773;
+    let t783 = p.m_tool
+        * (c_5 * t776 + s_5 * t777 + ((-T::lit(0.06)) * t775 + (-T::lit(0.003)) * t109)
+            - (t205 * t773 + t192 * t782 + (t147 * t781 - t106 * t204)));
+    let t784 = p.m_tool
+        * (t147 * t779 - t106 * t201 - (t205 * t772 + t191 * t782)
+            + (c_5 * t777 - s_5 * t776
+                + ((-T::lit(0.004)) * t109 + (-T::lit(0.06)) * t774)));
+    let t785 = p.m_tool
+        * (t204 * t772 + t191 * t781 + (t201 * t773 + t192 * t779)
+            + (t763 + ((-T::lit(0.0375)) * t750 + (-T::lit(0.0375)) * t752)
+                + ((-T::lit(0.003)) * t774 + T::lit(0.004) * t775)));
+    let t786 = p.ixz_tool * t106;
+    let t787 = p.ixx_tool * t772 - p.ixy_tool * t773 - t786;
+    let t788 = p.iyz_tool * t106;
+    let t789 = p.ixy_tool * t772 - p.iyy_tool * t773 - t788;
+    let t790 = p.izz_tool * t106;
+    let t791 = p.ixz_tool * t772 - p.iyz_tool * t773 - t790;
+    let t792 = (-T::lit(0.003)) * t785 + (-T::lit(0.06)) * t784
+        + (p.ixx_tool * t774 - p.ixy_tool * t775 - p.ixz_tool * t109
+            - (t217 * t773 + t192 * t791 + (t147 * t789 - t106 * t216)));
+    let t793 = T::lit(0.06) * t783 + (-T::lit(0.004)) * t785
+        + (p.ixy_tool * t774 - p.iyy_tool * t775 - p.iyz_tool * t109
+            + (t147 * t787 - t106 * t213 - (t217 * t772 + t191 * t791)));
+    let t794 = c_5 * t783 - s_5 * t784;
+    let t795 = s_5 * t783 + c_5 * t784;
+    let t796 = t764 + t794;
+    let t797 = t765 + t795;
+    let t798 = t753 + t796;
+    let t799 = t754 + t797;
+    let t800 = p.m_wrist_3_link
+        * (t744 + ((-T::lit(0.081141)) * t750 + (-T::lit(0.081141)) * t752))
+        + (p.m_ft_sensor * (t763 + ((-T::lit(0.017)) * t750 + (-T::lit(0.017)) * t752))
+            + t785);
+    let t801 = (-T::lit(0.081141)) * t754
+        + (p.ixx_wrist_3_link * t741 - p.ixy_wrist_3_link * t742
+            - p.ixz_wrist_3_link * t109
+            - (t170 * t740 + t146 * t760 + (t147 * t758 - t106 * t169)))
+        + ((-T::lit(0.017)) * t765
+            + (p.ixx_ft_sensor * t741 - p.ixy_ft_sensor * t742 - p.ixz_ft_sensor * t109
+                - (t186 * t740 + t146 * t771 + (t147 * t769 - t106 * t185)))
+            + (c_5 * t792 - s_5 * t793 + (-T::lit(0.0375)) * t795)
+            + (-T::lit(0.0823)) * t797);
+    let t802 = T::lit(0.081141) * t753
+        + (p.ixy_wrist_3_link * t741 - p.iyy_wrist_3_link * t742
+            - p.iyz_wrist_3_link * t109
+            + (t147 * t756 - t106 * t166 - (t170 * t739 + t145 * t760)))
+        + (T::lit(0.017) * t764
+            + (p.ixy_ft_sensor * t741 - p.iyy_ft_sensor * t742 - p.iyz_ft_sensor * t109
+                + (t147 * t767 - t106 * t182 - (t186 * t739 + t145 * t771)))
+            + (s_5 * t792 + c_5 * t793 + T::lit(0.0375) * t794) + T::lit(0.0823) * t796);
+    let t803 = p.ixz_wrist_3_link * t741 - p.iyz_wrist_3_link * t742
+        - p.izz_wrist_3_link * t109
+        + (t169 * t739 + t145 * t758 + (t166 * t740 + t146 * t756))
+        + (p.ixz_ft_sensor * t741 - p.iyz_ft_sensor * t742 - p.izz_ft_sensor * t109
+            + (t185 * t739 + t145 * t769 + (t182 * t740 + t146 * t767))
+            + (T::lit(0.004) * t784 + T::lit(0.003) * t783
+                + (p.ixz_tool * t774 - p.iyz_tool * t775 - p.izz_tool * t109
+                    + (t216 * t772 + t191 * t789 + (t213 * t773 + t192 * t787)))));
+    let t804 = c_wrist_3_joint * t798 - s_wrist_3_joint * t799;
+    let t805 = t733 + t804;
+    let t806 = t734 + t800;
+    let t807 = t735 - (s_wrist_3_joint * t798 + c_wrist_3_joint * t799);
+    let t808 = T::lit(0.01634) * t735 + (-T::lit(0.09285)) * t734
+        + (p.ixx_wrist_2_link * t110 - t142 - (t144 + t107 * t738 + t108 * t737))
+        + (c_wrist_3_joint * t801 - s_wrist_3_joint * t802 + (-T::lit(0.09465)) * t800);
+    let t809 = T::lit(0.09285) * t733
+        + (t141 - p.izz_wrist_2_link * t109 + (t108 * t736 - (t143 - t106 * t738)))
+        + (t803 + T::lit(0.09465) * t804);
+    let t810 = (-T::lit(0.01634)) * t733
+        + (t107 * t139 + t106 * t737 - (t107 * t736 - t106 * t136)
+            - (p.ixy_wrist_2_link * t110 - p.iyz_wrist_2_link * t109))
+        - (s_wrist_3_joint * t801 + c_wrist_3_joint * t802);
+    let t811 = c_wrist_2_joint * t805 - t250 - (t251 + s_wrist_2_joint * t806);
+    let t812 = t247 + s_wrist_2_joint * t805 + (c_wrist_2_joint * t806 - t248);
+    let t813 = t252 + s_wrist_2_joint * t808 + (c_wrist_2_joint * t809 - t253);
+    let t814 = c_wrist_2_joint * t808 - s_wrist_2_joint * t245
+        - (c_wrist_2_joint * t246 + s_wrist_2_joint * t809) + T::lit(0.10915) * t807;
+    let t815 = T::lit(0.10915) * t811 - t810;
+    let t816 = s_wrist_1_joint * t811 - c_wrist_1_joint * t807;
+    let t817 = c_wrist_1_joint * t814 - s_wrist_1_joint * t815;
+    let t818 = s_wrist_1_joint * t814 + c_wrist_1_joint * t815 + T::lit(0.39225) * t812;
+    let t819 = t813 + (-T::lit(0.39225)) * t816;
+    let t820 = t145 * t146;
+    let t821 = t820 + t820;
+    let t822 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t158 + (T::lit(0.081141) * t149 - t156));
+    let t823 = t167 + p.ixx_wrist_3_link * t146;
+    let t824 = t164 + p.iyy_wrist_3_link * t145;
+    let t825 = p.ixz_wrist_3_link * t146 + p.iyz_wrist_3_link * t145;
+    let t826 = T::lit(0.0823) * t821 + (-T::lit(0.0823)) * t821;
+    let t827 = (-T::lit(0.0823)) * t158 + (T::lit(0.0823) * t149 - t156);
+    let t828 = p.m_ft_sensor * ((-T::lit(0.017)) * t158 + (t827 + T::lit(0.017) * t149));
+    let t829 = t183 + p.ixx_ft_sensor * t146;
+    let t830 = t180 + p.iyy_ft_sensor * t145;
+    let t831 = p.ixz_ft_sensor * t146 + p.iyz_ft_sensor * t145;
+    let t832 = (-T::lit(0.0375)) * t158 + (t827 + T::lit(0.0375) * t149);
+    let t833 = T::lit(0.003) * t192 + T::lit(0.004) * t191;
+    let t834 = t191 * t192;
+    let t835 = p.m_tool
+        * (t199 + (t198 + s_5 * t832)
+            - (t207 + t192 * t833 + T::lit(0.06) * (t147 * t192)));
+    let t836 = p.m_tool
+        * ((-T::lit(0.06)) * (t147 * t191) - (t191 * t833 - t206)
+            + (c_5 * t832 - t197 + T::lit(0.06) * t194));
+    let t837 = p.m_tool
+        * (T::lit(0.06) * t834 - t192 * t204 + (t191 * t201 + (-T::lit(0.06)) * t834)
+            + (t826 + (T::lit(0.0375) * t821 + (-T::lit(0.0375)) * t821)
+                + (T::lit(0.003) * t194 + T::lit(0.004) * t193)));
+    let t838 = t214 + p.ixx_tool * t192;
+    let t839 = t211 + p.iyy_tool * t191;
+    let t840 = p.ixz_tool * t192 + p.iyz_tool * t191;
+    let t841 = (-T::lit(0.003)) * t837 + (-T::lit(0.06)) * t836
+        - (t219 + p.ixx_tool * t194 + (t221 - t192 * t840 - t147 * t839));
+    let t842 = T::lit(0.06) * t835 + (-T::lit(0.004)) * t837
+        + (t220 + t191 * t840 - t147 * t838 - (t218 + p.iyy_tool * t193));
+    let t843 = c_5 * t835 - s_5 * t836;
+    let t844 = s_5 * t835 + c_5 * t836;
+    let t845 = t179 + t843;
+    let t846 = t828 + t844;
+    let t847 = t163 + t845;
+    let t848 = t822 + t846;
+    let t849 = p.m_wrist_3_link * (T::lit(0.081141) * t821 + (-T::lit(0.081141)) * t821)
+        + (p.m_ft_sensor * (t826 + (T::lit(0.017) * t821 + (-T::lit(0.017)) * t821))
+            + t837);
+    let t850 = (-T::lit(0.081141)) * t822
+        - (t172 + p.ixx_wrist_3_link * t149 + (t174 - t146 * t825 - t147 * t824))
+        + ((-T::lit(0.017)) * t828
+            - (t188 + p.ixx_ft_sensor * t149 + (t190 - t146 * t831 - t147 * t830))
+            + (c_5 * t841 - s_5 * t842 + (-T::lit(0.0375)) * t844)
+            + (-T::lit(0.0823)) * t846);
+    let t851 = T::lit(0.081141) * t163
+        + (t173 + t145 * t825 - t147 * t823 - (t171 + p.iyy_wrist_3_link * t148))
+        + (T::lit(0.017) * t179
+            + (t189 + t145 * t831 - t147 * t829 - (t187 + p.iyy_ft_sensor * t148))
+            + (s_5 * t841 + c_5 * t842 + T::lit(0.0375) * t843) + T::lit(0.0823) * t845);
+    let t852 = t145 * t166 - t146 * t823 - (t146 * t169 + t145 * t824)
+        - (p.ixz_wrist_3_link * t149 + p.iyz_wrist_3_link * t148)
+        + (t145 * t182 - t146 * t829 - (t146 * t185 + t145 * t830)
+            - (p.ixz_ft_sensor * t149 + p.iyz_ft_sensor * t148)
+            + (T::lit(0.004) * t836 + T::lit(0.003) * t835
+                + (t191 * t213 - t192 * t838 - (t192 * t216 + t191 * t839)
+                    - (p.ixz_tool * t194 + p.iyz_tool * t193))));
+    let t853 = c_wrist_3_joint * t847 - t236 - (t237 + s_wrist_3_joint * t848);
+    let t854 = t233 + s_wrist_3_joint * t847 + (c_wrist_3_joint * t848 - t234);
+    let t855 = t238 + s_wrist_3_joint * t850 + (c_wrist_3_joint * t851 - t239);
+    let t856 = c_wrist_3_joint * t850 - t240 - (t241 + s_wrist_3_joint * t851)
+        + (-T::lit(0.09465)) * t849;
+    let t857 = t852 + T::lit(0.09465) * t853;
+    let t858 = c_wrist_2_joint * t853 - s_wrist_2_joint * t849;
+    let t859 = s_wrist_2_joint * t853 + c_wrist_2_joint * t849;
+    let t860 = s_wrist_2_joint * t856 + c_wrist_2_joint * t857;
+    let t861 = c_wrist_2_joint * t856 - s_wrist_2_joint * t857
+        + (-T::lit(0.10915)) * t854;
+    let t862 = t855 + T::lit(0.10915) * t858;
+    let t863 = s_wrist_1_joint * t858 + c_wrist_1_joint * t854;
+    let t864 = c_wrist_1_joint * t861 - s_wrist_1_joint * t862;
+    let t865 = s_wrist_1_joint * t861 + c_wrist_1_joint * t862 + T::lit(0.39225) * t859;
+    let t866 = t860 + (-T::lit(0.39225)) * t863;
+    let t867 = c_shoulder_lift_joint * t10;
+    let t868 = t867 + t867;
+    let t869 = s_shoulder_lift_joint * t10 + c_shoulder_lift_joint * t9;
+    let t870 = p.m_upper_arm_link
+        * ((-T::lit(0.11336)) * t8 + (T::lit(0.11336) * t8 + (-T::lit(0.2125)) * t869));
+    let t871 = s_shoulder_lift_joint * p.izz_upper_arm_link
+        + c_shoulder_lift_joint * p.iyz_upper_arm_link;
+    let t872 = s_shoulder_lift_joint * p.iyz_upper_arm_link
+        + c_shoulder_lift_joint * p.iyy_upper_arm_link;
+    let t873 = s_shoulder_lift_joint * p.ixz_upper_arm_link
+        + c_shoulder_lift_joint * p.ixy_upper_arm_link;
+    let t874 = c_elbow_joint * t8 - s_elbow_joint * t7 + t1 * delbow_joint;
+    let t875 = c_elbow_joint * t7 + s_elbow_joint * t8 + t0 * delbow_joint;
+    let t876 = (-T::lit(0.425)) * t7;
+    let t877 = t876 + t876;
+    let t878 = T::lit(0.425) * (c_elbow_joint * t868)
+        + (-T::lit(0.425)) * (s_elbow_joint * t869);
+    let t879 = (-T::lit(0.425)) * (c_elbow_joint * t869)
+        + (-T::lit(0.425)) * (s_elbow_joint * t868);
+    let t880 = t1 * t36;
+    let t881 = t880 + t880;
+    let t882 = t0 * t37;
+    let t883 = t0 * t36 + t1 * t35;
+    let t884 = p.m_forearm_link
+        * (T::lit(0.24225) * t881 + T::lit(0.0265) * t882
+            + (t878 + (-T::lit(0.0265)) * t875));
+    let t885 = p.m_forearm_link
+        * (T::lit(0.0265) * (t1 * t37) + (-T::lit(0.24225)) * t883
+            + (t879 + (-T::lit(0.0265)) * t874));
+    let t886 = p.m_forearm_link
+        * (t0 * t50 + (-T::lit(0.0265)) * (t0 * t35) + (-T::lit(0.0265)) * t881
+            + (t877 + (-T::lit(0.24225)) * t875));
+    let t887 = t0 * p.izz_forearm_link + t1 * p.iyz_forearm_link;
+    let t888 = t0 * p.iyz_forearm_link + t1 * p.iyy_forearm_link;
+    let t889 = t0 * p.ixz_forearm_link + t1 * p.ixy_forearm_link;
+    let t890 = c_wrist_1_joint * t874 - s_wrist_1_joint * t875 + t3 * dwrist_1_joint;
+    let t891 = s_wrist_1_joint * t874 + c_wrist_1_joint * t875 + t2 * dwrist_1_joint;
+    let t892 = t878 + T::lit(0.39225) * t881;
+    let t893 = t879 + (-T::lit(0.39225)) * t883;
+    let t894 = (-T::lit(0.39225)) * t882 + (t877 + (-T::lit(0.39225)) * t875);
+    let t895 = c_wrist_1_joint * t892 + s_wrist_1_joint * t893;
+    let t896 = c_wrist_1_joint * t893 - s_wrist_1_joint * t892;
+    let t897 = t2 * t71;
+    let t898 = t3 * t71;
+    let t899 = t2 * t69;
+    let t900 = t899 + t899;
+    let t901 = t3 * t70;
+    let t902 = p.m_wrist_1_link
+        * ((-T::lit(0.01634)) * (t2 * t70 + t3 * t69) + T::lit(0.10735) * t897
+            + (t895 + (-T::lit(0.10735)) * t891));
+    let t903 = p.m_wrist_1_link
+        * (T::lit(0.10735) * t898 + T::lit(0.01634) * t900
+            + (t896 + (-T::lit(0.10735)) * t890));
+    let t904 = p.m_wrist_1_link
+        * ((-T::lit(0.10735)) * t900 - (t3 * t84 + T::lit(0.10735) * t901)
+            + (t894 + (-T::lit(0.01634)) * t890));
+    let t905 = t2 * p.ixx_wrist_1_link - t3 * p.ixz_wrist_1_link;
+    let t906 = t3 * p.izz_wrist_1_link - t2 * p.ixz_wrist_1_link;
+    let t907 = t2 * p.ixy_wrist_1_link - t3 * p.iyz_wrist_1_link;
+    let t908 = c_wrist_2_joint * t890 - t5 * dwrist_2_joint;
+    let t909 = s_wrist_2_joint * t890 + t4 * dwrist_2_joint;
+    let t910 = T::lit(0.10915) * t897 + (t895 + (-T::lit(0.10915)) * t891);
+    let t911 = T::lit(0.10915) * t898 + (t896 + (-T::lit(0.10915)) * t890);
+    let t912 = t894 + ((-T::lit(0.10915)) * t900 + (-T::lit(0.10915)) * (t901 + t901));
+    let t913 = c_wrist_2_joint * t910 + s_wrist_2_joint * t912;
+    let t914 = c_wrist_2_joint * t912 - s_wrist_2_joint * t910;
+    let t915 = (-T::lit(0.09285)) * t5 + T::lit(0.01634) * t3;
+    let t916 = t4 * t108 - t3 * t106;
+    let t917 = t4 * t106;
+    let t918 = t917 + t917;
+    let t919 = p.m_wrist_2_link
+        * (T::lit(0.01634) * (t4 * t107 - t5 * t106) + T::lit(0.09285) * t916
+            + (t913 + ((-T::lit(0.09285)) * t909 + (-T::lit(0.01634)) * t891)));
+    let t920 = p.m_wrist_2_link
+        * (t108 * t915 - t3 * t126 + (-T::lit(0.01634)) * t918
+            + (t914 + (-T::lit(0.09285)) * t908));
+    let t921 = p.m_wrist_2_link
+        * ((-T::lit(0.09285)) * t918 - (t107 * t915 - t5 * t126)
+            + (T::lit(0.01634) * t908 - t911));
+    let t922 = t3 * p.ixy_wrist_2_link
+        + (t4 * p.ixx_wrist_2_link - t5 * p.ixz_wrist_2_link);
+    let t923 = t3 * p.iyz_wrist_2_link
+        + (t4 * p.ixz_wrist_2_link - t5 * p.izz_wrist_2_link);
+    let t924 = t3 * p.iyy_wrist_2_link
+        + (t4 * p.ixy_wrist_2_link - t5 * p.iyz_wrist_2_link);
+    let t925 = t4 * s_wrist_3_joint - t3 * c_wrist_3_joint;
+    let t926 = c_wrist_3_joint * t908 - s_wrist_3_joint * t891 - dwrist_3_joint * t925;
+    let t927 = s_wrist_3_joint * t908 + c_wrist_3_joint * t891 + t6 * dwrist_3_joint;
+    let t928 = t5 * t107;
+    let t929 = T::lit(0.09465) * t916 + (t913 + (-T::lit(0.09465)) * t909);
+    let t930 = (-T::lit(0.09465)) * (t5 * t108 + t3 * t107)
+        + (t914 + (-T::lit(0.09465)) * t908);
+    let t931 = (-T::lit(0.09465)) * t918 + T::lit(0.09465) * (t928 + t928) - t911;
+    let t932 = c_wrist_3_joint * t929 - s_wrist_3_joint * t931;
+    let t933 = s_wrist_3_joint * t929 + c_wrist_3_joint * t931;
+    let t934 = t6 * t147 - t5 * t145;
+    let t935 = t147 * t925 - t5 * t146;
+    let t936 = t6 * t145;
+    let t937 = t936 + t936;
+    let t938 = t146 * t925;
+    let t939 = t938 + t938;
+    let t940 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t934 + (t932 + (-T::lit(0.081141)) * t927));
+    let t941 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t935 + ((-T::lit(0.081141)) * t926 - t933));
+    let t942 = t6 * p.ixx_wrist_3_link - p.ixy_wrist_3_link * t925
+        - t5 * p.ixz_wrist_3_link;
+    let t943 = t6 * p.ixy_wrist_3_link - p.iyy_wrist_3_link * t925
+        - t5 * p.iyz_wrist_3_link;
+    let t944 = t6 * p.ixz_wrist_3_link - p.iyz_wrist_3_link * t925
+        - t5 * p.izz_wrist_3_link;
+    let t945 = T::lit(0.0823) * t934 + (t932 + (-T::lit(0.0823)) * t927);
+    let t946 = (-T::lit(0.0823)) * t935 + ((-T::lit(0.0823)) * t926 - t933);
+    let t947 = t930 + ((-T::lit(0.0823)) * t937 + (-T::lit(0.0823)) * t939);
+    let t948 = p.m_ft_sensor * (T::lit(0.017) * t934 + (t945 + (-T::lit(0.017)) * t927));
+    let t949 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t935 + (t946 + (-T::lit(0.017)) * t926));
+    let t950 = t6 * p.ixx_ft_sensor - p.ixy_ft_sensor * t925 - t5 * p.ixz_ft_sensor;
+    let t951 = t6 * p.ixy_ft_sensor - p.iyy_ft_sensor * t925 - t5 * p.iyz_ft_sensor;
+    let t952 = t6 * p.ixz_ft_sensor - p.iyz_ft_sensor * t925 - t5 * p.izz_ft_sensor;
+    let t953 = t6 * c_5 - s_5 * t925;
+    let t954 = t6 * s_5 + c_5 * t925;
+    let t955 = c_5 * t926 - s_5 * t927;
+    let t956 = s_5 * t926 + c_5 * t927;
+    let t957 = T::lit(0.0375) * t934 + (t945 + (-T::lit(0.0375)) * t927);
+    let t958 = (-T::lit(0.0375)) * t935 + (t946 + (-T::lit(0.0375)) * t926);
+    let t959 = (-T::lit(0.06)) * t954 + (-T::lit(0.003)) * t5;
+    let t960 = (-T::lit(0.004)) * t5 + (-T::lit(0.06)) * t953;
+    let t961 = (-T::lit(0.003)) * t953 + T::lit(0.004) * t954;
+    let t962 = p.m_tool
+        * (c_5 * t957 + s_5 * t958 + ((-T::lit(0.06)) * t956 + (-T::lit(0.003)) * t909)
+            - (t205 * t954 + t192 * t961 + (t147 * t960 - t5 * t204)));
+    let t963 = p.m_tool
+        * (t147 * t959 - t5 * t201 - (t205 * t953 + t191 * t961)
+            + (c_5 * t958 - s_5 * t957
+                + ((-T::lit(0.004)) * t909 + (-T::lit(0.06)) * t955)));
+    let t964 = p.m_tool
+        * (t204 * t953 + t191 * t960 + (t201 * t954 + t192 * t959)
+            + (t947 + ((-T::lit(0.0375)) * t937 + (-T::lit(0.0375)) * t939)
+                + ((-T::lit(0.003)) * t955 + T::lit(0.004) * t956)));
+    let t965 = p.ixx_tool * t953 - p.ixy_tool * t954 - t5 * p.ixz_tool;
+    let t966 = p.ixy_tool * t953 - p.iyy_tool * t954 - t5 * p.iyz_tool;
+    let t967 = p.ixz_tool * t953 - p.iyz_tool * t954 - t5 * p.izz_tool;
+    let t968 = (-T::lit(0.003)) * t964 + (-T::lit(0.06)) * t963
+        + (p.ixx_tool * t955 - p.ixy_tool * t956 - p.ixz_tool * t909
+            - (t217 * t954 + t192 * t967 + (t147 * t966 - t5 * t216)));
+    let t969 = T::lit(0.06) * t962 + (-T::lit(0.004)) * t964
+        + (p.ixy_tool * t955 - p.iyy_tool * t956 - p.iyz_tool * t909
+            + (t147 * t965 - t5 * t213 - (t217 * t953 + t191 * t967)));
+    let t970 = c_5 * t962 - s_5 * t963;
+    let t971 = s_5 * t962 + c_5 * t963;
+    let t972 = t948 + t970;
+    let t973 = t949 + t971;
+    let t974 = t940 + t972;
+    let t975 = t941 + t973;
+    let t976 = p.m_wrist_3_link
+        * (t930 + ((-T::lit(0.081141)) * t937 + (-T::lit(0.081141)) * t939))
+        + (p.m_ft_sensor * (t947 + ((-T::lit(0.017)) * t937 + (-T::lit(0.017)) * t939))
+            + t964);
+    let t977 = (-T::lit(0.081141)) * t941
+        + (p.ixx_wrist_3_link * t926 - p.ixy_wrist_3_link * t927
+            - p.ixz_wrist_3_link * t909
+            - (t170 * t925 + t146 * t944 + (t147 * t943 - t5 * t169)))
+        + ((-T::lit(0.017)) * t949
+            + (p.ixx_ft_sensor * t926 - p.ixy_ft_sensor * t927 - p.ixz_ft_sensor * t909
+                - (t186 * t925 + t146 * t952 + (t147 * t951 - t5 * t185)))
+            + (c_5 * t968 - s_5 * t969 + (-T::lit(0.0375)) * t971)
+            + (-T::lit(0.0823)) * t973);
+    let t978 = T::lit(0.081141) * t940
+        + (p.ixy_wrist_3_link * t926 - p.iyy_wrist_3_link * t927
+            - p.iyz_wrist_3_link * t909
+            + (t147 * t942 - t5 * t166 - (t6 * t170 + t145 * t944)))
+        + (T::lit(0.017) * t948
+            + (p.ixy_ft_sensor * t926 - p.iyy_ft_sensor * t927 - p.iyz_ft_sensor * t909
+                + (t147 * t950 - t5 * t182 - (t6 * t186 + t145 * t952)))
+            + (s_5 * t968 + c_5 * t969 + T::lit(0.0375) * t970) + T::lit(0.0823) * t972);
+    let t979 = p.ixz_wrist_3_link * t926 - p.iyz_wrist_3_link * t927
+        - p.izz_wrist_3_link * t909
+        + (t6 * t169 + t145 * t943 + (t166 * t925 + t146 * t942))
+        + (p.ixz_ft_sensor * t926 - p.iyz_ft_sensor * t927 - p.izz_ft_sensor * t909
+            + (t6 * t185 + t145 * t951 + (t182 * t925 + t146 * t950))
+            + (T::lit(0.004) * t963 + T::lit(0.003) * t962
+                + (p.ixz_tool * t955 - p.iyz_tool * t956 - p.izz_tool * t909
+                    + (t216 * t953 + t191 * t966 + (t213 * t954 + t192 * t965)))));
+    let t980 = c_wrist_3_joint * t974 - s_wrist_3_joint * t975;
+    let t981 = t919 + t980;
+    let t982 = t920 + t976;
+    let t983 = t921 - (s_wrist_3_joint * t974 + c_wrist_3_joint * t975);
+    let t984 = T::lit(0.01634) * t921 + (-T::lit(0.09285)) * t920
+        + (p.ixx_wrist_2_link * t908 - p.ixz_wrist_2_link * t909
+            - p.ixy_wrist_2_link * t891
+            - (t5 * t140 + t107 * t924 + (t108 * t923 - t3 * t139)))
+        + (c_wrist_3_joint * t977 - s_wrist_3_joint * t978 + (-T::lit(0.09465)) * t976);
+    let t985 = T::lit(0.09285) * t919
+        + (p.ixz_wrist_2_link * t908 - p.izz_wrist_2_link * t909
+            - p.iyz_wrist_2_link * t891
+            + (t108 * t922 - t3 * t136 - (t4 * t140 - t106 * t924)))
+        + (t979 + T::lit(0.09465) * t980);
+    let t986 = (-T::lit(0.01634)) * t919
+        + (p.iyy_wrist_2_link * t891
+            - (p.ixy_wrist_2_link * t908 - p.iyz_wrist_2_link * t909)
+            + (t4 * t139 + t106 * t923 - (t107 * t922 - t5 * t136)))
+        - (s_wrist_3_joint * t977 + c_wrist_3_joint * t978);
+    let t987 = c_wrist_2_joint * t981 - s_wrist_2_joint * t982;
+    let t988 = t902 + t987;
+    let t989 = t903 - t983;
+    let t990 = t904 + (s_wrist_2_joint * t981 + c_wrist_2_joint * t982);
+    let t991 = (-T::lit(0.01634)) * t904 + (-T::lit(0.10735)) * t903
+        + (p.ixx_wrist_1_link * t890 + p.ixz_wrist_1_link * t891
+            + (t3 * t101 + t70 * t907 - t71 * t906))
+        + (c_wrist_2_joint * t984 - s_wrist_2_joint * t985 + T::lit(0.10915) * t983);
+    let t992 = T::lit(0.10735) * t902
+        + (t71 * t905 - (t2 * t101 + t69 * t907)
+            - (p.ixz_wrist_1_link * t890 + p.izz_wrist_1_link * t891))
+        + (T::lit(0.10915) * t987 - t986);
+    let t993 = T::lit(0.01634) * t902
+        + (p.ixy_wrist_1_link * t890 + p.iyz_wrist_1_link * t891
+            + (t2 * t100 + t69 * t906 - (t3 * t97 + t70 * t905)))
+        + (s_wrist_2_joint * t984 + c_wrist_2_joint * t985);
+    let t994 = s_wrist_1_joint * t988 + c_wrist_1_joint * t989;
+    let t995 = (-T::lit(0.0265)) * t885
+        + (p.izz_forearm_link * t874 - p.iyz_forearm_link * t875
+            + (t1 * t64 - t36 * t889 - t37 * t888))
+        + (c_wrist_1_joint * t991 - s_wrist_1_joint * t992);
+    let t996 = T::lit(0.0265) * t884 + T::lit(0.24225) * t886
+        + (p.iyz_forearm_link * t874 - p.iyy_forearm_link * t875
+            + (t37 * t887 - (t0 * t64 - t35 * t889)))
+        + (s_wrist_1_joint * t991 + c_wrist_1_joint * t992 + T::lit(0.39225) * t990);
+    let t997 = (-T::lit(0.24225)) * t885
+        + (t0 * t63 + t35 * t888 - (t1 * t60 + t36 * t887)
+            - (p.ixz_forearm_link * t874 - p.ixy_forearm_link * t875))
+        + (t993 + (-T::lit(0.39225)) * t994);
+    let t998 = (-T::lit(0.2125)) * t9;
+    let t999 = p.m_upper_arm_link * (T::lit(0.11336) * t10 + (-T::lit(0.11336)) * t10);
+    let t1000 = (-T::lit(0.425)) * t9;
+    let t1001 = dshoulder_lift_joint + dshoulder_lift_joint;
+    let t1002 = t1000 + t1000;
+    let t1003 = T::lit(0.425) * (c_elbow_joint * t1001);
+    let t1004 = s_elbow_joint * t1001;
+    let t1005 = (-T::lit(0.24225)) * t35;
+    let t1006 = t48 + t50;
+    let t1007 = p.m_forearm_link * (t49 + t1003 - t1006);
+    let t1008 = p.m_forearm_link * (t47 + (t422 + (-T::lit(0.425)) * t1004));
+    let t1009 = p.m_forearm_link * (t1005 + (t1002 + t1005));
+    let t1010 = t431 + (p.ixx_forearm_link * t36 - (t63 - t62));
+    let t1011 = t432 + (t60 - t59 - p.ixx_forearm_link * t35);
+    let t1012 = (-T::lit(0.39225)) * t35;
+    let t1013 = t37 + t37;
+    let t1014 = t1003 + T::lit(0.39225) * t1013;
+    let t1015 = t1012 + (t1002 + t1012);
+    let t1016 = c_wrist_1_joint * t1014 + (-T::lit(0.425)) * (s_wrist_1_joint * t1004);
+    let t1017 = (-T::lit(0.425)) * (c_wrist_1_joint * t1004) - s_wrist_1_joint * t1014;
+    let t1018 = (-T::lit(0.10735)) * t70;
+    let t1019 = (-T::lit(0.01634)) * t70;
+    let t1020 = t83 + t84;
+    let t1021 = p.m_wrist_1_link * (t85 + (t86 + t1016));
+    let t1022 = p.m_wrist_1_link * (t1020 + (t1017 + t1018));
+    let t1023 = p.m_wrist_1_link * (t1019 + (t1015 + t1019));
+    let t1024 = t455 + (p.iyy_wrist_1_link * t70 - (t100 - t99));
+    let t1025 = t96 + t97 - p.iyy_wrist_1_link * t69 - t456;
+    let t1026 = c_wrist_2_joint * dwrist_2_joint + t461;
+    let t1027 = s_wrist_2_joint * dwrist_2_joint + t462;
+    let t1028 = (-T::lit(0.10915)) * t70;
+    let t1029 = t114 + (t115 + t1016);
+    let t1030 = t113 + (t1017 + t1028);
+    let t1031 = c_wrist_2_joint * t1029 + s_wrist_2_joint * t1015;
+    let t1032 = c_wrist_2_joint * t1015 - s_wrist_2_joint * t1029;
+    let t1033 = t87 + (-T::lit(0.09285)) * t1027;
+    let t1034 = (-T::lit(0.09285)) * t1026;
+    let t1035 = T::lit(0.01634) * t1026;
+    let t1036 = s_wrist_2_joint * t108;
+    let t1037 = T::lit(0.01634) * (s_wrist_2_joint * t107 + c_wrist_2_joint * t106)
+        + T::lit(0.09285) * t1036;
+    let t1038 = c_wrist_2_joint * t108;
+    let t1039 = s_wrist_2_joint * t106;
+    let t1040 = t1039 + t1039;
+    let t1041 = T::lit(0.09285) * t1038 + (-T::lit(0.01634)) * t1040;
+    let t1042 = c_wrist_2_joint * t107;
+    let t1043 = (-T::lit(0.09285)) * t1040
+        - (c_wrist_2_joint * t126 + T::lit(0.09285) * t1042);
+    let t1044 = p.m_wrist_2_link * (t1037 + (t1031 + t1033));
+    let t1045 = p.m_wrist_2_link * (t1041 + (t1032 + t1034));
+    let t1046 = p.m_wrist_2_link * (t1043 + (t1035 - t1030));
+    let t1047 = s_wrist_2_joint * p.ixx_wrist_2_link
+        + c_wrist_2_joint * p.ixz_wrist_2_link;
+    let t1048 = s_wrist_2_joint * p.ixz_wrist_2_link
+        + c_wrist_2_joint * p.izz_wrist_2_link;
+    let t1049 = s_wrist_2_joint * p.ixy_wrist_2_link
+        + c_wrist_2_joint * p.iyz_wrist_2_link;
+    let t1050 = p.ixx_wrist_2_link * t1026 - p.ixz_wrist_2_link * t1027 - t485
+        + (c_wrist_2_joint * t140 - t107 * t1049 - t108 * t1048);
+    let t1051 = p.ixz_wrist_2_link * t1026 - p.izz_wrist_2_link * t1027 - t487
+        + (t108 * t1047 - (s_wrist_2_joint * t140 - t106 * t1049));
+    let t1052 = t489 - (p.ixy_wrist_2_link * t1026 - p.iyz_wrist_2_link * t1027)
+        + (s_wrist_2_joint * t139 + t106 * t1048
+            - (c_wrist_2_joint * t136 + t107 * t1047));
+    let t1053 = s_wrist_2_joint * c_wrist_3_joint;
+    let t1054 = s_wrist_2_joint * s_wrist_3_joint;
+    let t1055 = c_wrist_3_joint * t1026 - t494 - dwrist_3_joint * t1054;
+    let t1056 = t496 + s_wrist_3_joint * t1026 + dwrist_3_joint * t1053;
+    let t1057 = (-T::lit(0.09465)) * t1027;
+    let t1058 = (-T::lit(0.09465)) * t1026;
+    let t1059 = T::lit(0.09465) * t1036;
+    let t1060 = T::lit(0.09465) * t1038;
+    let t1061 = (-T::lit(0.09465)) * t1040 + (-T::lit(0.09465)) * (t1042 + t1042);
+    let t1062 = t1059 + (t1031 + t1057);
+    let t1063 = t1060 + (t1032 + t1058);
+    let t1064 = t1061 - t1030;
+    let t1065 = c_wrist_3_joint * t1062 - s_wrist_3_joint * t1064;
+    let t1066 = s_wrist_3_joint * t1062 + c_wrist_3_joint * t1064;
+    let t1067 = (-T::lit(0.081141)) * t1056;
+    let t1068 = (-T::lit(0.081141)) * t1055;
+    let t1069 = t147 * t1053 + c_wrist_2_joint * t145;
+    let t1070 = T::lit(0.081141) * t1069;
+    let t1071 = t147 * t1054 + c_wrist_2_joint * t146;
+    let t1072 = (-T::lit(0.081141)) * t1071;
+    let t1073 = t145 * t1053;
+    let t1074 = t1073 + t1073;
+    let t1075 = t146 * t1054;
+    let t1076 = t1075 + t1075;
+    let t1077 = (-T::lit(0.081141)) * t1074 + (-T::lit(0.081141)) * t1076;
+    let t1078 = p.m_wrist_3_link * (t1070 + (t1065 + t1067));
+    let t1079 = p.m_wrist_3_link * (t1072 + (t1068 - t1066));
+    let t1080 = c_wrist_2_joint * p.ixz_wrist_3_link
+        + (p.ixx_wrist_3_link * t1053 - p.ixy_wrist_3_link * t1054);
+    let t1081 = c_wrist_2_joint * p.iyz_wrist_3_link
+        + (p.ixy_wrist_3_link * t1053 - p.iyy_wrist_3_link * t1054);
+    let t1082 = c_wrist_2_joint * p.izz_wrist_3_link
+        + (p.ixz_wrist_3_link * t1053 - p.iyz_wrist_3_link * t1054);
+    let t1083 = p.ixx_wrist_3_link * t1055 - p.ixy_wrist_3_link * t1056
+        - p.ixz_wrist_3_link * t1027
+        - (t170 * t1054 + t146 * t1082 + (c_wrist_2_joint * t169 + t147 * t1081));
+    let t1084 = p.ixy_wrist_3_link * t1055 - p.iyy_wrist_3_link * t1056
+        - p.iyz_wrist_3_link * t1027
+        + (c_wrist_2_joint * t166 + t147 * t1080 - (t170 * t1053 + t145 * t1082));
+    let t1085 = p.ixz_wrist_3_link * t1055 - p.iyz_wrist_3_link * t1056
+        - p.izz_wrist_3_link * t1027
+        + (t169 * t1053 + t145 * t1081 + (t166 * t1054 + t146 * t1080));
+    let t1086 = (-T::lit(0.0823)) * t1056;
+    let t1087 = (-T::lit(0.0823)) * t1055;
+    let t1088 = T::lit(0.0823) * t1069;
+    let t1089 = (-T::lit(0.0823)) * t1071;
+    let t1090 = (-T::lit(0.0823)) * t1074 + (-T::lit(0.0823)) * t1076;
+    let t1091 = t1088 + (t1065 + t1086);
+    let t1092 = t1089 + (t1087 - t1066);
+    let t1093 = t1063 + t1090;
+    let t1094 = (-T::lit(0.017)) * t1056;
+    let t1095 = (-T::lit(0.017)) * t1055;
+    let t1096 = T::lit(0.017) * t1069;
+    let t1097 = (-T::lit(0.017)) * t1071;
+    let t1098 = (-T::lit(0.017)) * t1074 + (-T::lit(0.017)) * t1076;
+    let t1099 = p.m_ft_sensor * (t1096 + (t1091 + t1094));
+    let t1100 = p.m_ft_sensor * (t1097 + (t1092 + t1095));
+    let t1101 = c_wrist_2_joint * p.ixz_ft_sensor
+        + (p.ixx_ft_sensor * t1053 - p.ixy_ft_sensor * t1054);
+    let t1102 = c_wrist_2_joint * p.iyz_ft_sensor
+        + (p.ixy_ft_sensor * t1053 - p.iyy_ft_sensor * t1054);
+    let t1103 = c_wrist_2_joint * p.izz_ft_sensor
+        + (p.ixz_ft_sensor * t1053 - p.iyz_ft_sensor * t1054);
+    let t1104 = p.ixx_ft_sensor * t1055 - p.ixy_ft_sensor * t1056
+        - p.ixz_ft_sensor * t1027
+        - (t186 * t1054 + t146 * t1103 + (c_wrist_2_joint * t185 + t147 * t1102));
+    let t1105 = p.ixy_ft_sensor * t1055 - p.iyy_ft_sensor * t1056
+        - p.iyz_ft_sensor * t1027
+        + (c_wrist_2_joint * t182 + t147 * t1101 - (t186 * t1053 + t145 * t1103));
+    let t1106 = p.ixz_ft_sensor * t1055 - p.iyz_ft_sensor * t1056
+        - p.izz_ft_sensor * t1027
+        + (t185 * t1053 + t145 * t1102 + (t182 * t1054 + t146 * t1101));
+    let t1107 = c_5 * t1053 - s_5 * t1054;
+    let t1108 = s_5 * t1053 + c_5 * t1054;
+    let t1109 = c_5 * t1055 - s_5 * t1056;
+    let t1110 = s_5 * t1055 + c_5 * t1056;
+    let t1111 = (-T::lit(0.0375)) * t1056;
+    let t1112 = (-T::lit(0.0375)) * t1055;
+    let t1113 = T::lit(0.0375) * t1069;
+    let t1114 = (-T::lit(0.0375)) * t1071;
+    let t1115 = (-T::lit(0.0375)) * t1074 + (-T::lit(0.0375)) * t1076;
+    let t1116 = t1113 + (t1091 + t1111);
+    let t1117 = t1114 + (t1092 + t1112);
+    let t1118 = (-T::lit(0.06)) * t1110 + (-T::lit(0.003)) * t1027;
+    let t1119 = (-T::lit(0.004)) * t1027 + (-T::lit(0.06)) * t1109;
+    let t1120 = (-T::lit(0.003)) * t1109 + T::lit(0.004) * t1110;
+    let t1121 = (-T::lit(0.06)) * t1108 + T::lit(0.003) * c_wrist_2_joint;
+    let t1122 = T::lit(0.004) * c_wrist_2_joint + (-T::lit(0.06)) * t1107;
+    let t1123 = (-T::lit(0.003)) * t1107 + T::lit(0.004) * t1108;
+    let t1124 = t205 * t1108 + t192 * t1123 + (c_wrist_2_joint * t204 + t147 * t1122);
+    let t1125 = c_wrist_2_joint * t201 + t147 * t1121 - (t205 * t1107 + t191 * t1123);
+    let t1126 = t204 * t1107 + t191 * t1122 + (t201 * t1108 + t192 * t1121);
+    let t1127 = p.m_tool * (c_5 * t1116 + s_5 * t1117 + t1118 - t1124);
+    let t1128 = p.m_tool * (t1125 + (c_5 * t1117 - s_5 * t1116 + t1119));
+    let t1129 = p.m_tool * (t1126 + (t1093 + t1115 + t1120));
+    let t1130 = c_wrist_2_joint * p.ixz_tool + (p.ixx_tool * t1107 - p.ixy_tool * t1108);
+    let t1131 = c_wrist_2_joint * p.iyz_tool + (p.ixy_tool * t1107 - p.iyy_tool * t1108);
+    let t1132 = c_wrist_2_joint * p.izz_tool + (p.ixz_tool * t1107 - p.iyz_tool * t1108);
+    let t1133 = p.ixx_tool * t1109 - p.ixy_tool * t1110 - p.ixz_tool * t1027
+        - (t217 * t1108 + t192 * t1132 + (c_wrist_2_joint * t216 + t147 * t1131));
+    let t1134 = p.ixy_tool * t1109 - p.iyy_tool * t1110 - p.iyz_tool * t1027
+        + (c_wrist_2_joint * t213 + t147 * t1130 - (t217 * t1107 + t191 * t1132));
+    let t1135 = p.ixz_tool * t1109 - p.iyz_tool * t1110 - p.izz_tool * t1027
+        + (t216 * t1107 + t191 * t1131 + (t213 * t1108 + t192 * t1130));
+    let t1136 = (-T::lit(0.003)) * t1129 + (-T::lit(0.06)) * t1128 + t1133;
+    let t1137 = T::lit(0.06) * t1127 + (-T::lit(0.004)) * t1129 + t1134;
+    let t1138 = c_5 * t1127 - s_5 * t1128;
+    let t1139 = s_5 * t1127 + c_5 * t1128;
+    let t1140 = t1099 + t1138;
+    let t1141 = t1100 + t1139;
+    let t1142 = t1078 + t1140;
+    let t1143 = t1079 + t1141;
+    let t1144 = p.m_wrist_3_link * (t1063 + t1077)
+        + (p.m_ft_sensor * (t1093 + t1098) + t1129);
+    let t1145 = (-T::lit(0.081141)) * t1079 + t1083
+        + ((-T::lit(0.017)) * t1100 + t1104
+            + (c_5 * t1136 - s_5 * t1137 + (-T::lit(0.0375)) * t1139)
+            + (-T::lit(0.0823)) * t1141);
+    let t1146 = T::lit(0.081141) * t1078 + t1084
+        + (T::lit(0.017) * t1099 + t1105
+            + (s_5 * t1136 + c_5 * t1137 + T::lit(0.0375) * t1138)
+            + T::lit(0.0823) * t1140);
+    let t1147 = t1085
+        + (t1106 + (T::lit(0.004) * t1128 + T::lit(0.003) * t1127 + t1135));
+    let t1148 = c_wrist_3_joint * t1142 - s_wrist_3_joint * t1143;
+    let t1149 = t1044 + t1148;
+    let t1150 = t1045 + t1144;
+    let t1151 = t1046 - (s_wrist_3_joint * t1142 + c_wrist_3_joint * t1143);
+    let t1152 = T::lit(0.01634) * t1046 + (-T::lit(0.09285)) * t1045 + t1050
+        + (c_wrist_3_joint * t1145 - s_wrist_3_joint * t1146
+            + (-T::lit(0.09465)) * t1144);
+    let t1153 = T::lit(0.09285) * t1044 + t1051 + (t1147 + T::lit(0.09465) * t1148);
+    let t1154 = (-T::lit(0.01634)) * t1044 + t1052
+        - (s_wrist_3_joint * t1145 + c_wrist_3_joint * t1146);
+    let t1155 = c_wrist_2_joint * t1149 - s_wrist_2_joint * t1150;
+    let t1156 = t1021 + t1155;
+    let t1157 = t1022 - t1151;
+    let t1158 = t1023 + (s_wrist_2_joint * t1149 + c_wrist_2_joint * t1150);
+    let t1159 = (-T::lit(0.01634)) * t1023 + (-T::lit(0.10735)) * t1022 + t1024
+        + (c_wrist_2_joint * t1152 - s_wrist_2_joint * t1153 + T::lit(0.10915) * t1151);
+    let t1160 = T::lit(0.10735) * t1021 + t1025 + (T::lit(0.10915) * t1155 - t1154);
+    let t1161 = T::lit(0.01634) * t1021
+        + (s_wrist_2_joint * t1152 + c_wrist_2_joint * t1153);
+    let t1162 = s_wrist_1_joint * t1156 + c_wrist_1_joint * t1157;
+    let t1163 = (-T::lit(0.0265)) * t1008 + t1010
+        + (c_wrist_1_joint * t1159 - s_wrist_1_joint * t1160);
+    let t1164 = T::lit(0.0265) * t1007 + T::lit(0.24225) * t1009 + t1011
+        + (s_wrist_1_joint * t1159 + c_wrist_1_joint * t1160 + T::lit(0.39225) * t1158);
+    let t1165 = (-T::lit(0.24225)) * t1008 + (t1161 + (-T::lit(0.39225)) * t1162);
+    let t1166 = p.m_forearm_link * (t49 - t1006);
+    let t1167 = p.m_forearm_link * (t47 + t422);
+    let t1168 = p.m_forearm_link * (t1005 + t1005);
+    let t1169 = t1012 + t1012;
+    let t1170 = T::lit(0.39225) * (c_wrist_1_joint * t1013);
+    let t1171 = (-T::lit(0.39225)) * (s_wrist_1_joint * t1013);
+    let t1172 = p.m_wrist_1_link * (t85 + (t86 + t1170));
+    let t1173 = p.m_wrist_1_link * (t1020 + (t1018 + t1171));
+    let t1174 = p.m_wrist_1_link * (t1019 + (t1019 + t1169));
+    let t1175 = t114 + (t115 + t1170);
+    let t1176 = t113 + (t1028 + t1171);
+    let t1177 = c_wrist_2_joint * t1175 + s_wrist_2_joint * t1169;
+    let t1178 = c_wrist_2_joint * t1169 - s_wrist_2_joint * t1175;
+    let t1179 = p.m_wrist_2_link * (t1037 + (t1033 + t1177));
+    let t1180 = p.m_wrist_2_link * (t1041 + (t1034 + t1178));
+    let t1181 = p.m_wrist_2_link * (t1043 + (t1035 - t1176));
+    let t1182 = t1059 + (t1057 + t1177);
+    let t1183 = t1060 + (t1058 + t1178);
+    let t1184 = t1061 - t1176;
+    let t1185 = c_wrist_3_joint * t1182 - s_wrist_3_joint * t1184;
+    let t1186 = s_wrist_3_joint * t1182 + c_wrist_3_joint * t1184;
+    let t1187 = p.m_wrist_3_link * (t1070 + (t1067 + t1185));
+    let t1188 = p.m_wrist_3_link * (t1072 + (t1068 - t1186));
+    let t1189 = t1088 + (t1086 + t1185);
+    let t1190 = t1089 + (t1087 - t1186);
+    let t1191 = t1090 + t1183;
+    let t1192 = p.m_ft_sensor * (t1096 + (t1094 + t1189));
+    let t1193 = p.m_ft_sensor * (t1097 + (t1095 + t1190));
+    let t1194 = t1113 + (t1111 + t1189);
+    let t1195 = t1114 + (t1112 + t1190);
+    let t1196 = p.m_tool * (t1118 + (c_5 * t1194 + s_5 * t1195) - t1124);
+    let t1197 = p.m_tool * (t1125 + (t1119 + (c_5 * t1195 - s_5 * t1194)));
+    let t1198 = p.m_tool * (t1126 + (t1120 + (t1115 + t1191)));
+    let t1199 = t1133 + ((-T::lit(0.003)) * t1198 + (-T::lit(0.06)) * t1197);
+    let t1200 = t1134 + (T::lit(0.06) * t1196 + (-T::lit(0.004)) * t1198);
+    let t1201 = c_5 * t1196 - s_5 * t1197;
+    let t1202 = s_5 * t1196 + c_5 * t1197;
+    let t1203 = t1192 + t1201;
+    let t1204 = t1193 + t1202;
+    let t1205 = t1187 + t1203;
+    let t1206 = t1188 + t1204;
+    let t1207 = p.m_wrist_3_link * (t1077 + t1183)
+        + (p.m_ft_sensor * (t1098 + t1191) + t1198);
+    let t1208 = t1083 + (-T::lit(0.081141)) * t1188
+        + (t1104 + (-T::lit(0.017)) * t1193
+            + (c_5 * t1199 - s_5 * t1200 + (-T::lit(0.0375)) * t1202)
+            + (-T::lit(0.0823)) * t1204);
+    let t1209 = t1084 + T::lit(0.081141) * t1187
+        + (t1105 + T::lit(0.017) * t1192
+            + (s_5 * t1199 + c_5 * t1200 + T::lit(0.0375) * t1201)
+            + T::lit(0.0823) * t1203);
+    let t1210 = t1085
+        + (t1106 + (t1135 + (T::lit(0.004) * t1197 + T::lit(0.003) * t1196)));
+    let t1211 = c_wrist_3_joint * t1205 - s_wrist_3_joint * t1206;
+    let t1212 = t1179 + t1211;
+    let t1213 = t1180 + t1207;
+    let t1214 = t1181 - (s_wrist_3_joint * t1205 + c_wrist_3_joint * t1206);
+    let t1215 = t1050 + (T::lit(0.01634) * t1181 + (-T::lit(0.09285)) * t1180)
+        + (c_wrist_3_joint * t1208 - s_wrist_3_joint * t1209
+            + (-T::lit(0.09465)) * t1207);
+    let t1216 = t1051 + T::lit(0.09285) * t1179 + (t1210 + T::lit(0.09465) * t1211);
+    let t1217 = t1052 + (-T::lit(0.01634)) * t1179
+        - (s_wrist_3_joint * t1208 + c_wrist_3_joint * t1209);
+    let t1218 = c_wrist_2_joint * t1212 - s_wrist_2_joint * t1213;
+    let t1219 = t1172 + t1218;
+    let t1220 = t1173 - t1214;
+    let t1221 = t1174 + (s_wrist_2_joint * t1212 + c_wrist_2_joint * t1213);
+    let t1222 = t1024 + ((-T::lit(0.01634)) * t1174 + (-T::lit(0.10735)) * t1173)
+        + (c_wrist_2_joint * t1215 - s_wrist_2_joint * t1216 + T::lit(0.10915) * t1214);
+    let t1223 = t1025 + T::lit(0.10735) * t1172 + (T::lit(0.10915) * t1218 - t1217);
+    let t1224 = T::lit(0.01634) * t1172
+        + (s_wrist_2_joint * t1215 + c_wrist_2_joint * t1216);
+    let t1225 = s_wrist_1_joint * t1219 + c_wrist_1_joint * t1220;
+    let t1226 = t1010 + (-T::lit(0.0265)) * t1167
+        + (c_wrist_1_joint * t1222 - s_wrist_1_joint * t1223);
+    let t1227 = t1011 + (T::lit(0.0265) * t1166 + T::lit(0.24225) * t1168)
+        + (s_wrist_1_joint * t1222 + c_wrist_1_joint * t1223 + T::lit(0.39225) * t1221);
+    let t1228 = (-T::lit(0.24225)) * t1167 + (t1224 + (-T::lit(0.39225)) * t1225);
+    let t1229 = p.m_wrist_1_link * (t85 + t86);
+    let t1230 = p.m_wrist_1_link * (t1018 + t1020);
+    let t1231 = p.m_wrist_1_link * (t1019 + t1019);
+    let t1232 = t114 + t115;
+    let t1233 = t113 + t1028;
+    let t1234 = c_wrist_2_joint * t1232;
+    let t1235 = s_wrist_2_joint * t1232;
+    let t1236 = p.m_wrist_2_link * (t1037 + (t1033 + t1234));
+    let t1237 = p.m_wrist_2_link * (t1041 + (t1034 - t1235));
+    let t1238 = p.m_wrist_2_link * (t1043 + (t1035 - t1233));
+    let t1239 = t1059 + (t1057 + t1234);
+    let t1240 = t1060 + (t1058 - t1235);
+    let t1241 = t1061 - t1233;
+    let t1242 = c_wrist_3_joint * t1239 - s_wrist_3_joint * t1241;
+    let t1243 = s_wrist_3_joint * t1239 + c_wrist_3_joint * t1241;
+    let t1244 = p.m_wrist_3_link * (t1070 + (t1067 + t1242));
+    let t1245 = p.m_wrist_3_link * (t1072 + (t1068 - t1243));
+    let t1246 = t1088 + (t1086 + t1242);
+    let t1247 = t1089 + (t1087 - t1243);
+    let t1248 = t1090 + t1240;
+    let t1249 = p.m_ft_sensor * (t1096 + (t1094 + t1246));
+    let t1250 = p.m_ft_sensor * (t1097 + (t1095 + t1247));
+    let t1251 = t1113 + (t1111 + t1246);
+    let t1252 = t1114 + (t1112 + t1247);
+    let t1253 = p.m_tool * (t1118 + (c_5 * t1251 + s_5 * t1252) - t1124);
+    let t1254 = p.m_tool * (t1125 + (t1119 + (c_5 * t1252 - s_5 * t1251)));
+    let t1255 = p.m_tool * (t1126 + (t1120 + (t1115 + t1248)));
+    let t1256 = t1133 + ((-T::lit(0.003)) * t1255 + (-T::lit(0.06)) * t1254);
+    let t1257 = t1134 + (T::lit(0.06) * t1253 + (-T::lit(0.004)) * t1255);
+    let t1258 = c_5 * t1253 - s_5 * t1254;
+    let t1259 = s_5 * t1253 + c_5 * t1254;
+    let t1260 = t1249 + t1258;
+    let t1261 = t1250 + t1259;
+    let t1262 = t1244 + t1260;
+    let t1263 = t1245 + t1261;
+    let t1264 = p.m_wrist_3_link * (t1077 + t1240)
+        + (p.m_ft_sensor * (t1098 + t1248) + t1255);
+    let t1265 = t1083 + (-T::lit(0.081141)) * t1245
+        + (t1104 + (-T::lit(0.017)) * t1250
+            + (c_5 * t1256 - s_5 * t1257 + (-T::lit(0.0375)) * t1259)
+            + (-T::lit(0.0823)) * t1261);
+    let t1266 = t1084 + T::lit(0.081141) * t1244
+        + (t1105 + T::lit(0.017) * t1249
+            + (s_5 * t1256 + c_5 * t1257 + T::lit(0.0375) * t1258)
+            + T::lit(0.0823) * t1260);
+    let t1267 = t1085
+        + (t1106 + (t1135 + (T::lit(0.004) * t1254 + T::lit(0.003) * t1253)));
+    let t1268 = c_wrist_3_joint * t1262 - s_wrist_3_joint * t1263;
+    let t1269 = t1236 + t1268;
+    let t1270 = t1237 + t1264;
+    let t1271 = t1238 - (s_wrist_3_joint * t1262 + c_wrist_3_joint * t1263);
+    let t1272 = t1050 + (T::lit(0.01634) * t1238 + (-T::lit(0.09285)) * t1237)
+        + (c_wrist_3_joint * t1265 - s_wrist_3_joint * t1266
+            + (-T::lit(0.09465)) * t1264);
+    let t1273 = t1051 + T::lit(0.09285) * t1236 + (t1267 + T::lit(0.09465) * t1268);
+    let t1274 = t1052 + (-T::lit(0.01634)) * t1236
+        - (s_wrist_3_joint * t1265 + c_wrist_3_joint * t1266);
+    let t1275 = c_wrist_2_joint * t1269 - s_wrist_2_joint * t1270;
+    let t1276 = t1229 + t1275;
+    let t1277 = t1230 - t1271;
+    let t1278 = t1231 + (s_wrist_2_joint * t1269 + c_wrist_2_joint * t1270);
+    let t1279 = t1024 + ((-T::lit(0.01634)) * t1231 + (-T::lit(0.10735)) * t1230)
+        + (c_wrist_2_joint * t1272 - s_wrist_2_joint * t1273 + T::lit(0.10915) * t1271);
+    let t1280 = t1025 + T::lit(0.10735) * t1229 + (T::lit(0.10915) * t1275 - t1274);
+    let t1281 = T::lit(0.01634) * t1229
+        + (s_wrist_2_joint * t1272 + c_wrist_2_joint * t1273);
+    let t1282 = s_wrist_1_joint * t1276 + c_wrist_1_joint * t1277;
+    let t1283 = c_wrist_1_joint * t1279 - s_wrist_1_joint * t1280;
+    let t1284 = s_wrist_1_joint * t1279 + c_wrist_1_joint * t1280
+        + T::lit(0.39225) * t1278;
+    let t1285 = t1281 + (-T::lit(0.39225)) * t1282;
+    let t1286 = T::lit(0.01634) * t107;
+    let t1287 = p.m_wrist_2_link * (T::lit(0.09285) * t106 + (-T::lit(0.09285)) * t106);
+    let t1288 = p.m_wrist_2_link * ((-T::lit(0.09285)) * t107 + (t125 + t126));
+    let t1289 = p.m_wrist_2_link * (t1286 + t1286);
+    let t1290 = t739 - c_wrist_3_joint * dwrist_3_joint;
+    let t1291 = t740 - s_wrist_3_joint * dwrist_3_joint;
+    let t1292 = T::lit(0.09465) * t106 + (-T::lit(0.09465)) * t106;
+    let t1293 = T::lit(0.09465) * t107 + (-T::lit(0.09465)) * t107;
+    let t1294 = c_wrist_3_joint * t1292;
+    let t1295 = s_wrist_3_joint * t1292;
+    let t1296 = s_wrist_3_joint * t147;
+    let t1297 = c_wrist_3_joint * t147;
+    let t1298 = s_wrist_3_joint * t145;
+    let t1299 = t1298 + t1298;
+    let t1300 = c_wrist_3_joint * t146;
+    let t1301 = t1300 + t1300;
+    let t1302 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1296 + (t1294 + (-T::lit(0.081141)) * t1291));
+    let t1303 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t1297 + ((-T::lit(0.081141)) * t1290 - t1295));
+    let t1304 = s_wrist_3_joint * p.ixx_wrist_3_link
+        + c_wrist_3_joint * p.ixy_wrist_3_link;
+    let t1305 = s_wrist_3_joint * p.ixy_wrist_3_link
+        + c_wrist_3_joint * p.iyy_wrist_3_link;
+    let t1306 = s_wrist_3_joint * p.ixz_wrist_3_link
+        + c_wrist_3_joint * p.iyz_wrist_3_link;
+    let t1307 = (-T::lit(0.0823)) * t1296 + (t1294 + (-T::lit(0.0823)) * t1291);
+    let t1308 = (-T::lit(0.0823)) * t1297 + ((-T::lit(0.0823)) * t1290 - t1295);
+    let t1309 = t1293 + (T::lit(0.0823) * t1299 + (-T::lit(0.0823)) * t1301);
+    let t1310 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1296 + (t1307 + (-T::lit(0.017)) * t1291));
+    let t1311 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t1297 + (t1308 + (-T::lit(0.017)) * t1290));
+    let t1312 = s_wrist_3_joint * p.ixx_ft_sensor + c_wrist_3_joint * p.ixy_ft_sensor;
+    let t1313 = s_wrist_3_joint * p.ixy_ft_sensor + c_wrist_3_joint * p.iyy_ft_sensor;
+    let t1314 = s_wrist_3_joint * p.ixz_ft_sensor + c_wrist_3_joint * p.iyz_ft_sensor;
+    let t1315 = s_wrist_3_joint * c_5 + c_wrist_3_joint * s_5;
+    let t1316 = c_wrist_3_joint * c_5 - s_wrist_3_joint * s_5;
+    let t1317 = c_5 * t1290 - s_5 * t1291;
+    let t1318 = s_5 * t1290 + c_5 * t1291;
+    let t1319 = (-T::lit(0.0375)) * t1296 + (t1307 + (-T::lit(0.0375)) * t1291);
+    let t1320 = (-T::lit(0.0375)) * t1297 + (t1308 + (-T::lit(0.0375)) * t1290);
+    let t1321 = T::lit(0.003) * t1315 + T::lit(0.004) * t1316;
+    let t1322 = p.m_tool
+        * (c_5 * t1319 + s_5 * t1320 + (t778 + (-T::lit(0.06)) * t1318)
+            - (t205 * t1316 + t192 * t1321 + T::lit(0.06) * (t147 * t1315)));
+    let t1323 = p.m_tool
+        * ((-T::lit(0.06)) * (t147 * t1316) - (t191 * t1321 - t205 * t1315)
+            + (c_5 * t1320 - s_5 * t1319 + (t780 + (-T::lit(0.06)) * t1317)));
+    let t1324 = p.m_tool
+        * (T::lit(0.06) * (t191 * t1315) - t204 * t1315
+            + (t201 * t1316 + (-T::lit(0.06)) * (t192 * t1316))
+            + (t1309 + (T::lit(0.0375) * t1299 + (-T::lit(0.0375)) * t1301)
+                + ((-T::lit(0.003)) * t1317 + T::lit(0.004) * t1318)));
+    let t1325 = p.ixx_tool * t1315 + p.ixy_tool * t1316;
+    let t1326 = p.ixy_tool * t1315 + p.iyy_tool * t1316;
+    let t1327 = p.ixz_tool * t1315 + p.iyz_tool * t1316;
+    let t1328 = (-T::lit(0.003)) * t1324 + (-T::lit(0.06)) * t1323
+        + (p.ixx_tool * t1317 - p.ixy_tool * t1318 - t786
+            - (t217 * t1316 - t192 * t1327 - t147 * t1326));
+    let t1329 = T::lit(0.06) * t1322 + (-T::lit(0.004)) * t1324
+        + (p.ixy_tool * t1317 - p.iyy_tool * t1318 - t788
+            + (t217 * t1315 + t191 * t1327 - t147 * t1325));
+    let t1330 = c_5 * t1322 - s_5 * t1323;
+    let t1331 = s_5 * t1322 + c_5 * t1323;
+    let t1332 = t1310 + t1330;
+    let t1333 = t1311 + t1331;
+    let t1334 = t1302 + t1332;
+    let t1335 = t1303 + t1333;
+    let t1336 = p.m_wrist_3_link
+        * (t1293 + (T::lit(0.081141) * t1299 + (-T::lit(0.081141)) * t1301))
+        + (p.m_ft_sensor * (t1309 + (T::lit(0.017) * t1299 + (-T::lit(0.017)) * t1301))
+            + t1324);
+    let t1337 = (-T::lit(0.081141)) * t1303
+        + (p.ixx_wrist_3_link * t1290 - p.ixy_wrist_3_link * t1291 - t755
+            - (c_wrist_3_joint * t170 - t146 * t1306 - t147 * t1305))
+        + ((-T::lit(0.017)) * t1311
+            + (p.ixx_ft_sensor * t1290 - p.ixy_ft_sensor * t1291 - t766
+                - (c_wrist_3_joint * t186 - t146 * t1314 - t147 * t1313))
+            + (c_5 * t1328 - s_5 * t1329 + (-T::lit(0.0375)) * t1331)
+            + (-T::lit(0.0823)) * t1333);
+    let t1338 = T::lit(0.081141) * t1302
+        + (p.ixy_wrist_3_link * t1290 - p.iyy_wrist_3_link * t1291 - t757
+            + (s_wrist_3_joint * t170 + t145 * t1306 - t147 * t1304))
+        + (T::lit(0.017) * t1310
+            + (p.ixy_ft_sensor * t1290 - p.iyy_ft_sensor * t1291 - t768
+                + (s_wrist_3_joint * t186 + t145 * t1314 - t147 * t1312))
+            + (s_5 * t1328 + c_5 * t1329 + T::lit(0.0375) * t1330)
+            + T::lit(0.0823) * t1332);
+    let t1339 = p.ixz_wrist_3_link * t1290 - p.iyz_wrist_3_link * t1291 - t759
+        + (c_wrist_3_joint * t166 - t146 * t1304
+            - (s_wrist_3_joint * t169 + t145 * t1305))
+        + (p.ixz_ft_sensor * t1290 - p.iyz_ft_sensor * t1291 - t770
+            + (c_wrist_3_joint * t182 - t146 * t1312
+                - (s_wrist_3_joint * t185 + t145 * t1313))
+            + (T::lit(0.004) * t1323 + T::lit(0.003) * t1322
+                + (p.ixz_tool * t1317 - p.iyz_tool * t1318 - t790
+                    + (t213 * t1316 - t192 * t1325 - (t216 * t1315 + t191 * t1326)))));
+    let t1340 = c_wrist_3_joint * t1334 - s_wrist_3_joint * t1335;
+    let t1341 = t1287 + t1340;
+    let t1342 = t1288 + t1336;
+    let t1343 = t1289 - (s_wrist_3_joint * t1334 + c_wrist_3_joint * t1335);
+    let t1344 = T::lit(0.01634) * t1289 + (-T::lit(0.09285)) * t1288
+        + (t736 + (p.iyy_wrist_2_link * t107 - (t139 - t138)))
+        + (c_wrist_3_joint * t1337 - s_wrist_3_joint * t1338
+            + (-T::lit(0.09465)) * t1336);
+    let t1345 = T::lit(0.09285) * t1287
+        + (t737 + (t136 - t135 - p.iyy_wrist_2_link * t106))
+        + (t1339 + T::lit(0.09465) * t1340);
+    let t1346 = (-T::lit(0.01634)) * t1287
+        - (s_wrist_3_joint * t1337 + c_wrist_3_joint * t1338);
+    let t1347 = c_wrist_2_joint * t1341 - s_wrist_2_joint * t1342;
+    let t1348 = s_wrist_2_joint * t1341 + c_wrist_2_joint * t1342;
+    let t1349 = s_wrist_2_joint * t1344 + c_wrist_2_joint * t1345;
+    let t1350 = c_wrist_2_joint * t1344 - s_wrist_2_joint * t1345
+        + T::lit(0.10915) * t1343;
+    let t1351 = T::lit(0.10915) * t1347 - t1346;
+    let t1352 = s_wrist_1_joint * t1347 - c_wrist_1_joint * t1343;
+    let t1353 = c_wrist_1_joint * t1350 - s_wrist_1_joint * t1351;
+    let t1354 = s_wrist_1_joint * t1350 + c_wrist_1_joint * t1351
+        + T::lit(0.39225) * t1348;
+    let t1355 = t1349 + (-T::lit(0.39225)) * t1352;
+    let t1356 = p.m_wrist_3_link
+        * (T::lit(0.081141) * t145 + (-T::lit(0.081141)) * t145);
+    let t1357 = p.m_wrist_3_link
+        * ((-T::lit(0.081141)) * t146 + T::lit(0.081141) * t146);
+    let t1358 = T::lit(0.0823) * t145 + (-T::lit(0.0823)) * t145;
+    let t1359 = (-T::lit(0.0823)) * t146 + T::lit(0.0823) * t146;
+    let t1360 = p.m_ft_sensor
+        * (T::lit(0.017) * t145 + ((-T::lit(0.017)) * t145 + t1358));
+    let t1361 = p.m_ft_sensor
+        * ((-T::lit(0.017)) * t146 + (t1359 + T::lit(0.017) * t146));
+    let t1362 = T::lit(0.0375) * t145 + ((-T::lit(0.0375)) * t145 + t1358);
+    let t1363 = (-T::lit(0.0375)) * t146 + (t1359 + T::lit(0.0375) * t146);
+    let t1364 = p.m_tool * (t203 + (c_5 * t1362 + s_5 * t1363) - (t202 + t204));
+    let t1365 = p.m_tool
+        * (t200 + t201 + (T::lit(0.06) * t192 + (c_5 * t1363 - s_5 * t1362)));
+    let t1366 = p.m_tool * (t833 + t833);
+    let t1367 = T::lit(0.004) * t1365 + T::lit(0.003) * t1364;
+    let t1368 = (-T::lit(0.003)) * t1366 + (-T::lit(0.06)) * t1365
+        - (t838 + (p.izz_tool * t192 + (t215 + t216)));
+    let t1369 = T::lit(0.06) * t1364 + (-T::lit(0.004)) * t1366
+        + (t212 + t213 - p.izz_tool * t191 - t839);
+    let t1370 = c_5 * t1364 - s_5 * t1365;
+    let t1371 = s_5 * t1364 + c_5 * t1365;
+    let t1372 = t1360 + t1370;
+    let t1373 = t1361 + t1371;
+    let t1374 = t1356 + t1372;
+    let t1375 = t1357 + t1373;
+    let t1376 = (-T::lit(0.081141)) * t1357
+        - (t823 + (p.izz_wrist_3_link * t146 + (t168 + t169)))
+        + ((-T::lit(0.017)) * t1361 - (t829 + (p.izz_ft_sensor * t146 + (t184 + t185)))
+            + (c_5 * t1368 - s_5 * t1369 + (-T::lit(0.0375)) * t1371)
+            + (-T::lit(0.0823)) * t1373);
+    let t1377 = T::lit(0.081141) * t1356
+        + (t165 + t166 - p.izz_wrist_3_link * t145 - t824)
+        + (T::lit(0.017) * t1360 + (t181 + t182 - p.izz_ft_sensor * t145 - t830)
+            + (s_5 * t1368 + c_5 * t1369 + T::lit(0.0375) * t1370)
+            + T::lit(0.0823) * t1372);
+    let t1378 = c_wrist_3_joint * t1374 - s_wrist_3_joint * t1375;
+    let t1379 = s_wrist_3_joint * t1374 + c_wrist_3_joint * t1375;
+    let t1380 = s_wrist_3_joint * t1376 + c_wrist_3_joint * t1377;
+    let t1381 = c_wrist_3_joint * t1376 - s_wrist_3_joint * t1377
+        + (-T::lit(0.09465)) * t1366;
+    let t1382 = t1367 + T::lit(0.09465) * t1378;
+    let t1383 = c_wrist_2_joint * t1378 - s_wrist_2_joint * t1366;
+    let t1384 = s_wrist_2_joint * t1378 + c_wrist_2_joint * t1366;
+    let t1385 = s_wrist_2_joint * t1381 + c_wrist_2_joint * t1382;
+    let t1386 = c_wrist_2_joint * t1381 - s_wrist_2_joint * t1382
+        + (-T::lit(0.10915)) * t1379;
+    let t1387 = t1380 + T::lit(0.10915) * t1383;
+    let t1388 = s_wrist_1_joint * t1383 + c_wrist_1_joint * t1379;
+    let t1389 = c_wrist_1_joint * t1386 - s_wrist_1_joint * t1387;
+    let t1390 = s_wrist_1_joint * t1386 + c_wrist_1_joint * t1387
+        + T::lit(0.39225) * t1384;
+    let t1391 = t1385 + (-T::lit(0.39225)) * t1388;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
+                        + (T::lit(0.178318) * t381
+                            + (s_shoulder_lift_joint
+                                * (s_shoulder_lift_joint
+                                    * (p.izz_upper_arm_link
+                                        + T::lit(0.0128504896) * p.m_upper_arm_link
+                                        + (c_elbow_joint * (c_elbow_joint * t362 - t371)
+                                            - s_elbow_joint * (t372 - s_elbow_joint * t365)
+                                            - (t377 + t377) + t378)) + c_shoulder_lift_joint * t380)
+                                + c_shoulder_lift_joint
+                                    * (s_shoulder_lift_joint * t380
+                                        + c_shoulder_lift_joint
+                                            * (p.iyy_upper_arm_link
+                                                + T::lit(0.0580067396) * p.m_upper_arm_link
+                                                + (s_elbow_joint * t373 + c_elbow_joint * t374 + t378
+                                                    + t379))) - (t383 + t383))),
+                    t382,
+                    t385,
+                    t388,
+                    t395,
+                    t408,
+                ],
+                [
+                    t382,
+                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                        + (t379 + (t367 + t378)),
+                    t384,
+                    t387,
+                    t394,
+                    t407,
+                ],
+                [t385, t384, t367, t386, t393, t406],
+                [t388, t387, t386, t348, t336, t400],
+                [t395, t394, t393, t336, t326, t314],
+                [t408, t407, t406, t400, t314, t303],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                    T::lit(0.0),
+                ],
+                [
+                    -(c_shoulder_lift_joint
+                        * ((-T::lit(0.11336))
+                            * (p.m_upper_arm_link
+                                * (t22 + (-T::lit(0.2125)) * t23
+                                    + (t16
+                                        + ((-T::lit(0.2125)) * ddshoulder_lift_joint + t17))))
+                            + (p.izz_upper_arm_link * t13 + t31
+                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
+                                + (t33 - dshoulder_lift_joint * t29)) + (t269 - t270))
+                        + s_shoulder_lift_joint
+                            * ((-T::lit(0.11336)) * t411
+                                + (p.izz_upper_arm_link * t14 - t32
+                                    - (t34 + t10 * t414 + dshoulder_lift_joint * t413))
+                                + (c_elbow_joint * t607 - s_elbow_joint * t608))
+                        + (c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link
+                                    * (t22 + (-T::lit(0.2125)) * t409 + (t16 + t17)))
+                                + T::lit(0.2125)
+                                    * (p.m_upper_arm_link
+                                        * ((-T::lit(0.2125)) * t13
+                                            + (t10 * t20 + (-T::lit(0.11336)) * t23
+                                                + T::lit(0.11336) * t409)))
+                                + (t31 - p.iyy_upper_arm_link * t13
+                                    + (dshoulder_lift_joint * t412 - (t33 - t9 * t414)))
+                                + (s_elbow_joint * t607 + c_elbow_joint * t608
+                                    + T::lit(0.425) * (t430 + t602)))
+                            - s_shoulder_lift_joint
+                                * (T::lit(0.11336)
+                                    * (p.m_upper_arm_link
+                                        * (T::lit(0.2125) * t21 - dshoulder_lift_joint * t20
+                                            + (t15 + T::lit(0.11336) * t14)))
+                                    + T::lit(0.2125)
+                                        * (p.m_upper_arm_link
+                                            * (T::lit(0.2125) * t14
+                                                + (t9 * t20 + (-T::lit(0.11336)) * t21)))
+                                    + (t32 + p.iyy_upper_arm_link * t14
+                                        - ddshoulder_lift_joint * p.ixy_upper_arm_link
+                                        + (dshoulder_lift_joint * t26 - t34))
+                                    + (t271 + t272 + T::lit(0.425) * (t57 + t256))))),
+                    -((-T::lit(0.2125)) * t411
+                        + (t10 * t29 + t9 * t413 - (t10 * t412 - t9 * t26)
+                            - (p.ixz_upper_arm_link * t14 - p.ixy_upper_arm_link * t13))
+                        + (t609
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t428 + (c_wrist_1_joint * t600 - s_wrist_1_joint * t601))
+                                    + c_elbow_joint * (t429 + t606)))),
+                    -t609,
+                    -t605,
+                    -t598,
+                    -t591,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t673 - t271 - (t272 + s_elbow_joint * t674))
+                        + c_shoulder_lift_joint
+                            * (t269 + s_elbow_joint * t673
+                                + (c_elbow_joint * t674 - t270)
+                                + T::lit(0.425) * (t612 + t668))),
+                    -(t675
+                        + (-T::lit(0.425))
+                            * (c_elbow_joint * (t55 + (t259 - t260))
+                                + s_elbow_joint
+                                    * (t610 + (c_wrist_1_joint * t666 - s_wrist_1_joint * t667))
+                                + (c_elbow_joint * (t611 + t672)
+                                    - s_elbow_joint * (t56 + (t261 + t262))))),
+                    -t675,
+                    -t671,
+                    -t664,
+                    -t657,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t729 - s_elbow_joint * t730)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t729 + c_elbow_joint * t730
+                                + T::lit(0.425) * t724)),
+                    -(t731
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t722 - t261
+                                    - (t262 + s_wrist_1_joint * t723)) + c_elbow_joint * t728)),
+                    -t731,
+                    -t727,
+                    -t720,
+                    -t713,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t817 - s_elbow_joint * t818)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t817 + c_elbow_joint * t818
+                                + T::lit(0.425) * t812)),
+                    -(t819
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t811 + s_wrist_1_joint * t807)
+                                + c_elbow_joint * t816)),
+                    -t819,
+                    -t813,
+                    -t810,
+                    -t803,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t864 - s_elbow_joint * t865)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t864 + c_elbow_joint * t865
+                                + T::lit(0.425) * t859)),
+                    -(t866
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t858 - s_wrist_1_joint * t854)
+                                + c_elbow_joint * t863)),
+                    -t866,
+                    -t860,
+                    t855,
+                    -t852,
+                ],
+            ]),
+        ),
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -(s_shoulder_lift_joint
+                        * ((-T::lit(0.11336)) * t870
+                            + (t8 * p.izz_upper_arm_link - t7 * p.iyz_upper_arm_link
+                                + (c_shoulder_lift_joint * t30 - t10 * t873
+                                    - dshoulder_lift_joint * t872))
+                            + (c_elbow_joint * t995 - s_elbow_joint * t996))
+                        + c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link
+                                    * ((-T::lit(0.11336)) * t7
+                                        + (T::lit(0.2125) * t868 + T::lit(0.11336) * t7)))
+                                + T::lit(0.2125)
+                                    * (p.m_upper_arm_link
+                                        * ((-T::lit(0.2125)) * t7
+                                            + (s_shoulder_lift_joint * t20
+                                                + (-T::lit(0.11336)) * (s_shoulder_lift_joint * t9)
+                                                + (-T::lit(0.11336)) * t868)))
+                                + (t8 * p.iyz_upper_arm_link - t7 * p.iyy_upper_arm_link
+                                    + (dshoulder_lift_joint * t871
+                                        - (s_shoulder_lift_joint * t30 - t9 * t873)))
+                                + (s_elbow_joint * t995 + c_elbow_joint * t996
+                                    + T::lit(0.425) * (t886 + t990)))),
+                    -((-T::lit(0.2125)) * t870
+                        + (s_shoulder_lift_joint * t29 + t9 * t872
+                            - (c_shoulder_lift_joint * t26 + t10 * t871)
+                            - (t8 * p.ixz_upper_arm_link - t7 * p.ixy_upper_arm_link))
+                        + (t997
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t884 + (c_wrist_1_joint * t988 - s_wrist_1_joint * t989))
+                                    + c_elbow_joint * (t885 + t994)))),
+                    -t997,
+                    -t993,
+                    -t986,
+                    -t979,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * ((-T::lit(0.11336)) * t999
+                            + (t412 + (p.ixx_upper_arm_link * t10 - (t29 - t28)))
+                            + (c_elbow_joint * t1163 - s_elbow_joint * t1164))
+                        + c_shoulder_lift_joint
+                            * (T::lit(0.11336)
+                                * (p.m_upper_arm_link * (t19 - (t18 + t20)))
+                                + T::lit(0.2125) * (p.m_upper_arm_link * (t998 + t998))
+                                + (t413 + (t26 - t25 - p.ixx_upper_arm_link * t9))
+                                + (s_elbow_joint * t1163 + c_elbow_joint * t1164
+                                    + T::lit(0.425) * (t1009 + t1158)))),
+                    -((-T::lit(0.2125)) * t999
+                        + (t1165
+                            + (-T::lit(0.425))
+                                * (s_elbow_joint
+                                    * (t1007
+                                        + (c_wrist_1_joint * t1156 - s_wrist_1_joint * t1157))
+                                    + c_elbow_joint * (t1008 + t1162)))),
+                    -t1165,
+                    -t1161,
+                    -t1154,
+                    -t1147,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1226 - s_elbow_joint * t1227)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1226 + c_elbow_joint * t1227
+                                + T::lit(0.425) * (t1168 + t1221))),
+                    -(t1228
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (t1166
+                                    + (c_wrist_1_joint * t1219 - s_wrist_1_joint * t1220))
+                                + c_elbow_joint * (t1167 + t1225))),
+                    -t1228,
+                    -t1224,
+                    -t1217,
+                    -t1210,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1283 - s_elbow_joint * t1284)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1283 + c_elbow_joint * t1284
+                                + T::lit(0.425) * t1278)),
+                    -(t1285
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1276 - s_wrist_1_joint * t1277)
+                                + c_elbow_joint * t1282)),
+                    -t1285,
+                    -t1281,
+                    -t1274,
+                    -t1267,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1353 - s_elbow_joint * t1354)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1353 + c_elbow_joint * t1354
+                                + T::lit(0.425) * t1348)),
+                    -(t1355
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1347 + s_wrist_1_joint * t1343)
+                                + c_elbow_joint * t1352)),
+                    -t1355,
+                    -t1349,
+                    -t1346,
+                    -t1339,
+                ],
+                [
+                    -(s_shoulder_lift_joint
+                        * (c_elbow_joint * t1389 - s_elbow_joint * t1390)
+                        + c_shoulder_lift_joint
+                            * (s_elbow_joint * t1389 + c_elbow_joint * t1390
+                                + T::lit(0.425) * t1384)),
+                    -(t1391
+                        + (-T::lit(0.425))
+                            * (s_elbow_joint
+                                * (c_wrist_1_joint * t1383 - s_wrist_1_joint * t1379)
+                                + c_elbow_joint * t1388)),
+                    -t1391,
+                    -t1385,
+                    t1380,
+                    -t1367,
+                ],
+            ]),
+        ),
+    )
+}
+/// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
+/// ∂q̈/∂q̇ (with respect to the independent coordinates and velocities), from the partial
+/// derivatives of Q in [`linearisation_terms`]: ∂q̈/∂x = M⁻¹ ∂Q/∂x. For LQR and MPC. Errors as
+/// [`forward_dynamics`].
+pub fn forward_dynamics_jacobians<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    tau: &nalgebra::SVector<T, NU>,
+) -> Result<
+    (
+        nalgebra::SVector<T, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+        nalgebra::SMatrix<T, DOF, DOF>,
+    ),
+    crate::DynamicsError,
+> {
+    let qdd = forward_dynamics(p, q, qd, tau)?;
+    let (m, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
+    Ok((qdd, crate::solve_spd_columns(m, dq)?, crate::solve_spd_columns(m, dqd)?))
+}
+/// The number of inertial parameters θ (the masses and inertias the model declares).
+pub const NTHETA: usize = 56;
+/// The inertial parameters θ, in order.
+pub const THETA: [&str; NTHETA] = [
+    "m_shoulder_link",
+    "ixx_shoulder_link",
+    "ixy_shoulder_link",
+    "ixz_shoulder_link",
+    "iyy_shoulder_link",
+    "iyz_shoulder_link",
+    "izz_shoulder_link",
+    "m_upper_arm_link",
+    "ixx_upper_arm_link",
+    "ixy_upper_arm_link",
+    "ixz_upper_arm_link",
+    "iyy_upper_arm_link",
+    "iyz_upper_arm_link",
+    "izz_upper_arm_link",
+    "m_forearm_link",
+    "ixx_forearm_link",
+    "ixy_forearm_link",
+    "ixz_forearm_link",
+    "iyy_forearm_link",
+    "iyz_forearm_link",
+    "izz_forearm_link",
+    "m_wrist_1_link",
+    "ixx_wrist_1_link",
+    "ixy_wrist_1_link",
+    "ixz_wrist_1_link",
+    "iyy_wrist_1_link",
+    "iyz_wrist_1_link",
+    "izz_wrist_1_link",
+    "m_wrist_2_link",
+    "ixx_wrist_2_link",
+    "ixy_wrist_2_link",
+    "ixz_wrist_2_link",
+    "iyy_wrist_2_link",
+    "iyz_wrist_2_link",
+    "izz_wrist_2_link",
+    "m_wrist_3_link",
+    "ixx_wrist_3_link",
+    "ixy_wrist_3_link",
+    "ixz_wrist_3_link",
+    "iyy_wrist_3_link",
+    "iyz_wrist_3_link",
+    "izz_wrist_3_link",
+    "m_ft_sensor",
+    "ixx_ft_sensor",
+    "ixy_ft_sensor",
+    "ixz_ft_sensor",
+    "iyy_ft_sensor",
+    "iyz_ft_sensor",
+    "izz_ft_sensor",
+    "m_tool",
+    "ixx_tool",
+    "ixy_tool",
+    "ixz_tool",
+    "iyy_tool",
+    "iyz_tool",
+    "izz_tool",
+];
+/// The inertial parameters θ of a parameter set.
+pub fn theta<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NTHETA> {
+    let _ = p;
+    nalgebra::SVector::from_data(
+        nalgebra::ArrayStorage([
+            [
+                p.m_shoulder_link,
+                p.ixx_shoulder_link,
+                p.ixy_shoulder_link,
+                p.ixz_shoulder_link,
+                p.iyy_shoulder_link,
+                p.iyz_shoulder_link,
+                p.izz_shoulder_link,
+                p.m_upper_arm_link,
+                p.ixx_upper_arm_link,
+                p.ixy_upper_arm_link,
+                p.ixz_upper_arm_link,
+                p.iyy_upper_arm_link,
+                p.iyz_upper_arm_link,
+                p.izz_upper_arm_link,
+                p.m_forearm_link,
+                p.ixx_forearm_link,
+                p.ixy_forearm_link,
+                p.ixz_forearm_link,
+                p.iyy_forearm_link,
+                p.iyz_forearm_link,
+                p.izz_forearm_link,
+                p.m_wrist_1_link,
+                p.ixx_wrist_1_link,
+                p.ixy_wrist_1_link,
+                p.ixz_wrist_1_link,
+                p.iyy_wrist_1_link,
+                p.iyz_wrist_1_link,
+                p.izz_wrist_1_link,
+                p.m_wrist_2_link,
+                p.ixx_wrist_2_link,
+                p.ixy_wrist_2_link,
+                p.ixz_wrist_2_link,
+                p.iyy_wrist_2_link,
+                p.iyz_wrist_2_link,
+                p.izz_wrist_2_link,
+                p.m_wrist_3_link,
+                p.ixx_wrist_3_link,
+                p.ixy_wrist_3_link,
+                p.ixz_wrist_3_link,
+                p.iyy_wrist_3_link,
+                p.iyz_wrist_3_link,
+                p.izz_wrist_3_link,
+                p.m_ft_sensor,
+                p.ixx_ft_sensor,
+                p.ixy_ft_sensor,
+                p.ixz_ft_sensor,
+                p.iyy_ft_sensor,
+                p.iyz_ft_sensor,
+                p.izz_ft_sensor,
+                p.m_tool,
+                p.ixx_tool,
+                p.ixy_tool,
+                p.ixz_tool,
+                p.iyy_tool,
+                p.iyz_tool,
+                p.izz_tool,
+            ],
+        ]),
+    )
+}
+/// The regressor Y(q, q̇, q̈) with M q̈ + h + g = Y θ; the masses and inertias in `p` are not read.
+///
+/// Cost: 547 additions, 843 multiplications, 0 divisions, 6 sin_cos calls (1396 operations). Built from the recursive form.
+#[inline]
+pub fn regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NTHETA> {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t2 = dshoulder_lift_joint * t1;
+    let t3 = dshoulder_lift_joint * t0;
+    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
+    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t6 = s_shoulder_lift_joint * p.g;
+    let t7 = c_shoulder_lift_joint * p.g;
+    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t9 = t1 * t1;
+    let t10 = t0 * t1;
+    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
+    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
+    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t14 = dshoulder_lift_joint + delbow_joint;
+    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
+    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t17 = ddshoulder_lift_joint + ddelbow_joint;
+    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
+    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t21 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
+    let t22 = c_elbow_joint * t19 + s_elbow_joint * t20;
+    let t23 = c_elbow_joint * t20 - s_elbow_joint * t19;
+    let t24 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+    let t25 = t13 * t13;
+    let t26 = t13 * t14;
+    let t27 = t12 * t13;
+    let t28 = T::lit(0.24225) * t25 - t14 * t24 + (t22 + T::lit(0.0265) * t16);
+    let t29 = T::lit(0.0265) * t26 + (-T::lit(0.24225)) * t27
+        + (t23 + ((-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15));
+    let t30 = t12 * t24 + (-T::lit(0.0265)) * t25 + (t21 + T::lit(0.24225) * t16);
+    let t31 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
+    let t32 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t33 = dwrist_1_joint + t14;
+    let t34 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t32;
+    let t35 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t31;
+    let t36 = ddwrist_1_joint + t17;
+    let t37 = t14 * t14;
+    let t38 = t12 * t14;
+    let t39 = t22 + (T::lit(0.39225) * t25 + T::lit(0.39225) * t37);
+    let t40 = (-T::lit(0.39225)) * t27 + (t23 + (-T::lit(0.39225)) * t17);
+    let t41 = (-T::lit(0.39225)) * t38 + (t21 + T::lit(0.39225) * t16);
+    let t42 = c_wrist_1_joint * t39 + s_wrist_1_joint * t40;
+    let t43 = c_wrist_1_joint * t40 - s_wrist_1_joint * t39;
+    let t44 = T::lit(0.10735) * t32 + T::lit(0.01634) * t33;
+    let t45 = t31 * t32;
+    let t46 = t31 * t33;
+    let t47 = t31 * t31;
+    let t48 = (-T::lit(0.01634)) * t45 + T::lit(0.10735) * t46
+        + (t42 + (T::lit(0.10735) * t35 + T::lit(0.01634) * t36));
+    let t49 = t33 * t44 + T::lit(0.01634) * t47 + (t43 + (-T::lit(0.10735)) * t34);
+    let t50 = (-T::lit(0.10735)) * t47 - t32 * t44 + (t41 + (-T::lit(0.01634)) * t34);
+    let t51 = c_wrist_2_joint * t31 + s_wrist_2_joint * t33;
+    let t52 = c_wrist_2_joint * t33 - s_wrist_2_joint * t31;
+    let t53 = dwrist_2_joint - t32;
+    let t54 = c_wrist_2_joint * t34 + s_wrist_2_joint * t36 + dwrist_2_joint * t52;
+    let t55 = c_wrist_2_joint * t36 - s_wrist_2_joint * t34 - dwrist_2_joint * t51;
+    let t56 = ddwrist_2_joint - t35;
+    let t57 = t32 * t33;
+    let t58 = t32 * t32;
+    let t59 = T::lit(0.10915) * t46 + (t42 + T::lit(0.10915) * t35);
+    let t60 = T::lit(0.10915) * t57 + (t43 + (-T::lit(0.10915)) * t34);
+    let t61 = t41 + ((-T::lit(0.10915)) * t47 + (-T::lit(0.10915)) * t58);
+    let t62 = c_wrist_2_joint * t59 + s_wrist_2_joint * t61;
+    let t63 = c_wrist_2_joint * t61 - s_wrist_2_joint * t59;
+    let t64 = T::lit(0.09285) * t52 + (-T::lit(0.01634)) * t53;
+    let t65 = t51 * t52;
+    let t66 = t51 * t53;
+    let t67 = t51 * t51;
+    let t68 = T::lit(0.01634) * t65 + T::lit(0.09285) * t66
+        + (t62 + (T::lit(0.09285) * t55 + (-T::lit(0.01634)) * t56));
+    let t69 = t53 * t64 + (-T::lit(0.01634)) * t67 + (t63 + (-T::lit(0.09285)) * t54);
+    let t70 = (-T::lit(0.09285)) * t67 - t52 * t64 + (T::lit(0.01634) * t54 - t60);
+    let t71 = c_wrist_3_joint * t51 - s_wrist_3_joint * t53;
+    let t72 = s_wrist_3_joint * t51 + c_wrist_3_joint * t53;
+    let t73 = dwrist_3_joint + t52;
+    let t74 = c_wrist_3_joint * t54 - s_wrist_3_joint * t56 - dwrist_3_joint * t72;
+    let t75 = s_wrist_3_joint * t54 + c_wrist_3_joint * t56 + dwrist_3_joint * t71;
+    let t76 = ddwrist_3_joint + t55;
+    let t77 = t52 * t53;
+    let t78 = t52 * t52;
+    let t79 = T::lit(0.09465) * t66 + (t62 + T::lit(0.09465) * t55);
+    let t80 = T::lit(0.09465) * t77 + (t63 + (-T::lit(0.09465)) * t54);
+    let t81 = (-T::lit(0.09465)) * t67 + (-T::lit(0.09465)) * t78 - t60;
+    let t82 = c_wrist_3_joint * t79 - s_wrist_3_joint * t81;
+    let t83 = s_wrist_3_joint * t79 + c_wrist_3_joint * t81;
+    let t84 = t71 * t73;
+    let t85 = t72 * t73;
+    let t86 = t71 * t71;
+    let t87 = t72 * t72;
+    let t88 = T::lit(0.081141) * t84 + (t82 + (-T::lit(0.081141)) * t75);
+    let t89 = (-T::lit(0.081141)) * t85 + ((-T::lit(0.081141)) * t74 - t83);
+    let t90 = t80 + ((-T::lit(0.081141)) * t86 + (-T::lit(0.081141)) * t87);
+    let t91 = T::lit(0.0823) * t84 + (t82 + (-T::lit(0.0823)) * t75);
+    let t92 = (-T::lit(0.0823)) * t85 + ((-T::lit(0.0823)) * t74 - t83);
+    let t93 = t80 + ((-T::lit(0.0823)) * t86 + (-T::lit(0.0823)) * t87);
+    let t94 = T::lit(0.017) * t84 + (t91 + (-T::lit(0.017)) * t75);
+    let t95 = (-T::lit(0.017)) * t85 + (t92 + (-T::lit(0.017)) * t74);
+    let t96 = t93 + ((-T::lit(0.017)) * t86 + (-T::lit(0.017)) * t87);
+    let t97 = c_5 * t71 - s_5 * t72;
+    let t98 = s_5 * t71 + c_5 * t72;
+    let t99 = c_5 * t74 - s_5 * t75;
+    let t100 = s_5 * t74 + c_5 * t75;
+    let t101 = T::lit(0.0375) * t84 + (t91 + (-T::lit(0.0375)) * t75);
+    let t102 = (-T::lit(0.0375)) * t85 + (t92 + (-T::lit(0.0375)) * t74);
+    let t103 = (-T::lit(0.06)) * t98 + T::lit(0.003) * t73;
+    let t104 = T::lit(0.004) * t73 + (-T::lit(0.06)) * t97;
+    let t105 = (-T::lit(0.003)) * t97 + T::lit(0.004) * t98;
+    let t106 = c_5 * t101 + s_5 * t102 + ((-T::lit(0.06)) * t100 + T::lit(0.003) * t76)
+        - (t98 * t105 + t73 * t104);
+    let t107 = t73 * t103 - t97 * t105
+        + (c_5 * t102 - s_5 * t101 + (T::lit(0.004) * t76 + (-T::lit(0.06)) * t99));
+    let t108 = t97 * t104 + t98 * t103
+        + (t93 + ((-T::lit(0.0375)) * t86 + (-T::lit(0.0375)) * t87)
+            + ((-T::lit(0.003)) * t99 + T::lit(0.004) * t100));
+    let t109 = t0 * t0;
+    let t110 = -t27;
+    let t111 = t12 * t12;
+    let t112 = t58 - t47;
+    let t113 = -t45;
+    let t114 = t71 * t72;
+    let t115 = -t114;
+    let t116 = t73 * t98;
+    let t117 = t73 * t97;
+    let t118 = t97 * t98;
+    let t119 = s_shoulder_lift_joint * t2;
+    let t120 = c_shoulder_lift_joint * t3;
+    let t121 = T::lit(0.0265) * t28 + T::lit(0.24225) * t30;
+    let t122 = (-T::lit(0.24225)) * t29;
+    let t123 = c_elbow_joint * t29;
+    let t124 = c_elbow_joint * t26;
+    let t125 = s_elbow_joint * t38;
+    let t126 = s_elbow_joint * t26;
+    let t127 = c_elbow_joint * t38;
+    let t128 = t37 - t25;
+    let t129 = t27 - t17;
+    let t130 = -(t16 + t38);
+    let t131 = t111 - t37;
+    let t132 = t17 + t27;
+    let t133 = t26 - t15;
+    let t134 = t111 - t25;
+    let t135 = t16 - t38;
+    let t136 = t15 + t26;
+    let t137 = (-T::lit(0.01634)) * t50 + (-T::lit(0.10735)) * t49;
+    let t138 = T::lit(0.01634) * t48;
+    let t139 = c_wrist_1_joint * t48;
+    let t140 = s_wrist_1_joint * t48;
+    let t141 = t140 + c_wrist_1_joint * t49;
+    let t142 = c_wrist_1_joint * t137 + (-T::lit(0.10735)) * t140;
+    let t143 = s_wrist_1_joint * t137 + T::lit(0.10735) * t139 + T::lit(0.39225) * t50;
+    let t144 = t138 + (-T::lit(0.39225)) * t141;
+    let t145 = s_wrist_1_joint * t46;
+    let t146 = c_wrist_1_joint * t34 - t145;
+    let t147 = c_wrist_1_joint * t46;
+    let t148 = s_wrist_1_joint * t34 + t147;
+    let t149 = t33 * t33;
+    let t150 = t149 - t47;
+    let t151 = t36 + t45;
+    let t152 = t34 - t57;
+    let t153 = c_wrist_1_joint * t151 - s_wrist_1_joint * t150;
+    let t154 = s_wrist_1_joint * t151 + c_wrist_1_joint * t150;
+    let t155 = t46 - t35;
+    let t156 = t34 + t57;
+    let t157 = c_wrist_1_joint * t155 + s_wrist_1_joint * t156;
+    let t158 = s_wrist_1_joint * t155 - c_wrist_1_joint * t156;
+    let t159 = c_wrist_1_joint * t57;
+    let t160 = t145 + t159;
+    let t161 = s_wrist_1_joint * t57;
+    let t162 = t161 - t147;
+    let t163 = t149 - t58;
+    let t164 = t45 - t36;
+    let t165 = -(t35 + t46);
+    let t166 = c_wrist_1_joint * t163 - s_wrist_1_joint * t164;
+    let t167 = s_wrist_1_joint * t163 + c_wrist_1_joint * t164;
+    let t168 = t159 + s_wrist_1_joint * t35;
+    let t169 = c_wrist_1_joint * t35 - t161;
+    let t170 = T::lit(0.01634) * t70 + (-T::lit(0.09285)) * t69;
+    let t171 = c_wrist_2_joint * t68;
+    let t172 = t171 - s_wrist_2_joint * t69;
+    let t173 = s_wrist_2_joint * t68;
+    let t174 = t173 + c_wrist_2_joint * t69;
+    let t175 = s_wrist_2_joint * t170 + T::lit(0.09285) * t171;
+    let t176 = c_wrist_2_joint * t170 + (-T::lit(0.09285)) * t173
+        + T::lit(0.10915) * t70;
+    let t177 = T::lit(0.10915) * t172 + T::lit(0.01634) * t68;
+    let t178 = s_wrist_1_joint * t172 - c_wrist_1_joint * t70;
+    let t179 = c_wrist_1_joint * t176 - s_wrist_1_joint * t177;
+    let t180 = s_wrist_1_joint * t176 + c_wrist_1_joint * t177 + T::lit(0.39225) * t174;
+    let t181 = t175 + (-T::lit(0.39225)) * t178;
+    let t182 = s_wrist_2_joint * t66;
+    let t183 = c_wrist_2_joint * t54 - t182;
+    let t184 = c_wrist_2_joint * t66;
+    let t185 = s_wrist_2_joint * t54 + t184;
+    let t186 = s_wrist_1_joint * t65;
+    let t187 = c_wrist_1_joint * t183 - t186;
+    let t188 = c_wrist_1_joint * t65;
+    let t189 = s_wrist_1_joint * t183 + t188;
+    let t190 = t53 * t53;
+    let t191 = t67 - t190;
+    let t192 = t56 + t65;
+    let t193 = t77 - t54;
+    let t194 = c_wrist_2_joint * t192 + s_wrist_2_joint * t191;
+    let t195 = c_wrist_2_joint * t191 - s_wrist_2_joint * t192;
+    let t196 = s_wrist_1_joint * t193 - c_wrist_1_joint * t194;
+    let t197 = s_wrist_1_joint * t194 + c_wrist_1_joint * t193;
+    let t198 = t67 - t78;
+    let t199 = t55 - t66;
+    let t200 = t54 + t77;
+    let t201 = c_wrist_2_joint * t199 - s_wrist_2_joint * t200;
+    let t202 = s_wrist_2_joint * t199 + c_wrist_2_joint * t200;
+    let t203 = c_wrist_1_joint * t201 + s_wrist_1_joint * t198;
+    let t204 = s_wrist_1_joint * t201 - c_wrist_1_joint * t198;
+    let t205 = c_wrist_2_joint * t77;
+    let t206 = t182 + t205;
+    let t207 = s_wrist_2_joint * t77;
+    let t208 = t207 - t184;
+    let t209 = c_wrist_1_joint * t206 + s_wrist_1_joint * t56;
+    let t210 = s_wrist_1_joint * t206 - c_wrist_1_joint * t56;
+    let t211 = t190 - t78;
+    let t212 = t65 - t56;
+    let t213 = t55 + t66;
+    let t214 = c_wrist_2_joint * t211 - s_wrist_2_joint * t212;
+    let t215 = s_wrist_2_joint * t211 + c_wrist_2_joint * t212;
+    let t216 = c_wrist_1_joint * t214 - s_wrist_1_joint * t213;
+    let t217 = s_wrist_1_joint * t214 + c_wrist_1_joint * t213;
+    let t218 = t205 + s_wrist_2_joint * t55;
+    let t219 = c_wrist_2_joint * t55 - t207;
+    let t220 = t186 - c_wrist_1_joint * t218;
+    let t221 = t188 + s_wrist_1_joint * t218;
+    let t222 = c_wrist_3_joint * t88;
+    let t223 = s_wrist_3_joint * t89;
+    let t224 = t222 - t223;
+    let t225 = s_wrist_3_joint * t88;
+    let t226 = c_wrist_3_joint * t89;
+    let t227 = t225 + t226;
+    let t228 = (-T::lit(0.081141)) * t223 + T::lit(0.081141) * t222;
+    let t229 = (-T::lit(0.081141)) * t226 + (-T::lit(0.081141)) * t225
+        + (-T::lit(0.09465)) * t90;
+    let t230 = c_wrist_2_joint * t224;
+    let t231 = t230 - s_wrist_2_joint * t90;
+    let t232 = s_wrist_2_joint * t224;
+    let t233 = t232 + c_wrist_2_joint * t90;
+    let t234 = s_wrist_2_joint * t229 + T::lit(0.09465) * t230;
+    let t235 = c_wrist_2_joint * t229 + (-T::lit(0.09465)) * t232
+        + (-T::lit(0.10915)) * t227;
+    let t236 = t228 + T::lit(0.10915) * t231;
+    let t237 = s_wrist_1_joint * t231 + c_wrist_1_joint * t227;
+    let t238 = c_wrist_1_joint * t235 - s_wrist_1_joint * t236;
+    let t239 = s_wrist_1_joint * t235 + c_wrist_1_joint * t236 + T::lit(0.39225) * t233;
+    let t240 = t234 + (-T::lit(0.39225)) * t237;
+    let t241 = s_wrist_3_joint * t84;
+    let t242 = c_wrist_3_joint * t74 - t241;
+    let t243 = c_wrist_3_joint * t84;
+    let t244 = s_wrist_3_joint * t74 + t243;
+    let t245 = -t244;
+    let t246 = s_wrist_2_joint * t114;
+    let t247 = c_wrist_2_joint * t242 - t246;
+    let t248 = c_wrist_2_joint * t114;
+    let t249 = s_wrist_2_joint * t242 + t248;
+    let t250 = c_wrist_1_joint * t247 - s_wrist_1_joint * t244;
+    let t251 = s_wrist_1_joint * t247 + c_wrist_1_joint * t244;
+    let t252 = s_shoulder_lift_joint * (c_elbow_joint * t250 - s_elbow_joint * t251)
+        + c_shoulder_lift_joint * (s_elbow_joint * t250 + c_elbow_joint * t251);
+    let t253 = t86 - t87;
+    let t254 = t75 + t84;
+    let t255 = t74 - t85;
+    let t256 = c_wrist_3_joint * t254 + s_wrist_3_joint * t255;
+    let t257 = c_wrist_3_joint * t255 - s_wrist_3_joint * t254;
+    let t258 = -t257;
+    let t259 = c_wrist_2_joint * t256 + s_wrist_2_joint * t253;
+    let t260 = c_wrist_2_joint * t253 - s_wrist_2_joint * t256;
+    let t261 = c_wrist_1_joint * t259 + s_wrist_1_joint * t257;
+    let t262 = c_wrist_1_joint * t257 - s_wrist_1_joint * t259;
+    let t263 = c_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t261)
+        - s_shoulder_lift_joint * (c_elbow_joint * t261 + s_elbow_joint * t262);
+    let t264 = t73 * t73;
+    let t265 = t264 - t86;
+    let t266 = t76 - t114;
+    let t267 = t74 + t85;
+    let t268 = c_wrist_3_joint * t266 - s_wrist_3_joint * t265;
+    let t269 = s_wrist_3_joint * t266 + c_wrist_3_joint * t265;
+    let t270 = -t269;
+    let t271 = c_wrist_2_joint * t268 - s_wrist_2_joint * t267;
+    let t272 = s_wrist_2_joint * t268 + c_wrist_2_joint * t267;
+    let t273 = c_wrist_1_joint * t271 - s_wrist_1_joint * t269;
+    let t274 = s_wrist_1_joint * t271 + c_wrist_1_joint * t269;
+    let t275 = s_shoulder_lift_joint * (c_elbow_joint * t273 - s_elbow_joint * t274)
+        + c_shoulder_lift_joint * (s_elbow_joint * t273 + c_elbow_joint * t274);
+    let t276 = c_wrist_3_joint * t85;
+    let t277 = t276 + s_wrist_3_joint * t75;
+    let t278 = s_wrist_3_joint * t85;
+    let t279 = t278 - c_wrist_3_joint * t75;
+    let t280 = -t279;
+    let t281 = t246 + c_wrist_2_joint * t277;
+    let t282 = s_wrist_2_joint * t277 - t248;
+    let t283 = c_wrist_1_joint * t281 - s_wrist_1_joint * t279;
+    let t284 = s_wrist_1_joint * t281 + c_wrist_1_joint * t279;
+    let t285 = s_shoulder_lift_joint * (c_elbow_joint * t283 - s_elbow_joint * t284)
+        + c_shoulder_lift_joint * (s_elbow_joint * t283 + c_elbow_joint * t284);
+    let t286 = t264 - t87;
+    let t287 = t76 + t114;
+    let t288 = t84 - t75;
+    let t289 = c_wrist_3_joint * t286 + s_wrist_3_joint * t287;
+    let t290 = c_wrist_3_joint * t287 - s_wrist_3_joint * t286;
+    let t291 = -t290;
+    let t292 = c_wrist_2_joint * t289 + s_wrist_2_joint * t288;
+    let t293 = c_wrist_2_joint * t288 - s_wrist_2_joint * t289;
+    let t294 = c_wrist_1_joint * t292 + s_wrist_1_joint * t290;
+    let t295 = c_wrist_1_joint * t290 - s_wrist_1_joint * t292;
+    let t296 = c_shoulder_lift_joint * (c_elbow_joint * t295 - s_elbow_joint * t294)
+        - s_shoulder_lift_joint * (c_elbow_joint * t294 + s_elbow_joint * t295);
+    let t297 = t241 - t276;
+    let t298 = t243 + t278;
+    let t299 = s_wrist_2_joint * t76;
+    let t300 = c_wrist_2_joint * t297 - t299;
+    let t301 = c_wrist_2_joint * t76;
+    let t302 = s_wrist_2_joint * t297 + t301;
+    let t303 = c_wrist_1_joint * t300 + s_wrist_1_joint * t298;
+    let t304 = s_wrist_1_joint * t300 - c_wrist_1_joint * t298;
+    let t305 = s_shoulder_lift_joint * (c_elbow_joint * t303 - s_elbow_joint * t304)
+        + c_shoulder_lift_joint * (s_elbow_joint * t303 + c_elbow_joint * t304);
+    let t306 = (-T::lit(0.017)) * t95 + (-T::lit(0.0823)) * t95;
+    let t307 = T::lit(0.017) * t94 + T::lit(0.0823) * t94;
+    let t308 = c_wrist_3_joint * t94 - s_wrist_3_joint * t95;
+    let t309 = s_wrist_3_joint * t94 + c_wrist_3_joint * t95;
+    let t310 = s_wrist_3_joint * t306 + c_wrist_3_joint * t307;
+    let t311 = c_wrist_3_joint * t306 - s_wrist_3_joint * t307
+        + (-T::lit(0.09465)) * t96;
+    let t312 = c_wrist_2_joint * t308;
+    let t313 = t312 - s_wrist_2_joint * t96;
+    let t314 = s_wrist_2_joint * t308;
+    let t315 = t314 + c_wrist_2_joint * t96;
+    let t316 = s_wrist_2_joint * t311 + T::lit(0.09465) * t312;
+    let t317 = c_wrist_2_joint * t311 + (-T::lit(0.09465)) * t314
+        + (-T::lit(0.10915)) * t309;
+    let t318 = t310 + T::lit(0.10915) * t313;
+    let t319 = s_wrist_1_joint * t313 + c_wrist_1_joint * t309;
+    let t320 = c_wrist_1_joint * t317 - s_wrist_1_joint * t318;
+    let t321 = s_wrist_1_joint * t317 + c_wrist_1_joint * t318 + T::lit(0.39225) * t315;
+    let t322 = t316 + (-T::lit(0.39225)) * t319;
+    let t323 = (-T::lit(0.003)) * t108 + (-T::lit(0.06)) * t107;
+    let t324 = T::lit(0.06) * t106 + (-T::lit(0.004)) * t108;
+    let t325 = T::lit(0.004) * t107 + T::lit(0.003) * t106;
+    let t326 = c_5 * t106 - s_5 * t107;
+    let t327 = s_5 * t106 + c_5 * t107;
+    let t328 = c_5 * t323 - s_5 * t324 + (-T::lit(0.0375)) * t327
+        + (-T::lit(0.0823)) * t327;
+    let t329 = s_5 * t323 + c_5 * t324 + T::lit(0.0375) * t326 + T::lit(0.0823) * t326;
+    let t330 = c_wrist_3_joint * t326 - s_wrist_3_joint * t327;
+    let t331 = s_wrist_3_joint * t326 + c_wrist_3_joint * t327;
+    let t332 = s_wrist_3_joint * t328 + c_wrist_3_joint * t329;
+    let t333 = c_wrist_3_joint * t328 - s_wrist_3_joint * t329
+        + (-T::lit(0.09465)) * t108;
+    let t334 = t325 + T::lit(0.09465) * t330;
+    let t335 = c_wrist_2_joint * t330 - s_wrist_2_joint * t108;
+    let t336 = s_wrist_2_joint * t330 + c_wrist_2_joint * t108;
+    let t337 = s_wrist_2_joint * t333 + c_wrist_2_joint * t334;
+    let t338 = c_wrist_2_joint * t333 - s_wrist_2_joint * t334
+        + (-T::lit(0.10915)) * t331;
+    let t339 = t332 + T::lit(0.10915) * t335;
+    let t340 = s_wrist_1_joint * t335 + c_wrist_1_joint * t331;
+    let t341 = c_wrist_1_joint * t338 - s_wrist_1_joint * t339;
+    let t342 = s_wrist_1_joint * t338 + c_wrist_1_joint * t339 + T::lit(0.39225) * t336;
+    let t343 = t337 + (-T::lit(0.39225)) * t340;
+    let t344 = s_5 * t117;
+    let t345 = c_5 * t99 - t344;
+    let t346 = c_5 * t117;
+    let t347 = s_5 * t99 + t346;
+    let t348 = c_wrist_3_joint * t345 - s_wrist_3_joint * t347;
+    let t349 = s_wrist_3_joint * t345 + c_wrist_3_joint * t347;
+    let t350 = s_wrist_2_joint * t118;
+    let t351 = c_wrist_2_joint * t348 - t350;
+    let t352 = c_wrist_2_joint * t118;
+    let t353 = s_wrist_2_joint * t348 + t352;
+    let t354 = c_wrist_1_joint * t351 - s_wrist_1_joint * t349;
+    let t355 = s_wrist_1_joint * t351 + c_wrist_1_joint * t349;
+    let t356 = t97 * t97;
+    let t357 = t98 * t98;
+    let t358 = t356 - t357;
+    let t359 = t100 + t117;
+    let t360 = t99 - t116;
+    let t361 = c_5 * t359 + s_5 * t360;
+    let t362 = c_5 * t360 - s_5 * t359;
+    let t363 = c_wrist_3_joint * t361 + s_wrist_3_joint * t362;
+    let t364 = c_wrist_3_joint * t362 - s_wrist_3_joint * t361;
+    let t365 = c_wrist_2_joint * t363 + s_wrist_2_joint * t358;
+    let t366 = c_wrist_2_joint * t358 - s_wrist_2_joint * t363;
+    let t367 = c_wrist_1_joint * t365 + s_wrist_1_joint * t364;
+    let t368 = c_wrist_1_joint * t364 - s_wrist_1_joint * t365;
+    let t369 = t264 - t356;
+    let t370 = t76 - t118;
+    let t371 = t99 + t116;
+    let t372 = c_5 * t370 - s_5 * t369;
+    let t373 = s_5 * t370 + c_5 * t369;
+    let t374 = c_wrist_3_joint * t372 - s_wrist_3_joint * t373;
+    let t375 = s_wrist_3_joint * t372 + c_wrist_3_joint * t373;
+    let t376 = c_wrist_2_joint * t374 - s_wrist_2_joint * t371;
+    let t377 = s_wrist_2_joint * t374 + c_wrist_2_joint * t371;
+    let t378 = c_wrist_1_joint * t376 - s_wrist_1_joint * t375;
+    let t379 = s_wrist_1_joint * t376 + c_wrist_1_joint * t375;
+    let t380 = c_5 * t116;
+    let t381 = t380 + s_5 * t100;
+    let t382 = s_5 * t116;
+    let t383 = t382 - c_5 * t100;
+    let t384 = c_wrist_3_joint * t381 - s_wrist_3_joint * t383;
+    let t385 = s_wrist_3_joint * t381 + c_wrist_3_joint * t383;
+    let t386 = t350 + c_wrist_2_joint * t384;
+    let t387 = s_wrist_2_joint * t384 - t352;
+    let t388 = c_wrist_1_joint * t386 - s_wrist_1_joint * t385;
+    let t389 = s_wrist_1_joint * t386 + c_wrist_1_joint * t385;
+    let t390 = t264 - t357;
+    let t391 = t76 + t118;
+    let t392 = t117 - t100;
+    let t393 = c_5 * t390 + s_5 * t391;
+    let t394 = c_5 * t391 - s_5 * t390;
+    let t395 = c_wrist_3_joint * t393 + s_wrist_3_joint * t394;
+    let t396 = c_wrist_3_joint * t394 - s_wrist_3_joint * t393;
+    let t397 = c_wrist_2_joint * t395 + s_wrist_2_joint * t392;
+    let t398 = c_wrist_2_joint * t392 - s_wrist_2_joint * t395;
+    let t399 = c_wrist_1_joint * t397 + s_wrist_1_joint * t396;
+    let t400 = c_wrist_1_joint * t396 - s_wrist_1_joint * t397;
+    let t401 = t344 - t380;
+    let t402 = t346 + t382;
+    let t403 = c_wrist_3_joint * t401 + s_wrist_3_joint * t402;
+    let t404 = s_wrist_3_joint * t401 - c_wrist_3_joint * t402;
+    let t405 = c_wrist_2_joint * t403 - t299;
+    let t406 = t301 + s_wrist_2_joint * t403;
+    let t407 = c_wrist_1_joint * t405 - s_wrist_1_joint * t404;
+    let t408 = s_wrist_1_joint * t405 + c_wrist_1_joint * t404;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.0000037249) * ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
+                    + c_shoulder_lift_joint
+                        * (T::lit(0.11336)
+                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                                + (t6 + T::lit(0.11336) * t5))
+                            + T::lit(0.2125)
+                                * (T::lit(0.2125) * t5
+                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                (-T::lit(0.2125)) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t119 - t120,
+                ddshoulder_lift_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t18 - t9)
+                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                -(t3 + t5),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (t109 - t18)
+                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * t5 - t119,
+                t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                t109 - t9,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t120 + s_shoulder_lift_joint * t4,
+                -t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * ((-T::lit(0.0265)) * t123 - s_elbow_joint * t121)
+                    + c_shoulder_lift_joint
+                        * ((-T::lit(0.0265)) * (s_elbow_joint * t29)
+                            + c_elbow_joint * t121 + T::lit(0.425) * t30),
+                t122 + (-T::lit(0.425)) * (s_elbow_joint * t28 + t123),
+                t122,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t124 + t125)
+                    + c_shoulder_lift_joint * (t126 - t127),
+                t17,
+                t17,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t128 - s_elbow_joint * t129)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t128 + c_elbow_joint * t129),
+                t130,
+                t130,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t131 - s_elbow_joint * t132)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t132 + s_elbow_joint * t131),
+                t133,
+                t133,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t16 - t126)
+                    - s_shoulder_lift_joint * (t124 + s_elbow_joint * t16),
+                t27,
+                t27,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t135 - s_elbow_joint * t136)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t135 + c_elbow_joint * t136),
+                t134,
+                t134,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t15 - t125)
+                    + c_shoulder_lift_joint * (t127 + s_elbow_joint * t15),
+                t110,
+                t110,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t143)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t142 + c_elbow_joint * t143
+                            + T::lit(0.425) * t50),
+                t144
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint * (t139 - s_wrist_1_joint * t49)
+                            + c_elbow_joint * t141),
+                t144,
+                t138,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t146 - s_elbow_joint * t148)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t146 + c_elbow_joint * t148),
+                t113,
+                t113,
+                t113,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t153 - s_elbow_joint * t154)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t153 + c_elbow_joint * t154),
+                t152,
+                t152,
+                t152,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t157 - s_elbow_joint * t158)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t157 + c_elbow_joint * t158),
+                t112,
+                t112,
+                t112,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t160 - s_elbow_joint * t162)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t160 + c_elbow_joint * t162),
+                t36,
+                t36,
+                t36,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t166 - s_elbow_joint * t167)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t166 + c_elbow_joint * t167),
+                t165,
+                t165,
+                t165,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t169 - s_elbow_joint * t168)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t168 + s_elbow_joint * t169),
+                t45,
+                t45,
+                t45,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t179 - s_elbow_joint * t180)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t179 + c_elbow_joint * t180
+                            + T::lit(0.425) * t174),
+                t181
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t172 + s_wrist_1_joint * t70)
+                            + c_elbow_joint * t178),
+                t181,
+                t175,
+                (-T::lit(0.01634)) * t68,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t187 - s_elbow_joint * t189)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t187 + c_elbow_joint * t189),
+                t185,
+                t185,
+                t185,
+                -t65,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t196 + s_elbow_joint * t197)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t196 - c_elbow_joint * t197),
+                t195,
+                t195,
+                t195,
+                t193,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t203 - s_elbow_joint * t204)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t203 + c_elbow_joint * t204),
+                t202,
+                t202,
+                t202,
+                t198,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t209 - s_elbow_joint * t210)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t209 + c_elbow_joint * t210),
+                t208,
+                t208,
+                t208,
+                t56,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t216 - s_elbow_joint * t217)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t216 + c_elbow_joint * t217),
+                t215,
+                t215,
+                t215,
+                -t213,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t220 + s_elbow_joint * t221)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t220 - c_elbow_joint * t221),
+                t219,
+                t219,
+                t219,
+                t65,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t238 - s_elbow_joint * t239)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t238 + c_elbow_joint * t239
+                            + T::lit(0.425) * t233),
+                t240
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t231 - s_wrist_1_joint * t227)
+                            + c_elbow_joint * t237),
+                t240,
+                t234,
+                -t228,
+                T::lit(0.0),
+            ],
+            [t252, t249, t249, t249, t245, t114],
+            [t263, t260, t260, t260, t258, t253],
+            [t275, t272, t272, t272, t270, t267],
+            [t285, t282, t282, t282, t280, t115],
+            [t296, t293, t293, t293, t291, t288],
+            [t305, t302, t302, t302, t298, t76],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t320 - s_elbow_joint * t321)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t320 + c_elbow_joint * t321
+                            + T::lit(0.425) * t315),
+                t322
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t313 - s_wrist_1_joint * t309)
+                            + c_elbow_joint * t319),
+                t322,
+                t316,
+                -t310,
+                T::lit(0.0),
+            ],
+            [t252, t249, t249, t249, t245, t114],
+            [t263, t260, t260, t260, t258, t253],
+            [t275, t272, t272, t272, t270, t267],
+            [t285, t282, t282, t282, t280, t115],
+            [t296, t293, t293, t293, t291, t288],
+            [t305, t302, t302, t302, t298, t76],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t341 - s_elbow_joint * t342)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t341 + c_elbow_joint * t342
+                            + T::lit(0.425) * t336),
+                t343
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t335 - s_wrist_1_joint * t331)
+                            + c_elbow_joint * t340),
+                t343,
+                t337,
+                -t332,
+                t325,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t354 - s_elbow_joint * t355)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t354 + c_elbow_joint * t355),
+                t353,
+                t353,
+                t353,
+                -t349,
+                t118,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t368 - s_elbow_joint * t367)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t367 + s_elbow_joint * t368),
+                t366,
+                t366,
+                t366,
+                -t364,
+                t358,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t378 - s_elbow_joint * t379)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t378 + c_elbow_joint * t379),
+                t377,
+                t377,
+                t377,
+                -t375,
+                t371,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t388 - s_elbow_joint * t389)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t388 + c_elbow_joint * t389),
+                t387,
+                t387,
+                t387,
+                -t385,
+                -t118,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t400 - s_elbow_joint * t399)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t399 + s_elbow_joint * t400),
+                t398,
+                t398,
+                t398,
+                -t396,
+                t392,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t407 - s_elbow_joint * t408)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t407 + c_elbow_joint * t408),
+                t406,
+                t406,
+                t406,
+                -t404,
+                t76,
+            ],
+        ]),
+    )
+}
+/// The number of base parameters: the combinations of θ the equations can identify.
+pub const NBASE: usize = 31;
+/// The base parameters, as combinations of θ (coefficients in the other parameters).
+pub const BASE_PARAMETERS: [&str; NBASE] = [
+    "(1862450000*m_shoulder_link + 500000000000000*iyy_shoulder_link + 500000000000000*iyy_upper_arm_link + 9531550491375*m_forearm_link + 500000000000000*izz_forearm_link + 500000000000000*ixx_wrist_1_link + 500000000000000*ixx_wrist_2_link - 569672629369*m_wrist_3_link + 250000000000000*ixx_wrist_3_link + 250000000000000*iyy_wrist_3_link + 250000000000000*ixx_ft_sensor + 250000000000000*iyy_ft_sensor + 250000000000000*ixx_tool + 250000000000000*iyy_tool)/500000000000000",
+    "(25000000000*m_upper_arm_link + 19120458891*m_forearm_link)/25000000000",
+    "(10000000000000*ixx_upper_arm_link + 345363288719*m_forearm_link)/10000000000000",
+    "ixy_upper_arm_link",
+    "(10000000000000000*ixz_upper_arm_link + 352366477590400*m_forearm_link + 39578199737*m_wrist_3_link)/10000000000000000",
+    "iyz_upper_arm_link",
+    "(-10000000000000*iyy_upper_arm_link + 10000000000000*izz_upper_arm_link - 345363288719*m_forearm_link)/10000000000000",
+    "(-2907*m_forearm_link + 80000*ixx_forearm_link)/80000",
+    "ixy_forearm_link",
+    "(1949235313760000*m_forearm_link + 100000000000000000*ixz_forearm_link + 365283502273*m_wrist_3_link)/100000000000000000",
+    "(-2907*m_forearm_link + 80000*iyy_forearm_link - 80000*izz_forearm_link)/80000",
+    "iyz_forearm_link",
+    "(3750508904390*m_forearm_link + 5000000000000*m_wrist_1_link - 25868104403*m_wrist_3_link)/5000000000000",
+    "ixy_wrist_1_link",
+    "ixz_wrist_1_link",
+    "(359151722947*m_forearm_link + 500000000000000*iyy_wrist_1_link + 500000000000000*ixx_wrist_2_link - 568664549340*m_wrist_3_link + 250000000000000*ixx_wrist_3_link + 250000000000000*iyy_wrist_3_link + 250000000000000*ixx_ft_sensor + 250000000000000*iyy_ft_sensor + 250000000000000*ixx_tool + 250000000000000*iyy_tool)/500000000000000",
+    "(-882479743168*m_forearm_link + 40000000000000000*iyz_wrist_1_link + 6086661493*m_wrist_3_link)/40000000000000000",
+    "(-359151722947*m_forearm_link - 500000000000000*ixx_wrist_1_link + 500000000000000*izz_wrist_1_link - 500000000000000*ixx_wrist_2_link + 568664549340*m_wrist_3_link - 250000000000000*ixx_wrist_3_link - 250000000000000*iyy_wrist_3_link - 250000000000000*ixx_ft_sensor - 250000000000000*iyy_ft_sensor - 250000000000000*ixx_tool - 250000000000000*iyy_tool)/500000000000000",
+    "(-1586106340253*m_forearm_link + 10000000000000*m_wrist_2_link + 2250812506440*m_wrist_3_link)/10000000000000",
+    "ixy_wrist_2_link",
+    "ixz_wrist_2_link",
+    "(-1075036230837*m_forearm_link + 5000000000000000*iyy_wrist_2_link - 5841634191785*m_wrist_3_link + 2500000000000000*ixx_wrist_3_link + 2500000000000000*iyy_wrist_3_link + 2500000000000000*ixx_ft_sensor + 2500000000000000*iyy_ft_sensor + 2500000000000000*ixx_tool + 2500000000000000*iyy_tool)/5000000000000000",
+    "(-466505596796*m_forearm_link + 100000000000000000*iyz_wrist_2_link + 662008974393*m_wrist_3_link)/100000000000000000",
+    "(1075036230837*m_forearm_link - 5000000000000000*ixx_wrist_2_link + 5000000000000000*izz_wrist_2_link + 5841634191785*m_wrist_3_link - 2500000000000000*ixx_wrist_3_link - 2500000000000000*iyy_wrist_3_link - 2500000000000000*ixx_ft_sensor - 2500000000000000*iyy_ft_sensor - 2500000000000000*ixx_tool - 2500000000000000*iyy_tool)/5000000000000000",
+    "(2609967532703*m_forearm_link + 78009237023600*m_wrist_3_link + 100000000000000*m_ft_sensor)/100000000000000",
+    "(2*ixy_wrist_3_link + 2*ixy_ft_sensor + ixx_tool - iyy_tool)/2",
+    "m_tool",
+    "(-ixx_wrist_3_link + iyy_wrist_3_link - ixx_ft_sensor + iyy_ft_sensor + 2*ixy_tool)/2",
+    "(707106781187*ixz_wrist_3_link + 707106781187*iyz_wrist_3_link + 707106781187*ixz_ft_sensor + 707106781187*iyz_ft_sensor + 1000000000000*ixz_tool)/1000000000000",
+    "(-707106781187*ixz_wrist_3_link + 707106781187*iyz_wrist_3_link - 707106781187*ixz_ft_sensor + 707106781187*iyz_ft_sensor + 1000000000000*iyz_tool)/1000000000000",
+    "izz_wrist_3_link + izz_ft_sensor + izz_tool",
+];
+/// The base regressor: M q̈ + h + g = Y_b(q, q̇, q̈) θ_b, with linearly independent columns for identification.
+///
+/// Cost: 411 additions, 627 multiplications, 0 divisions, 6 sin_cos calls (1044 operations). Built from the recursive form.
+#[inline]
+pub fn base_regressor<T: crate::Real>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+    qdd: &nalgebra::SVector<T, DOF>,
+) -> nalgebra::SMatrix<T, DOF, NBASE> {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
+    ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
+    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+        shoulder_lift_joint,
+    );
+    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
+    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
+    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t0 = s_shoulder_lift_joint * dshoulder_pan_joint;
+    let t1 = c_shoulder_lift_joint * dshoulder_pan_joint;
+    let t2 = dshoulder_lift_joint * t1;
+    let t3 = dshoulder_lift_joint * t0;
+    let t4 = s_shoulder_lift_joint * ddshoulder_pan_joint + t2;
+    let t5 = c_shoulder_lift_joint * ddshoulder_pan_joint - t3;
+    let t6 = s_shoulder_lift_joint * p.g;
+    let t7 = c_shoulder_lift_joint * p.g;
+    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t9 = t1 * t1;
+    let t10 = t0 * t1;
+    let t11 = T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        + (t7 + ((-T::lit(0.2125)) * ddshoulder_lift_joint + (-T::lit(0.11336)) * t4));
+    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
+    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t14 = dshoulder_lift_joint + delbow_joint;
+    let t15 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t13;
+    let t16 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t12;
+    let t17 = ddshoulder_lift_joint + ddelbow_joint;
+    let t18 = dshoulder_lift_joint * dshoulder_lift_joint;
+    let t19 = t6 + (T::lit(0.425) * t9 + T::lit(0.425) * t18);
+    let t20 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
+    let t21 = t13 * t13;
+    let t22 = t13 * t14;
+    let t23 = t12 * t13;
+    let t24 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
+    let t25 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t26 = dwrist_1_joint + t14;
+    let t27 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16 + dwrist_1_joint * t25;
+    let t28 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15 - dwrist_1_joint * t24;
+    let t29 = ddwrist_1_joint + t17;
+    let t30 = t14 * t14;
+    let t31 = t12 * t14;
+    let t32 = c_elbow_joint * t19 + s_elbow_joint * t20
+        + (T::lit(0.39225) * t21 + T::lit(0.39225) * t30);
+    let t33 = (-T::lit(0.39225)) * t23
+        + (c_elbow_joint * t20 - s_elbow_joint * t19 + (-T::lit(0.39225)) * t17);
+    let t34 = (-T::lit(0.39225)) * t31
+        + (T::lit(0.425) * t5 + (-T::lit(0.425)) * t3 + T::lit(0.39225) * t16);
+    let t35 = c_wrist_1_joint * t32 + s_wrist_1_joint * t33;
+    let t36 = c_wrist_1_joint * t33 - s_wrist_1_joint * t32;
+    let t37 = T::lit(0.10735) * t25 + T::lit(0.01634) * t26;
+    let t38 = t24 * t25;
+    let t39 = t24 * t26;
+    let t40 = t24 * t24;
+    let t41 = (-T::lit(0.01634)) * t38 + T::lit(0.10735) * t39
+        + (t35 + (T::lit(0.10735) * t28 + T::lit(0.01634) * t29));
+    let t42 = t26 * t37 + T::lit(0.01634) * t40 + (t36 + (-T::lit(0.10735)) * t27);
+    let t43 = (-T::lit(0.10735)) * t40 - t25 * t37 + (t34 + (-T::lit(0.01634)) * t27);
+    let t44 = c_wrist_2_joint * t24 + s_wrist_2_joint * t26;
+    let t45 = c_wrist_2_joint * t26 - s_wrist_2_joint * t24;
+    let t46 = dwrist_2_joint - t25;
+    let t47 = c_wrist_2_joint * t27 + s_wrist_2_joint * t29 + dwrist_2_joint * t45;
+    let t48 = c_wrist_2_joint * t29 - s_wrist_2_joint * t27 - dwrist_2_joint * t44;
+    let t49 = ddwrist_2_joint - t28;
+    let t50 = t25 * t26;
+    let t51 = t25 * t25;
+    let t52 = T::lit(0.10915) * t39 + (t35 + T::lit(0.10915) * t28);
+    let t53 = T::lit(0.10915) * t50 + (t36 + (-T::lit(0.10915)) * t27);
+    let t54 = t34 + ((-T::lit(0.10915)) * t40 + (-T::lit(0.10915)) * t51);
+    let t55 = c_wrist_2_joint * t52 + s_wrist_2_joint * t54;
+    let t56 = c_wrist_2_joint * t54 - s_wrist_2_joint * t52;
+    let t57 = T::lit(0.09285) * t45 + (-T::lit(0.01634)) * t46;
+    let t58 = t44 * t45;
+    let t59 = t44 * t46;
+    let t60 = t44 * t44;
+    let t61 = T::lit(0.01634) * t58 + T::lit(0.09285) * t59
+        + (t55 + (T::lit(0.09285) * t48 + (-T::lit(0.01634)) * t49));
+    let t62 = t46 * t57 + (-T::lit(0.01634)) * t60 + (t56 + (-T::lit(0.09285)) * t47);
+    let t63 = (-T::lit(0.09285)) * t60 - t45 * t57 + (T::lit(0.01634) * t47 - t53);
+    let t64 = c_wrist_3_joint * t44 - s_wrist_3_joint * t46;
+    let t65 = s_wrist_3_joint * t44 + c_wrist_3_joint * t46;
+    let t66 = dwrist_3_joint + t45;
+    let t67 = c_wrist_3_joint * t47 - s_wrist_3_joint * t49 - dwrist_3_joint * t65;
+    let t68 = s_wrist_3_joint * t47 + c_wrist_3_joint * t49 + dwrist_3_joint * t64;
+    let t69 = ddwrist_3_joint + t48;
+    let t70 = t45 * t46;
+    let t71 = t45 * t45;
+    let t72 = T::lit(0.09465) * t59 + (t55 + T::lit(0.09465) * t48);
+    let t73 = (-T::lit(0.09465)) * t60 + (-T::lit(0.09465)) * t71 - t53;
+    let t74 = t64 * t66;
+    let t75 = t65 * t66;
+    let t76 = t64 * t64;
+    let t77 = t65 * t65;
+    let t78 = T::lit(0.0823) * t74
+        + (c_wrist_3_joint * t72 - s_wrist_3_joint * t73 + (-T::lit(0.0823)) * t68);
+    let t79 = (-T::lit(0.0823)) * t75
+        + ((-T::lit(0.0823)) * t67 - (s_wrist_3_joint * t72 + c_wrist_3_joint * t73));
+    let t80 = T::lit(0.09465) * t70 + (t56 + (-T::lit(0.09465)) * t47)
+        + ((-T::lit(0.0823)) * t76 + (-T::lit(0.0823)) * t77);
+    let t81 = T::lit(0.017) * t74 + (t78 + (-T::lit(0.017)) * t68);
+    let t82 = (-T::lit(0.017)) * t75 + (t79 + (-T::lit(0.017)) * t67);
+    let t83 = t80 + ((-T::lit(0.017)) * t76 + (-T::lit(0.017)) * t77);
+    let t84 = c_5 * t64 - s_5 * t65;
+    let t85 = s_5 * t64 + c_5 * t65;
+    let t86 = c_5 * t67 - s_5 * t68;
+    let t87 = s_5 * t67 + c_5 * t68;
+    let t88 = T::lit(0.0375) * t74 + (t78 + (-T::lit(0.0375)) * t68);
+    let t89 = (-T::lit(0.0375)) * t75 + (t79 + (-T::lit(0.0375)) * t67);
+    let t90 = (-T::lit(0.06)) * t85 + T::lit(0.003) * t66;
+    let t91 = T::lit(0.004) * t66 + (-T::lit(0.06)) * t84;
+    let t92 = (-T::lit(0.003)) * t84 + T::lit(0.004) * t85;
+    let t93 = c_5 * t88 + s_5 * t89 + ((-T::lit(0.06)) * t87 + T::lit(0.003) * t69)
+        - (t85 * t92 + t66 * t91);
+    let t94 = t66 * t90 - t84 * t92
+        + (c_5 * t89 - s_5 * t88 + (T::lit(0.004) * t69 + (-T::lit(0.06)) * t86));
+    let t95 = t84 * t91 + t85 * t90
+        + (t80 + ((-T::lit(0.0375)) * t76 + (-T::lit(0.0375)) * t77)
+            + ((-T::lit(0.003)) * t86 + T::lit(0.004) * t87));
+    let t96 = t0 * t0;
+    let t97 = t12 * t12;
+    let t98 = t51 - t40;
+    let t99 = t66 * t85;
+    let t100 = t66 * t84;
+    let t101 = t84 * t85;
+    let t102 = c_shoulder_lift_joint * t3;
+    let t103 = c_elbow_joint * t22;
+    let t104 = s_elbow_joint * t22;
+    let t105 = t30 - t21;
+    let t106 = t23 - t17;
+    let t107 = -(t16 + t31);
+    let t108 = t97 - t30;
+    let t109 = t17 + t23;
+    let t110 = t22 - t15;
+    let t111 = t97 - t21;
+    let t112 = t16 - t31;
+    let t113 = t15 + t22;
+    let t114 = (-T::lit(0.01634)) * t43 + (-T::lit(0.10735)) * t42;
+    let t115 = T::lit(0.01634) * t41;
+    let t116 = c_wrist_1_joint * t41;
+    let t117 = s_wrist_1_joint * t41;
+    let t118 = t117 + c_wrist_1_joint * t42;
+    let t119 = c_wrist_1_joint * t114 + (-T::lit(0.10735)) * t117;
+    let t120 = s_wrist_1_joint * t114 + T::lit(0.10735) * t116 + T::lit(0.39225) * t43;
+    let t121 = t115 + (-T::lit(0.39225)) * t118;
+    let t122 = t26 * t26;
+    let t123 = t122 - t40;
+    let t124 = t29 + t38;
+    let t125 = t27 - t50;
+    let t126 = c_wrist_1_joint * t124 - s_wrist_1_joint * t123;
+    let t127 = s_wrist_1_joint * t124 + c_wrist_1_joint * t123;
+    let t128 = t39 - t28;
+    let t129 = t27 + t50;
+    let t130 = c_wrist_1_joint * t128 + s_wrist_1_joint * t129;
+    let t131 = s_wrist_1_joint * t128 - c_wrist_1_joint * t129;
+    let t132 = c_wrist_1_joint * t50;
+    let t133 = s_wrist_1_joint * t39 + t132;
+    let t134 = s_wrist_1_joint * t50;
+    let t135 = t134 - c_wrist_1_joint * t39;
+    let t136 = t122 - t51;
+    let t137 = t38 - t29;
+    let t138 = -(t28 + t39);
+    let t139 = c_wrist_1_joint * t136 - s_wrist_1_joint * t137;
+    let t140 = s_wrist_1_joint * t136 + c_wrist_1_joint * t137;
+    let t141 = t132 + s_wrist_1_joint * t28;
+    let t142 = c_wrist_1_joint * t28 - t134;
+    let t143 = T::lit(0.01634) * t63 + (-T::lit(0.09285)) * t62;
+    let t144 = c_wrist_2_joint * t61;
+    let t145 = t144 - s_wrist_2_joint * t62;
+    let t146 = s_wrist_2_joint * t61;
+    let t147 = t146 + c_wrist_2_joint * t62;
+    let t148 = s_wrist_2_joint * t143 + T::lit(0.09285) * t144;
+    let t149 = c_wrist_2_joint * t143 + (-T::lit(0.09285)) * t146
+        + T::lit(0.10915) * t63;
+    let t150 = T::lit(0.10915) * t145 + T::lit(0.01634) * t61;
+    let t151 = s_wrist_1_joint * t145 - c_wrist_1_joint * t63;
+    let t152 = c_wrist_1_joint * t149 - s_wrist_1_joint * t150;
+    let t153 = s_wrist_1_joint * t149 + c_wrist_1_joint * t150 + T::lit(0.39225) * t147;
+    let t154 = t148 + (-T::lit(0.39225)) * t151;
+    let t155 = t46 * t46;
+    let t156 = t60 - t155;
+    let t157 = t49 + t58;
+    let t158 = t70 - t47;
+    let t159 = c_wrist_2_joint * t157 + s_wrist_2_joint * t156;
+    let t160 = c_wrist_2_joint * t156 - s_wrist_2_joint * t157;
+    let t161 = s_wrist_1_joint * t158 - c_wrist_1_joint * t159;
+    let t162 = s_wrist_1_joint * t159 + c_wrist_1_joint * t158;
+    let t163 = t60 - t71;
+    let t164 = t48 - t59;
+    let t165 = t47 + t70;
+    let t166 = c_wrist_2_joint * t164 - s_wrist_2_joint * t165;
+    let t167 = s_wrist_2_joint * t164 + c_wrist_2_joint * t165;
+    let t168 = c_wrist_1_joint * t166 + s_wrist_1_joint * t163;
+    let t169 = s_wrist_1_joint * t166 - c_wrist_1_joint * t163;
+    let t170 = c_wrist_2_joint * t70;
+    let t171 = s_wrist_2_joint * t59 + t170;
+    let t172 = s_wrist_2_joint * t70;
+    let t173 = t172 - c_wrist_2_joint * t59;
+    let t174 = c_wrist_1_joint * t171 + s_wrist_1_joint * t49;
+    let t175 = s_wrist_1_joint * t171 - c_wrist_1_joint * t49;
+    let t176 = t155 - t71;
+    let t177 = t58 - t49;
+    let t178 = t48 + t59;
+    let t179 = c_wrist_2_joint * t176 - s_wrist_2_joint * t177;
+    let t180 = s_wrist_2_joint * t176 + c_wrist_2_joint * t177;
+    let t181 = c_wrist_1_joint * t179 - s_wrist_1_joint * t178;
+    let t182 = s_wrist_1_joint * t179 + c_wrist_1_joint * t178;
+    let t183 = t170 + s_wrist_2_joint * t48;
+    let t184 = c_wrist_2_joint * t48 - t172;
+    let t185 = s_wrist_1_joint * t58 - c_wrist_1_joint * t183;
+    let t186 = c_wrist_1_joint * t58 + s_wrist_1_joint * t183;
+    let t187 = t76 - t77;
+    let t188 = t68 + t74;
+    let t189 = t67 - t75;
+    let t190 = c_wrist_3_joint * t188 + s_wrist_3_joint * t189;
+    let t191 = c_wrist_3_joint * t189 - s_wrist_3_joint * t188;
+    let t192 = c_wrist_2_joint * t190 + s_wrist_2_joint * t187;
+    let t193 = c_wrist_2_joint * t187 - s_wrist_2_joint * t190;
+    let t194 = c_wrist_1_joint * t192 + s_wrist_1_joint * t191;
+    let t195 = c_wrist_1_joint * t191 - s_wrist_1_joint * t192;
+    let t196 = t66 * t66;
+    let t197 = (-T::lit(0.017)) * t82 + (-T::lit(0.0823)) * t82;
+    let t198 = T::lit(0.017) * t81 + T::lit(0.0823) * t81;
+    let t199 = c_wrist_3_joint * t81 - s_wrist_3_joint * t82;
+    let t200 = s_wrist_3_joint * t81 + c_wrist_3_joint * t82;
+    let t201 = s_wrist_3_joint * t197 + c_wrist_3_joint * t198;
+    let t202 = c_wrist_3_joint * t197 - s_wrist_3_joint * t198
+        + (-T::lit(0.09465)) * t83;
+    let t203 = c_wrist_2_joint * t199;
+    let t204 = t203 - s_wrist_2_joint * t83;
+    let t205 = s_wrist_2_joint * t199;
+    let t206 = t205 + c_wrist_2_joint * t83;
+    let t207 = s_wrist_2_joint * t202 + T::lit(0.09465) * t203;
+    let t208 = c_wrist_2_joint * t202 + (-T::lit(0.09465)) * t205
+        + (-T::lit(0.10915)) * t200;
+    let t209 = t201 + T::lit(0.10915) * t204;
+    let t210 = s_wrist_1_joint * t204 + c_wrist_1_joint * t200;
+    let t211 = c_wrist_1_joint * t208 - s_wrist_1_joint * t209;
+    let t212 = s_wrist_1_joint * t208 + c_wrist_1_joint * t209 + T::lit(0.39225) * t206;
+    let t213 = t207 + (-T::lit(0.39225)) * t210;
+    let t214 = (-T::lit(0.003)) * t95 + (-T::lit(0.06)) * t94;
+    let t215 = T::lit(0.06) * t93 + (-T::lit(0.004)) * t95;
+    let t216 = T::lit(0.004) * t94 + T::lit(0.003) * t93;
+    let t217 = c_5 * t93 - s_5 * t94;
+    let t218 = s_5 * t93 + c_5 * t94;
+    let t219 = c_5 * t214 - s_5 * t215 + (-T::lit(0.0375)) * t218
+        + (-T::lit(0.0823)) * t218;
+    let t220 = s_5 * t214 + c_5 * t215 + T::lit(0.0375) * t217 + T::lit(0.0823) * t217;
+    let t221 = c_wrist_3_joint * t217 - s_wrist_3_joint * t218;
+    let t222 = s_wrist_3_joint * t217 + c_wrist_3_joint * t218;
+    let t223 = s_wrist_3_joint * t219 + c_wrist_3_joint * t220;
+    let t224 = c_wrist_3_joint * t219 - s_wrist_3_joint * t220
+        + (-T::lit(0.09465)) * t95;
+    let t225 = t216 + T::lit(0.09465) * t221;
+    let t226 = c_wrist_2_joint * t221 - s_wrist_2_joint * t95;
+    let t227 = s_wrist_2_joint * t221 + c_wrist_2_joint * t95;
+    let t228 = s_wrist_2_joint * t224 + c_wrist_2_joint * t225;
+    let t229 = c_wrist_2_joint * t224 - s_wrist_2_joint * t225
+        + (-T::lit(0.10915)) * t222;
+    let t230 = t223 + T::lit(0.10915) * t226;
+    let t231 = s_wrist_1_joint * t226 + c_wrist_1_joint * t222;
+    let t232 = c_wrist_1_joint * t229 - s_wrist_1_joint * t230;
+    let t233 = s_wrist_1_joint * t229 + c_wrist_1_joint * t230 + T::lit(0.39225) * t227;
+    let t234 = t228 + (-T::lit(0.39225)) * t231;
+    let t235 = t84 * t84;
+    let t236 = t85 * t85;
+    let t237 = t235 - t236;
+    let t238 = t87 + t100;
+    let t239 = t86 - t99;
+    let t240 = c_5 * t238 + s_5 * t239;
+    let t241 = c_5 * t239 - s_5 * t238;
+    let t242 = c_wrist_3_joint * t240 + s_wrist_3_joint * t241;
+    let t243 = c_wrist_3_joint * t241 - s_wrist_3_joint * t240;
+    let t244 = c_wrist_2_joint * t242 + s_wrist_2_joint * t237;
+    let t245 = c_wrist_2_joint * t237 - s_wrist_2_joint * t242;
+    let t246 = c_wrist_1_joint * t244 + s_wrist_1_joint * t243;
+    let t247 = c_wrist_1_joint * t243 - s_wrist_1_joint * t244;
+    let t248 = t196 - t235;
+    let t249 = t69 - t101;
+    let t250 = t86 + t99;
+    let t251 = c_5 * t249 - s_5 * t248;
+    let t252 = s_5 * t249 + c_5 * t248;
+    let t253 = c_wrist_3_joint * t251 - s_wrist_3_joint * t252;
+    let t254 = s_wrist_3_joint * t251 + c_wrist_3_joint * t252;
+    let t255 = c_wrist_2_joint * t253 - s_wrist_2_joint * t250;
+    let t256 = s_wrist_2_joint * t253 + c_wrist_2_joint * t250;
+    let t257 = c_wrist_1_joint * t255 - s_wrist_1_joint * t254;
+    let t258 = s_wrist_1_joint * t255 + c_wrist_1_joint * t254;
+    let t259 = t196 - t236;
+    let t260 = t69 + t101;
+    let t261 = t100 - t87;
+    let t262 = c_5 * t259 + s_5 * t260;
+    let t263 = c_5 * t260 - s_5 * t259;
+    let t264 = c_wrist_3_joint * t262 + s_wrist_3_joint * t263;
+    let t265 = c_wrist_3_joint * t263 - s_wrist_3_joint * t262;
+    let t266 = c_wrist_2_joint * t264 + s_wrist_2_joint * t261;
+    let t267 = c_wrist_2_joint * t261 - s_wrist_2_joint * t264;
+    let t268 = c_wrist_1_joint * t266 + s_wrist_1_joint * t265;
+    let t269 = c_wrist_1_joint * t265 - s_wrist_1_joint * t266;
+    let t270 = s_5 * t100 - c_5 * t99;
+    let t271 = c_5 * t100 + s_5 * t99;
+    let t272 = c_wrist_3_joint * t270 + s_wrist_3_joint * t271;
+    let t273 = s_wrist_3_joint * t270 - c_wrist_3_joint * t271;
+    let t274 = c_wrist_2_joint * t272 - s_wrist_2_joint * t69;
+    let t275 = c_wrist_2_joint * t69 + s_wrist_2_joint * t272;
+    let t276 = c_wrist_1_joint * t274 - s_wrist_1_joint * t273;
+    let t277 = s_wrist_1_joint * t274 + c_wrist_1_joint * t273;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                ddshoulder_pan_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                (-T::lit(0.11336)) * (s_shoulder_lift_joint * t11)
+                    + c_shoulder_lift_joint
+                        * (T::lit(0.11336)
+                            * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
+                                + (t6 + T::lit(0.11336) * t5))
+                            + T::lit(0.2125)
+                                * (T::lit(0.2125) * t5
+                                    + (t0 * t8 + (-T::lit(0.11336)) * t9))),
+                (-T::lit(0.2125)) * t11,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * t2 - t102,
+                ddshoulder_lift_joint,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t18 - t9)
+                    + c_shoulder_lift_joint * (t10 - ddshoulder_lift_joint),
+                -(t3 + t5),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (t96 - t18)
+                    - s_shoulder_lift_joint * (ddshoulder_lift_joint + t10),
+                t2 - t4,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t5 - t3) + c_shoulder_lift_joint * (t2 + t4),
+                t96 - t9,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                t102 + s_shoulder_lift_joint * t4,
+                -t10,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (t103 + s_elbow_joint * t31)
+                    + c_shoulder_lift_joint * (t104 - c_elbow_joint * t31),
+                t17,
+                t17,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t105 - s_elbow_joint * t106)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t105 + c_elbow_joint * t106),
+                t107,
+                t107,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t108 - s_elbow_joint * t109)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t109 + s_elbow_joint * t108),
+                t110,
+                t110,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t16 - t104)
+                    - s_shoulder_lift_joint * (t103 + s_elbow_joint * t16),
+                t23,
+                t23,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t112 - s_elbow_joint * t113)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t112 + c_elbow_joint * t113),
+                t111,
+                t111,
+                T::lit(0.0),
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t119 - s_elbow_joint * t120)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t119 + c_elbow_joint * t120
+                            + T::lit(0.425) * t43),
+                t121
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint * (t116 - s_wrist_1_joint * t42)
+                            + c_elbow_joint * t118),
+                t121,
+                t115,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t126 - s_elbow_joint * t127)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t126 + c_elbow_joint * t127),
+                t125,
+                t125,
+                t125,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t130 - s_elbow_joint * t131)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t130 + c_elbow_joint * t131),
+                t98,
+                t98,
+                t98,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t133 - s_elbow_joint * t135)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t133 + c_elbow_joint * t135),
+                t29,
+                t29,
+                t29,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t139 - s_elbow_joint * t140)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t139 + c_elbow_joint * t140),
+                t138,
+                t138,
+                t138,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t142 - s_elbow_joint * t141)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t141 + s_elbow_joint * t142),
+                t38,
+                t38,
+                t38,
+                T::lit(0.0),
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t152 - s_elbow_joint * t153)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t152 + c_elbow_joint * t153
+                            + T::lit(0.425) * t147),
+                t154
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t145 + s_wrist_1_joint * t63)
+                            + c_elbow_joint * t151),
+                t154,
+                t148,
+                (-T::lit(0.01634)) * t61,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t161 + s_elbow_joint * t162)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t161 - c_elbow_joint * t162),
+                t160,
+                t160,
+                t160,
+                t158,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t168 - s_elbow_joint * t169)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t168 + c_elbow_joint * t169),
+                t167,
+                t167,
+                t167,
+                t163,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t174 - s_elbow_joint * t175)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t174 + c_elbow_joint * t175),
+                t173,
+                t173,
+                t173,
+                t49,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t181 - s_elbow_joint * t182)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t181 + c_elbow_joint * t182),
+                t180,
+                t180,
+                t180,
+                -t178,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t185 + s_elbow_joint * t186)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t185 - c_elbow_joint * t186),
+                t184,
+                t184,
+                t184,
+                t58,
+                T::lit(0.0),
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t211 - s_elbow_joint * t212)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t211 + c_elbow_joint * t212
+                            + T::lit(0.425) * t206),
+                t213
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t204 - s_wrist_1_joint * t200)
+                            + c_elbow_joint * t210),
+                t213,
+                t207,
+                -t201,
+                T::lit(0.0),
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t195 - s_elbow_joint * t194)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t194 + s_elbow_joint * t195),
+                t193,
+                t193,
+                t193,
+                -t191,
+                t187,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t232 - s_elbow_joint * t233)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t232 + c_elbow_joint * t233
+                            + T::lit(0.425) * t227),
+                t234
+                    + (-T::lit(0.425))
+                        * (s_elbow_joint
+                            * (c_wrist_1_joint * t226 - s_wrist_1_joint * t222)
+                            + c_elbow_joint * t231),
+                t234,
+                t228,
+                -t223,
+                t216,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t247 - s_elbow_joint * t246)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t246 + s_elbow_joint * t247),
+                t245,
+                t245,
+                t245,
+                -t243,
+                t237,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t257 - s_elbow_joint * t258)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t257 + c_elbow_joint * t258),
+                t256,
+                t256,
+                t256,
+                -t254,
+                t250,
+            ],
+            [
+                c_shoulder_lift_joint * (c_elbow_joint * t269 - s_elbow_joint * t268)
+                    - s_shoulder_lift_joint
+                        * (c_elbow_joint * t268 + s_elbow_joint * t269),
+                t267,
+                t267,
+                t267,
+                -t265,
+                t261,
+            ],
+            [
+                s_shoulder_lift_joint * (c_elbow_joint * t276 - s_elbow_joint * t277)
+                    + c_shoulder_lift_joint
+                        * (s_elbow_joint * t276 + c_elbow_joint * t277),
+                t275,
+                t275,
+                t275,
+                -t273,
+                t69,
+            ],
+        ]),
+    )
+}
+/// The base parameters θ_b of a parameter set (see `BASE_PARAMETERS`).
+///
+/// Cost: 87 additions, 90 multiplications, 0 divisions, 0 sin_cos calls (177 operations). Built from the expanded form.
+#[inline]
+pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NBASE> {
+    let t0 = T::lit(500000000000000.0) * p.ixx_wrist_1_link;
+    let t1 = T::lit(500000000000000.0) * p.ixx_wrist_2_link;
+    let t2 = T::lit(250000000000000.0) * p.ixx_wrist_3_link;
+    let t3 = T::lit(250000000000000.0) * p.iyy_wrist_3_link;
+    let t4 = T::lit(250000000000000.0) * p.ixx_ft_sensor;
+    let t5 = T::lit(250000000000000.0) * p.iyy_ft_sensor;
+    let t6 = T::lit(250000000000000.0) * p.ixx_tool;
+    let t7 = T::lit(250000000000000.0) * p.iyy_tool;
+    let t8 = T::lit(345363288719.0) * p.m_forearm_link;
+    let t9 = T::lit(2907.0) * p.m_forearm_link;
+    let t10 = T::lit(359151722947.0) * p.m_forearm_link;
+    let t11 = T::lit(568664549340.0) * p.m_wrist_3_link;
+    let t12 = T::lit(1075036230837.0) * p.m_forearm_link;
+    let t13 = T::lit(5841634191785.0) * p.m_wrist_3_link;
+    let t14 = T::lit(2500000000000000.0) * p.ixx_wrist_3_link;
+    let t15 = T::lit(2500000000000000.0) * p.iyy_wrist_3_link;
+    let t16 = T::lit(2500000000000000.0) * p.ixx_ft_sensor;
+    let t17 = T::lit(2500000000000000.0) * p.iyy_ft_sensor;
+    let t18 = T::lit(2500000000000000.0) * p.ixx_tool;
+    let t19 = T::lit(2500000000000000.0) * p.iyy_tool;
+    let t20 = T::lit(707106781187.0) * p.ixz_wrist_3_link;
+    let t21 = T::lit(707106781187.0) * p.iyz_wrist_3_link;
+    let t22 = T::lit(707106781187.0) * p.ixz_ft_sensor;
+    let t23 = T::lit(707106781187.0) * p.iyz_ft_sensor;
+    nalgebra::SMatrix::from_data(
+        nalgebra::ArrayStorage([
+            [
+                T::lit(0.000000000000002)
+                    * (T::lit(1862450000.0) * p.m_shoulder_link
+                        + T::lit(500000000000000.0) * p.iyy_shoulder_link
+                        + T::lit(500000000000000.0) * p.iyy_upper_arm_link
+                        + T::lit(9531550491375.0) * p.m_forearm_link
+                        + T::lit(500000000000000.0) * p.izz_forearm_link + t0 + t1 + t2
+                        + t3 + t4 + t5 + t6 + t7
+                        - T::lit(569672629369.0) * p.m_wrist_3_link),
+                T::lit(0.00000000004)
+                    * (T::lit(25000000000.0) * p.m_upper_arm_link
+                        + T::lit(19120458891.0) * p.m_forearm_link),
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.ixx_upper_arm_link + t8),
+                p.ixy_upper_arm_link,
+                T::lit(0.0000000000000001)
+                    * (T::lit(10000000000000000.0) * p.ixz_upper_arm_link
+                        + T::lit(352366477590400.0) * p.m_forearm_link
+                        + T::lit(39578199737.0) * p.m_wrist_3_link),
+                p.iyz_upper_arm_link,
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.izz_upper_arm_link - t8
+                        - T::lit(10000000000000.0) * p.iyy_upper_arm_link),
+                T::lit(0.0000125) * (T::lit(80000.0) * p.ixx_forearm_link - t9),
+                p.ixy_forearm_link,
+                T::lit(0.00000000000000001)
+                    * (T::lit(1949235313760000.0) * p.m_forearm_link
+                        + T::lit(100000000000000000.0) * p.ixz_forearm_link
+                        + T::lit(365283502273.0) * p.m_wrist_3_link),
+                T::lit(0.0000125)
+                    * (T::lit(80000.0) * p.iyy_forearm_link - t9
+                        - T::lit(80000.0) * p.izz_forearm_link),
+                p.iyz_forearm_link,
+                T::lit(0.0000000000002)
+                    * (T::lit(3750508904390.0) * p.m_forearm_link
+                        + T::lit(5000000000000.0) * p.m_wrist_1_link
+                        - T::lit(25868104403.0) * p.m_wrist_3_link),
+                p.ixy_wrist_1_link,
+                p.ixz_wrist_1_link,
+                T::lit(0.000000000000002)
+                    * (t1 + t2 + t3 + t4 + t5 + t6 + t7 + t10
+                        + T::lit(500000000000000.0) * p.iyy_wrist_1_link - t11),
+                T::lit(0.000000000000000025)
+                    * (T::lit(40000000000000000.0) * p.iyz_wrist_1_link
+                        + T::lit(6086661493.0) * p.m_wrist_3_link
+                        - T::lit(882479743168.0) * p.m_forearm_link),
+                T::lit(0.000000000000002)
+                    * (t11 + T::lit(500000000000000.0) * p.izz_wrist_1_link - t0 - t1
+                        - t2 - t3 - t4 - t5 - t6 - t7 - t10),
+                T::lit(0.0000000000001)
+                    * (T::lit(10000000000000.0) * p.m_wrist_2_link
+                        + T::lit(2250812506440.0) * p.m_wrist_3_link
+                        - T::lit(1586106340253.0) * p.m_forearm_link),
+                p.ixy_wrist_2_link,
+                p.ixz_wrist_2_link,
+                T::lit(0.0000000000000002)
+                    * (T::lit(5000000000000000.0) * p.iyy_wrist_2_link + t14 + t15 + t16
+                        + t17 + t18 + t19 - t12 - t13),
+                T::lit(0.00000000000000001)
+                    * (T::lit(100000000000000000.0) * p.iyz_wrist_2_link
+                        + T::lit(662008974393.0) * p.m_wrist_3_link
+                        - T::lit(466505596796.0) * p.m_forearm_link),
+                T::lit(0.0000000000000002)
+                    * (t12 + t13 + T::lit(5000000000000000.0) * p.izz_wrist_2_link - t14
+                        - t15 - t16 - t17 - t18 - t19
+                        - T::lit(5000000000000000.0) * p.ixx_wrist_2_link),
+                T::lit(0.00000000000001)
+                    * (T::lit(2609967532703.0) * p.m_forearm_link
+                        + T::lit(78009237023600.0) * p.m_wrist_3_link
+                        + T::lit(100000000000000.0) * p.m_ft_sensor),
+                T::lit(0.5)
+                    * (p.ixx_tool + T::lit(2.0) * p.ixy_wrist_3_link
+                        + T::lit(2.0) * p.ixy_ft_sensor - p.iyy_tool),
+                p.m_tool,
+                T::lit(0.5)
+                    * (p.iyy_wrist_3_link + p.iyy_ft_sensor + T::lit(2.0) * p.ixy_tool
+                        - p.ixx_wrist_3_link - p.ixx_ft_sensor),
+                T::lit(0.000000000001)
+                    * (t20 + t21 + t22 + t23 + T::lit(1000000000000.0) * p.ixz_tool),
+                T::lit(0.000000000001)
+                    * (t21 + t23 + T::lit(1000000000000.0) * p.iyz_tool - t20 - t22),
+                p.izz_wrist_3_link + p.izz_ft_sensor + p.izz_tool,
+            ],
+        ]),
+    )
+}
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
 /// Cost: 8 additions, 16 multiplications, 0 divisions, 1 sin_cos calls (25 operations). Built from the structured form.
@@ -5474,7 +9571,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 487, 6),
     ("bias", 809, 6),
     ("gravity", 150, 6),
@@ -5486,6 +9583,10 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("coupling_matrix", 525, 7),
     ("kinetic_energy", 701, 7),
     ("potential_energy", 85, 6),
+    ("linearisation_terms", 5980, 6),
+    ("regressor", 1396, 6),
+    ("base_regressor", 1044, 6),
+    ("base_parameters", 177, 0),
     ("contribution_shoulder_link", 25, 1),
     ("contribution_upper_arm_link", 178, 2),
     ("contribution_forearm_link", 334, 3),
