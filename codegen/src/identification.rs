@@ -20,7 +20,7 @@ use crate::derivative::Tangents;
 use crate::expr::{Expr, Rational, Sym};
 use crate::model::Model;
 use crate::program::Program;
-use crate::regressor::{fit, is_inertial, monomial_fit, small_rational};
+use crate::regressor::{is_inertial, monomial_fit, small_rational, Basis};
 use crate::structured::Terms;
 
 /// A diagonal entry of the pivoted R at most this fraction of the largest one counts as zero in the rank.
@@ -238,14 +238,13 @@ fn base_parameters(
         .collect();
     kept.sort_unstable();
     let mut groups: Vec<Vec<(usize, Expr)>> = kept.iter().map(|&j| vec![(j, Expr::one())]).collect();
+    // The base columns of every draw, factored once for all the columns fitted to them.
+    let bases: Option<Vec<Basis>> =
+        samples.iter().map(|s| Basis::new(&kept.iter().map(|&k| s[k].as_slice()).collect::<Vec<_>>())).collect();
     for &j in nonzero.iter().filter(|j| !kept.contains(j)) {
-        let per_draw: Vec<Vec<f64>> = samples
-            .iter()
-            .map(|s| {
-                let basis: Vec<&[f64]> = kept.iter().map(|&k| s[k].as_slice()).collect();
-                fit(&s[j], &basis)
-            })
-            .collect::<Option<_>>()
+        let per_draw: Vec<Vec<f64>> = bases
+            .as_ref()
+            .and_then(|b| b.iter().zip(samples).map(|(basis, s)| basis.fit(&s[j])).collect::<Option<_>>())
             .ok_or_else(|| {
                 format!(
                     "the column of `{}` is not a combination of the base columns at every draw of the other parameters (the rank changes with them)",

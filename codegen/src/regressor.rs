@@ -142,40 +142,58 @@ pub(crate) fn small_rational(x: f64) -> Option<Expr> {
 /// The least-squares coefficients of `sample ≈ Σ c_i kept_i` (modified Gram–Schmidt QR, which keeps the
 /// accuracy that normal equations would square away), if the fit is exact to rounding.
 pub(crate) fn fit(sample: &[f64], kept: &[&[f64]]) -> Option<Vec<f64>> {
-    let k = kept.len();
-    let mut q: Vec<Vec<f64>> = kept.iter().map(|c| c.to_vec()).collect();
-    let mut r = vec![vec![0.0; k]; k];
-    for i in 0..k {
-        for j in 0..i {
-            let d: f64 = q[j].iter().zip(&q[i]).map(|(a, b)| a * b).sum();
-            r[j][i] = d;
-            let qj = q[j].clone();
-            q[i].iter_mut().zip(&qj).for_each(|(x, y)| *x -= d * y);
+    Basis::new(kept)?.fit(sample)
+}
+
+/// The QR factors of a set of columns, computed once and used to fit any number of samples.
+pub(crate) struct Basis {
+    q: Vec<Vec<f64>>,
+    r: Vec<Vec<f64>>,
+}
+
+impl Basis {
+    /// The factors of `kept`; `None` if its columns are not independent to rounding.
+    pub(crate) fn new(kept: &[&[f64]]) -> Option<Basis> {
+        let k = kept.len();
+        let mut q: Vec<Vec<f64>> = kept.iter().map(|c| c.to_vec()).collect();
+        let mut r = vec![vec![0.0; k]; k];
+        for i in 0..k {
+            for j in 0..i {
+                let d: f64 = q[j].iter().zip(&q[i]).map(|(a, b)| a * b).sum();
+                r[j][i] = d;
+                let qj = q[j].clone();
+                q[i].iter_mut().zip(&qj).for_each(|(x, y)| *x -= d * y);
+            }
+            let norm = q[i].iter().map(|x| x * x).sum::<f64>().sqrt();
+            let size = kept[i].iter().map(|x| x * x).sum::<f64>().sqrt();
+            if norm <= 1e-10 * size.max(f64::MIN_POSITIVE) {
+                return None;
+            }
+            r[i][i] = norm;
+            q[i].iter_mut().for_each(|x| *x /= norm);
         }
-        let norm = q[i].iter().map(|x| x * x).sum::<f64>().sqrt();
-        let size = kept[i].iter().map(|x| x * x).sum::<f64>().sqrt();
-        if norm <= 1e-10 * size.max(f64::MIN_POSITIVE) {
+        Some(Basis { q, r })
+    }
+
+    /// The coefficients of `sample` in the columns, if the fit is exact to rounding.
+    pub(crate) fn fit(&self, sample: &[f64]) -> Option<Vec<f64>> {
+        let k = self.q.len();
+        let mut rest = sample.to_vec();
+        let mut y = vec![0.0; k];
+        for i in 0..k {
+            y[i] = self.q[i].iter().zip(&rest).map(|(a, b)| a * b).sum();
+            rest.iter_mut().zip(&self.q[i]).for_each(|(x, v)| *x -= y[i] * v);
+        }
+        let scale = sample.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
+        if rest.iter().map(|v| v * v).sum::<f64>().sqrt() > 1e-9 * scale {
             return None;
         }
-        r[i][i] = norm;
-        q[i].iter_mut().for_each(|x| *x /= norm);
+        let mut c = vec![0.0; k];
+        for i in (0..k).rev() {
+            c[i] = (y[i] - (i + 1..k).map(|j| self.r[i][j] * c[j]).sum::<f64>()) / self.r[i][i];
+        }
+        Some(c)
     }
-    let mut rest = sample.to_vec();
-    let mut y = vec![0.0; k];
-    for i in 0..k {
-        y[i] = q[i].iter().zip(&rest).map(|(a, b)| a * b).sum();
-        let qi = q[i].clone();
-        rest.iter_mut().zip(&qi).for_each(|(x, v)| *x -= y[i] * v);
-    }
-    let scale = sample.iter().map(|v| v * v).sum::<f64>().sqrt().max(f64::MIN_POSITIVE);
-    if rest.iter().map(|v| v * v).sum::<f64>().sqrt() > 1e-9 * scale {
-        return None;
-    }
-    let mut c = vec![0.0; k];
-    for i in (0..k).rev() {
-        c[i] = (y[i] - (i + 1..k).map(|j| r[i][j] * c[j]).sum::<f64>()) / r[i][i];
-    }
-    Some(c)
 }
 
 /// A coefficient `r Π p^e` (small rational r, integer exponents) that matches `values[g]` for every draw
