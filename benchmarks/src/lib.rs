@@ -42,7 +42,13 @@ pub fn state<const NQ: usize, const N: usize, const NU: usize>(
 }
 
 /// Nanoseconds per call of `f`: the median over `batches` batches, each about 2 ms long.
-pub fn ns_per_call<R>(batches: usize, mut f: impl FnMut() -> R) -> f64 {
+pub fn ns_per_call<R>(batches: usize, f: impl FnMut() -> R) -> f64 {
+    let samples = batch_samples(batches, f);
+    samples[samples.len() / 2]
+}
+
+/// Nanoseconds per call of `f` in each of `batches` batches of about 2 ms, fastest first (at least one).
+pub fn batch_samples<R>(batches: usize, mut f: impl FnMut() -> R) -> Vec<f64> {
     // Calibrate: double the batch until it takes at least 2 ms.
     let mut iters: u64 = 1;
     loop {
@@ -65,7 +71,7 @@ pub fn ns_per_call<R>(batches: usize, mut f: impl FnMut() -> R) -> f64 {
         })
         .collect();
     samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
+    samples
 }
 
 #[cfg(test)]

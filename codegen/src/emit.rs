@@ -48,6 +48,9 @@ impl Names<'_> {
 
 use quote::ToTokens;
 
+mod fused;
+mod trig;
+
 fn literal(r: &Rational) -> TokenStream {
     let lit = Literal::f64_unsuffixed(r.abs().to_f64());
     if r.is_negative() {
@@ -63,6 +66,8 @@ struct Emitter<'a> {
     names: &'a Names<'a>,
     bound: Vec<Option<Ident>>,
     angle_names: Vec<(Ident, Ident)>,
+    /// The literal sine and cosine of each constant angle.
+    constant_angles: Vec<Option<(f64, f64)>>,
 }
 
 impl Emitter<'_> {
@@ -85,26 +90,16 @@ impl Emitter<'_> {
     fn inline(&self, n: usize) -> (TokenStream, u8) {
         match &self.program.nodes[n] {
             Node::Leaf(Leaf::Sym(s)) => (self.names.sym(*s), 3),
-            Node::Leaf(Leaf::Sin(k)) => (self.angle_names[*k].0.to_token_stream(), 3),
-            Node::Leaf(Leaf::Cos(k)) => (self.angle_names[*k].1.to_token_stream(), 3),
+            Node::Leaf(Leaf::Sin(k)) => match self.constant_angles[*k] {
+                Some((s, _)) => (trig::float_literal(s), 3),
+                None => (self.angle_names[*k].0.to_token_stream(), 3),
+            },
+            Node::Leaf(Leaf::Cos(k)) => match self.constant_angles[*k] {
+                Some((_, c)) => (trig::float_literal(c), 3),
+                None => (self.angle_names[*k].1.to_token_stream(), 3),
+            },
             Node::Num(r) => (literal(r), 3),
-            Node::Add(ops) => {
-                let mut ops = ops.clone();
-                let mut out = TokenStream::new();
-                if let Some(pos) = ops.iter().position(|(neg, _)| !neg) {
-                    let first = ops.remove(pos);
-                    out.extend(self.at(first.1, 1));
-                } else {
-                    let first = ops.remove(0);
-                    let t = self.at(first.1, 3);
-                    out.extend(quote!(-#t));
-                }
-                for (neg, id) in ops {
-                    let t = self.at(id, 2);
-                    out.extend(if neg { quote!(- #t) } else { quote!(+ #t) });
-                }
-                (out, 1)
-            }
+            Node::Add(ops) => self.fused_sum(ops),
             Node::Mul(a, b) => {
                 let (a, b) = (self.at(*a, 2), self.at(*b, 3));
                 (quote!(#a * #b), 2)
@@ -171,9 +166,12 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
         };
         angle_names.push((s, c));
     }
-    let mut emitter = Emitter { program, names: &names, bound, angle_names };
+    let constant_angles = trig::constant_angles(program);
+    let mut emitter = Emitter { program, names: &names, bound, angle_names, constant_angles };
     let mut lets = TokenStream::new();
-    let used_angles = program.used_angles();
+    // Constant angles need no call; the function's own coordinates are evaluated together, first.
+    let used_angles: Vec<usize> =
+        program.used_angles().into_iter().filter(|&k| emitter.constant_angles[k].is_none()).collect();
     let mut sin_used = vec![false; program.angles.len()];
     let mut cos_used = vec![false; program.angles.len()];
     for &n in &live {
@@ -191,6 +189,11 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     }
     let mut next_temp = 0;
     let mut emitted_angles = vec![false; program.angles.len()];
+    if let Some(batch) = trig::batched_angles(program, &used_angles) {
+        let args: Vec<TokenStream> = batch.iter().map(|&k| emitter.at(program.angles[k], 1)).collect();
+        lets.extend(trig::batch_call(&batch, &args, &emitter.angle_names, &sin_used, &cos_used));
+        batch.iter().for_each(|&k| emitted_angles[k] = true);
+    }
     for &n in &live {
         let node = &program.nodes[n];
         let trivial = matches!(node, Node::Leaf(_) | Node::Num(_));
@@ -213,14 +216,7 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
                     if sin_used[k] { s.to_token_stream() } else { quote!(_) },
                     if cos_used[k] { c.to_token_stream() } else { quote!(_) },
                 );
-                // A constant angle is a literal; a negative one needs no parentheses as the sole argument.
-                let arg = match &program.nodes[program.angles[k]] {
-                    Node::Num(r) if r.is_negative() => {
-                        let lit = Literal::f64_unsuffixed(r.abs().to_f64());
-                        quote!(-T::lit(#lit))
-                    }
-                    _ => emitter.at(program.angles[k], 1),
-                };
+                let arg = emitter.at(program.angles[k], 1);
                 lets.extend(quote!(let (#s, #c) = crate::sin_cos(#arg);));
             }
         }

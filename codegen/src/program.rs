@@ -416,9 +416,11 @@ impl Program {
         v
     }
 
-    /// The operation count: every live node is computed once.
+    /// The operation count: every live node is computed once, and every used angle costs one sine-cosine
+    /// evaluation unless it is a number (whose sine and cosine the emitted code has as literals).
     pub fn cost(&self) -> Cost {
-        let mut c = Cost { trig: self.used_angles().len(), ..Cost::default() };
+        let trig = self.used_angles().into_iter().filter(|&k| !matches!(self.nodes[self.angles[k]], Node::Num(_))).count();
+        let mut c = Cost { trig, ..Cost::default() };
         for n in self.live() {
             match &self.nodes[n] {
                 Node::Add(ops) => c.adds += ops.len().saturating_sub(1) + usize::from(ops.iter().all(|(neg, _)| *neg)),
@@ -448,5 +450,14 @@ mod tests {
         assert_eq!(cost.trig, 1);
         assert_eq!(cost.muls, 3, "cos*sin once, then one product per output");
         assert_eq!(p.used_angles(), vec![0]);
+    }
+
+    #[test]
+    fn constant_angles_cost_no_trig() {
+        let q = Expr::sym(Sym::Coord(0));
+        let a = Expr::Num(Rational::new(3, 25));
+        let p = Program::new(&[q.clone().sin().mul(a.clone().cos()), a.sin()]);
+        assert_eq!(p.used_angles().len(), 2);
+        assert_eq!(p.cost().trig, 1, "only sin(q) is evaluated at run time");
     }
 }

@@ -21,6 +21,11 @@
 //! Everything under `src/models/` and `equations/` is written by `cargo xtask gen`; this file is not.
 #![no_std]
 
+// With the `std` feature, `f64::mul_add` is available, which the emitted multiply-adds use where the target has
+// the FMA instruction (see [`Real::fmuladd`]); nothing else of std is used.
+#[cfg(feature = "std")]
+extern crate std;
+
 /// The nalgebra the generated functions take and return, so that controllers need not pin it themselves.
 pub use nalgebra;
 
@@ -179,22 +184,57 @@ pub(crate) fn close_loops<T: Real, const NQ: usize, const DOF: usize, const NC: 
     Err(ClosureError::NotConverged)
 }
 
-/// The sine and cosine of `x` to within about one unit in the last place, inlined and branch-light for the
-/// angles of mechanisms: x = k π/2 + r with |r| ≤ π/4 (π/2 in three parts, so r is exact to |x| < 2^20), then
-/// the Taylor series of sin r to r^15 and of cos r to r^16 (by Estrin's scheme), whose truncation errors (below 5e-17 on |r| ≤ π/4)
-/// are under half a unit in the last place. Larger or non-finite arguments go to libm.
-#[inline]
-fn sincos_f64(x: f64) -> (f64, f64) {
+/// `a · b + c` in f64: one fused multiply-add (a single rounding) where the build has the `std` feature and the
+/// target has the FMA instruction (x86-64 with `target_feature = "fma"`, aarch64), else a product and a sum,
+/// rounded twice, exactly as `a * b + c`.
+#[inline(always)]
+fn fmuladd_f64(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64")))]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64"))))]
+    {
+        a * b + c
+    }
+}
+
+/// `a · b + c` in f32, fused under the same conditions as [`fmuladd_f64`].
+#[inline(always)]
+fn fmuladd_f32(a: f32, b: f32, c: f32) -> f32 {
+    #[cfg(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64")))]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64"))))]
+    {
+        a * b + c
+    }
+}
+
+/// Whether [`sincos_kernel`] is accurate for `x`: |x| < 10⁶ (false for NaN and ±∞).
+#[inline(always)]
+fn in_kernel_range(x: f64) -> bool {
+    x.abs() < 1.0e6
+}
+
+/// The sine and cosine of `x` for |x| < 10⁶, to within about one unit in the last place, without a branch, so
+/// that a loop over an array of angles vectorises: x = k π/2 + r with |r| ≤ π/4 (π/2 in three parts, so r is
+/// exact to |x| < 2^20), then the Taylor series of sin r to r^15 and of cos r to r^16 (by Estrin's scheme),
+/// whose truncation errors (below 5e-17 on |r| ≤ π/4) are under half a unit in the last place; the quadrant
+/// k mod 4 swaps the two and flips their signs by bit operations.
+#[inline(always)]
+fn sincos_kernel(x: f64) -> (f64, f64) {
     // π/2 = P1 + P2 + P3, each part with trailing zero bits so that k·P1 and k·P2 are exact for |k| < 2^20.
     const P1: f64 = 1.570_796_326_734_125_6;
     const P2: f64 = 6.077_100_506_303_966e-11;
     const P3: f64 = 2.022_266_248_795_950_6e-21;
-    // Adding and subtracting 1.5·2^52 rounds to the nearest integer without a library call.
+    // Adding 1.5·2^52 rounds to the nearest integer k without a library call, and leaves k in the low bits of
+    // the sum's representation (two's complement, since 2^51 is a multiple of 4).
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    if x.is_nan() || x.abs() >= 1.0e6 {
-        return libm::sincos(x);
-    }
-    let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+    let shifted = x * core::f64::consts::FRAC_2_PI + ROUND;
+    let k = shifted - ROUND;
+    let quadrant = shifted.to_bits();
     let r = ((x - k * P1) - k * P2) - k * P3;
     // sin r = r + r z P(z) and cos r = 1 + z Q(z) with z = r², P and Q the Taylor coefficients (−1/3!, 1/5!, …
     // and −1/2!, 1/4!, …), evaluated by Estrin's scheme: pairs first, then z², z⁴, so that the multiply-adds
@@ -202,24 +242,52 @@ fn sincos_f64(x: f64) -> (f64, f64) {
     let z = r * r;
     let z2 = z * z;
     let z4 = z2 * z2;
-    let p01 = -1.0 / 6.0 + z * (1.0 / 120.0);
-    let p23 = -1.0 / 5040.0 + z * (1.0 / 362_880.0);
-    let p45 = -1.0 / 39_916_800.0 + z * (1.0 / 6_227_020_800.0);
+    let p01 = fmuladd_f64(z, 1.0 / 120.0, -1.0 / 6.0);
+    let p23 = fmuladd_f64(z, 1.0 / 362_880.0, -1.0 / 5040.0);
+    let p45 = fmuladd_f64(z, 1.0 / 6_227_020_800.0, -1.0 / 39_916_800.0);
     let p6 = -1.0 / 1_307_674_368_000.0;
-    let p = p01 + z2 * p23 + z4 * (p45 + z2 * p6);
-    let q01 = -0.5 + z * (1.0 / 24.0);
-    let q23 = -1.0 / 720.0 + z * (1.0 / 40_320.0);
-    let q45 = -1.0 / 3_628_800.0 + z * (1.0 / 479_001_600.0);
-    let q67 = -1.0 / 87_178_291_200.0 + z * (1.0 / 20_922_789_888_000.0);
-    let q = q01 + z2 * q23 + z4 * (q45 + z2 * q67);
-    let s = r + r * z * p;
-    let c = 1.0 + z * q;
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    let p = fmuladd_f64(z4, fmuladd_f64(z2, p6, p45), fmuladd_f64(z2, p23, p01));
+    let q01 = fmuladd_f64(z, 1.0 / 24.0, -0.5);
+    let q23 = fmuladd_f64(z, 1.0 / 40_320.0, -1.0 / 720.0);
+    let q45 = fmuladd_f64(z, 1.0 / 479_001_600.0, -1.0 / 3_628_800.0);
+    let q67 = fmuladd_f64(z, 1.0 / 20_922_789_888_000.0, -1.0 / 87_178_291_200.0);
+    let q = fmuladd_f64(z4, fmuladd_f64(z2, q67, q45), fmuladd_f64(z2, q23, q01));
+    let s = fmuladd_f64(r * z, p, r);
+    let c = fmuladd_f64(z, q, 1.0);
+    // Quadrant k: (s, c), (c, −s), (−s, −c), (−c, s) for k mod 4 = 0, 1, 2, 3.
+    let (a, b) = if quadrant & 1 == 1 { (c, s) } else { (s, c) };
+    let sign_a = (quadrant & 2) << 62;
+    let sign_b = ((quadrant ^ (quadrant >> 1)) & 1) << 63;
+    (f64::from_bits(a.to_bits() ^ sign_a), f64::from_bits(b.to_bits() ^ sign_b))
+}
+
+/// The sine and cosine of `x`: [`sincos_kernel`], and libm beyond |x| = 10⁶ or for non-finite arguments.
+#[inline]
+fn sincos_f64(x: f64) -> (f64, f64) {
+    if in_kernel_range(x) {
+        sincos_kernel(x)
+    } else {
+        libm::sincos(x)
     }
+}
+
+/// The sines and cosines of `N` angles at once, each bit for bit what [`sincos_f64`] gives: when every angle
+/// is in the kernel's range, one loop without branches that the compiler turns into SIMD code (four lanes with
+/// AVX2); otherwise angle by angle.
+#[inline]
+fn sincos_f64_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    if x.iter().all(|&v| in_kernel_range(v)) {
+        for ((xi, si), ci) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+            (*si, *ci) = sincos_kernel(*xi);
+        }
+    } else {
+        for ((xi, si), ci) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+            (*si, *ci) = sincos_f64(*xi);
+        }
+    }
+    (s, c)
 }
 
 /// The floating-point types the generated functions work in: `f64`, and `f32` for single-precision FPUs.
@@ -228,6 +296,12 @@ pub trait Real: nalgebra::RealField + Copy {
     fn lit(x: f64) -> Self;
     /// The sine and cosine of an angle, in one call.
     fn sincos(self) -> (Self, Self);
+    /// The sines and cosines of several angles, in one call (vectorised for `f64`).
+    fn sincos_array<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
+    /// `a · b + c`, as one fused multiply-add where the target has the instruction and the crate's `std`
+    /// feature is on (rounded once), else as `a * b + c` (rounded twice). The emitted code writes every
+    /// product that feeds a sum this way.
+    fn fmuladd(a: Self, b: Self, c: Self) -> Self;
 }
 
 impl Real for f64 {
@@ -239,6 +313,16 @@ impl Real for f64 {
     #[inline]
     fn sincos(self) -> (f64, f64) {
         sincos_f64(self)
+    }
+
+    #[inline]
+    fn sincos_array<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        sincos_f64_array(x)
+    }
+
+    #[inline(always)]
+    fn fmuladd(a: f64, b: f64, c: f64) -> f64 {
+        fmuladd_f64(a, b, c)
     }
 }
 
@@ -252,6 +336,21 @@ impl Real for f32 {
     fn sincos(self) -> (f32, f32) {
         libm::sincosf(self)
     }
+
+    #[inline]
+    fn sincos_array<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for ((xi, si), ci) in x.iter().zip(s.iter_mut()).zip(c.iter_mut()) {
+            (*si, *ci) = libm::sincosf(*xi);
+        }
+        (s, c)
+    }
+
+    #[inline(always)]
+    fn fmuladd(a: f32, b: f32, c: f32) -> f32 {
+        fmuladd_f32(a, b, c)
+    }
 }
 
 /// The sine and cosine of an angle, in one call.
@@ -260,15 +359,26 @@ pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
     x.sincos()
 }
 
+/// The sines and cosines of several angles, in one call: `(sines, cosines)`.
+#[inline]
+pub(crate) fn sin_cos_array<T: Real, const N: usize>(x: [T; N]) -> ([T; N], [T; N]) {
+    T::sincos_array(x)
+}
+
 #[cfg(test)]
 mod tests {
+    /// The angles of the accuracy tests: −200 to 200 in steps of about 10⁻³.
+    fn angles() -> impl Iterator<Item = f64> {
+        (-200_000..=200_000).map(|i| i as f64 * 1.0e-3 + (i as f64 * 0.618).sin() * 1.0e-4)
+    }
+
     /// The inlined sine and cosine agree with libm's to two units in the last place (absolute, relative to 1)
-    /// over the angles a mechanism meets, and exactly at zero; huge and non-finite arguments go to libm.
+    /// over the angles a mechanism meets, and exactly at zero; huge and non-finite arguments go to libm. With the
+    /// `std` feature and FMA this checks the fused path, otherwise the unfused one.
     #[test]
     fn sincos_matches_libm() {
         let mut worst: f64 = 0.0;
-        for i in -200_000..=200_000 {
-            let x = i as f64 * 1.0e-3 + (i as f64 * 0.618).sin() * 1.0e-4;
+        for x in angles() {
             let (s, c) = super::sincos_f64(x);
             let (ls, lc) = libm::sincos(x);
             worst = worst.max((s - ls).abs()).max((c - lc).abs());
@@ -279,6 +389,62 @@ mod tests {
             let (s, c) = super::sincos_f64(x);
             let (ls, lc) = libm::sincos(x);
             assert!((s == ls || (s.is_nan() && ls.is_nan())) && (c == lc || (c.is_nan() && lc.is_nan())));
+        }
+    }
+
+    /// The batch of angles gives, lane by lane, the same bits as one angle at a time (so it meets the same
+    /// two-unit bound), in batches of 1, 4 and 7 (one SIMD register, and a remainder), also when one angle of a
+    /// batch is outside the kernel's range and the batch takes the angle-by-angle path.
+    #[test]
+    fn sincos_array_matches_scalar() {
+        fn check<const N: usize>(x: [f64; N]) {
+            let (s, c) = super::sincos_f64_array(x);
+            for i in 0..N {
+                let (si, ci) = super::sincos_f64(x[i]);
+                let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+                assert!(same(s[i], si) && same(c[i], ci), "angle {} of {N}: {:e}", i, x[i]);
+            }
+        }
+        let all: [f64; 7 * 1024] = {
+            let mut v = [0.0; 7 * 1024];
+            for (slot, x) in v.iter_mut().zip(angles().step_by(57)) {
+                *slot = x;
+            }
+            v
+        };
+        for chunk in all.chunks_exact(7) {
+            let a: [f64; 7] = core::array::from_fn(|i| chunk[i]);
+            check(a);
+            check([a[0]]);
+            check([a[0], a[1], a[2], a[3]]);
+        }
+        check([0.5, 1.0e7, -2.0, f64::NAN]);
+        check([f64::INFINITY, 0.0, -0.0]);
+        let f32_batch = super::Real::sincos_array([0.5_f32, -3.0]);
+        assert_eq!(f32_batch, ([libm::sinf(0.5), libm::sinf(-3.0)], [libm::cosf(0.5), libm::cosf(-3.0)]));
+    }
+
+    /// `fmuladd` is `a * b + c`, rounded once or twice: here exact either way, and close to the product and
+    /// sum rounded twice in general.
+    #[test]
+    fn fmuladd_is_a_product_plus_a_sum() {
+        assert_eq!(<f64 as super::Real>::fmuladd(3.0, 0.5, -1.0), 0.5);
+        assert_eq!(<f32 as super::Real>::fmuladd(3.0, 0.5, -1.0), 0.5);
+        let (a, b, c) = (0.1_f64, 0.7_f64, -0.07_f64);
+        let fused = <f64 as super::Real>::fmuladd(a, b, c);
+        assert!((fused - (a * b + c)).abs() <= f64::EPSILON * 0.07);
+    }
+
+    /// The path taken is the one the configuration promises: (1 + 2⁻³⁰)(1 − 2⁻³⁰) − 1 is −2⁻⁶⁰ rounded once
+    /// and 0 rounded twice.
+    #[test]
+    fn fmuladd_fuses_exactly_when_configured() {
+        let e = 1.0 / (1_u64 << 30) as f64;
+        let r = <f64 as super::Real>::fmuladd(1.0 + e, 1.0 - e, -1.0);
+        if cfg!(all(feature = "std", any(target_feature = "fma", target_arch = "aarch64"))) {
+            assert_eq!(r, -(e * e));
+        } else {
+            assert_eq!(r, 0.0);
         }
     }
 }

@@ -99,9 +99,15 @@ pub fn mass_matrix<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
-                    + T::lit(4.0) * (c_q2 * p.m2 * p.l1 * p.l2)
-                    + c_q2 * c_q2 * (t1 + p.izz2 - p.iyy2),
+                T::fmuladd(
+                    c_q2 * c_q2,
+                    t1 + p.izz2 - p.iyy2,
+                    T::fmuladd(
+                        T::lit(4.0),
+                        c_q2 * p.m2 * p.l1 * p.l2,
+                        T::fmuladd(T::lit(4.0), p.m2 * t0, p.m1 * t0) + p.iyy2 + p.izz1,
+                    ),
+                ),
                 T::lit(0.0),
             ],
             [T::lit(0.0), t1 + p.ixx2],
@@ -125,8 +131,9 @@ pub fn bias<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                T::lit(2.0) * (s_q2 * dq1 * dq2 * (c_q2 * (p.iyy2 - t1 - p.izz2) - t0)),
-                s_q2 * (dq1 * dq1) * (t0 + c_q2 * (t1 + p.izz2 - p.iyy2)),
+                T::lit(2.0)
+                    * (s_q2 * dq1 * dq2 * T::fmuladd(c_q2, p.iyy2 - t1 - p.izz2, -t0)),
+                s_q2 * (dq1 * dq1) * T::fmuladd(c_q2, t1 + p.izz2 - p.iyy2, t0),
             ],
         ]),
     )
@@ -140,12 +147,16 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + c_q2 * p.m2 * p.l2),
+                s_q1 * p.g
+                    * T::fmuladd(
+                        c_q2 * p.m2,
+                        p.l2,
+                        p.l1 * T::fmuladd(T::lit(2.0), p.m2, p.m1),
+                    ),
                 s_q2 * c_q1 * p.m2 * p.l2 * p.g,
             ],
         ]),
@@ -178,29 +189,53 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
     let t2 = dq1 * s_q2;
     let t3 = dq1 * c_q2;
-    let t4 = ddq1 * c_q2 - dq2 * t2;
-    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t4 = T::fmuladd(-dq2, t2, ddq1 * c_q2);
+    let t5 = p.m2
+        * T::fmuladd(-t2, p.l2 * dq2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
-                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
-                        + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
-                        + t0 * t5),
-                p.l2
-                    * (p.m2
-                        * (t2 * (p.l2 * t3)
-                            + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t2 * t8 - t3 * t7)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t1), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t5,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t5,
+                                T::fmuladd(p.izz2, t4, T::fmuladd(-t2, t6, dq2 * t7)),
+                            ),
+                            s_q2
+                                * T::fmuladd(
+                                    p.iyy2,
+                                    T::fmuladd(dq2, t3, ddq1 * s_q2),
+                                    T::fmuladd(-dq2, t8, t3 * t6),
+                                ),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2
+                        * T::fmuladd(
+                            t2,
+                            p.l2 * t3,
+                            T::fmuladd(
+                                p.l2,
+                                ddq2,
+                                s_q2 * T::fmuladd(dq1, dq1 * t0, c_q1 * p.g),
+                            ),
+                        ),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t3, t7, t2 * t8)),
+                ),
             ],
         ]),
     )
@@ -218,29 +253,53 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.l1 + p.l1;
     let t1 = s_q1 * p.g;
     let t2 = dq1 * s_q2;
     let t3 = dq1 * c_q2;
-    let t4 = ddq1 * c_q2 - dq2 * t2;
-    let t5 = p.m2 * (t1 + ddq1 * t0 + p.l2 * t4 - t2 * (p.l2 * dq2));
+    let t4 = T::fmuladd(-dq2, t2, ddq1 * c_q2);
+    let t5 = p.m2
+        * T::fmuladd(-t2, p.l2 * dq2, T::fmuladd(p.l2, t4, T::fmuladd(ddq1, t0, t1)));
     let t6 = dq2 * p.ixx2;
     let t7 = p.iyy2 * t2;
     let t8 = p.izz2 * t3;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t1 + p.l1 * ddq1))
-                    + (s_q2 * (p.iyy2 * (ddq1 * s_q2 + dq2 * t3) + (t3 * t6 - dq2 * t8))
-                        + c_q2 * (p.l2 * t5 + (p.izz2 * t4 + (dq2 * t7 - t2 * t6)))
-                        + t0 * t5),
-                p.l2
-                    * (p.m2
-                        * (t2 * (p.l2 * t3)
-                            + (s_q2 * (c_q1 * p.g + dq1 * (dq1 * t0)) + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t2 * t8 - t3 * t7)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t1), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t5,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t5,
+                                T::fmuladd(p.izz2, t4, T::fmuladd(-t2, t6, dq2 * t7)),
+                            ),
+                            s_q2
+                                * T::fmuladd(
+                                    p.iyy2,
+                                    T::fmuladd(dq2, t3, ddq1 * s_q2),
+                                    T::fmuladd(-dq2, t8, t3 * t6),
+                                ),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2
+                        * T::fmuladd(
+                            t2,
+                            p.l2 * t3,
+                            T::fmuladd(
+                                p.l2,
+                                ddq2,
+                                s_q2 * T::fmuladd(dq1, dq1 * t0, c_q1 * p.g),
+                            ),
+                        ),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t3, t7, t2 * t8)),
+                ),
             ],
         ]),
     )
@@ -258,19 +317,26 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[tau1, tau2]] = tau.data.0;
+    let ([s_q2, s_q1], [c_q2, c_q1]) = crate::sin_cos_array([q2, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q2 * p.m2;
     let t2 = p.m2 * (p.l2 * p.l2);
     let t3 = t2 + p.izz2 - p.iyy2;
     let t4 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
-                        + T::lit(4.0) * (t1 * p.l1 * p.l2) + c_q2 * c_q2 * t3,
+                    T::fmuladd(
+                        c_q2 * c_q2,
+                        t3,
+                        T::fmuladd(
+                            T::lit(4.0),
+                            t1 * p.l1 * p.l2,
+                            T::fmuladd(T::lit(4.0), p.m2 * t0, p.m1 * t0) + p.iyy2
+                                + p.izz1,
+                        ),
+                    ),
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t2 + p.ixx2],
@@ -279,12 +345,21 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1
-                        + (-T::lit(2.0))
-                            * (s_q2 * dq1 * dq2 * (c_q2 * (p.iyy2 - t2 - p.izz2) - t4))
-                        - s_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + t1 * p.l2),
-                    tau2 - s_q2 * (dq1 * dq1) * (t4 + c_q2 * t3)
-                        - s_q2 * c_q1 * p.m2 * p.l2 * p.g,
+                    T::fmuladd(
+                        -s_q1 * p.g,
+                        T::fmuladd(t1, p.l2, p.l1 * T::fmuladd(T::lit(2.0), p.m2, p.m1)),
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            s_q2 * dq1 * dq2
+                                * T::fmuladd(c_q2, p.iyy2 - t2 - p.izz2, -t4),
+                            tau1,
+                        ),
+                    ),
+                    T::fmuladd(
+                        -s_q2 * c_q1 * p.m2 * p.l2,
+                        p.g,
+                        T::fmuladd(-s_q2 * (dq1 * dq1), T::fmuladd(c_q2, t3, t4), tau2),
+                    ),
                 ],
             ]),
         ),
@@ -305,19 +380,26 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
+    let ([s_q2, s_q1], [c_q2, c_q1]) = crate::sin_cos_array([q2, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q2 * p.m2;
     let t2 = p.m2 * (p.l2 * p.l2);
     let t3 = t2 + p.izz2 - p.iyy2;
     let t4 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
-                        + T::lit(4.0) * (t1 * p.l1 * p.l2) + c_q2 * c_q2 * t3,
+                    T::fmuladd(
+                        c_q2 * c_q2,
+                        t3,
+                        T::fmuladd(
+                            T::lit(4.0),
+                            t1 * p.l1 * p.l2,
+                            T::fmuladd(T::lit(4.0), p.m2 * t0, p.m1 * t0) + p.iyy2
+                                + p.izz1,
+                        ),
+                    ),
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t2 + p.ixx2],
@@ -327,15 +409,21 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     T::lit(2.0)
-                        * (s_q2 * dq1 * dq2 * (c_q2 * (p.iyy2 - t2 - p.izz2) - t4)),
-                    s_q2 * (dq1 * dq1) * (t4 + c_q2 * t3),
+                        * (s_q2 * dq1 * dq2
+                            * T::fmuladd(c_q2, p.iyy2 - t2 - p.izz2, -t4)),
+                    s_q2 * (dq1 * dq1) * T::fmuladd(c_q2, t3, t4),
                 ],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + t1 * p.l2),
+                    s_q1 * p.g
+                        * T::fmuladd(
+                            t1,
+                            p.l2,
+                            p.l1 * T::fmuladd(T::lit(2.0), p.m2, p.m1),
+                        ),
                     s_q2 * c_q1 * p.m2 * p.l2 * p.g,
                 ],
             ]),
@@ -351,10 +439,9 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = c_q2 * p.l2;
-    let t1 = T::lit(2.0) * p.l1 + t0;
+    let t1 = T::fmuladd(T::lit(2.0), p.l1, t0);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -404,9 +491,21 @@ pub fn kinetic_energy<T: crate::Real>(
     let t2 = p.m2 * (p.l2 * p.l2);
     let (_, c_q2) = crate::sin_cos(q2);
     T::lit(0.5)
-        * (t0 * (p.m1 * t1 + T::lit(4.0) * (p.m2 * t1) + p.iyy2 + p.izz1)
-            + dq2 * dq2 * (t2 + p.ixx2) + T::lit(4.0) * (c_q2 * p.m2 * p.l1 * p.l2 * t0)
-            + c_q2 * c_q2 * t0 * (t2 + p.izz2 - p.iyy2))
+        * T::fmuladd(
+            c_q2 * c_q2 * t0,
+            t2 + p.izz2 - p.iyy2,
+            T::fmuladd(
+                T::lit(4.0),
+                c_q2 * p.m2 * p.l1 * p.l2 * t0,
+                T::fmuladd(
+                    dq2 * dq2,
+                    t2 + p.ixx2,
+                    t0
+                        * (T::fmuladd(T::lit(4.0), p.m2 * t1, p.m1 * t1) + p.iyy2
+                            + p.izz1),
+                ),
+            ),
+        )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -417,9 +516,9 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2]] = q.data.0;
-    let (_, c_q1) = crate::sin_cos(q1);
-    let (_, c_q2) = crate::sin_cos(q2);
-    -(c_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + c_q2 * p.m2 * p.l2))
+    let ([_, _], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
+    -(c_q1 * p.g
+        * T::fmuladd(c_q2 * p.m2, p.l2, p.l1 * T::fmuladd(T::lit(2.0), p.m2, p.m1)))
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -440,26 +539,33 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
+    let ([s_q2, s_q1], [c_q2, c_q1]) = crate::sin_cos_array([q2, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q2 * p.m2;
     let t2 = t1 * p.l1 * p.l2;
     let t3 = c_q2 * c_q2;
     let t4 = p.m2 * (p.l2 * p.l2);
     let t5 = t4 + p.izz2 - p.iyy2;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t6 = p.iyy2 - t4 - p.izz2;
     let t7 = s_q1 * s_q2 * p.m2 * p.l2 * p.g;
     let t8 = dq1 * dq1;
     let t9 = T::lit(2.0) * (p.m2 * p.l1 * p.l2);
-    let t10 = t9 + c_q2 * t5;
+    let t10 = T::fmuladd(c_q2, t5, t9);
     let t11 = s_q2 * dq1;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + T::lit(4.0) * (p.m2 * t0) + p.iyy2 + p.izz1
-                        + T::lit(4.0) * t2 + t3 * t5,
+                    T::fmuladd(
+                        t3,
+                        t5,
+                        T::fmuladd(
+                            T::lit(4.0),
+                            t2,
+                            T::fmuladd(T::lit(4.0), p.m2 * t0, p.m1 * t0) + p.iyy2
+                                + p.izz1,
+                        ),
+                    ),
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t4 + p.ixx2],
@@ -467,15 +573,42 @@ pub fn linearisation_terms<T: crate::Real>(
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [-(c_q1 * p.g * (p.l1 * (p.m1 + T::lit(2.0) * p.m2) + t1 * p.l2)), t7],
                 [
-                    T::lit(2.0) * (dq1 * dq2 * t6)
-                        + T::lit(4.0) * (s_q2 * ddq1 * p.m2 * p.l1 * p.l2) + t7
-                        + T::lit(4.0) * (c_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2)
-                        + T::lit(2.0) * (s_q2 * c_q2 * ddq1 * t5)
-                        + T::lit(4.0) * (t3 * dq1 * dq2 * t5),
-                    t8 * t5 + T::lit(2.0) * (t3 * t8 * t6)
-                        - c_q1 * c_q2 * p.m2 * p.l2 * p.g - T::lit(2.0) * (t2 * t8),
+                    -(c_q1 * p.g
+                        * T::fmuladd(
+                            t1,
+                            p.l2,
+                            p.l1 * T::fmuladd(T::lit(2.0), p.m2, p.m1),
+                        )),
+                    t7,
+                ],
+                [
+                    T::fmuladd(
+                        T::lit(4.0),
+                        t3 * dq1 * dq2 * t5,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            s_q2 * c_q2 * ddq1 * t5,
+                            T::fmuladd(
+                                T::lit(4.0),
+                                c_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2,
+                                T::fmuladd(
+                                    T::lit(4.0),
+                                    s_q2 * ddq1 * p.m2 * p.l1 * p.l2,
+                                    T::lit(2.0) * (dq1 * dq2 * t6),
+                                ) + t7,
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        t2 * t8,
+                        T::fmuladd(
+                            -c_q1 * c_q2 * p.m2 * p.l2,
+                            p.g,
+                            T::fmuladd(T::lit(2.0), t3 * t8 * t6, t8 * t5),
+                        ),
+                    ),
                 ],
             ]),
         ),
@@ -483,7 +616,7 @@ pub fn linearisation_terms<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     T::lit(2.0) * (s_q2 * dq2 * t10),
-                    T::lit(2.0) * (t11 * (c_q2 * t6 - t9)),
+                    T::lit(2.0) * (t11 * T::fmuladd(c_q2, t6, -t9)),
                 ],
                 [T::lit(2.0) * (t11 * t10), T::lit(0.0)],
             ]),
@@ -555,8 +688,7 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = c_q2 * ddq1;
     let t1 = s_q2 * dq1 * dq2;
     let t2 = c_q2 * c_q2 * ddq1;
@@ -567,22 +699,50 @@ pub fn regressor<T: crate::Real>(
     let t7 = t4 * t6;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0)],
+            [p.l1 * T::fmuladd(s_q1, p.g, ddq1 * p.l1), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * (p.l1 * p.l1)) + T::lit(2.0) * (s_q1 * p.l1 * p.g)
-                    + T::lit(4.0) * (t0 * p.l1 * p.l2) + s_q1 * c_q2 * p.l2 * p.g
-                    + t2 * t3 - T::lit(4.0) * (t1 * p.l1 * p.l2)
-                    - T::lit(2.0) * (t5 * t3),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    t5 * t3,
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        t1 * p.l1 * p.l2,
+                        T::fmuladd(
+                            t2,
+                            t3,
+                            T::fmuladd(
+                                s_q1 * c_q2 * p.l2,
+                                p.g,
+                                T::fmuladd(
+                                    T::lit(4.0),
+                                    t0 * p.l1 * p.l2,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        s_q1 * p.l1 * p.g,
+                                        T::lit(4.0) * (ddq1 * (p.l1 * p.l1)),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
                 p.l2
-                    * (ddq2 * p.l2 + s_q2 * c_q1 * p.g + T::lit(2.0) * (s_q2 * p.l1 * t6)
-                        + t4 * p.l2 * t6),
+                    * T::fmuladd(
+                        t4 * p.l2,
+                        t6,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            s_q2 * p.l1 * t6,
+                            T::fmuladd(s_q2 * c_q1, p.g, ddq2 * p.l2),
+                        ),
+                    ),
             ],
             [T::lit(0.0), T::lit(0.0)],
             [T::lit(0.0), ddq2],
             [T::lit(0.0), T::lit(0.0)],
-            [ddq1 + T::lit(2.0) * t5 - t2, -t7],
+            [T::fmuladd(T::lit(2.0), t5, ddq1) - t2, -t7],
             [ddq1, T::lit(0.0)],
-            [c_q2 * (t0 - T::lit(2.0) * t1), t7],
+            [c_q2 * T::fmuladd(-T::lit(2.0), t1, t0), t7],
         ]),
     )
 }
@@ -599,8 +759,7 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q2]] = q.data.0;
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = c_q2 * c_q2 * ddq1;
     let t1 = p.l2 * p.l2;
     let t2 = s_q2 * c_q2;
@@ -608,19 +767,46 @@ pub fn base_regressor<T: crate::Real>(
     let t4 = dq1 * dq1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + s_q1 * p.g), T::lit(0.0)],
+            [p.l1 * T::fmuladd(s_q1, p.g, ddq1 * p.l1), T::lit(0.0)],
             [
-                T::lit(4.0) * (ddq1 * (p.l1 * p.l1)) + T::lit(2.0) * (s_q1 * p.l1 * p.g)
-                    + T::lit(4.0) * (c_q2 * ddq1 * p.l1 * p.l2)
-                    + s_q1 * c_q2 * p.l2 * p.g + t0 * t1
-                    - T::lit(4.0) * (s_q2 * dq1 * dq2 * p.l1 * p.l2)
-                    - T::lit(2.0) * (t3 * t1),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    t3 * t1,
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        s_q2 * dq1 * dq2 * p.l1 * p.l2,
+                        T::fmuladd(
+                            t0,
+                            t1,
+                            T::fmuladd(
+                                s_q1 * c_q2 * p.l2,
+                                p.g,
+                                T::fmuladd(
+                                    T::lit(4.0),
+                                    c_q2 * ddq1 * p.l1 * p.l2,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        s_q1 * p.l1 * p.g,
+                                        T::lit(4.0) * (ddq1 * (p.l1 * p.l1)),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
                 p.l2
-                    * (ddq2 * p.l2 + s_q2 * c_q1 * p.g + T::lit(2.0) * (s_q2 * p.l1 * t4)
-                        + t2 * p.l2 * t4),
+                    * T::fmuladd(
+                        t2 * p.l2,
+                        t4,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            s_q2 * p.l1 * t4,
+                            T::fmuladd(s_q2 * c_q1, p.g, ddq2 * p.l2),
+                        ),
+                    ),
             ],
             [T::lit(0.0), ddq2],
-            [ddq1 + T::lit(2.0) * t3 - t0, -(t2 * t4)],
+            [T::fmuladd(T::lit(2.0), t3, ddq1) - t0, -(t2 * t4)],
             [ddq1, T::lit(0.0)],
         ]),
     )
@@ -653,7 +839,11 @@ pub fn contribution_link1<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.izz1) - s_q1 * p.m1 * p.l1 * p.g,
+                T::fmuladd(
+                    -s_q1 * p.m1 * p.l1,
+                    p.g,
+                    T::fmuladd(-ddq1, T::fmuladd(p.m1, p.l1 * p.l1, p.izz1), tau1),
+                ),
                 T::lit(0.0),
             ],
         ]),
@@ -674,8 +864,7 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2]] = qd.data.0;
     let [[ddq1, ddq2]] = qdd.data.0;
     let [[_, tau2]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = p.m2 * (p.l2 * p.l2);
     let t1 = p.iyy2 - t0 - p.izz2;
     let t2 = s_q2 * c_q2;
@@ -683,16 +872,40 @@ pub fn contribution_link2<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2)
-                    + c_q2 * c_q2 * ddq1 * t1
-                    + T::lit(2.0) * (t2 * dq1 * dq2 * (t0 + p.izz2 - p.iyy2))
-                    - ddq1 * (T::lit(4.0) * (p.m2 * (p.l1 * p.l1)) + p.iyy2)
-                    - T::lit(2.0) * (s_q1 * p.m2 * p.l1 * p.g)
-                    - T::lit(4.0) * (c_q2 * ddq1 * p.m2 * p.l1 * p.l2)
-                    - s_q1 * c_q2 * p.m2 * p.l2 * p.g,
-                tau2 + t2 * t3 * t1 - ddq2 * (t0 + p.ixx2)
-                    - s_q2 * c_q1 * p.m2 * p.l2 * p.g
-                    - T::lit(2.0) * (s_q2 * p.m2 * p.l1 * p.l2 * t3),
+                T::fmuladd(
+                    -s_q1 * c_q2 * p.m2 * p.l2,
+                    p.g,
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        c_q2 * ddq1 * p.m2 * p.l1 * p.l2,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            s_q1 * p.m2 * p.l1 * p.g,
+                            T::fmuladd(
+                                -ddq1,
+                                T::fmuladd(T::lit(4.0), p.m2 * (p.l1 * p.l1), p.iyy2),
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t2 * dq1 * dq2 * (t0 + p.izz2 - p.iyy2),
+                                    T::fmuladd(
+                                        c_q2 * c_q2 * ddq1,
+                                        t1,
+                                        T::lit(4.0) * (s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    s_q2 * p.m2 * p.l1 * p.l2 * t3,
+                    T::fmuladd(
+                        -s_q2 * c_q1 * p.m2 * p.l2,
+                        p.g,
+                        T::fmuladd(-ddq2, t0 + p.ixx2, T::fmuladd(t2 * t3, t1, tau2)),
+                    ),
+                ),
             ],
         ]),
     )

@@ -173,11 +173,13 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -198,7 +200,7 @@ pub fn mass_matrix<T: crate::Real>(
     let t17 = T::lit(2.0) * t16;
     let t18 = p.m6 * (t4 * t4);
     let t19 = p.m5 + p.m6;
-    let t20 = p.l5 * p.m5 + (t13 + p.m6 * t4);
+    let t20 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t13));
     let t21 = p.ixx5 + t8 + (t11 + t17 + t18);
     let t22 = s_q5 * t20;
     let t23 = c_q5 * t20;
@@ -207,93 +209,151 @@ pub fn mass_matrix<T: crate::Real>(
     let t26 = T::lit(2.0) * t25;
     let t27 = t19 * (t3 * t3);
     let t28 = p.m4 + t19;
-    let t29 = p.l4 * p.m4 + (t23 + t3 * t19);
-    let t30 = s_q4 * t14 - c_q4 * t29;
-    let t31 = s_q4 * t29 + c_q4 * t14;
+    let t29 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t19, t23));
+    let t30 = T::fmuladd(-c_q4, t29, s_q4 * t14);
+    let t31 = T::fmuladd(c_q4, t14, s_q4 * t29);
     let t32 = t2 * t30;
     let t33 = (-T::lit(2.0)) * t32;
     let t34 = t28 * (t2 * t2);
     let t35 = p.m3 + t28;
-    let t36 = t30 - t2 * t28 - p.l3 * p.m3;
-    let t37 = s_q3 * t22 + c_q3 * t36;
+    let t36 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t28, t30));
+    let t37 = T::fmuladd(c_q3, t36, s_q3 * t22);
     let t38 = t1 * t37;
     let t39 = (-T::lit(2.0)) * t38;
     let t40 = t35 * (t1 * t1);
     let t41 = s_q3 * t31;
     let t42 = s_q4 * t22;
-    let t43 = c_q3 * t23 - s_q3 * (c_q4 * t22);
+    let t43 = T::fmuladd(-s_q3, c_q4 * t22, c_q3 * t23);
     let t44 = t11 + t16;
     let t45 = s_q5 * t14;
     let t46 = c_q5 * t14;
     let t47 = s_q5 * t44;
     let t48 = t3 * t45;
-    let t49 = c_q5 * t44 + t3 * t13;
-    let t50 = s_q4 * t46 - c_q4 * t13;
-    let t51 = c_q4 * t47 + s_q4 * t48;
-    let t52 = t49 - t2 * t50;
-    let t53 = s_q4 * t47 - c_q4 * t48 - t2 * t45;
-    let t54 = c_q3 * t45 + s_q3 * (c_q4 * t46 + s_q4 * t13);
-    let t55 = c_q3 * t52 - s_q3 * t51 - t1 * t50;
-    let t56 = s_q2 * (s_q3 * t52 + c_q3 * t51) + c_q2 * (t53 - t1 * t54) - t0 * t54;
+    let t49 = T::fmuladd(t3, t13, c_q5 * t44);
+    let t50 = T::fmuladd(-c_q4, t13, s_q4 * t46);
+    let t51 = T::fmuladd(s_q4, t48, c_q4 * t47);
+    let t52 = T::fmuladd(-t2, t50, t49);
+    let t53 = T::fmuladd(-t2, t45, T::fmuladd(-c_q4, t48, s_q4 * t47));
+    let t54 = T::fmuladd(s_q3, T::fmuladd(s_q4, t13, c_q4 * t46), c_q3 * t45);
+    let t55 = T::fmuladd(-t1, t50, T::fmuladd(-s_q3, t51, c_q3 * t52));
+    let t56 = T::fmuladd(
+        -t0,
+        t54,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t54, t53),
+            s_q2 * T::fmuladd(c_q3, t51, s_q3 * t52),
+        ),
+    );
     let t57 = p.iyy5
-        + (t17 + (s_q6 * (s_q6 * t12) + c_q6 * (c_q6 * p.iyy6) - (t16 + t16)));
-    let t58 = p.ixx4 + t7 + (t27 + (t26 + (c_q5 * (c_q5 * t21) + s_q5 * (s_q5 * t57))));
+        + (t17 + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t12)) - (t16 + t16)));
+    let t58 = p.ixx4 + t7
+        + (t27 + (t26 + T::fmuladd(s_q5, s_q5 * t57, c_q5 * (c_q5 * t21))));
     let t59 = p.ixx3 + t6 + (t34 + (t33 + t58));
     let t60 = c_q5 * t57;
-    let t61 = t3 * t22 + (c_q5 * t24 - s_q5 * t60);
+    let t61 = T::fmuladd(t3, t22, T::fmuladd(-s_q5, t60, c_q5 * t24));
     let t62 = s_q6 * p.iyy6;
-    let t63 = c_q6 * t62 - s_q6 * t15 - t4 * t14;
+    let t63 = T::fmuladd(-t4, t14, T::fmuladd(-s_q6, t15, c_q6 * t62));
     let t64 = s_q5 * t63;
-    let t65 = c_q4 * t61 + s_q4 * t64;
-    let t66 = t2 * t22 + t65;
+    let t65 = T::fmuladd(s_q4, t64, c_q4 * t61);
+    let t66 = T::fmuladd(t2, t22, t65);
     let t67 = c_q3 * t66;
-    let t68 = s_q3 * t59 + t67;
+    let t68 = T::fmuladd(s_q3, t59, t67);
     let t69 = s_q3 * t66;
-    let t70 = p.iyy4 + (t26 + (s_q5 * t24 + c_q5 * t60 - (t25 + t25)));
+    let t70 = p.iyy4 + (t26 + (T::fmuladd(c_q5, t60, s_q5 * t24) - (t25 + t25)));
     let t71 = c_q5 * t63;
-    let t72 = t71 - t3 * t14;
+    let t72 = T::fmuladd(-t3, t14, t71);
     let t73 = s_q4 * t72;
     let t74 = c_q4 * t72;
-    let t75 = p.izz5 + t8 + (t18 + (t17 + (c_q6 * t15 + s_q6 * t62)));
+    let t75 = p.izz5 + t8 + (t18 + (t17 + T::fmuladd(s_q6, t62, c_q6 * t15)));
     let t76 = p.izz4 + t7 + (t27 + (t26 + t75));
     let t77 = p.iyy3
-        + (t33 + (t32 + t32 + (c_q4 * (c_q4 * t70 - t73) - s_q4 * (t74 - s_q4 * t76))));
-    let t78 = t69 + c_q3 * t77;
-    let t79 = s_q4 * t61 - c_q4 * t64;
-    let t80 = t74 + s_q4 * t70;
-    let t81 = t73 + c_q4 * t76;
-    let t82 = c_q4 * t80 - s_q4 * t81 - t2 * t31;
-    let t83 = s_q3 * t79 + c_q3 * t82;
-    let t84 = t83 - t1 * t31;
-    let t85 = p.izz3 + t6 + (t34 + (t33 + (s_q4 * t80 + c_q4 * t81)));
-    let t86 = c_q3 * t79 - s_q3 * t82;
-    let t87 = s_q2 * (t1 * (c_q3 * t22 - s_q3 * t36) + (c_q3 * t68 - s_q3 * t78))
-        + c_q2 * t86;
-    let t88 = s_q2 * t83 + c_q2 * (t85 - t38) - t0 * t37;
+        + (t33
+            + (t32 + t32
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t76, t74),
+                    c_q4 * T::fmuladd(c_q4, t70, -t73),
+                )));
+    let t78 = T::fmuladd(c_q3, t77, t69);
+    let t79 = T::fmuladd(-c_q4, t64, s_q4 * t61);
+    let t80 = T::fmuladd(s_q4, t70, t74);
+    let t81 = T::fmuladd(c_q4, t76, t73);
+    let t82 = T::fmuladd(-t2, t31, T::fmuladd(-s_q4, t81, c_q4 * t80));
+    let t83 = T::fmuladd(c_q3, t82, s_q3 * t79);
+    let t84 = T::fmuladd(-t1, t31, t83);
+    let t85 = p.izz3 + t6 + (t34 + (t33 + T::fmuladd(c_q4, t81, s_q4 * t80)));
+    let t86 = T::fmuladd(-s_q3, t82, c_q3 * t79);
+    let t87 = T::fmuladd(
+        c_q2,
+        t86,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t36, c_q3 * t22),
+                T::fmuladd(-s_q3, t78, c_q3 * t68),
+            ),
+    );
+    let t88 = T::fmuladd(-t0, t37, T::fmuladd(c_q2, t85 - t38, s_q2 * t83));
     let t89 = t58 - t32;
-    let t90 = s_q2 * (s_q3 * t89 + c_q3 * t65) + c_q2 * (t79 - t1 * t41) - t0 * t41;
+    let t90 = T::fmuladd(
+        -t0,
+        t41,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t41, t79),
+            s_q2 * T::fmuladd(c_q3, t65, s_q3 * t89),
+        ),
+    );
     let t91 = t25 + t75;
-    let t92 = c_q4 * t71 - s_q4 * t91;
-    let t93 = t2 * t42 + t64;
-    let t94 = t2 * t23 + (s_q4 * t71 + c_q4 * t91);
-    let t95 = t0 * t43 + (s_q2 * (c_q3 * t92 - s_q3 * t93) + c_q2 * (t1 * t43 + t94));
-    let t96 = c_q3 * t89 - s_q3 * t65 - t1 * t30;
-    let t97 = -(t1 * t42 + (c_q3 * t93 + s_q3 * t92));
+    let t92 = T::fmuladd(-s_q4, t91, c_q4 * t71);
+    let t93 = T::fmuladd(t2, t42, t64);
+    let t94 = T::fmuladd(t2, t23, T::fmuladd(c_q4, t91, s_q4 * t71));
+    let t95 = T::fmuladd(
+        t0,
+        t43,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t43, t94),
+            s_q2 * T::fmuladd(-s_q3, t93, c_q3 * t92),
+        ),
+    );
+    let t96 = T::fmuladd(-t1, t30, T::fmuladd(-s_q3, t65, c_q3 * t89));
+    let t97 = -T::fmuladd(t1, t42, T::fmuladd(s_q3, t92, c_q3 * t93));
     let t98 = -t64;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + p.m1 * (p.l1 * p.l1)
-                    + ((p.m2 + t35) * (t0 * t0)
-                        + ((-T::lit(2.0))
-                            * (t0 * (c_q2 * (t37 - t1 * t35 - p.l2 * p.m2) + s_q2 * t31))
-                            + (s_q2
-                                * (s_q2
-                                    * (p.iyy2 + (t39 + (t38 + t38 + (s_q3 * t68 + c_q3 * t78))))
-                                    + c_q2 * t84)
-                                + c_q2
-                                    * (s_q2 * t84
-                                        + c_q2 * (p.izz2 + t5 + (t40 + (t39 + t85))))))),
+                T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                    + T::fmuladd(
+                        p.m2 + t35,
+                        t0 * t0,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t0
+                                * T::fmuladd(
+                                    s_q2,
+                                    t31,
+                                    c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t35, t37)),
+                                ),
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(
+                                    c_q2,
+                                    p.izz2 + t5 + (t40 + (t39 + t85)),
+                                    s_q2 * t84,
+                                ),
+                                s_q2
+                                    * T::fmuladd(
+                                        c_q2,
+                                        t84,
+                                        s_q2
+                                            * (p.iyy2
+                                                + (t39 + (t38 + t38 + T::fmuladd(c_q3, t78, s_q3 * t68)))),
+                                    ),
+                            ),
+                        ),
+                    ),
                 t87,
                 t88,
                 t90,
@@ -305,7 +365,11 @@ pub fn mass_matrix<T: crate::Real>(
                 p.ixx2 + t5
                     + (t40
                         + (t39
-                            + (c_q3 * (c_q3 * t59 - t69) - s_q3 * (t67 - s_q3 * t77)))),
+                            + T::fmuladd(
+                                -s_q3,
+                                T::fmuladd(-s_q3, t77, t67),
+                                c_q3 * T::fmuladd(c_q3, t59, -t69),
+                            ))),
                 t86,
                 t96,
                 t97,
@@ -329,11 +393,13 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q2, s_q3, s_q4, s_q5, s_q6], [c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -347,8 +413,8 @@ pub fn bias<T: crate::Real>(
     let t10 = dq2 * p.ixx2;
     let t11 = p.iyy2 * t5;
     let t12 = p.izz2 * t6;
-    let t13 = dq2 * c_q3 + s_q3 * t5;
-    let t14 = c_q3 * t5 - dq2 * s_q3;
+    let t13 = T::fmuladd(s_q3, t5, dq2 * c_q3);
+    let t14 = T::fmuladd(-dq2, s_q3, c_q3 * t5);
     let t15 = dq3 + t6;
     let t16 = t1 * t6;
     let t17 = dq2 * t1;
@@ -357,8 +423,8 @@ pub fn bias<T: crate::Real>(
     let t20 = p.ixx3 * t13;
     let t21 = p.iyy3 * t14;
     let t22 = p.izz3 * t15;
-    let t23 = c_q4 * t14 + s_q4 * t15;
-    let t24 = c_q4 * t15 - s_q4 * t14;
+    let t23 = T::fmuladd(s_q4, t15, c_q4 * t14);
+    let t24 = T::fmuladd(-s_q4, t14, c_q4 * t15);
     let t25 = dq4 + t13;
     let t26 = t2 * t15;
     let t27 = t2 * t13;
@@ -367,8 +433,8 @@ pub fn bias<T: crate::Real>(
     let t30 = p.ixx4 * t25;
     let t31 = p.iyy4 * t23;
     let t32 = p.izz4 * t24;
-    let t33 = c_q5 * t25 + s_q5 * t23;
-    let t34 = c_q5 * t23 - s_q5 * t25;
+    let t33 = T::fmuladd(s_q5, t23, c_q5 * t25);
+    let t34 = T::fmuladd(-s_q5, t25, c_q5 * t23);
     let t35 = dq5 + t24;
     let t36 = t3 * t24;
     let t37 = t3 * t25;
@@ -377,8 +443,8 @@ pub fn bias<T: crate::Real>(
     let t40 = p.ixx5 * t33;
     let t41 = p.iyy5 * t34;
     let t42 = p.izz5 * t35;
-    let t43 = c_q6 * t34 + s_q6 * t35;
-    let t44 = c_q6 * t35 - s_q6 * t34;
+    let t43 = T::fmuladd(s_q6, t35, c_q6 * t34);
+    let t44 = T::fmuladd(-s_q6, t34, c_q6 * t35);
     let t45 = dq6 + t33;
     let t46 = t4 * t35;
     let t47 = t4 * t33;
@@ -388,75 +454,147 @@ pub fn bias<T: crate::Real>(
     let t51 = p.iyy6 * t43;
     let t52 = p.izz6 * t44;
     let t53 = s_q2 * t9;
-    let t54 = p.m2 * (t5 * (p.l2 * dq2) + p.l2 * t8);
-    let t55 = dq3 * t14 + s_q3 * t7;
-    let t56 = c_q3 * t7 - dq3 * t13;
-    let t57 = t5 * t17 + t1 * t8;
-    let t58 = t6 * t16 + dq2 * t17 + c_q2 * t9;
-    let t59 = t5 * t16 + t53;
-    let t60 = s_q3 * t58 - c_q3 * t57;
-    let t61 = s_q3 * t57 + c_q3 * t58;
-    let t62 = p.m3 * (t60 - p.l3 * t8 - t14 * t19);
-    let t63 = p.m3 * (t14 * t18 + (t59 + p.l3 * t55));
-    let t64 = dq4 * t24 + (c_q4 * t56 - s_q4 * t8);
-    let t65 = dq4 * t23 + (s_q4 * t56 + c_q4 * t8);
-    let t66 = t60 - t2 * t8 - t14 * t27;
-    let t67 = t15 * t26 + t13 * t27 + t61;
-    let t68 = t14 * t26 + (t59 + t2 * t55);
-    let t69 = c_q4 * t67 - s_q4 * t68;
-    let t70 = s_q4 * t67 + c_q4 * t68;
-    let t71 = p.m4 * (t66 - p.l4 * t65 - t23 * t29);
-    let t72 = p.m4 * (t23 * t28 + (t70 + p.l4 * t55));
-    let t73 = dq5 * t34 + (c_q5 * t55 + s_q5 * t64);
-    let t74 = c_q5 * t64 - s_q5 * t55 - dq5 * t33;
-    let t75 = t66 - t3 * t65 - t23 * t37;
-    let t76 = t24 * t36 + t25 * t37 + t69;
-    let t77 = t23 * t36 + (t70 + t3 * t55);
-    let t78 = c_q5 * t75 + s_q5 * t76;
-    let t79 = c_q5 * t76 - s_q5 * t75;
-    let t80 = p.m5 * (t78 - p.l5 * t65 - t34 * t39);
-    let t81 = p.m5 * (t34 * t38 + (t77 + p.l5 * t73));
-    let t82 = dq6 * t43 + (s_q6 * t74 + c_q6 * t65);
-    let t83 = t35 * t46 + t33 * t47 + t79;
-    let t84 = t34 * t46 + (t77 + t4 * t73);
-    let t85 = p.m6 * (t78 - t4 * t65 - t34 * t47 - p.l6 * t82 - t43 * t49);
-    let t86 = p.m6 * (t44 * t48 + t45 * t49 + (c_q6 * t83 - s_q6 * t84));
-    let t87 = p.m6 * (t43 * t48 + (s_q6 * t83 + c_q6 * t84 + p.l6 * t73));
-    let t88 = t44 * t50 - t45 * t52 + p.iyy6 * (dq6 * t44 + (c_q6 * t74 - s_q6 * t65));
-    let t89 = p.l6 * t87 + (t43 * t52 - t44 * t51 + p.ixx6 * t73);
-    let t90 = p.l6 * t85 + (t45 * t51 - t43 * t50 - p.izz6 * t82);
-    let t91 = s_q6 * t86 - c_q6 * t87;
+    let t54 = p.m2 * T::fmuladd(p.l2, t8, t5 * (p.l2 * dq2));
+    let t55 = T::fmuladd(s_q3, t7, dq3 * t14);
+    let t56 = T::fmuladd(-dq3, t13, c_q3 * t7);
+    let t57 = T::fmuladd(t1, t8, t5 * t17);
+    let t58 = T::fmuladd(c_q2, t9, T::fmuladd(dq2, t17, t6 * t16));
+    let t59 = T::fmuladd(t5, t16, t53);
+    let t60 = T::fmuladd(-c_q3, t57, s_q3 * t58);
+    let t61 = T::fmuladd(c_q3, t58, s_q3 * t57);
+    let t62 = p.m3 * T::fmuladd(-t14, t19, T::fmuladd(-p.l3, t8, t60));
+    let t63 = p.m3 * T::fmuladd(t14, t18, T::fmuladd(p.l3, t55, t59));
+    let t64 = T::fmuladd(dq4, t24, T::fmuladd(-s_q4, t8, c_q4 * t56));
+    let t65 = T::fmuladd(dq4, t23, T::fmuladd(c_q4, t8, s_q4 * t56));
+    let t66 = T::fmuladd(-t14, t27, T::fmuladd(-t2, t8, t60));
+    let t67 = T::fmuladd(t13, t27, t15 * t26) + t61;
+    let t68 = T::fmuladd(t14, t26, T::fmuladd(t2, t55, t59));
+    let t69 = T::fmuladd(-s_q4, t68, c_q4 * t67);
+    let t70 = T::fmuladd(c_q4, t68, s_q4 * t67);
+    let t71 = p.m4 * T::fmuladd(-t23, t29, T::fmuladd(-p.l4, t65, t66));
+    let t72 = p.m4 * T::fmuladd(t23, t28, T::fmuladd(p.l4, t55, t70));
+    let t73 = T::fmuladd(dq5, t34, T::fmuladd(s_q5, t64, c_q5 * t55));
+    let t74 = T::fmuladd(-dq5, t33, T::fmuladd(-s_q5, t55, c_q5 * t64));
+    let t75 = T::fmuladd(-t23, t37, T::fmuladd(-t3, t65, t66));
+    let t76 = T::fmuladd(t25, t37, t24 * t36) + t69;
+    let t77 = T::fmuladd(t23, t36, T::fmuladd(t3, t55, t70));
+    let t78 = T::fmuladd(s_q5, t76, c_q5 * t75);
+    let t79 = T::fmuladd(-s_q5, t75, c_q5 * t76);
+    let t80 = p.m5 * T::fmuladd(-t34, t39, T::fmuladd(-p.l5, t65, t78));
+    let t81 = p.m5 * T::fmuladd(t34, t38, T::fmuladd(p.l5, t73, t77));
+    let t82 = T::fmuladd(dq6, t43, T::fmuladd(c_q6, t65, s_q6 * t74));
+    let t83 = T::fmuladd(t33, t47, t35 * t46) + t79;
+    let t84 = T::fmuladd(t34, t46, T::fmuladd(t4, t73, t77));
+    let t85 = p.m6
+        * T::fmuladd(
+            -t43,
+            t49,
+            T::fmuladd(-p.l6, t82, T::fmuladd(-t34, t47, T::fmuladd(-t4, t65, t78))),
+        );
+    let t86 = p.m6
+        * (T::fmuladd(t45, t49, t44 * t48) + T::fmuladd(-s_q6, t84, c_q6 * t83));
+    let t87 = p.m6
+        * T::fmuladd(t43, t48, T::fmuladd(p.l6, t73, T::fmuladd(c_q6, t84, s_q6 * t83)));
+    let t88 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t44, T::fmuladd(-s_q6, t65, c_q6 * t74)),
+        T::fmuladd(-t45, t52, t44 * t50),
+    );
+    let t89 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(p.ixx6, t73, T::fmuladd(-t44, t51, t43 * t52)),
+    );
+    let t90 = T::fmuladd(
+        p.l6,
+        t85,
+        T::fmuladd(-p.izz6, t82, T::fmuladd(-t43, t50, t45 * t51)),
+    );
+    let t91 = T::fmuladd(-c_q6, t87, s_q6 * t86);
     let t92 = t80 + t85;
-    let t93 = p.m5 * (t35 * t38 + t33 * t39 + t79) + (c_q6 * t86 + s_q6 * t87);
+    let t93 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t33, t39, t35 * t38) + t79,
+        T::fmuladd(s_q6, t87, c_q6 * t86),
+    );
     let t94 = t91 - t81;
-    let t95 = p.l5 * t81 + (t34 * t42 - t35 * t41 + p.ixx5 * t73) + (t89 - t4 * t91);
-    let t96 = t35 * t40 - t33 * t42 + p.iyy5 * t74 + (c_q6 * t88 - s_q6 * t90);
-    let t97 = p.l5 * t80 + (t33 * t41 - t34 * t40 - p.izz5 * t65)
-        + (s_q6 * t88 + c_q6 * t90 + t4 * t85);
-    let t98 = c_q5 * t92 - s_q5 * t93;
+    let t95 = T::fmuladd(
+        p.l5,
+        t81,
+        T::fmuladd(p.ixx5, t73, T::fmuladd(-t35, t41, t34 * t42)),
+    ) + T::fmuladd(-t4, t91, t89);
+    let t96 = T::fmuladd(p.iyy5, t74, T::fmuladd(-t33, t42, t35 * t40))
+        + T::fmuladd(-s_q6, t90, c_q6 * t88);
+    let t97 = T::fmuladd(
+        p.l5,
+        t80,
+        T::fmuladd(-p.izz5, t65, T::fmuladd(-t34, t40, t33 * t41)),
+    ) + T::fmuladd(t4, t85, T::fmuladd(c_q6, t90, s_q6 * t88));
+    let t98 = T::fmuladd(-s_q5, t93, c_q5 * t92);
     let t99 = t71 + t98;
-    let t100 = p.m4 * (t24 * t28 + t25 * t29 + t69) + (s_q5 * t92 + c_q5 * t93);
+    let t100 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t25, t29, t24 * t28) + t69,
+        T::fmuladd(c_q5, t93, s_q5 * t92),
+    );
     let t101 = t94 - t72;
-    let t102 = p.l4 * t72 + (t23 * t32 - t24 * t31 + p.ixx4 * t55)
-        + (c_q5 * t95 - s_q5 * t96 - t3 * t94);
-    let t103 = t24 * t30 - t25 * t32 + p.iyy4 * t64 + (s_q5 * t95 + c_q5 * t96);
-    let t104 = p.l4 * t71 + (t25 * t31 - t23 * t30 - p.izz4 * t65) + (t97 + t3 * t98);
-    let t105 = s_q4 * t100 + c_q4 * t101;
-    let t106 = p.l3 * t63 + (t14 * t22 - t15 * t21 + p.ixx3 * t55) + (t102 - t2 * t105);
-    let t107 = t15 * t20 - t13 * t22 + p.iyy3 * t56 + (c_q4 * t103 - s_q4 * t104);
-    let t108 = p.l3 * t62 + (t13 * t21 - t14 * t20 - p.izz3 * t8)
-        + (s_q4 * t103 + c_q4 * t104 + t2 * t99);
-    let t109 = c_q3 * (t62 + t99)
-        - s_q3 * (p.m3 * (t15 * t18 + t13 * t19 + t61) + (c_q4 * t100 - s_q4 * t101));
+    let t102 = T::fmuladd(
+        p.l4,
+        t72,
+        T::fmuladd(p.ixx4, t55, T::fmuladd(-t24, t31, t23 * t32)),
+    ) + T::fmuladd(-t3, t94, T::fmuladd(-s_q5, t96, c_q5 * t95));
+    let t103 = T::fmuladd(p.iyy4, t64, T::fmuladd(-t25, t32, t24 * t30))
+        + T::fmuladd(c_q5, t96, s_q5 * t95);
+    let t104 = T::fmuladd(
+        p.l4,
+        t71,
+        T::fmuladd(-p.izz4, t65, T::fmuladd(-t23, t30, t25 * t31)),
+    ) + T::fmuladd(t3, t98, t97);
+    let t105 = T::fmuladd(c_q4, t101, s_q4 * t100);
+    let t106 = T::fmuladd(
+        p.l3,
+        t63,
+        T::fmuladd(p.ixx3, t55, T::fmuladd(-t15, t21, t14 * t22)),
+    ) + T::fmuladd(-t2, t105, t102);
+    let t107 = T::fmuladd(p.iyy3, t56, T::fmuladd(-t13, t22, t15 * t20))
+        + T::fmuladd(-s_q4, t104, c_q4 * t103);
+    let t108 = T::fmuladd(
+        p.l3,
+        t62,
+        T::fmuladd(-p.izz3, t8, T::fmuladd(-t14, t20, t13 * t21)),
+    ) + T::fmuladd(t2, t99, T::fmuladd(c_q4, t104, s_q4 * t103));
+    let t109 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t13, t19, t15 * t18) + t61,
+            T::fmuladd(-s_q4, t101, c_q4 * t100),
+        ),
+        c_q3 * (t62 + t99),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q2 * (t6 * t10 - dq2 * t12 + p.iyy2 * t7 + (s_q3 * t106 + c_q3 * t107))
-                    + c_q2
-                        * (dq2 * t11 - t5 * t10 - p.izz2 * t8 - p.l2 * t54
-                            + (t108 + t1 * t109)) + t0 * (t109 - t54),
-                t5 * t12 - t6 * t11 + p.l2 * (p.m2 * (t5 * (p.l2 * t6) + t53))
-                    + (c_q3 * t106 - s_q3 * t107 - t1 * (t105 - t63)),
+                T::fmuladd(
+                    t0,
+                    t109 - t54,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(
+                            -p.l2,
+                            t54,
+                            T::fmuladd(-p.izz2, t8, T::fmuladd(-t5, t10, dq2 * t11)),
+                        ) + T::fmuladd(t1, t109, t108),
+                        s_q2
+                            * (T::fmuladd(p.iyy2, t7, T::fmuladd(-dq2, t12, t6 * t10))
+                                + T::fmuladd(c_q3, t107, s_q3 * t106)),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t5, p.l2 * t6, t53),
+                    T::fmuladd(-t6, t11, t5 * t12),
+                ) + T::fmuladd(-t1, t105 - t63, T::fmuladd(-s_q3, t107, c_q3 * t106)),
                 t108,
                 t102,
                 t97,
@@ -474,12 +612,14 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l2 + p.l2;
     let t1 = p.l3 + p.l3;
     let t2 = p.l4 + p.l4;
@@ -489,50 +629,75 @@ pub fn gravity<T: crate::Real>(
     let t6 = c_q2 * t5;
     let t7 = s_q2 * t5;
     let t8 = p.m2 * t4;
-    let t9 = c_q3 * t4 + s_q3 * t6;
-    let t10 = c_q3 * t6 - s_q3 * t4;
+    let t9 = T::fmuladd(s_q3, t6, c_q3 * t4);
+    let t10 = T::fmuladd(-s_q3, t4, c_q3 * t6);
     let t11 = p.m3 * t9;
     let t12 = p.m3 * t7;
-    let t13 = c_q4 * t10 - s_q4 * t7;
-    let t14 = s_q4 * t10 + c_q4 * t7;
+    let t13 = T::fmuladd(-s_q4, t7, c_q4 * t10);
+    let t14 = T::fmuladd(c_q4, t7, s_q4 * t10);
     let t15 = p.m4 * t9;
     let t16 = p.m4 * t14;
-    let t17 = c_q5 * t9 + s_q5 * t13;
-    let t18 = c_q5 * t13 - s_q5 * t9;
+    let t17 = T::fmuladd(s_q5, t13, c_q5 * t9);
+    let t18 = T::fmuladd(-s_q5, t9, c_q5 * t13);
     let t19 = p.m5 * t17;
     let t20 = p.m5 * t14;
     let t21 = p.m6 * t17;
-    let t22 = p.m6 * (c_q6 * t18 - s_q6 * t14);
-    let t23 = p.m6 * (s_q6 * t18 + c_q6 * t14);
+    let t22 = p.m6 * T::fmuladd(-s_q6, t14, c_q6 * t18);
+    let t23 = p.m6 * T::fmuladd(c_q6, t14, s_q6 * t18);
     let t24 = p.l6 * t23;
     let t25 = p.l6 * t21;
-    let t26 = s_q6 * t22 - c_q6 * t23;
+    let t26 = T::fmuladd(-c_q6, t23, s_q6 * t22);
     let t27 = s_q6 * t25;
     let t28 = t19 + t21;
-    let t29 = p.m5 * t18 + (c_q6 * t22 + s_q6 * t23);
+    let t29 = T::fmuladd(p.m5, t18, T::fmuladd(s_q6, t23, c_q6 * t22));
     let t30 = t26 - t20;
-    let t31 = p.l5 * t20 + (t24 - t3 * t26);
-    let t32 = p.l5 * t19 + (c_q6 * t25 + t3 * t21);
-    let t33 = c_q5 * t28 - s_q5 * t29;
-    let t34 = s_q5 * t31 - c_q5 * t27;
+    let t31 = T::fmuladd(p.l5, t20, T::fmuladd(-t3, t26, t24));
+    let t32 = T::fmuladd(p.l5, t19, T::fmuladd(t3, t21, c_q6 * t25));
+    let t33 = T::fmuladd(-s_q5, t29, c_q5 * t28);
+    let t34 = T::fmuladd(-c_q5, t27, s_q5 * t31);
     let t35 = t15 + t33;
-    let t36 = p.m4 * t13 + (s_q5 * t28 + c_q5 * t29);
+    let t36 = T::fmuladd(p.m4, t13, T::fmuladd(c_q5, t29, s_q5 * t28));
     let t37 = t30 - t16;
-    let t38 = p.l4 * t16 + (c_q5 * t31 + s_q5 * t27 - t2 * t30);
-    let t39 = p.l4 * t15 + (t32 + t2 * t33);
-    let t40 = s_q4 * t36 + c_q4 * t37;
-    let t41 = c_q4 * t34 - s_q4 * t39;
-    let t42 = p.l3 * t12 + (t38 - t1 * t40);
-    let t43 = p.l3 * t11 + (s_q4 * t34 + c_q4 * t39 + t1 * t35);
-    let t44 = c_q3 * (t11 + t35) - s_q3 * (p.m3 * t10 + (c_q4 * t36 - s_q4 * t37));
+    let t38 = T::fmuladd(
+        p.l4,
+        t16,
+        T::fmuladd(-t2, t30, T::fmuladd(s_q5, t27, c_q5 * t31)),
+    );
+    let t39 = T::fmuladd(p.l4, t15, T::fmuladd(t2, t33, t32));
+    let t40 = T::fmuladd(c_q4, t37, s_q4 * t36);
+    let t41 = T::fmuladd(-s_q4, t39, c_q4 * t34);
+    let t42 = T::fmuladd(p.l3, t12, T::fmuladd(-t1, t40, t38));
+    let t43 = T::fmuladd(
+        p.l3,
+        t11,
+        T::fmuladd(t1, t35, T::fmuladd(c_q4, t39, s_q4 * t34)),
+    );
+    let t44 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t10, T::fmuladd(-s_q4, t37, c_q4 * t36)),
+        c_q3 * (t11 + t35),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (p.m1 * t4)
-                    + (s_q2 * (s_q3 * t42 + c_q3 * t41)
-                        + c_q2 * (p.l2 * t8 + (t43 + t0 * t44))
-                        + (p.l1 + p.l1) * (t8 + t44)),
-                p.l2 * (p.m2 * t7) + (c_q3 * t42 - s_q3 * t41 - t0 * (t40 - t12)),
+                T::fmuladd(
+                    p.l1,
+                    p.m1 * t4,
+                    T::fmuladd(
+                        p.l1 + p.l1,
+                        t8 + t44,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(p.l2, t8, T::fmuladd(t0, t44, t43)),
+                            s_q2 * T::fmuladd(c_q3, t41, s_q3 * t42),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * t7,
+                    T::fmuladd(-t0, t40 - t12, T::fmuladd(-s_q3, t41, c_q3 * t42)),
+                ),
                 t43,
                 t38,
                 t32,
@@ -617,12 +782,14 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -631,133 +798,200 @@ pub fn generalized_forces<T: crate::Real>(
     let t5 = s_q1 * p.g;
     let t6 = dq1 * s_q2;
     let t7 = dq1 * c_q2;
-    let t8 = ddq1 * s_q2 + dq2 * t7;
-    let t9 = ddq1 * c_q2 - dq2 * t6;
-    let t10 = t5 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(dq2, t7, ddq1 * s_q2);
+    let t9 = T::fmuladd(-dq2, t6, ddq1 * c_q2);
+    let t10 = T::fmuladd(ddq1, t0, t5);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = dq2 * c_q3 + s_q3 * t6;
-    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t17 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t19 = dq3 + t7;
-    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, ddq2 * c_q3));
+    let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-ddq2, s_q3, c_q3 * t8));
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
-    let t25 = t10 + t1 * t9 - t6 * t24;
-    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
-    let t27 = t6 * t23 + (t12 + ddq2 * t1);
-    let t28 = c_q3 * t25 + s_q3 * t26;
-    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t25 = T::fmuladd(-t6, t24, T::fmuladd(t1, t9, t10));
+    let t26 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t24, t7 * t23));
+    let t27 = T::fmuladd(t6, t23, T::fmuladd(ddq2, t1, t12));
+    let t28 = T::fmuladd(s_q3, t26, c_q3 * t25);
+    let t29 = T::fmuladd(-s_q3, t25, c_q3 * t26);
     let t30 = p.l3 * t19;
     let t31 = p.l3 * t17;
-    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
-    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t32 = p.m3 * T::fmuladd(-t18, t31, T::fmuladd(p.l3, t22, t28));
+    let t33 = p.m3 * T::fmuladd(t18, t30, T::fmuladd(p.l3, t20, t27));
     let t34 = p.ixx3 * t17;
     let t35 = p.iyy3 * t18;
     let t36 = p.izz3 * t19;
-    let t37 = c_q4 * t18 + s_q4 * t19;
-    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t37 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t38 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t39 = dq4 + t17;
-    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
-    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t40 = T::fmuladd(dq4, t38, T::fmuladd(s_q4, t22, c_q4 * t21));
+    let t41 = T::fmuladd(-dq4, t37, T::fmuladd(-s_q4, t21, c_q4 * t22));
     let t42 = ddq4 + t20;
     let t43 = t2 * t19;
     let t44 = t2 * t17;
-    let t45 = t28 + t2 * t22 - t18 * t44;
-    let t46 = t29 + (t19 * t43 + t17 * t44);
-    let t47 = t18 * t43 + (t27 + t2 * t20);
-    let t48 = c_q4 * t46 - s_q4 * t47;
-    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t45 = T::fmuladd(-t18, t44, T::fmuladd(t2, t22, t28));
+    let t46 = t29 + T::fmuladd(t17, t44, t19 * t43);
+    let t47 = T::fmuladd(t18, t43, T::fmuladd(t2, t20, t27));
+    let t48 = T::fmuladd(-s_q4, t47, c_q4 * t46);
+    let t49 = T::fmuladd(c_q4, t47, s_q4 * t46);
     let t50 = p.l4 * t38;
     let t51 = p.l4 * t39;
-    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
-    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t52 = p.m4 * T::fmuladd(-t37, t51, T::fmuladd(p.l4, t41, t45));
+    let t53 = p.m4 * T::fmuladd(t37, t50, T::fmuladd(p.l4, t42, t49));
     let t54 = p.ixx4 * t39;
     let t55 = p.iyy4 * t37;
     let t56 = p.izz4 * t38;
-    let t57 = c_q5 * t39 + s_q5 * t37;
-    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t57 = T::fmuladd(s_q5, t37, c_q5 * t39);
+    let t58 = T::fmuladd(-s_q5, t39, c_q5 * t37);
     let t59 = dq5 + t38;
-    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
-    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t60 = T::fmuladd(dq5, t58, T::fmuladd(s_q5, t40, c_q5 * t42));
+    let t61 = T::fmuladd(-dq5, t57, T::fmuladd(-s_q5, t42, c_q5 * t40));
     let t62 = ddq5 + t41;
     let t63 = t3 * t38;
     let t64 = t3 * t39;
-    let t65 = t45 + t3 * t41 - t37 * t64;
-    let t66 = t48 + (t38 * t63 + t39 * t64);
-    let t67 = t37 * t63 + (t49 + t3 * t42);
-    let t68 = c_q5 * t65 + s_q5 * t66;
-    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t65 = T::fmuladd(-t37, t64, T::fmuladd(t3, t41, t45));
+    let t66 = t48 + T::fmuladd(t39, t64, t38 * t63);
+    let t67 = T::fmuladd(t37, t63, T::fmuladd(t3, t42, t49));
+    let t68 = T::fmuladd(s_q5, t66, c_q5 * t65);
+    let t69 = T::fmuladd(-s_q5, t65, c_q5 * t66);
     let t70 = p.l5 * t59;
     let t71 = p.l5 * t57;
-    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
-    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t72 = p.m5 * T::fmuladd(-t58, t71, T::fmuladd(p.l5, t62, t68));
+    let t73 = p.m5 * T::fmuladd(t58, t70, T::fmuladd(p.l5, t60, t67));
     let t74 = p.ixx5 * t57;
     let t75 = p.iyy5 * t58;
     let t76 = p.izz5 * t59;
-    let t77 = c_q6 * t58 + s_q6 * t59;
-    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t77 = T::fmuladd(s_q6, t59, c_q6 * t58);
+    let t78 = T::fmuladd(-s_q6, t58, c_q6 * t59);
     let t79 = dq6 + t57;
-    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t80 = T::fmuladd(-dq6, t77, T::fmuladd(-s_q6, t61, c_q6 * t62));
     let t81 = ddq6 + t60;
     let t82 = t4 * t59;
     let t83 = t4 * t57;
-    let t84 = t69 + (t59 * t82 + t57 * t83);
-    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t84 = t69 + T::fmuladd(t57, t83, t59 * t82);
+    let t85 = T::fmuladd(t58, t82, T::fmuladd(t4, t60, t67));
     let t86 = p.l6 * t78;
     let t87 = p.l6 * t79;
-    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
-    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
-    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t88 = p.m6
+        * T::fmuladd(
+            -t77,
+            t87,
+            T::fmuladd(p.l6, t80, T::fmuladd(-t58, t83, T::fmuladd(t4, t62, t68))),
+        );
+    let t89 = p.m6
+        * (T::fmuladd(-s_q6, t85, c_q6 * t84) + T::fmuladd(t79, t87, t78 * t86));
+    let t90 = p.m6
+        * T::fmuladd(t77, t86, T::fmuladd(p.l6, t81, T::fmuladd(c_q6, t85, s_q6 * t84)));
     let t91 = p.ixx6 * t79;
     let t92 = p.iyy6 * t77;
     let t93 = p.izz6 * t78;
-    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
-    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
-    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
-    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t94 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t78, T::fmuladd(s_q6, t62, c_q6 * t61)),
+        T::fmuladd(-t79, t93, t78 * t91),
+    );
+    let t95 = T::fmuladd(
+        p.l6,
+        t90,
+        T::fmuladd(p.ixx6, t81, T::fmuladd(-t78, t92, t77 * t93)),
+    );
+    let t96 = T::fmuladd(
+        p.l6,
+        t88,
+        T::fmuladd(p.izz6, t80, T::fmuladd(-t77, t91, t79 * t92)),
+    );
+    let t97 = T::fmuladd(-c_q6, t90, s_q6 * t89);
     let t98 = t72 + t88;
-    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t99 = T::fmuladd(
+        p.m5,
+        t69 + T::fmuladd(t57, t71, t59 * t70),
+        T::fmuladd(s_q6, t90, c_q6 * t89),
+    );
     let t100 = t97 - t73;
-    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
-    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
-    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
-        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
-    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t101 = T::fmuladd(
+        p.l5,
+        t73,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t59, t75, t58 * t76)),
+    ) + T::fmuladd(-t4, t97, t95);
+    let t102 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t57, t76, t59 * t74))
+        + T::fmuladd(-s_q6, t96, c_q6 * t94);
+    let t103 = T::fmuladd(
+        p.l5,
+        t72,
+        T::fmuladd(p.izz5, t62, T::fmuladd(-t58, t74, t57 * t75)),
+    ) + T::fmuladd(t4, t88, T::fmuladd(c_q6, t96, s_q6 * t94));
+    let t104 = T::fmuladd(-s_q5, t99, c_q5 * t98);
     let t105 = t52 + t104;
-    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t106 = T::fmuladd(
+        p.m4,
+        t48 + T::fmuladd(t39, t51, t38 * t50),
+        T::fmuladd(c_q5, t99, s_q5 * t98),
+    );
     let t107 = t100 - t53;
-    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
-        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
-    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
-    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
-        + (t103 + t3 * t104);
-    let t111 = s_q4 * t106 + c_q4 * t107;
-    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
-        + (t108 - t2 * t111);
-    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
-    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
-        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
-    let t115 = c_q3 * (t32 + t105)
-        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
+    let t108 = T::fmuladd(
+        p.l4,
+        t53,
+        T::fmuladd(p.ixx4, t42, T::fmuladd(-t38, t55, t37 * t56)),
+    ) + T::fmuladd(-t3, t100, T::fmuladd(-s_q5, t102, c_q5 * t101));
+    let t109 = T::fmuladd(p.iyy4, t40, T::fmuladd(-t39, t56, t38 * t54))
+        + T::fmuladd(c_q5, t102, s_q5 * t101);
+    let t110 = T::fmuladd(
+        p.l4,
+        t52,
+        T::fmuladd(p.izz4, t41, T::fmuladd(-t37, t54, t39 * t55)),
+    ) + T::fmuladd(t3, t104, t103);
+    let t111 = T::fmuladd(c_q4, t107, s_q4 * t106);
+    let t112 = T::fmuladd(
+        p.l3,
+        t33,
+        T::fmuladd(p.ixx3, t20, T::fmuladd(-t19, t35, t18 * t36)),
+    ) + T::fmuladd(-t2, t111, t108);
+    let t113 = T::fmuladd(p.iyy3, t21, T::fmuladd(-t17, t36, t19 * t34))
+        + T::fmuladd(-s_q4, t110, c_q4 * t109);
+    let t114 = T::fmuladd(
+        p.l3,
+        t32,
+        T::fmuladd(p.izz3, t22, T::fmuladd(-t18, t34, t17 * t35)),
+    ) + T::fmuladd(t2, t105, T::fmuladd(c_q4, t110, s_q4 * t109));
+    let t115 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t29 + T::fmuladd(t17, t31, t19 * t30),
+            T::fmuladd(-s_q4, t107, c_q4 * t106),
+        ),
+        c_q3 * (t32 + t105),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
-                            + (s_q3 * t112 + c_q3 * t113))
-                        + c_q2
-                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
-                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
-                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
-                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t5), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t13 + t115,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t13,
+                                T::fmuladd(p.izz2, t9, T::fmuladd(-t6, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t115, t114),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t16, t7 * t14))
+                                    + T::fmuladd(c_q3, t113, s_q3 * t112)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t12)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t7, t15, t6 * t16)),
+                ) + T::fmuladd(-t1, t111 - t33, T::fmuladd(-s_q3, t113, c_q3 * t112)),
                 t114,
                 t108,
                 t103,
@@ -779,12 +1013,14 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -793,133 +1029,200 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t5 = s_q1 * p.g;
     let t6 = dq1 * s_q2;
     let t7 = dq1 * c_q2;
-    let t8 = ddq1 * s_q2 + dq2 * t7;
-    let t9 = ddq1 * c_q2 - dq2 * t6;
-    let t10 = t5 + ddq1 * t0;
-    let t11 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t8 = T::fmuladd(dq2, t7, ddq1 * s_q2);
+    let t9 = T::fmuladd(-dq2, t6, ddq1 * c_q2);
+    let t10 = T::fmuladd(ddq1, t0, t5);
+    let t11 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t12 = s_q2 * t11;
-    let t13 = p.m2 * (t10 + p.l2 * t9 - t6 * (p.l2 * dq2));
+    let t13 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(p.l2, t9, t10));
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t6;
     let t16 = p.izz2 * t7;
-    let t17 = dq2 * c_q3 + s_q3 * t6;
-    let t18 = c_q3 * t6 - dq2 * s_q3;
+    let t17 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t19 = dq3 + t7;
-    let t20 = ddq2 * c_q3 + s_q3 * t8 + dq3 * t18;
-    let t21 = c_q3 * t8 - ddq2 * s_q3 - dq3 * t17;
+    let t20 = T::fmuladd(dq3, t18, T::fmuladd(s_q3, t8, ddq2 * c_q3));
+    let t21 = T::fmuladd(-dq3, t17, T::fmuladd(-ddq2, s_q3, c_q3 * t8));
     let t22 = ddq3 + t9;
     let t23 = t1 * t7;
     let t24 = dq2 * t1;
-    let t25 = t10 + t1 * t9 - t6 * t24;
-    let t26 = c_q2 * t11 + (t7 * t23 + dq2 * t24);
-    let t27 = t6 * t23 + (t12 + ddq2 * t1);
-    let t28 = c_q3 * t25 + s_q3 * t26;
-    let t29 = c_q3 * t26 - s_q3 * t25;
+    let t25 = T::fmuladd(-t6, t24, T::fmuladd(t1, t9, t10));
+    let t26 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t24, t7 * t23));
+    let t27 = T::fmuladd(t6, t23, T::fmuladd(ddq2, t1, t12));
+    let t28 = T::fmuladd(s_q3, t26, c_q3 * t25);
+    let t29 = T::fmuladd(-s_q3, t25, c_q3 * t26);
     let t30 = p.l3 * t19;
     let t31 = p.l3 * t17;
-    let t32 = p.m3 * (t28 + p.l3 * t22 - t18 * t31);
-    let t33 = p.m3 * (t18 * t30 + (t27 + p.l3 * t20));
+    let t32 = p.m3 * T::fmuladd(-t18, t31, T::fmuladd(p.l3, t22, t28));
+    let t33 = p.m3 * T::fmuladd(t18, t30, T::fmuladd(p.l3, t20, t27));
     let t34 = p.ixx3 * t17;
     let t35 = p.iyy3 * t18;
     let t36 = p.izz3 * t19;
-    let t37 = c_q4 * t18 + s_q4 * t19;
-    let t38 = c_q4 * t19 - s_q4 * t18;
+    let t37 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t38 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t39 = dq4 + t17;
-    let t40 = c_q4 * t21 + s_q4 * t22 + dq4 * t38;
-    let t41 = c_q4 * t22 - s_q4 * t21 - dq4 * t37;
+    let t40 = T::fmuladd(dq4, t38, T::fmuladd(s_q4, t22, c_q4 * t21));
+    let t41 = T::fmuladd(-dq4, t37, T::fmuladd(-s_q4, t21, c_q4 * t22));
     let t42 = ddq4 + t20;
     let t43 = t2 * t19;
     let t44 = t2 * t17;
-    let t45 = t28 + t2 * t22 - t18 * t44;
-    let t46 = t29 + (t19 * t43 + t17 * t44);
-    let t47 = t18 * t43 + (t27 + t2 * t20);
-    let t48 = c_q4 * t46 - s_q4 * t47;
-    let t49 = s_q4 * t46 + c_q4 * t47;
+    let t45 = T::fmuladd(-t18, t44, T::fmuladd(t2, t22, t28));
+    let t46 = t29 + T::fmuladd(t17, t44, t19 * t43);
+    let t47 = T::fmuladd(t18, t43, T::fmuladd(t2, t20, t27));
+    let t48 = T::fmuladd(-s_q4, t47, c_q4 * t46);
+    let t49 = T::fmuladd(c_q4, t47, s_q4 * t46);
     let t50 = p.l4 * t38;
     let t51 = p.l4 * t39;
-    let t52 = p.m4 * (t45 + p.l4 * t41 - t37 * t51);
-    let t53 = p.m4 * (t37 * t50 + (t49 + p.l4 * t42));
+    let t52 = p.m4 * T::fmuladd(-t37, t51, T::fmuladd(p.l4, t41, t45));
+    let t53 = p.m4 * T::fmuladd(t37, t50, T::fmuladd(p.l4, t42, t49));
     let t54 = p.ixx4 * t39;
     let t55 = p.iyy4 * t37;
     let t56 = p.izz4 * t38;
-    let t57 = c_q5 * t39 + s_q5 * t37;
-    let t58 = c_q5 * t37 - s_q5 * t39;
+    let t57 = T::fmuladd(s_q5, t37, c_q5 * t39);
+    let t58 = T::fmuladd(-s_q5, t39, c_q5 * t37);
     let t59 = dq5 + t38;
-    let t60 = c_q5 * t42 + s_q5 * t40 + dq5 * t58;
-    let t61 = c_q5 * t40 - s_q5 * t42 - dq5 * t57;
+    let t60 = T::fmuladd(dq5, t58, T::fmuladd(s_q5, t40, c_q5 * t42));
+    let t61 = T::fmuladd(-dq5, t57, T::fmuladd(-s_q5, t42, c_q5 * t40));
     let t62 = ddq5 + t41;
     let t63 = t3 * t38;
     let t64 = t3 * t39;
-    let t65 = t45 + t3 * t41 - t37 * t64;
-    let t66 = t48 + (t38 * t63 + t39 * t64);
-    let t67 = t37 * t63 + (t49 + t3 * t42);
-    let t68 = c_q5 * t65 + s_q5 * t66;
-    let t69 = c_q5 * t66 - s_q5 * t65;
+    let t65 = T::fmuladd(-t37, t64, T::fmuladd(t3, t41, t45));
+    let t66 = t48 + T::fmuladd(t39, t64, t38 * t63);
+    let t67 = T::fmuladd(t37, t63, T::fmuladd(t3, t42, t49));
+    let t68 = T::fmuladd(s_q5, t66, c_q5 * t65);
+    let t69 = T::fmuladd(-s_q5, t65, c_q5 * t66);
     let t70 = p.l5 * t59;
     let t71 = p.l5 * t57;
-    let t72 = p.m5 * (t68 + p.l5 * t62 - t58 * t71);
-    let t73 = p.m5 * (t58 * t70 + (t67 + p.l5 * t60));
+    let t72 = p.m5 * T::fmuladd(-t58, t71, T::fmuladd(p.l5, t62, t68));
+    let t73 = p.m5 * T::fmuladd(t58, t70, T::fmuladd(p.l5, t60, t67));
     let t74 = p.ixx5 * t57;
     let t75 = p.iyy5 * t58;
     let t76 = p.izz5 * t59;
-    let t77 = c_q6 * t58 + s_q6 * t59;
-    let t78 = c_q6 * t59 - s_q6 * t58;
+    let t77 = T::fmuladd(s_q6, t59, c_q6 * t58);
+    let t78 = T::fmuladd(-s_q6, t58, c_q6 * t59);
     let t79 = dq6 + t57;
-    let t80 = c_q6 * t62 - s_q6 * t61 - dq6 * t77;
+    let t80 = T::fmuladd(-dq6, t77, T::fmuladd(-s_q6, t61, c_q6 * t62));
     let t81 = ddq6 + t60;
     let t82 = t4 * t59;
     let t83 = t4 * t57;
-    let t84 = t69 + (t59 * t82 + t57 * t83);
-    let t85 = t58 * t82 + (t67 + t4 * t60);
+    let t84 = t69 + T::fmuladd(t57, t83, t59 * t82);
+    let t85 = T::fmuladd(t58, t82, T::fmuladd(t4, t60, t67));
     let t86 = p.l6 * t78;
     let t87 = p.l6 * t79;
-    let t88 = p.m6 * (t68 + t4 * t62 - t58 * t83 + p.l6 * t80 - t77 * t87);
-    let t89 = p.m6 * (c_q6 * t84 - s_q6 * t85 + (t78 * t86 + t79 * t87));
-    let t90 = p.m6 * (t77 * t86 + (s_q6 * t84 + c_q6 * t85 + p.l6 * t81));
+    let t88 = p.m6
+        * T::fmuladd(
+            -t77,
+            t87,
+            T::fmuladd(p.l6, t80, T::fmuladd(-t58, t83, T::fmuladd(t4, t62, t68))),
+        );
+    let t89 = p.m6
+        * (T::fmuladd(-s_q6, t85, c_q6 * t84) + T::fmuladd(t79, t87, t78 * t86));
+    let t90 = p.m6
+        * T::fmuladd(t77, t86, T::fmuladd(p.l6, t81, T::fmuladd(c_q6, t85, s_q6 * t84)));
     let t91 = p.ixx6 * t79;
     let t92 = p.iyy6 * t77;
     let t93 = p.izz6 * t78;
-    let t94 = p.iyy6 * (c_q6 * t61 + s_q6 * t62 + dq6 * t78) + (t78 * t91 - t79 * t93);
-    let t95 = p.l6 * t90 + (p.ixx6 * t81 + (t77 * t93 - t78 * t92));
-    let t96 = p.l6 * t88 + (p.izz6 * t80 + (t79 * t92 - t77 * t91));
-    let t97 = s_q6 * t89 - c_q6 * t90;
+    let t94 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t78, T::fmuladd(s_q6, t62, c_q6 * t61)),
+        T::fmuladd(-t79, t93, t78 * t91),
+    );
+    let t95 = T::fmuladd(
+        p.l6,
+        t90,
+        T::fmuladd(p.ixx6, t81, T::fmuladd(-t78, t92, t77 * t93)),
+    );
+    let t96 = T::fmuladd(
+        p.l6,
+        t88,
+        T::fmuladd(p.izz6, t80, T::fmuladd(-t77, t91, t79 * t92)),
+    );
+    let t97 = T::fmuladd(-c_q6, t90, s_q6 * t89);
     let t98 = t72 + t88;
-    let t99 = p.m5 * (t69 + (t59 * t70 + t57 * t71)) + (c_q6 * t89 + s_q6 * t90);
+    let t99 = T::fmuladd(
+        p.m5,
+        t69 + T::fmuladd(t57, t71, t59 * t70),
+        T::fmuladd(s_q6, t90, c_q6 * t89),
+    );
     let t100 = t97 - t73;
-    let t101 = p.l5 * t73 + (p.ixx5 * t60 + (t58 * t76 - t59 * t75)) + (t95 - t4 * t97);
-    let t102 = p.iyy5 * t61 + (t59 * t74 - t57 * t76) + (c_q6 * t94 - s_q6 * t96);
-    let t103 = p.l5 * t72 + (p.izz5 * t62 + (t57 * t75 - t58 * t74))
-        + (s_q6 * t94 + c_q6 * t96 + t4 * t88);
-    let t104 = c_q5 * t98 - s_q5 * t99;
+    let t101 = T::fmuladd(
+        p.l5,
+        t73,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t59, t75, t58 * t76)),
+    ) + T::fmuladd(-t4, t97, t95);
+    let t102 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t57, t76, t59 * t74))
+        + T::fmuladd(-s_q6, t96, c_q6 * t94);
+    let t103 = T::fmuladd(
+        p.l5,
+        t72,
+        T::fmuladd(p.izz5, t62, T::fmuladd(-t58, t74, t57 * t75)),
+    ) + T::fmuladd(t4, t88, T::fmuladd(c_q6, t96, s_q6 * t94));
+    let t104 = T::fmuladd(-s_q5, t99, c_q5 * t98);
     let t105 = t52 + t104;
-    let t106 = p.m4 * (t48 + (t38 * t50 + t39 * t51)) + (s_q5 * t98 + c_q5 * t99);
+    let t106 = T::fmuladd(
+        p.m4,
+        t48 + T::fmuladd(t39, t51, t38 * t50),
+        T::fmuladd(c_q5, t99, s_q5 * t98),
+    );
     let t107 = t100 - t53;
-    let t108 = p.l4 * t53 + (p.ixx4 * t42 + (t37 * t56 - t38 * t55))
-        + (c_q5 * t101 - s_q5 * t102 - t3 * t100);
-    let t109 = p.iyy4 * t40 + (t38 * t54 - t39 * t56) + (s_q5 * t101 + c_q5 * t102);
-    let t110 = p.l4 * t52 + (p.izz4 * t41 + (t39 * t55 - t37 * t54))
-        + (t103 + t3 * t104);
-    let t111 = s_q4 * t106 + c_q4 * t107;
-    let t112 = p.l3 * t33 + (p.ixx3 * t20 + (t18 * t36 - t19 * t35))
-        + (t108 - t2 * t111);
-    let t113 = p.iyy3 * t21 + (t19 * t34 - t17 * t36) + (c_q4 * t109 - s_q4 * t110);
-    let t114 = p.l3 * t32 + (p.izz3 * t22 + (t17 * t35 - t18 * t34))
-        + (s_q4 * t109 + c_q4 * t110 + t2 * t105);
-    let t115 = c_q3 * (t32 + t105)
-        - s_q3 * (p.m3 * (t29 + (t19 * t30 + t17 * t31)) + (c_q4 * t106 - s_q4 * t107));
+    let t108 = T::fmuladd(
+        p.l4,
+        t53,
+        T::fmuladd(p.ixx4, t42, T::fmuladd(-t38, t55, t37 * t56)),
+    ) + T::fmuladd(-t3, t100, T::fmuladd(-s_q5, t102, c_q5 * t101));
+    let t109 = T::fmuladd(p.iyy4, t40, T::fmuladd(-t39, t56, t38 * t54))
+        + T::fmuladd(c_q5, t102, s_q5 * t101);
+    let t110 = T::fmuladd(
+        p.l4,
+        t52,
+        T::fmuladd(p.izz4, t41, T::fmuladd(-t37, t54, t39 * t55)),
+    ) + T::fmuladd(t3, t104, t103);
+    let t111 = T::fmuladd(c_q4, t107, s_q4 * t106);
+    let t112 = T::fmuladd(
+        p.l3,
+        t33,
+        T::fmuladd(p.ixx3, t20, T::fmuladd(-t19, t35, t18 * t36)),
+    ) + T::fmuladd(-t2, t111, t108);
+    let t113 = T::fmuladd(p.iyy3, t21, T::fmuladd(-t17, t36, t19 * t34))
+        + T::fmuladd(-s_q4, t110, c_q4 * t109);
+    let t114 = T::fmuladd(
+        p.l3,
+        t32,
+        T::fmuladd(p.izz3, t22, T::fmuladd(-t18, t34, t17 * t35)),
+    ) + T::fmuladd(t2, t105, T::fmuladd(c_q4, t110, s_q4 * t109));
+    let t115 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t29 + T::fmuladd(t17, t31, t19 * t30),
+            T::fmuladd(-s_q4, t107, c_q4 * t106),
+        ),
+        c_q3 * (t32 + t105),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t5 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t8 + (t7 * t14 - dq2 * t16)
-                            + (s_q3 * t112 + c_q3 * t113))
-                        + c_q2
-                            * (p.l2 * t13 + (p.izz2 * t9 + (dq2 * t15 - t6 * t14))
-                                + (t114 + t1 * t115)) + t0 * (t13 + t115)),
-                p.l2 * (p.m2 * (t6 * (p.l2 * t7) + (t12 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t6 * t16 - t7 * t15))
-                    + (c_q3 * t112 - s_q3 * t113 - t1 * (t111 - t33)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t5), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t13 + t115,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t13,
+                                T::fmuladd(p.izz2, t9, T::fmuladd(-t6, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t115, t114),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t16, t7 * t14))
+                                    + T::fmuladd(c_q3, t113, s_q3 * t112)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t6, p.l2 * t7, T::fmuladd(p.l2, ddq2, t12)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t7, t15, t6 * t16)),
+                ) + T::fmuladd(-t1, t111 - t33, T::fmuladd(-s_q3, t113, c_q3 * t112)),
                 t114,
                 t108,
                 t103,
@@ -941,12 +1244,14 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -957,24 +1262,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t7 = dq1 * c_q2;
     let t8 = dq2 * t7;
     let t9 = dq2 * t6;
-    let t10 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t11 = s_q2 * t10;
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t6;
     let t14 = p.izz2 * t7;
-    let t15 = dq2 * c_q3 + s_q3 * t6;
-    let t16 = c_q3 * t6 - dq2 * s_q3;
+    let t15 = T::fmuladd(s_q3, t6, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t6);
     let t17 = dq3 + t7;
     let t18 = t1 * t7;
     let t19 = dq2 * t1;
-    let t20 = c_q2 * t10 + (t7 * t18 + dq2 * t19);
+    let t20 = T::fmuladd(c_q2, t10, T::fmuladd(dq2, t19, t7 * t18));
     let t21 = p.l3 * t17;
     let t22 = p.l3 * t15;
     let t23 = p.ixx3 * t15;
     let t24 = p.iyy3 * t16;
     let t25 = p.izz3 * t17;
-    let t26 = c_q4 * t16 + s_q4 * t17;
-    let t27 = c_q4 * t17 - s_q4 * t16;
+    let t26 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t27 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t28 = dq4 + t15;
     let t29 = t2 * t17;
     let t30 = t2 * t15;
@@ -983,8 +1288,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t33 = p.ixx4 * t28;
     let t34 = p.iyy4 * t26;
     let t35 = p.izz4 * t27;
-    let t36 = c_q5 * t28 + s_q5 * t26;
-    let t37 = c_q5 * t26 - s_q5 * t28;
+    let t36 = T::fmuladd(s_q5, t26, c_q5 * t28);
+    let t37 = T::fmuladd(-s_q5, t28, c_q5 * t26);
     let t38 = dq5 + t27;
     let t39 = t3 * t27;
     let t40 = t3 * t28;
@@ -993,8 +1298,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t43 = p.ixx5 * t36;
     let t44 = p.iyy5 * t37;
     let t45 = p.izz5 * t38;
-    let t46 = c_q6 * t37 + s_q6 * t38;
-    let t47 = c_q6 * t38 - s_q6 * t37;
+    let t46 = T::fmuladd(s_q6, t38, c_q6 * t37);
+    let t47 = T::fmuladd(-s_q6, t37, c_q6 * t38);
     let t48 = dq6 + t36;
     let t49 = t4 * t38;
     let t50 = t4 * t36;
@@ -1003,65 +1308,123 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t53 = p.ixx6 * t48;
     let t54 = p.iyy6 * t46;
     let t55 = p.izz6 * t47;
-    let t56 = dq3 * t16 + s_q3 * t8;
-    let t57 = c_q3 * t8 - dq3 * t15;
-    let t58 = dq4 * t27 + (c_q4 * t57 - s_q4 * t9);
-    let t59 = dq4 * t26 + (s_q4 * t57 + c_q4 * t9);
-    let t60 = dq5 * t37 + (c_q5 * t56 + s_q5 * t58);
-    let t61 = c_q5 * t58 - s_q5 * t56 - dq5 * t36;
-    let t62 = dq6 * t46 + (s_q6 * t61 + c_q6 * t59);
-    let t63 = t47 * t53 - t48 * t55 + p.iyy6 * (dq6 * t47 + (c_q6 * t61 - s_q6 * t59));
-    let t64 = p.m2 * (t5 - p.l2 * t9 - t6 * (p.l2 * dq2));
-    let t65 = t5 - t1 * t9 - t6 * t19;
-    let t66 = t11 + t6 * t18;
-    let t67 = s_q3 * t20 + c_q3 * t65;
-    let t68 = c_q3 * t20 - s_q3 * t65;
-    let t69 = p.m3 * (t67 - p.l3 * t9 - t16 * t22);
-    let t70 = p.m3 * (t16 * t21 + (p.l3 * t56 + t66));
-    let t71 = t67 - t2 * t9 - t16 * t30;
-    let t72 = t17 * t29 + t15 * t30 + t68;
-    let t73 = t16 * t29 + (t2 * t56 + t66);
-    let t74 = c_q4 * t72 - s_q4 * t73;
-    let t75 = s_q4 * t72 + c_q4 * t73;
-    let t76 = p.m4 * (t71 - p.l4 * t59 - t26 * t32);
-    let t77 = p.m4 * (t26 * t31 + (p.l4 * t56 + t75));
-    let t78 = t71 - t3 * t59 - t26 * t40;
-    let t79 = t27 * t39 + t28 * t40 + t74;
-    let t80 = t26 * t39 + (t3 * t56 + t75);
-    let t81 = c_q5 * t78 + s_q5 * t79;
-    let t82 = c_q5 * t79 - s_q5 * t78;
-    let t83 = p.m5 * (t81 - p.l5 * t59 - t37 * t42);
-    let t84 = p.m5 * (t37 * t41 + (p.l5 * t60 + t80));
-    let t85 = t38 * t49 + t36 * t50 + t82;
-    let t86 = t37 * t49 + (t4 * t60 + t80);
-    let t87 = p.m6 * (t81 - t4 * t59 - t37 * t50 - p.l6 * t62 - t46 * t52);
-    let t88 = p.m6 * (t47 * t51 + t48 * t52 + (c_q6 * t85 - s_q6 * t86));
-    let t89 = p.m6 * (t46 * t51 + (p.l6 * t60 + (s_q6 * t85 + c_q6 * t86)));
-    let t90 = t46 * t55 - t47 * t54 + p.ixx6 * t60 + p.l6 * t89;
-    let t91 = t48 * t54 - t46 * t53 - p.izz6 * t62 + p.l6 * t87;
-    let t92 = s_q6 * t88 - c_q6 * t89;
+    let t56 = T::fmuladd(s_q3, t8, dq3 * t16);
+    let t57 = T::fmuladd(-dq3, t15, c_q3 * t8);
+    let t58 = T::fmuladd(dq4, t27, T::fmuladd(-s_q4, t9, c_q4 * t57));
+    let t59 = T::fmuladd(dq4, t26, T::fmuladd(c_q4, t9, s_q4 * t57));
+    let t60 = T::fmuladd(dq5, t37, T::fmuladd(s_q5, t58, c_q5 * t56));
+    let t61 = T::fmuladd(-dq5, t36, T::fmuladd(-s_q5, t56, c_q5 * t58));
+    let t62 = T::fmuladd(dq6, t46, T::fmuladd(c_q6, t59, s_q6 * t61));
+    let t63 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t47, T::fmuladd(-s_q6, t59, c_q6 * t61)),
+        T::fmuladd(-t48, t55, t47 * t53),
+    );
+    let t64 = p.m2 * T::fmuladd(-t6, p.l2 * dq2, T::fmuladd(-p.l2, t9, t5));
+    let t65 = T::fmuladd(-t6, t19, T::fmuladd(-t1, t9, t5));
+    let t66 = T::fmuladd(t6, t18, t11);
+    let t67 = T::fmuladd(c_q3, t65, s_q3 * t20);
+    let t68 = T::fmuladd(-s_q3, t65, c_q3 * t20);
+    let t69 = p.m3 * T::fmuladd(-t16, t22, T::fmuladd(-p.l3, t9, t67));
+    let t70 = p.m3 * T::fmuladd(t16, t21, T::fmuladd(p.l3, t56, t66));
+    let t71 = T::fmuladd(-t16, t30, T::fmuladd(-t2, t9, t67));
+    let t72 = T::fmuladd(t15, t30, t17 * t29) + t68;
+    let t73 = T::fmuladd(t16, t29, T::fmuladd(t2, t56, t66));
+    let t74 = T::fmuladd(-s_q4, t73, c_q4 * t72);
+    let t75 = T::fmuladd(c_q4, t73, s_q4 * t72);
+    let t76 = p.m4 * T::fmuladd(-t26, t32, T::fmuladd(-p.l4, t59, t71));
+    let t77 = p.m4 * T::fmuladd(t26, t31, T::fmuladd(p.l4, t56, t75));
+    let t78 = T::fmuladd(-t26, t40, T::fmuladd(-t3, t59, t71));
+    let t79 = T::fmuladd(t28, t40, t27 * t39) + t74;
+    let t80 = T::fmuladd(t26, t39, T::fmuladd(t3, t56, t75));
+    let t81 = T::fmuladd(s_q5, t79, c_q5 * t78);
+    let t82 = T::fmuladd(-s_q5, t78, c_q5 * t79);
+    let t83 = p.m5 * T::fmuladd(-t37, t42, T::fmuladd(-p.l5, t59, t81));
+    let t84 = p.m5 * T::fmuladd(t37, t41, T::fmuladd(p.l5, t60, t80));
+    let t85 = T::fmuladd(t36, t50, t38 * t49) + t82;
+    let t86 = T::fmuladd(t37, t49, T::fmuladd(t4, t60, t80));
+    let t87 = p.m6
+        * T::fmuladd(
+            -t46,
+            t52,
+            T::fmuladd(-p.l6, t62, T::fmuladd(-t37, t50, T::fmuladd(-t4, t59, t81))),
+        );
+    let t88 = p.m6
+        * (T::fmuladd(t48, t52, t47 * t51) + T::fmuladd(-s_q6, t86, c_q6 * t85));
+    let t89 = p.m6
+        * T::fmuladd(t46, t51, T::fmuladd(p.l6, t60, T::fmuladd(c_q6, t86, s_q6 * t85)));
+    let t90 = T::fmuladd(
+        p.l6,
+        t89,
+        T::fmuladd(p.ixx6, t60, T::fmuladd(-t47, t54, t46 * t55)),
+    );
+    let t91 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(-p.izz6, t62, T::fmuladd(-t46, t53, t48 * t54)),
+    );
+    let t92 = T::fmuladd(-c_q6, t89, s_q6 * t88);
     let t93 = t83 + t87;
-    let t94 = p.m5 * (t38 * t41 + t36 * t42 + t82) + (c_q6 * t88 + s_q6 * t89);
+    let t94 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t36, t42, t38 * t41) + t82,
+        T::fmuladd(s_q6, t89, c_q6 * t88),
+    );
     let t95 = t92 - t84;
-    let t96 = t37 * t45 - t38 * t44 + p.ixx5 * t60 + p.l5 * t84 + (t90 - t4 * t92);
-    let t97 = t38 * t43 - t36 * t45 + p.iyy5 * t61 + (c_q6 * t63 - s_q6 * t91);
-    let t98 = t36 * t44 - t37 * t43 - p.izz5 * t59 + p.l5 * t83
-        + (s_q6 * t63 + c_q6 * t91 + t4 * t87);
-    let t99 = c_q5 * t93 - s_q5 * t94;
+    let t96 = T::fmuladd(
+        p.l5,
+        t84,
+        T::fmuladd(p.ixx5, t60, T::fmuladd(-t38, t44, t37 * t45)),
+    ) + T::fmuladd(-t4, t92, t90);
+    let t97 = T::fmuladd(p.iyy5, t61, T::fmuladd(-t36, t45, t38 * t43))
+        + T::fmuladd(-s_q6, t91, c_q6 * t63);
+    let t98 = T::fmuladd(
+        p.l5,
+        t83,
+        T::fmuladd(-p.izz5, t59, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(t4, t87, T::fmuladd(c_q6, t91, s_q6 * t63));
+    let t99 = T::fmuladd(-s_q5, t94, c_q5 * t93);
     let t100 = t76 + t99;
-    let t101 = p.m4 * (t27 * t31 + t28 * t32 + t74) + (s_q5 * t93 + c_q5 * t94);
+    let t101 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t28, t32, t27 * t31) + t74,
+        T::fmuladd(c_q5, t94, s_q5 * t93),
+    );
     let t102 = t95 - t77;
-    let t103 = t26 * t35 - t27 * t34 + p.ixx4 * t56 + p.l4 * t77
-        + (c_q5 * t96 - s_q5 * t97 - t3 * t95);
-    let t104 = t27 * t33 - t28 * t35 + p.iyy4 * t58 + (s_q5 * t96 + c_q5 * t97);
-    let t105 = t28 * t34 - t26 * t33 - p.izz4 * t59 + p.l4 * t76 + (t98 + t3 * t99);
-    let t106 = s_q4 * t101 + c_q4 * t102;
-    let t107 = t16 * t25 - t17 * t24 + p.ixx3 * t56 + p.l3 * t70 + (t103 - t2 * t106);
-    let t108 = t17 * t23 - t15 * t25 + p.iyy3 * t57 + (c_q4 * t104 - s_q4 * t105);
-    let t109 = t15 * t24 - t16 * t23 - p.izz3 * t9 + p.l3 * t69
-        + (s_q4 * t104 + c_q4 * t105 + t2 * t100);
-    let t110 = c_q3 * (t69 + t100)
-        - s_q3 * (p.m3 * (t17 * t21 + t15 * t22 + t68) + (c_q4 * t101 - s_q4 * t102));
+    let t103 = T::fmuladd(
+        p.l4,
+        t77,
+        T::fmuladd(p.ixx4, t56, T::fmuladd(-t27, t34, t26 * t35)),
+    ) + T::fmuladd(-t3, t95, T::fmuladd(-s_q5, t97, c_q5 * t96));
+    let t104 = T::fmuladd(p.iyy4, t58, T::fmuladd(-t28, t35, t27 * t33))
+        + T::fmuladd(c_q5, t97, s_q5 * t96);
+    let t105 = T::fmuladd(
+        p.l4,
+        t76,
+        T::fmuladd(-p.izz4, t59, T::fmuladd(-t26, t33, t28 * t34)),
+    ) + T::fmuladd(t3, t99, t98);
+    let t106 = T::fmuladd(c_q4, t102, s_q4 * t101);
+    let t107 = T::fmuladd(
+        p.l3,
+        t70,
+        T::fmuladd(p.ixx3, t56, T::fmuladd(-t17, t24, t16 * t25)),
+    ) + T::fmuladd(-t2, t106, t103);
+    let t108 = T::fmuladd(p.iyy3, t57, T::fmuladd(-t15, t25, t17 * t23))
+        + T::fmuladd(-s_q4, t105, c_q4 * t104);
+    let t109 = T::fmuladd(
+        p.l3,
+        t69,
+        T::fmuladd(-p.izz3, t9, T::fmuladd(-t16, t23, t15 * t24)),
+    ) + T::fmuladd(t2, t100, T::fmuladd(c_q4, t105, s_q4 * t104));
+    let t110 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t22, t17 * t21) + t68,
+            T::fmuladd(-s_q4, t102, c_q4 * t101),
+        ),
+        c_q3 * (t69 + t100),
+    );
     let t111 = p.m2 * (p.l2 * p.l2);
     let t112 = p.m3 * (p.l3 * p.l3);
     let t113 = p.m4 * (p.l4 * p.l4);
@@ -1077,7 +1440,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t123 = T::lit(2.0) * t122;
     let t124 = p.m6 * (t4 * t4);
     let t125 = p.m5 + p.m6;
-    let t126 = p.l5 * p.m5 + (t119 + p.m6 * t4);
+    let t126 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t119));
     let t127 = p.ixx5 + t114 + (t117 + t123 + t124);
     let t128 = s_q5 * t126;
     let t129 = c_q5 * t126;
@@ -1086,102 +1449,154 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t132 = T::lit(2.0) * t131;
     let t133 = t125 * (t3 * t3);
     let t134 = p.m4 + t125;
-    let t135 = p.l4 * p.m4 + (t129 + t3 * t125);
-    let t136 = s_q4 * t120 - c_q4 * t135;
-    let t137 = s_q4 * t135 + c_q4 * t120;
+    let t135 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t125, t129));
+    let t136 = T::fmuladd(-c_q4, t135, s_q4 * t120);
+    let t137 = T::fmuladd(c_q4, t120, s_q4 * t135);
     let t138 = t2 * t136;
     let t139 = (-T::lit(2.0)) * t138;
     let t140 = t134 * (t2 * t2);
     let t141 = p.m3 + t134;
-    let t142 = t136 - t2 * t134 - p.l3 * p.m3;
-    let t143 = s_q3 * t128 + c_q3 * t142;
+    let t142 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t134, t136));
+    let t143 = T::fmuladd(c_q3, t142, s_q3 * t128);
     let t144 = t1 * t143;
     let t145 = (-T::lit(2.0)) * t144;
     let t146 = t141 * (t1 * t1);
     let t147 = s_q3 * t137;
     let t148 = s_q4 * t128;
-    let t149 = c_q3 * t129 - s_q3 * (c_q4 * t128);
+    let t149 = T::fmuladd(-s_q3, c_q4 * t128, c_q3 * t129);
     let t150 = t117 + t122;
     let t151 = s_q5 * t120;
     let t152 = c_q5 * t120;
     let t153 = s_q5 * t150;
     let t154 = t3 * t151;
-    let t155 = c_q5 * t150 + t3 * t119;
-    let t156 = s_q4 * t152 - c_q4 * t119;
-    let t157 = c_q4 * t153 + s_q4 * t154;
-    let t158 = t155 - t2 * t156;
-    let t159 = s_q4 * t153 - c_q4 * t154 - t2 * t151;
-    let t160 = c_q3 * t151 + s_q3 * (c_q4 * t152 + s_q4 * t119);
-    let t161 = c_q3 * t158 - s_q3 * t157 - t1 * t156;
-    let t162 = s_q2 * (s_q3 * t158 + c_q3 * t157) + c_q2 * (t159 - t1 * t160)
-        - t0 * t160;
+    let t155 = T::fmuladd(t3, t119, c_q5 * t150);
+    let t156 = T::fmuladd(-c_q4, t119, s_q4 * t152);
+    let t157 = T::fmuladd(s_q4, t154, c_q4 * t153);
+    let t158 = T::fmuladd(-t2, t156, t155);
+    let t159 = T::fmuladd(-t2, t151, T::fmuladd(-c_q4, t154, s_q4 * t153));
+    let t160 = T::fmuladd(s_q3, T::fmuladd(s_q4, t119, c_q4 * t152), c_q3 * t151);
+    let t161 = T::fmuladd(-t1, t156, T::fmuladd(-s_q3, t157, c_q3 * t158));
+    let t162 = T::fmuladd(
+        -t0,
+        t160,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t160, t159),
+            s_q2 * T::fmuladd(c_q3, t157, s_q3 * t158),
+        ),
+    );
     let t163 = p.iyy5
-        + (t123 + (s_q6 * (s_q6 * t118) + c_q6 * (c_q6 * p.iyy6) - (t122 + t122)));
+        + (t123
+            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t118)) - (t122 + t122)));
     let t164 = p.ixx4 + t113
-        + (t133 + (t132 + (c_q5 * (c_q5 * t127) + s_q5 * (s_q5 * t163))));
+        + (t133 + (t132 + T::fmuladd(s_q5, s_q5 * t163, c_q5 * (c_q5 * t127))));
     let t165 = p.ixx3 + t112 + (t140 + (t139 + t164));
     let t166 = c_q5 * t163;
-    let t167 = t3 * t128 + (c_q5 * t130 - s_q5 * t166);
+    let t167 = T::fmuladd(t3, t128, T::fmuladd(-s_q5, t166, c_q5 * t130));
     let t168 = s_q6 * p.iyy6;
-    let t169 = c_q6 * t168 - s_q6 * t121 - t4 * t120;
+    let t169 = T::fmuladd(-t4, t120, T::fmuladd(-s_q6, t121, c_q6 * t168));
     let t170 = s_q5 * t169;
-    let t171 = c_q4 * t167 + s_q4 * t170;
-    let t172 = t2 * t128 + t171;
+    let t171 = T::fmuladd(s_q4, t170, c_q4 * t167);
+    let t172 = T::fmuladd(t2, t128, t171);
     let t173 = c_q3 * t172;
-    let t174 = s_q3 * t165 + t173;
+    let t174 = T::fmuladd(s_q3, t165, t173);
     let t175 = s_q3 * t172;
-    let t176 = p.iyy4 + (t132 + (s_q5 * t130 + c_q5 * t166 - (t131 + t131)));
+    let t176 = p.iyy4 + (t132 + (T::fmuladd(c_q5, t166, s_q5 * t130) - (t131 + t131)));
     let t177 = c_q5 * t169;
-    let t178 = t177 - t3 * t120;
+    let t178 = T::fmuladd(-t3, t120, t177);
     let t179 = s_q4 * t178;
     let t180 = c_q4 * t178;
-    let t181 = p.izz5 + t114 + (t124 + (t123 + (c_q6 * t121 + s_q6 * t168)));
+    let t181 = p.izz5 + t114 + (t124 + (t123 + T::fmuladd(s_q6, t168, c_q6 * t121)));
     let t182 = p.izz4 + t113 + (t133 + (t132 + t181));
     let t183 = p.iyy3
         + (t139
             + (t138 + t138
-                + (c_q4 * (c_q4 * t176 - t179) - s_q4 * (t180 - s_q4 * t182))));
-    let t184 = t175 + c_q3 * t183;
-    let t185 = s_q4 * t167 - c_q4 * t170;
-    let t186 = t180 + s_q4 * t176;
-    let t187 = t179 + c_q4 * t182;
-    let t188 = c_q4 * t186 - s_q4 * t187 - t2 * t137;
-    let t189 = s_q3 * t185 + c_q3 * t188;
-    let t190 = t189 - t1 * t137;
-    let t191 = p.izz3 + t112 + (t140 + (t139 + (s_q4 * t186 + c_q4 * t187)));
-    let t192 = c_q3 * t185 - s_q3 * t188;
-    let t193 = s_q2 * (t1 * (c_q3 * t128 - s_q3 * t142) + (c_q3 * t174 - s_q3 * t184))
-        + c_q2 * t192;
-    let t194 = s_q2 * t189 + c_q2 * (t191 - t144) - t0 * t143;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t182, t180),
+                    c_q4 * T::fmuladd(c_q4, t176, -t179),
+                )));
+    let t184 = T::fmuladd(c_q3, t183, t175);
+    let t185 = T::fmuladd(-c_q4, t170, s_q4 * t167);
+    let t186 = T::fmuladd(s_q4, t176, t180);
+    let t187 = T::fmuladd(c_q4, t182, t179);
+    let t188 = T::fmuladd(-t2, t137, T::fmuladd(-s_q4, t187, c_q4 * t186));
+    let t189 = T::fmuladd(c_q3, t188, s_q3 * t185);
+    let t190 = T::fmuladd(-t1, t137, t189);
+    let t191 = p.izz3 + t112 + (t140 + (t139 + T::fmuladd(c_q4, t187, s_q4 * t186)));
+    let t192 = T::fmuladd(-s_q3, t188, c_q3 * t185);
+    let t193 = T::fmuladd(
+        c_q2,
+        t192,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t142, c_q3 * t128),
+                T::fmuladd(-s_q3, t184, c_q3 * t174),
+            ),
+    );
+    let t194 = T::fmuladd(-t0, t143, T::fmuladd(c_q2, t191 - t144, s_q2 * t189));
     let t195 = t164 - t138;
-    let t196 = s_q2 * (s_q3 * t195 + c_q3 * t171) + c_q2 * (t185 - t1 * t147)
-        - t0 * t147;
+    let t196 = T::fmuladd(
+        -t0,
+        t147,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t147, t185),
+            s_q2 * T::fmuladd(c_q3, t171, s_q3 * t195),
+        ),
+    );
     let t197 = t131 + t181;
-    let t198 = c_q4 * t177 - s_q4 * t197;
-    let t199 = t2 * t148 + t170;
-    let t200 = t2 * t129 + (s_q4 * t177 + c_q4 * t197);
-    let t201 = t0 * t149
-        + (s_q2 * (c_q3 * t198 - s_q3 * t199) + c_q2 * (t1 * t149 + t200));
-    let t202 = c_q3 * t195 - s_q3 * t171 - t1 * t136;
-    let t203 = -(t1 * t148 + (c_q3 * t199 + s_q3 * t198));
+    let t198 = T::fmuladd(-s_q4, t197, c_q4 * t177);
+    let t199 = T::fmuladd(t2, t148, t170);
+    let t200 = T::fmuladd(t2, t129, T::fmuladd(c_q4, t197, s_q4 * t177));
+    let t201 = T::fmuladd(
+        t0,
+        t149,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t149, t200),
+            s_q2 * T::fmuladd(-s_q3, t199, c_q3 * t198),
+        ),
+    );
+    let t202 = T::fmuladd(-t1, t136, T::fmuladd(-s_q3, t171, c_q3 * t195));
+    let t203 = -T::fmuladd(t1, t148, T::fmuladd(s_q3, t198, c_q3 * t199));
     let t204 = -t170;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t141) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t143 - t1 * t141 - p.l2 * p.m2) + s_q2 * t137))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t145 + (t144 + t144 + (s_q3 * t174 + c_q3 * t184))))
-                                        + c_q2 * t190)
-                                    + c_q2
-                                        * (s_q2 * t190
-                                            + c_q2 * (p.izz2 + t111 + (t146 + (t145 + t191))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t141,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        s_q2,
+                                        t137,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t141, t143)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t111 + (t146 + (t145 + t191)),
+                                        s_q2 * t190,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t190,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t145
+                                                        + (t144 + t144 + T::fmuladd(c_q3, t184, s_q3 * t174)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t193,
                     t194,
                     t196,
@@ -1193,8 +1608,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     p.ixx2 + t111
                         + (t146
                             + (t145
-                                + (c_q3 * (c_q3 * t165 - t175)
-                                    - s_q3 * (t173 - s_q3 * t183)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t183, t173),
+                                    c_q3 * T::fmuladd(c_q3, t165, -t175),
+                                ))),
                     t192,
                     t202,
                     t203,
@@ -1210,16 +1628,36 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau1
-                        - (p.l1 * (p.m1 * t5)
-                            + (s_q2
-                                * (t7 * t12 - dq2 * t14 + p.iyy2 * t8
-                                    + (s_q3 * t107 + c_q3 * t108))
-                                + c_q2
-                                    * (dq2 * t13 - t6 * t12 - p.izz2 * t9 + p.l2 * t64
-                                        + (t109 + t1 * t110)) + t0 * (t64 + t110))),
+                        - T::fmuladd(
+                            p.l1,
+                            p.m1 * t5,
+                            T::fmuladd(
+                                t0,
+                                t64 + t110,
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        p.l2,
+                                        t64,
+                                        T::fmuladd(-p.izz2, t9, T::fmuladd(-t6, t12, dq2 * t13)),
+                                    ) + T::fmuladd(t1, t110, t109),
+                                    s_q2
+                                        * (T::fmuladd(p.iyy2, t8, T::fmuladd(-dq2, t14, t7 * t12))
+                                            + T::fmuladd(c_q3, t108, s_q3 * t107)),
+                                ),
+                            ),
+                        ),
                     tau2
-                        - (t6 * t14 - t7 * t13 + p.l2 * (p.m2 * (t11 + t6 * (p.l2 * t7)))
-                            + (c_q3 * t107 - s_q3 * t108 - t1 * (t106 - t70))),
+                        - (T::fmuladd(
+                            p.l2,
+                            p.m2 * T::fmuladd(t6, p.l2 * t7, t11),
+                            T::fmuladd(-t7, t13, t6 * t14),
+                        )
+                            + T::fmuladd(
+                                -t1,
+                                t106 - t70,
+                                T::fmuladd(-s_q3, t108, c_q3 * t107),
+                            )),
                     tau3 - t109,
                     tau4 - t103,
                     tau5 - t98,
@@ -1244,12 +1682,14 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1265,8 +1705,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = dq2 * c_q3 + s_q3 * t7;
-    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t15 = T::fmuladd(s_q3, t7, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t7);
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -1275,8 +1715,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t22 = p.ixx3 * t15;
     let t23 = p.iyy3 * t16;
     let t24 = p.izz3 * t17;
-    let t25 = c_q4 * t16 + s_q4 * t17;
-    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t25 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t26 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t27 = dq4 + t15;
     let t28 = t2 * t17;
     let t29 = t2 * t15;
@@ -1285,8 +1725,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t32 = p.ixx4 * t27;
     let t33 = p.iyy4 * t25;
     let t34 = p.izz4 * t26;
-    let t35 = c_q5 * t27 + s_q5 * t25;
-    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t35 = T::fmuladd(s_q5, t25, c_q5 * t27);
+    let t36 = T::fmuladd(-s_q5, t27, c_q5 * t25);
     let t37 = dq5 + t26;
     let t38 = t3 * t26;
     let t39 = t3 * t27;
@@ -1295,8 +1735,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t42 = p.ixx5 * t35;
     let t43 = p.iyy5 * t36;
     let t44 = p.izz5 * t37;
-    let t45 = c_q6 * t36 + s_q6 * t37;
-    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t45 = T::fmuladd(s_q6, t37, c_q6 * t36);
+    let t46 = T::fmuladd(-s_q6, t36, c_q6 * t37);
     let t47 = dq6 + t35;
     let t48 = t4 * t37;
     let t49 = t4 * t35;
@@ -1306,105 +1746,175 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
     let t55 = s_q2 * t11;
-    let t56 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
-    let t57 = dq3 * t16 + s_q3 * t9;
-    let t58 = c_q3 * t9 - dq3 * t15;
-    let t59 = t7 * t19 + t1 * t10;
-    let t60 = t8 * t18 + dq2 * t19 + c_q2 * t11;
-    let t61 = t7 * t18 + t55;
-    let t62 = s_q3 * t60 - c_q3 * t59;
-    let t63 = s_q3 * t59 + c_q3 * t60;
-    let t64 = p.m3 * (t62 - p.l3 * t10 - t16 * t21);
-    let t65 = p.m3 * (t16 * t20 + (t61 + p.l3 * t57));
-    let t66 = dq4 * t26 + (c_q4 * t58 - s_q4 * t10);
-    let t67 = dq4 * t25 + (s_q4 * t58 + c_q4 * t10);
-    let t68 = t62 - t2 * t10 - t16 * t29;
-    let t69 = t17 * t28 + t15 * t29 + t63;
-    let t70 = t16 * t28 + (t61 + t2 * t57);
-    let t71 = c_q4 * t69 - s_q4 * t70;
-    let t72 = s_q4 * t69 + c_q4 * t70;
-    let t73 = p.m4 * (t68 - p.l4 * t67 - t25 * t31);
-    let t74 = p.m4 * (t25 * t30 + (t72 + p.l4 * t57));
-    let t75 = dq5 * t36 + (c_q5 * t57 + s_q5 * t66);
-    let t76 = c_q5 * t66 - s_q5 * t57 - dq5 * t35;
-    let t77 = t68 - t3 * t67 - t25 * t39;
-    let t78 = t26 * t38 + t27 * t39 + t71;
-    let t79 = t25 * t38 + (t72 + t3 * t57);
-    let t80 = c_q5 * t77 + s_q5 * t78;
-    let t81 = c_q5 * t78 - s_q5 * t77;
-    let t82 = p.m5 * (t80 - p.l5 * t67 - t36 * t41);
-    let t83 = p.m5 * (t36 * t40 + (t79 + p.l5 * t75));
-    let t84 = dq6 * t45 + (s_q6 * t76 + c_q6 * t67);
-    let t85 = t37 * t48 + t35 * t49 + t81;
-    let t86 = t36 * t48 + (t79 + t4 * t75);
-    let t87 = p.m6 * (t80 - t4 * t67 - t36 * t49 - p.l6 * t84 - t45 * t51);
-    let t88 = p.m6 * (t46 * t50 + t47 * t51 + (c_q6 * t85 - s_q6 * t86));
-    let t89 = p.m6 * (t45 * t50 + (s_q6 * t85 + c_q6 * t86 + p.l6 * t75));
-    let t90 = t46 * t52 - t47 * t54 + p.iyy6 * (dq6 * t46 + (c_q6 * t76 - s_q6 * t67));
-    let t91 = p.l6 * t89 + (t45 * t54 - t46 * t53 + p.ixx6 * t75);
-    let t92 = p.l6 * t87 + (t47 * t53 - t45 * t52 - p.izz6 * t84);
-    let t93 = s_q6 * t88 - c_q6 * t89;
+    let t56 = p.m2 * T::fmuladd(p.l2, t10, t7 * (p.l2 * dq2));
+    let t57 = T::fmuladd(s_q3, t9, dq3 * t16);
+    let t58 = T::fmuladd(-dq3, t15, c_q3 * t9);
+    let t59 = T::fmuladd(t1, t10, t7 * t19);
+    let t60 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t19, t8 * t18));
+    let t61 = T::fmuladd(t7, t18, t55);
+    let t62 = T::fmuladd(-c_q3, t59, s_q3 * t60);
+    let t63 = T::fmuladd(c_q3, t60, s_q3 * t59);
+    let t64 = p.m3 * T::fmuladd(-t16, t21, T::fmuladd(-p.l3, t10, t62));
+    let t65 = p.m3 * T::fmuladd(t16, t20, T::fmuladd(p.l3, t57, t61));
+    let t66 = T::fmuladd(dq4, t26, T::fmuladd(-s_q4, t10, c_q4 * t58));
+    let t67 = T::fmuladd(dq4, t25, T::fmuladd(c_q4, t10, s_q4 * t58));
+    let t68 = T::fmuladd(-t16, t29, T::fmuladd(-t2, t10, t62));
+    let t69 = T::fmuladd(t15, t29, t17 * t28) + t63;
+    let t70 = T::fmuladd(t16, t28, T::fmuladd(t2, t57, t61));
+    let t71 = T::fmuladd(-s_q4, t70, c_q4 * t69);
+    let t72 = T::fmuladd(c_q4, t70, s_q4 * t69);
+    let t73 = p.m4 * T::fmuladd(-t25, t31, T::fmuladd(-p.l4, t67, t68));
+    let t74 = p.m4 * T::fmuladd(t25, t30, T::fmuladd(p.l4, t57, t72));
+    let t75 = T::fmuladd(dq5, t36, T::fmuladd(s_q5, t66, c_q5 * t57));
+    let t76 = T::fmuladd(-dq5, t35, T::fmuladd(-s_q5, t57, c_q5 * t66));
+    let t77 = T::fmuladd(-t25, t39, T::fmuladd(-t3, t67, t68));
+    let t78 = T::fmuladd(t27, t39, t26 * t38) + t71;
+    let t79 = T::fmuladd(t25, t38, T::fmuladd(t3, t57, t72));
+    let t80 = T::fmuladd(s_q5, t78, c_q5 * t77);
+    let t81 = T::fmuladd(-s_q5, t77, c_q5 * t78);
+    let t82 = p.m5 * T::fmuladd(-t36, t41, T::fmuladd(-p.l5, t67, t80));
+    let t83 = p.m5 * T::fmuladd(t36, t40, T::fmuladd(p.l5, t75, t79));
+    let t84 = T::fmuladd(dq6, t45, T::fmuladd(c_q6, t67, s_q6 * t76));
+    let t85 = T::fmuladd(t35, t49, t37 * t48) + t81;
+    let t86 = T::fmuladd(t36, t48, T::fmuladd(t4, t75, t79));
+    let t87 = p.m6
+        * T::fmuladd(
+            -t45,
+            t51,
+            T::fmuladd(-p.l6, t84, T::fmuladd(-t36, t49, T::fmuladd(-t4, t67, t80))),
+        );
+    let t88 = p.m6
+        * (T::fmuladd(t47, t51, t46 * t50) + T::fmuladd(-s_q6, t86, c_q6 * t85));
+    let t89 = p.m6
+        * T::fmuladd(t45, t50, T::fmuladd(p.l6, t75, T::fmuladd(c_q6, t86, s_q6 * t85)));
+    let t90 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(dq6, t46, T::fmuladd(-s_q6, t67, c_q6 * t76)),
+        T::fmuladd(-t47, t54, t46 * t52),
+    );
+    let t91 = T::fmuladd(
+        p.l6,
+        t89,
+        T::fmuladd(p.ixx6, t75, T::fmuladd(-t46, t53, t45 * t54)),
+    );
+    let t92 = T::fmuladd(
+        p.l6,
+        t87,
+        T::fmuladd(-p.izz6, t84, T::fmuladd(-t45, t52, t47 * t53)),
+    );
+    let t93 = T::fmuladd(-c_q6, t89, s_q6 * t88);
     let t94 = t82 + t87;
-    let t95 = p.m5 * (t37 * t40 + t35 * t41 + t81) + (c_q6 * t88 + s_q6 * t89);
+    let t95 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t35, t41, t37 * t40) + t81,
+        T::fmuladd(s_q6, t89, c_q6 * t88),
+    );
     let t96 = t93 - t83;
-    let t97 = p.l5 * t83 + (t36 * t44 - t37 * t43 + p.ixx5 * t75) + (t91 - t4 * t93);
-    let t98 = t37 * t42 - t35 * t44 + p.iyy5 * t76 + (c_q6 * t90 - s_q6 * t92);
-    let t99 = p.l5 * t82 + (t35 * t43 - t36 * t42 - p.izz5 * t67)
-        + (s_q6 * t90 + c_q6 * t92 + t4 * t87);
-    let t100 = c_q5 * t94 - s_q5 * t95;
+    let t97 = T::fmuladd(
+        p.l5,
+        t83,
+        T::fmuladd(p.ixx5, t75, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(-t4, t93, t91);
+    let t98 = T::fmuladd(p.iyy5, t76, T::fmuladd(-t35, t44, t37 * t42))
+        + T::fmuladd(-s_q6, t92, c_q6 * t90);
+    let t99 = T::fmuladd(
+        p.l5,
+        t82,
+        T::fmuladd(-p.izz5, t67, T::fmuladd(-t36, t42, t35 * t43)),
+    ) + T::fmuladd(t4, t87, T::fmuladd(c_q6, t92, s_q6 * t90));
+    let t100 = T::fmuladd(-s_q5, t95, c_q5 * t94);
     let t101 = t73 + t100;
-    let t102 = p.m4 * (t26 * t30 + t27 * t31 + t71) + (s_q5 * t94 + c_q5 * t95);
+    let t102 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t27, t31, t26 * t30) + t71,
+        T::fmuladd(c_q5, t95, s_q5 * t94),
+    );
     let t103 = t96 - t74;
-    let t104 = p.l4 * t74 + (t25 * t34 - t26 * t33 + p.ixx4 * t57)
-        + (c_q5 * t97 - s_q5 * t98 - t3 * t96);
-    let t105 = t26 * t32 - t27 * t34 + p.iyy4 * t66 + (s_q5 * t97 + c_q5 * t98);
-    let t106 = p.l4 * t73 + (t27 * t33 - t25 * t32 - p.izz4 * t67) + (t99 + t3 * t100);
-    let t107 = s_q4 * t102 + c_q4 * t103;
-    let t108 = p.l3 * t65 + (t16 * t24 - t17 * t23 + p.ixx3 * t57) + (t104 - t2 * t107);
-    let t109 = t17 * t22 - t15 * t24 + p.iyy3 * t58 + (c_q4 * t105 - s_q4 * t106);
-    let t110 = p.l3 * t64 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
-        + (s_q4 * t105 + c_q4 * t106 + t2 * t101);
-    let t111 = c_q3 * (t64 + t101)
-        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t63) + (c_q4 * t102 - s_q4 * t103));
+    let t104 = T::fmuladd(
+        p.l4,
+        t74,
+        T::fmuladd(p.ixx4, t57, T::fmuladd(-t26, t33, t25 * t34)),
+    ) + T::fmuladd(-t3, t96, T::fmuladd(-s_q5, t98, c_q5 * t97));
+    let t105 = T::fmuladd(p.iyy4, t66, T::fmuladd(-t27, t34, t26 * t32))
+        + T::fmuladd(c_q5, t98, s_q5 * t97);
+    let t106 = T::fmuladd(
+        p.l4,
+        t73,
+        T::fmuladd(-p.izz4, t67, T::fmuladd(-t25, t32, t27 * t33)),
+    ) + T::fmuladd(t3, t100, t99);
+    let t107 = T::fmuladd(c_q4, t103, s_q4 * t102);
+    let t108 = T::fmuladd(
+        p.l3,
+        t65,
+        T::fmuladd(p.ixx3, t57, T::fmuladd(-t17, t23, t16 * t24)),
+    ) + T::fmuladd(-t2, t107, t104);
+    let t109 = T::fmuladd(p.iyy3, t58, T::fmuladd(-t15, t24, t17 * t22))
+        + T::fmuladd(-s_q4, t106, c_q4 * t105);
+    let t110 = T::fmuladd(
+        p.l3,
+        t64,
+        T::fmuladd(-p.izz3, t10, T::fmuladd(-t16, t22, t15 * t23)),
+    ) + T::fmuladd(t2, t101, T::fmuladd(c_q4, t106, s_q4 * t105));
+    let t111 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t21, t17 * t20) + t63,
+            T::fmuladd(-s_q4, t103, c_q4 * t102),
+        ),
+        c_q3 * (t64 + t101),
+    );
     let t112 = c_q2 * t6;
     let t113 = s_q2 * t6;
     let t114 = p.m2 * t5;
-    let t115 = c_q3 * t5 + s_q3 * t112;
-    let t116 = c_q3 * t112 - s_q3 * t5;
+    let t115 = T::fmuladd(s_q3, t112, c_q3 * t5);
+    let t116 = T::fmuladd(-s_q3, t5, c_q3 * t112);
     let t117 = p.m3 * t115;
     let t118 = p.m3 * t113;
-    let t119 = c_q4 * t116 - s_q4 * t113;
-    let t120 = s_q4 * t116 + c_q4 * t113;
+    let t119 = T::fmuladd(-s_q4, t113, c_q4 * t116);
+    let t120 = T::fmuladd(c_q4, t113, s_q4 * t116);
     let t121 = p.m4 * t115;
     let t122 = p.m4 * t120;
-    let t123 = c_q5 * t115 + s_q5 * t119;
-    let t124 = c_q5 * t119 - s_q5 * t115;
+    let t123 = T::fmuladd(s_q5, t119, c_q5 * t115);
+    let t124 = T::fmuladd(-s_q5, t115, c_q5 * t119);
     let t125 = p.m5 * t123;
     let t126 = p.m5 * t120;
     let t127 = p.m6 * t123;
-    let t128 = p.m6 * (c_q6 * t124 - s_q6 * t120);
-    let t129 = p.m6 * (s_q6 * t124 + c_q6 * t120);
+    let t128 = p.m6 * T::fmuladd(-s_q6, t120, c_q6 * t124);
+    let t129 = p.m6 * T::fmuladd(c_q6, t120, s_q6 * t124);
     let t130 = p.l6 * t129;
     let t131 = p.l6 * t127;
-    let t132 = s_q6 * t128 - c_q6 * t129;
+    let t132 = T::fmuladd(-c_q6, t129, s_q6 * t128);
     let t133 = s_q6 * t131;
     let t134 = t125 + t127;
-    let t135 = p.m5 * t124 + (c_q6 * t128 + s_q6 * t129);
+    let t135 = T::fmuladd(p.m5, t124, T::fmuladd(s_q6, t129, c_q6 * t128));
     let t136 = t132 - t126;
-    let t137 = p.l5 * t126 + (t130 - t4 * t132);
-    let t138 = p.l5 * t125 + (c_q6 * t131 + t4 * t127);
-    let t139 = c_q5 * t134 - s_q5 * t135;
-    let t140 = s_q5 * t137 - c_q5 * t133;
+    let t137 = T::fmuladd(p.l5, t126, T::fmuladd(-t4, t132, t130));
+    let t138 = T::fmuladd(p.l5, t125, T::fmuladd(t4, t127, c_q6 * t131));
+    let t139 = T::fmuladd(-s_q5, t135, c_q5 * t134);
+    let t140 = T::fmuladd(-c_q5, t133, s_q5 * t137);
     let t141 = t121 + t139;
-    let t142 = p.m4 * t119 + (s_q5 * t134 + c_q5 * t135);
+    let t142 = T::fmuladd(p.m4, t119, T::fmuladd(c_q5, t135, s_q5 * t134));
     let t143 = t136 - t122;
-    let t144 = p.l4 * t122 + (c_q5 * t137 + s_q5 * t133 - t3 * t136);
-    let t145 = p.l4 * t121 + (t138 + t3 * t139);
-    let t146 = s_q4 * t142 + c_q4 * t143;
-    let t147 = c_q4 * t140 - s_q4 * t145;
-    let t148 = p.l3 * t118 + (t144 - t2 * t146);
-    let t149 = p.l3 * t117 + (s_q4 * t140 + c_q4 * t145 + t2 * t141);
-    let t150 = c_q3 * (t117 + t141) - s_q3 * (p.m3 * t116 + (c_q4 * t142 - s_q4 * t143));
+    let t144 = T::fmuladd(
+        p.l4,
+        t122,
+        T::fmuladd(-t3, t136, T::fmuladd(s_q5, t133, c_q5 * t137)),
+    );
+    let t145 = T::fmuladd(p.l4, t121, T::fmuladd(t3, t139, t138));
+    let t146 = T::fmuladd(c_q4, t143, s_q4 * t142);
+    let t147 = T::fmuladd(-s_q4, t145, c_q4 * t140);
+    let t148 = T::fmuladd(p.l3, t118, T::fmuladd(-t2, t146, t144));
+    let t149 = T::fmuladd(
+        p.l3,
+        t117,
+        T::fmuladd(t2, t141, T::fmuladd(c_q4, t145, s_q4 * t140)),
+    );
+    let t150 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t116, T::fmuladd(-s_q4, t143, c_q4 * t142)),
+        c_q3 * (t117 + t141),
+    );
     let t151 = p.m2 * (p.l2 * p.l2);
     let t152 = p.m3 * (p.l3 * p.l3);
     let t153 = p.m4 * (p.l4 * p.l4);
@@ -1420,7 +1930,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t163 = T::lit(2.0) * t162;
     let t164 = p.m6 * (t4 * t4);
     let t165 = p.m5 + p.m6;
-    let t166 = p.l5 * p.m5 + (t159 + p.m6 * t4);
+    let t166 = T::fmuladd(p.l5, p.m5, T::fmuladd(p.m6, t4, t159));
     let t167 = p.ixx5 + t154 + (t157 + t163 + t164);
     let t168 = s_q5 * t166;
     let t169 = c_q5 * t166;
@@ -1429,102 +1939,154 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t172 = T::lit(2.0) * t171;
     let t173 = t165 * (t3 * t3);
     let t174 = p.m4 + t165;
-    let t175 = p.l4 * p.m4 + (t169 + t3 * t165);
-    let t176 = s_q4 * t160 - c_q4 * t175;
-    let t177 = s_q4 * t175 + c_q4 * t160;
+    let t175 = T::fmuladd(p.l4, p.m4, T::fmuladd(t3, t165, t169));
+    let t176 = T::fmuladd(-c_q4, t175, s_q4 * t160);
+    let t177 = T::fmuladd(c_q4, t160, s_q4 * t175);
     let t178 = t2 * t176;
     let t179 = (-T::lit(2.0)) * t178;
     let t180 = t174 * (t2 * t2);
     let t181 = p.m3 + t174;
-    let t182 = t176 - t2 * t174 - p.l3 * p.m3;
-    let t183 = s_q3 * t168 + c_q3 * t182;
+    let t182 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t174, t176));
+    let t183 = T::fmuladd(c_q3, t182, s_q3 * t168);
     let t184 = t1 * t183;
     let t185 = (-T::lit(2.0)) * t184;
     let t186 = t181 * (t1 * t1);
     let t187 = s_q3 * t177;
     let t188 = s_q4 * t168;
-    let t189 = c_q3 * t169 - s_q3 * (c_q4 * t168);
+    let t189 = T::fmuladd(-s_q3, c_q4 * t168, c_q3 * t169);
     let t190 = t157 + t162;
     let t191 = s_q5 * t160;
     let t192 = c_q5 * t160;
     let t193 = s_q5 * t190;
     let t194 = t3 * t191;
-    let t195 = c_q5 * t190 + t3 * t159;
-    let t196 = s_q4 * t192 - c_q4 * t159;
-    let t197 = c_q4 * t193 + s_q4 * t194;
-    let t198 = t195 - t2 * t196;
-    let t199 = s_q4 * t193 - c_q4 * t194 - t2 * t191;
-    let t200 = c_q3 * t191 + s_q3 * (c_q4 * t192 + s_q4 * t159);
-    let t201 = c_q3 * t198 - s_q3 * t197 - t1 * t196;
-    let t202 = s_q2 * (s_q3 * t198 + c_q3 * t197) + c_q2 * (t199 - t1 * t200)
-        - t0 * t200;
+    let t195 = T::fmuladd(t3, t159, c_q5 * t190);
+    let t196 = T::fmuladd(-c_q4, t159, s_q4 * t192);
+    let t197 = T::fmuladd(s_q4, t194, c_q4 * t193);
+    let t198 = T::fmuladd(-t2, t196, t195);
+    let t199 = T::fmuladd(-t2, t191, T::fmuladd(-c_q4, t194, s_q4 * t193));
+    let t200 = T::fmuladd(s_q3, T::fmuladd(s_q4, t159, c_q4 * t192), c_q3 * t191);
+    let t201 = T::fmuladd(-t1, t196, T::fmuladd(-s_q3, t197, c_q3 * t198));
+    let t202 = T::fmuladd(
+        -t0,
+        t200,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t200, t199),
+            s_q2 * T::fmuladd(c_q3, t197, s_q3 * t198),
+        ),
+    );
     let t203 = p.iyy5
-        + (t163 + (s_q6 * (s_q6 * t158) + c_q6 * (c_q6 * p.iyy6) - (t162 + t162)));
+        + (t163
+            + (T::fmuladd(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t158)) - (t162 + t162)));
     let t204 = p.ixx4 + t153
-        + (t173 + (t172 + (c_q5 * (c_q5 * t167) + s_q5 * (s_q5 * t203))));
+        + (t173 + (t172 + T::fmuladd(s_q5, s_q5 * t203, c_q5 * (c_q5 * t167))));
     let t205 = p.ixx3 + t152 + (t180 + (t179 + t204));
     let t206 = c_q5 * t203;
-    let t207 = t3 * t168 + (c_q5 * t170 - s_q5 * t206);
+    let t207 = T::fmuladd(t3, t168, T::fmuladd(-s_q5, t206, c_q5 * t170));
     let t208 = s_q6 * p.iyy6;
-    let t209 = c_q6 * t208 - s_q6 * t161 - t4 * t160;
+    let t209 = T::fmuladd(-t4, t160, T::fmuladd(-s_q6, t161, c_q6 * t208));
     let t210 = s_q5 * t209;
-    let t211 = c_q4 * t207 + s_q4 * t210;
-    let t212 = t2 * t168 + t211;
+    let t211 = T::fmuladd(s_q4, t210, c_q4 * t207);
+    let t212 = T::fmuladd(t2, t168, t211);
     let t213 = c_q3 * t212;
-    let t214 = s_q3 * t205 + t213;
+    let t214 = T::fmuladd(s_q3, t205, t213);
     let t215 = s_q3 * t212;
-    let t216 = p.iyy4 + (t172 + (s_q5 * t170 + c_q5 * t206 - (t171 + t171)));
+    let t216 = p.iyy4 + (t172 + (T::fmuladd(c_q5, t206, s_q5 * t170) - (t171 + t171)));
     let t217 = c_q5 * t209;
-    let t218 = t217 - t3 * t160;
+    let t218 = T::fmuladd(-t3, t160, t217);
     let t219 = s_q4 * t218;
     let t220 = c_q4 * t218;
-    let t221 = p.izz5 + t154 + (t164 + (t163 + (c_q6 * t161 + s_q6 * t208)));
+    let t221 = p.izz5 + t154 + (t164 + (t163 + T::fmuladd(s_q6, t208, c_q6 * t161)));
     let t222 = p.izz4 + t153 + (t173 + (t172 + t221));
     let t223 = p.iyy3
         + (t179
             + (t178 + t178
-                + (c_q4 * (c_q4 * t216 - t219) - s_q4 * (t220 - s_q4 * t222))));
-    let t224 = t215 + c_q3 * t223;
-    let t225 = s_q4 * t207 - c_q4 * t210;
-    let t226 = t220 + s_q4 * t216;
-    let t227 = t219 + c_q4 * t222;
-    let t228 = c_q4 * t226 - s_q4 * t227 - t2 * t177;
-    let t229 = s_q3 * t225 + c_q3 * t228;
-    let t230 = t229 - t1 * t177;
-    let t231 = p.izz3 + t152 + (t180 + (t179 + (s_q4 * t226 + c_q4 * t227)));
-    let t232 = c_q3 * t225 - s_q3 * t228;
-    let t233 = s_q2 * (t1 * (c_q3 * t168 - s_q3 * t182) + (c_q3 * t214 - s_q3 * t224))
-        + c_q2 * t232;
-    let t234 = s_q2 * t229 + c_q2 * (t231 - t184) - t0 * t183;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t222, t220),
+                    c_q4 * T::fmuladd(c_q4, t216, -t219),
+                )));
+    let t224 = T::fmuladd(c_q3, t223, t215);
+    let t225 = T::fmuladd(-c_q4, t210, s_q4 * t207);
+    let t226 = T::fmuladd(s_q4, t216, t220);
+    let t227 = T::fmuladd(c_q4, t222, t219);
+    let t228 = T::fmuladd(-t2, t177, T::fmuladd(-s_q4, t227, c_q4 * t226));
+    let t229 = T::fmuladd(c_q3, t228, s_q3 * t225);
+    let t230 = T::fmuladd(-t1, t177, t229);
+    let t231 = p.izz3 + t152 + (t180 + (t179 + T::fmuladd(c_q4, t227, s_q4 * t226)));
+    let t232 = T::fmuladd(-s_q3, t228, c_q3 * t225);
+    let t233 = T::fmuladd(
+        c_q2,
+        t232,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t182, c_q3 * t168),
+                T::fmuladd(-s_q3, t224, c_q3 * t214),
+            ),
+    );
+    let t234 = T::fmuladd(-t0, t183, T::fmuladd(c_q2, t231 - t184, s_q2 * t229));
     let t235 = t204 - t178;
-    let t236 = s_q2 * (s_q3 * t235 + c_q3 * t211) + c_q2 * (t225 - t1 * t187)
-        - t0 * t187;
+    let t236 = T::fmuladd(
+        -t0,
+        t187,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t187, t225),
+            s_q2 * T::fmuladd(c_q3, t211, s_q3 * t235),
+        ),
+    );
     let t237 = t171 + t221;
-    let t238 = c_q4 * t217 - s_q4 * t237;
-    let t239 = t2 * t188 + t210;
-    let t240 = t2 * t169 + (s_q4 * t217 + c_q4 * t237);
-    let t241 = t0 * t189
-        + (s_q2 * (c_q3 * t238 - s_q3 * t239) + c_q2 * (t1 * t189 + t240));
-    let t242 = c_q3 * t235 - s_q3 * t211 - t1 * t176;
-    let t243 = -(t1 * t188 + (c_q3 * t239 + s_q3 * t238));
+    let t238 = T::fmuladd(-s_q4, t237, c_q4 * t217);
+    let t239 = T::fmuladd(t2, t188, t210);
+    let t240 = T::fmuladd(t2, t169, T::fmuladd(c_q4, t237, s_q4 * t217));
+    let t241 = T::fmuladd(
+        t0,
+        t189,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t189, t240),
+            s_q2 * T::fmuladd(-s_q3, t239, c_q3 * t238),
+        ),
+    );
+    let t242 = T::fmuladd(-t1, t176, T::fmuladd(-s_q3, t211, c_q3 * t235));
+    let t243 = -T::fmuladd(t1, t188, T::fmuladd(s_q3, t238, c_q3 * t239));
     let t244 = -t210;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t181) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t183 - t1 * t181 - p.l2 * p.m2) + s_q2 * t177))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t185 + (t184 + t184 + (s_q3 * t214 + c_q3 * t224))))
-                                        + c_q2 * t230)
-                                    + c_q2
-                                        * (s_q2 * t230
-                                            + c_q2 * (p.izz2 + t151 + (t186 + (t185 + t231))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t181,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        s_q2,
+                                        t177,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t181, t183)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t151 + (t186 + (t185 + t231)),
+                                        s_q2 * t230,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t230,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t185
+                                                        + (t184 + t184 + T::fmuladd(c_q3, t224, s_q3 * t214)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t233,
                     t234,
                     t236,
@@ -1536,8 +2098,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     p.ixx2 + t151
                         + (t186
                             + (t185
-                                + (c_q3 * (c_q3 * t205 - t215)
-                                    - s_q3 * (t213 - s_q3 * t223)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t223, t213),
+                                    c_q3 * T::fmuladd(c_q3, t205, -t215),
+                                ))),
                     t232,
                     t242,
                     t243,
@@ -1552,14 +2117,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q2
-                        * (t8 * t12 - dq2 * t14 + p.iyy2 * t9
-                            + (s_q3 * t108 + c_q3 * t109))
-                        + c_q2
-                            * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t56
-                                + (t110 + t1 * t111)) + t0 * (t111 - t56),
-                    t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t55))
-                        + (c_q3 * t108 - s_q3 * t109 - t1 * (t107 - t65)),
+                    T::fmuladd(
+                        t0,
+                        t111 - t56,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t56,
+                                T::fmuladd(-p.izz2, t10, T::fmuladd(-t7, t12, dq2 * t13)),
+                            ) + T::fmuladd(t1, t111, t110),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t9, T::fmuladd(-dq2, t14, t8 * t12))
+                                    + T::fmuladd(c_q3, t109, s_q3 * t108)),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * T::fmuladd(t7, p.l2 * t8, t55),
+                        T::fmuladd(-t8, t13, t7 * t14),
+                    )
+                        + T::fmuladd(
+                            -t1,
+                            t107 - t65,
+                            T::fmuladd(-s_q3, t109, c_q3 * t108),
+                        ),
                     t110,
                     t104,
                     t99,
@@ -1570,12 +2152,28 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.l1 * (p.m1 * t5)
-                        + (s_q2 * (s_q3 * t148 + c_q3 * t147)
-                            + c_q2 * (p.l2 * t114 + (t149 + t1 * t150))
-                            + t0 * (t114 + t150)),
-                    p.l2 * (p.m2 * t113)
-                        + (c_q3 * t148 - s_q3 * t147 - t1 * (t146 - t118)),
+                    T::fmuladd(
+                        p.l1,
+                        p.m1 * t5,
+                        T::fmuladd(
+                            t0,
+                            t114 + t150,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t114, T::fmuladd(t1, t150, t149)),
+                                s_q2 * T::fmuladd(c_q3, t147, s_q3 * t148),
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * t113,
+                        T::fmuladd(
+                            -t1,
+                            t146 - t118,
+                            T::fmuladd(-s_q3, t147, c_q3 * t148),
+                        ),
+                    ),
                     t149,
                     t144,
                     t138,
@@ -1594,10 +2192,16 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = p.l1 * c_q1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = t2 * p.l2;
     let t4 = c_q1 * c_q2;
@@ -1609,9 +2213,8 @@ pub fn coupling_matrix<T: crate::Real>(
     let t10 = c_q1 * s_q2;
     let t11 = p.l2 * t10;
     let t12 = c_q2 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t13 = s_q1 * s_q3;
-    let t14 = t4 * c_q3 - t13;
+    let t14 = T::fmuladd(t4, c_q3, -t13);
     let t15 = p.l3 * t14;
     let t16 = s_q2 * c_q3;
     let t17 = c_q1 * c_q3;
@@ -1621,28 +2224,27 @@ pub fn coupling_matrix<T: crate::Real>(
     let t21 = t5 * c_q3;
     let t22 = p.l3 * t21;
     let t23 = t8 + t8 + t22;
-    let t24 = t17 - t2 * s_q3;
+    let t24 = T::fmuladd(-t2, s_q3, t17);
     let t25 = p.l3 * t24;
     let t26 = c_q1 * s_q3;
-    let t27 = t2 * c_q3 + t26;
+    let t27 = T::fmuladd(t2, c_q3, t26);
     let t28 = p.l3 * t27;
     let t29 = t3 + t9 + t28;
     let t30 = t10 * c_q3;
     let t31 = p.l3 * t30;
     let t32 = t11 + t11 + t31;
-    let t33 = t18 + t4 * s_q3;
+    let t33 = T::fmuladd(t4, s_q3, t18);
     let t34 = p.l3 * t33;
     let t35 = c_q2 * c_q3;
     let t36 = p.l3 * t35;
     let t37 = t12 + t12 + t36;
     let t38 = p.l3 * t19;
-    let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t26;
+    let t39 = T::fmuladd(-c_q2, t13, t17);
+    let t40 = T::fmuladd(c_q2, t26, t18);
     let t41 = c_q2 * s_q3;
     let t42 = s_q2 * t13;
-    let t43 = c_q2 * t17 - t13;
-    let t44 = t26 + c_q2 * t18;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t43 = T::fmuladd(c_q2, t17, -t13);
+    let t44 = T::fmuladd(c_q2, t18, t26);
     let t45 = s_q2 * s_q4;
     let t46 = c_q2 * c_q4;
     let t47 = t10 * s_q4;
@@ -1650,18 +2252,18 @@ pub fn coupling_matrix<T: crate::Real>(
     let t49 = t47 - t48;
     let t50 = p.l4 * t49;
     let t51 = t15 + t20 - t50;
-    let t52 = t2 * s_q4 + t21 * c_q4;
+    let t52 = T::fmuladd(t21, c_q4, t2 * s_q4);
     let t53 = p.l4 * t52;
     let t54 = t22 + t23 + t53;
     let t55 = t24 * c_q4;
     let t56 = p.l4 * t55;
     let t57 = t25 + t25 + t56;
     let t58 = t27 * c_q4;
-    let t59 = t58 - s_q1 * t45;
+    let t59 = T::fmuladd(-s_q1, t45, t58);
     let t60 = p.l4 * t59;
     let t61 = t28 + t29 + t60;
     let t62 = c_q2 * s_q4;
-    let t63 = t30 * c_q4 + c_q1 * t62;
+    let t63 = T::fmuladd(c_q1, t62, t30 * c_q4);
     let t64 = p.l4 * t63;
     let t65 = t31 + t32 + t64;
     let t66 = t33 * c_q4;
@@ -1669,106 +2271,104 @@ pub fn coupling_matrix<T: crate::Real>(
     let t68 = t34 + t34 + t67;
     let t69 = t14 * s_q4;
     let t70 = s_q2 * c_q4;
-    let t71 = t69 + c_q1 * t70;
+    let t71 = T::fmuladd(c_q1, t70, t69);
     let t72 = p.l4 * t71;
-    let t73 = t35 * c_q4 - t45;
+    let t73 = T::fmuladd(t35, c_q4, -t45);
     let t74 = p.l4 * t73;
     let t75 = t36 + t37 + t74;
     let t76 = t19 * c_q4;
     let t77 = p.l4 * t76;
     let t78 = t38 + t38 + t77;
-    let t79 = t46 - t16 * s_q4;
+    let t79 = T::fmuladd(-t16, s_q4, t46);
     let t80 = p.l4 * t79;
-    let t81 = t69 + t10 * c_q4;
-    let t82 = t5 * c_q4 + t27 * s_q4;
-    let t83 = t2 * c_q4 - t21 * s_q4;
-    let t84 = t4 * c_q4 - t30 * s_q4;
-    let t85 = t70 + c_q3 * t62;
+    let t81 = T::fmuladd(t10, c_q4, t69);
+    let t82 = T::fmuladd(t27, s_q4, t5 * c_q4);
+    let t83 = T::fmuladd(-t21, s_q4, t2 * c_q4);
+    let t84 = T::fmuladd(-t30, s_q4, t4 * c_q4);
+    let t85 = T::fmuladd(c_q3, t62, t70);
     let t86 = t24 * s_q4;
     let t87 = t33 * s_q4;
     let t88 = s_q3 * t45;
-    let t89 = t62 + c_q3 * t70;
-    let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t62;
-    let t92 = t48 - c_q1 * t45;
-    let t93 = t5 * s_q4 - t58;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t89 = T::fmuladd(c_q3, t70, t62);
+    let t90 = T::fmuladd(-c_q3, t45, t46);
+    let t91 = T::fmuladd(t16, c_q4, t62);
+    let t92 = T::fmuladd(-c_q1, t45, t48);
+    let t93 = T::fmuladd(t5, s_q4, -t58);
     let t94 = t40 * s_q5;
-    let t95 = t49 * c_q5 + t94;
+    let t95 = T::fmuladd(t49, c_q5, t94);
     let t96 = p.l5 * t95;
     let t97 = t51 - t50 - t96;
-    let t98 = t52 * c_q5 - t42 * s_q5;
+    let t98 = T::fmuladd(-t42, s_q5, t52 * c_q5);
     let t99 = p.l5 * t98;
     let t100 = t53 + t54 + t99;
-    let t101 = t44 * s_q5 - t55 * c_q5;
+    let t101 = T::fmuladd(-t55, c_q5, t44 * s_q5);
     let t102 = p.l5 * t101;
     let t103 = t56 + t57 - t102;
     let t104 = t39 * s_q5;
-    let t105 = t59 * c_q5 + t104;
+    let t105 = T::fmuladd(t59, c_q5, t104);
     let t106 = p.l5 * t105;
     let t107 = t60 + t61 + t106;
-    let t108 = t66 * c_q5 + t43 * s_q5;
+    let t108 = T::fmuladd(t43, s_q5, t66 * c_q5);
     let t109 = p.l5 * t108;
     let t110 = t67 + t68 + t109;
     let t111 = t71 * c_q5;
     let t112 = p.l5 * t111;
     let t113 = t72 + t72 + t112;
-    let t114 = t73 * c_q5 - t41 * s_q5;
+    let t114 = T::fmuladd(-t41, s_q5, t73 * c_q5);
     let t115 = p.l5 * t114;
     let t116 = t74 + t75 + t115;
-    let t117 = t76 * c_q5 + t16 * s_q5;
+    let t117 = T::fmuladd(t16, s_q5, t76 * c_q5);
     let t118 = p.l5 * t117;
     let t119 = t77 + t78 + t118;
     let t120 = t79 * c_q5;
     let t121 = p.l5 * t120;
     let t122 = t80 + t80 + t121;
     let t123 = t40 * c_q5;
-    let t124 = t49 * s_q5 - t123;
+    let t124 = T::fmuladd(t49, s_q5, -t123);
     let t125 = t39 * c_q5;
-    let t126 = t125 - t59 * s_q5;
-    let t127 = t41 * c_q5 + t73 * s_q5;
-    let t128 = t52 * s_q5 + t42 * c_q5;
-    let t129 = t16 * c_q5 - t76 * s_q5;
-    let t130 = t55 * s_q5 + t44 * c_q5;
-    let t131 = t43 * c_q5 - t66 * s_q5;
-    let t132 = t125 + t93 * s_q5;
-    let t133 = t123 + t92 * s_q5;
-    let t134 = t19 * c_q5 + t91 * s_q5;
-    let t135 = t91 * c_q5 - t19 * s_q5;
-    let t136 = t93 * c_q5 - t104;
-    let t137 = t92 * c_q5 - t94;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t126 = T::fmuladd(-t59, s_q5, t125);
+    let t127 = T::fmuladd(t73, s_q5, t41 * c_q5);
+    let t128 = T::fmuladd(t42, c_q5, t52 * s_q5);
+    let t129 = T::fmuladd(-t76, s_q5, t16 * c_q5);
+    let t130 = T::fmuladd(t44, c_q5, t55 * s_q5);
+    let t131 = T::fmuladd(-t66, s_q5, t43 * c_q5);
+    let t132 = T::fmuladd(t93, s_q5, t125);
+    let t133 = T::fmuladd(t92, s_q5, t123);
+    let t134 = T::fmuladd(t91, s_q5, t19 * c_q5);
+    let t135 = T::fmuladd(-t19, s_q5, t91 * c_q5);
+    let t136 = T::fmuladd(t93, c_q5, -t104);
+    let t137 = T::fmuladd(t92, c_q5, -t94);
     let t138 = t81 * s_q6;
-    let t139 = t95 * c_q6 + t138;
-    let t140 = t98 * c_q6 + t83 * s_q6;
-    let t141 = t101 * c_q6 + t86 * s_q6;
+    let t139 = T::fmuladd(t95, c_q6, t138);
+    let t140 = T::fmuladd(t83, s_q6, t98 * c_q6);
+    let t141 = T::fmuladd(t86, s_q6, t101 * c_q6);
     let t142 = t82 * s_q6;
-    let t143 = t142 - t105 * c_q6;
-    let t144 = t87 * s_q6 - t108 * c_q6;
-    let t145 = t114 * c_q6 - t85 * s_q6;
-    let t146 = t88 * s_q6 - t117 * c_q6;
-    let t147 = t120 * c_q6 - t89 * s_q6;
+    let t143 = T::fmuladd(-t105, c_q6, t142);
+    let t144 = T::fmuladd(-t108, c_q6, t87 * s_q6);
+    let t145 = T::fmuladd(-t85, s_q6, t114 * c_q6);
+    let t146 = T::fmuladd(-t117, c_q6, t88 * s_q6);
+    let t147 = T::fmuladd(-t89, s_q6, t120 * c_q6);
     let t148 = t81 * c_q6;
     let t149 = t82 * c_q6;
-    let t150 = t90 * c_q6 - t135 * s_q6;
-    let t151 = t149 - t136 * s_q6;
-    let t152 = t148 + t137 * s_q6;
-    let t153 = t135 * c_q6 + t90 * s_q6;
-    let t154 = t142 + t136 * c_q6;
-    let t155 = t137 * c_q6 - t138;
+    let t150 = T::fmuladd(-t135, s_q6, t90 * c_q6);
+    let t151 = T::fmuladd(-t136, s_q6, t149);
+    let t152 = T::fmuladd(t137, s_q6, t148);
+    let t153 = T::fmuladd(t90, s_q6, t135 * c_q6);
+    let t154 = T::fmuladd(t136, c_q6, t142);
+    let t155 = T::fmuladd(t137, c_q6, -t138);
     let t156 = s_q2 * t26;
-    let t157 = t63 * s_q5 + c_q5 * t156;
-    let t158 = t63 * c_q5 - s_q5 * t156;
+    let t157 = T::fmuladd(c_q5, t156, t63 * s_q5);
+    let t158 = T::fmuladd(-s_q5, t156, t63 * c_q5);
     let t159 = p.l5 * t158;
     let t160 = t64 + t65 + t159;
-    let t161 = t84 * s_q6 + c_q6 * t158;
+    let t161 = T::fmuladd(c_q6, t158, t84 * s_q6);
     let t162 = p.l4 * t82;
     let t163 = t82 * c_q5;
     let t164 = p.l5 * t163;
     let t165 = t162 + t162 + t164;
     let t166 = t48 - t47;
-    let t167 = c_q6 * t163 - t93 * s_q6;
-    let t168 = t111 * c_q6 + s_q6 * t166;
+    let t167 = T::fmuladd(-t93, s_q6, c_q6 * t163);
+    let t168 = T::fmuladd(s_q6, t166, t111 * c_q6);
     let t169 = p.l5 * t132;
     let t170 = p.l5 * t133;
     let t171 = p.l5 * t134;
@@ -1785,32 +2385,36 @@ pub fn coupling_matrix<T: crate::Real>(
                 t9,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t5,
-                s_q1 * t2 + c_q1 * t4,
+                T::fmuladd(s_q1, t5, c_q1 * t10),
+                T::fmuladd(c_q1, t4, s_q1 * t2),
                 t20,
                 t29,
                 T::lit(0.0),
-                t10 * t27 - t5 * t14,
-                t10 * t39 + t5 * t40,
-                t14 * t39 + t27 * t40,
+                T::fmuladd(-t5, t14, t10 * t27),
+                T::fmuladd(t5, t40, t10 * t39),
+                T::fmuladd(t27, t40, t14 * t39),
                 t51,
                 t61,
                 T::lit(0.0),
-                t49 * t82 + t59 * t81,
-                t39 * t81 + t40 * t82,
-                t39 * t92 - t40 * t93,
+                T::fmuladd(t59, t81, t49 * t82),
+                T::fmuladd(t40, t82, t39 * t81),
+                T::fmuladd(-t40, t93, t39 * t92),
                 t97,
                 t107,
                 T::lit(0.0),
-                t82 * t95 + t81 * t105,
-                t81 * t132 + t82 * t133,
-                t124 * t136 + t126 * t137,
-                t97 - t96 - p.l6 * t139,
-                t106 + t107 - p.l6 * t143,
+                T::fmuladd(t81, t105, t82 * t95),
+                T::fmuladd(t82, t133, t81 * t132),
+                T::fmuladd(t126, t137, t124 * t136),
+                T::fmuladd(-p.l6, t139, t97 - t96),
+                T::fmuladd(-p.l6, t143, t106 + t107),
                 T::lit(0.0),
-                t139 * t151 - t143 * t152,
-                t132 * (t148 - t95 * s_q6) + t133 * (t149 + t105 * s_q6),
-                t124 * t154 + t126 * t155,
+                T::fmuladd(-t143, t152, t139 * t151),
+                T::fmuladd(
+                    t133,
+                    T::fmuladd(t105, s_q6, t149),
+                    t132 * T::fmuladd(-t95, s_q6, t148),
+                ),
+                T::fmuladd(t126, t155, t124 * t154),
             ],
             [
                 T::lit(0.0),
@@ -1828,28 +2432,35 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t23,
                 t32,
                 -t37,
-                c_q2 * t35 + (t5 * t21 + t10 * t30),
-                t2 * t39 - t4 * t40 - s_q2 * t19,
+                T::fmuladd(c_q2, t35, T::fmuladd(t10, t30, t5 * t21)),
+                T::fmuladd(-s_q2, t19, T::fmuladd(-t4, t40, t2 * t39)),
                 T::lit(0.0),
                 -t54,
                 t65,
                 -t75,
-                t73 * t90 + (t52 * t82 + t63 * t81),
-                t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t156),
+                T::fmuladd(t73, t90, T::fmuladd(t63, t81, t52 * t82)),
+                T::fmuladd(-t19, t85, T::fmuladd(-t40, t84, t39 * t83)),
+                T::fmuladd(t41, t91, T::fmuladd(-t92, t156, t42 * t93)),
                 -t100,
                 t160,
                 -t116,
-                t90 * t114 + (t82 * t98 + t81 * t158),
-                t83 * t132 - t84 * t133 - t85 * t134,
-                t127 * t135 + (t128 * t136 - t137 * t157),
-                -(t99 + t100 + p.l6 * t140),
-                t159 + t160 + p.l6 * t161,
-                -(t115 + t116 + p.l6 * t145),
-                t145 * t150 + (t140 * t151 + t152 * t161),
-                t132 * (t83 * c_q6 - t98 * s_q6) - t133 * (t84 * c_q6 - s_q6 * t158)
-                    - t134 * (t85 * c_q6 + t114 * s_q6),
-                t127 * t153 + (t128 * t154 - t155 * t157),
+                T::fmuladd(t90, t114, T::fmuladd(t81, t158, t82 * t98)),
+                T::fmuladd(-t85, t134, T::fmuladd(-t84, t133, t83 * t132)),
+                T::fmuladd(t127, t135, T::fmuladd(-t137, t157, t128 * t136)),
+                -T::fmuladd(p.l6, t140, t99 + t100),
+                T::fmuladd(p.l6, t161, t159 + t160),
+                -T::fmuladd(p.l6, t145, t115 + t116),
+                T::fmuladd(t145, t150, T::fmuladd(t152, t161, t140 * t151)),
+                T::fmuladd(
+                    -t134,
+                    T::fmuladd(t114, s_q6, t85 * c_q6),
+                    T::fmuladd(
+                        -t133,
+                        T::fmuladd(-s_q6, t158, t84 * c_q6),
+                        t132 * T::fmuladd(-t98, s_q6, t83 * c_q6),
+                    ),
+                ),
+                T::fmuladd(t127, t153, T::fmuladd(-t155, t157, t128 * t154)),
             ],
             [
                 T::lit(0.0),
@@ -1874,21 +2485,28 @@ pub fn coupling_matrix<T: crate::Real>(
                 t68,
                 t78,
                 T::lit(0.0),
-                t19 * t88 + (t39 * t86 + t40 * t87),
-                t16 * t91 + (t43 * t92 - t44 * t93),
+                T::fmuladd(t19, t88, T::fmuladd(t40, t87, t39 * t86)),
+                T::fmuladd(t16, t91, T::fmuladd(-t44, t93, t43 * t92)),
                 t103,
                 t110,
                 t119,
-                t82 * t101 + t81 * t108 - t90 * t117,
-                t86 * t132 + t87 * t133 + t88 * t134,
-                t129 * t135 + (t131 * t137 - t130 * t136),
-                t103 - t102 - p.l6 * t141,
-                t109 + t110 - p.l6 * t144,
-                -(p.l6 * t146 - (t118 + t119)),
-                t146 * t150 + (t141 * t151 - t144 * t152),
-                t132 * (t86 * c_q6 - t101 * s_q6) + t133 * (t87 * c_q6 + t108 * s_q6)
-                    + t134 * (t88 * c_q6 + t117 * s_q6),
-                t129 * t153 + (t131 * t155 - t130 * t154),
+                T::fmuladd(-t90, t117, T::fmuladd(t81, t108, t82 * t101)),
+                T::fmuladd(t88, t134, T::fmuladd(t87, t133, t86 * t132)),
+                T::fmuladd(t129, t135, T::fmuladd(-t130, t136, t131 * t137)),
+                T::fmuladd(-p.l6, t141, t103 - t102),
+                T::fmuladd(-p.l6, t144, t109 + t110),
+                -T::fmuladd(p.l6, t146, -(t118 + t119)),
+                T::fmuladd(t146, t150, T::fmuladd(-t144, t152, t141 * t151)),
+                T::fmuladd(
+                    t134,
+                    T::fmuladd(t117, s_q6, t88 * c_q6),
+                    T::fmuladd(
+                        t133,
+                        T::fmuladd(t108, s_q6, t87 * c_q6),
+                        t132 * T::fmuladd(-t101, s_q6, t86 * c_q6),
+                    ),
+                ),
+                T::fmuladd(t129, t153, T::fmuladd(-t130, t154, t131 * t155)),
             ],
             [
                 T::lit(0.0),
@@ -1918,16 +2536,27 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t165,
                 t113,
                 -t122,
-                t90 * t120 + (t82 * t163 + t81 * t111),
-                -(t93 * t132 + t133 * t166 + t89 * t134),
+                T::fmuladd(t90, t120, T::fmuladd(t81, t111, t82 * t163)),
+                -T::fmuladd(t89, t134, T::fmuladd(t133, t166, t93 * t132)),
                 T::lit(0.0),
-                -(t164 + t165 + p.l6 * t167),
-                t112 + t113 + p.l6 * t168,
-                -(t121 + t122 + p.l6 * t147),
-                t147 * t150 + (t151 * t167 + t152 * t168),
-                -(t132 * (t93 * c_q6 + s_q6 * t163) + t133 * (c_q6 * t166 - t111 * s_q6)
-                    + t134 * (t89 * c_q6 + t120 * s_q6)),
-                t79 * s_q5 * t153 + (t154 * (t82 * s_q5) - t71 * s_q5 * t155),
+                -T::fmuladd(p.l6, t167, t164 + t165),
+                T::fmuladd(p.l6, t168, t112 + t113),
+                -T::fmuladd(p.l6, t147, t121 + t122),
+                T::fmuladd(t147, t150, T::fmuladd(t152, t168, t151 * t167)),
+                -T::fmuladd(
+                    t134,
+                    T::fmuladd(t120, s_q6, t89 * c_q6),
+                    T::fmuladd(
+                        t133,
+                        T::fmuladd(-t111, s_q6, c_q6 * t166),
+                        t132 * T::fmuladd(s_q6, t163, t93 * c_q6),
+                    ),
+                ),
+                T::fmuladd(
+                    t79 * s_q5,
+                    t153,
+                    T::fmuladd(-t71 * s_q5, t155, t154 * (t82 * s_q5)),
+                ),
             ],
             [
                 T::lit(0.0),
@@ -1960,12 +2589,16 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t169 + t169 + p.l6 * (t132 * c_q6),
-                t170 + t170 + p.l6 * (t133 * c_q6),
-                t171 + t171 + p.l6 * (t134 * c_q6),
+                T::fmuladd(p.l6, t132 * c_q6, t169 + t169),
+                T::fmuladd(p.l6, t133 * c_q6, t170 + t170),
+                T::fmuladd(p.l6, t134 * c_q6, t171 + t171),
                 T::lit(0.0),
-                t132 * (t132 * s_q6) + t133 * (t133 * s_q6) + t134 * (t134 * s_q6),
-                t135 * t153 + (t136 * t154 + t137 * t155),
+                T::fmuladd(
+                    t134,
+                    t134 * s_q6,
+                    T::fmuladd(t133, t133 * s_q6, t132 * (t132 * s_q6)),
+                ),
+                T::fmuladd(t135, t153, T::fmuladd(t137, t155, t136 * t154)),
             ],
             [
                 T::lit(0.0),
@@ -2019,146 +2652,215 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = c_q1 * dq1;
     let t1 = p.l1 * t0;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t4 = T::fmuladd(c_q1, t0, s_q1 * t2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
     let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
+    let t9 = T::fmuladd(-s_q1, t8, t0 * c_q2);
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
+    let t12 = T::fmuladd(c_q1, t8, t2 * c_q2);
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
     let t15 = c_q2 * dq2;
     let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
+    let t17 = T::fmuladd(s_q1, t15, t0 * s_q2);
+    let t18 = T::fmuladd(-t2, s_q2, c_q1 * t15);
+    let t19 = T::fmuladd(-s_q1, t18, c_q1 * t17);
+    let t20 = T::fmuladd(t0, t6, t2 * t5);
     let t21 = c_q1 * s_q2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
+    let t23 = T::fmuladd(t6, c_q3, -t22);
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
     let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
+    let t27 = T::fmuladd(-t2, s_q3, c_q1 * t26);
     let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
+    let t29 = t27 + T::fmuladd(-t5, t28, t9 * c_q3);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
+    let t32 = T::fmuladd(s_q1, t26, t0 * s_q3);
+    let t33 = T::fmuladd(t6, t28, t12 * c_q3) + t32;
     let t34 = p.l3 * t33;
     let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
+    let t36 = T::fmuladd(-s_q2, t28, t15 * c_q3);
     let t37 = p.l3 * t36;
     let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
+    let t39 = T::fmuladd(c_q1, t28, t2 * c_q3) + T::fmuladd(-t8, t22, c_q2 * t32);
+    let t40 = T::fmuladd(s_q2, t26, t15 * s_q3);
     let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t42 = T::fmuladd(t5, c_q3, t41);
+    let t43 = T::fmuladd(-c_q2, t22, c_q1 * c_q3);
+    let t44 = T::fmuladd(c_q2, t41, s_q1 * c_q3);
+    let t45 = T::fmuladd(-s_q1, t28, t0 * c_q3) + T::fmuladd(-t8, t41, c_q2 * t27);
     let t46 = s_q2 * s_q4;
     let t47 = s_q4 * dq4;
     let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
+    let t49 = T::fmuladd(s_q2, t48, t15 * s_q4);
+    let t50 = T::fmuladd(t33, c_q4, t23 * t47) + T::fmuladd(-t2, t46, c_q1 * t49);
     let t51 = p.l4 * t50;
     let t52 = t34 + t35 + t51;
-    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
+    let t53 = T::fmuladd(-t24, t47, t36 * c_q4) + T::fmuladd(-t8, s_q4, c_q2 * t48);
     let t54 = p.l4 * t53;
     let t55 = t37 + t38 + t54;
-    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
-    let t57 = t23 * s_q4 + t21 * c_q4;
-    let t58 = t7 * c_q4 + t42 * s_q4;
-    let t59 = c_q2 * c_q4 - c_q3 * t46;
-    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
-    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
-    let t63 = t24 * c_q4 + c_q2 * s_q4;
-    let t64 = t23 * c_q4 - c_q1 * t46;
-    let t65 = t7 * s_q4 - t42 * c_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t56 = T::fmuladd(c_q2, t47, t8 * c_q4) + T::fmuladd(-t28, t46, c_q3 * t49);
+    let t57 = T::fmuladd(t21, c_q4, t23 * s_q4);
+    let t58 = T::fmuladd(t42, s_q4, t7 * c_q4);
+    let t59 = T::fmuladd(-c_q3, t46, c_q2 * c_q4);
+    let t60 = T::fmuladd(t7, t48, t17 * s_q4) - T::fmuladd(-t42, t47, t29 * c_q4);
+    let t61 = T::fmuladd(-t7, t47, t17 * c_q4) + T::fmuladd(t42, t48, t29 * s_q4);
+    let t62 = T::fmuladd(-t33, s_q4, t23 * t48) + T::fmuladd(-t21, t47, t18 * c_q4);
+    let t63 = T::fmuladd(c_q2, s_q4, t24 * c_q4);
+    let t64 = T::fmuladd(-c_q1, t46, t23 * c_q4);
+    let t65 = T::fmuladd(-t42, c_q4, t7 * s_q4);
     let t66 = s_q5 * dq5;
     let t67 = c_q5 * dq5;
-    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
-    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
-    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
-    let t71 = t43 * c_q5 + t65 * s_q5;
-    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
-    let t73 = t44 * c_q5 + t64 * s_q5;
-    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
-    let t75 = t25 * c_q5 + t63 * s_q5;
-    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
-    let t77 = t63 * c_q5 - t25 * s_q5;
-    let t78 = t65 * c_q5 - t43 * s_q5;
-    let t79 = t64 * c_q5 - t44 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t68 = T::fmuladd(-t63, t66, t53 * c_q5) - T::fmuladd(t25, t67, t40 * s_q5);
+    let t69 = T::fmuladd(-t65, t66, t60 * c_q5) - T::fmuladd(-t39, s_q5, t43 * t67);
+    let t70 = T::fmuladd(t64, t66, t50 * c_q5) + T::fmuladd(t45, s_q5, t44 * t67);
+    let t71 = T::fmuladd(t65, s_q5, t43 * c_q5);
+    let t72 = T::fmuladd(t60, s_q5, t65 * t67) - T::fmuladd(t43, t66, t39 * c_q5);
+    let t73 = T::fmuladd(t64, s_q5, t44 * c_q5);
+    let t74 = T::fmuladd(-t44, t66, t45 * c_q5) + T::fmuladd(-t50, s_q5, t64 * t67);
+    let t75 = T::fmuladd(t63, s_q5, t25 * c_q5);
+    let t76 = T::fmuladd(-t25, t66, t40 * c_q5) + T::fmuladd(t63, t67, t53 * s_q5);
+    let t77 = T::fmuladd(-t25, s_q5, t63 * c_q5);
+    let t78 = T::fmuladd(-t43, s_q5, t65 * c_q5);
+    let t79 = T::fmuladd(-t44, s_q5, t64 * c_q5);
     let t80 = s_q6 * dq6;
     let t81 = c_q6 * dq6;
-    let t82 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
-    let t83 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
-    let t84 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
-    let t85 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t86 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t87 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t88 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t89 = t53 * t59 + (t58 * t60 + t50 * t57);
-    let t90 = t43 * t61 - t44 * t62 - t25 * t56;
-    let t91 = t40 * t63 + (t45 * t64 - t39 * t65);
-    let t92 = t59 * t68 + (t58 * t69 + t57 * t70);
-    let t93 = t61 * t71 - t62 * t73 - t56 * t75;
-    let t94 = t76 * t77 + (t72 * t78 + t74 * t79);
-    let t95 = (t59 * c_q6 - t77 * s_q6) * t82
-        + (t83 * (t58 * c_q6 - t78 * s_q6) + (t57 * c_q6 + t79 * s_q6) * t84);
-    let t96 = t71 * (t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6))
-        - t73 * (t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6))
-        - t75 * (t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6));
-    let t97 = t76 * (t77 * c_q6 + t59 * s_q6)
-        + (t72 * (t58 * s_q6 + t78 * c_q6) + t74 * (t79 * c_q6 - t57 * s_q6));
+    let t82 = T::fmuladd(-t77, t80, t68 * c_q6) + T::fmuladd(-t56, s_q6, t59 * t81);
+    let t83 = T::fmuladd(-t78, t80, t69 * c_q6) + T::fmuladd(t61, s_q6, t58 * t81);
+    let t84 = T::fmuladd(t62, s_q6, t57 * t81) + T::fmuladd(t70, c_q6, t79 * t80);
+    let t85 = T::fmuladd(c_q2, t15, T::fmuladd(-t7, t9, t12 * t21));
+    let t86 = T::fmuladd(c_q2, t36, T::fmuladd(-t7, t29, t21 * t33));
+    let t87 = T::fmuladd(-t8, t25, T::fmuladd(-t18, t44, t17 * t43));
+    let t88 = T::fmuladd(t24, t40, T::fmuladd(t39, t42, t23 * t45));
+    let t89 = T::fmuladd(t53, t59, T::fmuladd(t50, t57, t58 * t60));
+    let t90 = T::fmuladd(-t25, t56, T::fmuladd(-t44, t62, t43 * t61));
+    let t91 = T::fmuladd(t40, t63, T::fmuladd(-t39, t65, t45 * t64));
+    let t92 = T::fmuladd(t59, t68, T::fmuladd(t57, t70, t58 * t69));
+    let t93 = T::fmuladd(-t56, t75, T::fmuladd(-t62, t73, t61 * t71));
+    let t94 = T::fmuladd(t76, t77, T::fmuladd(t74, t79, t72 * t78));
+    let t95 = T::fmuladd(
+        T::fmuladd(-t77, s_q6, t59 * c_q6),
+        t82,
+        T::fmuladd(
+            T::fmuladd(t79, s_q6, t57 * c_q6),
+            t84,
+            t83 * T::fmuladd(-t78, s_q6, t58 * c_q6),
+        ),
+    );
+    let t96 = T::fmuladd(
+        -t75,
+        T::fmuladd(t59, t80, t56 * c_q6) + T::fmuladd(t68, s_q6, t77 * t81),
+        T::fmuladd(
+            -t73,
+            T::fmuladd(-t57, t80, t62 * c_q6) + T::fmuladd(-t70, s_q6, t79 * t81),
+            t71 * (T::fmuladd(-t58, t80, t61 * c_q6) - T::fmuladd(t69, s_q6, t78 * t81)),
+        ),
+    );
+    let t97 = T::fmuladd(
+        t76,
+        T::fmuladd(t59, s_q6, t77 * c_q6),
+        T::fmuladd(
+            t74,
+            T::fmuladd(-t57, s_q6, t79 * c_q6),
+            t72 * T::fmuladd(t78, c_q6, t58 * s_q6),
+        ),
+    );
     let t98 = p.l5 * t68;
     let t99 = t54 + t55 + t98;
-    let t100 = t98 + t99 + p.l6 * t82;
+    let t100 = T::fmuladd(p.l6, t82, t98 + t99);
     let t101 = p.l4 * t60;
     let t102 = t30 + t31 - t101;
     let t103 = p.l5 * t69;
     let t104 = t102 - t101 - t103;
-    let t105 = t104 - t103 - p.l6 * t83;
+    let t105 = T::fmuladd(-p.l6, t83, t104 - t103);
     let t106 = p.l5 * t70;
     let t107 = t51 + t52 + t106;
-    let t108 = t106 + t107 + p.l6 * t84;
-    T::lit(0.5) * (t97 * (p.izz6 * t97) + (t95 * (p.ixx6 * t95) + t96 * (p.iyy6 * t96)))
-        + (T::lit(0.5) * (p.m6 * (t100 * t100 + (t105 * t105 + t108 * t108)))
-            + (T::lit(0.5)
-                * (t94 * (p.izz5 * t94) + (t92 * (p.ixx5 * t92) + t93 * (p.iyy5 * t93)))
-                + (T::lit(0.5) * (p.m5 * (t99 * t99 + (t104 * t104 + t107 * t107)))
-                    + (T::lit(0.5)
-                        * (t91 * (p.izz4 * t91)
-                            + (t89 * (p.ixx4 * t89) + t90 * (p.iyy4 * t90)))
-                        + (T::lit(0.5) * (p.m4 * (t55 * t55 + (t52 * t52 + t102 * t102)))
-                            + (T::lit(0.5)
-                                * (t88 * (p.izz3 * t88)
-                                    + (t86 * (p.ixx3 * t86) + t87 * (p.iyy3 * t87)))
-                                + (T::lit(0.5)
-                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                                    + (T::lit(0.5)
-                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                        + T::lit(0.5)
-                                            * (t20 * (t20 * p.izz2)
-                                                + (t19 * (t19 * p.iyy2) + t85 * (p.ixx2 * t85)))))))))))
+    let t108 = T::fmuladd(p.l6, t84, t106 + t107);
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t97,
+            p.izz6 * t97,
+            T::fmuladd(t96, p.iyy6 * t96, t95 * (p.ixx6 * t95)),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m6 * T::fmuladd(t100, t100, T::fmuladd(t108, t108, t105 * t105)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t94,
+                    p.izz5 * t94,
+                    T::fmuladd(t93, p.iyy5 * t93, t92 * (p.ixx5 * t92)),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m5 * T::fmuladd(t99, t99, T::fmuladd(t107, t107, t104 * t104)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t91,
+                            p.izz4 * t91,
+                            T::fmuladd(t90, p.iyy4 * t90, t89 * (p.ixx4 * t89)),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m4
+                                * T::fmuladd(t55, t55, T::fmuladd(t102, t102, t52 * t52)),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t88,
+                                    p.izz3 * t88,
+                                    T::fmuladd(t87, p.iyy3 * t87, t86 * (p.ixx3 * t86)),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m3
+                                        * T::fmuladd(t38, t38, T::fmuladd(t35, t35, t31 * t31)),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t20,
+                                            t20 * p.izz2,
+                                            T::fmuladd(t85, p.ixx2 * t85, t19 * (t19 * p.iyy2)),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m2
+                                                * T::fmuladd(t16, t16, T::fmuladd(t14, t14, t11 * t11)),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                t4 * (t4 * p.izz1),
+                                                T::lit(0.5) * (p.m1 * T::fmuladd(t3, t3, t1 * t1)),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -2169,31 +2871,45 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = p.l1 * c_q1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = p.l2 * t1;
     let t3 = t0 + t0 + t2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-s_q1, s_q3, t1 * c_q3);
     let t5 = p.l3 * t4;
     let t6 = t5 + (t2 + t3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t7 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t8 = t7 * c_q5 - (s_q1 * c_q3 + c_q2 * (c_q1 * s_q3)) * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t7 = T::fmuladd(-c_q1, s_q2 * s_q4, t4 * c_q4);
+    let t8 = T::fmuladd(-T::fmuladd(c_q2, c_q1 * s_q3, s_q1 * c_q3), s_q5, t7 * c_q5);
     let t9 = p.l4 * t7;
     let t10 = t5 + t6 + t9;
     let t11 = p.l5 * t8;
     let t12 = t9 + t10 + t11;
-    -(p.m6
-        * (p.g
-            * (t11 + t12 + p.l6 * (t8 * c_q6 - (t4 * s_q4 + c_q1 * s_q2 * c_q4) * s_q6)))
-        + (p.m5 * (p.g * t12)
-            + (p.m4 * (p.g * t10)
-                + (p.m3 * (p.g * t6) + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))
+    -T::fmuladd(
+        p.m6,
+        p.g
+            * T::fmuladd(
+                p.l6,
+                T::fmuladd(-T::fmuladd(c_q1 * s_q2, c_q4, t4 * s_q4), s_q6, t8 * c_q6),
+                t11 + t12,
+            ),
+        T::fmuladd(
+            p.m5,
+            p.g * t12,
+            T::fmuladd(
+                p.m4,
+                p.g * t10,
+                T::fmuladd(p.m3, p.g * t6, T::fmuladd(p.m1, t0 * p.g, p.m2 * (p.g * t3))),
+            ),
+        ),
+    )
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -2213,15 +2929,22 @@ pub fn contribution_link1<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = c_q1 * dq1;
     let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t2 = T::fmuladd(-dq1, t1, c_q1 * ddq1);
+    let t3 = T::fmuladd(s_q1, ddq1, dq1 * t0);
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (p.l1 * c_q1 * (p.l1 * t2 * p.m1)
-                        + s_q1 * p.l1 * (p.l1 * t3 * p.m1 + p.m1 * p.g)),
+                T::fmuladd(
+                    -(T::fmuladd(s_q1, t3, t4) + T::fmuladd(c_q1, t2, -t4)),
+                    p.izz1,
+                    tau1,
+                )
+                    - T::fmuladd(
+                        s_q1 * p.l1,
+                        T::fmuladd(p.m1, p.g, p.l1 * t3 * p.m1),
+                        p.l1 * c_q1 * (p.l1 * t2 * p.m1),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2246,61 +2969,89 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = c_q1 * c_q2;
     let t10 = s_q1 * s_q2;
     let t11 = s_q2 * dq2;
-    let t12 = t1 * c_q2 - s_q1 * t11;
-    let t13 = t2 * c_q2 + c_q1 * t11;
+    let t12 = T::fmuladd(-s_q1, t11, t1 * c_q2);
+    let t13 = T::fmuladd(c_q1, t11, t2 * c_q2);
     let t14 = c_q2 * dq2;
-    let t15 = t1 * s_q2 + s_q1 * t14;
-    let t16 = c_q1 * t14 - t2 * s_q2;
-    let t17 = c_q1 * t15 - s_q1 * t16;
-    let t18 = t2 * t8 + t1 * t9;
+    let t15 = T::fmuladd(s_q1, t14, t1 * s_q2);
+    let t16 = T::fmuladd(-t2, s_q2, c_q1 * t14);
+    let t17 = T::fmuladd(-s_q1, t16, c_q1 * t15);
+    let t18 = T::fmuladd(t1, t9, t2 * t8);
     let t19 = c_q1 * s_q2;
     let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
-    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
+    let t21 = T::fmuladd(s_q2, ddq2, dq2 * t14);
+    let t22 = T::fmuladd(t4, c_q2, -t20) - T::fmuladd(s_q1, t21, t20);
     let t23 = t2 * t11;
-    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
-    let t25 = c_q2 * ddq2 - dq2 * t11;
+    let t24 = T::fmuladd(t6, c_q2, -t23) + T::fmuladd(c_q1, t21, -t23);
+    let t25 = T::fmuladd(-dq2, t11, c_q2 * ddq2);
     let t26 = t1 * t14;
     let t27 = t2 * t14;
-    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
+    let t28 = T::fmuladd(p.l2, t22, t5 + t5) * p.m2;
     let t29 = t17 * p.iyy2;
     let t30 = t18 * p.izz2;
-    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
-    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
+    let t31 = T::fmuladd(p.g, p.m2, T::fmuladd(p.l2, t24, t7 + t7) * p.m2);
+    let t32 = T::fmuladd(c_q2, t14, T::fmuladd(-t10, t12, t13 * t19));
     let t33 = p.ixx2 * t32;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
-                        * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                -T::fmuladd(
+                    T::fmuladd(c_q1, t9, s_q1 * t8),
+                    tau3
+                        + T::fmuladd(
+                            T::fmuladd(t2, t12, t6 * t8) + T::fmuladd(-t1, t13, t4 * t9),
+                            p.izz2,
+                            T::fmuladd(-t17, t33, t29 * t32),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(s_q1, t10, c_q1 * t19),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t2,
+                                t15,
+                                c_q1
+                                    * (T::fmuladd(t4, s_q2, t26) + T::fmuladd(s_q1, t25, t26)),
+                            )
+                                - T::fmuladd(
+                                    s_q1,
+                                    T::fmuladd(c_q1, t25, -t27) - T::fmuladd(t6, s_q2, t27),
+                                    t1 * t16,
+                                ),
+                            p.iyy2,
+                            T::fmuladd(-t30, t32, t18 * t33),
+                        ),
+                        T::fmuladd(
+                            T::fmuladd(t8, p.l2, t0 + t0),
+                            t31,
+                            T::fmuladd(p.l2, t9, t3 + t3) * t28,
+                        ),
+                    ),
+                ),
                 tau2
-                    - (t17 * t30 - t18 * t29
-                        + p.ixx2
-                            * (c_q2 * t25 - t11 * t14
-                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
-                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
-                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
+                    - T::fmuladd(
+                        p.ixx2,
+                        T::fmuladd(-t11, t14, c_q2 * t25)
+                            + (T::fmuladd(t19, t24, t13 * t16)
+                                - T::fmuladd(t10, t22, t12 * t15)),
+                        T::fmuladd(-t18, t29, t17 * t30),
+                    )
+                    + T::fmuladd(
+                        -c_q2 * p.l2,
+                        p.l2 * t25 * p.m2,
+                        T::fmuladd(-p.l2 * t19, t31, p.l2 * t10 * t28),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2324,129 +3075,181 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, dq2, dq3, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
     let t33 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
+    let t35 = T::fmuladd(t10, c_q3, -t34);
     let t36 = s_q2 * c_q3;
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
+    let t41 = T::fmuladd(-t2, s_q3, c_q1 * t40);
     let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
+    let t43 = t41 + T::fmuladd(-t8, t42, t13 * c_q3);
+    let t44 = T::fmuladd(s_q1, t40, t1 * s_q3);
+    let t45 = T::fmuladd(t10, t42, t14 * c_q3) + t44;
+    let t46 = T::fmuladd(-s_q2, t42, t15 * c_q3);
+    let t47 = T::fmuladd(c_q1, t42, t2 * c_q3) + T::fmuladd(-t12, t34, c_q2 * t44);
+    let t48 = T::fmuladd(s_q2, t40, t15 * s_q3);
     let t49 = t11 * c_q3;
     let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
+    let t51 = T::fmuladd(t8, c_q3, t50);
     let t52 = t20 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
+    let t54 = T::fmuladd(-c_q2, t34, t37);
+    let t55 = T::fmuladd(c_q2, t50, t38);
+    let t56 = T::fmuladd(-dq3, t42, c_q3 * ddq3);
     let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
+    let t58 = T::fmuladd(c_q1, t56, -t57) - T::fmuladd(t6, s_q3, t57);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
+    let t60 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t61 = t58 + (T::fmuladd(t25, c_q3, -t59) - T::fmuladd(t8, t60, t59));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
+    let t64 = T::fmuladd(t4, s_q3, t63) + T::fmuladd(s_q1, t56, t63);
+    let t65 = T::fmuladd(t28, c_q3, -t62) + T::fmuladd(t10, t60, -t62) + t64;
     let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
+    let t67 = T::fmuladd(t30, c_q3, -t66) - T::fmuladd(s_q2, t60, t66);
     let t68 = t15 * t40;
     let t69 = t1 * t42;
     let t70 = t12 * t41;
     let t71 = t2 * t42;
     let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
+    let t73 = T::fmuladd(-s_q1, t42, t1 * c_q3) + T::fmuladd(-t12, t50, c_q2 * t41);
+    let t74 = T::fmuladd(p.l3, t61, t26 + (t5 + t5 + t26)) * p.m3;
+    let t75 = T::fmuladd(p.l3, t67, t31 + t31) * p.m3;
+    let t76 = T::fmuladd(p.g, p.m3, T::fmuladd(p.l3, t65, t29 + (t7 + t7 + t29)) * p.m3);
+    let t77 = T::fmuladd(c_q2, t46, T::fmuladd(-t11, t43, t20 * t45));
+    let t78 = T::fmuladd(-t12, t39, T::fmuladd(-t17, t55, t16 * t54));
     let t79 = p.iyy3 * t78;
     let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
+    let t81 = T::fmuladd(t36, t48, T::fmuladd(t47, t51, t35 * t73));
     let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
+    let t83 = T::fmuladd(
+        p.iyy3,
+        T::fmuladd(
+            -t16,
+            t47,
+            (T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32)) * t54,
+        )
+            - T::fmuladd(
+                T::fmuladd(c_q1, t30, -t33) - T::fmuladd(t6, s_q2, t33),
+                t55,
+                t17 * t73,
+            ) - T::fmuladd(t12, t48, t24 * t39),
+        T::fmuladd(-t77, t82, t80 * t81),
+    );
     let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
+        - T::fmuladd(
+            p.izz3,
+            T::fmuladd(
+                t36,
+                T::fmuladd(t30, s_q3, t68) + T::fmuladd(s_q2, t56, t68),
+                t46 * t48,
+            )
+                + (T::fmuladd(
+                    -t45,
+                    t73,
+                    t35
+                        * (T::fmuladd(t4, c_q3, -t69) - T::fmuladd(s_q1, t60, t69)
+                            + (T::fmuladd(c_q2, t58, -t70) - T::fmuladd(t24, t50, t70))),
+                )
+                    + T::fmuladd(
+                        t51,
+                        T::fmuladd(t6, c_q3, -t71) + T::fmuladd(c_q1, t60, -t71)
+                            + (T::fmuladd(c_q2, t64, -t72) - T::fmuladd(t24, t34, t72)),
+                        t43 * t47,
+                    )),
+            T::fmuladd(-t78, t80, t77 * t79),
+        );
     let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+        + T::fmuladd(
+            p.ixx3,
+            T::fmuladd(-t12, t46, c_q2 * t67)
+                + (T::fmuladd(t20, t65, t17 * t45) - T::fmuladd(t11, t61, t16 * t43)),
+            T::fmuladd(-t79, t81, t78 * t82),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
+                T::fmuladd(
+                    T::fmuladd(t51, t55, t35 * t54),
+                    t84,
+                    -T::fmuladd(
+                        T::fmuladd(t11, t55, t20 * t54),
+                        t83,
+                        T::fmuladd(
+                            T::fmuladd(-t11, t35, t20 * t51),
+                            t85,
+                            T::fmuladd(
+                                T::fmuladd(p.l3, t51, t9 + (t9 + (t0 + t0))),
+                                t76,
+                                T::fmuladd(p.l3, t35, t18 + (t3 + t3 + t18)) * t74,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-s_q2, t39, T::fmuladd(-t10, t55, t8 * t54)),
+                    t83,
+                    T::fmuladd(
+                        -T::fmuladd(c_q2, t53, T::fmuladd(t20, t52, t11 * t49)),
+                        t85,
+                        T::fmuladd(
+                            -T::fmuladd(p.l3, t53, t22 + t22),
+                            t75,
+                            T::fmuladd(
+                                -T::fmuladd(p.l3, t52, t21 + t21),
+                                t76,
+                                T::fmuladd(p.l3, t49, t19 + t19) * t74,
+                            ),
+                        ),
+                    ),
+                ),
                 t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                    + T::fmuladd(
+                        p.l3 * t39,
+                        t75,
+                        -T::fmuladd(
+                            p.l3 * T::fmuladd(t10, s_q3, t38),
+                            t76,
+                            p.l3 * T::fmuladd(-t8, s_q3, t37) * t74,
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -2469,212 +3272,317 @@ pub fn contribution_link4<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
+    let t67 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
+    let t69 = T::fmuladd(c_q1, t67, -t68) - T::fmuladd(t6, s_q3, t68);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
+    let t71 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t72 = t69 + (T::fmuladd(t25, c_q3, -t70) - T::fmuladd(t8, t71, t70));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
     let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
+    let t76 = T::fmuladd(t4, s_q3, t75) + T::fmuladd(s_q1, t67, t75);
+    let t77 = T::fmuladd(t28, c_q3, -t74) + T::fmuladd(t10, t71, -t74) + t76;
     let t78 = p.l3 * t77;
     let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
+    let t80 = T::fmuladd(t30, c_q3, -t79) - T::fmuladd(s_q2, t71, t79);
     let t81 = p.l3 * t80;
     let t82 = t15 * t42;
     let t83 = t1 * t44;
     let t84 = t12 * t43;
     let t85 = t2 * t44;
     let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t87 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
     let t90 = s_q4 * dq4;
     let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
+    let t92 = T::fmuladd(s_q2, t91, t15 * s_q4);
+    let t93 = T::fmuladd(t47, c_q4, t36 * t90) + T::fmuladd(-t2, t88, c_q1 * t92);
+    let t94 = T::fmuladd(-t38, t90, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t91);
+    let t95 = T::fmuladd(c_q2, t90, t12 * c_q4) + T::fmuladd(-t44, t88, c_q3 * t92);
     let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
+    let t97 = T::fmuladd(t20, s_q4, -t96);
+    let t98 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
+    let t100 = T::fmuladd(-s_q1, t88, t99);
     let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
+    let t102 = T::fmuladd(c_q1, t101, t58 * c_q4);
     let t103 = t36 * s_q4;
     let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
+    let t105 = T::fmuladd(t62, c_q4, -t88);
+    let t106 = T::fmuladd(t20, c_q4, t103);
+    let t107 = T::fmuladd(t56, s_q4, t11 * c_q4);
     let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t109 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
+    let t110 = T::fmuladd(s_q4, ddq4, dq4 * t91);
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
+    let t114 = T::fmuladd(t30, s_q4, t113) + T::fmuladd(s_q2, t109, t113);
     let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
+    let t116 = T::fmuladd(t36, t110, -t112) + T::fmuladd(t77, c_q4, -t112)
+        + (T::fmuladd(c_q1, t114, -t115) - T::fmuladd(t6, t88, t115));
     let t117 = t48 * t90;
     let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
+    let t119 = T::fmuladd(t80, c_q4, -t117) - T::fmuladd(t38, t110, t117)
+        + (T::fmuladd(c_q2, t109, -t118) - T::fmuladd(t24, s_q4, t118));
     let t120 = t16 * t90;
     let t121 = t45 * t91;
     let t122 = t47 * t91;
     let t123 = t17 * t90;
     let t124 = t12 * t90;
     let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
+    let t126 = T::fmuladd(-c_q3, t88, t89);
+    let t127 = T::fmuladd(t11, t91, t16 * s_q4) - T::fmuladd(-t56, t90, t45 * c_q4);
+    let t128 = T::fmuladd(-t11, t90, t16 * c_q4) + T::fmuladd(t56, t91, t45 * s_q4);
+    let t129 = T::fmuladd(-t47, s_q4, t36 * t91) + T::fmuladd(-t20, t90, t17 * c_q4);
+    let t130 = T::fmuladd(t38, c_q4, t101);
+    let t131 = T::fmuladd(-c_q1, t88, t96);
+    let t132 = T::fmuladd(t11, s_q4, -t99);
+    let t133 = T::fmuladd(p.l4, t119, t81 + (t31 + t31 + t81)) * p.m4;
+    let t134 = T::fmuladd(
+        p.g,
+        p.m4,
+        T::fmuladd(p.l4, t116, t78 + (t29 + (t7 + t7 + t29) + t78)) * p.m4,
+    );
+    let t135 = T::fmuladd(t94, t126, T::fmuladd(t93, t106, t107 * t127));
+    let t136 = T::fmuladd(-t41, t95, T::fmuladd(-t66, t129, t65 * t128));
     let t137 = p.iyy4 * t136;
     let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
+    let t139 = T::fmuladd(t50, t130, T::fmuladd(-t49, t132, t87 * t131));
     let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
+    let t141 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(
+            -t49,
+            t128,
+            t65
+                * (T::fmuladd(t33, c_q4, -t120) - T::fmuladd(t11, t110, t120)
+                    + (T::fmuladd(t72, s_q4, t121) + T::fmuladd(t56, t109, t121))),
+        )
+            - T::fmuladd(
+                t66,
+                T::fmuladd(t36, t109, -t122) - T::fmuladd(t77, s_q4, t122)
+                    + (T::fmuladd(
+                        T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+                        c_q4,
+                        -t123,
+                    ) - T::fmuladd(t20, t110, t123)),
+                t87 * t129,
+            )
+            - T::fmuladd(
+                t41,
+                T::fmuladd(t24, c_q4, -t124) + T::fmuladd(c_q2, t110, -t124)
+                    + (T::fmuladd(c_q3, t114, -t125) - T::fmuladd(t71, t88, t125)),
+                t50 * t95,
+            ),
+        T::fmuladd(-t135, t140, t138 * t139),
+    );
+    let t142 = T::fmuladd(t33, s_q4, t108) + T::fmuladd(t11, t109, t108)
+        - (T::fmuladd(t72, c_q4, -t111) - T::fmuladd(t56, t110, t111));
+    let t143 = p.m4 * T::fmuladd(-p.l4, t142, t73 + (t26 + (t5 + t5 + t26) + t73));
     let t144 = tau5
-        + (t135 * t137 - t136 * t138
-            + p.izz4
-                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                    + (t131
-                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                        - (t49 * t127
-                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
+        + T::fmuladd(
+            p.izz4,
+            T::fmuladd(
+                T::fmuladd(t30, s_q3, t82) + T::fmuladd(s_q2, t67, t82),
+                t130,
+                t50 * t94,
+            )
+                + (T::fmuladd(
+                    -t87,
+                    t93,
+                    t131
+                        * (T::fmuladd(t4, c_q3, -t83) - T::fmuladd(s_q1, t71, t83)
+                            + (T::fmuladd(c_q2, t69, -t84) - T::fmuladd(t24, t55, t84))),
+                )
+                    - T::fmuladd(
+                        T::fmuladd(t6, c_q3, -t85) + T::fmuladd(c_q1, t71, -t85)
+                            + (T::fmuladd(c_q2, t76, -t86) - T::fmuladd(t24, t35, t86)),
+                        t132,
+                        t49 * t127,
+                    )),
+            T::fmuladd(-t136, t138, t135 * t137),
+        );
     let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+        - T::fmuladd(
+            p.ixx4,
+            T::fmuladd(-t94, t95, t119 * t126)
+                + (T::fmuladd(t107, t142, t127 * t128)
+                    + T::fmuladd(t106, t116, t93 * t129)),
+            T::fmuladd(-t137, t139, t136 * t140),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
+                T::fmuladd(
+                    -T::fmuladd(-t66, t132, t65 * t131),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(t66, t107, t65 * t106),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(t100, t106, t97 * t107),
+                            t145,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    -p.l4,
+                                    t97,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))),
+                                ),
+                                t143,
+                                T::fmuladd(p.l4, t100, t57 + (t9 + (t9 + (t0 + t0)) + t57))
+                                    * t134,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        c_q2 * s_q3,
+                        t130,
+                        T::fmuladd(-t131, s_q2 * t55, s_q2 * t35 * t132),
+                    ),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t41,
+                            T::fmuladd(c_q3, t101, t104),
+                            T::fmuladd(
+                                -t66,
+                                T::fmuladd(-t58, s_q4, t10 * c_q4),
+                                t65 * T::fmuladd(-t51, s_q4, t8 * c_q4),
+                            ),
+                        ),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(t105, t126, T::fmuladd(t102, t106, t98 * t107)),
+                            t145,
+                            T::fmuladd(
+                                -T::fmuladd(p.l4, t105, t63 + (t22 + t22 + t63)),
+                                t133,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l4, t102, t59 + (t21 + t21 + t59)),
+                                    t134,
+                                    T::fmuladd(p.l4, t98, t52 + (t19 + t19 + t52)) * t143,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t38,
+                        t130,
+                        T::fmuladd(
+                            -T::fmuladd(c_q2, t40, t55),
+                            t132,
+                            T::fmuladd(c_q2, t39, -t35) * t131,
+                        ),
+                    ),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t41,
+                            s_q3 * t88,
+                            T::fmuladd(t66, t60 * s_q4, t65 * (t53 * s_q4)),
+                        ),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(p.l4, t41 * c_q4, t64 + t64),
+                            t133,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t53 * c_q4, t54 + t54),
+                                t143,
+                                T::fmuladd(p.l4, t60 * c_q4, t61 + t61) * t134,
+                            ),
+                        ),
+                    ),
+                ),
                 t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                    + T::fmuladd(
+                        -p.l4 * T::fmuladd(-t38, s_q4, t89),
+                        t133,
+                        T::fmuladd(
+                            -p.l4 * T::fmuladd(c_q1, t104, t103),
+                            t134,
+                            p.l4 * t107 * t143,
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -2696,156 +3604,159 @@ pub fn contribution_link5<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5], [c_q1, c_q2, c_q3, c_q4, c_q5]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
     let t130 = t16 * t97;
-    let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t131 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t132 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t133 = t45 * t96;
     let t134 = t47 * t96;
     let t135 = t15 * t97;
-    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
+    let t136 = T::fmuladd(t30, s_q4, t135) + T::fmuladd(s_q2, t131, t135);
     let t137 = t2 * t98;
-    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
-        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
+    let t138 = T::fmuladd(t36, t132, -t134) + T::fmuladd(t81, c_q4, -t134)
+        + (T::fmuladd(c_q1, t136, -t137) - T::fmuladd(t6, t94, t137));
     let t139 = p.l4 * t138;
     let t140 = t48 * t96;
     let t141 = t12 * t97;
-    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
-        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
+    let t142 = T::fmuladd(t84, c_q4, -t140) - T::fmuladd(t38, t132, t140)
+        + (T::fmuladd(c_q2, t131, -t141) - T::fmuladd(t24, s_q4, t141));
     let t143 = p.l4 * t142;
     let t144 = t16 * t96;
     let t145 = t45 * t97;
@@ -2853,31 +3764,30 @@ pub fn contribution_link5<T: crate::Real>(
     let t147 = t17 * t96;
     let t148 = t12 * t96;
     let t149 = t44 * t98;
-    let t150 = t95 - c_q3 * t94;
-    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t154 = t38 * c_q4 + t113;
-    let t155 = t103 - c_q1 * t94;
-    let t156 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t150 = T::fmuladd(-c_q3, t94, t95);
+    let t151 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t152 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t153 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t154 = T::fmuladd(t38, c_q4, t113);
+    let t155 = T::fmuladd(-c_q1, t94, t103);
+    let t156 = T::fmuladd(t11, s_q4, -t110);
     let t157 = s_q5 * dq5;
     let t158 = c_q5 * dq5;
     let t159 = t66 * s_q5;
-    let t160 = t104 * c_q5 + t159;
-    let t161 = t106 * c_q5 - t68 * s_q5;
-    let t162 = t70 * s_q5 - t108 * c_q5;
+    let t160 = T::fmuladd(t104, c_q5, t159);
+    let t161 = T::fmuladd(-t68, s_q5, t106 * c_q5);
+    let t162 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t163 = t65 * s_q5;
-    let t164 = t111 * c_q5 + t163;
-    let t165 = t116 * c_q5 + t69 * s_q5;
+    let t164 = T::fmuladd(t111, c_q5, t163);
+    let t165 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t166 = t120 * c_q5;
-    let t167 = t122 * c_q5 - t67 * s_q5;
-    let t168 = t124 * c_q5 + t38 * s_q5;
+    let t167 = T::fmuladd(-t67, s_q5, t122 * c_q5);
+    let t168 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t169 = t126 * c_q5;
     let t170 = t66 * c_q5;
     let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
-    let t173 = c_q5 * ddq5 - dq5 * t157;
+    let t172 = T::fmuladd(s_q5, ddq5, dq5 * t158);
+    let t173 = T::fmuladd(-dq5, t157, c_q5 * ddq5);
     let t174 = t49 * t158;
     let t175 = t99 * t157;
     let t176 = t100 * t157;
@@ -2888,114 +3798,254 @@ pub fn contribution_link5<T: crate::Real>(
     let t181 = t99 * t158;
     let t182 = t151 * t157;
     let t183 = t93 * t158;
-    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
-    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
-    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
-    let t187 = t171 + t156 * s_q5;
-    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
-    let t189 = t170 + t155 * s_q5;
-    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
-    let t191 = t41 * c_q5 + t154 * s_q5;
-    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
-    let t193 = t154 * c_q5 - t41 * s_q5;
-    let t194 = t156 * c_q5 - t163;
+    let t184 = T::fmuladd(-t154, t157, t100 * c_q5) - T::fmuladd(t41, t158, t50 * s_q5);
+    let t185 = T::fmuladd(-t156, t157, t151 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t158);
+    let t186 = T::fmuladd(t155, t157, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t158);
+    let t187 = T::fmuladd(t156, s_q5, t171);
+    let t188 = T::fmuladd(t151, s_q5, t156 * t158) - T::fmuladd(t65, t157, t49 * c_q5);
+    let t189 = T::fmuladd(t155, s_q5, t170);
+    let t190 = T::fmuladd(-t66, t157, t93 * c_q5) + T::fmuladd(-t99, s_q5, t155 * t158);
+    let t191 = T::fmuladd(t154, s_q5, t41 * c_q5);
+    let t192 = T::fmuladd(-t41, t157, t50 * c_q5) + T::fmuladd(t154, t158, t100 * s_q5);
+    let t193 = T::fmuladd(-t41, s_q5, t154 * c_q5);
+    let t194 = T::fmuladd(t156, c_q5, -t163);
     let t195 = t151 * t158;
-    let t196 = t155 * c_q5 - t159;
+    let t196 = T::fmuladd(t155, c_q5, -t159);
     let t197 = t93 * t157;
     let t198 = s_q2 * t55;
-    let t199 = t114 * c_q5 - s_q5 * t198;
+    let t199 = T::fmuladd(-s_q5, t198, t114 * c_q5);
     let t200 = p.l4 * t129;
     let t201 = t129 * c_q5;
-    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
-    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
+    let t202 = T::fmuladd(t150, t184, T::fmuladd(t128, t186, t129 * t185));
+    let t203 = T::fmuladd(-t101, t191, T::fmuladd(-t153, t189, t152 * t187));
     let t204 = p.iyy5 * t203;
     let t205 = p.ixx5 * t202;
-    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
+    let t206 = T::fmuladd(t192, t193, T::fmuladd(t190, t196, t188 * t194));
     let t207 = p.izz5 * t206;
-    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
-        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
+    let t208 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t209 = T::fmuladd(t33, s_q4, t130) + T::fmuladd(t11, t131, t130)
+        - (T::fmuladd(t76, c_q4, -t133) - T::fmuladd(t56, t132, t133));
     let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
-        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
-        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
-        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
+    let t211 = T::fmuladd(
+        p.iyy5,
+        T::fmuladd(
+            t187,
+            T::fmuladd(t33, c_q4, -t144) - T::fmuladd(t11, t132, t144)
+                + (T::fmuladd(t76, s_q4, t145) + T::fmuladd(t56, t131, t145)),
+            t152 * t188,
+        )
+            - T::fmuladd(
+                t189,
+                T::fmuladd(t36, t131, -t146) - T::fmuladd(t81, s_q4, t146)
+                    + (T::fmuladd(
+                        T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+                        c_q4,
+                        -t147,
+                    ) - T::fmuladd(t20, t132, t147)),
+                t153 * t190,
+            )
+            - T::fmuladd(
+                T::fmuladd(t24, c_q4, -t148) + T::fmuladd(c_q2, t132, -t148)
+                    + (T::fmuladd(c_q3, t136, -t149) - T::fmuladd(t75, t94, t149)),
+                t191,
+                t101 * t192,
+            ),
+        T::fmuladd(-t202, t207, t205 * t206),
+    );
+    let t212 = T::fmuladd(t142, c_q5, -t176) - T::fmuladd(t154, t172, t176)
+        - (T::fmuladd(t87, s_q5, t177) + T::fmuladd(t41, t173, t177));
+    let t213 = T::fmuladd(c_q5, t209, -t182) - T::fmuladd(t156, t172, t182)
+        - (T::fmuladd(t65, t173, -t174) - T::fmuladd(t92, s_q5, t174));
+    let t214 = T::fmuladd(t138, c_q5, -t175) + T::fmuladd(t155, t172, -t175)
+        + (T::fmuladd(t66, t173, t183) + T::fmuladd(s_q5, t208, t183));
+    let t215 = p.m5
+        * T::fmuladd(-p.l5, t213, t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210);
+    let t216 = T::fmuladd(
+        p.m5,
+        T::fmuladd(p.l5, t214, t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139)),
+        p.g * p.m5,
+    );
+    let t217 = p.m5 * T::fmuladd(p.l5, t212, t143 + (t85 + (t31 + t31 + t85) + t143));
     let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
+        - T::fmuladd(
+            p.izz5,
+            T::fmuladd(
+                t193,
+                T::fmuladd(t87, c_q5, -t178) - T::fmuladd(t41, t172, t178)
+                    + (T::fmuladd(t142, s_q5, t179) + T::fmuladd(t154, t173, t179)),
+                t184 * t192,
+            )
+                + (T::fmuladd(
+                    t194,
+                    T::fmuladd(t156, t173, t195) + T::fmuladd(s_q5, t209, t195)
+                        - (T::fmuladd(t92, c_q5, -t180) + T::fmuladd(t65, t172, -t180)),
+                    t185 * t188,
+                )
+                    + T::fmuladd(
+                        -t186,
+                        t190,
+                        t196
+                            * (T::fmuladd(c_q5, t208, -t197)
+                                - T::fmuladd(t66, t172, t197)
+                                + (T::fmuladd(t155, t173, -t181)
+                                    - T::fmuladd(t138, s_q5, t181))),
+                    )),
+            T::fmuladd(-t203, t205, t202 * t204),
+        );
     let t219 = tau6
-        + (t203 * t207 - t204 * t206
-            + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+        + T::fmuladd(
+            p.ixx5,
+            T::fmuladd(-t101, t184, t150 * t212)
+                + (T::fmuladd(t129, t213, t152 * t185)
+                    + T::fmuladd(t128, t214, t153 * t186)),
+            T::fmuladd(-t204, t206, t203 * t207),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
-                ((t67 * c_q5 + t122 * s_q5) * t193
-                    + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t111, s_q5, t171),
+                        t196,
+                        T::fmuladd(t104, s_q5, -t170) * t194,
+                    ),
+                    t218,
+                    -T::fmuladd(
+                        T::fmuladd(t129, t189, t128 * t187),
+                        t211,
+                        T::fmuladd(
+                            T::fmuladd(t128, t164, t129 * t160),
+                            t219,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l5,
+                                    t164,
+                                    t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112),
+                                ),
+                                t216,
+                                T::fmuladd(
+                                    -p.l5,
+                                    t160,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105,
+                                ) * t215,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t122, s_q5, t67 * c_q5),
+                        t193,
+                        T::fmuladd(
+                            -t196,
+                            T::fmuladd(c_q5, t198, t114 * s_q5),
+                            T::fmuladd(t68, c_q5, t106 * s_q5) * t194,
+                        ),
+                    ),
+                    t218,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -T::fmuladd(c_q3, t113, t119),
+                            t191,
+                            T::fmuladd(
+                                -T::fmuladd(-t58, s_q4, t10 * c_q4),
+                                t189,
+                                T::fmuladd(-t51, s_q4, t8 * c_q4) * t187,
+                            ),
+                        ),
+                        t211,
+                        T::fmuladd(
+                            -T::fmuladd(t150, t167, T::fmuladd(t128, t199, t129 * t161)),
+                            t219,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l5,
+                                    t167,
+                                    t123 + (t63 + (t22 + t22 + t63) + t123),
+                                ),
+                                t217,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l5,
+                                        t199,
+                                        t115 + (t59 + (t21 + t21 + t59) + t115),
+                                    ),
+                                    t216,
+                                    T::fmuladd(
+                                        p.l5,
+                                        t161,
+                                        t107 + (t52 + (t19 + t19 + t52) + t107),
+                                    ) * t215,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t124, s_q5, t38 * c_q5),
+                        t193,
+                        T::fmuladd(
+                            -T::fmuladd(t70, c_q5, t108 * s_q5),
+                            t194,
+                            T::fmuladd(-t116, s_q5, t69 * c_q5) * t196,
+                        ),
+                    ),
+                    t218,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            s_q3 * t94,
+                            t191,
+                            T::fmuladd(t60 * s_q4, t189, t53 * s_q4 * t187),
+                        ),
+                        t211,
+                        T::fmuladd(
+                            -T::fmuladd(
+                                -t150,
+                                t168,
+                                T::fmuladd(t128, t165, t129 * t162),
+                            ),
+                            t219,
+                            T::fmuladd(
+                                T::fmuladd(p.l5, t168, t125 + (t64 + t64 + t125)),
+                                t217,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l5, t165, t117 + (t61 + t61 + t117)),
+                                    t216,
+                                    T::fmuladd(-p.l5, t162, t109 + (t54 + t54 + t109)) * t215,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(c_q3, t119, t113),
+                        t191,
+                        T::fmuladd(t189, t103 - t102, t156 * t187),
+                    ),
+                    t211,
+                    T::fmuladd(
+                        -T::fmuladd(t150, t169, T::fmuladd(t128, t166, t129 * t201)),
+                        t219,
+                        T::fmuladd(
+                            -T::fmuladd(p.l5, t169, t127 + t127),
+                            t217,
+                            T::fmuladd(
+                                -T::fmuladd(p.l5, t166, t121 + t121),
+                                t216,
+                                T::fmuladd(p.l5, t201, t200 + t200) * t215,
+                            ),
+                        ),
+                    ),
+                ),
+                t218
+                    + T::fmuladd(
+                        p.l5 * t191,
+                        t217,
+                        -T::fmuladd(p.l5 * t189, t216, p.l5 * t187 * t215),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -3016,163 +4066,167 @@ pub fn contribution_link6<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6]] = qdd.data.0;
     let [[_, _, _, _, _, tau6]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
+    let t130 = T::fmuladd(-t51, s_q4, t8 * c_q4);
+    let t131 = T::fmuladd(-t58, s_q4, t10 * c_q4);
+    let t132 = T::fmuladd(c_q3, t113, t119);
     let t133 = t53 * s_q4;
     let t134 = t60 * s_q4;
     let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
+    let t136 = T::fmuladd(c_q3, t119, t113);
     let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t138 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t139 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t143 = T::fmuladd(t30, s_q4, t142) + T::fmuladd(s_q2, t138, t142);
     let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t145 = T::fmuladd(t36, t139, -t141) + T::fmuladd(t81, c_q4, -t141)
+        + (T::fmuladd(c_q1, t143, -t144) - T::fmuladd(t6, t94, t144));
     let t146 = p.l4 * t145;
     let t147 = t48 * t96;
     let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t149 = T::fmuladd(t84, c_q4, -t147) - T::fmuladd(t38, t139, t147)
+        + (T::fmuladd(c_q2, t138, -t148) - T::fmuladd(t24, s_q4, t148));
     let t150 = p.l4 * t149;
     let t151 = t16 * t96;
     let t152 = t45 * t97;
@@ -3180,42 +4234,41 @@ pub fn contribution_link6<T: crate::Real>(
     let t154 = t17 * t96;
     let t155 = t12 * t96;
     let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t157 = T::fmuladd(t24, c_q4, -t155) + T::fmuladd(c_q2, t139, -t155)
+        + (T::fmuladd(c_q3, t143, -t156) - T::fmuladd(t75, t94, t156));
+    let t158 = T::fmuladd(-c_q3, t94, t95);
+    let t159 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t160 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t161 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t162 = T::fmuladd(t38, c_q4, t113);
+    let t163 = T::fmuladd(-c_q1, t94, t103);
+    let t164 = T::fmuladd(t11, s_q4, -t110);
     let t165 = s_q5 * dq5;
     let t166 = c_q5 * dq5;
     let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
+    let t168 = T::fmuladd(t104, c_q5, t167);
     let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t170 = T::fmuladd(-t68, s_q5, t106 * c_q5);
     let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t172 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t173 = p.l5 * t172;
     let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
+    let t175 = T::fmuladd(t111, c_q5, t174);
     let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t177 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t178 = p.l5 * t177;
     let t179 = t120 * c_q5;
     let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t181 = T::fmuladd(-t67, s_q5, t122 * c_q5);
     let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t183 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t184 = p.l5 * t183;
     let t185 = t126 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
     let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
-    let t190 = c_q5 * ddq5 - dq5 * t165;
+    let t189 = T::fmuladd(s_q5, ddq5, dq5 * t166);
+    let t190 = T::fmuladd(-dq5, t165, c_q5 * ddq5);
     let t191 = t49 * t166;
     let t192 = t99 * t165;
     let t193 = t100 * t165;
@@ -3226,37 +4279,36 @@ pub fn contribution_link6<T: crate::Real>(
     let t198 = t99 * t166;
     let t199 = t159 * t165;
     let t200 = t93 * t166;
-    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t204 = t188 + t164 * s_q5;
-    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t206 = t187 + t163 * s_q5;
-    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t208 = t41 * c_q5 + t162 * s_q5;
-    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t210 = t162 * c_q5 - t41 * s_q5;
-    let t211 = t164 * c_q5 - t174;
+    let t201 = T::fmuladd(-t162, t165, t100 * c_q5) - T::fmuladd(t41, t166, t50 * s_q5);
+    let t202 = T::fmuladd(-t164, t165, t159 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t166);
+    let t203 = T::fmuladd(t163, t165, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t166);
+    let t204 = T::fmuladd(t164, s_q5, t188);
+    let t205 = T::fmuladd(t159, s_q5, t164 * t166) - T::fmuladd(t65, t165, t49 * c_q5);
+    let t206 = T::fmuladd(t163, s_q5, t187);
+    let t207 = T::fmuladd(-t66, t165, t93 * c_q5) + T::fmuladd(-t99, s_q5, t163 * t166);
+    let t208 = T::fmuladd(t162, s_q5, t41 * c_q5);
+    let t209 = T::fmuladd(-t41, t165, t50 * c_q5) + T::fmuladd(t162, t166, t100 * s_q5);
+    let t210 = T::fmuladd(-t41, s_q5, t162 * c_q5);
+    let t211 = T::fmuladd(t164, c_q5, -t174);
     let t212 = t159 * t166;
-    let t213 = t163 * c_q5 - t167;
+    let t213 = T::fmuladd(t163, c_q5, -t167);
     let t214 = t93 * t165;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
     let t215 = s_q6 * dq6;
     let t216 = c_q6 * dq6;
     let t217 = t128 * s_q6;
-    let t218 = t168 * c_q6 + t217;
-    let t219 = t170 * c_q6 + t130 * s_q6;
-    let t220 = t172 * c_q6 + t133 * s_q6;
+    let t218 = T::fmuladd(t168, c_q6, t217);
+    let t219 = T::fmuladd(t130, s_q6, t170 * c_q6);
+    let t220 = T::fmuladd(t133, s_q6, t172 * c_q6);
     let t221 = t129 * s_q6;
-    let t222 = t221 - t175 * c_q6;
-    let t223 = t134 * s_q6 - t177 * c_q6;
-    let t224 = t181 * c_q6 - t132 * s_q6;
-    let t225 = t135 * s_q6 - t183 * c_q6;
-    let t226 = t185 * c_q6 - t136 * s_q6;
+    let t222 = T::fmuladd(-t175, c_q6, t221);
+    let t223 = T::fmuladd(-t177, c_q6, t134 * s_q6);
+    let t224 = T::fmuladd(-t132, s_q6, t181 * c_q6);
+    let t225 = T::fmuladd(-t183, c_q6, t135 * s_q6);
+    let t226 = T::fmuladd(-t136, s_q6, t185 * c_q6);
     let t227 = t128 * c_q6;
     let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
-    let t230 = c_q6 * ddq6 - dq6 * t215;
+    let t229 = T::fmuladd(s_q6, ddq6, dq6 * t216);
+    let t230 = T::fmuladd(-dq6, t215, c_q6 * ddq6);
     let t231 = t101 * t216;
     let t232 = t101 * t215;
     let t233 = t202 * t215;
@@ -3264,158 +4316,346 @@ pub fn contribution_link6<T: crate::Real>(
     let t235 = t161 * t216;
     let t236 = t203 * t215;
     let t237 = t201 * t215;
-    let t238 = t158 * c_q6 - t210 * s_q6;
-    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
-    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
-    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
-    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
-    let t243 = t228 - t211 * s_q6;
-    let t244 = t227 + t213 * s_q6;
-    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
-    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
+    let t238 = T::fmuladd(-t210, s_q6, t158 * c_q6);
+    let t239 = T::fmuladd(-t210, t215, t201 * c_q6)
+        + T::fmuladd(-t101, s_q6, t158 * t216);
+    let t240 = T::fmuladd(t158, t215, t101 * c_q6) + T::fmuladd(t201, s_q6, t210 * t216);
+    let t241 = T::fmuladd(-t211, t215, t202 * c_q6)
+        + T::fmuladd(t160, s_q6, t129 * t216);
+    let t242 = T::fmuladd(-t129, t215, t160 * c_q6)
+        - T::fmuladd(t202, s_q6, t211 * t216);
+    let t243 = T::fmuladd(-t211, s_q6, t228);
+    let t244 = T::fmuladd(t213, s_q6, t227);
+    let t245 = T::fmuladd(t161, s_q6, t128 * t216) + T::fmuladd(t203, c_q6, t213 * t215);
+    let t246 = T::fmuladd(-t128, t215, t161 * c_q6)
+        + T::fmuladd(-t203, s_q6, t213 * t216);
     let t247 = t160 * t215;
     let t248 = t202 * t216;
     let t249 = t161 * t215;
     let t250 = t203 * t216;
     let t251 = t201 * t216;
-    let t252 = t210 * c_q6 + t158 * s_q6;
-    let t253 = t221 + t211 * c_q6;
-    let t254 = t213 * c_q6 - t217;
+    let t252 = T::fmuladd(t158, s_q6, t210 * c_q6);
+    let t253 = T::fmuladd(t211, c_q6, t221);
+    let t254 = T::fmuladd(t213, c_q6, -t217);
     let t255 = s_q2 * t55;
-    let t256 = t114 * c_q5 - s_q5 * t255;
+    let t256 = T::fmuladd(-s_q5, t255, t114 * c_q5);
     let t257 = p.l5 * t256;
-    let t258 = t131 * s_q6 + c_q6 * t256;
+    let t258 = T::fmuladd(c_q6, t256, t131 * s_q6);
     let t259 = p.l4 * t129;
     let t260 = t129 * c_q5;
     let t261 = p.l5 * t260;
     let t262 = t103 - t102;
-    let t263 = c_q6 * t260 - t164 * s_q6;
-    let t264 = t179 * c_q6 + s_q6 * t262;
+    let t263 = T::fmuladd(-t164, s_q6, c_q6 * t260);
+    let t264 = T::fmuladd(s_q6, t262, t179 * c_q6);
     let t265 = p.l5 * t204;
     let t266 = p.l5 * t206;
     let t267 = p.l5 * t208;
-    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
-    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
+    let t268 = T::fmuladd(t238, t239, T::fmuladd(t244, t245, t241 * t243));
+    let t269 = T::fmuladd(-t208, t240, T::fmuladd(-t206, t246, t204 * t242));
     let t270 = p.iyy6 * t269;
     let t271 = p.ixx6 * t268;
-    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
+    let t272 = T::fmuladd(t209, t252, T::fmuladd(t207, t254, t205 * t253));
     let t273 = p.izz6 * t272;
-    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t274 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t275 = T::fmuladd(t33, c_q4, -t151) - T::fmuladd(t11, t139, t151)
+        + (T::fmuladd(t76, s_q4, t152) + T::fmuladd(t56, t138, t152));
+    let t276 = T::fmuladd(t36, t138, -t153) - T::fmuladd(t81, s_q4, t153)
+        + (T::fmuladd(
+            T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+            c_q4,
+            -t154,
+        ) - T::fmuladd(t20, t139, t154));
+    let t277 = T::fmuladd(t33, s_q4, t137) + T::fmuladd(t11, t138, t137)
+        - (T::fmuladd(t76, c_q4, -t140) - T::fmuladd(t56, t139, t140));
     let t278 = p.l4 * t277;
-    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
-        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
-    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
-        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
-    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
-        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
+    let t279 = T::fmuladd(t149, c_q5, -t193) - T::fmuladd(t162, t189, t193)
+        - (T::fmuladd(t87, s_q5, t194) + T::fmuladd(t41, t190, t194));
+    let t280 = T::fmuladd(c_q5, t277, -t199) - T::fmuladd(t164, t189, t199)
+        - (T::fmuladd(t65, t190, -t191) - T::fmuladd(t92, s_q5, t191));
+    let t281 = T::fmuladd(t145, c_q5, -t192) + T::fmuladd(t163, t189, -t192)
+        + (T::fmuladd(t66, t190, t200) + T::fmuladd(s_q5, t274, t200));
     let t282 = p.l5 * t280;
     let t283 = p.l5 * t281;
-    let t284 = t268 * t270 - t269 * t271
-        + p.izz6
-            * (t209 * t239
-                + t252
-                    * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                        + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                + (t205 * t241
-                    + t253
-                        * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                            - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                    + (t254
-                        * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                            + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                        - t207 * t245)));
-    let t285 = t271 * t272 - t268 * t273
-        + p.iyy6
-            * (t205 * t242
-                + t204
-                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
-                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
-                - (t207 * t246
-                    + t206
-                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
-                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
-                - (t209 * t240
-                    + t208
-                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
-                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t286 = c_q6 * t279 - t237 - (t237 + t210 * t229)
-        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t287 = c_q6 * t280 - t233 - (t233 + t211 * t229)
-        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t288 = t235 + t128 * t230 + (t235 + s_q6 * t276)
-        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
+    let t284 = T::fmuladd(
+        p.izz6,
+        T::fmuladd(
+            t252,
+            T::fmuladd(t87, c_q5, -t195) - T::fmuladd(t41, t189, t195)
+                + (T::fmuladd(t149, s_q5, t196) + T::fmuladd(t162, t190, t196)),
+            t209 * t239,
+        )
+            + (T::fmuladd(
+                t253,
+                T::fmuladd(t164, t190, t212) + T::fmuladd(s_q5, t277, t212)
+                    - (T::fmuladd(t92, c_q5, -t197) + T::fmuladd(t65, t189, -t197)),
+                t205 * t241,
+            )
+                + T::fmuladd(
+                    -t207,
+                    t245,
+                    t254
+                        * (T::fmuladd(c_q5, t274, -t214) - T::fmuladd(t66, t189, t214)
+                            + (T::fmuladd(t163, t190, -t198)
+                                - T::fmuladd(t145, s_q5, t198))),
+                )),
+        T::fmuladd(-t269, t271, t268 * t270),
+    );
+    let t285 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(
+            t204,
+            T::fmuladd(c_q6, t275, -t247) - T::fmuladd(t129, t229, t247)
+                - (T::fmuladd(t211, t230, t248) + T::fmuladd(s_q6, t280, t248)),
+            t205 * t242,
+        )
+            - T::fmuladd(
+                t206,
+                T::fmuladd(c_q6, t276, -t249) - T::fmuladd(t128, t229, t249)
+                    + (T::fmuladd(t213, t230, -t250) - T::fmuladd(s_q6, t281, t250)),
+                t207 * t246,
+            )
+            - T::fmuladd(
+                t208,
+                T::fmuladd(t157, c_q6, -t232) + T::fmuladd(t158, t229, -t232)
+                    + (T::fmuladd(t210, t230, t251) + T::fmuladd(s_q6, t279, t251)),
+                t209 * t240,
+            ),
+        T::fmuladd(-t268, t273, t271 * t272),
+    );
+    let t286 = T::fmuladd(c_q6, t279, -t237) - T::fmuladd(t210, t229, t237)
+        + (T::fmuladd(t158, t230, -t231) - T::fmuladd(t157, s_q6, t231));
+    let t287 = T::fmuladd(c_q6, t280, -t233) - T::fmuladd(t211, t229, t233)
+        + (T::fmuladd(t129, t230, t234) + T::fmuladd(s_q6, t275, t234));
+    let t288 = T::fmuladd(t128, t230, t235) + T::fmuladd(s_q6, t276, t235)
+        + (T::fmuladd(t213, t229, -t236) + T::fmuladd(c_q6, t281, -t236));
     let t289 = p.m6
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t287);
-    let t290 = p.g * p.m6
-        + p.m6
-            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t288);
+        * T::fmuladd(
+            -p.l6,
+            t287,
+            t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282,
+        );
+    let t290 = T::fmuladd(
+        p.m6,
+        T::fmuladd(
+            p.l6,
+            t288,
+            t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283),
+        ),
+        p.g * p.m6,
+    );
     let t291 = p.l5 * t279;
     let t292 = p.m6
-        * (t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291) + p.l6 * t286);
+        * T::fmuladd(
+            p.l6,
+            t286,
+            t291 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t291),
+        );
     let t293 = tau6
-        - (t269 * t273 - t270 * t272
-            + p.ixx6
-                * (t238 * t286 - t239 * t240
-                    + (t241 * t242 + t243 * t287 + (t245 * t246 + t244 * t288))));
+        - T::fmuladd(
+            p.ixx6,
+            T::fmuladd(-t239, t240, t238 * t286)
+                + (T::fmuladd(t243, t287, t241 * t242)
+                    + T::fmuladd(t244, t288, t245 * t246)),
+            T::fmuladd(-t270, t272, t269 * t273),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t289
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t290)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t285
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t284,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t289
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t290
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t292)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t285
-                    - ((t67 * c_q5 + t122 * s_q5) * t252
-                        + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t284,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t292
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t289
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t290))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t285
-                    - ((t38 * c_q5 - t124 * s_q5) * t252
-                        + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t284,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t285
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t289
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t290
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t292))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t284,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t292
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t289
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t290)
-                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t285
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t284,
-                t293 + (p.l6 * t243 * t289 - p.l6 * t244 * t290 - p.l6 * t238 * t292),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(-t111, s_q5, t188),
+                        t254,
+                        T::fmuladd(t104, s_q5, -t187) * t253,
+                    ),
+                    t284,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t206,
+                            T::fmuladd(t175, s_q6, t228),
+                            t204 * T::fmuladd(-t168, s_q6, t227),
+                        ),
+                        t285,
+                        T::fmuladd(
+                            T::fmuladd(-t222, t244, t218 * t243),
+                            t293,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    -p.l6,
+                                    t222,
+                                    t176
+                                        + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                            + t176),
+                                ),
+                                t290,
+                                T::fmuladd(
+                                    -p.l6,
+                                    t218,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
+                                        - t169,
+                                ) * t289,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t122, s_q5, t67 * c_q5),
+                        t252,
+                        T::fmuladd(
+                            -t254,
+                            T::fmuladd(c_q5, t255, t114 * s_q5),
+                            T::fmuladd(t68, c_q5, t106 * s_q5) * t253,
+                        ),
+                    ),
+                    t284,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t208,
+                            T::fmuladd(t181, s_q6, t132 * c_q6),
+                            T::fmuladd(
+                                -t206,
+                                T::fmuladd(-s_q6, t256, t131 * c_q6),
+                                t204 * T::fmuladd(-t170, s_q6, t130 * c_q6),
+                            ),
+                        ),
+                        t285,
+                        T::fmuladd(
+                            T::fmuladd(t224, t238, T::fmuladd(t244, t258, t219 * t243)),
+                            t293,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l6,
+                                    t224,
+                                    t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182),
+                                ),
+                                t292,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l6,
+                                        t258,
+                                        t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257),
+                                    ),
+                                    t290,
+                                    T::fmuladd(
+                                        p.l6,
+                                        t219,
+                                        t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171),
+                                    ) * t289,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(-t124, s_q5, t38 * c_q5),
+                        t252,
+                        T::fmuladd(
+                            -T::fmuladd(t70, c_q5, t108 * s_q5),
+                            t253,
+                            T::fmuladd(-t116, s_q5, t69 * c_q5) * t254,
+                        ),
+                    ),
+                    t284,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t208,
+                            T::fmuladd(t183, s_q6, t135 * c_q6),
+                            T::fmuladd(
+                                t206,
+                                T::fmuladd(t177, s_q6, t134 * c_q6),
+                                t204 * T::fmuladd(-t172, s_q6, t133 * c_q6),
+                            ),
+                        ),
+                        t285,
+                        T::fmuladd(
+                            T::fmuladd(t225, t238, T::fmuladd(-t223, t244, t220 * t243)),
+                            t293,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t225,
+                                    -(t184 + (t125 + (t64 + t64 + t125) + t184)),
+                                ),
+                                t292,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t223,
+                                        t178 + (t117 + (t61 + t61 + t117) + t178),
+                                    ),
+                                    t290,
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t220,
+                                        t109 + (t54 + t54 + t109) - t173 - t173,
+                                    ) * t289,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t126 * s_q5,
+                        t252,
+                        T::fmuladd(-t120 * s_q5, t254, t253 * (t129 * s_q5)),
+                    ),
+                    t284,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t208,
+                            T::fmuladd(t185, s_q6, t136 * c_q6),
+                            T::fmuladd(
+                                t206,
+                                T::fmuladd(-t179, s_q6, c_q6 * t262),
+                                t204 * T::fmuladd(s_q6, t260, t164 * c_q6),
+                            ),
+                        ),
+                        t285,
+                        T::fmuladd(
+                            T::fmuladd(t226, t238, T::fmuladd(t244, t264, t243 * t263)),
+                            t293,
+                            T::fmuladd(
+                                -T::fmuladd(p.l6, t226, t186 + (t127 + t127 + t186)),
+                                t292,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l6, t264, t180 + (t121 + t121 + t180)),
+                                    t290,
+                                    T::fmuladd(p.l6, t263, t261 + (t259 + t259 + t261)) * t289,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t210, t252, T::fmuladd(t213, t254, t211 * t253)),
+                    t284,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t208,
+                            t208 * s_q6,
+                            T::fmuladd(t206, t206 * s_q6, t204 * (t204 * s_q6)),
+                        ),
+                        t285,
+                        T::fmuladd(
+                            T::fmuladd(p.l6, t208 * c_q6, t267 + t267),
+                            t292,
+                            -T::fmuladd(
+                                T::fmuladd(p.l6, t206 * c_q6, t266 + t266),
+                                t290,
+                                T::fmuladd(p.l6, t204 * c_q6, t265 + t265) * t289,
+                            ),
+                        ),
+                    ),
+                ),
+                t293
+                    + T::fmuladd(
+                        -p.l6 * t238,
+                        t292,
+                        T::fmuladd(-p.l6 * t244, t290, p.l6 * t243 * t289),
+                    ),
             ],
         ]),
     )

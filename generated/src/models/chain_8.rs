@@ -231,13 +231,24 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -262,7 +273,7 @@ pub fn mass_matrix<T: crate::Real>(
     let t21 = T::lit(2.0) * t20;
     let t22 = p.m8 * (t6 * t6);
     let t23 = p.m7 + p.m8;
-    let t24 = p.l7 * p.m7 + (t17 + p.m8 * t6);
+    let t24 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t17));
     let t25 = p.ixx7 + t12 + (t15 + t21 + t22);
     let t26 = s_q7 * t24;
     let t27 = c_q7 * t24;
@@ -271,22 +282,22 @@ pub fn mass_matrix<T: crate::Real>(
     let t30 = T::lit(2.0) * t29;
     let t31 = t23 * (t5 * t5);
     let t32 = p.m6 + t23;
-    let t33 = p.l6 * p.m6 + (t27 + t5 * t23);
-    let t34 = s_q6 * t18 - c_q6 * t33;
-    let t35 = s_q6 * t33 + c_q6 * t18;
+    let t33 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t23, t27));
+    let t34 = T::fmuladd(-c_q6, t33, s_q6 * t18);
+    let t35 = T::fmuladd(c_q6, t18, s_q6 * t33);
     let t36 = t4 * t34;
     let t37 = (-T::lit(2.0)) * t36;
     let t38 = t32 * (t4 * t4);
     let t39 = p.m5 + t32;
-    let t40 = t34 - t4 * t32 - p.l5 * p.m5;
-    let t41 = c_q5 * t26 - s_q5 * t40;
-    let t42 = s_q5 * t26 + c_q5 * t40;
+    let t40 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t32, t34));
+    let t41 = T::fmuladd(-s_q5, t40, c_q5 * t26);
+    let t42 = T::fmuladd(c_q5, t40, s_q5 * t26);
     let t43 = t3 * t42;
     let t44 = (-T::lit(2.0)) * t43;
     let t45 = t39 * (t3 * t3);
     let t46 = p.m4 + t39;
-    let t47 = t42 - t3 * t39 - p.l4 * p.m4;
-    let t48 = c_q4 * t47 + s_q4 * t35;
+    let t47 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t39, t42));
+    let t48 = T::fmuladd(s_q4, t35, c_q4 * t47);
     let t49 = s_q4 * t47;
     let t50 = c_q4 * t35;
     let t51 = t49 - t50;
@@ -294,156 +305,238 @@ pub fn mass_matrix<T: crate::Real>(
     let t53 = (-T::lit(2.0)) * t52;
     let t54 = t46 * (t2 * t2);
     let t55 = p.m3 + t46;
-    let t56 = t48 - t2 * t46 - p.l3 * p.m3;
-    let t57 = s_q3 * t41 + c_q3 * t56;
+    let t56 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t46, t48));
+    let t57 = T::fmuladd(c_q3, t56, s_q3 * t41);
     let t58 = t1 * t57;
     let t59 = (-T::lit(2.0)) * t58;
     let t60 = t55 * (t1 * t1);
     let t61 = s_q3 * (t50 - t49);
     let t62 = s_q4 * t41;
-    let t63 = c_q3 * t42 + s_q3 * (c_q4 * t41);
+    let t63 = T::fmuladd(s_q3, c_q4 * t41, c_q3 * t42);
     let t64 = s_q5 * t35;
     let t65 = c_q5 * t35;
-    let t66 = s_q4 * t65 + c_q4 * t34;
-    let t67 = c_q3 * t64 + s_q3 * (c_q4 * t65 - s_q4 * t34);
+    let t66 = T::fmuladd(c_q4, t34, s_q4 * t65);
+    let t67 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t34, c_q4 * t65), c_q3 * t64);
     let t68 = c_q6 * t26;
     let t69 = s_q6 * t26;
-    let t70 = c_q5 * t27 - s_q5 * t68;
-    let t71 = s_q5 * t27 + c_q5 * t68;
-    let t72 = s_q4 * t71 + c_q4 * t69;
-    let t73 = c_q3 * t70 - s_q3 * (c_q4 * t71 - s_q4 * t69);
+    let t70 = T::fmuladd(-s_q5, t68, c_q5 * t27);
+    let t71 = T::fmuladd(c_q5, t68, s_q5 * t27);
+    let t72 = T::fmuladd(c_q4, t69, s_q4 * t71);
+    let t73 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t69, c_q4 * t71), c_q3 * t70);
     let t74 = t15 + t20;
     let t75 = s_q7 * t18;
     let t76 = c_q7 * t18;
     let t77 = s_q7 * t74;
     let t78 = t5 * t75;
-    let t79 = c_q7 * t74 + t5 * t17;
-    let t80 = c_q6 * t76 + s_q6 * t17;
-    let t81 = s_q6 * t76 - c_q6 * t17;
-    let t82 = c_q6 * t77 + s_q6 * t78;
-    let t83 = t79 - t4 * t81;
-    let t84 = s_q6 * t77 - c_q6 * t78 - t4 * t75;
-    let t85 = c_q5 * t75 + s_q5 * t80;
-    let t86 = c_q5 * t80 - s_q5 * t75;
-    let t87 = s_q5 * t83 + c_q5 * t82;
-    let t88 = c_q5 * t83 - s_q5 * t82 - t3 * t81;
-    let t89 = t84 - t3 * t85;
-    let t90 = s_q4 * t86 + c_q4 * t81;
-    let t91 = c_q4 * t87 - s_q4 * t89;
-    let t92 = t88 - t2 * t90;
-    let t93 = s_q4 * t87 + c_q4 * t89 - t2 * t85;
-    let t94 = c_q3 * t85 + s_q3 * (c_q4 * t86 - s_q4 * t81);
-    let t95 = c_q3 * t92 - s_q3 * t91 - t1 * t90;
-    let t96 = s_q2 * (s_q3 * t92 + c_q3 * t91) + c_q2 * (t93 - t1 * t94) - t0 * t94;
+    let t79 = T::fmuladd(t5, t17, c_q7 * t74);
+    let t80 = T::fmuladd(s_q6, t17, c_q6 * t76);
+    let t81 = T::fmuladd(-c_q6, t17, s_q6 * t76);
+    let t82 = T::fmuladd(s_q6, t78, c_q6 * t77);
+    let t83 = T::fmuladd(-t4, t81, t79);
+    let t84 = T::fmuladd(-t4, t75, T::fmuladd(-c_q6, t78, s_q6 * t77));
+    let t85 = T::fmuladd(s_q5, t80, c_q5 * t75);
+    let t86 = T::fmuladd(-s_q5, t75, c_q5 * t80);
+    let t87 = T::fmuladd(c_q5, t82, s_q5 * t83);
+    let t88 = T::fmuladd(-t3, t81, T::fmuladd(-s_q5, t82, c_q5 * t83));
+    let t89 = T::fmuladd(-t3, t85, t84);
+    let t90 = T::fmuladd(c_q4, t81, s_q4 * t86);
+    let t91 = T::fmuladd(-s_q4, t89, c_q4 * t87);
+    let t92 = T::fmuladd(-t2, t90, t88);
+    let t93 = T::fmuladd(-t2, t85, T::fmuladd(c_q4, t89, s_q4 * t87));
+    let t94 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t81, c_q4 * t86), c_q3 * t85);
+    let t95 = T::fmuladd(-t1, t90, T::fmuladd(-s_q3, t91, c_q3 * t92));
+    let t96 = T::fmuladd(
+        -t0,
+        t94,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t94, t93),
+            s_q2 * T::fmuladd(c_q3, t91, s_q3 * t92),
+        ),
+    );
     let t97 = p.iyy7
-        + (t21 + (s_q8 * (s_q8 * t16) + c_q8 * (c_q8 * p.iyy8) - (t20 + t20)));
-    let t98 = p.ixx6 + t11 + (t31 + (t30 + (c_q7 * (c_q7 * t25) + s_q7 * (s_q7 * t97))));
+        + (t21 + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t16)) - (t20 + t20)));
+    let t98 = p.ixx6 + t11
+        + (t31 + (t30 + T::fmuladd(s_q7, s_q7 * t97, c_q7 * (c_q7 * t25))));
     let t99 = p.ixx5 + t10 + (t38 + (t37 + t98));
     let t100 = c_q7 * t97;
-    let t101 = t5 * t26 + (c_q7 * t28 - s_q7 * t100);
+    let t101 = T::fmuladd(t5, t26, T::fmuladd(-s_q7, t100, c_q7 * t28));
     let t102 = s_q8 * p.iyy8;
-    let t103 = c_q8 * t102 - s_q8 * t19 - t6 * t18;
+    let t103 = T::fmuladd(-t6, t18, T::fmuladd(-s_q8, t19, c_q8 * t102));
     let t104 = s_q7 * t103;
-    let t105 = c_q6 * t101 + s_q6 * t104;
-    let t106 = t4 * t26 + t105;
+    let t105 = T::fmuladd(s_q6, t104, c_q6 * t101);
+    let t106 = T::fmuladd(t4, t26, t105);
     let t107 = s_q5 * t106;
     let t108 = c_q5 * t106;
-    let t109 = p.iyy6 + (t30 + (s_q7 * t28 + c_q7 * t100 - (t29 + t29)));
+    let t109 = p.iyy6 + (t30 + (T::fmuladd(c_q7, t100, s_q7 * t28) - (t29 + t29)));
     let t110 = c_q7 * t103;
-    let t111 = t110 - t5 * t18;
+    let t111 = T::fmuladd(-t5, t18, t110);
     let t112 = s_q6 * t111;
     let t113 = c_q6 * t111;
-    let t114 = p.izz7 + t12 + (t22 + (t21 + (c_q8 * t19 + s_q8 * t102)));
+    let t114 = p.izz7 + t12 + (t22 + (t21 + T::fmuladd(s_q8, t102, c_q8 * t19)));
     let t115 = p.izz6 + t11 + (t31 + (t30 + t114));
     let t116 = p.iyy5
         + (t37
-            + (t36 + t36 + (c_q6 * (c_q6 * t109 - t112) - s_q6 * (t113 - s_q6 * t115))));
+            + (t36 + t36
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t115, t113),
+                    c_q6 * T::fmuladd(c_q6, t109, -t112),
+                )));
     let t117 = p.ixx4 + t9
-        + (t45 + (t44 + (c_q5 * (c_q5 * t99 - t107) - s_q5 * (t108 - s_q5 * t116))));
+        + (t45
+            + (t44
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t116, t108),
+                    c_q5 * T::fmuladd(c_q5, t99, -t107),
+                )));
     let t118 = p.ixx3 + t8 + (t54 + (t53 + t117));
-    let t119 = t108 + s_q5 * t99;
-    let t120 = t107 + c_q5 * t116;
-    let t121 = t3 * t41 + (c_q5 * t119 - s_q5 * t120);
-    let t122 = s_q6 * t101 - c_q6 * t104;
-    let t123 = t113 + s_q6 * t109;
-    let t124 = t112 + c_q6 * t115;
-    let t125 = c_q6 * t123 - s_q6 * t124 - t4 * t35;
-    let t126 = c_q5 * t122 - s_q5 * t125;
-    let t127 = c_q4 * t121 - s_q4 * t126;
-    let t128 = t2 * t41 + t127;
+    let t119 = T::fmuladd(s_q5, t99, t108);
+    let t120 = T::fmuladd(c_q5, t116, t107);
+    let t121 = T::fmuladd(t3, t41, T::fmuladd(-s_q5, t120, c_q5 * t119));
+    let t122 = T::fmuladd(-c_q6, t104, s_q6 * t101);
+    let t123 = T::fmuladd(s_q6, t109, t113);
+    let t124 = T::fmuladd(c_q6, t115, t112);
+    let t125 = T::fmuladd(-t4, t35, T::fmuladd(-s_q6, t124, c_q6 * t123));
+    let t126 = T::fmuladd(-s_q5, t125, c_q5 * t122);
+    let t127 = T::fmuladd(-s_q4, t126, c_q4 * t121);
+    let t128 = T::fmuladd(t2, t41, t127);
     let t129 = c_q3 * t128;
-    let t130 = s_q3 * t118 + t129;
+    let t130 = T::fmuladd(s_q3, t118, t129);
     let t131 = s_q3 * t128;
-    let t132 = p.iyy4 + (t44 + (t43 + t43 + (s_q5 * t119 + c_q5 * t120)));
-    let t133 = s_q5 * t122 + c_q5 * t125;
-    let t134 = t133 - t3 * t35;
+    let t132 = p.iyy4 + (t44 + (t43 + t43 + T::fmuladd(c_q5, t120, s_q5 * t119)));
+    let t133 = T::fmuladd(c_q5, t125, s_q5 * t122);
+    let t134 = T::fmuladd(-t3, t35, t133);
     let t135 = s_q4 * t134;
     let t136 = c_q4 * t134;
-    let t137 = p.izz5 + t10 + (t38 + (t37 + (s_q6 * t123 + c_q6 * t124)));
+    let t137 = p.izz5 + t10 + (t38 + (t37 + T::fmuladd(c_q6, t124, s_q6 * t123)));
     let t138 = p.izz4 + t9 + (t45 + (t44 + t137));
     let t139 = p.iyy3
         + (t53
-            + (t52 + t52 + (c_q4 * (c_q4 * t132 - t135) - s_q4 * (t136 - s_q4 * t138))));
-    let t140 = t131 + c_q3 * t139;
-    let t141 = s_q4 * t121 + c_q4 * t126;
-    let t142 = t136 + s_q4 * t132;
-    let t143 = t135 + c_q4 * t138;
-    let t144 = t2 * t51 + (c_q4 * t142 - s_q4 * t143);
-    let t145 = s_q3 * t141 + c_q3 * t144;
-    let t146 = t1 * t51 + t145;
-    let t147 = p.izz3 + t8 + (t54 + (t53 + (s_q4 * t142 + c_q4 * t143)));
-    let t148 = c_q3 * t141 - s_q3 * t144;
-    let t149 = s_q2 * (t1 * (c_q3 * t41 - s_q3 * t56) + (c_q3 * t130 - s_q3 * t140))
-        + c_q2 * t148;
-    let t150 = s_q2 * t145 + c_q2 * (t147 - t58) - t0 * t57;
+            + (t52 + t52
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t138, t136),
+                    c_q4 * T::fmuladd(c_q4, t132, -t135),
+                )));
+    let t140 = T::fmuladd(c_q3, t139, t131);
+    let t141 = T::fmuladd(c_q4, t126, s_q4 * t121);
+    let t142 = T::fmuladd(s_q4, t132, t136);
+    let t143 = T::fmuladd(c_q4, t138, t135);
+    let t144 = T::fmuladd(t2, t51, T::fmuladd(-s_q4, t143, c_q4 * t142));
+    let t145 = T::fmuladd(c_q3, t144, s_q3 * t141);
+    let t146 = T::fmuladd(t1, t51, t145);
+    let t147 = p.izz3 + t8 + (t54 + (t53 + T::fmuladd(c_q4, t143, s_q4 * t142)));
+    let t148 = T::fmuladd(-s_q3, t144, c_q3 * t141);
+    let t149 = T::fmuladd(
+        c_q2,
+        t148,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t56, c_q3 * t41),
+                T::fmuladd(-s_q3, t140, c_q3 * t130),
+            ),
+    );
+    let t150 = T::fmuladd(-t0, t57, T::fmuladd(c_q2, t147 - t58, s_q2 * t145));
     let t151 = t117 - t52;
-    let t152 = s_q2 * (s_q3 * t151 + c_q3 * t127) + c_q2 * (t141 - t1 * t61) - t0 * t61;
-    let t153 = t126 - t2 * t62;
+    let t152 = T::fmuladd(
+        -t0,
+        t61,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t61, t141),
+            s_q2 * T::fmuladd(c_q3, t127, s_q3 * t151),
+        ),
+    );
+    let t153 = T::fmuladd(-t2, t62, t126);
     let t154 = t137 - t43;
-    let t155 = c_q4 * t133 - s_q4 * t154;
-    let t156 = s_q4 * t133 + c_q4 * t154 - t2 * t42;
-    let t157 = s_q2 * (s_q3 * t153 + c_q3 * t155) + c_q2 * (t156 - t1 * t63) - t0 * t63;
+    let t155 = T::fmuladd(-s_q4, t154, c_q4 * t133);
+    let t156 = T::fmuladd(-t2, t42, T::fmuladd(c_q4, t154, s_q4 * t133));
+    let t157 = T::fmuladd(
+        -t0,
+        t63,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t63, t156),
+            s_q2 * T::fmuladd(c_q3, t155, s_q3 * t153),
+        ),
+    );
     let t158 = t98 - t36;
-    let t159 = c_q5 * t158 - s_q5 * t105 - t3 * t34;
-    let t160 = t159 - t2 * t66;
-    let t161 = s_q5 * t158 + c_q5 * t105;
-    let t162 = t122 - t3 * t64;
-    let t163 = c_q4 * t161 - s_q4 * t162;
-    let t164 = s_q4 * t161 + c_q4 * t162 - t2 * t64;
-    let t165 = s_q2 * (s_q3 * t160 + c_q3 * t163) + c_q2 * (t164 - t1 * t67) - t0 * t67;
+    let t159 = T::fmuladd(-t3, t34, T::fmuladd(-s_q5, t105, c_q5 * t158));
+    let t160 = T::fmuladd(-t2, t66, t159);
+    let t161 = T::fmuladd(c_q5, t105, s_q5 * t158);
+    let t162 = T::fmuladd(-t3, t64, t122);
+    let t163 = T::fmuladd(-s_q4, t162, c_q4 * t161);
+    let t164 = T::fmuladd(-t2, t64, T::fmuladd(c_q4, t162, s_q4 * t161));
+    let t165 = T::fmuladd(
+        -t0,
+        t67,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t67, t164),
+            s_q2 * T::fmuladd(c_q3, t163, s_q3 * t160),
+        ),
+    );
     let t166 = t29 + t114;
-    let t167 = c_q6 * t110 - s_q6 * t166;
-    let t168 = t4 * t69 + t104;
-    let t169 = c_q5 * t167 - s_q5 * t168;
-    let t170 = t4 * t27 + (s_q6 * t110 + c_q6 * t166);
-    let t171 = t3 * t70 + t170;
-    let t172 = c_q4 * t169 - s_q4 * t171;
-    let t173 = t3 * t69 + (c_q5 * t168 + s_q5 * t167);
-    let t174 = t2 * t72 + t173;
-    let t175 = t2 * t70 + (s_q4 * t169 + c_q4 * t171);
-    let t176 = t0 * t73
-        + (s_q2 * (c_q3 * t172 - s_q3 * t174) + c_q2 * (t1 * t73 + t175));
-    let t177 = c_q3 * t151 - s_q3 * t127 - t1 * t48;
-    let t178 = c_q3 * t153 - s_q3 * t155 - t1 * t62;
-    let t179 = c_q3 * t160 - s_q3 * t163 - t1 * t66;
-    let t180 = -(t1 * t72 + (c_q3 * t174 + s_q3 * t172));
+    let t167 = T::fmuladd(-s_q6, t166, c_q6 * t110);
+    let t168 = T::fmuladd(t4, t69, t104);
+    let t169 = T::fmuladd(-s_q5, t168, c_q5 * t167);
+    let t170 = T::fmuladd(t4, t27, T::fmuladd(c_q6, t166, s_q6 * t110));
+    let t171 = T::fmuladd(t3, t70, t170);
+    let t172 = T::fmuladd(-s_q4, t171, c_q4 * t169);
+    let t173 = T::fmuladd(t3, t69, T::fmuladd(s_q5, t167, c_q5 * t168));
+    let t174 = T::fmuladd(t2, t72, t173);
+    let t175 = T::fmuladd(t2, t70, T::fmuladd(c_q4, t171, s_q4 * t169));
+    let t176 = T::fmuladd(
+        t0,
+        t73,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t73, t175),
+            s_q2 * T::fmuladd(-s_q3, t174, c_q3 * t172),
+        ),
+    );
+    let t177 = T::fmuladd(-t1, t48, T::fmuladd(-s_q3, t127, c_q3 * t151));
+    let t178 = T::fmuladd(-t1, t62, T::fmuladd(-s_q3, t155, c_q3 * t153));
+    let t179 = T::fmuladd(-t1, t66, T::fmuladd(-s_q3, t163, c_q3 * t160));
+    let t180 = -T::fmuladd(t1, t72, T::fmuladd(s_q3, t172, c_q3 * t174));
     let t181 = -t173;
     let t182 = -t104;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.izz1 + p.m1 * (p.l1 * p.l1)
-                    + ((p.m2 + t55) * (t0 * t0)
-                        + ((-T::lit(2.0))
-                            * (t0 * (c_q2 * (t57 - t1 * t55 - p.l2 * p.m2) - s_q2 * t51))
-                            + (s_q2
-                                * (s_q2
-                                    * (p.iyy2
-                                        + (t59 + (t58 + t58 + (s_q3 * t130 + c_q3 * t140))))
-                                    + c_q2 * t146)
-                                + c_q2
-                                    * (s_q2 * t146
-                                        + c_q2 * (p.izz2 + t7 + (t60 + (t59 + t147))))))),
+                T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                    + T::fmuladd(
+                        p.m2 + t55,
+                        t0 * t0,
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t0
+                                * T::fmuladd(
+                                    -s_q2,
+                                    t51,
+                                    c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t55, t57)),
+                                ),
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(
+                                    c_q2,
+                                    p.izz2 + t7 + (t60 + (t59 + t147)),
+                                    s_q2 * t146,
+                                ),
+                                s_q2
+                                    * T::fmuladd(
+                                        c_q2,
+                                        t146,
+                                        s_q2
+                                            * (p.iyy2
+                                                + (t59 + (t58 + t58 + T::fmuladd(c_q3, t140, s_q3 * t130)))),
+                                    ),
+                            ),
+                        ),
+                    ),
                 t149,
                 t150,
                 t152,
@@ -457,8 +550,11 @@ pub fn mass_matrix<T: crate::Real>(
                 p.ixx2 + t7
                     + (t60
                         + (t59
-                            + (c_q3 * (c_q3 * t118 - t131)
-                                - s_q3 * (t129 - s_q3 * t139)))),
+                            + T::fmuladd(
+                                -s_q3,
+                                T::fmuladd(-s_q3, t139, t129),
+                                c_q3 * T::fmuladd(c_q3, t118, -t131),
+                            ))),
                 t148,
                 t177,
                 t178,
@@ -486,13 +582,24 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -508,8 +615,8 @@ pub fn bias<T: crate::Real>(
     let t12 = dq2 * p.ixx2;
     let t13 = p.iyy2 * t7;
     let t14 = p.izz2 * t8;
-    let t15 = dq2 * c_q3 + s_q3 * t7;
-    let t16 = c_q3 * t7 - dq2 * s_q3;
+    let t15 = T::fmuladd(s_q3, t7, dq2 * c_q3);
+    let t16 = T::fmuladd(-dq2, s_q3, c_q3 * t7);
     let t17 = dq3 + t8;
     let t18 = t1 * t8;
     let t19 = dq2 * t1;
@@ -518,8 +625,8 @@ pub fn bias<T: crate::Real>(
     let t22 = p.ixx3 * t15;
     let t23 = p.iyy3 * t16;
     let t24 = p.izz3 * t17;
-    let t25 = c_q4 * t16 + s_q4 * t17;
-    let t26 = c_q4 * t17 - s_q4 * t16;
+    let t25 = T::fmuladd(s_q4, t17, c_q4 * t16);
+    let t26 = T::fmuladd(-s_q4, t16, c_q4 * t17);
     let t27 = dq4 + t15;
     let t28 = t2 * t17;
     let t29 = t2 * t15;
@@ -528,8 +635,8 @@ pub fn bias<T: crate::Real>(
     let t32 = p.ixx4 * t27;
     let t33 = p.iyy4 * t25;
     let t34 = p.izz4 * t26;
-    let t35 = c_q5 * t27 + s_q5 * t25;
-    let t36 = c_q5 * t25 - s_q5 * t27;
+    let t35 = T::fmuladd(s_q5, t25, c_q5 * t27);
+    let t36 = T::fmuladd(-s_q5, t27, c_q5 * t25);
     let t37 = dq5 + t26;
     let t38 = t3 * t26;
     let t39 = t3 * t27;
@@ -538,8 +645,8 @@ pub fn bias<T: crate::Real>(
     let t42 = p.ixx5 * t35;
     let t43 = p.iyy5 * t36;
     let t44 = p.izz5 * t37;
-    let t45 = c_q6 * t36 + s_q6 * t37;
-    let t46 = c_q6 * t37 - s_q6 * t36;
+    let t45 = T::fmuladd(s_q6, t37, c_q6 * t36);
+    let t46 = T::fmuladd(-s_q6, t36, c_q6 * t37);
     let t47 = dq6 + t35;
     let t48 = t4 * t37;
     let t49 = t4 * t35;
@@ -548,8 +655,8 @@ pub fn bias<T: crate::Real>(
     let t52 = p.ixx6 * t47;
     let t53 = p.iyy6 * t45;
     let t54 = p.izz6 * t46;
-    let t55 = c_q7 * t47 + s_q7 * t45;
-    let t56 = c_q7 * t45 - s_q7 * t47;
+    let t55 = T::fmuladd(s_q7, t45, c_q7 * t47);
+    let t56 = T::fmuladd(-s_q7, t47, c_q7 * t45);
     let t57 = dq7 + t46;
     let t58 = t5 * t46;
     let t59 = t5 * t47;
@@ -558,8 +665,8 @@ pub fn bias<T: crate::Real>(
     let t62 = p.ixx7 * t55;
     let t63 = p.iyy7 * t56;
     let t64 = p.izz7 * t57;
-    let t65 = c_q8 * t56 + s_q8 * t57;
-    let t66 = c_q8 * t57 - s_q8 * t56;
+    let t65 = T::fmuladd(s_q8, t57, c_q8 * t56);
+    let t66 = T::fmuladd(-s_q8, t56, c_q8 * t57);
     let t67 = dq8 + t55;
     let t68 = t6 * t57;
     let t69 = t6 * t55;
@@ -569,112 +676,209 @@ pub fn bias<T: crate::Real>(
     let t73 = p.iyy8 * t65;
     let t74 = p.izz8 * t66;
     let t75 = s_q2 * t11;
-    let t76 = p.m2 * (t7 * (p.l2 * dq2) + p.l2 * t10);
-    let t77 = dq3 * t16 + s_q3 * t9;
-    let t78 = c_q3 * t9 - dq3 * t15;
-    let t79 = t7 * t19 + t1 * t10;
-    let t80 = t8 * t18 + dq2 * t19 + c_q2 * t11;
-    let t81 = t7 * t18 + t75;
-    let t82 = s_q3 * t80 - c_q3 * t79;
-    let t83 = s_q3 * t79 + c_q3 * t80;
-    let t84 = p.m3 * (t82 - p.l3 * t10 - t16 * t21);
-    let t85 = p.m3 * (t16 * t20 + (t81 + p.l3 * t77));
-    let t86 = dq4 * t26 + (c_q4 * t78 - s_q4 * t10);
-    let t87 = dq4 * t25 + (s_q4 * t78 + c_q4 * t10);
-    let t88 = t82 - t2 * t10 - t16 * t29;
-    let t89 = t17 * t28 + t15 * t29 + t83;
-    let t90 = t16 * t28 + (t81 + t2 * t77);
-    let t91 = c_q4 * t89 - s_q4 * t90;
-    let t92 = s_q4 * t89 + c_q4 * t90;
-    let t93 = p.m4 * (t88 - p.l4 * t87 - t25 * t31);
-    let t94 = p.m4 * (t25 * t30 + (t92 + p.l4 * t77));
-    let t95 = dq5 * t36 + (c_q5 * t77 + s_q5 * t86);
-    let t96 = c_q5 * t86 - s_q5 * t77 - dq5 * t35;
-    let t97 = t88 - t3 * t87 - t25 * t39;
-    let t98 = t26 * t38 + t27 * t39 + t91;
-    let t99 = t25 * t38 + (t92 + t3 * t77);
-    let t100 = c_q5 * t97 + s_q5 * t98;
-    let t101 = c_q5 * t98 - s_q5 * t97;
-    let t102 = p.m5 * (t100 - p.l5 * t87 - t36 * t41);
-    let t103 = p.m5 * (t36 * t40 + (t99 + p.l5 * t95));
-    let t104 = dq6 * t46 + (c_q6 * t96 - s_q6 * t87);
-    let t105 = dq6 * t45 + (s_q6 * t96 + c_q6 * t87);
-    let t106 = t100 - t4 * t87 - t36 * t49;
-    let t107 = t37 * t48 + t35 * t49 + t101;
-    let t108 = t36 * t48 + (t99 + t4 * t95);
-    let t109 = c_q6 * t107 - s_q6 * t108;
-    let t110 = s_q6 * t107 + c_q6 * t108;
-    let t111 = p.m6 * (t106 - p.l6 * t105 - t45 * t51);
-    let t112 = p.m6 * (t45 * t50 + (t110 + p.l6 * t95));
-    let t113 = dq7 * t56 + (c_q7 * t95 + s_q7 * t104);
-    let t114 = c_q7 * t104 - s_q7 * t95 - dq7 * t55;
-    let t115 = t106 - t5 * t105 - t45 * t59;
-    let t116 = t46 * t58 + t47 * t59 + t109;
-    let t117 = t45 * t58 + (t110 + t5 * t95);
-    let t118 = c_q7 * t115 + s_q7 * t116;
-    let t119 = c_q7 * t116 - s_q7 * t115;
-    let t120 = p.m7 * (t118 - p.l7 * t105 - t56 * t61);
-    let t121 = p.m7 * (t56 * t60 + (t117 + p.l7 * t113));
-    let t122 = dq8 * t65 + (s_q8 * t114 + c_q8 * t105);
-    let t123 = t57 * t68 + t55 * t69 + t119;
-    let t124 = t56 * t68 + (t117 + t6 * t113);
-    let t125 = p.m8 * (t118 - t6 * t105 - t56 * t69 - p.l8 * t122 - t65 * t71);
-    let t126 = p.m8 * (t66 * t70 + t67 * t71 + (c_q8 * t123 - s_q8 * t124));
-    let t127 = p.m8 * (t65 * t70 + (s_q8 * t123 + c_q8 * t124 + p.l8 * t113));
-    let t128 = t66 * t72 - t67 * t74
-        + p.iyy8 * (dq8 * t66 + (c_q8 * t114 - s_q8 * t105));
-    let t129 = p.l8 * t127 + (t65 * t74 - t66 * t73 + p.ixx8 * t113);
-    let t130 = p.l8 * t125 + (t67 * t73 - t65 * t72 - p.izz8 * t122);
-    let t131 = s_q8 * t126 - c_q8 * t127;
+    let t76 = p.m2 * T::fmuladd(p.l2, t10, t7 * (p.l2 * dq2));
+    let t77 = T::fmuladd(s_q3, t9, dq3 * t16);
+    let t78 = T::fmuladd(-dq3, t15, c_q3 * t9);
+    let t79 = T::fmuladd(t1, t10, t7 * t19);
+    let t80 = T::fmuladd(c_q2, t11, T::fmuladd(dq2, t19, t8 * t18));
+    let t81 = T::fmuladd(t7, t18, t75);
+    let t82 = T::fmuladd(-c_q3, t79, s_q3 * t80);
+    let t83 = T::fmuladd(c_q3, t80, s_q3 * t79);
+    let t84 = p.m3 * T::fmuladd(-t16, t21, T::fmuladd(-p.l3, t10, t82));
+    let t85 = p.m3 * T::fmuladd(t16, t20, T::fmuladd(p.l3, t77, t81));
+    let t86 = T::fmuladd(dq4, t26, T::fmuladd(-s_q4, t10, c_q4 * t78));
+    let t87 = T::fmuladd(dq4, t25, T::fmuladd(c_q4, t10, s_q4 * t78));
+    let t88 = T::fmuladd(-t16, t29, T::fmuladd(-t2, t10, t82));
+    let t89 = T::fmuladd(t15, t29, t17 * t28) + t83;
+    let t90 = T::fmuladd(t16, t28, T::fmuladd(t2, t77, t81));
+    let t91 = T::fmuladd(-s_q4, t90, c_q4 * t89);
+    let t92 = T::fmuladd(c_q4, t90, s_q4 * t89);
+    let t93 = p.m4 * T::fmuladd(-t25, t31, T::fmuladd(-p.l4, t87, t88));
+    let t94 = p.m4 * T::fmuladd(t25, t30, T::fmuladd(p.l4, t77, t92));
+    let t95 = T::fmuladd(dq5, t36, T::fmuladd(s_q5, t86, c_q5 * t77));
+    let t96 = T::fmuladd(-dq5, t35, T::fmuladd(-s_q5, t77, c_q5 * t86));
+    let t97 = T::fmuladd(-t25, t39, T::fmuladd(-t3, t87, t88));
+    let t98 = T::fmuladd(t27, t39, t26 * t38) + t91;
+    let t99 = T::fmuladd(t25, t38, T::fmuladd(t3, t77, t92));
+    let t100 = T::fmuladd(s_q5, t98, c_q5 * t97);
+    let t101 = T::fmuladd(-s_q5, t97, c_q5 * t98);
+    let t102 = p.m5 * T::fmuladd(-t36, t41, T::fmuladd(-p.l5, t87, t100));
+    let t103 = p.m5 * T::fmuladd(t36, t40, T::fmuladd(p.l5, t95, t99));
+    let t104 = T::fmuladd(dq6, t46, T::fmuladd(-s_q6, t87, c_q6 * t96));
+    let t105 = T::fmuladd(dq6, t45, T::fmuladd(c_q6, t87, s_q6 * t96));
+    let t106 = T::fmuladd(-t36, t49, T::fmuladd(-t4, t87, t100));
+    let t107 = T::fmuladd(t35, t49, t37 * t48) + t101;
+    let t108 = T::fmuladd(t36, t48, T::fmuladd(t4, t95, t99));
+    let t109 = T::fmuladd(-s_q6, t108, c_q6 * t107);
+    let t110 = T::fmuladd(c_q6, t108, s_q6 * t107);
+    let t111 = p.m6 * T::fmuladd(-t45, t51, T::fmuladd(-p.l6, t105, t106));
+    let t112 = p.m6 * T::fmuladd(t45, t50, T::fmuladd(p.l6, t95, t110));
+    let t113 = T::fmuladd(dq7, t56, T::fmuladd(s_q7, t104, c_q7 * t95));
+    let t114 = T::fmuladd(-dq7, t55, T::fmuladd(-s_q7, t95, c_q7 * t104));
+    let t115 = T::fmuladd(-t45, t59, T::fmuladd(-t5, t105, t106));
+    let t116 = T::fmuladd(t47, t59, t46 * t58) + t109;
+    let t117 = T::fmuladd(t45, t58, T::fmuladd(t5, t95, t110));
+    let t118 = T::fmuladd(s_q7, t116, c_q7 * t115);
+    let t119 = T::fmuladd(-s_q7, t115, c_q7 * t116);
+    let t120 = p.m7 * T::fmuladd(-t56, t61, T::fmuladd(-p.l7, t105, t118));
+    let t121 = p.m7 * T::fmuladd(t56, t60, T::fmuladd(p.l7, t113, t117));
+    let t122 = T::fmuladd(dq8, t65, T::fmuladd(c_q8, t105, s_q8 * t114));
+    let t123 = T::fmuladd(t55, t69, t57 * t68) + t119;
+    let t124 = T::fmuladd(t56, t68, T::fmuladd(t6, t113, t117));
+    let t125 = p.m8
+        * T::fmuladd(
+            -t65,
+            t71,
+            T::fmuladd(-p.l8, t122, T::fmuladd(-t56, t69, T::fmuladd(-t6, t105, t118))),
+        );
+    let t126 = p.m8
+        * (T::fmuladd(t67, t71, t66 * t70) + T::fmuladd(-s_q8, t124, c_q8 * t123));
+    let t127 = p.m8
+        * T::fmuladd(
+            t65,
+            t70,
+            T::fmuladd(p.l8, t113, T::fmuladd(c_q8, t124, s_q8 * t123)),
+        );
+    let t128 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t66, T::fmuladd(-s_q8, t105, c_q8 * t114)),
+        T::fmuladd(-t67, t74, t66 * t72),
+    );
+    let t129 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(p.ixx8, t113, T::fmuladd(-t66, t73, t65 * t74)),
+    );
+    let t130 = T::fmuladd(
+        p.l8,
+        t125,
+        T::fmuladd(-p.izz8, t122, T::fmuladd(-t65, t72, t67 * t73)),
+    );
+    let t131 = T::fmuladd(-c_q8, t127, s_q8 * t126);
     let t132 = t120 + t125;
-    let t133 = p.m7 * (t57 * t60 + t55 * t61 + t119) + (c_q8 * t126 + s_q8 * t127);
+    let t133 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t55, t61, t57 * t60) + t119,
+        T::fmuladd(s_q8, t127, c_q8 * t126),
+    );
     let t134 = t131 - t121;
-    let t135 = p.l7 * t121 + (t56 * t64 - t57 * t63 + p.ixx7 * t113)
-        + (t129 - t6 * t131);
-    let t136 = t57 * t62 - t55 * t64 + p.iyy7 * t114 + (c_q8 * t128 - s_q8 * t130);
-    let t137 = p.l7 * t120 + (t55 * t63 - t56 * t62 - p.izz7 * t105)
-        + (s_q8 * t128 + c_q8 * t130 + t6 * t125);
-    let t138 = c_q7 * t132 - s_q7 * t133;
+    let t135 = T::fmuladd(
+        p.l7,
+        t121,
+        T::fmuladd(p.ixx7, t113, T::fmuladd(-t57, t63, t56 * t64)),
+    ) + T::fmuladd(-t6, t131, t129);
+    let t136 = T::fmuladd(p.iyy7, t114, T::fmuladd(-t55, t64, t57 * t62))
+        + T::fmuladd(-s_q8, t130, c_q8 * t128);
+    let t137 = T::fmuladd(
+        p.l7,
+        t120,
+        T::fmuladd(-p.izz7, t105, T::fmuladd(-t56, t62, t55 * t63)),
+    ) + T::fmuladd(t6, t125, T::fmuladd(c_q8, t130, s_q8 * t128));
+    let t138 = T::fmuladd(-s_q7, t133, c_q7 * t132);
     let t139 = t111 + t138;
-    let t140 = p.m6 * (t46 * t50 + t47 * t51 + t109) + (s_q7 * t132 + c_q7 * t133);
+    let t140 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t47, t51, t46 * t50) + t109,
+        T::fmuladd(c_q7, t133, s_q7 * t132),
+    );
     let t141 = t134 - t112;
-    let t142 = p.l6 * t112 + (t45 * t54 - t46 * t53 + p.ixx6 * t95)
-        + (c_q7 * t135 - s_q7 * t136 - t5 * t134);
-    let t143 = t46 * t52 - t47 * t54 + p.iyy6 * t104 + (s_q7 * t135 + c_q7 * t136);
-    let t144 = p.l6 * t111 + (t47 * t53 - t45 * t52 - p.izz6 * t105)
-        + (t137 + t5 * t138);
-    let t145 = s_q6 * t140 + c_q6 * t141;
+    let t142 = T::fmuladd(
+        p.l6,
+        t112,
+        T::fmuladd(p.ixx6, t95, T::fmuladd(-t46, t53, t45 * t54)),
+    ) + T::fmuladd(-t5, t134, T::fmuladd(-s_q7, t136, c_q7 * t135));
+    let t143 = T::fmuladd(p.iyy6, t104, T::fmuladd(-t47, t54, t46 * t52))
+        + T::fmuladd(c_q7, t136, s_q7 * t135);
+    let t144 = T::fmuladd(
+        p.l6,
+        t111,
+        T::fmuladd(-p.izz6, t105, T::fmuladd(-t45, t52, t47 * t53)),
+    ) + T::fmuladd(t5, t138, t137);
+    let t145 = T::fmuladd(c_q6, t141, s_q6 * t140);
     let t146 = t102 + t139;
-    let t147 = p.m5 * (t37 * t40 + t35 * t41 + t101) + (c_q6 * t140 - s_q6 * t141);
+    let t147 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t35, t41, t37 * t40) + t101,
+        T::fmuladd(-s_q6, t141, c_q6 * t140),
+    );
     let t148 = t145 - t103;
-    let t149 = p.l5 * t103 + (t36 * t44 - t37 * t43 + p.ixx5 * t95) + (t142 - t4 * t145);
-    let t150 = t37 * t42 - t35 * t44 + p.iyy5 * t96 + (c_q6 * t143 - s_q6 * t144);
-    let t151 = p.l5 * t102 + (t35 * t43 - t36 * t42 - p.izz5 * t87)
-        + (s_q6 * t143 + c_q6 * t144 + t4 * t139);
-    let t152 = c_q5 * t146 - s_q5 * t147;
+    let t149 = T::fmuladd(
+        p.l5,
+        t103,
+        T::fmuladd(p.ixx5, t95, T::fmuladd(-t37, t43, t36 * t44)),
+    ) + T::fmuladd(-t4, t145, t142);
+    let t150 = T::fmuladd(p.iyy5, t96, T::fmuladd(-t35, t44, t37 * t42))
+        + T::fmuladd(-s_q6, t144, c_q6 * t143);
+    let t151 = T::fmuladd(
+        p.l5,
+        t102,
+        T::fmuladd(-p.izz5, t87, T::fmuladd(-t36, t42, t35 * t43)),
+    ) + T::fmuladd(t4, t139, T::fmuladd(c_q6, t144, s_q6 * t143));
+    let t152 = T::fmuladd(-s_q5, t147, c_q5 * t146);
     let t153 = t93 + t152;
-    let t154 = p.m4 * (t26 * t30 + t27 * t31 + t91) + (s_q5 * t146 + c_q5 * t147);
+    let t154 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t27, t31, t26 * t30) + t91,
+        T::fmuladd(c_q5, t147, s_q5 * t146),
+    );
     let t155 = t148 - t94;
-    let t156 = p.l4 * t94 + (t25 * t34 - t26 * t33 + p.ixx4 * t77)
-        + (c_q5 * t149 - s_q5 * t150 - t3 * t148);
-    let t157 = t26 * t32 - t27 * t34 + p.iyy4 * t86 + (s_q5 * t149 + c_q5 * t150);
-    let t158 = p.l4 * t93 + (t27 * t33 - t25 * t32 - p.izz4 * t87) + (t151 + t3 * t152);
-    let t159 = s_q4 * t154 + c_q4 * t155;
-    let t160 = p.l3 * t85 + (t16 * t24 - t17 * t23 + p.ixx3 * t77) + (t156 - t2 * t159);
-    let t161 = t17 * t22 - t15 * t24 + p.iyy3 * t78 + (c_q4 * t157 - s_q4 * t158);
-    let t162 = p.l3 * t84 + (t15 * t23 - t16 * t22 - p.izz3 * t10)
-        + (s_q4 * t157 + c_q4 * t158 + t2 * t153);
-    let t163 = c_q3 * (t84 + t153)
-        - s_q3 * (p.m3 * (t17 * t20 + t15 * t21 + t83) + (c_q4 * t154 - s_q4 * t155));
+    let t156 = T::fmuladd(
+        p.l4,
+        t94,
+        T::fmuladd(p.ixx4, t77, T::fmuladd(-t26, t33, t25 * t34)),
+    ) + T::fmuladd(-t3, t148, T::fmuladd(-s_q5, t150, c_q5 * t149));
+    let t157 = T::fmuladd(p.iyy4, t86, T::fmuladd(-t27, t34, t26 * t32))
+        + T::fmuladd(c_q5, t150, s_q5 * t149);
+    let t158 = T::fmuladd(
+        p.l4,
+        t93,
+        T::fmuladd(-p.izz4, t87, T::fmuladd(-t25, t32, t27 * t33)),
+    ) + T::fmuladd(t3, t152, t151);
+    let t159 = T::fmuladd(c_q4, t155, s_q4 * t154);
+    let t160 = T::fmuladd(
+        p.l3,
+        t85,
+        T::fmuladd(p.ixx3, t77, T::fmuladd(-t17, t23, t16 * t24)),
+    ) + T::fmuladd(-t2, t159, t156);
+    let t161 = T::fmuladd(p.iyy3, t78, T::fmuladd(-t15, t24, t17 * t22))
+        + T::fmuladd(-s_q4, t158, c_q4 * t157);
+    let t162 = T::fmuladd(
+        p.l3,
+        t84,
+        T::fmuladd(-p.izz3, t10, T::fmuladd(-t16, t22, t15 * t23)),
+    ) + T::fmuladd(t2, t153, T::fmuladd(c_q4, t158, s_q4 * t157));
+    let t163 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t15, t21, t17 * t20) + t83,
+            T::fmuladd(-s_q4, t155, c_q4 * t154),
+        ),
+        c_q3 * (t84 + t153),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_q2 * (t8 * t12 - dq2 * t14 + p.iyy2 * t9 + (s_q3 * t160 + c_q3 * t161))
-                    + c_q2
-                        * (dq2 * t13 - t7 * t12 - p.izz2 * t10 - p.l2 * t76
-                            + (t162 + t1 * t163)) + t0 * (t163 - t76),
-                t7 * t14 - t8 * t13 + p.l2 * (p.m2 * (t7 * (p.l2 * t8) + t75))
-                    + (c_q3 * t160 - s_q3 * t161 - t1 * (t159 - t85)),
+                T::fmuladd(
+                    t0,
+                    t163 - t76,
+                    T::fmuladd(
+                        c_q2,
+                        T::fmuladd(
+                            -p.l2,
+                            t76,
+                            T::fmuladd(-p.izz2, t10, T::fmuladd(-t7, t12, dq2 * t13)),
+                        ) + T::fmuladd(t1, t163, t162),
+                        s_q2
+                            * (T::fmuladd(p.iyy2, t9, T::fmuladd(-dq2, t14, t8 * t12))
+                                + T::fmuladd(c_q3, t161, s_q3 * t160)),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t7, p.l2 * t8, t75),
+                    T::fmuladd(-t8, t13, t7 * t14),
+                ) + T::fmuladd(-t1, t159 - t85, T::fmuladd(-s_q3, t161, c_q3 * t160)),
                 t162,
                 t156,
                 t151,
@@ -694,14 +898,26 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l2 + p.l2;
     let t1 = p.l3 + p.l3;
     let t2 = p.l4 + p.l4;
@@ -713,72 +929,105 @@ pub fn gravity<T: crate::Real>(
     let t8 = c_q2 * t7;
     let t9 = s_q2 * t7;
     let t10 = p.m2 * t6;
-    let t11 = c_q3 * t6 + s_q3 * t8;
-    let t12 = c_q3 * t8 - s_q3 * t6;
+    let t11 = T::fmuladd(s_q3, t8, c_q3 * t6);
+    let t12 = T::fmuladd(-s_q3, t6, c_q3 * t8);
     let t13 = p.m3 * t11;
     let t14 = p.m3 * t9;
-    let t15 = c_q4 * t12 - s_q4 * t9;
-    let t16 = s_q4 * t12 + c_q4 * t9;
+    let t15 = T::fmuladd(-s_q4, t9, c_q4 * t12);
+    let t16 = T::fmuladd(c_q4, t9, s_q4 * t12);
     let t17 = p.m4 * t11;
     let t18 = p.m4 * t16;
-    let t19 = c_q5 * t11 + s_q5 * t15;
-    let t20 = c_q5 * t15 - s_q5 * t11;
+    let t19 = T::fmuladd(s_q5, t15, c_q5 * t11);
+    let t20 = T::fmuladd(-s_q5, t11, c_q5 * t15);
     let t21 = p.m5 * t19;
     let t22 = p.m5 * t16;
-    let t23 = c_q6 * t20 - s_q6 * t16;
-    let t24 = s_q6 * t20 + c_q6 * t16;
+    let t23 = T::fmuladd(-s_q6, t16, c_q6 * t20);
+    let t24 = T::fmuladd(c_q6, t16, s_q6 * t20);
     let t25 = p.m6 * t19;
     let t26 = p.m6 * t24;
-    let t27 = c_q7 * t19 + s_q7 * t23;
-    let t28 = c_q7 * t23 - s_q7 * t19;
+    let t27 = T::fmuladd(s_q7, t23, c_q7 * t19);
+    let t28 = T::fmuladd(-s_q7, t19, c_q7 * t23);
     let t29 = p.m7 * t27;
     let t30 = p.m7 * t24;
     let t31 = p.m8 * t27;
-    let t32 = p.m8 * (c_q8 * t28 - s_q8 * t24);
-    let t33 = p.m8 * (s_q8 * t28 + c_q8 * t24);
+    let t32 = p.m8 * T::fmuladd(-s_q8, t24, c_q8 * t28);
+    let t33 = p.m8 * T::fmuladd(c_q8, t24, s_q8 * t28);
     let t34 = p.l8 * t33;
     let t35 = p.l8 * t31;
-    let t36 = s_q8 * t32 - c_q8 * t33;
+    let t36 = T::fmuladd(-c_q8, t33, s_q8 * t32);
     let t37 = s_q8 * t35;
     let t38 = t29 + t31;
-    let t39 = p.m7 * t28 + (c_q8 * t32 + s_q8 * t33);
+    let t39 = T::fmuladd(p.m7, t28, T::fmuladd(s_q8, t33, c_q8 * t32));
     let t40 = t36 - t30;
-    let t41 = p.l7 * t30 + (t34 - t5 * t36);
-    let t42 = p.l7 * t29 + (c_q8 * t35 + t5 * t31);
-    let t43 = c_q7 * t38 - s_q7 * t39;
-    let t44 = s_q7 * t41 - c_q7 * t37;
+    let t41 = T::fmuladd(p.l7, t30, T::fmuladd(-t5, t36, t34));
+    let t42 = T::fmuladd(p.l7, t29, T::fmuladd(t5, t31, c_q8 * t35));
+    let t43 = T::fmuladd(-s_q7, t39, c_q7 * t38);
+    let t44 = T::fmuladd(-c_q7, t37, s_q7 * t41);
     let t45 = t25 + t43;
-    let t46 = p.m6 * t23 + (s_q7 * t38 + c_q7 * t39);
+    let t46 = T::fmuladd(p.m6, t23, T::fmuladd(c_q7, t39, s_q7 * t38));
     let t47 = t40 - t26;
-    let t48 = p.l6 * t26 + (c_q7 * t41 + s_q7 * t37 - t4 * t40);
-    let t49 = p.l6 * t25 + (t42 + t4 * t43);
-    let t50 = s_q6 * t46 + c_q6 * t47;
-    let t51 = c_q6 * t44 - s_q6 * t49;
+    let t48 = T::fmuladd(
+        p.l6,
+        t26,
+        T::fmuladd(-t4, t40, T::fmuladd(s_q7, t37, c_q7 * t41)),
+    );
+    let t49 = T::fmuladd(p.l6, t25, T::fmuladd(t4, t43, t42));
+    let t50 = T::fmuladd(c_q6, t47, s_q6 * t46);
+    let t51 = T::fmuladd(-s_q6, t49, c_q6 * t44);
     let t52 = t21 + t45;
-    let t53 = p.m5 * t20 + (c_q6 * t46 - s_q6 * t47);
+    let t53 = T::fmuladd(p.m5, t20, T::fmuladd(-s_q6, t47, c_q6 * t46));
     let t54 = t50 - t22;
-    let t55 = p.l5 * t22 + (t48 - t3 * t50);
-    let t56 = p.l5 * t21 + (s_q6 * t44 + c_q6 * t49 + t3 * t45);
-    let t57 = c_q5 * t52 - s_q5 * t53;
-    let t58 = s_q5 * t55 + c_q5 * t51;
+    let t55 = T::fmuladd(p.l5, t22, T::fmuladd(-t3, t50, t48));
+    let t56 = T::fmuladd(
+        p.l5,
+        t21,
+        T::fmuladd(t3, t45, T::fmuladd(c_q6, t49, s_q6 * t44)),
+    );
+    let t57 = T::fmuladd(-s_q5, t53, c_q5 * t52);
+    let t58 = T::fmuladd(c_q5, t51, s_q5 * t55);
     let t59 = t17 + t57;
-    let t60 = p.m4 * t15 + (s_q5 * t52 + c_q5 * t53);
+    let t60 = T::fmuladd(p.m4, t15, T::fmuladd(c_q5, t53, s_q5 * t52));
     let t61 = t54 - t18;
-    let t62 = p.l4 * t18 + (c_q5 * t55 - s_q5 * t51 - t2 * t54);
-    let t63 = p.l4 * t17 + (t56 + t2 * t57);
-    let t64 = s_q4 * t60 + c_q4 * t61;
-    let t65 = c_q4 * t58 - s_q4 * t63;
-    let t66 = p.l3 * t14 + (t62 - t1 * t64);
-    let t67 = p.l3 * t13 + (s_q4 * t58 + c_q4 * t63 + t1 * t59);
-    let t68 = c_q3 * (t13 + t59) - s_q3 * (p.m3 * t12 + (c_q4 * t60 - s_q4 * t61));
+    let t62 = T::fmuladd(
+        p.l4,
+        t18,
+        T::fmuladd(-t2, t54, T::fmuladd(-s_q5, t51, c_q5 * t55)),
+    );
+    let t63 = T::fmuladd(p.l4, t17, T::fmuladd(t2, t57, t56));
+    let t64 = T::fmuladd(c_q4, t61, s_q4 * t60);
+    let t65 = T::fmuladd(-s_q4, t63, c_q4 * t58);
+    let t66 = T::fmuladd(p.l3, t14, T::fmuladd(-t1, t64, t62));
+    let t67 = T::fmuladd(
+        p.l3,
+        t13,
+        T::fmuladd(t1, t59, T::fmuladd(c_q4, t63, s_q4 * t58)),
+    );
+    let t68 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t12, T::fmuladd(-s_q4, t61, c_q4 * t60)),
+        c_q3 * (t13 + t59),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.l1 * (p.m1 * t6)
-                    + (s_q2 * (s_q3 * t66 + c_q3 * t65)
-                        + c_q2 * (p.l2 * t10 + (t67 + t0 * t68))
-                        + (p.l1 + p.l1) * (t10 + t68)),
-                p.l2 * (p.m2 * t9) + (c_q3 * t66 - s_q3 * t65 - t0 * (t64 - t14)),
+                T::fmuladd(
+                    p.l1,
+                    p.m1 * t6,
+                    T::fmuladd(
+                        p.l1 + p.l1,
+                        t10 + t68,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(p.l2, t10, T::fmuladd(t0, t68, t67)),
+                            s_q2 * T::fmuladd(c_q3, t65, s_q3 * t66),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * t9,
+                    T::fmuladd(-t0, t64 - t14, T::fmuladd(-s_q3, t65, c_q3 * t66)),
+                ),
                 t67,
                 t62,
                 t56,
@@ -897,14 +1146,26 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -915,193 +1176,284 @@ pub fn generalized_forces<T: crate::Real>(
     let t7 = s_q1 * p.g;
     let t8 = dq1 * s_q2;
     let t9 = dq1 * c_q2;
-    let t10 = ddq1 * s_q2 + dq2 * t9;
-    let t11 = ddq1 * c_q2 - dq2 * t8;
-    let t12 = t7 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq2, t9, ddq1 * s_q2);
+    let t11 = T::fmuladd(-dq2, t8, ddq1 * c_q2);
+    let t12 = T::fmuladd(ddq1, t0, t7);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = dq2 * c_q3 + s_q3 * t8;
-    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = T::fmuladd(s_q3, t8, dq2 * c_q3);
+    let t20 = T::fmuladd(-dq2, s_q3, c_q3 * t8);
     let t21 = dq3 + t9;
-    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t22 = T::fmuladd(dq3, t20, T::fmuladd(s_q3, t10, ddq2 * c_q3));
+    let t23 = T::fmuladd(-dq3, t19, T::fmuladd(-ddq2, s_q3, c_q3 * t10));
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
-    let t27 = t12 + t1 * t11 - t8 * t26;
-    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
-    let t29 = t8 * t25 + (t14 + ddq2 * t1);
-    let t30 = c_q3 * t27 + s_q3 * t28;
-    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t27 = T::fmuladd(-t8, t26, T::fmuladd(t1, t11, t12));
+    let t28 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t26, t9 * t25));
+    let t29 = T::fmuladd(t8, t25, T::fmuladd(ddq2, t1, t14));
+    let t30 = T::fmuladd(s_q3, t28, c_q3 * t27);
+    let t31 = T::fmuladd(-s_q3, t27, c_q3 * t28);
     let t32 = p.l3 * t21;
     let t33 = p.l3 * t19;
-    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
-    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t34 = p.m3 * T::fmuladd(-t20, t33, T::fmuladd(p.l3, t24, t30));
+    let t35 = p.m3 * T::fmuladd(t20, t32, T::fmuladd(p.l3, t22, t29));
     let t36 = p.ixx3 * t19;
     let t37 = p.iyy3 * t20;
     let t38 = p.izz3 * t21;
-    let t39 = c_q4 * t20 + s_q4 * t21;
-    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t39 = T::fmuladd(s_q4, t21, c_q4 * t20);
+    let t40 = T::fmuladd(-s_q4, t20, c_q4 * t21);
     let t41 = dq4 + t19;
-    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
-    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t42 = T::fmuladd(dq4, t40, T::fmuladd(s_q4, t24, c_q4 * t23));
+    let t43 = T::fmuladd(-dq4, t39, T::fmuladd(-s_q4, t23, c_q4 * t24));
     let t44 = ddq4 + t22;
     let t45 = t2 * t21;
     let t46 = t2 * t19;
-    let t47 = t30 + t2 * t24 - t20 * t46;
-    let t48 = t31 + (t21 * t45 + t19 * t46);
-    let t49 = t20 * t45 + (t29 + t2 * t22);
-    let t50 = c_q4 * t48 - s_q4 * t49;
-    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t47 = T::fmuladd(-t20, t46, T::fmuladd(t2, t24, t30));
+    let t48 = t31 + T::fmuladd(t19, t46, t21 * t45);
+    let t49 = T::fmuladd(t20, t45, T::fmuladd(t2, t22, t29));
+    let t50 = T::fmuladd(-s_q4, t49, c_q4 * t48);
+    let t51 = T::fmuladd(c_q4, t49, s_q4 * t48);
     let t52 = p.l4 * t40;
     let t53 = p.l4 * t41;
-    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
-    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t54 = p.m4 * T::fmuladd(-t39, t53, T::fmuladd(p.l4, t43, t47));
+    let t55 = p.m4 * T::fmuladd(t39, t52, T::fmuladd(p.l4, t44, t51));
     let t56 = p.ixx4 * t41;
     let t57 = p.iyy4 * t39;
     let t58 = p.izz4 * t40;
-    let t59 = c_q5 * t41 + s_q5 * t39;
-    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t59 = T::fmuladd(s_q5, t39, c_q5 * t41);
+    let t60 = T::fmuladd(-s_q5, t41, c_q5 * t39);
     let t61 = dq5 + t40;
-    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
-    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t62 = T::fmuladd(dq5, t60, T::fmuladd(s_q5, t42, c_q5 * t44));
+    let t63 = T::fmuladd(-dq5, t59, T::fmuladd(-s_q5, t44, c_q5 * t42));
     let t64 = ddq5 + t43;
     let t65 = t3 * t40;
     let t66 = t3 * t41;
-    let t67 = t47 + t3 * t43 - t39 * t66;
-    let t68 = t50 + (t40 * t65 + t41 * t66);
-    let t69 = t39 * t65 + (t51 + t3 * t44);
-    let t70 = c_q5 * t67 + s_q5 * t68;
-    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t67 = T::fmuladd(-t39, t66, T::fmuladd(t3, t43, t47));
+    let t68 = t50 + T::fmuladd(t41, t66, t40 * t65);
+    let t69 = T::fmuladd(t39, t65, T::fmuladd(t3, t44, t51));
+    let t70 = T::fmuladd(s_q5, t68, c_q5 * t67);
+    let t71 = T::fmuladd(-s_q5, t67, c_q5 * t68);
     let t72 = p.l5 * t61;
     let t73 = p.l5 * t59;
-    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
-    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t74 = p.m5 * T::fmuladd(-t60, t73, T::fmuladd(p.l5, t64, t70));
+    let t75 = p.m5 * T::fmuladd(t60, t72, T::fmuladd(p.l5, t62, t69));
     let t76 = p.ixx5 * t59;
     let t77 = p.iyy5 * t60;
     let t78 = p.izz5 * t61;
-    let t79 = c_q6 * t60 + s_q6 * t61;
-    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t79 = T::fmuladd(s_q6, t61, c_q6 * t60);
+    let t80 = T::fmuladd(-s_q6, t60, c_q6 * t61);
     let t81 = dq6 + t59;
-    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
-    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t82 = T::fmuladd(dq6, t80, T::fmuladd(s_q6, t64, c_q6 * t63));
+    let t83 = T::fmuladd(-dq6, t79, T::fmuladd(-s_q6, t63, c_q6 * t64));
     let t84 = ddq6 + t62;
     let t85 = t4 * t61;
     let t86 = t4 * t59;
-    let t87 = t70 + t4 * t64 - t60 * t86;
-    let t88 = t71 + (t61 * t85 + t59 * t86);
-    let t89 = t60 * t85 + (t69 + t4 * t62);
-    let t90 = c_q6 * t88 - s_q6 * t89;
-    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t87 = T::fmuladd(-t60, t86, T::fmuladd(t4, t64, t70));
+    let t88 = t71 + T::fmuladd(t59, t86, t61 * t85);
+    let t89 = T::fmuladd(t60, t85, T::fmuladd(t4, t62, t69));
+    let t90 = T::fmuladd(-s_q6, t89, c_q6 * t88);
+    let t91 = T::fmuladd(c_q6, t89, s_q6 * t88);
     let t92 = p.l6 * t80;
     let t93 = p.l6 * t81;
-    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
-    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t94 = p.m6 * T::fmuladd(-t79, t93, T::fmuladd(p.l6, t83, t87));
+    let t95 = p.m6 * T::fmuladd(t79, t92, T::fmuladd(p.l6, t84, t91));
     let t96 = p.ixx6 * t81;
     let t97 = p.iyy6 * t79;
     let t98 = p.izz6 * t80;
-    let t99 = c_q7 * t81 + s_q7 * t79;
-    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t99 = T::fmuladd(s_q7, t79, c_q7 * t81);
+    let t100 = T::fmuladd(-s_q7, t81, c_q7 * t79);
     let t101 = dq7 + t80;
-    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
-    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t102 = T::fmuladd(dq7, t100, T::fmuladd(s_q7, t82, c_q7 * t84));
+    let t103 = T::fmuladd(-dq7, t99, T::fmuladd(-s_q7, t84, c_q7 * t82));
     let t104 = ddq7 + t83;
     let t105 = t5 * t80;
     let t106 = t5 * t81;
-    let t107 = t87 + t5 * t83 - t79 * t106;
-    let t108 = t90 + (t80 * t105 + t81 * t106);
-    let t109 = t79 * t105 + (t91 + t5 * t84);
-    let t110 = c_q7 * t107 + s_q7 * t108;
-    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t107 = T::fmuladd(-t79, t106, T::fmuladd(t5, t83, t87));
+    let t108 = t90 + T::fmuladd(t81, t106, t80 * t105);
+    let t109 = T::fmuladd(t79, t105, T::fmuladd(t5, t84, t91));
+    let t110 = T::fmuladd(s_q7, t108, c_q7 * t107);
+    let t111 = T::fmuladd(-s_q7, t107, c_q7 * t108);
     let t112 = p.l7 * t101;
     let t113 = p.l7 * t99;
-    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
-    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t114 = p.m7 * T::fmuladd(-t100, t113, T::fmuladd(p.l7, t104, t110));
+    let t115 = p.m7 * T::fmuladd(t100, t112, T::fmuladd(p.l7, t102, t109));
     let t116 = p.ixx7 * t99;
     let t117 = p.iyy7 * t100;
     let t118 = p.izz7 * t101;
-    let t119 = c_q8 * t100 + s_q8 * t101;
-    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t119 = T::fmuladd(s_q8, t101, c_q8 * t100);
+    let t120 = T::fmuladd(-s_q8, t100, c_q8 * t101);
     let t121 = dq8 + t99;
-    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t122 = T::fmuladd(-dq8, t119, T::fmuladd(-s_q8, t103, c_q8 * t104));
     let t123 = ddq8 + t102;
     let t124 = t6 * t101;
     let t125 = t6 * t99;
-    let t126 = t111 + (t101 * t124 + t99 * t125);
-    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t126 = t111 + T::fmuladd(t99, t125, t101 * t124);
+    let t127 = T::fmuladd(t100, t124, T::fmuladd(t6, t102, t109));
     let t128 = p.l8 * t120;
     let t129 = p.l8 * t121;
-    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
-    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
-    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t130 = p.m8
+        * T::fmuladd(
+            -t119,
+            t129,
+            T::fmuladd(p.l8, t122, T::fmuladd(-t100, t125, T::fmuladd(t6, t104, t110))),
+        );
+    let t131 = p.m8
+        * (T::fmuladd(-s_q8, t127, c_q8 * t126) + T::fmuladd(t121, t129, t120 * t128));
+    let t132 = p.m8
+        * T::fmuladd(
+            t119,
+            t128,
+            T::fmuladd(p.l8, t123, T::fmuladd(c_q8, t127, s_q8 * t126)),
+        );
     let t133 = p.ixx8 * t121;
     let t134 = p.iyy8 * t119;
     let t135 = p.izz8 * t120;
-    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
-        + (t120 * t133 - t121 * t135);
-    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
-    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
-    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t136 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t120, T::fmuladd(s_q8, t104, c_q8 * t103)),
+        T::fmuladd(-t121, t135, t120 * t133),
+    );
+    let t137 = T::fmuladd(
+        p.l8,
+        t132,
+        T::fmuladd(p.ixx8, t123, T::fmuladd(-t120, t134, t119 * t135)),
+    );
+    let t138 = T::fmuladd(
+        p.l8,
+        t130,
+        T::fmuladd(p.izz8, t122, T::fmuladd(-t119, t133, t121 * t134)),
+    );
+    let t139 = T::fmuladd(-c_q8, t132, s_q8 * t131);
     let t140 = t114 + t130;
-    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t141 = T::fmuladd(
+        p.m7,
+        t111 + T::fmuladd(t99, t113, t101 * t112),
+        T::fmuladd(s_q8, t132, c_q8 * t131),
+    );
     let t142 = t139 - t115;
-    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
-        + (t137 - t6 * t139);
-    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
-    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
-        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
-    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t143 = T::fmuladd(
+        p.l7,
+        t115,
+        T::fmuladd(p.ixx7, t102, T::fmuladd(-t101, t117, t100 * t118)),
+    ) + T::fmuladd(-t6, t139, t137);
+    let t144 = T::fmuladd(p.iyy7, t103, T::fmuladd(-t99, t118, t101 * t116))
+        + T::fmuladd(-s_q8, t138, c_q8 * t136);
+    let t145 = T::fmuladd(
+        p.l7,
+        t114,
+        T::fmuladd(p.izz7, t104, T::fmuladd(-t100, t116, t99 * t117)),
+    ) + T::fmuladd(t6, t130, T::fmuladd(c_q8, t138, s_q8 * t136));
+    let t146 = T::fmuladd(-s_q7, t141, c_q7 * t140);
     let t147 = t94 + t146;
-    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t148 = T::fmuladd(
+        p.m6,
+        t90 + T::fmuladd(t81, t93, t80 * t92),
+        T::fmuladd(c_q7, t141, s_q7 * t140),
+    );
     let t149 = t142 - t95;
-    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
-        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
-    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
-    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
-        + (t145 + t5 * t146);
-    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t150 = T::fmuladd(
+        p.l6,
+        t95,
+        T::fmuladd(p.ixx6, t84, T::fmuladd(-t80, t97, t79 * t98)),
+    ) + T::fmuladd(-t5, t142, T::fmuladd(-s_q7, t144, c_q7 * t143));
+    let t151 = T::fmuladd(p.iyy6, t82, T::fmuladd(-t81, t98, t80 * t96))
+        + T::fmuladd(c_q7, t144, s_q7 * t143);
+    let t152 = T::fmuladd(
+        p.l6,
+        t94,
+        T::fmuladd(p.izz6, t83, T::fmuladd(-t79, t96, t81 * t97)),
+    ) + T::fmuladd(t5, t146, t145);
+    let t153 = T::fmuladd(c_q6, t149, s_q6 * t148);
     let t154 = t74 + t147;
-    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t155 = T::fmuladd(
+        p.m5,
+        t71 + T::fmuladd(t59, t73, t61 * t72),
+        T::fmuladd(-s_q6, t149, c_q6 * t148),
+    );
     let t156 = t153 - t75;
-    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
-        + (t150 - t4 * t153);
-    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
-    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
-        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
-    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t157 = T::fmuladd(
+        p.l5,
+        t75,
+        T::fmuladd(p.ixx5, t62, T::fmuladd(-t61, t77, t60 * t78)),
+    ) + T::fmuladd(-t4, t153, t150);
+    let t158 = T::fmuladd(p.iyy5, t63, T::fmuladd(-t59, t78, t61 * t76))
+        + T::fmuladd(-s_q6, t152, c_q6 * t151);
+    let t159 = T::fmuladd(
+        p.l5,
+        t74,
+        T::fmuladd(p.izz5, t64, T::fmuladd(-t60, t76, t59 * t77)),
+    ) + T::fmuladd(t4, t147, T::fmuladd(c_q6, t152, s_q6 * t151));
+    let t160 = T::fmuladd(-s_q5, t155, c_q5 * t154);
     let t161 = t54 + t160;
-    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t162 = T::fmuladd(
+        p.m4,
+        t50 + T::fmuladd(t41, t53, t40 * t52),
+        T::fmuladd(c_q5, t155, s_q5 * t154),
+    );
     let t163 = t156 - t55;
-    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
-        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
-    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
-    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
-        + (t159 + t3 * t160);
-    let t167 = s_q4 * t162 + c_q4 * t163;
-    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
-        + (t164 - t2 * t167);
-    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
-    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
-        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
-    let t171 = c_q3 * (t34 + t161)
-        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
+    let t164 = T::fmuladd(
+        p.l4,
+        t55,
+        T::fmuladd(p.ixx4, t44, T::fmuladd(-t40, t57, t39 * t58)),
+    ) + T::fmuladd(-t3, t156, T::fmuladd(-s_q5, t158, c_q5 * t157));
+    let t165 = T::fmuladd(p.iyy4, t42, T::fmuladd(-t41, t58, t40 * t56))
+        + T::fmuladd(c_q5, t158, s_q5 * t157);
+    let t166 = T::fmuladd(
+        p.l4,
+        t54,
+        T::fmuladd(p.izz4, t43, T::fmuladd(-t39, t56, t41 * t57)),
+    ) + T::fmuladd(t3, t160, t159);
+    let t167 = T::fmuladd(c_q4, t163, s_q4 * t162);
+    let t168 = T::fmuladd(
+        p.l3,
+        t35,
+        T::fmuladd(p.ixx3, t22, T::fmuladd(-t21, t37, t20 * t38)),
+    ) + T::fmuladd(-t2, t167, t164);
+    let t169 = T::fmuladd(p.iyy3, t23, T::fmuladd(-t19, t38, t21 * t36))
+        + T::fmuladd(-s_q4, t166, c_q4 * t165);
+    let t170 = T::fmuladd(
+        p.l3,
+        t34,
+        T::fmuladd(p.izz3, t24, T::fmuladd(-t20, t36, t19 * t37)),
+    ) + T::fmuladd(t2, t161, T::fmuladd(c_q4, t166, s_q4 * t165));
+    let t171 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t31 + T::fmuladd(t19, t33, t21 * t32),
+            T::fmuladd(-s_q4, t163, c_q4 * t162),
+        ),
+        c_q3 * (t34 + t161),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
-                            + (s_q3 * t168 + c_q3 * t169))
-                        + c_q2
-                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
-                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
-                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
-                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t7), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t15 + t171,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t15,
+                                T::fmuladd(p.izz2, t11, T::fmuladd(-t8, t16, dq2 * t17)),
+                            ) + T::fmuladd(t1, t171, t170),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t18, t9 * t16))
+                                    + T::fmuladd(c_q3, t169, s_q3 * t168)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t14)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t9, t17, t8 * t18)),
+                ) + T::fmuladd(-t1, t167 - t35, T::fmuladd(-s_q3, t169, c_q3 * t168)),
                 t170,
                 t164,
                 t159,
@@ -1125,14 +1477,26 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1143,193 +1507,284 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t7 = s_q1 * p.g;
     let t8 = dq1 * s_q2;
     let t9 = dq1 * c_q2;
-    let t10 = ddq1 * s_q2 + dq2 * t9;
-    let t11 = ddq1 * c_q2 - dq2 * t8;
-    let t12 = t7 + ddq1 * t0;
-    let t13 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t10 = T::fmuladd(dq2, t9, ddq1 * s_q2);
+    let t11 = T::fmuladd(-dq2, t8, ddq1 * c_q2);
+    let t12 = T::fmuladd(ddq1, t0, t7);
+    let t13 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t14 = s_q2 * t13;
-    let t15 = p.m2 * (t12 + p.l2 * t11 - t8 * (p.l2 * dq2));
+    let t15 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(p.l2, t11, t12));
     let t16 = dq2 * p.ixx2;
     let t17 = p.iyy2 * t8;
     let t18 = p.izz2 * t9;
-    let t19 = dq2 * c_q3 + s_q3 * t8;
-    let t20 = c_q3 * t8 - dq2 * s_q3;
+    let t19 = T::fmuladd(s_q3, t8, dq2 * c_q3);
+    let t20 = T::fmuladd(-dq2, s_q3, c_q3 * t8);
     let t21 = dq3 + t9;
-    let t22 = ddq2 * c_q3 + s_q3 * t10 + dq3 * t20;
-    let t23 = c_q3 * t10 - ddq2 * s_q3 - dq3 * t19;
+    let t22 = T::fmuladd(dq3, t20, T::fmuladd(s_q3, t10, ddq2 * c_q3));
+    let t23 = T::fmuladd(-dq3, t19, T::fmuladd(-ddq2, s_q3, c_q3 * t10));
     let t24 = ddq3 + t11;
     let t25 = t1 * t9;
     let t26 = dq2 * t1;
-    let t27 = t12 + t1 * t11 - t8 * t26;
-    let t28 = c_q2 * t13 + (t9 * t25 + dq2 * t26);
-    let t29 = t8 * t25 + (t14 + ddq2 * t1);
-    let t30 = c_q3 * t27 + s_q3 * t28;
-    let t31 = c_q3 * t28 - s_q3 * t27;
+    let t27 = T::fmuladd(-t8, t26, T::fmuladd(t1, t11, t12));
+    let t28 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t26, t9 * t25));
+    let t29 = T::fmuladd(t8, t25, T::fmuladd(ddq2, t1, t14));
+    let t30 = T::fmuladd(s_q3, t28, c_q3 * t27);
+    let t31 = T::fmuladd(-s_q3, t27, c_q3 * t28);
     let t32 = p.l3 * t21;
     let t33 = p.l3 * t19;
-    let t34 = p.m3 * (t30 + p.l3 * t24 - t20 * t33);
-    let t35 = p.m3 * (t20 * t32 + (t29 + p.l3 * t22));
+    let t34 = p.m3 * T::fmuladd(-t20, t33, T::fmuladd(p.l3, t24, t30));
+    let t35 = p.m3 * T::fmuladd(t20, t32, T::fmuladd(p.l3, t22, t29));
     let t36 = p.ixx3 * t19;
     let t37 = p.iyy3 * t20;
     let t38 = p.izz3 * t21;
-    let t39 = c_q4 * t20 + s_q4 * t21;
-    let t40 = c_q4 * t21 - s_q4 * t20;
+    let t39 = T::fmuladd(s_q4, t21, c_q4 * t20);
+    let t40 = T::fmuladd(-s_q4, t20, c_q4 * t21);
     let t41 = dq4 + t19;
-    let t42 = c_q4 * t23 + s_q4 * t24 + dq4 * t40;
-    let t43 = c_q4 * t24 - s_q4 * t23 - dq4 * t39;
+    let t42 = T::fmuladd(dq4, t40, T::fmuladd(s_q4, t24, c_q4 * t23));
+    let t43 = T::fmuladd(-dq4, t39, T::fmuladd(-s_q4, t23, c_q4 * t24));
     let t44 = ddq4 + t22;
     let t45 = t2 * t21;
     let t46 = t2 * t19;
-    let t47 = t30 + t2 * t24 - t20 * t46;
-    let t48 = t31 + (t21 * t45 + t19 * t46);
-    let t49 = t20 * t45 + (t29 + t2 * t22);
-    let t50 = c_q4 * t48 - s_q4 * t49;
-    let t51 = s_q4 * t48 + c_q4 * t49;
+    let t47 = T::fmuladd(-t20, t46, T::fmuladd(t2, t24, t30));
+    let t48 = t31 + T::fmuladd(t19, t46, t21 * t45);
+    let t49 = T::fmuladd(t20, t45, T::fmuladd(t2, t22, t29));
+    let t50 = T::fmuladd(-s_q4, t49, c_q4 * t48);
+    let t51 = T::fmuladd(c_q4, t49, s_q4 * t48);
     let t52 = p.l4 * t40;
     let t53 = p.l4 * t41;
-    let t54 = p.m4 * (t47 + p.l4 * t43 - t39 * t53);
-    let t55 = p.m4 * (t39 * t52 + (t51 + p.l4 * t44));
+    let t54 = p.m4 * T::fmuladd(-t39, t53, T::fmuladd(p.l4, t43, t47));
+    let t55 = p.m4 * T::fmuladd(t39, t52, T::fmuladd(p.l4, t44, t51));
     let t56 = p.ixx4 * t41;
     let t57 = p.iyy4 * t39;
     let t58 = p.izz4 * t40;
-    let t59 = c_q5 * t41 + s_q5 * t39;
-    let t60 = c_q5 * t39 - s_q5 * t41;
+    let t59 = T::fmuladd(s_q5, t39, c_q5 * t41);
+    let t60 = T::fmuladd(-s_q5, t41, c_q5 * t39);
     let t61 = dq5 + t40;
-    let t62 = c_q5 * t44 + s_q5 * t42 + dq5 * t60;
-    let t63 = c_q5 * t42 - s_q5 * t44 - dq5 * t59;
+    let t62 = T::fmuladd(dq5, t60, T::fmuladd(s_q5, t42, c_q5 * t44));
+    let t63 = T::fmuladd(-dq5, t59, T::fmuladd(-s_q5, t44, c_q5 * t42));
     let t64 = ddq5 + t43;
     let t65 = t3 * t40;
     let t66 = t3 * t41;
-    let t67 = t47 + t3 * t43 - t39 * t66;
-    let t68 = t50 + (t40 * t65 + t41 * t66);
-    let t69 = t39 * t65 + (t51 + t3 * t44);
-    let t70 = c_q5 * t67 + s_q5 * t68;
-    let t71 = c_q5 * t68 - s_q5 * t67;
+    let t67 = T::fmuladd(-t39, t66, T::fmuladd(t3, t43, t47));
+    let t68 = t50 + T::fmuladd(t41, t66, t40 * t65);
+    let t69 = T::fmuladd(t39, t65, T::fmuladd(t3, t44, t51));
+    let t70 = T::fmuladd(s_q5, t68, c_q5 * t67);
+    let t71 = T::fmuladd(-s_q5, t67, c_q5 * t68);
     let t72 = p.l5 * t61;
     let t73 = p.l5 * t59;
-    let t74 = p.m5 * (t70 + p.l5 * t64 - t60 * t73);
-    let t75 = p.m5 * (t60 * t72 + (t69 + p.l5 * t62));
+    let t74 = p.m5 * T::fmuladd(-t60, t73, T::fmuladd(p.l5, t64, t70));
+    let t75 = p.m5 * T::fmuladd(t60, t72, T::fmuladd(p.l5, t62, t69));
     let t76 = p.ixx5 * t59;
     let t77 = p.iyy5 * t60;
     let t78 = p.izz5 * t61;
-    let t79 = c_q6 * t60 + s_q6 * t61;
-    let t80 = c_q6 * t61 - s_q6 * t60;
+    let t79 = T::fmuladd(s_q6, t61, c_q6 * t60);
+    let t80 = T::fmuladd(-s_q6, t60, c_q6 * t61);
     let t81 = dq6 + t59;
-    let t82 = c_q6 * t63 + s_q6 * t64 + dq6 * t80;
-    let t83 = c_q6 * t64 - s_q6 * t63 - dq6 * t79;
+    let t82 = T::fmuladd(dq6, t80, T::fmuladd(s_q6, t64, c_q6 * t63));
+    let t83 = T::fmuladd(-dq6, t79, T::fmuladd(-s_q6, t63, c_q6 * t64));
     let t84 = ddq6 + t62;
     let t85 = t4 * t61;
     let t86 = t4 * t59;
-    let t87 = t70 + t4 * t64 - t60 * t86;
-    let t88 = t71 + (t61 * t85 + t59 * t86);
-    let t89 = t60 * t85 + (t69 + t4 * t62);
-    let t90 = c_q6 * t88 - s_q6 * t89;
-    let t91 = s_q6 * t88 + c_q6 * t89;
+    let t87 = T::fmuladd(-t60, t86, T::fmuladd(t4, t64, t70));
+    let t88 = t71 + T::fmuladd(t59, t86, t61 * t85);
+    let t89 = T::fmuladd(t60, t85, T::fmuladd(t4, t62, t69));
+    let t90 = T::fmuladd(-s_q6, t89, c_q6 * t88);
+    let t91 = T::fmuladd(c_q6, t89, s_q6 * t88);
     let t92 = p.l6 * t80;
     let t93 = p.l6 * t81;
-    let t94 = p.m6 * (t87 + p.l6 * t83 - t79 * t93);
-    let t95 = p.m6 * (t79 * t92 + (t91 + p.l6 * t84));
+    let t94 = p.m6 * T::fmuladd(-t79, t93, T::fmuladd(p.l6, t83, t87));
+    let t95 = p.m6 * T::fmuladd(t79, t92, T::fmuladd(p.l6, t84, t91));
     let t96 = p.ixx6 * t81;
     let t97 = p.iyy6 * t79;
     let t98 = p.izz6 * t80;
-    let t99 = c_q7 * t81 + s_q7 * t79;
-    let t100 = c_q7 * t79 - s_q7 * t81;
+    let t99 = T::fmuladd(s_q7, t79, c_q7 * t81);
+    let t100 = T::fmuladd(-s_q7, t81, c_q7 * t79);
     let t101 = dq7 + t80;
-    let t102 = c_q7 * t84 + s_q7 * t82 + dq7 * t100;
-    let t103 = c_q7 * t82 - s_q7 * t84 - dq7 * t99;
+    let t102 = T::fmuladd(dq7, t100, T::fmuladd(s_q7, t82, c_q7 * t84));
+    let t103 = T::fmuladd(-dq7, t99, T::fmuladd(-s_q7, t84, c_q7 * t82));
     let t104 = ddq7 + t83;
     let t105 = t5 * t80;
     let t106 = t5 * t81;
-    let t107 = t87 + t5 * t83 - t79 * t106;
-    let t108 = t90 + (t80 * t105 + t81 * t106);
-    let t109 = t79 * t105 + (t91 + t5 * t84);
-    let t110 = c_q7 * t107 + s_q7 * t108;
-    let t111 = c_q7 * t108 - s_q7 * t107;
+    let t107 = T::fmuladd(-t79, t106, T::fmuladd(t5, t83, t87));
+    let t108 = t90 + T::fmuladd(t81, t106, t80 * t105);
+    let t109 = T::fmuladd(t79, t105, T::fmuladd(t5, t84, t91));
+    let t110 = T::fmuladd(s_q7, t108, c_q7 * t107);
+    let t111 = T::fmuladd(-s_q7, t107, c_q7 * t108);
     let t112 = p.l7 * t101;
     let t113 = p.l7 * t99;
-    let t114 = p.m7 * (t110 + p.l7 * t104 - t100 * t113);
-    let t115 = p.m7 * (t100 * t112 + (t109 + p.l7 * t102));
+    let t114 = p.m7 * T::fmuladd(-t100, t113, T::fmuladd(p.l7, t104, t110));
+    let t115 = p.m7 * T::fmuladd(t100, t112, T::fmuladd(p.l7, t102, t109));
     let t116 = p.ixx7 * t99;
     let t117 = p.iyy7 * t100;
     let t118 = p.izz7 * t101;
-    let t119 = c_q8 * t100 + s_q8 * t101;
-    let t120 = c_q8 * t101 - s_q8 * t100;
+    let t119 = T::fmuladd(s_q8, t101, c_q8 * t100);
+    let t120 = T::fmuladd(-s_q8, t100, c_q8 * t101);
     let t121 = dq8 + t99;
-    let t122 = c_q8 * t104 - s_q8 * t103 - dq8 * t119;
+    let t122 = T::fmuladd(-dq8, t119, T::fmuladd(-s_q8, t103, c_q8 * t104));
     let t123 = ddq8 + t102;
     let t124 = t6 * t101;
     let t125 = t6 * t99;
-    let t126 = t111 + (t101 * t124 + t99 * t125);
-    let t127 = t100 * t124 + (t109 + t6 * t102);
+    let t126 = t111 + T::fmuladd(t99, t125, t101 * t124);
+    let t127 = T::fmuladd(t100, t124, T::fmuladd(t6, t102, t109));
     let t128 = p.l8 * t120;
     let t129 = p.l8 * t121;
-    let t130 = p.m8 * (t110 + t6 * t104 - t100 * t125 + p.l8 * t122 - t119 * t129);
-    let t131 = p.m8 * (c_q8 * t126 - s_q8 * t127 + (t120 * t128 + t121 * t129));
-    let t132 = p.m8 * (t119 * t128 + (s_q8 * t126 + c_q8 * t127 + p.l8 * t123));
+    let t130 = p.m8
+        * T::fmuladd(
+            -t119,
+            t129,
+            T::fmuladd(p.l8, t122, T::fmuladd(-t100, t125, T::fmuladd(t6, t104, t110))),
+        );
+    let t131 = p.m8
+        * (T::fmuladd(-s_q8, t127, c_q8 * t126) + T::fmuladd(t121, t129, t120 * t128));
+    let t132 = p.m8
+        * T::fmuladd(
+            t119,
+            t128,
+            T::fmuladd(p.l8, t123, T::fmuladd(c_q8, t127, s_q8 * t126)),
+        );
     let t133 = p.ixx8 * t121;
     let t134 = p.iyy8 * t119;
     let t135 = p.izz8 * t120;
-    let t136 = p.iyy8 * (c_q8 * t103 + s_q8 * t104 + dq8 * t120)
-        + (t120 * t133 - t121 * t135);
-    let t137 = p.l8 * t132 + (p.ixx8 * t123 + (t119 * t135 - t120 * t134));
-    let t138 = p.l8 * t130 + (p.izz8 * t122 + (t121 * t134 - t119 * t133));
-    let t139 = s_q8 * t131 - c_q8 * t132;
+    let t136 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t120, T::fmuladd(s_q8, t104, c_q8 * t103)),
+        T::fmuladd(-t121, t135, t120 * t133),
+    );
+    let t137 = T::fmuladd(
+        p.l8,
+        t132,
+        T::fmuladd(p.ixx8, t123, T::fmuladd(-t120, t134, t119 * t135)),
+    );
+    let t138 = T::fmuladd(
+        p.l8,
+        t130,
+        T::fmuladd(p.izz8, t122, T::fmuladd(-t119, t133, t121 * t134)),
+    );
+    let t139 = T::fmuladd(-c_q8, t132, s_q8 * t131);
     let t140 = t114 + t130;
-    let t141 = p.m7 * (t111 + (t101 * t112 + t99 * t113)) + (c_q8 * t131 + s_q8 * t132);
+    let t141 = T::fmuladd(
+        p.m7,
+        t111 + T::fmuladd(t99, t113, t101 * t112),
+        T::fmuladd(s_q8, t132, c_q8 * t131),
+    );
     let t142 = t139 - t115;
-    let t143 = p.l7 * t115 + (p.ixx7 * t102 + (t100 * t118 - t101 * t117))
-        + (t137 - t6 * t139);
-    let t144 = p.iyy7 * t103 + (t101 * t116 - t99 * t118) + (c_q8 * t136 - s_q8 * t138);
-    let t145 = p.l7 * t114 + (p.izz7 * t104 + (t99 * t117 - t100 * t116))
-        + (s_q8 * t136 + c_q8 * t138 + t6 * t130);
-    let t146 = c_q7 * t140 - s_q7 * t141;
+    let t143 = T::fmuladd(
+        p.l7,
+        t115,
+        T::fmuladd(p.ixx7, t102, T::fmuladd(-t101, t117, t100 * t118)),
+    ) + T::fmuladd(-t6, t139, t137);
+    let t144 = T::fmuladd(p.iyy7, t103, T::fmuladd(-t99, t118, t101 * t116))
+        + T::fmuladd(-s_q8, t138, c_q8 * t136);
+    let t145 = T::fmuladd(
+        p.l7,
+        t114,
+        T::fmuladd(p.izz7, t104, T::fmuladd(-t100, t116, t99 * t117)),
+    ) + T::fmuladd(t6, t130, T::fmuladd(c_q8, t138, s_q8 * t136));
+    let t146 = T::fmuladd(-s_q7, t141, c_q7 * t140);
     let t147 = t94 + t146;
-    let t148 = p.m6 * (t90 + (t80 * t92 + t81 * t93)) + (s_q7 * t140 + c_q7 * t141);
+    let t148 = T::fmuladd(
+        p.m6,
+        t90 + T::fmuladd(t81, t93, t80 * t92),
+        T::fmuladd(c_q7, t141, s_q7 * t140),
+    );
     let t149 = t142 - t95;
-    let t150 = p.l6 * t95 + (p.ixx6 * t84 + (t79 * t98 - t80 * t97))
-        + (c_q7 * t143 - s_q7 * t144 - t5 * t142);
-    let t151 = p.iyy6 * t82 + (t80 * t96 - t81 * t98) + (s_q7 * t143 + c_q7 * t144);
-    let t152 = p.l6 * t94 + (p.izz6 * t83 + (t81 * t97 - t79 * t96))
-        + (t145 + t5 * t146);
-    let t153 = s_q6 * t148 + c_q6 * t149;
+    let t150 = T::fmuladd(
+        p.l6,
+        t95,
+        T::fmuladd(p.ixx6, t84, T::fmuladd(-t80, t97, t79 * t98)),
+    ) + T::fmuladd(-t5, t142, T::fmuladd(-s_q7, t144, c_q7 * t143));
+    let t151 = T::fmuladd(p.iyy6, t82, T::fmuladd(-t81, t98, t80 * t96))
+        + T::fmuladd(c_q7, t144, s_q7 * t143);
+    let t152 = T::fmuladd(
+        p.l6,
+        t94,
+        T::fmuladd(p.izz6, t83, T::fmuladd(-t79, t96, t81 * t97)),
+    ) + T::fmuladd(t5, t146, t145);
+    let t153 = T::fmuladd(c_q6, t149, s_q6 * t148);
     let t154 = t74 + t147;
-    let t155 = p.m5 * (t71 + (t61 * t72 + t59 * t73)) + (c_q6 * t148 - s_q6 * t149);
+    let t155 = T::fmuladd(
+        p.m5,
+        t71 + T::fmuladd(t59, t73, t61 * t72),
+        T::fmuladd(-s_q6, t149, c_q6 * t148),
+    );
     let t156 = t153 - t75;
-    let t157 = p.l5 * t75 + (p.ixx5 * t62 + (t60 * t78 - t61 * t77))
-        + (t150 - t4 * t153);
-    let t158 = p.iyy5 * t63 + (t61 * t76 - t59 * t78) + (c_q6 * t151 - s_q6 * t152);
-    let t159 = p.l5 * t74 + (p.izz5 * t64 + (t59 * t77 - t60 * t76))
-        + (s_q6 * t151 + c_q6 * t152 + t4 * t147);
-    let t160 = c_q5 * t154 - s_q5 * t155;
+    let t157 = T::fmuladd(
+        p.l5,
+        t75,
+        T::fmuladd(p.ixx5, t62, T::fmuladd(-t61, t77, t60 * t78)),
+    ) + T::fmuladd(-t4, t153, t150);
+    let t158 = T::fmuladd(p.iyy5, t63, T::fmuladd(-t59, t78, t61 * t76))
+        + T::fmuladd(-s_q6, t152, c_q6 * t151);
+    let t159 = T::fmuladd(
+        p.l5,
+        t74,
+        T::fmuladd(p.izz5, t64, T::fmuladd(-t60, t76, t59 * t77)),
+    ) + T::fmuladd(t4, t147, T::fmuladd(c_q6, t152, s_q6 * t151));
+    let t160 = T::fmuladd(-s_q5, t155, c_q5 * t154);
     let t161 = t54 + t160;
-    let t162 = p.m4 * (t50 + (t40 * t52 + t41 * t53)) + (s_q5 * t154 + c_q5 * t155);
+    let t162 = T::fmuladd(
+        p.m4,
+        t50 + T::fmuladd(t41, t53, t40 * t52),
+        T::fmuladd(c_q5, t155, s_q5 * t154),
+    );
     let t163 = t156 - t55;
-    let t164 = p.l4 * t55 + (p.ixx4 * t44 + (t39 * t58 - t40 * t57))
-        + (c_q5 * t157 - s_q5 * t158 - t3 * t156);
-    let t165 = p.iyy4 * t42 + (t40 * t56 - t41 * t58) + (s_q5 * t157 + c_q5 * t158);
-    let t166 = p.l4 * t54 + (p.izz4 * t43 + (t41 * t57 - t39 * t56))
-        + (t159 + t3 * t160);
-    let t167 = s_q4 * t162 + c_q4 * t163;
-    let t168 = p.l3 * t35 + (p.ixx3 * t22 + (t20 * t38 - t21 * t37))
-        + (t164 - t2 * t167);
-    let t169 = p.iyy3 * t23 + (t21 * t36 - t19 * t38) + (c_q4 * t165 - s_q4 * t166);
-    let t170 = p.l3 * t34 + (p.izz3 * t24 + (t19 * t37 - t20 * t36))
-        + (s_q4 * t165 + c_q4 * t166 + t2 * t161);
-    let t171 = c_q3 * (t34 + t161)
-        - s_q3 * (p.m3 * (t31 + (t21 * t32 + t19 * t33)) + (c_q4 * t162 - s_q4 * t163));
+    let t164 = T::fmuladd(
+        p.l4,
+        t55,
+        T::fmuladd(p.ixx4, t44, T::fmuladd(-t40, t57, t39 * t58)),
+    ) + T::fmuladd(-t3, t156, T::fmuladd(-s_q5, t158, c_q5 * t157));
+    let t165 = T::fmuladd(p.iyy4, t42, T::fmuladd(-t41, t58, t40 * t56))
+        + T::fmuladd(c_q5, t158, s_q5 * t157);
+    let t166 = T::fmuladd(
+        p.l4,
+        t54,
+        T::fmuladd(p.izz4, t43, T::fmuladd(-t39, t56, t41 * t57)),
+    ) + T::fmuladd(t3, t160, t159);
+    let t167 = T::fmuladd(c_q4, t163, s_q4 * t162);
+    let t168 = T::fmuladd(
+        p.l3,
+        t35,
+        T::fmuladd(p.ixx3, t22, T::fmuladd(-t21, t37, t20 * t38)),
+    ) + T::fmuladd(-t2, t167, t164);
+    let t169 = T::fmuladd(p.iyy3, t23, T::fmuladd(-t19, t38, t21 * t36))
+        + T::fmuladd(-s_q4, t166, c_q4 * t165);
+    let t170 = T::fmuladd(
+        p.l3,
+        t34,
+        T::fmuladd(p.izz3, t24, T::fmuladd(-t20, t36, t19 * t37)),
+    ) + T::fmuladd(t2, t161, T::fmuladd(c_q4, t166, s_q4 * t165));
+    let t171 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            t31 + T::fmuladd(t19, t33, t21 * t32),
+            T::fmuladd(-s_q4, t163, c_q4 * t162),
+        ),
+        c_q3 * (t34 + t161),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * p.izz1 + p.l1 * (p.m1 * (t7 + p.l1 * ddq1))
-                    + (s_q2
-                        * (p.iyy2 * t10 + (t9 * t16 - dq2 * t18)
-                            + (s_q3 * t168 + c_q3 * t169))
-                        + c_q2
-                            * (p.l2 * t15 + (p.izz2 * t11 + (dq2 * t17 - t8 * t16))
-                                + (t170 + t1 * t171)) + t0 * (t15 + t171)),
-                p.l2 * (p.m2 * (t8 * (p.l2 * t9) + (t14 + p.l2 * ddq2)))
-                    + (ddq2 * p.ixx2 + (t8 * t18 - t9 * t17))
-                    + (c_q3 * t168 - s_q3 * t169 - t1 * (t167 - t35)),
+                T::fmuladd(p.l1, p.m1 * T::fmuladd(p.l1, ddq1, t7), ddq1 * p.izz1)
+                    + T::fmuladd(
+                        t0,
+                        t15 + t171,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                p.l2,
+                                t15,
+                                T::fmuladd(p.izz2, t11, T::fmuladd(-t8, t16, dq2 * t17)),
+                            ) + T::fmuladd(t1, t171, t170),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t18, t9 * t16))
+                                    + T::fmuladd(c_q3, t169, s_q3 * t168)),
+                        ),
+                    ),
+                T::fmuladd(
+                    p.l2,
+                    p.m2 * T::fmuladd(t8, p.l2 * t9, T::fmuladd(p.l2, ddq2, t14)),
+                    T::fmuladd(ddq2, p.ixx2, T::fmuladd(-t9, t17, t8 * t18)),
+                ) + T::fmuladd(-t1, t167 - t35, T::fmuladd(-s_q3, t169, c_q3 * t168)),
                 t170,
                 t164,
                 t159,
@@ -1353,14 +1808,26 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[tau1, tau2, tau3, tau4, tau5, tau6, tau7, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1373,24 +1840,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t9 = dq1 * c_q2;
     let t10 = dq2 * t9;
     let t11 = dq2 * t8;
-    let t12 = c_q1 * p.g + dq1 * (dq1 * t0);
+    let t12 = T::fmuladd(dq1, dq1 * t0, c_q1 * p.g);
     let t13 = s_q2 * t12;
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t8;
     let t16 = p.izz2 * t9;
-    let t17 = dq2 * c_q3 + s_q3 * t8;
-    let t18 = c_q3 * t8 - dq2 * s_q3;
+    let t17 = T::fmuladd(s_q3, t8, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t8);
     let t19 = dq3 + t9;
     let t20 = t1 * t9;
     let t21 = dq2 * t1;
-    let t22 = c_q2 * t12 + (t9 * t20 + dq2 * t21);
+    let t22 = T::fmuladd(c_q2, t12, T::fmuladd(dq2, t21, t9 * t20));
     let t23 = p.l3 * t19;
     let t24 = p.l3 * t17;
     let t25 = p.ixx3 * t17;
     let t26 = p.iyy3 * t18;
     let t27 = p.izz3 * t19;
-    let t28 = c_q4 * t18 + s_q4 * t19;
-    let t29 = c_q4 * t19 - s_q4 * t18;
+    let t28 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t29 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t30 = dq4 + t17;
     let t31 = t2 * t19;
     let t32 = t2 * t17;
@@ -1399,8 +1866,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t35 = p.ixx4 * t30;
     let t36 = p.iyy4 * t28;
     let t37 = p.izz4 * t29;
-    let t38 = c_q5 * t30 + s_q5 * t28;
-    let t39 = c_q5 * t28 - s_q5 * t30;
+    let t38 = T::fmuladd(s_q5, t28, c_q5 * t30);
+    let t39 = T::fmuladd(-s_q5, t30, c_q5 * t28);
     let t40 = dq5 + t29;
     let t41 = t3 * t29;
     let t42 = t3 * t30;
@@ -1409,8 +1876,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t45 = p.ixx5 * t38;
     let t46 = p.iyy5 * t39;
     let t47 = p.izz5 * t40;
-    let t48 = c_q6 * t39 + s_q6 * t40;
-    let t49 = c_q6 * t40 - s_q6 * t39;
+    let t48 = T::fmuladd(s_q6, t40, c_q6 * t39);
+    let t49 = T::fmuladd(-s_q6, t39, c_q6 * t40);
     let t50 = dq6 + t38;
     let t51 = t4 * t40;
     let t52 = t4 * t38;
@@ -1419,8 +1886,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t55 = p.ixx6 * t50;
     let t56 = p.iyy6 * t48;
     let t57 = p.izz6 * t49;
-    let t58 = c_q7 * t50 + s_q7 * t48;
-    let t59 = c_q7 * t48 - s_q7 * t50;
+    let t58 = T::fmuladd(s_q7, t48, c_q7 * t50);
+    let t59 = T::fmuladd(-s_q7, t50, c_q7 * t48);
     let t60 = dq7 + t49;
     let t61 = t5 * t49;
     let t62 = t5 * t50;
@@ -1429,8 +1896,8 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t65 = p.ixx7 * t58;
     let t66 = p.iyy7 * t59;
     let t67 = p.izz7 * t60;
-    let t68 = c_q8 * t59 + s_q8 * t60;
-    let t69 = c_q8 * t60 - s_q8 * t59;
+    let t68 = T::fmuladd(s_q8, t60, c_q8 * t59);
+    let t69 = T::fmuladd(-s_q8, t59, c_q8 * t60);
     let t70 = dq8 + t58;
     let t71 = t6 * t60;
     let t72 = t6 * t58;
@@ -1439,99 +1906,185 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t75 = p.ixx8 * t70;
     let t76 = p.iyy8 * t68;
     let t77 = p.izz8 * t69;
-    let t78 = dq3 * t18 + s_q3 * t10;
-    let t79 = c_q3 * t10 - dq3 * t17;
-    let t80 = dq4 * t29 + (c_q4 * t79 - s_q4 * t11);
-    let t81 = dq4 * t28 + (s_q4 * t79 + c_q4 * t11);
-    let t82 = dq5 * t39 + (c_q5 * t78 + s_q5 * t80);
-    let t83 = c_q5 * t80 - s_q5 * t78 - dq5 * t38;
-    let t84 = dq6 * t49 + (c_q6 * t83 - s_q6 * t81);
-    let t85 = dq6 * t48 + (s_q6 * t83 + c_q6 * t81);
-    let t86 = dq7 * t59 + (c_q7 * t82 + s_q7 * t84);
-    let t87 = c_q7 * t84 - s_q7 * t82 - dq7 * t58;
-    let t88 = dq8 * t68 + (s_q8 * t87 + c_q8 * t85);
-    let t89 = t69 * t75 - t70 * t77 + p.iyy8 * (dq8 * t69 + (c_q8 * t87 - s_q8 * t85));
-    let t90 = p.m2 * (t7 - p.l2 * t11 - t8 * (p.l2 * dq2));
-    let t91 = t7 - t1 * t11 - t8 * t21;
-    let t92 = t13 + t8 * t20;
-    let t93 = s_q3 * t22 + c_q3 * t91;
-    let t94 = c_q3 * t22 - s_q3 * t91;
-    let t95 = p.m3 * (t93 - p.l3 * t11 - t18 * t24);
-    let t96 = p.m3 * (t18 * t23 + (p.l3 * t78 + t92));
-    let t97 = t93 - t2 * t11 - t18 * t32;
-    let t98 = t19 * t31 + t17 * t32 + t94;
-    let t99 = t18 * t31 + (t2 * t78 + t92);
-    let t100 = c_q4 * t98 - s_q4 * t99;
-    let t101 = s_q4 * t98 + c_q4 * t99;
-    let t102 = p.m4 * (t97 - p.l4 * t81 - t28 * t34);
-    let t103 = p.m4 * (t28 * t33 + (p.l4 * t78 + t101));
-    let t104 = t97 - t3 * t81 - t28 * t42;
-    let t105 = t29 * t41 + t30 * t42 + t100;
-    let t106 = t28 * t41 + (t3 * t78 + t101);
-    let t107 = c_q5 * t104 + s_q5 * t105;
-    let t108 = c_q5 * t105 - s_q5 * t104;
-    let t109 = p.m5 * (t107 - p.l5 * t81 - t39 * t44);
-    let t110 = p.m5 * (t39 * t43 + (p.l5 * t82 + t106));
-    let t111 = t107 - t4 * t81 - t39 * t52;
-    let t112 = t40 * t51 + t38 * t52 + t108;
-    let t113 = t39 * t51 + (t4 * t82 + t106);
-    let t114 = c_q6 * t112 - s_q6 * t113;
-    let t115 = s_q6 * t112 + c_q6 * t113;
-    let t116 = p.m6 * (t111 - p.l6 * t85 - t48 * t54);
-    let t117 = p.m6 * (t48 * t53 + (p.l6 * t82 + t115));
-    let t118 = t111 - t5 * t85 - t48 * t62;
-    let t119 = t49 * t61 + t50 * t62 + t114;
-    let t120 = t48 * t61 + (t5 * t82 + t115);
-    let t121 = c_q7 * t118 + s_q7 * t119;
-    let t122 = c_q7 * t119 - s_q7 * t118;
-    let t123 = p.m7 * (t121 - p.l7 * t85 - t59 * t64);
-    let t124 = p.m7 * (t59 * t63 + (p.l7 * t86 + t120));
-    let t125 = t60 * t71 + t58 * t72 + t122;
-    let t126 = t59 * t71 + (t6 * t86 + t120);
-    let t127 = p.m8 * (t121 - t6 * t85 - t59 * t72 - p.l8 * t88 - t68 * t74);
-    let t128 = p.m8 * (t69 * t73 + t70 * t74 + (c_q8 * t125 - s_q8 * t126));
-    let t129 = p.m8 * (t68 * t73 + (p.l8 * t86 + (s_q8 * t125 + c_q8 * t126)));
-    let t130 = t68 * t77 - t69 * t76 + p.ixx8 * t86 + p.l8 * t129;
-    let t131 = t70 * t76 - t68 * t75 - p.izz8 * t88 + p.l8 * t127;
-    let t132 = s_q8 * t128 - c_q8 * t129;
+    let t78 = T::fmuladd(s_q3, t10, dq3 * t18);
+    let t79 = T::fmuladd(-dq3, t17, c_q3 * t10);
+    let t80 = T::fmuladd(dq4, t29, T::fmuladd(-s_q4, t11, c_q4 * t79));
+    let t81 = T::fmuladd(dq4, t28, T::fmuladd(c_q4, t11, s_q4 * t79));
+    let t82 = T::fmuladd(dq5, t39, T::fmuladd(s_q5, t80, c_q5 * t78));
+    let t83 = T::fmuladd(-dq5, t38, T::fmuladd(-s_q5, t78, c_q5 * t80));
+    let t84 = T::fmuladd(dq6, t49, T::fmuladd(-s_q6, t81, c_q6 * t83));
+    let t85 = T::fmuladd(dq6, t48, T::fmuladd(c_q6, t81, s_q6 * t83));
+    let t86 = T::fmuladd(dq7, t59, T::fmuladd(s_q7, t84, c_q7 * t82));
+    let t87 = T::fmuladd(-dq7, t58, T::fmuladd(-s_q7, t82, c_q7 * t84));
+    let t88 = T::fmuladd(dq8, t68, T::fmuladd(c_q8, t85, s_q8 * t87));
+    let t89 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t69, T::fmuladd(-s_q8, t85, c_q8 * t87)),
+        T::fmuladd(-t70, t77, t69 * t75),
+    );
+    let t90 = p.m2 * T::fmuladd(-t8, p.l2 * dq2, T::fmuladd(-p.l2, t11, t7));
+    let t91 = T::fmuladd(-t8, t21, T::fmuladd(-t1, t11, t7));
+    let t92 = T::fmuladd(t8, t20, t13);
+    let t93 = T::fmuladd(c_q3, t91, s_q3 * t22);
+    let t94 = T::fmuladd(-s_q3, t91, c_q3 * t22);
+    let t95 = p.m3 * T::fmuladd(-t18, t24, T::fmuladd(-p.l3, t11, t93));
+    let t96 = p.m3 * T::fmuladd(t18, t23, T::fmuladd(p.l3, t78, t92));
+    let t97 = T::fmuladd(-t18, t32, T::fmuladd(-t2, t11, t93));
+    let t98 = T::fmuladd(t17, t32, t19 * t31) + t94;
+    let t99 = T::fmuladd(t18, t31, T::fmuladd(t2, t78, t92));
+    let t100 = T::fmuladd(-s_q4, t99, c_q4 * t98);
+    let t101 = T::fmuladd(c_q4, t99, s_q4 * t98);
+    let t102 = p.m4 * T::fmuladd(-t28, t34, T::fmuladd(-p.l4, t81, t97));
+    let t103 = p.m4 * T::fmuladd(t28, t33, T::fmuladd(p.l4, t78, t101));
+    let t104 = T::fmuladd(-t28, t42, T::fmuladd(-t3, t81, t97));
+    let t105 = T::fmuladd(t30, t42, t29 * t41) + t100;
+    let t106 = T::fmuladd(t28, t41, T::fmuladd(t3, t78, t101));
+    let t107 = T::fmuladd(s_q5, t105, c_q5 * t104);
+    let t108 = T::fmuladd(-s_q5, t104, c_q5 * t105);
+    let t109 = p.m5 * T::fmuladd(-t39, t44, T::fmuladd(-p.l5, t81, t107));
+    let t110 = p.m5 * T::fmuladd(t39, t43, T::fmuladd(p.l5, t82, t106));
+    let t111 = T::fmuladd(-t39, t52, T::fmuladd(-t4, t81, t107));
+    let t112 = T::fmuladd(t38, t52, t40 * t51) + t108;
+    let t113 = T::fmuladd(t39, t51, T::fmuladd(t4, t82, t106));
+    let t114 = T::fmuladd(-s_q6, t113, c_q6 * t112);
+    let t115 = T::fmuladd(c_q6, t113, s_q6 * t112);
+    let t116 = p.m6 * T::fmuladd(-t48, t54, T::fmuladd(-p.l6, t85, t111));
+    let t117 = p.m6 * T::fmuladd(t48, t53, T::fmuladd(p.l6, t82, t115));
+    let t118 = T::fmuladd(-t48, t62, T::fmuladd(-t5, t85, t111));
+    let t119 = T::fmuladd(t50, t62, t49 * t61) + t114;
+    let t120 = T::fmuladd(t48, t61, T::fmuladd(t5, t82, t115));
+    let t121 = T::fmuladd(s_q7, t119, c_q7 * t118);
+    let t122 = T::fmuladd(-s_q7, t118, c_q7 * t119);
+    let t123 = p.m7 * T::fmuladd(-t59, t64, T::fmuladd(-p.l7, t85, t121));
+    let t124 = p.m7 * T::fmuladd(t59, t63, T::fmuladd(p.l7, t86, t120));
+    let t125 = T::fmuladd(t58, t72, t60 * t71) + t122;
+    let t126 = T::fmuladd(t59, t71, T::fmuladd(t6, t86, t120));
+    let t127 = p.m8
+        * T::fmuladd(
+            -t68,
+            t74,
+            T::fmuladd(-p.l8, t88, T::fmuladd(-t59, t72, T::fmuladd(-t6, t85, t121))),
+        );
+    let t128 = p.m8
+        * (T::fmuladd(t70, t74, t69 * t73) + T::fmuladd(-s_q8, t126, c_q8 * t125));
+    let t129 = p.m8
+        * T::fmuladd(
+            t68,
+            t73,
+            T::fmuladd(p.l8, t86, T::fmuladd(c_q8, t126, s_q8 * t125)),
+        );
+    let t130 = T::fmuladd(
+        p.l8,
+        t129,
+        T::fmuladd(p.ixx8, t86, T::fmuladd(-t69, t76, t68 * t77)),
+    );
+    let t131 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(-p.izz8, t88, T::fmuladd(-t68, t75, t70 * t76)),
+    );
+    let t132 = T::fmuladd(-c_q8, t129, s_q8 * t128);
     let t133 = t123 + t127;
-    let t134 = p.m7 * (t60 * t63 + t58 * t64 + t122) + (c_q8 * t128 + s_q8 * t129);
+    let t134 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t58, t64, t60 * t63) + t122,
+        T::fmuladd(s_q8, t129, c_q8 * t128),
+    );
     let t135 = t132 - t124;
-    let t136 = t59 * t67 - t60 * t66 + p.ixx7 * t86 + p.l7 * t124 + (t130 - t6 * t132);
-    let t137 = t60 * t65 - t58 * t67 + p.iyy7 * t87 + (c_q8 * t89 - s_q8 * t131);
-    let t138 = t58 * t66 - t59 * t65 - p.izz7 * t85 + p.l7 * t123
-        + (s_q8 * t89 + c_q8 * t131 + t6 * t127);
-    let t139 = c_q7 * t133 - s_q7 * t134;
+    let t136 = T::fmuladd(
+        p.l7,
+        t124,
+        T::fmuladd(p.ixx7, t86, T::fmuladd(-t60, t66, t59 * t67)),
+    ) + T::fmuladd(-t6, t132, t130);
+    let t137 = T::fmuladd(p.iyy7, t87, T::fmuladd(-t58, t67, t60 * t65))
+        + T::fmuladd(-s_q8, t131, c_q8 * t89);
+    let t138 = T::fmuladd(
+        p.l7,
+        t123,
+        T::fmuladd(-p.izz7, t85, T::fmuladd(-t59, t65, t58 * t66)),
+    ) + T::fmuladd(t6, t127, T::fmuladd(c_q8, t131, s_q8 * t89));
+    let t139 = T::fmuladd(-s_q7, t134, c_q7 * t133);
     let t140 = t116 + t139;
-    let t141 = p.m6 * (t49 * t53 + t50 * t54 + t114) + (s_q7 * t133 + c_q7 * t134);
+    let t141 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t50, t54, t49 * t53) + t114,
+        T::fmuladd(c_q7, t134, s_q7 * t133),
+    );
     let t142 = t135 - t117;
-    let t143 = t48 * t57 - t49 * t56 + p.ixx6 * t82 + p.l6 * t117
-        + (c_q7 * t136 - s_q7 * t137 - t5 * t135);
-    let t144 = t49 * t55 - t50 * t57 + p.iyy6 * t84 + (s_q7 * t136 + c_q7 * t137);
-    let t145 = t50 * t56 - t48 * t55 - p.izz6 * t85 + p.l6 * t116 + (t138 + t5 * t139);
-    let t146 = s_q6 * t141 + c_q6 * t142;
+    let t143 = T::fmuladd(
+        p.l6,
+        t117,
+        T::fmuladd(p.ixx6, t82, T::fmuladd(-t49, t56, t48 * t57)),
+    ) + T::fmuladd(-t5, t135, T::fmuladd(-s_q7, t137, c_q7 * t136));
+    let t144 = T::fmuladd(p.iyy6, t84, T::fmuladd(-t50, t57, t49 * t55))
+        + T::fmuladd(c_q7, t137, s_q7 * t136);
+    let t145 = T::fmuladd(
+        p.l6,
+        t116,
+        T::fmuladd(-p.izz6, t85, T::fmuladd(-t48, t55, t50 * t56)),
+    ) + T::fmuladd(t5, t139, t138);
+    let t146 = T::fmuladd(c_q6, t142, s_q6 * t141);
     let t147 = t109 + t140;
-    let t148 = p.m5 * (t40 * t43 + t38 * t44 + t108) + (c_q6 * t141 - s_q6 * t142);
+    let t148 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t38, t44, t40 * t43) + t108,
+        T::fmuladd(-s_q6, t142, c_q6 * t141),
+    );
     let t149 = t146 - t110;
-    let t150 = t39 * t47 - t40 * t46 + p.ixx5 * t82 + p.l5 * t110 + (t143 - t4 * t146);
-    let t151 = t40 * t45 - t38 * t47 + p.iyy5 * t83 + (c_q6 * t144 - s_q6 * t145);
-    let t152 = t38 * t46 - t39 * t45 - p.izz5 * t81 + p.l5 * t109
-        + (s_q6 * t144 + c_q6 * t145 + t4 * t140);
-    let t153 = c_q5 * t147 - s_q5 * t148;
+    let t150 = T::fmuladd(
+        p.l5,
+        t110,
+        T::fmuladd(p.ixx5, t82, T::fmuladd(-t40, t46, t39 * t47)),
+    ) + T::fmuladd(-t4, t146, t143);
+    let t151 = T::fmuladd(p.iyy5, t83, T::fmuladd(-t38, t47, t40 * t45))
+        + T::fmuladd(-s_q6, t145, c_q6 * t144);
+    let t152 = T::fmuladd(
+        p.l5,
+        t109,
+        T::fmuladd(-p.izz5, t81, T::fmuladd(-t39, t45, t38 * t46)),
+    ) + T::fmuladd(t4, t140, T::fmuladd(c_q6, t145, s_q6 * t144));
+    let t153 = T::fmuladd(-s_q5, t148, c_q5 * t147);
     let t154 = t102 + t153;
-    let t155 = p.m4 * (t29 * t33 + t30 * t34 + t100) + (s_q5 * t147 + c_q5 * t148);
+    let t155 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t30, t34, t29 * t33) + t100,
+        T::fmuladd(c_q5, t148, s_q5 * t147),
+    );
     let t156 = t149 - t103;
-    let t157 = t28 * t37 - t29 * t36 + p.ixx4 * t78 + p.l4 * t103
-        + (c_q5 * t150 - s_q5 * t151 - t3 * t149);
-    let t158 = t29 * t35 - t30 * t37 + p.iyy4 * t80 + (s_q5 * t150 + c_q5 * t151);
-    let t159 = t30 * t36 - t28 * t35 - p.izz4 * t81 + p.l4 * t102 + (t152 + t3 * t153);
-    let t160 = s_q4 * t155 + c_q4 * t156;
-    let t161 = t18 * t27 - t19 * t26 + p.ixx3 * t78 + p.l3 * t96 + (t157 - t2 * t160);
-    let t162 = t19 * t25 - t17 * t27 + p.iyy3 * t79 + (c_q4 * t158 - s_q4 * t159);
-    let t163 = t17 * t26 - t18 * t25 - p.izz3 * t11 + p.l3 * t95
-        + (s_q4 * t158 + c_q4 * t159 + t2 * t154);
-    let t164 = c_q3 * (t95 + t154)
-        - s_q3 * (p.m3 * (t19 * t23 + t17 * t24 + t94) + (c_q4 * t155 - s_q4 * t156));
+    let t157 = T::fmuladd(
+        p.l4,
+        t103,
+        T::fmuladd(p.ixx4, t78, T::fmuladd(-t29, t36, t28 * t37)),
+    ) + T::fmuladd(-t3, t149, T::fmuladd(-s_q5, t151, c_q5 * t150));
+    let t158 = T::fmuladd(p.iyy4, t80, T::fmuladd(-t30, t37, t29 * t35))
+        + T::fmuladd(c_q5, t151, s_q5 * t150);
+    let t159 = T::fmuladd(
+        p.l4,
+        t102,
+        T::fmuladd(-p.izz4, t81, T::fmuladd(-t28, t35, t30 * t36)),
+    ) + T::fmuladd(t3, t153, t152);
+    let t160 = T::fmuladd(c_q4, t156, s_q4 * t155);
+    let t161 = T::fmuladd(
+        p.l3,
+        t96,
+        T::fmuladd(p.ixx3, t78, T::fmuladd(-t19, t26, t18 * t27)),
+    ) + T::fmuladd(-t2, t160, t157);
+    let t162 = T::fmuladd(p.iyy3, t79, T::fmuladd(-t17, t27, t19 * t25))
+        + T::fmuladd(-s_q4, t159, c_q4 * t158);
+    let t163 = T::fmuladd(
+        p.l3,
+        t95,
+        T::fmuladd(-p.izz3, t11, T::fmuladd(-t18, t25, t17 * t26)),
+    ) + T::fmuladd(t2, t154, T::fmuladd(c_q4, t159, s_q4 * t158));
+    let t164 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t17, t24, t19 * t23) + t94,
+            T::fmuladd(-s_q4, t156, c_q4 * t155),
+        ),
+        c_q3 * (t95 + t154),
+    );
     let t165 = p.m2 * (p.l2 * p.l2);
     let t166 = p.m3 * (p.l3 * p.l3);
     let t167 = p.m4 * (p.l4 * p.l4);
@@ -1549,7 +2102,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t179 = T::lit(2.0) * t178;
     let t180 = p.m8 * (t6 * t6);
     let t181 = p.m7 + p.m8;
-    let t182 = p.l7 * p.m7 + (t175 + p.m8 * t6);
+    let t182 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t175));
     let t183 = p.ixx7 + t170 + (t173 + t179 + t180);
     let t184 = s_q7 * t182;
     let t185 = c_q7 * t182;
@@ -1558,22 +2111,22 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t188 = T::lit(2.0) * t187;
     let t189 = t181 * (t5 * t5);
     let t190 = p.m6 + t181;
-    let t191 = p.l6 * p.m6 + (t185 + t5 * t181);
-    let t192 = s_q6 * t176 - c_q6 * t191;
-    let t193 = s_q6 * t191 + c_q6 * t176;
+    let t191 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t181, t185));
+    let t192 = T::fmuladd(-c_q6, t191, s_q6 * t176);
+    let t193 = T::fmuladd(c_q6, t176, s_q6 * t191);
     let t194 = t4 * t192;
     let t195 = (-T::lit(2.0)) * t194;
     let t196 = t190 * (t4 * t4);
     let t197 = p.m5 + t190;
-    let t198 = t192 - t4 * t190 - p.l5 * p.m5;
-    let t199 = c_q5 * t184 - s_q5 * t198;
-    let t200 = s_q5 * t184 + c_q5 * t198;
+    let t198 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t190, t192));
+    let t199 = T::fmuladd(-s_q5, t198, c_q5 * t184);
+    let t200 = T::fmuladd(c_q5, t198, s_q5 * t184);
     let t201 = t3 * t200;
     let t202 = (-T::lit(2.0)) * t201;
     let t203 = t197 * (t3 * t3);
     let t204 = p.m4 + t197;
-    let t205 = t200 - t3 * t197 - p.l4 * p.m4;
-    let t206 = c_q4 * t205 + s_q4 * t193;
+    let t205 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t197, t200));
+    let t206 = T::fmuladd(s_q4, t193, c_q4 * t205);
     let t207 = s_q4 * t205;
     let t208 = c_q4 * t193;
     let t209 = t207 - t208;
@@ -1581,165 +2134,241 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t211 = (-T::lit(2.0)) * t210;
     let t212 = t204 * (t2 * t2);
     let t213 = p.m3 + t204;
-    let t214 = t206 - t2 * t204 - p.l3 * p.m3;
-    let t215 = s_q3 * t199 + c_q3 * t214;
+    let t214 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t204, t206));
+    let t215 = T::fmuladd(c_q3, t214, s_q3 * t199);
     let t216 = t1 * t215;
     let t217 = (-T::lit(2.0)) * t216;
     let t218 = t213 * (t1 * t1);
     let t219 = s_q3 * (t208 - t207);
     let t220 = s_q4 * t199;
-    let t221 = c_q3 * t200 + s_q3 * (c_q4 * t199);
+    let t221 = T::fmuladd(s_q3, c_q4 * t199, c_q3 * t200);
     let t222 = s_q5 * t193;
     let t223 = c_q5 * t193;
-    let t224 = s_q4 * t223 + c_q4 * t192;
-    let t225 = c_q3 * t222 + s_q3 * (c_q4 * t223 - s_q4 * t192);
+    let t224 = T::fmuladd(c_q4, t192, s_q4 * t223);
+    let t225 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t192, c_q4 * t223), c_q3 * t222);
     let t226 = c_q6 * t184;
     let t227 = s_q6 * t184;
-    let t228 = c_q5 * t185 - s_q5 * t226;
-    let t229 = s_q5 * t185 + c_q5 * t226;
-    let t230 = s_q4 * t229 + c_q4 * t227;
-    let t231 = c_q3 * t228 - s_q3 * (c_q4 * t229 - s_q4 * t227);
+    let t228 = T::fmuladd(-s_q5, t226, c_q5 * t185);
+    let t229 = T::fmuladd(c_q5, t226, s_q5 * t185);
+    let t230 = T::fmuladd(c_q4, t227, s_q4 * t229);
+    let t231 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t227, c_q4 * t229), c_q3 * t228);
     let t232 = t173 + t178;
     let t233 = s_q7 * t176;
     let t234 = c_q7 * t176;
     let t235 = s_q7 * t232;
     let t236 = t5 * t233;
-    let t237 = c_q7 * t232 + t5 * t175;
-    let t238 = c_q6 * t234 + s_q6 * t175;
-    let t239 = s_q6 * t234 - c_q6 * t175;
-    let t240 = c_q6 * t235 + s_q6 * t236;
-    let t241 = t237 - t4 * t239;
-    let t242 = s_q6 * t235 - c_q6 * t236 - t4 * t233;
-    let t243 = c_q5 * t233 + s_q5 * t238;
-    let t244 = c_q5 * t238 - s_q5 * t233;
-    let t245 = s_q5 * t241 + c_q5 * t240;
-    let t246 = c_q5 * t241 - s_q5 * t240 - t3 * t239;
-    let t247 = t242 - t3 * t243;
-    let t248 = s_q4 * t244 + c_q4 * t239;
-    let t249 = c_q4 * t245 - s_q4 * t247;
-    let t250 = t246 - t2 * t248;
-    let t251 = s_q4 * t245 + c_q4 * t247 - t2 * t243;
-    let t252 = c_q3 * t243 + s_q3 * (c_q4 * t244 - s_q4 * t239);
-    let t253 = c_q3 * t250 - s_q3 * t249 - t1 * t248;
-    let t254 = s_q2 * (s_q3 * t250 + c_q3 * t249) + c_q2 * (t251 - t1 * t252)
-        - t0 * t252;
+    let t237 = T::fmuladd(t5, t175, c_q7 * t232);
+    let t238 = T::fmuladd(s_q6, t175, c_q6 * t234);
+    let t239 = T::fmuladd(-c_q6, t175, s_q6 * t234);
+    let t240 = T::fmuladd(s_q6, t236, c_q6 * t235);
+    let t241 = T::fmuladd(-t4, t239, t237);
+    let t242 = T::fmuladd(-t4, t233, T::fmuladd(-c_q6, t236, s_q6 * t235));
+    let t243 = T::fmuladd(s_q5, t238, c_q5 * t233);
+    let t244 = T::fmuladd(-s_q5, t233, c_q5 * t238);
+    let t245 = T::fmuladd(c_q5, t240, s_q5 * t241);
+    let t246 = T::fmuladd(-t3, t239, T::fmuladd(-s_q5, t240, c_q5 * t241));
+    let t247 = T::fmuladd(-t3, t243, t242);
+    let t248 = T::fmuladd(c_q4, t239, s_q4 * t244);
+    let t249 = T::fmuladd(-s_q4, t247, c_q4 * t245);
+    let t250 = T::fmuladd(-t2, t248, t246);
+    let t251 = T::fmuladd(-t2, t243, T::fmuladd(c_q4, t247, s_q4 * t245));
+    let t252 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t239, c_q4 * t244), c_q3 * t243);
+    let t253 = T::fmuladd(-t1, t248, T::fmuladd(-s_q3, t249, c_q3 * t250));
+    let t254 = T::fmuladd(
+        -t0,
+        t252,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t252, t251),
+            s_q2 * T::fmuladd(c_q3, t249, s_q3 * t250),
+        ),
+    );
     let t255 = p.iyy7
-        + (t179 + (s_q8 * (s_q8 * t174) + c_q8 * (c_q8 * p.iyy8) - (t178 + t178)));
+        + (t179
+            + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t174)) - (t178 + t178)));
     let t256 = p.ixx6 + t169
-        + (t189 + (t188 + (c_q7 * (c_q7 * t183) + s_q7 * (s_q7 * t255))));
+        + (t189 + (t188 + T::fmuladd(s_q7, s_q7 * t255, c_q7 * (c_q7 * t183))));
     let t257 = p.ixx5 + t168 + (t196 + (t195 + t256));
     let t258 = c_q7 * t255;
-    let t259 = t5 * t184 + (c_q7 * t186 - s_q7 * t258);
+    let t259 = T::fmuladd(t5, t184, T::fmuladd(-s_q7, t258, c_q7 * t186));
     let t260 = s_q8 * p.iyy8;
-    let t261 = c_q8 * t260 - s_q8 * t177 - t6 * t176;
+    let t261 = T::fmuladd(-t6, t176, T::fmuladd(-s_q8, t177, c_q8 * t260));
     let t262 = s_q7 * t261;
-    let t263 = c_q6 * t259 + s_q6 * t262;
-    let t264 = t4 * t184 + t263;
+    let t263 = T::fmuladd(s_q6, t262, c_q6 * t259);
+    let t264 = T::fmuladd(t4, t184, t263);
     let t265 = s_q5 * t264;
     let t266 = c_q5 * t264;
-    let t267 = p.iyy6 + (t188 + (s_q7 * t186 + c_q7 * t258 - (t187 + t187)));
+    let t267 = p.iyy6 + (t188 + (T::fmuladd(c_q7, t258, s_q7 * t186) - (t187 + t187)));
     let t268 = c_q7 * t261;
-    let t269 = t268 - t5 * t176;
+    let t269 = T::fmuladd(-t5, t176, t268);
     let t270 = s_q6 * t269;
     let t271 = c_q6 * t269;
-    let t272 = p.izz7 + t170 + (t180 + (t179 + (c_q8 * t177 + s_q8 * t260)));
+    let t272 = p.izz7 + t170 + (t180 + (t179 + T::fmuladd(s_q8, t260, c_q8 * t177)));
     let t273 = p.izz6 + t169 + (t189 + (t188 + t272));
     let t274 = p.iyy5
         + (t195
             + (t194 + t194
-                + (c_q6 * (c_q6 * t267 - t270) - s_q6 * (t271 - s_q6 * t273))));
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t273, t271),
+                    c_q6 * T::fmuladd(c_q6, t267, -t270),
+                )));
     let t275 = p.ixx4 + t167
-        + (t203 + (t202 + (c_q5 * (c_q5 * t257 - t265) - s_q5 * (t266 - s_q5 * t274))));
+        + (t203
+            + (t202
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t274, t266),
+                    c_q5 * T::fmuladd(c_q5, t257, -t265),
+                )));
     let t276 = p.ixx3 + t166 + (t212 + (t211 + t275));
-    let t277 = t266 + s_q5 * t257;
-    let t278 = t265 + c_q5 * t274;
-    let t279 = t3 * t199 + (c_q5 * t277 - s_q5 * t278);
-    let t280 = s_q6 * t259 - c_q6 * t262;
-    let t281 = t271 + s_q6 * t267;
-    let t282 = t270 + c_q6 * t273;
-    let t283 = c_q6 * t281 - s_q6 * t282 - t4 * t193;
-    let t284 = c_q5 * t280 - s_q5 * t283;
-    let t285 = c_q4 * t279 - s_q4 * t284;
-    let t286 = t2 * t199 + t285;
+    let t277 = T::fmuladd(s_q5, t257, t266);
+    let t278 = T::fmuladd(c_q5, t274, t265);
+    let t279 = T::fmuladd(t3, t199, T::fmuladd(-s_q5, t278, c_q5 * t277));
+    let t280 = T::fmuladd(-c_q6, t262, s_q6 * t259);
+    let t281 = T::fmuladd(s_q6, t267, t271);
+    let t282 = T::fmuladd(c_q6, t273, t270);
+    let t283 = T::fmuladd(-t4, t193, T::fmuladd(-s_q6, t282, c_q6 * t281));
+    let t284 = T::fmuladd(-s_q5, t283, c_q5 * t280);
+    let t285 = T::fmuladd(-s_q4, t284, c_q4 * t279);
+    let t286 = T::fmuladd(t2, t199, t285);
     let t287 = c_q3 * t286;
-    let t288 = s_q3 * t276 + t287;
+    let t288 = T::fmuladd(s_q3, t276, t287);
     let t289 = s_q3 * t286;
-    let t290 = p.iyy4 + (t202 + (t201 + t201 + (s_q5 * t277 + c_q5 * t278)));
-    let t291 = s_q5 * t280 + c_q5 * t283;
-    let t292 = t291 - t3 * t193;
+    let t290 = p.iyy4 + (t202 + (t201 + t201 + T::fmuladd(c_q5, t278, s_q5 * t277)));
+    let t291 = T::fmuladd(c_q5, t283, s_q5 * t280);
+    let t292 = T::fmuladd(-t3, t193, t291);
     let t293 = s_q4 * t292;
     let t294 = c_q4 * t292;
-    let t295 = p.izz5 + t168 + (t196 + (t195 + (s_q6 * t281 + c_q6 * t282)));
+    let t295 = p.izz5 + t168 + (t196 + (t195 + T::fmuladd(c_q6, t282, s_q6 * t281)));
     let t296 = p.izz4 + t167 + (t203 + (t202 + t295));
     let t297 = p.iyy3
         + (t211
             + (t210 + t210
-                + (c_q4 * (c_q4 * t290 - t293) - s_q4 * (t294 - s_q4 * t296))));
-    let t298 = t289 + c_q3 * t297;
-    let t299 = s_q4 * t279 + c_q4 * t284;
-    let t300 = t294 + s_q4 * t290;
-    let t301 = t293 + c_q4 * t296;
-    let t302 = t2 * t209 + (c_q4 * t300 - s_q4 * t301);
-    let t303 = s_q3 * t299 + c_q3 * t302;
-    let t304 = t1 * t209 + t303;
-    let t305 = p.izz3 + t166 + (t212 + (t211 + (s_q4 * t300 + c_q4 * t301)));
-    let t306 = c_q3 * t299 - s_q3 * t302;
-    let t307 = s_q2 * (t1 * (c_q3 * t199 - s_q3 * t214) + (c_q3 * t288 - s_q3 * t298))
-        + c_q2 * t306;
-    let t308 = s_q2 * t303 + c_q2 * (t305 - t216) - t0 * t215;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t296, t294),
+                    c_q4 * T::fmuladd(c_q4, t290, -t293),
+                )));
+    let t298 = T::fmuladd(c_q3, t297, t289);
+    let t299 = T::fmuladd(c_q4, t284, s_q4 * t279);
+    let t300 = T::fmuladd(s_q4, t290, t294);
+    let t301 = T::fmuladd(c_q4, t296, t293);
+    let t302 = T::fmuladd(t2, t209, T::fmuladd(-s_q4, t301, c_q4 * t300));
+    let t303 = T::fmuladd(c_q3, t302, s_q3 * t299);
+    let t304 = T::fmuladd(t1, t209, t303);
+    let t305 = p.izz3 + t166 + (t212 + (t211 + T::fmuladd(c_q4, t301, s_q4 * t300)));
+    let t306 = T::fmuladd(-s_q3, t302, c_q3 * t299);
+    let t307 = T::fmuladd(
+        c_q2,
+        t306,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t214, c_q3 * t199),
+                T::fmuladd(-s_q3, t298, c_q3 * t288),
+            ),
+    );
+    let t308 = T::fmuladd(-t0, t215, T::fmuladd(c_q2, t305 - t216, s_q2 * t303));
     let t309 = t275 - t210;
-    let t310 = s_q2 * (s_q3 * t309 + c_q3 * t285) + c_q2 * (t299 - t1 * t219)
-        - t0 * t219;
-    let t311 = t284 - t2 * t220;
+    let t310 = T::fmuladd(
+        -t0,
+        t219,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t219, t299),
+            s_q2 * T::fmuladd(c_q3, t285, s_q3 * t309),
+        ),
+    );
+    let t311 = T::fmuladd(-t2, t220, t284);
     let t312 = t295 - t201;
-    let t313 = c_q4 * t291 - s_q4 * t312;
-    let t314 = s_q4 * t291 + c_q4 * t312 - t2 * t200;
-    let t315 = s_q2 * (s_q3 * t311 + c_q3 * t313) + c_q2 * (t314 - t1 * t221)
-        - t0 * t221;
+    let t313 = T::fmuladd(-s_q4, t312, c_q4 * t291);
+    let t314 = T::fmuladd(-t2, t200, T::fmuladd(c_q4, t312, s_q4 * t291));
+    let t315 = T::fmuladd(
+        -t0,
+        t221,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t221, t314),
+            s_q2 * T::fmuladd(c_q3, t313, s_q3 * t311),
+        ),
+    );
     let t316 = t256 - t194;
-    let t317 = c_q5 * t316 - s_q5 * t263 - t3 * t192;
-    let t318 = t317 - t2 * t224;
-    let t319 = s_q5 * t316 + c_q5 * t263;
-    let t320 = t280 - t3 * t222;
-    let t321 = c_q4 * t319 - s_q4 * t320;
-    let t322 = s_q4 * t319 + c_q4 * t320 - t2 * t222;
-    let t323 = s_q2 * (s_q3 * t318 + c_q3 * t321) + c_q2 * (t322 - t1 * t225)
-        - t0 * t225;
+    let t317 = T::fmuladd(-t3, t192, T::fmuladd(-s_q5, t263, c_q5 * t316));
+    let t318 = T::fmuladd(-t2, t224, t317);
+    let t319 = T::fmuladd(c_q5, t263, s_q5 * t316);
+    let t320 = T::fmuladd(-t3, t222, t280);
+    let t321 = T::fmuladd(-s_q4, t320, c_q4 * t319);
+    let t322 = T::fmuladd(-t2, t222, T::fmuladd(c_q4, t320, s_q4 * t319));
+    let t323 = T::fmuladd(
+        -t0,
+        t225,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t225, t322),
+            s_q2 * T::fmuladd(c_q3, t321, s_q3 * t318),
+        ),
+    );
     let t324 = t187 + t272;
-    let t325 = c_q6 * t268 - s_q6 * t324;
-    let t326 = t4 * t227 + t262;
-    let t327 = c_q5 * t325 - s_q5 * t326;
-    let t328 = t4 * t185 + (s_q6 * t268 + c_q6 * t324);
-    let t329 = t3 * t228 + t328;
-    let t330 = c_q4 * t327 - s_q4 * t329;
-    let t331 = t3 * t227 + (c_q5 * t326 + s_q5 * t325);
-    let t332 = t2 * t230 + t331;
-    let t333 = t2 * t228 + (s_q4 * t327 + c_q4 * t329);
-    let t334 = t0 * t231
-        + (s_q2 * (c_q3 * t330 - s_q3 * t332) + c_q2 * (t1 * t231 + t333));
-    let t335 = c_q3 * t309 - s_q3 * t285 - t1 * t206;
-    let t336 = c_q3 * t311 - s_q3 * t313 - t1 * t220;
-    let t337 = c_q3 * t318 - s_q3 * t321 - t1 * t224;
-    let t338 = -(t1 * t230 + (c_q3 * t332 + s_q3 * t330));
+    let t325 = T::fmuladd(-s_q6, t324, c_q6 * t268);
+    let t326 = T::fmuladd(t4, t227, t262);
+    let t327 = T::fmuladd(-s_q5, t326, c_q5 * t325);
+    let t328 = T::fmuladd(t4, t185, T::fmuladd(c_q6, t324, s_q6 * t268));
+    let t329 = T::fmuladd(t3, t228, t328);
+    let t330 = T::fmuladd(-s_q4, t329, c_q4 * t327);
+    let t331 = T::fmuladd(t3, t227, T::fmuladd(s_q5, t325, c_q5 * t326));
+    let t332 = T::fmuladd(t2, t230, t331);
+    let t333 = T::fmuladd(t2, t228, T::fmuladd(c_q4, t329, s_q4 * t327));
+    let t334 = T::fmuladd(
+        t0,
+        t231,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t231, t333),
+            s_q2 * T::fmuladd(-s_q3, t332, c_q3 * t330),
+        ),
+    );
+    let t335 = T::fmuladd(-t1, t206, T::fmuladd(-s_q3, t285, c_q3 * t309));
+    let t336 = T::fmuladd(-t1, t220, T::fmuladd(-s_q3, t313, c_q3 * t311));
+    let t337 = T::fmuladd(-t1, t224, T::fmuladd(-s_q3, t321, c_q3 * t318));
+    let t338 = -T::fmuladd(t1, t230, T::fmuladd(s_q3, t330, c_q3 * t332));
     let t339 = -t331;
     let t340 = -t262;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t213) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t215 - t1 * t213 - p.l2 * p.m2) - s_q2 * t209))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t217 + (t216 + t216 + (s_q3 * t288 + c_q3 * t298))))
-                                        + c_q2 * t304)
-                                    + c_q2
-                                        * (s_q2 * t304
-                                            + c_q2 * (p.izz2 + t165 + (t218 + (t217 + t305))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t213,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -s_q2,
+                                        t209,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t213, t215)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t165 + (t218 + (t217 + t305)),
+                                        s_q2 * t304,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t304,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t217
+                                                        + (t216 + t216 + T::fmuladd(c_q3, t298, s_q3 * t288)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t307,
                     t308,
                     t310,
@@ -1753,8 +2382,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                     p.ixx2 + t165
                         + (t218
                             + (t217
-                                + (c_q3 * (c_q3 * t276 - t289)
-                                    - s_q3 * (t287 - s_q3 * t297)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t297, t287),
+                                    c_q3 * T::fmuladd(c_q3, t276, -t289),
+                                ))),
                     t306,
                     t335,
                     t336,
@@ -1774,16 +2406,36 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau1
-                        - (p.l1 * (p.m1 * t7)
-                            + (s_q2
-                                * (t9 * t14 - dq2 * t16 + p.iyy2 * t10
-                                    + (s_q3 * t161 + c_q3 * t162))
-                                + c_q2
-                                    * (dq2 * t15 - t8 * t14 - p.izz2 * t11 + p.l2 * t90
-                                        + (t163 + t1 * t164)) + t0 * (t90 + t164))),
+                        - T::fmuladd(
+                            p.l1,
+                            p.m1 * t7,
+                            T::fmuladd(
+                                t0,
+                                t90 + t164,
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        p.l2,
+                                        t90,
+                                        T::fmuladd(-p.izz2, t11, T::fmuladd(-t8, t14, dq2 * t15)),
+                                    ) + T::fmuladd(t1, t164, t163),
+                                    s_q2
+                                        * (T::fmuladd(p.iyy2, t10, T::fmuladd(-dq2, t16, t9 * t14))
+                                            + T::fmuladd(c_q3, t162, s_q3 * t161)),
+                                ),
+                            ),
+                        ),
                     tau2
-                        - (t8 * t16 - t9 * t15 + p.l2 * (p.m2 * (t13 + t8 * (p.l2 * t9)))
-                            + (c_q3 * t161 - s_q3 * t162 - t1 * (t160 - t96))),
+                        - (T::fmuladd(
+                            p.l2,
+                            p.m2 * T::fmuladd(t8, p.l2 * t9, t13),
+                            T::fmuladd(-t9, t15, t8 * t16),
+                        )
+                            + T::fmuladd(
+                                -t1,
+                                t160 - t96,
+                                T::fmuladd(-s_q3, t162, c_q3 * t161),
+                            )),
                     tau3 - t163,
                     tau4 - t157,
                     tau5 - t152,
@@ -1810,14 +2462,26 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 + p.l1;
     let t1 = p.l2 + p.l2;
     let t2 = p.l3 + p.l3;
@@ -1835,8 +2499,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t14 = dq2 * p.ixx2;
     let t15 = p.iyy2 * t9;
     let t16 = p.izz2 * t10;
-    let t17 = dq2 * c_q3 + s_q3 * t9;
-    let t18 = c_q3 * t9 - dq2 * s_q3;
+    let t17 = T::fmuladd(s_q3, t9, dq2 * c_q3);
+    let t18 = T::fmuladd(-dq2, s_q3, c_q3 * t9);
     let t19 = dq3 + t10;
     let t20 = t1 * t10;
     let t21 = dq2 * t1;
@@ -1845,8 +2509,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t24 = p.ixx3 * t17;
     let t25 = p.iyy3 * t18;
     let t26 = p.izz3 * t19;
-    let t27 = c_q4 * t18 + s_q4 * t19;
-    let t28 = c_q4 * t19 - s_q4 * t18;
+    let t27 = T::fmuladd(s_q4, t19, c_q4 * t18);
+    let t28 = T::fmuladd(-s_q4, t18, c_q4 * t19);
     let t29 = dq4 + t17;
     let t30 = t2 * t19;
     let t31 = t2 * t17;
@@ -1855,8 +2519,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t34 = p.ixx4 * t29;
     let t35 = p.iyy4 * t27;
     let t36 = p.izz4 * t28;
-    let t37 = c_q5 * t29 + s_q5 * t27;
-    let t38 = c_q5 * t27 - s_q5 * t29;
+    let t37 = T::fmuladd(s_q5, t27, c_q5 * t29);
+    let t38 = T::fmuladd(-s_q5, t29, c_q5 * t27);
     let t39 = dq5 + t28;
     let t40 = t3 * t28;
     let t41 = t3 * t29;
@@ -1865,8 +2529,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t44 = p.ixx5 * t37;
     let t45 = p.iyy5 * t38;
     let t46 = p.izz5 * t39;
-    let t47 = c_q6 * t38 + s_q6 * t39;
-    let t48 = c_q6 * t39 - s_q6 * t38;
+    let t47 = T::fmuladd(s_q6, t39, c_q6 * t38);
+    let t48 = T::fmuladd(-s_q6, t38, c_q6 * t39);
     let t49 = dq6 + t37;
     let t50 = t4 * t39;
     let t51 = t4 * t37;
@@ -1875,8 +2539,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t54 = p.ixx6 * t49;
     let t55 = p.iyy6 * t47;
     let t56 = p.izz6 * t48;
-    let t57 = c_q7 * t49 + s_q7 * t47;
-    let t58 = c_q7 * t47 - s_q7 * t49;
+    let t57 = T::fmuladd(s_q7, t47, c_q7 * t49);
+    let t58 = T::fmuladd(-s_q7, t49, c_q7 * t47);
     let t59 = dq7 + t48;
     let t60 = t5 * t48;
     let t61 = t5 * t49;
@@ -1885,8 +2549,8 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t64 = p.ixx7 * t57;
     let t65 = p.iyy7 * t58;
     let t66 = p.izz7 * t59;
-    let t67 = c_q8 * t58 + s_q8 * t59;
-    let t68 = c_q8 * t59 - s_q8 * t58;
+    let t67 = T::fmuladd(s_q8, t59, c_q8 * t58);
+    let t68 = T::fmuladd(-s_q8, t58, c_q8 * t59);
     let t69 = dq8 + t57;
     let t70 = t6 * t59;
     let t71 = t6 * t57;
@@ -1896,164 +2560,267 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t75 = p.iyy8 * t67;
     let t76 = p.izz8 * t68;
     let t77 = s_q2 * t13;
-    let t78 = p.m2 * (t9 * (p.l2 * dq2) + p.l2 * t12);
-    let t79 = dq3 * t18 + s_q3 * t11;
-    let t80 = c_q3 * t11 - dq3 * t17;
-    let t81 = t9 * t21 + t1 * t12;
-    let t82 = t10 * t20 + dq2 * t21 + c_q2 * t13;
-    let t83 = t9 * t20 + t77;
-    let t84 = s_q3 * t82 - c_q3 * t81;
-    let t85 = s_q3 * t81 + c_q3 * t82;
-    let t86 = p.m3 * (t84 - p.l3 * t12 - t18 * t23);
-    let t87 = p.m3 * (t18 * t22 + (t83 + p.l3 * t79));
-    let t88 = dq4 * t28 + (c_q4 * t80 - s_q4 * t12);
-    let t89 = dq4 * t27 + (s_q4 * t80 + c_q4 * t12);
-    let t90 = t84 - t2 * t12 - t18 * t31;
-    let t91 = t19 * t30 + t17 * t31 + t85;
-    let t92 = t18 * t30 + (t83 + t2 * t79);
-    let t93 = c_q4 * t91 - s_q4 * t92;
-    let t94 = s_q4 * t91 + c_q4 * t92;
-    let t95 = p.m4 * (t90 - p.l4 * t89 - t27 * t33);
-    let t96 = p.m4 * (t27 * t32 + (t94 + p.l4 * t79));
-    let t97 = dq5 * t38 + (c_q5 * t79 + s_q5 * t88);
-    let t98 = c_q5 * t88 - s_q5 * t79 - dq5 * t37;
-    let t99 = t90 - t3 * t89 - t27 * t41;
-    let t100 = t28 * t40 + t29 * t41 + t93;
-    let t101 = t27 * t40 + (t94 + t3 * t79);
-    let t102 = c_q5 * t99 + s_q5 * t100;
-    let t103 = c_q5 * t100 - s_q5 * t99;
-    let t104 = p.m5 * (t102 - p.l5 * t89 - t38 * t43);
-    let t105 = p.m5 * (t38 * t42 + (t101 + p.l5 * t97));
-    let t106 = dq6 * t48 + (c_q6 * t98 - s_q6 * t89);
-    let t107 = dq6 * t47 + (s_q6 * t98 + c_q6 * t89);
-    let t108 = t102 - t4 * t89 - t38 * t51;
-    let t109 = t39 * t50 + t37 * t51 + t103;
-    let t110 = t38 * t50 + (t101 + t4 * t97);
-    let t111 = c_q6 * t109 - s_q6 * t110;
-    let t112 = s_q6 * t109 + c_q6 * t110;
-    let t113 = p.m6 * (t108 - p.l6 * t107 - t47 * t53);
-    let t114 = p.m6 * (t47 * t52 + (t112 + p.l6 * t97));
-    let t115 = dq7 * t58 + (c_q7 * t97 + s_q7 * t106);
-    let t116 = c_q7 * t106 - s_q7 * t97 - dq7 * t57;
-    let t117 = t108 - t5 * t107 - t47 * t61;
-    let t118 = t48 * t60 + t49 * t61 + t111;
-    let t119 = t47 * t60 + (t112 + t5 * t97);
-    let t120 = c_q7 * t117 + s_q7 * t118;
-    let t121 = c_q7 * t118 - s_q7 * t117;
-    let t122 = p.m7 * (t120 - p.l7 * t107 - t58 * t63);
-    let t123 = p.m7 * (t58 * t62 + (t119 + p.l7 * t115));
-    let t124 = dq8 * t67 + (s_q8 * t116 + c_q8 * t107);
-    let t125 = t59 * t70 + t57 * t71 + t121;
-    let t126 = t58 * t70 + (t119 + t6 * t115);
-    let t127 = p.m8 * (t120 - t6 * t107 - t58 * t71 - p.l8 * t124 - t67 * t73);
-    let t128 = p.m8 * (t68 * t72 + t69 * t73 + (c_q8 * t125 - s_q8 * t126));
-    let t129 = p.m8 * (t67 * t72 + (s_q8 * t125 + c_q8 * t126 + p.l8 * t115));
-    let t130 = t68 * t74 - t69 * t76
-        + p.iyy8 * (dq8 * t68 + (c_q8 * t116 - s_q8 * t107));
-    let t131 = p.l8 * t129 + (t67 * t76 - t68 * t75 + p.ixx8 * t115);
-    let t132 = p.l8 * t127 + (t69 * t75 - t67 * t74 - p.izz8 * t124);
-    let t133 = s_q8 * t128 - c_q8 * t129;
+    let t78 = p.m2 * T::fmuladd(p.l2, t12, t9 * (p.l2 * dq2));
+    let t79 = T::fmuladd(s_q3, t11, dq3 * t18);
+    let t80 = T::fmuladd(-dq3, t17, c_q3 * t11);
+    let t81 = T::fmuladd(t1, t12, t9 * t21);
+    let t82 = T::fmuladd(c_q2, t13, T::fmuladd(dq2, t21, t10 * t20));
+    let t83 = T::fmuladd(t9, t20, t77);
+    let t84 = T::fmuladd(-c_q3, t81, s_q3 * t82);
+    let t85 = T::fmuladd(c_q3, t82, s_q3 * t81);
+    let t86 = p.m3 * T::fmuladd(-t18, t23, T::fmuladd(-p.l3, t12, t84));
+    let t87 = p.m3 * T::fmuladd(t18, t22, T::fmuladd(p.l3, t79, t83));
+    let t88 = T::fmuladd(dq4, t28, T::fmuladd(-s_q4, t12, c_q4 * t80));
+    let t89 = T::fmuladd(dq4, t27, T::fmuladd(c_q4, t12, s_q4 * t80));
+    let t90 = T::fmuladd(-t18, t31, T::fmuladd(-t2, t12, t84));
+    let t91 = T::fmuladd(t17, t31, t19 * t30) + t85;
+    let t92 = T::fmuladd(t18, t30, T::fmuladd(t2, t79, t83));
+    let t93 = T::fmuladd(-s_q4, t92, c_q4 * t91);
+    let t94 = T::fmuladd(c_q4, t92, s_q4 * t91);
+    let t95 = p.m4 * T::fmuladd(-t27, t33, T::fmuladd(-p.l4, t89, t90));
+    let t96 = p.m4 * T::fmuladd(t27, t32, T::fmuladd(p.l4, t79, t94));
+    let t97 = T::fmuladd(dq5, t38, T::fmuladd(s_q5, t88, c_q5 * t79));
+    let t98 = T::fmuladd(-dq5, t37, T::fmuladd(-s_q5, t79, c_q5 * t88));
+    let t99 = T::fmuladd(-t27, t41, T::fmuladd(-t3, t89, t90));
+    let t100 = T::fmuladd(t29, t41, t28 * t40) + t93;
+    let t101 = T::fmuladd(t27, t40, T::fmuladd(t3, t79, t94));
+    let t102 = T::fmuladd(s_q5, t100, c_q5 * t99);
+    let t103 = T::fmuladd(-s_q5, t99, c_q5 * t100);
+    let t104 = p.m5 * T::fmuladd(-t38, t43, T::fmuladd(-p.l5, t89, t102));
+    let t105 = p.m5 * T::fmuladd(t38, t42, T::fmuladd(p.l5, t97, t101));
+    let t106 = T::fmuladd(dq6, t48, T::fmuladd(-s_q6, t89, c_q6 * t98));
+    let t107 = T::fmuladd(dq6, t47, T::fmuladd(c_q6, t89, s_q6 * t98));
+    let t108 = T::fmuladd(-t38, t51, T::fmuladd(-t4, t89, t102));
+    let t109 = T::fmuladd(t37, t51, t39 * t50) + t103;
+    let t110 = T::fmuladd(t38, t50, T::fmuladd(t4, t97, t101));
+    let t111 = T::fmuladd(-s_q6, t110, c_q6 * t109);
+    let t112 = T::fmuladd(c_q6, t110, s_q6 * t109);
+    let t113 = p.m6 * T::fmuladd(-t47, t53, T::fmuladd(-p.l6, t107, t108));
+    let t114 = p.m6 * T::fmuladd(t47, t52, T::fmuladd(p.l6, t97, t112));
+    let t115 = T::fmuladd(dq7, t58, T::fmuladd(s_q7, t106, c_q7 * t97));
+    let t116 = T::fmuladd(-dq7, t57, T::fmuladd(-s_q7, t97, c_q7 * t106));
+    let t117 = T::fmuladd(-t47, t61, T::fmuladd(-t5, t107, t108));
+    let t118 = T::fmuladd(t49, t61, t48 * t60) + t111;
+    let t119 = T::fmuladd(t47, t60, T::fmuladd(t5, t97, t112));
+    let t120 = T::fmuladd(s_q7, t118, c_q7 * t117);
+    let t121 = T::fmuladd(-s_q7, t117, c_q7 * t118);
+    let t122 = p.m7 * T::fmuladd(-t58, t63, T::fmuladd(-p.l7, t107, t120));
+    let t123 = p.m7 * T::fmuladd(t58, t62, T::fmuladd(p.l7, t115, t119));
+    let t124 = T::fmuladd(dq8, t67, T::fmuladd(c_q8, t107, s_q8 * t116));
+    let t125 = T::fmuladd(t57, t71, t59 * t70) + t121;
+    let t126 = T::fmuladd(t58, t70, T::fmuladd(t6, t115, t119));
+    let t127 = p.m8
+        * T::fmuladd(
+            -t67,
+            t73,
+            T::fmuladd(-p.l8, t124, T::fmuladd(-t58, t71, T::fmuladd(-t6, t107, t120))),
+        );
+    let t128 = p.m8
+        * (T::fmuladd(t69, t73, t68 * t72) + T::fmuladd(-s_q8, t126, c_q8 * t125));
+    let t129 = p.m8
+        * T::fmuladd(
+            t67,
+            t72,
+            T::fmuladd(p.l8, t115, T::fmuladd(c_q8, t126, s_q8 * t125)),
+        );
+    let t130 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(dq8, t68, T::fmuladd(-s_q8, t107, c_q8 * t116)),
+        T::fmuladd(-t69, t76, t68 * t74),
+    );
+    let t131 = T::fmuladd(
+        p.l8,
+        t129,
+        T::fmuladd(p.ixx8, t115, T::fmuladd(-t68, t75, t67 * t76)),
+    );
+    let t132 = T::fmuladd(
+        p.l8,
+        t127,
+        T::fmuladd(-p.izz8, t124, T::fmuladd(-t67, t74, t69 * t75)),
+    );
+    let t133 = T::fmuladd(-c_q8, t129, s_q8 * t128);
     let t134 = t122 + t127;
-    let t135 = p.m7 * (t59 * t62 + t57 * t63 + t121) + (c_q8 * t128 + s_q8 * t129);
+    let t135 = T::fmuladd(
+        p.m7,
+        T::fmuladd(t57, t63, t59 * t62) + t121,
+        T::fmuladd(s_q8, t129, c_q8 * t128),
+    );
     let t136 = t133 - t123;
-    let t137 = p.l7 * t123 + (t58 * t66 - t59 * t65 + p.ixx7 * t115)
-        + (t131 - t6 * t133);
-    let t138 = t59 * t64 - t57 * t66 + p.iyy7 * t116 + (c_q8 * t130 - s_q8 * t132);
-    let t139 = p.l7 * t122 + (t57 * t65 - t58 * t64 - p.izz7 * t107)
-        + (s_q8 * t130 + c_q8 * t132 + t6 * t127);
-    let t140 = c_q7 * t134 - s_q7 * t135;
+    let t137 = T::fmuladd(
+        p.l7,
+        t123,
+        T::fmuladd(p.ixx7, t115, T::fmuladd(-t59, t65, t58 * t66)),
+    ) + T::fmuladd(-t6, t133, t131);
+    let t138 = T::fmuladd(p.iyy7, t116, T::fmuladd(-t57, t66, t59 * t64))
+        + T::fmuladd(-s_q8, t132, c_q8 * t130);
+    let t139 = T::fmuladd(
+        p.l7,
+        t122,
+        T::fmuladd(-p.izz7, t107, T::fmuladd(-t58, t64, t57 * t65)),
+    ) + T::fmuladd(t6, t127, T::fmuladd(c_q8, t132, s_q8 * t130));
+    let t140 = T::fmuladd(-s_q7, t135, c_q7 * t134);
     let t141 = t113 + t140;
-    let t142 = p.m6 * (t48 * t52 + t49 * t53 + t111) + (s_q7 * t134 + c_q7 * t135);
+    let t142 = T::fmuladd(
+        p.m6,
+        T::fmuladd(t49, t53, t48 * t52) + t111,
+        T::fmuladd(c_q7, t135, s_q7 * t134),
+    );
     let t143 = t136 - t114;
-    let t144 = p.l6 * t114 + (t47 * t56 - t48 * t55 + p.ixx6 * t97)
-        + (c_q7 * t137 - s_q7 * t138 - t5 * t136);
-    let t145 = t48 * t54 - t49 * t56 + p.iyy6 * t106 + (s_q7 * t137 + c_q7 * t138);
-    let t146 = p.l6 * t113 + (t49 * t55 - t47 * t54 - p.izz6 * t107)
-        + (t139 + t5 * t140);
-    let t147 = s_q6 * t142 + c_q6 * t143;
+    let t144 = T::fmuladd(
+        p.l6,
+        t114,
+        T::fmuladd(p.ixx6, t97, T::fmuladd(-t48, t55, t47 * t56)),
+    ) + T::fmuladd(-t5, t136, T::fmuladd(-s_q7, t138, c_q7 * t137));
+    let t145 = T::fmuladd(p.iyy6, t106, T::fmuladd(-t49, t56, t48 * t54))
+        + T::fmuladd(c_q7, t138, s_q7 * t137);
+    let t146 = T::fmuladd(
+        p.l6,
+        t113,
+        T::fmuladd(-p.izz6, t107, T::fmuladd(-t47, t54, t49 * t55)),
+    ) + T::fmuladd(t5, t140, t139);
+    let t147 = T::fmuladd(c_q6, t143, s_q6 * t142);
     let t148 = t104 + t141;
-    let t149 = p.m5 * (t39 * t42 + t37 * t43 + t103) + (c_q6 * t142 - s_q6 * t143);
+    let t149 = T::fmuladd(
+        p.m5,
+        T::fmuladd(t37, t43, t39 * t42) + t103,
+        T::fmuladd(-s_q6, t143, c_q6 * t142),
+    );
     let t150 = t147 - t105;
-    let t151 = p.l5 * t105 + (t38 * t46 - t39 * t45 + p.ixx5 * t97) + (t144 - t4 * t147);
-    let t152 = t39 * t44 - t37 * t46 + p.iyy5 * t98 + (c_q6 * t145 - s_q6 * t146);
-    let t153 = p.l5 * t104 + (t37 * t45 - t38 * t44 - p.izz5 * t89)
-        + (s_q6 * t145 + c_q6 * t146 + t4 * t141);
-    let t154 = c_q5 * t148 - s_q5 * t149;
+    let t151 = T::fmuladd(
+        p.l5,
+        t105,
+        T::fmuladd(p.ixx5, t97, T::fmuladd(-t39, t45, t38 * t46)),
+    ) + T::fmuladd(-t4, t147, t144);
+    let t152 = T::fmuladd(p.iyy5, t98, T::fmuladd(-t37, t46, t39 * t44))
+        + T::fmuladd(-s_q6, t146, c_q6 * t145);
+    let t153 = T::fmuladd(
+        p.l5,
+        t104,
+        T::fmuladd(-p.izz5, t89, T::fmuladd(-t38, t44, t37 * t45)),
+    ) + T::fmuladd(t4, t141, T::fmuladd(c_q6, t146, s_q6 * t145));
+    let t154 = T::fmuladd(-s_q5, t149, c_q5 * t148);
     let t155 = t95 + t154;
-    let t156 = p.m4 * (t28 * t32 + t29 * t33 + t93) + (s_q5 * t148 + c_q5 * t149);
+    let t156 = T::fmuladd(
+        p.m4,
+        T::fmuladd(t29, t33, t28 * t32) + t93,
+        T::fmuladd(c_q5, t149, s_q5 * t148),
+    );
     let t157 = t150 - t96;
-    let t158 = p.l4 * t96 + (t27 * t36 - t28 * t35 + p.ixx4 * t79)
-        + (c_q5 * t151 - s_q5 * t152 - t3 * t150);
-    let t159 = t28 * t34 - t29 * t36 + p.iyy4 * t88 + (s_q5 * t151 + c_q5 * t152);
-    let t160 = p.l4 * t95 + (t29 * t35 - t27 * t34 - p.izz4 * t89) + (t153 + t3 * t154);
-    let t161 = s_q4 * t156 + c_q4 * t157;
-    let t162 = p.l3 * t87 + (t18 * t26 - t19 * t25 + p.ixx3 * t79) + (t158 - t2 * t161);
-    let t163 = t19 * t24 - t17 * t26 + p.iyy3 * t80 + (c_q4 * t159 - s_q4 * t160);
-    let t164 = p.l3 * t86 + (t17 * t25 - t18 * t24 - p.izz3 * t12)
-        + (s_q4 * t159 + c_q4 * t160 + t2 * t155);
-    let t165 = c_q3 * (t86 + t155)
-        - s_q3 * (p.m3 * (t19 * t22 + t17 * t23 + t85) + (c_q4 * t156 - s_q4 * t157));
+    let t158 = T::fmuladd(
+        p.l4,
+        t96,
+        T::fmuladd(p.ixx4, t79, T::fmuladd(-t28, t35, t27 * t36)),
+    ) + T::fmuladd(-t3, t150, T::fmuladd(-s_q5, t152, c_q5 * t151));
+    let t159 = T::fmuladd(p.iyy4, t88, T::fmuladd(-t29, t36, t28 * t34))
+        + T::fmuladd(c_q5, t152, s_q5 * t151);
+    let t160 = T::fmuladd(
+        p.l4,
+        t95,
+        T::fmuladd(-p.izz4, t89, T::fmuladd(-t27, t34, t29 * t35)),
+    ) + T::fmuladd(t3, t154, t153);
+    let t161 = T::fmuladd(c_q4, t157, s_q4 * t156);
+    let t162 = T::fmuladd(
+        p.l3,
+        t87,
+        T::fmuladd(p.ixx3, t79, T::fmuladd(-t19, t25, t18 * t26)),
+    ) + T::fmuladd(-t2, t161, t158);
+    let t163 = T::fmuladd(p.iyy3, t80, T::fmuladd(-t17, t26, t19 * t24))
+        + T::fmuladd(-s_q4, t160, c_q4 * t159);
+    let t164 = T::fmuladd(
+        p.l3,
+        t86,
+        T::fmuladd(-p.izz3, t12, T::fmuladd(-t18, t24, t17 * t25)),
+    ) + T::fmuladd(t2, t155, T::fmuladd(c_q4, t160, s_q4 * t159));
+    let t165 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(
+            p.m3,
+            T::fmuladd(t17, t23, t19 * t22) + t85,
+            T::fmuladd(-s_q4, t157, c_q4 * t156),
+        ),
+        c_q3 * (t86 + t155),
+    );
     let t166 = c_q2 * t8;
     let t167 = s_q2 * t8;
     let t168 = p.m2 * t7;
-    let t169 = c_q3 * t7 + s_q3 * t166;
-    let t170 = c_q3 * t166 - s_q3 * t7;
+    let t169 = T::fmuladd(s_q3, t166, c_q3 * t7);
+    let t170 = T::fmuladd(-s_q3, t7, c_q3 * t166);
     let t171 = p.m3 * t169;
     let t172 = p.m3 * t167;
-    let t173 = c_q4 * t170 - s_q4 * t167;
-    let t174 = s_q4 * t170 + c_q4 * t167;
+    let t173 = T::fmuladd(-s_q4, t167, c_q4 * t170);
+    let t174 = T::fmuladd(c_q4, t167, s_q4 * t170);
     let t175 = p.m4 * t169;
     let t176 = p.m4 * t174;
-    let t177 = c_q5 * t169 + s_q5 * t173;
-    let t178 = c_q5 * t173 - s_q5 * t169;
+    let t177 = T::fmuladd(s_q5, t173, c_q5 * t169);
+    let t178 = T::fmuladd(-s_q5, t169, c_q5 * t173);
     let t179 = p.m5 * t177;
     let t180 = p.m5 * t174;
-    let t181 = c_q6 * t178 - s_q6 * t174;
-    let t182 = s_q6 * t178 + c_q6 * t174;
+    let t181 = T::fmuladd(-s_q6, t174, c_q6 * t178);
+    let t182 = T::fmuladd(c_q6, t174, s_q6 * t178);
     let t183 = p.m6 * t177;
     let t184 = p.m6 * t182;
-    let t185 = c_q7 * t177 + s_q7 * t181;
-    let t186 = c_q7 * t181 - s_q7 * t177;
+    let t185 = T::fmuladd(s_q7, t181, c_q7 * t177);
+    let t186 = T::fmuladd(-s_q7, t177, c_q7 * t181);
     let t187 = p.m7 * t185;
     let t188 = p.m7 * t182;
     let t189 = p.m8 * t185;
-    let t190 = p.m8 * (c_q8 * t186 - s_q8 * t182);
-    let t191 = p.m8 * (s_q8 * t186 + c_q8 * t182);
+    let t190 = p.m8 * T::fmuladd(-s_q8, t182, c_q8 * t186);
+    let t191 = p.m8 * T::fmuladd(c_q8, t182, s_q8 * t186);
     let t192 = p.l8 * t191;
     let t193 = p.l8 * t189;
-    let t194 = s_q8 * t190 - c_q8 * t191;
+    let t194 = T::fmuladd(-c_q8, t191, s_q8 * t190);
     let t195 = s_q8 * t193;
     let t196 = t187 + t189;
-    let t197 = p.m7 * t186 + (c_q8 * t190 + s_q8 * t191);
+    let t197 = T::fmuladd(p.m7, t186, T::fmuladd(s_q8, t191, c_q8 * t190));
     let t198 = t194 - t188;
-    let t199 = p.l7 * t188 + (t192 - t6 * t194);
-    let t200 = p.l7 * t187 + (c_q8 * t193 + t6 * t189);
-    let t201 = c_q7 * t196 - s_q7 * t197;
-    let t202 = s_q7 * t199 - c_q7 * t195;
+    let t199 = T::fmuladd(p.l7, t188, T::fmuladd(-t6, t194, t192));
+    let t200 = T::fmuladd(p.l7, t187, T::fmuladd(t6, t189, c_q8 * t193));
+    let t201 = T::fmuladd(-s_q7, t197, c_q7 * t196);
+    let t202 = T::fmuladd(-c_q7, t195, s_q7 * t199);
     let t203 = t183 + t201;
-    let t204 = p.m6 * t181 + (s_q7 * t196 + c_q7 * t197);
+    let t204 = T::fmuladd(p.m6, t181, T::fmuladd(c_q7, t197, s_q7 * t196));
     let t205 = t198 - t184;
-    let t206 = p.l6 * t184 + (c_q7 * t199 + s_q7 * t195 - t5 * t198);
-    let t207 = p.l6 * t183 + (t200 + t5 * t201);
-    let t208 = s_q6 * t204 + c_q6 * t205;
-    let t209 = c_q6 * t202 - s_q6 * t207;
+    let t206 = T::fmuladd(
+        p.l6,
+        t184,
+        T::fmuladd(-t5, t198, T::fmuladd(s_q7, t195, c_q7 * t199)),
+    );
+    let t207 = T::fmuladd(p.l6, t183, T::fmuladd(t5, t201, t200));
+    let t208 = T::fmuladd(c_q6, t205, s_q6 * t204);
+    let t209 = T::fmuladd(-s_q6, t207, c_q6 * t202);
     let t210 = t179 + t203;
-    let t211 = p.m5 * t178 + (c_q6 * t204 - s_q6 * t205);
+    let t211 = T::fmuladd(p.m5, t178, T::fmuladd(-s_q6, t205, c_q6 * t204));
     let t212 = t208 - t180;
-    let t213 = p.l5 * t180 + (t206 - t4 * t208);
-    let t214 = p.l5 * t179 + (s_q6 * t202 + c_q6 * t207 + t4 * t203);
-    let t215 = c_q5 * t210 - s_q5 * t211;
-    let t216 = s_q5 * t213 + c_q5 * t209;
+    let t213 = T::fmuladd(p.l5, t180, T::fmuladd(-t4, t208, t206));
+    let t214 = T::fmuladd(
+        p.l5,
+        t179,
+        T::fmuladd(t4, t203, T::fmuladd(c_q6, t207, s_q6 * t202)),
+    );
+    let t215 = T::fmuladd(-s_q5, t211, c_q5 * t210);
+    let t216 = T::fmuladd(c_q5, t209, s_q5 * t213);
     let t217 = t175 + t215;
-    let t218 = p.m4 * t173 + (s_q5 * t210 + c_q5 * t211);
+    let t218 = T::fmuladd(p.m4, t173, T::fmuladd(c_q5, t211, s_q5 * t210));
     let t219 = t212 - t176;
-    let t220 = p.l4 * t176 + (c_q5 * t213 - s_q5 * t209 - t3 * t212);
-    let t221 = p.l4 * t175 + (t214 + t3 * t215);
-    let t222 = s_q4 * t218 + c_q4 * t219;
-    let t223 = c_q4 * t216 - s_q4 * t221;
-    let t224 = p.l3 * t172 + (t220 - t2 * t222);
-    let t225 = p.l3 * t171 + (s_q4 * t216 + c_q4 * t221 + t2 * t217);
-    let t226 = c_q3 * (t171 + t217) - s_q3 * (p.m3 * t170 + (c_q4 * t218 - s_q4 * t219));
+    let t220 = T::fmuladd(
+        p.l4,
+        t176,
+        T::fmuladd(-t3, t212, T::fmuladd(-s_q5, t209, c_q5 * t213)),
+    );
+    let t221 = T::fmuladd(p.l4, t175, T::fmuladd(t3, t215, t214));
+    let t222 = T::fmuladd(c_q4, t219, s_q4 * t218);
+    let t223 = T::fmuladd(-s_q4, t221, c_q4 * t216);
+    let t224 = T::fmuladd(p.l3, t172, T::fmuladd(-t2, t222, t220));
+    let t225 = T::fmuladd(
+        p.l3,
+        t171,
+        T::fmuladd(t2, t217, T::fmuladd(c_q4, t221, s_q4 * t216)),
+    );
+    let t226 = T::fmuladd(
+        -s_q3,
+        T::fmuladd(p.m3, t170, T::fmuladd(-s_q4, t219, c_q4 * t218)),
+        c_q3 * (t171 + t217),
+    );
     let t227 = p.m2 * (p.l2 * p.l2);
     let t228 = p.m3 * (p.l3 * p.l3);
     let t229 = p.m4 * (p.l4 * p.l4);
@@ -2071,7 +2838,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t241 = T::lit(2.0) * t240;
     let t242 = p.m8 * (t6 * t6);
     let t243 = p.m7 + p.m8;
-    let t244 = p.l7 * p.m7 + (t237 + p.m8 * t6);
+    let t244 = T::fmuladd(p.l7, p.m7, T::fmuladd(p.m8, t6, t237));
     let t245 = p.ixx7 + t232 + (t235 + t241 + t242);
     let t246 = s_q7 * t244;
     let t247 = c_q7 * t244;
@@ -2080,22 +2847,22 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t250 = T::lit(2.0) * t249;
     let t251 = t243 * (t5 * t5);
     let t252 = p.m6 + t243;
-    let t253 = p.l6 * p.m6 + (t247 + t5 * t243);
-    let t254 = s_q6 * t238 - c_q6 * t253;
-    let t255 = s_q6 * t253 + c_q6 * t238;
+    let t253 = T::fmuladd(p.l6, p.m6, T::fmuladd(t5, t243, t247));
+    let t254 = T::fmuladd(-c_q6, t253, s_q6 * t238);
+    let t255 = T::fmuladd(c_q6, t238, s_q6 * t253);
     let t256 = t4 * t254;
     let t257 = (-T::lit(2.0)) * t256;
     let t258 = t252 * (t4 * t4);
     let t259 = p.m5 + t252;
-    let t260 = t254 - t4 * t252 - p.l5 * p.m5;
-    let t261 = c_q5 * t246 - s_q5 * t260;
-    let t262 = s_q5 * t246 + c_q5 * t260;
+    let t260 = T::fmuladd(-p.l5, p.m5, T::fmuladd(-t4, t252, t254));
+    let t261 = T::fmuladd(-s_q5, t260, c_q5 * t246);
+    let t262 = T::fmuladd(c_q5, t260, s_q5 * t246);
     let t263 = t3 * t262;
     let t264 = (-T::lit(2.0)) * t263;
     let t265 = t259 * (t3 * t3);
     let t266 = p.m4 + t259;
-    let t267 = t262 - t3 * t259 - p.l4 * p.m4;
-    let t268 = c_q4 * t267 + s_q4 * t255;
+    let t267 = T::fmuladd(-p.l4, p.m4, T::fmuladd(-t3, t259, t262));
+    let t268 = T::fmuladd(s_q4, t255, c_q4 * t267);
     let t269 = s_q4 * t267;
     let t270 = c_q4 * t255;
     let t271 = t269 - t270;
@@ -2103,165 +2870,241 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t273 = (-T::lit(2.0)) * t272;
     let t274 = t266 * (t2 * t2);
     let t275 = p.m3 + t266;
-    let t276 = t268 - t2 * t266 - p.l3 * p.m3;
-    let t277 = s_q3 * t261 + c_q3 * t276;
+    let t276 = T::fmuladd(-p.l3, p.m3, T::fmuladd(-t2, t266, t268));
+    let t277 = T::fmuladd(c_q3, t276, s_q3 * t261);
     let t278 = t1 * t277;
     let t279 = (-T::lit(2.0)) * t278;
     let t280 = t275 * (t1 * t1);
     let t281 = s_q3 * (t270 - t269);
     let t282 = s_q4 * t261;
-    let t283 = c_q3 * t262 + s_q3 * (c_q4 * t261);
+    let t283 = T::fmuladd(s_q3, c_q4 * t261, c_q3 * t262);
     let t284 = s_q5 * t255;
     let t285 = c_q5 * t255;
-    let t286 = s_q4 * t285 + c_q4 * t254;
-    let t287 = c_q3 * t284 + s_q3 * (c_q4 * t285 - s_q4 * t254);
+    let t286 = T::fmuladd(c_q4, t254, s_q4 * t285);
+    let t287 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t254, c_q4 * t285), c_q3 * t284);
     let t288 = c_q6 * t246;
     let t289 = s_q6 * t246;
-    let t290 = c_q5 * t247 - s_q5 * t288;
-    let t291 = s_q5 * t247 + c_q5 * t288;
-    let t292 = s_q4 * t291 + c_q4 * t289;
-    let t293 = c_q3 * t290 - s_q3 * (c_q4 * t291 - s_q4 * t289);
+    let t290 = T::fmuladd(-s_q5, t288, c_q5 * t247);
+    let t291 = T::fmuladd(c_q5, t288, s_q5 * t247);
+    let t292 = T::fmuladd(c_q4, t289, s_q4 * t291);
+    let t293 = T::fmuladd(-s_q3, T::fmuladd(-s_q4, t289, c_q4 * t291), c_q3 * t290);
     let t294 = t235 + t240;
     let t295 = s_q7 * t238;
     let t296 = c_q7 * t238;
     let t297 = s_q7 * t294;
     let t298 = t5 * t295;
-    let t299 = c_q7 * t294 + t5 * t237;
-    let t300 = c_q6 * t296 + s_q6 * t237;
-    let t301 = s_q6 * t296 - c_q6 * t237;
-    let t302 = c_q6 * t297 + s_q6 * t298;
-    let t303 = t299 - t4 * t301;
-    let t304 = s_q6 * t297 - c_q6 * t298 - t4 * t295;
-    let t305 = c_q5 * t295 + s_q5 * t300;
-    let t306 = c_q5 * t300 - s_q5 * t295;
-    let t307 = s_q5 * t303 + c_q5 * t302;
-    let t308 = c_q5 * t303 - s_q5 * t302 - t3 * t301;
-    let t309 = t304 - t3 * t305;
-    let t310 = s_q4 * t306 + c_q4 * t301;
-    let t311 = c_q4 * t307 - s_q4 * t309;
-    let t312 = t308 - t2 * t310;
-    let t313 = s_q4 * t307 + c_q4 * t309 - t2 * t305;
-    let t314 = c_q3 * t305 + s_q3 * (c_q4 * t306 - s_q4 * t301);
-    let t315 = c_q3 * t312 - s_q3 * t311 - t1 * t310;
-    let t316 = s_q2 * (s_q3 * t312 + c_q3 * t311) + c_q2 * (t313 - t1 * t314)
-        - t0 * t314;
+    let t299 = T::fmuladd(t5, t237, c_q7 * t294);
+    let t300 = T::fmuladd(s_q6, t237, c_q6 * t296);
+    let t301 = T::fmuladd(-c_q6, t237, s_q6 * t296);
+    let t302 = T::fmuladd(s_q6, t298, c_q6 * t297);
+    let t303 = T::fmuladd(-t4, t301, t299);
+    let t304 = T::fmuladd(-t4, t295, T::fmuladd(-c_q6, t298, s_q6 * t297));
+    let t305 = T::fmuladd(s_q5, t300, c_q5 * t295);
+    let t306 = T::fmuladd(-s_q5, t295, c_q5 * t300);
+    let t307 = T::fmuladd(c_q5, t302, s_q5 * t303);
+    let t308 = T::fmuladd(-t3, t301, T::fmuladd(-s_q5, t302, c_q5 * t303));
+    let t309 = T::fmuladd(-t3, t305, t304);
+    let t310 = T::fmuladd(c_q4, t301, s_q4 * t306);
+    let t311 = T::fmuladd(-s_q4, t309, c_q4 * t307);
+    let t312 = T::fmuladd(-t2, t310, t308);
+    let t313 = T::fmuladd(-t2, t305, T::fmuladd(c_q4, t309, s_q4 * t307));
+    let t314 = T::fmuladd(s_q3, T::fmuladd(-s_q4, t301, c_q4 * t306), c_q3 * t305);
+    let t315 = T::fmuladd(-t1, t310, T::fmuladd(-s_q3, t311, c_q3 * t312));
+    let t316 = T::fmuladd(
+        -t0,
+        t314,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t314, t313),
+            s_q2 * T::fmuladd(c_q3, t311, s_q3 * t312),
+        ),
+    );
     let t317 = p.iyy7
-        + (t241 + (s_q8 * (s_q8 * t236) + c_q8 * (c_q8 * p.iyy8) - (t240 + t240)));
+        + (t241
+            + (T::fmuladd(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t236)) - (t240 + t240)));
     let t318 = p.ixx6 + t231
-        + (t251 + (t250 + (c_q7 * (c_q7 * t245) + s_q7 * (s_q7 * t317))));
+        + (t251 + (t250 + T::fmuladd(s_q7, s_q7 * t317, c_q7 * (c_q7 * t245))));
     let t319 = p.ixx5 + t230 + (t258 + (t257 + t318));
     let t320 = c_q7 * t317;
-    let t321 = t5 * t246 + (c_q7 * t248 - s_q7 * t320);
+    let t321 = T::fmuladd(t5, t246, T::fmuladd(-s_q7, t320, c_q7 * t248));
     let t322 = s_q8 * p.iyy8;
-    let t323 = c_q8 * t322 - s_q8 * t239 - t6 * t238;
+    let t323 = T::fmuladd(-t6, t238, T::fmuladd(-s_q8, t239, c_q8 * t322));
     let t324 = s_q7 * t323;
-    let t325 = c_q6 * t321 + s_q6 * t324;
-    let t326 = t4 * t246 + t325;
+    let t325 = T::fmuladd(s_q6, t324, c_q6 * t321);
+    let t326 = T::fmuladd(t4, t246, t325);
     let t327 = s_q5 * t326;
     let t328 = c_q5 * t326;
-    let t329 = p.iyy6 + (t250 + (s_q7 * t248 + c_q7 * t320 - (t249 + t249)));
+    let t329 = p.iyy6 + (t250 + (T::fmuladd(c_q7, t320, s_q7 * t248) - (t249 + t249)));
     let t330 = c_q7 * t323;
-    let t331 = t330 - t5 * t238;
+    let t331 = T::fmuladd(-t5, t238, t330);
     let t332 = s_q6 * t331;
     let t333 = c_q6 * t331;
-    let t334 = p.izz7 + t232 + (t242 + (t241 + (c_q8 * t239 + s_q8 * t322)));
+    let t334 = p.izz7 + t232 + (t242 + (t241 + T::fmuladd(s_q8, t322, c_q8 * t239)));
     let t335 = p.izz6 + t231 + (t251 + (t250 + t334));
     let t336 = p.iyy5
         + (t257
             + (t256 + t256
-                + (c_q6 * (c_q6 * t329 - t332) - s_q6 * (t333 - s_q6 * t335))));
+                + T::fmuladd(
+                    -s_q6,
+                    T::fmuladd(-s_q6, t335, t333),
+                    c_q6 * T::fmuladd(c_q6, t329, -t332),
+                )));
     let t337 = p.ixx4 + t229
-        + (t265 + (t264 + (c_q5 * (c_q5 * t319 - t327) - s_q5 * (t328 - s_q5 * t336))));
+        + (t265
+            + (t264
+                + T::fmuladd(
+                    -s_q5,
+                    T::fmuladd(-s_q5, t336, t328),
+                    c_q5 * T::fmuladd(c_q5, t319, -t327),
+                )));
     let t338 = p.ixx3 + t228 + (t274 + (t273 + t337));
-    let t339 = t328 + s_q5 * t319;
-    let t340 = t327 + c_q5 * t336;
-    let t341 = t3 * t261 + (c_q5 * t339 - s_q5 * t340);
-    let t342 = s_q6 * t321 - c_q6 * t324;
-    let t343 = t333 + s_q6 * t329;
-    let t344 = t332 + c_q6 * t335;
-    let t345 = c_q6 * t343 - s_q6 * t344 - t4 * t255;
-    let t346 = c_q5 * t342 - s_q5 * t345;
-    let t347 = c_q4 * t341 - s_q4 * t346;
-    let t348 = t2 * t261 + t347;
+    let t339 = T::fmuladd(s_q5, t319, t328);
+    let t340 = T::fmuladd(c_q5, t336, t327);
+    let t341 = T::fmuladd(t3, t261, T::fmuladd(-s_q5, t340, c_q5 * t339));
+    let t342 = T::fmuladd(-c_q6, t324, s_q6 * t321);
+    let t343 = T::fmuladd(s_q6, t329, t333);
+    let t344 = T::fmuladd(c_q6, t335, t332);
+    let t345 = T::fmuladd(-t4, t255, T::fmuladd(-s_q6, t344, c_q6 * t343));
+    let t346 = T::fmuladd(-s_q5, t345, c_q5 * t342);
+    let t347 = T::fmuladd(-s_q4, t346, c_q4 * t341);
+    let t348 = T::fmuladd(t2, t261, t347);
     let t349 = c_q3 * t348;
-    let t350 = s_q3 * t338 + t349;
+    let t350 = T::fmuladd(s_q3, t338, t349);
     let t351 = s_q3 * t348;
-    let t352 = p.iyy4 + (t264 + (t263 + t263 + (s_q5 * t339 + c_q5 * t340)));
-    let t353 = s_q5 * t342 + c_q5 * t345;
-    let t354 = t353 - t3 * t255;
+    let t352 = p.iyy4 + (t264 + (t263 + t263 + T::fmuladd(c_q5, t340, s_q5 * t339)));
+    let t353 = T::fmuladd(c_q5, t345, s_q5 * t342);
+    let t354 = T::fmuladd(-t3, t255, t353);
     let t355 = s_q4 * t354;
     let t356 = c_q4 * t354;
-    let t357 = p.izz5 + t230 + (t258 + (t257 + (s_q6 * t343 + c_q6 * t344)));
+    let t357 = p.izz5 + t230 + (t258 + (t257 + T::fmuladd(c_q6, t344, s_q6 * t343)));
     let t358 = p.izz4 + t229 + (t265 + (t264 + t357));
     let t359 = p.iyy3
         + (t273
             + (t272 + t272
-                + (c_q4 * (c_q4 * t352 - t355) - s_q4 * (t356 - s_q4 * t358))));
-    let t360 = t351 + c_q3 * t359;
-    let t361 = s_q4 * t341 + c_q4 * t346;
-    let t362 = t356 + s_q4 * t352;
-    let t363 = t355 + c_q4 * t358;
-    let t364 = t2 * t271 + (c_q4 * t362 - s_q4 * t363);
-    let t365 = s_q3 * t361 + c_q3 * t364;
-    let t366 = t1 * t271 + t365;
-    let t367 = p.izz3 + t228 + (t274 + (t273 + (s_q4 * t362 + c_q4 * t363)));
-    let t368 = c_q3 * t361 - s_q3 * t364;
-    let t369 = s_q2 * (t1 * (c_q3 * t261 - s_q3 * t276) + (c_q3 * t350 - s_q3 * t360))
-        + c_q2 * t368;
-    let t370 = s_q2 * t365 + c_q2 * (t367 - t278) - t0 * t277;
+                + T::fmuladd(
+                    -s_q4,
+                    T::fmuladd(-s_q4, t358, t356),
+                    c_q4 * T::fmuladd(c_q4, t352, -t355),
+                )));
+    let t360 = T::fmuladd(c_q3, t359, t351);
+    let t361 = T::fmuladd(c_q4, t346, s_q4 * t341);
+    let t362 = T::fmuladd(s_q4, t352, t356);
+    let t363 = T::fmuladd(c_q4, t358, t355);
+    let t364 = T::fmuladd(t2, t271, T::fmuladd(-s_q4, t363, c_q4 * t362));
+    let t365 = T::fmuladd(c_q3, t364, s_q3 * t361);
+    let t366 = T::fmuladd(t1, t271, t365);
+    let t367 = p.izz3 + t228 + (t274 + (t273 + T::fmuladd(c_q4, t363, s_q4 * t362)));
+    let t368 = T::fmuladd(-s_q3, t364, c_q3 * t361);
+    let t369 = T::fmuladd(
+        c_q2,
+        t368,
+        s_q2
+            * T::fmuladd(
+                t1,
+                T::fmuladd(-s_q3, t276, c_q3 * t261),
+                T::fmuladd(-s_q3, t360, c_q3 * t350),
+            ),
+    );
+    let t370 = T::fmuladd(-t0, t277, T::fmuladd(c_q2, t367 - t278, s_q2 * t365));
     let t371 = t337 - t272;
-    let t372 = s_q2 * (s_q3 * t371 + c_q3 * t347) + c_q2 * (t361 - t1 * t281)
-        - t0 * t281;
-    let t373 = t346 - t2 * t282;
+    let t372 = T::fmuladd(
+        -t0,
+        t281,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t281, t361),
+            s_q2 * T::fmuladd(c_q3, t347, s_q3 * t371),
+        ),
+    );
+    let t373 = T::fmuladd(-t2, t282, t346);
     let t374 = t357 - t263;
-    let t375 = c_q4 * t353 - s_q4 * t374;
-    let t376 = s_q4 * t353 + c_q4 * t374 - t2 * t262;
-    let t377 = s_q2 * (s_q3 * t373 + c_q3 * t375) + c_q2 * (t376 - t1 * t283)
-        - t0 * t283;
+    let t375 = T::fmuladd(-s_q4, t374, c_q4 * t353);
+    let t376 = T::fmuladd(-t2, t262, T::fmuladd(c_q4, t374, s_q4 * t353));
+    let t377 = T::fmuladd(
+        -t0,
+        t283,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t283, t376),
+            s_q2 * T::fmuladd(c_q3, t375, s_q3 * t373),
+        ),
+    );
     let t378 = t318 - t256;
-    let t379 = c_q5 * t378 - s_q5 * t325 - t3 * t254;
-    let t380 = t379 - t2 * t286;
-    let t381 = s_q5 * t378 + c_q5 * t325;
-    let t382 = t342 - t3 * t284;
-    let t383 = c_q4 * t381 - s_q4 * t382;
-    let t384 = s_q4 * t381 + c_q4 * t382 - t2 * t284;
-    let t385 = s_q2 * (s_q3 * t380 + c_q3 * t383) + c_q2 * (t384 - t1 * t287)
-        - t0 * t287;
+    let t379 = T::fmuladd(-t3, t254, T::fmuladd(-s_q5, t325, c_q5 * t378));
+    let t380 = T::fmuladd(-t2, t286, t379);
+    let t381 = T::fmuladd(c_q5, t325, s_q5 * t378);
+    let t382 = T::fmuladd(-t3, t284, t342);
+    let t383 = T::fmuladd(-s_q4, t382, c_q4 * t381);
+    let t384 = T::fmuladd(-t2, t284, T::fmuladd(c_q4, t382, s_q4 * t381));
+    let t385 = T::fmuladd(
+        -t0,
+        t287,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(-t1, t287, t384),
+            s_q2 * T::fmuladd(c_q3, t383, s_q3 * t380),
+        ),
+    );
     let t386 = t249 + t334;
-    let t387 = c_q6 * t330 - s_q6 * t386;
-    let t388 = t4 * t289 + t324;
-    let t389 = c_q5 * t387 - s_q5 * t388;
-    let t390 = t4 * t247 + (s_q6 * t330 + c_q6 * t386);
-    let t391 = t3 * t290 + t390;
-    let t392 = c_q4 * t389 - s_q4 * t391;
-    let t393 = t3 * t289 + (c_q5 * t388 + s_q5 * t387);
-    let t394 = t2 * t292 + t393;
-    let t395 = t2 * t290 + (s_q4 * t389 + c_q4 * t391);
-    let t396 = t0 * t293
-        + (s_q2 * (c_q3 * t392 - s_q3 * t394) + c_q2 * (t1 * t293 + t395));
-    let t397 = c_q3 * t371 - s_q3 * t347 - t1 * t268;
-    let t398 = c_q3 * t373 - s_q3 * t375 - t1 * t282;
-    let t399 = c_q3 * t380 - s_q3 * t383 - t1 * t286;
-    let t400 = -(t1 * t292 + (c_q3 * t394 + s_q3 * t392));
+    let t387 = T::fmuladd(-s_q6, t386, c_q6 * t330);
+    let t388 = T::fmuladd(t4, t289, t324);
+    let t389 = T::fmuladd(-s_q5, t388, c_q5 * t387);
+    let t390 = T::fmuladd(t4, t247, T::fmuladd(c_q6, t386, s_q6 * t330));
+    let t391 = T::fmuladd(t3, t290, t390);
+    let t392 = T::fmuladd(-s_q4, t391, c_q4 * t389);
+    let t393 = T::fmuladd(t3, t289, T::fmuladd(s_q5, t387, c_q5 * t388));
+    let t394 = T::fmuladd(t2, t292, t393);
+    let t395 = T::fmuladd(t2, t290, T::fmuladd(c_q4, t391, s_q4 * t389));
+    let t396 = T::fmuladd(
+        t0,
+        t293,
+        T::fmuladd(
+            c_q2,
+            T::fmuladd(t1, t293, t395),
+            s_q2 * T::fmuladd(-s_q3, t394, c_q3 * t392),
+        ),
+    );
+    let t397 = T::fmuladd(-t1, t268, T::fmuladd(-s_q3, t347, c_q3 * t371));
+    let t398 = T::fmuladd(-t1, t282, T::fmuladd(-s_q3, t375, c_q3 * t373));
+    let t399 = T::fmuladd(-t1, t286, T::fmuladd(-s_q3, t383, c_q3 * t380));
+    let t400 = -T::fmuladd(t1, t292, T::fmuladd(s_q3, t392, c_q3 * t394));
     let t401 = -t393;
     let t402 = -t324;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.izz1 + p.m1 * (p.l1 * p.l1)
-                        + ((p.m2 + t275) * (t0 * t0)
-                            + ((-T::lit(2.0))
-                                * (t0
-                                    * (c_q2 * (t277 - t1 * t275 - p.l2 * p.m2) - s_q2 * t271))
-                                + (s_q2
-                                    * (s_q2
-                                        * (p.iyy2
-                                            + (t279 + (t278 + t278 + (s_q3 * t350 + c_q3 * t360))))
-                                        + c_q2 * t366)
-                                    + c_q2
-                                        * (s_q2 * t366
-                                            + c_q2 * (p.izz2 + t227 + (t280 + (t279 + t367))))))),
+                    T::fmuladd(p.m1, p.l1 * p.l1, p.izz1)
+                        + T::fmuladd(
+                            p.m2 + t275,
+                            t0 * t0,
+                            T::fmuladd(
+                                -T::lit(2.0),
+                                t0
+                                    * T::fmuladd(
+                                        -s_q2,
+                                        t271,
+                                        c_q2 * T::fmuladd(-p.l2, p.m2, T::fmuladd(-t1, t275, t277)),
+                                    ),
+                                T::fmuladd(
+                                    c_q2,
+                                    T::fmuladd(
+                                        c_q2,
+                                        p.izz2 + t227 + (t280 + (t279 + t367)),
+                                        s_q2 * t366,
+                                    ),
+                                    s_q2
+                                        * T::fmuladd(
+                                            c_q2,
+                                            t366,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t279
+                                                        + (t278 + t278 + T::fmuladd(c_q3, t360, s_q3 * t350)))),
+                                        ),
+                                ),
+                            ),
+                        ),
                     t369,
                     t370,
                     t372,
@@ -2275,8 +3118,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                     p.ixx2 + t227
                         + (t280
                             + (t279
-                                + (c_q3 * (c_q3 * t338 - t351)
-                                    - s_q3 * (t349 - s_q3 * t359)))),
+                                + T::fmuladd(
+                                    -s_q3,
+                                    T::fmuladd(-s_q3, t359, t349),
+                                    c_q3 * T::fmuladd(c_q3, t338, -t351),
+                                ))),
                     t368,
                     t397,
                     t398,
@@ -2295,14 +3141,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q2
-                        * (t10 * t14 - dq2 * t16 + p.iyy2 * t11
-                            + (s_q3 * t162 + c_q3 * t163))
-                        + c_q2
-                            * (dq2 * t15 - t9 * t14 - p.izz2 * t12 - p.l2 * t78
-                                + (t164 + t1 * t165)) + t0 * (t165 - t78),
-                    t9 * t16 - t10 * t15 + p.l2 * (p.m2 * (t9 * (p.l2 * t10) + t77))
-                        + (c_q3 * t162 - s_q3 * t163 - t1 * (t161 - t87)),
+                    T::fmuladd(
+                        t0,
+                        t165 - t78,
+                        T::fmuladd(
+                            c_q2,
+                            T::fmuladd(
+                                -p.l2,
+                                t78,
+                                T::fmuladd(-p.izz2, t12, T::fmuladd(-t9, t14, dq2 * t15)),
+                            ) + T::fmuladd(t1, t165, t164),
+                            s_q2
+                                * (T::fmuladd(p.iyy2, t11, T::fmuladd(-dq2, t16, t10 * t14))
+                                    + T::fmuladd(c_q3, t163, s_q3 * t162)),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * T::fmuladd(t9, p.l2 * t10, t77),
+                        T::fmuladd(-t10, t15, t9 * t16),
+                    )
+                        + T::fmuladd(
+                            -t1,
+                            t161 - t87,
+                            T::fmuladd(-s_q3, t163, c_q3 * t162),
+                        ),
                     t164,
                     t158,
                     t153,
@@ -2315,12 +3178,28 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.l1 * (p.m1 * t7)
-                        + (s_q2 * (s_q3 * t224 + c_q3 * t223)
-                            + c_q2 * (p.l2 * t168 + (t225 + t1 * t226))
-                            + t0 * (t168 + t226)),
-                    p.l2 * (p.m2 * t167)
-                        + (c_q3 * t224 - s_q3 * t223 - t1 * (t222 - t172)),
+                    T::fmuladd(
+                        p.l1,
+                        p.m1 * t7,
+                        T::fmuladd(
+                            t0,
+                            t168 + t226,
+                            T::fmuladd(
+                                c_q2,
+                                T::fmuladd(p.l2, t168, T::fmuladd(t1, t226, t225)),
+                                s_q2 * T::fmuladd(c_q3, t223, s_q3 * t224),
+                            ),
+                        ),
+                    ),
+                    T::fmuladd(
+                        p.l2,
+                        p.m2 * t167,
+                        T::fmuladd(
+                            -t1,
+                            t222 - t172,
+                            T::fmuladd(-s_q3, t223, c_q3 * t224),
+                        ),
+                    ),
                     t225,
                     t220,
                     t214,
@@ -2341,10 +3220,28 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q1 * p.l1;
     let t1 = p.l1 * c_q1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t2 = s_q1 * c_q2;
     let t3 = t2 * p.l2;
     let t4 = c_q1 * c_q2;
@@ -2356,9 +3253,8 @@ pub fn coupling_matrix<T: crate::Real>(
     let t10 = c_q1 * s_q2;
     let t11 = p.l2 * t10;
     let t12 = c_q2 * p.l2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t13 = s_q1 * s_q3;
-    let t14 = t4 * c_q3 - t13;
+    let t14 = T::fmuladd(t4, c_q3, -t13);
     let t15 = p.l3 * t14;
     let t16 = s_q2 * c_q3;
     let t17 = c_q1 * c_q3;
@@ -2368,28 +3264,27 @@ pub fn coupling_matrix<T: crate::Real>(
     let t21 = t5 * c_q3;
     let t22 = p.l3 * t21;
     let t23 = t8 + t8 + t22;
-    let t24 = t17 - t2 * s_q3;
+    let t24 = T::fmuladd(-t2, s_q3, t17);
     let t25 = p.l3 * t24;
     let t26 = c_q1 * s_q3;
-    let t27 = t2 * c_q3 + t26;
+    let t27 = T::fmuladd(t2, c_q3, t26);
     let t28 = p.l3 * t27;
     let t29 = t3 + t9 + t28;
     let t30 = t10 * c_q3;
     let t31 = p.l3 * t30;
     let t32 = t11 + t11 + t31;
-    let t33 = t18 + t4 * s_q3;
+    let t33 = T::fmuladd(t4, s_q3, t18);
     let t34 = p.l3 * t33;
     let t35 = c_q2 * c_q3;
     let t36 = p.l3 * t35;
     let t37 = t12 + t12 + t36;
     let t38 = p.l3 * t19;
-    let t39 = t17 - c_q2 * t13;
-    let t40 = t18 + c_q2 * t26;
+    let t39 = T::fmuladd(-c_q2, t13, t17);
+    let t40 = T::fmuladd(c_q2, t26, t18);
     let t41 = c_q2 * s_q3;
     let t42 = s_q2 * t13;
-    let t43 = c_q2 * t17 - t13;
-    let t44 = t26 + c_q2 * t18;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t43 = T::fmuladd(c_q2, t17, -t13);
+    let t44 = T::fmuladd(c_q2, t18, t26);
     let t45 = s_q2 * s_q4;
     let t46 = c_q2 * c_q4;
     let t47 = t10 * s_q4;
@@ -2397,18 +3292,18 @@ pub fn coupling_matrix<T: crate::Real>(
     let t49 = t47 - t48;
     let t50 = p.l4 * t49;
     let t51 = t15 + t20 - t50;
-    let t52 = t2 * s_q4 + t21 * c_q4;
+    let t52 = T::fmuladd(t21, c_q4, t2 * s_q4);
     let t53 = p.l4 * t52;
     let t54 = t22 + t23 + t53;
     let t55 = t24 * c_q4;
     let t56 = p.l4 * t55;
     let t57 = t25 + t25 + t56;
     let t58 = t27 * c_q4;
-    let t59 = t58 - s_q1 * t45;
+    let t59 = T::fmuladd(-s_q1, t45, t58);
     let t60 = p.l4 * t59;
     let t61 = t28 + t29 + t60;
     let t62 = c_q2 * s_q4;
-    let t63 = t30 * c_q4 + c_q1 * t62;
+    let t63 = T::fmuladd(c_q1, t62, t30 * c_q4);
     let t64 = p.l4 * t63;
     let t65 = t31 + t32 + t64;
     let t66 = t33 * c_q4;
@@ -2416,211 +3311,207 @@ pub fn coupling_matrix<T: crate::Real>(
     let t68 = t34 + t34 + t67;
     let t69 = t14 * s_q4;
     let t70 = s_q2 * c_q4;
-    let t71 = t69 + c_q1 * t70;
+    let t71 = T::fmuladd(c_q1, t70, t69);
     let t72 = p.l4 * t71;
-    let t73 = t35 * c_q4 - t45;
+    let t73 = T::fmuladd(t35, c_q4, -t45);
     let t74 = p.l4 * t73;
     let t75 = t36 + t37 + t74;
     let t76 = t19 * c_q4;
     let t77 = p.l4 * t76;
     let t78 = t38 + t38 + t77;
-    let t79 = t46 - t16 * s_q4;
+    let t79 = T::fmuladd(-t16, s_q4, t46);
     let t80 = p.l4 * t79;
-    let t81 = t69 + t10 * c_q4;
-    let t82 = t5 * c_q4 + t27 * s_q4;
-    let t83 = t2 * c_q4 - t21 * s_q4;
-    let t84 = t4 * c_q4 - t30 * s_q4;
-    let t85 = t70 + c_q3 * t62;
+    let t81 = T::fmuladd(t10, c_q4, t69);
+    let t82 = T::fmuladd(t27, s_q4, t5 * c_q4);
+    let t83 = T::fmuladd(-t21, s_q4, t2 * c_q4);
+    let t84 = T::fmuladd(-t30, s_q4, t4 * c_q4);
+    let t85 = T::fmuladd(c_q3, t62, t70);
     let t86 = t24 * s_q4;
     let t87 = t33 * s_q4;
     let t88 = s_q3 * t45;
-    let t89 = t62 + c_q3 * t70;
-    let t90 = t46 - c_q3 * t45;
-    let t91 = t16 * c_q4 + t62;
-    let t92 = t48 - c_q1 * t45;
-    let t93 = t5 * s_q4 - t58;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t89 = T::fmuladd(c_q3, t70, t62);
+    let t90 = T::fmuladd(-c_q3, t45, t46);
+    let t91 = T::fmuladd(t16, c_q4, t62);
+    let t92 = T::fmuladd(-c_q1, t45, t48);
+    let t93 = T::fmuladd(t5, s_q4, -t58);
     let t94 = t40 * s_q5;
-    let t95 = t49 * c_q5 + t94;
+    let t95 = T::fmuladd(t49, c_q5, t94);
     let t96 = p.l5 * t95;
     let t97 = t51 - t50 - t96;
-    let t98 = t52 * c_q5 - t42 * s_q5;
+    let t98 = T::fmuladd(-t42, s_q5, t52 * c_q5);
     let t99 = p.l5 * t98;
     let t100 = t53 + t54 + t99;
-    let t101 = t44 * s_q5 - t55 * c_q5;
+    let t101 = T::fmuladd(-t55, c_q5, t44 * s_q5);
     let t102 = p.l5 * t101;
     let t103 = t56 + t57 - t102;
     let t104 = t39 * s_q5;
-    let t105 = t59 * c_q5 + t104;
+    let t105 = T::fmuladd(t59, c_q5, t104);
     let t106 = p.l5 * t105;
     let t107 = t60 + t61 + t106;
-    let t108 = t66 * c_q5 + t43 * s_q5;
+    let t108 = T::fmuladd(t43, s_q5, t66 * c_q5);
     let t109 = p.l5 * t108;
     let t110 = t67 + t68 + t109;
     let t111 = t71 * c_q5;
     let t112 = p.l5 * t111;
     let t113 = t72 + t72 + t112;
-    let t114 = t73 * c_q5 - t41 * s_q5;
+    let t114 = T::fmuladd(-t41, s_q5, t73 * c_q5);
     let t115 = p.l5 * t114;
     let t116 = t74 + t75 + t115;
-    let t117 = t76 * c_q5 + t16 * s_q5;
+    let t117 = T::fmuladd(t16, s_q5, t76 * c_q5);
     let t118 = p.l5 * t117;
     let t119 = t77 + t78 + t118;
     let t120 = t79 * c_q5;
     let t121 = p.l5 * t120;
     let t122 = t80 + t80 + t121;
     let t123 = t40 * c_q5;
-    let t124 = t49 * s_q5 - t123;
+    let t124 = T::fmuladd(t49, s_q5, -t123);
     let t125 = t39 * c_q5;
-    let t126 = t125 - t59 * s_q5;
-    let t127 = t41 * c_q5 + t73 * s_q5;
-    let t128 = t52 * s_q5 + t42 * c_q5;
-    let t129 = t16 * c_q5 - t76 * s_q5;
-    let t130 = t55 * s_q5 + t44 * c_q5;
-    let t131 = t43 * c_q5 - t66 * s_q5;
+    let t126 = T::fmuladd(-t59, s_q5, t125);
+    let t127 = T::fmuladd(t73, s_q5, t41 * c_q5);
+    let t128 = T::fmuladd(t42, c_q5, t52 * s_q5);
+    let t129 = T::fmuladd(-t76, s_q5, t16 * c_q5);
+    let t130 = T::fmuladd(t44, c_q5, t55 * s_q5);
+    let t131 = T::fmuladd(-t66, s_q5, t43 * c_q5);
     let t132 = t79 * s_q5;
     let t133 = t71 * s_q5;
-    let t134 = t125 + t93 * s_q5;
-    let t135 = t123 + t92 * s_q5;
-    let t136 = t19 * c_q5 + t91 * s_q5;
-    let t137 = t91 * c_q5 - t19 * s_q5;
-    let t138 = t93 * c_q5 - t104;
-    let t139 = t92 * c_q5 - t94;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t134 = T::fmuladd(t93, s_q5, t125);
+    let t135 = T::fmuladd(t92, s_q5, t123);
+    let t136 = T::fmuladd(t91, s_q5, t19 * c_q5);
+    let t137 = T::fmuladd(-t19, s_q5, t91 * c_q5);
+    let t138 = T::fmuladd(t93, c_q5, -t104);
+    let t139 = T::fmuladd(t92, c_q5, -t94);
     let t140 = t81 * s_q6;
-    let t141 = t95 * c_q6 + t140;
+    let t141 = T::fmuladd(t95, c_q6, t140);
     let t142 = p.l6 * t141;
     let t143 = t97 - t96 - t142;
-    let t144 = t98 * c_q6 + t83 * s_q6;
+    let t144 = T::fmuladd(t83, s_q6, t98 * c_q6);
     let t145 = p.l6 * t144;
     let t146 = t99 + t100 + t145;
-    let t147 = t101 * c_q6 + t86 * s_q6;
+    let t147 = T::fmuladd(t86, s_q6, t101 * c_q6);
     let t148 = p.l6 * t147;
     let t149 = t103 - t102 - t148;
     let t150 = t82 * s_q6;
-    let t151 = t150 - t105 * c_q6;
+    let t151 = T::fmuladd(-t105, c_q6, t150);
     let t152 = p.l6 * t151;
     let t153 = t106 + t107 - t152;
-    let t154 = t87 * s_q6 - t108 * c_q6;
+    let t154 = T::fmuladd(-t108, c_q6, t87 * s_q6);
     let t155 = p.l6 * t154;
     let t156 = t109 + t110 - t155;
-    let t157 = t114 * c_q6 - t85 * s_q6;
+    let t157 = T::fmuladd(-t85, s_q6, t114 * c_q6);
     let t158 = p.l6 * t157;
     let t159 = t115 + t116 + t158;
-    let t160 = t88 * s_q6 - t117 * c_q6;
+    let t160 = T::fmuladd(-t117, c_q6, t88 * s_q6);
     let t161 = p.l6 * t160;
     let t162 = t161 - (t118 + t119);
-    let t163 = t120 * c_q6 - t89 * s_q6;
+    let t163 = T::fmuladd(-t89, s_q6, t120 * c_q6);
     let t164 = p.l6 * t163;
     let t165 = t121 + t122 + t164;
     let t166 = t81 * c_q6;
-    let t167 = t166 - t95 * s_q6;
+    let t167 = T::fmuladd(-t95, s_q6, t166);
     let t168 = t82 * c_q6;
-    let t169 = t168 + t105 * s_q6;
-    let t170 = t83 * c_q6 - t98 * s_q6;
-    let t171 = t85 * c_q6 + t114 * s_q6;
-    let t172 = t86 * c_q6 - t101 * s_q6;
-    let t173 = t87 * c_q6 + t108 * s_q6;
-    let t174 = t88 * c_q6 + t117 * s_q6;
-    let t175 = t89 * c_q6 + t120 * s_q6;
-    let t176 = t90 * c_q6 - t137 * s_q6;
-    let t177 = t168 - t138 * s_q6;
-    let t178 = t166 + t139 * s_q6;
-    let t179 = t137 * c_q6 + t90 * s_q6;
-    let t180 = t150 + t138 * c_q6;
-    let t181 = t139 * c_q6 - t140;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t182 = t141 * c_q7 - t124 * s_q7;
+    let t169 = T::fmuladd(t105, s_q6, t168);
+    let t170 = T::fmuladd(-t98, s_q6, t83 * c_q6);
+    let t171 = T::fmuladd(t114, s_q6, t85 * c_q6);
+    let t172 = T::fmuladd(-t101, s_q6, t86 * c_q6);
+    let t173 = T::fmuladd(t108, s_q6, t87 * c_q6);
+    let t174 = T::fmuladd(t117, s_q6, t88 * c_q6);
+    let t175 = T::fmuladd(t120, s_q6, t89 * c_q6);
+    let t176 = T::fmuladd(-t137, s_q6, t90 * c_q6);
+    let t177 = T::fmuladd(-t138, s_q6, t168);
+    let t178 = T::fmuladd(t139, s_q6, t166);
+    let t179 = T::fmuladd(t90, s_q6, t137 * c_q6);
+    let t180 = T::fmuladd(t138, c_q6, t150);
+    let t181 = T::fmuladd(t139, c_q6, -t140);
+    let t182 = T::fmuladd(-t124, s_q7, t141 * c_q7);
     let t183 = p.l7 * t182;
     let t184 = t143 - t142 - t183;
-    let t185 = t144 * c_q7 - t128 * s_q7;
+    let t185 = T::fmuladd(-t128, s_q7, t144 * c_q7);
     let t186 = p.l7 * t185;
     let t187 = t145 + t146 + t186;
-    let t188 = t147 * c_q7 + t130 * s_q7;
+    let t188 = T::fmuladd(t130, s_q7, t147 * c_q7);
     let t189 = p.l7 * t188;
     let t190 = t149 - t148 - t189;
-    let t191 = t151 * c_q7 - t126 * s_q7;
+    let t191 = T::fmuladd(-t126, s_q7, t151 * c_q7);
     let t192 = p.l7 * t191;
     let t193 = t153 - t152 - t192;
-    let t194 = t154 * c_q7 - t131 * s_q7;
+    let t194 = T::fmuladd(-t131, s_q7, t154 * c_q7);
     let t195 = p.l7 * t194;
     let t196 = t156 - t155 - t195;
-    let t197 = t157 * c_q7 - t127 * s_q7;
+    let t197 = T::fmuladd(-t127, s_q7, t157 * c_q7);
     let t198 = p.l7 * t197;
     let t199 = t158 + t159 + t198;
-    let t200 = t160 * c_q7 - t129 * s_q7;
+    let t200 = T::fmuladd(-t129, s_q7, t160 * c_q7);
     let t201 = p.l7 * t200;
     let t202 = t161 + t162 + t201;
-    let t203 = t163 * c_q7 - t132 * s_q7;
+    let t203 = T::fmuladd(-t132, s_q7, t163 * c_q7);
     let t204 = p.l7 * t203;
     let t205 = t164 + t165 + t204;
-    let t206 = t124 * c_q7 + t141 * s_q7;
-    let t207 = t126 * c_q7 + t151 * s_q7;
-    let t208 = t127 * c_q7 + t157 * s_q7;
-    let t209 = t128 * c_q7 + t144 * s_q7;
-    let t210 = t129 * c_q7 + t160 * s_q7;
-    let t211 = t147 * s_q7 - t130 * c_q7;
-    let t212 = t131 * c_q7 + t154 * s_q7;
-    let t213 = t132 * c_q7 + t163 * s_q7;
-    let t214 = t134 * c_q7 + t180 * s_q7;
-    let t215 = t135 * c_q7 + t181 * s_q7;
-    let t216 = t136 * c_q7 + t179 * s_q7;
-    let t217 = t179 * c_q7 - t136 * s_q7;
-    let t218 = t180 * c_q7 - t134 * s_q7;
-    let t219 = t181 * c_q7 - t135 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
-    let t220 = t182 * c_q8 + t167 * s_q8;
-    let t221 = t185 * c_q8 + t170 * s_q8;
-    let t222 = t188 * c_q8 + t172 * s_q8;
-    let t223 = t191 * c_q8 + t169 * s_q8;
-    let t224 = t194 * c_q8 + t173 * s_q8;
-    let t225 = t197 * c_q8 - t171 * s_q8;
-    let t226 = t200 * c_q8 + t174 * s_q8;
-    let t227 = t203 * c_q8 - t175 * s_q8;
-    let t228 = t176 * c_q8 - t217 * s_q8;
-    let t229 = t177 * c_q8 - t218 * s_q8;
-    let t230 = t178 * c_q8 + t219 * s_q8;
-    let t231 = t217 * c_q8 + t176 * s_q8;
-    let t232 = t218 * c_q8 + t177 * s_q8;
-    let t233 = t219 * c_q8 - t178 * s_q8;
+    let t206 = T::fmuladd(t141, s_q7, t124 * c_q7);
+    let t207 = T::fmuladd(t151, s_q7, t126 * c_q7);
+    let t208 = T::fmuladd(t157, s_q7, t127 * c_q7);
+    let t209 = T::fmuladd(t144, s_q7, t128 * c_q7);
+    let t210 = T::fmuladd(t160, s_q7, t129 * c_q7);
+    let t211 = T::fmuladd(-t130, c_q7, t147 * s_q7);
+    let t212 = T::fmuladd(t154, s_q7, t131 * c_q7);
+    let t213 = T::fmuladd(t163, s_q7, t132 * c_q7);
+    let t214 = T::fmuladd(t180, s_q7, t134 * c_q7);
+    let t215 = T::fmuladd(t181, s_q7, t135 * c_q7);
+    let t216 = T::fmuladd(t179, s_q7, t136 * c_q7);
+    let t217 = T::fmuladd(-t136, s_q7, t179 * c_q7);
+    let t218 = T::fmuladd(-t134, s_q7, t180 * c_q7);
+    let t219 = T::fmuladd(-t135, s_q7, t181 * c_q7);
+    let t220 = T::fmuladd(t167, s_q8, t182 * c_q8);
+    let t221 = T::fmuladd(t170, s_q8, t185 * c_q8);
+    let t222 = T::fmuladd(t172, s_q8, t188 * c_q8);
+    let t223 = T::fmuladd(t169, s_q8, t191 * c_q8);
+    let t224 = T::fmuladd(t173, s_q8, t194 * c_q8);
+    let t225 = T::fmuladd(-t171, s_q8, t197 * c_q8);
+    let t226 = T::fmuladd(t174, s_q8, t200 * c_q8);
+    let t227 = T::fmuladd(-t175, s_q8, t203 * c_q8);
+    let t228 = T::fmuladd(-t217, s_q8, t176 * c_q8);
+    let t229 = T::fmuladd(-t218, s_q8, t177 * c_q8);
+    let t230 = T::fmuladd(t219, s_q8, t178 * c_q8);
+    let t231 = T::fmuladd(t176, s_q8, t217 * c_q8);
+    let t232 = T::fmuladd(t177, s_q8, t218 * c_q8);
+    let t233 = T::fmuladd(-t178, s_q8, t219 * c_q8);
     let t234 = s_q2 * t26;
-    let t235 = t63 * s_q5 + c_q5 * t234;
-    let t236 = t63 * c_q5 - s_q5 * t234;
+    let t235 = T::fmuladd(c_q5, t234, t63 * s_q5);
+    let t236 = T::fmuladd(-s_q5, t234, t63 * c_q5);
     let t237 = p.l5 * t236;
     let t238 = t64 + t65 + t237;
-    let t239 = t84 * c_q6 - s_q6 * t236;
-    let t240 = t84 * s_q6 + c_q6 * t236;
+    let t239 = T::fmuladd(-s_q6, t236, t84 * c_q6);
+    let t240 = T::fmuladd(c_q6, t236, t84 * s_q6);
     let t241 = p.l6 * t240;
     let t242 = t237 + t238 + t241;
-    let t243 = c_q7 * t235 + s_q7 * t240;
-    let t244 = s_q7 * t235 - c_q7 * t240;
+    let t243 = T::fmuladd(s_q7, t240, c_q7 * t235);
+    let t244 = T::fmuladd(-c_q7, t240, s_q7 * t235);
     let t245 = p.l7 * t244;
     let t246 = t241 + t242 - t245;
-    let t247 = c_q8 * t244 - s_q8 * t239;
+    let t247 = T::fmuladd(-s_q8, t239, c_q8 * t244);
     let t248 = p.l4 * t82;
     let t249 = t82 * c_q5;
     let t250 = p.l5 * t249;
     let t251 = t248 + t248 + t250;
     let t252 = t48 - t47;
     let t253 = t82 * s_q5;
-    let t254 = c_q6 * t249 - t93 * s_q6;
-    let t255 = t111 * c_q6 + s_q6 * t252;
+    let t254 = T::fmuladd(-t93, s_q6, c_q6 * t249);
+    let t255 = T::fmuladd(s_q6, t252, t111 * c_q6);
     let t256 = p.l6 * t255;
     let t257 = t112 + t113 + t256;
     let t258 = p.l6 * t254;
     let t259 = t250 + t251 + t258;
-    let t260 = t93 * c_q6 + s_q6 * t249;
-    let t261 = c_q6 * t252 - t111 * s_q6;
-    let t262 = c_q7 * t253 + s_q7 * t254;
-    let t263 = t133 * c_q7 + s_q7 * t255;
-    let t264 = c_q7 * t254 - s_q7 * t253;
-    let t265 = t133 * s_q7 - c_q7 * t255;
+    let t260 = T::fmuladd(s_q6, t249, t93 * c_q6);
+    let t261 = T::fmuladd(-t111, s_q6, c_q6 * t252);
+    let t262 = T::fmuladd(s_q7, t254, c_q7 * t253);
+    let t263 = T::fmuladd(s_q7, t255, t133 * c_q7);
+    let t264 = T::fmuladd(-s_q7, t253, c_q7 * t254);
+    let t265 = T::fmuladd(-c_q7, t255, t133 * s_q7);
     let t266 = p.l7 * t265;
     let t267 = t256 + t257 - t266;
     let t268 = p.l7 * t264;
     let t269 = t258 + t259 + t268;
-    let t270 = c_q8 * t264 - s_q8 * t260;
-    let t271 = c_q8 * t265 - s_q8 * t261;
+    let t270 = T::fmuladd(-s_q8, t260, c_q8 * t264);
+    let t271 = T::fmuladd(-s_q8, t261, c_q8 * t265);
     let t272 = p.l5 * t134;
     let t273 = p.l5 * t135;
     let t274 = t134 * s_q6;
@@ -2633,19 +3524,19 @@ pub fn coupling_matrix<T: crate::Real>(
     let t281 = p.l6 * t280;
     let t282 = t273 + t273 + t281;
     let t283 = t136 * c_q6;
-    let t284 = t137 * c_q7 - s_q7 * t283;
-    let t285 = t138 * c_q7 - s_q7 * t277;
-    let t286 = t139 * c_q7 - s_q7 * t280;
-    let t287 = c_q7 * t277 + t138 * s_q7;
+    let t284 = T::fmuladd(-s_q7, t283, t137 * c_q7);
+    let t285 = T::fmuladd(-s_q7, t277, t138 * c_q7);
+    let t286 = T::fmuladd(-s_q7, t280, t139 * c_q7);
+    let t287 = T::fmuladd(t138, s_q7, c_q7 * t277);
     let t288 = p.l7 * t287;
     let t289 = t278 + t279 + t288;
-    let t290 = c_q7 * t280 + t139 * s_q7;
+    let t290 = T::fmuladd(t139, s_q7, c_q7 * t280);
     let t291 = p.l7 * t290;
     let t292 = t281 + t282 + t291;
-    let t293 = c_q7 * t283 + t137 * s_q7;
-    let t294 = s_q8 * t276 - c_q8 * t293;
-    let t295 = s_q8 * t274 - c_q8 * t287;
-    let t296 = s_q8 * t275 - c_q8 * t290;
+    let t293 = T::fmuladd(t137, s_q7, c_q7 * t283);
+    let t294 = T::fmuladd(-c_q8, t293, s_q8 * t276);
+    let t295 = T::fmuladd(-c_q8, t287, s_q8 * t274);
+    let t296 = T::fmuladd(-c_q8, t290, s_q8 * t275);
     let t297 = p.l6 * t177;
     let t298 = p.l6 * t178;
     let t299 = t176 * c_q7;
@@ -2655,9 +3546,9 @@ pub fn coupling_matrix<T: crate::Real>(
     let t303 = t297 + t297 + t302;
     let t304 = p.l7 * t301;
     let t305 = t298 + t298 + t304;
-    let t306 = c_q8 * t299 - t179 * s_q8;
-    let t307 = c_q8 * t300 - t180 * s_q8;
-    let t308 = c_q8 * t301 + t181 * s_q8;
+    let t306 = T::fmuladd(-t179, s_q8, c_q8 * t299);
+    let t307 = T::fmuladd(-t180, s_q8, c_q8 * t300);
+    let t308 = T::fmuladd(t181, s_q8, c_q8 * t301);
     let t309 = p.l7 * t214;
     let t310 = p.l7 * t215;
     let t311 = p.l5 * t136;
@@ -2682,44 +3573,48 @@ pub fn coupling_matrix<T: crate::Real>(
                 t9,
                 T::lit(0.0),
                 T::lit(0.0),
-                c_q1 * t10 + s_q1 * t5,
-                s_q1 * t2 + c_q1 * t4,
+                T::fmuladd(s_q1, t5, c_q1 * t10),
+                T::fmuladd(c_q1, t4, s_q1 * t2),
                 t20,
                 t29,
                 T::lit(0.0),
-                t10 * t27 - t5 * t14,
-                t10 * t39 + t5 * t40,
-                t14 * t39 + t27 * t40,
+                T::fmuladd(-t5, t14, t10 * t27),
+                T::fmuladd(t5, t40, t10 * t39),
+                T::fmuladd(t27, t40, t14 * t39),
                 t51,
                 t61,
                 T::lit(0.0),
-                t49 * t82 + t59 * t81,
-                t39 * t81 + t40 * t82,
-                t39 * t92 - t40 * t93,
+                T::fmuladd(t59, t81, t49 * t82),
+                T::fmuladd(t40, t82, t39 * t81),
+                T::fmuladd(-t40, t93, t39 * t92),
                 t97,
                 t107,
                 T::lit(0.0),
-                t82 * t95 + t81 * t105,
-                t81 * t134 + t82 * t135,
-                t124 * t138 + t126 * t139,
+                T::fmuladd(t81, t105, t82 * t95),
+                T::fmuladd(t82, t135, t81 * t134),
+                T::fmuladd(t126, t139, t124 * t138),
                 t143,
                 t153,
                 T::lit(0.0),
-                t141 * t177 - t151 * t178,
-                t134 * t167 + t135 * t169,
-                t124 * t180 + t126 * t181,
+                T::fmuladd(-t151, t178, t141 * t177),
+                T::fmuladd(t135, t169, t134 * t167),
+                T::fmuladd(t126, t181, t124 * t180),
                 t184,
                 t193,
                 T::lit(0.0),
-                t177 * t182 - t178 * t191,
-                t167 * t214 + t169 * t215,
-                t206 * t218 + t207 * t219,
-                t184 - t183 - p.l8 * t220,
-                t193 - t192 - p.l8 * t223,
+                T::fmuladd(-t178, t191, t177 * t182),
+                T::fmuladd(t169, t215, t167 * t214),
+                T::fmuladd(t207, t219, t206 * t218),
+                T::fmuladd(-p.l8, t220, t184 - t183),
+                T::fmuladd(-p.l8, t223, t193 - t192),
                 T::lit(0.0),
-                t220 * t229 - t223 * t230,
-                t214 * (t167 * c_q8 - t182 * s_q8) - t215 * (t191 * s_q8 - t169 * c_q8),
-                t206 * t232 + t207 * t233,
+                T::fmuladd(-t223, t230, t220 * t229),
+                T::fmuladd(
+                    -t215,
+                    T::fmuladd(-t169, c_q8, t191 * s_q8),
+                    t214 * T::fmuladd(-t182, s_q8, t167 * c_q8),
+                ),
+                T::fmuladd(t207, t233, t206 * t232),
             ],
             [
                 T::lit(0.0),
@@ -2737,40 +3632,47 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t23,
                 t32,
                 -t37,
-                c_q2 * t35 + (t5 * t21 + t10 * t30),
-                t2 * t39 - t4 * t40 - s_q2 * t19,
+                T::fmuladd(c_q2, t35, T::fmuladd(t10, t30, t5 * t21)),
+                T::fmuladd(-s_q2, t19, T::fmuladd(-t4, t40, t2 * t39)),
                 T::lit(0.0),
                 -t54,
                 t65,
                 -t75,
-                t73 * t90 + (t52 * t82 + t63 * t81),
-                t39 * t83 - t40 * t84 - t19 * t85,
-                t41 * t91 + (t42 * t93 - t92 * t234),
+                T::fmuladd(t73, t90, T::fmuladd(t63, t81, t52 * t82)),
+                T::fmuladd(-t19, t85, T::fmuladd(-t40, t84, t39 * t83)),
+                T::fmuladd(t41, t91, T::fmuladd(-t92, t234, t42 * t93)),
                 -t100,
                 t238,
                 -t116,
-                t90 * t114 + (t82 * t98 + t81 * t236),
-                t83 * t134 - t84 * t135 - t85 * t136,
-                t127 * t137 + (t128 * t138 - t139 * t235),
+                T::fmuladd(t90, t114, T::fmuladd(t81, t236, t82 * t98)),
+                T::fmuladd(-t85, t136, T::fmuladd(-t84, t135, t83 * t134)),
+                T::fmuladd(t127, t137, T::fmuladd(-t139, t235, t128 * t138)),
                 -t146,
                 t242,
                 -t159,
-                t157 * t176 + (t144 * t177 + t178 * t240),
-                t134 * t170 - t135 * t239 - t136 * t171,
-                t127 * t179 + (t128 * t180 - t181 * t235),
+                T::fmuladd(t157, t176, T::fmuladd(t178, t240, t144 * t177)),
+                T::fmuladd(-t136, t171, T::fmuladd(-t135, t239, t134 * t170)),
+                T::fmuladd(t127, t179, T::fmuladd(-t181, t235, t128 * t180)),
                 -t187,
                 t246,
                 -t199,
-                t176 * t197 + (t177 * t185 - t178 * t244),
-                t170 * t214 - t215 * t239 - t171 * t216,
-                t208 * t217 + (t209 * t218 - t219 * t243),
-                -(t186 + t187 + p.l8 * t221),
-                t246 - t245 - p.l8 * t247,
-                -(t198 + t199 + p.l8 * t225),
-                t225 * t228 + (t221 * t229 - t230 * t247),
-                t214 * (t170 * c_q8 - t185 * s_q8) - t215 * (c_q8 * t239 + s_q8 * t244)
-                    - t216 * (t171 * c_q8 + t197 * s_q8),
-                t208 * t231 + (t209 * t232 - t233 * t243),
+                T::fmuladd(t176, t197, T::fmuladd(-t178, t244, t177 * t185)),
+                T::fmuladd(-t171, t216, T::fmuladd(-t215, t239, t170 * t214)),
+                T::fmuladd(t208, t217, T::fmuladd(-t219, t243, t209 * t218)),
+                -T::fmuladd(p.l8, t221, t186 + t187),
+                T::fmuladd(-p.l8, t247, t246 - t245),
+                -T::fmuladd(p.l8, t225, t198 + t199),
+                T::fmuladd(t225, t228, T::fmuladd(-t230, t247, t221 * t229)),
+                T::fmuladd(
+                    -t216,
+                    T::fmuladd(t197, s_q8, t171 * c_q8),
+                    T::fmuladd(
+                        -t215,
+                        T::fmuladd(s_q8, t244, c_q8 * t239),
+                        t214 * T::fmuladd(-t185, s_q8, t170 * c_q8),
+                    ),
+                ),
+                T::fmuladd(t208, t231, T::fmuladd(-t233, t243, t209 * t232)),
             ],
             [
                 T::lit(0.0),
@@ -2795,33 +3697,40 @@ pub fn coupling_matrix<T: crate::Real>(
                 t68,
                 t78,
                 T::lit(0.0),
-                t19 * t88 + (t39 * t86 + t40 * t87),
-                t16 * t91 + (t43 * t92 - t44 * t93),
+                T::fmuladd(t19, t88, T::fmuladd(t40, t87, t39 * t86)),
+                T::fmuladd(t16, t91, T::fmuladd(-t44, t93, t43 * t92)),
                 t103,
                 t110,
                 t119,
-                t82 * t101 + t81 * t108 - t90 * t117,
-                t86 * t134 + t87 * t135 + t88 * t136,
-                t129 * t137 + (t131 * t139 - t130 * t138),
+                T::fmuladd(-t90, t117, T::fmuladd(t81, t108, t82 * t101)),
+                T::fmuladd(t88, t136, T::fmuladd(t87, t135, t86 * t134)),
+                T::fmuladd(t129, t137, T::fmuladd(-t130, t138, t131 * t139)),
                 t149,
                 t156,
                 -t162,
-                t160 * t176 + (t147 * t177 - t154 * t178),
-                t134 * t172 + t135 * t173 + t136 * t174,
-                t129 * t179 + (t131 * t181 - t130 * t180),
+                T::fmuladd(t160, t176, T::fmuladd(-t154, t178, t147 * t177)),
+                T::fmuladd(t136, t174, T::fmuladd(t135, t173, t134 * t172)),
+                T::fmuladd(t129, t179, T::fmuladd(-t130, t180, t131 * t181)),
                 t190,
                 t196,
                 -t202,
-                t176 * t200 + (t177 * t188 - t178 * t194),
-                t172 * t214 + t173 * t215 + t174 * t216,
-                t210 * t217 + (t211 * t218 + t212 * t219),
-                t190 - t189 - p.l8 * t222,
-                t196 - t195 - p.l8 * t224,
-                -(t201 + t202 + p.l8 * t226),
-                t226 * t228 + (t222 * t229 - t224 * t230),
-                t214 * (t172 * c_q8 - t188 * s_q8) - t215 * (t194 * s_q8 - t173 * c_q8)
-                    - t216 * (t200 * s_q8 - t174 * c_q8),
-                t210 * t231 + (t211 * t232 + t212 * t233),
+                T::fmuladd(t176, t200, T::fmuladd(-t178, t194, t177 * t188)),
+                T::fmuladd(t174, t216, T::fmuladd(t173, t215, t172 * t214)),
+                T::fmuladd(t210, t217, T::fmuladd(t212, t219, t211 * t218)),
+                T::fmuladd(-p.l8, t222, t190 - t189),
+                T::fmuladd(-p.l8, t224, t196 - t195),
+                -T::fmuladd(p.l8, t226, t201 + t202),
+                T::fmuladd(t226, t228, T::fmuladd(-t224, t230, t222 * t229)),
+                T::fmuladd(
+                    -t216,
+                    T::fmuladd(-t174, c_q8, t200 * s_q8),
+                    T::fmuladd(
+                        -t215,
+                        T::fmuladd(-t173, c_q8, t194 * s_q8),
+                        t214 * T::fmuladd(-t188, s_q8, t172 * c_q8),
+                    ),
+                ),
+                T::fmuladd(t210, t231, T::fmuladd(t212, t233, t211 * t232)),
             ],
             [
                 T::lit(0.0),
@@ -2851,28 +3760,35 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t251,
                 t113,
                 -t122,
-                t90 * t120 + (t82 * t249 + t81 * t111),
-                -(t93 * t134 + t135 * t252 + t89 * t136),
+                T::fmuladd(t90, t120, T::fmuladd(t81, t111, t82 * t249)),
+                -T::fmuladd(t89, t136, T::fmuladd(t135, t252, t93 * t134)),
                 T::lit(0.0),
                 -t259,
                 t257,
                 -t165,
-                t163 * t176 + (t177 * t254 + t178 * t255),
-                -(t134 * t260 + t135 * t261 + t136 * t175),
-                t132 * t179 + (t180 * t253 - t133 * t181),
+                T::fmuladd(t163, t176, T::fmuladd(t178, t255, t177 * t254)),
+                -T::fmuladd(t136, t175, T::fmuladd(t135, t261, t134 * t260)),
+                T::fmuladd(t132, t179, T::fmuladd(-t133, t181, t180 * t253)),
                 -t269,
                 t267,
                 -t205,
-                t176 * t203 + (t177 * t264 - t178 * t265),
-                -(t214 * t260 + t215 * t261 + t175 * t216),
-                t213 * t217 + (t218 * t262 - t219 * t263),
-                -(t268 + t269 + p.l8 * t270),
-                t267 - t266 - p.l8 * t271,
-                -(t204 + t205 + p.l8 * t227),
-                t227 * t228 + (t229 * t270 - t230 * t271),
-                -(t214 * (c_q8 * t260 + s_q8 * t264) + t215 * (c_q8 * t261 + s_q8 * t265)
-                    + t216 * (t175 * c_q8 + t203 * s_q8)),
-                t213 * t231 + (t232 * t262 - t233 * t263),
+                T::fmuladd(t176, t203, T::fmuladd(-t178, t265, t177 * t264)),
+                -T::fmuladd(t175, t216, T::fmuladd(t215, t261, t214 * t260)),
+                T::fmuladd(t213, t217, T::fmuladd(-t219, t263, t218 * t262)),
+                -T::fmuladd(p.l8, t270, t268 + t269),
+                T::fmuladd(-p.l8, t271, t267 - t266),
+                -T::fmuladd(p.l8, t227, t204 + t205),
+                T::fmuladd(t227, t228, T::fmuladd(-t230, t271, t229 * t270)),
+                -T::fmuladd(
+                    t216,
+                    T::fmuladd(t203, s_q8, t175 * c_q8),
+                    T::fmuladd(
+                        t215,
+                        T::fmuladd(s_q8, t265, c_q8 * t261),
+                        t214 * T::fmuladd(s_q8, t264, c_q8 * t260),
+                    ),
+                ),
+                T::fmuladd(t213, t231, T::fmuladd(-t233, t263, t232 * t262)),
             ],
             [
                 T::lit(0.0),
@@ -2909,21 +3825,28 @@ pub fn coupling_matrix<T: crate::Real>(
                 t282,
                 t313,
                 T::lit(0.0),
-                t134 * t274 + t135 * t275 + t136 * t276,
-                t137 * t179 + (t138 * t180 + t139 * t181),
+                T::fmuladd(t136, t276, T::fmuladd(t135, t275, t134 * t274)),
+                T::fmuladd(t137, t179, T::fmuladd(t139, t181, t138 * t180)),
                 t289,
                 t292,
                 t315,
-                -(t176 * t293 + (t177 * t287 - t178 * t290)),
-                t214 * t274 + t215 * t275 + t216 * t276,
-                t217 * t284 + (t218 * t285 + t219 * t286),
-                t288 + t289 - p.l8 * t295,
-                t291 + t292 - p.l8 * t296,
-                -(p.l8 * t294 - (t314 + t315)),
-                t228 * t294 + (t229 * t295 - t230 * t296),
-                t214 * (c_q8 * t274 + s_q8 * t287) + t215 * (c_q8 * t275 + s_q8 * t290)
-                    + t216 * (c_q8 * t276 + s_q8 * t293),
-                t231 * t284 + (t232 * t285 + t233 * t286),
+                -T::fmuladd(t176, t293, T::fmuladd(-t178, t290, t177 * t287)),
+                T::fmuladd(t216, t276, T::fmuladd(t215, t275, t214 * t274)),
+                T::fmuladd(t217, t284, T::fmuladd(t219, t286, t218 * t285)),
+                T::fmuladd(-p.l8, t295, t288 + t289),
+                T::fmuladd(-p.l8, t296, t291 + t292),
+                -T::fmuladd(p.l8, t294, -(t314 + t315)),
+                T::fmuladd(t228, t294, T::fmuladd(-t230, t296, t229 * t295)),
+                T::fmuladd(
+                    t216,
+                    T::fmuladd(s_q8, t293, c_q8 * t276),
+                    T::fmuladd(
+                        t215,
+                        T::fmuladd(s_q8, t290, c_q8 * t275),
+                        t214 * T::fmuladd(s_q8, t287, c_q8 * t274),
+                    ),
+                ),
+                T::fmuladd(t231, t284, T::fmuladd(t233, t286, t232 * t285)),
             ],
             [
                 T::lit(0.0),
@@ -2965,16 +3888,27 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t303,
                 t305,
                 -t318,
-                t176 * t299 + (t177 * t300 + t178 * t301),
-                -(t180 * t214 + t181 * t215 + t179 * t216),
+                T::fmuladd(t176, t299, T::fmuladd(t178, t301, t177 * t300)),
+                -T::fmuladd(t179, t216, T::fmuladd(t181, t215, t180 * t214)),
                 T::lit(0.0),
-                -(t302 + t303 + p.l8 * t307),
-                t304 + t305 + p.l8 * t308,
-                -(t317 + t318 + p.l8 * t306),
-                t228 * t306 + (t229 * t307 + t230 * t308),
-                -(t214 * (t180 * c_q8 + s_q8 * t300) + t215 * (t181 * c_q8 - s_q8 * t301)
-                    + t216 * (t179 * c_q8 + s_q8 * t299)),
-                t231 * (t176 * s_q7) + (t232 * (t177 * s_q7) - t233 * (t178 * s_q7)),
+                -T::fmuladd(p.l8, t307, t302 + t303),
+                T::fmuladd(p.l8, t308, t304 + t305),
+                -T::fmuladd(p.l8, t306, t317 + t318),
+                T::fmuladd(t228, t306, T::fmuladd(t230, t308, t229 * t307)),
+                -T::fmuladd(
+                    t216,
+                    T::fmuladd(s_q8, t299, t179 * c_q8),
+                    T::fmuladd(
+                        t215,
+                        T::fmuladd(-s_q8, t301, t181 * c_q8),
+                        t214 * T::fmuladd(s_q8, t300, t180 * c_q8),
+                    ),
+                ),
+                T::fmuladd(
+                    t231,
+                    t176 * s_q7,
+                    T::fmuladd(-t233, t178 * s_q7, t232 * (t177 * s_q7)),
+                ),
             ],
             [
                 T::lit(0.0),
@@ -3019,12 +3953,16 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t309 + t309 + p.l8 * (t214 * c_q8),
-                t310 + t310 + p.l8 * (t215 * c_q8),
-                t319 + t319 + p.l8 * (t216 * c_q8),
+                T::fmuladd(p.l8, t214 * c_q8, t309 + t309),
+                T::fmuladd(p.l8, t215 * c_q8, t310 + t310),
+                T::fmuladd(p.l8, t216 * c_q8, t319 + t319),
                 T::lit(0.0),
-                t214 * (t214 * s_q8) + t215 * (t215 * s_q8) + t216 * (t216 * s_q8),
-                t217 * t231 + (t218 * t232 + t219 * t233),
+                T::fmuladd(
+                    t216,
+                    t216 * s_q8,
+                    T::fmuladd(t215, t215 * s_q8, t214 * (t214 * s_q8)),
+                ),
+                T::fmuladd(t217, t231, T::fmuladd(t219, t233, t218 * t232)),
             ],
             [
                 T::lit(0.0),
@@ -3090,157 +4028,191 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = c_q1 * dq1;
     let t1 = p.l1 * t0;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * t2;
-    let t4 = s_q1 * t2 + c_q1 * t0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
+    let t4 = T::fmuladd(c_q1, t0, s_q1 * t2);
     let t5 = s_q1 * c_q2;
     let t6 = c_q1 * c_q2;
     let t7 = s_q1 * s_q2;
     let t8 = s_q2 * dq2;
-    let t9 = t0 * c_q2 - s_q1 * t8;
+    let t9 = T::fmuladd(-s_q1, t8, t0 * c_q2);
     let t10 = p.l2 * t9;
     let t11 = t1 + t1 + t10;
-    let t12 = t2 * c_q2 + c_q1 * t8;
+    let t12 = T::fmuladd(c_q1, t8, t2 * c_q2);
     let t13 = p.l2 * t12;
     let t14 = t3 + t3 + t13;
     let t15 = c_q2 * dq2;
     let t16 = p.l2 * t15;
-    let t17 = t0 * s_q2 + s_q1 * t15;
-    let t18 = c_q1 * t15 - t2 * s_q2;
-    let t19 = c_q1 * t17 - s_q1 * t18;
-    let t20 = t2 * t5 + t0 * t6;
+    let t17 = T::fmuladd(s_q1, t15, t0 * s_q2);
+    let t18 = T::fmuladd(-t2, s_q2, c_q1 * t15);
+    let t19 = T::fmuladd(-s_q1, t18, c_q1 * t17);
+    let t20 = T::fmuladd(t0, t6, t2 * t5);
     let t21 = c_q1 * s_q2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t22 = s_q1 * s_q3;
-    let t23 = t6 * c_q3 - t22;
+    let t23 = T::fmuladd(t6, c_q3, -t22);
     let t24 = s_q2 * c_q3;
     let t25 = s_q2 * s_q3;
     let t26 = c_q3 * dq3;
-    let t27 = c_q1 * t26 - t2 * s_q3;
+    let t27 = T::fmuladd(-t2, s_q3, c_q1 * t26);
     let t28 = s_q3 * dq3;
-    let t29 = t27 + (t9 * c_q3 - t5 * t28);
+    let t29 = t27 + T::fmuladd(-t5, t28, t9 * c_q3);
     let t30 = p.l3 * t29;
     let t31 = t10 + t11 + t30;
-    let t32 = t0 * s_q3 + s_q1 * t26;
-    let t33 = t12 * c_q3 + t6 * t28 + t32;
+    let t32 = T::fmuladd(s_q1, t26, t0 * s_q3);
+    let t33 = T::fmuladd(t6, t28, t12 * c_q3) + t32;
     let t34 = p.l3 * t33;
     let t35 = t13 + t14 + t34;
-    let t36 = t15 * c_q3 - s_q2 * t28;
+    let t36 = T::fmuladd(-s_q2, t28, t15 * c_q3);
     let t37 = p.l3 * t36;
     let t38 = t16 + t16 + t37;
-    let t39 = t2 * c_q3 + c_q1 * t28 + (c_q2 * t32 - t8 * t22);
-    let t40 = t15 * s_q3 + s_q2 * t26;
+    let t39 = T::fmuladd(c_q1, t28, t2 * c_q3) + T::fmuladd(-t8, t22, c_q2 * t32);
+    let t40 = T::fmuladd(s_q2, t26, t15 * s_q3);
     let t41 = c_q1 * s_q3;
-    let t42 = t5 * c_q3 + t41;
-    let t43 = c_q1 * c_q3 - c_q2 * t22;
-    let t44 = s_q1 * c_q3 + c_q2 * t41;
-    let t45 = t0 * c_q3 - s_q1 * t28 + (c_q2 * t27 - t8 * t41);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t42 = T::fmuladd(t5, c_q3, t41);
+    let t43 = T::fmuladd(-c_q2, t22, c_q1 * c_q3);
+    let t44 = T::fmuladd(c_q2, t41, s_q1 * c_q3);
+    let t45 = T::fmuladd(-s_q1, t28, t0 * c_q3) + T::fmuladd(-t8, t41, c_q2 * t27);
     let t46 = s_q2 * s_q4;
     let t47 = s_q4 * dq4;
     let t48 = c_q4 * dq4;
-    let t49 = t15 * s_q4 + s_q2 * t48;
-    let t50 = t23 * t47 + t33 * c_q4 + (c_q1 * t49 - t2 * t46);
+    let t49 = T::fmuladd(s_q2, t48, t15 * s_q4);
+    let t50 = T::fmuladd(t33, c_q4, t23 * t47) + T::fmuladd(-t2, t46, c_q1 * t49);
     let t51 = p.l4 * t50;
     let t52 = t34 + t35 + t51;
-    let t53 = t36 * c_q4 - t24 * t47 + (c_q2 * t48 - t8 * s_q4);
+    let t53 = T::fmuladd(-t24, t47, t36 * c_q4) + T::fmuladd(-t8, s_q4, c_q2 * t48);
     let t54 = p.l4 * t53;
     let t55 = t37 + t38 + t54;
-    let t56 = t8 * c_q4 + c_q2 * t47 + (c_q3 * t49 - t28 * t46);
-    let t57 = t23 * s_q4 + t21 * c_q4;
-    let t58 = t7 * c_q4 + t42 * s_q4;
-    let t59 = c_q2 * c_q4 - c_q3 * t46;
-    let t60 = t17 * s_q4 + t7 * t48 - (t29 * c_q4 - t42 * t47);
-    let t61 = t17 * c_q4 - t7 * t47 + (t29 * s_q4 + t42 * t48);
-    let t62 = t23 * t48 - t33 * s_q4 + (t18 * c_q4 - t21 * t47);
-    let t63 = t24 * c_q4 + c_q2 * s_q4;
-    let t64 = t23 * c_q4 - c_q1 * t46;
-    let t65 = t7 * s_q4 - t42 * c_q4;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t56 = T::fmuladd(c_q2, t47, t8 * c_q4) + T::fmuladd(-t28, t46, c_q3 * t49);
+    let t57 = T::fmuladd(t21, c_q4, t23 * s_q4);
+    let t58 = T::fmuladd(t42, s_q4, t7 * c_q4);
+    let t59 = T::fmuladd(-c_q3, t46, c_q2 * c_q4);
+    let t60 = T::fmuladd(t7, t48, t17 * s_q4) - T::fmuladd(-t42, t47, t29 * c_q4);
+    let t61 = T::fmuladd(-t7, t47, t17 * c_q4) + T::fmuladd(t42, t48, t29 * s_q4);
+    let t62 = T::fmuladd(-t33, s_q4, t23 * t48) + T::fmuladd(-t21, t47, t18 * c_q4);
+    let t63 = T::fmuladd(c_q2, s_q4, t24 * c_q4);
+    let t64 = T::fmuladd(-c_q1, t46, t23 * c_q4);
+    let t65 = T::fmuladd(-t42, c_q4, t7 * s_q4);
     let t66 = s_q5 * dq5;
     let t67 = c_q5 * dq5;
-    let t68 = t53 * c_q5 - t63 * t66 - (t40 * s_q5 + t25 * t67);
-    let t69 = t60 * c_q5 - t65 * t66 - (t43 * t67 - t39 * s_q5);
-    let t70 = t50 * c_q5 + t64 * t66 + (t44 * t67 + t45 * s_q5);
-    let t71 = t43 * c_q5 + t65 * s_q5;
-    let t72 = t65 * t67 + t60 * s_q5 - (t39 * c_q5 + t43 * t66);
-    let t73 = t44 * c_q5 + t64 * s_q5;
-    let t74 = t45 * c_q5 - t44 * t66 + (t64 * t67 - t50 * s_q5);
-    let t75 = t25 * c_q5 + t63 * s_q5;
-    let t76 = t40 * c_q5 - t25 * t66 + (t53 * s_q5 + t63 * t67);
-    let t77 = t63 * c_q5 - t25 * s_q5;
-    let t78 = t65 * c_q5 - t43 * s_q5;
-    let t79 = t64 * c_q5 - t44 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
+    let t68 = T::fmuladd(-t63, t66, t53 * c_q5) - T::fmuladd(t25, t67, t40 * s_q5);
+    let t69 = T::fmuladd(-t65, t66, t60 * c_q5) - T::fmuladd(-t39, s_q5, t43 * t67);
+    let t70 = T::fmuladd(t64, t66, t50 * c_q5) + T::fmuladd(t45, s_q5, t44 * t67);
+    let t71 = T::fmuladd(t65, s_q5, t43 * c_q5);
+    let t72 = T::fmuladd(t60, s_q5, t65 * t67) - T::fmuladd(t43, t66, t39 * c_q5);
+    let t73 = T::fmuladd(t64, s_q5, t44 * c_q5);
+    let t74 = T::fmuladd(-t44, t66, t45 * c_q5) + T::fmuladd(-t50, s_q5, t64 * t67);
+    let t75 = T::fmuladd(t63, s_q5, t25 * c_q5);
+    let t76 = T::fmuladd(-t25, t66, t40 * c_q5) + T::fmuladd(t63, t67, t53 * s_q5);
+    let t77 = T::fmuladd(-t25, s_q5, t63 * c_q5);
+    let t78 = T::fmuladd(-t43, s_q5, t65 * c_q5);
+    let t79 = T::fmuladd(-t44, s_q5, t64 * c_q5);
     let t80 = s_q6 * dq6;
     let t81 = c_q6 * dq6;
-    let t82 = t59 * c_q6 - t77 * s_q6;
-    let t83 = t68 * c_q6 - t77 * t80 + (t59 * t81 - t56 * s_q6);
-    let t84 = t56 * c_q6 + t59 * t80 + (t77 * t81 + t68 * s_q6);
-    let t85 = t69 * c_q6 - t78 * t80 + (t58 * t81 + t61 * s_q6);
-    let t86 = t61 * c_q6 - t58 * t80 - (t78 * t81 + t69 * s_q6);
-    let t87 = t58 * c_q6 - t78 * s_q6;
-    let t88 = t57 * c_q6 + t79 * s_q6;
-    let t89 = t57 * t81 + t62 * s_q6 + (t79 * t80 + t70 * c_q6);
-    let t90 = t62 * c_q6 - t57 * t80 + (t79 * t81 - t70 * s_q6);
-    let t91 = t77 * c_q6 + t59 * s_q6;
-    let t92 = t58 * s_q6 + t78 * c_q6;
-    let t93 = t79 * c_q6 - t57 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let t82 = T::fmuladd(-t77, s_q6, t59 * c_q6);
+    let t83 = T::fmuladd(-t77, t80, t68 * c_q6) + T::fmuladd(-t56, s_q6, t59 * t81);
+    let t84 = T::fmuladd(t59, t80, t56 * c_q6) + T::fmuladd(t68, s_q6, t77 * t81);
+    let t85 = T::fmuladd(-t78, t80, t69 * c_q6) + T::fmuladd(t61, s_q6, t58 * t81);
+    let t86 = T::fmuladd(-t58, t80, t61 * c_q6) - T::fmuladd(t69, s_q6, t78 * t81);
+    let t87 = T::fmuladd(-t78, s_q6, t58 * c_q6);
+    let t88 = T::fmuladd(t79, s_q6, t57 * c_q6);
+    let t89 = T::fmuladd(t62, s_q6, t57 * t81) + T::fmuladd(t70, c_q6, t79 * t80);
+    let t90 = T::fmuladd(-t57, t80, t62 * c_q6) + T::fmuladd(-t70, s_q6, t79 * t81);
+    let t91 = T::fmuladd(t59, s_q6, t77 * c_q6);
+    let t92 = T::fmuladd(t78, c_q6, t58 * s_q6);
+    let t93 = T::fmuladd(-t57, s_q6, t79 * c_q6);
     let t94 = s_q7 * dq7;
     let t95 = c_q7 * dq7;
-    let t96 = t83 * c_q7 - t91 * t94 - (t75 * t95 + t76 * s_q7);
-    let t97 = t85 * c_q7 - t92 * t94 - (t71 * t95 + t72 * s_q7);
-    let t98 = t89 * c_q7 + t93 * t94 + (t73 * t95 + t74 * s_q7);
-    let t99 = t71 * c_q7 + t92 * s_q7;
-    let t100 = t72 * c_q7 - t71 * t94 + (t92 * t95 + t85 * s_q7);
-    let t101 = t73 * c_q7 + t93 * s_q7;
-    let t102 = t74 * c_q7 - t73 * t94 + (t93 * t95 - t89 * s_q7);
-    let t103 = t75 * c_q7 + t91 * s_q7;
-    let t104 = t76 * c_q7 - t75 * t94 + (t91 * t95 + t83 * s_q7);
-    let t105 = t91 * c_q7 - t75 * s_q7;
-    let t106 = t92 * c_q7 - t71 * s_q7;
-    let t107 = t93 * c_q7 - t73 * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t96 = T::fmuladd(-t91, t94, t83 * c_q7) - T::fmuladd(t76, s_q7, t75 * t95);
+    let t97 = T::fmuladd(-t92, t94, t85 * c_q7) - T::fmuladd(t72, s_q7, t71 * t95);
+    let t98 = T::fmuladd(t93, t94, t89 * c_q7) + T::fmuladd(t74, s_q7, t73 * t95);
+    let t99 = T::fmuladd(t92, s_q7, t71 * c_q7);
+    let t100 = T::fmuladd(-t71, t94, t72 * c_q7) + T::fmuladd(t85, s_q7, t92 * t95);
+    let t101 = T::fmuladd(t93, s_q7, t73 * c_q7);
+    let t102 = T::fmuladd(-t73, t94, t74 * c_q7) + T::fmuladd(-t89, s_q7, t93 * t95);
+    let t103 = T::fmuladd(t91, s_q7, t75 * c_q7);
+    let t104 = T::fmuladd(-t75, t94, t76 * c_q7) + T::fmuladd(t83, s_q7, t91 * t95);
+    let t105 = T::fmuladd(-t75, s_q7, t91 * c_q7);
+    let t106 = T::fmuladd(-t71, s_q7, t92 * c_q7);
+    let t107 = T::fmuladd(-t73, s_q7, t93 * c_q7);
     let t108 = s_q8 * dq8;
     let t109 = c_q8 * dq8;
-    let t110 = t96 * c_q8 - t105 * t108 + (t82 * t109 - t84 * s_q8);
-    let t111 = t97 * c_q8 - t106 * t108 + (t87 * t109 + t86 * s_q8);
-    let t112 = t98 * c_q8 + t107 * t108 + (t88 * t109 + t90 * s_q8);
-    let t113 = c_q2 * t15 + (t12 * t21 - t7 * t9);
-    let t114 = c_q2 * t36 + (t21 * t33 - t7 * t29);
-    let t115 = t17 * t43 - t18 * t44 - t8 * t25;
-    let t116 = t24 * t40 + (t23 * t45 + t39 * t42);
-    let t117 = t53 * t59 + (t58 * t60 + t50 * t57);
-    let t118 = t43 * t61 - t44 * t62 - t25 * t56;
-    let t119 = t40 * t63 + (t45 * t64 - t39 * t65);
-    let t120 = t59 * t68 + (t58 * t69 + t57 * t70);
-    let t121 = t61 * t71 - t62 * t73 - t56 * t75;
-    let t122 = t76 * t77 + (t72 * t78 + t74 * t79);
-    let t123 = t82 * t83 + (t85 * t87 + t88 * t89);
-    let t124 = t71 * t86 - t73 * t90 - t75 * t84;
-    let t125 = t76 * t91 + (t72 * t92 + t74 * t93);
-    let t126 = t82 * t96 + (t87 * t97 + t88 * t98);
-    let t127 = t86 * t99 - t90 * t101 - t84 * t103;
-    let t128 = t104 * t105 + (t100 * t106 + t102 * t107);
-    let t129 = (t82 * c_q8 - t105 * s_q8) * t110
-        + (t111 * (t87 * c_q8 - t106 * s_q8) + (t88 * c_q8 + t107 * s_q8) * t112);
-    let t130 = t99 * (t86 * c_q8 - t87 * t108 - (t106 * t109 + t97 * s_q8))
-        - t101 * (t90 * c_q8 - t88 * t108 + (t107 * t109 - t98 * s_q8))
-        - t103 * (t82 * t108 + t84 * c_q8 + (t105 * t109 + t96 * s_q8));
-    let t131 = t104 * (t105 * c_q8 + t82 * s_q8)
-        + (t100 * (t106 * c_q8 + t87 * s_q8) + t102 * (t107 * c_q8 - t88 * s_q8));
+    let t110 = T::fmuladd(-t105, t108, t96 * c_q8) + T::fmuladd(-t84, s_q8, t82 * t109);
+    let t111 = T::fmuladd(-t106, t108, t97 * c_q8) + T::fmuladd(t86, s_q8, t87 * t109);
+    let t112 = T::fmuladd(t107, t108, t98 * c_q8) + T::fmuladd(t90, s_q8, t88 * t109);
+    let t113 = T::fmuladd(c_q2, t15, T::fmuladd(-t7, t9, t12 * t21));
+    let t114 = T::fmuladd(c_q2, t36, T::fmuladd(-t7, t29, t21 * t33));
+    let t115 = T::fmuladd(-t8, t25, T::fmuladd(-t18, t44, t17 * t43));
+    let t116 = T::fmuladd(t24, t40, T::fmuladd(t39, t42, t23 * t45));
+    let t117 = T::fmuladd(t53, t59, T::fmuladd(t50, t57, t58 * t60));
+    let t118 = T::fmuladd(-t25, t56, T::fmuladd(-t44, t62, t43 * t61));
+    let t119 = T::fmuladd(t40, t63, T::fmuladd(-t39, t65, t45 * t64));
+    let t120 = T::fmuladd(t59, t68, T::fmuladd(t57, t70, t58 * t69));
+    let t121 = T::fmuladd(-t56, t75, T::fmuladd(-t62, t73, t61 * t71));
+    let t122 = T::fmuladd(t76, t77, T::fmuladd(t74, t79, t72 * t78));
+    let t123 = T::fmuladd(t82, t83, T::fmuladd(t88, t89, t85 * t87));
+    let t124 = T::fmuladd(-t75, t84, T::fmuladd(-t73, t90, t71 * t86));
+    let t125 = T::fmuladd(t76, t91, T::fmuladd(t74, t93, t72 * t92));
+    let t126 = T::fmuladd(t82, t96, T::fmuladd(t88, t98, t87 * t97));
+    let t127 = T::fmuladd(-t84, t103, T::fmuladd(-t90, t101, t86 * t99));
+    let t128 = T::fmuladd(t104, t105, T::fmuladd(t102, t107, t100 * t106));
+    let t129 = T::fmuladd(
+        T::fmuladd(-t105, s_q8, t82 * c_q8),
+        t110,
+        T::fmuladd(
+            T::fmuladd(t107, s_q8, t88 * c_q8),
+            t112,
+            t111 * T::fmuladd(-t106, s_q8, t87 * c_q8),
+        ),
+    );
+    let t130 = T::fmuladd(
+        -t103,
+        T::fmuladd(t84, c_q8, t82 * t108) + T::fmuladd(t96, s_q8, t105 * t109),
+        T::fmuladd(
+            -t101,
+            T::fmuladd(-t88, t108, t90 * c_q8) + T::fmuladd(-t98, s_q8, t107 * t109),
+            t99
+                * (T::fmuladd(-t87, t108, t86 * c_q8)
+                    - T::fmuladd(t97, s_q8, t106 * t109)),
+        ),
+    );
+    let t131 = T::fmuladd(
+        t104,
+        T::fmuladd(t82, s_q8, t105 * c_q8),
+        T::fmuladd(
+            t102,
+            T::fmuladd(-t88, s_q8, t107 * c_q8),
+            t100 * T::fmuladd(t87, s_q8, t106 * c_q8),
+        ),
+    );
     let t132 = p.l7 * t96;
     let t133 = p.l6 * t83;
     let t134 = p.l5 * t68;
     let t135 = t54 + t55 + t134;
     let t136 = t133 + (t134 + t135);
     let t137 = t132 + (t133 + t136);
-    let t138 = t132 + t137 + p.l8 * t110;
+    let t138 = T::fmuladd(p.l8, t110, t132 + t137);
     let t139 = p.l4 * t60;
     let t140 = t30 + t31 - t139;
     let t141 = p.l5 * t69;
@@ -3249,49 +4221,116 @@ pub fn kinetic_energy<T: crate::Real>(
     let t144 = t142 - t141 - t143;
     let t145 = p.l7 * t97;
     let t146 = t144 - t143 - t145;
-    let t147 = t146 - t145 - p.l8 * t111;
+    let t147 = T::fmuladd(-p.l8, t111, t146 - t145);
     let t148 = p.l5 * t70;
     let t149 = t51 + t52 + t148;
     let t150 = p.l6 * t89;
     let t151 = t148 + t149 + t150;
     let t152 = p.l7 * t98;
     let t153 = t150 + t151 + t152;
-    let t154 = t152 + t153 + p.l8 * t112;
-    T::lit(0.5)
-        * (t131 * (p.izz8 * t131) + (t129 * (p.ixx8 * t129) + t130 * (p.iyy8 * t130)))
-        + (T::lit(0.5) * (p.m8 * (t138 * t138 + (t147 * t147 + t154 * t154)))
-            + (T::lit(0.5)
-                * (t128 * (p.izz7 * t128)
-                    + (t126 * (p.ixx7 * t126) + t127 * (p.iyy7 * t127)))
-                + (T::lit(0.5) * (p.m7 * (t137 * t137 + (t146 * t146 + t153 * t153)))
-                    + (T::lit(0.5)
-                        * (t125 * (p.izz6 * t125)
-                            + (t123 * (p.ixx6 * t123) + t124 * (p.iyy6 * t124)))
-                        + (T::lit(0.5)
-                            * (p.m6 * (t136 * t136 + (t144 * t144 + t151 * t151)))
-                            + (T::lit(0.5)
-                                * (t122 * (p.izz5 * t122)
-                                    + (t120 * (p.ixx5 * t120) + t121 * (p.iyy5 * t121)))
-                                + (T::lit(0.5)
-                                    * (p.m5 * (t135 * t135 + (t142 * t142 + t149 * t149)))
-                                    + (T::lit(0.5)
-                                        * (t119 * (p.izz4 * t119)
-                                            + (t117 * (p.ixx4 * t117) + t118 * (p.iyy4 * t118)))
-                                        + (T::lit(0.5)
-                                            * (p.m4 * (t55 * t55 + (t52 * t52 + t140 * t140)))
-                                            + (T::lit(0.5)
-                                                * (t116 * (p.izz3 * t116)
-                                                    + (t114 * (p.ixx3 * t114) + t115 * (p.iyy3 * t115)))
-                                                + (T::lit(0.5)
-                                                    * (p.m3 * (t38 * t38 + (t31 * t31 + t35 * t35)))
-                                                    + (T::lit(0.5)
-                                                        * (p.m2 * (t16 * t16 + (t11 * t11 + t14 * t14)))
-                                                        + (T::lit(0.5) * (p.m1 * (t1 * t1 + t3 * t3))
-                                                            + T::lit(0.5) * (t4 * (t4 * p.izz1)))
-                                                        + T::lit(0.5)
-                                                            * (t20 * (t20 * p.izz2)
-                                                                + (t19 * (t19 * p.iyy2)
-                                                                    + t113 * (p.ixx2 * t113)))))))))))))))
+    let t154 = T::fmuladd(p.l8, t112, t152 + t153);
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t131,
+            p.izz8 * t131,
+            T::fmuladd(t130, p.iyy8 * t130, t129 * (p.ixx8 * t129)),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m8 * T::fmuladd(t138, t138, T::fmuladd(t154, t154, t147 * t147)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t128,
+                    p.izz7 * t128,
+                    T::fmuladd(t127, p.iyy7 * t127, t126 * (p.ixx7 * t126)),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m7 * T::fmuladd(t137, t137, T::fmuladd(t153, t153, t146 * t146)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t125,
+                            p.izz6 * t125,
+                            T::fmuladd(t124, p.iyy6 * t124, t123 * (p.ixx6 * t123)),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m6
+                                * T::fmuladd(
+                                    t136,
+                                    t136,
+                                    T::fmuladd(t151, t151, t144 * t144),
+                                ),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t122,
+                                    p.izz5 * t122,
+                                    T::fmuladd(t121, p.iyy5 * t121, t120 * (p.ixx5 * t120)),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m5
+                                        * T::fmuladd(
+                                            t135,
+                                            t135,
+                                            T::fmuladd(t149, t149, t142 * t142),
+                                        ),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t119,
+                                            p.izz4 * t119,
+                                            T::fmuladd(t118, p.iyy4 * t118, t117 * (p.ixx4 * t117)),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m4
+                                                * T::fmuladd(t55, t55, T::fmuladd(t140, t140, t52 * t52)),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                T::fmuladd(
+                                                    t116,
+                                                    p.izz3 * t116,
+                                                    T::fmuladd(t115, p.iyy3 * t115, t114 * (p.ixx3 * t114)),
+                                                ),
+                                                T::fmuladd(
+                                                    T::lit(0.5),
+                                                    p.m3
+                                                        * T::fmuladd(t38, t38, T::fmuladd(t35, t35, t31 * t31)),
+                                                    T::fmuladd(
+                                                        T::lit(0.5),
+                                                        T::fmuladd(
+                                                            t20,
+                                                            t20 * p.izz2,
+                                                            T::fmuladd(t113, p.ixx2 * t113, t19 * (t19 * p.iyy2)),
+                                                        ),
+                                                        T::fmuladd(
+                                                            T::lit(0.5),
+                                                            p.m2
+                                                                * T::fmuladd(t16, t16, T::fmuladd(t14, t14, t11 * t11)),
+                                                            T::fmuladd(
+                                                                T::lit(0.5),
+                                                                t4 * (t4 * p.izz1),
+                                                                T::lit(0.5) * (p.m1 * T::fmuladd(t3, t3, t1 * t1)),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -3302,27 +4341,39 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = p.l1 * c_q1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t1 = c_q1 * c_q2;
     let t2 = p.l2 * t1;
     let t3 = t0 + t0 + t2;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t4 = t1 * c_q3 - s_q1 * s_q3;
+    let t4 = T::fmuladd(-s_q1, s_q3, t1 * c_q3);
     let t5 = p.l3 * t4;
     let t6 = t5 + (t2 + t3);
-    let t7 = s_q1 * c_q3 + c_q2 * (c_q1 * s_q3);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
-    let t8 = t4 * s_q4 + c_q1 * s_q2 * c_q4;
-    let t9 = t4 * c_q4 - c_q1 * (s_q2 * s_q4);
-    let (s_q5, c_q5) = crate::sin_cos(q5);
-    let t10 = t9 * c_q5 - t7 * s_q5;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
-    let t11 = t10 * c_q6 - t8 * s_q6;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
-    let t12 = t11 * c_q7 - (t7 * c_q5 + t9 * s_q5) * s_q7;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
+    let t7 = T::fmuladd(c_q2, c_q1 * s_q3, s_q1 * c_q3);
+    let t8 = T::fmuladd(c_q1 * s_q2, c_q4, t4 * s_q4);
+    let t9 = T::fmuladd(-c_q1, s_q2 * s_q4, t4 * c_q4);
+    let t10 = T::fmuladd(-t7, s_q5, t9 * c_q5);
+    let t11 = T::fmuladd(-t8, s_q6, t10 * c_q6);
+    let t12 = T::fmuladd(-T::fmuladd(t9, s_q5, t7 * c_q5), s_q7, t11 * c_q7);
     let t13 = p.l4 * t9;
     let t14 = t5 + t6 + t13;
     let t15 = p.l5 * t10;
@@ -3331,13 +4382,36 @@ pub fn potential_energy<T: crate::Real>(
     let t18 = t15 + t16 + t17;
     let t19 = p.l7 * t12;
     let t20 = t17 + t18 + t19;
-    -(p.m8 * (p.g * (t19 + t20 + p.l8 * (t12 * c_q8 - (t8 * c_q6 + t10 * s_q6) * s_q8)))
-        + (p.m7 * (p.g * t20)
-            + (p.m6 * (p.g * t18)
-                + (p.m5 * (p.g * t16)
-                    + (p.m4 * (p.g * t14)
-                        + (p.m3 * (p.g * t6)
-                            + (p.m2 * (p.g * t3) + p.m1 * (t0 * p.g))))))))
+    -T::fmuladd(
+        p.m8,
+        p.g
+            * T::fmuladd(
+                p.l8,
+                T::fmuladd(-T::fmuladd(t10, s_q6, t8 * c_q6), s_q8, t12 * c_q8),
+                t19 + t20,
+            ),
+        T::fmuladd(
+            p.m7,
+            p.g * t20,
+            T::fmuladd(
+                p.m6,
+                p.g * t18,
+                T::fmuladd(
+                    p.m5,
+                    p.g * t16,
+                    T::fmuladd(
+                        p.m4,
+                        p.g * t14,
+                        T::fmuladd(
+                            p.m3,
+                            p.g * t6,
+                            T::fmuladd(p.m1, t0 * p.g, p.m2 * (p.g * t3)),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The contribution C_kᵀ f_k of body `link1` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3357,15 +4431,22 @@ pub fn contribution_link1<T: crate::Real>(
     let (s_q1, c_q1) = crate::sin_cos(q1);
     let t0 = c_q1 * dq1;
     let t1 = s_q1 * dq1;
-    let t2 = c_q1 * ddq1 - dq1 * t1;
-    let t3 = dq1 * t0 + s_q1 * ddq1;
+    let t2 = T::fmuladd(-dq1, t1, c_q1 * ddq1);
+    let t3 = T::fmuladd(s_q1, ddq1, dq1 * t0);
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - (t4 + s_q1 * t3 + (c_q1 * t2 - t4)) * p.izz1
-                    - (p.l1 * c_q1 * (p.l1 * t2 * p.m1)
-                        + s_q1 * p.l1 * (p.l1 * t3 * p.m1 + p.m1 * p.g)),
+                T::fmuladd(
+                    -(T::fmuladd(s_q1, t3, t4) + T::fmuladd(c_q1, t2, -t4)),
+                    p.izz1,
+                    tau1,
+                )
+                    - T::fmuladd(
+                        s_q1 * p.l1,
+                        T::fmuladd(p.m1, p.g, p.l1 * t3 * p.m1),
+                        p.l1 * c_q1 * (p.l1 * t2 * p.m1),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3392,61 +4473,89 @@ pub fn contribution_link2<T: crate::Real>(
     let [[dq1, dq2, _, _, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, _, _, _, _, _, _]] = qdd.data.0;
     let [[_, tau2, tau3, _, _, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2], [c_q1, c_q2]) = crate::sin_cos_array([q1, q2]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = c_q1 * c_q2;
     let t10 = s_q1 * s_q2;
     let t11 = s_q2 * dq2;
-    let t12 = t1 * c_q2 - s_q1 * t11;
-    let t13 = t2 * c_q2 + c_q1 * t11;
+    let t12 = T::fmuladd(-s_q1, t11, t1 * c_q2);
+    let t13 = T::fmuladd(c_q1, t11, t2 * c_q2);
     let t14 = c_q2 * dq2;
-    let t15 = t1 * s_q2 + s_q1 * t14;
-    let t16 = c_q1 * t14 - t2 * s_q2;
-    let t17 = c_q1 * t15 - s_q1 * t16;
-    let t18 = t2 * t8 + t1 * t9;
+    let t15 = T::fmuladd(s_q1, t14, t1 * s_q2);
+    let t16 = T::fmuladd(-t2, s_q2, c_q1 * t14);
+    let t17 = T::fmuladd(-s_q1, t16, c_q1 * t15);
+    let t18 = T::fmuladd(t1, t9, t2 * t8);
     let t19 = c_q1 * s_q2;
     let t20 = t1 * t11;
-    let t21 = dq2 * t14 + s_q2 * ddq2;
-    let t22 = t4 * c_q2 - t20 - (t20 + s_q1 * t21);
+    let t21 = T::fmuladd(s_q2, ddq2, dq2 * t14);
+    let t22 = T::fmuladd(t4, c_q2, -t20) - T::fmuladd(s_q1, t21, t20);
     let t23 = t2 * t11;
-    let t24 = t6 * c_q2 - t23 + (c_q1 * t21 - t23);
-    let t25 = c_q2 * ddq2 - dq2 * t11;
+    let t24 = T::fmuladd(t6, c_q2, -t23) + T::fmuladd(c_q1, t21, -t23);
+    let t25 = T::fmuladd(-dq2, t11, c_q2 * ddq2);
     let t26 = t1 * t14;
     let t27 = t2 * t14;
-    let t28 = (t5 + t5 + p.l2 * t22) * p.m2;
+    let t28 = T::fmuladd(p.l2, t22, t5 + t5) * p.m2;
     let t29 = t17 * p.iyy2;
     let t30 = t18 * p.izz2;
-    let t31 = (t7 + t7 + p.l2 * t24) * p.m2 + p.g * p.m2;
-    let t32 = c_q2 * t14 + (t13 * t19 - t10 * t12);
+    let t31 = T::fmuladd(p.g, p.m2, T::fmuladd(p.l2, t24, t7 + t7) * p.m2);
+    let t32 = T::fmuladd(c_q2, t14, T::fmuladd(-t10, t12, t13 * t19));
     let t33 = p.ixx2 * t32;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t3 + t3 + p.l2 * t9) * t28 + (t8 * p.l2 + (t0 + t0)) * t31
-                    + (c_q1 * t19 + s_q1 * t10)
-                        * ((c_q1 * (t4 * s_q2 + t26 + (t26 + s_q1 * t25)) - t2 * t15
-                            - (t1 * t16 + s_q1 * (c_q1 * t25 - t27 - (t27 + t6 * s_q2))))
-                            * p.iyy2 + (t18 * t33 - t30 * t32))
-                    + (s_q1 * t8 + c_q1 * t9)
-                        * (tau3
-                            + ((t6 * t8 + t2 * t12 + (t4 * t9 - t1 * t13)) * p.izz2
-                                + (t29 * t32 - t17 * t33)))),
+                -T::fmuladd(
+                    T::fmuladd(c_q1, t9, s_q1 * t8),
+                    tau3
+                        + T::fmuladd(
+                            T::fmuladd(t2, t12, t6 * t8) + T::fmuladd(-t1, t13, t4 * t9),
+                            p.izz2,
+                            T::fmuladd(-t17, t33, t29 * t32),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(s_q1, t10, c_q1 * t19),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t2,
+                                t15,
+                                c_q1
+                                    * (T::fmuladd(t4, s_q2, t26) + T::fmuladd(s_q1, t25, t26)),
+                            )
+                                - T::fmuladd(
+                                    s_q1,
+                                    T::fmuladd(c_q1, t25, -t27) - T::fmuladd(t6, s_q2, t27),
+                                    t1 * t16,
+                                ),
+                            p.iyy2,
+                            T::fmuladd(-t30, t32, t18 * t33),
+                        ),
+                        T::fmuladd(
+                            T::fmuladd(t8, p.l2, t0 + t0),
+                            t31,
+                            T::fmuladd(p.l2, t9, t3 + t3) * t28,
+                        ),
+                    ),
+                ),
                 tau2
-                    - (t17 * t30 - t18 * t29
-                        + p.ixx2
-                            * (c_q2 * t25 - t11 * t14
-                                + (t13 * t16 + t19 * t24 - (t12 * t15 + t10 * t22))))
-                    + (p.l2 * t10 * t28 - p.l2 * t19 * t31
-                        - c_q2 * p.l2 * (p.l2 * t25 * p.m2)),
+                    - T::fmuladd(
+                        p.ixx2,
+                        T::fmuladd(-t11, t14, c_q2 * t25)
+                            + (T::fmuladd(t19, t24, t13 * t16)
+                                - T::fmuladd(t10, t22, t12 * t15)),
+                        T::fmuladd(-t18, t29, t17 * t30),
+                    )
+                    + T::fmuladd(
+                        -c_q2 * p.l2,
+                        p.l2 * t25 * p.m2,
+                        T::fmuladd(-p.l2 * t19, t31, p.l2 * t10 * t28),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3472,129 +4581,181 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, dq2, dq3, _, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, _, _, _, _, _]] = qdd.data.0;
     let [[_, _, tau3, tau4, _, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
     let t33 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t34 = s_q1 * s_q3;
-    let t35 = t10 * c_q3 - t34;
+    let t35 = T::fmuladd(t10, c_q3, -t34);
     let t36 = s_q2 * c_q3;
     let t37 = c_q1 * c_q3;
     let t38 = s_q1 * c_q3;
     let t39 = s_q2 * s_q3;
     let t40 = c_q3 * dq3;
-    let t41 = c_q1 * t40 - t2 * s_q3;
+    let t41 = T::fmuladd(-t2, s_q3, c_q1 * t40);
     let t42 = s_q3 * dq3;
-    let t43 = t41 + (t13 * c_q3 - t8 * t42);
-    let t44 = t1 * s_q3 + s_q1 * t40;
-    let t45 = t14 * c_q3 + t10 * t42 + t44;
-    let t46 = t15 * c_q3 - s_q2 * t42;
-    let t47 = t2 * c_q3 + c_q1 * t42 + (c_q2 * t44 - t12 * t34);
-    let t48 = t15 * s_q3 + s_q2 * t40;
+    let t43 = t41 + T::fmuladd(-t8, t42, t13 * c_q3);
+    let t44 = T::fmuladd(s_q1, t40, t1 * s_q3);
+    let t45 = T::fmuladd(t10, t42, t14 * c_q3) + t44;
+    let t46 = T::fmuladd(-s_q2, t42, t15 * c_q3);
+    let t47 = T::fmuladd(c_q1, t42, t2 * c_q3) + T::fmuladd(-t12, t34, c_q2 * t44);
+    let t48 = T::fmuladd(s_q2, t40, t15 * s_q3);
     let t49 = t11 * c_q3;
     let t50 = c_q1 * s_q3;
-    let t51 = t8 * c_q3 + t50;
+    let t51 = T::fmuladd(t8, c_q3, t50);
     let t52 = t20 * c_q3;
     let t53 = c_q2 * c_q3;
-    let t54 = t37 - c_q2 * t34;
-    let t55 = t38 + c_q2 * t50;
-    let t56 = c_q3 * ddq3 - dq3 * t42;
+    let t54 = T::fmuladd(-c_q2, t34, t37);
+    let t55 = T::fmuladd(c_q2, t50, t38);
+    let t56 = T::fmuladd(-dq3, t42, c_q3 * ddq3);
     let t57 = t2 * t40;
-    let t58 = c_q1 * t56 - t57 - (t57 + t6 * s_q3);
+    let t58 = T::fmuladd(c_q1, t56, -t57) - T::fmuladd(t6, s_q3, t57);
     let t59 = t13 * t42;
-    let t60 = dq3 * t40 + s_q3 * ddq3;
-    let t61 = t58 + (t25 * c_q3 - t59 - (t59 + t8 * t60));
+    let t60 = T::fmuladd(s_q3, ddq3, dq3 * t40);
+    let t61 = t58 + (T::fmuladd(t25, c_q3, -t59) - T::fmuladd(t8, t60, t59));
     let t62 = t14 * t42;
     let t63 = t1 * t40;
-    let t64 = t4 * s_q3 + t63 + (t63 + s_q1 * t56);
-    let t65 = t28 * c_q3 - t62 + (t10 * t60 - t62) + t64;
+    let t64 = T::fmuladd(t4, s_q3, t63) + T::fmuladd(s_q1, t56, t63);
+    let t65 = T::fmuladd(t28, c_q3, -t62) + T::fmuladd(t10, t60, -t62) + t64;
     let t66 = t15 * t42;
-    let t67 = t30 * c_q3 - t66 - (t66 + s_q2 * t60);
+    let t67 = T::fmuladd(t30, c_q3, -t66) - T::fmuladd(s_q2, t60, t66);
     let t68 = t15 * t40;
     let t69 = t1 * t42;
     let t70 = t12 * t41;
     let t71 = t2 * t42;
     let t72 = t12 * t44;
-    let t73 = t1 * c_q3 - s_q1 * t42 + (c_q2 * t41 - t12 * t50);
-    let t74 = (t26 + (t5 + t5 + t26) + p.l3 * t61) * p.m3;
-    let t75 = (t31 + t31 + p.l3 * t67) * p.m3;
-    let t76 = (t29 + (t7 + t7 + t29) + p.l3 * t65) * p.m3 + p.g * p.m3;
-    let t77 = c_q2 * t46 + (t20 * t45 - t11 * t43);
-    let t78 = t16 * t54 - t17 * t55 - t12 * t39;
+    let t73 = T::fmuladd(-s_q1, t42, t1 * c_q3) + T::fmuladd(-t12, t50, c_q2 * t41);
+    let t74 = T::fmuladd(p.l3, t61, t26 + (t5 + t5 + t26)) * p.m3;
+    let t75 = T::fmuladd(p.l3, t67, t31 + t31) * p.m3;
+    let t76 = T::fmuladd(p.g, p.m3, T::fmuladd(p.l3, t65, t29 + (t7 + t7 + t29)) * p.m3);
+    let t77 = T::fmuladd(c_q2, t46, T::fmuladd(-t11, t43, t20 * t45));
+    let t78 = T::fmuladd(-t12, t39, T::fmuladd(-t17, t55, t16 * t54));
     let t79 = p.iyy3 * t78;
     let t80 = p.ixx3 * t77;
-    let t81 = t36 * t48 + (t35 * t73 + t47 * t51);
+    let t81 = T::fmuladd(t36, t48, T::fmuladd(t47, t51, t35 * t73));
     let t82 = p.izz3 * t81;
-    let t83 = t80 * t81 - t77 * t82
-        + p.iyy3
-            * ((t4 * s_q2 + t32 + (t32 + s_q1 * t30)) * t54 - t16 * t47
-                - (t17 * t73 + (c_q1 * t30 - t33 - (t33 + t6 * s_q2)) * t55)
-                - (t24 * t39 + t12 * t48));
+    let t83 = T::fmuladd(
+        p.iyy3,
+        T::fmuladd(
+            -t16,
+            t47,
+            (T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32)) * t54,
+        )
+            - T::fmuladd(
+                T::fmuladd(c_q1, t30, -t33) - T::fmuladd(t6, s_q2, t33),
+                t55,
+                t17 * t73,
+            ) - T::fmuladd(t12, t48, t24 * t39),
+        T::fmuladd(-t77, t82, t80 * t81),
+    );
     let t84 = tau3
-        - (t77 * t79 - t78 * t80
-            + p.izz3
-                * (t46 * t48 + t36 * (t30 * s_q3 + t68 + (t68 + s_q2 * t56))
-                    + (t35
-                        * (t4 * c_q3 - t69 - (t69 + s_q1 * t60)
-                            + (c_q2 * t58 - t70 - (t70 + t24 * t50))) - t45 * t73
-                        + (t43 * t47
-                            + t51
-                                * (t6 * c_q3 - t71 + (c_q1 * t60 - t71)
-                                    + (c_q2 * t64 - t72 - (t72 + t24 * t34)))))));
+        - T::fmuladd(
+            p.izz3,
+            T::fmuladd(
+                t36,
+                T::fmuladd(t30, s_q3, t68) + T::fmuladd(s_q2, t56, t68),
+                t46 * t48,
+            )
+                + (T::fmuladd(
+                    -t45,
+                    t73,
+                    t35
+                        * (T::fmuladd(t4, c_q3, -t69) - T::fmuladd(s_q1, t60, t69)
+                            + (T::fmuladd(c_q2, t58, -t70) - T::fmuladd(t24, t50, t70))),
+                )
+                    + T::fmuladd(
+                        t51,
+                        T::fmuladd(t6, c_q3, -t71) + T::fmuladd(c_q1, t60, -t71)
+                            + (T::fmuladd(c_q2, t64, -t72) - T::fmuladd(t24, t34, t72)),
+                        t43 * t47,
+                    )),
+            T::fmuladd(-t78, t80, t77 * t79),
+        );
     let t85 = tau4
-        + (t78 * t82 - t79 * t81
-            + p.ixx3
-                * (c_q2 * t67 - t12 * t46
-                    + (t17 * t45 + t20 * t65 - (t16 * t43 + t11 * t61))));
+        + T::fmuladd(
+            p.ixx3,
+            T::fmuladd(-t12, t46, c_q2 * t67)
+                + (T::fmuladd(t20, t65, t17 * t45) - T::fmuladd(t11, t61, t16 * t43)),
+            T::fmuladd(-t79, t81, t78 * t82),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t35 * t54 + t51 * t55) * t84
-                    - ((t20 * t54 + t11 * t55) * t83
-                        + ((p.l3 * t35 + (t18 + (t3 + t3 + t18))) * t74
-                            + (t9 + (t9 + (t0 + t0)) + p.l3 * t51) * t76
-                            + (t20 * t51 - t11 * t35) * t85)),
-                (t19 + t19 + p.l3 * t49) * t74 - (t21 + t21 + p.l3 * t52) * t76
-                    - (t22 + t22 + p.l3 * t53) * t75
-                    - (c_q2 * t53 + (t11 * t49 + t20 * t52)) * t85
-                    - (t8 * t54 - t10 * t55 - s_q2 * t39) * t83,
+                T::fmuladd(
+                    T::fmuladd(t51, t55, t35 * t54),
+                    t84,
+                    -T::fmuladd(
+                        T::fmuladd(t11, t55, t20 * t54),
+                        t83,
+                        T::fmuladd(
+                            T::fmuladd(-t11, t35, t20 * t51),
+                            t85,
+                            T::fmuladd(
+                                T::fmuladd(p.l3, t51, t9 + (t9 + (t0 + t0))),
+                                t76,
+                                T::fmuladd(p.l3, t35, t18 + (t3 + t3 + t18)) * t74,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-s_q2, t39, T::fmuladd(-t10, t55, t8 * t54)),
+                    t83,
+                    T::fmuladd(
+                        -T::fmuladd(c_q2, t53, T::fmuladd(t20, t52, t11 * t49)),
+                        t85,
+                        T::fmuladd(
+                            -T::fmuladd(p.l3, t53, t22 + t22),
+                            t75,
+                            T::fmuladd(
+                                -T::fmuladd(p.l3, t52, t21 + t21),
+                                t76,
+                                T::fmuladd(p.l3, t49, t19 + t19) * t74,
+                            ),
+                        ),
+                    ),
+                ),
                 t84
-                    + (p.l3 * t39 * t75
-                        - (p.l3 * (t37 - t8 * s_q3) * t74
-                            + p.l3 * (t38 + t10 * s_q3) * t76)),
+                    + T::fmuladd(
+                        p.l3 * t39,
+                        t75,
+                        -T::fmuladd(
+                            p.l3 * T::fmuladd(t10, s_q3, t38),
+                            t76,
+                            p.l3 * T::fmuladd(-t8, s_q3, t37) * t74,
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3619,212 +4780,317 @@ pub fn contribution_link4<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, _, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, _, _, _, _]] = qdd.data.0;
     let [[_, _, _, tau4, tau5, _, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
-    let t67 = c_q3 * ddq3 - dq3 * t44;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
+    let t67 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t68 = t2 * t42;
-    let t69 = c_q1 * t67 - t68 - (t68 + t6 * s_q3);
+    let t69 = T::fmuladd(c_q1, t67, -t68) - T::fmuladd(t6, s_q3, t68);
     let t70 = t13 * t44;
-    let t71 = dq3 * t42 + s_q3 * ddq3;
-    let t72 = t69 + (t25 * c_q3 - t70 - (t70 + t8 * t71));
+    let t71 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t72 = t69 + (T::fmuladd(t25, c_q3, -t70) - T::fmuladd(t8, t71, t70));
     let t73 = p.l3 * t72;
     let t74 = t14 * t44;
     let t75 = t1 * t42;
-    let t76 = t4 * s_q3 + t75 + (t75 + s_q1 * t67);
-    let t77 = t28 * c_q3 - t74 + (t10 * t71 - t74) + t76;
+    let t76 = T::fmuladd(t4, s_q3, t75) + T::fmuladd(s_q1, t67, t75);
+    let t77 = T::fmuladd(t28, c_q3, -t74) + T::fmuladd(t10, t71, -t74) + t76;
     let t78 = p.l3 * t77;
     let t79 = t15 * t44;
-    let t80 = t30 * c_q3 - t79 - (t79 + s_q2 * t71);
+    let t80 = T::fmuladd(t30, c_q3, -t79) - T::fmuladd(s_q2, t71, t79);
     let t81 = p.l3 * t80;
     let t82 = t15 * t42;
     let t83 = t1 * t44;
     let t84 = t12 * t43;
     let t85 = t2 * t44;
     let t86 = t12 * t46;
-    let t87 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t87 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t88 = s_q2 * s_q4;
     let t89 = c_q2 * c_q4;
     let t90 = s_q4 * dq4;
     let t91 = c_q4 * dq4;
-    let t92 = t15 * s_q4 + s_q2 * t91;
-    let t93 = t36 * t90 + t47 * c_q4 + (c_q1 * t92 - t2 * t88);
-    let t94 = t48 * c_q4 - t38 * t90 + (c_q2 * t91 - t12 * s_q4);
-    let t95 = t12 * c_q4 + c_q2 * t90 + (c_q3 * t92 - t44 * t88);
+    let t92 = T::fmuladd(s_q2, t91, t15 * s_q4);
+    let t93 = T::fmuladd(t47, c_q4, t36 * t90) + T::fmuladd(-t2, t88, c_q1 * t92);
+    let t94 = T::fmuladd(-t38, t90, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t91);
+    let t95 = T::fmuladd(c_q2, t90, t12 * c_q4) + T::fmuladd(-t44, t88, c_q3 * t92);
     let t96 = t36 * c_q4;
-    let t97 = t20 * s_q4 - t96;
-    let t98 = t8 * s_q4 + t51 * c_q4;
+    let t97 = T::fmuladd(t20, s_q4, -t96);
+    let t98 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t99 = t56 * c_q4;
-    let t100 = t99 - s_q1 * t88;
+    let t100 = T::fmuladd(-s_q1, t88, t99);
     let t101 = c_q2 * s_q4;
-    let t102 = t58 * c_q4 + c_q1 * t101;
+    let t102 = T::fmuladd(c_q1, t101, t58 * c_q4);
     let t103 = t36 * s_q4;
     let t104 = s_q2 * c_q4;
-    let t105 = t62 * c_q4 - t88;
-    let t106 = t103 + t20 * c_q4;
-    let t107 = t11 * c_q4 + t56 * s_q4;
+    let t105 = T::fmuladd(t62, c_q4, -t88);
+    let t106 = T::fmuladd(t20, c_q4, t103);
+    let t107 = T::fmuladd(t56, s_q4, t11 * c_q4);
     let t108 = t16 * t91;
-    let t109 = c_q4 * ddq4 - dq4 * t90;
-    let t110 = dq4 * t91 + s_q4 * ddq4;
+    let t109 = T::fmuladd(-dq4, t90, c_q4 * ddq4);
+    let t110 = T::fmuladd(s_q4, ddq4, dq4 * t91);
     let t111 = t45 * t90;
     let t112 = t47 * t90;
     let t113 = t15 * t91;
-    let t114 = t30 * s_q4 + t113 + (t113 + s_q2 * t109);
+    let t114 = T::fmuladd(t30, s_q4, t113) + T::fmuladd(s_q2, t109, t113);
     let t115 = t2 * t92;
-    let t116 = t36 * t110 - t112 + (t77 * c_q4 - t112)
-        + (c_q1 * t114 - t115 - (t115 + t6 * t88));
+    let t116 = T::fmuladd(t36, t110, -t112) + T::fmuladd(t77, c_q4, -t112)
+        + (T::fmuladd(c_q1, t114, -t115) - T::fmuladd(t6, t88, t115));
     let t117 = t48 * t90;
     let t118 = t12 * t91;
-    let t119 = t80 * c_q4 - t117 - (t117 + t38 * t110)
-        + (c_q2 * t109 - t118 - (t118 + t24 * s_q4));
+    let t119 = T::fmuladd(t80, c_q4, -t117) - T::fmuladd(t38, t110, t117)
+        + (T::fmuladd(c_q2, t109, -t118) - T::fmuladd(t24, s_q4, t118));
     let t120 = t16 * t90;
     let t121 = t45 * t91;
     let t122 = t47 * t91;
     let t123 = t17 * t90;
     let t124 = t12 * t90;
     let t125 = t44 * t92;
-    let t126 = t89 - c_q3 * t88;
-    let t127 = t16 * s_q4 + t11 * t91 - (t45 * c_q4 - t56 * t90);
-    let t128 = t16 * c_q4 - t11 * t90 + (t45 * s_q4 + t56 * t91);
-    let t129 = t36 * t91 - t47 * s_q4 + (t17 * c_q4 - t20 * t90);
-    let t130 = t38 * c_q4 + t101;
-    let t131 = t96 - c_q1 * t88;
-    let t132 = t11 * s_q4 - t99;
-    let t133 = (t81 + (t31 + t31 + t81) + p.l4 * t119) * p.m4;
-    let t134 = (t78 + (t29 + (t7 + t7 + t29) + t78) + p.l4 * t116) * p.m4 + p.g * p.m4;
-    let t135 = t94 * t126 + (t107 * t127 + t93 * t106);
-    let t136 = t65 * t128 - t66 * t129 - t41 * t95;
+    let t126 = T::fmuladd(-c_q3, t88, t89);
+    let t127 = T::fmuladd(t11, t91, t16 * s_q4) - T::fmuladd(-t56, t90, t45 * c_q4);
+    let t128 = T::fmuladd(-t11, t90, t16 * c_q4) + T::fmuladd(t56, t91, t45 * s_q4);
+    let t129 = T::fmuladd(-t47, s_q4, t36 * t91) + T::fmuladd(-t20, t90, t17 * c_q4);
+    let t130 = T::fmuladd(t38, c_q4, t101);
+    let t131 = T::fmuladd(-c_q1, t88, t96);
+    let t132 = T::fmuladd(t11, s_q4, -t99);
+    let t133 = T::fmuladd(p.l4, t119, t81 + (t31 + t31 + t81)) * p.m4;
+    let t134 = T::fmuladd(
+        p.g,
+        p.m4,
+        T::fmuladd(p.l4, t116, t78 + (t29 + (t7 + t7 + t29) + t78)) * p.m4,
+    );
+    let t135 = T::fmuladd(t94, t126, T::fmuladd(t93, t106, t107 * t127));
+    let t136 = T::fmuladd(-t41, t95, T::fmuladd(-t66, t129, t65 * t128));
     let t137 = p.iyy4 * t136;
     let t138 = p.ixx4 * t135;
-    let t139 = t50 * t130 + (t87 * t131 - t49 * t132);
+    let t139 = T::fmuladd(t50, t130, T::fmuladd(-t49, t132, t87 * t131));
     let t140 = p.izz4 * t139;
-    let t141 = t138 * t139 - t135 * t140
-        + p.iyy4
-            * (t65
-                * (t33 * c_q4 - t120 - (t120 + t11 * t110)
-                    + (t121 + t72 * s_q4 + (t121 + t56 * t109))) - t49 * t128
-                - (t87 * t129
-                    + t66
-                        * (t36 * t109 - t122 - (t122 + t77 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t123
-                                - (t123 + t20 * t110))))
-                - (t50 * t95
-                    + t41
-                        * (t24 * c_q4 - t124 + (c_q2 * t110 - t124)
-                            + (c_q3 * t114 - t125 - (t125 + t71 * t88)))));
-    let t142 = t33 * s_q4 + t108 + (t108 + t11 * t109)
-        - (t72 * c_q4 - t111 - (t111 + t56 * t110));
-    let t143 = p.m4 * (t73 + (t26 + (t5 + t5 + t26) + t73) - p.l4 * t142);
+    let t141 = T::fmuladd(
+        p.iyy4,
+        T::fmuladd(
+            -t49,
+            t128,
+            t65
+                * (T::fmuladd(t33, c_q4, -t120) - T::fmuladd(t11, t110, t120)
+                    + (T::fmuladd(t72, s_q4, t121) + T::fmuladd(t56, t109, t121))),
+        )
+            - T::fmuladd(
+                t66,
+                T::fmuladd(t36, t109, -t122) - T::fmuladd(t77, s_q4, t122)
+                    + (T::fmuladd(
+                        T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+                        c_q4,
+                        -t123,
+                    ) - T::fmuladd(t20, t110, t123)),
+                t87 * t129,
+            )
+            - T::fmuladd(
+                t41,
+                T::fmuladd(t24, c_q4, -t124) + T::fmuladd(c_q2, t110, -t124)
+                    + (T::fmuladd(c_q3, t114, -t125) - T::fmuladd(t71, t88, t125)),
+                t50 * t95,
+            ),
+        T::fmuladd(-t135, t140, t138 * t139),
+    );
+    let t142 = T::fmuladd(t33, s_q4, t108) + T::fmuladd(t11, t109, t108)
+        - (T::fmuladd(t72, c_q4, -t111) - T::fmuladd(t56, t110, t111));
+    let t143 = p.m4 * T::fmuladd(-p.l4, t142, t73 + (t26 + (t5 + t5 + t26) + t73));
     let t144 = tau5
-        + (t135 * t137 - t136 * t138
-            + p.izz4
-                * (t50 * t94 + (t30 * s_q3 + t82 + (t82 + s_q2 * t67)) * t130
-                    + (t131
-                        * (t4 * c_q3 - t83 - (t83 + s_q1 * t71)
-                            + (c_q2 * t69 - t84 - (t84 + t24 * t55))) - t87 * t93
-                        - (t49 * t127
-                            + (t6 * c_q3 - t85 + (c_q1 * t71 - t85)
-                                + (c_q2 * t76 - t86 - (t86 + t24 * t35))) * t132))));
+        + T::fmuladd(
+            p.izz4,
+            T::fmuladd(
+                T::fmuladd(t30, s_q3, t82) + T::fmuladd(s_q2, t67, t82),
+                t130,
+                t50 * t94,
+            )
+                + (T::fmuladd(
+                    -t87,
+                    t93,
+                    t131
+                        * (T::fmuladd(t4, c_q3, -t83) - T::fmuladd(s_q1, t71, t83)
+                            + (T::fmuladd(c_q2, t69, -t84) - T::fmuladd(t24, t55, t84))),
+                )
+                    - T::fmuladd(
+                        T::fmuladd(t6, c_q3, -t85) + T::fmuladd(c_q1, t71, -t85)
+                            + (T::fmuladd(c_q2, t76, -t86) - T::fmuladd(t24, t35, t86)),
+                        t132,
+                        t49 * t127,
+                    )),
+            T::fmuladd(-t136, t138, t135 * t137),
+        );
     let t145 = tau4
-        - (t136 * t140 - t137 * t139
-            + p.ixx4
-                * (t119 * t126 - t94 * t95
-                    + (t127 * t128 + t107 * t142 + (t93 * t129 + t106 * t116))));
+        - T::fmuladd(
+            p.ixx4,
+            T::fmuladd(-t94, t95, t119 * t126)
+                + (T::fmuladd(t107, t142, t127 * t128)
+                    + T::fmuladd(t106, t116, t93 * t129)),
+            T::fmuladd(-t137, t139, t136 * t140),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t97 * t107 + t100 * t106) * t145
-                    - ((t57 + (t9 + (t9 + (t0 + t0)) + t57) + p.l4 * t100) * t134
-                        + (t37 + (t37 + (t18 + (t3 + t3 + t18))) - p.l4 * t97) * t143)
-                    - (t65 * t106 + t66 * t107) * t141
-                    - (t65 * t131 - t66 * t132) * t144,
-                (t105 * t126 + (t98 * t107 + t102 * t106)) * t145
-                    + ((t52 + (t19 + t19 + t52) + p.l4 * t98) * t143
-                        - (t59 + (t21 + t21 + t59) + p.l4 * t102) * t134
-                        - (t63 + (t22 + t22 + t63) + p.l4 * t105) * t133)
-                    - (t65 * (t8 * c_q4 - t51 * s_q4) - t66 * (t10 * c_q4 - t58 * s_q4)
-                        - t41 * (t104 + c_q3 * t101)) * t141
-                    - (c_q2 * s_q3 * t130 + (s_q2 * t35 * t132 - t131 * (s_q2 * t55)))
-                        * t144,
-                (t64 + t64 + p.l4 * (t41 * c_q4)) * t133
-                    - ((t61 + t61 + p.l4 * (t60 * c_q4)) * t134
-                        + (t54 + t54 + p.l4 * (t53 * c_q4)) * t143)
-                    - (t41 * (s_q3 * t88) + (t65 * (t53 * s_q4) + t66 * (t60 * s_q4)))
-                        * t141
-                    - (t38 * t130
-                        + ((c_q2 * t39 - t35) * t131 - (t55 + c_q2 * t40) * t132))
-                        * t144,
+                T::fmuladd(
+                    -T::fmuladd(-t66, t132, t65 * t131),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(t66, t107, t65 * t106),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(t100, t106, t97 * t107),
+                            t145,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    -p.l4,
+                                    t97,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))),
+                                ),
+                                t143,
+                                T::fmuladd(p.l4, t100, t57 + (t9 + (t9 + (t0 + t0)) + t57))
+                                    * t134,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        c_q2 * s_q3,
+                        t130,
+                        T::fmuladd(-t131, s_q2 * t55, s_q2 * t35 * t132),
+                    ),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t41,
+                            T::fmuladd(c_q3, t101, t104),
+                            T::fmuladd(
+                                -t66,
+                                T::fmuladd(-t58, s_q4, t10 * c_q4),
+                                t65 * T::fmuladd(-t51, s_q4, t8 * c_q4),
+                            ),
+                        ),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(t105, t126, T::fmuladd(t102, t106, t98 * t107)),
+                            t145,
+                            T::fmuladd(
+                                -T::fmuladd(p.l4, t105, t63 + (t22 + t22 + t63)),
+                                t133,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l4, t102, t59 + (t21 + t21 + t59)),
+                                    t134,
+                                    T::fmuladd(p.l4, t98, t52 + (t19 + t19 + t52)) * t143,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t38,
+                        t130,
+                        T::fmuladd(
+                            -T::fmuladd(c_q2, t40, t55),
+                            t132,
+                            T::fmuladd(c_q2, t39, -t35) * t131,
+                        ),
+                    ),
+                    t144,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t41,
+                            s_q3 * t88,
+                            T::fmuladd(t66, t60 * s_q4, t65 * (t53 * s_q4)),
+                        ),
+                        t141,
+                        T::fmuladd(
+                            T::fmuladd(p.l4, t41 * c_q4, t64 + t64),
+                            t133,
+                            -T::fmuladd(
+                                T::fmuladd(p.l4, t53 * c_q4, t54 + t54),
+                                t143,
+                                T::fmuladd(p.l4, t60 * c_q4, t61 + t61) * t134,
+                            ),
+                        ),
+                    ),
+                ),
                 t145
-                    + (p.l4 * t107 * t143 - p.l4 * (t103 + c_q1 * t104) * t134
-                        - p.l4 * (t89 - t38 * s_q4) * t133),
+                    + T::fmuladd(
+                        -p.l4 * T::fmuladd(-t38, s_q4, t89),
+                        t133,
+                        T::fmuladd(
+                            -p.l4 * T::fmuladd(c_q1, t104, t103),
+                            t134,
+                            p.l4 * t107 * t143,
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3848,156 +5114,159 @@ pub fn contribution_link5<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, _, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, _, _, _]] = qdd.data.0;
     let [[_, _, _, _, tau5, tau6, _, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5], [c_q1, c_q2, c_q3, c_q4, c_q5]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
     let t130 = t16 * t97;
-    let t131 = c_q4 * ddq4 - dq4 * t96;
-    let t132 = dq4 * t97 + s_q4 * ddq4;
+    let t131 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t132 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t133 = t45 * t96;
     let t134 = t47 * t96;
     let t135 = t15 * t97;
-    let t136 = t30 * s_q4 + t135 + (t135 + s_q2 * t131);
+    let t136 = T::fmuladd(t30, s_q4, t135) + T::fmuladd(s_q2, t131, t135);
     let t137 = t2 * t98;
-    let t138 = t36 * t132 - t134 + (t81 * c_q4 - t134)
-        + (c_q1 * t136 - t137 - (t137 + t6 * t94));
+    let t138 = T::fmuladd(t36, t132, -t134) + T::fmuladd(t81, c_q4, -t134)
+        + (T::fmuladd(c_q1, t136, -t137) - T::fmuladd(t6, t94, t137));
     let t139 = p.l4 * t138;
     let t140 = t48 * t96;
     let t141 = t12 * t97;
-    let t142 = t84 * c_q4 - t140 - (t140 + t38 * t132)
-        + (c_q2 * t131 - t141 - (t141 + t24 * s_q4));
+    let t142 = T::fmuladd(t84, c_q4, -t140) - T::fmuladd(t38, t132, t140)
+        + (T::fmuladd(c_q2, t131, -t141) - T::fmuladd(t24, s_q4, t141));
     let t143 = p.l4 * t142;
     let t144 = t16 * t96;
     let t145 = t45 * t97;
@@ -4005,31 +5274,30 @@ pub fn contribution_link5<T: crate::Real>(
     let t147 = t17 * t96;
     let t148 = t12 * t96;
     let t149 = t44 * t98;
-    let t150 = t95 - c_q3 * t94;
-    let t151 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t152 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t153 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t154 = t38 * c_q4 + t113;
-    let t155 = t103 - c_q1 * t94;
-    let t156 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t150 = T::fmuladd(-c_q3, t94, t95);
+    let t151 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t152 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t153 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t154 = T::fmuladd(t38, c_q4, t113);
+    let t155 = T::fmuladd(-c_q1, t94, t103);
+    let t156 = T::fmuladd(t11, s_q4, -t110);
     let t157 = s_q5 * dq5;
     let t158 = c_q5 * dq5;
     let t159 = t66 * s_q5;
-    let t160 = t104 * c_q5 + t159;
-    let t161 = t106 * c_q5 - t68 * s_q5;
-    let t162 = t70 * s_q5 - t108 * c_q5;
+    let t160 = T::fmuladd(t104, c_q5, t159);
+    let t161 = T::fmuladd(-t68, s_q5, t106 * c_q5);
+    let t162 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t163 = t65 * s_q5;
-    let t164 = t111 * c_q5 + t163;
-    let t165 = t116 * c_q5 + t69 * s_q5;
+    let t164 = T::fmuladd(t111, c_q5, t163);
+    let t165 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t166 = t120 * c_q5;
-    let t167 = t122 * c_q5 - t67 * s_q5;
-    let t168 = t124 * c_q5 + t38 * s_q5;
+    let t167 = T::fmuladd(-t67, s_q5, t122 * c_q5);
+    let t168 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t169 = t126 * c_q5;
     let t170 = t66 * c_q5;
     let t171 = t65 * c_q5;
-    let t172 = dq5 * t158 + s_q5 * ddq5;
-    let t173 = c_q5 * ddq5 - dq5 * t157;
+    let t172 = T::fmuladd(s_q5, ddq5, dq5 * t158);
+    let t173 = T::fmuladd(-dq5, t157, c_q5 * ddq5);
     let t174 = t49 * t158;
     let t175 = t99 * t157;
     let t176 = t100 * t157;
@@ -4040,114 +5308,254 @@ pub fn contribution_link5<T: crate::Real>(
     let t181 = t99 * t158;
     let t182 = t151 * t157;
     let t183 = t93 * t158;
-    let t184 = t100 * c_q5 - t154 * t157 - (t50 * s_q5 + t41 * t158);
-    let t185 = t151 * c_q5 - t156 * t157 - (t65 * t158 - t49 * s_q5);
-    let t186 = t99 * c_q5 + t155 * t157 + (t66 * t158 + t93 * s_q5);
-    let t187 = t171 + t156 * s_q5;
-    let t188 = t156 * t158 + t151 * s_q5 - (t49 * c_q5 + t65 * t157);
-    let t189 = t170 + t155 * s_q5;
-    let t190 = t93 * c_q5 - t66 * t157 + (t155 * t158 - t99 * s_q5);
-    let t191 = t41 * c_q5 + t154 * s_q5;
-    let t192 = t50 * c_q5 - t41 * t157 + (t100 * s_q5 + t154 * t158);
-    let t193 = t154 * c_q5 - t41 * s_q5;
-    let t194 = t156 * c_q5 - t163;
+    let t184 = T::fmuladd(-t154, t157, t100 * c_q5) - T::fmuladd(t41, t158, t50 * s_q5);
+    let t185 = T::fmuladd(-t156, t157, t151 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t158);
+    let t186 = T::fmuladd(t155, t157, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t158);
+    let t187 = T::fmuladd(t156, s_q5, t171);
+    let t188 = T::fmuladd(t151, s_q5, t156 * t158) - T::fmuladd(t65, t157, t49 * c_q5);
+    let t189 = T::fmuladd(t155, s_q5, t170);
+    let t190 = T::fmuladd(-t66, t157, t93 * c_q5) + T::fmuladd(-t99, s_q5, t155 * t158);
+    let t191 = T::fmuladd(t154, s_q5, t41 * c_q5);
+    let t192 = T::fmuladd(-t41, t157, t50 * c_q5) + T::fmuladd(t154, t158, t100 * s_q5);
+    let t193 = T::fmuladd(-t41, s_q5, t154 * c_q5);
+    let t194 = T::fmuladd(t156, c_q5, -t163);
     let t195 = t151 * t158;
-    let t196 = t155 * c_q5 - t159;
+    let t196 = T::fmuladd(t155, c_q5, -t159);
     let t197 = t93 * t157;
     let t198 = s_q2 * t55;
-    let t199 = t114 * c_q5 - s_q5 * t198;
+    let t199 = T::fmuladd(-s_q5, t198, t114 * c_q5);
     let t200 = p.l4 * t129;
     let t201 = t129 * c_q5;
-    let t202 = t150 * t184 + (t129 * t185 + t128 * t186);
-    let t203 = t152 * t187 - t153 * t189 - t101 * t191;
+    let t202 = T::fmuladd(t150, t184, T::fmuladd(t128, t186, t129 * t185));
+    let t203 = T::fmuladd(-t101, t191, T::fmuladd(-t153, t189, t152 * t187));
     let t204 = p.iyy5 * t203;
     let t205 = p.ixx5 * t202;
-    let t206 = t192 * t193 + (t188 * t194 + t190 * t196);
+    let t206 = T::fmuladd(t192, t193, T::fmuladd(t190, t196, t188 * t194));
     let t207 = p.izz5 * t206;
-    let t208 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t209 = t33 * s_q4 + t130 + (t130 + t11 * t131)
-        - (t76 * c_q4 - t133 - (t133 + t56 * t132));
+    let t208 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t209 = T::fmuladd(t33, s_q4, t130) + T::fmuladd(t11, t131, t130)
+        - (T::fmuladd(t76, c_q4, -t133) - T::fmuladd(t56, t132, t133));
     let t210 = p.l4 * t209;
-    let t211 = t205 * t206 - t202 * t207
-        + p.iyy5
-            * (t152 * t188
-                + t187
-                    * (t33 * c_q4 - t144 - (t144 + t11 * t132)
-                        + (t145 + t76 * s_q4 + (t145 + t56 * t131)))
-                - (t153 * t190
-                    + t189
-                        * (t36 * t131 - t146 - (t146 + t81 * s_q4)
-                            + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t147
-                                - (t147 + t20 * t132))))
-                - (t101 * t192
-                    + (t24 * c_q4 - t148 + (c_q2 * t132 - t148)
-                        + (c_q3 * t136 - t149 - (t149 + t75 * t94))) * t191));
-    let t212 = t142 * c_q5 - t176 - (t176 + t154 * t172)
-        - (t87 * s_q5 + t177 + (t177 + t41 * t173));
-    let t213 = c_q5 * t209 - t182 - (t182 + t156 * t172)
-        - (t65 * t173 - t174 - (t174 + t92 * s_q5));
-    let t214 = t138 * c_q5 - t175 + (t155 * t172 - t175)
-        + (t183 + t66 * t173 + (t183 + s_q5 * t208));
-    let t215 = p.m5 * (t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210 - p.l5 * t213);
-    let t216 = p.g * p.m5
-        + p.m5 * (t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139) + p.l5 * t214);
-    let t217 = p.m5 * (t143 + (t85 + (t31 + t31 + t85) + t143) + p.l5 * t212);
+    let t211 = T::fmuladd(
+        p.iyy5,
+        T::fmuladd(
+            t187,
+            T::fmuladd(t33, c_q4, -t144) - T::fmuladd(t11, t132, t144)
+                + (T::fmuladd(t76, s_q4, t145) + T::fmuladd(t56, t131, t145)),
+            t152 * t188,
+        )
+            - T::fmuladd(
+                t189,
+                T::fmuladd(t36, t131, -t146) - T::fmuladd(t81, s_q4, t146)
+                    + (T::fmuladd(
+                        T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+                        c_q4,
+                        -t147,
+                    ) - T::fmuladd(t20, t132, t147)),
+                t153 * t190,
+            )
+            - T::fmuladd(
+                T::fmuladd(t24, c_q4, -t148) + T::fmuladd(c_q2, t132, -t148)
+                    + (T::fmuladd(c_q3, t136, -t149) - T::fmuladd(t75, t94, t149)),
+                t191,
+                t101 * t192,
+            ),
+        T::fmuladd(-t202, t207, t205 * t206),
+    );
+    let t212 = T::fmuladd(t142, c_q5, -t176) - T::fmuladd(t154, t172, t176)
+        - (T::fmuladd(t87, s_q5, t177) + T::fmuladd(t41, t173, t177));
+    let t213 = T::fmuladd(c_q5, t209, -t182) - T::fmuladd(t156, t172, t182)
+        - (T::fmuladd(t65, t173, -t174) - T::fmuladd(t92, s_q5, t174));
+    let t214 = T::fmuladd(t138, c_q5, -t175) + T::fmuladd(t155, t172, -t175)
+        + (T::fmuladd(t66, t173, t183) + T::fmuladd(s_q5, t208, t183));
+    let t215 = p.m5
+        * T::fmuladd(-p.l5, t213, t77 + (t26 + (t5 + t5 + t26) + t77) - t210 - t210);
+    let t216 = T::fmuladd(
+        p.m5,
+        T::fmuladd(p.l5, t214, t139 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t139)),
+        p.g * p.m5,
+    );
+    let t217 = p.m5 * T::fmuladd(p.l5, t212, t143 + (t85 + (t31 + t31 + t85) + t143));
     let t218 = tau5
-        - (t202 * t204 - t203 * t205
-            + p.izz5
-                * (t184 * t192
-                    + t193
-                        * (t87 * c_q5 - t178 - (t178 + t41 * t172)
-                            + (t179 + t142 * s_q5 + (t179 + t154 * t173)))
-                    + (t185 * t188
-                        + t194
-                            * (t195 + t156 * t173 + (t195 + s_q5 * t209)
-                                - (t92 * c_q5 - t180 + (t65 * t172 - t180)))
-                        + (t196
-                            * (c_q5 * t208 - t197 - (t197 + t66 * t172)
-                                + (t155 * t173 - t181 - (t181 + t138 * s_q5)))
-                            - t186 * t190))));
+        - T::fmuladd(
+            p.izz5,
+            T::fmuladd(
+                t193,
+                T::fmuladd(t87, c_q5, -t178) - T::fmuladd(t41, t172, t178)
+                    + (T::fmuladd(t142, s_q5, t179) + T::fmuladd(t154, t173, t179)),
+                t184 * t192,
+            )
+                + (T::fmuladd(
+                    t194,
+                    T::fmuladd(t156, t173, t195) + T::fmuladd(s_q5, t209, t195)
+                        - (T::fmuladd(t92, c_q5, -t180) + T::fmuladd(t65, t172, -t180)),
+                    t185 * t188,
+                )
+                    + T::fmuladd(
+                        -t186,
+                        t190,
+                        t196
+                            * (T::fmuladd(c_q5, t208, -t197)
+                                - T::fmuladd(t66, t172, t197)
+                                + (T::fmuladd(t155, t173, -t181)
+                                    - T::fmuladd(t138, s_q5, t181))),
+                    )),
+            T::fmuladd(-t203, t205, t202 * t204),
+        );
     let t219 = tau6
-        + (t203 * t207 - t204 * t206
-            + p.ixx5
-                * (t150 * t212 - t101 * t184
-                    + (t152 * t185 + t129 * t213 + (t153 * t186 + t128 * t214))));
+        + T::fmuladd(
+            p.ixx5,
+            T::fmuladd(-t101, t184, t150 * t212)
+                + (T::fmuladd(t129, t213, t152 * t185)
+                    + T::fmuladd(t128, t214, t153 * t186)),
+            T::fmuladd(-t204, t206, t203 * t207),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t104 * s_q5 - t170) * t194 + (t171 - t111 * s_q5) * t196) * t218
-                    - ((t128 * t187 + t129 * t189) * t211
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105
-                            - p.l5 * t160) * t215
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + p.l5 * t164) * t216
-                            + (t129 * t160 + t128 * t164) * t219)),
-                ((t67 * c_q5 + t122 * s_q5) * t193
-                    + ((t106 * s_q5 + t68 * c_q5) * t194
-                        - t196 * (t114 * s_q5 + c_q5 * t198))) * t218
-                    + ((t107 + (t52 + (t19 + t19 + t52) + t107) + p.l5 * t161) * t215
-                        - (t115 + (t59 + (t21 + t21 + t59) + t115) + p.l5 * t199) * t216
-                        - (t123 + (t63 + (t22 + t22 + t63) + t123) + p.l5 * t167) * t217
-                        - (t150 * t167 + (t129 * t161 + t128 * t199)) * t219
-                        - ((t8 * c_q4 - t51 * s_q4) * t187
-                            - (t10 * c_q4 - t58 * s_q4) * t189
-                            - (t119 + c_q3 * t113) * t191) * t211),
-                ((t38 * c_q5 - t124 * s_q5) * t193
-                    + ((t69 * c_q5 - t116 * s_q5) * t196
-                        - (t108 * s_q5 + t70 * c_q5) * t194)) * t218
-                    + ((t125 + (t64 + t64 + t125) + p.l5 * t168) * t217
-                        - ((t109 + (t54 + t54 + t109) - p.l5 * t162) * t215
-                            + (t117 + (t61 + t61 + t117) + p.l5 * t165) * t216)
-                        - (t129 * t162 + t128 * t165 - t150 * t168) * t219
-                        - (t53 * s_q4 * t187 + t60 * s_q4 * t189 + s_q3 * t94 * t191)
-                            * t211),
-                (t156 * t187 + t189 * (t103 - t102) + (t113 + c_q3 * t119) * t191) * t211
-                    + ((t200 + t200 + p.l5 * t201) * t215
-                        - (t121 + t121 + p.l5 * t166) * t216
-                        - (t127 + t127 + p.l5 * t169) * t217
-                        - (t150 * t169 + (t129 * t201 + t128 * t166)) * t219),
-                t218 + (p.l5 * t191 * t217 - (p.l5 * t187 * t215 + p.l5 * t189 * t216)),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t111, s_q5, t171),
+                        t196,
+                        T::fmuladd(t104, s_q5, -t170) * t194,
+                    ),
+                    t218,
+                    -T::fmuladd(
+                        T::fmuladd(t129, t189, t128 * t187),
+                        t211,
+                        T::fmuladd(
+                            T::fmuladd(t128, t164, t129 * t160),
+                            t219,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l5,
+                                    t164,
+                                    t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112),
+                                ),
+                                t216,
+                                T::fmuladd(
+                                    -p.l5,
+                                    t160,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105,
+                                ) * t215,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t122, s_q5, t67 * c_q5),
+                        t193,
+                        T::fmuladd(
+                            -t196,
+                            T::fmuladd(c_q5, t198, t114 * s_q5),
+                            T::fmuladd(t68, c_q5, t106 * s_q5) * t194,
+                        ),
+                    ),
+                    t218,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -T::fmuladd(c_q3, t113, t119),
+                            t191,
+                            T::fmuladd(
+                                -T::fmuladd(-t58, s_q4, t10 * c_q4),
+                                t189,
+                                T::fmuladd(-t51, s_q4, t8 * c_q4) * t187,
+                            ),
+                        ),
+                        t211,
+                        T::fmuladd(
+                            -T::fmuladd(t150, t167, T::fmuladd(t128, t199, t129 * t161)),
+                            t219,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l5,
+                                    t167,
+                                    t123 + (t63 + (t22 + t22 + t63) + t123),
+                                ),
+                                t217,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l5,
+                                        t199,
+                                        t115 + (t59 + (t21 + t21 + t59) + t115),
+                                    ),
+                                    t216,
+                                    T::fmuladd(
+                                        p.l5,
+                                        t161,
+                                        t107 + (t52 + (t19 + t19 + t52) + t107),
+                                    ) * t215,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t124, s_q5, t38 * c_q5),
+                        t193,
+                        T::fmuladd(
+                            -T::fmuladd(t70, c_q5, t108 * s_q5),
+                            t194,
+                            T::fmuladd(-t116, s_q5, t69 * c_q5) * t196,
+                        ),
+                    ),
+                    t218,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            s_q3 * t94,
+                            t191,
+                            T::fmuladd(t60 * s_q4, t189, t53 * s_q4 * t187),
+                        ),
+                        t211,
+                        T::fmuladd(
+                            -T::fmuladd(
+                                -t150,
+                                t168,
+                                T::fmuladd(t128, t165, t129 * t162),
+                            ),
+                            t219,
+                            T::fmuladd(
+                                T::fmuladd(p.l5, t168, t125 + (t64 + t64 + t125)),
+                                t217,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l5, t165, t117 + (t61 + t61 + t117)),
+                                    t216,
+                                    T::fmuladd(-p.l5, t162, t109 + (t54 + t54 + t109)) * t215,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(c_q3, t119, t113),
+                        t191,
+                        T::fmuladd(t189, t103 - t102, t156 * t187),
+                    ),
+                    t211,
+                    T::fmuladd(
+                        -T::fmuladd(t150, t169, T::fmuladd(t128, t166, t129 * t201)),
+                        t219,
+                        T::fmuladd(
+                            -T::fmuladd(p.l5, t169, t127 + t127),
+                            t217,
+                            T::fmuladd(
+                                -T::fmuladd(p.l5, t166, t121 + t121),
+                                t216,
+                                T::fmuladd(p.l5, t201, t200 + t200) * t215,
+                            ),
+                        ),
+                    ),
+                ),
+                t218
+                    + T::fmuladd(
+                        p.l5 * t191,
+                        t217,
+                        -T::fmuladd(p.l5 * t189, t216, p.l5 * t187 * t215),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -4170,163 +5578,167 @@ pub fn contribution_link6<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, _, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, _, _]] = qdd.data.0;
     let [[_, _, _, _, _, tau6, tau7, _]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
+    let t130 = T::fmuladd(-t51, s_q4, t8 * c_q4);
+    let t131 = T::fmuladd(-t58, s_q4, t10 * c_q4);
+    let t132 = T::fmuladd(c_q3, t113, t119);
     let t133 = t53 * s_q4;
     let t134 = t60 * s_q4;
     let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
+    let t136 = T::fmuladd(c_q3, t119, t113);
     let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t138 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t139 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t143 = T::fmuladd(t30, s_q4, t142) + T::fmuladd(s_q2, t138, t142);
     let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t145 = T::fmuladd(t36, t139, -t141) + T::fmuladd(t81, c_q4, -t141)
+        + (T::fmuladd(c_q1, t143, -t144) - T::fmuladd(t6, t94, t144));
     let t146 = p.l4 * t145;
     let t147 = t48 * t96;
     let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t149 = T::fmuladd(t84, c_q4, -t147) - T::fmuladd(t38, t139, t147)
+        + (T::fmuladd(c_q2, t138, -t148) - T::fmuladd(t24, s_q4, t148));
     let t150 = p.l4 * t149;
     let t151 = t16 * t96;
     let t152 = t45 * t97;
@@ -4334,42 +5746,41 @@ pub fn contribution_link6<T: crate::Real>(
     let t154 = t17 * t96;
     let t155 = t12 * t96;
     let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t157 = T::fmuladd(t24, c_q4, -t155) + T::fmuladd(c_q2, t139, -t155)
+        + (T::fmuladd(c_q3, t143, -t156) - T::fmuladd(t75, t94, t156));
+    let t158 = T::fmuladd(-c_q3, t94, t95);
+    let t159 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t160 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t161 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t162 = T::fmuladd(t38, c_q4, t113);
+    let t163 = T::fmuladd(-c_q1, t94, t103);
+    let t164 = T::fmuladd(t11, s_q4, -t110);
     let t165 = s_q5 * dq5;
     let t166 = c_q5 * dq5;
     let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
+    let t168 = T::fmuladd(t104, c_q5, t167);
     let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t170 = T::fmuladd(-t68, s_q5, t106 * c_q5);
     let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t172 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t173 = p.l5 * t172;
     let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
+    let t175 = T::fmuladd(t111, c_q5, t174);
     let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t177 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t178 = p.l5 * t177;
     let t179 = t120 * c_q5;
     let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t181 = T::fmuladd(-t67, s_q5, t122 * c_q5);
     let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t183 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t184 = p.l5 * t183;
     let t185 = t126 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
     let t188 = t65 * c_q5;
-    let t189 = dq5 * t166 + s_q5 * ddq5;
-    let t190 = c_q5 * ddq5 - dq5 * t165;
+    let t189 = T::fmuladd(s_q5, ddq5, dq5 * t166);
+    let t190 = T::fmuladd(-dq5, t165, c_q5 * ddq5);
     let t191 = t49 * t166;
     let t192 = t99 * t165;
     let t193 = t100 * t165;
@@ -4380,37 +5791,36 @@ pub fn contribution_link6<T: crate::Real>(
     let t198 = t99 * t166;
     let t199 = t159 * t165;
     let t200 = t93 * t166;
-    let t201 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t202 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t203 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t204 = t188 + t164 * s_q5;
-    let t205 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t206 = t187 + t163 * s_q5;
-    let t207 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t208 = t41 * c_q5 + t162 * s_q5;
-    let t209 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t210 = t162 * c_q5 - t41 * s_q5;
-    let t211 = t164 * c_q5 - t174;
+    let t201 = T::fmuladd(-t162, t165, t100 * c_q5) - T::fmuladd(t41, t166, t50 * s_q5);
+    let t202 = T::fmuladd(-t164, t165, t159 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t166);
+    let t203 = T::fmuladd(t163, t165, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t166);
+    let t204 = T::fmuladd(t164, s_q5, t188);
+    let t205 = T::fmuladd(t159, s_q5, t164 * t166) - T::fmuladd(t65, t165, t49 * c_q5);
+    let t206 = T::fmuladd(t163, s_q5, t187);
+    let t207 = T::fmuladd(-t66, t165, t93 * c_q5) + T::fmuladd(-t99, s_q5, t163 * t166);
+    let t208 = T::fmuladd(t162, s_q5, t41 * c_q5);
+    let t209 = T::fmuladd(-t41, t165, t50 * c_q5) + T::fmuladd(t162, t166, t100 * s_q5);
+    let t210 = T::fmuladd(-t41, s_q5, t162 * c_q5);
+    let t211 = T::fmuladd(t164, c_q5, -t174);
     let t212 = t159 * t166;
-    let t213 = t163 * c_q5 - t167;
+    let t213 = T::fmuladd(t163, c_q5, -t167);
     let t214 = t93 * t165;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
     let t215 = s_q6 * dq6;
     let t216 = c_q6 * dq6;
     let t217 = t128 * s_q6;
-    let t218 = t168 * c_q6 + t217;
-    let t219 = t170 * c_q6 + t130 * s_q6;
-    let t220 = t172 * c_q6 + t133 * s_q6;
+    let t218 = T::fmuladd(t168, c_q6, t217);
+    let t219 = T::fmuladd(t130, s_q6, t170 * c_q6);
+    let t220 = T::fmuladd(t133, s_q6, t172 * c_q6);
     let t221 = t129 * s_q6;
-    let t222 = t221 - t175 * c_q6;
-    let t223 = t134 * s_q6 - t177 * c_q6;
-    let t224 = t181 * c_q6 - t132 * s_q6;
-    let t225 = t135 * s_q6 - t183 * c_q6;
-    let t226 = t185 * c_q6 - t136 * s_q6;
+    let t222 = T::fmuladd(-t175, c_q6, t221);
+    let t223 = T::fmuladd(-t177, c_q6, t134 * s_q6);
+    let t224 = T::fmuladd(-t132, s_q6, t181 * c_q6);
+    let t225 = T::fmuladd(-t183, c_q6, t135 * s_q6);
+    let t226 = T::fmuladd(-t136, s_q6, t185 * c_q6);
     let t227 = t128 * c_q6;
     let t228 = t129 * c_q6;
-    let t229 = dq6 * t216 + s_q6 * ddq6;
-    let t230 = c_q6 * ddq6 - dq6 * t215;
+    let t229 = T::fmuladd(s_q6, ddq6, dq6 * t216);
+    let t230 = T::fmuladd(-dq6, t215, c_q6 * ddq6);
     let t231 = t101 * t216;
     let t232 = t101 * t215;
     let t233 = t202 * t215;
@@ -4418,159 +5828,348 @@ pub fn contribution_link6<T: crate::Real>(
     let t235 = t161 * t216;
     let t236 = t203 * t215;
     let t237 = t201 * t215;
-    let t238 = t158 * c_q6 - t210 * s_q6;
-    let t239 = t201 * c_q6 - t210 * t215 + (t158 * t216 - t101 * s_q6);
-    let t240 = t101 * c_q6 + t158 * t215 + (t210 * t216 + t201 * s_q6);
-    let t241 = t202 * c_q6 - t211 * t215 + (t129 * t216 + t160 * s_q6);
-    let t242 = t160 * c_q6 - t129 * t215 - (t211 * t216 + t202 * s_q6);
-    let t243 = t228 - t211 * s_q6;
-    let t244 = t227 + t213 * s_q6;
-    let t245 = t128 * t216 + t161 * s_q6 + (t213 * t215 + t203 * c_q6);
-    let t246 = t161 * c_q6 - t128 * t215 + (t213 * t216 - t203 * s_q6);
+    let t238 = T::fmuladd(-t210, s_q6, t158 * c_q6);
+    let t239 = T::fmuladd(-t210, t215, t201 * c_q6)
+        + T::fmuladd(-t101, s_q6, t158 * t216);
+    let t240 = T::fmuladd(t158, t215, t101 * c_q6) + T::fmuladd(t201, s_q6, t210 * t216);
+    let t241 = T::fmuladd(-t211, t215, t202 * c_q6)
+        + T::fmuladd(t160, s_q6, t129 * t216);
+    let t242 = T::fmuladd(-t129, t215, t160 * c_q6)
+        - T::fmuladd(t202, s_q6, t211 * t216);
+    let t243 = T::fmuladd(-t211, s_q6, t228);
+    let t244 = T::fmuladd(t213, s_q6, t227);
+    let t245 = T::fmuladd(t161, s_q6, t128 * t216) + T::fmuladd(t203, c_q6, t213 * t215);
+    let t246 = T::fmuladd(-t128, t215, t161 * c_q6)
+        + T::fmuladd(-t203, s_q6, t213 * t216);
     let t247 = t160 * t215;
     let t248 = t202 * t216;
     let t249 = t161 * t215;
     let t250 = t203 * t216;
     let t251 = t201 * t216;
-    let t252 = t210 * c_q6 + t158 * s_q6;
-    let t253 = t221 + t211 * c_q6;
-    let t254 = t213 * c_q6 - t217;
+    let t252 = T::fmuladd(t158, s_q6, t210 * c_q6);
+    let t253 = T::fmuladd(t211, c_q6, t221);
+    let t254 = T::fmuladd(t213, c_q6, -t217);
     let t255 = s_q2 * t55;
-    let t256 = t114 * c_q5 - s_q5 * t255;
+    let t256 = T::fmuladd(-s_q5, t255, t114 * c_q5);
     let t257 = p.l5 * t256;
-    let t258 = t131 * s_q6 + c_q6 * t256;
+    let t258 = T::fmuladd(c_q6, t256, t131 * s_q6);
     let t259 = p.l4 * t129;
     let t260 = t129 * c_q5;
     let t261 = p.l5 * t260;
     let t262 = t103 - t102;
-    let t263 = c_q6 * t260 - t164 * s_q6;
-    let t264 = t179 * c_q6 + s_q6 * t262;
+    let t263 = T::fmuladd(-t164, s_q6, c_q6 * t260);
+    let t264 = T::fmuladd(s_q6, t262, t179 * c_q6);
     let t265 = p.l5 * t204;
     let t266 = p.l5 * t206;
     let t267 = p.l5 * t208;
-    let t268 = t238 * t239 + (t241 * t243 + t244 * t245);
-    let t269 = t204 * t242 - t206 * t246 - t208 * t240;
+    let t268 = T::fmuladd(t238, t239, T::fmuladd(t244, t245, t241 * t243));
+    let t269 = T::fmuladd(-t208, t240, T::fmuladd(-t206, t246, t204 * t242));
     let t270 = p.iyy6 * t269;
     let t271 = p.ixx6 * t268;
-    let t272 = t209 * t252 + (t205 * t253 + t207 * t254);
+    let t272 = T::fmuladd(t209, t252, T::fmuladd(t207, t254, t205 * t253));
     let t273 = p.izz6 * t272;
-    let t274 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t275 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t276 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t277 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t274 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t275 = T::fmuladd(t33, c_q4, -t151) - T::fmuladd(t11, t139, t151)
+        + (T::fmuladd(t76, s_q4, t152) + T::fmuladd(t56, t138, t152));
+    let t276 = T::fmuladd(t36, t138, -t153) - T::fmuladd(t81, s_q4, t153)
+        + (T::fmuladd(
+            T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+            c_q4,
+            -t154,
+        ) - T::fmuladd(t20, t139, t154));
+    let t277 = T::fmuladd(t33, s_q4, t137) + T::fmuladd(t11, t138, t137)
+        - (T::fmuladd(t76, c_q4, -t140) - T::fmuladd(t56, t139, t140));
     let t278 = p.l4 * t277;
-    let t279 = t149 * c_q5 - t193 - (t193 + t162 * t189)
-        - (t87 * s_q5 + t194 + (t194 + t41 * t190));
-    let t280 = c_q5 * t277 - t199 - (t199 + t164 * t189)
-        - (t65 * t190 - t191 - (t191 + t92 * s_q5));
-    let t281 = t145 * c_q5 - t192 + (t163 * t189 - t192)
-        + (t200 + t66 * t190 + (t200 + s_q5 * t274));
+    let t279 = T::fmuladd(t149, c_q5, -t193) - T::fmuladd(t162, t189, t193)
+        - (T::fmuladd(t87, s_q5, t194) + T::fmuladd(t41, t190, t194));
+    let t280 = T::fmuladd(c_q5, t277, -t199) - T::fmuladd(t164, t189, t199)
+        - (T::fmuladd(t65, t190, -t191) - T::fmuladd(t92, s_q5, t191));
+    let t281 = T::fmuladd(t145, c_q5, -t192) + T::fmuladd(t163, t189, -t192)
+        + (T::fmuladd(t66, t190, t200) + T::fmuladd(s_q5, t274, t200));
     let t282 = p.l5 * t280;
     let t283 = p.l5 * t281;
-    let t284 = t271 * t272 - t268 * t273
-        + p.iyy6
-            * (t205 * t242
-                + t204
-                    * (c_q6 * t275 - t247 - (t247 + t129 * t229)
-                        - (t248 + t211 * t230 + (t248 + s_q6 * t280)))
-                - (t207 * t246
-                    + t206
-                        * (c_q6 * t276 - t249 - (t249 + t128 * t229)
-                            + (t213 * t230 - t250 - (t250 + s_q6 * t281))))
-                - (t209 * t240
-                    + t208
-                        * (t157 * c_q6 - t232 + (t158 * t229 - t232)
-                            + (t251 + t210 * t230 + (t251 + s_q6 * t279)))));
-    let t285 = c_q6 * t279 - t237 - (t237 + t210 * t229)
-        + (t158 * t230 - t231 - (t231 + t157 * s_q6));
-    let t286 = c_q6 * t280 - t233 - (t233 + t211 * t229)
-        + (t234 + t129 * t230 + (t234 + s_q6 * t275));
-    let t287 = t235 + t128 * t230 + (t235 + s_q6 * t276)
-        + (t213 * t229 - t236 + (c_q6 * t281 - t236));
+    let t284 = T::fmuladd(
+        p.iyy6,
+        T::fmuladd(
+            t204,
+            T::fmuladd(c_q6, t275, -t247) - T::fmuladd(t129, t229, t247)
+                - (T::fmuladd(t211, t230, t248) + T::fmuladd(s_q6, t280, t248)),
+            t205 * t242,
+        )
+            - T::fmuladd(
+                t206,
+                T::fmuladd(c_q6, t276, -t249) - T::fmuladd(t128, t229, t249)
+                    + (T::fmuladd(t213, t230, -t250) - T::fmuladd(s_q6, t281, t250)),
+                t207 * t246,
+            )
+            - T::fmuladd(
+                t208,
+                T::fmuladd(t157, c_q6, -t232) + T::fmuladd(t158, t229, -t232)
+                    + (T::fmuladd(t210, t230, t251) + T::fmuladd(s_q6, t279, t251)),
+                t209 * t240,
+            ),
+        T::fmuladd(-t268, t273, t271 * t272),
+    );
+    let t285 = T::fmuladd(c_q6, t279, -t237) - T::fmuladd(t210, t229, t237)
+        + (T::fmuladd(t158, t230, -t231) - T::fmuladd(t157, s_q6, t231));
+    let t286 = T::fmuladd(c_q6, t280, -t233) - T::fmuladd(t211, t229, t233)
+        + (T::fmuladd(t129, t230, t234) + T::fmuladd(s_q6, t275, t234));
+    let t287 = T::fmuladd(t128, t230, t235) + T::fmuladd(s_q6, t276, t235)
+        + (T::fmuladd(t213, t229, -t236) + T::fmuladd(c_q6, t281, -t236));
     let t288 = p.m6
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282
-            - p.l6 * t286);
-    let t289 = p.g * p.m6
-        + p.m6
-            * (t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283)
-                + p.l6 * t287);
+        * T::fmuladd(
+            -p.l6,
+            t286,
+            t77 + (t26 + (t5 + t5 + t26) + t77) - t278 - t278 - t282 - t282,
+        );
+    let t289 = T::fmuladd(
+        p.m6,
+        T::fmuladd(
+            p.l6,
+            t287,
+            t283 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t283),
+        ),
+        p.g * p.m6,
+    );
     let t290 = p.l5 * t279;
     let t291 = p.m6
-        * (t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290) + p.l6 * t285);
+        * T::fmuladd(
+            p.l6,
+            t285,
+            t290 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t290),
+        );
     let t292 = tau7
-        + (t268 * t270 - t269 * t271
-            + p.izz6
-                * (t209 * t239
-                    + t252
-                        * (t87 * c_q5 - t195 - (t195 + t41 * t189)
-                            + (t196 + t149 * s_q5 + (t196 + t162 * t190)))
-                    + (t205 * t241
-                        + t253
-                            * (t212 + t164 * t190 + (t212 + s_q5 * t277)
-                                - (t92 * c_q5 - t197 + (t65 * t189 - t197)))
-                        + (t254
-                            * (c_q5 * t274 - t214 - (t214 + t66 * t189)
-                                + (t163 * t190 - t198 - (t198 + t145 * s_q5)))
-                            - t207 * t245))));
+        + T::fmuladd(
+            p.izz6,
+            T::fmuladd(
+                t252,
+                T::fmuladd(t87, c_q5, -t195) - T::fmuladd(t41, t189, t195)
+                    + (T::fmuladd(t149, s_q5, t196) + T::fmuladd(t162, t190, t196)),
+                t209 * t239,
+            )
+                + (T::fmuladd(
+                    t253,
+                    T::fmuladd(t164, t190, t212) + T::fmuladd(s_q5, t277, t212)
+                        - (T::fmuladd(t92, c_q5, -t197) + T::fmuladd(t65, t189, -t197)),
+                    t205 * t241,
+                )
+                    + T::fmuladd(
+                        -t207,
+                        t245,
+                        t254
+                            * (T::fmuladd(c_q5, t274, -t214)
+                                - T::fmuladd(t66, t189, t214)
+                                + (T::fmuladd(t163, t190, -t198)
+                                    - T::fmuladd(t145, s_q5, t198))),
+                    )),
+            T::fmuladd(-t269, t271, t268 * t270),
+        );
     let t293 = tau6
-        - (t269 * t273 - t270 * t272
-            + p.ixx6
-                * (t238 * t285 - t239 * t240
-                    + (t241 * t242 + t243 * t286 + (t245 * t246 + t244 * t287))));
+        - T::fmuladd(
+            p.ixx6,
+            T::fmuladd(-t239, t240, t238 * t285)
+                + (T::fmuladd(t243, t286, t241 * t242)
+                    + T::fmuladd(t244, t287, t245 * t246)),
+            T::fmuladd(-t270, t272, t269 * t273),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t218 * t243 - t222 * t244) * t293
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - p.l6 * t218) * t288
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - p.l6 * t222) * t289)
-                    - (t204 * (t227 - t168 * s_q6) + t206 * (t228 + t175 * s_q6)) * t284
-                    - ((t104 * s_q5 - t187) * t253 + (t188 - t111 * s_q5) * t254) * t292,
-                (t224 * t238 + (t219 * t243 + t244 * t258)) * t293
-                    + ((t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                        + p.l6 * t219) * t288
-                        - (t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257)
-                            + p.l6 * t258) * t289
-                        - (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                            + p.l6 * t224) * t291)
-                    - (t204 * (t130 * c_q6 - t170 * s_q6)
-                        - t206 * (t131 * c_q6 - s_q6 * t256)
-                        - t208 * (t132 * c_q6 + t181 * s_q6)) * t284
-                    - ((t67 * c_q5 + t122 * s_q5) * t252
-                        + ((t106 * s_q5 + t68 * c_q5) * t253
-                            - t254 * (t114 * s_q5 + c_q5 * t255))) * t292,
-                (t225 * t238 + (t220 * t243 - t223 * t244)) * t293
-                    - ((p.l6 * t225 - (t184 + (t125 + (t64 + t64 + t125) + t184))) * t291
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - p.l6 * t220) * t288
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - p.l6 * t223)
-                                * t289))
-                    - (t204 * (t133 * c_q6 - t172 * s_q6)
-                        + t206 * (t134 * c_q6 + t177 * s_q6)
-                        + t208 * (t135 * c_q6 + t183 * s_q6)) * t284
-                    - ((t38 * c_q5 - t124 * s_q5) * t252
-                        + ((t69 * c_q5 - t116 * s_q5) * t254
-                            - (t108 * s_q5 + t70 * c_q5) * t253)) * t292,
-                (t204 * (t164 * c_q6 + s_q6 * t260) + t206 * (c_q6 * t262 - t179 * s_q6)
-                    + t208 * (t136 * c_q6 + t185 * s_q6)) * t284
-                    + ((t226 * t238 + (t243 * t263 + t244 * t264)) * t293
-                        + ((t261 + (t259 + t259 + t261) + p.l6 * t263) * t288
-                            - (t180 + (t121 + t121 + t180) + p.l6 * t264) * t289
-                            - (t186 + (t127 + t127 + t186) + p.l6 * t226) * t291))
-                    - (t126 * s_q5 * t252 + (t253 * (t129 * s_q5) - t120 * s_q5 * t254))
-                        * t292,
-                (t267 + t267 + p.l6 * (t208 * c_q6)) * t291
-                    - ((t265 + t265 + p.l6 * (t204 * c_q6)) * t288
-                        + (t266 + t266 + p.l6 * (t206 * c_q6)) * t289)
-                    - (t204 * (t204 * s_q6) + t206 * (t206 * s_q6)
-                        + t208 * (t208 * s_q6)) * t284
-                    - (t210 * t252 + (t211 * t253 + t213 * t254)) * t292,
-                t293 + (p.l6 * t243 * t288 - p.l6 * t244 * t289 - p.l6 * t238 * t291),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(-t111, s_q5, t188),
+                        t254,
+                        T::fmuladd(t104, s_q5, -t187) * t253,
+                    ),
+                    t292,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t206,
+                            T::fmuladd(t175, s_q6, t228),
+                            t204 * T::fmuladd(-t168, s_q6, t227),
+                        ),
+                        t284,
+                        T::fmuladd(
+                            T::fmuladd(-t222, t244, t218 * t243),
+                            t293,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    -p.l6,
+                                    t222,
+                                    t176
+                                        + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                            + t176),
+                                ),
+                                t289,
+                                T::fmuladd(
+                                    -p.l6,
+                                    t218,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
+                                        - t169,
+                                ) * t288,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t122, s_q5, t67 * c_q5),
+                        t252,
+                        T::fmuladd(
+                            -t254,
+                            T::fmuladd(c_q5, t255, t114 * s_q5),
+                            T::fmuladd(t68, c_q5, t106 * s_q5) * t253,
+                        ),
+                    ),
+                    t292,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t208,
+                            T::fmuladd(t181, s_q6, t132 * c_q6),
+                            T::fmuladd(
+                                -t206,
+                                T::fmuladd(-s_q6, t256, t131 * c_q6),
+                                t204 * T::fmuladd(-t170, s_q6, t130 * c_q6),
+                            ),
+                        ),
+                        t284,
+                        T::fmuladd(
+                            T::fmuladd(t224, t238, T::fmuladd(t244, t258, t219 * t243)),
+                            t293,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l6,
+                                    t224,
+                                    t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182),
+                                ),
+                                t291,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        p.l6,
+                                        t258,
+                                        t257 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t257),
+                                    ),
+                                    t289,
+                                    T::fmuladd(
+                                        p.l6,
+                                        t219,
+                                        t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171),
+                                    ) * t288,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(-t124, s_q5, t38 * c_q5),
+                        t252,
+                        T::fmuladd(
+                            -T::fmuladd(t70, c_q5, t108 * s_q5),
+                            t253,
+                            T::fmuladd(-t116, s_q5, t69 * c_q5) * t254,
+                        ),
+                    ),
+                    t292,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t208,
+                            T::fmuladd(t183, s_q6, t135 * c_q6),
+                            T::fmuladd(
+                                t206,
+                                T::fmuladd(t177, s_q6, t134 * c_q6),
+                                t204 * T::fmuladd(-t172, s_q6, t133 * c_q6),
+                            ),
+                        ),
+                        t284,
+                        T::fmuladd(
+                            T::fmuladd(t225, t238, T::fmuladd(-t223, t244, t220 * t243)),
+                            t293,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l6,
+                                    t225,
+                                    -(t184 + (t125 + (t64 + t64 + t125) + t184)),
+                                ),
+                                t291,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t223,
+                                        t178 + (t117 + (t61 + t61 + t117) + t178),
+                                    ),
+                                    t289,
+                                    T::fmuladd(
+                                        -p.l6,
+                                        t220,
+                                        t109 + (t54 + t54 + t109) - t173 - t173,
+                                    ) * t288,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t126 * s_q5,
+                        t252,
+                        T::fmuladd(-t120 * s_q5, t254, t253 * (t129 * s_q5)),
+                    ),
+                    t292,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t208,
+                            T::fmuladd(t185, s_q6, t136 * c_q6),
+                            T::fmuladd(
+                                t206,
+                                T::fmuladd(-t179, s_q6, c_q6 * t262),
+                                t204 * T::fmuladd(s_q6, t260, t164 * c_q6),
+                            ),
+                        ),
+                        t284,
+                        T::fmuladd(
+                            T::fmuladd(t226, t238, T::fmuladd(t244, t264, t243 * t263)),
+                            t293,
+                            T::fmuladd(
+                                -T::fmuladd(p.l6, t226, t186 + (t127 + t127 + t186)),
+                                t291,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l6, t264, t180 + (t121 + t121 + t180)),
+                                    t289,
+                                    T::fmuladd(p.l6, t263, t261 + (t259 + t259 + t261)) * t288,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t210, t252, T::fmuladd(t213, t254, t211 * t253)),
+                    t292,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t208,
+                            t208 * s_q6,
+                            T::fmuladd(t206, t206 * s_q6, t204 * (t204 * s_q6)),
+                        ),
+                        t284,
+                        T::fmuladd(
+                            T::fmuladd(p.l6, t208 * c_q6, t267 + t267),
+                            t291,
+                            -T::fmuladd(
+                                T::fmuladd(p.l6, t206 * c_q6, t266 + t266),
+                                t289,
+                                T::fmuladd(p.l6, t204 * c_q6, t265 + t265) * t288,
+                            ),
+                        ),
+                    ),
+                ),
+                t293
+                    + T::fmuladd(
+                        -p.l6 * t238,
+                        t291,
+                        T::fmuladd(-p.l6 * t244, t289, p.l6 * t243 * t288),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4592,163 +6191,177 @@ pub fn contribution_link7<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, _]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, _]] = qdd.data.0;
     let [[_, _, _, _, _, _, tau7, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
+    let t130 = T::fmuladd(-t51, s_q4, t8 * c_q4);
+    let t131 = T::fmuladd(-t58, s_q4, t10 * c_q4);
+    let t132 = T::fmuladd(c_q3, t113, t119);
     let t133 = t53 * s_q4;
     let t134 = t60 * s_q4;
     let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
+    let t136 = T::fmuladd(c_q3, t119, t113);
     let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t138 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t139 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t143 = T::fmuladd(t30, s_q4, t142) + T::fmuladd(s_q2, t138, t142);
     let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t145 = T::fmuladd(t36, t139, -t141) + T::fmuladd(t81, c_q4, -t141)
+        + (T::fmuladd(c_q1, t143, -t144) - T::fmuladd(t6, t94, t144));
     let t146 = p.l4 * t145;
     let t147 = t48 * t96;
     let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t149 = T::fmuladd(t84, c_q4, -t147) - T::fmuladd(t38, t139, t147)
+        + (T::fmuladd(c_q2, t138, -t148) - T::fmuladd(t24, s_q4, t148));
     let t150 = p.l4 * t149;
     let t151 = t16 * t96;
     let t152 = t45 * t97;
@@ -4756,51 +6369,50 @@ pub fn contribution_link7<T: crate::Real>(
     let t154 = t17 * t96;
     let t155 = t12 * t96;
     let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t157 = T::fmuladd(t24, c_q4, -t155) + T::fmuladd(c_q2, t139, -t155)
+        + (T::fmuladd(c_q3, t143, -t156) - T::fmuladd(t75, t94, t156));
+    let t158 = T::fmuladd(-c_q3, t94, t95);
+    let t159 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t160 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t161 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t162 = T::fmuladd(t38, c_q4, t113);
+    let t163 = T::fmuladd(-c_q1, t94, t103);
+    let t164 = T::fmuladd(t11, s_q4, -t110);
     let t165 = s_q5 * dq5;
     let t166 = c_q5 * dq5;
     let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
+    let t168 = T::fmuladd(t104, c_q5, t167);
     let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t170 = T::fmuladd(-t68, s_q5, t106 * c_q5);
     let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t172 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t173 = p.l5 * t172;
     let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
+    let t175 = T::fmuladd(t111, c_q5, t174);
     let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t177 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t178 = p.l5 * t177;
     let t179 = t120 * c_q5;
     let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t181 = T::fmuladd(-t67, s_q5, t122 * c_q5);
     let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t183 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t184 = p.l5 * t183;
     let t185 = t126 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
+    let t188 = T::fmuladd(t104, s_q5, -t187);
     let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
+    let t190 = T::fmuladd(-t111, s_q5, t189);
+    let t191 = T::fmuladd(t122, s_q5, t67 * c_q5);
+    let t192 = T::fmuladd(t68, c_q5, t106 * s_q5);
+    let t193 = T::fmuladd(-t124, s_q5, t38 * c_q5);
+    let t194 = T::fmuladd(t70, c_q5, t108 * s_q5);
+    let t195 = T::fmuladd(-t116, s_q5, t69 * c_q5);
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
+    let t198 = T::fmuladd(s_q5, ddq5, dq5 * t166);
+    let t199 = T::fmuladd(-dq5, t165, c_q5 * ddq5);
     let t200 = t49 * t166;
     let t201 = t99 * t165;
     let t202 = t100 * t165;
@@ -4811,45 +6423,44 @@ pub fn contribution_link7<T: crate::Real>(
     let t207 = t99 * t166;
     let t208 = t159 * t165;
     let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
+    let t210 = T::fmuladd(-t162, t165, t100 * c_q5) - T::fmuladd(t41, t166, t50 * s_q5);
+    let t211 = T::fmuladd(-t164, t165, t159 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t166);
+    let t212 = T::fmuladd(t163, t165, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t166);
+    let t213 = T::fmuladd(t164, s_q5, t189);
+    let t214 = T::fmuladd(t159, s_q5, t164 * t166) - T::fmuladd(t65, t165, t49 * c_q5);
+    let t215 = T::fmuladd(t163, s_q5, t187);
+    let t216 = T::fmuladd(-t66, t165, t93 * c_q5) + T::fmuladd(-t99, s_q5, t163 * t166);
+    let t217 = T::fmuladd(t162, s_q5, t41 * c_q5);
+    let t218 = T::fmuladd(-t41, t165, t50 * c_q5) + T::fmuladd(t162, t166, t100 * s_q5);
+    let t219 = T::fmuladd(-t41, s_q5, t162 * c_q5);
+    let t220 = T::fmuladd(t164, c_q5, -t174);
     let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
+    let t222 = T::fmuladd(t163, c_q5, -t167);
     let t223 = t93 * t165;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
     let t224 = s_q6 * dq6;
     let t225 = c_q6 * dq6;
     let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
+    let t227 = T::fmuladd(t168, c_q6, t226);
     let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
+    let t229 = T::fmuladd(t130, s_q6, t170 * c_q6);
     let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
+    let t231 = T::fmuladd(t133, s_q6, t172 * c_q6);
     let t232 = p.l6 * t231;
     let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
+    let t234 = T::fmuladd(-t175, c_q6, t233);
     let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
+    let t236 = T::fmuladd(-t177, c_q6, t134 * s_q6);
     let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
+    let t238 = T::fmuladd(-t132, s_q6, t181 * c_q6);
     let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
+    let t240 = T::fmuladd(-t183, c_q6, t135 * s_q6);
     let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
+    let t242 = T::fmuladd(-t136, s_q6, t185 * c_q6);
     let t243 = p.l6 * t242;
     let t244 = t128 * c_q6;
     let t245 = t129 * c_q6;
-    let t246 = dq6 * t225 + s_q6 * ddq6;
-    let t247 = c_q6 * ddq6 - dq6 * t224;
+    let t246 = T::fmuladd(s_q6, ddq6, dq6 * t225);
+    let t247 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
     let t248 = t101 * t225;
     let t249 = t101 * t224;
     let t250 = t211 * t224;
@@ -4857,78 +6468,86 @@ pub fn contribution_link7<T: crate::Real>(
     let t252 = t161 * t225;
     let t253 = t212 * t224;
     let t254 = t210 * t224;
-    let t255 = t158 * c_q6 - t219 * s_q6;
-    let t256 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t257 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t258 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t259 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t260 = t245 - t220 * s_q6;
-    let t261 = t244 + t222 * s_q6;
-    let t262 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t263 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
+    let t255 = T::fmuladd(-t219, s_q6, t158 * c_q6);
+    let t256 = T::fmuladd(-t219, t224, t210 * c_q6)
+        + T::fmuladd(-t101, s_q6, t158 * t225);
+    let t257 = T::fmuladd(t158, t224, t101 * c_q6) + T::fmuladd(t210, s_q6, t219 * t225);
+    let t258 = T::fmuladd(-t220, t224, t211 * c_q6)
+        + T::fmuladd(t160, s_q6, t129 * t225);
+    let t259 = T::fmuladd(-t129, t224, t160 * c_q6)
+        - T::fmuladd(t211, s_q6, t220 * t225);
+    let t260 = T::fmuladd(-t220, s_q6, t245);
+    let t261 = T::fmuladd(t222, s_q6, t244);
+    let t262 = T::fmuladd(t161, s_q6, t128 * t225) + T::fmuladd(t212, c_q6, t222 * t224);
+    let t263 = T::fmuladd(-t128, t224, t161 * c_q6)
+        + T::fmuladd(-t212, s_q6, t222 * t225);
     let t264 = t160 * t224;
     let t265 = t211 * t225;
     let t266 = t161 * t224;
     let t267 = t212 * t225;
     let t268 = t210 * t225;
-    let t269 = t219 * c_q6 + t158 * s_q6;
-    let t270 = t233 + t220 * c_q6;
-    let t271 = t222 * c_q6 - t226;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let t269 = T::fmuladd(t158, s_q6, t219 * c_q6);
+    let t270 = T::fmuladd(t220, c_q6, t233);
+    let t271 = T::fmuladd(t222, c_q6, -t226);
     let t272 = s_q7 * dq7;
     let t273 = c_q7 * dq7;
-    let t274 = t227 * c_q7 - t188 * s_q7;
-    let t275 = t229 * c_q7 - t192 * s_q7;
-    let t276 = t231 * c_q7 + t194 * s_q7;
-    let t277 = t234 * c_q7 - t190 * s_q7;
-    let t278 = t236 * c_q7 - t195 * s_q7;
-    let t279 = t238 * c_q7 - t191 * s_q7;
-    let t280 = t240 * c_q7 - t193 * s_q7;
-    let t281 = t242 * c_q7 - t196 * s_q7;
-    let t282 = dq7 * t273 + s_q7 * ddq7;
-    let t283 = c_q7 * ddq7 - dq7 * t272;
+    let t274 = T::fmuladd(-t188, s_q7, t227 * c_q7);
+    let t275 = T::fmuladd(-t192, s_q7, t229 * c_q7);
+    let t276 = T::fmuladd(t194, s_q7, t231 * c_q7);
+    let t277 = T::fmuladd(-t190, s_q7, t234 * c_q7);
+    let t278 = T::fmuladd(-t195, s_q7, t236 * c_q7);
+    let t279 = T::fmuladd(-t191, s_q7, t238 * c_q7);
+    let t280 = T::fmuladd(-t193, s_q7, t240 * c_q7);
+    let t281 = T::fmuladd(-t196, s_q7, t242 * c_q7);
+    let t282 = T::fmuladd(s_q7, ddq7, dq7 * t273);
+    let t283 = T::fmuladd(-dq7, t272, c_q7 * ddq7);
     let t284 = t258 * t272;
     let t285 = t214 * t273;
     let t286 = t262 * t272;
     let t287 = t216 * t273;
     let t288 = t256 * t272;
     let t289 = t218 * t273;
-    let t290 = t256 * c_q7 - t269 * t272 - (t217 * t273 + t218 * s_q7);
-    let t291 = t258 * c_q7 - t270 * t272 - (t213 * t273 + t214 * s_q7);
-    let t292 = t262 * c_q7 + t271 * t272 + (t215 * t273 + t216 * s_q7);
-    let t293 = t213 * c_q7 + t270 * s_q7;
-    let t294 = t214 * c_q7 - t213 * t272 + (t270 * t273 + t258 * s_q7);
-    let t295 = t215 * c_q7 + t271 * s_q7;
-    let t296 = t216 * c_q7 - t215 * t272 + (t271 * t273 - t262 * s_q7);
-    let t297 = t217 * c_q7 + t269 * s_q7;
-    let t298 = t218 * c_q7 - t217 * t272 + (t269 * t273 + t256 * s_q7);
-    let t299 = t269 * c_q7 - t217 * s_q7;
+    let t290 = T::fmuladd(-t269, t272, t256 * c_q7)
+        - T::fmuladd(t218, s_q7, t217 * t273);
+    let t291 = T::fmuladd(-t270, t272, t258 * c_q7)
+        - T::fmuladd(t214, s_q7, t213 * t273);
+    let t292 = T::fmuladd(t271, t272, t262 * c_q7) + T::fmuladd(t216, s_q7, t215 * t273);
+    let t293 = T::fmuladd(t270, s_q7, t213 * c_q7);
+    let t294 = T::fmuladd(-t213, t272, t214 * c_q7)
+        + T::fmuladd(t258, s_q7, t270 * t273);
+    let t295 = T::fmuladd(t271, s_q7, t215 * c_q7);
+    let t296 = T::fmuladd(-t215, t272, t216 * c_q7)
+        + T::fmuladd(-t262, s_q7, t271 * t273);
+    let t297 = T::fmuladd(t269, s_q7, t217 * c_q7);
+    let t298 = T::fmuladd(-t217, t272, t218 * c_q7)
+        + T::fmuladd(t256, s_q7, t269 * t273);
+    let t299 = T::fmuladd(-t217, s_q7, t269 * c_q7);
     let t300 = t218 * t272;
     let t301 = t256 * t273;
-    let t302 = t270 * c_q7 - t213 * s_q7;
+    let t302 = T::fmuladd(-t213, s_q7, t270 * c_q7);
     let t303 = t214 * t272;
     let t304 = t258 * t273;
-    let t305 = t271 * c_q7 - t215 * s_q7;
+    let t305 = T::fmuladd(-t215, s_q7, t271 * c_q7);
     let t306 = t216 * t272;
     let t307 = t262 * t273;
     let t308 = s_q2 * t55;
-    let t309 = t114 * s_q5 + c_q5 * t308;
-    let t310 = t114 * c_q5 - s_q5 * t308;
+    let t309 = T::fmuladd(c_q5, t308, t114 * s_q5);
+    let t310 = T::fmuladd(-s_q5, t308, t114 * c_q5);
     let t311 = p.l5 * t310;
-    let t312 = t131 * s_q6 + c_q6 * t310;
+    let t312 = T::fmuladd(c_q6, t310, t131 * s_q6);
     let t313 = p.l6 * t312;
-    let t314 = s_q7 * t309 - c_q7 * t312;
+    let t314 = T::fmuladd(-c_q7, t312, s_q7 * t309);
     let t315 = p.l4 * t129;
     let t316 = t129 * c_q5;
     let t317 = p.l5 * t316;
     let t318 = t103 - t102;
     let t319 = t129 * s_q5;
-    let t320 = c_q6 * t316 - t164 * s_q6;
-    let t321 = t179 * c_q6 + s_q6 * t318;
+    let t320 = T::fmuladd(-t164, s_q6, c_q6 * t316);
+    let t321 = T::fmuladd(s_q6, t318, t179 * c_q6);
     let t322 = p.l6 * t321;
     let t323 = p.l6 * t320;
-    let t324 = c_q7 * t320 - s_q7 * t319;
-    let t325 = t197 * s_q7 - c_q7 * t321;
+    let t324 = T::fmuladd(-s_q7, t319, c_q7 * t320);
+    let t325 = T::fmuladd(-c_q7, t321, t197 * s_q7);
     let t326 = p.l5 * t213;
     let t327 = p.l5 * t215;
     let t328 = t213 * c_q6;
@@ -4936,9 +6555,9 @@ pub fn contribution_link7<T: crate::Real>(
     let t330 = t215 * c_q6;
     let t331 = p.l6 * t330;
     let t332 = t217 * c_q6;
-    let t333 = c_q7 * t328 + t220 * s_q7;
-    let t334 = c_q7 * t330 + t222 * s_q7;
-    let t335 = c_q7 * t332 + t219 * s_q7;
+    let t333 = T::fmuladd(t220, s_q7, c_q7 * t328);
+    let t334 = T::fmuladd(t222, s_q7, c_q7 * t330);
+    let t335 = T::fmuladd(t219, s_q7, c_q7 * t332);
     let t336 = p.l6 * t260;
     let t337 = p.l6 * t261;
     let t338 = t255 * c_q7;
@@ -4947,165 +6566,390 @@ pub fn contribution_link7<T: crate::Real>(
     let t341 = p.l5 * t217;
     let t342 = p.l6 * t332;
     let t343 = p.l6 * t255;
-    let t344 = t255 * t290 + (t260 * t291 + t261 * t292);
-    let t345 = t259 * t293 - t263 * t295 - t257 * t297;
+    let t344 = T::fmuladd(t255, t290, T::fmuladd(t261, t292, t260 * t291));
+    let t345 = T::fmuladd(-t257, t297, T::fmuladd(-t263, t295, t259 * t293));
     let t346 = p.iyy7 * t345;
     let t347 = p.ixx7 * t344;
-    let t348 = t298 * t299 + (t294 * t302 + t296 * t305);
+    let t348 = T::fmuladd(t298, t299, T::fmuladd(t296, t305, t294 * t302));
     let t349 = p.izz7 * t348;
-    let t350 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t351 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t352 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t353 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t350 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t351 = T::fmuladd(t33, c_q4, -t151) - T::fmuladd(t11, t139, t151)
+        + (T::fmuladd(t76, s_q4, t152) + T::fmuladd(t56, t138, t152));
+    let t352 = T::fmuladd(t36, t138, -t153) - T::fmuladd(t81, s_q4, t153)
+        + (T::fmuladd(
+            T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+            c_q4,
+            -t154,
+        ) - T::fmuladd(t20, t139, t154));
+    let t353 = T::fmuladd(t33, s_q4, t137) + T::fmuladd(t11, t138, t137)
+        - (T::fmuladd(t76, c_q4, -t140) - T::fmuladd(t56, t139, t140));
     let t354 = p.l4 * t353;
-    let t355 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t356 = t221 + t164 * t199 + (t221 + s_q5 * t353)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t357 = c_q5 * t350 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t358 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t359 = c_q5 * t353 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t360 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t350));
+    let t355 = T::fmuladd(t87, c_q5, -t204) - T::fmuladd(t41, t198, t204)
+        + (T::fmuladd(t149, s_q5, t205) + T::fmuladd(t162, t199, t205));
+    let t356 = T::fmuladd(t164, t199, t221) + T::fmuladd(s_q5, t353, t221)
+        - (T::fmuladd(t92, c_q5, -t206) + T::fmuladd(t65, t198, -t206));
+    let t357 = T::fmuladd(c_q5, t350, -t223) - T::fmuladd(t66, t198, t223)
+        + (T::fmuladd(t163, t199, -t207) - T::fmuladd(t145, s_q5, t207));
+    let t358 = T::fmuladd(t149, c_q5, -t202) - T::fmuladd(t162, t198, t202)
+        - (T::fmuladd(t87, s_q5, t203) + T::fmuladd(t41, t199, t203));
+    let t359 = T::fmuladd(c_q5, t353, -t208) - T::fmuladd(t164, t198, t208)
+        - (T::fmuladd(t65, t199, -t200) - T::fmuladd(t92, s_q5, t200));
+    let t360 = T::fmuladd(t145, c_q5, -t201) + T::fmuladd(t163, t198, -t201)
+        + (T::fmuladd(t66, t199, t209) + T::fmuladd(s_q5, t350, t209));
     let t361 = p.l5 * t359;
     let t362 = p.l5 * t360;
-    let t363 = c_q6 * t358 - t254 - (t254 + t219 * t246)
-        + (t158 * t247 - t248 - (t248 + t157 * s_q6));
-    let t364 = c_q6 * t359 - t250 - (t250 + t220 * t246)
-        + (t251 + t129 * t247 + (t251 + s_q6 * t351));
-    let t365 = t252 + t128 * t247 + (t252 + s_q6 * t352)
-        + (t222 * t246 - t253 + (c_q6 * t360 - t253));
+    let t363 = T::fmuladd(c_q6, t358, -t254) - T::fmuladd(t219, t246, t254)
+        + (T::fmuladd(t158, t247, -t248) - T::fmuladd(t157, s_q6, t248));
+    let t364 = T::fmuladd(c_q6, t359, -t250) - T::fmuladd(t220, t246, t250)
+        + (T::fmuladd(t129, t247, t251) + T::fmuladd(s_q6, t351, t251));
+    let t365 = T::fmuladd(t128, t247, t252) + T::fmuladd(s_q6, t352, t252)
+        + (T::fmuladd(t222, t246, -t253) + T::fmuladd(c_q6, t360, -t253));
     let t366 = p.l6 * t364;
     let t367 = p.l6 * t365;
-    let t368 = t347 * t348 - t344 * t349
-        + p.iyy7
-            * (t259 * t294
-                + t293
-                    * (c_q6 * t351 - t264 - (t264 + t129 * t246)
-                        - (t265 + t220 * t247 + (t265 + s_q6 * t359)))
-                - (t263 * t296
-                    + t295
-                        * (c_q6 * t352 - t266 - (t266 + t128 * t246)
-                            + (t222 * t247 - t267 - (t267 + s_q6 * t360))))
-                - (t257 * t298
-                    + t297
-                        * (t157 * c_q6 - t249 + (t158 * t246 - t249)
-                            + (t268 + t219 * t247 + (t268 + s_q6 * t358)))));
-    let t369 = c_q7 * t363 - t288 - (t288 + t269 * t282)
-        - (t289 + t217 * t283 + (t289 + s_q7 * t355));
-    let t370 = c_q7 * t364 - t284 - (t284 + t270 * t282)
-        - (t285 + t213 * t283 + (t285 + s_q7 * t356));
-    let t371 = t286 - c_q7 * t365 - (t271 * t282 - t286)
-        - (t287 + t215 * t283 + (t287 + s_q7 * t357));
+    let t368 = T::fmuladd(
+        p.iyy7,
+        T::fmuladd(
+            t293,
+            T::fmuladd(c_q6, t351, -t264) - T::fmuladd(t129, t246, t264)
+                - (T::fmuladd(t220, t247, t265) + T::fmuladd(s_q6, t359, t265)),
+            t259 * t294,
+        )
+            - T::fmuladd(
+                t295,
+                T::fmuladd(c_q6, t352, -t266) - T::fmuladd(t128, t246, t266)
+                    + (T::fmuladd(t222, t247, -t267) - T::fmuladd(s_q6, t360, t267)),
+                t263 * t296,
+            )
+            - T::fmuladd(
+                t297,
+                T::fmuladd(t157, c_q6, -t249) + T::fmuladd(t158, t246, -t249)
+                    + (T::fmuladd(t219, t247, t268) + T::fmuladd(s_q6, t358, t268)),
+                t257 * t298,
+            ),
+        T::fmuladd(-t344, t349, t347 * t348),
+    );
+    let t369 = T::fmuladd(c_q7, t363, -t288) - T::fmuladd(t269, t282, t288)
+        - (T::fmuladd(t217, t283, t289) + T::fmuladd(s_q7, t355, t289));
+    let t370 = T::fmuladd(c_q7, t364, -t284) - T::fmuladd(t270, t282, t284)
+        - (T::fmuladd(t213, t283, t285) + T::fmuladd(s_q7, t356, t285));
+    let t371 = T::fmuladd(-c_q7, t365, t286) - T::fmuladd(t271, t282, -t286)
+        - (T::fmuladd(t215, t283, t287) + T::fmuladd(s_q7, t357, t287));
     let t372 = p.m7
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366
-            - p.l7 * t370);
-    let t373 = p.g * p.m7
-        + p.m7
-            * (t367
+        * T::fmuladd(
+            -p.l7,
+            t370,
+            t77 + (t26 + (t5 + t5 + t26) + t77) - t354 - t354 - t361 - t361 - t366 - t366,
+        );
+    let t373 = T::fmuladd(
+        p.m7,
+        T::fmuladd(
+            -p.l7,
+            t371,
+            t367
                 + (t362 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t362)
-                    + t367) - p.l7 * t371);
+                    + t367),
+        ),
+        p.g * p.m7,
+    );
     let t374 = p.l5 * t358;
     let t375 = p.l6 * t363;
     let t376 = p.m7
-        * (t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375)
-            + p.l7 * t369);
+        * T::fmuladd(
+            p.l7,
+            t369,
+            t375 + (t374 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t374) + t375),
+        );
     let t377 = tau7
-        - (t344 * t346 - t345 * t347
-            + p.izz7
-                * (t290 * t298
-                    + t299
-                        * (c_q7 * t355 - t300 - (t300 + t217 * t282)
-                            + (t301 + t269 * t283 + (t301 + s_q7 * t363)))
-                    + (t291 * t294
-                        + t302
-                            * (c_q7 * t356 - t303 - (t303 + t213 * t282)
-                                + (t304 + t270 * t283 + (t304 + s_q7 * t364)))
-                        + (t305
-                            * (c_q7 * t357 - t306 - (t306 + t215 * t282)
-                                + (t271 * t283 - t307 - (t307 + s_q7 * t365)))
-                            - t292 * t296))));
+        - T::fmuladd(
+            p.izz7,
+            T::fmuladd(
+                t299,
+                T::fmuladd(c_q7, t355, -t300) - T::fmuladd(t217, t282, t300)
+                    + (T::fmuladd(t269, t283, t301) + T::fmuladd(s_q7, t363, t301)),
+                t290 * t298,
+            )
+                + (T::fmuladd(
+                    t302,
+                    T::fmuladd(c_q7, t356, -t303) - T::fmuladd(t213, t282, t303)
+                        + (T::fmuladd(t270, t283, t304) + T::fmuladd(s_q7, t364, t304)),
+                    t291 * t294,
+                )
+                    + T::fmuladd(
+                        -t292,
+                        t296,
+                        t305
+                            * (T::fmuladd(c_q7, t357, -t306)
+                                - T::fmuladd(t215, t282, t306)
+                                + (T::fmuladd(t271, t283, -t307)
+                                    - T::fmuladd(s_q7, t365, t307))),
+                    )),
+            T::fmuladd(-t345, t347, t344 * t346),
+        );
     let t378 = tau8
-        + (t345 * t349 - t346 * t348
-            + p.ixx7
-                * (t255 * t369 - t257 * t290
-                    + (t259 * t291 + t260 * t370 + (t263 * t292 - t261 * t371))));
+        + T::fmuladd(
+            p.ixx7,
+            T::fmuladd(-t257, t290, t255 * t369)
+                + (T::fmuladd(t260, t370, t259 * t291)
+                    + T::fmuladd(-t261, t371, t263 * t292)),
+            T::fmuladd(-t346, t348, t345 * t349),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t188 * c_q7 + t227 * s_q7) * t302 + (t190 * c_q7 + t234 * s_q7) * t305)
-                    * t377
-                    - (((t244 - t168 * s_q6) * t293 + (t245 + t175 * s_q6) * t295) * t368
-                        + ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
-                            - t169 - t228 - t228 - p.l7 * t274) * t372
-                            + (t176
-                                + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                    + t176) - t235 - t235 - p.l7 * t277) * t373
-                            + (t260 * t274 - t261 * t277) * t378)),
-                ((t191 * c_q7 + t238 * s_q7) * t299
-                    + ((t192 * c_q7 + t229 * s_q7) * t302
-                        - t305 * (c_q7 * t309 + s_q7 * t312))) * t377
-                    + ((t230
-                        + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                            + t230) + p.l7 * t275) * t372
-                        - (t313
-                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
-                                + t313) - p.l7 * t314) * t373
-                        - (t239
-                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                + t239) + p.l7 * t279) * t376
-                        - (t255 * t279 + (t260 * t275 - t261 * t314)) * t378
-                        - ((t130 * c_q6 - t170 * s_q6) * t293
-                            - t295 * (t131 * c_q6 - s_q6 * t310)
-                            - (t132 * c_q6 + t181 * s_q6) * t297) * t368),
-                ((t193 * c_q7 + t240 * s_q7) * t299
-                    + ((t231 * s_q7 - t194 * c_q7) * t302
-                        + (t195 * c_q7 + t236 * s_q7) * t305)) * t377
-                    - (((t133 * c_q6 - t172 * s_q6) * t293
-                        + (t134 * c_q6 + t177 * s_q6) * t295
-                        + (t135 * c_q6 + t183 * s_q6) * t297) * t368
-                        + ((t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + p.l7 * t280) * t376
-                            + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232
-                                - p.l7 * t276) * t372
-                                + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                    - p.l7 * t278) * t373)
-                            + (t255 * t280 + (t260 * t276 - t261 * t278)) * t378)),
-                ((t196 * c_q7 + t242 * s_q7) * t299
-                    + (t302 * (c_q7 * t319 + s_q7 * t320)
-                        - t305 * (t197 * c_q7 + s_q7 * t321))) * t377
-                    + ((t293 * (t164 * c_q6 + s_q6 * t316)
-                        + t295 * (c_q6 * t318 - t179 * s_q6)
-                        + (t136 * c_q6 + t185 * s_q6) * t297) * t368
-                        + ((t323 + (t317 + (t315 + t315 + t317) + t323) + p.l7 * t324)
-                            * t372
-                            - (t322 + (t180 + (t121 + t121 + t180) + t322) - p.l7 * t325)
-                                * t373
-                            - (t243 + (t186 + (t127 + t127 + t186) + t243) + p.l7 * t281)
-                                * t376
-                            - (t255 * t281 + (t260 * t324 - t261 * t325)) * t378)),
-                (t299 * (t219 * c_q7 - s_q7 * t332)
-                    + (t302 * (t220 * c_q7 - s_q7 * t328)
-                        + t305 * (t222 * c_q7 - s_q7 * t330))) * t377
-                    + ((t342 + (t341 + t341 + t342) + p.l7 * t335) * t376
-                        - ((t329 + (t326 + t326 + t329) + p.l7 * t333) * t372
-                            + (t331 + (t327 + t327 + t331) + p.l7 * t334) * t373)
-                        + (t255 * t335 + (t260 * t333 - t261 * t334)) * t378
-                        - (t293 * (t213 * s_q6) + t295 * (t215 * s_q6)
-                            + t297 * (t217 * s_q6)) * t368),
-                (t270 * t293 + t271 * t295 + t269 * t297) * t368
-                    + ((t336 + t336 + p.l7 * t339) * t372
-                        - (t337 + t337 + p.l7 * t340) * t373
-                        - (t343 + t343 + p.l7 * t338) * t376
-                        - (t255 * t338 + (t260 * t339 + t261 * t340)) * t378),
-                t377 + (p.l7 * t297 * t376 - (p.l7 * t293 * t372 + p.l7 * t295 * t373)),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t234, s_q7, t190 * c_q7),
+                        t305,
+                        T::fmuladd(t227, s_q7, t188 * c_q7) * t302,
+                    ),
+                    t377,
+                    -T::fmuladd(
+                        T::fmuladd(
+                            T::fmuladd(t175, s_q6, t245),
+                            t295,
+                            T::fmuladd(-t168, s_q6, t244) * t293,
+                        ),
+                        t368,
+                        T::fmuladd(
+                            T::fmuladd(-t261, t277, t260 * t274),
+                            t378,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    -p.l7,
+                                    t277,
+                                    t176
+                                        + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                            + t176) - t235 - t235,
+                                ),
+                                t373,
+                                T::fmuladd(
+                                    -p.l7,
+                                    t274,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
+                                        - t169 - t228 - t228,
+                                ) * t372,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t238, s_q7, t191 * c_q7),
+                        t299,
+                        T::fmuladd(
+                            -t305,
+                            T::fmuladd(s_q7, t312, c_q7 * t309),
+                            T::fmuladd(t229, s_q7, t192 * c_q7) * t302,
+                        ),
+                    ),
+                    t377,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -T::fmuladd(t181, s_q6, t132 * c_q6),
+                            t297,
+                            T::fmuladd(
+                                -t295,
+                                T::fmuladd(-s_q6, t310, t131 * c_q6),
+                                T::fmuladd(-t170, s_q6, t130 * c_q6) * t293,
+                            ),
+                        ),
+                        t368,
+                        T::fmuladd(
+                            -T::fmuladd(
+                                t255,
+                                t279,
+                                T::fmuladd(-t261, t314, t260 * t275),
+                            ),
+                            t378,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l7,
+                                    t279,
+                                    t239
+                                        + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                            + t239),
+                                ),
+                                t376,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        -p.l7,
+                                        t314,
+                                        t313
+                                            + (t311 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t311)
+                                                + t313),
+                                    ),
+                                    t373,
+                                    T::fmuladd(
+                                        p.l7,
+                                        t275,
+                                        t230
+                                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                                                + t230),
+                                    ) * t372,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t240, s_q7, t193 * c_q7),
+                        t299,
+                        T::fmuladd(
+                            T::fmuladd(t236, s_q7, t195 * c_q7),
+                            t305,
+                            T::fmuladd(-t194, c_q7, t231 * s_q7) * t302,
+                        ),
+                    ),
+                    t377,
+                    -T::fmuladd(
+                        T::fmuladd(
+                            T::fmuladd(t183, s_q6, t135 * c_q6),
+                            t297,
+                            T::fmuladd(
+                                T::fmuladd(t177, s_q6, t134 * c_q6),
+                                t295,
+                                T::fmuladd(-t172, s_q6, t133 * c_q6) * t293,
+                            ),
+                        ),
+                        t368,
+                        T::fmuladd(
+                            T::fmuladd(t255, t280, T::fmuladd(-t261, t278, t260 * t276)),
+                            t378,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    p.l7,
+                                    t280,
+                                    t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184))),
+                                ),
+                                t376,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        -p.l7,
+                                        t278,
+                                        t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237,
+                                    ),
+                                    t373,
+                                    T::fmuladd(
+                                        -p.l7,
+                                        t276,
+                                        t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232,
+                                    ) * t372,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(t242, s_q7, t196 * c_q7),
+                        t299,
+                        T::fmuladd(
+                            -t305,
+                            T::fmuladd(s_q7, t321, t197 * c_q7),
+                            t302 * T::fmuladd(s_q7, t320, c_q7 * t319),
+                        ),
+                    ),
+                    t377,
+                    T::fmuladd(
+                        T::fmuladd(
+                            T::fmuladd(t185, s_q6, t136 * c_q6),
+                            t297,
+                            T::fmuladd(
+                                t295,
+                                T::fmuladd(-t179, s_q6, c_q6 * t318),
+                                t293 * T::fmuladd(s_q6, t316, t164 * c_q6),
+                            ),
+                        ),
+                        t368,
+                        T::fmuladd(
+                            -T::fmuladd(
+                                t255,
+                                t281,
+                                T::fmuladd(-t261, t325, t260 * t324),
+                            ),
+                            t378,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l7,
+                                    t281,
+                                    t243 + (t186 + (t127 + t127 + t186) + t243),
+                                ),
+                                t376,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        -p.l7,
+                                        t325,
+                                        t322 + (t180 + (t121 + t121 + t180) + t322),
+                                    ),
+                                    t373,
+                                    T::fmuladd(
+                                        p.l7,
+                                        t324,
+                                        t323 + (t317 + (t315 + t315 + t317) + t323),
+                                    ) * t372,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(
+                        t299,
+                        T::fmuladd(-s_q7, t332, t219 * c_q7),
+                        T::fmuladd(
+                            t305,
+                            T::fmuladd(-s_q7, t330, t222 * c_q7),
+                            t302 * T::fmuladd(-s_q7, t328, t220 * c_q7),
+                        ),
+                    ),
+                    t377,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t297,
+                            t217 * s_q6,
+                            T::fmuladd(t295, t215 * s_q6, t293 * (t213 * s_q6)),
+                        ),
+                        t368,
+                        T::fmuladd(
+                            T::fmuladd(t255, t335, T::fmuladd(-t261, t334, t260 * t333)),
+                            t378,
+                            T::fmuladd(
+                                T::fmuladd(p.l7, t335, t342 + (t341 + t341 + t342)),
+                                t376,
+                                -T::fmuladd(
+                                    T::fmuladd(p.l7, t334, t331 + (t327 + t327 + t331)),
+                                    t373,
+                                    T::fmuladd(p.l7, t333, t329 + (t326 + t326 + t329)) * t372,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::fmuladd(t269, t297, T::fmuladd(t271, t295, t270 * t293)),
+                    t368,
+                    T::fmuladd(
+                        -T::fmuladd(t255, t338, T::fmuladd(t261, t340, t260 * t339)),
+                        t378,
+                        T::fmuladd(
+                            -T::fmuladd(p.l7, t338, t343 + t343),
+                            t376,
+                            T::fmuladd(
+                                -T::fmuladd(p.l7, t340, t337 + t337),
+                                t373,
+                                T::fmuladd(p.l7, t339, t336 + t336) * t372,
+                            ),
+                        ),
+                    ),
+                ),
+                t377
+                    + T::fmuladd(
+                        p.l7 * t297,
+                        t376,
+                        -T::fmuladd(p.l7 * t295, t373, p.l7 * t293 * t372),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -5126,163 +6970,179 @@ pub fn contribution_link8<T: crate::Real>(
     let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8]] = qdd.data.0;
     let [[_, _, _, _, _, _, _, tau8]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let (
+        [s_q1,
+        s_q2,
+        s_q3,
+        s_q4,
+        s_q5,
+        s_q6,
+        s_q7,
+        s_q8,
+        ],
+        [c_q1,
+        c_q2,
+        c_q3,
+        c_q4,
+        c_q5,
+        c_q6,
+        c_q7,
+        c_q8,
+        ],
+    ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
     let t0 = s_q1 * p.l1;
     let t1 = c_q1 * dq1;
     let t2 = s_q1 * dq1;
     let t3 = p.l1 * c_q1;
-    let t4 = c_q1 * ddq1 - dq1 * t2;
+    let t4 = T::fmuladd(-dq1, t2, c_q1 * ddq1);
     let t5 = p.l1 * t4;
-    let t6 = dq1 * t1 + s_q1 * ddq1;
+    let t6 = T::fmuladd(s_q1, ddq1, dq1 * t1);
     let t7 = p.l1 * t6;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
     let t8 = s_q1 * c_q2;
     let t9 = t8 * p.l2;
     let t10 = c_q1 * c_q2;
     let t11 = s_q1 * s_q2;
     let t12 = s_q2 * dq2;
-    let t13 = t1 * c_q2 - s_q1 * t12;
-    let t14 = t2 * c_q2 + c_q1 * t12;
+    let t13 = T::fmuladd(-s_q1, t12, t1 * c_q2);
+    let t14 = T::fmuladd(c_q1, t12, t2 * c_q2);
     let t15 = c_q2 * dq2;
-    let t16 = t1 * s_q2 + s_q1 * t15;
-    let t17 = c_q1 * t15 - t2 * s_q2;
+    let t16 = T::fmuladd(s_q1, t15, t1 * s_q2);
+    let t17 = T::fmuladd(-t2, s_q2, c_q1 * t15);
     let t18 = p.l2 * t10;
     let t19 = p.l2 * t11;
     let t20 = c_q1 * s_q2;
     let t21 = p.l2 * t20;
     let t22 = c_q2 * p.l2;
     let t23 = t1 * t12;
-    let t24 = dq2 * t15 + s_q2 * ddq2;
-    let t25 = t4 * c_q2 - t23 - (t23 + s_q1 * t24);
+    let t24 = T::fmuladd(s_q2, ddq2, dq2 * t15);
+    let t25 = T::fmuladd(t4, c_q2, -t23) - T::fmuladd(s_q1, t24, t23);
     let t26 = p.l2 * t25;
     let t27 = t2 * t12;
-    let t28 = t6 * c_q2 - t27 + (c_q1 * t24 - t27);
+    let t28 = T::fmuladd(t6, c_q2, -t27) + T::fmuladd(c_q1, t24, -t27);
     let t29 = p.l2 * t28;
-    let t30 = c_q2 * ddq2 - dq2 * t12;
+    let t30 = T::fmuladd(-dq2, t12, c_q2 * ddq2);
     let t31 = p.l2 * t30;
     let t32 = t1 * t15;
-    let t33 = t4 * s_q2 + t32 + (t32 + s_q1 * t30);
+    let t33 = T::fmuladd(t4, s_q2, t32) + T::fmuladd(s_q1, t30, t32);
     let t34 = t2 * t15;
-    let (s_q3, c_q3) = crate::sin_cos(q3);
     let t35 = s_q1 * s_q3;
-    let t36 = t10 * c_q3 - t35;
+    let t36 = T::fmuladd(t10, c_q3, -t35);
     let t37 = p.l3 * t36;
     let t38 = s_q2 * c_q3;
     let t39 = c_q1 * c_q3;
     let t40 = s_q1 * c_q3;
     let t41 = s_q2 * s_q3;
     let t42 = c_q3 * dq3;
-    let t43 = c_q1 * t42 - t2 * s_q3;
+    let t43 = T::fmuladd(-t2, s_q3, c_q1 * t42);
     let t44 = s_q3 * dq3;
-    let t45 = t43 + (t13 * c_q3 - t8 * t44);
-    let t46 = t1 * s_q3 + s_q1 * t42;
-    let t47 = t14 * c_q3 + t10 * t44 + t46;
-    let t48 = t15 * c_q3 - s_q2 * t44;
-    let t49 = t2 * c_q3 + c_q1 * t44 + (c_q2 * t46 - t12 * t35);
-    let t50 = t15 * s_q3 + s_q2 * t42;
+    let t45 = t43 + T::fmuladd(-t8, t44, t13 * c_q3);
+    let t46 = T::fmuladd(s_q1, t42, t1 * s_q3);
+    let t47 = T::fmuladd(t10, t44, t14 * c_q3) + t46;
+    let t48 = T::fmuladd(-s_q2, t44, t15 * c_q3);
+    let t49 = T::fmuladd(c_q1, t44, t2 * c_q3) + T::fmuladd(-t12, t35, c_q2 * t46);
+    let t50 = T::fmuladd(s_q2, t42, t15 * s_q3);
     let t51 = t11 * c_q3;
     let t52 = p.l3 * t51;
-    let t53 = t39 - t8 * s_q3;
+    let t53 = T::fmuladd(-t8, s_q3, t39);
     let t54 = p.l3 * t53;
     let t55 = c_q1 * s_q3;
-    let t56 = t8 * c_q3 + t55;
+    let t56 = T::fmuladd(t8, c_q3, t55);
     let t57 = p.l3 * t56;
     let t58 = t20 * c_q3;
     let t59 = p.l3 * t58;
-    let t60 = t40 + t10 * s_q3;
+    let t60 = T::fmuladd(t10, s_q3, t40);
     let t61 = p.l3 * t60;
     let t62 = c_q2 * c_q3;
     let t63 = p.l3 * t62;
     let t64 = p.l3 * t41;
-    let t65 = t39 - c_q2 * t35;
-    let t66 = t40 + c_q2 * t55;
+    let t65 = T::fmuladd(-c_q2, t35, t39);
+    let t66 = T::fmuladd(c_q2, t55, t40);
     let t67 = c_q2 * s_q3;
     let t68 = s_q2 * t35;
-    let t69 = c_q2 * t39 - t35;
-    let t70 = t55 + c_q2 * t40;
-    let t71 = c_q3 * ddq3 - dq3 * t44;
+    let t69 = T::fmuladd(c_q2, t39, -t35);
+    let t70 = T::fmuladd(c_q2, t40, t55);
+    let t71 = T::fmuladd(-dq3, t44, c_q3 * ddq3);
     let t72 = t2 * t42;
-    let t73 = c_q1 * t71 - t72 - (t72 + t6 * s_q3);
+    let t73 = T::fmuladd(c_q1, t71, -t72) - T::fmuladd(t6, s_q3, t72);
     let t74 = t13 * t44;
-    let t75 = dq3 * t42 + s_q3 * ddq3;
-    let t76 = t73 + (t25 * c_q3 - t74 - (t74 + t8 * t75));
+    let t75 = T::fmuladd(s_q3, ddq3, dq3 * t42);
+    let t76 = t73 + (T::fmuladd(t25, c_q3, -t74) - T::fmuladd(t8, t75, t74));
     let t77 = p.l3 * t76;
     let t78 = t14 * t44;
     let t79 = t1 * t42;
-    let t80 = t4 * s_q3 + t79 + (t79 + s_q1 * t71);
-    let t81 = t28 * c_q3 - t78 + (t10 * t75 - t78) + t80;
+    let t80 = T::fmuladd(t4, s_q3, t79) + T::fmuladd(s_q1, t71, t79);
+    let t81 = T::fmuladd(t28, c_q3, -t78) + T::fmuladd(t10, t75, -t78) + t80;
     let t82 = p.l3 * t81;
     let t83 = t15 * t44;
-    let t84 = t30 * c_q3 - t83 - (t83 + s_q2 * t75);
+    let t84 = T::fmuladd(t30, c_q3, -t83) - T::fmuladd(s_q2, t75, t83);
     let t85 = p.l3 * t84;
     let t86 = t15 * t42;
-    let t87 = t30 * s_q3 + t86 + (t86 + s_q2 * t71);
+    let t87 = T::fmuladd(t30, s_q3, t86) + T::fmuladd(s_q2, t71, t86);
     let t88 = t1 * t44;
     let t89 = t12 * t43;
     let t90 = t2 * t44;
     let t91 = t12 * t46;
-    let t92 = t6 * c_q3 - t90 + (c_q1 * t75 - t90)
-        + (c_q2 * t80 - t91 - (t91 + t24 * t35));
-    let t93 = t1 * c_q3 - s_q1 * t44 + (c_q2 * t43 - t12 * t55);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t92 = T::fmuladd(t6, c_q3, -t90) + T::fmuladd(c_q1, t75, -t90)
+        + (T::fmuladd(c_q2, t80, -t91) - T::fmuladd(t24, t35, t91));
+    let t93 = T::fmuladd(-s_q1, t44, t1 * c_q3) + T::fmuladd(-t12, t55, c_q2 * t43);
     let t94 = s_q2 * s_q4;
     let t95 = c_q2 * c_q4;
     let t96 = s_q4 * dq4;
     let t97 = c_q4 * dq4;
-    let t98 = t15 * s_q4 + s_q2 * t97;
-    let t99 = t36 * t96 + t47 * c_q4 + (c_q1 * t98 - t2 * t94);
-    let t100 = t48 * c_q4 - t38 * t96 + (c_q2 * t97 - t12 * s_q4);
-    let t101 = t12 * c_q4 + c_q2 * t96 + (c_q3 * t98 - t44 * t94);
+    let t98 = T::fmuladd(s_q2, t97, t15 * s_q4);
+    let t99 = T::fmuladd(t47, c_q4, t36 * t96) + T::fmuladd(-t2, t94, c_q1 * t98);
+    let t100 = T::fmuladd(-t38, t96, t48 * c_q4) + T::fmuladd(-t12, s_q4, c_q2 * t97);
+    let t101 = T::fmuladd(c_q2, t96, t12 * c_q4) + T::fmuladd(-t44, t94, c_q3 * t98);
     let t102 = t20 * s_q4;
     let t103 = t36 * c_q4;
     let t104 = t102 - t103;
     let t105 = p.l4 * t104;
-    let t106 = t8 * s_q4 + t51 * c_q4;
+    let t106 = T::fmuladd(t51, c_q4, t8 * s_q4);
     let t107 = p.l4 * t106;
     let t108 = t53 * c_q4;
     let t109 = p.l4 * t108;
     let t110 = t56 * c_q4;
-    let t111 = t110 - s_q1 * t94;
+    let t111 = T::fmuladd(-s_q1, t94, t110);
     let t112 = p.l4 * t111;
     let t113 = c_q2 * s_q4;
-    let t114 = t58 * c_q4 + c_q1 * t113;
+    let t114 = T::fmuladd(c_q1, t113, t58 * c_q4);
     let t115 = p.l4 * t114;
     let t116 = t60 * c_q4;
     let t117 = p.l4 * t116;
     let t118 = t36 * s_q4;
     let t119 = s_q2 * c_q4;
-    let t120 = t118 + c_q1 * t119;
+    let t120 = T::fmuladd(c_q1, t119, t118);
     let t121 = p.l4 * t120;
-    let t122 = t62 * c_q4 - t94;
+    let t122 = T::fmuladd(t62, c_q4, -t94);
     let t123 = p.l4 * t122;
     let t124 = t41 * c_q4;
     let t125 = p.l4 * t124;
-    let t126 = t95 - t38 * s_q4;
+    let t126 = T::fmuladd(-t38, s_q4, t95);
     let t127 = p.l4 * t126;
-    let t128 = t118 + t20 * c_q4;
-    let t129 = t11 * c_q4 + t56 * s_q4;
-    let t130 = t8 * c_q4 - t51 * s_q4;
-    let t131 = t10 * c_q4 - t58 * s_q4;
-    let t132 = t119 + c_q3 * t113;
+    let t128 = T::fmuladd(t20, c_q4, t118);
+    let t129 = T::fmuladd(t56, s_q4, t11 * c_q4);
+    let t130 = T::fmuladd(-t51, s_q4, t8 * c_q4);
+    let t131 = T::fmuladd(-t58, s_q4, t10 * c_q4);
+    let t132 = T::fmuladd(c_q3, t113, t119);
     let t133 = t53 * s_q4;
     let t134 = t60 * s_q4;
     let t135 = s_q3 * t94;
-    let t136 = t113 + c_q3 * t119;
+    let t136 = T::fmuladd(c_q3, t119, t113);
     let t137 = t16 * t97;
-    let t138 = c_q4 * ddq4 - dq4 * t96;
-    let t139 = dq4 * t97 + s_q4 * ddq4;
+    let t138 = T::fmuladd(-dq4, t96, c_q4 * ddq4);
+    let t139 = T::fmuladd(s_q4, ddq4, dq4 * t97);
     let t140 = t45 * t96;
     let t141 = t47 * t96;
     let t142 = t15 * t97;
-    let t143 = t30 * s_q4 + t142 + (t142 + s_q2 * t138);
+    let t143 = T::fmuladd(t30, s_q4, t142) + T::fmuladd(s_q2, t138, t142);
     let t144 = t2 * t98;
-    let t145 = t36 * t139 - t141 + (t81 * c_q4 - t141)
-        + (c_q1 * t143 - t144 - (t144 + t6 * t94));
+    let t145 = T::fmuladd(t36, t139, -t141) + T::fmuladd(t81, c_q4, -t141)
+        + (T::fmuladd(c_q1, t143, -t144) - T::fmuladd(t6, t94, t144));
     let t146 = p.l4 * t145;
     let t147 = t48 * t96;
     let t148 = t12 * t97;
-    let t149 = t84 * c_q4 - t147 - (t147 + t38 * t139)
-        + (c_q2 * t138 - t148 - (t148 + t24 * s_q4));
+    let t149 = T::fmuladd(t84, c_q4, -t147) - T::fmuladd(t38, t139, t147)
+        + (T::fmuladd(c_q2, t138, -t148) - T::fmuladd(t24, s_q4, t148));
     let t150 = p.l4 * t149;
     let t151 = t16 * t96;
     let t152 = t45 * t97;
@@ -5290,51 +7150,50 @@ pub fn contribution_link8<T: crate::Real>(
     let t154 = t17 * t96;
     let t155 = t12 * t96;
     let t156 = t44 * t98;
-    let t157 = t24 * c_q4 - t155 + (c_q2 * t139 - t155)
-        + (c_q3 * t143 - t156 - (t156 + t75 * t94));
-    let t158 = t95 - c_q3 * t94;
-    let t159 = t16 * s_q4 + t11 * t97 - (t45 * c_q4 - t56 * t96);
-    let t160 = t16 * c_q4 - t11 * t96 + (t45 * s_q4 + t56 * t97);
-    let t161 = t36 * t97 - t47 * s_q4 + (t17 * c_q4 - t20 * t96);
-    let t162 = t38 * c_q4 + t113;
-    let t163 = t103 - c_q1 * t94;
-    let t164 = t11 * s_q4 - t110;
-    let (s_q5, c_q5) = crate::sin_cos(q5);
+    let t157 = T::fmuladd(t24, c_q4, -t155) + T::fmuladd(c_q2, t139, -t155)
+        + (T::fmuladd(c_q3, t143, -t156) - T::fmuladd(t75, t94, t156));
+    let t158 = T::fmuladd(-c_q3, t94, t95);
+    let t159 = T::fmuladd(t11, t97, t16 * s_q4) - T::fmuladd(-t56, t96, t45 * c_q4);
+    let t160 = T::fmuladd(-t11, t96, t16 * c_q4) + T::fmuladd(t56, t97, t45 * s_q4);
+    let t161 = T::fmuladd(-t47, s_q4, t36 * t97) + T::fmuladd(-t20, t96, t17 * c_q4);
+    let t162 = T::fmuladd(t38, c_q4, t113);
+    let t163 = T::fmuladd(-c_q1, t94, t103);
+    let t164 = T::fmuladd(t11, s_q4, -t110);
     let t165 = s_q5 * dq5;
     let t166 = c_q5 * dq5;
     let t167 = t66 * s_q5;
-    let t168 = t104 * c_q5 + t167;
+    let t168 = T::fmuladd(t104, c_q5, t167);
     let t169 = p.l5 * t168;
-    let t170 = t106 * c_q5 - t68 * s_q5;
+    let t170 = T::fmuladd(-t68, s_q5, t106 * c_q5);
     let t171 = p.l5 * t170;
-    let t172 = t70 * s_q5 - t108 * c_q5;
+    let t172 = T::fmuladd(-t108, c_q5, t70 * s_q5);
     let t173 = p.l5 * t172;
     let t174 = t65 * s_q5;
-    let t175 = t111 * c_q5 + t174;
+    let t175 = T::fmuladd(t111, c_q5, t174);
     let t176 = p.l5 * t175;
-    let t177 = t116 * c_q5 + t69 * s_q5;
+    let t177 = T::fmuladd(t69, s_q5, t116 * c_q5);
     let t178 = p.l5 * t177;
     let t179 = t120 * c_q5;
     let t180 = p.l5 * t179;
-    let t181 = t122 * c_q5 - t67 * s_q5;
+    let t181 = T::fmuladd(-t67, s_q5, t122 * c_q5);
     let t182 = p.l5 * t181;
-    let t183 = t124 * c_q5 + t38 * s_q5;
+    let t183 = T::fmuladd(t38, s_q5, t124 * c_q5);
     let t184 = p.l5 * t183;
     let t185 = t126 * c_q5;
     let t186 = p.l5 * t185;
     let t187 = t66 * c_q5;
-    let t188 = t104 * s_q5 - t187;
+    let t188 = T::fmuladd(t104, s_q5, -t187);
     let t189 = t65 * c_q5;
-    let t190 = t189 - t111 * s_q5;
-    let t191 = t67 * c_q5 + t122 * s_q5;
-    let t192 = t106 * s_q5 + t68 * c_q5;
-    let t193 = t38 * c_q5 - t124 * s_q5;
-    let t194 = t108 * s_q5 + t70 * c_q5;
-    let t195 = t69 * c_q5 - t116 * s_q5;
+    let t190 = T::fmuladd(-t111, s_q5, t189);
+    let t191 = T::fmuladd(t122, s_q5, t67 * c_q5);
+    let t192 = T::fmuladd(t68, c_q5, t106 * s_q5);
+    let t193 = T::fmuladd(-t124, s_q5, t38 * c_q5);
+    let t194 = T::fmuladd(t70, c_q5, t108 * s_q5);
+    let t195 = T::fmuladd(-t116, s_q5, t69 * c_q5);
     let t196 = t126 * s_q5;
     let t197 = t120 * s_q5;
-    let t198 = dq5 * t166 + s_q5 * ddq5;
-    let t199 = c_q5 * ddq5 - dq5 * t165;
+    let t198 = T::fmuladd(s_q5, ddq5, dq5 * t166);
+    let t199 = T::fmuladd(-dq5, t165, c_q5 * ddq5);
     let t200 = t49 * t166;
     let t201 = t99 * t165;
     let t202 = t100 * t165;
@@ -5345,53 +7204,52 @@ pub fn contribution_link8<T: crate::Real>(
     let t207 = t99 * t166;
     let t208 = t159 * t165;
     let t209 = t93 * t166;
-    let t210 = t100 * c_q5 - t162 * t165 - (t50 * s_q5 + t41 * t166);
-    let t211 = t159 * c_q5 - t164 * t165 - (t65 * t166 - t49 * s_q5);
-    let t212 = t99 * c_q5 + t163 * t165 + (t66 * t166 + t93 * s_q5);
-    let t213 = t189 + t164 * s_q5;
-    let t214 = t164 * t166 + t159 * s_q5 - (t49 * c_q5 + t65 * t165);
-    let t215 = t187 + t163 * s_q5;
-    let t216 = t93 * c_q5 - t66 * t165 + (t163 * t166 - t99 * s_q5);
-    let t217 = t41 * c_q5 + t162 * s_q5;
-    let t218 = t50 * c_q5 - t41 * t165 + (t100 * s_q5 + t162 * t166);
-    let t219 = t162 * c_q5 - t41 * s_q5;
-    let t220 = t164 * c_q5 - t174;
+    let t210 = T::fmuladd(-t162, t165, t100 * c_q5) - T::fmuladd(t41, t166, t50 * s_q5);
+    let t211 = T::fmuladd(-t164, t165, t159 * c_q5) - T::fmuladd(-t49, s_q5, t65 * t166);
+    let t212 = T::fmuladd(t163, t165, t99 * c_q5) + T::fmuladd(t93, s_q5, t66 * t166);
+    let t213 = T::fmuladd(t164, s_q5, t189);
+    let t214 = T::fmuladd(t159, s_q5, t164 * t166) - T::fmuladd(t65, t165, t49 * c_q5);
+    let t215 = T::fmuladd(t163, s_q5, t187);
+    let t216 = T::fmuladd(-t66, t165, t93 * c_q5) + T::fmuladd(-t99, s_q5, t163 * t166);
+    let t217 = T::fmuladd(t162, s_q5, t41 * c_q5);
+    let t218 = T::fmuladd(-t41, t165, t50 * c_q5) + T::fmuladd(t162, t166, t100 * s_q5);
+    let t219 = T::fmuladd(-t41, s_q5, t162 * c_q5);
+    let t220 = T::fmuladd(t164, c_q5, -t174);
     let t221 = t159 * t166;
-    let t222 = t163 * c_q5 - t167;
+    let t222 = T::fmuladd(t163, c_q5, -t167);
     let t223 = t93 * t165;
-    let (s_q6, c_q6) = crate::sin_cos(q6);
     let t224 = s_q6 * dq6;
     let t225 = c_q6 * dq6;
     let t226 = t128 * s_q6;
-    let t227 = t168 * c_q6 + t226;
+    let t227 = T::fmuladd(t168, c_q6, t226);
     let t228 = p.l6 * t227;
-    let t229 = t170 * c_q6 + t130 * s_q6;
+    let t229 = T::fmuladd(t130, s_q6, t170 * c_q6);
     let t230 = p.l6 * t229;
-    let t231 = t172 * c_q6 + t133 * s_q6;
+    let t231 = T::fmuladd(t133, s_q6, t172 * c_q6);
     let t232 = p.l6 * t231;
     let t233 = t129 * s_q6;
-    let t234 = t233 - t175 * c_q6;
+    let t234 = T::fmuladd(-t175, c_q6, t233);
     let t235 = p.l6 * t234;
-    let t236 = t134 * s_q6 - t177 * c_q6;
+    let t236 = T::fmuladd(-t177, c_q6, t134 * s_q6);
     let t237 = p.l6 * t236;
-    let t238 = t181 * c_q6 - t132 * s_q6;
+    let t238 = T::fmuladd(-t132, s_q6, t181 * c_q6);
     let t239 = p.l6 * t238;
-    let t240 = t135 * s_q6 - t183 * c_q6;
+    let t240 = T::fmuladd(-t183, c_q6, t135 * s_q6);
     let t241 = p.l6 * t240;
-    let t242 = t185 * c_q6 - t136 * s_q6;
+    let t242 = T::fmuladd(-t136, s_q6, t185 * c_q6);
     let t243 = p.l6 * t242;
     let t244 = t128 * c_q6;
-    let t245 = t244 - t168 * s_q6;
+    let t245 = T::fmuladd(-t168, s_q6, t244);
     let t246 = t129 * c_q6;
-    let t247 = t246 + t175 * s_q6;
-    let t248 = t130 * c_q6 - t170 * s_q6;
-    let t249 = t132 * c_q6 + t181 * s_q6;
-    let t250 = t133 * c_q6 - t172 * s_q6;
-    let t251 = t134 * c_q6 + t177 * s_q6;
-    let t252 = t135 * c_q6 + t183 * s_q6;
-    let t253 = t136 * c_q6 + t185 * s_q6;
-    let t254 = dq6 * t225 + s_q6 * ddq6;
-    let t255 = c_q6 * ddq6 - dq6 * t224;
+    let t247 = T::fmuladd(t175, s_q6, t246);
+    let t248 = T::fmuladd(-t170, s_q6, t130 * c_q6);
+    let t249 = T::fmuladd(t181, s_q6, t132 * c_q6);
+    let t250 = T::fmuladd(-t172, s_q6, t133 * c_q6);
+    let t251 = T::fmuladd(t177, s_q6, t134 * c_q6);
+    let t252 = T::fmuladd(t183, s_q6, t135 * c_q6);
+    let t253 = T::fmuladd(t185, s_q6, t136 * c_q6);
+    let t254 = T::fmuladd(s_q6, ddq6, dq6 * t225);
+    let t255 = T::fmuladd(-dq6, t224, c_q6 * ddq6);
     let t256 = t101 * t225;
     let t257 = t101 * t224;
     let t258 = t211 * t224;
@@ -5399,132 +7257,143 @@ pub fn contribution_link8<T: crate::Real>(
     let t260 = t161 * t225;
     let t261 = t212 * t224;
     let t262 = t210 * t224;
-    let t263 = t158 * c_q6 - t219 * s_q6;
-    let t264 = t210 * c_q6 - t219 * t224 + (t158 * t225 - t101 * s_q6);
-    let t265 = t101 * c_q6 + t158 * t224 + (t219 * t225 + t210 * s_q6);
-    let t266 = t211 * c_q6 - t220 * t224 + (t129 * t225 + t160 * s_q6);
-    let t267 = t160 * c_q6 - t129 * t224 - (t220 * t225 + t211 * s_q6);
-    let t268 = t246 - t220 * s_q6;
-    let t269 = t244 + t222 * s_q6;
-    let t270 = t128 * t225 + t161 * s_q6 + (t222 * t224 + t212 * c_q6);
-    let t271 = t161 * c_q6 - t128 * t224 + (t222 * t225 - t212 * s_q6);
+    let t263 = T::fmuladd(-t219, s_q6, t158 * c_q6);
+    let t264 = T::fmuladd(-t219, t224, t210 * c_q6)
+        + T::fmuladd(-t101, s_q6, t158 * t225);
+    let t265 = T::fmuladd(t158, t224, t101 * c_q6) + T::fmuladd(t210, s_q6, t219 * t225);
+    let t266 = T::fmuladd(-t220, t224, t211 * c_q6)
+        + T::fmuladd(t160, s_q6, t129 * t225);
+    let t267 = T::fmuladd(-t129, t224, t160 * c_q6)
+        - T::fmuladd(t211, s_q6, t220 * t225);
+    let t268 = T::fmuladd(-t220, s_q6, t246);
+    let t269 = T::fmuladd(t222, s_q6, t244);
+    let t270 = T::fmuladd(t161, s_q6, t128 * t225) + T::fmuladd(t212, c_q6, t222 * t224);
+    let t271 = T::fmuladd(-t128, t224, t161 * c_q6)
+        + T::fmuladd(-t212, s_q6, t222 * t225);
     let t272 = t160 * t224;
     let t273 = t211 * t225;
     let t274 = t161 * t224;
     let t275 = t212 * t225;
     let t276 = t210 * t225;
-    let t277 = t219 * c_q6 + t158 * s_q6;
-    let t278 = t233 + t220 * c_q6;
-    let t279 = t222 * c_q6 - t226;
-    let (s_q7, c_q7) = crate::sin_cos(q7);
+    let t277 = T::fmuladd(t158, s_q6, t219 * c_q6);
+    let t278 = T::fmuladd(t220, c_q6, t233);
+    let t279 = T::fmuladd(t222, c_q6, -t226);
     let t280 = s_q7 * dq7;
     let t281 = c_q7 * dq7;
-    let t282 = t227 * c_q7 - t188 * s_q7;
+    let t282 = T::fmuladd(-t188, s_q7, t227 * c_q7);
     let t283 = p.l7 * t282;
-    let t284 = t229 * c_q7 - t192 * s_q7;
+    let t284 = T::fmuladd(-t192, s_q7, t229 * c_q7);
     let t285 = p.l7 * t284;
-    let t286 = t231 * c_q7 + t194 * s_q7;
+    let t286 = T::fmuladd(t194, s_q7, t231 * c_q7);
     let t287 = p.l7 * t286;
-    let t288 = t234 * c_q7 - t190 * s_q7;
+    let t288 = T::fmuladd(-t190, s_q7, t234 * c_q7);
     let t289 = p.l7 * t288;
-    let t290 = t236 * c_q7 - t195 * s_q7;
+    let t290 = T::fmuladd(-t195, s_q7, t236 * c_q7);
     let t291 = p.l7 * t290;
-    let t292 = t238 * c_q7 - t191 * s_q7;
+    let t292 = T::fmuladd(-t191, s_q7, t238 * c_q7);
     let t293 = p.l7 * t292;
-    let t294 = t240 * c_q7 - t193 * s_q7;
+    let t294 = T::fmuladd(-t193, s_q7, t240 * c_q7);
     let t295 = p.l7 * t294;
-    let t296 = t242 * c_q7 - t196 * s_q7;
+    let t296 = T::fmuladd(-t196, s_q7, t242 * c_q7);
     let t297 = p.l7 * t296;
-    let t298 = dq7 * t281 + s_q7 * ddq7;
-    let t299 = c_q7 * ddq7 - dq7 * t280;
+    let t298 = T::fmuladd(s_q7, ddq7, dq7 * t281);
+    let t299 = T::fmuladd(-dq7, t280, c_q7 * ddq7);
     let t300 = t266 * t280;
     let t301 = t214 * t281;
     let t302 = t270 * t280;
     let t303 = t216 * t281;
     let t304 = t264 * t280;
     let t305 = t218 * t281;
-    let t306 = t264 * c_q7 - t277 * t280 - (t217 * t281 + t218 * s_q7);
-    let t307 = t266 * c_q7 - t278 * t280 - (t213 * t281 + t214 * s_q7);
-    let t308 = t270 * c_q7 + t279 * t280 + (t215 * t281 + t216 * s_q7);
-    let t309 = t213 * c_q7 + t278 * s_q7;
-    let t310 = t214 * c_q7 - t213 * t280 + (t278 * t281 + t266 * s_q7);
-    let t311 = t215 * c_q7 + t279 * s_q7;
-    let t312 = t216 * c_q7 - t215 * t280 + (t279 * t281 - t270 * s_q7);
-    let t313 = t217 * c_q7 + t277 * s_q7;
-    let t314 = t218 * c_q7 - t217 * t280 + (t277 * t281 + t264 * s_q7);
-    let t315 = t277 * c_q7 - t217 * s_q7;
+    let t306 = T::fmuladd(-t277, t280, t264 * c_q7)
+        - T::fmuladd(t218, s_q7, t217 * t281);
+    let t307 = T::fmuladd(-t278, t280, t266 * c_q7)
+        - T::fmuladd(t214, s_q7, t213 * t281);
+    let t308 = T::fmuladd(t279, t280, t270 * c_q7) + T::fmuladd(t216, s_q7, t215 * t281);
+    let t309 = T::fmuladd(t278, s_q7, t213 * c_q7);
+    let t310 = T::fmuladd(-t213, t280, t214 * c_q7)
+        + T::fmuladd(t266, s_q7, t278 * t281);
+    let t311 = T::fmuladd(t279, s_q7, t215 * c_q7);
+    let t312 = T::fmuladd(-t215, t280, t216 * c_q7)
+        + T::fmuladd(-t270, s_q7, t279 * t281);
+    let t313 = T::fmuladd(t277, s_q7, t217 * c_q7);
+    let t314 = T::fmuladd(-t217, t280, t218 * c_q7)
+        + T::fmuladd(t264, s_q7, t277 * t281);
+    let t315 = T::fmuladd(-t217, s_q7, t277 * c_q7);
     let t316 = t218 * t280;
     let t317 = t264 * t281;
-    let t318 = t278 * c_q7 - t213 * s_q7;
+    let t318 = T::fmuladd(-t213, s_q7, t278 * c_q7);
     let t319 = t214 * t280;
     let t320 = t266 * t281;
-    let t321 = t279 * c_q7 - t215 * s_q7;
+    let t321 = T::fmuladd(-t215, s_q7, t279 * c_q7);
     let t322 = t216 * t280;
     let t323 = t270 * t281;
-    let (s_q8, c_q8) = crate::sin_cos(q8);
     let t324 = s_q8 * dq8;
     let t325 = c_q8 * dq8;
-    let t326 = t282 * c_q8 + t245 * s_q8;
-    let t327 = t284 * c_q8 + t248 * s_q8;
-    let t328 = t286 * c_q8 + t250 * s_q8;
-    let t329 = t288 * c_q8 + t247 * s_q8;
-    let t330 = t290 * c_q8 + t251 * s_q8;
-    let t331 = t292 * c_q8 - t249 * s_q8;
-    let t332 = t294 * c_q8 + t252 * s_q8;
-    let t333 = t296 * c_q8 - t253 * s_q8;
-    let t334 = dq8 * t325 + s_q8 * ddq8;
-    let t335 = c_q8 * ddq8 - dq8 * t324;
+    let t326 = T::fmuladd(t245, s_q8, t282 * c_q8);
+    let t327 = T::fmuladd(t248, s_q8, t284 * c_q8);
+    let t328 = T::fmuladd(t250, s_q8, t286 * c_q8);
+    let t329 = T::fmuladd(t247, s_q8, t288 * c_q8);
+    let t330 = T::fmuladd(t251, s_q8, t290 * c_q8);
+    let t331 = T::fmuladd(-t249, s_q8, t292 * c_q8);
+    let t332 = T::fmuladd(t252, s_q8, t294 * c_q8);
+    let t333 = T::fmuladd(-t253, s_q8, t296 * c_q8);
+    let t334 = T::fmuladd(s_q8, ddq8, dq8 * t325);
+    let t335 = T::fmuladd(-dq8, t324, c_q8 * ddq8);
     let t336 = t307 * t324;
     let t337 = t267 * t325;
     let t338 = t308 * t324;
     let t339 = t271 * t325;
     let t340 = t306 * t324;
     let t341 = t265 * t325;
-    let t342 = t263 * c_q8 - t315 * s_q8;
-    let t343 = t306 * c_q8 - t315 * t324 + (t263 * t325 - t265 * s_q8);
-    let t344 = t263 * t324 + t265 * c_q8 + (t315 * t325 + t306 * s_q8);
-    let t345 = t307 * c_q8 - t318 * t324 + (t268 * t325 + t267 * s_q8);
-    let t346 = t267 * c_q8 - t268 * t324 - (t318 * t325 + t307 * s_q8);
-    let t347 = t268 * c_q8 - t318 * s_q8;
-    let t348 = t269 * c_q8 + t321 * s_q8;
-    let t349 = t308 * c_q8 + t321 * t324 + (t269 * t325 + t271 * s_q8);
-    let t350 = t271 * c_q8 - t269 * t324 + (t321 * t325 - t308 * s_q8);
+    let t342 = T::fmuladd(-t315, s_q8, t263 * c_q8);
+    let t343 = T::fmuladd(-t315, t324, t306 * c_q8)
+        + T::fmuladd(-t265, s_q8, t263 * t325);
+    let t344 = T::fmuladd(t265, c_q8, t263 * t324) + T::fmuladd(t306, s_q8, t315 * t325);
+    let t345 = T::fmuladd(-t318, t324, t307 * c_q8)
+        + T::fmuladd(t267, s_q8, t268 * t325);
+    let t346 = T::fmuladd(-t268, t324, t267 * c_q8)
+        - T::fmuladd(t307, s_q8, t318 * t325);
+    let t347 = T::fmuladd(-t318, s_q8, t268 * c_q8);
+    let t348 = T::fmuladd(t321, s_q8, t269 * c_q8);
+    let t349 = T::fmuladd(t321, t324, t308 * c_q8) + T::fmuladd(t271, s_q8, t269 * t325);
+    let t350 = T::fmuladd(-t269, t324, t271 * c_q8)
+        + T::fmuladd(-t308, s_q8, t321 * t325);
     let t351 = t267 * t324;
     let t352 = t307 * t325;
     let t353 = t271 * t324;
     let t354 = t308 * t325;
     let t355 = t265 * t324;
     let t356 = t306 * t325;
-    let t357 = t315 * c_q8 + t263 * s_q8;
-    let t358 = t318 * c_q8 + t268 * s_q8;
-    let t359 = t321 * c_q8 - t269 * s_q8;
+    let t357 = T::fmuladd(t263, s_q8, t315 * c_q8);
+    let t358 = T::fmuladd(t268, s_q8, t318 * c_q8);
+    let t359 = T::fmuladd(-t269, s_q8, t321 * c_q8);
     let t360 = s_q2 * t55;
-    let t361 = t114 * s_q5 + c_q5 * t360;
-    let t362 = t114 * c_q5 - s_q5 * t360;
+    let t361 = T::fmuladd(c_q5, t360, t114 * s_q5);
+    let t362 = T::fmuladd(-s_q5, t360, t114 * c_q5);
     let t363 = p.l5 * t362;
-    let t364 = t131 * c_q6 - s_q6 * t362;
-    let t365 = t131 * s_q6 + c_q6 * t362;
+    let t364 = T::fmuladd(-s_q6, t362, t131 * c_q6);
+    let t365 = T::fmuladd(c_q6, t362, t131 * s_q6);
     let t366 = p.l6 * t365;
-    let t367 = s_q7 * t361 - c_q7 * t365;
+    let t367 = T::fmuladd(-c_q7, t365, s_q7 * t361);
     let t368 = p.l7 * t367;
-    let t369 = c_q8 * t367 - s_q8 * t364;
+    let t369 = T::fmuladd(-s_q8, t364, c_q8 * t367);
     let t370 = p.l4 * t129;
     let t371 = t129 * c_q5;
     let t372 = p.l5 * t371;
     let t373 = t103 - t102;
     let t374 = t129 * s_q5;
-    let t375 = c_q6 * t371 - t164 * s_q6;
-    let t376 = t179 * c_q6 + s_q6 * t373;
+    let t375 = T::fmuladd(-t164, s_q6, c_q6 * t371);
+    let t376 = T::fmuladd(s_q6, t373, t179 * c_q6);
     let t377 = p.l6 * t376;
     let t378 = p.l6 * t375;
-    let t379 = t164 * c_q6 + s_q6 * t371;
-    let t380 = c_q6 * t373 - t179 * s_q6;
-    let t381 = c_q7 * t375 - s_q7 * t374;
-    let t382 = t197 * s_q7 - c_q7 * t376;
+    let t379 = T::fmuladd(s_q6, t371, t164 * c_q6);
+    let t380 = T::fmuladd(-t179, s_q6, c_q6 * t373);
+    let t381 = T::fmuladd(-s_q7, t374, c_q7 * t375);
+    let t382 = T::fmuladd(-c_q7, t376, t197 * s_q7);
     let t383 = p.l7 * t382;
     let t384 = p.l7 * t381;
-    let t385 = c_q8 * t381 - s_q8 * t379;
-    let t386 = c_q8 * t382 - s_q8 * t380;
+    let t385 = T::fmuladd(-s_q8, t379, c_q8 * t381);
+    let t386 = T::fmuladd(-s_q8, t380, c_q8 * t382);
     let t387 = p.l5 * t213;
     let t388 = p.l5 * t215;
     let t389 = t213 * s_q6;
@@ -5535,14 +7404,14 @@ pub fn contribution_link8<T: crate::Real>(
     let t394 = t215 * c_q6;
     let t395 = p.l6 * t394;
     let t396 = t217 * c_q6;
-    let t397 = c_q7 * t392 + t220 * s_q7;
+    let t397 = T::fmuladd(t220, s_q7, c_q7 * t392);
     let t398 = p.l7 * t397;
-    let t399 = c_q7 * t394 + t222 * s_q7;
+    let t399 = T::fmuladd(t222, s_q7, c_q7 * t394);
     let t400 = p.l7 * t399;
-    let t401 = c_q7 * t396 + t219 * s_q7;
-    let t402 = s_q8 * t391 - c_q8 * t401;
-    let t403 = s_q8 * t389 - c_q8 * t397;
-    let t404 = s_q8 * t390 - c_q8 * t399;
+    let t401 = T::fmuladd(t219, s_q7, c_q7 * t396);
+    let t402 = T::fmuladd(-c_q8, t401, s_q8 * t391);
+    let t403 = T::fmuladd(-c_q8, t397, s_q8 * t389);
+    let t404 = T::fmuladd(-c_q8, t399, s_q8 * t390);
     let t405 = p.l6 * t268;
     let t406 = p.l6 * t269;
     let t407 = t263 * c_q7;
@@ -5550,9 +7419,9 @@ pub fn contribution_link8<T: crate::Real>(
     let t409 = t269 * c_q7;
     let t410 = p.l7 * t408;
     let t411 = p.l7 * t409;
-    let t412 = c_q8 * t407 - t277 * s_q8;
-    let t413 = c_q8 * t408 - t278 * s_q8;
-    let t414 = c_q8 * t409 + t279 * s_q8;
+    let t412 = T::fmuladd(-t277, s_q8, c_q8 * t407);
+    let t413 = T::fmuladd(-t278, s_q8, c_q8 * t408);
+    let t414 = T::fmuladd(t279, s_q8, c_q8 * t409);
     let t415 = p.l7 * t309;
     let t416 = p.l7 * t311;
     let t417 = p.l5 * t217;
@@ -5561,197 +7430,459 @@ pub fn contribution_link8<T: crate::Real>(
     let t420 = p.l6 * t263;
     let t421 = p.l7 * t407;
     let t422 = p.l7 * t313;
-    let t423 = t342 * t343 + (t345 * t347 + t348 * t349);
-    let t424 = t309 * t346 - t311 * t350 - t313 * t344;
+    let t423 = T::fmuladd(t342, t343, T::fmuladd(t348, t349, t345 * t347));
+    let t424 = T::fmuladd(-t313, t344, T::fmuladd(-t311, t350, t309 * t346));
     let t425 = p.iyy8 * t424;
     let t426 = p.ixx8 * t423;
-    let t427 = t314 * t357 + (t310 * t358 + t312 * t359);
+    let t427 = T::fmuladd(t314, t357, T::fmuladd(t312, t359, t310 * t358));
     let t428 = p.izz8 * t427;
-    let t429 = t4 * c_q3 - t88 - (t88 + s_q1 * t75)
-        + (c_q2 * t73 - t89 - (t89 + t24 * t55));
-    let t430 = t33 * c_q4 - t151 - (t151 + t11 * t139)
-        + (t152 + t76 * s_q4 + (t152 + t56 * t138));
-    let t431 = t36 * t138 - t153 - (t153 + t81 * s_q4)
-        + ((c_q1 * t30 - t34 - (t34 + t6 * s_q2)) * c_q4 - t154 - (t154 + t20 * t139));
-    let t432 = t33 * s_q4 + t137 + (t137 + t11 * t138)
-        - (t76 * c_q4 - t140 - (t140 + t56 * t139));
+    let t429 = T::fmuladd(t4, c_q3, -t88) - T::fmuladd(s_q1, t75, t88)
+        + (T::fmuladd(c_q2, t73, -t89) - T::fmuladd(t24, t55, t89));
+    let t430 = T::fmuladd(t33, c_q4, -t151) - T::fmuladd(t11, t139, t151)
+        + (T::fmuladd(t76, s_q4, t152) + T::fmuladd(t56, t138, t152));
+    let t431 = T::fmuladd(t36, t138, -t153) - T::fmuladd(t81, s_q4, t153)
+        + (T::fmuladd(
+            T::fmuladd(c_q1, t30, -t34) - T::fmuladd(t6, s_q2, t34),
+            c_q4,
+            -t154,
+        ) - T::fmuladd(t20, t139, t154));
+    let t432 = T::fmuladd(t33, s_q4, t137) + T::fmuladd(t11, t138, t137)
+        - (T::fmuladd(t76, c_q4, -t140) - T::fmuladd(t56, t139, t140));
     let t433 = p.l4 * t432;
-    let t434 = t87 * c_q5 - t204 - (t204 + t41 * t198)
-        + (t205 + t149 * s_q5 + (t205 + t162 * t199));
-    let t435 = t221 + t164 * t199 + (t221 + s_q5 * t432)
-        - (t92 * c_q5 - t206 + (t65 * t198 - t206));
-    let t436 = c_q5 * t429 - t223 - (t223 + t66 * t198)
-        + (t163 * t199 - t207 - (t207 + t145 * s_q5));
-    let t437 = t149 * c_q5 - t202 - (t202 + t162 * t198)
-        - (t87 * s_q5 + t203 + (t203 + t41 * t199));
-    let t438 = c_q5 * t432 - t208 - (t208 + t164 * t198)
-        - (t65 * t199 - t200 - (t200 + t92 * s_q5));
-    let t439 = t145 * c_q5 - t201 + (t163 * t198 - t201)
-        + (t209 + t66 * t199 + (t209 + s_q5 * t429));
+    let t434 = T::fmuladd(t87, c_q5, -t204) - T::fmuladd(t41, t198, t204)
+        + (T::fmuladd(t149, s_q5, t205) + T::fmuladd(t162, t199, t205));
+    let t435 = T::fmuladd(t164, t199, t221) + T::fmuladd(s_q5, t432, t221)
+        - (T::fmuladd(t92, c_q5, -t206) + T::fmuladd(t65, t198, -t206));
+    let t436 = T::fmuladd(c_q5, t429, -t223) - T::fmuladd(t66, t198, t223)
+        + (T::fmuladd(t163, t199, -t207) - T::fmuladd(t145, s_q5, t207));
+    let t437 = T::fmuladd(t149, c_q5, -t202) - T::fmuladd(t162, t198, t202)
+        - (T::fmuladd(t87, s_q5, t203) + T::fmuladd(t41, t199, t203));
+    let t438 = T::fmuladd(c_q5, t432, -t208) - T::fmuladd(t164, t198, t208)
+        - (T::fmuladd(t65, t199, -t200) - T::fmuladd(t92, s_q5, t200));
+    let t439 = T::fmuladd(t145, c_q5, -t201) + T::fmuladd(t163, t198, -t201)
+        + (T::fmuladd(t66, t199, t209) + T::fmuladd(s_q5, t429, t209));
     let t440 = p.l5 * t438;
     let t441 = p.l5 * t439;
-    let t442 = c_q6 * t430 - t272 - (t272 + t129 * t254)
-        - (t273 + t220 * t255 + (t273 + s_q6 * t438));
-    let t443 = c_q6 * t431 - t274 - (t274 + t128 * t254)
-        + (t222 * t255 - t275 - (t275 + s_q6 * t439));
-    let t444 = t157 * c_q6 - t257 + (t158 * t254 - t257)
-        + (t276 + t219 * t255 + (t276 + s_q6 * t437));
-    let t445 = c_q6 * t437 - t262 - (t262 + t219 * t254)
-        + (t158 * t255 - t256 - (t256 + t157 * s_q6));
-    let t446 = c_q6 * t438 - t258 - (t258 + t220 * t254)
-        + (t259 + t129 * t255 + (t259 + s_q6 * t430));
-    let t447 = t260 + t128 * t255 + (t260 + s_q6 * t431)
-        + (t222 * t254 - t261 + (c_q6 * t439 - t261));
+    let t442 = T::fmuladd(c_q6, t430, -t272) - T::fmuladd(t129, t254, t272)
+        - (T::fmuladd(t220, t255, t273) + T::fmuladd(s_q6, t438, t273));
+    let t443 = T::fmuladd(c_q6, t431, -t274) - T::fmuladd(t128, t254, t274)
+        + (T::fmuladd(t222, t255, -t275) - T::fmuladd(s_q6, t439, t275));
+    let t444 = T::fmuladd(t157, c_q6, -t257) + T::fmuladd(t158, t254, -t257)
+        + (T::fmuladd(t219, t255, t276) + T::fmuladd(s_q6, t437, t276));
+    let t445 = T::fmuladd(c_q6, t437, -t262) - T::fmuladd(t219, t254, t262)
+        + (T::fmuladd(t158, t255, -t256) - T::fmuladd(t157, s_q6, t256));
+    let t446 = T::fmuladd(c_q6, t438, -t258) - T::fmuladd(t220, t254, t258)
+        + (T::fmuladd(t129, t255, t259) + T::fmuladd(s_q6, t430, t259));
+    let t447 = T::fmuladd(t128, t255, t260) + T::fmuladd(s_q6, t431, t260)
+        + (T::fmuladd(t222, t254, -t261) + T::fmuladd(c_q6, t439, -t261));
     let t448 = p.l6 * t446;
     let t449 = p.l6 * t447;
-    let t450 = c_q7 * t445 - t304 - (t304 + t277 * t298)
-        - (t305 + t217 * t299 + (t305 + s_q7 * t434));
-    let t451 = c_q7 * t446 - t300 - (t300 + t278 * t298)
-        - (t301 + t213 * t299 + (t301 + s_q7 * t435));
-    let t452 = t302 - c_q7 * t447 - (t279 * t298 - t302)
-        - (t303 + t215 * t299 + (t303 + s_q7 * t436));
+    let t450 = T::fmuladd(c_q7, t445, -t304) - T::fmuladd(t277, t298, t304)
+        - (T::fmuladd(t217, t299, t305) + T::fmuladd(s_q7, t434, t305));
+    let t451 = T::fmuladd(c_q7, t446, -t300) - T::fmuladd(t278, t298, t300)
+        - (T::fmuladd(t213, t299, t301) + T::fmuladd(s_q7, t435, t301));
+    let t452 = T::fmuladd(-c_q7, t447, t302) - T::fmuladd(t279, t298, -t302)
+        - (T::fmuladd(t215, t299, t303) + T::fmuladd(s_q7, t436, t303));
     let t453 = p.l7 * t451;
     let t454 = p.l7 * t452;
-    let t455 = t423 * t425 - t424 * t426
-        + p.izz8
-            * (t314 * t343
-                + t357
-                    * (c_q7 * t434 - t316 - (t316 + t217 * t298)
-                        + (t317 + t277 * t299 + (t317 + s_q7 * t445)))
-                + (t310 * t345
-                    + t358
-                        * (c_q7 * t435 - t319 - (t319 + t213 * t298)
-                            + (t320 + t278 * t299 + (t320 + s_q7 * t446)))
-                    + (t359
-                        * (c_q7 * t436 - t322 - (t322 + t215 * t298)
-                            + (t279 * t299 - t323 - (t323 + s_q7 * t447)))
-                        - t312 * t349)));
-    let t456 = t426 * t427 - t423 * t428
-        + p.iyy8
-            * (t310 * t346
-                + t309
-                    * (c_q8 * t442 - t351 - (t351 + t268 * t334)
-                        - (t352 + t318 * t335 + (t352 + s_q8 * t451)))
-                - (t312 * t350
-                    + t311
-                        * (c_q8 * t443 - t353 - (t353 + t269 * t334)
-                            + (t321 * t335 - t354 + (s_q8 * t452 - t354))))
-                - (t314 * t344
-                    + t313
-                        * (t263 * t334 - t355 + (c_q8 * t444 - t355)
-                            + (t356 + t315 * t335 + (t356 + s_q8 * t450)))));
-    let t457 = c_q8 * t450 - t340 - (t340 + t315 * t334)
-        + (t263 * t335 - t341 - (t341 + s_q8 * t444));
-    let t458 = c_q8 * t451 - t336 - (t336 + t318 * t334)
-        + (t337 + t268 * t335 + (t337 + s_q8 * t442));
-    let t459 = t338 + c_q8 * t452 - (t321 * t334 - t338)
-        - (t339 + t269 * t335 + (t339 + s_q8 * t443));
+    let t455 = T::fmuladd(
+        p.izz8,
+        T::fmuladd(
+            t357,
+            T::fmuladd(c_q7, t434, -t316) - T::fmuladd(t217, t298, t316)
+                + (T::fmuladd(t277, t299, t317) + T::fmuladd(s_q7, t445, t317)),
+            t314 * t343,
+        )
+            + (T::fmuladd(
+                t358,
+                T::fmuladd(c_q7, t435, -t319) - T::fmuladd(t213, t298, t319)
+                    + (T::fmuladd(t278, t299, t320) + T::fmuladd(s_q7, t446, t320)),
+                t310 * t345,
+            )
+                + T::fmuladd(
+                    -t312,
+                    t349,
+                    t359
+                        * (T::fmuladd(c_q7, t436, -t322) - T::fmuladd(t215, t298, t322)
+                            + (T::fmuladd(t279, t299, -t323)
+                                - T::fmuladd(s_q7, t447, t323))),
+                )),
+        T::fmuladd(-t424, t426, t423 * t425),
+    );
+    let t456 = T::fmuladd(
+        p.iyy8,
+        T::fmuladd(
+            t309,
+            T::fmuladd(c_q8, t442, -t351) - T::fmuladd(t268, t334, t351)
+                - (T::fmuladd(t318, t335, t352) + T::fmuladd(s_q8, t451, t352)),
+            t310 * t346,
+        )
+            - T::fmuladd(
+                t311,
+                T::fmuladd(c_q8, t443, -t353) - T::fmuladd(t269, t334, t353)
+                    + (T::fmuladd(t321, t335, -t354) + T::fmuladd(s_q8, t452, -t354)),
+                t312 * t350,
+            )
+            - T::fmuladd(
+                t313,
+                T::fmuladd(t263, t334, -t355) + T::fmuladd(c_q8, t444, -t355)
+                    + (T::fmuladd(t315, t335, t356) + T::fmuladd(s_q8, t450, t356)),
+                t314 * t344,
+            ),
+        T::fmuladd(-t423, t428, t426 * t427),
+    );
+    let t457 = T::fmuladd(c_q8, t450, -t340) - T::fmuladd(t315, t334, t340)
+        + (T::fmuladd(t263, t335, -t341) - T::fmuladd(s_q8, t444, t341));
+    let t458 = T::fmuladd(c_q8, t451, -t336) - T::fmuladd(t318, t334, t336)
+        + (T::fmuladd(t268, t335, t337) + T::fmuladd(s_q8, t442, t337));
+    let t459 = T::fmuladd(c_q8, t452, t338) - T::fmuladd(t321, t334, -t338)
+        - (T::fmuladd(t269, t335, t339) + T::fmuladd(s_q8, t443, t339));
     let t460 = p.m8
-        * (t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
-            - t453 - t453 - p.l8 * t458);
-    let t461 = p.g * p.m8
-        + p.m8
-            * (t449
+        * T::fmuladd(
+            -p.l8,
+            t458,
+            t77 + (t26 + (t5 + t5 + t26) + t77) - t433 - t433 - t440 - t440 - t448 - t448
+                - t453 - t453,
+        );
+    let t461 = T::fmuladd(
+        p.m8,
+        T::fmuladd(
+            -p.l8,
+            t459,
+            t449
                 + (t441 + (t146 + (t82 + (t29 + (t7 + t7 + t29) + t82) + t146) + t441)
-                    + t449) - t454 - t454 - p.l8 * t459);
+                    + t449) - t454 - t454,
+        ),
+        p.g * p.m8,
+    );
     let t462 = p.l5 * t437;
     let t463 = p.l6 * t445;
     let t464 = p.l7 * t450;
     let t465 = p.m8
-        * (t464
-            + (t463 + (t462 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t462) + t463)
-                + t464) + p.l8 * t457);
+        * T::fmuladd(
+            p.l8,
+            t457,
+            t464
+                + (t463
+                    + (t462 + (t150 + (t85 + (t31 + t31 + t85) + t150) + t462) + t463)
+                    + t464),
+        );
     let t466 = tau8
-        - (t424 * t428 - t425 * t427
-            + p.ixx8
-                * (t342 * t457 - t343 * t344
-                    + (t345 * t346 + t347 * t458 + (t349 * t350 - t348 * t459))));
+        - T::fmuladd(
+            p.ixx8,
+            T::fmuladd(-t343, t344, t342 * t457)
+                + (T::fmuladd(t347, t458, t345 * t346)
+                    + T::fmuladd(-t348, t459, t349 * t350)),
+            T::fmuladd(-t425, t427, t424 * t428),
+        );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t326 * t347 - t329 * t348) * t466
-                    - ((t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169 - t169
-                        - t228 - t228 - t283 - t283 - p.l8 * t326) * t460
-                        + (t176
-                            + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
-                                + t176) - t235 - t235 - t289 - t289 - p.l8 * t329) * t461)
-                    - (t309 * (t245 * c_q8 - t282 * s_q8)
-                        - t311 * (t288 * s_q8 - t247 * c_q8)) * t456
-                    - ((t188 * c_q7 + t227 * s_q7) * t358
-                        + (t190 * c_q7 + t234 * s_q7) * t359) * t455,
-                (t331 * t342 + (t327 * t347 - t348 * t369)) * t466
-                    + ((t285
-                        + (t230
-                            + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
-                                + t230) + t285) + p.l8 * t327) * t460
-                        - (t366
-                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
-                                + t366) - t368 - t368 - p.l8 * t369) * t461
-                        - (t293
-                            + (t239
-                                + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
-                                    + t239) + t293) + p.l8 * t331) * t465)
-                    - (t309 * (t248 * c_q8 - t284 * s_q8)
-                        - t311 * (c_q8 * t364 + s_q8 * t367)
-                        - t313 * (t249 * c_q8 + t292 * s_q8)) * t456
-                    - ((t191 * c_q7 + t238 * s_q7) * t357
-                        + ((t192 * c_q7 + t229 * s_q7) * t358
-                            - t359 * (c_q7 * t361 + s_q7 * t365))) * t455,
-                (t332 * t342 + (t328 * t347 - t330 * t348)) * t466
-                    - ((t295
-                        + (t241 + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
-                            + t295) + p.l8 * t332) * t465
-                        + ((t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
-                            - t287 - p.l8 * t328) * t460
-                            + (t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
-                                - t291 - t291 - p.l8 * t330) * t461))
-                    - (t309 * (t250 * c_q8 - t286 * s_q8)
-                        - t311 * (t290 * s_q8 - t251 * c_q8)
-                        - t313 * (t294 * s_q8 - t252 * c_q8)) * t456
-                    - ((t193 * c_q7 + t240 * s_q7) * t357
-                        + ((t231 * s_q7 - t194 * c_q7) * t358
-                            + (t195 * c_q7 + t236 * s_q7) * t359)) * t455,
-                (t309 * (c_q8 * t379 + s_q8 * t381) + t311 * (c_q8 * t380 + s_q8 * t382)
-                    + t313 * (t253 * c_q8 + t296 * s_q8)) * t456
-                    + ((t333 * t342 + (t347 * t385 - t348 * t386)) * t466
-                        + ((t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384)
-                            + p.l8 * t385) * t460
-                            - (t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383
-                                - p.l8 * t386) * t461
-                            - (t297
-                                + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297)
-                                + p.l8 * t333) * t465))
-                    - ((t196 * c_q7 + t242 * s_q7) * t357
-                        + (t358 * (c_q7 * t374 + s_q7 * t375)
-                            - t359 * (t197 * c_q7 + s_q7 * t376))) * t455,
-                (t342 * t402 + (t347 * t403 - t348 * t404)) * t466
-                    - ((p.l8 * t402 - (t419 + (t418 + (t417 + t417 + t418) + t419)))
-                        * t465
-                        + ((t398 + (t393 + (t387 + t387 + t393) + t398) - p.l8 * t403)
-                            * t460
-                            + (t400 + (t395 + (t388 + t388 + t395) + t400) - p.l8 * t404)
-                                * t461))
-                    - (t309 * (c_q8 * t389 + s_q8 * t397)
-                        + t311 * (c_q8 * t390 + s_q8 * t399)
-                        + t313 * (c_q8 * t391 + s_q8 * t401)) * t456
-                    - (t357 * (t219 * c_q7 - s_q7 * t396)
-                        + (t358 * (t220 * c_q7 - s_q7 * t392)
-                            + t359 * (t222 * c_q7 - s_q7 * t394))) * t455,
-                (t309 * (t278 * c_q8 + s_q8 * t408) + t311 * (t279 * c_q8 - s_q8 * t409)
-                    + t313 * (t277 * c_q8 + s_q8 * t407)) * t456
-                    + ((t342 * t412 + (t347 * t413 + t348 * t414)) * t466
-                        + ((t410 + (t405 + t405 + t410) + p.l8 * t413) * t460
-                            - (t411 + (t406 + t406 + t411) + p.l8 * t414) * t461
-                            - (t421 + (t420 + t420 + t421) + p.l8 * t412) * t465))
-                    - (t357 * (t263 * s_q7)
-                        + (t358 * (t268 * s_q7) - t359 * (t269 * s_q7))) * t455,
-                (t422 + t422 + p.l8 * (t313 * c_q8)) * t465
-                    - ((t415 + t415 + p.l8 * (t309 * c_q8)) * t460
-                        + (t416 + t416 + p.l8 * (t311 * c_q8)) * t461)
-                    - (t309 * (t309 * s_q8) + t311 * (t311 * s_q8)
-                        + t313 * (t313 * s_q8)) * t456
-                    - (t315 * t357 + (t318 * t358 + t321 * t359)) * t455,
-                t466 + (p.l8 * t347 * t460 - p.l8 * t348 * t461 - p.l8 * t342 * t465),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t234, s_q7, t190 * c_q7),
+                        t359,
+                        T::fmuladd(t227, s_q7, t188 * c_q7) * t358,
+                    ),
+                    t455,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t311,
+                            T::fmuladd(-t247, c_q8, t288 * s_q8),
+                            t309 * T::fmuladd(-t282, s_q8, t245 * c_q8),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(-t329, t348, t326 * t347),
+                            t466,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    -p.l8,
+                                    t329,
+                                    t176
+                                        + (t112 + (t57 + (t9 + (t9 + (t0 + t0)) + t57) + t112)
+                                            + t176) - t235 - t235 - t289 - t289,
+                                ),
+                                t461,
+                                T::fmuladd(
+                                    -p.l8,
+                                    t326,
+                                    t37 + (t37 + (t18 + (t3 + t3 + t18))) - t105 - t105 - t169
+                                        - t169 - t228 - t228 - t283 - t283,
+                                ) * t460,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t238, s_q7, t191 * c_q7),
+                        t357,
+                        T::fmuladd(
+                            -t359,
+                            T::fmuladd(s_q7, t365, c_q7 * t361),
+                            T::fmuladd(t229, s_q7, t192 * c_q7) * t358,
+                        ),
+                    ),
+                    t455,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t313,
+                            T::fmuladd(t292, s_q8, t249 * c_q8),
+                            T::fmuladd(
+                                -t311,
+                                T::fmuladd(s_q8, t367, c_q8 * t364),
+                                t309 * T::fmuladd(-t284, s_q8, t248 * c_q8),
+                            ),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(t331, t342, T::fmuladd(-t348, t369, t327 * t347)),
+                            t466,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l8,
+                                    t331,
+                                    t293
+                                        + (t239
+                                            + (t182 + (t123 + (t63 + (t22 + t22 + t63) + t123) + t182)
+                                                + t239) + t293),
+                                ),
+                                t465,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        -p.l8,
+                                        t369,
+                                        t366
+                                            + (t363 + (t115 + (t59 + (t21 + t21 + t59) + t115) + t363)
+                                                + t366) - t368 - t368,
+                                    ),
+                                    t461,
+                                    T::fmuladd(
+                                        p.l8,
+                                        t327,
+                                        t285
+                                            + (t230
+                                                + (t171 + (t107 + (t52 + (t19 + t19 + t52) + t107) + t171)
+                                                    + t230) + t285),
+                                    ) * t460,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t240, s_q7, t193 * c_q7),
+                        t357,
+                        T::fmuladd(
+                            T::fmuladd(t236, s_q7, t195 * c_q7),
+                            t359,
+                            T::fmuladd(-t194, c_q7, t231 * s_q7) * t358,
+                        ),
+                    ),
+                    t455,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            -t313,
+                            T::fmuladd(-t252, c_q8, t294 * s_q8),
+                            T::fmuladd(
+                                -t311,
+                                T::fmuladd(-t251, c_q8, t290 * s_q8),
+                                t309 * T::fmuladd(-t286, s_q8, t250 * c_q8),
+                            ),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(t332, t342, T::fmuladd(-t330, t348, t328 * t347)),
+                            t466,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l8,
+                                    t332,
+                                    t295
+                                        + (t241
+                                            + (t241 - (t184 + (t125 + (t64 + t64 + t125) + t184)))
+                                            + t295),
+                                ),
+                                t465,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t330,
+                                        t178 + (t117 + (t61 + t61 + t117) + t178) - t237 - t237
+                                            - t291 - t291,
+                                    ),
+                                    t461,
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t328,
+                                        t109 + (t54 + t54 + t109) - t173 - t173 - t232 - t232 - t287
+                                            - t287,
+                                    ) * t460,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        T::fmuladd(t242, s_q7, t196 * c_q7),
+                        t357,
+                        T::fmuladd(
+                            -t359,
+                            T::fmuladd(s_q7, t376, t197 * c_q7),
+                            t358 * T::fmuladd(s_q7, t375, c_q7 * t374),
+                        ),
+                    ),
+                    t455,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t313,
+                            T::fmuladd(t296, s_q8, t253 * c_q8),
+                            T::fmuladd(
+                                t311,
+                                T::fmuladd(s_q8, t382, c_q8 * t380),
+                                t309 * T::fmuladd(s_q8, t381, c_q8 * t379),
+                            ),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(t333, t342, T::fmuladd(-t348, t386, t347 * t385)),
+                            t466,
+                            T::fmuladd(
+                                -T::fmuladd(
+                                    p.l8,
+                                    t333,
+                                    t297 + (t243 + (t186 + (t127 + t127 + t186) + t243) + t297),
+                                ),
+                                t465,
+                                T::fmuladd(
+                                    -T::fmuladd(
+                                        -p.l8,
+                                        t386,
+                                        t377 + (t180 + (t121 + t121 + t180) + t377) - t383 - t383,
+                                    ),
+                                    t461,
+                                    T::fmuladd(
+                                        p.l8,
+                                        t385,
+                                        t384 + (t378 + (t372 + (t370 + t370 + t372) + t378) + t384),
+                                    ) * t460,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t357,
+                        T::fmuladd(-s_q7, t396, t219 * c_q7),
+                        T::fmuladd(
+                            t359,
+                            T::fmuladd(-s_q7, t394, t222 * c_q7),
+                            t358 * T::fmuladd(-s_q7, t392, t220 * c_q7),
+                        ),
+                    ),
+                    t455,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t313,
+                            T::fmuladd(s_q8, t401, c_q8 * t391),
+                            T::fmuladd(
+                                t311,
+                                T::fmuladd(s_q8, t399, c_q8 * t390),
+                                t309 * T::fmuladd(s_q8, t397, c_q8 * t389),
+                            ),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(t342, t402, T::fmuladd(-t348, t404, t347 * t403)),
+                            t466,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    p.l8,
+                                    t402,
+                                    -(t419 + (t418 + (t417 + t417 + t418) + t419)),
+                                ),
+                                t465,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t404,
+                                        t400 + (t395 + (t388 + t388 + t395) + t400),
+                                    ),
+                                    t461,
+                                    T::fmuladd(
+                                        -p.l8,
+                                        t403,
+                                        t398 + (t393 + (t387 + t387 + t393) + t398),
+                                    ) * t460,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(
+                        t357,
+                        t263 * s_q7,
+                        T::fmuladd(-t359, t269 * s_q7, t358 * (t268 * s_q7)),
+                    ),
+                    t455,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t313,
+                            T::fmuladd(s_q8, t407, t277 * c_q8),
+                            T::fmuladd(
+                                t311,
+                                T::fmuladd(-s_q8, t409, t279 * c_q8),
+                                t309 * T::fmuladd(s_q8, t408, t278 * c_q8),
+                            ),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(t342, t412, T::fmuladd(t348, t414, t347 * t413)),
+                            t466,
+                            T::fmuladd(
+                                -T::fmuladd(p.l8, t412, t421 + (t420 + t420 + t421)),
+                                t465,
+                                T::fmuladd(
+                                    -T::fmuladd(p.l8, t414, t411 + (t406 + t406 + t411)),
+                                    t461,
+                                    T::fmuladd(p.l8, t413, t410 + (t405 + t405 + t410)) * t460,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(t315, t357, T::fmuladd(t321, t359, t318 * t358)),
+                    t455,
+                    T::fmuladd(
+                        -T::fmuladd(
+                            t313,
+                            t313 * s_q8,
+                            T::fmuladd(t311, t311 * s_q8, t309 * (t309 * s_q8)),
+                        ),
+                        t456,
+                        T::fmuladd(
+                            T::fmuladd(p.l8, t313 * c_q8, t422 + t422),
+                            t465,
+                            -T::fmuladd(
+                                T::fmuladd(p.l8, t311 * c_q8, t416 + t416),
+                                t461,
+                                T::fmuladd(p.l8, t309 * c_q8, t415 + t415) * t460,
+                            ),
+                        ),
+                    ),
+                ),
+                t466
+                    + T::fmuladd(
+                        -p.l8 * t342,
+                        t465,
+                        T::fmuladd(-p.l8 * t348, t461, p.l8 * t347 * t460),
+                    ),
             ],
         ]),
     )

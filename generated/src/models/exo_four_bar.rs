@@ -155,19 +155,29 @@ pub fn mass_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * (T::lit(1.0) / p.l3) * (T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3))
-        * (s_q1 * c_q2 - s_q2 * c_q1);
+    let ([s_q2, s_q3, s_q1, _], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
+    let t0 = p.l1 * (T::lit(1.0) / p.l3)
+        * (T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2))
+        * T::fmuladd(-s_q2, c_q1, s_q1 * c_q2);
     let t1 = t0 * t0;
-    let (_, c_q4) = crate::sin_cos(q4);
     let t2 = p.m4 * (p.l4 * p.l4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.m1 * (p.l1 * p.l1) + p.i1 + t1 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
-                    + c_q4 * c_q4 * t1 * (t2 + p.i4z - p.i4y),
+                T::fmuladd(
+                    c_q4 * c_q4 * t1,
+                    t2 + p.i4z - p.i4y,
+                    T::fmuladd(
+                        t1,
+                        T::fmuladd(p.m3, p.l3 * p.l3, p.i3) + p.i4y,
+                        T::fmuladd(p.m1, p.l1 * p.l1, p.i1),
+                    ),
+                ),
                 T::lit(0.0),
             ],
             [T::lit(0.0), t2 + p.i4x],
@@ -185,15 +195,18 @@ pub fn bias<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = T::lit(1.0) / p.l3;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = dq1 * p.l1 * t0 * t2;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
+    let t5 = T::fmuladd(s_q1, c_q2, -t4);
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
     let t8 = T::lit(1.0) / p.l2;
@@ -207,11 +220,51 @@ pub fn bias<T: crate::Real>(
     let t16 = t9 * t15 * p.l1;
     let t17 = t4 * c_q2 * c_q3 * p.l1;
     let t18 = t10 * t15 * p.l1;
-    let t19 = t6 + t7 + t12 * t0 * t13 * t5 + t14 * t8 * t13 * t11 + t16 * t8 * t13 * t11
-        + t18 * t8 * t13 * t11 + t17 * t0 * t13 * t5 - t6 * p.l1 * t8 * t2 * t11
-        - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11 - t17 * t8 * t13 * t11
-        - t14 * t0 * t13 * t5 - t16 * t0 * t13 * t5 - t18 * t0 * t13 * t5;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t19 = T::fmuladd(
+        -t18 * t0 * t13,
+        t5,
+        T::fmuladd(
+            -t16 * t0 * t13,
+            t5,
+            T::fmuladd(
+                -t14 * t0 * t13,
+                t5,
+                T::fmuladd(
+                    -t17 * t8 * t13,
+                    t11,
+                    T::fmuladd(
+                        -t12 * t8 * t13,
+                        t11,
+                        T::fmuladd(
+                            -t7 * p.l1 * t8 * t2,
+                            t11,
+                            T::fmuladd(
+                                -t6 * p.l1 * t8 * t2,
+                                t11,
+                                T::fmuladd(
+                                    t17 * t0 * t13,
+                                    t5,
+                                    T::fmuladd(
+                                        t18 * t8 * t13,
+                                        t11,
+                                        T::fmuladd(
+                                            t16 * t8 * t13,
+                                            t11,
+                                            T::fmuladd(
+                                                t14 * t8 * t13,
+                                                t11,
+                                                T::fmuladd(t12 * t0 * t13, t5, t6 + t7),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t20 = p.m4 * (p.l4 * p.l4);
     let t21 = t20 + p.i4z - p.i4y;
     let t22 = s_q4 * c_q4;
@@ -220,10 +273,15 @@ pub fn bias<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 t3 * t5
-                    * (t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y) * t19
-                        + c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21 * t19
-                        + T::lit(2.0)
-                            * (t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5)),
+                    * T::fmuladd(
+                        T::lit(2.0),
+                        t22 * dq4 * p.l1 * t0 * t2 * (p.i4y - t20 - p.i4z) * t5,
+                        T::fmuladd(
+                            c_q4 * c_q4 * dq1 * p.l1 * t0 * t2 * t21,
+                            t19,
+                            t3 * (T::fmuladd(p.m3, p.l3 * p.l3, p.i3) + p.i4y) * t19,
+                        ),
+                    ),
                 t22 * (dq1 * dq1) * (t23 * t23) * t21,
             ],
         ]),
@@ -238,21 +296,31 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
+    let t0 = T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
+    let t1 = T::fmuladd(-s_q2, c_q1, s_q1 * c_q2);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 p.g
-                    * (c_q1 * p.m1 * p.l1
-                        + c_q2 * p.l1 * p.m2 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + c_q3 * p.l1 * t0 * (p.m3 + T::lit(2.0) * p.m2) * t1
-                        + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (T::lit(1.0) / p.l3) * t0
-                            * t1),
+                    * T::fmuladd(
+                        s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * (T::lit(1.0) / p.l3) * t0,
+                        t1,
+                        T::fmuladd(
+                            c_q3 * p.l1 * t0 * T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                            t1,
+                            T::fmuladd(
+                                c_q2 * p.l1 * p.m2 * t0,
+                                T::fmuladd(-s_q1, c_q3, s_q3 * c_q1),
+                                c_q1 * p.m1 * p.l1,
+                            ),
+                        ),
+                    ),
                 s_q4 * c_q3 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -285,23 +353,25 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = s_q1 * c_q3;
     let t4 = s_q3 * c_q1;
     let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
-    let t7 = s_q1 * c_q2 - t6;
+    let t7 = T::fmuladd(s_q1, c_q2, -t6);
     let t8 = T::lit(1.0) / p.l3;
     let t9 = p.l1 * t8 * t2 * t7;
     let t10 = t9 * t9;
     let t11 = p.l3 * p.l3;
-    let t12 = p.m3 * t11 + p.i3 + p.i4y;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t12 = T::fmuladd(p.m3, t11, p.i3) + p.i4y;
     let t13 = T::lit(1.0) / t11;
     let t14 = dq1 * dq1;
     let t15 = T::lit(1.0) / (t1 * t1);
@@ -314,11 +384,51 @@ pub fn generalized_forces<T: crate::Real>(
     let t22 = t3 * t21 * p.l1;
     let t23 = t6 * c_q2 * c_q3 * p.l1;
     let t24 = t4 * t21 * p.l1;
-    let t25 = t16 + t17 + t19 * t8 * t15 * t7 + t20 * t18 * t15 * t5
-        + t22 * t18 * t15 * t5 + t24 * t18 * t15 * t5 + t23 * t8 * t15 * t7
-        - t16 * p.l1 * t18 * t2 * t5 - t17 * p.l1 * t18 * t2 * t5 - t19 * t18 * t15 * t5
-        - t23 * t18 * t15 * t5 - t20 * t8 * t15 * t7 - t22 * t8 * t15 * t7
-        - t24 * t8 * t15 * t7;
+    let t25 = T::fmuladd(
+        -t24 * t8 * t15,
+        t7,
+        T::fmuladd(
+            -t22 * t8 * t15,
+            t7,
+            T::fmuladd(
+                -t20 * t8 * t15,
+                t7,
+                T::fmuladd(
+                    -t23 * t18 * t15,
+                    t5,
+                    T::fmuladd(
+                        -t19 * t18 * t15,
+                        t5,
+                        T::fmuladd(
+                            -t17 * p.l1 * t18 * t2,
+                            t5,
+                            T::fmuladd(
+                                -t16 * p.l1 * t18 * t2,
+                                t5,
+                                T::fmuladd(
+                                    t23 * t8 * t15,
+                                    t7,
+                                    T::fmuladd(
+                                        t24 * t18 * t15,
+                                        t5,
+                                        T::fmuladd(
+                                            t22 * t18 * t15,
+                                            t5,
+                                            T::fmuladd(
+                                                t20 * t18 * t15,
+                                                t5,
+                                                T::fmuladd(t19 * t8 * t15, t7, t16 + t17),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t26 = c_q4 * c_q4;
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
@@ -326,16 +436,49 @@ pub fn generalized_forces<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
-                    + ddq1 * t10 * t12
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
-                ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t29 * t14 * t10 * t28,
+                T::fmuladd(
+                    t26 * t0 * t13 * t14 * t15 * t28 * t25,
+                    t7,
+                    T::fmuladd(
+                        T::lit(2.0),
+                        t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z),
+                        T::fmuladd(
+                            t26 * ddq1 * t10,
+                            t28,
+                            T::fmuladd(
+                                t0 * t13 * t14 * t15 * t12 * t25,
+                                t7,
+                                T::fmuladd(
+                                    s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2,
+                                    t7,
+                                    T::fmuladd(
+                                        ddq1 * t10,
+                                        t12,
+                                        T::fmuladd(
+                                            c_q3 * p.l1 * p.g * t2
+                                                * T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                                            t7,
+                                            T::fmuladd(
+                                                c_q2 * p.l1 * p.m2 * p.g * t2,
+                                                t5,
+                                                T::fmuladd(
+                                                    c_q1 * p.m1 * p.l1,
+                                                    p.g,
+                                                    ddq1 * T::fmuladd(p.m1, t0, p.i1),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t29 * t14 * t10,
+                    t28,
+                    T::fmuladd(s_q4 * c_q3 * p.m4 * p.l4, p.g, ddq4 * (t27 + p.i4x)),
+                ),
             ],
         ]),
     )
@@ -353,23 +496,25 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = p.l1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = s_q1 * c_q3;
     let t4 = s_q3 * c_q1;
     let t5 = t4 - t3;
     let t6 = s_q2 * c_q1;
-    let t7 = s_q1 * c_q2 - t6;
+    let t7 = T::fmuladd(s_q1, c_q2, -t6);
     let t8 = T::lit(1.0) / p.l3;
     let t9 = p.l1 * t8 * t2 * t7;
     let t10 = t9 * t9;
     let t11 = p.l3 * p.l3;
-    let t12 = p.m3 * t11 + p.i3 + p.i4y;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t12 = T::fmuladd(p.m3, t11, p.i3) + p.i4y;
     let t13 = T::lit(1.0) / t11;
     let t14 = dq1 * dq1;
     let t15 = T::lit(1.0) / (t1 * t1);
@@ -382,11 +527,51 @@ pub fn inverse_dynamics<T: crate::Real>(
     let t22 = t3 * t21 * p.l1;
     let t23 = t6 * c_q2 * c_q3 * p.l1;
     let t24 = t4 * t21 * p.l1;
-    let t25 = t16 + t17 + t19 * t8 * t15 * t7 + t20 * t18 * t15 * t5
-        + t22 * t18 * t15 * t5 + t24 * t18 * t15 * t5 + t23 * t8 * t15 * t7
-        - t16 * p.l1 * t18 * t2 * t5 - t17 * p.l1 * t18 * t2 * t5 - t19 * t18 * t15 * t5
-        - t23 * t18 * t15 * t5 - t20 * t8 * t15 * t7 - t22 * t8 * t15 * t7
-        - t24 * t8 * t15 * t7;
+    let t25 = T::fmuladd(
+        -t24 * t8 * t15,
+        t7,
+        T::fmuladd(
+            -t22 * t8 * t15,
+            t7,
+            T::fmuladd(
+                -t20 * t8 * t15,
+                t7,
+                T::fmuladd(
+                    -t23 * t18 * t15,
+                    t5,
+                    T::fmuladd(
+                        -t19 * t18 * t15,
+                        t5,
+                        T::fmuladd(
+                            -t17 * p.l1 * t18 * t2,
+                            t5,
+                            T::fmuladd(
+                                -t16 * p.l1 * t18 * t2,
+                                t5,
+                                T::fmuladd(
+                                    t23 * t8 * t15,
+                                    t7,
+                                    T::fmuladd(
+                                        t24 * t18 * t15,
+                                        t5,
+                                        T::fmuladd(
+                                            t22 * t18 * t15,
+                                            t5,
+                                            T::fmuladd(
+                                                t20 * t18 * t15,
+                                                t5,
+                                                T::fmuladd(t19 * t8 * t15, t7, t16 + t17),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t26 = c_q4 * c_q4;
     let t27 = p.m4 * (p.l4 * p.l4);
     let t28 = t27 + p.i4z - p.i4y;
@@ -394,16 +579,49 @@ pub fn inverse_dynamics<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1) + c_q1 * p.m1 * p.l1 * p.g
-                    + c_q2 * p.l1 * p.m2 * p.g * t2 * t5
-                    + c_q3 * p.l1 * p.g * t2 * (p.m3 + T::lit(2.0) * p.m2) * t7
-                    + ddq1 * t10 * t12
-                    + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2 * t7
-                    + t0 * t13 * t14 * t15 * t12 * t25 * t7 + t26 * ddq1 * t10 * t28
-                    + T::lit(2.0) * (t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z))
-                    + t26 * t0 * t13 * t14 * t15 * t28 * t25 * t7,
-                ddq4 * (t27 + p.i4x) + s_q4 * c_q3 * p.m4 * p.l4 * p.g
-                    + t29 * t14 * t10 * t28,
+                T::fmuladd(
+                    t26 * t0 * t13 * t14 * t15 * t28 * t25,
+                    t7,
+                    T::fmuladd(
+                        T::lit(2.0),
+                        t29 * dq1 * dq4 * t10 * (p.i4y - t27 - p.i4z),
+                        T::fmuladd(
+                            t26 * ddq1 * t10,
+                            t28,
+                            T::fmuladd(
+                                t0 * t13 * t14 * t15 * t12 * t25,
+                                t7,
+                                T::fmuladd(
+                                    s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t8 * t2,
+                                    t7,
+                                    T::fmuladd(
+                                        ddq1 * t10,
+                                        t12,
+                                        T::fmuladd(
+                                            c_q3 * p.l1 * p.g * t2
+                                                * T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                                            t7,
+                                            T::fmuladd(
+                                                c_q2 * p.l1 * p.m2 * p.g * t2,
+                                                t5,
+                                                T::fmuladd(
+                                                    c_q1 * p.m1 * p.l1,
+                                                    p.g,
+                                                    ddq1 * T::fmuladd(p.m1, t0, p.i1),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t29 * t14 * t10,
+                    t28,
+                    T::fmuladd(s_q4 * c_q3 * p.m4 * p.l4, p.g, ddq4 * (t27 + p.i4x)),
+                ),
             ],
         ]),
     )
@@ -421,18 +639,20 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = T::lit(1.0) / p.l3;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = T::fmuladd(s_q1, c_q2, -t3);
     let t5 = p.l1 * t0 * t2 * t4;
     let t6 = t5 * t5;
-    let t7 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t7 = T::fmuladd(p.m3, p.l3 * p.l3, p.i3) + p.i4y;
     let t8 = c_q4 * c_q4;
     let t9 = p.m4 * (p.l4 * p.l4);
     let t10 = t9 + p.i4z - p.i4y;
@@ -450,32 +670,99 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let t22 = t15 * t21 * p.l1;
     let t23 = t3 * c_q2 * c_q3 * p.l1;
     let t24 = t16 * t21 * p.l1;
-    let t25 = t12 + t13 + t18 * t0 * t19 * t4 + t20 * t14 * t19 * t17
-        + t22 * t14 * t19 * t17 + t24 * t14 * t19 * t17 + t23 * t0 * t19 * t4
-        - t12 * p.l1 * t14 * t2 * t17 - t13 * p.l1 * t14 * t2 * t17
-        - t18 * t14 * t19 * t17 - t23 * t14 * t19 * t17 - t20 * t0 * t19 * t4
-        - t22 * t0 * t19 * t4 - t24 * t0 * t19 * t4;
+    let t25 = T::fmuladd(
+        -t24 * t0 * t19,
+        t4,
+        T::fmuladd(
+            -t22 * t0 * t19,
+            t4,
+            T::fmuladd(
+                -t20 * t0 * t19,
+                t4,
+                T::fmuladd(
+                    -t23 * t14 * t19,
+                    t17,
+                    T::fmuladd(
+                        -t18 * t14 * t19,
+                        t17,
+                        T::fmuladd(
+                            -t13 * p.l1 * t14 * t2,
+                            t17,
+                            T::fmuladd(
+                                -t12 * p.l1 * t14 * t2,
+                                t17,
+                                T::fmuladd(
+                                    t23 * t0 * t19,
+                                    t4,
+                                    T::fmuladd(
+                                        t24 * t14 * t19,
+                                        t17,
+                                        T::fmuladd(
+                                            t22 * t14 * t19,
+                                            t17,
+                                            T::fmuladd(
+                                                t20 * t14 * t19,
+                                                t17,
+                                                T::fmuladd(t18 * t0 * t19, t4, t12 + t13),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t26 = s_q4 * c_q4;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * (p.l1 * p.l1) + p.i1 + t6 * t7 + t8 * t6 * t10, T::lit(0.0)],
+                [
+                    T::fmuladd(
+                        t8 * t6,
+                        t10,
+                        T::fmuladd(t6, t7, T::fmuladd(p.m1, p.l1 * p.l1, p.i1)),
+                    ),
+                    T::lit(0.0),
+                ],
                 [T::lit(0.0), t9 + p.i4x],
             ]),
         ),
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1
-                        - t11 * t4
-                            * (t11 * t7 * t25 + t8 * dq1 * p.l1 * t0 * t2 * t10 * t25
-                                + T::lit(2.0)
-                                    * (t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4))
-                        - p.g
-                            * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t2 * t17
-                                + c_q3 * p.l1 * t2 * (p.m3 + T::lit(2.0) * p.m2) * t4
-                                + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2 * t4),
-                    tau4 - t26 * (dq1 * dq1) * t6 * t10 - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    T::fmuladd(
+                        -p.g,
+                        T::fmuladd(
+                            s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2,
+                            t4,
+                            T::fmuladd(
+                                c_q3 * p.l1 * t2 * T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                                t4,
+                                T::fmuladd(c_q2 * p.l1 * p.m2 * t2, t17, c_q1 * p.m1 * p.l1),
+                            ),
+                        ),
+                        T::fmuladd(
+                            -t11 * t4,
+                            T::fmuladd(
+                                T::lit(2.0),
+                                t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4,
+                                T::fmuladd(
+                                    t8 * dq1 * p.l1 * t0 * t2 * t10,
+                                    t25,
+                                    t11 * t7 * t25,
+                                ),
+                            ),
+                            tau1,
+                        ),
+                    ),
+                    T::fmuladd(
+                        -s_q4 * c_q3 * p.m4 * p.l4,
+                        p.g,
+                        T::fmuladd(-t26 * (dq1 * dq1) * t6, t10, tau4),
+                    ),
                 ],
             ]),
         ),
@@ -496,18 +783,20 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = T::lit(1.0) / p.l3;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = T::fmuladd(s_q1, c_q2, -t3);
     let t5 = p.l1 * t0 * t2 * t4;
     let t6 = t5 * t5;
-    let t7 = p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t7 = T::fmuladd(p.m3, p.l3 * p.l3, p.i3) + p.i4y;
     let t8 = c_q4 * c_q4;
     let t9 = p.m4 * (p.l4 * p.l4);
     let t10 = t9 + p.i4z - p.i4y;
@@ -525,16 +814,63 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     let t22 = t15 * t21 * p.l1;
     let t23 = t3 * c_q2 * c_q3 * p.l1;
     let t24 = t16 * t21 * p.l1;
-    let t25 = t12 + t13 + t18 * t0 * t19 * t4 + t20 * t14 * t19 * t17
-        + t22 * t14 * t19 * t17 + t24 * t14 * t19 * t17 + t23 * t0 * t19 * t4
-        - t12 * p.l1 * t14 * t2 * t17 - t13 * p.l1 * t14 * t2 * t17
-        - t18 * t14 * t19 * t17 - t23 * t14 * t19 * t17 - t20 * t0 * t19 * t4
-        - t22 * t0 * t19 * t4 - t24 * t0 * t19 * t4;
+    let t25 = T::fmuladd(
+        -t24 * t0 * t19,
+        t4,
+        T::fmuladd(
+            -t22 * t0 * t19,
+            t4,
+            T::fmuladd(
+                -t20 * t0 * t19,
+                t4,
+                T::fmuladd(
+                    -t23 * t14 * t19,
+                    t17,
+                    T::fmuladd(
+                        -t18 * t14 * t19,
+                        t17,
+                        T::fmuladd(
+                            -t13 * p.l1 * t14 * t2,
+                            t17,
+                            T::fmuladd(
+                                -t12 * p.l1 * t14 * t2,
+                                t17,
+                                T::fmuladd(
+                                    t23 * t0 * t19,
+                                    t4,
+                                    T::fmuladd(
+                                        t24 * t14 * t19,
+                                        t17,
+                                        T::fmuladd(
+                                            t22 * t14 * t19,
+                                            t17,
+                                            T::fmuladd(
+                                                t20 * t14 * t19,
+                                                t17,
+                                                T::fmuladd(t18 * t0 * t19, t4, t12 + t13),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t26 = s_q4 * c_q4;
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * (p.l1 * p.l1) + p.i1 + t6 * t7 + t8 * t6 * t10, T::lit(0.0)],
+                [
+                    T::fmuladd(
+                        t8 * t6,
+                        t10,
+                        T::fmuladd(t6, t7, T::fmuladd(p.m1, p.l1 * p.l1, p.i1)),
+                    ),
+                    T::lit(0.0),
+                ],
                 [T::lit(0.0), t9 + p.i4x],
             ]),
         ),
@@ -542,9 +878,15 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     t11 * t4
-                        * (t11 * t7 * t25 + t8 * dq1 * p.l1 * t0 * t2 * t10 * t25
-                            + T::lit(2.0)
-                                * (t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4)),
+                        * T::fmuladd(
+                            T::lit(2.0),
+                            t26 * dq4 * p.l1 * t0 * t2 * (p.i4y - t9 - p.i4z) * t4,
+                            T::fmuladd(
+                                t8 * dq1 * p.l1 * t0 * t2 * t10,
+                                t25,
+                                t11 * t7 * t25,
+                            ),
+                        ),
                     t26 * (dq1 * dq1) * t6 * t10,
                 ],
             ]),
@@ -553,9 +895,15 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     p.g
-                        * (c_q1 * p.m1 * p.l1 + c_q2 * p.l1 * p.m2 * t2 * t17
-                            + c_q3 * p.l1 * t2 * (p.m3 + T::lit(2.0) * p.m2) * t4
-                            + s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2 * t4),
+                        * T::fmuladd(
+                            s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * t0 * t2,
+                            t4,
+                            T::fmuladd(
+                                c_q3 * p.l1 * t2 * T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                                t4,
+                                T::fmuladd(c_q2 * p.l1 * p.m2 * t2, t17, c_q1 * p.m1 * p.l1),
+                            ),
+                        ),
                     s_q4 * c_q3 * p.m4 * p.l4 * p.g,
                 ],
             ]),
@@ -571,16 +919,18 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let t1 = s_q1 * c_q2 - s_q2 * c_q1;
+    let ([s_q1, s_q3, s_q2, s_q4], [c_q1, c_q3, c_q2, c_q4]) = crate::sin_cos_array([
+        q1,
+        q3,
+        q2,
+        q4,
+    ]);
+    let t0 = T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
+    let t1 = T::fmuladd(-s_q2, c_q1, s_q1 * c_q2);
     let t2 = s_q3 * p.l1 * t0 * t1;
     let t3 = c_q3 * p.l1 * t0 * t1;
     let t4 = T::lit(1.0) / p.l3;
-    let t5 = s_q3 * c_q1 - s_q1 * c_q3;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = T::fmuladd(-s_q1, c_q3, s_q3 * c_q1);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -590,8 +940,8 @@ pub fn coupling_matrix<T: crate::Real>(
                 -t2,
                 t3,
                 p.l1 * t4 * t0 * t1,
-                -(s_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t2),
-                c_q2 * p.l1 * t0 * t5 + T::lit(2.0) * t3,
+                -T::fmuladd(T::lit(2.0), t2, s_q2 * p.l1 * t0 * t5),
+                T::fmuladd(T::lit(2.0), t3, c_q2 * p.l1 * t0 * t5),
                 p.l1 * (T::lit(1.0) / p.l2) * t0 * t5,
                 c_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
                 s_q3 * c_q4 * p.l1 * p.l4 * t4 * t0 * t1,
@@ -631,19 +981,32 @@ pub fn kinetic_energy<T: crate::Real>(
 ) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
+    let ([s_q2, s_q3, s_q1, _], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = dq1 * dq1;
     let t1 = p.m4 * (p.l4 * p.l4);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t2 = p.l1 * (T::lit(1.0) / p.l3) * (T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3))
-        * (s_q1 * c_q2 - s_q2 * c_q1);
+    let t2 = p.l1 * (T::lit(1.0) / p.l3)
+        * (T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2))
+        * T::fmuladd(-s_q2, c_q1, s_q1 * c_q2);
     let t3 = t2 * t2;
-    let (_, c_q4) = crate::sin_cos(q4);
     T::lit(0.5)
-        * (t0 * (p.m1 * (p.l1 * p.l1) + p.i1) + dq4 * dq4 * (t1 + p.i4x)
-            + t0 * t3 * (p.m3 * (p.l3 * p.l3) + p.i3 + p.i4y)
-            + c_q4 * c_q4 * t0 * t3 * (t1 + p.i4z - p.i4y))
+        * T::fmuladd(
+            c_q4 * c_q4 * t0 * t3,
+            t1 + p.i4z - p.i4y,
+            T::fmuladd(
+                t0 * t3,
+                T::fmuladd(p.m3, p.l3 * p.l3, p.i3) + p.i4y,
+                T::fmuladd(
+                    dq4 * dq4,
+                    t1 + p.i4x,
+                    t0 * T::fmuladd(p.m1, p.l1 * p.l1, p.i1),
+                ),
+            ),
+        )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -654,13 +1017,26 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q2, q3, q4]] = q.data.0;
-    let (s_q1, _) = crate::sin_cos(q1);
-    let (s_q2, _) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let (_, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q2, s_q3, _], [_, _, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     p.g
-        * (p.dy * (p.m3 + p.m2) + s_q1 * p.m1 * p.l1 + s_q2 * p.m2 * p.l2
-            + s_q3 * p.l3 * (p.m3 + T::lit(2.0) * p.m2) - c_q3 * c_q4 * p.m4 * p.l4)
+        * T::fmuladd(
+            -c_q3 * c_q4 * p.m4,
+            p.l4,
+            T::fmuladd(
+                s_q3 * p.l3,
+                T::fmuladd(T::lit(2.0), p.m2, p.m3),
+                T::fmuladd(
+                    s_q2 * p.m2,
+                    p.l2,
+                    T::fmuladd(s_q1 * p.m1, p.l1, p.dy * (p.m3 + p.m2)),
+                ),
+            ),
+        )
 }
 /// The loop-closure residual Φ(q); zero on every assembled pose.
 ///
@@ -671,16 +1047,28 @@ pub fn constraint_residual<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let ([s_q1, s_q2, s_q3], [c_q1, c_q2, c_q3]) = crate::sin_cos_array([q1, q2, q3]);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                T::lit(2.0) * (c_q1 * p.l1) - p.dx - T::lit(2.0) * (c_q2 * p.l2)
-                    - T::lit(2.0) * (c_q3 * p.l3),
-                T::lit(2.0) * (s_q1 * p.l1) - p.dy - T::lit(2.0) * (s_q2 * p.l2)
-                    - T::lit(2.0) * (s_q3 * p.l3),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    c_q3 * p.l3,
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        c_q2 * p.l2,
+                        T::fmuladd(T::lit(2.0), c_q1 * p.l1, -p.dx),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::lit(2.0),
+                    s_q3 * p.l3,
+                    T::fmuladd(
+                        -T::lit(2.0),
+                        s_q2 * p.l2,
+                        T::fmuladd(T::lit(2.0), s_q1 * p.l1, -p.dy),
+                    ),
+                ),
             ],
         ]),
     )
@@ -694,8 +1082,7 @@ pub fn constraint_jacobian<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NC, NC> {
     let [[_, q2, q3, _]] = q.data.0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
+    let ([s_q2, s_q3], [c_q2, c_q3]) = crate::sin_cos_array([q2, q3]);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [T::lit(2.0) * (s_q2 * p.l2), (-T::lit(2.0)) * (c_q2 * p.l2)],
@@ -714,16 +1101,14 @@ pub fn dependent_velocities<T: crate::Real>(
 ) -> nalgebra::SVector<T, NC> {
     let [[q1, q2, q3, _]] = q.data.0;
     let [[dq1, _]] = qd.data.0;
+    let ([s_q2, s_q3, s_q1], [c_q2, c_q3, c_q1]) = crate::sin_cos_array([q2, q3, q1]);
     let t0 = dq1 * p.l1;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t1 = T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                t0 * (T::lit(1.0) / p.l2) * t1 * (s_q3 * c_q1 - s_q1 * c_q3),
-                t0 * (T::lit(1.0) / p.l3) * t1 * (s_q1 * c_q2 - s_q2 * c_q1),
+                t0 * (T::lit(1.0) / p.l2) * t1 * T::fmuladd(-s_q1, c_q3, s_q3 * c_q1),
+                t0 * (T::lit(1.0) / p.l3) * t1 * T::fmuladd(-s_q2, c_q1, s_q1 * c_q2),
             ],
         ]),
     )
@@ -747,22 +1132,24 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = p.l1 * p.l1;
     let t1 = T::lit(1.0) / p.l3;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t3 = T::lit(1.0) / t2;
     let t4 = p.l1 * t1 * t3;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t5 = s_q1 * c_q2;
     let t6 = s_q2 * c_q1;
     let t7 = t5 - t6;
     let t8 = t4 * t7;
     let t9 = t8 * t8;
     let t10 = p.l3 * p.l3;
-    let t11 = p.m3 * t10 + p.i3 + p.i4y;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t11 = T::fmuladd(p.m3, t10, p.i3) + p.i4y;
     let t12 = c_q4 * c_q4;
     let t13 = p.m4 * (p.l4 * p.l4);
     let t14 = t13 + p.i4z - p.i4y;
@@ -787,11 +1174,48 @@ pub fn linearisation_terms<T: crate::Real>(
     let t33 = t32 * p.l1;
     let t34 = t23 * c_q2 * c_q3;
     let t35 = t34 * p.l1;
-    let t36 = t17 * t1 * t3 * t7 + t18 * t1 * t3 * t7 + t19 * t20 * t21 * t24
-        + t35 * t20 * t21 * t24 + t28 * t1 * t21 * t7 + t31 * t1 * t21 * t7
-        + t33 * t1 * t21 * t7 - t15 - t16 - t19 * t1 * t21 * t7 - t28 * t20 * t21 * t24
-        - t31 * t20 * t21 * t24 - t33 * t20 * t21 * t24 - t35 * t1 * t21 * t7;
-    let t37 = p.m3 + T::lit(2.0) * p.m2;
+    let t36 = T::fmuladd(
+        -t35 * t1 * t21,
+        t7,
+        T::fmuladd(
+            -t33 * t20 * t21,
+            t24,
+            T::fmuladd(
+                -t31 * t20 * t21,
+                t24,
+                T::fmuladd(
+                    -t28 * t20 * t21,
+                    t24,
+                    T::fmuladd(
+                        -t19 * t1 * t21,
+                        t7,
+                        T::fmuladd(
+                            t33 * t1 * t21,
+                            t7,
+                            T::fmuladd(
+                                t31 * t1 * t21,
+                                t7,
+                                T::fmuladd(
+                                    t28 * t1 * t21,
+                                    t7,
+                                    T::fmuladd(
+                                        t35 * t20 * t21,
+                                        t24,
+                                        T::fmuladd(
+                                            t19 * t20 * t21,
+                                            t24,
+                                            T::fmuladd(t18 * t1 * t3, t7, t17 * t1 * t3 * t7),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ) - t15 - t16,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t37 = T::fmuladd(T::lit(2.0), p.m2, p.m3);
     let t38 = c_q1 * c_q2;
     let t39 = t23 * p.l1;
     let t40 = t26 * c_q2;
@@ -803,11 +1227,51 @@ pub fn linearisation_terms<T: crate::Real>(
     let t46 = t45 * p.l1;
     let t47 = t23 * t42;
     let t48 = t47 * p.l1;
-    let t49 = t25 + t38 + t39 * t1 * t21 * t7 + t41 * t20 * t21 * t24
-        + t44 * t20 * t21 * t24 + t48 * t20 * t21 * t24 + t46 * t1 * t21 * t7
-        - t25 * p.l1 * t20 * t3 * t24 - t38 * p.l1 * t20 * t3 * t24
-        - t39 * t20 * t21 * t24 - t46 * t20 * t21 * t24 - t41 * t1 * t21 * t7
-        - t44 * t1 * t21 * t7 - t48 * t1 * t21 * t7;
+    let t49 = T::fmuladd(
+        -t48 * t1 * t21,
+        t7,
+        T::fmuladd(
+            -t44 * t1 * t21,
+            t7,
+            T::fmuladd(
+                -t41 * t1 * t21,
+                t7,
+                T::fmuladd(
+                    -t46 * t20 * t21,
+                    t24,
+                    T::fmuladd(
+                        -t39 * t20 * t21,
+                        t24,
+                        T::fmuladd(
+                            -t38 * p.l1 * t20 * t3,
+                            t24,
+                            T::fmuladd(
+                                -t25 * p.l1 * t20 * t3,
+                                t24,
+                                T::fmuladd(
+                                    t46 * t1 * t21,
+                                    t7,
+                                    T::fmuladd(
+                                        t48 * t20 * t21,
+                                        t24,
+                                        T::fmuladd(
+                                            t44 * t20 * t21,
+                                            t24,
+                                            T::fmuladd(
+                                                t41 * t20 * t21,
+                                                t24,
+                                                T::fmuladd(t39 * t1 * t21, t7, t25 + t38),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t50 = T::lit(1.0) / t10;
     let t51 = p.l1 * t20 * t3 * t24;
     let t52 = t51 * t51;
@@ -820,7 +1284,7 @@ pub fn linearisation_terms<T: crate::Real>(
     let t59 = t58 * dq1;
     let t60 = t5 * t0;
     let t61 = t60 * t1 * t53;
-    let t62 = p.m3 * p.l3 + p.i3 * t1 + p.i4y * t1;
+    let t62 = T::fmuladd(p.i4y, t1, T::fmuladd(p.i3, t1, p.m3 * p.l3));
     let t63 = t6 * t0;
     let t64 = t63 * t1 * t53;
     let t65 = t12 * t53;
@@ -918,199 +1382,716 @@ pub fn linearisation_terms<T: crate::Real>(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + t9 * t11 + t12 * t9 * t14, T::lit(0.0)],
+                [
+                    T::fmuladd(
+                        t12 * t9,
+                        t14,
+                        T::fmuladd(t9, t11, T::fmuladd(p.m1, t0, p.i1)),
+                    ),
+                    T::lit(0.0),
+                ],
                 [T::lit(0.0), t13 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_q1 * p.m1 * p.l1 * p.g + s_q2 * p.m2 * p.l2 * p.g * t52
-                        + s_q3 * p.l3 * p.g * t9 * t37
-                        + T::lit(2.0) * (t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7)
-                        + T::lit(4.0) * (t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7)
-                        + t61 * t21 * t62 * t7 + t65 * t55 * t57
-                        + T::lit(2.0)
-                            * (t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
-                        + t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
-                        + t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62 * t7
-                        + t68 * t21 * t62 * t7 + t72 * t21 * t14 * t7
-                        + t75 * t21 * t57 * t7
-                        + t77 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        + T::lit(2.0) * (t17 * t53 * t9 * t21 * t62)
-                        + T::lit(2.0)
-                            * (t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7)
-                        + t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
-                        + t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14 * t7
-                        + T::lit(2.0) * (t79 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + T::lit(2.0) * (t78 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + t81 * t21 * t14 * t7 + t82 * t21 * t57 * t7
-                        + T::lit(2.0)
-                            * (t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        + T::lit(2.0)
-                            * (t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + t90 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        + t92 * t20 * t50 * t53 * t76 * t36 * t14 * t7
-                        + t88 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t89 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t91 * t50 * t53 * t76 * t62 * t49 * t7
-                        + t92 * t93 * t53 * t76 * t57 * t49 * t7
-                        + T::lit(2.0) * (t94 * t9 * t21 * t62)
-                        + T::lit(2.0) * (t85 * p.l1 * t1 * t53 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t96 * t9 * t21 * t62)
-                        + T::lit(2.0) * (t97 * t9 * t21 * t62)
-                        + T::lit(4.0) * (t60 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(2.0) * (t69 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t19 * t53 * t80 * t67 * t62)
-                        + T::lit(4.0) * (t99 * t20 * t53 * t9 * t67 * t24 * t62)
-                        + T::lit(2.0) * (t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(2.0) * (t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + T::lit(3.0) * (t98 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + T::lit(2.0) * (t100 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t101 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + T::lit(3.0) * (t102 * t1 * t53 * t52 * t67 * t62 * t7)
-                        + t104 * t50 * t53 * t52 * t67 * t57 * t7 + t94 * t80 * t21 * t62
-                        + t96 * t80 * t21 * t62 + t97 * t80 * t21 * t62
-                        + t103 * p.l1 * t1 * t53 * t80 * t21 * t57
-                        + T::lit(2.0)
-                            * (t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7)
-                        + T::lit(2.0)
-                            * (t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + T::lit(2.0)
-                            * (t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7)
-                        + t109 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t110 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t111 * t20 * t50 * t53 * t76 * t36 * t14 * t7
-                        + t112 * t20 * t50 * t53 * t76 * t57 * t36 * t7
-                        + t109 * t93 * t53 * t76 * t14 * t49 * t7
-                        + t110 * t93 * t53 * t76 * t14 * t49 * t7
-                        + t111 * t93 * t53 * t76 * t57 * t49 * t7
-                        + t112 * t93 * t53 * t76 * t14 * t49 * t7
-                        + T::lit(2.0) * (t113 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t114 * t9 * t21 * t57)
-                        + T::lit(2.0) * (t115 * t9 * t21 * t14)
-                        + T::lit(2.0) * (t116 * t9 * t21 * t14)
-                        + T::lit(4.0) * (t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t122 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t123 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(2.0) * (t117 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t81 * t76 * t57 * t7)
-                        + T::lit(2.0) * (t120 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t82 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t124 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t31 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t70 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(2.0) * (t119 * p.l1 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t73 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t35 * t53 * t80 * t67 * t62)
-                        + T::lit(4.0) * (t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(4.0) * (t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14)
-                        + T::lit(4.0) * (t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(4.0) * (t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24)
-                        + T::lit(3.0) * (t125 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t126 * t50 * t53 * t52 * t67 * t57 * t7)
-                        + T::lit(3.0) * (t127 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + T::lit(3.0) * (t128 * t50 * t53 * t52 * t67 * t14 * t7)
-                        + t113 * t80 * t21 * t14 + t114 * t80 * t21 * t57
-                        + t115 * t80 * t21 * t14 + t116 * t80 * t21 * t14
-                        + T::lit(8.0) * (t130 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t134 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(4.0) * (t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(4.0) * (t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t146 * t20 * t53 * t9 * t76 * t24 * t62)
-                        + T::lit(2.0) * (t132 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(2.0) * (t136 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t138 * t1 * t53 * t52 * t76 * t62 * t7)
-                        + T::lit(2.0) * (t140 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(2.0) * (t142 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t144 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(2.0) * (t131 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(2.0) * (t135 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t137 * p.l1 * t53 * t80 * t67 * t62)
-                        + T::lit(2.0) * (t139 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(2.0) * (t141 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t143 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(8.0) * (t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(8.0) * (t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24)
-                        + T::lit(8.0) * (t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14)
-                        + T::lit(4.0) * (t148 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t150 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t152 * t50 * t53 * t52 * t76 * t14 * t7)
-                        + T::lit(4.0) * (t154 * t50 * t53 * t52 * t76 * t57 * t7)
-                        + T::lit(4.0) * (t147 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t149 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        + T::lit(4.0) * (t151 * p.l1 * t1 * t53 * t80 * t67 * t14)
-                        + T::lit(4.0) * (t153 * p.l1 * t1 * t53 * t80 * t67 * t57)
-                        - c_q2 * p.l1 * p.m2 * p.g * t3 * t36
-                        - c_q3 * p.l1 * p.g * t3 * t37 * t49
-                        - T::lit(2.0) * (ddq1 * t0 * t50 * t21 * t11 * t49 * t7)
-                        - s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3 * t49
-                        - t53 * t55 * t11 - t56 * t9 - t64 * t21 * t62 * t7
-                        - T::lit(2.0)
-                            * (t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7)
-                        - t69 * t21 * t62 * t7
-                        - T::lit(2.0)
-                            * (t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - t77 * t50 * t53 * t76 * t62 * t49 * t7
-                        - T::lit(2.0) * (t78 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - t79 * t1 * t53 * t52 * t67 * t62 * t7
-                        - t18 * t53 * t80 * t21 * t62
-                        - T::lit(2.0)
-                            * (t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - T::lit(2.0)
-                            * (t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - T::lit(2.0)
-                            * (t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7)
-                        - t88 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t89 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t91 * t20 * t1 * t53 * t76 * t36 * t62 * t7
-                        - t90 * t50 * t53 * t76 * t62 * t49 * t7
-                        - T::lit(2.0) * (t95 * t9 * t21 * t62)
-                        - T::lit(4.0) * (t63 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(2.0) * (t68 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t5 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t98 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(4.0) * (t101 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(4.0) * (t102 * t20 * t53 * t9 * t67 * t24 * t62)
-                        - T::lit(3.0) * (t99 * t1 * t53 * t52 * t67 * t62 * t7)
-                        - t95 * t80 * t21 * t62
-                        - T::lit(4.0) * (t117 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(4.0) * (t120 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(8.0) * (t124 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(2.0) * (t122 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t123 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(2.0) * (t121 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(2.0) * (t33 * t53 * t80 * t67 * t62)
-                        - T::lit(8.0) * (t138 * t20 * t53 * t9 * t76 * t24 * t62)
-                        - T::lit(4.0) * (t130 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t134 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t146 * t1 * t53 * t52 * t76 * t62 * t7)
-                        - T::lit(4.0) * (t129 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t133 * p.l1 * t53 * t80 * t67 * t62)
-                        - T::lit(4.0) * (t145 * p.l1 * t53 * t80 * t67 * t62),
+                    T::fmuladd(
+                        -T::lit(4.0),
+                        t145 * p.l1 * t53 * t80 * t67 * t62,
+                        T::fmuladd(
+                            -T::lit(4.0),
+                            t133 * p.l1 * t53 * t80 * t67 * t62,
+                            T::fmuladd(
+                                -T::lit(4.0),
+                                t129 * p.l1 * t53 * t80 * t67 * t62,
+                                T::fmuladd(
+                                    -T::lit(4.0),
+                                    t146 * t1 * t53 * t52 * t76 * t62 * t7,
+                                    T::fmuladd(
+                                        -T::lit(4.0),
+                                        t134 * t1 * t53 * t52 * t76 * t62 * t7,
+                                        T::fmuladd(
+                                            -T::lit(4.0),
+                                            t130 * t1 * t53 * t52 * t76 * t62 * t7,
+                                            T::fmuladd(
+                                                -T::lit(8.0),
+                                                t138 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                T::fmuladd(
+                                                    -T::lit(2.0),
+                                                    t33 * t53 * t80 * t67 * t62,
+                                                    T::fmuladd(
+                                                        -T::lit(2.0),
+                                                        t121 * p.l1 * t53 * t80 * t67 * t62,
+                                                        T::fmuladd(
+                                                            -T::lit(2.0),
+                                                            t123 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                            T::fmuladd(
+                                                                -T::lit(2.0),
+                                                                t122 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                                T::fmuladd(
+                                                                    -T::lit(8.0),
+                                                                    t124 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                    T::fmuladd(
+                                                                        -T::lit(4.0),
+                                                                        t120 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                        T::fmuladd(
+                                                                            -T::lit(4.0),
+                                                                            t117 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                            T::fmuladd(
+                                                                                -t95 * t80 * t21,
+                                                                                t62,
+                                                                                T::fmuladd(
+                                                                                    -T::lit(3.0),
+                                                                                    t99 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                                                    T::fmuladd(
+                                                                                        -T::lit(4.0),
+                                                                                        t102 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                        T::fmuladd(
+                                                                                            -T::lit(4.0),
+                                                                                            t101 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                            T::fmuladd(
+                                                                                                -T::lit(4.0),
+                                                                                                t98 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                                T::fmuladd(
+                                                                                                    -T::lit(2.0),
+                                                                                                    t5 * p.l1 * t53 * t80 * t67 * t62,
+                                                                                                    T::fmuladd(
+                                                                                                        -T::lit(2.0),
+                                                                                                        t68 * t76 * t62 * t7,
+                                                                                                        T::fmuladd(
+                                                                                                            -T::lit(4.0),
+                                                                                                            t63 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                            T::fmuladd(
+                                                                                                                -T::lit(2.0),
+                                                                                                                t95 * t9 * t21 * t62,
+                                                                                                                T::fmuladd(
+                                                                                                                    -t90 * t50 * t53 * t76 * t62 * t49,
+                                                                                                                    t7,
+                                                                                                                    T::fmuladd(
+                                                                                                                        -t91 * t20 * t1 * t53 * t76 * t36 * t62,
+                                                                                                                        t7,
+                                                                                                                        T::fmuladd(
+                                                                                                                            -t89 * t20 * t1 * t53 * t76 * t36 * t62,
+                                                                                                                            t7,
+                                                                                                                            T::fmuladd(
+                                                                                                                                -t88 * t20 * t1 * t53 * t76 * t36 * t62,
+                                                                                                                                t7,
+                                                                                                                                T::fmuladd(
+                                                                                                                                    -T::lit(2.0),
+                                                                                                                                    t87 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                                                                                                    T::fmuladd(
+                                                                                                                                        -T::lit(2.0),
+                                                                                                                                        t86 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                                                                                                        T::fmuladd(
+                                                                                                                                            -T::lit(2.0),
+                                                                                                                                            t83 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                                                                                                            T::fmuladd(
+                                                                                                                                                -t18 * t53 * t80 * t21,
+                                                                                                                                                t62,
+                                                                                                                                                T::fmuladd(
+                                                                                                                                                    -t79 * t1 * t53 * t52 * t67 * t62,
+                                                                                                                                                    t7,
+                                                                                                                                                    T::fmuladd(
+                                                                                                                                                        -T::lit(2.0),
+                                                                                                                                                        t78 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                                                                                        T::fmuladd(
+                                                                                                                                                            -t77 * t50 * t53 * t76 * t62 * t49,
+                                                                                                                                                            t7,
+                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                -T::lit(2.0),
+                                                                                                                                                                t15 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                    -t69 * t21 * t62,
+                                                                                                                                                                    t7,
+                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                        -T::lit(2.0),
+                                                                                                                                                                        t5 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
+                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                            -t64 * t21 * t62,
+                                                                                                                                                                            t7,
+                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                -t56,
+                                                                                                                                                                                t9,
+                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                    -t53 * t55,
+                                                                                                                                                                                    t11,
+                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                        -s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3,
+                                                                                                                                                                                        t49,
+                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                            -T::lit(2.0),
+                                                                                                                                                                                            ddq1 * t0 * t50 * t21 * t11 * t49 * t7,
+                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                -c_q3 * p.l1 * p.g * t3 * t37,
+                                                                                                                                                                                                t49,
+                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                    -c_q2 * p.l1 * p.m2 * p.g * t3,
+                                                                                                                                                                                                    t36,
+                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                        t153 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                            t151 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                t149 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                    t147 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                        t154 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                            t152 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                t150 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                    t148 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                        T::lit(8.0),
+                                                                                                                                                                                                                                        t154 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                            T::lit(8.0),
+                                                                                                                                                                                                                                            t152 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                T::lit(8.0),
+                                                                                                                                                                                                                                                t150 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                    T::lit(8.0),
+                                                                                                                                                                                                                                                    t148 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                        t143 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                            t141 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                t139 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                                                    t137 * p.l1 * t53 * t80 * t67 * t62,
+                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                        t135 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                            t131 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                                                                t144 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                    t142 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                        t140 * t50 * t53 * t52 * t76 * t57 * t7,
+                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                                                                                            t138 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                t136 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                    t132 * t50 * t53 * t52 * t76 * t14 * t7,
+                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                        T::lit(8.0),
+                                                                                                                                                                                                                                                                                                        t146 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                            T::lit(8.0),
+                                                                                                                                                                                                                                                                                                            t144 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                t142 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                    t140 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                        t136 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                            T::lit(8.0),
+                                                                                                                                                                                                                                                                                                                            t134 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                t132 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                    T::lit(8.0),
+                                                                                                                                                                                                                                                                                                                                    t130 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                        t116 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                        t14,
+                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                            t115 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                            t14,
+                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                t114 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                t57,
+                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                    t113 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                    t14,
+                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                        T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                        t128 * t50 * t53 * t52 * t67 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                            T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                            t127 * t50 * t53 * t52 * t67 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                                t126 * t50 * t53 * t52 * t67 * t57 * t7,
+                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                    T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                                    t125 * t50 * t53 * t52 * t67 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                        t128 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                            t127 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                t126 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                    t125 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                        t35 * t53 * t80 * t67 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                            t73 * p.l1 * t1 * t53 * t80 * t67 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                t119 * p.l1 * t53 * t80 * t67 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                    t70 * p.l1 * t1 * t53 * t80 * t67 * t57,
+                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                        t31 * t53 * t80 * t67 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                            t124 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                t82 * t76 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                    t120 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                        t81 * t76 * t57 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                            t117 * t1 * t53 * t52 * t76 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                t74 * t20 * t1 * t53 * t9 * t76 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                    t123 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                        t122 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                            t71 * t20 * t1 * t53 * t9 * t76 * t24 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                t116 * t9 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                    t115 * t9 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                        t114 * t9 * t21 * t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                            t113 * t9 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                t112 * t93 * t53 * t76 * t14 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t111 * t93 * t53 * t76 * t57 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t110 * t93 * t53 * t76 * t14 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t109 * t93 * t53 * t76 * t14 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t112 * t20 * t50 * t53 * t76 * t57 * t36,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t111 * t20 * t50 * t53 * t76 * t36 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t110 * t20 * t50 * t53 * t76 * t57 * t36,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t109 * t20 * t50 * t53 * t76 * t57 * t36,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t108 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t107 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t106 * t66 * t20 * t50 * t53 * t76 * t24 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t105 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t103 * p.l1 * t1 * t53 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t97 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t96 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t94 * t80 * t21,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t104 * t50 * t53 * t52 * t67 * t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t102 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t101 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t100 * t50 * t53 * t52 * t67 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(3.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t98 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t104 * t20 * t1 * t53 * t9 * t67 * t24 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t100 * t20 * t1 * t53 * t9 * t67 * t57 * t24,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t99 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t19 * t53 * t80 * t67 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t69 * t76 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t60 * t20 * t53 * t9 * t76 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t97 * t9 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t96 * t9 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t85 * p.l1 * t1 * t53 * t9 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t94 * t9 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t92 * t93 * t53 * t76 * t57 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t91 * t50 * t53 * t76 * t62 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t89 * t50 * t53 * t76 * t62 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t88 * t50 * t53 * t76 * t62 * t49,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t92 * t20 * t50 * t53 * t76 * t36 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t90 * t20 * t1 * t53 * t76 * t36 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t85 * t66 * t20 * t50 * t53 * t76 * t57 * t24 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t84 * t66 * t20 * t1 * t53 * t76 * t24 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t82 * t21 * t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t81 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t78 * t1 * t53 * t52 * t67 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t79 * t20 * t53 * t9 * t67 * t24 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t38 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t25 * t12 * t66 * t20 * t50 * t53 * t67 * t36 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t73 * t66 * t20 * t50 * t53 * t67 * t24 * t14 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t70 * t66 * t20 * t50 * t53 * t67 * t57 * t24 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t17 * t53 * t9 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t77 * t20 * t1 * t53 * t76 * t36 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t75 * t21 * t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t72 * t21 * t14,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t68 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t38 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t25 * t66 * t20 * t1 * t53 * t67 * t36 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t6 * t66 * t20 * t1 * t53 * t67 * t24 * t62 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t65 * t55,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t57,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t61 * t21 * t62,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::lit(4.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    t59 * dq4 * t0 * t50 * t21 * t14 * t49 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::lit(2.0),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        t12 * ddq1 * t0 * t50 * t21 * t57 * t49 * t7,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            s_q3 * p.l3 * p.g * t9,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            t37,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            T::fmuladd(
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                s_q2 * p.m2 * p.l2 * p.g,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                t52,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                s_q1 * p.m1 * p.l1 * p.g,
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                                ),
+                                                                                                                                                                                                                            ),
+                                                                                                                                                                                                                        ),
+                                                                                                                                                                                                                    ),
+                                                                                                                                                                                                                ),
+                                                                                                                                                                                                            ),
+                                                                                                                                                                                                        ),
+                                                                                                                                                                                                    ),
+                                                                                                                                                                                                ),
+                                                                                                                                                                                            ),
+                                                                                                                                                                                        ),
+                                                                                                                                                                                    ),
+                                                                                                                                                                                ),
+                                                                                                                                                                            ),
+                                                                                                                                                                        ),
+                                                                                                                                                                    ),
+                                                                                                                                                                ),
+                                                                                                                                                            ),
+                                                                                                                                                        ),
+                                                                                                                                                    ),
+                                                                                                                                                ),
+                                                                                                                                            ),
+                                                                                                                                        ),
+                                                                                                                                    ),
+                                                                                                                                ),
+                                                                                                                            ),
+                                                                                                                        ),
+                                                                                                                    ),
+                                                                                                                ),
+                                                                                                            ),
+                                                                                                        ),
+                                                                                                    ),
+                                                                                                ),
+                                                                                            ),
+                                                                                        ),
+                                                                                    ),
+                                                                                ),
+                                                                            ),
+                                                                        ),
+                                                                    ),
+                                                                ),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
                     s_q4 * p.l1 * t1 * t3
-                        * (s_q3 * p.m4 * p.l4 * p.g
-                            + T::lit(2.0) * (c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49))
-                        * t7,
+                        * T::fmuladd(
+                            T::lit(2.0),
+                            c_q4 * p.l1 * t1 * t53 * t3 * t57 * t49,
+                            s_q3 * p.m4 * p.l4 * p.g,
+                        ) * t7,
                 ],
                 [
                     t4
-                        * (s_q3 * s_q4 * p.m4 * p.l4 * p.g
-                            + T::lit(2.0) * (dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7)
-                            + T::lit(2.0) * (t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7)
-                            + T::lit(4.0) * (t155 * dq4 * p.l1 * t1 * t3 * t14 * t7)
-                            + T::lit(2.0) * (t58 * p.l1 * t1 * t53 * t3 * t14 * t49))
-                        * t7,
-                    t53 * t9 * t14 + T::lit(2.0) * (t65 * t9 * t57) - t56,
+                        * T::fmuladd(
+                            T::lit(2.0),
+                            t58 * p.l1 * t1 * t53 * t3 * t14 * t49,
+                            T::fmuladd(
+                                T::lit(4.0),
+                                t155 * dq4 * p.l1 * t1 * t3 * t14 * t7,
+                                T::fmuladd(
+                                    T::lit(2.0),
+                                    t58 * ddq1 * p.l1 * t1 * t3 * t14 * t7,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        dq1 * dq4 * p.l1 * t1 * t3 * t57 * t7,
+                                        s_q3 * s_q4 * p.m4 * p.l4 * p.g,
+                                    ),
+                                ),
+                            ),
+                        ) * t7,
+                    T::fmuladd(T::lit(2.0), t65 * t9 * t57, t53 * t9 * t14) - t56,
                 ],
             ]),
         ),
@@ -1119,9 +2100,15 @@ pub fn linearisation_terms<T: crate::Real>(
                 [
                     T::lit(2.0)
                         * (t4
-                            * (t155 * p.l1 * t1 * t3 * t57 * t49
-                                + t58 * dq4 * p.l1 * t1 * t3 * t14 * t7
-                                - dq1 * p.l1 * t1 * t3 * t11 * t49) * t7),
+                            * T::fmuladd(
+                                -dq1 * p.l1 * t1 * t3 * t11,
+                                t49,
+                                T::fmuladd(
+                                    t58 * dq4 * p.l1 * t1 * t3 * t14,
+                                    t7,
+                                    t155 * p.l1 * t1 * t3 * t57 * t49,
+                                ),
+                            ) * t7),
                     T::lit(2.0) * (t156 * t57),
                 ],
                 [T::lit(2.0) * (t156 * t14), T::lit(0.0)],
@@ -1197,14 +2184,17 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = ddq1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = T::fmuladd(s_q1, c_q2, -t3);
     let t5 = dq1 * dq1;
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
@@ -1220,16 +2210,55 @@ pub fn regressor<T: crate::Real>(
     let t17 = t9 * t16 * p.l1;
     let t18 = t3 * c_q2 * c_q3 * p.l1;
     let t19 = t10 * t16 * p.l1;
-    let t20 = t6 + t7 + t12 * t14 * t13 * t4 + t15 * t8 * t13 * t11
-        + t17 * t8 * t13 * t11 + t19 * t8 * t13 * t11 + t18 * t14 * t13 * t4
-        - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11
-        - t18 * t8 * t13 * t11 - t15 * t14 * t13 * t4 - t17 * t14 * t13 * t4
-        - t19 * t14 * t13 * t4;
+    let t20 = T::fmuladd(
+        -t19 * t14 * t13,
+        t4,
+        T::fmuladd(
+            -t17 * t14 * t13,
+            t4,
+            T::fmuladd(
+                -t15 * t14 * t13,
+                t4,
+                T::fmuladd(
+                    -t18 * t8 * t13,
+                    t11,
+                    T::fmuladd(
+                        -t12 * t8 * t13,
+                        t11,
+                        T::fmuladd(
+                            -t7 * p.l1 * t8 * t2,
+                            t11,
+                            T::fmuladd(
+                                -t6 * p.l1 * t8 * t2,
+                                t11,
+                                T::fmuladd(
+                                    t18 * t14 * t13,
+                                    t4,
+                                    T::fmuladd(
+                                        t19 * t8 * t13,
+                                        t11,
+                                        T::fmuladd(
+                                            t17 * t8 * t13,
+                                            t11,
+                                            T::fmuladd(
+                                                t15 * t8 * t13,
+                                                t11,
+                                                T::fmuladd(t12 * t14 * t13, t4, t6 + t7),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t21 = p.l1 * t14;
     let t22 = t21 * t2;
     let t23 = t0 * t14 * t2 * t4;
     let t24 = t21 * t5 * t2 * t20;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t25 = c_q4 * p.l1;
     let t26 = t25 * p.l4 * t14;
     let t27 = c_q4 * ddq1 * p.l1;
@@ -1242,35 +2271,70 @@ pub fn regressor<T: crate::Real>(
     let t34 = t30 * t5 * t33;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [p.l1 * T::fmuladd(c_q1, p.g, t0), T::lit(0.0)],
             [ddq1, T::lit(0.0)],
             [
-                p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4,
+                p.l1 * t2
+                    * T::fmuladd(
+                        p.l1 * t5 * t2,
+                        t20,
+                        T::fmuladd(t0 * t2, t4, c_q3 * p.g),
+                    ) * t4,
                 T::lit(0.0),
             ],
             [t22 * (t23 + t24) * t4, T::lit(0.0)],
             [
-                p.g * (c_q2 * p.l1 * t2 * t11 + T::lit(2.0) * (c_q3 * p.l1 * t2 * t4)),
+                p.g
+                    * T::fmuladd(
+                        T::lit(2.0),
+                        c_q3 * p.l1 * t2 * t4,
+                        c_q2 * p.l1 * t2 * t11,
+                    ),
                 T::lit(0.0),
             ],
             [
                 t26 * t2
-                    * (s_q3 * p.g + t27 * p.l4 * t14 * t2 * t4 + t26 * t5 * t2 * t20
-                        - T::lit(2.0) * (t28 * p.l4 * t14 * t2 * t4)) * t4,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t30 * p.l4 * t5 * t33),
+                    * T::fmuladd(
+                        -T::lit(2.0),
+                        t28 * p.l4 * t14 * t2 * t4,
+                        T::fmuladd(
+                            t26 * t5 * t2,
+                            t20,
+                            T::fmuladd(t27 * p.l4 * t14 * t2, t4, s_q3 * p.g),
+                        ),
+                    ) * t4,
+                p.l4
+                    * T::fmuladd(
+                        t30 * p.l4 * t5,
+                        t33,
+                        T::fmuladd(s_q4 * c_q3, p.g, ddq4 * p.l4),
+                    ),
             ],
             [T::lit(0.0), ddq4],
             [
                 t22
-                    * (t23 + t24 + T::lit(2.0) * (t30 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
-                        - t29 * ddq1 * p.l1 * t14 * t2 * t4
-                        - t29 * p.l1 * t14 * t5 * t2 * t20) * t4,
+                    * T::fmuladd(
+                        -t29 * p.l1 * t14 * t5 * t2,
+                        t20,
+                        T::fmuladd(
+                            -t29 * ddq1 * p.l1 * t14 * t2,
+                            t4,
+                            T::fmuladd(
+                                T::lit(2.0),
+                                t30 * dq1 * dq4 * p.l1 * t14 * t2 * t4,
+                                t23 + t24,
+                            ),
+                        ),
+                    ) * t4,
                 -t34,
             ],
             [
                 t31 * t2
-                    * (t27 * t14 * t2 * t4 + t31 * t5 * t2 * t20
-                        - T::lit(2.0) * (t28 * t14 * t2 * t4)) * t4,
+                    * T::fmuladd(
+                        -T::lit(2.0),
+                        t28 * t14 * t2 * t4,
+                        T::fmuladd(t31 * t5 * t2, t20, t27 * t14 * t2 * t4),
+                    ) * t4,
                 t34,
             ],
         ]),
@@ -1289,14 +2353,17 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q2, q3, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1,
+        q2,
+        q3,
+        q4,
+    ]);
     let t0 = ddq1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = s_q2 * c_q1;
-    let t4 = s_q1 * c_q2 - t3;
+    let t4 = T::fmuladd(s_q1, c_q2, -t3);
     let t5 = dq1 * dq1;
     let t6 = s_q1 * s_q2;
     let t7 = c_q1 * c_q2;
@@ -1312,16 +2379,55 @@ pub fn base_regressor<T: crate::Real>(
     let t17 = t9 * t16 * p.l1;
     let t18 = t3 * c_q2 * c_q3 * p.l1;
     let t19 = t10 * t16 * p.l1;
-    let t20 = t6 + t7 + t12 * t14 * t13 * t4 + t15 * t8 * t13 * t11
-        + t17 * t8 * t13 * t11 + t19 * t8 * t13 * t11 + t18 * t14 * t13 * t4
-        - t6 * p.l1 * t8 * t2 * t11 - t7 * p.l1 * t8 * t2 * t11 - t12 * t8 * t13 * t11
-        - t18 * t8 * t13 * t11 - t15 * t14 * t13 * t4 - t17 * t14 * t13 * t4
-        - t19 * t14 * t13 * t4;
+    let t20 = T::fmuladd(
+        -t19 * t14 * t13,
+        t4,
+        T::fmuladd(
+            -t17 * t14 * t13,
+            t4,
+            T::fmuladd(
+                -t15 * t14 * t13,
+                t4,
+                T::fmuladd(
+                    -t18 * t8 * t13,
+                    t11,
+                    T::fmuladd(
+                        -t12 * t8 * t13,
+                        t11,
+                        T::fmuladd(
+                            -t7 * p.l1 * t8 * t2,
+                            t11,
+                            T::fmuladd(
+                                -t6 * p.l1 * t8 * t2,
+                                t11,
+                                T::fmuladd(
+                                    t18 * t14 * t13,
+                                    t4,
+                                    T::fmuladd(
+                                        t19 * t8 * t13,
+                                        t11,
+                                        T::fmuladd(
+                                            t17 * t8 * t13,
+                                            t11,
+                                            T::fmuladd(
+                                                t15 * t8 * t13,
+                                                t11,
+                                                T::fmuladd(t12 * t14 * t13, t4, t6 + t7),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t21 = p.l1 * t14;
     let t22 = t21 * t2;
     let t23 = t0 * t14 * t2 * t4;
     let t24 = t21 * t5 * t2 * t20;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t25 = c_q4 * p.l1 * p.l4 * t14;
     let t26 = c_q4 * c_q4;
     let t27 = s_q4 * c_q4;
@@ -1329,27 +2435,56 @@ pub fn base_regressor<T: crate::Real>(
     let t29 = t28 * t28;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (t0 + c_q1 * p.g), T::lit(0.0)],
+            [p.l1 * T::fmuladd(c_q1, p.g, t0), T::lit(0.0)],
             [ddq1, T::lit(0.0)],
             [
-                p.l1 * t2 * (c_q3 * p.g + t0 * t2 * t4 + p.l1 * t5 * t2 * t20) * t4,
+                p.l1 * t2
+                    * T::fmuladd(
+                        p.l1 * t5 * t2,
+                        t20,
+                        T::fmuladd(t0 * t2, t4, c_q3 * p.g),
+                    ) * t4,
                 T::lit(0.0),
             ],
             [t22 * (t23 + t24) * t4, T::lit(0.0)],
             [
                 t25 * t2
-                    * (s_q3 * p.g + c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2 * t4
-                        + t25 * t5 * t2 * t20
-                        - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4))
-                    * t4,
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q3 * p.g + t27 * p.l4 * t5 * t29),
+                    * T::fmuladd(
+                        -T::lit(2.0),
+                        s_q4 * dq1 * dq4 * p.l1 * p.l4 * t14 * t2 * t4,
+                        T::fmuladd(
+                            t25 * t5 * t2,
+                            t20,
+                            T::fmuladd(
+                                c_q4 * ddq1 * p.l1 * p.l4 * t14 * t2,
+                                t4,
+                                s_q3 * p.g,
+                            ),
+                        ),
+                    ) * t4,
+                p.l4
+                    * T::fmuladd(
+                        t27 * p.l4 * t5,
+                        t29,
+                        T::fmuladd(s_q4 * c_q3, p.g, ddq4 * p.l4),
+                    ),
             ],
             [T::lit(0.0), ddq4],
             [
                 t22
-                    * (t23 + t24 + T::lit(2.0) * (t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4)
-                        - t26 * ddq1 * p.l1 * t14 * t2 * t4
-                        - t26 * p.l1 * t14 * t5 * t2 * t20) * t4,
+                    * T::fmuladd(
+                        -t26 * p.l1 * t14 * t5 * t2,
+                        t20,
+                        T::fmuladd(
+                            -t26 * ddq1 * p.l1 * t14 * t2,
+                            t4,
+                            T::fmuladd(
+                                T::lit(2.0),
+                                t27 * dq1 * dq4 * p.l1 * t14 * t2 * t4,
+                                t23 + t24,
+                            ),
+                        ),
+                    ) * t4,
                 -(t27 * t5 * t29),
             ],
         ]),
@@ -1364,9 +2499,9 @@ pub fn base_parameters<T: crate::Real>(p: &Params<T>) -> nalgebra::SVector<T, NB
         nalgebra::ArrayStorage([
             [
                 p.m1 + p.m2,
-                p.i1 - p.m2 * (p.l1 * p.l1),
+                T::fmuladd(-p.m2, p.l1 * p.l1, p.i1),
                 p.m2 + p.m3,
-                p.i3 + p.i4z - p.m2 * (p.l3 * p.l3),
+                T::fmuladd(-p.m2, p.l3 * p.l3, p.i3 + p.i4z),
                 p.m4,
                 p.i4x,
                 p.i4y - p.i4z,
@@ -1393,7 +2528,11 @@ pub fn contribution_link1<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g,
+                T::fmuladd(
+                    -c_q1 * p.m1 * p.l1,
+                    p.g,
+                    T::fmuladd(-ddq1, T::fmuladd(p.m1, p.l1 * p.l1, p.i1), tau1),
+                ),
                 T::lit(0.0),
             ],
         ]),
@@ -1414,16 +2553,14 @@ pub fn contribution_link3<T: crate::Real>(
     let [[dq1, _]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
+    let ([s_q2, s_q3, s_q1], [c_q2, c_q3, c_q1]) = crate::sin_cos_array([q2, q3, q1]);
     let t0 = T::lit(1.0) / p.l3;
     let t1 = p.l1 * t0;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t2 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t2 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t3 = T::lit(1.0) / t2;
-    let t4 = p.m3 * (p.l3 * p.l3) + p.i3;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let t4 = T::fmuladd(p.m3, p.l3 * p.l3, p.i3);
     let t5 = s_q2 * c_q1;
-    let t6 = s_q1 * c_q2 - t5;
+    let t6 = T::fmuladd(s_q1, c_q2, -t5);
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
     let t9 = T::lit(1.0) / p.l2;
@@ -1441,14 +2578,59 @@ pub fn contribution_link3<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 -(t1 * t3
-                    * (c_q3 * p.m3 * p.l3 * p.g + ddq1 * p.l1 * t0 * t3 * t4 * t6
-                        + t1 * (dq1 * dq1) * t3 * t4
-                            * (t7 + t8 + t13 * t0 * t14 * t6 + t15 * t9 * t14 * t12
-                                + t17 * t9 * t14 * t12 + t19 * t9 * t14 * t12
-                                + t18 * t0 * t14 * t6 - t7 * p.l1 * t9 * t3 * t12
-                                - t8 * p.l1 * t9 * t3 * t12 - t13 * t9 * t14 * t12
-                                - t18 * t9 * t14 * t12 - t15 * t0 * t14 * t6
-                                - t17 * t0 * t14 * t6 - t19 * t0 * t14 * t6)) * t6),
+                    * T::fmuladd(
+                        t1 * (dq1 * dq1) * t3 * t4,
+                        T::fmuladd(
+                            -t19 * t0 * t14,
+                            t6,
+                            T::fmuladd(
+                                -t17 * t0 * t14,
+                                t6,
+                                T::fmuladd(
+                                    -t15 * t0 * t14,
+                                    t6,
+                                    T::fmuladd(
+                                        -t18 * t9 * t14,
+                                        t12,
+                                        T::fmuladd(
+                                            -t13 * t9 * t14,
+                                            t12,
+                                            T::fmuladd(
+                                                -t8 * p.l1 * t9 * t3,
+                                                t12,
+                                                T::fmuladd(
+                                                    -t7 * p.l1 * t9 * t3,
+                                                    t12,
+                                                    T::fmuladd(
+                                                        t18 * t0 * t14,
+                                                        t6,
+                                                        T::fmuladd(
+                                                            t19 * t9 * t14,
+                                                            t12,
+                                                            T::fmuladd(
+                                                                t17 * t9 * t14,
+                                                                t12,
+                                                                T::fmuladd(
+                                                                    t15 * t9 * t14,
+                                                                    t12,
+                                                                    T::fmuladd(t13 * t0 * t14, t6, t7 + t8),
+                                                                ),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                        T::fmuladd(
+                            ddq1 * p.l1 * t0 * t3 * t4,
+                            t6,
+                            c_q3 * p.m3 * p.l3 * p.g,
+                        ),
+                    ) * t6),
                 T::lit(0.0),
             ],
         ]),
@@ -1469,17 +2651,17 @@ pub fn contribution_coupler<T: crate::Real>(
     let _ = qd;
     let _ = qdd;
     let _ = tau;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t0 = T::lit(1.0) / (s_q3 * c_q2 - s_q2 * c_q3);
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q2, s_q3, s_q1], [c_q2, c_q3, c_q1]) = crate::sin_cos_array([q2, q3, q1]);
+    let t0 = T::lit(1.0) / T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 -(p.m2 * p.g
-                    * (c_q2 * p.l1 * t0 * (s_q3 * c_q1 - s_q1 * c_q3)
-                        + T::lit(2.0)
-                            * (c_q3 * p.l1 * t0 * (s_q1 * c_q2 - s_q2 * c_q1)))),
+                    * T::fmuladd(
+                        T::lit(2.0),
+                        c_q3 * p.l1 * t0 * T::fmuladd(-s_q2, c_q1, s_q1 * c_q2),
+                        c_q2 * p.l1 * t0 * T::fmuladd(-s_q1, c_q3, s_q3 * c_q1),
+                    )),
                 T::lit(0.0),
             ],
         ]),
@@ -1500,16 +2682,18 @@ pub fn contribution_leg<T: crate::Real>(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2,
+        q3,
+        q1,
+        q4,
+    ]);
     let t0 = T::lit(1.0) / p.l3;
-    let (s_q2, c_q2) = crate::sin_cos(q2);
-    let (s_q3, c_q3) = crate::sin_cos(q3);
-    let t1 = s_q3 * c_q2 - s_q2 * c_q3;
+    let t1 = T::fmuladd(-s_q2, c_q3, s_q3 * c_q2);
     let t2 = T::lit(1.0) / t1;
     let t3 = p.l1 * t0 * t2;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = s_q2 * c_q1;
-    let t5 = s_q1 * c_q2 - t4;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let t5 = T::fmuladd(s_q1, c_q2, -t4);
     let t6 = dq1 * dq1;
     let t7 = s_q1 * s_q2;
     let t8 = c_q1 * c_q2;
@@ -1524,10 +2708,51 @@ pub fn contribution_leg<T: crate::Real>(
     let t17 = t10 * t16 * p.l1;
     let t18 = t4 * c_q2 * c_q3 * p.l1;
     let t19 = t11 * t16 * p.l1;
-    let t20 = t7 + t8 + t13 * t0 * t14 * t5 + t15 * t9 * t14 * t12 + t17 * t9 * t14 * t12
-        + t19 * t9 * t14 * t12 + t18 * t0 * t14 * t5 - t7 * p.l1 * t9 * t2 * t12
-        - t8 * p.l1 * t9 * t2 * t12 - t13 * t9 * t14 * t12 - t18 * t9 * t14 * t12
-        - t15 * t0 * t14 * t5 - t17 * t0 * t14 * t5 - t19 * t0 * t14 * t5;
+    let t20 = T::fmuladd(
+        -t19 * t0 * t14,
+        t5,
+        T::fmuladd(
+            -t17 * t0 * t14,
+            t5,
+            T::fmuladd(
+                -t15 * t0 * t14,
+                t5,
+                T::fmuladd(
+                    -t18 * t9 * t14,
+                    t12,
+                    T::fmuladd(
+                        -t13 * t9 * t14,
+                        t12,
+                        T::fmuladd(
+                            -t8 * p.l1 * t9 * t2,
+                            t12,
+                            T::fmuladd(
+                                -t7 * p.l1 * t9 * t2,
+                                t12,
+                                T::fmuladd(
+                                    t18 * t0 * t14,
+                                    t5,
+                                    T::fmuladd(
+                                        t19 * t9 * t14,
+                                        t12,
+                                        T::fmuladd(
+                                            t17 * t9 * t14,
+                                            t12,
+                                            T::fmuladd(
+                                                t15 * t9 * t14,
+                                                t12,
+                                                T::fmuladd(t13 * t0 * t14, t5, t7 + t8),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
     let t21 = c_q4 * c_q4;
     let t22 = p.m4 * (p.l4 * p.l4);
     let t23 = p.i4y - t22 - p.i4z;
@@ -1537,15 +2762,37 @@ pub fn contribution_leg<T: crate::Real>(
         nalgebra::ArrayStorage([
             [
                 t3
-                    * (t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5
-                        + T::lit(2.0)
-                            * (t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
-                                * t5) + t21 * p.l1 * t0 * t6 * t2 * t23 * t20
-                        - ddq1 * p.l1 * p.i4y * t0 * t2 * t5
-                        - s_q3 * c_q4 * p.m4 * p.l4 * p.g
-                        - p.l1 * p.i4y * t0 * t6 * t2 * t20) * t5,
-                tau4 + t24 * t6 * (t25 * t25) * t23 - ddq4 * (t22 + p.i4x)
-                    - s_q4 * c_q3 * p.m4 * p.l4 * p.g,
+                    * T::fmuladd(
+                        -p.l1 * p.i4y * t0 * t6 * t2,
+                        t20,
+                        T::fmuladd(
+                            -s_q3 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            T::fmuladd(
+                                -ddq1 * p.l1 * p.i4y * t0 * t2,
+                                t5,
+                                T::fmuladd(
+                                    t21 * p.l1 * t0 * t6 * t2 * t23,
+                                    t20,
+                                    T::fmuladd(
+                                        T::lit(2.0),
+                                        t24 * dq1 * dq4 * p.l1 * t0 * t2 * (t22 + p.i4z - p.i4y)
+                                            * t5,
+                                        t21 * ddq1 * p.l1 * t0 * t2 * t23 * t5,
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ) * t5,
+                T::fmuladd(
+                    -s_q4 * c_q3 * p.m4 * p.l4,
+                    p.g,
+                    T::fmuladd(
+                        -ddq4,
+                        t22 + p.i4x,
+                        T::fmuladd(t24 * t6 * (t25 * t25), t23, tau4),
+                    ),
+                ),
             ],
         ]),
     )

@@ -131,8 +131,11 @@ pub fn mass_matrix<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y
-                    + c_q4 * c_q4 * (t1 + p.i4z - p.i4y),
+                T::fmuladd(
+                    c_q4 * c_q4,
+                    t1 + p.i4z - p.i4y,
+                    T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                ),
                 T::lit(0.0),
             ],
             [T::lit(0.0), t1 + p.i4x],
@@ -171,12 +174,11 @@ pub fn gravity<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SVector<T, DOF> {
     let [[q1, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.g * (c_q1 * p.l1 * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4),
+                p.g * T::fmuladd(s_q1 * c_q4 * p.m4, p.l4, c_q1 * p.l1 * (p.m1 + p.m3)),
                 s_q4 * c_q1 * p.m4 * p.l4 * p.g,
             ],
         ]),
@@ -209,21 +211,38 @@ pub fn generalized_forces<T: crate::Real>(
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     let t0 = p.l1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
-                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
-                    + c_q4 * c_q4 * ddq1 * t2
-                    + T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
-                ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
-                    + t3 * (dq1 * dq1) * t2,
+                T::fmuladd(
+                    T::lit(2.0),
+                    t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z),
+                    T::fmuladd(
+                        c_q4 * c_q4 * ddq1,
+                        t2,
+                        T::fmuladd(
+                            s_q1 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            T::fmuladd(
+                                c_q1 * p.l1 * p.g,
+                                p.m1 + p.m3,
+                                ddq1
+                                    * (T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3
+                                        + p.i4y),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t3 * (dq1 * dq1),
+                    t2,
+                    T::fmuladd(s_q4 * c_q1 * p.m4 * p.l4, p.g, ddq4 * (t1 + p.i4x)),
+                ),
             ],
         ]),
     )
@@ -241,21 +260,38 @@ pub fn inverse_dynamics<T: crate::Real>(
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     let t0 = p.l1 * p.l1;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddq1 * (p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y)
-                    + c_q1 * p.l1 * p.g * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4 * p.g
-                    + c_q4 * c_q4 * ddq1 * t2
-                    + T::lit(2.0) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z)),
-                ddq4 * (t1 + p.i4x) + s_q4 * c_q1 * p.m4 * p.l4 * p.g
-                    + t3 * (dq1 * dq1) * t2,
+                T::fmuladd(
+                    T::lit(2.0),
+                    t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z),
+                    T::fmuladd(
+                        c_q4 * c_q4 * ddq1,
+                        t2,
+                        T::fmuladd(
+                            s_q1 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            T::fmuladd(
+                                c_q1 * p.l1 * p.g,
+                                p.m1 + p.m3,
+                                ddq1
+                                    * (T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3
+                                        + p.i4y),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t3 * (dq1 * dq1),
+                    t2,
+                    T::fmuladd(s_q4 * c_q1 * p.m4 * p.l4, p.g, ddq4 * (t1 + p.i4x)),
+                ),
             ],
         ]),
     )
@@ -273,17 +309,20 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[tau1, tau4]] = tau.data.0;
+    let ([s_q4, s_q1], [c_q4, c_q1]) = crate::sin_cos_array([q4, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2,
+                    T::fmuladd(
+                        c_q4 * c_q4,
+                        t2,
+                        T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                    ),
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t1 + p.i4x],
@@ -292,10 +331,24 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    tau1 + (-T::lit(2.0)) * (t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z))
-                        - p.g
-                            * (c_q1 * p.l1 * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4),
-                    tau4 - t3 * (dq1 * dq1) * t2 - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                    T::fmuladd(
+                        -p.g,
+                        T::fmuladd(
+                            s_q1 * c_q4 * p.m4,
+                            p.l4,
+                            c_q1 * p.l1 * (p.m1 + p.m3),
+                        ),
+                        T::fmuladd(
+                            -T::lit(2.0),
+                            t3 * dq1 * dq4 * (p.i4y - t1 - p.i4z),
+                            tau1,
+                        ),
+                    ),
+                    T::fmuladd(
+                        -s_q4 * c_q1 * p.m4 * p.l4,
+                        p.g,
+                        T::fmuladd(-t3 * (dq1 * dq1), t2, tau4),
+                    ),
                 ],
             ]),
         ),
@@ -316,17 +369,20 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 ) {
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
+    let ([s_q4, s_q1], [c_q4, c_q1]) = crate::sin_cos_array([q4, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = p.m4 * (p.l4 * p.l4);
     let t2 = t1 + p.i4z - p.i4y;
     let t3 = s_q4 * c_q4;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + c_q4 * c_q4 * t2,
+                    T::fmuladd(
+                        c_q4 * c_q4,
+                        t2,
+                        T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                    ),
                     T::lit(0.0),
                 ],
                 [T::lit(0.0), t1 + p.i4x],
@@ -343,7 +399,12 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.g * (c_q1 * p.l1 * (p.m1 + p.m3) + s_q1 * c_q4 * p.m4 * p.l4),
+                    p.g
+                        * T::fmuladd(
+                            s_q1 * c_q4 * p.m4,
+                            p.l4,
+                            c_q1 * p.l1 * (p.m1 + p.m3),
+                        ),
                     s_q4 * c_q1 * p.m4 * p.l4 * p.g,
                 ],
             ]),
@@ -359,10 +420,9 @@ pub fn coupling_matrix<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> nalgebra::SMatrix<T, NV, DOF> {
     let [[q1, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     let t0 = -(s_q1 * p.l1);
     let t1 = c_q1 * p.l1;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -412,8 +472,15 @@ pub fn kinetic_energy<T: crate::Real>(
     let t2 = p.m4 * (p.l4 * p.l4);
     let (_, c_q4) = crate::sin_cos(q4);
     T::lit(0.5)
-        * (t0 * (p.m1 * t1 + p.i1 + p.m3 * t1 + p.i3 + p.i4y) + dq4 * dq4 * (t2 + p.i4x)
-            + c_q4 * c_q4 * t0 * (t2 + p.i4z - p.i4y))
+        * T::fmuladd(
+            c_q4 * c_q4 * t0,
+            t2 + p.i4z - p.i4y,
+            T::fmuladd(
+                dq4 * dq4,
+                t2 + p.i4x,
+                t0 * (T::fmuladd(p.m3, t1, T::fmuladd(p.m1, t1, p.i1)) + p.i3 + p.i4y),
+            ),
+        )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
@@ -424,9 +491,8 @@ pub fn potential_energy<T: crate::Real>(
     q: &nalgebra::SVector<T, NQ>,
 ) -> T {
     let [[q1, q4]] = q.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (_, c_q4) = crate::sin_cos(q4);
-    p.g * (s_q1 * p.l1 * (p.m1 + p.m3) - c_q1 * c_q4 * p.m4 * p.l4)
+    let ([s_q1, _], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
+    p.g * T::fmuladd(-c_q1 * c_q4 * p.m4, p.l4, s_q1 * p.l1 * (p.m1 + p.m3))
 }
 /// M(q), ∂Q/∂q and ∂Q/∂q̇ at (q, q̇, q̈, τ), with Q = B τ − M q̈ − h − g; derivatives along the constraint manifold with respect to the independent coordinates.
 ///
@@ -447,12 +513,11 @@ pub fn linearisation_terms<T: crate::Real>(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, _]] = qdd.data.0;
     let _ = tau;
+    let ([s_q4, s_q1], [c_q4, c_q1]) = crate::sin_cos_array([q4, q1]);
     let t0 = p.l1 * p.l1;
-    let (s_q4, c_q4) = crate::sin_cos(q4);
     let t1 = c_q4 * c_q4;
     let t2 = p.m4 * (p.l4 * p.l4);
     let t3 = t2 + p.i4z - p.i4y;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
     let t4 = c_q1 * c_q4 * p.m4 * p.l4;
     let t5 = p.i4y - t2 - p.i4z;
     let t6 = s_q1 * s_q4 * p.m4 * p.l4 * p.g;
@@ -462,17 +527,31 @@ pub fn linearisation_terms<T: crate::Real>(
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.m1 * t0 + p.i1 + p.m3 * t0 + p.i3 + p.i4y + t1 * t3, T::lit(0.0)],
+                [
+                    T::fmuladd(
+                        t1,
+                        t3,
+                        T::fmuladd(p.m3, t0, T::fmuladd(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                    ),
+                    T::lit(0.0),
+                ],
                 [T::lit(0.0), t2 + p.i4x],
             ]),
         ),
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
-                [p.g * (s_q1 * p.l1 * (p.m1 + p.m3) - t4), t6],
+                [p.g * T::fmuladd(s_q1 * p.l1, p.m1 + p.m3, -t4), t6],
                 [
-                    T::lit(2.0) * (dq1 * dq4 * t5) + t6 + T::lit(2.0) * (t7 * ddq1 * t3)
-                        + T::lit(4.0) * (t1 * dq1 * dq4 * t3),
-                    t8 * t3 + T::lit(2.0) * (t1 * t8 * t5) - t4 * p.g,
+                    T::fmuladd(
+                        T::lit(4.0),
+                        t1 * dq1 * dq4 * t3,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            t7 * ddq1 * t3,
+                            T::fmuladd(T::lit(2.0), dq1 * dq4 * t5, t6),
+                        ),
+                    ),
+                    T::fmuladd(-t4, p.g, T::fmuladd(T::lit(2.0), t1 * t8 * t5, t8 * t3)),
                 ],
             ]),
         ),
@@ -538,9 +617,8 @@ pub fn regressor<T: crate::Real>(
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let t0 = p.l1 * (ddq1 * p.l1 + c_q1 * p.g);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
+    let t0 = p.l1 * T::fmuladd(c_q1, p.g, ddq1 * p.l1);
     let t1 = c_q4 * ddq1;
     let t2 = s_q4 * dq1 * dq4;
     let t3 = s_q4 * c_q4;
@@ -553,12 +631,29 @@ pub fn regressor<T: crate::Real>(
             [t0, T::lit(0.0)],
             [ddq1, T::lit(0.0)],
             [
-                c_q4 * p.l4 * (s_q1 * p.g + t1 * p.l4 - T::lit(2.0) * (t2 * p.l4)),
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t3 * p.l4 * t4),
+                c_q4 * p.l4
+                    * T::fmuladd(
+                        -T::lit(2.0),
+                        t2 * p.l4,
+                        T::fmuladd(t1, p.l4, s_q1 * p.g),
+                    ),
+                p.l4
+                    * T::fmuladd(
+                        t3 * p.l4,
+                        t4,
+                        T::fmuladd(s_q4 * c_q1, p.g, ddq4 * p.l4),
+                    ),
             ],
             [T::lit(0.0), ddq4],
-            [ddq1 + T::lit(2.0) * (t3 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -t5],
-            [c_q4 * (t1 - T::lit(2.0) * t2), t5],
+            [
+                T::fmuladd(
+                    -c_q4 * c_q4,
+                    ddq1,
+                    T::fmuladd(T::lit(2.0), t3 * dq1 * dq4, ddq1),
+                ),
+                -t5,
+            ],
+            [c_q4 * T::fmuladd(-T::lit(2.0), t2, t1), t5],
         ]),
     )
 }
@@ -575,22 +670,36 @@ pub fn base_regressor<T: crate::Real>(
     let [[q1, q4]] = q.data.0;
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     let t0 = s_q4 * c_q4;
     let t1 = dq1 * dq1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
-            [p.l1 * (ddq1 * p.l1 + c_q1 * p.g), T::lit(0.0)],
+            [p.l1 * T::fmuladd(c_q1, p.g, ddq1 * p.l1), T::lit(0.0)],
             [ddq1, T::lit(0.0)],
             [
                 c_q4 * p.l4
-                    * (s_q1 * p.g + c_q4 * ddq1 * p.l4
-                        - T::lit(2.0) * (s_q4 * dq1 * dq4 * p.l4)),
-                p.l4 * (ddq4 * p.l4 + s_q4 * c_q1 * p.g + t0 * p.l4 * t1),
+                    * T::fmuladd(
+                        -T::lit(2.0),
+                        s_q4 * dq1 * dq4 * p.l4,
+                        T::fmuladd(c_q4 * ddq1, p.l4, s_q1 * p.g),
+                    ),
+                p.l4
+                    * T::fmuladd(
+                        t0 * p.l4,
+                        t1,
+                        T::fmuladd(s_q4 * c_q1, p.g, ddq4 * p.l4),
+                    ),
             ],
             [T::lit(0.0), ddq4],
-            [ddq1 + T::lit(2.0) * (t0 * dq1 * dq4) - c_q4 * c_q4 * ddq1, -(t0 * t1)],
+            [
+                T::fmuladd(
+                    -c_q4 * c_q4,
+                    ddq1,
+                    T::fmuladd(T::lit(2.0), t0 * dq1 * dq4, ddq1),
+                ),
+                -(t0 * t1),
+            ],
         ]),
     )
 }
@@ -624,7 +733,11 @@ pub fn contribution_link1<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau1 - ddq1 * (p.m1 * (p.l1 * p.l1) + p.i1) - c_q1 * p.m1 * p.l1 * p.g,
+                T::fmuladd(
+                    -c_q1 * p.m1 * p.l1,
+                    p.g,
+                    T::fmuladd(-ddq1, T::fmuladd(p.m1, p.l1 * p.l1, p.i1), tau1),
+                ),
                 T::lit(0.0),
             ],
         ]),
@@ -649,7 +762,11 @@ pub fn contribution_link3<T: crate::Real>(
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -(ddq1 * (p.m3 * (p.l1 * p.l1) + p.i3) + c_q1 * p.m3 * p.l1 * p.g),
+                -T::fmuladd(
+                    c_q1 * p.m3 * p.l1,
+                    p.g,
+                    ddq1 * T::fmuladd(p.m3, p.l1 * p.l1, p.i3),
+                ),
                 T::lit(0.0),
             ],
         ]),
@@ -670,19 +787,31 @@ pub fn contribution_leg<T: crate::Real>(
     let [[dq1, dq4]] = qd.data.0;
     let [[ddq1, ddq4]] = qdd.data.0;
     let [[_, tau4]] = tau.data.0;
-    let (s_q1, c_q1) = crate::sin_cos(q1);
-    let (s_q4, c_q4) = crate::sin_cos(q4);
+    let ([s_q1, s_q4], [c_q1, c_q4]) = crate::sin_cos_array([q1, q4]);
     let t0 = p.m4 * (p.l4 * p.l4);
     let t1 = p.i4y - t0 - p.i4z;
     let t2 = s_q4 * c_q4;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                c_q4 * c_q4 * ddq1 * t1
-                    + T::lit(2.0) * (t2 * dq1 * dq4 * (t0 + p.i4z - p.i4y))
-                    - ddq1 * p.i4y - s_q1 * c_q4 * p.m4 * p.l4 * p.g,
-                tau4 + t2 * (dq1 * dq1) * t1 - ddq4 * (t0 + p.i4x)
-                    - s_q4 * c_q1 * p.m4 * p.l4 * p.g,
+                T::fmuladd(
+                    -s_q1 * c_q4 * p.m4 * p.l4,
+                    p.g,
+                    T::fmuladd(
+                        -ddq1,
+                        p.i4y,
+                        T::fmuladd(
+                            T::lit(2.0),
+                            t2 * dq1 * dq4 * (t0 + p.i4z - p.i4y),
+                            c_q4 * c_q4 * ddq1 * t1,
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -s_q4 * c_q1 * p.m4 * p.l4,
+                    p.g,
+                    T::fmuladd(-ddq4, t0 + p.i4x, T::fmuladd(t2 * (dq1 * dq1), t1, tau4)),
+                ),
             ],
         ]),
     )

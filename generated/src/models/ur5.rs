@@ -300,7 +300,7 @@ pub const URDF: Params = Params {
 pub const PARAMETER_SETS: [(&str, Params); 1] = [("urdf", URDF)];
 /// The mass matrix M(q), symmetric positive definite.
 ///
-/// Cost: 239 additions, 242 multiplications, 0 divisions, 6 sin_cos calls (487 operations). Built from the recursive form (2001 with the structured form).
+/// Cost: 239 additions, 242 multiplications, 0 divisions, 5 sin_cos calls (486 operations). Built from the recursive form (2000 with the structured form).
 #[inline]
 pub fn mass_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -308,216 +308,382 @@ pub fn mass_matrix<T: crate::Real>(
 ) -> nalgebra::SMatrix<T, DOF, DOF> {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t1 = T::lit(0.000289) * p.m_ft_sensor;
-    let t2 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t3 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t4 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t5 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t6 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t7 = c_5 * p.m_tool;
-    let t8 = s_5 * p.m_tool;
-    let t9 = T::lit(0.004) * t7 + T::lit(0.003) * t8;
-    let t10 = T::lit(0.004) * t8 + (-T::lit(0.003)) * t7;
-    let t11 = s_5 * t3;
-    let t12 = c_5 * t3;
-    let t13 = s_5 * t2 + t12;
-    let t14 = t11 + c_5 * t5;
+    let t2 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t3 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t4 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t5 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t6 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t7 = T::lit(0.7071067811865476) * p.m_tool;
+    let t8 = T::lit(0.7071067811865476) * p.m_tool;
+    let t9 = T::fmuladd(T::lit(0.003), t8, T::lit(0.004) * t7);
+    let t10 = T::fmuladd(-T::lit(0.003), t7, T::lit(0.004) * t8);
+    let t11 = T::lit(0.7071067811865476) * t3;
+    let t12 = T::lit(0.7071067811865476) * t3;
+    let t13 = T::fmuladd(T::lit(0.7071067811865476), t2, t12);
+    let t14 = T::fmuladd(T::lit(0.7071067811865476), t5, t11);
     let t15 = T::lit(0.00225) * p.m_tool;
     let t16 = T::lit(0.0045) * p.m_tool;
     let t17 = T::lit(0.00140625) * p.m_tool;
     let t18 = p.m_ft_sensor + p.m_tool;
-    let t19 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t19 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t20 = T::lit(0.0823) * t19;
     let t21 = T::lit(0.1646) * t19;
     let t22 = T::lit(0.00677329) * t18;
     let t23 = p.m_wrist_3_link + t18;
-    let t24 = T::lit(0.081141) * p.m_wrist_3_link + (t19 + T::lit(0.0823) * t18);
+    let t24 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t18, t19),
+    );
     let t25 = p.ixx_wrist_3_link + t0
         + (p.ixx_ft_sensor + t1
-            + (c_5 * (c_5 * t2 - t11) - s_5 * (t12 - s_5 * t5) + t16 + t17) + t21 + t22);
-    let t26 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t13 - s_5 * t14));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t5, t12),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t2, -t11),
+            ) + t16 + t17) + t21 + t22);
+    let t26 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t14,
+                T::lit(0.7071067811865476) * t13,
+            ));
     let t27 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t4 - s_5 * t6 + (-T::lit(0.0375)) * t9)
-            + (-T::lit(0.0823)) * t9);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t9,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t9,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t6,
+                        T::lit(0.7071067811865476) * t4,
+                    ),
+                ),
+        );
     let t28 = p.iyy_wrist_3_link + t0
-        + (t22 + (p.iyy_ft_sensor + t1 + (t17 + (s_5 * t13 + c_5 * t14 + t16)) + t21));
+        + (t22
+            + (p.iyy_ft_sensor + t1
+                + (t17
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t14,
+                        T::lit(0.7071067811865476) * t13,
+                    ) + t16)) + t21));
     let t29 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t4 + c_5 * t6 + (-T::lit(0.0375)) * t10)
-            + (-T::lit(0.0823)) * t10);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t10,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t10,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t6,
+                        T::lit(0.7071067811865476) * t4,
+                    ),
+                ),
+        );
     let t30 = p.izz_wrist_3_link
         + (t21
             + (p.izz_ft_sensor
-                + (t16 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t15 + t15)))
+                + (t16
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool) - (t15 + t15)))
                 - (t20 + t20)));
     let t31 = c_wrist_3_joint * t9;
     let t32 = s_wrist_3_joint * t10;
     let t33 = t31 - t32;
-    let t34 = s_wrist_3_joint * t9 + c_wrist_3_joint * t10;
+    let t34 = T::fmuladd(c_wrist_3_joint, t10, s_wrist_3_joint * t9);
     let t35 = s_wrist_3_joint * t26;
     let t36 = c_wrist_3_joint * t26;
-    let t37 = s_wrist_3_joint * t25 + t36;
-    let t38 = t35 + c_wrist_3_joint * t28;
-    let t39 = c_wrist_3_joint * t27 - s_wrist_3_joint * t29;
-    let t40 = s_wrist_3_joint * t27 + c_wrist_3_joint * t29;
+    let t37 = T::fmuladd(s_wrist_3_joint, t25, t36);
+    let t38 = T::fmuladd(c_wrist_3_joint, t28, t35);
+    let t39 = T::fmuladd(-s_wrist_3_joint, t29, c_wrist_3_joint * t27);
+    let t40 = T::fmuladd(c_wrist_3_joint, t29, s_wrist_3_joint * t27);
     let t41 = -t40;
     let t42 = (-T::lit(0.09465)) * t34;
     let t43 = (-T::lit(0.1893)) * t34;
     let t44 = T::lit(0.0089586225) * t23;
     let t45 = p.m_wrist_2_link + t23;
-    let t46 = T::lit(0.01634) * p.m_wrist_2_link + t24;
-    let t47 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t23 - t34);
-    let t48 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t25 - t35)
-            - s_wrist_3_joint * (t36 - s_wrist_3_joint * t28) + t43 + t44);
+    let t46 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t24);
+    let t47 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t23, -t34),
+    );
+    let t48 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t28, t36),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t25, -t35),
+        ) + t43 + t44);
     let t49 = p.ixz_wrist_2_link + t39;
-    let t50 = s_wrist_3_joint * t38 - c_wrist_3_joint * t37 + (-T::lit(0.09465)) * t33
-        - p.ixy_wrist_2_link;
-    let t51 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t50 = T::fmuladd(
+        -T::lit(0.09465),
+        t33,
+        T::fmuladd(-c_wrist_3_joint, t37, s_wrist_3_joint * t38),
+    ) - p.ixy_wrist_2_link;
+    let t51 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t44 + (t30 + t43));
-    let t52 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t24 - t40);
-    let t53 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t43 + (s_wrist_3_joint * t37 + c_wrist_3_joint * t38 - (t42 + t42)));
-    let t54 = c_wrist_2_joint * t33 - s_wrist_2_joint * t46;
-    let t55 = s_wrist_2_joint * t33 + c_wrist_2_joint * t46;
+    let t52 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t24, -t40);
+    let t53 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t43
+            + (T::fmuladd(c_wrist_3_joint, t38, s_wrist_3_joint * t37) - (t42 + t42)));
+    let t54 = T::fmuladd(-s_wrist_2_joint, t46, c_wrist_2_joint * t33);
+    let t55 = T::fmuladd(c_wrist_2_joint, t46, s_wrist_2_joint * t33);
     let t56 = s_wrist_2_joint * t49;
     let t57 = c_wrist_2_joint * t49;
-    let t58 = s_wrist_2_joint * t48 + t57;
-    let t59 = t56 + c_wrist_2_joint * t51;
+    let t58 = T::fmuladd(s_wrist_2_joint, t48, t57);
+    let t59 = T::fmuladd(c_wrist_2_joint, t51, t56);
     let t60 = c_wrist_2_joint * t50;
     let t61 = s_wrist_2_joint * t52;
     let t62 = t60 - t61;
-    let t63 = s_wrist_2_joint * t50 + c_wrist_2_joint * t52;
+    let t63 = T::fmuladd(c_wrist_2_joint, t52, s_wrist_2_joint * t50);
     let t64 = T::lit(0.10915) * t55;
     let t65 = T::lit(0.2183) * t55;
     let t66 = T::lit(0.0119137225) * t45;
     let t67 = p.m_wrist_1_link + t45;
-    let t68 = (-T::lit(0.01634)) * p.m_wrist_1_link - t47;
-    let t69 = T::lit(0.10735) * p.m_wrist_1_link + (t55 + T::lit(0.10915) * t45);
-    let t70 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t48 - t56)
-            - s_wrist_2_joint * (t57 - s_wrist_2_joint * t51) + t65 + t66);
+    let t68 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t47);
+    let t69 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t45, t55),
+    );
+    let t70 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t51, t57),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t48, -t56),
+        ) + t65 + t66);
     let t71 = t61 - t60 - p.ixz_wrist_1_link;
     let t72 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t58 - s_wrist_2_joint * t59 + (-T::lit(0.10915)) * t54);
-    let t73 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t54,
+            T::fmuladd(-s_wrist_2_joint, t59, c_wrist_2_joint * t58),
+        );
+    let t73 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t66 + (t53 + t65));
-    let t74 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t47 - t63);
-    let t75 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t65 + (s_wrist_2_joint * t58 + c_wrist_2_joint * t59 - (t64 + t64)));
-    let t76 = c_wrist_1_joint * t54 - s_wrist_1_joint * t68;
-    let t77 = s_wrist_1_joint * t54 + c_wrist_1_joint * t68;
+    let t74 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t47, -t63);
+    let t75 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t65
+            + (T::fmuladd(c_wrist_2_joint, t59, s_wrist_2_joint * t58) - (t64 + t64)));
+    let t76 = T::fmuladd(-s_wrist_1_joint, t68, c_wrist_1_joint * t54);
+    let t77 = T::fmuladd(c_wrist_1_joint, t68, s_wrist_1_joint * t54);
     let t78 = s_wrist_1_joint * t71;
     let t79 = c_wrist_1_joint * t71;
-    let t80 = s_wrist_1_joint * t70 + t79;
-    let t81 = t78 + c_wrist_1_joint * t73;
-    let t82 = c_wrist_1_joint * t72 - s_wrist_1_joint * t74;
-    let t83 = s_wrist_1_joint * t72 + c_wrist_1_joint * t74;
+    let t80 = T::fmuladd(s_wrist_1_joint, t70, t79);
+    let t81 = T::fmuladd(c_wrist_1_joint, t73, t78);
+    let t82 = T::fmuladd(-s_wrist_1_joint, t74, c_wrist_1_joint * t72);
+    let t83 = T::fmuladd(c_wrist_1_joint, t74, s_wrist_1_joint * t72);
     let t84 = (-T::lit(0.39225)) * t76;
     let t85 = (-T::lit(0.7845)) * t76;
     let t86 = T::lit(0.1538600625) * t67;
     let t87 = p.m_forearm_link + t67;
-    let t88 = (-T::lit(0.24225)) * p.m_forearm_link + (t76 + (-T::lit(0.39225)) * t67);
-    let t89 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t70 - t78)
-            - s_wrist_1_joint * (t79 - s_wrist_1_joint * t73) - (t84 + t84) + t85);
+    let t88 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t67, t76),
+    );
+    let t89 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t73, t79),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t70, -t78),
+        ) - (t84 + t84) + t85);
     let t90 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t80 - s_wrist_1_joint * t81 + T::lit(0.39225) * t77);
-    let t91 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t82 + T::lit(0.39225) * t69);
-    let t92 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t80 + c_wrist_1_joint * t81 + t85 + t86);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t77,
+            T::fmuladd(-s_wrist_1_joint, t81, c_wrist_1_joint * t80),
+        );
+    let t91 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t69, t82);
+    let t92 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t81, s_wrist_1_joint * t80) + t85 + t86);
     let t93 = t83 - p.ixy_forearm_link;
-    let t94 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t94 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t86 + (t75 + t85));
     let t95 = s_elbow_joint * t77;
-    let t96 = c_elbow_joint * t88 - t95;
-    let t97 = s_elbow_joint * t88 + c_elbow_joint * t77;
+    let t96 = T::fmuladd(c_elbow_joint, t88, -t95);
+    let t97 = T::fmuladd(c_elbow_joint, t77, s_elbow_joint * t88);
     let t98 = s_elbow_joint * t90;
     let t99 = c_elbow_joint * t90;
-    let t100 = s_elbow_joint * t89 + t99;
-    let t101 = t98 + c_elbow_joint * t92;
-    let t102 = c_elbow_joint * t91 - s_elbow_joint * t93;
-    let t103 = s_elbow_joint * t91 + c_elbow_joint * t93;
+    let t100 = T::fmuladd(s_elbow_joint, t89, t99);
+    let t101 = T::fmuladd(c_elbow_joint, t92, t98);
+    let t102 = T::fmuladd(-s_elbow_joint, t93, c_elbow_joint * t91);
+    let t103 = T::fmuladd(c_elbow_joint, t93, s_elbow_joint * t91);
     let t104 = (-T::lit(0.425)) * t96;
     let t105 = (-T::lit(0.85)) * t96;
     let t106 = T::lit(0.180625) * t87;
     let t107 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t100 - s_elbow_joint * t101 + T::lit(0.425) * t97);
-    let t108 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t96 + (-T::lit(0.425)) * t87))
-        + c_shoulder_lift_joint * t97;
-    let t109 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t102 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t69)))
-        + c_shoulder_lift_joint * (t103 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t97,
+            T::fmuladd(-s_elbow_joint, t101, c_elbow_joint * t100),
+        );
+    let t108 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t97,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t87, t96),
+            ),
+    );
+    let t109 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t103 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t69),
+                    t102,
+                )),
+    );
     let t110 = T::lit(0.089159) * t108;
     let t111 = t94 + t104;
-    let t112 = s_shoulder_lift_joint * t102 + c_shoulder_lift_joint * t103;
+    let t112 = T::fmuladd(c_shoulder_lift_joint, t103, s_shoulder_lift_joint * t102);
     let t113 = t75 + t84;
-    let t114 = t113 + (-T::lit(0.425)) * (c_elbow_joint * t76 - t95);
-    let t115 = s_shoulder_lift_joint * (c_elbow_joint * t82 - s_elbow_joint * t83)
-        + c_shoulder_lift_joint * (s_elbow_joint * t82 + c_elbow_joint * t83);
-    let t116 = (-T::lit(0.10915)) * t55 - t53;
+    let t114 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t76, -t95), t113);
+    let t115 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t83, s_elbow_joint * t82),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t83, c_elbow_joint * t82),
+    );
+    let t116 = T::fmuladd(-T::lit(0.10915), t55, -t53);
     let t117 = s_wrist_1_joint * t55;
-    let t118 = c_wrist_1_joint * t62 - s_wrist_1_joint * t116;
-    let t119 = s_wrist_1_joint * t62 + c_wrist_1_joint * t116 + T::lit(0.39225) * t54;
-    let t120 = t63 + T::lit(0.39225) * t117;
-    let t121 = t120
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t55) + c_elbow_joint * t117);
-    let t122 = s_shoulder_lift_joint * (c_elbow_joint * t118 - s_elbow_joint * t119)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t118 + c_elbow_joint * t119 + T::lit(0.425) * t54);
+    let t118 = T::fmuladd(-s_wrist_1_joint, t116, c_wrist_1_joint * t62);
+    let t119 = T::fmuladd(
+        T::lit(0.39225),
+        t54,
+        T::fmuladd(c_wrist_1_joint, t116, s_wrist_1_joint * t62),
+    );
+    let t120 = T::fmuladd(T::lit(0.39225), t117, t63);
+    let t121 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t117, s_elbow_joint * (c_wrist_1_joint * t55)),
+        t120,
+    );
+    let t122 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t54,
+            T::fmuladd(c_elbow_joint, t119, s_elbow_joint * t118),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t119, c_elbow_joint * t118),
+    );
     let t123 = t32 - t31;
     let t124 = t30 + t42;
     let t125 = c_wrist_2_joint * t34;
     let t126 = s_wrist_2_joint * t34;
-    let t127 = s_wrist_2_joint * t39 + c_wrist_2_joint * t124;
-    let t128 = c_wrist_2_joint * t39 - s_wrist_2_joint * t124 + T::lit(0.10915) * t123;
-    let t129 = t40 + (-T::lit(0.10915)) * t125;
-    let t130 = s_wrist_1_joint * t125 + c_wrist_1_joint * t123;
-    let t131 = c_wrist_1_joint * t128 - s_wrist_1_joint * t129;
-    let t132 = s_wrist_1_joint * t128 + c_wrist_1_joint * t129
-        + (-T::lit(0.39225)) * t126;
-    let t133 = t127 + T::lit(0.39225) * t130;
-    let t134 = t133
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t123 - c_wrist_1_joint * t125)
-                - c_elbow_joint * t130);
-    let t135 = s_shoulder_lift_joint * (c_elbow_joint * t131 - s_elbow_joint * t132)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t131 + c_elbow_joint * t132 + (-T::lit(0.425)) * t126);
+    let t127 = T::fmuladd(c_wrist_2_joint, t124, s_wrist_2_joint * t39);
+    let t128 = T::fmuladd(
+        T::lit(0.10915),
+        t123,
+        T::fmuladd(-s_wrist_2_joint, t124, c_wrist_2_joint * t39),
+    );
+    let t129 = T::fmuladd(-T::lit(0.10915), t125, t40);
+    let t130 = T::fmuladd(c_wrist_1_joint, t123, s_wrist_1_joint * t125);
+    let t131 = T::fmuladd(-s_wrist_1_joint, t129, c_wrist_1_joint * t128);
+    let t132 = T::fmuladd(
+        -T::lit(0.39225),
+        t126,
+        T::fmuladd(c_wrist_1_joint, t129, s_wrist_1_joint * t128),
+    );
+    let t133 = T::fmuladd(T::lit(0.39225), t130, t127);
+    let t134 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t130,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t125, s_wrist_1_joint * t123),
+        ),
+        t133,
+    );
+    let t135 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t126,
+            T::fmuladd(c_elbow_joint, t132, s_elbow_joint * t131),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t132, c_elbow_joint * t131),
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                    + (T::lit(0.178318) * t108
-                        + (s_shoulder_lift_joint
-                            * (s_shoulder_lift_joint
-                                * (p.izz_upper_arm_link
-                                    + T::lit(0.0128504896) * p.m_upper_arm_link
-                                    + (c_elbow_joint * (c_elbow_joint * t89 - t98)
-                                        - s_elbow_joint * (t99 - s_elbow_joint * t92)
-                                        - (t104 + t104) + t105)) + c_shoulder_lift_joint * t107)
-                            + c_shoulder_lift_joint
-                                * (s_shoulder_lift_joint * t107
-                                    + c_shoulder_lift_joint
-                                        * (p.iyy_upper_arm_link
-                                            + T::lit(0.0580067396) * p.m_upper_arm_link
-                                            + (s_elbow_joint * t100 + c_elbow_joint * t101 + t105
-                                                + t106))) - (t110 + t110))),
+                T::fmuladd(T::lit(0.0000037249), p.m_shoulder_link, p.iyy_shoulder_link)
+                    + T::fmuladd(
+                        T::lit(0.178318),
+                        t108,
+                        T::fmuladd(
+                            c_shoulder_lift_joint,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    T::lit(0.0580067396),
+                                    p.m_upper_arm_link,
+                                    p.iyy_upper_arm_link,
+                                )
+                                    + (T::fmuladd(c_elbow_joint, t101, s_elbow_joint * t100)
+                                        + t105 + t106),
+                                s_shoulder_lift_joint * t107,
+                            ),
+                            s_shoulder_lift_joint
+                                * T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    t107,
+                                    s_shoulder_lift_joint
+                                        * (T::fmuladd(
+                                            T::lit(0.0128504896),
+                                            p.m_upper_arm_link,
+                                            p.izz_upper_arm_link,
+                                        )
+                                            + (T::fmuladd(
+                                                -s_elbow_joint,
+                                                T::fmuladd(-s_elbow_joint, t92, t99),
+                                                c_elbow_joint * T::fmuladd(c_elbow_joint, t89, -t98),
+                                            ) - (t104 + t104) + t105)),
+                                ),
+                        ) - (t110 + t110),
+                    ),
                 t109,
                 t112,
                 t115,
@@ -526,7 +692,7 @@ pub fn mass_matrix<T: crate::Real>(
             ],
             [
                 t109,
-                p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
+                T::fmuladd(T::lit(0.04515625), p.m_upper_arm_link, p.ixx_upper_arm_link)
                     + (t106 + (t94 + t105)),
                 t111,
                 t114,
@@ -542,7 +708,7 @@ pub fn mass_matrix<T: crate::Real>(
 }
 /// The bias vector h(q, q̇): Coriolis, centripetal and gyroscopic terms.
 ///
-/// Cost: 344 additions, 459 multiplications, 0 divisions, 6 sin_cos calls (809 operations). Built from the recursive form (2345 with the structured form).
+/// Cost: 344 additions, 459 multiplications, 0 divisions, 5 sin_cos calls (808 operations). Built from the recursive form (2344 with the structured form).
 #[inline]
 pub fn bias<T: crate::Real>(
     p: &Params<T>,
@@ -553,274 +719,584 @@ pub fn bias<T: crate::Real>(
     wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
     let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t4 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t5 = t1 * t1;
     let t6 = t0 * t1;
-    let t7 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t8 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t9 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t10 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t11 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t7 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t8 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t9 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t11 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t12 = dshoulder_lift_joint + delbow_joint;
-    let t13 = T::lit(0.425) * t5
-        + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint);
+    let t13 = T::fmuladd(
+        T::lit(0.425),
+        dshoulder_lift_joint * dshoulder_lift_joint,
+        T::lit(0.425) * t5,
+    );
     let t14 = (-T::lit(0.425)) * t3;
-    let t15 = (-T::lit(0.24225)) * t12 + (-T::lit(0.0265)) * t10;
+    let t15 = T::fmuladd(-T::lit(0.0265), t10, (-T::lit(0.24225)) * t12);
     let t16 = t11 * t11;
     let t17 = t10 * t11;
-    let t18 = p.izz_forearm_link * t10 + p.iyz_forearm_link * t11
-        - p.ixz_forearm_link * t12;
-    let t19 = p.iyz_forearm_link * t10 + p.iyy_forearm_link * t11
-        - p.ixy_forearm_link * t12;
-    let t20 = p.ixx_forearm_link * t12
-        - (p.ixz_forearm_link * t10 + p.ixy_forearm_link * t11);
-    let t21 = c_wrist_1_joint * t10 + s_wrist_1_joint * t11;
-    let t22 = c_wrist_1_joint * t11 - s_wrist_1_joint * t10;
+    let t18 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t12,
+        T::fmuladd(p.iyz_forearm_link, t11, p.izz_forearm_link * t10),
+    );
+    let t19 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t12,
+        T::fmuladd(p.iyy_forearm_link, t11, p.iyz_forearm_link * t10),
+    );
+    let t20 = T::fmuladd(
+        p.ixx_forearm_link,
+        t12,
+        -T::fmuladd(p.ixy_forearm_link, t11, p.ixz_forearm_link * t10),
+    );
+    let t21 = T::fmuladd(s_wrist_1_joint, t11, c_wrist_1_joint * t10);
+    let t22 = T::fmuladd(-s_wrist_1_joint, t10, c_wrist_1_joint * t11);
     let t23 = dwrist_1_joint + t12;
-    let t24 = T::lit(0.10735) * t22 + T::lit(0.01634) * t23;
+    let t24 = T::fmuladd(T::lit(0.01634), t23, T::lit(0.10735) * t22);
     let t25 = t21 * t23;
     let t26 = t21 * t21;
-    let t27 = p.ixy_wrist_1_link * t23
-        + (p.ixx_wrist_1_link * t21 - p.ixz_wrist_1_link * t22);
-    let t28 = p.izz_wrist_1_link * t22 - p.ixz_wrist_1_link * t21
-        - p.iyz_wrist_1_link * t23;
-    let t29 = p.iyy_wrist_1_link * t23
-        + (p.ixy_wrist_1_link * t21 - p.iyz_wrist_1_link * t22);
-    let t30 = c_wrist_2_joint * t21 + s_wrist_2_joint * t23;
-    let t31 = c_wrist_2_joint * t23 - s_wrist_2_joint * t21;
+    let t27 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t23,
+        T::fmuladd(-p.ixz_wrist_1_link, t22, p.ixx_wrist_1_link * t21),
+    );
+    let t28 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t23,
+        T::fmuladd(-p.ixz_wrist_1_link, t21, p.izz_wrist_1_link * t22),
+    );
+    let t29 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t23,
+        T::fmuladd(-p.iyz_wrist_1_link, t22, p.ixy_wrist_1_link * t21),
+    );
+    let t30 = T::fmuladd(s_wrist_2_joint, t23, c_wrist_2_joint * t21);
+    let t31 = T::fmuladd(-s_wrist_2_joint, t21, c_wrist_2_joint * t23);
     let t32 = dwrist_2_joint - t22;
-    let t33 = T::lit(0.09285) * t31 + (-T::lit(0.01634)) * t32;
+    let t33 = T::fmuladd(-T::lit(0.01634), t32, T::lit(0.09285) * t31);
     let t34 = t30 * t32;
     let t35 = t30 * t30;
-    let t36 = p.ixx_wrist_2_link * t30 + p.ixz_wrist_2_link * t31
-        - p.ixy_wrist_2_link * t32;
-    let t37 = p.ixz_wrist_2_link * t30 + p.izz_wrist_2_link * t31
-        - p.iyz_wrist_2_link * t32;
-    let t38 = p.iyy_wrist_2_link * t32
-        - (p.ixy_wrist_2_link * t30 + p.iyz_wrist_2_link * t31);
-    let t39 = c_wrist_3_joint * t30 - s_wrist_3_joint * t32;
-    let t40 = s_wrist_3_joint * t30 + c_wrist_3_joint * t32;
+    let t36 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t32,
+        T::fmuladd(p.ixz_wrist_2_link, t31, p.ixx_wrist_2_link * t30),
+    );
+    let t37 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t32,
+        T::fmuladd(p.izz_wrist_2_link, t31, p.ixz_wrist_2_link * t30),
+    );
+    let t38 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t32,
+        -T::fmuladd(p.iyz_wrist_2_link, t31, p.ixy_wrist_2_link * t30),
+    );
+    let t39 = T::fmuladd(-s_wrist_3_joint, t32, c_wrist_3_joint * t30);
+    let t40 = T::fmuladd(c_wrist_3_joint, t32, s_wrist_3_joint * t30);
     let t41 = dwrist_3_joint + t31;
     let t42 = t39 * t41;
     let t43 = t40 * t41;
     let t44 = t39 * t39;
     let t45 = t40 * t40;
-    let t46 = p.ixz_wrist_3_link * t41
-        + (p.ixx_wrist_3_link * t39 - p.ixy_wrist_3_link * t40);
-    let t47 = p.iyz_wrist_3_link * t41
-        + (p.ixy_wrist_3_link * t39 - p.iyy_wrist_3_link * t40);
-    let t48 = p.izz_wrist_3_link * t41
-        + (p.ixz_wrist_3_link * t39 - p.iyz_wrist_3_link * t40);
-    let t49 = p.ixz_ft_sensor * t41 + (p.ixx_ft_sensor * t39 - p.ixy_ft_sensor * t40);
-    let t50 = p.iyz_ft_sensor * t41 + (p.ixy_ft_sensor * t39 - p.iyy_ft_sensor * t40);
-    let t51 = p.izz_ft_sensor * t41 + (p.ixz_ft_sensor * t39 - p.iyz_ft_sensor * t40);
-    let t52 = c_5 * t39 - s_5 * t40;
-    let t53 = s_5 * t39 + c_5 * t40;
-    let t54 = (-T::lit(0.06)) * t53 + T::lit(0.003) * t41;
-    let t55 = T::lit(0.004) * t41 + (-T::lit(0.06)) * t52;
-    let t56 = (-T::lit(0.003)) * t52 + T::lit(0.004) * t53;
-    let t57 = p.ixz_tool * t41 + (p.ixx_tool * t52 - p.ixy_tool * t53);
-    let t58 = p.iyz_tool * t41 + (p.ixy_tool * t52 - p.iyy_tool * t53);
-    let t59 = p.izz_tool * t41 + (p.ixz_tool * t52 - p.iyz_tool * t53);
+    let t46 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.ixy_wrist_3_link, t40, p.ixx_wrist_3_link * t39),
+    );
+    let t47 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.iyy_wrist_3_link, t40, p.ixy_wrist_3_link * t39),
+    );
+    let t48 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t41,
+        T::fmuladd(-p.iyz_wrist_3_link, t40, p.ixz_wrist_3_link * t39),
+    );
+    let t49 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t41,
+        T::fmuladd(-p.ixy_ft_sensor, t40, p.ixx_ft_sensor * t39),
+    );
+    let t50 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t41,
+        T::fmuladd(-p.iyy_ft_sensor, t40, p.ixy_ft_sensor * t39),
+    );
+    let t51 = T::fmuladd(
+        p.izz_ft_sensor,
+        t41,
+        T::fmuladd(-p.iyz_ft_sensor, t40, p.ixz_ft_sensor * t39),
+    );
+    let t52 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t40,
+        T::lit(0.7071067811865476) * t39,
+    );
+    let t53 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t40,
+        T::lit(0.7071067811865476) * t39,
+    );
+    let t54 = T::fmuladd(T::lit(0.003), t41, (-T::lit(0.06)) * t53);
+    let t55 = T::fmuladd(-T::lit(0.06), t52, T::lit(0.004) * t41);
+    let t56 = T::fmuladd(T::lit(0.004), t53, (-T::lit(0.003)) * t52);
+    let t57 = T::fmuladd(
+        p.ixz_tool,
+        t41,
+        T::fmuladd(-p.ixy_tool, t53, p.ixx_tool * t52),
+    );
+    let t58 = T::fmuladd(
+        p.iyz_tool,
+        t41,
+        T::fmuladd(-p.iyy_tool, t53, p.ixy_tool * t52),
+    );
+    let t59 = T::fmuladd(
+        p.izz_tool,
+        t41,
+        T::fmuladd(-p.iyz_tool, t53, p.ixz_tool * t52),
+    );
     let t60 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t6 + (-T::lit(0.11336)) * t2);
-    let t61 = delbow_joint * t11 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t62 = delbow_joint * t10 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+        * T::fmuladd(
+            -T::lit(0.11336),
+            t2,
+            T::fmuladd(-T::lit(0.2125), t6, T::lit(0.11336) * t2),
+        );
+    let t61 = T::fmuladd(
+        delbow_joint,
+        t11,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t62 = T::fmuladd(
+        delbow_joint,
+        t10,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t63 = t14 + t14;
-    let t64 = c_elbow_joint * t13 + (-T::lit(0.425)) * (s_elbow_joint * t6);
-    let t65 = (-T::lit(0.425)) * (c_elbow_joint * t6) - s_elbow_joint * t13;
+    let t64 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t6, c_elbow_joint * t13);
+    let t65 = T::fmuladd(-s_elbow_joint, t13, (-T::lit(0.425)) * (c_elbow_joint * t6));
     let t66 = p.m_forearm_link
-        * (T::lit(0.24225) * t16 - t12 * t15 + (t64 + (-T::lit(0.0265)) * t62));
+        * (T::fmuladd(-t12, t15, T::lit(0.24225) * t16)
+            + T::fmuladd(-T::lit(0.0265), t62, t64));
     let t67 = p.m_forearm_link
-        * (T::lit(0.0265) * (t11 * t12) + (-T::lit(0.24225)) * t17
-            + (t65 + (-T::lit(0.0265)) * t61));
+        * (T::fmuladd(-T::lit(0.24225), t17, T::lit(0.0265) * (t11 * t12))
+            + T::fmuladd(-T::lit(0.0265), t61, t65));
     let t68 = p.m_forearm_link
-        * (t10 * t15 + (-T::lit(0.0265)) * t16 + (t63 + (-T::lit(0.24225)) * t62));
-    let t69 = dwrist_1_joint * t22 + (c_wrist_1_joint * t61 - s_wrist_1_joint * t62);
-    let t70 = dwrist_1_joint * t21 + (s_wrist_1_joint * t61 + c_wrist_1_joint * t62);
-    let t71 = T::lit(0.39225) * t16 + T::lit(0.39225) * (t12 * t12) + t64;
-    let t72 = (-T::lit(0.39225)) * t17 + t65;
-    let t73 = (-T::lit(0.39225)) * (t10 * t12) + (t63 + (-T::lit(0.39225)) * t62);
-    let t74 = c_wrist_1_joint * t71 + s_wrist_1_joint * t72;
-    let t75 = c_wrist_1_joint * t72 - s_wrist_1_joint * t71;
+        * (T::fmuladd(-T::lit(0.0265), t16, t10 * t15)
+            + T::fmuladd(-T::lit(0.24225), t62, t63));
+    let t69 = T::fmuladd(
+        dwrist_1_joint,
+        t22,
+        T::fmuladd(-s_wrist_1_joint, t62, c_wrist_1_joint * t61),
+    );
+    let t70 = T::fmuladd(
+        dwrist_1_joint,
+        t21,
+        T::fmuladd(c_wrist_1_joint, t62, s_wrist_1_joint * t61),
+    );
+    let t71 = T::fmuladd(T::lit(0.39225), t12 * t12, T::lit(0.39225) * t16) + t64;
+    let t72 = T::fmuladd(-T::lit(0.39225), t17, t65);
+    let t73 = T::fmuladd(
+        -T::lit(0.39225),
+        t10 * t12,
+        T::fmuladd(-T::lit(0.39225), t62, t63),
+    );
+    let t74 = T::fmuladd(s_wrist_1_joint, t72, c_wrist_1_joint * t71);
+    let t75 = T::fmuladd(-s_wrist_1_joint, t71, c_wrist_1_joint * t72);
     let t76 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t21 * t22) + T::lit(0.10735) * t25
-            + (t74 + (-T::lit(0.10735)) * t70));
+        * (T::fmuladd(T::lit(0.10735), t25, (-T::lit(0.01634)) * (t21 * t22))
+            + T::fmuladd(-T::lit(0.10735), t70, t74));
     let t77 = p.m_wrist_1_link
-        * (t23 * t24 + T::lit(0.01634) * t26 + (t75 + (-T::lit(0.10735)) * t69));
+        * (T::fmuladd(T::lit(0.01634), t26, t23 * t24)
+            + T::fmuladd(-T::lit(0.10735), t69, t75));
     let t78 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t26 - t22 * t24 + (t73 + (-T::lit(0.01634)) * t69));
-    let t79 = dwrist_2_joint * t31 + c_wrist_2_joint * t69;
-    let t80 = dwrist_2_joint * t30 + s_wrist_2_joint * t69;
-    let t81 = T::lit(0.10915) * t25 + (t74 + (-T::lit(0.10915)) * t70);
-    let t82 = T::lit(0.10915) * (t22 * t23) + (t75 + (-T::lit(0.10915)) * t69);
-    let t83 = (-T::lit(0.10915)) * t26 + (-T::lit(0.10915)) * (t22 * t22) + t73;
-    let t84 = c_wrist_2_joint * t81 + s_wrist_2_joint * t83;
-    let t85 = c_wrist_2_joint * t83 - s_wrist_2_joint * t81;
+        * (T::fmuladd(-t22, t24, (-T::lit(0.10735)) * t26)
+            + T::fmuladd(-T::lit(0.01634), t69, t73));
+    let t79 = T::fmuladd(c_wrist_2_joint, t69, dwrist_2_joint * t31);
+    let t80 = T::fmuladd(s_wrist_2_joint, t69, dwrist_2_joint * t30);
+    let t81 = T::fmuladd(T::lit(0.10915), t25, T::fmuladd(-T::lit(0.10915), t70, t74));
+    let t82 = T::fmuladd(
+        T::lit(0.10915),
+        t22 * t23,
+        T::fmuladd(-T::lit(0.10915), t69, t75),
+    );
+    let t83 = T::fmuladd(-T::lit(0.10915), t22 * t22, (-T::lit(0.10915)) * t26) + t73;
+    let t84 = T::fmuladd(s_wrist_2_joint, t83, c_wrist_2_joint * t81);
+    let t85 = T::fmuladd(-s_wrist_2_joint, t81, c_wrist_2_joint * t83);
     let t86 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t30 * t31) + T::lit(0.09285) * t34
-            + (t84 + ((-T::lit(0.09285)) * t80 + (-T::lit(0.01634)) * t70)));
+        * (T::fmuladd(T::lit(0.09285), t34, T::lit(0.01634) * (t30 * t31))
+            + (t84 + T::fmuladd(-T::lit(0.01634), t70, (-T::lit(0.09285)) * t80)));
     let t87 = p.m_wrist_2_link
-        * (t32 * t33 + (-T::lit(0.01634)) * t35 + (t85 + (-T::lit(0.09285)) * t79));
+        * (T::fmuladd(-T::lit(0.01634), t35, t32 * t33)
+            + T::fmuladd(-T::lit(0.09285), t79, t85));
     let t88 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t35 - t31 * t33 + (T::lit(0.01634) * t79 - t82));
-    let t89 = c_wrist_3_joint * t79 - s_wrist_3_joint * t70 - dwrist_3_joint * t40;
-    let t90 = dwrist_3_joint * t39 + (s_wrist_3_joint * t79 + c_wrist_3_joint * t70);
-    let t91 = T::lit(0.09465) * t34 + (t84 + (-T::lit(0.09465)) * t80);
-    let t92 = T::lit(0.09465) * (t31 * t32) + (t85 + (-T::lit(0.09465)) * t79);
-    let t93 = (-T::lit(0.09465)) * t35 + (-T::lit(0.09465)) * (t31 * t31) - t82;
-    let t94 = c_wrist_3_joint * t91 - s_wrist_3_joint * t93;
-    let t95 = s_wrist_3_joint * t91 + c_wrist_3_joint * t93;
+        * (T::fmuladd(-t31, t33, (-T::lit(0.09285)) * t35)
+            + T::fmuladd(T::lit(0.01634), t79, -t82));
+    let t89 = T::fmuladd(
+        -dwrist_3_joint,
+        t40,
+        T::fmuladd(-s_wrist_3_joint, t70, c_wrist_3_joint * t79),
+    );
+    let t90 = T::fmuladd(
+        dwrist_3_joint,
+        t39,
+        T::fmuladd(c_wrist_3_joint, t70, s_wrist_3_joint * t79),
+    );
+    let t91 = T::fmuladd(T::lit(0.09465), t34, T::fmuladd(-T::lit(0.09465), t80, t84));
+    let t92 = T::fmuladd(
+        T::lit(0.09465),
+        t31 * t32,
+        T::fmuladd(-T::lit(0.09465), t79, t85),
+    );
+    let t93 = T::fmuladd(-T::lit(0.09465), t31 * t31, (-T::lit(0.09465)) * t35) - t82;
+    let t94 = T::fmuladd(-s_wrist_3_joint, t93, c_wrist_3_joint * t91);
+    let t95 = T::fmuladd(c_wrist_3_joint, t93, s_wrist_3_joint * t91);
     let t96 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t42 + (t94 + (-T::lit(0.081141)) * t90));
+        * T::fmuladd(T::lit(0.081141), t42, T::fmuladd(-T::lit(0.081141), t90, t94));
     let t97 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t43 + ((-T::lit(0.081141)) * t89 - t95));
-    let t98 = T::lit(0.0823) * t42 + (t94 + (-T::lit(0.0823)) * t90);
-    let t99 = (-T::lit(0.0823)) * t43 + ((-T::lit(0.0823)) * t89 - t95);
-    let t100 = (-T::lit(0.0823)) * t44 + (-T::lit(0.0823)) * t45 + t92;
-    let t101 = p.m_ft_sensor * (T::lit(0.017) * t42 + (t98 + (-T::lit(0.017)) * t90));
-    let t102 = p.m_ft_sensor * ((-T::lit(0.017)) * t43 + (t99 + (-T::lit(0.017)) * t89));
-    let t103 = c_5 * t89 - s_5 * t90;
-    let t104 = s_5 * t89 + c_5 * t90;
-    let t105 = T::lit(0.0375) * t42 + (t98 + (-T::lit(0.0375)) * t90);
-    let t106 = (-T::lit(0.0375)) * t43 + (t99 + (-T::lit(0.0375)) * t89);
+        * T::fmuladd(-T::lit(0.081141), t43, T::fmuladd(-T::lit(0.081141), t89, -t95));
+    let t98 = T::fmuladd(T::lit(0.0823), t42, T::fmuladd(-T::lit(0.0823), t90, t94));
+    let t99 = T::fmuladd(-T::lit(0.0823), t43, T::fmuladd(-T::lit(0.0823), t89, -t95));
+    let t100 = T::fmuladd(-T::lit(0.0823), t45, (-T::lit(0.0823)) * t44) + t92;
+    let t101 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t42, T::fmuladd(-T::lit(0.017), t90, t98));
+    let t102 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t43, T::fmuladd(-T::lit(0.017), t89, t99));
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t90,
+        T::lit(0.7071067811865476) * t89,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t90,
+        T::lit(0.7071067811865476) * t89,
+    );
+    let t105 = T::fmuladd(T::lit(0.0375), t42, T::fmuladd(-T::lit(0.0375), t90, t98));
+    let t106 = T::fmuladd(-T::lit(0.0375), t43, T::fmuladd(-T::lit(0.0375), t89, t99));
     let t107 = p.m_tool
-        * (c_5 * t105 + s_5 * t106 + ((-T::lit(0.06)) * t104 + (-T::lit(0.003)) * t80)
-            - (t53 * t56 + t41 * t55));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t106,
+            T::lit(0.7071067811865476) * t105,
+        ) + T::fmuladd(-T::lit(0.003), t80, (-T::lit(0.06)) * t104)
+            - T::fmuladd(t41, t55, t53 * t56));
     let t108 = p.m_tool
-        * (t41 * t54 - t52 * t56
-            + (c_5 * t106 - s_5 * t105
-                + ((-T::lit(0.004)) * t80 + (-T::lit(0.06)) * t103)));
+        * (T::fmuladd(-t52, t56, t41 * t54)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t105,
+                T::lit(0.7071067811865476) * t106,
+            ) + T::fmuladd(-T::lit(0.06), t103, (-T::lit(0.004)) * t80)));
     let t109 = p.m_tool
-        * (t52 * t55 + t53 * t54
-            + ((-T::lit(0.0375)) * t44 + (-T::lit(0.0375)) * t45 + t100
-                + ((-T::lit(0.003)) * t103 + T::lit(0.004) * t104)));
-    let t110 = (-T::lit(0.003)) * t109 + (-T::lit(0.06)) * t108
-        + (p.ixx_tool * t103 - p.ixy_tool * t104 - p.ixz_tool * t80
-            - (t53 * t59 + t41 * t58));
-    let t111 = T::lit(0.06) * t107 + (-T::lit(0.004)) * t109
-        + (t41 * t57 - t52 * t59
-            + (p.ixy_tool * t103 - p.iyy_tool * t104 - p.iyz_tool * t80));
-    let t112 = c_5 * t107 - s_5 * t108;
-    let t113 = s_5 * t107 + c_5 * t108;
+        * (T::fmuladd(t53, t54, t52 * t55)
+            + (T::fmuladd(-T::lit(0.0375), t45, (-T::lit(0.0375)) * t44) + t100
+                + T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103)));
+    let t110 = T::fmuladd(-T::lit(0.06), t108, (-T::lit(0.003)) * t109)
+        + (T::fmuladd(-p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103))
+            - T::fmuladd(t41, t58, t53 * t59));
+    let t111 = T::fmuladd(-T::lit(0.004), t109, T::lit(0.06) * t107)
+        + (T::fmuladd(-t52, t59, t41 * t57)
+            + T::fmuladd(
+                -p.iyz_tool,
+                t80,
+                T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+            ));
+    let t112 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t108,
+        T::lit(0.7071067811865476) * t107,
+    );
+    let t113 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t108,
+        T::lit(0.7071067811865476) * t107,
+    );
     let t114 = t101 + t112;
     let t115 = t102 + t113;
     let t116 = t96 + t114;
     let t117 = t97 + t115;
-    let t118 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t44 + (-T::lit(0.081141)) * t45 + t92)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t44 + (-T::lit(0.017)) * t45 + t100)
-            + t109);
-    let t119 = (-T::lit(0.081141)) * t97
-        + (p.ixx_wrist_3_link * t89 - p.ixy_wrist_3_link * t90 - p.ixz_wrist_3_link * t80
-            - (t40 * t48 + t41 * t47))
-        + ((-T::lit(0.017)) * t102
-            + (p.ixx_ft_sensor * t89 - p.ixy_ft_sensor * t90 - p.ixz_ft_sensor * t80
-                - (t40 * t51 + t41 * t50))
-            + (c_5 * t110 - s_5 * t111 + (-T::lit(0.0375)) * t113)
-            + (-T::lit(0.0823)) * t115);
-    let t120 = T::lit(0.081141) * t96
-        + (t41 * t46 - t39 * t48
-            + (p.ixy_wrist_3_link * t89 - p.iyy_wrist_3_link * t90
-                - p.iyz_wrist_3_link * t80))
-        + (T::lit(0.017) * t101
-            + (t41 * t49 - t39 * t51
-                + (p.ixy_ft_sensor * t89 - p.iyy_ft_sensor * t90
-                    - p.iyz_ft_sensor * t80))
-            + (s_5 * t110 + c_5 * t111 + T::lit(0.0375) * t112) + T::lit(0.0823) * t114);
-    let t121 = t39 * t47 + t40 * t46
-        + (p.ixz_wrist_3_link * t89 - p.iyz_wrist_3_link * t90
-            - p.izz_wrist_3_link * t80)
-        + (t39 * t50 + t40 * t49
-            + (p.ixz_ft_sensor * t89 - p.iyz_ft_sensor * t90 - p.izz_ft_sensor * t80)
-            + (T::lit(0.004) * t108 + T::lit(0.003) * t107
-                + (t52 * t58 + t53 * t57
-                    + (p.ixz_tool * t103 - p.iyz_tool * t104 - p.izz_tool * t80))));
-    let t122 = c_wrist_3_joint * t116 - s_wrist_3_joint * t117;
+    let t118 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t45, (-T::lit(0.081141)) * t44) + t92,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t45, (-T::lit(0.017)) * t44) + t100,
+            t109,
+        ),
+    );
+    let t119 = T::fmuladd(
+        -T::lit(0.081141),
+        t97,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t90, p.ixx_wrist_3_link * t89),
+        ) - T::fmuladd(t41, t47, t40 * t48),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t115,
+            T::fmuladd(
+                -T::lit(0.017),
+                t102,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t90, p.ixx_ft_sensor * t89),
+                ) - T::fmuladd(t41, t50, t40 * t51),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t113,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t111,
+                        T::lit(0.7071067811865476) * t110,
+                    ),
+                ),
+        );
+    let t120 = T::fmuladd(
+        T::lit(0.081141),
+        t96,
+        T::fmuladd(-t39, t48, t41 * t46)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t80,
+                T::fmuladd(-p.iyy_wrist_3_link, t90, p.ixy_wrist_3_link * t89),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t114,
+            T::fmuladd(
+                T::lit(0.017),
+                t101,
+                T::fmuladd(-t39, t51, t41 * t49)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t80,
+                        T::fmuladd(-p.iyy_ft_sensor, t90, p.ixy_ft_sensor * t89),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t112,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t111,
+                        T::lit(0.7071067811865476) * t110,
+                    ),
+                ),
+        );
+    let t121 = T::fmuladd(t40, t46, t39 * t47)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyz_wrist_3_link, t90, p.ixz_wrist_3_link * t89),
+        )
+        + (T::fmuladd(t40, t49, t39 * t50)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t80,
+                T::fmuladd(-p.iyz_ft_sensor, t90, p.ixz_ft_sensor * t89),
+            )
+            + (T::fmuladd(T::lit(0.003), t107, T::lit(0.004) * t108)
+                + (T::fmuladd(t53, t57, t52 * t58)
+                    + T::fmuladd(
+                        -p.izz_tool,
+                        t80,
+                        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+                    ))));
+    let t122 = T::fmuladd(-s_wrist_3_joint, t117, c_wrist_3_joint * t116);
     let t123 = t86 + t122;
     let t124 = t87 + t118;
-    let t125 = t88 - (s_wrist_3_joint * t116 + c_wrist_3_joint * t117);
-    let t126 = T::lit(0.01634) * t88 + (-T::lit(0.09285)) * t87
-        + (t31 * t38 - t32 * t37
-            + (p.ixx_wrist_2_link * t79 - p.ixz_wrist_2_link * t80
-                - p.ixy_wrist_2_link * t70))
-        + (c_wrist_3_joint * t119 - s_wrist_3_joint * t120 + (-T::lit(0.09465)) * t118);
-    let t127 = T::lit(0.09285) * t86
-        + (t32 * t36 - t30 * t38
-            + (p.ixz_wrist_2_link * t79 - p.izz_wrist_2_link * t80
-                - p.iyz_wrist_2_link * t70)) + (t121 + T::lit(0.09465) * t122);
-    let t128 = (-T::lit(0.01634)) * t86
-        + (t30 * t37 - t31 * t36
-            + (p.iyy_wrist_2_link * t70
-                + (p.iyz_wrist_2_link * t80 - p.ixy_wrist_2_link * t79)))
-        - (s_wrist_3_joint * t119 + c_wrist_3_joint * t120);
-    let t129 = c_wrist_2_joint * t123 - s_wrist_2_joint * t124;
+    let t125 = t88 - T::fmuladd(c_wrist_3_joint, t117, s_wrist_3_joint * t116);
+    let t126 = T::fmuladd(-T::lit(0.09285), t87, T::lit(0.01634) * t88)
+        + (T::fmuladd(-t32, t37, t31 * t38)
+            + T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t70,
+                T::fmuladd(-p.ixz_wrist_2_link, t80, p.ixx_wrist_2_link * t79),
+            ))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t118,
+            T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119),
+        );
+    let t127 = T::fmuladd(
+        T::lit(0.09285),
+        t86,
+        T::fmuladd(-t30, t38, t32 * t36)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t70,
+                T::fmuladd(-p.izz_wrist_2_link, t80, p.ixz_wrist_2_link * t79),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t122, t121);
+    let t128 = T::fmuladd(
+        -T::lit(0.01634),
+        t86,
+        T::fmuladd(-t31, t36, t30 * t37)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t70,
+                T::fmuladd(-p.ixy_wrist_2_link, t79, p.iyz_wrist_2_link * t80),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+    let t129 = T::fmuladd(-s_wrist_2_joint, t124, c_wrist_2_joint * t123);
     let t130 = t76 + t129;
     let t131 = t77 - t125;
-    let t132 = t78 + (s_wrist_2_joint * t123 + c_wrist_2_joint * t124);
-    let t133 = (-T::lit(0.01634)) * t78 + (-T::lit(0.10735)) * t77
-        + (t22 * t29 - t23 * t28 + (p.ixx_wrist_1_link * t69 + p.ixz_wrist_1_link * t70))
-        + (c_wrist_2_joint * t126 - s_wrist_2_joint * t127 + T::lit(0.10915) * t125);
-    let t134 = T::lit(0.10735) * t76
-        + (t23 * t27 - t21 * t29 - (p.ixz_wrist_1_link * t69 + p.izz_wrist_1_link * t70))
-        + (T::lit(0.10915) * t129 - t128);
-    let t135 = T::lit(0.01634) * t76
-        + (t21 * t28 - t22 * t27 + (p.ixy_wrist_1_link * t69 + p.iyz_wrist_1_link * t70))
-        + (s_wrist_2_joint * t126 + c_wrist_2_joint * t127);
-    let t136 = s_wrist_1_joint * t130 + c_wrist_1_joint * t131;
-    let t137 = (-T::lit(0.0265)) * t67
-        + (t11 * t20 - t12 * t19 + (p.izz_forearm_link * t61 - p.iyz_forearm_link * t62))
-        + (c_wrist_1_joint * t133 - s_wrist_1_joint * t134);
-    let t138 = T::lit(0.0265) * t66 + T::lit(0.24225) * t68
-        + (t12 * t18 - t10 * t20 + (p.iyz_forearm_link * t61 - p.iyy_forearm_link * t62))
-        + (s_wrist_1_joint * t133 + c_wrist_1_joint * t134 + T::lit(0.39225) * t132);
-    let t139 = (-T::lit(0.24225)) * t67
-        + (t10 * t19 - t11 * t18 + (p.ixy_forearm_link * t62 - p.ixz_forearm_link * t61))
-        + (t135 + (-T::lit(0.39225)) * t136);
+    let t132 = t78 + T::fmuladd(c_wrist_2_joint, t124, s_wrist_2_joint * t123);
+    let t133 = T::fmuladd(-T::lit(0.10735), t77, (-T::lit(0.01634)) * t78)
+        + (T::fmuladd(-t23, t28, t22 * t29)
+            + T::fmuladd(p.ixz_wrist_1_link, t70, p.ixx_wrist_1_link * t69))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t125,
+            T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126),
+        );
+    let t134 = T::fmuladd(
+        T::lit(0.10735),
+        t76,
+        T::fmuladd(-t21, t29, t23 * t27)
+            - T::fmuladd(p.izz_wrist_1_link, t70, p.ixz_wrist_1_link * t69),
+    ) + T::fmuladd(T::lit(0.10915), t129, -t128);
+    let t135 = T::fmuladd(
+        T::lit(0.01634),
+        t76,
+        T::fmuladd(-t22, t27, t21 * t28)
+            + T::fmuladd(p.iyz_wrist_1_link, t70, p.ixy_wrist_1_link * t69),
+    ) + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+    let t136 = T::fmuladd(c_wrist_1_joint, t131, s_wrist_1_joint * t130);
+    let t137 = T::fmuladd(
+        -T::lit(0.0265),
+        t67,
+        T::fmuladd(-t12, t19, t11 * t20)
+            + T::fmuladd(-p.iyz_forearm_link, t62, p.izz_forearm_link * t61),
+    ) + T::fmuladd(-s_wrist_1_joint, t134, c_wrist_1_joint * t133);
+    let t138 = T::fmuladd(T::lit(0.24225), t68, T::lit(0.0265) * t66)
+        + (T::fmuladd(-t10, t20, t12 * t18)
+            + T::fmuladd(-p.iyy_forearm_link, t62, p.iyz_forearm_link * t61))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t132,
+            T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133),
+        );
+    let t139 = T::fmuladd(
+        -T::lit(0.24225),
+        t67,
+        T::fmuladd(-t11, t18, t10 * t19)
+            + T::fmuladd(-p.ixz_forearm_link, t61, p.ixy_forearm_link * t62),
+    ) + T::fmuladd(-T::lit(0.39225), t136, t135);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                s_shoulder_lift_joint
-                    * ((-T::lit(0.11336)) * t60
-                        + (t1 * t9 - dshoulder_lift_joint * t8
-                            + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3))
-                        + (c_elbow_joint * t137 - s_elbow_joint * t138))
-                    + c_shoulder_lift_joint
-                        * (T::lit(0.11336)
+                T::fmuladd(
+                    c_shoulder_lift_joint,
+                    T::fmuladd(
+                        T::lit(0.2125),
+                        p.m_upper_arm_link
+                            * T::fmuladd(
+                                -T::lit(0.2125),
+                                t3,
+                                T::fmuladd(-T::lit(0.11336), t5, t0 * t4),
+                            ),
+                        T::lit(0.11336)
                             * (p.m_upper_arm_link
-                                * (T::lit(0.2125) * t5 - dshoulder_lift_joint * t4
-                                    + (-T::lit(0.11336)) * t3))
-                            + T::lit(0.2125)
-                                * (p.m_upper_arm_link
-                                    * (t0 * t4 + (-T::lit(0.11336)) * t5
-                                        + (-T::lit(0.2125)) * t3))
-                            + (dshoulder_lift_joint * t7 - t0 * t9
-                                + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3))
-                            + (s_elbow_joint * t137 + c_elbow_joint * t138
-                                + T::lit(0.425) * (t68 + t132))),
-                (-T::lit(0.2125)) * t60
-                    + (t0 * t8 - t1 * t7
-                        + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2))
-                    + (t139
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t66 + (c_wrist_1_joint * t130 - s_wrist_1_joint * t131))
-                                + c_elbow_joint * (t67 + t136))),
+                                * T::fmuladd(
+                                    -T::lit(0.11336),
+                                    t3,
+                                    T::fmuladd(-dshoulder_lift_joint, t4, T::lit(0.2125) * t5),
+                                )),
+                    )
+                        + (T::fmuladd(-t0, t9, dshoulder_lift_joint * t7)
+                            + T::fmuladd(
+                                -p.iyy_upper_arm_link,
+                                t3,
+                                p.iyz_upper_arm_link * t2,
+                            ))
+                        + T::fmuladd(
+                            T::lit(0.425),
+                            t68 + t132,
+                            T::fmuladd(c_elbow_joint, t138, s_elbow_joint * t137),
+                        ),
+                    s_shoulder_lift_joint
+                        * (T::fmuladd(
+                            -T::lit(0.11336),
+                            t60,
+                            T::fmuladd(-dshoulder_lift_joint, t8, t1 * t9)
+                                + T::fmuladd(
+                                    -p.iyz_upper_arm_link,
+                                    t3,
+                                    p.izz_upper_arm_link * t2,
+                                ),
+                        ) + T::fmuladd(-s_elbow_joint, t138, c_elbow_joint * t137)),
+                ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t60,
+                    T::fmuladd(-t1, t7, t0 * t8)
+                        + T::fmuladd(
+                            -p.ixz_upper_arm_link,
+                            t2,
+                            p.ixy_upper_arm_link * t3,
+                        ),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t67 + t136,
+                            s_elbow_joint
+                                * (t66
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t131,
+                                        c_wrist_1_joint * t130,
+                                    )),
+                        ),
+                        t139,
+                    ),
                 t139,
                 t135,
                 t128,
@@ -831,7 +1307,7 @@ pub fn bias<T: crate::Real>(
 }
 /// The gravity vector g(q) = ∂V/∂q, on the left-hand side as the paper writes it.
 ///
-/// Cost: 56 additions, 88 multiplications, 0 divisions, 6 sin_cos calls (150 operations). Built from the recursive form (175 with the structured form).
+/// Cost: 56 additions, 88 multiplications, 0 divisions, 5 sin_cos calls (149 operations). Built from the recursive form (174 with the structured form).
 #[inline]
 pub fn gravity<T: crate::Real>(
     p: &Params<T>,
@@ -839,79 +1315,163 @@ pub fn gravity<T: crate::Real>(
 ) -> nalgebra::SVector<T, DOF> {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = p.g * s_shoulder_lift_joint;
     let t1 = p.g * c_shoulder_lift_joint;
-    let t2 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t3 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t2 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t3 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t4 = p.m_forearm_link * t3;
-    let t5 = c_wrist_1_joint * t2 + s_wrist_1_joint * t3;
-    let t6 = c_wrist_1_joint * t3 - s_wrist_1_joint * t2;
+    let t5 = T::fmuladd(s_wrist_1_joint, t3, c_wrist_1_joint * t2);
+    let t6 = T::fmuladd(-s_wrist_1_joint, t2, c_wrist_1_joint * t3);
     let t7 = p.m_wrist_1_link * t5;
     let t8 = c_wrist_2_joint * t5;
     let t9 = s_wrist_2_joint * t5;
     let t10 = p.m_wrist_2_link * t8;
     let t11 = p.m_wrist_2_link * t9;
     let t12 = p.m_wrist_2_link * t6;
-    let t13 = c_wrist_3_joint * t8 + s_wrist_3_joint * t6;
-    let t14 = c_wrist_3_joint * t6 - s_wrist_3_joint * t8;
+    let t13 = T::fmuladd(s_wrist_3_joint, t6, c_wrist_3_joint * t8);
+    let t14 = T::fmuladd(-s_wrist_3_joint, t8, c_wrist_3_joint * t6);
     let t15 = p.m_wrist_3_link * t13;
     let t16 = p.m_wrist_3_link * t14;
     let t17 = p.m_ft_sensor * t13;
     let t18 = p.m_ft_sensor * t14;
-    let t19 = p.m_tool * (c_5 * t13 + s_5 * t14);
-    let t20 = p.m_tool * (c_5 * t14 - s_5 * t13);
+    let t19 = p.m_tool
+        * T::fmuladd(T::lit(0.7071067811865476), t14, T::lit(0.7071067811865476) * t13);
+    let t20 = p.m_tool
+        * T::fmuladd(-T::lit(0.7071067811865476), t13, T::lit(0.7071067811865476) * t14);
     let t21 = p.m_tool * t9;
-    let t22 = T::lit(0.003) * t21 + (-T::lit(0.06)) * t20;
-    let t23 = T::lit(0.06) * t19 + T::lit(0.004) * t21;
-    let t24 = T::lit(0.004) * t20 + T::lit(0.003) * t19;
-    let t25 = c_5 * t19 - s_5 * t20;
-    let t26 = s_5 * t19 + c_5 * t20;
+    let t22 = T::fmuladd(-T::lit(0.06), t20, T::lit(0.003) * t21);
+    let t23 = T::fmuladd(T::lit(0.004), t21, T::lit(0.06) * t19);
+    let t24 = T::fmuladd(T::lit(0.003), t19, T::lit(0.004) * t20);
+    let t25 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t20,
+        T::lit(0.7071067811865476) * t19,
+    );
+    let t26 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t20,
+        T::lit(0.7071067811865476) * t19,
+    );
     let t27 = t17 + t25;
     let t28 = t18 + t26;
     let t29 = t15 + t27;
     let t30 = t16 + t28;
-    let t31 = p.m_wrist_3_link * t9 + (p.m_ft_sensor * t9 + t21);
-    let t32 = (-T::lit(0.081141)) * t16
-        + ((-T::lit(0.017)) * t18 + (c_5 * t22 - s_5 * t23 + (-T::lit(0.0375)) * t26)
-            + (-T::lit(0.0823)) * t28);
-    let t33 = T::lit(0.081141) * t15
-        + (T::lit(0.017) * t17 + (s_5 * t22 + c_5 * t23 + T::lit(0.0375) * t25)
-            + T::lit(0.0823) * t27);
-    let t34 = c_wrist_3_joint * t29 - s_wrist_3_joint * t30;
-    let t35 = t7 + (c_wrist_2_joint * (t10 + t34) + s_wrist_2_joint * (t11 + t31));
-    let t36 = p.m_wrist_1_link * t6
-        + (t12 + (s_wrist_3_joint * t29 + c_wrist_3_joint * t30));
-    let t37 = T::lit(0.01634) * t7
-        + (s_wrist_2_joint
-            * ((-T::lit(0.01634)) * t12 + T::lit(0.09285) * t11
-                + (c_wrist_3_joint * t32 - s_wrist_3_joint * t33
-                    + T::lit(0.09465) * t31))
-            + c_wrist_2_joint * (T::lit(0.09285) * t10 + (t24 + T::lit(0.09465) * t34)));
-    let t38 = s_wrist_1_joint * t35 + c_wrist_1_joint * t36;
-    let t39 = (-T::lit(0.24225)) * t4 + (t37 + (-T::lit(0.39225)) * t38);
+    let t31 = T::fmuladd(p.m_wrist_3_link, t9, T::fmuladd(p.m_ft_sensor, t9, t21));
+    let t32 = T::fmuladd(
+        -T::lit(0.081141),
+        t16,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t28,
+            T::fmuladd(
+                -T::lit(0.017),
+                t18,
+                T::fmuladd(
+                    -T::lit(0.0375),
+                    t26,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t23,
+                        T::lit(0.7071067811865476) * t22,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t33 = T::fmuladd(
+        T::lit(0.081141),
+        t15,
+        T::fmuladd(
+            T::lit(0.0823),
+            t27,
+            T::fmuladd(
+                T::lit(0.017),
+                t17,
+                T::fmuladd(
+                    T::lit(0.0375),
+                    t25,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t23,
+                        T::lit(0.7071067811865476) * t22,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t34 = T::fmuladd(-s_wrist_3_joint, t30, c_wrist_3_joint * t29);
+    let t35 = t7 + T::fmuladd(s_wrist_2_joint, t11 + t31, c_wrist_2_joint * (t10 + t34));
+    let t36 = T::fmuladd(
+        p.m_wrist_1_link,
+        t6,
+        t12 + T::fmuladd(c_wrist_3_joint, t30, s_wrist_3_joint * t29),
+    );
+    let t37 = T::fmuladd(
+        T::lit(0.01634),
+        t7,
+        T::fmuladd(
+            c_wrist_2_joint,
+            T::fmuladd(T::lit(0.09285), t10, T::fmuladd(T::lit(0.09465), t34, t24)),
+            s_wrist_2_joint
+                * (T::fmuladd(T::lit(0.09285), t11, (-T::lit(0.01634)) * t12)
+                    + T::fmuladd(
+                        T::lit(0.09465),
+                        t31,
+                        T::fmuladd(-s_wrist_3_joint, t33, c_wrist_3_joint * t32),
+                    )),
+        ),
+    );
+    let t38 = T::fmuladd(c_wrist_1_joint, t36, s_wrist_1_joint * t35);
+    let t39 = T::fmuladd(-T::lit(0.24225), t4, T::fmuladd(-T::lit(0.39225), t38, t37));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
                 T::lit(0.0),
-                (-T::lit(0.2125)) * (p.m_upper_arm_link * t1)
-                    + (t39
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (p.m_forearm_link * t2
-                                    + (c_wrist_1_joint * t35 - s_wrist_1_joint * t36))
-                                + c_elbow_joint * (t4 + t38))),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    p.m_upper_arm_link * t1,
+                    T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t4 + t38,
+                            s_elbow_joint
+                                * T::fmuladd(
+                                    p.m_forearm_link,
+                                    t2,
+                                    T::fmuladd(-s_wrist_1_joint, t36, c_wrist_1_joint * t35),
+                                ),
+                        ),
+                        t39,
+                    ),
+                ),
                 t39,
                 t37,
-                (-T::lit(0.01634)) * t10
-                    - (s_wrist_3_joint * t32 + c_wrist_3_joint * t33),
+                T::fmuladd(
+                    -T::lit(0.01634),
+                    t10,
+                    -T::fmuladd(c_wrist_3_joint, t33, s_wrist_3_joint * t32),
+                ),
                 t24,
             ],
         ]),
@@ -982,7 +1542,7 @@ pub fn input_matrix<T: crate::Real>(
 }
 /// The generalised forces M(q) q̈ + h(q, q̇) + g(q) that the inputs must supply.
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2451 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2450 with the structured form).
 #[inline]
 pub fn generalized_forces<T: crate::Real>(
     p: &Params<T>,
@@ -996,295 +1556,623 @@ pub fn generalized_forces<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
     let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
-    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
+    let t4 = T::fmuladd(ddshoulder_pan_joint, s_shoulder_lift_joint, t2);
+    let t5 = T::fmuladd(ddshoulder_pan_joint, c_shoulder_lift_joint, -t3);
     let t6 = p.g * s_shoulder_lift_joint;
     let t7 = p.g * c_shoulder_lift_joint;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
     let t11 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        * (T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
             + (t7
-                + ((-T::lit(0.2125)) * ddshoulder_lift_joint
-                    + (-T::lit(0.11336)) * t4)));
-    let t12 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t13 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t14 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t15 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t16 = c_elbow_joint * t1 - s_elbow_joint * t0;
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                )));
+    let t12 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t13 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t14 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t15 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t16 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t17 = dshoulder_lift_joint + delbow_joint;
-    let t18 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t16;
-    let t19 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t15;
+    let t18 = T::fmuladd(
+        delbow_joint,
+        t16,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t19 = T::fmuladd(
+        -delbow_joint,
+        t15,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t20 = ddshoulder_lift_joint + ddelbow_joint;
     let t21 = t6
-        + (T::lit(0.425) * t9
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t22 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t23 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
-    let t24 = c_elbow_joint * t21 + s_elbow_joint * t22;
-    let t25 = c_elbow_joint * t22 - s_elbow_joint * t21;
-    let t26 = (-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t9,
+        );
+    let t22 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
+    let t23 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+    let t24 = T::fmuladd(s_elbow_joint, t22, c_elbow_joint * t21);
+    let t25 = T::fmuladd(-s_elbow_joint, t21, c_elbow_joint * t22);
+    let t26 = T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17);
     let t27 = t16 * t16;
     let t28 = t15 * t16;
     let t29 = p.m_forearm_link
-        * (T::lit(0.24225) * t27 - t17 * t26 + (t24 + T::lit(0.0265) * t19));
+        * (T::fmuladd(-t17, t26, T::lit(0.24225) * t27)
+            + T::fmuladd(T::lit(0.0265), t19, t24));
     let t30 = p.m_forearm_link
-        * (T::lit(0.0265) * (t16 * t17) + (-T::lit(0.24225)) * t28
-            + (t25 + ((-T::lit(0.24225)) * t20 + (-T::lit(0.0265)) * t18)));
+        * (T::fmuladd(-T::lit(0.24225), t28, T::lit(0.0265) * (t16 * t17))
+            + (t25 + T::fmuladd(-T::lit(0.0265), t18, (-T::lit(0.24225)) * t20)));
     let t31 = p.m_forearm_link
-        * (t15 * t26 + (-T::lit(0.0265)) * t27 + (t23 + T::lit(0.24225) * t19));
-    let t32 = p.izz_forearm_link * t15 + p.iyz_forearm_link * t16
-        - p.ixz_forearm_link * t17;
-    let t33 = p.iyz_forearm_link * t15 + p.iyy_forearm_link * t16
-        - p.ixy_forearm_link * t17;
-    let t34 = p.ixx_forearm_link * t17
-        - (p.ixz_forearm_link * t15 + p.ixy_forearm_link * t16);
-    let t35 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16;
-    let t36 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15;
+        * (T::fmuladd(-T::lit(0.0265), t27, t15 * t26)
+            + T::fmuladd(T::lit(0.24225), t19, t23));
+    let t32 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t17,
+        T::fmuladd(p.iyz_forearm_link, t16, p.izz_forearm_link * t15),
+    );
+    let t33 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t17,
+        T::fmuladd(p.iyy_forearm_link, t16, p.iyz_forearm_link * t15),
+    );
+    let t34 = T::fmuladd(
+        p.ixx_forearm_link,
+        t17,
+        -T::fmuladd(p.ixy_forearm_link, t16, p.ixz_forearm_link * t15),
+    );
+    let t35 = T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15);
+    let t36 = T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16);
     let t37 = dwrist_1_joint + t17;
-    let t38 = c_wrist_1_joint * t18 + s_wrist_1_joint * t19 + dwrist_1_joint * t36;
-    let t39 = c_wrist_1_joint * t19 - s_wrist_1_joint * t18 - dwrist_1_joint * t35;
+    let t38 = T::fmuladd(
+        dwrist_1_joint,
+        t36,
+        T::fmuladd(s_wrist_1_joint, t19, c_wrist_1_joint * t18),
+    );
+    let t39 = T::fmuladd(
+        -dwrist_1_joint,
+        t35,
+        T::fmuladd(-s_wrist_1_joint, t18, c_wrist_1_joint * t19),
+    );
     let t40 = ddwrist_1_joint + t20;
-    let t41 = t24 + (T::lit(0.39225) * t27 + T::lit(0.39225) * (t17 * t17));
-    let t42 = (-T::lit(0.39225)) * t28 + (t25 + (-T::lit(0.39225)) * t20);
-    let t43 = (-T::lit(0.39225)) * (t15 * t17) + (t23 + T::lit(0.39225) * t19);
-    let t44 = c_wrist_1_joint * t41 + s_wrist_1_joint * t42;
-    let t45 = c_wrist_1_joint * t42 - s_wrist_1_joint * t41;
-    let t46 = T::lit(0.10735) * t36 + T::lit(0.01634) * t37;
+    let t41 = t24 + T::fmuladd(T::lit(0.39225), t17 * t17, T::lit(0.39225) * t27);
+    let t42 = T::fmuladd(-T::lit(0.39225), t28, T::fmuladd(-T::lit(0.39225), t20, t25));
+    let t43 = T::fmuladd(
+        -T::lit(0.39225),
+        t15 * t17,
+        T::fmuladd(T::lit(0.39225), t19, t23),
+    );
+    let t44 = T::fmuladd(s_wrist_1_joint, t42, c_wrist_1_joint * t41);
+    let t45 = T::fmuladd(-s_wrist_1_joint, t41, c_wrist_1_joint * t42);
+    let t46 = T::fmuladd(T::lit(0.01634), t37, T::lit(0.10735) * t36);
     let t47 = t35 * t37;
     let t48 = t35 * t35;
     let t49 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t35 * t36) + T::lit(0.10735) * t47
-            + (t44 + (T::lit(0.10735) * t39 + T::lit(0.01634) * t40)));
+        * (T::fmuladd(T::lit(0.10735), t47, (-T::lit(0.01634)) * (t35 * t36))
+            + (t44 + T::fmuladd(T::lit(0.01634), t40, T::lit(0.10735) * t39)));
     let t50 = p.m_wrist_1_link
-        * (t37 * t46 + T::lit(0.01634) * t48 + (t45 + (-T::lit(0.10735)) * t38));
+        * (T::fmuladd(T::lit(0.01634), t48, t37 * t46)
+            + T::fmuladd(-T::lit(0.10735), t38, t45));
     let t51 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t48 - t36 * t46 + (t43 + (-T::lit(0.01634)) * t38));
-    let t52 = p.ixy_wrist_1_link * t37
-        + (p.ixx_wrist_1_link * t35 - p.ixz_wrist_1_link * t36);
-    let t53 = p.izz_wrist_1_link * t36 - p.ixz_wrist_1_link * t35
-        - p.iyz_wrist_1_link * t37;
-    let t54 = p.iyy_wrist_1_link * t37
-        + (p.ixy_wrist_1_link * t35 - p.iyz_wrist_1_link * t36);
-    let t55 = c_wrist_2_joint * t35 + s_wrist_2_joint * t37;
-    let t56 = c_wrist_2_joint * t37 - s_wrist_2_joint * t35;
+        * (T::fmuladd(-t36, t46, (-T::lit(0.10735)) * t48)
+            + T::fmuladd(-T::lit(0.01634), t38, t43));
+    let t52 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t36, p.ixx_wrist_1_link * t35),
+    );
+    let t53 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t35, p.izz_wrist_1_link * t36),
+    );
+    let t54 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.iyz_wrist_1_link, t36, p.ixy_wrist_1_link * t35),
+    );
+    let t55 = T::fmuladd(s_wrist_2_joint, t37, c_wrist_2_joint * t35);
+    let t56 = T::fmuladd(-s_wrist_2_joint, t35, c_wrist_2_joint * t37);
     let t57 = dwrist_2_joint - t36;
-    let t58 = c_wrist_2_joint * t38 + s_wrist_2_joint * t40 + dwrist_2_joint * t56;
-    let t59 = c_wrist_2_joint * t40 - s_wrist_2_joint * t38 - dwrist_2_joint * t55;
+    let t58 = T::fmuladd(
+        dwrist_2_joint,
+        t56,
+        T::fmuladd(s_wrist_2_joint, t40, c_wrist_2_joint * t38),
+    );
+    let t59 = T::fmuladd(
+        -dwrist_2_joint,
+        t55,
+        T::fmuladd(-s_wrist_2_joint, t38, c_wrist_2_joint * t40),
+    );
     let t60 = ddwrist_2_joint - t39;
-    let t61 = T::lit(0.10915) * t47 + (t44 + T::lit(0.10915) * t39);
-    let t62 = T::lit(0.10915) * (t36 * t37) + (t45 + (-T::lit(0.10915)) * t38);
-    let t63 = t43 + ((-T::lit(0.10915)) * t48 + (-T::lit(0.10915)) * (t36 * t36));
-    let t64 = c_wrist_2_joint * t61 + s_wrist_2_joint * t63;
-    let t65 = c_wrist_2_joint * t63 - s_wrist_2_joint * t61;
-    let t66 = T::lit(0.09285) * t56 + (-T::lit(0.01634)) * t57;
+    let t61 = T::fmuladd(T::lit(0.10915), t47, T::fmuladd(T::lit(0.10915), t39, t44));
+    let t62 = T::fmuladd(
+        T::lit(0.10915),
+        t36 * t37,
+        T::fmuladd(-T::lit(0.10915), t38, t45),
+    );
+    let t63 = t43 + T::fmuladd(-T::lit(0.10915), t36 * t36, (-T::lit(0.10915)) * t48);
+    let t64 = T::fmuladd(s_wrist_2_joint, t63, c_wrist_2_joint * t61);
+    let t65 = T::fmuladd(-s_wrist_2_joint, t61, c_wrist_2_joint * t63);
+    let t66 = T::fmuladd(-T::lit(0.01634), t57, T::lit(0.09285) * t56);
     let t67 = t55 * t57;
     let t68 = t55 * t55;
     let t69 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t55 * t56) + T::lit(0.09285) * t67
-            + (t64 + (T::lit(0.09285) * t59 + (-T::lit(0.01634)) * t60)));
+        * (T::fmuladd(T::lit(0.09285), t67, T::lit(0.01634) * (t55 * t56))
+            + (t64 + T::fmuladd(-T::lit(0.01634), t60, T::lit(0.09285) * t59)));
     let t70 = p.m_wrist_2_link
-        * (t57 * t66 + (-T::lit(0.01634)) * t68 + (t65 + (-T::lit(0.09285)) * t58));
+        * (T::fmuladd(-T::lit(0.01634), t68, t57 * t66)
+            + T::fmuladd(-T::lit(0.09285), t58, t65));
     let t71 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t68 - t56 * t66 + (T::lit(0.01634) * t58 - t62));
-    let t72 = p.ixx_wrist_2_link * t55 + p.ixz_wrist_2_link * t56
-        - p.ixy_wrist_2_link * t57;
-    let t73 = p.ixz_wrist_2_link * t55 + p.izz_wrist_2_link * t56
-        - p.iyz_wrist_2_link * t57;
-    let t74 = p.iyy_wrist_2_link * t57
-        - (p.ixy_wrist_2_link * t55 + p.iyz_wrist_2_link * t56);
-    let t75 = c_wrist_3_joint * t55 - s_wrist_3_joint * t57;
-    let t76 = s_wrist_3_joint * t55 + c_wrist_3_joint * t57;
+        * (T::fmuladd(-t56, t66, (-T::lit(0.09285)) * t68)
+            + T::fmuladd(T::lit(0.01634), t58, -t62));
+    let t72 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t57,
+        T::fmuladd(p.ixz_wrist_2_link, t56, p.ixx_wrist_2_link * t55),
+    );
+    let t73 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t57,
+        T::fmuladd(p.izz_wrist_2_link, t56, p.ixz_wrist_2_link * t55),
+    );
+    let t74 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t57,
+        -T::fmuladd(p.iyz_wrist_2_link, t56, p.ixy_wrist_2_link * t55),
+    );
+    let t75 = T::fmuladd(-s_wrist_3_joint, t57, c_wrist_3_joint * t55);
+    let t76 = T::fmuladd(c_wrist_3_joint, t57, s_wrist_3_joint * t55);
     let t77 = dwrist_3_joint + t56;
-    let t78 = c_wrist_3_joint * t58 - s_wrist_3_joint * t60 - dwrist_3_joint * t76;
-    let t79 = s_wrist_3_joint * t58 + c_wrist_3_joint * t60 + dwrist_3_joint * t75;
+    let t78 = T::fmuladd(
+        -dwrist_3_joint,
+        t76,
+        T::fmuladd(-s_wrist_3_joint, t60, c_wrist_3_joint * t58),
+    );
+    let t79 = T::fmuladd(
+        dwrist_3_joint,
+        t75,
+        T::fmuladd(c_wrist_3_joint, t60, s_wrist_3_joint * t58),
+    );
     let t80 = ddwrist_3_joint + t59;
-    let t81 = T::lit(0.09465) * t67 + (t64 + T::lit(0.09465) * t59);
-    let t82 = T::lit(0.09465) * (t56 * t57) + (t65 + (-T::lit(0.09465)) * t58);
-    let t83 = (-T::lit(0.09465)) * t68 + (-T::lit(0.09465)) * (t56 * t56) - t62;
-    let t84 = c_wrist_3_joint * t81 - s_wrist_3_joint * t83;
-    let t85 = s_wrist_3_joint * t81 + c_wrist_3_joint * t83;
+    let t81 = T::fmuladd(T::lit(0.09465), t67, T::fmuladd(T::lit(0.09465), t59, t64));
+    let t82 = T::fmuladd(
+        T::lit(0.09465),
+        t56 * t57,
+        T::fmuladd(-T::lit(0.09465), t58, t65),
+    );
+    let t83 = T::fmuladd(-T::lit(0.09465), t56 * t56, (-T::lit(0.09465)) * t68) - t62;
+    let t84 = T::fmuladd(-s_wrist_3_joint, t83, c_wrist_3_joint * t81);
+    let t85 = T::fmuladd(c_wrist_3_joint, t83, s_wrist_3_joint * t81);
     let t86 = t75 * t77;
     let t87 = t76 * t77;
     let t88 = t75 * t75;
     let t89 = t76 * t76;
     let t90 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t86 + (t84 + (-T::lit(0.081141)) * t79));
+        * T::fmuladd(T::lit(0.081141), t86, T::fmuladd(-T::lit(0.081141), t79, t84));
     let t91 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t87 + ((-T::lit(0.081141)) * t78 - t85));
-    let t92 = p.ixz_wrist_3_link * t77
-        + (p.ixx_wrist_3_link * t75 - p.ixy_wrist_3_link * t76);
-    let t93 = p.iyz_wrist_3_link * t77
-        + (p.ixy_wrist_3_link * t75 - p.iyy_wrist_3_link * t76);
-    let t94 = p.izz_wrist_3_link * t77
-        + (p.ixz_wrist_3_link * t75 - p.iyz_wrist_3_link * t76);
-    let t95 = T::lit(0.0823) * t86 + (t84 + (-T::lit(0.0823)) * t79);
-    let t96 = (-T::lit(0.0823)) * t87 + ((-T::lit(0.0823)) * t78 - t85);
-    let t97 = t82 + ((-T::lit(0.0823)) * t88 + (-T::lit(0.0823)) * t89);
-    let t98 = p.m_ft_sensor * (T::lit(0.017) * t86 + (t95 + (-T::lit(0.017)) * t79));
-    let t99 = p.m_ft_sensor * ((-T::lit(0.017)) * t87 + (t96 + (-T::lit(0.017)) * t78));
-    let t100 = p.ixz_ft_sensor * t77 + (p.ixx_ft_sensor * t75 - p.ixy_ft_sensor * t76);
-    let t101 = p.iyz_ft_sensor * t77 + (p.ixy_ft_sensor * t75 - p.iyy_ft_sensor * t76);
-    let t102 = p.izz_ft_sensor * t77 + (p.ixz_ft_sensor * t75 - p.iyz_ft_sensor * t76);
-    let t103 = c_5 * t75 - s_5 * t76;
-    let t104 = s_5 * t75 + c_5 * t76;
-    let t105 = c_5 * t78 - s_5 * t79;
-    let t106 = s_5 * t78 + c_5 * t79;
-    let t107 = T::lit(0.0375) * t86 + (t95 + (-T::lit(0.0375)) * t79);
-    let t108 = (-T::lit(0.0375)) * t87 + (t96 + (-T::lit(0.0375)) * t78);
-    let t109 = (-T::lit(0.06)) * t104 + T::lit(0.003) * t77;
-    let t110 = T::lit(0.004) * t77 + (-T::lit(0.06)) * t103;
-    let t111 = (-T::lit(0.003)) * t103 + T::lit(0.004) * t104;
+        * T::fmuladd(-T::lit(0.081141), t87, T::fmuladd(-T::lit(0.081141), t78, -t85));
+    let t92 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.ixy_wrist_3_link, t76, p.ixx_wrist_3_link * t75),
+    );
+    let t93 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyy_wrist_3_link, t76, p.ixy_wrist_3_link * t75),
+    );
+    let t94 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyz_wrist_3_link, t76, p.ixz_wrist_3_link * t75),
+    );
+    let t95 = T::fmuladd(T::lit(0.0823), t86, T::fmuladd(-T::lit(0.0823), t79, t84));
+    let t96 = T::fmuladd(-T::lit(0.0823), t87, T::fmuladd(-T::lit(0.0823), t78, -t85));
+    let t97 = t82 + T::fmuladd(-T::lit(0.0823), t89, (-T::lit(0.0823)) * t88);
+    let t98 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t86, T::fmuladd(-T::lit(0.017), t79, t95));
+    let t99 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t87, T::fmuladd(-T::lit(0.017), t78, t96));
+    let t100 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t77,
+        T::fmuladd(-p.ixy_ft_sensor, t76, p.ixx_ft_sensor * t75),
+    );
+    let t101 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyy_ft_sensor, t76, p.ixy_ft_sensor * t75),
+    );
+    let t102 = T::fmuladd(
+        p.izz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyz_ft_sensor, t76, p.ixz_ft_sensor * t75),
+    );
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t86, T::fmuladd(-T::lit(0.0375), t79, t95));
+    let t108 = T::fmuladd(-T::lit(0.0375), t87, T::fmuladd(-T::lit(0.0375), t78, t96));
+    let t109 = T::fmuladd(T::lit(0.003), t77, (-T::lit(0.06)) * t104);
+    let t110 = T::fmuladd(-T::lit(0.06), t103, T::lit(0.004) * t77);
+    let t111 = T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103);
     let t112 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + T::lit(0.003) * t80)
-            - (t104 * t111 + t77 * t110));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(T::lit(0.003), t80, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t77, t110, t104 * t111));
     let t113 = p.m_tool
-        * (t77 * t109 - t103 * t111
-            + (c_5 * t108 - s_5 * t107
-                + (T::lit(0.004) * t80 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t103, t111, t77 * t109)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, T::lit(0.004) * t80)));
     let t114 = p.m_tool
-        * (t103 * t110 + t104 * t109
-            + (t97 + ((-T::lit(0.0375)) * t88 + (-T::lit(0.0375)) * t89)
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t115 = p.ixz_tool * t77 + (p.ixx_tool * t103 - p.ixy_tool * t104);
-    let t116 = p.iyz_tool * t77 + (p.ixy_tool * t103 - p.iyy_tool * t104);
-    let t117 = p.izz_tool * t77 + (p.ixz_tool * t103 - p.iyz_tool * t104);
-    let t118 = (-T::lit(0.003)) * t114 + (-T::lit(0.06)) * t113
-        + (p.ixz_tool * t80 + (p.ixx_tool * t105 - p.ixy_tool * t106)
-            - (t104 * t117 + t77 * t116));
-    let t119 = T::lit(0.06) * t112 + (-T::lit(0.004)) * t114
-        + (p.iyz_tool * t80 + (p.ixy_tool * t105 - p.iyy_tool * t106)
-            + (t77 * t115 - t103 * t117));
-    let t120 = c_5 * t112 - s_5 * t113;
-    let t121 = s_5 * t112 + c_5 * t113;
+        * (T::fmuladd(t104, t109, t103 * t110)
+            + (t97 + T::fmuladd(-T::lit(0.0375), t89, (-T::lit(0.0375)) * t88)
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t115 = T::fmuladd(
+        p.ixz_tool,
+        t77,
+        T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103),
+    );
+    let t116 = T::fmuladd(
+        p.iyz_tool,
+        t77,
+        T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+    );
+    let t117 = T::fmuladd(
+        p.izz_tool,
+        t77,
+        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+    );
+    let t118 = T::fmuladd(-T::lit(0.06), t113, (-T::lit(0.003)) * t114)
+        + (T::fmuladd(p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t77, t116, t104 * t117));
+    let t119 = T::fmuladd(-T::lit(0.004), t114, T::lit(0.06) * t112)
+        + (T::fmuladd(p.iyz_tool, t80, T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105))
+            + T::fmuladd(-t103, t117, t77 * t115));
+    let t120 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
+    let t121 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
     let t122 = t98 + t120;
     let t123 = t99 + t121;
     let t124 = t90 + t122;
     let t125 = t91 + t123;
-    let t126 = p.m_wrist_3_link
-        * (t82 + ((-T::lit(0.081141)) * t88 + (-T::lit(0.081141)) * t89))
-        + (p.m_ft_sensor * (t97 + ((-T::lit(0.017)) * t88 + (-T::lit(0.017)) * t89))
-            + t114);
-    let t127 = (-T::lit(0.081141)) * t91
-        + (p.ixz_wrist_3_link * t80
-            + (p.ixx_wrist_3_link * t78 - p.ixy_wrist_3_link * t79)
-            - (t76 * t94 + t77 * t93))
-        + ((-T::lit(0.017)) * t99
-            + (p.ixz_ft_sensor * t80 + (p.ixx_ft_sensor * t78 - p.ixy_ft_sensor * t79)
-                - (t76 * t102 + t77 * t101))
-            + (c_5 * t118 - s_5 * t119 + (-T::lit(0.0375)) * t121)
-            + (-T::lit(0.0823)) * t123);
-    let t128 = T::lit(0.081141) * t90
-        + (p.iyz_wrist_3_link * t80
-            + (p.ixy_wrist_3_link * t78 - p.iyy_wrist_3_link * t79)
-            + (t77 * t92 - t75 * t94))
-        + (T::lit(0.017) * t98
-            + (p.iyz_ft_sensor * t80 + (p.ixy_ft_sensor * t78 - p.iyy_ft_sensor * t79)
-                + (t77 * t100 - t75 * t102))
-            + (s_5 * t118 + c_5 * t119 + T::lit(0.0375) * t120) + T::lit(0.0823) * t122);
-    let t129 = p.izz_wrist_3_link * t80
-        + (p.ixz_wrist_3_link * t78 - p.iyz_wrist_3_link * t79) + (t75 * t93 + t76 * t92)
-        + (p.izz_ft_sensor * t80 + (p.ixz_ft_sensor * t78 - p.iyz_ft_sensor * t79)
-            + (t75 * t101 + t76 * t100)
-            + (T::lit(0.004) * t113 + T::lit(0.003) * t112
-                + (p.izz_tool * t80 + (p.ixz_tool * t105 - p.iyz_tool * t106)
-                    + (t103 * t116 + t104 * t115))));
-    let t130 = c_wrist_3_joint * t124 - s_wrist_3_joint * t125;
+    let t126 = T::fmuladd(
+        p.m_wrist_3_link,
+        t82 + T::fmuladd(-T::lit(0.081141), t89, (-T::lit(0.081141)) * t88),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t97 + T::fmuladd(-T::lit(0.017), t89, (-T::lit(0.017)) * t88),
+            t114,
+        ),
+    );
+    let t127 = T::fmuladd(
+        -T::lit(0.081141),
+        t91,
+        T::fmuladd(
+            p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t79, p.ixx_wrist_3_link * t78),
+        ) - T::fmuladd(t77, t93, t76 * t94),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t123,
+            T::fmuladd(
+                -T::lit(0.017),
+                t99,
+                T::fmuladd(
+                    p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t79, p.ixx_ft_sensor * t78),
+                ) - T::fmuladd(t77, t101, t76 * t102),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t121,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t128 = T::fmuladd(
+        T::lit(0.081141),
+        t90,
+        T::fmuladd(
+            p.iyz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyy_wrist_3_link, t79, p.ixy_wrist_3_link * t78),
+        ) + T::fmuladd(-t75, t94, t77 * t92),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t122,
+            T::fmuladd(
+                T::lit(0.017),
+                t98,
+                T::fmuladd(
+                    p.iyz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.iyy_ft_sensor, t79, p.ixy_ft_sensor * t78),
+                ) + T::fmuladd(-t75, t102, t77 * t100),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t120,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t129 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t80,
+        T::fmuladd(-p.iyz_wrist_3_link, t79, p.ixz_wrist_3_link * t78),
+    ) + T::fmuladd(t76, t92, t75 * t93)
+        + (T::fmuladd(
+            p.izz_ft_sensor,
+            t80,
+            T::fmuladd(-p.iyz_ft_sensor, t79, p.ixz_ft_sensor * t78),
+        ) + T::fmuladd(t76, t100, t75 * t101)
+            + (T::fmuladd(T::lit(0.003), t112, T::lit(0.004) * t113)
+                + (T::fmuladd(
+                    p.izz_tool,
+                    t80,
+                    T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                ) + T::fmuladd(t104, t115, t103 * t116))));
+    let t130 = T::fmuladd(-s_wrist_3_joint, t125, c_wrist_3_joint * t124);
     let t131 = t69 + t130;
     let t132 = t70 + t126;
-    let t133 = t71 - (s_wrist_3_joint * t124 + c_wrist_3_joint * t125);
-    let t134 = T::lit(0.01634) * t71 + (-T::lit(0.09285)) * t70
-        + (p.ixx_wrist_2_link * t58 + p.ixz_wrist_2_link * t59 - p.ixy_wrist_2_link * t60
-            + (t56 * t74 - t57 * t73))
-        + (c_wrist_3_joint * t127 - s_wrist_3_joint * t128 + (-T::lit(0.09465)) * t126);
-    let t135 = T::lit(0.09285) * t69
-        + (p.ixz_wrist_2_link * t58 + p.izz_wrist_2_link * t59 - p.iyz_wrist_2_link * t60
-            + (t57 * t72 - t55 * t74)) + (t129 + T::lit(0.09465) * t130);
-    let t136 = (-T::lit(0.01634)) * t69
-        + (p.iyy_wrist_2_link * t60
-            - (p.ixy_wrist_2_link * t58 + p.iyz_wrist_2_link * t59)
-            + (t55 * t73 - t56 * t72))
-        - (s_wrist_3_joint * t127 + c_wrist_3_joint * t128);
-    let t137 = c_wrist_2_joint * t131 - s_wrist_2_joint * t132;
+    let t133 = t71 - T::fmuladd(c_wrist_3_joint, t125, s_wrist_3_joint * t124);
+    let t134 = T::fmuladd(-T::lit(0.09285), t70, T::lit(0.01634) * t71)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t60,
+            T::fmuladd(p.ixz_wrist_2_link, t59, p.ixx_wrist_2_link * t58),
+        ) + T::fmuladd(-t57, t73, t56 * t74))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t126,
+            T::fmuladd(-s_wrist_3_joint, t128, c_wrist_3_joint * t127),
+        );
+    let t135 = T::fmuladd(
+        T::lit(0.09285),
+        t69,
+        T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t60,
+            T::fmuladd(p.izz_wrist_2_link, t59, p.ixz_wrist_2_link * t58),
+        ) + T::fmuladd(-t55, t74, t57 * t72),
+    ) + T::fmuladd(T::lit(0.09465), t130, t129);
+    let t136 = T::fmuladd(
+        -T::lit(0.01634),
+        t69,
+        T::fmuladd(
+            p.iyy_wrist_2_link,
+            t60,
+            -T::fmuladd(p.iyz_wrist_2_link, t59, p.ixy_wrist_2_link * t58),
+        ) + T::fmuladd(-t56, t72, t55 * t73),
+    ) - T::fmuladd(c_wrist_3_joint, t128, s_wrist_3_joint * t127);
+    let t137 = T::fmuladd(-s_wrist_2_joint, t132, c_wrist_2_joint * t131);
     let t138 = t49 + t137;
     let t139 = t50 - t133;
-    let t140 = t51 + (s_wrist_2_joint * t131 + c_wrist_2_joint * t132);
-    let t141 = (-T::lit(0.01634)) * t51 + (-T::lit(0.10735)) * t50
-        + (p.ixy_wrist_1_link * t40
-            + (p.ixx_wrist_1_link * t38 - p.ixz_wrist_1_link * t39)
-            + (t36 * t54 - t37 * t53))
-        + (c_wrist_2_joint * t134 - s_wrist_2_joint * t135 + T::lit(0.10915) * t133);
-    let t142 = T::lit(0.10735) * t49
-        + (p.izz_wrist_1_link * t39 - p.ixz_wrist_1_link * t38 - p.iyz_wrist_1_link * t40
-            + (t37 * t52 - t35 * t54)) + (T::lit(0.10915) * t137 - t136);
-    let t143 = T::lit(0.01634) * t49
-        + (p.iyy_wrist_1_link * t40
-            + (p.ixy_wrist_1_link * t38 - p.iyz_wrist_1_link * t39)
-            + (t35 * t53 - t36 * t52))
-        + (s_wrist_2_joint * t134 + c_wrist_2_joint * t135);
-    let t144 = s_wrist_1_joint * t138 + c_wrist_1_joint * t139;
-    let t145 = (-T::lit(0.0265)) * t30
-        + (p.izz_forearm_link * t18 + p.iyz_forearm_link * t19 - p.ixz_forearm_link * t20
-            + (t16 * t34 - t17 * t33))
-        + (c_wrist_1_joint * t141 - s_wrist_1_joint * t142);
-    let t146 = T::lit(0.0265) * t29 + T::lit(0.24225) * t31
-        + (p.iyz_forearm_link * t18 + p.iyy_forearm_link * t19 - p.ixy_forearm_link * t20
-            + (t17 * t32 - t15 * t34))
-        + (s_wrist_1_joint * t141 + c_wrist_1_joint * t142 + T::lit(0.39225) * t140);
-    let t147 = (-T::lit(0.24225)) * t30
-        + (p.ixx_forearm_link * t20
-            - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
-            + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t140 = t51 + T::fmuladd(c_wrist_2_joint, t132, s_wrist_2_joint * t131);
+    let t141 = T::fmuladd(-T::lit(0.10735), t50, (-T::lit(0.01634)) * t51)
+        + (T::fmuladd(
+            p.ixy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t39, p.ixx_wrist_1_link * t38),
+        ) + T::fmuladd(-t37, t53, t36 * t54))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t133,
+            T::fmuladd(-s_wrist_2_joint, t135, c_wrist_2_joint * t134),
+        );
+    let t142 = T::fmuladd(
+        T::lit(0.10735),
+        t49,
+        T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t38, p.izz_wrist_1_link * t39),
+        ) + T::fmuladd(-t35, t54, t37 * t52),
+    ) + T::fmuladd(T::lit(0.10915), t137, -t136);
+    let t143 = T::fmuladd(
+        T::lit(0.01634),
+        t49,
+        T::fmuladd(
+            p.iyy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.iyz_wrist_1_link, t39, p.ixy_wrist_1_link * t38),
+        ) + T::fmuladd(-t36, t52, t35 * t53),
+    ) + T::fmuladd(c_wrist_2_joint, t135, s_wrist_2_joint * t134);
+    let t144 = T::fmuladd(c_wrist_1_joint, t139, s_wrist_1_joint * t138);
+    let t145 = T::fmuladd(
+        -T::lit(0.0265),
+        t30,
+        T::fmuladd(
+            -p.ixz_forearm_link,
+            t20,
+            T::fmuladd(p.iyz_forearm_link, t19, p.izz_forearm_link * t18),
+        ) + T::fmuladd(-t17, t33, t16 * t34),
+    ) + T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t141);
+    let t146 = T::fmuladd(T::lit(0.24225), t31, T::lit(0.0265) * t29)
+        + (T::fmuladd(
+            -p.ixy_forearm_link,
+            t20,
+            T::fmuladd(p.iyy_forearm_link, t19, p.iyz_forearm_link * t18),
+        ) + T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t140,
+            T::fmuladd(c_wrist_1_joint, t142, s_wrist_1_joint * t141),
+        );
+    let t147 = T::fmuladd(
+        -T::lit(0.24225),
+        t30,
+        T::fmuladd(
+            p.ixx_forearm_link,
+            t20,
+            -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
+        ) + T::fmuladd(-t16, t32, t15 * t33),
+    ) + T::fmuladd(-T::lit(0.39225), t144, t143);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                T::fmuladd(
+                    T::lit(0.0000037249),
+                    ddshoulder_pan_joint * p.m_shoulder_link,
+                    ddshoulder_pan_joint * p.iyy_shoulder_link,
+                )
+                    + T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    T::lit(0.2125),
+                                    t5,
+                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
-                (-T::lit(0.2125)) * t11
-                    + (ddshoulder_lift_joint * p.ixx_upper_arm_link
-                        - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
-                        + (t0 * t13 - t1 * t12))
-                    + (t147
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t29 + (c_wrist_1_joint * t138 - s_wrist_1_joint * t139))
-                                + c_elbow_joint * (t30 + t144))),
+                                    * (T::fmuladd(
+                                        -dshoulder_lift_joint,
+                                        t8,
+                                        T::lit(0.2125) * t9,
+                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
+                        )
+                            + (T::fmuladd(
+                                -ddshoulder_lift_joint,
+                                p.ixy_upper_arm_link,
+                                T::fmuladd(
+                                    p.iyy_upper_arm_link,
+                                    t5,
+                                    p.iyz_upper_arm_link * t4,
+                                ),
+                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t31 + t140,
+                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t11,
+                                T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixz_upper_arm_link,
+                                    T::fmuladd(
+                                        p.iyz_upper_arm_link,
+                                        t5,
+                                        p.izz_upper_arm_link * t4,
+                                    ),
+                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+                    ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t11,
+                    T::fmuladd(
+                        ddshoulder_lift_joint,
+                        p.ixx_upper_arm_link,
+                        -T::fmuladd(p.ixy_upper_arm_link, t5, p.ixz_upper_arm_link * t4),
+                    ) + T::fmuladd(-t1, t12, t0 * t13),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t30 + t144,
+                            s_elbow_joint
+                                * (t29
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t139,
+                                        c_wrist_1_joint * t138,
+                                    )),
+                        ),
+                        t147,
+                    ),
                 t147,
                 t143,
                 t136,
@@ -1295,7 +2183,7 @@ pub fn generalized_forces<T: crate::Real>(
 }
 /// The inputs τ = M(q) q̈ + h(q, q̇) + g(q) (B is the identity for this model).
 ///
-/// Cost: 372 additions, 482 multiplications, 0 divisions, 6 sin_cos calls (860 operations). Built from the recursive form (2451 with the structured form).
+/// Cost: 372 additions, 482 multiplications, 0 divisions, 5 sin_cos calls (859 operations). Built from the recursive form (2450 with the structured form).
 #[inline]
 pub fn inverse_dynamics<T: crate::Real>(
     p: &Params<T>,
@@ -1309,295 +2197,623 @@ pub fn inverse_dynamics<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
     let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
-    let t4 = ddshoulder_pan_joint * s_shoulder_lift_joint + t2;
-    let t5 = ddshoulder_pan_joint * c_shoulder_lift_joint - t3;
+    let t4 = T::fmuladd(ddshoulder_pan_joint, s_shoulder_lift_joint, t2);
+    let t5 = T::fmuladd(ddshoulder_pan_joint, c_shoulder_lift_joint, -t3);
     let t6 = p.g * s_shoulder_lift_joint;
     let t7 = p.g * c_shoulder_lift_joint;
-    let t8 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t8 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t9 = t1 * t1;
     let t10 = t0 * t1;
     let t11 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t10
+        * (T::fmuladd(-T::lit(0.2125), t10, T::lit(0.11336) * t2)
             + (t7
-                + ((-T::lit(0.2125)) * ddshoulder_lift_joint
-                    + (-T::lit(0.11336)) * t4)));
-    let t12 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t13 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t14 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t15 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t16 = c_elbow_joint * t1 - s_elbow_joint * t0;
+                + T::fmuladd(
+                    -T::lit(0.11336),
+                    t4,
+                    (-T::lit(0.2125)) * ddshoulder_lift_joint,
+                )));
+    let t12 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t13 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t14 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t15 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t16 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t17 = dshoulder_lift_joint + delbow_joint;
-    let t18 = c_elbow_joint * t4 + s_elbow_joint * t5 + delbow_joint * t16;
-    let t19 = c_elbow_joint * t5 - s_elbow_joint * t4 - delbow_joint * t15;
+    let t18 = T::fmuladd(
+        delbow_joint,
+        t16,
+        T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4),
+    );
+    let t19 = T::fmuladd(
+        -delbow_joint,
+        t15,
+        T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5),
+    );
     let t20 = ddshoulder_lift_joint + ddelbow_joint;
     let t21 = t6
-        + (T::lit(0.425) * t9
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t22 = (-T::lit(0.425)) * t10 + (t7 + (-T::lit(0.425)) * ddshoulder_lift_joint);
-    let t23 = T::lit(0.425) * t5 + (-T::lit(0.425)) * t3;
-    let t24 = c_elbow_joint * t21 + s_elbow_joint * t22;
-    let t25 = c_elbow_joint * t22 - s_elbow_joint * t21;
-    let t26 = (-T::lit(0.24225)) * t17 + (-T::lit(0.0265)) * t15;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t9,
+        );
+    let t22 = T::fmuladd(
+        -T::lit(0.425),
+        t10,
+        T::fmuladd(-T::lit(0.425), ddshoulder_lift_joint, t7),
+    );
+    let t23 = T::fmuladd(-T::lit(0.425), t3, T::lit(0.425) * t5);
+    let t24 = T::fmuladd(s_elbow_joint, t22, c_elbow_joint * t21);
+    let t25 = T::fmuladd(-s_elbow_joint, t21, c_elbow_joint * t22);
+    let t26 = T::fmuladd(-T::lit(0.0265), t15, (-T::lit(0.24225)) * t17);
     let t27 = t16 * t16;
     let t28 = t15 * t16;
     let t29 = p.m_forearm_link
-        * (T::lit(0.24225) * t27 - t17 * t26 + (t24 + T::lit(0.0265) * t19));
+        * (T::fmuladd(-t17, t26, T::lit(0.24225) * t27)
+            + T::fmuladd(T::lit(0.0265), t19, t24));
     let t30 = p.m_forearm_link
-        * (T::lit(0.0265) * (t16 * t17) + (-T::lit(0.24225)) * t28
-            + (t25 + ((-T::lit(0.24225)) * t20 + (-T::lit(0.0265)) * t18)));
+        * (T::fmuladd(-T::lit(0.24225), t28, T::lit(0.0265) * (t16 * t17))
+            + (t25 + T::fmuladd(-T::lit(0.0265), t18, (-T::lit(0.24225)) * t20)));
     let t31 = p.m_forearm_link
-        * (t15 * t26 + (-T::lit(0.0265)) * t27 + (t23 + T::lit(0.24225) * t19));
-    let t32 = p.izz_forearm_link * t15 + p.iyz_forearm_link * t16
-        - p.ixz_forearm_link * t17;
-    let t33 = p.iyz_forearm_link * t15 + p.iyy_forearm_link * t16
-        - p.ixy_forearm_link * t17;
-    let t34 = p.ixx_forearm_link * t17
-        - (p.ixz_forearm_link * t15 + p.ixy_forearm_link * t16);
-    let t35 = c_wrist_1_joint * t15 + s_wrist_1_joint * t16;
-    let t36 = c_wrist_1_joint * t16 - s_wrist_1_joint * t15;
+        * (T::fmuladd(-T::lit(0.0265), t27, t15 * t26)
+            + T::fmuladd(T::lit(0.24225), t19, t23));
+    let t32 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t17,
+        T::fmuladd(p.iyz_forearm_link, t16, p.izz_forearm_link * t15),
+    );
+    let t33 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t17,
+        T::fmuladd(p.iyy_forearm_link, t16, p.iyz_forearm_link * t15),
+    );
+    let t34 = T::fmuladd(
+        p.ixx_forearm_link,
+        t17,
+        -T::fmuladd(p.ixy_forearm_link, t16, p.ixz_forearm_link * t15),
+    );
+    let t35 = T::fmuladd(s_wrist_1_joint, t16, c_wrist_1_joint * t15);
+    let t36 = T::fmuladd(-s_wrist_1_joint, t15, c_wrist_1_joint * t16);
     let t37 = dwrist_1_joint + t17;
-    let t38 = c_wrist_1_joint * t18 + s_wrist_1_joint * t19 + dwrist_1_joint * t36;
-    let t39 = c_wrist_1_joint * t19 - s_wrist_1_joint * t18 - dwrist_1_joint * t35;
+    let t38 = T::fmuladd(
+        dwrist_1_joint,
+        t36,
+        T::fmuladd(s_wrist_1_joint, t19, c_wrist_1_joint * t18),
+    );
+    let t39 = T::fmuladd(
+        -dwrist_1_joint,
+        t35,
+        T::fmuladd(-s_wrist_1_joint, t18, c_wrist_1_joint * t19),
+    );
     let t40 = ddwrist_1_joint + t20;
-    let t41 = t24 + (T::lit(0.39225) * t27 + T::lit(0.39225) * (t17 * t17));
-    let t42 = (-T::lit(0.39225)) * t28 + (t25 + (-T::lit(0.39225)) * t20);
-    let t43 = (-T::lit(0.39225)) * (t15 * t17) + (t23 + T::lit(0.39225) * t19);
-    let t44 = c_wrist_1_joint * t41 + s_wrist_1_joint * t42;
-    let t45 = c_wrist_1_joint * t42 - s_wrist_1_joint * t41;
-    let t46 = T::lit(0.10735) * t36 + T::lit(0.01634) * t37;
+    let t41 = t24 + T::fmuladd(T::lit(0.39225), t17 * t17, T::lit(0.39225) * t27);
+    let t42 = T::fmuladd(-T::lit(0.39225), t28, T::fmuladd(-T::lit(0.39225), t20, t25));
+    let t43 = T::fmuladd(
+        -T::lit(0.39225),
+        t15 * t17,
+        T::fmuladd(T::lit(0.39225), t19, t23),
+    );
+    let t44 = T::fmuladd(s_wrist_1_joint, t42, c_wrist_1_joint * t41);
+    let t45 = T::fmuladd(-s_wrist_1_joint, t41, c_wrist_1_joint * t42);
+    let t46 = T::fmuladd(T::lit(0.01634), t37, T::lit(0.10735) * t36);
     let t47 = t35 * t37;
     let t48 = t35 * t35;
     let t49 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t35 * t36) + T::lit(0.10735) * t47
-            + (t44 + (T::lit(0.10735) * t39 + T::lit(0.01634) * t40)));
+        * (T::fmuladd(T::lit(0.10735), t47, (-T::lit(0.01634)) * (t35 * t36))
+            + (t44 + T::fmuladd(T::lit(0.01634), t40, T::lit(0.10735) * t39)));
     let t50 = p.m_wrist_1_link
-        * (t37 * t46 + T::lit(0.01634) * t48 + (t45 + (-T::lit(0.10735)) * t38));
+        * (T::fmuladd(T::lit(0.01634), t48, t37 * t46)
+            + T::fmuladd(-T::lit(0.10735), t38, t45));
     let t51 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t48 - t36 * t46 + (t43 + (-T::lit(0.01634)) * t38));
-    let t52 = p.ixy_wrist_1_link * t37
-        + (p.ixx_wrist_1_link * t35 - p.ixz_wrist_1_link * t36);
-    let t53 = p.izz_wrist_1_link * t36 - p.ixz_wrist_1_link * t35
-        - p.iyz_wrist_1_link * t37;
-    let t54 = p.iyy_wrist_1_link * t37
-        + (p.ixy_wrist_1_link * t35 - p.iyz_wrist_1_link * t36);
-    let t55 = c_wrist_2_joint * t35 + s_wrist_2_joint * t37;
-    let t56 = c_wrist_2_joint * t37 - s_wrist_2_joint * t35;
+        * (T::fmuladd(-t36, t46, (-T::lit(0.10735)) * t48)
+            + T::fmuladd(-T::lit(0.01634), t38, t43));
+    let t52 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t36, p.ixx_wrist_1_link * t35),
+    );
+    let t53 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t37,
+        T::fmuladd(-p.ixz_wrist_1_link, t35, p.izz_wrist_1_link * t36),
+    );
+    let t54 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t37,
+        T::fmuladd(-p.iyz_wrist_1_link, t36, p.ixy_wrist_1_link * t35),
+    );
+    let t55 = T::fmuladd(s_wrist_2_joint, t37, c_wrist_2_joint * t35);
+    let t56 = T::fmuladd(-s_wrist_2_joint, t35, c_wrist_2_joint * t37);
     let t57 = dwrist_2_joint - t36;
-    let t58 = c_wrist_2_joint * t38 + s_wrist_2_joint * t40 + dwrist_2_joint * t56;
-    let t59 = c_wrist_2_joint * t40 - s_wrist_2_joint * t38 - dwrist_2_joint * t55;
+    let t58 = T::fmuladd(
+        dwrist_2_joint,
+        t56,
+        T::fmuladd(s_wrist_2_joint, t40, c_wrist_2_joint * t38),
+    );
+    let t59 = T::fmuladd(
+        -dwrist_2_joint,
+        t55,
+        T::fmuladd(-s_wrist_2_joint, t38, c_wrist_2_joint * t40),
+    );
     let t60 = ddwrist_2_joint - t39;
-    let t61 = T::lit(0.10915) * t47 + (t44 + T::lit(0.10915) * t39);
-    let t62 = T::lit(0.10915) * (t36 * t37) + (t45 + (-T::lit(0.10915)) * t38);
-    let t63 = t43 + ((-T::lit(0.10915)) * t48 + (-T::lit(0.10915)) * (t36 * t36));
-    let t64 = c_wrist_2_joint * t61 + s_wrist_2_joint * t63;
-    let t65 = c_wrist_2_joint * t63 - s_wrist_2_joint * t61;
-    let t66 = T::lit(0.09285) * t56 + (-T::lit(0.01634)) * t57;
+    let t61 = T::fmuladd(T::lit(0.10915), t47, T::fmuladd(T::lit(0.10915), t39, t44));
+    let t62 = T::fmuladd(
+        T::lit(0.10915),
+        t36 * t37,
+        T::fmuladd(-T::lit(0.10915), t38, t45),
+    );
+    let t63 = t43 + T::fmuladd(-T::lit(0.10915), t36 * t36, (-T::lit(0.10915)) * t48);
+    let t64 = T::fmuladd(s_wrist_2_joint, t63, c_wrist_2_joint * t61);
+    let t65 = T::fmuladd(-s_wrist_2_joint, t61, c_wrist_2_joint * t63);
+    let t66 = T::fmuladd(-T::lit(0.01634), t57, T::lit(0.09285) * t56);
     let t67 = t55 * t57;
     let t68 = t55 * t55;
     let t69 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t55 * t56) + T::lit(0.09285) * t67
-            + (t64 + (T::lit(0.09285) * t59 + (-T::lit(0.01634)) * t60)));
+        * (T::fmuladd(T::lit(0.09285), t67, T::lit(0.01634) * (t55 * t56))
+            + (t64 + T::fmuladd(-T::lit(0.01634), t60, T::lit(0.09285) * t59)));
     let t70 = p.m_wrist_2_link
-        * (t57 * t66 + (-T::lit(0.01634)) * t68 + (t65 + (-T::lit(0.09285)) * t58));
+        * (T::fmuladd(-T::lit(0.01634), t68, t57 * t66)
+            + T::fmuladd(-T::lit(0.09285), t58, t65));
     let t71 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t68 - t56 * t66 + (T::lit(0.01634) * t58 - t62));
-    let t72 = p.ixx_wrist_2_link * t55 + p.ixz_wrist_2_link * t56
-        - p.ixy_wrist_2_link * t57;
-    let t73 = p.ixz_wrist_2_link * t55 + p.izz_wrist_2_link * t56
-        - p.iyz_wrist_2_link * t57;
-    let t74 = p.iyy_wrist_2_link * t57
-        - (p.ixy_wrist_2_link * t55 + p.iyz_wrist_2_link * t56);
-    let t75 = c_wrist_3_joint * t55 - s_wrist_3_joint * t57;
-    let t76 = s_wrist_3_joint * t55 + c_wrist_3_joint * t57;
+        * (T::fmuladd(-t56, t66, (-T::lit(0.09285)) * t68)
+            + T::fmuladd(T::lit(0.01634), t58, -t62));
+    let t72 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t57,
+        T::fmuladd(p.ixz_wrist_2_link, t56, p.ixx_wrist_2_link * t55),
+    );
+    let t73 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t57,
+        T::fmuladd(p.izz_wrist_2_link, t56, p.ixz_wrist_2_link * t55),
+    );
+    let t74 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t57,
+        -T::fmuladd(p.iyz_wrist_2_link, t56, p.ixy_wrist_2_link * t55),
+    );
+    let t75 = T::fmuladd(-s_wrist_3_joint, t57, c_wrist_3_joint * t55);
+    let t76 = T::fmuladd(c_wrist_3_joint, t57, s_wrist_3_joint * t55);
     let t77 = dwrist_3_joint + t56;
-    let t78 = c_wrist_3_joint * t58 - s_wrist_3_joint * t60 - dwrist_3_joint * t76;
-    let t79 = s_wrist_3_joint * t58 + c_wrist_3_joint * t60 + dwrist_3_joint * t75;
+    let t78 = T::fmuladd(
+        -dwrist_3_joint,
+        t76,
+        T::fmuladd(-s_wrist_3_joint, t60, c_wrist_3_joint * t58),
+    );
+    let t79 = T::fmuladd(
+        dwrist_3_joint,
+        t75,
+        T::fmuladd(c_wrist_3_joint, t60, s_wrist_3_joint * t58),
+    );
     let t80 = ddwrist_3_joint + t59;
-    let t81 = T::lit(0.09465) * t67 + (t64 + T::lit(0.09465) * t59);
-    let t82 = T::lit(0.09465) * (t56 * t57) + (t65 + (-T::lit(0.09465)) * t58);
-    let t83 = (-T::lit(0.09465)) * t68 + (-T::lit(0.09465)) * (t56 * t56) - t62;
-    let t84 = c_wrist_3_joint * t81 - s_wrist_3_joint * t83;
-    let t85 = s_wrist_3_joint * t81 + c_wrist_3_joint * t83;
+    let t81 = T::fmuladd(T::lit(0.09465), t67, T::fmuladd(T::lit(0.09465), t59, t64));
+    let t82 = T::fmuladd(
+        T::lit(0.09465),
+        t56 * t57,
+        T::fmuladd(-T::lit(0.09465), t58, t65),
+    );
+    let t83 = T::fmuladd(-T::lit(0.09465), t56 * t56, (-T::lit(0.09465)) * t68) - t62;
+    let t84 = T::fmuladd(-s_wrist_3_joint, t83, c_wrist_3_joint * t81);
+    let t85 = T::fmuladd(c_wrist_3_joint, t83, s_wrist_3_joint * t81);
     let t86 = t75 * t77;
     let t87 = t76 * t77;
     let t88 = t75 * t75;
     let t89 = t76 * t76;
     let t90 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t86 + (t84 + (-T::lit(0.081141)) * t79));
+        * T::fmuladd(T::lit(0.081141), t86, T::fmuladd(-T::lit(0.081141), t79, t84));
     let t91 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t87 + ((-T::lit(0.081141)) * t78 - t85));
-    let t92 = p.ixz_wrist_3_link * t77
-        + (p.ixx_wrist_3_link * t75 - p.ixy_wrist_3_link * t76);
-    let t93 = p.iyz_wrist_3_link * t77
-        + (p.ixy_wrist_3_link * t75 - p.iyy_wrist_3_link * t76);
-    let t94 = p.izz_wrist_3_link * t77
-        + (p.ixz_wrist_3_link * t75 - p.iyz_wrist_3_link * t76);
-    let t95 = T::lit(0.0823) * t86 + (t84 + (-T::lit(0.0823)) * t79);
-    let t96 = (-T::lit(0.0823)) * t87 + ((-T::lit(0.0823)) * t78 - t85);
-    let t97 = t82 + ((-T::lit(0.0823)) * t88 + (-T::lit(0.0823)) * t89);
-    let t98 = p.m_ft_sensor * (T::lit(0.017) * t86 + (t95 + (-T::lit(0.017)) * t79));
-    let t99 = p.m_ft_sensor * ((-T::lit(0.017)) * t87 + (t96 + (-T::lit(0.017)) * t78));
-    let t100 = p.ixz_ft_sensor * t77 + (p.ixx_ft_sensor * t75 - p.ixy_ft_sensor * t76);
-    let t101 = p.iyz_ft_sensor * t77 + (p.ixy_ft_sensor * t75 - p.iyy_ft_sensor * t76);
-    let t102 = p.izz_ft_sensor * t77 + (p.ixz_ft_sensor * t75 - p.iyz_ft_sensor * t76);
-    let t103 = c_5 * t75 - s_5 * t76;
-    let t104 = s_5 * t75 + c_5 * t76;
-    let t105 = c_5 * t78 - s_5 * t79;
-    let t106 = s_5 * t78 + c_5 * t79;
-    let t107 = T::lit(0.0375) * t86 + (t95 + (-T::lit(0.0375)) * t79);
-    let t108 = (-T::lit(0.0375)) * t87 + (t96 + (-T::lit(0.0375)) * t78);
-    let t109 = (-T::lit(0.06)) * t104 + T::lit(0.003) * t77;
-    let t110 = T::lit(0.004) * t77 + (-T::lit(0.06)) * t103;
-    let t111 = (-T::lit(0.003)) * t103 + T::lit(0.004) * t104;
+        * T::fmuladd(-T::lit(0.081141), t87, T::fmuladd(-T::lit(0.081141), t78, -t85));
+    let t92 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.ixy_wrist_3_link, t76, p.ixx_wrist_3_link * t75),
+    );
+    let t93 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyy_wrist_3_link, t76, p.ixy_wrist_3_link * t75),
+    );
+    let t94 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t77,
+        T::fmuladd(-p.iyz_wrist_3_link, t76, p.ixz_wrist_3_link * t75),
+    );
+    let t95 = T::fmuladd(T::lit(0.0823), t86, T::fmuladd(-T::lit(0.0823), t79, t84));
+    let t96 = T::fmuladd(-T::lit(0.0823), t87, T::fmuladd(-T::lit(0.0823), t78, -t85));
+    let t97 = t82 + T::fmuladd(-T::lit(0.0823), t89, (-T::lit(0.0823)) * t88);
+    let t98 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t86, T::fmuladd(-T::lit(0.017), t79, t95));
+    let t99 = p.m_ft_sensor
+        * T::fmuladd(-T::lit(0.017), t87, T::fmuladd(-T::lit(0.017), t78, t96));
+    let t100 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t77,
+        T::fmuladd(-p.ixy_ft_sensor, t76, p.ixx_ft_sensor * t75),
+    );
+    let t101 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyy_ft_sensor, t76, p.ixy_ft_sensor * t75),
+    );
+    let t102 = T::fmuladd(
+        p.izz_ft_sensor,
+        t77,
+        T::fmuladd(-p.iyz_ft_sensor, t76, p.ixz_ft_sensor * t75),
+    );
+    let t103 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t104 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t76,
+        T::lit(0.7071067811865476) * t75,
+    );
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t79,
+        T::lit(0.7071067811865476) * t78,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t86, T::fmuladd(-T::lit(0.0375), t79, t95));
+    let t108 = T::fmuladd(-T::lit(0.0375), t87, T::fmuladd(-T::lit(0.0375), t78, t96));
+    let t109 = T::fmuladd(T::lit(0.003), t77, (-T::lit(0.06)) * t104);
+    let t110 = T::fmuladd(-T::lit(0.06), t103, T::lit(0.004) * t77);
+    let t111 = T::fmuladd(T::lit(0.004), t104, (-T::lit(0.003)) * t103);
     let t112 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + T::lit(0.003) * t80)
-            - (t104 * t111 + t77 * t110));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(T::lit(0.003), t80, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t77, t110, t104 * t111));
     let t113 = p.m_tool
-        * (t77 * t109 - t103 * t111
-            + (c_5 * t108 - s_5 * t107
-                + (T::lit(0.004) * t80 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t103, t111, t77 * t109)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, T::lit(0.004) * t80)));
     let t114 = p.m_tool
-        * (t103 * t110 + t104 * t109
-            + (t97 + ((-T::lit(0.0375)) * t88 + (-T::lit(0.0375)) * t89)
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t115 = p.ixz_tool * t77 + (p.ixx_tool * t103 - p.ixy_tool * t104);
-    let t116 = p.iyz_tool * t77 + (p.ixy_tool * t103 - p.iyy_tool * t104);
-    let t117 = p.izz_tool * t77 + (p.ixz_tool * t103 - p.iyz_tool * t104);
-    let t118 = (-T::lit(0.003)) * t114 + (-T::lit(0.06)) * t113
-        + (p.ixz_tool * t80 + (p.ixx_tool * t105 - p.ixy_tool * t106)
-            - (t104 * t117 + t77 * t116));
-    let t119 = T::lit(0.06) * t112 + (-T::lit(0.004)) * t114
-        + (p.iyz_tool * t80 + (p.ixy_tool * t105 - p.iyy_tool * t106)
-            + (t77 * t115 - t103 * t117));
-    let t120 = c_5 * t112 - s_5 * t113;
-    let t121 = s_5 * t112 + c_5 * t113;
+        * (T::fmuladd(t104, t109, t103 * t110)
+            + (t97 + T::fmuladd(-T::lit(0.0375), t89, (-T::lit(0.0375)) * t88)
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t115 = T::fmuladd(
+        p.ixz_tool,
+        t77,
+        T::fmuladd(-p.ixy_tool, t104, p.ixx_tool * t103),
+    );
+    let t116 = T::fmuladd(
+        p.iyz_tool,
+        t77,
+        T::fmuladd(-p.iyy_tool, t104, p.ixy_tool * t103),
+    );
+    let t117 = T::fmuladd(
+        p.izz_tool,
+        t77,
+        T::fmuladd(-p.iyz_tool, t104, p.ixz_tool * t103),
+    );
+    let t118 = T::fmuladd(-T::lit(0.06), t113, (-T::lit(0.003)) * t114)
+        + (T::fmuladd(p.ixz_tool, t80, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t77, t116, t104 * t117));
+    let t119 = T::fmuladd(-T::lit(0.004), t114, T::lit(0.06) * t112)
+        + (T::fmuladd(p.iyz_tool, t80, T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105))
+            + T::fmuladd(-t103, t117, t77 * t115));
+    let t120 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
+    let t121 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t113,
+        T::lit(0.7071067811865476) * t112,
+    );
     let t122 = t98 + t120;
     let t123 = t99 + t121;
     let t124 = t90 + t122;
     let t125 = t91 + t123;
-    let t126 = p.m_wrist_3_link
-        * (t82 + ((-T::lit(0.081141)) * t88 + (-T::lit(0.081141)) * t89))
-        + (p.m_ft_sensor * (t97 + ((-T::lit(0.017)) * t88 + (-T::lit(0.017)) * t89))
-            + t114);
-    let t127 = (-T::lit(0.081141)) * t91
-        + (p.ixz_wrist_3_link * t80
-            + (p.ixx_wrist_3_link * t78 - p.ixy_wrist_3_link * t79)
-            - (t76 * t94 + t77 * t93))
-        + ((-T::lit(0.017)) * t99
-            + (p.ixz_ft_sensor * t80 + (p.ixx_ft_sensor * t78 - p.ixy_ft_sensor * t79)
-                - (t76 * t102 + t77 * t101))
-            + (c_5 * t118 - s_5 * t119 + (-T::lit(0.0375)) * t121)
-            + (-T::lit(0.0823)) * t123);
-    let t128 = T::lit(0.081141) * t90
-        + (p.iyz_wrist_3_link * t80
-            + (p.ixy_wrist_3_link * t78 - p.iyy_wrist_3_link * t79)
-            + (t77 * t92 - t75 * t94))
-        + (T::lit(0.017) * t98
-            + (p.iyz_ft_sensor * t80 + (p.ixy_ft_sensor * t78 - p.iyy_ft_sensor * t79)
-                + (t77 * t100 - t75 * t102))
-            + (s_5 * t118 + c_5 * t119 + T::lit(0.0375) * t120) + T::lit(0.0823) * t122);
-    let t129 = p.izz_wrist_3_link * t80
-        + (p.ixz_wrist_3_link * t78 - p.iyz_wrist_3_link * t79) + (t75 * t93 + t76 * t92)
-        + (p.izz_ft_sensor * t80 + (p.ixz_ft_sensor * t78 - p.iyz_ft_sensor * t79)
-            + (t75 * t101 + t76 * t100)
-            + (T::lit(0.004) * t113 + T::lit(0.003) * t112
-                + (p.izz_tool * t80 + (p.ixz_tool * t105 - p.iyz_tool * t106)
-                    + (t103 * t116 + t104 * t115))));
-    let t130 = c_wrist_3_joint * t124 - s_wrist_3_joint * t125;
+    let t126 = T::fmuladd(
+        p.m_wrist_3_link,
+        t82 + T::fmuladd(-T::lit(0.081141), t89, (-T::lit(0.081141)) * t88),
+        T::fmuladd(
+            p.m_ft_sensor,
+            t97 + T::fmuladd(-T::lit(0.017), t89, (-T::lit(0.017)) * t88),
+            t114,
+        ),
+    );
+    let t127 = T::fmuladd(
+        -T::lit(0.081141),
+        t91,
+        T::fmuladd(
+            p.ixz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.ixy_wrist_3_link, t79, p.ixx_wrist_3_link * t78),
+        ) - T::fmuladd(t77, t93, t76 * t94),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t123,
+            T::fmuladd(
+                -T::lit(0.017),
+                t99,
+                T::fmuladd(
+                    p.ixz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.ixy_ft_sensor, t79, p.ixx_ft_sensor * t78),
+                ) - T::fmuladd(t77, t101, t76 * t102),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t121,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t128 = T::fmuladd(
+        T::lit(0.081141),
+        t90,
+        T::fmuladd(
+            p.iyz_wrist_3_link,
+            t80,
+            T::fmuladd(-p.iyy_wrist_3_link, t79, p.ixy_wrist_3_link * t78),
+        ) + T::fmuladd(-t75, t94, t77 * t92),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t122,
+            T::fmuladd(
+                T::lit(0.017),
+                t98,
+                T::fmuladd(
+                    p.iyz_ft_sensor,
+                    t80,
+                    T::fmuladd(-p.iyy_ft_sensor, t79, p.ixy_ft_sensor * t78),
+                ) + T::fmuladd(-t75, t102, t77 * t100),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t120,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t119,
+                        T::lit(0.7071067811865476) * t118,
+                    ),
+                ),
+        );
+    let t129 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t80,
+        T::fmuladd(-p.iyz_wrist_3_link, t79, p.ixz_wrist_3_link * t78),
+    ) + T::fmuladd(t76, t92, t75 * t93)
+        + (T::fmuladd(
+            p.izz_ft_sensor,
+            t80,
+            T::fmuladd(-p.iyz_ft_sensor, t79, p.ixz_ft_sensor * t78),
+        ) + T::fmuladd(t76, t100, t75 * t101)
+            + (T::fmuladd(T::lit(0.003), t112, T::lit(0.004) * t113)
+                + (T::fmuladd(
+                    p.izz_tool,
+                    t80,
+                    T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                ) + T::fmuladd(t104, t115, t103 * t116))));
+    let t130 = T::fmuladd(-s_wrist_3_joint, t125, c_wrist_3_joint * t124);
     let t131 = t69 + t130;
     let t132 = t70 + t126;
-    let t133 = t71 - (s_wrist_3_joint * t124 + c_wrist_3_joint * t125);
-    let t134 = T::lit(0.01634) * t71 + (-T::lit(0.09285)) * t70
-        + (p.ixx_wrist_2_link * t58 + p.ixz_wrist_2_link * t59 - p.ixy_wrist_2_link * t60
-            + (t56 * t74 - t57 * t73))
-        + (c_wrist_3_joint * t127 - s_wrist_3_joint * t128 + (-T::lit(0.09465)) * t126);
-    let t135 = T::lit(0.09285) * t69
-        + (p.ixz_wrist_2_link * t58 + p.izz_wrist_2_link * t59 - p.iyz_wrist_2_link * t60
-            + (t57 * t72 - t55 * t74)) + (t129 + T::lit(0.09465) * t130);
-    let t136 = (-T::lit(0.01634)) * t69
-        + (p.iyy_wrist_2_link * t60
-            - (p.ixy_wrist_2_link * t58 + p.iyz_wrist_2_link * t59)
-            + (t55 * t73 - t56 * t72))
-        - (s_wrist_3_joint * t127 + c_wrist_3_joint * t128);
-    let t137 = c_wrist_2_joint * t131 - s_wrist_2_joint * t132;
+    let t133 = t71 - T::fmuladd(c_wrist_3_joint, t125, s_wrist_3_joint * t124);
+    let t134 = T::fmuladd(-T::lit(0.09285), t70, T::lit(0.01634) * t71)
+        + (T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t60,
+            T::fmuladd(p.ixz_wrist_2_link, t59, p.ixx_wrist_2_link * t58),
+        ) + T::fmuladd(-t57, t73, t56 * t74))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t126,
+            T::fmuladd(-s_wrist_3_joint, t128, c_wrist_3_joint * t127),
+        );
+    let t135 = T::fmuladd(
+        T::lit(0.09285),
+        t69,
+        T::fmuladd(
+            -p.iyz_wrist_2_link,
+            t60,
+            T::fmuladd(p.izz_wrist_2_link, t59, p.ixz_wrist_2_link * t58),
+        ) + T::fmuladd(-t55, t74, t57 * t72),
+    ) + T::fmuladd(T::lit(0.09465), t130, t129);
+    let t136 = T::fmuladd(
+        -T::lit(0.01634),
+        t69,
+        T::fmuladd(
+            p.iyy_wrist_2_link,
+            t60,
+            -T::fmuladd(p.iyz_wrist_2_link, t59, p.ixy_wrist_2_link * t58),
+        ) + T::fmuladd(-t56, t72, t55 * t73),
+    ) - T::fmuladd(c_wrist_3_joint, t128, s_wrist_3_joint * t127);
+    let t137 = T::fmuladd(-s_wrist_2_joint, t132, c_wrist_2_joint * t131);
     let t138 = t49 + t137;
     let t139 = t50 - t133;
-    let t140 = t51 + (s_wrist_2_joint * t131 + c_wrist_2_joint * t132);
-    let t141 = (-T::lit(0.01634)) * t51 + (-T::lit(0.10735)) * t50
-        + (p.ixy_wrist_1_link * t40
-            + (p.ixx_wrist_1_link * t38 - p.ixz_wrist_1_link * t39)
-            + (t36 * t54 - t37 * t53))
-        + (c_wrist_2_joint * t134 - s_wrist_2_joint * t135 + T::lit(0.10915) * t133);
-    let t142 = T::lit(0.10735) * t49
-        + (p.izz_wrist_1_link * t39 - p.ixz_wrist_1_link * t38 - p.iyz_wrist_1_link * t40
-            + (t37 * t52 - t35 * t54)) + (T::lit(0.10915) * t137 - t136);
-    let t143 = T::lit(0.01634) * t49
-        + (p.iyy_wrist_1_link * t40
-            + (p.ixy_wrist_1_link * t38 - p.iyz_wrist_1_link * t39)
-            + (t35 * t53 - t36 * t52))
-        + (s_wrist_2_joint * t134 + c_wrist_2_joint * t135);
-    let t144 = s_wrist_1_joint * t138 + c_wrist_1_joint * t139;
-    let t145 = (-T::lit(0.0265)) * t30
-        + (p.izz_forearm_link * t18 + p.iyz_forearm_link * t19 - p.ixz_forearm_link * t20
-            + (t16 * t34 - t17 * t33))
-        + (c_wrist_1_joint * t141 - s_wrist_1_joint * t142);
-    let t146 = T::lit(0.0265) * t29 + T::lit(0.24225) * t31
-        + (p.iyz_forearm_link * t18 + p.iyy_forearm_link * t19 - p.ixy_forearm_link * t20
-            + (t17 * t32 - t15 * t34))
-        + (s_wrist_1_joint * t141 + c_wrist_1_joint * t142 + T::lit(0.39225) * t140);
-    let t147 = (-T::lit(0.24225)) * t30
-        + (p.ixx_forearm_link * t20
-            - (p.ixz_forearm_link * t18 + p.ixy_forearm_link * t19)
-            + (t15 * t33 - t16 * t32)) + (t143 + (-T::lit(0.39225)) * t144);
+    let t140 = t51 + T::fmuladd(c_wrist_2_joint, t132, s_wrist_2_joint * t131);
+    let t141 = T::fmuladd(-T::lit(0.10735), t50, (-T::lit(0.01634)) * t51)
+        + (T::fmuladd(
+            p.ixy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t39, p.ixx_wrist_1_link * t38),
+        ) + T::fmuladd(-t37, t53, t36 * t54))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t133,
+            T::fmuladd(-s_wrist_2_joint, t135, c_wrist_2_joint * t134),
+        );
+    let t142 = T::fmuladd(
+        T::lit(0.10735),
+        t49,
+        T::fmuladd(
+            -p.iyz_wrist_1_link,
+            t40,
+            T::fmuladd(-p.ixz_wrist_1_link, t38, p.izz_wrist_1_link * t39),
+        ) + T::fmuladd(-t35, t54, t37 * t52),
+    ) + T::fmuladd(T::lit(0.10915), t137, -t136);
+    let t143 = T::fmuladd(
+        T::lit(0.01634),
+        t49,
+        T::fmuladd(
+            p.iyy_wrist_1_link,
+            t40,
+            T::fmuladd(-p.iyz_wrist_1_link, t39, p.ixy_wrist_1_link * t38),
+        ) + T::fmuladd(-t36, t52, t35 * t53),
+    ) + T::fmuladd(c_wrist_2_joint, t135, s_wrist_2_joint * t134);
+    let t144 = T::fmuladd(c_wrist_1_joint, t139, s_wrist_1_joint * t138);
+    let t145 = T::fmuladd(
+        -T::lit(0.0265),
+        t30,
+        T::fmuladd(
+            -p.ixz_forearm_link,
+            t20,
+            T::fmuladd(p.iyz_forearm_link, t19, p.izz_forearm_link * t18),
+        ) + T::fmuladd(-t17, t33, t16 * t34),
+    ) + T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t141);
+    let t146 = T::fmuladd(T::lit(0.24225), t31, T::lit(0.0265) * t29)
+        + (T::fmuladd(
+            -p.ixy_forearm_link,
+            t20,
+            T::fmuladd(p.iyy_forearm_link, t19, p.iyz_forearm_link * t18),
+        ) + T::fmuladd(-t15, t34, t17 * t32))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t140,
+            T::fmuladd(c_wrist_1_joint, t142, s_wrist_1_joint * t141),
+        );
+    let t147 = T::fmuladd(
+        -T::lit(0.24225),
+        t30,
+        T::fmuladd(
+            p.ixx_forearm_link,
+            t20,
+            -T::fmuladd(p.ixy_forearm_link, t19, p.ixz_forearm_link * t18),
+        ) + T::fmuladd(-t16, t32, t15 * t33),
+    ) + T::fmuladd(-T::lit(0.39225), t144, t143);
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ddshoulder_pan_joint * p.iyy_shoulder_link
-                    + T::lit(0.0000037249) * (ddshoulder_pan_joint * p.m_shoulder_link)
-                    + (s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t11
-                            + (p.izz_upper_arm_link * t4 + p.iyz_upper_arm_link * t5
-                                - ddshoulder_lift_joint * p.ixz_upper_arm_link
-                                + (t1 * t14 - dshoulder_lift_joint * t13))
-                            + (c_elbow_joint * t145 - s_elbow_joint * t146))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                T::fmuladd(
+                    T::lit(0.0000037249),
+                    ddshoulder_pan_joint * p.m_shoulder_link,
+                    ddshoulder_pan_joint * p.iyy_shoulder_link,
+                )
+                    + T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    T::lit(0.2125),
+                                    t5,
+                                    T::fmuladd(-T::lit(0.11336), t9, t0 * t8),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t9 - dshoulder_lift_joint * t8
-                                        + (t6 + T::lit(0.11336) * t5)))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (T::lit(0.2125) * t5
-                                            + (t0 * t8 + (-T::lit(0.11336)) * t9)))
-                                + (p.iyz_upper_arm_link * t4 + p.iyy_upper_arm_link * t5
-                                    - ddshoulder_lift_joint * p.ixy_upper_arm_link
-                                    + (dshoulder_lift_joint * t12 - t0 * t14))
-                                + (s_elbow_joint * t145 + c_elbow_joint * t146
-                                    + T::lit(0.425) * (t31 + t140)))),
-                (-T::lit(0.2125)) * t11
-                    + (ddshoulder_lift_joint * p.ixx_upper_arm_link
-                        - (p.ixz_upper_arm_link * t4 + p.ixy_upper_arm_link * t5)
-                        + (t0 * t13 - t1 * t12))
-                    + (t147
-                        + (-T::lit(0.425))
-                            * (s_elbow_joint
-                                * (t29 + (c_wrist_1_joint * t138 - s_wrist_1_joint * t139))
-                                + c_elbow_joint * (t30 + t144))),
+                                    * (T::fmuladd(
+                                        -dshoulder_lift_joint,
+                                        t8,
+                                        T::lit(0.2125) * t9,
+                                    ) + T::fmuladd(T::lit(0.11336), t5, t6))),
+                        )
+                            + (T::fmuladd(
+                                -ddshoulder_lift_joint,
+                                p.ixy_upper_arm_link,
+                                T::fmuladd(
+                                    p.iyy_upper_arm_link,
+                                    t5,
+                                    p.iyz_upper_arm_link * t4,
+                                ),
+                            ) + T::fmuladd(-t0, t14, dshoulder_lift_joint * t12))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t31 + t140,
+                                T::fmuladd(c_elbow_joint, t146, s_elbow_joint * t145),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t11,
+                                T::fmuladd(
+                                    -ddshoulder_lift_joint,
+                                    p.ixz_upper_arm_link,
+                                    T::fmuladd(
+                                        p.iyz_upper_arm_link,
+                                        t5,
+                                        p.izz_upper_arm_link * t4,
+                                    ),
+                                ) + T::fmuladd(-dshoulder_lift_joint, t13, t1 * t14),
+                            ) + T::fmuladd(-s_elbow_joint, t146, c_elbow_joint * t145)),
+                    ),
+                T::fmuladd(
+                    -T::lit(0.2125),
+                    t11,
+                    T::fmuladd(
+                        ddshoulder_lift_joint,
+                        p.ixx_upper_arm_link,
+                        -T::fmuladd(p.ixy_upper_arm_link, t5, p.ixz_upper_arm_link * t4),
+                    ) + T::fmuladd(-t1, t12, t0 * t13),
+                )
+                    + T::fmuladd(
+                        -T::lit(0.425),
+                        T::fmuladd(
+                            c_elbow_joint,
+                            t30 + t144,
+                            s_elbow_joint
+                                * (t29
+                                    + T::fmuladd(
+                                        -s_wrist_1_joint,
+                                        t139,
+                                        c_wrist_1_joint * t138,
+                                    )),
+                        ),
+                        t147,
+                    ),
                 t147,
                 t143,
                 t136,
@@ -1608,7 +2824,7 @@ pub fn inverse_dynamics<T: crate::Real>(
 }
 /// The mass matrix M(q) and the right-hand side B τ − h − g of the forward dynamics.
 ///
-/// Cost: 593 additions, 702 multiplications, 0 divisions, 6 sin_cos calls (1301 operations). Built from the recursive form (3552 with the structured form).
+/// Cost: 593 additions, 702 multiplications, 0 divisions, 5 sin_cos calls (1300 operations). Built from the recursive form (3551 with the structured form).
 #[inline]
 pub fn mass_matrix_and_rhs<T: crate::Real>(
     p: &Params<T>,
@@ -1622,454 +2838,877 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
     let [[tau_shoulder_pan_joint, tau_shoulder_lift_joint, tau_elbow_joint,
     tau_wrist_1_joint, tau_wrist_2_joint, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
     let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = p.g * s_shoulder_lift_joint;
     let t5 = p.g * c_shoulder_lift_joint;
-    let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t7 = t1 * t1;
     let t8 = t0 * t1;
-    let t9 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t10 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t11 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t9 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t11 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
     let t15 = (-T::lit(0.425)) * t3;
     let t16 = t4
-        + (T::lit(0.425) * t7
-            + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint));
-    let t17 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+        + T::fmuladd(
+            T::lit(0.425),
+            dshoulder_lift_joint * dshoulder_lift_joint,
+            T::lit(0.425) * t7,
+        );
+    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
     let t18 = t13 * t13;
     let t19 = t12 * t13;
-    let t20 = p.izz_forearm_link * t12 + p.iyz_forearm_link * t13
-        - p.ixz_forearm_link * t14;
-    let t21 = p.iyz_forearm_link * t12 + p.iyy_forearm_link * t13
-        - p.ixy_forearm_link * t14;
-    let t22 = p.ixx_forearm_link * t14
-        - (p.ixz_forearm_link * t12 + p.ixy_forearm_link * t13);
-    let t23 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t24 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t20 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t14,
+        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+    );
+    let t21 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t14,
+        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+    );
+    let t22 = T::fmuladd(
+        p.ixx_forearm_link,
+        t14,
+        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+    );
+    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t25 = dwrist_1_joint + t14;
-    let t26 = T::lit(0.10735) * t24 + T::lit(0.01634) * t25;
+    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
     let t27 = t23 * t25;
     let t28 = t23 * t23;
-    let t29 = p.ixy_wrist_1_link * t25
-        + (p.ixx_wrist_1_link * t23 - p.ixz_wrist_1_link * t24);
-    let t30 = p.izz_wrist_1_link * t24 - p.ixz_wrist_1_link * t23
-        - p.iyz_wrist_1_link * t25;
-    let t31 = p.iyy_wrist_1_link * t25
-        + (p.ixy_wrist_1_link * t23 - p.iyz_wrist_1_link * t24);
-    let t32 = c_wrist_2_joint * t23 + s_wrist_2_joint * t25;
-    let t33 = c_wrist_2_joint * t25 - s_wrist_2_joint * t23;
+    let t29 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+    );
+    let t30 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+    );
+    let t31 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+    );
+    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
     let t34 = dwrist_2_joint - t24;
-    let t35 = T::lit(0.09285) * t33 + (-T::lit(0.01634)) * t34;
+    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
     let t36 = t32 * t34;
     let t37 = t32 * t32;
-    let t38 = p.ixx_wrist_2_link * t32 + p.ixz_wrist_2_link * t33
-        - p.ixy_wrist_2_link * t34;
-    let t39 = p.ixz_wrist_2_link * t32 + p.izz_wrist_2_link * t33
-        - p.iyz_wrist_2_link * t34;
-    let t40 = p.iyy_wrist_2_link * t34
-        - (p.ixy_wrist_2_link * t32 + p.iyz_wrist_2_link * t33);
-    let t41 = c_wrist_3_joint * t32 - s_wrist_3_joint * t34;
-    let t42 = s_wrist_3_joint * t32 + c_wrist_3_joint * t34;
+    let t38 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t34,
+        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+    );
+    let t39 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t34,
+        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+    );
+    let t40 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t34,
+        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+    );
+    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
     let t43 = dwrist_3_joint + t33;
     let t44 = t41 * t43;
     let t45 = t42 * t43;
     let t46 = t41 * t41;
     let t47 = t42 * t42;
-    let t48 = p.ixz_wrist_3_link * t43
-        + (p.ixx_wrist_3_link * t41 - p.ixy_wrist_3_link * t42);
-    let t49 = p.iyz_wrist_3_link * t43
-        + (p.ixy_wrist_3_link * t41 - p.iyy_wrist_3_link * t42);
-    let t50 = p.izz_wrist_3_link * t43
-        + (p.ixz_wrist_3_link * t41 - p.iyz_wrist_3_link * t42);
-    let t51 = p.ixz_ft_sensor * t43 + (p.ixx_ft_sensor * t41 - p.ixy_ft_sensor * t42);
-    let t52 = p.iyz_ft_sensor * t43 + (p.ixy_ft_sensor * t41 - p.iyy_ft_sensor * t42);
-    let t53 = p.izz_ft_sensor * t43 + (p.ixz_ft_sensor * t41 - p.iyz_ft_sensor * t42);
-    let t54 = c_5 * t41 - s_5 * t42;
-    let t55 = s_5 * t41 + c_5 * t42;
-    let t56 = (-T::lit(0.06)) * t55 + T::lit(0.003) * t43;
-    let t57 = T::lit(0.004) * t43 + (-T::lit(0.06)) * t54;
-    let t58 = (-T::lit(0.003)) * t54 + T::lit(0.004) * t55;
-    let t59 = p.ixz_tool * t43 + (p.ixx_tool * t54 - p.ixy_tool * t55);
-    let t60 = p.iyz_tool * t43 + (p.ixy_tool * t54 - p.iyy_tool * t55);
-    let t61 = p.izz_tool * t43 + (p.ixz_tool * t54 - p.iyz_tool * t55);
-    let t62 = delbow_joint * t13 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t63 = delbow_joint * t12 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+    let t48 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+    );
+    let t49 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+    );
+    let t50 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+    );
+    let t51 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t43,
+        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+    );
+    let t52 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+    );
+    let t53 = T::fmuladd(
+        p.izz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+    );
+    let t54 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t55 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+    let t59 = T::fmuladd(
+        p.ixz_tool,
+        t43,
+        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+    );
+    let t60 = T::fmuladd(
+        p.iyz_tool,
+        t43,
+        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+    );
+    let t61 = T::fmuladd(
+        p.izz_tool,
+        t43,
+        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+    );
+    let t62 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t63 = T::fmuladd(
+        delbow_joint,
+        t12,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t64 = t15 + t15;
     let t65 = p.m_forearm_link
-        * (t12 * t17 + (-T::lit(0.0265)) * t18 + (t64 + (-T::lit(0.24225)) * t63));
-    let t66 = dwrist_1_joint * t24 + (c_wrist_1_joint * t62 - s_wrist_1_joint * t63);
-    let t67 = dwrist_1_joint * t23 + (s_wrist_1_joint * t62 + c_wrist_1_joint * t63);
-    let t68 = (-T::lit(0.39225)) * (t12 * t14) + (t64 + (-T::lit(0.39225)) * t63);
+        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+            + T::fmuladd(-T::lit(0.24225), t63, t64));
+    let t66 = T::fmuladd(
+        dwrist_1_joint,
+        t24,
+        T::fmuladd(-s_wrist_1_joint, t63, c_wrist_1_joint * t62),
+    );
+    let t67 = T::fmuladd(
+        dwrist_1_joint,
+        t23,
+        T::fmuladd(c_wrist_1_joint, t63, s_wrist_1_joint * t62),
+    );
+    let t68 = T::fmuladd(
+        -T::lit(0.39225),
+        t12 * t14,
+        T::fmuladd(-T::lit(0.39225), t63, t64),
+    );
     let t69 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t28 - t24 * t26 + (t68 + (-T::lit(0.01634)) * t66));
-    let t70 = dwrist_2_joint * t33 + c_wrist_2_joint * t66;
-    let t71 = dwrist_2_joint * t32 + s_wrist_2_joint * t66;
-    let t72 = (-T::lit(0.10915)) * t28 + (-T::lit(0.10915)) * (t24 * t24) + t68;
-    let t73 = c_wrist_3_joint * t70 - s_wrist_3_joint * t67 - dwrist_3_joint * t42;
-    let t74 = dwrist_3_joint * t41 + (s_wrist_3_joint * t70 + c_wrist_3_joint * t67);
-    let t75 = c_5 * t73 - s_5 * t74;
-    let t76 = s_5 * t73 + c_5 * t74;
+        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+            + T::fmuladd(-T::lit(0.01634), t66, t68));
+    let t70 = T::fmuladd(c_wrist_2_joint, t66, dwrist_2_joint * t33);
+    let t71 = T::fmuladd(s_wrist_2_joint, t66, dwrist_2_joint * t32);
+    let t72 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t68;
+    let t73 = T::fmuladd(
+        -dwrist_3_joint,
+        t42,
+        T::fmuladd(-s_wrist_3_joint, t67, c_wrist_3_joint * t70),
+    );
+    let t74 = T::fmuladd(
+        dwrist_3_joint,
+        t41,
+        T::fmuladd(c_wrist_3_joint, t67, s_wrist_3_joint * t70),
+    );
+    let t75 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t74,
+        T::lit(0.7071067811865476) * t73,
+    );
+    let t76 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t74,
+        T::lit(0.7071067811865476) * t73,
+    );
     let t77 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t8
-            + (t5 + (-T::lit(0.11336)) * t2));
-    let t78 = t5 + (-T::lit(0.425)) * t8;
-    let t79 = c_elbow_joint * t16 + s_elbow_joint * t78;
-    let t80 = c_elbow_joint * t78 - s_elbow_joint * t16;
+        * (T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2)
+            + T::fmuladd(-T::lit(0.11336), t2, t5));
+    let t78 = T::fmuladd(-T::lit(0.425), t8, t5);
+    let t79 = T::fmuladd(s_elbow_joint, t78, c_elbow_joint * t16);
+    let t80 = T::fmuladd(-s_elbow_joint, t16, c_elbow_joint * t78);
     let t81 = p.m_forearm_link
-        * (T::lit(0.24225) * t18 - t14 * t17 + ((-T::lit(0.0265)) * t63 + t79));
+        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+            + T::fmuladd(-T::lit(0.0265), t63, t79));
     let t82 = p.m_forearm_link
-        * (T::lit(0.0265) * (t13 * t14) + (-T::lit(0.24225)) * t19
-            + ((-T::lit(0.0265)) * t62 + t80));
-    let t83 = T::lit(0.39225) * t18 + T::lit(0.39225) * (t14 * t14) + t79;
-    let t84 = (-T::lit(0.39225)) * t19 + t80;
-    let t85 = c_wrist_1_joint * t83 + s_wrist_1_joint * t84;
-    let t86 = c_wrist_1_joint * t84 - s_wrist_1_joint * t83;
+        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+            + T::fmuladd(-T::lit(0.0265), t62, t80));
+    let t83 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t79;
+    let t84 = T::fmuladd(-T::lit(0.39225), t19, t80);
+    let t85 = T::fmuladd(s_wrist_1_joint, t84, c_wrist_1_joint * t83);
+    let t86 = T::fmuladd(-s_wrist_1_joint, t83, c_wrist_1_joint * t84);
     let t87 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t23 * t24) + T::lit(0.10735) * t27
-            + ((-T::lit(0.10735)) * t67 + t85));
+        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+            + T::fmuladd(-T::lit(0.10735), t67, t85));
     let t88 = p.m_wrist_1_link
-        * (t25 * t26 + T::lit(0.01634) * t28 + ((-T::lit(0.10735)) * t66 + t86));
-    let t89 = T::lit(0.10915) * t27 + ((-T::lit(0.10915)) * t67 + t85);
-    let t90 = T::lit(0.10915) * (t24 * t25) + ((-T::lit(0.10915)) * t66 + t86);
-    let t91 = s_wrist_2_joint * t72 + c_wrist_2_joint * t89;
-    let t92 = c_wrist_2_joint * t72 - s_wrist_2_joint * t89;
+        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+            + T::fmuladd(-T::lit(0.10735), t66, t86));
+    let t89 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t67, t85));
+    let t90 = T::fmuladd(
+        T::lit(0.10915),
+        t24 * t25,
+        T::fmuladd(-T::lit(0.10915), t66, t86),
+    );
+    let t91 = T::fmuladd(c_wrist_2_joint, t89, s_wrist_2_joint * t72);
+    let t92 = T::fmuladd(-s_wrist_2_joint, t89, c_wrist_2_joint * t72);
     let t93 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t32 * t33) + T::lit(0.09285) * t36
-            + ((-T::lit(0.09285)) * t71 + (-T::lit(0.01634)) * t67 + t91));
+        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+            + (T::fmuladd(-T::lit(0.01634), t67, (-T::lit(0.09285)) * t71) + t91));
     let t94 = p.m_wrist_2_link
-        * (t34 * t35 + (-T::lit(0.01634)) * t37 + ((-T::lit(0.09285)) * t70 + t92));
+        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+            + T::fmuladd(-T::lit(0.09285), t70, t92));
     let t95 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t37 - t33 * t35 + (T::lit(0.01634) * t70 - t90));
-    let t96 = T::lit(0.09465) * t36 + ((-T::lit(0.09465)) * t71 + t91);
-    let t97 = T::lit(0.09465) * (t33 * t34) + ((-T::lit(0.09465)) * t70 + t92);
-    let t98 = (-T::lit(0.09465)) * t37 + (-T::lit(0.09465)) * (t33 * t33) - t90;
-    let t99 = c_wrist_3_joint * t96 - s_wrist_3_joint * t98;
-    let t100 = s_wrist_3_joint * t96 + c_wrist_3_joint * t98;
+        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+            + T::fmuladd(T::lit(0.01634), t70, -t90));
+    let t96 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t71, t91));
+    let t97 = T::fmuladd(
+        T::lit(0.09465),
+        t33 * t34,
+        T::fmuladd(-T::lit(0.09465), t70, t92),
+    );
+    let t98 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t90;
+    let t99 = T::fmuladd(-s_wrist_3_joint, t98, c_wrist_3_joint * t96);
+    let t100 = T::fmuladd(c_wrist_3_joint, t98, s_wrist_3_joint * t96);
     let t101 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t44 + ((-T::lit(0.081141)) * t74 + t99));
+        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t74, t99));
     let t102 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t45 + ((-T::lit(0.081141)) * t73 - t100));
-    let t103 = T::lit(0.0823) * t44 + ((-T::lit(0.0823)) * t74 + t99);
-    let t104 = (-T::lit(0.0823)) * t45 + ((-T::lit(0.0823)) * t73 - t100);
-    let t105 = (-T::lit(0.0823)) * t46 + (-T::lit(0.0823)) * t47 + t97;
-    let t106 = p.m_ft_sensor * (T::lit(0.017) * t44 + ((-T::lit(0.017)) * t74 + t103));
+        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t73, -t100));
+    let t103 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t74, t99));
+    let t104 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t73, -t100));
+    let t105 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t97;
+    let t106 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t74, t103));
     let t107 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t45 + ((-T::lit(0.017)) * t73 + t104));
-    let t108 = T::lit(0.0375) * t44 + ((-T::lit(0.0375)) * t74 + t103);
-    let t109 = (-T::lit(0.0375)) * t45 + ((-T::lit(0.0375)) * t73 + t104);
+        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t73, t104));
+    let t108 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t74, t103));
+    let t109 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t73, t104));
     let t110 = p.m_tool
-        * ((-T::lit(0.06)) * t76 + (-T::lit(0.003)) * t71 + (c_5 * t108 + s_5 * t109)
-            - (t55 * t58 + t43 * t57));
+        * (T::fmuladd(-T::lit(0.003), t71, (-T::lit(0.06)) * t76)
+            + T::fmuladd(
+                T::lit(0.7071067811865476),
+                t109,
+                T::lit(0.7071067811865476) * t108,
+            ) - T::fmuladd(t43, t57, t55 * t58));
     let t111 = p.m_tool
-        * (t43 * t56 - t54 * t58
-            + ((-T::lit(0.004)) * t71 + (-T::lit(0.06)) * t75
-                + (c_5 * t109 - s_5 * t108)));
+        * (T::fmuladd(-t54, t58, t43 * t56)
+            + (T::fmuladd(-T::lit(0.06), t75, (-T::lit(0.004)) * t71)
+                + T::fmuladd(
+                    -T::lit(0.7071067811865476),
+                    t108,
+                    T::lit(0.7071067811865476) * t109,
+                )));
     let t112 = p.m_tool
-        * (t54 * t57 + t55 * t56
-            + ((-T::lit(0.003)) * t75 + T::lit(0.004) * t76
-                + ((-T::lit(0.0375)) * t46 + (-T::lit(0.0375)) * t47 + t105)));
-    let t113 = p.ixx_tool * t75 - p.ixy_tool * t76 - p.ixz_tool * t71
-        - (t55 * t61 + t43 * t60) + ((-T::lit(0.003)) * t112 + (-T::lit(0.06)) * t111);
-    let t114 = t43 * t59 - t54 * t61
-        + (p.ixy_tool * t75 - p.iyy_tool * t76 - p.iyz_tool * t71)
-        + (T::lit(0.06) * t110 + (-T::lit(0.004)) * t112);
-    let t115 = c_5 * t110 - s_5 * t111;
-    let t116 = s_5 * t110 + c_5 * t111;
+        * (T::fmuladd(t55, t56, t54 * t57)
+            + (T::fmuladd(T::lit(0.004), t76, (-T::lit(0.003)) * t75)
+                + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t105)));
+    let t113 = T::fmuladd(
+        -p.ixz_tool,
+        t71,
+        T::fmuladd(-p.ixy_tool, t76, p.ixx_tool * t75),
+    ) - T::fmuladd(t43, t60, t55 * t61)
+        + T::fmuladd(-T::lit(0.06), t111, (-T::lit(0.003)) * t112);
+    let t114 = T::fmuladd(-t54, t61, t43 * t59)
+        + T::fmuladd(-p.iyz_tool, t71, T::fmuladd(-p.iyy_tool, t76, p.ixy_tool * t75))
+        + T::fmuladd(-T::lit(0.004), t112, T::lit(0.06) * t110);
+    let t115 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t111,
+        T::lit(0.7071067811865476) * t110,
+    );
+    let t116 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t111,
+        T::lit(0.7071067811865476) * t110,
+    );
     let t117 = t106 + t115;
     let t118 = t107 + t116;
     let t119 = t101 + t117;
     let t120 = t102 + t118;
-    let t121 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t46 + (-T::lit(0.081141)) * t47 + t97)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t46 + (-T::lit(0.017)) * t47 + t105)
-            + t112);
-    let t122 = p.ixx_wrist_3_link * t73 - p.ixy_wrist_3_link * t74
-        - p.ixz_wrist_3_link * t71 - (t42 * t50 + t43 * t49) + (-T::lit(0.081141)) * t102
-        + (p.ixx_ft_sensor * t73 - p.ixy_ft_sensor * t74 - p.ixz_ft_sensor * t71
-            - (t42 * t53 + t43 * t52) + (-T::lit(0.017)) * t107
-            + (c_5 * t113 - s_5 * t114 + (-T::lit(0.0375)) * t116)
-            + (-T::lit(0.0823)) * t118);
-    let t123 = t43 * t48 - t41 * t50
-        + (p.ixy_wrist_3_link * t73 - p.iyy_wrist_3_link * t74
-            - p.iyz_wrist_3_link * t71) + T::lit(0.081141) * t101
-        + (t43 * t51 - t41 * t53
-            + (p.ixy_ft_sensor * t73 - p.iyy_ft_sensor * t74 - p.iyz_ft_sensor * t71)
-            + T::lit(0.017) * t106 + (s_5 * t113 + c_5 * t114 + T::lit(0.0375) * t115)
-            + T::lit(0.0823) * t117);
-    let t124 = t41 * t49 + t42 * t48
-        + (p.ixz_wrist_3_link * t73 - p.iyz_wrist_3_link * t74
-            - p.izz_wrist_3_link * t71)
-        + (t41 * t52 + t42 * t51
-            + (p.ixz_ft_sensor * t73 - p.iyz_ft_sensor * t74 - p.izz_ft_sensor * t71)
-            + (t54 * t60 + t55 * t59
-                + (p.ixz_tool * t75 - p.iyz_tool * t76 - p.izz_tool * t71)
-                + (T::lit(0.004) * t111 + T::lit(0.003) * t110)));
-    let t125 = c_wrist_3_joint * t119 - s_wrist_3_joint * t120;
+    let t121 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t97,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t105,
+            t112,
+        ),
+    );
+    let t122 = T::fmuladd(
+        -T::lit(0.081141),
+        t102,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t71,
+            T::fmuladd(-p.ixy_wrist_3_link, t74, p.ixx_wrist_3_link * t73),
+        ) - T::fmuladd(t43, t49, t42 * t50),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t118,
+            T::fmuladd(
+                -T::lit(0.017),
+                t107,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t71,
+                    T::fmuladd(-p.ixy_ft_sensor, t74, p.ixx_ft_sensor * t73),
+                ) - T::fmuladd(t43, t52, t42 * t53),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t116,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t114,
+                        T::lit(0.7071067811865476) * t113,
+                    ),
+                ),
+        );
+    let t123 = T::fmuladd(
+        T::lit(0.081141),
+        t101,
+        T::fmuladd(-t41, t50, t43 * t48)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t71,
+                T::fmuladd(-p.iyy_wrist_3_link, t74, p.ixy_wrist_3_link * t73),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t117,
+            T::fmuladd(
+                T::lit(0.017),
+                t106,
+                T::fmuladd(-t41, t53, t43 * t51)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t71,
+                        T::fmuladd(-p.iyy_ft_sensor, t74, p.ixy_ft_sensor * t73),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t115,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t114,
+                        T::lit(0.7071067811865476) * t113,
+                    ),
+                ),
+        );
+    let t124 = T::fmuladd(t42, t48, t41 * t49)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t71,
+            T::fmuladd(-p.iyz_wrist_3_link, t74, p.ixz_wrist_3_link * t73),
+        )
+        + (T::fmuladd(t42, t51, t41 * t52)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t71,
+                T::fmuladd(-p.iyz_ft_sensor, t74, p.ixz_ft_sensor * t73),
+            )
+            + (T::fmuladd(t55, t59, t54 * t60)
+                + T::fmuladd(
+                    -p.izz_tool,
+                    t71,
+                    T::fmuladd(-p.iyz_tool, t76, p.ixz_tool * t75),
+                ) + T::fmuladd(T::lit(0.003), t110, T::lit(0.004) * t111)));
+    let t125 = T::fmuladd(-s_wrist_3_joint, t120, c_wrist_3_joint * t119);
     let t126 = t93 + t125;
     let t127 = t94 + t121;
-    let t128 = t95 - (s_wrist_3_joint * t119 + c_wrist_3_joint * t120);
-    let t129 = t33 * t40 - t34 * t39
-        + (p.ixx_wrist_2_link * t70 - p.ixz_wrist_2_link * t71
-            - p.ixy_wrist_2_link * t67)
-        + (T::lit(0.01634) * t95 + (-T::lit(0.09285)) * t94)
-        + (c_wrist_3_joint * t122 - s_wrist_3_joint * t123 + (-T::lit(0.09465)) * t121);
-    let t130 = t34 * t38 - t32 * t40
-        + (p.ixz_wrist_2_link * t70 - p.izz_wrist_2_link * t71
-            - p.iyz_wrist_2_link * t67) + T::lit(0.09285) * t93
-        + (t124 + T::lit(0.09465) * t125);
-    let t131 = t32 * t39 - t33 * t38
-        + (p.iyy_wrist_2_link * t67
-            + (p.iyz_wrist_2_link * t71 - p.ixy_wrist_2_link * t70))
-        + (-T::lit(0.01634)) * t93 - (s_wrist_3_joint * t122 + c_wrist_3_joint * t123);
-    let t132 = c_wrist_2_joint * t126 - s_wrist_2_joint * t127;
+    let t128 = t95 - T::fmuladd(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+    let t129 = T::fmuladd(-t34, t39, t33 * t40)
+        + T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t67,
+            T::fmuladd(-p.ixz_wrist_2_link, t71, p.ixx_wrist_2_link * t70),
+        ) + T::fmuladd(-T::lit(0.09285), t94, T::lit(0.01634) * t95)
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t121,
+            T::fmuladd(-s_wrist_3_joint, t123, c_wrist_3_joint * t122),
+        );
+    let t130 = T::fmuladd(
+        T::lit(0.09285),
+        t93,
+        T::fmuladd(-t32, t40, t34 * t38)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t67,
+                T::fmuladd(-p.izz_wrist_2_link, t71, p.ixz_wrist_2_link * t70),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t125, t124);
+    let t131 = T::fmuladd(
+        -T::lit(0.01634),
+        t93,
+        T::fmuladd(-t33, t38, t32 * t39)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t67,
+                T::fmuladd(-p.ixy_wrist_2_link, t70, p.iyz_wrist_2_link * t71),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t123, s_wrist_3_joint * t122);
+    let t132 = T::fmuladd(-s_wrist_2_joint, t127, c_wrist_2_joint * t126);
     let t133 = t87 + t132;
     let t134 = t88 - t128;
-    let t135 = t69 + (s_wrist_2_joint * t126 + c_wrist_2_joint * t127);
-    let t136 = t24 * t31 - t25 * t30
-        + (p.ixx_wrist_1_link * t66 + p.ixz_wrist_1_link * t67)
-        + ((-T::lit(0.01634)) * t69 + (-T::lit(0.10735)) * t88)
-        + (c_wrist_2_joint * t129 - s_wrist_2_joint * t130 + T::lit(0.10915) * t128);
-    let t137 = t25 * t29 - t23 * t31
-        - (p.ixz_wrist_1_link * t66 + p.izz_wrist_1_link * t67) + T::lit(0.10735) * t87
-        + (T::lit(0.10915) * t132 - t131);
-    let t138 = t23 * t30 - t24 * t29
-        + (p.ixy_wrist_1_link * t66 + p.iyz_wrist_1_link * t67) + T::lit(0.01634) * t87
-        + (s_wrist_2_joint * t129 + c_wrist_2_joint * t130);
-    let t139 = s_wrist_1_joint * t133 + c_wrist_1_joint * t134;
-    let t140 = t13 * t22 - t14 * t21
-        + (p.izz_forearm_link * t62 - p.iyz_forearm_link * t63) + (-T::lit(0.0265)) * t82
-        + (c_wrist_1_joint * t136 - s_wrist_1_joint * t137);
-    let t141 = t14 * t20 - t12 * t22
-        + (p.iyz_forearm_link * t62 - p.iyy_forearm_link * t63)
-        + (T::lit(0.24225) * t65 + T::lit(0.0265) * t81)
-        + (s_wrist_1_joint * t136 + c_wrist_1_joint * t137 + T::lit(0.39225) * t135);
-    let t142 = t12 * t21 - t13 * t20
-        + (p.ixy_forearm_link * t63 - p.ixz_forearm_link * t62)
-        + (-T::lit(0.24225)) * t82 + (t138 + (-T::lit(0.39225)) * t139);
+    let t135 = t69 + T::fmuladd(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+    let t136 = T::fmuladd(-t25, t30, t24 * t31)
+        + T::fmuladd(p.ixz_wrist_1_link, t67, p.ixx_wrist_1_link * t66)
+        + T::fmuladd(-T::lit(0.10735), t88, (-T::lit(0.01634)) * t69)
+        + T::fmuladd(
+            T::lit(0.10915),
+            t128,
+            T::fmuladd(-s_wrist_2_joint, t130, c_wrist_2_joint * t129),
+        );
+    let t137 = T::fmuladd(
+        T::lit(0.10735),
+        t87,
+        T::fmuladd(-t23, t31, t25 * t29)
+            - T::fmuladd(p.izz_wrist_1_link, t67, p.ixz_wrist_1_link * t66),
+    ) + T::fmuladd(T::lit(0.10915), t132, -t131);
+    let t138 = T::fmuladd(
+        T::lit(0.01634),
+        t87,
+        T::fmuladd(-t24, t29, t23 * t30)
+            + T::fmuladd(p.iyz_wrist_1_link, t67, p.ixy_wrist_1_link * t66),
+    ) + T::fmuladd(c_wrist_2_joint, t130, s_wrist_2_joint * t129);
+    let t139 = T::fmuladd(c_wrist_1_joint, t134, s_wrist_1_joint * t133);
+    let t140 = T::fmuladd(
+        -T::lit(0.0265),
+        t82,
+        T::fmuladd(-t14, t21, t13 * t22)
+            + T::fmuladd(-p.iyz_forearm_link, t63, p.izz_forearm_link * t62),
+    ) + T::fmuladd(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+    let t141 = T::fmuladd(-t12, t22, t14 * t20)
+        + T::fmuladd(-p.iyy_forearm_link, t63, p.iyz_forearm_link * t62)
+        + T::fmuladd(T::lit(0.0265), t81, T::lit(0.24225) * t65)
+        + T::fmuladd(
+            T::lit(0.39225),
+            t135,
+            T::fmuladd(c_wrist_1_joint, t137, s_wrist_1_joint * t136),
+        );
+    let t142 = T::fmuladd(
+        -T::lit(0.24225),
+        t82,
+        T::fmuladd(-t13, t20, t12 * t21)
+            + T::fmuladd(-p.ixz_forearm_link, t62, p.ixy_forearm_link * t63),
+    ) + T::fmuladd(-T::lit(0.39225), t139, t138);
     let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t144 = T::lit(0.000289) * p.m_ft_sensor;
-    let t145 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t146 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t147 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t148 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t149 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t150 = c_5 * p.m_tool;
-    let t151 = s_5 * p.m_tool;
-    let t152 = T::lit(0.004) * t150 + T::lit(0.003) * t151;
-    let t153 = T::lit(0.004) * t151 + (-T::lit(0.003)) * t150;
-    let t154 = s_5 * t146;
-    let t155 = c_5 * t146;
-    let t156 = s_5 * t145 + t155;
-    let t157 = t154 + c_5 * t148;
+    let t145 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t146 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t147 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t148 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t149 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t150 = T::lit(0.7071067811865476) * p.m_tool;
+    let t151 = T::lit(0.7071067811865476) * p.m_tool;
+    let t152 = T::fmuladd(T::lit(0.003), t151, T::lit(0.004) * t150);
+    let t153 = T::fmuladd(-T::lit(0.003), t150, T::lit(0.004) * t151);
+    let t154 = T::lit(0.7071067811865476) * t146;
+    let t155 = T::lit(0.7071067811865476) * t146;
+    let t156 = T::fmuladd(T::lit(0.7071067811865476), t145, t155);
+    let t157 = T::fmuladd(T::lit(0.7071067811865476), t148, t154);
     let t158 = T::lit(0.00225) * p.m_tool;
     let t159 = T::lit(0.0045) * p.m_tool;
     let t160 = T::lit(0.00140625) * p.m_tool;
     let t161 = p.m_ft_sensor + p.m_tool;
-    let t162 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t162 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t163 = T::lit(0.0823) * t162;
     let t164 = T::lit(0.1646) * t162;
     let t165 = T::lit(0.00677329) * t161;
     let t166 = p.m_wrist_3_link + t161;
-    let t167 = T::lit(0.081141) * p.m_wrist_3_link + (t162 + T::lit(0.0823) * t161);
+    let t167 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t161, t162),
+    );
     let t168 = p.ixx_wrist_3_link + t143
         + (p.ixx_ft_sensor + t144
-            + (c_5 * (c_5 * t145 - t154) - s_5 * (t155 - s_5 * t148) + t159 + t160)
-            + t164 + t165);
-    let t169 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t156 - s_5 * t157));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t148, t155),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t145, -t154),
+            ) + t159 + t160) + t164 + t165);
+    let t169 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t157,
+                T::lit(0.7071067811865476) * t156,
+            ));
     let t170 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t147 - s_5 * t149 + (-T::lit(0.0375)) * t152)
-            + (-T::lit(0.0823)) * t152);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t152,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t152,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t149,
+                        T::lit(0.7071067811865476) * t147,
+                    ),
+                ),
+        );
     let t171 = p.iyy_wrist_3_link + t143
         + (t165
-            + (p.iyy_ft_sensor + t144 + (t160 + (s_5 * t156 + c_5 * t157 + t159))
-                + t164));
+            + (p.iyy_ft_sensor + t144
+                + (t160
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t157,
+                        T::lit(0.7071067811865476) * t156,
+                    ) + t159)) + t164));
     let t172 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t147 + c_5 * t149 + (-T::lit(0.0375)) * t153)
-            + (-T::lit(0.0823)) * t153);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t153,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t153,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t149,
+                        T::lit(0.7071067811865476) * t147,
+                    ),
+                ),
+        );
     let t173 = p.izz_wrist_3_link
         + (t164
             + (p.izz_ft_sensor
-                + (t159 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t158 + t158)))
-                - (t163 + t163)));
+                + (t159
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                        - (t158 + t158))) - (t163 + t163)));
     let t174 = c_wrist_3_joint * t152;
     let t175 = s_wrist_3_joint * t153;
     let t176 = t174 - t175;
-    let t177 = s_wrist_3_joint * t152 + c_wrist_3_joint * t153;
+    let t177 = T::fmuladd(c_wrist_3_joint, t153, s_wrist_3_joint * t152);
     let t178 = s_wrist_3_joint * t169;
     let t179 = c_wrist_3_joint * t169;
-    let t180 = s_wrist_3_joint * t168 + t179;
-    let t181 = t178 + c_wrist_3_joint * t171;
-    let t182 = c_wrist_3_joint * t170 - s_wrist_3_joint * t172;
-    let t183 = s_wrist_3_joint * t170 + c_wrist_3_joint * t172;
+    let t180 = T::fmuladd(s_wrist_3_joint, t168, t179);
+    let t181 = T::fmuladd(c_wrist_3_joint, t171, t178);
+    let t182 = T::fmuladd(-s_wrist_3_joint, t172, c_wrist_3_joint * t170);
+    let t183 = T::fmuladd(c_wrist_3_joint, t172, s_wrist_3_joint * t170);
     let t184 = -t183;
     let t185 = (-T::lit(0.09465)) * t177;
     let t186 = (-T::lit(0.1893)) * t177;
     let t187 = T::lit(0.0089586225) * t166;
     let t188 = p.m_wrist_2_link + t166;
-    let t189 = T::lit(0.01634) * p.m_wrist_2_link + t167;
-    let t190 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t166 - t177);
-    let t191 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t168 - t178)
-            - s_wrist_3_joint * (t179 - s_wrist_3_joint * t171) + t186 + t187);
+    let t189 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t167);
+    let t190 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t166, -t177),
+    );
+    let t191 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t171, t179),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t168, -t178),
+        ) + t186 + t187);
     let t192 = p.ixz_wrist_2_link + t182;
-    let t193 = s_wrist_3_joint * t181 - c_wrist_3_joint * t180
-        + (-T::lit(0.09465)) * t176 - p.ixy_wrist_2_link;
-    let t194 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t193 = T::fmuladd(
+        -T::lit(0.09465),
+        t176,
+        T::fmuladd(-c_wrist_3_joint, t180, s_wrist_3_joint * t181),
+    ) - p.ixy_wrist_2_link;
+    let t194 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t187 + (t173 + t186));
-    let t195 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t167 - t183);
-    let t196 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t186 + (s_wrist_3_joint * t180 + c_wrist_3_joint * t181 - (t185 + t185)));
-    let t197 = c_wrist_2_joint * t176 - s_wrist_2_joint * t189;
-    let t198 = s_wrist_2_joint * t176 + c_wrist_2_joint * t189;
+    let t195 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t167, -t183);
+    let t196 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t186
+            + (T::fmuladd(c_wrist_3_joint, t181, s_wrist_3_joint * t180)
+                - (t185 + t185)));
+    let t197 = T::fmuladd(-s_wrist_2_joint, t189, c_wrist_2_joint * t176);
+    let t198 = T::fmuladd(c_wrist_2_joint, t189, s_wrist_2_joint * t176);
     let t199 = s_wrist_2_joint * t192;
     let t200 = c_wrist_2_joint * t192;
-    let t201 = s_wrist_2_joint * t191 + t200;
-    let t202 = t199 + c_wrist_2_joint * t194;
+    let t201 = T::fmuladd(s_wrist_2_joint, t191, t200);
+    let t202 = T::fmuladd(c_wrist_2_joint, t194, t199);
     let t203 = c_wrist_2_joint * t193;
     let t204 = s_wrist_2_joint * t195;
     let t205 = t203 - t204;
-    let t206 = s_wrist_2_joint * t193 + c_wrist_2_joint * t195;
+    let t206 = T::fmuladd(c_wrist_2_joint, t195, s_wrist_2_joint * t193);
     let t207 = T::lit(0.10915) * t198;
     let t208 = T::lit(0.2183) * t198;
     let t209 = T::lit(0.0119137225) * t188;
     let t210 = p.m_wrist_1_link + t188;
-    let t211 = (-T::lit(0.01634)) * p.m_wrist_1_link - t190;
-    let t212 = T::lit(0.10735) * p.m_wrist_1_link + (t198 + T::lit(0.10915) * t188);
-    let t213 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t191 - t199)
-            - s_wrist_2_joint * (t200 - s_wrist_2_joint * t194) + t208 + t209);
+    let t211 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t190);
+    let t212 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t188, t198),
+    );
+    let t213 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t194, t200),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t191, -t199),
+        ) + t208 + t209);
     let t214 = t204 - t203 - p.ixz_wrist_1_link;
     let t215 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t201 - s_wrist_2_joint * t202 + (-T::lit(0.10915)) * t197);
-    let t216 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t197,
+            T::fmuladd(-s_wrist_2_joint, t202, c_wrist_2_joint * t201),
+        );
+    let t216 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t209 + (t196 + t208));
-    let t217 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t190 - t206);
-    let t218 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t208 + (s_wrist_2_joint * t201 + c_wrist_2_joint * t202 - (t207 + t207)));
-    let t219 = c_wrist_1_joint * t197 - s_wrist_1_joint * t211;
-    let t220 = s_wrist_1_joint * t197 + c_wrist_1_joint * t211;
+    let t217 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t190, -t206);
+    let t218 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t208
+            + (T::fmuladd(c_wrist_2_joint, t202, s_wrist_2_joint * t201)
+                - (t207 + t207)));
+    let t219 = T::fmuladd(-s_wrist_1_joint, t211, c_wrist_1_joint * t197);
+    let t220 = T::fmuladd(c_wrist_1_joint, t211, s_wrist_1_joint * t197);
     let t221 = s_wrist_1_joint * t214;
     let t222 = c_wrist_1_joint * t214;
-    let t223 = s_wrist_1_joint * t213 + t222;
-    let t224 = t221 + c_wrist_1_joint * t216;
-    let t225 = c_wrist_1_joint * t215 - s_wrist_1_joint * t217;
-    let t226 = s_wrist_1_joint * t215 + c_wrist_1_joint * t217;
+    let t223 = T::fmuladd(s_wrist_1_joint, t213, t222);
+    let t224 = T::fmuladd(c_wrist_1_joint, t216, t221);
+    let t225 = T::fmuladd(-s_wrist_1_joint, t217, c_wrist_1_joint * t215);
+    let t226 = T::fmuladd(c_wrist_1_joint, t217, s_wrist_1_joint * t215);
     let t227 = (-T::lit(0.39225)) * t219;
     let t228 = (-T::lit(0.7845)) * t219;
     let t229 = T::lit(0.1538600625) * t210;
     let t230 = p.m_forearm_link + t210;
-    let t231 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t219 + (-T::lit(0.39225)) * t210);
-    let t232 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t213 - t221)
-            - s_wrist_1_joint * (t222 - s_wrist_1_joint * t216) - (t227 + t227) + t228);
+    let t231 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t210, t219),
+    );
+    let t232 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t216, t222),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t213, -t221),
+        ) - (t227 + t227) + t228);
     let t233 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t223 - s_wrist_1_joint * t224 + T::lit(0.39225) * t220);
-    let t234 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t225 + T::lit(0.39225) * t212);
-    let t235 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t223 + c_wrist_1_joint * t224 + t228 + t229);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t220,
+            T::fmuladd(-s_wrist_1_joint, t224, c_wrist_1_joint * t223),
+        );
+    let t234 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t212, t225);
+    let t235 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t224, s_wrist_1_joint * t223) + t228 + t229);
     let t236 = t226 - p.ixy_forearm_link;
-    let t237 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t237 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t229 + (t218 + t228));
     let t238 = s_elbow_joint * t220;
-    let t239 = c_elbow_joint * t231 - t238;
-    let t240 = s_elbow_joint * t231 + c_elbow_joint * t220;
+    let t239 = T::fmuladd(c_elbow_joint, t231, -t238);
+    let t240 = T::fmuladd(c_elbow_joint, t220, s_elbow_joint * t231);
     let t241 = s_elbow_joint * t233;
     let t242 = c_elbow_joint * t233;
-    let t243 = s_elbow_joint * t232 + t242;
-    let t244 = t241 + c_elbow_joint * t235;
-    let t245 = c_elbow_joint * t234 - s_elbow_joint * t236;
-    let t246 = s_elbow_joint * t234 + c_elbow_joint * t236;
+    let t243 = T::fmuladd(s_elbow_joint, t232, t242);
+    let t244 = T::fmuladd(c_elbow_joint, t235, t241);
+    let t245 = T::fmuladd(-s_elbow_joint, t236, c_elbow_joint * t234);
+    let t246 = T::fmuladd(c_elbow_joint, t236, s_elbow_joint * t234);
     let t247 = (-T::lit(0.425)) * t239;
     let t248 = (-T::lit(0.85)) * t239;
     let t249 = T::lit(0.180625) * t230;
     let t250 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t243 - s_elbow_joint * t244 + T::lit(0.425) * t240);
-    let t251 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t239 + (-T::lit(0.425)) * t230))
-        + c_shoulder_lift_joint * t240;
-    let t252 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t245 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t212)))
-        + c_shoulder_lift_joint * (t246 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t240,
+            T::fmuladd(-s_elbow_joint, t244, c_elbow_joint * t243),
+        );
+    let t251 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t240,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t230, t239),
+            ),
+    );
+    let t252 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t246 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t212),
+                    t245,
+                )),
+    );
     let t253 = T::lit(0.089159) * t251;
     let t254 = t237 + t247;
-    let t255 = s_shoulder_lift_joint * t245 + c_shoulder_lift_joint * t246;
+    let t255 = T::fmuladd(c_shoulder_lift_joint, t246, s_shoulder_lift_joint * t245);
     let t256 = t218 + t227;
-    let t257 = t256 + (-T::lit(0.425)) * (c_elbow_joint * t219 - t238);
-    let t258 = s_shoulder_lift_joint * (c_elbow_joint * t225 - s_elbow_joint * t226)
-        + c_shoulder_lift_joint * (s_elbow_joint * t225 + c_elbow_joint * t226);
-    let t259 = (-T::lit(0.10915)) * t198 - t196;
+    let t257 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t219, -t238), t256);
+    let t258 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t226, s_elbow_joint * t225),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t226, c_elbow_joint * t225),
+    );
+    let t259 = T::fmuladd(-T::lit(0.10915), t198, -t196);
     let t260 = s_wrist_1_joint * t198;
-    let t261 = c_wrist_1_joint * t205 - s_wrist_1_joint * t259;
-    let t262 = s_wrist_1_joint * t205 + c_wrist_1_joint * t259 + T::lit(0.39225) * t197;
-    let t263 = t206 + T::lit(0.39225) * t260;
-    let t264 = t263
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t198) + c_elbow_joint * t260);
-    let t265 = s_shoulder_lift_joint * (c_elbow_joint * t261 - s_elbow_joint * t262)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t261 + c_elbow_joint * t262 + T::lit(0.425) * t197);
+    let t261 = T::fmuladd(-s_wrist_1_joint, t259, c_wrist_1_joint * t205);
+    let t262 = T::fmuladd(
+        T::lit(0.39225),
+        t197,
+        T::fmuladd(c_wrist_1_joint, t259, s_wrist_1_joint * t205),
+    );
+    let t263 = T::fmuladd(T::lit(0.39225), t260, t206);
+    let t264 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t260, s_elbow_joint * (c_wrist_1_joint * t198)),
+        t263,
+    );
+    let t265 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t197,
+            T::fmuladd(c_elbow_joint, t262, s_elbow_joint * t261),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t262, c_elbow_joint * t261),
+    );
     let t266 = t175 - t174;
     let t267 = t173 + t185;
     let t268 = c_wrist_2_joint * t177;
     let t269 = s_wrist_2_joint * t177;
-    let t270 = s_wrist_2_joint * t182 + c_wrist_2_joint * t267;
-    let t271 = c_wrist_2_joint * t182 - s_wrist_2_joint * t267 + T::lit(0.10915) * t266;
-    let t272 = t183 + (-T::lit(0.10915)) * t268;
-    let t273 = s_wrist_1_joint * t268 + c_wrist_1_joint * t266;
-    let t274 = c_wrist_1_joint * t271 - s_wrist_1_joint * t272;
-    let t275 = s_wrist_1_joint * t271 + c_wrist_1_joint * t272
-        + (-T::lit(0.39225)) * t269;
-    let t276 = t270 + T::lit(0.39225) * t273;
-    let t277 = t276
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t266 - c_wrist_1_joint * t268)
-                - c_elbow_joint * t273);
-    let t278 = s_shoulder_lift_joint * (c_elbow_joint * t274 - s_elbow_joint * t275)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t274 + c_elbow_joint * t275 + (-T::lit(0.425)) * t269);
+    let t270 = T::fmuladd(c_wrist_2_joint, t267, s_wrist_2_joint * t182);
+    let t271 = T::fmuladd(
+        T::lit(0.10915),
+        t266,
+        T::fmuladd(-s_wrist_2_joint, t267, c_wrist_2_joint * t182),
+    );
+    let t272 = T::fmuladd(-T::lit(0.10915), t268, t183);
+    let t273 = T::fmuladd(c_wrist_1_joint, t266, s_wrist_1_joint * t268);
+    let t274 = T::fmuladd(-s_wrist_1_joint, t272, c_wrist_1_joint * t271);
+    let t275 = T::fmuladd(
+        -T::lit(0.39225),
+        t269,
+        T::fmuladd(c_wrist_1_joint, t272, s_wrist_1_joint * t271),
+    );
+    let t276 = T::fmuladd(T::lit(0.39225), t273, t270);
+    let t277 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t273,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t268, s_wrist_1_joint * t266),
+        ),
+        t276,
+    );
+    let t278 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t269,
+            T::fmuladd(c_elbow_joint, t275, s_elbow_joint * t274),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t275, c_elbow_joint * t274),
+    );
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t251
-                            + (s_shoulder_lift_joint
-                                * (s_shoulder_lift_joint
-                                    * (p.izz_upper_arm_link
-                                        + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t232 - t241)
-                                            - s_elbow_joint * (t242 - s_elbow_joint * t235)
-                                            - (t247 + t247) + t248)) + c_shoulder_lift_joint * t250)
-                                + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t250
-                                        + c_shoulder_lift_joint
-                                            * (p.iyy_upper_arm_link
-                                                + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t243 + c_elbow_joint * t244 + t248
-                                                    + t249))) - (t253 + t253))),
+                    T::fmuladd(
+                        T::lit(0.0000037249),
+                        p.m_shoulder_link,
+                        p.iyy_shoulder_link,
+                    )
+                        + T::fmuladd(
+                            T::lit(0.178318),
+                            t251,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    T::fmuladd(
+                                        T::lit(0.0580067396),
+                                        p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (T::fmuladd(c_elbow_joint, t244, s_elbow_joint * t243)
+                                            + t248 + t249),
+                                    s_shoulder_lift_joint * t250,
+                                ),
+                                s_shoulder_lift_joint
+                                    * T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        t250,
+                                        s_shoulder_lift_joint
+                                            * (T::fmuladd(
+                                                T::lit(0.0128504896),
+                                                p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (T::fmuladd(
+                                                    -s_elbow_joint,
+                                                    T::fmuladd(-s_elbow_joint, t235, t242),
+                                                    c_elbow_joint * T::fmuladd(c_elbow_joint, t232, -t241),
+                                                ) - (t247 + t247) + t248)),
+                                    ),
+                            ) - (t253 + t253),
+                        ),
                     t252,
                     t255,
                     t258,
@@ -2078,8 +3717,11 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
                 ],
                 [
                     t252,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t249 + (t237 + t248)),
+                    T::fmuladd(
+                        T::lit(0.04515625),
+                        p.m_upper_arm_link,
+                        p.ixx_upper_arm_link,
+                    ) + (t249 + (t237 + t248)),
                     t254,
                     t257,
                     t264,
@@ -2095,33 +3737,73 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     tau_shoulder_pan_joint
-                        - (s_shoulder_lift_joint
-                            * (t1 * t11 - dshoulder_lift_joint * t10
-                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3)
-                                + (-T::lit(0.11336)) * t77
-                                + (c_elbow_joint * t140 - s_elbow_joint * t141))
-                            + c_shoulder_lift_joint
-                                * (dshoulder_lift_joint * t9 - t0 * t11
-                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3)
-                                    + (T::lit(0.2125)
+                        - T::fmuladd(
+                            c_shoulder_lift_joint,
+                            T::fmuladd(-t0, t11, dshoulder_lift_joint * t9)
+                                + T::fmuladd(
+                                    -p.iyy_upper_arm_link,
+                                    t3,
+                                    p.iyz_upper_arm_link * t2,
+                                )
+                                + T::fmuladd(
+                                    T::lit(0.11336),
+                                    p.m_upper_arm_link
+                                        * (T::fmuladd(
+                                            -dshoulder_lift_joint,
+                                            t6,
+                                            T::lit(0.2125) * t7,
+                                        ) + T::fmuladd(-T::lit(0.11336), t3, t4)),
+                                    T::lit(0.2125)
                                         * (p.m_upper_arm_link
-                                            * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                                + (-T::lit(0.2125)) * t3))
-                                        + T::lit(0.11336)
-                                            * (p.m_upper_arm_link
-                                                * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                                    + (t4 + (-T::lit(0.11336)) * t3))))
-                                    + (s_elbow_joint * t140 + c_elbow_joint * t141
-                                        + T::lit(0.425) * (t65 + t135)))),
+                                            * T::fmuladd(
+                                                -T::lit(0.2125),
+                                                t3,
+                                                T::fmuladd(-T::lit(0.11336), t7, t0 * t6),
+                                            )),
+                                )
+                                + T::fmuladd(
+                                    T::lit(0.425),
+                                    t65 + t135,
+                                    T::fmuladd(c_elbow_joint, t141, s_elbow_joint * t140),
+                                ),
+                            s_shoulder_lift_joint
+                                * (T::fmuladd(
+                                    -T::lit(0.11336),
+                                    t77,
+                                    T::fmuladd(-dshoulder_lift_joint, t10, t1 * t11)
+                                        + T::fmuladd(
+                                            -p.iyz_upper_arm_link,
+                                            t3,
+                                            p.izz_upper_arm_link * t2,
+                                        ),
+                                ) + T::fmuladd(-s_elbow_joint, t141, c_elbow_joint * t140)),
+                        ),
                     tau_shoulder_lift_joint
-                        - (t0 * t10 - t1 * t9
-                            + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2)
-                            + (-T::lit(0.2125)) * t77
-                            + (t142
-                                + (-T::lit(0.425))
-                                    * (s_elbow_joint
-                                        * (t81 + (c_wrist_1_joint * t133 - s_wrist_1_joint * t134))
-                                        + c_elbow_joint * (t82 + t139)))),
+                        - (T::fmuladd(
+                            -T::lit(0.2125),
+                            t77,
+                            T::fmuladd(-t1, t9, t0 * t10)
+                                + T::fmuladd(
+                                    -p.ixz_upper_arm_link,
+                                    t2,
+                                    p.ixy_upper_arm_link * t3,
+                                ),
+                        )
+                            + T::fmuladd(
+                                -T::lit(0.425),
+                                T::fmuladd(
+                                    c_elbow_joint,
+                                    t82 + t139,
+                                    s_elbow_joint
+                                        * (t81
+                                            + T::fmuladd(
+                                                -s_wrist_1_joint,
+                                                t134,
+                                                c_wrist_1_joint * t133,
+                                            )),
+                                ),
+                                t142,
+                            )),
                     tau_elbow_joint - t142,
                     tau_wrist_1_joint - t138,
                     tau_wrist_2_joint - t131,
@@ -2133,7 +3815,7 @@ pub fn mass_matrix_and_rhs<T: crate::Real>(
 }
 /// M(q), h(q, q̇) and g(q) in one call: what `mass_matrix`, `bias` and `gravity` return, with their shared work done once.
 ///
-/// Cost: 639 additions, 789 multiplications, 0 divisions, 6 sin_cos calls (1434 operations). Built from the recursive form (3580 with the structured form).
+/// Cost: 639 additions, 789 multiplications, 0 divisions, 5 sin_cos calls (1433 operations). Built from the recursive form (3579 with the structured form).
 #[inline]
 pub fn mass_matrix_bias_gravity<T: crate::Real>(
     p: &Params<T>,
@@ -2148,505 +3830,999 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
     wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
-    );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
     let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = dshoulder_lift_joint * t1;
     let t3 = dshoulder_lift_joint * t0;
     let t4 = p.g * s_shoulder_lift_joint;
     let t5 = p.g * c_shoulder_lift_joint;
-    let t6 = (-T::lit(0.2125)) * dshoulder_lift_joint + (-T::lit(0.11336)) * t0;
+    let t6 = T::fmuladd(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
     let t7 = t1 * t1;
     let t8 = t0 * t1;
-    let t9 = p.izz_upper_arm_link * t0 + p.iyz_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixz_upper_arm_link;
-    let t10 = p.iyz_upper_arm_link * t0 + p.iyy_upper_arm_link * t1
-        - dshoulder_lift_joint * p.ixy_upper_arm_link;
-    let t11 = dshoulder_lift_joint * p.ixx_upper_arm_link
-        - (p.ixz_upper_arm_link * t0 + p.ixy_upper_arm_link * t1);
-    let t12 = c_elbow_joint * t0 + s_elbow_joint * t1;
-    let t13 = c_elbow_joint * t1 - s_elbow_joint * t0;
+    let t9 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixz_upper_arm_link,
+        T::fmuladd(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+    );
+    let t10 = T::fmuladd(
+        -dshoulder_lift_joint,
+        p.ixy_upper_arm_link,
+        T::fmuladd(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+    );
+    let t11 = T::fmuladd(
+        dshoulder_lift_joint,
+        p.ixx_upper_arm_link,
+        -T::fmuladd(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+    );
+    let t12 = T::fmuladd(s_elbow_joint, t1, c_elbow_joint * t0);
+    let t13 = T::fmuladd(-s_elbow_joint, t0, c_elbow_joint * t1);
     let t14 = dshoulder_lift_joint + delbow_joint;
-    let t15 = T::lit(0.425) * t7
-        + T::lit(0.425) * (dshoulder_lift_joint * dshoulder_lift_joint);
+    let t15 = T::fmuladd(
+        T::lit(0.425),
+        dshoulder_lift_joint * dshoulder_lift_joint,
+        T::lit(0.425) * t7,
+    );
     let t16 = (-T::lit(0.425)) * t3;
-    let t17 = (-T::lit(0.24225)) * t14 + (-T::lit(0.0265)) * t12;
+    let t17 = T::fmuladd(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
     let t18 = t13 * t13;
     let t19 = t12 * t13;
-    let t20 = p.izz_forearm_link * t12 + p.iyz_forearm_link * t13
-        - p.ixz_forearm_link * t14;
-    let t21 = p.iyz_forearm_link * t12 + p.iyy_forearm_link * t13
-        - p.ixy_forearm_link * t14;
-    let t22 = p.ixx_forearm_link * t14
-        - (p.ixz_forearm_link * t12 + p.ixy_forearm_link * t13);
-    let t23 = c_wrist_1_joint * t12 + s_wrist_1_joint * t13;
-    let t24 = c_wrist_1_joint * t13 - s_wrist_1_joint * t12;
+    let t20 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t14,
+        T::fmuladd(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+    );
+    let t21 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t14,
+        T::fmuladd(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+    );
+    let t22 = T::fmuladd(
+        p.ixx_forearm_link,
+        t14,
+        -T::fmuladd(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+    );
+    let t23 = T::fmuladd(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+    let t24 = T::fmuladd(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
     let t25 = dwrist_1_joint + t14;
-    let t26 = T::lit(0.10735) * t24 + T::lit(0.01634) * t25;
+    let t26 = T::fmuladd(T::lit(0.01634), t25, T::lit(0.10735) * t24);
     let t27 = t23 * t25;
     let t28 = t23 * t23;
-    let t29 = p.ixy_wrist_1_link * t25
-        + (p.ixx_wrist_1_link * t23 - p.ixz_wrist_1_link * t24);
-    let t30 = p.izz_wrist_1_link * t24 - p.ixz_wrist_1_link * t23
-        - p.iyz_wrist_1_link * t25;
-    let t31 = p.iyy_wrist_1_link * t25
-        + (p.ixy_wrist_1_link * t23 - p.iyz_wrist_1_link * t24);
-    let t32 = c_wrist_2_joint * t23 + s_wrist_2_joint * t25;
-    let t33 = c_wrist_2_joint * t25 - s_wrist_2_joint * t23;
+    let t29 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+    );
+    let t30 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t25,
+        T::fmuladd(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+    );
+    let t31 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t25,
+        T::fmuladd(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+    );
+    let t32 = T::fmuladd(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+    let t33 = T::fmuladd(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
     let t34 = dwrist_2_joint - t24;
-    let t35 = T::lit(0.09285) * t33 + (-T::lit(0.01634)) * t34;
+    let t35 = T::fmuladd(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
     let t36 = t32 * t34;
     let t37 = t32 * t32;
-    let t38 = p.ixx_wrist_2_link * t32 + p.ixz_wrist_2_link * t33
-        - p.ixy_wrist_2_link * t34;
-    let t39 = p.ixz_wrist_2_link * t32 + p.izz_wrist_2_link * t33
-        - p.iyz_wrist_2_link * t34;
-    let t40 = p.iyy_wrist_2_link * t34
-        - (p.ixy_wrist_2_link * t32 + p.iyz_wrist_2_link * t33);
-    let t41 = c_wrist_3_joint * t32 - s_wrist_3_joint * t34;
-    let t42 = s_wrist_3_joint * t32 + c_wrist_3_joint * t34;
+    let t38 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t34,
+        T::fmuladd(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+    );
+    let t39 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t34,
+        T::fmuladd(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+    );
+    let t40 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t34,
+        -T::fmuladd(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+    );
+    let t41 = T::fmuladd(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+    let t42 = T::fmuladd(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
     let t43 = dwrist_3_joint + t33;
     let t44 = t41 * t43;
     let t45 = t42 * t43;
     let t46 = t41 * t41;
     let t47 = t42 * t42;
-    let t48 = p.ixz_wrist_3_link * t43
-        + (p.ixx_wrist_3_link * t41 - p.ixy_wrist_3_link * t42);
-    let t49 = p.iyz_wrist_3_link * t43
-        + (p.ixy_wrist_3_link * t41 - p.iyy_wrist_3_link * t42);
-    let t50 = p.izz_wrist_3_link * t43
-        + (p.ixz_wrist_3_link * t41 - p.iyz_wrist_3_link * t42);
-    let t51 = p.ixz_ft_sensor * t43 + (p.ixx_ft_sensor * t41 - p.ixy_ft_sensor * t42);
-    let t52 = p.iyz_ft_sensor * t43 + (p.ixy_ft_sensor * t41 - p.iyy_ft_sensor * t42);
-    let t53 = p.izz_ft_sensor * t43 + (p.ixz_ft_sensor * t41 - p.iyz_ft_sensor * t42);
-    let t54 = c_5 * t41 - s_5 * t42;
-    let t55 = s_5 * t41 + c_5 * t42;
-    let t56 = (-T::lit(0.06)) * t55 + T::lit(0.003) * t43;
-    let t57 = T::lit(0.004) * t43 + (-T::lit(0.06)) * t54;
-    let t58 = (-T::lit(0.003)) * t54 + T::lit(0.004) * t55;
-    let t59 = p.ixz_tool * t43 + (p.ixx_tool * t54 - p.ixy_tool * t55);
-    let t60 = p.iyz_tool * t43 + (p.ixy_tool * t54 - p.iyy_tool * t55);
-    let t61 = p.izz_tool * t43 + (p.ixz_tool * t54 - p.iyz_tool * t55);
+    let t48 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+    );
+    let t49 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+    );
+    let t50 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t43,
+        T::fmuladd(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+    );
+    let t51 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t43,
+        T::fmuladd(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+    );
+    let t52 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+    );
+    let t53 = T::fmuladd(
+        p.izz_ft_sensor,
+        t43,
+        T::fmuladd(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+    );
+    let t54 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t55 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t42,
+        T::lit(0.7071067811865476) * t41,
+    );
+    let t56 = T::fmuladd(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+    let t57 = T::fmuladd(-T::lit(0.06), t54, T::lit(0.004) * t43);
+    let t58 = T::fmuladd(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+    let t59 = T::fmuladd(
+        p.ixz_tool,
+        t43,
+        T::fmuladd(-p.ixy_tool, t55, p.ixx_tool * t54),
+    );
+    let t60 = T::fmuladd(
+        p.iyz_tool,
+        t43,
+        T::fmuladd(-p.iyy_tool, t55, p.ixy_tool * t54),
+    );
+    let t61 = T::fmuladd(
+        p.izz_tool,
+        t43,
+        T::fmuladd(-p.iyz_tool, t55, p.ixz_tool * t54),
+    );
     let t62 = p.m_upper_arm_link
-        * (T::lit(0.11336) * t2 + (-T::lit(0.2125)) * t8 + (-T::lit(0.11336)) * t2);
-    let t63 = delbow_joint * t13 + (c_elbow_joint * t2 - s_elbow_joint * t3);
-    let t64 = delbow_joint * t12 + (s_elbow_joint * t2 + c_elbow_joint * t3);
+        * T::fmuladd(
+            -T::lit(0.11336),
+            t2,
+            T::fmuladd(-T::lit(0.2125), t8, T::lit(0.11336) * t2),
+        );
+    let t63 = T::fmuladd(
+        delbow_joint,
+        t13,
+        T::fmuladd(-s_elbow_joint, t3, c_elbow_joint * t2),
+    );
+    let t64 = T::fmuladd(
+        delbow_joint,
+        t12,
+        T::fmuladd(c_elbow_joint, t3, s_elbow_joint * t2),
+    );
     let t65 = t16 + t16;
-    let t66 = c_elbow_joint * t15 + (-T::lit(0.425)) * (s_elbow_joint * t8);
-    let t67 = (-T::lit(0.425)) * (c_elbow_joint * t8) - s_elbow_joint * t15;
+    let t66 = T::fmuladd(-T::lit(0.425), s_elbow_joint * t8, c_elbow_joint * t15);
+    let t67 = T::fmuladd(-s_elbow_joint, t15, (-T::lit(0.425)) * (c_elbow_joint * t8));
     let t68 = p.m_forearm_link
-        * (T::lit(0.24225) * t18 - t14 * t17 + (t66 + (-T::lit(0.0265)) * t64));
+        * (T::fmuladd(-t14, t17, T::lit(0.24225) * t18)
+            + T::fmuladd(-T::lit(0.0265), t64, t66));
     let t69 = p.m_forearm_link
-        * (T::lit(0.0265) * (t13 * t14) + (-T::lit(0.24225)) * t19
-            + (t67 + (-T::lit(0.0265)) * t63));
+        * (T::fmuladd(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+            + T::fmuladd(-T::lit(0.0265), t63, t67));
     let t70 = p.m_forearm_link
-        * (t12 * t17 + (-T::lit(0.0265)) * t18 + (t65 + (-T::lit(0.24225)) * t64));
-    let t71 = dwrist_1_joint * t24 + (c_wrist_1_joint * t63 - s_wrist_1_joint * t64);
-    let t72 = dwrist_1_joint * t23 + (s_wrist_1_joint * t63 + c_wrist_1_joint * t64);
-    let t73 = T::lit(0.39225) * t18 + T::lit(0.39225) * (t14 * t14) + t66;
-    let t74 = (-T::lit(0.39225)) * t19 + t67;
-    let t75 = (-T::lit(0.39225)) * (t12 * t14) + (t65 + (-T::lit(0.39225)) * t64);
-    let t76 = c_wrist_1_joint * t73 + s_wrist_1_joint * t74;
-    let t77 = c_wrist_1_joint * t74 - s_wrist_1_joint * t73;
+        * (T::fmuladd(-T::lit(0.0265), t18, t12 * t17)
+            + T::fmuladd(-T::lit(0.24225), t64, t65));
+    let t71 = T::fmuladd(
+        dwrist_1_joint,
+        t24,
+        T::fmuladd(-s_wrist_1_joint, t64, c_wrist_1_joint * t63),
+    );
+    let t72 = T::fmuladd(
+        dwrist_1_joint,
+        t23,
+        T::fmuladd(c_wrist_1_joint, t64, s_wrist_1_joint * t63),
+    );
+    let t73 = T::fmuladd(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t66;
+    let t74 = T::fmuladd(-T::lit(0.39225), t19, t67);
+    let t75 = T::fmuladd(
+        -T::lit(0.39225),
+        t12 * t14,
+        T::fmuladd(-T::lit(0.39225), t64, t65),
+    );
+    let t76 = T::fmuladd(s_wrist_1_joint, t74, c_wrist_1_joint * t73);
+    let t77 = T::fmuladd(-s_wrist_1_joint, t73, c_wrist_1_joint * t74);
     let t78 = p.m_wrist_1_link
-        * ((-T::lit(0.01634)) * (t23 * t24) + T::lit(0.10735) * t27
-            + (t76 + (-T::lit(0.10735)) * t72));
+        * (T::fmuladd(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+            + T::fmuladd(-T::lit(0.10735), t72, t76));
     let t79 = p.m_wrist_1_link
-        * (t25 * t26 + T::lit(0.01634) * t28 + (t77 + (-T::lit(0.10735)) * t71));
+        * (T::fmuladd(T::lit(0.01634), t28, t25 * t26)
+            + T::fmuladd(-T::lit(0.10735), t71, t77));
     let t80 = p.m_wrist_1_link
-        * ((-T::lit(0.10735)) * t28 - t24 * t26 + (t75 + (-T::lit(0.01634)) * t71));
-    let t81 = dwrist_2_joint * t33 + c_wrist_2_joint * t71;
-    let t82 = dwrist_2_joint * t32 + s_wrist_2_joint * t71;
-    let t83 = T::lit(0.10915) * t27 + (t76 + (-T::lit(0.10915)) * t72);
-    let t84 = T::lit(0.10915) * (t24 * t25) + (t77 + (-T::lit(0.10915)) * t71);
-    let t85 = (-T::lit(0.10915)) * t28 + (-T::lit(0.10915)) * (t24 * t24) + t75;
-    let t86 = c_wrist_2_joint * t83 + s_wrist_2_joint * t85;
-    let t87 = c_wrist_2_joint * t85 - s_wrist_2_joint * t83;
+        * (T::fmuladd(-t24, t26, (-T::lit(0.10735)) * t28)
+            + T::fmuladd(-T::lit(0.01634), t71, t75));
+    let t81 = T::fmuladd(c_wrist_2_joint, t71, dwrist_2_joint * t33);
+    let t82 = T::fmuladd(s_wrist_2_joint, t71, dwrist_2_joint * t32);
+    let t83 = T::fmuladd(T::lit(0.10915), t27, T::fmuladd(-T::lit(0.10915), t72, t76));
+    let t84 = T::fmuladd(
+        T::lit(0.10915),
+        t24 * t25,
+        T::fmuladd(-T::lit(0.10915), t71, t77),
+    );
+    let t85 = T::fmuladd(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t75;
+    let t86 = T::fmuladd(s_wrist_2_joint, t85, c_wrist_2_joint * t83);
+    let t87 = T::fmuladd(-s_wrist_2_joint, t83, c_wrist_2_joint * t85);
     let t88 = p.m_wrist_2_link
-        * (T::lit(0.01634) * (t32 * t33) + T::lit(0.09285) * t36
-            + (t86 + ((-T::lit(0.09285)) * t82 + (-T::lit(0.01634)) * t72)));
+        * (T::fmuladd(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+            + (t86 + T::fmuladd(-T::lit(0.01634), t72, (-T::lit(0.09285)) * t82)));
     let t89 = p.m_wrist_2_link
-        * (t34 * t35 + (-T::lit(0.01634)) * t37 + (t87 + (-T::lit(0.09285)) * t81));
+        * (T::fmuladd(-T::lit(0.01634), t37, t34 * t35)
+            + T::fmuladd(-T::lit(0.09285), t81, t87));
     let t90 = p.m_wrist_2_link
-        * ((-T::lit(0.09285)) * t37 - t33 * t35 + (T::lit(0.01634) * t81 - t84));
-    let t91 = c_wrist_3_joint * t81 - s_wrist_3_joint * t72 - dwrist_3_joint * t42;
-    let t92 = dwrist_3_joint * t41 + (s_wrist_3_joint * t81 + c_wrist_3_joint * t72);
-    let t93 = T::lit(0.09465) * t36 + (t86 + (-T::lit(0.09465)) * t82);
-    let t94 = T::lit(0.09465) * (t33 * t34) + (t87 + (-T::lit(0.09465)) * t81);
-    let t95 = (-T::lit(0.09465)) * t37 + (-T::lit(0.09465)) * (t33 * t33) - t84;
-    let t96 = c_wrist_3_joint * t93 - s_wrist_3_joint * t95;
-    let t97 = s_wrist_3_joint * t93 + c_wrist_3_joint * t95;
+        * (T::fmuladd(-t33, t35, (-T::lit(0.09285)) * t37)
+            + T::fmuladd(T::lit(0.01634), t81, -t84));
+    let t91 = T::fmuladd(
+        -dwrist_3_joint,
+        t42,
+        T::fmuladd(-s_wrist_3_joint, t72, c_wrist_3_joint * t81),
+    );
+    let t92 = T::fmuladd(
+        dwrist_3_joint,
+        t41,
+        T::fmuladd(c_wrist_3_joint, t72, s_wrist_3_joint * t81),
+    );
+    let t93 = T::fmuladd(T::lit(0.09465), t36, T::fmuladd(-T::lit(0.09465), t82, t86));
+    let t94 = T::fmuladd(
+        T::lit(0.09465),
+        t33 * t34,
+        T::fmuladd(-T::lit(0.09465), t81, t87),
+    );
+    let t95 = T::fmuladd(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t84;
+    let t96 = T::fmuladd(-s_wrist_3_joint, t95, c_wrist_3_joint * t93);
+    let t97 = T::fmuladd(c_wrist_3_joint, t95, s_wrist_3_joint * t93);
     let t98 = p.m_wrist_3_link
-        * (T::lit(0.081141) * t44 + (t96 + (-T::lit(0.081141)) * t92));
+        * T::fmuladd(T::lit(0.081141), t44, T::fmuladd(-T::lit(0.081141), t92, t96));
     let t99 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t45 + ((-T::lit(0.081141)) * t91 - t97));
-    let t100 = T::lit(0.0823) * t44 + (t96 + (-T::lit(0.0823)) * t92);
-    let t101 = (-T::lit(0.0823)) * t45 + ((-T::lit(0.0823)) * t91 - t97);
-    let t102 = (-T::lit(0.0823)) * t46 + (-T::lit(0.0823)) * t47 + t94;
-    let t103 = p.m_ft_sensor * (T::lit(0.017) * t44 + (t100 + (-T::lit(0.017)) * t92));
+        * T::fmuladd(-T::lit(0.081141), t45, T::fmuladd(-T::lit(0.081141), t91, -t97));
+    let t100 = T::fmuladd(T::lit(0.0823), t44, T::fmuladd(-T::lit(0.0823), t92, t96));
+    let t101 = T::fmuladd(-T::lit(0.0823), t45, T::fmuladd(-T::lit(0.0823), t91, -t97));
+    let t102 = T::fmuladd(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t94;
+    let t103 = p.m_ft_sensor
+        * T::fmuladd(T::lit(0.017), t44, T::fmuladd(-T::lit(0.017), t92, t100));
     let t104 = p.m_ft_sensor
-        * ((-T::lit(0.017)) * t45 + (t101 + (-T::lit(0.017)) * t91));
-    let t105 = c_5 * t91 - s_5 * t92;
-    let t106 = s_5 * t91 + c_5 * t92;
-    let t107 = T::lit(0.0375) * t44 + (t100 + (-T::lit(0.0375)) * t92);
-    let t108 = (-T::lit(0.0375)) * t45 + (t101 + (-T::lit(0.0375)) * t91);
+        * T::fmuladd(-T::lit(0.017), t45, T::fmuladd(-T::lit(0.017), t91, t101));
+    let t105 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t92,
+        T::lit(0.7071067811865476) * t91,
+    );
+    let t106 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t92,
+        T::lit(0.7071067811865476) * t91,
+    );
+    let t107 = T::fmuladd(T::lit(0.0375), t44, T::fmuladd(-T::lit(0.0375), t92, t100));
+    let t108 = T::fmuladd(-T::lit(0.0375), t45, T::fmuladd(-T::lit(0.0375), t91, t101));
     let t109 = p.m_tool
-        * (c_5 * t107 + s_5 * t108 + ((-T::lit(0.06)) * t106 + (-T::lit(0.003)) * t82)
-            - (t55 * t58 + t43 * t57));
+        * (T::fmuladd(
+            T::lit(0.7071067811865476),
+            t108,
+            T::lit(0.7071067811865476) * t107,
+        ) + T::fmuladd(-T::lit(0.003), t82, (-T::lit(0.06)) * t106)
+            - T::fmuladd(t43, t57, t55 * t58));
     let t110 = p.m_tool
-        * (t43 * t56 - t54 * t58
-            + (c_5 * t108 - s_5 * t107
-                + ((-T::lit(0.004)) * t82 + (-T::lit(0.06)) * t105)));
+        * (T::fmuladd(-t54, t58, t43 * t56)
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t107,
+                T::lit(0.7071067811865476) * t108,
+            ) + T::fmuladd(-T::lit(0.06), t105, (-T::lit(0.004)) * t82)));
     let t111 = p.m_tool
-        * (t54 * t57 + t55 * t56
-            + ((-T::lit(0.0375)) * t46 + (-T::lit(0.0375)) * t47 + t102
-                + ((-T::lit(0.003)) * t105 + T::lit(0.004) * t106)));
-    let t112 = (-T::lit(0.003)) * t111 + (-T::lit(0.06)) * t110
-        + (p.ixx_tool * t105 - p.ixy_tool * t106 - p.ixz_tool * t82
-            - (t55 * t61 + t43 * t60));
-    let t113 = T::lit(0.06) * t109 + (-T::lit(0.004)) * t111
-        + (t43 * t59 - t54 * t61
-            + (p.ixy_tool * t105 - p.iyy_tool * t106 - p.iyz_tool * t82));
-    let t114 = c_5 * t109 - s_5 * t110;
-    let t115 = s_5 * t109 + c_5 * t110;
+        * (T::fmuladd(t55, t56, t54 * t57)
+            + (T::fmuladd(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t102
+                + T::fmuladd(T::lit(0.004), t106, (-T::lit(0.003)) * t105)));
+    let t112 = T::fmuladd(-T::lit(0.06), t110, (-T::lit(0.003)) * t111)
+        + (T::fmuladd(-p.ixz_tool, t82, T::fmuladd(-p.ixy_tool, t106, p.ixx_tool * t105))
+            - T::fmuladd(t43, t60, t55 * t61));
+    let t113 = T::fmuladd(-T::lit(0.004), t111, T::lit(0.06) * t109)
+        + (T::fmuladd(-t54, t61, t43 * t59)
+            + T::fmuladd(
+                -p.iyz_tool,
+                t82,
+                T::fmuladd(-p.iyy_tool, t106, p.ixy_tool * t105),
+            ));
+    let t114 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t110,
+        T::lit(0.7071067811865476) * t109,
+    );
+    let t115 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t110,
+        T::lit(0.7071067811865476) * t109,
+    );
     let t116 = t103 + t114;
     let t117 = t104 + t115;
     let t118 = t98 + t116;
     let t119 = t99 + t117;
-    let t120 = p.m_wrist_3_link
-        * ((-T::lit(0.081141)) * t46 + (-T::lit(0.081141)) * t47 + t94)
-        + (p.m_ft_sensor * ((-T::lit(0.017)) * t46 + (-T::lit(0.017)) * t47 + t102)
-            + t111);
-    let t121 = (-T::lit(0.081141)) * t99
-        + (p.ixx_wrist_3_link * t91 - p.ixy_wrist_3_link * t92 - p.ixz_wrist_3_link * t82
-            - (t42 * t50 + t43 * t49))
-        + ((-T::lit(0.017)) * t104
-            + (p.ixx_ft_sensor * t91 - p.ixy_ft_sensor * t92 - p.ixz_ft_sensor * t82
-                - (t42 * t53 + t43 * t52))
-            + (c_5 * t112 - s_5 * t113 + (-T::lit(0.0375)) * t115)
-            + (-T::lit(0.0823)) * t117);
-    let t122 = T::lit(0.081141) * t98
-        + (t43 * t48 - t41 * t50
-            + (p.ixy_wrist_3_link * t91 - p.iyy_wrist_3_link * t92
-                - p.iyz_wrist_3_link * t82))
-        + (T::lit(0.017) * t103
-            + (t43 * t51 - t41 * t53
-                + (p.ixy_ft_sensor * t91 - p.iyy_ft_sensor * t92
-                    - p.iyz_ft_sensor * t82))
-            + (s_5 * t112 + c_5 * t113 + T::lit(0.0375) * t114) + T::lit(0.0823) * t116);
-    let t123 = t41 * t49 + t42 * t48
-        + (p.ixz_wrist_3_link * t91 - p.iyz_wrist_3_link * t92
-            - p.izz_wrist_3_link * t82)
-        + (t41 * t52 + t42 * t51
-            + (p.ixz_ft_sensor * t91 - p.iyz_ft_sensor * t92 - p.izz_ft_sensor * t82)
-            + (T::lit(0.004) * t110 + T::lit(0.003) * t109
-                + (t54 * t60 + t55 * t59
-                    + (p.ixz_tool * t105 - p.iyz_tool * t106 - p.izz_tool * t82))));
-    let t124 = c_wrist_3_joint * t118 - s_wrist_3_joint * t119;
+    let t120 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t94,
+        T::fmuladd(
+            p.m_ft_sensor,
+            T::fmuladd(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t102,
+            t111,
+        ),
+    );
+    let t121 = T::fmuladd(
+        -T::lit(0.081141),
+        t99,
+        T::fmuladd(
+            -p.ixz_wrist_3_link,
+            t82,
+            T::fmuladd(-p.ixy_wrist_3_link, t92, p.ixx_wrist_3_link * t91),
+        ) - T::fmuladd(t43, t49, t42 * t50),
+    )
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t117,
+            T::fmuladd(
+                -T::lit(0.017),
+                t104,
+                T::fmuladd(
+                    -p.ixz_ft_sensor,
+                    t82,
+                    T::fmuladd(-p.ixy_ft_sensor, t92, p.ixx_ft_sensor * t91),
+                ) - T::fmuladd(t43, t52, t42 * t53),
+            )
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t115,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t113,
+                        T::lit(0.7071067811865476) * t112,
+                    ),
+                ),
+        );
+    let t122 = T::fmuladd(
+        T::lit(0.081141),
+        t98,
+        T::fmuladd(-t41, t50, t43 * t48)
+            + T::fmuladd(
+                -p.iyz_wrist_3_link,
+                t82,
+                T::fmuladd(-p.iyy_wrist_3_link, t92, p.ixy_wrist_3_link * t91),
+            ),
+    )
+        + T::fmuladd(
+            T::lit(0.0823),
+            t116,
+            T::fmuladd(
+                T::lit(0.017),
+                t103,
+                T::fmuladd(-t41, t53, t43 * t51)
+                    + T::fmuladd(
+                        -p.iyz_ft_sensor,
+                        t82,
+                        T::fmuladd(-p.iyy_ft_sensor, t92, p.ixy_ft_sensor * t91),
+                    ),
+            )
+                + T::fmuladd(
+                    T::lit(0.0375),
+                    t114,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t113,
+                        T::lit(0.7071067811865476) * t112,
+                    ),
+                ),
+        );
+    let t123 = T::fmuladd(t42, t48, t41 * t49)
+        + T::fmuladd(
+            -p.izz_wrist_3_link,
+            t82,
+            T::fmuladd(-p.iyz_wrist_3_link, t92, p.ixz_wrist_3_link * t91),
+        )
+        + (T::fmuladd(t42, t51, t41 * t52)
+            + T::fmuladd(
+                -p.izz_ft_sensor,
+                t82,
+                T::fmuladd(-p.iyz_ft_sensor, t92, p.ixz_ft_sensor * t91),
+            )
+            + (T::fmuladd(T::lit(0.003), t109, T::lit(0.004) * t110)
+                + (T::fmuladd(t55, t59, t54 * t60)
+                    + T::fmuladd(
+                        -p.izz_tool,
+                        t82,
+                        T::fmuladd(-p.iyz_tool, t106, p.ixz_tool * t105),
+                    ))));
+    let t124 = T::fmuladd(-s_wrist_3_joint, t119, c_wrist_3_joint * t118);
     let t125 = t88 + t124;
     let t126 = t89 + t120;
-    let t127 = t90 - (s_wrist_3_joint * t118 + c_wrist_3_joint * t119);
-    let t128 = T::lit(0.01634) * t90 + (-T::lit(0.09285)) * t89
-        + (t33 * t40 - t34 * t39
-            + (p.ixx_wrist_2_link * t81 - p.ixz_wrist_2_link * t82
-                - p.ixy_wrist_2_link * t72))
-        + (c_wrist_3_joint * t121 - s_wrist_3_joint * t122 + (-T::lit(0.09465)) * t120);
-    let t129 = T::lit(0.09285) * t88
-        + (t34 * t38 - t32 * t40
-            + (p.ixz_wrist_2_link * t81 - p.izz_wrist_2_link * t82
-                - p.iyz_wrist_2_link * t72)) + (t123 + T::lit(0.09465) * t124);
-    let t130 = (-T::lit(0.01634)) * t88
-        + (t32 * t39 - t33 * t38
-            + (p.iyy_wrist_2_link * t72
-                + (p.iyz_wrist_2_link * t82 - p.ixy_wrist_2_link * t81)))
-        - (s_wrist_3_joint * t121 + c_wrist_3_joint * t122);
-    let t131 = c_wrist_2_joint * t125 - s_wrist_2_joint * t126;
+    let t127 = t90 - T::fmuladd(c_wrist_3_joint, t119, s_wrist_3_joint * t118);
+    let t128 = T::fmuladd(-T::lit(0.09285), t89, T::lit(0.01634) * t90)
+        + (T::fmuladd(-t34, t39, t33 * t40)
+            + T::fmuladd(
+                -p.ixy_wrist_2_link,
+                t72,
+                T::fmuladd(-p.ixz_wrist_2_link, t82, p.ixx_wrist_2_link * t81),
+            ))
+        + T::fmuladd(
+            -T::lit(0.09465),
+            t120,
+            T::fmuladd(-s_wrist_3_joint, t122, c_wrist_3_joint * t121),
+        );
+    let t129 = T::fmuladd(
+        T::lit(0.09285),
+        t88,
+        T::fmuladd(-t32, t40, t34 * t38)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t72,
+                T::fmuladd(-p.izz_wrist_2_link, t82, p.ixz_wrist_2_link * t81),
+            ),
+    ) + T::fmuladd(T::lit(0.09465), t124, t123);
+    let t130 = T::fmuladd(
+        -T::lit(0.01634),
+        t88,
+        T::fmuladd(-t33, t38, t32 * t39)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t72,
+                T::fmuladd(-p.ixy_wrist_2_link, t81, p.iyz_wrist_2_link * t82),
+            ),
+    ) - T::fmuladd(c_wrist_3_joint, t122, s_wrist_3_joint * t121);
+    let t131 = T::fmuladd(-s_wrist_2_joint, t126, c_wrist_2_joint * t125);
     let t132 = t78 + t131;
     let t133 = t79 - t127;
-    let t134 = t80 + (s_wrist_2_joint * t125 + c_wrist_2_joint * t126);
-    let t135 = (-T::lit(0.01634)) * t80 + (-T::lit(0.10735)) * t79
-        + (t24 * t31 - t25 * t30 + (p.ixx_wrist_1_link * t71 + p.ixz_wrist_1_link * t72))
-        + (c_wrist_2_joint * t128 - s_wrist_2_joint * t129 + T::lit(0.10915) * t127);
-    let t136 = T::lit(0.10735) * t78
-        + (t25 * t29 - t23 * t31 - (p.ixz_wrist_1_link * t71 + p.izz_wrist_1_link * t72))
-        + (T::lit(0.10915) * t131 - t130);
-    let t137 = T::lit(0.01634) * t78
-        + (t23 * t30 - t24 * t29 + (p.ixy_wrist_1_link * t71 + p.iyz_wrist_1_link * t72))
-        + (s_wrist_2_joint * t128 + c_wrist_2_joint * t129);
-    let t138 = s_wrist_1_joint * t132 + c_wrist_1_joint * t133;
-    let t139 = (-T::lit(0.0265)) * t69
-        + (t13 * t22 - t14 * t21 + (p.izz_forearm_link * t63 - p.iyz_forearm_link * t64))
-        + (c_wrist_1_joint * t135 - s_wrist_1_joint * t136);
-    let t140 = T::lit(0.0265) * t68 + T::lit(0.24225) * t70
-        + (t14 * t20 - t12 * t22 + (p.iyz_forearm_link * t63 - p.iyy_forearm_link * t64))
-        + (s_wrist_1_joint * t135 + c_wrist_1_joint * t136 + T::lit(0.39225) * t134);
-    let t141 = (-T::lit(0.24225)) * t69
-        + (t12 * t21 - t13 * t20 + (p.ixy_forearm_link * t64 - p.ixz_forearm_link * t63))
-        + (t137 + (-T::lit(0.39225)) * t138);
-    let t142 = c_elbow_joint * t4 + s_elbow_joint * t5;
-    let t143 = c_elbow_joint * t5 - s_elbow_joint * t4;
+    let t134 = t80 + T::fmuladd(c_wrist_2_joint, t126, s_wrist_2_joint * t125);
+    let t135 = T::fmuladd(-T::lit(0.10735), t79, (-T::lit(0.01634)) * t80)
+        + (T::fmuladd(-t25, t30, t24 * t31)
+            + T::fmuladd(p.ixz_wrist_1_link, t72, p.ixx_wrist_1_link * t71))
+        + T::fmuladd(
+            T::lit(0.10915),
+            t127,
+            T::fmuladd(-s_wrist_2_joint, t129, c_wrist_2_joint * t128),
+        );
+    let t136 = T::fmuladd(
+        T::lit(0.10735),
+        t78,
+        T::fmuladd(-t23, t31, t25 * t29)
+            - T::fmuladd(p.izz_wrist_1_link, t72, p.ixz_wrist_1_link * t71),
+    ) + T::fmuladd(T::lit(0.10915), t131, -t130);
+    let t137 = T::fmuladd(
+        T::lit(0.01634),
+        t78,
+        T::fmuladd(-t24, t29, t23 * t30)
+            + T::fmuladd(p.iyz_wrist_1_link, t72, p.ixy_wrist_1_link * t71),
+    ) + T::fmuladd(c_wrist_2_joint, t129, s_wrist_2_joint * t128);
+    let t138 = T::fmuladd(c_wrist_1_joint, t133, s_wrist_1_joint * t132);
+    let t139 = T::fmuladd(
+        -T::lit(0.0265),
+        t69,
+        T::fmuladd(-t14, t21, t13 * t22)
+            + T::fmuladd(-p.iyz_forearm_link, t64, p.izz_forearm_link * t63),
+    ) + T::fmuladd(-s_wrist_1_joint, t136, c_wrist_1_joint * t135);
+    let t140 = T::fmuladd(T::lit(0.24225), t70, T::lit(0.0265) * t68)
+        + (T::fmuladd(-t12, t22, t14 * t20)
+            + T::fmuladd(-p.iyy_forearm_link, t64, p.iyz_forearm_link * t63))
+        + T::fmuladd(
+            T::lit(0.39225),
+            t134,
+            T::fmuladd(c_wrist_1_joint, t136, s_wrist_1_joint * t135),
+        );
+    let t141 = T::fmuladd(
+        -T::lit(0.24225),
+        t69,
+        T::fmuladd(-t13, t20, t12 * t21)
+            + T::fmuladd(-p.ixz_forearm_link, t63, p.ixy_forearm_link * t64),
+    ) + T::fmuladd(-T::lit(0.39225), t138, t137);
+    let t142 = T::fmuladd(s_elbow_joint, t5, c_elbow_joint * t4);
+    let t143 = T::fmuladd(-s_elbow_joint, t4, c_elbow_joint * t5);
     let t144 = p.m_forearm_link * t143;
-    let t145 = c_wrist_1_joint * t142 + s_wrist_1_joint * t143;
-    let t146 = c_wrist_1_joint * t143 - s_wrist_1_joint * t142;
+    let t145 = T::fmuladd(s_wrist_1_joint, t143, c_wrist_1_joint * t142);
+    let t146 = T::fmuladd(-s_wrist_1_joint, t142, c_wrist_1_joint * t143);
     let t147 = p.m_wrist_1_link * t145;
     let t148 = c_wrist_2_joint * t145;
     let t149 = s_wrist_2_joint * t145;
     let t150 = p.m_wrist_2_link * t148;
     let t151 = p.m_wrist_2_link * t149;
     let t152 = p.m_wrist_2_link * t146;
-    let t153 = c_wrist_3_joint * t148 + s_wrist_3_joint * t146;
-    let t154 = c_wrist_3_joint * t146 - s_wrist_3_joint * t148;
+    let t153 = T::fmuladd(s_wrist_3_joint, t146, c_wrist_3_joint * t148);
+    let t154 = T::fmuladd(-s_wrist_3_joint, t148, c_wrist_3_joint * t146);
     let t155 = p.m_wrist_3_link * t153;
     let t156 = p.m_wrist_3_link * t154;
     let t157 = p.m_ft_sensor * t153;
     let t158 = p.m_ft_sensor * t154;
-    let t159 = p.m_tool * (c_5 * t153 + s_5 * t154);
-    let t160 = p.m_tool * (c_5 * t154 - s_5 * t153);
+    let t159 = p.m_tool
+        * T::fmuladd(
+            T::lit(0.7071067811865476),
+            t154,
+            T::lit(0.7071067811865476) * t153,
+        );
+    let t160 = p.m_tool
+        * T::fmuladd(
+            -T::lit(0.7071067811865476),
+            t153,
+            T::lit(0.7071067811865476) * t154,
+        );
     let t161 = p.m_tool * t149;
-    let t162 = T::lit(0.003) * t161 + (-T::lit(0.06)) * t160;
-    let t163 = T::lit(0.06) * t159 + T::lit(0.004) * t161;
-    let t164 = T::lit(0.004) * t160 + T::lit(0.003) * t159;
-    let t165 = c_5 * t159 - s_5 * t160;
-    let t166 = s_5 * t159 + c_5 * t160;
+    let t162 = T::fmuladd(-T::lit(0.06), t160, T::lit(0.003) * t161);
+    let t163 = T::fmuladd(T::lit(0.004), t161, T::lit(0.06) * t159);
+    let t164 = T::fmuladd(T::lit(0.003), t159, T::lit(0.004) * t160);
+    let t165 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t160,
+        T::lit(0.7071067811865476) * t159,
+    );
+    let t166 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t160,
+        T::lit(0.7071067811865476) * t159,
+    );
     let t167 = t157 + t165;
     let t168 = t158 + t166;
     let t169 = t155 + t167;
     let t170 = t156 + t168;
-    let t171 = p.m_wrist_3_link * t149 + (p.m_ft_sensor * t149 + t161);
-    let t172 = (-T::lit(0.081141)) * t156
-        + ((-T::lit(0.017)) * t158 + (c_5 * t162 - s_5 * t163 + (-T::lit(0.0375)) * t166)
-            + (-T::lit(0.0823)) * t168);
-    let t173 = T::lit(0.081141) * t155
-        + (T::lit(0.017) * t157 + (s_5 * t162 + c_5 * t163 + T::lit(0.0375) * t165)
-            + T::lit(0.0823) * t167);
-    let t174 = c_wrist_3_joint * t169 - s_wrist_3_joint * t170;
+    let t171 = T::fmuladd(p.m_wrist_3_link, t149, T::fmuladd(p.m_ft_sensor, t149, t161));
+    let t172 = T::fmuladd(
+        -T::lit(0.081141),
+        t156,
+        T::fmuladd(
+            -T::lit(0.0823),
+            t168,
+            T::fmuladd(
+                -T::lit(0.017),
+                t158,
+                T::fmuladd(
+                    -T::lit(0.0375),
+                    t166,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t163,
+                        T::lit(0.7071067811865476) * t162,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t173 = T::fmuladd(
+        T::lit(0.081141),
+        t155,
+        T::fmuladd(
+            T::lit(0.0823),
+            t167,
+            T::fmuladd(
+                T::lit(0.017),
+                t157,
+                T::fmuladd(
+                    T::lit(0.0375),
+                    t165,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t163,
+                        T::lit(0.7071067811865476) * t162,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t174 = T::fmuladd(-s_wrist_3_joint, t170, c_wrist_3_joint * t169);
     let t175 = t147
-        + (c_wrist_2_joint * (t150 + t174) + s_wrist_2_joint * (t151 + t171));
-    let t176 = p.m_wrist_1_link * t146
-        + (t152 + (s_wrist_3_joint * t169 + c_wrist_3_joint * t170));
-    let t177 = T::lit(0.01634) * t147
-        + (s_wrist_2_joint
-            * ((-T::lit(0.01634)) * t152 + T::lit(0.09285) * t151
-                + (c_wrist_3_joint * t172 - s_wrist_3_joint * t173
-                    + T::lit(0.09465) * t171))
-            + c_wrist_2_joint
-                * (T::lit(0.09285) * t150 + (t164 + T::lit(0.09465) * t174)));
-    let t178 = s_wrist_1_joint * t175 + c_wrist_1_joint * t176;
-    let t179 = (-T::lit(0.24225)) * t144 + (t177 + (-T::lit(0.39225)) * t178);
+        + T::fmuladd(s_wrist_2_joint, t151 + t171, c_wrist_2_joint * (t150 + t174));
+    let t176 = T::fmuladd(
+        p.m_wrist_1_link,
+        t146,
+        t152 + T::fmuladd(c_wrist_3_joint, t170, s_wrist_3_joint * t169),
+    );
+    let t177 = T::fmuladd(
+        T::lit(0.01634),
+        t147,
+        T::fmuladd(
+            c_wrist_2_joint,
+            T::fmuladd(T::lit(0.09285), t150, T::fmuladd(T::lit(0.09465), t174, t164)),
+            s_wrist_2_joint
+                * (T::fmuladd(T::lit(0.09285), t151, (-T::lit(0.01634)) * t152)
+                    + T::fmuladd(
+                        T::lit(0.09465),
+                        t171,
+                        T::fmuladd(-s_wrist_3_joint, t173, c_wrist_3_joint * t172),
+                    )),
+        ),
+    );
+    let t178 = T::fmuladd(c_wrist_1_joint, t176, s_wrist_1_joint * t175);
+    let t179 = T::fmuladd(
+        -T::lit(0.24225),
+        t144,
+        T::fmuladd(-T::lit(0.39225), t178, t177),
+    );
     let t180 = T::lit(0.006583861881) * p.m_wrist_3_link;
     let t181 = T::lit(0.000289) * p.m_ft_sensor;
-    let t182 = p.ixx_tool + T::lit(0.003609) * p.m_tool;
-    let t183 = p.ixy_tool + T::lit(0.000012) * p.m_tool;
-    let t184 = p.ixz_tool + (-T::lit(0.00024)) * p.m_tool;
-    let t185 = p.iyy_tool + T::lit(0.003616) * p.m_tool;
-    let t186 = p.iyz_tool + T::lit(0.00018) * p.m_tool;
-    let t187 = c_5 * p.m_tool;
-    let t188 = s_5 * p.m_tool;
-    let t189 = T::lit(0.004) * t187 + T::lit(0.003) * t188;
-    let t190 = T::lit(0.004) * t188 + (-T::lit(0.003)) * t187;
-    let t191 = s_5 * t183;
-    let t192 = c_5 * t183;
-    let t193 = s_5 * t182 + t192;
-    let t194 = t191 + c_5 * t185;
+    let t182 = T::fmuladd(T::lit(0.003609), p.m_tool, p.ixx_tool);
+    let t183 = T::fmuladd(T::lit(0.000012), p.m_tool, p.ixy_tool);
+    let t184 = T::fmuladd(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+    let t185 = T::fmuladd(T::lit(0.003616), p.m_tool, p.iyy_tool);
+    let t186 = T::fmuladd(T::lit(0.00018), p.m_tool, p.iyz_tool);
+    let t187 = T::lit(0.7071067811865476) * p.m_tool;
+    let t188 = T::lit(0.7071067811865476) * p.m_tool;
+    let t189 = T::fmuladd(T::lit(0.003), t188, T::lit(0.004) * t187);
+    let t190 = T::fmuladd(-T::lit(0.003), t187, T::lit(0.004) * t188);
+    let t191 = T::lit(0.7071067811865476) * t183;
+    let t192 = T::lit(0.7071067811865476) * t183;
+    let t193 = T::fmuladd(T::lit(0.7071067811865476), t182, t192);
+    let t194 = T::fmuladd(T::lit(0.7071067811865476), t185, t191);
     let t195 = T::lit(0.00225) * p.m_tool;
     let t196 = T::lit(0.0045) * p.m_tool;
     let t197 = T::lit(0.00140625) * p.m_tool;
     let t198 = p.m_ft_sensor + p.m_tool;
-    let t199 = T::lit(0.017) * p.m_ft_sensor
-        + (T::lit(0.06) * p.m_tool + T::lit(0.0375) * p.m_tool);
+    let t199 = T::fmuladd(
+        T::lit(0.017),
+        p.m_ft_sensor,
+        T::fmuladd(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+    );
     let t200 = T::lit(0.0823) * t199;
     let t201 = T::lit(0.1646) * t199;
     let t202 = T::lit(0.00677329) * t198;
     let t203 = p.m_wrist_3_link + t198;
-    let t204 = T::lit(0.081141) * p.m_wrist_3_link + (t199 + T::lit(0.0823) * t198);
+    let t204 = T::fmuladd(
+        T::lit(0.081141),
+        p.m_wrist_3_link,
+        T::fmuladd(T::lit(0.0823), t198, t199),
+    );
     let t205 = p.ixx_wrist_3_link + t180
         + (p.ixx_ft_sensor + t181
-            + (c_5 * (c_5 * t182 - t191) - s_5 * (t192 - s_5 * t185) + t196 + t197)
-            + t201 + t202);
-    let t206 = p.ixy_wrist_3_link + (p.ixy_ft_sensor + (c_5 * t193 - s_5 * t194));
+            + (T::fmuladd(
+                -T::lit(0.7071067811865476),
+                T::fmuladd(-T::lit(0.7071067811865476), t185, t192),
+                T::lit(0.7071067811865476)
+                    * T::fmuladd(T::lit(0.7071067811865476), t182, -t191),
+            ) + t196 + t197) + t201 + t202);
+    let t206 = p.ixy_wrist_3_link
+        + (p.ixy_ft_sensor
+            + T::fmuladd(
+                -T::lit(0.7071067811865476),
+                t194,
+                T::lit(0.7071067811865476) * t193,
+            ));
     let t207 = p.ixz_wrist_3_link
-        + (p.ixz_ft_sensor + (c_5 * t184 - s_5 * t186 + (-T::lit(0.0375)) * t189)
-            + (-T::lit(0.0823)) * t189);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t189,
+            p.ixz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t189,
+                    T::fmuladd(
+                        -T::lit(0.7071067811865476),
+                        t186,
+                        T::lit(0.7071067811865476) * t184,
+                    ),
+                ),
+        );
     let t208 = p.iyy_wrist_3_link + t180
         + (t202
-            + (p.iyy_ft_sensor + t181 + (t197 + (s_5 * t193 + c_5 * t194 + t196))
-                + t201));
+            + (p.iyy_ft_sensor + t181
+                + (t197
+                    + (T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t194,
+                        T::lit(0.7071067811865476) * t193,
+                    ) + t196)) + t201));
     let t209 = p.iyz_wrist_3_link
-        + (p.iyz_ft_sensor + (s_5 * t184 + c_5 * t186 + (-T::lit(0.0375)) * t190)
-            + (-T::lit(0.0823)) * t190);
+        + T::fmuladd(
+            -T::lit(0.0823),
+            t190,
+            p.iyz_ft_sensor
+                + T::fmuladd(
+                    -T::lit(0.0375),
+                    t190,
+                    T::fmuladd(
+                        T::lit(0.7071067811865476),
+                        t186,
+                        T::lit(0.7071067811865476) * t184,
+                    ),
+                ),
+        );
     let t210 = p.izz_wrist_3_link
         + (t201
             + (p.izz_ft_sensor
-                + (t196 + (p.izz_tool + T::lit(0.000025) * p.m_tool - (t195 + t195)))
-                - (t200 + t200)));
+                + (t196
+                    + (T::fmuladd(T::lit(0.000025), p.m_tool, p.izz_tool)
+                        - (t195 + t195))) - (t200 + t200)));
     let t211 = c_wrist_3_joint * t189;
     let t212 = s_wrist_3_joint * t190;
     let t213 = t211 - t212;
-    let t214 = s_wrist_3_joint * t189 + c_wrist_3_joint * t190;
+    let t214 = T::fmuladd(c_wrist_3_joint, t190, s_wrist_3_joint * t189);
     let t215 = s_wrist_3_joint * t206;
     let t216 = c_wrist_3_joint * t206;
-    let t217 = s_wrist_3_joint * t205 + t216;
-    let t218 = t215 + c_wrist_3_joint * t208;
-    let t219 = c_wrist_3_joint * t207 - s_wrist_3_joint * t209;
-    let t220 = s_wrist_3_joint * t207 + c_wrist_3_joint * t209;
+    let t217 = T::fmuladd(s_wrist_3_joint, t205, t216);
+    let t218 = T::fmuladd(c_wrist_3_joint, t208, t215);
+    let t219 = T::fmuladd(-s_wrist_3_joint, t209, c_wrist_3_joint * t207);
+    let t220 = T::fmuladd(c_wrist_3_joint, t209, s_wrist_3_joint * t207);
     let t221 = -t220;
     let t222 = (-T::lit(0.09465)) * t214;
     let t223 = (-T::lit(0.1893)) * t214;
     let t224 = T::lit(0.0089586225) * t203;
     let t225 = p.m_wrist_2_link + t203;
-    let t226 = T::lit(0.01634) * p.m_wrist_2_link + t204;
-    let t227 = T::lit(0.09285) * p.m_wrist_2_link + (T::lit(0.09465) * t203 - t214);
-    let t228 = p.ixx_wrist_2_link + T::lit(0.0088881181) * p.m_wrist_2_link
-        + (c_wrist_3_joint * (c_wrist_3_joint * t205 - t215)
-            - s_wrist_3_joint * (t216 - s_wrist_3_joint * t208) + t223 + t224);
+    let t226 = T::fmuladd(T::lit(0.01634), p.m_wrist_2_link, t204);
+    let t227 = T::fmuladd(
+        T::lit(0.09285),
+        p.m_wrist_2_link,
+        T::fmuladd(T::lit(0.09465), t203, -t214),
+    );
+    let t228 = T::fmuladd(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+        + (T::fmuladd(
+            -s_wrist_3_joint,
+            T::fmuladd(-s_wrist_3_joint, t208, t216),
+            c_wrist_3_joint * T::fmuladd(c_wrist_3_joint, t205, -t215),
+        ) + t223 + t224);
     let t229 = p.ixz_wrist_2_link + t219;
-    let t230 = s_wrist_3_joint * t218 - c_wrist_3_joint * t217
-        + (-T::lit(0.09465)) * t213 - p.ixy_wrist_2_link;
-    let t231 = p.izz_wrist_2_link + T::lit(0.0086211225) * p.m_wrist_2_link
+    let t230 = T::fmuladd(
+        -T::lit(0.09465),
+        t213,
+        T::fmuladd(-c_wrist_3_joint, t217, s_wrist_3_joint * t218),
+    ) - p.ixy_wrist_2_link;
+    let t231 = T::fmuladd(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
         + (t224 + (t210 + t223));
-    let t232 = (-T::lit(0.001517169)) * p.m_wrist_2_link - p.iyz_wrist_2_link
-        + ((-T::lit(0.09465)) * t204 - t220);
-    let t233 = p.iyy_wrist_2_link + T::lit(0.0002669956) * p.m_wrist_2_link
-        + (t223 + (s_wrist_3_joint * t217 + c_wrist_3_joint * t218 - (t222 + t222)));
-    let t234 = c_wrist_2_joint * t213 - s_wrist_2_joint * t226;
-    let t235 = s_wrist_2_joint * t213 + c_wrist_2_joint * t226;
+    let t232 = T::fmuladd(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+        + T::fmuladd(-T::lit(0.09465), t204, -t220);
+    let t233 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+        + (t223
+            + (T::fmuladd(c_wrist_3_joint, t218, s_wrist_3_joint * t217)
+                - (t222 + t222)));
+    let t234 = T::fmuladd(-s_wrist_2_joint, t226, c_wrist_2_joint * t213);
+    let t235 = T::fmuladd(c_wrist_2_joint, t226, s_wrist_2_joint * t213);
     let t236 = s_wrist_2_joint * t229;
     let t237 = c_wrist_2_joint * t229;
-    let t238 = s_wrist_2_joint * t228 + t237;
-    let t239 = t236 + c_wrist_2_joint * t231;
+    let t238 = T::fmuladd(s_wrist_2_joint, t228, t237);
+    let t239 = T::fmuladd(c_wrist_2_joint, t231, t236);
     let t240 = c_wrist_2_joint * t230;
     let t241 = s_wrist_2_joint * t232;
     let t242 = t240 - t241;
-    let t243 = s_wrist_2_joint * t230 + c_wrist_2_joint * t232;
+    let t243 = T::fmuladd(c_wrist_2_joint, t232, s_wrist_2_joint * t230);
     let t244 = T::lit(0.10915) * t235;
     let t245 = T::lit(0.2183) * t235;
     let t246 = T::lit(0.0119137225) * t225;
     let t247 = p.m_wrist_1_link + t225;
-    let t248 = (-T::lit(0.01634)) * p.m_wrist_1_link - t227;
-    let t249 = T::lit(0.10735) * p.m_wrist_1_link + (t235 + T::lit(0.10915) * t225);
-    let t250 = p.ixx_wrist_1_link + T::lit(0.0117910181) * p.m_wrist_1_link
-        + (c_wrist_2_joint * (c_wrist_2_joint * t228 - t236)
-            - s_wrist_2_joint * (t237 - s_wrist_2_joint * t231) + t245 + t246);
+    let t248 = T::fmuladd(-T::lit(0.01634), p.m_wrist_1_link, -t227);
+    let t249 = T::fmuladd(
+        T::lit(0.10735),
+        p.m_wrist_1_link,
+        T::fmuladd(T::lit(0.10915), t225, t235),
+    );
+    let t250 = T::fmuladd(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+        + (T::fmuladd(
+            -s_wrist_2_joint,
+            T::fmuladd(-s_wrist_2_joint, t231, t237),
+            c_wrist_2_joint * T::fmuladd(c_wrist_2_joint, t228, -t236),
+        ) + t245 + t246);
     let t251 = t241 - t240 - p.ixz_wrist_1_link;
     let t252 = p.ixy_wrist_1_link
-        + (c_wrist_2_joint * t238 - s_wrist_2_joint * t239 + (-T::lit(0.10915)) * t234);
-    let t253 = p.izz_wrist_1_link + T::lit(0.0115240225) * p.m_wrist_1_link
+        + T::fmuladd(
+            -T::lit(0.10915),
+            t234,
+            T::fmuladd(-s_wrist_2_joint, t239, c_wrist_2_joint * t238),
+        );
+    let t253 = T::fmuladd(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
         + (t246 + (t233 + t245));
-    let t254 = T::lit(0.001754099) * p.m_wrist_1_link - p.iyz_wrist_1_link
-        + (T::lit(0.10915) * t227 - t243);
-    let t255 = p.iyy_wrist_1_link + T::lit(0.0002669956) * p.m_wrist_1_link
-        + (t245 + (s_wrist_2_joint * t238 + c_wrist_2_joint * t239 - (t244 + t244)));
-    let t256 = c_wrist_1_joint * t234 - s_wrist_1_joint * t248;
-    let t257 = s_wrist_1_joint * t234 + c_wrist_1_joint * t248;
+    let t254 = T::fmuladd(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+        + T::fmuladd(T::lit(0.10915), t227, -t243);
+    let t255 = T::fmuladd(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+        + (t245
+            + (T::fmuladd(c_wrist_2_joint, t239, s_wrist_2_joint * t238)
+                - (t244 + t244)));
+    let t256 = T::fmuladd(-s_wrist_1_joint, t248, c_wrist_1_joint * t234);
+    let t257 = T::fmuladd(c_wrist_1_joint, t248, s_wrist_1_joint * t234);
     let t258 = s_wrist_1_joint * t251;
     let t259 = c_wrist_1_joint * t251;
-    let t260 = s_wrist_1_joint * t250 + t259;
-    let t261 = t258 + c_wrist_1_joint * t253;
-    let t262 = c_wrist_1_joint * t252 - s_wrist_1_joint * t254;
-    let t263 = s_wrist_1_joint * t252 + c_wrist_1_joint * t254;
+    let t260 = T::fmuladd(s_wrist_1_joint, t250, t259);
+    let t261 = T::fmuladd(c_wrist_1_joint, t253, t258);
+    let t262 = T::fmuladd(-s_wrist_1_joint, t254, c_wrist_1_joint * t252);
+    let t263 = T::fmuladd(c_wrist_1_joint, t254, s_wrist_1_joint * t252);
     let t264 = (-T::lit(0.39225)) * t256;
     let t265 = (-T::lit(0.7845)) * t256;
     let t266 = T::lit(0.1538600625) * t247;
     let t267 = p.m_forearm_link + t247;
-    let t268 = (-T::lit(0.24225)) * p.m_forearm_link
-        + (t256 + (-T::lit(0.39225)) * t247);
-    let t269 = p.izz_forearm_link + T::lit(0.00070225) * p.m_forearm_link
-        + (c_wrist_1_joint * (c_wrist_1_joint * t250 - t258)
-            - s_wrist_1_joint * (t259 - s_wrist_1_joint * t253) - (t264 + t264) + t265);
+    let t268 = T::fmuladd(
+        -T::lit(0.24225),
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.39225), t247, t256),
+    );
+    let t269 = T::fmuladd(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+        + (T::fmuladd(
+            -s_wrist_1_joint,
+            T::fmuladd(-s_wrist_1_joint, t253, t259),
+            c_wrist_1_joint * T::fmuladd(c_wrist_1_joint, t250, -t258),
+        ) - (t264 + t264) + t265);
     let t270 = p.iyz_forearm_link
-        + (c_wrist_1_joint * t260 - s_wrist_1_joint * t261 + T::lit(0.39225) * t257);
-    let t271 = T::lit(0.006419625) * p.m_forearm_link - p.ixz_forearm_link
-        + (t262 + T::lit(0.39225) * t249);
-    let t272 = p.iyy_forearm_link + T::lit(0.0593873125) * p.m_forearm_link
-        + (s_wrist_1_joint * t260 + c_wrist_1_joint * t261 + t265 + t266);
+        + T::fmuladd(
+            T::lit(0.39225),
+            t257,
+            T::fmuladd(-s_wrist_1_joint, t261, c_wrist_1_joint * t260),
+        );
+    let t271 = T::fmuladd(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+        + T::fmuladd(T::lit(0.39225), t249, t262);
+    let t272 = T::fmuladd(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+        + (T::fmuladd(c_wrist_1_joint, t261, s_wrist_1_joint * t260) + t265 + t266);
     let t273 = t263 - p.ixy_forearm_link;
-    let t274 = p.ixx_forearm_link + T::lit(0.0586850625) * p.m_forearm_link
+    let t274 = T::fmuladd(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
         + (t266 + (t255 + t265));
     let t275 = s_elbow_joint * t257;
-    let t276 = c_elbow_joint * t268 - t275;
-    let t277 = s_elbow_joint * t268 + c_elbow_joint * t257;
+    let t276 = T::fmuladd(c_elbow_joint, t268, -t275);
+    let t277 = T::fmuladd(c_elbow_joint, t257, s_elbow_joint * t268);
     let t278 = s_elbow_joint * t270;
     let t279 = c_elbow_joint * t270;
-    let t280 = s_elbow_joint * t269 + t279;
-    let t281 = t278 + c_elbow_joint * t272;
-    let t282 = c_elbow_joint * t271 - s_elbow_joint * t273;
-    let t283 = s_elbow_joint * t271 + c_elbow_joint * t273;
+    let t280 = T::fmuladd(s_elbow_joint, t269, t279);
+    let t281 = T::fmuladd(c_elbow_joint, t272, t278);
+    let t282 = T::fmuladd(-s_elbow_joint, t273, c_elbow_joint * t271);
+    let t283 = T::fmuladd(c_elbow_joint, t273, s_elbow_joint * t271);
     let t284 = (-T::lit(0.425)) * t276;
     let t285 = (-T::lit(0.85)) * t276;
     let t286 = T::lit(0.180625) * t267;
     let t287 = p.iyz_upper_arm_link
-        + (c_elbow_joint * t280 - s_elbow_joint * t281 + T::lit(0.425) * t277);
-    let t288 = s_shoulder_lift_joint
-        * ((-T::lit(0.2125)) * p.m_upper_arm_link + (t276 + (-T::lit(0.425)) * t267))
-        + c_shoulder_lift_joint * t277;
-    let t289 = s_shoulder_lift_joint
-        * (T::lit(0.024089) * p.m_upper_arm_link - p.ixz_upper_arm_link
-            + (t282 + T::lit(0.425) * (T::lit(0.0265) * p.m_forearm_link + t249)))
-        + c_shoulder_lift_joint * (t283 - p.ixy_upper_arm_link);
+        + T::fmuladd(
+            T::lit(0.425),
+            t277,
+            T::fmuladd(-s_elbow_joint, t281, c_elbow_joint * t280),
+        );
+    let t288 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t277,
+        s_shoulder_lift_joint
+            * T::fmuladd(
+                -T::lit(0.2125),
+                p.m_upper_arm_link,
+                T::fmuladd(-T::lit(0.425), t267, t276),
+            ),
+    );
+    let t289 = T::fmuladd(
+        c_shoulder_lift_joint,
+        t283 - p.ixy_upper_arm_link,
+        s_shoulder_lift_joint
+            * (T::fmuladd(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                + T::fmuladd(
+                    T::lit(0.425),
+                    T::fmuladd(T::lit(0.0265), p.m_forearm_link, t249),
+                    t282,
+                )),
+    );
     let t290 = T::lit(0.089159) * t288;
     let t291 = t274 + t284;
-    let t292 = s_shoulder_lift_joint * t282 + c_shoulder_lift_joint * t283;
+    let t292 = T::fmuladd(c_shoulder_lift_joint, t283, s_shoulder_lift_joint * t282);
     let t293 = t255 + t264;
-    let t294 = t293 + (-T::lit(0.425)) * (c_elbow_joint * t256 - t275);
-    let t295 = s_shoulder_lift_joint * (c_elbow_joint * t262 - s_elbow_joint * t263)
-        + c_shoulder_lift_joint * (s_elbow_joint * t262 + c_elbow_joint * t263);
-    let t296 = (-T::lit(0.10915)) * t235 - t233;
+    let t294 = T::fmuladd(-T::lit(0.425), T::fmuladd(c_elbow_joint, t256, -t275), t293);
+    let t295 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_elbow_joint, t263, s_elbow_joint * t262),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t263, c_elbow_joint * t262),
+    );
+    let t296 = T::fmuladd(-T::lit(0.10915), t235, -t233);
     let t297 = s_wrist_1_joint * t235;
-    let t298 = c_wrist_1_joint * t242 - s_wrist_1_joint * t296;
-    let t299 = s_wrist_1_joint * t242 + c_wrist_1_joint * t296 + T::lit(0.39225) * t234;
-    let t300 = t243 + T::lit(0.39225) * t297;
-    let t301 = t300
-        + T::lit(0.425)
-            * (s_elbow_joint * (c_wrist_1_joint * t235) + c_elbow_joint * t297);
-    let t302 = s_shoulder_lift_joint * (c_elbow_joint * t298 - s_elbow_joint * t299)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t298 + c_elbow_joint * t299 + T::lit(0.425) * t234);
+    let t298 = T::fmuladd(-s_wrist_1_joint, t296, c_wrist_1_joint * t242);
+    let t299 = T::fmuladd(
+        T::lit(0.39225),
+        t234,
+        T::fmuladd(c_wrist_1_joint, t296, s_wrist_1_joint * t242),
+    );
+    let t300 = T::fmuladd(T::lit(0.39225), t297, t243);
+    let t301 = T::fmuladd(
+        T::lit(0.425),
+        T::fmuladd(c_elbow_joint, t297, s_elbow_joint * (c_wrist_1_joint * t235)),
+        t300,
+    );
+    let t302 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            T::lit(0.425),
+            t234,
+            T::fmuladd(c_elbow_joint, t299, s_elbow_joint * t298),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t299, c_elbow_joint * t298),
+    );
     let t303 = t212 - t211;
     let t304 = t210 + t222;
     let t305 = c_wrist_2_joint * t214;
     let t306 = s_wrist_2_joint * t214;
-    let t307 = s_wrist_2_joint * t219 + c_wrist_2_joint * t304;
-    let t308 = c_wrist_2_joint * t219 - s_wrist_2_joint * t304 + T::lit(0.10915) * t303;
-    let t309 = t220 + (-T::lit(0.10915)) * t305;
-    let t310 = s_wrist_1_joint * t305 + c_wrist_1_joint * t303;
-    let t311 = c_wrist_1_joint * t308 - s_wrist_1_joint * t309;
-    let t312 = s_wrist_1_joint * t308 + c_wrist_1_joint * t309
-        + (-T::lit(0.39225)) * t306;
-    let t313 = t307 + T::lit(0.39225) * t310;
-    let t314 = t313
-        + (-T::lit(0.425))
-            * (s_elbow_joint * (s_wrist_1_joint * t303 - c_wrist_1_joint * t305)
-                - c_elbow_joint * t310);
-    let t315 = s_shoulder_lift_joint * (c_elbow_joint * t311 - s_elbow_joint * t312)
-        + c_shoulder_lift_joint
-            * (s_elbow_joint * t311 + c_elbow_joint * t312 + (-T::lit(0.425)) * t306);
+    let t307 = T::fmuladd(c_wrist_2_joint, t304, s_wrist_2_joint * t219);
+    let t308 = T::fmuladd(
+        T::lit(0.10915),
+        t303,
+        T::fmuladd(-s_wrist_2_joint, t304, c_wrist_2_joint * t219),
+    );
+    let t309 = T::fmuladd(-T::lit(0.10915), t305, t220);
+    let t310 = T::fmuladd(c_wrist_1_joint, t303, s_wrist_1_joint * t305);
+    let t311 = T::fmuladd(-s_wrist_1_joint, t309, c_wrist_1_joint * t308);
+    let t312 = T::fmuladd(
+        -T::lit(0.39225),
+        t306,
+        T::fmuladd(c_wrist_1_joint, t309, s_wrist_1_joint * t308),
+    );
+    let t313 = T::fmuladd(T::lit(0.39225), t310, t307);
+    let t314 = T::fmuladd(
+        -T::lit(0.425),
+        T::fmuladd(
+            -c_elbow_joint,
+            t310,
+            s_elbow_joint * T::fmuladd(-c_wrist_1_joint, t305, s_wrist_1_joint * t303),
+        ),
+        t313,
+    );
+    let t315 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(
+            -T::lit(0.425),
+            t306,
+            T::fmuladd(c_elbow_joint, t312, s_elbow_joint * t311),
+        ),
+        s_shoulder_lift_joint * T::fmuladd(-s_elbow_joint, t312, c_elbow_joint * t311),
+    );
     (
         nalgebra::SMatrix::from_data(
             nalgebra::ArrayStorage([
                 [
-                    p.iyy_shoulder_link + T::lit(0.0000037249) * p.m_shoulder_link
-                        + (T::lit(0.178318) * t288
-                            + (s_shoulder_lift_joint
-                                * (s_shoulder_lift_joint
-                                    * (p.izz_upper_arm_link
-                                        + T::lit(0.0128504896) * p.m_upper_arm_link
-                                        + (c_elbow_joint * (c_elbow_joint * t269 - t278)
-                                            - s_elbow_joint * (t279 - s_elbow_joint * t272)
-                                            - (t284 + t284) + t285)) + c_shoulder_lift_joint * t287)
-                                + c_shoulder_lift_joint
-                                    * (s_shoulder_lift_joint * t287
-                                        + c_shoulder_lift_joint
-                                            * (p.iyy_upper_arm_link
-                                                + T::lit(0.0580067396) * p.m_upper_arm_link
-                                                + (s_elbow_joint * t280 + c_elbow_joint * t281 + t285
-                                                    + t286))) - (t290 + t290))),
+                    T::fmuladd(
+                        T::lit(0.0000037249),
+                        p.m_shoulder_link,
+                        p.iyy_shoulder_link,
+                    )
+                        + T::fmuladd(
+                            T::lit(0.178318),
+                            t288,
+                            T::fmuladd(
+                                c_shoulder_lift_joint,
+                                T::fmuladd(
+                                    c_shoulder_lift_joint,
+                                    T::fmuladd(
+                                        T::lit(0.0580067396),
+                                        p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (T::fmuladd(c_elbow_joint, t281, s_elbow_joint * t280)
+                                            + t285 + t286),
+                                    s_shoulder_lift_joint * t287,
+                                ),
+                                s_shoulder_lift_joint
+                                    * T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        t287,
+                                        s_shoulder_lift_joint
+                                            * (T::fmuladd(
+                                                T::lit(0.0128504896),
+                                                p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (T::fmuladd(
+                                                    -s_elbow_joint,
+                                                    T::fmuladd(-s_elbow_joint, t272, t279),
+                                                    c_elbow_joint * T::fmuladd(c_elbow_joint, t269, -t278),
+                                                ) - (t284 + t284) + t285)),
+                                    ),
+                            ) - (t290 + t290),
+                        ),
                     t289,
                     t292,
                     t295,
@@ -2655,8 +4831,11 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
                 ],
                 [
                     t289,
-                    p.ixx_upper_arm_link + T::lit(0.04515625) * p.m_upper_arm_link
-                        + (t286 + (t274 + t285)),
+                    T::fmuladd(
+                        T::lit(0.04515625),
+                        p.m_upper_arm_link,
+                        p.ixx_upper_arm_link,
+                    ) + (t286 + (t274 + t285)),
                     t291,
                     t294,
                     t301,
@@ -2671,32 +4850,72 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
         nalgebra::SVector::from_data(
             nalgebra::ArrayStorage([
                 [
-                    s_shoulder_lift_joint
-                        * ((-T::lit(0.11336)) * t62
-                            + (t1 * t11 - dshoulder_lift_joint * t10
-                                + (p.izz_upper_arm_link * t2 - p.iyz_upper_arm_link * t3))
-                            + (c_elbow_joint * t139 - s_elbow_joint * t140))
-                        + c_shoulder_lift_joint
-                            * (T::lit(0.11336)
+                    T::fmuladd(
+                        c_shoulder_lift_joint,
+                        T::fmuladd(
+                            T::lit(0.2125),
+                            p.m_upper_arm_link
+                                * T::fmuladd(
+                                    -T::lit(0.2125),
+                                    t3,
+                                    T::fmuladd(-T::lit(0.11336), t7, t0 * t6),
+                                ),
+                            T::lit(0.11336)
                                 * (p.m_upper_arm_link
-                                    * (T::lit(0.2125) * t7 - dshoulder_lift_joint * t6
-                                        + (-T::lit(0.11336)) * t3))
-                                + T::lit(0.2125)
-                                    * (p.m_upper_arm_link
-                                        * (t0 * t6 + (-T::lit(0.11336)) * t7
-                                            + (-T::lit(0.2125)) * t3))
-                                + (dshoulder_lift_joint * t9 - t0 * t11
-                                    + (p.iyz_upper_arm_link * t2 - p.iyy_upper_arm_link * t3))
-                                + (s_elbow_joint * t139 + c_elbow_joint * t140
-                                    + T::lit(0.425) * (t70 + t134))),
-                    (-T::lit(0.2125)) * t62
-                        + (t0 * t10 - t1 * t9
-                            + (p.ixy_upper_arm_link * t3 - p.ixz_upper_arm_link * t2))
-                        + (t141
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (t68 + (c_wrist_1_joint * t132 - s_wrist_1_joint * t133))
-                                    + c_elbow_joint * (t69 + t138))),
+                                    * T::fmuladd(
+                                        -T::lit(0.11336),
+                                        t3,
+                                        T::fmuladd(-dshoulder_lift_joint, t6, T::lit(0.2125) * t7),
+                                    )),
+                        )
+                            + (T::fmuladd(-t0, t11, dshoulder_lift_joint * t9)
+                                + T::fmuladd(
+                                    -p.iyy_upper_arm_link,
+                                    t3,
+                                    p.iyz_upper_arm_link * t2,
+                                ))
+                            + T::fmuladd(
+                                T::lit(0.425),
+                                t70 + t134,
+                                T::fmuladd(c_elbow_joint, t140, s_elbow_joint * t139),
+                            ),
+                        s_shoulder_lift_joint
+                            * (T::fmuladd(
+                                -T::lit(0.11336),
+                                t62,
+                                T::fmuladd(-dshoulder_lift_joint, t10, t1 * t11)
+                                    + T::fmuladd(
+                                        -p.iyz_upper_arm_link,
+                                        t3,
+                                        p.izz_upper_arm_link * t2,
+                                    ),
+                            ) + T::fmuladd(-s_elbow_joint, t140, c_elbow_joint * t139)),
+                    ),
+                    T::fmuladd(
+                        -T::lit(0.2125),
+                        t62,
+                        T::fmuladd(-t1, t9, t0 * t10)
+                            + T::fmuladd(
+                                -p.ixz_upper_arm_link,
+                                t2,
+                                p.ixy_upper_arm_link * t3,
+                            ),
+                    )
+                        + T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t69 + t138,
+                                s_elbow_joint
+                                    * (t68
+                                        + T::fmuladd(
+                                            -s_wrist_1_joint,
+                                            t133,
+                                            c_wrist_1_joint * t132,
+                                        )),
+                            ),
+                            t141,
+                        ),
                     t141,
                     t137,
                     t130,
@@ -2708,17 +4927,31 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
             nalgebra::ArrayStorage([
                 [
                     T::lit(0.0),
-                    (-T::lit(0.2125)) * (p.m_upper_arm_link * t5)
-                        + (t179
-                            + (-T::lit(0.425))
-                                * (s_elbow_joint
-                                    * (p.m_forearm_link * t142
-                                        + (c_wrist_1_joint * t175 - s_wrist_1_joint * t176))
-                                    + c_elbow_joint * (t144 + t178))),
+                    T::fmuladd(
+                        -T::lit(0.2125),
+                        p.m_upper_arm_link * t5,
+                        T::fmuladd(
+                            -T::lit(0.425),
+                            T::fmuladd(
+                                c_elbow_joint,
+                                t144 + t178,
+                                s_elbow_joint
+                                    * T::fmuladd(
+                                        p.m_forearm_link,
+                                        t142,
+                                        T::fmuladd(-s_wrist_1_joint, t176, c_wrist_1_joint * t175),
+                                    ),
+                            ),
+                            t179,
+                        ),
+                    ),
                     t179,
                     t177,
-                    (-T::lit(0.01634)) * t150
-                        - (s_wrist_3_joint * t172 + c_wrist_3_joint * t173),
+                    T::fmuladd(
+                        -T::lit(0.01634),
+                        t150,
+                        -T::fmuladd(c_wrist_3_joint, t173, s_wrist_3_joint * t172),
+                    ),
                     t164,
                 ],
             ]),
@@ -2727,7 +4960,7 @@ pub fn mass_matrix_bias_gravity<T: crate::Real>(
 }
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
-/// Cost: 362 additions, 464 multiplications, 0 divisions, 7 sin_cos calls (833 operations). Built from the structured form.
+/// Cost: 362 additions, 464 multiplications, 0 divisions, 6 sin_cos calls (832 operations). Built from the structured form.
 #[inline]
 pub fn coupling_matrix<T: crate::Real>(
     p: &Params<T>,
@@ -2736,17 +4969,33 @@ pub fn coupling_matrix<T: crate::Real>(
     let [[shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint,
     wrist_2_joint, wrist_3_joint]] = q.data.0;
     let _ = p;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
         shoulder_lift_joint,
-    );
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t1 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t2 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t3 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t4 = t0 * c_elbow_joint;
     let t5 = s_shoulder_lift_joint * s_elbow_joint;
     let t6 = T::lit(0.425) * t1;
@@ -2756,83 +5005,84 @@ pub fn coupling_matrix<T: crate::Real>(
     let t10 = s_shoulder_lift_joint * c_elbow_joint;
     let t11 = s_shoulder_pan_joint * s_elbow_joint;
     let t12 = t2 * c_elbow_joint;
-    let t13 = c_shoulder_lift_joint * c_elbow_joint - t5;
-    let t14 = t7 - s_shoulder_pan_joint * t5;
+    let t13 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t5);
+    let t14 = T::fmuladd(-s_shoulder_pan_joint, t5, t7);
     let t15 = T::lit(0.425) * t3;
     let t16 = t3 * c_elbow_joint;
     let t17 = c_shoulder_lift_joint * s_elbow_joint;
-    let t18 = t16 + c_shoulder_pan_joint * t17;
-    let t19 = t0 * s_elbow_joint + c_shoulder_pan_joint * t10;
+    let t18 = T::fmuladd(c_shoulder_pan_joint, t17, t16);
+    let t19 = T::fmuladd(c_shoulder_pan_joint, t10, t0 * s_elbow_joint);
     let t20 = (-T::lit(0.425)) * t0;
     let t21 = t3 * s_elbow_joint;
     let t22 = t4 - t21;
     let t23 = T::lit(0.425) * t2;
-    let t24 = t12 + t1 * s_elbow_joint;
+    let t24 = T::fmuladd(t1, s_elbow_joint, t12);
     let t25 = T::lit(0.24225) * t24;
     let t26 = (-T::lit(0.425)) * c_shoulder_lift_joint;
     let t27 = (-T::lit(0.24225)) * t13;
     let t28 = c_shoulder_pan_joint * s_elbow_joint;
-    let t29 = t16 + c_shoulder_lift_joint * t28;
-    let t30 = t12 + c_shoulder_lift_joint * t11;
-    let t31 = t7 - s_shoulder_lift_joint * t11;
-    let t32 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t8;
-    let t33 = t4 - c_shoulder_pan_joint * t5;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t29 = T::fmuladd(c_shoulder_lift_joint, t28, t16);
+    let t30 = T::fmuladd(c_shoulder_lift_joint, t11, t12);
+    let t31 = T::fmuladd(-s_shoulder_lift_joint, t11, t7);
+    let t32 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_shoulder_pan_joint * c_elbow_joint,
+        -t8,
+    );
+    let t33 = T::fmuladd(-c_shoulder_pan_joint, t5, t4);
     let t34 = T::lit(0.39225) * t14;
     let t35 = t30 * c_wrist_1_joint;
-    let t36 = t35 + t14 * s_wrist_1_joint;
+    let t36 = T::fmuladd(t14, s_wrist_1_joint, t35);
     let t37 = T::lit(0.39225) * t18;
     let t38 = T::lit(0.39225) * t19;
     let t39 = (-T::lit(0.39225)) * t22;
     let t40 = t29 * c_wrist_1_joint;
-    let t41 = t40 + t22 * s_wrist_1_joint;
+    let t41 = T::fmuladd(t22, s_wrist_1_joint, t40);
     let t42 = T::lit(0.39225) * t24;
     let t43 = t24 * s_wrist_1_joint;
-    let t44 = t31 * c_wrist_1_joint - t43;
-    let t45 = t32 * c_wrist_1_joint - t43;
+    let t44 = T::fmuladd(t31, c_wrist_1_joint, -t43);
+    let t45 = T::fmuladd(t32, c_wrist_1_joint, -t43);
     let t46 = (-T::lit(0.39225)) * t13;
     let t47 = t26 + t46;
     let t48 = t10 + t17;
-    let t49 = c_wrist_1_joint * t48 + t13 * s_wrist_1_joint;
+    let t49 = T::fmuladd(t13, s_wrist_1_joint, c_wrist_1_joint * t48);
     let t50 = T::lit(0.01634) * t49;
     let t51 = t30 * s_wrist_1_joint;
-    let t52 = t51 - t14 * c_wrist_1_joint;
+    let t52 = T::fmuladd(-t14, c_wrist_1_joint, t51);
     let t53 = t29 * s_wrist_1_joint;
-    let t54 = t22 * c_wrist_1_joint - t53;
-    let t55 = t13 * c_wrist_1_joint - s_wrist_1_joint * t48;
+    let t54 = T::fmuladd(t22, c_wrist_1_joint, -t53);
+    let t55 = T::fmuladd(-s_wrist_1_joint, t48, t13 * c_wrist_1_joint);
     let t56 = t24 * c_wrist_1_joint;
-    let t57 = t56 + t31 * s_wrist_1_joint;
-    let t58 = t56 + t32 * s_wrist_1_joint;
-    let t59 = t33 * c_wrist_1_joint - t53;
-    let t60 = t9 * c_wrist_1_joint - t51;
-    let t61 = t40 + t33 * s_wrist_1_joint;
-    let t62 = t35 + t9 * s_wrist_1_joint;
+    let t57 = T::fmuladd(t31, s_wrist_1_joint, t56);
+    let t58 = T::fmuladd(t32, s_wrist_1_joint, t56);
+    let t59 = T::fmuladd(t33, c_wrist_1_joint, -t53);
+    let t60 = T::fmuladd(t9, c_wrist_1_joint, -t51);
+    let t61 = T::fmuladd(t33, s_wrist_1_joint, t40);
+    let t62 = T::fmuladd(t9, s_wrist_1_joint, t35);
     let t63 = T::lit(0.10915) * s_shoulder_pan_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
     let t64 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t65 = T::lit(0.10915) * c_shoulder_pan_joint;
     let t66 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t67 = s_shoulder_pan_joint * s_wrist_2_joint;
-    let t68 = t66 - t52 * s_wrist_2_joint;
-    let t69 = t64 - t54 * s_wrist_2_joint;
+    let t68 = T::fmuladd(-t52, s_wrist_2_joint, t66);
+    let t69 = T::fmuladd(-t54, s_wrist_2_joint, t64);
     let t70 = t57 * s_wrist_2_joint;
     let t71 = t58 * s_wrist_2_joint;
     let t72 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t73 = t55 * s_wrist_2_joint;
     let t74 = (-T::lit(0.01634)) * t73;
     let t75 = T::lit(0.09285) * t49;
-    let t76 = t72 + t52 * c_wrist_2_joint;
-    let t77 = t67 + t54 * c_wrist_2_joint;
+    let t76 = T::fmuladd(t52, c_wrist_2_joint, t72);
+    let t77 = T::fmuladd(t54, c_wrist_2_joint, t67);
     let t78 = t57 * c_wrist_2_joint;
     let t79 = t58 * c_wrist_2_joint;
     let t80 = t49 * c_wrist_2_joint;
-    let t81 = t67 + t59 * c_wrist_2_joint;
+    let t81 = T::fmuladd(t59, c_wrist_2_joint, t67);
     let t82 = t60 * c_wrist_2_joint;
     let t83 = t82 - t72;
-    let t84 = t64 - t59 * s_wrist_2_joint;
-    let t85 = t66 + t60 * s_wrist_2_joint;
+    let t84 = T::fmuladd(-t59, s_wrist_2_joint, t64);
+    let t85 = T::fmuladd(t60, s_wrist_2_joint, t66);
     let t86 = t49 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t87 = c_wrist_2_joint * c_wrist_3_joint;
     let t88 = (-T::lit(0.09465)) * t36;
     let t89 = T::lit(0.09465) * t41;
@@ -2842,123 +5092,234 @@ pub fn coupling_matrix<T: crate::Real>(
     let t93 = t47 + t92;
     let t94 = (-T::lit(0.081141)) * t73;
     let t95 = t46 + t92;
-    let t96 = t76 * s_wrist_3_joint - t36 * c_wrist_3_joint;
-    let t97 = t41 * c_wrist_3_joint + t77 * s_wrist_3_joint;
-    let t98 = t44 * c_wrist_3_joint - t78 * s_wrist_3_joint;
-    let t99 = t45 * c_wrist_3_joint - t79 * s_wrist_3_joint;
-    let t100 = t76 * c_wrist_3_joint + t36 * s_wrist_3_joint;
-    let t101 = t77 * c_wrist_3_joint - t41 * s_wrist_3_joint;
-    let t102 = t55 * t87 - t49 * s_wrist_3_joint;
-    let t103 = t78 * c_wrist_3_joint + t44 * s_wrist_3_joint;
-    let t104 = t79 * c_wrist_3_joint + t45 * s_wrist_3_joint;
+    let t96 = T::fmuladd(-t36, c_wrist_3_joint, t76 * s_wrist_3_joint);
+    let t97 = T::fmuladd(t77, s_wrist_3_joint, t41 * c_wrist_3_joint);
+    let t98 = T::fmuladd(-t78, s_wrist_3_joint, t44 * c_wrist_3_joint);
+    let t99 = T::fmuladd(-t79, s_wrist_3_joint, t45 * c_wrist_3_joint);
+    let t100 = T::fmuladd(t36, s_wrist_3_joint, t76 * c_wrist_3_joint);
+    let t101 = T::fmuladd(-t41, s_wrist_3_joint, t77 * c_wrist_3_joint);
+    let t102 = T::fmuladd(-t49, s_wrist_3_joint, t55 * t87);
+    let t103 = T::fmuladd(t44, s_wrist_3_joint, t78 * c_wrist_3_joint);
+    let t104 = T::fmuladd(t45, s_wrist_3_joint, t79 * c_wrist_3_joint);
     let t105 = c_wrist_2_joint * s_wrist_3_joint;
-    let t106 = t81 * c_wrist_3_joint - t61 * s_wrist_3_joint;
-    let t107 = t83 * c_wrist_3_joint - t62 * s_wrist_3_joint;
-    let t108 = t49 * t87 + t55 * s_wrist_3_joint;
-    let t109 = t55 * c_wrist_3_joint - t49 * t105;
-    let t110 = t61 * c_wrist_3_joint + t81 * s_wrist_3_joint;
-    let t111 = t62 * c_wrist_3_joint + t83 * s_wrist_3_joint;
-    let t112 = t65 + T::lit(0.0823) * t68;
+    let t106 = T::fmuladd(-t61, s_wrist_3_joint, t81 * c_wrist_3_joint);
+    let t107 = T::fmuladd(-t62, s_wrist_3_joint, t83 * c_wrist_3_joint);
+    let t108 = T::fmuladd(t55, s_wrist_3_joint, t49 * t87);
+    let t109 = T::fmuladd(-t49, t105, t55 * c_wrist_3_joint);
+    let t110 = T::fmuladd(t81, s_wrist_3_joint, t61 * c_wrist_3_joint);
+    let t111 = T::fmuladd(t83, s_wrist_3_joint, t62 * c_wrist_3_joint);
+    let t112 = T::fmuladd(T::lit(0.0823), t68, t65);
     let t113 = T::lit(0.0823) * t69;
     let t114 = T::lit(0.0823) * t70;
     let t115 = T::lit(0.0823) * t71;
     let t116 = (-T::lit(0.0823)) * t73;
     let t117 = (-T::lit(0.017)) * t73;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t118 = t100 * c_6 - t96 * s_6;
-    let t119 = t96 * c_6 + t100 * s_6;
-    let t120 = t101 * c_6 - t97 * s_6;
-    let t121 = t97 * c_6 + t101 * s_6;
-    let t122 = t103 * c_6 + t98 * s_6;
-    let t123 = t98 * c_6 - t103 * s_6;
-    let t124 = t104 * c_6 + t99 * s_6;
-    let t125 = t99 * c_6 - t104 * s_6;
+    let t118 = T::fmuladd(
+        -t96,
+        T::lit(0.7071067811865476),
+        t100 * T::lit(0.7071067811865476),
+    );
+    let t119 = T::fmuladd(
+        t100,
+        T::lit(0.7071067811865476),
+        t96 * T::lit(0.7071067811865476),
+    );
+    let t120 = T::fmuladd(
+        -t97,
+        T::lit(0.7071067811865476),
+        t101 * T::lit(0.7071067811865476),
+    );
+    let t121 = T::fmuladd(
+        t101,
+        T::lit(0.7071067811865476),
+        t97 * T::lit(0.7071067811865476),
+    );
+    let t122 = T::fmuladd(
+        t98,
+        T::lit(0.7071067811865476),
+        t103 * T::lit(0.7071067811865476),
+    );
+    let t123 = T::fmuladd(
+        -t103,
+        T::lit(0.7071067811865476),
+        t98 * T::lit(0.7071067811865476),
+    );
+    let t124 = T::fmuladd(
+        t99,
+        T::lit(0.7071067811865476),
+        t104 * T::lit(0.7071067811865476),
+    );
+    let t125 = T::fmuladd(
+        -t104,
+        T::lit(0.7071067811865476),
+        t99 * T::lit(0.7071067811865476),
+    );
     let t126 = (-T::lit(0.0375)) * t73;
     let t127 = (-T::lit(0.06)) * t73;
-    let t128 = t106 * c_6 - t110 * s_6;
-    let t129 = t107 * c_6 - t111 * s_6;
-    let t130 = t108 * c_6 + t109 * s_6;
-    let t131 = t109 * c_6 - t108 * s_6;
-    let t132 = t110 * c_6 + t106 * s_6;
-    let t133 = t111 * c_6 + t107 * s_6;
-    let t134 = -(t100 * t110 + t101 * t111);
-    let t135 = t68 * t106 + t69 * t107;
-    let t136 = t4 - s_shoulder_lift_joint * t28;
-    let t137 = c_wrist_1_joint * t136 - t18 * s_wrist_1_joint;
+    let t128 = T::fmuladd(
+        -t110,
+        T::lit(0.7071067811865476),
+        t106 * T::lit(0.7071067811865476),
+    );
+    let t129 = T::fmuladd(
+        -t111,
+        T::lit(0.7071067811865476),
+        t107 * T::lit(0.7071067811865476),
+    );
+    let t130 = T::fmuladd(
+        t109,
+        T::lit(0.7071067811865476),
+        t108 * T::lit(0.7071067811865476),
+    );
+    let t131 = T::fmuladd(
+        -t108,
+        T::lit(0.7071067811865476),
+        t109 * T::lit(0.7071067811865476),
+    );
+    let t132 = T::fmuladd(
+        t106,
+        T::lit(0.7071067811865476),
+        t110 * T::lit(0.7071067811865476),
+    );
+    let t133 = T::fmuladd(
+        t107,
+        T::lit(0.7071067811865476),
+        t111 * T::lit(0.7071067811865476),
+    );
+    let t134 = -T::fmuladd(t101, t111, t100 * t110);
+    let t135 = T::fmuladd(t69, t107, t68 * t106);
+    let t136 = T::fmuladd(-s_shoulder_lift_joint, t28, t4);
+    let t137 = T::fmuladd(-t18, s_wrist_1_joint, c_wrist_1_joint * t136);
     let t138 = t49 * t80;
     let t139 = t55 * t73;
-    let t140 = t18 * c_wrist_1_joint + s_wrist_1_joint * t136;
+    let t140 = T::fmuladd(s_wrist_1_joint, t136, t18 * c_wrist_1_joint);
     let t141 = s_wrist_2_joint * t140;
     let t142 = t102 * t109;
     let t143 = c_wrist_2_joint * t140;
-    let t144 = c_wrist_3_joint * t143 + s_wrist_3_joint * t137;
-    let t145 = t142 + (t110 * t144 + t103 * t111);
+    let t144 = T::fmuladd(s_wrist_3_joint, t137, c_wrist_3_joint * t143);
+    let t145 = t142 + T::fmuladd(t103, t111, t110 * t144);
     let t146 = t73 * t108;
-    let t147 = t106 * t141 + t70 * t107 - t146;
-    let t148 = t49 * c_wrist_3_joint + t55 * t105;
+    let t147 = T::fmuladd(t70, t107, t106 * t141) - t146;
+    let t148 = T::fmuladd(t55, t105, t49 * c_wrist_3_joint);
     let t149 = t86 * t148;
-    let t150 = c_wrist_3_joint * t137 - s_wrist_3_joint * t143;
-    let t151 = t149 - (t84 * t150 - t85 * t98);
+    let t150 = T::fmuladd(-s_wrist_3_joint, t143, c_wrist_3_joint * t137);
+    let t151 = t149 - T::fmuladd(-t85, t98, t84 * t150);
     let t152 = T::lit(0.09465) * t137;
     let t153 = T::lit(0.0823) * t141;
-    let t154 = t102 * c_6 - s_6 * t148;
+    let t154 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t148,
+        t102 * T::lit(0.7071067811865476),
+    );
     let t155 = t131 * t154;
-    let t156 = c_6 * t144 + s_6 * t150;
+    let t156 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t150,
+        T::lit(0.7071067811865476) * t144,
+    );
     let t157 = t73 * t130;
-    let t158 = t102 * s_6 + c_6 * t148;
+    let t158 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t148,
+        t102 * T::lit(0.7071067811865476),
+    );
     let t159 = t86 * t158;
-    let t160 = c_6 * t150 - s_6 * t144;
-    let t161 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t21;
-    let t162 = c_wrist_1_joint * t161 - t19 * s_wrist_1_joint;
-    let t163 = t19 * c_wrist_1_joint + s_wrist_1_joint * t161;
+    let t160 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t144,
+        T::lit(0.7071067811865476) * t150,
+    );
+    let t161 = T::fmuladd(
+        c_shoulder_lift_joint,
+        c_shoulder_pan_joint * c_elbow_joint,
+        -t21,
+    );
+    let t162 = T::fmuladd(-t19, s_wrist_1_joint, c_wrist_1_joint * t161);
+    let t163 = T::fmuladd(s_wrist_1_joint, t161, t19 * c_wrist_1_joint);
     let t164 = s_wrist_2_joint * t163;
     let t165 = c_wrist_2_joint * t163;
-    let t166 = c_wrist_3_joint * t165 + s_wrist_3_joint * t162;
-    let t167 = t142 + (t110 * t166 + t104 * t111);
-    let t168 = t106 * t164 + t71 * t107 - t146;
-    let t169 = c_wrist_3_joint * t162 - s_wrist_3_joint * t165;
-    let t170 = t149 - (t84 * t169 - t85 * t99);
+    let t166 = T::fmuladd(s_wrist_3_joint, t162, c_wrist_3_joint * t165);
+    let t167 = t142 + T::fmuladd(t104, t111, t110 * t166);
+    let t168 = T::fmuladd(t71, t107, t106 * t164) - t146;
+    let t169 = T::fmuladd(-s_wrist_3_joint, t165, c_wrist_3_joint * t162);
+    let t170 = t149 - T::fmuladd(-t85, t99, t84 * t169);
     let t171 = T::lit(0.09465) * t162;
     let t172 = T::lit(0.0823) * t164;
-    let t173 = c_6 * t166 + s_6 * t169;
-    let t174 = c_6 * t169 - s_6 * t166;
+    let t173 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t169,
+        T::lit(0.7071067811865476) * t166,
+    );
+    let t174 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t166,
+        T::lit(0.7071067811865476) * t169,
+    );
     let t175 = t61 * s_wrist_2_joint;
     let t176 = t62 * s_wrist_2_joint;
     let t177 = t61 * c_wrist_2_joint;
-    let t178 = c_wrist_3_joint * t177 + t59 * s_wrist_3_joint;
+    let t178 = T::fmuladd(t59, s_wrist_3_joint, c_wrist_3_joint * t177);
     let t179 = t62 * c_wrist_2_joint;
-    let t180 = c_wrist_3_joint * t179 + t60 * s_wrist_3_joint;
-    let t181 = t142 + (t110 * t178 + t111 * t180);
-    let t182 = t59 * c_wrist_3_joint - s_wrist_3_joint * t177;
-    let t183 = t60 * c_wrist_3_joint - s_wrist_3_joint * t179;
-    let t184 = t149 - (t84 * t182 - t85 * t183);
+    let t180 = T::fmuladd(t60, s_wrist_3_joint, c_wrist_3_joint * t179);
+    let t181 = t142 + T::fmuladd(t111, t180, t110 * t178);
+    let t182 = T::fmuladd(-s_wrist_3_joint, t177, t59 * c_wrist_3_joint);
+    let t183 = T::fmuladd(-s_wrist_3_joint, t179, t60 * c_wrist_3_joint);
+    let t184 = t149 - T::fmuladd(-t85, t183, t84 * t182);
     let t185 = T::lit(0.09465) * t59;
     let t186 = T::lit(0.09465) * t60;
     let t187 = T::lit(0.0823) * t175;
     let t188 = T::lit(0.0823) * t176;
-    let t189 = c_6 * t178 + s_6 * t182;
-    let t190 = c_6 * t180 + s_6 * t183;
-    let t191 = c_6 * t182 - s_6 * t178;
-    let t192 = c_6 * t183 - s_6 * t180;
+    let t189 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t182,
+        T::lit(0.7071067811865476) * t178,
+    );
+    let t190 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t183,
+        T::lit(0.7071067811865476) * t180,
+    );
+    let t191 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t178,
+        T::lit(0.7071067811865476) * t182,
+    );
+    let t192 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t180,
+        T::lit(0.7071067811865476) * t183,
+    );
     let t193 = t72 - t82;
-    let t194 = t107 * t193 - t81 * t106 - t80 * t108;
+    let t194 = T::fmuladd(-t80, t108, T::fmuladd(-t81, t106, t107 * t193));
     let t195 = t49 * (s_wrist_2_joint * s_wrist_3_joint);
     let t196 = t84 * s_wrist_3_joint;
     let t197 = t85 * s_wrist_3_joint;
     let t198 = (-T::lit(0.0823)) * t81;
     let t199 = T::lit(0.0823) * t193;
     let t200 = t84 * c_wrist_3_joint;
-    let t201 = c_6 * t196 + s_6 * t200;
+    let t201 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t200,
+        T::lit(0.7071067811865476) * t196,
+    );
     let t202 = t85 * c_wrist_3_joint;
-    let t203 = c_6 * t197 + s_6 * t202;
+    let t203 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t202,
+        T::lit(0.7071067811865476) * t197,
+    );
     let t204 = t49 * (s_wrist_2_joint * c_wrist_3_joint);
-    let t205 = c_6 * t195 + s_6 * t204;
+    let t205 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t204,
+        T::lit(0.7071067811865476) * t195,
+    );
     let t206 = T::lit(0.004) * t154;
     let t207 = T::lit(0.003) * t158;
     let t208 = (-T::lit(0.0823)) * t80;
-    let t209 = -(t84 * t96 - t85 * t97);
-    let t210 = -(t86 * t195 + (t84 * t196 + t85 * t197));
-    let t211 = -(t146 - (t106 * t175 + t107 * t176));
+    let t209 = -T::fmuladd(-t85, t97, t84 * t96);
+    let t210 = -T::fmuladd(t86, t195, T::fmuladd(t85, t197, t84 * t196));
+    let t211 = -(t146 - T::fmuladd(t107, t176, t106 * t175));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
@@ -2968,59 +5329,103 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.2125) * t1 + T::lit(0.11336) * c_shoulder_pan_joint,
-                T::lit(0.11336) * s_shoulder_pan_joint + (-T::lit(0.2125)) * t0,
+                T::fmuladd(T::lit(0.11336), c_shoulder_pan_joint, T::lit(0.2125) * t1),
+                T::fmuladd(-T::lit(0.2125), t0, T::lit(0.11336) * s_shoulder_pan_joint),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t3 + s_shoulder_pan_joint * t2,
-                c_shoulder_pan_joint * t0 + s_shoulder_pan_joint * t1,
+                T::fmuladd(s_shoulder_pan_joint, t2, c_shoulder_pan_joint * t3),
+                T::fmuladd(s_shoulder_pan_joint, t1, c_shoulder_pan_joint * t0),
                 T::lit(0.0),
-                t6 + T::lit(0.0265) * c_shoulder_pan_joint + T::lit(0.24225) * t14,
-                T::lit(0.0265) * s_shoulder_pan_joint + (t20 + (-T::lit(0.24225)) * t22),
+                T::fmuladd(
+                    T::lit(0.24225),
+                    t14,
+                    T::fmuladd(T::lit(0.0265), c_shoulder_pan_joint, t6),
+                ),
+                T::fmuladd(
+                    T::lit(0.0265),
+                    s_shoulder_pan_joint,
+                    T::fmuladd(-T::lit(0.24225), t22, t20),
+                ),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t29 + s_shoulder_pan_joint * t30,
-                s_shoulder_pan_joint * t9 + c_shoulder_pan_joint * t33,
+                T::fmuladd(s_shoulder_pan_joint, t30, c_shoulder_pan_joint * t29),
+                T::fmuladd(c_shoulder_pan_joint, t33, s_shoulder_pan_joint * t9),
                 T::lit(0.0),
-                t6 + T::lit(0.10735) * c_shoulder_pan_joint + t34
-                    + (-T::lit(0.01634)) * t36,
-                T::lit(0.10735) * s_shoulder_pan_joint
-                    + (t20 + t39 + T::lit(0.01634) * t41),
+                T::fmuladd(
+                    -T::lit(0.01634),
+                    t36,
+                    T::fmuladd(T::lit(0.10735), c_shoulder_pan_joint, t6) + t34,
+                ),
+                T::fmuladd(
+                    T::lit(0.10735),
+                    s_shoulder_pan_joint,
+                    T::fmuladd(T::lit(0.01634), t41, t20 + t39),
+                ),
                 T::lit(0.0),
-                c_shoulder_pan_joint * t41 + s_shoulder_pan_joint * t36,
-                c_shoulder_pan_joint * t59 + s_shoulder_pan_joint * t60,
+                T::fmuladd(s_shoulder_pan_joint, t36, c_shoulder_pan_joint * t41),
+                T::fmuladd(s_shoulder_pan_joint, t60, c_shoulder_pan_joint * t59),
                 T::lit(0.0),
-                t34 + (t6 + (t65 + T::lit(0.01634) * t68)) + (-T::lit(0.09285)) * t36,
-                t63 + (t39 + (t20 + T::lit(0.01634) * t69)) + T::lit(0.09285) * t41,
+                T::fmuladd(
+                    -T::lit(0.09285),
+                    t36,
+                    t34 + (t6 + T::fmuladd(T::lit(0.01634), t68, t65)),
+                ),
+                T::fmuladd(
+                    T::lit(0.09285),
+                    t41,
+                    t63 + (t39 + T::fmuladd(T::lit(0.01634), t69, t20)),
+                ),
                 T::lit(0.0),
-                t61 * t68 + t62 * t69,
-                t41 * t83 - t36 * t81,
-                t76 * t84 - t77 * t85,
-                t34 + (t6 + (t65 + T::lit(0.081141) * t68)) + t88,
-                t63 + (t39 + (t20 + T::lit(0.081141) * t69)) + t89,
+                T::fmuladd(t62, t69, t61 * t68),
+                T::fmuladd(-t36, t81, t41 * t83),
+                T::fmuladd(-t77, t85, t76 * t84),
+                t34 + (t6 + T::fmuladd(T::lit(0.081141), t68, t65)) + t88,
+                t63 + (t39 + T::fmuladd(T::lit(0.081141), t69, t20)) + t89,
                 T::lit(0.0),
                 t209,
                 t135,
                 t134,
-                t88 + (t34 + (t6 + (t112 + T::lit(0.017) * t68))),
-                t89 + (t63 + (t39 + (t20 + (t113 + T::lit(0.017) * t69)))),
+                t88 + (t34 + (t6 + T::fmuladd(T::lit(0.017), t68, t112))),
+                t89 + (t63 + (t39 + (t20 + T::fmuladd(T::lit(0.017), t69, t113)))),
                 T::lit(0.0),
                 t209,
                 t135,
                 t134,
-                t88
-                    + (t34
-                        + (t6
-                            + (t112 + T::lit(0.0375) * t68 + T::lit(0.004) * t118
-                                + T::lit(0.06) * t68))) + T::lit(0.003) * t119,
-                t89
-                    + (t63
-                        + (t39
-                            + (t20
-                                + (t113 + T::lit(0.0375) * t69 + T::lit(0.004) * t120
-                                    + T::lit(0.06) * t69)))) + T::lit(0.003) * t121,
+                T::fmuladd(
+                    T::lit(0.003),
+                    t119,
+                    t88
+                        + (t34
+                            + (t6
+                                + T::fmuladd(
+                                    T::lit(0.06),
+                                    t68,
+                                    T::fmuladd(
+                                        T::lit(0.004),
+                                        t118,
+                                        T::fmuladd(T::lit(0.0375), t68, t112),
+                                    ),
+                                ))),
+                ),
+                T::fmuladd(
+                    T::lit(0.003),
+                    t121,
+                    t89
+                        + (t63
+                            + (t39
+                                + (t20
+                                    + T::fmuladd(
+                                        T::lit(0.06),
+                                        t69,
+                                        T::fmuladd(
+                                            T::lit(0.004),
+                                            t120,
+                                            T::fmuladd(T::lit(0.0375), t69, t113),
+                                        ),
+                                    )))),
+                ),
                 T::lit(0.0),
-                -(t84 * t119 - t85 * t121),
-                t68 * t128 + t69 * t129,
-                -(t118 * t132 + t120 * t133),
+                -T::fmuladd(-t85, t121, t84 * t119),
+                T::fmuladd(t69, t129, t68 * t128),
+                -T::fmuladd(t120, t133, t118 * t132),
             ],
             [
                 T::lit(0.0),
@@ -3035,50 +5440,80 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t15 + T::lit(0.24225) * t18,
+                T::fmuladd(T::lit(0.24225), t18, t15),
                 t23 + t25,
                 t26 + t27,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t15 + t37 + T::lit(0.01634) * t137,
-                t23 + t42 + T::lit(0.01634) * t44,
+                T::fmuladd(T::lit(0.01634), t137, t15 + t37),
+                T::fmuladd(T::lit(0.01634), t44, t23 + t42),
                 t47 + t50,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t37 + (t15 + T::lit(0.01634) * t141) + T::lit(0.09285) * t137,
-                t42 + (t23 + T::lit(0.01634) * t70) + T::lit(0.09285) * t44,
+                T::fmuladd(
+                    T::lit(0.09285),
+                    t137,
+                    t37 + T::fmuladd(T::lit(0.01634), t141, t15),
+                ),
+                T::fmuladd(
+                    T::lit(0.09285),
+                    t44,
+                    t42 + T::fmuladd(T::lit(0.01634), t70, t23),
+                ),
                 t47 + t74 + t75,
-                t139 + (t61 * t141 + t62 * t70),
-                t138 + (t81 * t137 + t44 * t83),
+                t139 + T::fmuladd(t62, t70, t61 * t141),
+                t138 + T::fmuladd(t44, t83, t81 * t137),
                 T::lit(0.0),
-                t37 + (t15 + T::lit(0.081141) * t141) + t152,
-                t42 + (t23 + T::lit(0.081141) * t70) + t90,
+                t37 + T::fmuladd(T::lit(0.081141), t141, t15) + t152,
+                t42 + T::fmuladd(T::lit(0.081141), t70, t23) + t90,
                 t93 + t94,
                 t151,
                 t147,
                 t145,
-                t152 + (t37 + (t15 + (t153 + T::lit(0.017) * t141))),
-                t90 + (t42 + (t23 + (t114 + T::lit(0.017) * t70))),
+                t152 + (t37 + (t15 + T::fmuladd(T::lit(0.017), t141, t153))),
+                t90 + (t42 + (t23 + T::fmuladd(T::lit(0.017), t70, t114))),
                 t93 + t116 + t117,
                 t151,
                 t147,
                 t145,
-                t152
-                    + (t37
-                        + (t15
-                            + (t153 + T::lit(0.0375) * t141 + (-T::lit(0.004)) * t156
-                                + T::lit(0.06) * t141))) + T::lit(0.003) * t160,
-                t90
-                    + (t42
-                        + (t23
-                            + (t114 + T::lit(0.0375) * t70 + (-T::lit(0.004)) * t122
-                                + T::lit(0.06) * t70))) + T::lit(0.003) * t123,
+                T::fmuladd(
+                    T::lit(0.003),
+                    t160,
+                    t152
+                        + (t37
+                            + (t15
+                                + T::fmuladd(
+                                    T::lit(0.06),
+                                    t141,
+                                    T::fmuladd(
+                                        -T::lit(0.004),
+                                        t156,
+                                        T::fmuladd(T::lit(0.0375), t141, t153),
+                                    ),
+                                ))),
+                ),
+                T::fmuladd(
+                    T::lit(0.003),
+                    t123,
+                    t90
+                        + (t42
+                            + (t23
+                                + T::fmuladd(
+                                    T::lit(0.06),
+                                    t70,
+                                    T::fmuladd(
+                                        -T::lit(0.004),
+                                        t122,
+                                        T::fmuladd(T::lit(0.0375), t70, t114),
+                                    ),
+                                ))),
+                ),
                 t127 + (t126 + (t116 + (t92 + (t46 + (t26 + t206)))) + t207),
-                t159 - (t84 * t160 - t85 * t123),
-                t128 * t141 + t70 * t129 - t157,
-                t155 + (t132 * t156 + t122 * t133),
+                t159 - T::fmuladd(-t85, t123, t84 * t160),
+                T::fmuladd(t70, t129, t128 * t141) - t157,
+                t155 + T::fmuladd(t122, t133, t132 * t156),
             ],
             [
                 T::lit(0.0),
@@ -3099,42 +5534,68 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t38 + T::lit(0.01634) * t162,
-                t42 + T::lit(0.01634) * t45,
+                T::fmuladd(T::lit(0.01634), t162, t38),
+                T::fmuladd(T::lit(0.01634), t45, t42),
                 t46 + t50,
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                t38 + T::lit(0.01634) * t164 + T::lit(0.09285) * t162,
-                t42 + T::lit(0.01634) * t71 + T::lit(0.09285) * t45,
+                T::fmuladd(
+                    T::lit(0.09285),
+                    t162,
+                    T::fmuladd(T::lit(0.01634), t164, t38),
+                ),
+                T::fmuladd(T::lit(0.09285), t45, T::fmuladd(T::lit(0.01634), t71, t42)),
                 t75 + (t46 + t74),
-                t139 + (t61 * t164 + t62 * t71),
-                t138 + (t81 * t162 + t45 * t83),
+                t139 + T::fmuladd(t62, t71, t61 * t164),
+                t138 + T::fmuladd(t45, t83, t81 * t162),
                 T::lit(0.0),
-                t38 + T::lit(0.081141) * t164 + t171,
-                t42 + T::lit(0.081141) * t71 + t91,
+                T::fmuladd(T::lit(0.081141), t164, t38) + t171,
+                T::fmuladd(T::lit(0.081141), t71, t42) + t91,
                 t94 + t95,
                 t170,
                 t168,
                 t167,
-                t171 + (t38 + (t172 + T::lit(0.017) * t164)),
-                t91 + (t42 + (t115 + T::lit(0.017) * t71)),
+                t171 + (t38 + T::fmuladd(T::lit(0.017), t164, t172)),
+                t91 + (t42 + T::fmuladd(T::lit(0.017), t71, t115)),
                 t117 + (t95 + t116),
                 t170,
                 t168,
                 t167,
-                t171
-                    + (t38
-                        + (t172 + T::lit(0.0375) * t164 + (-T::lit(0.004)) * t173
-                            + T::lit(0.06) * t164)) + T::lit(0.003) * t174,
-                t91
-                    + (t42
-                        + (t115 + T::lit(0.0375) * t71 + (-T::lit(0.004)) * t124
-                            + T::lit(0.06) * t71)) + T::lit(0.003) * t125,
+                T::fmuladd(
+                    T::lit(0.003),
+                    t174,
+                    t171
+                        + (t38
+                            + T::fmuladd(
+                                T::lit(0.06),
+                                t164,
+                                T::fmuladd(
+                                    -T::lit(0.004),
+                                    t173,
+                                    T::fmuladd(T::lit(0.0375), t164, t172),
+                                ),
+                            )),
+                ),
+                T::fmuladd(
+                    T::lit(0.003),
+                    t125,
+                    t91
+                        + (t42
+                            + T::fmuladd(
+                                T::lit(0.06),
+                                t71,
+                                T::fmuladd(
+                                    -T::lit(0.004),
+                                    t124,
+                                    T::fmuladd(T::lit(0.0375), t71, t115),
+                                ),
+                            )),
+                ),
                 t127 + (t207 + (t126 + (t116 + (t92 + (t46 + t206))))),
-                t159 - (t84 * t174 - t85 * t125),
-                t128 * t164 + t71 * t129 - t157,
-                t155 + (t132 * t173 + t124 * t133),
+                t159 - T::fmuladd(-t85, t125, t84 * t174),
+                T::fmuladd(t71, t129, t128 * t164) - t157,
+                t155 + T::fmuladd(t124, t133, t132 * t173),
             ],
             [
                 T::lit(0.0),
@@ -3161,34 +5622,56 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                T::lit(0.01634) * t175 + T::lit(0.09285) * t59,
-                T::lit(0.01634) * t176 + T::lit(0.09285) * t60,
+                T::fmuladd(T::lit(0.09285), t59, T::lit(0.01634) * t175),
+                T::fmuladd(T::lit(0.09285), t60, T::lit(0.01634) * t176),
                 t74 + t75,
-                t139 + (t61 * t175 + t62 * t176),
-                t138 + (t59 * t81 + t60 * t83),
+                t139 + T::fmuladd(t62, t176, t61 * t175),
+                t138 + T::fmuladd(t60, t83, t59 * t81),
                 T::lit(0.0),
-                T::lit(0.081141) * t175 + t185,
-                T::lit(0.081141) * t176 + t186,
+                T::fmuladd(T::lit(0.081141), t175, t185),
+                T::fmuladd(T::lit(0.081141), t176, t186),
                 t92 + t94,
                 t184,
                 t211,
                 t181,
-                t185 + (t187 + T::lit(0.017) * t175),
-                t186 + (t188 + T::lit(0.017) * t176),
+                t185 + T::fmuladd(T::lit(0.017), t175, t187),
+                t186 + T::fmuladd(T::lit(0.017), t176, t188),
                 t117 + (t92 + t116),
                 t184,
                 t211,
                 t181,
-                t185
-                    + (t187 + T::lit(0.0375) * t175 + (-T::lit(0.004)) * t189
-                        + T::lit(0.06) * t175) + T::lit(0.003) * t191,
-                t186
-                    + (t188 + T::lit(0.0375) * t176 + (-T::lit(0.004)) * t190
-                        + T::lit(0.06) * t176) + T::lit(0.003) * t192,
+                T::fmuladd(
+                    T::lit(0.003),
+                    t191,
+                    t185
+                        + T::fmuladd(
+                            T::lit(0.06),
+                            t175,
+                            T::fmuladd(
+                                -T::lit(0.004),
+                                t189,
+                                T::fmuladd(T::lit(0.0375), t175, t187),
+                            ),
+                        ),
+                ),
+                T::fmuladd(
+                    T::lit(0.003),
+                    t192,
+                    t186
+                        + T::fmuladd(
+                            T::lit(0.06),
+                            t176,
+                            T::fmuladd(
+                                -T::lit(0.004),
+                                t190,
+                                T::fmuladd(T::lit(0.0375), t176, t188),
+                            ),
+                        ),
+                ),
                 t127 + (t207 + (t126 + (t116 + (t92 + t206)))),
-                t159 - (t84 * t191 - t85 * t192),
-                -(t157 - (t128 * t175 + t129 * t176)),
-                t155 + (t132 * t189 + t133 * t190),
+                t159 - T::fmuladd(-t85, t192, t84 * t191),
+                -(t157 - T::fmuladd(t129, t176, t128 * t175)),
+                t155 + T::fmuladd(t133, t190, t132 * t189),
             ],
             [
                 T::lit(0.0),
@@ -3227,22 +5710,69 @@ pub fn coupling_matrix<T: crate::Real>(
                 t210,
                 t194,
                 T::lit(0.0),
-                t198 + (-T::lit(0.017)) * t81,
-                t199 + T::lit(0.017) * t193,
-                t208 + (-T::lit(0.017)) * t80,
+                T::fmuladd(-T::lit(0.017), t81, t198),
+                T::fmuladd(T::lit(0.017), t193, t199),
+                T::fmuladd(-T::lit(0.017), t80, t208),
                 t210,
                 t194,
                 T::lit(0.0),
-                t198 + (-T::lit(0.0375)) * t81
-                    + T::lit(0.004) * (c_6 * t200 - s_6 * t196) + (-T::lit(0.06)) * t81
-                    + T::lit(0.003) * t201,
-                t199 + T::lit(0.0375) * t193 + T::lit(0.004) * (s_6 * t197 - c_6 * t202)
-                    + T::lit(0.06) * t193 + (-T::lit(0.003)) * t203,
-                t208 + T::lit(0.004) * (s_6 * t195 - c_6 * t204)
-                    + (-T::lit(0.0375)) * t80 + (-T::lit(0.003)) * t205
-                    + (-T::lit(0.06)) * t80,
-                -(t86 * t205 + (t84 * t201 + t85 * t203)),
-                t129 * t193 - t81 * t128 - t80 * t130,
+                T::fmuladd(
+                    T::lit(0.003),
+                    t201,
+                    T::fmuladd(
+                        -T::lit(0.06),
+                        t81,
+                        T::fmuladd(
+                            T::lit(0.004),
+                            T::fmuladd(
+                                -T::lit(0.7071067811865476),
+                                t196,
+                                T::lit(0.7071067811865476) * t200,
+                            ),
+                            T::fmuladd(-T::lit(0.0375), t81, t198),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::lit(0.003),
+                    t203,
+                    T::fmuladd(
+                        T::lit(0.06),
+                        t193,
+                        T::fmuladd(
+                            T::lit(0.004),
+                            T::fmuladd(
+                                -T::lit(0.7071067811865476),
+                                t202,
+                                T::lit(0.7071067811865476) * t197,
+                            ),
+                            T::fmuladd(T::lit(0.0375), t193, t199),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::lit(0.06),
+                    t80,
+                    T::fmuladd(
+                        -T::lit(0.003),
+                        t205,
+                        T::fmuladd(
+                            -T::lit(0.0375),
+                            t80,
+                            T::fmuladd(
+                                T::lit(0.004),
+                                T::fmuladd(
+                                    -T::lit(0.7071067811865476),
+                                    t204,
+                                    T::lit(0.7071067811865476) * t195,
+                                ),
+                                t208,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(t86, t205, T::fmuladd(t85, t203, t84 * t201)),
+                T::fmuladd(-t80, t130, T::fmuladd(-t81, t128, t129 * t193)),
                 T::lit(0.0),
             ],
             [
@@ -3288,9 +5818,9 @@ pub fn coupling_matrix<T: crate::Real>(
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
-                (-T::lit(0.004)) * t132 + T::lit(0.003) * t128,
-                (-T::lit(0.004)) * t133 + T::lit(0.003) * t129,
-                T::lit(0.004) * t131 + T::lit(0.003) * t130,
+                T::fmuladd(T::lit(0.003), t128, (-T::lit(0.004)) * t132),
+                T::fmuladd(T::lit(0.003), t129, (-T::lit(0.004)) * t133),
+                T::fmuladd(T::lit(0.003), t130, T::lit(0.004) * t131),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(1.0),
@@ -3300,7 +5830,7 @@ pub fn coupling_matrix<T: crate::Real>(
 }
 /// The kinetic energy T(q, q̇) = Σ ½ m v_G·v_G + ½ ωᵀ I ω, from the bodies' velocities.
 ///
-/// Cost: 296 additions, 436 multiplications, 0 divisions, 7 sin_cos calls (739 operations). Built from the structured form.
+/// Cost: 296 additions, 436 multiplications, 0 divisions, 6 sin_cos calls (738 operations). Built from the structured form.
 #[inline]
 pub fn kinetic_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3311,263 +5841,622 @@ pub fn kinetic_energy<T: crate::Real>(
     wrist_2_joint, wrist_3_joint]] = q.data.0;
     let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
     dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = s_shoulder_pan_joint * t1 + c_shoulder_pan_joint * t0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
-    );
+    let t2 = T::fmuladd(c_shoulder_pan_joint, t0, s_shoulder_pan_joint * t1);
     let t3 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t4 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t6 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t7 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t6;
-    let t8 = T::lit(0.11336) * t0 + T::lit(0.2125) * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t6;
-    let t10 = (-T::lit(0.2125)) * t9 + T::lit(0.11336) * t1;
+    let t7 = T::fmuladd(c_shoulder_pan_joint, t6, t1 * c_shoulder_lift_joint);
+    let t8 = T::fmuladd(T::lit(0.2125), t7, T::lit(0.11336) * t0);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t6, t0 * c_shoulder_lift_joint);
+    let t10 = T::fmuladd(T::lit(0.11336), t1, (-T::lit(0.2125)) * t9);
     let t11 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t12 = c_shoulder_pan_joint * t11 - t1 * s_shoulder_lift_joint;
-    let t13 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t11;
-    let t14 = c_shoulder_pan_joint * t13 - s_shoulder_pan_joint * t12;
-    let t15 = t0 * t3 + t1 * t4;
+    let t12 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t11);
+    let t13 = T::fmuladd(s_shoulder_pan_joint, t11, t0 * s_shoulder_lift_joint);
+    let t14 = T::fmuladd(-s_shoulder_pan_joint, t12, c_shoulder_pan_joint * t13);
+    let t15 = T::fmuladd(t1, t4, t0 * t3);
     let t16 = c_shoulder_pan_joint * s_shoulder_lift_joint;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t17 = s_shoulder_lift_joint * s_elbow_joint;
-    let t18 = t4 * c_elbow_joint - t5 * s_elbow_joint;
+    let t18 = T::fmuladd(-t5, s_elbow_joint, t4 * c_elbow_joint);
     let t19 = s_shoulder_pan_joint * s_elbow_joint;
-    let t20 = c_shoulder_lift_joint * c_elbow_joint - t17;
+    let t20 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t17);
     let t21 = T::lit(0.425) * t7;
     let t22 = s_elbow_joint * delbow_joint;
     let t23 = c_elbow_joint * delbow_joint;
-    let t24 = t11 * s_elbow_joint + s_shoulder_lift_joint * t23;
-    let t25 = t7 * c_elbow_joint + t3 * t22 + (c_shoulder_pan_joint * t24 - t1 * t17);
-    let t26 = T::lit(0.0265) * t0 + t21 + T::lit(0.24225) * t25;
+    let t24 = T::fmuladd(s_shoulder_lift_joint, t23, t11 * s_elbow_joint);
+    let t25 = T::fmuladd(t3, t22, t7 * c_elbow_joint)
+        + T::fmuladd(-t1, t17, c_shoulder_pan_joint * t24);
+    let t26 = T::fmuladd(T::lit(0.24225), t25, T::fmuladd(T::lit(0.0265), t0, t21));
     let t27 = (-T::lit(0.425)) * t9;
-    let t28 = t9 * c_elbow_joint - t4 * t22 - (t13 * s_elbow_joint + t5 * t23);
-    let t29 = t27 + (-T::lit(0.24225)) * t28 + T::lit(0.0265) * t1;
+    let t28 = T::fmuladd(-t4, t22, t9 * c_elbow_joint)
+        - T::fmuladd(t5, t23, t13 * s_elbow_joint);
+    let t29 = T::fmuladd(T::lit(0.0265), t1, T::fmuladd(-T::lit(0.24225), t28, t27));
     let t30 = (-T::lit(0.425)) * t11;
-    let t31 = t11 * c_elbow_joint - s_shoulder_lift_joint * t22
-        + (c_shoulder_lift_joint * t23 - t6 * s_elbow_joint);
-    let t32 = t30 + (-T::lit(0.24225)) * t31;
-    let t33 = c_shoulder_lift_joint * (t0 * s_elbow_joint + s_shoulder_pan_joint * t23)
-        - t6 * t19 + (t13 * c_elbow_joint - t5 * t22);
-    let t34 = t24 + (t6 * c_elbow_joint + c_shoulder_lift_joint * t22);
+    let t31 = T::fmuladd(-s_shoulder_lift_joint, t22, t11 * c_elbow_joint)
+        + T::fmuladd(-t6, s_elbow_joint, c_shoulder_lift_joint * t23);
+    let t32 = T::fmuladd(-T::lit(0.24225), t31, t30);
+    let t33 = T::fmuladd(
+        -t6,
+        t19,
+        c_shoulder_lift_joint * T::fmuladd(s_shoulder_pan_joint, t23, t0 * s_elbow_joint),
+    ) + T::fmuladd(-t5, t22, t13 * c_elbow_joint);
+    let t34 = t24 + T::fmuladd(c_shoulder_lift_joint, t22, t6 * c_elbow_joint);
     let t35 = c_shoulder_pan_joint * s_elbow_joint;
-    let t36 = t16 * c_elbow_joint + c_shoulder_lift_joint * t35;
-    let t37 = t5 * c_elbow_joint + c_shoulder_lift_joint * t19;
-    let t38 = c_shoulder_lift_joint * (c_shoulder_pan_joint * t23 - t1 * s_elbow_joint)
-        - t6 * t35 + (t12 * c_elbow_joint - t16 * t22);
-    let t39 = t3 * c_elbow_joint - c_shoulder_pan_joint * t17;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t36 = T::fmuladd(c_shoulder_lift_joint, t35, t16 * c_elbow_joint);
+    let t37 = T::fmuladd(c_shoulder_lift_joint, t19, t5 * c_elbow_joint);
+    let t38 = T::fmuladd(
+        -t6,
+        t35,
+        c_shoulder_lift_joint
+            * T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t23),
+    ) + T::fmuladd(-t16, t22, t12 * c_elbow_joint);
+    let t39 = T::fmuladd(-c_shoulder_pan_joint, t17, t3 * c_elbow_joint);
     let t40 = T::lit(0.39225) * t25;
     let t41 = s_wrist_1_joint * dwrist_1_joint;
     let t42 = c_wrist_1_joint * dwrist_1_joint;
     let t43 = (-T::lit(0.39225)) * t28;
     let t44 = (-T::lit(0.39225)) * t31;
     let t45 = t30 + t44;
-    let t46 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t47 = c_wrist_1_joint * t46 + t20 * s_wrist_1_joint;
-    let t48 = t20 * c_wrist_1_joint - s_wrist_1_joint * t46;
-    let t49 = t18 * t42 + t28 * s_wrist_1_joint + (t33 * c_wrist_1_joint - t37 * t41);
-    let t50 = t38 * c_wrist_1_joint - t36 * t41 + (t39 * t42 - t25 * s_wrist_1_joint);
-    let t51 = t39 * c_wrist_1_joint - t36 * s_wrist_1_joint;
-    let t52 = t36 * t42 + t38 * s_wrist_1_joint + (t25 * c_wrist_1_joint + t39 * t41);
-    let t53 = t18 * c_wrist_1_joint - t37 * s_wrist_1_joint;
-    let t54 = t28 * c_wrist_1_joint - t18 * t41 - (t33 * s_wrist_1_joint + t37 * t42);
-    let t55 = t20 * t41 + t34 * c_wrist_1_joint + (t31 * s_wrist_1_joint + t42 * t46);
-    let t56 = t20 * t42 - t34 * s_wrist_1_joint + (t31 * c_wrist_1_joint - t41 * t46);
-    let t57 = t36 * c_wrist_1_joint + t39 * s_wrist_1_joint;
-    let t58 = t37 * c_wrist_1_joint + t18 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t46 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t47 = T::fmuladd(t20, s_wrist_1_joint, c_wrist_1_joint * t46);
+    let t48 = T::fmuladd(-s_wrist_1_joint, t46, t20 * c_wrist_1_joint);
+    let t49 = T::fmuladd(t28, s_wrist_1_joint, t18 * t42)
+        + T::fmuladd(-t37, t41, t33 * c_wrist_1_joint);
+    let t50 = T::fmuladd(-t36, t41, t38 * c_wrist_1_joint)
+        + T::fmuladd(-t25, s_wrist_1_joint, t39 * t42);
+    let t51 = T::fmuladd(-t36, s_wrist_1_joint, t39 * c_wrist_1_joint);
+    let t52 = T::fmuladd(t38, s_wrist_1_joint, t36 * t42)
+        + T::fmuladd(t39, t41, t25 * c_wrist_1_joint);
+    let t53 = T::fmuladd(-t37, s_wrist_1_joint, t18 * c_wrist_1_joint);
+    let t54 = T::fmuladd(-t18, t41, t28 * c_wrist_1_joint)
+        - T::fmuladd(t37, t42, t33 * s_wrist_1_joint);
+    let t55 = T::fmuladd(t34, c_wrist_1_joint, t20 * t41)
+        + T::fmuladd(t42, t46, t31 * s_wrist_1_joint);
+    let t56 = T::fmuladd(-t34, s_wrist_1_joint, t20 * t42)
+        + T::fmuladd(-t41, t46, t31 * c_wrist_1_joint);
+    let t57 = T::fmuladd(t39, s_wrist_1_joint, t36 * c_wrist_1_joint);
+    let t58 = T::fmuladd(t18, s_wrist_1_joint, t37 * c_wrist_1_joint);
     let t59 = T::lit(0.10915) * t0;
     let t60 = s_wrist_2_joint * dwrist_2_joint;
     let t61 = c_wrist_2_joint * dwrist_2_joint;
     let t62 = T::lit(0.10915) * t1;
-    let t63 = t47 * t61 + t56 * s_wrist_2_joint;
-    let t64 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t60
-        - (t51 * t61 - t52 * s_wrist_2_joint);
-    let t65 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t60
-        - (t53 * t61 + t54 * s_wrist_2_joint);
-    let t66 = s_shoulder_pan_joint * s_wrist_2_joint + t51 * c_wrist_2_joint;
-    let t67 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t61
-        - (t52 * c_wrist_2_joint + t51 * t60);
-    let t68 = t53 * c_wrist_2_joint - c_shoulder_pan_joint * s_wrist_2_joint;
-    let t69 = t54 * c_wrist_2_joint - t53 * t60
-        - (c_shoulder_pan_joint * t61 - t1 * s_wrist_2_joint);
-    let t70 = s_shoulder_pan_joint * c_wrist_2_joint - t51 * s_wrist_2_joint;
-    let t71 = c_shoulder_pan_joint * c_wrist_2_joint + t53 * s_wrist_2_joint;
+    let t63 = T::fmuladd(t56, s_wrist_2_joint, t47 * t61);
+    let t64 = T::fmuladd(-s_shoulder_pan_joint, t60, t0 * c_wrist_2_joint)
+        - T::fmuladd(-t52, s_wrist_2_joint, t51 * t61);
+    let t65 = T::fmuladd(c_shoulder_pan_joint, t60, t1 * c_wrist_2_joint)
+        - T::fmuladd(t54, s_wrist_2_joint, t53 * t61);
+    let t66 = T::fmuladd(t51, c_wrist_2_joint, s_shoulder_pan_joint * s_wrist_2_joint);
+    let t67 = T::fmuladd(s_shoulder_pan_joint, t61, t0 * s_wrist_2_joint)
+        - T::fmuladd(t51, t60, t52 * c_wrist_2_joint);
+    let t68 = T::fmuladd(-c_shoulder_pan_joint, s_wrist_2_joint, t53 * c_wrist_2_joint);
+    let t69 = T::fmuladd(-t53, t60, t54 * c_wrist_2_joint)
+        - T::fmuladd(-t1, s_wrist_2_joint, c_shoulder_pan_joint * t61);
+    let t70 = T::fmuladd(-t51, s_wrist_2_joint, s_shoulder_pan_joint * c_wrist_2_joint);
+    let t71 = T::fmuladd(t53, s_wrist_2_joint, c_shoulder_pan_joint * c_wrist_2_joint);
     let t72 = t47 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t73 = c_wrist_2_joint * c_wrist_3_joint;
     let t74 = s_wrist_3_joint * dwrist_3_joint;
     let t75 = c_wrist_3_joint * dwrist_3_joint;
     let t76 = c_wrist_2_joint * s_wrist_3_joint;
-    let t77 = t48 * t74 + t55 * c_wrist_3_joint
-        + (t47 * (c_wrist_2_joint * t75 - t60 * s_wrist_3_joint) + t56 * t76);
-    let t78 = t50 * c_wrist_3_joint - t57 * t74 + (t66 * t75 + t67 * s_wrist_3_joint);
-    let t79 = t49 * c_wrist_3_joint - t58 * t74 + (t68 * t75 + t69 * s_wrist_3_joint);
-    let t80 = t66 * c_wrist_3_joint - t57 * s_wrist_3_joint;
-    let t81 = t67 * c_wrist_3_joint - t66 * t74 - (t57 * t75 + t50 * s_wrist_3_joint);
-    let t82 = t68 * c_wrist_3_joint - t58 * s_wrist_3_joint;
-    let t83 = t69 * c_wrist_3_joint - t68 * t74 - (t58 * t75 + t49 * s_wrist_3_joint);
-    let t84 = t47 * t73 + t48 * s_wrist_3_joint;
-    let t85 = t56 * t73 - t47 * (t60 * c_wrist_3_joint + c_wrist_2_joint * t74)
-        + (t48 * t75 - t55 * s_wrist_3_joint);
-    let t86 = t48 * c_wrist_3_joint - t47 * t76;
-    let t87 = t57 * c_wrist_3_joint + t66 * s_wrist_3_joint;
-    let t88 = t58 * c_wrist_3_joint + t68 * s_wrist_3_joint;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t89 = t77 * c_6 + t85 * s_6;
-    let t90 = t78 * c_6 + t81 * s_6;
-    let t91 = t79 * c_6 + t83 * s_6;
-    let t92 = t81 * c_6 - t78 * s_6;
-    let t93 = t83 * c_6 - t79 * s_6;
-    let t94 = t85 * c_6 - t77 * s_6;
-    let t95 = c_shoulder_lift_joint * t11 + (t7 * t16 - t5 * t9);
-    let t96 = t20 * t31 + (t25 * t36 - t28 * t37);
-    let t97 = c_shoulder_pan_joint * t33 - s_shoulder_pan_joint * t38;
-    let t98 = t1 * t18 + t0 * t39;
-    let t99 = t48 * t56 + (t52 * t57 - t54 * t58);
-    let t100 = c_shoulder_pan_joint * t49 - s_shoulder_pan_joint * t50;
-    let t101 = t0 * t51 + t1 * t53;
-    let t102 = t48 * t63 + (t57 * t64 + t58 * t65);
-    let t103 = t55 * (t47 * c_wrist_2_joint) + (t50 * t66 + t49 * t68);
-    let t104 = t67 * t70 - t69 * t71 - (t56 * c_wrist_2_joint - t47 * t60) * t72;
-    let t105 = t72 * t77 - (t70 * t78 - t71 * t79);
-    let t106 = t85 * t86 - (t81 * t87 + t83 * t88);
-    let t107 = t64 * t80 + t65 * t82 - t63 * t84;
-    let t108 = t72 * t89 - (t70 * t90 - t71 * t91);
-    let t109 = t94 * (t86 * c_6 - t84 * s_6)
-        - (t92 * (t87 * c_6 + t80 * s_6) + t93 * (t88 * c_6 + t82 * s_6));
-    let t110 = t64 * (t80 * c_6 - t87 * s_6) + t65 * (t82 * c_6 - t88 * s_6)
-        - t63 * (t84 * c_6 + t86 * s_6);
+    let t77 = T::fmuladd(t55, c_wrist_3_joint, t48 * t74)
+        + T::fmuladd(
+            t56,
+            t76,
+            t47 * T::fmuladd(-t60, s_wrist_3_joint, c_wrist_2_joint * t75),
+        );
+    let t78 = T::fmuladd(-t57, t74, t50 * c_wrist_3_joint)
+        + T::fmuladd(t67, s_wrist_3_joint, t66 * t75);
+    let t79 = T::fmuladd(-t58, t74, t49 * c_wrist_3_joint)
+        + T::fmuladd(t69, s_wrist_3_joint, t68 * t75);
+    let t80 = T::fmuladd(-t57, s_wrist_3_joint, t66 * c_wrist_3_joint);
+    let t81 = T::fmuladd(-t66, t74, t67 * c_wrist_3_joint)
+        - T::fmuladd(t50, s_wrist_3_joint, t57 * t75);
+    let t82 = T::fmuladd(-t58, s_wrist_3_joint, t68 * c_wrist_3_joint);
+    let t83 = T::fmuladd(-t68, t74, t69 * c_wrist_3_joint)
+        - T::fmuladd(t49, s_wrist_3_joint, t58 * t75);
+    let t84 = T::fmuladd(t48, s_wrist_3_joint, t47 * t73);
+    let t85 = T::fmuladd(
+        -t47,
+        T::fmuladd(c_wrist_2_joint, t74, t60 * c_wrist_3_joint),
+        t56 * t73,
+    ) + T::fmuladd(-t55, s_wrist_3_joint, t48 * t75);
+    let t86 = T::fmuladd(-t47, t76, t48 * c_wrist_3_joint);
+    let t87 = T::fmuladd(t66, s_wrist_3_joint, t57 * c_wrist_3_joint);
+    let t88 = T::fmuladd(t68, s_wrist_3_joint, t58 * c_wrist_3_joint);
+    let t89 = T::fmuladd(
+        t85,
+        T::lit(0.7071067811865476),
+        t77 * T::lit(0.7071067811865476),
+    );
+    let t90 = T::fmuladd(
+        t81,
+        T::lit(0.7071067811865476),
+        t78 * T::lit(0.7071067811865476),
+    );
+    let t91 = T::fmuladd(
+        t83,
+        T::lit(0.7071067811865476),
+        t79 * T::lit(0.7071067811865476),
+    );
+    let t92 = T::fmuladd(
+        -t78,
+        T::lit(0.7071067811865476),
+        t81 * T::lit(0.7071067811865476),
+    );
+    let t93 = T::fmuladd(
+        -t79,
+        T::lit(0.7071067811865476),
+        t83 * T::lit(0.7071067811865476),
+    );
+    let t94 = T::fmuladd(
+        -t77,
+        T::lit(0.7071067811865476),
+        t85 * T::lit(0.7071067811865476),
+    );
+    let t95 = T::fmuladd(c_shoulder_lift_joint, t11, T::fmuladd(-t5, t9, t7 * t16));
+    let t96 = T::fmuladd(t20, t31, T::fmuladd(-t28, t37, t25 * t36));
+    let t97 = T::fmuladd(-s_shoulder_pan_joint, t38, c_shoulder_pan_joint * t33);
+    let t98 = T::fmuladd(t0, t39, t1 * t18);
+    let t99 = T::fmuladd(t48, t56, T::fmuladd(-t54, t58, t52 * t57));
+    let t100 = T::fmuladd(-s_shoulder_pan_joint, t50, c_shoulder_pan_joint * t49);
+    let t101 = T::fmuladd(t1, t53, t0 * t51);
+    let t102 = T::fmuladd(t48, t63, T::fmuladd(t58, t65, t57 * t64));
+    let t103 = T::fmuladd(t55, t47 * c_wrist_2_joint, T::fmuladd(t49, t68, t50 * t66));
+    let t104 = T::fmuladd(
+        -T::fmuladd(-t47, t60, t56 * c_wrist_2_joint),
+        t72,
+        T::fmuladd(-t69, t71, t67 * t70),
+    );
+    let t105 = T::fmuladd(t72, t77, -T::fmuladd(-t71, t79, t70 * t78));
+    let t106 = T::fmuladd(t85, t86, -T::fmuladd(t83, t88, t81 * t87));
+    let t107 = T::fmuladd(-t63, t84, T::fmuladd(t65, t82, t64 * t80));
+    let t108 = T::fmuladd(t72, t89, -T::fmuladd(-t71, t91, t70 * t90));
+    let t109 = T::fmuladd(
+        t94,
+        T::fmuladd(-t84, T::lit(0.7071067811865476), t86 * T::lit(0.7071067811865476)),
+        -T::fmuladd(
+            t93,
+            T::fmuladd(
+                t82,
+                T::lit(0.7071067811865476),
+                t88 * T::lit(0.7071067811865476),
+            ),
+            t92
+                * T::fmuladd(
+                    t80,
+                    T::lit(0.7071067811865476),
+                    t87 * T::lit(0.7071067811865476),
+                ),
+        ),
+    );
+    let t110 = T::fmuladd(
+        -t63,
+        T::fmuladd(t86, T::lit(0.7071067811865476), t84 * T::lit(0.7071067811865476)),
+        T::fmuladd(
+            t65,
+            T::fmuladd(
+                -t88,
+                T::lit(0.7071067811865476),
+                t82 * T::lit(0.7071067811865476),
+            ),
+            t64
+                * T::fmuladd(
+                    -t87,
+                    T::lit(0.7071067811865476),
+                    t80 * T::lit(0.7071067811865476),
+                ),
+        ),
+    );
     let t111 = (-T::lit(0.0823)) * t63;
     let t112 = T::lit(0.09465) * t55;
-    let t113 = t111 + (t112 + (t44 + (t30 + T::lit(0.004) * t94)))
-        + (-T::lit(0.0375)) * t63 + T::lit(0.003) * t89 + (-T::lit(0.06)) * t63;
+    let t113 = T::fmuladd(
+        -T::lit(0.06),
+        t63,
+        T::fmuladd(
+            T::lit(0.003),
+            t89,
+            T::fmuladd(
+                -T::lit(0.0375),
+                t63,
+                t111 + (t112 + (t44 + T::fmuladd(T::lit(0.004), t94, t30))),
+            ),
+        ),
+    );
     let t114 = T::lit(0.09465) * t50;
-    let t115 = t59 + T::lit(0.0823) * t64;
-    let t116 = t114
-        + (t40
-            + (t21
-                + (t115 + T::lit(0.0375) * t64 + T::lit(0.004) * t92
-                    + T::lit(0.06) * t64))) + T::lit(0.003) * t90;
+    let t115 = T::fmuladd(T::lit(0.0823), t64, t59);
+    let t116 = T::fmuladd(
+        T::lit(0.003),
+        t90,
+        t114
+            + (t40
+                + (t21
+                    + T::fmuladd(
+                        T::lit(0.06),
+                        t64,
+                        T::fmuladd(
+                            T::lit(0.004),
+                            t92,
+                            T::fmuladd(T::lit(0.0375), t64, t115),
+                        ),
+                    ))),
+    );
     let t117 = T::lit(0.09465) * t49;
     let t118 = T::lit(0.0823) * t65;
-    let t119 = t117
-        + (t62
-            + (t43
-                + (t27
-                    + (t118 + T::lit(0.0375) * t65 + T::lit(0.004) * t93
-                        + T::lit(0.06) * t65)))) + T::lit(0.003) * t91;
+    let t119 = T::fmuladd(
+        T::lit(0.003),
+        t91,
+        t117
+            + (t62
+                + (t43
+                    + (t27
+                        + T::fmuladd(
+                            T::lit(0.06),
+                            t65,
+                            T::fmuladd(
+                                T::lit(0.004),
+                                t93,
+                                T::fmuladd(T::lit(0.0375), t65, t118),
+                            ),
+                        )))),
+    );
     let t120 = t45 + t112;
-    let t121 = t111 + t120 + (-T::lit(0.017)) * t63;
-    let t122 = t114 + (t40 + (t21 + (t115 + T::lit(0.017) * t64)));
-    let t123 = t117 + (t62 + (t43 + (t27 + (t118 + T::lit(0.017) * t65))));
-    let t124 = t120 + (-T::lit(0.081141)) * t63;
-    let t125 = t114 + (t40 + (t21 + (t59 + T::lit(0.081141) * t64)));
-    let t126 = t117 + (t62 + (t43 + (t27 + T::lit(0.081141) * t65)));
-    let t127 = t45 + (-T::lit(0.01634)) * t63 + T::lit(0.09285) * t55;
-    let t128 = t40 + (t21 + (t59 + T::lit(0.01634) * t64)) + T::lit(0.09285) * t50;
-    let t129 = t62 + (t43 + (t27 + T::lit(0.01634) * t65)) + T::lit(0.09285) * t49;
-    let t130 = t45 + T::lit(0.01634) * t55;
-    let t131 = t21 + T::lit(0.10735) * t0 + t40 + T::lit(0.01634) * t50;
-    let t132 = T::lit(0.10735) * t1 + (t27 + t43 + T::lit(0.01634) * t49);
-    T::lit(0.5)
-        * (t109 * (p.izz_tool * t109 + (p.ixz_tool * t108 + p.iyz_tool * t110))
-            + (t108 * (p.ixz_tool * t109 + (p.ixx_tool * t108 + p.ixy_tool * t110))
-                + t110 * (p.iyz_tool * t109 + (p.ixy_tool * t108 + p.iyy_tool * t110))))
-        + (T::lit(0.5) * (p.m_tool * (t113 * t113 + (t116 * t116 + t119 * t119)))
-            + (T::lit(0.5)
-                * (t106
-                    * (p.izz_ft_sensor * t106
-                        + (p.ixz_ft_sensor * t105 + p.iyz_ft_sensor * t107))
-                    + (t105
-                        * (p.ixz_ft_sensor * t106
-                            + (p.ixx_ft_sensor * t105 + p.ixy_ft_sensor * t107))
-                        + t107
-                            * (p.iyz_ft_sensor * t106
-                                + (p.ixy_ft_sensor * t105 + p.iyy_ft_sensor * t107))))
-                + (T::lit(0.5)
-                    * (p.m_ft_sensor * (t121 * t121 + (t122 * t122 + t123 * t123)))
-                    + (T::lit(0.5)
-                        * (t106
-                            * (p.izz_wrist_3_link * t106
-                                + (p.ixz_wrist_3_link * t105 + p.iyz_wrist_3_link * t107))
-                            + (t105
-                                * (p.ixz_wrist_3_link * t106
-                                    + (p.ixx_wrist_3_link * t105 + p.ixy_wrist_3_link * t107))
-                                + t107
-                                    * (p.iyz_wrist_3_link * t106
-                                        + (p.ixy_wrist_3_link * t105 + p.iyy_wrist_3_link * t107))))
-                        + (T::lit(0.5)
-                            * (p.m_wrist_3_link
-                                * (t124 * t124 + (t125 * t125 + t126 * t126)))
-                            + (T::lit(0.5)
-                                * (t104
-                                    * (p.iyy_wrist_2_link * t104
-                                        - (p.ixy_wrist_2_link * t102 + p.iyz_wrist_2_link * t103))
-                                    + (t102
-                                        * (p.ixx_wrist_2_link * t102 + p.ixz_wrist_2_link * t103
-                                            - p.ixy_wrist_2_link * t104)
-                                        + t103
-                                            * (p.ixz_wrist_2_link * t102 + p.izz_wrist_2_link * t103
-                                                - p.iyz_wrist_2_link * t104)))
-                                + (T::lit(0.5)
-                                    * (p.m_wrist_2_link
-                                        * (t127 * t127 + (t128 * t128 + t129 * t129)))
-                                    + (T::lit(0.5)
-                                        * (t99
-                                            * (p.iyy_wrist_1_link * t99
-                                                + (p.ixy_wrist_1_link * t100 - p.iyz_wrist_1_link * t101))
-                                            + (t100
-                                                * (p.ixy_wrist_1_link * t99
-                                                    + (p.ixx_wrist_1_link * t100 - p.ixz_wrist_1_link * t101))
-                                                + t101
-                                                    * (p.izz_wrist_1_link * t101 - p.ixz_wrist_1_link * t100
-                                                        - p.iyz_wrist_1_link * t99)))
-                                        + (T::lit(0.5)
-                                            * (p.m_wrist_1_link
-                                                * (t130 * t130 + (t131 * t131 + t132 * t132)))
-                                            + (T::lit(0.5)
-                                                * (t96
-                                                    * (p.ixx_forearm_link * t96
-                                                        - (p.ixz_forearm_link * t97 + p.ixy_forearm_link * t98))
-                                                    + (t97
-                                                        * (p.izz_forearm_link * t97 + p.iyz_forearm_link * t98
-                                                            - p.ixz_forearm_link * t96)
-                                                        + t98
-                                                            * (p.iyz_forearm_link * t97 + p.iyy_forearm_link * t98
-                                                                - p.ixy_forearm_link * t96)))
-                                                + (T::lit(0.5)
-                                                    * (p.m_forearm_link * (t32 * t32 + (t26 * t26 + t29 * t29)))
-                                                    + (T::lit(0.5)
-                                                        * (p.m_upper_arm_link
-                                                            * (T::lit(0.04515625) * (t11 * t11)
-                                                                + (t8 * t8 + t10 * t10)))
-                                                        + (T::lit(0.5)
-                                                            * (p.m_shoulder_link
-                                                                * (T::lit(0.0000037249) * (t0 * t0)
-                                                                    + T::lit(0.0000037249) * (t1 * t1)))
-                                                            + T::lit(0.5) * (t2 * (t2 * p.iyy_shoulder_link)))
-                                                        + T::lit(0.5)
-                                                            * (t95
-                                                                * (p.ixx_upper_arm_link * t95
-                                                                    - (t14 * p.ixz_upper_arm_link + t15 * p.ixy_upper_arm_link))
-                                                                + (t14
-                                                                    * (t14 * p.izz_upper_arm_link + t15 * p.iyz_upper_arm_link
-                                                                        - p.ixz_upper_arm_link * t95)
-                                                                    + t15
-                                                                        * (t14 * p.iyz_upper_arm_link + t15 * p.iyy_upper_arm_link
-                                                                            - p.ixy_upper_arm_link * t95)))))))))))))))
+    let t121 = T::fmuladd(-T::lit(0.017), t63, t111 + t120);
+    let t122 = t114 + (t40 + (t21 + T::fmuladd(T::lit(0.017), t64, t115)));
+    let t123 = t117 + (t62 + (t43 + (t27 + T::fmuladd(T::lit(0.017), t65, t118))));
+    let t124 = T::fmuladd(-T::lit(0.081141), t63, t120);
+    let t125 = t114 + (t40 + (t21 + T::fmuladd(T::lit(0.081141), t64, t59)));
+    let t126 = t117 + (t62 + (t43 + T::fmuladd(T::lit(0.081141), t65, t27)));
+    let t127 = T::fmuladd(T::lit(0.09285), t55, T::fmuladd(-T::lit(0.01634), t63, t45));
+    let t128 = T::fmuladd(
+        T::lit(0.09285),
+        t50,
+        t40 + (t21 + T::fmuladd(T::lit(0.01634), t64, t59)),
+    );
+    let t129 = T::fmuladd(
+        T::lit(0.09285),
+        t49,
+        t62 + (t43 + T::fmuladd(T::lit(0.01634), t65, t27)),
+    );
+    let t130 = T::fmuladd(T::lit(0.01634), t55, t45);
+    let t131 = T::fmuladd(
+        T::lit(0.01634),
+        t50,
+        T::fmuladd(T::lit(0.10735), t0, t21) + t40,
+    );
+    let t132 = T::fmuladd(
+        T::lit(0.10735),
+        t1,
+        T::fmuladd(T::lit(0.01634), t49, t27 + t43),
+    );
+    T::fmuladd(
+        T::lit(0.5),
+        T::fmuladd(
+            t109,
+            T::fmuladd(
+                p.izz_tool,
+                t109,
+                T::fmuladd(p.iyz_tool, t110, p.ixz_tool * t108),
+            ),
+            T::fmuladd(
+                t110,
+                T::fmuladd(
+                    p.iyz_tool,
+                    t109,
+                    T::fmuladd(p.iyy_tool, t110, p.ixy_tool * t108),
+                ),
+                t108
+                    * T::fmuladd(
+                        p.ixz_tool,
+                        t109,
+                        T::fmuladd(p.ixy_tool, t110, p.ixx_tool * t108),
+                    ),
+            ),
+        ),
+        T::fmuladd(
+            T::lit(0.5),
+            p.m_tool * T::fmuladd(t113, t113, T::fmuladd(t119, t119, t116 * t116)),
+            T::fmuladd(
+                T::lit(0.5),
+                T::fmuladd(
+                    t106,
+                    T::fmuladd(
+                        p.izz_ft_sensor,
+                        t106,
+                        T::fmuladd(p.iyz_ft_sensor, t107, p.ixz_ft_sensor * t105),
+                    ),
+                    T::fmuladd(
+                        t107,
+                        T::fmuladd(
+                            p.iyz_ft_sensor,
+                            t106,
+                            T::fmuladd(p.iyy_ft_sensor, t107, p.ixy_ft_sensor * t105),
+                        ),
+                        t105
+                            * T::fmuladd(
+                                p.ixz_ft_sensor,
+                                t106,
+                                T::fmuladd(p.ixy_ft_sensor, t107, p.ixx_ft_sensor * t105),
+                            ),
+                    ),
+                ),
+                T::fmuladd(
+                    T::lit(0.5),
+                    p.m_ft_sensor
+                        * T::fmuladd(t121, t121, T::fmuladd(t123, t123, t122 * t122)),
+                    T::fmuladd(
+                        T::lit(0.5),
+                        T::fmuladd(
+                            t106,
+                            T::fmuladd(
+                                p.izz_wrist_3_link,
+                                t106,
+                                T::fmuladd(
+                                    p.iyz_wrist_3_link,
+                                    t107,
+                                    p.ixz_wrist_3_link * t105,
+                                ),
+                            ),
+                            T::fmuladd(
+                                t107,
+                                T::fmuladd(
+                                    p.iyz_wrist_3_link,
+                                    t106,
+                                    T::fmuladd(
+                                        p.iyy_wrist_3_link,
+                                        t107,
+                                        p.ixy_wrist_3_link * t105,
+                                    ),
+                                ),
+                                t105
+                                    * T::fmuladd(
+                                        p.ixz_wrist_3_link,
+                                        t106,
+                                        T::fmuladd(
+                                            p.ixy_wrist_3_link,
+                                            t107,
+                                            p.ixx_wrist_3_link * t105,
+                                        ),
+                                    ),
+                            ),
+                        ),
+                        T::fmuladd(
+                            T::lit(0.5),
+                            p.m_wrist_3_link
+                                * T::fmuladd(
+                                    t124,
+                                    t124,
+                                    T::fmuladd(t126, t126, t125 * t125),
+                                ),
+                            T::fmuladd(
+                                T::lit(0.5),
+                                T::fmuladd(
+                                    t104,
+                                    T::fmuladd(
+                                        p.iyy_wrist_2_link,
+                                        t104,
+                                        -T::fmuladd(
+                                            p.iyz_wrist_2_link,
+                                            t103,
+                                            p.ixy_wrist_2_link * t102,
+                                        ),
+                                    ),
+                                    T::fmuladd(
+                                        t103,
+                                        T::fmuladd(
+                                            -p.iyz_wrist_2_link,
+                                            t104,
+                                            T::fmuladd(
+                                                p.izz_wrist_2_link,
+                                                t103,
+                                                p.ixz_wrist_2_link * t102,
+                                            ),
+                                        ),
+                                        t102
+                                            * T::fmuladd(
+                                                -p.ixy_wrist_2_link,
+                                                t104,
+                                                T::fmuladd(
+                                                    p.ixz_wrist_2_link,
+                                                    t103,
+                                                    p.ixx_wrist_2_link * t102,
+                                                ),
+                                            ),
+                                    ),
+                                ),
+                                T::fmuladd(
+                                    T::lit(0.5),
+                                    p.m_wrist_2_link
+                                        * T::fmuladd(
+                                            t127,
+                                            t127,
+                                            T::fmuladd(t129, t129, t128 * t128),
+                                        ),
+                                    T::fmuladd(
+                                        T::lit(0.5),
+                                        T::fmuladd(
+                                            t99,
+                                            T::fmuladd(
+                                                p.iyy_wrist_1_link,
+                                                t99,
+                                                T::fmuladd(
+                                                    -p.iyz_wrist_1_link,
+                                                    t101,
+                                                    p.ixy_wrist_1_link * t100,
+                                                ),
+                                            ),
+                                            T::fmuladd(
+                                                t101,
+                                                T::fmuladd(
+                                                    -p.iyz_wrist_1_link,
+                                                    t99,
+                                                    T::fmuladd(
+                                                        -p.ixz_wrist_1_link,
+                                                        t100,
+                                                        p.izz_wrist_1_link * t101,
+                                                    ),
+                                                ),
+                                                t100
+                                                    * T::fmuladd(
+                                                        p.ixy_wrist_1_link,
+                                                        t99,
+                                                        T::fmuladd(
+                                                            -p.ixz_wrist_1_link,
+                                                            t101,
+                                                            p.ixx_wrist_1_link * t100,
+                                                        ),
+                                                    ),
+                                            ),
+                                        ),
+                                        T::fmuladd(
+                                            T::lit(0.5),
+                                            p.m_wrist_1_link
+                                                * T::fmuladd(
+                                                    t130,
+                                                    t130,
+                                                    T::fmuladd(t132, t132, t131 * t131),
+                                                ),
+                                            T::fmuladd(
+                                                T::lit(0.5),
+                                                T::fmuladd(
+                                                    t96,
+                                                    T::fmuladd(
+                                                        p.ixx_forearm_link,
+                                                        t96,
+                                                        -T::fmuladd(
+                                                            p.ixy_forearm_link,
+                                                            t98,
+                                                            p.ixz_forearm_link * t97,
+                                                        ),
+                                                    ),
+                                                    T::fmuladd(
+                                                        t98,
+                                                        T::fmuladd(
+                                                            -p.ixy_forearm_link,
+                                                            t96,
+                                                            T::fmuladd(
+                                                                p.iyy_forearm_link,
+                                                                t98,
+                                                                p.iyz_forearm_link * t97,
+                                                            ),
+                                                        ),
+                                                        t97
+                                                            * T::fmuladd(
+                                                                -p.ixz_forearm_link,
+                                                                t96,
+                                                                T::fmuladd(
+                                                                    p.iyz_forearm_link,
+                                                                    t98,
+                                                                    p.izz_forearm_link * t97,
+                                                                ),
+                                                            ),
+                                                    ),
+                                                ),
+                                                T::fmuladd(
+                                                    T::lit(0.5),
+                                                    p.m_forearm_link
+                                                        * T::fmuladd(t32, t32, T::fmuladd(t29, t29, t26 * t26)),
+                                                    T::fmuladd(
+                                                        T::lit(0.5),
+                                                        T::fmuladd(
+                                                            t95,
+                                                            T::fmuladd(
+                                                                p.ixx_upper_arm_link,
+                                                                t95,
+                                                                -T::fmuladd(
+                                                                    t15,
+                                                                    p.ixy_upper_arm_link,
+                                                                    t14 * p.ixz_upper_arm_link,
+                                                                ),
+                                                            ),
+                                                            T::fmuladd(
+                                                                t15,
+                                                                T::fmuladd(
+                                                                    -p.ixy_upper_arm_link,
+                                                                    t95,
+                                                                    T::fmuladd(
+                                                                        t15,
+                                                                        p.iyy_upper_arm_link,
+                                                                        t14 * p.iyz_upper_arm_link,
+                                                                    ),
+                                                                ),
+                                                                t14
+                                                                    * T::fmuladd(
+                                                                        -p.ixz_upper_arm_link,
+                                                                        t95,
+                                                                        T::fmuladd(
+                                                                            t15,
+                                                                            p.iyz_upper_arm_link,
+                                                                            t14 * p.izz_upper_arm_link,
+                                                                        ),
+                                                                    ),
+                                                            ),
+                                                        ),
+                                                        T::fmuladd(
+                                                            T::lit(0.5),
+                                                            p.m_upper_arm_link
+                                                                * T::fmuladd(
+                                                                    T::lit(0.04515625),
+                                                                    t11 * t11,
+                                                                    T::fmuladd(t10, t10, t8 * t8),
+                                                                ),
+                                                            T::fmuladd(
+                                                                T::lit(0.5),
+                                                                t2 * (t2 * p.iyy_shoulder_link),
+                                                                T::lit(0.5)
+                                                                    * (p.m_shoulder_link
+                                                                        * T::fmuladd(
+                                                                            T::lit(0.0000037249),
+                                                                            t1 * t1,
+                                                                            T::lit(0.0000037249) * (t0 * t0),
+                                                                        )),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The potential energy V(q) of gravity and the constant applied forces.
 ///
-/// Cost: 34 additions, 50 multiplications, 0 divisions, 6 sin_cos calls (90 operations). Built from the structured form.
+/// Cost: 34 additions, 50 multiplications, 0 divisions, 5 sin_cos calls (89 operations). Built from the structured form.
 #[inline]
 pub fn potential_energy<T: crate::Real>(
     p: &Params<T>,
@@ -3575,23 +6464,41 @@ pub fn potential_energy<T: crate::Real>(
 ) -> T {
     let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
     wrist_3_joint]] = q.data.0;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
+    let t0 = T::fmuladd(
+        -s_shoulder_lift_joint,
+        s_elbow_joint,
+        c_shoulder_lift_joint * c_elbow_joint,
     );
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
-    let t0 = c_shoulder_lift_joint * c_elbow_joint
-        - s_shoulder_lift_joint * s_elbow_joint;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
-    let t1 = s_shoulder_lift_joint * c_elbow_joint
-        + c_shoulder_lift_joint * s_elbow_joint;
-    let t2 = c_wrist_1_joint * t1 + t0 * s_wrist_1_joint;
-    let t3 = t0 * c_wrist_1_joint - s_wrist_1_joint * t1;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t1 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_elbow_joint,
+        s_shoulder_lift_joint * c_elbow_joint,
+    );
+    let t2 = T::fmuladd(t0, s_wrist_1_joint, c_wrist_1_joint * t1);
+    let t3 = T::fmuladd(-s_wrist_1_joint, t1, t0 * c_wrist_1_joint);
     let t4 = t2 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
-    let t5 = t2 * (c_wrist_2_joint * c_wrist_3_joint) + t3 * s_wrist_3_joint;
-    let t6 = t3 * c_wrist_3_joint - t2 * (c_wrist_2_joint * s_wrist_3_joint);
-    let (s_5, c_5) = crate::sin_cos(T::lit(0.7853981633974483));
+    let t5 = T::fmuladd(t3, s_wrist_3_joint, t2 * (c_wrist_2_joint * c_wrist_3_joint));
+    let t6 = T::fmuladd(-t2, c_wrist_2_joint * s_wrist_3_joint, t3 * c_wrist_3_joint);
     let t7 = (-T::lit(0.425)) * s_shoulder_lift_joint;
     let t8 = (-T::lit(0.39225)) * t1;
     let t9 = (-T::lit(0.09465)) * t3;
@@ -3599,22 +6506,70 @@ pub fn potential_energy<T: crate::Real>(
     let t11 = T::lit(0.089159) + t7;
     let t12 = t8 + t11;
     let t13 = t9 + t12;
-    p.m_tool
-        * (p.g
-            * (T::lit(0.089159) + T::lit(0.004) * (t5 * c_5 + t6 * s_5) + t7 + t8 + t9
-                + t10 + (-T::lit(0.0375)) * t4 + (-T::lit(0.003)) * (t6 * c_5 - t5 * s_5)
-                + (-T::lit(0.06)) * t4))
-        + (p.m_ft_sensor * (p.g * (t10 + t13 + (-T::lit(0.017)) * t4))
-            + (p.m_wrist_3_link * (p.g * (t13 + (-T::lit(0.081141)) * t4))
-                + (p.m_wrist_2_link
-                    * (p.g * (t12 + (-T::lit(0.01634)) * t4 + (-T::lit(0.09285)) * t3))
-                    + (p.m_wrist_1_link * (p.g * (t12 + (-T::lit(0.01634)) * t3))
-                        + (p.m_forearm_link * (p.g * (t11 + (-T::lit(0.24225)) * t1))
-                            + (T::lit(0.063549) * (p.m_shoulder_link * p.g)
-                                + p.m_upper_arm_link
-                                    * (p.g
-                                        * (T::lit(0.089159)
-                                            + (-T::lit(0.2125)) * s_shoulder_lift_joint))))))))
+    T::fmuladd(
+        p.m_tool,
+        p.g
+            * T::fmuladd(
+                -T::lit(0.06),
+                t4,
+                T::fmuladd(
+                    -T::lit(0.003),
+                    T::fmuladd(
+                        -t5,
+                        T::lit(0.7071067811865476),
+                        t6 * T::lit(0.7071067811865476),
+                    ),
+                    T::fmuladd(
+                        -T::lit(0.0375),
+                        t4,
+                        T::fmuladd(
+                            T::lit(0.004),
+                            T::fmuladd(
+                                t6,
+                                T::lit(0.7071067811865476),
+                                t5 * T::lit(0.7071067811865476),
+                            ),
+                            T::lit(0.089159),
+                        ) + t7 + t8 + t9 + t10,
+                    ),
+                ),
+            ),
+        T::fmuladd(
+            p.m_ft_sensor,
+            p.g * T::fmuladd(-T::lit(0.017), t4, t10 + t13),
+            T::fmuladd(
+                p.m_wrist_3_link,
+                p.g * T::fmuladd(-T::lit(0.081141), t4, t13),
+                T::fmuladd(
+                    p.m_wrist_2_link,
+                    p.g
+                        * T::fmuladd(
+                            -T::lit(0.09285),
+                            t3,
+                            T::fmuladd(-T::lit(0.01634), t4, t12),
+                        ),
+                    T::fmuladd(
+                        p.m_wrist_1_link,
+                        p.g * T::fmuladd(-T::lit(0.01634), t3, t12),
+                        T::fmuladd(
+                            p.m_forearm_link,
+                            p.g * T::fmuladd(-T::lit(0.24225), t1, t11),
+                            T::fmuladd(
+                                p.m_upper_arm_link,
+                                p.g
+                                    * T::fmuladd(
+                                        -T::lit(0.2125),
+                                        s_shoulder_lift_joint,
+                                        T::lit(0.089159),
+                                    ),
+                                T::lit(0.063549) * (p.m_shoulder_link * p.g),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    )
 }
 /// The contribution C_kᵀ f_k of body `shoulder_link` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
@@ -3636,19 +6591,32 @@ pub fn contribution_shoulder_link<T: crate::Real>(
     );
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
+    );
     let t4 = t0 * t1;
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                tau_shoulder_pan_joint
-                    - (t4 + s_shoulder_pan_joint * t3 + (c_shoulder_pan_joint * t2 - t4))
-                        * p.iyy_shoulder_link
-                    + ((-T::lit(0.0000037249))
-                        * (c_shoulder_pan_joint * (t2 * p.m_shoulder_link))
-                        + (-T::lit(0.0000037249))
-                            * (s_shoulder_pan_joint * (t3 * p.m_shoulder_link))),
+                T::fmuladd(
+                    -(T::fmuladd(s_shoulder_pan_joint, t3, t4)
+                        + T::fmuladd(c_shoulder_pan_joint, t2, -t4)),
+                    p.iyy_shoulder_link,
+                    tau_shoulder_pan_joint,
+                )
+                    + T::fmuladd(
+                        -T::lit(0.0000037249),
+                        s_shoulder_pan_joint * (t3 * p.m_shoulder_link),
+                        (-T::lit(0.0000037249))
+                            * (c_shoulder_pan_joint * (t2 * p.m_shoulder_link)),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3673,79 +6641,158 @@ pub fn contribution_upper_arm_link<T: crate::Real>(
     let [[dshoulder_pan_joint, dshoulder_lift_joint, _, _, _, _]] = qd.data.0;
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, _, _, _, _]] = qdd.data.0;
     let [[_, tau_shoulder_lift_joint, tau_elbow_joint, _, _, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
-        shoulder_pan_joint,
-    );
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        ],
+    ) = crate::sin_cos_array([shoulder_pan_joint, shoulder_lift_joint]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
-    let t13 = c_shoulder_pan_joint * t12 - s_shoulder_pan_joint * t11;
-    let t14 = t0 * t4 + t1 * t5;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
+    let t13 = T::fmuladd(-s_shoulder_pan_joint, t11, c_shoulder_pan_joint * t12);
+    let t14 = T::fmuladd(t1, t5, t0 * t4);
     let t15 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t16 = t1 * t7;
-    let t17 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t18 = t3 * c_shoulder_lift_joint - t16 + (c_shoulder_pan_joint * t17 - t16);
+    let t17 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t18 = T::fmuladd(t3, c_shoulder_lift_joint, -t16)
+        + T::fmuladd(c_shoulder_pan_joint, t17, -t16);
     let t19 = t0 * t7;
-    let t20 = t2 * c_shoulder_lift_joint - t19 - (t19 + s_shoulder_pan_joint * t17);
-    let t21 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t20 = T::fmuladd(t2, c_shoulder_lift_joint, -t19)
+        - T::fmuladd(s_shoulder_pan_joint, t17, t19);
+    let t21 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t22 = t0 * t10;
     let t23 = t1 * t10;
-    let t24 = c_shoulder_pan_joint
-        * (t2 * s_shoulder_lift_joint + t22 + (t22 + s_shoulder_pan_joint * t21))
-        - t1 * t12
-        - (t0 * t11
-            + s_shoulder_pan_joint
-                * (c_shoulder_pan_joint * t21 - t23
-                    - (t23 + t3 * s_shoulder_lift_joint)));
-    let t25 = t2 * t4 - t0 * t8 + (t3 * t5 + t1 * t9);
-    let t26 = (T::lit(0.11336) * t2 + T::lit(0.2125) * t18) * p.m_upper_arm_link;
-    let t27 = ((-T::lit(0.2125)) * t20 + T::lit(0.11336) * t3) * p.m_upper_arm_link;
-    let t28 = c_shoulder_lift_joint * t10 + (t8 * t15 - t6 * t9);
-    let t29 = t13 * p.izz_upper_arm_link + t14 * p.iyz_upper_arm_link
-        - p.ixz_upper_arm_link * t28;
-    let t30 = p.ixx_upper_arm_link * t28
-        - (t13 * p.ixz_upper_arm_link + t14 * p.ixy_upper_arm_link);
-    let t31 = t13 * p.iyz_upper_arm_link + t14 * p.iyy_upper_arm_link
-        - p.ixy_upper_arm_link * t28;
-    let t32 = c_shoulder_lift_joint * t21 - t7 * t10
-        + (t8 * t11 + t15 * t18 - (t9 * t12 + t6 * t20));
+    let t24 = T::fmuladd(
+        -t1,
+        t12,
+        c_shoulder_pan_joint
+            * (T::fmuladd(t2, s_shoulder_lift_joint, t22)
+                + T::fmuladd(s_shoulder_pan_joint, t21, t22)),
+    )
+        - T::fmuladd(
+            s_shoulder_pan_joint,
+            T::fmuladd(c_shoulder_pan_joint, t21, -t23)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t23),
+            t0 * t11,
+        );
+    let t25 = T::fmuladd(-t0, t8, t2 * t4) + T::fmuladd(t1, t9, t3 * t5);
+    let t26 = T::fmuladd(T::lit(0.2125), t18, T::lit(0.11336) * t2) * p.m_upper_arm_link;
+    let t27 = T::fmuladd(T::lit(0.11336), t3, (-T::lit(0.2125)) * t20)
+        * p.m_upper_arm_link;
+    let t28 = T::fmuladd(c_shoulder_lift_joint, t10, T::fmuladd(-t6, t9, t8 * t15));
+    let t29 = T::fmuladd(
+        -p.ixz_upper_arm_link,
+        t28,
+        T::fmuladd(t14, p.iyz_upper_arm_link, t13 * p.izz_upper_arm_link),
+    );
+    let t30 = T::fmuladd(
+        p.ixx_upper_arm_link,
+        t28,
+        -T::fmuladd(t14, p.ixy_upper_arm_link, t13 * p.ixz_upper_arm_link),
+    );
+    let t31 = T::fmuladd(
+        -p.ixy_upper_arm_link,
+        t28,
+        T::fmuladd(t14, p.iyy_upper_arm_link, t13 * p.iyz_upper_arm_link),
+    );
+    let t32 = T::fmuladd(-t7, t10, c_shoulder_lift_joint * t21)
+        + (T::fmuladd(t15, t18, t8 * t11) - T::fmuladd(t6, t20, t9 * t12));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((c_shoulder_pan_joint * t4 + s_shoulder_pan_joint * t5)
-                    * (t28 * t29 - t13 * t30
-                        + (t24 * p.iyz_upper_arm_link + t25 * p.iyy_upper_arm_link
-                            - p.ixy_upper_arm_link * t32))
-                    + ((T::lit(0.2125) * t5 + T::lit(0.11336) * c_shoulder_pan_joint)
-                        * t26
-                        + (T::lit(0.11336) * s_shoulder_pan_joint
-                            + (-T::lit(0.2125)) * t4) * t27
-                        + (c_shoulder_pan_joint * t15 + s_shoulder_pan_joint * t6)
-                            * (t14 * t30 - t28 * t31
-                                + (t24 * p.izz_upper_arm_link + t25 * p.iyz_upper_arm_link
-                                    - p.ixz_upper_arm_link * t32)))),
+                -T::fmuladd(
+                    T::fmuladd(s_shoulder_pan_joint, t5, c_shoulder_pan_joint * t4),
+                    T::fmuladd(-t13, t30, t28 * t29)
+                        + T::fmuladd(
+                            -p.ixy_upper_arm_link,
+                            t32,
+                            T::fmuladd(
+                                t25,
+                                p.iyy_upper_arm_link,
+                                t24 * p.iyz_upper_arm_link,
+                            ),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(s_shoulder_pan_joint, t6, c_shoulder_pan_joint * t15),
+                        T::fmuladd(-t28, t31, t14 * t30)
+                            + T::fmuladd(
+                                -p.ixz_upper_arm_link,
+                                t32,
+                                T::fmuladd(
+                                    t25,
+                                    p.iyz_upper_arm_link,
+                                    t24 * p.izz_upper_arm_link,
+                                ),
+                            ),
+                        T::fmuladd(
+                            T::fmuladd(
+                                -T::lit(0.2125),
+                                t4,
+                                T::lit(0.11336) * s_shoulder_pan_joint,
+                            ),
+                            t27,
+                            T::fmuladd(
+                                T::lit(0.11336),
+                                c_shoulder_pan_joint,
+                                T::lit(0.2125) * t5,
+                            ) * t26,
+                        ),
+                    ),
+                ),
                 tau_shoulder_lift_joint - tau_elbow_joint
-                    - (t13 * t31 - t14 * t29
-                        + (p.ixx_upper_arm_link * t32
-                            - (t24 * p.ixz_upper_arm_link + t25 * p.ixy_upper_arm_link)))
-                    + ((-T::lit(0.2125)) * (t15 * t26) + (-T::lit(0.2125)) * (t6 * t27)
-                        + (-T::lit(0.2125))
-                            * (c_shoulder_lift_joint
-                                * (T::lit(0.2125) * (t21 * p.m_upper_arm_link)
-                                    - p.g * p.m_upper_arm_link))),
+                    - (T::fmuladd(-t14, t29, t13 * t31)
+                        + T::fmuladd(
+                            p.ixx_upper_arm_link,
+                            t32,
+                            -T::fmuladd(
+                                t25,
+                                p.ixy_upper_arm_link,
+                                t24 * p.ixz_upper_arm_link,
+                            ),
+                        ))
+                    + T::fmuladd(
+                        -T::lit(0.2125),
+                        c_shoulder_lift_joint
+                            * T::fmuladd(
+                                -p.g,
+                                p.m_upper_arm_link,
+                                T::lit(0.2125) * (t21 * p.m_upper_arm_link),
+                            ),
+                        T::fmuladd(
+                            -T::lit(0.2125),
+                            t6 * t27,
+                            (-T::lit(0.2125)) * (t15 * t26),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3771,151 +6818,275 @@ pub fn contribution_forearm_link<T: crate::Real>(
         .data
         .0;
     let [[_, _, tau_elbow_joint, tau_wrist_1_joint, _, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
-        shoulder_pan_joint,
-    );
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        ],
+    ) = crate::sin_cos_array([shoulder_pan_joint, shoulder_lift_joint, elbow_joint]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
-    let t26 = t25 - t6 * s_elbow_joint;
+    let t26 = T::fmuladd(-t6, s_elbow_joint, t25);
     let t27 = s_shoulder_pan_joint * s_elbow_joint;
     let t28 = t6 * c_elbow_joint;
-    let t29 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t29 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t30 = s_elbow_joint * delbow_joint;
     let t31 = c_elbow_joint * delbow_joint;
-    let t32 = t10 * s_elbow_joint + s_shoulder_lift_joint * t31;
-    let t33 = t8 * c_elbow_joint + t4 * t30 + (c_shoulder_pan_joint * t32 - t1 * t24);
-    let t34 = t9 * c_elbow_joint - t5 * t30 - (t12 * s_elbow_joint + t6 * t31);
-    let t35 = t10 * c_elbow_joint - s_shoulder_lift_joint * t30
-        + (c_shoulder_lift_joint * t31 - t7 * s_elbow_joint);
-    let t36 = c_shoulder_pan_joint * t31 - t1 * s_elbow_joint;
-    let t37 = t0 * s_elbow_joint + s_shoulder_pan_joint * t31;
-    let t38 = c_shoulder_lift_joint * t37 - t7 * t27 + (t12 * c_elbow_joint - t6 * t30);
+    let t32 = T::fmuladd(s_shoulder_lift_joint, t31, t10 * s_elbow_joint);
+    let t33 = T::fmuladd(t4, t30, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t32);
+    let t34 = T::fmuladd(-t5, t30, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t31, t12 * s_elbow_joint);
+    let t35 = T::fmuladd(-s_shoulder_lift_joint, t30, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t31);
+    let t36 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t31);
+    let t37 = T::fmuladd(s_shoulder_pan_joint, t31, t0 * s_elbow_joint);
+    let t38 = T::fmuladd(-t7, t27, c_shoulder_lift_joint * t37)
+        + T::fmuladd(-t6, t30, t12 * c_elbow_joint);
     let t39 = t13 * c_elbow_joint;
-    let t40 = t28 + t5 * s_elbow_joint;
+    let t40 = T::fmuladd(t5, s_elbow_joint, t28);
     let t41 = c_shoulder_pan_joint * s_elbow_joint;
-    let t42 = t39 + c_shoulder_lift_joint * t41;
-    let t43 = t28 + c_shoulder_lift_joint * t27;
+    let t42 = T::fmuladd(c_shoulder_lift_joint, t41, t39);
+    let t43 = T::fmuladd(c_shoulder_lift_joint, t27, t28);
     let t44 = t8 * t30;
-    let t45 = delbow_joint * t31 + s_elbow_joint * ddelbow_joint;
+    let t45 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t31);
     let t46 = t10 * t31;
-    let t47 = c_elbow_joint * ddelbow_joint - delbow_joint * t30;
+    let t47 = T::fmuladd(-delbow_joint, t30, c_elbow_joint * ddelbow_joint);
     let t48 = t1 * t32;
-    let t49 = t16 * c_elbow_joint - t44 + (t4 * t45 - t44)
-        + (c_shoulder_pan_joint
-            * (t19 * s_elbow_joint + t46 + (t46 + s_shoulder_lift_joint * t47)) - t48
-            - (t48 + t3 * t24));
+    let t49 = T::fmuladd(t16, c_elbow_joint, -t44) + T::fmuladd(t4, t45, -t44)
+        + (T::fmuladd(
+            c_shoulder_pan_joint,
+            T::fmuladd(t19, s_elbow_joint, t46)
+                + T::fmuladd(s_shoulder_lift_joint, t47, t46),
+            -t48,
+        ) - T::fmuladd(t3, t24, t48));
     let t50 = t9 * t30;
     let t51 = t12 * t31;
-    let t52 = t18 * c_elbow_joint - t50 - (t50 + t5 * t45)
-        - (t21 * s_elbow_joint + t51 + (t51 + t6 * t47));
+    let t52 = T::fmuladd(t18, c_elbow_joint, -t50) - T::fmuladd(t5, t45, t50)
+        - (T::fmuladd(t21, s_elbow_joint, t51) + T::fmuladd(t6, t47, t51));
     let t53 = t10 * t30;
     let t54 = t7 * t31;
-    let t55 = t19 * c_elbow_joint - t53 - (t53 + s_shoulder_lift_joint * t45)
-        + (c_shoulder_lift_joint * t47 - t54 - (t54 + t15 * s_elbow_joint));
+    let t55 = T::fmuladd(t19, c_elbow_joint, -t53)
+        - T::fmuladd(s_shoulder_lift_joint, t45, t53)
+        + (T::fmuladd(c_shoulder_lift_joint, t47, -t54)
+            - T::fmuladd(t15, s_elbow_joint, t54));
     let t56 = t0 * t31;
     let t57 = t7 * t37;
     let t58 = t12 * t30;
     let t59 = t1 * t31;
     let t60 = t7 * t36;
     let t61 = t11 * t30;
-    let t62 = c_shoulder_lift_joint * t36 - t7 * t41 + (t11 * c_elbow_joint - t13 * t30);
-    let t63 = t23 - c_shoulder_pan_joint * t24;
-    let t64 = (T::lit(0.0265) * t2 + T::lit(0.425) * t16 + T::lit(0.24225) * t49)
-        * p.m_forearm_link;
-    let t65 = ((-T::lit(0.425)) * t18 + (-T::lit(0.24225)) * t52 + T::lit(0.0265) * t3)
-        * p.m_forearm_link;
-    let t66 = ((-T::lit(0.425)) * t19 + (-T::lit(0.24225)) * t55) * p.m_forearm_link
-        + p.g * p.m_forearm_link;
-    let t67 = t29 * t35 + (t33 * t42 - t34 * t43);
-    let t68 = c_shoulder_pan_joint * t38 - s_shoulder_pan_joint * t62;
-    let t69 = t1 * t26 + t0 * t63;
-    let t70 = p.izz_forearm_link * t68 + p.iyz_forearm_link * t69
-        - p.ixz_forearm_link * t67;
-    let t71 = p.ixx_forearm_link * t67
-        - (p.ixz_forearm_link * t68 + p.ixy_forearm_link * t69);
-    let t72 = p.iyz_forearm_link * t68 + p.iyy_forearm_link * t69
-        - p.ixy_forearm_link * t67;
-    let t73 = c_shoulder_pan_joint
-        * (c_shoulder_lift_joint
-            * (t2 * s_elbow_joint + t56 + (t56 + s_shoulder_pan_joint * t47)) - t57
-            - (t57 + t15 * t27) + (t21 * c_elbow_joint - t58 - (t58 + t6 * t45)))
-        - t1 * t38
-        - (t0 * t62
-            + s_shoulder_pan_joint
-                * (c_shoulder_lift_joint
-                    * (c_shoulder_pan_joint * t47 - t59 - (t59 + t3 * s_elbow_joint))
-                    - t60 - (t60 + t15 * t41)
-                    + ((c_shoulder_pan_joint * t19 - t22
-                        - (t22 + t3 * s_shoulder_lift_joint)) * c_elbow_joint - t61
-                        - (t61 + t13 * t45))));
-    let t74 = t3 * t26 + t1 * t34 + (t2 * t63 - t0 * t33);
-    let t75 = t29 * t55
-        - t35 * (t32 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t30))
-        + (t33 * t62 + t42 * t49 - (t34 * t38 + t43 * t52));
+    let t62 = T::fmuladd(-t7, t41, c_shoulder_lift_joint * t36)
+        + T::fmuladd(-t13, t30, t11 * c_elbow_joint);
+    let t63 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
+    let t64 = T::fmuladd(
+        T::lit(0.24225),
+        t49,
+        T::fmuladd(T::lit(0.425), t16, T::lit(0.0265) * t2),
+    ) * p.m_forearm_link;
+    let t65 = T::fmuladd(
+        T::lit(0.0265),
+        t3,
+        T::fmuladd(-T::lit(0.24225), t52, (-T::lit(0.425)) * t18),
+    ) * p.m_forearm_link;
+    let t66 = T::fmuladd(
+        p.g,
+        p.m_forearm_link,
+        T::fmuladd(-T::lit(0.24225), t55, (-T::lit(0.425)) * t19) * p.m_forearm_link,
+    );
+    let t67 = T::fmuladd(t29, t35, T::fmuladd(-t34, t43, t33 * t42));
+    let t68 = T::fmuladd(-s_shoulder_pan_joint, t62, c_shoulder_pan_joint * t38);
+    let t69 = T::fmuladd(t0, t63, t1 * t26);
+    let t70 = T::fmuladd(
+        -p.ixz_forearm_link,
+        t67,
+        T::fmuladd(p.iyz_forearm_link, t69, p.izz_forearm_link * t68),
+    );
+    let t71 = T::fmuladd(
+        p.ixx_forearm_link,
+        t67,
+        -T::fmuladd(p.ixy_forearm_link, t69, p.ixz_forearm_link * t68),
+    );
+    let t72 = T::fmuladd(
+        -p.ixy_forearm_link,
+        t67,
+        T::fmuladd(p.iyy_forearm_link, t69, p.iyz_forearm_link * t68),
+    );
+    let t73 = T::fmuladd(
+        -t1,
+        t38,
+        c_shoulder_pan_joint
+            * (T::fmuladd(
+                c_shoulder_lift_joint,
+                T::fmuladd(t2, s_elbow_joint, t56)
+                    + T::fmuladd(s_shoulder_pan_joint, t47, t56),
+                -t57,
+            ) - T::fmuladd(t15, t27, t57)
+                + (T::fmuladd(t21, c_elbow_joint, -t58) - T::fmuladd(t6, t45, t58))),
+    )
+        - T::fmuladd(
+            s_shoulder_pan_joint,
+            T::fmuladd(
+                c_shoulder_lift_joint,
+                T::fmuladd(c_shoulder_pan_joint, t47, -t59)
+                    - T::fmuladd(t3, s_elbow_joint, t59),
+                -t60,
+            ) - T::fmuladd(t15, t41, t60)
+                + (T::fmuladd(
+                    T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                        - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+                    c_elbow_joint,
+                    -t61,
+                ) - T::fmuladd(t13, t45, t61)),
+            t0 * t62,
+        );
+    let t74 = T::fmuladd(t1, t34, t3 * t26) + T::fmuladd(-t0, t33, t2 * t63);
+    let t75 = T::fmuladd(
+        -t35,
+        t32 + T::fmuladd(c_shoulder_lift_joint, t30, t7 * c_elbow_joint),
+        t29 * t55,
+    ) + (T::fmuladd(t42, t49, t33 * t62) - T::fmuladd(t43, t52, t34 * t38));
     let t76 = tau_elbow_joint - tau_wrist_1_joint
-        - (t68 * t72 - t69 * t70
-            + (p.ixx_forearm_link * t75
-                - (p.ixz_forearm_link * t73 + p.ixy_forearm_link * t74)));
+        - (T::fmuladd(-t69, t70, t68 * t72)
+            + T::fmuladd(
+                p.ixx_forearm_link,
+                t75,
+                -T::fmuladd(p.ixy_forearm_link, t74, p.ixz_forearm_link * t73),
+            ));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((s_shoulder_pan_joint * t26 + c_shoulder_pan_joint * t63)
-                    * (t67 * t70 - t68 * t71
-                        + (p.iyz_forearm_link * t73 + p.iyy_forearm_link * t74
-                            - p.ixy_forearm_link * t75))
-                    + ((T::lit(0.425) * t5 + T::lit(0.0265) * c_shoulder_pan_joint
-                        + T::lit(0.24225) * (t25 - s_shoulder_pan_joint * t24)) * t64
-                        + (T::lit(0.0265) * s_shoulder_pan_joint
-                            + ((-T::lit(0.425)) * t4
-                                + (-T::lit(0.24225)) * (t23 - t13 * s_elbow_joint))) * t65
-                        + (c_shoulder_pan_joint * t42 + s_shoulder_pan_joint * t43)
-                            * (t69 * t71 - t67 * t72
-                                + (p.izz_forearm_link * t73 + p.iyz_forearm_link * t74
-                                    - p.ixz_forearm_link * t75)))),
+                -T::fmuladd(
+                    T::fmuladd(c_shoulder_pan_joint, t63, s_shoulder_pan_joint * t26),
+                    T::fmuladd(-t68, t71, t67 * t70)
+                        + T::fmuladd(
+                            -p.ixy_forearm_link,
+                            t75,
+                            T::fmuladd(p.iyy_forearm_link, t74, p.iyz_forearm_link * t73),
+                        ),
+                    T::fmuladd(
+                        T::fmuladd(
+                            s_shoulder_pan_joint,
+                            t43,
+                            c_shoulder_pan_joint * t42,
+                        ),
+                        T::fmuladd(-t67, t72, t69 * t71)
+                            + T::fmuladd(
+                                -p.ixz_forearm_link,
+                                t75,
+                                T::fmuladd(
+                                    p.iyz_forearm_link,
+                                    t74,
+                                    p.izz_forearm_link * t73,
+                                ),
+                            ),
+                        T::fmuladd(
+                            T::fmuladd(
+                                T::lit(0.0265),
+                                s_shoulder_pan_joint,
+                                T::fmuladd(
+                                    -T::lit(0.24225),
+                                    T::fmuladd(-t13, s_elbow_joint, t23),
+                                    (-T::lit(0.425)) * t4,
+                                ),
+                            ),
+                            t65,
+                            T::fmuladd(
+                                T::lit(0.24225),
+                                T::fmuladd(-s_shoulder_pan_joint, t24, t25),
+                                T::fmuladd(
+                                    T::lit(0.0265),
+                                    c_shoulder_pan_joint,
+                                    T::lit(0.425) * t5,
+                                ),
+                            ) * t64,
+                        ),
+                    ),
+                ),
                 t76
-                    - (((-T::lit(0.425)) * c_shoulder_lift_joint
-                        + (-T::lit(0.24225)) * t29) * t66
-                        + ((T::lit(0.425) * t13
-                            + T::lit(0.24225)
-                                * (t39
-                                    + c_shoulder_pan_joint
-                                        * (c_shoulder_lift_joint * s_elbow_joint))) * t64
-                            + (T::lit(0.425) * t6 + T::lit(0.24225) * t40) * t65)),
+                    - T::fmuladd(
+                        T::fmuladd(
+                            -T::lit(0.24225),
+                            t29,
+                            (-T::lit(0.425)) * c_shoulder_lift_joint,
+                        ),
+                        t66,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.24225), t40, T::lit(0.425) * t6),
+                            t65,
+                            T::fmuladd(
+                                T::lit(0.24225),
+                                T::fmuladd(
+                                    c_shoulder_pan_joint,
+                                    c_shoulder_lift_joint * s_elbow_joint,
+                                    t39,
+                                ),
+                                T::lit(0.425) * t13,
+                            ) * t64,
+                        ),
+                    ),
                 t76
-                    + ((-T::lit(0.24225))
-                        * ((t4 * s_elbow_joint
-                            + c_shoulder_pan_joint
-                                * (s_shoulder_lift_joint * c_elbow_joint)) * t64)
-                        + (-T::lit(0.24225)) * (t40 * t65)
-                        + T::lit(0.24225) * (t29 * t66)),
+                    + T::fmuladd(
+                        T::lit(0.24225),
+                        t29 * t66,
+                        T::fmuladd(
+                            -T::lit(0.24225),
+                            t40 * t65,
+                            (-T::lit(0.24225))
+                                * (T::fmuladd(
+                                    c_shoulder_pan_joint,
+                                    s_shoulder_lift_joint * c_elbow_joint,
+                                    t4 * s_elbow_joint,
+                                ) * t64),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
                 T::lit(0.0),
@@ -3942,36 +7113,65 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint, _,
     _]] = qdd.data.0;
     let [[_, _, _, tau_wrist_1_joint, tau_wrist_2_joint, _]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
@@ -3980,78 +7180,89 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t28 = s_shoulder_lift_joint * c_elbow_joint;
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t31 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t32 = s_elbow_joint * delbow_joint;
     let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
+    let t34 = T::fmuladd(s_shoulder_lift_joint, t33, t10 * s_elbow_joint);
+    let t35 = T::fmuladd(t4, t32, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t34);
+    let t36 = T::fmuladd(-t5, t32, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t33, t12 * s_elbow_joint);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t32, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t33);
+    let t38 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t33);
+    let t39 = T::fmuladd(s_shoulder_pan_joint, t33, t0 * s_elbow_joint);
+    let t40 = T::fmuladd(-t7, t29, c_shoulder_lift_joint * t39)
+        + T::fmuladd(-t6, t32, t12 * c_elbow_joint);
+    let t41 = t34 + T::fmuladd(c_shoulder_lift_joint, t32, t7 * c_elbow_joint);
+    let t42 = T::fmuladd(-s_shoulder_pan_joint, t24, t25);
     let t43 = t13 * c_elbow_joint;
     let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, t43);
+    let t46 = T::fmuladd(c_shoulder_pan_joint, t28, t4 * s_elbow_joint);
     let t47 = t13 * s_elbow_joint;
     let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
+    let t49 = T::fmuladd(t5, s_elbow_joint, t30);
     let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
+    let t51 = T::fmuladd(c_shoulder_lift_joint, t50, t43);
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t29, t30);
     let t53 = t8 * t32;
-    let t54 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t54 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t33);
     let t55 = t10 * t33;
-    let t56 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t57 = t19 * s_elbow_joint + t55 + (t55 + s_shoulder_lift_joint * t56);
+    let t56 = T::fmuladd(-delbow_joint, t32, c_elbow_joint * ddelbow_joint);
+    let t57 = T::fmuladd(t19, s_elbow_joint, t55)
+        + T::fmuladd(s_shoulder_lift_joint, t56, t55);
     let t58 = t1 * t34;
-    let t59 = t16 * c_elbow_joint - t53 + (t4 * t54 - t53)
-        + (c_shoulder_pan_joint * t57 - t58 - (t58 + t3 * t24));
+    let t59 = T::fmuladd(t16, c_elbow_joint, -t53) + T::fmuladd(t4, t54, -t53)
+        + (T::fmuladd(c_shoulder_pan_joint, t57, -t58) - T::fmuladd(t3, t24, t58));
     let t60 = t9 * t32;
     let t61 = t12 * t33;
-    let t62 = t18 * c_elbow_joint - t60 - (t60 + t5 * t54)
-        - (t21 * s_elbow_joint + t61 + (t61 + t6 * t56));
+    let t62 = T::fmuladd(t18, c_elbow_joint, -t60) - T::fmuladd(t5, t54, t60)
+        - (T::fmuladd(t21, s_elbow_joint, t61) + T::fmuladd(t6, t56, t61));
     let t63 = t10 * t32;
     let t64 = t7 * t33;
-    let t65 = t19 * c_elbow_joint - t63 - (t63 + s_shoulder_lift_joint * t54)
-        + (c_shoulder_lift_joint * t56 - t64 - (t64 + t15 * s_elbow_joint));
+    let t65 = T::fmuladd(t19, c_elbow_joint, -t63)
+        - T::fmuladd(s_shoulder_lift_joint, t54, t63)
+        + (T::fmuladd(c_shoulder_lift_joint, t56, -t64)
+            - T::fmuladd(t15, s_elbow_joint, t64));
     let t66 = t0 * t33;
     let t67 = t7 * t39;
     let t68 = t12 * t32;
-    let t69 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t66 + (t66 + s_shoulder_pan_joint * t56)) - t67
-        - (t67 + t15 * t29) + (t21 * c_elbow_joint - t68 - (t68 + t6 * t54));
+    let t69 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(t2, s_elbow_joint, t66) + T::fmuladd(s_shoulder_pan_joint, t56, t66),
+        -t67,
+    ) - T::fmuladd(t15, t29, t67)
+        + (T::fmuladd(t21, c_elbow_joint, -t68) - T::fmuladd(t6, t54, t68));
     let t70 = t1 * t33;
     let t71 = t7 * t38;
     let t72 = t11 * t32;
-    let t73 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t74 = t23 - c_shoulder_pan_joint * t24;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t73 = T::fmuladd(-t7, t50, c_shoulder_lift_joint * t38)
+        + T::fmuladd(-t13, t32, t11 * c_elbow_joint);
+    let t74 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
     let t75 = s_wrist_1_joint * dwrist_1_joint;
     let t76 = c_wrist_1_joint * dwrist_1_joint;
     let t77 = t52 * c_wrist_1_joint;
-    let t78 = t77 + t42 * s_wrist_1_joint;
+    let t78 = T::fmuladd(t42, s_wrist_1_joint, t77);
     let t79 = t51 * c_wrist_1_joint;
-    let t80 = t79 + t48 * s_wrist_1_joint;
+    let t80 = T::fmuladd(t48, s_wrist_1_joint, t79);
     let t81 = T::lit(0.39225) * t49;
     let t82 = t49 * s_wrist_1_joint;
     let t83 = (-T::lit(0.39225)) * t31;
     let t84 = t28 + t44;
-    let t85 = c_wrist_1_joint * t84 + t31 * s_wrist_1_joint;
+    let t85 = T::fmuladd(t31, s_wrist_1_joint, c_wrist_1_joint * t84);
     let t86 = T::lit(0.01634) * t85;
-    let t87 = t31 * c_wrist_1_joint - s_wrist_1_joint * t84;
-    let t88 = dwrist_1_joint * t76 + s_wrist_1_joint * ddwrist_1_joint;
-    let t89 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t75;
+    let t87 = T::fmuladd(-s_wrist_1_joint, t84, t31 * c_wrist_1_joint);
+    let t88 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t76);
+    let t89 = T::fmuladd(-dwrist_1_joint, t75, c_wrist_1_joint * ddwrist_1_joint);
     let t90 = t35 * t76;
     let t91 = t40 * t75;
     let t92 = t36 * t76;
     let t93 = t41 * t75;
     let t94 = t7 * t32;
-    let t95 = t57 + (t15 * c_elbow_joint - t94 + (c_shoulder_lift_joint * t54 - t94));
+    let t95 = t57
+        + (T::fmuladd(t15, c_elbow_joint, -t94)
+            + T::fmuladd(c_shoulder_lift_joint, t54, -t94));
     let t96 = t37 * t76;
     let t97 = t37 * t75;
     let t98 = t41 * t76;
@@ -4059,111 +7270,246 @@ pub fn contribution_wrist_1_link<T: crate::Real>(
     let t100 = t36 * t75;
     let t101 = t40 * t76;
     let t102 = t73 * t75;
-    let t103 = t27 * t76 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t75);
-    let t104 = t73 * c_wrist_1_joint - t51 * t75 + (t74 * t76 - t35 * s_wrist_1_joint);
-    let t105 = t74 * c_wrist_1_joint - t51 * s_wrist_1_joint;
-    let t106 = t51 * t76 + t73 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t74 * t75);
-    let t107 = t27 * c_wrist_1_joint - t52 * s_wrist_1_joint;
-    let t108 = t36 * c_wrist_1_joint - t27 * t75 - (t40 * s_wrist_1_joint + t52 * t76);
-    let t109 = t31 * t76 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t75 * t84);
-    let t110 = t79 + t74 * s_wrist_1_joint;
+    let t103 = T::fmuladd(t36, s_wrist_1_joint, t27 * t76)
+        + T::fmuladd(-t52, t75, t40 * c_wrist_1_joint);
+    let t104 = T::fmuladd(-t51, t75, t73 * c_wrist_1_joint)
+        + T::fmuladd(-t35, s_wrist_1_joint, t74 * t76);
+    let t105 = T::fmuladd(-t51, s_wrist_1_joint, t74 * c_wrist_1_joint);
+    let t106 = T::fmuladd(t73, s_wrist_1_joint, t51 * t76)
+        + T::fmuladd(t74, t75, t35 * c_wrist_1_joint);
+    let t107 = T::fmuladd(-t52, s_wrist_1_joint, t27 * c_wrist_1_joint);
+    let t108 = T::fmuladd(-t27, t75, t36 * c_wrist_1_joint)
+        - T::fmuladd(t52, t76, t40 * s_wrist_1_joint);
+    let t109 = T::fmuladd(-t41, s_wrist_1_joint, t31 * t76)
+        + T::fmuladd(-t75, t84, t37 * c_wrist_1_joint);
+    let t110 = T::fmuladd(t74, s_wrist_1_joint, t79);
     let t111 = t73 * t76;
-    let t112 = t77 + t27 * s_wrist_1_joint;
-    let t113 = t87 * t109 + (t106 * t110 - t108 * t112);
-    let t114 = c_shoulder_pan_joint * t103 - s_shoulder_pan_joint * t104;
-    let t115 = t0 * t105 + t1 * t107;
-    let t116 = p.ixy_wrist_1_link * t113
-        + (p.ixx_wrist_1_link * t114 - p.ixz_wrist_1_link * t115);
-    let t117 = p.iyy_wrist_1_link * t113
-        + (p.ixy_wrist_1_link * t114 - p.iyz_wrist_1_link * t115);
-    let t118 = p.izz_wrist_1_link * t115 - p.ixz_wrist_1_link * t114
-        - p.iyz_wrist_1_link * t113;
-    let t119 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t56 - t70 - (t70 + t3 * s_elbow_joint)) - t71
-        - (t71 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t72 - (t72 + t13 * t54));
-    let t120 = t2 * t105 - t0 * t106 + (t1 * t108 + t3 * t107);
-    let t121 = t92 + t27 * t89 + (t92 + t62 * s_wrist_1_joint)
-        + (t69 * c_wrist_1_joint - t91 - (t91 + t52 * t88));
-    let t122 = c_wrist_1_joint * t119 - t102 - (t102 + t51 * t88)
-        + (t74 * t89 - t90 - (t90 + t59 * s_wrist_1_joint));
-    let t123 = c_shoulder_pan_joint * t121 - t1 * t103
-        - (t0 * t104 + s_shoulder_pan_joint * t122);
-    let t124 = t87
-        * (t31 * t89 - t98 - (t98 + s_wrist_1_joint * t95)
-            + (t65 * c_wrist_1_joint - t97 - (t97 + t84 * t88)))
-        - (t31 * t75 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t76 * t84))
-            * t109
-        + (t104 * t106
-            + t110
-                * (t111 + t51 * t89 + (t111 + s_wrist_1_joint * t119)
-                    + (t59 * c_wrist_1_joint - t99 + (t74 * t88 - t99)))
-            - (t103 * t108
-                + t112
-                    * (t62 * c_wrist_1_joint - t100 - (t100 + t27 * t88)
-                        - (t101 + t69 * s_wrist_1_joint + (t101 + t52 * t89)))));
+    let t112 = T::fmuladd(t27, s_wrist_1_joint, t77);
+    let t113 = T::fmuladd(t87, t109, T::fmuladd(-t108, t112, t106 * t110));
+    let t114 = T::fmuladd(-s_shoulder_pan_joint, t104, c_shoulder_pan_joint * t103);
+    let t115 = T::fmuladd(t1, t107, t0 * t105);
+    let t116 = T::fmuladd(
+        p.ixy_wrist_1_link,
+        t113,
+        T::fmuladd(-p.ixz_wrist_1_link, t115, p.ixx_wrist_1_link * t114),
+    );
+    let t117 = T::fmuladd(
+        p.iyy_wrist_1_link,
+        t113,
+        T::fmuladd(-p.iyz_wrist_1_link, t115, p.ixy_wrist_1_link * t114),
+    );
+    let t118 = T::fmuladd(
+        -p.iyz_wrist_1_link,
+        t113,
+        T::fmuladd(-p.ixz_wrist_1_link, t114, p.izz_wrist_1_link * t115),
+    );
+    let t119 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_shoulder_pan_joint, t56, -t70) - T::fmuladd(t3, s_elbow_joint, t70),
+        -t71,
+    ) - T::fmuladd(t15, t50, t71)
+        + (T::fmuladd(
+            T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+            c_elbow_joint,
+            -t72,
+        ) - T::fmuladd(t13, t54, t72));
+    let t120 = T::fmuladd(-t0, t106, t2 * t105) + T::fmuladd(t3, t107, t1 * t108);
+    let t121 = T::fmuladd(t27, t89, t92) + T::fmuladd(t62, s_wrist_1_joint, t92)
+        + (T::fmuladd(t69, c_wrist_1_joint, -t91) - T::fmuladd(t52, t88, t91));
+    let t122 = T::fmuladd(c_wrist_1_joint, t119, -t102) - T::fmuladd(t51, t88, t102)
+        + (T::fmuladd(t74, t89, -t90) - T::fmuladd(t59, s_wrist_1_joint, t90));
+    let t123 = T::fmuladd(-t1, t103, c_shoulder_pan_joint * t121)
+        - T::fmuladd(s_shoulder_pan_joint, t122, t0 * t104);
+    let t124 = T::fmuladd(
+        -(T::fmuladd(t41, c_wrist_1_joint, t31 * t75)
+            + T::fmuladd(t76, t84, t37 * s_wrist_1_joint)),
+        t109,
+        t87
+            * (T::fmuladd(t31, t89, -t98) - T::fmuladd(s_wrist_1_joint, t95, t98)
+                + (T::fmuladd(t65, c_wrist_1_joint, -t97) - T::fmuladd(t84, t88, t97))),
+    )
+        + (T::fmuladd(
+            t110,
+            T::fmuladd(t51, t89, t111) + T::fmuladd(s_wrist_1_joint, t119, t111)
+                + (T::fmuladd(t59, c_wrist_1_joint, -t99) + T::fmuladd(t74, t88, -t99)),
+            t104 * t106,
+        )
+            - T::fmuladd(
+                t112,
+                T::fmuladd(t62, c_wrist_1_joint, -t100) - T::fmuladd(t27, t88, t100)
+                    - (T::fmuladd(t69, s_wrist_1_joint, t101)
+                        + T::fmuladd(t52, t89, t101)),
+                t103 * t108,
+            ));
     let t125 = p.m_wrist_1_link
-        * (T::lit(0.425) * t16 + T::lit(0.10735) * t2 + T::lit(0.39225) * t59
-            + T::lit(0.01634) * t122);
+        * T::fmuladd(
+            T::lit(0.01634),
+            t122,
+            T::fmuladd(
+                T::lit(0.39225),
+                t59,
+                T::fmuladd(T::lit(0.10735), t2, T::lit(0.425) * t16),
+            ),
+        );
     let t126 = p.m_wrist_1_link
-        * (T::lit(0.10735) * t3
-            + ((-T::lit(0.425)) * t18 + (-T::lit(0.39225)) * t62
-                + T::lit(0.01634) * t121));
-    let t127 = p.g * p.m_wrist_1_link
-        + p.m_wrist_1_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t65
-                + T::lit(0.01634)
-                    * (t31 * t88 - t93 + (c_wrist_1_joint * t95 - t93)
-                        + (t96 + t65 * s_wrist_1_joint + (t96 + t84 * t89))));
+        * T::fmuladd(
+            T::lit(0.10735),
+            t3,
+            T::fmuladd(
+                T::lit(0.01634),
+                t121,
+                T::fmuladd(-T::lit(0.39225), t62, (-T::lit(0.425)) * t18),
+            ),
+        );
+    let t127 = T::fmuladd(
+        p.m_wrist_1_link,
+        T::fmuladd(
+            T::lit(0.01634),
+            T::fmuladd(t31, t88, -t93) + T::fmuladd(c_wrist_1_joint, t95, -t93)
+                + (T::fmuladd(t65, s_wrist_1_joint, t96) + T::fmuladd(t84, t89, t96)),
+            T::fmuladd(-T::lit(0.39225), t65, (-T::lit(0.425)) * t19),
+        ),
+        p.g * p.m_wrist_1_link,
+    );
     let t128 = tau_wrist_1_joint
-        - (t114 * t118 - t115 * t116
-            + (p.iyy_wrist_1_link * t124
-                + (p.ixy_wrist_1_link * t123 - p.iyz_wrist_1_link * t120)));
+        - (T::fmuladd(-t115, t116, t114 * t118)
+            + T::fmuladd(
+                p.iyy_wrist_1_link,
+                t124,
+                T::fmuladd(-p.iyz_wrist_1_link, t120, p.ixy_wrist_1_link * t123),
+            ));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (c_shoulder_pan_joint * t105 + s_shoulder_pan_joint * t107)
-                    * (tau_wrist_2_joint
-                        - (t113 * t116 - t114 * t117
-                            + (p.izz_wrist_1_link * t120 - p.ixz_wrist_1_link * t123
-                                - p.iyz_wrist_1_link * t124)))
-                    - ((c_shoulder_pan_joint * t80 + s_shoulder_pan_joint * t78)
-                        * (t115 * t117 - t113 * t118
-                            + (p.ixy_wrist_1_link * t124
-                                + (p.ixx_wrist_1_link * t123 - p.ixz_wrist_1_link * t120)))
-                        + ((T::lit(0.425) * t5 + T::lit(0.10735) * c_shoulder_pan_joint
-                            + T::lit(0.39225) * t42 + (-T::lit(0.01634)) * t78) * t125
-                            + (T::lit(0.10735) * s_shoulder_pan_joint
-                                + ((-T::lit(0.425)) * t4 + (-T::lit(0.39225)) * t48
-                                    + T::lit(0.01634) * t80)) * t126)),
+                T::fmuladd(
+                    T::fmuladd(s_shoulder_pan_joint, t107, c_shoulder_pan_joint * t105),
+                    tau_wrist_2_joint
+                        - (T::fmuladd(-t114, t117, t113 * t116)
+                            + T::fmuladd(
+                                -p.iyz_wrist_1_link,
+                                t124,
+                                T::fmuladd(
+                                    -p.ixz_wrist_1_link,
+                                    t123,
+                                    p.izz_wrist_1_link * t120,
+                                ),
+                            )),
+                    -T::fmuladd(
+                        T::fmuladd(
+                            s_shoulder_pan_joint,
+                            t78,
+                            c_shoulder_pan_joint * t80,
+                        ),
+                        T::fmuladd(-t113, t118, t115 * t117)
+                            + T::fmuladd(
+                                p.ixy_wrist_1_link,
+                                t124,
+                                T::fmuladd(
+                                    -p.ixz_wrist_1_link,
+                                    t120,
+                                    p.ixx_wrist_1_link * t123,
+                                ),
+                            ),
+                        T::fmuladd(
+                            T::fmuladd(
+                                T::lit(0.10735),
+                                s_shoulder_pan_joint,
+                                T::fmuladd(
+                                    T::lit(0.01634),
+                                    t80,
+                                    T::fmuladd(-T::lit(0.39225), t48, (-T::lit(0.425)) * t4),
+                                ),
+                            ),
+                            t126,
+                            T::fmuladd(
+                                -T::lit(0.01634),
+                                t78,
+                                T::fmuladd(
+                                    T::lit(0.39225),
+                                    t42,
+                                    T::fmuladd(
+                                        T::lit(0.10735),
+                                        c_shoulder_pan_joint,
+                                        T::lit(0.425) * t5,
+                                    ),
+                                ),
+                            ) * t125,
+                        ),
+                    ),
+                ),
                 t128
-                    - (((-T::lit(0.425)) * c_shoulder_lift_joint + t83 + t86) * t127
-                        + ((T::lit(0.425) * t13 + T::lit(0.39225) * t45
-                            + T::lit(0.01634)
-                                * (c_wrist_1_joint * (t23 - s_shoulder_lift_joint * t50)
-                                    - t45 * s_wrist_1_joint)) * t125
-                            + (T::lit(0.425) * t6 + t81
-                                + T::lit(0.01634)
-                                    * ((t25 - s_shoulder_lift_joint * t29) * c_wrist_1_joint
-                                        - t82)) * t126)),
+                    - T::fmuladd(
+                        T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t83) + t86,
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(
+                                T::lit(0.01634),
+                                T::fmuladd(
+                                    T::fmuladd(-s_shoulder_lift_joint, t29, t25),
+                                    c_wrist_1_joint,
+                                    -t82,
+                                ),
+                                T::fmuladd(T::lit(0.425), t6, t81),
+                            ),
+                            t126,
+                            T::fmuladd(
+                                T::lit(0.01634),
+                                T::fmuladd(
+                                    -t45,
+                                    s_wrist_1_joint,
+                                    c_wrist_1_joint
+                                        * T::fmuladd(-s_shoulder_lift_joint, t50, t23),
+                                ),
+                                T::fmuladd(T::lit(0.39225), t45, T::lit(0.425) * t13),
+                            ) * t125,
+                        ),
+                    ),
                 t128
-                    - ((t83 + t86) * t127
-                        + ((T::lit(0.39225) * t46
-                            + T::lit(0.01634)
-                                * (c_wrist_1_joint
-                                    * (c_shoulder_lift_joint
-                                        * (c_shoulder_pan_joint * c_elbow_joint) - t47)
-                                    - t46 * s_wrist_1_joint)) * t125
-                            + (t81
-                                + T::lit(0.01634)
-                                    * ((c_shoulder_lift_joint
-                                        * (s_shoulder_pan_joint * c_elbow_joint) - t26)
-                                        * c_wrist_1_joint - t82)) * t126)),
+                    - T::fmuladd(
+                        t83 + t86,
+                        t127,
+                        T::fmuladd(
+                            T::fmuladd(
+                                T::lit(0.01634),
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        c_shoulder_lift_joint,
+                                        s_shoulder_pan_joint * c_elbow_joint,
+                                        -t26,
+                                    ),
+                                    c_wrist_1_joint,
+                                    -t82,
+                                ),
+                                t81,
+                            ),
+                            t126,
+                            T::fmuladd(
+                                T::lit(0.01634),
+                                T::fmuladd(
+                                    -t46,
+                                    s_wrist_1_joint,
+                                    c_wrist_1_joint
+                                        * T::fmuladd(
+                                            c_shoulder_lift_joint,
+                                            c_shoulder_pan_joint * c_elbow_joint,
+                                            -t47,
+                                        ),
+                                ),
+                                T::lit(0.39225) * t46,
+                            ) * t125,
+                        ),
+                    ),
                 t128
-                    + ((-T::lit(0.01634)) * (t85 * t127)
-                        + ((-T::lit(0.01634)) * (t105 * t125)
-                            + (-T::lit(0.01634)) * (t107 * t126))),
+                    + T::fmuladd(
+                        -T::lit(0.01634),
+                        t85 * t127,
+                        T::fmuladd(
+                            -T::lit(0.01634),
+                            t107 * t126,
+                            (-T::lit(0.01634)) * (t105 * t125),
+                        ),
+                    ),
                 T::lit(0.0),
                 T::lit(0.0),
             ],
@@ -4188,36 +7534,68 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, _]] = qdd.data.0;
     let [[_, _, _, _, tau_wrist_2_joint, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
@@ -4226,86 +7604,101 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t28 = s_shoulder_lift_joint * c_elbow_joint;
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t31 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t32 = s_elbow_joint * delbow_joint;
     let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
+    let t34 = T::fmuladd(s_shoulder_lift_joint, t33, t10 * s_elbow_joint);
+    let t35 = T::fmuladd(t4, t32, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t34);
+    let t36 = T::fmuladd(-t5, t32, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t33, t12 * s_elbow_joint);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t32, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t33);
+    let t38 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t33);
+    let t39 = T::fmuladd(s_shoulder_pan_joint, t33, t0 * s_elbow_joint);
+    let t40 = T::fmuladd(-t7, t29, c_shoulder_lift_joint * t39)
+        + T::fmuladd(-t6, t32, t12 * c_elbow_joint);
+    let t41 = t34 + T::fmuladd(c_shoulder_lift_joint, t32, t7 * c_elbow_joint);
+    let t42 = T::fmuladd(-s_shoulder_pan_joint, t24, t25);
     let t43 = t13 * c_elbow_joint;
     let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, t43);
+    let t46 = T::fmuladd(c_shoulder_pan_joint, t28, t4 * s_elbow_joint);
     let t47 = t13 * s_elbow_joint;
     let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
+    let t49 = T::fmuladd(t5, s_elbow_joint, t30);
     let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
+    let t51 = T::fmuladd(c_shoulder_lift_joint, t50, t43);
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t29, t30);
+    let t53 = T::fmuladd(-s_shoulder_lift_joint, t29, t25);
+    let t54 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_shoulder_pan_joint * c_elbow_joint,
+        -t26,
+    );
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t33);
     let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
+    let t58 = T::fmuladd(-delbow_joint, t32, c_elbow_joint * ddelbow_joint);
+    let t59 = T::fmuladd(t19, s_elbow_joint, t57)
+        + T::fmuladd(s_shoulder_lift_joint, t58, t57);
     let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
+    let t61 = T::fmuladd(t16, c_elbow_joint, -t55) + T::fmuladd(t4, t56, -t55)
+        + (T::fmuladd(c_shoulder_pan_joint, t59, -t60) - T::fmuladd(t3, t24, t60));
     let t62 = t9 * t32;
     let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
+    let t64 = T::fmuladd(t18, c_elbow_joint, -t62) - T::fmuladd(t5, t56, t62)
+        - (T::fmuladd(t21, s_elbow_joint, t63) + T::fmuladd(t6, t58, t63));
     let t65 = t10 * t32;
     let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
+    let t67 = T::fmuladd(t19, c_elbow_joint, -t65)
+        - T::fmuladd(s_shoulder_lift_joint, t56, t65)
+        + (T::fmuladd(c_shoulder_lift_joint, t58, -t66)
+            - T::fmuladd(t15, s_elbow_joint, t66));
     let t68 = t0 * t33;
     let t69 = t7 * t39;
     let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
+    let t71 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(t2, s_elbow_joint, t68) + T::fmuladd(s_shoulder_pan_joint, t58, t68),
+        -t69,
+    ) - T::fmuladd(t15, t29, t69)
+        + (T::fmuladd(t21, c_elbow_joint, -t70) - T::fmuladd(t6, t56, t70));
     let t72 = t1 * t33;
     let t73 = t7 * t38;
     let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t75 = T::fmuladd(-t7, t50, c_shoulder_lift_joint * t38)
+        + T::fmuladd(-t13, t32, t11 * c_elbow_joint);
+    let t76 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
     let t77 = s_wrist_1_joint * dwrist_1_joint;
     let t78 = c_wrist_1_joint * dwrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
+    let t80 = T::fmuladd(t42, s_wrist_1_joint, t79);
     let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
+    let t82 = T::fmuladd(t48, s_wrist_1_joint, t81);
     let t83 = T::lit(0.39225) * t49;
     let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
+    let t85 = T::fmuladd(t53, c_wrist_1_joint, -t84);
+    let t86 = T::fmuladd(t54, c_wrist_1_joint, -t84);
     let t87 = (-T::lit(0.39225)) * t31;
     let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
+    let t89 = T::fmuladd(t31, s_wrist_1_joint, c_wrist_1_joint * t88);
     let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
+    let t91 = T::fmuladd(-t42, c_wrist_1_joint, t90);
     let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
+    let t93 = T::fmuladd(t48, c_wrist_1_joint, -t92);
+    let t94 = T::fmuladd(-s_wrist_1_joint, t88, t31 * c_wrist_1_joint);
     let t95 = t49 * c_wrist_1_joint;
-    let t96 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t97 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
+    let t96 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t78);
+    let t97 = T::fmuladd(-dwrist_1_joint, t77, c_wrist_1_joint * ddwrist_1_joint);
     let t98 = t35 * t78;
     let t99 = t40 * t77;
     let t100 = t36 * t78;
     let t101 = t41 * t77;
     let t102 = t7 * t32;
-    let t103 = t59 + (t15 * c_elbow_joint - t102 + (c_shoulder_lift_joint * t56 - t102));
+    let t103 = t59
+        + (T::fmuladd(t15, c_elbow_joint, -t102)
+            + T::fmuladd(c_shoulder_lift_joint, t56, -t102));
     let t104 = t37 * t78;
     let t105 = t37 * t77;
     let t106 = t41 * t78;
@@ -4313,179 +7706,348 @@ pub fn contribution_wrist_2_link<T: crate::Real>(
     let t108 = t36 * t77;
     let t109 = t40 * t78;
     let t110 = t75 * t77;
-    let t111 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t112 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t113 = t76 * c_wrist_1_joint - t92;
-    let t114 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t115 = t27 * c_wrist_1_joint - t90;
-    let t116 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t117 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t118 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t119 = t81 + t76 * s_wrist_1_joint;
+    let t111 = T::fmuladd(t36, s_wrist_1_joint, t27 * t78)
+        + T::fmuladd(-t52, t77, t40 * c_wrist_1_joint);
+    let t112 = T::fmuladd(-t51, t77, t75 * c_wrist_1_joint)
+        + T::fmuladd(-t35, s_wrist_1_joint, t76 * t78);
+    let t113 = T::fmuladd(t76, c_wrist_1_joint, -t92);
+    let t114 = T::fmuladd(t75, s_wrist_1_joint, t51 * t78)
+        + T::fmuladd(t76, t77, t35 * c_wrist_1_joint);
+    let t115 = T::fmuladd(t27, c_wrist_1_joint, -t90);
+    let t116 = T::fmuladd(-t27, t77, t36 * c_wrist_1_joint)
+        - T::fmuladd(t52, t78, t40 * s_wrist_1_joint);
+    let t117 = T::fmuladd(t41, c_wrist_1_joint, t31 * t77)
+        + T::fmuladd(t78, t88, t37 * s_wrist_1_joint);
+    let t118 = T::fmuladd(-t41, s_wrist_1_joint, t31 * t78)
+        + T::fmuladd(-t77, t88, t37 * c_wrist_1_joint);
+    let t119 = T::fmuladd(t76, s_wrist_1_joint, t81);
     let t120 = t75 * t78;
-    let t121 = t79 + t27 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t121 = T::fmuladd(t27, s_wrist_1_joint, t79);
     let t122 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t123 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t124 = s_shoulder_pan_joint * s_wrist_2_joint;
     let t125 = s_wrist_2_joint * dwrist_2_joint;
     let t126 = c_wrist_2_joint * dwrist_2_joint;
-    let t127 = t123 - t91 * s_wrist_2_joint;
-    let t128 = t122 - t93 * s_wrist_2_joint;
-    let t129 = (t95 + t53 * s_wrist_1_joint) * s_wrist_2_joint;
-    let t130 = (t95 + t54 * s_wrist_1_joint) * s_wrist_2_joint;
+    let t127 = T::fmuladd(-t91, s_wrist_2_joint, t123);
+    let t128 = T::fmuladd(-t93, s_wrist_2_joint, t122);
+    let t129 = T::fmuladd(t53, s_wrist_1_joint, t95) * s_wrist_2_joint;
+    let t130 = T::fmuladd(t54, s_wrist_1_joint, t95) * s_wrist_2_joint;
     let t131 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t132 = t94 * s_wrist_2_joint;
     let t133 = (-T::lit(0.01634)) * t132;
     let t134 = T::lit(0.09285) * t89;
     let t135 = t0 * t125;
-    let t136 = dwrist_2_joint * t126 + s_wrist_2_joint * ddwrist_2_joint;
-    let t137 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t125;
+    let t136 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t126);
+    let t137 = T::fmuladd(-dwrist_2_joint, t125, c_wrist_2_joint * ddwrist_2_joint);
     let t138 = t1 * t125;
     let t139 = t0 * t126;
     let t140 = t1 * t126;
     let t141 = t114 * t126;
     let t142 = t116 * t126;
     let t143 = t118 * t126;
-    let t144 = t89 * t126 + t118 * s_wrist_2_joint;
-    let t145 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t125
-        - (t113 * t126 - t114 * s_wrist_2_joint);
-    let t146 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t125
-        - (t115 * t126 + t116 * s_wrist_2_joint);
+    let t144 = T::fmuladd(t118, s_wrist_2_joint, t89 * t126);
+    let t145 = T::fmuladd(-s_shoulder_pan_joint, t125, t0 * c_wrist_2_joint)
+        - T::fmuladd(-t114, s_wrist_2_joint, t113 * t126);
+    let t146 = T::fmuladd(c_shoulder_pan_joint, t125, t1 * c_wrist_2_joint)
+        - T::fmuladd(t116, s_wrist_2_joint, t115 * t126);
     let t147 = t89 * c_wrist_2_joint;
-    let t148 = t118 * c_wrist_2_joint - t89 * t125;
-    let t149 = t124 + t113 * c_wrist_2_joint;
-    let t150 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t126
-        - (t114 * c_wrist_2_joint + t113 * t125);
+    let t148 = T::fmuladd(-t89, t125, t118 * c_wrist_2_joint);
+    let t149 = T::fmuladd(t113, c_wrist_2_joint, t124);
+    let t150 = T::fmuladd(s_shoulder_pan_joint, t126, t0 * s_wrist_2_joint)
+        - T::fmuladd(t113, t125, t114 * c_wrist_2_joint);
     let t151 = t115 * c_wrist_2_joint;
     let t152 = t151 - t131;
-    let t153 = t116 * c_wrist_2_joint - t115 * t125
-        - (c_shoulder_pan_joint * t126 - t1 * s_wrist_2_joint);
-    let t154 = t122 - t113 * s_wrist_2_joint;
+    let t153 = T::fmuladd(-t115, t125, t116 * c_wrist_2_joint)
+        - T::fmuladd(-t1, s_wrist_2_joint, c_shoulder_pan_joint * t126);
+    let t154 = T::fmuladd(-t113, s_wrist_2_joint, t122);
     let t155 = t114 * t125;
-    let t156 = t123 + t115 * s_wrist_2_joint;
+    let t156 = T::fmuladd(t115, s_wrist_2_joint, t123);
     let t157 = t116 * t125;
     let t158 = t89 * s_wrist_2_joint;
     let t159 = t118 * t125;
-    let t160 = t23 - s_shoulder_lift_joint * t50;
-    let t161 = c_wrist_1_joint * t160 - t45 * s_wrist_1_joint;
+    let t160 = T::fmuladd(-s_shoulder_lift_joint, t50, t23);
+    let t161 = T::fmuladd(-t45, s_wrist_1_joint, c_wrist_1_joint * t160);
     let t162 = t89 * t147;
     let t163 = t94 * t132;
-    let t164 = s_wrist_2_joint * (t45 * c_wrist_1_joint + s_wrist_1_joint * t160);
-    let t165 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t166 = c_wrist_1_joint * t165 - t46 * s_wrist_1_joint;
-    let t167 = s_wrist_2_joint * (t46 * c_wrist_1_joint + s_wrist_1_joint * t165);
+    let t164 = s_wrist_2_joint
+        * T::fmuladd(s_wrist_1_joint, t160, t45 * c_wrist_1_joint);
+    let t165 = T::fmuladd(
+        c_shoulder_lift_joint,
+        c_shoulder_pan_joint * c_elbow_joint,
+        -t47,
+    );
+    let t166 = T::fmuladd(-t46, s_wrist_1_joint, c_wrist_1_joint * t165);
+    let t167 = s_wrist_2_joint
+        * T::fmuladd(s_wrist_1_joint, t165, t46 * c_wrist_1_joint);
     let t168 = t119 * s_wrist_2_joint;
     let t169 = t121 * s_wrist_2_joint;
-    let t170 = t94 * t144 + (t119 * t145 + t121 * t146);
-    let t171 = t117 * t147 + (t112 * t149 + t111 * t152);
-    let t172 = t150 * t154 - t153 * t156 - t148 * t158;
-    let t173 = p.ixz_wrist_2_link * t170 + p.izz_wrist_2_link * t171
-        - p.iyz_wrist_2_link * t172;
-    let t174 = p.ixx_wrist_2_link * t170 + p.ixz_wrist_2_link * t171
-        - p.ixy_wrist_2_link * t172;
-    let t175 = p.iyy_wrist_2_link * t172
-        - (p.ixy_wrist_2_link * t170 + p.iyz_wrist_2_link * t171);
-    let t176 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t177 = t100 + t27 * t97 + (t100 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t99 - (t99 + t52 * t96));
-    let t178 = c_wrist_1_joint * t176 - t110 - (t110 + t51 * t96)
-        + (t76 * t97 - t98 - (t98 + t61 * s_wrist_1_joint));
-    let t179 = t31 * t97 - t106 - (t106 + s_wrist_1_joint * t103)
-        + (t67 * c_wrist_1_joint - t105 - (t105 + t88 * t96));
-    let t180 = t120 + t51 * t97 + (t120 + s_wrist_1_joint * t176)
-        + (t61 * c_wrist_1_joint - t107 + (t76 * t96 - t107));
-    let t181 = t64 * c_wrist_1_joint - t108 - (t108 + t27 * t96)
-        - (t109 + t71 * s_wrist_1_joint + (t109 + t52 * t97));
-    let t182 = t145 * t150
-        + t154
-            * (t2 * s_wrist_2_joint + t139 + (t139 + s_shoulder_pan_joint * t137)
-                + (t155 - c_wrist_2_joint * t180 - (t113 * t136 - t155)))
-        + (t146 * t153
-            - t156
-                * (c_wrist_2_joint * t181 - t157 - (t157 + t115 * t136)
-                    - (c_shoulder_pan_joint * t137 - t140
-                        - (t140 + t3 * s_wrist_2_joint))))
-        - (t144 * t148 + t158 * (c_wrist_2_joint * t179 - t159 - (t159 + t89 * t136)));
-    let t183 = t143 + t89 * t137 + (t143 + s_wrist_2_joint * t179);
-    let t184 = t2 * c_wrist_2_joint - t135 - (t135 + s_shoulder_pan_joint * t136)
-        - (t113 * t137 - t141 - (t141 + s_wrist_2_joint * t180));
-    let t185 = t3 * c_wrist_2_joint - t138 + (c_shoulder_pan_joint * t136 - t138)
-        - (t142 + t115 * t137 + (t142 + s_wrist_2_joint * t181));
-    let t186 = t94 * t183 - t117 * t144
-        + (t112 * t145 + t119 * t184 + (t111 * t146 + t121 * t185));
-    let t187 = t31 * t96 - t101 + (c_wrist_1_joint * t103 - t101)
-        + (t104 + t67 * s_wrist_1_joint + (t104 + t88 * t97));
-    let t188 = t117 * t148 + t147 * t187
-        + (t112 * t150 + t149 * t178 + (t111 * t153 + t152 * t177));
+    let t170 = T::fmuladd(t94, t144, T::fmuladd(t121, t146, t119 * t145));
+    let t171 = T::fmuladd(t117, t147, T::fmuladd(t111, t152, t112 * t149));
+    let t172 = T::fmuladd(-t148, t158, T::fmuladd(-t153, t156, t150 * t154));
+    let t173 = T::fmuladd(
+        -p.iyz_wrist_2_link,
+        t172,
+        T::fmuladd(p.izz_wrist_2_link, t171, p.ixz_wrist_2_link * t170),
+    );
+    let t174 = T::fmuladd(
+        -p.ixy_wrist_2_link,
+        t172,
+        T::fmuladd(p.ixz_wrist_2_link, t171, p.ixx_wrist_2_link * t170),
+    );
+    let t175 = T::fmuladd(
+        p.iyy_wrist_2_link,
+        t172,
+        -T::fmuladd(p.iyz_wrist_2_link, t171, p.ixy_wrist_2_link * t170),
+    );
+    let t176 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_shoulder_pan_joint, t58, -t72) - T::fmuladd(t3, s_elbow_joint, t72),
+        -t73,
+    ) - T::fmuladd(t15, t50, t73)
+        + (T::fmuladd(
+            T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+            c_elbow_joint,
+            -t74,
+        ) - T::fmuladd(t13, t56, t74));
+    let t177 = T::fmuladd(t27, t97, t100) + T::fmuladd(t64, s_wrist_1_joint, t100)
+        + (T::fmuladd(t71, c_wrist_1_joint, -t99) - T::fmuladd(t52, t96, t99));
+    let t178 = T::fmuladd(c_wrist_1_joint, t176, -t110) - T::fmuladd(t51, t96, t110)
+        + (T::fmuladd(t76, t97, -t98) - T::fmuladd(t61, s_wrist_1_joint, t98));
+    let t179 = T::fmuladd(t31, t97, -t106) - T::fmuladd(s_wrist_1_joint, t103, t106)
+        + (T::fmuladd(t67, c_wrist_1_joint, -t105) - T::fmuladd(t88, t96, t105));
+    let t180 = T::fmuladd(t51, t97, t120) + T::fmuladd(s_wrist_1_joint, t176, t120)
+        + (T::fmuladd(t61, c_wrist_1_joint, -t107) + T::fmuladd(t76, t96, -t107));
+    let t181 = T::fmuladd(t64, c_wrist_1_joint, -t108) - T::fmuladd(t27, t96, t108)
+        - (T::fmuladd(t71, s_wrist_1_joint, t109) + T::fmuladd(t52, t97, t109));
+    let t182 = T::fmuladd(
+        t154,
+        T::fmuladd(t2, s_wrist_2_joint, t139)
+            + T::fmuladd(s_shoulder_pan_joint, t137, t139)
+            + (T::fmuladd(-c_wrist_2_joint, t180, t155) - T::fmuladd(t113, t136, -t155)),
+        t145 * t150,
+    )
+        + T::fmuladd(
+            -t156,
+            T::fmuladd(c_wrist_2_joint, t181, -t157) - T::fmuladd(t115, t136, t157)
+                - (T::fmuladd(c_shoulder_pan_joint, t137, -t140)
+                    - T::fmuladd(t3, s_wrist_2_joint, t140)),
+            t146 * t153,
+        )
+        - T::fmuladd(
+            t158,
+            T::fmuladd(c_wrist_2_joint, t179, -t159) - T::fmuladd(t89, t136, t159),
+            t144 * t148,
+        );
+    let t183 = T::fmuladd(t89, t137, t143) + T::fmuladd(s_wrist_2_joint, t179, t143);
+    let t184 = T::fmuladd(t2, c_wrist_2_joint, -t135)
+        - T::fmuladd(s_shoulder_pan_joint, t136, t135)
+        - (T::fmuladd(t113, t137, -t141) - T::fmuladd(s_wrist_2_joint, t180, t141));
+    let t185 = T::fmuladd(t3, c_wrist_2_joint, -t138)
+        + T::fmuladd(c_shoulder_pan_joint, t136, -t138)
+        - (T::fmuladd(t115, t137, t142) + T::fmuladd(s_wrist_2_joint, t181, t142));
+    let t186 = T::fmuladd(-t117, t144, t94 * t183)
+        + (T::fmuladd(t119, t184, t112 * t145) + T::fmuladd(t121, t185, t111 * t146));
+    let t187 = T::fmuladd(t31, t96, -t101) + T::fmuladd(c_wrist_1_joint, t103, -t101)
+        + (T::fmuladd(t67, s_wrist_1_joint, t104) + T::fmuladd(t88, t97, t104));
+    let t188 = T::fmuladd(t147, t187, t117 * t148)
+        + (T::fmuladd(t149, t178, t112 * t150) + T::fmuladd(t152, t177, t111 * t153));
     let t189 = p.m_wrist_2_link
-        * (T::lit(0.39225) * t61
-            + (T::lit(0.425) * t16 + (T::lit(0.10915) * t2 + T::lit(0.01634) * t184))
-            + T::lit(0.09285) * t178);
+        * T::fmuladd(
+            T::lit(0.09285),
+            t178,
+            T::fmuladd(
+                T::lit(0.39225),
+                t61,
+                T::fmuladd(
+                    T::lit(0.425),
+                    t16,
+                    T::fmuladd(T::lit(0.01634), t184, T::lit(0.10915) * t2),
+                ),
+            ),
+        );
     let t190 = p.m_wrist_2_link
-        * (T::lit(0.10915) * t3
-            + ((-T::lit(0.39225)) * t64
-                + ((-T::lit(0.425)) * t18 + T::lit(0.01634) * t185))
-            + T::lit(0.09285) * t177);
-    let t191 = t171 * t175 - t172 * t173
-        + (p.ixx_wrist_2_link * t186 + p.ixz_wrist_2_link * t188
-            - p.ixy_wrist_2_link * t182);
-    let t192 = p.g * p.m_wrist_2_link
-        + p.m_wrist_2_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67
-                + (-T::lit(0.01634)) * t183 + T::lit(0.09285) * t187);
+        * T::fmuladd(
+            T::lit(0.09285),
+            t177,
+            T::fmuladd(
+                T::lit(0.10915),
+                t3,
+                T::fmuladd(
+                    -T::lit(0.39225),
+                    t64,
+                    T::fmuladd(T::lit(0.01634), t185, (-T::lit(0.425)) * t18),
+                ),
+            ),
+        );
+    let t191 = T::fmuladd(-t172, t173, t171 * t175)
+        + T::fmuladd(
+            -p.ixy_wrist_2_link,
+            t182,
+            T::fmuladd(p.ixz_wrist_2_link, t188, p.ixx_wrist_2_link * t186),
+        );
+    let t192 = T::fmuladd(
+        p.m_wrist_2_link,
+        T::fmuladd(
+            T::lit(0.09285),
+            t187,
+            T::fmuladd(
+                -T::lit(0.01634),
+                t183,
+                T::fmuladd(-T::lit(0.39225), t67, (-T::lit(0.425)) * t19),
+            ),
+        ),
+        p.g * p.m_wrist_2_link,
+    );
     let t193 = tau_wrist_2_joint
-        - (t170 * t173 - t171 * t174
-            + (p.iyy_wrist_2_link * t182
-                - (p.ixy_wrist_2_link * t186 + p.iyz_wrist_2_link * t188)));
+        - (T::fmuladd(-t171, t174, t170 * t173)
+            + T::fmuladd(
+                p.iyy_wrist_2_link,
+                t182,
+                -T::fmuladd(p.iyz_wrist_2_link, t188, p.ixy_wrist_2_link * t186),
+            ));
     let t194 = tau_wrist_3_joint
-        + (t172 * t174 - t170 * t175
-            + (p.ixz_wrist_2_link * t186 + p.izz_wrist_2_link * t188
-                - p.iyz_wrist_2_link * t182));
+        + (T::fmuladd(-t170, t175, t172 * t174)
+            + T::fmuladd(
+                -p.iyz_wrist_2_link,
+                t182,
+                T::fmuladd(p.izz_wrist_2_link, t188, p.ixz_wrist_2_link * t186),
+            ));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t131 + t91 * c_wrist_2_joint) * t154
-                    - (t124 + t93 * c_wrist_2_joint) * t156) * t193
-                    - ((T::lit(0.39225) * t42
-                        + (T::lit(0.425) * t5
-                            + (T::lit(0.10915) * c_shoulder_pan_joint
-                                + T::lit(0.01634) * t127)) + (-T::lit(0.09285)) * t80)
-                        * t189
-                        + (T::lit(0.10915) * s_shoulder_pan_joint
-                            + ((-T::lit(0.39225)) * t48
-                                + ((-T::lit(0.425)) * t4 + T::lit(0.01634) * t128))
-                            + T::lit(0.09285) * t82) * t190
-                        + (t119 * t127 + t121 * t128) * t191
-                        + (t82 * t152 - t80 * t149) * t194),
-                -((t163 + (t119 * t164 + t121 * t129)) * t191
-                    + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t133 + t134)
-                        * t192
-                        + ((T::lit(0.39225) * t45
-                            + (T::lit(0.425) * t13 + T::lit(0.01634) * t164)
-                            + T::lit(0.09285) * t161) * t189
-                            + (t83 + (T::lit(0.425) * t6 + T::lit(0.01634) * t129)
-                                + T::lit(0.09285) * t85) * t190))
-                    + (t162 + (t149 * t161 + t85 * t152)) * t194),
-                -((t163 + (t119 * t167 + t121 * t130)) * t191
-                    + ((t134 + (t87 + t133)) * t192
-                        + ((T::lit(0.39225) * t46 + T::lit(0.01634) * t167
-                            + T::lit(0.09285) * t166) * t189
-                            + (t83 + T::lit(0.01634) * t130 + T::lit(0.09285) * t86)
-                                * t190)) + (t162 + (t149 * t166 + t86 * t152)) * t194),
-                -((t163 + (t119 * t168 + t121 * t169)) * t191
-                    + ((t133 + t134) * t192
-                        + ((T::lit(0.01634) * t168 + T::lit(0.09285) * t113) * t189
-                            + (T::lit(0.01634) * t169 + T::lit(0.09285) * t115) * t190))
-                    + (t162 + (t113 * t149 + t115 * t152)) * t194),
+                T::fmuladd(
+                    T::fmuladd(
+                        -T::fmuladd(t93, c_wrist_2_joint, t124),
+                        t156,
+                        T::fmuladd(t91, c_wrist_2_joint, t131) * t154,
+                    ),
+                    t193,
+                    -T::fmuladd(
+                        T::fmuladd(-t80, t149, t82 * t152),
+                        t194,
+                        T::fmuladd(
+                            T::fmuladd(t121, t128, t119 * t127),
+                            t191,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.09285),
+                                    t82,
+                                    T::fmuladd(
+                                        T::lit(0.10915),
+                                        s_shoulder_pan_joint,
+                                        T::fmuladd(
+                                            -T::lit(0.39225),
+                                            t48,
+                                            T::fmuladd(T::lit(0.01634), t128, (-T::lit(0.425)) * t4),
+                                        ),
+                                    ),
+                                ),
+                                t190,
+                                T::fmuladd(
+                                    -T::lit(0.09285),
+                                    t80,
+                                    T::fmuladd(
+                                        T::lit(0.39225),
+                                        t42,
+                                        T::fmuladd(
+                                            T::lit(0.425),
+                                            t5,
+                                            T::fmuladd(
+                                                T::lit(0.01634),
+                                                t127,
+                                                T::lit(0.10915) * c_shoulder_pan_joint,
+                                            ),
+                                        ),
+                                    ),
+                                ) * t189,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t162 + T::fmuladd(t85, t152, t149 * t161),
+                    t194,
+                    T::fmuladd(
+                        t163 + T::fmuladd(t121, t129, t119 * t164),
+                        t191,
+                        T::fmuladd(
+                            T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t87) + t133
+                                + t134,
+                            t192,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.09285),
+                                    t85,
+                                    t83 + T::fmuladd(T::lit(0.01634), t129, T::lit(0.425) * t6),
+                                ),
+                                t190,
+                                T::fmuladd(
+                                    T::lit(0.09285),
+                                    t161,
+                                    T::fmuladd(
+                                        T::lit(0.39225),
+                                        t45,
+                                        T::fmuladd(T::lit(0.01634), t164, T::lit(0.425) * t13),
+                                    ),
+                                ) * t189,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t162 + T::fmuladd(t86, t152, t149 * t166),
+                    t194,
+                    T::fmuladd(
+                        t163 + T::fmuladd(t121, t130, t119 * t167),
+                        t191,
+                        T::fmuladd(
+                            t134 + (t87 + t133),
+                            t192,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.09285),
+                                    t86,
+                                    T::fmuladd(T::lit(0.01634), t130, t83),
+                                ),
+                                t190,
+                                T::fmuladd(
+                                    T::lit(0.09285),
+                                    t166,
+                                    T::fmuladd(T::lit(0.01634), t167, T::lit(0.39225) * t46),
+                                ) * t189,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t162 + T::fmuladd(t115, t152, t113 * t149),
+                    t194,
+                    T::fmuladd(
+                        t163 + T::fmuladd(t121, t169, t119 * t168),
+                        t191,
+                        T::fmuladd(
+                            t133 + t134,
+                            t192,
+                            T::fmuladd(
+                                T::fmuladd(T::lit(0.09285), t115, T::lit(0.01634) * t169),
+                                t190,
+                                T::fmuladd(T::lit(0.09285), t113, T::lit(0.01634) * t168)
+                                    * t189,
+                            ),
+                        ),
+                    ),
+                ),
                 t193
-                    + (T::lit(0.01634) * (t147 * t192)
-                        + (T::lit(0.01634) * (t149 * t189)
-                            + (-T::lit(0.01634)) * ((t131 - t151) * t190))),
+                    + T::fmuladd(
+                        T::lit(0.01634),
+                        t147 * t192,
+                        T::fmuladd(
+                            -T::lit(0.01634),
+                            (t131 - t151) * t190,
+                            T::lit(0.01634) * (t149 * t189),
+                        ),
+                    ),
                 T::lit(0.0),
             ],
         ]),
@@ -4509,36 +8071,71 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let [[_, _, _, _, _, tau_wrist_3_joint]] = tau.data.0;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
@@ -4547,88 +8144,103 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t28 = s_shoulder_lift_joint * c_elbow_joint;
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t31 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t32 = s_elbow_joint * delbow_joint;
     let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
+    let t34 = T::fmuladd(s_shoulder_lift_joint, t33, t10 * s_elbow_joint);
+    let t35 = T::fmuladd(t4, t32, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t34);
+    let t36 = T::fmuladd(-t5, t32, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t33, t12 * s_elbow_joint);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t32, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t33);
+    let t38 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t33);
+    let t39 = T::fmuladd(s_shoulder_pan_joint, t33, t0 * s_elbow_joint);
+    let t40 = T::fmuladd(-t7, t29, c_shoulder_lift_joint * t39)
+        + T::fmuladd(-t6, t32, t12 * c_elbow_joint);
+    let t41 = t34 + T::fmuladd(c_shoulder_lift_joint, t32, t7 * c_elbow_joint);
+    let t42 = T::fmuladd(-s_shoulder_pan_joint, t24, t25);
     let t43 = t13 * c_elbow_joint;
     let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, t43);
+    let t46 = T::fmuladd(c_shoulder_pan_joint, t28, t4 * s_elbow_joint);
     let t47 = t13 * s_elbow_joint;
     let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
+    let t49 = T::fmuladd(t5, s_elbow_joint, t30);
     let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
+    let t51 = T::fmuladd(c_shoulder_lift_joint, t50, t43);
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t29, t30);
+    let t53 = T::fmuladd(-s_shoulder_lift_joint, t29, t25);
+    let t54 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_shoulder_pan_joint * c_elbow_joint,
+        -t26,
+    );
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t33);
     let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
+    let t58 = T::fmuladd(-delbow_joint, t32, c_elbow_joint * ddelbow_joint);
+    let t59 = T::fmuladd(t19, s_elbow_joint, t57)
+        + T::fmuladd(s_shoulder_lift_joint, t58, t57);
     let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
+    let t61 = T::fmuladd(t16, c_elbow_joint, -t55) + T::fmuladd(t4, t56, -t55)
+        + (T::fmuladd(c_shoulder_pan_joint, t59, -t60) - T::fmuladd(t3, t24, t60));
     let t62 = t9 * t32;
     let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
+    let t64 = T::fmuladd(t18, c_elbow_joint, -t62) - T::fmuladd(t5, t56, t62)
+        - (T::fmuladd(t21, s_elbow_joint, t63) + T::fmuladd(t6, t58, t63));
     let t65 = t10 * t32;
     let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
+    let t67 = T::fmuladd(t19, c_elbow_joint, -t65)
+        - T::fmuladd(s_shoulder_lift_joint, t56, t65)
+        + (T::fmuladd(c_shoulder_lift_joint, t58, -t66)
+            - T::fmuladd(t15, s_elbow_joint, t66));
     let t68 = t0 * t33;
     let t69 = t7 * t39;
     let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
+    let t71 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(t2, s_elbow_joint, t68) + T::fmuladd(s_shoulder_pan_joint, t58, t68),
+        -t69,
+    ) - T::fmuladd(t15, t29, t69)
+        + (T::fmuladd(t21, c_elbow_joint, -t70) - T::fmuladd(t6, t56, t70));
     let t72 = t1 * t33;
     let t73 = t7 * t38;
     let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t75 = T::fmuladd(-t7, t50, c_shoulder_lift_joint * t38)
+        + T::fmuladd(-t13, t32, t11 * c_elbow_joint);
+    let t76 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
     let t77 = s_wrist_1_joint * dwrist_1_joint;
     let t78 = c_wrist_1_joint * dwrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
+    let t80 = T::fmuladd(t42, s_wrist_1_joint, t79);
     let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
+    let t82 = T::fmuladd(t48, s_wrist_1_joint, t81);
     let t83 = T::lit(0.39225) * t49;
     let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
+    let t85 = T::fmuladd(t53, c_wrist_1_joint, -t84);
+    let t86 = T::fmuladd(t54, c_wrist_1_joint, -t84);
     let t87 = (-T::lit(0.39225)) * t31;
     let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
+    let t89 = T::fmuladd(t31, s_wrist_1_joint, c_wrist_1_joint * t88);
     let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
+    let t91 = T::fmuladd(-t42, c_wrist_1_joint, t90);
     let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
+    let t93 = T::fmuladd(t48, c_wrist_1_joint, -t92);
+    let t94 = T::fmuladd(-s_wrist_1_joint, t88, t31 * c_wrist_1_joint);
     let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
+    let t96 = T::fmuladd(t53, s_wrist_1_joint, t95);
+    let t97 = T::fmuladd(t54, s_wrist_1_joint, t95);
+    let t98 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t78);
+    let t99 = T::fmuladd(-dwrist_1_joint, t77, c_wrist_1_joint * ddwrist_1_joint);
     let t100 = t35 * t78;
     let t101 = t40 * t77;
     let t102 = t36 * t78;
     let t103 = t41 * t77;
     let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
+    let t105 = t59
+        + (T::fmuladd(t15, c_elbow_joint, -t104)
+            + T::fmuladd(c_shoulder_lift_joint, t56, -t104));
     let t106 = t37 * t78;
     let t107 = t37 * t77;
     let t108 = t41 * t78;
@@ -4636,112 +8248,122 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t110 = t36 * t77;
     let t111 = t40 * t78;
     let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
+    let t113 = T::fmuladd(t36, s_wrist_1_joint, t27 * t78)
+        + T::fmuladd(-t52, t77, t40 * c_wrist_1_joint);
+    let t114 = T::fmuladd(-t51, t77, t75 * c_wrist_1_joint)
+        + T::fmuladd(-t35, s_wrist_1_joint, t76 * t78);
+    let t115 = T::fmuladd(t76, c_wrist_1_joint, -t92);
+    let t116 = T::fmuladd(t75, s_wrist_1_joint, t51 * t78)
+        + T::fmuladd(t76, t77, t35 * c_wrist_1_joint);
+    let t117 = T::fmuladd(t27, c_wrist_1_joint, -t90);
+    let t118 = T::fmuladd(-t27, t77, t36 * c_wrist_1_joint)
+        - T::fmuladd(t52, t78, t40 * s_wrist_1_joint);
+    let t119 = T::fmuladd(t41, c_wrist_1_joint, t31 * t77)
+        + T::fmuladd(t78, t88, t37 * s_wrist_1_joint);
+    let t120 = T::fmuladd(-t41, s_wrist_1_joint, t31 * t78)
+        + T::fmuladd(-t77, t88, t37 * c_wrist_1_joint);
+    let t121 = T::fmuladd(t76, s_wrist_1_joint, t81);
     let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t123 = T::fmuladd(t27, s_wrist_1_joint, t79);
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
     let t127 = s_wrist_2_joint * dwrist_2_joint;
     let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
+    let t129 = T::fmuladd(-t91, s_wrist_2_joint, t125);
+    let t130 = T::fmuladd(-t93, s_wrist_2_joint, t124);
     let t131 = t96 * s_wrist_2_joint;
     let t132 = t97 * s_wrist_2_joint;
     let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
+    let t135 = T::fmuladd(t91, c_wrist_2_joint, t133);
+    let t136 = T::fmuladd(t93, c_wrist_2_joint, t126);
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
+    let t140 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t128);
+    let t141 = T::fmuladd(-dwrist_2_joint, t127, c_wrist_2_joint * ddwrist_2_joint);
     let t142 = t1 * t127;
     let t143 = t0 * t128;
     let t144 = t1 * t128;
     let t145 = t116 * t128;
     let t146 = t118 * t128;
     let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
+    let t148 = T::fmuladd(t120, s_wrist_2_joint, t89 * t128);
+    let t149 = T::fmuladd(-s_shoulder_pan_joint, t127, t0 * c_wrist_2_joint)
+        - T::fmuladd(-t116, s_wrist_2_joint, t115 * t128);
+    let t150 = T::fmuladd(c_shoulder_pan_joint, t127, t1 * c_wrist_2_joint)
+        - T::fmuladd(t118, s_wrist_2_joint, t117 * t128);
     let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
+    let t152 = T::fmuladd(t115, c_wrist_2_joint, t126);
+    let t153 = T::fmuladd(s_shoulder_pan_joint, t128, t0 * s_wrist_2_joint)
+        - T::fmuladd(t115, t127, t116 * c_wrist_2_joint);
     let t154 = t117 * c_wrist_2_joint;
     let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
+    let t156 = T::fmuladd(-t117, t127, t118 * c_wrist_2_joint)
+        - T::fmuladd(-t1, s_wrist_2_joint, c_shoulder_pan_joint * t128);
+    let t157 = T::fmuladd(-t115, s_wrist_2_joint, t124);
     let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
+    let t159 = T::fmuladd(t117, s_wrist_2_joint, t125);
     let t160 = t118 * t127;
     let t161 = t89 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
     let t163 = s_wrist_3_joint * dwrist_3_joint;
     let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
+    let t165 = T::fmuladd(c_wrist_2_joint, t163, t127 * c_wrist_3_joint);
+    let t166 = T::fmuladd(-t127, s_wrist_3_joint, c_wrist_2_joint * t164);
     let t167 = T::lit(0.09465) * t89;
     let t168 = (-T::lit(0.081141)) * t134;
     let t169 = c_wrist_2_joint * s_wrist_3_joint;
-    let t170 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t171 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
+    let t170 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t164);
+    let t171 = T::fmuladd(-dwrist_3_joint, t163, c_wrist_3_joint * ddwrist_3_joint);
     let t172 = t127 * t164;
     let t173 = t127 * t163;
-    let t174 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t169);
+    let t174 = T::fmuladd(t119, c_wrist_3_joint, t94 * t163)
+        + T::fmuladd(t120, t169, t89 * t166);
     let t175 = t119 * t163;
     let t176 = t120 * t166;
-    let t177 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
+    let t177 = T::fmuladd(-t121, t163, t114 * c_wrist_3_joint)
+        + T::fmuladd(t153, s_wrist_3_joint, t152 * t164);
     let t178 = t114 * t163;
     let t179 = t153 * t164;
-    let t180 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
+    let t180 = T::fmuladd(-t123, t163, t113 * c_wrist_3_joint)
+        + T::fmuladd(t156, s_wrist_3_joint, t155 * t164);
     let t181 = t113 * t163;
     let t182 = t156 * t164;
-    let t183 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t184 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t185 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t186 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t187 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t188 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t189 = t94 * c_wrist_3_joint - t89 * t169;
+    let t183 = T::fmuladd(-t121, s_wrist_3_joint, t152 * c_wrist_3_joint);
+    let t184 = T::fmuladd(-t152, t163, t153 * c_wrist_3_joint)
+        - T::fmuladd(t114, s_wrist_3_joint, t121 * t164);
+    let t185 = T::fmuladd(-t123, s_wrist_3_joint, t155 * c_wrist_3_joint);
+    let t186 = T::fmuladd(-t155, t163, t156 * c_wrist_3_joint)
+        - T::fmuladd(t113, s_wrist_3_joint, t123 * t164);
+    let t187 = T::fmuladd(t94, s_wrist_3_joint, t89 * t162);
+    let t188 = T::fmuladd(-t89, t165, t120 * t162)
+        + T::fmuladd(-t119, s_wrist_3_joint, t94 * t164);
+    let t189 = T::fmuladd(-t89, t169, t94 * c_wrist_3_joint);
     let t190 = t120 * t165;
     let t191 = t119 * t164;
-    let t192 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
+    let t192 = T::fmuladd(t152, s_wrist_3_joint, t121 * c_wrist_3_joint);
     let t193 = t153 * t163;
     let t194 = t114 * t164;
-    let t195 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
+    let t195 = T::fmuladd(t155, s_wrist_3_joint, t123 * c_wrist_3_joint);
     let t196 = t156 * t163;
     let t197 = t113 * t164;
-    let t198 = t23 - s_shoulder_lift_joint * t50;
-    let t199 = c_wrist_1_joint * t198 - t45 * s_wrist_1_joint;
-    let t200 = t45 * c_wrist_1_joint + s_wrist_1_joint * t198;
+    let t198 = T::fmuladd(-s_shoulder_lift_joint, t50, t23);
+    let t199 = T::fmuladd(-t45, s_wrist_1_joint, c_wrist_1_joint * t198);
+    let t200 = T::fmuladd(s_wrist_1_joint, t198, t45 * c_wrist_1_joint);
     let t201 = s_wrist_2_joint * t200;
-    let t202 = (t94 * t162 - t89 * s_wrist_3_joint) * t189;
+    let t202 = T::fmuladd(-t89, s_wrist_3_joint, t94 * t162) * t189;
     let t203 = c_wrist_2_joint * t200;
     let t204 = t134 * t187;
-    let t205 = t161 * (t89 * c_wrist_3_joint + t94 * t169);
-    let t206 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t207 = c_wrist_1_joint * t206 - t46 * s_wrist_1_joint;
-    let t208 = t46 * c_wrist_1_joint + s_wrist_1_joint * t206;
+    let t205 = t161 * T::fmuladd(t94, t169, t89 * c_wrist_3_joint);
+    let t206 = T::fmuladd(
+        c_shoulder_lift_joint,
+        c_shoulder_pan_joint * c_elbow_joint,
+        -t47,
+    );
+    let t207 = T::fmuladd(-t46, s_wrist_1_joint, c_wrist_1_joint * t206);
+    let t208 = T::fmuladd(s_wrist_1_joint, t206, t46 * c_wrist_1_joint);
     let t209 = s_wrist_2_joint * t208;
     let t210 = c_wrist_2_joint * t208;
     let t211 = t121 * s_wrist_2_joint;
@@ -4749,164 +8371,378 @@ pub fn contribution_wrist_3_link<T: crate::Real>(
     let t213 = t121 * c_wrist_2_joint;
     let t214 = t123 * c_wrist_2_joint;
     let t215 = t133 - t154;
-    let t216 = t161 * t174 - (t157 * t177 - t159 * t180);
-    let t217 = t188 * t189 - (t184 * t192 + t186 * t195);
-    let t218 = t149 * t183 + t150 * t185 - t148 * t187;
-    let t219 = p.iyz_wrist_3_link * t217
-        + (p.ixy_wrist_3_link * t216 + p.iyy_wrist_3_link * t218);
-    let t220 = p.ixz_wrist_3_link * t217
-        + (p.ixx_wrist_3_link * t216 + p.ixy_wrist_3_link * t218);
-    let t221 = p.izz_wrist_3_link * t217
-        + (p.ixz_wrist_3_link * t216 + p.iyz_wrist_3_link * t218);
-    let t222 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t223 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t224 = c_wrist_1_joint * t222 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t225 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t226 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t222)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t227 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t228 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t226 - (t115 * t140 - t158));
-    let t229 = c_wrist_2_joint * t227 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t230 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t225);
-    let t231 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t226));
-    let t232 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t227));
-    let t233 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t234 = t189
-        * (t162 * t225 - t190
-            - (t190
-                + t89
-                    * (t140 * c_wrist_3_joint - t173 + (c_wrist_2_joint * t170 - t173)))
-            + (t94 * t171 - t191 - (t191 + s_wrist_3_joint * t233))) - t174 * t188
-        - (t177 * t184
-            + t192
-                * (c_wrist_3_joint * t228 - t193 - (t193 + t152 * t170)
-                    - (t194 + t121 * t171 + (t194 + s_wrist_3_joint * t224)))
-            + (t180 * t186
-                + t195
-                    * (c_wrist_3_joint * t229 - t196 - (t196 + t155 * t170)
-                        - (t197 + t123 * t171 + (t197 + s_wrist_3_joint * t223)))));
-    let t235 = t148 * t174
-        + t161
-            * (t94 * t170 - t175 + (c_wrist_3_joint * t233 - t175)
-                + (t176
-                    + t89
-                        * (c_wrist_2_joint * t171 - t172
-                            - (t172 + t140 * s_wrist_3_joint)) + (t176 + t169 * t225)))
-        - (t149 * t177
-            + t157
-                * (c_wrist_3_joint * t224 - t178 - (t178 + t121 * t170)
-                    + (t179 + t152 * t171 + (t179 + s_wrist_3_joint * t228)))
-            + (t150 * t180
-                - t159
-                    * (c_wrist_3_joint * t223 - t181 - (t181 + t123 * t170)
-                        + (t182 + t155 * t171 + (t182 + s_wrist_3_joint * t229)))));
-    let t236 = t149 * t184 + t183 * t231 + (t150 * t186 + t185 * t232)
-        - (t148 * t188 + t187 * t230);
-    let t237 = t217 * t220 - t216 * t221
-        + (p.iyz_wrist_3_link * t234
-            + (p.ixy_wrist_3_link * t235 + p.iyy_wrist_3_link * t236));
+    let t216 = T::fmuladd(t161, t174, -T::fmuladd(-t159, t180, t157 * t177));
+    let t217 = T::fmuladd(t188, t189, -T::fmuladd(t186, t195, t184 * t192));
+    let t218 = T::fmuladd(-t148, t187, T::fmuladd(t150, t185, t149 * t183));
+    let t219 = T::fmuladd(
+        p.iyz_wrist_3_link,
+        t217,
+        T::fmuladd(p.iyy_wrist_3_link, t218, p.ixy_wrist_3_link * t216),
+    );
+    let t220 = T::fmuladd(
+        p.ixz_wrist_3_link,
+        t217,
+        T::fmuladd(p.ixy_wrist_3_link, t218, p.ixx_wrist_3_link * t216),
+    );
+    let t221 = T::fmuladd(
+        p.izz_wrist_3_link,
+        t217,
+        T::fmuladd(p.iyz_wrist_3_link, t218, p.ixz_wrist_3_link * t216),
+    );
+    let t222 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_shoulder_pan_joint, t58, -t72) - T::fmuladd(t3, s_elbow_joint, t72),
+        -t73,
+    ) - T::fmuladd(t15, t50, t73)
+        + (T::fmuladd(
+            T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+            c_elbow_joint,
+            -t74,
+        ) - T::fmuladd(t13, t56, t74));
+    let t223 = T::fmuladd(t27, t99, t102) + T::fmuladd(t64, s_wrist_1_joint, t102)
+        + (T::fmuladd(t71, c_wrist_1_joint, -t101) - T::fmuladd(t52, t98, t101));
+    let t224 = T::fmuladd(c_wrist_1_joint, t222, -t112) - T::fmuladd(t51, t98, t112)
+        + (T::fmuladd(t76, t99, -t100) - T::fmuladd(t61, s_wrist_1_joint, t100));
+    let t225 = T::fmuladd(t31, t99, -t108) - T::fmuladd(s_wrist_1_joint, t105, t108)
+        + (T::fmuladd(t67, c_wrist_1_joint, -t107) - T::fmuladd(t88, t98, t107));
+    let t226 = T::fmuladd(t51, t99, t122) + T::fmuladd(s_wrist_1_joint, t222, t122)
+        + (T::fmuladd(t61, c_wrist_1_joint, -t109) + T::fmuladd(t76, t98, -t109));
+    let t227 = T::fmuladd(t64, c_wrist_1_joint, -t110) - T::fmuladd(t27, t98, t110)
+        - (T::fmuladd(t71, s_wrist_1_joint, t111) + T::fmuladd(t52, t99, t111));
+    let t228 = T::fmuladd(t2, s_wrist_2_joint, t143)
+        + T::fmuladd(s_shoulder_pan_joint, t141, t143)
+        + (T::fmuladd(-c_wrist_2_joint, t226, t158) - T::fmuladd(t115, t140, -t158));
+    let t229 = T::fmuladd(c_wrist_2_joint, t227, -t160) - T::fmuladd(t117, t140, t160)
+        - (T::fmuladd(c_shoulder_pan_joint, t141, -t144)
+            - T::fmuladd(t3, s_wrist_2_joint, t144));
+    let t230 = T::fmuladd(t89, t141, t147) + T::fmuladd(s_wrist_2_joint, t225, t147);
+    let t231 = T::fmuladd(t2, c_wrist_2_joint, -t139)
+        - T::fmuladd(s_shoulder_pan_joint, t140, t139)
+        - (T::fmuladd(t115, t141, -t145) - T::fmuladd(s_wrist_2_joint, t226, t145));
+    let t232 = T::fmuladd(t3, c_wrist_2_joint, -t142)
+        + T::fmuladd(c_shoulder_pan_joint, t140, -t142)
+        - (T::fmuladd(t117, t141, t146) + T::fmuladd(s_wrist_2_joint, t227, t146));
+    let t233 = T::fmuladd(t31, t98, -t103) + T::fmuladd(c_wrist_1_joint, t105, -t103)
+        + (T::fmuladd(t67, s_wrist_1_joint, t106) + T::fmuladd(t88, t99, t106));
+    let t234 = T::fmuladd(
+        -t174,
+        t188,
+        t189
+            * (T::fmuladd(t162, t225, -t190)
+                - T::fmuladd(
+                    t89,
+                    T::fmuladd(t140, c_wrist_3_joint, -t173)
+                        + T::fmuladd(c_wrist_2_joint, t170, -t173),
+                    t190,
+                )
+                + (T::fmuladd(t94, t171, -t191)
+                    - T::fmuladd(s_wrist_3_joint, t233, t191))),
+    )
+        - (T::fmuladd(
+            t192,
+            T::fmuladd(c_wrist_3_joint, t228, -t193) - T::fmuladd(t152, t170, t193)
+                - (T::fmuladd(t121, t171, t194)
+                    + T::fmuladd(s_wrist_3_joint, t224, t194)),
+            t177 * t184,
+        )
+            + T::fmuladd(
+                t195,
+                T::fmuladd(c_wrist_3_joint, t229, -t196) - T::fmuladd(t155, t170, t196)
+                    - (T::fmuladd(t123, t171, t197)
+                        + T::fmuladd(s_wrist_3_joint, t223, t197)),
+                t180 * t186,
+            ));
+    let t235 = T::fmuladd(
+        t161,
+        T::fmuladd(t94, t170, -t175) + T::fmuladd(c_wrist_3_joint, t233, -t175)
+            + (T::fmuladd(
+                t89,
+                T::fmuladd(c_wrist_2_joint, t171, -t172)
+                    - T::fmuladd(t140, s_wrist_3_joint, t172),
+                t176,
+            ) + T::fmuladd(t169, t225, t176)),
+        t148 * t174,
+    )
+        - (T::fmuladd(
+            t157,
+            T::fmuladd(c_wrist_3_joint, t224, -t178) - T::fmuladd(t121, t170, t178)
+                + (T::fmuladd(t152, t171, t179)
+                    + T::fmuladd(s_wrist_3_joint, t228, t179)),
+            t149 * t177,
+        )
+            + T::fmuladd(
+                -t159,
+                T::fmuladd(c_wrist_3_joint, t223, -t181) - T::fmuladd(t123, t170, t181)
+                    + (T::fmuladd(t155, t171, t182)
+                        + T::fmuladd(s_wrist_3_joint, t229, t182)),
+                t150 * t180,
+            ));
+    let t236 = T::fmuladd(t183, t231, t149 * t184) + T::fmuladd(t185, t232, t150 * t186)
+        - T::fmuladd(t187, t230, t148 * t188);
+    let t237 = T::fmuladd(-t216, t221, t217 * t220)
+        + T::fmuladd(
+            p.iyz_wrist_3_link,
+            t234,
+            T::fmuladd(p.iyy_wrist_3_link, t236, p.ixy_wrist_3_link * t235),
+        );
     let t238 = p.m_wrist_3_link
-        * (T::lit(0.39225) * t61
-            + (T::lit(0.425) * t16 + (T::lit(0.10915) * t2 + T::lit(0.081141) * t231))
-            + T::lit(0.09465) * t224);
+        * T::fmuladd(
+            T::lit(0.09465),
+            t224,
+            T::fmuladd(
+                T::lit(0.39225),
+                t61,
+                T::fmuladd(
+                    T::lit(0.425),
+                    t16,
+                    T::fmuladd(T::lit(0.081141), t231, T::lit(0.10915) * t2),
+                ),
+            ),
+        );
     let t239 = p.m_wrist_3_link
-        * (T::lit(0.10915) * t3
-            + ((-T::lit(0.39225)) * t64
-                + ((-T::lit(0.425)) * t18 + T::lit(0.081141) * t232))
-            + T::lit(0.09465) * t223);
-    let t240 = t218 * t221 - t217 * t219
-        + (p.ixz_wrist_3_link * t234
-            + (p.ixx_wrist_3_link * t235 + p.ixy_wrist_3_link * t236));
-    let t241 = p.g * p.m_wrist_3_link
-        + p.m_wrist_3_link
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67 + T::lit(0.09465) * t233
-                + (-T::lit(0.081141)) * t230);
+        * T::fmuladd(
+            T::lit(0.09465),
+            t223,
+            T::fmuladd(
+                T::lit(0.10915),
+                t3,
+                T::fmuladd(
+                    -T::lit(0.39225),
+                    t64,
+                    T::fmuladd(T::lit(0.081141), t232, (-T::lit(0.425)) * t18),
+                ),
+            ),
+        );
+    let t240 = T::fmuladd(-t217, t219, t218 * t221)
+        + T::fmuladd(
+            p.ixz_wrist_3_link,
+            t234,
+            T::fmuladd(p.ixy_wrist_3_link, t236, p.ixx_wrist_3_link * t235),
+        );
+    let t241 = T::fmuladd(
+        p.m_wrist_3_link,
+        T::fmuladd(
+            -T::lit(0.081141),
+            t230,
+            T::fmuladd(
+                T::lit(0.09465),
+                t233,
+                T::fmuladd(-T::lit(0.39225), t67, (-T::lit(0.425)) * t19),
+            ),
+        ),
+        p.g * p.m_wrist_3_link,
+    );
     let t242 = tau_wrist_3_joint
-        - (t216 * t219 - t218 * t220
-            + (p.izz_wrist_3_link * t234
-                + (p.ixz_wrist_3_link * t235 + p.iyz_wrist_3_link * t236)));
+        - (T::fmuladd(-t218, t220, t216 * t219)
+            + T::fmuladd(
+                p.izz_wrist_3_link,
+                t234,
+                T::fmuladd(p.iyz_wrist_3_link, t236, p.ixz_wrist_3_link * t235),
+            ));
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                -((t129 * t183 + t130 * t185) * t237
-                    + ((T::lit(0.39225) * t42
-                        + (T::lit(0.425) * t5
-                            + (T::lit(0.10915) * c_shoulder_pan_joint
-                                + T::lit(0.081141) * t129)) + (-T::lit(0.09465)) * t80)
-                        * t238
-                        + (T::lit(0.10915) * s_shoulder_pan_joint
-                            + ((-T::lit(0.39225)) * t48
-                                + ((-T::lit(0.425)) * t4 + T::lit(0.081141) * t130))
-                            + T::lit(0.09465) * t82) * t239
-                        - (t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                            - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint))
-                            * t240)
-                    + ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t192
-                        + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t195)
-                        * t242),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t203 + s_wrist_3_joint * t199)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t195))
-                    * t242
-                    - ((t183 * t201 + t131 * t185 - t204) * t237
-                        + ((t205
-                            - (t157 * (c_wrist_3_joint * t199 - s_wrist_3_joint * t203)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t240
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t168) * t241
-                                + ((T::lit(0.39225) * t45
-                                    + (T::lit(0.425) * t13 + T::lit(0.081141) * t201)
-                                    + T::lit(0.09465) * t199) * t238
-                                    + (t83 + (T::lit(0.425) * t6 + T::lit(0.081141) * t131)
-                                        + T::lit(0.09465) * t85) * t239)))),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t210 + s_wrist_3_joint * t207)
-                        + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t195))
-                    * t242
-                    - ((t183 * t209 + t132 * t185 - t204) * t237
-                        + ((t205
-                            - (t157 * (c_wrist_3_joint * t207 - s_wrist_3_joint * t210)
-                                - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint)))
-                            * t240
-                            + ((t168 + (t87 + t167)) * t241
-                                + ((T::lit(0.39225) * t46 + T::lit(0.081141) * t209
-                                    + T::lit(0.09465) * t207) * t238
-                                    + (t83 + T::lit(0.081141) * t132 + T::lit(0.09465) * t86)
-                                        * t239)))),
-                (t202
-                    + (t192 * (c_wrist_3_joint * t213 + t115 * s_wrist_3_joint)
-                        + t195 * (c_wrist_3_joint * t214 + t117 * s_wrist_3_joint)))
-                    * t242
-                    + ((t204 - (t183 * t211 + t185 * t212)) * t237
-                        - ((t205
-                            - (t157 * (t115 * c_wrist_3_joint - s_wrist_3_joint * t213)
-                                - t159 * (t117 * c_wrist_3_joint - s_wrist_3_joint * t214)))
-                            * t240
-                            + ((t167 + t168) * t241
-                                + ((T::lit(0.081141) * t211 + T::lit(0.09465) * t115) * t238
-                                    + (T::lit(0.081141) * t212 + T::lit(0.09465) * t117)
-                                        * t239)))),
-                (t161 * (t89 * (s_wrist_2_joint * s_wrist_3_joint))
-                    + (t157 * (t157 * s_wrist_3_joint)
-                        + t159 * (t159 * s_wrist_3_joint))) * t240
-                    + (T::lit(0.081141) * (t151 * t241)
-                        + (T::lit(0.081141) * (t152 * t238)
-                            + (-T::lit(0.081141)) * (t215 * t239)))
-                    - (t185 * t215 - t152 * t183 - t151 * t187) * t237,
+                -T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t82, s_wrist_3_joint, t136 * c_wrist_3_joint),
+                        t195,
+                        T::fmuladd(t80, s_wrist_3_joint, t135 * c_wrist_3_joint) * t192,
+                    ),
+                    t242,
+                    T::fmuladd(
+                        T::fmuladd(t130, t185, t129 * t183),
+                        t237,
+                        T::fmuladd(
+                            -T::fmuladd(
+                                -t159,
+                                T::fmuladd(t136, s_wrist_3_joint, t82 * c_wrist_3_joint),
+                                t157
+                                    * T::fmuladd(-t80, c_wrist_3_joint, t135 * s_wrist_3_joint),
+                            ),
+                            t240,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.09465),
+                                    t82,
+                                    T::fmuladd(
+                                        T::lit(0.10915),
+                                        s_shoulder_pan_joint,
+                                        T::fmuladd(
+                                            -T::lit(0.39225),
+                                            t48,
+                                            T::fmuladd(T::lit(0.081141), t130, (-T::lit(0.425)) * t4),
+                                        ),
+                                    ),
+                                ),
+                                t239,
+                                T::fmuladd(
+                                    -T::lit(0.09465),
+                                    t80,
+                                    T::fmuladd(
+                                        T::lit(0.39225),
+                                        t42,
+                                        T::fmuladd(
+                                            T::lit(0.425),
+                                            t5,
+                                            T::fmuladd(
+                                                T::lit(0.081141),
+                                                t129,
+                                                T::lit(0.10915) * c_shoulder_pan_joint,
+                                            ),
+                                        ),
+                                    ),
+                                ) * t238,
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t202
+                        + T::fmuladd(
+                            T::fmuladd(t85, s_wrist_3_joint, t137 * c_wrist_3_joint),
+                            t195,
+                            t192
+                                * T::fmuladd(s_wrist_3_joint, t199, c_wrist_3_joint * t203),
+                        ),
+                    t242,
+                    -T::fmuladd(
+                        T::fmuladd(t131, t185, t183 * t201) - t204,
+                        t237,
+                        T::fmuladd(
+                            t205
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-t137, s_wrist_3_joint, t85 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t203, c_wrist_3_joint * t199),
+                                ),
+                            t240,
+                            T::fmuladd(
+                                T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t87)
+                                    + t167 + t168,
+                                t241,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t85,
+                                        t83 + T::fmuladd(T::lit(0.081141), t131, T::lit(0.425) * t6),
+                                    ),
+                                    t239,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t199,
+                                        T::fmuladd(
+                                            T::lit(0.39225),
+                                            t45,
+                                            T::fmuladd(T::lit(0.081141), t201, T::lit(0.425) * t13),
+                                        ),
+                                    ) * t238,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t202
+                        + T::fmuladd(
+                            T::fmuladd(t86, s_wrist_3_joint, t138 * c_wrist_3_joint),
+                            t195,
+                            t192
+                                * T::fmuladd(s_wrist_3_joint, t207, c_wrist_3_joint * t210),
+                        ),
+                    t242,
+                    -T::fmuladd(
+                        T::fmuladd(t132, t185, t183 * t209) - t204,
+                        t237,
+                        T::fmuladd(
+                            t205
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-t138, s_wrist_3_joint, t86 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t210, c_wrist_3_joint * t207),
+                                ),
+                            t240,
+                            T::fmuladd(
+                                t168 + (t87 + t167),
+                                t241,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t86,
+                                        T::fmuladd(T::lit(0.081141), t132, t83),
+                                    ),
+                                    t239,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t207,
+                                        T::fmuladd(T::lit(0.081141), t209, T::lit(0.39225) * t46),
+                                    ) * t238,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    t202
+                        + T::fmuladd(
+                            t195,
+                            T::fmuladd(t117, s_wrist_3_joint, c_wrist_3_joint * t214),
+                            t192
+                                * T::fmuladd(t115, s_wrist_3_joint, c_wrist_3_joint * t213),
+                        ),
+                    t242,
+                    T::fmuladd(
+                        t204 - T::fmuladd(t185, t212, t183 * t211),
+                        t237,
+                        -T::fmuladd(
+                            t205
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-s_wrist_3_joint, t214, t117 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t213, t115 * c_wrist_3_joint),
+                                ),
+                            t240,
+                            T::fmuladd(
+                                t167 + t168,
+                                t241,
+                                T::fmuladd(
+                                    T::fmuladd(T::lit(0.09465), t117, T::lit(0.081141) * t212),
+                                    t239,
+                                    T::fmuladd(T::lit(0.09465), t115, T::lit(0.081141) * t211)
+                                        * t238,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-t151, t187, T::fmuladd(-t152, t183, t185 * t215)),
+                    t237,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t161,
+                            t89 * (s_wrist_2_joint * s_wrist_3_joint),
+                            T::fmuladd(
+                                t159,
+                                t159 * s_wrist_3_joint,
+                                t157 * (t157 * s_wrist_3_joint),
+                            ),
+                        ),
+                        t240,
+                        T::fmuladd(
+                            T::lit(0.081141),
+                            t151 * t241,
+                            T::fmuladd(
+                                -T::lit(0.081141),
+                                t215 * t239,
+                                T::lit(0.081141) * (t152 * t238),
+                            ),
+                        ),
+                    ),
+                ),
                 t242,
             ],
         ]),
@@ -4930,36 +8766,71 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
@@ -4968,88 +8839,103 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t28 = s_shoulder_lift_joint * c_elbow_joint;
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t31 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t32 = s_elbow_joint * delbow_joint;
     let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
+    let t34 = T::fmuladd(s_shoulder_lift_joint, t33, t10 * s_elbow_joint);
+    let t35 = T::fmuladd(t4, t32, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t34);
+    let t36 = T::fmuladd(-t5, t32, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t33, t12 * s_elbow_joint);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t32, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t33);
+    let t38 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t33);
+    let t39 = T::fmuladd(s_shoulder_pan_joint, t33, t0 * s_elbow_joint);
+    let t40 = T::fmuladd(-t7, t29, c_shoulder_lift_joint * t39)
+        + T::fmuladd(-t6, t32, t12 * c_elbow_joint);
+    let t41 = t34 + T::fmuladd(c_shoulder_lift_joint, t32, t7 * c_elbow_joint);
+    let t42 = T::fmuladd(-s_shoulder_pan_joint, t24, t25);
     let t43 = t13 * c_elbow_joint;
     let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, t43);
+    let t46 = T::fmuladd(c_shoulder_pan_joint, t28, t4 * s_elbow_joint);
     let t47 = t13 * s_elbow_joint;
     let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
+    let t49 = T::fmuladd(t5, s_elbow_joint, t30);
     let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
+    let t51 = T::fmuladd(c_shoulder_lift_joint, t50, t43);
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t29, t30);
+    let t53 = T::fmuladd(-s_shoulder_lift_joint, t29, t25);
+    let t54 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_shoulder_pan_joint * c_elbow_joint,
+        -t26,
+    );
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t33);
     let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
+    let t58 = T::fmuladd(-delbow_joint, t32, c_elbow_joint * ddelbow_joint);
+    let t59 = T::fmuladd(t19, s_elbow_joint, t57)
+        + T::fmuladd(s_shoulder_lift_joint, t58, t57);
     let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
+    let t61 = T::fmuladd(t16, c_elbow_joint, -t55) + T::fmuladd(t4, t56, -t55)
+        + (T::fmuladd(c_shoulder_pan_joint, t59, -t60) - T::fmuladd(t3, t24, t60));
     let t62 = t9 * t32;
     let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
+    let t64 = T::fmuladd(t18, c_elbow_joint, -t62) - T::fmuladd(t5, t56, t62)
+        - (T::fmuladd(t21, s_elbow_joint, t63) + T::fmuladd(t6, t58, t63));
     let t65 = t10 * t32;
     let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
+    let t67 = T::fmuladd(t19, c_elbow_joint, -t65)
+        - T::fmuladd(s_shoulder_lift_joint, t56, t65)
+        + (T::fmuladd(c_shoulder_lift_joint, t58, -t66)
+            - T::fmuladd(t15, s_elbow_joint, t66));
     let t68 = t0 * t33;
     let t69 = t7 * t39;
     let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
+    let t71 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(t2, s_elbow_joint, t68) + T::fmuladd(s_shoulder_pan_joint, t58, t68),
+        -t69,
+    ) - T::fmuladd(t15, t29, t69)
+        + (T::fmuladd(t21, c_elbow_joint, -t70) - T::fmuladd(t6, t56, t70));
     let t72 = t1 * t33;
     let t73 = t7 * t38;
     let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t75 = T::fmuladd(-t7, t50, c_shoulder_lift_joint * t38)
+        + T::fmuladd(-t13, t32, t11 * c_elbow_joint);
+    let t76 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
     let t77 = s_wrist_1_joint * dwrist_1_joint;
     let t78 = c_wrist_1_joint * dwrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
+    let t80 = T::fmuladd(t42, s_wrist_1_joint, t79);
     let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
+    let t82 = T::fmuladd(t48, s_wrist_1_joint, t81);
     let t83 = T::lit(0.39225) * t49;
     let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
+    let t85 = T::fmuladd(t53, c_wrist_1_joint, -t84);
+    let t86 = T::fmuladd(t54, c_wrist_1_joint, -t84);
     let t87 = (-T::lit(0.39225)) * t31;
     let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
+    let t89 = T::fmuladd(t31, s_wrist_1_joint, c_wrist_1_joint * t88);
     let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
+    let t91 = T::fmuladd(-t42, c_wrist_1_joint, t90);
     let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
+    let t93 = T::fmuladd(t48, c_wrist_1_joint, -t92);
+    let t94 = T::fmuladd(-s_wrist_1_joint, t88, t31 * c_wrist_1_joint);
     let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
+    let t96 = T::fmuladd(t53, s_wrist_1_joint, t95);
+    let t97 = T::fmuladd(t54, s_wrist_1_joint, t95);
+    let t98 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t78);
+    let t99 = T::fmuladd(-dwrist_1_joint, t77, c_wrist_1_joint * ddwrist_1_joint);
     let t100 = t35 * t78;
     let t101 = t40 * t77;
     let t102 = t36 * t78;
     let t103 = t41 * t77;
     let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
+    let t105 = t59
+        + (T::fmuladd(t15, c_elbow_joint, -t104)
+            + T::fmuladd(c_shoulder_lift_joint, t56, -t104));
     let t106 = t37 * t78;
     let t107 = t37 * t77;
     let t108 = t41 * t78;
@@ -5057,113 +8943,123 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t110 = t36 * t77;
     let t111 = t40 * t78;
     let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
+    let t113 = T::fmuladd(t36, s_wrist_1_joint, t27 * t78)
+        + T::fmuladd(-t52, t77, t40 * c_wrist_1_joint);
+    let t114 = T::fmuladd(-t51, t77, t75 * c_wrist_1_joint)
+        + T::fmuladd(-t35, s_wrist_1_joint, t76 * t78);
+    let t115 = T::fmuladd(t76, c_wrist_1_joint, -t92);
+    let t116 = T::fmuladd(t75, s_wrist_1_joint, t51 * t78)
+        + T::fmuladd(t76, t77, t35 * c_wrist_1_joint);
+    let t117 = T::fmuladd(t27, c_wrist_1_joint, -t90);
+    let t118 = T::fmuladd(-t27, t77, t36 * c_wrist_1_joint)
+        - T::fmuladd(t52, t78, t40 * s_wrist_1_joint);
+    let t119 = T::fmuladd(t41, c_wrist_1_joint, t31 * t77)
+        + T::fmuladd(t78, t88, t37 * s_wrist_1_joint);
+    let t120 = T::fmuladd(-t41, s_wrist_1_joint, t31 * t78)
+        + T::fmuladd(-t77, t88, t37 * c_wrist_1_joint);
+    let t121 = T::fmuladd(t76, s_wrist_1_joint, t81);
     let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t123 = T::fmuladd(t27, s_wrist_1_joint, t79);
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
     let t127 = s_wrist_2_joint * dwrist_2_joint;
     let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
+    let t129 = T::fmuladd(-t91, s_wrist_2_joint, t125);
+    let t130 = T::fmuladd(-t93, s_wrist_2_joint, t124);
     let t131 = t96 * s_wrist_2_joint;
     let t132 = t97 * s_wrist_2_joint;
     let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
+    let t135 = T::fmuladd(t91, c_wrist_2_joint, t133);
+    let t136 = T::fmuladd(t93, c_wrist_2_joint, t126);
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
+    let t140 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t128);
+    let t141 = T::fmuladd(-dwrist_2_joint, t127, c_wrist_2_joint * ddwrist_2_joint);
     let t142 = t1 * t127;
     let t143 = t0 * t128;
     let t144 = t1 * t128;
     let t145 = t116 * t128;
     let t146 = t118 * t128;
     let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
+    let t148 = T::fmuladd(t120, s_wrist_2_joint, t89 * t128);
+    let t149 = T::fmuladd(-s_shoulder_pan_joint, t127, t0 * c_wrist_2_joint)
+        - T::fmuladd(-t116, s_wrist_2_joint, t115 * t128);
+    let t150 = T::fmuladd(c_shoulder_pan_joint, t127, t1 * c_wrist_2_joint)
+        - T::fmuladd(t118, s_wrist_2_joint, t117 * t128);
     let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
+    let t152 = T::fmuladd(t115, c_wrist_2_joint, t126);
+    let t153 = T::fmuladd(s_shoulder_pan_joint, t128, t0 * s_wrist_2_joint)
+        - T::fmuladd(t115, t127, t116 * c_wrist_2_joint);
     let t154 = t117 * c_wrist_2_joint;
     let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
+    let t156 = T::fmuladd(-t117, t127, t118 * c_wrist_2_joint)
+        - T::fmuladd(-t1, s_wrist_2_joint, c_shoulder_pan_joint * t128);
+    let t157 = T::fmuladd(-t115, s_wrist_2_joint, t124);
     let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
+    let t159 = T::fmuladd(t117, s_wrist_2_joint, t125);
     let t160 = t118 * t127;
     let t161 = t89 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
     let t163 = s_wrist_3_joint * dwrist_3_joint;
     let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
+    let t165 = T::fmuladd(c_wrist_2_joint, t163, t127 * c_wrist_3_joint);
+    let t166 = T::fmuladd(-t127, s_wrist_3_joint, c_wrist_2_joint * t164);
     let t167 = T::lit(0.09465) * t89;
     let t168 = c_wrist_2_joint * s_wrist_3_joint;
-    let t169 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t170 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
+    let t169 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t164);
+    let t170 = T::fmuladd(-dwrist_3_joint, t163, c_wrist_3_joint * ddwrist_3_joint);
     let t171 = t127 * t164;
     let t172 = t127 * t163;
-    let t173 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t168);
+    let t173 = T::fmuladd(t119, c_wrist_3_joint, t94 * t163)
+        + T::fmuladd(t120, t168, t89 * t166);
     let t174 = t119 * t163;
     let t175 = t120 * t166;
-    let t176 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
+    let t176 = T::fmuladd(-t121, t163, t114 * c_wrist_3_joint)
+        + T::fmuladd(t153, s_wrist_3_joint, t152 * t164);
     let t177 = t114 * t163;
     let t178 = t153 * t164;
-    let t179 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
+    let t179 = T::fmuladd(-t123, t163, t113 * c_wrist_3_joint)
+        + T::fmuladd(t156, s_wrist_3_joint, t155 * t164);
     let t180 = t113 * t163;
     let t181 = t156 * t164;
-    let t182 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t183 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t184 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t185 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t186 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t187 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t188 = t94 * c_wrist_3_joint - t89 * t168;
+    let t182 = T::fmuladd(-t121, s_wrist_3_joint, t152 * c_wrist_3_joint);
+    let t183 = T::fmuladd(-t152, t163, t153 * c_wrist_3_joint)
+        - T::fmuladd(t114, s_wrist_3_joint, t121 * t164);
+    let t184 = T::fmuladd(-t123, s_wrist_3_joint, t155 * c_wrist_3_joint);
+    let t185 = T::fmuladd(-t155, t163, t156 * c_wrist_3_joint)
+        - T::fmuladd(t113, s_wrist_3_joint, t123 * t164);
+    let t186 = T::fmuladd(t94, s_wrist_3_joint, t89 * t162);
+    let t187 = T::fmuladd(-t89, t165, t120 * t162)
+        + T::fmuladd(-t119, s_wrist_3_joint, t94 * t164);
+    let t188 = T::fmuladd(-t89, t168, t94 * c_wrist_3_joint);
     let t189 = t120 * t165;
     let t190 = t119 * t164;
-    let t191 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
+    let t191 = T::fmuladd(t152, s_wrist_3_joint, t121 * c_wrist_3_joint);
     let t192 = t153 * t163;
     let t193 = t114 * t164;
-    let t194 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
+    let t194 = T::fmuladd(t155, s_wrist_3_joint, t123 * c_wrist_3_joint);
     let t195 = t156 * t163;
     let t196 = t113 * t164;
     let t197 = (-T::lit(0.0823)) * t134;
     let t198 = (-T::lit(0.017)) * t134;
-    let t199 = t23 - s_shoulder_lift_joint * t50;
-    let t200 = c_wrist_1_joint * t199 - t45 * s_wrist_1_joint;
-    let t201 = t45 * c_wrist_1_joint + s_wrist_1_joint * t199;
+    let t199 = T::fmuladd(-s_shoulder_lift_joint, t50, t23);
+    let t200 = T::fmuladd(-t45, s_wrist_1_joint, c_wrist_1_joint * t199);
+    let t201 = T::fmuladd(s_wrist_1_joint, t199, t45 * c_wrist_1_joint);
     let t202 = s_wrist_2_joint * t201;
-    let t203 = (t94 * t162 - t89 * s_wrist_3_joint) * t188;
+    let t203 = T::fmuladd(-t89, s_wrist_3_joint, t94 * t162) * t188;
     let t204 = c_wrist_2_joint * t201;
     let t205 = t134 * t186;
-    let t206 = t161 * (t89 * c_wrist_3_joint + t94 * t168);
-    let t207 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t208 = c_wrist_1_joint * t207 - t46 * s_wrist_1_joint;
-    let t209 = t46 * c_wrist_1_joint + s_wrist_1_joint * t207;
+    let t206 = t161 * T::fmuladd(t94, t168, t89 * c_wrist_3_joint);
+    let t207 = T::fmuladd(
+        c_shoulder_lift_joint,
+        c_shoulder_pan_joint * c_elbow_joint,
+        -t47,
+    );
+    let t208 = T::fmuladd(-t46, s_wrist_1_joint, c_wrist_1_joint * t207);
+    let t209 = T::fmuladd(s_wrist_1_joint, t207, t46 * c_wrist_1_joint);
     let t210 = s_wrist_2_joint * t209;
     let t211 = c_wrist_2_joint * t209;
     let t212 = t121 * s_wrist_2_joint;
@@ -5171,169 +9067,418 @@ pub fn contribution_ft_sensor<T: crate::Real>(
     let t214 = t121 * c_wrist_2_joint;
     let t215 = t123 * c_wrist_2_joint;
     let t216 = t133 - t154;
-    let t217 = t161 * t173 - (t157 * t176 - t159 * t179);
-    let t218 = t187 * t188 - (t183 * t191 + t185 * t194);
-    let t219 = t149 * t182 + t150 * t184 - t148 * t186;
-    let t220 = p.iyz_ft_sensor * t218
-        + (p.ixy_ft_sensor * t217 + p.iyy_ft_sensor * t219);
-    let t221 = p.ixz_ft_sensor * t218
-        + (p.ixx_ft_sensor * t217 + p.ixy_ft_sensor * t219);
-    let t222 = p.izz_ft_sensor * t218
-        + (p.ixz_ft_sensor * t217 + p.iyz_ft_sensor * t219);
-    let t223 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t224 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t225 = c_wrist_1_joint * t223 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t226 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t227 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t223)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t228 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t229 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t227 - (t115 * t140 - t158));
-    let t230 = c_wrist_2_joint * t228 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t231 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t226);
-    let t232 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t227));
-    let t233 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t228));
-    let t234 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t235 = t188
-        * (t162 * t226 - t189
-            - (t189
-                + t89
-                    * (t140 * c_wrist_3_joint - t172 + (c_wrist_2_joint * t169 - t172)))
-            + (t94 * t170 - t190 - (t190 + s_wrist_3_joint * t234))) - t173 * t187
-        - (t176 * t183
-            + t191
-                * (c_wrist_3_joint * t229 - t192 - (t192 + t152 * t169)
-                    - (t193 + t121 * t170 + (t193 + s_wrist_3_joint * t225)))
-            + (t179 * t185
-                + t194
-                    * (c_wrist_3_joint * t230 - t195 - (t195 + t155 * t169)
-                        - (t196 + t123 * t170 + (t196 + s_wrist_3_joint * t224)))));
-    let t236 = t148 * t173
-        + t161
-            * (t94 * t169 - t174 + (c_wrist_3_joint * t234 - t174)
-                + (t175
-                    + t89
-                        * (c_wrist_2_joint * t170 - t171
-                            - (t171 + t140 * s_wrist_3_joint)) + (t175 + t168 * t226)))
-        - (t149 * t176
-            + t157
-                * (c_wrist_3_joint * t225 - t177 - (t177 + t121 * t169)
-                    + (t178 + t152 * t170 + (t178 + s_wrist_3_joint * t229)))
-            + (t150 * t179
-                - t159
-                    * (c_wrist_3_joint * t224 - t180 - (t180 + t123 * t169)
-                        + (t181 + t155 * t170 + (t181 + s_wrist_3_joint * t230)))));
-    let t237 = t149 * t183 + t182 * t232 + (t150 * t185 + t184 * t233)
-        - (t148 * t187 + t186 * t231);
-    let t238 = t217 * t220 - t219 * t221
-        + (p.izz_ft_sensor * t235 + (p.ixz_ft_sensor * t236 + p.iyz_ft_sensor * t237));
-    let t239 = t218 * t221 - t217 * t222
-        + (p.iyz_ft_sensor * t235 + (p.ixy_ft_sensor * t236 + p.iyy_ft_sensor * t237));
+    let t217 = T::fmuladd(t161, t173, -T::fmuladd(-t159, t179, t157 * t176));
+    let t218 = T::fmuladd(t187, t188, -T::fmuladd(t185, t194, t183 * t191));
+    let t219 = T::fmuladd(-t148, t186, T::fmuladd(t150, t184, t149 * t182));
+    let t220 = T::fmuladd(
+        p.iyz_ft_sensor,
+        t218,
+        T::fmuladd(p.iyy_ft_sensor, t219, p.ixy_ft_sensor * t217),
+    );
+    let t221 = T::fmuladd(
+        p.ixz_ft_sensor,
+        t218,
+        T::fmuladd(p.ixy_ft_sensor, t219, p.ixx_ft_sensor * t217),
+    );
+    let t222 = T::fmuladd(
+        p.izz_ft_sensor,
+        t218,
+        T::fmuladd(p.iyz_ft_sensor, t219, p.ixz_ft_sensor * t217),
+    );
+    let t223 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_shoulder_pan_joint, t58, -t72) - T::fmuladd(t3, s_elbow_joint, t72),
+        -t73,
+    ) - T::fmuladd(t15, t50, t73)
+        + (T::fmuladd(
+            T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+            c_elbow_joint,
+            -t74,
+        ) - T::fmuladd(t13, t56, t74));
+    let t224 = T::fmuladd(t27, t99, t102) + T::fmuladd(t64, s_wrist_1_joint, t102)
+        + (T::fmuladd(t71, c_wrist_1_joint, -t101) - T::fmuladd(t52, t98, t101));
+    let t225 = T::fmuladd(c_wrist_1_joint, t223, -t112) - T::fmuladd(t51, t98, t112)
+        + (T::fmuladd(t76, t99, -t100) - T::fmuladd(t61, s_wrist_1_joint, t100));
+    let t226 = T::fmuladd(t31, t99, -t108) - T::fmuladd(s_wrist_1_joint, t105, t108)
+        + (T::fmuladd(t67, c_wrist_1_joint, -t107) - T::fmuladd(t88, t98, t107));
+    let t227 = T::fmuladd(t51, t99, t122) + T::fmuladd(s_wrist_1_joint, t223, t122)
+        + (T::fmuladd(t61, c_wrist_1_joint, -t109) + T::fmuladd(t76, t98, -t109));
+    let t228 = T::fmuladd(t64, c_wrist_1_joint, -t110) - T::fmuladd(t27, t98, t110)
+        - (T::fmuladd(t71, s_wrist_1_joint, t111) + T::fmuladd(t52, t99, t111));
+    let t229 = T::fmuladd(t2, s_wrist_2_joint, t143)
+        + T::fmuladd(s_shoulder_pan_joint, t141, t143)
+        + (T::fmuladd(-c_wrist_2_joint, t227, t158) - T::fmuladd(t115, t140, -t158));
+    let t230 = T::fmuladd(c_wrist_2_joint, t228, -t160) - T::fmuladd(t117, t140, t160)
+        - (T::fmuladd(c_shoulder_pan_joint, t141, -t144)
+            - T::fmuladd(t3, s_wrist_2_joint, t144));
+    let t231 = T::fmuladd(t89, t141, t147) + T::fmuladd(s_wrist_2_joint, t226, t147);
+    let t232 = T::fmuladd(t2, c_wrist_2_joint, -t139)
+        - T::fmuladd(s_shoulder_pan_joint, t140, t139)
+        - (T::fmuladd(t115, t141, -t145) - T::fmuladd(s_wrist_2_joint, t227, t145));
+    let t233 = T::fmuladd(t3, c_wrist_2_joint, -t142)
+        + T::fmuladd(c_shoulder_pan_joint, t140, -t142)
+        - (T::fmuladd(t117, t141, t146) + T::fmuladd(s_wrist_2_joint, t228, t146));
+    let t234 = T::fmuladd(t31, t98, -t103) + T::fmuladd(c_wrist_1_joint, t105, -t103)
+        + (T::fmuladd(t67, s_wrist_1_joint, t106) + T::fmuladd(t88, t99, t106));
+    let t235 = T::fmuladd(
+        -t173,
+        t187,
+        t188
+            * (T::fmuladd(t162, t226, -t189)
+                - T::fmuladd(
+                    t89,
+                    T::fmuladd(t140, c_wrist_3_joint, -t172)
+                        + T::fmuladd(c_wrist_2_joint, t169, -t172),
+                    t189,
+                )
+                + (T::fmuladd(t94, t170, -t190)
+                    - T::fmuladd(s_wrist_3_joint, t234, t190))),
+    )
+        - (T::fmuladd(
+            t191,
+            T::fmuladd(c_wrist_3_joint, t229, -t192) - T::fmuladd(t152, t169, t192)
+                - (T::fmuladd(t121, t170, t193)
+                    + T::fmuladd(s_wrist_3_joint, t225, t193)),
+            t176 * t183,
+        )
+            + T::fmuladd(
+                t194,
+                T::fmuladd(c_wrist_3_joint, t230, -t195) - T::fmuladd(t155, t169, t195)
+                    - (T::fmuladd(t123, t170, t196)
+                        + T::fmuladd(s_wrist_3_joint, t224, t196)),
+                t179 * t185,
+            ));
+    let t236 = T::fmuladd(
+        t161,
+        T::fmuladd(t94, t169, -t174) + T::fmuladd(c_wrist_3_joint, t234, -t174)
+            + (T::fmuladd(
+                t89,
+                T::fmuladd(c_wrist_2_joint, t170, -t171)
+                    - T::fmuladd(t140, s_wrist_3_joint, t171),
+                t175,
+            ) + T::fmuladd(t168, t226, t175)),
+        t148 * t173,
+    )
+        - (T::fmuladd(
+            t157,
+            T::fmuladd(c_wrist_3_joint, t225, -t177) - T::fmuladd(t121, t169, t177)
+                + (T::fmuladd(t152, t170, t178)
+                    + T::fmuladd(s_wrist_3_joint, t229, t178)),
+            t149 * t176,
+        )
+            + T::fmuladd(
+                -t159,
+                T::fmuladd(c_wrist_3_joint, t224, -t180) - T::fmuladd(t123, t169, t180)
+                    + (T::fmuladd(t155, t170, t181)
+                        + T::fmuladd(s_wrist_3_joint, t230, t181)),
+                t150 * t179,
+            ));
+    let t237 = T::fmuladd(t182, t232, t149 * t183) + T::fmuladd(t184, t233, t150 * t185)
+        - T::fmuladd(t186, t231, t148 * t187);
+    let t238 = T::fmuladd(-t219, t221, t217 * t220)
+        + T::fmuladd(
+            p.izz_ft_sensor,
+            t235,
+            T::fmuladd(p.iyz_ft_sensor, t237, p.ixz_ft_sensor * t236),
+        );
+    let t239 = T::fmuladd(-t217, t222, t218 * t221)
+        + T::fmuladd(
+            p.iyz_ft_sensor,
+            t235,
+            T::fmuladd(p.iyy_ft_sensor, t237, p.ixy_ft_sensor * t236),
+        );
     let t240 = p.m_ft_sensor
-        * (T::lit(0.09465) * t225
-            + (T::lit(0.39225) * t61
-                + (T::lit(0.425) * t16
-                    + (T::lit(0.10915) * t2 + T::lit(0.0823) * t232
-                        + T::lit(0.017) * t232))));
+        * T::fmuladd(
+            T::lit(0.09465),
+            t225,
+            T::fmuladd(
+                T::lit(0.39225),
+                t61,
+                T::fmuladd(
+                    T::lit(0.425),
+                    t16,
+                    T::fmuladd(
+                        T::lit(0.017),
+                        t232,
+                        T::fmuladd(T::lit(0.0823), t232, T::lit(0.10915) * t2),
+                    ),
+                ),
+            ),
+        );
     let t241 = p.m_ft_sensor
-        * (T::lit(0.09465) * t224
-            + (T::lit(0.10915) * t3
-                + ((-T::lit(0.39225)) * t64
-                    + ((-T::lit(0.425)) * t18
-                        + (T::lit(0.0823) * t233 + T::lit(0.017) * t233)))));
-    let t242 = t219 * t222 - t218 * t220
-        + (p.ixz_ft_sensor * t235 + (p.ixx_ft_sensor * t236 + p.ixy_ft_sensor * t237));
-    let t243 = p.g * p.m_ft_sensor
-        + p.m_ft_sensor
-            * ((-T::lit(0.425)) * t19 + (-T::lit(0.39225)) * t67 + T::lit(0.09465) * t234
-                + (-T::lit(0.0823)) * t231 + (-T::lit(0.017)) * t231);
+        * T::fmuladd(
+            T::lit(0.09465),
+            t224,
+            T::fmuladd(
+                T::lit(0.10915),
+                t3,
+                T::fmuladd(
+                    -T::lit(0.39225),
+                    t64,
+                    T::fmuladd(
+                        -T::lit(0.425),
+                        t18,
+                        T::fmuladd(T::lit(0.017), t233, T::lit(0.0823) * t233),
+                    ),
+                ),
+            ),
+        );
+    let t242 = T::fmuladd(-t218, t220, t219 * t222)
+        + T::fmuladd(
+            p.ixz_ft_sensor,
+            t235,
+            T::fmuladd(p.ixy_ft_sensor, t237, p.ixx_ft_sensor * t236),
+        );
+    let t243 = T::fmuladd(
+        p.m_ft_sensor,
+        T::fmuladd(
+            -T::lit(0.017),
+            t231,
+            T::fmuladd(
+                -T::lit(0.0823),
+                t231,
+                T::fmuladd(
+                    T::lit(0.09465),
+                    t234,
+                    T::fmuladd(-T::lit(0.39225), t67, (-T::lit(0.425)) * t19),
+                ),
+            ),
+        ),
+        p.g * p.m_ft_sensor,
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                ((t135 * c_wrist_3_joint + t80 * s_wrist_3_joint) * t191
-                    + (t136 * c_wrist_3_joint - t82 * s_wrist_3_joint) * t194) * t238
-                    + ((t157 * (t135 * s_wrist_3_joint - t80 * c_wrist_3_joint)
-                        - t159 * (t82 * c_wrist_3_joint + t136 * s_wrist_3_joint)) * t242
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.017) * t129)))) * t240
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.017) * t130))))) * t241)
-                        - (t129 * t182 + t130 * t184) * t239),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t204 + s_wrist_3_joint * t200)
-                        + (t137 * c_wrist_3_joint + t85 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t202 + t131 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t200 - s_wrist_3_joint * t204)
-                                - t159 * (t85 * c_wrist_3_joint - t137 * s_wrist_3_joint)))
-                            * t242
-                            + (((-T::lit(0.425)) * c_shoulder_lift_joint + t87 + t167
-                                + t197 + t198) * t243
-                                + ((T::lit(0.09465) * t200
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t202 + T::lit(0.017) * t202)))) * t240
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.017) * t131))))
-                                        * t241))))),
-                -((t203
-                    + (t191 * (c_wrist_3_joint * t211 + s_wrist_3_joint * t208)
-                        + (t138 * c_wrist_3_joint + t86 * s_wrist_3_joint) * t194))
-                    * t238
-                    + ((t182 * t210 + t132 * t184 - t205) * t239
-                        + ((t206
-                            - (t157 * (c_wrist_3_joint * t208 - s_wrist_3_joint * t211)
-                                - t159 * (t86 * c_wrist_3_joint - t138 * s_wrist_3_joint)))
-                            * t242
-                            + ((t198 + (t87 + t167 + t197)) * t243
-                                + ((T::lit(0.09465) * t208
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t210 + T::lit(0.017) * t210))) * t240
-                                    + (T::lit(0.09465) * t86
-                                        + (t83 + (T::lit(0.0823) * t132 + T::lit(0.017) * t132)))
-                                        * t241))))),
-                (t205 - (t182 * t212 + t184 * t213)) * t239
-                    - ((t206
-                        - (t157 * (t115 * c_wrist_3_joint - s_wrist_3_joint * t214)
-                            - t159 * (t117 * c_wrist_3_joint - s_wrist_3_joint * t215)))
-                        * t242
-                        + ((t198 + (t167 + t197)) * t243
-                            + ((T::lit(0.09465) * t115
-                                + (T::lit(0.0823) * t212 + T::lit(0.017) * t212)) * t240
-                                + (T::lit(0.09465) * t117
-                                    + (T::lit(0.0823) * t213 + T::lit(0.017) * t213)) * t241)))
-                    - (t203
-                        + (t191 * (c_wrist_3_joint * t214 + t115 * s_wrist_3_joint)
-                            + t194 * (c_wrist_3_joint * t215 + t117 * s_wrist_3_joint)))
-                        * t238,
-                (t161 * (t89 * (s_wrist_2_joint * s_wrist_3_joint))
-                    + (t157 * (t157 * s_wrist_3_joint)
-                        + t159 * (t159 * s_wrist_3_joint))) * t242
-                    - (((-T::lit(0.0823)) * t151 + (-T::lit(0.017)) * t151) * t243
-                        + (((-T::lit(0.0823)) * t152 + (-T::lit(0.017)) * t152) * t240
-                            + (T::lit(0.0823) * t216 + T::lit(0.017) * t216) * t241))
-                    - (t184 * t216 - t152 * t182 - t151 * t186) * t239,
+                T::fmuladd(
+                    T::fmuladd(
+                        T::fmuladd(-t82, s_wrist_3_joint, t136 * c_wrist_3_joint),
+                        t194,
+                        T::fmuladd(t80, s_wrist_3_joint, t135 * c_wrist_3_joint) * t191,
+                    ),
+                    t238,
+                    T::fmuladd(
+                        -T::fmuladd(t130, t184, t129 * t182),
+                        t239,
+                        T::fmuladd(
+                            T::fmuladd(
+                                -t159,
+                                T::fmuladd(t136, s_wrist_3_joint, t82 * c_wrist_3_joint),
+                                t157
+                                    * T::fmuladd(-t80, c_wrist_3_joint, t135 * s_wrist_3_joint),
+                            ),
+                            t242,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.09465),
+                                    t82,
+                                    T::fmuladd(
+                                        T::lit(0.10915),
+                                        s_shoulder_pan_joint,
+                                        T::fmuladd(
+                                            -T::lit(0.39225),
+                                            t48,
+                                            T::fmuladd(
+                                                -T::lit(0.425),
+                                                t4,
+                                                T::fmuladd(T::lit(0.017), t130, T::lit(0.0823) * t130),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                                t241,
+                                T::fmuladd(
+                                    -T::lit(0.09465),
+                                    t80,
+                                    T::fmuladd(
+                                        T::lit(0.39225),
+                                        t42,
+                                        T::fmuladd(
+                                            T::lit(0.425),
+                                            t5,
+                                            T::fmuladd(
+                                                T::lit(0.017),
+                                                t129,
+                                                T::fmuladd(
+                                                    T::lit(0.0823),
+                                                    t129,
+                                                    T::lit(0.10915) * c_shoulder_pan_joint,
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ) * t240,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t203
+                        + T::fmuladd(
+                            T::fmuladd(t85, s_wrist_3_joint, t137 * c_wrist_3_joint),
+                            t194,
+                            t191
+                                * T::fmuladd(s_wrist_3_joint, t200, c_wrist_3_joint * t204),
+                        ),
+                    t238,
+                    T::fmuladd(
+                        T::fmuladd(t131, t184, t182 * t202) - t205,
+                        t239,
+                        T::fmuladd(
+                            t206
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-t137, s_wrist_3_joint, t85 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t204, c_wrist_3_joint * t200),
+                                ),
+                            t242,
+                            T::fmuladd(
+                                T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t87)
+                                    + t167 + t197 + t198,
+                                t243,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t85,
+                                        t83
+                                            + T::fmuladd(
+                                                T::lit(0.425),
+                                                t6,
+                                                T::fmuladd(T::lit(0.017), t131, T::lit(0.0823) * t131),
+                                            ),
+                                    ),
+                                    t241,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t200,
+                                        T::fmuladd(
+                                            T::lit(0.39225),
+                                            t45,
+                                            T::fmuladd(
+                                                T::lit(0.425),
+                                                t13,
+                                                T::fmuladd(T::lit(0.017), t202, T::lit(0.0823) * t202),
+                                            ),
+                                        ),
+                                    ) * t240,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t203
+                        + T::fmuladd(
+                            T::fmuladd(t86, s_wrist_3_joint, t138 * c_wrist_3_joint),
+                            t194,
+                            t191
+                                * T::fmuladd(s_wrist_3_joint, t208, c_wrist_3_joint * t211),
+                        ),
+                    t238,
+                    T::fmuladd(
+                        T::fmuladd(t132, t184, t182 * t210) - t205,
+                        t239,
+                        T::fmuladd(
+                            t206
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-t138, s_wrist_3_joint, t86 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t211, c_wrist_3_joint * t208),
+                                ),
+                            t242,
+                            T::fmuladd(
+                                t198 + (t87 + t167 + t197),
+                                t243,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t86,
+                                        t83 + T::fmuladd(T::lit(0.017), t132, T::lit(0.0823) * t132),
+                                    ),
+                                    t241,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t208,
+                                        T::fmuladd(
+                                            T::lit(0.39225),
+                                            t46,
+                                            T::fmuladd(T::lit(0.017), t210, T::lit(0.0823) * t210),
+                                        ),
+                                    ) * t240,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -(t203
+                        + T::fmuladd(
+                            t194,
+                            T::fmuladd(t117, s_wrist_3_joint, c_wrist_3_joint * t215),
+                            t191
+                                * T::fmuladd(t115, s_wrist_3_joint, c_wrist_3_joint * t214),
+                        )),
+                    t238,
+                    T::fmuladd(
+                        t205 - T::fmuladd(t184, t213, t182 * t212),
+                        t239,
+                        -T::fmuladd(
+                            t206
+                                - T::fmuladd(
+                                    -t159,
+                                    T::fmuladd(-s_wrist_3_joint, t215, t117 * c_wrist_3_joint),
+                                    t157
+                                        * T::fmuladd(-s_wrist_3_joint, t214, t115 * c_wrist_3_joint),
+                                ),
+                            t242,
+                            T::fmuladd(
+                                t198 + (t167 + t197),
+                                t243,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t117,
+                                        T::fmuladd(T::lit(0.017), t213, T::lit(0.0823) * t213),
+                                    ),
+                                    t241,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t115,
+                                        T::fmuladd(T::lit(0.017), t212, T::lit(0.0823) * t212),
+                                    ) * t240,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-t151, t186, T::fmuladd(-t152, t182, t184 * t216)),
+                    t239,
+                    T::fmuladd(
+                        T::fmuladd(
+                            t161,
+                            t89 * (s_wrist_2_joint * s_wrist_3_joint),
+                            T::fmuladd(
+                                t159,
+                                t159 * s_wrist_3_joint,
+                                t157 * (t157 * s_wrist_3_joint),
+                            ),
+                        ),
+                        t242,
+                        -T::fmuladd(
+                            T::fmuladd(-T::lit(0.017), t151, (-T::lit(0.0823)) * t151),
+                            t243,
+                            T::fmuladd(
+                                T::fmuladd(T::lit(0.017), t216, T::lit(0.0823) * t216),
+                                t241,
+                                T::fmuladd(-T::lit(0.017), t152, (-T::lit(0.0823)) * t152)
+                                    * t240,
+                            ),
+                        ),
+                    ),
+                ),
                 -t238,
             ],
         ]),
@@ -5341,7 +9486,7 @@ pub fn contribution_ft_sensor<T: crate::Real>(
 }
 /// The contribution C_kᵀ f_k of body `tool` to Q = Cᵀ f = B τ − M q̈ − h − g (Eq. 7).
 ///
-/// Cost: 575 additions, 763 multiplications, 0 divisions, 7 sin_cos calls (1345 operations). Built from the structured form.
+/// Cost: 575 additions, 763 multiplications, 0 divisions, 6 sin_cos calls (1344 operations). Built from the structured form.
 #[inline]
 pub fn contribution_tool<T: crate::Real>(
     p: &Params<T>,
@@ -5357,36 +9502,71 @@ pub fn contribution_tool<T: crate::Real>(
     let [[ddshoulder_pan_joint, ddshoulder_lift_joint, ddelbow_joint, ddwrist_1_joint,
     ddwrist_2_joint, ddwrist_3_joint]] = qdd.data.0;
     let _ = tau;
-    let (s_shoulder_pan_joint, c_shoulder_pan_joint) = crate::sin_cos(
+    let (
+        [s_shoulder_pan_joint,
+        s_shoulder_lift_joint,
+        s_elbow_joint,
+        s_wrist_1_joint,
+        s_wrist_2_joint,
+        s_wrist_3_joint,
+        ],
+        [c_shoulder_pan_joint,
+        c_shoulder_lift_joint,
+        c_elbow_joint,
+        c_wrist_1_joint,
+        c_wrist_2_joint,
+        c_wrist_3_joint,
+        ],
+    ) = crate::sin_cos_array([
         shoulder_pan_joint,
-    );
+        shoulder_lift_joint,
+        elbow_joint,
+        wrist_1_joint,
+        wrist_2_joint,
+        wrist_3_joint,
+    ]);
     let t0 = c_shoulder_pan_joint * dshoulder_pan_joint;
     let t1 = s_shoulder_pan_joint * dshoulder_pan_joint;
-    let t2 = c_shoulder_pan_joint * ddshoulder_pan_joint - dshoulder_pan_joint * t1;
-    let t3 = dshoulder_pan_joint * t0 + s_shoulder_pan_joint * ddshoulder_pan_joint;
-    let (s_shoulder_lift_joint, c_shoulder_lift_joint) = crate::sin_cos(
-        shoulder_lift_joint,
+    let t2 = T::fmuladd(
+        -dshoulder_pan_joint,
+        t1,
+        c_shoulder_pan_joint * ddshoulder_pan_joint,
+    );
+    let t3 = T::fmuladd(
+        s_shoulder_pan_joint,
+        ddshoulder_pan_joint,
+        dshoulder_pan_joint * t0,
     );
     let t4 = c_shoulder_pan_joint * c_shoulder_lift_joint;
     let t5 = s_shoulder_pan_joint * c_shoulder_lift_joint;
     let t6 = s_shoulder_pan_joint * s_shoulder_lift_joint;
     let t7 = s_shoulder_lift_joint * dshoulder_lift_joint;
-    let t8 = t1 * c_shoulder_lift_joint + c_shoulder_pan_joint * t7;
-    let t9 = t0 * c_shoulder_lift_joint - s_shoulder_pan_joint * t7;
+    let t8 = T::fmuladd(c_shoulder_pan_joint, t7, t1 * c_shoulder_lift_joint);
+    let t9 = T::fmuladd(-s_shoulder_pan_joint, t7, t0 * c_shoulder_lift_joint);
     let t10 = c_shoulder_lift_joint * dshoulder_lift_joint;
-    let t11 = c_shoulder_pan_joint * t10 - t1 * s_shoulder_lift_joint;
-    let t12 = t0 * s_shoulder_lift_joint + s_shoulder_pan_joint * t10;
+    let t11 = T::fmuladd(-t1, s_shoulder_lift_joint, c_shoulder_pan_joint * t10);
+    let t12 = T::fmuladd(s_shoulder_pan_joint, t10, t0 * s_shoulder_lift_joint);
     let t13 = c_shoulder_pan_joint * s_shoulder_lift_joint;
     let t14 = t1 * t7;
-    let t15 = dshoulder_lift_joint * t10 + s_shoulder_lift_joint * ddshoulder_lift_joint;
-    let t16 = t3 * c_shoulder_lift_joint - t14 + (c_shoulder_pan_joint * t15 - t14);
+    let t15 = T::fmuladd(
+        s_shoulder_lift_joint,
+        ddshoulder_lift_joint,
+        dshoulder_lift_joint * t10,
+    );
+    let t16 = T::fmuladd(t3, c_shoulder_lift_joint, -t14)
+        + T::fmuladd(c_shoulder_pan_joint, t15, -t14);
     let t17 = t0 * t7;
-    let t18 = t2 * c_shoulder_lift_joint - t17 - (t17 + s_shoulder_pan_joint * t15);
-    let t19 = c_shoulder_lift_joint * ddshoulder_lift_joint - dshoulder_lift_joint * t7;
+    let t18 = T::fmuladd(t2, c_shoulder_lift_joint, -t17)
+        - T::fmuladd(s_shoulder_pan_joint, t15, t17);
+    let t19 = T::fmuladd(
+        -dshoulder_lift_joint,
+        t7,
+        c_shoulder_lift_joint * ddshoulder_lift_joint,
+    );
     let t20 = t0 * t10;
-    let t21 = t2 * s_shoulder_lift_joint + t20 + (t20 + s_shoulder_pan_joint * t19);
+    let t21 = T::fmuladd(t2, s_shoulder_lift_joint, t20)
+        + T::fmuladd(s_shoulder_pan_joint, t19, t20);
     let t22 = t1 * t10;
-    let (s_elbow_joint, c_elbow_joint) = crate::sin_cos(elbow_joint);
     let t23 = t4 * c_elbow_joint;
     let t24 = s_shoulder_lift_joint * s_elbow_joint;
     let t25 = t5 * c_elbow_joint;
@@ -5395,88 +9575,103 @@ pub fn contribution_tool<T: crate::Real>(
     let t28 = s_shoulder_lift_joint * c_elbow_joint;
     let t29 = s_shoulder_pan_joint * s_elbow_joint;
     let t30 = t6 * c_elbow_joint;
-    let t31 = c_shoulder_lift_joint * c_elbow_joint - t24;
+    let t31 = T::fmuladd(c_shoulder_lift_joint, c_elbow_joint, -t24);
     let t32 = s_elbow_joint * delbow_joint;
     let t33 = c_elbow_joint * delbow_joint;
-    let t34 = t10 * s_elbow_joint + s_shoulder_lift_joint * t33;
-    let t35 = t8 * c_elbow_joint + t4 * t32 + (c_shoulder_pan_joint * t34 - t1 * t24);
-    let t36 = t9 * c_elbow_joint - t5 * t32 - (t12 * s_elbow_joint + t6 * t33);
-    let t37 = t10 * c_elbow_joint - s_shoulder_lift_joint * t32
-        + (c_shoulder_lift_joint * t33 - t7 * s_elbow_joint);
-    let t38 = c_shoulder_pan_joint * t33 - t1 * s_elbow_joint;
-    let t39 = t0 * s_elbow_joint + s_shoulder_pan_joint * t33;
-    let t40 = c_shoulder_lift_joint * t39 - t7 * t29 + (t12 * c_elbow_joint - t6 * t32);
-    let t41 = t34 + (t7 * c_elbow_joint + c_shoulder_lift_joint * t32);
-    let t42 = t25 - s_shoulder_pan_joint * t24;
+    let t34 = T::fmuladd(s_shoulder_lift_joint, t33, t10 * s_elbow_joint);
+    let t35 = T::fmuladd(t4, t32, t8 * c_elbow_joint)
+        + T::fmuladd(-t1, t24, c_shoulder_pan_joint * t34);
+    let t36 = T::fmuladd(-t5, t32, t9 * c_elbow_joint)
+        - T::fmuladd(t6, t33, t12 * s_elbow_joint);
+    let t37 = T::fmuladd(-s_shoulder_lift_joint, t32, t10 * c_elbow_joint)
+        + T::fmuladd(-t7, s_elbow_joint, c_shoulder_lift_joint * t33);
+    let t38 = T::fmuladd(-t1, s_elbow_joint, c_shoulder_pan_joint * t33);
+    let t39 = T::fmuladd(s_shoulder_pan_joint, t33, t0 * s_elbow_joint);
+    let t40 = T::fmuladd(-t7, t29, c_shoulder_lift_joint * t39)
+        + T::fmuladd(-t6, t32, t12 * c_elbow_joint);
+    let t41 = t34 + T::fmuladd(c_shoulder_lift_joint, t32, t7 * c_elbow_joint);
+    let t42 = T::fmuladd(-s_shoulder_pan_joint, t24, t25);
     let t43 = t13 * c_elbow_joint;
     let t44 = c_shoulder_lift_joint * s_elbow_joint;
-    let t45 = t43 + c_shoulder_pan_joint * t44;
-    let t46 = t4 * s_elbow_joint + c_shoulder_pan_joint * t28;
+    let t45 = T::fmuladd(c_shoulder_pan_joint, t44, t43);
+    let t46 = T::fmuladd(c_shoulder_pan_joint, t28, t4 * s_elbow_joint);
     let t47 = t13 * s_elbow_joint;
     let t48 = t23 - t47;
-    let t49 = t30 + t5 * s_elbow_joint;
+    let t49 = T::fmuladd(t5, s_elbow_joint, t30);
     let t50 = c_shoulder_pan_joint * s_elbow_joint;
-    let t51 = t43 + c_shoulder_lift_joint * t50;
-    let t52 = t30 + c_shoulder_lift_joint * t29;
-    let t53 = t25 - s_shoulder_lift_joint * t29;
-    let t54 = c_shoulder_lift_joint * (s_shoulder_pan_joint * c_elbow_joint) - t26;
+    let t51 = T::fmuladd(c_shoulder_lift_joint, t50, t43);
+    let t52 = T::fmuladd(c_shoulder_lift_joint, t29, t30);
+    let t53 = T::fmuladd(-s_shoulder_lift_joint, t29, t25);
+    let t54 = T::fmuladd(
+        c_shoulder_lift_joint,
+        s_shoulder_pan_joint * c_elbow_joint,
+        -t26,
+    );
     let t55 = t8 * t32;
-    let t56 = delbow_joint * t33 + s_elbow_joint * ddelbow_joint;
+    let t56 = T::fmuladd(s_elbow_joint, ddelbow_joint, delbow_joint * t33);
     let t57 = t10 * t33;
-    let t58 = c_elbow_joint * ddelbow_joint - delbow_joint * t32;
-    let t59 = t19 * s_elbow_joint + t57 + (t57 + s_shoulder_lift_joint * t58);
+    let t58 = T::fmuladd(-delbow_joint, t32, c_elbow_joint * ddelbow_joint);
+    let t59 = T::fmuladd(t19, s_elbow_joint, t57)
+        + T::fmuladd(s_shoulder_lift_joint, t58, t57);
     let t60 = t1 * t34;
-    let t61 = t16 * c_elbow_joint - t55 + (t4 * t56 - t55)
-        + (c_shoulder_pan_joint * t59 - t60 - (t60 + t3 * t24));
+    let t61 = T::fmuladd(t16, c_elbow_joint, -t55) + T::fmuladd(t4, t56, -t55)
+        + (T::fmuladd(c_shoulder_pan_joint, t59, -t60) - T::fmuladd(t3, t24, t60));
     let t62 = t9 * t32;
     let t63 = t12 * t33;
-    let t64 = t18 * c_elbow_joint - t62 - (t62 + t5 * t56)
-        - (t21 * s_elbow_joint + t63 + (t63 + t6 * t58));
+    let t64 = T::fmuladd(t18, c_elbow_joint, -t62) - T::fmuladd(t5, t56, t62)
+        - (T::fmuladd(t21, s_elbow_joint, t63) + T::fmuladd(t6, t58, t63));
     let t65 = t10 * t32;
     let t66 = t7 * t33;
-    let t67 = t19 * c_elbow_joint - t65 - (t65 + s_shoulder_lift_joint * t56)
-        + (c_shoulder_lift_joint * t58 - t66 - (t66 + t15 * s_elbow_joint));
+    let t67 = T::fmuladd(t19, c_elbow_joint, -t65)
+        - T::fmuladd(s_shoulder_lift_joint, t56, t65)
+        + (T::fmuladd(c_shoulder_lift_joint, t58, -t66)
+            - T::fmuladd(t15, s_elbow_joint, t66));
     let t68 = t0 * t33;
     let t69 = t7 * t39;
     let t70 = t12 * t32;
-    let t71 = c_shoulder_lift_joint
-        * (t2 * s_elbow_joint + t68 + (t68 + s_shoulder_pan_joint * t58)) - t69
-        - (t69 + t15 * t29) + (t21 * c_elbow_joint - t70 - (t70 + t6 * t56));
+    let t71 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(t2, s_elbow_joint, t68) + T::fmuladd(s_shoulder_pan_joint, t58, t68),
+        -t69,
+    ) - T::fmuladd(t15, t29, t69)
+        + (T::fmuladd(t21, c_elbow_joint, -t70) - T::fmuladd(t6, t56, t70));
     let t72 = t1 * t33;
     let t73 = t7 * t38;
     let t74 = t11 * t32;
-    let t75 = c_shoulder_lift_joint * t38 - t7 * t50 + (t11 * c_elbow_joint - t13 * t32);
-    let t76 = t23 - c_shoulder_pan_joint * t24;
-    let (s_wrist_1_joint, c_wrist_1_joint) = crate::sin_cos(wrist_1_joint);
+    let t75 = T::fmuladd(-t7, t50, c_shoulder_lift_joint * t38)
+        + T::fmuladd(-t13, t32, t11 * c_elbow_joint);
+    let t76 = T::fmuladd(-c_shoulder_pan_joint, t24, t23);
     let t77 = s_wrist_1_joint * dwrist_1_joint;
     let t78 = c_wrist_1_joint * dwrist_1_joint;
     let t79 = t52 * c_wrist_1_joint;
-    let t80 = t79 + t42 * s_wrist_1_joint;
+    let t80 = T::fmuladd(t42, s_wrist_1_joint, t79);
     let t81 = t51 * c_wrist_1_joint;
-    let t82 = t81 + t48 * s_wrist_1_joint;
+    let t82 = T::fmuladd(t48, s_wrist_1_joint, t81);
     let t83 = T::lit(0.39225) * t49;
     let t84 = t49 * s_wrist_1_joint;
-    let t85 = t53 * c_wrist_1_joint - t84;
-    let t86 = t54 * c_wrist_1_joint - t84;
+    let t85 = T::fmuladd(t53, c_wrist_1_joint, -t84);
+    let t86 = T::fmuladd(t54, c_wrist_1_joint, -t84);
     let t87 = (-T::lit(0.39225)) * t31;
     let t88 = t28 + t44;
-    let t89 = c_wrist_1_joint * t88 + t31 * s_wrist_1_joint;
+    let t89 = T::fmuladd(t31, s_wrist_1_joint, c_wrist_1_joint * t88);
     let t90 = t52 * s_wrist_1_joint;
-    let t91 = t90 - t42 * c_wrist_1_joint;
+    let t91 = T::fmuladd(-t42, c_wrist_1_joint, t90);
     let t92 = t51 * s_wrist_1_joint;
-    let t93 = t48 * c_wrist_1_joint - t92;
-    let t94 = t31 * c_wrist_1_joint - s_wrist_1_joint * t88;
+    let t93 = T::fmuladd(t48, c_wrist_1_joint, -t92);
+    let t94 = T::fmuladd(-s_wrist_1_joint, t88, t31 * c_wrist_1_joint);
     let t95 = t49 * c_wrist_1_joint;
-    let t96 = t95 + t53 * s_wrist_1_joint;
-    let t97 = t95 + t54 * s_wrist_1_joint;
-    let t98 = dwrist_1_joint * t78 + s_wrist_1_joint * ddwrist_1_joint;
-    let t99 = c_wrist_1_joint * ddwrist_1_joint - dwrist_1_joint * t77;
+    let t96 = T::fmuladd(t53, s_wrist_1_joint, t95);
+    let t97 = T::fmuladd(t54, s_wrist_1_joint, t95);
+    let t98 = T::fmuladd(s_wrist_1_joint, ddwrist_1_joint, dwrist_1_joint * t78);
+    let t99 = T::fmuladd(-dwrist_1_joint, t77, c_wrist_1_joint * ddwrist_1_joint);
     let t100 = t35 * t78;
     let t101 = t40 * t77;
     let t102 = t36 * t78;
     let t103 = t41 * t77;
     let t104 = t7 * t32;
-    let t105 = t59 + (t15 * c_elbow_joint - t104 + (c_shoulder_lift_joint * t56 - t104));
+    let t105 = t59
+        + (T::fmuladd(t15, c_elbow_joint, -t104)
+            + T::fmuladd(c_shoulder_lift_joint, t56, -t104));
     let t106 = t37 * t78;
     let t107 = t37 * t77;
     let t108 = t41 * t78;
@@ -5484,354 +9679,872 @@ pub fn contribution_tool<T: crate::Real>(
     let t110 = t36 * t77;
     let t111 = t40 * t78;
     let t112 = t75 * t77;
-    let t113 = t27 * t78 + t36 * s_wrist_1_joint + (t40 * c_wrist_1_joint - t52 * t77);
-    let t114 = t75 * c_wrist_1_joint - t51 * t77 + (t76 * t78 - t35 * s_wrist_1_joint);
-    let t115 = t76 * c_wrist_1_joint - t92;
-    let t116 = t51 * t78 + t75 * s_wrist_1_joint + (t35 * c_wrist_1_joint + t76 * t77);
-    let t117 = t27 * c_wrist_1_joint - t90;
-    let t118 = t36 * c_wrist_1_joint - t27 * t77 - (t40 * s_wrist_1_joint + t52 * t78);
-    let t119 = t31 * t77 + t41 * c_wrist_1_joint + (t37 * s_wrist_1_joint + t78 * t88);
-    let t120 = t31 * t78 - t41 * s_wrist_1_joint + (t37 * c_wrist_1_joint - t77 * t88);
-    let t121 = t81 + t76 * s_wrist_1_joint;
+    let t113 = T::fmuladd(t36, s_wrist_1_joint, t27 * t78)
+        + T::fmuladd(-t52, t77, t40 * c_wrist_1_joint);
+    let t114 = T::fmuladd(-t51, t77, t75 * c_wrist_1_joint)
+        + T::fmuladd(-t35, s_wrist_1_joint, t76 * t78);
+    let t115 = T::fmuladd(t76, c_wrist_1_joint, -t92);
+    let t116 = T::fmuladd(t75, s_wrist_1_joint, t51 * t78)
+        + T::fmuladd(t76, t77, t35 * c_wrist_1_joint);
+    let t117 = T::fmuladd(t27, c_wrist_1_joint, -t90);
+    let t118 = T::fmuladd(-t27, t77, t36 * c_wrist_1_joint)
+        - T::fmuladd(t52, t78, t40 * s_wrist_1_joint);
+    let t119 = T::fmuladd(t41, c_wrist_1_joint, t31 * t77)
+        + T::fmuladd(t78, t88, t37 * s_wrist_1_joint);
+    let t120 = T::fmuladd(-t41, s_wrist_1_joint, t31 * t78)
+        + T::fmuladd(-t77, t88, t37 * c_wrist_1_joint);
+    let t121 = T::fmuladd(t76, s_wrist_1_joint, t81);
     let t122 = t75 * t78;
-    let t123 = t79 + t27 * s_wrist_1_joint;
-    let (s_wrist_2_joint, c_wrist_2_joint) = crate::sin_cos(wrist_2_joint);
+    let t123 = T::fmuladd(t27, s_wrist_1_joint, t79);
     let t124 = s_shoulder_pan_joint * c_wrist_2_joint;
     let t125 = c_shoulder_pan_joint * c_wrist_2_joint;
     let t126 = s_shoulder_pan_joint * s_wrist_2_joint;
     let t127 = s_wrist_2_joint * dwrist_2_joint;
     let t128 = c_wrist_2_joint * dwrist_2_joint;
-    let t129 = t125 - t91 * s_wrist_2_joint;
-    let t130 = t124 - t93 * s_wrist_2_joint;
+    let t129 = T::fmuladd(-t91, s_wrist_2_joint, t125);
+    let t130 = T::fmuladd(-t93, s_wrist_2_joint, t124);
     let t131 = t96 * s_wrist_2_joint;
     let t132 = t97 * s_wrist_2_joint;
     let t133 = c_shoulder_pan_joint * s_wrist_2_joint;
     let t134 = t94 * s_wrist_2_joint;
-    let t135 = t133 + t91 * c_wrist_2_joint;
-    let t136 = t126 + t93 * c_wrist_2_joint;
+    let t135 = T::fmuladd(t91, c_wrist_2_joint, t133);
+    let t136 = T::fmuladd(t93, c_wrist_2_joint, t126);
     let t137 = t96 * c_wrist_2_joint;
     let t138 = t97 * c_wrist_2_joint;
     let t139 = t0 * t127;
-    let t140 = dwrist_2_joint * t128 + s_wrist_2_joint * ddwrist_2_joint;
-    let t141 = c_wrist_2_joint * ddwrist_2_joint - dwrist_2_joint * t127;
+    let t140 = T::fmuladd(s_wrist_2_joint, ddwrist_2_joint, dwrist_2_joint * t128);
+    let t141 = T::fmuladd(-dwrist_2_joint, t127, c_wrist_2_joint * ddwrist_2_joint);
     let t142 = t1 * t127;
     let t143 = t0 * t128;
     let t144 = t1 * t128;
     let t145 = t116 * t128;
     let t146 = t118 * t128;
     let t147 = t120 * t128;
-    let t148 = t89 * t128 + t120 * s_wrist_2_joint;
-    let t149 = t0 * c_wrist_2_joint - s_shoulder_pan_joint * t127
-        - (t115 * t128 - t116 * s_wrist_2_joint);
-    let t150 = t1 * c_wrist_2_joint + c_shoulder_pan_joint * t127
-        - (t117 * t128 + t118 * s_wrist_2_joint);
+    let t148 = T::fmuladd(t120, s_wrist_2_joint, t89 * t128);
+    let t149 = T::fmuladd(-s_shoulder_pan_joint, t127, t0 * c_wrist_2_joint)
+        - T::fmuladd(-t116, s_wrist_2_joint, t115 * t128);
+    let t150 = T::fmuladd(c_shoulder_pan_joint, t127, t1 * c_wrist_2_joint)
+        - T::fmuladd(t118, s_wrist_2_joint, t117 * t128);
     let t151 = t89 * c_wrist_2_joint;
-    let t152 = t126 + t115 * c_wrist_2_joint;
-    let t153 = t0 * s_wrist_2_joint + s_shoulder_pan_joint * t128
-        - (t116 * c_wrist_2_joint + t115 * t127);
+    let t152 = T::fmuladd(t115, c_wrist_2_joint, t126);
+    let t153 = T::fmuladd(s_shoulder_pan_joint, t128, t0 * s_wrist_2_joint)
+        - T::fmuladd(t115, t127, t116 * c_wrist_2_joint);
     let t154 = t117 * c_wrist_2_joint;
     let t155 = t154 - t133;
-    let t156 = t118 * c_wrist_2_joint - t117 * t127
-        - (c_shoulder_pan_joint * t128 - t1 * s_wrist_2_joint);
-    let t157 = t124 - t115 * s_wrist_2_joint;
+    let t156 = T::fmuladd(-t117, t127, t118 * c_wrist_2_joint)
+        - T::fmuladd(-t1, s_wrist_2_joint, c_shoulder_pan_joint * t128);
+    let t157 = T::fmuladd(-t115, s_wrist_2_joint, t124);
     let t158 = t116 * t127;
-    let t159 = t125 + t117 * s_wrist_2_joint;
+    let t159 = T::fmuladd(t117, s_wrist_2_joint, t125);
     let t160 = t118 * t127;
     let t161 = t89 * s_wrist_2_joint;
-    let (s_wrist_3_joint, c_wrist_3_joint) = crate::sin_cos(wrist_3_joint);
     let t162 = c_wrist_2_joint * c_wrist_3_joint;
     let t163 = s_wrist_3_joint * dwrist_3_joint;
     let t164 = c_wrist_3_joint * dwrist_3_joint;
-    let t165 = t127 * c_wrist_3_joint + c_wrist_2_joint * t163;
-    let t166 = c_wrist_2_joint * t164 - t127 * s_wrist_3_joint;
+    let t165 = T::fmuladd(c_wrist_2_joint, t163, t127 * c_wrist_3_joint);
+    let t166 = T::fmuladd(-t127, s_wrist_3_joint, c_wrist_2_joint * t164);
     let t167 = T::lit(0.09465) * t89;
-    let t168 = t135 * s_wrist_3_joint - t80 * c_wrist_3_joint;
-    let t169 = t82 * c_wrist_3_joint + t136 * s_wrist_3_joint;
-    let t170 = t85 * c_wrist_3_joint - t137 * s_wrist_3_joint;
-    let t171 = t86 * c_wrist_3_joint - t138 * s_wrist_3_joint;
-    let t172 = t135 * c_wrist_3_joint + t80 * s_wrist_3_joint;
-    let t173 = t136 * c_wrist_3_joint - t82 * s_wrist_3_joint;
-    let t174 = t94 * t162 - t89 * s_wrist_3_joint;
-    let t175 = t137 * c_wrist_3_joint + t85 * s_wrist_3_joint;
-    let t176 = t138 * c_wrist_3_joint + t86 * s_wrist_3_joint;
+    let t168 = T::fmuladd(-t80, c_wrist_3_joint, t135 * s_wrist_3_joint);
+    let t169 = T::fmuladd(t136, s_wrist_3_joint, t82 * c_wrist_3_joint);
+    let t170 = T::fmuladd(-t137, s_wrist_3_joint, t85 * c_wrist_3_joint);
+    let t171 = T::fmuladd(-t138, s_wrist_3_joint, t86 * c_wrist_3_joint);
+    let t172 = T::fmuladd(t80, s_wrist_3_joint, t135 * c_wrist_3_joint);
+    let t173 = T::fmuladd(-t82, s_wrist_3_joint, t136 * c_wrist_3_joint);
+    let t174 = T::fmuladd(-t89, s_wrist_3_joint, t94 * t162);
+    let t175 = T::fmuladd(t85, s_wrist_3_joint, t137 * c_wrist_3_joint);
+    let t176 = T::fmuladd(t86, s_wrist_3_joint, t138 * c_wrist_3_joint);
     let t177 = c_wrist_2_joint * s_wrist_3_joint;
-    let t178 = dwrist_3_joint * t164 + s_wrist_3_joint * ddwrist_3_joint;
-    let t179 = c_wrist_3_joint * ddwrist_3_joint - dwrist_3_joint * t163;
+    let t178 = T::fmuladd(s_wrist_3_joint, ddwrist_3_joint, dwrist_3_joint * t164);
+    let t179 = T::fmuladd(-dwrist_3_joint, t163, c_wrist_3_joint * ddwrist_3_joint);
     let t180 = t127 * t164;
     let t181 = t127 * t163;
-    let t182 = t94 * t163 + t119 * c_wrist_3_joint + (t89 * t166 + t120 * t177);
+    let t182 = T::fmuladd(t119, c_wrist_3_joint, t94 * t163)
+        + T::fmuladd(t120, t177, t89 * t166);
     let t183 = t119 * t163;
     let t184 = t120 * t166;
-    let t185 = t114 * c_wrist_3_joint - t121 * t163
-        + (t152 * t164 + t153 * s_wrist_3_joint);
+    let t185 = T::fmuladd(-t121, t163, t114 * c_wrist_3_joint)
+        + T::fmuladd(t153, s_wrist_3_joint, t152 * t164);
     let t186 = t114 * t163;
     let t187 = t153 * t164;
-    let t188 = t113 * c_wrist_3_joint - t123 * t163
-        + (t155 * t164 + t156 * s_wrist_3_joint);
+    let t188 = T::fmuladd(-t123, t163, t113 * c_wrist_3_joint)
+        + T::fmuladd(t156, s_wrist_3_joint, t155 * t164);
     let t189 = t113 * t163;
     let t190 = t156 * t164;
-    let t191 = t152 * c_wrist_3_joint - t121 * s_wrist_3_joint;
-    let t192 = t153 * c_wrist_3_joint - t152 * t163
-        - (t121 * t164 + t114 * s_wrist_3_joint);
-    let t193 = t155 * c_wrist_3_joint - t123 * s_wrist_3_joint;
-    let t194 = t156 * c_wrist_3_joint - t155 * t163
-        - (t123 * t164 + t113 * s_wrist_3_joint);
-    let t195 = t89 * t162 + t94 * s_wrist_3_joint;
-    let t196 = t120 * t162 - t89 * t165 + (t94 * t164 - t119 * s_wrist_3_joint);
-    let t197 = t94 * c_wrist_3_joint - t89 * t177;
+    let t191 = T::fmuladd(-t121, s_wrist_3_joint, t152 * c_wrist_3_joint);
+    let t192 = T::fmuladd(-t152, t163, t153 * c_wrist_3_joint)
+        - T::fmuladd(t114, s_wrist_3_joint, t121 * t164);
+    let t193 = T::fmuladd(-t123, s_wrist_3_joint, t155 * c_wrist_3_joint);
+    let t194 = T::fmuladd(-t155, t163, t156 * c_wrist_3_joint)
+        - T::fmuladd(t113, s_wrist_3_joint, t123 * t164);
+    let t195 = T::fmuladd(t94, s_wrist_3_joint, t89 * t162);
+    let t196 = T::fmuladd(-t89, t165, t120 * t162)
+        + T::fmuladd(-t119, s_wrist_3_joint, t94 * t164);
+    let t197 = T::fmuladd(-t89, t177, t94 * c_wrist_3_joint);
     let t198 = t120 * t165;
     let t199 = t119 * t164;
-    let t200 = t121 * c_wrist_3_joint + t152 * s_wrist_3_joint;
+    let t200 = T::fmuladd(t152, s_wrist_3_joint, t121 * c_wrist_3_joint);
     let t201 = t153 * t163;
     let t202 = t114 * t164;
-    let t203 = t123 * c_wrist_3_joint + t155 * s_wrist_3_joint;
+    let t203 = T::fmuladd(t155, s_wrist_3_joint, t123 * c_wrist_3_joint);
     let t204 = t156 * t163;
     let t205 = t113 * t164;
     let t206 = (-T::lit(0.0823)) * t134;
-    let (s_6, c_6) = crate::sin_cos(T::lit(0.7853981633974483));
-    let t207 = t172 * c_6 - t168 * s_6;
-    let t208 = t168 * c_6 + t172 * s_6;
-    let t209 = t173 * c_6 - t169 * s_6;
-    let t210 = t169 * c_6 + t173 * s_6;
-    let t211 = t175 * c_6 + t170 * s_6;
-    let t212 = t170 * c_6 - t175 * s_6;
-    let t213 = t176 * c_6 + t171 * s_6;
-    let t214 = t171 * c_6 - t176 * s_6;
+    let t207 = T::fmuladd(
+        -t168,
+        T::lit(0.7071067811865476),
+        t172 * T::lit(0.7071067811865476),
+    );
+    let t208 = T::fmuladd(
+        t172,
+        T::lit(0.7071067811865476),
+        t168 * T::lit(0.7071067811865476),
+    );
+    let t209 = T::fmuladd(
+        -t169,
+        T::lit(0.7071067811865476),
+        t173 * T::lit(0.7071067811865476),
+    );
+    let t210 = T::fmuladd(
+        t173,
+        T::lit(0.7071067811865476),
+        t169 * T::lit(0.7071067811865476),
+    );
+    let t211 = T::fmuladd(
+        t170,
+        T::lit(0.7071067811865476),
+        t175 * T::lit(0.7071067811865476),
+    );
+    let t212 = T::fmuladd(
+        -t175,
+        T::lit(0.7071067811865476),
+        t170 * T::lit(0.7071067811865476),
+    );
+    let t213 = T::fmuladd(
+        t171,
+        T::lit(0.7071067811865476),
+        t176 * T::lit(0.7071067811865476),
+    );
+    let t214 = T::fmuladd(
+        -t176,
+        T::lit(0.7071067811865476),
+        t171 * T::lit(0.7071067811865476),
+    );
     let t215 = (-T::lit(0.0375)) * t134;
     let t216 = (-T::lit(0.06)) * t134;
-    let t217 = t182 * c_6 + t196 * s_6;
-    let t218 = t185 * c_6 + t192 * s_6;
-    let t219 = t188 * c_6 + t194 * s_6;
-    let t220 = t191 * c_6 - t200 * s_6;
-    let t221 = t192 * c_6 - t185 * s_6;
-    let t222 = t193 * c_6 - t203 * s_6;
-    let t223 = t194 * c_6 - t188 * s_6;
-    let t224 = t195 * c_6 + t197 * s_6;
-    let t225 = t196 * c_6 - t182 * s_6;
-    let t226 = t197 * c_6 - t195 * s_6;
-    let t227 = t200 * c_6 + t191 * s_6;
-    let t228 = t203 * c_6 + t193 * s_6;
-    let t229 = t23 - s_shoulder_lift_joint * t50;
-    let t230 = c_wrist_1_joint * t229 - t45 * s_wrist_1_joint;
-    let t231 = t45 * c_wrist_1_joint + s_wrist_1_joint * t229;
+    let t217 = T::fmuladd(
+        t196,
+        T::lit(0.7071067811865476),
+        t182 * T::lit(0.7071067811865476),
+    );
+    let t218 = T::fmuladd(
+        t192,
+        T::lit(0.7071067811865476),
+        t185 * T::lit(0.7071067811865476),
+    );
+    let t219 = T::fmuladd(
+        t194,
+        T::lit(0.7071067811865476),
+        t188 * T::lit(0.7071067811865476),
+    );
+    let t220 = T::fmuladd(
+        -t200,
+        T::lit(0.7071067811865476),
+        t191 * T::lit(0.7071067811865476),
+    );
+    let t221 = T::fmuladd(
+        -t185,
+        T::lit(0.7071067811865476),
+        t192 * T::lit(0.7071067811865476),
+    );
+    let t222 = T::fmuladd(
+        -t203,
+        T::lit(0.7071067811865476),
+        t193 * T::lit(0.7071067811865476),
+    );
+    let t223 = T::fmuladd(
+        -t188,
+        T::lit(0.7071067811865476),
+        t194 * T::lit(0.7071067811865476),
+    );
+    let t224 = T::fmuladd(
+        t197,
+        T::lit(0.7071067811865476),
+        t195 * T::lit(0.7071067811865476),
+    );
+    let t225 = T::fmuladd(
+        -t182,
+        T::lit(0.7071067811865476),
+        t196 * T::lit(0.7071067811865476),
+    );
+    let t226 = T::fmuladd(
+        -t195,
+        T::lit(0.7071067811865476),
+        t197 * T::lit(0.7071067811865476),
+    );
+    let t227 = T::fmuladd(
+        t191,
+        T::lit(0.7071067811865476),
+        t200 * T::lit(0.7071067811865476),
+    );
+    let t228 = T::fmuladd(
+        t193,
+        T::lit(0.7071067811865476),
+        t203 * T::lit(0.7071067811865476),
+    );
+    let t229 = T::fmuladd(-s_shoulder_lift_joint, t50, t23);
+    let t230 = T::fmuladd(-t45, s_wrist_1_joint, c_wrist_1_joint * t229);
+    let t231 = T::fmuladd(s_wrist_1_joint, t229, t45 * c_wrist_1_joint);
     let t232 = s_wrist_2_joint * t231;
     let t233 = c_wrist_2_joint * t231;
-    let t234 = c_wrist_3_joint * t233 + s_wrist_3_joint * t230;
-    let t235 = t89 * c_wrist_3_joint + t94 * t177;
-    let t236 = c_wrist_3_joint * t230 - s_wrist_3_joint * t233;
-    let t237 = t174 * c_6 - s_6 * t235;
+    let t234 = T::fmuladd(s_wrist_3_joint, t230, c_wrist_3_joint * t233);
+    let t235 = T::fmuladd(t94, t177, t89 * c_wrist_3_joint);
+    let t236 = T::fmuladd(-s_wrist_3_joint, t233, c_wrist_3_joint * t230);
+    let t237 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t235,
+        t174 * T::lit(0.7071067811865476),
+    );
     let t238 = t226 * t237;
-    let t239 = c_6 * t234 + s_6 * t236;
+    let t239 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t236,
+        T::lit(0.7071067811865476) * t234,
+    );
     let t240 = t134 * t224;
-    let t241 = t174 * s_6 + c_6 * t235;
+    let t241 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t235,
+        t174 * T::lit(0.7071067811865476),
+    );
     let t242 = t161 * t241;
-    let t243 = c_6 * t236 - s_6 * t234;
-    let t244 = c_shoulder_lift_joint * (c_shoulder_pan_joint * c_elbow_joint) - t47;
-    let t245 = c_wrist_1_joint * t244 - t46 * s_wrist_1_joint;
-    let t246 = t46 * c_wrist_1_joint + s_wrist_1_joint * t244;
+    let t243 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t234,
+        T::lit(0.7071067811865476) * t236,
+    );
+    let t244 = T::fmuladd(
+        c_shoulder_lift_joint,
+        c_shoulder_pan_joint * c_elbow_joint,
+        -t47,
+    );
+    let t245 = T::fmuladd(-t46, s_wrist_1_joint, c_wrist_1_joint * t244);
+    let t246 = T::fmuladd(s_wrist_1_joint, t244, t46 * c_wrist_1_joint);
     let t247 = s_wrist_2_joint * t246;
     let t248 = c_wrist_2_joint * t246;
-    let t249 = c_wrist_3_joint * t248 + s_wrist_3_joint * t245;
-    let t250 = c_wrist_3_joint * t245 - s_wrist_3_joint * t248;
-    let t251 = c_6 * t249 + s_6 * t250;
-    let t252 = c_6 * t250 - s_6 * t249;
+    let t249 = T::fmuladd(s_wrist_3_joint, t245, c_wrist_3_joint * t248);
+    let t250 = T::fmuladd(-s_wrist_3_joint, t248, c_wrist_3_joint * t245);
+    let t251 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t250,
+        T::lit(0.7071067811865476) * t249,
+    );
+    let t252 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t249,
+        T::lit(0.7071067811865476) * t250,
+    );
     let t253 = t121 * s_wrist_2_joint;
     let t254 = t123 * s_wrist_2_joint;
     let t255 = t121 * c_wrist_2_joint;
-    let t256 = c_wrist_3_joint * t255 + t115 * s_wrist_3_joint;
+    let t256 = T::fmuladd(t115, s_wrist_3_joint, c_wrist_3_joint * t255);
     let t257 = t123 * c_wrist_2_joint;
-    let t258 = c_wrist_3_joint * t257 + t117 * s_wrist_3_joint;
-    let t259 = t115 * c_wrist_3_joint - s_wrist_3_joint * t255;
-    let t260 = t117 * c_wrist_3_joint - s_wrist_3_joint * t257;
-    let t261 = c_6 * t256 + s_6 * t259;
-    let t262 = c_6 * t258 + s_6 * t260;
-    let t263 = c_6 * t259 - s_6 * t256;
-    let t264 = c_6 * t260 - s_6 * t258;
+    let t258 = T::fmuladd(t117, s_wrist_3_joint, c_wrist_3_joint * t257);
+    let t259 = T::fmuladd(-s_wrist_3_joint, t255, t115 * c_wrist_3_joint);
+    let t260 = T::fmuladd(-s_wrist_3_joint, t257, t117 * c_wrist_3_joint);
+    let t261 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t259,
+        T::lit(0.7071067811865476) * t256,
+    );
+    let t262 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t260,
+        T::lit(0.7071067811865476) * t258,
+    );
+    let t263 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t256,
+        T::lit(0.7071067811865476) * t259,
+    );
+    let t264 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t258,
+        T::lit(0.7071067811865476) * t260,
+    );
     let t265 = t133 - t154;
     let t266 = t89 * (s_wrist_2_joint * s_wrist_3_joint);
     let t267 = t157 * s_wrist_3_joint;
     let t268 = t159 * s_wrist_3_joint;
     let t269 = t157 * c_wrist_3_joint;
-    let t270 = c_6 * t267 + s_6 * t269;
+    let t270 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t269,
+        T::lit(0.7071067811865476) * t267,
+    );
     let t271 = t159 * c_wrist_3_joint;
-    let t272 = c_6 * t268 + s_6 * t271;
+    let t272 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t271,
+        T::lit(0.7071067811865476) * t268,
+    );
     let t273 = t89 * (s_wrist_2_joint * c_wrist_3_joint);
-    let t274 = c_6 * t266 + s_6 * t273;
+    let t274 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t273,
+        T::lit(0.7071067811865476) * t266,
+    );
     let t275 = T::lit(0.004) * t237;
     let t276 = T::lit(0.003) * t241;
-    let t277 = t161 * t217 - (t157 * t218 - t159 * t219);
-    let t278 = t225 * t226 - (t221 * t227 + t223 * t228);
-    let t279 = t149 * t220 + t150 * t222 - t148 * t224;
-    let t280 = p.iyz_tool * t278 + (p.ixy_tool * t277 + p.iyy_tool * t279);
-    let t281 = p.ixz_tool * t278 + (p.ixx_tool * t277 + p.ixy_tool * t279);
-    let t282 = p.izz_tool * t278 + (p.ixz_tool * t277 + p.iyz_tool * t279);
-    let t283 = c_shoulder_lift_joint
-        * (c_shoulder_pan_joint * t58 - t72 - (t72 + t3 * s_elbow_joint)) - t73
-        - (t73 + t15 * t50)
-        + ((c_shoulder_pan_joint * t19 - t22 - (t22 + t3 * s_shoulder_lift_joint))
-            * c_elbow_joint - t74 - (t74 + t13 * t56));
-    let t284 = t102 + t27 * t99 + (t102 + t64 * s_wrist_1_joint)
-        + (t71 * c_wrist_1_joint - t101 - (t101 + t52 * t98));
-    let t285 = c_wrist_1_joint * t283 - t112 - (t112 + t51 * t98)
-        + (t76 * t99 - t100 - (t100 + t61 * s_wrist_1_joint));
-    let t286 = t31 * t99 - t108 - (t108 + s_wrist_1_joint * t105)
-        + (t67 * c_wrist_1_joint - t107 - (t107 + t88 * t98));
-    let t287 = t122 + t51 * t99 + (t122 + s_wrist_1_joint * t283)
-        + (t61 * c_wrist_1_joint - t109 + (t76 * t98 - t109));
-    let t288 = t64 * c_wrist_1_joint - t110 - (t110 + t27 * t98)
-        - (t111 + t71 * s_wrist_1_joint + (t111 + t52 * t99));
-    let t289 = t2 * s_wrist_2_joint + t143 + (t143 + s_shoulder_pan_joint * t141)
-        + (t158 - c_wrist_2_joint * t287 - (t115 * t140 - t158));
-    let t290 = c_wrist_2_joint * t288 - t160 - (t160 + t117 * t140)
-        - (c_shoulder_pan_joint * t141 - t144 - (t144 + t3 * s_wrist_2_joint));
-    let t291 = t147 + t89 * t141 + (t147 + s_wrist_2_joint * t286);
-    let t292 = t2 * c_wrist_2_joint - t139 - (t139 + s_shoulder_pan_joint * t140)
-        - (t115 * t141 - t145 - (t145 + s_wrist_2_joint * t287));
-    let t293 = t3 * c_wrist_2_joint - t142 + (c_shoulder_pan_joint * t140 - t142)
-        - (t146 + t117 * t141 + (t146 + s_wrist_2_joint * t288));
-    let t294 = t31 * t98 - t103 + (c_wrist_1_joint * t105 - t103)
-        + (t106 + t67 * s_wrist_1_joint + (t106 + t88 * t99));
-    let t295 = t162 * t286 - t198
-        - (t198
-            + t89 * (t140 * c_wrist_3_joint - t181 + (c_wrist_2_joint * t178 - t181)))
-        + (t94 * t179 - t199 - (t199 + s_wrist_3_joint * t294));
-    let t296 = c_wrist_3_joint * t289 - t201 - (t201 + t152 * t178)
-        - (t202 + t121 * t179 + (t202 + s_wrist_3_joint * t285));
-    let t297 = c_wrist_3_joint * t290 - t204 - (t204 + t155 * t178)
-        - (t205 + t123 * t179 + (t205 + s_wrist_3_joint * t284));
-    let t298 = t94 * t178 - t183 + (c_wrist_3_joint * t294 - t183)
-        + (t184 + t89 * (c_wrist_2_joint * t179 - t180 - (t180 + t140 * s_wrist_3_joint))
-            + (t184 + t177 * t286));
-    let t299 = c_wrist_3_joint * t285 - t186 - (t186 + t121 * t178)
-        + (t187 + t152 * t179 + (t187 + s_wrist_3_joint * t289));
-    let t300 = c_wrist_3_joint * t284 - t189 - (t189 + t123 * t178)
-        + (t190 + t155 * t179 + (t190 + s_wrist_3_joint * t290));
-    let t301 = c_6 * t295 - s_6 * t298;
-    let t302 = c_6 * t296 - s_6 * t299;
-    let t303 = c_6 * t297 - s_6 * t300;
-    let t304 = t226 * t301 - t217 * t225
-        - (t218 * t221 + t227 * t302 + (t219 * t223 + t228 * t303));
-    let t305 = c_6 * t298 + s_6 * t295;
-    let t306 = c_6 * t299 + s_6 * t296;
-    let t307 = c_6 * t300 + s_6 * t297;
-    let t308 = t148 * t217 + t161 * t305
-        - (t149 * t218 + t157 * t306 + (t150 * t219 - t159 * t307));
-    let t309 = t149 * t221 + t220 * t292 + (t150 * t223 + t222 * t293)
-        - (t148 * t225 + t224 * t291);
-    let t310 = t277 * t280 - t279 * t281
-        + (p.izz_tool * t304 + (p.ixz_tool * t308 + p.iyz_tool * t309));
-    let t311 = t278 * t281 - t277 * t282
-        + (p.iyz_tool * t304 + (p.ixy_tool * t308 + p.iyy_tool * t309));
+    let t277 = T::fmuladd(t161, t217, -T::fmuladd(-t159, t219, t157 * t218));
+    let t278 = T::fmuladd(t225, t226, -T::fmuladd(t223, t228, t221 * t227));
+    let t279 = T::fmuladd(-t148, t224, T::fmuladd(t150, t222, t149 * t220));
+    let t280 = T::fmuladd(
+        p.iyz_tool,
+        t278,
+        T::fmuladd(p.iyy_tool, t279, p.ixy_tool * t277),
+    );
+    let t281 = T::fmuladd(
+        p.ixz_tool,
+        t278,
+        T::fmuladd(p.ixy_tool, t279, p.ixx_tool * t277),
+    );
+    let t282 = T::fmuladd(
+        p.izz_tool,
+        t278,
+        T::fmuladd(p.iyz_tool, t279, p.ixz_tool * t277),
+    );
+    let t283 = T::fmuladd(
+        c_shoulder_lift_joint,
+        T::fmuladd(c_shoulder_pan_joint, t58, -t72) - T::fmuladd(t3, s_elbow_joint, t72),
+        -t73,
+    ) - T::fmuladd(t15, t50, t73)
+        + (T::fmuladd(
+            T::fmuladd(c_shoulder_pan_joint, t19, -t22)
+                - T::fmuladd(t3, s_shoulder_lift_joint, t22),
+            c_elbow_joint,
+            -t74,
+        ) - T::fmuladd(t13, t56, t74));
+    let t284 = T::fmuladd(t27, t99, t102) + T::fmuladd(t64, s_wrist_1_joint, t102)
+        + (T::fmuladd(t71, c_wrist_1_joint, -t101) - T::fmuladd(t52, t98, t101));
+    let t285 = T::fmuladd(c_wrist_1_joint, t283, -t112) - T::fmuladd(t51, t98, t112)
+        + (T::fmuladd(t76, t99, -t100) - T::fmuladd(t61, s_wrist_1_joint, t100));
+    let t286 = T::fmuladd(t31, t99, -t108) - T::fmuladd(s_wrist_1_joint, t105, t108)
+        + (T::fmuladd(t67, c_wrist_1_joint, -t107) - T::fmuladd(t88, t98, t107));
+    let t287 = T::fmuladd(t51, t99, t122) + T::fmuladd(s_wrist_1_joint, t283, t122)
+        + (T::fmuladd(t61, c_wrist_1_joint, -t109) + T::fmuladd(t76, t98, -t109));
+    let t288 = T::fmuladd(t64, c_wrist_1_joint, -t110) - T::fmuladd(t27, t98, t110)
+        - (T::fmuladd(t71, s_wrist_1_joint, t111) + T::fmuladd(t52, t99, t111));
+    let t289 = T::fmuladd(t2, s_wrist_2_joint, t143)
+        + T::fmuladd(s_shoulder_pan_joint, t141, t143)
+        + (T::fmuladd(-c_wrist_2_joint, t287, t158) - T::fmuladd(t115, t140, -t158));
+    let t290 = T::fmuladd(c_wrist_2_joint, t288, -t160) - T::fmuladd(t117, t140, t160)
+        - (T::fmuladd(c_shoulder_pan_joint, t141, -t144)
+            - T::fmuladd(t3, s_wrist_2_joint, t144));
+    let t291 = T::fmuladd(t89, t141, t147) + T::fmuladd(s_wrist_2_joint, t286, t147);
+    let t292 = T::fmuladd(t2, c_wrist_2_joint, -t139)
+        - T::fmuladd(s_shoulder_pan_joint, t140, t139)
+        - (T::fmuladd(t115, t141, -t145) - T::fmuladd(s_wrist_2_joint, t287, t145));
+    let t293 = T::fmuladd(t3, c_wrist_2_joint, -t142)
+        + T::fmuladd(c_shoulder_pan_joint, t140, -t142)
+        - (T::fmuladd(t117, t141, t146) + T::fmuladd(s_wrist_2_joint, t288, t146));
+    let t294 = T::fmuladd(t31, t98, -t103) + T::fmuladd(c_wrist_1_joint, t105, -t103)
+        + (T::fmuladd(t67, s_wrist_1_joint, t106) + T::fmuladd(t88, t99, t106));
+    let t295 = T::fmuladd(t162, t286, -t198)
+        - T::fmuladd(
+            t89,
+            T::fmuladd(t140, c_wrist_3_joint, -t181)
+                + T::fmuladd(c_wrist_2_joint, t178, -t181),
+            t198,
+        ) + (T::fmuladd(t94, t179, -t199) - T::fmuladd(s_wrist_3_joint, t294, t199));
+    let t296 = T::fmuladd(c_wrist_3_joint, t289, -t201) - T::fmuladd(t152, t178, t201)
+        - (T::fmuladd(t121, t179, t202) + T::fmuladd(s_wrist_3_joint, t285, t202));
+    let t297 = T::fmuladd(c_wrist_3_joint, t290, -t204) - T::fmuladd(t155, t178, t204)
+        - (T::fmuladd(t123, t179, t205) + T::fmuladd(s_wrist_3_joint, t284, t205));
+    let t298 = T::fmuladd(t94, t178, -t183) + T::fmuladd(c_wrist_3_joint, t294, -t183)
+        + (T::fmuladd(
+            t89,
+            T::fmuladd(c_wrist_2_joint, t179, -t180)
+                - T::fmuladd(t140, s_wrist_3_joint, t180),
+            t184,
+        ) + T::fmuladd(t177, t286, t184));
+    let t299 = T::fmuladd(c_wrist_3_joint, t285, -t186) - T::fmuladd(t121, t178, t186)
+        + (T::fmuladd(t152, t179, t187) + T::fmuladd(s_wrist_3_joint, t289, t187));
+    let t300 = T::fmuladd(c_wrist_3_joint, t284, -t189) - T::fmuladd(t123, t178, t189)
+        + (T::fmuladd(t155, t179, t190) + T::fmuladd(s_wrist_3_joint, t290, t190));
+    let t301 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t298,
+        T::lit(0.7071067811865476) * t295,
+    );
+    let t302 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t299,
+        T::lit(0.7071067811865476) * t296,
+    );
+    let t303 = T::fmuladd(
+        -T::lit(0.7071067811865476),
+        t300,
+        T::lit(0.7071067811865476) * t297,
+    );
+    let t304 = T::fmuladd(-t217, t225, t226 * t301)
+        - (T::fmuladd(t227, t302, t218 * t221) + T::fmuladd(t228, t303, t219 * t223));
+    let t305 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t295,
+        T::lit(0.7071067811865476) * t298,
+    );
+    let t306 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t296,
+        T::lit(0.7071067811865476) * t299,
+    );
+    let t307 = T::fmuladd(
+        T::lit(0.7071067811865476),
+        t297,
+        T::lit(0.7071067811865476) * t300,
+    );
+    let t308 = T::fmuladd(t161, t305, t148 * t217)
+        - (T::fmuladd(t157, t306, t149 * t218) + T::fmuladd(-t159, t307, t150 * t219));
+    let t309 = T::fmuladd(t220, t292, t149 * t221) + T::fmuladd(t222, t293, t150 * t223)
+        - T::fmuladd(t224, t291, t148 * t225);
+    let t310 = T::fmuladd(-t279, t281, t277 * t280)
+        + T::fmuladd(p.izz_tool, t304, T::fmuladd(p.iyz_tool, t309, p.ixz_tool * t308));
+    let t311 = T::fmuladd(-t277, t282, t278 * t281)
+        + T::fmuladd(p.iyz_tool, t304, T::fmuladd(p.iyy_tool, t309, p.ixy_tool * t308));
     let t312 = p.m_tool
-        * (T::lit(0.09465) * t285
-            + (T::lit(0.39225) * t61
-                + (T::lit(0.425) * t16
-                    + (T::lit(0.10915) * t2 + T::lit(0.0823) * t292
-                        + T::lit(0.0375) * t292 + T::lit(0.004) * t302
-                        + T::lit(0.06) * t292))) + T::lit(0.003) * t306);
+        * T::fmuladd(
+            T::lit(0.003),
+            t306,
+            T::fmuladd(
+                T::lit(0.09465),
+                t285,
+                T::fmuladd(
+                    T::lit(0.39225),
+                    t61,
+                    T::fmuladd(
+                        T::lit(0.425),
+                        t16,
+                        T::fmuladd(
+                            T::lit(0.06),
+                            t292,
+                            T::fmuladd(
+                                T::lit(0.004),
+                                t302,
+                                T::fmuladd(
+                                    T::lit(0.0375),
+                                    t292,
+                                    T::fmuladd(T::lit(0.0823), t292, T::lit(0.10915) * t2),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
     let t313 = p.m_tool
-        * (T::lit(0.09465) * t284
-            + (T::lit(0.10915) * t3
-                + ((-T::lit(0.39225)) * t64
-                    + ((-T::lit(0.425)) * t18
-                        + (T::lit(0.0823) * t293 + T::lit(0.0375) * t293
-                            + T::lit(0.004) * t303 + T::lit(0.06) * t293))))
-            + T::lit(0.003) * t307);
-    let t314 = t279 * t282 - t278 * t280
-        + (p.ixz_tool * t304 + (p.ixx_tool * t308 + p.ixy_tool * t309));
-    let t315 = p.g * p.m_tool
-        + p.m_tool
-            * ((-T::lit(0.0823)) * t291
-                + (T::lit(0.09465) * t294
-                    + ((-T::lit(0.39225)) * t67
-                        + ((-T::lit(0.425)) * t19 + T::lit(0.004) * t301)))
-                + (-T::lit(0.0375)) * t291 + T::lit(0.003) * t305
-                + (-T::lit(0.06)) * t291);
+        * T::fmuladd(
+            T::lit(0.003),
+            t307,
+            T::fmuladd(
+                T::lit(0.09465),
+                t284,
+                T::fmuladd(
+                    T::lit(0.10915),
+                    t3,
+                    T::fmuladd(
+                        -T::lit(0.39225),
+                        t64,
+                        T::fmuladd(
+                            -T::lit(0.425),
+                            t18,
+                            T::fmuladd(
+                                T::lit(0.06),
+                                t293,
+                                T::fmuladd(
+                                    T::lit(0.004),
+                                    t303,
+                                    T::fmuladd(T::lit(0.0375), t293, T::lit(0.0823) * t293),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        );
+    let t314 = T::fmuladd(-t278, t280, t279 * t282)
+        + T::fmuladd(p.ixz_tool, t304, T::fmuladd(p.ixy_tool, t309, p.ixx_tool * t308));
+    let t315 = T::fmuladd(
+        p.m_tool,
+        T::fmuladd(
+            -T::lit(0.06),
+            t291,
+            T::fmuladd(
+                T::lit(0.003),
+                t305,
+                T::fmuladd(
+                    -T::lit(0.0375),
+                    t291,
+                    T::fmuladd(
+                        -T::lit(0.0823),
+                        t291,
+                        T::fmuladd(
+                            T::lit(0.09465),
+                            t294,
+                            T::fmuladd(
+                                -T::lit(0.39225),
+                                t67,
+                                T::fmuladd(T::lit(0.004), t301, (-T::lit(0.425)) * t19),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+        p.g * p.m_tool,
+    );
     nalgebra::SMatrix::from_data(
         nalgebra::ArrayStorage([
             [
-                (t207 * t227 + t209 * t228) * t310
-                    + ((t157 * t208 - t159 * t210) * t314
-                        - (((-T::lit(0.09465)) * t80
-                            + (T::lit(0.39225) * t42
-                                + (T::lit(0.425) * t5
-                                    + (T::lit(0.10915) * c_shoulder_pan_joint
-                                        + T::lit(0.0823) * t129 + T::lit(0.0375) * t129
-                                        + T::lit(0.004) * t207 + T::lit(0.06) * t129)))
-                            + T::lit(0.003) * t208) * t312
-                            + (T::lit(0.09465) * t82
-                                + (T::lit(0.10915) * s_shoulder_pan_joint
-                                    + ((-T::lit(0.39225)) * t48
-                                        + ((-T::lit(0.425)) * t4
-                                            + (T::lit(0.0823) * t130 + T::lit(0.0375) * t130
-                                                + T::lit(0.004) * t209 + T::lit(0.06) * t130))))
-                                + T::lit(0.003) * t210) * t313)
-                        - (t129 * t220 + t130 * t222) * t311),
-                -((t238 + (t227 * t239 + t211 * t228)) * t310
-                    + ((t220 * t232 + t131 * t222 - t240) * t311
-                        + ((t242 - (t157 * t243 - t159 * t212)) * t314
-                            + ((t216
-                                + (t215
-                                    + (t206
-                                        + (t167
-                                            + (t87
-                                                + ((-T::lit(0.425)) * c_shoulder_lift_joint + t275))))
-                                    + t276)) * t315
-                                + ((T::lit(0.09465) * t230
-                                    + (T::lit(0.39225) * t45
-                                        + (T::lit(0.425) * t13
-                                            + (T::lit(0.0823) * t232 + T::lit(0.0375) * t232
-                                                + (-T::lit(0.004)) * t239 + T::lit(0.06) * t232)))
-                                    + T::lit(0.003) * t243) * t312
-                                    + (T::lit(0.09465) * t85
-                                        + (t83
-                                            + (T::lit(0.425) * t6
-                                                + (T::lit(0.0823) * t131 + T::lit(0.0375) * t131
-                                                    + (-T::lit(0.004)) * t211 + T::lit(0.06) * t131)))
-                                        + T::lit(0.003) * t212) * t313))))),
-                -((t238 + (t227 * t251 + t213 * t228)) * t310
-                    + ((t220 * t247 + t132 * t222 - t240) * t311
-                        + ((t242 - (t157 * t252 - t159 * t214)) * t314
-                            + ((t216 + (t276 + (t215 + (t206 + (t167 + (t87 + t275))))))
-                                * t315
-                                + ((T::lit(0.09465) * t245
-                                    + (T::lit(0.39225) * t46
-                                        + (T::lit(0.0823) * t247 + T::lit(0.0375) * t247
-                                            + (-T::lit(0.004)) * t251 + T::lit(0.06) * t247))
-                                    + T::lit(0.003) * t252) * t312
-                                    + (T::lit(0.09465) * t86
-                                        + (t83
-                                            + (T::lit(0.0823) * t132 + T::lit(0.0375) * t132
-                                                + (-T::lit(0.004)) * t213 + T::lit(0.06) * t132))
-                                        + T::lit(0.003) * t214) * t313))))),
-                (t240 - (t220 * t253 + t222 * t254)) * t311
-                    - ((t242 - (t157 * t263 - t159 * t264)) * t314
-                        + ((t216 + (t276 + (t215 + (t206 + (t167 + t275))))) * t315
-                            + ((T::lit(0.09465) * t115
-                                + (T::lit(0.0823) * t253 + T::lit(0.0375) * t253
-                                    + (-T::lit(0.004)) * t261 + T::lit(0.06) * t253)
-                                + T::lit(0.003) * t263) * t312
-                                + (T::lit(0.09465) * t117
-                                    + (T::lit(0.0823) * t254 + T::lit(0.0375) * t254
-                                        + (-T::lit(0.004)) * t262 + T::lit(0.06) * t254)
-                                    + T::lit(0.003) * t264) * t313)))
-                    - (t238 + (t227 * t261 + t228 * t262)) * t310,
-                (t161 * t274 + (t157 * t270 + t159 * t272)) * t314
-                    - (((-T::lit(0.0823)) * t151
-                        + T::lit(0.004) * (s_6 * t266 - c_6 * t273)
-                        + (-T::lit(0.0375)) * t151 + (-T::lit(0.003)) * t274
-                        + (-T::lit(0.06)) * t151) * t315
-                        + (((-T::lit(0.0823)) * t152 + (-T::lit(0.0375)) * t152
-                            + T::lit(0.004) * (c_6 * t269 - s_6 * t267)
-                            + (-T::lit(0.06)) * t152 + T::lit(0.003) * t270) * t312
-                            + (T::lit(0.0823) * t265 + T::lit(0.0375) * t265
-                                + T::lit(0.004) * (s_6 * t268 - c_6 * t271)
-                                + T::lit(0.06) * t265 + (-T::lit(0.003)) * t272) * t313))
-                    - (t222 * t265 - t152 * t220 - t151 * t224) * t311,
+                T::fmuladd(
+                    T::fmuladd(t209, t228, t207 * t227),
+                    t310,
+                    T::fmuladd(
+                        -T::fmuladd(t130, t222, t129 * t220),
+                        t311,
+                        T::fmuladd(
+                            T::fmuladd(-t159, t210, t157 * t208),
+                            t314,
+                            -T::fmuladd(
+                                T::fmuladd(
+                                    T::lit(0.003),
+                                    t210,
+                                    T::fmuladd(
+                                        T::lit(0.09465),
+                                        t82,
+                                        T::fmuladd(
+                                            T::lit(0.10915),
+                                            s_shoulder_pan_joint,
+                                            T::fmuladd(
+                                                -T::lit(0.39225),
+                                                t48,
+                                                T::fmuladd(
+                                                    -T::lit(0.425),
+                                                    t4,
+                                                    T::fmuladd(
+                                                        T::lit(0.06),
+                                                        t130,
+                                                        T::fmuladd(
+                                                            T::lit(0.004),
+                                                            t209,
+                                                            T::fmuladd(T::lit(0.0375), t130, T::lit(0.0823) * t130),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                                t313,
+                                T::fmuladd(
+                                    T::lit(0.003),
+                                    t208,
+                                    T::fmuladd(
+                                        -T::lit(0.09465),
+                                        t80,
+                                        T::fmuladd(
+                                            T::lit(0.39225),
+                                            t42,
+                                            T::fmuladd(
+                                                T::lit(0.425),
+                                                t5,
+                                                T::fmuladd(
+                                                    T::lit(0.06),
+                                                    t129,
+                                                    T::fmuladd(
+                                                        T::lit(0.004),
+                                                        t207,
+                                                        T::fmuladd(
+                                                            T::lit(0.0375),
+                                                            t129,
+                                                            T::fmuladd(
+                                                                T::lit(0.0823),
+                                                                t129,
+                                                                T::lit(0.10915) * c_shoulder_pan_joint,
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ) * t312,
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t238 + T::fmuladd(t211, t228, t227 * t239),
+                    t310,
+                    T::fmuladd(
+                        T::fmuladd(t131, t222, t220 * t232) - t240,
+                        t311,
+                        T::fmuladd(
+                            t242 - T::fmuladd(-t159, t212, t157 * t243),
+                            t314,
+                            T::fmuladd(
+                                t216
+                                    + (t215
+                                        + (t206
+                                            + (t167
+                                                + (t87
+                                                    + T::fmuladd(-T::lit(0.425), c_shoulder_lift_joint, t275))))
+                                        + t276),
+                                t315,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t212,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t85,
+                                            t83
+                                                + T::fmuladd(
+                                                    T::lit(0.425),
+                                                    t6,
+                                                    T::fmuladd(
+                                                        T::lit(0.06),
+                                                        t131,
+                                                        T::fmuladd(
+                                                            -T::lit(0.004),
+                                                            t211,
+                                                            T::fmuladd(T::lit(0.0375), t131, T::lit(0.0823) * t131),
+                                                        ),
+                                                    ),
+                                                ),
+                                        ),
+                                    ),
+                                    t313,
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t243,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t230,
+                                            T::fmuladd(
+                                                T::lit(0.39225),
+                                                t45,
+                                                T::fmuladd(
+                                                    T::lit(0.425),
+                                                    t13,
+                                                    T::fmuladd(
+                                                        T::lit(0.06),
+                                                        t232,
+                                                        T::fmuladd(
+                                                            -T::lit(0.004),
+                                                            t239,
+                                                            T::fmuladd(T::lit(0.0375), t232, T::lit(0.0823) * t232),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ) * t312,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                -T::fmuladd(
+                    t238 + T::fmuladd(t213, t228, t227 * t251),
+                    t310,
+                    T::fmuladd(
+                        T::fmuladd(t132, t222, t220 * t247) - t240,
+                        t311,
+                        T::fmuladd(
+                            t242 - T::fmuladd(-t159, t214, t157 * t252),
+                            t314,
+                            T::fmuladd(
+                                t216 + (t276 + (t215 + (t206 + (t167 + (t87 + t275))))),
+                                t315,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t214,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t86,
+                                            t83
+                                                + T::fmuladd(
+                                                    T::lit(0.06),
+                                                    t132,
+                                                    T::fmuladd(
+                                                        -T::lit(0.004),
+                                                        t213,
+                                                        T::fmuladd(T::lit(0.0375), t132, T::lit(0.0823) * t132),
+                                                    ),
+                                                ),
+                                        ),
+                                    ),
+                                    t313,
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t252,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t245,
+                                            T::fmuladd(
+                                                T::lit(0.39225),
+                                                t46,
+                                                T::fmuladd(
+                                                    T::lit(0.06),
+                                                    t247,
+                                                    T::fmuladd(
+                                                        -T::lit(0.004),
+                                                        t251,
+                                                        T::fmuladd(T::lit(0.0375), t247, T::lit(0.0823) * t247),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ) * t312,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -(t238 + T::fmuladd(t228, t262, t227 * t261)),
+                    t310,
+                    T::fmuladd(
+                        t240 - T::fmuladd(t222, t254, t220 * t253),
+                        t311,
+                        -T::fmuladd(
+                            t242 - T::fmuladd(-t159, t264, t157 * t263),
+                            t314,
+                            T::fmuladd(
+                                t216 + (t276 + (t215 + (t206 + (t167 + t275)))),
+                                t315,
+                                T::fmuladd(
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t264,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t117,
+                                            T::fmuladd(
+                                                T::lit(0.06),
+                                                t254,
+                                                T::fmuladd(
+                                                    -T::lit(0.004),
+                                                    t262,
+                                                    T::fmuladd(T::lit(0.0375), t254, T::lit(0.0823) * t254),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                    t313,
+                                    T::fmuladd(
+                                        T::lit(0.003),
+                                        t263,
+                                        T::fmuladd(
+                                            T::lit(0.09465),
+                                            t115,
+                                            T::fmuladd(
+                                                T::lit(0.06),
+                                                t253,
+                                                T::fmuladd(
+                                                    -T::lit(0.004),
+                                                    t261,
+                                                    T::fmuladd(T::lit(0.0375), t253, T::lit(0.0823) * t253),
+                                                ),
+                                            ),
+                                        ),
+                                    ) * t312,
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+                T::fmuladd(
+                    -T::fmuladd(-t151, t224, T::fmuladd(-t152, t220, t222 * t265)),
+                    t311,
+                    T::fmuladd(
+                        T::fmuladd(t161, t274, T::fmuladd(t159, t272, t157 * t270)),
+                        t314,
+                        -T::fmuladd(
+                            T::fmuladd(
+                                -T::lit(0.06),
+                                t151,
+                                T::fmuladd(
+                                    -T::lit(0.003),
+                                    t274,
+                                    T::fmuladd(
+                                        -T::lit(0.0375),
+                                        t151,
+                                        T::fmuladd(
+                                            T::lit(0.004),
+                                            T::fmuladd(
+                                                -T::lit(0.7071067811865476),
+                                                t273,
+                                                T::lit(0.7071067811865476) * t266,
+                                            ),
+                                            (-T::lit(0.0823)) * t151,
+                                        ),
+                                    ),
+                                ),
+                            ),
+                            t315,
+                            T::fmuladd(
+                                T::fmuladd(
+                                    -T::lit(0.003),
+                                    t272,
+                                    T::fmuladd(
+                                        T::lit(0.06),
+                                        t265,
+                                        T::fmuladd(
+                                            T::lit(0.004),
+                                            T::fmuladd(
+                                                -T::lit(0.7071067811865476),
+                                                t271,
+                                                T::lit(0.7071067811865476) * t268,
+                                            ),
+                                            T::fmuladd(T::lit(0.0375), t265, T::lit(0.0823) * t265),
+                                        ),
+                                    ),
+                                ),
+                                t313,
+                                T::fmuladd(
+                                    T::lit(0.003),
+                                    t270,
+                                    T::fmuladd(
+                                        -T::lit(0.06),
+                                        t152,
+                                        T::fmuladd(
+                                            T::lit(0.004),
+                                            T::fmuladd(
+                                                -T::lit(0.7071067811865476),
+                                                t267,
+                                                T::lit(0.7071067811865476) * t269,
+                                            ),
+                                            T::fmuladd(-T::lit(0.0375), t152, (-T::lit(0.0823)) * t152),
+                                        ),
+                                    ),
+                                ) * t312,
+                            ),
+                        ),
+                    ),
+                ),
                 -(t310
-                    + ((T::lit(0.004) * t226 + T::lit(0.003) * t224) * t315
-                        + (((-T::lit(0.004)) * t227 + T::lit(0.003) * t220) * t312
-                            + ((-T::lit(0.004)) * t228 + T::lit(0.003) * t222) * t313))),
+                    + T::fmuladd(
+                        T::fmuladd(T::lit(0.003), t224, T::lit(0.004) * t226),
+                        t315,
+                        T::fmuladd(
+                            T::fmuladd(T::lit(0.003), t222, (-T::lit(0.004)) * t228),
+                            t313,
+                            T::fmuladd(T::lit(0.003), t220, (-T::lit(0.004)) * t227)
+                                * t312,
+                        ),
+                    )),
             ],
         ]),
     )
@@ -5989,17 +10702,17 @@ pub fn forward_dynamics<T: crate::Real>(
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
 pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
-    ("mass_matrix", 487, 6),
-    ("bias", 809, 6),
-    ("gravity", 150, 6),
+    ("mass_matrix", 486, 5),
+    ("bias", 808, 5),
+    ("gravity", 149, 5),
     ("input_matrix", 0, 0),
-    ("generalized_forces", 860, 6),
-    ("inverse_dynamics", 860, 6),
-    ("mass_matrix_and_rhs", 1301, 6),
-    ("mass_matrix_bias_gravity", 1434, 6),
-    ("coupling_matrix", 833, 7),
-    ("kinetic_energy", 739, 7),
-    ("potential_energy", 90, 6),
+    ("generalized_forces", 859, 5),
+    ("inverse_dynamics", 859, 5),
+    ("mass_matrix_and_rhs", 1300, 5),
+    ("mass_matrix_bias_gravity", 1433, 5),
+    ("coupling_matrix", 832, 6),
+    ("kinetic_energy", 738, 6),
+    ("potential_energy", 89, 5),
     ("contribution_shoulder_link", 25, 1),
     ("contribution_upper_arm_link", 178, 2),
     ("contribution_forearm_link", 373, 3),
@@ -6007,5 +10720,5 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("contribution_wrist_2_link", 819, 5),
     ("contribution_wrist_3_link", 1072, 6),
     ("contribution_ft_sensor", 1103, 6),
-    ("contribution_tool", 1345, 7),
+    ("contribution_tool", 1344, 6),
 ];
