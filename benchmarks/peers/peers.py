@@ -328,7 +328,8 @@ def main():
     # The table.
     head = ["N", "ours ns", "ours one call ns", "ours one call, const params ns", "sympy→C ns", "CasADi→C ns",
             "Pinocchio ns", "ours/CasADi", "ours/Pinocchio", "ours/sympy", "one call/CasADi", "one call/Pinocchio",
-            "one call/sympy", "const params/CasADi", "ops ours", "ops ours one call", "ops ours M + nle", "ops sympy",
+            "one call/sympy", "const params/CasADi", "ours M + nle ns", "M + nle/CasADi", "ours one call f32 ns",
+            "ops ours", "ops ours one call", "ops ours M + nle", "ops sympy",
             "ops CasADi",
             f"sympy derive s (sympy {versions['sympy']}, sympy core)",
             f"sympy derive s (sympy {versions['sympy_symengine_core']}, symengine core)", "sympy CSE s",
@@ -342,10 +343,13 @@ def main():
         every = r.get("ours_all", {})
         one = every.get("mass_matrix_bias_gravity", {}).get("ns")
         const = every.get("mass_matrix_bias_gravity@const", {}).get("ns")
+        nle = every.get("mass_matrix_and_rhs", {}).get("ns")
+        single = every.get("mass_matrix_bias_gravity@f32", {}).get("ns")
         rows.append([
             str(n), fmt_ns(ours), fmt_ns(one), fmt_ns(const), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
             fmt_ratio(ours, cs), fmt_ratio(ours, pn), fmt_ratio(ours, sy),
             fmt_ratio(one, cs), fmt_ratio(one, pn), fmt_ratio(one, sy), fmt_ratio(const, cs),
+            fmt_ns(nle), fmt_ratio(nle, cs), fmt_ns(single),
             fmt_int(r.get("ours", {}).get("ops")),
             fmt_int(every.get("mass_matrix_bias_gravity", {}).get("ops")),
             fmt_int(every.get("mass_matrix_and_rhs", {}).get("ops")),
@@ -392,6 +396,7 @@ def main():
         "",
         "Ours: mass_matrix+bias+gravity (three calls); one call: mass_matrix_bias_gravity (M, h and g from one "
         "program); const params: the same with the parameters known to the compiler, as the peers' C has them; "
+        "ours M + nle: mass_matrix_and_rhs (M and τ − h − g in one pass); f32: the one call in single precision; "
         "M + nle: the operations of mass_matrix_and_rhs (M and τ − h − g, the same outputs as the peers' M and "
         "nle plus n subtractions). sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
         "nonLinearEffects. Ours is built with -C target-cpu=native. Ops: additions and subtractions, "

@@ -18,6 +18,19 @@
 //! report them as [`DynamicsError::NonFinite`], and `solve_closure`, which reports
 //! [`ClosureError::NonFinite`]. Every function is generic over [`Real`] (`f64` and `f32`).
 //!
+//! # Rounding, and the `std` feature
+//!
+//! The emitted code writes every product that feeds a sum as [`Real::fmuladd`]`(a, b, c)`. With the `std`
+//! feature on a target that has the FMA instruction (x86-64 built with `-C target-feature=+fma` or a
+//! `-C target-cpu` that has it, such as `native` on any x86-64 from 2013 on; aarch64), that is one fused
+//! multiply-add, rounded once, as C compilers contract `a*b + c` by default; otherwise it is `a * b + c`,
+//! rounded twice, and the results are bit for bit those of the plain sums of products. The two paths differ by
+//! rounding only: each fused step is at least as accurate, and a whole function's results typically differ in
+//! the last one or two bits, more where a sum cancels. Embedded `no_std` users get the unfused path and
+//! never a software fma (which is slow). `sin_cos` is the same polynomial on both paths, within two units in
+//! the last place of libm's. The sines and cosines of a function's coordinates are evaluated together in one
+//! loop that the compiler vectorises ([`Real::sincos_array`]), with the same results as one at a time.
+//!
 //! Everything under `src/models/` and `equations/` is written by `cargo xtask gen`; this file is not.
 #![no_std]
 
