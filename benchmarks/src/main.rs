@@ -46,7 +46,11 @@ fn timings(batches: usize, fastest: bool) {
                     ns_per_call(batches, fastest, || m::bias(black_box(&p), black_box(&q), black_box(&qd))),
                     ops(c, "bias"),
                 ),
-                ("gravity", ns_per_call(batches, fastest, || m::gravity(black_box(&p), black_box(&q))), ops(c, "gravity")),
+                (
+                    "gravity",
+                    ns_per_call(batches, fastest, || m::gravity(black_box(&p), black_box(&q))),
+                    ops(c, "gravity"),
+                ),
                 (
                     "mass_matrix+bias+gravity",
                     ns_per_call(batches, fastest, || {
@@ -57,7 +61,9 @@ fn timings(batches: usize, fastest: bool) {
                 ),
                 (
                     "mass_matrix_bias_gravity",
-                    ns_per_call(batches, fastest, || m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd))),
+                    ns_per_call(batches, fastest, || {
+                        m::mass_matrix_bias_gravity(black_box(&p), black_box(&q), black_box(&qd))
+                    }),
                     ops(c, "mass_matrix_bias_gravity"),
                 ),
                 // The same two with the parameters known to the compiler, as the peers' generated C has them built

@@ -419,7 +419,8 @@ impl Program {
     /// The operation count: every live node is computed once, and every used angle costs one sine-cosine
     /// evaluation unless it is a number (whose sine and cosine the emitted code has as literals).
     pub fn cost(&self) -> Cost {
-        let trig = self.used_angles().into_iter().filter(|&k| !matches!(self.nodes[self.angles[k]], Node::Num(_))).count();
+        let trig =
+            self.used_angles().into_iter().filter(|&k| !matches!(self.nodes[self.angles[k]], Node::Num(_))).count();
         let mut c = Cost { trig, ..Cost::default() };
         for n in self.live() {
             match &self.nodes[n] {

@@ -25,8 +25,9 @@
 //! `-C target-cpu` that has it, such as `native` on any x86-64 from 2013 on; aarch64), that is one fused
 //! multiply-add, rounded once, as C compilers contract `a*b + c` by default; otherwise it is `a * b + c`,
 //! rounded twice, and the results are bit for bit those of the plain sums of products. The two paths differ by
-//! rounding only: each fused step is at least as accurate, and a whole function's results typically differ in
-//! the last one or two bits, more where a sum cancels. Embedded `no_std` users get the unfused path and
+//! rounding only (one rounding per fused step instead of two): at the benchmark state, M, h and g of the
+//! bundled models differ by at most 2 ε relative to each output's largest entry (docs/performance.md); more
+//! is possible where a sum cancels. Embedded `no_std` users get the unfused path and
 //! never a software fma (which is slow). `sin_cos` is the same polynomial on both paths, within two units in
 //! the last place of libm's. The sines and cosines of a function's coordinates are evaluated together in one
 //! loop that the compiler vectorises ([`Real::sincos_array`]), with the same results as one at a time.
